@@ -133,9 +133,7 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -152,7 +150,7 @@ pub fn mass_matrix<T: crate::Real>(
     let t13 = T::lit(2.0) * t12;
     let t14 = p.m4 * (t2 * t2);
     let t15 = p.m3 + p.m4;
-    let t16 = p.l3 * p.m3 + (t9 + p.m4 * t2);
+    let t16 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t2, t9));
     let t17 = p.ixx3 + t4 + (t7 + t13 + t14);
     let t18 = c_q3 * t16;
     let t19 = s_q3 * t17;
@@ -161,35 +159,57 @@ pub fn mass_matrix<T: crate::Real>(
     let t22 = t15 * (t1 * t1);
     let t23 = t7 + t12;
     let t24 = s_q3 * t10;
-    let t25 = c_q3 * t23 + t1 * t9;
-    let t26 = s_q2 * (s_q3 * t23) - c_q2 * (t1 * t24) - t0 * t24;
+    let t25 = T::fmuladd(t1, t9, c_q3 * t23);
+    let t26 = T::fmuladd(-t0, t24, T::fmuladd(-c_q2, t1 * t24, s_q2 * (s_q3 * t23)));
     let t27 = p.iyy3
-        + (t13 + (s_q4 * (s_q4 * t8) + c_q4 * (c_q4 * p.iyy4) - (t12 + t12)));
+        + (t13 + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t8)) - (t12 + t12)));
     let t28 = c_q3 * t27;
     let t29 = s_q4 * p.iyy4;
-    let t30 = c_q4 * t29 - s_q4 * t11 - t2 * t10;
+    let t30 = T::fmuladd(-t2, t10, T::fmuladd(-s_q4, t11, c_q4 * t29));
     let t31 = c_q3 * t30;
-    let t32 = t31 - t1 * t10;
-    let t33 = p.izz3 + t4 + (t14 + (t13 + (c_q4 * t11 + s_q4 * t29)));
+    let t32 = T::fmuladd(-t1, t10, t31);
+    let t33 = p.izz3 + t4 + (t14 + (t13 + T::fmuladd(s_q4, t29, c_q4 * t11)));
     let t34 = s_q3 * t30;
-    let t35 = s_q2 * (t1 * (s_q3 * t16) + (c_q3 * t19 - s_q3 * t28)) - c_q2 * t34;
-    let t36 = t0 * t18 + (s_q2 * t31 + c_q2 * (t20 + t33));
+    let t35 = T::fmuladd(
+        -c_q2,
+        t34,
+        s_q2 * T::fmuladd(t1, s_q3 * t16, T::fmuladd(-s_q3, t28, c_q3 * t19)),
+    );
+    let t36 = T::fmuladd(t0, t18, T::fmuladd(c_q2, t20 + t33, s_q2 * t31));
     let t37 = -t34;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + p.m1 * (p.l1 * p.l1)
-                    + ((p.m2 + t15) * (t0 * t0)
-                        + ((-T::lit(2.0))
-                            * (t0
-                                * (s_q2 * t10 - c_q2 * (p.l2 * p.m2 + (t18 + t1 * t15))))
-                            + (s_q2
-                                * (s_q2
-                                    * (p.iyy2 + (t21 + (s_q3 * t19 + c_q3 * t28 - (t20 + t20))))
-                                    + c_q2 * t32)
-                                + c_q2
-                                    * (s_q2 * t32
-                                        + c_q2 * (p.izz2 + t3 + (t22 + (t21 + t33))))))),
+                T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                    + T::fmuladd(
+                        p.m2 + t15,
+                        t0 * t0,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t0
+                                * T::fmuladd(
+                                    -c_q2,
+                                    T::fmuladd(p.l2, p.m2, T::fmuladd(t1, t15, t18)),
+                                    s_q2 * t10,
+                                ),
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(
+                                    c_q2,
+                                    p.izz2 + t3 + (t22 + (t21 + t33)),
+                                    s_q2 * t32,
+                                ),
+                                s_q2
+                                    * T::fmuladd(
+                                        c_q2,
+                                        t32,
+                                        s_q2
+                                            * (p.iyy2
+                                                + (t21 + (T::fmuladd(c_q3, t28, s_q3 * t19) - (t20 + t20)))),
+                                    ),
+                            ),
+                        ),
+                    ),
                 t35,
                 t36,
                 t26,
@@ -197,7 +217,7 @@ pub fn mass_matrix<T: crate::Real>(
             [
                 t35,
                 p.ixx2 + t3
-                    + (t22 + (t21 + (c_q3 * (c_q3 * t17) + s_q3 * (s_q3 * t27)))),
+                    + (t22 + (t21 + T::fmuladd(s_q3, s_q3 * t27, c_q3 * (c_q3 * t17)))),
                 t37,
                 t25,
             ],
@@ -217,9 +237,7 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -231,8 +249,8 @@ pub fn bias<T: crate::Real>(
     let t8 = dq2 * p.ixx2;
     let t9 = p.iyy2 * t3;
     let t10 = p.izz2 * t4;
-    let t11 = c_q3 * dq2 + s_q3 * t3;
-    let t12 = c_q3 * t3 - s_q3 * dq2;
+    let t11 = T::fmuladd(s_q3, t3, c_q3 * dq2);
+    let t12 = T::fmuladd(-s_q3, dq2, c_q3 * t3);
     let t13 = dq3 + t4;
     let t14 = t1 * t4;
     let t15 = dq2 * t1;
@@ -241,8 +259,8 @@ pub fn bias<T: crate::Real>(
     let t18 = p.ixx3 * t11;
     let t19 = p.iyy3 * t12;
     let t20 = p.izz3 * t13;
-    let t21 = c_q4 * t12 + s_q4 * t13;
-    let t22 = c_q4 * t13 - s_q4 * t12;
+    let t21 = T::fmuladd(s_q4, t13, c_q4 * t12);
+    let t22 = T::fmuladd(-s_q4, t12, c_q4 * t13);
     let t23 = dq4 + t11;
     let t24 = t2 * t13;
     let t25 = t2 * t11;
@@ -252,41 +270,89 @@ pub fn bias<T: crate::Real>(
     let t29 = p.iyy4 * t21;
     let t30 = p.izz4 * t22;
     let t31 = s_q2 * t7;
-    let t32 = p.m2 * (t3 * (p.l2 * dq2) + p.l2 * t6);
-    let t33 = dq3 * t12 + s_q3 * t5;
-    let t34 = c_q3 * t5 - dq3 * t11;
-    let t35 = t3 * t15 + t1 * t6;
-    let t36 = t4 * t14 + dq2 * t15 + c_q2 * t7;
-    let t37 = t3 * t14 + t31;
-    let t38 = s_q3 * t36 - c_q3 * t35;
-    let t39 = s_q3 * t35 + c_q3 * t36;
-    let t40 = p.m3 * (t38 - p.l3 * t6 - t12 * t17);
-    let t41 = p.m3 * (t12 * t16 + (t37 + p.l3 * t33));
-    let t42 = dq4 * t21 + (s_q4 * t34 + c_q4 * t6);
-    let t43 = t13 * t24 + t11 * t25 + t39;
-    let t44 = t12 * t24 + (t37 + t2 * t33);
-    let t45 = p.m4 * (t38 - t2 * t6 - t12 * t25 - p.l4 * t42 - t21 * t27);
-    let t46 = p.m4 * (t22 * t26 + t23 * t27 + (c_q4 * t43 - s_q4 * t44));
-    let t47 = p.m4 * (t21 * t26 + (s_q4 * t43 + c_q4 * t44 + p.l4 * t33));
-    let t48 = t22 * t28 - t23 * t30 + p.iyy4 * (dq4 * t22 + (c_q4 * t34 - s_q4 * t6));
-    let t49 = p.l4 * t47 + (t21 * t30 - t22 * t29 + p.ixx4 * t33);
-    let t50 = p.l4 * t45 + (t23 * t29 - t21 * t28 - p.izz4 * t42);
-    let t51 = s_q4 * t46 - c_q4 * t47;
-    let t52 = p.l3 * t41 + (t12 * t20 - t13 * t19 + p.ixx3 * t33) + (t49 - t2 * t51);
-    let t53 = t13 * t18 - t11 * t20 + p.iyy3 * t34 + (c_q4 * t48 - s_q4 * t50);
-    let t54 = p.l3 * t40 + (t11 * t19 - t12 * t18 - p.izz3 * t6)
-        + (s_q4 * t48 + c_q4 * t50 + t2 * t45);
-    let t55 = c_q3 * (t40 + t45)
-        - s_q3 * (p.m3 * (t13 * t16 + t11 * t17 + t39) + (c_q4 * t46 + s_q4 * t47));
+    let t32 = p.m2 * T::fmuladd(p.l2, t6, t3 * (p.l2 * dq2));
+    let t33 = T::fmuladd(s_q3, t5, dq3 * t12);
+    let t34 = T::fmuladd(-dq3, t11, c_q3 * t5);
+    let t35 = T::fmuladd(t1, t6, t3 * t15);
+    let t36 = T::fmuladd(c_q2, t7, T::fmuladd(dq2, t15, t4 * t14));
+    let t37 = T::fmuladd(t3, t14, t31);
+    let t38 = T::fmuladd(-c_q3, t35, s_q3 * t36);
+    let t39 = T::fmuladd(c_q3, t36, s_q3 * t35);
+    let t40 = p.m3 * T::fmuladd(-t12, t17, T::fmuladd(-p.l3, t6, t38));
+    let t41 = p.m3 * T::fmuladd(t12, t16, T::fmuladd(p.l3, t33, t37));
+    let t42 = T::fmuladd(dq4, t21, T::fmuladd(c_q4, t6, s_q4 * t34));
+    let t43 = T::fmuladd(t11, t25, t13 * t24) + t39;
+    let t44 = T::fmuladd(t12, t24, T::fmuladd(t2, t33, t37));
+    let t45 = p.m4
+        * T::fmuladd(
+            -t21,
+            t27,
+            T::fmuladd(-p.l4, t42, T::fmuladd(-t12, t25, T::fmuladd(-t2, t6, t38))),
+        );
+    let t46 = p.m4
+        * (T::fmuladd(t23, t27, t22 * t26) + T::fmuladd(-s_q4, t44, c_q4 * t43));
+    let t47 = p.m4
+        * T::fmuladd(t21, t26, T::fmuladd(p.l4, t33, T::fmuladd(c_q4, t44, s_q4 * t43)));
+    let t48 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t22, T::fmuladd(-s_q4, t6, c_q4 * t34)),
+        T::fmuladd(-t23, t30, t22 * t28),
+    );
+    let t49 = T::fmuladd(
+        p.l4,
+        t47,
+        T::fmuladd(p.ixx4, t33, T::fmuladd(-t22, t29, t21 * t30)),
+    );
+    let t50 = T::fmuladd(
+        p.l4,
+        t45,
+        T::fmuladd(-p.izz4, t42, T::fmuladd(-t21, t28, t23 * t29)),
+    );
+    let t51 = T::fmuladd(-c_q4, t47, s_q4 * t46);
+    let t52 = T::fmuladd(
+        p.l3,
+        t41,
+        T::fmuladd(p.ixx3, t33, T::fmuladd(-t13, t19, t12 * t20)),
+    ) + T::fmuladd(-t2, t51, t49);
+    let t53 = T::fmuladd(p.iyy3, t34, T::fmuladd(-t11, t20, t13 * t18))
+        + T::fmuladd(-s_q4, t50, c_q4 * t48);
+    let t54 = T::fmuladd(
+        p.l3,
+        t40,
+        T::fmuladd(-p.izz3, t6, T::fmuladd(-t12, t18, t11 * t19)),
+    ) + T::fmuladd(t2, t45, T::fmuladd(c_q4, t50, s_q4 * t48));
+    let t55 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t11, t17, t13 * t16) + t39,
+            T::fmuladd(s_q4, t47, c_q4 * t46),
+        ),
+        c_q3 * (t40 + t45),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q2 * (t4 * t8 - dq2 * t10 + p.iyy2 * t5 + (s_q3 * t52 + c_q3 * t53))
-                    + c_q2
-                        * (dq2 * t9 - t3 * t8 - p.izz2 * t6 - p.l2 * t32
-                            + (t54 + t1 * t55)) + t0 * (t55 - t32),
-                t3 * t10 - t4 * t9 + p.l2 * (p.m2 * (t3 * (p.l2 * t4) + t31))
-                    + (c_q3 * t52 - s_q3 * t53 - t1 * (t51 - t41)),
+                T::fmuladd(
+                    t0,
+                    t55 - t32,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(
+                            -p.l2,
+                            t32,
+                            T::fmuladd(-p.izz2, t6, T::fmuladd(-t3, t8, dq2 * t9)),
+                        ) + T::fmuladd(t1, t55, t54),
+                        s_q2
+                            * (T::fmuladd(p.iyy2, t5, T::fmuladd(-dq2, t10, t4 * t8))
+                                + T::fmuladd(c_q3, t53, s_q3 * t52)),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t3, p.l2 * t4, t31),
+                    T::fmuladd(-t4, t9, t3 * t10),
+                ) + T::fmuladd(-t1, t51 - t41, T::fmuladd(-s_q3, t53, c_q3 * t52)),
                 t54,
                 t49,
             ],
@@ -302,20 +368,22 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = s_q1 * c_q2;
     let t2 = c_q1 * c_q2;
     let t3 = c_q1 * s_q2;
     let t4 = t1 * p.l2;
     let t5 = t0 + t0 + t4;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t6 = c_q1 * s_q3 + t1 * c_q3;
-    let t7 = s_q1 * c_q3 + t2 * s_q3;
+    let t6 = T::fmuladd(t1, c_q3, c_q1 * s_q3);
+    let t7 = T::fmuladd(t2, s_q3, s_q1 * c_q3);
     let t8 = t6 * p.l3;
     let t9 = t4 + t5 + t8;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t10 = t3 * p.l2;
     let t11 = p.g * p.m2;
     let t12 = t3 * c_q3;
@@ -327,12 +395,19 @@ pub fn gravity<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (p.m1 * p.g) + t5 * t11 + t9 * t16
-                    + (t8 + t9 + p.l4 * (t6 * c_q4 - s_q1 * s_q2 * s_q4)) * t17,
-                t10 * t11 + t14 * t16
-                    + (t13 + t14 + p.l4 * (c_q4 * t12 + t2 * s_q4)) * t17,
-                t15 * t16 + (t15 + t15 + p.l4 * (t7 * c_q4)) * t17,
-                ((t2 * c_q3 - s_q1 * s_q3) * s_q4 + t3 * c_q4) * p.l4 * t17,
+                T::fmuladd(
+                    T::fmuladd(p.l4, T::fmuladd(-s_q1 * s_q2, s_q4, t6 * c_q4), t8 + t9),
+                    t17,
+                    T::fmuladd(t9, t16, T::fmuladd(t5, t11, t0 * (p.m1 * p.g))),
+                ),
+                T::fmuladd(
+                    T::fmuladd(p.l4, T::fmuladd(t2, s_q4, c_q4 * t12), t13 + t14),
+                    t17,
+                    T::fmuladd(t14, t16, t10 * t11),
+                ),
+                T::fmuladd(T::fmuladd(p.l4, t7 * c_q4, t15 + t15), t17, t15 * t16),
+                T::fmuladd(t3, c_q4, T::fmuladd(-s_q1, s_q3, t2 * c_q3) * s_q4) * p.l4
+                    * t17,
             ],
         ]),
     )
@@ -369,85 +444,132 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
     let t4 = s_q2 * dq1;
     let t5 = c_q2 * dq1;
-    let t6 = s_q2 * ddq1 + dq2 * t5;
-    let t7 = c_q2 * ddq1 - dq2 * t4;
-    let t8 = t3 + ddq1 * t0;
-    let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t6 = T::fmuladd(dq2, t5, s_q2 * ddq1);
+    let t7 = T::fmuladd(-dq2, t4, c_q2 * ddq1);
+    let t8 = T::fmuladd(ddq1, t0, t3);
+    let t9 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t11 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t7, t8));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = c_q3 * dq2 + s_q3 * t4;
-    let t16 = c_q3 * t4 - s_q3 * dq2;
+    let t15 = T::fmuladd(s_q3, t4, c_q3 * dq2);
+    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
     let t17 = dq3 + t5;
-    let t18 = c_q3 * ddq2 + s_q3 * t6 + dq3 * t16;
-    let t19 = c_q3 * t6 - s_q3 * ddq2 - dq3 * t15;
+    let t18 = T::fmuladd(dq3, t16, T::fmuladd(s_q3, t6, c_q3 * ddq2));
+    let t19 = T::fmuladd(-dq3, t15, T::fmuladd(-s_q3, ddq2, c_q3 * t6));
     let t20 = ddq3 + t7;
     let t21 = t1 * t5;
     let t22 = dq2 * t1;
-    let t23 = t8 + t1 * t7 - t4 * t22;
-    let t24 = c_q2 * t9 + (t5 * t21 + dq2 * t22);
-    let t25 = t4 * t21 + (t10 + ddq2 * t1);
-    let t26 = c_q3 * t23 + s_q3 * t24;
-    let t27 = c_q3 * t24 - s_q3 * t23;
+    let t23 = T::fmuladd(-t4, t22, T::fmuladd(t1, t7, t8));
+    let t24 = T::fmuladd(c_q2, t9, T::fmuladd(dq2, t22, t5 * t21));
+    let t25 = T::fmuladd(t4, t21, T::fmuladd(ddq2, t1, t10));
+    let t26 = T::fmuladd(s_q3, t24, c_q3 * t23);
+    let t27 = T::fmuladd(-s_q3, t23, c_q3 * t24);
     let t28 = p.l3 * t17;
     let t29 = p.l3 * t15;
-    let t30 = p.m3 * (t26 + p.l3 * t20 - t16 * t29);
-    let t31 = p.m3 * (t16 * t28 + (t25 + p.l3 * t18));
+    let t30 = p.m3 * T::fmuladd(-t16, t29, T::fmuladd(p.l3, t20, t26));
+    let t31 = p.m3 * T::fmuladd(t16, t28, T::fmuladd(p.l3, t18, t25));
     let t32 = p.ixx3 * t15;
     let t33 = p.iyy3 * t16;
     let t34 = p.izz3 * t17;
-    let t35 = c_q4 * t16 + s_q4 * t17;
-    let t36 = c_q4 * t17 - s_q4 * t16;
+    let t35 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t36 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t37 = dq4 + t15;
-    let t38 = c_q4 * t20 - s_q4 * t19 - dq4 * t35;
+    let t38 = T::fmuladd(-dq4, t35, T::fmuladd(-s_q4, t19, c_q4 * t20));
     let t39 = ddq4 + t18;
     let t40 = t2 * t17;
     let t41 = t2 * t15;
-    let t42 = t27 + (t17 * t40 + t15 * t41);
-    let t43 = t16 * t40 + (t25 + t2 * t18);
+    let t42 = t27 + T::fmuladd(t15, t41, t17 * t40);
+    let t43 = T::fmuladd(t16, t40, T::fmuladd(t2, t18, t25));
     let t44 = p.l4 * t36;
     let t45 = p.l4 * t37;
-    let t46 = p.m4 * (t26 + t2 * t20 - t16 * t41 + p.l4 * t38 - t35 * t45);
-    let t47 = p.m4 * (c_q4 * t42 - s_q4 * t43 + (t36 * t44 + t37 * t45));
-    let t48 = p.m4 * (t35 * t44 + (s_q4 * t42 + c_q4 * t43 + p.l4 * t39));
+    let t46 = p.m4
+        * T::fmuladd(
+            -t35,
+            t45,
+            T::fmuladd(p.l4, t38, T::fmuladd(-t16, t41, T::fmuladd(t2, t20, t26))),
+        );
+    let t47 = p.m4
+        * (T::fmuladd(-s_q4, t43, c_q4 * t42) + T::fmuladd(t37, t45, t36 * t44));
+    let t48 = p.m4
+        * T::fmuladd(t35, t44, T::fmuladd(p.l4, t39, T::fmuladd(c_q4, t43, s_q4 * t42)));
     let t49 = p.ixx4 * t37;
     let t50 = p.iyy4 * t35;
     let t51 = p.izz4 * t36;
-    let t52 = p.iyy4 * (c_q4 * t19 + s_q4 * t20 + dq4 * t36) + (t36 * t49 - t37 * t51);
-    let t53 = p.l4 * t48 + (p.ixx4 * t39 + (t35 * t51 - t36 * t50));
-    let t54 = p.l4 * t46 + (p.izz4 * t38 + (t37 * t50 - t35 * t49));
-    let t55 = s_q4 * t47 - c_q4 * t48;
-    let t56 = p.l3 * t31 + (p.ixx3 * t18 + (t16 * t34 - t17 * t33)) + (t53 - t2 * t55);
-    let t57 = p.iyy3 * t19 + (t17 * t32 - t15 * t34) + (c_q4 * t52 - s_q4 * t54);
-    let t58 = p.l3 * t30 + (p.izz3 * t20 + (t15 * t33 - t16 * t32))
-        + (s_q4 * t52 + c_q4 * t54 + t2 * t46);
-    let t59 = c_q3 * (t30 + t46)
-        - s_q3 * (p.m3 * (t27 + (t17 * t28 + t15 * t29)) + (c_q4 * t47 + s_q4 * t48));
+    let t52 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t36, T::fmuladd(s_q4, t20, c_q4 * t19)),
+        T::fmuladd(-t37, t51, t36 * t49),
+    );
+    let t53 = T::fmuladd(
+        p.l4,
+        t48,
+        T::fmuladd(p.ixx4, t39, T::fmuladd(-t36, t50, t35 * t51)),
+    );
+    let t54 = T::fmuladd(
+        p.l4,
+        t46,
+        T::fmuladd(p.izz4, t38, T::fmuladd(-t35, t49, t37 * t50)),
+    );
+    let t55 = T::fmuladd(-c_q4, t48, s_q4 * t47);
+    let t56 = T::fmuladd(
+        p.l3,
+        t31,
+        T::fmuladd(p.ixx3, t18, T::fmuladd(-t17, t33, t16 * t34)),
+    ) + T::fmuladd(-t2, t55, t53);
+    let t57 = T::fmuladd(p.iyy3, t19, T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(-s_q4, t54, c_q4 * t52);
+    let t58 = T::fmuladd(
+        p.l3,
+        t30,
+        T::fmuladd(p.izz3, t20, T::fmuladd(-t16, t32, t15 * t33)),
+    ) + T::fmuladd(t2, t46, T::fmuladd(c_q4, t54, s_q4 * t52));
+    let t59 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t27 + T::fmuladd(t15, t29, t17 * t28),
+            T::fmuladd(s_q4, t48, c_q4 * t47),
+        ),
+        c_q3 * (t30 + t46),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t3 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t6 + (t5 * t12 - dq2 * t14)
-                            + (s_q3 * t56 + c_q3 * t57))
-                        + c_q2
-                            * (p.l2 * t11 + (p.izz2 * t7 + (dq2 * t13 - t4 * t12))
-                                + (t58 + t1 * t59)) + t0 * (t11 + t59)),
-                p.l2 * (p.m2 * (t4 * (p.l2 * t5) + (t10 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t4 * t14 - t5 * t13))
-                    + (c_q3 * t56 - s_q3 * t57 - t1 * (t55 - t31)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t3), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t11 + t59,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t11,
+                                T::fmuladd(p.izz2, t7, T::fmuladd(-t4, t12, dq2 * t13)),
+                            ) + T::fmuladd(t1, t59, t58),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t6, T::fmuladd(-dq2, t14, t5 * t12))
+                                    + T::fmuladd(c_q3, t57, s_q3 * t56)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t4, p.l2 * t5, T::fmuladd(p.l2, ddq2, t10)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t5, t13, t4 * t14)),
+                ) + T::fmuladd(-t1, t55 - t31, T::fmuladd(-s_q3, t57, c_q3 * t56)),
                 t58,
                 t53,
             ],
@@ -467,85 +589,132 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
     let t4 = s_q2 * dq1;
     let t5 = c_q2 * dq1;
-    let t6 = s_q2 * ddq1 + dq2 * t5;
-    let t7 = c_q2 * ddq1 - dq2 * t4;
-    let t8 = t3 + ddq1 * t0;
-    let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t6 = T::fmuladd(dq2, t5, s_q2 * ddq1);
+    let t7 = T::fmuladd(-dq2, t4, c_q2 * ddq1);
+    let t8 = T::fmuladd(ddq1, t0, t3);
+    let t9 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t11 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t7, t8));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = c_q3 * dq2 + s_q3 * t4;
-    let t16 = c_q3 * t4 - s_q3 * dq2;
+    let t15 = T::fmuladd(s_q3, t4, c_q3 * dq2);
+    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
     let t17 = dq3 + t5;
-    let t18 = c_q3 * ddq2 + s_q3 * t6 + dq3 * t16;
-    let t19 = c_q3 * t6 - s_q3 * ddq2 - dq3 * t15;
+    let t18 = T::fmuladd(dq3, t16, T::fmuladd(s_q3, t6, c_q3 * ddq2));
+    let t19 = T::fmuladd(-dq3, t15, T::fmuladd(-s_q3, ddq2, c_q3 * t6));
     let t20 = ddq3 + t7;
     let t21 = t1 * t5;
     let t22 = dq2 * t1;
-    let t23 = t8 + t1 * t7 - t4 * t22;
-    let t24 = c_q2 * t9 + (t5 * t21 + dq2 * t22);
-    let t25 = t4 * t21 + (t10 + ddq2 * t1);
-    let t26 = c_q3 * t23 + s_q3 * t24;
-    let t27 = c_q3 * t24 - s_q3 * t23;
+    let t23 = T::fmuladd(-t4, t22, T::fmuladd(t1, t7, t8));
+    let t24 = T::fmuladd(c_q2, t9, T::fmuladd(dq2, t22, t5 * t21));
+    let t25 = T::fmuladd(t4, t21, T::fmuladd(ddq2, t1, t10));
+    let t26 = T::fmuladd(s_q3, t24, c_q3 * t23);
+    let t27 = T::fmuladd(-s_q3, t23, c_q3 * t24);
     let t28 = p.l3 * t17;
     let t29 = p.l3 * t15;
-    let t30 = p.m3 * (t26 + p.l3 * t20 - t16 * t29);
-    let t31 = p.m3 * (t16 * t28 + (t25 + p.l3 * t18));
+    let t30 = p.m3 * T::fmuladd(-t16, t29, T::fmuladd(p.l3, t20, t26));
+    let t31 = p.m3 * T::fmuladd(t16, t28, T::fmuladd(p.l3, t18, t25));
     let t32 = p.ixx3 * t15;
     let t33 = p.iyy3 * t16;
     let t34 = p.izz3 * t17;
-    let t35 = c_q4 * t16 + s_q4 * t17;
-    let t36 = c_q4 * t17 - s_q4 * t16;
+    let t35 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t36 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t37 = dq4 + t15;
-    let t38 = c_q4 * t20 - s_q4 * t19 - dq4 * t35;
+    let t38 = T::fmuladd(-dq4, t35, T::fmuladd(-s_q4, t19, c_q4 * t20));
     let t39 = ddq4 + t18;
     let t40 = t2 * t17;
     let t41 = t2 * t15;
-    let t42 = t27 + (t17 * t40 + t15 * t41);
-    let t43 = t16 * t40 + (t25 + t2 * t18);
+    let t42 = t27 + T::fmuladd(t15, t41, t17 * t40);
+    let t43 = T::fmuladd(t16, t40, T::fmuladd(t2, t18, t25));
     let t44 = p.l4 * t36;
     let t45 = p.l4 * t37;
-    let t46 = p.m4 * (t26 + t2 * t20 - t16 * t41 + p.l4 * t38 - t35 * t45);
-    let t47 = p.m4 * (c_q4 * t42 - s_q4 * t43 + (t36 * t44 + t37 * t45));
-    let t48 = p.m4 * (t35 * t44 + (s_q4 * t42 + c_q4 * t43 + p.l4 * t39));
+    let t46 = p.m4
+        * T::fmuladd(
+            -t35,
+            t45,
+            T::fmuladd(p.l4, t38, T::fmuladd(-t16, t41, T::fmuladd(t2, t20, t26))),
+        );
+    let t47 = p.m4
+        * (T::fmuladd(-s_q4, t43, c_q4 * t42) + T::fmuladd(t37, t45, t36 * t44));
+    let t48 = p.m4
+        * T::fmuladd(t35, t44, T::fmuladd(p.l4, t39, T::fmuladd(c_q4, t43, s_q4 * t42)));
     let t49 = p.ixx4 * t37;
     let t50 = p.iyy4 * t35;
     let t51 = p.izz4 * t36;
-    let t52 = p.iyy4 * (c_q4 * t19 + s_q4 * t20 + dq4 * t36) + (t36 * t49 - t37 * t51);
-    let t53 = p.l4 * t48 + (p.ixx4 * t39 + (t35 * t51 - t36 * t50));
-    let t54 = p.l4 * t46 + (p.izz4 * t38 + (t37 * t50 - t35 * t49));
-    let t55 = s_q4 * t47 - c_q4 * t48;
-    let t56 = p.l3 * t31 + (p.ixx3 * t18 + (t16 * t34 - t17 * t33)) + (t53 - t2 * t55);
-    let t57 = p.iyy3 * t19 + (t17 * t32 - t15 * t34) + (c_q4 * t52 - s_q4 * t54);
-    let t58 = p.l3 * t30 + (p.izz3 * t20 + (t15 * t33 - t16 * t32))
-        + (s_q4 * t52 + c_q4 * t54 + t2 * t46);
-    let t59 = c_q3 * (t30 + t46)
-        - s_q3 * (p.m3 * (t27 + (t17 * t28 + t15 * t29)) + (c_q4 * t47 + s_q4 * t48));
+    let t52 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t36, T::fmuladd(s_q4, t20, c_q4 * t19)),
+        T::fmuladd(-t37, t51, t36 * t49),
+    );
+    let t53 = T::fmuladd(
+        p.l4,
+        t48,
+        T::fmuladd(p.ixx4, t39, T::fmuladd(-t36, t50, t35 * t51)),
+    );
+    let t54 = T::fmuladd(
+        p.l4,
+        t46,
+        T::fmuladd(p.izz4, t38, T::fmuladd(-t35, t49, t37 * t50)),
+    );
+    let t55 = T::fmuladd(-c_q4, t48, s_q4 * t47);
+    let t56 = T::fmuladd(
+        p.l3,
+        t31,
+        T::fmuladd(p.ixx3, t18, T::fmuladd(-t17, t33, t16 * t34)),
+    ) + T::fmuladd(-t2, t55, t53);
+    let t57 = T::fmuladd(p.iyy3, t19, T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(-s_q4, t54, c_q4 * t52);
+    let t58 = T::fmuladd(
+        p.l3,
+        t30,
+        T::fmuladd(p.izz3, t20, T::fmuladd(-t16, t32, t15 * t33)),
+    ) + T::fmuladd(t2, t46, T::fmuladd(c_q4, t54, s_q4 * t52));
+    let t59 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t27 + T::fmuladd(t15, t29, t17 * t28),
+            T::fmuladd(s_q4, t48, c_q4 * t47),
+        ),
+        c_q3 * (t30 + t46),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t3 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t6 + (t5 * t12 - dq2 * t14)
-                            + (s_q3 * t56 + c_q3 * t57))
-                        + c_q2
-                            * (p.l2 * t11 + (p.izz2 * t7 + (dq2 * t13 - t4 * t12))
-                                + (t58 + t1 * t59)) + t0 * (t11 + t59)),
-                p.l2 * (p.m2 * (t4 * (p.l2 * t5) + (t10 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t4 * t14 - t5 * t13))
-                    + (c_q3 * t56 - s_q3 * t57 - t1 * (t55 - t31)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t3), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t11 + t59,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t11,
+                                T::fmuladd(p.izz2, t7, T::fmuladd(-t4, t12, dq2 * t13)),
+                            ) + T::fmuladd(t1, t59, t58),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t6, T::fmuladd(-dq2, t14, t5 * t12))
+                                    + T::fmuladd(c_q3, t57, s_q3 * t56)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t4, p.l2 * t5, T::fmuladd(p.l2, ddq2, t10)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t5, t13, t4 * t14)),
+                ) + T::fmuladd(-t1, t55 - t31, T::fmuladd(-s_q3, t57, c_q3 * t56)),
                 t58,
                 t53,
             ],
@@ -565,10 +734,12 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -577,24 +748,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t5 = c_q2 * dq1;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
-    let t8 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t9 = s_q2 * t8;
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t4;
     let t12 = p.izz2 * t5;
-    let t13 = c_q3 * dq2 + s_q3 * t4;
-    let t14 = c_q3 * t4 - s_q3 * dq2;
+    let t13 = T::fmuladd(s_q3, t4, c_q3 * dq2);
+    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
     let t15 = dq3 + t5;
     let t16 = t1 * t5;
     let t17 = dq2 * t1;
-    let t18 = c_q2 * t8 + (t5 * t16 + dq2 * t17);
+    let t18 = T::fmuladd(c_q2, t8, T::fmuladd(dq2, t17, t5 * t16));
     let t19 = p.l3 * t15;
     let t20 = p.l3 * t13;
     let t21 = p.ixx3 * t13;
     let t22 = p.iyy3 * t14;
     let t23 = p.izz3 * t15;
-    let t24 = c_q4 * t14 + s_q4 * t15;
-    let t25 = c_q4 * t15 - s_q4 * t14;
+    let t24 = T::fmuladd(s_q4, t15, c_q4 * t14);
+    let t25 = T::fmuladd(-s_q4, t14, c_q4 * t15);
     let t26 = dq4 + t13;
     let t27 = t2 * t15;
     let t28 = t2 * t13;
@@ -603,31 +774,65 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t31 = p.ixx4 * t26;
     let t32 = p.iyy4 * t24;
     let t33 = p.izz4 * t25;
-    let t34 = dq3 * t14 + s_q3 * t6;
-    let t35 = c_q3 * t6 - dq3 * t13;
-    let t36 = dq4 * t24 + (s_q4 * t35 + c_q4 * t7);
-    let t37 = t25 * t31 - t26 * t33 + p.iyy4 * (dq4 * t25 + (c_q4 * t35 - s_q4 * t7));
-    let t38 = p.m2 * (t3 - p.l2 * t7 - t4 * (p.l2 * dq2));
-    let t39 = t3 - t1 * t7 - t4 * t17;
-    let t40 = t9 + t4 * t16;
-    let t41 = s_q3 * t18 + c_q3 * t39;
-    let t42 = c_q3 * t18 - s_q3 * t39;
-    let t43 = p.m3 * (t41 - p.l3 * t7 - t14 * t20);
-    let t44 = p.m3 * (t14 * t19 + (p.l3 * t34 + t40));
-    let t45 = t15 * t27 + t13 * t28 + t42;
-    let t46 = t14 * t27 + (t2 * t34 + t40);
-    let t47 = p.m4 * (t41 - t2 * t7 - t14 * t28 - p.l4 * t36 - t24 * t30);
-    let t48 = p.m4 * (t25 * t29 + t26 * t30 + (c_q4 * t45 - s_q4 * t46));
-    let t49 = p.m4 * (t24 * t29 + (p.l4 * t34 + (s_q4 * t45 + c_q4 * t46)));
-    let t50 = t24 * t33 - t25 * t32 + p.ixx4 * t34 + p.l4 * t49;
-    let t51 = t26 * t32 - t24 * t31 - p.izz4 * t36 + p.l4 * t47;
-    let t52 = s_q4 * t48 - c_q4 * t49;
-    let t53 = t14 * t23 - t15 * t22 + p.ixx3 * t34 + p.l3 * t44 + (t50 - t2 * t52);
-    let t54 = t15 * t21 - t13 * t23 + p.iyy3 * t35 + (c_q4 * t37 - s_q4 * t51);
-    let t55 = t13 * t22 - t14 * t21 - p.izz3 * t7 + p.l3 * t43
-        + (s_q4 * t37 + c_q4 * t51 + t2 * t47);
-    let t56 = c_q3 * (t43 + t47)
-        - s_q3 * (p.m3 * (t15 * t19 + t13 * t20 + t42) + (c_q4 * t48 + s_q4 * t49));
+    let t34 = T::fmuladd(s_q3, t6, dq3 * t14);
+    let t35 = T::fmuladd(-dq3, t13, c_q3 * t6);
+    let t36 = T::fmuladd(dq4, t24, T::fmuladd(c_q4, t7, s_q4 * t35));
+    let t37 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t25, T::fmuladd(-s_q4, t7, c_q4 * t35)),
+        T::fmuladd(-t26, t33, t25 * t31),
+    );
+    let t38 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(-p.l2, t7, t3));
+    let t39 = T::fmuladd(-t4, t17, T::fmuladd(-t1, t7, t3));
+    let t40 = T::fmuladd(t4, t16, t9);
+    let t41 = T::fmuladd(c_q3, t39, s_q3 * t18);
+    let t42 = T::fmuladd(-s_q3, t39, c_q3 * t18);
+    let t43 = p.m3 * T::fmuladd(-t14, t20, T::fmuladd(-p.l3, t7, t41));
+    let t44 = p.m3 * T::fmuladd(t14, t19, T::fmuladd(p.l3, t34, t40));
+    let t45 = T::fmuladd(t13, t28, t15 * t27) + t42;
+    let t46 = T::fmuladd(t14, t27, T::fmuladd(t2, t34, t40));
+    let t47 = p.m4
+        * T::fmuladd(
+            -t24,
+            t30,
+            T::fmuladd(-p.l4, t36, T::fmuladd(-t14, t28, T::fmuladd(-t2, t7, t41))),
+        );
+    let t48 = p.m4
+        * (T::fmuladd(t26, t30, t25 * t29) + T::fmuladd(-s_q4, t46, c_q4 * t45));
+    let t49 = p.m4
+        * T::fmuladd(t24, t29, T::fmuladd(p.l4, t34, T::fmuladd(c_q4, t46, s_q4 * t45)));
+    let t50 = T::fmuladd(
+        p.l4,
+        t49,
+        T::fmuladd(p.ixx4, t34, T::fmuladd(-t25, t32, t24 * t33)),
+    );
+    let t51 = T::fmuladd(
+        p.l4,
+        t47,
+        T::fmuladd(-p.izz4, t36, T::fmuladd(-t24, t31, t26 * t32)),
+    );
+    let t52 = T::fmuladd(-c_q4, t49, s_q4 * t48);
+    let t53 = T::fmuladd(
+        p.l3,
+        t44,
+        T::fmuladd(p.ixx3, t34, T::fmuladd(-t15, t22, t14 * t23)),
+    ) + T::fmuladd(-t2, t52, t50);
+    let t54 = T::fmuladd(p.iyy3, t35, T::fmuladd(-t13, t23, t15 * t21))
+        + T::fmuladd(-s_q4, t51, c_q4 * t37);
+    let t55 = T::fmuladd(
+        p.l3,
+        t43,
+        T::fmuladd(-p.izz3, t7, T::fmuladd(-t14, t21, t13 * t22)),
+    ) + T::fmuladd(t2, t47, T::fmuladd(c_q4, t51, s_q4 * t37));
+    let t56 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t13, t20, t15 * t19) + t42,
+            T::fmuladd(s_q4, t49, c_q4 * t48),
+        ),
+        c_q3 * (t43 + t47),
+    );
     let t57 = p.m2 * (p.l2 * p.l2);
     let t58 = p.m3 * (p.l3 * p.l3);
     let t59 = p.l4 * p.m4;
@@ -641,7 +846,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t67 = T::lit(2.0) * t66;
     let t68 = p.m4 * (t2 * t2);
     let t69 = p.m3 + p.m4;
-    let t70 = p.l3 * p.m3 + (t63 + p.m4 * t2);
+    let t70 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t2, t63));
     let t71 = p.ixx3 + t58 + (t61 + t67 + t68);
     let t72 = c_q3 * t70;
     let t73 = s_q3 * t71;
@@ -650,36 +855,58 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t76 = t69 * (t1 * t1);
     let t77 = t61 + t66;
     let t78 = s_q3 * t64;
-    let t79 = c_q3 * t77 + t1 * t63;
-    let t80 = s_q2 * (s_q3 * t77) - c_q2 * (t1 * t78) - t0 * t78;
+    let t79 = T::fmuladd(t1, t63, c_q3 * t77);
+    let t80 = T::fmuladd(-t0, t78, T::fmuladd(-c_q2, t1 * t78, s_q2 * (s_q3 * t77)));
     let t81 = p.iyy3
-        + (t67 + (s_q4 * (s_q4 * t62) + c_q4 * (c_q4 * p.iyy4) - (t66 + t66)));
+        + (t67 + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t62)) - (t66 + t66)));
     let t82 = c_q3 * t81;
     let t83 = s_q4 * p.iyy4;
-    let t84 = c_q4 * t83 - s_q4 * t65 - t2 * t64;
+    let t84 = T::fmuladd(-t2, t64, T::fmuladd(-s_q4, t65, c_q4 * t83));
     let t85 = c_q3 * t84;
-    let t86 = t85 - t1 * t64;
-    let t87 = p.izz3 + t58 + (t68 + (t67 + (c_q4 * t65 + s_q4 * t83)));
+    let t86 = T::fmuladd(-t1, t64, t85);
+    let t87 = p.izz3 + t58 + (t68 + (t67 + T::fmuladd(s_q4, t83, c_q4 * t65)));
     let t88 = s_q3 * t84;
-    let t89 = s_q2 * (t1 * (s_q3 * t70) + (c_q3 * t73 - s_q3 * t82)) - c_q2 * t88;
-    let t90 = t0 * t72 + (s_q2 * t85 + c_q2 * (t74 + t87));
+    let t89 = T::fmuladd(
+        -c_q2,
+        t88,
+        s_q2 * T::fmuladd(t1, s_q3 * t70, T::fmuladd(-s_q3, t82, c_q3 * t73)),
+    );
+    let t90 = T::fmuladd(t0, t72, T::fmuladd(c_q2, t74 + t87, s_q2 * t85));
     let t91 = -t88;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t69) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (s_q2 * t64 - c_q2 * (p.l2 * p.m2 + (t72 + t1 * t69))))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2 + (t75 + (s_q3 * t73 + c_q3 * t82 - (t74 + t74))))
-                                        + c_q2 * t86)
-                                    + c_q2
-                                        * (s_q2 * t86
-                                            + c_q2 * (p.izz2 + t57 + (t76 + (t75 + t87))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t69,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -c_q2,
+                                        T::fmuladd(p.l2, p.m2, T::fmuladd(t1, t69, t72)),
+                                        s_q2 * t64,
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t57 + (t76 + (t75 + t87)),
+                                        s_q2 * t86,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t86,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t75 + (T::fmuladd(c_q3, t82, s_q3 * t73) - (t74 + t74)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t89,
                     t90,
                     t80,
@@ -687,7 +914,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                 [
                     t89,
                     p.ixx2 + t57
-                        + (t76 + (t75 + (c_q3 * (c_q3 * t71) + s_q3 * (s_q3 * t81)))),
+                        + (t76
+                            + (t75 + T::fmuladd(s_q3, s_q3 * t81, c_q3 * (c_q3 * t71)))),
                     t91,
                     t79,
                 ],
@@ -699,16 +927,36 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau1
-                        - (p.l1 * (p.m1 * t3)
-                            + (s_q2
-                                * (t5 * t10 - dq2 * t12 + p.iyy2 * t6
-                                    + (s_q3 * t53 + c_q3 * t54))
-                                + c_q2
-                                    * (dq2 * t11 - t4 * t10 - p.izz2 * t7 + p.l2 * t38
-                                        + (t55 + t1 * t56)) + t0 * (t38 + t56))),
+                        - T::fmuladd(
+                            p.l1,
+                            p.m1 * t3,
+                            T::fmuladd(
+                                t0,
+                                t38 + t56,
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        p.l2,
+                                        t38,
+                                        T::fmuladd(-p.izz2, t7, T::fmuladd(-t4, t10, dq2 * t11)),
+                                    ) + T::fmuladd(t1, t56, t55),
+                                    s_q2
+                                        * (T::fmuladd(p.iyy2, t6, T::fmuladd(-dq2, t12, t5 * t10))
+                                            + T::fmuladd(c_q3, t54, s_q3 * t53)),
+                                ),
+                            ),
+                        ),
                     tau2
-                        - (t4 * t12 - t5 * t11 + p.l2 * (p.m2 * (t9 + t4 * (p.l2 * t5)))
-                            + (c_q3 * t53 - s_q3 * t54 - t1 * (t52 - t44))),
+                        - (T::fmuladd(
+                            p.l2,
+                            p.m2 * T::fmuladd(t4, p.l2 * t5, t9),
+                            T::fmuladd(-t5, t11, t4 * t12),
+                        )
+                            + T::fmuladd(
+                                -t1,
+                                t52 - t44,
+                                T::fmuladd(-s_q3, t54, c_q3 * t53),
+                            )),
                     tau3 - t55,
                     tau4 - t50,
                 ],
@@ -731,10 +979,12 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -748,8 +998,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = c_q3 * dq2 + s_q3 * t5;
-    let t14 = c_q3 * t5 - s_q3 * dq2;
+    let t13 = T::fmuladd(s_q3, t5, c_q3 * dq2);
+    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t5);
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -758,8 +1008,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t20 = p.ixx3 * t13;
     let t21 = p.iyy3 * t14;
     let t22 = p.izz3 * t15;
-    let t23 = c_q4 * t14 + s_q4 * t15;
-    let t24 = c_q4 * t15 - s_q4 * t14;
+    let t23 = T::fmuladd(s_q4, t15, c_q4 * t14);
+    let t24 = T::fmuladd(-s_q4, t14, c_q4 * t15);
     let t25 = dq4 + t13;
     let t26 = t2 * t15;
     let t27 = t2 * t13;
@@ -769,49 +1019,87 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t31 = p.iyy4 * t23;
     let t32 = p.izz4 * t24;
     let t33 = s_q2 * t9;
-    let t34 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
-    let t35 = dq3 * t14 + s_q3 * t7;
-    let t36 = c_q3 * t7 - dq3 * t13;
-    let t37 = t5 * t17 + t1 * t8;
-    let t38 = t6 * t16 + dq2 * t17 + c_q2 * t9;
-    let t39 = t5 * t16 + t33;
-    let t40 = s_q3 * t38 - c_q3 * t37;
-    let t41 = s_q3 * t37 + c_q3 * t38;
-    let t42 = p.m3 * (t40 - p.l3 * t8 - t14 * t19);
-    let t43 = p.m3 * (t14 * t18 + (t39 + p.l3 * t35));
-    let t44 = dq4 * t23 + (s_q4 * t36 + c_q4 * t8);
-    let t45 = t15 * t26 + t13 * t27 + t41;
-    let t46 = t14 * t26 + (t39 + t2 * t35);
-    let t47 = p.m4 * (t40 - t2 * t8 - t14 * t27 - p.l4 * t44 - t23 * t29);
-    let t48 = p.m4 * (t24 * t28 + t25 * t29 + (c_q4 * t45 - s_q4 * t46));
-    let t49 = p.m4 * (t23 * t28 + (s_q4 * t45 + c_q4 * t46 + p.l4 * t35));
-    let t50 = t24 * t30 - t25 * t32 + p.iyy4 * (dq4 * t24 + (c_q4 * t36 - s_q4 * t8));
-    let t51 = p.l4 * t49 + (t23 * t32 - t24 * t31 + p.ixx4 * t35);
-    let t52 = p.l4 * t47 + (t25 * t31 - t23 * t30 - p.izz4 * t44);
-    let t53 = s_q4 * t48 - c_q4 * t49;
-    let t54 = p.l3 * t43 + (t14 * t22 - t15 * t21 + p.ixx3 * t35) + (t51 - t2 * t53);
-    let t55 = t15 * t20 - t13 * t22 + p.iyy3 * t36 + (c_q4 * t50 - s_q4 * t52);
-    let t56 = p.l3 * t42 + (t13 * t21 - t14 * t20 - p.izz3 * t8)
-        + (s_q4 * t50 + c_q4 * t52 + t2 * t47);
-    let t57 = c_q3 * (t42 + t47)
-        - s_q3 * (p.m3 * (t15 * t18 + t13 * t19 + t41) + (c_q4 * t48 + s_q4 * t49));
+    let t34 = p.m2 * T::fmuladd(p.l2, t8, t5 * (p.l2 * dq2));
+    let t35 = T::fmuladd(s_q3, t7, dq3 * t14);
+    let t36 = T::fmuladd(-dq3, t13, c_q3 * t7);
+    let t37 = T::fmuladd(t1, t8, t5 * t17);
+    let t38 = T::fmuladd(c_q2, t9, T::fmuladd(dq2, t17, t6 * t16));
+    let t39 = T::fmuladd(t5, t16, t33);
+    let t40 = T::fmuladd(-c_q3, t37, s_q3 * t38);
+    let t41 = T::fmuladd(c_q3, t38, s_q3 * t37);
+    let t42 = p.m3 * T::fmuladd(-t14, t19, T::fmuladd(-p.l3, t8, t40));
+    let t43 = p.m3 * T::fmuladd(t14, t18, T::fmuladd(p.l3, t35, t39));
+    let t44 = T::fmuladd(dq4, t23, T::fmuladd(c_q4, t8, s_q4 * t36));
+    let t45 = T::fmuladd(t13, t27, t15 * t26) + t41;
+    let t46 = T::fmuladd(t14, t26, T::fmuladd(t2, t35, t39));
+    let t47 = p.m4
+        * T::fmuladd(
+            -t23,
+            t29,
+            T::fmuladd(-p.l4, t44, T::fmuladd(-t14, t27, T::fmuladd(-t2, t8, t40))),
+        );
+    let t48 = p.m4
+        * (T::fmuladd(t25, t29, t24 * t28) + T::fmuladd(-s_q4, t46, c_q4 * t45));
+    let t49 = p.m4
+        * T::fmuladd(t23, t28, T::fmuladd(p.l4, t35, T::fmuladd(c_q4, t46, s_q4 * t45)));
+    let t50 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t24, T::fmuladd(-s_q4, t8, c_q4 * t36)),
+        T::fmuladd(-t25, t32, t24 * t30),
+    );
+    let t51 = T::fmuladd(
+        p.l4,
+        t49,
+        T::fmuladd(p.ixx4, t35, T::fmuladd(-t24, t31, t23 * t32)),
+    );
+    let t52 = T::fmuladd(
+        p.l4,
+        t47,
+        T::fmuladd(-p.izz4, t44, T::fmuladd(-t23, t30, t25 * t31)),
+    );
+    let t53 = T::fmuladd(-c_q4, t49, s_q4 * t48);
+    let t54 = T::fmuladd(
+        p.l3,
+        t43,
+        T::fmuladd(p.ixx3, t35, T::fmuladd(-t15, t21, t14 * t22)),
+    ) + T::fmuladd(-t2, t53, t51);
+    let t55 = T::fmuladd(p.iyy3, t36, T::fmuladd(-t13, t22, t15 * t20))
+        + T::fmuladd(-s_q4, t52, c_q4 * t50);
+    let t56 = T::fmuladd(
+        p.l3,
+        t42,
+        T::fmuladd(-p.izz3, t8, T::fmuladd(-t14, t20, t13 * t21)),
+    ) + T::fmuladd(t2, t47, T::fmuladd(c_q4, t52, s_q4 * t50));
+    let t57 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t13, t19, t15 * t18) + t41,
+            T::fmuladd(s_q4, t49, c_q4 * t48),
+        ),
+        c_q3 * (t42 + t47),
+    );
     let t58 = c_q2 * t4;
     let t59 = s_q2 * t4;
     let t60 = p.m2 * t3;
-    let t61 = c_q3 * t3 + s_q3 * t58;
-    let t62 = c_q3 * t58 - s_q3 * t3;
+    let t61 = T::fmuladd(s_q3, t58, c_q3 * t3);
+    let t62 = T::fmuladd(-s_q3, t3, c_q3 * t58);
     let t63 = p.m3 * t61;
     let t64 = p.m3 * t59;
     let t65 = p.m4 * t61;
-    let t66 = p.m4 * (c_q4 * t62 - s_q4 * t59);
-    let t67 = p.m4 * (s_q4 * t62 + c_q4 * t59);
+    let t66 = p.m4 * T::fmuladd(-s_q4, t59, c_q4 * t62);
+    let t67 = p.m4 * T::fmuladd(c_q4, t59, s_q4 * t62);
     let t68 = p.l4 * t67;
     let t69 = p.l4 * t65;
-    let t70 = s_q4 * t66 - c_q4 * t67;
+    let t70 = T::fmuladd(-c_q4, t67, s_q4 * t66);
     let t71 = s_q4 * t69;
-    let t72 = p.l3 * t64 + (t68 - t2 * t70);
-    let t73 = p.l3 * t63 + (c_q4 * t69 + t2 * t65);
-    let t74 = c_q3 * (t63 + t65) - s_q3 * (p.m3 * t62 + (c_q4 * t66 + s_q4 * t67));
+    let t72 = T::fmuladd(p.l3, t64, T::fmuladd(-t2, t70, t68));
+    let t73 = T::fmuladd(p.l3, t63, T::fmuladd(t2, t65, c_q4 * t69));
+    let t74 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t62, T::fmuladd(s_q4, t67, c_q4 * t66)),
+        c_q3 * (t63 + t65),
+    );
     let t75 = p.m2 * (p.l2 * p.l2);
     let t76 = p.m3 * (p.l3 * p.l3);
     let t77 = p.l4 * p.m4;
@@ -825,7 +1113,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t85 = T::lit(2.0) * t84;
     let t86 = p.m4 * (t2 * t2);
     let t87 = p.m3 + p.m4;
-    let t88 = p.l3 * p.m3 + (t81 + p.m4 * t2);
+    let t88 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t2, t81));
     let t89 = p.ixx3 + t76 + (t79 + t85 + t86);
     let t90 = c_q3 * t88;
     let t91 = s_q3 * t89;
@@ -834,37 +1122,59 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t94 = t87 * (t1 * t1);
     let t95 = t79 + t84;
     let t96 = s_q3 * t82;
-    let t97 = c_q3 * t95 + t1 * t81;
-    let t98 = s_q2 * (s_q3 * t95) - c_q2 * (t1 * t96) - t0 * t96;
+    let t97 = T::fmuladd(t1, t81, c_q3 * t95);
+    let t98 = T::fmuladd(-t0, t96, T::fmuladd(-c_q2, t1 * t96, s_q2 * (s_q3 * t95)));
     let t99 = p.iyy3
-        + (t85 + (s_q4 * (s_q4 * t80) + c_q4 * (c_q4 * p.iyy4) - (t84 + t84)));
+        + (t85 + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t80)) - (t84 + t84)));
     let t100 = c_q3 * t99;
     let t101 = s_q4 * p.iyy4;
-    let t102 = c_q4 * t101 - s_q4 * t83 - t2 * t82;
+    let t102 = T::fmuladd(-t2, t82, T::fmuladd(-s_q4, t83, c_q4 * t101));
     let t103 = c_q3 * t102;
-    let t104 = t103 - t1 * t82;
-    let t105 = p.izz3 + t76 + (t86 + (t85 + (c_q4 * t83 + s_q4 * t101)));
+    let t104 = T::fmuladd(-t1, t82, t103);
+    let t105 = p.izz3 + t76 + (t86 + (t85 + T::fmuladd(s_q4, t101, c_q4 * t83)));
     let t106 = s_q3 * t102;
-    let t107 = s_q2 * (t1 * (s_q3 * t88) + (c_q3 * t91 - s_q3 * t100)) - c_q2 * t106;
-    let t108 = t0 * t90 + (s_q2 * t103 + c_q2 * (t92 + t105));
+    let t107 = T::fmuladd(
+        -c_q2,
+        t106,
+        s_q2 * T::fmuladd(t1, s_q3 * t88, T::fmuladd(-s_q3, t100, c_q3 * t91)),
+    );
+    let t108 = T::fmuladd(t0, t90, T::fmuladd(c_q2, t92 + t105, s_q2 * t103));
     let t109 = -t106;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t87) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (s_q2 * t82 - c_q2 * (p.l2 * p.m2 + (t90 + t1 * t87))))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t93 + (s_q3 * t91 + c_q3 * t100 - (t92 + t92))))
-                                        + c_q2 * t104)
-                                    + c_q2
-                                        * (s_q2 * t104
-                                            + c_q2 * (p.izz2 + t75 + (t94 + (t93 + t105))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t87,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -c_q2,
+                                        T::fmuladd(p.l2, p.m2, T::fmuladd(t1, t87, t90)),
+                                        s_q2 * t82,
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t75 + (t94 + (t93 + t105)),
+                                        s_q2 * t104,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t104,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t93
+                                                        + (T::fmuladd(c_q3, t100, s_q3 * t91) - (t92 + t92)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t107,
                     t108,
                     t98,
@@ -872,7 +1182,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                 [
                     t107,
                     p.ixx2 + t75
-                        + (t94 + (t93 + (c_q3 * (c_q3 * t89) + s_q3 * (s_q3 * t99)))),
+                        + (t94
+                            + (t93 + T::fmuladd(s_q3, s_q3 * t99, c_q3 * (c_q3 * t89)))),
                     t109,
                     t97,
                 ],
@@ -883,14 +1194,26 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q2
-                        * (t6 * t10 - dq2 * t12 + p.iyy2 * t7
-                            + (s_q3 * t54 + c_q3 * t55))
-                        + c_q2
-                            * (dq2 * t11 - t5 * t10 - p.izz2 * t8 - p.l2 * t34
-                                + (t56 + t1 * t57)) + t0 * (t57 - t34),
-                    t5 * t12 - t6 * t11 + p.l2 * (p.m2 * (t5 * (p.l2 * t6) + t33))
-                        + (c_q3 * t54 - s_q3 * t55 - t1 * (t53 - t43)),
+                    T::fmuladd(
+                        t0,
+                        t57 - t34,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t34,
+                                T::fmuladd(-p.izz2, t8, T::fmuladd(-t5, t10, dq2 * t11)),
+                            ) + T::fmuladd(t1, t57, t56),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t7, T::fmuladd(-dq2, t12, t6 * t10))
+                                    + T::fmuladd(c_q3, t55, s_q3 * t54)),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * T::fmuladd(t5, p.l2 * t6, t33),
+                        T::fmuladd(-t6, t11, t5 * t12),
+                    ) + T::fmuladd(-t1, t53 - t43, T::fmuladd(-s_q3, t55, c_q3 * t54)),
                     t56,
                     t51,
                 ],
@@ -899,10 +1222,24 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.l1 * (p.m1 * t3)
-                        + (s_q2 * (s_q3 * t72 - c_q3 * t71)
-                            + c_q2 * (p.l2 * t60 + (t73 + t1 * t74)) + t0 * (t60 + t74)),
-                    p.l2 * (p.m2 * t59) + (c_q3 * t72 + s_q3 * t71 - t1 * (t70 - t64)),
+                    T::fmuladd(
+                        p.l1,
+                        p.m1 * t3,
+                        T::fmuladd(
+                            t0,
+                            t60 + t74,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t60, T::fmuladd(t1, t74, t73)),
+                                s_q2 * T::fmuladd(-c_q3, t71, s_q3 * t72),
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * t59,
+                        T::fmuladd(-t1, t70 - t64, T::fmuladd(s_q3, t71, c_q3 * t72)),
+                    ),
                     t73,
                     t68,
                 ],
@@ -919,23 +1256,26 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = c_q1 * p.l1;
     let t1 = s_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = c_q2 * p.l2;
-    let t3 = T::lit(2.0) * p.l1 + t2;
+    let t3 = T::fmuladd(T::lit(2.0), p.l1, t2);
     let t4 = s_q1 * s_q2;
     let t5 = s_q2 * c_q1;
     let t6 = T::lit(2.0) * t0;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t7 = s_q1 * s_q3;
     let t8 = t7 * p.l3;
     let t9 = c_q1 * c_q2;
     let t10 = T::lit(2.0) * (t9 * p.l2);
     let t11 = t9 * c_q3;
     let t12 = t11 * p.l3;
-    let t13 = T::lit(2.0) * p.l2 + c_q3 * p.l3;
+    let t13 = T::fmuladd(c_q3, p.l3, T::lit(2.0) * p.l2);
     let t14 = c_q1 * c_q3;
     let t15 = t7 * c_q2;
     let t16 = T::lit(2.0) * t1;
@@ -949,12 +1289,18 @@ pub fn coupling_matrix<T: crate::Real>(
     let t24 = t19 * c_q2;
     let t25 = s_q2 * s_q3;
     let t26 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t27 = s_q2 * s_q4;
     let t28 = s_q4 * c_q2;
     let t29 = t26 * c_q4;
-    let t30 = T::lit(2.0) * (s_q2 * p.l2) + T::lit(2.0) * (t26 * p.l3) + t28 * p.l4
-        + t29 * p.l4;
+    let t30 = T::fmuladd(
+        t29,
+        p.l4,
+        T::fmuladd(
+            t28,
+            p.l4,
+            T::fmuladd(T::lit(2.0), t26 * p.l3, T::lit(2.0) * (s_q2 * p.l2)),
+        ),
+    );
     let t31 = s_q3 * s_q4;
     let t32 = c_q2 * c_q3;
     let t33 = c_q2 * c_q4;
@@ -980,10 +1326,40 @@ pub fn coupling_matrix<T: crate::Real>(
                 t25,
                 t26,
                 c_q2,
-                t6 + t10 + T::lit(2.0) * t12 + t11 * c_q4 * p.l4 - T::lit(2.0) * t8
-                    - t7 * c_q4 * p.l4 - t27 * c_q1 * p.l4,
-                t16 + t18 + T::lit(2.0) * t20 + T::lit(2.0) * t22 + t19 * c_q4 * p.l4
-                    + t21 * c_q4 * p.l4 - t4 * s_q4 * p.l4,
+                T::fmuladd(
+                    -t27 * c_q1,
+                    p.l4,
+                    T::fmuladd(
+                        -t7 * c_q4,
+                        p.l4,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t8,
+                            T::fmuladd(
+                                t11 * c_q4,
+                                p.l4,
+                                T::fmuladd(T::lit(2.0), t12, t6 + t10),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -t4 * s_q4,
+                    p.l4,
+                    T::fmuladd(
+                        t21 * c_q4,
+                        p.l4,
+                        T::fmuladd(
+                            t19 * c_q4,
+                            p.l4,
+                            T::fmuladd(
+                                T::lit(2.0),
+                                t22,
+                                T::fmuladd(T::lit(2.0), t20, t16 + t18),
+                            ),
+                        ),
+                    ),
+                ),
                 T::lit(0.0),
                 t25,
                 t28 + t29,
@@ -1010,8 +1386,15 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 -(s_q1 * t30),
                 c_q1 * t30,
-                t27 * p.l4 - T::lit(2.0) * t2 - T::lit(2.0) * (t32 * p.l3)
-                    - t32 * c_q4 * p.l4,
+                T::fmuladd(
+                    -t32 * c_q4,
+                    p.l4,
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        t32 * p.l3,
+                        T::fmuladd(-T::lit(2.0), t2, t27 * p.l4),
+                    ),
+                ),
                 c_q3,
                 -(s_q3 * c_q4),
                 t31,
@@ -1035,11 +1418,25 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(2.0) * (t14 * p.l3) + t14 * c_q4 * p.l4
-                    - T::lit(2.0) * (t15 * p.l3) - t15 * c_q4 * p.l4,
-                T::lit(2.0) * (t23 * p.l3) + t23 * c_q4 * p.l4
-                    + T::lit(2.0) * (t24 * p.l3) + t24 * c_q4 * p.l4,
-                t25 * (T::lit(2.0) * p.l3 + c_q4 * p.l4),
+                T::fmuladd(
+                    -t15 * c_q4,
+                    p.l4,
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        t15 * p.l3,
+                        T::fmuladd(t14 * c_q4, p.l4, T::lit(2.0) * (t14 * p.l3)),
+                    ),
+                ),
+                T::fmuladd(
+                    t24 * c_q4,
+                    p.l4,
+                    T::fmuladd(
+                        T::lit(2.0),
+                        t24 * p.l3,
+                        T::fmuladd(t23 * c_q4, p.l4, T::lit(2.0) * (t23 * p.l3)),
+                    ),
+                ),
+                t25 * T::fmuladd(c_q4, p.l4, T::lit(2.0) * p.l3),
                 T::lit(0.0),
                 s_q4,
                 c_q4,
@@ -1063,8 +1460,18 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l4 * (t4 * c_q4 + t31 * c_q1 + s_q1 * s_q4 * c_q2 * c_q3)),
-                p.l4 * (t5 * c_q4 + s_q4 * c_q1 * c_q2 * c_q3 - t7 * s_q4),
+                -(p.l4
+                    * T::fmuladd(
+                        s_q1 * s_q4 * c_q2,
+                        c_q3,
+                        T::fmuladd(t31, c_q1, t4 * c_q4),
+                    )),
+                p.l4
+                    * T::fmuladd(
+                        -t7,
+                        s_q4,
+                        T::fmuladd(s_q4 * c_q1 * c_q2, c_q3, t5 * c_q4),
+                    ),
                 p.l4 * (t34 - t33),
                 T::lit(1.0),
                 T::lit(0.0),
@@ -1084,82 +1491,134 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * c_q2;
     let t1 = s_q1 * s_q2;
     let t2 = c_q1 * c_q2;
     let t3 = c_q1 * s_q2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = c_q1 * c_q3 - t0 * s_q3;
-    let t5 = c_q1 * s_q3 + t0 * c_q3;
-    let t6 = s_q1 * c_q3 + t2 * s_q3;
-    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-t0, s_q3, c_q1 * c_q3);
+    let t5 = T::fmuladd(t0, c_q3, c_q1 * s_q3);
+    let t6 = T::fmuladd(t2, s_q3, s_q1 * c_q3);
+    let t7 = T::fmuladd(-s_q1, s_q3, t2 * c_q3);
     let t8 = s_q2 * s_q3;
     let t9 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t10 = c_q1 * dq1;
     let t11 = p.l1 * t10;
     let t12 = s_q1 * dq1;
     let t13 = p.l1 * t12;
-    let t14 = s_q1 * t12 + c_q1 * t10;
+    let t14 = T::fmuladd(c_q1, t10, s_q1 * t12);
     let t15 = s_q2 * dq2;
-    let t16 = c_q2 * t10 - s_q1 * t15;
+    let t16 = T::fmuladd(-s_q1, t15, c_q2 * t10);
     let t17 = p.l2 * t16;
     let t18 = t11 + t11 + t17;
-    let t19 = c_q2 * t12 + c_q1 * t15;
+    let t19 = T::fmuladd(c_q1, t15, c_q2 * t12);
     let t20 = p.l2 * t19;
     let t21 = t13 + t13 + t20;
     let t22 = c_q2 * dq2;
     let t23 = p.l2 * t22;
-    let t24 = s_q2 * t10 + s_q1 * t22;
-    let t25 = c_q1 * t22 - s_q2 * t12;
-    let t26 = c_q2 * t22 + (t3 * t19 - t1 * t16);
-    let t27 = c_q1 * t24 - s_q1 * t25;
-    let t28 = t0 * t12 + t2 * t10;
+    let t24 = T::fmuladd(s_q1, t22, s_q2 * t10);
+    let t25 = T::fmuladd(-s_q2, t12, c_q1 * t22);
+    let t26 = T::fmuladd(c_q2, t22, T::fmuladd(-t1, t16, t3 * t19));
+    let t27 = T::fmuladd(-s_q1, t25, c_q1 * t24);
+    let t28 = T::fmuladd(t2, t10, t0 * t12);
     let t29 = c_q3 * dq3;
     let t30 = s_q3 * dq3;
-    let t31 = c_q1 * t29 - s_q3 * t12 + (c_q3 * t16 - t0 * t30);
+    let t31 = T::fmuladd(-s_q3, t12, c_q1 * t29) + T::fmuladd(-t0, t30, c_q3 * t16);
     let t32 = p.l3 * t31;
     let t33 = t17 + t18 + t32;
-    let t34 = c_q3 * t19 + t2 * t30 + (s_q3 * t10 + s_q1 * t29);
+    let t34 = T::fmuladd(t2, t30, c_q3 * t19) + T::fmuladd(s_q1, t29, s_q3 * t10);
     let t35 = p.l3 * t34;
     let t36 = t20 + t21 + t35;
-    let t37 = c_q3 * t22 - s_q2 * t30;
+    let t37 = T::fmuladd(-s_q2, t30, c_q3 * t22);
     let t38 = p.l3 * t37;
     let t39 = t23 + t23 + t38;
-    let t40 = c_q3 * t12 + c_q1 * t30 + (s_q3 * t16 + t0 * t29);
-    let t41 = c_q3 * t10 - s_q1 * t30 + (t2 * t29 - s_q3 * t19);
-    let t42 = s_q3 * t22 + s_q2 * t29;
-    let t43 = c_q2 * t37 + (t3 * t34 - t1 * t31);
-    let t44 = t4 * t24 - t6 * t25 - t8 * t15;
-    let t45 = t9 * t42 + (t5 * t40 + t7 * t41);
+    let t40 = T::fmuladd(c_q1, t30, c_q3 * t12) + T::fmuladd(t0, t29, s_q3 * t16);
+    let t41 = T::fmuladd(-s_q1, t30, c_q3 * t10) + T::fmuladd(-s_q3, t19, t2 * t29);
+    let t42 = T::fmuladd(s_q2, t29, s_q3 * t22);
+    let t43 = T::fmuladd(c_q2, t37, T::fmuladd(-t1, t31, t3 * t34));
+    let t44 = T::fmuladd(-t8, t15, T::fmuladd(-t6, t25, t4 * t24));
+    let t45 = T::fmuladd(t9, t42, T::fmuladd(t7, t41, t5 * t40));
     let t46 = c_q4 * dq4;
     let t47 = s_q4 * dq4;
-    let t48 = s_q4 * t24 + t1 * t46 - (c_q4 * t31 - t5 * t47);
-    let t49 = t32 + t33 - p.l4 * t48;
-    let t50 = c_q4 * t34 + t7 * t47 + (s_q4 * t25 + t3 * t46);
-    let t51 = t35 + t36 + p.l4 * t50;
-    let t52 = c_q4 * t37 - t9 * t47 + (c_q2 * t46 - s_q4 * t15);
-    let t53 = t38 + t39 + p.l4 * t52;
-    let t54 = (c_q2 * c_q4 - t9 * s_q4) * t52
-        + ((t5 * s_q4 + t1 * c_q4) * t48 + (t7 * s_q4 + t3 * c_q4) * t50);
-    let t55 = t4 * (s_q4 * t31 + t5 * t46 + (c_q4 * t24 - t1 * t47))
-        - t6 * (t7 * t46 - s_q4 * t34 + (c_q4 * t25 - t3 * t47))
-        - t8 * (c_q4 * t15 + c_q2 * t47 + (s_q4 * t37 + t9 * t46));
-    let t56 = (t9 * c_q4 + c_q2 * s_q4) * t42
-        + ((t7 * c_q4 - t3 * s_q4) * t41 - (t1 * s_q4 - t5 * c_q4) * t40);
-    T::lit(0.5) * (t56 * (t56 * p.izz4) + (t54 * (t54 * p.ixx4) + t55 * (t55 * p.iyy4)))
-        + (T::lit(0.5) * (p.m4 * (t53 * t53 + (t49 * t49 + t51 * t51)))
-            + (T::lit(0.5)
-                * (t45 * (t45 * p.izz3) + (t43 * (t43 * p.ixx3) + t44 * (t44 * p.iyy3)))
-                + (T::lit(0.5) * (p.m3 * (t39 * t39 + (t33 * t33 + t36 * t36)))
-                    + (T::lit(0.5)
-                        * (t28 * (t28 * p.izz2)
-                            + (t26 * (t26 * p.ixx2) + t27 * (t27 * p.iyy2)))
-                        + (T::lit(0.5) * (p.m2 * (t23 * t23 + (t18 * t18 + t21 * t21)))
-                            + (T::lit(0.5) * (p.m1 * (t11 * t11 + t13 * t13))
-                                + T::lit(0.5) * (t14 * (t14 * p.izz1))))))))
+    let t48 = T::fmuladd(t1, t46, s_q4 * t24) - T::fmuladd(-t5, t47, c_q4 * t31);
+    let t49 = T::fmuladd(-p.l4, t48, t32 + t33);
+    let t50 = T::fmuladd(t7, t47, c_q4 * t34) + T::fmuladd(t3, t46, s_q4 * t25);
+    let t51 = T::fmuladd(p.l4, t50, t35 + t36);
+    let t52 = T::fmuladd(-t9, t47, c_q4 * t37) + T::fmuladd(-s_q4, t15, c_q2 * t46);
+    let t53 = T::fmuladd(p.l4, t52, t38 + t39);
+    let t54 = T::fmuladd(
+        T::fmuladd(-t9, s_q4, c_q2 * c_q4),
+        t52,
+        T::fmuladd(
+            T::fmuladd(t3, c_q4, t7 * s_q4),
+            t50,
+            T::fmuladd(t1, c_q4, t5 * s_q4) * t48,
+        ),
+    );
+    let t55 = T::fmuladd(
+        -t8,
+        T::fmuladd(c_q2, t47, c_q4 * t15) + T::fmuladd(t9, t46, s_q4 * t37),
+        T::fmuladd(
+            -t6,
+            T::fmuladd(-s_q4, t34, t7 * t46) + T::fmuladd(-t3, t47, c_q4 * t25),
+            t4 * (T::fmuladd(t5, t46, s_q4 * t31) + T::fmuladd(-t1, t47, c_q4 * t24)),
+        ),
+    );
+    let t56 = T::fmuladd(
+        T::fmuladd(c_q2, s_q4, t9 * c_q4),
+        t42,
+        T::fmuladd(
+            -T::fmuladd(-t5, c_q4, t1 * s_q4),
+            t40,
+            T::fmuladd(-t3, s_q4, t7 * c_q4) * t41,
+        ),
+    );
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t56,
+            t56 * p.izz4,
+            T::fmuladd(t55, t55 * p.iyy4, t54 * (t54 * p.ixx4)),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m4 * T::fmuladd(t53, t53, T::fmuladd(t51, t51, t49 * t49)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t45,
+                    t45 * p.izz3,
+                    T::fmuladd(t44, t44 * p.iyy3, t43 * (t43 * p.ixx3)),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m3 * T::fmuladd(t39, t39, T::fmuladd(t36, t36, t33 * t33)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t28,
+                            t28 * p.izz2,
+                            T::fmuladd(t27, t27 * p.iyy2, t26 * (t26 * p.ixx2)),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m2 * T::fmuladd(t23, t23, T::fmuladd(t21, t21, t18 * t18)),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                t14 * (t14 * p.izz1),
+                                T::lit(0.5) * (p.m1 * T::fmuladd(t13, t13, t11 * t11)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -1170,19 +1629,24 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = t1 * p.l2;
     let t3 = t0 + t0 + t2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-s_q1, s_q3, t1 * c_q3);
     let t5 = t4 * p.l3;
     let t6 = t2 + t3 + t5;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    -(p.m4 * ((t5 + t6 + (t4 * c_q4 - c_q1 * s_q2 * s_q4) * p.l4) * p.g)
-        + (p.m3 * (t6 * p.g) + (p.m1 * (t0 * p.g) + p.m2 * (t3 * p.g))))
+    -T::fmuladd(
+        p.m4,
+        T::fmuladd(T::fmuladd(-c_q1 * s_q2, s_q4, t4 * c_q4), p.l4, t5 + t6) * p.g,
+        T::fmuladd(p.m3, t6 * p.g, T::fmuladd(p.m2, t3 * p.g, p.m1 * (t0 * p.g))),
+    )
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -1203,14 +1667,16 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q2 * s_q3;
     let t1 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t2 = t1 * c_q4 + c_q2 * s_q4;
-    let t3 = c_q2 * c_q4 - t1 * s_q4;
+    let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
+    let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
     let t4 = s_q2 * dq2;
     let t5 = c_q2 * dq2;
     let t6 = t0 * p.l3;
@@ -1222,11 +1688,11 @@ pub fn linearisation_terms<T: crate::Real>(
     let t12 = c_q1 * p.g;
     let t13 = s_q2 * dq1;
     let t14 = c_q2 * dq1;
-    let t15 = s_q2 * ddq1 + dq2 * t14;
-    let t16 = c_q2 * ddq1 - dq2 * t13;
+    let t15 = T::fmuladd(dq2, t14, s_q2 * ddq1);
+    let t16 = T::fmuladd(-dq2, t13, c_q2 * ddq1);
     let t17 = dq1 * t8;
-    let t18 = t11 + ddq1 * t8;
-    let t19 = t12 + dq1 * t17;
+    let t18 = T::fmuladd(ddq1, t8, t11);
+    let t19 = T::fmuladd(dq1, t17, t12);
     let t20 = c_q2 * t19;
     let t21 = s_q2 * t19;
     let t22 = p.l2 * t14;
@@ -1236,59 +1702,60 @@ pub fn linearisation_terms<T: crate::Real>(
     let t26 = p.izz2 * t14;
     let t27 = t14 * t24;
     let t28 = t13 * t24;
-    let t29 = c_q3 * dq2 + s_q3 * t13;
-    let t30 = c_q3 * t13 - s_q3 * dq2;
+    let t29 = T::fmuladd(s_q3, t13, c_q3 * dq2);
+    let t30 = T::fmuladd(-s_q3, dq2, c_q3 * t13);
     let t31 = dq3 + t14;
-    let t32 = c_q3 * ddq2 + s_q3 * t15 + dq3 * t30;
-    let t33 = c_q3 * t15 - s_q3 * ddq2 - dq3 * t29;
+    let t32 = T::fmuladd(dq3, t30, T::fmuladd(s_q3, t15, c_q3 * ddq2));
+    let t33 = T::fmuladd(-dq3, t29, T::fmuladd(-s_q3, ddq2, c_q3 * t15));
     let t34 = ddq3 + t16;
     let t35 = t9 * t14;
     let t36 = dq2 * t9;
     let t37 = t14 * t35;
     let t38 = t13 * t35;
-    let t39 = t18 + t9 * t16 - t13 * t36;
-    let t40 = t20 + (t37 + dq2 * t36);
-    let t41 = t38 + (t21 + ddq2 * t9);
-    let t42 = c_q3 * t39 + s_q3 * t40;
-    let t43 = c_q3 * t40 - s_q3 * t39;
+    let t39 = T::fmuladd(-t13, t36, T::fmuladd(t9, t16, t18));
+    let t40 = t20 + T::fmuladd(dq2, t36, t37);
+    let t41 = t38 + T::fmuladd(ddq2, t9, t21);
+    let t42 = T::fmuladd(s_q3, t40, c_q3 * t39);
+    let t43 = T::fmuladd(-s_q3, t39, c_q3 * t40);
     let t44 = p.l3 * t31;
     let t45 = p.l3 * t29;
     let t46 = t30 * t45;
     let t47 = t29 * t45;
-    let t48 = p.m3 * (t42 + p.l3 * t34 - t46);
+    let t48 = p.m3 * (T::fmuladd(p.l3, t34, t42) - t46);
     let t49 = p.ixx3 * t29;
     let t50 = p.iyy3 * t30;
     let t51 = p.izz3 * t31;
     let t52 = t30 * t51;
     let t53 = t29 * t51;
-    let t54 = c_q4 * t30 + s_q4 * t31;
-    let t55 = c_q4 * t31 - s_q4 * t30;
+    let t54 = T::fmuladd(s_q4, t31, c_q4 * t30);
+    let t55 = T::fmuladd(-s_q4, t30, c_q4 * t31);
     let t56 = dq4 + t29;
-    let t57 = c_q4 * t33 + s_q4 * t34 + dq4 * t55;
-    let t58 = c_q4 * t34 - s_q4 * t33 - dq4 * t54;
+    let t57 = T::fmuladd(dq4, t55, T::fmuladd(s_q4, t34, c_q4 * t33));
+    let t58 = T::fmuladd(-dq4, t54, T::fmuladd(-s_q4, t33, c_q4 * t34));
     let t59 = ddq4 + t32;
     let t60 = t10 * t31;
     let t61 = t10 * t29;
     let t62 = t30 * t61;
     let t63 = t29 * t61;
-    let t64 = t43 + (t31 * t60 + t63);
-    let t65 = t30 * t60 + (t41 + t10 * t32);
-    let t66 = c_q4 * t64 - s_q4 * t65;
-    let t67 = s_q4 * t64 + c_q4 * t65;
+    let t64 = t43 + T::fmuladd(t31, t60, t63);
+    let t65 = T::fmuladd(t30, t60, T::fmuladd(t10, t32, t41));
+    let t66 = T::fmuladd(-s_q4, t65, c_q4 * t64);
+    let t67 = T::fmuladd(c_q4, t65, s_q4 * t64);
     let t68 = p.l4 * t55;
     let t69 = p.l4 * t56;
     let t70 = t55 * t68;
     let t71 = t54 * t68;
-    let t72 = p.m4 * (t42 + t10 * t34 - t62 + p.l4 * t58 - t54 * t69);
-    let t73 = p.m4 * (t66 + (t70 + t56 * t69));
-    let t74 = p.m4 * (t71 + (t67 + p.l4 * t59));
+    let t72 = p.m4
+        * T::fmuladd(-t54, t69, T::fmuladd(p.l4, t58, T::fmuladd(t10, t34, t42) - t62));
+    let t73 = p.m4 * (t66 + T::fmuladd(t56, t69, t70));
+    let t74 = p.m4 * (t71 + T::fmuladd(p.l4, t59, t67));
     let t75 = p.ixx4 * t56;
     let t76 = p.iyy4 * t54;
     let t77 = p.izz4 * t55;
     let t78 = t55 * t75;
     let t79 = t54 * t75;
-    let t80 = p.iyy4 * t57 + (t78 - t56 * t77);
-    let t81 = p.l4 * t72 + (p.izz4 * t58 + (t56 * t76 - t79));
+    let t80 = T::fmuladd(p.iyy4, t57, T::fmuladd(-t56, t77, t78));
+    let t81 = T::fmuladd(p.l4, t72, T::fmuladd(p.izz4, t58, T::fmuladd(t56, t76, -t79)));
     let t82 = c_q4 * t73;
     let t83 = s_q4 * t74;
     let t84 = s_q4 * t73;
@@ -1298,11 +1765,22 @@ pub fn linearisation_terms<T: crate::Real>(
     let t88 = s_q4 * t80;
     let t89 = c_q4 * t81;
     let t90 = t48 + t72;
-    let t91 = p.m3 * (t43 + (t31 * t44 + t47)) + (t82 + t83);
-    let t92 = p.l3 * (p.m3 * (t30 * t44 + (t41 + p.l3 * t32)))
-        + (p.ixx3 * t32 + (t52 - t31 * t50))
-        + (p.l4 * t74 + (p.ixx4 * t59 + (t54 * t77 - t55 * t76)) - t10 * (t84 - t85));
-    let t93 = p.iyy3 * t33 + (t31 * t49 - t53) + (t86 - t87);
+    let t91 = T::fmuladd(p.m3, t43 + T::fmuladd(t31, t44, t47), t82 + t83);
+    let t92 = T::fmuladd(
+        p.l3,
+        p.m3 * T::fmuladd(t30, t44, T::fmuladd(p.l3, t32, t41)),
+        T::fmuladd(p.ixx3, t32, T::fmuladd(-t31, t50, t52)),
+    )
+        + T::fmuladd(
+            -t10,
+            t84 - t85,
+            T::fmuladd(
+                p.l4,
+                t74,
+                T::fmuladd(p.ixx4, t59, T::fmuladd(-t55, t76, t54 * t77)),
+            ),
+        );
+    let t93 = T::fmuladd(p.iyy3, t33, T::fmuladd(t31, t49, -t53)) + (t86 - t87);
     let t94 = s_q3 * t92;
     let t95 = c_q3 * t93;
     let t96 = p.m2 * (p.l2 * p.l2);
@@ -1318,7 +1796,7 @@ pub fn linearisation_terms<T: crate::Real>(
     let t106 = T::lit(2.0) * t105;
     let t107 = p.m4 * (t10 * t10);
     let t108 = p.m3 + p.m4;
-    let t109 = p.l3 * p.m3 + (t102 + p.m4 * t10);
+    let t109 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t10, t102));
     let t110 = p.ixx3 + t97 + (t100 + t106 + t107);
     let t111 = c_q3 * t109;
     let t112 = s_q3 * t110;
@@ -1327,292 +1805,510 @@ pub fn linearisation_terms<T: crate::Real>(
     let t115 = t108 * (t9 * t9);
     let t116 = t100 + t105;
     let t117 = s_q3 * t103;
-    let t118 = c_q3 * t116 + t9 * t102;
-    let t119 = s_q2 * (s_q3 * t116) - c_q2 * (t9 * t117) - t8 * t117;
+    let t118 = T::fmuladd(t9, t102, c_q3 * t116);
+    let t119 = T::fmuladd(-t8, t117, T::fmuladd(-c_q2, t9 * t117, s_q2 * (s_q3 * t116)));
     let t120 = p.iyy3
-        + (t106 + (s_q4 * (s_q4 * t101) + c_q4 * (c_q4 * p.iyy4) - (t105 + t105)));
+        + (t106
+            + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t101)) - (t105 + t105)));
     let t121 = c_q3 * t120;
     let t122 = s_q4 * p.iyy4;
-    let t123 = c_q4 * t122 - s_q4 * t104 - t10 * t103;
+    let t123 = T::fmuladd(-t10, t103, T::fmuladd(-s_q4, t104, c_q4 * t122));
     let t124 = c_q3 * t123;
-    let t125 = t124 - t9 * t103;
-    let t126 = p.izz3 + t97 + (t107 + (t106 + (c_q4 * t104 + s_q4 * t122)));
+    let t125 = T::fmuladd(-t9, t103, t124);
+    let t126 = p.izz3 + t97 + (t107 + (t106 + T::fmuladd(s_q4, t122, c_q4 * t104)));
     let t127 = s_q3 * t123;
-    let t128 = s_q2 * (t9 * (s_q3 * t109) + (c_q3 * t112 - s_q3 * t121)) - c_q2 * t127;
-    let t129 = t8 * t111 + (s_q2 * t124 + c_q2 * (t113 + t126));
+    let t128 = T::fmuladd(
+        -c_q2,
+        t127,
+        s_q2 * T::fmuladd(t9, s_q3 * t109, T::fmuladd(-s_q3, t121, c_q3 * t112)),
+    );
+    let t129 = T::fmuladd(t8, t111, T::fmuladd(c_q2, t113 + t126, s_q2 * t124));
     let t130 = -t127;
     let t131 = c_q2 * t11;
     let t132 = s_q2 * t11;
     let t133 = p.m2 * t12;
-    let t134 = c_q3 * t12 - s_q3 * t131;
-    let t135 = s_q3 * t12 + c_q3 * t131;
+    let t134 = T::fmuladd(-s_q3, t131, c_q3 * t12);
+    let t135 = T::fmuladd(c_q3, t131, s_q3 * t12);
     let t136 = p.m3 * t134;
     let t137 = p.m3 * t132;
     let t138 = p.m4 * t134;
-    let t139 = p.m4 * (s_q4 * t132 - c_q4 * t135);
-    let t140 = p.m4 * (s_q4 * t135 + c_q4 * t132);
+    let t139 = p.m4 * T::fmuladd(-c_q4, t135, s_q4 * t132);
+    let t140 = p.m4 * T::fmuladd(c_q4, t132, s_q4 * t135);
     let t141 = p.l4 * t140;
     let t142 = p.l4 * t138;
-    let t143 = s_q4 * t139 + c_q4 * t140;
+    let t143 = T::fmuladd(c_q4, t140, s_q4 * t139);
     let t144 = s_q4 * t142;
-    let t145 = p.l3 * t137 + (t141 + t10 * t143);
-    let t146 = p.l3 * t136 + (c_q4 * t142 + t10 * t138);
-    let t147 = c_q3 * (t136 + t138) - s_q3 * (c_q4 * t139 - s_q4 * t140 - p.m3 * t135);
+    let t145 = T::fmuladd(p.l3, t137, T::fmuladd(t10, t143, t141));
+    let t146 = T::fmuladd(p.l3, t136, T::fmuladd(t10, t138, c_q4 * t142));
+    let t147 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(-p.m3, t135, T::fmuladd(-s_q4, t140, c_q4 * t139)),
+        c_q3 * (t136 + t138),
+    );
     let t148 = p.l2 * t13;
-    let t149 = p.m2 * (p.l2 * t15 + t14 * t23);
+    let t149 = p.m2 * T::fmuladd(t14, t23, p.l2 * t15);
     let t150 = p.iyy2 * t14;
     let t151 = p.izz2 * t13;
     let t152 = s_q3 * t14;
     let t153 = c_q3 * t14;
-    let t154 = s_q3 * t16 + dq3 * t153;
-    let t155 = c_q3 * t16 - dq3 * t152;
+    let t154 = T::fmuladd(dq3, t153, s_q3 * t16);
+    let t155 = T::fmuladd(-dq3, t152, c_q3 * t16);
     let t156 = t9 * t13;
-    let t157 = t9 * t15 + t14 * t36;
-    let t158 = t21 + (t38 + t14 * t156);
-    let t159 = t20 + (t37 - t13 * t156);
-    let t160 = c_q3 * t157 + s_q3 * t158;
-    let t161 = s_q3 * t157 - c_q3 * t158;
+    let t157 = T::fmuladd(t14, t36, t9 * t15);
+    let t158 = t21 + T::fmuladd(t14, t156, t38);
+    let t159 = t20 + T::fmuladd(-t13, t156, t37);
+    let t160 = T::fmuladd(s_q3, t158, c_q3 * t157);
+    let t161 = T::fmuladd(-c_q3, t158, s_q3 * t157);
     let t162 = p.l3 * t13;
     let t163 = p.l3 * t152;
-    let t164 = p.m3 * (t45 * t153 + t30 * t163 + (t160 + p.l3 * t15));
-    let t165 = p.m3 * (t44 * t153 - t30 * t162 + (t159 + p.l3 * t154));
+    let t164 = p.m3 * (T::fmuladd(t30, t163, t45 * t153) + T::fmuladd(p.l3, t15, t160));
+    let t165 = p.m3
+        * (T::fmuladd(-t30, t162, t44 * t153) + T::fmuladd(p.l3, t154, t159));
     let t166 = p.ixx3 * t152;
     let t167 = p.iyy3 * t153;
     let t168 = p.izz3 * t13;
     let t169 = s_q4 * t13;
-    let t170 = c_q4 * t153 - t169;
+    let t170 = T::fmuladd(c_q4, t153, -t169);
     let t171 = c_q4 * t13;
-    let t172 = s_q4 * t153 + t171;
-    let t173 = s_q4 * t155 + c_q4 * t15 + dq4 * t170;
+    let t172 = T::fmuladd(s_q4, t153, t171);
+    let t173 = T::fmuladd(dq4, t170, T::fmuladd(c_q4, t15, s_q4 * t155));
     let t174 = t10 * t13;
     let t175 = t10 * t152;
-    let t176 = t161 + (t61 * t152 + t29 * t175 - (t13 * t60 + t31 * t174));
-    let t177 = t60 * t153 - t30 * t174 + (t159 + t10 * t154);
+    let t176 = t161
+        + (T::fmuladd(t29, t175, t61 * t152) - T::fmuladd(t31, t174, t13 * t60));
+    let t177 = T::fmuladd(-t30, t174, t60 * t153) + T::fmuladd(t10, t154, t159);
     let t178 = p.l4 * t172;
     let t179 = p.l4 * t152;
     let t180 = p.m4
-        * (t69 * t170 + t54 * t179
-            + (t61 * t153 + t30 * t175 + (t160 + t10 * t15) + p.l4 * t173));
+        * (T::fmuladd(t54, t179, t69 * t170)
+            + T::fmuladd(
+                p.l4,
+                t173,
+                T::fmuladd(t30, t175, t61 * t153) + T::fmuladd(t10, t15, t160),
+            ));
     let t181 = p.m4
-        * (c_q4 * t176 - s_q4 * t177
-            + (t69 * t152 + t56 * t179 - (t68 * t172 + t55 * t178)));
+        * (T::fmuladd(-s_q4, t177, c_q4 * t176)
+            + (T::fmuladd(t56, t179, t69 * t152) - T::fmuladd(t55, t178, t68 * t172)));
     let t182 = p.m4
-        * (t68 * t170 - t54 * t178 + (s_q4 * t176 + c_q4 * t177 + p.l4 * t154));
+        * (T::fmuladd(-t54, t178, t68 * t170)
+            + T::fmuladd(p.l4, t154, T::fmuladd(c_q4, t177, s_q4 * t176)));
     let t183 = p.ixx4 * t152;
     let t184 = p.iyy4 * t170;
     let t185 = p.izz4 * t172;
-    let t186 = p.iyy4 * (c_q4 * t155 - s_q4 * t15 - dq4 * t172)
-        + (t55 * t183 - t75 * t172 - (t77 * t152 - t56 * t185));
-    let t187 = p.l4 * t182
-        + (p.ixx4 * t154 + (t77 * t170 - t54 * t185 - (t55 * t184 - t76 * t172)));
-    let t188 = t76 * t152 + t56 * t184 - (t75 * t170 + t54 * t183) - p.izz4 * t173
-        - p.l4 * t180;
-    let t189 = s_q4 * t181 - c_q4 * t182;
-    let t190 = p.l3 * t165
-        + (p.ixx3 * t154 + (t51 * t153 - t30 * t168 - (t31 * t167 - t13 * t50)))
-        + (t187 - t10 * t189);
-    let t191 = p.iyy3 * t155 + (t31 * t166 - t13 * t49 - (t51 * t152 - t29 * t168))
-        + (c_q4 * t186 - s_q4 * t188);
-    let t192 = t50 * t152 + t29 * t167 - (t49 * t153 + t30 * t166) - p.izz3 * t15
-        - p.l3 * t164 + (s_q4 * t186 + c_q4 * t188 - t10 * t180);
-    let t193 = c_q3 * (t164 + t180)
-        + s_q3
-            * (p.m3 * (t161 + (t45 * t152 + t29 * t163 - (t13 * t44 + t31 * t162)))
-                + (c_q4 * t181 + s_q4 * t182));
+    let t186 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(-dq4, t172, T::fmuladd(-s_q4, t15, c_q4 * t155)),
+        T::fmuladd(-t75, t172, t55 * t183) - T::fmuladd(-t56, t185, t77 * t152),
+    );
+    let t187 = T::fmuladd(
+        p.l4,
+        t182,
+        T::fmuladd(
+            p.ixx4,
+            t154,
+            T::fmuladd(-t54, t185, t77 * t170) - T::fmuladd(-t76, t172, t55 * t184),
+        ),
+    );
+    let t188 = T::fmuladd(
+        -p.l4,
+        t180,
+        T::fmuladd(
+            -p.izz4,
+            t173,
+            T::fmuladd(t56, t184, t76 * t152) - T::fmuladd(t54, t183, t75 * t170),
+        ),
+    );
+    let t189 = T::fmuladd(-c_q4, t182, s_q4 * t181);
+    let t190 = T::fmuladd(
+        p.l3,
+        t165,
+        T::fmuladd(
+            p.ixx3,
+            t154,
+            T::fmuladd(-t30, t168, t51 * t153) - T::fmuladd(-t13, t50, t31 * t167),
+        ),
+    ) + T::fmuladd(-t10, t189, t187);
+    let t191 = T::fmuladd(
+        p.iyy3,
+        t155,
+        T::fmuladd(-t13, t49, t31 * t166) - T::fmuladd(-t29, t168, t51 * t152),
+    ) + T::fmuladd(-s_q4, t188, c_q4 * t186);
+    let t192 = T::fmuladd(
+        -p.l3,
+        t164,
+        T::fmuladd(
+            -p.izz3,
+            t15,
+            T::fmuladd(t29, t167, t50 * t152) - T::fmuladd(t30, t166, t49 * t153),
+        ),
+    ) + T::fmuladd(-t10, t180, T::fmuladd(c_q4, t188, s_q4 * t186));
+    let t193 = T::fmuladd(
+        s_q3,
+        T::fmuladd(
+            p.m3,
+            t161
+                + (T::fmuladd(t29, t163, t45 * t152) - T::fmuladd(t31, t162, t13 * t44)),
+            T::fmuladd(s_q4, t182, c_q4 * t181),
+        ),
+        c_q3 * (t164 + t180),
+    );
     let t194 = p.l3 * t30;
-    let t195 = p.m3 * (t43 - (t30 * t194 - t47));
-    let t196 = p.m3 * (p.l3 * t33 - t29 * t44);
+    let t195 = p.m3 * (t43 - T::fmuladd(t30, t194, -t47));
+    let t196 = p.m3 * T::fmuladd(-t29, t44, p.l3 * t33);
     let t197 = p.ixx3 * t30;
     let t198 = p.iyy3 * t29;
     let t199 = c_q4 * t29;
     let t200 = s_q4 * t29;
-    let t201 = s_q4 * t32 + dq4 * t199;
+    let t201 = T::fmuladd(dq4, t199, s_q4 * t32);
     let t202 = t10 * t30;
-    let t203 = t62 + t29 * t202 - t42;
-    let t204 = t10 * t33 - t29 * t60;
+    let t203 = T::fmuladd(t29, t202, t62) - t42;
+    let t204 = T::fmuladd(-t29, t60, t10 * t33);
     let t205 = p.l4 * t200;
     let t206 = p.l4 * t30;
     let t207 = p.m4
-        * (t43 - (t30 * t202 - t63) + p.l4 * t201 - (t54 * t206 - t69 * t199));
+        * (T::fmuladd(p.l4, t201, t43 - T::fmuladd(t30, t202, -t63))
+            - T::fmuladd(-t69, t199, t54 * t206));
     let t208 = p.m4
-        * (c_q4 * t203 - s_q4 * t204
-            + (t68 * t200 + t55 * t205 + (t30 * t69 + t56 * t206)));
+        * (T::fmuladd(-s_q4, t204, c_q4 * t203)
+            + (T::fmuladd(t55, t205, t68 * t200) + T::fmuladd(t56, t206, t30 * t69)));
     let t209 = p.m4
-        * (t54 * t205 - t68 * t199 + (s_q4 * t203 + c_q4 * t204 + p.l4 * t33));
+        * (T::fmuladd(-t68, t199, t54 * t205)
+            + T::fmuladd(p.l4, t33, T::fmuladd(c_q4, t204, s_q4 * t203)));
     let t210 = p.ixx4 * t30;
     let t211 = p.iyy4 * t199;
     let t212 = p.izz4 * t200;
-    let t213 = p.iyy4 * (dq4 * t200 - c_q4 * t32)
-        + (t75 * t200 + t55 * t210 - (t30 * t77 + t56 * t212));
-    let t214 = p.l4 * t209
-        + (p.ixx4 * t33 + (t54 * t212 - t77 * t199 - (t76 * t200 - t55 * t211)));
-    let t215 = p.l4 * t207
-        + (p.izz4 * t201 + (t30 * t76 - t56 * t211 - (t54 * t210 - t75 * t199)));
-    let t216 = s_q4 * t208 - c_q4 * t209;
-    let t217 = p.l3 * t196 + (p.ixx3 * t33 + (t31 * t198 - t53)) + (t214 - t10 * t216);
-    let t218 = t31 * t197 - t52 - p.iyy3 * t32 + (c_q4 * t213 - s_q4 * t215);
-    let t219 = t30 * t50 - t29 * t198 - (t30 * t197 - t29 * t49) + p.l3 * t195
-        + (s_q4 * t213 + c_q4 * t215 + t10 * t207);
-    let t220 = c_q3 * (t195 + t207) - s_q3 * t90
-        - (c_q3 * t91
-            + s_q3 * (p.m3 * (t46 + t29 * t194 - t42) + (c_q4 * t208 + s_q4 * t209)));
+    let t213 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(-c_q4, t32, dq4 * t200),
+        T::fmuladd(t55, t210, t75 * t200) - T::fmuladd(t56, t212, t30 * t77),
+    );
+    let t214 = T::fmuladd(
+        p.l4,
+        t209,
+        T::fmuladd(
+            p.ixx4,
+            t33,
+            T::fmuladd(-t77, t199, t54 * t212) - T::fmuladd(-t55, t211, t76 * t200),
+        ),
+    );
+    let t215 = T::fmuladd(
+        p.l4,
+        t207,
+        T::fmuladd(
+            p.izz4,
+            t201,
+            T::fmuladd(-t56, t211, t30 * t76) - T::fmuladd(-t75, t199, t54 * t210),
+        ),
+    );
+    let t216 = T::fmuladd(-c_q4, t209, s_q4 * t208);
+    let t217 = T::fmuladd(
+        p.l3,
+        t196,
+        T::fmuladd(p.ixx3, t33, T::fmuladd(t31, t198, -t53)),
+    ) + T::fmuladd(-t10, t216, t214);
+    let t218 = T::fmuladd(-p.iyy3, t32, T::fmuladd(t31, t197, -t52))
+        + T::fmuladd(-s_q4, t215, c_q4 * t213);
+    let t219 = T::fmuladd(
+        p.l3,
+        t195,
+        T::fmuladd(-t29, t198, t30 * t50) - T::fmuladd(-t29, t49, t30 * t197),
+    ) + T::fmuladd(t10, t207, T::fmuladd(c_q4, t215, s_q4 * t213));
+    let t220 = T::fmuladd(-s_q3, t90, c_q3 * (t195 + t207))
+        - T::fmuladd(
+            s_q3,
+            T::fmuladd(
+                p.m3,
+                T::fmuladd(t29, t194, t46) - t42,
+                T::fmuladd(s_q4, t209, c_q4 * t208),
+            ),
+            c_q3 * t91,
+        );
     let t221 = p.l4 * t54;
-    let t222 = p.m4 * (p.l4 * t57 + t55 * t69);
-    let t223 = p.m4 * (t67 + (t71 + t55 * t221));
-    let t224 = p.m4 * (t66 + (t70 - t54 * t221));
+    let t222 = p.m4 * T::fmuladd(t55, t69, p.l4 * t57);
+    let t223 = p.m4 * (t67 + T::fmuladd(t55, t221, t71));
+    let t224 = p.m4 * (t66 + T::fmuladd(-t54, t221, t70));
     let t225 = p.iyy4 * t55;
     let t226 = p.izz4 * t54;
-    let t227 = p.iyy4 * t58 + (t56 * t226 - t79);
-    let t228 = t55 * t77 - t54 * t226 - (t55 * t225 - t54 * t76) + p.l4 * t224;
-    let t229 = t56 * t225 - t78 - p.izz4 * t57 - p.l4 * t222;
-    let t230 = t82 - s_q4 * t223 - (c_q4 * t224 - t83);
-    let t231 = c_q4 * t227 - t88 - (t89 + s_q4 * t229);
-    let t232 = t228 - t10 * t230;
-    let t233 = t86 + s_q4 * t227 + (c_q4 * t229 - t87) - t10 * t222;
-    let t234 = c_q3 * t222 + s_q3 * (t85 + s_q4 * t224 - (t84 + c_q4 * t223));
+    let t227 = T::fmuladd(p.iyy4, t58, T::fmuladd(t56, t226, -t79));
+    let t228 = T::fmuladd(
+        p.l4,
+        t224,
+        T::fmuladd(-t54, t226, t55 * t77) - T::fmuladd(-t54, t76, t55 * t225),
+    );
+    let t229 = T::fmuladd(
+        -p.l4,
+        t222,
+        T::fmuladd(-p.izz4, t57, T::fmuladd(t56, t225, -t78)),
+    );
+    let t230 = T::fmuladd(-s_q4, t223, t82) - T::fmuladd(c_q4, t224, -t83);
+    let t231 = T::fmuladd(c_q4, t227, -t88) - T::fmuladd(s_q4, t229, t89);
+    let t232 = T::fmuladd(-t10, t230, t228);
+    let t233 = T::fmuladd(
+        -t10,
+        t222,
+        T::fmuladd(s_q4, t227, t86) + T::fmuladd(c_q4, t229, -t87),
+    );
+    let t234 = T::fmuladd(
+        s_q3,
+        T::fmuladd(s_q4, t224, t85) - T::fmuladd(c_q4, t223, t84),
+        c_q3 * t222,
+    );
     let t235 = t17 + t17;
     let t236 = s_q2 * t235;
-    let t237 = p.m2 * (p.l2 * t4 + s_q2 * t23);
+    let t237 = p.m2 * T::fmuladd(s_q2, t23, p.l2 * t4);
     let t238 = s_q2 * p.iyy2;
     let t239 = c_q2 * p.izz2;
-    let t240 = s_q3 * t5 + t1 * dq3;
-    let t241 = c_q3 * t5 - t0 * dq3;
+    let t240 = T::fmuladd(t1, dq3, s_q3 * t5);
+    let t241 = T::fmuladd(-t0, dq3, c_q3 * t5);
     let t242 = c_q2 * t9;
-    let t243 = t4 * t9 + s_q2 * t36;
-    let t244 = c_q2 * t235 + (c_q2 * t35 + t14 * t242);
-    let t245 = t236 + (s_q2 * t35 + t13 * t242);
-    let t246 = s_q3 * t244 - c_q3 * t243;
-    let t247 = s_q3 * t243 + c_q3 * t244;
+    let t243 = T::fmuladd(s_q2, t36, t4 * t9);
+    let t244 = T::fmuladd(c_q2, t235, T::fmuladd(t14, t242, c_q2 * t35));
+    let t245 = t236 + T::fmuladd(t13, t242, s_q2 * t35);
+    let t246 = T::fmuladd(-c_q3, t243, s_q3 * t244);
+    let t247 = T::fmuladd(c_q3, t244, s_q3 * t243);
     let t248 = c_q2 * p.l3;
-    let t249 = p.m3 * (t246 - p.l3 * t4 - (t1 * t45 + t6 * t30));
-    let t250 = p.m3 * (t1 * t44 + t30 * t248 + (t245 + p.l3 * t240));
+    let t249 = p.m3 * (T::fmuladd(-p.l3, t4, t246) - T::fmuladd(t6, t30, t1 * t45));
+    let t250 = p.m3 * (T::fmuladd(t30, t248, t1 * t44) + T::fmuladd(p.l3, t240, t245));
     let t251 = t0 * p.ixx3;
     let t252 = t1 * p.iyy3;
     let t253 = c_q2 * p.izz3;
-    let t254 = c_q4 * t4 + s_q4 * t241 + t2 * dq4;
+    let t254 = T::fmuladd(t2, dq4, T::fmuladd(s_q4, t241, c_q4 * t4));
     let t255 = c_q2 * t10;
     let t256 = t0 * t10;
-    let t257 = t247 + (c_q2 * t60 + t31 * t255 + (t0 * t61 + t29 * t256));
-    let t258 = t1 * t60 + t30 * t255 + (t245 + t10 * t240);
+    let t257 = t247
+        + (T::fmuladd(t31, t255, c_q2 * t60) + T::fmuladd(t29, t256, t0 * t61));
+    let t258 = T::fmuladd(t30, t255, t1 * t60) + T::fmuladd(t10, t240, t245);
     let t259 = t0 * p.l4;
     let t260 = p.m4
-        * (t246 - t4 * t10 - (t1 * t61 + t30 * t256) - p.l4 * t254
-            - (t2 * t69 + t54 * t259));
+        * (T::fmuladd(
+            -p.l4,
+            t254,
+            T::fmuladd(-t4, t10, t246) - T::fmuladd(t30, t256, t1 * t61),
+        ) - T::fmuladd(t54, t259, t2 * t69));
     let t261 = p.m4
-        * (c_q4 * t257 - s_q4 * t258 + (t3 * t68 + t7 * t55 + (t0 * t69 + t56 * t259)));
-    let t262 = p.m4 * (t2 * t68 + t7 * t54 + (s_q4 * t257 + c_q4 * t258 + p.l4 * t240));
+        * (T::fmuladd(-s_q4, t258, c_q4 * t257)
+            + (T::fmuladd(t7, t55, t3 * t68) + T::fmuladd(t56, t259, t0 * t69)));
+    let t262 = p.m4
+        * (T::fmuladd(t7, t54, t2 * t68)
+            + T::fmuladd(p.l4, t240, T::fmuladd(c_q4, t258, s_q4 * t257)));
     let t263 = t0 * p.ixx4;
     let t264 = t2 * p.iyy4;
     let t265 = t3 * p.izz4;
-    let t266 = p.iyy4 * (c_q4 * t241 - s_q4 * t4 + t3 * dq4)
-        + (t3 * t75 + t55 * t263 - (t0 * t77 + t56 * t265));
-    let t267 = p.l4 * t262
-        + (p.ixx4 * t240 + (t2 * t77 + t54 * t265 - (t3 * t76 + t55 * t264)));
-    let t268 = p.l4 * t260
-        + (t0 * t76 + t56 * t264 - (t2 * t75 + t54 * t263) - p.izz4 * t254);
-    let t269 = s_q4 * t261 - c_q4 * t262;
-    let t270 = p.l3 * t250
-        + (p.ixx3 * t240 + (t1 * t51 + t30 * t253 - (c_q2 * t50 + t31 * t252)))
-        + (t267 - t10 * t269);
-    let t271 = p.iyy3 * t241 + (c_q2 * t49 + t31 * t251 - (t0 * t51 + t29 * t253))
-        + (c_q4 * t266 - s_q4 * t268);
-    let t272 = p.l3 * t249
-        + (t0 * t50 + t29 * t252 - (t1 * t49 + t30 * t251) - t4 * p.izz3)
-        + (s_q4 * t266 + c_q4 * t268 + t10 * t260);
-    let t273 = c_q3 * (t249 + t260)
-        - s_q3
-            * (p.m3 * (t247 + (c_q2 * t44 + t31 * t248 + (t0 * t45 + t6 * t29)))
-                + (c_q4 * t261 + s_q4 * t262));
+    let t266 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(t3, dq4, T::fmuladd(-s_q4, t4, c_q4 * t241)),
+        T::fmuladd(t55, t263, t3 * t75) - T::fmuladd(t56, t265, t0 * t77),
+    );
+    let t267 = T::fmuladd(
+        p.l4,
+        t262,
+        T::fmuladd(
+            p.ixx4,
+            t240,
+            T::fmuladd(t54, t265, t2 * t77) - T::fmuladd(t55, t264, t3 * t76),
+        ),
+    );
+    let t268 = T::fmuladd(
+        p.l4,
+        t260,
+        T::fmuladd(
+            -p.izz4,
+            t254,
+            T::fmuladd(t56, t264, t0 * t76) - T::fmuladd(t54, t263, t2 * t75),
+        ),
+    );
+    let t269 = T::fmuladd(-c_q4, t262, s_q4 * t261);
+    let t270 = T::fmuladd(
+        p.l3,
+        t250,
+        T::fmuladd(
+            p.ixx3,
+            t240,
+            T::fmuladd(t30, t253, t1 * t51) - T::fmuladd(t31, t252, c_q2 * t50),
+        ),
+    ) + T::fmuladd(-t10, t269, t267);
+    let t271 = T::fmuladd(
+        p.iyy3,
+        t241,
+        T::fmuladd(t31, t251, c_q2 * t49) - T::fmuladd(t29, t253, t0 * t51),
+    ) + T::fmuladd(-s_q4, t268, c_q4 * t266);
+    let t272 = T::fmuladd(
+        p.l3,
+        t249,
+        T::fmuladd(
+            -t4,
+            p.izz3,
+            T::fmuladd(t29, t252, t0 * t50) - T::fmuladd(t30, t251, t1 * t49),
+        ),
+    ) + T::fmuladd(t10, t260, T::fmuladd(c_q4, t268, s_q4 * t266));
+    let t273 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t247 + (T::fmuladd(t31, t248, c_q2 * t44) + T::fmuladd(t6, t29, t0 * t45)),
+            T::fmuladd(s_q4, t262, c_q4 * t261),
+        ),
+        c_q3 * (t249 + t260),
+    );
     let t274 = p.m2 * (t148 + t148);
-    let t275 = t152 - s_q3 * dq3;
-    let t276 = t153 - c_q3 * dq3;
+    let t275 = T::fmuladd(-s_q3, dq3, t152);
+    let t276 = T::fmuladd(-c_q3, dq3, t153);
     let t277 = t36 + t36;
     let t278 = t156 + t156;
-    let t279 = s_q3 * t277 - c_q3 * t278;
-    let t280 = s_q3 * t278 + c_q3 * t277;
+    let t279 = T::fmuladd(-c_q3, t278, s_q3 * t277);
+    let t280 = T::fmuladd(c_q3, t277, s_q3 * t278);
     let t281 = c_q3 * p.l3;
-    let t282 = p.m3 * (t279 - t162 - (t30 * t281 - s_q3 * t45));
-    let t283 = p.m3 * (p.l3 * t275 - s_q3 * t44);
+    let t282 = p.m3 * (t279 - t162 - T::fmuladd(-s_q3, t45, t30 * t281));
+    let t283 = p.m3 * T::fmuladd(-s_q3, t44, p.l3 * t275);
     let t284 = c_q3 * p.ixx3;
     let t285 = s_q3 * p.iyy3;
     let t286 = s_q3 * c_q4;
     let t287 = s_q3 * s_q4;
-    let t288 = dq4 * t286 - (t171 + s_q4 * t276);
+    let t288 = T::fmuladd(dq4, t286, -T::fmuladd(s_q4, t276, t171));
     let t289 = c_q3 * t10;
-    let t290 = t280 + (c_q3 * t61 + t29 * t289);
-    let t291 = t10 * t275 - s_q3 * t60;
+    let t290 = t280 + T::fmuladd(t29, t289, c_q3 * t61);
+    let t291 = T::fmuladd(-s_q3, t60, t10 * t275);
     let t292 = p.l4 * t287;
     let t293 = c_q3 * p.l4;
     let t294 = p.m4
-        * (t279 - t174 - (t30 * t289 - s_q3 * t61) + p.l4 * t288
-            - (t54 * t293 - t69 * t286));
+        * (T::fmuladd(p.l4, t288, t279 - t174 - T::fmuladd(-s_q3, t61, t30 * t289))
+            - T::fmuladd(-t69, t286, t54 * t293));
     let t295 = p.m4
-        * (c_q4 * t290 - s_q4 * t291
-            + (t68 * t287 + t55 * t292 + (c_q3 * t69 + t56 * t293)));
+        * (T::fmuladd(-s_q4, t291, c_q4 * t290)
+            + (T::fmuladd(t55, t292, t68 * t287) + T::fmuladd(t56, t293, c_q3 * t69)));
     let t296 = p.m4
-        * (t54 * t292 - t68 * t286 + (s_q4 * t290 + c_q4 * t291 + p.l4 * t275));
+        * (T::fmuladd(-t68, t286, t54 * t292)
+            + T::fmuladd(p.l4, t275, T::fmuladd(c_q4, t291, s_q4 * t290)));
     let t297 = c_q3 * p.ixx4;
     let t298 = p.iyy4 * t286;
     let t299 = p.izz4 * t287;
-    let t300 = p.iyy4 * (c_q4 * t276 - t169 + dq4 * t287)
-        + (t75 * t287 + t55 * t297 - (c_q3 * t77 + t56 * t299));
-    let t301 = p.l4 * t296
-        + (p.ixx4 * t275 + (t54 * t299 - t77 * t286 - (t76 * t287 - t55 * t298)));
-    let t302 = p.l4 * t294
-        + (p.izz4 * t288 + (c_q3 * t76 - t56 * t298 - (t54 * t297 - t75 * t286)));
-    let t303 = s_q4 * t295 - c_q4 * t296;
-    let t304 = p.l3 * t283 + (p.ixx3 * t275 + (t31 * t285 - s_q3 * t51))
-        + (t301 - t10 * t303);
-    let t305 = p.iyy3 * t276 + (t31 * t284 - c_q3 * t51) + (c_q4 * t300 - s_q4 * t302);
-    let t306 = p.l3 * t282 + (c_q3 * t50 - t29 * t285 - (t30 * t284 - s_q3 * t49) - t168)
-        + (s_q4 * t300 + c_q4 * t302 + t10 * t294);
-    let t307 = c_q3 * (t282 + t294)
-        - s_q3
-            * (p.m3 * (t280 + (c_q3 * t45 + t29 * t281)) + (c_q4 * t295 + s_q4 * t296));
+    let t300 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(dq4, t287, T::fmuladd(c_q4, t276, -t169)),
+        T::fmuladd(t55, t297, t75 * t287) - T::fmuladd(t56, t299, c_q3 * t77),
+    );
+    let t301 = T::fmuladd(
+        p.l4,
+        t296,
+        T::fmuladd(
+            p.ixx4,
+            t275,
+            T::fmuladd(-t77, t286, t54 * t299) - T::fmuladd(-t55, t298, t76 * t287),
+        ),
+    );
+    let t302 = T::fmuladd(
+        p.l4,
+        t294,
+        T::fmuladd(
+            p.izz4,
+            t288,
+            T::fmuladd(-t56, t298, c_q3 * t76) - T::fmuladd(-t75, t286, t54 * t297),
+        ),
+    );
+    let t303 = T::fmuladd(-c_q4, t296, s_q4 * t295);
+    let t304 = T::fmuladd(
+        p.l3,
+        t283,
+        T::fmuladd(p.ixx3, t275, T::fmuladd(-s_q3, t51, t31 * t285)),
+    ) + T::fmuladd(-t10, t303, t301);
+    let t305 = T::fmuladd(p.iyy3, t276, T::fmuladd(-c_q3, t51, t31 * t284))
+        + T::fmuladd(-s_q4, t302, c_q4 * t300);
+    let t306 = T::fmuladd(
+        p.l3,
+        t282,
+        T::fmuladd(-t29, t285, c_q3 * t50) - T::fmuladd(-s_q3, t49, t30 * t284) - t168,
+    ) + T::fmuladd(t10, t294, T::fmuladd(c_q4, t302, s_q4 * t300));
+    let t307 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t280 + T::fmuladd(t29, t281, c_q3 * t45),
+            T::fmuladd(s_q4, t296, c_q4 * t295),
+        ),
+        c_q3 * (t282 + t294),
+    );
     let t308 = p.m3 * (t194 + t194);
-    let t309 = t200 - s_q4 * dq4;
+    let t309 = T::fmuladd(-s_q4, dq4, t200);
     let t310 = t60 + t60;
     let t311 = t202 + t202;
     let t312 = c_q4 * p.l4;
-    let t313 = p.m4 * (p.l4 * t309 - s_q4 * t69);
-    let t314 = p.m4 * (c_q4 * t310 - s_q4 * t311 + (c_q4 * t68 + t55 * t312));
-    let t315 = p.m4 * (s_q4 * t68 + t54 * t312 + (t206 + (s_q4 * t310 + c_q4 * t311)));
+    let t313 = p.m4 * T::fmuladd(-s_q4, t69, p.l4 * t309);
+    let t314 = p.m4
+        * (T::fmuladd(-s_q4, t311, c_q4 * t310) + T::fmuladd(t55, t312, c_q4 * t68));
+    let t315 = p.m4
+        * (T::fmuladd(t54, t312, s_q4 * t68)
+            + (t206 + T::fmuladd(c_q4, t311, s_q4 * t310)));
     let t316 = c_q4 * p.izz4;
-    let t317 = p.iyy4 * (c_q4 * dq4 - t199) + (c_q4 * t75 - t56 * t316);
-    let t318 = p.l4 * t315
-        + (t210 + (s_q4 * t77 + t54 * t316 - (c_q4 * t76 + t55 * t122)));
-    let t319 = p.l4 * t313 + (p.izz4 * t309 + (t56 * t122 - s_q4 * t75));
-    let t320 = s_q4 * t314 - c_q4 * t315;
-    let t321 = s_q4 * t317 + c_q4 * t319 + t10 * t313;
-    let t322 = p.l3 * t308 + (t197 + (p.izz3 * t30 - t50)) + (t318 - t10 * t320);
-    let t323 = t49 - p.izz3 * t29 - t198 + (c_q4 * t317 - s_q4 * t319);
-    let t324 = c_q3 * t313 - s_q3 * (p.m3 * (t44 + t44) + (c_q4 * t314 + s_q4 * t315));
+    let t317 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(c_q4, dq4, -t199),
+        T::fmuladd(-t56, t316, c_q4 * t75),
+    );
+    let t318 = T::fmuladd(
+        p.l4,
+        t315,
+        t210 + (T::fmuladd(t54, t316, s_q4 * t77) - T::fmuladd(t55, t122, c_q4 * t76)),
+    );
+    let t319 = T::fmuladd(
+        p.l4,
+        t313,
+        T::fmuladd(p.izz4, t309, T::fmuladd(-s_q4, t75, t56 * t122)),
+    );
+    let t320 = T::fmuladd(-c_q4, t315, s_q4 * t314);
+    let t321 = T::fmuladd(t10, t313, T::fmuladd(c_q4, t319, s_q4 * t317));
+    let t322 = T::fmuladd(p.l3, t308, t197 + T::fmuladd(p.izz3, t30, -t50))
+        + T::fmuladd(-t10, t320, t318);
+    let t323 = T::fmuladd(-p.izz3, t29, t49) - t198
+        + T::fmuladd(-s_q4, t319, c_q4 * t317);
+    let t324 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t44 + t44, T::fmuladd(s_q4, t315, c_q4 * t314)),
+        c_q3 * t313,
+    );
     let t325 = p.m4 * (t221 + t221);
     let t326 = p.m4 * (t69 + t69);
-    let t327 = t225 + (p.ixx4 * t55 - t77);
-    let t328 = t76 - p.ixx4 * t54 - t226 - p.l4 * t325;
+    let t327 = t225 + T::fmuladd(p.ixx4, t55, -t77);
+    let t328 = T::fmuladd(-p.l4, t325, T::fmuladd(-p.ixx4, t54, t76) - t226);
     let t329 = s_q4 * t326;
-    let t330 = c_q4 * t327 - s_q4 * t328;
+    let t330 = T::fmuladd(-s_q4, t328, c_q4 * t327);
     let t331 = t10 * t329;
-    let t332 = s_q4 * t327 + c_q4 * t328 - t10 * t325;
-    let t333 = c_q3 * t325 + s_q3 * (c_q4 * t326);
+    let t332 = T::fmuladd(-t10, t325, T::fmuladd(c_q4, t328, s_q4 * t327));
+    let t333 = T::fmuladd(s_q3, c_q4 * t326, c_q3 * t325);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t108) * (t8 * t8)
-                            + ((-T::lit(2.0))
-                                * (t8
-                                    * (s_q2 * t103 - c_q2 * (p.l2 * p.m2 + (t111 + t9 * t108))))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t114 + (s_q3 * t112 + c_q3 * t121 - (t113 + t113))))
-                                        + c_q2 * t125)
-                                    + c_q2
-                                        * (s_q2 * t125
-                                            + c_q2 * (p.izz2 + t96 + (t115 + (t114 + t126))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t108,
+                            t8 * t8,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t8
+                                    * T::fmuladd(
+                                        -c_q2,
+                                        T::fmuladd(p.l2, p.m2, T::fmuladd(t9, t108, t111)),
+                                        s_q2 * t103,
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t96 + (t115 + (t114 + t126)),
+                                        s_q2 * t125,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t125,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t114
+                                                        + (T::fmuladd(c_q3, t121, s_q3 * t112) - (t113 + t113)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t128,
                     t129,
                     t119,
@@ -1621,7 +2317,8 @@ pub fn linearisation_terms<T: crate::Real>(
                     t128,
                     p.ixx2 + t96
                         + (t115
-                            + (t114 + (c_q3 * (c_q3 * t110) + s_q3 * (s_q3 * t120)))),
+                            + (t114
+                                + T::fmuladd(s_q3, s_q3 * t120, c_q3 * (c_q3 * t110)))),
                     t130,
                     t118,
                 ],
@@ -1632,45 +2329,112 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(p.l1 * (p.m1 * t12)
-                        + (c_q2 * (p.l2 * t133 + (t146 + t9 * t147))
-                            - s_q2 * (s_q3 * t145 + c_q3 * t144) + t8 * (t133 + t147))),
-                    -(s_q3 * t144 - c_q3 * t145 - t9 * (t137 + t143)
-                        - p.l2 * (p.m2 * t132)),
+                    -T::fmuladd(
+                        p.l1,
+                        p.m1 * t12,
+                        T::fmuladd(
+                            t8,
+                            t133 + t147,
+                            T::fmuladd(
+                                -s_q2,
+                                T::fmuladd(c_q3, t144, s_q3 * t145),
+                                c_q2 * T::fmuladd(p.l2, t133, T::fmuladd(t9, t147, t146)),
+                            ),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -p.l2,
+                        p.m2 * t132,
+                        T::fmuladd(
+                            -t9,
+                            t137 + t143,
+                            T::fmuladd(-c_q3, t145, s_q3 * t144),
+                        ),
+                    ),
                     -t146,
                     t141,
                 ],
                 [
-                    -(c_q2 * (p.iyy2 * t15 + (t27 - dq2 * t26) + (t94 + t95))
-                        + s_q2
-                            * (p.iyy2 * t16 + (dq2 * t151 - t28)
-                                + (s_q3 * t190 + c_q3 * t191))
-                        + (c_q2
-                            * (dq2 * t150 - t27 - p.izz2 * t15 - p.l2 * t149
-                                + (t192 - t9 * t193))
-                            - s_q2
-                                * (p.l2 * (p.m2 * (t18 + p.l2 * t16 - t13 * t23))
-                                    + (p.izz2 * t16 + (dq2 * t25 - t28))
-                                    + (p.l3 * t48 + (p.izz3 * t34 + (t29 * t50 - t30 * t49))
-                                        + (t88 + t89 + t10 * t72)
-                                        + t9 * (c_q3 * t90 - s_q3 * t91)))) - t8 * (t149 + t193)),
-                    -(t14 * t26 - t13 * t151 - (t14 * t150 - t13 * t25)
-                        + p.l2 * (p.m2 * (t20 + (t14 * t22 - t13 * t148)))
-                        + (c_q3 * t190 - s_q3 * t191 - t9 * (t189 - t165))),
+                    -T::fmuladd(
+                        -t8,
+                        t149 + t193,
+                        T::fmuladd(
+                            s_q2,
+                            T::fmuladd(p.iyy2, t16, T::fmuladd(dq2, t151, -t28))
+                                + T::fmuladd(c_q3, t191, s_q3 * t190),
+                            c_q2
+                                * (T::fmuladd(p.iyy2, t15, T::fmuladd(-dq2, t26, t27))
+                                    + (t94 + t95)),
+                        )
+                            + T::fmuladd(
+                                -s_q2,
+                                T::fmuladd(
+                                    p.l2,
+                                    p.m2 * T::fmuladd(-t13, t23, T::fmuladd(p.l2, t16, t18)),
+                                    T::fmuladd(p.izz2, t16, T::fmuladd(dq2, t25, -t28)),
+                                )
+                                    + T::fmuladd(
+                                        t9,
+                                        T::fmuladd(-s_q3, t91, c_q3 * t90),
+                                        T::fmuladd(
+                                            p.l3,
+                                            t48,
+                                            T::fmuladd(p.izz3, t34, T::fmuladd(-t30, t49, t29 * t50)),
+                                        ) + T::fmuladd(t10, t72, t88 + t89),
+                                    ),
+                                c_q2
+                                    * (T::fmuladd(
+                                        -p.l2,
+                                        t149,
+                                        T::fmuladd(-p.izz2, t15, T::fmuladd(dq2, t150, -t27)),
+                                    ) + T::fmuladd(-t9, t193, t192)),
+                            ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t20 + T::fmuladd(-t13, t148, t14 * t22)),
+                        T::fmuladd(-t13, t151, t14 * t26)
+                            - T::fmuladd(-t13, t25, t14 * t150),
+                    )
+                        + T::fmuladd(
+                            -t9,
+                            t189 - t165,
+                            T::fmuladd(-s_q3, t191, c_q3 * t190),
+                        )),
                     -t192,
                     -t187,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t92 + s_q3 * t217 + (c_q3 * t218 - s_q3 * t93))
-                        + c_q2 * (t219 + t9 * t220) + t8 * t220),
-                    -(c_q3 * t217 - t94 - (t95 + s_q3 * t218) - t9 * (t216 - t196)),
+                    -T::fmuladd(
+                        t8,
+                        t220,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t9, t220, t219),
+                            s_q2
+                                * (T::fmuladd(s_q3, t217, c_q3 * t92)
+                                    + T::fmuladd(-s_q3, t93, c_q3 * t218)),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -t9,
+                        t216 - t196,
+                        T::fmuladd(c_q3, t217, -t94) - T::fmuladd(s_q3, t218, t95),
+                    ),
                     -t219,
                     -t214,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t232 + c_q3 * t231) + c_q2 * (t233 - t9 * t234)
-                        - t8 * t234),
-                    -(c_q3 * t232 - s_q3 * t231 - t9 * t230),
+                    -T::fmuladd(
+                        -t8,
+                        t234,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t9, t234, t233),
+                            s_q2 * T::fmuladd(c_q3, t231, s_q3 * t232),
+                        ),
+                    ),
+                    -T::fmuladd(-t9, t230, T::fmuladd(-s_q3, t231, c_q3 * t232)),
                     -t233,
                     -t228,
                 ],
@@ -1679,38 +2443,80 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(s_q2
-                        * (t5 * p.iyy2 + (c_q2 * t24 - dq2 * t239)
-                            + (s_q3 * t270 + c_q3 * t271))
-                        + c_q2
-                            * (dq2 * t238 - s_q2 * t24 - t4 * p.izz2 - p.l2 * t237
-                                + (t272 + t9 * t273)) + t8 * (t273 - t237)),
-                    -(s_q2 * t26 + t13 * t239 - (c_q2 * t25 + t14 * t238)
-                        + p.l2 * (p.m2 * (t236 + (s_q2 * t22 + c_q2 * p.l2 * t13)))
-                        + (c_q3 * t270 - s_q3 * t271 - t9 * (t269 - t250))),
+                    -T::fmuladd(
+                        t8,
+                        t273 - t237,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t237,
+                                T::fmuladd(-t4, p.izz2, T::fmuladd(-s_q2, t24, dq2 * t238)),
+                            ) + T::fmuladd(t9, t273, t272),
+                            s_q2
+                                * (T::fmuladd(
+                                    t5,
+                                    p.iyy2,
+                                    T::fmuladd(-dq2, t239, c_q2 * t24),
+                                ) + T::fmuladd(c_q3, t271, s_q3 * t270)),
+                        ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t236 + T::fmuladd(c_q2 * p.l2, t13, s_q2 * t22)),
+                        T::fmuladd(t13, t239, s_q2 * t26)
+                            - T::fmuladd(t14, t238, c_q2 * t25),
+                    )
+                        + T::fmuladd(
+                            -t9,
+                            t269 - t250,
+                            T::fmuladd(-s_q3, t271, c_q3 * t270),
+                        )),
                     -t272,
                     -t267,
                 ],
                 [
-                    -(s_q2 * (t150 + (p.ixx2 * t14 - t26) + (s_q3 * t304 + c_q3 * t305))
-                        + c_q2
-                            * (t25 - p.ixx2 * t13 - t151 - p.l2 * t274
-                                + (t306 + t9 * t307)) + t8 * (t307 - t274)),
-                    -(c_q3 * t304 - s_q3 * t305 - t9 * (t303 - t283)),
+                    -T::fmuladd(
+                        t8,
+                        t307 - t274,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-p.l2, t274, T::fmuladd(-p.ixx2, t13, t25) - t151)
+                                + T::fmuladd(t9, t307, t306),
+                            s_q2
+                                * (t150 + T::fmuladd(p.ixx2, t14, -t26)
+                                    + T::fmuladd(c_q3, t305, s_q3 * t304)),
+                        ),
+                    ),
+                    -T::fmuladd(-t9, t303 - t283, T::fmuladd(-s_q3, t305, c_q3 * t304)),
                     -t306,
                     -t301,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t322 + c_q3 * t323) + c_q2 * (t321 + t9 * t324)
-                        + t8 * t324),
-                    -(c_q3 * t322 - s_q3 * t323 - t9 * (t320 - t308)),
+                    -T::fmuladd(
+                        t8,
+                        t324,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t9, t324, t321),
+                            s_q2 * T::fmuladd(c_q3, t323, s_q3 * t322),
+                        ),
+                    ),
+                    -T::fmuladd(-t9, t320 - t308, T::fmuladd(-s_q3, t323, c_q3 * t322)),
                     -t321,
                     -t318,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t330 - s_q3 * t331) + c_q2 * (t332 - t9 * t333)
-                        - t8 * t333),
-                    c_q3 * t331 + s_q3 * t330 + t9 * t329,
+                    -T::fmuladd(
+                        -t8,
+                        t333,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t9, t333, t332),
+                            s_q2 * T::fmuladd(-s_q3, t331, c_q3 * t330),
+                        ),
+                    ),
+                    T::fmuladd(t9, t329, T::fmuladd(s_q3, t330, c_q3 * t331)),
                     -t332,
                     T::lit(0.0),
                 ],
@@ -1799,10 +2605,12 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1811,54 +2619,62 @@ pub fn regressor<T: crate::Real>(
     let t5 = c_q2 * dq1;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
-    let t8 = s_q2 * ddq1 + t6;
-    let t9 = c_q2 * ddq1 - t7;
-    let t10 = t3 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(s_q2, ddq1, t6);
+    let t9 = T::fmuladd(c_q2, ddq1, -t7);
+    let t10 = T::fmuladd(ddq1, t0, t3);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = t10 + p.l2 * t9 - t4 * (p.l2 * dq2);
-    let t14 = c_q3 * dq2 + s_q3 * t4;
-    let t15 = c_q3 * t4 - s_q3 * dq2;
+    let t13 = T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
+    let t14 = T::fmuladd(s_q3, t4, c_q3 * dq2);
+    let t15 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
     let t16 = dq3 + t5;
-    let t17 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t15;
-    let t18 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t14;
+    let t17 = T::fmuladd(dq3, t15, T::fmuladd(s_q3, t8, c_q3 * ddq2));
+    let t18 = T::fmuladd(-dq3, t14, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
     let t19 = ddq3 + t9;
     let t20 = t1 * t5;
     let t21 = dq2 * t1;
-    let t22 = t10 + t1 * t9 - t4 * t21;
-    let t23 = c_q2 * t11 + (t5 * t20 + dq2 * t21);
-    let t24 = t4 * t20 + (t12 + ddq2 * t1);
-    let t25 = c_q3 * t22 + s_q3 * t23;
-    let t26 = c_q3 * t23 - s_q3 * t22;
+    let t22 = T::fmuladd(-t4, t21, T::fmuladd(t1, t9, t10));
+    let t23 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t21, t5 * t20));
+    let t24 = T::fmuladd(t4, t20, T::fmuladd(ddq2, t1, t12));
+    let t25 = T::fmuladd(s_q3, t23, c_q3 * t22);
+    let t26 = T::fmuladd(-s_q3, t22, c_q3 * t23);
     let t27 = p.l3 * t16;
     let t28 = p.l3 * t14;
-    let t29 = t25 + p.l3 * t19 - t15 * t28;
-    let t30 = t15 * t27 + (t24 + p.l3 * t17);
-    let t31 = c_q4 * t15 + s_q4 * t16;
-    let t32 = c_q4 * t16 - s_q4 * t15;
+    let t29 = T::fmuladd(-t15, t28, T::fmuladd(p.l3, t19, t25));
+    let t30 = T::fmuladd(t15, t27, T::fmuladd(p.l3, t17, t24));
+    let t31 = T::fmuladd(s_q4, t16, c_q4 * t15);
+    let t32 = T::fmuladd(-s_q4, t15, c_q4 * t16);
     let t33 = dq4 + t14;
-    let t34 = c_q4 * t18 + s_q4 * t19 + dq4 * t32;
-    let t35 = c_q4 * t19 - s_q4 * t18 - dq4 * t31;
+    let t34 = T::fmuladd(dq4, t32, T::fmuladd(s_q4, t19, c_q4 * t18));
+    let t35 = T::fmuladd(-dq4, t31, T::fmuladd(-s_q4, t18, c_q4 * t19));
     let t36 = ddq4 + t17;
     let t37 = t2 * t16;
     let t38 = t2 * t14;
-    let t39 = t26 + (t16 * t37 + t14 * t38);
-    let t40 = t15 * t37 + (t24 + t2 * t17);
+    let t39 = t26 + T::fmuladd(t14, t38, t16 * t37);
+    let t40 = T::fmuladd(t15, t37, T::fmuladd(t2, t17, t24));
     let t41 = p.l4 * t32;
     let t42 = p.l4 * t33;
-    let t43 = t25 + t2 * t19 - t15 * t38 + p.l4 * t35 - t31 * t42;
-    let t44 = c_q4 * t39 - s_q4 * t40 + (t32 * t41 + t33 * t42);
-    let t45 = t31 * t41 + (s_q4 * t39 + c_q4 * t40 + p.l4 * t36);
+    let t43 = T::fmuladd(
+        -t31,
+        t42,
+        T::fmuladd(p.l4, t35, T::fmuladd(-t15, t38, T::fmuladd(t2, t19, t25))),
+    );
+    let t44 = T::fmuladd(-s_q4, t40, c_q4 * t39) + T::fmuladd(t33, t42, t32 * t41);
+    let t45 = T::fmuladd(
+        t31,
+        t41,
+        T::fmuladd(p.l4, t36, T::fmuladd(c_q4, t40, s_q4 * t39)),
+    );
     let t46 = p.l3 * t30;
     let t47 = p.l3 * t29;
-    let t48 = c_q3 * t29 - s_q3 * (t26 + (t16 * t27 + t14 * t28));
+    let t48 = T::fmuladd(-s_q3, t26 + T::fmuladd(t14, t28, t16 * t27), c_q3 * t29);
     let t49 = p.l4 * t45;
     let t50 = p.l4 * t43;
-    let t51 = s_q4 * t44 - c_q4 * t45;
+    let t51 = T::fmuladd(-c_q4, t45, s_q4 * t44);
     let t52 = s_q4 * t50;
-    let t53 = t49 - t2 * t51;
-    let t54 = c_q4 * t50 + t2 * t43;
-    let t55 = c_q3 * t43 - s_q3 * (c_q4 * t44 + s_q4 * t45);
+    let t53 = T::fmuladd(-t2, t51, t49);
+    let t54 = T::fmuladd(t2, t43, c_q4 * t50);
+    let t55 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t45, c_q4 * t44), c_q3 * t43);
     let t56 = s_q2 * t6;
     let t57 = c_q2 * t7;
     let t58 = t14 * t16;
@@ -1879,50 +2695,82 @@ pub fn regressor<T: crate::Real>(
     let t73 = c_q3 * t72;
     let t74 = s_q3 * t72;
     let t75 = t31 * t32;
-    let t76 = c_q4 * t34 - t66;
-    let t77 = t69 + s_q4 * t34;
+    let t76 = T::fmuladd(c_q4, t34, -t66);
+    let t77 = T::fmuladd(s_q4, t34, t69);
     let t78 = c_q3 * t75;
     let t79 = s_q3 * t75;
-    let t80 = t65 + s_q4 * t35;
-    let t81 = c_q4 * t35 - t68;
+    let t80 = T::fmuladd(s_q4, t35, t65);
+    let t81 = T::fmuladd(c_q4, t35, -t68);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t3 + p.l1 * ddq1), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [p.l1 * T::fmuladd(p.l1, ddq1, t3), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                c_q2 * (p.l2 * t13) + t0 * t13,
-                p.l2 * (t4 * (p.l2 * t5) + (t12 + p.l2 * ddq2)),
+                T::fmuladd(t0, t13, c_q2 * (p.l2 * t13)),
+                p.l2 * T::fmuladd(t4, p.l2 * t5, T::fmuladd(p.l2, ddq2, t12)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t46) + c_q2 * (t47 + t1 * t48) + t0 * t48,
-                c_q3 * t46 + t1 * t30,
+                T::fmuladd(
+                    t0,
+                    t48,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t48, t47), s_q2 * (s_q3 * t46)),
+                ),
+                T::fmuladd(t1, t30, c_q3 * t46),
                 t47,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t53 - c_q3 * t52) + c_q2 * (t54 + t1 * t55) + t0 * t55,
-                c_q3 * t53 + s_q3 * t52 - t1 * t51,
+                T::fmuladd(
+                    t0,
+                    t55,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t55, t54),
+                        s_q2 * T::fmuladd(-c_q3, t52, s_q3 * t53),
+                    ),
+                ),
+                T::fmuladd(-t1, t51, T::fmuladd(s_q3, t52, c_q3 * t53)),
                 t54,
                 t49,
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [t56 - t57, ddq2, T::lit(0.0), T::lit(0.0)],
-            [s_q2 * (s_q3 * t17 + t61) - t62, c_q3 * t17 - t60, -t59, T::lit(0.0)],
             [
-                s_q2 * (s_q3 * t36 + c_q3 * t67) + c_q2 * t70,
-                c_q3 * t36 - s_q3 * t67,
+                T::fmuladd(s_q2, T::fmuladd(s_q3, t17, t61), -t62),
+                T::fmuladd(c_q3, t17, -t60),
+                -t59,
+                T::lit(0.0),
+            ],
+            [
+                T::fmuladd(c_q2, t70, s_q2 * T::fmuladd(c_q3, t67, s_q3 * t36)),
+                T::fmuladd(-s_q3, t67, c_q3 * t36),
                 t70,
                 t36,
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [t57 + s_q2 * t8, -t71, T::lit(0.0), T::lit(0.0)],
-            [t62 + s_q2 * (c_q3 * t18 - t74), -(t73 + s_q3 * t18), t59, T::lit(0.0)],
-            [s_q2 * (c_q3 * t76 - t79) + c_q2 * t77, -(t78 + s_q3 * t76), t77, -t75],
+            [T::fmuladd(s_q2, t8, t57), -t71, T::lit(0.0), T::lit(0.0)],
+            [
+                T::fmuladd(s_q2, T::fmuladd(c_q3, t18, -t74), t62),
+                -T::fmuladd(s_q3, t18, t73),
+                t59,
+                T::lit(0.0),
+            ],
+            [
+                T::fmuladd(c_q2, t77, s_q2 * T::fmuladd(c_q3, t76, -t79)),
+                -T::fmuladd(s_q3, t76, t78),
+                t77,
+                -t75,
+            ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [c_q2 * t9 - t56, t71, T::lit(0.0), T::lit(0.0)],
-            [s_q2 * (t74 - t61) + c_q2 * t19, t60 + t73, t19, T::lit(0.0)],
-            [s_q2 * (t79 - c_q3 * t80) + c_q2 * t81, t78 + s_q3 * t80, t81, t75],
+            [T::fmuladd(c_q2, t9, -t56), t71, T::lit(0.0), T::lit(0.0)],
+            [T::fmuladd(c_q2, t19, s_q2 * (t74 - t61)), t60 + t73, t19, T::lit(0.0)],
+            [
+                T::fmuladd(c_q2, t81, s_q2 * T::fmuladd(-c_q3, t80, t79)),
+                T::fmuladd(s_q3, t80, t78),
+                t81,
+                t75,
+            ],
         ]),
     )
 }
@@ -1955,10 +2803,12 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1967,54 +2817,65 @@ pub fn base_regressor<T: crate::Real>(
     let t5 = c_q2 * dq1;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
-    let t8 = s_q2 * ddq1 + t6;
-    let t9 = c_q2 * ddq1 - t7;
-    let t10 = t3 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(s_q2, ddq1, t6);
+    let t9 = T::fmuladd(c_q2, ddq1, -t7);
+    let t10 = T::fmuladd(ddq1, t0, t3);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = t10 + p.l2 * t9 - t4 * (p.l2 * dq2);
-    let t14 = c_q3 * dq2 + s_q3 * t4;
-    let t15 = c_q3 * t4 - s_q3 * dq2;
+    let t13 = T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
+    let t14 = T::fmuladd(s_q3, t4, c_q3 * dq2);
+    let t15 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
     let t16 = dq3 + t5;
-    let t17 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t15;
-    let t18 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t14;
+    let t17 = T::fmuladd(dq3, t15, T::fmuladd(s_q3, t8, c_q3 * ddq2));
+    let t18 = T::fmuladd(-dq3, t14, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
     let t19 = ddq3 + t9;
     let t20 = t1 * t5;
     let t21 = dq2 * t1;
-    let t22 = t10 + t1 * t9 - t4 * t21;
-    let t23 = c_q2 * t11 + (t5 * t20 + dq2 * t21);
-    let t24 = t4 * t20 + (t12 + ddq2 * t1);
-    let t25 = c_q3 * t22 + s_q3 * t23;
-    let t26 = c_q3 * t23 - s_q3 * t22;
+    let t22 = T::fmuladd(-t4, t21, T::fmuladd(t1, t9, t10));
+    let t23 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t21, t5 * t20));
+    let t24 = T::fmuladd(t4, t20, T::fmuladd(ddq2, t1, t12));
+    let t25 = T::fmuladd(s_q3, t23, c_q3 * t22);
+    let t26 = T::fmuladd(-s_q3, t22, c_q3 * t23);
     let t27 = p.l3 * t16;
     let t28 = p.l3 * t14;
-    let t29 = t25 + p.l3 * t19 - t15 * t28;
-    let t30 = t15 * t27 + (t24 + p.l3 * t17);
-    let t31 = c_q4 * t15 + s_q4 * t16;
-    let t32 = c_q4 * t16 - s_q4 * t15;
+    let t29 = T::fmuladd(-t15, t28, T::fmuladd(p.l3, t19, t25));
+    let t30 = T::fmuladd(t15, t27, T::fmuladd(p.l3, t17, t24));
+    let t31 = T::fmuladd(s_q4, t16, c_q4 * t15);
+    let t32 = T::fmuladd(-s_q4, t15, c_q4 * t16);
     let t33 = dq4 + t14;
-    let t34 = c_q4 * t18 + s_q4 * t19 + dq4 * t32;
+    let t34 = T::fmuladd(dq4, t32, T::fmuladd(s_q4, t19, c_q4 * t18));
     let t35 = ddq4 + t17;
     let t36 = t2 * t16;
     let t37 = t2 * t14;
-    let t38 = t26 + (t16 * t36 + t14 * t37);
-    let t39 = t15 * t36 + (t24 + t2 * t17);
+    let t38 = t26 + T::fmuladd(t14, t37, t16 * t36);
+    let t39 = T::fmuladd(t15, t36, T::fmuladd(t2, t17, t24));
     let t40 = p.l4 * t32;
     let t41 = p.l4 * t33;
-    let t42 = t25 + t2 * t19 - t15 * t37 + p.l4 * (c_q4 * t19 - s_q4 * t18 - dq4 * t31)
-        - t31 * t41;
-    let t43 = c_q4 * t38 - s_q4 * t39 + (t32 * t40 + t33 * t41);
-    let t44 = t31 * t40 + (s_q4 * t38 + c_q4 * t39 + p.l4 * t35);
+    let t42 = T::fmuladd(
+        -t31,
+        t41,
+        T::fmuladd(
+            p.l4,
+            T::fmuladd(-dq4, t31, T::fmuladd(-s_q4, t18, c_q4 * t19)),
+            T::fmuladd(-t15, t37, T::fmuladd(t2, t19, t25)),
+        ),
+    );
+    let t43 = T::fmuladd(-s_q4, t39, c_q4 * t38) + T::fmuladd(t33, t41, t32 * t40);
+    let t44 = T::fmuladd(
+        t31,
+        t40,
+        T::fmuladd(p.l4, t35, T::fmuladd(c_q4, t39, s_q4 * t38)),
+    );
     let t45 = p.l3 * t30;
     let t46 = p.l3 * t29;
-    let t47 = c_q3 * t29 - s_q3 * (t26 + (t16 * t27 + t14 * t28));
+    let t47 = T::fmuladd(-s_q3, t26 + T::fmuladd(t14, t28, t16 * t27), c_q3 * t29);
     let t48 = p.l4 * t44;
     let t49 = p.l4 * t42;
-    let t50 = s_q4 * t43 - c_q4 * t44;
+    let t50 = T::fmuladd(-c_q4, t44, s_q4 * t43);
     let t51 = s_q4 * t49;
-    let t52 = t48 - t2 * t50;
-    let t53 = c_q4 * t49 + t2 * t42;
-    let t54 = c_q3 * t42 - s_q3 * (c_q4 * t43 + s_q4 * t44);
+    let t52 = T::fmuladd(-t2, t50, t48);
+    let t53 = T::fmuladd(t2, t42, c_q4 * t49);
+    let t54 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t44, c_q4 * t43), c_q3 * t42);
     let t55 = c_q2 * t7;
     let t56 = t14 * t16;
     let t57 = t14 * t15;
@@ -2023,56 +2884,73 @@ pub fn base_regressor<T: crate::Real>(
     let t60 = t32 * t33;
     let t61 = t31 * t33;
     let t62 = s_q4 * t61;
-    let t63 = c_q4 * t60 + t62;
+    let t63 = T::fmuladd(c_q4, t60, t62);
     let t64 = c_q4 * t61;
-    let t65 = s_q4 * t60 - t64;
+    let t65 = T::fmuladd(s_q4, t60, -t64);
     let t66 = t15 * t16;
     let t67 = t31 * t32;
-    let t68 = c_q4 * t34 - t62;
-    let t69 = t64 + s_q4 * t34;
+    let t68 = T::fmuladd(c_q4, t34, -t62);
+    let t69 = T::fmuladd(s_q4, t34, t64);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t3 + p.l1 * ddq1), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [p.l1 * T::fmuladd(p.l1, ddq1, t3), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                c_q2 * (p.l2 * t13) + t0 * t13,
-                p.l2 * (t4 * (p.l2 * t5) + (t12 + p.l2 * ddq2)),
+                T::fmuladd(t0, t13, c_q2 * (p.l2 * t13)),
+                p.l2 * T::fmuladd(t4, p.l2 * t5, T::fmuladd(p.l2, ddq2, t12)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t45) + c_q2 * (t46 + t1 * t47) + t0 * t47,
-                c_q3 * t45 + t1 * t30,
+                T::fmuladd(
+                    t0,
+                    t47,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t47, t46), s_q2 * (s_q3 * t45)),
+                ),
+                T::fmuladd(t1, t30, c_q3 * t45),
                 t46,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t52 - c_q3 * t51) + c_q2 * (t53 + t1 * t54) + t0 * t54,
-                c_q3 * t52 + s_q3 * t51 - t1 * t50,
+                T::fmuladd(
+                    t0,
+                    t54,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t54, t53),
+                        s_q2 * T::fmuladd(-c_q3, t51, s_q3 * t52),
+                    ),
+                ),
+                T::fmuladd(-t1, t50, T::fmuladd(s_q3, t51, c_q3 * t52)),
                 t53,
                 t48,
             ],
-            [s_q2 * t6 - t55, ddq2, T::lit(0.0), T::lit(0.0)],
+            [T::fmuladd(s_q2, t6, -t55), ddq2, T::lit(0.0), T::lit(0.0)],
             [
-                s_q2 * (s_q3 * t17 + t59) - c_q2 * t57,
-                c_q3 * t17 - t58,
+                T::fmuladd(-c_q2, t57, s_q2 * T::fmuladd(s_q3, t17, t59)),
+                T::fmuladd(c_q3, t17, -t58),
                 -t57,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t35 + c_q3 * t63) + c_q2 * t65,
-                c_q3 * t35 - s_q3 * t63,
+                T::fmuladd(c_q2, t65, s_q2 * T::fmuladd(c_q3, t63, s_q3 * t35)),
+                T::fmuladd(-s_q3, t63, c_q3 * t35),
                 t65,
                 t35,
             ],
-            [t55 + s_q2 * t8, -(t4 * t5), T::lit(0.0), T::lit(0.0)],
+            [T::fmuladd(s_q2, t8, t55), -(t4 * t5), T::lit(0.0), T::lit(0.0)],
             [
-                s_q2 * (c_q3 * t68 - s_q3 * t67) + c_q2 * t69,
-                -(c_q3 * t67 + s_q3 * t68),
+                T::fmuladd(c_q2, t69, s_q2 * T::fmuladd(-s_q3, t67, c_q3 * t68)),
+                -T::fmuladd(s_q3, t68, c_q3 * t67),
                 t69,
                 -t67,
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [s_q2 * (s_q3 * t66 - t59) + c_q2 * t19, t58 + c_q3 * t66, t19, T::lit(0.0)],
+            [
+                T::fmuladd(c_q2, t19, s_q2 * T::fmuladd(s_q3, t66, -t59)),
+                T::fmuladd(c_q3, t66, t58),
+                t19,
+                T::lit(0.0),
+            ],
         ]),
     )
 }
@@ -2118,7 +2996,11 @@ pub fn contribution_link1<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.izz1) - s_q1 * p.m1 * p.l1 * p.g,
+                T::fmuladd(
+                    -s_q1 * p.m1 * p.l1,
+                    p.g,
+                    T::fmuladd(-ddq1, T::fmuladd(p.m1, p.l1 * p.l1, p.izz1), tau1),
+                ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2141,8 +3023,7 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2, _, _]] = qd.data.0;
     let [[ddq1, ddq2, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.m2 * (p.l2 * p.l2);
     let t1 = p.iyy2 - t0 - p.izz2;
     let t2 = s_q2 * c_q2;
@@ -2150,16 +3031,44 @@ pub fn contribution_link2<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2)
-                    + c_q2 * c_q2 * ddq1 * t1
-                    + T::lit(2.0) * (t2 * dq1 * dq2 * (t0 + p.izz2 - p.iyy2))
-                    - ddq1 * (T::lit(4.0) * (p.m2 * (p.l1 * p.l1)) + p.iyy2)
-                    - T::lit(2.0) * (s_q1 * p.m2 * p.l1 * p.g)
-                    - T::lit(4.0) * (c_q2 * ddq1 * p.m2 * p.l1 * p.l2) - c_q2 * tau3
-                    - s_q1 * c_q2 * p.m2 * p.l2 * p.g,
-                tau2 + t2 * t3 * t1 - ddq2 * (t0 + p.ixx2)
-                    - s_q2 * c_q1 * p.m2 * p.l2 * p.g
-                    - T::lit(2.0) * (s_q2 * p.m2 * p.l1 * p.l2 * t3),
+                T::fmuladd(
+                    -s_q1 * c_q2 * p.m2 * p.l2,
+                    p.g,
+                    T::fmuladd(
+                        -c_q2,
+                        tau3,
+                        T::fmuladd(
+                            -T::lit(4.0),
+                            c_q2 * ddq1 * p.m2 * p.l1 * p.l2,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                s_q1 * p.m2 * p.l1 * p.g,
+                                T::fmuladd(
+                                    -ddq1,
+                                    T::fmuladd(T::lit(4.0), p.m2 * (p.l1 * p.l1), p.iyy2),
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t2 * dq1 * dq2 * (t0 + p.izz2 - p.iyy2),
+                                        T::fmuladd(
+                                            c_q2 * c_q2 * ddq1,
+                                            t1,
+                                            T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    s_q2 * p.m2 * p.l1 * p.l2 * t3,
+                    T::fmuladd(
+                        -s_q2 * c_q1 * p.m2 * p.l2,
+                        p.g,
+                        T::fmuladd(-ddq2, t0 + p.ixx2, T::fmuladd(t2 * t3, t1, tau2)),
+                    ),
+                ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -2181,115 +3090,175 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, dq2, dq3, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, _]] = qdd.data.0;
     let [[_, _, tau3, tau4]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = c_q1 * dq1;
     let t15 = s_q1 * dq1;
-    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t16 = T::fmuladd(-dq1, t15, c_q1 * ddq1);
     let t17 = p.l1 * t16;
-    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t18 = T::fmuladd(s_q1, ddq1, dq1 * t14);
     let t19 = p.l1 * t18;
     let t20 = s_q2 * dq2;
-    let t21 = c_q2 * t14 - s_q1 * t20;
-    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t21 = T::fmuladd(-s_q1, t20, c_q2 * t14);
+    let t22 = T::fmuladd(c_q1, t20, c_q2 * t15);
     let t23 = c_q2 * dq2;
-    let t24 = s_q2 * t14 + s_q1 * t23;
-    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t24 = T::fmuladd(s_q1, t23, s_q2 * t14);
+    let t25 = T::fmuladd(-s_q2, t15, c_q1 * t23);
     let t26 = t3 * p.l2;
     let t27 = t5 * p.l2;
     let t28 = c_q2 * p.l2;
     let t29 = t14 * t20;
-    let t30 = dq2 * t23 + s_q2 * ddq2;
-    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t30 = T::fmuladd(s_q2, ddq2, dq2 * t23);
+    let t31 = T::fmuladd(c_q2, t16, -t29) - T::fmuladd(s_q1, t30, t29);
     let t32 = p.l2 * t31;
     let t33 = t15 * t20;
-    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t34 = T::fmuladd(c_q2, t18, -t33) + T::fmuladd(c_q1, t30, -t33);
     let t35 = p.l2 * t34;
-    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t36 = T::fmuladd(-dq2, t20, c_q2 * ddq2);
     let t37 = p.l2 * t36;
     let t38 = t14 * t23;
     let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
     let t41 = s_q3 * dq3;
-    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
-    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
-    let t44 = c_q3 * t23 - s_q2 * t41;
-    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
-    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
-    let t47 = s_q3 * t23 + s_q2 * t40;
-    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
-    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
-    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t42 = T::fmuladd(-s_q3, t15, c_q1 * t40) + T::fmuladd(-t2, t41, c_q3 * t21);
+    let t43 = T::fmuladd(t4, t41, c_q3 * t22) + T::fmuladd(s_q1, t40, s_q3 * t14);
+    let t44 = T::fmuladd(-s_q2, t41, c_q3 * t23);
+    let t45 = T::fmuladd(c_q1, t41, c_q3 * t15) + T::fmuladd(t2, t40, s_q3 * t21);
+    let t46 = T::fmuladd(-s_q1, t41, c_q3 * t14) + T::fmuladd(-s_q3, t22, t4 * t40);
+    let t47 = T::fmuladd(s_q2, t40, s_q3 * t23);
+    let t48 = T::fmuladd(c_q2, t44, T::fmuladd(-t3, t42, t5 * t43));
+    let t49 = T::fmuladd(-t12, t20, T::fmuladd(-t10, t25, t8 * t24));
+    let t50 = T::fmuladd(t13, t47, T::fmuladd(t11, t46, t9 * t45));
     let t51 = t3 * c_q3;
     let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t54 = T::fmuladd(-dq3, t41, c_q3 * ddq3);
     let t55 = t15 * t40;
     let t56 = t21 * t41;
-    let t57 = dq3 * t40 + s_q3 * ddq3;
-    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
-        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t57 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t58 = T::fmuladd(c_q1, t54, -t55) - T::fmuladd(s_q3, t18, t55)
+        + (T::fmuladd(c_q3, t31, -t56) - T::fmuladd(t2, t57, t56));
     let t59 = t22 * t41;
     let t60 = t14 * t40;
-    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
-        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t61 = T::fmuladd(c_q3, t34, -t59) + T::fmuladd(t4, t57, -t59)
+        + (T::fmuladd(s_q3, t16, t60) + T::fmuladd(s_q1, t54, t60));
     let t62 = t23 * t41;
-    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t63 = T::fmuladd(c_q3, t36, -t62) - T::fmuladd(s_q2, t57, t62);
     let t64 = t23 * t40;
     let t65 = t15 * t41;
     let t66 = t21 * t40;
     let t67 = t14 * t41;
     let t68 = t22 * t40;
-    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
-    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t69 = p.m3 * T::fmuladd(p.l3, t58, t32 + (t17 + t17 + t32));
+    let t70 = p.m3 * T::fmuladd(p.l3, t63, t37 + t37);
     let t71 = t48 * p.ixx3;
     let t72 = t49 * p.iyy3;
     let t73 = t50 * p.izz3;
-    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
-        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
-        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
-    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t74 = T::fmuladd(
+        T::fmuladd(
+            -t24,
+            t45,
+            t8 * (T::fmuladd(s_q2, t16, t38) + T::fmuladd(s_q1, t36, t38)),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(c_q1, t36, -t39) - T::fmuladd(s_q2, t18, t39),
+                t25 * t46,
+            ) - T::fmuladd(t12, t30, t20 * t47),
+        p.iyy3,
+        T::fmuladd(-t48, t73, t50 * t71),
+    );
+    let t75 = T::fmuladd(
+        p.g,
+        p.m3,
+        p.m3 * T::fmuladd(p.l3, t61, t35 + (t19 + t19 + t35)),
+    );
     let t76 = tau3
-        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
-            + (t42 * t45
-                + t9
-                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
-                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
-                + (t11
-                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
-                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
-            + (t48 * t72 - t49 * t71));
+        - T::fmuladd(
+            T::fmuladd(
+                t13,
+                T::fmuladd(s_q3, t36, t64) + T::fmuladd(s_q2, t54, t64),
+                t44 * t47,
+            )
+                + (T::fmuladd(
+                    t9,
+                    T::fmuladd(c_q3, t18, -t65) + T::fmuladd(c_q1, t57, -t65)
+                        + (T::fmuladd(s_q3, t31, t66) + T::fmuladd(t2, t54, t66)),
+                    t42 * t45,
+                )
+                    + T::fmuladd(
+                        -t43,
+                        t46,
+                        t11
+                            * (T::fmuladd(c_q3, t16, -t67) - T::fmuladd(s_q1, t57, t67)
+                                + (T::fmuladd(t4, t54, -t68) - T::fmuladd(s_q3, t34, t68))),
+                    )),
+            p.izz3,
+            T::fmuladd(-t49, t71, t48 * t72),
+        );
     let t77 = tau4
-        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
-            * p.ixx3 + (t49 * t73 - t50 * t72));
+        + T::fmuladd(
+            T::fmuladd(-t20, t44, c_q2 * t63)
+                + (T::fmuladd(t5, t61, t25 * t43) - T::fmuladd(t3, t58, t24 * t42)),
+            p.ixx3,
+            T::fmuladd(-t50, t72, t49 * t73),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t9 * t10 + t8 * t11) * t76
-                    - ((t5 * t8 + t3 * t10) * t74
-                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
-                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
-                            + (t5 * t9 - t3 * t11) * t77)),
-                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
-                    - (t28 + t28 + p.l3 * t53) * t70
-                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
-                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
-                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
+                T::fmuladd(
+                    T::fmuladd(t8, t11, t9 * t10),
+                    t76,
+                    -T::fmuladd(
+                        T::fmuladd(t3, t10, t5 * t8),
+                        t74,
+                        T::fmuladd(
+                            T::fmuladd(-t3, t11, t5 * t9),
+                            t77,
+                            T::fmuladd(
+                                T::fmuladd(t9, p.l3, t6 + (t0 + t0 + t6)),
+                                t75,
+                                T::fmuladd(t11, p.l3, t7 + (t1 + t1 + t7)) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-s_q2, t12, T::fmuladd(-t4, t10, t2 * t8)),
+                    t74,
+                    T::fmuladd(
+                        -T::fmuladd(c_q2, t53, T::fmuladd(t3, t51, t5 * t52)),
+                        t77,
+                        T::fmuladd(
+                            -T::fmuladd(p.l3, t53, t28 + t28),
+                            t70,
+                            T::fmuladd(
+                                -T::fmuladd(p.l3, t52, t27 + t27),
+                                t75,
+                                T::fmuladd(p.l3, t51, t26 + t26) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                t76
+                    + T::fmuladd(
+                        t12 * p.l3,
+                        t70,
+                        -T::fmuladd(t10 * p.l3, t75, t8 * p.l3 * t69),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -2310,72 +3279,74 @@ pub fn contribution_link4<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let [[_, _, _, tau4]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = c_q1 * dq1;
     let t27 = s_q1 * dq1;
-    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t28 = T::fmuladd(-dq1, t27, c_q1 * ddq1);
     let t29 = p.l1 * t28;
-    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t30 = T::fmuladd(s_q1, ddq1, dq1 * t26);
     let t31 = p.l1 * t30;
     let t32 = s_q2 * dq2;
-    let t33 = c_q2 * t26 - s_q1 * t32;
-    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t33 = T::fmuladd(-s_q1, t32, c_q2 * t26);
+    let t34 = T::fmuladd(c_q1, t32, c_q2 * t27);
     let t35 = c_q2 * dq2;
-    let t36 = s_q2 * t26 + s_q1 * t35;
-    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t36 = T::fmuladd(s_q1, t35, s_q2 * t26);
+    let t37 = T::fmuladd(-s_q2, t27, c_q1 * t35);
     let t38 = t3 * p.l2;
     let t39 = t5 * p.l2;
     let t40 = c_q2 * p.l2;
     let t41 = t26 * t32;
-    let t42 = dq2 * t35 + s_q2 * ddq2;
-    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t42 = T::fmuladd(s_q2, ddq2, dq2 * t35);
+    let t43 = T::fmuladd(c_q2, t28, -t41) - T::fmuladd(s_q1, t42, t41);
     let t44 = p.l2 * t43;
     let t45 = t27 * t32;
-    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t46 = T::fmuladd(c_q2, t30, -t45) + T::fmuladd(c_q1, t42, -t45);
     let t47 = p.l2 * t46;
-    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t48 = T::fmuladd(-dq2, t32, c_q2 * ddq2);
     let t49 = p.l2 * t48;
     let t50 = t26 * t35;
-    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t51 = T::fmuladd(s_q2, t28, t50) + T::fmuladd(s_q1, t48, t50);
     let t52 = t27 * t35;
-    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t53 = T::fmuladd(c_q1, t48, -t52) - T::fmuladd(s_q2, t30, t52);
     let t54 = c_q3 * dq3;
     let t55 = s_q3 * dq3;
-    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
-    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
-    let t58 = c_q3 * t35 - s_q2 * t55;
-    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
-    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
-    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t56 = T::fmuladd(-s_q3, t27, c_q1 * t54) + T::fmuladd(-t2, t55, c_q3 * t33);
+    let t57 = T::fmuladd(t4, t55, c_q3 * t34) + T::fmuladd(s_q1, t54, s_q3 * t26);
+    let t58 = T::fmuladd(-s_q2, t55, c_q3 * t35);
+    let t59 = T::fmuladd(c_q1, t55, c_q3 * t27) + T::fmuladd(t2, t54, s_q3 * t33);
+    let t60 = T::fmuladd(-s_q1, t55, c_q3 * t26) + T::fmuladd(-s_q3, t34, t4 * t54);
+    let t61 = T::fmuladd(s_q2, t54, s_q3 * t35);
     let t62 = t3 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = t8 * p.l3;
@@ -2385,20 +3356,20 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = c_q2 * c_q3;
     let t69 = p.l3 * t68;
     let t70 = t12 * p.l3;
-    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t71 = T::fmuladd(-dq3, t55, c_q3 * ddq3);
     let t72 = t27 * t54;
     let t73 = t33 * t55;
-    let t74 = dq3 * t54 + s_q3 * ddq3;
-    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
-        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t74 = T::fmuladd(s_q3, ddq3, dq3 * t54);
+    let t75 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(s_q3, t30, t72)
+        + (T::fmuladd(c_q3, t43, -t73) - T::fmuladd(t2, t74, t73));
     let t76 = p.l3 * t75;
     let t77 = t34 * t55;
     let t78 = t26 * t54;
-    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
-        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t79 = T::fmuladd(c_q3, t46, -t77) + T::fmuladd(t4, t74, -t77)
+        + (T::fmuladd(s_q3, t28, t78) + T::fmuladd(s_q1, t71, t78));
     let t80 = p.l3 * t79;
     let t81 = t35 * t55;
-    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t82 = T::fmuladd(c_q3, t48, -t81) - T::fmuladd(s_q2, t74, t81);
     let t83 = p.l3 * t82;
     let t84 = t35 * t54;
     let t85 = t27 * t55;
@@ -2407,91 +3378,183 @@ pub fn contribution_link4<T: crate::Real>(
     let t88 = t34 * t54;
     let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
-    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
-    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
-    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
-    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
-    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
-    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
-    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
-    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t91 = T::fmuladd(t3, t89, s_q4 * t36) - T::fmuladd(-t9, t90, c_q4 * t56);
+    let t92 = T::fmuladd(t11, t90, c_q4 * t57) + T::fmuladd(t5, t89, s_q4 * t37);
+    let t93 = T::fmuladd(-t13, t90, c_q4 * t58) + T::fmuladd(-s_q4, t32, c_q2 * t89);
+    let t94 = T::fmuladd(t9, t89, s_q4 * t56) + T::fmuladd(-t3, t90, c_q4 * t36);
+    let t95 = T::fmuladd(-s_q4, t57, t11 * t89) + T::fmuladd(-t5, t90, c_q4 * t37);
+    let t96 = T::fmuladd(c_q2, t90, c_q4 * t32) + T::fmuladd(t13, t89, s_q4 * t58);
+    let t97 = T::fmuladd(t25, t93, T::fmuladd(t23, t92, t19 * t91));
+    let t98 = T::fmuladd(-t12, t96, T::fmuladd(-t10, t95, t8 * t94));
+    let t99 = T::fmuladd(t24, t61, T::fmuladd(-t18, t59, t22 * t60));
     let t100 = t21 - t20;
-    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t101 = T::fmuladd(c_q4, t62, t2 * s_q4);
     let t102 = t16 - t17;
-    let t103 = c_q4 * t65 + t4 * s_q4;
-    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t103 = T::fmuladd(t4, s_q4, c_q4 * t65);
+    let t104 = T::fmuladd(-s_q2, s_q4, c_q4 * t68);
     let t105 = t36 * t89;
-    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t106 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
     let t107 = t56 * t90;
-    let t108 = dq4 * t89 + s_q4 * ddq4;
-    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
-        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t108 = T::fmuladd(s_q4, ddq4, dq4 * t89);
+    let t109 = T::fmuladd(s_q4, t51, t105) + T::fmuladd(t3, t106, t105)
+        - (T::fmuladd(c_q4, t75, -t107) - T::fmuladd(t9, t108, t107));
     let t110 = t57 * t90;
     let t111 = t37 * t89;
-    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
-        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t112 = T::fmuladd(c_q4, t79, -t110) + T::fmuladd(t11, t108, -t110)
+        + (T::fmuladd(s_q4, t53, t111) + T::fmuladd(t5, t106, t111));
     let t113 = t58 * t90;
     let t114 = t32 * t89;
-    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
-        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t115 = T::fmuladd(c_q4, t82, -t113) - T::fmuladd(t13, t108, t113)
+        + (T::fmuladd(c_q2, t106, -t114) - T::fmuladd(s_q4, t42, t114));
     let t116 = t56 * t89;
     let t117 = t36 * t90;
     let t118 = t57 * t89;
     let t119 = t37 * t90;
     let t120 = t32 * t90;
     let t121 = t58 * t89;
-    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
-    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t122 = p.m4 * T::fmuladd(-p.l4, t109, t76 + (t44 + (t29 + t29 + t44) + t76));
+    let t123 = p.m4 * T::fmuladd(p.l4, t115, t83 + (t49 + t49 + t83));
     let t124 = t97 * p.ixx4;
     let t125 = t98 * p.iyy4;
     let t126 = t99 * p.izz4;
-    let t127 = (t8
-        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
-            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
-        - (t60 * t95
-            + t10
-                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
-                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
-        - (t61 * t96
-            + t12
-                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
-                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
-        + (t99 * t124 - t97 * t126);
-    let t128 = (t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
-        + (t22
-            * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
-                + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
-            - (t59 * t91
-                + t18
-                    * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
-                        + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
-        + (t97 * t125 - t98 * t124);
-    let t129 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t127 = T::fmuladd(
+        T::fmuladd(
+            -t59,
+            t94,
+            t8
+                * (T::fmuladd(s_q4, t75, t116) + T::fmuladd(t9, t106, t116)
+                    + (T::fmuladd(c_q4, t51, -t117) - T::fmuladd(t3, t108, t117))),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(t11, t106, -t118) - T::fmuladd(s_q4, t79, t118)
+                    + (T::fmuladd(c_q4, t53, -t119) - T::fmuladd(t5, t108, t119)),
+                t60 * t95,
+            )
+            - T::fmuladd(
+                t12,
+                T::fmuladd(c_q4, t42, -t120) + T::fmuladd(c_q2, t108, -t120)
+                    + (T::fmuladd(s_q4, t82, t121) + T::fmuladd(t13, t106, t121)),
+                t61 * t96,
+            ),
+        p.iyy4,
+        T::fmuladd(-t97, t126, t99 * t124),
+    );
+    let t128 = T::fmuladd(
+        T::fmuladd(
+            t24,
+            T::fmuladd(s_q3, t48, t84) + T::fmuladd(s_q2, t71, t84),
+            t61 * t93,
+        )
+            + (T::fmuladd(
+                -t60,
+                t92,
+                t22
+                    * (T::fmuladd(c_q3, t28, -t87) - T::fmuladd(s_q1, t74, t87)
+                        + (T::fmuladd(t4, t71, -t88) - T::fmuladd(s_q3, t46, t88))),
+            )
+                - T::fmuladd(
+                    t18,
+                    T::fmuladd(c_q3, t30, -t85) + T::fmuladd(c_q1, t74, -t85)
+                        + (T::fmuladd(s_q3, t43, t86) + T::fmuladd(t2, t71, t86)),
+                    t59 * t91,
+                )),
+        p.izz4,
+        T::fmuladd(-t98, t124, t97 * t125),
+    );
+    let t129 = T::fmuladd(
+        p.g,
+        p.m4,
+        p.m4 * T::fmuladd(p.l4, t112, t80 + (t47 + (t31 + t31 + t47) + t80)),
+    );
     let t130 = tau4
-        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
-            * p.ixx4 + (t98 * t126 - t99 * t125));
+        - T::fmuladd(
+            T::fmuladd(-t93, t96, t25 * t115)
+                + (T::fmuladd(t19, t109, t91 * t94) + T::fmuladd(t23, t112, t92 * t95)),
+            p.ixx4,
+            T::fmuladd(-t99, t125, t98 * t126),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t19 * t100 + t23 * t102) * t130
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
-                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t129)
-                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t128,
-                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
-                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
-                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t129
-                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
-                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
-                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
-                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
-                        * t128,
-                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
-                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
-                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t129)
-                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
-                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t128,
-                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t129 - t25 * p.l4 * t123),
+                T::fmuladd(
+                    -T::fmuladd(-t10, t18, t8 * t22),
+                    t128,
+                    T::fmuladd(
+                        -T::fmuladd(t10, t19, t8 * t23),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t23, t102, t19 * t100),
+                            t130,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t102, t14 + (t6 + (t0 + t0 + t6) + t14)),
+                                t129,
+                                T::fmuladd(-p.l4, t100, t15 + (t7 + (t1 + t1 + t7) + t15))
+                                    * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t24,
+                        c_q2 * s_q3,
+                        T::fmuladd(-t22, t5 * s_q3, t18 * (t3 * s_q3)),
+                    ),
+                    t128,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t12,
+                            T::fmuladd(s_q4, t68, s_q2 * c_q4),
+                            T::fmuladd(
+                                -t10,
+                                T::fmuladd(-s_q4, t65, t4 * c_q4),
+                                t8 * T::fmuladd(-s_q4, t62, t2 * c_q4),
+                            ),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t25, t104, T::fmuladd(t23, t103, t19 * t101)),
+                            t130,
+                            T::fmuladd(
+                                -T::fmuladd(p.l4, t104, t69 + (t40 + t40 + t69)),
+                                t123,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l4, t103, t66 + (t39 + t39 + t66)),
+                                    t129,
+                                    T::fmuladd(p.l4, t101, t63 + (t38 + t38 + t63)) * t122,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t13, t24, T::fmuladd(-t9, t18, t11 * t22)),
+                    t128,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t12,
+                            t12 * s_q4,
+                            T::fmuladd(t10, t10 * s_q4, t8 * (t8 * s_q4)),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(p.l4, t12 * c_q4, t70 + t70),
+                            t123,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t10 * c_q4, t67 + t67),
+                                t129,
+                                T::fmuladd(p.l4, t8 * c_q4, t64 + t64) * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                t130
+                    + T::fmuladd(
+                        -t25 * p.l4,
+                        t123,
+                        T::fmuladd(-t23 * p.l4, t129, t19 * p.l4 * t122),
+                    ),
             ],
         ]),
     )

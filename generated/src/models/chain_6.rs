@@ -173,11 +173,13 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -198,7 +200,7 @@ pub fn mass_matrix<T: crate::Real>(
     let t17 = T::lit(2.0) * t16;
     let t18 = p.m6 * (t4 * t4);
     let t19 = p.m5 + p.m6;
-    let t20 = p.l5 * p.m5 + (t13 + p.m6 * t4);
+    let t20 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t13));
     let t21 = p.ixx5 + t8 + (t11 + t17 + t18);
     let t22 = s_q5 * t20;
     let t23 = c_q5 * t20;
@@ -207,93 +209,151 @@ pub fn mass_matrix<T: crate::Real>(
     let t26 = T::lit(2.0) * t25;
     let t27 = t19 * (t3 * t3);
     let t28 = p.m4 + t19;
-    let t29 = p.l4 * p.m4 + (t23 + t3 * t19);
-    let t30 = s_q4 * t14 - c_q4 * t29;
-    let t31 = s_q4 * t29 + c_q4 * t14;
+    let t29 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t19, t23));
+    let t30 = T::fmuladd(-c_q4, t29, s_q4 * t14);
+    let t31 = T::fmuladd(c_q4, t14, s_q4 * t29);
     let t32 = t2 * t30;
     let t33 = (-T::lit(2.0)) * t32;
     let t34 = t28 * (t2 * t2);
     let t35 = p.m3 + t28;
-    let t36 = t30 - t2 * t28 - p.l3 * p.m3;
-    let t37 = s_q3 * t22 + c_q3 * t36;
+    let t36 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t28, t30));
+    let t37 = T::fmuladd(c_q3, t36, s_q3 * t22);
     let t38 = t1 * t37;
     let t39 = (-T::lit(2.0)) * t38;
     let t40 = t35 * (t1 * t1);
     let t41 = s_q3 * t31;
     let t42 = s_q4 * t22;
-    let t43 = c_q3 * t23 - s_q3 * (c_q4 * t22);
+    let t43 = T::fmuladd(-s_q3, c_q4 * t22, c_q3 * t23);
     let t44 = t11 + t16;
     let t45 = s_q5 * t14;
     let t46 = c_q5 * t14;
     let t47 = s_q5 * t44;
     let t48 = t3 * t45;
-    let t49 = c_q5 * t44 + t3 * t13;
-    let t50 = s_q4 * t46 - c_q4 * t13;
-    let t51 = c_q4 * t47 + s_q4 * t48;
-    let t52 = t49 - t2 * t50;
-    let t53 = s_q4 * t47 - c_q4 * t48 - t2 * t45;
-    let t54 = c_q3 * t45 + s_q3 * (c_q4 * t46 + s_q4 * t13);
-    let t55 = c_q3 * t52 - s_q3 * t51 - t1 * t50;
-    let t56 = s_q2 * (s_q3 * t52 + c_q3 * t51) + c_q2 * (t53 - t1 * t54) - t0 * t54;
+    let t49 = T::fmuladd(t3, t13, c_q5 * t44);
+    let t50 = T::fmuladd(-c_q4, t13, s_q4 * t46);
+    let t51 = T::fmuladd(s_q4, t48, c_q4 * t47);
+    let t52 = T::fmuladd(-t2, t50, t49);
+    let t53 = T::fmuladd(-t2, t45, T::fmuladd(-c_q4, t48, s_q4 * t47));
+    let t54 = T::fmuladd(s_q3, T::fmuladd(s_q4, t13, c_q4 * t46), c_q3 * t45);
+    let t55 = T::fmuladd(-t1, t50, T::fmuladd(-s_q3, t51, c_q3 * t52));
+    let t56 = T::fmuladd(
+        -t0,
+        t54,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t54, t53),
+            s_q2 * T::fmuladd(c_q3, t51, s_q3 * t52),
+        ),
+    );
     let t57 = p.iyy5
-        + (t17 + (s_q6 * (s_q6 * t12) + c_q6 * (c_q6 * p.iyy6) - (t16 + t16)));
-    let t58 = p.ixx4 + t7 + (t27 + (t26 + (c_q5 * (c_q5 * t21) + s_q5 * (s_q5 * t57))));
+        + (t17 + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t12)) - (t16 + t16)));
+    let t58 = p.ixx4 + t7
+        + (t27 + (t26 + T::fmuladd(s_q5, s_q5 * t57, c_q5 * (c_q5 * t21))));
     let t59 = p.ixx3 + t6 + (t34 + (t33 + t58));
     let t60 = c_q5 * t57;
-    let t61 = t3 * t22 + (c_q5 * t24 - s_q5 * t60);
+    let t61 = T::fmuladd(t3, t22, T::fmuladd(-s_q5, t60, c_q5 * t24));
     let t62 = s_q6 * p.iyy6;
-    let t63 = c_q6 * t62 - s_q6 * t15 - t4 * t14;
+    let t63 = T::fmuladd(-t4, t14, T::fmuladd(-s_q6, t15, c_q6 * t62));
     let t64 = s_q5 * t63;
-    let t65 = c_q4 * t61 + s_q4 * t64;
-    let t66 = t2 * t22 + t65;
+    let t65 = T::fmuladd(s_q4, t64, c_q4 * t61);
+    let t66 = T::fmuladd(t2, t22, t65);
     let t67 = c_q3 * t66;
-    let t68 = s_q3 * t59 + t67;
+    let t68 = T::fmuladd(s_q3, t59, t67);
     let t69 = s_q3 * t66;
-    let t70 = p.iyy4 + (t26 + (s_q5 * t24 + c_q5 * t60 - (t25 + t25)));
+    let t70 = p.iyy4 + (t26 + (T::fmuladd(c_q5, t60, s_q5 * t24) - (t25 + t25)));
     let t71 = c_q5 * t63;
-    let t72 = t71 - t3 * t14;
+    let t72 = T::fmuladd(-t3, t14, t71);
     let t73 = s_q4 * t72;
     let t74 = c_q4 * t72;
-    let t75 = p.izz5 + t8 + (t18 + (t17 + (c_q6 * t15 + s_q6 * t62)));
+    let t75 = p.izz5 + t8 + (t18 + (t17 + T::fmuladd(s_q6, t62, c_q6 * t15)));
     let t76 = p.izz4 + t7 + (t27 + (t26 + t75));
     let t77 = p.iyy3
-        + (t33 + (t32 + t32 + (c_q4 * (c_q4 * t70 - t73) - s_q4 * (t74 - s_q4 * t76))));
-    let t78 = t69 + c_q3 * t77;
-    let t79 = s_q4 * t61 - c_q4 * t64;
-    let t80 = t74 + s_q4 * t70;
-    let t81 = t73 + c_q4 * t76;
-    let t82 = c_q4 * t80 - s_q4 * t81 - t2 * t31;
-    let t83 = s_q3 * t79 + c_q3 * t82;
-    let t84 = t83 - t1 * t31;
-    let t85 = p.izz3 + t6 + (t34 + (t33 + (s_q4 * t80 + c_q4 * t81)));
-    let t86 = c_q3 * t79 - s_q3 * t82;
-    let t87 = s_q2 * (t1 * (c_q3 * t22 - s_q3 * t36) + (c_q3 * t68 - s_q3 * t78))
-        + c_q2 * t86;
-    let t88 = s_q2 * t83 + c_q2 * (t85 - t38) - t0 * t37;
+        + (t33
+            + (t32 + t32
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t76, t74),
+                    c_q4 * T::fmuladd(c_q4, t70, -t73),
+                )));
+    let t78 = T::fmuladd(c_q3, t77, t69);
+    let t79 = T::fmuladd(-c_q4, t64, s_q4 * t61);
+    let t80 = T::fmuladd(s_q4, t70, t74);
+    let t81 = T::fmuladd(c_q4, t76, t73);
+    let t82 = T::fmuladd(-t2, t31, T::fmuladd(-s_q4, t81, c_q4 * t80));
+    let t83 = T::fmuladd(c_q3, t82, s_q3 * t79);
+    let t84 = T::fmuladd(-t1, t31, t83);
+    let t85 = p.izz3 + t6 + (t34 + (t33 + T::fmuladd(c_q4, t81, s_q4 * t80)));
+    let t86 = T::fmuladd(-s_q3, t82, c_q3 * t79);
+    let t87 = T::fmuladd(
+        c_q2,
+        t86,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t36, c_q3 * t22),
+                T::fmuladd(-s_q3, t78, c_q3 * t68),
+            ),
+    );
+    let t88 = T::fmuladd(-t0, t37, T::fmuladd(c_q2, t85 - t38, s_q2 * t83));
     let t89 = t58 - t32;
-    let t90 = s_q2 * (s_q3 * t89 + c_q3 * t65) + c_q2 * (t79 - t1 * t41) - t0 * t41;
+    let t90 = T::fmuladd(
+        -t0,
+        t41,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t41, t79),
+            s_q2 * T::fmuladd(c_q3, t65, s_q3 * t89),
+        ),
+    );
     let t91 = t25 + t75;
-    let t92 = c_q4 * t71 - s_q4 * t91;
-    let t93 = t2 * t42 + t64;
-    let t94 = t2 * t23 + (s_q4 * t71 + c_q4 * t91);
-    let t95 = t0 * t43 + (s_q2 * (c_q3 * t92 - s_q3 * t93) + c_q2 * (t1 * t43 + t94));
-    let t96 = c_q3 * t89 - s_q3 * t65 - t1 * t30;
-    let t97 = -(t1 * t42 + (c_q3 * t93 + s_q3 * t92));
+    let t92 = T::fmuladd(-s_q4, t91, c_q4 * t71);
+    let t93 = T::fmuladd(t2, t42, t64);
+    let t94 = T::fmuladd(t2, t23, T::fmuladd(c_q4, t91, s_q4 * t71));
+    let t95 = T::fmuladd(
+        t0,
+        t43,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t43, t94),
+            s_q2 * T::fmuladd(-s_q3, t93, c_q3 * t92),
+        ),
+    );
+    let t96 = T::fmuladd(-t1, t30, T::fmuladd(-s_q3, t65, c_q3 * t89));
+    let t97 = -T::fmuladd(t1, t42, T::fmuladd(s_q3, t92, c_q3 * t93));
     let t98 = -t64;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + p.m1 * (p.l1 * p.l1)
-                    + ((p.m2 + t35) * (t0 * t0)
-                        + ((-T::lit(2.0))
-                            * (t0 * (c_q2 * (t37 - t1 * t35 - p.l2 * p.m2) + s_q2 * t31))
-                            + (s_q2
-                                * (s_q2
-                                    * (p.iyy2 + (t39 + (t38 + t38 + (s_q3 * t68 + c_q3 * t78))))
-                                    + c_q2 * t84)
-                                + c_q2
-                                    * (s_q2 * t84
-                                        + c_q2 * (p.izz2 + t5 + (t40 + (t39 + t85))))))),
+                T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                    + T::fmuladd(
+                        p.m2 + t35,
+                        t0 * t0,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t0
+                                * T::fmuladd(
+                                    s_q2,
+                                    t31,
+                                    c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t35, t37)),
+                                ),
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(
+                                    c_q2,
+                                    p.izz2 + t5 + (t40 + (t39 + t85)),
+                                    s_q2 * t84,
+                                ),
+                                s_q2
+                                    * T::fmuladd(
+                                        c_q2,
+                                        t84,
+                                        s_q2
+                                            * (p.iyy2
+                                                + (t39 + (t38 + t38 + T::fmuladd(c_q3, t78, s_q3 * t68)))),
+                                    ),
+                            ),
+                        ),
+                    ),
                 t87,
                 t88,
                 t90,
@@ -305,7 +365,11 @@ pub fn mass_matrix<T: crate::Real>(
                 p.ixx2 + t5
                     + (t40
                         + (t39
-                            + (c_q3 * (c_q3 * t59 - t69) - s_q3 * (t67 - s_q3 * t77)))),
+                            + T::fmuladd(
+                                -s_q3,
+                                T::fmuladd(-s_q3, t77, t67),
+                                c_q3 * T::fmuladd(c_q3, t59, -t69),
+                            ))),
                 t86,
                 t96,
                 t97,
@@ -329,11 +393,13 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -347,8 +413,8 @@ pub fn bias<T: crate::Real>(
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = c_q3 * dq2 + s_q3 * t5;
-    let t14 = c_q3 * t5 - s_q3 * dq2;
+    let t13 = T::fmuladd(s_q3, t5, c_q3 * dq2);
+    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t5);
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -357,8 +423,8 @@ pub fn bias<T: crate::Real>(
     let t20 = p.ixx3 * t13;
     let t21 = p.iyy3 * t14;
     let t22 = p.izz3 * t15;
-    let t23 = c_q4 * t14 + s_q4 * t15;
-    let t24 = c_q4 * t15 - s_q4 * t14;
+    let t23 = T::fmuladd(s_q4, t15, c_q4 * t14);
+    let t24 = T::fmuladd(-s_q4, t14, c_q4 * t15);
     let t25 = dq4 + t13;
     let t26 = t2 * t15;
     let t27 = t2 * t13;
@@ -367,8 +433,8 @@ pub fn bias<T: crate::Real>(
     let t30 = p.ixx4 * t25;
     let t31 = p.iyy4 * t23;
     let t32 = p.izz4 * t24;
-    let t33 = c_q5 * t25 + s_q5 * t23;
-    let t34 = c_q5 * t23 - s_q5 * t25;
+    let t33 = T::fmuladd(s_q5, t23, c_q5 * t25);
+    let t34 = T::fmuladd(-s_q5, t25, c_q5 * t23);
     let t35 = dq5 + t24;
     let t36 = t3 * t24;
     let t37 = t3 * t25;
@@ -377,8 +443,8 @@ pub fn bias<T: crate::Real>(
     let t40 = p.ixx5 * t33;
     let t41 = p.iyy5 * t34;
     let t42 = p.izz5 * t35;
-    let t43 = c_q6 * t34 + s_q6 * t35;
-    let t44 = c_q6 * t35 - s_q6 * t34;
+    let t43 = T::fmuladd(s_q6, t35, c_q6 * t34);
+    let t44 = T::fmuladd(-s_q6, t34, c_q6 * t35);
     let t45 = dq6 + t33;
     let t46 = t4 * t35;
     let t47 = t4 * t33;
@@ -388,75 +454,147 @@ pub fn bias<T: crate::Real>(
     let t51 = p.iyy6 * t43;
     let t52 = p.izz6 * t44;
     let t53 = s_q2 * t9;
-    let t54 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
-    let t55 = dq3 * t14 + s_q3 * t7;
-    let t56 = c_q3 * t7 - dq3 * t13;
-    let t57 = t5 * t17 + t1 * t8;
-    let t58 = t6 * t16 + dq2 * t17 + c_q2 * t9;
-    let t59 = t5 * t16 + t53;
-    let t60 = s_q3 * t58 - c_q3 * t57;
-    let t61 = s_q3 * t57 + c_q3 * t58;
-    let t62 = p.m3 * (t60 - p.l3 * t8 - t14 * t19);
-    let t63 = p.m3 * (t14 * t18 + (t59 + p.l3 * t55));
-    let t64 = dq4 * t24 + (c_q4 * t56 - s_q4 * t8);
-    let t65 = dq4 * t23 + (s_q4 * t56 + c_q4 * t8);
-    let t66 = t60 - t2 * t8 - t14 * t27;
-    let t67 = t15 * t26 + t13 * t27 + t61;
-    let t68 = t14 * t26 + (t59 + t2 * t55);
-    let t69 = c_q4 * t67 - s_q4 * t68;
-    let t70 = s_q4 * t67 + c_q4 * t68;
-    let t71 = p.m4 * (t66 - p.l4 * t65 - t23 * t29);
-    let t72 = p.m4 * (t23 * t28 + (t70 + p.l4 * t55));
-    let t73 = dq5 * t34 + (c_q5 * t55 + s_q5 * t64);
-    let t74 = c_q5 * t64 - s_q5 * t55 - dq5 * t33;
-    let t75 = t66 - t3 * t65 - t23 * t37;
-    let t76 = t24 * t36 + t25 * t37 + t69;
-    let t77 = t23 * t36 + (t70 + t3 * t55);
-    let t78 = c_q5 * t75 + s_q5 * t76;
-    let t79 = c_q5 * t76 - s_q5 * t75;
-    let t80 = p.m5 * (t78 - p.l5 * t65 - t34 * t39);
-    let t81 = p.m5 * (t34 * t38 + (t77 + p.l5 * t73));
-    let t82 = dq6 * t43 + (s_q6 * t74 + c_q6 * t65);
-    let t83 = t35 * t46 + t33 * t47 + t79;
-    let t84 = t34 * t46 + (t77 + t4 * t73);
-    let t85 = p.m6 * (t78 - t4 * t65 - t34 * t47 - p.l6 * t82 - t43 * t49);
-    let t86 = p.m6 * (t44 * t48 + t45 * t49 + (c_q6 * t83 - s_q6 * t84));
-    let t87 = p.m6 * (t43 * t48 + (s_q6 * t83 + c_q6 * t84 + p.l6 * t73));
-    let t88 = t44 * t50 - t45 * t52 + p.iyy6 * (dq6 * t44 + (c_q6 * t74 - s_q6 * t65));
-    let t89 = p.l6 * t87 + (t43 * t52 - t44 * t51 + p.ixx6 * t73);
-    let t90 = p.l6 * t85 + (t45 * t51 - t43 * t50 - p.izz6 * t82);
-    let t91 = s_q6 * t86 - c_q6 * t87;
+    let t54 = p.m2 * T::fmuladd(p.l2, t8, t5 * (p.l2 * dq2));
+    let t55 = T::fmuladd(s_q3, t7, dq3 * t14);
+    let t56 = T::fmuladd(-dq3, t13, c_q3 * t7);
+    let t57 = T::fmuladd(t1, t8, t5 * t17);
+    let t58 = T::fmuladd(c_q2, t9, T::fmuladd(dq2, t17, t6 * t16));
+    let t59 = T::fmuladd(t5, t16, t53);
+    let t60 = T::fmuladd(-c_q3, t57, s_q3 * t58);
+    let t61 = T::fmuladd(c_q3, t58, s_q3 * t57);
+    let t62 = p.m3 * T::fmuladd(-t14, t19, T::fmuladd(-p.l3, t8, t60));
+    let t63 = p.m3 * T::fmuladd(t14, t18, T::fmuladd(p.l3, t55, t59));
+    let t64 = T::fmuladd(dq4, t24, T::fmuladd(-s_q4, t8, c_q4 * t56));
+    let t65 = T::fmuladd(dq4, t23, T::fmuladd(c_q4, t8, s_q4 * t56));
+    let t66 = T::fmuladd(-t14, t27, T::fmuladd(-t2, t8, t60));
+    let t67 = T::fmuladd(t13, t27, t15 * t26) + t61;
+    let t68 = T::fmuladd(t14, t26, T::fmuladd(t2, t55, t59));
+    let t69 = T::fmuladd(-s_q4, t68, c_q4 * t67);
+    let t70 = T::fmuladd(c_q4, t68, s_q4 * t67);
+    let t71 = p.m4 * T::fmuladd(-t23, t29, T::fmuladd(-p.l4, t65, t66));
+    let t72 = p.m4 * T::fmuladd(t23, t28, T::fmuladd(p.l4, t55, t70));
+    let t73 = T::fmuladd(dq5, t34, T::fmuladd(s_q5, t64, c_q5 * t55));
+    let t74 = T::fmuladd(-dq5, t33, T::fmuladd(-s_q5, t55, c_q5 * t64));
+    let t75 = T::fmuladd(-t23, t37, T::fmuladd(-t3, t65, t66));
+    let t76 = T::fmuladd(t25, t37, t24 * t36) + t69;
+    let t77 = T::fmuladd(t23, t36, T::fmuladd(t3, t55, t70));
+    let t78 = T::fmuladd(s_q5, t76, c_q5 * t75);
+    let t79 = T::fmuladd(-s_q5, t75, c_q5 * t76);
+    let t80 = p.m5 * T::fmuladd(-t34, t39, T::fmuladd(-p.l5, t65, t78));
+    let t81 = p.m5 * T::fmuladd(t34, t38, T::fmuladd(p.l5, t73, t77));
+    let t82 = T::fmuladd(dq6, t43, T::fmuladd(c_q6, t65, s_q6 * t74));
+    let t83 = T::fmuladd(t33, t47, t35 * t46) + t79;
+    let t84 = T::fmuladd(t34, t46, T::fmuladd(t4, t73, t77));
+    let t85 = p.m6
+        * T::fmuladd(
+            -t43,
+            t49,
+            T::fmuladd(-p.l6, t82, T::fmuladd(-t34, t47, T::fmuladd(-t4, t65, t78))),
+        );
+    let t86 = p.m6
+        * (T::fmuladd(t45, t49, t44 * t48) + T::fmuladd(-s_q6, t84, c_q6 * t83));
+    let t87 = p.m6
+        * T::fmuladd(t43, t48, T::fmuladd(p.l6, t73, T::fmuladd(c_q6, t84, s_q6 * t83)));
+    let t88 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t44, T::fmuladd(-s_q6, t65, c_q6 * t74)),
+        T::fmuladd(-t45, t52, t44 * t50),
+    );
+    let t89 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(p.ixx6, t73, T::fmuladd(-t44, t51, t43 * t52)),
+    );
+    let t90 = T::fmuladd(
+        p.l6,
+        t85,
+        T::fmuladd(-p.izz6, t82, T::fmuladd(-t43, t50, t45 * t51)),
+    );
+    let t91 = T::fmuladd(-c_q6, t87, s_q6 * t86);
     let t92 = t80 + t85;
-    let t93 = p.m5 * (t35 * t38 + t33 * t39 + t79) + (c_q6 * t86 + s_q6 * t87);
+    let t93 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t33, t39, t35 * t38) + t79,
+        T::fmuladd(s_q6, t87, c_q6 * t86),
+    );
     let t94 = t91 - t81;
-    let t95 = p.l5 * t81 + (t34 * t42 - t35 * t41 + p.ixx5 * t73) + (t89 - t4 * t91);
-    let t96 = t35 * t40 - t33 * t42 + p.iyy5 * t74 + (c_q6 * t88 - s_q6 * t90);
-    let t97 = p.l5 * t80 + (t33 * t41 - t34 * t40 - p.izz5 * t65)
-        + (s_q6 * t88 + c_q6 * t90 + t4 * t85);
-    let t98 = c_q5 * t92 - s_q5 * t93;
+    let t95 = T::fmuladd(
+        p.l5,
+        t81,
+        T::fmuladd(p.ixx5, t73, T::fmuladd(-t35, t41, t34 * t42)),
+    ) + T::fmuladd(-t4, t91, t89);
+    let t96 = T::fmuladd(p.iyy5, t74, T::fmuladd(-t33, t42, t35 * t40))
+        + T::fmuladd(-s_q6, t90, c_q6 * t88);
+    let t97 = T::fmuladd(
+        p.l5,
+        t80,
+        T::fmuladd(-p.izz5, t65, T::fmuladd(-t34, t40, t33 * t41)),
+    ) + T::fmuladd(t4, t85, T::fmuladd(c_q6, t90, s_q6 * t88));
+    let t98 = T::fmuladd(-s_q5, t93, c_q5 * t92);
     let t99 = t71 + t98;
-    let t100 = p.m4 * (t24 * t28 + t25 * t29 + t69) + (s_q5 * t92 + c_q5 * t93);
+    let t100 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t25, t29, t24 * t28) + t69,
+        T::fmuladd(c_q5, t93, s_q5 * t92),
+    );
     let t101 = t94 - t72;
-    let t102 = p.l4 * t72 + (t23 * t32 - t24 * t31 + p.ixx4 * t55)
-        + (c_q5 * t95 - s_q5 * t96 - t3 * t94);
-    let t103 = t24 * t30 - t25 * t32 + p.iyy4 * t64 + (s_q5 * t95 + c_q5 * t96);
-    let t104 = p.l4 * t71 + (t25 * t31 - t23 * t30 - p.izz4 * t65) + (t97 + t3 * t98);
-    let t105 = s_q4 * t100 + c_q4 * t101;
-    let t106 = p.l3 * t63 + (t14 * t22 - t15 * t21 + p.ixx3 * t55) + (t102 - t2 * t105);
-    let t107 = t15 * t20 - t13 * t22 + p.iyy3 * t56 + (c_q4 * t103 - s_q4 * t104);
-    let t108 = p.l3 * t62 + (t13 * t21 - t14 * t20 - p.izz3 * t8)
-        + (s_q4 * t103 + c_q4 * t104 + t2 * t99);
-    let t109 = c_q3 * (t62 + t99)
-        - s_q3 * (p.m3 * (t15 * t18 + t13 * t19 + t61) + (c_q4 * t100 - s_q4 * t101));
+    let t102 = T::fmuladd(
+        p.l4,
+        t72,
+        T::fmuladd(p.ixx4, t55, T::fmuladd(-t24, t31, t23 * t32)),
+    ) + T::fmuladd(-t3, t94, T::fmuladd(-s_q5, t96, c_q5 * t95));
+    let t103 = T::fmuladd(p.iyy4, t64, T::fmuladd(-t25, t32, t24 * t30))
+        + T::fmuladd(c_q5, t96, s_q5 * t95);
+    let t104 = T::fmuladd(
+        p.l4,
+        t71,
+        T::fmuladd(-p.izz4, t65, T::fmuladd(-t23, t30, t25 * t31)),
+    ) + T::fmuladd(t3, t98, t97);
+    let t105 = T::fmuladd(c_q4, t101, s_q4 * t100);
+    let t106 = T::fmuladd(
+        p.l3,
+        t63,
+        T::fmuladd(p.ixx3, t55, T::fmuladd(-t15, t21, t14 * t22)),
+    ) + T::fmuladd(-t2, t105, t102);
+    let t107 = T::fmuladd(p.iyy3, t56, T::fmuladd(-t13, t22, t15 * t20))
+        + T::fmuladd(-s_q4, t104, c_q4 * t103);
+    let t108 = T::fmuladd(
+        p.l3,
+        t62,
+        T::fmuladd(-p.izz3, t8, T::fmuladd(-t14, t20, t13 * t21)),
+    ) + T::fmuladd(t2, t99, T::fmuladd(c_q4, t104, s_q4 * t103));
+    let t109 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t13, t19, t15 * t18) + t61,
+            T::fmuladd(-s_q4, t101, c_q4 * t100),
+        ),
+        c_q3 * (t62 + t99),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q2 * (t6 * t10 - dq2 * t12 + p.iyy2 * t7 + (s_q3 * t106 + c_q3 * t107))
-                    + c_q2
-                        * (dq2 * t11 - t5 * t10 - p.izz2 * t8 - p.l2 * t54
-                            + (t108 + t1 * t109)) + t0 * (t109 - t54),
-                t5 * t12 - t6 * t11 + p.l2 * (p.m2 * (t5 * (p.l2 * t6) + t53))
-                    + (c_q3 * t106 - s_q3 * t107 - t1 * (t105 - t63)),
+                T::fmuladd(
+                    t0,
+                    t109 - t54,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(
+                            -p.l2,
+                            t54,
+                            T::fmuladd(-p.izz2, t8, T::fmuladd(-t5, t10, dq2 * t11)),
+                        ) + T::fmuladd(t1, t109, t108),
+                        s_q2
+                            * (T::fmuladd(p.iyy2, t7, T::fmuladd(-dq2, t12, t6 * t10))
+                                + T::fmuladd(c_q3, t107, s_q3 * t106)),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t5, p.l2 * t6, t53),
+                    T::fmuladd(-t6, t11, t5 * t12),
+                ) + T::fmuladd(-t1, t105 - t63, T::fmuladd(-s_q3, t107, c_q3 * t106)),
                 t108,
                 t102,
                 t97,
@@ -474,12 +612,14 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l2 + p.l2;
     let t1 = p.l3 + p.l3;
     let t2 = p.l4 + p.l4;
@@ -489,50 +629,75 @@ pub fn gravity<T: crate::Real>(
     let t6 = c_q2 * t5;
     let t7 = s_q2 * t5;
     let t8 = p.m2 * t4;
-    let t9 = c_q3 * t4 + s_q3 * t6;
-    let t10 = c_q3 * t6 - s_q3 * t4;
+    let t9 = T::fmuladd(s_q3, t6, c_q3 * t4);
+    let t10 = T::fmuladd(-s_q3, t4, c_q3 * t6);
     let t11 = p.m3 * t9;
     let t12 = p.m3 * t7;
-    let t13 = c_q4 * t10 - s_q4 * t7;
-    let t14 = s_q4 * t10 + c_q4 * t7;
+    let t13 = T::fmuladd(-s_q4, t7, c_q4 * t10);
+    let t14 = T::fmuladd(c_q4, t7, s_q4 * t10);
     let t15 = p.m4 * t9;
     let t16 = p.m4 * t14;
-    let t17 = c_q5 * t9 + s_q5 * t13;
-    let t18 = c_q5 * t13 - s_q5 * t9;
+    let t17 = T::fmuladd(s_q5, t13, c_q5 * t9);
+    let t18 = T::fmuladd(-s_q5, t9, c_q5 * t13);
     let t19 = p.m5 * t17;
     let t20 = p.m5 * t14;
     let t21 = p.m6 * t17;
-    let t22 = p.m6 * (c_q6 * t18 - s_q6 * t14);
-    let t23 = p.m6 * (s_q6 * t18 + c_q6 * t14);
+    let t22 = p.m6 * T::fmuladd(-s_q6, t14, c_q6 * t18);
+    let t23 = p.m6 * T::fmuladd(c_q6, t14, s_q6 * t18);
     let t24 = p.l6 * t23;
     let t25 = p.l6 * t21;
-    let t26 = s_q6 * t22 - c_q6 * t23;
+    let t26 = T::fmuladd(-c_q6, t23, s_q6 * t22);
     let t27 = s_q6 * t25;
     let t28 = t19 + t21;
-    let t29 = p.m5 * t18 + (c_q6 * t22 + s_q6 * t23);
+    let t29 = T::fmuladd(p.m5, t18, T::fmuladd(s_q6, t23, c_q6 * t22));
     let t30 = t26 - t20;
-    let t31 = p.l5 * t20 + (t24 - t3 * t26);
-    let t32 = p.l5 * t19 + (c_q6 * t25 + t3 * t21);
-    let t33 = c_q5 * t28 - s_q5 * t29;
-    let t34 = s_q5 * t31 - c_q5 * t27;
+    let t31 = T::fmuladd(p.l5, t20, T::fmuladd(-t3, t26, t24));
+    let t32 = T::fmuladd(p.l5, t19, T::fmuladd(t3, t21, c_q6 * t25));
+    let t33 = T::fmuladd(-s_q5, t29, c_q5 * t28);
+    let t34 = T::fmuladd(-c_q5, t27, s_q5 * t31);
     let t35 = t15 + t33;
-    let t36 = p.m4 * t13 + (s_q5 * t28 + c_q5 * t29);
+    let t36 = T::fmuladd(p.m4, t13, T::fmuladd(c_q5, t29, s_q5 * t28));
     let t37 = t30 - t16;
-    let t38 = p.l4 * t16 + (c_q5 * t31 + s_q5 * t27 - t2 * t30);
-    let t39 = p.l4 * t15 + (t32 + t2 * t33);
-    let t40 = s_q4 * t36 + c_q4 * t37;
-    let t41 = c_q4 * t34 - s_q4 * t39;
-    let t42 = p.l3 * t12 + (t38 - t1 * t40);
-    let t43 = p.l3 * t11 + (s_q4 * t34 + c_q4 * t39 + t1 * t35);
-    let t44 = c_q3 * (t11 + t35) - s_q3 * (p.m3 * t10 + (c_q4 * t36 - s_q4 * t37));
+    let t38 = T::fmuladd(
+        p.l4,
+        t16,
+        T::fmuladd(-t2, t30, T::fmuladd(s_q5, t27, c_q5 * t31)),
+    );
+    let t39 = T::fmuladd(p.l4, t15, T::fmuladd(t2, t33, t32));
+    let t40 = T::fmuladd(c_q4, t37, s_q4 * t36);
+    let t41 = T::fmuladd(-s_q4, t39, c_q4 * t34);
+    let t42 = T::fmuladd(p.l3, t12, T::fmuladd(-t1, t40, t38));
+    let t43 = T::fmuladd(
+        p.l3,
+        t11,
+        T::fmuladd(t1, t35, T::fmuladd(c_q4, t39, s_q4 * t34)),
+    );
+    let t44 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t10, T::fmuladd(-s_q4, t37, c_q4 * t36)),
+        c_q3 * (t11 + t35),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (p.m1 * t4)
-                    + (s_q2 * (s_q3 * t42 + c_q3 * t41)
-                        + c_q2 * (p.l2 * t8 + (t43 + t0 * t44))
-                        + (p.l1 + p.l1) * (t8 + t44)),
-                p.l2 * (p.m2 * t7) + (c_q3 * t42 - s_q3 * t41 - t0 * (t40 - t12)),
+                T::fmuladd(
+                    p.l1,
+                    p.m1 * t4,
+                    T::fmuladd(
+                        p.l1 + p.l1,
+                        t8 + t44,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(p.l2, t8, T::fmuladd(t0, t44, t43)),
+                            s_q2 * T::fmuladd(c_q3, t41, s_q3 * t42),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * t7,
+                    T::fmuladd(-t0, t40 - t12, T::fmuladd(-s_q3, t41, c_q3 * t42)),
+                ),
                 t43,
                 t38,
                 t32,
@@ -617,12 +782,14 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -631,133 +798,200 @@ pub fn generalized_forces<T: crate::Real>(
     let t5 = s_q1 * p.g;
     let t6 = s_q2 * dq1;
     let t7 = c_q2 * dq1;
-    let t8 = s_q2 * ddq1 + dq2 * t7;
-    let t9 = c_q2 * ddq1 - dq2 * t6;
-    let t10 = t5 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(dq2, t7, s_q2 * ddq1);
+    let t9 = T::fmuladd(-dq2, t6, c_q2 * ddq1);
+    let t10 = T::fmuladd(ddq1, t0, t5);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = c_q3 * dq2 + s_q3 * t6;
-    let t18 = c_q3 * t6 - s_q3 * dq2;
+    let t17 = T::fmuladd(s_q3, t6, c_q3 * dq2);
+    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
     let t19 = dq3 + t7;
-    let t20 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t17;
+    let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, c_q3 * ddq2));
+    let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
-    let t25 = t10 + t1 * t9 - t6 * t24;
-    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
-    let t27 = t6 * t23 + (t12 + ddq2 * t1);
-    let t28 = c_q3 * t25 + s_q3 * t26;
-    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t25 = T::fmuladd(-t6, t24, T::fmuladd(t1, t9, t10));
+    let t26 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t24, t7 * t23));
+    let t27 = T::fmuladd(t6, t23, T::fmuladd(ddq2, t1, t12));
+    let t28 = T::fmuladd(s_q3, t26, c_q3 * t25);
+    let t29 = T::fmuladd(-s_q3, t25, c_q3 * t26);
     let t30 = p.l3 * t19;
     let t31 = p.l3 * t17;
-    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
-    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t32 = p.m3 * T::fmuladd(-t18, t31, T::fmuladd(p.l3, t22, t28));
+    let t33 = p.m3 * T::fmuladd(t18, t30, T::fmuladd(p.l3, t20, t27));
     let t34 = p.ixx3 * t17;
     let t35 = p.iyy3 * t18;
     let t36 = p.izz3 * t19;
-    let t37 = c_q4 * t18 + s_q4 * t19;
-    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t37 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t38 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t39 = dq4 + t17;
-    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
-    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t40 = T::fmuladd(dq4, t38, T::fmuladd(s_q4, t22, c_q4 * t21));
+    let t41 = T::fmuladd(-dq4, t37, T::fmuladd(-s_q4, t21, c_q4 * t22));
     let t42 = ddq4 + t20;
     let t43 = t2 * t19;
     let t44 = t2 * t17;
-    let t45 = t28 + t2 * t22 - t18 * t44;
-    let t46 = t29 + (t19 * t43 + t17 * t44);
-    let t47 = t18 * t43 + (t27 + t2 * t20);
-    let t48 = c_q4 * t46 - s_q4 * t47;
-    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t45 = T::fmuladd(-t18, t44, T::fmuladd(t2, t22, t28));
+    let t46 = t29 + T::fmuladd(t17, t44, t19 * t43);
+    let t47 = T::fmuladd(t18, t43, T::fmuladd(t2, t20, t27));
+    let t48 = T::fmuladd(-s_q4, t47, c_q4 * t46);
+    let t49 = T::fmuladd(c_q4, t47, s_q4 * t46);
     let t50 = p.l4 * t38;
     let t51 = p.l4 * t39;
-    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
-    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t52 = p.m4 * T::fmuladd(-t37, t51, T::fmuladd(p.l4, t41, t45));
+    let t53 = p.m4 * T::fmuladd(t37, t50, T::fmuladd(p.l4, t42, t49));
     let t54 = p.ixx4 * t39;
     let t55 = p.iyy4 * t37;
     let t56 = p.izz4 * t38;
-    let t57 = c_q5 * t39 + s_q5 * t37;
-    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t57 = T::fmuladd(s_q5, t37, c_q5 * t39);
+    let t58 = T::fmuladd(-s_q5, t39, c_q5 * t37);
     let t59 = dq5 + t38;
-    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
-    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t60 = T::fmuladd(dq5, t58, T::fmuladd(s_q5, t40, c_q5 * t42));
+    let t61 = T::fmuladd(-dq5, t57, T::fmuladd(-s_q5, t42, c_q5 * t40));
     let t62 = ddq5 + t41;
     let t63 = t3 * t38;
     let t64 = t3 * t39;
-    let t65 = t45 + t3 * t41 - t37 * t64;
-    let t66 = t48 + (t38 * t63 + t39 * t64);
-    let t67 = t37 * t63 + (t49 + t3 * t42);
-    let t68 = c_q5 * t65 + s_q5 * t66;
-    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t65 = T::fmuladd(-t37, t64, T::fmuladd(t3, t41, t45));
+    let t66 = t48 + T::fmuladd(t39, t64, t38 * t63);
+    let t67 = T::fmuladd(t37, t63, T::fmuladd(t3, t42, t49));
+    let t68 = T::fmuladd(s_q5, t66, c_q5 * t65);
+    let t69 = T::fmuladd(-s_q5, t65, c_q5 * t66);
     let t70 = p.l5 * t59;
     let t71 = p.l5 * t57;
-    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
-    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t72 = p.m5 * T::fmuladd(-t58, t71, T::fmuladd(p.l5, t62, t68));
+    let t73 = p.m5 * T::fmuladd(t58, t70, T::fmuladd(p.l5, t60, t67));
     let t74 = p.ixx5 * t57;
     let t75 = p.iyy5 * t58;
     let t76 = p.izz5 * t59;
-    let t77 = c_q6 * t58 + s_q6 * t59;
-    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t77 = T::fmuladd(s_q6, t59, c_q6 * t58);
+    let t78 = T::fmuladd(-s_q6, t58, c_q6 * t59);
     let t79 = dq6 + t57;
-    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t80 = T::fmuladd(-dq6, t77, T::fmuladd(-s_q6, t61, c_q6 * t62));
     let t81 = ddq6 + t60;
     let t82 = t4 * t59;
     let t83 = t4 * t57;
-    let t84 = t69 + (t59 * t82 + t57 * t83);
-    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t84 = t69 + T::fmuladd(t57, t83, t59 * t82);
+    let t85 = T::fmuladd(t58, t82, T::fmuladd(t4, t60, t67));
     let t86 = p.l6 * t78;
     let t87 = p.l6 * t79;
-    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
-    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
-    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t88 = p.m6
+        * T::fmuladd(
+            -t77,
+            t87,
+            T::fmuladd(p.l6, t80, T::fmuladd(-t58, t83, T::fmuladd(t4, t62, t68))),
+        );
+    let t89 = p.m6
+        * (T::fmuladd(-s_q6, t85, c_q6 * t84) + T::fmuladd(t79, t87, t78 * t86));
+    let t90 = p.m6
+        * T::fmuladd(t77, t86, T::fmuladd(p.l6, t81, T::fmuladd(c_q6, t85, s_q6 * t84)));
     let t91 = p.ixx6 * t79;
     let t92 = p.iyy6 * t77;
     let t93 = p.izz6 * t78;
-    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
-    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
-    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
-    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t94 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t78, T::fmuladd(s_q6, t62, c_q6 * t61)),
+        T::fmuladd(-t79, t93, t78 * t91),
+    );
+    let t95 = T::fmuladd(
+        p.l6,
+        t90,
+        T::fmuladd(p.ixx6, t81, T::fmuladd(-t78, t92, t77 * t93)),
+    );
+    let t96 = T::fmuladd(
+        p.l6,
+        t88,
+        T::fmuladd(p.izz6, t80, T::fmuladd(-t77, t91, t79 * t92)),
+    );
+    let t97 = T::fmuladd(-c_q6, t90, s_q6 * t89);
     let t98 = t72 + t88;
-    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t99 = T::fmuladd(
+        p.m5,
+        t69 + T::fmuladd(t57, t71, t59 * t70),
+        T::fmuladd(s_q6, t90, c_q6 * t89),
+    );
     let t100 = t97 - t73;
-    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
-    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
-    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
-        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
-    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t101 = T::fmuladd(
+        p.l5,
+        t73,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t59, t75, t58 * t76)),
+    ) + T::fmuladd(-t4, t97, t95);
+    let t102 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t57, t76, t59 * t74))
+        + T::fmuladd(-s_q6, t96, c_q6 * t94);
+    let t103 = T::fmuladd(
+        p.l5,
+        t72,
+        T::fmuladd(p.izz5, t62, T::fmuladd(-t58, t74, t57 * t75)),
+    ) + T::fmuladd(t4, t88, T::fmuladd(c_q6, t96, s_q6 * t94));
+    let t104 = T::fmuladd(-s_q5, t99, c_q5 * t98);
     let t105 = t52 + t104;
-    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t106 = T::fmuladd(
+        p.m4,
+        t48 + T::fmuladd(t39, t51, t38 * t50),
+        T::fmuladd(c_q5, t99, s_q5 * t98),
+    );
     let t107 = t100 - t53;
-    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
-        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
-    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
-    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
-        + (t103 + t3 * t104);
-    let t111 = s_q4 * t106 + c_q4 * t107;
-    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
-        + (t108 - t2 * t111);
-    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
-    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
-        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
-    let t115 = c_q3 * (t32 + t105)
-        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
+    let t108 = T::fmuladd(
+        p.l4,
+        t53,
+        T::fmuladd(p.ixx4, t42, T::fmuladd(-t38, t55, t37 * t56)),
+    ) + T::fmuladd(-t3, t100, T::fmuladd(-s_q5, t102, c_q5 * t101));
+    let t109 = T::fmuladd(p.iyy4, t40, T::fmuladd(-t39, t56, t38 * t54))
+        + T::fmuladd(c_q5, t102, s_q5 * t101);
+    let t110 = T::fmuladd(
+        p.l4,
+        t52,
+        T::fmuladd(p.izz4, t41, T::fmuladd(-t37, t54, t39 * t55)),
+    ) + T::fmuladd(t3, t104, t103);
+    let t111 = T::fmuladd(c_q4, t107, s_q4 * t106);
+    let t112 = T::fmuladd(
+        p.l3,
+        t33,
+        T::fmuladd(p.ixx3, t20, T::fmuladd(-t19, t35, t18 * t36)),
+    ) + T::fmuladd(-t2, t111, t108);
+    let t113 = T::fmuladd(p.iyy3, t21, T::fmuladd(-t17, t36, t19 * t34))
+        + T::fmuladd(-s_q4, t110, c_q4 * t109);
+    let t114 = T::fmuladd(
+        p.l3,
+        t32,
+        T::fmuladd(p.izz3, t22, T::fmuladd(-t18, t34, t17 * t35)),
+    ) + T::fmuladd(t2, t105, T::fmuladd(c_q4, t110, s_q4 * t109));
+    let t115 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t29 + T::fmuladd(t17, t31, t19 * t30),
+            T::fmuladd(-s_q4, t107, c_q4 * t106),
+        ),
+        c_q3 * (t32 + t105),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
-                            + (s_q3 * t112 + c_q3 * t113))
-                        + c_q2
-                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
-                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
-                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
-                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t5), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t13 + t115,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t13,
+                                T::fmuladd(p.izz2, t9, T::fmuladd(-t6, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t115, t114),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t16, t7 * t14))
+                                    + T::fmuladd(c_q3, t113, s_q3 * t112)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t12)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t7, t15, t6 * t16)),
+                ) + T::fmuladd(-t1, t111 - t33, T::fmuladd(-s_q3, t113, c_q3 * t112)),
                 t114,
                 t108,
                 t103,
@@ -779,12 +1013,14 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -793,133 +1029,200 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t5 = s_q1 * p.g;
     let t6 = s_q2 * dq1;
     let t7 = c_q2 * dq1;
-    let t8 = s_q2 * ddq1 + dq2 * t7;
-    let t9 = c_q2 * ddq1 - dq2 * t6;
-    let t10 = t5 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(dq2, t7, s_q2 * ddq1);
+    let t9 = T::fmuladd(-dq2, t6, c_q2 * ddq1);
+    let t10 = T::fmuladd(ddq1, t0, t5);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = c_q3 * dq2 + s_q3 * t6;
-    let t18 = c_q3 * t6 - s_q3 * dq2;
+    let t17 = T::fmuladd(s_q3, t6, c_q3 * dq2);
+    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
     let t19 = dq3 + t7;
-    let t20 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t17;
+    let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, c_q3 * ddq2));
+    let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
-    let t25 = t10 + t1 * t9 - t6 * t24;
-    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
-    let t27 = t6 * t23 + (t12 + ddq2 * t1);
-    let t28 = c_q3 * t25 + s_q3 * t26;
-    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t25 = T::fmuladd(-t6, t24, T::fmuladd(t1, t9, t10));
+    let t26 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t24, t7 * t23));
+    let t27 = T::fmuladd(t6, t23, T::fmuladd(ddq2, t1, t12));
+    let t28 = T::fmuladd(s_q3, t26, c_q3 * t25);
+    let t29 = T::fmuladd(-s_q3, t25, c_q3 * t26);
     let t30 = p.l3 * t19;
     let t31 = p.l3 * t17;
-    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
-    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t32 = p.m3 * T::fmuladd(-t18, t31, T::fmuladd(p.l3, t22, t28));
+    let t33 = p.m3 * T::fmuladd(t18, t30, T::fmuladd(p.l3, t20, t27));
     let t34 = p.ixx3 * t17;
     let t35 = p.iyy3 * t18;
     let t36 = p.izz3 * t19;
-    let t37 = c_q4 * t18 + s_q4 * t19;
-    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t37 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t38 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t39 = dq4 + t17;
-    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
-    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t40 = T::fmuladd(dq4, t38, T::fmuladd(s_q4, t22, c_q4 * t21));
+    let t41 = T::fmuladd(-dq4, t37, T::fmuladd(-s_q4, t21, c_q4 * t22));
     let t42 = ddq4 + t20;
     let t43 = t2 * t19;
     let t44 = t2 * t17;
-    let t45 = t28 + t2 * t22 - t18 * t44;
-    let t46 = t29 + (t19 * t43 + t17 * t44);
-    let t47 = t18 * t43 + (t27 + t2 * t20);
-    let t48 = c_q4 * t46 - s_q4 * t47;
-    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t45 = T::fmuladd(-t18, t44, T::fmuladd(t2, t22, t28));
+    let t46 = t29 + T::fmuladd(t17, t44, t19 * t43);
+    let t47 = T::fmuladd(t18, t43, T::fmuladd(t2, t20, t27));
+    let t48 = T::fmuladd(-s_q4, t47, c_q4 * t46);
+    let t49 = T::fmuladd(c_q4, t47, s_q4 * t46);
     let t50 = p.l4 * t38;
     let t51 = p.l4 * t39;
-    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
-    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t52 = p.m4 * T::fmuladd(-t37, t51, T::fmuladd(p.l4, t41, t45));
+    let t53 = p.m4 * T::fmuladd(t37, t50, T::fmuladd(p.l4, t42, t49));
     let t54 = p.ixx4 * t39;
     let t55 = p.iyy4 * t37;
     let t56 = p.izz4 * t38;
-    let t57 = c_q5 * t39 + s_q5 * t37;
-    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t57 = T::fmuladd(s_q5, t37, c_q5 * t39);
+    let t58 = T::fmuladd(-s_q5, t39, c_q5 * t37);
     let t59 = dq5 + t38;
-    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
-    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t60 = T::fmuladd(dq5, t58, T::fmuladd(s_q5, t40, c_q5 * t42));
+    let t61 = T::fmuladd(-dq5, t57, T::fmuladd(-s_q5, t42, c_q5 * t40));
     let t62 = ddq5 + t41;
     let t63 = t3 * t38;
     let t64 = t3 * t39;
-    let t65 = t45 + t3 * t41 - t37 * t64;
-    let t66 = t48 + (t38 * t63 + t39 * t64);
-    let t67 = t37 * t63 + (t49 + t3 * t42);
-    let t68 = c_q5 * t65 + s_q5 * t66;
-    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t65 = T::fmuladd(-t37, t64, T::fmuladd(t3, t41, t45));
+    let t66 = t48 + T::fmuladd(t39, t64, t38 * t63);
+    let t67 = T::fmuladd(t37, t63, T::fmuladd(t3, t42, t49));
+    let t68 = T::fmuladd(s_q5, t66, c_q5 * t65);
+    let t69 = T::fmuladd(-s_q5, t65, c_q5 * t66);
     let t70 = p.l5 * t59;
     let t71 = p.l5 * t57;
-    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
-    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t72 = p.m5 * T::fmuladd(-t58, t71, T::fmuladd(p.l5, t62, t68));
+    let t73 = p.m5 * T::fmuladd(t58, t70, T::fmuladd(p.l5, t60, t67));
     let t74 = p.ixx5 * t57;
     let t75 = p.iyy5 * t58;
     let t76 = p.izz5 * t59;
-    let t77 = c_q6 * t58 + s_q6 * t59;
-    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t77 = T::fmuladd(s_q6, t59, c_q6 * t58);
+    let t78 = T::fmuladd(-s_q6, t58, c_q6 * t59);
     let t79 = dq6 + t57;
-    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t80 = T::fmuladd(-dq6, t77, T::fmuladd(-s_q6, t61, c_q6 * t62));
     let t81 = ddq6 + t60;
     let t82 = t4 * t59;
     let t83 = t4 * t57;
-    let t84 = t69 + (t59 * t82 + t57 * t83);
-    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t84 = t69 + T::fmuladd(t57, t83, t59 * t82);
+    let t85 = T::fmuladd(t58, t82, T::fmuladd(t4, t60, t67));
     let t86 = p.l6 * t78;
     let t87 = p.l6 * t79;
-    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
-    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
-    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t88 = p.m6
+        * T::fmuladd(
+            -t77,
+            t87,
+            T::fmuladd(p.l6, t80, T::fmuladd(-t58, t83, T::fmuladd(t4, t62, t68))),
+        );
+    let t89 = p.m6
+        * (T::fmuladd(-s_q6, t85, c_q6 * t84) + T::fmuladd(t79, t87, t78 * t86));
+    let t90 = p.m6
+        * T::fmuladd(t77, t86, T::fmuladd(p.l6, t81, T::fmuladd(c_q6, t85, s_q6 * t84)));
     let t91 = p.ixx6 * t79;
     let t92 = p.iyy6 * t77;
     let t93 = p.izz6 * t78;
-    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
-    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
-    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
-    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t94 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t78, T::fmuladd(s_q6, t62, c_q6 * t61)),
+        T::fmuladd(-t79, t93, t78 * t91),
+    );
+    let t95 = T::fmuladd(
+        p.l6,
+        t90,
+        T::fmuladd(p.ixx6, t81, T::fmuladd(-t78, t92, t77 * t93)),
+    );
+    let t96 = T::fmuladd(
+        p.l6,
+        t88,
+        T::fmuladd(p.izz6, t80, T::fmuladd(-t77, t91, t79 * t92)),
+    );
+    let t97 = T::fmuladd(-c_q6, t90, s_q6 * t89);
     let t98 = t72 + t88;
-    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t99 = T::fmuladd(
+        p.m5,
+        t69 + T::fmuladd(t57, t71, t59 * t70),
+        T::fmuladd(s_q6, t90, c_q6 * t89),
+    );
     let t100 = t97 - t73;
-    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
-    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
-    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
-        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
-    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t101 = T::fmuladd(
+        p.l5,
+        t73,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t59, t75, t58 * t76)),
+    ) + T::fmuladd(-t4, t97, t95);
+    let t102 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t57, t76, t59 * t74))
+        + T::fmuladd(-s_q6, t96, c_q6 * t94);
+    let t103 = T::fmuladd(
+        p.l5,
+        t72,
+        T::fmuladd(p.izz5, t62, T::fmuladd(-t58, t74, t57 * t75)),
+    ) + T::fmuladd(t4, t88, T::fmuladd(c_q6, t96, s_q6 * t94));
+    let t104 = T::fmuladd(-s_q5, t99, c_q5 * t98);
     let t105 = t52 + t104;
-    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t106 = T::fmuladd(
+        p.m4,
+        t48 + T::fmuladd(t39, t51, t38 * t50),
+        T::fmuladd(c_q5, t99, s_q5 * t98),
+    );
     let t107 = t100 - t53;
-    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
-        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
-    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
-    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
-        + (t103 + t3 * t104);
-    let t111 = s_q4 * t106 + c_q4 * t107;
-    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
-        + (t108 - t2 * t111);
-    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
-    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
-        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
-    let t115 = c_q3 * (t32 + t105)
-        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
+    let t108 = T::fmuladd(
+        p.l4,
+        t53,
+        T::fmuladd(p.ixx4, t42, T::fmuladd(-t38, t55, t37 * t56)),
+    ) + T::fmuladd(-t3, t100, T::fmuladd(-s_q5, t102, c_q5 * t101));
+    let t109 = T::fmuladd(p.iyy4, t40, T::fmuladd(-t39, t56, t38 * t54))
+        + T::fmuladd(c_q5, t102, s_q5 * t101);
+    let t110 = T::fmuladd(
+        p.l4,
+        t52,
+        T::fmuladd(p.izz4, t41, T::fmuladd(-t37, t54, t39 * t55)),
+    ) + T::fmuladd(t3, t104, t103);
+    let t111 = T::fmuladd(c_q4, t107, s_q4 * t106);
+    let t112 = T::fmuladd(
+        p.l3,
+        t33,
+        T::fmuladd(p.ixx3, t20, T::fmuladd(-t19, t35, t18 * t36)),
+    ) + T::fmuladd(-t2, t111, t108);
+    let t113 = T::fmuladd(p.iyy3, t21, T::fmuladd(-t17, t36, t19 * t34))
+        + T::fmuladd(-s_q4, t110, c_q4 * t109);
+    let t114 = T::fmuladd(
+        p.l3,
+        t32,
+        T::fmuladd(p.izz3, t22, T::fmuladd(-t18, t34, t17 * t35)),
+    ) + T::fmuladd(t2, t105, T::fmuladd(c_q4, t110, s_q4 * t109));
+    let t115 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t29 + T::fmuladd(t17, t31, t19 * t30),
+            T::fmuladd(-s_q4, t107, c_q4 * t106),
+        ),
+        c_q3 * (t32 + t105),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
-                            + (s_q3 * t112 + c_q3 * t113))
-                        + c_q2
-                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
-                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
-                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
-                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t5), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t13 + t115,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t13,
+                                T::fmuladd(p.izz2, t9, T::fmuladd(-t6, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t115, t114),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t16, t7 * t14))
+                                    + T::fmuladd(c_q3, t113, s_q3 * t112)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t12)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t7, t15, t6 * t16)),
+                ) + T::fmuladd(-t1, t111 - t33, T::fmuladd(-s_q3, t113, c_q3 * t112)),
                 t114,
                 t108,
                 t103,
@@ -941,12 +1244,14 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -957,24 +1262,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t7 = c_q2 * dq1;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
-    let t10 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t11 = s_q2 * t10;
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t6;
     let t14 = p.izz2 * t7;
-    let t15 = c_q3 * dq2 + s_q3 * t6;
-    let t16 = c_q3 * t6 - s_q3 * dq2;
+    let t15 = T::fmuladd(s_q3, t6, c_q3 * dq2);
+    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
     let t17 = dq3 + t7;
     let t18 = t1 * t7;
     let t19 = dq2 * t1;
-    let t20 = c_q2 * t10 + (t7 * t18 + dq2 * t19);
+    let t20 = T::fmuladd(c_q2, t10, T::fmuladd(dq2, t19, t7 * t18));
     let t21 = p.l3 * t17;
     let t22 = p.l3 * t15;
     let t23 = p.ixx3 * t15;
     let t24 = p.iyy3 * t16;
     let t25 = p.izz3 * t17;
-    let t26 = c_q4 * t16 + s_q4 * t17;
-    let t27 = c_q4 * t17 - s_q4 * t16;
+    let t26 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t27 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t28 = dq4 + t15;
     let t29 = t2 * t17;
     let t30 = t2 * t15;
@@ -983,8 +1288,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t33 = p.ixx4 * t28;
     let t34 = p.iyy4 * t26;
     let t35 = p.izz4 * t27;
-    let t36 = c_q5 * t28 + s_q5 * t26;
-    let t37 = c_q5 * t26 - s_q5 * t28;
+    let t36 = T::fmuladd(s_q5, t26, c_q5 * t28);
+    let t37 = T::fmuladd(-s_q5, t28, c_q5 * t26);
     let t38 = dq5 + t27;
     let t39 = t3 * t27;
     let t40 = t3 * t28;
@@ -993,8 +1298,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t43 = p.ixx5 * t36;
     let t44 = p.iyy5 * t37;
     let t45 = p.izz5 * t38;
-    let t46 = c_q6 * t37 + s_q6 * t38;
-    let t47 = c_q6 * t38 - s_q6 * t37;
+    let t46 = T::fmuladd(s_q6, t38, c_q6 * t37);
+    let t47 = T::fmuladd(-s_q6, t37, c_q6 * t38);
     let t48 = dq6 + t36;
     let t49 = t4 * t38;
     let t50 = t4 * t36;
@@ -1003,65 +1308,123 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t53 = p.ixx6 * t48;
     let t54 = p.iyy6 * t46;
     let t55 = p.izz6 * t47;
-    let t56 = dq3 * t16 + s_q3 * t8;
-    let t57 = c_q3 * t8 - dq3 * t15;
-    let t58 = dq4 * t27 + (c_q4 * t57 - s_q4 * t9);
-    let t59 = dq4 * t26 + (s_q4 * t57 + c_q4 * t9);
-    let t60 = dq5 * t37 + (c_q5 * t56 + s_q5 * t58);
-    let t61 = c_q5 * t58 - s_q5 * t56 - dq5 * t36;
-    let t62 = dq6 * t46 + (s_q6 * t61 + c_q6 * t59);
-    let t63 = t47 * t53 - t48 * t55 + p.iyy6 * (dq6 * t47 + (c_q6 * t61 - s_q6 * t59));
-    let t64 = p.m2 * (t5 - p.l2 * t9 - t6 * (p.l2 * dq2));
-    let t65 = t5 - t1 * t9 - t6 * t19;
-    let t66 = t11 + t6 * t18;
-    let t67 = s_q3 * t20 + c_q3 * t65;
-    let t68 = c_q3 * t20 - s_q3 * t65;
-    let t69 = p.m3 * (t67 - p.l3 * t9 - t16 * t22);
-    let t70 = p.m3 * (t16 * t21 + (p.l3 * t56 + t66));
-    let t71 = t67 - t2 * t9 - t16 * t30;
-    let t72 = t17 * t29 + t15 * t30 + t68;
-    let t73 = t16 * t29 + (t2 * t56 + t66);
-    let t74 = c_q4 * t72 - s_q4 * t73;
-    let t75 = s_q4 * t72 + c_q4 * t73;
-    let t76 = p.m4 * (t71 - p.l4 * t59 - t26 * t32);
-    let t77 = p.m4 * (t26 * t31 + (p.l4 * t56 + t75));
-    let t78 = t71 - t3 * t59 - t26 * t40;
-    let t79 = t27 * t39 + t28 * t40 + t74;
-    let t80 = t26 * t39 + (t3 * t56 + t75);
-    let t81 = c_q5 * t78 + s_q5 * t79;
-    let t82 = c_q5 * t79 - s_q5 * t78;
-    let t83 = p.m5 * (t81 - p.l5 * t59 - t37 * t42);
-    let t84 = p.m5 * (t37 * t41 + (p.l5 * t60 + t80));
-    let t85 = t38 * t49 + t36 * t50 + t82;
-    let t86 = t37 * t49 + (t4 * t60 + t80);
-    let t87 = p.m6 * (t81 - t4 * t59 - t37 * t50 - p.l6 * t62 - t46 * t52);
-    let t88 = p.m6 * (t47 * t51 + t48 * t52 + (c_q6 * t85 - s_q6 * t86));
-    let t89 = p.m6 * (t46 * t51 + (p.l6 * t60 + (s_q6 * t85 + c_q6 * t86)));
-    let t90 = t46 * t55 - t47 * t54 + p.ixx6 * t60 + p.l6 * t89;
-    let t91 = t48 * t54 - t46 * t53 - p.izz6 * t62 + p.l6 * t87;
-    let t92 = s_q6 * t88 - c_q6 * t89;
+    let t56 = T::fmuladd(s_q3, t8, dq3 * t16);
+    let t57 = T::fmuladd(-dq3, t15, c_q3 * t8);
+    let t58 = T::fmuladd(dq4, t27, T::fmuladd(-s_q4, t9, c_q4 * t57));
+    let t59 = T::fmuladd(dq4, t26, T::fmuladd(c_q4, t9, s_q4 * t57));
+    let t60 = T::fmuladd(dq5, t37, T::fmuladd(s_q5, t58, c_q5 * t56));
+    let t61 = T::fmuladd(-dq5, t36, T::fmuladd(-s_q5, t56, c_q5 * t58));
+    let t62 = T::fmuladd(dq6, t46, T::fmuladd(c_q6, t59, s_q6 * t61));
+    let t63 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t47, T::fmuladd(-s_q6, t59, c_q6 * t61)),
+        T::fmuladd(-t48, t55, t47 * t53),
+    );
+    let t64 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(-p.l2, t9, t5));
+    let t65 = T::fmuladd(-t6, t19, T::fmuladd(-t1, t9, t5));
+    let t66 = T::fmuladd(t6, t18, t11);
+    let t67 = T::fmuladd(c_q3, t65, s_q3 * t20);
+    let t68 = T::fmuladd(-s_q3, t65, c_q3 * t20);
+    let t69 = p.m3 * T::fmuladd(-t16, t22, T::fmuladd(-p.l3, t9, t67));
+    let t70 = p.m3 * T::fmuladd(t16, t21, T::fmuladd(p.l3, t56, t66));
+    let t71 = T::fmuladd(-t16, t30, T::fmuladd(-t2, t9, t67));
+    let t72 = T::fmuladd(t15, t30, t17 * t29) + t68;
+    let t73 = T::fmuladd(t16, t29, T::fmuladd(t2, t56, t66));
+    let t74 = T::fmuladd(-s_q4, t73, c_q4 * t72);
+    let t75 = T::fmuladd(c_q4, t73, s_q4 * t72);
+    let t76 = p.m4 * T::fmuladd(-t26, t32, T::fmuladd(-p.l4, t59, t71));
+    let t77 = p.m4 * T::fmuladd(t26, t31, T::fmuladd(p.l4, t56, t75));
+    let t78 = T::fmuladd(-t26, t40, T::fmuladd(-t3, t59, t71));
+    let t79 = T::fmuladd(t28, t40, t27 * t39) + t74;
+    let t80 = T::fmuladd(t26, t39, T::fmuladd(t3, t56, t75));
+    let t81 = T::fmuladd(s_q5, t79, c_q5 * t78);
+    let t82 = T::fmuladd(-s_q5, t78, c_q5 * t79);
+    let t83 = p.m5 * T::fmuladd(-t37, t42, T::fmuladd(-p.l5, t59, t81));
+    let t84 = p.m5 * T::fmuladd(t37, t41, T::fmuladd(p.l5, t60, t80));
+    let t85 = T::fmuladd(t36, t50, t38 * t49) + t82;
+    let t86 = T::fmuladd(t37, t49, T::fmuladd(t4, t60, t80));
+    let t87 = p.m6
+        * T::fmuladd(
+            -t46,
+            t52,
+            T::fmuladd(-p.l6, t62, T::fmuladd(-t37, t50, T::fmuladd(-t4, t59, t81))),
+        );
+    let t88 = p.m6
+        * (T::fmuladd(t48, t52, t47 * t51) + T::fmuladd(-s_q6, t86, c_q6 * t85));
+    let t89 = p.m6
+        * T::fmuladd(t46, t51, T::fmuladd(p.l6, t60, T::fmuladd(c_q6, t86, s_q6 * t85)));
+    let t90 = T::fmuladd(
+        p.l6,
+        t89,
+        T::fmuladd(p.ixx6, t60, T::fmuladd(-t47, t54, t46 * t55)),
+    );
+    let t91 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(-p.izz6, t62, T::fmuladd(-t46, t53, t48 * t54)),
+    );
+    let t92 = T::fmuladd(-c_q6, t89, s_q6 * t88);
     let t93 = t83 + t87;
-    let t94 = p.m5 * (t38 * t41 + t36 * t42 + t82) + (c_q6 * t88 + s_q6 * t89);
+    let t94 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t36, t42, t38 * t41) + t82,
+        T::fmuladd(s_q6, t89, c_q6 * t88),
+    );
     let t95 = t92 - t84;
-    let t96 = t37 * t45 - t38 * t44 + p.ixx5 * t60 + p.l5 * t84 + (t90 - t4 * t92);
-    let t97 = t38 * t43 - t36 * t45 + p.iyy5 * t61 + (c_q6 * t63 - s_q6 * t91);
-    let t98 = t36 * t44 - t37 * t43 - p.izz5 * t59 + p.l5 * t83
-        + (s_q6 * t63 + c_q6 * t91 + t4 * t87);
-    let t99 = c_q5 * t93 - s_q5 * t94;
+    let t96 = T::fmuladd(
+        p.l5,
+        t84,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t38, t44, t37 * t45)),
+    ) + T::fmuladd(-t4, t92, t90);
+    let t97 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t36, t45, t38 * t43))
+        + T::fmuladd(-s_q6, t91, c_q6 * t63);
+    let t98 = T::fmuladd(
+        p.l5,
+        t83,
+        T::fmuladd(-p.izz5, t59, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(t4, t87, T::fmuladd(c_q6, t91, s_q6 * t63));
+    let t99 = T::fmuladd(-s_q5, t94, c_q5 * t93);
     let t100 = t76 + t99;
-    let t101 = p.m4 * (t27 * t31 + t28 * t32 + t74) + (s_q5 * t93 + c_q5 * t94);
+    let t101 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t28, t32, t27 * t31) + t74,
+        T::fmuladd(c_q5, t94, s_q5 * t93),
+    );
     let t102 = t95 - t77;
-    let t103 = t26 * t35 - t27 * t34 + p.ixx4 * t56 + p.l4 * t77
-        + (c_q5 * t96 - s_q5 * t97 - t3 * t95);
-    let t104 = t27 * t33 - t28 * t35 + p.iyy4 * t58 + (s_q5 * t96 + c_q5 * t97);
-    let t105 = t28 * t34 - t26 * t33 - p.izz4 * t59 + p.l4 * t76 + (t98 + t3 * t99);
-    let t106 = s_q4 * t101 + c_q4 * t102;
-    let t107 = t16 * t25 - t17 * t24 + p.ixx3 * t56 + p.l3 * t70 + (t103 - t2 * t106);
-    let t108 = t17 * t23 - t15 * t25 + p.iyy3 * t57 + (c_q4 * t104 - s_q4 * t105);
-    let t109 = t15 * t24 - t16 * t23 - p.izz3 * t9 + p.l3 * t69
-        + (s_q4 * t104 + c_q4 * t105 + t2 * t100);
-    let t110 = c_q3 * (t69 + t100)
-        - s_q3 * (p.m3 * (t17 * t21 + t15 * t22 + t68) + (c_q4 * t101 - s_q4 * t102));
+    let t103 = T::fmuladd(
+        p.l4,
+        t77,
+        T::fmuladd(p.ixx4, t56, T::fmuladd(-t27, t34, t26 * t35)),
+    ) + T::fmuladd(-t3, t95, T::fmuladd(-s_q5, t97, c_q5 * t96));
+    let t104 = T::fmuladd(p.iyy4, t58, T::fmuladd(-t28, t35, t27 * t33))
+        + T::fmuladd(c_q5, t97, s_q5 * t96);
+    let t105 = T::fmuladd(
+        p.l4,
+        t76,
+        T::fmuladd(-p.izz4, t59, T::fmuladd(-t26, t33, t28 * t34)),
+    ) + T::fmuladd(t3, t99, t98);
+    let t106 = T::fmuladd(c_q4, t102, s_q4 * t101);
+    let t107 = T::fmuladd(
+        p.l3,
+        t70,
+        T::fmuladd(p.ixx3, t56, T::fmuladd(-t17, t24, t16 * t25)),
+    ) + T::fmuladd(-t2, t106, t103);
+    let t108 = T::fmuladd(p.iyy3, t57, T::fmuladd(-t15, t25, t17 * t23))
+        + T::fmuladd(-s_q4, t105, c_q4 * t104);
+    let t109 = T::fmuladd(
+        p.l3,
+        t69,
+        T::fmuladd(-p.izz3, t9, T::fmuladd(-t16, t23, t15 * t24)),
+    ) + T::fmuladd(t2, t100, T::fmuladd(c_q4, t105, s_q4 * t104));
+    let t110 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t22, t17 * t21) + t68,
+            T::fmuladd(-s_q4, t102, c_q4 * t101),
+        ),
+        c_q3 * (t69 + t100),
+    );
     let t111 = p.m2 * (p.l2 * p.l2);
     let t112 = p.m3 * (p.l3 * p.l3);
     let t113 = p.m4 * (p.l4 * p.l4);
@@ -1077,7 +1440,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t123 = T::lit(2.0) * t122;
     let t124 = p.m6 * (t4 * t4);
     let t125 = p.m5 + p.m6;
-    let t126 = p.l5 * p.m5 + (t119 + p.m6 * t4);
+    let t126 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t119));
     let t127 = p.ixx5 + t114 + (t117 + t123 + t124);
     let t128 = s_q5 * t126;
     let t129 = c_q5 * t126;
@@ -1086,102 +1449,154 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t132 = T::lit(2.0) * t131;
     let t133 = t125 * (t3 * t3);
     let t134 = p.m4 + t125;
-    let t135 = p.l4 * p.m4 + (t129 + t3 * t125);
-    let t136 = s_q4 * t120 - c_q4 * t135;
-    let t137 = s_q4 * t135 + c_q4 * t120;
+    let t135 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t125, t129));
+    let t136 = T::fmuladd(-c_q4, t135, s_q4 * t120);
+    let t137 = T::fmuladd(c_q4, t120, s_q4 * t135);
     let t138 = t2 * t136;
     let t139 = (-T::lit(2.0)) * t138;
     let t140 = t134 * (t2 * t2);
     let t141 = p.m3 + t134;
-    let t142 = t136 - t2 * t134 - p.l3 * p.m3;
-    let t143 = s_q3 * t128 + c_q3 * t142;
+    let t142 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t134, t136));
+    let t143 = T::fmuladd(c_q3, t142, s_q3 * t128);
     let t144 = t1 * t143;
     let t145 = (-T::lit(2.0)) * t144;
     let t146 = t141 * (t1 * t1);
     let t147 = s_q3 * t137;
     let t148 = s_q4 * t128;
-    let t149 = c_q3 * t129 - s_q3 * (c_q4 * t128);
+    let t149 = T::fmuladd(-s_q3, c_q4 * t128, c_q3 * t129);
     let t150 = t117 + t122;
     let t151 = s_q5 * t120;
     let t152 = c_q5 * t120;
     let t153 = s_q5 * t150;
     let t154 = t3 * t151;
-    let t155 = c_q5 * t150 + t3 * t119;
-    let t156 = s_q4 * t152 - c_q4 * t119;
-    let t157 = c_q4 * t153 + s_q4 * t154;
-    let t158 = t155 - t2 * t156;
-    let t159 = s_q4 * t153 - c_q4 * t154 - t2 * t151;
-    let t160 = c_q3 * t151 + s_q3 * (c_q4 * t152 + s_q4 * t119);
-    let t161 = c_q3 * t158 - s_q3 * t157 - t1 * t156;
-    let t162 = s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 - t1 * t160)
-        - t0 * t160;
+    let t155 = T::fmuladd(t3, t119, c_q5 * t150);
+    let t156 = T::fmuladd(-c_q4, t119, s_q4 * t152);
+    let t157 = T::fmuladd(s_q4, t154, c_q4 * t153);
+    let t158 = T::fmuladd(-t2, t156, t155);
+    let t159 = T::fmuladd(-t2, t151, T::fmuladd(-c_q4, t154, s_q4 * t153));
+    let t160 = T::fmuladd(s_q3, T::fmuladd(s_q4, t119, c_q4 * t152), c_q3 * t151);
+    let t161 = T::fmuladd(-t1, t156, T::fmuladd(-s_q3, t157, c_q3 * t158));
+    let t162 = T::fmuladd(
+        -t0,
+        t160,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t160, t159),
+            s_q2 * T::fmuladd(c_q3, t157, s_q3 * t158),
+        ),
+    );
     let t163 = p.iyy5
-        + (t123 + (s_q6 * (s_q6 * t118) + c_q6 * (c_q6 * p.iyy6) - (t122 + t122)));
+        + (t123
+            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t118)) - (t122 + t122)));
     let t164 = p.ixx4 + t113
-        + (t133 + (t132 + (c_q5 * (c_q5 * t127) + s_q5 * (s_q5 * t163))));
+        + (t133 + (t132 + T::fmuladd(s_q5, s_q5 * t163, c_q5 * (c_q5 * t127))));
     let t165 = p.ixx3 + t112 + (t140 + (t139 + t164));
     let t166 = c_q5 * t163;
-    let t167 = t3 * t128 + (c_q5 * t130 - s_q5 * t166);
+    let t167 = T::fmuladd(t3, t128, T::fmuladd(-s_q5, t166, c_q5 * t130));
     let t168 = s_q6 * p.iyy6;
-    let t169 = c_q6 * t168 - s_q6 * t121 - t4 * t120;
+    let t169 = T::fmuladd(-t4, t120, T::fmuladd(-s_q6, t121, c_q6 * t168));
     let t170 = s_q5 * t169;
-    let t171 = c_q4 * t167 + s_q4 * t170;
-    let t172 = t2 * t128 + t171;
+    let t171 = T::fmuladd(s_q4, t170, c_q4 * t167);
+    let t172 = T::fmuladd(t2, t128, t171);
     let t173 = c_q3 * t172;
-    let t174 = s_q3 * t165 + t173;
+    let t174 = T::fmuladd(s_q3, t165, t173);
     let t175 = s_q3 * t172;
-    let t176 = p.iyy4 + (t132 + (s_q5 * t130 + c_q5 * t166 - (t131 + t131)));
+    let t176 = p.iyy4 + (t132 + (T::fmuladd(c_q5, t166, s_q5 * t130) - (t131 + t131)));
     let t177 = c_q5 * t169;
-    let t178 = t177 - t3 * t120;
+    let t178 = T::fmuladd(-t3, t120, t177);
     let t179 = s_q4 * t178;
     let t180 = c_q4 * t178;
-    let t181 = p.izz5 + t114 + (t124 + (t123 + (c_q6 * t121 + s_q6 * t168)));
+    let t181 = p.izz5 + t114 + (t124 + (t123 + T::fmuladd(s_q6, t168, c_q6 * t121)));
     let t182 = p.izz4 + t113 + (t133 + (t132 + t181));
     let t183 = p.iyy3
         + (t139
             + (t138 + t138
-                + (c_q4 * (c_q4 * t176 - t179) - s_q4 * (t180 - s_q4 * t182))));
-    let t184 = t175 + c_q3 * t183;
-    let t185 = s_q4 * t167 - c_q4 * t170;
-    let t186 = t180 + s_q4 * t176;
-    let t187 = t179 + c_q4 * t182;
-    let t188 = c_q4 * t186 - s_q4 * t187 - t2 * t137;
-    let t189 = s_q3 * t185 + c_q3 * t188;
-    let t190 = t189 - t1 * t137;
-    let t191 = p.izz3 + t112 + (t140 + (t139 + (s_q4 * t186 + c_q4 * t187)));
-    let t192 = c_q3 * t185 - s_q3 * t188;
-    let t193 = s_q2 * (t1 * (c_q3 * t128 - s_q3 * t142) + (c_q3 * t174 - s_q3 * t184))
-        + c_q2 * t192;
-    let t194 = s_q2 * t189 + c_q2 * (t191 - t144) - t0 * t143;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t182, t180),
+                    c_q4 * T::fmuladd(c_q4, t176, -t179),
+                )));
+    let t184 = T::fmuladd(c_q3, t183, t175);
+    let t185 = T::fmuladd(-c_q4, t170, s_q4 * t167);
+    let t186 = T::fmuladd(s_q4, t176, t180);
+    let t187 = T::fmuladd(c_q4, t182, t179);
+    let t188 = T::fmuladd(-t2, t137, T::fmuladd(-s_q4, t187, c_q4 * t186));
+    let t189 = T::fmuladd(c_q3, t188, s_q3 * t185);
+    let t190 = T::fmuladd(-t1, t137, t189);
+    let t191 = p.izz3 + t112 + (t140 + (t139 + T::fmuladd(c_q4, t187, s_q4 * t186)));
+    let t192 = T::fmuladd(-s_q3, t188, c_q3 * t185);
+    let t193 = T::fmuladd(
+        c_q2,
+        t192,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t142, c_q3 * t128),
+                T::fmuladd(-s_q3, t184, c_q3 * t174),
+            ),
+    );
+    let t194 = T::fmuladd(-t0, t143, T::fmuladd(c_q2, t191 - t144, s_q2 * t189));
     let t195 = t164 - t138;
-    let t196 = s_q2 * (s_q3 * t195 + c_q3 * t171) + c_q2 * (t185 - t1 * t147)
-        - t0 * t147;
+    let t196 = T::fmuladd(
+        -t0,
+        t147,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t147, t185),
+            s_q2 * T::fmuladd(c_q3, t171, s_q3 * t195),
+        ),
+    );
     let t197 = t131 + t181;
-    let t198 = c_q4 * t177 - s_q4 * t197;
-    let t199 = t2 * t148 + t170;
-    let t200 = t2 * t129 + (s_q4 * t177 + c_q4 * t197);
-    let t201 = t0 * t149
-        + (s_q2 * (c_q3 * t198 - s_q3 * t199) + c_q2 * (t1 * t149 + t200));
-    let t202 = c_q3 * t195 - s_q3 * t171 - t1 * t136;
-    let t203 = -(t1 * t148 + (c_q3 * t199 + s_q3 * t198));
+    let t198 = T::fmuladd(-s_q4, t197, c_q4 * t177);
+    let t199 = T::fmuladd(t2, t148, t170);
+    let t200 = T::fmuladd(t2, t129, T::fmuladd(c_q4, t197, s_q4 * t177));
+    let t201 = T::fmuladd(
+        t0,
+        t149,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t149, t200),
+            s_q2 * T::fmuladd(-s_q3, t199, c_q3 * t198),
+        ),
+    );
+    let t202 = T::fmuladd(-t1, t136, T::fmuladd(-s_q3, t171, c_q3 * t195));
+    let t203 = -T::fmuladd(t1, t148, T::fmuladd(s_q3, t198, c_q3 * t199));
     let t204 = -t170;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t141) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t143 - t1 * t141 - p.l2 * p.m2) + s_q2 * t137))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t145 + (t144 + t144 + (s_q3 * t174 + c_q3 * t184))))
-                                        + c_q2 * t190)
-                                    + c_q2
-                                        * (s_q2 * t190
-                                            + c_q2 * (p.izz2 + t111 + (t146 + (t145 + t191))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t141,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        s_q2,
+                                        t137,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t141, t143)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t111 + (t146 + (t145 + t191)),
+                                        s_q2 * t190,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t190,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t145
+                                                        + (t144 + t144 + T::fmuladd(c_q3, t184, s_q3 * t174)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t193,
                     t194,
                     t196,
@@ -1193,8 +1608,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     p.ixx2 + t111
                         + (t146
                             + (t145
-                                + (c_q3 * (c_q3 * t165 - t175)
-                                    - s_q3 * (t173 - s_q3 * t183)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t183, t173),
+                                    c_q3 * T::fmuladd(c_q3, t165, -t175),
+                                ))),
                     t192,
                     t202,
                     t203,
@@ -1210,16 +1628,36 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau1
-                        - (p.l1 * (p.m1 * t5)
-                            + (s_q2
-                                * (t7 * t12 - dq2 * t14 + p.iyy2 * t8
-                                    + (s_q3 * t107 + c_q3 * t108))
-                                + c_q2
-                                    * (dq2 * t13 - t6 * t12 - p.izz2 * t9 + p.l2 * t64
-                                        + (t109 + t1 * t110)) + t0 * (t64 + t110))),
+                        - T::fmuladd(
+                            p.l1,
+                            p.m1 * t5,
+                            T::fmuladd(
+                                t0,
+                                t64 + t110,
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        p.l2,
+                                        t64,
+                                        T::fmuladd(-p.izz2, t9, T::fmuladd(-t6, t12, dq2 * t13)),
+                                    ) + T::fmuladd(t1, t110, t109),
+                                    s_q2
+                                        * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t14, t7 * t12))
+                                            + T::fmuladd(c_q3, t108, s_q3 * t107)),
+                                ),
+                            ),
+                        ),
                     tau2
-                        - (t6 * t14 - t7 * t13 + p.l2 * (p.m2 * (t11 + t6 * (p.l2 * t7)))
-                            + (c_q3 * t107 - s_q3 * t108 - t1 * (t106 - t70))),
+                        - (T::fmuladd(
+                            p.l2,
+                            p.m2 * T::fmuladd(t6, p.l2 * t7, t11),
+                            T::fmuladd(-t7, t13, t6 * t14),
+                        )
+                            + T::fmuladd(
+                                -t1,
+                                t106 - t70,
+                                T::fmuladd(-s_q3, t108, c_q3 * t107),
+                            )),
                     tau3 - t109,
                     tau4 - t103,
                     tau5 - t98,
@@ -1244,12 +1682,14 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1265,8 +1705,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = c_q3 * dq2 + s_q3 * t7;
-    let t16 = c_q3 * t7 - s_q3 * dq2;
+    let t15 = T::fmuladd(s_q3, t7, c_q3 * dq2);
+    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t7);
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -1275,8 +1715,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t22 = p.ixx3 * t15;
     let t23 = p.iyy3 * t16;
     let t24 = p.izz3 * t17;
-    let t25 = c_q4 * t16 + s_q4 * t17;
-    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t25 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t26 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t27 = dq4 + t15;
     let t28 = t2 * t17;
     let t29 = t2 * t15;
@@ -1285,8 +1725,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t32 = p.ixx4 * t27;
     let t33 = p.iyy4 * t25;
     let t34 = p.izz4 * t26;
-    let t35 = c_q5 * t27 + s_q5 * t25;
-    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t35 = T::fmuladd(s_q5, t25, c_q5 * t27);
+    let t36 = T::fmuladd(-s_q5, t27, c_q5 * t25);
     let t37 = dq5 + t26;
     let t38 = t3 * t26;
     let t39 = t3 * t27;
@@ -1295,8 +1735,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t42 = p.ixx5 * t35;
     let t43 = p.iyy5 * t36;
     let t44 = p.izz5 * t37;
-    let t45 = c_q6 * t36 + s_q6 * t37;
-    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t45 = T::fmuladd(s_q6, t37, c_q6 * t36);
+    let t46 = T::fmuladd(-s_q6, t36, c_q6 * t37);
     let t47 = dq6 + t35;
     let t48 = t4 * t37;
     let t49 = t4 * t35;
@@ -1306,105 +1746,175 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
     let t55 = s_q2 * t11;
-    let t56 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
-    let t57 = dq3 * t16 + s_q3 * t9;
-    let t58 = c_q3 * t9 - dq3 * t15;
-    let t59 = t7 * t19 + t1 * t10;
-    let t60 = t8 * t18 + dq2 * t19 + c_q2 * t11;
-    let t61 = t7 * t18 + t55;
-    let t62 = s_q3 * t60 - c_q3 * t59;
-    let t63 = s_q3 * t59 + c_q3 * t60;
-    let t64 = p.m3 * (t62 - p.l3 * t10 - t16 * t21);
-    let t65 = p.m3 * (t16 * t20 + (t61 + p.l3 * t57));
-    let t66 = dq4 * t26 + (c_q4 * t58 - s_q4 * t10);
-    let t67 = dq4 * t25 + (s_q4 * t58 + c_q4 * t10);
-    let t68 = t62 - t2 * t10 - t16 * t29;
-    let t69 = t17 * t28 + t15 * t29 + t63;
-    let t70 = t16 * t28 + (t61 + t2 * t57);
-    let t71 = c_q4 * t69 - s_q4 * t70;
-    let t72 = s_q4 * t69 + c_q4 * t70;
-    let t73 = p.m4 * (t68 - p.l4 * t67 - t25 * t31);
-    let t74 = p.m4 * (t25 * t30 + (t72 + p.l4 * t57));
-    let t75 = dq5 * t36 + (c_q5 * t57 + s_q5 * t66);
-    let t76 = c_q5 * t66 - s_q5 * t57 - dq5 * t35;
-    let t77 = t68 - t3 * t67 - t25 * t39;
-    let t78 = t26 * t38 + t27 * t39 + t71;
-    let t79 = t25 * t38 + (t72 + t3 * t57);
-    let t80 = c_q5 * t77 + s_q5 * t78;
-    let t81 = c_q5 * t78 - s_q5 * t77;
-    let t82 = p.m5 * (t80 - p.l5 * t67 - t36 * t41);
-    let t83 = p.m5 * (t36 * t40 + (t79 + p.l5 * t75));
-    let t84 = dq6 * t45 + (s_q6 * t76 + c_q6 * t67);
-    let t85 = t37 * t48 + t35 * t49 + t81;
-    let t86 = t36 * t48 + (t79 + t4 * t75);
-    let t87 = p.m6 * (t80 - t4 * t67 - t36 * t49 - p.l6 * t84 - t45 * t51);
-    let t88 = p.m6 * (t46 * t50 + t47 * t51 + (c_q6 * t85 - s_q6 * t86));
-    let t89 = p.m6 * (t45 * t50 + (s_q6 * t85 + c_q6 * t86 + p.l6 * t75));
-    let t90 = t46 * t52 - t47 * t54 + p.iyy6 * (dq6 * t46 + (c_q6 * t76 - s_q6 * t67));
-    let t91 = p.l6 * t89 + (t45 * t54 - t46 * t53 + p.ixx6 * t75);
-    let t92 = p.l6 * t87 + (t47 * t53 - t45 * t52 - p.izz6 * t84);
-    let t93 = s_q6 * t88 - c_q6 * t89;
+    let t56 = p.m2 * T::fmuladd(p.l2, t10, t7 * (p.l2 * dq2));
+    let t57 = T::fmuladd(s_q3, t9, dq3 * t16);
+    let t58 = T::fmuladd(-dq3, t15, c_q3 * t9);
+    let t59 = T::fmuladd(t1, t10, t7 * t19);
+    let t60 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t19, t8 * t18));
+    let t61 = T::fmuladd(t7, t18, t55);
+    let t62 = T::fmuladd(-c_q3, t59, s_q3 * t60);
+    let t63 = T::fmuladd(c_q3, t60, s_q3 * t59);
+    let t64 = p.m3 * T::fmuladd(-t16, t21, T::fmuladd(-p.l3, t10, t62));
+    let t65 = p.m3 * T::fmuladd(t16, t20, T::fmuladd(p.l3, t57, t61));
+    let t66 = T::fmuladd(dq4, t26, T::fmuladd(-s_q4, t10, c_q4 * t58));
+    let t67 = T::fmuladd(dq4, t25, T::fmuladd(c_q4, t10, s_q4 * t58));
+    let t68 = T::fmuladd(-t16, t29, T::fmuladd(-t2, t10, t62));
+    let t69 = T::fmuladd(t15, t29, t17 * t28) + t63;
+    let t70 = T::fmuladd(t16, t28, T::fmuladd(t2, t57, t61));
+    let t71 = T::fmuladd(-s_q4, t70, c_q4 * t69);
+    let t72 = T::fmuladd(c_q4, t70, s_q4 * t69);
+    let t73 = p.m4 * T::fmuladd(-t25, t31, T::fmuladd(-p.l4, t67, t68));
+    let t74 = p.m4 * T::fmuladd(t25, t30, T::fmuladd(p.l4, t57, t72));
+    let t75 = T::fmuladd(dq5, t36, T::fmuladd(s_q5, t66, c_q5 * t57));
+    let t76 = T::fmuladd(-dq5, t35, T::fmuladd(-s_q5, t57, c_q5 * t66));
+    let t77 = T::fmuladd(-t25, t39, T::fmuladd(-t3, t67, t68));
+    let t78 = T::fmuladd(t27, t39, t26 * t38) + t71;
+    let t79 = T::fmuladd(t25, t38, T::fmuladd(t3, t57, t72));
+    let t80 = T::fmuladd(s_q5, t78, c_q5 * t77);
+    let t81 = T::fmuladd(-s_q5, t77, c_q5 * t78);
+    let t82 = p.m5 * T::fmuladd(-t36, t41, T::fmuladd(-p.l5, t67, t80));
+    let t83 = p.m5 * T::fmuladd(t36, t40, T::fmuladd(p.l5, t75, t79));
+    let t84 = T::fmuladd(dq6, t45, T::fmuladd(c_q6, t67, s_q6 * t76));
+    let t85 = T::fmuladd(t35, t49, t37 * t48) + t81;
+    let t86 = T::fmuladd(t36, t48, T::fmuladd(t4, t75, t79));
+    let t87 = p.m6
+        * T::fmuladd(
+            -t45,
+            t51,
+            T::fmuladd(-p.l6, t84, T::fmuladd(-t36, t49, T::fmuladd(-t4, t67, t80))),
+        );
+    let t88 = p.m6
+        * (T::fmuladd(t47, t51, t46 * t50) + T::fmuladd(-s_q6, t86, c_q6 * t85));
+    let t89 = p.m6
+        * T::fmuladd(t45, t50, T::fmuladd(p.l6, t75, T::fmuladd(c_q6, t86, s_q6 * t85)));
+    let t90 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t46, T::fmuladd(-s_q6, t67, c_q6 * t76)),
+        T::fmuladd(-t47, t54, t46 * t52),
+    );
+    let t91 = T::fmuladd(
+        p.l6,
+        t89,
+        T::fmuladd(p.ixx6, t75, T::fmuladd(-t46, t53, t45 * t54)),
+    );
+    let t92 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(-p.izz6, t84, T::fmuladd(-t45, t52, t47 * t53)),
+    );
+    let t93 = T::fmuladd(-c_q6, t89, s_q6 * t88);
     let t94 = t82 + t87;
-    let t95 = p.m5 * (t37 * t40 + t35 * t41 + t81) + (c_q6 * t88 + s_q6 * t89);
+    let t95 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t35, t41, t37 * t40) + t81,
+        T::fmuladd(s_q6, t89, c_q6 * t88),
+    );
     let t96 = t93 - t83;
-    let t97 = p.l5 * t83 + (t36 * t44 - t37 * t43 + p.ixx5 * t75) + (t91 - t4 * t93);
-    let t98 = t37 * t42 - t35 * t44 + p.iyy5 * t76 + (c_q6 * t90 - s_q6 * t92);
-    let t99 = p.l5 * t82 + (t35 * t43 - t36 * t42 - p.izz5 * t67)
-        + (s_q6 * t90 + c_q6 * t92 + t4 * t87);
-    let t100 = c_q5 * t94 - s_q5 * t95;
+    let t97 = T::fmuladd(
+        p.l5,
+        t83,
+        T::fmuladd(p.ixx5, t75, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(-t4, t93, t91);
+    let t98 = T::fmuladd(p.iyy5, t76, T::fmuladd(-t35, t44, t37 * t42))
+        + T::fmuladd(-s_q6, t92, c_q6 * t90);
+    let t99 = T::fmuladd(
+        p.l5,
+        t82,
+        T::fmuladd(-p.izz5, t67, T::fmuladd(-t36, t42, t35 * t43)),
+    ) + T::fmuladd(t4, t87, T::fmuladd(c_q6, t92, s_q6 * t90));
+    let t100 = T::fmuladd(-s_q5, t95, c_q5 * t94);
     let t101 = t73 + t100;
-    let t102 = p.m4 * (t26 * t30 + t27 * t31 + t71) + (s_q5 * t94 + c_q5 * t95);
+    let t102 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t27, t31, t26 * t30) + t71,
+        T::fmuladd(c_q5, t95, s_q5 * t94),
+    );
     let t103 = t96 - t74;
-    let t104 = p.l4 * t74 + (t25 * t34 - t26 * t33 + p.ixx4 * t57)
-        + (c_q5 * t97 - s_q5 * t98 - t3 * t96);
-    let t105 = t26 * t32 - t27 * t34 + p.iyy4 * t66 + (s_q5 * t97 + c_q5 * t98);
-    let t106 = p.l4 * t73 + (t27 * t33 - t25 * t32 - p.izz4 * t67) + (t99 + t3 * t100);
-    let t107 = s_q4 * t102 + c_q4 * t103;
-    let t108 = p.l3 * t65 + (t16 * t24 - t17 * t23 + p.ixx3 * t57) + (t104 - t2 * t107);
-    let t109 = t17 * t22 - t15 * t24 + p.iyy3 * t58 + (c_q4 * t105 - s_q4 * t106);
-    let t110 = p.l3 * t64 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
-        + (s_q4 * t105 + c_q4 * t106 + t2 * t101);
-    let t111 = c_q3 * (t64 + t101)
-        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t63) + (c_q4 * t102 - s_q4 * t103));
+    let t104 = T::fmuladd(
+        p.l4,
+        t74,
+        T::fmuladd(p.ixx4, t57, T::fmuladd(-t26, t33, t25 * t34)),
+    ) + T::fmuladd(-t3, t96, T::fmuladd(-s_q5, t98, c_q5 * t97));
+    let t105 = T::fmuladd(p.iyy4, t66, T::fmuladd(-t27, t34, t26 * t32))
+        + T::fmuladd(c_q5, t98, s_q5 * t97);
+    let t106 = T::fmuladd(
+        p.l4,
+        t73,
+        T::fmuladd(-p.izz4, t67, T::fmuladd(-t25, t32, t27 * t33)),
+    ) + T::fmuladd(t3, t100, t99);
+    let t107 = T::fmuladd(c_q4, t103, s_q4 * t102);
+    let t108 = T::fmuladd(
+        p.l3,
+        t65,
+        T::fmuladd(p.ixx3, t57, T::fmuladd(-t17, t23, t16 * t24)),
+    ) + T::fmuladd(-t2, t107, t104);
+    let t109 = T::fmuladd(p.iyy3, t58, T::fmuladd(-t15, t24, t17 * t22))
+        + T::fmuladd(-s_q4, t106, c_q4 * t105);
+    let t110 = T::fmuladd(
+        p.l3,
+        t64,
+        T::fmuladd(-p.izz3, t10, T::fmuladd(-t16, t22, t15 * t23)),
+    ) + T::fmuladd(t2, t101, T::fmuladd(c_q4, t106, s_q4 * t105));
+    let t111 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t21, t17 * t20) + t63,
+            T::fmuladd(-s_q4, t103, c_q4 * t102),
+        ),
+        c_q3 * (t64 + t101),
+    );
     let t112 = c_q2 * t6;
     let t113 = s_q2 * t6;
     let t114 = p.m2 * t5;
-    let t115 = c_q3 * t5 + s_q3 * t112;
-    let t116 = c_q3 * t112 - s_q3 * t5;
+    let t115 = T::fmuladd(s_q3, t112, c_q3 * t5);
+    let t116 = T::fmuladd(-s_q3, t5, c_q3 * t112);
     let t117 = p.m3 * t115;
     let t118 = p.m3 * t113;
-    let t119 = c_q4 * t116 - s_q4 * t113;
-    let t120 = s_q4 * t116 + c_q4 * t113;
+    let t119 = T::fmuladd(-s_q4, t113, c_q4 * t116);
+    let t120 = T::fmuladd(c_q4, t113, s_q4 * t116);
     let t121 = p.m4 * t115;
     let t122 = p.m4 * t120;
-    let t123 = c_q5 * t115 + s_q5 * t119;
-    let t124 = c_q5 * t119 - s_q5 * t115;
+    let t123 = T::fmuladd(s_q5, t119, c_q5 * t115);
+    let t124 = T::fmuladd(-s_q5, t115, c_q5 * t119);
     let t125 = p.m5 * t123;
     let t126 = p.m5 * t120;
     let t127 = p.m6 * t123;
-    let t128 = p.m6 * (c_q6 * t124 - s_q6 * t120);
-    let t129 = p.m6 * (s_q6 * t124 + c_q6 * t120);
+    let t128 = p.m6 * T::fmuladd(-s_q6, t120, c_q6 * t124);
+    let t129 = p.m6 * T::fmuladd(c_q6, t120, s_q6 * t124);
     let t130 = p.l6 * t129;
     let t131 = p.l6 * t127;
-    let t132 = s_q6 * t128 - c_q6 * t129;
+    let t132 = T::fmuladd(-c_q6, t129, s_q6 * t128);
     let t133 = s_q6 * t131;
     let t134 = t125 + t127;
-    let t135 = p.m5 * t124 + (c_q6 * t128 + s_q6 * t129);
+    let t135 = T::fmuladd(p.m5, t124, T::fmuladd(s_q6, t129, c_q6 * t128));
     let t136 = t132 - t126;
-    let t137 = p.l5 * t126 + (t130 - t4 * t132);
-    let t138 = p.l5 * t125 + (c_q6 * t131 + t4 * t127);
-    let t139 = c_q5 * t134 - s_q5 * t135;
-    let t140 = s_q5 * t137 - c_q5 * t133;
+    let t137 = T::fmuladd(p.l5, t126, T::fmuladd(-t4, t132, t130));
+    let t138 = T::fmuladd(p.l5, t125, T::fmuladd(t4, t127, c_q6 * t131));
+    let t139 = T::fmuladd(-s_q5, t135, c_q5 * t134);
+    let t140 = T::fmuladd(-c_q5, t133, s_q5 * t137);
     let t141 = t121 + t139;
-    let t142 = p.m4 * t119 + (s_q5 * t134 + c_q5 * t135);
+    let t142 = T::fmuladd(p.m4, t119, T::fmuladd(c_q5, t135, s_q5 * t134));
     let t143 = t136 - t122;
-    let t144 = p.l4 * t122 + (c_q5 * t137 + s_q5 * t133 - t3 * t136);
-    let t145 = p.l4 * t121 + (t138 + t3 * t139);
-    let t146 = s_q4 * t142 + c_q4 * t143;
-    let t147 = c_q4 * t140 - s_q4 * t145;
-    let t148 = p.l3 * t118 + (t144 - t2 * t146);
-    let t149 = p.l3 * t117 + (s_q4 * t140 + c_q4 * t145 + t2 * t141);
-    let t150 = c_q3 * (t117 + t141) - s_q3 * (p.m3 * t116 + (c_q4 * t142 - s_q4 * t143));
+    let t144 = T::fmuladd(
+        p.l4,
+        t122,
+        T::fmuladd(-t3, t136, T::fmuladd(s_q5, t133, c_q5 * t137)),
+    );
+    let t145 = T::fmuladd(p.l4, t121, T::fmuladd(t3, t139, t138));
+    let t146 = T::fmuladd(c_q4, t143, s_q4 * t142);
+    let t147 = T::fmuladd(-s_q4, t145, c_q4 * t140);
+    let t148 = T::fmuladd(p.l3, t118, T::fmuladd(-t2, t146, t144));
+    let t149 = T::fmuladd(
+        p.l3,
+        t117,
+        T::fmuladd(t2, t141, T::fmuladd(c_q4, t145, s_q4 * t140)),
+    );
+    let t150 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t116, T::fmuladd(-s_q4, t143, c_q4 * t142)),
+        c_q3 * (t117 + t141),
+    );
     let t151 = p.m2 * (p.l2 * p.l2);
     let t152 = p.m3 * (p.l3 * p.l3);
     let t153 = p.m4 * (p.l4 * p.l4);
@@ -1420,7 +1930,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t163 = T::lit(2.0) * t162;
     let t164 = p.m6 * (t4 * t4);
     let t165 = p.m5 + p.m6;
-    let t166 = p.l5 * p.m5 + (t159 + p.m6 * t4);
+    let t166 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t159));
     let t167 = p.ixx5 + t154 + (t157 + t163 + t164);
     let t168 = s_q5 * t166;
     let t169 = c_q5 * t166;
@@ -1429,102 +1939,154 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t172 = T::lit(2.0) * t171;
     let t173 = t165 * (t3 * t3);
     let t174 = p.m4 + t165;
-    let t175 = p.l4 * p.m4 + (t169 + t3 * t165);
-    let t176 = s_q4 * t160 - c_q4 * t175;
-    let t177 = s_q4 * t175 + c_q4 * t160;
+    let t175 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t165, t169));
+    let t176 = T::fmuladd(-c_q4, t175, s_q4 * t160);
+    let t177 = T::fmuladd(c_q4, t160, s_q4 * t175);
     let t178 = t2 * t176;
     let t179 = (-T::lit(2.0)) * t178;
     let t180 = t174 * (t2 * t2);
     let t181 = p.m3 + t174;
-    let t182 = t176 - t2 * t174 - p.l3 * p.m3;
-    let t183 = s_q3 * t168 + c_q3 * t182;
+    let t182 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t174, t176));
+    let t183 = T::fmuladd(c_q3, t182, s_q3 * t168);
     let t184 = t1 * t183;
     let t185 = (-T::lit(2.0)) * t184;
     let t186 = t181 * (t1 * t1);
     let t187 = s_q3 * t177;
     let t188 = s_q4 * t168;
-    let t189 = c_q3 * t169 - s_q3 * (c_q4 * t168);
+    let t189 = T::fmuladd(-s_q3, c_q4 * t168, c_q3 * t169);
     let t190 = t157 + t162;
     let t191 = s_q5 * t160;
     let t192 = c_q5 * t160;
     let t193 = s_q5 * t190;
     let t194 = t3 * t191;
-    let t195 = c_q5 * t190 + t3 * t159;
-    let t196 = s_q4 * t192 - c_q4 * t159;
-    let t197 = c_q4 * t193 + s_q4 * t194;
-    let t198 = t195 - t2 * t196;
-    let t199 = s_q4 * t193 - c_q4 * t194 - t2 * t191;
-    let t200 = c_q3 * t191 + s_q3 * (c_q4 * t192 + s_q4 * t159);
-    let t201 = c_q3 * t198 - s_q3 * t197 - t1 * t196;
-    let t202 = s_q2 * (s_q3 * t198 + c_q3 * t197) + c_q2 * (t199 - t1 * t200)
-        - t0 * t200;
+    let t195 = T::fmuladd(t3, t159, c_q5 * t190);
+    let t196 = T::fmuladd(-c_q4, t159, s_q4 * t192);
+    let t197 = T::fmuladd(s_q4, t194, c_q4 * t193);
+    let t198 = T::fmuladd(-t2, t196, t195);
+    let t199 = T::fmuladd(-t2, t191, T::fmuladd(-c_q4, t194, s_q4 * t193));
+    let t200 = T::fmuladd(s_q3, T::fmuladd(s_q4, t159, c_q4 * t192), c_q3 * t191);
+    let t201 = T::fmuladd(-t1, t196, T::fmuladd(-s_q3, t197, c_q3 * t198));
+    let t202 = T::fmuladd(
+        -t0,
+        t200,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t200, t199),
+            s_q2 * T::fmuladd(c_q3, t197, s_q3 * t198),
+        ),
+    );
     let t203 = p.iyy5
-        + (t163 + (s_q6 * (s_q6 * t158) + c_q6 * (c_q6 * p.iyy6) - (t162 + t162)));
+        + (t163
+            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t158)) - (t162 + t162)));
     let t204 = p.ixx4 + t153
-        + (t173 + (t172 + (c_q5 * (c_q5 * t167) + s_q5 * (s_q5 * t203))));
+        + (t173 + (t172 + T::fmuladd(s_q5, s_q5 * t203, c_q5 * (c_q5 * t167))));
     let t205 = p.ixx3 + t152 + (t180 + (t179 + t204));
     let t206 = c_q5 * t203;
-    let t207 = t3 * t168 + (c_q5 * t170 - s_q5 * t206);
+    let t207 = T::fmuladd(t3, t168, T::fmuladd(-s_q5, t206, c_q5 * t170));
     let t208 = s_q6 * p.iyy6;
-    let t209 = c_q6 * t208 - s_q6 * t161 - t4 * t160;
+    let t209 = T::fmuladd(-t4, t160, T::fmuladd(-s_q6, t161, c_q6 * t208));
     let t210 = s_q5 * t209;
-    let t211 = c_q4 * t207 + s_q4 * t210;
-    let t212 = t2 * t168 + t211;
+    let t211 = T::fmuladd(s_q4, t210, c_q4 * t207);
+    let t212 = T::fmuladd(t2, t168, t211);
     let t213 = c_q3 * t212;
-    let t214 = s_q3 * t205 + t213;
+    let t214 = T::fmuladd(s_q3, t205, t213);
     let t215 = s_q3 * t212;
-    let t216 = p.iyy4 + (t172 + (s_q5 * t170 + c_q5 * t206 - (t171 + t171)));
+    let t216 = p.iyy4 + (t172 + (T::fmuladd(c_q5, t206, s_q5 * t170) - (t171 + t171)));
     let t217 = c_q5 * t209;
-    let t218 = t217 - t3 * t160;
+    let t218 = T::fmuladd(-t3, t160, t217);
     let t219 = s_q4 * t218;
     let t220 = c_q4 * t218;
-    let t221 = p.izz5 + t154 + (t164 + (t163 + (c_q6 * t161 + s_q6 * t208)));
+    let t221 = p.izz5 + t154 + (t164 + (t163 + T::fmuladd(s_q6, t208, c_q6 * t161)));
     let t222 = p.izz4 + t153 + (t173 + (t172 + t221));
     let t223 = p.iyy3
         + (t179
             + (t178 + t178
-                + (c_q4 * (c_q4 * t216 - t219) - s_q4 * (t220 - s_q4 * t222))));
-    let t224 = t215 + c_q3 * t223;
-    let t225 = s_q4 * t207 - c_q4 * t210;
-    let t226 = t220 + s_q4 * t216;
-    let t227 = t219 + c_q4 * t222;
-    let t228 = c_q4 * t226 - s_q4 * t227 - t2 * t177;
-    let t229 = s_q3 * t225 + c_q3 * t228;
-    let t230 = t229 - t1 * t177;
-    let t231 = p.izz3 + t152 + (t180 + (t179 + (s_q4 * t226 + c_q4 * t227)));
-    let t232 = c_q3 * t225 - s_q3 * t228;
-    let t233 = s_q2 * (t1 * (c_q3 * t168 - s_q3 * t182) + (c_q3 * t214 - s_q3 * t224))
-        + c_q2 * t232;
-    let t234 = s_q2 * t229 + c_q2 * (t231 - t184) - t0 * t183;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t222, t220),
+                    c_q4 * T::fmuladd(c_q4, t216, -t219),
+                )));
+    let t224 = T::fmuladd(c_q3, t223, t215);
+    let t225 = T::fmuladd(-c_q4, t210, s_q4 * t207);
+    let t226 = T::fmuladd(s_q4, t216, t220);
+    let t227 = T::fmuladd(c_q4, t222, t219);
+    let t228 = T::fmuladd(-t2, t177, T::fmuladd(-s_q4, t227, c_q4 * t226));
+    let t229 = T::fmuladd(c_q3, t228, s_q3 * t225);
+    let t230 = T::fmuladd(-t1, t177, t229);
+    let t231 = p.izz3 + t152 + (t180 + (t179 + T::fmuladd(c_q4, t227, s_q4 * t226)));
+    let t232 = T::fmuladd(-s_q3, t228, c_q3 * t225);
+    let t233 = T::fmuladd(
+        c_q2,
+        t232,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t182, c_q3 * t168),
+                T::fmuladd(-s_q3, t224, c_q3 * t214),
+            ),
+    );
+    let t234 = T::fmuladd(-t0, t183, T::fmuladd(c_q2, t231 - t184, s_q2 * t229));
     let t235 = t204 - t178;
-    let t236 = s_q2 * (s_q3 * t235 + c_q3 * t211) + c_q2 * (t225 - t1 * t187)
-        - t0 * t187;
+    let t236 = T::fmuladd(
+        -t0,
+        t187,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t187, t225),
+            s_q2 * T::fmuladd(c_q3, t211, s_q3 * t235),
+        ),
+    );
     let t237 = t171 + t221;
-    let t238 = c_q4 * t217 - s_q4 * t237;
-    let t239 = t2 * t188 + t210;
-    let t240 = t2 * t169 + (s_q4 * t217 + c_q4 * t237);
-    let t241 = t0 * t189
-        + (s_q2 * (c_q3 * t238 - s_q3 * t239) + c_q2 * (t1 * t189 + t240));
-    let t242 = c_q3 * t235 - s_q3 * t211 - t1 * t176;
-    let t243 = -(t1 * t188 + (c_q3 * t239 + s_q3 * t238));
+    let t238 = T::fmuladd(-s_q4, t237, c_q4 * t217);
+    let t239 = T::fmuladd(t2, t188, t210);
+    let t240 = T::fmuladd(t2, t169, T::fmuladd(c_q4, t237, s_q4 * t217));
+    let t241 = T::fmuladd(
+        t0,
+        t189,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t189, t240),
+            s_q2 * T::fmuladd(-s_q3, t239, c_q3 * t238),
+        ),
+    );
+    let t242 = T::fmuladd(-t1, t176, T::fmuladd(-s_q3, t211, c_q3 * t235));
+    let t243 = -T::fmuladd(t1, t188, T::fmuladd(s_q3, t238, c_q3 * t239));
     let t244 = -t210;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t181) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t183 - t1 * t181 - p.l2 * p.m2) + s_q2 * t177))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t185 + (t184 + t184 + (s_q3 * t214 + c_q3 * t224))))
-                                        + c_q2 * t230)
-                                    + c_q2
-                                        * (s_q2 * t230
-                                            + c_q2 * (p.izz2 + t151 + (t186 + (t185 + t231))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t181,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        s_q2,
+                                        t177,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t181, t183)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t151 + (t186 + (t185 + t231)),
+                                        s_q2 * t230,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t230,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t185
+                                                        + (t184 + t184 + T::fmuladd(c_q3, t224, s_q3 * t214)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t233,
                     t234,
                     t236,
@@ -1536,8 +2098,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     p.ixx2 + t151
                         + (t186
                             + (t185
-                                + (c_q3 * (c_q3 * t205 - t215)
-                                    - s_q3 * (t213 - s_q3 * t223)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t223, t213),
+                                    c_q3 * T::fmuladd(c_q3, t205, -t215),
+                                ))),
                     t232,
                     t242,
                     t243,
@@ -1552,14 +2117,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q2
-                        * (t8 * t12 - dq2 * t14 + p.iyy2 * t9
-                            + (s_q3 * t108 + c_q3 * t109))
-                        + c_q2
-                            * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t56
-                                + (t110 + t1 * t111)) + t0 * (t111 - t56),
-                    t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t55))
-                        + (c_q3 * t108 - s_q3 * t109 - t1 * (t107 - t65)),
+                    T::fmuladd(
+                        t0,
+                        t111 - t56,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t56,
+                                T::fmuladd(-p.izz2, t10, T::fmuladd(-t7, t12, dq2 * t13)),
+                            ) + T::fmuladd(t1, t111, t110),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t9, T::fmuladd(-dq2, t14, t8 * t12))
+                                    + T::fmuladd(c_q3, t109, s_q3 * t108)),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * T::fmuladd(t7, p.l2 * t8, t55),
+                        T::fmuladd(-t8, t13, t7 * t14),
+                    )
+                        + T::fmuladd(
+                            -t1,
+                            t107 - t65,
+                            T::fmuladd(-s_q3, t109, c_q3 * t108),
+                        ),
                     t110,
                     t104,
                     t99,
@@ -1570,12 +2152,28 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.l1 * (p.m1 * t5)
-                        + (s_q2 * (s_q3 * t148 + c_q3 * t147)
-                            + c_q2 * (p.l2 * t114 + (t149 + t1 * t150))
-                            + t0 * (t114 + t150)),
-                    p.l2 * (p.m2 * t113)
-                        + (c_q3 * t148 - s_q3 * t147 - t1 * (t146 - t118)),
+                    T::fmuladd(
+                        p.l1,
+                        p.m1 * t5,
+                        T::fmuladd(
+                            t0,
+                            t114 + t150,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t114, T::fmuladd(t1, t150, t149)),
+                                s_q2 * T::fmuladd(c_q3, t147, s_q3 * t148),
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * t113,
+                        T::fmuladd(
+                            -t1,
+                            t146 - t118,
+                            T::fmuladd(-s_q3, t147, c_q3 * t148),
+                        ),
+                    ),
                     t149,
                     t144,
                     t138,
@@ -1594,10 +2192,16 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
@@ -1606,50 +2210,46 @@ pub fn coupling_matrix<T: crate::Real>(
     let t7 = t4 * p.l2;
     let t8 = t0 + t0 + t6;
     let t9 = t1 + t1 + t7;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t10 = c_q1 * c_q3 - t2 * s_q3;
-    let t11 = c_q1 * s_q3 + t2 * c_q3;
-    let t12 = s_q1 * c_q3 + t4 * s_q3;
-    let t13 = t4 * c_q3 - s_q1 * s_q3;
+    let t10 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t11 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t12 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t13 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t14 = s_q2 * s_q3;
     let t15 = s_q2 * c_q3;
     let t16 = t11 * p.l3;
     let t17 = t13 * p.l3;
     let t18 = t6 + t8 + t16;
     let t19 = t7 + t9 + t17;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t20 = t11 * c_q4;
     let t21 = t3 * s_q4;
     let t22 = t21 - t20;
-    let t23 = t11 * s_q4 + t3 * c_q4;
+    let t23 = T::fmuladd(t3, c_q4, t11 * s_q4);
     let t24 = t13 * c_q4;
     let t25 = t5 * s_q4;
     let t26 = t24 - t25;
-    let t27 = t13 * s_q4 + t5 * c_q4;
-    let t28 = t15 * c_q4 + c_q2 * s_q4;
-    let t29 = c_q2 * c_q4 - t15 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t27 = T::fmuladd(t5, c_q4, t13 * s_q4);
+    let t28 = T::fmuladd(c_q2, s_q4, t15 * c_q4);
+    let t29 = T::fmuladd(-t15, s_q4, c_q2 * c_q4);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
+    let t33 = T::fmuladd(t22, c_q5, -t32);
     let t34 = t12 * c_q5;
-    let t35 = t34 + t26 * s_q5;
+    let t35 = T::fmuladd(t26, s_q5, t34);
     let t36 = t12 * s_q5;
-    let t37 = t26 * c_q5 - t36;
-    let t38 = t14 * c_q5 + t28 * s_q5;
-    let t39 = t28 * c_q5 - t14 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t37 = T::fmuladd(t26, c_q5, -t36);
+    let t38 = T::fmuladd(t28, s_q5, t14 * c_q5);
+    let t39 = T::fmuladd(-t14, s_q5, t28 * c_q5);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 + t40;
+    let t41 = T::fmuladd(t33, c_q6, t40);
     let t42 = t23 * c_q6;
-    let t43 = t42 - t33 * s_q6;
+    let t43 = T::fmuladd(-t33, s_q6, t42);
     let t44 = t27 * s_q6;
-    let t45 = t37 * c_q6 - t44;
+    let t45 = T::fmuladd(t37, c_q6, -t44);
     let t46 = t27 * c_q6;
-    let t47 = t37 * s_q6 + t46;
-    let t48 = t39 * c_q6 + t29 * s_q6;
-    let t49 = t29 * c_q6 - t39 * s_q6;
+    let t47 = T::fmuladd(t37, s_q6, t46);
+    let t48 = T::fmuladd(t29, s_q6, t39 * c_q6);
+    let t49 = T::fmuladd(-t39, s_q6, t29 * c_q6);
     let t50 = t3 * p.l2;
     let t51 = t5 * p.l2;
     let t52 = c_q2 * p.l2;
@@ -1671,7 +2271,7 @@ pub fn coupling_matrix<T: crate::Real>(
     let t68 = t25 - t24;
     let t69 = p.l4 * t68;
     let t70 = t17 + t19 - t69;
-    let t71 = t2 * s_q4 + c_q4 * t53;
+    let t71 = T::fmuladd(c_q4, t53, t2 * s_q4);
     let t72 = p.l4 * t71;
     let t73 = t54 + t55 + t72;
     let t74 = t10 * c_q4;
@@ -1681,81 +2281,81 @@ pub fn coupling_matrix<T: crate::Real>(
     let t78 = t20 - t21;
     let t79 = p.l4 * t78;
     let t80 = t16 + t18 + t79;
-    let t81 = c_q4 * t57 + t4 * s_q4;
+    let t81 = T::fmuladd(t4, s_q4, c_q4 * t57);
     let t82 = p.l4 * t81;
     let t83 = t58 + t59 + t82;
     let t84 = t12 * c_q4;
     let t85 = p.l4 * t84;
     let t86 = t60 + t60 + t85;
     let t87 = t27 * p.l4;
-    let t88 = c_q4 * t61 - s_q2 * s_q4;
+    let t88 = T::fmuladd(-s_q2, s_q4, c_q4 * t61);
     let t89 = p.l4 * t88;
     let t90 = t62 + t63 + t89;
     let t91 = t14 * c_q4;
     let t92 = p.l4 * t91;
     let t93 = t64 + t64 + t92;
     let t94 = t29 * p.l4;
-    let t95 = t2 * c_q4 - s_q4 * t53;
-    let t96 = t4 * c_q4 - s_q4 * t57;
-    let t97 = s_q2 * c_q4 + s_q4 * t61;
+    let t95 = T::fmuladd(-s_q4, t53, t2 * c_q4);
+    let t96 = T::fmuladd(-s_q4, t57, t4 * c_q4);
+    let t97 = T::fmuladd(s_q4, t61, s_q2 * c_q4);
     let t98 = t10 * s_q4;
     let t99 = t12 * s_q4;
     let t100 = t14 * s_q4;
-    let t101 = t36 + c_q5 * t68;
+    let t101 = T::fmuladd(c_q5, t68, t36);
     let t102 = p.l5 * t101;
     let t103 = t70 - t69 - t102;
-    let t104 = c_q5 * t71 - s_q5 * t66;
+    let t104 = T::fmuladd(-s_q5, t66, c_q5 * t71);
     let t105 = p.l5 * t104;
     let t106 = t72 + t73 + t105;
-    let t107 = t11 * s_q5 - c_q5 * t74;
+    let t107 = T::fmuladd(-c_q5, t74, t11 * s_q5);
     let t108 = p.l5 * t107;
     let t109 = t75 + t76 - t108;
     let t110 = t23 * c_q5;
     let t111 = p.l5 * t110;
     let t112 = t77 + t77 + t111;
     let t113 = t31 * p.l5;
-    let t114 = t32 + c_q5 * t78;
+    let t114 = T::fmuladd(c_q5, t78, t32);
     let t115 = p.l5 * t114;
     let t116 = t79 + t80 + t115;
-    let t117 = c_q5 * t81 - s_q5 * t67;
+    let t117 = T::fmuladd(-s_q5, t67, c_q5 * t81);
     let t118 = p.l5 * t117;
     let t119 = t82 + t83 + t118;
-    let t120 = c_q5 * t84 + t13 * s_q5;
+    let t120 = T::fmuladd(t13, s_q5, c_q5 * t84);
     let t121 = p.l5 * t120;
     let t122 = t85 + t86 + t121;
     let t123 = t27 * c_q5;
     let t124 = p.l5 * t123;
     let t125 = t87 + t87 + t124;
     let t126 = t35 * p.l5;
-    let t127 = c_q5 * t88 - s_q5 * t65;
+    let t127 = T::fmuladd(-s_q5, t65, c_q5 * t88);
     let t128 = p.l5 * t127;
     let t129 = t89 + t90 + t128;
-    let t130 = c_q5 * t91 + t15 * s_q5;
+    let t130 = T::fmuladd(t15, s_q5, c_q5 * t91);
     let t131 = p.l5 * t130;
     let t132 = t92 + t93 + t131;
     let t133 = t29 * c_q5;
     let t134 = p.l5 * t133;
     let t135 = t94 + t94 + t134;
     let t136 = t38 * p.l5;
-    let t137 = s_q5 * t68 - t34;
-    let t138 = t30 - s_q5 * t78;
-    let t139 = c_q5 * t65 + s_q5 * t88;
-    let t140 = s_q5 * t71 + c_q5 * t66;
-    let t141 = c_q5 * t67 + s_q5 * t81;
-    let t142 = t15 * c_q5 - s_q5 * t91;
-    let t143 = s_q5 * t74 + t11 * c_q5;
-    let t144 = t13 * c_q5 - s_q5 * t84;
-    let t145 = t44 + c_q6 * t101;
-    let t146 = c_q6 * t104 + s_q6 * t95;
-    let t147 = c_q6 * t107 + s_q6 * t98;
-    let t148 = c_q6 * t110 + s_q6 * t78;
-    let t149 = c_q6 * t114 - t40;
-    let t150 = c_q6 * t117 + s_q6 * t96;
-    let t151 = c_q6 * t120 - s_q6 * t99;
-    let t152 = c_q6 * t123 + t26 * s_q6;
-    let t153 = c_q6 * t127 - s_q6 * t97;
-    let t154 = s_q6 * t100 - c_q6 * t130;
-    let t155 = c_q6 * t133 - t28 * s_q6;
+    let t137 = T::fmuladd(s_q5, t68, -t34);
+    let t138 = T::fmuladd(-s_q5, t78, t30);
+    let t139 = T::fmuladd(s_q5, t88, c_q5 * t65);
+    let t140 = T::fmuladd(c_q5, t66, s_q5 * t71);
+    let t141 = T::fmuladd(s_q5, t81, c_q5 * t67);
+    let t142 = T::fmuladd(-s_q5, t91, t15 * c_q5);
+    let t143 = T::fmuladd(t11, c_q5, s_q5 * t74);
+    let t144 = T::fmuladd(-s_q5, t84, t13 * c_q5);
+    let t145 = T::fmuladd(c_q6, t101, t44);
+    let t146 = T::fmuladd(s_q6, t95, c_q6 * t104);
+    let t147 = T::fmuladd(s_q6, t98, c_q6 * t107);
+    let t148 = T::fmuladd(s_q6, t78, c_q6 * t110);
+    let t149 = T::fmuladd(c_q6, t114, -t40);
+    let t150 = T::fmuladd(s_q6, t96, c_q6 * t117);
+    let t151 = T::fmuladd(-s_q6, t99, c_q6 * t120);
+    let t152 = T::fmuladd(t26, s_q6, c_q6 * t123);
+    let t153 = T::fmuladd(-s_q6, t97, c_q6 * t127);
+    let t154 = T::fmuladd(-c_q6, t130, s_q6 * t100);
+    let t155 = T::fmuladd(-t28, s_q6, c_q6 * t133);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -1769,32 +2369,36 @@ pub fn coupling_matrix<T: crate::Real>(
                 t8,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t5 + s_q1 * t3,
-                s_q1 * t2 + c_q1 * t4,
+                T::fmuladd(s_q1, t3, c_q1 * t5),
+                T::fmuladd(c_q1, t4, s_q1 * t2),
                 t19,
                 t18,
                 T::lit(0.0),
-                t5 * t11 - t3 * t13,
-                t5 * t10 + t3 * t12,
-                t11 * t12 + t10 * t13,
+                T::fmuladd(-t3, t13, t5 * t11),
+                T::fmuladd(t3, t12, t5 * t10),
+                T::fmuladd(t10, t13, t11 * t12),
                 t70,
                 t80,
                 T::lit(0.0),
-                t23 * t68 + t27 * t78,
-                t10 * t27 + t12 * t23,
-                t10 * t26 - t12 * t22,
+                T::fmuladd(t27, t78, t23 * t68),
+                T::fmuladd(t12, t23, t10 * t27),
+                T::fmuladd(-t12, t22, t10 * t26),
                 t103,
                 t116,
                 T::lit(0.0),
-                t23 * t101 + t27 * t114,
-                t27 * t31 + t23 * t35,
-                t33 * t137 + t37 * t138,
-                t103 - t102 - p.l6 * t145,
-                t115 + t116 + p.l6 * t149,
+                T::fmuladd(t27, t114, t23 * t101),
+                T::fmuladd(t23, t35, t27 * t31),
+                T::fmuladd(t37, t138, t33 * t137),
+                T::fmuladd(-p.l6, t145, t103 - t102),
+                T::fmuladd(p.l6, t149, t115 + t116),
                 T::lit(0.0),
-                t43 * t145 + t47 * t149,
-                t31 * (t46 - s_q6 * t101) + t35 * (t42 + s_q6 * t114),
-                t41 * t137 + t45 * t138,
+                T::fmuladd(t47, t149, t43 * t145),
+                T::fmuladd(
+                    t35,
+                    T::fmuladd(s_q6, t114, t42),
+                    t31 * T::fmuladd(-s_q6, t101, t46),
+                ),
+                T::fmuladd(t45, t138, t41 * t137),
             ],
             [
                 T::lit(0.0),
@@ -1812,28 +2416,35 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t55,
                 t59,
                 -t63,
-                c_q2 * t61 + (t5 * t57 + t3 * t53),
-                t2 * t10 - t4 * t12 - s_q2 * t14,
+                T::fmuladd(c_q2, t61, T::fmuladd(t3, t53, t5 * t57)),
+                T::fmuladd(-s_q2, t14, T::fmuladd(-t4, t12, t2 * t10)),
                 T::lit(0.0),
                 -t73,
                 t83,
                 -t90,
-                t29 * t88 + (t23 * t71 + t27 * t81),
-                t10 * t95 - t12 * t96 - t14 * t97,
-                t28 * t65 + (t22 * t66 - t26 * t67),
+                T::fmuladd(t29, t88, T::fmuladd(t27, t81, t23 * t71)),
+                T::fmuladd(-t14, t97, T::fmuladd(-t12, t96, t10 * t95)),
+                T::fmuladd(t28, t65, T::fmuladd(-t26, t67, t22 * t66)),
                 -t106,
                 t119,
                 -t129,
-                t29 * t127 + (t23 * t104 + t27 * t117),
-                t31 * t95 - t35 * t96 - t38 * t97,
-                t39 * t139 + (t33 * t140 - t37 * t141),
-                -(t105 + t106 + p.l6 * t146),
-                t118 + t119 + p.l6 * t150,
-                -(t128 + t129 + p.l6 * t153),
-                t49 * t153 + (t43 * t146 + t47 * t150),
-                t31 * (c_q6 * t95 - s_q6 * t104) - t35 * (c_q6 * t96 - s_q6 * t117)
-                    - t38 * (c_q6 * t97 + s_q6 * t127),
-                t48 * t139 + (t41 * t140 - t45 * t141),
+                T::fmuladd(t29, t127, T::fmuladd(t27, t117, t23 * t104)),
+                T::fmuladd(-t38, t97, T::fmuladd(-t35, t96, t31 * t95)),
+                T::fmuladd(t39, t139, T::fmuladd(-t37, t141, t33 * t140)),
+                -T::fmuladd(p.l6, t146, t105 + t106),
+                T::fmuladd(p.l6, t150, t118 + t119),
+                -T::fmuladd(p.l6, t153, t128 + t129),
+                T::fmuladd(t49, t153, T::fmuladd(t47, t150, t43 * t146)),
+                T::fmuladd(
+                    -t38,
+                    T::fmuladd(s_q6, t127, c_q6 * t97),
+                    T::fmuladd(
+                        -t35,
+                        T::fmuladd(-s_q6, t117, c_q6 * t96),
+                        t31 * T::fmuladd(-s_q6, t104, c_q6 * t95),
+                    ),
+                ),
+                T::fmuladd(t48, t139, T::fmuladd(-t45, t141, t41 * t140)),
             ],
             [
                 T::lit(0.0),
@@ -1858,21 +2469,28 @@ pub fn coupling_matrix<T: crate::Real>(
                 t86,
                 t93,
                 T::lit(0.0),
-                t10 * t98 + t12 * t99 + t14 * t100,
-                t15 * t28 + (t13 * t26 - t11 * t22),
+                T::fmuladd(t14, t100, T::fmuladd(t12, t99, t10 * t98)),
+                T::fmuladd(t15, t28, T::fmuladd(-t11, t22, t13 * t26)),
                 t109,
                 t122,
                 t132,
-                t23 * t107 + t27 * t120 - t29 * t130,
-                t31 * t98 + t35 * t99 + t38 * t100,
-                t39 * t142 + (t37 * t144 - t33 * t143),
-                t109 - t108 - p.l6 * t147,
-                t121 + t122 + p.l6 * t151,
-                -(p.l6 * t154 - (t131 + t132)),
-                t49 * t154 + (t43 * t147 + t47 * t151),
-                t31 * (c_q6 * t98 - s_q6 * t107) + t35 * (s_q6 * t120 + c_q6 * t99)
-                    + t38 * (c_q6 * t100 + s_q6 * t130),
-                t48 * t142 + (t45 * t144 - t41 * t143),
+                T::fmuladd(-t29, t130, T::fmuladd(t27, t120, t23 * t107)),
+                T::fmuladd(t38, t100, T::fmuladd(t35, t99, t31 * t98)),
+                T::fmuladd(t39, t142, T::fmuladd(-t33, t143, t37 * t144)),
+                T::fmuladd(-p.l6, t147, t109 - t108),
+                T::fmuladd(p.l6, t151, t121 + t122),
+                -T::fmuladd(p.l6, t154, -(t131 + t132)),
+                T::fmuladd(t49, t154, T::fmuladd(t47, t151, t43 * t147)),
+                T::fmuladd(
+                    t38,
+                    T::fmuladd(s_q6, t130, c_q6 * t100),
+                    T::fmuladd(
+                        t35,
+                        T::fmuladd(c_q6, t99, s_q6 * t120),
+                        t31 * T::fmuladd(-s_q6, t107, c_q6 * t98),
+                    ),
+                ),
+                T::fmuladd(t48, t142, T::fmuladd(-t41, t143, t45 * t144)),
             ],
             [
                 T::lit(0.0),
@@ -1902,16 +2520,27 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t112,
                 t125,
                 -t135,
-                t29 * t133 + (t23 * t110 + t27 * t123),
-                t31 * t78 - t26 * t35 - t28 * t38,
+                T::fmuladd(t29, t133, T::fmuladd(t27, t123, t23 * t110)),
+                T::fmuladd(-t28, t38, T::fmuladd(-t26, t35, t31 * t78)),
                 T::lit(0.0),
-                -(t111 + t112 + p.l6 * t148),
-                t124 + t125 + p.l6 * t152,
-                -(t134 + t135 + p.l6 * t155),
-                t49 * t155 + (t43 * t148 + t47 * t152),
-                t31 * (c_q6 * t78 - s_q6 * t110) - t35 * (t26 * c_q6 - s_q6 * t123)
-                    - t38 * (t28 * c_q6 + s_q6 * t133),
-                t48 * (t29 * s_q5) + (t41 * (t23 * s_q5) - t45 * (t27 * s_q5)),
+                -T::fmuladd(p.l6, t148, t111 + t112),
+                T::fmuladd(p.l6, t152, t124 + t125),
+                -T::fmuladd(p.l6, t155, t134 + t135),
+                T::fmuladd(t49, t155, T::fmuladd(t47, t152, t43 * t148)),
+                T::fmuladd(
+                    -t38,
+                    T::fmuladd(s_q6, t133, t28 * c_q6),
+                    T::fmuladd(
+                        -t35,
+                        T::fmuladd(-s_q6, t123, t26 * c_q6),
+                        t31 * T::fmuladd(-s_q6, t110, c_q6 * t78),
+                    ),
+                ),
+                T::fmuladd(
+                    t48,
+                    t29 * s_q5,
+                    T::fmuladd(-t45, t27 * s_q5, t41 * (t23 * s_q5)),
+                ),
             ],
             [
                 T::lit(0.0),
@@ -1944,12 +2573,16 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t113 + t113 + p.l6 * (t31 * c_q6),
-                t126 + t126 + p.l6 * (t35 * c_q6),
-                t136 + t136 + p.l6 * (t38 * c_q6),
+                T::fmuladd(p.l6, t31 * c_q6, t113 + t113),
+                T::fmuladd(p.l6, t35 * c_q6, t126 + t126),
+                T::fmuladd(p.l6, t38 * c_q6, t136 + t136),
                 T::lit(0.0),
-                t31 * (t31 * s_q6) + t35 * (t35 * s_q6) + t38 * (t38 * s_q6),
-                t39 * t48 + (t33 * t41 + t37 * t45),
+                T::fmuladd(
+                    t38,
+                    t38 * s_q6,
+                    T::fmuladd(t35, t35 * s_q6, t31 * (t31 * s_q6)),
+                ),
+                T::fmuladd(t39, t48, T::fmuladd(t37, t45, t33 * t41)),
             ],
             [
                 T::lit(0.0),
@@ -2003,141 +2636,208 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * c_q2;
     let t1 = s_q1 * s_q2;
     let t2 = c_q1 * c_q2;
     let t3 = c_q1 * s_q2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = c_q1 * c_q3 - t0 * s_q3;
-    let t5 = c_q1 * s_q3 + t0 * c_q3;
-    let t6 = s_q1 * c_q3 + t2 * s_q3;
-    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-t0, s_q3, c_q1 * c_q3);
+    let t5 = T::fmuladd(t0, c_q3, c_q1 * s_q3);
+    let t6 = T::fmuladd(t2, s_q3, s_q1 * c_q3);
+    let t7 = T::fmuladd(-s_q1, s_q3, t2 * c_q3);
     let t8 = s_q2 * s_q3;
     let t9 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t10 = t1 * s_q4 - t5 * c_q4;
-    let t11 = t5 * s_q4 + t1 * c_q4;
-    let t12 = t7 * c_q4 - t3 * s_q4;
-    let t13 = t7 * s_q4 + t3 * c_q4;
-    let t14 = t9 * c_q4 + c_q2 * s_q4;
-    let t15 = c_q2 * c_q4 - t9 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t16 = t4 * c_q5 + t10 * s_q5;
-    let t17 = t10 * c_q5 - t4 * s_q5;
-    let t18 = t6 * c_q5 + t12 * s_q5;
-    let t19 = t12 * c_q5 - t6 * s_q5;
-    let t20 = t8 * c_q5 + t14 * s_q5;
-    let t21 = t14 * c_q5 - t8 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t10 = T::fmuladd(-t5, c_q4, t1 * s_q4);
+    let t11 = T::fmuladd(t1, c_q4, t5 * s_q4);
+    let t12 = T::fmuladd(-t3, s_q4, t7 * c_q4);
+    let t13 = T::fmuladd(t3, c_q4, t7 * s_q4);
+    let t14 = T::fmuladd(c_q2, s_q4, t9 * c_q4);
+    let t15 = T::fmuladd(-t9, s_q4, c_q2 * c_q4);
+    let t16 = T::fmuladd(t10, s_q5, t4 * c_q5);
+    let t17 = T::fmuladd(-t4, s_q5, t10 * c_q5);
+    let t18 = T::fmuladd(t12, s_q5, t6 * c_q5);
+    let t19 = T::fmuladd(-t6, s_q5, t12 * c_q5);
+    let t20 = T::fmuladd(t14, s_q5, t8 * c_q5);
+    let t21 = T::fmuladd(-t8, s_q5, t14 * c_q5);
     let t22 = c_q1 * dq1;
     let t23 = p.l1 * t22;
     let t24 = s_q1 * dq1;
     let t25 = p.l1 * t24;
-    let t26 = s_q1 * t24 + c_q1 * t22;
+    let t26 = T::fmuladd(c_q1, t22, s_q1 * t24);
     let t27 = s_q2 * dq2;
-    let t28 = c_q2 * t22 - s_q1 * t27;
+    let t28 = T::fmuladd(-s_q1, t27, c_q2 * t22);
     let t29 = p.l2 * t28;
     let t30 = t23 + t23 + t29;
-    let t31 = c_q2 * t24 + c_q1 * t27;
+    let t31 = T::fmuladd(c_q1, t27, c_q2 * t24);
     let t32 = p.l2 * t31;
     let t33 = t25 + t25 + t32;
     let t34 = c_q2 * dq2;
     let t35 = p.l2 * t34;
-    let t36 = s_q2 * t22 + s_q1 * t34;
-    let t37 = c_q1 * t34 - s_q2 * t24;
-    let t38 = c_q2 * t34 + (t3 * t31 - t1 * t28);
-    let t39 = c_q1 * t36 - s_q1 * t37;
-    let t40 = t0 * t24 + t2 * t22;
+    let t36 = T::fmuladd(s_q1, t34, s_q2 * t22);
+    let t37 = T::fmuladd(-s_q2, t24, c_q1 * t34);
+    let t38 = T::fmuladd(c_q2, t34, T::fmuladd(-t1, t28, t3 * t31));
+    let t39 = T::fmuladd(-s_q1, t37, c_q1 * t36);
+    let t40 = T::fmuladd(t2, t22, t0 * t24);
     let t41 = c_q3 * dq3;
     let t42 = s_q3 * dq3;
-    let t43 = c_q1 * t41 - s_q3 * t24 + (c_q3 * t28 - t0 * t42);
+    let t43 = T::fmuladd(-s_q3, t24, c_q1 * t41) + T::fmuladd(-t0, t42, c_q3 * t28);
     let t44 = p.l3 * t43;
     let t45 = t29 + t30 + t44;
-    let t46 = c_q3 * t31 + t2 * t42 + (s_q3 * t22 + s_q1 * t41);
+    let t46 = T::fmuladd(t2, t42, c_q3 * t31) + T::fmuladd(s_q1, t41, s_q3 * t22);
     let t47 = p.l3 * t46;
     let t48 = t32 + t33 + t47;
-    let t49 = c_q3 * t34 - s_q2 * t42;
+    let t49 = T::fmuladd(-s_q2, t42, c_q3 * t34);
     let t50 = p.l3 * t49;
     let t51 = t35 + t35 + t50;
-    let t52 = c_q3 * t24 + c_q1 * t42 + (s_q3 * t28 + t0 * t41);
-    let t53 = c_q3 * t22 - s_q1 * t42 + (t2 * t41 - s_q3 * t31);
-    let t54 = s_q3 * t34 + s_q2 * t41;
-    let t55 = c_q2 * t49 + (t3 * t46 - t1 * t43);
-    let t56 = t4 * t36 - t6 * t37 - t8 * t27;
-    let t57 = t9 * t54 + (t5 * t52 + t7 * t53);
+    let t52 = T::fmuladd(c_q1, t42, c_q3 * t24) + T::fmuladd(t0, t41, s_q3 * t28);
+    let t53 = T::fmuladd(-s_q1, t42, c_q3 * t22) + T::fmuladd(-s_q3, t31, t2 * t41);
+    let t54 = T::fmuladd(s_q2, t41, s_q3 * t34);
+    let t55 = T::fmuladd(c_q2, t49, T::fmuladd(-t1, t43, t3 * t46));
+    let t56 = T::fmuladd(-t8, t27, T::fmuladd(-t6, t37, t4 * t36));
+    let t57 = T::fmuladd(t9, t54, T::fmuladd(t7, t53, t5 * t52));
     let t58 = c_q4 * dq4;
     let t59 = s_q4 * dq4;
-    let t60 = s_q4 * t36 + t1 * t58 - (c_q4 * t43 - t5 * t59);
+    let t60 = T::fmuladd(t1, t58, s_q4 * t36) - T::fmuladd(-t5, t59, c_q4 * t43);
     let t61 = p.l4 * t60;
     let t62 = t44 + t45 - t61;
-    let t63 = c_q4 * t46 + t7 * t59 + (s_q4 * t37 + t3 * t58);
+    let t63 = T::fmuladd(t7, t59, c_q4 * t46) + T::fmuladd(t3, t58, s_q4 * t37);
     let t64 = p.l4 * t63;
     let t65 = t47 + t48 + t64;
-    let t66 = c_q4 * t49 - t9 * t59 + (c_q2 * t58 - s_q4 * t27);
+    let t66 = T::fmuladd(-t9, t59, c_q4 * t49) + T::fmuladd(-s_q4, t27, c_q2 * t58);
     let t67 = p.l4 * t66;
     let t68 = t50 + t51 + t67;
-    let t69 = s_q4 * t43 + t5 * t58 + (c_q4 * t36 - t1 * t59);
-    let t70 = t7 * t58 - s_q4 * t46 + (c_q4 * t37 - t3 * t59);
-    let t71 = c_q4 * t27 + c_q2 * t59 + (s_q4 * t49 + t9 * t58);
-    let t72 = t15 * t66 + (t11 * t60 + t13 * t63);
-    let t73 = t4 * t69 - t6 * t70 - t8 * t71;
-    let t74 = t14 * t54 + (t12 * t53 - t10 * t52);
+    let t69 = T::fmuladd(t5, t58, s_q4 * t43) + T::fmuladd(-t1, t59, c_q4 * t36);
+    let t70 = T::fmuladd(-s_q4, t46, t7 * t58) + T::fmuladd(-t3, t59, c_q4 * t37);
+    let t71 = T::fmuladd(c_q2, t59, c_q4 * t27) + T::fmuladd(t9, t58, s_q4 * t49);
+    let t72 = T::fmuladd(t15, t66, T::fmuladd(t13, t63, t11 * t60));
+    let t73 = T::fmuladd(-t8, t71, T::fmuladd(-t6, t70, t4 * t69));
+    let t74 = T::fmuladd(t14, t54, T::fmuladd(-t10, t52, t12 * t53));
     let t75 = s_q5 * dq5;
     let t76 = c_q5 * dq5;
-    let t77 = c_q5 * t60 - t10 * t75 - (t4 * t76 - s_q5 * t52);
+    let t77 = T::fmuladd(-t10, t75, c_q5 * t60) - T::fmuladd(-s_q5, t52, t4 * t76);
     let t78 = p.l5 * t77;
     let t79 = t62 - t61 - t78;
-    let t80 = c_q5 * t63 + t12 * t75 + (s_q5 * t53 + t6 * t76);
+    let t80 = T::fmuladd(t12, t75, c_q5 * t63) + T::fmuladd(t6, t76, s_q5 * t53);
     let t81 = p.l5 * t80;
     let t82 = t64 + t65 + t81;
-    let t83 = c_q5 * t66 - t14 * t75 - (s_q5 * t54 + t8 * t76);
+    let t83 = T::fmuladd(-t14, t75, c_q5 * t66) - T::fmuladd(t8, t76, s_q5 * t54);
     let t84 = p.l5 * t83;
     let t85 = t67 + t68 + t84;
-    let t86 = s_q5 * t60 + t10 * t76 - (c_q5 * t52 + t4 * t75);
-    let t87 = c_q5 * t53 - t6 * t75 + (t12 * t76 - s_q5 * t63);
-    let t88 = c_q5 * t54 - t8 * t75 + (s_q5 * t66 + t14 * t76);
-    let t89 = t15 * t83 + (t11 * t77 + t13 * t80);
-    let t90 = t16 * t69 - t18 * t70 - t20 * t71;
-    let t91 = t21 * t88 + (t17 * t86 + t19 * t87);
+    let t86 = T::fmuladd(t10, t76, s_q5 * t60) - T::fmuladd(t4, t75, c_q5 * t52);
+    let t87 = T::fmuladd(-t6, t75, c_q5 * t53) + T::fmuladd(-s_q5, t63, t12 * t76);
+    let t88 = T::fmuladd(-t8, t75, c_q5 * t54) + T::fmuladd(t14, t76, s_q5 * t66);
+    let t89 = T::fmuladd(t15, t83, T::fmuladd(t13, t80, t11 * t77));
+    let t90 = T::fmuladd(-t20, t71, T::fmuladd(-t18, t70, t16 * t69));
+    let t91 = T::fmuladd(t21, t88, T::fmuladd(t19, t87, t17 * t86));
     let t92 = s_q6 * dq6;
     let t93 = c_q6 * dq6;
-    let t94 = c_q6 * t77 - t17 * t92 + (s_q6 * t69 + t11 * t93);
-    let t95 = t79 - t78 - p.l6 * t94;
-    let t96 = c_q6 * t80 + t19 * t92 + (s_q6 * t70 + t13 * t93);
-    let t97 = t81 + t82 + p.l6 * t96;
-    let t98 = c_q6 * t83 - t21 * t92 + (t15 * t93 - s_q6 * t71);
-    let t99 = t84 + t85 + p.l6 * t98;
-    let t100 = (t15 * c_q6 - t21 * s_q6) * t98
-        + ((t11 * c_q6 - t17 * s_q6) * t94 + (t19 * s_q6 + t13 * c_q6) * t96);
-    let t101 = t16 * (c_q6 * t69 - t11 * t92 - (s_q6 * t77 + t17 * t93))
-        - t18 * (t19 * t93 - s_q6 * t80 + (c_q6 * t70 - t13 * t92))
-        - t20 * (c_q6 * t71 + t15 * t92 + (s_q6 * t83 + t21 * t93));
-    let t102 = (t21 * c_q6 + t15 * s_q6) * t88
-        + ((t17 * c_q6 + t11 * s_q6) * t86 + (t19 * c_q6 - t13 * s_q6) * t87);
-    T::lit(0.5)
-        * (t102 * (t102 * p.izz6) + (t100 * (t100 * p.ixx6) + t101 * (t101 * p.iyy6)))
-        + (T::lit(0.5) * (p.m6 * (t99 * t99 + (t95 * t95 + t97 * t97)))
-            + (T::lit(0.5)
-                * (t91 * (t91 * p.izz5) + (t89 * (t89 * p.ixx5) + t90 * (t90 * p.iyy5)))
-                + (T::lit(0.5) * (p.m5 * (t85 * t85 + (t79 * t79 + t82 * t82)))
-                    + (T::lit(0.5)
-                        * (t74 * (t74 * p.izz4)
-                            + (t72 * (t72 * p.ixx4) + t73 * (t73 * p.iyy4)))
-                        + (T::lit(0.5) * (p.m4 * (t68 * t68 + (t62 * t62 + t65 * t65)))
-                            + (T::lit(0.5)
-                                * (t57 * (t57 * p.izz3)
-                                    + (t55 * (t55 * p.ixx3) + t56 * (t56 * p.iyy3)))
-                                + (T::lit(0.5)
-                                    * (p.m3 * (t51 * t51 + (t45 * t45 + t48 * t48)))
-                                    + (T::lit(0.5)
-                                        * (t40 * (t40 * p.izz2)
-                                            + (t38 * (t38 * p.ixx2) + t39 * (t39 * p.iyy2)))
-                                        + (T::lit(0.5)
-                                            * (p.m2 * (t35 * t35 + (t30 * t30 + t33 * t33)))
-                                            + (T::lit(0.5) * (p.m1 * (t23 * t23 + t25 * t25))
-                                                + T::lit(0.5) * (t26 * (t26 * p.izz1))))))))))))
+    let t94 = T::fmuladd(-t17, t92, c_q6 * t77) + T::fmuladd(t11, t93, s_q6 * t69);
+    let t95 = T::fmuladd(-p.l6, t94, t79 - t78);
+    let t96 = T::fmuladd(t19, t92, c_q6 * t80) + T::fmuladd(t13, t93, s_q6 * t70);
+    let t97 = T::fmuladd(p.l6, t96, t81 + t82);
+    let t98 = T::fmuladd(-t21, t92, c_q6 * t83) + T::fmuladd(-s_q6, t71, t15 * t93);
+    let t99 = T::fmuladd(p.l6, t98, t84 + t85);
+    let t100 = T::fmuladd(
+        T::fmuladd(-t21, s_q6, t15 * c_q6),
+        t98,
+        T::fmuladd(
+            T::fmuladd(t13, c_q6, t19 * s_q6),
+            t96,
+            T::fmuladd(-t17, s_q6, t11 * c_q6) * t94,
+        ),
+    );
+    let t101 = T::fmuladd(
+        -t20,
+        T::fmuladd(t15, t92, c_q6 * t71) + T::fmuladd(t21, t93, s_q6 * t83),
+        T::fmuladd(
+            -t18,
+            T::fmuladd(-s_q6, t80, t19 * t93) + T::fmuladd(-t13, t92, c_q6 * t70),
+            t16 * (T::fmuladd(-t11, t92, c_q6 * t69) - T::fmuladd(t17, t93, s_q6 * t77)),
+        ),
+    );
+    let t102 = T::fmuladd(
+        T::fmuladd(t15, s_q6, t21 * c_q6),
+        t88,
+        T::fmuladd(
+            T::fmuladd(-t13, s_q6, t19 * c_q6),
+            t87,
+            T::fmuladd(t11, s_q6, t17 * c_q6) * t86,
+        ),
+    );
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t102,
+            t102 * p.izz6,
+            T::fmuladd(t101, t101 * p.iyy6, t100 * (t100 * p.ixx6)),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m6 * T::fmuladd(t99, t99, T::fmuladd(t97, t97, t95 * t95)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t91,
+                    t91 * p.izz5,
+                    T::fmuladd(t90, t90 * p.iyy5, t89 * (t89 * p.ixx5)),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m5 * T::fmuladd(t85, t85, T::fmuladd(t82, t82, t79 * t79)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t74,
+                            t74 * p.izz4,
+                            T::fmuladd(t73, t73 * p.iyy4, t72 * (t72 * p.ixx4)),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m4 * T::fmuladd(t68, t68, T::fmuladd(t65, t65, t62 * t62)),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t57,
+                                    t57 * p.izz3,
+                                    T::fmuladd(t56, t56 * p.iyy3, t55 * (t55 * p.ixx3)),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m3
+                                        * T::fmuladd(t51, t51, T::fmuladd(t48, t48, t45 * t45)),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t40,
+                                            t40 * p.izz2,
+                                            T::fmuladd(t39, t39 * p.iyy2, t38 * (t38 * p.ixx2)),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m2
+                                                * T::fmuladd(t35, t35, T::fmuladd(t33, t33, t30 * t30)),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                t26 * (t26 * p.izz1),
+                                                T::lit(0.5) * (p.m1 * T::fmuladd(t25, t25, t23 * t23)),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -2148,30 +2848,45 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = c_q1 * s_q2;
     let t3 = t1 * p.l2;
     let t4 = t0 + t0 + t3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t5 = t1 * c_q3 - s_q1 * s_q3;
+    let t5 = T::fmuladd(-s_q1, s_q3, t1 * c_q3);
     let t6 = t5 * p.l3;
     let t7 = t3 + t4 + t6;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t8 = t5 * c_q4 - t2 * s_q4;
+    let t8 = T::fmuladd(-t2, s_q4, t5 * c_q4);
     let t9 = t8 * p.l4;
     let t10 = t6 + t7 + t9;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t11 = t8 * c_q5 - (s_q1 * c_q3 + t1 * s_q3) * s_q5;
+    let t11 = T::fmuladd(-T::fmuladd(t1, s_q3, s_q1 * c_q3), s_q5, t8 * c_q5);
     let t12 = t11 * p.l5;
     let t13 = t9 + t10 + t12;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    -(p.m6 * ((t12 + t13 + (t11 * c_q6 - (t5 * s_q4 + t2 * c_q4) * s_q6) * p.l6) * p.g)
-        + (p.m5 * (t13 * p.g)
-            + (p.m4 * (t10 * p.g)
-                + (p.m3 * (t7 * p.g) + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))
+    -T::fmuladd(
+        p.m6,
+        T::fmuladd(
+            T::fmuladd(-T::fmuladd(t2, c_q4, t5 * s_q4), s_q6, t11 * c_q6),
+            p.l6,
+            t12 + t13,
+        ) * p.g,
+        T::fmuladd(
+            p.m5,
+            t13 * p.g,
+            T::fmuladd(
+                p.m4,
+                t10 * p.g,
+                T::fmuladd(p.m3, t7 * p.g, T::fmuladd(p.m2, t4 * p.g, p.m1 * (t0 * p.g))),
+            ),
+        ),
+    )
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -2192,20 +2907,22 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q2 * s_q3;
     let t1 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t2 = t1 * c_q4 + c_q2 * s_q4;
-    let t3 = c_q2 * c_q4 - t1 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t4 = t0 * c_q5 + t2 * s_q5;
-    let t5 = t2 * c_q5 - t0 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t6 = t5 * c_q6 + t3 * s_q6;
-    let t7 = t3 * c_q6 - t5 * s_q6;
+    let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
+    let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
+    let t4 = T::fmuladd(t2, s_q5, t0 * c_q5);
+    let t5 = T::fmuladd(-t0, s_q5, t2 * c_q5);
+    let t6 = T::fmuladd(t3, s_q6, t5 * c_q6);
+    let t7 = T::fmuladd(-t5, s_q6, t3 * c_q6);
     let t8 = s_q2 * dq2;
     let t9 = c_q2 * dq2;
     let t10 = t0 * p.l3;
@@ -2221,11 +2938,11 @@ pub fn linearisation_terms<T: crate::Real>(
     let t20 = c_q1 * p.g;
     let t21 = s_q2 * dq1;
     let t22 = c_q2 * dq1;
-    let t23 = s_q2 * ddq1 + dq2 * t22;
-    let t24 = c_q2 * ddq1 - dq2 * t21;
+    let t23 = T::fmuladd(dq2, t22, s_q2 * ddq1);
+    let t24 = T::fmuladd(-dq2, t21, c_q2 * ddq1);
     let t25 = dq1 * t14;
-    let t26 = t19 + ddq1 * t14;
-    let t27 = t20 + dq1 * t25;
+    let t26 = T::fmuladd(ddq1, t14, t19);
+    let t27 = T::fmuladd(dq1, t25, t20);
     let t28 = c_q2 * t27;
     let t29 = s_q2 * t27;
     let t30 = p.l2 * t22;
@@ -2235,111 +2952,120 @@ pub fn linearisation_terms<T: crate::Real>(
     let t34 = p.izz2 * t22;
     let t35 = t22 * t32;
     let t36 = t21 * t32;
-    let t37 = c_q3 * dq2 + s_q3 * t21;
-    let t38 = c_q3 * t21 - s_q3 * dq2;
+    let t37 = T::fmuladd(s_q3, t21, c_q3 * dq2);
+    let t38 = T::fmuladd(-s_q3, dq2, c_q3 * t21);
     let t39 = dq3 + t22;
-    let t40 = c_q3 * ddq2 + s_q3 * t23 + dq3 * t38;
-    let t41 = c_q3 * t23 - s_q3 * ddq2 - dq3 * t37;
+    let t40 = T::fmuladd(dq3, t38, T::fmuladd(s_q3, t23, c_q3 * ddq2));
+    let t41 = T::fmuladd(-dq3, t37, T::fmuladd(-s_q3, ddq2, c_q3 * t23));
     let t42 = ddq3 + t24;
     let t43 = t15 * t22;
     let t44 = dq2 * t15;
     let t45 = t22 * t43;
     let t46 = t21 * t43;
-    let t47 = t26 + t15 * t24 - t21 * t44;
-    let t48 = t28 + (t45 + dq2 * t44);
-    let t49 = t46 + (t29 + ddq2 * t15);
-    let t50 = c_q3 * t47 + s_q3 * t48;
-    let t51 = c_q3 * t48 - s_q3 * t47;
+    let t47 = T::fmuladd(-t21, t44, T::fmuladd(t15, t24, t26));
+    let t48 = t28 + T::fmuladd(dq2, t44, t45);
+    let t49 = t46 + T::fmuladd(ddq2, t15, t29);
+    let t50 = T::fmuladd(s_q3, t48, c_q3 * t47);
+    let t51 = T::fmuladd(-s_q3, t47, c_q3 * t48);
     let t52 = p.l3 * t39;
     let t53 = p.l3 * t37;
     let t54 = t38 * t53;
     let t55 = t37 * t53;
-    let t56 = p.m3 * (t50 + p.l3 * t42 - t54);
+    let t56 = p.m3 * (T::fmuladd(p.l3, t42, t50) - t54);
     let t57 = p.ixx3 * t37;
     let t58 = p.iyy3 * t38;
     let t59 = p.izz3 * t39;
     let t60 = t38 * t59;
     let t61 = t37 * t59;
-    let t62 = c_q4 * t38 + s_q4 * t39;
-    let t63 = c_q4 * t39 - s_q4 * t38;
+    let t62 = T::fmuladd(s_q4, t39, c_q4 * t38);
+    let t63 = T::fmuladd(-s_q4, t38, c_q4 * t39);
     let t64 = dq4 + t37;
-    let t65 = c_q4 * t41 + s_q4 * t42 + dq4 * t63;
-    let t66 = c_q4 * t42 - s_q4 * t41 - dq4 * t62;
+    let t65 = T::fmuladd(dq4, t63, T::fmuladd(s_q4, t42, c_q4 * t41));
+    let t66 = T::fmuladd(-dq4, t62, T::fmuladd(-s_q4, t41, c_q4 * t42));
     let t67 = ddq4 + t40;
     let t68 = t16 * t39;
     let t69 = t16 * t37;
     let t70 = t38 * t69;
     let t71 = t37 * t69;
-    let t72 = t50 + t16 * t42 - t70;
-    let t73 = t51 + (t39 * t68 + t71);
-    let t74 = t38 * t68 + (t49 + t16 * t40);
-    let t75 = c_q4 * t73 - s_q4 * t74;
-    let t76 = s_q4 * t73 + c_q4 * t74;
+    let t72 = T::fmuladd(t16, t42, t50) - t70;
+    let t73 = t51 + T::fmuladd(t39, t68, t71);
+    let t74 = T::fmuladd(t38, t68, T::fmuladd(t16, t40, t49));
+    let t75 = T::fmuladd(-s_q4, t74, c_q4 * t73);
+    let t76 = T::fmuladd(c_q4, t74, s_q4 * t73);
     let t77 = p.l4 * t63;
     let t78 = p.l4 * t64;
     let t79 = t63 * t77;
     let t80 = t62 * t77;
-    let t81 = p.m4 * (t72 + p.l4 * t66 - t62 * t78);
-    let t82 = p.m4 * (t80 + (t76 + p.l4 * t67));
+    let t81 = p.m4 * T::fmuladd(-t62, t78, T::fmuladd(p.l4, t66, t72));
+    let t82 = p.m4 * (t80 + T::fmuladd(p.l4, t67, t76));
     let t83 = p.ixx4 * t64;
     let t84 = p.iyy4 * t62;
     let t85 = p.izz4 * t63;
     let t86 = t63 * t83;
     let t87 = t62 * t83;
-    let t88 = c_q5 * t64 + s_q5 * t62;
-    let t89 = c_q5 * t62 - s_q5 * t64;
+    let t88 = T::fmuladd(s_q5, t62, c_q5 * t64);
+    let t89 = T::fmuladd(-s_q5, t64, c_q5 * t62);
     let t90 = dq5 + t63;
-    let t91 = c_q5 * t67 + s_q5 * t65 + dq5 * t89;
-    let t92 = c_q5 * t65 - s_q5 * t67 - dq5 * t88;
+    let t91 = T::fmuladd(dq5, t89, T::fmuladd(s_q5, t65, c_q5 * t67));
+    let t92 = T::fmuladd(-dq5, t88, T::fmuladd(-s_q5, t67, c_q5 * t65));
     let t93 = ddq5 + t66;
     let t94 = t17 * t63;
     let t95 = t17 * t64;
     let t96 = t63 * t94;
     let t97 = t62 * t94;
-    let t98 = t72 + t17 * t66 - t62 * t95;
-    let t99 = t75 + (t96 + t64 * t95);
-    let t100 = t97 + (t76 + t17 * t67);
-    let t101 = c_q5 * t98 + s_q5 * t99;
-    let t102 = c_q5 * t99 - s_q5 * t98;
+    let t98 = T::fmuladd(-t62, t95, T::fmuladd(t17, t66, t72));
+    let t99 = t75 + T::fmuladd(t64, t95, t96);
+    let t100 = t97 + T::fmuladd(t17, t67, t76);
+    let t101 = T::fmuladd(s_q5, t99, c_q5 * t98);
+    let t102 = T::fmuladd(-s_q5, t98, c_q5 * t99);
     let t103 = p.l5 * t90;
     let t104 = p.l5 * t88;
     let t105 = t89 * t104;
     let t106 = t88 * t104;
-    let t107 = p.m5 * (t101 + p.l5 * t93 - t105);
-    let t108 = p.m5 * (t89 * t103 + (t100 + p.l5 * t91));
+    let t107 = p.m5 * (T::fmuladd(p.l5, t93, t101) - t105);
+    let t108 = p.m5 * T::fmuladd(t89, t103, T::fmuladd(p.l5, t91, t100));
     let t109 = p.ixx5 * t88;
     let t110 = p.iyy5 * t89;
     let t111 = p.izz5 * t90;
     let t112 = t89 * t111;
     let t113 = t88 * t111;
-    let t114 = c_q6 * t89 + s_q6 * t90;
-    let t115 = c_q6 * t90 - s_q6 * t89;
+    let t114 = T::fmuladd(s_q6, t90, c_q6 * t89);
+    let t115 = T::fmuladd(-s_q6, t89, c_q6 * t90);
     let t116 = dq6 + t88;
-    let t117 = c_q6 * t92 + s_q6 * t93 + dq6 * t115;
-    let t118 = c_q6 * t93 - s_q6 * t92 - dq6 * t114;
+    let t117 = T::fmuladd(dq6, t115, T::fmuladd(s_q6, t93, c_q6 * t92));
+    let t118 = T::fmuladd(-dq6, t114, T::fmuladd(-s_q6, t92, c_q6 * t93));
     let t119 = ddq6 + t91;
     let t120 = t18 * t90;
     let t121 = t18 * t88;
     let t122 = t89 * t121;
     let t123 = t88 * t121;
-    let t124 = t102 + (t90 * t120 + t123);
-    let t125 = t89 * t120 + (t100 + t18 * t91);
-    let t126 = c_q6 * t124 - s_q6 * t125;
-    let t127 = s_q6 * t124 + c_q6 * t125;
+    let t124 = t102 + T::fmuladd(t90, t120, t123);
+    let t125 = T::fmuladd(t89, t120, T::fmuladd(t18, t91, t100));
+    let t126 = T::fmuladd(-s_q6, t125, c_q6 * t124);
+    let t127 = T::fmuladd(c_q6, t125, s_q6 * t124);
     let t128 = p.l6 * t115;
     let t129 = p.l6 * t116;
     let t130 = t115 * t128;
     let t131 = t114 * t128;
-    let t132 = p.m6 * (t101 + t18 * t93 - t122 + p.l6 * t118 - t114 * t129);
-    let t133 = p.m6 * (t126 + (t130 + t116 * t129));
-    let t134 = p.m6 * (t131 + (t127 + p.l6 * t119));
+    let t132 = p.m6
+        * T::fmuladd(
+            -t114,
+            t129,
+            T::fmuladd(p.l6, t118, T::fmuladd(t18, t93, t101) - t122),
+        );
+    let t133 = p.m6 * (t126 + T::fmuladd(t116, t129, t130));
+    let t134 = p.m6 * (t131 + T::fmuladd(p.l6, t119, t127));
     let t135 = p.ixx6 * t116;
     let t136 = p.iyy6 * t114;
     let t137 = p.izz6 * t115;
     let t138 = t115 * t135;
     let t139 = t114 * t135;
-    let t140 = p.iyy6 * t117 + (t138 - t116 * t137);
-    let t141 = p.l6 * t132 + (p.izz6 * t118 + (t116 * t136 - t139));
+    let t140 = T::fmuladd(p.iyy6, t117, T::fmuladd(-t116, t137, t138));
+    let t141 = T::fmuladd(
+        p.l6,
+        t132,
+        T::fmuladd(p.izz6, t118, T::fmuladd(t116, t136, -t139)),
+    );
     let t142 = c_q6 * t133;
     let t143 = s_q6 * t134;
     let t144 = s_q6 * t133;
@@ -2350,11 +3076,23 @@ pub fn linearisation_terms<T: crate::Real>(
     let t149 = s_q6 * t140;
     let t150 = c_q6 * t141;
     let t151 = t107 + t132;
-    let t152 = p.m5 * (t102 + (t90 * t103 + t106)) + (t142 + t143);
+    let t152 = T::fmuladd(p.m5, t102 + T::fmuladd(t90, t103, t106), t142 + t143);
     let t153 = t146 - t108;
-    let t154 = p.l5 * t108 + (p.ixx5 * t91 + (t112 - t90 * t110))
-        + (p.l6 * t134 + (p.ixx6 * t119 + (t114 * t137 - t115 * t136)) - t18 * t146);
-    let t155 = p.iyy5 * t92 + (t90 * t109 - t113) + (t147 - t148);
+    let t154 = T::fmuladd(
+        p.l5,
+        t108,
+        T::fmuladd(p.ixx5, t91, T::fmuladd(-t90, t110, t112)),
+    )
+        + T::fmuladd(
+            -t18,
+            t146,
+            T::fmuladd(
+                p.l6,
+                t134,
+                T::fmuladd(p.ixx6, t119, T::fmuladd(-t115, t136, t114 * t137)),
+            ),
+        );
+    let t155 = T::fmuladd(p.iyy5, t92, T::fmuladd(t90, t109, -t113)) + (t147 - t148);
     let t156 = c_q5 * t151;
     let t157 = s_q5 * t152;
     let t158 = t156 - t157;
@@ -2365,12 +3103,19 @@ pub fn linearisation_terms<T: crate::Real>(
     let t163 = s_q5 * t154;
     let t164 = c_q5 * t155;
     let t165 = t81 + t158;
-    let t166 = p.m4 * (t75 + (t79 + t64 * t78)) + (t159 + t160);
+    let t166 = T::fmuladd(p.m4, t75 + T::fmuladd(t64, t78, t79), t159 + t160);
     let t167 = t153 - t82;
-    let t168 = p.iyy4 * t65 + (t86 - t64 * t85) + (t163 + t164);
-    let t169 = p.l4 * t81 + (p.izz4 * t66 + (t64 * t84 - t87))
-        + (p.l5 * t107 + (p.izz5 * t93 + (t88 * t110 - t89 * t109))
-            + (t149 + t150 + t18 * t132) + t17 * t158);
+    let t168 = T::fmuladd(p.iyy4, t65, T::fmuladd(-t64, t85, t86)) + (t163 + t164);
+    let t169 = T::fmuladd(p.l4, t81, T::fmuladd(p.izz4, t66, T::fmuladd(t64, t84, -t87)))
+        + T::fmuladd(
+            t17,
+            t158,
+            T::fmuladd(
+                p.l5,
+                t107,
+                T::fmuladd(p.izz5, t93, T::fmuladd(-t89, t109, t88 * t110)),
+            ) + T::fmuladd(t18, t132, t149 + t150),
+        );
     let t170 = c_q4 * t166;
     let t171 = s_q4 * t167;
     let t172 = s_q4 * t166;
@@ -2380,12 +3125,22 @@ pub fn linearisation_terms<T: crate::Real>(
     let t176 = s_q4 * t168;
     let t177 = c_q4 * t169;
     let t178 = t56 + t165;
-    let t179 = p.m3 * (t51 + (t39 * t52 + t55)) + (t170 - t171);
-    let t180 = p.l3 * (p.m3 * (t38 * t52 + (t49 + p.l3 * t40)))
-        + (p.ixx3 * t40 + (t60 - t39 * t58))
-        + (p.l4 * t82 + (p.ixx4 * t67 + (t62 * t85 - t63 * t84))
-            + (t161 - t162 - t17 * t153) - t16 * (t172 + t173));
-    let t181 = p.iyy3 * t41 + (t39 * t57 - t61) + (t174 - t175);
+    let t179 = T::fmuladd(p.m3, t51 + T::fmuladd(t39, t52, t55), t170 - t171);
+    let t180 = T::fmuladd(
+        p.l3,
+        p.m3 * T::fmuladd(t38, t52, T::fmuladd(p.l3, t40, t49)),
+        T::fmuladd(p.ixx3, t40, T::fmuladd(-t39, t58, t60)),
+    )
+        + T::fmuladd(
+            -t16,
+            t172 + t173,
+            T::fmuladd(
+                p.l4,
+                t82,
+                T::fmuladd(p.ixx4, t67, T::fmuladd(-t63, t84, t62 * t85)),
+            ) + T::fmuladd(-t17, t153, t161 - t162),
+        );
+    let t181 = T::fmuladd(p.iyy3, t41, T::fmuladd(t39, t57, -t61)) + (t174 - t175);
     let t182 = s_q3 * t180;
     let t183 = c_q3 * t181;
     let t184 = p.m2 * (p.l2 * p.l2);
@@ -2403,7 +3158,7 @@ pub fn linearisation_terms<T: crate::Real>(
     let t196 = T::lit(2.0) * t195;
     let t197 = p.m6 * (t18 * t18);
     let t198 = p.m5 + p.m6;
-    let t199 = p.l5 * p.m5 + (t192 + p.m6 * t18);
+    let t199 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t18, t192));
     let t200 = p.ixx5 + t187 + (t190 + t196 + t197);
     let t201 = s_q5 * t199;
     let t202 = c_q5 * t199;
@@ -2412,919 +3167,1525 @@ pub fn linearisation_terms<T: crate::Real>(
     let t205 = T::lit(2.0) * t204;
     let t206 = t198 * (t17 * t17);
     let t207 = p.m4 + t198;
-    let t208 = p.l4 * p.m4 + (t202 + t17 * t198);
-    let t209 = s_q4 * t193 - c_q4 * t208;
-    let t210 = s_q4 * t208 + c_q4 * t193;
+    let t208 = T::fmuladd(p.l4, p.m4, T::fmuladd(t17, t198, t202));
+    let t209 = T::fmuladd(-c_q4, t208, s_q4 * t193);
+    let t210 = T::fmuladd(c_q4, t193, s_q4 * t208);
     let t211 = t16 * t209;
     let t212 = (-T::lit(2.0)) * t211;
     let t213 = t207 * (t16 * t16);
     let t214 = p.m3 + t207;
-    let t215 = t209 - t16 * t207 - p.l3 * p.m3;
-    let t216 = s_q3 * t201 + c_q3 * t215;
+    let t215 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t16, t207, t209));
+    let t216 = T::fmuladd(c_q3, t215, s_q3 * t201);
     let t217 = t15 * t216;
     let t218 = (-T::lit(2.0)) * t217;
     let t219 = t214 * (t15 * t15);
     let t220 = s_q3 * t210;
     let t221 = s_q4 * t201;
-    let t222 = c_q3 * t202 - s_q3 * (c_q4 * t201);
+    let t222 = T::fmuladd(-s_q3, c_q4 * t201, c_q3 * t202);
     let t223 = t190 + t195;
     let t224 = s_q5 * t193;
     let t225 = c_q5 * t193;
     let t226 = s_q5 * t223;
     let t227 = t17 * t224;
-    let t228 = c_q5 * t223 + t17 * t192;
-    let t229 = s_q4 * t225 - c_q4 * t192;
-    let t230 = c_q4 * t226 + s_q4 * t227;
-    let t231 = t228 - t16 * t229;
-    let t232 = s_q4 * t226 - c_q4 * t227 - t16 * t224;
-    let t233 = c_q3 * t224 + s_q3 * (c_q4 * t225 + s_q4 * t192);
-    let t234 = c_q3 * t231 - s_q3 * t230 - t15 * t229;
-    let t235 = s_q2 * (s_q3 * t231 + c_q3 * t230) + c_q2 * (t232 - t15 * t233)
-        - t14 * t233;
+    let t228 = T::fmuladd(t17, t192, c_q5 * t223);
+    let t229 = T::fmuladd(-c_q4, t192, s_q4 * t225);
+    let t230 = T::fmuladd(s_q4, t227, c_q4 * t226);
+    let t231 = T::fmuladd(-t16, t229, t228);
+    let t232 = T::fmuladd(-t16, t224, T::fmuladd(-c_q4, t227, s_q4 * t226));
+    let t233 = T::fmuladd(s_q3, T::fmuladd(s_q4, t192, c_q4 * t225), c_q3 * t224);
+    let t234 = T::fmuladd(-t15, t229, T::fmuladd(-s_q3, t230, c_q3 * t231));
+    let t235 = T::fmuladd(
+        -t14,
+        t233,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t15, t233, t232),
+            s_q2 * T::fmuladd(c_q3, t230, s_q3 * t231),
+        ),
+    );
     let t236 = p.iyy5
-        + (t196 + (s_q6 * (s_q6 * t191) + c_q6 * (c_q6 * p.iyy6) - (t195 + t195)));
+        + (t196
+            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t191)) - (t195 + t195)));
     let t237 = p.ixx4 + t186
-        + (t206 + (t205 + (c_q5 * (c_q5 * t200) + s_q5 * (s_q5 * t236))));
+        + (t206 + (t205 + T::fmuladd(s_q5, s_q5 * t236, c_q5 * (c_q5 * t200))));
     let t238 = p.ixx3 + t185 + (t213 + (t212 + t237));
     let t239 = c_q5 * t236;
-    let t240 = t17 * t201 + (c_q5 * t203 - s_q5 * t239);
+    let t240 = T::fmuladd(t17, t201, T::fmuladd(-s_q5, t239, c_q5 * t203));
     let t241 = s_q6 * p.iyy6;
-    let t242 = c_q6 * t241 - s_q6 * t194 - t18 * t193;
+    let t242 = T::fmuladd(-t18, t193, T::fmuladd(-s_q6, t194, c_q6 * t241));
     let t243 = s_q5 * t242;
-    let t244 = c_q4 * t240 + s_q4 * t243;
-    let t245 = t16 * t201 + t244;
+    let t244 = T::fmuladd(s_q4, t243, c_q4 * t240);
+    let t245 = T::fmuladd(t16, t201, t244);
     let t246 = c_q3 * t245;
-    let t247 = s_q3 * t238 + t246;
+    let t247 = T::fmuladd(s_q3, t238, t246);
     let t248 = s_q3 * t245;
-    let t249 = p.iyy4 + (t205 + (s_q5 * t203 + c_q5 * t239 - (t204 + t204)));
+    let t249 = p.iyy4 + (t205 + (T::fmuladd(c_q5, t239, s_q5 * t203) - (t204 + t204)));
     let t250 = c_q5 * t242;
-    let t251 = t250 - t17 * t193;
+    let t251 = T::fmuladd(-t17, t193, t250);
     let t252 = s_q4 * t251;
     let t253 = c_q4 * t251;
-    let t254 = p.izz5 + t187 + (t197 + (t196 + (c_q6 * t194 + s_q6 * t241)));
+    let t254 = p.izz5 + t187 + (t197 + (t196 + T::fmuladd(s_q6, t241, c_q6 * t194)));
     let t255 = p.izz4 + t186 + (t206 + (t205 + t254));
     let t256 = p.iyy3
         + (t212
             + (t211 + t211
-                + (c_q4 * (c_q4 * t249 - t252) - s_q4 * (t253 - s_q4 * t255))));
-    let t257 = t248 + c_q3 * t256;
-    let t258 = s_q4 * t240 - c_q4 * t243;
-    let t259 = t253 + s_q4 * t249;
-    let t260 = t252 + c_q4 * t255;
-    let t261 = c_q4 * t259 - s_q4 * t260 - t16 * t210;
-    let t262 = s_q3 * t258 + c_q3 * t261;
-    let t263 = t262 - t15 * t210;
-    let t264 = p.izz3 + t185 + (t213 + (t212 + (s_q4 * t259 + c_q4 * t260)));
-    let t265 = c_q3 * t258 - s_q3 * t261;
-    let t266 = s_q2 * (t15 * (c_q3 * t201 - s_q3 * t215) + (c_q3 * t247 - s_q3 * t257))
-        + c_q2 * t265;
-    let t267 = s_q2 * t262 + c_q2 * (t264 - t217) - t14 * t216;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t255, t253),
+                    c_q4 * T::fmuladd(c_q4, t249, -t252),
+                )));
+    let t257 = T::fmuladd(c_q3, t256, t248);
+    let t258 = T::fmuladd(-c_q4, t243, s_q4 * t240);
+    let t259 = T::fmuladd(s_q4, t249, t253);
+    let t260 = T::fmuladd(c_q4, t255, t252);
+    let t261 = T::fmuladd(-t16, t210, T::fmuladd(-s_q4, t260, c_q4 * t259));
+    let t262 = T::fmuladd(c_q3, t261, s_q3 * t258);
+    let t263 = T::fmuladd(-t15, t210, t262);
+    let t264 = p.izz3 + t185 + (t213 + (t212 + T::fmuladd(c_q4, t260, s_q4 * t259)));
+    let t265 = T::fmuladd(-s_q3, t261, c_q3 * t258);
+    let t266 = T::fmuladd(
+        c_q2,
+        t265,
+        s_q2
+            * T::fmuladd(
+                t15,
+                T::fmuladd(-s_q3, t215, c_q3 * t201),
+                T::fmuladd(-s_q3, t257, c_q3 * t247),
+            ),
+    );
+    let t267 = T::fmuladd(-t14, t216, T::fmuladd(c_q2, t264 - t217, s_q2 * t262));
     let t268 = t237 - t211;
-    let t269 = s_q2 * (s_q3 * t268 + c_q3 * t244) + c_q2 * (t258 - t15 * t220)
-        - t14 * t220;
+    let t269 = T::fmuladd(
+        -t14,
+        t220,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t15, t220, t258),
+            s_q2 * T::fmuladd(c_q3, t244, s_q3 * t268),
+        ),
+    );
     let t270 = t204 + t254;
-    let t271 = c_q4 * t250 - s_q4 * t270;
-    let t272 = t16 * t221 + t243;
-    let t273 = t16 * t202 + (s_q4 * t250 + c_q4 * t270);
-    let t274 = t14 * t222
-        + (s_q2 * (c_q3 * t271 - s_q3 * t272) + c_q2 * (t15 * t222 + t273));
-    let t275 = c_q3 * t268 - s_q3 * t244 - t15 * t209;
-    let t276 = -(t15 * t221 + (c_q3 * t272 + s_q3 * t271));
+    let t271 = T::fmuladd(-s_q4, t270, c_q4 * t250);
+    let t272 = T::fmuladd(t16, t221, t243);
+    let t273 = T::fmuladd(t16, t202, T::fmuladd(c_q4, t270, s_q4 * t250));
+    let t274 = T::fmuladd(
+        t14,
+        t222,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t15, t222, t273),
+            s_q2 * T::fmuladd(-s_q3, t272, c_q3 * t271),
+        ),
+    );
+    let t275 = T::fmuladd(-t15, t209, T::fmuladd(-s_q3, t244, c_q3 * t268));
+    let t276 = -T::fmuladd(t15, t221, T::fmuladd(s_q3, t271, c_q3 * t272));
     let t277 = -t243;
     let t278 = c_q2 * t19;
     let t279 = s_q2 * t19;
     let t280 = p.m2 * t20;
-    let t281 = c_q3 * t20 - s_q3 * t278;
-    let t282 = s_q3 * t20 + c_q3 * t278;
+    let t281 = T::fmuladd(-s_q3, t278, c_q3 * t20);
+    let t282 = T::fmuladd(c_q3, t278, s_q3 * t20);
     let t283 = p.m3 * t281;
     let t284 = p.m3 * t279;
-    let t285 = s_q4 * t279 - c_q4 * t282;
-    let t286 = s_q4 * t282 + c_q4 * t279;
+    let t285 = T::fmuladd(-c_q4, t282, s_q4 * t279);
+    let t286 = T::fmuladd(c_q4, t279, s_q4 * t282);
     let t287 = p.m4 * t281;
     let t288 = p.m4 * t286;
-    let t289 = c_q5 * t281 + s_q5 * t285;
-    let t290 = c_q5 * t285 - s_q5 * t281;
+    let t289 = T::fmuladd(s_q5, t285, c_q5 * t281);
+    let t290 = T::fmuladd(-s_q5, t281, c_q5 * t285);
     let t291 = p.m5 * t289;
     let t292 = p.m5 * t286;
     let t293 = p.m6 * t289;
-    let t294 = p.m6 * (c_q6 * t290 + s_q6 * t286);
-    let t295 = p.m6 * (s_q6 * t290 - c_q6 * t286);
+    let t294 = p.m6 * T::fmuladd(s_q6, t286, c_q6 * t290);
+    let t295 = p.m6 * T::fmuladd(-c_q6, t286, s_q6 * t290);
     let t296 = p.l6 * t295;
     let t297 = p.l6 * t293;
-    let t298 = s_q6 * t294 - c_q6 * t295;
+    let t298 = T::fmuladd(-c_q6, t295, s_q6 * t294);
     let t299 = s_q6 * t297;
     let t300 = t291 + t293;
-    let t301 = p.m5 * t290 + (c_q6 * t294 + s_q6 * t295);
+    let t301 = T::fmuladd(p.m5, t290, T::fmuladd(s_q6, t295, c_q6 * t294));
     let t302 = t292 + t298;
-    let t303 = t296 - t18 * t298 - p.l5 * t292;
-    let t304 = p.l5 * t291 + (c_q6 * t297 + t18 * t293);
-    let t305 = c_q5 * t300 - s_q5 * t301;
-    let t306 = s_q5 * t303 - c_q5 * t299;
+    let t303 = T::fmuladd(-p.l5, t292, T::fmuladd(-t18, t298, t296));
+    let t304 = T::fmuladd(p.l5, t291, T::fmuladd(t18, t293, c_q6 * t297));
+    let t305 = T::fmuladd(-s_q5, t301, c_q5 * t300);
+    let t306 = T::fmuladd(-c_q5, t299, s_q5 * t303);
     let t307 = t287 + t305;
-    let t308 = p.m4 * t285 + (s_q5 * t300 + c_q5 * t301);
+    let t308 = T::fmuladd(p.m4, t285, T::fmuladd(c_q5, t301, s_q5 * t300));
     let t309 = t288 + t302;
-    let t310 = c_q5 * t303 + s_q5 * t299 - t17 * t302 - p.l4 * t288;
-    let t311 = p.l4 * t287 + (t304 + t17 * t305);
-    let t312 = s_q4 * t308 + c_q4 * t309;
-    let t313 = c_q4 * t306 - s_q4 * t311;
-    let t314 = t310 - t16 * t312 - p.l3 * t284;
-    let t315 = p.l3 * t283 + (s_q4 * t306 + c_q4 * t311 + t16 * t307);
-    let t316 = c_q3 * (t283 + t307) - s_q3 * (c_q4 * t308 - s_q4 * t309 - p.m3 * t282);
+    let t310 = T::fmuladd(
+        -p.l4,
+        t288,
+        T::fmuladd(-t17, t302, T::fmuladd(s_q5, t299, c_q5 * t303)),
+    );
+    let t311 = T::fmuladd(p.l4, t287, T::fmuladd(t17, t305, t304));
+    let t312 = T::fmuladd(c_q4, t309, s_q4 * t308);
+    let t313 = T::fmuladd(-s_q4, t311, c_q4 * t306);
+    let t314 = T::fmuladd(-p.l3, t284, T::fmuladd(-t16, t312, t310));
+    let t315 = T::fmuladd(
+        p.l3,
+        t283,
+        T::fmuladd(t16, t307, T::fmuladd(c_q4, t311, s_q4 * t306)),
+    );
+    let t316 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(-p.m3, t282, T::fmuladd(-s_q4, t309, c_q4 * t308)),
+        c_q3 * (t283 + t307),
+    );
     let t317 = p.l2 * t21;
-    let t318 = p.m2 * (p.l2 * t23 + t22 * t31);
+    let t318 = p.m2 * T::fmuladd(t22, t31, p.l2 * t23);
     let t319 = p.iyy2 * t22;
     let t320 = p.izz2 * t21;
     let t321 = s_q3 * t22;
     let t322 = c_q3 * t22;
-    let t323 = s_q3 * t24 + dq3 * t322;
-    let t324 = c_q3 * t24 - dq3 * t321;
+    let t323 = T::fmuladd(dq3, t322, s_q3 * t24);
+    let t324 = T::fmuladd(-dq3, t321, c_q3 * t24);
     let t325 = t15 * t21;
-    let t326 = t15 * t23 + t22 * t44;
-    let t327 = t29 + (t46 + t22 * t325);
-    let t328 = t28 + (t45 - t21 * t325);
-    let t329 = c_q3 * t326 + s_q3 * t327;
-    let t330 = s_q3 * t326 - c_q3 * t327;
+    let t326 = T::fmuladd(t22, t44, t15 * t23);
+    let t327 = t29 + T::fmuladd(t22, t325, t46);
+    let t328 = t28 + T::fmuladd(-t21, t325, t45);
+    let t329 = T::fmuladd(s_q3, t327, c_q3 * t326);
+    let t330 = T::fmuladd(-c_q3, t327, s_q3 * t326);
     let t331 = p.l3 * t21;
     let t332 = p.l3 * t321;
-    let t333 = p.m3 * (t53 * t322 + t38 * t332 + (t329 + p.l3 * t23));
-    let t334 = p.m3 * (t52 * t322 - t38 * t331 + (t328 + p.l3 * t323));
+    let t333 = p.m3 * (T::fmuladd(t38, t332, t53 * t322) + T::fmuladd(p.l3, t23, t329));
+    let t334 = p.m3
+        * (T::fmuladd(-t38, t331, t52 * t322) + T::fmuladd(p.l3, t323, t328));
     let t335 = p.ixx3 * t321;
     let t336 = p.iyy3 * t322;
     let t337 = p.izz3 * t21;
     let t338 = s_q4 * t21;
-    let t339 = c_q4 * t322 - t338;
+    let t339 = T::fmuladd(c_q4, t322, -t338);
     let t340 = c_q4 * t21;
-    let t341 = s_q4 * t322 + t340;
-    let t342 = c_q4 * t324 - s_q4 * t23 - dq4 * t341;
-    let t343 = s_q4 * t324 + c_q4 * t23 + dq4 * t339;
+    let t341 = T::fmuladd(s_q4, t322, t340);
+    let t342 = T::fmuladd(-dq4, t341, T::fmuladd(-s_q4, t23, c_q4 * t324));
+    let t343 = T::fmuladd(dq4, t339, T::fmuladd(c_q4, t23, s_q4 * t324));
     let t344 = t16 * t21;
     let t345 = t16 * t321;
-    let t346 = t69 * t322 + t38 * t345 + (t329 + t16 * t23);
-    let t347 = t330 + (t69 * t321 + t37 * t345 - (t21 * t68 + t39 * t344));
-    let t348 = t68 * t322 - t38 * t344 + (t328 + t16 * t323);
-    let t349 = c_q4 * t347 - s_q4 * t348;
-    let t350 = s_q4 * t347 + c_q4 * t348;
+    let t346 = T::fmuladd(t38, t345, t69 * t322) + T::fmuladd(t16, t23, t329);
+    let t347 = t330
+        + (T::fmuladd(t37, t345, t69 * t321) - T::fmuladd(t39, t344, t21 * t68));
+    let t348 = T::fmuladd(-t38, t344, t68 * t322) + T::fmuladd(t16, t323, t328);
+    let t349 = T::fmuladd(-s_q4, t348, c_q4 * t347);
+    let t350 = T::fmuladd(c_q4, t348, s_q4 * t347);
     let t351 = p.l4 * t341;
     let t352 = p.l4 * t321;
-    let t353 = p.m4 * (t78 * t339 + t62 * t352 + (t346 + p.l4 * t343));
-    let t354 = p.m4 * (t77 * t339 - t62 * t351 + (t350 + p.l4 * t323));
+    let t353 = p.m4 * (T::fmuladd(t62, t352, t78 * t339) + T::fmuladd(p.l4, t343, t346));
+    let t354 = p.m4
+        * (T::fmuladd(-t62, t351, t77 * t339) + T::fmuladd(p.l4, t323, t350));
     let t355 = p.ixx4 * t321;
     let t356 = p.iyy4 * t339;
     let t357 = p.izz4 * t341;
-    let t358 = c_q5 * t321 + s_q5 * t339;
-    let t359 = c_q5 * t339 - s_q5 * t321;
-    let t360 = c_q5 * t323 + s_q5 * t342 + dq5 * t359;
-    let t361 = c_q5 * t342 - s_q5 * t323 - dq5 * t358;
+    let t358 = T::fmuladd(s_q5, t339, c_q5 * t321);
+    let t359 = T::fmuladd(-s_q5, t321, c_q5 * t339);
+    let t360 = T::fmuladd(dq5, t359, T::fmuladd(s_q5, t342, c_q5 * t323));
+    let t361 = T::fmuladd(-dq5, t358, T::fmuladd(-s_q5, t323, c_q5 * t342));
     let t362 = t17 * t341;
     let t363 = t17 * t321;
-    let t364 = t95 * t339 + t62 * t363 + (t346 + t17 * t343);
-    let t365 = t349 + (t95 * t321 + t64 * t363 - (t94 * t341 + t63 * t362));
-    let t366 = t94 * t339 - t62 * t362 + (t350 + t17 * t323);
-    let t367 = s_q5 * t365 - c_q5 * t364;
-    let t368 = s_q5 * t364 + c_q5 * t365;
+    let t364 = T::fmuladd(t62, t363, t95 * t339) + T::fmuladd(t17, t343, t346);
+    let t365 = t349
+        + (T::fmuladd(t64, t363, t95 * t321) - T::fmuladd(t63, t362, t94 * t341));
+    let t366 = T::fmuladd(-t62, t362, t94 * t339) + T::fmuladd(t17, t323, t350);
+    let t367 = T::fmuladd(-c_q5, t364, s_q5 * t365);
+    let t368 = T::fmuladd(c_q5, t365, s_q5 * t364);
     let t369 = p.l5 * t341;
     let t370 = p.l5 * t358;
-    let t371 = p.m5 * (t367 - p.l5 * t343 - (t104 * t359 + t89 * t370));
-    let t372 = p.m5 * (t103 * t359 - t89 * t369 + (t366 + p.l5 * t360));
+    let t371 = p.m5
+        * (T::fmuladd(-p.l5, t343, t367) - T::fmuladd(t89, t370, t104 * t359));
+    let t372 = p.m5
+        * (T::fmuladd(-t89, t369, t103 * t359) + T::fmuladd(p.l5, t360, t366));
     let t373 = p.ixx5 * t358;
     let t374 = p.iyy5 * t359;
     let t375 = p.izz5 * t341;
-    let t376 = c_q6 * t359 - s_q6 * t341;
-    let t377 = s_q6 * t359 + c_q6 * t341;
-    let t378 = s_q6 * t361 + c_q6 * t343 + dq6 * t376;
+    let t376 = T::fmuladd(-s_q6, t341, c_q6 * t359);
+    let t377 = T::fmuladd(c_q6, t341, s_q6 * t359);
+    let t378 = T::fmuladd(dq6, t376, T::fmuladd(c_q6, t343, s_q6 * t361));
     let t379 = t18 * t341;
     let t380 = t18 * t358;
-    let t381 = t368 + (t121 * t358 + t88 * t380 - (t120 * t341 + t90 * t379));
-    let t382 = t120 * t359 - t89 * t379 + (t366 + t18 * t360);
+    let t381 = t368
+        + (T::fmuladd(t88, t380, t121 * t358) - T::fmuladd(t90, t379, t120 * t341));
+    let t382 = T::fmuladd(-t89, t379, t120 * t359) + T::fmuladd(t18, t360, t366);
     let t383 = p.l6 * t377;
     let t384 = p.l6 * t358;
     let t385 = p.m6
-        * (t367 - t18 * t343 - (t121 * t359 + t89 * t380) - p.l6 * t378
-            - (t129 * t376 + t114 * t384));
+        * (T::fmuladd(
+            -p.l6,
+            t378,
+            T::fmuladd(-t18, t343, t367) - T::fmuladd(t89, t380, t121 * t359),
+        ) - T::fmuladd(t114, t384, t129 * t376));
     let t386 = p.m6
-        * (c_q6 * t381 - s_q6 * t382
-            + (t129 * t358 + t116 * t384 - (t128 * t377 + t115 * t383)));
+        * (T::fmuladd(-s_q6, t382, c_q6 * t381)
+            + (T::fmuladd(t116, t384, t129 * t358)
+                - T::fmuladd(t115, t383, t128 * t377)));
     let t387 = p.m6
-        * (t128 * t376 - t114 * t383 + (s_q6 * t381 + c_q6 * t382 + p.l6 * t360));
+        * (T::fmuladd(-t114, t383, t128 * t376)
+            + T::fmuladd(p.l6, t360, T::fmuladd(c_q6, t382, s_q6 * t381)));
     let t388 = p.ixx6 * t358;
     let t389 = p.iyy6 * t376;
     let t390 = p.izz6 * t377;
-    let t391 = p.iyy6 * (c_q6 * t361 - s_q6 * t343 - dq6 * t377)
-        + (t115 * t388 - t135 * t377 - (t137 * t358 - t116 * t390));
-    let t392 = p.l6 * t387
-        + (p.ixx6 * t360 + (t137 * t376 - t114 * t390 - (t115 * t389 - t136 * t377)));
-    let t393 = p.l6 * t385
-        + (t136 * t358 + t116 * t389 - (t135 * t376 + t114 * t388) - p.izz6 * t378);
-    let t394 = s_q6 * t386 - c_q6 * t387;
+    let t391 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(-dq6, t377, T::fmuladd(-s_q6, t343, c_q6 * t361)),
+        T::fmuladd(-t135, t377, t115 * t388) - T::fmuladd(-t116, t390, t137 * t358),
+    );
+    let t392 = T::fmuladd(
+        p.l6,
+        t387,
+        T::fmuladd(
+            p.ixx6,
+            t360,
+            T::fmuladd(-t114, t390, t137 * t376) - T::fmuladd(-t136, t377, t115 * t389),
+        ),
+    );
+    let t393 = T::fmuladd(
+        p.l6,
+        t385,
+        T::fmuladd(
+            -p.izz6,
+            t378,
+            T::fmuladd(t116, t389, t136 * t358) - T::fmuladd(t114, t388, t135 * t376),
+        ),
+    );
+    let t394 = T::fmuladd(-c_q6, t387, s_q6 * t386);
     let t395 = t371 + t385;
-    let t396 = p.m5 * (t368 + (t104 * t358 + t88 * t370 - (t103 * t341 + t90 * t369)))
-        + (c_q6 * t386 + s_q6 * t387);
+    let t396 = T::fmuladd(
+        p.m5,
+        t368 + (T::fmuladd(t88, t370, t104 * t358) - T::fmuladd(t90, t369, t103 * t341)),
+        T::fmuladd(s_q6, t387, c_q6 * t386),
+    );
     let t397 = t394 - t372;
-    let t398 = p.l5 * t372
-        + (p.ixx5 * t360 + (t111 * t359 - t89 * t375 - (t90 * t374 - t110 * t341)))
-        + (t392 - t18 * t394);
-    let t399 = p.iyy5 * t361 + (t90 * t373 - t109 * t341 - (t111 * t358 - t88 * t375))
-        + (c_q6 * t391 - s_q6 * t393);
-    let t400 = p.l5 * t371
-        + (t110 * t358 + t88 * t374 - (t109 * t359 + t89 * t373) - p.izz5 * t343)
-        + (s_q6 * t391 + c_q6 * t393 + t18 * t385);
-    let t401 = c_q5 * t395 - s_q5 * t396;
+    let t398 = T::fmuladd(
+        p.l5,
+        t372,
+        T::fmuladd(
+            p.ixx5,
+            t360,
+            T::fmuladd(-t89, t375, t111 * t359) - T::fmuladd(-t110, t341, t90 * t374),
+        ),
+    ) + T::fmuladd(-t18, t394, t392);
+    let t399 = T::fmuladd(
+        p.iyy5,
+        t361,
+        T::fmuladd(-t109, t341, t90 * t373) - T::fmuladd(-t88, t375, t111 * t358),
+    ) + T::fmuladd(-s_q6, t393, c_q6 * t391);
+    let t400 = T::fmuladd(
+        p.l5,
+        t371,
+        T::fmuladd(
+            -p.izz5,
+            t343,
+            T::fmuladd(t88, t374, t110 * t358) - T::fmuladd(t89, t373, t109 * t359),
+        ),
+    ) + T::fmuladd(t18, t385, T::fmuladd(c_q6, t393, s_q6 * t391));
+    let t401 = T::fmuladd(-s_q5, t396, c_q5 * t395);
     let t402 = t401 - t353;
-    let t403 = p.m4 * (t349 + (t78 * t321 + t64 * t352 - (t77 * t341 + t63 * t351)))
-        + (s_q5 * t395 + c_q5 * t396);
+    let t403 = T::fmuladd(
+        p.m4,
+        t349 + (T::fmuladd(t64, t352, t78 * t321) - T::fmuladd(t63, t351, t77 * t341)),
+        T::fmuladd(c_q5, t396, s_q5 * t395),
+    );
     let t404 = t397 - t354;
-    let t405 = p.l4 * t354
-        + (p.ixx4 * t323 + (t85 * t339 - t62 * t357 - (t63 * t356 - t84 * t341)))
-        + (c_q5 * t398 - s_q5 * t399 - t17 * t397);
-    let t406 = p.iyy4 * t342 + (t63 * t355 - t83 * t341 - (t85 * t321 - t64 * t357))
-        + (s_q5 * t398 + c_q5 * t399);
-    let t407 = t84 * t321 + t64 * t356 - (t83 * t339 + t62 * t355) - p.izz4 * t343
-        - p.l4 * t353 + (t400 + t17 * t401);
-    let t408 = s_q4 * t403 + c_q4 * t404;
-    let t409 = p.l3 * t334
-        + (p.ixx3 * t323 + (t59 * t322 - t38 * t337 - (t39 * t336 - t21 * t58)))
-        + (t405 - t16 * t408);
-    let t410 = p.iyy3 * t324 + (t39 * t335 - t21 * t57 - (t59 * t321 - t37 * t337))
-        + (c_q4 * t406 - s_q4 * t407);
-    let t411 = t58 * t321 + t37 * t336 - (t57 * t322 + t38 * t335) - p.izz3 * t23
-        - p.l3 * t333 + (s_q4 * t406 + c_q4 * t407 + t16 * t402);
-    let t412 = c_q3 * (t402 - t333)
-        - s_q3
-            * (p.m3 * (t330 + (t53 * t321 + t37 * t332 - (t21 * t52 + t39 * t331)))
-                + (c_q4 * t403 - s_q4 * t404));
+    let t405 = T::fmuladd(
+        p.l4,
+        t354,
+        T::fmuladd(
+            p.ixx4,
+            t323,
+            T::fmuladd(-t62, t357, t85 * t339) - T::fmuladd(-t84, t341, t63 * t356),
+        ),
+    ) + T::fmuladd(-t17, t397, T::fmuladd(-s_q5, t399, c_q5 * t398));
+    let t406 = T::fmuladd(
+        p.iyy4,
+        t342,
+        T::fmuladd(-t83, t341, t63 * t355) - T::fmuladd(-t64, t357, t85 * t321),
+    ) + T::fmuladd(c_q5, t399, s_q5 * t398);
+    let t407 = T::fmuladd(
+        -p.l4,
+        t353,
+        T::fmuladd(
+            -p.izz4,
+            t343,
+            T::fmuladd(t64, t356, t84 * t321) - T::fmuladd(t62, t355, t83 * t339),
+        ),
+    ) + T::fmuladd(t17, t401, t400);
+    let t408 = T::fmuladd(c_q4, t404, s_q4 * t403);
+    let t409 = T::fmuladd(
+        p.l3,
+        t334,
+        T::fmuladd(
+            p.ixx3,
+            t323,
+            T::fmuladd(-t38, t337, t59 * t322) - T::fmuladd(-t21, t58, t39 * t336),
+        ),
+    ) + T::fmuladd(-t16, t408, t405);
+    let t410 = T::fmuladd(
+        p.iyy3,
+        t324,
+        T::fmuladd(-t21, t57, t39 * t335) - T::fmuladd(-t37, t337, t59 * t321),
+    ) + T::fmuladd(-s_q4, t407, c_q4 * t406);
+    let t411 = T::fmuladd(
+        -p.l3,
+        t333,
+        T::fmuladd(
+            -p.izz3,
+            t23,
+            T::fmuladd(t37, t336, t58 * t321) - T::fmuladd(t38, t335, t57 * t322),
+        ),
+    ) + T::fmuladd(t16, t402, T::fmuladd(c_q4, t407, s_q4 * t406));
+    let t412 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t330
+                + (T::fmuladd(t37, t332, t53 * t321) - T::fmuladd(t39, t331, t21 * t52)),
+            T::fmuladd(-s_q4, t404, c_q4 * t403),
+        ),
+        c_q3 * (t402 - t333),
+    );
     let t413 = p.l3 * t38;
-    let t414 = p.m3 * (t51 - (t38 * t413 - t55));
-    let t415 = p.m3 * (p.l3 * t41 - t37 * t52);
+    let t414 = p.m3 * (t51 - T::fmuladd(t38, t413, -t55));
+    let t415 = p.m3 * T::fmuladd(-t37, t52, p.l3 * t41);
     let t416 = p.ixx3 * t38;
     let t417 = p.iyy3 * t37;
     let t418 = c_q4 * t37;
     let t419 = s_q4 * t37;
-    let t420 = dq4 * t419 - c_q4 * t40;
-    let t421 = s_q4 * t40 + dq4 * t418;
+    let t420 = T::fmuladd(-c_q4, t40, dq4 * t419);
+    let t421 = T::fmuladd(dq4, t418, s_q4 * t40);
     let t422 = t16 * t38;
-    let t423 = t51 - (t38 * t422 - t71);
-    let t424 = t70 + t37 * t422 - t50;
-    let t425 = t16 * t41 - t37 * t68;
-    let t426 = c_q4 * t424 - s_q4 * t425;
-    let t427 = s_q4 * t424 + c_q4 * t425;
+    let t423 = t51 - T::fmuladd(t38, t422, -t71);
+    let t424 = T::fmuladd(t37, t422, t70) - t50;
+    let t425 = T::fmuladd(-t37, t68, t16 * t41);
+    let t426 = T::fmuladd(-s_q4, t425, c_q4 * t424);
+    let t427 = T::fmuladd(c_q4, t425, s_q4 * t424);
     let t428 = p.l4 * t419;
     let t429 = p.l4 * t38;
-    let t430 = p.m4 * (t423 + p.l4 * t421 - (t62 * t429 - t78 * t418));
-    let t431 = p.m4 * (t62 * t428 - t77 * t418 + (t427 + p.l4 * t41));
+    let t430 = p.m4
+        * (T::fmuladd(p.l4, t421, t423) - T::fmuladd(-t78, t418, t62 * t429));
+    let t431 = p.m4 * (T::fmuladd(-t77, t418, t62 * t428) + T::fmuladd(p.l4, t41, t427));
     let t432 = p.ixx4 * t38;
     let t433 = p.iyy4 * t418;
     let t434 = p.izz4 * t419;
     let t435 = c_q5 * t38;
-    let t436 = t435 - s_q5 * t418;
+    let t436 = T::fmuladd(-s_q5, t418, t435);
     let t437 = s_q5 * t38;
-    let t438 = t437 + c_q5 * t418;
-    let t439 = c_q5 * t41 + s_q5 * t420 - dq5 * t438;
-    let t440 = c_q5 * t420 - s_q5 * t41 - dq5 * t436;
+    let t438 = T::fmuladd(c_q5, t418, t437);
+    let t439 = T::fmuladd(-dq5, t438, T::fmuladd(s_q5, t420, c_q5 * t41));
+    let t440 = T::fmuladd(-dq5, t436, T::fmuladd(-s_q5, t41, c_q5 * t420));
     let t441 = t17 * t419;
     let t442 = t17 * t38;
-    let t443 = t423 + t17 * t421 - (t62 * t442 - t95 * t418);
-    let t444 = t426 + (t94 * t419 + t63 * t441 + (t38 * t95 + t64 * t442));
-    let t445 = t62 * t441 - t94 * t418 + (t427 + t17 * t41);
-    let t446 = c_q5 * t443 + s_q5 * t444;
-    let t447 = c_q5 * t444 - s_q5 * t443;
+    let t443 = T::fmuladd(t17, t421, t423) - T::fmuladd(-t95, t418, t62 * t442);
+    let t444 = t426
+        + (T::fmuladd(t63, t441, t94 * t419) + T::fmuladd(t64, t442, t38 * t95));
+    let t445 = T::fmuladd(-t94, t418, t62 * t441) + T::fmuladd(t17, t41, t427);
+    let t446 = T::fmuladd(s_q5, t444, c_q5 * t443);
+    let t447 = T::fmuladd(-s_q5, t443, c_q5 * t444);
     let t448 = p.l5 * t419;
     let t449 = p.l5 * t436;
-    let t450 = p.m5 * (t446 + p.l5 * t421 - (t89 * t449 - t104 * t438));
-    let t451 = p.m5 * (t89 * t448 - t103 * t438 + (t445 + p.l5 * t439));
+    let t450 = p.m5
+        * (T::fmuladd(p.l5, t421, t446) - T::fmuladd(-t104, t438, t89 * t449));
+    let t451 = p.m5
+        * (T::fmuladd(-t103, t438, t89 * t448) + T::fmuladd(p.l5, t439, t445));
     let t452 = p.ixx5 * t436;
     let t453 = p.iyy5 * t438;
     let t454 = p.izz5 * t419;
-    let t455 = s_q6 * t419 - c_q6 * t438;
-    let t456 = s_q6 * t438 + c_q6 * t419;
-    let t457 = c_q6 * t421 - s_q6 * t440 - dq6 * t455;
+    let t455 = T::fmuladd(-c_q6, t438, s_q6 * t419);
+    let t456 = T::fmuladd(c_q6, t419, s_q6 * t438);
+    let t457 = T::fmuladd(-dq6, t455, T::fmuladd(-s_q6, t440, c_q6 * t421));
     let t458 = t18 * t419;
     let t459 = t18 * t436;
-    let t460 = t447 + (t120 * t419 + t90 * t458 + (t121 * t436 + t88 * t459));
-    let t461 = t89 * t458 - t120 * t438 + (t445 + t18 * t439);
+    let t460 = t447
+        + (T::fmuladd(t90, t458, t120 * t419) + T::fmuladd(t88, t459, t121 * t436));
+    let t461 = T::fmuladd(-t120, t438, t89 * t458) + T::fmuladd(t18, t439, t445);
     let t462 = p.l6 * t456;
     let t463 = p.l6 * t436;
     let t464 = p.m6
-        * (t446 + t18 * t421 - (t89 * t459 - t121 * t438) + p.l6 * t457
-            - (t129 * t455 + t114 * t463));
+        * (T::fmuladd(
+            p.l6,
+            t457,
+            T::fmuladd(t18, t421, t446) - T::fmuladd(-t121, t438, t89 * t459),
+        ) - T::fmuladd(t114, t463, t129 * t455));
     let t465 = p.m6
-        * (c_q6 * t460 - s_q6 * t461
-            + (t128 * t456 + t115 * t462 + (t129 * t436 + t116 * t463)));
+        * (T::fmuladd(-s_q6, t461, c_q6 * t460)
+            + (T::fmuladd(t115, t462, t128 * t456)
+                + T::fmuladd(t116, t463, t129 * t436)));
     let t466 = p.m6
-        * (t128 * t455 + t114 * t462 + (s_q6 * t460 + c_q6 * t461 + p.l6 * t439));
+        * (T::fmuladd(t114, t462, t128 * t455)
+            + T::fmuladd(p.l6, t439, T::fmuladd(c_q6, t461, s_q6 * t460)));
     let t467 = p.ixx6 * t436;
     let t468 = p.iyy6 * t455;
     let t469 = p.izz6 * t456;
-    let t470 = p.iyy6 * (c_q6 * t440 + s_q6 * t421 + dq6 * t456)
-        + (t135 * t456 + t115 * t467 - (t137 * t436 + t116 * t469));
-    let t471 = p.l6 * t466
-        + (p.ixx6 * t439 + (t137 * t455 + t114 * t469 - (t136 * t456 + t115 * t468)));
-    let t472 = p.l6 * t464
-        + (p.izz6 * t457 + (t136 * t436 + t116 * t468 - (t135 * t455 + t114 * t467)));
-    let t473 = s_q6 * t465 - c_q6 * t466;
+    let t470 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t456, T::fmuladd(s_q6, t421, c_q6 * t440)),
+        T::fmuladd(t115, t467, t135 * t456) - T::fmuladd(t116, t469, t137 * t436),
+    );
+    let t471 = T::fmuladd(
+        p.l6,
+        t466,
+        T::fmuladd(
+            p.ixx6,
+            t439,
+            T::fmuladd(t114, t469, t137 * t455) - T::fmuladd(t115, t468, t136 * t456),
+        ),
+    );
+    let t472 = T::fmuladd(
+        p.l6,
+        t464,
+        T::fmuladd(
+            p.izz6,
+            t457,
+            T::fmuladd(t116, t468, t136 * t436) - T::fmuladd(t114, t467, t135 * t455),
+        ),
+    );
+    let t473 = T::fmuladd(-c_q6, t466, s_q6 * t465);
     let t474 = t450 + t464;
-    let t475 = p.m5 * (t447 + (t103 * t419 + t90 * t448 + (t104 * t436 + t88 * t449)))
-        + (c_q6 * t465 + s_q6 * t466);
+    let t475 = T::fmuladd(
+        p.m5,
+        t447 + (T::fmuladd(t90, t448, t103 * t419) + T::fmuladd(t88, t449, t104 * t436)),
+        T::fmuladd(s_q6, t466, c_q6 * t465),
+    );
     let t476 = t473 - t451;
-    let t477 = p.l5 * t451
-        + (p.ixx5 * t439 + (t89 * t454 - t111 * t438 - (t110 * t419 - t90 * t453)))
-        + (t471 - t18 * t473);
-    let t478 = p.iyy5 * t440 + (t109 * t419 + t90 * t452 - (t111 * t436 + t88 * t454))
-        + (c_q6 * t470 - s_q6 * t472);
-    let t479 = p.l5 * t450
-        + (p.izz5 * t421 + (t110 * t436 - t88 * t453 - (t89 * t452 - t109 * t438)))
-        + (s_q6 * t470 + c_q6 * t472 + t18 * t464);
-    let t480 = c_q5 * t474 - s_q5 * t475;
+    let t477 = T::fmuladd(
+        p.l5,
+        t451,
+        T::fmuladd(
+            p.ixx5,
+            t439,
+            T::fmuladd(-t111, t438, t89 * t454) - T::fmuladd(-t90, t453, t110 * t419),
+        ),
+    ) + T::fmuladd(-t18, t473, t471);
+    let t478 = T::fmuladd(
+        p.iyy5,
+        t440,
+        T::fmuladd(t90, t452, t109 * t419) - T::fmuladd(t88, t454, t111 * t436),
+    ) + T::fmuladd(-s_q6, t472, c_q6 * t470);
+    let t479 = T::fmuladd(
+        p.l5,
+        t450,
+        T::fmuladd(
+            p.izz5,
+            t421,
+            T::fmuladd(-t88, t453, t110 * t436) - T::fmuladd(-t109, t438, t89 * t452),
+        ),
+    ) + T::fmuladd(t18, t464, T::fmuladd(c_q6, t472, s_q6 * t470));
+    let t480 = T::fmuladd(-s_q5, t475, c_q5 * t474);
     let t481 = t430 + t480;
-    let t482 = p.m4 * (t426 + (t77 * t419 + t63 * t428 + (t38 * t78 + t64 * t429)))
-        + (s_q5 * t474 + c_q5 * t475);
+    let t482 = T::fmuladd(
+        p.m4,
+        t426 + (T::fmuladd(t63, t428, t77 * t419) + T::fmuladd(t64, t429, t38 * t78)),
+        T::fmuladd(c_q5, t475, s_q5 * t474),
+    );
     let t483 = t476 - t431;
-    let t484 = p.l4 * t431
-        + (p.ixx4 * t41 + (t62 * t434 - t85 * t418 - (t84 * t419 - t63 * t433)))
-        + (c_q5 * t477 - s_q5 * t478 - t17 * t476);
-    let t485 = p.iyy4 * t420 + (t83 * t419 + t63 * t432 - (t38 * t85 + t64 * t434))
-        + (s_q5 * t477 + c_q5 * t478);
-    let t486 = p.l4 * t430
-        + (p.izz4 * t421 + (t38 * t84 - t64 * t433 - (t62 * t432 - t83 * t418)))
-        + (t479 + t17 * t480);
-    let t487 = s_q4 * t482 + c_q4 * t483;
-    let t488 = p.l3 * t415 + (p.ixx3 * t41 + (t39 * t417 - t61)) + (t484 - t16 * t487);
-    let t489 = t39 * t416 - t60 - p.iyy3 * t40 + (c_q4 * t485 - s_q4 * t486);
-    let t490 = t38 * t58 - t37 * t417 - (t38 * t416 - t37 * t57) + p.l3 * t414
-        + (s_q4 * t485 + c_q4 * t486 + t16 * t481);
-    let t491 = c_q3 * (t414 + t481) - s_q3 * t178
-        - (c_q3 * t179
-            + s_q3 * (p.m3 * (t54 + t37 * t413 - t50) + (c_q4 * t482 - s_q4 * t483)));
+    let t484 = T::fmuladd(
+        p.l4,
+        t431,
+        T::fmuladd(
+            p.ixx4,
+            t41,
+            T::fmuladd(-t85, t418, t62 * t434) - T::fmuladd(-t63, t433, t84 * t419),
+        ),
+    ) + T::fmuladd(-t17, t476, T::fmuladd(-s_q5, t478, c_q5 * t477));
+    let t485 = T::fmuladd(
+        p.iyy4,
+        t420,
+        T::fmuladd(t63, t432, t83 * t419) - T::fmuladd(t64, t434, t38 * t85),
+    ) + T::fmuladd(c_q5, t478, s_q5 * t477);
+    let t486 = T::fmuladd(
+        p.l4,
+        t430,
+        T::fmuladd(
+            p.izz4,
+            t421,
+            T::fmuladd(-t64, t433, t38 * t84) - T::fmuladd(-t83, t418, t62 * t432),
+        ),
+    ) + T::fmuladd(t17, t480, t479);
+    let t487 = T::fmuladd(c_q4, t483, s_q4 * t482);
+    let t488 = T::fmuladd(
+        p.l3,
+        t415,
+        T::fmuladd(p.ixx3, t41, T::fmuladd(t39, t417, -t61)),
+    ) + T::fmuladd(-t16, t487, t484);
+    let t489 = T::fmuladd(-p.iyy3, t40, T::fmuladd(t39, t416, -t60))
+        + T::fmuladd(-s_q4, t486, c_q4 * t485);
+    let t490 = T::fmuladd(
+        p.l3,
+        t414,
+        T::fmuladd(-t37, t417, t38 * t58) - T::fmuladd(-t37, t57, t38 * t416),
+    ) + T::fmuladd(t16, t481, T::fmuladd(c_q4, t486, s_q4 * t485));
+    let t491 = T::fmuladd(-s_q3, t178, c_q3 * (t414 + t481))
+        - T::fmuladd(
+            s_q3,
+            T::fmuladd(
+                p.m3,
+                T::fmuladd(t37, t413, t54) - t50,
+                T::fmuladd(-s_q4, t483, c_q4 * t482),
+            ),
+            c_q3 * t179,
+        );
     let t492 = p.l4 * t62;
-    let t493 = p.m4 * (p.l4 * t65 + t63 * t78);
-    let t494 = p.m4 * (t75 + (t79 - t62 * t492));
+    let t493 = p.m4 * T::fmuladd(t63, t78, p.l4 * t65);
+    let t494 = p.m4 * (t75 + T::fmuladd(-t62, t492, t79));
     let t495 = p.iyy4 * t63;
     let t496 = p.izz4 * t62;
     let t497 = s_q5 * t63;
     let t498 = c_q5 * t63;
-    let t499 = s_q5 * t66 + dq5 * t498;
-    let t500 = c_q5 * t66 - dq5 * t497;
+    let t499 = T::fmuladd(dq5, t498, s_q5 * t66);
+    let t500 = T::fmuladd(-dq5, t497, c_q5 * t66);
     let t501 = t17 * t62;
-    let t502 = t17 * t65 + t63 * t95;
-    let t503 = t76 + (t97 + t63 * t501);
-    let t504 = t75 + (t96 - t62 * t501);
-    let t505 = c_q5 * t502 + s_q5 * t503;
-    let t506 = s_q5 * t502 - c_q5 * t503;
+    let t502 = T::fmuladd(t63, t95, t17 * t65);
+    let t503 = t76 + T::fmuladd(t63, t501, t97);
+    let t504 = t75 + T::fmuladd(-t62, t501, t96);
+    let t505 = T::fmuladd(s_q5, t503, c_q5 * t502);
+    let t506 = T::fmuladd(-c_q5, t503, s_q5 * t502);
     let t507 = p.l5 * t62;
     let t508 = p.l5 * t497;
-    let t509 = p.m5 * (t104 * t498 + t89 * t508 + (t505 + p.l5 * t65));
-    let t510 = p.m5 * (t103 * t498 - t89 * t507 + (t504 + p.l5 * t499));
+    let t509 = p.m5 * (T::fmuladd(t89, t508, t104 * t498) + T::fmuladd(p.l5, t65, t505));
+    let t510 = p.m5
+        * (T::fmuladd(-t89, t507, t103 * t498) + T::fmuladd(p.l5, t499, t504));
     let t511 = p.ixx5 * t497;
     let t512 = p.iyy5 * t498;
     let t513 = p.izz5 * t62;
     let t514 = s_q6 * t62;
-    let t515 = c_q6 * t498 - t514;
+    let t515 = T::fmuladd(c_q6, t498, -t514);
     let t516 = c_q6 * t62;
-    let t517 = s_q6 * t498 + t516;
-    let t518 = s_q6 * t500 + c_q6 * t65 + dq6 * t515;
+    let t517 = T::fmuladd(s_q6, t498, t516);
+    let t518 = T::fmuladd(dq6, t515, T::fmuladd(c_q6, t65, s_q6 * t500));
     let t519 = t18 * t62;
     let t520 = t18 * t497;
-    let t521 = t506 + (t121 * t497 + t88 * t520 - (t62 * t120 + t90 * t519));
-    let t522 = t120 * t498 - t89 * t519 + (t504 + t18 * t499);
+    let t521 = t506
+        + (T::fmuladd(t88, t520, t121 * t497) - T::fmuladd(t90, t519, t62 * t120));
+    let t522 = T::fmuladd(-t89, t519, t120 * t498) + T::fmuladd(t18, t499, t504);
     let t523 = p.l6 * t517;
     let t524 = p.l6 * t497;
     let t525 = p.m6
-        * (t129 * t515 + t114 * t524
-            + (t121 * t498 + t89 * t520 + (t505 + t18 * t65) + p.l6 * t518));
+        * (T::fmuladd(t114, t524, t129 * t515)
+            + T::fmuladd(
+                p.l6,
+                t518,
+                T::fmuladd(t89, t520, t121 * t498) + T::fmuladd(t18, t65, t505),
+            ));
     let t526 = p.m6
-        * (c_q6 * t521 - s_q6 * t522
-            + (t129 * t497 + t116 * t524 - (t128 * t517 + t115 * t523)));
+        * (T::fmuladd(-s_q6, t522, c_q6 * t521)
+            + (T::fmuladd(t116, t524, t129 * t497)
+                - T::fmuladd(t115, t523, t128 * t517)));
     let t527 = p.m6
-        * (t128 * t515 - t114 * t523 + (s_q6 * t521 + c_q6 * t522 + p.l6 * t499));
+        * (T::fmuladd(-t114, t523, t128 * t515)
+            + T::fmuladd(p.l6, t499, T::fmuladd(c_q6, t522, s_q6 * t521)));
     let t528 = p.ixx6 * t497;
     let t529 = p.iyy6 * t515;
     let t530 = p.izz6 * t517;
-    let t531 = p.iyy6 * (c_q6 * t500 - s_q6 * t65 - dq6 * t517)
-        + (t115 * t528 - t135 * t517 - (t137 * t497 - t116 * t530));
-    let t532 = p.l6 * t527
-        + (p.ixx6 * t499 + (t137 * t515 - t114 * t530 - (t115 * t529 - t136 * t517)));
-    let t533 = t136 * t497 + t116 * t529 - (t135 * t515 + t114 * t528) - p.izz6 * t518
-        - p.l6 * t525;
-    let t534 = s_q6 * t526 - c_q6 * t527;
+    let t531 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(-dq6, t517, T::fmuladd(-s_q6, t65, c_q6 * t500)),
+        T::fmuladd(-t135, t517, t115 * t528) - T::fmuladd(-t116, t530, t137 * t497),
+    );
+    let t532 = T::fmuladd(
+        p.l6,
+        t527,
+        T::fmuladd(
+            p.ixx6,
+            t499,
+            T::fmuladd(-t114, t530, t137 * t515) - T::fmuladd(-t136, t517, t115 * t529),
+        ),
+    );
+    let t533 = T::fmuladd(
+        -p.l6,
+        t525,
+        T::fmuladd(
+            -p.izz6,
+            t518,
+            T::fmuladd(t116, t529, t136 * t497) - T::fmuladd(t114, t528, t135 * t515),
+        ),
+    );
+    let t534 = T::fmuladd(-c_q6, t527, s_q6 * t526);
     let t535 = t509 + t525;
-    let t536 = p.m5 * (t506 + (t104 * t497 + t88 * t508 - (t62 * t103 + t90 * t507)))
-        + (c_q6 * t526 + s_q6 * t527);
+    let t536 = T::fmuladd(
+        p.m5,
+        t506 + (T::fmuladd(t88, t508, t104 * t497) - T::fmuladd(t90, t507, t62 * t103)),
+        T::fmuladd(s_q6, t527, c_q6 * t526),
+    );
     let t537 = t534 - t510;
-    let t538 = p.l5 * t510
-        + (p.ixx5 * t499 + (t111 * t498 - t89 * t513 - (t90 * t512 - t62 * t110)))
-        + (t532 - t18 * t534);
-    let t539 = p.iyy5 * t500 + (t90 * t511 - t62 * t109 - (t111 * t497 - t88 * t513))
-        + (c_q6 * t531 - s_q6 * t533);
-    let t540 = t110 * t497 + t88 * t512 - (t109 * t498 + t89 * t511) - p.izz5 * t65
-        - p.l5 * t509 + (s_q6 * t531 + c_q6 * t533 - t18 * t525);
-    let t541 = c_q5 * t535 + s_q5 * t536;
+    let t538 = T::fmuladd(
+        p.l5,
+        t510,
+        T::fmuladd(
+            p.ixx5,
+            t499,
+            T::fmuladd(-t89, t513, t111 * t498) - T::fmuladd(-t62, t110, t90 * t512),
+        ),
+    ) + T::fmuladd(-t18, t534, t532);
+    let t539 = T::fmuladd(
+        p.iyy5,
+        t500,
+        T::fmuladd(-t62, t109, t90 * t511) - T::fmuladd(-t88, t513, t111 * t497),
+    ) + T::fmuladd(-s_q6, t533, c_q6 * t531);
+    let t540 = T::fmuladd(
+        -p.l5,
+        t509,
+        T::fmuladd(
+            -p.izz5,
+            t65,
+            T::fmuladd(t88, t512, t110 * t497) - T::fmuladd(t89, t511, t109 * t498),
+        ),
+    ) + T::fmuladd(-t18, t525, T::fmuladd(c_q6, t533, s_q6 * t531));
+    let t541 = T::fmuladd(s_q5, t536, c_q5 * t535);
     let t542 = t493 + t541;
-    let t543 = c_q5 * t536 - s_q5 * t535 - p.m4 * (t76 + (t80 + t63 * t492));
+    let t543 = T::fmuladd(
+        -p.m4,
+        t76 + T::fmuladd(t63, t492, t80),
+        T::fmuladd(-s_q5, t535, c_q5 * t536),
+    );
     let t544 = t537 - t494;
-    let t545 = t63 * t85 - t62 * t496 - (t63 * t495 - t62 * t84) + p.l4 * t494
-        + (c_q5 * t538 - s_q5 * t539 - t17 * t537);
-    let t546 = p.iyy4 * t66 + (t64 * t496 - t87) + (s_q5 * t538 + c_q5 * t539);
-    let t547 = t64 * t495 - t86 - p.izz4 * t65 - p.l4 * t493 + (t540 - t17 * t541);
-    let t548 = t170 + s_q4 * t543 + (c_q4 * t544 - t171);
-    let t549 = c_q4 * t546 - t176 - (t177 + s_q4 * t547);
-    let t550 = t545 - t16 * t548;
-    let t551 = t174 + s_q4 * t546 + (c_q4 * t547 - t175) - t16 * t542;
-    let t552 = c_q3 * t542 + s_q3 * (c_q4 * t543 - t172 - (t173 + s_q4 * t544));
+    let t545 = T::fmuladd(
+        p.l4,
+        t494,
+        T::fmuladd(-t62, t496, t63 * t85) - T::fmuladd(-t62, t84, t63 * t495),
+    ) + T::fmuladd(-t17, t537, T::fmuladd(-s_q5, t539, c_q5 * t538));
+    let t546 = T::fmuladd(p.iyy4, t66, T::fmuladd(t64, t496, -t87))
+        + T::fmuladd(c_q5, t539, s_q5 * t538);
+    let t547 = T::fmuladd(
+        -p.l4,
+        t493,
+        T::fmuladd(-p.izz4, t65, T::fmuladd(t64, t495, -t86)),
+    ) + T::fmuladd(-t17, t541, t540);
+    let t548 = T::fmuladd(s_q4, t543, t170) + T::fmuladd(c_q4, t544, -t171);
+    let t549 = T::fmuladd(c_q4, t546, -t176) - T::fmuladd(s_q4, t547, t177);
+    let t550 = T::fmuladd(-t16, t548, t545);
+    let t551 = T::fmuladd(
+        -t16,
+        t542,
+        T::fmuladd(s_q4, t546, t174) + T::fmuladd(c_q4, t547, -t175),
+    );
+    let t552 = T::fmuladd(
+        s_q3,
+        T::fmuladd(c_q4, t543, -t172) - T::fmuladd(s_q4, t544, t173),
+        c_q3 * t542,
+    );
     let t553 = p.l5 * t89;
-    let t554 = p.m5 * (t102 - (t89 * t553 - t106));
-    let t555 = p.m5 * (p.l5 * t92 - t88 * t103);
+    let t554 = p.m5 * (t102 - T::fmuladd(t89, t553, -t106));
+    let t555 = p.m5 * T::fmuladd(-t88, t103, p.l5 * t92);
     let t556 = p.ixx5 * t89;
     let t557 = p.iyy5 * t88;
     let t558 = c_q6 * t88;
     let t559 = s_q6 * t88;
-    let t560 = s_q6 * t91 + dq6 * t558;
+    let t560 = T::fmuladd(dq6, t558, s_q6 * t91);
     let t561 = t18 * t89;
-    let t562 = t122 + t88 * t561 - t101;
-    let t563 = t18 * t92 - t88 * t120;
+    let t562 = T::fmuladd(t88, t561, t122) - t101;
+    let t563 = T::fmuladd(-t88, t120, t18 * t92);
     let t564 = p.l6 * t559;
     let t565 = p.l6 * t89;
     let t566 = p.m6
-        * (t102 - (t89 * t561 - t123) + p.l6 * t560 - (t114 * t565 - t129 * t558));
+        * (T::fmuladd(p.l6, t560, t102 - T::fmuladd(t89, t561, -t123))
+            - T::fmuladd(-t129, t558, t114 * t565));
     let t567 = p.m6
-        * (c_q6 * t562 - s_q6 * t563
-            + (t128 * t559 + t115 * t564 + (t89 * t129 + t116 * t565)));
+        * (T::fmuladd(-s_q6, t563, c_q6 * t562)
+            + (T::fmuladd(t115, t564, t128 * t559)
+                + T::fmuladd(t116, t565, t89 * t129)));
     let t568 = p.m6
-        * (t114 * t564 - t128 * t558 + (s_q6 * t562 + c_q6 * t563 + p.l6 * t92));
+        * (T::fmuladd(-t128, t558, t114 * t564)
+            + T::fmuladd(p.l6, t92, T::fmuladd(c_q6, t563, s_q6 * t562)));
     let t569 = p.ixx6 * t89;
     let t570 = p.iyy6 * t558;
     let t571 = p.izz6 * t559;
-    let t572 = p.iyy6 * (dq6 * t559 - c_q6 * t91)
-        + (t135 * t559 + t115 * t569 - (t89 * t137 + t116 * t571));
-    let t573 = p.l6 * t568
-        + (p.ixx6 * t92 + (t114 * t571 - t137 * t558 - (t136 * t559 - t115 * t570)));
-    let t574 = p.l6 * t566
-        + (p.izz6 * t560 + (t89 * t136 - t116 * t570 - (t114 * t569 - t135 * t558)));
-    let t575 = s_q6 * t567 - c_q6 * t568;
+    let t572 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(-c_q6, t91, dq6 * t559),
+        T::fmuladd(t115, t569, t135 * t559) - T::fmuladd(t116, t571, t89 * t137),
+    );
+    let t573 = T::fmuladd(
+        p.l6,
+        t568,
+        T::fmuladd(
+            p.ixx6,
+            t92,
+            T::fmuladd(-t137, t558, t114 * t571) - T::fmuladd(-t115, t570, t136 * t559),
+        ),
+    );
+    let t574 = T::fmuladd(
+        p.l6,
+        t566,
+        T::fmuladd(
+            p.izz6,
+            t560,
+            T::fmuladd(-t116, t570, t89 * t136) - T::fmuladd(-t135, t558, t114 * t569),
+        ),
+    );
+    let t575 = T::fmuladd(-c_q6, t568, s_q6 * t567);
     let t576 = t554 + t566;
-    let t577 = p.m5 * (t105 + t88 * t553 - t101) + (c_q6 * t567 + s_q6 * t568);
+    let t577 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t88, t553, t105) - t101,
+        T::fmuladd(s_q6, t568, c_q6 * t567),
+    );
     let t578 = t575 - t555;
-    let t579 = p.l5 * t555 + (p.ixx5 * t92 + (t90 * t557 - t113)) + (t573 - t18 * t575);
-    let t580 = t90 * t556 - t112 - p.iyy5 * t91 + (c_q6 * t572 - s_q6 * t574);
-    let t581 = t89 * t110 - t88 * t557 - (t89 * t556 - t88 * t109) + p.l5 * t554
-        + (s_q6 * t572 + c_q6 * t574 + t18 * t566);
-    let t582 = c_q5 * t576 - t159 - (t160 + s_q5 * t577);
-    let t583 = t156 + s_q5 * t576 + (c_q5 * t577 - t157);
-    let t584 = t161 + s_q5 * t579 + (c_q5 * t580 - t162);
-    let t585 = c_q5 * t579 - t163 - (t164 + s_q5 * t580) - t17 * t578;
-    let t586 = t581 + t17 * t582;
-    let t587 = s_q4 * t583 + c_q4 * t578;
-    let t588 = c_q4 * t584 - s_q4 * t586;
-    let t589 = t585 - t16 * t587;
-    let t590 = s_q4 * t584 + c_q4 * t586 + t16 * t582;
-    let t591 = c_q3 * t582 - s_q3 * (c_q4 * t583 - s_q4 * t578);
+    let t579 = T::fmuladd(
+        p.l5,
+        t555,
+        T::fmuladd(p.ixx5, t92, T::fmuladd(t90, t557, -t113)),
+    ) + T::fmuladd(-t18, t575, t573);
+    let t580 = T::fmuladd(-p.iyy5, t91, T::fmuladd(t90, t556, -t112))
+        + T::fmuladd(-s_q6, t574, c_q6 * t572);
+    let t581 = T::fmuladd(
+        p.l5,
+        t554,
+        T::fmuladd(-t88, t557, t89 * t110) - T::fmuladd(-t88, t109, t89 * t556),
+    ) + T::fmuladd(t18, t566, T::fmuladd(c_q6, t574, s_q6 * t572));
+    let t582 = T::fmuladd(c_q5, t576, -t159) - T::fmuladd(s_q5, t577, t160);
+    let t583 = T::fmuladd(s_q5, t576, t156) + T::fmuladd(c_q5, t577, -t157);
+    let t584 = T::fmuladd(s_q5, t579, t161) + T::fmuladd(c_q5, t580, -t162);
+    let t585 = T::fmuladd(
+        -t17,
+        t578,
+        T::fmuladd(c_q5, t579, -t163) - T::fmuladd(s_q5, t580, t164),
+    );
+    let t586 = T::fmuladd(t17, t582, t581);
+    let t587 = T::fmuladd(c_q4, t578, s_q4 * t583);
+    let t588 = T::fmuladd(-s_q4, t586, c_q4 * t584);
+    let t589 = T::fmuladd(-t16, t587, t585);
+    let t590 = T::fmuladd(t16, t582, T::fmuladd(c_q4, t586, s_q4 * t584));
+    let t591 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t578, c_q4 * t583), c_q3 * t582);
     let t592 = p.l6 * t114;
-    let t593 = p.m6 * (p.l6 * t117 + t115 * t129);
-    let t594 = p.m6 * (t127 + (t131 + t115 * t592));
-    let t595 = p.m6 * (t126 + (t130 - t114 * t592));
+    let t593 = p.m6 * T::fmuladd(t115, t129, p.l6 * t117);
+    let t594 = p.m6 * (t127 + T::fmuladd(t115, t592, t131));
+    let t595 = p.m6 * (t126 + T::fmuladd(-t114, t592, t130));
     let t596 = p.iyy6 * t115;
     let t597 = p.izz6 * t114;
-    let t598 = p.iyy6 * t118 + (t116 * t597 - t139);
-    let t599 = t115 * t137 - t114 * t597 - (t115 * t596 - t114 * t136) + p.l6 * t595;
-    let t600 = t116 * t596 - t138 - p.izz6 * t117 - p.l6 * t593;
-    let t601 = t145 + s_q6 * t595 - (t144 + c_q6 * t594);
-    let t602 = t142 - s_q6 * t594 - (c_q6 * t595 - t143);
-    let t603 = c_q6 * t598 - t149 - (t150 + s_q6 * t600);
-    let t604 = t599 - t18 * t602;
-    let t605 = t147 + s_q6 * t598 + (c_q6 * t600 - t148) - t18 * t593;
-    let t606 = c_q5 * t593 + s_q5 * t601;
-    let t607 = c_q5 * t601 - s_q5 * t593;
-    let t608 = s_q5 * t604 + c_q5 * t603;
-    let t609 = c_q5 * t604 - s_q5 * t603 - t17 * t602;
-    let t610 = t605 - t17 * t606;
-    let t611 = s_q4 * t607 + c_q4 * t602;
-    let t612 = c_q4 * t608 - s_q4 * t610;
-    let t613 = t609 - t16 * t611;
-    let t614 = s_q4 * t608 + c_q4 * t610 - t16 * t606;
-    let t615 = c_q3 * t606 + s_q3 * (c_q4 * t607 - s_q4 * t602);
+    let t598 = T::fmuladd(p.iyy6, t118, T::fmuladd(t116, t597, -t139));
+    let t599 = T::fmuladd(
+        p.l6,
+        t595,
+        T::fmuladd(-t114, t597, t115 * t137) - T::fmuladd(-t114, t136, t115 * t596),
+    );
+    let t600 = T::fmuladd(
+        -p.l6,
+        t593,
+        T::fmuladd(-p.izz6, t117, T::fmuladd(t116, t596, -t138)),
+    );
+    let t601 = T::fmuladd(s_q6, t595, t145) - T::fmuladd(c_q6, t594, t144);
+    let t602 = T::fmuladd(-s_q6, t594, t142) - T::fmuladd(c_q6, t595, -t143);
+    let t603 = T::fmuladd(c_q6, t598, -t149) - T::fmuladd(s_q6, t600, t150);
+    let t604 = T::fmuladd(-t18, t602, t599);
+    let t605 = T::fmuladd(
+        -t18,
+        t593,
+        T::fmuladd(s_q6, t598, t147) + T::fmuladd(c_q6, t600, -t148),
+    );
+    let t606 = T::fmuladd(s_q5, t601, c_q5 * t593);
+    let t607 = T::fmuladd(-s_q5, t593, c_q5 * t601);
+    let t608 = T::fmuladd(c_q5, t603, s_q5 * t604);
+    let t609 = T::fmuladd(-t17, t602, T::fmuladd(-s_q5, t603, c_q5 * t604));
+    let t610 = T::fmuladd(-t17, t606, t605);
+    let t611 = T::fmuladd(c_q4, t602, s_q4 * t607);
+    let t612 = T::fmuladd(-s_q4, t610, c_q4 * t608);
+    let t613 = T::fmuladd(-t16, t611, t609);
+    let t614 = T::fmuladd(-t16, t606, T::fmuladd(c_q4, t610, s_q4 * t608));
+    let t615 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t602, c_q4 * t607), c_q3 * t606);
     let t616 = t25 + t25;
     let t617 = s_q2 * t616;
-    let t618 = p.m2 * (p.l2 * t8 + s_q2 * t31);
+    let t618 = p.m2 * T::fmuladd(s_q2, t31, p.l2 * t8);
     let t619 = s_q2 * p.iyy2;
     let t620 = c_q2 * p.izz2;
-    let t621 = s_q3 * t9 + t1 * dq3;
-    let t622 = c_q3 * t9 - t0 * dq3;
+    let t621 = T::fmuladd(t1, dq3, s_q3 * t9);
+    let t622 = T::fmuladd(-t0, dq3, c_q3 * t9);
     let t623 = c_q2 * t15;
-    let t624 = t8 * t15 + s_q2 * t44;
-    let t625 = c_q2 * t616 + (c_q2 * t43 + t22 * t623);
-    let t626 = t617 + (s_q2 * t43 + t21 * t623);
-    let t627 = s_q3 * t625 - c_q3 * t624;
-    let t628 = s_q3 * t624 + c_q3 * t625;
+    let t624 = T::fmuladd(s_q2, t44, t8 * t15);
+    let t625 = T::fmuladd(c_q2, t616, T::fmuladd(t22, t623, c_q2 * t43));
+    let t626 = t617 + T::fmuladd(t21, t623, s_q2 * t43);
+    let t627 = T::fmuladd(-c_q3, t624, s_q3 * t625);
+    let t628 = T::fmuladd(c_q3, t625, s_q3 * t624);
     let t629 = c_q2 * p.l3;
-    let t630 = p.m3 * (t627 - p.l3 * t8 - (t1 * t53 + t10 * t38));
-    let t631 = p.m3 * (t1 * t52 + t38 * t629 + (t626 + p.l3 * t621));
+    let t630 = p.m3 * (T::fmuladd(-p.l3, t8, t627) - T::fmuladd(t10, t38, t1 * t53));
+    let t631 = p.m3 * (T::fmuladd(t38, t629, t1 * t52) + T::fmuladd(p.l3, t621, t626));
     let t632 = t0 * p.ixx3;
     let t633 = t1 * p.iyy3;
     let t634 = c_q2 * p.izz3;
-    let t635 = c_q4 * t622 - s_q4 * t8 + t3 * dq4;
-    let t636 = c_q4 * t8 + s_q4 * t622 + t2 * dq4;
+    let t635 = T::fmuladd(t3, dq4, T::fmuladd(-s_q4, t8, c_q4 * t622));
+    let t636 = T::fmuladd(t2, dq4, T::fmuladd(s_q4, t622, c_q4 * t8));
     let t637 = c_q2 * t16;
     let t638 = t0 * t16;
-    let t639 = t627 - t8 * t16 - (t1 * t69 + t38 * t638);
-    let t640 = t628 + (c_q2 * t68 + t39 * t637 + (t0 * t69 + t37 * t638));
-    let t641 = t1 * t68 + t38 * t637 + (t626 + t16 * t621);
-    let t642 = c_q4 * t640 - s_q4 * t641;
-    let t643 = s_q4 * t640 + c_q4 * t641;
+    let t639 = T::fmuladd(-t8, t16, t627) - T::fmuladd(t38, t638, t1 * t69);
+    let t640 = t628
+        + (T::fmuladd(t39, t637, c_q2 * t68) + T::fmuladd(t37, t638, t0 * t69));
+    let t641 = T::fmuladd(t38, t637, t1 * t68) + T::fmuladd(t16, t621, t626);
+    let t642 = T::fmuladd(-s_q4, t641, c_q4 * t640);
+    let t643 = T::fmuladd(c_q4, t641, s_q4 * t640);
     let t644 = t0 * p.l4;
-    let t645 = p.m4 * (t639 - p.l4 * t636 - (t2 * t78 + t62 * t644));
-    let t646 = p.m4 * (t2 * t77 + t11 * t62 + (t643 + p.l4 * t621));
+    let t645 = p.m4 * (T::fmuladd(-p.l4, t636, t639) - T::fmuladd(t62, t644, t2 * t78));
+    let t646 = p.m4 * (T::fmuladd(t11, t62, t2 * t77) + T::fmuladd(p.l4, t621, t643));
     let t647 = t0 * p.ixx4;
     let t648 = t2 * p.iyy4;
     let t649 = t3 * p.izz4;
-    let t650 = c_q5 * t621 + s_q5 * t635 + t5 * dq5;
-    let t651 = c_q5 * t635 - s_q5 * t621 - t4 * dq5;
+    let t650 = T::fmuladd(t5, dq5, T::fmuladd(s_q5, t635, c_q5 * t621));
+    let t651 = T::fmuladd(-t4, dq5, T::fmuladd(-s_q5, t621, c_q5 * t635));
     let t652 = t3 * t17;
     let t653 = t0 * t17;
-    let t654 = t639 - t17 * t636 - (t2 * t95 + t62 * t653);
-    let t655 = t642 + (t3 * t94 + t63 * t652 + (t0 * t95 + t64 * t653));
-    let t656 = t2 * t94 + t62 * t652 + (t643 + t17 * t621);
-    let t657 = c_q5 * t654 + s_q5 * t655;
-    let t658 = c_q5 * t655 - s_q5 * t654;
+    let t654 = T::fmuladd(-t17, t636, t639) - T::fmuladd(t62, t653, t2 * t95);
+    let t655 = t642
+        + (T::fmuladd(t63, t652, t3 * t94) + T::fmuladd(t64, t653, t0 * t95));
+    let t656 = T::fmuladd(t62, t652, t2 * t94) + T::fmuladd(t17, t621, t643);
+    let t657 = T::fmuladd(s_q5, t655, c_q5 * t654);
+    let t658 = T::fmuladd(-s_q5, t654, c_q5 * t655);
     let t659 = t3 * p.l5;
-    let t660 = p.m5 * (t657 - p.l5 * t636 - (t5 * t104 + t12 * t89));
-    let t661 = p.m5 * (t5 * t103 + t89 * t659 + (t656 + p.l5 * t650));
+    let t660 = p.m5 * (T::fmuladd(-p.l5, t636, t657) - T::fmuladd(t12, t89, t5 * t104));
+    let t661 = p.m5 * (T::fmuladd(t89, t659, t5 * t103) + T::fmuladd(p.l5, t650, t656));
     let t662 = t4 * p.ixx5;
     let t663 = t5 * p.iyy5;
     let t664 = t3 * p.izz5;
-    let t665 = s_q6 * t651 + c_q6 * t636 + t6 * dq6;
+    let t665 = T::fmuladd(t6, dq6, T::fmuladd(c_q6, t636, s_q6 * t651));
     let t666 = t3 * t18;
     let t667 = t4 * t18;
-    let t668 = t658 + (t3 * t120 + t90 * t666 + (t4 * t121 + t88 * t667));
-    let t669 = t5 * t120 + t89 * t666 + (t656 + t18 * t650);
+    let t668 = t658
+        + (T::fmuladd(t90, t666, t3 * t120) + T::fmuladd(t88, t667, t4 * t121));
+    let t669 = T::fmuladd(t89, t666, t5 * t120) + T::fmuladd(t18, t650, t656);
     let t670 = t4 * p.l6;
     let t671 = p.m6
-        * (t657 - t18 * t636 - (t5 * t121 + t89 * t667) - p.l6 * t665
-            - (t6 * t129 + t114 * t670));
+        * (T::fmuladd(
+            -p.l6,
+            t665,
+            T::fmuladd(-t18, t636, t657) - T::fmuladd(t89, t667, t5 * t121),
+        ) - T::fmuladd(t114, t670, t6 * t129));
     let t672 = p.m6
-        * (c_q6 * t668 - s_q6 * t669
-            + (t7 * t128 + t13 * t115 + (t4 * t129 + t116 * t670)));
+        * (T::fmuladd(-s_q6, t669, c_q6 * t668)
+            + (T::fmuladd(t13, t115, t7 * t128) + T::fmuladd(t116, t670, t4 * t129)));
     let t673 = p.m6
-        * (t6 * t128 + t13 * t114 + (s_q6 * t668 + c_q6 * t669 + p.l6 * t650));
+        * (T::fmuladd(t13, t114, t6 * t128)
+            + T::fmuladd(p.l6, t650, T::fmuladd(c_q6, t669, s_q6 * t668)));
     let t674 = t4 * p.ixx6;
     let t675 = t6 * p.iyy6;
     let t676 = t7 * p.izz6;
-    let t677 = p.iyy6 * (c_q6 * t651 - s_q6 * t636 + t7 * dq6)
-        + (t7 * t135 + t115 * t674 - (t4 * t137 + t116 * t676));
-    let t678 = p.l6 * t673
-        + (p.ixx6 * t650 + (t6 * t137 + t114 * t676 - (t7 * t136 + t115 * t675)));
-    let t679 = p.l6 * t671
-        + (t4 * t136 + t116 * t675 - (t6 * t135 + t114 * t674) - p.izz6 * t665);
-    let t680 = s_q6 * t672 - c_q6 * t673;
+    let t677 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(t7, dq6, T::fmuladd(-s_q6, t636, c_q6 * t651)),
+        T::fmuladd(t115, t674, t7 * t135) - T::fmuladd(t116, t676, t4 * t137),
+    );
+    let t678 = T::fmuladd(
+        p.l6,
+        t673,
+        T::fmuladd(
+            p.ixx6,
+            t650,
+            T::fmuladd(t114, t676, t6 * t137) - T::fmuladd(t115, t675, t7 * t136),
+        ),
+    );
+    let t679 = T::fmuladd(
+        p.l6,
+        t671,
+        T::fmuladd(
+            -p.izz6,
+            t665,
+            T::fmuladd(t116, t675, t4 * t136) - T::fmuladd(t114, t674, t6 * t135),
+        ),
+    );
+    let t680 = T::fmuladd(-c_q6, t673, s_q6 * t672);
     let t681 = t660 + t671;
-    let t682 = p.m5 * (t658 + (t3 * t103 + t90 * t659 + (t4 * t104 + t12 * t88)))
-        + (c_q6 * t672 + s_q6 * t673);
+    let t682 = T::fmuladd(
+        p.m5,
+        t658 + (T::fmuladd(t90, t659, t3 * t103) + T::fmuladd(t12, t88, t4 * t104)),
+        T::fmuladd(s_q6, t673, c_q6 * t672),
+    );
     let t683 = t680 - t661;
-    let t684 = p.l5 * t661
-        + (p.ixx5 * t650 + (t5 * t111 + t89 * t664 - (t3 * t110 + t90 * t663)))
-        + (t678 - t18 * t680);
-    let t685 = p.iyy5 * t651 + (t3 * t109 + t90 * t662 - (t4 * t111 + t88 * t664))
-        + (c_q6 * t677 - s_q6 * t679);
-    let t686 = p.l5 * t660
-        + (t4 * t110 + t88 * t663 - (t5 * t109 + t89 * t662) - p.izz5 * t636)
-        + (s_q6 * t677 + c_q6 * t679 + t18 * t671);
-    let t687 = c_q5 * t681 - s_q5 * t682;
+    let t684 = T::fmuladd(
+        p.l5,
+        t661,
+        T::fmuladd(
+            p.ixx5,
+            t650,
+            T::fmuladd(t89, t664, t5 * t111) - T::fmuladd(t90, t663, t3 * t110),
+        ),
+    ) + T::fmuladd(-t18, t680, t678);
+    let t685 = T::fmuladd(
+        p.iyy5,
+        t651,
+        T::fmuladd(t90, t662, t3 * t109) - T::fmuladd(t88, t664, t4 * t111),
+    ) + T::fmuladd(-s_q6, t679, c_q6 * t677);
+    let t686 = T::fmuladd(
+        p.l5,
+        t660,
+        T::fmuladd(
+            -p.izz5,
+            t636,
+            T::fmuladd(t88, t663, t4 * t110) - T::fmuladd(t89, t662, t5 * t109),
+        ),
+    ) + T::fmuladd(t18, t671, T::fmuladd(c_q6, t679, s_q6 * t677));
+    let t687 = T::fmuladd(-s_q5, t682, c_q5 * t681);
     let t688 = t645 + t687;
-    let t689 = p.m4 * (t642 + (t3 * t77 + t11 * t63 + (t0 * t78 + t64 * t644)))
-        + (s_q5 * t681 + c_q5 * t682);
+    let t689 = T::fmuladd(
+        p.m4,
+        t642 + (T::fmuladd(t11, t63, t3 * t77) + T::fmuladd(t64, t644, t0 * t78)),
+        T::fmuladd(c_q5, t682, s_q5 * t681),
+    );
     let t690 = t683 - t646;
-    let t691 = p.l4 * t646
-        + (p.ixx4 * t621 + (t2 * t85 + t62 * t649 - (t3 * t84 + t63 * t648)))
-        + (c_q5 * t684 - s_q5 * t685 - t17 * t683);
-    let t692 = p.iyy4 * t635 + (t3 * t83 + t63 * t647 - (t0 * t85 + t64 * t649))
-        + (s_q5 * t684 + c_q5 * t685);
-    let t693 = p.l4 * t645
-        + (t0 * t84 + t64 * t648 - (t2 * t83 + t62 * t647) - p.izz4 * t636)
-        + (t686 + t17 * t687);
-    let t694 = s_q4 * t689 + c_q4 * t690;
-    let t695 = p.l3 * t631
-        + (p.ixx3 * t621 + (t1 * t59 + t38 * t634 - (c_q2 * t58 + t39 * t633)))
-        + (t691 - t16 * t694);
-    let t696 = p.iyy3 * t622 + (c_q2 * t57 + t39 * t632 - (t0 * t59 + t37 * t634))
-        + (c_q4 * t692 - s_q4 * t693);
-    let t697 = p.l3 * t630
-        + (t0 * t58 + t37 * t633 - (t1 * t57 + t38 * t632) - t8 * p.izz3)
-        + (s_q4 * t692 + c_q4 * t693 + t16 * t688);
-    let t698 = c_q3 * (t630 + t688)
-        - s_q3
-            * (p.m3 * (t628 + (c_q2 * t52 + t39 * t629 + (t0 * t53 + t10 * t37)))
-                + (c_q4 * t689 - s_q4 * t690));
+    let t691 = T::fmuladd(
+        p.l4,
+        t646,
+        T::fmuladd(
+            p.ixx4,
+            t621,
+            T::fmuladd(t62, t649, t2 * t85) - T::fmuladd(t63, t648, t3 * t84),
+        ),
+    ) + T::fmuladd(-t17, t683, T::fmuladd(-s_q5, t685, c_q5 * t684));
+    let t692 = T::fmuladd(
+        p.iyy4,
+        t635,
+        T::fmuladd(t63, t647, t3 * t83) - T::fmuladd(t64, t649, t0 * t85),
+    ) + T::fmuladd(c_q5, t685, s_q5 * t684);
+    let t693 = T::fmuladd(
+        p.l4,
+        t645,
+        T::fmuladd(
+            -p.izz4,
+            t636,
+            T::fmuladd(t64, t648, t0 * t84) - T::fmuladd(t62, t647, t2 * t83),
+        ),
+    ) + T::fmuladd(t17, t687, t686);
+    let t694 = T::fmuladd(c_q4, t690, s_q4 * t689);
+    let t695 = T::fmuladd(
+        p.l3,
+        t631,
+        T::fmuladd(
+            p.ixx3,
+            t621,
+            T::fmuladd(t38, t634, t1 * t59) - T::fmuladd(t39, t633, c_q2 * t58),
+        ),
+    ) + T::fmuladd(-t16, t694, t691);
+    let t696 = T::fmuladd(
+        p.iyy3,
+        t622,
+        T::fmuladd(t39, t632, c_q2 * t57) - T::fmuladd(t37, t634, t0 * t59),
+    ) + T::fmuladd(-s_q4, t693, c_q4 * t692);
+    let t697 = T::fmuladd(
+        p.l3,
+        t630,
+        T::fmuladd(
+            -t8,
+            p.izz3,
+            T::fmuladd(t37, t633, t0 * t58) - T::fmuladd(t38, t632, t1 * t57),
+        ),
+    ) + T::fmuladd(t16, t688, T::fmuladd(c_q4, t693, s_q4 * t692));
+    let t698 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t628 + (T::fmuladd(t39, t629, c_q2 * t52) + T::fmuladd(t10, t37, t0 * t53)),
+            T::fmuladd(-s_q4, t690, c_q4 * t689),
+        ),
+        c_q3 * (t630 + t688),
+    );
     let t699 = p.m2 * (t317 + t317);
-    let t700 = t321 - s_q3 * dq3;
-    let t701 = t322 - c_q3 * dq3;
+    let t700 = T::fmuladd(-s_q3, dq3, t321);
+    let t701 = T::fmuladd(-c_q3, dq3, t322);
     let t702 = t44 + t44;
     let t703 = t325 + t325;
-    let t704 = s_q3 * t702 - c_q3 * t703;
-    let t705 = s_q3 * t703 + c_q3 * t702;
+    let t704 = T::fmuladd(-c_q3, t703, s_q3 * t702);
+    let t705 = T::fmuladd(c_q3, t702, s_q3 * t703);
     let t706 = c_q3 * p.l3;
-    let t707 = p.m3 * (t704 - t331 - (t38 * t706 - s_q3 * t53));
-    let t708 = p.m3 * (p.l3 * t700 - s_q3 * t52);
+    let t707 = p.m3 * (t704 - t331 - T::fmuladd(-s_q3, t53, t38 * t706));
+    let t708 = p.m3 * T::fmuladd(-s_q3, t52, p.l3 * t700);
     let t709 = c_q3 * p.ixx3;
     let t710 = s_q3 * p.iyy3;
     let t711 = s_q3 * c_q4;
     let t712 = s_q3 * s_q4;
-    let t713 = c_q4 * t701 - t338 + dq4 * t712;
-    let t714 = dq4 * t711 - (t340 + s_q4 * t701);
+    let t713 = T::fmuladd(dq4, t712, T::fmuladd(c_q4, t701, -t338));
+    let t714 = T::fmuladd(dq4, t711, -T::fmuladd(s_q4, t701, t340));
     let t715 = c_q3 * t16;
-    let t716 = t704 - t344 - (t38 * t715 - s_q3 * t69);
-    let t717 = t705 + (c_q3 * t69 + t37 * t715);
-    let t718 = t16 * t700 - s_q3 * t68;
-    let t719 = c_q4 * t717 - s_q4 * t718;
-    let t720 = s_q4 * t717 + c_q4 * t718;
+    let t716 = t704 - t344 - T::fmuladd(-s_q3, t69, t38 * t715);
+    let t717 = t705 + T::fmuladd(t37, t715, c_q3 * t69);
+    let t718 = T::fmuladd(-s_q3, t68, t16 * t700);
+    let t719 = T::fmuladd(-s_q4, t718, c_q4 * t717);
+    let t720 = T::fmuladd(c_q4, t718, s_q4 * t717);
     let t721 = p.l4 * t712;
     let t722 = c_q3 * p.l4;
-    let t723 = p.m4 * (t716 + p.l4 * t714 - (t62 * t722 - t78 * t711));
-    let t724 = p.m4 * (t62 * t721 - t77 * t711 + (t720 + p.l4 * t700));
+    let t723 = p.m4
+        * (T::fmuladd(p.l4, t714, t716) - T::fmuladd(-t78, t711, t62 * t722));
+    let t724 = p.m4
+        * (T::fmuladd(-t77, t711, t62 * t721) + T::fmuladd(p.l4, t700, t720));
     let t725 = c_q3 * p.ixx4;
     let t726 = p.iyy4 * t711;
     let t727 = p.izz4 * t712;
-    let t728 = c_q3 * c_q5 - s_q5 * t711;
-    let t729 = c_q3 * s_q5 + c_q5 * t711;
-    let t730 = c_q5 * t700 + s_q5 * t713 - dq5 * t729;
-    let t731 = c_q5 * t713 - s_q5 * t700 - dq5 * t728;
+    let t728 = T::fmuladd(-s_q5, t711, c_q3 * c_q5);
+    let t729 = T::fmuladd(c_q5, t711, c_q3 * s_q5);
+    let t730 = T::fmuladd(-dq5, t729, T::fmuladd(s_q5, t713, c_q5 * t700));
+    let t731 = T::fmuladd(-dq5, t728, T::fmuladd(-s_q5, t700, c_q5 * t713));
     let t732 = t17 * t712;
     let t733 = c_q3 * t17;
-    let t734 = t716 + t17 * t714 - (t62 * t733 - t95 * t711);
-    let t735 = t719 + (t94 * t712 + t63 * t732 + (c_q3 * t95 + t64 * t733));
-    let t736 = t62 * t732 - t94 * t711 + (t720 + t17 * t700);
-    let t737 = c_q5 * t734 + s_q5 * t735;
-    let t738 = c_q5 * t735 - s_q5 * t734;
+    let t734 = T::fmuladd(t17, t714, t716) - T::fmuladd(-t95, t711, t62 * t733);
+    let t735 = t719
+        + (T::fmuladd(t63, t732, t94 * t712) + T::fmuladd(t64, t733, c_q3 * t95));
+    let t736 = T::fmuladd(-t94, t711, t62 * t732) + T::fmuladd(t17, t700, t720);
+    let t737 = T::fmuladd(s_q5, t735, c_q5 * t734);
+    let t738 = T::fmuladd(-s_q5, t734, c_q5 * t735);
     let t739 = p.l5 * t712;
     let t740 = p.l5 * t728;
-    let t741 = p.m5 * (t737 + p.l5 * t714 - (t89 * t740 - t104 * t729));
-    let t742 = p.m5 * (t89 * t739 - t103 * t729 + (t736 + p.l5 * t730));
+    let t741 = p.m5
+        * (T::fmuladd(p.l5, t714, t737) - T::fmuladd(-t104, t729, t89 * t740));
+    let t742 = p.m5
+        * (T::fmuladd(-t103, t729, t89 * t739) + T::fmuladd(p.l5, t730, t736));
     let t743 = p.ixx5 * t728;
     let t744 = p.iyy5 * t729;
     let t745 = p.izz5 * t712;
-    let t746 = s_q6 * t712 - c_q6 * t729;
-    let t747 = s_q6 * t729 + c_q6 * t712;
-    let t748 = c_q6 * t714 - s_q6 * t731 - dq6 * t746;
+    let t746 = T::fmuladd(-c_q6, t729, s_q6 * t712);
+    let t747 = T::fmuladd(c_q6, t712, s_q6 * t729);
+    let t748 = T::fmuladd(-dq6, t746, T::fmuladd(-s_q6, t731, c_q6 * t714));
     let t749 = t18 * t712;
     let t750 = t18 * t728;
-    let t751 = t738 + (t120 * t712 + t90 * t749 + (t121 * t728 + t88 * t750));
-    let t752 = t89 * t749 - t120 * t729 + (t736 + t18 * t730);
+    let t751 = t738
+        + (T::fmuladd(t90, t749, t120 * t712) + T::fmuladd(t88, t750, t121 * t728));
+    let t752 = T::fmuladd(-t120, t729, t89 * t749) + T::fmuladd(t18, t730, t736);
     let t753 = p.l6 * t747;
     let t754 = p.l6 * t728;
     let t755 = p.m6
-        * (t737 + t18 * t714 - (t89 * t750 - t121 * t729) + p.l6 * t748
-            - (t129 * t746 + t114 * t754));
+        * (T::fmuladd(
+            p.l6,
+            t748,
+            T::fmuladd(t18, t714, t737) - T::fmuladd(-t121, t729, t89 * t750),
+        ) - T::fmuladd(t114, t754, t129 * t746));
     let t756 = p.m6
-        * (c_q6 * t751 - s_q6 * t752
-            + (t128 * t747 + t115 * t753 + (t129 * t728 + t116 * t754)));
+        * (T::fmuladd(-s_q6, t752, c_q6 * t751)
+            + (T::fmuladd(t115, t753, t128 * t747)
+                + T::fmuladd(t116, t754, t129 * t728)));
     let t757 = p.m6
-        * (t128 * t746 + t114 * t753 + (s_q6 * t751 + c_q6 * t752 + p.l6 * t730));
+        * (T::fmuladd(t114, t753, t128 * t746)
+            + T::fmuladd(p.l6, t730, T::fmuladd(c_q6, t752, s_q6 * t751)));
     let t758 = p.ixx6 * t728;
     let t759 = p.iyy6 * t746;
     let t760 = p.izz6 * t747;
-    let t761 = p.iyy6 * (c_q6 * t731 + s_q6 * t714 + dq6 * t747)
-        + (t135 * t747 + t115 * t758 - (t137 * t728 + t116 * t760));
-    let t762 = p.l6 * t757
-        + (p.ixx6 * t730 + (t137 * t746 + t114 * t760 - (t136 * t747 + t115 * t759)));
-    let t763 = p.l6 * t755
-        + (p.izz6 * t748 + (t136 * t728 + t116 * t759 - (t135 * t746 + t114 * t758)));
-    let t764 = s_q6 * t756 - c_q6 * t757;
+    let t761 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t747, T::fmuladd(s_q6, t714, c_q6 * t731)),
+        T::fmuladd(t115, t758, t135 * t747) - T::fmuladd(t116, t760, t137 * t728),
+    );
+    let t762 = T::fmuladd(
+        p.l6,
+        t757,
+        T::fmuladd(
+            p.ixx6,
+            t730,
+            T::fmuladd(t114, t760, t137 * t746) - T::fmuladd(t115, t759, t136 * t747),
+        ),
+    );
+    let t763 = T::fmuladd(
+        p.l6,
+        t755,
+        T::fmuladd(
+            p.izz6,
+            t748,
+            T::fmuladd(t116, t759, t136 * t728) - T::fmuladd(t114, t758, t135 * t746),
+        ),
+    );
+    let t764 = T::fmuladd(-c_q6, t757, s_q6 * t756);
     let t765 = t741 + t755;
-    let t766 = p.m5 * (t738 + (t103 * t712 + t90 * t739 + (t104 * t728 + t88 * t740)))
-        + (c_q6 * t756 + s_q6 * t757);
+    let t766 = T::fmuladd(
+        p.m5,
+        t738 + (T::fmuladd(t90, t739, t103 * t712) + T::fmuladd(t88, t740, t104 * t728)),
+        T::fmuladd(s_q6, t757, c_q6 * t756),
+    );
     let t767 = t764 - t742;
-    let t768 = p.l5 * t742
-        + (p.ixx5 * t730 + (t89 * t745 - t111 * t729 - (t110 * t712 - t90 * t744)))
-        + (t762 - t18 * t764);
-    let t769 = p.iyy5 * t731 + (t109 * t712 + t90 * t743 - (t111 * t728 + t88 * t745))
-        + (c_q6 * t761 - s_q6 * t763);
-    let t770 = p.l5 * t741
-        + (p.izz5 * t714 + (t110 * t728 - t88 * t744 - (t89 * t743 - t109 * t729)))
-        + (s_q6 * t761 + c_q6 * t763 + t18 * t755);
-    let t771 = c_q5 * t765 - s_q5 * t766;
+    let t768 = T::fmuladd(
+        p.l5,
+        t742,
+        T::fmuladd(
+            p.ixx5,
+            t730,
+            T::fmuladd(-t111, t729, t89 * t745) - T::fmuladd(-t90, t744, t110 * t712),
+        ),
+    ) + T::fmuladd(-t18, t764, t762);
+    let t769 = T::fmuladd(
+        p.iyy5,
+        t731,
+        T::fmuladd(t90, t743, t109 * t712) - T::fmuladd(t88, t745, t111 * t728),
+    ) + T::fmuladd(-s_q6, t763, c_q6 * t761);
+    let t770 = T::fmuladd(
+        p.l5,
+        t741,
+        T::fmuladd(
+            p.izz5,
+            t714,
+            T::fmuladd(-t88, t744, t110 * t728) - T::fmuladd(-t109, t729, t89 * t743),
+        ),
+    ) + T::fmuladd(t18, t755, T::fmuladd(c_q6, t763, s_q6 * t761));
+    let t771 = T::fmuladd(-s_q5, t766, c_q5 * t765);
     let t772 = t723 + t771;
-    let t773 = p.m4 * (t719 + (t77 * t712 + t63 * t721 + (c_q3 * t78 + t64 * t722)))
-        + (s_q5 * t765 + c_q5 * t766);
+    let t773 = T::fmuladd(
+        p.m4,
+        t719 + (T::fmuladd(t63, t721, t77 * t712) + T::fmuladd(t64, t722, c_q3 * t78)),
+        T::fmuladd(c_q5, t766, s_q5 * t765),
+    );
     let t774 = t767 - t724;
-    let t775 = p.l4 * t724
-        + (p.ixx4 * t700 + (t62 * t727 - t85 * t711 - (t84 * t712 - t63 * t726)))
-        + (c_q5 * t768 - s_q5 * t769 - t17 * t767);
-    let t776 = p.iyy4 * t713 + (t83 * t712 + t63 * t725 - (c_q3 * t85 + t64 * t727))
-        + (s_q5 * t768 + c_q5 * t769);
-    let t777 = p.l4 * t723
-        + (p.izz4 * t714 + (c_q3 * t84 - t64 * t726 - (t62 * t725 - t83 * t711)))
-        + (t770 + t17 * t771);
-    let t778 = s_q4 * t773 + c_q4 * t774;
-    let t779 = p.l3 * t708 + (p.ixx3 * t700 + (t39 * t710 - s_q3 * t59))
-        + (t775 - t16 * t778);
-    let t780 = p.iyy3 * t701 + (t39 * t709 - c_q3 * t59) + (c_q4 * t776 - s_q4 * t777);
-    let t781 = p.l3 * t707 + (c_q3 * t58 - t37 * t710 - (t38 * t709 - s_q3 * t57) - t337)
-        + (s_q4 * t776 + c_q4 * t777 + t16 * t772);
-    let t782 = c_q3 * (t707 + t772)
-        - s_q3
-            * (p.m3 * (t705 + (c_q3 * t53 + t37 * t706)) + (c_q4 * t773 - s_q4 * t774));
+    let t775 = T::fmuladd(
+        p.l4,
+        t724,
+        T::fmuladd(
+            p.ixx4,
+            t700,
+            T::fmuladd(-t85, t711, t62 * t727) - T::fmuladd(-t63, t726, t84 * t712),
+        ),
+    ) + T::fmuladd(-t17, t767, T::fmuladd(-s_q5, t769, c_q5 * t768));
+    let t776 = T::fmuladd(
+        p.iyy4,
+        t713,
+        T::fmuladd(t63, t725, t83 * t712) - T::fmuladd(t64, t727, c_q3 * t85),
+    ) + T::fmuladd(c_q5, t769, s_q5 * t768);
+    let t777 = T::fmuladd(
+        p.l4,
+        t723,
+        T::fmuladd(
+            p.izz4,
+            t714,
+            T::fmuladd(-t64, t726, c_q3 * t84) - T::fmuladd(-t83, t711, t62 * t725),
+        ),
+    ) + T::fmuladd(t17, t771, t770);
+    let t778 = T::fmuladd(c_q4, t774, s_q4 * t773);
+    let t779 = T::fmuladd(
+        p.l3,
+        t708,
+        T::fmuladd(p.ixx3, t700, T::fmuladd(-s_q3, t59, t39 * t710)),
+    ) + T::fmuladd(-t16, t778, t775);
+    let t780 = T::fmuladd(p.iyy3, t701, T::fmuladd(-c_q3, t59, t39 * t709))
+        + T::fmuladd(-s_q4, t777, c_q4 * t776);
+    let t781 = T::fmuladd(
+        p.l3,
+        t707,
+        T::fmuladd(-t37, t710, c_q3 * t58) - T::fmuladd(-s_q3, t57, t38 * t709) - t337,
+    ) + T::fmuladd(t16, t772, T::fmuladd(c_q4, t777, s_q4 * t776));
+    let t782 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t705 + T::fmuladd(t37, t706, c_q3 * t53),
+            T::fmuladd(-s_q4, t774, c_q4 * t773),
+        ),
+        c_q3 * (t707 + t772),
+    );
     let t783 = p.m3 * (t413 + t413);
-    let t784 = c_q4 * dq4 - t418;
-    let t785 = t419 - s_q4 * dq4;
+    let t784 = T::fmuladd(c_q4, dq4, -t418);
+    let t785 = T::fmuladd(-s_q4, dq4, t419);
     let t786 = t68 + t68;
     let t787 = t422 + t422;
-    let t788 = c_q4 * t786 - s_q4 * t787;
-    let t789 = s_q4 * t786 + c_q4 * t787;
+    let t788 = T::fmuladd(-s_q4, t787, c_q4 * t786);
+    let t789 = T::fmuladd(c_q4, t787, s_q4 * t786);
     let t790 = c_q4 * p.l4;
-    let t791 = p.m4 * (p.l4 * t785 - s_q4 * t78);
-    let t792 = p.m4 * (s_q4 * t77 + t62 * t790 + (t429 + t789));
+    let t791 = p.m4 * T::fmuladd(-s_q4, t78, p.l4 * t785);
+    let t792 = p.m4 * (T::fmuladd(t62, t790, s_q4 * t77) + (t429 + t789));
     let t793 = s_q4 * p.iyy4;
     let t794 = c_q4 * p.izz4;
     let t795 = s_q4 * s_q5;
     let t796 = s_q4 * c_q5;
-    let t797 = t435 + s_q5 * t784 + dq5 * t796;
-    let t798 = c_q5 * t784 - t437 - dq5 * t795;
+    let t797 = T::fmuladd(dq5, t796, T::fmuladd(s_q5, t784, t435));
+    let t798 = T::fmuladd(-dq5, t795, T::fmuladd(c_q5, t784, -t437));
     let t799 = c_q4 * t17;
-    let t800 = t17 * t785 - s_q4 * t95;
-    let t801 = t788 + (c_q4 * t94 + t63 * t799);
-    let t802 = s_q4 * t94 + t62 * t799 + (t442 + t789);
-    let t803 = c_q5 * t800 + s_q5 * t801;
-    let t804 = c_q5 * t801 - s_q5 * t800;
+    let t800 = T::fmuladd(-s_q4, t95, t17 * t785);
+    let t801 = t788 + T::fmuladd(t63, t799, c_q4 * t94);
+    let t802 = T::fmuladd(t62, t799, s_q4 * t94) + (t442 + t789);
+    let t803 = T::fmuladd(s_q5, t801, c_q5 * t800);
+    let t804 = T::fmuladd(-s_q5, t800, c_q5 * t801);
     let t805 = c_q4 * p.l5;
     let t806 = p.l5 * t795;
-    let t807 = p.m5 * (t803 + p.l5 * t785 - (t104 * t796 + t89 * t806));
-    let t808 = p.m5 * (t103 * t796 + t89 * t805 + (t802 + p.l5 * t797));
+    let t807 = p.m5
+        * (T::fmuladd(p.l5, t785, t803) - T::fmuladd(t89, t806, t104 * t796));
+    let t808 = p.m5
+        * (T::fmuladd(t89, t805, t103 * t796) + T::fmuladd(p.l5, t797, t802));
     let t809 = p.ixx5 * t795;
     let t810 = p.iyy5 * t796;
     let t811 = c_q4 * p.izz5;
-    let t812 = c_q6 * t796 + c_q4 * s_q6;
-    let t813 = c_q4 * c_q6 - s_q6 * t796;
-    let t814 = c_q6 * t785 - s_q6 * t798 - dq6 * t812;
+    let t812 = T::fmuladd(c_q4, s_q6, c_q6 * t796);
+    let t813 = T::fmuladd(-s_q6, t796, c_q4 * c_q6);
+    let t814 = T::fmuladd(-dq6, t812, T::fmuladd(-s_q6, t798, c_q6 * t785));
     let t815 = c_q4 * t18;
     let t816 = t18 * t795;
-    let t817 = t804 + (c_q4 * t120 + t90 * t815 + (t121 * t795 + t88 * t816));
-    let t818 = t120 * t796 + t89 * t815 + (t802 + t18 * t797);
+    let t817 = t804
+        + (T::fmuladd(t90, t815, c_q4 * t120) + T::fmuladd(t88, t816, t121 * t795));
+    let t818 = T::fmuladd(t89, t815, t120 * t796) + T::fmuladd(t18, t797, t802);
     let t819 = p.l6 * t813;
     let t820 = p.l6 * t795;
     let t821 = p.m6
-        * (t803 + t18 * t785 - (t121 * t796 + t89 * t816) + p.l6 * t814
-            - (t129 * t812 + t114 * t820));
+        * (T::fmuladd(
+            p.l6,
+            t814,
+            T::fmuladd(t18, t785, t803) - T::fmuladd(t89, t816, t121 * t796),
+        ) - T::fmuladd(t114, t820, t129 * t812));
     let t822 = p.m6
-        * (c_q6 * t817 - s_q6 * t818
-            + (t128 * t813 + t115 * t819 + (t129 * t795 + t116 * t820)));
+        * (T::fmuladd(-s_q6, t818, c_q6 * t817)
+            + (T::fmuladd(t115, t819, t128 * t813)
+                + T::fmuladd(t116, t820, t129 * t795)));
     let t823 = p.m6
-        * (t128 * t812 + t114 * t819 + (s_q6 * t817 + c_q6 * t818 + p.l6 * t797));
+        * (T::fmuladd(t114, t819, t128 * t812)
+            + T::fmuladd(p.l6, t797, T::fmuladd(c_q6, t818, s_q6 * t817)));
     let t824 = p.ixx6 * t795;
     let t825 = p.iyy6 * t812;
     let t826 = p.izz6 * t813;
-    let t827 = p.iyy6 * (c_q6 * t798 + s_q6 * t785 + dq6 * t813)
-        + (t135 * t813 + t115 * t824 - (t137 * t795 + t116 * t826));
-    let t828 = p.l6 * t823
-        + (p.ixx6 * t797 + (t137 * t812 + t114 * t826 - (t136 * t813 + t115 * t825)));
-    let t829 = p.l6 * t821
-        + (p.izz6 * t814 + (t136 * t795 + t116 * t825 - (t135 * t812 + t114 * t824)));
-    let t830 = s_q6 * t822 - c_q6 * t823;
+    let t827 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t813, T::fmuladd(s_q6, t785, c_q6 * t798)),
+        T::fmuladd(t115, t824, t135 * t813) - T::fmuladd(t116, t826, t137 * t795),
+    );
+    let t828 = T::fmuladd(
+        p.l6,
+        t823,
+        T::fmuladd(
+            p.ixx6,
+            t797,
+            T::fmuladd(t114, t826, t137 * t812) - T::fmuladd(t115, t825, t136 * t813),
+        ),
+    );
+    let t829 = T::fmuladd(
+        p.l6,
+        t821,
+        T::fmuladd(
+            p.izz6,
+            t814,
+            T::fmuladd(t116, t825, t136 * t795) - T::fmuladd(t114, t824, t135 * t812),
+        ),
+    );
+    let t830 = T::fmuladd(-c_q6, t823, s_q6 * t822);
     let t831 = t807 + t821;
-    let t832 = p.m5 * (t804 + (c_q4 * t103 + t90 * t805 + (t104 * t795 + t88 * t806)))
-        + (c_q6 * t822 + s_q6 * t823);
+    let t832 = T::fmuladd(
+        p.m5,
+        t804 + (T::fmuladd(t90, t805, c_q4 * t103) + T::fmuladd(t88, t806, t104 * t795)),
+        T::fmuladd(s_q6, t823, c_q6 * t822),
+    );
     let t833 = t830 - t808;
-    let t834 = p.l5 * t808
-        + (p.ixx5 * t797 + (t111 * t796 + t89 * t811 - (c_q4 * t110 + t90 * t810)))
-        + (t828 - t18 * t830);
-    let t835 = p.iyy5 * t798 + (c_q4 * t109 + t90 * t809 - (t111 * t795 + t88 * t811))
-        + (c_q6 * t827 - s_q6 * t829);
-    let t836 = p.l5 * t807
-        + (p.izz5 * t785 + (t110 * t795 + t88 * t810 - (t109 * t796 + t89 * t809)))
-        + (s_q6 * t827 + c_q6 * t829 + t18 * t821);
-    let t837 = c_q5 * t831 - s_q5 * t832;
+    let t834 = T::fmuladd(
+        p.l5,
+        t808,
+        T::fmuladd(
+            p.ixx5,
+            t797,
+            T::fmuladd(t89, t811, t111 * t796) - T::fmuladd(t90, t810, c_q4 * t110),
+        ),
+    ) + T::fmuladd(-t18, t830, t828);
+    let t835 = T::fmuladd(
+        p.iyy5,
+        t798,
+        T::fmuladd(t90, t809, c_q4 * t109) - T::fmuladd(t88, t811, t111 * t795),
+    ) + T::fmuladd(-s_q6, t829, c_q6 * t827);
+    let t836 = T::fmuladd(
+        p.l5,
+        t807,
+        T::fmuladd(
+            p.izz5,
+            t785,
+            T::fmuladd(t88, t810, t110 * t795) - T::fmuladd(t89, t809, t109 * t796),
+        ),
+    ) + T::fmuladd(t18, t821, T::fmuladd(c_q6, t829, s_q6 * t827));
+    let t837 = T::fmuladd(-s_q5, t832, c_q5 * t831);
     let t838 = t791 + t837;
-    let t839 = p.m4 * (t788 + (c_q4 * t77 + t63 * t790)) + (s_q5 * t831 + c_q5 * t832);
+    let t839 = T::fmuladd(
+        p.m4,
+        t788 + T::fmuladd(t63, t790, c_q4 * t77),
+        T::fmuladd(c_q5, t832, s_q5 * t831),
+    );
     let t840 = t833 - t792;
-    let t841 = p.l4 * t792
-        + (t432 + (s_q4 * t85 + t62 * t794 - (c_q4 * t84 + t63 * t793)))
-        + (c_q5 * t834 - s_q5 * t835 - t17 * t833);
-    let t842 = p.iyy4 * t784 + (c_q4 * t83 - t64 * t794) + (s_q5 * t834 + c_q5 * t835);
-    let t843 = p.l4 * t791 + (p.izz4 * t785 + (t64 * t793 - s_q4 * t83))
-        + (t836 + t17 * t837);
-    let t844 = s_q4 * t839 + c_q4 * t840;
-    let t845 = s_q4 * t842 + c_q4 * t843 + t16 * t838;
-    let t846 = p.l3 * t783 + (t416 + (p.izz3 * t38 - t58)) + (t841 - t16 * t844);
-    let t847 = t57 - p.izz3 * t37 - t417 + (c_q4 * t842 - s_q4 * t843);
-    let t848 = c_q3 * t838 - s_q3 * (p.m3 * (t52 + t52) + (c_q4 * t839 - s_q4 * t840));
+    let t841 = T::fmuladd(
+        p.l4,
+        t792,
+        t432 + (T::fmuladd(t62, t794, s_q4 * t85) - T::fmuladd(t63, t793, c_q4 * t84)),
+    ) + T::fmuladd(-t17, t833, T::fmuladd(-s_q5, t835, c_q5 * t834));
+    let t842 = T::fmuladd(p.iyy4, t784, T::fmuladd(-t64, t794, c_q4 * t83))
+        + T::fmuladd(c_q5, t835, s_q5 * t834);
+    let t843 = T::fmuladd(
+        p.l4,
+        t791,
+        T::fmuladd(p.izz4, t785, T::fmuladd(-s_q4, t83, t64 * t793)),
+    ) + T::fmuladd(t17, t837, t836);
+    let t844 = T::fmuladd(c_q4, t840, s_q4 * t839);
+    let t845 = T::fmuladd(t16, t838, T::fmuladd(c_q4, t843, s_q4 * t842));
+    let t846 = T::fmuladd(p.l3, t783, t416 + T::fmuladd(p.izz3, t38, -t58))
+        + T::fmuladd(-t16, t844, t841);
+    let t847 = T::fmuladd(-p.izz3, t37, t57) - t417
+        + T::fmuladd(-s_q4, t843, c_q4 * t842);
+    let t848 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t52 + t52, T::fmuladd(-s_q4, t840, c_q4 * t839)),
+        c_q3 * t838,
+    );
     let t849 = p.m4 * (t492 + t492);
-    let t850 = t497 - s_q5 * dq5;
-    let t851 = t498 - c_q5 * dq5;
+    let t850 = T::fmuladd(-s_q5, dq5, t497);
+    let t851 = T::fmuladd(-c_q5, dq5, t498);
     let t852 = t95 + t95;
     let t853 = t501 + t501;
-    let t854 = s_q5 * t852 - c_q5 * t853;
-    let t855 = s_q5 * t853 + c_q5 * t852;
+    let t854 = T::fmuladd(-c_q5, t853, s_q5 * t852);
+    let t855 = T::fmuladd(c_q5, t852, s_q5 * t853);
     let t856 = c_q5 * p.l5;
-    let t857 = p.m5 * (t854 - t507 - (t89 * t856 - s_q5 * t104));
-    let t858 = p.m5 * (p.l5 * t850 - s_q5 * t103);
+    let t857 = p.m5 * (t854 - t507 - T::fmuladd(-s_q5, t104, t89 * t856));
+    let t858 = p.m5 * T::fmuladd(-s_q5, t103, p.l5 * t850);
     let t859 = c_q5 * p.ixx5;
     let t860 = s_q5 * p.iyy5;
     let t861 = s_q5 * c_q6;
     let t862 = s_q5 * s_q6;
-    let t863 = dq6 * t861 - (t516 + s_q6 * t851);
+    let t863 = T::fmuladd(dq6, t861, -T::fmuladd(s_q6, t851, t516));
     let t864 = c_q5 * t18;
-    let t865 = t855 + (c_q5 * t121 + t88 * t864);
-    let t866 = t18 * t850 - s_q5 * t120;
+    let t865 = t855 + T::fmuladd(t88, t864, c_q5 * t121);
+    let t866 = T::fmuladd(-s_q5, t120, t18 * t850);
     let t867 = p.l6 * t862;
     let t868 = c_q5 * p.l6;
     let t869 = p.m6
-        * (t854 - t519 - (t89 * t864 - s_q5 * t121) + p.l6 * t863
-            - (t114 * t868 - t129 * t861));
+        * (T::fmuladd(p.l6, t863, t854 - t519 - T::fmuladd(-s_q5, t121, t89 * t864))
+            - T::fmuladd(-t129, t861, t114 * t868));
     let t870 = p.m6
-        * (c_q6 * t865 - s_q6 * t866
-            + (t128 * t862 + t115 * t867 + (c_q5 * t129 + t116 * t868)));
+        * (T::fmuladd(-s_q6, t866, c_q6 * t865)
+            + (T::fmuladd(t115, t867, t128 * t862)
+                + T::fmuladd(t116, t868, c_q5 * t129)));
     let t871 = p.m6
-        * (t114 * t867 - t128 * t861 + (s_q6 * t865 + c_q6 * t866 + p.l6 * t850));
+        * (T::fmuladd(-t128, t861, t114 * t867)
+            + T::fmuladd(p.l6, t850, T::fmuladd(c_q6, t866, s_q6 * t865)));
     let t872 = c_q5 * p.ixx6;
     let t873 = p.iyy6 * t861;
     let t874 = p.izz6 * t862;
-    let t875 = p.iyy6 * (c_q6 * t851 - t514 + dq6 * t862)
-        + (t135 * t862 + t115 * t872 - (c_q5 * t137 + t116 * t874));
-    let t876 = p.l6 * t871
-        + (p.ixx6 * t850 + (t114 * t874 - t137 * t861 - (t136 * t862 - t115 * t873)));
-    let t877 = p.l6 * t869
-        + (p.izz6 * t863 + (c_q5 * t136 - t116 * t873 - (t114 * t872 - t135 * t861)));
-    let t878 = s_q6 * t870 - c_q6 * t871;
+    let t875 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t862, T::fmuladd(c_q6, t851, -t514)),
+        T::fmuladd(t115, t872, t135 * t862) - T::fmuladd(t116, t874, c_q5 * t137),
+    );
+    let t876 = T::fmuladd(
+        p.l6,
+        t871,
+        T::fmuladd(
+            p.ixx6,
+            t850,
+            T::fmuladd(-t137, t861, t114 * t874) - T::fmuladd(-t115, t873, t136 * t862),
+        ),
+    );
+    let t877 = T::fmuladd(
+        p.l6,
+        t869,
+        T::fmuladd(
+            p.izz6,
+            t863,
+            T::fmuladd(-t116, t873, c_q5 * t136) - T::fmuladd(-t135, t861, t114 * t872),
+        ),
+    );
+    let t878 = T::fmuladd(-c_q6, t871, s_q6 * t870);
     let t879 = t857 + t869;
-    let t880 = p.m5 * (t855 + (c_q5 * t104 + t88 * t856)) + (c_q6 * t870 + s_q6 * t871);
+    let t880 = T::fmuladd(
+        p.m5,
+        t855 + T::fmuladd(t88, t856, c_q5 * t104),
+        T::fmuladd(s_q6, t871, c_q6 * t870),
+    );
     let t881 = t878 - t858;
-    let t882 = p.l5 * t858 + (p.ixx5 * t850 + (t90 * t860 - s_q5 * t111))
-        + (t876 - t18 * t878);
-    let t883 = p.iyy5 * t851 + (t90 * t859 - c_q5 * t111) + (c_q6 * t875 - s_q6 * t877);
-    let t884 = p.l5 * t857
-        + (c_q5 * t110 - t88 * t860 - (t89 * t859 - s_q5 * t109) - t513)
-        + (s_q6 * t875 + c_q6 * t877 + t18 * t869);
-    let t885 = c_q5 * t879 - s_q5 * t880;
-    let t886 = c_q5 * t882 - s_q5 * t883 - t17 * t881;
+    let t882 = T::fmuladd(
+        p.l5,
+        t858,
+        T::fmuladd(p.ixx5, t850, T::fmuladd(-s_q5, t111, t90 * t860)),
+    ) + T::fmuladd(-t18, t878, t876);
+    let t883 = T::fmuladd(p.iyy5, t851, T::fmuladd(-c_q5, t111, t90 * t859))
+        + T::fmuladd(-s_q6, t877, c_q6 * t875);
+    let t884 = T::fmuladd(
+        p.l5,
+        t857,
+        T::fmuladd(-t88, t860, c_q5 * t110) - T::fmuladd(-s_q5, t109, t89 * t859) - t513,
+    ) + T::fmuladd(t18, t869, T::fmuladd(c_q6, t877, s_q6 * t875));
+    let t885 = T::fmuladd(-s_q5, t880, c_q5 * t879);
+    let t886 = T::fmuladd(-t17, t881, T::fmuladd(-s_q5, t883, c_q5 * t882));
     let t887 = t885 - t849;
-    let t888 = p.m4 * (t78 + t78) + (s_q5 * t879 + c_q5 * t880);
-    let t889 = t495 + (p.ixx4 * t63 - t85) + (s_q5 * t882 + c_q5 * t883);
-    let t890 = t84 - p.ixx4 * t62 - t496 - p.l4 * t849 + (t884 + t17 * t885);
-    let t891 = s_q4 * t888 + c_q4 * t881;
-    let t892 = c_q4 * t889 - s_q4 * t890;
-    let t893 = t886 - t16 * t891;
-    let t894 = s_q4 * t889 + c_q4 * t890 + t16 * t887;
-    let t895 = c_q3 * t887 - s_q3 * (c_q4 * t888 - s_q4 * t881);
+    let t888 = T::fmuladd(p.m4, t78 + t78, T::fmuladd(c_q5, t880, s_q5 * t879));
+    let t889 = t495 + T::fmuladd(p.ixx4, t63, -t85)
+        + T::fmuladd(c_q5, t883, s_q5 * t882);
+    let t890 = T::fmuladd(-p.l4, t849, T::fmuladd(-p.ixx4, t62, t84) - t496)
+        + T::fmuladd(t17, t885, t884);
+    let t891 = T::fmuladd(c_q4, t881, s_q4 * t888);
+    let t892 = T::fmuladd(-s_q4, t890, c_q4 * t889);
+    let t893 = T::fmuladd(-t16, t891, t886);
+    let t894 = T::fmuladd(t16, t887, T::fmuladd(c_q4, t890, s_q4 * t889));
+    let t895 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t881, c_q4 * t888), c_q3 * t887);
     let t896 = p.m5 * (t553 + t553);
-    let t897 = t559 - s_q6 * dq6;
+    let t897 = T::fmuladd(-s_q6, dq6, t559);
     let t898 = t120 + t120;
     let t899 = t561 + t561;
     let t900 = c_q6 * p.l6;
-    let t901 = p.m6 * (p.l6 * t897 - s_q6 * t129);
-    let t902 = p.m6 * (c_q6 * t898 - s_q6 * t899 + (c_q6 * t128 + t115 * t900));
-    let t903 = p.m6 * (s_q6 * t128 + t114 * t900 + (t565 + (s_q6 * t898 + c_q6 * t899)));
+    let t901 = p.m6 * T::fmuladd(-s_q6, t129, p.l6 * t897);
+    let t902 = p.m6
+        * (T::fmuladd(-s_q6, t899, c_q6 * t898) + T::fmuladd(t115, t900, c_q6 * t128));
+    let t903 = p.m6
+        * (T::fmuladd(t114, t900, s_q6 * t128)
+            + (t565 + T::fmuladd(c_q6, t899, s_q6 * t898)));
     let t904 = c_q6 * p.izz6;
-    let t905 = p.iyy6 * (c_q6 * dq6 - t558) + (c_q6 * t135 - t116 * t904);
-    let t906 = p.l6 * t903
-        + (t569 + (s_q6 * t137 + t114 * t904 - (c_q6 * t136 + t115 * t241)));
-    let t907 = p.l6 * t901 + (p.izz6 * t897 + (t116 * t241 - s_q6 * t135));
-    let t908 = s_q6 * t902 - c_q6 * t903;
-    let t909 = s_q6 * t905 + c_q6 * t907 + t18 * t901;
-    let t910 = p.m5 * (t103 + t103) + (c_q6 * t902 + s_q6 * t903);
+    let t905 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(c_q6, dq6, -t558),
+        T::fmuladd(-t116, t904, c_q6 * t135),
+    );
+    let t906 = T::fmuladd(
+        p.l6,
+        t903,
+        t569
+            + (T::fmuladd(t114, t904, s_q6 * t137) - T::fmuladd(t115, t241, c_q6 * t136)),
+    );
+    let t907 = T::fmuladd(
+        p.l6,
+        t901,
+        T::fmuladd(p.izz6, t897, T::fmuladd(-s_q6, t135, t116 * t241)),
+    );
+    let t908 = T::fmuladd(-c_q6, t903, s_q6 * t902);
+    let t909 = T::fmuladd(t18, t901, T::fmuladd(c_q6, t907, s_q6 * t905));
+    let t910 = T::fmuladd(p.m5, t103 + t103, T::fmuladd(s_q6, t903, c_q6 * t902));
     let t911 = t908 - t896;
-    let t912 = p.l5 * t896 + (t556 + (p.izz5 * t89 - t110)) + (t906 - t18 * t908);
-    let t913 = t109 - p.izz5 * t88 - t557 + (c_q6 * t905 - s_q6 * t907);
-    let t914 = c_q5 * t901 - s_q5 * t910;
-    let t915 = s_q5 * t901 + c_q5 * t910;
-    let t916 = s_q5 * t912 + c_q5 * t913;
-    let t917 = c_q5 * t912 - s_q5 * t913 - t17 * t911;
-    let t918 = t909 + t17 * t914;
-    let t919 = s_q4 * t915 + c_q4 * t911;
-    let t920 = c_q4 * t916 - s_q4 * t918;
-    let t921 = t917 - t16 * t919;
-    let t922 = s_q4 * t916 + c_q4 * t918 + t16 * t914;
-    let t923 = c_q3 * t914 - s_q3 * (c_q4 * t915 - s_q4 * t911);
+    let t912 = T::fmuladd(p.l5, t896, t556 + T::fmuladd(p.izz5, t89, -t110))
+        + T::fmuladd(-t18, t908, t906);
+    let t913 = T::fmuladd(-p.izz5, t88, t109) - t557
+        + T::fmuladd(-s_q6, t907, c_q6 * t905);
+    let t914 = T::fmuladd(-s_q5, t910, c_q5 * t901);
+    let t915 = T::fmuladd(c_q5, t910, s_q5 * t901);
+    let t916 = T::fmuladd(c_q5, t913, s_q5 * t912);
+    let t917 = T::fmuladd(-t17, t911, T::fmuladd(-s_q5, t913, c_q5 * t912));
+    let t918 = T::fmuladd(t17, t914, t909);
+    let t919 = T::fmuladd(c_q4, t911, s_q4 * t915);
+    let t920 = T::fmuladd(-s_q4, t918, c_q4 * t916);
+    let t921 = T::fmuladd(-t16, t919, t917);
+    let t922 = T::fmuladd(t16, t914, T::fmuladd(c_q4, t918, s_q4 * t916));
+    let t923 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t911, c_q4 * t915), c_q3 * t914);
     let t924 = p.m6 * (t592 + t592);
     let t925 = p.m6 * (t129 + t129);
-    let t926 = t596 + (p.ixx6 * t115 - t137);
-    let t927 = t136 - p.ixx6 * t114 - t597 - p.l6 * t924;
+    let t926 = t596 + T::fmuladd(p.ixx6, t115, -t137);
+    let t927 = T::fmuladd(-p.l6, t924, T::fmuladd(-p.ixx6, t114, t136) - t597);
     let t928 = c_q6 * t925;
     let t929 = s_q6 * t925;
-    let t930 = c_q6 * t926 - s_q6 * t927;
+    let t930 = T::fmuladd(-s_q6, t927, c_q6 * t926);
     let t931 = t18 * t929;
-    let t932 = s_q6 * t926 + c_q6 * t927 - t18 * t924;
-    let t933 = c_q5 * t924 + s_q5 * t928;
-    let t934 = c_q5 * t928 - s_q5 * t924;
-    let t935 = c_q5 * t930 - s_q5 * t931;
-    let t936 = c_q5 * t931 + s_q5 * t930 + t17 * t929;
-    let t937 = t932 - t17 * t933;
-    let t938 = s_q4 * t934 + c_q4 * t929;
-    let t939 = c_q4 * t935 - s_q4 * t937;
-    let t940 = t936 + t16 * t938;
-    let t941 = s_q4 * t935 + c_q4 * t937 - t16 * t933;
-    let t942 = c_q3 * t933 + s_q3 * (c_q4 * t934 - s_q4 * t929);
+    let t932 = T::fmuladd(-t18, t924, T::fmuladd(c_q6, t927, s_q6 * t926));
+    let t933 = T::fmuladd(s_q5, t928, c_q5 * t924);
+    let t934 = T::fmuladd(-s_q5, t924, c_q5 * t928);
+    let t935 = T::fmuladd(-s_q5, t931, c_q5 * t930);
+    let t936 = T::fmuladd(t17, t929, T::fmuladd(s_q5, t930, c_q5 * t931));
+    let t937 = T::fmuladd(-t17, t933, t932);
+    let t938 = T::fmuladd(c_q4, t929, s_q4 * t934);
+    let t939 = T::fmuladd(-s_q4, t937, c_q4 * t935);
+    let t940 = T::fmuladd(t16, t938, t936);
+    let t941 = T::fmuladd(-t16, t933, T::fmuladd(c_q4, t937, s_q4 * t935));
+    let t942 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t929, c_q4 * t934), c_q3 * t933);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t214) * (t14 * t14)
-                            + ((-T::lit(2.0))
-                                * (t14
-                                    * (c_q2 * (t216 - t15 * t214 - p.l2 * p.m2) + s_q2 * t210))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t218 + (t217 + t217 + (s_q3 * t247 + c_q3 * t257))))
-                                        + c_q2 * t263)
-                                    + c_q2
-                                        * (s_q2 * t263
-                                            + c_q2 * (p.izz2 + t184 + (t219 + (t218 + t264))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t214,
+                            t14 * t14,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t14
+                                    * T::fmuladd(
+                                        s_q2,
+                                        t210,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t15, t214, t216)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t184 + (t219 + (t218 + t264)),
+                                        s_q2 * t263,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t263,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t218
+                                                        + (t217 + t217 + T::fmuladd(c_q3, t257, s_q3 * t247)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t266,
                     t267,
                     t269,
@@ -3336,8 +4697,11 @@ pub fn linearisation_terms<T: crate::Real>(
                     p.ixx2 + t184
                         + (t219
                             + (t218
-                                + (c_q3 * (c_q3 * t238 - t248)
-                                    - s_q3 * (t246 - s_q3 * t256)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t256, t246),
+                                    c_q3 * T::fmuladd(c_q3, t238, -t248),
+                                ))),
                     t265,
                     t275,
                     t276,
@@ -3352,71 +4716,150 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(p.l1 * (p.m1 * t20)
-                        + (s_q2 * (s_q3 * t314 + c_q3 * t313)
-                            + c_q2 * (p.l2 * t280 + (t315 + t15 * t316))
-                            + t14 * (t280 + t316))),
-                    -(c_q3 * t314 - s_q3 * t313 - t15 * (t284 + t312)
-                        - p.l2 * (p.m2 * t279)),
+                    -T::fmuladd(
+                        p.l1,
+                        p.m1 * t20,
+                        T::fmuladd(
+                            t14,
+                            t280 + t316,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t280, T::fmuladd(t15, t316, t315)),
+                                s_q2 * T::fmuladd(c_q3, t313, s_q3 * t314),
+                            ),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -p.l2,
+                        p.m2 * t279,
+                        T::fmuladd(
+                            -t15,
+                            t284 + t312,
+                            T::fmuladd(-s_q3, t313, c_q3 * t314),
+                        ),
+                    ),
                     -t315,
                     -t310,
                     -t304,
                     -t296,
                 ],
                 [
-                    -(c_q2 * (p.iyy2 * t23 + (t35 - dq2 * t34) + (t182 + t183))
-                        + s_q2
-                            * (p.iyy2 * t24 + (dq2 * t320 - t36)
-                                + (s_q3 * t409 + c_q3 * t410))
-                        + (c_q2
-                            * (dq2 * t319 - t35 - p.izz2 * t23 - p.l2 * t318
-                                + (t411 + t15 * t412))
-                            - s_q2
-                                * (p.l2 * (p.m2 * (t26 + p.l2 * t24 - t21 * t31))
-                                    + (p.izz2 * t24 + (dq2 * t33 - t36))
-                                    + (p.l3 * t56 + (p.izz3 * t42 + (t37 * t58 - t38 * t57))
-                                        + (t176 + t177 + t16 * t165)
-                                        + t15 * (c_q3 * t178 - s_q3 * t179))))
-                        + t14 * (t412 - t318)),
-                    -(t22 * t34 - t21 * t320 - (t22 * t319 - t21 * t33)
-                        + p.l2 * (p.m2 * (t28 + (t22 * t30 - t21 * t317)))
-                        + (c_q3 * t409 - s_q3 * t410 - t15 * (t408 - t334))),
+                    -T::fmuladd(
+                        t14,
+                        t412 - t318,
+                        T::fmuladd(
+                            s_q2,
+                            T::fmuladd(p.iyy2, t24, T::fmuladd(dq2, t320, -t36))
+                                + T::fmuladd(c_q3, t410, s_q3 * t409),
+                            c_q2
+                                * (T::fmuladd(p.iyy2, t23, T::fmuladd(-dq2, t34, t35))
+                                    + (t182 + t183)),
+                        )
+                            + T::fmuladd(
+                                -s_q2,
+                                T::fmuladd(
+                                    p.l2,
+                                    p.m2 * T::fmuladd(-t21, t31, T::fmuladd(p.l2, t24, t26)),
+                                    T::fmuladd(p.izz2, t24, T::fmuladd(dq2, t33, -t36)),
+                                )
+                                    + T::fmuladd(
+                                        t15,
+                                        T::fmuladd(-s_q3, t179, c_q3 * t178),
+                                        T::fmuladd(
+                                            p.l3,
+                                            t56,
+                                            T::fmuladd(p.izz3, t42, T::fmuladd(-t38, t57, t37 * t58)),
+                                        ) + T::fmuladd(t16, t165, t176 + t177),
+                                    ),
+                                c_q2
+                                    * (T::fmuladd(
+                                        -p.l2,
+                                        t318,
+                                        T::fmuladd(-p.izz2, t23, T::fmuladd(dq2, t319, -t35)),
+                                    ) + T::fmuladd(t15, t412, t411)),
+                            ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t28 + T::fmuladd(-t21, t317, t22 * t30)),
+                        T::fmuladd(-t21, t320, t22 * t34)
+                            - T::fmuladd(-t21, t33, t22 * t319),
+                    )
+                        + T::fmuladd(
+                            -t15,
+                            t408 - t334,
+                            T::fmuladd(-s_q3, t410, c_q3 * t409),
+                        )),
                     -t411,
                     -t405,
                     -t400,
                     -t392,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t180 + s_q3 * t488 + (c_q3 * t489 - s_q3 * t181))
-                        + c_q2 * (t490 + t15 * t491) + t14 * t491),
-                    -(c_q3 * t488 - t182 - (t183 + s_q3 * t489) - t15 * (t487 - t415)),
+                    -T::fmuladd(
+                        t14,
+                        t491,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t15, t491, t490),
+                            s_q2
+                                * (T::fmuladd(s_q3, t488, c_q3 * t180)
+                                    + T::fmuladd(-s_q3, t181, c_q3 * t489)),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -t15,
+                        t487 - t415,
+                        T::fmuladd(c_q3, t488, -t182) - T::fmuladd(s_q3, t489, t183),
+                    ),
                     -t490,
                     -t484,
                     -t479,
                     -t471,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t550 + c_q3 * t549) + c_q2 * (t551 - t15 * t552)
-                        - t14 * t552),
-                    -(c_q3 * t550 - s_q3 * t549 - t15 * t548),
+                    -T::fmuladd(
+                        -t14,
+                        t552,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t15, t552, t551),
+                            s_q2 * T::fmuladd(c_q3, t549, s_q3 * t550),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t548, T::fmuladd(-s_q3, t549, c_q3 * t550)),
                     -t551,
                     -t545,
                     -t540,
                     -t532,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t589 + c_q3 * t588) + c_q2 * (t590 + t15 * t591)
-                        + t14 * t591),
-                    -(c_q3 * t589 - s_q3 * t588 - t15 * t587),
+                    -T::fmuladd(
+                        t14,
+                        t591,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t15, t591, t590),
+                            s_q2 * T::fmuladd(c_q3, t588, s_q3 * t589),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t587, T::fmuladd(-s_q3, t588, c_q3 * t589)),
                     -t590,
                     -t585,
                     -t581,
                     -t573,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t613 + c_q3 * t612) + c_q2 * (t614 - t15 * t615)
-                        - t14 * t615),
-                    -(c_q3 * t613 - s_q3 * t612 - t15 * t611),
+                    -T::fmuladd(
+                        -t14,
+                        t615,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t15, t615, t614),
+                            s_q2 * T::fmuladd(c_q3, t612, s_q3 * t613),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t611, T::fmuladd(-s_q3, t612, c_q3 * t613)),
                     -t614,
                     -t609,
                     -t605,
@@ -3427,62 +4870,118 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(s_q2
-                        * (t9 * p.iyy2 + (c_q2 * t32 - dq2 * t620)
-                            + (s_q3 * t695 + c_q3 * t696))
-                        + c_q2
-                            * (dq2 * t619 - s_q2 * t32 - t8 * p.izz2 - p.l2 * t618
-                                + (t697 + t15 * t698)) + t14 * (t698 - t618)),
-                    -(s_q2 * t34 + t21 * t620 - (c_q2 * t33 + t22 * t619)
-                        + p.l2 * (p.m2 * (t617 + (s_q2 * t30 + c_q2 * p.l2 * t21)))
-                        + (c_q3 * t695 - s_q3 * t696 - t15 * (t694 - t631))),
+                    -T::fmuladd(
+                        t14,
+                        t698 - t618,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t618,
+                                T::fmuladd(-t8, p.izz2, T::fmuladd(-s_q2, t32, dq2 * t619)),
+                            ) + T::fmuladd(t15, t698, t697),
+                            s_q2
+                                * (T::fmuladd(
+                                    t9,
+                                    p.iyy2,
+                                    T::fmuladd(-dq2, t620, c_q2 * t32),
+                                ) + T::fmuladd(c_q3, t696, s_q3 * t695)),
+                        ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t617 + T::fmuladd(c_q2 * p.l2, t21, s_q2 * t30)),
+                        T::fmuladd(t21, t620, s_q2 * t34)
+                            - T::fmuladd(t22, t619, c_q2 * t33),
+                    )
+                        + T::fmuladd(
+                            -t15,
+                            t694 - t631,
+                            T::fmuladd(-s_q3, t696, c_q3 * t695),
+                        )),
                     -t697,
                     -t691,
                     -t686,
                     -t678,
                 ],
                 [
-                    -(s_q2 * (t319 + (p.ixx2 * t22 - t34) + (s_q3 * t779 + c_q3 * t780))
-                        + c_q2
-                            * (t33 - p.ixx2 * t21 - t320 - p.l2 * t699
-                                + (t781 + t15 * t782)) + t14 * (t782 - t699)),
-                    -(c_q3 * t779 - s_q3 * t780 - t15 * (t778 - t708)),
+                    -T::fmuladd(
+                        t14,
+                        t782 - t699,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-p.l2, t699, T::fmuladd(-p.ixx2, t21, t33) - t320)
+                                + T::fmuladd(t15, t782, t781),
+                            s_q2
+                                * (t319 + T::fmuladd(p.ixx2, t22, -t34)
+                                    + T::fmuladd(c_q3, t780, s_q3 * t779)),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t778 - t708, T::fmuladd(-s_q3, t780, c_q3 * t779)),
                     -t781,
                     -t775,
                     -t770,
                     -t762,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t846 + c_q3 * t847) + c_q2 * (t845 + t15 * t848)
-                        + t14 * t848),
-                    -(c_q3 * t846 - s_q3 * t847 - t15 * (t844 - t783)),
+                    -T::fmuladd(
+                        t14,
+                        t848,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t15, t848, t845),
+                            s_q2 * T::fmuladd(c_q3, t847, s_q3 * t846),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t844 - t783, T::fmuladd(-s_q3, t847, c_q3 * t846)),
                     -t845,
                     -t841,
                     -t836,
                     -t828,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t893 + c_q3 * t892) + c_q2 * (t894 + t15 * t895)
-                        + t14 * t895),
-                    -(c_q3 * t893 - s_q3 * t892 - t15 * t891),
+                    -T::fmuladd(
+                        t14,
+                        t895,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t15, t895, t894),
+                            s_q2 * T::fmuladd(c_q3, t892, s_q3 * t893),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t891, T::fmuladd(-s_q3, t892, c_q3 * t893)),
                     -t894,
                     -t886,
                     -t884,
                     -t876,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t921 + c_q3 * t920) + c_q2 * (t922 + t15 * t923)
-                        + t14 * t923),
-                    -(c_q3 * t921 - s_q3 * t920 - t15 * t919),
+                    -T::fmuladd(
+                        t14,
+                        t923,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t15, t923, t922),
+                            s_q2 * T::fmuladd(c_q3, t920, s_q3 * t921),
+                        ),
+                    ),
+                    -T::fmuladd(-t15, t919, T::fmuladd(-s_q3, t920, c_q3 * t921)),
                     -t922,
                     -t917,
                     -t909,
                     -t906,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t939 - s_q3 * t940) + c_q2 * (t941 - t15 * t942)
-                        - t14 * t942),
-                    c_q3 * t940 + s_q3 * t939 + t15 * t938,
+                    -T::fmuladd(
+                        -t14,
+                        t942,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t15, t942, t941),
+                            s_q2 * T::fmuladd(-s_q3, t940, c_q3 * t939),
+                        ),
+                    ),
+                    T::fmuladd(t15, t938, T::fmuladd(s_q3, t939, c_q3 * t940)),
                     -t941,
                     t936,
                     -t932,
@@ -3589,12 +5088,14 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -3605,119 +5106,127 @@ pub fn regressor<T: crate::Real>(
     let t7 = c_q2 * dq1;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
-    let t10 = s_q2 * ddq1 + t8;
-    let t11 = c_q2 * ddq1 - t9;
-    let t12 = t5 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(s_q2, ddq1, t8);
+    let t11 = T::fmuladd(c_q2, ddq1, -t9);
+    let t12 = T::fmuladd(ddq1, t0, t5);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
-    let t16 = c_q3 * dq2 + s_q3 * t6;
-    let t17 = c_q3 * t6 - s_q3 * dq2;
+    let t15 = T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
+    let t16 = T::fmuladd(s_q3, t6, c_q3 * dq2);
+    let t17 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
     let t18 = dq3 + t7;
-    let t19 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t17;
-    let t20 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t16;
+    let t19 = T::fmuladd(dq3, t17, T::fmuladd(s_q3, t10, c_q3 * ddq2));
+    let t20 = T::fmuladd(-dq3, t16, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
     let t21 = ddq3 + t11;
     let t22 = t1 * t7;
     let t23 = dq2 * t1;
-    let t24 = t12 + t1 * t11 - t6 * t23;
-    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
-    let t26 = t6 * t22 + (t14 + ddq2 * t1);
-    let t27 = c_q3 * t24 + s_q3 * t25;
-    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t24 = T::fmuladd(-t6, t23, T::fmuladd(t1, t11, t12));
+    let t25 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t23, t7 * t22));
+    let t26 = T::fmuladd(t6, t22, T::fmuladd(ddq2, t1, t14));
+    let t27 = T::fmuladd(s_q3, t25, c_q3 * t24);
+    let t28 = T::fmuladd(-s_q3, t24, c_q3 * t25);
     let t29 = p.l3 * t18;
     let t30 = p.l3 * t16;
-    let t31 = t27 + p.l3 * t21 - t17 * t30;
-    let t32 = t17 * t29 + (t26 + p.l3 * t19);
-    let t33 = c_q4 * t17 + s_q4 * t18;
-    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t31 = T::fmuladd(-t17, t30, T::fmuladd(p.l3, t21, t27));
+    let t32 = T::fmuladd(t17, t29, T::fmuladd(p.l3, t19, t26));
+    let t33 = T::fmuladd(s_q4, t18, c_q4 * t17);
+    let t34 = T::fmuladd(-s_q4, t17, c_q4 * t18);
     let t35 = dq4 + t16;
-    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
-    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t36 = T::fmuladd(dq4, t34, T::fmuladd(s_q4, t21, c_q4 * t20));
+    let t37 = T::fmuladd(-dq4, t33, T::fmuladd(-s_q4, t20, c_q4 * t21));
     let t38 = ddq4 + t19;
     let t39 = t2 * t18;
     let t40 = t2 * t16;
-    let t41 = t27 + t2 * t21 - t17 * t40;
-    let t42 = t28 + (t18 * t39 + t16 * t40);
-    let t43 = t17 * t39 + (t26 + t2 * t19);
-    let t44 = c_q4 * t42 - s_q4 * t43;
-    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t41 = T::fmuladd(-t17, t40, T::fmuladd(t2, t21, t27));
+    let t42 = t28 + T::fmuladd(t16, t40, t18 * t39);
+    let t43 = T::fmuladd(t17, t39, T::fmuladd(t2, t19, t26));
+    let t44 = T::fmuladd(-s_q4, t43, c_q4 * t42);
+    let t45 = T::fmuladd(c_q4, t43, s_q4 * t42);
     let t46 = p.l4 * t34;
     let t47 = p.l4 * t35;
-    let t48 = t41 + p.l4 * t37 - t33 * t47;
-    let t49 = t44 + (t34 * t46 + t35 * t47);
-    let t50 = t33 * t46 + (t45 + p.l4 * t38);
-    let t51 = c_q5 * t35 + s_q5 * t33;
-    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t48 = T::fmuladd(-t33, t47, T::fmuladd(p.l4, t37, t41));
+    let t49 = t44 + T::fmuladd(t35, t47, t34 * t46);
+    let t50 = T::fmuladd(t33, t46, T::fmuladd(p.l4, t38, t45));
+    let t51 = T::fmuladd(s_q5, t33, c_q5 * t35);
+    let t52 = T::fmuladd(-s_q5, t35, c_q5 * t33);
     let t53 = dq5 + t34;
-    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
-    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t54 = T::fmuladd(dq5, t52, T::fmuladd(s_q5, t36, c_q5 * t38));
+    let t55 = T::fmuladd(-dq5, t51, T::fmuladd(-s_q5, t38, c_q5 * t36));
     let t56 = ddq5 + t37;
     let t57 = t3 * t34;
     let t58 = t3 * t35;
-    let t59 = t41 + t3 * t37 - t33 * t58;
-    let t60 = t44 + (t34 * t57 + t35 * t58);
-    let t61 = t33 * t57 + (t45 + t3 * t38);
-    let t62 = c_q5 * t59 + s_q5 * t60;
-    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t59 = T::fmuladd(-t33, t58, T::fmuladd(t3, t37, t41));
+    let t60 = t44 + T::fmuladd(t35, t58, t34 * t57);
+    let t61 = T::fmuladd(t33, t57, T::fmuladd(t3, t38, t45));
+    let t62 = T::fmuladd(s_q5, t60, c_q5 * t59);
+    let t63 = T::fmuladd(-s_q5, t59, c_q5 * t60);
     let t64 = p.l5 * t53;
     let t65 = p.l5 * t51;
-    let t66 = t62 + p.l5 * t56 - t52 * t65;
-    let t67 = t63 + (t53 * t64 + t51 * t65);
-    let t68 = t52 * t64 + (t61 + p.l5 * t54);
-    let t69 = c_q6 * t52 + s_q6 * t53;
-    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t66 = T::fmuladd(-t52, t65, T::fmuladd(p.l5, t56, t62));
+    let t67 = t63 + T::fmuladd(t51, t65, t53 * t64);
+    let t68 = T::fmuladd(t52, t64, T::fmuladd(p.l5, t54, t61));
+    let t69 = T::fmuladd(s_q6, t53, c_q6 * t52);
+    let t70 = T::fmuladd(-s_q6, t52, c_q6 * t53);
     let t71 = dq6 + t51;
-    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
-    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t72 = T::fmuladd(dq6, t70, T::fmuladd(s_q6, t56, c_q6 * t55));
+    let t73 = T::fmuladd(-dq6, t69, T::fmuladd(-s_q6, t55, c_q6 * t56));
     let t74 = ddq6 + t54;
     let t75 = t4 * t53;
     let t76 = t4 * t51;
-    let t77 = t63 + (t53 * t75 + t51 * t76);
-    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t77 = t63 + T::fmuladd(t51, t76, t53 * t75);
+    let t78 = T::fmuladd(t52, t75, T::fmuladd(t4, t54, t61));
     let t79 = p.l6 * t70;
     let t80 = p.l6 * t71;
-    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
-    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
-    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t81 = T::fmuladd(
+        -t69,
+        t80,
+        T::fmuladd(p.l6, t73, T::fmuladd(-t52, t76, T::fmuladd(t4, t56, t62))),
+    );
+    let t82 = T::fmuladd(-s_q6, t78, c_q6 * t77) + T::fmuladd(t71, t80, t70 * t79);
+    let t83 = T::fmuladd(
+        t69,
+        t79,
+        T::fmuladd(p.l6, t74, T::fmuladd(c_q6, t78, s_q6 * t77)),
+    );
     let t84 = p.l3 * t32;
     let t85 = p.l3 * t31;
-    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t86 = T::fmuladd(-s_q3, t28 + T::fmuladd(t16, t30, t18 * t29), c_q3 * t31);
     let t87 = p.l4 * t50;
     let t88 = p.l4 * t48;
-    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t89 = T::fmuladd(-c_q4, t50, s_q4 * t49);
     let t90 = s_q4 * t88;
-    let t91 = t87 - t2 * t89;
-    let t92 = c_q4 * t88 + t2 * t48;
-    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t91 = T::fmuladd(-t2, t89, t87);
+    let t92 = T::fmuladd(t2, t48, c_q4 * t88);
+    let t93 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t50, c_q4 * t49), c_q3 * t48);
     let t94 = p.l5 * t68;
     let t95 = p.l5 * t66;
-    let t96 = c_q5 * t66 - s_q5 * t67;
-    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t96 = T::fmuladd(-s_q5, t67, c_q5 * t66);
+    let t97 = T::fmuladd(c_q5, t67, s_q5 * t66);
     let t98 = s_q5 * t94;
-    let t99 = c_q5 * t94 + t3 * t68;
-    let t100 = t95 + t3 * t96;
-    let t101 = s_q4 * t97 - c_q4 * t68;
-    let t102 = c_q4 * t98 - s_q4 * t100;
-    let t103 = t99 - t2 * t101;
-    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
-    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t99 = T::fmuladd(t3, t68, c_q5 * t94);
+    let t100 = T::fmuladd(t3, t96, t95);
+    let t101 = T::fmuladd(-c_q4, t68, s_q4 * t97);
+    let t102 = T::fmuladd(-s_q4, t100, c_q4 * t98);
+    let t103 = T::fmuladd(-t2, t101, t99);
+    let t104 = T::fmuladd(t2, t96, T::fmuladd(c_q4, t100, s_q4 * t98));
+    let t105 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t68, c_q4 * t97), c_q3 * t96);
     let t106 = p.l6 * t83;
     let t107 = p.l6 * t81;
-    let t108 = c_q6 * t82 + s_q6 * t83;
-    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t108 = T::fmuladd(s_q6, t83, c_q6 * t82);
+    let t109 = T::fmuladd(-c_q6, t83, s_q6 * t82);
     let t110 = s_q6 * t107;
-    let t111 = t106 - t4 * t109;
-    let t112 = c_q6 * t107 + t4 * t81;
-    let t113 = c_q5 * t81 - s_q5 * t108;
-    let t114 = s_q5 * t81 + c_q5 * t108;
-    let t115 = s_q5 * t111 - c_q5 * t110;
-    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
-    let t117 = t112 + t3 * t113;
-    let t118 = s_q4 * t114 + c_q4 * t109;
-    let t119 = c_q4 * t115 - s_q4 * t117;
-    let t120 = t116 - t2 * t118;
-    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
-    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t111 = T::fmuladd(-t4, t109, t106);
+    let t112 = T::fmuladd(t4, t81, c_q6 * t107);
+    let t113 = T::fmuladd(-s_q5, t108, c_q5 * t81);
+    let t114 = T::fmuladd(c_q5, t108, s_q5 * t81);
+    let t115 = T::fmuladd(-c_q5, t110, s_q5 * t111);
+    let t116 = T::fmuladd(-t3, t109, T::fmuladd(s_q5, t110, c_q5 * t111));
+    let t117 = T::fmuladd(t3, t113, t112);
+    let t118 = T::fmuladd(c_q4, t109, s_q4 * t114);
+    let t119 = T::fmuladd(-s_q4, t117, c_q4 * t115);
+    let t120 = T::fmuladd(-t2, t118, t116);
+    let t121 = T::fmuladd(t2, t113, T::fmuladd(c_q4, t117, s_q4 * t115));
+    let t122 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t109, c_q4 * t114), c_q3 * t113);
     let t123 = s_q2 * t8;
     let t124 = c_q2 * t9;
     let t125 = t16 * t18;
@@ -3736,13 +5245,13 @@ pub fn regressor<T: crate::Real>(
     let t138 = t51 * t53;
     let t139 = t51 * t52;
     let t140 = s_q5 * t138;
-    let t141 = c_q5 * t54 - t140;
+    let t141 = T::fmuladd(c_q5, t54, -t140);
     let t142 = c_q5 * t138;
-    let t143 = s_q5 * t54 + t142;
+    let t143 = T::fmuladd(s_q5, t54, t142);
     let t144 = s_q4 * t139;
-    let t145 = c_q4 * t143 + t144;
+    let t145 = T::fmuladd(c_q4, t143, t144);
     let t146 = c_q4 * t139;
-    let t147 = s_q4 * t143 - t146;
+    let t147 = T::fmuladd(s_q4, t143, -t146);
     let t148 = t70 * t71;
     let t149 = t69 * t71;
     let t150 = c_q6 * t148;
@@ -3751,51 +5260,51 @@ pub fn regressor<T: crate::Real>(
     let t153 = s_q6 * t148;
     let t154 = c_q6 * t149;
     let t155 = t153 - t154;
-    let t156 = c_q5 * t74 - s_q5 * t152;
-    let t157 = s_q5 * t74 + c_q5 * t152;
-    let t158 = c_q4 * t157 - s_q4 * t155;
-    let t159 = s_q4 * t157 + c_q4 * t155;
+    let t156 = T::fmuladd(-s_q5, t152, c_q5 * t74);
+    let t157 = T::fmuladd(c_q5, t152, s_q5 * t74);
+    let t158 = T::fmuladd(-s_q4, t155, c_q4 * t157);
+    let t159 = T::fmuladd(c_q4, t155, s_q4 * t157);
     let t160 = t6 * t7;
     let t161 = t17 * t18;
     let t162 = c_q3 * t161;
     let t163 = s_q3 * t161;
     let t164 = t33 * t34;
-    let t165 = c_q4 * t36 - t133;
-    let t166 = t136 + s_q4 * t36;
+    let t165 = T::fmuladd(c_q4, t36, -t133);
+    let t166 = T::fmuladd(s_q4, t36, t136);
     let t167 = c_q3 * t164;
     let t168 = s_q3 * t164;
     let t169 = t52 * t53;
     let t170 = c_q5 * t169;
-    let t171 = t170 + s_q5 * t55;
+    let t171 = T::fmuladd(s_q5, t55, t170);
     let t172 = s_q5 * t169;
-    let t173 = c_q5 * t55 - t172;
-    let t174 = c_q4 * t173 - t144;
-    let t175 = t146 + s_q4 * t173;
+    let t173 = T::fmuladd(c_q5, t55, -t172);
+    let t174 = T::fmuladd(c_q4, t173, -t144);
+    let t175 = T::fmuladd(s_q4, t173, t146);
     let t176 = t69 * t70;
-    let t177 = c_q6 * t72 - t151;
-    let t178 = t154 + s_q6 * t72;
+    let t177 = T::fmuladd(c_q6, t72, -t151);
+    let t178 = T::fmuladd(s_q6, t72, t154);
     let t179 = c_q5 * t176;
-    let t180 = t179 + s_q5 * t177;
+    let t180 = T::fmuladd(s_q5, t177, t179);
     let t181 = s_q5 * t176;
-    let t182 = c_q5 * t177 - t181;
-    let t183 = c_q4 * t182 - s_q4 * t178;
-    let t184 = s_q4 * t182 + c_q4 * t178;
-    let t185 = t132 + s_q4 * t37;
-    let t186 = c_q4 * t37 - t135;
+    let t182 = T::fmuladd(c_q5, t177, -t181);
+    let t183 = T::fmuladd(-s_q4, t178, c_q4 * t182);
+    let t184 = T::fmuladd(c_q4, t178, s_q4 * t182);
+    let t185 = T::fmuladd(s_q4, t37, t132);
+    let t186 = T::fmuladd(c_q4, t37, -t135);
     let t187 = t140 + t170;
     let t188 = t172 - t142;
-    let t189 = c_q4 * t188 - s_q4 * t56;
-    let t190 = s_q4 * t188 + c_q4 * t56;
-    let t191 = t150 + s_q6 * t73;
-    let t192 = c_q6 * t73 - t153;
-    let t193 = t179 + s_q5 * t191;
-    let t194 = t181 - c_q5 * t191;
-    let t195 = c_q4 * t194 - s_q4 * t192;
-    let t196 = s_q4 * t194 + c_q4 * t192;
+    let t189 = T::fmuladd(-s_q4, t56, c_q4 * t188);
+    let t190 = T::fmuladd(c_q4, t56, s_q4 * t188);
+    let t191 = T::fmuladd(s_q6, t73, t150);
+    let t192 = T::fmuladd(c_q6, t73, -t153);
+    let t193 = T::fmuladd(s_q5, t191, t179);
+    let t194 = T::fmuladd(-c_q5, t191, t181);
+    let t195 = T::fmuladd(-s_q4, t192, c_q4 * t194);
+    let t196 = T::fmuladd(c_q4, t192, s_q4 * t194);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (t5 + p.l1 * ddq1),
+                p.l1 * T::fmuladd(p.l1, ddq1, t5),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3803,42 +5312,68 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_q2 * (p.l2 * t15) + t0 * t15,
-                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::fmuladd(t0, t15, c_q2 * (p.l2 * t15)),
+                p.l2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t14)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
-                c_q3 * t84 + t1 * t32,
+                T::fmuladd(
+                    t0,
+                    t86,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t86, t85), s_q2 * (s_q3 * t84)),
+                ),
+                T::fmuladd(t1, t32, c_q3 * t84),
                 t85,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
-                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                T::fmuladd(
+                    t0,
+                    t93,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t93, t92),
+                        s_q2 * T::fmuladd(-c_q3, t90, s_q3 * t91),
+                    ),
+                ),
+                T::fmuladd(-t1, t89, T::fmuladd(s_q3, t90, c_q3 * t91)),
                 t92,
                 t87,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
-                    + t0 * t105,
-                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                T::fmuladd(
+                    t0,
+                    t105,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t105, t104),
+                        s_q2 * T::fmuladd(c_q3, t102, s_q3 * t103),
+                    ),
+                ),
+                T::fmuladd(-t1, t101, T::fmuladd(-s_q3, t102, c_q3 * t103)),
                 t104,
                 t99,
                 t95,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
-                    + t0 * t122,
-                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                T::fmuladd(
+                    t0,
+                    t122,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t122, t121),
+                        s_q2 * T::fmuladd(c_q3, t119, s_q3 * t120),
+                    ),
+                ),
+                T::fmuladd(-t1, t118, T::fmuladd(-s_q3, t119, c_q3 * t120)),
                 t121,
                 t116,
                 t112,
@@ -3854,32 +5389,32 @@ pub fn regressor<T: crate::Real>(
             ],
             [t123 - t124, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                s_q2 * (s_q3 * t19 + t128) - t129,
-                c_q3 * t19 - t127,
+                T::fmuladd(s_q2, T::fmuladd(s_q3, t19, t128), -t129),
+                T::fmuladd(c_q3, t19, -t127),
                 -t126,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t38 + c_q3 * t134) + c_q2 * t137,
-                c_q3 * t38 - s_q3 * t134,
+                T::fmuladd(c_q2, t137, s_q2 * T::fmuladd(c_q3, t134, s_q3 * t38)),
+                T::fmuladd(-s_q3, t134, c_q3 * t38),
                 t137,
                 t38,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t141 + c_q3 * t145) + c_q2 * t147,
-                c_q3 * t141 - s_q3 * t145,
+                T::fmuladd(c_q2, t147, s_q2 * T::fmuladd(c_q3, t145, s_q3 * t141)),
+                T::fmuladd(-s_q3, t145, c_q3 * t141),
                 t147,
                 t141,
                 -t139,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t156 + c_q3 * t158) + c_q2 * t159,
-                c_q3 * t156 - s_q3 * t158,
+                T::fmuladd(c_q2, t159, s_q2 * T::fmuladd(c_q3, t158, s_q3 * t156)),
+                T::fmuladd(-s_q3, t158, c_q3 * t156),
                 t159,
                 t156,
                 t155,
@@ -3894,7 +5429,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t124 + s_q2 * t10,
+                T::fmuladd(s_q2, t10, t124),
                 -t160,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3902,32 +5437,32 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t129 + s_q2 * (c_q3 * t20 - t163),
-                -(t162 + s_q3 * t20),
+                T::fmuladd(s_q2, T::fmuladd(c_q3, t20, -t163), t129),
+                -T::fmuladd(s_q3, t20, t162),
                 t126,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t165 - t168) + c_q2 * t166,
-                -(t167 + s_q3 * t165),
+                T::fmuladd(c_q2, t166, s_q2 * T::fmuladd(c_q3, t165, -t168)),
+                -T::fmuladd(s_q3, t165, t167),
                 t166,
                 -t164,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t174 - s_q3 * t171) + c_q2 * t175,
-                -(c_q3 * t171 + s_q3 * t174),
+                T::fmuladd(c_q2, t175, s_q2 * T::fmuladd(-s_q3, t171, c_q3 * t174)),
+                -T::fmuladd(s_q3, t174, c_q3 * t171),
                 t175,
                 -t171,
                 t139,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t183 - s_q3 * t180) + c_q2 * t184,
-                -(c_q3 * t180 + s_q3 * t183),
+                T::fmuladd(c_q2, t184, s_q2 * T::fmuladd(-s_q3, t180, c_q3 * t183)),
+                -T::fmuladd(s_q3, t183, c_q3 * t180),
                 t184,
                 -t180,
                 t178,
@@ -3935,7 +5470,7 @@ pub fn regressor<T: crate::Real>(
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                c_q2 * t11 - t123,
+                T::fmuladd(c_q2, t11, -t123),
                 t160,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3943,7 +5478,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t163 - t128) + c_q2 * t21,
+                T::fmuladd(c_q2, t21, s_q2 * (t163 - t128)),
                 t127 + t162,
                 t21,
                 T::lit(0.0),
@@ -3951,24 +5486,24 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t168 - c_q3 * t185) + c_q2 * t186,
-                t167 + s_q3 * t185,
+                T::fmuladd(c_q2, t186, s_q2 * T::fmuladd(-c_q3, t185, t168)),
+                T::fmuladd(s_q3, t185, t167),
                 t186,
                 t164,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t187 + c_q3 * t189) + c_q2 * t190,
-                c_q3 * t187 - s_q3 * t189,
+                T::fmuladd(c_q2, t190, s_q2 * T::fmuladd(c_q3, t189, s_q3 * t187)),
+                T::fmuladd(-s_q3, t189, c_q3 * t187),
                 t190,
                 t187,
                 t56,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t193 + c_q3 * t195) + c_q2 * t196,
-                c_q3 * t193 - s_q3 * t195,
+                T::fmuladd(c_q2, t196, s_q2 * T::fmuladd(c_q3, t195, s_q3 * t193)),
+                T::fmuladd(-s_q3, t195, c_q3 * t193),
                 t196,
                 t193,
                 t192,
@@ -4012,12 +5547,14 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -4028,128 +5565,136 @@ pub fn base_regressor<T: crate::Real>(
     let t7 = c_q2 * dq1;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
-    let t10 = s_q2 * ddq1 + t8;
-    let t11 = c_q2 * ddq1 - t9;
-    let t12 = t5 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(s_q2, ddq1, t8);
+    let t11 = T::fmuladd(c_q2, ddq1, -t9);
+    let t12 = T::fmuladd(ddq1, t0, t5);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
-    let t16 = c_q3 * dq2 + s_q3 * t6;
-    let t17 = c_q3 * t6 - s_q3 * dq2;
+    let t15 = T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
+    let t16 = T::fmuladd(s_q3, t6, c_q3 * dq2);
+    let t17 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
     let t18 = dq3 + t7;
-    let t19 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t17;
-    let t20 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t16;
+    let t19 = T::fmuladd(dq3, t17, T::fmuladd(s_q3, t10, c_q3 * ddq2));
+    let t20 = T::fmuladd(-dq3, t16, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
     let t21 = ddq3 + t11;
     let t22 = t1 * t7;
     let t23 = dq2 * t1;
-    let t24 = t12 + t1 * t11 - t6 * t23;
-    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
-    let t26 = t6 * t22 + (t14 + ddq2 * t1);
-    let t27 = c_q3 * t24 + s_q3 * t25;
-    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t24 = T::fmuladd(-t6, t23, T::fmuladd(t1, t11, t12));
+    let t25 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t23, t7 * t22));
+    let t26 = T::fmuladd(t6, t22, T::fmuladd(ddq2, t1, t14));
+    let t27 = T::fmuladd(s_q3, t25, c_q3 * t24);
+    let t28 = T::fmuladd(-s_q3, t24, c_q3 * t25);
     let t29 = p.l3 * t18;
     let t30 = p.l3 * t16;
-    let t31 = t27 + p.l3 * t21 - t17 * t30;
-    let t32 = t17 * t29 + (t26 + p.l3 * t19);
-    let t33 = c_q4 * t17 + s_q4 * t18;
-    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t31 = T::fmuladd(-t17, t30, T::fmuladd(p.l3, t21, t27));
+    let t32 = T::fmuladd(t17, t29, T::fmuladd(p.l3, t19, t26));
+    let t33 = T::fmuladd(s_q4, t18, c_q4 * t17);
+    let t34 = T::fmuladd(-s_q4, t17, c_q4 * t18);
     let t35 = dq4 + t16;
-    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
-    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t36 = T::fmuladd(dq4, t34, T::fmuladd(s_q4, t21, c_q4 * t20));
+    let t37 = T::fmuladd(-dq4, t33, T::fmuladd(-s_q4, t20, c_q4 * t21));
     let t38 = ddq4 + t19;
     let t39 = t2 * t18;
     let t40 = t2 * t16;
-    let t41 = t27 + t2 * t21 - t17 * t40;
-    let t42 = t28 + (t18 * t39 + t16 * t40);
-    let t43 = t17 * t39 + (t26 + t2 * t19);
-    let t44 = c_q4 * t42 - s_q4 * t43;
-    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t41 = T::fmuladd(-t17, t40, T::fmuladd(t2, t21, t27));
+    let t42 = t28 + T::fmuladd(t16, t40, t18 * t39);
+    let t43 = T::fmuladd(t17, t39, T::fmuladd(t2, t19, t26));
+    let t44 = T::fmuladd(-s_q4, t43, c_q4 * t42);
+    let t45 = T::fmuladd(c_q4, t43, s_q4 * t42);
     let t46 = p.l4 * t34;
     let t47 = p.l4 * t35;
-    let t48 = t41 + p.l4 * t37 - t33 * t47;
-    let t49 = t44 + (t34 * t46 + t35 * t47);
-    let t50 = t33 * t46 + (t45 + p.l4 * t38);
-    let t51 = c_q5 * t35 + s_q5 * t33;
-    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t48 = T::fmuladd(-t33, t47, T::fmuladd(p.l4, t37, t41));
+    let t49 = t44 + T::fmuladd(t35, t47, t34 * t46);
+    let t50 = T::fmuladd(t33, t46, T::fmuladd(p.l4, t38, t45));
+    let t51 = T::fmuladd(s_q5, t33, c_q5 * t35);
+    let t52 = T::fmuladd(-s_q5, t35, c_q5 * t33);
     let t53 = dq5 + t34;
-    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
-    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t54 = T::fmuladd(dq5, t52, T::fmuladd(s_q5, t36, c_q5 * t38));
+    let t55 = T::fmuladd(-dq5, t51, T::fmuladd(-s_q5, t38, c_q5 * t36));
     let t56 = ddq5 + t37;
     let t57 = t3 * t34;
     let t58 = t3 * t35;
-    let t59 = t41 + t3 * t37 - t33 * t58;
-    let t60 = t44 + (t34 * t57 + t35 * t58);
-    let t61 = t33 * t57 + (t45 + t3 * t38);
-    let t62 = c_q5 * t59 + s_q5 * t60;
-    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t59 = T::fmuladd(-t33, t58, T::fmuladd(t3, t37, t41));
+    let t60 = t44 + T::fmuladd(t35, t58, t34 * t57);
+    let t61 = T::fmuladd(t33, t57, T::fmuladd(t3, t38, t45));
+    let t62 = T::fmuladd(s_q5, t60, c_q5 * t59);
+    let t63 = T::fmuladd(-s_q5, t59, c_q5 * t60);
     let t64 = p.l5 * t53;
     let t65 = p.l5 * t51;
-    let t66 = t62 + p.l5 * t56 - t52 * t65;
-    let t67 = t63 + (t53 * t64 + t51 * t65);
-    let t68 = t52 * t64 + (t61 + p.l5 * t54);
-    let t69 = c_q6 * t52 + s_q6 * t53;
-    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t66 = T::fmuladd(-t52, t65, T::fmuladd(p.l5, t56, t62));
+    let t67 = t63 + T::fmuladd(t51, t65, t53 * t64);
+    let t68 = T::fmuladd(t52, t64, T::fmuladd(p.l5, t54, t61));
+    let t69 = T::fmuladd(s_q6, t53, c_q6 * t52);
+    let t70 = T::fmuladd(-s_q6, t52, c_q6 * t53);
     let t71 = dq6 + t51;
-    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
-    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t72 = T::fmuladd(dq6, t70, T::fmuladd(s_q6, t56, c_q6 * t55));
+    let t73 = T::fmuladd(-dq6, t69, T::fmuladd(-s_q6, t55, c_q6 * t56));
     let t74 = ddq6 + t54;
     let t75 = t4 * t53;
     let t76 = t4 * t51;
-    let t77 = t63 + (t53 * t75 + t51 * t76);
-    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t77 = t63 + T::fmuladd(t51, t76, t53 * t75);
+    let t78 = T::fmuladd(t52, t75, T::fmuladd(t4, t54, t61));
     let t79 = p.l6 * t70;
     let t80 = p.l6 * t71;
-    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
-    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
-    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t81 = T::fmuladd(
+        -t69,
+        t80,
+        T::fmuladd(p.l6, t73, T::fmuladd(-t52, t76, T::fmuladd(t4, t56, t62))),
+    );
+    let t82 = T::fmuladd(-s_q6, t78, c_q6 * t77) + T::fmuladd(t71, t80, t70 * t79);
+    let t83 = T::fmuladd(
+        t69,
+        t79,
+        T::fmuladd(p.l6, t74, T::fmuladd(c_q6, t78, s_q6 * t77)),
+    );
     let t84 = p.l3 * t32;
     let t85 = p.l3 * t31;
-    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t86 = T::fmuladd(-s_q3, t28 + T::fmuladd(t16, t30, t18 * t29), c_q3 * t31);
     let t87 = p.l4 * t50;
     let t88 = p.l4 * t48;
-    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t89 = T::fmuladd(-c_q4, t50, s_q4 * t49);
     let t90 = s_q4 * t88;
-    let t91 = t87 - t2 * t89;
-    let t92 = c_q4 * t88 + t2 * t48;
-    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t91 = T::fmuladd(-t2, t89, t87);
+    let t92 = T::fmuladd(t2, t48, c_q4 * t88);
+    let t93 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t50, c_q4 * t49), c_q3 * t48);
     let t94 = p.l5 * t68;
     let t95 = p.l5 * t66;
-    let t96 = c_q5 * t66 - s_q5 * t67;
-    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t96 = T::fmuladd(-s_q5, t67, c_q5 * t66);
+    let t97 = T::fmuladd(c_q5, t67, s_q5 * t66);
     let t98 = s_q5 * t94;
-    let t99 = c_q5 * t94 + t3 * t68;
-    let t100 = t95 + t3 * t96;
-    let t101 = s_q4 * t97 - c_q4 * t68;
-    let t102 = c_q4 * t98 - s_q4 * t100;
-    let t103 = t99 - t2 * t101;
-    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
-    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t99 = T::fmuladd(t3, t68, c_q5 * t94);
+    let t100 = T::fmuladd(t3, t96, t95);
+    let t101 = T::fmuladd(-c_q4, t68, s_q4 * t97);
+    let t102 = T::fmuladd(-s_q4, t100, c_q4 * t98);
+    let t103 = T::fmuladd(-t2, t101, t99);
+    let t104 = T::fmuladd(t2, t96, T::fmuladd(c_q4, t100, s_q4 * t98));
+    let t105 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t68, c_q4 * t97), c_q3 * t96);
     let t106 = p.l6 * t83;
     let t107 = p.l6 * t81;
-    let t108 = c_q6 * t82 + s_q6 * t83;
-    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t108 = T::fmuladd(s_q6, t83, c_q6 * t82);
+    let t109 = T::fmuladd(-c_q6, t83, s_q6 * t82);
     let t110 = s_q6 * t107;
-    let t111 = t106 - t4 * t109;
-    let t112 = c_q6 * t107 + t4 * t81;
-    let t113 = c_q5 * t81 - s_q5 * t108;
-    let t114 = s_q5 * t81 + c_q5 * t108;
-    let t115 = s_q5 * t111 - c_q5 * t110;
-    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
-    let t117 = t112 + t3 * t113;
-    let t118 = s_q4 * t114 + c_q4 * t109;
-    let t119 = c_q4 * t115 - s_q4 * t117;
-    let t120 = t116 - t2 * t118;
-    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
-    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t111 = T::fmuladd(-t4, t109, t106);
+    let t112 = T::fmuladd(t4, t81, c_q6 * t107);
+    let t113 = T::fmuladd(-s_q5, t108, c_q5 * t81);
+    let t114 = T::fmuladd(c_q5, t108, s_q5 * t81);
+    let t115 = T::fmuladd(-c_q5, t110, s_q5 * t111);
+    let t116 = T::fmuladd(-t3, t109, T::fmuladd(s_q5, t110, c_q5 * t111));
+    let t117 = T::fmuladd(t3, t113, t112);
+    let t118 = T::fmuladd(c_q4, t109, s_q4 * t114);
+    let t119 = T::fmuladd(-s_q4, t117, c_q4 * t115);
+    let t120 = T::fmuladd(-t2, t118, t116);
+    let t121 = T::fmuladd(t2, t113, T::fmuladd(c_q4, t117, s_q4 * t115));
+    let t122 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t109, c_q4 * t114), c_q3 * t113);
     let t123 = s_q2 * t8;
     let t124 = t16 * t18;
     let t125 = t16 * t17;
     let t126 = t34 * t35;
     let t127 = t33 * t35;
     let t128 = c_q4 * t126;
-    let t129 = t128 + s_q4 * t127;
+    let t129 = T::fmuladd(s_q4, t127, t128);
     let t130 = s_q4 * t126;
-    let t131 = t130 - c_q4 * t127;
+    let t131 = T::fmuladd(-c_q4, t127, t130);
     let t132 = t51 * t52;
     let t133 = t70 * t71;
     let t134 = t69 * t71;
@@ -4159,40 +5704,40 @@ pub fn base_regressor<T: crate::Real>(
     let t138 = s_q6 * t133;
     let t139 = c_q6 * t134;
     let t140 = t138 - t139;
-    let t141 = c_q5 * t74 - s_q5 * t137;
-    let t142 = s_q5 * t74 + c_q5 * t137;
-    let t143 = c_q4 * t142 - s_q4 * t140;
-    let t144 = s_q4 * t142 + c_q4 * t140;
+    let t141 = T::fmuladd(-s_q5, t137, c_q5 * t74);
+    let t142 = T::fmuladd(c_q5, t137, s_q5 * t74);
+    let t143 = T::fmuladd(-s_q4, t140, c_q4 * t142);
+    let t144 = T::fmuladd(c_q4, t140, s_q4 * t142);
     let t145 = t17 * t18;
     let t146 = c_q3 * t145;
     let t147 = s_q3 * t145;
     let t148 = t33 * t34;
     let t149 = t52 * t53;
-    let t150 = c_q5 * t149 + s_q5 * t55;
-    let t151 = c_q5 * t55 - s_q5 * t149;
-    let t152 = c_q4 * t151 - s_q4 * t132;
-    let t153 = c_q4 * t132 + s_q4 * t151;
+    let t150 = T::fmuladd(s_q5, t55, c_q5 * t149);
+    let t151 = T::fmuladd(-s_q5, t149, c_q5 * t55);
+    let t152 = T::fmuladd(-s_q4, t132, c_q4 * t151);
+    let t153 = T::fmuladd(s_q4, t151, c_q4 * t132);
     let t154 = t69 * t70;
-    let t155 = c_q6 * t72 - t136;
-    let t156 = t139 + s_q6 * t72;
+    let t155 = T::fmuladd(c_q6, t72, -t136);
+    let t156 = T::fmuladd(s_q6, t72, t139);
     let t157 = c_q5 * t154;
-    let t158 = t157 + s_q5 * t155;
+    let t158 = T::fmuladd(s_q5, t155, t157);
     let t159 = s_q5 * t154;
-    let t160 = c_q5 * t155 - t159;
-    let t161 = c_q4 * t160 - s_q4 * t156;
-    let t162 = s_q4 * t160 + c_q4 * t156;
-    let t163 = t128 + s_q4 * t37;
-    let t164 = c_q4 * t37 - t130;
-    let t165 = t135 + s_q6 * t73;
-    let t166 = c_q6 * t73 - t138;
-    let t167 = t157 + s_q5 * t165;
-    let t168 = t159 - c_q5 * t165;
-    let t169 = c_q4 * t168 - s_q4 * t166;
-    let t170 = s_q4 * t168 + c_q4 * t166;
+    let t160 = T::fmuladd(c_q5, t155, -t159);
+    let t161 = T::fmuladd(-s_q4, t156, c_q4 * t160);
+    let t162 = T::fmuladd(c_q4, t156, s_q4 * t160);
+    let t163 = T::fmuladd(s_q4, t37, t128);
+    let t164 = T::fmuladd(c_q4, t37, -t130);
+    let t165 = T::fmuladd(s_q6, t73, t135);
+    let t166 = T::fmuladd(c_q6, t73, -t138);
+    let t167 = T::fmuladd(s_q5, t165, t157);
+    let t168 = T::fmuladd(-c_q5, t165, t159);
+    let t169 = T::fmuladd(-s_q4, t166, c_q4 * t168);
+    let t170 = T::fmuladd(c_q4, t166, s_q4 * t168);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (t5 + p.l1 * ddq1),
+                p.l1 * T::fmuladd(p.l1, ddq1, t5),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4200,83 +5745,116 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_q2 * (p.l2 * t15) + t0 * t15,
-                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::fmuladd(t0, t15, c_q2 * (p.l2 * t15)),
+                p.l2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t14)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
-                c_q3 * t84 + t1 * t32,
+                T::fmuladd(
+                    t0,
+                    t86,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t86, t85), s_q2 * (s_q3 * t84)),
+                ),
+                T::fmuladd(t1, t32, c_q3 * t84),
                 t85,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
-                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                T::fmuladd(
+                    t0,
+                    t93,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t93, t92),
+                        s_q2 * T::fmuladd(-c_q3, t90, s_q3 * t91),
+                    ),
+                ),
+                T::fmuladd(-t1, t89, T::fmuladd(s_q3, t90, c_q3 * t91)),
                 t92,
                 t87,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
-                    + t0 * t105,
-                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                T::fmuladd(
+                    t0,
+                    t105,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t105, t104),
+                        s_q2 * T::fmuladd(c_q3, t102, s_q3 * t103),
+                    ),
+                ),
+                T::fmuladd(-t1, t101, T::fmuladd(-s_q3, t102, c_q3 * t103)),
                 t104,
                 t99,
                 t95,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
-                    + t0 * t122,
-                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                T::fmuladd(
+                    t0,
+                    t122,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t122, t121),
+                        s_q2 * T::fmuladd(c_q3, t119, s_q3 * t120),
+                    ),
+                ),
+                T::fmuladd(-t1, t118, T::fmuladd(-s_q3, t119, c_q3 * t120)),
                 t121,
                 t116,
                 t112,
                 t106,
             ],
-            [t123 - c_q2 * t9, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                s_q2 * (s_q3 * t38 + c_q3 * t129) + c_q2 * t131,
-                c_q3 * t38 - s_q3 * t129,
+                T::fmuladd(-c_q2, t9, t123),
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::fmuladd(c_q2, t131, s_q2 * T::fmuladd(c_q3, t129, s_q3 * t38)),
+                T::fmuladd(-s_q3, t129, c_q3 * t38),
                 t131,
                 t38,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t141 + c_q3 * t143) + c_q2 * t144,
-                c_q3 * t141 - s_q3 * t143,
+                T::fmuladd(c_q2, t144, s_q2 * T::fmuladd(c_q3, t143, s_q3 * t141)),
+                T::fmuladd(-s_q3, t143, c_q3 * t141),
                 t144,
                 t141,
                 t140,
                 t74,
             ],
             [
-                c_q2 * t125 + s_q2 * (c_q3 * t20 - t147),
-                -(t146 + s_q3 * t20),
+                T::fmuladd(s_q2, T::fmuladd(c_q3, t20, -t147), c_q2 * t125),
+                -T::fmuladd(s_q3, t20, t146),
                 t125,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t152 - s_q3 * t150) + c_q2 * t153,
-                -(c_q3 * t150 + s_q3 * t152),
+                T::fmuladd(c_q2, t153, s_q2 * T::fmuladd(-s_q3, t150, c_q3 * t152)),
+                -T::fmuladd(s_q3, t152, c_q3 * t150),
                 t153,
                 -t150,
                 t132,
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t161 - s_q3 * t158) + c_q2 * t162,
-                -(c_q3 * t158 + s_q3 * t161),
+                T::fmuladd(c_q2, t162, s_q2 * T::fmuladd(-s_q3, t158, c_q3 * t161)),
+                -T::fmuladd(s_q3, t161, c_q3 * t158),
                 t162,
                 -t158,
                 t156,
@@ -4284,7 +5862,7 @@ pub fn base_regressor<T: crate::Real>(
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                c_q2 * t11 - t123,
+                T::fmuladd(c_q2, t11, -t123),
                 t6 * t7,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4292,24 +5870,24 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t147 - c_q3 * t124) + c_q2 * t21,
-                s_q3 * t124 + t146,
+                T::fmuladd(c_q2, t21, s_q2 * T::fmuladd(-c_q3, t124, t147)),
+                T::fmuladd(s_q3, t124, t146),
                 t21,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t148 - c_q3 * t163) + c_q2 * t164,
-                c_q3 * t148 + s_q3 * t163,
+                T::fmuladd(c_q2, t164, s_q2 * T::fmuladd(-c_q3, t163, s_q3 * t148)),
+                T::fmuladd(s_q3, t163, c_q3 * t148),
                 t164,
                 t148,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t167 + c_q3 * t169) + c_q2 * t170,
-                c_q3 * t167 - s_q3 * t169,
+                T::fmuladd(c_q2, t170, s_q2 * T::fmuladd(c_q3, t169, s_q3 * t167)),
+                T::fmuladd(-s_q3, t169, c_q3 * t167),
                 t170,
                 t167,
                 t166,
@@ -4365,15 +5943,22 @@ pub fn contribution_link1<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = c_q1 * dq1;
     let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t2 = T::fmuladd(-dq1, t1, c_q1 * ddq1);
+    let t3 = T::fmuladd(s_q1, ddq1, dq1 * t0);
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (c_q1 * p.l1 * (p.m1 * (p.l1 * t2))
-                        + s_q1 * p.l1 * (p.m1 * p.g + p.m1 * (p.l1 * t3))),
+                T::fmuladd(
+                    -(T::fmuladd(s_q1, t3, t4) + T::fmuladd(c_q1, t2, -t4)),
+                    p.izz1,
+                    tau1,
+                )
+                    - T::fmuladd(
+                        s_q1 * p.l1,
+                        T::fmuladd(p.m1, p.l1 * t3, p.m1 * p.g),
+                        c_q1 * p.l1 * (p.m1 * (p.l1 * t2)),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4398,60 +5983,90 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = c_q1 * dq1;
     let t7 = s_q1 * dq1;
-    let t8 = c_q1 * ddq1 - dq1 * t7;
+    let t8 = T::fmuladd(-dq1, t7, c_q1 * ddq1);
     let t9 = p.l1 * t8;
-    let t10 = dq1 * t6 + s_q1 * ddq1;
+    let t10 = T::fmuladd(s_q1, ddq1, dq1 * t6);
     let t11 = p.l1 * t10;
     let t12 = s_q2 * dq2;
-    let t13 = c_q2 * t6 - s_q1 * t12;
-    let t14 = c_q2 * t7 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, c_q2 * t6);
+    let t14 = T::fmuladd(c_q1, t12, c_q2 * t7);
     let t15 = c_q2 * dq2;
-    let t16 = s_q2 * t6 + s_q1 * t15;
-    let t17 = c_q1 * t15 - s_q2 * t7;
-    let t18 = c_q2 * t15 + (t5 * t14 - t3 * t13);
-    let t19 = c_q1 * t16 - s_q1 * t17;
-    let t20 = t2 * t7 + t4 * t6;
+    let t16 = T::fmuladd(s_q1, t15, s_q2 * t6);
+    let t17 = T::fmuladd(-s_q2, t7, c_q1 * t15);
+    let t18 = T::fmuladd(c_q2, t15, T::fmuladd(-t3, t13, t5 * t14));
+    let t19 = T::fmuladd(-s_q1, t17, c_q1 * t16);
+    let t20 = T::fmuladd(t4, t6, t2 * t7);
     let t21 = t6 * t12;
-    let t22 = dq2 * t15 + s_q2 * ddq2;
-    let t23 = c_q2 * t8 - t21 - (t21 + s_q1 * t22);
+    let t22 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t23 = T::fmuladd(c_q2, t8, -t21) - T::fmuladd(s_q1, t22, t21);
     let t24 = t7 * t12;
-    let t25 = c_q2 * t10 - t24 + (c_q1 * t22 - t24);
-    let t26 = c_q2 * ddq2 - dq2 * t12;
+    let t25 = T::fmuladd(c_q2, t10, -t24) + T::fmuladd(c_q1, t22, -t24);
+    let t26 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t27 = t6 * t15;
     let t28 = t7 * t15;
-    let t29 = p.m2 * (t9 + t9 + p.l2 * t23);
+    let t29 = p.m2 * T::fmuladd(p.l2, t23, t9 + t9);
     let t30 = t18 * p.ixx2;
     let t31 = t19 * p.iyy2;
     let t32 = t20 * p.izz2;
-    let t33 = p.m2 * (t11 + t11 + p.l2 * t25) + p.g * p.m2;
+    let t33 = T::fmuladd(p.g, p.m2, p.m2 * T::fmuladd(p.l2, t25, t11 + t11));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_q1 * t5 + s_q1 * t3)
-                    * ((c_q1 * (t27 + s_q2 * t8 + (t27 + s_q1 * t26)) - t7 * t16
-                        - (t6 * t17 + s_q1 * (c_q1 * t26 - t28 - (t28 + s_q2 * t10))))
-                        * p.iyy2 + (t20 * t30 - t18 * t32))
-                    + ((t1 + t1 + t4 * p.l2) * t29 + (t0 + t0 + t2 * p.l2) * t33)
-                    + (s_q1 * t2 + c_q1 * t4)
-                        * (tau3
-                            + ((t7 * t13 + t2 * t10 + (t4 * t8 - t6 * t14)) * p.izz2
-                                + (t18 * t31 - t19 * t30)))),
+                -T::fmuladd(
+                    T::fmuladd(c_q1, t4, s_q1 * t2),
+                    tau3
+                        + T::fmuladd(
+                            T::fmuladd(t2, t10, t7 * t13)
+                                + T::fmuladd(-t6, t14, t4 * t8),
+                            p.izz2,
+                            T::fmuladd(-t19, t30, t18 * t31),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(s_q1, t3, c_q1 * t5),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t7,
+                                t16,
+                                c_q1
+                                    * (T::fmuladd(s_q2, t8, t27) + T::fmuladd(s_q1, t26, t27)),
+                            )
+                                - T::fmuladd(
+                                    s_q1,
+                                    T::fmuladd(c_q1, t26, -t28) - T::fmuladd(s_q2, t10, t28),
+                                    t6 * t17,
+                                ),
+                            p.iyy2,
+                            T::fmuladd(-t18, t32, t20 * t30),
+                        ),
+                        T::fmuladd(
+                            T::fmuladd(t2, p.l2, t0 + t0),
+                            t33,
+                            T::fmuladd(t4, p.l2, t1 + t1) * t29,
+                        ),
+                    ),
+                ),
                 tau2
-                    - ((c_q2 * t26 - t12 * t15
-                        + (t14 * t17 + t5 * t25 - (t13 * t16 + t3 * t23))) * p.ixx2
-                        + (t19 * t32 - t20 * t31))
-                    + (t3 * p.l2 * t29 - t5 * p.l2 * t33
-                        - c_q2 * p.l2 * (p.m2 * (p.l2 * t26))),
+                    - T::fmuladd(
+                        T::fmuladd(-t12, t15, c_q2 * t26)
+                            + (T::fmuladd(t5, t25, t14 * t17)
+                                - T::fmuladd(t3, t23, t13 * t16)),
+                        p.ixx2,
+                        T::fmuladd(-t20, t31, t19 * t32),
+                    )
+                    + T::fmuladd(
+                        -c_q2 * p.l2,
+                        p.m2 * (p.l2 * t26),
+                        T::fmuladd(-t5 * p.l2, t33, t3 * p.l2 * t29),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4475,115 +6090,175 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, dq2, dq3, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = c_q1 * dq1;
     let t15 = s_q1 * dq1;
-    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t16 = T::fmuladd(-dq1, t15, c_q1 * ddq1);
     let t17 = p.l1 * t16;
-    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t18 = T::fmuladd(s_q1, ddq1, dq1 * t14);
     let t19 = p.l1 * t18;
     let t20 = s_q2 * dq2;
-    let t21 = c_q2 * t14 - s_q1 * t20;
-    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t21 = T::fmuladd(-s_q1, t20, c_q2 * t14);
+    let t22 = T::fmuladd(c_q1, t20, c_q2 * t15);
     let t23 = c_q2 * dq2;
-    let t24 = s_q2 * t14 + s_q1 * t23;
-    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t24 = T::fmuladd(s_q1, t23, s_q2 * t14);
+    let t25 = T::fmuladd(-s_q2, t15, c_q1 * t23);
     let t26 = t3 * p.l2;
     let t27 = t5 * p.l2;
     let t28 = c_q2 * p.l2;
     let t29 = t14 * t20;
-    let t30 = dq2 * t23 + s_q2 * ddq2;
-    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t30 = T::fmuladd(s_q2, ddq2, dq2 * t23);
+    let t31 = T::fmuladd(c_q2, t16, -t29) - T::fmuladd(s_q1, t30, t29);
     let t32 = p.l2 * t31;
     let t33 = t15 * t20;
-    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t34 = T::fmuladd(c_q2, t18, -t33) + T::fmuladd(c_q1, t30, -t33);
     let t35 = p.l2 * t34;
-    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t36 = T::fmuladd(-dq2, t20, c_q2 * ddq2);
     let t37 = p.l2 * t36;
     let t38 = t14 * t23;
     let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
     let t41 = s_q3 * dq3;
-    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
-    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
-    let t44 = c_q3 * t23 - s_q2 * t41;
-    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
-    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
-    let t47 = s_q3 * t23 + s_q2 * t40;
-    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
-    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
-    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t42 = T::fmuladd(-s_q3, t15, c_q1 * t40) + T::fmuladd(-t2, t41, c_q3 * t21);
+    let t43 = T::fmuladd(t4, t41, c_q3 * t22) + T::fmuladd(s_q1, t40, s_q3 * t14);
+    let t44 = T::fmuladd(-s_q2, t41, c_q3 * t23);
+    let t45 = T::fmuladd(c_q1, t41, c_q3 * t15) + T::fmuladd(t2, t40, s_q3 * t21);
+    let t46 = T::fmuladd(-s_q1, t41, c_q3 * t14) + T::fmuladd(-s_q3, t22, t4 * t40);
+    let t47 = T::fmuladd(s_q2, t40, s_q3 * t23);
+    let t48 = T::fmuladd(c_q2, t44, T::fmuladd(-t3, t42, t5 * t43));
+    let t49 = T::fmuladd(-t12, t20, T::fmuladd(-t10, t25, t8 * t24));
+    let t50 = T::fmuladd(t13, t47, T::fmuladd(t11, t46, t9 * t45));
     let t51 = t3 * c_q3;
     let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t54 = T::fmuladd(-dq3, t41, c_q3 * ddq3);
     let t55 = t15 * t40;
     let t56 = t21 * t41;
-    let t57 = dq3 * t40 + s_q3 * ddq3;
-    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
-        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t57 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t58 = T::fmuladd(c_q1, t54, -t55) - T::fmuladd(s_q3, t18, t55)
+        + (T::fmuladd(c_q3, t31, -t56) - T::fmuladd(t2, t57, t56));
     let t59 = t22 * t41;
     let t60 = t14 * t40;
-    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
-        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t61 = T::fmuladd(c_q3, t34, -t59) + T::fmuladd(t4, t57, -t59)
+        + (T::fmuladd(s_q3, t16, t60) + T::fmuladd(s_q1, t54, t60));
     let t62 = t23 * t41;
-    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t63 = T::fmuladd(c_q3, t36, -t62) - T::fmuladd(s_q2, t57, t62);
     let t64 = t23 * t40;
     let t65 = t15 * t41;
     let t66 = t21 * t40;
     let t67 = t14 * t41;
     let t68 = t22 * t40;
-    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
-    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t69 = p.m3 * T::fmuladd(p.l3, t58, t32 + (t17 + t17 + t32));
+    let t70 = p.m3 * T::fmuladd(p.l3, t63, t37 + t37);
     let t71 = t48 * p.ixx3;
     let t72 = t49 * p.iyy3;
     let t73 = t50 * p.izz3;
-    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
-        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
-        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
-    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t74 = T::fmuladd(
+        T::fmuladd(
+            -t24,
+            t45,
+            t8 * (T::fmuladd(s_q2, t16, t38) + T::fmuladd(s_q1, t36, t38)),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(c_q1, t36, -t39) - T::fmuladd(s_q2, t18, t39),
+                t25 * t46,
+            ) - T::fmuladd(t12, t30, t20 * t47),
+        p.iyy3,
+        T::fmuladd(-t48, t73, t50 * t71),
+    );
+    let t75 = T::fmuladd(
+        p.g,
+        p.m3,
+        p.m3 * T::fmuladd(p.l3, t61, t35 + (t19 + t19 + t35)),
+    );
     let t76 = tau3
-        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
-            + (t42 * t45
-                + t9
-                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
-                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
-                + (t11
-                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
-                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
-            + (t48 * t72 - t49 * t71));
+        - T::fmuladd(
+            T::fmuladd(
+                t13,
+                T::fmuladd(s_q3, t36, t64) + T::fmuladd(s_q2, t54, t64),
+                t44 * t47,
+            )
+                + (T::fmuladd(
+                    t9,
+                    T::fmuladd(c_q3, t18, -t65) + T::fmuladd(c_q1, t57, -t65)
+                        + (T::fmuladd(s_q3, t31, t66) + T::fmuladd(t2, t54, t66)),
+                    t42 * t45,
+                )
+                    + T::fmuladd(
+                        -t43,
+                        t46,
+                        t11
+                            * (T::fmuladd(c_q3, t16, -t67) - T::fmuladd(s_q1, t57, t67)
+                                + (T::fmuladd(t4, t54, -t68) - T::fmuladd(s_q3, t34, t68))),
+                    )),
+            p.izz3,
+            T::fmuladd(-t49, t71, t48 * t72),
+        );
     let t77 = tau4
-        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
-            * p.ixx3 + (t49 * t73 - t50 * t72));
+        + T::fmuladd(
+            T::fmuladd(-t20, t44, c_q2 * t63)
+                + (T::fmuladd(t5, t61, t25 * t43) - T::fmuladd(t3, t58, t24 * t42)),
+            p.ixx3,
+            T::fmuladd(-t50, t72, t49 * t73),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t9 * t10 + t8 * t11) * t76
-                    - ((t5 * t8 + t3 * t10) * t74
-                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
-                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
-                            + (t5 * t9 - t3 * t11) * t77)),
-                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
-                    - (t28 + t28 + p.l3 * t53) * t70
-                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
-                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
-                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
+                T::fmuladd(
+                    T::fmuladd(t8, t11, t9 * t10),
+                    t76,
+                    -T::fmuladd(
+                        T::fmuladd(t3, t10, t5 * t8),
+                        t74,
+                        T::fmuladd(
+                            T::fmuladd(-t3, t11, t5 * t9),
+                            t77,
+                            T::fmuladd(
+                                T::fmuladd(t9, p.l3, t6 + (t0 + t0 + t6)),
+                                t75,
+                                T::fmuladd(t11, p.l3, t7 + (t1 + t1 + t7)) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-s_q2, t12, T::fmuladd(-t4, t10, t2 * t8)),
+                    t74,
+                    T::fmuladd(
+                        -T::fmuladd(c_q2, t53, T::fmuladd(t3, t51, t5 * t52)),
+                        t77,
+                        T::fmuladd(
+                            -T::fmuladd(p.l3, t53, t28 + t28),
+                            t70,
+                            T::fmuladd(
+                                -T::fmuladd(p.l3, t52, t27 + t27),
+                                t75,
+                                T::fmuladd(p.l3, t51, t26 + t26) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                t76
+                    + T::fmuladd(
+                        t12 * p.l3,
+                        t70,
+                        -T::fmuladd(t10 * p.l3, t75, t8 * p.l3 * t69),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4606,72 +6281,74 @@ pub fn contribution_link4<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = c_q1 * dq1;
     let t27 = s_q1 * dq1;
-    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t28 = T::fmuladd(-dq1, t27, c_q1 * ddq1);
     let t29 = p.l1 * t28;
-    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t30 = T::fmuladd(s_q1, ddq1, dq1 * t26);
     let t31 = p.l1 * t30;
     let t32 = s_q2 * dq2;
-    let t33 = c_q2 * t26 - s_q1 * t32;
-    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t33 = T::fmuladd(-s_q1, t32, c_q2 * t26);
+    let t34 = T::fmuladd(c_q1, t32, c_q2 * t27);
     let t35 = c_q2 * dq2;
-    let t36 = s_q2 * t26 + s_q1 * t35;
-    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t36 = T::fmuladd(s_q1, t35, s_q2 * t26);
+    let t37 = T::fmuladd(-s_q2, t27, c_q1 * t35);
     let t38 = t3 * p.l2;
     let t39 = t5 * p.l2;
     let t40 = c_q2 * p.l2;
     let t41 = t26 * t32;
-    let t42 = dq2 * t35 + s_q2 * ddq2;
-    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t42 = T::fmuladd(s_q2, ddq2, dq2 * t35);
+    let t43 = T::fmuladd(c_q2, t28, -t41) - T::fmuladd(s_q1, t42, t41);
     let t44 = p.l2 * t43;
     let t45 = t27 * t32;
-    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t46 = T::fmuladd(c_q2, t30, -t45) + T::fmuladd(c_q1, t42, -t45);
     let t47 = p.l2 * t46;
-    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t48 = T::fmuladd(-dq2, t32, c_q2 * ddq2);
     let t49 = p.l2 * t48;
     let t50 = t26 * t35;
-    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t51 = T::fmuladd(s_q2, t28, t50) + T::fmuladd(s_q1, t48, t50);
     let t52 = t27 * t35;
-    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t53 = T::fmuladd(c_q1, t48, -t52) - T::fmuladd(s_q2, t30, t52);
     let t54 = c_q3 * dq3;
     let t55 = s_q3 * dq3;
-    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
-    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
-    let t58 = c_q3 * t35 - s_q2 * t55;
-    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
-    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
-    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t56 = T::fmuladd(-s_q3, t27, c_q1 * t54) + T::fmuladd(-t2, t55, c_q3 * t33);
+    let t57 = T::fmuladd(t4, t55, c_q3 * t34) + T::fmuladd(s_q1, t54, s_q3 * t26);
+    let t58 = T::fmuladd(-s_q2, t55, c_q3 * t35);
+    let t59 = T::fmuladd(c_q1, t55, c_q3 * t27) + T::fmuladd(t2, t54, s_q3 * t33);
+    let t60 = T::fmuladd(-s_q1, t55, c_q3 * t26) + T::fmuladd(-s_q3, t34, t4 * t54);
+    let t61 = T::fmuladd(s_q2, t54, s_q3 * t35);
     let t62 = t3 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = t8 * p.l3;
@@ -4681,20 +6358,20 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = c_q2 * c_q3;
     let t69 = p.l3 * t68;
     let t70 = t12 * p.l3;
-    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t71 = T::fmuladd(-dq3, t55, c_q3 * ddq3);
     let t72 = t27 * t54;
     let t73 = t33 * t55;
-    let t74 = dq3 * t54 + s_q3 * ddq3;
-    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
-        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t74 = T::fmuladd(s_q3, ddq3, dq3 * t54);
+    let t75 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(s_q3, t30, t72)
+        + (T::fmuladd(c_q3, t43, -t73) - T::fmuladd(t2, t74, t73));
     let t76 = p.l3 * t75;
     let t77 = t34 * t55;
     let t78 = t26 * t54;
-    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
-        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t79 = T::fmuladd(c_q3, t46, -t77) + T::fmuladd(t4, t74, -t77)
+        + (T::fmuladd(s_q3, t28, t78) + T::fmuladd(s_q1, t71, t78));
     let t80 = p.l3 * t79;
     let t81 = t35 * t55;
-    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t82 = T::fmuladd(c_q3, t48, -t81) - T::fmuladd(s_q2, t74, t81);
     let t83 = p.l3 * t82;
     let t84 = t35 * t54;
     let t85 = t27 * t55;
@@ -4703,92 +6380,184 @@ pub fn contribution_link4<T: crate::Real>(
     let t88 = t34 * t54;
     let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
-    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
-    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
-    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
-    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
-    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
-    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
-    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
-    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t91 = T::fmuladd(t3, t89, s_q4 * t36) - T::fmuladd(-t9, t90, c_q4 * t56);
+    let t92 = T::fmuladd(t11, t90, c_q4 * t57) + T::fmuladd(t5, t89, s_q4 * t37);
+    let t93 = T::fmuladd(-t13, t90, c_q4 * t58) + T::fmuladd(-s_q4, t32, c_q2 * t89);
+    let t94 = T::fmuladd(t9, t89, s_q4 * t56) + T::fmuladd(-t3, t90, c_q4 * t36);
+    let t95 = T::fmuladd(-s_q4, t57, t11 * t89) + T::fmuladd(-t5, t90, c_q4 * t37);
+    let t96 = T::fmuladd(c_q2, t90, c_q4 * t32) + T::fmuladd(t13, t89, s_q4 * t58);
+    let t97 = T::fmuladd(t25, t93, T::fmuladd(t23, t92, t19 * t91));
+    let t98 = T::fmuladd(-t12, t96, T::fmuladd(-t10, t95, t8 * t94));
+    let t99 = T::fmuladd(t24, t61, T::fmuladd(-t18, t59, t22 * t60));
     let t100 = t21 - t20;
-    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t101 = T::fmuladd(c_q4, t62, t2 * s_q4);
     let t102 = t16 - t17;
-    let t103 = c_q4 * t65 + t4 * s_q4;
-    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t103 = T::fmuladd(t4, s_q4, c_q4 * t65);
+    let t104 = T::fmuladd(-s_q2, s_q4, c_q4 * t68);
     let t105 = t36 * t89;
-    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t106 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
     let t107 = t56 * t90;
-    let t108 = dq4 * t89 + s_q4 * ddq4;
-    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
-        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t108 = T::fmuladd(s_q4, ddq4, dq4 * t89);
+    let t109 = T::fmuladd(s_q4, t51, t105) + T::fmuladd(t3, t106, t105)
+        - (T::fmuladd(c_q4, t75, -t107) - T::fmuladd(t9, t108, t107));
     let t110 = t57 * t90;
     let t111 = t37 * t89;
-    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
-        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t112 = T::fmuladd(c_q4, t79, -t110) + T::fmuladd(t11, t108, -t110)
+        + (T::fmuladd(s_q4, t53, t111) + T::fmuladd(t5, t106, t111));
     let t113 = t58 * t90;
     let t114 = t32 * t89;
-    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
-        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t115 = T::fmuladd(c_q4, t82, -t113) - T::fmuladd(t13, t108, t113)
+        + (T::fmuladd(c_q2, t106, -t114) - T::fmuladd(s_q4, t42, t114));
     let t116 = t56 * t89;
     let t117 = t36 * t90;
     let t118 = t57 * t89;
     let t119 = t37 * t90;
     let t120 = t32 * t90;
     let t121 = t58 * t89;
-    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
-    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t122 = p.m4 * T::fmuladd(-p.l4, t109, t76 + (t44 + (t29 + t29 + t44) + t76));
+    let t123 = p.m4 * T::fmuladd(p.l4, t115, t83 + (t49 + t49 + t83));
     let t124 = t97 * p.ixx4;
     let t125 = t98 * p.iyy4;
     let t126 = t99 * p.izz4;
-    let t127 = (t8
-        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
-            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
-        - (t60 * t95
-            + t10
-                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
-                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
-        - (t61 * t96
-            + t12
-                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
-                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
-        + (t99 * t124 - t97 * t126);
-    let t128 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t127 = T::fmuladd(
+        T::fmuladd(
+            -t59,
+            t94,
+            t8
+                * (T::fmuladd(s_q4, t75, t116) + T::fmuladd(t9, t106, t116)
+                    + (T::fmuladd(c_q4, t51, -t117) - T::fmuladd(t3, t108, t117))),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(t11, t106, -t118) - T::fmuladd(s_q4, t79, t118)
+                    + (T::fmuladd(c_q4, t53, -t119) - T::fmuladd(t5, t108, t119)),
+                t60 * t95,
+            )
+            - T::fmuladd(
+                t12,
+                T::fmuladd(c_q4, t42, -t120) + T::fmuladd(c_q2, t108, -t120)
+                    + (T::fmuladd(s_q4, t82, t121) + T::fmuladd(t13, t106, t121)),
+                t61 * t96,
+            ),
+        p.iyy4,
+        T::fmuladd(-t97, t126, t99 * t124),
+    );
+    let t128 = T::fmuladd(
+        p.g,
+        p.m4,
+        p.m4 * T::fmuladd(p.l4, t112, t80 + (t47 + (t31 + t31 + t47) + t80)),
+    );
     let t129 = tau5
-        + ((t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
-            + (t22
-                * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
-                    + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
-                - (t59 * t91
-                    + t18
-                        * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
-                            + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
-            + (t97 * t125 - t98 * t124));
+        + T::fmuladd(
+            T::fmuladd(
+                t24,
+                T::fmuladd(s_q3, t48, t84) + T::fmuladd(s_q2, t71, t84),
+                t61 * t93,
+            )
+                + (T::fmuladd(
+                    -t60,
+                    t92,
+                    t22
+                        * (T::fmuladd(c_q3, t28, -t87) - T::fmuladd(s_q1, t74, t87)
+                            + (T::fmuladd(t4, t71, -t88) - T::fmuladd(s_q3, t46, t88))),
+                )
+                    - T::fmuladd(
+                        t18,
+                        T::fmuladd(c_q3, t30, -t85) + T::fmuladd(c_q1, t74, -t85)
+                            + (T::fmuladd(s_q3, t43, t86) + T::fmuladd(t2, t71, t86)),
+                        t59 * t91,
+                    )),
+            p.izz4,
+            T::fmuladd(-t98, t124, t97 * t125),
+        );
     let t130 = tau4
-        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
-            * p.ixx4 + (t98 * t126 - t99 * t125));
+        - T::fmuladd(
+            T::fmuladd(-t93, t96, t25 * t115)
+                + (T::fmuladd(t19, t109, t91 * t94) + T::fmuladd(t23, t112, t92 * t95)),
+            p.ixx4,
+            T::fmuladd(-t99, t125, t98 * t126),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t19 * t100 + t23 * t102) * t130
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
-                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t128)
-                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t129,
-                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
-                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
-                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t128
-                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
-                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
-                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
-                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
-                        * t129,
-                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
-                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
-                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t128)
-                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
-                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t129,
-                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t128 - t25 * p.l4 * t123),
+                T::fmuladd(
+                    -T::fmuladd(-t10, t18, t8 * t22),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(t10, t19, t8 * t23),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t23, t102, t19 * t100),
+                            t130,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t102, t14 + (t6 + (t0 + t0 + t6) + t14)),
+                                t128,
+                                T::fmuladd(-p.l4, t100, t15 + (t7 + (t1 + t1 + t7) + t15))
+                                    * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t24,
+                        c_q2 * s_q3,
+                        T::fmuladd(-t22, t5 * s_q3, t18 * (t3 * s_q3)),
+                    ),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t12,
+                            T::fmuladd(s_q4, t68, s_q2 * c_q4),
+                            T::fmuladd(
+                                -t10,
+                                T::fmuladd(-s_q4, t65, t4 * c_q4),
+                                t8 * T::fmuladd(-s_q4, t62, t2 * c_q4),
+                            ),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t25, t104, T::fmuladd(t23, t103, t19 * t101)),
+                            t130,
+                            T::fmuladd(
+                                -T::fmuladd(p.l4, t104, t69 + (t40 + t40 + t69)),
+                                t123,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l4, t103, t66 + (t39 + t39 + t66)),
+                                    t128,
+                                    T::fmuladd(p.l4, t101, t63 + (t38 + t38 + t63)) * t122,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t13, t24, T::fmuladd(-t9, t18, t11 * t22)),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t12,
+                            t12 * s_q4,
+                            T::fmuladd(t10, t10 * s_q4, t8 * (t8 * s_q4)),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(p.l4, t12 * c_q4, t70 + t70),
+                            t123,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t10 * c_q4, t67 + t67),
+                                t128,
+                                T::fmuladd(p.l4, t8 * c_q4, t64 + t64) * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                t130
+                    + T::fmuladd(
+                        -t25 * p.l4,
+                        t123,
+                        T::fmuladd(-t23 * p.l4, t128, t19 * p.l4 * t122),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4810,83 +6579,85 @@ pub fn contribution_link5<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5], [c_q1, c_q2, c_q3, c_q4, c_q5]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = c_q1 * dq1;
     let t37 = s_q1 * dq1;
-    let t38 = c_q1 * ddq1 - dq1 * t37;
+    let t38 = T::fmuladd(-dq1, t37, c_q1 * ddq1);
     let t39 = p.l1 * t38;
-    let t40 = dq1 * t36 + s_q1 * ddq1;
+    let t40 = T::fmuladd(s_q1, ddq1, dq1 * t36);
     let t41 = p.l1 * t40;
     let t42 = s_q2 * dq2;
-    let t43 = c_q2 * t36 - s_q1 * t42;
-    let t44 = c_q2 * t37 + c_q1 * t42;
+    let t43 = T::fmuladd(-s_q1, t42, c_q2 * t36);
+    let t44 = T::fmuladd(c_q1, t42, c_q2 * t37);
     let t45 = c_q2 * dq2;
-    let t46 = s_q2 * t36 + s_q1 * t45;
-    let t47 = c_q1 * t45 - s_q2 * t37;
+    let t46 = T::fmuladd(s_q1, t45, s_q2 * t36);
+    let t47 = T::fmuladd(-s_q2, t37, c_q1 * t45);
     let t48 = t3 * p.l2;
     let t49 = t5 * p.l2;
     let t50 = c_q2 * p.l2;
     let t51 = t36 * t42;
-    let t52 = dq2 * t45 + s_q2 * ddq2;
-    let t53 = c_q2 * t38 - t51 - (t51 + s_q1 * t52);
+    let t52 = T::fmuladd(s_q2, ddq2, dq2 * t45);
+    let t53 = T::fmuladd(c_q2, t38, -t51) - T::fmuladd(s_q1, t52, t51);
     let t54 = p.l2 * t53;
     let t55 = t37 * t42;
-    let t56 = c_q2 * t40 - t55 + (c_q1 * t52 - t55);
+    let t56 = T::fmuladd(c_q2, t40, -t55) + T::fmuladd(c_q1, t52, -t55);
     let t57 = p.l2 * t56;
-    let t58 = c_q2 * ddq2 - dq2 * t42;
+    let t58 = T::fmuladd(-dq2, t42, c_q2 * ddq2);
     let t59 = p.l2 * t58;
     let t60 = t36 * t45;
-    let t61 = t60 + s_q2 * t38 + (t60 + s_q1 * t58);
+    let t61 = T::fmuladd(s_q2, t38, t60) + T::fmuladd(s_q1, t58, t60);
     let t62 = t37 * t45;
-    let t63 = c_q1 * t58 - t62 - (t62 + s_q2 * t40);
+    let t63 = T::fmuladd(c_q1, t58, -t62) - T::fmuladd(s_q2, t40, t62);
     let t64 = c_q3 * dq3;
     let t65 = s_q3 * dq3;
-    let t66 = c_q1 * t64 - s_q3 * t37 + (c_q3 * t43 - t2 * t65);
-    let t67 = c_q3 * t44 + t4 * t65 + (s_q3 * t36 + s_q1 * t64);
-    let t68 = c_q3 * t45 - s_q2 * t65;
-    let t69 = c_q3 * t37 + c_q1 * t65 + (s_q3 * t43 + t2 * t64);
-    let t70 = c_q3 * t36 - s_q1 * t65 + (t4 * t64 - s_q3 * t44);
-    let t71 = s_q3 * t45 + s_q2 * t64;
+    let t66 = T::fmuladd(-s_q3, t37, c_q1 * t64) + T::fmuladd(-t2, t65, c_q3 * t43);
+    let t67 = T::fmuladd(t4, t65, c_q3 * t44) + T::fmuladd(s_q1, t64, s_q3 * t36);
+    let t68 = T::fmuladd(-s_q2, t65, c_q3 * t45);
+    let t69 = T::fmuladd(c_q1, t65, c_q3 * t37) + T::fmuladd(t2, t64, s_q3 * t43);
+    let t70 = T::fmuladd(-s_q1, t65, c_q3 * t36) + T::fmuladd(-s_q3, t44, t4 * t64);
+    let t71 = T::fmuladd(s_q2, t64, s_q3 * t45);
     let t72 = t3 * c_q3;
     let t73 = p.l3 * t72;
     let t74 = t8 * p.l3;
@@ -4899,74 +6670,74 @@ pub fn contribution_link5<T: crate::Real>(
     let t81 = c_q2 * s_q3;
     let t82 = t3 * s_q3;
     let t83 = t5 * s_q3;
-    let t84 = c_q3 * ddq3 - dq3 * t65;
+    let t84 = T::fmuladd(-dq3, t65, c_q3 * ddq3);
     let t85 = t37 * t64;
     let t86 = t43 * t65;
-    let t87 = dq3 * t64 + s_q3 * ddq3;
-    let t88 = c_q1 * t84 - t85 - (t85 + s_q3 * t40)
-        + (c_q3 * t53 - t86 - (t86 + t2 * t87));
+    let t87 = T::fmuladd(s_q3, ddq3, dq3 * t64);
+    let t88 = T::fmuladd(c_q1, t84, -t85) - T::fmuladd(s_q3, t40, t85)
+        + (T::fmuladd(c_q3, t53, -t86) - T::fmuladd(t2, t87, t86));
     let t89 = p.l3 * t88;
     let t90 = t44 * t65;
     let t91 = t36 * t64;
-    let t92 = c_q3 * t56 - t90 + (t4 * t87 - t90)
-        + (t91 + s_q3 * t38 + (t91 + s_q1 * t84));
+    let t92 = T::fmuladd(c_q3, t56, -t90) + T::fmuladd(t4, t87, -t90)
+        + (T::fmuladd(s_q3, t38, t91) + T::fmuladd(s_q1, t84, t91));
     let t93 = p.l3 * t92;
     let t94 = t45 * t65;
-    let t95 = c_q3 * t58 - t94 - (t94 + s_q2 * t87);
+    let t95 = T::fmuladd(c_q3, t58, -t94) - T::fmuladd(s_q2, t87, t94);
     let t96 = p.l3 * t95;
     let t97 = t45 * t64;
-    let t98 = t97 + s_q3 * t58 + (t97 + s_q2 * t84);
+    let t98 = T::fmuladd(s_q3, t58, t97) + T::fmuladd(s_q2, t84, t97);
     let t99 = t37 * t65;
     let t100 = t43 * t64;
-    let t101 = c_q3 * t40 - t99 + (c_q1 * t87 - t99)
-        + (t100 + s_q3 * t53 + (t100 + t2 * t84));
+    let t101 = T::fmuladd(c_q3, t40, -t99) + T::fmuladd(c_q1, t87, -t99)
+        + (T::fmuladd(s_q3, t53, t100) + T::fmuladd(t2, t84, t100));
     let t102 = t36 * t65;
     let t103 = t44 * t64;
-    let t104 = c_q3 * t38 - t102 - (t102 + s_q1 * t87)
-        + (t4 * t84 - t103 - (t103 + s_q3 * t56));
+    let t104 = T::fmuladd(c_q3, t38, -t102) - T::fmuladd(s_q1, t87, t102)
+        + (T::fmuladd(t4, t84, -t103) - T::fmuladd(s_q3, t56, t103));
     let t105 = c_q4 * dq4;
     let t106 = s_q4 * dq4;
-    let t107 = s_q4 * t46 + t3 * t105 - (c_q4 * t66 - t9 * t106);
-    let t108 = c_q4 * t67 + t11 * t106 + (s_q4 * t47 + t5 * t105);
-    let t109 = c_q4 * t68 - t13 * t106 + (c_q2 * t105 - s_q4 * t42);
-    let t110 = s_q4 * t66 + t9 * t105 + (c_q4 * t46 - t3 * t106);
-    let t111 = t11 * t105 - s_q4 * t67 + (c_q4 * t47 - t5 * t106);
-    let t112 = c_q4 * t42 + c_q2 * t106 + (s_q4 * t68 + t13 * t105);
+    let t107 = T::fmuladd(t3, t105, s_q4 * t46) - T::fmuladd(-t9, t106, c_q4 * t66);
+    let t108 = T::fmuladd(t11, t106, c_q4 * t67) + T::fmuladd(t5, t105, s_q4 * t47);
+    let t109 = T::fmuladd(-t13, t106, c_q4 * t68) + T::fmuladd(-s_q4, t42, c_q2 * t105);
+    let t110 = T::fmuladd(t9, t105, s_q4 * t66) + T::fmuladd(-t3, t106, c_q4 * t46);
+    let t111 = T::fmuladd(-s_q4, t67, t11 * t105) + T::fmuladd(-t5, t106, c_q4 * t47);
+    let t112 = T::fmuladd(c_q2, t106, c_q4 * t42) + T::fmuladd(t13, t105, s_q4 * t68);
     let t113 = t21 - t20;
     let t114 = p.l4 * t113;
-    let t115 = t2 * s_q4 + c_q4 * t72;
+    let t115 = T::fmuladd(c_q4, t72, t2 * s_q4);
     let t116 = p.l4 * t115;
     let t117 = t8 * c_q4;
     let t118 = p.l4 * t117;
     let t119 = t19 * p.l4;
     let t120 = t16 - t17;
     let t121 = p.l4 * t120;
-    let t122 = c_q4 * t75 + t4 * s_q4;
+    let t122 = T::fmuladd(t4, s_q4, c_q4 * t75);
     let t123 = p.l4 * t122;
     let t124 = t10 * c_q4;
     let t125 = p.l4 * t124;
     let t126 = t23 * p.l4;
-    let t127 = c_q4 * t78 - s_q2 * s_q4;
+    let t127 = T::fmuladd(-s_q2, s_q4, c_q4 * t78);
     let t128 = p.l4 * t127;
     let t129 = t12 * c_q4;
     let t130 = p.l4 * t129;
     let t131 = t25 * p.l4;
     let t132 = t46 * t105;
-    let t133 = c_q4 * ddq4 - dq4 * t106;
+    let t133 = T::fmuladd(-dq4, t106, c_q4 * ddq4);
     let t134 = t66 * t106;
-    let t135 = dq4 * t105 + s_q4 * ddq4;
-    let t136 = t132 + s_q4 * t61 + (t132 + t3 * t133)
-        - (c_q4 * t88 - t134 - (t134 + t9 * t135));
+    let t135 = T::fmuladd(s_q4, ddq4, dq4 * t105);
+    let t136 = T::fmuladd(s_q4, t61, t132) + T::fmuladd(t3, t133, t132)
+        - (T::fmuladd(c_q4, t88, -t134) - T::fmuladd(t9, t135, t134));
     let t137 = p.l4 * t136;
     let t138 = t67 * t106;
     let t139 = t47 * t105;
-    let t140 = c_q4 * t92 - t138 + (t11 * t135 - t138)
-        + (t139 + s_q4 * t63 + (t139 + t5 * t133));
+    let t140 = T::fmuladd(c_q4, t92, -t138) + T::fmuladd(t11, t135, -t138)
+        + (T::fmuladd(s_q4, t63, t139) + T::fmuladd(t5, t133, t139));
     let t141 = p.l4 * t140;
     let t142 = t68 * t106;
     let t143 = t42 * t105;
-    let t144 = c_q4 * t95 - t142 - (t142 + t13 * t135)
-        + (c_q2 * t133 - t143 - (t143 + s_q4 * t52));
+    let t144 = T::fmuladd(c_q4, t95, -t142) - T::fmuladd(t13, t135, t142)
+        + (T::fmuladd(c_q2, t133, -t143) - T::fmuladd(s_q4, t52, t143));
     let t145 = p.l4 * t144;
     let t146 = t66 * t105;
     let t147 = t46 * t106;
@@ -4976,40 +6747,40 @@ pub fn contribution_link5<T: crate::Real>(
     let t151 = t68 * t105;
     let t152 = s_q5 * dq5;
     let t153 = c_q5 * dq5;
-    let t154 = c_q5 * t107 - t18 * t152 - (t8 * t153 - s_q5 * t69);
-    let t155 = c_q5 * t108 + t22 * t152 + (s_q5 * t70 + t10 * t153);
-    let t156 = c_q5 * t109 - t24 * t152 - (s_q5 * t71 + t12 * t153);
-    let t157 = s_q5 * t107 + t18 * t153 - (c_q5 * t69 + t8 * t152);
-    let t158 = c_q5 * t70 - t10 * t152 + (t22 * t153 - s_q5 * t108);
-    let t159 = c_q5 * t71 - t12 * t152 + (s_q5 * t109 + t24 * t153);
-    let t160 = t25 * t156 + (t19 * t154 + t23 * t155);
-    let t161 = t27 * t110 - t31 * t111 - t34 * t112;
-    let t162 = t35 * t159 + (t29 * t157 + t33 * t158);
-    let t163 = t32 + c_q5 * t113;
-    let t164 = c_q5 * t115 - s_q5 * t82;
-    let t165 = t9 * s_q5 - c_q5 * t117;
+    let t154 = T::fmuladd(-t18, t152, c_q5 * t107) - T::fmuladd(-s_q5, t69, t8 * t153);
+    let t155 = T::fmuladd(t22, t152, c_q5 * t108) + T::fmuladd(t10, t153, s_q5 * t70);
+    let t156 = T::fmuladd(-t24, t152, c_q5 * t109) - T::fmuladd(t12, t153, s_q5 * t71);
+    let t157 = T::fmuladd(t18, t153, s_q5 * t107) - T::fmuladd(t8, t152, c_q5 * t69);
+    let t158 = T::fmuladd(-t10, t152, c_q5 * t70) + T::fmuladd(-s_q5, t108, t22 * t153);
+    let t159 = T::fmuladd(-t12, t152, c_q5 * t71) + T::fmuladd(t24, t153, s_q5 * t109);
+    let t160 = T::fmuladd(t25, t156, T::fmuladd(t23, t155, t19 * t154));
+    let t161 = T::fmuladd(-t34, t112, T::fmuladd(-t31, t111, t27 * t110));
+    let t162 = T::fmuladd(t35, t159, T::fmuladd(t33, t158, t29 * t157));
+    let t163 = T::fmuladd(c_q5, t113, t32);
+    let t164 = T::fmuladd(-s_q5, t82, c_q5 * t115);
+    let t165 = T::fmuladd(-c_q5, t117, t9 * s_q5);
     let t166 = t19 * c_q5;
-    let t167 = t28 + c_q5 * t120;
-    let t168 = c_q5 * t122 - s_q5 * t83;
-    let t169 = c_q5 * t124 + t11 * s_q5;
+    let t167 = T::fmuladd(c_q5, t120, t28);
+    let t168 = T::fmuladd(-s_q5, t83, c_q5 * t122);
+    let t169 = T::fmuladd(t11, s_q5, c_q5 * t124);
     let t170 = t23 * c_q5;
-    let t171 = c_q5 * t127 - s_q5 * t81;
-    let t172 = c_q5 * t129 + t13 * s_q5;
+    let t171 = T::fmuladd(-s_q5, t81, c_q5 * t127);
+    let t172 = T::fmuladd(t13, s_q5, c_q5 * t129);
     let t173 = t25 * c_q5;
     let t174 = t107 * t152;
-    let t175 = dq5 * t153 + s_q5 * ddq5;
-    let t176 = c_q5 * ddq5 - dq5 * t152;
+    let t175 = T::fmuladd(s_q5, ddq5, dq5 * t153);
+    let t176 = T::fmuladd(-dq5, t152, c_q5 * ddq5);
     let t177 = t69 * t153;
-    let t178 = c_q5 * t136 - t174 - (t174 + t18 * t175)
-        - (t8 * t176 - t177 - (t177 + s_q5 * t101));
+    let t178 = T::fmuladd(c_q5, t136, -t174) - T::fmuladd(t18, t175, t174)
+        - (T::fmuladd(t8, t176, -t177) - T::fmuladd(s_q5, t101, t177));
     let t179 = t108 * t152;
     let t180 = t70 * t153;
-    let t181 = c_q5 * t140 - t179 + (t22 * t175 - t179)
-        + (t180 + s_q5 * t104 + (t180 + t10 * t176));
+    let t181 = T::fmuladd(c_q5, t140, -t179) + T::fmuladd(t22, t175, -t179)
+        + (T::fmuladd(s_q5, t104, t180) + T::fmuladd(t10, t176, t180));
     let t182 = t109 * t152;
     let t183 = t71 * t153;
-    let t184 = c_q5 * t144 - t182 - (t182 + t24 * t175)
-        - (t183 + s_q5 * t98 + (t183 + t12 * t176));
+    let t184 = T::fmuladd(c_q5, t144, -t182) - T::fmuladd(t24, t175, t182)
+        - (T::fmuladd(s_q5, t98, t183) + T::fmuladd(t12, t176, t183));
     let t185 = t71 * t152;
     let t186 = t109 * t153;
     let t187 = t107 * t153;
@@ -5017,77 +6788,214 @@ pub fn contribution_link5<T: crate::Real>(
     let t189 = t70 * t152;
     let t190 = t108 * t153;
     let t191 = p.m5
-        * (t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137 - p.l5 * t178);
-    let t192 = p.m5 * (t145 + (t96 + (t59 + t59 + t96) + t145) + p.l5 * t184);
+        * T::fmuladd(-p.l5, t178, t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137);
+    let t192 = p.m5 * T::fmuladd(p.l5, t184, t145 + (t96 + (t59 + t59 + t96) + t145));
     let t193 = t160 * p.ixx5;
     let t194 = t161 * p.iyy5;
     let t195 = t162 * p.izz5;
-    let t196 = (t110 * t157
-        + t27
-            * (t146 + s_q4 * t88 + (t146 + t9 * t133)
-                + (c_q4 * t61 - t147 - (t147 + t3 * t135)))
-        - (t111 * t158
-            + t31
-                * (t11 * t133 - t148 - (t148 + s_q4 * t92)
-                    + (c_q4 * t63 - t149 - (t149 + t5 * t135))))
-        - (t112 * t159
-            + t34
-                * (c_q4 * t52 - t150 + (c_q2 * t135 - t150)
-                    + (t151 + s_q4 * t95 + (t151 + t13 * t133))))) * p.iyy5
-        + (t162 * t193 - t160 * t195);
-    let t197 = p.m5
-        * (t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141) + p.l5 * t181)
-        + p.g * p.m5;
+    let t196 = T::fmuladd(
+        T::fmuladd(
+            t27,
+            T::fmuladd(s_q4, t88, t146) + T::fmuladd(t9, t133, t146)
+                + (T::fmuladd(c_q4, t61, -t147) - T::fmuladd(t3, t135, t147)),
+            t110 * t157,
+        )
+            - T::fmuladd(
+                t31,
+                T::fmuladd(t11, t133, -t148) - T::fmuladd(s_q4, t92, t148)
+                    + (T::fmuladd(c_q4, t63, -t149) - T::fmuladd(t5, t135, t149)),
+                t111 * t158,
+            )
+            - T::fmuladd(
+                t34,
+                T::fmuladd(c_q4, t52, -t150) + T::fmuladd(c_q2, t135, -t150)
+                    + (T::fmuladd(s_q4, t95, t151) + T::fmuladd(t13, t133, t151)),
+                t112 * t159,
+            ),
+        p.iyy5,
+        T::fmuladd(-t160, t195, t162 * t193),
+    );
+    let t197 = T::fmuladd(
+        p.g,
+        p.m5,
+        p.m5
+            * T::fmuladd(
+                p.l5,
+                t181,
+                t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141),
+            ),
+    );
     let t198 = tau5
-        - ((t156 * t159
-            + t35
-                * (c_q5 * t98 - t185 - (t185 + t12 * t175)
-                    + (t186 + s_q5 * t144 + (t186 + t24 * t176)))
-            + (t154 * t157
-                + t29
-                    * (t187 + s_q5 * t136 + (t187 + t18 * t176)
-                        - (c_q5 * t101 - t188 + (t8 * t175 - t188)))
-                + (t33
-                    * (c_q5 * t104 - t189 - (t189 + t10 * t175)
-                        + (t22 * t176 - t190 - (t190 + s_q5 * t140))) - t155 * t158)))
-            * p.izz5 + (t160 * t194 - t161 * t193));
+        - T::fmuladd(
+            T::fmuladd(
+                t35,
+                T::fmuladd(c_q5, t98, -t185) - T::fmuladd(t12, t175, t185)
+                    + (T::fmuladd(s_q5, t144, t186) + T::fmuladd(t24, t176, t186)),
+                t156 * t159,
+            )
+                + (T::fmuladd(
+                    t29,
+                    T::fmuladd(s_q5, t136, t187) + T::fmuladd(t18, t176, t187)
+                        - (T::fmuladd(c_q5, t101, -t188) + T::fmuladd(t8, t175, -t188)),
+                    t154 * t157,
+                )
+                    + T::fmuladd(
+                        -t155,
+                        t158,
+                        t33
+                            * (T::fmuladd(c_q5, t104, -t189)
+                                - T::fmuladd(t10, t175, t189)
+                                + (T::fmuladd(t22, t176, -t190)
+                                    - T::fmuladd(s_q5, t140, t190))),
+                    )),
+            p.izz5,
+            T::fmuladd(-t161, t193, t160 * t194),
+        );
     let t199 = tau6
-        + ((t25 * t184 - t112 * t156
-            + (t110 * t154 + t19 * t178 + (t111 * t155 + t23 * t181))) * p.ixx5
-            + (t161 * t195 - t162 * t194));
+        + T::fmuladd(
+            T::fmuladd(-t112, t156, t25 * t184)
+                + (T::fmuladd(t19, t178, t110 * t154)
+                    + T::fmuladd(t23, t181, t111 * t155)),
+            p.ixx5,
+            T::fmuladd(-t162, t194, t161 * t195),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t29 * (s_q5 * t113 - t30) + t33 * (t26 - s_q5 * t120)) * t198
-                    - ((t23 * t27 + t19 * t31) * t196
-                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114
-                            - p.l5 * t163) * t191
-                            + (t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121)
-                                + p.l5 * t167) * t197 + (t19 * t163 + t23 * t167) * t199)),
-                (t35 * (c_q5 * t81 + s_q5 * t127)
-                    + (t29 * (s_q5 * t115 + c_q5 * t82)
-                        - t33 * (c_q5 * t83 + s_q5 * t122))) * t198
-                    + ((t116 + (t73 + (t48 + t48 + t73) + t116) + p.l5 * t164) * t191
-                        - (t123 + (t76 + (t49 + t49 + t76) + t123) + p.l5 * t168) * t197
-                        - (t128 + (t79 + (t50 + t50 + t79) + t128) + p.l5 * t171) * t192
-                        - (t25 * t171 + (t19 * t164 + t23 * t168)) * t199
-                        - (t27 * (t2 * c_q4 - s_q4 * t72)
-                            - t31 * (t4 * c_q4 - s_q4 * t75)
-                            - t34 * (s_q2 * c_q4 + s_q4 * t78)) * t196),
-                (t35 * (t13 * c_q5 - s_q5 * t129)
-                    + (t33 * (t11 * c_q5 - s_q5 * t124)
-                        - t29 * (s_q5 * t117 + t9 * c_q5))) * t198
-                    + ((t130 + (t80 + t80 + t130) + p.l5 * t172) * t192
-                        - ((t118 + (t74 + t74 + t118) - p.l5 * t165) * t191
-                            + (t125 + (t77 + t77 + t125) + p.l5 * t169) * t197)
-                        - (t19 * t165 + t23 * t169 - t25 * t172) * t199
-                        - (t27 * (t8 * s_q4) + t31 * (t10 * s_q4) + t34 * (t12 * s_q4))
-                            * t196),
-                (t119 + t119 + p.l5 * t166) * t191 - (t126 + t126 + p.l5 * t170) * t197
-                    - (t131 + t131 + p.l5 * t173) * t192
-                    - (t25 * t173 + (t19 * t166 + t23 * t170)) * t199
-                    - (t27 * t120 - t22 * t31 - t24 * t34) * t196,
-                t198 + (t34 * p.l5 * t192 - (t27 * p.l5 * t191 + t31 * p.l5 * t197)),
+                T::fmuladd(
+                    T::fmuladd(
+                        t33,
+                        T::fmuladd(-s_q5, t120, t26),
+                        t29 * T::fmuladd(s_q5, t113, -t30),
+                    ),
+                    t198,
+                    -T::fmuladd(
+                        T::fmuladd(t19, t31, t23 * t27),
+                        t196,
+                        T::fmuladd(
+                            T::fmuladd(t23, t167, t19 * t163),
+                            t199,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l5,
+                                    t167,
+                                    t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121),
+                                ),
+                                t197,
+                                T::fmuladd(
+                                    -p.l5,
+                                    t163,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114,
+                                ) * t191,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t35,
+                        T::fmuladd(s_q5, t127, c_q5 * t81),
+                        T::fmuladd(
+                            -t33,
+                            T::fmuladd(s_q5, t122, c_q5 * t83),
+                            t29 * T::fmuladd(c_q5, t82, s_q5 * t115),
+                        ),
+                    ),
+                    t198,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q4, t78, s_q2 * c_q4),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q4, t75, t4 * c_q4),
+                                t27 * T::fmuladd(-s_q4, t72, t2 * c_q4),
+                            ),
+                        ),
+                        t196,
+                        T::fmuladd(
+                            -T::fmuladd(t25, t171, T::fmuladd(t23, t168, t19 * t164)),
+                            t199,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l5,
+                                    t171,
+                                    t128 + (t79 + (t50 + t50 + t79) + t128),
+                                ),
+                                t192,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l5,
+                                        t168,
+                                        t123 + (t76 + (t49 + t49 + t76) + t123),
+                                    ),
+                                    t197,
+                                    T::fmuladd(
+                                        p.l5,
+                                        t164,
+                                        t116 + (t73 + (t48 + t48 + t73) + t116),
+                                    ) * t191,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t35,
+                        T::fmuladd(-s_q5, t129, t13 * c_q5),
+                        T::fmuladd(
+                            -t29,
+                            T::fmuladd(t9, c_q5, s_q5 * t117),
+                            t33 * T::fmuladd(-s_q5, t124, t11 * c_q5),
+                        ),
+                    ),
+                    t198,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            t12 * s_q4,
+                            T::fmuladd(t31, t10 * s_q4, t27 * (t8 * s_q4)),
+                        ),
+                        t196,
+                        T::fmuladd(
+                            -T::fmuladd(-t25, t172, T::fmuladd(t23, t169, t19 * t165)),
+                            t199,
+                            T::fmuladd(
+                                T::fmuladd(p.l5, t172, t130 + (t80 + t80 + t130)),
+                                t192,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l5, t169, t125 + (t77 + t77 + t125)),
+                                    t197,
+                                    T::fmuladd(-p.l5, t165, t118 + (t74 + t74 + t118)) * t191,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-t24, t34, T::fmuladd(-t22, t31, t27 * t120)),
+                    t196,
+                    T::fmuladd(
+                        -T::fmuladd(t25, t173, T::fmuladd(t23, t170, t19 * t166)),
+                        t199,
+                        T::fmuladd(
+                            -T::fmuladd(p.l5, t173, t131 + t131),
+                            t192,
+                            T::fmuladd(
+                                -T::fmuladd(p.l5, t170, t126 + t126),
+                                t197,
+                                T::fmuladd(p.l5, t166, t119 + t119) * t191,
+                            ),
+                        ),
+                    ),
+                ),
+                t198
+                    + T::fmuladd(
+                        t34 * p.l5,
+                        t192,
+                        -T::fmuladd(t31 * p.l5, t197, t27 * p.l5 * t191),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -5108,94 +7016,96 @@ pub fn contribution_link6<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let [[_, _, _, _, _, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = t19 * s_q6;
-    let t37 = t29 * c_q6 + t36;
+    let t37 = T::fmuladd(t29, c_q6, t36);
     let t38 = t19 * c_q6;
-    let t39 = t38 - t29 * s_q6;
+    let t39 = T::fmuladd(-t29, s_q6, t38);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 - t40;
+    let t41 = T::fmuladd(t33, c_q6, -t40);
     let t42 = t23 * c_q6;
-    let t43 = t33 * s_q6 + t42;
-    let t44 = t35 * c_q6 + t25 * s_q6;
-    let t45 = t25 * c_q6 - t35 * s_q6;
+    let t43 = T::fmuladd(t33, s_q6, t42);
+    let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
+    let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
     let t46 = c_q1 * dq1;
     let t47 = s_q1 * dq1;
-    let t48 = c_q1 * ddq1 - dq1 * t47;
+    let t48 = T::fmuladd(-dq1, t47, c_q1 * ddq1);
     let t49 = p.l1 * t48;
-    let t50 = dq1 * t46 + s_q1 * ddq1;
+    let t50 = T::fmuladd(s_q1, ddq1, dq1 * t46);
     let t51 = p.l1 * t50;
     let t52 = s_q2 * dq2;
-    let t53 = c_q2 * t46 - s_q1 * t52;
-    let t54 = c_q2 * t47 + c_q1 * t52;
+    let t53 = T::fmuladd(-s_q1, t52, c_q2 * t46);
+    let t54 = T::fmuladd(c_q1, t52, c_q2 * t47);
     let t55 = c_q2 * dq2;
-    let t56 = s_q2 * t46 + s_q1 * t55;
-    let t57 = c_q1 * t55 - s_q2 * t47;
+    let t56 = T::fmuladd(s_q1, t55, s_q2 * t46);
+    let t57 = T::fmuladd(-s_q2, t47, c_q1 * t55);
     let t58 = t3 * p.l2;
     let t59 = t5 * p.l2;
     let t60 = c_q2 * p.l2;
     let t61 = t46 * t52;
-    let t62 = dq2 * t55 + s_q2 * ddq2;
-    let t63 = c_q2 * t48 - t61 - (t61 + s_q1 * t62);
+    let t62 = T::fmuladd(s_q2, ddq2, dq2 * t55);
+    let t63 = T::fmuladd(c_q2, t48, -t61) - T::fmuladd(s_q1, t62, t61);
     let t64 = p.l2 * t63;
     let t65 = t47 * t52;
-    let t66 = c_q2 * t50 - t65 + (c_q1 * t62 - t65);
+    let t66 = T::fmuladd(c_q2, t50, -t65) + T::fmuladd(c_q1, t62, -t65);
     let t67 = p.l2 * t66;
-    let t68 = c_q2 * ddq2 - dq2 * t52;
+    let t68 = T::fmuladd(-dq2, t52, c_q2 * ddq2);
     let t69 = p.l2 * t68;
     let t70 = t46 * t55;
-    let t71 = t70 + s_q2 * t48 + (t70 + s_q1 * t68);
+    let t71 = T::fmuladd(s_q2, t48, t70) + T::fmuladd(s_q1, t68, t70);
     let t72 = t47 * t55;
-    let t73 = c_q1 * t68 - t72 - (t72 + s_q2 * t50);
+    let t73 = T::fmuladd(c_q1, t68, -t72) - T::fmuladd(s_q2, t50, t72);
     let t74 = c_q3 * dq3;
     let t75 = s_q3 * dq3;
-    let t76 = c_q1 * t74 - s_q3 * t47 + (c_q3 * t53 - t2 * t75);
-    let t77 = c_q3 * t54 + t4 * t75 + (s_q3 * t46 + s_q1 * t74);
-    let t78 = c_q3 * t55 - s_q2 * t75;
-    let t79 = c_q3 * t47 + c_q1 * t75 + (s_q3 * t53 + t2 * t74);
-    let t80 = c_q3 * t46 - s_q1 * t75 + (t4 * t74 - s_q3 * t54);
-    let t81 = s_q3 * t55 + s_q2 * t74;
+    let t76 = T::fmuladd(-s_q3, t47, c_q1 * t74) + T::fmuladd(-t2, t75, c_q3 * t53);
+    let t77 = T::fmuladd(t4, t75, c_q3 * t54) + T::fmuladd(s_q1, t74, s_q3 * t46);
+    let t78 = T::fmuladd(-s_q2, t75, c_q3 * t55);
+    let t79 = T::fmuladd(c_q1, t75, c_q3 * t47) + T::fmuladd(t2, t74, s_q3 * t53);
+    let t80 = T::fmuladd(-s_q1, t75, c_q3 * t46) + T::fmuladd(-s_q3, t54, t4 * t74);
+    let t81 = T::fmuladd(s_q2, t74, s_q3 * t55);
     let t82 = t3 * c_q3;
     let t83 = p.l3 * t82;
     let t84 = t8 * p.l3;
@@ -5208,142 +7118,142 @@ pub fn contribution_link6<T: crate::Real>(
     let t91 = c_q2 * s_q3;
     let t92 = t3 * s_q3;
     let t93 = t5 * s_q3;
-    let t94 = c_q3 * ddq3 - dq3 * t75;
+    let t94 = T::fmuladd(-dq3, t75, c_q3 * ddq3);
     let t95 = t47 * t74;
     let t96 = t53 * t75;
-    let t97 = dq3 * t74 + s_q3 * ddq3;
-    let t98 = c_q1 * t94 - t95 - (t95 + s_q3 * t50)
-        + (c_q3 * t63 - t96 - (t96 + t2 * t97));
+    let t97 = T::fmuladd(s_q3, ddq3, dq3 * t74);
+    let t98 = T::fmuladd(c_q1, t94, -t95) - T::fmuladd(s_q3, t50, t95)
+        + (T::fmuladd(c_q3, t63, -t96) - T::fmuladd(t2, t97, t96));
     let t99 = p.l3 * t98;
     let t100 = t54 * t75;
     let t101 = t46 * t74;
-    let t102 = c_q3 * t66 - t100 + (t4 * t97 - t100)
-        + (t101 + s_q3 * t48 + (t101 + s_q1 * t94));
+    let t102 = T::fmuladd(c_q3, t66, -t100) + T::fmuladd(t4, t97, -t100)
+        + (T::fmuladd(s_q3, t48, t101) + T::fmuladd(s_q1, t94, t101));
     let t103 = p.l3 * t102;
     let t104 = t55 * t75;
-    let t105 = c_q3 * t68 - t104 - (t104 + s_q2 * t97);
+    let t105 = T::fmuladd(c_q3, t68, -t104) - T::fmuladd(s_q2, t97, t104);
     let t106 = p.l3 * t105;
     let t107 = t55 * t74;
-    let t108 = t107 + s_q3 * t68 + (t107 + s_q2 * t94);
+    let t108 = T::fmuladd(s_q3, t68, t107) + T::fmuladd(s_q2, t94, t107);
     let t109 = t47 * t75;
     let t110 = t53 * t74;
-    let t111 = c_q3 * t50 - t109 + (c_q1 * t97 - t109)
-        + (t110 + s_q3 * t63 + (t110 + t2 * t94));
+    let t111 = T::fmuladd(c_q3, t50, -t109) + T::fmuladd(c_q1, t97, -t109)
+        + (T::fmuladd(s_q3, t63, t110) + T::fmuladd(t2, t94, t110));
     let t112 = t46 * t75;
     let t113 = t54 * t74;
-    let t114 = c_q3 * t48 - t112 - (t112 + s_q1 * t97)
-        + (t4 * t94 - t113 - (t113 + s_q3 * t66));
+    let t114 = T::fmuladd(c_q3, t48, -t112) - T::fmuladd(s_q1, t97, t112)
+        + (T::fmuladd(t4, t94, -t113) - T::fmuladd(s_q3, t66, t113));
     let t115 = c_q4 * dq4;
     let t116 = s_q4 * dq4;
-    let t117 = s_q4 * t56 + t3 * t115 - (c_q4 * t76 - t9 * t116);
-    let t118 = c_q4 * t77 + t11 * t116 + (s_q4 * t57 + t5 * t115);
-    let t119 = c_q4 * t78 - t13 * t116 + (c_q2 * t115 - s_q4 * t52);
-    let t120 = s_q4 * t76 + t9 * t115 + (c_q4 * t56 - t3 * t116);
-    let t121 = t11 * t115 - s_q4 * t77 + (c_q4 * t57 - t5 * t116);
-    let t122 = c_q4 * t52 + c_q2 * t116 + (s_q4 * t78 + t13 * t115);
+    let t117 = T::fmuladd(t3, t115, s_q4 * t56) - T::fmuladd(-t9, t116, c_q4 * t76);
+    let t118 = T::fmuladd(t11, t116, c_q4 * t77) + T::fmuladd(t5, t115, s_q4 * t57);
+    let t119 = T::fmuladd(-t13, t116, c_q4 * t78) + T::fmuladd(-s_q4, t52, c_q2 * t115);
+    let t120 = T::fmuladd(t9, t115, s_q4 * t76) + T::fmuladd(-t3, t116, c_q4 * t56);
+    let t121 = T::fmuladd(-s_q4, t77, t11 * t115) + T::fmuladd(-t5, t116, c_q4 * t57);
+    let t122 = T::fmuladd(c_q2, t116, c_q4 * t52) + T::fmuladd(t13, t115, s_q4 * t78);
     let t123 = t21 - t20;
     let t124 = p.l4 * t123;
-    let t125 = t2 * s_q4 + c_q4 * t82;
+    let t125 = T::fmuladd(c_q4, t82, t2 * s_q4);
     let t126 = p.l4 * t125;
     let t127 = t8 * c_q4;
     let t128 = p.l4 * t127;
     let t129 = t19 * p.l4;
     let t130 = t16 - t17;
     let t131 = p.l4 * t130;
-    let t132 = c_q4 * t85 + t4 * s_q4;
+    let t132 = T::fmuladd(t4, s_q4, c_q4 * t85);
     let t133 = p.l4 * t132;
     let t134 = t10 * c_q4;
     let t135 = p.l4 * t134;
     let t136 = t23 * p.l4;
-    let t137 = c_q4 * t88 - s_q2 * s_q4;
+    let t137 = T::fmuladd(-s_q2, s_q4, c_q4 * t88);
     let t138 = p.l4 * t137;
     let t139 = t12 * c_q4;
     let t140 = p.l4 * t139;
     let t141 = t25 * p.l4;
-    let t142 = t2 * c_q4 - s_q4 * t82;
-    let t143 = t4 * c_q4 - s_q4 * t85;
-    let t144 = s_q2 * c_q4 + s_q4 * t88;
+    let t142 = T::fmuladd(-s_q4, t82, t2 * c_q4);
+    let t143 = T::fmuladd(-s_q4, t85, t4 * c_q4);
+    let t144 = T::fmuladd(s_q4, t88, s_q2 * c_q4);
     let t145 = t8 * s_q4;
     let t146 = t10 * s_q4;
     let t147 = t12 * s_q4;
     let t148 = t56 * t115;
-    let t149 = c_q4 * ddq4 - dq4 * t116;
+    let t149 = T::fmuladd(-dq4, t116, c_q4 * ddq4);
     let t150 = t76 * t116;
-    let t151 = dq4 * t115 + s_q4 * ddq4;
-    let t152 = t148 + s_q4 * t71 + (t148 + t3 * t149)
-        - (c_q4 * t98 - t150 - (t150 + t9 * t151));
+    let t151 = T::fmuladd(s_q4, ddq4, dq4 * t115);
+    let t152 = T::fmuladd(s_q4, t71, t148) + T::fmuladd(t3, t149, t148)
+        - (T::fmuladd(c_q4, t98, -t150) - T::fmuladd(t9, t151, t150));
     let t153 = p.l4 * t152;
     let t154 = t77 * t116;
     let t155 = t57 * t115;
-    let t156 = c_q4 * t102 - t154 + (t11 * t151 - t154)
-        + (t155 + s_q4 * t73 + (t155 + t5 * t149));
+    let t156 = T::fmuladd(c_q4, t102, -t154) + T::fmuladd(t11, t151, -t154)
+        + (T::fmuladd(s_q4, t73, t155) + T::fmuladd(t5, t149, t155));
     let t157 = p.l4 * t156;
     let t158 = t78 * t116;
     let t159 = t52 * t115;
-    let t160 = c_q4 * t105 - t158 - (t158 + t13 * t151)
-        + (c_q2 * t149 - t159 - (t159 + s_q4 * t62));
+    let t160 = T::fmuladd(c_q4, t105, -t158) - T::fmuladd(t13, t151, t158)
+        + (T::fmuladd(c_q2, t149, -t159) - T::fmuladd(s_q4, t62, t159));
     let t161 = p.l4 * t160;
     let t162 = t76 * t115;
     let t163 = t56 * t116;
-    let t164 = t162 + s_q4 * t98 + (t162 + t9 * t149)
-        + (c_q4 * t71 - t163 - (t163 + t3 * t151));
+    let t164 = T::fmuladd(s_q4, t98, t162) + T::fmuladd(t9, t149, t162)
+        + (T::fmuladd(c_q4, t71, -t163) - T::fmuladd(t3, t151, t163));
     let t165 = t77 * t115;
     let t166 = t57 * t116;
-    let t167 = t11 * t149 - t165 - (t165 + s_q4 * t102)
-        + (c_q4 * t73 - t166 - (t166 + t5 * t151));
+    let t167 = T::fmuladd(t11, t149, -t165) - T::fmuladd(s_q4, t102, t165)
+        + (T::fmuladd(c_q4, t73, -t166) - T::fmuladd(t5, t151, t166));
     let t168 = t52 * t116;
     let t169 = t78 * t115;
-    let t170 = c_q4 * t62 - t168 + (c_q2 * t151 - t168)
-        + (t169 + s_q4 * t105 + (t169 + t13 * t149));
+    let t170 = T::fmuladd(c_q4, t62, -t168) + T::fmuladd(c_q2, t151, -t168)
+        + (T::fmuladd(s_q4, t105, t169) + T::fmuladd(t13, t149, t169));
     let t171 = s_q5 * dq5;
     let t172 = c_q5 * dq5;
-    let t173 = c_q5 * t117 - t18 * t171 - (t8 * t172 - s_q5 * t79);
-    let t174 = c_q5 * t118 + t22 * t171 + (s_q5 * t80 + t10 * t172);
-    let t175 = c_q5 * t119 - t24 * t171 - (s_q5 * t81 + t12 * t172);
-    let t176 = s_q5 * t117 + t18 * t172 - (c_q5 * t79 + t8 * t171);
-    let t177 = c_q5 * t80 - t10 * t171 + (t22 * t172 - s_q5 * t118);
-    let t178 = c_q5 * t81 - t12 * t171 + (s_q5 * t119 + t24 * t172);
-    let t179 = t32 + c_q5 * t123;
+    let t173 = T::fmuladd(-t18, t171, c_q5 * t117) - T::fmuladd(-s_q5, t79, t8 * t172);
+    let t174 = T::fmuladd(t22, t171, c_q5 * t118) + T::fmuladd(t10, t172, s_q5 * t80);
+    let t175 = T::fmuladd(-t24, t171, c_q5 * t119) - T::fmuladd(t12, t172, s_q5 * t81);
+    let t176 = T::fmuladd(t18, t172, s_q5 * t117) - T::fmuladd(t8, t171, c_q5 * t79);
+    let t177 = T::fmuladd(-t10, t171, c_q5 * t80) + T::fmuladd(-s_q5, t118, t22 * t172);
+    let t178 = T::fmuladd(-t12, t171, c_q5 * t81) + T::fmuladd(t24, t172, s_q5 * t119);
+    let t179 = T::fmuladd(c_q5, t123, t32);
     let t180 = p.l5 * t179;
-    let t181 = c_q5 * t125 - s_q5 * t92;
+    let t181 = T::fmuladd(-s_q5, t92, c_q5 * t125);
     let t182 = p.l5 * t181;
-    let t183 = t9 * s_q5 - c_q5 * t127;
+    let t183 = T::fmuladd(-c_q5, t127, t9 * s_q5);
     let t184 = p.l5 * t183;
     let t185 = t19 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t27 * p.l5;
-    let t188 = t28 + c_q5 * t130;
+    let t188 = T::fmuladd(c_q5, t130, t28);
     let t189 = p.l5 * t188;
-    let t190 = c_q5 * t132 - s_q5 * t93;
+    let t190 = T::fmuladd(-s_q5, t93, c_q5 * t132);
     let t191 = p.l5 * t190;
-    let t192 = c_q5 * t134 + t11 * s_q5;
+    let t192 = T::fmuladd(t11, s_q5, c_q5 * t134);
     let t193 = p.l5 * t192;
     let t194 = t23 * c_q5;
     let t195 = p.l5 * t194;
     let t196 = t31 * p.l5;
-    let t197 = c_q5 * t137 - s_q5 * t91;
+    let t197 = T::fmuladd(-s_q5, t91, c_q5 * t137);
     let t198 = p.l5 * t197;
-    let t199 = c_q5 * t139 + t13 * s_q5;
+    let t199 = T::fmuladd(t13, s_q5, c_q5 * t139);
     let t200 = p.l5 * t199;
     let t201 = t25 * c_q5;
     let t202 = p.l5 * t201;
     let t203 = t34 * p.l5;
     let t204 = t117 * t171;
-    let t205 = dq5 * t172 + s_q5 * ddq5;
-    let t206 = c_q5 * ddq5 - dq5 * t171;
+    let t205 = T::fmuladd(s_q5, ddq5, dq5 * t172);
+    let t206 = T::fmuladd(-dq5, t171, c_q5 * ddq5);
     let t207 = t79 * t172;
-    let t208 = c_q5 * t152 - t204 - (t204 + t18 * t205)
-        - (t8 * t206 - t207 - (t207 + s_q5 * t111));
+    let t208 = T::fmuladd(c_q5, t152, -t204) - T::fmuladd(t18, t205, t204)
+        - (T::fmuladd(t8, t206, -t207) - T::fmuladd(s_q5, t111, t207));
     let t209 = p.l5 * t208;
     let t210 = t118 * t171;
     let t211 = t80 * t172;
-    let t212 = c_q5 * t156 - t210 + (t22 * t205 - t210)
-        + (t211 + s_q5 * t114 + (t211 + t10 * t206));
+    let t212 = T::fmuladd(c_q5, t156, -t210) + T::fmuladd(t22, t205, -t210)
+        + (T::fmuladd(s_q5, t114, t211) + T::fmuladd(t10, t206, t211));
     let t213 = p.l5 * t212;
     let t214 = t119 * t171;
     let t215 = t81 * t172;
-    let t216 = c_q5 * t160 - t214 - (t214 + t24 * t205)
-        - (t215 + s_q5 * t108 + (t215 + t12 * t206));
+    let t216 = T::fmuladd(c_q5, t160, -t214) - T::fmuladd(t24, t205, t214)
+        - (T::fmuladd(s_q5, t108, t215) + T::fmuladd(t12, t206, t215));
     let t217 = p.l5 * t216;
     let t218 = t81 * t171;
     let t219 = t119 * t172;
@@ -5353,40 +7263,40 @@ pub fn contribution_link6<T: crate::Real>(
     let t223 = t118 * t172;
     let t224 = s_q6 * dq6;
     let t225 = c_q6 * dq6;
-    let t226 = c_q6 * t173 - t29 * t224 + (s_q6 * t120 + t19 * t225);
-    let t227 = c_q6 * t174 + t33 * t224 + (s_q6 * t121 + t23 * t225);
-    let t228 = c_q6 * t175 - t35 * t224 + (t25 * t225 - s_q6 * t122);
-    let t229 = c_q6 * t120 - t19 * t224 - (s_q6 * t173 + t29 * t225);
-    let t230 = t33 * t225 - s_q6 * t174 + (c_q6 * t121 - t23 * t224);
-    let t231 = c_q6 * t122 + t25 * t224 + (s_q6 * t175 + t35 * t225);
-    let t232 = t45 * t228 + (t39 * t226 + t43 * t227);
-    let t233 = t27 * t229 - t31 * t230 - t34 * t231;
-    let t234 = t44 * t178 + (t37 * t176 + t41 * t177);
-    let t235 = t40 + c_q6 * t179;
-    let t236 = c_q6 * t181 + s_q6 * t142;
-    let t237 = c_q6 * t183 + s_q6 * t145;
-    let t238 = c_q6 * t185 + s_q6 * t130;
-    let t239 = c_q6 * t188 - t36;
-    let t240 = c_q6 * t190 + s_q6 * t143;
-    let t241 = c_q6 * t192 - s_q6 * t146;
-    let t242 = c_q6 * t194 + t22 * s_q6;
-    let t243 = c_q6 * t197 - s_q6 * t144;
-    let t244 = s_q6 * t147 - c_q6 * t199;
-    let t245 = c_q6 * t201 - t24 * s_q6;
+    let t226 = T::fmuladd(-t29, t224, c_q6 * t173) + T::fmuladd(t19, t225, s_q6 * t120);
+    let t227 = T::fmuladd(t33, t224, c_q6 * t174) + T::fmuladd(t23, t225, s_q6 * t121);
+    let t228 = T::fmuladd(-t35, t224, c_q6 * t175) + T::fmuladd(-s_q6, t122, t25 * t225);
+    let t229 = T::fmuladd(-t19, t224, c_q6 * t120) - T::fmuladd(t29, t225, s_q6 * t173);
+    let t230 = T::fmuladd(-s_q6, t174, t33 * t225) + T::fmuladd(-t23, t224, c_q6 * t121);
+    let t231 = T::fmuladd(t25, t224, c_q6 * t122) + T::fmuladd(t35, t225, s_q6 * t175);
+    let t232 = T::fmuladd(t45, t228, T::fmuladd(t43, t227, t39 * t226));
+    let t233 = T::fmuladd(-t34, t231, T::fmuladd(-t31, t230, t27 * t229));
+    let t234 = T::fmuladd(t44, t178, T::fmuladd(t41, t177, t37 * t176));
+    let t235 = T::fmuladd(c_q6, t179, t40);
+    let t236 = T::fmuladd(s_q6, t142, c_q6 * t181);
+    let t237 = T::fmuladd(s_q6, t145, c_q6 * t183);
+    let t238 = T::fmuladd(s_q6, t130, c_q6 * t185);
+    let t239 = T::fmuladd(c_q6, t188, -t36);
+    let t240 = T::fmuladd(s_q6, t143, c_q6 * t190);
+    let t241 = T::fmuladd(-s_q6, t146, c_q6 * t192);
+    let t242 = T::fmuladd(t22, s_q6, c_q6 * t194);
+    let t243 = T::fmuladd(-s_q6, t144, c_q6 * t197);
+    let t244 = T::fmuladd(-c_q6, t199, s_q6 * t147);
+    let t245 = T::fmuladd(-t24, s_q6, c_q6 * t201);
     let t246 = t173 * t224;
-    let t247 = dq6 * t225 + s_q6 * ddq6;
+    let t247 = T::fmuladd(s_q6, ddq6, dq6 * t225);
     let t248 = t120 * t225;
-    let t249 = c_q6 * ddq6 - dq6 * t224;
-    let t250 = c_q6 * t208 - t246 - (t246 + t29 * t247)
-        + (t248 + s_q6 * t164 + (t248 + t19 * t249));
+    let t249 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
+    let t250 = T::fmuladd(c_q6, t208, -t246) - T::fmuladd(t29, t247, t246)
+        + (T::fmuladd(s_q6, t164, t248) + T::fmuladd(t19, t249, t248));
     let t251 = t174 * t224;
     let t252 = t121 * t225;
-    let t253 = c_q6 * t212 - t251 + (t33 * t247 - t251)
-        + (t252 + s_q6 * t167 + (t252 + t23 * t249));
+    let t253 = T::fmuladd(c_q6, t212, -t251) + T::fmuladd(t33, t247, -t251)
+        + (T::fmuladd(s_q6, t167, t252) + T::fmuladd(t23, t249, t252));
     let t254 = t175 * t224;
     let t255 = t122 * t225;
-    let t256 = c_q6 * t216 - t254 - (t254 + t35 * t247)
-        + (t25 * t249 - t255 - (t255 + s_q6 * t170));
+    let t256 = T::fmuladd(c_q6, t216, -t254) - T::fmuladd(t35, t247, t254)
+        + (T::fmuladd(t25, t249, -t255) - T::fmuladd(s_q6, t170, t255));
     let t257 = t120 * t224;
     let t258 = t173 * t225;
     let t259 = t174 * t225;
@@ -5394,95 +7304,280 @@ pub fn contribution_link6<T: crate::Real>(
     let t261 = t122 * t224;
     let t262 = t175 * t225;
     let t263 = p.m6
-        * (t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209
-            - p.l6 * t250);
+        * T::fmuladd(
+            -p.l6,
+            t250,
+            t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209,
+        );
     let t264 = p.m6
-        * (t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217) + p.l6 * t256);
+        * T::fmuladd(
+            p.l6,
+            t256,
+            t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217),
+        );
     let t265 = t232 * p.ixx6;
     let t266 = t233 * p.iyy6;
     let t267 = t234 * p.izz6;
-    let t268 = (t176 * t229
-        + t27
-            * (c_q6 * t164 - t257 - (t257 + t19 * t247)
-                - (t258 + s_q6 * t208 + (t258 + t29 * t249)))
-        - (t177 * t230
-            + t31
-                * (t33 * t249 - t259 - (t259 + s_q6 * t212)
-                    + (c_q6 * t167 - t260 - (t260 + t23 * t247))))
-        - (t178 * t231
-            + t34
-                * (c_q6 * t170 - t261 + (t25 * t247 - t261)
-                    + (t262 + s_q6 * t216 + (t262 + t35 * t249))))) * p.iyy6
-        + (t234 * t265 - t232 * t267);
-    let t269 = (t178 * t228
-        + t44
-            * (c_q5 * t108 - t218 - (t218 + t12 * t205)
-                + (t219 + s_q5 * t160 + (t219 + t24 * t206)))
-        + (t176 * t226
-            + t37
-                * (t220 + s_q5 * t152 + (t220 + t18 * t206)
-                    - (c_q5 * t111 - t221 + (t8 * t205 - t221)))
-            + (t41
-                * (c_q5 * t114 - t222 - (t222 + t10 * t205)
-                    + (t22 * t206 - t223 - (t223 + s_q5 * t156))) - t177 * t227)))
-        * p.izz6 + (t232 * t266 - t233 * t265);
-    let t270 = p.m6
-        * (t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213)
-            + p.l6 * t253) + p.g * p.m6;
+    let t268 = T::fmuladd(
+        T::fmuladd(
+            t27,
+            T::fmuladd(c_q6, t164, -t257) - T::fmuladd(t19, t247, t257)
+                - (T::fmuladd(s_q6, t208, t258) + T::fmuladd(t29, t249, t258)),
+            t176 * t229,
+        )
+            - T::fmuladd(
+                t31,
+                T::fmuladd(t33, t249, -t259) - T::fmuladd(s_q6, t212, t259)
+                    + (T::fmuladd(c_q6, t167, -t260) - T::fmuladd(t23, t247, t260)),
+                t177 * t230,
+            )
+            - T::fmuladd(
+                t34,
+                T::fmuladd(c_q6, t170, -t261) + T::fmuladd(t25, t247, -t261)
+                    + (T::fmuladd(s_q6, t216, t262) + T::fmuladd(t35, t249, t262)),
+                t178 * t231,
+            ),
+        p.iyy6,
+        T::fmuladd(-t232, t267, t234 * t265),
+    );
+    let t269 = T::fmuladd(
+        T::fmuladd(
+            t44,
+            T::fmuladd(c_q5, t108, -t218) - T::fmuladd(t12, t205, t218)
+                + (T::fmuladd(s_q5, t160, t219) + T::fmuladd(t24, t206, t219)),
+            t178 * t228,
+        )
+            + (T::fmuladd(
+                t37,
+                T::fmuladd(s_q5, t152, t220) + T::fmuladd(t18, t206, t220)
+                    - (T::fmuladd(c_q5, t111, -t221) + T::fmuladd(t8, t205, -t221)),
+                t176 * t226,
+            )
+                + T::fmuladd(
+                    -t177,
+                    t227,
+                    t41
+                        * (T::fmuladd(c_q5, t114, -t222) - T::fmuladd(t10, t205, t222)
+                            + (T::fmuladd(t22, t206, -t223)
+                                - T::fmuladd(s_q5, t156, t223))),
+                )),
+        p.izz6,
+        T::fmuladd(-t233, t265, t232 * t266),
+    );
+    let t270 = T::fmuladd(
+        p.g,
+        p.m6,
+        p.m6
+            * T::fmuladd(
+                p.l6,
+                t253,
+                t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213),
+            ),
+    );
     let t271 = tau6
-        - ((t45 * t256 - t228 * t231
-            + (t226 * t229 + t39 * t250 + (t227 * t230 + t43 * t253))) * p.ixx6
-            + (t233 * t267 - t234 * t266));
+        - T::fmuladd(
+            T::fmuladd(-t228, t231, t45 * t256)
+                + (T::fmuladd(t39, t250, t226 * t229)
+                    + T::fmuladd(t43, t253, t227 * t230)),
+            p.ixx6,
+            T::fmuladd(-t234, t266, t233 * t267),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t39 * t235 + t43 * t239) * t271
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180 - t180
-                        - p.l6 * t235) * t263
-                        + (t189
-                            + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189)
-                            + p.l6 * t239) * t270)
-                    - (t27 * (t42 - s_q6 * t179) + t31 * (t38 + s_q6 * t188)) * t268
-                    - (t37 * (s_q5 * t123 - t30) + t41 * (t26 - s_q5 * t130)) * t269,
-                (t45 * t243 + (t39 * t236 + t43 * t240)) * t271
-                    + ((t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182)
-                        + p.l6 * t236) * t263
-                        - (t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191)
-                            + p.l6 * t240) * t270
-                        - (t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198)
-                            + p.l6 * t243) * t264)
-                    - (t27 * (c_q6 * t142 - s_q6 * t181)
-                        - t31 * (c_q6 * t143 - s_q6 * t190)
-                        - t34 * (c_q6 * t144 + s_q6 * t197)) * t268
-                    - (t44 * (c_q5 * t91 + s_q5 * t137)
-                        + (t37 * (s_q5 * t125 + c_q5 * t92)
-                            - t41 * (c_q5 * t93 + s_q5 * t132))) * t269,
-                (t45 * t244 + (t39 * t237 + t43 * t241)) * t271
-                    - ((p.l6 * t244 - (t200 + (t140 + (t90 + t90 + t140) + t200))) * t264
-                        + ((t128 + (t84 + t84 + t128) - t184 - t184 - p.l6 * t237) * t263
-                            + (t193 + (t135 + (t87 + t87 + t135) + t193) + p.l6 * t241)
-                                * t270))
-                    - (t27 * (c_q6 * t145 - s_q6 * t183)
-                        + t31 * (s_q6 * t192 + c_q6 * t146)
-                        + t34 * (c_q6 * t147 + s_q6 * t199)) * t268
-                    - (t44 * (t13 * c_q5 - s_q5 * t139)
-                        + (t41 * (t11 * c_q5 - s_q5 * t134)
-                            - t37 * (s_q5 * t127 + t9 * c_q5))) * t269,
-                (t45 * t245 + (t39 * t238 + t43 * t242)) * t271
-                    + ((t186 + (t129 + t129 + t186) + p.l6 * t238) * t263
-                        - (t195 + (t136 + t136 + t195) + p.l6 * t242) * t270
-                        - (t202 + (t141 + t141 + t202) + p.l6 * t245) * t264)
-                    - (t27 * (c_q6 * t130 - s_q6 * t185)
-                        - t31 * (t22 * c_q6 - s_q6 * t194)
-                        - t34 * (t24 * c_q6 + s_q6 * t201)) * t268
-                    - (t44 * (t25 * s_q5) + (t37 * (t19 * s_q5) - t41 * (t23 * s_q5)))
-                        * t269,
-                (t203 + t203 + p.l6 * (t34 * c_q6)) * t264
-                    - ((t187 + t187 + p.l6 * (t27 * c_q6)) * t263
-                        + (t196 + t196 + p.l6 * (t31 * c_q6)) * t270)
-                    - (t27 * (t27 * s_q6) + t31 * (t31 * s_q6) + t34 * (t34 * s_q6))
-                        * t268 - (t35 * t44 + (t29 * t37 + t33 * t41)) * t269,
-                t271 + (t39 * p.l6 * t263 - t43 * p.l6 * t270 - t45 * p.l6 * t264),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t41,
+                        T::fmuladd(-s_q5, t130, t26),
+                        t37 * T::fmuladd(s_q5, t123, -t30),
+                    ),
+                    t269,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t31,
+                            T::fmuladd(s_q6, t188, t38),
+                            t27 * T::fmuladd(-s_q6, t179, t42),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t43, t239, t39 * t235),
+                            t271,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t239,
+                                    t189
+                                        + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189),
+                                ),
+                                t270,
+                                T::fmuladd(
+                                    -p.l6,
+                                    t235,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180
+                                        - t180,
+                                ) * t263,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        T::fmuladd(s_q5, t137, c_q5 * t91),
+                        T::fmuladd(
+                            -t41,
+                            T::fmuladd(s_q5, t132, c_q5 * t93),
+                            t37 * T::fmuladd(c_q5, t92, s_q5 * t125),
+                        ),
+                    ),
+                    t269,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q6, t197, c_q6 * t144),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q6, t190, c_q6 * t143),
+                                t27 * T::fmuladd(-s_q6, t181, c_q6 * t142),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t243, T::fmuladd(t43, t240, t39 * t236)),
+                            t271,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l6,
+                                    t243,
+                                    t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198),
+                                ),
+                                t264,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l6,
+                                        t240,
+                                        t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191),
+                                    ),
+                                    t270,
+                                    T::fmuladd(
+                                        p.l6,
+                                        t236,
+                                        t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182),
+                                    ) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        T::fmuladd(-s_q5, t139, t13 * c_q5),
+                        T::fmuladd(
+                            -t37,
+                            T::fmuladd(t9, c_q5, s_q5 * t127),
+                            t41 * T::fmuladd(-s_q5, t134, t11 * c_q5),
+                        ),
+                    ),
+                    t269,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            T::fmuladd(s_q6, t199, c_q6 * t147),
+                            T::fmuladd(
+                                t31,
+                                T::fmuladd(c_q6, t146, s_q6 * t192),
+                                t27 * T::fmuladd(-s_q6, t183, c_q6 * t145),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t244, T::fmuladd(t43, t241, t39 * t237)),
+                            t271,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t244,
+                                    -(t200 + (t140 + (t90 + t90 + t140) + t200)),
+                                ),
+                                t264,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        p.l6,
+                                        t241,
+                                        t193 + (t135 + (t87 + t87 + t135) + t193),
+                                    ),
+                                    t270,
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t237,
+                                        t128 + (t84 + t84 + t128) - t184 - t184,
+                                    ) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        t25 * s_q5,
+                        T::fmuladd(-t41, t23 * s_q5, t37 * (t19 * s_q5)),
+                    ),
+                    t269,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q6, t201, t24 * c_q6),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q6, t194, t22 * c_q6),
+                                t27 * T::fmuladd(-s_q6, t185, c_q6 * t130),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t245, T::fmuladd(t43, t242, t39 * t238)),
+                            t271,
+                            T::fmuladd(
+                                -T::fmuladd(p.l6, t245, t202 + (t141 + t141 + t202)),
+                                t264,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l6, t242, t195 + (t136 + t136 + t195)),
+                                    t270,
+                                    T::fmuladd(p.l6, t238, t186 + (t129 + t129 + t186)) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t35, t44, T::fmuladd(t33, t41, t29 * t37)),
+                    t269,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            t34 * s_q6,
+                            T::fmuladd(t31, t31 * s_q6, t27 * (t27 * s_q6)),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(p.l6, t34 * c_q6, t203 + t203),
+                            t264,
+                            -T::fmuladd(
+                                T::fmuladd(p.l6, t31 * c_q6, t196 + t196),
+                                t270,
+                                T::fmuladd(p.l6, t27 * c_q6, t187 + t187) * t263,
+                            ),
+                        ),
+                    ),
+                ),
+                t271
+                    + T::fmuladd(
+                        -t45 * p.l6,
+                        t264,
+                        T::fmuladd(-t43 * p.l6, t270, t39 * p.l6 * t263),
+                    ),
             ],
         ]),
     )

@@ -231,13 +231,24 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -262,7 +273,7 @@ pub fn mass_matrix<T: crate::Real>(
     let t21 = T::lit(2.0) * t20;
     let t22 = p.m8 * (t6 * t6);
     let t23 = p.m7 + p.m8;
-    let t24 = p.l7 * p.m7 + (t17 + p.m8 * t6);
+    let t24 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t17));
     let t25 = p.ixx7 + t12 + (t15 + t21 + t22);
     let t26 = s_q7 * t24;
     let t27 = c_q7 * t24;
@@ -271,22 +282,22 @@ pub fn mass_matrix<T: crate::Real>(
     let t30 = T::lit(2.0) * t29;
     let t31 = t23 * (t5 * t5);
     let t32 = p.m6 + t23;
-    let t33 = p.l6 * p.m6 + (t27 + t5 * t23);
-    let t34 = s_q6 * t18 - c_q6 * t33;
-    let t35 = s_q6 * t33 + c_q6 * t18;
+    let t33 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t23, t27));
+    let t34 = T::fmuladd(-c_q6, t33, s_q6 * t18);
+    let t35 = T::fmuladd(c_q6, t18, s_q6 * t33);
     let t36 = t4 * t34;
     let t37 = (-T::lit(2.0)) * t36;
     let t38 = t32 * (t4 * t4);
     let t39 = p.m5 + t32;
-    let t40 = t34 - t4 * t32 - p.l5 * p.m5;
-    let t41 = c_q5 * t26 - s_q5 * t40;
-    let t42 = s_q5 * t26 + c_q5 * t40;
+    let t40 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t32, t34));
+    let t41 = T::fmuladd(-s_q5, t40, c_q5 * t26);
+    let t42 = T::fmuladd(c_q5, t40, s_q5 * t26);
     let t43 = t3 * t42;
     let t44 = (-T::lit(2.0)) * t43;
     let t45 = t39 * (t3 * t3);
     let t46 = p.m4 + t39;
-    let t47 = t42 - t3 * t39 - p.l4 * p.m4;
-    let t48 = c_q4 * t47 + s_q4 * t35;
+    let t47 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t39, t42));
+    let t48 = T::fmuladd(s_q4, t35, c_q4 * t47);
     let t49 = s_q4 * t47;
     let t50 = c_q4 * t35;
     let t51 = t49 - t50;
@@ -294,156 +305,238 @@ pub fn mass_matrix<T: crate::Real>(
     let t53 = (-T::lit(2.0)) * t52;
     let t54 = t46 * (t2 * t2);
     let t55 = p.m3 + t46;
-    let t56 = t48 - t2 * t46 - p.l3 * p.m3;
-    let t57 = s_q3 * t41 + c_q3 * t56;
+    let t56 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t46, t48));
+    let t57 = T::fmuladd(c_q3, t56, s_q3 * t41);
     let t58 = t1 * t57;
     let t59 = (-T::lit(2.0)) * t58;
     let t60 = t55 * (t1 * t1);
     let t61 = s_q3 * (t50 - t49);
     let t62 = s_q4 * t41;
-    let t63 = c_q3 * t42 + s_q3 * (c_q4 * t41);
+    let t63 = T::fmuladd(s_q3, c_q4 * t41, c_q3 * t42);
     let t64 = s_q5 * t35;
     let t65 = c_q5 * t35;
-    let t66 = s_q4 * t65 + c_q4 * t34;
-    let t67 = c_q3 * t64 + s_q3 * (c_q4 * t65 - s_q4 * t34);
+    let t66 = T::fmuladd(c_q4, t34, s_q4 * t65);
+    let t67 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t34, c_q4 * t65), c_q3 * t64);
     let t68 = c_q6 * t26;
     let t69 = s_q6 * t26;
-    let t70 = c_q5 * t27 - s_q5 * t68;
-    let t71 = s_q5 * t27 + c_q5 * t68;
-    let t72 = s_q4 * t71 + c_q4 * t69;
-    let t73 = c_q3 * t70 - s_q3 * (c_q4 * t71 - s_q4 * t69);
+    let t70 = T::fmuladd(-s_q5, t68, c_q5 * t27);
+    let t71 = T::fmuladd(c_q5, t68, s_q5 * t27);
+    let t72 = T::fmuladd(c_q4, t69, s_q4 * t71);
+    let t73 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t69, c_q4 * t71), c_q3 * t70);
     let t74 = t15 + t20;
     let t75 = s_q7 * t18;
     let t76 = c_q7 * t18;
     let t77 = s_q7 * t74;
     let t78 = t5 * t75;
-    let t79 = c_q7 * t74 + t5 * t17;
-    let t80 = c_q6 * t76 + s_q6 * t17;
-    let t81 = s_q6 * t76 - c_q6 * t17;
-    let t82 = c_q6 * t77 + s_q6 * t78;
-    let t83 = t79 - t4 * t81;
-    let t84 = s_q6 * t77 - c_q6 * t78 - t4 * t75;
-    let t85 = c_q5 * t75 + s_q5 * t80;
-    let t86 = c_q5 * t80 - s_q5 * t75;
-    let t87 = s_q5 * t83 + c_q5 * t82;
-    let t88 = c_q5 * t83 - s_q5 * t82 - t3 * t81;
-    let t89 = t84 - t3 * t85;
-    let t90 = s_q4 * t86 + c_q4 * t81;
-    let t91 = c_q4 * t87 - s_q4 * t89;
-    let t92 = t88 - t2 * t90;
-    let t93 = s_q4 * t87 + c_q4 * t89 - t2 * t85;
-    let t94 = c_q3 * t85 + s_q3 * (c_q4 * t86 - s_q4 * t81);
-    let t95 = c_q3 * t92 - s_q3 * t91 - t1 * t90;
-    let t96 = s_q2 * (s_q3 * t92 + c_q3 * t91) + c_q2 * (t93 - t1 * t94) - t0 * t94;
+    let t79 = T::fmuladd(t5, t17, c_q7 * t74);
+    let t80 = T::fmuladd(s_q6, t17, c_q6 * t76);
+    let t81 = T::fmuladd(-c_q6, t17, s_q6 * t76);
+    let t82 = T::fmuladd(s_q6, t78, c_q6 * t77);
+    let t83 = T::fmuladd(-t4, t81, t79);
+    let t84 = T::fmuladd(-t4, t75, T::fmuladd(-c_q6, t78, s_q6 * t77));
+    let t85 = T::fmuladd(s_q5, t80, c_q5 * t75);
+    let t86 = T::fmuladd(-s_q5, t75, c_q5 * t80);
+    let t87 = T::fmuladd(c_q5, t82, s_q5 * t83);
+    let t88 = T::fmuladd(-t3, t81, T::fmuladd(-s_q5, t82, c_q5 * t83));
+    let t89 = T::fmuladd(-t3, t85, t84);
+    let t90 = T::fmuladd(c_q4, t81, s_q4 * t86);
+    let t91 = T::fmuladd(-s_q4, t89, c_q4 * t87);
+    let t92 = T::fmuladd(-t2, t90, t88);
+    let t93 = T::fmuladd(-t2, t85, T::fmuladd(c_q4, t89, s_q4 * t87));
+    let t94 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t81, c_q4 * t86), c_q3 * t85);
+    let t95 = T::fmuladd(-t1, t90, T::fmuladd(-s_q3, t91, c_q3 * t92));
+    let t96 = T::fmuladd(
+        -t0,
+        t94,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t94, t93),
+            s_q2 * T::fmuladd(c_q3, t91, s_q3 * t92),
+        ),
+    );
     let t97 = p.iyy7
-        + (t21 + (s_q8 * (s_q8 * t16) + c_q8 * (c_q8 * p.iyy8) - (t20 + t20)));
-    let t98 = p.ixx6 + t11 + (t31 + (t30 + (c_q7 * (c_q7 * t25) + s_q7 * (s_q7 * t97))));
+        + (t21 + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t16)) - (t20 + t20)));
+    let t98 = p.ixx6 + t11
+        + (t31 + (t30 + T::fmuladd(s_q7, s_q7 * t97, c_q7 * (c_q7 * t25))));
     let t99 = p.ixx5 + t10 + (t38 + (t37 + t98));
     let t100 = c_q7 * t97;
-    let t101 = t5 * t26 + (c_q7 * t28 - s_q7 * t100);
+    let t101 = T::fmuladd(t5, t26, T::fmuladd(-s_q7, t100, c_q7 * t28));
     let t102 = s_q8 * p.iyy8;
-    let t103 = c_q8 * t102 - s_q8 * t19 - t6 * t18;
+    let t103 = T::fmuladd(-t6, t18, T::fmuladd(-s_q8, t19, c_q8 * t102));
     let t104 = s_q7 * t103;
-    let t105 = c_q6 * t101 + s_q6 * t104;
-    let t106 = t4 * t26 + t105;
+    let t105 = T::fmuladd(s_q6, t104, c_q6 * t101);
+    let t106 = T::fmuladd(t4, t26, t105);
     let t107 = s_q5 * t106;
     let t108 = c_q5 * t106;
-    let t109 = p.iyy6 + (t30 + (s_q7 * t28 + c_q7 * t100 - (t29 + t29)));
+    let t109 = p.iyy6 + (t30 + (T::fmuladd(c_q7, t100, s_q7 * t28) - (t29 + t29)));
     let t110 = c_q7 * t103;
-    let t111 = t110 - t5 * t18;
+    let t111 = T::fmuladd(-t5, t18, t110);
     let t112 = s_q6 * t111;
     let t113 = c_q6 * t111;
-    let t114 = p.izz7 + t12 + (t22 + (t21 + (c_q8 * t19 + s_q8 * t102)));
+    let t114 = p.izz7 + t12 + (t22 + (t21 + T::fmuladd(s_q8, t102, c_q8 * t19)));
     let t115 = p.izz6 + t11 + (t31 + (t30 + t114));
     let t116 = p.iyy5
         + (t37
-            + (t36 + t36 + (c_q6 * (c_q6 * t109 - t112) - s_q6 * (t113 - s_q6 * t115))));
+            + (t36 + t36
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t115, t113),
+                    c_q6 * T::fmuladd(c_q6, t109, -t112),
+                )));
     let t117 = p.ixx4 + t9
-        + (t45 + (t44 + (c_q5 * (c_q5 * t99 - t107) - s_q5 * (t108 - s_q5 * t116))));
+        + (t45
+            + (t44
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t116, t108),
+                    c_q5 * T::fmuladd(c_q5, t99, -t107),
+                )));
     let t118 = p.ixx3 + t8 + (t54 + (t53 + t117));
-    let t119 = t108 + s_q5 * t99;
-    let t120 = t107 + c_q5 * t116;
-    let t121 = t3 * t41 + (c_q5 * t119 - s_q5 * t120);
-    let t122 = s_q6 * t101 - c_q6 * t104;
-    let t123 = t113 + s_q6 * t109;
-    let t124 = t112 + c_q6 * t115;
-    let t125 = c_q6 * t123 - s_q6 * t124 - t4 * t35;
-    let t126 = c_q5 * t122 - s_q5 * t125;
-    let t127 = c_q4 * t121 - s_q4 * t126;
-    let t128 = t2 * t41 + t127;
+    let t119 = T::fmuladd(s_q5, t99, t108);
+    let t120 = T::fmuladd(c_q5, t116, t107);
+    let t121 = T::fmuladd(t3, t41, T::fmuladd(-s_q5, t120, c_q5 * t119));
+    let t122 = T::fmuladd(-c_q6, t104, s_q6 * t101);
+    let t123 = T::fmuladd(s_q6, t109, t113);
+    let t124 = T::fmuladd(c_q6, t115, t112);
+    let t125 = T::fmuladd(-t4, t35, T::fmuladd(-s_q6, t124, c_q6 * t123));
+    let t126 = T::fmuladd(-s_q5, t125, c_q5 * t122);
+    let t127 = T::fmuladd(-s_q4, t126, c_q4 * t121);
+    let t128 = T::fmuladd(t2, t41, t127);
     let t129 = c_q3 * t128;
-    let t130 = s_q3 * t118 + t129;
+    let t130 = T::fmuladd(s_q3, t118, t129);
     let t131 = s_q3 * t128;
-    let t132 = p.iyy4 + (t44 + (t43 + t43 + (s_q5 * t119 + c_q5 * t120)));
-    let t133 = s_q5 * t122 + c_q5 * t125;
-    let t134 = t133 - t3 * t35;
+    let t132 = p.iyy4 + (t44 + (t43 + t43 + T::fmuladd(c_q5, t120, s_q5 * t119)));
+    let t133 = T::fmuladd(c_q5, t125, s_q5 * t122);
+    let t134 = T::fmuladd(-t3, t35, t133);
     let t135 = s_q4 * t134;
     let t136 = c_q4 * t134;
-    let t137 = p.izz5 + t10 + (t38 + (t37 + (s_q6 * t123 + c_q6 * t124)));
+    let t137 = p.izz5 + t10 + (t38 + (t37 + T::fmuladd(c_q6, t124, s_q6 * t123)));
     let t138 = p.izz4 + t9 + (t45 + (t44 + t137));
     let t139 = p.iyy3
         + (t53
-            + (t52 + t52 + (c_q4 * (c_q4 * t132 - t135) - s_q4 * (t136 - s_q4 * t138))));
-    let t140 = t131 + c_q3 * t139;
-    let t141 = s_q4 * t121 + c_q4 * t126;
-    let t142 = t136 + s_q4 * t132;
-    let t143 = t135 + c_q4 * t138;
-    let t144 = t2 * t51 + (c_q4 * t142 - s_q4 * t143);
-    let t145 = s_q3 * t141 + c_q3 * t144;
-    let t146 = t1 * t51 + t145;
-    let t147 = p.izz3 + t8 + (t54 + (t53 + (s_q4 * t142 + c_q4 * t143)));
-    let t148 = c_q3 * t141 - s_q3 * t144;
-    let t149 = s_q2 * (t1 * (c_q3 * t41 - s_q3 * t56) + (c_q3 * t130 - s_q3 * t140))
-        + c_q2 * t148;
-    let t150 = s_q2 * t145 + c_q2 * (t147 - t58) - t0 * t57;
+            + (t52 + t52
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t138, t136),
+                    c_q4 * T::fmuladd(c_q4, t132, -t135),
+                )));
+    let t140 = T::fmuladd(c_q3, t139, t131);
+    let t141 = T::fmuladd(c_q4, t126, s_q4 * t121);
+    let t142 = T::fmuladd(s_q4, t132, t136);
+    let t143 = T::fmuladd(c_q4, t138, t135);
+    let t144 = T::fmuladd(t2, t51, T::fmuladd(-s_q4, t143, c_q4 * t142));
+    let t145 = T::fmuladd(c_q3, t144, s_q3 * t141);
+    let t146 = T::fmuladd(t1, t51, t145);
+    let t147 = p.izz3 + t8 + (t54 + (t53 + T::fmuladd(c_q4, t143, s_q4 * t142)));
+    let t148 = T::fmuladd(-s_q3, t144, c_q3 * t141);
+    let t149 = T::fmuladd(
+        c_q2,
+        t148,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t56, c_q3 * t41),
+                T::fmuladd(-s_q3, t140, c_q3 * t130),
+            ),
+    );
+    let t150 = T::fmuladd(-t0, t57, T::fmuladd(c_q2, t147 - t58, s_q2 * t145));
     let t151 = t117 - t52;
-    let t152 = s_q2 * (s_q3 * t151 + c_q3 * t127) + c_q2 * (t141 - t1 * t61) - t0 * t61;
-    let t153 = t126 - t2 * t62;
+    let t152 = T::fmuladd(
+        -t0,
+        t61,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t61, t141),
+            s_q2 * T::fmuladd(c_q3, t127, s_q3 * t151),
+        ),
+    );
+    let t153 = T::fmuladd(-t2, t62, t126);
     let t154 = t137 - t43;
-    let t155 = c_q4 * t133 - s_q4 * t154;
-    let t156 = s_q4 * t133 + c_q4 * t154 - t2 * t42;
-    let t157 = s_q2 * (s_q3 * t153 + c_q3 * t155) + c_q2 * (t156 - t1 * t63) - t0 * t63;
+    let t155 = T::fmuladd(-s_q4, t154, c_q4 * t133);
+    let t156 = T::fmuladd(-t2, t42, T::fmuladd(c_q4, t154, s_q4 * t133));
+    let t157 = T::fmuladd(
+        -t0,
+        t63,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t63, t156),
+            s_q2 * T::fmuladd(c_q3, t155, s_q3 * t153),
+        ),
+    );
     let t158 = t98 - t36;
-    let t159 = c_q5 * t158 - s_q5 * t105 - t3 * t34;
-    let t160 = t159 - t2 * t66;
-    let t161 = s_q5 * t158 + c_q5 * t105;
-    let t162 = t122 - t3 * t64;
-    let t163 = c_q4 * t161 - s_q4 * t162;
-    let t164 = s_q4 * t161 + c_q4 * t162 - t2 * t64;
-    let t165 = s_q2 * (s_q3 * t160 + c_q3 * t163) + c_q2 * (t164 - t1 * t67) - t0 * t67;
+    let t159 = T::fmuladd(-t3, t34, T::fmuladd(-s_q5, t105, c_q5 * t158));
+    let t160 = T::fmuladd(-t2, t66, t159);
+    let t161 = T::fmuladd(c_q5, t105, s_q5 * t158);
+    let t162 = T::fmuladd(-t3, t64, t122);
+    let t163 = T::fmuladd(-s_q4, t162, c_q4 * t161);
+    let t164 = T::fmuladd(-t2, t64, T::fmuladd(c_q4, t162, s_q4 * t161));
+    let t165 = T::fmuladd(
+        -t0,
+        t67,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t67, t164),
+            s_q2 * T::fmuladd(c_q3, t163, s_q3 * t160),
+        ),
+    );
     let t166 = t29 + t114;
-    let t167 = c_q6 * t110 - s_q6 * t166;
-    let t168 = t4 * t69 + t104;
-    let t169 = c_q5 * t167 - s_q5 * t168;
-    let t170 = t4 * t27 + (s_q6 * t110 + c_q6 * t166);
-    let t171 = t3 * t70 + t170;
-    let t172 = c_q4 * t169 - s_q4 * t171;
-    let t173 = t3 * t69 + (c_q5 * t168 + s_q5 * t167);
-    let t174 = t2 * t72 + t173;
-    let t175 = t2 * t70 + (s_q4 * t169 + c_q4 * t171);
-    let t176 = t0 * t73
-        + (s_q2 * (c_q3 * t172 - s_q3 * t174) + c_q2 * (t1 * t73 + t175));
-    let t177 = c_q3 * t151 - s_q3 * t127 - t1 * t48;
-    let t178 = c_q3 * t153 - s_q3 * t155 - t1 * t62;
-    let t179 = c_q3 * t160 - s_q3 * t163 - t1 * t66;
-    let t180 = -(t1 * t72 + (c_q3 * t174 + s_q3 * t172));
+    let t167 = T::fmuladd(-s_q6, t166, c_q6 * t110);
+    let t168 = T::fmuladd(t4, t69, t104);
+    let t169 = T::fmuladd(-s_q5, t168, c_q5 * t167);
+    let t170 = T::fmuladd(t4, t27, T::fmuladd(c_q6, t166, s_q6 * t110));
+    let t171 = T::fmuladd(t3, t70, t170);
+    let t172 = T::fmuladd(-s_q4, t171, c_q4 * t169);
+    let t173 = T::fmuladd(t3, t69, T::fmuladd(s_q5, t167, c_q5 * t168));
+    let t174 = T::fmuladd(t2, t72, t173);
+    let t175 = T::fmuladd(t2, t70, T::fmuladd(c_q4, t171, s_q4 * t169));
+    let t176 = T::fmuladd(
+        t0,
+        t73,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t73, t175),
+            s_q2 * T::fmuladd(-s_q3, t174, c_q3 * t172),
+        ),
+    );
+    let t177 = T::fmuladd(-t1, t48, T::fmuladd(-s_q3, t127, c_q3 * t151));
+    let t178 = T::fmuladd(-t1, t62, T::fmuladd(-s_q3, t155, c_q3 * t153));
+    let t179 = T::fmuladd(-t1, t66, T::fmuladd(-s_q3, t163, c_q3 * t160));
+    let t180 = -T::fmuladd(t1, t72, T::fmuladd(s_q3, t172, c_q3 * t174));
     let t181 = -t173;
     let t182 = -t104;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + p.m1 * (p.l1 * p.l1)
-                    + ((p.m2 + t55) * (t0 * t0)
-                        + ((-T::lit(2.0))
-                            * (t0 * (c_q2 * (t57 - t1 * t55 - p.l2 * p.m2) - s_q2 * t51))
-                            + (s_q2
-                                * (s_q2
-                                    * (p.iyy2
-                                        + (t59 + (t58 + t58 + (s_q3 * t130 + c_q3 * t140))))
-                                    + c_q2 * t146)
-                                + c_q2
-                                    * (s_q2 * t146
-                                        + c_q2 * (p.izz2 + t7 + (t60 + (t59 + t147))))))),
+                T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                    + T::fmuladd(
+                        p.m2 + t55,
+                        t0 * t0,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t0
+                                * T::fmuladd(
+                                    -s_q2,
+                                    t51,
+                                    c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t55, t57)),
+                                ),
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(
+                                    c_q2,
+                                    p.izz2 + t7 + (t60 + (t59 + t147)),
+                                    s_q2 * t146,
+                                ),
+                                s_q2
+                                    * T::fmuladd(
+                                        c_q2,
+                                        t146,
+                                        s_q2
+                                            * (p.iyy2
+                                                + (t59 + (t58 + t58 + T::fmuladd(c_q3, t140, s_q3 * t130)))),
+                                    ),
+                            ),
+                        ),
+                    ),
                 t149,
                 t150,
                 t152,
@@ -457,8 +550,11 @@ pub fn mass_matrix<T: crate::Real>(
                 p.ixx2 + t7
                     + (t60
                         + (t59
-                            + (c_q3 * (c_q3 * t118 - t131)
-                                - s_q3 * (t129 - s_q3 * t139)))),
+                            + T::fmuladd(
+                                -s_q3,
+                                T::fmuladd(-s_q3, t139, t129),
+                                c_q3 * T::fmuladd(c_q3, t118, -t131),
+                            ))),
                 t148,
                 t177,
                 t178,
@@ -486,13 +582,24 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -508,8 +615,8 @@ pub fn bias<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = c_q3 * dq2 + s_q3 * t7;
-    let t16 = c_q3 * t7 - s_q3 * dq2;
+    let t15 = T::fmuladd(s_q3, t7, c_q3 * dq2);
+    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t7);
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -518,8 +625,8 @@ pub fn bias<T: crate::Real>(
     let t22 = p.ixx3 * t15;
     let t23 = p.iyy3 * t16;
     let t24 = p.izz3 * t17;
-    let t25 = c_q4 * t16 + s_q4 * t17;
-    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t25 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t26 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t27 = dq4 + t15;
     let t28 = t2 * t17;
     let t29 = t2 * t15;
@@ -528,8 +635,8 @@ pub fn bias<T: crate::Real>(
     let t32 = p.ixx4 * t27;
     let t33 = p.iyy4 * t25;
     let t34 = p.izz4 * t26;
-    let t35 = c_q5 * t27 + s_q5 * t25;
-    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t35 = T::fmuladd(s_q5, t25, c_q5 * t27);
+    let t36 = T::fmuladd(-s_q5, t27, c_q5 * t25);
     let t37 = dq5 + t26;
     let t38 = t3 * t26;
     let t39 = t3 * t27;
@@ -538,8 +645,8 @@ pub fn bias<T: crate::Real>(
     let t42 = p.ixx5 * t35;
     let t43 = p.iyy5 * t36;
     let t44 = p.izz5 * t37;
-    let t45 = c_q6 * t36 + s_q6 * t37;
-    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t45 = T::fmuladd(s_q6, t37, c_q6 * t36);
+    let t46 = T::fmuladd(-s_q6, t36, c_q6 * t37);
     let t47 = dq6 + t35;
     let t48 = t4 * t37;
     let t49 = t4 * t35;
@@ -548,8 +655,8 @@ pub fn bias<T: crate::Real>(
     let t52 = p.ixx6 * t47;
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
-    let t55 = c_q7 * t47 + s_q7 * t45;
-    let t56 = c_q7 * t45 - s_q7 * t47;
+    let t55 = T::fmuladd(s_q7, t45, c_q7 * t47);
+    let t56 = T::fmuladd(-s_q7, t47, c_q7 * t45);
     let t57 = dq7 + t46;
     let t58 = t5 * t46;
     let t59 = t5 * t47;
@@ -558,8 +665,8 @@ pub fn bias<T: crate::Real>(
     let t62 = p.ixx7 * t55;
     let t63 = p.iyy7 * t56;
     let t64 = p.izz7 * t57;
-    let t65 = c_q8 * t56 + s_q8 * t57;
-    let t66 = c_q8 * t57 - s_q8 * t56;
+    let t65 = T::fmuladd(s_q8, t57, c_q8 * t56);
+    let t66 = T::fmuladd(-s_q8, t56, c_q8 * t57);
     let t67 = dq8 + t55;
     let t68 = t6 * t57;
     let t69 = t6 * t55;
@@ -569,112 +676,209 @@ pub fn bias<T: crate::Real>(
     let t73 = p.iyy8 * t65;
     let t74 = p.izz8 * t66;
     let t75 = s_q2 * t11;
-    let t76 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
-    let t77 = dq3 * t16 + s_q3 * t9;
-    let t78 = c_q3 * t9 - dq3 * t15;
-    let t79 = t7 * t19 + t1 * t10;
-    let t80 = t8 * t18 + dq2 * t19 + c_q2 * t11;
-    let t81 = t7 * t18 + t75;
-    let t82 = s_q3 * t80 - c_q3 * t79;
-    let t83 = s_q3 * t79 + c_q3 * t80;
-    let t84 = p.m3 * (t82 - p.l3 * t10 - t16 * t21);
-    let t85 = p.m3 * (t16 * t20 + (t81 + p.l3 * t77));
-    let t86 = dq4 * t26 + (c_q4 * t78 - s_q4 * t10);
-    let t87 = dq4 * t25 + (s_q4 * t78 + c_q4 * t10);
-    let t88 = t82 - t2 * t10 - t16 * t29;
-    let t89 = t17 * t28 + t15 * t29 + t83;
-    let t90 = t16 * t28 + (t81 + t2 * t77);
-    let t91 = c_q4 * t89 - s_q4 * t90;
-    let t92 = s_q4 * t89 + c_q4 * t90;
-    let t93 = p.m4 * (t88 - p.l4 * t87 - t25 * t31);
-    let t94 = p.m4 * (t25 * t30 + (t92 + p.l4 * t77));
-    let t95 = dq5 * t36 + (c_q5 * t77 + s_q5 * t86);
-    let t96 = c_q5 * t86 - s_q5 * t77 - dq5 * t35;
-    let t97 = t88 - t3 * t87 - t25 * t39;
-    let t98 = t26 * t38 + t27 * t39 + t91;
-    let t99 = t25 * t38 + (t92 + t3 * t77);
-    let t100 = c_q5 * t97 + s_q5 * t98;
-    let t101 = c_q5 * t98 - s_q5 * t97;
-    let t102 = p.m5 * (t100 - p.l5 * t87 - t36 * t41);
-    let t103 = p.m5 * (t36 * t40 + (t99 + p.l5 * t95));
-    let t104 = dq6 * t46 + (c_q6 * t96 - s_q6 * t87);
-    let t105 = dq6 * t45 + (s_q6 * t96 + c_q6 * t87);
-    let t106 = t100 - t4 * t87 - t36 * t49;
-    let t107 = t37 * t48 + t35 * t49 + t101;
-    let t108 = t36 * t48 + (t99 + t4 * t95);
-    let t109 = c_q6 * t107 - s_q6 * t108;
-    let t110 = s_q6 * t107 + c_q6 * t108;
-    let t111 = p.m6 * (t106 - p.l6 * t105 - t45 * t51);
-    let t112 = p.m6 * (t45 * t50 + (t110 + p.l6 * t95));
-    let t113 = dq7 * t56 + (c_q7 * t95 + s_q7 * t104);
-    let t114 = c_q7 * t104 - s_q7 * t95 - dq7 * t55;
-    let t115 = t106 - t5 * t105 - t45 * t59;
-    let t116 = t46 * t58 + t47 * t59 + t109;
-    let t117 = t45 * t58 + (t110 + t5 * t95);
-    let t118 = c_q7 * t115 + s_q7 * t116;
-    let t119 = c_q7 * t116 - s_q7 * t115;
-    let t120 = p.m7 * (t118 - p.l7 * t105 - t56 * t61);
-    let t121 = p.m7 * (t56 * t60 + (t117 + p.l7 * t113));
-    let t122 = dq8 * t65 + (s_q8 * t114 + c_q8 * t105);
-    let t123 = t57 * t68 + t55 * t69 + t119;
-    let t124 = t56 * t68 + (t117 + t6 * t113);
-    let t125 = p.m8 * (t118 - t6 * t105 - t56 * t69 - p.l8 * t122 - t65 * t71);
-    let t126 = p.m8 * (t66 * t70 + t67 * t71 + (c_q8 * t123 - s_q8 * t124));
-    let t127 = p.m8 * (t65 * t70 + (s_q8 * t123 + c_q8 * t124 + p.l8 * t113));
-    let t128 = t66 * t72 - t67 * t74
-        + p.iyy8 * (dq8 * t66 + (c_q8 * t114 - s_q8 * t105));
-    let t129 = p.l8 * t127 + (t65 * t74 - t66 * t73 + p.ixx8 * t113);
-    let t130 = p.l8 * t125 + (t67 * t73 - t65 * t72 - p.izz8 * t122);
-    let t131 = s_q8 * t126 - c_q8 * t127;
+    let t76 = p.m2 * T::fmuladd(p.l2, t10, t7 * (p.l2 * dq2));
+    let t77 = T::fmuladd(s_q3, t9, dq3 * t16);
+    let t78 = T::fmuladd(-dq3, t15, c_q3 * t9);
+    let t79 = T::fmuladd(t1, t10, t7 * t19);
+    let t80 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t19, t8 * t18));
+    let t81 = T::fmuladd(t7, t18, t75);
+    let t82 = T::fmuladd(-c_q3, t79, s_q3 * t80);
+    let t83 = T::fmuladd(c_q3, t80, s_q3 * t79);
+    let t84 = p.m3 * T::fmuladd(-t16, t21, T::fmuladd(-p.l3, t10, t82));
+    let t85 = p.m3 * T::fmuladd(t16, t20, T::fmuladd(p.l3, t77, t81));
+    let t86 = T::fmuladd(dq4, t26, T::fmuladd(-s_q4, t10, c_q4 * t78));
+    let t87 = T::fmuladd(dq4, t25, T::fmuladd(c_q4, t10, s_q4 * t78));
+    let t88 = T::fmuladd(-t16, t29, T::fmuladd(-t2, t10, t82));
+    let t89 = T::fmuladd(t15, t29, t17 * t28) + t83;
+    let t90 = T::fmuladd(t16, t28, T::fmuladd(t2, t77, t81));
+    let t91 = T::fmuladd(-s_q4, t90, c_q4 * t89);
+    let t92 = T::fmuladd(c_q4, t90, s_q4 * t89);
+    let t93 = p.m4 * T::fmuladd(-t25, t31, T::fmuladd(-p.l4, t87, t88));
+    let t94 = p.m4 * T::fmuladd(t25, t30, T::fmuladd(p.l4, t77, t92));
+    let t95 = T::fmuladd(dq5, t36, T::fmuladd(s_q5, t86, c_q5 * t77));
+    let t96 = T::fmuladd(-dq5, t35, T::fmuladd(-s_q5, t77, c_q5 * t86));
+    let t97 = T::fmuladd(-t25, t39, T::fmuladd(-t3, t87, t88));
+    let t98 = T::fmuladd(t27, t39, t26 * t38) + t91;
+    let t99 = T::fmuladd(t25, t38, T::fmuladd(t3, t77, t92));
+    let t100 = T::fmuladd(s_q5, t98, c_q5 * t97);
+    let t101 = T::fmuladd(-s_q5, t97, c_q5 * t98);
+    let t102 = p.m5 * T::fmuladd(-t36, t41, T::fmuladd(-p.l5, t87, t100));
+    let t103 = p.m5 * T::fmuladd(t36, t40, T::fmuladd(p.l5, t95, t99));
+    let t104 = T::fmuladd(dq6, t46, T::fmuladd(-s_q6, t87, c_q6 * t96));
+    let t105 = T::fmuladd(dq6, t45, T::fmuladd(c_q6, t87, s_q6 * t96));
+    let t106 = T::fmuladd(-t36, t49, T::fmuladd(-t4, t87, t100));
+    let t107 = T::fmuladd(t35, t49, t37 * t48) + t101;
+    let t108 = T::fmuladd(t36, t48, T::fmuladd(t4, t95, t99));
+    let t109 = T::fmuladd(-s_q6, t108, c_q6 * t107);
+    let t110 = T::fmuladd(c_q6, t108, s_q6 * t107);
+    let t111 = p.m6 * T::fmuladd(-t45, t51, T::fmuladd(-p.l6, t105, t106));
+    let t112 = p.m6 * T::fmuladd(t45, t50, T::fmuladd(p.l6, t95, t110));
+    let t113 = T::fmuladd(dq7, t56, T::fmuladd(s_q7, t104, c_q7 * t95));
+    let t114 = T::fmuladd(-dq7, t55, T::fmuladd(-s_q7, t95, c_q7 * t104));
+    let t115 = T::fmuladd(-t45, t59, T::fmuladd(-t5, t105, t106));
+    let t116 = T::fmuladd(t47, t59, t46 * t58) + t109;
+    let t117 = T::fmuladd(t45, t58, T::fmuladd(t5, t95, t110));
+    let t118 = T::fmuladd(s_q7, t116, c_q7 * t115);
+    let t119 = T::fmuladd(-s_q7, t115, c_q7 * t116);
+    let t120 = p.m7 * T::fmuladd(-t56, t61, T::fmuladd(-p.l7, t105, t118));
+    let t121 = p.m7 * T::fmuladd(t56, t60, T::fmuladd(p.l7, t113, t117));
+    let t122 = T::fmuladd(dq8, t65, T::fmuladd(c_q8, t105, s_q8 * t114));
+    let t123 = T::fmuladd(t55, t69, t57 * t68) + t119;
+    let t124 = T::fmuladd(t56, t68, T::fmuladd(t6, t113, t117));
+    let t125 = p.m8
+        * T::fmuladd(
+            -t65,
+            t71,
+            T::fmuladd(-p.l8, t122, T::fmuladd(-t56, t69, T::fmuladd(-t6, t105, t118))),
+        );
+    let t126 = p.m8
+        * (T::fmuladd(t67, t71, t66 * t70) + T::fmuladd(-s_q8, t124, c_q8 * t123));
+    let t127 = p.m8
+        * T::fmuladd(
+            t65,
+            t70,
+            T::fmuladd(p.l8, t113, T::fmuladd(c_q8, t124, s_q8 * t123)),
+        );
+    let t128 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t66, T::fmuladd(-s_q8, t105, c_q8 * t114)),
+        T::fmuladd(-t67, t74, t66 * t72),
+    );
+    let t129 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(p.ixx8, t113, T::fmuladd(-t66, t73, t65 * t74)),
+    );
+    let t130 = T::fmuladd(
+        p.l8,
+        t125,
+        T::fmuladd(-p.izz8, t122, T::fmuladd(-t65, t72, t67 * t73)),
+    );
+    let t131 = T::fmuladd(-c_q8, t127, s_q8 * t126);
     let t132 = t120 + t125;
-    let t133 = p.m7 * (t57 * t60 + t55 * t61 + t119) + (c_q8 * t126 + s_q8 * t127);
+    let t133 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t55, t61, t57 * t60) + t119,
+        T::fmuladd(s_q8, t127, c_q8 * t126),
+    );
     let t134 = t131 - t121;
-    let t135 = p.l7 * t121 + (t56 * t64 - t57 * t63 + p.ixx7 * t113)
-        + (t129 - t6 * t131);
-    let t136 = t57 * t62 - t55 * t64 + p.iyy7 * t114 + (c_q8 * t128 - s_q8 * t130);
-    let t137 = p.l7 * t120 + (t55 * t63 - t56 * t62 - p.izz7 * t105)
-        + (s_q8 * t128 + c_q8 * t130 + t6 * t125);
-    let t138 = c_q7 * t132 - s_q7 * t133;
+    let t135 = T::fmuladd(
+        p.l7,
+        t121,
+        T::fmuladd(p.ixx7, t113, T::fmuladd(-t57, t63, t56 * t64)),
+    ) + T::fmuladd(-t6, t131, t129);
+    let t136 = T::fmuladd(p.iyy7, t114, T::fmuladd(-t55, t64, t57 * t62))
+        + T::fmuladd(-s_q8, t130, c_q8 * t128);
+    let t137 = T::fmuladd(
+        p.l7,
+        t120,
+        T::fmuladd(-p.izz7, t105, T::fmuladd(-t56, t62, t55 * t63)),
+    ) + T::fmuladd(t6, t125, T::fmuladd(c_q8, t130, s_q8 * t128));
+    let t138 = T::fmuladd(-s_q7, t133, c_q7 * t132);
     let t139 = t111 + t138;
-    let t140 = p.m6 * (t46 * t50 + t47 * t51 + t109) + (s_q7 * t132 + c_q7 * t133);
+    let t140 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t47, t51, t46 * t50) + t109,
+        T::fmuladd(c_q7, t133, s_q7 * t132),
+    );
     let t141 = t134 - t112;
-    let t142 = p.l6 * t112 + (t45 * t54 - t46 * t53 + p.ixx6 * t95)
-        + (c_q7 * t135 - s_q7 * t136 - t5 * t134);
-    let t143 = t46 * t52 - t47 * t54 + p.iyy6 * t104 + (s_q7 * t135 + c_q7 * t136);
-    let t144 = p.l6 * t111 + (t47 * t53 - t45 * t52 - p.izz6 * t105)
-        + (t137 + t5 * t138);
-    let t145 = s_q6 * t140 + c_q6 * t141;
+    let t142 = T::fmuladd(
+        p.l6,
+        t112,
+        T::fmuladd(p.ixx6, t95, T::fmuladd(-t46, t53, t45 * t54)),
+    ) + T::fmuladd(-t5, t134, T::fmuladd(-s_q7, t136, c_q7 * t135));
+    let t143 = T::fmuladd(p.iyy6, t104, T::fmuladd(-t47, t54, t46 * t52))
+        + T::fmuladd(c_q7, t136, s_q7 * t135);
+    let t144 = T::fmuladd(
+        p.l6,
+        t111,
+        T::fmuladd(-p.izz6, t105, T::fmuladd(-t45, t52, t47 * t53)),
+    ) + T::fmuladd(t5, t138, t137);
+    let t145 = T::fmuladd(c_q6, t141, s_q6 * t140);
     let t146 = t102 + t139;
-    let t147 = p.m5 * (t37 * t40 + t35 * t41 + t101) + (c_q6 * t140 - s_q6 * t141);
+    let t147 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t35, t41, t37 * t40) + t101,
+        T::fmuladd(-s_q6, t141, c_q6 * t140),
+    );
     let t148 = t145 - t103;
-    let t149 = p.l5 * t103 + (t36 * t44 - t37 * t43 + p.ixx5 * t95) + (t142 - t4 * t145);
-    let t150 = t37 * t42 - t35 * t44 + p.iyy5 * t96 + (c_q6 * t143 - s_q6 * t144);
-    let t151 = p.l5 * t102 + (t35 * t43 - t36 * t42 - p.izz5 * t87)
-        + (s_q6 * t143 + c_q6 * t144 + t4 * t139);
-    let t152 = c_q5 * t146 - s_q5 * t147;
+    let t149 = T::fmuladd(
+        p.l5,
+        t103,
+        T::fmuladd(p.ixx5, t95, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(-t4, t145, t142);
+    let t150 = T::fmuladd(p.iyy5, t96, T::fmuladd(-t35, t44, t37 * t42))
+        + T::fmuladd(-s_q6, t144, c_q6 * t143);
+    let t151 = T::fmuladd(
+        p.l5,
+        t102,
+        T::fmuladd(-p.izz5, t87, T::fmuladd(-t36, t42, t35 * t43)),
+    ) + T::fmuladd(t4, t139, T::fmuladd(c_q6, t144, s_q6 * t143));
+    let t152 = T::fmuladd(-s_q5, t147, c_q5 * t146);
     let t153 = t93 + t152;
-    let t154 = p.m4 * (t26 * t30 + t27 * t31 + t91) + (s_q5 * t146 + c_q5 * t147);
+    let t154 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t27, t31, t26 * t30) + t91,
+        T::fmuladd(c_q5, t147, s_q5 * t146),
+    );
     let t155 = t148 - t94;
-    let t156 = p.l4 * t94 + (t25 * t34 - t26 * t33 + p.ixx4 * t77)
-        + (c_q5 * t149 - s_q5 * t150 - t3 * t148);
-    let t157 = t26 * t32 - t27 * t34 + p.iyy4 * t86 + (s_q5 * t149 + c_q5 * t150);
-    let t158 = p.l4 * t93 + (t27 * t33 - t25 * t32 - p.izz4 * t87) + (t151 + t3 * t152);
-    let t159 = s_q4 * t154 + c_q4 * t155;
-    let t160 = p.l3 * t85 + (t16 * t24 - t17 * t23 + p.ixx3 * t77) + (t156 - t2 * t159);
-    let t161 = t17 * t22 - t15 * t24 + p.iyy3 * t78 + (c_q4 * t157 - s_q4 * t158);
-    let t162 = p.l3 * t84 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
-        + (s_q4 * t157 + c_q4 * t158 + t2 * t153);
-    let t163 = c_q3 * (t84 + t153)
-        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t83) + (c_q4 * t154 - s_q4 * t155));
+    let t156 = T::fmuladd(
+        p.l4,
+        t94,
+        T::fmuladd(p.ixx4, t77, T::fmuladd(-t26, t33, t25 * t34)),
+    ) + T::fmuladd(-t3, t148, T::fmuladd(-s_q5, t150, c_q5 * t149));
+    let t157 = T::fmuladd(p.iyy4, t86, T::fmuladd(-t27, t34, t26 * t32))
+        + T::fmuladd(c_q5, t150, s_q5 * t149);
+    let t158 = T::fmuladd(
+        p.l4,
+        t93,
+        T::fmuladd(-p.izz4, t87, T::fmuladd(-t25, t32, t27 * t33)),
+    ) + T::fmuladd(t3, t152, t151);
+    let t159 = T::fmuladd(c_q4, t155, s_q4 * t154);
+    let t160 = T::fmuladd(
+        p.l3,
+        t85,
+        T::fmuladd(p.ixx3, t77, T::fmuladd(-t17, t23, t16 * t24)),
+    ) + T::fmuladd(-t2, t159, t156);
+    let t161 = T::fmuladd(p.iyy3, t78, T::fmuladd(-t15, t24, t17 * t22))
+        + T::fmuladd(-s_q4, t158, c_q4 * t157);
+    let t162 = T::fmuladd(
+        p.l3,
+        t84,
+        T::fmuladd(-p.izz3, t10, T::fmuladd(-t16, t22, t15 * t23)),
+    ) + T::fmuladd(t2, t153, T::fmuladd(c_q4, t158, s_q4 * t157));
+    let t163 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t21, t17 * t20) + t83,
+            T::fmuladd(-s_q4, t155, c_q4 * t154),
+        ),
+        c_q3 * (t84 + t153),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q2 * (t8 * t12 - dq2 * t14 + p.iyy2 * t9 + (s_q3 * t160 + c_q3 * t161))
-                    + c_q2
-                        * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t76
-                            + (t162 + t1 * t163)) + t0 * (t163 - t76),
-                t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t75))
-                    + (c_q3 * t160 - s_q3 * t161 - t1 * (t159 - t85)),
+                T::fmuladd(
+                    t0,
+                    t163 - t76,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(
+                            -p.l2,
+                            t76,
+                            T::fmuladd(-p.izz2, t10, T::fmuladd(-t7, t12, dq2 * t13)),
+                        ) + T::fmuladd(t1, t163, t162),
+                        s_q2
+                            * (T::fmuladd(p.iyy2, t9, T::fmuladd(-dq2, t14, t8 * t12))
+                                + T::fmuladd(c_q3, t161, s_q3 * t160)),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t7, p.l2 * t8, t75),
+                    T::fmuladd(-t8, t13, t7 * t14),
+                ) + T::fmuladd(-t1, t159 - t85, T::fmuladd(-s_q3, t161, c_q3 * t160)),
                 t162,
                 t156,
                 t151,
@@ -694,14 +898,26 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l2 + p.l2;
     let t1 = p.l3 + p.l3;
     let t2 = p.l4 + p.l4;
@@ -713,72 +929,105 @@ pub fn gravity<T: crate::Real>(
     let t8 = c_q2 * t7;
     let t9 = s_q2 * t7;
     let t10 = p.m2 * t6;
-    let t11 = c_q3 * t6 + s_q3 * t8;
-    let t12 = c_q3 * t8 - s_q3 * t6;
+    let t11 = T::fmuladd(s_q3, t8, c_q3 * t6);
+    let t12 = T::fmuladd(-s_q3, t6, c_q3 * t8);
     let t13 = p.m3 * t11;
     let t14 = p.m3 * t9;
-    let t15 = c_q4 * t12 - s_q4 * t9;
-    let t16 = s_q4 * t12 + c_q4 * t9;
+    let t15 = T::fmuladd(-s_q4, t9, c_q4 * t12);
+    let t16 = T::fmuladd(c_q4, t9, s_q4 * t12);
     let t17 = p.m4 * t11;
     let t18 = p.m4 * t16;
-    let t19 = c_q5 * t11 + s_q5 * t15;
-    let t20 = c_q5 * t15 - s_q5 * t11;
+    let t19 = T::fmuladd(s_q5, t15, c_q5 * t11);
+    let t20 = T::fmuladd(-s_q5, t11, c_q5 * t15);
     let t21 = p.m5 * t19;
     let t22 = p.m5 * t16;
-    let t23 = c_q6 * t20 - s_q6 * t16;
-    let t24 = s_q6 * t20 + c_q6 * t16;
+    let t23 = T::fmuladd(-s_q6, t16, c_q6 * t20);
+    let t24 = T::fmuladd(c_q6, t16, s_q6 * t20);
     let t25 = p.m6 * t19;
     let t26 = p.m6 * t24;
-    let t27 = c_q7 * t19 + s_q7 * t23;
-    let t28 = c_q7 * t23 - s_q7 * t19;
+    let t27 = T::fmuladd(s_q7, t23, c_q7 * t19);
+    let t28 = T::fmuladd(-s_q7, t19, c_q7 * t23);
     let t29 = p.m7 * t27;
     let t30 = p.m7 * t24;
     let t31 = p.m8 * t27;
-    let t32 = p.m8 * (c_q8 * t28 - s_q8 * t24);
-    let t33 = p.m8 * (s_q8 * t28 + c_q8 * t24);
+    let t32 = p.m8 * T::fmuladd(-s_q8, t24, c_q8 * t28);
+    let t33 = p.m8 * T::fmuladd(c_q8, t24, s_q8 * t28);
     let t34 = p.l8 * t33;
     let t35 = p.l8 * t31;
-    let t36 = s_q8 * t32 - c_q8 * t33;
+    let t36 = T::fmuladd(-c_q8, t33, s_q8 * t32);
     let t37 = s_q8 * t35;
     let t38 = t29 + t31;
-    let t39 = p.m7 * t28 + (c_q8 * t32 + s_q8 * t33);
+    let t39 = T::fmuladd(p.m7, t28, T::fmuladd(s_q8, t33, c_q8 * t32));
     let t40 = t36 - t30;
-    let t41 = p.l7 * t30 + (t34 - t5 * t36);
-    let t42 = p.l7 * t29 + (c_q8 * t35 + t5 * t31);
-    let t43 = c_q7 * t38 - s_q7 * t39;
-    let t44 = s_q7 * t41 - c_q7 * t37;
+    let t41 = T::fmuladd(p.l7, t30, T::fmuladd(-t5, t36, t34));
+    let t42 = T::fmuladd(p.l7, t29, T::fmuladd(t5, t31, c_q8 * t35));
+    let t43 = T::fmuladd(-s_q7, t39, c_q7 * t38);
+    let t44 = T::fmuladd(-c_q7, t37, s_q7 * t41);
     let t45 = t25 + t43;
-    let t46 = p.m6 * t23 + (s_q7 * t38 + c_q7 * t39);
+    let t46 = T::fmuladd(p.m6, t23, T::fmuladd(c_q7, t39, s_q7 * t38));
     let t47 = t40 - t26;
-    let t48 = p.l6 * t26 + (c_q7 * t41 + s_q7 * t37 - t4 * t40);
-    let t49 = p.l6 * t25 + (t42 + t4 * t43);
-    let t50 = s_q6 * t46 + c_q6 * t47;
-    let t51 = c_q6 * t44 - s_q6 * t49;
+    let t48 = T::fmuladd(
+        p.l6,
+        t26,
+        T::fmuladd(-t4, t40, T::fmuladd(s_q7, t37, c_q7 * t41)),
+    );
+    let t49 = T::fmuladd(p.l6, t25, T::fmuladd(t4, t43, t42));
+    let t50 = T::fmuladd(c_q6, t47, s_q6 * t46);
+    let t51 = T::fmuladd(-s_q6, t49, c_q6 * t44);
     let t52 = t21 + t45;
-    let t53 = p.m5 * t20 + (c_q6 * t46 - s_q6 * t47);
+    let t53 = T::fmuladd(p.m5, t20, T::fmuladd(-s_q6, t47, c_q6 * t46));
     let t54 = t50 - t22;
-    let t55 = p.l5 * t22 + (t48 - t3 * t50);
-    let t56 = p.l5 * t21 + (s_q6 * t44 + c_q6 * t49 + t3 * t45);
-    let t57 = c_q5 * t52 - s_q5 * t53;
-    let t58 = s_q5 * t55 + c_q5 * t51;
+    let t55 = T::fmuladd(p.l5, t22, T::fmuladd(-t3, t50, t48));
+    let t56 = T::fmuladd(
+        p.l5,
+        t21,
+        T::fmuladd(t3, t45, T::fmuladd(c_q6, t49, s_q6 * t44)),
+    );
+    let t57 = T::fmuladd(-s_q5, t53, c_q5 * t52);
+    let t58 = T::fmuladd(c_q5, t51, s_q5 * t55);
     let t59 = t17 + t57;
-    let t60 = p.m4 * t15 + (s_q5 * t52 + c_q5 * t53);
+    let t60 = T::fmuladd(p.m4, t15, T::fmuladd(c_q5, t53, s_q5 * t52));
     let t61 = t54 - t18;
-    let t62 = p.l4 * t18 + (c_q5 * t55 - s_q5 * t51 - t2 * t54);
-    let t63 = p.l4 * t17 + (t56 + t2 * t57);
-    let t64 = s_q4 * t60 + c_q4 * t61;
-    let t65 = c_q4 * t58 - s_q4 * t63;
-    let t66 = p.l3 * t14 + (t62 - t1 * t64);
-    let t67 = p.l3 * t13 + (s_q4 * t58 + c_q4 * t63 + t1 * t59);
-    let t68 = c_q3 * (t13 + t59) - s_q3 * (p.m3 * t12 + (c_q4 * t60 - s_q4 * t61));
+    let t62 = T::fmuladd(
+        p.l4,
+        t18,
+        T::fmuladd(-t2, t54, T::fmuladd(-s_q5, t51, c_q5 * t55)),
+    );
+    let t63 = T::fmuladd(p.l4, t17, T::fmuladd(t2, t57, t56));
+    let t64 = T::fmuladd(c_q4, t61, s_q4 * t60);
+    let t65 = T::fmuladd(-s_q4, t63, c_q4 * t58);
+    let t66 = T::fmuladd(p.l3, t14, T::fmuladd(-t1, t64, t62));
+    let t67 = T::fmuladd(
+        p.l3,
+        t13,
+        T::fmuladd(t1, t59, T::fmuladd(c_q4, t63, s_q4 * t58)),
+    );
+    let t68 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t12, T::fmuladd(-s_q4, t61, c_q4 * t60)),
+        c_q3 * (t13 + t59),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (p.m1 * t6)
-                    + (s_q2 * (s_q3 * t66 + c_q3 * t65)
-                        + c_q2 * (p.l2 * t10 + (t67 + t0 * t68))
-                        + (p.l1 + p.l1) * (t10 + t68)),
-                p.l2 * (p.m2 * t9) + (c_q3 * t66 - s_q3 * t65 - t0 * (t64 - t14)),
+                T::fmuladd(
+                    p.l1,
+                    p.m1 * t6,
+                    T::fmuladd(
+                        p.l1 + p.l1,
+                        t10 + t68,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(p.l2, t10, T::fmuladd(t0, t68, t67)),
+                            s_q2 * T::fmuladd(c_q3, t65, s_q3 * t66),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * t9,
+                    T::fmuladd(-t0, t64 - t14, T::fmuladd(-s_q3, t65, c_q3 * t66)),
+                ),
                 t67,
                 t62,
                 t56,
@@ -897,14 +1146,26 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -915,193 +1176,284 @@ pub fn generalized_forces<T: crate::Real>(
     let t7 = s_q1 * p.g;
     let t8 = s_q2 * dq1;
     let t9 = c_q2 * dq1;
-    let t10 = s_q2 * ddq1 + dq2 * t9;
-    let t11 = c_q2 * ddq1 - dq2 * t8;
-    let t12 = t7 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq2, t9, s_q2 * ddq1);
+    let t11 = T::fmuladd(-dq2, t8, c_q2 * ddq1);
+    let t12 = T::fmuladd(ddq1, t0, t7);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = c_q3 * dq2 + s_q3 * t8;
-    let t20 = c_q3 * t8 - s_q3 * dq2;
+    let t19 = T::fmuladd(s_q3, t8, c_q3 * dq2);
+    let t20 = T::fmuladd(-s_q3, dq2, c_q3 * t8);
     let t21 = dq3 + t9;
-    let t22 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t19;
+    let t22 = T::fmuladd(dq3, t20, T::fmuladd(s_q3, t10, c_q3 * ddq2));
+    let t23 = T::fmuladd(-dq3, t19, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
-    let t27 = t12 + t1 * t11 - t8 * t26;
-    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
-    let t29 = t8 * t25 + (t14 + ddq2 * t1);
-    let t30 = c_q3 * t27 + s_q3 * t28;
-    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t27 = T::fmuladd(-t8, t26, T::fmuladd(t1, t11, t12));
+    let t28 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t26, t9 * t25));
+    let t29 = T::fmuladd(t8, t25, T::fmuladd(ddq2, t1, t14));
+    let t30 = T::fmuladd(s_q3, t28, c_q3 * t27);
+    let t31 = T::fmuladd(-s_q3, t27, c_q3 * t28);
     let t32 = p.l3 * t21;
     let t33 = p.l3 * t19;
-    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
-    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t34 = p.m3 * T::fmuladd(-t20, t33, T::fmuladd(p.l3, t24, t30));
+    let t35 = p.m3 * T::fmuladd(t20, t32, T::fmuladd(p.l3, t22, t29));
     let t36 = p.ixx3 * t19;
     let t37 = p.iyy3 * t20;
     let t38 = p.izz3 * t21;
-    let t39 = c_q4 * t20 + s_q4 * t21;
-    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t39 = T::fmuladd(s_q4, t21, c_q4 * t20);
+    let t40 = T::fmuladd(-s_q4, t20, c_q4 * t21);
     let t41 = dq4 + t19;
-    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
-    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t42 = T::fmuladd(dq4, t40, T::fmuladd(s_q4, t24, c_q4 * t23));
+    let t43 = T::fmuladd(-dq4, t39, T::fmuladd(-s_q4, t23, c_q4 * t24));
     let t44 = ddq4 + t22;
     let t45 = t2 * t21;
     let t46 = t2 * t19;
-    let t47 = t30 + t2 * t24 - t20 * t46;
-    let t48 = t31 + (t21 * t45 + t19 * t46);
-    let t49 = t20 * t45 + (t29 + t2 * t22);
-    let t50 = c_q4 * t48 - s_q4 * t49;
-    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t47 = T::fmuladd(-t20, t46, T::fmuladd(t2, t24, t30));
+    let t48 = t31 + T::fmuladd(t19, t46, t21 * t45);
+    let t49 = T::fmuladd(t20, t45, T::fmuladd(t2, t22, t29));
+    let t50 = T::fmuladd(-s_q4, t49, c_q4 * t48);
+    let t51 = T::fmuladd(c_q4, t49, s_q4 * t48);
     let t52 = p.l4 * t40;
     let t53 = p.l4 * t41;
-    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
-    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t54 = p.m4 * T::fmuladd(-t39, t53, T::fmuladd(p.l4, t43, t47));
+    let t55 = p.m4 * T::fmuladd(t39, t52, T::fmuladd(p.l4, t44, t51));
     let t56 = p.ixx4 * t41;
     let t57 = p.iyy4 * t39;
     let t58 = p.izz4 * t40;
-    let t59 = c_q5 * t41 + s_q5 * t39;
-    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t59 = T::fmuladd(s_q5, t39, c_q5 * t41);
+    let t60 = T::fmuladd(-s_q5, t41, c_q5 * t39);
     let t61 = dq5 + t40;
-    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
-    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t62 = T::fmuladd(dq5, t60, T::fmuladd(s_q5, t42, c_q5 * t44));
+    let t63 = T::fmuladd(-dq5, t59, T::fmuladd(-s_q5, t44, c_q5 * t42));
     let t64 = ddq5 + t43;
     let t65 = t3 * t40;
     let t66 = t3 * t41;
-    let t67 = t47 + t3 * t43 - t39 * t66;
-    let t68 = t50 + (t40 * t65 + t41 * t66);
-    let t69 = t39 * t65 + (t51 + t3 * t44);
-    let t70 = c_q5 * t67 + s_q5 * t68;
-    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t67 = T::fmuladd(-t39, t66, T::fmuladd(t3, t43, t47));
+    let t68 = t50 + T::fmuladd(t41, t66, t40 * t65);
+    let t69 = T::fmuladd(t39, t65, T::fmuladd(t3, t44, t51));
+    let t70 = T::fmuladd(s_q5, t68, c_q5 * t67);
+    let t71 = T::fmuladd(-s_q5, t67, c_q5 * t68);
     let t72 = p.l5 * t61;
     let t73 = p.l5 * t59;
-    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
-    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t74 = p.m5 * T::fmuladd(-t60, t73, T::fmuladd(p.l5, t64, t70));
+    let t75 = p.m5 * T::fmuladd(t60, t72, T::fmuladd(p.l5, t62, t69));
     let t76 = p.ixx5 * t59;
     let t77 = p.iyy5 * t60;
     let t78 = p.izz5 * t61;
-    let t79 = c_q6 * t60 + s_q6 * t61;
-    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t79 = T::fmuladd(s_q6, t61, c_q6 * t60);
+    let t80 = T::fmuladd(-s_q6, t60, c_q6 * t61);
     let t81 = dq6 + t59;
-    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
-    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t82 = T::fmuladd(dq6, t80, T::fmuladd(s_q6, t64, c_q6 * t63));
+    let t83 = T::fmuladd(-dq6, t79, T::fmuladd(-s_q6, t63, c_q6 * t64));
     let t84 = ddq6 + t62;
     let t85 = t4 * t61;
     let t86 = t4 * t59;
-    let t87 = t70 + t4 * t64 - t60 * t86;
-    let t88 = t71 + (t61 * t85 + t59 * t86);
-    let t89 = t60 * t85 + (t69 + t4 * t62);
-    let t90 = c_q6 * t88 - s_q6 * t89;
-    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t87 = T::fmuladd(-t60, t86, T::fmuladd(t4, t64, t70));
+    let t88 = t71 + T::fmuladd(t59, t86, t61 * t85);
+    let t89 = T::fmuladd(t60, t85, T::fmuladd(t4, t62, t69));
+    let t90 = T::fmuladd(-s_q6, t89, c_q6 * t88);
+    let t91 = T::fmuladd(c_q6, t89, s_q6 * t88);
     let t92 = p.l6 * t80;
     let t93 = p.l6 * t81;
-    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
-    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t94 = p.m6 * T::fmuladd(-t79, t93, T::fmuladd(p.l6, t83, t87));
+    let t95 = p.m6 * T::fmuladd(t79, t92, T::fmuladd(p.l6, t84, t91));
     let t96 = p.ixx6 * t81;
     let t97 = p.iyy6 * t79;
     let t98 = p.izz6 * t80;
-    let t99 = c_q7 * t81 + s_q7 * t79;
-    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t99 = T::fmuladd(s_q7, t79, c_q7 * t81);
+    let t100 = T::fmuladd(-s_q7, t81, c_q7 * t79);
     let t101 = dq7 + t80;
-    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
-    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t102 = T::fmuladd(dq7, t100, T::fmuladd(s_q7, t82, c_q7 * t84));
+    let t103 = T::fmuladd(-dq7, t99, T::fmuladd(-s_q7, t84, c_q7 * t82));
     let t104 = ddq7 + t83;
     let t105 = t5 * t80;
     let t106 = t5 * t81;
-    let t107 = t87 + t5 * t83 - t79 * t106;
-    let t108 = t90 + (t80 * t105 + t81 * t106);
-    let t109 = t79 * t105 + (t91 + t5 * t84);
-    let t110 = c_q7 * t107 + s_q7 * t108;
-    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t107 = T::fmuladd(-t79, t106, T::fmuladd(t5, t83, t87));
+    let t108 = t90 + T::fmuladd(t81, t106, t80 * t105);
+    let t109 = T::fmuladd(t79, t105, T::fmuladd(t5, t84, t91));
+    let t110 = T::fmuladd(s_q7, t108, c_q7 * t107);
+    let t111 = T::fmuladd(-s_q7, t107, c_q7 * t108);
     let t112 = p.l7 * t101;
     let t113 = p.l7 * t99;
-    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
-    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t114 = p.m7 * T::fmuladd(-t100, t113, T::fmuladd(p.l7, t104, t110));
+    let t115 = p.m7 * T::fmuladd(t100, t112, T::fmuladd(p.l7, t102, t109));
     let t116 = p.ixx7 * t99;
     let t117 = p.iyy7 * t100;
     let t118 = p.izz7 * t101;
-    let t119 = c_q8 * t100 + s_q8 * t101;
-    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t119 = T::fmuladd(s_q8, t101, c_q8 * t100);
+    let t120 = T::fmuladd(-s_q8, t100, c_q8 * t101);
     let t121 = dq8 + t99;
-    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t122 = T::fmuladd(-dq8, t119, T::fmuladd(-s_q8, t103, c_q8 * t104));
     let t123 = ddq8 + t102;
     let t124 = t6 * t101;
     let t125 = t6 * t99;
-    let t126 = t111 + (t101 * t124 + t99 * t125);
-    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t126 = t111 + T::fmuladd(t99, t125, t101 * t124);
+    let t127 = T::fmuladd(t100, t124, T::fmuladd(t6, t102, t109));
     let t128 = p.l8 * t120;
     let t129 = p.l8 * t121;
-    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
-    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
-    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t130 = p.m8
+        * T::fmuladd(
+            -t119,
+            t129,
+            T::fmuladd(p.l8, t122, T::fmuladd(-t100, t125, T::fmuladd(t6, t104, t110))),
+        );
+    let t131 = p.m8
+        * (T::fmuladd(-s_q8, t127, c_q8 * t126) + T::fmuladd(t121, t129, t120 * t128));
+    let t132 = p.m8
+        * T::fmuladd(
+            t119,
+            t128,
+            T::fmuladd(p.l8, t123, T::fmuladd(c_q8, t127, s_q8 * t126)),
+        );
     let t133 = p.ixx8 * t121;
     let t134 = p.iyy8 * t119;
     let t135 = p.izz8 * t120;
-    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
-        + (t120 * t133 - t121 * t135);
-    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
-    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
-    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t136 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t120, T::fmuladd(s_q8, t104, c_q8 * t103)),
+        T::fmuladd(-t121, t135, t120 * t133),
+    );
+    let t137 = T::fmuladd(
+        p.l8,
+        t132,
+        T::fmuladd(p.ixx8, t123, T::fmuladd(-t120, t134, t119 * t135)),
+    );
+    let t138 = T::fmuladd(
+        p.l8,
+        t130,
+        T::fmuladd(p.izz8, t122, T::fmuladd(-t119, t133, t121 * t134)),
+    );
+    let t139 = T::fmuladd(-c_q8, t132, s_q8 * t131);
     let t140 = t114 + t130;
-    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t141 = T::fmuladd(
+        p.m7,
+        t111 + T::fmuladd(t99, t113, t101 * t112),
+        T::fmuladd(s_q8, t132, c_q8 * t131),
+    );
     let t142 = t139 - t115;
-    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
-        + (t137 - t6 * t139);
-    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
-    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
-        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
-    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t143 = T::fmuladd(
+        p.l7,
+        t115,
+        T::fmuladd(p.ixx7, t102, T::fmuladd(-t101, t117, t100 * t118)),
+    ) + T::fmuladd(-t6, t139, t137);
+    let t144 = T::fmuladd(p.iyy7, t103, T::fmuladd(-t99, t118, t101 * t116))
+        + T::fmuladd(-s_q8, t138, c_q8 * t136);
+    let t145 = T::fmuladd(
+        p.l7,
+        t114,
+        T::fmuladd(p.izz7, t104, T::fmuladd(-t100, t116, t99 * t117)),
+    ) + T::fmuladd(t6, t130, T::fmuladd(c_q8, t138, s_q8 * t136));
+    let t146 = T::fmuladd(-s_q7, t141, c_q7 * t140);
     let t147 = t94 + t146;
-    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t148 = T::fmuladd(
+        p.m6,
+        t90 + T::fmuladd(t81, t93, t80 * t92),
+        T::fmuladd(c_q7, t141, s_q7 * t140),
+    );
     let t149 = t142 - t95;
-    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
-        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
-    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
-    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
-        + (t145 + t5 * t146);
-    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t150 = T::fmuladd(
+        p.l6,
+        t95,
+        T::fmuladd(p.ixx6, t84, T::fmuladd(-t80, t97, t79 * t98)),
+    ) + T::fmuladd(-t5, t142, T::fmuladd(-s_q7, t144, c_q7 * t143));
+    let t151 = T::fmuladd(p.iyy6, t82, T::fmuladd(-t81, t98, t80 * t96))
+        + T::fmuladd(c_q7, t144, s_q7 * t143);
+    let t152 = T::fmuladd(
+        p.l6,
+        t94,
+        T::fmuladd(p.izz6, t83, T::fmuladd(-t79, t96, t81 * t97)),
+    ) + T::fmuladd(t5, t146, t145);
+    let t153 = T::fmuladd(c_q6, t149, s_q6 * t148);
     let t154 = t74 + t147;
-    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t155 = T::fmuladd(
+        p.m5,
+        t71 + T::fmuladd(t59, t73, t61 * t72),
+        T::fmuladd(-s_q6, t149, c_q6 * t148),
+    );
     let t156 = t153 - t75;
-    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
-        + (t150 - t4 * t153);
-    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
-    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
-        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
-    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t157 = T::fmuladd(
+        p.l5,
+        t75,
+        T::fmuladd(p.ixx5, t62, T::fmuladd(-t61, t77, t60 * t78)),
+    ) + T::fmuladd(-t4, t153, t150);
+    let t158 = T::fmuladd(p.iyy5, t63, T::fmuladd(-t59, t78, t61 * t76))
+        + T::fmuladd(-s_q6, t152, c_q6 * t151);
+    let t159 = T::fmuladd(
+        p.l5,
+        t74,
+        T::fmuladd(p.izz5, t64, T::fmuladd(-t60, t76, t59 * t77)),
+    ) + T::fmuladd(t4, t147, T::fmuladd(c_q6, t152, s_q6 * t151));
+    let t160 = T::fmuladd(-s_q5, t155, c_q5 * t154);
     let t161 = t54 + t160;
-    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t162 = T::fmuladd(
+        p.m4,
+        t50 + T::fmuladd(t41, t53, t40 * t52),
+        T::fmuladd(c_q5, t155, s_q5 * t154),
+    );
     let t163 = t156 - t55;
-    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
-        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
-    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
-    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
-        + (t159 + t3 * t160);
-    let t167 = s_q4 * t162 + c_q4 * t163;
-    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
-        + (t164 - t2 * t167);
-    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
-    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
-        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
-    let t171 = c_q3 * (t34 + t161)
-        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
+    let t164 = T::fmuladd(
+        p.l4,
+        t55,
+        T::fmuladd(p.ixx4, t44, T::fmuladd(-t40, t57, t39 * t58)),
+    ) + T::fmuladd(-t3, t156, T::fmuladd(-s_q5, t158, c_q5 * t157));
+    let t165 = T::fmuladd(p.iyy4, t42, T::fmuladd(-t41, t58, t40 * t56))
+        + T::fmuladd(c_q5, t158, s_q5 * t157);
+    let t166 = T::fmuladd(
+        p.l4,
+        t54,
+        T::fmuladd(p.izz4, t43, T::fmuladd(-t39, t56, t41 * t57)),
+    ) + T::fmuladd(t3, t160, t159);
+    let t167 = T::fmuladd(c_q4, t163, s_q4 * t162);
+    let t168 = T::fmuladd(
+        p.l3,
+        t35,
+        T::fmuladd(p.ixx3, t22, T::fmuladd(-t21, t37, t20 * t38)),
+    ) + T::fmuladd(-t2, t167, t164);
+    let t169 = T::fmuladd(p.iyy3, t23, T::fmuladd(-t19, t38, t21 * t36))
+        + T::fmuladd(-s_q4, t166, c_q4 * t165);
+    let t170 = T::fmuladd(
+        p.l3,
+        t34,
+        T::fmuladd(p.izz3, t24, T::fmuladd(-t20, t36, t19 * t37)),
+    ) + T::fmuladd(t2, t161, T::fmuladd(c_q4, t166, s_q4 * t165));
+    let t171 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t31 + T::fmuladd(t19, t33, t21 * t32),
+            T::fmuladd(-s_q4, t163, c_q4 * t162),
+        ),
+        c_q3 * (t34 + t161),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
-                            + (s_q3 * t168 + c_q3 * t169))
-                        + c_q2
-                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
-                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
-                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
-                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t7), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t15 + t171,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t15,
+                                T::fmuladd(p.izz2, t11, T::fmuladd(-t8, t16, dq2 * t17)),
+                            ) + T::fmuladd(t1, t171, t170),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t18, t9 * t16))
+                                    + T::fmuladd(c_q3, t169, s_q3 * t168)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t14)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t9, t17, t8 * t18)),
+                ) + T::fmuladd(-t1, t167 - t35, T::fmuladd(-s_q3, t169, c_q3 * t168)),
                 t170,
                 t164,
                 t159,
@@ -1125,14 +1477,26 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1143,193 +1507,284 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t7 = s_q1 * p.g;
     let t8 = s_q2 * dq1;
     let t9 = c_q2 * dq1;
-    let t10 = s_q2 * ddq1 + dq2 * t9;
-    let t11 = c_q2 * ddq1 - dq2 * t8;
-    let t12 = t7 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq2, t9, s_q2 * ddq1);
+    let t11 = T::fmuladd(-dq2, t8, c_q2 * ddq1);
+    let t12 = T::fmuladd(ddq1, t0, t7);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = c_q3 * dq2 + s_q3 * t8;
-    let t20 = c_q3 * t8 - s_q3 * dq2;
+    let t19 = T::fmuladd(s_q3, t8, c_q3 * dq2);
+    let t20 = T::fmuladd(-s_q3, dq2, c_q3 * t8);
     let t21 = dq3 + t9;
-    let t22 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t19;
+    let t22 = T::fmuladd(dq3, t20, T::fmuladd(s_q3, t10, c_q3 * ddq2));
+    let t23 = T::fmuladd(-dq3, t19, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
-    let t27 = t12 + t1 * t11 - t8 * t26;
-    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
-    let t29 = t8 * t25 + (t14 + ddq2 * t1);
-    let t30 = c_q3 * t27 + s_q3 * t28;
-    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t27 = T::fmuladd(-t8, t26, T::fmuladd(t1, t11, t12));
+    let t28 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t26, t9 * t25));
+    let t29 = T::fmuladd(t8, t25, T::fmuladd(ddq2, t1, t14));
+    let t30 = T::fmuladd(s_q3, t28, c_q3 * t27);
+    let t31 = T::fmuladd(-s_q3, t27, c_q3 * t28);
     let t32 = p.l3 * t21;
     let t33 = p.l3 * t19;
-    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
-    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t34 = p.m3 * T::fmuladd(-t20, t33, T::fmuladd(p.l3, t24, t30));
+    let t35 = p.m3 * T::fmuladd(t20, t32, T::fmuladd(p.l3, t22, t29));
     let t36 = p.ixx3 * t19;
     let t37 = p.iyy3 * t20;
     let t38 = p.izz3 * t21;
-    let t39 = c_q4 * t20 + s_q4 * t21;
-    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t39 = T::fmuladd(s_q4, t21, c_q4 * t20);
+    let t40 = T::fmuladd(-s_q4, t20, c_q4 * t21);
     let t41 = dq4 + t19;
-    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
-    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t42 = T::fmuladd(dq4, t40, T::fmuladd(s_q4, t24, c_q4 * t23));
+    let t43 = T::fmuladd(-dq4, t39, T::fmuladd(-s_q4, t23, c_q4 * t24));
     let t44 = ddq4 + t22;
     let t45 = t2 * t21;
     let t46 = t2 * t19;
-    let t47 = t30 + t2 * t24 - t20 * t46;
-    let t48 = t31 + (t21 * t45 + t19 * t46);
-    let t49 = t20 * t45 + (t29 + t2 * t22);
-    let t50 = c_q4 * t48 - s_q4 * t49;
-    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t47 = T::fmuladd(-t20, t46, T::fmuladd(t2, t24, t30));
+    let t48 = t31 + T::fmuladd(t19, t46, t21 * t45);
+    let t49 = T::fmuladd(t20, t45, T::fmuladd(t2, t22, t29));
+    let t50 = T::fmuladd(-s_q4, t49, c_q4 * t48);
+    let t51 = T::fmuladd(c_q4, t49, s_q4 * t48);
     let t52 = p.l4 * t40;
     let t53 = p.l4 * t41;
-    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
-    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t54 = p.m4 * T::fmuladd(-t39, t53, T::fmuladd(p.l4, t43, t47));
+    let t55 = p.m4 * T::fmuladd(t39, t52, T::fmuladd(p.l4, t44, t51));
     let t56 = p.ixx4 * t41;
     let t57 = p.iyy4 * t39;
     let t58 = p.izz4 * t40;
-    let t59 = c_q5 * t41 + s_q5 * t39;
-    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t59 = T::fmuladd(s_q5, t39, c_q5 * t41);
+    let t60 = T::fmuladd(-s_q5, t41, c_q5 * t39);
     let t61 = dq5 + t40;
-    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
-    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t62 = T::fmuladd(dq5, t60, T::fmuladd(s_q5, t42, c_q5 * t44));
+    let t63 = T::fmuladd(-dq5, t59, T::fmuladd(-s_q5, t44, c_q5 * t42));
     let t64 = ddq5 + t43;
     let t65 = t3 * t40;
     let t66 = t3 * t41;
-    let t67 = t47 + t3 * t43 - t39 * t66;
-    let t68 = t50 + (t40 * t65 + t41 * t66);
-    let t69 = t39 * t65 + (t51 + t3 * t44);
-    let t70 = c_q5 * t67 + s_q5 * t68;
-    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t67 = T::fmuladd(-t39, t66, T::fmuladd(t3, t43, t47));
+    let t68 = t50 + T::fmuladd(t41, t66, t40 * t65);
+    let t69 = T::fmuladd(t39, t65, T::fmuladd(t3, t44, t51));
+    let t70 = T::fmuladd(s_q5, t68, c_q5 * t67);
+    let t71 = T::fmuladd(-s_q5, t67, c_q5 * t68);
     let t72 = p.l5 * t61;
     let t73 = p.l5 * t59;
-    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
-    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t74 = p.m5 * T::fmuladd(-t60, t73, T::fmuladd(p.l5, t64, t70));
+    let t75 = p.m5 * T::fmuladd(t60, t72, T::fmuladd(p.l5, t62, t69));
     let t76 = p.ixx5 * t59;
     let t77 = p.iyy5 * t60;
     let t78 = p.izz5 * t61;
-    let t79 = c_q6 * t60 + s_q6 * t61;
-    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t79 = T::fmuladd(s_q6, t61, c_q6 * t60);
+    let t80 = T::fmuladd(-s_q6, t60, c_q6 * t61);
     let t81 = dq6 + t59;
-    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
-    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t82 = T::fmuladd(dq6, t80, T::fmuladd(s_q6, t64, c_q6 * t63));
+    let t83 = T::fmuladd(-dq6, t79, T::fmuladd(-s_q6, t63, c_q6 * t64));
     let t84 = ddq6 + t62;
     let t85 = t4 * t61;
     let t86 = t4 * t59;
-    let t87 = t70 + t4 * t64 - t60 * t86;
-    let t88 = t71 + (t61 * t85 + t59 * t86);
-    let t89 = t60 * t85 + (t69 + t4 * t62);
-    let t90 = c_q6 * t88 - s_q6 * t89;
-    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t87 = T::fmuladd(-t60, t86, T::fmuladd(t4, t64, t70));
+    let t88 = t71 + T::fmuladd(t59, t86, t61 * t85);
+    let t89 = T::fmuladd(t60, t85, T::fmuladd(t4, t62, t69));
+    let t90 = T::fmuladd(-s_q6, t89, c_q6 * t88);
+    let t91 = T::fmuladd(c_q6, t89, s_q6 * t88);
     let t92 = p.l6 * t80;
     let t93 = p.l6 * t81;
-    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
-    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t94 = p.m6 * T::fmuladd(-t79, t93, T::fmuladd(p.l6, t83, t87));
+    let t95 = p.m6 * T::fmuladd(t79, t92, T::fmuladd(p.l6, t84, t91));
     let t96 = p.ixx6 * t81;
     let t97 = p.iyy6 * t79;
     let t98 = p.izz6 * t80;
-    let t99 = c_q7 * t81 + s_q7 * t79;
-    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t99 = T::fmuladd(s_q7, t79, c_q7 * t81);
+    let t100 = T::fmuladd(-s_q7, t81, c_q7 * t79);
     let t101 = dq7 + t80;
-    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
-    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t102 = T::fmuladd(dq7, t100, T::fmuladd(s_q7, t82, c_q7 * t84));
+    let t103 = T::fmuladd(-dq7, t99, T::fmuladd(-s_q7, t84, c_q7 * t82));
     let t104 = ddq7 + t83;
     let t105 = t5 * t80;
     let t106 = t5 * t81;
-    let t107 = t87 + t5 * t83 - t79 * t106;
-    let t108 = t90 + (t80 * t105 + t81 * t106);
-    let t109 = t79 * t105 + (t91 + t5 * t84);
-    let t110 = c_q7 * t107 + s_q7 * t108;
-    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t107 = T::fmuladd(-t79, t106, T::fmuladd(t5, t83, t87));
+    let t108 = t90 + T::fmuladd(t81, t106, t80 * t105);
+    let t109 = T::fmuladd(t79, t105, T::fmuladd(t5, t84, t91));
+    let t110 = T::fmuladd(s_q7, t108, c_q7 * t107);
+    let t111 = T::fmuladd(-s_q7, t107, c_q7 * t108);
     let t112 = p.l7 * t101;
     let t113 = p.l7 * t99;
-    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
-    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t114 = p.m7 * T::fmuladd(-t100, t113, T::fmuladd(p.l7, t104, t110));
+    let t115 = p.m7 * T::fmuladd(t100, t112, T::fmuladd(p.l7, t102, t109));
     let t116 = p.ixx7 * t99;
     let t117 = p.iyy7 * t100;
     let t118 = p.izz7 * t101;
-    let t119 = c_q8 * t100 + s_q8 * t101;
-    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t119 = T::fmuladd(s_q8, t101, c_q8 * t100);
+    let t120 = T::fmuladd(-s_q8, t100, c_q8 * t101);
     let t121 = dq8 + t99;
-    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t122 = T::fmuladd(-dq8, t119, T::fmuladd(-s_q8, t103, c_q8 * t104));
     let t123 = ddq8 + t102;
     let t124 = t6 * t101;
     let t125 = t6 * t99;
-    let t126 = t111 + (t101 * t124 + t99 * t125);
-    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t126 = t111 + T::fmuladd(t99, t125, t101 * t124);
+    let t127 = T::fmuladd(t100, t124, T::fmuladd(t6, t102, t109));
     let t128 = p.l8 * t120;
     let t129 = p.l8 * t121;
-    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
-    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
-    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t130 = p.m8
+        * T::fmuladd(
+            -t119,
+            t129,
+            T::fmuladd(p.l8, t122, T::fmuladd(-t100, t125, T::fmuladd(t6, t104, t110))),
+        );
+    let t131 = p.m8
+        * (T::fmuladd(-s_q8, t127, c_q8 * t126) + T::fmuladd(t121, t129, t120 * t128));
+    let t132 = p.m8
+        * T::fmuladd(
+            t119,
+            t128,
+            T::fmuladd(p.l8, t123, T::fmuladd(c_q8, t127, s_q8 * t126)),
+        );
     let t133 = p.ixx8 * t121;
     let t134 = p.iyy8 * t119;
     let t135 = p.izz8 * t120;
-    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
-        + (t120 * t133 - t121 * t135);
-    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
-    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
-    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t136 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t120, T::fmuladd(s_q8, t104, c_q8 * t103)),
+        T::fmuladd(-t121, t135, t120 * t133),
+    );
+    let t137 = T::fmuladd(
+        p.l8,
+        t132,
+        T::fmuladd(p.ixx8, t123, T::fmuladd(-t120, t134, t119 * t135)),
+    );
+    let t138 = T::fmuladd(
+        p.l8,
+        t130,
+        T::fmuladd(p.izz8, t122, T::fmuladd(-t119, t133, t121 * t134)),
+    );
+    let t139 = T::fmuladd(-c_q8, t132, s_q8 * t131);
     let t140 = t114 + t130;
-    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t141 = T::fmuladd(
+        p.m7,
+        t111 + T::fmuladd(t99, t113, t101 * t112),
+        T::fmuladd(s_q8, t132, c_q8 * t131),
+    );
     let t142 = t139 - t115;
-    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
-        + (t137 - t6 * t139);
-    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
-    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
-        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
-    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t143 = T::fmuladd(
+        p.l7,
+        t115,
+        T::fmuladd(p.ixx7, t102, T::fmuladd(-t101, t117, t100 * t118)),
+    ) + T::fmuladd(-t6, t139, t137);
+    let t144 = T::fmuladd(p.iyy7, t103, T::fmuladd(-t99, t118, t101 * t116))
+        + T::fmuladd(-s_q8, t138, c_q8 * t136);
+    let t145 = T::fmuladd(
+        p.l7,
+        t114,
+        T::fmuladd(p.izz7, t104, T::fmuladd(-t100, t116, t99 * t117)),
+    ) + T::fmuladd(t6, t130, T::fmuladd(c_q8, t138, s_q8 * t136));
+    let t146 = T::fmuladd(-s_q7, t141, c_q7 * t140);
     let t147 = t94 + t146;
-    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t148 = T::fmuladd(
+        p.m6,
+        t90 + T::fmuladd(t81, t93, t80 * t92),
+        T::fmuladd(c_q7, t141, s_q7 * t140),
+    );
     let t149 = t142 - t95;
-    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
-        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
-    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
-    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
-        + (t145 + t5 * t146);
-    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t150 = T::fmuladd(
+        p.l6,
+        t95,
+        T::fmuladd(p.ixx6, t84, T::fmuladd(-t80, t97, t79 * t98)),
+    ) + T::fmuladd(-t5, t142, T::fmuladd(-s_q7, t144, c_q7 * t143));
+    let t151 = T::fmuladd(p.iyy6, t82, T::fmuladd(-t81, t98, t80 * t96))
+        + T::fmuladd(c_q7, t144, s_q7 * t143);
+    let t152 = T::fmuladd(
+        p.l6,
+        t94,
+        T::fmuladd(p.izz6, t83, T::fmuladd(-t79, t96, t81 * t97)),
+    ) + T::fmuladd(t5, t146, t145);
+    let t153 = T::fmuladd(c_q6, t149, s_q6 * t148);
     let t154 = t74 + t147;
-    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t155 = T::fmuladd(
+        p.m5,
+        t71 + T::fmuladd(t59, t73, t61 * t72),
+        T::fmuladd(-s_q6, t149, c_q6 * t148),
+    );
     let t156 = t153 - t75;
-    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
-        + (t150 - t4 * t153);
-    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
-    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
-        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
-    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t157 = T::fmuladd(
+        p.l5,
+        t75,
+        T::fmuladd(p.ixx5, t62, T::fmuladd(-t61, t77, t60 * t78)),
+    ) + T::fmuladd(-t4, t153, t150);
+    let t158 = T::fmuladd(p.iyy5, t63, T::fmuladd(-t59, t78, t61 * t76))
+        + T::fmuladd(-s_q6, t152, c_q6 * t151);
+    let t159 = T::fmuladd(
+        p.l5,
+        t74,
+        T::fmuladd(p.izz5, t64, T::fmuladd(-t60, t76, t59 * t77)),
+    ) + T::fmuladd(t4, t147, T::fmuladd(c_q6, t152, s_q6 * t151));
+    let t160 = T::fmuladd(-s_q5, t155, c_q5 * t154);
     let t161 = t54 + t160;
-    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t162 = T::fmuladd(
+        p.m4,
+        t50 + T::fmuladd(t41, t53, t40 * t52),
+        T::fmuladd(c_q5, t155, s_q5 * t154),
+    );
     let t163 = t156 - t55;
-    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
-        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
-    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
-    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
-        + (t159 + t3 * t160);
-    let t167 = s_q4 * t162 + c_q4 * t163;
-    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
-        + (t164 - t2 * t167);
-    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
-    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
-        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
-    let t171 = c_q3 * (t34 + t161)
-        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
+    let t164 = T::fmuladd(
+        p.l4,
+        t55,
+        T::fmuladd(p.ixx4, t44, T::fmuladd(-t40, t57, t39 * t58)),
+    ) + T::fmuladd(-t3, t156, T::fmuladd(-s_q5, t158, c_q5 * t157));
+    let t165 = T::fmuladd(p.iyy4, t42, T::fmuladd(-t41, t58, t40 * t56))
+        + T::fmuladd(c_q5, t158, s_q5 * t157);
+    let t166 = T::fmuladd(
+        p.l4,
+        t54,
+        T::fmuladd(p.izz4, t43, T::fmuladd(-t39, t56, t41 * t57)),
+    ) + T::fmuladd(t3, t160, t159);
+    let t167 = T::fmuladd(c_q4, t163, s_q4 * t162);
+    let t168 = T::fmuladd(
+        p.l3,
+        t35,
+        T::fmuladd(p.ixx3, t22, T::fmuladd(-t21, t37, t20 * t38)),
+    ) + T::fmuladd(-t2, t167, t164);
+    let t169 = T::fmuladd(p.iyy3, t23, T::fmuladd(-t19, t38, t21 * t36))
+        + T::fmuladd(-s_q4, t166, c_q4 * t165);
+    let t170 = T::fmuladd(
+        p.l3,
+        t34,
+        T::fmuladd(p.izz3, t24, T::fmuladd(-t20, t36, t19 * t37)),
+    ) + T::fmuladd(t2, t161, T::fmuladd(c_q4, t166, s_q4 * t165));
+    let t171 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t31 + T::fmuladd(t19, t33, t21 * t32),
+            T::fmuladd(-s_q4, t163, c_q4 * t162),
+        ),
+        c_q3 * (t34 + t161),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
-                            + (s_q3 * t168 + c_q3 * t169))
-                        + c_q2
-                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
-                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
-                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
-                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t7), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t15 + t171,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t15,
+                                T::fmuladd(p.izz2, t11, T::fmuladd(-t8, t16, dq2 * t17)),
+                            ) + T::fmuladd(t1, t171, t170),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t18, t9 * t16))
+                                    + T::fmuladd(c_q3, t169, s_q3 * t168)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t14)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t9, t17, t8 * t18)),
+                ) + T::fmuladd(-t1, t167 - t35, T::fmuladd(-s_q3, t169, c_q3 * t168)),
                 t170,
                 t164,
                 t159,
@@ -1353,14 +1808,26 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6, tau7, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1373,24 +1840,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t9 = c_q2 * dq1;
     let t10 = dq2 * t9;
     let t11 = dq2 * t8;
-    let t12 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t13 = s_q2 * t12;
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t8;
     let t16 = p.izz2 * t9;
-    let t17 = c_q3 * dq2 + s_q3 * t8;
-    let t18 = c_q3 * t8 - s_q3 * dq2;
+    let t17 = T::fmuladd(s_q3, t8, c_q3 * dq2);
+    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t8);
     let t19 = dq3 + t9;
     let t20 = t1 * t9;
     let t21 = dq2 * t1;
-    let t22 = c_q2 * t12 + (t9 * t20 + dq2 * t21);
+    let t22 = T::fmuladd(c_q2, t12, T::fmuladd(dq2, t21, t9 * t20));
     let t23 = p.l3 * t19;
     let t24 = p.l3 * t17;
     let t25 = p.ixx3 * t17;
     let t26 = p.iyy3 * t18;
     let t27 = p.izz3 * t19;
-    let t28 = c_q4 * t18 + s_q4 * t19;
-    let t29 = c_q4 * t19 - s_q4 * t18;
+    let t28 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t29 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t30 = dq4 + t17;
     let t31 = t2 * t19;
     let t32 = t2 * t17;
@@ -1399,8 +1866,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t35 = p.ixx4 * t30;
     let t36 = p.iyy4 * t28;
     let t37 = p.izz4 * t29;
-    let t38 = c_q5 * t30 + s_q5 * t28;
-    let t39 = c_q5 * t28 - s_q5 * t30;
+    let t38 = T::fmuladd(s_q5, t28, c_q5 * t30);
+    let t39 = T::fmuladd(-s_q5, t30, c_q5 * t28);
     let t40 = dq5 + t29;
     let t41 = t3 * t29;
     let t42 = t3 * t30;
@@ -1409,8 +1876,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t45 = p.ixx5 * t38;
     let t46 = p.iyy5 * t39;
     let t47 = p.izz5 * t40;
-    let t48 = c_q6 * t39 + s_q6 * t40;
-    let t49 = c_q6 * t40 - s_q6 * t39;
+    let t48 = T::fmuladd(s_q6, t40, c_q6 * t39);
+    let t49 = T::fmuladd(-s_q6, t39, c_q6 * t40);
     let t50 = dq6 + t38;
     let t51 = t4 * t40;
     let t52 = t4 * t38;
@@ -1419,8 +1886,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t55 = p.ixx6 * t50;
     let t56 = p.iyy6 * t48;
     let t57 = p.izz6 * t49;
-    let t58 = c_q7 * t50 + s_q7 * t48;
-    let t59 = c_q7 * t48 - s_q7 * t50;
+    let t58 = T::fmuladd(s_q7, t48, c_q7 * t50);
+    let t59 = T::fmuladd(-s_q7, t50, c_q7 * t48);
     let t60 = dq7 + t49;
     let t61 = t5 * t49;
     let t62 = t5 * t50;
@@ -1429,8 +1896,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t65 = p.ixx7 * t58;
     let t66 = p.iyy7 * t59;
     let t67 = p.izz7 * t60;
-    let t68 = c_q8 * t59 + s_q8 * t60;
-    let t69 = c_q8 * t60 - s_q8 * t59;
+    let t68 = T::fmuladd(s_q8, t60, c_q8 * t59);
+    let t69 = T::fmuladd(-s_q8, t59, c_q8 * t60);
     let t70 = dq8 + t58;
     let t71 = t6 * t60;
     let t72 = t6 * t58;
@@ -1439,99 +1906,185 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t75 = p.ixx8 * t70;
     let t76 = p.iyy8 * t68;
     let t77 = p.izz8 * t69;
-    let t78 = dq3 * t18 + s_q3 * t10;
-    let t79 = c_q3 * t10 - dq3 * t17;
-    let t80 = dq4 * t29 + (c_q4 * t79 - s_q4 * t11);
-    let t81 = dq4 * t28 + (s_q4 * t79 + c_q4 * t11);
-    let t82 = dq5 * t39 + (c_q5 * t78 + s_q5 * t80);
-    let t83 = c_q5 * t80 - s_q5 * t78 - dq5 * t38;
-    let t84 = dq6 * t49 + (c_q6 * t83 - s_q6 * t81);
-    let t85 = dq6 * t48 + (s_q6 * t83 + c_q6 * t81);
-    let t86 = dq7 * t59 + (c_q7 * t82 + s_q7 * t84);
-    let t87 = c_q7 * t84 - s_q7 * t82 - dq7 * t58;
-    let t88 = dq8 * t68 + (s_q8 * t87 + c_q8 * t85);
-    let t89 = t69 * t75 - t70 * t77 + p.iyy8 * (dq8 * t69 + (c_q8 * t87 - s_q8 * t85));
-    let t90 = p.m2 * (t7 - p.l2 * t11 - t8 * (p.l2 * dq2));
-    let t91 = t7 - t1 * t11 - t8 * t21;
-    let t92 = t13 + t8 * t20;
-    let t93 = s_q3 * t22 + c_q3 * t91;
-    let t94 = c_q3 * t22 - s_q3 * t91;
-    let t95 = p.m3 * (t93 - p.l3 * t11 - t18 * t24);
-    let t96 = p.m3 * (t18 * t23 + (p.l3 * t78 + t92));
-    let t97 = t93 - t2 * t11 - t18 * t32;
-    let t98 = t19 * t31 + t17 * t32 + t94;
-    let t99 = t18 * t31 + (t2 * t78 + t92);
-    let t100 = c_q4 * t98 - s_q4 * t99;
-    let t101 = s_q4 * t98 + c_q4 * t99;
-    let t102 = p.m4 * (t97 - p.l4 * t81 - t28 * t34);
-    let t103 = p.m4 * (t28 * t33 + (p.l4 * t78 + t101));
-    let t104 = t97 - t3 * t81 - t28 * t42;
-    let t105 = t29 * t41 + t30 * t42 + t100;
-    let t106 = t28 * t41 + (t3 * t78 + t101);
-    let t107 = c_q5 * t104 + s_q5 * t105;
-    let t108 = c_q5 * t105 - s_q5 * t104;
-    let t109 = p.m5 * (t107 - p.l5 * t81 - t39 * t44);
-    let t110 = p.m5 * (t39 * t43 + (p.l5 * t82 + t106));
-    let t111 = t107 - t4 * t81 - t39 * t52;
-    let t112 = t40 * t51 + t38 * t52 + t108;
-    let t113 = t39 * t51 + (t4 * t82 + t106);
-    let t114 = c_q6 * t112 - s_q6 * t113;
-    let t115 = s_q6 * t112 + c_q6 * t113;
-    let t116 = p.m6 * (t111 - p.l6 * t85 - t48 * t54);
-    let t117 = p.m6 * (t48 * t53 + (p.l6 * t82 + t115));
-    let t118 = t111 - t5 * t85 - t48 * t62;
-    let t119 = t49 * t61 + t50 * t62 + t114;
-    let t120 = t48 * t61 + (t5 * t82 + t115);
-    let t121 = c_q7 * t118 + s_q7 * t119;
-    let t122 = c_q7 * t119 - s_q7 * t118;
-    let t123 = p.m7 * (t121 - p.l7 * t85 - t59 * t64);
-    let t124 = p.m7 * (t59 * t63 + (p.l7 * t86 + t120));
-    let t125 = t60 * t71 + t58 * t72 + t122;
-    let t126 = t59 * t71 + (t6 * t86 + t120);
-    let t127 = p.m8 * (t121 - t6 * t85 - t59 * t72 - p.l8 * t88 - t68 * t74);
-    let t128 = p.m8 * (t69 * t73 + t70 * t74 + (c_q8 * t125 - s_q8 * t126));
-    let t129 = p.m8 * (t68 * t73 + (p.l8 * t86 + (s_q8 * t125 + c_q8 * t126)));
-    let t130 = t68 * t77 - t69 * t76 + p.ixx8 * t86 + p.l8 * t129;
-    let t131 = t70 * t76 - t68 * t75 - p.izz8 * t88 + p.l8 * t127;
-    let t132 = s_q8 * t128 - c_q8 * t129;
+    let t78 = T::fmuladd(s_q3, t10, dq3 * t18);
+    let t79 = T::fmuladd(-dq3, t17, c_q3 * t10);
+    let t80 = T::fmuladd(dq4, t29, T::fmuladd(-s_q4, t11, c_q4 * t79));
+    let t81 = T::fmuladd(dq4, t28, T::fmuladd(c_q4, t11, s_q4 * t79));
+    let t82 = T::fmuladd(dq5, t39, T::fmuladd(s_q5, t80, c_q5 * t78));
+    let t83 = T::fmuladd(-dq5, t38, T::fmuladd(-s_q5, t78, c_q5 * t80));
+    let t84 = T::fmuladd(dq6, t49, T::fmuladd(-s_q6, t81, c_q6 * t83));
+    let t85 = T::fmuladd(dq6, t48, T::fmuladd(c_q6, t81, s_q6 * t83));
+    let t86 = T::fmuladd(dq7, t59, T::fmuladd(s_q7, t84, c_q7 * t82));
+    let t87 = T::fmuladd(-dq7, t58, T::fmuladd(-s_q7, t82, c_q7 * t84));
+    let t88 = T::fmuladd(dq8, t68, T::fmuladd(c_q8, t85, s_q8 * t87));
+    let t89 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t69, T::fmuladd(-s_q8, t85, c_q8 * t87)),
+        T::fmuladd(-t70, t77, t69 * t75),
+    );
+    let t90 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(-p.l2, t11, t7));
+    let t91 = T::fmuladd(-t8, t21, T::fmuladd(-t1, t11, t7));
+    let t92 = T::fmuladd(t8, t20, t13);
+    let t93 = T::fmuladd(c_q3, t91, s_q3 * t22);
+    let t94 = T::fmuladd(-s_q3, t91, c_q3 * t22);
+    let t95 = p.m3 * T::fmuladd(-t18, t24, T::fmuladd(-p.l3, t11, t93));
+    let t96 = p.m3 * T::fmuladd(t18, t23, T::fmuladd(p.l3, t78, t92));
+    let t97 = T::fmuladd(-t18, t32, T::fmuladd(-t2, t11, t93));
+    let t98 = T::fmuladd(t17, t32, t19 * t31) + t94;
+    let t99 = T::fmuladd(t18, t31, T::fmuladd(t2, t78, t92));
+    let t100 = T::fmuladd(-s_q4, t99, c_q4 * t98);
+    let t101 = T::fmuladd(c_q4, t99, s_q4 * t98);
+    let t102 = p.m4 * T::fmuladd(-t28, t34, T::fmuladd(-p.l4, t81, t97));
+    let t103 = p.m4 * T::fmuladd(t28, t33, T::fmuladd(p.l4, t78, t101));
+    let t104 = T::fmuladd(-t28, t42, T::fmuladd(-t3, t81, t97));
+    let t105 = T::fmuladd(t30, t42, t29 * t41) + t100;
+    let t106 = T::fmuladd(t28, t41, T::fmuladd(t3, t78, t101));
+    let t107 = T::fmuladd(s_q5, t105, c_q5 * t104);
+    let t108 = T::fmuladd(-s_q5, t104, c_q5 * t105);
+    let t109 = p.m5 * T::fmuladd(-t39, t44, T::fmuladd(-p.l5, t81, t107));
+    let t110 = p.m5 * T::fmuladd(t39, t43, T::fmuladd(p.l5, t82, t106));
+    let t111 = T::fmuladd(-t39, t52, T::fmuladd(-t4, t81, t107));
+    let t112 = T::fmuladd(t38, t52, t40 * t51) + t108;
+    let t113 = T::fmuladd(t39, t51, T::fmuladd(t4, t82, t106));
+    let t114 = T::fmuladd(-s_q6, t113, c_q6 * t112);
+    let t115 = T::fmuladd(c_q6, t113, s_q6 * t112);
+    let t116 = p.m6 * T::fmuladd(-t48, t54, T::fmuladd(-p.l6, t85, t111));
+    let t117 = p.m6 * T::fmuladd(t48, t53, T::fmuladd(p.l6, t82, t115));
+    let t118 = T::fmuladd(-t48, t62, T::fmuladd(-t5, t85, t111));
+    let t119 = T::fmuladd(t50, t62, t49 * t61) + t114;
+    let t120 = T::fmuladd(t48, t61, T::fmuladd(t5, t82, t115));
+    let t121 = T::fmuladd(s_q7, t119, c_q7 * t118);
+    let t122 = T::fmuladd(-s_q7, t118, c_q7 * t119);
+    let t123 = p.m7 * T::fmuladd(-t59, t64, T::fmuladd(-p.l7, t85, t121));
+    let t124 = p.m7 * T::fmuladd(t59, t63, T::fmuladd(p.l7, t86, t120));
+    let t125 = T::fmuladd(t58, t72, t60 * t71) + t122;
+    let t126 = T::fmuladd(t59, t71, T::fmuladd(t6, t86, t120));
+    let t127 = p.m8
+        * T::fmuladd(
+            -t68,
+            t74,
+            T::fmuladd(-p.l8, t88, T::fmuladd(-t59, t72, T::fmuladd(-t6, t85, t121))),
+        );
+    let t128 = p.m8
+        * (T::fmuladd(t70, t74, t69 * t73) + T::fmuladd(-s_q8, t126, c_q8 * t125));
+    let t129 = p.m8
+        * T::fmuladd(
+            t68,
+            t73,
+            T::fmuladd(p.l8, t86, T::fmuladd(c_q8, t126, s_q8 * t125)),
+        );
+    let t130 = T::fmuladd(
+        p.l8,
+        t129,
+        T::fmuladd(p.ixx8, t86, T::fmuladd(-t69, t76, t68 * t77)),
+    );
+    let t131 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(-p.izz8, t88, T::fmuladd(-t68, t75, t70 * t76)),
+    );
+    let t132 = T::fmuladd(-c_q8, t129, s_q8 * t128);
     let t133 = t123 + t127;
-    let t134 = p.m7 * (t60 * t63 + t58 * t64 + t122) + (c_q8 * t128 + s_q8 * t129);
+    let t134 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t58, t64, t60 * t63) + t122,
+        T::fmuladd(s_q8, t129, c_q8 * t128),
+    );
     let t135 = t132 - t124;
-    let t136 = t59 * t67 - t60 * t66 + p.ixx7 * t86 + p.l7 * t124 + (t130 - t6 * t132);
-    let t137 = t60 * t65 - t58 * t67 + p.iyy7 * t87 + (c_q8 * t89 - s_q8 * t131);
-    let t138 = t58 * t66 - t59 * t65 - p.izz7 * t85 + p.l7 * t123
-        + (s_q8 * t89 + c_q8 * t131 + t6 * t127);
-    let t139 = c_q7 * t133 - s_q7 * t134;
+    let t136 = T::fmuladd(
+        p.l7,
+        t124,
+        T::fmuladd(p.ixx7, t86, T::fmuladd(-t60, t66, t59 * t67)),
+    ) + T::fmuladd(-t6, t132, t130);
+    let t137 = T::fmuladd(p.iyy7, t87, T::fmuladd(-t58, t67, t60 * t65))
+        + T::fmuladd(-s_q8, t131, c_q8 * t89);
+    let t138 = T::fmuladd(
+        p.l7,
+        t123,
+        T::fmuladd(-p.izz7, t85, T::fmuladd(-t59, t65, t58 * t66)),
+    ) + T::fmuladd(t6, t127, T::fmuladd(c_q8, t131, s_q8 * t89));
+    let t139 = T::fmuladd(-s_q7, t134, c_q7 * t133);
     let t140 = t116 + t139;
-    let t141 = p.m6 * (t49 * t53 + t50 * t54 + t114) + (s_q7 * t133 + c_q7 * t134);
+    let t141 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t50, t54, t49 * t53) + t114,
+        T::fmuladd(c_q7, t134, s_q7 * t133),
+    );
     let t142 = t135 - t117;
-    let t143 = t48 * t57 - t49 * t56 + p.ixx6 * t82 + p.l6 * t117
-        + (c_q7 * t136 - s_q7 * t137 - t5 * t135);
-    let t144 = t49 * t55 - t50 * t57 + p.iyy6 * t84 + (s_q7 * t136 + c_q7 * t137);
-    let t145 = t50 * t56 - t48 * t55 - p.izz6 * t85 + p.l6 * t116 + (t138 + t5 * t139);
-    let t146 = s_q6 * t141 + c_q6 * t142;
+    let t143 = T::fmuladd(
+        p.l6,
+        t117,
+        T::fmuladd(p.ixx6, t82, T::fmuladd(-t49, t56, t48 * t57)),
+    ) + T::fmuladd(-t5, t135, T::fmuladd(-s_q7, t137, c_q7 * t136));
+    let t144 = T::fmuladd(p.iyy6, t84, T::fmuladd(-t50, t57, t49 * t55))
+        + T::fmuladd(c_q7, t137, s_q7 * t136);
+    let t145 = T::fmuladd(
+        p.l6,
+        t116,
+        T::fmuladd(-p.izz6, t85, T::fmuladd(-t48, t55, t50 * t56)),
+    ) + T::fmuladd(t5, t139, t138);
+    let t146 = T::fmuladd(c_q6, t142, s_q6 * t141);
     let t147 = t109 + t140;
-    let t148 = p.m5 * (t40 * t43 + t38 * t44 + t108) + (c_q6 * t141 - s_q6 * t142);
+    let t148 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t38, t44, t40 * t43) + t108,
+        T::fmuladd(-s_q6, t142, c_q6 * t141),
+    );
     let t149 = t146 - t110;
-    let t150 = t39 * t47 - t40 * t46 + p.ixx5 * t82 + p.l5 * t110 + (t143 - t4 * t146);
-    let t151 = t40 * t45 - t38 * t47 + p.iyy5 * t83 + (c_q6 * t144 - s_q6 * t145);
-    let t152 = t38 * t46 - t39 * t45 - p.izz5 * t81 + p.l5 * t109
-        + (s_q6 * t144 + c_q6 * t145 + t4 * t140);
-    let t153 = c_q5 * t147 - s_q5 * t148;
+    let t150 = T::fmuladd(
+        p.l5,
+        t110,
+        T::fmuladd(p.ixx5, t82, T::fmuladd(-t40, t46, t39 * t47)),
+    ) + T::fmuladd(-t4, t146, t143);
+    let t151 = T::fmuladd(p.iyy5, t83, T::fmuladd(-t38, t47, t40 * t45))
+        + T::fmuladd(-s_q6, t145, c_q6 * t144);
+    let t152 = T::fmuladd(
+        p.l5,
+        t109,
+        T::fmuladd(-p.izz5, t81, T::fmuladd(-t39, t45, t38 * t46)),
+    ) + T::fmuladd(t4, t140, T::fmuladd(c_q6, t145, s_q6 * t144));
+    let t153 = T::fmuladd(-s_q5, t148, c_q5 * t147);
     let t154 = t102 + t153;
-    let t155 = p.m4 * (t29 * t33 + t30 * t34 + t100) + (s_q5 * t147 + c_q5 * t148);
+    let t155 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t30, t34, t29 * t33) + t100,
+        T::fmuladd(c_q5, t148, s_q5 * t147),
+    );
     let t156 = t149 - t103;
-    let t157 = t28 * t37 - t29 * t36 + p.ixx4 * t78 + p.l4 * t103
-        + (c_q5 * t150 - s_q5 * t151 - t3 * t149);
-    let t158 = t29 * t35 - t30 * t37 + p.iyy4 * t80 + (s_q5 * t150 + c_q5 * t151);
-    let t159 = t30 * t36 - t28 * t35 - p.izz4 * t81 + p.l4 * t102 + (t152 + t3 * t153);
-    let t160 = s_q4 * t155 + c_q4 * t156;
-    let t161 = t18 * t27 - t19 * t26 + p.ixx3 * t78 + p.l3 * t96 + (t157 - t2 * t160);
-    let t162 = t19 * t25 - t17 * t27 + p.iyy3 * t79 + (c_q4 * t158 - s_q4 * t159);
-    let t163 = t17 * t26 - t18 * t25 - p.izz3 * t11 + p.l3 * t95
-        + (s_q4 * t158 + c_q4 * t159 + t2 * t154);
-    let t164 = c_q3 * (t95 + t154)
-        - s_q3 * (p.m3 * (t19 * t23 + t17 * t24 + t94) + (c_q4 * t155 - s_q4 * t156));
+    let t157 = T::fmuladd(
+        p.l4,
+        t103,
+        T::fmuladd(p.ixx4, t78, T::fmuladd(-t29, t36, t28 * t37)),
+    ) + T::fmuladd(-t3, t149, T::fmuladd(-s_q5, t151, c_q5 * t150));
+    let t158 = T::fmuladd(p.iyy4, t80, T::fmuladd(-t30, t37, t29 * t35))
+        + T::fmuladd(c_q5, t151, s_q5 * t150);
+    let t159 = T::fmuladd(
+        p.l4,
+        t102,
+        T::fmuladd(-p.izz4, t81, T::fmuladd(-t28, t35, t30 * t36)),
+    ) + T::fmuladd(t3, t153, t152);
+    let t160 = T::fmuladd(c_q4, t156, s_q4 * t155);
+    let t161 = T::fmuladd(
+        p.l3,
+        t96,
+        T::fmuladd(p.ixx3, t78, T::fmuladd(-t19, t26, t18 * t27)),
+    ) + T::fmuladd(-t2, t160, t157);
+    let t162 = T::fmuladd(p.iyy3, t79, T::fmuladd(-t17, t27, t19 * t25))
+        + T::fmuladd(-s_q4, t159, c_q4 * t158);
+    let t163 = T::fmuladd(
+        p.l3,
+        t95,
+        T::fmuladd(-p.izz3, t11, T::fmuladd(-t18, t25, t17 * t26)),
+    ) + T::fmuladd(t2, t154, T::fmuladd(c_q4, t159, s_q4 * t158));
+    let t164 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t17, t24, t19 * t23) + t94,
+            T::fmuladd(-s_q4, t156, c_q4 * t155),
+        ),
+        c_q3 * (t95 + t154),
+    );
     let t165 = p.m2 * (p.l2 * p.l2);
     let t166 = p.m3 * (p.l3 * p.l3);
     let t167 = p.m4 * (p.l4 * p.l4);
@@ -1549,7 +2102,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t179 = T::lit(2.0) * t178;
     let t180 = p.m8 * (t6 * t6);
     let t181 = p.m7 + p.m8;
-    let t182 = p.l7 * p.m7 + (t175 + p.m8 * t6);
+    let t182 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t175));
     let t183 = p.ixx7 + t170 + (t173 + t179 + t180);
     let t184 = s_q7 * t182;
     let t185 = c_q7 * t182;
@@ -1558,22 +2111,22 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t188 = T::lit(2.0) * t187;
     let t189 = t181 * (t5 * t5);
     let t190 = p.m6 + t181;
-    let t191 = p.l6 * p.m6 + (t185 + t5 * t181);
-    let t192 = s_q6 * t176 - c_q6 * t191;
-    let t193 = s_q6 * t191 + c_q6 * t176;
+    let t191 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t181, t185));
+    let t192 = T::fmuladd(-c_q6, t191, s_q6 * t176);
+    let t193 = T::fmuladd(c_q6, t176, s_q6 * t191);
     let t194 = t4 * t192;
     let t195 = (-T::lit(2.0)) * t194;
     let t196 = t190 * (t4 * t4);
     let t197 = p.m5 + t190;
-    let t198 = t192 - t4 * t190 - p.l5 * p.m5;
-    let t199 = c_q5 * t184 - s_q5 * t198;
-    let t200 = s_q5 * t184 + c_q5 * t198;
+    let t198 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t190, t192));
+    let t199 = T::fmuladd(-s_q5, t198, c_q5 * t184);
+    let t200 = T::fmuladd(c_q5, t198, s_q5 * t184);
     let t201 = t3 * t200;
     let t202 = (-T::lit(2.0)) * t201;
     let t203 = t197 * (t3 * t3);
     let t204 = p.m4 + t197;
-    let t205 = t200 - t3 * t197 - p.l4 * p.m4;
-    let t206 = c_q4 * t205 + s_q4 * t193;
+    let t205 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t197, t200));
+    let t206 = T::fmuladd(s_q4, t193, c_q4 * t205);
     let t207 = s_q4 * t205;
     let t208 = c_q4 * t193;
     let t209 = t207 - t208;
@@ -1581,165 +2134,241 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t211 = (-T::lit(2.0)) * t210;
     let t212 = t204 * (t2 * t2);
     let t213 = p.m3 + t204;
-    let t214 = t206 - t2 * t204 - p.l3 * p.m3;
-    let t215 = s_q3 * t199 + c_q3 * t214;
+    let t214 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t204, t206));
+    let t215 = T::fmuladd(c_q3, t214, s_q3 * t199);
     let t216 = t1 * t215;
     let t217 = (-T::lit(2.0)) * t216;
     let t218 = t213 * (t1 * t1);
     let t219 = s_q3 * (t208 - t207);
     let t220 = s_q4 * t199;
-    let t221 = c_q3 * t200 + s_q3 * (c_q4 * t199);
+    let t221 = T::fmuladd(s_q3, c_q4 * t199, c_q3 * t200);
     let t222 = s_q5 * t193;
     let t223 = c_q5 * t193;
-    let t224 = s_q4 * t223 + c_q4 * t192;
-    let t225 = c_q3 * t222 + s_q3 * (c_q4 * t223 - s_q4 * t192);
+    let t224 = T::fmuladd(c_q4, t192, s_q4 * t223);
+    let t225 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t192, c_q4 * t223), c_q3 * t222);
     let t226 = c_q6 * t184;
     let t227 = s_q6 * t184;
-    let t228 = c_q5 * t185 - s_q5 * t226;
-    let t229 = s_q5 * t185 + c_q5 * t226;
-    let t230 = s_q4 * t229 + c_q4 * t227;
-    let t231 = c_q3 * t228 - s_q3 * (c_q4 * t229 - s_q4 * t227);
+    let t228 = T::fmuladd(-s_q5, t226, c_q5 * t185);
+    let t229 = T::fmuladd(c_q5, t226, s_q5 * t185);
+    let t230 = T::fmuladd(c_q4, t227, s_q4 * t229);
+    let t231 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t227, c_q4 * t229), c_q3 * t228);
     let t232 = t173 + t178;
     let t233 = s_q7 * t176;
     let t234 = c_q7 * t176;
     let t235 = s_q7 * t232;
     let t236 = t5 * t233;
-    let t237 = c_q7 * t232 + t5 * t175;
-    let t238 = c_q6 * t234 + s_q6 * t175;
-    let t239 = s_q6 * t234 - c_q6 * t175;
-    let t240 = c_q6 * t235 + s_q6 * t236;
-    let t241 = t237 - t4 * t239;
-    let t242 = s_q6 * t235 - c_q6 * t236 - t4 * t233;
-    let t243 = c_q5 * t233 + s_q5 * t238;
-    let t244 = c_q5 * t238 - s_q5 * t233;
-    let t245 = s_q5 * t241 + c_q5 * t240;
-    let t246 = c_q5 * t241 - s_q5 * t240 - t3 * t239;
-    let t247 = t242 - t3 * t243;
-    let t248 = s_q4 * t244 + c_q4 * t239;
-    let t249 = c_q4 * t245 - s_q4 * t247;
-    let t250 = t246 - t2 * t248;
-    let t251 = s_q4 * t245 + c_q4 * t247 - t2 * t243;
-    let t252 = c_q3 * t243 + s_q3 * (c_q4 * t244 - s_q4 * t239);
-    let t253 = c_q3 * t250 - s_q3 * t249 - t1 * t248;
-    let t254 = s_q2 * (s_q3 * t250 + c_q3 * t249) + c_q2 * (t251 - t1 * t252)
-        - t0 * t252;
+    let t237 = T::fmuladd(t5, t175, c_q7 * t232);
+    let t238 = T::fmuladd(s_q6, t175, c_q6 * t234);
+    let t239 = T::fmuladd(-c_q6, t175, s_q6 * t234);
+    let t240 = T::fmuladd(s_q6, t236, c_q6 * t235);
+    let t241 = T::fmuladd(-t4, t239, t237);
+    let t242 = T::fmuladd(-t4, t233, T::fmuladd(-c_q6, t236, s_q6 * t235));
+    let t243 = T::fmuladd(s_q5, t238, c_q5 * t233);
+    let t244 = T::fmuladd(-s_q5, t233, c_q5 * t238);
+    let t245 = T::fmuladd(c_q5, t240, s_q5 * t241);
+    let t246 = T::fmuladd(-t3, t239, T::fmuladd(-s_q5, t240, c_q5 * t241));
+    let t247 = T::fmuladd(-t3, t243, t242);
+    let t248 = T::fmuladd(c_q4, t239, s_q4 * t244);
+    let t249 = T::fmuladd(-s_q4, t247, c_q4 * t245);
+    let t250 = T::fmuladd(-t2, t248, t246);
+    let t251 = T::fmuladd(-t2, t243, T::fmuladd(c_q4, t247, s_q4 * t245));
+    let t252 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t239, c_q4 * t244), c_q3 * t243);
+    let t253 = T::fmuladd(-t1, t248, T::fmuladd(-s_q3, t249, c_q3 * t250));
+    let t254 = T::fmuladd(
+        -t0,
+        t252,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t252, t251),
+            s_q2 * T::fmuladd(c_q3, t249, s_q3 * t250),
+        ),
+    );
     let t255 = p.iyy7
-        + (t179 + (s_q8 * (s_q8 * t174) + c_q8 * (c_q8 * p.iyy8) - (t178 + t178)));
+        + (t179
+            + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t174)) - (t178 + t178)));
     let t256 = p.ixx6 + t169
-        + (t189 + (t188 + (c_q7 * (c_q7 * t183) + s_q7 * (s_q7 * t255))));
+        + (t189 + (t188 + T::fmuladd(s_q7, s_q7 * t255, c_q7 * (c_q7 * t183))));
     let t257 = p.ixx5 + t168 + (t196 + (t195 + t256));
     let t258 = c_q7 * t255;
-    let t259 = t5 * t184 + (c_q7 * t186 - s_q7 * t258);
+    let t259 = T::fmuladd(t5, t184, T::fmuladd(-s_q7, t258, c_q7 * t186));
     let t260 = s_q8 * p.iyy8;
-    let t261 = c_q8 * t260 - s_q8 * t177 - t6 * t176;
+    let t261 = T::fmuladd(-t6, t176, T::fmuladd(-s_q8, t177, c_q8 * t260));
     let t262 = s_q7 * t261;
-    let t263 = c_q6 * t259 + s_q6 * t262;
-    let t264 = t4 * t184 + t263;
+    let t263 = T::fmuladd(s_q6, t262, c_q6 * t259);
+    let t264 = T::fmuladd(t4, t184, t263);
     let t265 = s_q5 * t264;
     let t266 = c_q5 * t264;
-    let t267 = p.iyy6 + (t188 + (s_q7 * t186 + c_q7 * t258 - (t187 + t187)));
+    let t267 = p.iyy6 + (t188 + (T::fmuladd(c_q7, t258, s_q7 * t186) - (t187 + t187)));
     let t268 = c_q7 * t261;
-    let t269 = t268 - t5 * t176;
+    let t269 = T::fmuladd(-t5, t176, t268);
     let t270 = s_q6 * t269;
     let t271 = c_q6 * t269;
-    let t272 = p.izz7 + t170 + (t180 + (t179 + (c_q8 * t177 + s_q8 * t260)));
+    let t272 = p.izz7 + t170 + (t180 + (t179 + T::fmuladd(s_q8, t260, c_q8 * t177)));
     let t273 = p.izz6 + t169 + (t189 + (t188 + t272));
     let t274 = p.iyy5
         + (t195
             + (t194 + t194
-                + (c_q6 * (c_q6 * t267 - t270) - s_q6 * (t271 - s_q6 * t273))));
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t273, t271),
+                    c_q6 * T::fmuladd(c_q6, t267, -t270),
+                )));
     let t275 = p.ixx4 + t167
-        + (t203 + (t202 + (c_q5 * (c_q5 * t257 - t265) - s_q5 * (t266 - s_q5 * t274))));
+        + (t203
+            + (t202
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t274, t266),
+                    c_q5 * T::fmuladd(c_q5, t257, -t265),
+                )));
     let t276 = p.ixx3 + t166 + (t212 + (t211 + t275));
-    let t277 = t266 + s_q5 * t257;
-    let t278 = t265 + c_q5 * t274;
-    let t279 = t3 * t199 + (c_q5 * t277 - s_q5 * t278);
-    let t280 = s_q6 * t259 - c_q6 * t262;
-    let t281 = t271 + s_q6 * t267;
-    let t282 = t270 + c_q6 * t273;
-    let t283 = c_q6 * t281 - s_q6 * t282 - t4 * t193;
-    let t284 = c_q5 * t280 - s_q5 * t283;
-    let t285 = c_q4 * t279 - s_q4 * t284;
-    let t286 = t2 * t199 + t285;
+    let t277 = T::fmuladd(s_q5, t257, t266);
+    let t278 = T::fmuladd(c_q5, t274, t265);
+    let t279 = T::fmuladd(t3, t199, T::fmuladd(-s_q5, t278, c_q5 * t277));
+    let t280 = T::fmuladd(-c_q6, t262, s_q6 * t259);
+    let t281 = T::fmuladd(s_q6, t267, t271);
+    let t282 = T::fmuladd(c_q6, t273, t270);
+    let t283 = T::fmuladd(-t4, t193, T::fmuladd(-s_q6, t282, c_q6 * t281));
+    let t284 = T::fmuladd(-s_q5, t283, c_q5 * t280);
+    let t285 = T::fmuladd(-s_q4, t284, c_q4 * t279);
+    let t286 = T::fmuladd(t2, t199, t285);
     let t287 = c_q3 * t286;
-    let t288 = s_q3 * t276 + t287;
+    let t288 = T::fmuladd(s_q3, t276, t287);
     let t289 = s_q3 * t286;
-    let t290 = p.iyy4 + (t202 + (t201 + t201 + (s_q5 * t277 + c_q5 * t278)));
-    let t291 = s_q5 * t280 + c_q5 * t283;
-    let t292 = t291 - t3 * t193;
+    let t290 = p.iyy4 + (t202 + (t201 + t201 + T::fmuladd(c_q5, t278, s_q5 * t277)));
+    let t291 = T::fmuladd(c_q5, t283, s_q5 * t280);
+    let t292 = T::fmuladd(-t3, t193, t291);
     let t293 = s_q4 * t292;
     let t294 = c_q4 * t292;
-    let t295 = p.izz5 + t168 + (t196 + (t195 + (s_q6 * t281 + c_q6 * t282)));
+    let t295 = p.izz5 + t168 + (t196 + (t195 + T::fmuladd(c_q6, t282, s_q6 * t281)));
     let t296 = p.izz4 + t167 + (t203 + (t202 + t295));
     let t297 = p.iyy3
         + (t211
             + (t210 + t210
-                + (c_q4 * (c_q4 * t290 - t293) - s_q4 * (t294 - s_q4 * t296))));
-    let t298 = t289 + c_q3 * t297;
-    let t299 = s_q4 * t279 + c_q4 * t284;
-    let t300 = t294 + s_q4 * t290;
-    let t301 = t293 + c_q4 * t296;
-    let t302 = t2 * t209 + (c_q4 * t300 - s_q4 * t301);
-    let t303 = s_q3 * t299 + c_q3 * t302;
-    let t304 = t1 * t209 + t303;
-    let t305 = p.izz3 + t166 + (t212 + (t211 + (s_q4 * t300 + c_q4 * t301)));
-    let t306 = c_q3 * t299 - s_q3 * t302;
-    let t307 = s_q2 * (t1 * (c_q3 * t199 - s_q3 * t214) + (c_q3 * t288 - s_q3 * t298))
-        + c_q2 * t306;
-    let t308 = s_q2 * t303 + c_q2 * (t305 - t216) - t0 * t215;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t296, t294),
+                    c_q4 * T::fmuladd(c_q4, t290, -t293),
+                )));
+    let t298 = T::fmuladd(c_q3, t297, t289);
+    let t299 = T::fmuladd(c_q4, t284, s_q4 * t279);
+    let t300 = T::fmuladd(s_q4, t290, t294);
+    let t301 = T::fmuladd(c_q4, t296, t293);
+    let t302 = T::fmuladd(t2, t209, T::fmuladd(-s_q4, t301, c_q4 * t300));
+    let t303 = T::fmuladd(c_q3, t302, s_q3 * t299);
+    let t304 = T::fmuladd(t1, t209, t303);
+    let t305 = p.izz3 + t166 + (t212 + (t211 + T::fmuladd(c_q4, t301, s_q4 * t300)));
+    let t306 = T::fmuladd(-s_q3, t302, c_q3 * t299);
+    let t307 = T::fmuladd(
+        c_q2,
+        t306,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t214, c_q3 * t199),
+                T::fmuladd(-s_q3, t298, c_q3 * t288),
+            ),
+    );
+    let t308 = T::fmuladd(-t0, t215, T::fmuladd(c_q2, t305 - t216, s_q2 * t303));
     let t309 = t275 - t210;
-    let t310 = s_q2 * (s_q3 * t309 + c_q3 * t285) + c_q2 * (t299 - t1 * t219)
-        - t0 * t219;
-    let t311 = t284 - t2 * t220;
+    let t310 = T::fmuladd(
+        -t0,
+        t219,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t219, t299),
+            s_q2 * T::fmuladd(c_q3, t285, s_q3 * t309),
+        ),
+    );
+    let t311 = T::fmuladd(-t2, t220, t284);
     let t312 = t295 - t201;
-    let t313 = c_q4 * t291 - s_q4 * t312;
-    let t314 = s_q4 * t291 + c_q4 * t312 - t2 * t200;
-    let t315 = s_q2 * (s_q3 * t311 + c_q3 * t313) + c_q2 * (t314 - t1 * t221)
-        - t0 * t221;
+    let t313 = T::fmuladd(-s_q4, t312, c_q4 * t291);
+    let t314 = T::fmuladd(-t2, t200, T::fmuladd(c_q4, t312, s_q4 * t291));
+    let t315 = T::fmuladd(
+        -t0,
+        t221,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t221, t314),
+            s_q2 * T::fmuladd(c_q3, t313, s_q3 * t311),
+        ),
+    );
     let t316 = t256 - t194;
-    let t317 = c_q5 * t316 - s_q5 * t263 - t3 * t192;
-    let t318 = t317 - t2 * t224;
-    let t319 = s_q5 * t316 + c_q5 * t263;
-    let t320 = t280 - t3 * t222;
-    let t321 = c_q4 * t319 - s_q4 * t320;
-    let t322 = s_q4 * t319 + c_q4 * t320 - t2 * t222;
-    let t323 = s_q2 * (s_q3 * t318 + c_q3 * t321) + c_q2 * (t322 - t1 * t225)
-        - t0 * t225;
+    let t317 = T::fmuladd(-t3, t192, T::fmuladd(-s_q5, t263, c_q5 * t316));
+    let t318 = T::fmuladd(-t2, t224, t317);
+    let t319 = T::fmuladd(c_q5, t263, s_q5 * t316);
+    let t320 = T::fmuladd(-t3, t222, t280);
+    let t321 = T::fmuladd(-s_q4, t320, c_q4 * t319);
+    let t322 = T::fmuladd(-t2, t222, T::fmuladd(c_q4, t320, s_q4 * t319));
+    let t323 = T::fmuladd(
+        -t0,
+        t225,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t225, t322),
+            s_q2 * T::fmuladd(c_q3, t321, s_q3 * t318),
+        ),
+    );
     let t324 = t187 + t272;
-    let t325 = c_q6 * t268 - s_q6 * t324;
-    let t326 = t4 * t227 + t262;
-    let t327 = c_q5 * t325 - s_q5 * t326;
-    let t328 = t4 * t185 + (s_q6 * t268 + c_q6 * t324);
-    let t329 = t3 * t228 + t328;
-    let t330 = c_q4 * t327 - s_q4 * t329;
-    let t331 = t3 * t227 + (c_q5 * t326 + s_q5 * t325);
-    let t332 = t2 * t230 + t331;
-    let t333 = t2 * t228 + (s_q4 * t327 + c_q4 * t329);
-    let t334 = t0 * t231
-        + (s_q2 * (c_q3 * t330 - s_q3 * t332) + c_q2 * (t1 * t231 + t333));
-    let t335 = c_q3 * t309 - s_q3 * t285 - t1 * t206;
-    let t336 = c_q3 * t311 - s_q3 * t313 - t1 * t220;
-    let t337 = c_q3 * t318 - s_q3 * t321 - t1 * t224;
-    let t338 = -(t1 * t230 + (c_q3 * t332 + s_q3 * t330));
+    let t325 = T::fmuladd(-s_q6, t324, c_q6 * t268);
+    let t326 = T::fmuladd(t4, t227, t262);
+    let t327 = T::fmuladd(-s_q5, t326, c_q5 * t325);
+    let t328 = T::fmuladd(t4, t185, T::fmuladd(c_q6, t324, s_q6 * t268));
+    let t329 = T::fmuladd(t3, t228, t328);
+    let t330 = T::fmuladd(-s_q4, t329, c_q4 * t327);
+    let t331 = T::fmuladd(t3, t227, T::fmuladd(s_q5, t325, c_q5 * t326));
+    let t332 = T::fmuladd(t2, t230, t331);
+    let t333 = T::fmuladd(t2, t228, T::fmuladd(c_q4, t329, s_q4 * t327));
+    let t334 = T::fmuladd(
+        t0,
+        t231,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t231, t333),
+            s_q2 * T::fmuladd(-s_q3, t332, c_q3 * t330),
+        ),
+    );
+    let t335 = T::fmuladd(-t1, t206, T::fmuladd(-s_q3, t285, c_q3 * t309));
+    let t336 = T::fmuladd(-t1, t220, T::fmuladd(-s_q3, t313, c_q3 * t311));
+    let t337 = T::fmuladd(-t1, t224, T::fmuladd(-s_q3, t321, c_q3 * t318));
+    let t338 = -T::fmuladd(t1, t230, T::fmuladd(s_q3, t330, c_q3 * t332));
     let t339 = -t331;
     let t340 = -t262;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t213) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t215 - t1 * t213 - p.l2 * p.m2) - s_q2 * t209))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t217 + (t216 + t216 + (s_q3 * t288 + c_q3 * t298))))
-                                        + c_q2 * t304)
-                                    + c_q2
-                                        * (s_q2 * t304
-                                            + c_q2 * (p.izz2 + t165 + (t218 + (t217 + t305))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t213,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -s_q2,
+                                        t209,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t213, t215)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t165 + (t218 + (t217 + t305)),
+                                        s_q2 * t304,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t304,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t217
+                                                        + (t216 + t216 + T::fmuladd(c_q3, t298, s_q3 * t288)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t307,
                     t308,
                     t310,
@@ -1753,8 +2382,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     p.ixx2 + t165
                         + (t218
                             + (t217
-                                + (c_q3 * (c_q3 * t276 - t289)
-                                    - s_q3 * (t287 - s_q3 * t297)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t297, t287),
+                                    c_q3 * T::fmuladd(c_q3, t276, -t289),
+                                ))),
                     t306,
                     t335,
                     t336,
@@ -1774,16 +2406,36 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau1
-                        - (p.l1 * (p.m1 * t7)
-                            + (s_q2
-                                * (t9 * t14 - dq2 * t16 + p.iyy2 * t10
-                                    + (s_q3 * t161 + c_q3 * t162))
-                                + c_q2
-                                    * (dq2 * t15 - t8 * t14 - p.izz2 * t11 + p.l2 * t90
-                                        + (t163 + t1 * t164)) + t0 * (t90 + t164))),
+                        - T::fmuladd(
+                            p.l1,
+                            p.m1 * t7,
+                            T::fmuladd(
+                                t0,
+                                t90 + t164,
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        p.l2,
+                                        t90,
+                                        T::fmuladd(-p.izz2, t11, T::fmuladd(-t8, t14, dq2 * t15)),
+                                    ) + T::fmuladd(t1, t164, t163),
+                                    s_q2
+                                        * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t16, t9 * t14))
+                                            + T::fmuladd(c_q3, t162, s_q3 * t161)),
+                                ),
+                            ),
+                        ),
                     tau2
-                        - (t8 * t16 - t9 * t15 + p.l2 * (p.m2 * (t13 + t8 * (p.l2 * t9)))
-                            + (c_q3 * t161 - s_q3 * t162 - t1 * (t160 - t96))),
+                        - (T::fmuladd(
+                            p.l2,
+                            p.m2 * T::fmuladd(t8, p.l2 * t9, t13),
+                            T::fmuladd(-t9, t15, t8 * t16),
+                        )
+                            + T::fmuladd(
+                                -t1,
+                                t160 - t96,
+                                T::fmuladd(-s_q3, t162, c_q3 * t161),
+                            )),
                     tau3 - t163,
                     tau4 - t157,
                     tau5 - t152,
@@ -1810,14 +2462,26 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1835,8 +2499,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t9;
     let t16 = p.izz2 * t10;
-    let t17 = c_q3 * dq2 + s_q3 * t9;
-    let t18 = c_q3 * t9 - s_q3 * dq2;
+    let t17 = T::fmuladd(s_q3, t9, c_q3 * dq2);
+    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t9);
     let t19 = dq3 + t10;
     let t20 = t1 * t10;
     let t21 = dq2 * t1;
@@ -1845,8 +2509,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t24 = p.ixx3 * t17;
     let t25 = p.iyy3 * t18;
     let t26 = p.izz3 * t19;
-    let t27 = c_q4 * t18 + s_q4 * t19;
-    let t28 = c_q4 * t19 - s_q4 * t18;
+    let t27 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t28 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t29 = dq4 + t17;
     let t30 = t2 * t19;
     let t31 = t2 * t17;
@@ -1855,8 +2519,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t34 = p.ixx4 * t29;
     let t35 = p.iyy4 * t27;
     let t36 = p.izz4 * t28;
-    let t37 = c_q5 * t29 + s_q5 * t27;
-    let t38 = c_q5 * t27 - s_q5 * t29;
+    let t37 = T::fmuladd(s_q5, t27, c_q5 * t29);
+    let t38 = T::fmuladd(-s_q5, t29, c_q5 * t27);
     let t39 = dq5 + t28;
     let t40 = t3 * t28;
     let t41 = t3 * t29;
@@ -1865,8 +2529,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t44 = p.ixx5 * t37;
     let t45 = p.iyy5 * t38;
     let t46 = p.izz5 * t39;
-    let t47 = c_q6 * t38 + s_q6 * t39;
-    let t48 = c_q6 * t39 - s_q6 * t38;
+    let t47 = T::fmuladd(s_q6, t39, c_q6 * t38);
+    let t48 = T::fmuladd(-s_q6, t38, c_q6 * t39);
     let t49 = dq6 + t37;
     let t50 = t4 * t39;
     let t51 = t4 * t37;
@@ -1875,8 +2539,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t54 = p.ixx6 * t49;
     let t55 = p.iyy6 * t47;
     let t56 = p.izz6 * t48;
-    let t57 = c_q7 * t49 + s_q7 * t47;
-    let t58 = c_q7 * t47 - s_q7 * t49;
+    let t57 = T::fmuladd(s_q7, t47, c_q7 * t49);
+    let t58 = T::fmuladd(-s_q7, t49, c_q7 * t47);
     let t59 = dq7 + t48;
     let t60 = t5 * t48;
     let t61 = t5 * t49;
@@ -1885,8 +2549,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t64 = p.ixx7 * t57;
     let t65 = p.iyy7 * t58;
     let t66 = p.izz7 * t59;
-    let t67 = c_q8 * t58 + s_q8 * t59;
-    let t68 = c_q8 * t59 - s_q8 * t58;
+    let t67 = T::fmuladd(s_q8, t59, c_q8 * t58);
+    let t68 = T::fmuladd(-s_q8, t58, c_q8 * t59);
     let t69 = dq8 + t57;
     let t70 = t6 * t59;
     let t71 = t6 * t57;
@@ -1896,164 +2560,267 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t75 = p.iyy8 * t67;
     let t76 = p.izz8 * t68;
     let t77 = s_q2 * t13;
-    let t78 = p.m2 * (t9 * (p.l2 * dq2) + p.l2 * t12);
-    let t79 = dq3 * t18 + s_q3 * t11;
-    let t80 = c_q3 * t11 - dq3 * t17;
-    let t81 = t9 * t21 + t1 * t12;
-    let t82 = t10 * t20 + dq2 * t21 + c_q2 * t13;
-    let t83 = t9 * t20 + t77;
-    let t84 = s_q3 * t82 - c_q3 * t81;
-    let t85 = s_q3 * t81 + c_q3 * t82;
-    let t86 = p.m3 * (t84 - p.l3 * t12 - t18 * t23);
-    let t87 = p.m3 * (t18 * t22 + (t83 + p.l3 * t79));
-    let t88 = dq4 * t28 + (c_q4 * t80 - s_q4 * t12);
-    let t89 = dq4 * t27 + (s_q4 * t80 + c_q4 * t12);
-    let t90 = t84 - t2 * t12 - t18 * t31;
-    let t91 = t19 * t30 + t17 * t31 + t85;
-    let t92 = t18 * t30 + (t83 + t2 * t79);
-    let t93 = c_q4 * t91 - s_q4 * t92;
-    let t94 = s_q4 * t91 + c_q4 * t92;
-    let t95 = p.m4 * (t90 - p.l4 * t89 - t27 * t33);
-    let t96 = p.m4 * (t27 * t32 + (t94 + p.l4 * t79));
-    let t97 = dq5 * t38 + (c_q5 * t79 + s_q5 * t88);
-    let t98 = c_q5 * t88 - s_q5 * t79 - dq5 * t37;
-    let t99 = t90 - t3 * t89 - t27 * t41;
-    let t100 = t28 * t40 + t29 * t41 + t93;
-    let t101 = t27 * t40 + (t94 + t3 * t79);
-    let t102 = c_q5 * t99 + s_q5 * t100;
-    let t103 = c_q5 * t100 - s_q5 * t99;
-    let t104 = p.m5 * (t102 - p.l5 * t89 - t38 * t43);
-    let t105 = p.m5 * (t38 * t42 + (t101 + p.l5 * t97));
-    let t106 = dq6 * t48 + (c_q6 * t98 - s_q6 * t89);
-    let t107 = dq6 * t47 + (s_q6 * t98 + c_q6 * t89);
-    let t108 = t102 - t4 * t89 - t38 * t51;
-    let t109 = t39 * t50 + t37 * t51 + t103;
-    let t110 = t38 * t50 + (t101 + t4 * t97);
-    let t111 = c_q6 * t109 - s_q6 * t110;
-    let t112 = s_q6 * t109 + c_q6 * t110;
-    let t113 = p.m6 * (t108 - p.l6 * t107 - t47 * t53);
-    let t114 = p.m6 * (t47 * t52 + (t112 + p.l6 * t97));
-    let t115 = dq7 * t58 + (c_q7 * t97 + s_q7 * t106);
-    let t116 = c_q7 * t106 - s_q7 * t97 - dq7 * t57;
-    let t117 = t108 - t5 * t107 - t47 * t61;
-    let t118 = t48 * t60 + t49 * t61 + t111;
-    let t119 = t47 * t60 + (t112 + t5 * t97);
-    let t120 = c_q7 * t117 + s_q7 * t118;
-    let t121 = c_q7 * t118 - s_q7 * t117;
-    let t122 = p.m7 * (t120 - p.l7 * t107 - t58 * t63);
-    let t123 = p.m7 * (t58 * t62 + (t119 + p.l7 * t115));
-    let t124 = dq8 * t67 + (s_q8 * t116 + c_q8 * t107);
-    let t125 = t59 * t70 + t57 * t71 + t121;
-    let t126 = t58 * t70 + (t119 + t6 * t115);
-    let t127 = p.m8 * (t120 - t6 * t107 - t58 * t71 - p.l8 * t124 - t67 * t73);
-    let t128 = p.m8 * (t68 * t72 + t69 * t73 + (c_q8 * t125 - s_q8 * t126));
-    let t129 = p.m8 * (t67 * t72 + (s_q8 * t125 + c_q8 * t126 + p.l8 * t115));
-    let t130 = t68 * t74 - t69 * t76
-        + p.iyy8 * (dq8 * t68 + (c_q8 * t116 - s_q8 * t107));
-    let t131 = p.l8 * t129 + (t67 * t76 - t68 * t75 + p.ixx8 * t115);
-    let t132 = p.l8 * t127 + (t69 * t75 - t67 * t74 - p.izz8 * t124);
-    let t133 = s_q8 * t128 - c_q8 * t129;
+    let t78 = p.m2 * T::fmuladd(p.l2, t12, t9 * (p.l2 * dq2));
+    let t79 = T::fmuladd(s_q3, t11, dq3 * t18);
+    let t80 = T::fmuladd(-dq3, t17, c_q3 * t11);
+    let t81 = T::fmuladd(t1, t12, t9 * t21);
+    let t82 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t21, t10 * t20));
+    let t83 = T::fmuladd(t9, t20, t77);
+    let t84 = T::fmuladd(-c_q3, t81, s_q3 * t82);
+    let t85 = T::fmuladd(c_q3, t82, s_q3 * t81);
+    let t86 = p.m3 * T::fmuladd(-t18, t23, T::fmuladd(-p.l3, t12, t84));
+    let t87 = p.m3 * T::fmuladd(t18, t22, T::fmuladd(p.l3, t79, t83));
+    let t88 = T::fmuladd(dq4, t28, T::fmuladd(-s_q4, t12, c_q4 * t80));
+    let t89 = T::fmuladd(dq4, t27, T::fmuladd(c_q4, t12, s_q4 * t80));
+    let t90 = T::fmuladd(-t18, t31, T::fmuladd(-t2, t12, t84));
+    let t91 = T::fmuladd(t17, t31, t19 * t30) + t85;
+    let t92 = T::fmuladd(t18, t30, T::fmuladd(t2, t79, t83));
+    let t93 = T::fmuladd(-s_q4, t92, c_q4 * t91);
+    let t94 = T::fmuladd(c_q4, t92, s_q4 * t91);
+    let t95 = p.m4 * T::fmuladd(-t27, t33, T::fmuladd(-p.l4, t89, t90));
+    let t96 = p.m4 * T::fmuladd(t27, t32, T::fmuladd(p.l4, t79, t94));
+    let t97 = T::fmuladd(dq5, t38, T::fmuladd(s_q5, t88, c_q5 * t79));
+    let t98 = T::fmuladd(-dq5, t37, T::fmuladd(-s_q5, t79, c_q5 * t88));
+    let t99 = T::fmuladd(-t27, t41, T::fmuladd(-t3, t89, t90));
+    let t100 = T::fmuladd(t29, t41, t28 * t40) + t93;
+    let t101 = T::fmuladd(t27, t40, T::fmuladd(t3, t79, t94));
+    let t102 = T::fmuladd(s_q5, t100, c_q5 * t99);
+    let t103 = T::fmuladd(-s_q5, t99, c_q5 * t100);
+    let t104 = p.m5 * T::fmuladd(-t38, t43, T::fmuladd(-p.l5, t89, t102));
+    let t105 = p.m5 * T::fmuladd(t38, t42, T::fmuladd(p.l5, t97, t101));
+    let t106 = T::fmuladd(dq6, t48, T::fmuladd(-s_q6, t89, c_q6 * t98));
+    let t107 = T::fmuladd(dq6, t47, T::fmuladd(c_q6, t89, s_q6 * t98));
+    let t108 = T::fmuladd(-t38, t51, T::fmuladd(-t4, t89, t102));
+    let t109 = T::fmuladd(t37, t51, t39 * t50) + t103;
+    let t110 = T::fmuladd(t38, t50, T::fmuladd(t4, t97, t101));
+    let t111 = T::fmuladd(-s_q6, t110, c_q6 * t109);
+    let t112 = T::fmuladd(c_q6, t110, s_q6 * t109);
+    let t113 = p.m6 * T::fmuladd(-t47, t53, T::fmuladd(-p.l6, t107, t108));
+    let t114 = p.m6 * T::fmuladd(t47, t52, T::fmuladd(p.l6, t97, t112));
+    let t115 = T::fmuladd(dq7, t58, T::fmuladd(s_q7, t106, c_q7 * t97));
+    let t116 = T::fmuladd(-dq7, t57, T::fmuladd(-s_q7, t97, c_q7 * t106));
+    let t117 = T::fmuladd(-t47, t61, T::fmuladd(-t5, t107, t108));
+    let t118 = T::fmuladd(t49, t61, t48 * t60) + t111;
+    let t119 = T::fmuladd(t47, t60, T::fmuladd(t5, t97, t112));
+    let t120 = T::fmuladd(s_q7, t118, c_q7 * t117);
+    let t121 = T::fmuladd(-s_q7, t117, c_q7 * t118);
+    let t122 = p.m7 * T::fmuladd(-t58, t63, T::fmuladd(-p.l7, t107, t120));
+    let t123 = p.m7 * T::fmuladd(t58, t62, T::fmuladd(p.l7, t115, t119));
+    let t124 = T::fmuladd(dq8, t67, T::fmuladd(c_q8, t107, s_q8 * t116));
+    let t125 = T::fmuladd(t57, t71, t59 * t70) + t121;
+    let t126 = T::fmuladd(t58, t70, T::fmuladd(t6, t115, t119));
+    let t127 = p.m8
+        * T::fmuladd(
+            -t67,
+            t73,
+            T::fmuladd(-p.l8, t124, T::fmuladd(-t58, t71, T::fmuladd(-t6, t107, t120))),
+        );
+    let t128 = p.m8
+        * (T::fmuladd(t69, t73, t68 * t72) + T::fmuladd(-s_q8, t126, c_q8 * t125));
+    let t129 = p.m8
+        * T::fmuladd(
+            t67,
+            t72,
+            T::fmuladd(p.l8, t115, T::fmuladd(c_q8, t126, s_q8 * t125)),
+        );
+    let t130 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t68, T::fmuladd(-s_q8, t107, c_q8 * t116)),
+        T::fmuladd(-t69, t76, t68 * t74),
+    );
+    let t131 = T::fmuladd(
+        p.l8,
+        t129,
+        T::fmuladd(p.ixx8, t115, T::fmuladd(-t68, t75, t67 * t76)),
+    );
+    let t132 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(-p.izz8, t124, T::fmuladd(-t67, t74, t69 * t75)),
+    );
+    let t133 = T::fmuladd(-c_q8, t129, s_q8 * t128);
     let t134 = t122 + t127;
-    let t135 = p.m7 * (t59 * t62 + t57 * t63 + t121) + (c_q8 * t128 + s_q8 * t129);
+    let t135 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t57, t63, t59 * t62) + t121,
+        T::fmuladd(s_q8, t129, c_q8 * t128),
+    );
     let t136 = t133 - t123;
-    let t137 = p.l7 * t123 + (t58 * t66 - t59 * t65 + p.ixx7 * t115)
-        + (t131 - t6 * t133);
-    let t138 = t59 * t64 - t57 * t66 + p.iyy7 * t116 + (c_q8 * t130 - s_q8 * t132);
-    let t139 = p.l7 * t122 + (t57 * t65 - t58 * t64 - p.izz7 * t107)
-        + (s_q8 * t130 + c_q8 * t132 + t6 * t127);
-    let t140 = c_q7 * t134 - s_q7 * t135;
+    let t137 = T::fmuladd(
+        p.l7,
+        t123,
+        T::fmuladd(p.ixx7, t115, T::fmuladd(-t59, t65, t58 * t66)),
+    ) + T::fmuladd(-t6, t133, t131);
+    let t138 = T::fmuladd(p.iyy7, t116, T::fmuladd(-t57, t66, t59 * t64))
+        + T::fmuladd(-s_q8, t132, c_q8 * t130);
+    let t139 = T::fmuladd(
+        p.l7,
+        t122,
+        T::fmuladd(-p.izz7, t107, T::fmuladd(-t58, t64, t57 * t65)),
+    ) + T::fmuladd(t6, t127, T::fmuladd(c_q8, t132, s_q8 * t130));
+    let t140 = T::fmuladd(-s_q7, t135, c_q7 * t134);
     let t141 = t113 + t140;
-    let t142 = p.m6 * (t48 * t52 + t49 * t53 + t111) + (s_q7 * t134 + c_q7 * t135);
+    let t142 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t49, t53, t48 * t52) + t111,
+        T::fmuladd(c_q7, t135, s_q7 * t134),
+    );
     let t143 = t136 - t114;
-    let t144 = p.l6 * t114 + (t47 * t56 - t48 * t55 + p.ixx6 * t97)
-        + (c_q7 * t137 - s_q7 * t138 - t5 * t136);
-    let t145 = t48 * t54 - t49 * t56 + p.iyy6 * t106 + (s_q7 * t137 + c_q7 * t138);
-    let t146 = p.l6 * t113 + (t49 * t55 - t47 * t54 - p.izz6 * t107)
-        + (t139 + t5 * t140);
-    let t147 = s_q6 * t142 + c_q6 * t143;
+    let t144 = T::fmuladd(
+        p.l6,
+        t114,
+        T::fmuladd(p.ixx6, t97, T::fmuladd(-t48, t55, t47 * t56)),
+    ) + T::fmuladd(-t5, t136, T::fmuladd(-s_q7, t138, c_q7 * t137));
+    let t145 = T::fmuladd(p.iyy6, t106, T::fmuladd(-t49, t56, t48 * t54))
+        + T::fmuladd(c_q7, t138, s_q7 * t137);
+    let t146 = T::fmuladd(
+        p.l6,
+        t113,
+        T::fmuladd(-p.izz6, t107, T::fmuladd(-t47, t54, t49 * t55)),
+    ) + T::fmuladd(t5, t140, t139);
+    let t147 = T::fmuladd(c_q6, t143, s_q6 * t142);
     let t148 = t104 + t141;
-    let t149 = p.m5 * (t39 * t42 + t37 * t43 + t103) + (c_q6 * t142 - s_q6 * t143);
+    let t149 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t37, t43, t39 * t42) + t103,
+        T::fmuladd(-s_q6, t143, c_q6 * t142),
+    );
     let t150 = t147 - t105;
-    let t151 = p.l5 * t105 + (t38 * t46 - t39 * t45 + p.ixx5 * t97) + (t144 - t4 * t147);
-    let t152 = t39 * t44 - t37 * t46 + p.iyy5 * t98 + (c_q6 * t145 - s_q6 * t146);
-    let t153 = p.l5 * t104 + (t37 * t45 - t38 * t44 - p.izz5 * t89)
-        + (s_q6 * t145 + c_q6 * t146 + t4 * t141);
-    let t154 = c_q5 * t148 - s_q5 * t149;
+    let t151 = T::fmuladd(
+        p.l5,
+        t105,
+        T::fmuladd(p.ixx5, t97, T::fmuladd(-t39, t45, t38 * t46)),
+    ) + T::fmuladd(-t4, t147, t144);
+    let t152 = T::fmuladd(p.iyy5, t98, T::fmuladd(-t37, t46, t39 * t44))
+        + T::fmuladd(-s_q6, t146, c_q6 * t145);
+    let t153 = T::fmuladd(
+        p.l5,
+        t104,
+        T::fmuladd(-p.izz5, t89, T::fmuladd(-t38, t44, t37 * t45)),
+    ) + T::fmuladd(t4, t141, T::fmuladd(c_q6, t146, s_q6 * t145));
+    let t154 = T::fmuladd(-s_q5, t149, c_q5 * t148);
     let t155 = t95 + t154;
-    let t156 = p.m4 * (t28 * t32 + t29 * t33 + t93) + (s_q5 * t148 + c_q5 * t149);
+    let t156 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t29, t33, t28 * t32) + t93,
+        T::fmuladd(c_q5, t149, s_q5 * t148),
+    );
     let t157 = t150 - t96;
-    let t158 = p.l4 * t96 + (t27 * t36 - t28 * t35 + p.ixx4 * t79)
-        + (c_q5 * t151 - s_q5 * t152 - t3 * t150);
-    let t159 = t28 * t34 - t29 * t36 + p.iyy4 * t88 + (s_q5 * t151 + c_q5 * t152);
-    let t160 = p.l4 * t95 + (t29 * t35 - t27 * t34 - p.izz4 * t89) + (t153 + t3 * t154);
-    let t161 = s_q4 * t156 + c_q4 * t157;
-    let t162 = p.l3 * t87 + (t18 * t26 - t19 * t25 + p.ixx3 * t79) + (t158 - t2 * t161);
-    let t163 = t19 * t24 - t17 * t26 + p.iyy3 * t80 + (c_q4 * t159 - s_q4 * t160);
-    let t164 = p.l3 * t86 + (t17 * t25 - t18 * t24 - p.izz3 * t12)
-        + (s_q4 * t159 + c_q4 * t160 + t2 * t155);
-    let t165 = c_q3 * (t86 + t155)
-        - s_q3 * (p.m3 * (t19 * t22 + t17 * t23 + t85) + (c_q4 * t156 - s_q4 * t157));
+    let t158 = T::fmuladd(
+        p.l4,
+        t96,
+        T::fmuladd(p.ixx4, t79, T::fmuladd(-t28, t35, t27 * t36)),
+    ) + T::fmuladd(-t3, t150, T::fmuladd(-s_q5, t152, c_q5 * t151));
+    let t159 = T::fmuladd(p.iyy4, t88, T::fmuladd(-t29, t36, t28 * t34))
+        + T::fmuladd(c_q5, t152, s_q5 * t151);
+    let t160 = T::fmuladd(
+        p.l4,
+        t95,
+        T::fmuladd(-p.izz4, t89, T::fmuladd(-t27, t34, t29 * t35)),
+    ) + T::fmuladd(t3, t154, t153);
+    let t161 = T::fmuladd(c_q4, t157, s_q4 * t156);
+    let t162 = T::fmuladd(
+        p.l3,
+        t87,
+        T::fmuladd(p.ixx3, t79, T::fmuladd(-t19, t25, t18 * t26)),
+    ) + T::fmuladd(-t2, t161, t158);
+    let t163 = T::fmuladd(p.iyy3, t80, T::fmuladd(-t17, t26, t19 * t24))
+        + T::fmuladd(-s_q4, t160, c_q4 * t159);
+    let t164 = T::fmuladd(
+        p.l3,
+        t86,
+        T::fmuladd(-p.izz3, t12, T::fmuladd(-t18, t24, t17 * t25)),
+    ) + T::fmuladd(t2, t155, T::fmuladd(c_q4, t160, s_q4 * t159));
+    let t165 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t17, t23, t19 * t22) + t85,
+            T::fmuladd(-s_q4, t157, c_q4 * t156),
+        ),
+        c_q3 * (t86 + t155),
+    );
     let t166 = c_q2 * t8;
     let t167 = s_q2 * t8;
     let t168 = p.m2 * t7;
-    let t169 = c_q3 * t7 + s_q3 * t166;
-    let t170 = c_q3 * t166 - s_q3 * t7;
+    let t169 = T::fmuladd(s_q3, t166, c_q3 * t7);
+    let t170 = T::fmuladd(-s_q3, t7, c_q3 * t166);
     let t171 = p.m3 * t169;
     let t172 = p.m3 * t167;
-    let t173 = c_q4 * t170 - s_q4 * t167;
-    let t174 = s_q4 * t170 + c_q4 * t167;
+    let t173 = T::fmuladd(-s_q4, t167, c_q4 * t170);
+    let t174 = T::fmuladd(c_q4, t167, s_q4 * t170);
     let t175 = p.m4 * t169;
     let t176 = p.m4 * t174;
-    let t177 = c_q5 * t169 + s_q5 * t173;
-    let t178 = c_q5 * t173 - s_q5 * t169;
+    let t177 = T::fmuladd(s_q5, t173, c_q5 * t169);
+    let t178 = T::fmuladd(-s_q5, t169, c_q5 * t173);
     let t179 = p.m5 * t177;
     let t180 = p.m5 * t174;
-    let t181 = c_q6 * t178 - s_q6 * t174;
-    let t182 = s_q6 * t178 + c_q6 * t174;
+    let t181 = T::fmuladd(-s_q6, t174, c_q6 * t178);
+    let t182 = T::fmuladd(c_q6, t174, s_q6 * t178);
     let t183 = p.m6 * t177;
     let t184 = p.m6 * t182;
-    let t185 = c_q7 * t177 + s_q7 * t181;
-    let t186 = c_q7 * t181 - s_q7 * t177;
+    let t185 = T::fmuladd(s_q7, t181, c_q7 * t177);
+    let t186 = T::fmuladd(-s_q7, t177, c_q7 * t181);
     let t187 = p.m7 * t185;
     let t188 = p.m7 * t182;
     let t189 = p.m8 * t185;
-    let t190 = p.m8 * (c_q8 * t186 - s_q8 * t182);
-    let t191 = p.m8 * (s_q8 * t186 + c_q8 * t182);
+    let t190 = p.m8 * T::fmuladd(-s_q8, t182, c_q8 * t186);
+    let t191 = p.m8 * T::fmuladd(c_q8, t182, s_q8 * t186);
     let t192 = p.l8 * t191;
     let t193 = p.l8 * t189;
-    let t194 = s_q8 * t190 - c_q8 * t191;
+    let t194 = T::fmuladd(-c_q8, t191, s_q8 * t190);
     let t195 = s_q8 * t193;
     let t196 = t187 + t189;
-    let t197 = p.m7 * t186 + (c_q8 * t190 + s_q8 * t191);
+    let t197 = T::fmuladd(p.m7, t186, T::fmuladd(s_q8, t191, c_q8 * t190));
     let t198 = t194 - t188;
-    let t199 = p.l7 * t188 + (t192 - t6 * t194);
-    let t200 = p.l7 * t187 + (c_q8 * t193 + t6 * t189);
-    let t201 = c_q7 * t196 - s_q7 * t197;
-    let t202 = s_q7 * t199 - c_q7 * t195;
+    let t199 = T::fmuladd(p.l7, t188, T::fmuladd(-t6, t194, t192));
+    let t200 = T::fmuladd(p.l7, t187, T::fmuladd(t6, t189, c_q8 * t193));
+    let t201 = T::fmuladd(-s_q7, t197, c_q7 * t196);
+    let t202 = T::fmuladd(-c_q7, t195, s_q7 * t199);
     let t203 = t183 + t201;
-    let t204 = p.m6 * t181 + (s_q7 * t196 + c_q7 * t197);
+    let t204 = T::fmuladd(p.m6, t181, T::fmuladd(c_q7, t197, s_q7 * t196));
     let t205 = t198 - t184;
-    let t206 = p.l6 * t184 + (c_q7 * t199 + s_q7 * t195 - t5 * t198);
-    let t207 = p.l6 * t183 + (t200 + t5 * t201);
-    let t208 = s_q6 * t204 + c_q6 * t205;
-    let t209 = c_q6 * t202 - s_q6 * t207;
+    let t206 = T::fmuladd(
+        p.l6,
+        t184,
+        T::fmuladd(-t5, t198, T::fmuladd(s_q7, t195, c_q7 * t199)),
+    );
+    let t207 = T::fmuladd(p.l6, t183, T::fmuladd(t5, t201, t200));
+    let t208 = T::fmuladd(c_q6, t205, s_q6 * t204);
+    let t209 = T::fmuladd(-s_q6, t207, c_q6 * t202);
     let t210 = t179 + t203;
-    let t211 = p.m5 * t178 + (c_q6 * t204 - s_q6 * t205);
+    let t211 = T::fmuladd(p.m5, t178, T::fmuladd(-s_q6, t205, c_q6 * t204));
     let t212 = t208 - t180;
-    let t213 = p.l5 * t180 + (t206 - t4 * t208);
-    let t214 = p.l5 * t179 + (s_q6 * t202 + c_q6 * t207 + t4 * t203);
-    let t215 = c_q5 * t210 - s_q5 * t211;
-    let t216 = s_q5 * t213 + c_q5 * t209;
+    let t213 = T::fmuladd(p.l5, t180, T::fmuladd(-t4, t208, t206));
+    let t214 = T::fmuladd(
+        p.l5,
+        t179,
+        T::fmuladd(t4, t203, T::fmuladd(c_q6, t207, s_q6 * t202)),
+    );
+    let t215 = T::fmuladd(-s_q5, t211, c_q5 * t210);
+    let t216 = T::fmuladd(c_q5, t209, s_q5 * t213);
     let t217 = t175 + t215;
-    let t218 = p.m4 * t173 + (s_q5 * t210 + c_q5 * t211);
+    let t218 = T::fmuladd(p.m4, t173, T::fmuladd(c_q5, t211, s_q5 * t210));
     let t219 = t212 - t176;
-    let t220 = p.l4 * t176 + (c_q5 * t213 - s_q5 * t209 - t3 * t212);
-    let t221 = p.l4 * t175 + (t214 + t3 * t215);
-    let t222 = s_q4 * t218 + c_q4 * t219;
-    let t223 = c_q4 * t216 - s_q4 * t221;
-    let t224 = p.l3 * t172 + (t220 - t2 * t222);
-    let t225 = p.l3 * t171 + (s_q4 * t216 + c_q4 * t221 + t2 * t217);
-    let t226 = c_q3 * (t171 + t217) - s_q3 * (p.m3 * t170 + (c_q4 * t218 - s_q4 * t219));
+    let t220 = T::fmuladd(
+        p.l4,
+        t176,
+        T::fmuladd(-t3, t212, T::fmuladd(-s_q5, t209, c_q5 * t213)),
+    );
+    let t221 = T::fmuladd(p.l4, t175, T::fmuladd(t3, t215, t214));
+    let t222 = T::fmuladd(c_q4, t219, s_q4 * t218);
+    let t223 = T::fmuladd(-s_q4, t221, c_q4 * t216);
+    let t224 = T::fmuladd(p.l3, t172, T::fmuladd(-t2, t222, t220));
+    let t225 = T::fmuladd(
+        p.l3,
+        t171,
+        T::fmuladd(t2, t217, T::fmuladd(c_q4, t221, s_q4 * t216)),
+    );
+    let t226 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t170, T::fmuladd(-s_q4, t219, c_q4 * t218)),
+        c_q3 * (t171 + t217),
+    );
     let t227 = p.m2 * (p.l2 * p.l2);
     let t228 = p.m3 * (p.l3 * p.l3);
     let t229 = p.m4 * (p.l4 * p.l4);
@@ -2071,7 +2838,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t241 = T::lit(2.0) * t240;
     let t242 = p.m8 * (t6 * t6);
     let t243 = p.m7 + p.m8;
-    let t244 = p.l7 * p.m7 + (t237 + p.m8 * t6);
+    let t244 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t237));
     let t245 = p.ixx7 + t232 + (t235 + t241 + t242);
     let t246 = s_q7 * t244;
     let t247 = c_q7 * t244;
@@ -2080,22 +2847,22 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t250 = T::lit(2.0) * t249;
     let t251 = t243 * (t5 * t5);
     let t252 = p.m6 + t243;
-    let t253 = p.l6 * p.m6 + (t247 + t5 * t243);
-    let t254 = s_q6 * t238 - c_q6 * t253;
-    let t255 = s_q6 * t253 + c_q6 * t238;
+    let t253 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t243, t247));
+    let t254 = T::fmuladd(-c_q6, t253, s_q6 * t238);
+    let t255 = T::fmuladd(c_q6, t238, s_q6 * t253);
     let t256 = t4 * t254;
     let t257 = (-T::lit(2.0)) * t256;
     let t258 = t252 * (t4 * t4);
     let t259 = p.m5 + t252;
-    let t260 = t254 - t4 * t252 - p.l5 * p.m5;
-    let t261 = c_q5 * t246 - s_q5 * t260;
-    let t262 = s_q5 * t246 + c_q5 * t260;
+    let t260 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t252, t254));
+    let t261 = T::fmuladd(-s_q5, t260, c_q5 * t246);
+    let t262 = T::fmuladd(c_q5, t260, s_q5 * t246);
     let t263 = t3 * t262;
     let t264 = (-T::lit(2.0)) * t263;
     let t265 = t259 * (t3 * t3);
     let t266 = p.m4 + t259;
-    let t267 = t262 - t3 * t259 - p.l4 * p.m4;
-    let t268 = c_q4 * t267 + s_q4 * t255;
+    let t267 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t259, t262));
+    let t268 = T::fmuladd(s_q4, t255, c_q4 * t267);
     let t269 = s_q4 * t267;
     let t270 = c_q4 * t255;
     let t271 = t269 - t270;
@@ -2103,165 +2870,241 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t273 = (-T::lit(2.0)) * t272;
     let t274 = t266 * (t2 * t2);
     let t275 = p.m3 + t266;
-    let t276 = t268 - t2 * t266 - p.l3 * p.m3;
-    let t277 = s_q3 * t261 + c_q3 * t276;
+    let t276 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t266, t268));
+    let t277 = T::fmuladd(c_q3, t276, s_q3 * t261);
     let t278 = t1 * t277;
     let t279 = (-T::lit(2.0)) * t278;
     let t280 = t275 * (t1 * t1);
     let t281 = s_q3 * (t270 - t269);
     let t282 = s_q4 * t261;
-    let t283 = c_q3 * t262 + s_q3 * (c_q4 * t261);
+    let t283 = T::fmuladd(s_q3, c_q4 * t261, c_q3 * t262);
     let t284 = s_q5 * t255;
     let t285 = c_q5 * t255;
-    let t286 = s_q4 * t285 + c_q4 * t254;
-    let t287 = c_q3 * t284 + s_q3 * (c_q4 * t285 - s_q4 * t254);
+    let t286 = T::fmuladd(c_q4, t254, s_q4 * t285);
+    let t287 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t254, c_q4 * t285), c_q3 * t284);
     let t288 = c_q6 * t246;
     let t289 = s_q6 * t246;
-    let t290 = c_q5 * t247 - s_q5 * t288;
-    let t291 = s_q5 * t247 + c_q5 * t288;
-    let t292 = s_q4 * t291 + c_q4 * t289;
-    let t293 = c_q3 * t290 - s_q3 * (c_q4 * t291 - s_q4 * t289);
+    let t290 = T::fmuladd(-s_q5, t288, c_q5 * t247);
+    let t291 = T::fmuladd(c_q5, t288, s_q5 * t247);
+    let t292 = T::fmuladd(c_q4, t289, s_q4 * t291);
+    let t293 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t289, c_q4 * t291), c_q3 * t290);
     let t294 = t235 + t240;
     let t295 = s_q7 * t238;
     let t296 = c_q7 * t238;
     let t297 = s_q7 * t294;
     let t298 = t5 * t295;
-    let t299 = c_q7 * t294 + t5 * t237;
-    let t300 = c_q6 * t296 + s_q6 * t237;
-    let t301 = s_q6 * t296 - c_q6 * t237;
-    let t302 = c_q6 * t297 + s_q6 * t298;
-    let t303 = t299 - t4 * t301;
-    let t304 = s_q6 * t297 - c_q6 * t298 - t4 * t295;
-    let t305 = c_q5 * t295 + s_q5 * t300;
-    let t306 = c_q5 * t300 - s_q5 * t295;
-    let t307 = s_q5 * t303 + c_q5 * t302;
-    let t308 = c_q5 * t303 - s_q5 * t302 - t3 * t301;
-    let t309 = t304 - t3 * t305;
-    let t310 = s_q4 * t306 + c_q4 * t301;
-    let t311 = c_q4 * t307 - s_q4 * t309;
-    let t312 = t308 - t2 * t310;
-    let t313 = s_q4 * t307 + c_q4 * t309 - t2 * t305;
-    let t314 = c_q3 * t305 + s_q3 * (c_q4 * t306 - s_q4 * t301);
-    let t315 = c_q3 * t312 - s_q3 * t311 - t1 * t310;
-    let t316 = s_q2 * (s_q3 * t312 + c_q3 * t311) + c_q2 * (t313 - t1 * t314)
-        - t0 * t314;
+    let t299 = T::fmuladd(t5, t237, c_q7 * t294);
+    let t300 = T::fmuladd(s_q6, t237, c_q6 * t296);
+    let t301 = T::fmuladd(-c_q6, t237, s_q6 * t296);
+    let t302 = T::fmuladd(s_q6, t298, c_q6 * t297);
+    let t303 = T::fmuladd(-t4, t301, t299);
+    let t304 = T::fmuladd(-t4, t295, T::fmuladd(-c_q6, t298, s_q6 * t297));
+    let t305 = T::fmuladd(s_q5, t300, c_q5 * t295);
+    let t306 = T::fmuladd(-s_q5, t295, c_q5 * t300);
+    let t307 = T::fmuladd(c_q5, t302, s_q5 * t303);
+    let t308 = T::fmuladd(-t3, t301, T::fmuladd(-s_q5, t302, c_q5 * t303));
+    let t309 = T::fmuladd(-t3, t305, t304);
+    let t310 = T::fmuladd(c_q4, t301, s_q4 * t306);
+    let t311 = T::fmuladd(-s_q4, t309, c_q4 * t307);
+    let t312 = T::fmuladd(-t2, t310, t308);
+    let t313 = T::fmuladd(-t2, t305, T::fmuladd(c_q4, t309, s_q4 * t307));
+    let t314 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t301, c_q4 * t306), c_q3 * t305);
+    let t315 = T::fmuladd(-t1, t310, T::fmuladd(-s_q3, t311, c_q3 * t312));
+    let t316 = T::fmuladd(
+        -t0,
+        t314,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t314, t313),
+            s_q2 * T::fmuladd(c_q3, t311, s_q3 * t312),
+        ),
+    );
     let t317 = p.iyy7
-        + (t241 + (s_q8 * (s_q8 * t236) + c_q8 * (c_q8 * p.iyy8) - (t240 + t240)));
+        + (t241
+            + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t236)) - (t240 + t240)));
     let t318 = p.ixx6 + t231
-        + (t251 + (t250 + (c_q7 * (c_q7 * t245) + s_q7 * (s_q7 * t317))));
+        + (t251 + (t250 + T::fmuladd(s_q7, s_q7 * t317, c_q7 * (c_q7 * t245))));
     let t319 = p.ixx5 + t230 + (t258 + (t257 + t318));
     let t320 = c_q7 * t317;
-    let t321 = t5 * t246 + (c_q7 * t248 - s_q7 * t320);
+    let t321 = T::fmuladd(t5, t246, T::fmuladd(-s_q7, t320, c_q7 * t248));
     let t322 = s_q8 * p.iyy8;
-    let t323 = c_q8 * t322 - s_q8 * t239 - t6 * t238;
+    let t323 = T::fmuladd(-t6, t238, T::fmuladd(-s_q8, t239, c_q8 * t322));
     let t324 = s_q7 * t323;
-    let t325 = c_q6 * t321 + s_q6 * t324;
-    let t326 = t4 * t246 + t325;
+    let t325 = T::fmuladd(s_q6, t324, c_q6 * t321);
+    let t326 = T::fmuladd(t4, t246, t325);
     let t327 = s_q5 * t326;
     let t328 = c_q5 * t326;
-    let t329 = p.iyy6 + (t250 + (s_q7 * t248 + c_q7 * t320 - (t249 + t249)));
+    let t329 = p.iyy6 + (t250 + (T::fmuladd(c_q7, t320, s_q7 * t248) - (t249 + t249)));
     let t330 = c_q7 * t323;
-    let t331 = t330 - t5 * t238;
+    let t331 = T::fmuladd(-t5, t238, t330);
     let t332 = s_q6 * t331;
     let t333 = c_q6 * t331;
-    let t334 = p.izz7 + t232 + (t242 + (t241 + (c_q8 * t239 + s_q8 * t322)));
+    let t334 = p.izz7 + t232 + (t242 + (t241 + T::fmuladd(s_q8, t322, c_q8 * t239)));
     let t335 = p.izz6 + t231 + (t251 + (t250 + t334));
     let t336 = p.iyy5
         + (t257
             + (t256 + t256
-                + (c_q6 * (c_q6 * t329 - t332) - s_q6 * (t333 - s_q6 * t335))));
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t335, t333),
+                    c_q6 * T::fmuladd(c_q6, t329, -t332),
+                )));
     let t337 = p.ixx4 + t229
-        + (t265 + (t264 + (c_q5 * (c_q5 * t319 - t327) - s_q5 * (t328 - s_q5 * t336))));
+        + (t265
+            + (t264
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t336, t328),
+                    c_q5 * T::fmuladd(c_q5, t319, -t327),
+                )));
     let t338 = p.ixx3 + t228 + (t274 + (t273 + t337));
-    let t339 = t328 + s_q5 * t319;
-    let t340 = t327 + c_q5 * t336;
-    let t341 = t3 * t261 + (c_q5 * t339 - s_q5 * t340);
-    let t342 = s_q6 * t321 - c_q6 * t324;
-    let t343 = t333 + s_q6 * t329;
-    let t344 = t332 + c_q6 * t335;
-    let t345 = c_q6 * t343 - s_q6 * t344 - t4 * t255;
-    let t346 = c_q5 * t342 - s_q5 * t345;
-    let t347 = c_q4 * t341 - s_q4 * t346;
-    let t348 = t2 * t261 + t347;
+    let t339 = T::fmuladd(s_q5, t319, t328);
+    let t340 = T::fmuladd(c_q5, t336, t327);
+    let t341 = T::fmuladd(t3, t261, T::fmuladd(-s_q5, t340, c_q5 * t339));
+    let t342 = T::fmuladd(-c_q6, t324, s_q6 * t321);
+    let t343 = T::fmuladd(s_q6, t329, t333);
+    let t344 = T::fmuladd(c_q6, t335, t332);
+    let t345 = T::fmuladd(-t4, t255, T::fmuladd(-s_q6, t344, c_q6 * t343));
+    let t346 = T::fmuladd(-s_q5, t345, c_q5 * t342);
+    let t347 = T::fmuladd(-s_q4, t346, c_q4 * t341);
+    let t348 = T::fmuladd(t2, t261, t347);
     let t349 = c_q3 * t348;
-    let t350 = s_q3 * t338 + t349;
+    let t350 = T::fmuladd(s_q3, t338, t349);
     let t351 = s_q3 * t348;
-    let t352 = p.iyy4 + (t264 + (t263 + t263 + (s_q5 * t339 + c_q5 * t340)));
-    let t353 = s_q5 * t342 + c_q5 * t345;
-    let t354 = t353 - t3 * t255;
+    let t352 = p.iyy4 + (t264 + (t263 + t263 + T::fmuladd(c_q5, t340, s_q5 * t339)));
+    let t353 = T::fmuladd(c_q5, t345, s_q5 * t342);
+    let t354 = T::fmuladd(-t3, t255, t353);
     let t355 = s_q4 * t354;
     let t356 = c_q4 * t354;
-    let t357 = p.izz5 + t230 + (t258 + (t257 + (s_q6 * t343 + c_q6 * t344)));
+    let t357 = p.izz5 + t230 + (t258 + (t257 + T::fmuladd(c_q6, t344, s_q6 * t343)));
     let t358 = p.izz4 + t229 + (t265 + (t264 + t357));
     let t359 = p.iyy3
         + (t273
             + (t272 + t272
-                + (c_q4 * (c_q4 * t352 - t355) - s_q4 * (t356 - s_q4 * t358))));
-    let t360 = t351 + c_q3 * t359;
-    let t361 = s_q4 * t341 + c_q4 * t346;
-    let t362 = t356 + s_q4 * t352;
-    let t363 = t355 + c_q4 * t358;
-    let t364 = t2 * t271 + (c_q4 * t362 - s_q4 * t363);
-    let t365 = s_q3 * t361 + c_q3 * t364;
-    let t366 = t1 * t271 + t365;
-    let t367 = p.izz3 + t228 + (t274 + (t273 + (s_q4 * t362 + c_q4 * t363)));
-    let t368 = c_q3 * t361 - s_q3 * t364;
-    let t369 = s_q2 * (t1 * (c_q3 * t261 - s_q3 * t276) + (c_q3 * t350 - s_q3 * t360))
-        + c_q2 * t368;
-    let t370 = s_q2 * t365 + c_q2 * (t367 - t278) - t0 * t277;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t358, t356),
+                    c_q4 * T::fmuladd(c_q4, t352, -t355),
+                )));
+    let t360 = T::fmuladd(c_q3, t359, t351);
+    let t361 = T::fmuladd(c_q4, t346, s_q4 * t341);
+    let t362 = T::fmuladd(s_q4, t352, t356);
+    let t363 = T::fmuladd(c_q4, t358, t355);
+    let t364 = T::fmuladd(t2, t271, T::fmuladd(-s_q4, t363, c_q4 * t362));
+    let t365 = T::fmuladd(c_q3, t364, s_q3 * t361);
+    let t366 = T::fmuladd(t1, t271, t365);
+    let t367 = p.izz3 + t228 + (t274 + (t273 + T::fmuladd(c_q4, t363, s_q4 * t362)));
+    let t368 = T::fmuladd(-s_q3, t364, c_q3 * t361);
+    let t369 = T::fmuladd(
+        c_q2,
+        t368,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t276, c_q3 * t261),
+                T::fmuladd(-s_q3, t360, c_q3 * t350),
+            ),
+    );
+    let t370 = T::fmuladd(-t0, t277, T::fmuladd(c_q2, t367 - t278, s_q2 * t365));
     let t371 = t337 - t272;
-    let t372 = s_q2 * (s_q3 * t371 + c_q3 * t347) + c_q2 * (t361 - t1 * t281)
-        - t0 * t281;
-    let t373 = t346 - t2 * t282;
+    let t372 = T::fmuladd(
+        -t0,
+        t281,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t281, t361),
+            s_q2 * T::fmuladd(c_q3, t347, s_q3 * t371),
+        ),
+    );
+    let t373 = T::fmuladd(-t2, t282, t346);
     let t374 = t357 - t263;
-    let t375 = c_q4 * t353 - s_q4 * t374;
-    let t376 = s_q4 * t353 + c_q4 * t374 - t2 * t262;
-    let t377 = s_q2 * (s_q3 * t373 + c_q3 * t375) + c_q2 * (t376 - t1 * t283)
-        - t0 * t283;
+    let t375 = T::fmuladd(-s_q4, t374, c_q4 * t353);
+    let t376 = T::fmuladd(-t2, t262, T::fmuladd(c_q4, t374, s_q4 * t353));
+    let t377 = T::fmuladd(
+        -t0,
+        t283,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t283, t376),
+            s_q2 * T::fmuladd(c_q3, t375, s_q3 * t373),
+        ),
+    );
     let t378 = t318 - t256;
-    let t379 = c_q5 * t378 - s_q5 * t325 - t3 * t254;
-    let t380 = t379 - t2 * t286;
-    let t381 = s_q5 * t378 + c_q5 * t325;
-    let t382 = t342 - t3 * t284;
-    let t383 = c_q4 * t381 - s_q4 * t382;
-    let t384 = s_q4 * t381 + c_q4 * t382 - t2 * t284;
-    let t385 = s_q2 * (s_q3 * t380 + c_q3 * t383) + c_q2 * (t384 - t1 * t287)
-        - t0 * t287;
+    let t379 = T::fmuladd(-t3, t254, T::fmuladd(-s_q5, t325, c_q5 * t378));
+    let t380 = T::fmuladd(-t2, t286, t379);
+    let t381 = T::fmuladd(c_q5, t325, s_q5 * t378);
+    let t382 = T::fmuladd(-t3, t284, t342);
+    let t383 = T::fmuladd(-s_q4, t382, c_q4 * t381);
+    let t384 = T::fmuladd(-t2, t284, T::fmuladd(c_q4, t382, s_q4 * t381));
+    let t385 = T::fmuladd(
+        -t0,
+        t287,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t287, t384),
+            s_q2 * T::fmuladd(c_q3, t383, s_q3 * t380),
+        ),
+    );
     let t386 = t249 + t334;
-    let t387 = c_q6 * t330 - s_q6 * t386;
-    let t388 = t4 * t289 + t324;
-    let t389 = c_q5 * t387 - s_q5 * t388;
-    let t390 = t4 * t247 + (s_q6 * t330 + c_q6 * t386);
-    let t391 = t3 * t290 + t390;
-    let t392 = c_q4 * t389 - s_q4 * t391;
-    let t393 = t3 * t289 + (c_q5 * t388 + s_q5 * t387);
-    let t394 = t2 * t292 + t393;
-    let t395 = t2 * t290 + (s_q4 * t389 + c_q4 * t391);
-    let t396 = t0 * t293
-        + (s_q2 * (c_q3 * t392 - s_q3 * t394) + c_q2 * (t1 * t293 + t395));
-    let t397 = c_q3 * t371 - s_q3 * t347 - t1 * t268;
-    let t398 = c_q3 * t373 - s_q3 * t375 - t1 * t282;
-    let t399 = c_q3 * t380 - s_q3 * t383 - t1 * t286;
-    let t400 = -(t1 * t292 + (c_q3 * t394 + s_q3 * t392));
+    let t387 = T::fmuladd(-s_q6, t386, c_q6 * t330);
+    let t388 = T::fmuladd(t4, t289, t324);
+    let t389 = T::fmuladd(-s_q5, t388, c_q5 * t387);
+    let t390 = T::fmuladd(t4, t247, T::fmuladd(c_q6, t386, s_q6 * t330));
+    let t391 = T::fmuladd(t3, t290, t390);
+    let t392 = T::fmuladd(-s_q4, t391, c_q4 * t389);
+    let t393 = T::fmuladd(t3, t289, T::fmuladd(s_q5, t387, c_q5 * t388));
+    let t394 = T::fmuladd(t2, t292, t393);
+    let t395 = T::fmuladd(t2, t290, T::fmuladd(c_q4, t391, s_q4 * t389));
+    let t396 = T::fmuladd(
+        t0,
+        t293,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t293, t395),
+            s_q2 * T::fmuladd(-s_q3, t394, c_q3 * t392),
+        ),
+    );
+    let t397 = T::fmuladd(-t1, t268, T::fmuladd(-s_q3, t347, c_q3 * t371));
+    let t398 = T::fmuladd(-t1, t282, T::fmuladd(-s_q3, t375, c_q3 * t373));
+    let t399 = T::fmuladd(-t1, t286, T::fmuladd(-s_q3, t383, c_q3 * t380));
+    let t400 = -T::fmuladd(t1, t292, T::fmuladd(s_q3, t392, c_q3 * t394));
     let t401 = -t393;
     let t402 = -t324;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t275) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t277 - t1 * t275 - p.l2 * p.m2) - s_q2 * t271))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t279 + (t278 + t278 + (s_q3 * t350 + c_q3 * t360))))
-                                        + c_q2 * t366)
-                                    + c_q2
-                                        * (s_q2 * t366
-                                            + c_q2 * (p.izz2 + t227 + (t280 + (t279 + t367))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t275,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -s_q2,
+                                        t271,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t275, t277)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t227 + (t280 + (t279 + t367)),
+                                        s_q2 * t366,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t366,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t279
+                                                        + (t278 + t278 + T::fmuladd(c_q3, t360, s_q3 * t350)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t369,
                     t370,
                     t372,
@@ -2275,8 +3118,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     p.ixx2 + t227
                         + (t280
                             + (t279
-                                + (c_q3 * (c_q3 * t338 - t351)
-                                    - s_q3 * (t349 - s_q3 * t359)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t359, t349),
+                                    c_q3 * T::fmuladd(c_q3, t338, -t351),
+                                ))),
                     t368,
                     t397,
                     t398,
@@ -2295,14 +3141,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q2
-                        * (t10 * t14 - dq2 * t16 + p.iyy2 * t11
-                            + (s_q3 * t162 + c_q3 * t163))
-                        + c_q2
-                            * (dq2 * t15 - t9 * t14 - p.izz2 * t12 - p.l2 * t78
-                                + (t164 + t1 * t165)) + t0 * (t165 - t78),
-                    t9 * t16 - t10 * t15 + p.l2 * (p.m2 * (t9 * (p.l2 * t10) + t77))
-                        + (c_q3 * t162 - s_q3 * t163 - t1 * (t161 - t87)),
+                    T::fmuladd(
+                        t0,
+                        t165 - t78,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t78,
+                                T::fmuladd(-p.izz2, t12, T::fmuladd(-t9, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t165, t164),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t11, T::fmuladd(-dq2, t16, t10 * t14))
+                                    + T::fmuladd(c_q3, t163, s_q3 * t162)),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * T::fmuladd(t9, p.l2 * t10, t77),
+                        T::fmuladd(-t10, t15, t9 * t16),
+                    )
+                        + T::fmuladd(
+                            -t1,
+                            t161 - t87,
+                            T::fmuladd(-s_q3, t163, c_q3 * t162),
+                        ),
                     t164,
                     t158,
                     t153,
@@ -2315,12 +3178,28 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.l1 * (p.m1 * t7)
-                        + (s_q2 * (s_q3 * t224 + c_q3 * t223)
-                            + c_q2 * (p.l2 * t168 + (t225 + t1 * t226))
-                            + t0 * (t168 + t226)),
-                    p.l2 * (p.m2 * t167)
-                        + (c_q3 * t224 - s_q3 * t223 - t1 * (t222 - t172)),
+                    T::fmuladd(
+                        p.l1,
+                        p.m1 * t7,
+                        T::fmuladd(
+                            t0,
+                            t168 + t226,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t168, T::fmuladd(t1, t226, t225)),
+                                s_q2 * T::fmuladd(c_q3, t223, s_q3 * t224),
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * t167,
+                        T::fmuladd(
+                            -t1,
+                            t222 - t172,
+                            T::fmuladd(-s_q3, t223, c_q3 * t224),
+                        ),
+                    ),
                     t225,
                     t220,
                     t214,
@@ -2341,10 +3220,28 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
@@ -2353,64 +3250,58 @@ pub fn coupling_matrix<T: crate::Real>(
     let t7 = t4 * p.l2;
     let t8 = t0 + t0 + t6;
     let t9 = t1 + t1 + t7;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t10 = c_q1 * c_q3 - t2 * s_q3;
-    let t11 = c_q1 * s_q3 + t2 * c_q3;
-    let t12 = s_q1 * c_q3 + t4 * s_q3;
-    let t13 = t4 * c_q3 - s_q1 * s_q3;
+    let t10 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t11 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t12 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t13 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t14 = s_q2 * s_q3;
     let t15 = s_q2 * c_q3;
     let t16 = t11 * p.l3;
     let t17 = t13 * p.l3;
     let t18 = t6 + t8 + t16;
     let t19 = t7 + t9 + t17;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t20 = t11 * c_q4;
     let t21 = t3 * s_q4;
     let t22 = t21 - t20;
-    let t23 = t11 * s_q4 + t3 * c_q4;
+    let t23 = T::fmuladd(t3, c_q4, t11 * s_q4);
     let t24 = t13 * c_q4;
     let t25 = t5 * s_q4;
     let t26 = t24 - t25;
-    let t27 = t13 * s_q4 + t5 * c_q4;
-    let t28 = t15 * c_q4 + c_q2 * s_q4;
-    let t29 = c_q2 * c_q4 - t15 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t27 = T::fmuladd(t5, c_q4, t13 * s_q4);
+    let t28 = T::fmuladd(c_q2, s_q4, t15 * c_q4);
+    let t29 = T::fmuladd(-t15, s_q4, c_q2 * c_q4);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
+    let t33 = T::fmuladd(t22, c_q5, -t32);
     let t34 = t12 * c_q5;
-    let t35 = t34 + t26 * s_q5;
+    let t35 = T::fmuladd(t26, s_q5, t34);
     let t36 = t12 * s_q5;
-    let t37 = t26 * c_q5 - t36;
-    let t38 = t14 * c_q5 + t28 * s_q5;
-    let t39 = t28 * c_q5 - t14 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t37 = T::fmuladd(t26, c_q5, -t36);
+    let t38 = T::fmuladd(t28, s_q5, t14 * c_q5);
+    let t39 = T::fmuladd(-t14, s_q5, t28 * c_q5);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 + t40;
+    let t41 = T::fmuladd(t33, c_q6, t40);
     let t42 = t23 * c_q6;
-    let t43 = t42 - t33 * s_q6;
+    let t43 = T::fmuladd(-t33, s_q6, t42);
     let t44 = t27 * s_q6;
-    let t45 = t37 * c_q6 - t44;
+    let t45 = T::fmuladd(t37, c_q6, -t44);
     let t46 = t27 * c_q6;
-    let t47 = t37 * s_q6 + t46;
-    let t48 = t39 * c_q6 + t29 * s_q6;
-    let t49 = t29 * c_q6 - t39 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t50 = t31 * c_q7 + t41 * s_q7;
-    let t51 = t41 * c_q7 - t31 * s_q7;
-    let t52 = t35 * c_q7 + t45 * s_q7;
-    let t53 = t45 * c_q7 - t35 * s_q7;
-    let t54 = t38 * c_q7 + t48 * s_q7;
-    let t55 = t48 * c_q7 - t38 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t56 = t51 * c_q8 + t43 * s_q8;
-    let t57 = t43 * c_q8 - t51 * s_q8;
-    let t58 = t53 * c_q8 - t47 * s_q8;
-    let t59 = t53 * s_q8 + t47 * c_q8;
-    let t60 = t55 * c_q8 + t49 * s_q8;
-    let t61 = t49 * c_q8 - t55 * s_q8;
+    let t47 = T::fmuladd(t37, s_q6, t46);
+    let t48 = T::fmuladd(t29, s_q6, t39 * c_q6);
+    let t49 = T::fmuladd(-t39, s_q6, t29 * c_q6);
+    let t50 = T::fmuladd(t41, s_q7, t31 * c_q7);
+    let t51 = T::fmuladd(-t31, s_q7, t41 * c_q7);
+    let t52 = T::fmuladd(t45, s_q7, t35 * c_q7);
+    let t53 = T::fmuladd(-t35, s_q7, t45 * c_q7);
+    let t54 = T::fmuladd(t48, s_q7, t38 * c_q7);
+    let t55 = T::fmuladd(-t38, s_q7, t48 * c_q7);
+    let t56 = T::fmuladd(t43, s_q8, t51 * c_q8);
+    let t57 = T::fmuladd(-t51, s_q8, t43 * c_q8);
+    let t58 = T::fmuladd(-t47, s_q8, t53 * c_q8);
+    let t59 = T::fmuladd(t47, c_q8, t53 * s_q8);
+    let t60 = T::fmuladd(t49, s_q8, t55 * c_q8);
+    let t61 = T::fmuladd(-t55, s_q8, t49 * c_q8);
     let t62 = t3 * p.l2;
     let t63 = t5 * p.l2;
     let t64 = c_q2 * p.l2;
@@ -2432,7 +3323,7 @@ pub fn coupling_matrix<T: crate::Real>(
     let t80 = t25 - t24;
     let t81 = p.l4 * t80;
     let t82 = t17 + t19 - t81;
-    let t83 = t2 * s_q4 + c_q4 * t65;
+    let t83 = T::fmuladd(c_q4, t65, t2 * s_q4);
     let t84 = p.l4 * t83;
     let t85 = t66 + t67 + t84;
     let t86 = t10 * c_q4;
@@ -2442,217 +3333,217 @@ pub fn coupling_matrix<T: crate::Real>(
     let t90 = t20 - t21;
     let t91 = p.l4 * t90;
     let t92 = t16 + t18 + t91;
-    let t93 = c_q4 * t69 + t4 * s_q4;
+    let t93 = T::fmuladd(t4, s_q4, c_q4 * t69);
     let t94 = p.l4 * t93;
     let t95 = t70 + t71 + t94;
     let t96 = t12 * c_q4;
     let t97 = p.l4 * t96;
     let t98 = t72 + t72 + t97;
     let t99 = t27 * p.l4;
-    let t100 = c_q4 * t73 - s_q2 * s_q4;
+    let t100 = T::fmuladd(-s_q2, s_q4, c_q4 * t73);
     let t101 = p.l4 * t100;
     let t102 = t74 + t75 + t101;
     let t103 = t14 * c_q4;
     let t104 = p.l4 * t103;
     let t105 = t76 + t76 + t104;
     let t106 = t29 * p.l4;
-    let t107 = t2 * c_q4 - s_q4 * t65;
-    let t108 = t4 * c_q4 - s_q4 * t69;
-    let t109 = s_q2 * c_q4 + s_q4 * t73;
+    let t107 = T::fmuladd(-s_q4, t65, t2 * c_q4);
+    let t108 = T::fmuladd(-s_q4, t69, t4 * c_q4);
+    let t109 = T::fmuladd(s_q4, t73, s_q2 * c_q4);
     let t110 = t10 * s_q4;
     let t111 = t12 * s_q4;
     let t112 = t14 * s_q4;
-    let t113 = t36 + c_q5 * t80;
+    let t113 = T::fmuladd(c_q5, t80, t36);
     let t114 = p.l5 * t113;
     let t115 = t82 - t81 - t114;
-    let t116 = c_q5 * t83 - s_q5 * t78;
+    let t116 = T::fmuladd(-s_q5, t78, c_q5 * t83);
     let t117 = p.l5 * t116;
     let t118 = t84 + t85 + t117;
-    let t119 = t11 * s_q5 - c_q5 * t86;
+    let t119 = T::fmuladd(-c_q5, t86, t11 * s_q5);
     let t120 = p.l5 * t119;
     let t121 = t87 + t88 - t120;
     let t122 = t23 * c_q5;
     let t123 = p.l5 * t122;
     let t124 = t89 + t89 + t123;
     let t125 = t31 * p.l5;
-    let t126 = t32 + c_q5 * t90;
+    let t126 = T::fmuladd(c_q5, t90, t32);
     let t127 = p.l5 * t126;
     let t128 = t91 + t92 + t127;
-    let t129 = c_q5 * t93 - s_q5 * t79;
+    let t129 = T::fmuladd(-s_q5, t79, c_q5 * t93);
     let t130 = p.l5 * t129;
     let t131 = t94 + t95 + t130;
-    let t132 = c_q5 * t96 + t13 * s_q5;
+    let t132 = T::fmuladd(t13, s_q5, c_q5 * t96);
     let t133 = p.l5 * t132;
     let t134 = t97 + t98 + t133;
     let t135 = t27 * c_q5;
     let t136 = p.l5 * t135;
     let t137 = t99 + t99 + t136;
     let t138 = t35 * p.l5;
-    let t139 = c_q5 * t100 - s_q5 * t77;
+    let t139 = T::fmuladd(-s_q5, t77, c_q5 * t100);
     let t140 = p.l5 * t139;
     let t141 = t101 + t102 + t140;
-    let t142 = c_q5 * t103 + t15 * s_q5;
+    let t142 = T::fmuladd(t15, s_q5, c_q5 * t103);
     let t143 = p.l5 * t142;
     let t144 = t104 + t105 + t143;
     let t145 = t29 * c_q5;
     let t146 = p.l5 * t145;
     let t147 = t106 + t106 + t146;
     let t148 = t38 * p.l5;
-    let t149 = s_q5 * t80 - t34;
-    let t150 = t30 - s_q5 * t90;
-    let t151 = c_q5 * t77 + s_q5 * t100;
-    let t152 = s_q5 * t83 + c_q5 * t78;
-    let t153 = c_q5 * t79 + s_q5 * t93;
-    let t154 = t15 * c_q5 - s_q5 * t103;
-    let t155 = s_q5 * t86 + t11 * c_q5;
-    let t156 = t13 * c_q5 - s_q5 * t96;
+    let t149 = T::fmuladd(s_q5, t80, -t34);
+    let t150 = T::fmuladd(-s_q5, t90, t30);
+    let t151 = T::fmuladd(s_q5, t100, c_q5 * t77);
+    let t152 = T::fmuladd(c_q5, t78, s_q5 * t83);
+    let t153 = T::fmuladd(s_q5, t93, c_q5 * t79);
+    let t154 = T::fmuladd(-s_q5, t103, t15 * c_q5);
+    let t155 = T::fmuladd(t11, c_q5, s_q5 * t86);
+    let t156 = T::fmuladd(-s_q5, t96, t13 * c_q5);
     let t157 = t29 * s_q5;
     let t158 = t23 * s_q5;
     let t159 = t27 * s_q5;
-    let t160 = t44 + c_q6 * t113;
+    let t160 = T::fmuladd(c_q6, t113, t44);
     let t161 = p.l6 * t160;
     let t162 = t115 - t114 - t161;
-    let t163 = c_q6 * t116 + s_q6 * t107;
+    let t163 = T::fmuladd(s_q6, t107, c_q6 * t116);
     let t164 = p.l6 * t163;
     let t165 = t117 + t118 + t164;
-    let t166 = c_q6 * t119 + s_q6 * t110;
+    let t166 = T::fmuladd(s_q6, t110, c_q6 * t119);
     let t167 = p.l6 * t166;
     let t168 = t121 - t120 - t167;
-    let t169 = c_q6 * t122 + s_q6 * t90;
+    let t169 = T::fmuladd(s_q6, t90, c_q6 * t122);
     let t170 = p.l6 * t169;
     let t171 = t123 + t124 + t170;
     let t172 = t31 * c_q6;
     let t173 = p.l6 * t172;
     let t174 = t125 + t125 + t173;
     let t175 = t43 * p.l6;
-    let t176 = c_q6 * t126 - t40;
+    let t176 = T::fmuladd(c_q6, t126, -t40);
     let t177 = p.l6 * t176;
     let t178 = t127 + t128 + t177;
-    let t179 = c_q6 * t129 + s_q6 * t108;
+    let t179 = T::fmuladd(s_q6, t108, c_q6 * t129);
     let t180 = p.l6 * t179;
     let t181 = t130 + t131 + t180;
-    let t182 = c_q6 * t132 - s_q6 * t111;
+    let t182 = T::fmuladd(-s_q6, t111, c_q6 * t132);
     let t183 = p.l6 * t182;
     let t184 = t133 + t134 + t183;
-    let t185 = c_q6 * t135 + t26 * s_q6;
+    let t185 = T::fmuladd(t26, s_q6, c_q6 * t135);
     let t186 = p.l6 * t185;
     let t187 = t136 + t137 + t186;
     let t188 = t35 * c_q6;
     let t189 = p.l6 * t188;
     let t190 = t138 + t138 + t189;
     let t191 = t47 * p.l6;
-    let t192 = c_q6 * t139 - s_q6 * t109;
+    let t192 = T::fmuladd(-s_q6, t109, c_q6 * t139);
     let t193 = p.l6 * t192;
     let t194 = t140 + t141 + t193;
-    let t195 = s_q6 * t112 - c_q6 * t142;
+    let t195 = T::fmuladd(-c_q6, t142, s_q6 * t112);
     let t196 = p.l6 * t195;
     let t197 = t196 - (t143 + t144);
-    let t198 = c_q6 * t145 - t28 * s_q6;
+    let t198 = T::fmuladd(-t28, s_q6, c_q6 * t145);
     let t199 = p.l6 * t198;
     let t200 = t146 + t147 + t199;
     let t201 = t38 * c_q6;
     let t202 = p.l6 * t201;
     let t203 = t148 + t148 + t202;
     let t204 = t49 * p.l6;
-    let t205 = t46 - s_q6 * t113;
-    let t206 = t42 + s_q6 * t126;
-    let t207 = c_q6 * t107 - s_q6 * t116;
-    let t208 = c_q6 * t108 - s_q6 * t129;
-    let t209 = c_q6 * t109 + s_q6 * t139;
-    let t210 = c_q6 * t110 - s_q6 * t119;
-    let t211 = s_q6 * t132 + c_q6 * t111;
-    let t212 = c_q6 * t112 + s_q6 * t142;
-    let t213 = c_q6 * t90 - s_q6 * t122;
-    let t214 = t26 * c_q6 - s_q6 * t135;
-    let t215 = t28 * c_q6 + s_q6 * t145;
+    let t205 = T::fmuladd(-s_q6, t113, t46);
+    let t206 = T::fmuladd(s_q6, t126, t42);
+    let t207 = T::fmuladd(-s_q6, t116, c_q6 * t107);
+    let t208 = T::fmuladd(-s_q6, t129, c_q6 * t108);
+    let t209 = T::fmuladd(s_q6, t139, c_q6 * t109);
+    let t210 = T::fmuladd(-s_q6, t119, c_q6 * t110);
+    let t211 = T::fmuladd(c_q6, t111, s_q6 * t132);
+    let t212 = T::fmuladd(s_q6, t142, c_q6 * t112);
+    let t213 = T::fmuladd(-s_q6, t122, c_q6 * t90);
+    let t214 = T::fmuladd(-s_q6, t135, t26 * c_q6);
+    let t215 = T::fmuladd(s_q6, t145, t28 * c_q6);
     let t216 = t31 * s_q6;
     let t217 = t35 * s_q6;
     let t218 = t38 * s_q6;
-    let t219 = c_q7 * t160 - s_q7 * t149;
+    let t219 = T::fmuladd(-s_q7, t149, c_q7 * t160);
     let t220 = p.l7 * t219;
     let t221 = t162 - t161 - t220;
-    let t222 = c_q7 * t163 - s_q7 * t152;
+    let t222 = T::fmuladd(-s_q7, t152, c_q7 * t163);
     let t223 = p.l7 * t222;
     let t224 = t164 + t165 + t223;
-    let t225 = c_q7 * t166 + s_q7 * t155;
+    let t225 = T::fmuladd(s_q7, t155, c_q7 * t166);
     let t226 = p.l7 * t225;
     let t227 = t168 - t167 - t226;
-    let t228 = c_q7 * t169 - s_q7 * t158;
+    let t228 = T::fmuladd(-s_q7, t158, c_q7 * t169);
     let t229 = p.l7 * t228;
     let t230 = t170 + t171 + t229;
-    let t231 = c_q7 * t172 + t33 * s_q7;
+    let t231 = T::fmuladd(t33, s_q7, c_q7 * t172);
     let t232 = p.l7 * t231;
     let t233 = t173 + t174 + t232;
     let t234 = t43 * c_q7;
     let t235 = p.l7 * t234;
     let t236 = t175 + t175 + t235;
     let t237 = t50 * p.l7;
-    let t238 = c_q7 * t176 + s_q7 * t150;
+    let t238 = T::fmuladd(s_q7, t150, c_q7 * t176);
     let t239 = p.l7 * t238;
     let t240 = t177 + t178 + t239;
-    let t241 = c_q7 * t179 - s_q7 * t153;
+    let t241 = T::fmuladd(-s_q7, t153, c_q7 * t179);
     let t242 = p.l7 * t241;
     let t243 = t180 + t181 + t242;
-    let t244 = c_q7 * t182 + s_q7 * t156;
+    let t244 = T::fmuladd(s_q7, t156, c_q7 * t182);
     let t245 = p.l7 * t244;
     let t246 = t183 + t184 + t245;
-    let t247 = c_q7 * t185 - s_q7 * t159;
+    let t247 = T::fmuladd(-s_q7, t159, c_q7 * t185);
     let t248 = p.l7 * t247;
     let t249 = t186 + t187 + t248;
-    let t250 = c_q7 * t188 + t37 * s_q7;
+    let t250 = T::fmuladd(t37, s_q7, c_q7 * t188);
     let t251 = p.l7 * t250;
     let t252 = t189 + t190 + t251;
     let t253 = t47 * c_q7;
     let t254 = p.l7 * t253;
     let t255 = t191 + t191 + t254;
     let t256 = t52 * p.l7;
-    let t257 = c_q7 * t192 - s_q7 * t151;
+    let t257 = T::fmuladd(-s_q7, t151, c_q7 * t192);
     let t258 = p.l7 * t257;
     let t259 = t193 + t194 + t258;
-    let t260 = c_q7 * t195 - s_q7 * t154;
+    let t260 = T::fmuladd(-s_q7, t154, c_q7 * t195);
     let t261 = p.l7 * t260;
     let t262 = t196 + t197 + t261;
-    let t263 = c_q7 * t198 - s_q7 * t157;
+    let t263 = T::fmuladd(-s_q7, t157, c_q7 * t198);
     let t264 = p.l7 * t263;
     let t265 = t199 + t200 + t264;
-    let t266 = c_q7 * t201 + t39 * s_q7;
+    let t266 = T::fmuladd(t39, s_q7, c_q7 * t201);
     let t267 = p.l7 * t266;
     let t268 = t202 + t203 + t267;
     let t269 = t49 * c_q7;
     let t270 = p.l7 * t269;
     let t271 = t204 + t204 + t270;
     let t272 = t54 * p.l7;
-    let t273 = c_q7 * t149 + s_q7 * t160;
-    let t274 = c_q7 * t150 - s_q7 * t176;
-    let t275 = c_q7 * t151 + s_q7 * t192;
-    let t276 = c_q7 * t152 + s_q7 * t163;
-    let t277 = c_q7 * t153 + s_q7 * t179;
-    let t278 = c_q7 * t154 + s_q7 * t195;
-    let t279 = s_q7 * t166 - c_q7 * t155;
-    let t280 = c_q7 * t156 - s_q7 * t182;
-    let t281 = c_q7 * t157 + s_q7 * t198;
-    let t282 = c_q7 * t158 + s_q7 * t169;
-    let t283 = c_q7 * t159 + s_q7 * t185;
-    let t284 = t39 * c_q7 - s_q7 * t201;
-    let t285 = t33 * c_q7 - s_q7 * t172;
-    let t286 = t37 * c_q7 - s_q7 * t188;
-    let t287 = c_q8 * t219 + s_q8 * t205;
-    let t288 = c_q8 * t222 + s_q8 * t207;
-    let t289 = c_q8 * t225 + s_q8 * t210;
-    let t290 = c_q8 * t228 + s_q8 * t213;
-    let t291 = s_q8 * t216 - c_q8 * t231;
-    let t292 = c_q8 * t234 - t41 * s_q8;
-    let t293 = c_q8 * t238 - s_q8 * t206;
-    let t294 = c_q8 * t241 + s_q8 * t208;
-    let t295 = c_q8 * t244 - s_q8 * t211;
-    let t296 = c_q8 * t247 + s_q8 * t214;
-    let t297 = c_q8 * t250 - s_q8 * t217;
-    let t298 = c_q8 * t253 + t45 * s_q8;
-    let t299 = c_q8 * t257 - s_q8 * t209;
-    let t300 = c_q8 * t260 + s_q8 * t212;
-    let t301 = c_q8 * t263 - s_q8 * t215;
-    let t302 = s_q8 * t218 - c_q8 * t266;
-    let t303 = c_q8 * t269 - t48 * s_q8;
+    let t273 = T::fmuladd(s_q7, t160, c_q7 * t149);
+    let t274 = T::fmuladd(-s_q7, t176, c_q7 * t150);
+    let t275 = T::fmuladd(s_q7, t192, c_q7 * t151);
+    let t276 = T::fmuladd(s_q7, t163, c_q7 * t152);
+    let t277 = T::fmuladd(s_q7, t179, c_q7 * t153);
+    let t278 = T::fmuladd(s_q7, t195, c_q7 * t154);
+    let t279 = T::fmuladd(-c_q7, t155, s_q7 * t166);
+    let t280 = T::fmuladd(-s_q7, t182, c_q7 * t156);
+    let t281 = T::fmuladd(s_q7, t198, c_q7 * t157);
+    let t282 = T::fmuladd(s_q7, t169, c_q7 * t158);
+    let t283 = T::fmuladd(s_q7, t185, c_q7 * t159);
+    let t284 = T::fmuladd(-s_q7, t201, t39 * c_q7);
+    let t285 = T::fmuladd(-s_q7, t172, t33 * c_q7);
+    let t286 = T::fmuladd(-s_q7, t188, t37 * c_q7);
+    let t287 = T::fmuladd(s_q8, t205, c_q8 * t219);
+    let t288 = T::fmuladd(s_q8, t207, c_q8 * t222);
+    let t289 = T::fmuladd(s_q8, t210, c_q8 * t225);
+    let t290 = T::fmuladd(s_q8, t213, c_q8 * t228);
+    let t291 = T::fmuladd(-c_q8, t231, s_q8 * t216);
+    let t292 = T::fmuladd(-t41, s_q8, c_q8 * t234);
+    let t293 = T::fmuladd(-s_q8, t206, c_q8 * t238);
+    let t294 = T::fmuladd(s_q8, t208, c_q8 * t241);
+    let t295 = T::fmuladd(-s_q8, t211, c_q8 * t244);
+    let t296 = T::fmuladd(s_q8, t214, c_q8 * t247);
+    let t297 = T::fmuladd(-s_q8, t217, c_q8 * t250);
+    let t298 = T::fmuladd(t45, s_q8, c_q8 * t253);
+    let t299 = T::fmuladd(-s_q8, t209, c_q8 * t257);
+    let t300 = T::fmuladd(s_q8, t212, c_q8 * t260);
+    let t301 = T::fmuladd(-s_q8, t215, c_q8 * t263);
+    let t302 = T::fmuladd(-c_q8, t266, s_q8 * t218);
+    let t303 = T::fmuladd(-t48, s_q8, c_q8 * t269);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2666,44 +3557,48 @@ pub fn coupling_matrix<T: crate::Real>(
                 t8,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t5 + s_q1 * t3,
-                s_q1 * t2 + c_q1 * t4,
+                T::fmuladd(s_q1, t3, c_q1 * t5),
+                T::fmuladd(c_q1, t4, s_q1 * t2),
                 t19,
                 t18,
                 T::lit(0.0),
-                t5 * t11 - t3 * t13,
-                t5 * t10 + t3 * t12,
-                t11 * t12 + t10 * t13,
+                T::fmuladd(-t3, t13, t5 * t11),
+                T::fmuladd(t3, t12, t5 * t10),
+                T::fmuladd(t10, t13, t11 * t12),
                 t82,
                 t92,
                 T::lit(0.0),
-                t23 * t80 + t27 * t90,
-                t10 * t27 + t12 * t23,
-                t10 * t26 - t12 * t22,
+                T::fmuladd(t27, t90, t23 * t80),
+                T::fmuladd(t12, t23, t10 * t27),
+                T::fmuladd(-t12, t22, t10 * t26),
                 t115,
                 t128,
                 T::lit(0.0),
-                t23 * t113 + t27 * t126,
-                t27 * t31 + t23 * t35,
-                t33 * t149 + t37 * t150,
+                T::fmuladd(t27, t126, t23 * t113),
+                T::fmuladd(t23, t35, t27 * t31),
+                T::fmuladd(t37, t150, t33 * t149),
                 t162,
                 t178,
                 T::lit(0.0),
-                t43 * t160 + t47 * t176,
-                t31 * t205 + t35 * t206,
-                t41 * t149 + t45 * t150,
+                T::fmuladd(t47, t176, t43 * t160),
+                T::fmuladd(t35, t206, t31 * t205),
+                T::fmuladd(t45, t150, t41 * t149),
                 t221,
                 t240,
                 T::lit(0.0),
-                t43 * t219 + t47 * t238,
-                t50 * t205 + t52 * t206,
-                t51 * t273 + t53 * t274,
-                t221 - t220 - p.l8 * t287,
-                t239 + t240 + p.l8 * t293,
+                T::fmuladd(t47, t238, t43 * t219),
+                T::fmuladd(t52, t206, t50 * t205),
+                T::fmuladd(t53, t274, t51 * t273),
+                T::fmuladd(-p.l8, t287, t221 - t220),
+                T::fmuladd(p.l8, t293, t239 + t240),
                 T::lit(0.0),
-                t57 * t287 + t59 * t293,
-                t50 * (c_q8 * t205 - s_q8 * t219) + t52 * (s_q8 * t238 + c_q8 * t206),
-                t56 * t273 + t58 * t274,
+                T::fmuladd(t59, t293, t57 * t287),
+                T::fmuladd(
+                    t52,
+                    T::fmuladd(c_q8, t206, s_q8 * t238),
+                    t50 * T::fmuladd(-s_q8, t219, c_q8 * t205),
+                ),
+                T::fmuladd(t58, t274, t56 * t273),
             ],
             [
                 T::lit(0.0),
@@ -2721,40 +3616,47 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t67,
                 t71,
                 -t75,
-                c_q2 * t73 + (t5 * t69 + t3 * t65),
-                t2 * t10 - t4 * t12 - s_q2 * t14,
+                T::fmuladd(c_q2, t73, T::fmuladd(t3, t65, t5 * t69)),
+                T::fmuladd(-s_q2, t14, T::fmuladd(-t4, t12, t2 * t10)),
                 T::lit(0.0),
                 -t85,
                 t95,
                 -t102,
-                t29 * t100 + (t23 * t83 + t27 * t93),
-                t10 * t107 - t12 * t108 - t14 * t109,
-                t28 * t77 + (t22 * t78 - t26 * t79),
+                T::fmuladd(t29, t100, T::fmuladd(t27, t93, t23 * t83)),
+                T::fmuladd(-t14, t109, T::fmuladd(-t12, t108, t10 * t107)),
+                T::fmuladd(t28, t77, T::fmuladd(-t26, t79, t22 * t78)),
                 -t118,
                 t131,
                 -t141,
-                t29 * t139 + (t23 * t116 + t27 * t129),
-                t31 * t107 - t35 * t108 - t38 * t109,
-                t39 * t151 + (t33 * t152 - t37 * t153),
+                T::fmuladd(t29, t139, T::fmuladd(t27, t129, t23 * t116)),
+                T::fmuladd(-t38, t109, T::fmuladd(-t35, t108, t31 * t107)),
+                T::fmuladd(t39, t151, T::fmuladd(-t37, t153, t33 * t152)),
                 -t165,
                 t181,
                 -t194,
-                t49 * t192 + (t43 * t163 + t47 * t179),
-                t31 * t207 - t35 * t208 - t38 * t209,
-                t48 * t151 + (t41 * t152 - t45 * t153),
+                T::fmuladd(t49, t192, T::fmuladd(t47, t179, t43 * t163)),
+                T::fmuladd(-t38, t209, T::fmuladd(-t35, t208, t31 * t207)),
+                T::fmuladd(t48, t151, T::fmuladd(-t45, t153, t41 * t152)),
                 -t224,
                 t243,
                 -t259,
-                t49 * t257 + (t43 * t222 + t47 * t241),
-                t50 * t207 - t52 * t208 - t54 * t209,
-                t55 * t275 + (t51 * t276 - t53 * t277),
-                -(t223 + t224 + p.l8 * t288),
-                t242 + t243 + p.l8 * t294,
-                -(t258 + t259 + p.l8 * t299),
-                t61 * t299 + (t57 * t288 + t59 * t294),
-                t50 * (c_q8 * t207 - s_q8 * t222) - t52 * (c_q8 * t208 - s_q8 * t241)
-                    - t54 * (c_q8 * t209 + s_q8 * t257),
-                t60 * t275 + (t56 * t276 - t58 * t277),
+                T::fmuladd(t49, t257, T::fmuladd(t47, t241, t43 * t222)),
+                T::fmuladd(-t54, t209, T::fmuladd(-t52, t208, t50 * t207)),
+                T::fmuladd(t55, t275, T::fmuladd(-t53, t277, t51 * t276)),
+                -T::fmuladd(p.l8, t288, t223 + t224),
+                T::fmuladd(p.l8, t294, t242 + t243),
+                -T::fmuladd(p.l8, t299, t258 + t259),
+                T::fmuladd(t61, t299, T::fmuladd(t59, t294, t57 * t288)),
+                T::fmuladd(
+                    -t54,
+                    T::fmuladd(s_q8, t257, c_q8 * t209),
+                    T::fmuladd(
+                        -t52,
+                        T::fmuladd(-s_q8, t241, c_q8 * t208),
+                        t50 * T::fmuladd(-s_q8, t222, c_q8 * t207),
+                    ),
+                ),
+                T::fmuladd(t60, t275, T::fmuladd(-t58, t277, t56 * t276)),
             ],
             [
                 T::lit(0.0),
@@ -2779,33 +3681,40 @@ pub fn coupling_matrix<T: crate::Real>(
                 t98,
                 t105,
                 T::lit(0.0),
-                t10 * t110 + t12 * t111 + t14 * t112,
-                t15 * t28 + (t13 * t26 - t11 * t22),
+                T::fmuladd(t14, t112, T::fmuladd(t12, t111, t10 * t110)),
+                T::fmuladd(t15, t28, T::fmuladd(-t11, t22, t13 * t26)),
                 t121,
                 t134,
                 t144,
-                t23 * t119 + t27 * t132 - t29 * t142,
-                t31 * t110 + t35 * t111 + t38 * t112,
-                t39 * t154 + (t37 * t156 - t33 * t155),
+                T::fmuladd(-t29, t142, T::fmuladd(t27, t132, t23 * t119)),
+                T::fmuladd(t38, t112, T::fmuladd(t35, t111, t31 * t110)),
+                T::fmuladd(t39, t154, T::fmuladd(-t33, t155, t37 * t156)),
                 t168,
                 t184,
                 -t197,
-                t49 * t195 + (t43 * t166 + t47 * t182),
-                t31 * t210 + t35 * t211 + t38 * t212,
-                t48 * t154 + (t45 * t156 - t41 * t155),
+                T::fmuladd(t49, t195, T::fmuladd(t47, t182, t43 * t166)),
+                T::fmuladd(t38, t212, T::fmuladd(t35, t211, t31 * t210)),
+                T::fmuladd(t48, t154, T::fmuladd(-t41, t155, t45 * t156)),
                 t227,
                 t246,
                 -t262,
-                t49 * t260 + (t43 * t225 + t47 * t244),
-                t50 * t210 + t52 * t211 + t54 * t212,
-                t55 * t278 + (t51 * t279 + t53 * t280),
-                t227 - t226 - p.l8 * t289,
-                t245 + t246 + p.l8 * t295,
-                -(t261 + t262 + p.l8 * t300),
-                t61 * t300 + (t57 * t289 + t59 * t295),
-                t50 * (c_q8 * t210 - s_q8 * t225) + t52 * (s_q8 * t244 + c_q8 * t211)
-                    - t54 * (s_q8 * t260 - c_q8 * t212),
-                t60 * t278 + (t56 * t279 + t58 * t280),
+                T::fmuladd(t49, t260, T::fmuladd(t47, t244, t43 * t225)),
+                T::fmuladd(t54, t212, T::fmuladd(t52, t211, t50 * t210)),
+                T::fmuladd(t55, t278, T::fmuladd(t53, t280, t51 * t279)),
+                T::fmuladd(-p.l8, t289, t227 - t226),
+                T::fmuladd(p.l8, t295, t245 + t246),
+                -T::fmuladd(p.l8, t300, t261 + t262),
+                T::fmuladd(t61, t300, T::fmuladd(t59, t295, t57 * t289)),
+                T::fmuladd(
+                    -t54,
+                    T::fmuladd(-c_q8, t212, s_q8 * t260),
+                    T::fmuladd(
+                        t52,
+                        T::fmuladd(c_q8, t211, s_q8 * t244),
+                        t50 * T::fmuladd(-s_q8, t225, c_q8 * t210),
+                    ),
+                ),
+                T::fmuladd(t60, t278, T::fmuladd(t58, t280, t56 * t279)),
             ],
             [
                 T::lit(0.0),
@@ -2835,28 +3744,35 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t124,
                 t137,
                 -t147,
-                t29 * t145 + (t23 * t122 + t27 * t135),
-                t31 * t90 - t26 * t35 - t28 * t38,
+                T::fmuladd(t29, t145, T::fmuladd(t27, t135, t23 * t122)),
+                T::fmuladd(-t28, t38, T::fmuladd(-t26, t35, t31 * t90)),
                 T::lit(0.0),
                 -t171,
                 t187,
                 -t200,
-                t49 * t198 + (t43 * t169 + t47 * t185),
-                t31 * t213 - t35 * t214 - t38 * t215,
-                t48 * t157 + (t41 * t158 - t45 * t159),
+                T::fmuladd(t49, t198, T::fmuladd(t47, t185, t43 * t169)),
+                T::fmuladd(-t38, t215, T::fmuladd(-t35, t214, t31 * t213)),
+                T::fmuladd(t48, t157, T::fmuladd(-t45, t159, t41 * t158)),
                 -t230,
                 t249,
                 -t265,
-                t49 * t263 + (t43 * t228 + t47 * t247),
-                t50 * t213 - t52 * t214 - t54 * t215,
-                t55 * t281 + (t51 * t282 - t53 * t283),
-                -(t229 + t230 + p.l8 * t290),
-                t248 + t249 + p.l8 * t296,
-                -(t264 + t265 + p.l8 * t301),
-                t61 * t301 + (t57 * t290 + t59 * t296),
-                t50 * (c_q8 * t213 - s_q8 * t228) - t52 * (c_q8 * t214 - s_q8 * t247)
-                    - t54 * (c_q8 * t215 + s_q8 * t263),
-                t60 * t281 + (t56 * t282 - t58 * t283),
+                T::fmuladd(t49, t263, T::fmuladd(t47, t247, t43 * t228)),
+                T::fmuladd(-t54, t215, T::fmuladd(-t52, t214, t50 * t213)),
+                T::fmuladd(t55, t281, T::fmuladd(-t53, t283, t51 * t282)),
+                -T::fmuladd(p.l8, t290, t229 + t230),
+                T::fmuladd(p.l8, t296, t248 + t249),
+                -T::fmuladd(p.l8, t301, t264 + t265),
+                T::fmuladd(t61, t301, T::fmuladd(t59, t296, t57 * t290)),
+                T::fmuladd(
+                    -t54,
+                    T::fmuladd(s_q8, t263, c_q8 * t215),
+                    T::fmuladd(
+                        -t52,
+                        T::fmuladd(-s_q8, t247, c_q8 * t214),
+                        t50 * T::fmuladd(-s_q8, t228, c_q8 * t213),
+                    ),
+                ),
+                T::fmuladd(t60, t281, T::fmuladd(-t58, t283, t56 * t282)),
             ],
             [
                 T::lit(0.0),
@@ -2893,21 +3809,28 @@ pub fn coupling_matrix<T: crate::Real>(
                 t190,
                 t203,
                 T::lit(0.0),
-                t31 * t216 + t35 * t217 + t38 * t218,
-                t39 * t48 + (t33 * t41 + t37 * t45),
+                T::fmuladd(t38, t218, T::fmuladd(t35, t217, t31 * t216)),
+                T::fmuladd(t39, t48, T::fmuladd(t37, t45, t33 * t41)),
                 t233,
                 t252,
                 t268,
-                t47 * t250 - t43 * t231 - t49 * t266,
-                t50 * t216 + t52 * t217 + t54 * t218,
-                t55 * t284 + (t51 * t285 + t53 * t286),
-                t232 + t233 - p.l8 * t291,
-                t251 + t252 + p.l8 * t297,
-                -(p.l8 * t302 - (t267 + t268)),
-                t61 * t302 + (t57 * t291 + t59 * t297),
-                t50 * (c_q8 * t216 + s_q8 * t231) + t52 * (s_q8 * t250 + c_q8 * t217)
-                    + t54 * (c_q8 * t218 + s_q8 * t266),
-                t60 * t284 + (t56 * t285 + t58 * t286),
+                T::fmuladd(-t49, t266, T::fmuladd(-t43, t231, t47 * t250)),
+                T::fmuladd(t54, t218, T::fmuladd(t52, t217, t50 * t216)),
+                T::fmuladd(t55, t284, T::fmuladd(t53, t286, t51 * t285)),
+                T::fmuladd(-p.l8, t291, t232 + t233),
+                T::fmuladd(p.l8, t297, t251 + t252),
+                -T::fmuladd(p.l8, t302, -(t267 + t268)),
+                T::fmuladd(t61, t302, T::fmuladd(t59, t297, t57 * t291)),
+                T::fmuladd(
+                    t54,
+                    T::fmuladd(s_q8, t266, c_q8 * t218),
+                    T::fmuladd(
+                        t52,
+                        T::fmuladd(c_q8, t217, s_q8 * t250),
+                        t50 * T::fmuladd(s_q8, t231, c_q8 * t216),
+                    ),
+                ),
+                T::fmuladd(t60, t284, T::fmuladd(t58, t286, t56 * t285)),
             ],
             [
                 T::lit(0.0),
@@ -2949,16 +3872,27 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t236,
                 t255,
                 -t271,
-                t49 * t269 + (t43 * t234 + t47 * t253),
-                -(t41 * t50 + t45 * t52 + t48 * t54),
+                T::fmuladd(t49, t269, T::fmuladd(t47, t253, t43 * t234)),
+                -T::fmuladd(t48, t54, T::fmuladd(t45, t52, t41 * t50)),
                 T::lit(0.0),
-                -(t235 + t236 + p.l8 * t292),
-                t254 + t255 + p.l8 * t298,
-                -(t270 + t271 + p.l8 * t303),
-                t61 * t303 + (t57 * t292 + t59 * t298),
-                -(t50 * (t41 * c_q8 + s_q8 * t234) + t52 * (t45 * c_q8 - s_q8 * t253)
-                    + t54 * (t48 * c_q8 + s_q8 * t269)),
-                t60 * (t49 * s_q7) + (t56 * (t43 * s_q7) - t58 * (t47 * s_q7)),
+                -T::fmuladd(p.l8, t292, t235 + t236),
+                T::fmuladd(p.l8, t298, t254 + t255),
+                -T::fmuladd(p.l8, t303, t270 + t271),
+                T::fmuladd(t61, t303, T::fmuladd(t59, t298, t57 * t292)),
+                -T::fmuladd(
+                    t54,
+                    T::fmuladd(s_q8, t269, t48 * c_q8),
+                    T::fmuladd(
+                        t52,
+                        T::fmuladd(-s_q8, t253, t45 * c_q8),
+                        t50 * T::fmuladd(s_q8, t234, t41 * c_q8),
+                    ),
+                ),
+                T::fmuladd(
+                    t60,
+                    t49 * s_q7,
+                    T::fmuladd(-t58, t47 * s_q7, t56 * (t43 * s_q7)),
+                ),
             ],
             [
                 T::lit(0.0),
@@ -3003,12 +3937,16 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t237 + t237 + p.l8 * (t50 * c_q8),
-                t256 + t256 + p.l8 * (t52 * c_q8),
-                t272 + t272 + p.l8 * (t54 * c_q8),
+                T::fmuladd(p.l8, t50 * c_q8, t237 + t237),
+                T::fmuladd(p.l8, t52 * c_q8, t256 + t256),
+                T::fmuladd(p.l8, t54 * c_q8, t272 + t272),
                 T::lit(0.0),
-                t50 * (t50 * s_q8) + t52 * (t52 * s_q8) + t54 * (t54 * s_q8),
-                t55 * t60 + (t51 * t56 + t53 * t58),
+                T::fmuladd(
+                    t54,
+                    t54 * s_q8,
+                    T::fmuladd(t52, t52 * s_q8, t50 * (t50 * s_q8)),
+                ),
+                T::fmuladd(t55, t60, T::fmuladd(t53, t58, t51 * t56)),
             ],
             [
                 T::lit(0.0),
@@ -3074,201 +4012,299 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q1 * c_q2;
     let t1 = s_q1 * s_q2;
     let t2 = c_q1 * c_q2;
     let t3 = c_q1 * s_q2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = c_q1 * c_q3 - t0 * s_q3;
-    let t5 = c_q1 * s_q3 + t0 * c_q3;
-    let t6 = s_q1 * c_q3 + t2 * s_q3;
-    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-t0, s_q3, c_q1 * c_q3);
+    let t5 = T::fmuladd(t0, c_q3, c_q1 * s_q3);
+    let t6 = T::fmuladd(t2, s_q3, s_q1 * c_q3);
+    let t7 = T::fmuladd(-s_q1, s_q3, t2 * c_q3);
     let t8 = s_q2 * s_q3;
     let t9 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t10 = t1 * s_q4 - t5 * c_q4;
-    let t11 = t5 * s_q4 + t1 * c_q4;
-    let t12 = t7 * c_q4 - t3 * s_q4;
-    let t13 = t7 * s_q4 + t3 * c_q4;
-    let t14 = t9 * c_q4 + c_q2 * s_q4;
-    let t15 = c_q2 * c_q4 - t9 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t16 = t4 * c_q5 + t10 * s_q5;
-    let t17 = t10 * c_q5 - t4 * s_q5;
-    let t18 = t6 * c_q5 + t12 * s_q5;
-    let t19 = t12 * c_q5 - t6 * s_q5;
-    let t20 = t8 * c_q5 + t14 * s_q5;
-    let t21 = t14 * c_q5 - t8 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t22 = t17 * c_q6 + t11 * s_q6;
-    let t23 = t11 * c_q6 - t17 * s_q6;
-    let t24 = t19 * c_q6 - t13 * s_q6;
-    let t25 = t19 * s_q6 + t13 * c_q6;
-    let t26 = t21 * c_q6 + t15 * s_q6;
-    let t27 = t15 * c_q6 - t21 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t28 = t16 * c_q7 + t22 * s_q7;
-    let t29 = t22 * c_q7 - t16 * s_q7;
-    let t30 = t18 * c_q7 + t24 * s_q7;
-    let t31 = t24 * c_q7 - t18 * s_q7;
-    let t32 = t20 * c_q7 + t26 * s_q7;
-    let t33 = t26 * c_q7 - t20 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t10 = T::fmuladd(-t5, c_q4, t1 * s_q4);
+    let t11 = T::fmuladd(t1, c_q4, t5 * s_q4);
+    let t12 = T::fmuladd(-t3, s_q4, t7 * c_q4);
+    let t13 = T::fmuladd(t3, c_q4, t7 * s_q4);
+    let t14 = T::fmuladd(c_q2, s_q4, t9 * c_q4);
+    let t15 = T::fmuladd(-t9, s_q4, c_q2 * c_q4);
+    let t16 = T::fmuladd(t10, s_q5, t4 * c_q5);
+    let t17 = T::fmuladd(-t4, s_q5, t10 * c_q5);
+    let t18 = T::fmuladd(t12, s_q5, t6 * c_q5);
+    let t19 = T::fmuladd(-t6, s_q5, t12 * c_q5);
+    let t20 = T::fmuladd(t14, s_q5, t8 * c_q5);
+    let t21 = T::fmuladd(-t8, s_q5, t14 * c_q5);
+    let t22 = T::fmuladd(t11, s_q6, t17 * c_q6);
+    let t23 = T::fmuladd(-t17, s_q6, t11 * c_q6);
+    let t24 = T::fmuladd(-t13, s_q6, t19 * c_q6);
+    let t25 = T::fmuladd(t13, c_q6, t19 * s_q6);
+    let t26 = T::fmuladd(t15, s_q6, t21 * c_q6);
+    let t27 = T::fmuladd(-t21, s_q6, t15 * c_q6);
+    let t28 = T::fmuladd(t22, s_q7, t16 * c_q7);
+    let t29 = T::fmuladd(-t16, s_q7, t22 * c_q7);
+    let t30 = T::fmuladd(t24, s_q7, t18 * c_q7);
+    let t31 = T::fmuladd(-t18, s_q7, t24 * c_q7);
+    let t32 = T::fmuladd(t26, s_q7, t20 * c_q7);
+    let t33 = T::fmuladd(-t20, s_q7, t26 * c_q7);
     let t34 = c_q1 * dq1;
     let t35 = p.l1 * t34;
     let t36 = s_q1 * dq1;
     let t37 = p.l1 * t36;
-    let t38 = s_q1 * t36 + c_q1 * t34;
+    let t38 = T::fmuladd(c_q1, t34, s_q1 * t36);
     let t39 = s_q2 * dq2;
-    let t40 = c_q2 * t34 - s_q1 * t39;
+    let t40 = T::fmuladd(-s_q1, t39, c_q2 * t34);
     let t41 = p.l2 * t40;
     let t42 = t35 + t35 + t41;
-    let t43 = c_q2 * t36 + c_q1 * t39;
+    let t43 = T::fmuladd(c_q1, t39, c_q2 * t36);
     let t44 = p.l2 * t43;
     let t45 = t37 + t37 + t44;
     let t46 = c_q2 * dq2;
     let t47 = p.l2 * t46;
-    let t48 = s_q2 * t34 + s_q1 * t46;
-    let t49 = c_q1 * t46 - s_q2 * t36;
-    let t50 = c_q2 * t46 + (t3 * t43 - t1 * t40);
-    let t51 = c_q1 * t48 - s_q1 * t49;
-    let t52 = t0 * t36 + t2 * t34;
+    let t48 = T::fmuladd(s_q1, t46, s_q2 * t34);
+    let t49 = T::fmuladd(-s_q2, t36, c_q1 * t46);
+    let t50 = T::fmuladd(c_q2, t46, T::fmuladd(-t1, t40, t3 * t43));
+    let t51 = T::fmuladd(-s_q1, t49, c_q1 * t48);
+    let t52 = T::fmuladd(t2, t34, t0 * t36);
     let t53 = c_q3 * dq3;
     let t54 = s_q3 * dq3;
-    let t55 = c_q1 * t53 - s_q3 * t36 + (c_q3 * t40 - t0 * t54);
+    let t55 = T::fmuladd(-s_q3, t36, c_q1 * t53) + T::fmuladd(-t0, t54, c_q3 * t40);
     let t56 = p.l3 * t55;
     let t57 = t41 + t42 + t56;
-    let t58 = c_q3 * t43 + t2 * t54 + (s_q3 * t34 + s_q1 * t53);
+    let t58 = T::fmuladd(t2, t54, c_q3 * t43) + T::fmuladd(s_q1, t53, s_q3 * t34);
     let t59 = p.l3 * t58;
     let t60 = t44 + t45 + t59;
-    let t61 = c_q3 * t46 - s_q2 * t54;
+    let t61 = T::fmuladd(-s_q2, t54, c_q3 * t46);
     let t62 = p.l3 * t61;
     let t63 = t47 + t47 + t62;
-    let t64 = c_q3 * t36 + c_q1 * t54 + (s_q3 * t40 + t0 * t53);
-    let t65 = c_q3 * t34 - s_q1 * t54 + (t2 * t53 - s_q3 * t43);
-    let t66 = s_q3 * t46 + s_q2 * t53;
-    let t67 = c_q2 * t61 + (t3 * t58 - t1 * t55);
-    let t68 = t4 * t48 - t6 * t49 - t8 * t39;
-    let t69 = t9 * t66 + (t5 * t64 + t7 * t65);
+    let t64 = T::fmuladd(c_q1, t54, c_q3 * t36) + T::fmuladd(t0, t53, s_q3 * t40);
+    let t65 = T::fmuladd(-s_q1, t54, c_q3 * t34) + T::fmuladd(-s_q3, t43, t2 * t53);
+    let t66 = T::fmuladd(s_q2, t53, s_q3 * t46);
+    let t67 = T::fmuladd(c_q2, t61, T::fmuladd(-t1, t55, t3 * t58));
+    let t68 = T::fmuladd(-t8, t39, T::fmuladd(-t6, t49, t4 * t48));
+    let t69 = T::fmuladd(t9, t66, T::fmuladd(t7, t65, t5 * t64));
     let t70 = c_q4 * dq4;
     let t71 = s_q4 * dq4;
-    let t72 = s_q4 * t48 + t1 * t70 - (c_q4 * t55 - t5 * t71);
+    let t72 = T::fmuladd(t1, t70, s_q4 * t48) - T::fmuladd(-t5, t71, c_q4 * t55);
     let t73 = p.l4 * t72;
     let t74 = t56 + t57 - t73;
-    let t75 = c_q4 * t58 + t7 * t71 + (s_q4 * t49 + t3 * t70);
+    let t75 = T::fmuladd(t7, t71, c_q4 * t58) + T::fmuladd(t3, t70, s_q4 * t49);
     let t76 = p.l4 * t75;
     let t77 = t59 + t60 + t76;
-    let t78 = c_q4 * t61 - t9 * t71 + (c_q2 * t70 - s_q4 * t39);
+    let t78 = T::fmuladd(-t9, t71, c_q4 * t61) + T::fmuladd(-s_q4, t39, c_q2 * t70);
     let t79 = p.l4 * t78;
     let t80 = t62 + t63 + t79;
-    let t81 = s_q4 * t55 + t5 * t70 + (c_q4 * t48 - t1 * t71);
-    let t82 = t7 * t70 - s_q4 * t58 + (c_q4 * t49 - t3 * t71);
-    let t83 = c_q4 * t39 + c_q2 * t71 + (s_q4 * t61 + t9 * t70);
-    let t84 = t15 * t78 + (t11 * t72 + t13 * t75);
-    let t85 = t4 * t81 - t6 * t82 - t8 * t83;
-    let t86 = t14 * t66 + (t12 * t65 - t10 * t64);
+    let t81 = T::fmuladd(t5, t70, s_q4 * t55) + T::fmuladd(-t1, t71, c_q4 * t48);
+    let t82 = T::fmuladd(-s_q4, t58, t7 * t70) + T::fmuladd(-t3, t71, c_q4 * t49);
+    let t83 = T::fmuladd(c_q2, t71, c_q4 * t39) + T::fmuladd(t9, t70, s_q4 * t61);
+    let t84 = T::fmuladd(t15, t78, T::fmuladd(t13, t75, t11 * t72));
+    let t85 = T::fmuladd(-t8, t83, T::fmuladd(-t6, t82, t4 * t81));
+    let t86 = T::fmuladd(t14, t66, T::fmuladd(-t10, t64, t12 * t65));
     let t87 = s_q5 * dq5;
     let t88 = c_q5 * dq5;
-    let t89 = c_q5 * t72 - t10 * t87 - (t4 * t88 - s_q5 * t64);
+    let t89 = T::fmuladd(-t10, t87, c_q5 * t72) - T::fmuladd(-s_q5, t64, t4 * t88);
     let t90 = p.l5 * t89;
     let t91 = t74 - t73 - t90;
-    let t92 = c_q5 * t75 + t12 * t87 + (s_q5 * t65 + t6 * t88);
+    let t92 = T::fmuladd(t12, t87, c_q5 * t75) + T::fmuladd(t6, t88, s_q5 * t65);
     let t93 = p.l5 * t92;
     let t94 = t76 + t77 + t93;
-    let t95 = c_q5 * t78 - t14 * t87 - (s_q5 * t66 + t8 * t88);
+    let t95 = T::fmuladd(-t14, t87, c_q5 * t78) - T::fmuladd(t8, t88, s_q5 * t66);
     let t96 = p.l5 * t95;
     let t97 = t79 + t80 + t96;
-    let t98 = s_q5 * t72 + t10 * t88 - (c_q5 * t64 + t4 * t87);
-    let t99 = c_q5 * t65 - t6 * t87 + (t12 * t88 - s_q5 * t75);
-    let t100 = c_q5 * t66 - t8 * t87 + (s_q5 * t78 + t14 * t88);
-    let t101 = t15 * t95 + (t11 * t89 + t13 * t92);
-    let t102 = t16 * t81 - t18 * t82 - t20 * t83;
-    let t103 = t21 * t100 + (t17 * t98 + t19 * t99);
+    let t98 = T::fmuladd(t10, t88, s_q5 * t72) - T::fmuladd(t4, t87, c_q5 * t64);
+    let t99 = T::fmuladd(-t6, t87, c_q5 * t65) + T::fmuladd(-s_q5, t75, t12 * t88);
+    let t100 = T::fmuladd(-t8, t87, c_q5 * t66) + T::fmuladd(t14, t88, s_q5 * t78);
+    let t101 = T::fmuladd(t15, t95, T::fmuladd(t13, t92, t11 * t89));
+    let t102 = T::fmuladd(-t20, t83, T::fmuladd(-t18, t82, t16 * t81));
+    let t103 = T::fmuladd(t21, t100, T::fmuladd(t19, t99, t17 * t98));
     let t104 = s_q6 * dq6;
     let t105 = c_q6 * dq6;
-    let t106 = c_q6 * t89 - t17 * t104 + (s_q6 * t81 + t11 * t105);
+    let t106 = T::fmuladd(-t17, t104, c_q6 * t89) + T::fmuladd(t11, t105, s_q6 * t81);
     let t107 = p.l6 * t106;
     let t108 = t91 - t90 - t107;
-    let t109 = c_q6 * t92 + t19 * t104 + (s_q6 * t82 + t13 * t105);
+    let t109 = T::fmuladd(t19, t104, c_q6 * t92) + T::fmuladd(t13, t105, s_q6 * t82);
     let t110 = p.l6 * t109;
     let t111 = t93 + t94 + t110;
-    let t112 = c_q6 * t95 - t21 * t104 + (t15 * t105 - s_q6 * t83);
+    let t112 = T::fmuladd(-t21, t104, c_q6 * t95) + T::fmuladd(-s_q6, t83, t15 * t105);
     let t113 = p.l6 * t112;
     let t114 = t96 + t97 + t113;
-    let t115 = c_q6 * t81 - t11 * t104 - (s_q6 * t89 + t17 * t105);
-    let t116 = t19 * t105 - s_q6 * t92 + (c_q6 * t82 - t13 * t104);
-    let t117 = c_q6 * t83 + t15 * t104 + (s_q6 * t95 + t21 * t105);
-    let t118 = t27 * t112 + (t23 * t106 + t25 * t109);
-    let t119 = t16 * t115 - t18 * t116 - t20 * t117;
-    let t120 = t26 * t100 + (t22 * t98 + t24 * t99);
+    let t115 = T::fmuladd(-t11, t104, c_q6 * t81) - T::fmuladd(t17, t105, s_q6 * t89);
+    let t116 = T::fmuladd(-s_q6, t92, t19 * t105) + T::fmuladd(-t13, t104, c_q6 * t82);
+    let t117 = T::fmuladd(t15, t104, c_q6 * t83) + T::fmuladd(t21, t105, s_q6 * t95);
+    let t118 = T::fmuladd(t27, t112, T::fmuladd(t25, t109, t23 * t106));
+    let t119 = T::fmuladd(-t20, t117, T::fmuladd(-t18, t116, t16 * t115));
+    let t120 = T::fmuladd(t26, t100, T::fmuladd(t24, t99, t22 * t98));
     let t121 = s_q7 * dq7;
     let t122 = c_q7 * dq7;
-    let t123 = c_q7 * t106 - t22 * t121 - (s_q7 * t98 + t16 * t122);
+    let t123 = T::fmuladd(-t22, t121, c_q7 * t106) - T::fmuladd(t16, t122, s_q7 * t98);
     let t124 = p.l7 * t123;
     let t125 = t108 - t107 - t124;
-    let t126 = c_q7 * t109 + t24 * t121 + (s_q7 * t99 + t18 * t122);
+    let t126 = T::fmuladd(t24, t121, c_q7 * t109) + T::fmuladd(t18, t122, s_q7 * t99);
     let t127 = p.l7 * t126;
     let t128 = t110 + t111 + t127;
-    let t129 = c_q7 * t112 - t26 * t121 - (s_q7 * t100 + t20 * t122);
+    let t129 = T::fmuladd(-t26, t121, c_q7 * t112) - T::fmuladd(t20, t122, s_q7 * t100);
     let t130 = p.l7 * t129;
     let t131 = t113 + t114 + t130;
-    let t132 = c_q7 * t98 - t16 * t121 + (s_q7 * t106 + t22 * t122);
-    let t133 = c_q7 * t99 - t18 * t121 + (t24 * t122 - s_q7 * t109);
-    let t134 = c_q7 * t100 - t20 * t121 + (s_q7 * t112 + t26 * t122);
-    let t135 = t27 * t129 + (t23 * t123 + t25 * t126);
-    let t136 = t28 * t115 - t30 * t116 - t32 * t117;
-    let t137 = t33 * t134 + (t29 * t132 + t31 * t133);
+    let t132 = T::fmuladd(-t16, t121, c_q7 * t98) + T::fmuladd(t22, t122, s_q7 * t106);
+    let t133 = T::fmuladd(-t18, t121, c_q7 * t99) + T::fmuladd(-s_q7, t109, t24 * t122);
+    let t134 = T::fmuladd(-t20, t121, c_q7 * t100) + T::fmuladd(t26, t122, s_q7 * t112);
+    let t135 = T::fmuladd(t27, t129, T::fmuladd(t25, t126, t23 * t123));
+    let t136 = T::fmuladd(-t32, t117, T::fmuladd(-t30, t116, t28 * t115));
+    let t137 = T::fmuladd(t33, t134, T::fmuladd(t31, t133, t29 * t132));
     let t138 = s_q8 * dq8;
     let t139 = c_q8 * dq8;
-    let t140 = c_q8 * t123 - t29 * t138 + (s_q8 * t115 + t23 * t139);
-    let t141 = t125 - t124 - p.l8 * t140;
-    let t142 = c_q8 * t126 + t31 * t138 + (s_q8 * t116 + t25 * t139);
-    let t143 = t127 + t128 + p.l8 * t142;
-    let t144 = c_q8 * t129 - t33 * t138 + (t27 * t139 - s_q8 * t117);
-    let t145 = t130 + t131 + p.l8 * t144;
-    let t146 = (t27 * c_q8 - t33 * s_q8) * t144
-        + ((t23 * c_q8 - t29 * s_q8) * t140 + (t31 * s_q8 + t25 * c_q8) * t142);
-    let t147 = t28 * (c_q8 * t115 - t23 * t138 - (s_q8 * t123 + t29 * t139))
-        - t30 * (t31 * t139 - s_q8 * t126 + (c_q8 * t116 - t25 * t138))
-        - t32 * (c_q8 * t117 + t27 * t138 + (s_q8 * t129 + t33 * t139));
-    let t148 = (t33 * c_q8 + t27 * s_q8) * t134
-        + ((t29 * c_q8 + t23 * s_q8) * t132 + (t31 * c_q8 - t25 * s_q8) * t133);
-    T::lit(0.5)
-        * (t148 * (t148 * p.izz8) + (t146 * (t146 * p.ixx8) + t147 * (t147 * p.iyy8)))
-        + (T::lit(0.5) * (p.m8 * (t145 * t145 + (t141 * t141 + t143 * t143)))
-            + (T::lit(0.5)
-                * (t137 * (t137 * p.izz7)
-                    + (t135 * (t135 * p.ixx7) + t136 * (t136 * p.iyy7)))
-                + (T::lit(0.5) * (p.m7 * (t131 * t131 + (t125 * t125 + t128 * t128)))
-                    + (T::lit(0.5)
-                        * (t120 * (t120 * p.izz6)
-                            + (t118 * (t118 * p.ixx6) + t119 * (t119 * p.iyy6)))
-                        + (T::lit(0.5)
-                            * (p.m6 * (t114 * t114 + (t108 * t108 + t111 * t111)))
-                            + (T::lit(0.5)
-                                * (t103 * (t103 * p.izz5)
-                                    + (t101 * (t101 * p.ixx5) + t102 * (t102 * p.iyy5)))
-                                + (T::lit(0.5)
-                                    * (p.m5 * (t97 * t97 + (t91 * t91 + t94 * t94)))
-                                    + (T::lit(0.5)
-                                        * (t86 * (t86 * p.izz4)
-                                            + (t84 * (t84 * p.ixx4) + t85 * (t85 * p.iyy4)))
-                                        + (T::lit(0.5)
-                                            * (p.m4 * (t80 * t80 + (t74 * t74 + t77 * t77)))
-                                            + (T::lit(0.5)
-                                                * (t69 * (t69 * p.izz3)
-                                                    + (t67 * (t67 * p.ixx3) + t68 * (t68 * p.iyy3)))
-                                                + (T::lit(0.5)
-                                                    * (p.m3 * (t63 * t63 + (t57 * t57 + t60 * t60)))
-                                                    + (T::lit(0.5)
-                                                        * (t52 * (t52 * p.izz2)
-                                                            + (t50 * (t50 * p.ixx2) + t51 * (t51 * p.iyy2)))
-                                                        + (T::lit(0.5)
-                                                            * (p.m2 * (t47 * t47 + (t42 * t42 + t45 * t45)))
-                                                            + (T::lit(0.5) * (p.m1 * (t35 * t35 + t37 * t37))
-                                                                + T::lit(0.5) * (t38 * (t38 * p.izz1))))))))))))))))
+    let t140 = T::fmuladd(-t29, t138, c_q8 * t123) + T::fmuladd(t23, t139, s_q8 * t115);
+    let t141 = T::fmuladd(-p.l8, t140, t125 - t124);
+    let t142 = T::fmuladd(t31, t138, c_q8 * t126) + T::fmuladd(t25, t139, s_q8 * t116);
+    let t143 = T::fmuladd(p.l8, t142, t127 + t128);
+    let t144 = T::fmuladd(-t33, t138, c_q8 * t129) + T::fmuladd(-s_q8, t117, t27 * t139);
+    let t145 = T::fmuladd(p.l8, t144, t130 + t131);
+    let t146 = T::fmuladd(
+        T::fmuladd(-t33, s_q8, t27 * c_q8),
+        t144,
+        T::fmuladd(
+            T::fmuladd(t25, c_q8, t31 * s_q8),
+            t142,
+            T::fmuladd(-t29, s_q8, t23 * c_q8) * t140,
+        ),
+    );
+    let t147 = T::fmuladd(
+        -t32,
+        T::fmuladd(t27, t138, c_q8 * t117) + T::fmuladd(t33, t139, s_q8 * t129),
+        T::fmuladd(
+            -t30,
+            T::fmuladd(-s_q8, t126, t31 * t139) + T::fmuladd(-t25, t138, c_q8 * t116),
+            t28
+                * (T::fmuladd(-t23, t138, c_q8 * t115)
+                    - T::fmuladd(t29, t139, s_q8 * t123)),
+        ),
+    );
+    let t148 = T::fmuladd(
+        T::fmuladd(t27, s_q8, t33 * c_q8),
+        t134,
+        T::fmuladd(
+            T::fmuladd(-t25, s_q8, t31 * c_q8),
+            t133,
+            T::fmuladd(t23, s_q8, t29 * c_q8) * t132,
+        ),
+    );
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t148,
+            t148 * p.izz8,
+            T::fmuladd(t147, t147 * p.iyy8, t146 * (t146 * p.ixx8)),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m8 * T::fmuladd(t145, t145, T::fmuladd(t143, t143, t141 * t141)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t137,
+                    t137 * p.izz7,
+                    T::fmuladd(t136, t136 * p.iyy7, t135 * (t135 * p.ixx7)),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m7 * T::fmuladd(t131, t131, T::fmuladd(t128, t128, t125 * t125)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t120,
+                            t120 * p.izz6,
+                            T::fmuladd(t119, t119 * p.iyy6, t118 * (t118 * p.ixx6)),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m6
+                                * T::fmuladd(
+                                    t114,
+                                    t114,
+                                    T::fmuladd(t111, t111, t108 * t108),
+                                ),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t103,
+                                    t103 * p.izz5,
+                                    T::fmuladd(t102, t102 * p.iyy5, t101 * (t101 * p.ixx5)),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m5
+                                        * T::fmuladd(t97, t97, T::fmuladd(t94, t94, t91 * t91)),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t86,
+                                            t86 * p.izz4,
+                                            T::fmuladd(t85, t85 * p.iyy4, t84 * (t84 * p.ixx4)),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m4
+                                                * T::fmuladd(t80, t80, T::fmuladd(t77, t77, t74 * t74)),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                T::fmuladd(
+                                                    t69,
+                                                    t69 * p.izz3,
+                                                    T::fmuladd(t68, t68 * p.iyy3, t67 * (t67 * p.ixx3)),
+                                                ),
+                                                T::fmuladd(
+                                                    T::lit(0.5),
+                                                    p.m3
+                                                        * T::fmuladd(t63, t63, T::fmuladd(t60, t60, t57 * t57)),
+                                                    T::fmuladd(
+                                                        T::lit(0.5),
+                                                        T::fmuladd(
+                                                            t52,
+                                                            t52 * p.izz2,
+                                                            T::fmuladd(t51, t51 * p.iyy2, t50 * (t50 * p.ixx2)),
+                                                        ),
+                                                        T::fmuladd(
+                                                            T::lit(0.5),
+                                                            p.m2
+                                                                * T::fmuladd(t47, t47, T::fmuladd(t45, t45, t42 * t42)),
+                                                            T::fmuladd(
+                                                                T::lit(0.5),
+                                                                t38 * (t38 * p.izz1),
+                                                                T::lit(0.5) * (p.m1 * T::fmuladd(t37, t37, t35 * t35)),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -3279,43 +4315,77 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = c_q1 * s_q2;
     let t3 = t1 * p.l2;
     let t4 = t0 + t0 + t3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t5 = s_q1 * c_q3 + t1 * s_q3;
-    let t6 = t1 * c_q3 - s_q1 * s_q3;
+    let t5 = T::fmuladd(t1, s_q3, s_q1 * c_q3);
+    let t6 = T::fmuladd(-s_q1, s_q3, t1 * c_q3);
     let t7 = t6 * p.l3;
     let t8 = t3 + t4 + t7;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t9 = t6 * c_q4 - t2 * s_q4;
-    let t10 = t6 * s_q4 + t2 * c_q4;
+    let t9 = T::fmuladd(-t2, s_q4, t6 * c_q4);
+    let t10 = T::fmuladd(t2, c_q4, t6 * s_q4);
     let t11 = t9 * p.l4;
     let t12 = t7 + t8 + t11;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t13 = t9 * c_q5 - t5 * s_q5;
+    let t13 = T::fmuladd(-t5, s_q5, t9 * c_q5);
     let t14 = t13 * p.l5;
     let t15 = t11 + t12 + t14;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t16 = t13 * c_q6 - t10 * s_q6;
+    let t16 = T::fmuladd(-t10, s_q6, t13 * c_q6);
     let t17 = t16 * p.l6;
     let t18 = t14 + t15 + t17;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t19 = t16 * c_q7 - (t5 * c_q5 + t9 * s_q5) * s_q7;
+    let t19 = T::fmuladd(-T::fmuladd(t9, s_q5, t5 * c_q5), s_q7, t16 * c_q7);
     let t20 = t19 * p.l7;
     let t21 = t17 + t18 + t20;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
-    -(p.m8 * ((t20 + t21 + (t19 * c_q8 - (t13 * s_q6 + t10 * c_q6) * s_q8) * p.l8) * p.g)
-        + (p.m7 * (t21 * p.g)
-            + (p.m6 * (t18 * p.g)
-                + (p.m5 * (t15 * p.g)
-                    + (p.m4 * (t12 * p.g)
-                        + (p.m3 * (t8 * p.g)
-                            + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))))
+    -T::fmuladd(
+        p.m8,
+        T::fmuladd(
+            T::fmuladd(-T::fmuladd(t10, c_q6, t13 * s_q6), s_q8, t19 * c_q8),
+            p.l8,
+            t20 + t21,
+        ) * p.g,
+        T::fmuladd(
+            p.m7,
+            t21 * p.g,
+            T::fmuladd(
+                p.m6,
+                t18 * p.g,
+                T::fmuladd(
+                    p.m5,
+                    t15 * p.g,
+                    T::fmuladd(
+                        p.m4,
+                        t12 * p.g,
+                        T::fmuladd(
+                            p.m3,
+                            t8 * p.g,
+                            T::fmuladd(p.m2, t4 * p.g, p.m1 * (t0 * p.g)),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -3336,26 +4406,38 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q2 * s_q3;
     let t1 = s_q2 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t2 = t1 * c_q4 + c_q2 * s_q4;
-    let t3 = c_q2 * c_q4 - t1 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t4 = t0 * c_q5 + t2 * s_q5;
-    let t5 = t2 * c_q5 - t0 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t6 = t5 * c_q6 + t3 * s_q6;
-    let t7 = t3 * c_q6 - t5 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t8 = t4 * c_q7 + t6 * s_q7;
-    let t9 = t6 * c_q7 - t4 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t10 = t9 * c_q8 + t7 * s_q8;
-    let t11 = t7 * c_q8 - t9 * s_q8;
+    let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
+    let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
+    let t4 = T::fmuladd(t2, s_q5, t0 * c_q5);
+    let t5 = T::fmuladd(-t0, s_q5, t2 * c_q5);
+    let t6 = T::fmuladd(t3, s_q6, t5 * c_q6);
+    let t7 = T::fmuladd(-t5, s_q6, t3 * c_q6);
+    let t8 = T::fmuladd(t6, s_q7, t4 * c_q7);
+    let t9 = T::fmuladd(-t4, s_q7, t6 * c_q7);
+    let t10 = T::fmuladd(t7, s_q8, t9 * c_q8);
+    let t11 = T::fmuladd(-t9, s_q8, t7 * c_q8);
     let t12 = s_q2 * dq2;
     let t13 = c_q2 * dq2;
     let t14 = t0 * p.l3;
@@ -3375,11 +4457,11 @@ pub fn linearisation_terms<T: crate::Real>(
     let t28 = c_q1 * p.g;
     let t29 = s_q2 * dq1;
     let t30 = c_q2 * dq1;
-    let t31 = s_q2 * ddq1 + dq2 * t30;
-    let t32 = c_q2 * ddq1 - dq2 * t29;
+    let t31 = T::fmuladd(dq2, t30, s_q2 * ddq1);
+    let t32 = T::fmuladd(-dq2, t29, c_q2 * ddq1);
     let t33 = dq1 * t20;
-    let t34 = t27 + ddq1 * t20;
-    let t35 = t28 + dq1 * t33;
+    let t34 = T::fmuladd(ddq1, t20, t27);
+    let t35 = T::fmuladd(dq1, t33, t28);
     let t36 = c_q2 * t35;
     let t37 = s_q2 * t35;
     let t38 = p.l2 * t30;
@@ -3389,163 +4471,172 @@ pub fn linearisation_terms<T: crate::Real>(
     let t42 = p.izz2 * t30;
     let t43 = t30 * t40;
     let t44 = t29 * t40;
-    let t45 = c_q3 * dq2 + s_q3 * t29;
-    let t46 = c_q3 * t29 - s_q3 * dq2;
+    let t45 = T::fmuladd(s_q3, t29, c_q3 * dq2);
+    let t46 = T::fmuladd(-s_q3, dq2, c_q3 * t29);
     let t47 = dq3 + t30;
-    let t48 = c_q3 * ddq2 + s_q3 * t31 + dq3 * t46;
-    let t49 = c_q3 * t31 - s_q3 * ddq2 - dq3 * t45;
+    let t48 = T::fmuladd(dq3, t46, T::fmuladd(s_q3, t31, c_q3 * ddq2));
+    let t49 = T::fmuladd(-dq3, t45, T::fmuladd(-s_q3, ddq2, c_q3 * t31));
     let t50 = ddq3 + t32;
     let t51 = t21 * t30;
     let t52 = dq2 * t21;
     let t53 = t30 * t51;
     let t54 = t29 * t51;
-    let t55 = t34 + t21 * t32 - t29 * t52;
-    let t56 = t36 + (t53 + dq2 * t52);
-    let t57 = t54 + (t37 + ddq2 * t21);
-    let t58 = c_q3 * t55 + s_q3 * t56;
-    let t59 = c_q3 * t56 - s_q3 * t55;
+    let t55 = T::fmuladd(-t29, t52, T::fmuladd(t21, t32, t34));
+    let t56 = t36 + T::fmuladd(dq2, t52, t53);
+    let t57 = t54 + T::fmuladd(ddq2, t21, t37);
+    let t58 = T::fmuladd(s_q3, t56, c_q3 * t55);
+    let t59 = T::fmuladd(-s_q3, t55, c_q3 * t56);
     let t60 = p.l3 * t47;
     let t61 = p.l3 * t45;
     let t62 = t46 * t61;
     let t63 = t45 * t61;
-    let t64 = p.m3 * (t58 + p.l3 * t50 - t62);
+    let t64 = p.m3 * (T::fmuladd(p.l3, t50, t58) - t62);
     let t65 = p.ixx3 * t45;
     let t66 = p.iyy3 * t46;
     let t67 = p.izz3 * t47;
     let t68 = t46 * t67;
     let t69 = t45 * t67;
-    let t70 = c_q4 * t46 + s_q4 * t47;
-    let t71 = c_q4 * t47 - s_q4 * t46;
+    let t70 = T::fmuladd(s_q4, t47, c_q4 * t46);
+    let t71 = T::fmuladd(-s_q4, t46, c_q4 * t47);
     let t72 = dq4 + t45;
-    let t73 = c_q4 * t49 + s_q4 * t50 + dq4 * t71;
-    let t74 = c_q4 * t50 - s_q4 * t49 - dq4 * t70;
+    let t73 = T::fmuladd(dq4, t71, T::fmuladd(s_q4, t50, c_q4 * t49));
+    let t74 = T::fmuladd(-dq4, t70, T::fmuladd(-s_q4, t49, c_q4 * t50));
     let t75 = ddq4 + t48;
     let t76 = t22 * t47;
     let t77 = t22 * t45;
     let t78 = t46 * t77;
     let t79 = t45 * t77;
-    let t80 = t58 + t22 * t50 - t78;
-    let t81 = t59 + (t47 * t76 + t79);
-    let t82 = t46 * t76 + (t57 + t22 * t48);
-    let t83 = c_q4 * t81 - s_q4 * t82;
-    let t84 = s_q4 * t81 + c_q4 * t82;
+    let t80 = T::fmuladd(t22, t50, t58) - t78;
+    let t81 = t59 + T::fmuladd(t47, t76, t79);
+    let t82 = T::fmuladd(t46, t76, T::fmuladd(t22, t48, t57));
+    let t83 = T::fmuladd(-s_q4, t82, c_q4 * t81);
+    let t84 = T::fmuladd(c_q4, t82, s_q4 * t81);
     let t85 = p.l4 * t71;
     let t86 = p.l4 * t72;
     let t87 = t71 * t85;
     let t88 = t70 * t85;
-    let t89 = p.m4 * (t80 + p.l4 * t74 - t70 * t86);
-    let t90 = p.m4 * (t88 + (t84 + p.l4 * t75));
+    let t89 = p.m4 * T::fmuladd(-t70, t86, T::fmuladd(p.l4, t74, t80));
+    let t90 = p.m4 * (t88 + T::fmuladd(p.l4, t75, t84));
     let t91 = p.ixx4 * t72;
     let t92 = p.iyy4 * t70;
     let t93 = p.izz4 * t71;
     let t94 = t71 * t91;
     let t95 = t70 * t91;
-    let t96 = c_q5 * t72 + s_q5 * t70;
-    let t97 = c_q5 * t70 - s_q5 * t72;
+    let t96 = T::fmuladd(s_q5, t70, c_q5 * t72);
+    let t97 = T::fmuladd(-s_q5, t72, c_q5 * t70);
     let t98 = dq5 + t71;
-    let t99 = c_q5 * t75 + s_q5 * t73 + dq5 * t97;
-    let t100 = c_q5 * t73 - s_q5 * t75 - dq5 * t96;
+    let t99 = T::fmuladd(dq5, t97, T::fmuladd(s_q5, t73, c_q5 * t75));
+    let t100 = T::fmuladd(-dq5, t96, T::fmuladd(-s_q5, t75, c_q5 * t73));
     let t101 = ddq5 + t74;
     let t102 = t23 * t71;
     let t103 = t23 * t72;
     let t104 = t71 * t102;
     let t105 = t70 * t102;
-    let t106 = t80 + t23 * t74 - t70 * t103;
-    let t107 = t83 + (t104 + t72 * t103);
-    let t108 = t105 + (t84 + t23 * t75);
-    let t109 = c_q5 * t106 + s_q5 * t107;
-    let t110 = c_q5 * t107 - s_q5 * t106;
+    let t106 = T::fmuladd(-t70, t103, T::fmuladd(t23, t74, t80));
+    let t107 = t83 + T::fmuladd(t72, t103, t104);
+    let t108 = t105 + T::fmuladd(t23, t75, t84);
+    let t109 = T::fmuladd(s_q5, t107, c_q5 * t106);
+    let t110 = T::fmuladd(-s_q5, t106, c_q5 * t107);
     let t111 = p.l5 * t98;
     let t112 = p.l5 * t96;
     let t113 = t97 * t112;
     let t114 = t96 * t112;
-    let t115 = p.m5 * (t109 + p.l5 * t101 - t113);
-    let t116 = p.m5 * (t97 * t111 + (t108 + p.l5 * t99));
+    let t115 = p.m5 * (T::fmuladd(p.l5, t101, t109) - t113);
+    let t116 = p.m5 * T::fmuladd(t97, t111, T::fmuladd(p.l5, t99, t108));
     let t117 = p.ixx5 * t96;
     let t118 = p.iyy5 * t97;
     let t119 = p.izz5 * t98;
     let t120 = t97 * t119;
     let t121 = t96 * t119;
-    let t122 = c_q6 * t97 + s_q6 * t98;
-    let t123 = c_q6 * t98 - s_q6 * t97;
+    let t122 = T::fmuladd(s_q6, t98, c_q6 * t97);
+    let t123 = T::fmuladd(-s_q6, t97, c_q6 * t98);
     let t124 = dq6 + t96;
-    let t125 = c_q6 * t100 + s_q6 * t101 + dq6 * t123;
-    let t126 = c_q6 * t101 - s_q6 * t100 - dq6 * t122;
+    let t125 = T::fmuladd(dq6, t123, T::fmuladd(s_q6, t101, c_q6 * t100));
+    let t126 = T::fmuladd(-dq6, t122, T::fmuladd(-s_q6, t100, c_q6 * t101));
     let t127 = ddq6 + t99;
     let t128 = t24 * t98;
     let t129 = t24 * t96;
     let t130 = t97 * t129;
     let t131 = t96 * t129;
-    let t132 = t109 + t24 * t101 - t130;
-    let t133 = t110 + (t98 * t128 + t131);
-    let t134 = t97 * t128 + (t108 + t24 * t99);
-    let t135 = c_q6 * t133 - s_q6 * t134;
-    let t136 = s_q6 * t133 + c_q6 * t134;
+    let t132 = T::fmuladd(t24, t101, t109) - t130;
+    let t133 = t110 + T::fmuladd(t98, t128, t131);
+    let t134 = T::fmuladd(t97, t128, T::fmuladd(t24, t99, t108));
+    let t135 = T::fmuladd(-s_q6, t134, c_q6 * t133);
+    let t136 = T::fmuladd(c_q6, t134, s_q6 * t133);
     let t137 = p.l6 * t123;
     let t138 = p.l6 * t124;
     let t139 = t123 * t137;
     let t140 = t122 * t137;
-    let t141 = p.m6 * (t132 + p.l6 * t126 - t122 * t138);
-    let t142 = p.m6 * (t140 + (t136 + p.l6 * t127));
+    let t141 = p.m6 * T::fmuladd(-t122, t138, T::fmuladd(p.l6, t126, t132));
+    let t142 = p.m6 * (t140 + T::fmuladd(p.l6, t127, t136));
     let t143 = p.ixx6 * t124;
     let t144 = p.iyy6 * t122;
     let t145 = p.izz6 * t123;
     let t146 = t123 * t143;
     let t147 = t122 * t143;
-    let t148 = c_q7 * t124 + s_q7 * t122;
-    let t149 = c_q7 * t122 - s_q7 * t124;
+    let t148 = T::fmuladd(s_q7, t122, c_q7 * t124);
+    let t149 = T::fmuladd(-s_q7, t124, c_q7 * t122);
     let t150 = dq7 + t123;
-    let t151 = c_q7 * t127 + s_q7 * t125 + dq7 * t149;
-    let t152 = c_q7 * t125 - s_q7 * t127 - dq7 * t148;
+    let t151 = T::fmuladd(dq7, t149, T::fmuladd(s_q7, t125, c_q7 * t127));
+    let t152 = T::fmuladd(-dq7, t148, T::fmuladd(-s_q7, t127, c_q7 * t125));
     let t153 = ddq7 + t126;
     let t154 = t25 * t123;
     let t155 = t25 * t124;
     let t156 = t123 * t154;
     let t157 = t122 * t154;
-    let t158 = t132 + t25 * t126 - t122 * t155;
-    let t159 = t135 + (t156 + t124 * t155);
-    let t160 = t157 + (t136 + t25 * t127);
-    let t161 = c_q7 * t158 + s_q7 * t159;
-    let t162 = c_q7 * t159 - s_q7 * t158;
+    let t158 = T::fmuladd(-t122, t155, T::fmuladd(t25, t126, t132));
+    let t159 = t135 + T::fmuladd(t124, t155, t156);
+    let t160 = t157 + T::fmuladd(t25, t127, t136);
+    let t161 = T::fmuladd(s_q7, t159, c_q7 * t158);
+    let t162 = T::fmuladd(-s_q7, t158, c_q7 * t159);
     let t163 = p.l7 * t150;
     let t164 = p.l7 * t148;
     let t165 = t149 * t164;
     let t166 = t148 * t164;
-    let t167 = p.m7 * (t161 + p.l7 * t153 - t165);
-    let t168 = p.m7 * (t149 * t163 + (t160 + p.l7 * t151));
+    let t167 = p.m7 * (T::fmuladd(p.l7, t153, t161) - t165);
+    let t168 = p.m7 * T::fmuladd(t149, t163, T::fmuladd(p.l7, t151, t160));
     let t169 = p.ixx7 * t148;
     let t170 = p.iyy7 * t149;
     let t171 = p.izz7 * t150;
     let t172 = t149 * t171;
     let t173 = t148 * t171;
-    let t174 = c_q8 * t149 + s_q8 * t150;
-    let t175 = c_q8 * t150 - s_q8 * t149;
+    let t174 = T::fmuladd(s_q8, t150, c_q8 * t149);
+    let t175 = T::fmuladd(-s_q8, t149, c_q8 * t150);
     let t176 = dq8 + t148;
-    let t177 = c_q8 * t152 + s_q8 * t153 + dq8 * t175;
-    let t178 = c_q8 * t153 - s_q8 * t152 - dq8 * t174;
+    let t177 = T::fmuladd(dq8, t175, T::fmuladd(s_q8, t153, c_q8 * t152));
+    let t178 = T::fmuladd(-dq8, t174, T::fmuladd(-s_q8, t152, c_q8 * t153));
     let t179 = ddq8 + t151;
     let t180 = t26 * t150;
     let t181 = t26 * t148;
     let t182 = t149 * t181;
     let t183 = t148 * t181;
-    let t184 = t162 + (t150 * t180 + t183);
-    let t185 = t149 * t180 + (t160 + t26 * t151);
-    let t186 = c_q8 * t184 - s_q8 * t185;
-    let t187 = s_q8 * t184 + c_q8 * t185;
+    let t184 = t162 + T::fmuladd(t150, t180, t183);
+    let t185 = T::fmuladd(t149, t180, T::fmuladd(t26, t151, t160));
+    let t186 = T::fmuladd(-s_q8, t185, c_q8 * t184);
+    let t187 = T::fmuladd(c_q8, t185, s_q8 * t184);
     let t188 = p.l8 * t175;
     let t189 = p.l8 * t176;
     let t190 = t175 * t188;
     let t191 = t174 * t188;
-    let t192 = p.m8 * (t161 + t26 * t153 - t182 + p.l8 * t178 - t174 * t189);
-    let t193 = p.m8 * (t186 + (t190 + t176 * t189));
-    let t194 = p.m8 * (t191 + (t187 + p.l8 * t179));
+    let t192 = p.m8
+        * T::fmuladd(
+            -t174,
+            t189,
+            T::fmuladd(p.l8, t178, T::fmuladd(t26, t153, t161) - t182),
+        );
+    let t193 = p.m8 * (t186 + T::fmuladd(t176, t189, t190));
+    let t194 = p.m8 * (t191 + T::fmuladd(p.l8, t179, t187));
     let t195 = p.ixx8 * t176;
     let t196 = p.iyy8 * t174;
     let t197 = p.izz8 * t175;
     let t198 = t175 * t195;
     let t199 = t174 * t195;
-    let t200 = p.iyy8 * t177 + (t198 - t176 * t197);
-    let t201 = p.l8 * t192 + (p.izz8 * t178 + (t176 * t196 - t199));
+    let t200 = T::fmuladd(p.iyy8, t177, T::fmuladd(-t176, t197, t198));
+    let t201 = T::fmuladd(
+        p.l8,
+        t192,
+        T::fmuladd(p.izz8, t178, T::fmuladd(t176, t196, -t199)),
+    );
     let t202 = c_q8 * t193;
     let t203 = s_q8 * t194;
     let t204 = s_q8 * t193;
@@ -3556,11 +4647,23 @@ pub fn linearisation_terms<T: crate::Real>(
     let t209 = s_q8 * t200;
     let t210 = c_q8 * t201;
     let t211 = t167 + t192;
-    let t212 = p.m7 * (t162 + (t150 * t163 + t166)) + (t202 + t203);
+    let t212 = T::fmuladd(p.m7, t162 + T::fmuladd(t150, t163, t166), t202 + t203);
     let t213 = t206 - t168;
-    let t214 = p.l7 * t168 + (p.ixx7 * t151 + (t172 - t150 * t170))
-        + (p.l8 * t194 + (p.ixx8 * t179 + (t174 * t197 - t175 * t196)) - t26 * t206);
-    let t215 = p.iyy7 * t152 + (t150 * t169 - t173) + (t207 - t208);
+    let t214 = T::fmuladd(
+        p.l7,
+        t168,
+        T::fmuladd(p.ixx7, t151, T::fmuladd(-t150, t170, t172)),
+    )
+        + T::fmuladd(
+            -t26,
+            t206,
+            T::fmuladd(
+                p.l8,
+                t194,
+                T::fmuladd(p.ixx8, t179, T::fmuladd(-t175, t196, t174 * t197)),
+            ),
+        );
+    let t215 = T::fmuladd(p.iyy7, t152, T::fmuladd(t150, t169, -t173)) + (t207 - t208);
     let t216 = c_q7 * t211;
     let t217 = s_q7 * t212;
     let t218 = t216 - t217;
@@ -3571,12 +4674,23 @@ pub fn linearisation_terms<T: crate::Real>(
     let t223 = s_q7 * t214;
     let t224 = c_q7 * t215;
     let t225 = t141 + t218;
-    let t226 = p.m6 * (t135 + (t139 + t124 * t138)) + (t219 + t220);
+    let t226 = T::fmuladd(p.m6, t135 + T::fmuladd(t124, t138, t139), t219 + t220);
     let t227 = t213 - t142;
-    let t228 = p.iyy6 * t125 + (t146 - t124 * t145) + (t223 + t224);
-    let t229 = p.l6 * t141 + (p.izz6 * t126 + (t124 * t144 - t147))
-        + (p.l7 * t167 + (p.izz7 * t153 + (t148 * t170 - t149 * t169))
-            + (t209 + t210 + t26 * t192) + t25 * t218);
+    let t228 = T::fmuladd(p.iyy6, t125, T::fmuladd(-t124, t145, t146)) + (t223 + t224);
+    let t229 = T::fmuladd(
+        p.l6,
+        t141,
+        T::fmuladd(p.izz6, t126, T::fmuladd(t124, t144, -t147)),
+    )
+        + T::fmuladd(
+            t25,
+            t218,
+            T::fmuladd(
+                p.l7,
+                t167,
+                T::fmuladd(p.izz7, t153, T::fmuladd(-t149, t169, t148 * t170)),
+            ) + T::fmuladd(t26, t192, t209 + t210),
+        );
     let t230 = c_q6 * t226;
     let t231 = s_q6 * t227;
     let t232 = s_q6 * t226;
@@ -3587,12 +4701,23 @@ pub fn linearisation_terms<T: crate::Real>(
     let t237 = s_q6 * t228;
     let t238 = c_q6 * t229;
     let t239 = t115 + t225;
-    let t240 = p.m5 * (t110 + (t98 * t111 + t114)) + (t230 - t231);
+    let t240 = T::fmuladd(p.m5, t110 + T::fmuladd(t98, t111, t114), t230 - t231);
     let t241 = t234 - t116;
-    let t242 = p.l5 * t116 + (p.ixx5 * t99 + (t120 - t98 * t118))
-        + (p.l6 * t142 + (p.ixx6 * t127 + (t122 * t145 - t123 * t144))
-            + (t221 - t222 - t25 * t213) - t24 * t234);
-    let t243 = p.iyy5 * t100 + (t98 * t117 - t121) + (t235 - t236);
+    let t242 = T::fmuladd(
+        p.l5,
+        t116,
+        T::fmuladd(p.ixx5, t99, T::fmuladd(-t98, t118, t120)),
+    )
+        + T::fmuladd(
+            -t24,
+            t234,
+            T::fmuladd(
+                p.l6,
+                t142,
+                T::fmuladd(p.ixx6, t127, T::fmuladd(-t123, t144, t122 * t145)),
+            ) + T::fmuladd(-t25, t213, t221 - t222),
+        );
+    let t243 = T::fmuladd(p.iyy5, t100, T::fmuladd(t98, t117, -t121)) + (t235 - t236);
     let t244 = c_q5 * t239;
     let t245 = s_q5 * t240;
     let t246 = t244 - t245;
@@ -3603,12 +4728,19 @@ pub fn linearisation_terms<T: crate::Real>(
     let t251 = s_q5 * t242;
     let t252 = c_q5 * t243;
     let t253 = t89 + t246;
-    let t254 = p.m4 * (t83 + (t87 + t72 * t86)) + (t247 + t248);
+    let t254 = T::fmuladd(p.m4, t83 + T::fmuladd(t72, t86, t87), t247 + t248);
     let t255 = t241 - t90;
-    let t256 = p.iyy4 * t73 + (t94 - t72 * t93) + (t251 + t252);
-    let t257 = p.l4 * t89 + (p.izz4 * t74 + (t72 * t92 - t95))
-        + (p.l5 * t115 + (p.izz5 * t101 + (t96 * t118 - t97 * t117))
-            + (t237 + t238 + t24 * t225) + t23 * t246);
+    let t256 = T::fmuladd(p.iyy4, t73, T::fmuladd(-t72, t93, t94)) + (t251 + t252);
+    let t257 = T::fmuladd(p.l4, t89, T::fmuladd(p.izz4, t74, T::fmuladd(t72, t92, -t95)))
+        + T::fmuladd(
+            t23,
+            t246,
+            T::fmuladd(
+                p.l5,
+                t115,
+                T::fmuladd(p.izz5, t101, T::fmuladd(-t97, t117, t96 * t118)),
+            ) + T::fmuladd(t24, t225, t237 + t238),
+        );
     let t258 = c_q4 * t254;
     let t259 = s_q4 * t255;
     let t260 = s_q4 * t254;
@@ -3618,12 +4750,22 @@ pub fn linearisation_terms<T: crate::Real>(
     let t264 = s_q4 * t256;
     let t265 = c_q4 * t257;
     let t266 = t64 + t253;
-    let t267 = p.m3 * (t59 + (t47 * t60 + t63)) + (t258 - t259);
-    let t268 = p.l3 * (p.m3 * (t46 * t60 + (t57 + p.l3 * t48)))
-        + (p.ixx3 * t48 + (t68 - t47 * t66))
-        + (p.l4 * t90 + (p.ixx4 * t75 + (t70 * t93 - t71 * t92))
-            + (t249 - t250 - t23 * t241) - t22 * (t260 + t261));
-    let t269 = p.iyy3 * t49 + (t47 * t65 - t69) + (t262 - t263);
+    let t267 = T::fmuladd(p.m3, t59 + T::fmuladd(t47, t60, t63), t258 - t259);
+    let t268 = T::fmuladd(
+        p.l3,
+        p.m3 * T::fmuladd(t46, t60, T::fmuladd(p.l3, t48, t57)),
+        T::fmuladd(p.ixx3, t48, T::fmuladd(-t47, t66, t68)),
+    )
+        + T::fmuladd(
+            -t22,
+            t260 + t261,
+            T::fmuladd(
+                p.l4,
+                t90,
+                T::fmuladd(p.ixx4, t75, T::fmuladd(-t71, t92, t70 * t93)),
+            ) + T::fmuladd(-t23, t241, t249 - t250),
+        );
+    let t269 = T::fmuladd(p.iyy3, t49, T::fmuladd(t47, t65, -t69)) + (t262 - t263);
     let t270 = s_q3 * t268;
     let t271 = c_q3 * t269;
     let t272 = p.m2 * (p.l2 * p.l2);
@@ -3643,7 +4785,7 @@ pub fn linearisation_terms<T: crate::Real>(
     let t286 = T::lit(2.0) * t285;
     let t287 = p.m8 * (t26 * t26);
     let t288 = p.m7 + p.m8;
-    let t289 = p.l7 * p.m7 + (t282 + p.m8 * t26);
+    let t289 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t26, t282));
     let t290 = p.ixx7 + t277 + (t280 + t286 + t287);
     let t291 = s_q7 * t289;
     let t292 = c_q7 * t289;
@@ -3652,22 +4794,22 @@ pub fn linearisation_terms<T: crate::Real>(
     let t295 = T::lit(2.0) * t294;
     let t296 = t288 * (t25 * t25);
     let t297 = p.m6 + t288;
-    let t298 = p.l6 * p.m6 + (t292 + t25 * t288);
-    let t299 = s_q6 * t283 - c_q6 * t298;
-    let t300 = s_q6 * t298 + c_q6 * t283;
+    let t298 = T::fmuladd(p.l6, p.m6, T::fmuladd(t25, t288, t292));
+    let t299 = T::fmuladd(-c_q6, t298, s_q6 * t283);
+    let t300 = T::fmuladd(c_q6, t283, s_q6 * t298);
     let t301 = t24 * t299;
     let t302 = (-T::lit(2.0)) * t301;
     let t303 = t297 * (t24 * t24);
     let t304 = p.m5 + t297;
-    let t305 = t299 - t24 * t297 - p.l5 * p.m5;
-    let t306 = c_q5 * t291 - s_q5 * t305;
-    let t307 = s_q5 * t291 + c_q5 * t305;
+    let t305 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t24, t297, t299));
+    let t306 = T::fmuladd(-s_q5, t305, c_q5 * t291);
+    let t307 = T::fmuladd(c_q5, t305, s_q5 * t291);
     let t308 = t23 * t307;
     let t309 = (-T::lit(2.0)) * t308;
     let t310 = t304 * (t23 * t23);
     let t311 = p.m4 + t304;
-    let t312 = t307 - t23 * t304 - p.l4 * p.m4;
-    let t313 = c_q4 * t312 + s_q4 * t300;
+    let t312 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t23, t304, t307));
+    let t313 = T::fmuladd(s_q4, t300, c_q4 * t312);
     let t314 = s_q4 * t312;
     let t315 = c_q4 * t300;
     let t316 = t314 - t315;
@@ -3675,1889 +4817,3053 @@ pub fn linearisation_terms<T: crate::Real>(
     let t318 = (-T::lit(2.0)) * t317;
     let t319 = t311 * (t22 * t22);
     let t320 = p.m3 + t311;
-    let t321 = t313 - t22 * t311 - p.l3 * p.m3;
-    let t322 = s_q3 * t306 + c_q3 * t321;
+    let t321 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t22, t311, t313));
+    let t322 = T::fmuladd(c_q3, t321, s_q3 * t306);
     let t323 = t21 * t322;
     let t324 = (-T::lit(2.0)) * t323;
     let t325 = t320 * (t21 * t21);
     let t326 = s_q3 * (t315 - t314);
     let t327 = s_q4 * t306;
-    let t328 = c_q3 * t307 + s_q3 * (c_q4 * t306);
+    let t328 = T::fmuladd(s_q3, c_q4 * t306, c_q3 * t307);
     let t329 = s_q5 * t300;
     let t330 = c_q5 * t300;
-    let t331 = s_q4 * t330 + c_q4 * t299;
-    let t332 = c_q3 * t329 + s_q3 * (c_q4 * t330 - s_q4 * t299);
+    let t331 = T::fmuladd(c_q4, t299, s_q4 * t330);
+    let t332 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t299, c_q4 * t330), c_q3 * t329);
     let t333 = c_q6 * t291;
     let t334 = s_q6 * t291;
-    let t335 = c_q5 * t292 - s_q5 * t333;
-    let t336 = s_q5 * t292 + c_q5 * t333;
-    let t337 = s_q4 * t336 + c_q4 * t334;
-    let t338 = c_q3 * t335 - s_q3 * (c_q4 * t336 - s_q4 * t334);
+    let t335 = T::fmuladd(-s_q5, t333, c_q5 * t292);
+    let t336 = T::fmuladd(c_q5, t333, s_q5 * t292);
+    let t337 = T::fmuladd(c_q4, t334, s_q4 * t336);
+    let t338 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t334, c_q4 * t336), c_q3 * t335);
     let t339 = t280 + t285;
     let t340 = s_q7 * t283;
     let t341 = c_q7 * t283;
     let t342 = s_q7 * t339;
     let t343 = t25 * t340;
-    let t344 = c_q7 * t339 + t25 * t282;
-    let t345 = c_q6 * t341 + s_q6 * t282;
-    let t346 = s_q6 * t341 - c_q6 * t282;
-    let t347 = c_q6 * t342 + s_q6 * t343;
-    let t348 = t344 - t24 * t346;
-    let t349 = s_q6 * t342 - c_q6 * t343 - t24 * t340;
-    let t350 = c_q5 * t340 + s_q5 * t345;
-    let t351 = c_q5 * t345 - s_q5 * t340;
-    let t352 = s_q5 * t348 + c_q5 * t347;
-    let t353 = c_q5 * t348 - s_q5 * t347 - t23 * t346;
-    let t354 = t349 - t23 * t350;
-    let t355 = s_q4 * t351 + c_q4 * t346;
-    let t356 = c_q4 * t352 - s_q4 * t354;
-    let t357 = t353 - t22 * t355;
-    let t358 = s_q4 * t352 + c_q4 * t354 - t22 * t350;
-    let t359 = c_q3 * t350 + s_q3 * (c_q4 * t351 - s_q4 * t346);
-    let t360 = c_q3 * t357 - s_q3 * t356 - t21 * t355;
-    let t361 = s_q2 * (s_q3 * t357 + c_q3 * t356) + c_q2 * (t358 - t21 * t359)
-        - t20 * t359;
+    let t344 = T::fmuladd(t25, t282, c_q7 * t339);
+    let t345 = T::fmuladd(s_q6, t282, c_q6 * t341);
+    let t346 = T::fmuladd(-c_q6, t282, s_q6 * t341);
+    let t347 = T::fmuladd(s_q6, t343, c_q6 * t342);
+    let t348 = T::fmuladd(-t24, t346, t344);
+    let t349 = T::fmuladd(-t24, t340, T::fmuladd(-c_q6, t343, s_q6 * t342));
+    let t350 = T::fmuladd(s_q5, t345, c_q5 * t340);
+    let t351 = T::fmuladd(-s_q5, t340, c_q5 * t345);
+    let t352 = T::fmuladd(c_q5, t347, s_q5 * t348);
+    let t353 = T::fmuladd(-t23, t346, T::fmuladd(-s_q5, t347, c_q5 * t348));
+    let t354 = T::fmuladd(-t23, t350, t349);
+    let t355 = T::fmuladd(c_q4, t346, s_q4 * t351);
+    let t356 = T::fmuladd(-s_q4, t354, c_q4 * t352);
+    let t357 = T::fmuladd(-t22, t355, t353);
+    let t358 = T::fmuladd(-t22, t350, T::fmuladd(c_q4, t354, s_q4 * t352));
+    let t359 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t346, c_q4 * t351), c_q3 * t350);
+    let t360 = T::fmuladd(-t21, t355, T::fmuladd(-s_q3, t356, c_q3 * t357));
+    let t361 = T::fmuladd(
+        -t20,
+        t359,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t21, t359, t358),
+            s_q2 * T::fmuladd(c_q3, t356, s_q3 * t357),
+        ),
+    );
     let t362 = p.iyy7
-        + (t286 + (s_q8 * (s_q8 * t281) + c_q8 * (c_q8 * p.iyy8) - (t285 + t285)));
+        + (t286
+            + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t281)) - (t285 + t285)));
     let t363 = p.ixx6 + t276
-        + (t296 + (t295 + (c_q7 * (c_q7 * t290) + s_q7 * (s_q7 * t362))));
+        + (t296 + (t295 + T::fmuladd(s_q7, s_q7 * t362, c_q7 * (c_q7 * t290))));
     let t364 = p.ixx5 + t275 + (t303 + (t302 + t363));
     let t365 = c_q7 * t362;
-    let t366 = t25 * t291 + (c_q7 * t293 - s_q7 * t365);
+    let t366 = T::fmuladd(t25, t291, T::fmuladd(-s_q7, t365, c_q7 * t293));
     let t367 = s_q8 * p.iyy8;
-    let t368 = c_q8 * t367 - s_q8 * t284 - t26 * t283;
+    let t368 = T::fmuladd(-t26, t283, T::fmuladd(-s_q8, t284, c_q8 * t367));
     let t369 = s_q7 * t368;
-    let t370 = c_q6 * t366 + s_q6 * t369;
-    let t371 = t24 * t291 + t370;
+    let t370 = T::fmuladd(s_q6, t369, c_q6 * t366);
+    let t371 = T::fmuladd(t24, t291, t370);
     let t372 = s_q5 * t371;
     let t373 = c_q5 * t371;
-    let t374 = p.iyy6 + (t295 + (s_q7 * t293 + c_q7 * t365 - (t294 + t294)));
+    let t374 = p.iyy6 + (t295 + (T::fmuladd(c_q7, t365, s_q7 * t293) - (t294 + t294)));
     let t375 = c_q7 * t368;
-    let t376 = t375 - t25 * t283;
+    let t376 = T::fmuladd(-t25, t283, t375);
     let t377 = s_q6 * t376;
     let t378 = c_q6 * t376;
-    let t379 = p.izz7 + t277 + (t287 + (t286 + (c_q8 * t284 + s_q8 * t367)));
+    let t379 = p.izz7 + t277 + (t287 + (t286 + T::fmuladd(s_q8, t367, c_q8 * t284)));
     let t380 = p.izz6 + t276 + (t296 + (t295 + t379));
     let t381 = p.iyy5
         + (t302
             + (t301 + t301
-                + (c_q6 * (c_q6 * t374 - t377) - s_q6 * (t378 - s_q6 * t380))));
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t380, t378),
+                    c_q6 * T::fmuladd(c_q6, t374, -t377),
+                )));
     let t382 = p.ixx4 + t274
-        + (t310 + (t309 + (c_q5 * (c_q5 * t364 - t372) - s_q5 * (t373 - s_q5 * t381))));
+        + (t310
+            + (t309
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t381, t373),
+                    c_q5 * T::fmuladd(c_q5, t364, -t372),
+                )));
     let t383 = p.ixx3 + t273 + (t319 + (t318 + t382));
-    let t384 = t373 + s_q5 * t364;
-    let t385 = t372 + c_q5 * t381;
-    let t386 = t23 * t306 + (c_q5 * t384 - s_q5 * t385);
-    let t387 = s_q6 * t366 - c_q6 * t369;
-    let t388 = t378 + s_q6 * t374;
-    let t389 = t377 + c_q6 * t380;
-    let t390 = c_q6 * t388 - s_q6 * t389 - t24 * t300;
-    let t391 = c_q5 * t387 - s_q5 * t390;
-    let t392 = c_q4 * t386 - s_q4 * t391;
-    let t393 = t22 * t306 + t392;
+    let t384 = T::fmuladd(s_q5, t364, t373);
+    let t385 = T::fmuladd(c_q5, t381, t372);
+    let t386 = T::fmuladd(t23, t306, T::fmuladd(-s_q5, t385, c_q5 * t384));
+    let t387 = T::fmuladd(-c_q6, t369, s_q6 * t366);
+    let t388 = T::fmuladd(s_q6, t374, t378);
+    let t389 = T::fmuladd(c_q6, t380, t377);
+    let t390 = T::fmuladd(-t24, t300, T::fmuladd(-s_q6, t389, c_q6 * t388));
+    let t391 = T::fmuladd(-s_q5, t390, c_q5 * t387);
+    let t392 = T::fmuladd(-s_q4, t391, c_q4 * t386);
+    let t393 = T::fmuladd(t22, t306, t392);
     let t394 = c_q3 * t393;
-    let t395 = s_q3 * t383 + t394;
+    let t395 = T::fmuladd(s_q3, t383, t394);
     let t396 = s_q3 * t393;
-    let t397 = p.iyy4 + (t309 + (t308 + t308 + (s_q5 * t384 + c_q5 * t385)));
-    let t398 = s_q5 * t387 + c_q5 * t390;
-    let t399 = t398 - t23 * t300;
+    let t397 = p.iyy4 + (t309 + (t308 + t308 + T::fmuladd(c_q5, t385, s_q5 * t384)));
+    let t398 = T::fmuladd(c_q5, t390, s_q5 * t387);
+    let t399 = T::fmuladd(-t23, t300, t398);
     let t400 = s_q4 * t399;
     let t401 = c_q4 * t399;
-    let t402 = p.izz5 + t275 + (t303 + (t302 + (s_q6 * t388 + c_q6 * t389)));
+    let t402 = p.izz5 + t275 + (t303 + (t302 + T::fmuladd(c_q6, t389, s_q6 * t388)));
     let t403 = p.izz4 + t274 + (t310 + (t309 + t402));
     let t404 = p.iyy3
         + (t318
             + (t317 + t317
-                + (c_q4 * (c_q4 * t397 - t400) - s_q4 * (t401 - s_q4 * t403))));
-    let t405 = t396 + c_q3 * t404;
-    let t406 = s_q4 * t386 + c_q4 * t391;
-    let t407 = t401 + s_q4 * t397;
-    let t408 = t400 + c_q4 * t403;
-    let t409 = t22 * t316 + (c_q4 * t407 - s_q4 * t408);
-    let t410 = s_q3 * t406 + c_q3 * t409;
-    let t411 = t21 * t316 + t410;
-    let t412 = p.izz3 + t273 + (t319 + (t318 + (s_q4 * t407 + c_q4 * t408)));
-    let t413 = c_q3 * t406 - s_q3 * t409;
-    let t414 = s_q2 * (t21 * (c_q3 * t306 - s_q3 * t321) + (c_q3 * t395 - s_q3 * t405))
-        + c_q2 * t413;
-    let t415 = s_q2 * t410 + c_q2 * (t412 - t323) - t20 * t322;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t403, t401),
+                    c_q4 * T::fmuladd(c_q4, t397, -t400),
+                )));
+    let t405 = T::fmuladd(c_q3, t404, t396);
+    let t406 = T::fmuladd(c_q4, t391, s_q4 * t386);
+    let t407 = T::fmuladd(s_q4, t397, t401);
+    let t408 = T::fmuladd(c_q4, t403, t400);
+    let t409 = T::fmuladd(t22, t316, T::fmuladd(-s_q4, t408, c_q4 * t407));
+    let t410 = T::fmuladd(c_q3, t409, s_q3 * t406);
+    let t411 = T::fmuladd(t21, t316, t410);
+    let t412 = p.izz3 + t273 + (t319 + (t318 + T::fmuladd(c_q4, t408, s_q4 * t407)));
+    let t413 = T::fmuladd(-s_q3, t409, c_q3 * t406);
+    let t414 = T::fmuladd(
+        c_q2,
+        t413,
+        s_q2
+            * T::fmuladd(
+                t21,
+                T::fmuladd(-s_q3, t321, c_q3 * t306),
+                T::fmuladd(-s_q3, t405, c_q3 * t395),
+            ),
+    );
+    let t415 = T::fmuladd(-t20, t322, T::fmuladd(c_q2, t412 - t323, s_q2 * t410));
     let t416 = t382 - t317;
-    let t417 = s_q2 * (s_q3 * t416 + c_q3 * t392) + c_q2 * (t406 - t21 * t326)
-        - t20 * t326;
-    let t418 = t391 - t22 * t327;
+    let t417 = T::fmuladd(
+        -t20,
+        t326,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t21, t326, t406),
+            s_q2 * T::fmuladd(c_q3, t392, s_q3 * t416),
+        ),
+    );
+    let t418 = T::fmuladd(-t22, t327, t391);
     let t419 = t402 - t308;
-    let t420 = c_q4 * t398 - s_q4 * t419;
-    let t421 = s_q4 * t398 + c_q4 * t419 - t22 * t307;
-    let t422 = s_q2 * (s_q3 * t418 + c_q3 * t420) + c_q2 * (t421 - t21 * t328)
-        - t20 * t328;
+    let t420 = T::fmuladd(-s_q4, t419, c_q4 * t398);
+    let t421 = T::fmuladd(-t22, t307, T::fmuladd(c_q4, t419, s_q4 * t398));
+    let t422 = T::fmuladd(
+        -t20,
+        t328,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t21, t328, t421),
+            s_q2 * T::fmuladd(c_q3, t420, s_q3 * t418),
+        ),
+    );
     let t423 = t363 - t301;
-    let t424 = c_q5 * t423 - s_q5 * t370 - t23 * t299;
-    let t425 = t424 - t22 * t331;
-    let t426 = s_q5 * t423 + c_q5 * t370;
-    let t427 = t387 - t23 * t329;
-    let t428 = c_q4 * t426 - s_q4 * t427;
-    let t429 = s_q4 * t426 + c_q4 * t427 - t22 * t329;
-    let t430 = s_q2 * (s_q3 * t425 + c_q3 * t428) + c_q2 * (t429 - t21 * t332)
-        - t20 * t332;
+    let t424 = T::fmuladd(-t23, t299, T::fmuladd(-s_q5, t370, c_q5 * t423));
+    let t425 = T::fmuladd(-t22, t331, t424);
+    let t426 = T::fmuladd(c_q5, t370, s_q5 * t423);
+    let t427 = T::fmuladd(-t23, t329, t387);
+    let t428 = T::fmuladd(-s_q4, t427, c_q4 * t426);
+    let t429 = T::fmuladd(-t22, t329, T::fmuladd(c_q4, t427, s_q4 * t426));
+    let t430 = T::fmuladd(
+        -t20,
+        t332,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t21, t332, t429),
+            s_q2 * T::fmuladd(c_q3, t428, s_q3 * t425),
+        ),
+    );
     let t431 = t294 + t379;
-    let t432 = c_q6 * t375 - s_q6 * t431;
-    let t433 = t24 * t334 + t369;
-    let t434 = c_q5 * t432 - s_q5 * t433;
-    let t435 = t24 * t292 + (s_q6 * t375 + c_q6 * t431);
-    let t436 = t23 * t335 + t435;
-    let t437 = c_q4 * t434 - s_q4 * t436;
-    let t438 = t23 * t334 + (c_q5 * t433 + s_q5 * t432);
-    let t439 = t22 * t337 + t438;
-    let t440 = t22 * t335 + (s_q4 * t434 + c_q4 * t436);
-    let t441 = t20 * t338
-        + (s_q2 * (c_q3 * t437 - s_q3 * t439) + c_q2 * (t21 * t338 + t440));
-    let t442 = c_q3 * t416 - s_q3 * t392 - t21 * t313;
-    let t443 = c_q3 * t418 - s_q3 * t420 - t21 * t327;
-    let t444 = c_q3 * t425 - s_q3 * t428 - t21 * t331;
-    let t445 = -(t21 * t337 + (c_q3 * t439 + s_q3 * t437));
+    let t432 = T::fmuladd(-s_q6, t431, c_q6 * t375);
+    let t433 = T::fmuladd(t24, t334, t369);
+    let t434 = T::fmuladd(-s_q5, t433, c_q5 * t432);
+    let t435 = T::fmuladd(t24, t292, T::fmuladd(c_q6, t431, s_q6 * t375));
+    let t436 = T::fmuladd(t23, t335, t435);
+    let t437 = T::fmuladd(-s_q4, t436, c_q4 * t434);
+    let t438 = T::fmuladd(t23, t334, T::fmuladd(s_q5, t432, c_q5 * t433));
+    let t439 = T::fmuladd(t22, t337, t438);
+    let t440 = T::fmuladd(t22, t335, T::fmuladd(c_q4, t436, s_q4 * t434));
+    let t441 = T::fmuladd(
+        t20,
+        t338,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t21, t338, t440),
+            s_q2 * T::fmuladd(-s_q3, t439, c_q3 * t437),
+        ),
+    );
+    let t442 = T::fmuladd(-t21, t313, T::fmuladd(-s_q3, t392, c_q3 * t416));
+    let t443 = T::fmuladd(-t21, t327, T::fmuladd(-s_q3, t420, c_q3 * t418));
+    let t444 = T::fmuladd(-t21, t331, T::fmuladd(-s_q3, t428, c_q3 * t425));
+    let t445 = -T::fmuladd(t21, t337, T::fmuladd(s_q3, t437, c_q3 * t439));
     let t446 = -t438;
     let t447 = -t369;
     let t448 = c_q2 * t27;
     let t449 = s_q2 * t27;
     let t450 = p.m2 * t28;
-    let t451 = c_q3 * t28 - s_q3 * t448;
-    let t452 = s_q3 * t28 + c_q3 * t448;
+    let t451 = T::fmuladd(-s_q3, t448, c_q3 * t28);
+    let t452 = T::fmuladd(c_q3, t448, s_q3 * t28);
     let t453 = p.m3 * t451;
     let t454 = p.m3 * t449;
-    let t455 = s_q4 * t449 - c_q4 * t452;
-    let t456 = s_q4 * t452 + c_q4 * t449;
+    let t455 = T::fmuladd(-c_q4, t452, s_q4 * t449);
+    let t456 = T::fmuladd(c_q4, t449, s_q4 * t452);
     let t457 = p.m4 * t451;
     let t458 = p.m4 * t456;
-    let t459 = c_q5 * t451 + s_q5 * t455;
-    let t460 = c_q5 * t455 - s_q5 * t451;
+    let t459 = T::fmuladd(s_q5, t455, c_q5 * t451);
+    let t460 = T::fmuladd(-s_q5, t451, c_q5 * t455);
     let t461 = p.m5 * t459;
     let t462 = p.m5 * t456;
-    let t463 = c_q6 * t460 + s_q6 * t456;
-    let t464 = s_q6 * t460 - c_q6 * t456;
+    let t463 = T::fmuladd(s_q6, t456, c_q6 * t460);
+    let t464 = T::fmuladd(-c_q6, t456, s_q6 * t460);
     let t465 = p.m6 * t459;
     let t466 = p.m6 * t464;
-    let t467 = c_q7 * t459 + s_q7 * t463;
-    let t468 = c_q7 * t463 - s_q7 * t459;
+    let t467 = T::fmuladd(s_q7, t463, c_q7 * t459);
+    let t468 = T::fmuladd(-s_q7, t459, c_q7 * t463);
     let t469 = p.m7 * t467;
     let t470 = p.m7 * t464;
     let t471 = p.m8 * t467;
-    let t472 = p.m8 * (c_q8 * t468 - s_q8 * t464);
-    let t473 = p.m8 * (s_q8 * t468 + c_q8 * t464);
+    let t472 = p.m8 * T::fmuladd(-s_q8, t464, c_q8 * t468);
+    let t473 = p.m8 * T::fmuladd(c_q8, t464, s_q8 * t468);
     let t474 = p.l8 * t473;
     let t475 = p.l8 * t471;
-    let t476 = s_q8 * t472 - c_q8 * t473;
+    let t476 = T::fmuladd(-c_q8, t473, s_q8 * t472);
     let t477 = s_q8 * t475;
     let t478 = t469 + t471;
-    let t479 = p.m7 * t468 + (c_q8 * t472 + s_q8 * t473);
+    let t479 = T::fmuladd(p.m7, t468, T::fmuladd(s_q8, t473, c_q8 * t472));
     let t480 = t476 - t470;
-    let t481 = p.l7 * t470 + (t474 - t26 * t476);
-    let t482 = p.l7 * t469 + (c_q8 * t475 + t26 * t471);
-    let t483 = c_q7 * t478 - s_q7 * t479;
-    let t484 = s_q7 * t481 - c_q7 * t477;
+    let t481 = T::fmuladd(p.l7, t470, T::fmuladd(-t26, t476, t474));
+    let t482 = T::fmuladd(p.l7, t469, T::fmuladd(t26, t471, c_q8 * t475));
+    let t483 = T::fmuladd(-s_q7, t479, c_q7 * t478);
+    let t484 = T::fmuladd(-c_q7, t477, s_q7 * t481);
     let t485 = t465 + t483;
-    let t486 = p.m6 * t463 + (s_q7 * t478 + c_q7 * t479);
+    let t486 = T::fmuladd(p.m6, t463, T::fmuladd(c_q7, t479, s_q7 * t478));
     let t487 = t480 - t466;
-    let t488 = p.l6 * t466 + (c_q7 * t481 + s_q7 * t477 - t25 * t480);
-    let t489 = p.l6 * t465 + (t482 + t25 * t483);
-    let t490 = s_q6 * t486 + c_q6 * t487;
-    let t491 = c_q6 * t484 - s_q6 * t489;
+    let t488 = T::fmuladd(
+        p.l6,
+        t466,
+        T::fmuladd(-t25, t480, T::fmuladd(s_q7, t477, c_q7 * t481)),
+    );
+    let t489 = T::fmuladd(p.l6, t465, T::fmuladd(t25, t483, t482));
+    let t490 = T::fmuladd(c_q6, t487, s_q6 * t486);
+    let t491 = T::fmuladd(-s_q6, t489, c_q6 * t484);
     let t492 = t461 + t485;
-    let t493 = p.m5 * t460 + (c_q6 * t486 - s_q6 * t487);
+    let t493 = T::fmuladd(p.m5, t460, T::fmuladd(-s_q6, t487, c_q6 * t486));
     let t494 = t462 + t490;
-    let t495 = t488 - t24 * t490 - p.l5 * t462;
-    let t496 = p.l5 * t461 + (s_q6 * t484 + c_q6 * t489 + t24 * t485);
-    let t497 = c_q5 * t492 - s_q5 * t493;
-    let t498 = s_q5 * t495 + c_q5 * t491;
+    let t495 = T::fmuladd(-p.l5, t462, T::fmuladd(-t24, t490, t488));
+    let t496 = T::fmuladd(
+        p.l5,
+        t461,
+        T::fmuladd(t24, t485, T::fmuladd(c_q6, t489, s_q6 * t484)),
+    );
+    let t497 = T::fmuladd(-s_q5, t493, c_q5 * t492);
+    let t498 = T::fmuladd(c_q5, t491, s_q5 * t495);
     let t499 = t457 + t497;
-    let t500 = p.m4 * t455 + (s_q5 * t492 + c_q5 * t493);
+    let t500 = T::fmuladd(p.m4, t455, T::fmuladd(c_q5, t493, s_q5 * t492));
     let t501 = t458 + t494;
-    let t502 = c_q5 * t495 - s_q5 * t491 - t23 * t494 - p.l4 * t458;
-    let t503 = p.l4 * t457 + (t496 + t23 * t497);
-    let t504 = s_q4 * t500 + c_q4 * t501;
-    let t505 = c_q4 * t498 - s_q4 * t503;
-    let t506 = t502 - t22 * t504 - p.l3 * t454;
-    let t507 = p.l3 * t453 + (s_q4 * t498 + c_q4 * t503 + t22 * t499);
-    let t508 = c_q3 * (t453 + t499) - s_q3 * (c_q4 * t500 - s_q4 * t501 - p.m3 * t452);
+    let t502 = T::fmuladd(
+        -p.l4,
+        t458,
+        T::fmuladd(-t23, t494, T::fmuladd(-s_q5, t491, c_q5 * t495)),
+    );
+    let t503 = T::fmuladd(p.l4, t457, T::fmuladd(t23, t497, t496));
+    let t504 = T::fmuladd(c_q4, t501, s_q4 * t500);
+    let t505 = T::fmuladd(-s_q4, t503, c_q4 * t498);
+    let t506 = T::fmuladd(-p.l3, t454, T::fmuladd(-t22, t504, t502));
+    let t507 = T::fmuladd(
+        p.l3,
+        t453,
+        T::fmuladd(t22, t499, T::fmuladd(c_q4, t503, s_q4 * t498)),
+    );
+    let t508 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(-p.m3, t452, T::fmuladd(-s_q4, t501, c_q4 * t500)),
+        c_q3 * (t453 + t499),
+    );
     let t509 = p.l2 * t29;
-    let t510 = p.m2 * (p.l2 * t31 + t30 * t39);
+    let t510 = p.m2 * T::fmuladd(t30, t39, p.l2 * t31);
     let t511 = p.iyy2 * t30;
     let t512 = p.izz2 * t29;
     let t513 = s_q3 * t30;
     let t514 = c_q3 * t30;
-    let t515 = s_q3 * t32 + dq3 * t514;
-    let t516 = c_q3 * t32 - dq3 * t513;
+    let t515 = T::fmuladd(dq3, t514, s_q3 * t32);
+    let t516 = T::fmuladd(-dq3, t513, c_q3 * t32);
     let t517 = t21 * t29;
-    let t518 = t21 * t31 + t30 * t52;
-    let t519 = t37 + (t54 + t30 * t517);
-    let t520 = t36 + (t53 - t29 * t517);
-    let t521 = c_q3 * t518 + s_q3 * t519;
-    let t522 = s_q3 * t518 - c_q3 * t519;
+    let t518 = T::fmuladd(t30, t52, t21 * t31);
+    let t519 = t37 + T::fmuladd(t30, t517, t54);
+    let t520 = t36 + T::fmuladd(-t29, t517, t53);
+    let t521 = T::fmuladd(s_q3, t519, c_q3 * t518);
+    let t522 = T::fmuladd(-c_q3, t519, s_q3 * t518);
     let t523 = p.l3 * t29;
     let t524 = p.l3 * t513;
-    let t525 = p.m3 * (t61 * t514 + t46 * t524 + (t521 + p.l3 * t31));
-    let t526 = p.m3 * (t60 * t514 - t46 * t523 + (t520 + p.l3 * t515));
+    let t525 = p.m3 * (T::fmuladd(t46, t524, t61 * t514) + T::fmuladd(p.l3, t31, t521));
+    let t526 = p.m3
+        * (T::fmuladd(-t46, t523, t60 * t514) + T::fmuladd(p.l3, t515, t520));
     let t527 = p.ixx3 * t513;
     let t528 = p.iyy3 * t514;
     let t529 = p.izz3 * t29;
     let t530 = s_q4 * t29;
-    let t531 = c_q4 * t514 - t530;
+    let t531 = T::fmuladd(c_q4, t514, -t530);
     let t532 = c_q4 * t29;
-    let t533 = s_q4 * t514 + t532;
-    let t534 = c_q4 * t516 - s_q4 * t31 - dq4 * t533;
-    let t535 = s_q4 * t516 + c_q4 * t31 + dq4 * t531;
+    let t533 = T::fmuladd(s_q4, t514, t532);
+    let t534 = T::fmuladd(-dq4, t533, T::fmuladd(-s_q4, t31, c_q4 * t516));
+    let t535 = T::fmuladd(dq4, t531, T::fmuladd(c_q4, t31, s_q4 * t516));
     let t536 = t22 * t29;
     let t537 = t22 * t513;
-    let t538 = t77 * t514 + t46 * t537 + (t521 + t22 * t31);
-    let t539 = t522 + (t77 * t513 + t45 * t537 - (t29 * t76 + t47 * t536));
-    let t540 = t76 * t514 - t46 * t536 + (t520 + t22 * t515);
-    let t541 = c_q4 * t539 - s_q4 * t540;
-    let t542 = s_q4 * t539 + c_q4 * t540;
+    let t538 = T::fmuladd(t46, t537, t77 * t514) + T::fmuladd(t22, t31, t521);
+    let t539 = t522
+        + (T::fmuladd(t45, t537, t77 * t513) - T::fmuladd(t47, t536, t29 * t76));
+    let t540 = T::fmuladd(-t46, t536, t76 * t514) + T::fmuladd(t22, t515, t520);
+    let t541 = T::fmuladd(-s_q4, t540, c_q4 * t539);
+    let t542 = T::fmuladd(c_q4, t540, s_q4 * t539);
     let t543 = p.l4 * t533;
     let t544 = p.l4 * t513;
-    let t545 = p.m4 * (t86 * t531 + t70 * t544 + (t538 + p.l4 * t535));
-    let t546 = p.m4 * (t85 * t531 - t70 * t543 + (t542 + p.l4 * t515));
+    let t545 = p.m4 * (T::fmuladd(t70, t544, t86 * t531) + T::fmuladd(p.l4, t535, t538));
+    let t546 = p.m4
+        * (T::fmuladd(-t70, t543, t85 * t531) + T::fmuladd(p.l4, t515, t542));
     let t547 = p.ixx4 * t513;
     let t548 = p.iyy4 * t531;
     let t549 = p.izz4 * t533;
-    let t550 = c_q5 * t513 + s_q5 * t531;
-    let t551 = c_q5 * t531 - s_q5 * t513;
-    let t552 = c_q5 * t515 + s_q5 * t534 + dq5 * t551;
-    let t553 = c_q5 * t534 - s_q5 * t515 - dq5 * t550;
+    let t550 = T::fmuladd(s_q5, t531, c_q5 * t513);
+    let t551 = T::fmuladd(-s_q5, t513, c_q5 * t531);
+    let t552 = T::fmuladd(dq5, t551, T::fmuladd(s_q5, t534, c_q5 * t515));
+    let t553 = T::fmuladd(-dq5, t550, T::fmuladd(-s_q5, t515, c_q5 * t534));
     let t554 = t23 * t533;
     let t555 = t23 * t513;
-    let t556 = t103 * t531 + t70 * t555 + (t538 + t23 * t535);
-    let t557 = t541 + (t103 * t513 + t72 * t555 - (t102 * t533 + t71 * t554));
-    let t558 = t102 * t531 - t70 * t554 + (t542 + t23 * t515);
-    let t559 = s_q5 * t557 - c_q5 * t556;
-    let t560 = s_q5 * t556 + c_q5 * t557;
+    let t556 = T::fmuladd(t70, t555, t103 * t531) + T::fmuladd(t23, t535, t538);
+    let t557 = t541
+        + (T::fmuladd(t72, t555, t103 * t513) - T::fmuladd(t71, t554, t102 * t533));
+    let t558 = T::fmuladd(-t70, t554, t102 * t531) + T::fmuladd(t23, t515, t542);
+    let t559 = T::fmuladd(-c_q5, t556, s_q5 * t557);
+    let t560 = T::fmuladd(c_q5, t557, s_q5 * t556);
     let t561 = p.l5 * t533;
     let t562 = p.l5 * t550;
-    let t563 = p.m5 * (t559 - p.l5 * t535 - (t112 * t551 + t97 * t562));
-    let t564 = p.m5 * (t111 * t551 - t97 * t561 + (t558 + p.l5 * t552));
+    let t563 = p.m5
+        * (T::fmuladd(-p.l5, t535, t559) - T::fmuladd(t97, t562, t112 * t551));
+    let t564 = p.m5
+        * (T::fmuladd(-t97, t561, t111 * t551) + T::fmuladd(p.l5, t552, t558));
     let t565 = p.ixx5 * t550;
     let t566 = p.iyy5 * t551;
     let t567 = p.izz5 * t533;
-    let t568 = c_q6 * t551 - s_q6 * t533;
-    let t569 = s_q6 * t551 + c_q6 * t533;
-    let t570 = c_q6 * t553 - s_q6 * t535 - dq6 * t569;
-    let t571 = s_q6 * t553 + c_q6 * t535 + dq6 * t568;
+    let t568 = T::fmuladd(-s_q6, t533, c_q6 * t551);
+    let t569 = T::fmuladd(c_q6, t533, s_q6 * t551);
+    let t570 = T::fmuladd(-dq6, t569, T::fmuladd(-s_q6, t535, c_q6 * t553));
+    let t571 = T::fmuladd(dq6, t568, T::fmuladd(c_q6, t535, s_q6 * t553));
     let t572 = t24 * t533;
     let t573 = t24 * t550;
-    let t574 = t559 - t24 * t535 - (t129 * t551 + t97 * t573);
-    let t575 = t560 + (t129 * t550 + t96 * t573 - (t128 * t533 + t98 * t572));
-    let t576 = t128 * t551 - t97 * t572 + (t558 + t24 * t552);
-    let t577 = c_q6 * t575 - s_q6 * t576;
-    let t578 = s_q6 * t575 + c_q6 * t576;
+    let t574 = T::fmuladd(-t24, t535, t559) - T::fmuladd(t97, t573, t129 * t551);
+    let t575 = t560
+        + (T::fmuladd(t96, t573, t129 * t550) - T::fmuladd(t98, t572, t128 * t533));
+    let t576 = T::fmuladd(-t97, t572, t128 * t551) + T::fmuladd(t24, t552, t558);
+    let t577 = T::fmuladd(-s_q6, t576, c_q6 * t575);
+    let t578 = T::fmuladd(c_q6, t576, s_q6 * t575);
     let t579 = p.l6 * t569;
     let t580 = p.l6 * t550;
-    let t581 = p.m6 * (t574 - p.l6 * t571 - (t138 * t568 + t122 * t580));
-    let t582 = p.m6 * (t137 * t568 - t122 * t579 + (t578 + p.l6 * t552));
+    let t581 = p.m6
+        * (T::fmuladd(-p.l6, t571, t574) - T::fmuladd(t122, t580, t138 * t568));
+    let t582 = p.m6
+        * (T::fmuladd(-t122, t579, t137 * t568) + T::fmuladd(p.l6, t552, t578));
     let t583 = p.ixx6 * t550;
     let t584 = p.iyy6 * t568;
     let t585 = p.izz6 * t569;
-    let t586 = c_q7 * t550 + s_q7 * t568;
-    let t587 = c_q7 * t568 - s_q7 * t550;
-    let t588 = c_q7 * t552 + s_q7 * t570 + dq7 * t587;
-    let t589 = c_q7 * t570 - s_q7 * t552 - dq7 * t586;
+    let t586 = T::fmuladd(s_q7, t568, c_q7 * t550);
+    let t587 = T::fmuladd(-s_q7, t550, c_q7 * t568);
+    let t588 = T::fmuladd(dq7, t587, T::fmuladd(s_q7, t570, c_q7 * t552));
+    let t589 = T::fmuladd(-dq7, t586, T::fmuladd(-s_q7, t552, c_q7 * t570));
     let t590 = t25 * t569;
     let t591 = t25 * t550;
-    let t592 = t574 - t25 * t571 - (t155 * t568 + t122 * t591);
-    let t593 = t577 + (t155 * t550 + t124 * t591 - (t154 * t569 + t123 * t590));
-    let t594 = t154 * t568 - t122 * t590 + (t578 + t25 * t552);
-    let t595 = c_q7 * t592 + s_q7 * t593;
-    let t596 = c_q7 * t593 - s_q7 * t592;
+    let t592 = T::fmuladd(-t25, t571, t574) - T::fmuladd(t122, t591, t155 * t568);
+    let t593 = t577
+        + (T::fmuladd(t124, t591, t155 * t550) - T::fmuladd(t123, t590, t154 * t569));
+    let t594 = T::fmuladd(-t122, t590, t154 * t568) + T::fmuladd(t25, t552, t578);
+    let t595 = T::fmuladd(s_q7, t593, c_q7 * t592);
+    let t596 = T::fmuladd(-s_q7, t592, c_q7 * t593);
     let t597 = p.l7 * t569;
     let t598 = p.l7 * t586;
-    let t599 = p.m7 * (t595 - p.l7 * t571 - (t164 * t587 + t149 * t598));
-    let t600 = p.m7 * (t163 * t587 - t149 * t597 + (t594 + p.l7 * t588));
+    let t599 = p.m7
+        * (T::fmuladd(-p.l7, t571, t595) - T::fmuladd(t149, t598, t164 * t587));
+    let t600 = p.m7
+        * (T::fmuladd(-t149, t597, t163 * t587) + T::fmuladd(p.l7, t588, t594));
     let t601 = p.ixx7 * t586;
     let t602 = p.iyy7 * t587;
     let t603 = p.izz7 * t569;
-    let t604 = c_q8 * t587 - s_q8 * t569;
-    let t605 = s_q8 * t587 + c_q8 * t569;
-    let t606 = s_q8 * t589 + c_q8 * t571 + dq8 * t604;
+    let t604 = T::fmuladd(-s_q8, t569, c_q8 * t587);
+    let t605 = T::fmuladd(c_q8, t569, s_q8 * t587);
+    let t606 = T::fmuladd(dq8, t604, T::fmuladd(c_q8, t571, s_q8 * t589));
     let t607 = t26 * t569;
     let t608 = t26 * t586;
-    let t609 = t596 + (t181 * t586 + t148 * t608 - (t180 * t569 + t150 * t607));
-    let t610 = t180 * t587 - t149 * t607 + (t594 + t26 * t588);
+    let t609 = t596
+        + (T::fmuladd(t148, t608, t181 * t586) - T::fmuladd(t150, t607, t180 * t569));
+    let t610 = T::fmuladd(-t149, t607, t180 * t587) + T::fmuladd(t26, t588, t594);
     let t611 = p.l8 * t605;
     let t612 = p.l8 * t586;
     let t613 = p.m8
-        * (t595 - t26 * t571 - (t181 * t587 + t149 * t608) - p.l8 * t606
-            - (t189 * t604 + t174 * t612));
+        * (T::fmuladd(
+            -p.l8,
+            t606,
+            T::fmuladd(-t26, t571, t595) - T::fmuladd(t149, t608, t181 * t587),
+        ) - T::fmuladd(t174, t612, t189 * t604));
     let t614 = p.m8
-        * (c_q8 * t609 - s_q8 * t610
-            + (t189 * t586 + t176 * t612 - (t188 * t605 + t175 * t611)));
+        * (T::fmuladd(-s_q8, t610, c_q8 * t609)
+            + (T::fmuladd(t176, t612, t189 * t586)
+                - T::fmuladd(t175, t611, t188 * t605)));
     let t615 = p.m8
-        * (t188 * t604 - t174 * t611 + (s_q8 * t609 + c_q8 * t610 + p.l8 * t588));
+        * (T::fmuladd(-t174, t611, t188 * t604)
+            + T::fmuladd(p.l8, t588, T::fmuladd(c_q8, t610, s_q8 * t609)));
     let t616 = p.ixx8 * t586;
     let t617 = p.iyy8 * t604;
     let t618 = p.izz8 * t605;
-    let t619 = p.iyy8 * (c_q8 * t589 - s_q8 * t571 - dq8 * t605)
-        + (t175 * t616 - t195 * t605 - (t197 * t586 - t176 * t618));
-    let t620 = p.l8 * t615
-        + (p.ixx8 * t588 + (t197 * t604 - t174 * t618 - (t175 * t617 - t196 * t605)));
-    let t621 = p.l8 * t613
-        + (t196 * t586 + t176 * t617 - (t195 * t604 + t174 * t616) - p.izz8 * t606);
-    let t622 = s_q8 * t614 - c_q8 * t615;
+    let t619 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(-dq8, t605, T::fmuladd(-s_q8, t571, c_q8 * t589)),
+        T::fmuladd(-t195, t605, t175 * t616) - T::fmuladd(-t176, t618, t197 * t586),
+    );
+    let t620 = T::fmuladd(
+        p.l8,
+        t615,
+        T::fmuladd(
+            p.ixx8,
+            t588,
+            T::fmuladd(-t174, t618, t197 * t604) - T::fmuladd(-t196, t605, t175 * t617),
+        ),
+    );
+    let t621 = T::fmuladd(
+        p.l8,
+        t613,
+        T::fmuladd(
+            -p.izz8,
+            t606,
+            T::fmuladd(t176, t617, t196 * t586) - T::fmuladd(t174, t616, t195 * t604),
+        ),
+    );
+    let t622 = T::fmuladd(-c_q8, t615, s_q8 * t614);
     let t623 = t599 + t613;
-    let t624 = p.m7 * (t596 + (t164 * t586 + t148 * t598 - (t163 * t569 + t150 * t597)))
-        + (c_q8 * t614 + s_q8 * t615);
+    let t624 = T::fmuladd(
+        p.m7,
+        t596
+            + (T::fmuladd(t148, t598, t164 * t586)
+                - T::fmuladd(t150, t597, t163 * t569)),
+        T::fmuladd(s_q8, t615, c_q8 * t614),
+    );
     let t625 = t622 - t600;
-    let t626 = p.l7 * t600
-        + (p.ixx7 * t588 + (t171 * t587 - t149 * t603 - (t150 * t602 - t170 * t569)))
-        + (t620 - t26 * t622);
-    let t627 = p.iyy7 * t589 + (t150 * t601 - t169 * t569 - (t171 * t586 - t148 * t603))
-        + (c_q8 * t619 - s_q8 * t621);
-    let t628 = p.l7 * t599
-        + (t170 * t586 + t148 * t602 - (t169 * t587 + t149 * t601) - p.izz7 * t571)
-        + (s_q8 * t619 + c_q8 * t621 + t26 * t613);
-    let t629 = c_q7 * t623 - s_q7 * t624;
+    let t626 = T::fmuladd(
+        p.l7,
+        t600,
+        T::fmuladd(
+            p.ixx7,
+            t588,
+            T::fmuladd(-t149, t603, t171 * t587) - T::fmuladd(-t170, t569, t150 * t602),
+        ),
+    ) + T::fmuladd(-t26, t622, t620);
+    let t627 = T::fmuladd(
+        p.iyy7,
+        t589,
+        T::fmuladd(-t169, t569, t150 * t601) - T::fmuladd(-t148, t603, t171 * t586),
+    ) + T::fmuladd(-s_q8, t621, c_q8 * t619);
+    let t628 = T::fmuladd(
+        p.l7,
+        t599,
+        T::fmuladd(
+            -p.izz7,
+            t571,
+            T::fmuladd(t148, t602, t170 * t586) - T::fmuladd(t149, t601, t169 * t587),
+        ),
+    ) + T::fmuladd(t26, t613, T::fmuladd(c_q8, t621, s_q8 * t619));
+    let t629 = T::fmuladd(-s_q7, t624, c_q7 * t623);
     let t630 = t581 + t629;
-    let t631 = p.m6 * (t577 + (t138 * t550 + t124 * t580 - (t137 * t569 + t123 * t579)))
-        + (s_q7 * t623 + c_q7 * t624);
+    let t631 = T::fmuladd(
+        p.m6,
+        t577
+            + (T::fmuladd(t124, t580, t138 * t550)
+                - T::fmuladd(t123, t579, t137 * t569)),
+        T::fmuladd(c_q7, t624, s_q7 * t623),
+    );
     let t632 = t625 - t582;
-    let t633 = p.l6 * t582
-        + (p.ixx6 * t552 + (t145 * t568 - t122 * t585 - (t123 * t584 - t144 * t569)))
-        + (c_q7 * t626 - s_q7 * t627 - t25 * t625);
-    let t634 = p.iyy6 * t570 + (t123 * t583 - t143 * t569 - (t145 * t550 - t124 * t585))
-        + (s_q7 * t626 + c_q7 * t627);
-    let t635 = p.l6 * t581
-        + (t144 * t550 + t124 * t584 - (t143 * t568 + t122 * t583) - p.izz6 * t571)
-        + (t628 + t25 * t629);
-    let t636 = s_q6 * t631 + c_q6 * t632;
+    let t633 = T::fmuladd(
+        p.l6,
+        t582,
+        T::fmuladd(
+            p.ixx6,
+            t552,
+            T::fmuladd(-t122, t585, t145 * t568) - T::fmuladd(-t144, t569, t123 * t584),
+        ),
+    ) + T::fmuladd(-t25, t625, T::fmuladd(-s_q7, t627, c_q7 * t626));
+    let t634 = T::fmuladd(
+        p.iyy6,
+        t570,
+        T::fmuladd(-t143, t569, t123 * t583) - T::fmuladd(-t124, t585, t145 * t550),
+    ) + T::fmuladd(c_q7, t627, s_q7 * t626);
+    let t635 = T::fmuladd(
+        p.l6,
+        t581,
+        T::fmuladd(
+            -p.izz6,
+            t571,
+            T::fmuladd(t124, t584, t144 * t550) - T::fmuladd(t122, t583, t143 * t568),
+        ),
+    ) + T::fmuladd(t25, t629, t628);
+    let t636 = T::fmuladd(c_q6, t632, s_q6 * t631);
     let t637 = t563 + t630;
-    let t638 = p.m5 * (t560 + (t112 * t550 + t96 * t562 - (t111 * t533 + t98 * t561)))
-        + (c_q6 * t631 - s_q6 * t632);
+    let t638 = T::fmuladd(
+        p.m5,
+        t560 + (T::fmuladd(t96, t562, t112 * t550) - T::fmuladd(t98, t561, t111 * t533)),
+        T::fmuladd(-s_q6, t632, c_q6 * t631),
+    );
     let t639 = t636 - t564;
-    let t640 = p.l5 * t564
-        + (p.ixx5 * t552 + (t119 * t551 - t97 * t567 - (t98 * t566 - t118 * t533)))
-        + (t633 - t24 * t636);
-    let t641 = p.iyy5 * t553 + (t98 * t565 - t117 * t533 - (t119 * t550 - t96 * t567))
-        + (c_q6 * t634 - s_q6 * t635);
-    let t642 = p.l5 * t563
-        + (t118 * t550 + t96 * t566 - (t117 * t551 + t97 * t565) - p.izz5 * t535)
-        + (s_q6 * t634 + c_q6 * t635 + t24 * t630);
-    let t643 = c_q5 * t637 - s_q5 * t638;
+    let t640 = T::fmuladd(
+        p.l5,
+        t564,
+        T::fmuladd(
+            p.ixx5,
+            t552,
+            T::fmuladd(-t97, t567, t119 * t551) - T::fmuladd(-t118, t533, t98 * t566),
+        ),
+    ) + T::fmuladd(-t24, t636, t633);
+    let t641 = T::fmuladd(
+        p.iyy5,
+        t553,
+        T::fmuladd(-t117, t533, t98 * t565) - T::fmuladd(-t96, t567, t119 * t550),
+    ) + T::fmuladd(-s_q6, t635, c_q6 * t634);
+    let t642 = T::fmuladd(
+        p.l5,
+        t563,
+        T::fmuladd(
+            -p.izz5,
+            t535,
+            T::fmuladd(t96, t566, t118 * t550) - T::fmuladd(t97, t565, t117 * t551),
+        ),
+    ) + T::fmuladd(t24, t630, T::fmuladd(c_q6, t635, s_q6 * t634));
+    let t643 = T::fmuladd(-s_q5, t638, c_q5 * t637);
     let t644 = t643 - t545;
-    let t645 = p.m4 * (t541 + (t86 * t513 + t72 * t544 - (t85 * t533 + t71 * t543)))
-        + (s_q5 * t637 + c_q5 * t638);
+    let t645 = T::fmuladd(
+        p.m4,
+        t541 + (T::fmuladd(t72, t544, t86 * t513) - T::fmuladd(t71, t543, t85 * t533)),
+        T::fmuladd(c_q5, t638, s_q5 * t637),
+    );
     let t646 = t639 - t546;
-    let t647 = p.l4 * t546
-        + (p.ixx4 * t515 + (t93 * t531 - t70 * t549 - (t71 * t548 - t92 * t533)))
-        + (c_q5 * t640 - s_q5 * t641 - t23 * t639);
-    let t648 = p.iyy4 * t534 + (t71 * t547 - t91 * t533 - (t93 * t513 - t72 * t549))
-        + (s_q5 * t640 + c_q5 * t641);
-    let t649 = t92 * t513 + t72 * t548 - (t91 * t531 + t70 * t547) - p.izz4 * t535
-        - p.l4 * t545 + (t642 + t23 * t643);
-    let t650 = s_q4 * t645 + c_q4 * t646;
-    let t651 = p.l3 * t526
-        + (p.ixx3 * t515 + (t67 * t514 - t46 * t529 - (t47 * t528 - t29 * t66)))
-        + (t647 - t22 * t650);
-    let t652 = p.iyy3 * t516 + (t47 * t527 - t29 * t65 - (t67 * t513 - t45 * t529))
-        + (c_q4 * t648 - s_q4 * t649);
-    let t653 = t66 * t513 + t45 * t528 - (t65 * t514 + t46 * t527) - p.izz3 * t31
-        - p.l3 * t525 + (s_q4 * t648 + c_q4 * t649 + t22 * t644);
-    let t654 = c_q3 * (t644 - t525)
-        - s_q3
-            * (p.m3 * (t522 + (t61 * t513 + t45 * t524 - (t29 * t60 + t47 * t523)))
-                + (c_q4 * t645 - s_q4 * t646));
+    let t647 = T::fmuladd(
+        p.l4,
+        t546,
+        T::fmuladd(
+            p.ixx4,
+            t515,
+            T::fmuladd(-t70, t549, t93 * t531) - T::fmuladd(-t92, t533, t71 * t548),
+        ),
+    ) + T::fmuladd(-t23, t639, T::fmuladd(-s_q5, t641, c_q5 * t640));
+    let t648 = T::fmuladd(
+        p.iyy4,
+        t534,
+        T::fmuladd(-t91, t533, t71 * t547) - T::fmuladd(-t72, t549, t93 * t513),
+    ) + T::fmuladd(c_q5, t641, s_q5 * t640);
+    let t649 = T::fmuladd(
+        -p.l4,
+        t545,
+        T::fmuladd(
+            -p.izz4,
+            t535,
+            T::fmuladd(t72, t548, t92 * t513) - T::fmuladd(t70, t547, t91 * t531),
+        ),
+    ) + T::fmuladd(t23, t643, t642);
+    let t650 = T::fmuladd(c_q4, t646, s_q4 * t645);
+    let t651 = T::fmuladd(
+        p.l3,
+        t526,
+        T::fmuladd(
+            p.ixx3,
+            t515,
+            T::fmuladd(-t46, t529, t67 * t514) - T::fmuladd(-t29, t66, t47 * t528),
+        ),
+    ) + T::fmuladd(-t22, t650, t647);
+    let t652 = T::fmuladd(
+        p.iyy3,
+        t516,
+        T::fmuladd(-t29, t65, t47 * t527) - T::fmuladd(-t45, t529, t67 * t513),
+    ) + T::fmuladd(-s_q4, t649, c_q4 * t648);
+    let t653 = T::fmuladd(
+        -p.l3,
+        t525,
+        T::fmuladd(
+            -p.izz3,
+            t31,
+            T::fmuladd(t45, t528, t66 * t513) - T::fmuladd(t46, t527, t65 * t514),
+        ),
+    ) + T::fmuladd(t22, t644, T::fmuladd(c_q4, t649, s_q4 * t648));
+    let t654 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t522
+                + (T::fmuladd(t45, t524, t61 * t513) - T::fmuladd(t47, t523, t29 * t60)),
+            T::fmuladd(-s_q4, t646, c_q4 * t645),
+        ),
+        c_q3 * (t644 - t525),
+    );
     let t655 = p.l3 * t46;
-    let t656 = p.m3 * (t59 - (t46 * t655 - t63));
-    let t657 = p.m3 * (p.l3 * t49 - t45 * t60);
+    let t656 = p.m3 * (t59 - T::fmuladd(t46, t655, -t63));
+    let t657 = p.m3 * T::fmuladd(-t45, t60, p.l3 * t49);
     let t658 = p.ixx3 * t46;
     let t659 = p.iyy3 * t45;
     let t660 = c_q4 * t45;
     let t661 = s_q4 * t45;
-    let t662 = dq4 * t661 - c_q4 * t48;
-    let t663 = s_q4 * t48 + dq4 * t660;
+    let t662 = T::fmuladd(-c_q4, t48, dq4 * t661);
+    let t663 = T::fmuladd(dq4, t660, s_q4 * t48);
     let t664 = t22 * t46;
-    let t665 = t59 - (t46 * t664 - t79);
-    let t666 = t78 + t45 * t664 - t58;
-    let t667 = t22 * t49 - t45 * t76;
-    let t668 = c_q4 * t666 - s_q4 * t667;
-    let t669 = s_q4 * t666 + c_q4 * t667;
+    let t665 = t59 - T::fmuladd(t46, t664, -t79);
+    let t666 = T::fmuladd(t45, t664, t78) - t58;
+    let t667 = T::fmuladd(-t45, t76, t22 * t49);
+    let t668 = T::fmuladd(-s_q4, t667, c_q4 * t666);
+    let t669 = T::fmuladd(c_q4, t667, s_q4 * t666);
     let t670 = p.l4 * t661;
     let t671 = p.l4 * t46;
-    let t672 = p.m4 * (t665 + p.l4 * t663 - (t70 * t671 - t86 * t660));
-    let t673 = p.m4 * (t70 * t670 - t85 * t660 + (t669 + p.l4 * t49));
+    let t672 = p.m4
+        * (T::fmuladd(p.l4, t663, t665) - T::fmuladd(-t86, t660, t70 * t671));
+    let t673 = p.m4 * (T::fmuladd(-t85, t660, t70 * t670) + T::fmuladd(p.l4, t49, t669));
     let t674 = p.ixx4 * t46;
     let t675 = p.iyy4 * t660;
     let t676 = p.izz4 * t661;
     let t677 = c_q5 * t46;
-    let t678 = t677 - s_q5 * t660;
+    let t678 = T::fmuladd(-s_q5, t660, t677);
     let t679 = s_q5 * t46;
-    let t680 = t679 + c_q5 * t660;
-    let t681 = c_q5 * t49 + s_q5 * t662 - dq5 * t680;
-    let t682 = c_q5 * t662 - s_q5 * t49 - dq5 * t678;
+    let t680 = T::fmuladd(c_q5, t660, t679);
+    let t681 = T::fmuladd(-dq5, t680, T::fmuladd(s_q5, t662, c_q5 * t49));
+    let t682 = T::fmuladd(-dq5, t678, T::fmuladd(-s_q5, t49, c_q5 * t662));
     let t683 = t23 * t661;
     let t684 = t23 * t46;
-    let t685 = t665 + t23 * t663 - (t70 * t684 - t103 * t660);
-    let t686 = t668 + (t102 * t661 + t71 * t683 + (t46 * t103 + t72 * t684));
-    let t687 = t70 * t683 - t102 * t660 + (t669 + t23 * t49);
-    let t688 = c_q5 * t685 + s_q5 * t686;
-    let t689 = c_q5 * t686 - s_q5 * t685;
+    let t685 = T::fmuladd(t23, t663, t665) - T::fmuladd(-t103, t660, t70 * t684);
+    let t686 = t668
+        + (T::fmuladd(t71, t683, t102 * t661) + T::fmuladd(t72, t684, t46 * t103));
+    let t687 = T::fmuladd(-t102, t660, t70 * t683) + T::fmuladd(t23, t49, t669);
+    let t688 = T::fmuladd(s_q5, t686, c_q5 * t685);
+    let t689 = T::fmuladd(-s_q5, t685, c_q5 * t686);
     let t690 = p.l5 * t661;
     let t691 = p.l5 * t678;
-    let t692 = p.m5 * (t688 + p.l5 * t663 - (t97 * t691 - t112 * t680));
-    let t693 = p.m5 * (t97 * t690 - t111 * t680 + (t687 + p.l5 * t681));
+    let t692 = p.m5
+        * (T::fmuladd(p.l5, t663, t688) - T::fmuladd(-t112, t680, t97 * t691));
+    let t693 = p.m5
+        * (T::fmuladd(-t111, t680, t97 * t690) + T::fmuladd(p.l5, t681, t687));
     let t694 = p.ixx5 * t678;
     let t695 = p.iyy5 * t680;
     let t696 = p.izz5 * t661;
-    let t697 = s_q6 * t661 - c_q6 * t680;
-    let t698 = s_q6 * t680 + c_q6 * t661;
-    let t699 = c_q6 * t682 + s_q6 * t663 + dq6 * t698;
-    let t700 = c_q6 * t663 - s_q6 * t682 - dq6 * t697;
+    let t697 = T::fmuladd(-c_q6, t680, s_q6 * t661);
+    let t698 = T::fmuladd(c_q6, t661, s_q6 * t680);
+    let t699 = T::fmuladd(dq6, t698, T::fmuladd(s_q6, t663, c_q6 * t682));
+    let t700 = T::fmuladd(-dq6, t697, T::fmuladd(-s_q6, t682, c_q6 * t663));
     let t701 = t24 * t661;
     let t702 = t24 * t678;
-    let t703 = t688 + t24 * t663 - (t97 * t702 - t129 * t680);
-    let t704 = t689 + (t128 * t661 + t98 * t701 + (t129 * t678 + t96 * t702));
-    let t705 = t97 * t701 - t128 * t680 + (t687 + t24 * t681);
-    let t706 = c_q6 * t704 - s_q6 * t705;
-    let t707 = s_q6 * t704 + c_q6 * t705;
+    let t703 = T::fmuladd(t24, t663, t688) - T::fmuladd(-t129, t680, t97 * t702);
+    let t704 = t689
+        + (T::fmuladd(t98, t701, t128 * t661) + T::fmuladd(t96, t702, t129 * t678));
+    let t705 = T::fmuladd(-t128, t680, t97 * t701) + T::fmuladd(t24, t681, t687);
+    let t706 = T::fmuladd(-s_q6, t705, c_q6 * t704);
+    let t707 = T::fmuladd(c_q6, t705, s_q6 * t704);
     let t708 = p.l6 * t698;
     let t709 = p.l6 * t678;
-    let t710 = p.m6 * (t703 + p.l6 * t700 - (t138 * t697 + t122 * t709));
-    let t711 = p.m6 * (t137 * t697 + t122 * t708 + (t707 + p.l6 * t681));
+    let t710 = p.m6
+        * (T::fmuladd(p.l6, t700, t703) - T::fmuladd(t122, t709, t138 * t697));
+    let t711 = p.m6
+        * (T::fmuladd(t122, t708, t137 * t697) + T::fmuladd(p.l6, t681, t707));
     let t712 = p.ixx6 * t678;
     let t713 = p.iyy6 * t697;
     let t714 = p.izz6 * t698;
-    let t715 = c_q7 * t678 + s_q7 * t697;
-    let t716 = c_q7 * t697 - s_q7 * t678;
-    let t717 = c_q7 * t681 + s_q7 * t699 + dq7 * t716;
-    let t718 = c_q7 * t699 - s_q7 * t681 - dq7 * t715;
+    let t715 = T::fmuladd(s_q7, t697, c_q7 * t678);
+    let t716 = T::fmuladd(-s_q7, t678, c_q7 * t697);
+    let t717 = T::fmuladd(dq7, t716, T::fmuladd(s_q7, t699, c_q7 * t681));
+    let t718 = T::fmuladd(-dq7, t715, T::fmuladd(-s_q7, t681, c_q7 * t699));
     let t719 = t25 * t698;
     let t720 = t25 * t678;
-    let t721 = t703 + t25 * t700 - (t155 * t697 + t122 * t720);
-    let t722 = t706 + (t154 * t698 + t123 * t719 + (t155 * t678 + t124 * t720));
-    let t723 = t154 * t697 + t122 * t719 + (t707 + t25 * t681);
-    let t724 = c_q7 * t721 + s_q7 * t722;
-    let t725 = c_q7 * t722 - s_q7 * t721;
+    let t721 = T::fmuladd(t25, t700, t703) - T::fmuladd(t122, t720, t155 * t697);
+    let t722 = t706
+        + (T::fmuladd(t123, t719, t154 * t698) + T::fmuladd(t124, t720, t155 * t678));
+    let t723 = T::fmuladd(t122, t719, t154 * t697) + T::fmuladd(t25, t681, t707);
+    let t724 = T::fmuladd(s_q7, t722, c_q7 * t721);
+    let t725 = T::fmuladd(-s_q7, t721, c_q7 * t722);
     let t726 = p.l7 * t698;
     let t727 = p.l7 * t715;
-    let t728 = p.m7 * (t724 + p.l7 * t700 - (t164 * t716 + t149 * t727));
-    let t729 = p.m7 * (t163 * t716 + t149 * t726 + (t723 + p.l7 * t717));
+    let t728 = p.m7
+        * (T::fmuladd(p.l7, t700, t724) - T::fmuladd(t149, t727, t164 * t716));
+    let t729 = p.m7
+        * (T::fmuladd(t149, t726, t163 * t716) + T::fmuladd(p.l7, t717, t723));
     let t730 = p.ixx7 * t715;
     let t731 = p.iyy7 * t716;
     let t732 = p.izz7 * t698;
-    let t733 = c_q8 * t716 + s_q8 * t698;
-    let t734 = c_q8 * t698 - s_q8 * t716;
-    let t735 = c_q8 * t700 - s_q8 * t718 - dq8 * t733;
+    let t733 = T::fmuladd(s_q8, t698, c_q8 * t716);
+    let t734 = T::fmuladd(-s_q8, t716, c_q8 * t698);
+    let t735 = T::fmuladd(-dq8, t733, T::fmuladd(-s_q8, t718, c_q8 * t700));
     let t736 = t26 * t698;
     let t737 = t26 * t715;
-    let t738 = t725 + (t180 * t698 + t150 * t736 + (t181 * t715 + t148 * t737));
-    let t739 = t180 * t716 + t149 * t736 + (t723 + t26 * t717);
+    let t738 = t725
+        + (T::fmuladd(t150, t736, t180 * t698) + T::fmuladd(t148, t737, t181 * t715));
+    let t739 = T::fmuladd(t149, t736, t180 * t716) + T::fmuladd(t26, t717, t723);
     let t740 = p.l8 * t734;
     let t741 = p.l8 * t715;
     let t742 = p.m8
-        * (t724 + t26 * t700 - (t181 * t716 + t149 * t737) + p.l8 * t735
-            - (t189 * t733 + t174 * t741));
+        * (T::fmuladd(
+            p.l8,
+            t735,
+            T::fmuladd(t26, t700, t724) - T::fmuladd(t149, t737, t181 * t716),
+        ) - T::fmuladd(t174, t741, t189 * t733));
     let t743 = p.m8
-        * (c_q8 * t738 - s_q8 * t739
-            + (t188 * t734 + t175 * t740 + (t189 * t715 + t176 * t741)));
+        * (T::fmuladd(-s_q8, t739, c_q8 * t738)
+            + (T::fmuladd(t175, t740, t188 * t734)
+                + T::fmuladd(t176, t741, t189 * t715)));
     let t744 = p.m8
-        * (t188 * t733 + t174 * t740 + (s_q8 * t738 + c_q8 * t739 + p.l8 * t717));
+        * (T::fmuladd(t174, t740, t188 * t733)
+            + T::fmuladd(p.l8, t717, T::fmuladd(c_q8, t739, s_q8 * t738)));
     let t745 = p.ixx8 * t715;
     let t746 = p.iyy8 * t733;
     let t747 = p.izz8 * t734;
-    let t748 = p.iyy8 * (c_q8 * t718 + s_q8 * t700 + dq8 * t734)
-        + (t195 * t734 + t175 * t745 - (t197 * t715 + t176 * t747));
-    let t749 = p.l8 * t744
-        + (p.ixx8 * t717 + (t197 * t733 + t174 * t747 - (t196 * t734 + t175 * t746)));
-    let t750 = p.l8 * t742
-        + (p.izz8 * t735 + (t196 * t715 + t176 * t746 - (t195 * t733 + t174 * t745)));
-    let t751 = s_q8 * t743 - c_q8 * t744;
+    let t748 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t734, T::fmuladd(s_q8, t700, c_q8 * t718)),
+        T::fmuladd(t175, t745, t195 * t734) - T::fmuladd(t176, t747, t197 * t715),
+    );
+    let t749 = T::fmuladd(
+        p.l8,
+        t744,
+        T::fmuladd(
+            p.ixx8,
+            t717,
+            T::fmuladd(t174, t747, t197 * t733) - T::fmuladd(t175, t746, t196 * t734),
+        ),
+    );
+    let t750 = T::fmuladd(
+        p.l8,
+        t742,
+        T::fmuladd(
+            p.izz8,
+            t735,
+            T::fmuladd(t176, t746, t196 * t715) - T::fmuladd(t174, t745, t195 * t733),
+        ),
+    );
+    let t751 = T::fmuladd(-c_q8, t744, s_q8 * t743);
     let t752 = t728 + t742;
-    let t753 = p.m7 * (t725 + (t163 * t698 + t150 * t726 + (t164 * t715 + t148 * t727)))
-        + (c_q8 * t743 + s_q8 * t744);
+    let t753 = T::fmuladd(
+        p.m7,
+        t725
+            + (T::fmuladd(t150, t726, t163 * t698)
+                + T::fmuladd(t148, t727, t164 * t715)),
+        T::fmuladd(s_q8, t744, c_q8 * t743),
+    );
     let t754 = t751 - t729;
-    let t755 = p.l7 * t729
-        + (p.ixx7 * t717 + (t171 * t716 + t149 * t732 - (t170 * t698 + t150 * t731)))
-        + (t749 - t26 * t751);
-    let t756 = p.iyy7 * t718 + (t169 * t698 + t150 * t730 - (t171 * t715 + t148 * t732))
-        + (c_q8 * t748 - s_q8 * t750);
-    let t757 = p.l7 * t728
-        + (p.izz7 * t700 + (t170 * t715 + t148 * t731 - (t169 * t716 + t149 * t730)))
-        + (s_q8 * t748 + c_q8 * t750 + t26 * t742);
-    let t758 = c_q7 * t752 - s_q7 * t753;
+    let t755 = T::fmuladd(
+        p.l7,
+        t729,
+        T::fmuladd(
+            p.ixx7,
+            t717,
+            T::fmuladd(t149, t732, t171 * t716) - T::fmuladd(t150, t731, t170 * t698),
+        ),
+    ) + T::fmuladd(-t26, t751, t749);
+    let t756 = T::fmuladd(
+        p.iyy7,
+        t718,
+        T::fmuladd(t150, t730, t169 * t698) - T::fmuladd(t148, t732, t171 * t715),
+    ) + T::fmuladd(-s_q8, t750, c_q8 * t748);
+    let t757 = T::fmuladd(
+        p.l7,
+        t728,
+        T::fmuladd(
+            p.izz7,
+            t700,
+            T::fmuladd(t148, t731, t170 * t715) - T::fmuladd(t149, t730, t169 * t716),
+        ),
+    ) + T::fmuladd(t26, t742, T::fmuladd(c_q8, t750, s_q8 * t748));
+    let t758 = T::fmuladd(-s_q7, t753, c_q7 * t752);
     let t759 = t710 + t758;
-    let t760 = p.m6 * (t706 + (t137 * t698 + t123 * t708 + (t138 * t678 + t124 * t709)))
-        + (s_q7 * t752 + c_q7 * t753);
+    let t760 = T::fmuladd(
+        p.m6,
+        t706
+            + (T::fmuladd(t123, t708, t137 * t698)
+                + T::fmuladd(t124, t709, t138 * t678)),
+        T::fmuladd(c_q7, t753, s_q7 * t752),
+    );
     let t761 = t754 - t711;
-    let t762 = p.l6 * t711
-        + (p.ixx6 * t681 + (t145 * t697 + t122 * t714 - (t144 * t698 + t123 * t713)))
-        + (c_q7 * t755 - s_q7 * t756 - t25 * t754);
-    let t763 = p.iyy6 * t699 + (t143 * t698 + t123 * t712 - (t145 * t678 + t124 * t714))
-        + (s_q7 * t755 + c_q7 * t756);
-    let t764 = p.l6 * t710
-        + (p.izz6 * t700 + (t144 * t678 + t124 * t713 - (t143 * t697 + t122 * t712)))
-        + (t757 + t25 * t758);
-    let t765 = s_q6 * t760 + c_q6 * t761;
+    let t762 = T::fmuladd(
+        p.l6,
+        t711,
+        T::fmuladd(
+            p.ixx6,
+            t681,
+            T::fmuladd(t122, t714, t145 * t697) - T::fmuladd(t123, t713, t144 * t698),
+        ),
+    ) + T::fmuladd(-t25, t754, T::fmuladd(-s_q7, t756, c_q7 * t755));
+    let t763 = T::fmuladd(
+        p.iyy6,
+        t699,
+        T::fmuladd(t123, t712, t143 * t698) - T::fmuladd(t124, t714, t145 * t678),
+    ) + T::fmuladd(c_q7, t756, s_q7 * t755);
+    let t764 = T::fmuladd(
+        p.l6,
+        t710,
+        T::fmuladd(
+            p.izz6,
+            t700,
+            T::fmuladd(t124, t713, t144 * t678) - T::fmuladd(t122, t712, t143 * t697),
+        ),
+    ) + T::fmuladd(t25, t758, t757);
+    let t765 = T::fmuladd(c_q6, t761, s_q6 * t760);
     let t766 = t692 + t759;
-    let t767 = p.m5 * (t689 + (t111 * t661 + t98 * t690 + (t112 * t678 + t96 * t691)))
-        + (c_q6 * t760 - s_q6 * t761);
+    let t767 = T::fmuladd(
+        p.m5,
+        t689 + (T::fmuladd(t98, t690, t111 * t661) + T::fmuladd(t96, t691, t112 * t678)),
+        T::fmuladd(-s_q6, t761, c_q6 * t760),
+    );
     let t768 = t765 - t693;
-    let t769 = p.l5 * t693
-        + (p.ixx5 * t681 + (t97 * t696 - t119 * t680 - (t118 * t661 - t98 * t695)))
-        + (t762 - t24 * t765);
-    let t770 = p.iyy5 * t682 + (t117 * t661 + t98 * t694 - (t119 * t678 + t96 * t696))
-        + (c_q6 * t763 - s_q6 * t764);
-    let t771 = p.l5 * t692
-        + (p.izz5 * t663 + (t118 * t678 - t96 * t695 - (t97 * t694 - t117 * t680)))
-        + (s_q6 * t763 + c_q6 * t764 + t24 * t759);
-    let t772 = c_q5 * t766 - s_q5 * t767;
+    let t769 = T::fmuladd(
+        p.l5,
+        t693,
+        T::fmuladd(
+            p.ixx5,
+            t681,
+            T::fmuladd(-t119, t680, t97 * t696) - T::fmuladd(-t98, t695, t118 * t661),
+        ),
+    ) + T::fmuladd(-t24, t765, t762);
+    let t770 = T::fmuladd(
+        p.iyy5,
+        t682,
+        T::fmuladd(t98, t694, t117 * t661) - T::fmuladd(t96, t696, t119 * t678),
+    ) + T::fmuladd(-s_q6, t764, c_q6 * t763);
+    let t771 = T::fmuladd(
+        p.l5,
+        t692,
+        T::fmuladd(
+            p.izz5,
+            t663,
+            T::fmuladd(-t96, t695, t118 * t678) - T::fmuladd(-t117, t680, t97 * t694),
+        ),
+    ) + T::fmuladd(t24, t759, T::fmuladd(c_q6, t764, s_q6 * t763));
+    let t772 = T::fmuladd(-s_q5, t767, c_q5 * t766);
     let t773 = t672 + t772;
-    let t774 = p.m4 * (t668 + (t85 * t661 + t71 * t670 + (t46 * t86 + t72 * t671)))
-        + (s_q5 * t766 + c_q5 * t767);
+    let t774 = T::fmuladd(
+        p.m4,
+        t668 + (T::fmuladd(t71, t670, t85 * t661) + T::fmuladd(t72, t671, t46 * t86)),
+        T::fmuladd(c_q5, t767, s_q5 * t766),
+    );
     let t775 = t768 - t673;
-    let t776 = p.l4 * t673
-        + (p.ixx4 * t49 + (t70 * t676 - t93 * t660 - (t92 * t661 - t71 * t675)))
-        + (c_q5 * t769 - s_q5 * t770 - t23 * t768);
-    let t777 = p.iyy4 * t662 + (t91 * t661 + t71 * t674 - (t46 * t93 + t72 * t676))
-        + (s_q5 * t769 + c_q5 * t770);
-    let t778 = p.l4 * t672
-        + (p.izz4 * t663 + (t46 * t92 - t72 * t675 - (t70 * t674 - t91 * t660)))
-        + (t771 + t23 * t772);
-    let t779 = s_q4 * t774 + c_q4 * t775;
-    let t780 = p.l3 * t657 + (p.ixx3 * t49 + (t47 * t659 - t69)) + (t776 - t22 * t779);
-    let t781 = t47 * t658 - t68 - p.iyy3 * t48 + (c_q4 * t777 - s_q4 * t778);
-    let t782 = t46 * t66 - t45 * t659 - (t46 * t658 - t45 * t65) + p.l3 * t656
-        + (s_q4 * t777 + c_q4 * t778 + t22 * t773);
-    let t783 = c_q3 * (t656 + t773) - s_q3 * t266
-        - (c_q3 * t267
-            + s_q3 * (p.m3 * (t62 + t45 * t655 - t58) + (c_q4 * t774 - s_q4 * t775)));
+    let t776 = T::fmuladd(
+        p.l4,
+        t673,
+        T::fmuladd(
+            p.ixx4,
+            t49,
+            T::fmuladd(-t93, t660, t70 * t676) - T::fmuladd(-t71, t675, t92 * t661),
+        ),
+    ) + T::fmuladd(-t23, t768, T::fmuladd(-s_q5, t770, c_q5 * t769));
+    let t777 = T::fmuladd(
+        p.iyy4,
+        t662,
+        T::fmuladd(t71, t674, t91 * t661) - T::fmuladd(t72, t676, t46 * t93),
+    ) + T::fmuladd(c_q5, t770, s_q5 * t769);
+    let t778 = T::fmuladd(
+        p.l4,
+        t672,
+        T::fmuladd(
+            p.izz4,
+            t663,
+            T::fmuladd(-t72, t675, t46 * t92) - T::fmuladd(-t91, t660, t70 * t674),
+        ),
+    ) + T::fmuladd(t23, t772, t771);
+    let t779 = T::fmuladd(c_q4, t775, s_q4 * t774);
+    let t780 = T::fmuladd(
+        p.l3,
+        t657,
+        T::fmuladd(p.ixx3, t49, T::fmuladd(t47, t659, -t69)),
+    ) + T::fmuladd(-t22, t779, t776);
+    let t781 = T::fmuladd(-p.iyy3, t48, T::fmuladd(t47, t658, -t68))
+        + T::fmuladd(-s_q4, t778, c_q4 * t777);
+    let t782 = T::fmuladd(
+        p.l3,
+        t656,
+        T::fmuladd(-t45, t659, t46 * t66) - T::fmuladd(-t45, t65, t46 * t658),
+    ) + T::fmuladd(t22, t773, T::fmuladd(c_q4, t778, s_q4 * t777));
+    let t783 = T::fmuladd(-s_q3, t266, c_q3 * (t656 + t773))
+        - T::fmuladd(
+            s_q3,
+            T::fmuladd(
+                p.m3,
+                T::fmuladd(t45, t655, t62) - t58,
+                T::fmuladd(-s_q4, t775, c_q4 * t774),
+            ),
+            c_q3 * t267,
+        );
     let t784 = p.l4 * t70;
-    let t785 = p.m4 * (p.l4 * t73 + t71 * t86);
-    let t786 = p.m4 * (t83 + (t87 - t70 * t784));
+    let t785 = p.m4 * T::fmuladd(t71, t86, p.l4 * t73);
+    let t786 = p.m4 * (t83 + T::fmuladd(-t70, t784, t87));
     let t787 = p.iyy4 * t71;
     let t788 = p.izz4 * t70;
     let t789 = s_q5 * t71;
     let t790 = c_q5 * t71;
-    let t791 = s_q5 * t74 + dq5 * t790;
-    let t792 = c_q5 * t74 - dq5 * t789;
+    let t791 = T::fmuladd(dq5, t790, s_q5 * t74);
+    let t792 = T::fmuladd(-dq5, t789, c_q5 * t74);
     let t793 = t23 * t70;
-    let t794 = t23 * t73 + t71 * t103;
-    let t795 = t84 + (t105 + t71 * t793);
-    let t796 = t83 + (t104 - t70 * t793);
-    let t797 = c_q5 * t794 + s_q5 * t795;
-    let t798 = s_q5 * t794 - c_q5 * t795;
+    let t794 = T::fmuladd(t71, t103, t23 * t73);
+    let t795 = t84 + T::fmuladd(t71, t793, t105);
+    let t796 = t83 + T::fmuladd(-t70, t793, t104);
+    let t797 = T::fmuladd(s_q5, t795, c_q5 * t794);
+    let t798 = T::fmuladd(-c_q5, t795, s_q5 * t794);
     let t799 = p.l5 * t70;
     let t800 = p.l5 * t789;
-    let t801 = p.m5 * (t112 * t790 + t97 * t800 + (t797 + p.l5 * t73));
-    let t802 = p.m5 * (t111 * t790 - t97 * t799 + (t796 + p.l5 * t791));
+    let t801 = p.m5 * (T::fmuladd(t97, t800, t112 * t790) + T::fmuladd(p.l5, t73, t797));
+    let t802 = p.m5
+        * (T::fmuladd(-t97, t799, t111 * t790) + T::fmuladd(p.l5, t791, t796));
     let t803 = p.ixx5 * t789;
     let t804 = p.iyy5 * t790;
     let t805 = p.izz5 * t70;
     let t806 = s_q6 * t70;
-    let t807 = c_q6 * t790 - t806;
+    let t807 = T::fmuladd(c_q6, t790, -t806);
     let t808 = c_q6 * t70;
-    let t809 = s_q6 * t790 + t808;
-    let t810 = c_q6 * t792 - s_q6 * t73 - dq6 * t809;
-    let t811 = s_q6 * t792 + c_q6 * t73 + dq6 * t807;
+    let t809 = T::fmuladd(s_q6, t790, t808);
+    let t810 = T::fmuladd(-dq6, t809, T::fmuladd(-s_q6, t73, c_q6 * t792));
+    let t811 = T::fmuladd(dq6, t807, T::fmuladd(c_q6, t73, s_q6 * t792));
     let t812 = t24 * t70;
     let t813 = t24 * t789;
-    let t814 = t129 * t790 + t97 * t813 + (t797 + t24 * t73);
-    let t815 = t798 + (t129 * t789 + t96 * t813 - (t70 * t128 + t98 * t812));
-    let t816 = t128 * t790 - t97 * t812 + (t796 + t24 * t791);
-    let t817 = c_q6 * t815 - s_q6 * t816;
-    let t818 = s_q6 * t815 + c_q6 * t816;
+    let t814 = T::fmuladd(t97, t813, t129 * t790) + T::fmuladd(t24, t73, t797);
+    let t815 = t798
+        + (T::fmuladd(t96, t813, t129 * t789) - T::fmuladd(t98, t812, t70 * t128));
+    let t816 = T::fmuladd(-t97, t812, t128 * t790) + T::fmuladd(t24, t791, t796);
+    let t817 = T::fmuladd(-s_q6, t816, c_q6 * t815);
+    let t818 = T::fmuladd(c_q6, t816, s_q6 * t815);
     let t819 = p.l6 * t809;
     let t820 = p.l6 * t789;
-    let t821 = p.m6 * (t138 * t807 + t122 * t820 + (t814 + p.l6 * t811));
-    let t822 = p.m6 * (t137 * t807 - t122 * t819 + (t818 + p.l6 * t791));
+    let t821 = p.m6
+        * (T::fmuladd(t122, t820, t138 * t807) + T::fmuladd(p.l6, t811, t814));
+    let t822 = p.m6
+        * (T::fmuladd(-t122, t819, t137 * t807) + T::fmuladd(p.l6, t791, t818));
     let t823 = p.ixx6 * t789;
     let t824 = p.iyy6 * t807;
     let t825 = p.izz6 * t809;
-    let t826 = c_q7 * t789 + s_q7 * t807;
-    let t827 = c_q7 * t807 - s_q7 * t789;
-    let t828 = c_q7 * t791 + s_q7 * t810 + dq7 * t827;
-    let t829 = c_q7 * t810 - s_q7 * t791 - dq7 * t826;
+    let t826 = T::fmuladd(s_q7, t807, c_q7 * t789);
+    let t827 = T::fmuladd(-s_q7, t789, c_q7 * t807);
+    let t828 = T::fmuladd(dq7, t827, T::fmuladd(s_q7, t810, c_q7 * t791));
+    let t829 = T::fmuladd(-dq7, t826, T::fmuladd(-s_q7, t791, c_q7 * t810));
     let t830 = t25 * t809;
     let t831 = t25 * t789;
-    let t832 = t155 * t807 + t122 * t831 + (t814 + t25 * t811);
-    let t833 = t817 + (t155 * t789 + t124 * t831 - (t154 * t809 + t123 * t830));
-    let t834 = t154 * t807 - t122 * t830 + (t818 + t25 * t791);
-    let t835 = s_q7 * t833 - c_q7 * t832;
-    let t836 = s_q7 * t832 + c_q7 * t833;
+    let t832 = T::fmuladd(t122, t831, t155 * t807) + T::fmuladd(t25, t811, t814);
+    let t833 = t817
+        + (T::fmuladd(t124, t831, t155 * t789) - T::fmuladd(t123, t830, t154 * t809));
+    let t834 = T::fmuladd(-t122, t830, t154 * t807) + T::fmuladd(t25, t791, t818);
+    let t835 = T::fmuladd(-c_q7, t832, s_q7 * t833);
+    let t836 = T::fmuladd(c_q7, t833, s_q7 * t832);
     let t837 = p.l7 * t809;
     let t838 = p.l7 * t826;
-    let t839 = p.m7 * (t835 - p.l7 * t811 - (t164 * t827 + t149 * t838));
-    let t840 = p.m7 * (t163 * t827 - t149 * t837 + (t834 + p.l7 * t828));
+    let t839 = p.m7
+        * (T::fmuladd(-p.l7, t811, t835) - T::fmuladd(t149, t838, t164 * t827));
+    let t840 = p.m7
+        * (T::fmuladd(-t149, t837, t163 * t827) + T::fmuladd(p.l7, t828, t834));
     let t841 = p.ixx7 * t826;
     let t842 = p.iyy7 * t827;
     let t843 = p.izz7 * t809;
-    let t844 = c_q8 * t827 - s_q8 * t809;
-    let t845 = s_q8 * t827 + c_q8 * t809;
-    let t846 = s_q8 * t829 + c_q8 * t811 + dq8 * t844;
+    let t844 = T::fmuladd(-s_q8, t809, c_q8 * t827);
+    let t845 = T::fmuladd(c_q8, t809, s_q8 * t827);
+    let t846 = T::fmuladd(dq8, t844, T::fmuladd(c_q8, t811, s_q8 * t829));
     let t847 = t26 * t809;
     let t848 = t26 * t826;
-    let t849 = t836 + (t181 * t826 + t148 * t848 - (t180 * t809 + t150 * t847));
-    let t850 = t180 * t827 - t149 * t847 + (t834 + t26 * t828);
+    let t849 = t836
+        + (T::fmuladd(t148, t848, t181 * t826) - T::fmuladd(t150, t847, t180 * t809));
+    let t850 = T::fmuladd(-t149, t847, t180 * t827) + T::fmuladd(t26, t828, t834);
     let t851 = p.l8 * t845;
     let t852 = p.l8 * t826;
     let t853 = p.m8
-        * (t835 - t26 * t811 - (t181 * t827 + t149 * t848) - p.l8 * t846
-            - (t189 * t844 + t174 * t852));
+        * (T::fmuladd(
+            -p.l8,
+            t846,
+            T::fmuladd(-t26, t811, t835) - T::fmuladd(t149, t848, t181 * t827),
+        ) - T::fmuladd(t174, t852, t189 * t844));
     let t854 = p.m8
-        * (c_q8 * t849 - s_q8 * t850
-            + (t189 * t826 + t176 * t852 - (t188 * t845 + t175 * t851)));
+        * (T::fmuladd(-s_q8, t850, c_q8 * t849)
+            + (T::fmuladd(t176, t852, t189 * t826)
+                - T::fmuladd(t175, t851, t188 * t845)));
     let t855 = p.m8
-        * (t188 * t844 - t174 * t851 + (s_q8 * t849 + c_q8 * t850 + p.l8 * t828));
+        * (T::fmuladd(-t174, t851, t188 * t844)
+            + T::fmuladd(p.l8, t828, T::fmuladd(c_q8, t850, s_q8 * t849)));
     let t856 = p.ixx8 * t826;
     let t857 = p.iyy8 * t844;
     let t858 = p.izz8 * t845;
-    let t859 = p.iyy8 * (c_q8 * t829 - s_q8 * t811 - dq8 * t845)
-        + (t175 * t856 - t195 * t845 - (t197 * t826 - t176 * t858));
-    let t860 = p.l8 * t855
-        + (p.ixx8 * t828 + (t197 * t844 - t174 * t858 - (t175 * t857 - t196 * t845)));
-    let t861 = p.l8 * t853
-        + (t196 * t826 + t176 * t857 - (t195 * t844 + t174 * t856) - p.izz8 * t846);
-    let t862 = s_q8 * t854 - c_q8 * t855;
+    let t859 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(-dq8, t845, T::fmuladd(-s_q8, t811, c_q8 * t829)),
+        T::fmuladd(-t195, t845, t175 * t856) - T::fmuladd(-t176, t858, t197 * t826),
+    );
+    let t860 = T::fmuladd(
+        p.l8,
+        t855,
+        T::fmuladd(
+            p.ixx8,
+            t828,
+            T::fmuladd(-t174, t858, t197 * t844) - T::fmuladd(-t196, t845, t175 * t857),
+        ),
+    );
+    let t861 = T::fmuladd(
+        p.l8,
+        t853,
+        T::fmuladd(
+            -p.izz8,
+            t846,
+            T::fmuladd(t176, t857, t196 * t826) - T::fmuladd(t174, t856, t195 * t844),
+        ),
+    );
+    let t862 = T::fmuladd(-c_q8, t855, s_q8 * t854);
     let t863 = t839 + t853;
-    let t864 = p.m7 * (t836 + (t164 * t826 + t148 * t838 - (t163 * t809 + t150 * t837)))
-        + (c_q8 * t854 + s_q8 * t855);
+    let t864 = T::fmuladd(
+        p.m7,
+        t836
+            + (T::fmuladd(t148, t838, t164 * t826)
+                - T::fmuladd(t150, t837, t163 * t809)),
+        T::fmuladd(s_q8, t855, c_q8 * t854),
+    );
     let t865 = t862 - t840;
-    let t866 = p.l7 * t840
-        + (p.ixx7 * t828 + (t171 * t827 - t149 * t843 - (t150 * t842 - t170 * t809)))
-        + (t860 - t26 * t862);
-    let t867 = p.iyy7 * t829 + (t150 * t841 - t169 * t809 - (t171 * t826 - t148 * t843))
-        + (c_q8 * t859 - s_q8 * t861);
-    let t868 = p.l7 * t839
-        + (t170 * t826 + t148 * t842 - (t169 * t827 + t149 * t841) - p.izz7 * t811)
-        + (s_q8 * t859 + c_q8 * t861 + t26 * t853);
-    let t869 = c_q7 * t863 - s_q7 * t864;
+    let t866 = T::fmuladd(
+        p.l7,
+        t840,
+        T::fmuladd(
+            p.ixx7,
+            t828,
+            T::fmuladd(-t149, t843, t171 * t827) - T::fmuladd(-t170, t809, t150 * t842),
+        ),
+    ) + T::fmuladd(-t26, t862, t860);
+    let t867 = T::fmuladd(
+        p.iyy7,
+        t829,
+        T::fmuladd(-t169, t809, t150 * t841) - T::fmuladd(-t148, t843, t171 * t826),
+    ) + T::fmuladd(-s_q8, t861, c_q8 * t859);
+    let t868 = T::fmuladd(
+        p.l7,
+        t839,
+        T::fmuladd(
+            -p.izz7,
+            t811,
+            T::fmuladd(t148, t842, t170 * t826) - T::fmuladd(t149, t841, t169 * t827),
+        ),
+    ) + T::fmuladd(t26, t853, T::fmuladd(c_q8, t861, s_q8 * t859));
+    let t869 = T::fmuladd(-s_q7, t864, c_q7 * t863);
     let t870 = t869 - t821;
-    let t871 = p.m6 * (t817 + (t138 * t789 + t124 * t820 - (t137 * t809 + t123 * t819)))
-        + (s_q7 * t863 + c_q7 * t864);
+    let t871 = T::fmuladd(
+        p.m6,
+        t817
+            + (T::fmuladd(t124, t820, t138 * t789)
+                - T::fmuladd(t123, t819, t137 * t809)),
+        T::fmuladd(c_q7, t864, s_q7 * t863),
+    );
     let t872 = t865 - t822;
-    let t873 = p.l6 * t822
-        + (p.ixx6 * t791 + (t145 * t807 - t122 * t825 - (t123 * t824 - t144 * t809)))
-        + (c_q7 * t866 - s_q7 * t867 - t25 * t865);
-    let t874 = p.iyy6 * t810 + (t123 * t823 - t143 * t809 - (t145 * t789 - t124 * t825))
-        + (s_q7 * t866 + c_q7 * t867);
-    let t875 = t144 * t789 + t124 * t824 - (t143 * t807 + t122 * t823) - p.izz6 * t811
-        - p.l6 * t821 + (t868 + t25 * t869);
-    let t876 = s_q6 * t871 + c_q6 * t872;
+    let t873 = T::fmuladd(
+        p.l6,
+        t822,
+        T::fmuladd(
+            p.ixx6,
+            t791,
+            T::fmuladd(-t122, t825, t145 * t807) - T::fmuladd(-t144, t809, t123 * t824),
+        ),
+    ) + T::fmuladd(-t25, t865, T::fmuladd(-s_q7, t867, c_q7 * t866));
+    let t874 = T::fmuladd(
+        p.iyy6,
+        t810,
+        T::fmuladd(-t143, t809, t123 * t823) - T::fmuladd(-t124, t825, t145 * t789),
+    ) + T::fmuladd(c_q7, t867, s_q7 * t866);
+    let t875 = T::fmuladd(
+        -p.l6,
+        t821,
+        T::fmuladd(
+            -p.izz6,
+            t811,
+            T::fmuladd(t124, t824, t144 * t789) - T::fmuladd(t122, t823, t143 * t807),
+        ),
+    ) + T::fmuladd(t25, t869, t868);
+    let t876 = T::fmuladd(c_q6, t872, s_q6 * t871);
     let t877 = t870 - t801;
-    let t878 = p.m5 * (t798 + (t112 * t789 + t96 * t800 - (t70 * t111 + t98 * t799)))
-        + (c_q6 * t871 - s_q6 * t872);
+    let t878 = T::fmuladd(
+        p.m5,
+        t798 + (T::fmuladd(t96, t800, t112 * t789) - T::fmuladd(t98, t799, t70 * t111)),
+        T::fmuladd(-s_q6, t872, c_q6 * t871),
+    );
     let t879 = t876 - t802;
-    let t880 = p.l5 * t802
-        + (p.ixx5 * t791 + (t119 * t790 - t97 * t805 - (t98 * t804 - t70 * t118)))
-        + (t873 - t24 * t876);
-    let t881 = p.iyy5 * t792 + (t98 * t803 - t70 * t117 - (t119 * t789 - t96 * t805))
-        + (c_q6 * t874 - s_q6 * t875);
-    let t882 = t118 * t789 + t96 * t804 - (t117 * t790 + t97 * t803) - p.izz5 * t73
-        - p.l5 * t801 + (s_q6 * t874 + c_q6 * t875 + t24 * t870);
-    let t883 = c_q5 * t877 - s_q5 * t878;
+    let t880 = T::fmuladd(
+        p.l5,
+        t802,
+        T::fmuladd(
+            p.ixx5,
+            t791,
+            T::fmuladd(-t97, t805, t119 * t790) - T::fmuladd(-t70, t118, t98 * t804),
+        ),
+    ) + T::fmuladd(-t24, t876, t873);
+    let t881 = T::fmuladd(
+        p.iyy5,
+        t792,
+        T::fmuladd(-t70, t117, t98 * t803) - T::fmuladd(-t96, t805, t119 * t789),
+    ) + T::fmuladd(-s_q6, t875, c_q6 * t874);
+    let t882 = T::fmuladd(
+        -p.l5,
+        t801,
+        T::fmuladd(
+            -p.izz5,
+            t73,
+            T::fmuladd(t96, t804, t118 * t789) - T::fmuladd(t97, t803, t117 * t790),
+        ),
+    ) + T::fmuladd(t24, t870, T::fmuladd(c_q6, t875, s_q6 * t874));
+    let t883 = T::fmuladd(-s_q5, t878, c_q5 * t877);
     let t884 = t883 - t785;
-    let t885 = s_q5 * t877 + c_q5 * t878 - p.m4 * (t84 + (t88 + t71 * t784));
+    let t885 = T::fmuladd(
+        -p.m4,
+        t84 + T::fmuladd(t71, t784, t88),
+        T::fmuladd(c_q5, t878, s_q5 * t877),
+    );
     let t886 = t879 - t786;
-    let t887 = t71 * t93 - t70 * t788 - (t71 * t787 - t70 * t92) + p.l4 * t786
-        + (c_q5 * t880 - s_q5 * t881 - t23 * t879);
-    let t888 = p.iyy4 * t74 + (t72 * t788 - t95) + (s_q5 * t880 + c_q5 * t881);
-    let t889 = t72 * t787 - t94 - p.izz4 * t73 - p.l4 * t785 + (t882 + t23 * t883);
-    let t890 = t258 + s_q4 * t885 + (c_q4 * t886 - t259);
-    let t891 = c_q4 * t888 - t264 - (t265 + s_q4 * t889);
-    let t892 = t887 - t22 * t890;
-    let t893 = t262 + s_q4 * t888 + (c_q4 * t889 - t263) + t22 * t884;
-    let t894 = c_q3 * t884 - s_q3 * (c_q4 * t885 - t260 - (t261 + s_q4 * t886));
+    let t887 = T::fmuladd(
+        p.l4,
+        t786,
+        T::fmuladd(-t70, t788, t71 * t93) - T::fmuladd(-t70, t92, t71 * t787),
+    ) + T::fmuladd(-t23, t879, T::fmuladd(-s_q5, t881, c_q5 * t880));
+    let t888 = T::fmuladd(p.iyy4, t74, T::fmuladd(t72, t788, -t95))
+        + T::fmuladd(c_q5, t881, s_q5 * t880);
+    let t889 = T::fmuladd(
+        -p.l4,
+        t785,
+        T::fmuladd(-p.izz4, t73, T::fmuladd(t72, t787, -t94)),
+    ) + T::fmuladd(t23, t883, t882);
+    let t890 = T::fmuladd(s_q4, t885, t258) + T::fmuladd(c_q4, t886, -t259);
+    let t891 = T::fmuladd(c_q4, t888, -t264) - T::fmuladd(s_q4, t889, t265);
+    let t892 = T::fmuladd(-t22, t890, t887);
+    let t893 = T::fmuladd(
+        t22,
+        t884,
+        T::fmuladd(s_q4, t888, t262) + T::fmuladd(c_q4, t889, -t263),
+    );
+    let t894 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(c_q4, t885, -t260) - T::fmuladd(s_q4, t886, t261),
+        c_q3 * t884,
+    );
     let t895 = p.l5 * t97;
-    let t896 = p.m5 * (t110 - (t97 * t895 - t114));
-    let t897 = p.m5 * (p.l5 * t100 - t96 * t111);
+    let t896 = p.m5 * (t110 - T::fmuladd(t97, t895, -t114));
+    let t897 = p.m5 * T::fmuladd(-t96, t111, p.l5 * t100);
     let t898 = p.ixx5 * t97;
     let t899 = p.iyy5 * t96;
     let t900 = c_q6 * t96;
     let t901 = s_q6 * t96;
-    let t902 = dq6 * t901 - c_q6 * t99;
-    let t903 = s_q6 * t99 + dq6 * t900;
+    let t902 = T::fmuladd(-c_q6, t99, dq6 * t901);
+    let t903 = T::fmuladd(dq6, t900, s_q6 * t99);
     let t904 = t24 * t97;
-    let t905 = t110 - (t97 * t904 - t131);
-    let t906 = t130 + t96 * t904 - t109;
-    let t907 = t24 * t100 - t96 * t128;
-    let t908 = c_q6 * t906 - s_q6 * t907;
-    let t909 = s_q6 * t906 + c_q6 * t907;
+    let t905 = t110 - T::fmuladd(t97, t904, -t131);
+    let t906 = T::fmuladd(t96, t904, t130) - t109;
+    let t907 = T::fmuladd(-t96, t128, t24 * t100);
+    let t908 = T::fmuladd(-s_q6, t907, c_q6 * t906);
+    let t909 = T::fmuladd(c_q6, t907, s_q6 * t906);
     let t910 = p.l6 * t901;
     let t911 = p.l6 * t97;
-    let t912 = p.m6 * (t905 + p.l6 * t903 - (t122 * t911 - t138 * t900));
-    let t913 = p.m6 * (t122 * t910 - t137 * t900 + (t909 + p.l6 * t100));
+    let t912 = p.m6
+        * (T::fmuladd(p.l6, t903, t905) - T::fmuladd(-t138, t900, t122 * t911));
+    let t913 = p.m6
+        * (T::fmuladd(-t137, t900, t122 * t910) + T::fmuladd(p.l6, t100, t909));
     let t914 = p.ixx6 * t97;
     let t915 = p.iyy6 * t900;
     let t916 = p.izz6 * t901;
     let t917 = c_q7 * t97;
-    let t918 = t917 - s_q7 * t900;
+    let t918 = T::fmuladd(-s_q7, t900, t917);
     let t919 = s_q7 * t97;
-    let t920 = t919 + c_q7 * t900;
-    let t921 = c_q7 * t100 + s_q7 * t902 - dq7 * t920;
-    let t922 = c_q7 * t902 - s_q7 * t100 - dq7 * t918;
+    let t920 = T::fmuladd(c_q7, t900, t919);
+    let t921 = T::fmuladd(-dq7, t920, T::fmuladd(s_q7, t902, c_q7 * t100));
+    let t922 = T::fmuladd(-dq7, t918, T::fmuladd(-s_q7, t100, c_q7 * t902));
     let t923 = t25 * t901;
     let t924 = t25 * t97;
-    let t925 = t905 + t25 * t903 - (t122 * t924 - t155 * t900);
-    let t926 = t908 + (t154 * t901 + t123 * t923 + (t97 * t155 + t124 * t924));
-    let t927 = t122 * t923 - t154 * t900 + (t909 + t25 * t100);
-    let t928 = c_q7 * t925 + s_q7 * t926;
-    let t929 = c_q7 * t926 - s_q7 * t925;
+    let t925 = T::fmuladd(t25, t903, t905) - T::fmuladd(-t155, t900, t122 * t924);
+    let t926 = t908
+        + (T::fmuladd(t123, t923, t154 * t901) + T::fmuladd(t124, t924, t97 * t155));
+    let t927 = T::fmuladd(-t154, t900, t122 * t923) + T::fmuladd(t25, t100, t909);
+    let t928 = T::fmuladd(s_q7, t926, c_q7 * t925);
+    let t929 = T::fmuladd(-s_q7, t925, c_q7 * t926);
     let t930 = p.l7 * t901;
     let t931 = p.l7 * t918;
-    let t932 = p.m7 * (t928 + p.l7 * t903 - (t149 * t931 - t164 * t920));
-    let t933 = p.m7 * (t149 * t930 - t163 * t920 + (t927 + p.l7 * t921));
+    let t932 = p.m7
+        * (T::fmuladd(p.l7, t903, t928) - T::fmuladd(-t164, t920, t149 * t931));
+    let t933 = p.m7
+        * (T::fmuladd(-t163, t920, t149 * t930) + T::fmuladd(p.l7, t921, t927));
     let t934 = p.ixx7 * t918;
     let t935 = p.iyy7 * t920;
     let t936 = p.izz7 * t901;
-    let t937 = s_q8 * t901 - c_q8 * t920;
-    let t938 = s_q8 * t920 + c_q8 * t901;
-    let t939 = c_q8 * t903 - s_q8 * t922 - dq8 * t937;
+    let t937 = T::fmuladd(-c_q8, t920, s_q8 * t901);
+    let t938 = T::fmuladd(c_q8, t901, s_q8 * t920);
+    let t939 = T::fmuladd(-dq8, t937, T::fmuladd(-s_q8, t922, c_q8 * t903));
     let t940 = t26 * t901;
     let t941 = t26 * t918;
-    let t942 = t929 + (t180 * t901 + t150 * t940 + (t181 * t918 + t148 * t941));
-    let t943 = t149 * t940 - t180 * t920 + (t927 + t26 * t921);
+    let t942 = t929
+        + (T::fmuladd(t150, t940, t180 * t901) + T::fmuladd(t148, t941, t181 * t918));
+    let t943 = T::fmuladd(-t180, t920, t149 * t940) + T::fmuladd(t26, t921, t927);
     let t944 = p.l8 * t938;
     let t945 = p.l8 * t918;
     let t946 = p.m8
-        * (t928 + t26 * t903 - (t149 * t941 - t181 * t920) + p.l8 * t939
-            - (t189 * t937 + t174 * t945));
+        * (T::fmuladd(
+            p.l8,
+            t939,
+            T::fmuladd(t26, t903, t928) - T::fmuladd(-t181, t920, t149 * t941),
+        ) - T::fmuladd(t174, t945, t189 * t937));
     let t947 = p.m8
-        * (c_q8 * t942 - s_q8 * t943
-            + (t188 * t938 + t175 * t944 + (t189 * t918 + t176 * t945)));
+        * (T::fmuladd(-s_q8, t943, c_q8 * t942)
+            + (T::fmuladd(t175, t944, t188 * t938)
+                + T::fmuladd(t176, t945, t189 * t918)));
     let t948 = p.m8
-        * (t188 * t937 + t174 * t944 + (s_q8 * t942 + c_q8 * t943 + p.l8 * t921));
+        * (T::fmuladd(t174, t944, t188 * t937)
+            + T::fmuladd(p.l8, t921, T::fmuladd(c_q8, t943, s_q8 * t942)));
     let t949 = p.ixx8 * t918;
     let t950 = p.iyy8 * t937;
     let t951 = p.izz8 * t938;
-    let t952 = p.iyy8 * (c_q8 * t922 + s_q8 * t903 + dq8 * t938)
-        + (t195 * t938 + t175 * t949 - (t197 * t918 + t176 * t951));
-    let t953 = p.l8 * t948
-        + (p.ixx8 * t921 + (t197 * t937 + t174 * t951 - (t196 * t938 + t175 * t950)));
-    let t954 = p.l8 * t946
-        + (p.izz8 * t939 + (t196 * t918 + t176 * t950 - (t195 * t937 + t174 * t949)));
-    let t955 = s_q8 * t947 - c_q8 * t948;
+    let t952 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t938, T::fmuladd(s_q8, t903, c_q8 * t922)),
+        T::fmuladd(t175, t949, t195 * t938) - T::fmuladd(t176, t951, t197 * t918),
+    );
+    let t953 = T::fmuladd(
+        p.l8,
+        t948,
+        T::fmuladd(
+            p.ixx8,
+            t921,
+            T::fmuladd(t174, t951, t197 * t937) - T::fmuladd(t175, t950, t196 * t938),
+        ),
+    );
+    let t954 = T::fmuladd(
+        p.l8,
+        t946,
+        T::fmuladd(
+            p.izz8,
+            t939,
+            T::fmuladd(t176, t950, t196 * t918) - T::fmuladd(t174, t949, t195 * t937),
+        ),
+    );
+    let t955 = T::fmuladd(-c_q8, t948, s_q8 * t947);
     let t956 = t932 + t946;
-    let t957 = p.m7 * (t929 + (t163 * t901 + t150 * t930 + (t164 * t918 + t148 * t931)))
-        + (c_q8 * t947 + s_q8 * t948);
+    let t957 = T::fmuladd(
+        p.m7,
+        t929
+            + (T::fmuladd(t150, t930, t163 * t901)
+                + T::fmuladd(t148, t931, t164 * t918)),
+        T::fmuladd(s_q8, t948, c_q8 * t947),
+    );
     let t958 = t955 - t933;
-    let t959 = p.l7 * t933
-        + (p.ixx7 * t921 + (t149 * t936 - t171 * t920 - (t170 * t901 - t150 * t935)))
-        + (t953 - t26 * t955);
-    let t960 = p.iyy7 * t922 + (t169 * t901 + t150 * t934 - (t171 * t918 + t148 * t936))
-        + (c_q8 * t952 - s_q8 * t954);
-    let t961 = p.l7 * t932
-        + (p.izz7 * t903 + (t170 * t918 - t148 * t935 - (t149 * t934 - t169 * t920)))
-        + (s_q8 * t952 + c_q8 * t954 + t26 * t946);
-    let t962 = c_q7 * t956 - s_q7 * t957;
+    let t959 = T::fmuladd(
+        p.l7,
+        t933,
+        T::fmuladd(
+            p.ixx7,
+            t921,
+            T::fmuladd(-t171, t920, t149 * t936) - T::fmuladd(-t150, t935, t170 * t901),
+        ),
+    ) + T::fmuladd(-t26, t955, t953);
+    let t960 = T::fmuladd(
+        p.iyy7,
+        t922,
+        T::fmuladd(t150, t934, t169 * t901) - T::fmuladd(t148, t936, t171 * t918),
+    ) + T::fmuladd(-s_q8, t954, c_q8 * t952);
+    let t961 = T::fmuladd(
+        p.l7,
+        t932,
+        T::fmuladd(
+            p.izz7,
+            t903,
+            T::fmuladd(-t148, t935, t170 * t918) - T::fmuladd(-t169, t920, t149 * t934),
+        ),
+    ) + T::fmuladd(t26, t946, T::fmuladd(c_q8, t954, s_q8 * t952));
+    let t962 = T::fmuladd(-s_q7, t957, c_q7 * t956);
     let t963 = t912 + t962;
-    let t964 = p.m6 * (t908 + (t137 * t901 + t123 * t910 + (t97 * t138 + t124 * t911)))
-        + (s_q7 * t956 + c_q7 * t957);
+    let t964 = T::fmuladd(
+        p.m6,
+        t908
+            + (T::fmuladd(t123, t910, t137 * t901) + T::fmuladd(t124, t911, t97 * t138)),
+        T::fmuladd(c_q7, t957, s_q7 * t956),
+    );
     let t965 = t958 - t913;
-    let t966 = p.l6 * t913
-        + (p.ixx6 * t100 + (t122 * t916 - t145 * t900 - (t144 * t901 - t123 * t915)))
-        + (c_q7 * t959 - s_q7 * t960 - t25 * t958);
-    let t967 = p.iyy6 * t902 + (t143 * t901 + t123 * t914 - (t97 * t145 + t124 * t916))
-        + (s_q7 * t959 + c_q7 * t960);
-    let t968 = p.l6 * t912
-        + (p.izz6 * t903 + (t97 * t144 - t124 * t915 - (t122 * t914 - t143 * t900)))
-        + (t961 + t25 * t962);
-    let t969 = s_q6 * t964 + c_q6 * t965;
+    let t966 = T::fmuladd(
+        p.l6,
+        t913,
+        T::fmuladd(
+            p.ixx6,
+            t100,
+            T::fmuladd(-t145, t900, t122 * t916) - T::fmuladd(-t123, t915, t144 * t901),
+        ),
+    ) + T::fmuladd(-t25, t958, T::fmuladd(-s_q7, t960, c_q7 * t959));
+    let t967 = T::fmuladd(
+        p.iyy6,
+        t902,
+        T::fmuladd(t123, t914, t143 * t901) - T::fmuladd(t124, t916, t97 * t145),
+    ) + T::fmuladd(c_q7, t960, s_q7 * t959);
+    let t968 = T::fmuladd(
+        p.l6,
+        t912,
+        T::fmuladd(
+            p.izz6,
+            t903,
+            T::fmuladd(-t124, t915, t97 * t144) - T::fmuladd(-t143, t900, t122 * t914),
+        ),
+    ) + T::fmuladd(t25, t962, t961);
+    let t969 = T::fmuladd(c_q6, t965, s_q6 * t964);
     let t970 = t896 + t963;
-    let t971 = p.m5 * (t113 + t96 * t895 - t109) + (c_q6 * t964 - s_q6 * t965);
+    let t971 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t96, t895, t113) - t109,
+        T::fmuladd(-s_q6, t965, c_q6 * t964),
+    );
     let t972 = t969 - t897;
-    let t973 = p.l5 * t897 + (p.ixx5 * t100 + (t98 * t899 - t121)) + (t966 - t24 * t969);
-    let t974 = t98 * t898 - t120 - p.iyy5 * t99 + (c_q6 * t967 - s_q6 * t968);
-    let t975 = t97 * t118 - t96 * t899 - (t97 * t898 - t96 * t117) + p.l5 * t896
-        + (s_q6 * t967 + c_q6 * t968 + t24 * t963);
-    let t976 = c_q5 * t970 - t247 - (t248 + s_q5 * t971);
-    let t977 = t244 + s_q5 * t970 + (c_q5 * t971 - t245);
-    let t978 = t249 + s_q5 * t973 + (c_q5 * t974 - t250);
-    let t979 = c_q5 * t973 - t251 - (t252 + s_q5 * t974) - t23 * t972;
-    let t980 = t975 + t23 * t976;
-    let t981 = s_q4 * t977 + c_q4 * t972;
-    let t982 = c_q4 * t978 - s_q4 * t980;
-    let t983 = t979 - t22 * t981;
-    let t984 = s_q4 * t978 + c_q4 * t980 + t22 * t976;
-    let t985 = c_q3 * t976 - s_q3 * (c_q4 * t977 - s_q4 * t972);
+    let t973 = T::fmuladd(
+        p.l5,
+        t897,
+        T::fmuladd(p.ixx5, t100, T::fmuladd(t98, t899, -t121)),
+    ) + T::fmuladd(-t24, t969, t966);
+    let t974 = T::fmuladd(-p.iyy5, t99, T::fmuladd(t98, t898, -t120))
+        + T::fmuladd(-s_q6, t968, c_q6 * t967);
+    let t975 = T::fmuladd(
+        p.l5,
+        t896,
+        T::fmuladd(-t96, t899, t97 * t118) - T::fmuladd(-t96, t117, t97 * t898),
+    ) + T::fmuladd(t24, t963, T::fmuladd(c_q6, t968, s_q6 * t967));
+    let t976 = T::fmuladd(c_q5, t970, -t247) - T::fmuladd(s_q5, t971, t248);
+    let t977 = T::fmuladd(s_q5, t970, t244) + T::fmuladd(c_q5, t971, -t245);
+    let t978 = T::fmuladd(s_q5, t973, t249) + T::fmuladd(c_q5, t974, -t250);
+    let t979 = T::fmuladd(
+        -t23,
+        t972,
+        T::fmuladd(c_q5, t973, -t251) - T::fmuladd(s_q5, t974, t252),
+    );
+    let t980 = T::fmuladd(t23, t976, t975);
+    let t981 = T::fmuladd(c_q4, t972, s_q4 * t977);
+    let t982 = T::fmuladd(-s_q4, t980, c_q4 * t978);
+    let t983 = T::fmuladd(-t22, t981, t979);
+    let t984 = T::fmuladd(t22, t976, T::fmuladd(c_q4, t980, s_q4 * t978));
+    let t985 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t972, c_q4 * t977), c_q3 * t976);
     let t986 = p.l6 * t122;
-    let t987 = p.m6 * (p.l6 * t125 + t123 * t138);
-    let t988 = p.m6 * (t135 + (t139 - t122 * t986));
+    let t987 = p.m6 * T::fmuladd(t123, t138, p.l6 * t125);
+    let t988 = p.m6 * (t135 + T::fmuladd(-t122, t986, t139));
     let t989 = p.iyy6 * t123;
     let t990 = p.izz6 * t122;
     let t991 = s_q7 * t123;
     let t992 = c_q7 * t123;
-    let t993 = s_q7 * t126 + dq7 * t992;
-    let t994 = c_q7 * t126 - dq7 * t991;
+    let t993 = T::fmuladd(dq7, t992, s_q7 * t126);
+    let t994 = T::fmuladd(-dq7, t991, c_q7 * t126);
     let t995 = t25 * t122;
-    let t996 = t25 * t125 + t123 * t155;
-    let t997 = t136 + (t157 + t123 * t995);
-    let t998 = t135 + (t156 - t122 * t995);
-    let t999 = c_q7 * t996 + s_q7 * t997;
-    let t1000 = s_q7 * t996 - c_q7 * t997;
+    let t996 = T::fmuladd(t123, t155, t25 * t125);
+    let t997 = t136 + T::fmuladd(t123, t995, t157);
+    let t998 = t135 + T::fmuladd(-t122, t995, t156);
+    let t999 = T::fmuladd(s_q7, t997, c_q7 * t996);
+    let t1000 = T::fmuladd(-c_q7, t997, s_q7 * t996);
     let t1001 = p.l7 * t122;
     let t1002 = p.l7 * t991;
-    let t1003 = p.m7 * (t164 * t992 + t149 * t1002 + (t999 + p.l7 * t125));
-    let t1004 = p.m7 * (t163 * t992 - t149 * t1001 + (t998 + p.l7 * t993));
+    let t1003 = p.m7
+        * (T::fmuladd(t149, t1002, t164 * t992) + T::fmuladd(p.l7, t125, t999));
+    let t1004 = p.m7
+        * (T::fmuladd(-t149, t1001, t163 * t992) + T::fmuladd(p.l7, t993, t998));
     let t1005 = p.ixx7 * t991;
     let t1006 = p.iyy7 * t992;
     let t1007 = p.izz7 * t122;
     let t1008 = s_q8 * t122;
-    let t1009 = c_q8 * t992 - t1008;
+    let t1009 = T::fmuladd(c_q8, t992, -t1008);
     let t1010 = c_q8 * t122;
-    let t1011 = s_q8 * t992 + t1010;
-    let t1012 = s_q8 * t994 + c_q8 * t125 + dq8 * t1009;
+    let t1011 = T::fmuladd(s_q8, t992, t1010);
+    let t1012 = T::fmuladd(dq8, t1009, T::fmuladd(c_q8, t125, s_q8 * t994));
     let t1013 = t26 * t122;
     let t1014 = t26 * t991;
-    let t1015 = t1000 + (t181 * t991 + t148 * t1014 - (t122 * t180 + t150 * t1013));
-    let t1016 = t180 * t992 - t149 * t1013 + (t998 + t26 * t993);
+    let t1015 = t1000
+        + (T::fmuladd(t148, t1014, t181 * t991) - T::fmuladd(t150, t1013, t122 * t180));
+    let t1016 = T::fmuladd(-t149, t1013, t180 * t992) + T::fmuladd(t26, t993, t998);
     let t1017 = p.l8 * t1011;
     let t1018 = p.l8 * t991;
     let t1019 = p.m8
-        * (t189 * t1009 + t174 * t1018
-            + (t181 * t992 + t149 * t1014 + (t999 + t26 * t125) + p.l8 * t1012));
+        * (T::fmuladd(t174, t1018, t189 * t1009)
+            + T::fmuladd(
+                p.l8,
+                t1012,
+                T::fmuladd(t149, t1014, t181 * t992) + T::fmuladd(t26, t125, t999),
+            ));
     let t1020 = p.m8
-        * (c_q8 * t1015 - s_q8 * t1016
-            + (t189 * t991 + t176 * t1018 - (t188 * t1011 + t175 * t1017)));
+        * (T::fmuladd(-s_q8, t1016, c_q8 * t1015)
+            + (T::fmuladd(t176, t1018, t189 * t991)
+                - T::fmuladd(t175, t1017, t188 * t1011)));
     let t1021 = p.m8
-        * (t188 * t1009 - t174 * t1017 + (s_q8 * t1015 + c_q8 * t1016 + p.l8 * t993));
+        * (T::fmuladd(-t174, t1017, t188 * t1009)
+            + T::fmuladd(p.l8, t993, T::fmuladd(c_q8, t1016, s_q8 * t1015)));
     let t1022 = p.ixx8 * t991;
     let t1023 = p.iyy8 * t1009;
     let t1024 = p.izz8 * t1011;
-    let t1025 = p.iyy8 * (c_q8 * t994 - s_q8 * t125 - dq8 * t1011)
-        + (t175 * t1022 - t195 * t1011 - (t197 * t991 - t176 * t1024));
-    let t1026 = p.l8 * t1021
-        + (p.ixx8 * t993
-            + (t197 * t1009 - t174 * t1024 - (t175 * t1023 - t196 * t1011)));
-    let t1027 = t196 * t991 + t176 * t1023 - (t195 * t1009 + t174 * t1022)
-        - p.izz8 * t1012 - p.l8 * t1019;
-    let t1028 = s_q8 * t1020 - c_q8 * t1021;
+    let t1025 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(-dq8, t1011, T::fmuladd(-s_q8, t125, c_q8 * t994)),
+        T::fmuladd(-t195, t1011, t175 * t1022) - T::fmuladd(-t176, t1024, t197 * t991),
+    );
+    let t1026 = T::fmuladd(
+        p.l8,
+        t1021,
+        T::fmuladd(
+            p.ixx8,
+            t993,
+            T::fmuladd(-t174, t1024, t197 * t1009)
+                - T::fmuladd(-t196, t1011, t175 * t1023),
+        ),
+    );
+    let t1027 = T::fmuladd(
+        -p.l8,
+        t1019,
+        T::fmuladd(
+            -p.izz8,
+            t1012,
+            T::fmuladd(t176, t1023, t196 * t991) - T::fmuladd(t174, t1022, t195 * t1009),
+        ),
+    );
+    let t1028 = T::fmuladd(-c_q8, t1021, s_q8 * t1020);
     let t1029 = t1003 + t1019;
-    let t1030 = p.m7
-        * (t1000 + (t164 * t991 + t148 * t1002 - (t122 * t163 + t150 * t1001)))
-        + (c_q8 * t1020 + s_q8 * t1021);
+    let t1030 = T::fmuladd(
+        p.m7,
+        t1000
+            + (T::fmuladd(t148, t1002, t164 * t991)
+                - T::fmuladd(t150, t1001, t122 * t163)),
+        T::fmuladd(s_q8, t1021, c_q8 * t1020),
+    );
     let t1031 = t1028 - t1004;
-    let t1032 = p.l7 * t1004
-        + (p.ixx7 * t993 + (t171 * t992 - t149 * t1007 - (t150 * t1006 - t122 * t170)))
-        + (t1026 - t26 * t1028);
-    let t1033 = p.iyy7 * t994
-        + (t150 * t1005 - t122 * t169 - (t171 * t991 - t148 * t1007))
-        + (c_q8 * t1025 - s_q8 * t1027);
-    let t1034 = t170 * t991 + t148 * t1006 - (t169 * t992 + t149 * t1005) - p.izz7 * t125
-        - p.l7 * t1003 + (s_q8 * t1025 + c_q8 * t1027 - t26 * t1019);
-    let t1035 = c_q7 * t1029 + s_q7 * t1030;
+    let t1032 = T::fmuladd(
+        p.l7,
+        t1004,
+        T::fmuladd(
+            p.ixx7,
+            t993,
+            T::fmuladd(-t149, t1007, t171 * t992) - T::fmuladd(-t122, t170, t150 * t1006),
+        ),
+    ) + T::fmuladd(-t26, t1028, t1026);
+    let t1033 = T::fmuladd(
+        p.iyy7,
+        t994,
+        T::fmuladd(-t122, t169, t150 * t1005) - T::fmuladd(-t148, t1007, t171 * t991),
+    ) + T::fmuladd(-s_q8, t1027, c_q8 * t1025);
+    let t1034 = T::fmuladd(
+        -p.l7,
+        t1003,
+        T::fmuladd(
+            -p.izz7,
+            t125,
+            T::fmuladd(t148, t1006, t170 * t991) - T::fmuladd(t149, t1005, t169 * t992),
+        ),
+    ) + T::fmuladd(-t26, t1019, T::fmuladd(c_q8, t1027, s_q8 * t1025));
+    let t1035 = T::fmuladd(s_q7, t1030, c_q7 * t1029);
     let t1036 = t987 + t1035;
-    let t1037 = c_q7 * t1030 - s_q7 * t1029 - p.m6 * (t136 + (t140 + t123 * t986));
+    let t1037 = T::fmuladd(
+        -p.m6,
+        t136 + T::fmuladd(t123, t986, t140),
+        T::fmuladd(-s_q7, t1029, c_q7 * t1030),
+    );
     let t1038 = t1031 - t988;
-    let t1039 = t123 * t145 - t122 * t990 - (t123 * t989 - t122 * t144) + p.l6 * t988
-        + (c_q7 * t1032 - s_q7 * t1033 - t25 * t1031);
-    let t1040 = p.iyy6 * t126 + (t124 * t990 - t147) + (s_q7 * t1032 + c_q7 * t1033);
-    let t1041 = t124 * t989 - t146 - p.izz6 * t125 - p.l6 * t987 + (t1034 - t25 * t1035);
-    let t1042 = c_q6 * t1037 - t232 - (t233 + s_q6 * t1038);
-    let t1043 = t230 + s_q6 * t1037 + (c_q6 * t1038 - t231);
-    let t1044 = c_q6 * t1040 - t237 - (t238 + s_q6 * t1041);
-    let t1045 = t1039 - t24 * t1043;
-    let t1046 = t235 + s_q6 * t1040 + (c_q6 * t1041 - t236) - t24 * t1036;
-    let t1047 = c_q5 * t1036 + s_q5 * t1042;
-    let t1048 = c_q5 * t1042 - s_q5 * t1036;
-    let t1049 = s_q5 * t1045 + c_q5 * t1044;
-    let t1050 = c_q5 * t1045 - s_q5 * t1044 - t23 * t1043;
-    let t1051 = t1046 - t23 * t1047;
-    let t1052 = s_q4 * t1048 + c_q4 * t1043;
-    let t1053 = c_q4 * t1049 - s_q4 * t1051;
-    let t1054 = t1050 - t22 * t1052;
-    let t1055 = s_q4 * t1049 + c_q4 * t1051 - t22 * t1047;
-    let t1056 = c_q3 * t1047 + s_q3 * (c_q4 * t1048 - s_q4 * t1043);
+    let t1039 = T::fmuladd(
+        p.l6,
+        t988,
+        T::fmuladd(-t122, t990, t123 * t145) - T::fmuladd(-t122, t144, t123 * t989),
+    ) + T::fmuladd(-t25, t1031, T::fmuladd(-s_q7, t1033, c_q7 * t1032));
+    let t1040 = T::fmuladd(p.iyy6, t126, T::fmuladd(t124, t990, -t147))
+        + T::fmuladd(c_q7, t1033, s_q7 * t1032);
+    let t1041 = T::fmuladd(
+        -p.l6,
+        t987,
+        T::fmuladd(-p.izz6, t125, T::fmuladd(t124, t989, -t146)),
+    ) + T::fmuladd(-t25, t1035, t1034);
+    let t1042 = T::fmuladd(c_q6, t1037, -t232) - T::fmuladd(s_q6, t1038, t233);
+    let t1043 = T::fmuladd(s_q6, t1037, t230) + T::fmuladd(c_q6, t1038, -t231);
+    let t1044 = T::fmuladd(c_q6, t1040, -t237) - T::fmuladd(s_q6, t1041, t238);
+    let t1045 = T::fmuladd(-t24, t1043, t1039);
+    let t1046 = T::fmuladd(
+        -t24,
+        t1036,
+        T::fmuladd(s_q6, t1040, t235) + T::fmuladd(c_q6, t1041, -t236),
+    );
+    let t1047 = T::fmuladd(s_q5, t1042, c_q5 * t1036);
+    let t1048 = T::fmuladd(-s_q5, t1036, c_q5 * t1042);
+    let t1049 = T::fmuladd(c_q5, t1044, s_q5 * t1045);
+    let t1050 = T::fmuladd(-t23, t1043, T::fmuladd(-s_q5, t1044, c_q5 * t1045));
+    let t1051 = T::fmuladd(-t23, t1047, t1046);
+    let t1052 = T::fmuladd(c_q4, t1043, s_q4 * t1048);
+    let t1053 = T::fmuladd(-s_q4, t1051, c_q4 * t1049);
+    let t1054 = T::fmuladd(-t22, t1052, t1050);
+    let t1055 = T::fmuladd(-t22, t1047, T::fmuladd(c_q4, t1051, s_q4 * t1049));
+    let t1056 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t1043, c_q4 * t1048), c_q3 * t1047);
     let t1057 = p.l7 * t149;
-    let t1058 = p.m7 * (t162 - (t149 * t1057 - t166));
-    let t1059 = p.m7 * (p.l7 * t152 - t148 * t163);
+    let t1058 = p.m7 * (t162 - T::fmuladd(t149, t1057, -t166));
+    let t1059 = p.m7 * T::fmuladd(-t148, t163, p.l7 * t152);
     let t1060 = p.ixx7 * t149;
     let t1061 = p.iyy7 * t148;
     let t1062 = c_q8 * t148;
     let t1063 = s_q8 * t148;
-    let t1064 = s_q8 * t151 + dq8 * t1062;
+    let t1064 = T::fmuladd(dq8, t1062, s_q8 * t151);
     let t1065 = t26 * t149;
-    let t1066 = t182 + t148 * t1065 - t161;
-    let t1067 = t26 * t152 - t148 * t180;
+    let t1066 = T::fmuladd(t148, t1065, t182) - t161;
+    let t1067 = T::fmuladd(-t148, t180, t26 * t152);
     let t1068 = p.l8 * t1063;
     let t1069 = p.l8 * t149;
     let t1070 = p.m8
-        * (t162 - (t149 * t1065 - t183) + p.l8 * t1064 - (t174 * t1069 - t189 * t1062));
+        * (T::fmuladd(p.l8, t1064, t162 - T::fmuladd(t149, t1065, -t183))
+            - T::fmuladd(-t189, t1062, t174 * t1069));
     let t1071 = p.m8
-        * (c_q8 * t1066 - s_q8 * t1067
-            + (t188 * t1063 + t175 * t1068 + (t149 * t189 + t176 * t1069)));
+        * (T::fmuladd(-s_q8, t1067, c_q8 * t1066)
+            + (T::fmuladd(t175, t1068, t188 * t1063)
+                + T::fmuladd(t176, t1069, t149 * t189)));
     let t1072 = p.m8
-        * (t174 * t1068 - t188 * t1062 + (s_q8 * t1066 + c_q8 * t1067 + p.l8 * t152));
+        * (T::fmuladd(-t188, t1062, t174 * t1068)
+            + T::fmuladd(p.l8, t152, T::fmuladd(c_q8, t1067, s_q8 * t1066)));
     let t1073 = p.ixx8 * t149;
     let t1074 = p.iyy8 * t1062;
     let t1075 = p.izz8 * t1063;
-    let t1076 = p.iyy8 * (dq8 * t1063 - c_q8 * t151)
-        + (t195 * t1063 + t175 * t1073 - (t149 * t197 + t176 * t1075));
-    let t1077 = p.l8 * t1072
-        + (p.ixx8 * t152
-            + (t174 * t1075 - t197 * t1062 - (t196 * t1063 - t175 * t1074)));
-    let t1078 = p.l8 * t1070
-        + (p.izz8 * t1064
-            + (t149 * t196 - t176 * t1074 - (t174 * t1073 - t195 * t1062)));
-    let t1079 = s_q8 * t1071 - c_q8 * t1072;
+    let t1076 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(-c_q8, t151, dq8 * t1063),
+        T::fmuladd(t175, t1073, t195 * t1063) - T::fmuladd(t176, t1075, t149 * t197),
+    );
+    let t1077 = T::fmuladd(
+        p.l8,
+        t1072,
+        T::fmuladd(
+            p.ixx8,
+            t152,
+            T::fmuladd(-t197, t1062, t174 * t1075)
+                - T::fmuladd(-t175, t1074, t196 * t1063),
+        ),
+    );
+    let t1078 = T::fmuladd(
+        p.l8,
+        t1070,
+        T::fmuladd(
+            p.izz8,
+            t1064,
+            T::fmuladd(-t176, t1074, t149 * t196)
+                - T::fmuladd(-t195, t1062, t174 * t1073),
+        ),
+    );
+    let t1079 = T::fmuladd(-c_q8, t1072, s_q8 * t1071);
     let t1080 = t1058 + t1070;
-    let t1081 = p.m7 * (t165 + t148 * t1057 - t161) + (c_q8 * t1071 + s_q8 * t1072);
+    let t1081 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t148, t1057, t165) - t161,
+        T::fmuladd(s_q8, t1072, c_q8 * t1071),
+    );
     let t1082 = t1079 - t1059;
-    let t1083 = p.l7 * t1059 + (p.ixx7 * t152 + (t150 * t1061 - t173))
-        + (t1077 - t26 * t1079);
-    let t1084 = t150 * t1060 - t172 - p.iyy7 * t151 + (c_q8 * t1076 - s_q8 * t1078);
-    let t1085 = t149 * t170 - t148 * t1061 - (t149 * t1060 - t148 * t169) + p.l7 * t1058
-        + (s_q8 * t1076 + c_q8 * t1078 + t26 * t1070);
-    let t1086 = c_q7 * t1080 - t219 - (t220 + s_q7 * t1081);
-    let t1087 = t216 + s_q7 * t1080 + (c_q7 * t1081 - t217);
-    let t1088 = t221 + s_q7 * t1083 + (c_q7 * t1084 - t222);
-    let t1089 = c_q7 * t1083 - t223 - (t224 + s_q7 * t1084) - t25 * t1082;
-    let t1090 = t1085 + t25 * t1086;
-    let t1091 = c_q6 * t1087 - s_q6 * t1082;
-    let t1092 = s_q6 * t1087 + c_q6 * t1082;
-    let t1093 = c_q6 * t1088 - s_q6 * t1090;
-    let t1094 = t1089 - t24 * t1092;
-    let t1095 = s_q6 * t1088 + c_q6 * t1090 + t24 * t1086;
-    let t1096 = c_q5 * t1086 - s_q5 * t1091;
-    let t1097 = s_q5 * t1086 + c_q5 * t1091;
-    let t1098 = s_q5 * t1094 + c_q5 * t1093;
-    let t1099 = c_q5 * t1094 - s_q5 * t1093 - t23 * t1092;
-    let t1100 = t1095 + t23 * t1096;
-    let t1101 = s_q4 * t1097 + c_q4 * t1092;
-    let t1102 = c_q4 * t1098 - s_q4 * t1100;
-    let t1103 = t1099 - t22 * t1101;
-    let t1104 = s_q4 * t1098 + c_q4 * t1100 + t22 * t1096;
-    let t1105 = c_q3 * t1096 - s_q3 * (c_q4 * t1097 - s_q4 * t1092);
+    let t1083 = T::fmuladd(
+        p.l7,
+        t1059,
+        T::fmuladd(p.ixx7, t152, T::fmuladd(t150, t1061, -t173)),
+    ) + T::fmuladd(-t26, t1079, t1077);
+    let t1084 = T::fmuladd(-p.iyy7, t151, T::fmuladd(t150, t1060, -t172))
+        + T::fmuladd(-s_q8, t1078, c_q8 * t1076);
+    let t1085 = T::fmuladd(
+        p.l7,
+        t1058,
+        T::fmuladd(-t148, t1061, t149 * t170) - T::fmuladd(-t148, t169, t149 * t1060),
+    ) + T::fmuladd(t26, t1070, T::fmuladd(c_q8, t1078, s_q8 * t1076));
+    let t1086 = T::fmuladd(c_q7, t1080, -t219) - T::fmuladd(s_q7, t1081, t220);
+    let t1087 = T::fmuladd(s_q7, t1080, t216) + T::fmuladd(c_q7, t1081, -t217);
+    let t1088 = T::fmuladd(s_q7, t1083, t221) + T::fmuladd(c_q7, t1084, -t222);
+    let t1089 = T::fmuladd(
+        -t25,
+        t1082,
+        T::fmuladd(c_q7, t1083, -t223) - T::fmuladd(s_q7, t1084, t224),
+    );
+    let t1090 = T::fmuladd(t25, t1086, t1085);
+    let t1091 = T::fmuladd(-s_q6, t1082, c_q6 * t1087);
+    let t1092 = T::fmuladd(c_q6, t1082, s_q6 * t1087);
+    let t1093 = T::fmuladd(-s_q6, t1090, c_q6 * t1088);
+    let t1094 = T::fmuladd(-t24, t1092, t1089);
+    let t1095 = T::fmuladd(t24, t1086, T::fmuladd(c_q6, t1090, s_q6 * t1088));
+    let t1096 = T::fmuladd(-s_q5, t1091, c_q5 * t1086);
+    let t1097 = T::fmuladd(c_q5, t1091, s_q5 * t1086);
+    let t1098 = T::fmuladd(c_q5, t1093, s_q5 * t1094);
+    let t1099 = T::fmuladd(-t23, t1092, T::fmuladd(-s_q5, t1093, c_q5 * t1094));
+    let t1100 = T::fmuladd(t23, t1096, t1095);
+    let t1101 = T::fmuladd(c_q4, t1092, s_q4 * t1097);
+    let t1102 = T::fmuladd(-s_q4, t1100, c_q4 * t1098);
+    let t1103 = T::fmuladd(-t22, t1101, t1099);
+    let t1104 = T::fmuladd(t22, t1096, T::fmuladd(c_q4, t1100, s_q4 * t1098));
+    let t1105 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t1092, c_q4 * t1097), c_q3 * t1096);
     let t1106 = p.l8 * t174;
-    let t1107 = p.m8 * (p.l8 * t177 + t175 * t189);
-    let t1108 = p.m8 * (t187 + (t191 + t175 * t1106));
-    let t1109 = p.m8 * (t186 + (t190 - t174 * t1106));
+    let t1107 = p.m8 * T::fmuladd(t175, t189, p.l8 * t177);
+    let t1108 = p.m8 * (t187 + T::fmuladd(t175, t1106, t191));
+    let t1109 = p.m8 * (t186 + T::fmuladd(-t174, t1106, t190));
     let t1110 = p.iyy8 * t175;
     let t1111 = p.izz8 * t174;
-    let t1112 = p.iyy8 * t178 + (t176 * t1111 - t199);
-    let t1113 = t175 * t197 - t174 * t1111 - (t175 * t1110 - t174 * t196) + p.l8 * t1109;
-    let t1114 = t176 * t1110 - t198 - p.izz8 * t177 - p.l8 * t1107;
-    let t1115 = t205 + s_q8 * t1109 - (t204 + c_q8 * t1108);
-    let t1116 = t202 - s_q8 * t1108 - (c_q8 * t1109 - t203);
-    let t1117 = c_q8 * t1112 - t209 - (t210 + s_q8 * t1114);
-    let t1118 = t1113 - t26 * t1116;
-    let t1119 = t207 + s_q8 * t1112 + (c_q8 * t1114 - t208) - t26 * t1107;
-    let t1120 = c_q7 * t1107 + s_q7 * t1115;
-    let t1121 = c_q7 * t1115 - s_q7 * t1107;
-    let t1122 = s_q7 * t1118 + c_q7 * t1117;
-    let t1123 = c_q7 * t1118 - s_q7 * t1117 - t25 * t1116;
-    let t1124 = t1119 - t25 * t1120;
-    let t1125 = c_q6 * t1121 - s_q6 * t1116;
-    let t1126 = s_q6 * t1121 + c_q6 * t1116;
-    let t1127 = c_q6 * t1122 - s_q6 * t1124;
-    let t1128 = t1123 - t24 * t1126;
-    let t1129 = s_q6 * t1122 + c_q6 * t1124 - t24 * t1120;
-    let t1130 = c_q5 * t1120 + s_q5 * t1125;
-    let t1131 = c_q5 * t1125 - s_q5 * t1120;
-    let t1132 = s_q5 * t1128 + c_q5 * t1127;
-    let t1133 = c_q5 * t1128 - s_q5 * t1127 - t23 * t1126;
-    let t1134 = t1129 - t23 * t1130;
-    let t1135 = s_q4 * t1131 + c_q4 * t1126;
-    let t1136 = c_q4 * t1132 - s_q4 * t1134;
-    let t1137 = t1133 - t22 * t1135;
-    let t1138 = s_q4 * t1132 + c_q4 * t1134 - t22 * t1130;
-    let t1139 = c_q3 * t1130 + s_q3 * (c_q4 * t1131 - s_q4 * t1126);
+    let t1112 = T::fmuladd(p.iyy8, t178, T::fmuladd(t176, t1111, -t199));
+    let t1113 = T::fmuladd(
+        p.l8,
+        t1109,
+        T::fmuladd(-t174, t1111, t175 * t197) - T::fmuladd(-t174, t196, t175 * t1110),
+    );
+    let t1114 = T::fmuladd(
+        -p.l8,
+        t1107,
+        T::fmuladd(-p.izz8, t177, T::fmuladd(t176, t1110, -t198)),
+    );
+    let t1115 = T::fmuladd(s_q8, t1109, t205) - T::fmuladd(c_q8, t1108, t204);
+    let t1116 = T::fmuladd(-s_q8, t1108, t202) - T::fmuladd(c_q8, t1109, -t203);
+    let t1117 = T::fmuladd(c_q8, t1112, -t209) - T::fmuladd(s_q8, t1114, t210);
+    let t1118 = T::fmuladd(-t26, t1116, t1113);
+    let t1119 = T::fmuladd(
+        -t26,
+        t1107,
+        T::fmuladd(s_q8, t1112, t207) + T::fmuladd(c_q8, t1114, -t208),
+    );
+    let t1120 = T::fmuladd(s_q7, t1115, c_q7 * t1107);
+    let t1121 = T::fmuladd(-s_q7, t1107, c_q7 * t1115);
+    let t1122 = T::fmuladd(c_q7, t1117, s_q7 * t1118);
+    let t1123 = T::fmuladd(-t25, t1116, T::fmuladd(-s_q7, t1117, c_q7 * t1118));
+    let t1124 = T::fmuladd(-t25, t1120, t1119);
+    let t1125 = T::fmuladd(-s_q6, t1116, c_q6 * t1121);
+    let t1126 = T::fmuladd(c_q6, t1116, s_q6 * t1121);
+    let t1127 = T::fmuladd(-s_q6, t1124, c_q6 * t1122);
+    let t1128 = T::fmuladd(-t24, t1126, t1123);
+    let t1129 = T::fmuladd(-t24, t1120, T::fmuladd(c_q6, t1124, s_q6 * t1122));
+    let t1130 = T::fmuladd(s_q5, t1125, c_q5 * t1120);
+    let t1131 = T::fmuladd(-s_q5, t1120, c_q5 * t1125);
+    let t1132 = T::fmuladd(c_q5, t1127, s_q5 * t1128);
+    let t1133 = T::fmuladd(-t23, t1126, T::fmuladd(-s_q5, t1127, c_q5 * t1128));
+    let t1134 = T::fmuladd(-t23, t1130, t1129);
+    let t1135 = T::fmuladd(c_q4, t1126, s_q4 * t1131);
+    let t1136 = T::fmuladd(-s_q4, t1134, c_q4 * t1132);
+    let t1137 = T::fmuladd(-t22, t1135, t1133);
+    let t1138 = T::fmuladd(-t22, t1130, T::fmuladd(c_q4, t1134, s_q4 * t1132));
+    let t1139 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t1126, c_q4 * t1131), c_q3 * t1130);
     let t1140 = t33 + t33;
     let t1141 = s_q2 * t1140;
-    let t1142 = p.m2 * (p.l2 * t12 + s_q2 * t39);
+    let t1142 = p.m2 * T::fmuladd(s_q2, t39, p.l2 * t12);
     let t1143 = s_q2 * p.iyy2;
     let t1144 = c_q2 * p.izz2;
-    let t1145 = s_q3 * t13 + t1 * dq3;
-    let t1146 = c_q3 * t13 - t0 * dq3;
+    let t1145 = T::fmuladd(t1, dq3, s_q3 * t13);
+    let t1146 = T::fmuladd(-t0, dq3, c_q3 * t13);
     let t1147 = c_q2 * t21;
-    let t1148 = t12 * t21 + s_q2 * t52;
-    let t1149 = c_q2 * t1140 + (c_q2 * t51 + t30 * t1147);
-    let t1150 = t1141 + (s_q2 * t51 + t29 * t1147);
-    let t1151 = s_q3 * t1149 - c_q3 * t1148;
-    let t1152 = s_q3 * t1148 + c_q3 * t1149;
+    let t1148 = T::fmuladd(s_q2, t52, t12 * t21);
+    let t1149 = T::fmuladd(c_q2, t1140, T::fmuladd(t30, t1147, c_q2 * t51));
+    let t1150 = t1141 + T::fmuladd(t29, t1147, s_q2 * t51);
+    let t1151 = T::fmuladd(-c_q3, t1148, s_q3 * t1149);
+    let t1152 = T::fmuladd(c_q3, t1149, s_q3 * t1148);
     let t1153 = c_q2 * p.l3;
-    let t1154 = p.m3 * (t1151 - p.l3 * t12 - (t1 * t61 + t14 * t46));
-    let t1155 = p.m3 * (t1 * t60 + t46 * t1153 + (t1150 + p.l3 * t1145));
+    let t1154 = p.m3 * (T::fmuladd(-p.l3, t12, t1151) - T::fmuladd(t14, t46, t1 * t61));
+    let t1155 = p.m3
+        * (T::fmuladd(t46, t1153, t1 * t60) + T::fmuladd(p.l3, t1145, t1150));
     let t1156 = t0 * p.ixx3;
     let t1157 = t1 * p.iyy3;
     let t1158 = c_q2 * p.izz3;
-    let t1159 = c_q4 * t1146 - s_q4 * t12 + t3 * dq4;
-    let t1160 = c_q4 * t12 + s_q4 * t1146 + t2 * dq4;
+    let t1159 = T::fmuladd(t3, dq4, T::fmuladd(-s_q4, t12, c_q4 * t1146));
+    let t1160 = T::fmuladd(t2, dq4, T::fmuladd(s_q4, t1146, c_q4 * t12));
     let t1161 = c_q2 * t22;
     let t1162 = t0 * t22;
-    let t1163 = t1151 - t12 * t22 - (t1 * t77 + t46 * t1162);
-    let t1164 = t1152 + (c_q2 * t76 + t47 * t1161 + (t0 * t77 + t45 * t1162));
-    let t1165 = t1 * t76 + t46 * t1161 + (t1150 + t22 * t1145);
-    let t1166 = c_q4 * t1164 - s_q4 * t1165;
-    let t1167 = s_q4 * t1164 + c_q4 * t1165;
+    let t1163 = T::fmuladd(-t12, t22, t1151) - T::fmuladd(t46, t1162, t1 * t77);
+    let t1164 = t1152
+        + (T::fmuladd(t47, t1161, c_q2 * t76) + T::fmuladd(t45, t1162, t0 * t77));
+    let t1165 = T::fmuladd(t46, t1161, t1 * t76) + T::fmuladd(t22, t1145, t1150);
+    let t1166 = T::fmuladd(-s_q4, t1165, c_q4 * t1164);
+    let t1167 = T::fmuladd(c_q4, t1165, s_q4 * t1164);
     let t1168 = t0 * p.l4;
-    let t1169 = p.m4 * (t1163 - p.l4 * t1160 - (t2 * t86 + t70 * t1168));
-    let t1170 = p.m4 * (t2 * t85 + t15 * t70 + (t1167 + p.l4 * t1145));
+    let t1169 = p.m4
+        * (T::fmuladd(-p.l4, t1160, t1163) - T::fmuladd(t70, t1168, t2 * t86));
+    let t1170 = p.m4 * (T::fmuladd(t15, t70, t2 * t85) + T::fmuladd(p.l4, t1145, t1167));
     let t1171 = t0 * p.ixx4;
     let t1172 = t2 * p.iyy4;
     let t1173 = t3 * p.izz4;
-    let t1174 = c_q5 * t1145 + s_q5 * t1159 + t5 * dq5;
-    let t1175 = c_q5 * t1159 - s_q5 * t1145 - t4 * dq5;
+    let t1174 = T::fmuladd(t5, dq5, T::fmuladd(s_q5, t1159, c_q5 * t1145));
+    let t1175 = T::fmuladd(-t4, dq5, T::fmuladd(-s_q5, t1145, c_q5 * t1159));
     let t1176 = t3 * t23;
     let t1177 = t0 * t23;
-    let t1178 = t1163 - t23 * t1160 - (t2 * t103 + t70 * t1177);
-    let t1179 = t1166 + (t3 * t102 + t71 * t1176 + (t0 * t103 + t72 * t1177));
-    let t1180 = t2 * t102 + t70 * t1176 + (t1167 + t23 * t1145);
-    let t1181 = c_q5 * t1178 + s_q5 * t1179;
-    let t1182 = c_q5 * t1179 - s_q5 * t1178;
+    let t1178 = T::fmuladd(-t23, t1160, t1163) - T::fmuladd(t70, t1177, t2 * t103);
+    let t1179 = t1166
+        + (T::fmuladd(t71, t1176, t3 * t102) + T::fmuladd(t72, t1177, t0 * t103));
+    let t1180 = T::fmuladd(t70, t1176, t2 * t102) + T::fmuladd(t23, t1145, t1167);
+    let t1181 = T::fmuladd(s_q5, t1179, c_q5 * t1178);
+    let t1182 = T::fmuladd(-s_q5, t1178, c_q5 * t1179);
     let t1183 = t3 * p.l5;
-    let t1184 = p.m5 * (t1181 - p.l5 * t1160 - (t5 * t112 + t16 * t97));
-    let t1185 = p.m5 * (t5 * t111 + t97 * t1183 + (t1180 + p.l5 * t1174));
+    let t1184 = p.m5
+        * (T::fmuladd(-p.l5, t1160, t1181) - T::fmuladd(t16, t97, t5 * t112));
+    let t1185 = p.m5
+        * (T::fmuladd(t97, t1183, t5 * t111) + T::fmuladd(p.l5, t1174, t1180));
     let t1186 = t4 * p.ixx5;
     let t1187 = t5 * p.iyy5;
     let t1188 = t3 * p.izz5;
-    let t1189 = c_q6 * t1175 - s_q6 * t1160 + t7 * dq6;
-    let t1190 = s_q6 * t1175 + c_q6 * t1160 + t6 * dq6;
+    let t1189 = T::fmuladd(t7, dq6, T::fmuladd(-s_q6, t1160, c_q6 * t1175));
+    let t1190 = T::fmuladd(t6, dq6, T::fmuladd(c_q6, t1160, s_q6 * t1175));
     let t1191 = t3 * t24;
     let t1192 = t4 * t24;
-    let t1193 = t1181 - t24 * t1160 - (t5 * t129 + t97 * t1192);
-    let t1194 = t1182 + (t3 * t128 + t98 * t1191 + (t4 * t129 + t96 * t1192));
-    let t1195 = t5 * t128 + t97 * t1191 + (t1180 + t24 * t1174);
-    let t1196 = c_q6 * t1194 - s_q6 * t1195;
-    let t1197 = s_q6 * t1194 + c_q6 * t1195;
+    let t1193 = T::fmuladd(-t24, t1160, t1181) - T::fmuladd(t97, t1192, t5 * t129);
+    let t1194 = t1182
+        + (T::fmuladd(t98, t1191, t3 * t128) + T::fmuladd(t96, t1192, t4 * t129));
+    let t1195 = T::fmuladd(t97, t1191, t5 * t128) + T::fmuladd(t24, t1174, t1180);
+    let t1196 = T::fmuladd(-s_q6, t1195, c_q6 * t1194);
+    let t1197 = T::fmuladd(c_q6, t1195, s_q6 * t1194);
     let t1198 = t4 * p.l6;
-    let t1199 = p.m6 * (t1193 - p.l6 * t1190 - (t6 * t138 + t122 * t1198));
-    let t1200 = p.m6 * (t6 * t137 + t17 * t122 + (t1197 + p.l6 * t1174));
+    let t1199 = p.m6
+        * (T::fmuladd(-p.l6, t1190, t1193) - T::fmuladd(t122, t1198, t6 * t138));
+    let t1200 = p.m6
+        * (T::fmuladd(t17, t122, t6 * t137) + T::fmuladd(p.l6, t1174, t1197));
     let t1201 = t4 * p.ixx6;
     let t1202 = t6 * p.iyy6;
     let t1203 = t7 * p.izz6;
-    let t1204 = c_q7 * t1174 + s_q7 * t1189 + t9 * dq7;
-    let t1205 = c_q7 * t1189 - s_q7 * t1174 - t8 * dq7;
+    let t1204 = T::fmuladd(t9, dq7, T::fmuladd(s_q7, t1189, c_q7 * t1174));
+    let t1205 = T::fmuladd(-t8, dq7, T::fmuladd(-s_q7, t1174, c_q7 * t1189));
     let t1206 = t7 * t25;
     let t1207 = t4 * t25;
-    let t1208 = t1193 - t25 * t1190 - (t6 * t155 + t122 * t1207);
-    let t1209 = t1196 + (t7 * t154 + t123 * t1206 + (t4 * t155 + t124 * t1207));
-    let t1210 = t6 * t154 + t122 * t1206 + (t1197 + t25 * t1174);
-    let t1211 = c_q7 * t1208 + s_q7 * t1209;
-    let t1212 = c_q7 * t1209 - s_q7 * t1208;
+    let t1208 = T::fmuladd(-t25, t1190, t1193) - T::fmuladd(t122, t1207, t6 * t155);
+    let t1209 = t1196
+        + (T::fmuladd(t123, t1206, t7 * t154) + T::fmuladd(t124, t1207, t4 * t155));
+    let t1210 = T::fmuladd(t122, t1206, t6 * t154) + T::fmuladd(t25, t1174, t1197);
+    let t1211 = T::fmuladd(s_q7, t1209, c_q7 * t1208);
+    let t1212 = T::fmuladd(-s_q7, t1208, c_q7 * t1209);
     let t1213 = t7 * p.l7;
-    let t1214 = p.m7 * (t1211 - p.l7 * t1190 - (t9 * t164 + t18 * t149));
-    let t1215 = p.m7 * (t9 * t163 + t149 * t1213 + (t1210 + p.l7 * t1204));
+    let t1214 = p.m7
+        * (T::fmuladd(-p.l7, t1190, t1211) - T::fmuladd(t18, t149, t9 * t164));
+    let t1215 = p.m7
+        * (T::fmuladd(t149, t1213, t9 * t163) + T::fmuladd(p.l7, t1204, t1210));
     let t1216 = t8 * p.ixx7;
     let t1217 = t9 * p.iyy7;
     let t1218 = t7 * p.izz7;
-    let t1219 = s_q8 * t1205 + c_q8 * t1190 + t10 * dq8;
+    let t1219 = T::fmuladd(t10, dq8, T::fmuladd(c_q8, t1190, s_q8 * t1205));
     let t1220 = t7 * t26;
     let t1221 = t8 * t26;
-    let t1222 = t1212 + (t7 * t180 + t150 * t1220 + (t8 * t181 + t148 * t1221));
-    let t1223 = t9 * t180 + t149 * t1220 + (t1210 + t26 * t1204);
+    let t1222 = t1212
+        + (T::fmuladd(t150, t1220, t7 * t180) + T::fmuladd(t148, t1221, t8 * t181));
+    let t1223 = T::fmuladd(t149, t1220, t9 * t180) + T::fmuladd(t26, t1204, t1210);
     let t1224 = t8 * p.l8;
     let t1225 = p.m8
-        * (t1211 - t26 * t1190 - (t9 * t181 + t149 * t1221) - p.l8 * t1219
-            - (t10 * t189 + t174 * t1224));
+        * (T::fmuladd(
+            -p.l8,
+            t1219,
+            T::fmuladd(-t26, t1190, t1211) - T::fmuladd(t149, t1221, t9 * t181),
+        ) - T::fmuladd(t174, t1224, t10 * t189));
     let t1226 = p.m8
-        * (c_q8 * t1222 - s_q8 * t1223
-            + (t11 * t188 + t19 * t175 + (t8 * t189 + t176 * t1224)));
+        * (T::fmuladd(-s_q8, t1223, c_q8 * t1222)
+            + (T::fmuladd(t19, t175, t11 * t188) + T::fmuladd(t176, t1224, t8 * t189)));
     let t1227 = p.m8
-        * (t10 * t188 + t19 * t174 + (s_q8 * t1222 + c_q8 * t1223 + p.l8 * t1204));
+        * (T::fmuladd(t19, t174, t10 * t188)
+            + T::fmuladd(p.l8, t1204, T::fmuladd(c_q8, t1223, s_q8 * t1222)));
     let t1228 = t8 * p.ixx8;
     let t1229 = t10 * p.iyy8;
     let t1230 = t11 * p.izz8;
-    let t1231 = p.iyy8 * (c_q8 * t1205 - s_q8 * t1190 + t11 * dq8)
-        + (t11 * t195 + t175 * t1228 - (t8 * t197 + t176 * t1230));
-    let t1232 = p.l8 * t1227
-        + (p.ixx8 * t1204 + (t10 * t197 + t174 * t1230 - (t11 * t196 + t175 * t1229)));
-    let t1233 = p.l8 * t1225
-        + (t8 * t196 + t176 * t1229 - (t10 * t195 + t174 * t1228) - p.izz8 * t1219);
-    let t1234 = s_q8 * t1226 - c_q8 * t1227;
+    let t1231 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(t11, dq8, T::fmuladd(-s_q8, t1190, c_q8 * t1205)),
+        T::fmuladd(t175, t1228, t11 * t195) - T::fmuladd(t176, t1230, t8 * t197),
+    );
+    let t1232 = T::fmuladd(
+        p.l8,
+        t1227,
+        T::fmuladd(
+            p.ixx8,
+            t1204,
+            T::fmuladd(t174, t1230, t10 * t197) - T::fmuladd(t175, t1229, t11 * t196),
+        ),
+    );
+    let t1233 = T::fmuladd(
+        p.l8,
+        t1225,
+        T::fmuladd(
+            -p.izz8,
+            t1219,
+            T::fmuladd(t176, t1229, t8 * t196) - T::fmuladd(t174, t1228, t10 * t195),
+        ),
+    );
+    let t1234 = T::fmuladd(-c_q8, t1227, s_q8 * t1226);
     let t1235 = t1214 + t1225;
-    let t1236 = p.m7 * (t1212 + (t7 * t163 + t150 * t1213 + (t8 * t164 + t18 * t148)))
-        + (c_q8 * t1226 + s_q8 * t1227);
+    let t1236 = T::fmuladd(
+        p.m7,
+        t1212 + (T::fmuladd(t150, t1213, t7 * t163) + T::fmuladd(t18, t148, t8 * t164)),
+        T::fmuladd(s_q8, t1227, c_q8 * t1226),
+    );
     let t1237 = t1234 - t1215;
-    let t1238 = p.l7 * t1215
-        + (p.ixx7 * t1204 + (t9 * t171 + t149 * t1218 - (t7 * t170 + t150 * t1217)))
-        + (t1232 - t26 * t1234);
-    let t1239 = p.iyy7 * t1205 + (t7 * t169 + t150 * t1216 - (t8 * t171 + t148 * t1218))
-        + (c_q8 * t1231 - s_q8 * t1233);
-    let t1240 = p.l7 * t1214
-        + (t8 * t170 + t148 * t1217 - (t9 * t169 + t149 * t1216) - p.izz7 * t1190)
-        + (s_q8 * t1231 + c_q8 * t1233 + t26 * t1225);
-    let t1241 = c_q7 * t1235 - s_q7 * t1236;
+    let t1238 = T::fmuladd(
+        p.l7,
+        t1215,
+        T::fmuladd(
+            p.ixx7,
+            t1204,
+            T::fmuladd(t149, t1218, t9 * t171) - T::fmuladd(t150, t1217, t7 * t170),
+        ),
+    ) + T::fmuladd(-t26, t1234, t1232);
+    let t1239 = T::fmuladd(
+        p.iyy7,
+        t1205,
+        T::fmuladd(t150, t1216, t7 * t169) - T::fmuladd(t148, t1218, t8 * t171),
+    ) + T::fmuladd(-s_q8, t1233, c_q8 * t1231);
+    let t1240 = T::fmuladd(
+        p.l7,
+        t1214,
+        T::fmuladd(
+            -p.izz7,
+            t1190,
+            T::fmuladd(t148, t1217, t8 * t170) - T::fmuladd(t149, t1216, t9 * t169),
+        ),
+    ) + T::fmuladd(t26, t1225, T::fmuladd(c_q8, t1233, s_q8 * t1231));
+    let t1241 = T::fmuladd(-s_q7, t1236, c_q7 * t1235);
     let t1242 = t1199 + t1241;
-    let t1243 = p.m6 * (t1196 + (t7 * t137 + t17 * t123 + (t4 * t138 + t124 * t1198)))
-        + (s_q7 * t1235 + c_q7 * t1236);
+    let t1243 = T::fmuladd(
+        p.m6,
+        t1196 + (T::fmuladd(t17, t123, t7 * t137) + T::fmuladd(t124, t1198, t4 * t138)),
+        T::fmuladd(c_q7, t1236, s_q7 * t1235),
+    );
     let t1244 = t1237 - t1200;
-    let t1245 = p.l6 * t1200
-        + (p.ixx6 * t1174 + (t6 * t145 + t122 * t1203 - (t7 * t144 + t123 * t1202)))
-        + (c_q7 * t1238 - s_q7 * t1239 - t25 * t1237);
-    let t1246 = p.iyy6 * t1189 + (t7 * t143 + t123 * t1201 - (t4 * t145 + t124 * t1203))
-        + (s_q7 * t1238 + c_q7 * t1239);
-    let t1247 = p.l6 * t1199
-        + (t4 * t144 + t124 * t1202 - (t6 * t143 + t122 * t1201) - p.izz6 * t1190)
-        + (t1240 + t25 * t1241);
-    let t1248 = s_q6 * t1243 + c_q6 * t1244;
+    let t1245 = T::fmuladd(
+        p.l6,
+        t1200,
+        T::fmuladd(
+            p.ixx6,
+            t1174,
+            T::fmuladd(t122, t1203, t6 * t145) - T::fmuladd(t123, t1202, t7 * t144),
+        ),
+    ) + T::fmuladd(-t25, t1237, T::fmuladd(-s_q7, t1239, c_q7 * t1238));
+    let t1246 = T::fmuladd(
+        p.iyy6,
+        t1189,
+        T::fmuladd(t123, t1201, t7 * t143) - T::fmuladd(t124, t1203, t4 * t145),
+    ) + T::fmuladd(c_q7, t1239, s_q7 * t1238);
+    let t1247 = T::fmuladd(
+        p.l6,
+        t1199,
+        T::fmuladd(
+            -p.izz6,
+            t1190,
+            T::fmuladd(t124, t1202, t4 * t144) - T::fmuladd(t122, t1201, t6 * t143),
+        ),
+    ) + T::fmuladd(t25, t1241, t1240);
+    let t1248 = T::fmuladd(c_q6, t1244, s_q6 * t1243);
     let t1249 = t1184 + t1242;
-    let t1250 = p.m5 * (t1182 + (t3 * t111 + t98 * t1183 + (t4 * t112 + t16 * t96)))
-        + (c_q6 * t1243 - s_q6 * t1244);
+    let t1250 = T::fmuladd(
+        p.m5,
+        t1182 + (T::fmuladd(t98, t1183, t3 * t111) + T::fmuladd(t16, t96, t4 * t112)),
+        T::fmuladd(-s_q6, t1244, c_q6 * t1243),
+    );
     let t1251 = t1248 - t1185;
-    let t1252 = p.l5 * t1185
-        + (p.ixx5 * t1174 + (t5 * t119 + t97 * t1188 - (t3 * t118 + t98 * t1187)))
-        + (t1245 - t24 * t1248);
-    let t1253 = p.iyy5 * t1175 + (t3 * t117 + t98 * t1186 - (t4 * t119 + t96 * t1188))
-        + (c_q6 * t1246 - s_q6 * t1247);
-    let t1254 = p.l5 * t1184
-        + (t4 * t118 + t96 * t1187 - (t5 * t117 + t97 * t1186) - p.izz5 * t1160)
-        + (s_q6 * t1246 + c_q6 * t1247 + t24 * t1242);
-    let t1255 = c_q5 * t1249 - s_q5 * t1250;
+    let t1252 = T::fmuladd(
+        p.l5,
+        t1185,
+        T::fmuladd(
+            p.ixx5,
+            t1174,
+            T::fmuladd(t97, t1188, t5 * t119) - T::fmuladd(t98, t1187, t3 * t118),
+        ),
+    ) + T::fmuladd(-t24, t1248, t1245);
+    let t1253 = T::fmuladd(
+        p.iyy5,
+        t1175,
+        T::fmuladd(t98, t1186, t3 * t117) - T::fmuladd(t96, t1188, t4 * t119),
+    ) + T::fmuladd(-s_q6, t1247, c_q6 * t1246);
+    let t1254 = T::fmuladd(
+        p.l5,
+        t1184,
+        T::fmuladd(
+            -p.izz5,
+            t1160,
+            T::fmuladd(t96, t1187, t4 * t118) - T::fmuladd(t97, t1186, t5 * t117),
+        ),
+    ) + T::fmuladd(t24, t1242, T::fmuladd(c_q6, t1247, s_q6 * t1246));
+    let t1255 = T::fmuladd(-s_q5, t1250, c_q5 * t1249);
     let t1256 = t1169 + t1255;
-    let t1257 = p.m4 * (t1166 + (t3 * t85 + t15 * t71 + (t0 * t86 + t72 * t1168)))
-        + (s_q5 * t1249 + c_q5 * t1250);
+    let t1257 = T::fmuladd(
+        p.m4,
+        t1166 + (T::fmuladd(t15, t71, t3 * t85) + T::fmuladd(t72, t1168, t0 * t86)),
+        T::fmuladd(c_q5, t1250, s_q5 * t1249),
+    );
     let t1258 = t1251 - t1170;
-    let t1259 = p.l4 * t1170
-        + (p.ixx4 * t1145 + (t2 * t93 + t70 * t1173 - (t3 * t92 + t71 * t1172)))
-        + (c_q5 * t1252 - s_q5 * t1253 - t23 * t1251);
-    let t1260 = p.iyy4 * t1159 + (t3 * t91 + t71 * t1171 - (t0 * t93 + t72 * t1173))
-        + (s_q5 * t1252 + c_q5 * t1253);
-    let t1261 = p.l4 * t1169
-        + (t0 * t92 + t72 * t1172 - (t2 * t91 + t70 * t1171) - p.izz4 * t1160)
-        + (t1254 + t23 * t1255);
-    let t1262 = s_q4 * t1257 + c_q4 * t1258;
-    let t1263 = p.l3 * t1155
-        + (p.ixx3 * t1145 + (t1 * t67 + t46 * t1158 - (c_q2 * t66 + t47 * t1157)))
-        + (t1259 - t22 * t1262);
-    let t1264 = p.iyy3 * t1146 + (c_q2 * t65 + t47 * t1156 - (t0 * t67 + t45 * t1158))
-        + (c_q4 * t1260 - s_q4 * t1261);
-    let t1265 = p.l3 * t1154
-        + (t0 * t66 + t45 * t1157 - (t1 * t65 + t46 * t1156) - t12 * p.izz3)
-        + (s_q4 * t1260 + c_q4 * t1261 + t22 * t1256);
-    let t1266 = c_q3 * (t1154 + t1256)
-        - s_q3
-            * (p.m3 * (t1152 + (c_q2 * t60 + t47 * t1153 + (t0 * t61 + t14 * t45)))
-                + (c_q4 * t1257 - s_q4 * t1258));
+    let t1259 = T::fmuladd(
+        p.l4,
+        t1170,
+        T::fmuladd(
+            p.ixx4,
+            t1145,
+            T::fmuladd(t70, t1173, t2 * t93) - T::fmuladd(t71, t1172, t3 * t92),
+        ),
+    ) + T::fmuladd(-t23, t1251, T::fmuladd(-s_q5, t1253, c_q5 * t1252));
+    let t1260 = T::fmuladd(
+        p.iyy4,
+        t1159,
+        T::fmuladd(t71, t1171, t3 * t91) - T::fmuladd(t72, t1173, t0 * t93),
+    ) + T::fmuladd(c_q5, t1253, s_q5 * t1252);
+    let t1261 = T::fmuladd(
+        p.l4,
+        t1169,
+        T::fmuladd(
+            -p.izz4,
+            t1160,
+            T::fmuladd(t72, t1172, t0 * t92) - T::fmuladd(t70, t1171, t2 * t91),
+        ),
+    ) + T::fmuladd(t23, t1255, t1254);
+    let t1262 = T::fmuladd(c_q4, t1258, s_q4 * t1257);
+    let t1263 = T::fmuladd(
+        p.l3,
+        t1155,
+        T::fmuladd(
+            p.ixx3,
+            t1145,
+            T::fmuladd(t46, t1158, t1 * t67) - T::fmuladd(t47, t1157, c_q2 * t66),
+        ),
+    ) + T::fmuladd(-t22, t1262, t1259);
+    let t1264 = T::fmuladd(
+        p.iyy3,
+        t1146,
+        T::fmuladd(t47, t1156, c_q2 * t65) - T::fmuladd(t45, t1158, t0 * t67),
+    ) + T::fmuladd(-s_q4, t1261, c_q4 * t1260);
+    let t1265 = T::fmuladd(
+        p.l3,
+        t1154,
+        T::fmuladd(
+            -t12,
+            p.izz3,
+            T::fmuladd(t45, t1157, t0 * t66) - T::fmuladd(t46, t1156, t1 * t65),
+        ),
+    ) + T::fmuladd(t22, t1256, T::fmuladd(c_q4, t1261, s_q4 * t1260));
+    let t1266 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t1152
+                + (T::fmuladd(t47, t1153, c_q2 * t60) + T::fmuladd(t14, t45, t0 * t61)),
+            T::fmuladd(-s_q4, t1258, c_q4 * t1257),
+        ),
+        c_q3 * (t1154 + t1256),
+    );
     let t1267 = p.m2 * (t509 + t509);
-    let t1268 = t513 - s_q3 * dq3;
-    let t1269 = t514 - c_q3 * dq3;
+    let t1268 = T::fmuladd(-s_q3, dq3, t513);
+    let t1269 = T::fmuladd(-c_q3, dq3, t514);
     let t1270 = t52 + t52;
     let t1271 = t517 + t517;
-    let t1272 = s_q3 * t1270 - c_q3 * t1271;
-    let t1273 = s_q3 * t1271 + c_q3 * t1270;
+    let t1272 = T::fmuladd(-c_q3, t1271, s_q3 * t1270);
+    let t1273 = T::fmuladd(c_q3, t1270, s_q3 * t1271);
     let t1274 = c_q3 * p.l3;
-    let t1275 = p.m3 * (t1272 - t523 - (t46 * t1274 - s_q3 * t61));
-    let t1276 = p.m3 * (p.l3 * t1268 - s_q3 * t60);
+    let t1275 = p.m3 * (t1272 - t523 - T::fmuladd(-s_q3, t61, t46 * t1274));
+    let t1276 = p.m3 * T::fmuladd(-s_q3, t60, p.l3 * t1268);
     let t1277 = c_q3 * p.ixx3;
     let t1278 = s_q3 * p.iyy3;
     let t1279 = s_q3 * c_q4;
     let t1280 = s_q3 * s_q4;
-    let t1281 = c_q4 * t1269 - t530 + dq4 * t1280;
-    let t1282 = dq4 * t1279 - (t532 + s_q4 * t1269);
+    let t1281 = T::fmuladd(dq4, t1280, T::fmuladd(c_q4, t1269, -t530));
+    let t1282 = T::fmuladd(dq4, t1279, -T::fmuladd(s_q4, t1269, t532));
     let t1283 = c_q3 * t22;
-    let t1284 = t1272 - t536 - (t46 * t1283 - s_q3 * t77);
-    let t1285 = t1273 + (c_q3 * t77 + t45 * t1283);
-    let t1286 = t22 * t1268 - s_q3 * t76;
-    let t1287 = c_q4 * t1285 - s_q4 * t1286;
-    let t1288 = s_q4 * t1285 + c_q4 * t1286;
+    let t1284 = t1272 - t536 - T::fmuladd(-s_q3, t77, t46 * t1283);
+    let t1285 = t1273 + T::fmuladd(t45, t1283, c_q3 * t77);
+    let t1286 = T::fmuladd(-s_q3, t76, t22 * t1268);
+    let t1287 = T::fmuladd(-s_q4, t1286, c_q4 * t1285);
+    let t1288 = T::fmuladd(c_q4, t1286, s_q4 * t1285);
     let t1289 = p.l4 * t1280;
     let t1290 = c_q3 * p.l4;
-    let t1291 = p.m4 * (t1284 + p.l4 * t1282 - (t70 * t1290 - t86 * t1279));
-    let t1292 = p.m4 * (t70 * t1289 - t85 * t1279 + (t1288 + p.l4 * t1268));
+    let t1291 = p.m4
+        * (T::fmuladd(p.l4, t1282, t1284) - T::fmuladd(-t86, t1279, t70 * t1290));
+    let t1292 = p.m4
+        * (T::fmuladd(-t85, t1279, t70 * t1289) + T::fmuladd(p.l4, t1268, t1288));
     let t1293 = c_q3 * p.ixx4;
     let t1294 = p.iyy4 * t1279;
     let t1295 = p.izz4 * t1280;
-    let t1296 = c_q3 * c_q5 - s_q5 * t1279;
-    let t1297 = c_q3 * s_q5 + c_q5 * t1279;
-    let t1298 = c_q5 * t1268 + s_q5 * t1281 - dq5 * t1297;
-    let t1299 = c_q5 * t1281 - s_q5 * t1268 - dq5 * t1296;
+    let t1296 = T::fmuladd(-s_q5, t1279, c_q3 * c_q5);
+    let t1297 = T::fmuladd(c_q5, t1279, c_q3 * s_q5);
+    let t1298 = T::fmuladd(-dq5, t1297, T::fmuladd(s_q5, t1281, c_q5 * t1268));
+    let t1299 = T::fmuladd(-dq5, t1296, T::fmuladd(-s_q5, t1268, c_q5 * t1281));
     let t1300 = t23 * t1280;
     let t1301 = c_q3 * t23;
-    let t1302 = t1284 + t23 * t1282 - (t70 * t1301 - t103 * t1279);
-    let t1303 = t1287 + (t102 * t1280 + t71 * t1300 + (c_q3 * t103 + t72 * t1301));
-    let t1304 = t70 * t1300 - t102 * t1279 + (t1288 + t23 * t1268);
-    let t1305 = c_q5 * t1302 + s_q5 * t1303;
-    let t1306 = c_q5 * t1303 - s_q5 * t1302;
+    let t1302 = T::fmuladd(t23, t1282, t1284) - T::fmuladd(-t103, t1279, t70 * t1301);
+    let t1303 = t1287
+        + (T::fmuladd(t71, t1300, t102 * t1280) + T::fmuladd(t72, t1301, c_q3 * t103));
+    let t1304 = T::fmuladd(-t102, t1279, t70 * t1300) + T::fmuladd(t23, t1268, t1288);
+    let t1305 = T::fmuladd(s_q5, t1303, c_q5 * t1302);
+    let t1306 = T::fmuladd(-s_q5, t1302, c_q5 * t1303);
     let t1307 = p.l5 * t1280;
     let t1308 = p.l5 * t1296;
-    let t1309 = p.m5 * (t1305 + p.l5 * t1282 - (t97 * t1308 - t112 * t1297));
-    let t1310 = p.m5 * (t97 * t1307 - t111 * t1297 + (t1304 + p.l5 * t1298));
+    let t1309 = p.m5
+        * (T::fmuladd(p.l5, t1282, t1305) - T::fmuladd(-t112, t1297, t97 * t1308));
+    let t1310 = p.m5
+        * (T::fmuladd(-t111, t1297, t97 * t1307) + T::fmuladd(p.l5, t1298, t1304));
     let t1311 = p.ixx5 * t1296;
     let t1312 = p.iyy5 * t1297;
     let t1313 = p.izz5 * t1280;
-    let t1314 = s_q6 * t1280 - c_q6 * t1297;
-    let t1315 = s_q6 * t1297 + c_q6 * t1280;
-    let t1316 = c_q6 * t1299 + s_q6 * t1282 + dq6 * t1315;
-    let t1317 = c_q6 * t1282 - s_q6 * t1299 - dq6 * t1314;
+    let t1314 = T::fmuladd(-c_q6, t1297, s_q6 * t1280);
+    let t1315 = T::fmuladd(c_q6, t1280, s_q6 * t1297);
+    let t1316 = T::fmuladd(dq6, t1315, T::fmuladd(s_q6, t1282, c_q6 * t1299));
+    let t1317 = T::fmuladd(-dq6, t1314, T::fmuladd(-s_q6, t1299, c_q6 * t1282));
     let t1318 = t24 * t1280;
     let t1319 = t24 * t1296;
-    let t1320 = t1305 + t24 * t1282 - (t97 * t1319 - t129 * t1297);
-    let t1321 = t1306 + (t128 * t1280 + t98 * t1318 + (t129 * t1296 + t96 * t1319));
-    let t1322 = t97 * t1318 - t128 * t1297 + (t1304 + t24 * t1298);
-    let t1323 = c_q6 * t1321 - s_q6 * t1322;
-    let t1324 = s_q6 * t1321 + c_q6 * t1322;
+    let t1320 = T::fmuladd(t24, t1282, t1305) - T::fmuladd(-t129, t1297, t97 * t1319);
+    let t1321 = t1306
+        + (T::fmuladd(t98, t1318, t128 * t1280) + T::fmuladd(t96, t1319, t129 * t1296));
+    let t1322 = T::fmuladd(-t128, t1297, t97 * t1318) + T::fmuladd(t24, t1298, t1304);
+    let t1323 = T::fmuladd(-s_q6, t1322, c_q6 * t1321);
+    let t1324 = T::fmuladd(c_q6, t1322, s_q6 * t1321);
     let t1325 = p.l6 * t1315;
     let t1326 = p.l6 * t1296;
-    let t1327 = p.m6 * (t1320 + p.l6 * t1317 - (t138 * t1314 + t122 * t1326));
-    let t1328 = p.m6 * (t137 * t1314 + t122 * t1325 + (t1324 + p.l6 * t1298));
+    let t1327 = p.m6
+        * (T::fmuladd(p.l6, t1317, t1320) - T::fmuladd(t122, t1326, t138 * t1314));
+    let t1328 = p.m6
+        * (T::fmuladd(t122, t1325, t137 * t1314) + T::fmuladd(p.l6, t1298, t1324));
     let t1329 = p.ixx6 * t1296;
     let t1330 = p.iyy6 * t1314;
     let t1331 = p.izz6 * t1315;
-    let t1332 = c_q7 * t1296 + s_q7 * t1314;
-    let t1333 = c_q7 * t1314 - s_q7 * t1296;
-    let t1334 = c_q7 * t1298 + s_q7 * t1316 + dq7 * t1333;
-    let t1335 = c_q7 * t1316 - s_q7 * t1298 - dq7 * t1332;
+    let t1332 = T::fmuladd(s_q7, t1314, c_q7 * t1296);
+    let t1333 = T::fmuladd(-s_q7, t1296, c_q7 * t1314);
+    let t1334 = T::fmuladd(dq7, t1333, T::fmuladd(s_q7, t1316, c_q7 * t1298));
+    let t1335 = T::fmuladd(-dq7, t1332, T::fmuladd(-s_q7, t1298, c_q7 * t1316));
     let t1336 = t25 * t1315;
     let t1337 = t25 * t1296;
-    let t1338 = t1320 + t25 * t1317 - (t155 * t1314 + t122 * t1337);
-    let t1339 = t1323 + (t154 * t1315 + t123 * t1336 + (t155 * t1296 + t124 * t1337));
-    let t1340 = t154 * t1314 + t122 * t1336 + (t1324 + t25 * t1298);
-    let t1341 = c_q7 * t1338 + s_q7 * t1339;
-    let t1342 = c_q7 * t1339 - s_q7 * t1338;
+    let t1338 = T::fmuladd(t25, t1317, t1320) - T::fmuladd(t122, t1337, t155 * t1314);
+    let t1339 = t1323
+        + (T::fmuladd(t123, t1336, t154 * t1315)
+            + T::fmuladd(t124, t1337, t155 * t1296));
+    let t1340 = T::fmuladd(t122, t1336, t154 * t1314) + T::fmuladd(t25, t1298, t1324);
+    let t1341 = T::fmuladd(s_q7, t1339, c_q7 * t1338);
+    let t1342 = T::fmuladd(-s_q7, t1338, c_q7 * t1339);
     let t1343 = p.l7 * t1315;
     let t1344 = p.l7 * t1332;
-    let t1345 = p.m7 * (t1341 + p.l7 * t1317 - (t164 * t1333 + t149 * t1344));
-    let t1346 = p.m7 * (t163 * t1333 + t149 * t1343 + (t1340 + p.l7 * t1334));
+    let t1345 = p.m7
+        * (T::fmuladd(p.l7, t1317, t1341) - T::fmuladd(t149, t1344, t164 * t1333));
+    let t1346 = p.m7
+        * (T::fmuladd(t149, t1343, t163 * t1333) + T::fmuladd(p.l7, t1334, t1340));
     let t1347 = p.ixx7 * t1332;
     let t1348 = p.iyy7 * t1333;
     let t1349 = p.izz7 * t1315;
-    let t1350 = c_q8 * t1333 + s_q8 * t1315;
-    let t1351 = c_q8 * t1315 - s_q8 * t1333;
-    let t1352 = c_q8 * t1317 - s_q8 * t1335 - dq8 * t1350;
+    let t1350 = T::fmuladd(s_q8, t1315, c_q8 * t1333);
+    let t1351 = T::fmuladd(-s_q8, t1333, c_q8 * t1315);
+    let t1352 = T::fmuladd(-dq8, t1350, T::fmuladd(-s_q8, t1335, c_q8 * t1317));
     let t1353 = t26 * t1315;
     let t1354 = t26 * t1332;
-    let t1355 = t1342 + (t180 * t1315 + t150 * t1353 + (t181 * t1332 + t148 * t1354));
-    let t1356 = t180 * t1333 + t149 * t1353 + (t1340 + t26 * t1334);
+    let t1355 = t1342
+        + (T::fmuladd(t150, t1353, t180 * t1315)
+            + T::fmuladd(t148, t1354, t181 * t1332));
+    let t1356 = T::fmuladd(t149, t1353, t180 * t1333) + T::fmuladd(t26, t1334, t1340);
     let t1357 = p.l8 * t1351;
     let t1358 = p.l8 * t1332;
     let t1359 = p.m8
-        * (t1341 + t26 * t1317 - (t181 * t1333 + t149 * t1354) + p.l8 * t1352
-            - (t189 * t1350 + t174 * t1358));
+        * (T::fmuladd(
+            p.l8,
+            t1352,
+            T::fmuladd(t26, t1317, t1341) - T::fmuladd(t149, t1354, t181 * t1333),
+        ) - T::fmuladd(t174, t1358, t189 * t1350));
     let t1360 = p.m8
-        * (c_q8 * t1355 - s_q8 * t1356
-            + (t188 * t1351 + t175 * t1357 + (t189 * t1332 + t176 * t1358)));
+        * (T::fmuladd(-s_q8, t1356, c_q8 * t1355)
+            + (T::fmuladd(t175, t1357, t188 * t1351)
+                + T::fmuladd(t176, t1358, t189 * t1332)));
     let t1361 = p.m8
-        * (t188 * t1350 + t174 * t1357 + (s_q8 * t1355 + c_q8 * t1356 + p.l8 * t1334));
+        * (T::fmuladd(t174, t1357, t188 * t1350)
+            + T::fmuladd(p.l8, t1334, T::fmuladd(c_q8, t1356, s_q8 * t1355)));
     let t1362 = p.ixx8 * t1332;
     let t1363 = p.iyy8 * t1350;
     let t1364 = p.izz8 * t1351;
-    let t1365 = p.iyy8 * (c_q8 * t1335 + s_q8 * t1317 + dq8 * t1351)
-        + (t195 * t1351 + t175 * t1362 - (t197 * t1332 + t176 * t1364));
-    let t1366 = p.l8 * t1361
-        + (p.ixx8 * t1334
-            + (t197 * t1350 + t174 * t1364 - (t196 * t1351 + t175 * t1363)));
-    let t1367 = p.l8 * t1359
-        + (p.izz8 * t1352
-            + (t196 * t1332 + t176 * t1363 - (t195 * t1350 + t174 * t1362)));
-    let t1368 = s_q8 * t1360 - c_q8 * t1361;
+    let t1365 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t1351, T::fmuladd(s_q8, t1317, c_q8 * t1335)),
+        T::fmuladd(t175, t1362, t195 * t1351) - T::fmuladd(t176, t1364, t197 * t1332),
+    );
+    let t1366 = T::fmuladd(
+        p.l8,
+        t1361,
+        T::fmuladd(
+            p.ixx8,
+            t1334,
+            T::fmuladd(t174, t1364, t197 * t1350) - T::fmuladd(t175, t1363, t196 * t1351),
+        ),
+    );
+    let t1367 = T::fmuladd(
+        p.l8,
+        t1359,
+        T::fmuladd(
+            p.izz8,
+            t1352,
+            T::fmuladd(t176, t1363, t196 * t1332) - T::fmuladd(t174, t1362, t195 * t1350),
+        ),
+    );
+    let t1368 = T::fmuladd(-c_q8, t1361, s_q8 * t1360);
     let t1369 = t1345 + t1359;
-    let t1370 = p.m7
-        * (t1342 + (t163 * t1315 + t150 * t1343 + (t164 * t1332 + t148 * t1344)))
-        + (c_q8 * t1360 + s_q8 * t1361);
+    let t1370 = T::fmuladd(
+        p.m7,
+        t1342
+            + (T::fmuladd(t150, t1343, t163 * t1315)
+                + T::fmuladd(t148, t1344, t164 * t1332)),
+        T::fmuladd(s_q8, t1361, c_q8 * t1360),
+    );
     let t1371 = t1368 - t1346;
-    let t1372 = p.l7 * t1346
-        + (p.ixx7 * t1334
-            + (t171 * t1333 + t149 * t1349 - (t170 * t1315 + t150 * t1348)))
-        + (t1366 - t26 * t1368);
-    let t1373 = p.iyy7 * t1335
-        + (t169 * t1315 + t150 * t1347 - (t171 * t1332 + t148 * t1349))
-        + (c_q8 * t1365 - s_q8 * t1367);
-    let t1374 = p.l7 * t1345
-        + (p.izz7 * t1317
-            + (t170 * t1332 + t148 * t1348 - (t169 * t1333 + t149 * t1347)))
-        + (s_q8 * t1365 + c_q8 * t1367 + t26 * t1359);
-    let t1375 = c_q7 * t1369 - s_q7 * t1370;
+    let t1372 = T::fmuladd(
+        p.l7,
+        t1346,
+        T::fmuladd(
+            p.ixx7,
+            t1334,
+            T::fmuladd(t149, t1349, t171 * t1333) - T::fmuladd(t150, t1348, t170 * t1315),
+        ),
+    ) + T::fmuladd(-t26, t1368, t1366);
+    let t1373 = T::fmuladd(
+        p.iyy7,
+        t1335,
+        T::fmuladd(t150, t1347, t169 * t1315) - T::fmuladd(t148, t1349, t171 * t1332),
+    ) + T::fmuladd(-s_q8, t1367, c_q8 * t1365);
+    let t1374 = T::fmuladd(
+        p.l7,
+        t1345,
+        T::fmuladd(
+            p.izz7,
+            t1317,
+            T::fmuladd(t148, t1348, t170 * t1332) - T::fmuladd(t149, t1347, t169 * t1333),
+        ),
+    ) + T::fmuladd(t26, t1359, T::fmuladd(c_q8, t1367, s_q8 * t1365));
+    let t1375 = T::fmuladd(-s_q7, t1370, c_q7 * t1369);
     let t1376 = t1327 + t1375;
-    let t1377 = p.m6
-        * (t1323 + (t137 * t1315 + t123 * t1325 + (t138 * t1296 + t124 * t1326)))
-        + (s_q7 * t1369 + c_q7 * t1370);
+    let t1377 = T::fmuladd(
+        p.m6,
+        t1323
+            + (T::fmuladd(t123, t1325, t137 * t1315)
+                + T::fmuladd(t124, t1326, t138 * t1296)),
+        T::fmuladd(c_q7, t1370, s_q7 * t1369),
+    );
     let t1378 = t1371 - t1328;
-    let t1379 = p.l6 * t1328
-        + (p.ixx6 * t1298
-            + (t145 * t1314 + t122 * t1331 - (t144 * t1315 + t123 * t1330)))
-        + (c_q7 * t1372 - s_q7 * t1373 - t25 * t1371);
-    let t1380 = p.iyy6 * t1316
-        + (t143 * t1315 + t123 * t1329 - (t145 * t1296 + t124 * t1331))
-        + (s_q7 * t1372 + c_q7 * t1373);
-    let t1381 = p.l6 * t1327
-        + (p.izz6 * t1317
-            + (t144 * t1296 + t124 * t1330 - (t143 * t1314 + t122 * t1329)))
-        + (t1374 + t25 * t1375);
-    let t1382 = s_q6 * t1377 + c_q6 * t1378;
+    let t1379 = T::fmuladd(
+        p.l6,
+        t1328,
+        T::fmuladd(
+            p.ixx6,
+            t1298,
+            T::fmuladd(t122, t1331, t145 * t1314) - T::fmuladd(t123, t1330, t144 * t1315),
+        ),
+    ) + T::fmuladd(-t25, t1371, T::fmuladd(-s_q7, t1373, c_q7 * t1372));
+    let t1380 = T::fmuladd(
+        p.iyy6,
+        t1316,
+        T::fmuladd(t123, t1329, t143 * t1315) - T::fmuladd(t124, t1331, t145 * t1296),
+    ) + T::fmuladd(c_q7, t1373, s_q7 * t1372);
+    let t1381 = T::fmuladd(
+        p.l6,
+        t1327,
+        T::fmuladd(
+            p.izz6,
+            t1317,
+            T::fmuladd(t124, t1330, t144 * t1296) - T::fmuladd(t122, t1329, t143 * t1314),
+        ),
+    ) + T::fmuladd(t25, t1375, t1374);
+    let t1382 = T::fmuladd(c_q6, t1378, s_q6 * t1377);
     let t1383 = t1309 + t1376;
-    let t1384 = p.m5
-        * (t1306 + (t111 * t1280 + t98 * t1307 + (t112 * t1296 + t96 * t1308)))
-        + (c_q6 * t1377 - s_q6 * t1378);
+    let t1384 = T::fmuladd(
+        p.m5,
+        t1306
+            + (T::fmuladd(t98, t1307, t111 * t1280)
+                + T::fmuladd(t96, t1308, t112 * t1296)),
+        T::fmuladd(-s_q6, t1378, c_q6 * t1377),
+    );
     let t1385 = t1382 - t1310;
-    let t1386 = p.l5 * t1310
-        + (p.ixx5 * t1298 + (t97 * t1313 - t119 * t1297 - (t118 * t1280 - t98 * t1312)))
-        + (t1379 - t24 * t1382);
-    let t1387 = p.iyy5 * t1299
-        + (t117 * t1280 + t98 * t1311 - (t119 * t1296 + t96 * t1313))
-        + (c_q6 * t1380 - s_q6 * t1381);
-    let t1388 = p.l5 * t1309
-        + (p.izz5 * t1282 + (t118 * t1296 - t96 * t1312 - (t97 * t1311 - t117 * t1297)))
-        + (s_q6 * t1380 + c_q6 * t1381 + t24 * t1376);
-    let t1389 = c_q5 * t1383 - s_q5 * t1384;
+    let t1386 = T::fmuladd(
+        p.l5,
+        t1310,
+        T::fmuladd(
+            p.ixx5,
+            t1298,
+            T::fmuladd(-t119, t1297, t97 * t1313) - T::fmuladd(-t98, t1312, t118 * t1280),
+        ),
+    ) + T::fmuladd(-t24, t1382, t1379);
+    let t1387 = T::fmuladd(
+        p.iyy5,
+        t1299,
+        T::fmuladd(t98, t1311, t117 * t1280) - T::fmuladd(t96, t1313, t119 * t1296),
+    ) + T::fmuladd(-s_q6, t1381, c_q6 * t1380);
+    let t1388 = T::fmuladd(
+        p.l5,
+        t1309,
+        T::fmuladd(
+            p.izz5,
+            t1282,
+            T::fmuladd(-t96, t1312, t118 * t1296) - T::fmuladd(-t117, t1297, t97 * t1311),
+        ),
+    ) + T::fmuladd(t24, t1376, T::fmuladd(c_q6, t1381, s_q6 * t1380));
+    let t1389 = T::fmuladd(-s_q5, t1384, c_q5 * t1383);
     let t1390 = t1291 + t1389;
-    let t1391 = p.m4 * (t1287 + (t85 * t1280 + t71 * t1289 + (c_q3 * t86 + t72 * t1290)))
-        + (s_q5 * t1383 + c_q5 * t1384);
+    let t1391 = T::fmuladd(
+        p.m4,
+        t1287
+            + (T::fmuladd(t71, t1289, t85 * t1280) + T::fmuladd(t72, t1290, c_q3 * t86)),
+        T::fmuladd(c_q5, t1384, s_q5 * t1383),
+    );
     let t1392 = t1385 - t1292;
-    let t1393 = p.l4 * t1292
-        + (p.ixx4 * t1268 + (t70 * t1295 - t93 * t1279 - (t92 * t1280 - t71 * t1294)))
-        + (c_q5 * t1386 - s_q5 * t1387 - t23 * t1385);
-    let t1394 = p.iyy4 * t1281 + (t91 * t1280 + t71 * t1293 - (c_q3 * t93 + t72 * t1295))
-        + (s_q5 * t1386 + c_q5 * t1387);
-    let t1395 = p.l4 * t1291
-        + (p.izz4 * t1282 + (c_q3 * t92 - t72 * t1294 - (t70 * t1293 - t91 * t1279)))
-        + (t1388 + t23 * t1389);
-    let t1396 = s_q4 * t1391 + c_q4 * t1392;
-    let t1397 = p.l3 * t1276 + (p.ixx3 * t1268 + (t47 * t1278 - s_q3 * t67))
-        + (t1393 - t22 * t1396);
-    let t1398 = p.iyy3 * t1269 + (t47 * t1277 - c_q3 * t67)
-        + (c_q4 * t1394 - s_q4 * t1395);
-    let t1399 = p.l3 * t1275
-        + (c_q3 * t66 - t45 * t1278 - (t46 * t1277 - s_q3 * t65) - t529)
-        + (s_q4 * t1394 + c_q4 * t1395 + t22 * t1390);
-    let t1400 = c_q3 * (t1275 + t1390)
-        - s_q3
-            * (p.m3 * (t1273 + (c_q3 * t61 + t45 * t1274))
-                + (c_q4 * t1391 - s_q4 * t1392));
+    let t1393 = T::fmuladd(
+        p.l4,
+        t1292,
+        T::fmuladd(
+            p.ixx4,
+            t1268,
+            T::fmuladd(-t93, t1279, t70 * t1295) - T::fmuladd(-t71, t1294, t92 * t1280),
+        ),
+    ) + T::fmuladd(-t23, t1385, T::fmuladd(-s_q5, t1387, c_q5 * t1386));
+    let t1394 = T::fmuladd(
+        p.iyy4,
+        t1281,
+        T::fmuladd(t71, t1293, t91 * t1280) - T::fmuladd(t72, t1295, c_q3 * t93),
+    ) + T::fmuladd(c_q5, t1387, s_q5 * t1386);
+    let t1395 = T::fmuladd(
+        p.l4,
+        t1291,
+        T::fmuladd(
+            p.izz4,
+            t1282,
+            T::fmuladd(-t72, t1294, c_q3 * t92) - T::fmuladd(-t91, t1279, t70 * t1293),
+        ),
+    ) + T::fmuladd(t23, t1389, t1388);
+    let t1396 = T::fmuladd(c_q4, t1392, s_q4 * t1391);
+    let t1397 = T::fmuladd(
+        p.l3,
+        t1276,
+        T::fmuladd(p.ixx3, t1268, T::fmuladd(-s_q3, t67, t47 * t1278)),
+    ) + T::fmuladd(-t22, t1396, t1393);
+    let t1398 = T::fmuladd(p.iyy3, t1269, T::fmuladd(-c_q3, t67, t47 * t1277))
+        + T::fmuladd(-s_q4, t1395, c_q4 * t1394);
+    let t1399 = T::fmuladd(
+        p.l3,
+        t1275,
+        T::fmuladd(-t45, t1278, c_q3 * t66) - T::fmuladd(-s_q3, t65, t46 * t1277) - t529,
+    ) + T::fmuladd(t22, t1390, T::fmuladd(c_q4, t1395, s_q4 * t1394));
+    let t1400 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t1273 + T::fmuladd(t45, t1274, c_q3 * t61),
+            T::fmuladd(-s_q4, t1392, c_q4 * t1391),
+        ),
+        c_q3 * (t1275 + t1390),
+    );
     let t1401 = p.m3 * (t655 + t655);
-    let t1402 = c_q4 * dq4 - t660;
-    let t1403 = t661 - s_q4 * dq4;
+    let t1402 = T::fmuladd(c_q4, dq4, -t660);
+    let t1403 = T::fmuladd(-s_q4, dq4, t661);
     let t1404 = t76 + t76;
     let t1405 = t664 + t664;
-    let t1406 = c_q4 * t1404 - s_q4 * t1405;
-    let t1407 = s_q4 * t1404 + c_q4 * t1405;
+    let t1406 = T::fmuladd(-s_q4, t1405, c_q4 * t1404);
+    let t1407 = T::fmuladd(c_q4, t1405, s_q4 * t1404);
     let t1408 = c_q4 * p.l4;
-    let t1409 = p.m4 * (p.l4 * t1403 - s_q4 * t86);
-    let t1410 = p.m4 * (s_q4 * t85 + t70 * t1408 + (t671 + t1407));
+    let t1409 = p.m4 * T::fmuladd(-s_q4, t86, p.l4 * t1403);
+    let t1410 = p.m4 * (T::fmuladd(t70, t1408, s_q4 * t85) + (t671 + t1407));
     let t1411 = s_q4 * p.iyy4;
     let t1412 = c_q4 * p.izz4;
     let t1413 = s_q4 * s_q5;
     let t1414 = s_q4 * c_q5;
-    let t1415 = t677 + s_q5 * t1402 + dq5 * t1414;
-    let t1416 = c_q5 * t1402 - t679 - dq5 * t1413;
+    let t1415 = T::fmuladd(dq5, t1414, T::fmuladd(s_q5, t1402, t677));
+    let t1416 = T::fmuladd(-dq5, t1413, T::fmuladd(c_q5, t1402, -t679));
     let t1417 = c_q4 * t23;
-    let t1418 = t23 * t1403 - s_q4 * t103;
-    let t1419 = t1406 + (c_q4 * t102 + t71 * t1417);
-    let t1420 = s_q4 * t102 + t70 * t1417 + (t684 + t1407);
-    let t1421 = c_q5 * t1418 + s_q5 * t1419;
-    let t1422 = c_q5 * t1419 - s_q5 * t1418;
+    let t1418 = T::fmuladd(-s_q4, t103, t23 * t1403);
+    let t1419 = t1406 + T::fmuladd(t71, t1417, c_q4 * t102);
+    let t1420 = T::fmuladd(t70, t1417, s_q4 * t102) + (t684 + t1407);
+    let t1421 = T::fmuladd(s_q5, t1419, c_q5 * t1418);
+    let t1422 = T::fmuladd(-s_q5, t1418, c_q5 * t1419);
     let t1423 = c_q4 * p.l5;
     let t1424 = p.l5 * t1413;
-    let t1425 = p.m5 * (t1421 + p.l5 * t1403 - (t112 * t1414 + t97 * t1424));
-    let t1426 = p.m5 * (t111 * t1414 + t97 * t1423 + (t1420 + p.l5 * t1415));
+    let t1425 = p.m5
+        * (T::fmuladd(p.l5, t1403, t1421) - T::fmuladd(t97, t1424, t112 * t1414));
+    let t1426 = p.m5
+        * (T::fmuladd(t97, t1423, t111 * t1414) + T::fmuladd(p.l5, t1415, t1420));
     let t1427 = p.ixx5 * t1413;
     let t1428 = p.iyy5 * t1414;
     let t1429 = c_q4 * p.izz5;
-    let t1430 = c_q6 * t1414 + c_q4 * s_q6;
-    let t1431 = c_q4 * c_q6 - s_q6 * t1414;
-    let t1432 = c_q6 * t1416 + s_q6 * t1403 + dq6 * t1431;
-    let t1433 = c_q6 * t1403 - s_q6 * t1416 - dq6 * t1430;
+    let t1430 = T::fmuladd(c_q4, s_q6, c_q6 * t1414);
+    let t1431 = T::fmuladd(-s_q6, t1414, c_q4 * c_q6);
+    let t1432 = T::fmuladd(dq6, t1431, T::fmuladd(s_q6, t1403, c_q6 * t1416));
+    let t1433 = T::fmuladd(-dq6, t1430, T::fmuladd(-s_q6, t1416, c_q6 * t1403));
     let t1434 = c_q4 * t24;
     let t1435 = t24 * t1413;
-    let t1436 = t1421 + t24 * t1403 - (t129 * t1414 + t97 * t1435);
-    let t1437 = t1422 + (c_q4 * t128 + t98 * t1434 + (t129 * t1413 + t96 * t1435));
-    let t1438 = t128 * t1414 + t97 * t1434 + (t1420 + t24 * t1415);
-    let t1439 = c_q6 * t1437 - s_q6 * t1438;
-    let t1440 = s_q6 * t1437 + c_q6 * t1438;
+    let t1436 = T::fmuladd(t24, t1403, t1421) - T::fmuladd(t97, t1435, t129 * t1414);
+    let t1437 = t1422
+        + (T::fmuladd(t98, t1434, c_q4 * t128) + T::fmuladd(t96, t1435, t129 * t1413));
+    let t1438 = T::fmuladd(t97, t1434, t128 * t1414) + T::fmuladd(t24, t1415, t1420);
+    let t1439 = T::fmuladd(-s_q6, t1438, c_q6 * t1437);
+    let t1440 = T::fmuladd(c_q6, t1438, s_q6 * t1437);
     let t1441 = p.l6 * t1431;
     let t1442 = p.l6 * t1413;
-    let t1443 = p.m6 * (t1436 + p.l6 * t1433 - (t138 * t1430 + t122 * t1442));
-    let t1444 = p.m6 * (t137 * t1430 + t122 * t1441 + (t1440 + p.l6 * t1415));
+    let t1443 = p.m6
+        * (T::fmuladd(p.l6, t1433, t1436) - T::fmuladd(t122, t1442, t138 * t1430));
+    let t1444 = p.m6
+        * (T::fmuladd(t122, t1441, t137 * t1430) + T::fmuladd(p.l6, t1415, t1440));
     let t1445 = p.ixx6 * t1413;
     let t1446 = p.iyy6 * t1430;
     let t1447 = p.izz6 * t1431;
-    let t1448 = c_q7 * t1413 + s_q7 * t1430;
-    let t1449 = c_q7 * t1430 - s_q7 * t1413;
-    let t1450 = c_q7 * t1415 + s_q7 * t1432 + dq7 * t1449;
-    let t1451 = c_q7 * t1432 - s_q7 * t1415 - dq7 * t1448;
+    let t1448 = T::fmuladd(s_q7, t1430, c_q7 * t1413);
+    let t1449 = T::fmuladd(-s_q7, t1413, c_q7 * t1430);
+    let t1450 = T::fmuladd(dq7, t1449, T::fmuladd(s_q7, t1432, c_q7 * t1415));
+    let t1451 = T::fmuladd(-dq7, t1448, T::fmuladd(-s_q7, t1415, c_q7 * t1432));
     let t1452 = t25 * t1431;
     let t1453 = t25 * t1413;
-    let t1454 = t1436 + t25 * t1433 - (t155 * t1430 + t122 * t1453);
-    let t1455 = t1439 + (t154 * t1431 + t123 * t1452 + (t155 * t1413 + t124 * t1453));
-    let t1456 = t154 * t1430 + t122 * t1452 + (t1440 + t25 * t1415);
-    let t1457 = c_q7 * t1454 + s_q7 * t1455;
-    let t1458 = c_q7 * t1455 - s_q7 * t1454;
+    let t1454 = T::fmuladd(t25, t1433, t1436) - T::fmuladd(t122, t1453, t155 * t1430);
+    let t1455 = t1439
+        + (T::fmuladd(t123, t1452, t154 * t1431)
+            + T::fmuladd(t124, t1453, t155 * t1413));
+    let t1456 = T::fmuladd(t122, t1452, t154 * t1430) + T::fmuladd(t25, t1415, t1440);
+    let t1457 = T::fmuladd(s_q7, t1455, c_q7 * t1454);
+    let t1458 = T::fmuladd(-s_q7, t1454, c_q7 * t1455);
     let t1459 = p.l7 * t1431;
     let t1460 = p.l7 * t1448;
-    let t1461 = p.m7 * (t1457 + p.l7 * t1433 - (t164 * t1449 + t149 * t1460));
-    let t1462 = p.m7 * (t163 * t1449 + t149 * t1459 + (t1456 + p.l7 * t1450));
+    let t1461 = p.m7
+        * (T::fmuladd(p.l7, t1433, t1457) - T::fmuladd(t149, t1460, t164 * t1449));
+    let t1462 = p.m7
+        * (T::fmuladd(t149, t1459, t163 * t1449) + T::fmuladd(p.l7, t1450, t1456));
     let t1463 = p.ixx7 * t1448;
     let t1464 = p.iyy7 * t1449;
     let t1465 = p.izz7 * t1431;
-    let t1466 = c_q8 * t1449 + s_q8 * t1431;
-    let t1467 = c_q8 * t1431 - s_q8 * t1449;
-    let t1468 = c_q8 * t1433 - s_q8 * t1451 - dq8 * t1466;
+    let t1466 = T::fmuladd(s_q8, t1431, c_q8 * t1449);
+    let t1467 = T::fmuladd(-s_q8, t1449, c_q8 * t1431);
+    let t1468 = T::fmuladd(-dq8, t1466, T::fmuladd(-s_q8, t1451, c_q8 * t1433));
     let t1469 = t26 * t1431;
     let t1470 = t26 * t1448;
-    let t1471 = t1458 + (t180 * t1431 + t150 * t1469 + (t181 * t1448 + t148 * t1470));
-    let t1472 = t180 * t1449 + t149 * t1469 + (t1456 + t26 * t1450);
+    let t1471 = t1458
+        + (T::fmuladd(t150, t1469, t180 * t1431)
+            + T::fmuladd(t148, t1470, t181 * t1448));
+    let t1472 = T::fmuladd(t149, t1469, t180 * t1449) + T::fmuladd(t26, t1450, t1456);
     let t1473 = p.l8 * t1467;
     let t1474 = p.l8 * t1448;
     let t1475 = p.m8
-        * (t1457 + t26 * t1433 - (t181 * t1449 + t149 * t1470) + p.l8 * t1468
-            - (t189 * t1466 + t174 * t1474));
+        * (T::fmuladd(
+            p.l8,
+            t1468,
+            T::fmuladd(t26, t1433, t1457) - T::fmuladd(t149, t1470, t181 * t1449),
+        ) - T::fmuladd(t174, t1474, t189 * t1466));
     let t1476 = p.m8
-        * (c_q8 * t1471 - s_q8 * t1472
-            + (t188 * t1467 + t175 * t1473 + (t189 * t1448 + t176 * t1474)));
+        * (T::fmuladd(-s_q8, t1472, c_q8 * t1471)
+            + (T::fmuladd(t175, t1473, t188 * t1467)
+                + T::fmuladd(t176, t1474, t189 * t1448)));
     let t1477 = p.m8
-        * (t188 * t1466 + t174 * t1473 + (s_q8 * t1471 + c_q8 * t1472 + p.l8 * t1450));
+        * (T::fmuladd(t174, t1473, t188 * t1466)
+            + T::fmuladd(p.l8, t1450, T::fmuladd(c_q8, t1472, s_q8 * t1471)));
     let t1478 = p.ixx8 * t1448;
     let t1479 = p.iyy8 * t1466;
     let t1480 = p.izz8 * t1467;
-    let t1481 = p.iyy8 * (c_q8 * t1451 + s_q8 * t1433 + dq8 * t1467)
-        + (t195 * t1467 + t175 * t1478 - (t197 * t1448 + t176 * t1480));
-    let t1482 = p.l8 * t1477
-        + (p.ixx8 * t1450
-            + (t197 * t1466 + t174 * t1480 - (t196 * t1467 + t175 * t1479)));
-    let t1483 = p.l8 * t1475
-        + (p.izz8 * t1468
-            + (t196 * t1448 + t176 * t1479 - (t195 * t1466 + t174 * t1478)));
-    let t1484 = s_q8 * t1476 - c_q8 * t1477;
+    let t1481 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t1467, T::fmuladd(s_q8, t1433, c_q8 * t1451)),
+        T::fmuladd(t175, t1478, t195 * t1467) - T::fmuladd(t176, t1480, t197 * t1448),
+    );
+    let t1482 = T::fmuladd(
+        p.l8,
+        t1477,
+        T::fmuladd(
+            p.ixx8,
+            t1450,
+            T::fmuladd(t174, t1480, t197 * t1466) - T::fmuladd(t175, t1479, t196 * t1467),
+        ),
+    );
+    let t1483 = T::fmuladd(
+        p.l8,
+        t1475,
+        T::fmuladd(
+            p.izz8,
+            t1468,
+            T::fmuladd(t176, t1479, t196 * t1448) - T::fmuladd(t174, t1478, t195 * t1466),
+        ),
+    );
+    let t1484 = T::fmuladd(-c_q8, t1477, s_q8 * t1476);
     let t1485 = t1461 + t1475;
-    let t1486 = p.m7
-        * (t1458 + (t163 * t1431 + t150 * t1459 + (t164 * t1448 + t148 * t1460)))
-        + (c_q8 * t1476 + s_q8 * t1477);
+    let t1486 = T::fmuladd(
+        p.m7,
+        t1458
+            + (T::fmuladd(t150, t1459, t163 * t1431)
+                + T::fmuladd(t148, t1460, t164 * t1448)),
+        T::fmuladd(s_q8, t1477, c_q8 * t1476),
+    );
     let t1487 = t1484 - t1462;
-    let t1488 = p.l7 * t1462
-        + (p.ixx7 * t1450
-            + (t171 * t1449 + t149 * t1465 - (t170 * t1431 + t150 * t1464)))
-        + (t1482 - t26 * t1484);
-    let t1489 = p.iyy7 * t1451
-        + (t169 * t1431 + t150 * t1463 - (t171 * t1448 + t148 * t1465))
-        + (c_q8 * t1481 - s_q8 * t1483);
-    let t1490 = p.l7 * t1461
-        + (p.izz7 * t1433
-            + (t170 * t1448 + t148 * t1464 - (t169 * t1449 + t149 * t1463)))
-        + (s_q8 * t1481 + c_q8 * t1483 + t26 * t1475);
-    let t1491 = c_q7 * t1485 - s_q7 * t1486;
+    let t1488 = T::fmuladd(
+        p.l7,
+        t1462,
+        T::fmuladd(
+            p.ixx7,
+            t1450,
+            T::fmuladd(t149, t1465, t171 * t1449) - T::fmuladd(t150, t1464, t170 * t1431),
+        ),
+    ) + T::fmuladd(-t26, t1484, t1482);
+    let t1489 = T::fmuladd(
+        p.iyy7,
+        t1451,
+        T::fmuladd(t150, t1463, t169 * t1431) - T::fmuladd(t148, t1465, t171 * t1448),
+    ) + T::fmuladd(-s_q8, t1483, c_q8 * t1481);
+    let t1490 = T::fmuladd(
+        p.l7,
+        t1461,
+        T::fmuladd(
+            p.izz7,
+            t1433,
+            T::fmuladd(t148, t1464, t170 * t1448) - T::fmuladd(t149, t1463, t169 * t1449),
+        ),
+    ) + T::fmuladd(t26, t1475, T::fmuladd(c_q8, t1483, s_q8 * t1481));
+    let t1491 = T::fmuladd(-s_q7, t1486, c_q7 * t1485);
     let t1492 = t1443 + t1491;
-    let t1493 = p.m6
-        * (t1439 + (t137 * t1431 + t123 * t1441 + (t138 * t1413 + t124 * t1442)))
-        + (s_q7 * t1485 + c_q7 * t1486);
+    let t1493 = T::fmuladd(
+        p.m6,
+        t1439
+            + (T::fmuladd(t123, t1441, t137 * t1431)
+                + T::fmuladd(t124, t1442, t138 * t1413)),
+        T::fmuladd(c_q7, t1486, s_q7 * t1485),
+    );
     let t1494 = t1487 - t1444;
-    let t1495 = p.l6 * t1444
-        + (p.ixx6 * t1415
-            + (t145 * t1430 + t122 * t1447 - (t144 * t1431 + t123 * t1446)))
-        + (c_q7 * t1488 - s_q7 * t1489 - t25 * t1487);
-    let t1496 = p.iyy6 * t1432
-        + (t143 * t1431 + t123 * t1445 - (t145 * t1413 + t124 * t1447))
-        + (s_q7 * t1488 + c_q7 * t1489);
-    let t1497 = p.l6 * t1443
-        + (p.izz6 * t1433
-            + (t144 * t1413 + t124 * t1446 - (t143 * t1430 + t122 * t1445)))
-        + (t1490 + t25 * t1491);
-    let t1498 = s_q6 * t1493 + c_q6 * t1494;
+    let t1495 = T::fmuladd(
+        p.l6,
+        t1444,
+        T::fmuladd(
+            p.ixx6,
+            t1415,
+            T::fmuladd(t122, t1447, t145 * t1430) - T::fmuladd(t123, t1446, t144 * t1431),
+        ),
+    ) + T::fmuladd(-t25, t1487, T::fmuladd(-s_q7, t1489, c_q7 * t1488));
+    let t1496 = T::fmuladd(
+        p.iyy6,
+        t1432,
+        T::fmuladd(t123, t1445, t143 * t1431) - T::fmuladd(t124, t1447, t145 * t1413),
+    ) + T::fmuladd(c_q7, t1489, s_q7 * t1488);
+    let t1497 = T::fmuladd(
+        p.l6,
+        t1443,
+        T::fmuladd(
+            p.izz6,
+            t1433,
+            T::fmuladd(t124, t1446, t144 * t1413) - T::fmuladd(t122, t1445, t143 * t1430),
+        ),
+    ) + T::fmuladd(t25, t1491, t1490);
+    let t1498 = T::fmuladd(c_q6, t1494, s_q6 * t1493);
     let t1499 = t1425 + t1492;
-    let t1500 = p.m5
-        * (t1422 + (c_q4 * t111 + t98 * t1423 + (t112 * t1413 + t96 * t1424)))
-        + (c_q6 * t1493 - s_q6 * t1494);
+    let t1500 = T::fmuladd(
+        p.m5,
+        t1422
+            + (T::fmuladd(t98, t1423, c_q4 * t111)
+                + T::fmuladd(t96, t1424, t112 * t1413)),
+        T::fmuladd(-s_q6, t1494, c_q6 * t1493),
+    );
     let t1501 = t1498 - t1426;
-    let t1502 = p.l5 * t1426
-        + (p.ixx5 * t1415 + (t119 * t1414 + t97 * t1429 - (c_q4 * t118 + t98 * t1428)))
-        + (t1495 - t24 * t1498);
-    let t1503 = p.iyy5 * t1416
-        + (c_q4 * t117 + t98 * t1427 - (t119 * t1413 + t96 * t1429))
-        + (c_q6 * t1496 - s_q6 * t1497);
-    let t1504 = p.l5 * t1425
-        + (p.izz5 * t1403 + (t118 * t1413 + t96 * t1428 - (t117 * t1414 + t97 * t1427)))
-        + (s_q6 * t1496 + c_q6 * t1497 + t24 * t1492);
-    let t1505 = c_q5 * t1499 - s_q5 * t1500;
+    let t1502 = T::fmuladd(
+        p.l5,
+        t1426,
+        T::fmuladd(
+            p.ixx5,
+            t1415,
+            T::fmuladd(t97, t1429, t119 * t1414) - T::fmuladd(t98, t1428, c_q4 * t118),
+        ),
+    ) + T::fmuladd(-t24, t1498, t1495);
+    let t1503 = T::fmuladd(
+        p.iyy5,
+        t1416,
+        T::fmuladd(t98, t1427, c_q4 * t117) - T::fmuladd(t96, t1429, t119 * t1413),
+    ) + T::fmuladd(-s_q6, t1497, c_q6 * t1496);
+    let t1504 = T::fmuladd(
+        p.l5,
+        t1425,
+        T::fmuladd(
+            p.izz5,
+            t1403,
+            T::fmuladd(t96, t1428, t118 * t1413) - T::fmuladd(t97, t1427, t117 * t1414),
+        ),
+    ) + T::fmuladd(t24, t1492, T::fmuladd(c_q6, t1497, s_q6 * t1496));
+    let t1505 = T::fmuladd(-s_q5, t1500, c_q5 * t1499);
     let t1506 = t1409 + t1505;
-    let t1507 = p.m4 * (t1406 + (c_q4 * t85 + t71 * t1408))
-        + (s_q5 * t1499 + c_q5 * t1500);
+    let t1507 = T::fmuladd(
+        p.m4,
+        t1406 + T::fmuladd(t71, t1408, c_q4 * t85),
+        T::fmuladd(c_q5, t1500, s_q5 * t1499),
+    );
     let t1508 = t1501 - t1410;
-    let t1509 = p.l4 * t1410
-        + (t674 + (s_q4 * t93 + t70 * t1412 - (c_q4 * t92 + t71 * t1411)))
-        + (c_q5 * t1502 - s_q5 * t1503 - t23 * t1501);
-    let t1510 = p.iyy4 * t1402 + (c_q4 * t91 - t72 * t1412)
-        + (s_q5 * t1502 + c_q5 * t1503);
-    let t1511 = p.l4 * t1409 + (p.izz4 * t1403 + (t72 * t1411 - s_q4 * t91))
-        + (t1504 + t23 * t1505);
-    let t1512 = s_q4 * t1507 + c_q4 * t1508;
-    let t1513 = s_q4 * t1510 + c_q4 * t1511 + t22 * t1506;
-    let t1514 = p.l3 * t1401 + (t658 + (p.izz3 * t46 - t66)) + (t1509 - t22 * t1512);
-    let t1515 = t65 - p.izz3 * t45 - t659 + (c_q4 * t1510 - s_q4 * t1511);
-    let t1516 = c_q3 * t1506
-        - s_q3 * (p.m3 * (t60 + t60) + (c_q4 * t1507 - s_q4 * t1508));
+    let t1509 = T::fmuladd(
+        p.l4,
+        t1410,
+        t674 + (T::fmuladd(t70, t1412, s_q4 * t93) - T::fmuladd(t71, t1411, c_q4 * t92)),
+    ) + T::fmuladd(-t23, t1501, T::fmuladd(-s_q5, t1503, c_q5 * t1502));
+    let t1510 = T::fmuladd(p.iyy4, t1402, T::fmuladd(-t72, t1412, c_q4 * t91))
+        + T::fmuladd(c_q5, t1503, s_q5 * t1502);
+    let t1511 = T::fmuladd(
+        p.l4,
+        t1409,
+        T::fmuladd(p.izz4, t1403, T::fmuladd(-s_q4, t91, t72 * t1411)),
+    ) + T::fmuladd(t23, t1505, t1504);
+    let t1512 = T::fmuladd(c_q4, t1508, s_q4 * t1507);
+    let t1513 = T::fmuladd(t22, t1506, T::fmuladd(c_q4, t1511, s_q4 * t1510));
+    let t1514 = T::fmuladd(p.l3, t1401, t658 + T::fmuladd(p.izz3, t46, -t66))
+        + T::fmuladd(-t22, t1512, t1509);
+    let t1515 = T::fmuladd(-p.izz3, t45, t65) - t659
+        + T::fmuladd(-s_q4, t1511, c_q4 * t1510);
+    let t1516 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t60 + t60, T::fmuladd(-s_q4, t1508, c_q4 * t1507)),
+        c_q3 * t1506,
+    );
     let t1517 = p.m4 * (t784 + t784);
-    let t1518 = t789 - s_q5 * dq5;
-    let t1519 = t790 - c_q5 * dq5;
+    let t1518 = T::fmuladd(-s_q5, dq5, t789);
+    let t1519 = T::fmuladd(-c_q5, dq5, t790);
     let t1520 = t103 + t103;
     let t1521 = t793 + t793;
-    let t1522 = s_q5 * t1520 - c_q5 * t1521;
-    let t1523 = s_q5 * t1521 + c_q5 * t1520;
+    let t1522 = T::fmuladd(-c_q5, t1521, s_q5 * t1520);
+    let t1523 = T::fmuladd(c_q5, t1520, s_q5 * t1521);
     let t1524 = c_q5 * p.l5;
-    let t1525 = p.m5 * (t1522 - t799 - (t97 * t1524 - s_q5 * t112));
-    let t1526 = p.m5 * (p.l5 * t1518 - s_q5 * t111);
+    let t1525 = p.m5 * (t1522 - t799 - T::fmuladd(-s_q5, t112, t97 * t1524));
+    let t1526 = p.m5 * T::fmuladd(-s_q5, t111, p.l5 * t1518);
     let t1527 = c_q5 * p.ixx5;
     let t1528 = s_q5 * p.iyy5;
     let t1529 = s_q5 * c_q6;
     let t1530 = s_q5 * s_q6;
-    let t1531 = c_q6 * t1519 - t806 + dq6 * t1530;
-    let t1532 = dq6 * t1529 - (t808 + s_q6 * t1519);
+    let t1531 = T::fmuladd(dq6, t1530, T::fmuladd(c_q6, t1519, -t806));
+    let t1532 = T::fmuladd(dq6, t1529, -T::fmuladd(s_q6, t1519, t808));
     let t1533 = c_q5 * t24;
-    let t1534 = t1522 - t812 - (t97 * t1533 - s_q5 * t129);
-    let t1535 = t1523 + (c_q5 * t129 + t96 * t1533);
-    let t1536 = t24 * t1518 - s_q5 * t128;
-    let t1537 = c_q6 * t1535 - s_q6 * t1536;
-    let t1538 = s_q6 * t1535 + c_q6 * t1536;
+    let t1534 = t1522 - t812 - T::fmuladd(-s_q5, t129, t97 * t1533);
+    let t1535 = t1523 + T::fmuladd(t96, t1533, c_q5 * t129);
+    let t1536 = T::fmuladd(-s_q5, t128, t24 * t1518);
+    let t1537 = T::fmuladd(-s_q6, t1536, c_q6 * t1535);
+    let t1538 = T::fmuladd(c_q6, t1536, s_q6 * t1535);
     let t1539 = p.l6 * t1530;
     let t1540 = c_q5 * p.l6;
-    let t1541 = p.m6 * (t1534 + p.l6 * t1532 - (t122 * t1540 - t138 * t1529));
-    let t1542 = p.m6 * (t122 * t1539 - t137 * t1529 + (t1538 + p.l6 * t1518));
+    let t1541 = p.m6
+        * (T::fmuladd(p.l6, t1532, t1534) - T::fmuladd(-t138, t1529, t122 * t1540));
+    let t1542 = p.m6
+        * (T::fmuladd(-t137, t1529, t122 * t1539) + T::fmuladd(p.l6, t1518, t1538));
     let t1543 = c_q5 * p.ixx6;
     let t1544 = p.iyy6 * t1529;
     let t1545 = p.izz6 * t1530;
-    let t1546 = c_q5 * c_q7 - s_q7 * t1529;
-    let t1547 = c_q5 * s_q7 + c_q7 * t1529;
-    let t1548 = c_q7 * t1518 + s_q7 * t1531 - dq7 * t1547;
-    let t1549 = c_q7 * t1531 - s_q7 * t1518 - dq7 * t1546;
+    let t1546 = T::fmuladd(-s_q7, t1529, c_q5 * c_q7);
+    let t1547 = T::fmuladd(c_q7, t1529, c_q5 * s_q7);
+    let t1548 = T::fmuladd(-dq7, t1547, T::fmuladd(s_q7, t1531, c_q7 * t1518));
+    let t1549 = T::fmuladd(-dq7, t1546, T::fmuladd(-s_q7, t1518, c_q7 * t1531));
     let t1550 = t25 * t1530;
     let t1551 = c_q5 * t25;
-    let t1552 = t1534 + t25 * t1532 - (t122 * t1551 - t155 * t1529);
-    let t1553 = t1537 + (t154 * t1530 + t123 * t1550 + (c_q5 * t155 + t124 * t1551));
-    let t1554 = t122 * t1550 - t154 * t1529 + (t1538 + t25 * t1518);
-    let t1555 = c_q7 * t1552 + s_q7 * t1553;
-    let t1556 = c_q7 * t1553 - s_q7 * t1552;
+    let t1552 = T::fmuladd(t25, t1532, t1534) - T::fmuladd(-t155, t1529, t122 * t1551);
+    let t1553 = t1537
+        + (T::fmuladd(t123, t1550, t154 * t1530) + T::fmuladd(t124, t1551, c_q5 * t155));
+    let t1554 = T::fmuladd(-t154, t1529, t122 * t1550) + T::fmuladd(t25, t1518, t1538);
+    let t1555 = T::fmuladd(s_q7, t1553, c_q7 * t1552);
+    let t1556 = T::fmuladd(-s_q7, t1552, c_q7 * t1553);
     let t1557 = p.l7 * t1530;
     let t1558 = p.l7 * t1546;
-    let t1559 = p.m7 * (t1555 + p.l7 * t1532 - (t149 * t1558 - t164 * t1547));
-    let t1560 = p.m7 * (t149 * t1557 - t163 * t1547 + (t1554 + p.l7 * t1548));
+    let t1559 = p.m7
+        * (T::fmuladd(p.l7, t1532, t1555) - T::fmuladd(-t164, t1547, t149 * t1558));
+    let t1560 = p.m7
+        * (T::fmuladd(-t163, t1547, t149 * t1557) + T::fmuladd(p.l7, t1548, t1554));
     let t1561 = p.ixx7 * t1546;
     let t1562 = p.iyy7 * t1547;
     let t1563 = p.izz7 * t1530;
-    let t1564 = s_q8 * t1530 - c_q8 * t1547;
-    let t1565 = s_q8 * t1547 + c_q8 * t1530;
-    let t1566 = c_q8 * t1532 - s_q8 * t1549 - dq8 * t1564;
+    let t1564 = T::fmuladd(-c_q8, t1547, s_q8 * t1530);
+    let t1565 = T::fmuladd(c_q8, t1530, s_q8 * t1547);
+    let t1566 = T::fmuladd(-dq8, t1564, T::fmuladd(-s_q8, t1549, c_q8 * t1532));
     let t1567 = t26 * t1530;
     let t1568 = t26 * t1546;
-    let t1569 = t1556 + (t180 * t1530 + t150 * t1567 + (t181 * t1546 + t148 * t1568));
-    let t1570 = t149 * t1567 - t180 * t1547 + (t1554 + t26 * t1548);
+    let t1569 = t1556
+        + (T::fmuladd(t150, t1567, t180 * t1530)
+            + T::fmuladd(t148, t1568, t181 * t1546));
+    let t1570 = T::fmuladd(-t180, t1547, t149 * t1567) + T::fmuladd(t26, t1548, t1554);
     let t1571 = p.l8 * t1565;
     let t1572 = p.l8 * t1546;
     let t1573 = p.m8
-        * (t1555 + t26 * t1532 - (t149 * t1568 - t181 * t1547) + p.l8 * t1566
-            - (t189 * t1564 + t174 * t1572));
+        * (T::fmuladd(
+            p.l8,
+            t1566,
+            T::fmuladd(t26, t1532, t1555) - T::fmuladd(-t181, t1547, t149 * t1568),
+        ) - T::fmuladd(t174, t1572, t189 * t1564));
     let t1574 = p.m8
-        * (c_q8 * t1569 - s_q8 * t1570
-            + (t188 * t1565 + t175 * t1571 + (t189 * t1546 + t176 * t1572)));
+        * (T::fmuladd(-s_q8, t1570, c_q8 * t1569)
+            + (T::fmuladd(t175, t1571, t188 * t1565)
+                + T::fmuladd(t176, t1572, t189 * t1546)));
     let t1575 = p.m8
-        * (t188 * t1564 + t174 * t1571 + (s_q8 * t1569 + c_q8 * t1570 + p.l8 * t1548));
+        * (T::fmuladd(t174, t1571, t188 * t1564)
+            + T::fmuladd(p.l8, t1548, T::fmuladd(c_q8, t1570, s_q8 * t1569)));
     let t1576 = p.ixx8 * t1546;
     let t1577 = p.iyy8 * t1564;
     let t1578 = p.izz8 * t1565;
-    let t1579 = p.iyy8 * (c_q8 * t1549 + s_q8 * t1532 + dq8 * t1565)
-        + (t195 * t1565 + t175 * t1576 - (t197 * t1546 + t176 * t1578));
-    let t1580 = p.l8 * t1575
-        + (p.ixx8 * t1548
-            + (t197 * t1564 + t174 * t1578 - (t196 * t1565 + t175 * t1577)));
-    let t1581 = p.l8 * t1573
-        + (p.izz8 * t1566
-            + (t196 * t1546 + t176 * t1577 - (t195 * t1564 + t174 * t1576)));
-    let t1582 = s_q8 * t1574 - c_q8 * t1575;
+    let t1579 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t1565, T::fmuladd(s_q8, t1532, c_q8 * t1549)),
+        T::fmuladd(t175, t1576, t195 * t1565) - T::fmuladd(t176, t1578, t197 * t1546),
+    );
+    let t1580 = T::fmuladd(
+        p.l8,
+        t1575,
+        T::fmuladd(
+            p.ixx8,
+            t1548,
+            T::fmuladd(t174, t1578, t197 * t1564) - T::fmuladd(t175, t1577, t196 * t1565),
+        ),
+    );
+    let t1581 = T::fmuladd(
+        p.l8,
+        t1573,
+        T::fmuladd(
+            p.izz8,
+            t1566,
+            T::fmuladd(t176, t1577, t196 * t1546) - T::fmuladd(t174, t1576, t195 * t1564),
+        ),
+    );
+    let t1582 = T::fmuladd(-c_q8, t1575, s_q8 * t1574);
     let t1583 = t1559 + t1573;
-    let t1584 = p.m7
-        * (t1556 + (t163 * t1530 + t150 * t1557 + (t164 * t1546 + t148 * t1558)))
-        + (c_q8 * t1574 + s_q8 * t1575);
+    let t1584 = T::fmuladd(
+        p.m7,
+        t1556
+            + (T::fmuladd(t150, t1557, t163 * t1530)
+                + T::fmuladd(t148, t1558, t164 * t1546)),
+        T::fmuladd(s_q8, t1575, c_q8 * t1574),
+    );
     let t1585 = t1582 - t1560;
-    let t1586 = p.l7 * t1560
-        + (p.ixx7 * t1548
-            + (t149 * t1563 - t171 * t1547 - (t170 * t1530 - t150 * t1562)))
-        + (t1580 - t26 * t1582);
-    let t1587 = p.iyy7 * t1549
-        + (t169 * t1530 + t150 * t1561 - (t171 * t1546 + t148 * t1563))
-        + (c_q8 * t1579 - s_q8 * t1581);
-    let t1588 = p.l7 * t1559
-        + (p.izz7 * t1532
-            + (t170 * t1546 - t148 * t1562 - (t149 * t1561 - t169 * t1547)))
-        + (s_q8 * t1579 + c_q8 * t1581 + t26 * t1573);
-    let t1589 = c_q7 * t1583 - s_q7 * t1584;
+    let t1586 = T::fmuladd(
+        p.l7,
+        t1560,
+        T::fmuladd(
+            p.ixx7,
+            t1548,
+            T::fmuladd(-t171, t1547, t149 * t1563)
+                - T::fmuladd(-t150, t1562, t170 * t1530),
+        ),
+    ) + T::fmuladd(-t26, t1582, t1580);
+    let t1587 = T::fmuladd(
+        p.iyy7,
+        t1549,
+        T::fmuladd(t150, t1561, t169 * t1530) - T::fmuladd(t148, t1563, t171 * t1546),
+    ) + T::fmuladd(-s_q8, t1581, c_q8 * t1579);
+    let t1588 = T::fmuladd(
+        p.l7,
+        t1559,
+        T::fmuladd(
+            p.izz7,
+            t1532,
+            T::fmuladd(-t148, t1562, t170 * t1546)
+                - T::fmuladd(-t169, t1547, t149 * t1561),
+        ),
+    ) + T::fmuladd(t26, t1573, T::fmuladd(c_q8, t1581, s_q8 * t1579));
+    let t1589 = T::fmuladd(-s_q7, t1584, c_q7 * t1583);
     let t1590 = t1541 + t1589;
-    let t1591 = p.m6
-        * (t1537 + (t137 * t1530 + t123 * t1539 + (c_q5 * t138 + t124 * t1540)))
-        + (s_q7 * t1583 + c_q7 * t1584);
+    let t1591 = T::fmuladd(
+        p.m6,
+        t1537
+            + (T::fmuladd(t123, t1539, t137 * t1530)
+                + T::fmuladd(t124, t1540, c_q5 * t138)),
+        T::fmuladd(c_q7, t1584, s_q7 * t1583),
+    );
     let t1592 = t1585 - t1542;
-    let t1593 = p.l6 * t1542
-        + (p.ixx6 * t1518
-            + (t122 * t1545 - t145 * t1529 - (t144 * t1530 - t123 * t1544)))
-        + (c_q7 * t1586 - s_q7 * t1587 - t25 * t1585);
-    let t1594 = p.iyy6 * t1531
-        + (t143 * t1530 + t123 * t1543 - (c_q5 * t145 + t124 * t1545))
-        + (s_q7 * t1586 + c_q7 * t1587);
-    let t1595 = p.l6 * t1541
-        + (p.izz6 * t1532 + (c_q5 * t144 - t124 * t1544 - (t122 * t1543 - t143 * t1529)))
-        + (t1588 + t25 * t1589);
-    let t1596 = s_q6 * t1591 + c_q6 * t1592;
+    let t1593 = T::fmuladd(
+        p.l6,
+        t1542,
+        T::fmuladd(
+            p.ixx6,
+            t1518,
+            T::fmuladd(-t145, t1529, t122 * t1545)
+                - T::fmuladd(-t123, t1544, t144 * t1530),
+        ),
+    ) + T::fmuladd(-t25, t1585, T::fmuladd(-s_q7, t1587, c_q7 * t1586));
+    let t1594 = T::fmuladd(
+        p.iyy6,
+        t1531,
+        T::fmuladd(t123, t1543, t143 * t1530) - T::fmuladd(t124, t1545, c_q5 * t145),
+    ) + T::fmuladd(c_q7, t1587, s_q7 * t1586);
+    let t1595 = T::fmuladd(
+        p.l6,
+        t1541,
+        T::fmuladd(
+            p.izz6,
+            t1532,
+            T::fmuladd(-t124, t1544, c_q5 * t144)
+                - T::fmuladd(-t143, t1529, t122 * t1543),
+        ),
+    ) + T::fmuladd(t25, t1589, t1588);
+    let t1596 = T::fmuladd(c_q6, t1592, s_q6 * t1591);
     let t1597 = t1525 + t1590;
-    let t1598 = p.m5 * (t1523 + (c_q5 * t112 + t96 * t1524))
-        + (c_q6 * t1591 - s_q6 * t1592);
+    let t1598 = T::fmuladd(
+        p.m5,
+        t1523 + T::fmuladd(t96, t1524, c_q5 * t112),
+        T::fmuladd(-s_q6, t1592, c_q6 * t1591),
+    );
     let t1599 = t1596 - t1526;
-    let t1600 = p.l5 * t1526 + (p.ixx5 * t1518 + (t98 * t1528 - s_q5 * t119))
-        + (t1593 - t24 * t1596);
-    let t1601 = p.iyy5 * t1519 + (t98 * t1527 - c_q5 * t119)
-        + (c_q6 * t1594 - s_q6 * t1595);
-    let t1602 = p.l5 * t1525
-        + (c_q5 * t118 - t96 * t1528 - (t97 * t1527 - s_q5 * t117) - t805)
-        + (s_q6 * t1594 + c_q6 * t1595 + t24 * t1590);
-    let t1603 = c_q5 * t1597 - s_q5 * t1598;
-    let t1604 = c_q5 * t1600 - s_q5 * t1601 - t23 * t1599;
+    let t1600 = T::fmuladd(
+        p.l5,
+        t1526,
+        T::fmuladd(p.ixx5, t1518, T::fmuladd(-s_q5, t119, t98 * t1528)),
+    ) + T::fmuladd(-t24, t1596, t1593);
+    let t1601 = T::fmuladd(p.iyy5, t1519, T::fmuladd(-c_q5, t119, t98 * t1527))
+        + T::fmuladd(-s_q6, t1595, c_q6 * t1594);
+    let t1602 = T::fmuladd(
+        p.l5,
+        t1525,
+        T::fmuladd(-t96, t1528, c_q5 * t118) - T::fmuladd(-s_q5, t117, t97 * t1527)
+            - t805,
+    ) + T::fmuladd(t24, t1590, T::fmuladd(c_q6, t1595, s_q6 * t1594));
+    let t1603 = T::fmuladd(-s_q5, t1598, c_q5 * t1597);
+    let t1604 = T::fmuladd(-t23, t1599, T::fmuladd(-s_q5, t1601, c_q5 * t1600));
     let t1605 = t1603 - t1517;
-    let t1606 = p.m4 * (t86 + t86) + (s_q5 * t1597 + c_q5 * t1598);
-    let t1607 = t787 + (p.ixx4 * t71 - t93) + (s_q5 * t1600 + c_q5 * t1601);
-    let t1608 = t92 - p.ixx4 * t70 - t788 - p.l4 * t1517 + (t1602 + t23 * t1603);
-    let t1609 = s_q4 * t1606 + c_q4 * t1599;
-    let t1610 = c_q4 * t1607 - s_q4 * t1608;
-    let t1611 = t1604 - t22 * t1609;
-    let t1612 = s_q4 * t1607 + c_q4 * t1608 + t22 * t1605;
-    let t1613 = c_q3 * t1605 - s_q3 * (c_q4 * t1606 - s_q4 * t1599);
+    let t1606 = T::fmuladd(p.m4, t86 + t86, T::fmuladd(c_q5, t1598, s_q5 * t1597));
+    let t1607 = t787 + T::fmuladd(p.ixx4, t71, -t93)
+        + T::fmuladd(c_q5, t1601, s_q5 * t1600);
+    let t1608 = T::fmuladd(-p.l4, t1517, T::fmuladd(-p.ixx4, t70, t92) - t788)
+        + T::fmuladd(t23, t1603, t1602);
+    let t1609 = T::fmuladd(c_q4, t1599, s_q4 * t1606);
+    let t1610 = T::fmuladd(-s_q4, t1608, c_q4 * t1607);
+    let t1611 = T::fmuladd(-t22, t1609, t1604);
+    let t1612 = T::fmuladd(t22, t1605, T::fmuladd(c_q4, t1608, s_q4 * t1607));
+    let t1613 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t1599, c_q4 * t1606), c_q3 * t1605);
     let t1614 = p.m5 * (t895 + t895);
-    let t1615 = c_q6 * dq6 - t900;
-    let t1616 = t901 - s_q6 * dq6;
+    let t1615 = T::fmuladd(c_q6, dq6, -t900);
+    let t1616 = T::fmuladd(-s_q6, dq6, t901);
     let t1617 = t128 + t128;
     let t1618 = t904 + t904;
-    let t1619 = c_q6 * t1617 - s_q6 * t1618;
-    let t1620 = s_q6 * t1617 + c_q6 * t1618;
+    let t1619 = T::fmuladd(-s_q6, t1618, c_q6 * t1617);
+    let t1620 = T::fmuladd(c_q6, t1618, s_q6 * t1617);
     let t1621 = c_q6 * p.l6;
-    let t1622 = p.m6 * (p.l6 * t1616 - s_q6 * t138);
-    let t1623 = p.m6 * (s_q6 * t137 + t122 * t1621 + (t911 + t1620));
+    let t1622 = p.m6 * T::fmuladd(-s_q6, t138, p.l6 * t1616);
+    let t1623 = p.m6 * (T::fmuladd(t122, t1621, s_q6 * t137) + (t911 + t1620));
     let t1624 = s_q6 * p.iyy6;
     let t1625 = c_q6 * p.izz6;
     let t1626 = s_q6 * s_q7;
     let t1627 = s_q6 * c_q7;
-    let t1628 = t917 + s_q7 * t1615 + dq7 * t1627;
-    let t1629 = c_q7 * t1615 - t919 - dq7 * t1626;
+    let t1628 = T::fmuladd(dq7, t1627, T::fmuladd(s_q7, t1615, t917));
+    let t1629 = T::fmuladd(-dq7, t1626, T::fmuladd(c_q7, t1615, -t919));
     let t1630 = c_q6 * t25;
-    let t1631 = t25 * t1616 - s_q6 * t155;
-    let t1632 = t1619 + (c_q6 * t154 + t123 * t1630);
-    let t1633 = s_q6 * t154 + t122 * t1630 + (t924 + t1620);
-    let t1634 = c_q7 * t1631 + s_q7 * t1632;
-    let t1635 = c_q7 * t1632 - s_q7 * t1631;
+    let t1631 = T::fmuladd(-s_q6, t155, t25 * t1616);
+    let t1632 = t1619 + T::fmuladd(t123, t1630, c_q6 * t154);
+    let t1633 = T::fmuladd(t122, t1630, s_q6 * t154) + (t924 + t1620);
+    let t1634 = T::fmuladd(s_q7, t1632, c_q7 * t1631);
+    let t1635 = T::fmuladd(-s_q7, t1631, c_q7 * t1632);
     let t1636 = c_q6 * p.l7;
     let t1637 = p.l7 * t1626;
-    let t1638 = p.m7 * (t1634 + p.l7 * t1616 - (t164 * t1627 + t149 * t1637));
-    let t1639 = p.m7 * (t163 * t1627 + t149 * t1636 + (t1633 + p.l7 * t1628));
+    let t1638 = p.m7
+        * (T::fmuladd(p.l7, t1616, t1634) - T::fmuladd(t149, t1637, t164 * t1627));
+    let t1639 = p.m7
+        * (T::fmuladd(t149, t1636, t163 * t1627) + T::fmuladd(p.l7, t1628, t1633));
     let t1640 = p.ixx7 * t1626;
     let t1641 = p.iyy7 * t1627;
     let t1642 = c_q6 * p.izz7;
-    let t1643 = c_q8 * t1627 + c_q6 * s_q8;
-    let t1644 = c_q6 * c_q8 - s_q8 * t1627;
-    let t1645 = c_q8 * t1616 - s_q8 * t1629 - dq8 * t1643;
+    let t1643 = T::fmuladd(c_q6, s_q8, c_q8 * t1627);
+    let t1644 = T::fmuladd(-s_q8, t1627, c_q6 * c_q8);
+    let t1645 = T::fmuladd(-dq8, t1643, T::fmuladd(-s_q8, t1629, c_q8 * t1616));
     let t1646 = c_q6 * t26;
     let t1647 = t26 * t1626;
-    let t1648 = t1635 + (c_q6 * t180 + t150 * t1646 + (t181 * t1626 + t148 * t1647));
-    let t1649 = t180 * t1627 + t149 * t1646 + (t1633 + t26 * t1628);
+    let t1648 = t1635
+        + (T::fmuladd(t150, t1646, c_q6 * t180) + T::fmuladd(t148, t1647, t181 * t1626));
+    let t1649 = T::fmuladd(t149, t1646, t180 * t1627) + T::fmuladd(t26, t1628, t1633);
     let t1650 = p.l8 * t1644;
     let t1651 = p.l8 * t1626;
     let t1652 = p.m8
-        * (t1634 + t26 * t1616 - (t181 * t1627 + t149 * t1647) + p.l8 * t1645
-            - (t189 * t1643 + t174 * t1651));
+        * (T::fmuladd(
+            p.l8,
+            t1645,
+            T::fmuladd(t26, t1616, t1634) - T::fmuladd(t149, t1647, t181 * t1627),
+        ) - T::fmuladd(t174, t1651, t189 * t1643));
     let t1653 = p.m8
-        * (c_q8 * t1648 - s_q8 * t1649
-            + (t188 * t1644 + t175 * t1650 + (t189 * t1626 + t176 * t1651)));
+        * (T::fmuladd(-s_q8, t1649, c_q8 * t1648)
+            + (T::fmuladd(t175, t1650, t188 * t1644)
+                + T::fmuladd(t176, t1651, t189 * t1626)));
     let t1654 = p.m8
-        * (t188 * t1643 + t174 * t1650 + (s_q8 * t1648 + c_q8 * t1649 + p.l8 * t1628));
+        * (T::fmuladd(t174, t1650, t188 * t1643)
+            + T::fmuladd(p.l8, t1628, T::fmuladd(c_q8, t1649, s_q8 * t1648)));
     let t1655 = p.ixx8 * t1626;
     let t1656 = p.iyy8 * t1643;
     let t1657 = p.izz8 * t1644;
-    let t1658 = p.iyy8 * (c_q8 * t1629 + s_q8 * t1616 + dq8 * t1644)
-        + (t195 * t1644 + t175 * t1655 - (t197 * t1626 + t176 * t1657));
-    let t1659 = p.l8 * t1654
-        + (p.ixx8 * t1628
-            + (t197 * t1643 + t174 * t1657 - (t196 * t1644 + t175 * t1656)));
-    let t1660 = p.l8 * t1652
-        + (p.izz8 * t1645
-            + (t196 * t1626 + t176 * t1656 - (t195 * t1643 + t174 * t1655)));
-    let t1661 = s_q8 * t1653 - c_q8 * t1654;
+    let t1658 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t1644, T::fmuladd(s_q8, t1616, c_q8 * t1629)),
+        T::fmuladd(t175, t1655, t195 * t1644) - T::fmuladd(t176, t1657, t197 * t1626),
+    );
+    let t1659 = T::fmuladd(
+        p.l8,
+        t1654,
+        T::fmuladd(
+            p.ixx8,
+            t1628,
+            T::fmuladd(t174, t1657, t197 * t1643) - T::fmuladd(t175, t1656, t196 * t1644),
+        ),
+    );
+    let t1660 = T::fmuladd(
+        p.l8,
+        t1652,
+        T::fmuladd(
+            p.izz8,
+            t1645,
+            T::fmuladd(t176, t1656, t196 * t1626) - T::fmuladd(t174, t1655, t195 * t1643),
+        ),
+    );
+    let t1661 = T::fmuladd(-c_q8, t1654, s_q8 * t1653);
     let t1662 = t1638 + t1652;
-    let t1663 = p.m7
-        * (t1635 + (c_q6 * t163 + t150 * t1636 + (t164 * t1626 + t148 * t1637)))
-        + (c_q8 * t1653 + s_q8 * t1654);
+    let t1663 = T::fmuladd(
+        p.m7,
+        t1635
+            + (T::fmuladd(t150, t1636, c_q6 * t163)
+                + T::fmuladd(t148, t1637, t164 * t1626)),
+        T::fmuladd(s_q8, t1654, c_q8 * t1653),
+    );
     let t1664 = t1661 - t1639;
-    let t1665 = p.l7 * t1639
-        + (p.ixx7 * t1628 + (t171 * t1627 + t149 * t1642 - (c_q6 * t170 + t150 * t1641)))
-        + (t1659 - t26 * t1661);
-    let t1666 = p.iyy7 * t1629
-        + (c_q6 * t169 + t150 * t1640 - (t171 * t1626 + t148 * t1642))
-        + (c_q8 * t1658 - s_q8 * t1660);
-    let t1667 = p.l7 * t1638
-        + (p.izz7 * t1616
-            + (t170 * t1626 + t148 * t1641 - (t169 * t1627 + t149 * t1640)))
-        + (s_q8 * t1658 + c_q8 * t1660 + t26 * t1652);
-    let t1668 = c_q7 * t1662 - s_q7 * t1663;
+    let t1665 = T::fmuladd(
+        p.l7,
+        t1639,
+        T::fmuladd(
+            p.ixx7,
+            t1628,
+            T::fmuladd(t149, t1642, t171 * t1627) - T::fmuladd(t150, t1641, c_q6 * t170),
+        ),
+    ) + T::fmuladd(-t26, t1661, t1659);
+    let t1666 = T::fmuladd(
+        p.iyy7,
+        t1629,
+        T::fmuladd(t150, t1640, c_q6 * t169) - T::fmuladd(t148, t1642, t171 * t1626),
+    ) + T::fmuladd(-s_q8, t1660, c_q8 * t1658);
+    let t1667 = T::fmuladd(
+        p.l7,
+        t1638,
+        T::fmuladd(
+            p.izz7,
+            t1616,
+            T::fmuladd(t148, t1641, t170 * t1626) - T::fmuladd(t149, t1640, t169 * t1627),
+        ),
+    ) + T::fmuladd(t26, t1652, T::fmuladd(c_q8, t1660, s_q8 * t1658));
+    let t1668 = T::fmuladd(-s_q7, t1663, c_q7 * t1662);
     let t1669 = t1622 + t1668;
-    let t1670 = p.m6 * (t1619 + (c_q6 * t137 + t123 * t1621))
-        + (s_q7 * t1662 + c_q7 * t1663);
+    let t1670 = T::fmuladd(
+        p.m6,
+        t1619 + T::fmuladd(t123, t1621, c_q6 * t137),
+        T::fmuladd(c_q7, t1663, s_q7 * t1662),
+    );
     let t1671 = t1664 - t1623;
-    let t1672 = p.l6 * t1623
-        + (t914 + (s_q6 * t145 + t122 * t1625 - (c_q6 * t144 + t123 * t1624)))
-        + (c_q7 * t1665 - s_q7 * t1666 - t25 * t1664);
-    let t1673 = p.iyy6 * t1615 + (c_q6 * t143 - t124 * t1625)
-        + (s_q7 * t1665 + c_q7 * t1666);
-    let t1674 = p.l6 * t1622 + (p.izz6 * t1616 + (t124 * t1624 - s_q6 * t143))
-        + (t1667 + t25 * t1668);
-    let t1675 = s_q6 * t1670 + c_q6 * t1671;
-    let t1676 = s_q6 * t1673 + c_q6 * t1674 + t24 * t1669;
-    let t1677 = p.m5 * (t111 + t111) + (c_q6 * t1670 - s_q6 * t1671);
+    let t1672 = T::fmuladd(
+        p.l6,
+        t1623,
+        t914
+            + (T::fmuladd(t122, t1625, s_q6 * t145)
+                - T::fmuladd(t123, t1624, c_q6 * t144)),
+    ) + T::fmuladd(-t25, t1664, T::fmuladd(-s_q7, t1666, c_q7 * t1665));
+    let t1673 = T::fmuladd(p.iyy6, t1615, T::fmuladd(-t124, t1625, c_q6 * t143))
+        + T::fmuladd(c_q7, t1666, s_q7 * t1665);
+    let t1674 = T::fmuladd(
+        p.l6,
+        t1622,
+        T::fmuladd(p.izz6, t1616, T::fmuladd(-s_q6, t143, t124 * t1624)),
+    ) + T::fmuladd(t25, t1668, t1667);
+    let t1675 = T::fmuladd(c_q6, t1671, s_q6 * t1670);
+    let t1676 = T::fmuladd(t24, t1669, T::fmuladd(c_q6, t1674, s_q6 * t1673));
+    let t1677 = T::fmuladd(p.m5, t111 + t111, T::fmuladd(-s_q6, t1671, c_q6 * t1670));
     let t1678 = t1675 - t1614;
-    let t1679 = p.l5 * t1614 + (t898 + (p.izz5 * t97 - t118)) + (t1672 - t24 * t1675);
-    let t1680 = t117 - p.izz5 * t96 - t899 + (c_q6 * t1673 - s_q6 * t1674);
-    let t1681 = c_q5 * t1669 - s_q5 * t1677;
-    let t1682 = s_q5 * t1669 + c_q5 * t1677;
-    let t1683 = s_q5 * t1679 + c_q5 * t1680;
-    let t1684 = c_q5 * t1679 - s_q5 * t1680 - t23 * t1678;
-    let t1685 = t1676 + t23 * t1681;
-    let t1686 = s_q4 * t1682 + c_q4 * t1678;
-    let t1687 = c_q4 * t1683 - s_q4 * t1685;
-    let t1688 = t1684 - t22 * t1686;
-    let t1689 = s_q4 * t1683 + c_q4 * t1685 + t22 * t1681;
-    let t1690 = c_q3 * t1681 - s_q3 * (c_q4 * t1682 - s_q4 * t1678);
+    let t1679 = T::fmuladd(p.l5, t1614, t898 + T::fmuladd(p.izz5, t97, -t118))
+        + T::fmuladd(-t24, t1675, t1672);
+    let t1680 = T::fmuladd(-p.izz5, t96, t117) - t899
+        + T::fmuladd(-s_q6, t1674, c_q6 * t1673);
+    let t1681 = T::fmuladd(-s_q5, t1677, c_q5 * t1669);
+    let t1682 = T::fmuladd(c_q5, t1677, s_q5 * t1669);
+    let t1683 = T::fmuladd(c_q5, t1680, s_q5 * t1679);
+    let t1684 = T::fmuladd(-t23, t1678, T::fmuladd(-s_q5, t1680, c_q5 * t1679));
+    let t1685 = T::fmuladd(t23, t1681, t1676);
+    let t1686 = T::fmuladd(c_q4, t1678, s_q4 * t1682);
+    let t1687 = T::fmuladd(-s_q4, t1685, c_q4 * t1683);
+    let t1688 = T::fmuladd(-t22, t1686, t1684);
+    let t1689 = T::fmuladd(t22, t1681, T::fmuladd(c_q4, t1685, s_q4 * t1683));
+    let t1690 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t1678, c_q4 * t1682), c_q3 * t1681);
     let t1691 = p.m6 * (t986 + t986);
-    let t1692 = t991 - s_q7 * dq7;
-    let t1693 = t992 - c_q7 * dq7;
+    let t1692 = T::fmuladd(-s_q7, dq7, t991);
+    let t1693 = T::fmuladd(-c_q7, dq7, t992);
     let t1694 = t155 + t155;
     let t1695 = t995 + t995;
-    let t1696 = s_q7 * t1694 - c_q7 * t1695;
-    let t1697 = s_q7 * t1695 + c_q7 * t1694;
+    let t1696 = T::fmuladd(-c_q7, t1695, s_q7 * t1694);
+    let t1697 = T::fmuladd(c_q7, t1694, s_q7 * t1695);
     let t1698 = c_q7 * p.l7;
-    let t1699 = p.m7 * (t1696 - t1001 - (t149 * t1698 - s_q7 * t164));
-    let t1700 = p.m7 * (p.l7 * t1692 - s_q7 * t163);
+    let t1699 = p.m7 * (t1696 - t1001 - T::fmuladd(-s_q7, t164, t149 * t1698));
+    let t1700 = p.m7 * T::fmuladd(-s_q7, t163, p.l7 * t1692);
     let t1701 = c_q7 * p.ixx7;
     let t1702 = s_q7 * p.iyy7;
     let t1703 = s_q7 * c_q8;
     let t1704 = s_q7 * s_q8;
-    let t1705 = dq8 * t1703 - (t1010 + s_q8 * t1693);
+    let t1705 = T::fmuladd(dq8, t1703, -T::fmuladd(s_q8, t1693, t1010));
     let t1706 = c_q7 * t26;
-    let t1707 = t1697 + (c_q7 * t181 + t148 * t1706);
-    let t1708 = t26 * t1692 - s_q7 * t180;
+    let t1707 = t1697 + T::fmuladd(t148, t1706, c_q7 * t181);
+    let t1708 = T::fmuladd(-s_q7, t180, t26 * t1692);
     let t1709 = p.l8 * t1704;
     let t1710 = c_q7 * p.l8;
     let t1711 = p.m8
-        * (t1696 - t1013 - (t149 * t1706 - s_q7 * t181) + p.l8 * t1705
-            - (t174 * t1710 - t189 * t1703));
+        * (T::fmuladd(p.l8, t1705, t1696 - t1013 - T::fmuladd(-s_q7, t181, t149 * t1706))
+            - T::fmuladd(-t189, t1703, t174 * t1710));
     let t1712 = p.m8
-        * (c_q8 * t1707 - s_q8 * t1708
-            + (t188 * t1704 + t175 * t1709 + (c_q7 * t189 + t176 * t1710)));
+        * (T::fmuladd(-s_q8, t1708, c_q8 * t1707)
+            + (T::fmuladd(t175, t1709, t188 * t1704)
+                + T::fmuladd(t176, t1710, c_q7 * t189)));
     let t1713 = p.m8
-        * (t174 * t1709 - t188 * t1703 + (s_q8 * t1707 + c_q8 * t1708 + p.l8 * t1692));
+        * (T::fmuladd(-t188, t1703, t174 * t1709)
+            + T::fmuladd(p.l8, t1692, T::fmuladd(c_q8, t1708, s_q8 * t1707)));
     let t1714 = c_q7 * p.ixx8;
     let t1715 = p.iyy8 * t1703;
     let t1716 = p.izz8 * t1704;
-    let t1717 = p.iyy8 * (c_q8 * t1693 - t1008 + dq8 * t1704)
-        + (t195 * t1704 + t175 * t1714 - (c_q7 * t197 + t176 * t1716));
-    let t1718 = p.l8 * t1713
-        + (p.ixx8 * t1692
-            + (t174 * t1716 - t197 * t1703 - (t196 * t1704 - t175 * t1715)));
-    let t1719 = p.l8 * t1711
-        + (p.izz8 * t1705
-            + (c_q7 * t196 - t176 * t1715 - (t174 * t1714 - t195 * t1703)));
-    let t1720 = s_q8 * t1712 - c_q8 * t1713;
+    let t1717 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t1704, T::fmuladd(c_q8, t1693, -t1008)),
+        T::fmuladd(t175, t1714, t195 * t1704) - T::fmuladd(t176, t1716, c_q7 * t197),
+    );
+    let t1718 = T::fmuladd(
+        p.l8,
+        t1713,
+        T::fmuladd(
+            p.ixx8,
+            t1692,
+            T::fmuladd(-t197, t1703, t174 * t1716)
+                - T::fmuladd(-t175, t1715, t196 * t1704),
+        ),
+    );
+    let t1719 = T::fmuladd(
+        p.l8,
+        t1711,
+        T::fmuladd(
+            p.izz8,
+            t1705,
+            T::fmuladd(-t176, t1715, c_q7 * t196)
+                - T::fmuladd(-t195, t1703, t174 * t1714),
+        ),
+    );
+    let t1720 = T::fmuladd(-c_q8, t1713, s_q8 * t1712);
     let t1721 = t1699 + t1711;
-    let t1722 = p.m7 * (t1697 + (c_q7 * t164 + t148 * t1698))
-        + (c_q8 * t1712 + s_q8 * t1713);
+    let t1722 = T::fmuladd(
+        p.m7,
+        t1697 + T::fmuladd(t148, t1698, c_q7 * t164),
+        T::fmuladd(s_q8, t1713, c_q8 * t1712),
+    );
     let t1723 = t1720 - t1700;
-    let t1724 = p.l7 * t1700 + (p.ixx7 * t1692 + (t150 * t1702 - s_q7 * t171))
-        + (t1718 - t26 * t1720);
-    let t1725 = p.iyy7 * t1693 + (t150 * t1701 - c_q7 * t171)
-        + (c_q8 * t1717 - s_q8 * t1719);
-    let t1726 = p.l7 * t1699
-        + (c_q7 * t170 - t148 * t1702 - (t149 * t1701 - s_q7 * t169) - t1007)
-        + (s_q8 * t1717 + c_q8 * t1719 + t26 * t1711);
-    let t1727 = c_q7 * t1721 - s_q7 * t1722;
-    let t1728 = c_q7 * t1724 - s_q7 * t1725 - t25 * t1723;
+    let t1724 = T::fmuladd(
+        p.l7,
+        t1700,
+        T::fmuladd(p.ixx7, t1692, T::fmuladd(-s_q7, t171, t150 * t1702)),
+    ) + T::fmuladd(-t26, t1720, t1718);
+    let t1725 = T::fmuladd(p.iyy7, t1693, T::fmuladd(-c_q7, t171, t150 * t1701))
+        + T::fmuladd(-s_q8, t1719, c_q8 * t1717);
+    let t1726 = T::fmuladd(
+        p.l7,
+        t1699,
+        T::fmuladd(-t148, t1702, c_q7 * t170) - T::fmuladd(-s_q7, t169, t149 * t1701)
+            - t1007,
+    ) + T::fmuladd(t26, t1711, T::fmuladd(c_q8, t1719, s_q8 * t1717));
+    let t1727 = T::fmuladd(-s_q7, t1722, c_q7 * t1721);
+    let t1728 = T::fmuladd(-t25, t1723, T::fmuladd(-s_q7, t1725, c_q7 * t1724));
     let t1729 = t1727 - t1691;
-    let t1730 = p.m6 * (t138 + t138) + (s_q7 * t1721 + c_q7 * t1722);
-    let t1731 = t989 + (p.ixx6 * t123 - t145) + (s_q7 * t1724 + c_q7 * t1725);
-    let t1732 = t144 - p.ixx6 * t122 - t990 - p.l6 * t1691 + (t1726 + t25 * t1727);
-    let t1733 = c_q6 * t1730 - s_q6 * t1723;
-    let t1734 = s_q6 * t1730 + c_q6 * t1723;
-    let t1735 = c_q6 * t1731 - s_q6 * t1732;
-    let t1736 = t1728 - t24 * t1734;
-    let t1737 = s_q6 * t1731 + c_q6 * t1732 + t24 * t1729;
-    let t1738 = c_q5 * t1729 - s_q5 * t1733;
-    let t1739 = s_q5 * t1729 + c_q5 * t1733;
-    let t1740 = s_q5 * t1736 + c_q5 * t1735;
-    let t1741 = c_q5 * t1736 - s_q5 * t1735 - t23 * t1734;
-    let t1742 = t1737 + t23 * t1738;
-    let t1743 = s_q4 * t1739 + c_q4 * t1734;
-    let t1744 = c_q4 * t1740 - s_q4 * t1742;
-    let t1745 = t1741 - t22 * t1743;
-    let t1746 = s_q4 * t1740 + c_q4 * t1742 + t22 * t1738;
-    let t1747 = c_q3 * t1738 - s_q3 * (c_q4 * t1739 - s_q4 * t1734);
+    let t1730 = T::fmuladd(p.m6, t138 + t138, T::fmuladd(c_q7, t1722, s_q7 * t1721));
+    let t1731 = t989 + T::fmuladd(p.ixx6, t123, -t145)
+        + T::fmuladd(c_q7, t1725, s_q7 * t1724);
+    let t1732 = T::fmuladd(-p.l6, t1691, T::fmuladd(-p.ixx6, t122, t144) - t990)
+        + T::fmuladd(t25, t1727, t1726);
+    let t1733 = T::fmuladd(-s_q6, t1723, c_q6 * t1730);
+    let t1734 = T::fmuladd(c_q6, t1723, s_q6 * t1730);
+    let t1735 = T::fmuladd(-s_q6, t1732, c_q6 * t1731);
+    let t1736 = T::fmuladd(-t24, t1734, t1728);
+    let t1737 = T::fmuladd(t24, t1729, T::fmuladd(c_q6, t1732, s_q6 * t1731));
+    let t1738 = T::fmuladd(-s_q5, t1733, c_q5 * t1729);
+    let t1739 = T::fmuladd(c_q5, t1733, s_q5 * t1729);
+    let t1740 = T::fmuladd(c_q5, t1735, s_q5 * t1736);
+    let t1741 = T::fmuladd(-t23, t1734, T::fmuladd(-s_q5, t1735, c_q5 * t1736));
+    let t1742 = T::fmuladd(t23, t1738, t1737);
+    let t1743 = T::fmuladd(c_q4, t1734, s_q4 * t1739);
+    let t1744 = T::fmuladd(-s_q4, t1742, c_q4 * t1740);
+    let t1745 = T::fmuladd(-t22, t1743, t1741);
+    let t1746 = T::fmuladd(t22, t1738, T::fmuladd(c_q4, t1742, s_q4 * t1740));
+    let t1747 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t1734, c_q4 * t1739), c_q3 * t1738);
     let t1748 = p.m7 * (t1057 + t1057);
-    let t1749 = t1063 - s_q8 * dq8;
+    let t1749 = T::fmuladd(-s_q8, dq8, t1063);
     let t1750 = t180 + t180;
     let t1751 = t1065 + t1065;
     let t1752 = c_q8 * p.l8;
-    let t1753 = p.m8 * (p.l8 * t1749 - s_q8 * t189);
-    let t1754 = p.m8 * (c_q8 * t1750 - s_q8 * t1751 + (c_q8 * t188 + t175 * t1752));
+    let t1753 = p.m8 * T::fmuladd(-s_q8, t189, p.l8 * t1749);
+    let t1754 = p.m8
+        * (T::fmuladd(-s_q8, t1751, c_q8 * t1750)
+            + T::fmuladd(t175, t1752, c_q8 * t188));
     let t1755 = p.m8
-        * (s_q8 * t188 + t174 * t1752 + (t1069 + (s_q8 * t1750 + c_q8 * t1751)));
+        * (T::fmuladd(t174, t1752, s_q8 * t188)
+            + (t1069 + T::fmuladd(c_q8, t1751, s_q8 * t1750)));
     let t1756 = c_q8 * p.izz8;
-    let t1757 = p.iyy8 * (c_q8 * dq8 - t1062) + (c_q8 * t195 - t176 * t1756);
-    let t1758 = p.l8 * t1755
-        + (t1073 + (s_q8 * t197 + t174 * t1756 - (c_q8 * t196 + t175 * t367)));
-    let t1759 = p.l8 * t1753 + (p.izz8 * t1749 + (t176 * t367 - s_q8 * t195));
-    let t1760 = s_q8 * t1754 - c_q8 * t1755;
-    let t1761 = s_q8 * t1757 + c_q8 * t1759 + t26 * t1753;
-    let t1762 = p.m7 * (t163 + t163) + (c_q8 * t1754 + s_q8 * t1755);
+    let t1757 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(c_q8, dq8, -t1062),
+        T::fmuladd(-t176, t1756, c_q8 * t195),
+    );
+    let t1758 = T::fmuladd(
+        p.l8,
+        t1755,
+        t1073
+            + (T::fmuladd(t174, t1756, s_q8 * t197)
+                - T::fmuladd(t175, t367, c_q8 * t196)),
+    );
+    let t1759 = T::fmuladd(
+        p.l8,
+        t1753,
+        T::fmuladd(p.izz8, t1749, T::fmuladd(-s_q8, t195, t176 * t367)),
+    );
+    let t1760 = T::fmuladd(-c_q8, t1755, s_q8 * t1754);
+    let t1761 = T::fmuladd(t26, t1753, T::fmuladd(c_q8, t1759, s_q8 * t1757));
+    let t1762 = T::fmuladd(p.m7, t163 + t163, T::fmuladd(s_q8, t1755, c_q8 * t1754));
     let t1763 = t1760 - t1748;
-    let t1764 = p.l7 * t1748 + (t1060 + (p.izz7 * t149 - t170)) + (t1758 - t26 * t1760);
-    let t1765 = t169 - p.izz7 * t148 - t1061 + (c_q8 * t1757 - s_q8 * t1759);
-    let t1766 = c_q7 * t1753 - s_q7 * t1762;
-    let t1767 = s_q7 * t1753 + c_q7 * t1762;
-    let t1768 = s_q7 * t1764 + c_q7 * t1765;
-    let t1769 = c_q7 * t1764 - s_q7 * t1765 - t25 * t1763;
-    let t1770 = t1761 + t25 * t1766;
-    let t1771 = c_q6 * t1767 - s_q6 * t1763;
-    let t1772 = s_q6 * t1767 + c_q6 * t1763;
-    let t1773 = c_q6 * t1768 - s_q6 * t1770;
-    let t1774 = t1769 - t24 * t1772;
-    let t1775 = s_q6 * t1768 + c_q6 * t1770 + t24 * t1766;
-    let t1776 = c_q5 * t1766 - s_q5 * t1771;
-    let t1777 = s_q5 * t1766 + c_q5 * t1771;
-    let t1778 = s_q5 * t1774 + c_q5 * t1773;
-    let t1779 = c_q5 * t1774 - s_q5 * t1773 - t23 * t1772;
-    let t1780 = t1775 + t23 * t1776;
-    let t1781 = s_q4 * t1777 + c_q4 * t1772;
-    let t1782 = c_q4 * t1778 - s_q4 * t1780;
-    let t1783 = t1779 - t22 * t1781;
-    let t1784 = s_q4 * t1778 + c_q4 * t1780 + t22 * t1776;
-    let t1785 = c_q3 * t1776 - s_q3 * (c_q4 * t1777 - s_q4 * t1772);
+    let t1764 = T::fmuladd(p.l7, t1748, t1060 + T::fmuladd(p.izz7, t149, -t170))
+        + T::fmuladd(-t26, t1760, t1758);
+    let t1765 = T::fmuladd(-p.izz7, t148, t169) - t1061
+        + T::fmuladd(-s_q8, t1759, c_q8 * t1757);
+    let t1766 = T::fmuladd(-s_q7, t1762, c_q7 * t1753);
+    let t1767 = T::fmuladd(c_q7, t1762, s_q7 * t1753);
+    let t1768 = T::fmuladd(c_q7, t1765, s_q7 * t1764);
+    let t1769 = T::fmuladd(-t25, t1763, T::fmuladd(-s_q7, t1765, c_q7 * t1764));
+    let t1770 = T::fmuladd(t25, t1766, t1761);
+    let t1771 = T::fmuladd(-s_q6, t1763, c_q6 * t1767);
+    let t1772 = T::fmuladd(c_q6, t1763, s_q6 * t1767);
+    let t1773 = T::fmuladd(-s_q6, t1770, c_q6 * t1768);
+    let t1774 = T::fmuladd(-t24, t1772, t1769);
+    let t1775 = T::fmuladd(t24, t1766, T::fmuladd(c_q6, t1770, s_q6 * t1768));
+    let t1776 = T::fmuladd(-s_q5, t1771, c_q5 * t1766);
+    let t1777 = T::fmuladd(c_q5, t1771, s_q5 * t1766);
+    let t1778 = T::fmuladd(c_q5, t1773, s_q5 * t1774);
+    let t1779 = T::fmuladd(-t23, t1772, T::fmuladd(-s_q5, t1773, c_q5 * t1774));
+    let t1780 = T::fmuladd(t23, t1776, t1775);
+    let t1781 = T::fmuladd(c_q4, t1772, s_q4 * t1777);
+    let t1782 = T::fmuladd(-s_q4, t1780, c_q4 * t1778);
+    let t1783 = T::fmuladd(-t22, t1781, t1779);
+    let t1784 = T::fmuladd(t22, t1776, T::fmuladd(c_q4, t1780, s_q4 * t1778));
+    let t1785 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t1772, c_q4 * t1777), c_q3 * t1776);
     let t1786 = p.m8 * (t1106 + t1106);
     let t1787 = p.m8 * (t189 + t189);
-    let t1788 = t1110 + (p.ixx8 * t175 - t197);
-    let t1789 = t196 - p.ixx8 * t174 - t1111 - p.l8 * t1786;
+    let t1788 = t1110 + T::fmuladd(p.ixx8, t175, -t197);
+    let t1789 = T::fmuladd(-p.l8, t1786, T::fmuladd(-p.ixx8, t174, t196) - t1111);
     let t1790 = c_q8 * t1787;
     let t1791 = s_q8 * t1787;
-    let t1792 = c_q8 * t1788 - s_q8 * t1789;
+    let t1792 = T::fmuladd(-s_q8, t1789, c_q8 * t1788);
     let t1793 = t26 * t1791;
-    let t1794 = s_q8 * t1788 + c_q8 * t1789 - t26 * t1786;
-    let t1795 = c_q7 * t1786 + s_q7 * t1790;
-    let t1796 = c_q7 * t1790 - s_q7 * t1786;
-    let t1797 = c_q7 * t1792 - s_q7 * t1793;
-    let t1798 = c_q7 * t1793 + s_q7 * t1792 + t25 * t1791;
-    let t1799 = t1794 - t25 * t1795;
-    let t1800 = c_q6 * t1796 - s_q6 * t1791;
-    let t1801 = s_q6 * t1796 + c_q6 * t1791;
-    let t1802 = c_q6 * t1797 - s_q6 * t1799;
-    let t1803 = t1798 + t24 * t1801;
-    let t1804 = s_q6 * t1797 + c_q6 * t1799 - t24 * t1795;
-    let t1805 = c_q5 * t1795 + s_q5 * t1800;
-    let t1806 = c_q5 * t1800 - s_q5 * t1795;
-    let t1807 = c_q5 * t1802 - s_q5 * t1803;
-    let t1808 = c_q5 * t1803 + s_q5 * t1802 + t23 * t1801;
-    let t1809 = t1804 - t23 * t1805;
-    let t1810 = s_q4 * t1806 + c_q4 * t1801;
-    let t1811 = c_q4 * t1807 - s_q4 * t1809;
-    let t1812 = t1808 + t22 * t1810;
-    let t1813 = s_q4 * t1807 + c_q4 * t1809 - t22 * t1805;
-    let t1814 = c_q3 * t1805 + s_q3 * (c_q4 * t1806 - s_q4 * t1801);
+    let t1794 = T::fmuladd(-t26, t1786, T::fmuladd(c_q8, t1789, s_q8 * t1788));
+    let t1795 = T::fmuladd(s_q7, t1790, c_q7 * t1786);
+    let t1796 = T::fmuladd(-s_q7, t1786, c_q7 * t1790);
+    let t1797 = T::fmuladd(-s_q7, t1793, c_q7 * t1792);
+    let t1798 = T::fmuladd(t25, t1791, T::fmuladd(s_q7, t1792, c_q7 * t1793));
+    let t1799 = T::fmuladd(-t25, t1795, t1794);
+    let t1800 = T::fmuladd(-s_q6, t1791, c_q6 * t1796);
+    let t1801 = T::fmuladd(c_q6, t1791, s_q6 * t1796);
+    let t1802 = T::fmuladd(-s_q6, t1799, c_q6 * t1797);
+    let t1803 = T::fmuladd(t24, t1801, t1798);
+    let t1804 = T::fmuladd(-t24, t1795, T::fmuladd(c_q6, t1799, s_q6 * t1797));
+    let t1805 = T::fmuladd(s_q5, t1800, c_q5 * t1795);
+    let t1806 = T::fmuladd(-s_q5, t1795, c_q5 * t1800);
+    let t1807 = T::fmuladd(-s_q5, t1803, c_q5 * t1802);
+    let t1808 = T::fmuladd(t23, t1801, T::fmuladd(s_q5, t1802, c_q5 * t1803));
+    let t1809 = T::fmuladd(-t23, t1805, t1804);
+    let t1810 = T::fmuladd(c_q4, t1801, s_q4 * t1806);
+    let t1811 = T::fmuladd(-s_q4, t1809, c_q4 * t1807);
+    let t1812 = T::fmuladd(t22, t1810, t1808);
+    let t1813 = T::fmuladd(-t22, t1805, T::fmuladd(c_q4, t1809, s_q4 * t1807));
+    let t1814 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t1801, c_q4 * t1806), c_q3 * t1805);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t320) * (t20 * t20)
-                            + ((-T::lit(2.0))
-                                * (t20
-                                    * (c_q2 * (t322 - t21 * t320 - p.l2 * p.m2) - s_q2 * t316))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t324 + (t323 + t323 + (s_q3 * t395 + c_q3 * t405))))
-                                        + c_q2 * t411)
-                                    + c_q2
-                                        * (s_q2 * t411
-                                            + c_q2 * (p.izz2 + t272 + (t325 + (t324 + t412))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t320,
+                            t20 * t20,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t20
+                                    * T::fmuladd(
+                                        -s_q2,
+                                        t316,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t21, t320, t322)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t272 + (t325 + (t324 + t412)),
+                                        s_q2 * t411,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t411,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t324
+                                                        + (t323 + t323 + T::fmuladd(c_q3, t405, s_q3 * t395)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t414,
                     t415,
                     t417,
@@ -5571,8 +7877,11 @@ pub fn linearisation_terms<T: crate::Real>(
                     p.ixx2 + t272
                         + (t325
                             + (t324
-                                + (c_q3 * (c_q3 * t383 - t396)
-                                    - s_q3 * (t394 - s_q3 * t404)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t404, t394),
+                                    c_q3 * T::fmuladd(c_q3, t383, -t396),
+                                ))),
                     t413,
                     t442,
                     t443,
@@ -5591,12 +7900,28 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(p.l1 * (p.m1 * t28)
-                        + (s_q2 * (s_q3 * t506 + c_q3 * t505)
-                            + c_q2 * (p.l2 * t450 + (t507 + t21 * t508))
-                            + t20 * (t450 + t508))),
-                    -(c_q3 * t506 - s_q3 * t505 - t21 * (t454 + t504)
-                        - p.l2 * (p.m2 * t449)),
+                    -T::fmuladd(
+                        p.l1,
+                        p.m1 * t28,
+                        T::fmuladd(
+                            t20,
+                            t450 + t508,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t450, T::fmuladd(t21, t508, t507)),
+                                s_q2 * T::fmuladd(c_q3, t505, s_q3 * t506),
+                            ),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -p.l2,
+                        p.m2 * t449,
+                        T::fmuladd(
+                            -t21,
+                            t454 + t504,
+                            T::fmuladd(-s_q3, t505, c_q3 * t506),
+                        ),
+                    ),
                     -t507,
                     -t502,
                     -t496,
@@ -5605,23 +7930,52 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t474,
                 ],
                 [
-                    -(c_q2 * (p.iyy2 * t31 + (t43 - dq2 * t42) + (t270 + t271))
-                        + s_q2
-                            * (p.iyy2 * t32 + (dq2 * t512 - t44)
-                                + (s_q3 * t651 + c_q3 * t652))
-                        + (c_q2
-                            * (dq2 * t511 - t43 - p.izz2 * t31 - p.l2 * t510
-                                + (t653 + t21 * t654))
-                            - s_q2
-                                * (p.l2 * (p.m2 * (t34 + p.l2 * t32 - t29 * t39))
-                                    + (p.izz2 * t32 + (dq2 * t41 - t44))
-                                    + (p.l3 * t64 + (p.izz3 * t50 + (t45 * t66 - t46 * t65))
-                                        + (t264 + t265 + t22 * t253)
-                                        + t21 * (c_q3 * t266 - s_q3 * t267))))
-                        + t20 * (t654 - t510)),
-                    -(t30 * t42 - t29 * t512 - (t30 * t511 - t29 * t41)
-                        + p.l2 * (p.m2 * (t36 + (t30 * t38 - t29 * t509)))
-                        + (c_q3 * t651 - s_q3 * t652 - t21 * (t650 - t526))),
+                    -T::fmuladd(
+                        t20,
+                        t654 - t510,
+                        T::fmuladd(
+                            s_q2,
+                            T::fmuladd(p.iyy2, t32, T::fmuladd(dq2, t512, -t44))
+                                + T::fmuladd(c_q3, t652, s_q3 * t651),
+                            c_q2
+                                * (T::fmuladd(p.iyy2, t31, T::fmuladd(-dq2, t42, t43))
+                                    + (t270 + t271)),
+                        )
+                            + T::fmuladd(
+                                -s_q2,
+                                T::fmuladd(
+                                    p.l2,
+                                    p.m2 * T::fmuladd(-t29, t39, T::fmuladd(p.l2, t32, t34)),
+                                    T::fmuladd(p.izz2, t32, T::fmuladd(dq2, t41, -t44)),
+                                )
+                                    + T::fmuladd(
+                                        t21,
+                                        T::fmuladd(-s_q3, t267, c_q3 * t266),
+                                        T::fmuladd(
+                                            p.l3,
+                                            t64,
+                                            T::fmuladd(p.izz3, t50, T::fmuladd(-t46, t65, t45 * t66)),
+                                        ) + T::fmuladd(t22, t253, t264 + t265),
+                                    ),
+                                c_q2
+                                    * (T::fmuladd(
+                                        -p.l2,
+                                        t510,
+                                        T::fmuladd(-p.izz2, t31, T::fmuladd(dq2, t511, -t43)),
+                                    ) + T::fmuladd(t21, t654, t653)),
+                            ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t36 + T::fmuladd(-t29, t509, t30 * t38)),
+                        T::fmuladd(-t29, t512, t30 * t42)
+                            - T::fmuladd(-t29, t41, t30 * t511),
+                    )
+                        + T::fmuladd(
+                            -t21,
+                            t650 - t526,
+                            T::fmuladd(-s_q3, t652, c_q3 * t651),
+                        )),
                     -t653,
                     -t647,
                     -t642,
@@ -5630,9 +7984,22 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t620,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t268 + s_q3 * t780 + (c_q3 * t781 - s_q3 * t269))
-                        + c_q2 * (t782 + t21 * t783) + t20 * t783),
-                    -(c_q3 * t780 - t270 - (t271 + s_q3 * t781) - t21 * (t779 - t657)),
+                    -T::fmuladd(
+                        t20,
+                        t783,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t783, t782),
+                            s_q2
+                                * (T::fmuladd(s_q3, t780, c_q3 * t268)
+                                    + T::fmuladd(-s_q3, t269, c_q3 * t781)),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -t21,
+                        t779 - t657,
+                        T::fmuladd(c_q3, t780, -t270) - T::fmuladd(s_q3, t781, t271),
+                    ),
                     -t782,
                     -t776,
                     -t771,
@@ -5641,9 +8008,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t749,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t892 + c_q3 * t891) + c_q2 * (t893 + t21 * t894)
-                        + t20 * t894),
-                    -(c_q3 * t892 - s_q3 * t891 - t21 * t890),
+                    -T::fmuladd(
+                        t20,
+                        t894,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t894, t893),
+                            s_q2 * T::fmuladd(c_q3, t891, s_q3 * t892),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t890, T::fmuladd(-s_q3, t891, c_q3 * t892)),
                     -t893,
                     -t887,
                     -t882,
@@ -5652,9 +8026,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t860,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t983 + c_q3 * t982) + c_q2 * (t984 + t21 * t985)
-                        + t20 * t985),
-                    -(c_q3 * t983 - s_q3 * t982 - t21 * t981),
+                    -T::fmuladd(
+                        t20,
+                        t985,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t985, t984),
+                            s_q2 * T::fmuladd(c_q3, t982, s_q3 * t983),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t981, T::fmuladd(-s_q3, t982, c_q3 * t983)),
                     -t984,
                     -t979,
                     -t975,
@@ -5663,9 +8044,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t953,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1054 + c_q3 * t1053) + c_q2 * (t1055 - t21 * t1056)
-                        - t20 * t1056),
-                    -(c_q3 * t1054 - s_q3 * t1053 - t21 * t1052),
+                    -T::fmuladd(
+                        -t20,
+                        t1056,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t21, t1056, t1055),
+                            s_q2 * T::fmuladd(c_q3, t1053, s_q3 * t1054),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1052, T::fmuladd(-s_q3, t1053, c_q3 * t1054)),
                     -t1055,
                     -t1050,
                     -t1046,
@@ -5674,9 +8062,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1026,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1103 + c_q3 * t1102) + c_q2 * (t1104 + t21 * t1105)
-                        + t20 * t1105),
-                    -(c_q3 * t1103 - s_q3 * t1102 - t21 * t1101),
+                    -T::fmuladd(
+                        t20,
+                        t1105,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1105, t1104),
+                            s_q2 * T::fmuladd(c_q3, t1102, s_q3 * t1103),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1101, T::fmuladd(-s_q3, t1102, c_q3 * t1103)),
                     -t1104,
                     -t1099,
                     -t1095,
@@ -5685,9 +8080,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1077,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1137 + c_q3 * t1136) + c_q2 * (t1138 - t21 * t1139)
-                        - t20 * t1139),
-                    -(c_q3 * t1137 - s_q3 * t1136 - t21 * t1135),
+                    -T::fmuladd(
+                        -t20,
+                        t1139,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t21, t1139, t1138),
+                            s_q2 * T::fmuladd(c_q3, t1136, s_q3 * t1137),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1135, T::fmuladd(-s_q3, t1136, c_q3 * t1137)),
                     -t1138,
                     -t1133,
                     -t1129,
@@ -5700,15 +8102,39 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(s_q2
-                        * (t13 * p.iyy2 + (c_q2 * t40 - dq2 * t1144)
-                            + (s_q3 * t1263 + c_q3 * t1264))
-                        + c_q2
-                            * (dq2 * t1143 - s_q2 * t40 - t12 * p.izz2 - p.l2 * t1142
-                                + (t1265 + t21 * t1266)) + t20 * (t1266 - t1142)),
-                    -(s_q2 * t42 + t29 * t1144 - (c_q2 * t41 + t30 * t1143)
-                        + p.l2 * (p.m2 * (t1141 + (s_q2 * t38 + c_q2 * p.l2 * t29)))
-                        + (c_q3 * t1263 - s_q3 * t1264 - t21 * (t1262 - t1155))),
+                    -T::fmuladd(
+                        t20,
+                        t1266 - t1142,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t1142,
+                                T::fmuladd(
+                                    -t12,
+                                    p.izz2,
+                                    T::fmuladd(-s_q2, t40, dq2 * t1143),
+                                ),
+                            ) + T::fmuladd(t21, t1266, t1265),
+                            s_q2
+                                * (T::fmuladd(
+                                    t13,
+                                    p.iyy2,
+                                    T::fmuladd(-dq2, t1144, c_q2 * t40),
+                                ) + T::fmuladd(c_q3, t1264, s_q3 * t1263)),
+                        ),
+                    ),
+                    -(T::fmuladd(
+                        p.l2,
+                        p.m2 * (t1141 + T::fmuladd(c_q2 * p.l2, t29, s_q2 * t38)),
+                        T::fmuladd(t29, t1144, s_q2 * t42)
+                            - T::fmuladd(t30, t1143, c_q2 * t41),
+                    )
+                        + T::fmuladd(
+                            -t21,
+                            t1262 - t1155,
+                            T::fmuladd(-s_q3, t1264, c_q3 * t1263),
+                        )),
                     -t1265,
                     -t1259,
                     -t1254,
@@ -5717,12 +8143,26 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1232,
                 ],
                 [
-                    -(s_q2
-                        * (t511 + (p.ixx2 * t30 - t42) + (s_q3 * t1397 + c_q3 * t1398))
-                        + c_q2
-                            * (t41 - p.ixx2 * t29 - t512 - p.l2 * t1267
-                                + (t1399 + t21 * t1400)) + t20 * (t1400 - t1267)),
-                    -(c_q3 * t1397 - s_q3 * t1398 - t21 * (t1396 - t1276)),
+                    -T::fmuladd(
+                        t20,
+                        t1400 - t1267,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t1267,
+                                T::fmuladd(-p.ixx2, t29, t41) - t512,
+                            ) + T::fmuladd(t21, t1400, t1399),
+                            s_q2
+                                * (t511 + T::fmuladd(p.ixx2, t30, -t42)
+                                    + T::fmuladd(c_q3, t1398, s_q3 * t1397)),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -t21,
+                        t1396 - t1276,
+                        T::fmuladd(-s_q3, t1398, c_q3 * t1397),
+                    ),
                     -t1399,
                     -t1393,
                     -t1388,
@@ -5731,9 +8171,20 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1366,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1514 + c_q3 * t1515) + c_q2 * (t1513 + t21 * t1516)
-                        + t20 * t1516),
-                    -(c_q3 * t1514 - s_q3 * t1515 - t21 * (t1512 - t1401)),
+                    -T::fmuladd(
+                        t20,
+                        t1516,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1516, t1513),
+                            s_q2 * T::fmuladd(c_q3, t1515, s_q3 * t1514),
+                        ),
+                    ),
+                    -T::fmuladd(
+                        -t21,
+                        t1512 - t1401,
+                        T::fmuladd(-s_q3, t1515, c_q3 * t1514),
+                    ),
                     -t1513,
                     -t1509,
                     -t1504,
@@ -5742,9 +8193,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1482,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1611 + c_q3 * t1610) + c_q2 * (t1612 + t21 * t1613)
-                        + t20 * t1613),
-                    -(c_q3 * t1611 - s_q3 * t1610 - t21 * t1609),
+                    -T::fmuladd(
+                        t20,
+                        t1613,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1613, t1612),
+                            s_q2 * T::fmuladd(c_q3, t1610, s_q3 * t1611),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1609, T::fmuladd(-s_q3, t1610, c_q3 * t1611)),
                     -t1612,
                     -t1604,
                     -t1602,
@@ -5753,9 +8211,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1580,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1688 + c_q3 * t1687) + c_q2 * (t1689 + t21 * t1690)
-                        + t20 * t1690),
-                    -(c_q3 * t1688 - s_q3 * t1687 - t21 * t1686),
+                    -T::fmuladd(
+                        t20,
+                        t1690,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1690, t1689),
+                            s_q2 * T::fmuladd(c_q3, t1687, s_q3 * t1688),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1686, T::fmuladd(-s_q3, t1687, c_q3 * t1688)),
                     -t1689,
                     -t1684,
                     -t1676,
@@ -5764,9 +8229,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1659,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1745 + c_q3 * t1744) + c_q2 * (t1746 + t21 * t1747)
-                        + t20 * t1747),
-                    -(c_q3 * t1745 - s_q3 * t1744 - t21 * t1743),
+                    -T::fmuladd(
+                        t20,
+                        t1747,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1747, t1746),
+                            s_q2 * T::fmuladd(c_q3, t1744, s_q3 * t1745),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1743, T::fmuladd(-s_q3, t1744, c_q3 * t1745)),
                     -t1746,
                     -t1741,
                     -t1737,
@@ -5775,9 +8247,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1718,
                 ],
                 [
-                    -(s_q2 * (s_q3 * t1783 + c_q3 * t1782) + c_q2 * (t1784 + t21 * t1785)
-                        + t20 * t1785),
-                    -(c_q3 * t1783 - s_q3 * t1782 - t21 * t1781),
+                    -T::fmuladd(
+                        t20,
+                        t1785,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(t21, t1785, t1784),
+                            s_q2 * T::fmuladd(c_q3, t1782, s_q3 * t1783),
+                        ),
+                    ),
+                    -T::fmuladd(-t21, t1781, T::fmuladd(-s_q3, t1782, c_q3 * t1783)),
                     -t1784,
                     -t1779,
                     -t1775,
@@ -5786,9 +8265,16 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t1758,
                 ],
                 [
-                    -(s_q2 * (c_q3 * t1811 - s_q3 * t1812) + c_q2 * (t1813 - t21 * t1814)
-                        - t20 * t1814),
-                    c_q3 * t1812 + s_q3 * t1811 + t21 * t1810,
+                    -T::fmuladd(
+                        -t20,
+                        t1814,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(-t21, t1814, t1813),
+                            s_q2 * T::fmuladd(-s_q3, t1812, c_q3 * t1811),
+                        ),
+                    ),
+                    T::fmuladd(t21, t1810, T::fmuladd(s_q3, t1811, c_q3 * t1812)),
                     -t1813,
                     t1808,
                     -t1804,
@@ -5913,14 +8399,26 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -5933,204 +8431,213 @@ pub fn regressor<T: crate::Real>(
     let t9 = c_q2 * dq1;
     let t10 = dq2 * t9;
     let t11 = dq2 * t8;
-    let t12 = s_q2 * ddq1 + t10;
-    let t13 = c_q2 * ddq1 - t11;
-    let t14 = t7 + ddq1 * t0;
-    let t15 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = T::fmuladd(s_q2, ddq1, t10);
+    let t13 = T::fmuladd(c_q2, ddq1, -t11);
+    let t14 = T::fmuladd(ddq1, t0, t7);
+    let t15 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t16 = s_q2 * t15;
-    let t17 = t14 + p.l2 * t13 - t8 * (p.l2 * dq2);
-    let t18 = c_q3 * dq2 + s_q3 * t8;
-    let t19 = c_q3 * t8 - s_q3 * dq2;
+    let t17 = T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t13, t14));
+    let t18 = T::fmuladd(s_q3, t8, c_q3 * dq2);
+    let t19 = T::fmuladd(-s_q3, dq2, c_q3 * t8);
     let t20 = dq3 + t9;
-    let t21 = c_q3 * ddq2 + s_q3 * t12 + dq3 * t19;
-    let t22 = c_q3 * t12 - s_q3 * ddq2 - dq3 * t18;
+    let t21 = T::fmuladd(dq3, t19, T::fmuladd(s_q3, t12, c_q3 * ddq2));
+    let t22 = T::fmuladd(-dq3, t18, T::fmuladd(-s_q3, ddq2, c_q3 * t12));
     let t23 = ddq3 + t13;
     let t24 = t1 * t9;
     let t25 = dq2 * t1;
-    let t26 = t14 + t1 * t13 - t8 * t25;
-    let t27 = c_q2 * t15 + (t9 * t24 + dq2 * t25);
-    let t28 = t8 * t24 + (t16 + ddq2 * t1);
-    let t29 = c_q3 * t26 + s_q3 * t27;
-    let t30 = c_q3 * t27 - s_q3 * t26;
+    let t26 = T::fmuladd(-t8, t25, T::fmuladd(t1, t13, t14));
+    let t27 = T::fmuladd(c_q2, t15, T::fmuladd(dq2, t25, t9 * t24));
+    let t28 = T::fmuladd(t8, t24, T::fmuladd(ddq2, t1, t16));
+    let t29 = T::fmuladd(s_q3, t27, c_q3 * t26);
+    let t30 = T::fmuladd(-s_q3, t26, c_q3 * t27);
     let t31 = p.l3 * t20;
     let t32 = p.l3 * t18;
-    let t33 = t29 + p.l3 * t23 - t19 * t32;
-    let t34 = t19 * t31 + (t28 + p.l3 * t21);
-    let t35 = c_q4 * t19 + s_q4 * t20;
-    let t36 = c_q4 * t20 - s_q4 * t19;
+    let t33 = T::fmuladd(-t19, t32, T::fmuladd(p.l3, t23, t29));
+    let t34 = T::fmuladd(t19, t31, T::fmuladd(p.l3, t21, t28));
+    let t35 = T::fmuladd(s_q4, t20, c_q4 * t19);
+    let t36 = T::fmuladd(-s_q4, t19, c_q4 * t20);
     let t37 = dq4 + t18;
-    let t38 = c_q4 * t22 + s_q4 * t23 + dq4 * t36;
-    let t39 = c_q4 * t23 - s_q4 * t22 - dq4 * t35;
+    let t38 = T::fmuladd(dq4, t36, T::fmuladd(s_q4, t23, c_q4 * t22));
+    let t39 = T::fmuladd(-dq4, t35, T::fmuladd(-s_q4, t22, c_q4 * t23));
     let t40 = ddq4 + t21;
     let t41 = t2 * t20;
     let t42 = t2 * t18;
-    let t43 = t29 + t2 * t23 - t19 * t42;
-    let t44 = t30 + (t20 * t41 + t18 * t42);
-    let t45 = t19 * t41 + (t28 + t2 * t21);
-    let t46 = c_q4 * t44 - s_q4 * t45;
-    let t47 = s_q4 * t44 + c_q4 * t45;
+    let t43 = T::fmuladd(-t19, t42, T::fmuladd(t2, t23, t29));
+    let t44 = t30 + T::fmuladd(t18, t42, t20 * t41);
+    let t45 = T::fmuladd(t19, t41, T::fmuladd(t2, t21, t28));
+    let t46 = T::fmuladd(-s_q4, t45, c_q4 * t44);
+    let t47 = T::fmuladd(c_q4, t45, s_q4 * t44);
     let t48 = p.l4 * t36;
     let t49 = p.l4 * t37;
-    let t50 = t43 + p.l4 * t39 - t35 * t49;
-    let t51 = t46 + (t36 * t48 + t37 * t49);
-    let t52 = t35 * t48 + (t47 + p.l4 * t40);
-    let t53 = c_q5 * t37 + s_q5 * t35;
-    let t54 = c_q5 * t35 - s_q5 * t37;
+    let t50 = T::fmuladd(-t35, t49, T::fmuladd(p.l4, t39, t43));
+    let t51 = t46 + T::fmuladd(t37, t49, t36 * t48);
+    let t52 = T::fmuladd(t35, t48, T::fmuladd(p.l4, t40, t47));
+    let t53 = T::fmuladd(s_q5, t35, c_q5 * t37);
+    let t54 = T::fmuladd(-s_q5, t37, c_q5 * t35);
     let t55 = dq5 + t36;
-    let t56 = c_q5 * t40 + s_q5 * t38 + dq5 * t54;
-    let t57 = c_q5 * t38 - s_q5 * t40 - dq5 * t53;
+    let t56 = T::fmuladd(dq5, t54, T::fmuladd(s_q5, t38, c_q5 * t40));
+    let t57 = T::fmuladd(-dq5, t53, T::fmuladd(-s_q5, t40, c_q5 * t38));
     let t58 = ddq5 + t39;
     let t59 = t3 * t36;
     let t60 = t3 * t37;
-    let t61 = t43 + t3 * t39 - t35 * t60;
-    let t62 = t46 + (t36 * t59 + t37 * t60);
-    let t63 = t35 * t59 + (t47 + t3 * t40);
-    let t64 = c_q5 * t61 + s_q5 * t62;
-    let t65 = c_q5 * t62 - s_q5 * t61;
+    let t61 = T::fmuladd(-t35, t60, T::fmuladd(t3, t39, t43));
+    let t62 = t46 + T::fmuladd(t37, t60, t36 * t59);
+    let t63 = T::fmuladd(t35, t59, T::fmuladd(t3, t40, t47));
+    let t64 = T::fmuladd(s_q5, t62, c_q5 * t61);
+    let t65 = T::fmuladd(-s_q5, t61, c_q5 * t62);
     let t66 = p.l5 * t55;
     let t67 = p.l5 * t53;
-    let t68 = t64 + p.l5 * t58 - t54 * t67;
-    let t69 = t65 + (t55 * t66 + t53 * t67);
-    let t70 = t54 * t66 + (t63 + p.l5 * t56);
-    let t71 = c_q6 * t54 + s_q6 * t55;
-    let t72 = c_q6 * t55 - s_q6 * t54;
+    let t68 = T::fmuladd(-t54, t67, T::fmuladd(p.l5, t58, t64));
+    let t69 = t65 + T::fmuladd(t53, t67, t55 * t66);
+    let t70 = T::fmuladd(t54, t66, T::fmuladd(p.l5, t56, t63));
+    let t71 = T::fmuladd(s_q6, t55, c_q6 * t54);
+    let t72 = T::fmuladd(-s_q6, t54, c_q6 * t55);
     let t73 = dq6 + t53;
-    let t74 = c_q6 * t57 + s_q6 * t58 + dq6 * t72;
-    let t75 = c_q6 * t58 - s_q6 * t57 - dq6 * t71;
+    let t74 = T::fmuladd(dq6, t72, T::fmuladd(s_q6, t58, c_q6 * t57));
+    let t75 = T::fmuladd(-dq6, t71, T::fmuladd(-s_q6, t57, c_q6 * t58));
     let t76 = ddq6 + t56;
     let t77 = t4 * t55;
     let t78 = t4 * t53;
-    let t79 = t64 + t4 * t58 - t54 * t78;
-    let t80 = t65 + (t55 * t77 + t53 * t78);
-    let t81 = t54 * t77 + (t63 + t4 * t56);
-    let t82 = c_q6 * t80 - s_q6 * t81;
-    let t83 = s_q6 * t80 + c_q6 * t81;
+    let t79 = T::fmuladd(-t54, t78, T::fmuladd(t4, t58, t64));
+    let t80 = t65 + T::fmuladd(t53, t78, t55 * t77);
+    let t81 = T::fmuladd(t54, t77, T::fmuladd(t4, t56, t63));
+    let t82 = T::fmuladd(-s_q6, t81, c_q6 * t80);
+    let t83 = T::fmuladd(c_q6, t81, s_q6 * t80);
     let t84 = p.l6 * t72;
     let t85 = p.l6 * t73;
-    let t86 = t79 + p.l6 * t75 - t71 * t85;
-    let t87 = t82 + (t72 * t84 + t73 * t85);
-    let t88 = t71 * t84 + (t83 + p.l6 * t76);
-    let t89 = c_q7 * t73 + s_q7 * t71;
-    let t90 = c_q7 * t71 - s_q7 * t73;
+    let t86 = T::fmuladd(-t71, t85, T::fmuladd(p.l6, t75, t79));
+    let t87 = t82 + T::fmuladd(t73, t85, t72 * t84);
+    let t88 = T::fmuladd(t71, t84, T::fmuladd(p.l6, t76, t83));
+    let t89 = T::fmuladd(s_q7, t71, c_q7 * t73);
+    let t90 = T::fmuladd(-s_q7, t73, c_q7 * t71);
     let t91 = dq7 + t72;
-    let t92 = c_q7 * t76 + s_q7 * t74 + dq7 * t90;
-    let t93 = c_q7 * t74 - s_q7 * t76 - dq7 * t89;
+    let t92 = T::fmuladd(dq7, t90, T::fmuladd(s_q7, t74, c_q7 * t76));
+    let t93 = T::fmuladd(-dq7, t89, T::fmuladd(-s_q7, t76, c_q7 * t74));
     let t94 = ddq7 + t75;
     let t95 = t5 * t72;
     let t96 = t5 * t73;
-    let t97 = t79 + t5 * t75 - t71 * t96;
-    let t98 = t82 + (t72 * t95 + t73 * t96);
-    let t99 = t71 * t95 + (t83 + t5 * t76);
-    let t100 = c_q7 * t97 + s_q7 * t98;
-    let t101 = c_q7 * t98 - s_q7 * t97;
+    let t97 = T::fmuladd(-t71, t96, T::fmuladd(t5, t75, t79));
+    let t98 = t82 + T::fmuladd(t73, t96, t72 * t95);
+    let t99 = T::fmuladd(t71, t95, T::fmuladd(t5, t76, t83));
+    let t100 = T::fmuladd(s_q7, t98, c_q7 * t97);
+    let t101 = T::fmuladd(-s_q7, t97, c_q7 * t98);
     let t102 = p.l7 * t91;
     let t103 = p.l7 * t89;
-    let t104 = t100 + p.l7 * t94 - t90 * t103;
-    let t105 = t101 + (t91 * t102 + t89 * t103);
-    let t106 = t90 * t102 + (t99 + p.l7 * t92);
-    let t107 = c_q8 * t90 + s_q8 * t91;
-    let t108 = c_q8 * t91 - s_q8 * t90;
+    let t104 = T::fmuladd(-t90, t103, T::fmuladd(p.l7, t94, t100));
+    let t105 = t101 + T::fmuladd(t89, t103, t91 * t102);
+    let t106 = T::fmuladd(t90, t102, T::fmuladd(p.l7, t92, t99));
+    let t107 = T::fmuladd(s_q8, t91, c_q8 * t90);
+    let t108 = T::fmuladd(-s_q8, t90, c_q8 * t91);
     let t109 = dq8 + t89;
-    let t110 = c_q8 * t93 + s_q8 * t94 + dq8 * t108;
-    let t111 = c_q8 * t94 - s_q8 * t93 - dq8 * t107;
+    let t110 = T::fmuladd(dq8, t108, T::fmuladd(s_q8, t94, c_q8 * t93));
+    let t111 = T::fmuladd(-dq8, t107, T::fmuladd(-s_q8, t93, c_q8 * t94));
     let t112 = ddq8 + t92;
     let t113 = t6 * t91;
     let t114 = t6 * t89;
-    let t115 = t101 + (t91 * t113 + t89 * t114);
-    let t116 = t90 * t113 + (t99 + t6 * t92);
+    let t115 = t101 + T::fmuladd(t89, t114, t91 * t113);
+    let t116 = T::fmuladd(t90, t113, T::fmuladd(t6, t92, t99));
     let t117 = p.l8 * t108;
     let t118 = p.l8 * t109;
-    let t119 = t100 + t6 * t94 - t90 * t114 + p.l8 * t111 - t107 * t118;
-    let t120 = c_q8 * t115 - s_q8 * t116 + (t108 * t117 + t109 * t118);
-    let t121 = t107 * t117 + (s_q8 * t115 + c_q8 * t116 + p.l8 * t112);
+    let t119 = T::fmuladd(
+        -t107,
+        t118,
+        T::fmuladd(p.l8, t111, T::fmuladd(-t90, t114, T::fmuladd(t6, t94, t100))),
+    );
+    let t120 = T::fmuladd(-s_q8, t116, c_q8 * t115)
+        + T::fmuladd(t109, t118, t108 * t117);
+    let t121 = T::fmuladd(
+        t107,
+        t117,
+        T::fmuladd(p.l8, t112, T::fmuladd(c_q8, t116, s_q8 * t115)),
+    );
     let t122 = p.l3 * t34;
     let t123 = p.l3 * t33;
-    let t124 = c_q3 * t33 - s_q3 * (t30 + (t20 * t31 + t18 * t32));
+    let t124 = T::fmuladd(-s_q3, t30 + T::fmuladd(t18, t32, t20 * t31), c_q3 * t33);
     let t125 = p.l4 * t52;
     let t126 = p.l4 * t50;
-    let t127 = s_q4 * t51 - c_q4 * t52;
+    let t127 = T::fmuladd(-c_q4, t52, s_q4 * t51);
     let t128 = s_q4 * t126;
-    let t129 = t125 - t2 * t127;
-    let t130 = c_q4 * t126 + t2 * t50;
-    let t131 = c_q3 * t50 - s_q3 * (c_q4 * t51 + s_q4 * t52);
+    let t129 = T::fmuladd(-t2, t127, t125);
+    let t130 = T::fmuladd(t2, t50, c_q4 * t126);
+    let t131 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t52, c_q4 * t51), c_q3 * t50);
     let t132 = p.l5 * t70;
     let t133 = p.l5 * t68;
-    let t134 = c_q5 * t68 - s_q5 * t69;
-    let t135 = s_q5 * t68 + c_q5 * t69;
+    let t134 = T::fmuladd(-s_q5, t69, c_q5 * t68);
+    let t135 = T::fmuladd(c_q5, t69, s_q5 * t68);
     let t136 = s_q5 * t132;
-    let t137 = c_q5 * t132 + t3 * t70;
-    let t138 = t133 + t3 * t134;
-    let t139 = s_q4 * t135 - c_q4 * t70;
-    let t140 = c_q4 * t136 - s_q4 * t138;
-    let t141 = t137 - t2 * t139;
-    let t142 = s_q4 * t136 + c_q4 * t138 + t2 * t134;
-    let t143 = c_q3 * t134 - s_q3 * (c_q4 * t135 + s_q4 * t70);
+    let t137 = T::fmuladd(t3, t70, c_q5 * t132);
+    let t138 = T::fmuladd(t3, t134, t133);
+    let t139 = T::fmuladd(-c_q4, t70, s_q4 * t135);
+    let t140 = T::fmuladd(-s_q4, t138, c_q4 * t136);
+    let t141 = T::fmuladd(-t2, t139, t137);
+    let t142 = T::fmuladd(t2, t134, T::fmuladd(c_q4, t138, s_q4 * t136));
+    let t143 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t70, c_q4 * t135), c_q3 * t134);
     let t144 = p.l6 * t88;
     let t145 = p.l6 * t86;
-    let t146 = c_q6 * t87 + s_q6 * t88;
-    let t147 = s_q6 * t87 - c_q6 * t88;
+    let t146 = T::fmuladd(s_q6, t88, c_q6 * t87);
+    let t147 = T::fmuladd(-c_q6, t88, s_q6 * t87);
     let t148 = s_q6 * t145;
-    let t149 = t144 - t4 * t147;
-    let t150 = c_q6 * t145 + t4 * t86;
-    let t151 = c_q5 * t86 - s_q5 * t146;
-    let t152 = s_q5 * t86 + c_q5 * t146;
-    let t153 = s_q5 * t149 - c_q5 * t148;
-    let t154 = c_q5 * t149 + s_q5 * t148 - t3 * t147;
-    let t155 = t150 + t3 * t151;
-    let t156 = s_q4 * t152 + c_q4 * t147;
-    let t157 = c_q4 * t153 - s_q4 * t155;
-    let t158 = t154 - t2 * t156;
-    let t159 = s_q4 * t153 + c_q4 * t155 + t2 * t151;
-    let t160 = c_q3 * t151 - s_q3 * (c_q4 * t152 - s_q4 * t147);
+    let t149 = T::fmuladd(-t4, t147, t144);
+    let t150 = T::fmuladd(t4, t86, c_q6 * t145);
+    let t151 = T::fmuladd(-s_q5, t146, c_q5 * t86);
+    let t152 = T::fmuladd(c_q5, t146, s_q5 * t86);
+    let t153 = T::fmuladd(-c_q5, t148, s_q5 * t149);
+    let t154 = T::fmuladd(-t3, t147, T::fmuladd(s_q5, t148, c_q5 * t149));
+    let t155 = T::fmuladd(t3, t151, t150);
+    let t156 = T::fmuladd(c_q4, t147, s_q4 * t152);
+    let t157 = T::fmuladd(-s_q4, t155, c_q4 * t153);
+    let t158 = T::fmuladd(-t2, t156, t154);
+    let t159 = T::fmuladd(t2, t151, T::fmuladd(c_q4, t155, s_q4 * t153));
+    let t160 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t147, c_q4 * t152), c_q3 * t151);
     let t161 = p.l7 * t106;
     let t162 = p.l7 * t104;
-    let t163 = c_q7 * t104 - s_q7 * t105;
-    let t164 = s_q7 * t104 + c_q7 * t105;
+    let t163 = T::fmuladd(-s_q7, t105, c_q7 * t104);
+    let t164 = T::fmuladd(c_q7, t105, s_q7 * t104);
     let t165 = s_q7 * t161;
-    let t166 = c_q7 * t161 + t5 * t106;
-    let t167 = t162 + t5 * t163;
-    let t168 = c_q6 * t164 + s_q6 * t106;
-    let t169 = s_q6 * t164 - c_q6 * t106;
-    let t170 = c_q6 * t165 - s_q6 * t167;
-    let t171 = t166 - t4 * t169;
-    let t172 = s_q6 * t165 + c_q6 * t167 + t4 * t163;
-    let t173 = c_q5 * t163 - s_q5 * t168;
-    let t174 = s_q5 * t163 + c_q5 * t168;
-    let t175 = s_q5 * t171 + c_q5 * t170;
-    let t176 = c_q5 * t171 - s_q5 * t170 - t3 * t169;
-    let t177 = t172 + t3 * t173;
-    let t178 = s_q4 * t174 + c_q4 * t169;
-    let t179 = c_q4 * t175 - s_q4 * t177;
-    let t180 = t176 - t2 * t178;
-    let t181 = s_q4 * t175 + c_q4 * t177 + t2 * t173;
-    let t182 = c_q3 * t173 - s_q3 * (c_q4 * t174 - s_q4 * t169);
+    let t166 = T::fmuladd(t5, t106, c_q7 * t161);
+    let t167 = T::fmuladd(t5, t163, t162);
+    let t168 = T::fmuladd(s_q6, t106, c_q6 * t164);
+    let t169 = T::fmuladd(-c_q6, t106, s_q6 * t164);
+    let t170 = T::fmuladd(-s_q6, t167, c_q6 * t165);
+    let t171 = T::fmuladd(-t4, t169, t166);
+    let t172 = T::fmuladd(t4, t163, T::fmuladd(c_q6, t167, s_q6 * t165));
+    let t173 = T::fmuladd(-s_q5, t168, c_q5 * t163);
+    let t174 = T::fmuladd(c_q5, t168, s_q5 * t163);
+    let t175 = T::fmuladd(c_q5, t170, s_q5 * t171);
+    let t176 = T::fmuladd(-t3, t169, T::fmuladd(-s_q5, t170, c_q5 * t171));
+    let t177 = T::fmuladd(t3, t173, t172);
+    let t178 = T::fmuladd(c_q4, t169, s_q4 * t174);
+    let t179 = T::fmuladd(-s_q4, t177, c_q4 * t175);
+    let t180 = T::fmuladd(-t2, t178, t176);
+    let t181 = T::fmuladd(t2, t173, T::fmuladd(c_q4, t177, s_q4 * t175));
+    let t182 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t169, c_q4 * t174), c_q3 * t173);
     let t183 = p.l8 * t121;
     let t184 = p.l8 * t119;
-    let t185 = c_q8 * t120 + s_q8 * t121;
-    let t186 = s_q8 * t120 - c_q8 * t121;
+    let t185 = T::fmuladd(s_q8, t121, c_q8 * t120);
+    let t186 = T::fmuladd(-c_q8, t121, s_q8 * t120);
     let t187 = s_q8 * t184;
-    let t188 = t183 - t6 * t186;
-    let t189 = c_q8 * t184 + t6 * t119;
-    let t190 = c_q7 * t119 - s_q7 * t185;
-    let t191 = s_q7 * t119 + c_q7 * t185;
-    let t192 = s_q7 * t188 - c_q7 * t187;
-    let t193 = c_q7 * t188 + s_q7 * t187 - t5 * t186;
-    let t194 = t189 + t5 * t190;
-    let t195 = c_q6 * t191 - s_q6 * t186;
-    let t196 = s_q6 * t191 + c_q6 * t186;
-    let t197 = c_q6 * t192 - s_q6 * t194;
-    let t198 = t193 - t4 * t196;
-    let t199 = s_q6 * t192 + c_q6 * t194 + t4 * t190;
-    let t200 = c_q5 * t190 - s_q5 * t195;
-    let t201 = s_q5 * t190 + c_q5 * t195;
-    let t202 = s_q5 * t198 + c_q5 * t197;
-    let t203 = c_q5 * t198 - s_q5 * t197 - t3 * t196;
-    let t204 = t199 + t3 * t200;
-    let t205 = s_q4 * t201 + c_q4 * t196;
-    let t206 = c_q4 * t202 - s_q4 * t204;
-    let t207 = t203 - t2 * t205;
-    let t208 = s_q4 * t202 + c_q4 * t204 + t2 * t200;
-    let t209 = c_q3 * t200 - s_q3 * (c_q4 * t201 - s_q4 * t196);
+    let t188 = T::fmuladd(-t6, t186, t183);
+    let t189 = T::fmuladd(t6, t119, c_q8 * t184);
+    let t190 = T::fmuladd(-s_q7, t185, c_q7 * t119);
+    let t191 = T::fmuladd(c_q7, t185, s_q7 * t119);
+    let t192 = T::fmuladd(-c_q7, t187, s_q7 * t188);
+    let t193 = T::fmuladd(-t5, t186, T::fmuladd(s_q7, t187, c_q7 * t188));
+    let t194 = T::fmuladd(t5, t190, t189);
+    let t195 = T::fmuladd(-s_q6, t186, c_q6 * t191);
+    let t196 = T::fmuladd(c_q6, t186, s_q6 * t191);
+    let t197 = T::fmuladd(-s_q6, t194, c_q6 * t192);
+    let t198 = T::fmuladd(-t4, t196, t193);
+    let t199 = T::fmuladd(t4, t190, T::fmuladd(c_q6, t194, s_q6 * t192));
+    let t200 = T::fmuladd(-s_q5, t195, c_q5 * t190);
+    let t201 = T::fmuladd(c_q5, t195, s_q5 * t190);
+    let t202 = T::fmuladd(c_q5, t197, s_q5 * t198);
+    let t203 = T::fmuladd(-t3, t196, T::fmuladd(-s_q5, t197, c_q5 * t198));
+    let t204 = T::fmuladd(t3, t200, t199);
+    let t205 = T::fmuladd(c_q4, t196, s_q4 * t201);
+    let t206 = T::fmuladd(-s_q4, t204, c_q4 * t202);
+    let t207 = T::fmuladd(-t2, t205, t203);
+    let t208 = T::fmuladd(t2, t200, T::fmuladd(c_q4, t204, s_q4 * t202));
+    let t209 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t196, c_q4 * t201), c_q3 * t200);
     let t210 = s_q2 * t10;
     let t211 = c_q2 * t11;
     let t212 = t18 * t20;
@@ -6149,13 +8656,13 @@ pub fn regressor<T: crate::Real>(
     let t225 = t53 * t55;
     let t226 = t53 * t54;
     let t227 = s_q5 * t225;
-    let t228 = c_q5 * t56 - t227;
+    let t228 = T::fmuladd(c_q5, t56, -t227);
     let t229 = c_q5 * t225;
-    let t230 = s_q5 * t56 + t229;
+    let t230 = T::fmuladd(s_q5, t56, t229);
     let t231 = s_q4 * t226;
-    let t232 = c_q4 * t230 + t231;
+    let t232 = T::fmuladd(c_q4, t230, t231);
     let t233 = c_q4 * t226;
-    let t234 = s_q4 * t230 - t233;
+    let t234 = T::fmuladd(s_q4, t230, -t233);
     let t235 = t72 * t73;
     let t236 = t71 * t73;
     let t237 = c_q6 * t235;
@@ -6164,24 +8671,24 @@ pub fn regressor<T: crate::Real>(
     let t240 = s_q6 * t235;
     let t241 = c_q6 * t236;
     let t242 = t240 - t241;
-    let t243 = c_q5 * t76 - s_q5 * t239;
-    let t244 = s_q5 * t76 + c_q5 * t239;
-    let t245 = c_q4 * t244 - s_q4 * t242;
-    let t246 = s_q4 * t244 + c_q4 * t242;
+    let t243 = T::fmuladd(-s_q5, t239, c_q5 * t76);
+    let t244 = T::fmuladd(c_q5, t239, s_q5 * t76);
+    let t245 = T::fmuladd(-s_q4, t242, c_q4 * t244);
+    let t246 = T::fmuladd(c_q4, t242, s_q4 * t244);
     let t247 = t89 * t91;
     let t248 = t89 * t90;
     let t249 = s_q7 * t247;
-    let t250 = c_q7 * t92 - t249;
+    let t250 = T::fmuladd(c_q7, t92, -t249);
     let t251 = c_q7 * t247;
-    let t252 = s_q7 * t92 + t251;
+    let t252 = T::fmuladd(s_q7, t92, t251);
     let t253 = s_q6 * t248;
-    let t254 = c_q6 * t252 + t253;
+    let t254 = T::fmuladd(c_q6, t252, t253);
     let t255 = c_q6 * t248;
-    let t256 = s_q6 * t252 - t255;
-    let t257 = c_q5 * t250 - s_q5 * t254;
-    let t258 = s_q5 * t250 + c_q5 * t254;
-    let t259 = c_q4 * t258 - s_q4 * t256;
-    let t260 = s_q4 * t258 + c_q4 * t256;
+    let t256 = T::fmuladd(s_q6, t252, -t255);
+    let t257 = T::fmuladd(-s_q5, t254, c_q5 * t250);
+    let t258 = T::fmuladd(c_q5, t254, s_q5 * t250);
+    let t259 = T::fmuladd(-s_q4, t256, c_q4 * t258);
+    let t260 = T::fmuladd(c_q4, t256, s_q4 * t258);
     let t261 = t108 * t109;
     let t262 = t107 * t109;
     let t263 = c_q8 * t261;
@@ -6190,97 +8697,97 @@ pub fn regressor<T: crate::Real>(
     let t266 = s_q8 * t261;
     let t267 = c_q8 * t262;
     let t268 = t266 - t267;
-    let t269 = c_q7 * t112 - s_q7 * t265;
-    let t270 = s_q7 * t112 + c_q7 * t265;
-    let t271 = c_q6 * t270 - s_q6 * t268;
-    let t272 = s_q6 * t270 + c_q6 * t268;
-    let t273 = c_q5 * t269 - s_q5 * t271;
-    let t274 = s_q5 * t269 + c_q5 * t271;
-    let t275 = c_q4 * t274 - s_q4 * t272;
-    let t276 = s_q4 * t274 + c_q4 * t272;
+    let t269 = T::fmuladd(-s_q7, t265, c_q7 * t112);
+    let t270 = T::fmuladd(c_q7, t265, s_q7 * t112);
+    let t271 = T::fmuladd(-s_q6, t268, c_q6 * t270);
+    let t272 = T::fmuladd(c_q6, t268, s_q6 * t270);
+    let t273 = T::fmuladd(-s_q5, t271, c_q5 * t269);
+    let t274 = T::fmuladd(c_q5, t271, s_q5 * t269);
+    let t275 = T::fmuladd(-s_q4, t272, c_q4 * t274);
+    let t276 = T::fmuladd(c_q4, t272, s_q4 * t274);
     let t277 = t8 * t9;
     let t278 = t19 * t20;
     let t279 = c_q3 * t278;
     let t280 = s_q3 * t278;
     let t281 = t35 * t36;
-    let t282 = c_q4 * t38 - t220;
-    let t283 = t223 + s_q4 * t38;
+    let t282 = T::fmuladd(c_q4, t38, -t220);
+    let t283 = T::fmuladd(s_q4, t38, t223);
     let t284 = c_q3 * t281;
     let t285 = s_q3 * t281;
     let t286 = t54 * t55;
     let t287 = c_q5 * t286;
-    let t288 = t287 + s_q5 * t57;
+    let t288 = T::fmuladd(s_q5, t57, t287);
     let t289 = s_q5 * t286;
-    let t290 = c_q5 * t57 - t289;
-    let t291 = c_q4 * t290 - t231;
-    let t292 = t233 + s_q4 * t290;
+    let t290 = T::fmuladd(c_q5, t57, -t289);
+    let t291 = T::fmuladd(c_q4, t290, -t231);
+    let t292 = T::fmuladd(s_q4, t290, t233);
     let t293 = t71 * t72;
-    let t294 = c_q6 * t74 - t238;
-    let t295 = t241 + s_q6 * t74;
+    let t294 = T::fmuladd(c_q6, t74, -t238);
+    let t295 = T::fmuladd(s_q6, t74, t241);
     let t296 = c_q5 * t293;
-    let t297 = t296 + s_q5 * t294;
+    let t297 = T::fmuladd(s_q5, t294, t296);
     let t298 = s_q5 * t293;
-    let t299 = c_q5 * t294 - t298;
-    let t300 = c_q4 * t299 - s_q4 * t295;
-    let t301 = s_q4 * t299 + c_q4 * t295;
+    let t299 = T::fmuladd(c_q5, t294, -t298);
+    let t300 = T::fmuladd(-s_q4, t295, c_q4 * t299);
+    let t301 = T::fmuladd(c_q4, t295, s_q4 * t299);
     let t302 = t90 * t91;
     let t303 = c_q7 * t302;
-    let t304 = t303 + s_q7 * t93;
+    let t304 = T::fmuladd(s_q7, t93, t303);
     let t305 = s_q7 * t302;
-    let t306 = c_q7 * t93 - t305;
-    let t307 = c_q6 * t306 - t253;
-    let t308 = t255 + s_q6 * t306;
-    let t309 = c_q5 * t304 + s_q5 * t307;
-    let t310 = c_q5 * t307 - s_q5 * t304;
-    let t311 = c_q4 * t310 - s_q4 * t308;
-    let t312 = s_q4 * t310 + c_q4 * t308;
+    let t306 = T::fmuladd(c_q7, t93, -t305);
+    let t307 = T::fmuladd(c_q6, t306, -t253);
+    let t308 = T::fmuladd(s_q6, t306, t255);
+    let t309 = T::fmuladd(s_q5, t307, c_q5 * t304);
+    let t310 = T::fmuladd(-s_q5, t304, c_q5 * t307);
+    let t311 = T::fmuladd(-s_q4, t308, c_q4 * t310);
+    let t312 = T::fmuladd(c_q4, t308, s_q4 * t310);
     let t313 = t107 * t108;
-    let t314 = c_q8 * t110 - t264;
-    let t315 = t267 + s_q8 * t110;
+    let t314 = T::fmuladd(c_q8, t110, -t264);
+    let t315 = T::fmuladd(s_q8, t110, t267);
     let t316 = c_q7 * t313;
-    let t317 = t316 + s_q7 * t314;
+    let t317 = T::fmuladd(s_q7, t314, t316);
     let t318 = s_q7 * t313;
-    let t319 = c_q7 * t314 - t318;
-    let t320 = c_q6 * t319 - s_q6 * t315;
-    let t321 = s_q6 * t319 + c_q6 * t315;
-    let t322 = c_q5 * t317 + s_q5 * t320;
-    let t323 = c_q5 * t320 - s_q5 * t317;
-    let t324 = c_q4 * t323 - s_q4 * t321;
-    let t325 = s_q4 * t323 + c_q4 * t321;
-    let t326 = t219 + s_q4 * t39;
-    let t327 = c_q4 * t39 - t222;
+    let t319 = T::fmuladd(c_q7, t314, -t318);
+    let t320 = T::fmuladd(-s_q6, t315, c_q6 * t319);
+    let t321 = T::fmuladd(c_q6, t315, s_q6 * t319);
+    let t322 = T::fmuladd(s_q5, t320, c_q5 * t317);
+    let t323 = T::fmuladd(-s_q5, t317, c_q5 * t320);
+    let t324 = T::fmuladd(-s_q4, t321, c_q4 * t323);
+    let t325 = T::fmuladd(c_q4, t321, s_q4 * t323);
+    let t326 = T::fmuladd(s_q4, t39, t219);
+    let t327 = T::fmuladd(c_q4, t39, -t222);
     let t328 = t227 + t287;
     let t329 = t289 - t229;
-    let t330 = c_q4 * t329 - s_q4 * t58;
-    let t331 = s_q4 * t329 + c_q4 * t58;
-    let t332 = t237 + s_q6 * t75;
-    let t333 = c_q6 * t75 - t240;
-    let t334 = t296 + s_q5 * t332;
-    let t335 = t298 - c_q5 * t332;
-    let t336 = c_q4 * t335 - s_q4 * t333;
-    let t337 = s_q4 * t335 + c_q4 * t333;
+    let t330 = T::fmuladd(-s_q4, t58, c_q4 * t329);
+    let t331 = T::fmuladd(c_q4, t58, s_q4 * t329);
+    let t332 = T::fmuladd(s_q6, t75, t237);
+    let t333 = T::fmuladd(c_q6, t75, -t240);
+    let t334 = T::fmuladd(s_q5, t332, t296);
+    let t335 = T::fmuladd(-c_q5, t332, t298);
+    let t336 = T::fmuladd(-s_q4, t333, c_q4 * t335);
+    let t337 = T::fmuladd(c_q4, t333, s_q4 * t335);
     let t338 = t249 + t303;
     let t339 = t305 - t251;
-    let t340 = c_q6 * t339 - s_q6 * t94;
-    let t341 = s_q6 * t339 + c_q6 * t94;
-    let t342 = c_q5 * t338 - s_q5 * t340;
-    let t343 = s_q5 * t338 + c_q5 * t340;
-    let t344 = c_q4 * t343 - s_q4 * t341;
-    let t345 = s_q4 * t343 + c_q4 * t341;
-    let t346 = t263 + s_q8 * t111;
-    let t347 = c_q8 * t111 - t266;
-    let t348 = t316 + s_q7 * t346;
-    let t349 = t318 - c_q7 * t346;
-    let t350 = c_q6 * t349 - s_q6 * t347;
-    let t351 = s_q6 * t349 + c_q6 * t347;
-    let t352 = c_q5 * t348 - s_q5 * t350;
-    let t353 = s_q5 * t348 + c_q5 * t350;
-    let t354 = c_q4 * t353 - s_q4 * t351;
-    let t355 = s_q4 * t353 + c_q4 * t351;
+    let t340 = T::fmuladd(-s_q6, t94, c_q6 * t339);
+    let t341 = T::fmuladd(c_q6, t94, s_q6 * t339);
+    let t342 = T::fmuladd(-s_q5, t340, c_q5 * t338);
+    let t343 = T::fmuladd(c_q5, t340, s_q5 * t338);
+    let t344 = T::fmuladd(-s_q4, t341, c_q4 * t343);
+    let t345 = T::fmuladd(c_q4, t341, s_q4 * t343);
+    let t346 = T::fmuladd(s_q8, t111, t263);
+    let t347 = T::fmuladd(c_q8, t111, -t266);
+    let t348 = T::fmuladd(s_q7, t346, t316);
+    let t349 = T::fmuladd(-c_q7, t346, t318);
+    let t350 = T::fmuladd(-s_q6, t347, c_q6 * t349);
+    let t351 = T::fmuladd(c_q6, t347, s_q6 * t349);
+    let t352 = T::fmuladd(-s_q5, t350, c_q5 * t348);
+    let t353 = T::fmuladd(c_q5, t350, s_q5 * t348);
+    let t354 = T::fmuladd(-s_q4, t351, c_q4 * t353);
+    let t355 = T::fmuladd(c_q4, t351, s_q4 * t353);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (t7 + p.l1 * ddq1),
+                p.l1 * T::fmuladd(p.l1, ddq1, t7),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6290,8 +8797,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_q2 * (p.l2 * t17) + t0 * t17,
-                p.l2 * (t8 * (p.l2 * t9) + (t16 + p.l2 * ddq2)),
+                T::fmuladd(t0, t17, c_q2 * (p.l2 * t17)),
+                p.l2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t16)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6300,8 +8807,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t122) + c_q2 * (t123 + t1 * t124) + t0 * t124,
-                c_q3 * t122 + t1 * t34,
+                T::fmuladd(
+                    t0,
+                    t124,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t124, t123), s_q2 * (s_q3 * t122)),
+                ),
+                T::fmuladd(t1, t34, c_q3 * t122),
                 t123,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6310,9 +8821,16 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t129 - c_q3 * t128) + c_q2 * (t130 + t1 * t131)
-                    + t0 * t131,
-                c_q3 * t129 + s_q3 * t128 - t1 * t127,
+                T::fmuladd(
+                    t0,
+                    t131,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t131, t130),
+                        s_q2 * T::fmuladd(-c_q3, t128, s_q3 * t129),
+                    ),
+                ),
+                T::fmuladd(-t1, t127, T::fmuladd(s_q3, t128, c_q3 * t129)),
                 t130,
                 t125,
                 T::lit(0.0),
@@ -6321,9 +8839,16 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t141 + c_q3 * t140) + c_q2 * (t142 + t1 * t143)
-                    + t0 * t143,
-                c_q3 * t141 - s_q3 * t140 - t1 * t139,
+                T::fmuladd(
+                    t0,
+                    t143,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t143, t142),
+                        s_q2 * T::fmuladd(c_q3, t140, s_q3 * t141),
+                    ),
+                ),
+                T::fmuladd(-t1, t139, T::fmuladd(-s_q3, t140, c_q3 * t141)),
                 t142,
                 t137,
                 t133,
@@ -6332,9 +8857,16 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 + t1 * t160)
-                    + t0 * t160,
-                c_q3 * t158 - s_q3 * t157 - t1 * t156,
+                T::fmuladd(
+                    t0,
+                    t160,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t160, t159),
+                        s_q2 * T::fmuladd(c_q3, t157, s_q3 * t158),
+                    ),
+                ),
+                T::fmuladd(-t1, t156, T::fmuladd(-s_q3, t157, c_q3 * t158)),
                 t159,
                 t154,
                 t150,
@@ -6343,9 +8875,16 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t180 + c_q3 * t179) + c_q2 * (t181 + t1 * t182)
-                    + t0 * t182,
-                c_q3 * t180 - s_q3 * t179 - t1 * t178,
+                T::fmuladd(
+                    t0,
+                    t182,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t182, t181),
+                        s_q2 * T::fmuladd(c_q3, t179, s_q3 * t180),
+                    ),
+                ),
+                T::fmuladd(-t1, t178, T::fmuladd(-s_q3, t179, c_q3 * t180)),
                 t181,
                 t176,
                 t172,
@@ -6354,9 +8893,16 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t207 + c_q3 * t206) + c_q2 * (t208 + t1 * t209)
-                    + t0 * t209,
-                c_q3 * t207 - s_q3 * t206 - t1 * t205,
+                T::fmuladd(
+                    t0,
+                    t209,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t209, t208),
+                        s_q2 * T::fmuladd(c_q3, t206, s_q3 * t207),
+                    ),
+                ),
+                T::fmuladd(-t1, t205, T::fmuladd(-s_q3, t206, c_q3 * t207)),
                 t208,
                 t203,
                 t199,
@@ -6385,8 +8931,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t21 + t215) - t216,
-                c_q3 * t21 - t214,
+                T::fmuladd(s_q2, T::fmuladd(s_q3, t21, t215), -t216),
+                T::fmuladd(c_q3, t21, -t214),
                 -t213,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6395,8 +8941,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t40 + c_q3 * t221) + c_q2 * t224,
-                c_q3 * t40 - s_q3 * t221,
+                T::fmuladd(c_q2, t224, s_q2 * T::fmuladd(c_q3, t221, s_q3 * t40)),
+                T::fmuladd(-s_q3, t221, c_q3 * t40),
                 t224,
                 t40,
                 T::lit(0.0),
@@ -6405,8 +8951,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t228 + c_q3 * t232) + c_q2 * t234,
-                c_q3 * t228 - s_q3 * t232,
+                T::fmuladd(c_q2, t234, s_q2 * T::fmuladd(c_q3, t232, s_q3 * t228)),
+                T::fmuladd(-s_q3, t232, c_q3 * t228),
                 t234,
                 t228,
                 -t226,
@@ -6415,8 +8961,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t243 + c_q3 * t245) + c_q2 * t246,
-                c_q3 * t243 - s_q3 * t245,
+                T::fmuladd(c_q2, t246, s_q2 * T::fmuladd(c_q3, t245, s_q3 * t243)),
+                T::fmuladd(-s_q3, t245, c_q3 * t243),
                 t246,
                 t243,
                 t242,
@@ -6425,8 +8971,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t257 + c_q3 * t259) + c_q2 * t260,
-                c_q3 * t257 - s_q3 * t259,
+                T::fmuladd(c_q2, t260, s_q2 * T::fmuladd(c_q3, t259, s_q3 * t257)),
+                T::fmuladd(-s_q3, t259, c_q3 * t257),
                 t260,
                 t257,
                 t256,
@@ -6435,8 +8981,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t273 + c_q3 * t275) + c_q2 * t276,
-                c_q3 * t273 - s_q3 * t275,
+                T::fmuladd(c_q2, t276, s_q2 * T::fmuladd(c_q3, t275, s_q3 * t273)),
+                T::fmuladd(-s_q3, t275, c_q3 * t273),
                 t276,
                 t273,
                 t272,
@@ -6455,7 +9001,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t211 + s_q2 * t12,
+                T::fmuladd(s_q2, t12, t211),
                 -t277,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6465,8 +9011,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t216 + s_q2 * (c_q3 * t22 - t280),
-                -(t279 + s_q3 * t22),
+                T::fmuladd(s_q2, T::fmuladd(c_q3, t22, -t280), t216),
+                -T::fmuladd(s_q3, t22, t279),
                 t213,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6475,8 +9021,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t282 - t285) + c_q2 * t283,
-                -(t284 + s_q3 * t282),
+                T::fmuladd(c_q2, t283, s_q2 * T::fmuladd(c_q3, t282, -t285)),
+                -T::fmuladd(s_q3, t282, t284),
                 t283,
                 -t281,
                 T::lit(0.0),
@@ -6485,8 +9031,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t291 - s_q3 * t288) + c_q2 * t292,
-                -(c_q3 * t288 + s_q3 * t291),
+                T::fmuladd(c_q2, t292, s_q2 * T::fmuladd(-s_q3, t288, c_q3 * t291)),
+                -T::fmuladd(s_q3, t291, c_q3 * t288),
                 t292,
                 -t288,
                 t226,
@@ -6495,8 +9041,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t300 - s_q3 * t297) + c_q2 * t301,
-                -(c_q3 * t297 + s_q3 * t300),
+                T::fmuladd(c_q2, t301, s_q2 * T::fmuladd(-s_q3, t297, c_q3 * t300)),
+                -T::fmuladd(s_q3, t300, c_q3 * t297),
                 t301,
                 -t297,
                 t295,
@@ -6505,8 +9051,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t311 - s_q3 * t309) + c_q2 * t312,
-                -(c_q3 * t309 + s_q3 * t311),
+                T::fmuladd(c_q2, t312, s_q2 * T::fmuladd(-s_q3, t309, c_q3 * t311)),
+                -T::fmuladd(s_q3, t311, c_q3 * t309),
                 t312,
                 -t309,
                 t308,
@@ -6515,8 +9061,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t324 - s_q3 * t322) + c_q2 * t325,
-                -(c_q3 * t322 + s_q3 * t324),
+                T::fmuladd(c_q2, t325, s_q2 * T::fmuladd(-s_q3, t322, c_q3 * t324)),
+                -T::fmuladd(s_q3, t324, c_q3 * t322),
                 t325,
                 -t322,
                 t321,
@@ -6535,7 +9081,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_q2 * t13 - t210,
+                T::fmuladd(c_q2, t13, -t210),
                 t277,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6545,7 +9091,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t280 - t215) + c_q2 * t23,
+                T::fmuladd(c_q2, t23, s_q2 * (t280 - t215)),
                 t214 + t279,
                 t23,
                 T::lit(0.0),
@@ -6555,8 +9101,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t285 - c_q3 * t326) + c_q2 * t327,
-                t284 + s_q3 * t326,
+                T::fmuladd(c_q2, t327, s_q2 * T::fmuladd(-c_q3, t326, t285)),
+                T::fmuladd(s_q3, t326, t284),
                 t327,
                 t281,
                 T::lit(0.0),
@@ -6565,8 +9111,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t328 + c_q3 * t330) + c_q2 * t331,
-                c_q3 * t328 - s_q3 * t330,
+                T::fmuladd(c_q2, t331, s_q2 * T::fmuladd(c_q3, t330, s_q3 * t328)),
+                T::fmuladd(-s_q3, t330, c_q3 * t328),
                 t331,
                 t328,
                 t58,
@@ -6575,8 +9121,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t334 + c_q3 * t336) + c_q2 * t337,
-                c_q3 * t334 - s_q3 * t336,
+                T::fmuladd(c_q2, t337, s_q2 * T::fmuladd(c_q3, t336, s_q3 * t334)),
+                T::fmuladd(-s_q3, t336, c_q3 * t334),
                 t337,
                 t334,
                 t333,
@@ -6585,8 +9131,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t342 + c_q3 * t344) + c_q2 * t345,
-                c_q3 * t342 - s_q3 * t344,
+                T::fmuladd(c_q2, t345, s_q2 * T::fmuladd(c_q3, t344, s_q3 * t342)),
+                T::fmuladd(-s_q3, t344, c_q3 * t342),
                 t345,
                 t342,
                 t341,
@@ -6595,8 +9141,8 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t352 + c_q3 * t354) + c_q2 * t355,
-                c_q3 * t352 - s_q3 * t354,
+                T::fmuladd(c_q2, t355, s_q2 * T::fmuladd(c_q3, t354, s_q3 * t352)),
+                T::fmuladd(-s_q3, t354, c_q3 * t352),
                 t355,
                 t352,
                 t351,
@@ -6648,14 +9194,26 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -6667,204 +9225,216 @@ pub fn base_regressor<T: crate::Real>(
     let t8 = s_q2 * dq1;
     let t9 = c_q2 * dq1;
     let t10 = dq2 * t8;
-    let t11 = s_q2 * ddq1 + dq2 * t9;
-    let t12 = c_q2 * ddq1 - t10;
-    let t13 = t7 + ddq1 * t0;
-    let t14 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t11 = T::fmuladd(dq2, t9, s_q2 * ddq1);
+    let t12 = T::fmuladd(c_q2, ddq1, -t10);
+    let t13 = T::fmuladd(ddq1, t0, t7);
+    let t14 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t15 = s_q2 * t14;
-    let t16 = t13 + p.l2 * t12 - t8 * (p.l2 * dq2);
-    let t17 = c_q3 * dq2 + s_q3 * t8;
-    let t18 = c_q3 * t8 - s_q3 * dq2;
+    let t16 = T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t12, t13));
+    let t17 = T::fmuladd(s_q3, t8, c_q3 * dq2);
+    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t8);
     let t19 = dq3 + t9;
-    let t20 = c_q3 * ddq2 + s_q3 * t11 + dq3 * t18;
-    let t21 = c_q3 * t11 - s_q3 * ddq2 - dq3 * t17;
+    let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t11, c_q3 * ddq2));
+    let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-s_q3, ddq2, c_q3 * t11));
     let t22 = ddq3 + t12;
     let t23 = t1 * t9;
     let t24 = dq2 * t1;
-    let t25 = t13 + t1 * t12 - t8 * t24;
-    let t26 = c_q2 * t14 + (t9 * t23 + dq2 * t24);
-    let t27 = t8 * t23 + (t15 + ddq2 * t1);
-    let t28 = c_q3 * t25 + s_q3 * t26;
-    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t25 = T::fmuladd(-t8, t24, T::fmuladd(t1, t12, t13));
+    let t26 = T::fmuladd(c_q2, t14, T::fmuladd(dq2, t24, t9 * t23));
+    let t27 = T::fmuladd(t8, t23, T::fmuladd(ddq2, t1, t15));
+    let t28 = T::fmuladd(s_q3, t26, c_q3 * t25);
+    let t29 = T::fmuladd(-s_q3, t25, c_q3 * t26);
     let t30 = p.l3 * t19;
     let t31 = p.l3 * t17;
-    let t32 = t28 + p.l3 * t22 - t18 * t31;
-    let t33 = t18 * t30 + (t27 + p.l3 * t20);
-    let t34 = c_q4 * t18 + s_q4 * t19;
-    let t35 = c_q4 * t19 - s_q4 * t18;
+    let t32 = T::fmuladd(-t18, t31, T::fmuladd(p.l3, t22, t28));
+    let t33 = T::fmuladd(t18, t30, T::fmuladd(p.l3, t20, t27));
+    let t34 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t35 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t36 = dq4 + t17;
-    let t37 = c_q4 * t21 + s_q4 * t22 + dq4 * t35;
-    let t38 = c_q4 * t22 - s_q4 * t21 - dq4 * t34;
+    let t37 = T::fmuladd(dq4, t35, T::fmuladd(s_q4, t22, c_q4 * t21));
+    let t38 = T::fmuladd(-dq4, t34, T::fmuladd(-s_q4, t21, c_q4 * t22));
     let t39 = ddq4 + t20;
     let t40 = t2 * t19;
     let t41 = t2 * t17;
-    let t42 = t28 + t2 * t22 - t18 * t41;
-    let t43 = t29 + (t19 * t40 + t17 * t41);
-    let t44 = t18 * t40 + (t27 + t2 * t20);
-    let t45 = c_q4 * t43 - s_q4 * t44;
-    let t46 = s_q4 * t43 + c_q4 * t44;
+    let t42 = T::fmuladd(-t18, t41, T::fmuladd(t2, t22, t28));
+    let t43 = t29 + T::fmuladd(t17, t41, t19 * t40);
+    let t44 = T::fmuladd(t18, t40, T::fmuladd(t2, t20, t27));
+    let t45 = T::fmuladd(-s_q4, t44, c_q4 * t43);
+    let t46 = T::fmuladd(c_q4, t44, s_q4 * t43);
     let t47 = p.l4 * t35;
     let t48 = p.l4 * t36;
-    let t49 = t42 + p.l4 * t38 - t34 * t48;
-    let t50 = t45 + (t35 * t47 + t36 * t48);
-    let t51 = t34 * t47 + (t46 + p.l4 * t39);
-    let t52 = c_q5 * t36 + s_q5 * t34;
-    let t53 = c_q5 * t34 - s_q5 * t36;
+    let t49 = T::fmuladd(-t34, t48, T::fmuladd(p.l4, t38, t42));
+    let t50 = t45 + T::fmuladd(t36, t48, t35 * t47);
+    let t51 = T::fmuladd(t34, t47, T::fmuladd(p.l4, t39, t46));
+    let t52 = T::fmuladd(s_q5, t34, c_q5 * t36);
+    let t53 = T::fmuladd(-s_q5, t36, c_q5 * t34);
     let t54 = dq5 + t35;
-    let t55 = c_q5 * t39 + s_q5 * t37 + dq5 * t53;
-    let t56 = c_q5 * t37 - s_q5 * t39 - dq5 * t52;
+    let t55 = T::fmuladd(dq5, t53, T::fmuladd(s_q5, t37, c_q5 * t39));
+    let t56 = T::fmuladd(-dq5, t52, T::fmuladd(-s_q5, t39, c_q5 * t37));
     let t57 = ddq5 + t38;
     let t58 = t3 * t35;
     let t59 = t3 * t36;
-    let t60 = t42 + t3 * t38 - t34 * t59;
-    let t61 = t45 + (t35 * t58 + t36 * t59);
-    let t62 = t34 * t58 + (t46 + t3 * t39);
-    let t63 = c_q5 * t60 + s_q5 * t61;
-    let t64 = c_q5 * t61 - s_q5 * t60;
+    let t60 = T::fmuladd(-t34, t59, T::fmuladd(t3, t38, t42));
+    let t61 = t45 + T::fmuladd(t36, t59, t35 * t58);
+    let t62 = T::fmuladd(t34, t58, T::fmuladd(t3, t39, t46));
+    let t63 = T::fmuladd(s_q5, t61, c_q5 * t60);
+    let t64 = T::fmuladd(-s_q5, t60, c_q5 * t61);
     let t65 = p.l5 * t54;
     let t66 = p.l5 * t52;
-    let t67 = t63 + p.l5 * t57 - t53 * t66;
-    let t68 = t64 + (t54 * t65 + t52 * t66);
-    let t69 = t53 * t65 + (t62 + p.l5 * t55);
-    let t70 = c_q6 * t53 + s_q6 * t54;
-    let t71 = c_q6 * t54 - s_q6 * t53;
+    let t67 = T::fmuladd(-t53, t66, T::fmuladd(p.l5, t57, t63));
+    let t68 = t64 + T::fmuladd(t52, t66, t54 * t65);
+    let t69 = T::fmuladd(t53, t65, T::fmuladd(p.l5, t55, t62));
+    let t70 = T::fmuladd(s_q6, t54, c_q6 * t53);
+    let t71 = T::fmuladd(-s_q6, t53, c_q6 * t54);
     let t72 = dq6 + t52;
-    let t73 = c_q6 * t56 + s_q6 * t57 + dq6 * t71;
-    let t74 = c_q6 * t57 - s_q6 * t56 - dq6 * t70;
+    let t73 = T::fmuladd(dq6, t71, T::fmuladd(s_q6, t57, c_q6 * t56));
+    let t74 = T::fmuladd(-dq6, t70, T::fmuladd(-s_q6, t56, c_q6 * t57));
     let t75 = ddq6 + t55;
     let t76 = t4 * t54;
     let t77 = t4 * t52;
-    let t78 = t63 + t4 * t57 - t53 * t77;
-    let t79 = t64 + (t54 * t76 + t52 * t77);
-    let t80 = t53 * t76 + (t62 + t4 * t55);
-    let t81 = c_q6 * t79 - s_q6 * t80;
-    let t82 = s_q6 * t79 + c_q6 * t80;
+    let t78 = T::fmuladd(-t53, t77, T::fmuladd(t4, t57, t63));
+    let t79 = t64 + T::fmuladd(t52, t77, t54 * t76);
+    let t80 = T::fmuladd(t53, t76, T::fmuladd(t4, t55, t62));
+    let t81 = T::fmuladd(-s_q6, t80, c_q6 * t79);
+    let t82 = T::fmuladd(c_q6, t80, s_q6 * t79);
     let t83 = p.l6 * t71;
     let t84 = p.l6 * t72;
-    let t85 = t78 + p.l6 * t74 - t70 * t84;
-    let t86 = t81 + (t71 * t83 + t72 * t84);
-    let t87 = t70 * t83 + (t82 + p.l6 * t75);
-    let t88 = c_q7 * t72 + s_q7 * t70;
-    let t89 = c_q7 * t70 - s_q7 * t72;
+    let t85 = T::fmuladd(-t70, t84, T::fmuladd(p.l6, t74, t78));
+    let t86 = t81 + T::fmuladd(t72, t84, t71 * t83);
+    let t87 = T::fmuladd(t70, t83, T::fmuladd(p.l6, t75, t82));
+    let t88 = T::fmuladd(s_q7, t70, c_q7 * t72);
+    let t89 = T::fmuladd(-s_q7, t72, c_q7 * t70);
     let t90 = dq7 + t71;
-    let t91 = c_q7 * t75 + s_q7 * t73 + dq7 * t89;
-    let t92 = c_q7 * t73 - s_q7 * t75 - dq7 * t88;
+    let t91 = T::fmuladd(dq7, t89, T::fmuladd(s_q7, t73, c_q7 * t75));
+    let t92 = T::fmuladd(-dq7, t88, T::fmuladd(-s_q7, t75, c_q7 * t73));
     let t93 = ddq7 + t74;
     let t94 = t5 * t71;
     let t95 = t5 * t72;
-    let t96 = t78 + t5 * t74 - t70 * t95;
-    let t97 = t81 + (t71 * t94 + t72 * t95);
-    let t98 = t70 * t94 + (t82 + t5 * t75);
-    let t99 = c_q7 * t96 + s_q7 * t97;
-    let t100 = c_q7 * t97 - s_q7 * t96;
+    let t96 = T::fmuladd(-t70, t95, T::fmuladd(t5, t74, t78));
+    let t97 = t81 + T::fmuladd(t72, t95, t71 * t94);
+    let t98 = T::fmuladd(t70, t94, T::fmuladd(t5, t75, t82));
+    let t99 = T::fmuladd(s_q7, t97, c_q7 * t96);
+    let t100 = T::fmuladd(-s_q7, t96, c_q7 * t97);
     let t101 = p.l7 * t90;
     let t102 = p.l7 * t88;
-    let t103 = t99 + p.l7 * t93 - t89 * t102;
-    let t104 = t100 + (t90 * t101 + t88 * t102);
-    let t105 = t89 * t101 + (t98 + p.l7 * t91);
-    let t106 = c_q8 * t89 + s_q8 * t90;
-    let t107 = c_q8 * t90 - s_q8 * t89;
+    let t103 = T::fmuladd(-t89, t102, T::fmuladd(p.l7, t93, t99));
+    let t104 = t100 + T::fmuladd(t88, t102, t90 * t101);
+    let t105 = T::fmuladd(t89, t101, T::fmuladd(p.l7, t91, t98));
+    let t106 = T::fmuladd(s_q8, t90, c_q8 * t89);
+    let t107 = T::fmuladd(-s_q8, t89, c_q8 * t90);
     let t108 = dq8 + t88;
-    let t109 = c_q8 * t92 + s_q8 * t93 + dq8 * t107;
+    let t109 = T::fmuladd(dq8, t107, T::fmuladd(s_q8, t93, c_q8 * t92));
     let t110 = ddq8 + t91;
     let t111 = t6 * t90;
     let t112 = t6 * t88;
-    let t113 = t100 + (t90 * t111 + t88 * t112);
-    let t114 = t89 * t111 + (t98 + t6 * t91);
+    let t113 = t100 + T::fmuladd(t88, t112, t90 * t111);
+    let t114 = T::fmuladd(t89, t111, T::fmuladd(t6, t91, t98));
     let t115 = p.l8 * t107;
     let t116 = p.l8 * t108;
-    let t117 = t99 + t6 * t93 - t89 * t112
-        + p.l8 * (c_q8 * t93 - s_q8 * t92 - dq8 * t106) - t106 * t116;
-    let t118 = c_q8 * t113 - s_q8 * t114 + (t107 * t115 + t108 * t116);
-    let t119 = t106 * t115 + (s_q8 * t113 + c_q8 * t114 + p.l8 * t110);
+    let t117 = T::fmuladd(
+        -t106,
+        t116,
+        T::fmuladd(
+            p.l8,
+            T::fmuladd(-dq8, t106, T::fmuladd(-s_q8, t92, c_q8 * t93)),
+            T::fmuladd(-t89, t112, T::fmuladd(t6, t93, t99)),
+        ),
+    );
+    let t118 = T::fmuladd(-s_q8, t114, c_q8 * t113)
+        + T::fmuladd(t108, t116, t107 * t115);
+    let t119 = T::fmuladd(
+        t106,
+        t115,
+        T::fmuladd(p.l8, t110, T::fmuladd(c_q8, t114, s_q8 * t113)),
+    );
     let t120 = p.l3 * t33;
     let t121 = p.l3 * t32;
-    let t122 = c_q3 * t32 - s_q3 * (t29 + (t19 * t30 + t17 * t31));
+    let t122 = T::fmuladd(-s_q3, t29 + T::fmuladd(t17, t31, t19 * t30), c_q3 * t32);
     let t123 = p.l4 * t51;
     let t124 = p.l4 * t49;
-    let t125 = s_q4 * t50 - c_q4 * t51;
+    let t125 = T::fmuladd(-c_q4, t51, s_q4 * t50);
     let t126 = s_q4 * t124;
-    let t127 = t123 - t2 * t125;
-    let t128 = c_q4 * t124 + t2 * t49;
-    let t129 = c_q3 * t49 - s_q3 * (c_q4 * t50 + s_q4 * t51);
+    let t127 = T::fmuladd(-t2, t125, t123);
+    let t128 = T::fmuladd(t2, t49, c_q4 * t124);
+    let t129 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t51, c_q4 * t50), c_q3 * t49);
     let t130 = p.l5 * t69;
     let t131 = p.l5 * t67;
-    let t132 = c_q5 * t67 - s_q5 * t68;
-    let t133 = s_q5 * t67 + c_q5 * t68;
+    let t132 = T::fmuladd(-s_q5, t68, c_q5 * t67);
+    let t133 = T::fmuladd(c_q5, t68, s_q5 * t67);
     let t134 = s_q5 * t130;
-    let t135 = c_q5 * t130 + t3 * t69;
-    let t136 = t131 + t3 * t132;
-    let t137 = s_q4 * t133 - c_q4 * t69;
-    let t138 = c_q4 * t134 - s_q4 * t136;
-    let t139 = t135 - t2 * t137;
-    let t140 = s_q4 * t134 + c_q4 * t136 + t2 * t132;
-    let t141 = c_q3 * t132 - s_q3 * (c_q4 * t133 + s_q4 * t69);
+    let t135 = T::fmuladd(t3, t69, c_q5 * t130);
+    let t136 = T::fmuladd(t3, t132, t131);
+    let t137 = T::fmuladd(-c_q4, t69, s_q4 * t133);
+    let t138 = T::fmuladd(-s_q4, t136, c_q4 * t134);
+    let t139 = T::fmuladd(-t2, t137, t135);
+    let t140 = T::fmuladd(t2, t132, T::fmuladd(c_q4, t136, s_q4 * t134));
+    let t141 = T::fmuladd(-s_q3, T::fmuladd(s_q4, t69, c_q4 * t133), c_q3 * t132);
     let t142 = p.l6 * t87;
     let t143 = p.l6 * t85;
-    let t144 = c_q6 * t86 + s_q6 * t87;
-    let t145 = s_q6 * t86 - c_q6 * t87;
+    let t144 = T::fmuladd(s_q6, t87, c_q6 * t86);
+    let t145 = T::fmuladd(-c_q6, t87, s_q6 * t86);
     let t146 = s_q6 * t143;
-    let t147 = t142 - t4 * t145;
-    let t148 = c_q6 * t143 + t4 * t85;
-    let t149 = c_q5 * t85 - s_q5 * t144;
-    let t150 = s_q5 * t85 + c_q5 * t144;
-    let t151 = s_q5 * t147 - c_q5 * t146;
-    let t152 = c_q5 * t147 + s_q5 * t146 - t3 * t145;
-    let t153 = t148 + t3 * t149;
-    let t154 = s_q4 * t150 + c_q4 * t145;
-    let t155 = c_q4 * t151 - s_q4 * t153;
-    let t156 = t152 - t2 * t154;
-    let t157 = s_q4 * t151 + c_q4 * t153 + t2 * t149;
-    let t158 = c_q3 * t149 - s_q3 * (c_q4 * t150 - s_q4 * t145);
+    let t147 = T::fmuladd(-t4, t145, t142);
+    let t148 = T::fmuladd(t4, t85, c_q6 * t143);
+    let t149 = T::fmuladd(-s_q5, t144, c_q5 * t85);
+    let t150 = T::fmuladd(c_q5, t144, s_q5 * t85);
+    let t151 = T::fmuladd(-c_q5, t146, s_q5 * t147);
+    let t152 = T::fmuladd(-t3, t145, T::fmuladd(s_q5, t146, c_q5 * t147));
+    let t153 = T::fmuladd(t3, t149, t148);
+    let t154 = T::fmuladd(c_q4, t145, s_q4 * t150);
+    let t155 = T::fmuladd(-s_q4, t153, c_q4 * t151);
+    let t156 = T::fmuladd(-t2, t154, t152);
+    let t157 = T::fmuladd(t2, t149, T::fmuladd(c_q4, t153, s_q4 * t151));
+    let t158 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t145, c_q4 * t150), c_q3 * t149);
     let t159 = p.l7 * t105;
     let t160 = p.l7 * t103;
-    let t161 = c_q7 * t103 - s_q7 * t104;
-    let t162 = s_q7 * t103 + c_q7 * t104;
+    let t161 = T::fmuladd(-s_q7, t104, c_q7 * t103);
+    let t162 = T::fmuladd(c_q7, t104, s_q7 * t103);
     let t163 = s_q7 * t159;
-    let t164 = c_q7 * t159 + t5 * t105;
-    let t165 = t160 + t5 * t161;
-    let t166 = c_q6 * t162 + s_q6 * t105;
-    let t167 = s_q6 * t162 - c_q6 * t105;
-    let t168 = c_q6 * t163 - s_q6 * t165;
-    let t169 = t164 - t4 * t167;
-    let t170 = s_q6 * t163 + c_q6 * t165 + t4 * t161;
-    let t171 = c_q5 * t161 - s_q5 * t166;
-    let t172 = s_q5 * t161 + c_q5 * t166;
-    let t173 = s_q5 * t169 + c_q5 * t168;
-    let t174 = c_q5 * t169 - s_q5 * t168 - t3 * t167;
-    let t175 = t170 + t3 * t171;
-    let t176 = s_q4 * t172 + c_q4 * t167;
-    let t177 = c_q4 * t173 - s_q4 * t175;
-    let t178 = t174 - t2 * t176;
-    let t179 = s_q4 * t173 + c_q4 * t175 + t2 * t171;
-    let t180 = c_q3 * t171 - s_q3 * (c_q4 * t172 - s_q4 * t167);
+    let t164 = T::fmuladd(t5, t105, c_q7 * t159);
+    let t165 = T::fmuladd(t5, t161, t160);
+    let t166 = T::fmuladd(s_q6, t105, c_q6 * t162);
+    let t167 = T::fmuladd(-c_q6, t105, s_q6 * t162);
+    let t168 = T::fmuladd(-s_q6, t165, c_q6 * t163);
+    let t169 = T::fmuladd(-t4, t167, t164);
+    let t170 = T::fmuladd(t4, t161, T::fmuladd(c_q6, t165, s_q6 * t163));
+    let t171 = T::fmuladd(-s_q5, t166, c_q5 * t161);
+    let t172 = T::fmuladd(c_q5, t166, s_q5 * t161);
+    let t173 = T::fmuladd(c_q5, t168, s_q5 * t169);
+    let t174 = T::fmuladd(-t3, t167, T::fmuladd(-s_q5, t168, c_q5 * t169));
+    let t175 = T::fmuladd(t3, t171, t170);
+    let t176 = T::fmuladd(c_q4, t167, s_q4 * t172);
+    let t177 = T::fmuladd(-s_q4, t175, c_q4 * t173);
+    let t178 = T::fmuladd(-t2, t176, t174);
+    let t179 = T::fmuladd(t2, t171, T::fmuladd(c_q4, t175, s_q4 * t173));
+    let t180 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t167, c_q4 * t172), c_q3 * t171);
     let t181 = p.l8 * t119;
     let t182 = p.l8 * t117;
-    let t183 = c_q8 * t118 + s_q8 * t119;
-    let t184 = s_q8 * t118 - c_q8 * t119;
+    let t183 = T::fmuladd(s_q8, t119, c_q8 * t118);
+    let t184 = T::fmuladd(-c_q8, t119, s_q8 * t118);
     let t185 = s_q8 * t182;
-    let t186 = t181 - t6 * t184;
-    let t187 = c_q8 * t182 + t6 * t117;
-    let t188 = c_q7 * t117 - s_q7 * t183;
-    let t189 = s_q7 * t117 + c_q7 * t183;
-    let t190 = s_q7 * t186 - c_q7 * t185;
-    let t191 = c_q7 * t186 + s_q7 * t185 - t5 * t184;
-    let t192 = t187 + t5 * t188;
-    let t193 = c_q6 * t189 - s_q6 * t184;
-    let t194 = s_q6 * t189 + c_q6 * t184;
-    let t195 = c_q6 * t190 - s_q6 * t192;
-    let t196 = t191 - t4 * t194;
-    let t197 = s_q6 * t190 + c_q6 * t192 + t4 * t188;
-    let t198 = c_q5 * t188 - s_q5 * t193;
-    let t199 = s_q5 * t188 + c_q5 * t193;
-    let t200 = s_q5 * t196 + c_q5 * t195;
-    let t201 = c_q5 * t196 - s_q5 * t195 - t3 * t194;
-    let t202 = t197 + t3 * t198;
-    let t203 = s_q4 * t199 + c_q4 * t194;
-    let t204 = c_q4 * t200 - s_q4 * t202;
-    let t205 = t201 - t2 * t203;
-    let t206 = s_q4 * t200 + c_q4 * t202 + t2 * t198;
-    let t207 = c_q3 * t198 - s_q3 * (c_q4 * t199 - s_q4 * t194);
+    let t186 = T::fmuladd(-t6, t184, t181);
+    let t187 = T::fmuladd(t6, t117, c_q8 * t182);
+    let t188 = T::fmuladd(-s_q7, t183, c_q7 * t117);
+    let t189 = T::fmuladd(c_q7, t183, s_q7 * t117);
+    let t190 = T::fmuladd(-c_q7, t185, s_q7 * t186);
+    let t191 = T::fmuladd(-t5, t184, T::fmuladd(s_q7, t185, c_q7 * t186));
+    let t192 = T::fmuladd(t5, t188, t187);
+    let t193 = T::fmuladd(-s_q6, t184, c_q6 * t189);
+    let t194 = T::fmuladd(c_q6, t184, s_q6 * t189);
+    let t195 = T::fmuladd(-s_q6, t192, c_q6 * t190);
+    let t196 = T::fmuladd(-t4, t194, t191);
+    let t197 = T::fmuladd(t4, t188, T::fmuladd(c_q6, t192, s_q6 * t190));
+    let t198 = T::fmuladd(-s_q5, t193, c_q5 * t188);
+    let t199 = T::fmuladd(c_q5, t193, s_q5 * t188);
+    let t200 = T::fmuladd(c_q5, t195, s_q5 * t196);
+    let t201 = T::fmuladd(-t3, t194, T::fmuladd(-s_q5, t195, c_q5 * t196));
+    let t202 = T::fmuladd(t3, t198, t197);
+    let t203 = T::fmuladd(c_q4, t194, s_q4 * t199);
+    let t204 = T::fmuladd(-s_q4, t202, c_q4 * t200);
+    let t205 = T::fmuladd(-t2, t203, t201);
+    let t206 = T::fmuladd(t2, t198, T::fmuladd(c_q4, t202, s_q4 * t200));
+    let t207 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t194, c_q4 * t199), c_q3 * t198);
     let t208 = t17 * t19;
     let t209 = t17 * t18;
     let t210 = c_q2 * t209;
@@ -6881,89 +9451,89 @@ pub fn base_regressor<T: crate::Real>(
     let t221 = t71 * t72;
     let t222 = t70 * t72;
     let t223 = c_q6 * t221;
-    let t224 = t223 + s_q6 * t222;
+    let t224 = T::fmuladd(s_q6, t222, t223);
     let t225 = s_q6 * t221;
-    let t226 = t225 - c_q6 * t222;
-    let t227 = c_q5 * t75 - s_q5 * t224;
-    let t228 = s_q5 * t75 + c_q5 * t224;
-    let t229 = c_q4 * t228 - s_q4 * t226;
-    let t230 = s_q4 * t228 + c_q4 * t226;
+    let t226 = T::fmuladd(-c_q6, t222, t225);
+    let t227 = T::fmuladd(-s_q5, t224, c_q5 * t75);
+    let t228 = T::fmuladd(c_q5, t224, s_q5 * t75);
+    let t229 = T::fmuladd(-s_q4, t226, c_q4 * t228);
+    let t230 = T::fmuladd(c_q4, t226, s_q4 * t228);
     let t231 = t88 * t90;
     let t232 = t88 * t89;
     let t233 = s_q7 * t231;
-    let t234 = c_q7 * t91 - t233;
+    let t234 = T::fmuladd(c_q7, t91, -t233);
     let t235 = c_q7 * t231;
-    let t236 = s_q7 * t91 + t235;
-    let t237 = c_q6 * t236 + s_q6 * t232;
-    let t238 = s_q6 * t236 - c_q6 * t232;
-    let t239 = c_q5 * t234 - s_q5 * t237;
-    let t240 = s_q5 * t234 + c_q5 * t237;
-    let t241 = c_q4 * t240 - s_q4 * t238;
-    let t242 = s_q4 * t240 + c_q4 * t238;
+    let t236 = T::fmuladd(s_q7, t91, t235);
+    let t237 = T::fmuladd(s_q6, t232, c_q6 * t236);
+    let t238 = T::fmuladd(-c_q6, t232, s_q6 * t236);
+    let t239 = T::fmuladd(-s_q5, t237, c_q5 * t234);
+    let t240 = T::fmuladd(c_q5, t237, s_q5 * t234);
+    let t241 = T::fmuladd(-s_q4, t238, c_q4 * t240);
+    let t242 = T::fmuladd(c_q4, t238, s_q4 * t240);
     let t243 = t107 * t108;
     let t244 = t106 * t108;
     let t245 = s_q8 * t244;
-    let t246 = c_q8 * t243 + t245;
+    let t246 = T::fmuladd(c_q8, t243, t245);
     let t247 = c_q8 * t244;
-    let t248 = s_q8 * t243 - t247;
-    let t249 = c_q7 * t110 - s_q7 * t246;
-    let t250 = s_q7 * t110 + c_q7 * t246;
-    let t251 = c_q6 * t250 - s_q6 * t248;
-    let t252 = s_q6 * t250 + c_q6 * t248;
-    let t253 = c_q5 * t249 - s_q5 * t251;
-    let t254 = s_q5 * t249 + c_q5 * t251;
-    let t255 = c_q4 * t254 - s_q4 * t252;
-    let t256 = s_q4 * t254 + c_q4 * t252;
+    let t248 = T::fmuladd(s_q8, t243, -t247);
+    let t249 = T::fmuladd(-s_q7, t246, c_q7 * t110);
+    let t250 = T::fmuladd(c_q7, t246, s_q7 * t110);
+    let t251 = T::fmuladd(-s_q6, t248, c_q6 * t250);
+    let t252 = T::fmuladd(c_q6, t248, s_q6 * t250);
+    let t253 = T::fmuladd(-s_q5, t251, c_q5 * t249);
+    let t254 = T::fmuladd(c_q5, t251, s_q5 * t249);
+    let t255 = T::fmuladd(-s_q4, t252, c_q4 * t254);
+    let t256 = T::fmuladd(c_q4, t252, s_q4 * t254);
     let t257 = t18 * t19;
     let t258 = t34 * t35;
-    let t259 = c_q4 * t37 - t214;
-    let t260 = t217 + s_q4 * t37;
+    let t259 = T::fmuladd(c_q4, t37, -t214);
+    let t260 = T::fmuladd(s_q4, t37, t217);
     let t261 = c_q3 * t258;
     let t262 = s_q3 * t258;
     let t263 = t53 * t54;
     let t264 = c_q5 * t263;
-    let t265 = t264 + s_q5 * t56;
+    let t265 = T::fmuladd(s_q5, t56, t264);
     let t266 = s_q5 * t263;
-    let t267 = c_q5 * t56 - t266;
-    let t268 = c_q4 * t267 - s_q4 * t220;
-    let t269 = c_q4 * t220 + s_q4 * t267;
+    let t267 = T::fmuladd(c_q5, t56, -t266);
+    let t268 = T::fmuladd(-s_q4, t220, c_q4 * t267);
+    let t269 = T::fmuladd(s_q4, t267, c_q4 * t220);
     let t270 = t70 * t71;
     let t271 = t89 * t90;
     let t272 = t106 * t107;
-    let t273 = c_q8 * t109 - t245;
-    let t274 = t247 + s_q8 * t109;
-    let t275 = c_q7 * t272 + s_q7 * t273;
-    let t276 = c_q7 * t273 - s_q7 * t272;
-    let t277 = c_q6 * t276 - s_q6 * t274;
-    let t278 = s_q6 * t276 + c_q6 * t274;
-    let t279 = c_q5 * t275 + s_q5 * t277;
-    let t280 = c_q5 * t277 - s_q5 * t275;
-    let t281 = c_q4 * t280 - s_q4 * t278;
-    let t282 = s_q4 * t280 + c_q4 * t278;
-    let t283 = t213 + s_q4 * t38;
-    let t284 = c_q4 * t38 - t216;
-    let t285 = s_q5 * t219 + t264;
-    let t286 = t266 - c_q5 * t219;
-    let t287 = c_q4 * t286 - s_q4 * t57;
-    let t288 = s_q4 * t286 + c_q4 * t57;
-    let t289 = t223 + s_q6 * t74;
-    let t290 = c_q6 * t74 - t225;
-    let t291 = c_q5 * t270 + s_q5 * t289;
-    let t292 = s_q5 * t270 - c_q5 * t289;
-    let t293 = c_q4 * t292 - s_q4 * t290;
-    let t294 = s_q4 * t292 + c_q4 * t290;
-    let t295 = t233 + c_q7 * t271;
-    let t296 = s_q7 * t271 - t235;
-    let t297 = c_q6 * t296 - s_q6 * t93;
-    let t298 = s_q6 * t296 + c_q6 * t93;
-    let t299 = c_q5 * t295 - s_q5 * t297;
-    let t300 = s_q5 * t295 + c_q5 * t297;
-    let t301 = c_q4 * t300 - s_q4 * t298;
-    let t302 = s_q4 * t300 + c_q4 * t298;
+    let t273 = T::fmuladd(c_q8, t109, -t245);
+    let t274 = T::fmuladd(s_q8, t109, t247);
+    let t275 = T::fmuladd(s_q7, t273, c_q7 * t272);
+    let t276 = T::fmuladd(-s_q7, t272, c_q7 * t273);
+    let t277 = T::fmuladd(-s_q6, t274, c_q6 * t276);
+    let t278 = T::fmuladd(c_q6, t274, s_q6 * t276);
+    let t279 = T::fmuladd(s_q5, t277, c_q5 * t275);
+    let t280 = T::fmuladd(-s_q5, t275, c_q5 * t277);
+    let t281 = T::fmuladd(-s_q4, t278, c_q4 * t280);
+    let t282 = T::fmuladd(c_q4, t278, s_q4 * t280);
+    let t283 = T::fmuladd(s_q4, t38, t213);
+    let t284 = T::fmuladd(c_q4, t38, -t216);
+    let t285 = T::fmuladd(s_q5, t219, t264);
+    let t286 = T::fmuladd(-c_q5, t219, t266);
+    let t287 = T::fmuladd(-s_q4, t57, c_q4 * t286);
+    let t288 = T::fmuladd(c_q4, t57, s_q4 * t286);
+    let t289 = T::fmuladd(s_q6, t74, t223);
+    let t290 = T::fmuladd(c_q6, t74, -t225);
+    let t291 = T::fmuladd(s_q5, t289, c_q5 * t270);
+    let t292 = T::fmuladd(-c_q5, t289, s_q5 * t270);
+    let t293 = T::fmuladd(-s_q4, t290, c_q4 * t292);
+    let t294 = T::fmuladd(c_q4, t290, s_q4 * t292);
+    let t295 = T::fmuladd(c_q7, t271, t233);
+    let t296 = T::fmuladd(s_q7, t271, -t235);
+    let t297 = T::fmuladd(-s_q6, t93, c_q6 * t296);
+    let t298 = T::fmuladd(c_q6, t93, s_q6 * t296);
+    let t299 = T::fmuladd(-s_q5, t297, c_q5 * t295);
+    let t300 = T::fmuladd(c_q5, t297, s_q5 * t295);
+    let t301 = T::fmuladd(-s_q4, t298, c_q4 * t300);
+    let t302 = T::fmuladd(c_q4, t298, s_q4 * t300);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (t7 + p.l1 * ddq1),
+                p.l1 * T::fmuladd(p.l1, ddq1, t7),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6973,8 +9543,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_q2 * (p.l2 * t16) + t0 * t16,
-                p.l2 * (t8 * (p.l2 * t9) + (t15 + p.l2 * ddq2)),
+                T::fmuladd(t0, t16, c_q2 * (p.l2 * t16)),
+                p.l2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t15)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6983,8 +9553,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t120) + c_q2 * (t121 + t1 * t122) + t0 * t122,
-                c_q3 * t120 + t1 * t33,
+                T::fmuladd(
+                    t0,
+                    t122,
+                    T::fmuladd(c_q2, T::fmuladd(t1, t122, t121), s_q2 * (s_q3 * t120)),
+                ),
+                T::fmuladd(t1, t33, c_q3 * t120),
                 t121,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6993,9 +9567,16 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t127 - c_q3 * t126) + c_q2 * (t128 + t1 * t129)
-                    + t0 * t129,
-                c_q3 * t127 + s_q3 * t126 - t1 * t125,
+                T::fmuladd(
+                    t0,
+                    t129,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t129, t128),
+                        s_q2 * T::fmuladd(-c_q3, t126, s_q3 * t127),
+                    ),
+                ),
+                T::fmuladd(-t1, t125, T::fmuladd(s_q3, t126, c_q3 * t127)),
                 t128,
                 t123,
                 T::lit(0.0),
@@ -7004,9 +9585,16 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t139 + c_q3 * t138) + c_q2 * (t140 + t1 * t141)
-                    + t0 * t141,
-                c_q3 * t139 - s_q3 * t138 - t1 * t137,
+                T::fmuladd(
+                    t0,
+                    t141,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t141, t140),
+                        s_q2 * T::fmuladd(c_q3, t138, s_q3 * t139),
+                    ),
+                ),
+                T::fmuladd(-t1, t137, T::fmuladd(-s_q3, t138, c_q3 * t139)),
                 t140,
                 t135,
                 t131,
@@ -7015,9 +9603,16 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t156 + c_q3 * t155) + c_q2 * (t157 + t1 * t158)
-                    + t0 * t158,
-                c_q3 * t156 - s_q3 * t155 - t1 * t154,
+                T::fmuladd(
+                    t0,
+                    t158,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t158, t157),
+                        s_q2 * T::fmuladd(c_q3, t155, s_q3 * t156),
+                    ),
+                ),
+                T::fmuladd(-t1, t154, T::fmuladd(-s_q3, t155, c_q3 * t156)),
                 t157,
                 t152,
                 t148,
@@ -7026,9 +9621,16 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t178 + c_q3 * t177) + c_q2 * (t179 + t1 * t180)
-                    + t0 * t180,
-                c_q3 * t178 - s_q3 * t177 - t1 * t176,
+                T::fmuladd(
+                    t0,
+                    t180,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t180, t179),
+                        s_q2 * T::fmuladd(c_q3, t177, s_q3 * t178),
+                    ),
+                ),
+                T::fmuladd(-t1, t176, T::fmuladd(-s_q3, t177, c_q3 * t178)),
                 t179,
                 t174,
                 t170,
@@ -7037,9 +9639,16 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t205 + c_q3 * t204) + c_q2 * (t206 + t1 * t207)
-                    + t0 * t207,
-                c_q3 * t205 - s_q3 * t204 - t1 * t203,
+                T::fmuladd(
+                    t0,
+                    t207,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(t1, t207, t206),
+                        s_q2 * T::fmuladd(c_q3, t204, s_q3 * t205),
+                    ),
+                ),
+                T::fmuladd(-t1, t203, T::fmuladd(-s_q3, t204, c_q3 * t205)),
                 t206,
                 t201,
                 t197,
@@ -7048,8 +9657,8 @@ pub fn base_regressor<T: crate::Real>(
                 t181,
             ],
             [
-                s_q2 * (s_q3 * t20 + c_q3 * t208) - t210,
-                c_q3 * t20 - s_q3 * t208,
+                T::fmuladd(s_q2, T::fmuladd(c_q3, t208, s_q3 * t20), -t210),
+                T::fmuladd(-s_q3, t208, c_q3 * t20),
                 -t209,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7058,8 +9667,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t39 + c_q3 * t215) + c_q2 * t218,
-                c_q3 * t39 - s_q3 * t215,
+                T::fmuladd(c_q2, t218, s_q2 * T::fmuladd(c_q3, t215, s_q3 * t39)),
+                T::fmuladd(-s_q3, t215, c_q3 * t39),
                 t218,
                 t39,
                 T::lit(0.0),
@@ -7068,8 +9677,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t227 + c_q3 * t229) + c_q2 * t230,
-                c_q3 * t227 - s_q3 * t229,
+                T::fmuladd(c_q2, t230, s_q2 * T::fmuladd(c_q3, t229, s_q3 * t227)),
+                T::fmuladd(-s_q3, t229, c_q3 * t227),
                 t230,
                 t227,
                 t226,
@@ -7078,8 +9687,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t239 + c_q3 * t241) + c_q2 * t242,
-                c_q3 * t239 - s_q3 * t241,
+                T::fmuladd(c_q2, t242, s_q2 * T::fmuladd(c_q3, t241, s_q3 * t239)),
+                T::fmuladd(-s_q3, t241, c_q3 * t239),
                 t242,
                 t239,
                 t238,
@@ -7088,8 +9697,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t253 + c_q3 * t255) + c_q2 * t256,
-                c_q3 * t253 - s_q3 * t255,
+                T::fmuladd(c_q2, t256, s_q2 * T::fmuladd(c_q3, t255, s_q3 * t253)),
+                T::fmuladd(-s_q3, t255, c_q3 * t253),
                 t256,
                 t253,
                 t252,
@@ -7098,7 +9707,7 @@ pub fn base_regressor<T: crate::Real>(
                 t110,
             ],
             [
-                c_q2 * t10 + s_q2 * t11,
+                T::fmuladd(s_q2, t11, c_q2 * t10),
                 -(t8 * t9),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7108,8 +9717,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t210 + s_q2 * (c_q3 * t21 - s_q3 * t257),
-                -(c_q3 * t257 + s_q3 * t21),
+                T::fmuladd(s_q2, T::fmuladd(-s_q3, t257, c_q3 * t21), t210),
+                -T::fmuladd(s_q3, t21, c_q3 * t257),
                 t209,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7118,8 +9727,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t259 - t262) + c_q2 * t260,
-                -(t261 + s_q3 * t259),
+                T::fmuladd(c_q2, t260, s_q2 * T::fmuladd(c_q3, t259, -t262)),
+                -T::fmuladd(s_q3, t259, t261),
                 t260,
                 -t258,
                 T::lit(0.0),
@@ -7128,8 +9737,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t268 - s_q3 * t265) + c_q2 * t269,
-                -(c_q3 * t265 + s_q3 * t268),
+                T::fmuladd(c_q2, t269, s_q2 * T::fmuladd(-s_q3, t265, c_q3 * t268)),
+                -T::fmuladd(s_q3, t268, c_q3 * t265),
                 t269,
                 -t265,
                 t220,
@@ -7138,8 +9747,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (c_q3 * t281 - s_q3 * t279) + c_q2 * t282,
-                -(c_q3 * t279 + s_q3 * t281),
+                T::fmuladd(c_q2, t282, s_q2 * T::fmuladd(-s_q3, t279, c_q3 * t281)),
+                -T::fmuladd(s_q3, t281, c_q3 * t279),
                 t282,
                 -t279,
                 t278,
@@ -7158,8 +9767,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (t262 - c_q3 * t283) + c_q2 * t284,
-                t261 + s_q3 * t283,
+                T::fmuladd(c_q2, t284, s_q2 * T::fmuladd(-c_q3, t283, t262)),
+                T::fmuladd(s_q3, t283, t261),
                 t284,
                 t258,
                 T::lit(0.0),
@@ -7168,8 +9777,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t285 + c_q3 * t287) + c_q2 * t288,
-                c_q3 * t285 - s_q3 * t287,
+                T::fmuladd(c_q2, t288, s_q2 * T::fmuladd(c_q3, t287, s_q3 * t285)),
+                T::fmuladd(-s_q3, t287, c_q3 * t285),
                 t288,
                 t285,
                 t57,
@@ -7178,8 +9787,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t291 + c_q3 * t293) + c_q2 * t294,
-                c_q3 * t291 - s_q3 * t293,
+                T::fmuladd(c_q2, t294, s_q2 * T::fmuladd(c_q3, t293, s_q3 * t291)),
+                T::fmuladd(-s_q3, t293, c_q3 * t291),
                 t294,
                 t291,
                 t290,
@@ -7188,8 +9797,8 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_q2 * (s_q3 * t299 + c_q3 * t301) + c_q2 * t302,
-                c_q3 * t299 - s_q3 * t301,
+                T::fmuladd(c_q2, t302, s_q2 * T::fmuladd(c_q3, t301, s_q3 * t299)),
+                T::fmuladd(-s_q3, t301, c_q3 * t299),
                 t302,
                 t299,
                 t298,
@@ -7253,15 +9862,22 @@ pub fn contribution_link1<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = c_q1 * dq1;
     let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t2 = T::fmuladd(-dq1, t1, c_q1 * ddq1);
+    let t3 = T::fmuladd(s_q1, ddq1, dq1 * t0);
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (c_q1 * p.l1 * (p.m1 * (p.l1 * t2))
-                        + s_q1 * p.l1 * (p.m1 * p.g + p.m1 * (p.l1 * t3))),
+                T::fmuladd(
+                    -(T::fmuladd(s_q1, t3, t4) + T::fmuladd(c_q1, t2, -t4)),
+                    p.izz1,
+                    tau1,
+                )
+                    - T::fmuladd(
+                        s_q1 * p.l1,
+                        T::fmuladd(p.m1, p.l1 * t3, p.m1 * p.g),
+                        c_q1 * p.l1 * (p.m1 * (p.l1 * t2)),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7288,60 +9904,90 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2, _, _, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, _, _, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = c_q1 * dq1;
     let t7 = s_q1 * dq1;
-    let t8 = c_q1 * ddq1 - dq1 * t7;
+    let t8 = T::fmuladd(-dq1, t7, c_q1 * ddq1);
     let t9 = p.l1 * t8;
-    let t10 = dq1 * t6 + s_q1 * ddq1;
+    let t10 = T::fmuladd(s_q1, ddq1, dq1 * t6);
     let t11 = p.l1 * t10;
     let t12 = s_q2 * dq2;
-    let t13 = c_q2 * t6 - s_q1 * t12;
-    let t14 = c_q2 * t7 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, c_q2 * t6);
+    let t14 = T::fmuladd(c_q1, t12, c_q2 * t7);
     let t15 = c_q2 * dq2;
-    let t16 = s_q2 * t6 + s_q1 * t15;
-    let t17 = c_q1 * t15 - s_q2 * t7;
-    let t18 = c_q2 * t15 + (t5 * t14 - t3 * t13);
-    let t19 = c_q1 * t16 - s_q1 * t17;
-    let t20 = t2 * t7 + t4 * t6;
+    let t16 = T::fmuladd(s_q1, t15, s_q2 * t6);
+    let t17 = T::fmuladd(-s_q2, t7, c_q1 * t15);
+    let t18 = T::fmuladd(c_q2, t15, T::fmuladd(-t3, t13, t5 * t14));
+    let t19 = T::fmuladd(-s_q1, t17, c_q1 * t16);
+    let t20 = T::fmuladd(t4, t6, t2 * t7);
     let t21 = t6 * t12;
-    let t22 = dq2 * t15 + s_q2 * ddq2;
-    let t23 = c_q2 * t8 - t21 - (t21 + s_q1 * t22);
+    let t22 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t23 = T::fmuladd(c_q2, t8, -t21) - T::fmuladd(s_q1, t22, t21);
     let t24 = t7 * t12;
-    let t25 = c_q2 * t10 - t24 + (c_q1 * t22 - t24);
-    let t26 = c_q2 * ddq2 - dq2 * t12;
+    let t25 = T::fmuladd(c_q2, t10, -t24) + T::fmuladd(c_q1, t22, -t24);
+    let t26 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t27 = t6 * t15;
     let t28 = t7 * t15;
-    let t29 = p.m2 * (t9 + t9 + p.l2 * t23);
+    let t29 = p.m2 * T::fmuladd(p.l2, t23, t9 + t9);
     let t30 = t18 * p.ixx2;
     let t31 = t19 * p.iyy2;
     let t32 = t20 * p.izz2;
-    let t33 = p.m2 * (t11 + t11 + p.l2 * t25) + p.g * p.m2;
+    let t33 = T::fmuladd(p.g, p.m2, p.m2 * T::fmuladd(p.l2, t25, t11 + t11));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_q1 * t5 + s_q1 * t3)
-                    * ((c_q1 * (t27 + s_q2 * t8 + (t27 + s_q1 * t26)) - t7 * t16
-                        - (t6 * t17 + s_q1 * (c_q1 * t26 - t28 - (t28 + s_q2 * t10))))
-                        * p.iyy2 + (t20 * t30 - t18 * t32))
-                    + ((t1 + t1 + t4 * p.l2) * t29 + (t0 + t0 + t2 * p.l2) * t33)
-                    + (s_q1 * t2 + c_q1 * t4)
-                        * (tau3
-                            + ((t7 * t13 + t2 * t10 + (t4 * t8 - t6 * t14)) * p.izz2
-                                + (t18 * t31 - t19 * t30)))),
+                -T::fmuladd(
+                    T::fmuladd(c_q1, t4, s_q1 * t2),
+                    tau3
+                        + T::fmuladd(
+                            T::fmuladd(t2, t10, t7 * t13)
+                                + T::fmuladd(-t6, t14, t4 * t8),
+                            p.izz2,
+                            T::fmuladd(-t19, t30, t18 * t31),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(s_q1, t3, c_q1 * t5),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t7,
+                                t16,
+                                c_q1
+                                    * (T::fmuladd(s_q2, t8, t27) + T::fmuladd(s_q1, t26, t27)),
+                            )
+                                - T::fmuladd(
+                                    s_q1,
+                                    T::fmuladd(c_q1, t26, -t28) - T::fmuladd(s_q2, t10, t28),
+                                    t6 * t17,
+                                ),
+                            p.iyy2,
+                            T::fmuladd(-t18, t32, t20 * t30),
+                        ),
+                        T::fmuladd(
+                            T::fmuladd(t2, p.l2, t0 + t0),
+                            t33,
+                            T::fmuladd(t4, p.l2, t1 + t1) * t29,
+                        ),
+                    ),
+                ),
                 tau2
-                    - ((c_q2 * t26 - t12 * t15
-                        + (t14 * t17 + t5 * t25 - (t13 * t16 + t3 * t23))) * p.ixx2
-                        + (t19 * t32 - t20 * t31))
-                    + (t3 * p.l2 * t29 - t5 * p.l2 * t33
-                        - c_q2 * p.l2 * (p.m2 * (p.l2 * t26))),
+                    - T::fmuladd(
+                        T::fmuladd(-t12, t15, c_q2 * t26)
+                            + (T::fmuladd(t5, t25, t14 * t17)
+                                - T::fmuladd(t3, t23, t13 * t16)),
+                        p.ixx2,
+                        T::fmuladd(-t20, t31, t19 * t32),
+                    )
+                    + T::fmuladd(
+                        -c_q2 * p.l2,
+                        p.m2 * (p.l2 * t26),
+                        T::fmuladd(-t5 * p.l2, t33, t3 * p.l2 * t29),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7367,115 +10013,175 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, dq2, dq3, _, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, _, _, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = c_q1 * dq1;
     let t15 = s_q1 * dq1;
-    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t16 = T::fmuladd(-dq1, t15, c_q1 * ddq1);
     let t17 = p.l1 * t16;
-    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t18 = T::fmuladd(s_q1, ddq1, dq1 * t14);
     let t19 = p.l1 * t18;
     let t20 = s_q2 * dq2;
-    let t21 = c_q2 * t14 - s_q1 * t20;
-    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t21 = T::fmuladd(-s_q1, t20, c_q2 * t14);
+    let t22 = T::fmuladd(c_q1, t20, c_q2 * t15);
     let t23 = c_q2 * dq2;
-    let t24 = s_q2 * t14 + s_q1 * t23;
-    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t24 = T::fmuladd(s_q1, t23, s_q2 * t14);
+    let t25 = T::fmuladd(-s_q2, t15, c_q1 * t23);
     let t26 = t3 * p.l2;
     let t27 = t5 * p.l2;
     let t28 = c_q2 * p.l2;
     let t29 = t14 * t20;
-    let t30 = dq2 * t23 + s_q2 * ddq2;
-    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t30 = T::fmuladd(s_q2, ddq2, dq2 * t23);
+    let t31 = T::fmuladd(c_q2, t16, -t29) - T::fmuladd(s_q1, t30, t29);
     let t32 = p.l2 * t31;
     let t33 = t15 * t20;
-    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t34 = T::fmuladd(c_q2, t18, -t33) + T::fmuladd(c_q1, t30, -t33);
     let t35 = p.l2 * t34;
-    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t36 = T::fmuladd(-dq2, t20, c_q2 * ddq2);
     let t37 = p.l2 * t36;
     let t38 = t14 * t23;
     let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
     let t41 = s_q3 * dq3;
-    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
-    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
-    let t44 = c_q3 * t23 - s_q2 * t41;
-    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
-    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
-    let t47 = s_q3 * t23 + s_q2 * t40;
-    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
-    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
-    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t42 = T::fmuladd(-s_q3, t15, c_q1 * t40) + T::fmuladd(-t2, t41, c_q3 * t21);
+    let t43 = T::fmuladd(t4, t41, c_q3 * t22) + T::fmuladd(s_q1, t40, s_q3 * t14);
+    let t44 = T::fmuladd(-s_q2, t41, c_q3 * t23);
+    let t45 = T::fmuladd(c_q1, t41, c_q3 * t15) + T::fmuladd(t2, t40, s_q3 * t21);
+    let t46 = T::fmuladd(-s_q1, t41, c_q3 * t14) + T::fmuladd(-s_q3, t22, t4 * t40);
+    let t47 = T::fmuladd(s_q2, t40, s_q3 * t23);
+    let t48 = T::fmuladd(c_q2, t44, T::fmuladd(-t3, t42, t5 * t43));
+    let t49 = T::fmuladd(-t12, t20, T::fmuladd(-t10, t25, t8 * t24));
+    let t50 = T::fmuladd(t13, t47, T::fmuladd(t11, t46, t9 * t45));
     let t51 = t3 * c_q3;
     let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t54 = T::fmuladd(-dq3, t41, c_q3 * ddq3);
     let t55 = t15 * t40;
     let t56 = t21 * t41;
-    let t57 = dq3 * t40 + s_q3 * ddq3;
-    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
-        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t57 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t58 = T::fmuladd(c_q1, t54, -t55) - T::fmuladd(s_q3, t18, t55)
+        + (T::fmuladd(c_q3, t31, -t56) - T::fmuladd(t2, t57, t56));
     let t59 = t22 * t41;
     let t60 = t14 * t40;
-    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
-        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t61 = T::fmuladd(c_q3, t34, -t59) + T::fmuladd(t4, t57, -t59)
+        + (T::fmuladd(s_q3, t16, t60) + T::fmuladd(s_q1, t54, t60));
     let t62 = t23 * t41;
-    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t63 = T::fmuladd(c_q3, t36, -t62) - T::fmuladd(s_q2, t57, t62);
     let t64 = t23 * t40;
     let t65 = t15 * t41;
     let t66 = t21 * t40;
     let t67 = t14 * t41;
     let t68 = t22 * t40;
-    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
-    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t69 = p.m3 * T::fmuladd(p.l3, t58, t32 + (t17 + t17 + t32));
+    let t70 = p.m3 * T::fmuladd(p.l3, t63, t37 + t37);
     let t71 = t48 * p.ixx3;
     let t72 = t49 * p.iyy3;
     let t73 = t50 * p.izz3;
-    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
-        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
-        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
-    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t74 = T::fmuladd(
+        T::fmuladd(
+            -t24,
+            t45,
+            t8 * (T::fmuladd(s_q2, t16, t38) + T::fmuladd(s_q1, t36, t38)),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(c_q1, t36, -t39) - T::fmuladd(s_q2, t18, t39),
+                t25 * t46,
+            ) - T::fmuladd(t12, t30, t20 * t47),
+        p.iyy3,
+        T::fmuladd(-t48, t73, t50 * t71),
+    );
+    let t75 = T::fmuladd(
+        p.g,
+        p.m3,
+        p.m3 * T::fmuladd(p.l3, t61, t35 + (t19 + t19 + t35)),
+    );
     let t76 = tau3
-        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
-            + (t42 * t45
-                + t9
-                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
-                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
-                + (t11
-                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
-                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
-            + (t48 * t72 - t49 * t71));
+        - T::fmuladd(
+            T::fmuladd(
+                t13,
+                T::fmuladd(s_q3, t36, t64) + T::fmuladd(s_q2, t54, t64),
+                t44 * t47,
+            )
+                + (T::fmuladd(
+                    t9,
+                    T::fmuladd(c_q3, t18, -t65) + T::fmuladd(c_q1, t57, -t65)
+                        + (T::fmuladd(s_q3, t31, t66) + T::fmuladd(t2, t54, t66)),
+                    t42 * t45,
+                )
+                    + T::fmuladd(
+                        -t43,
+                        t46,
+                        t11
+                            * (T::fmuladd(c_q3, t16, -t67) - T::fmuladd(s_q1, t57, t67)
+                                + (T::fmuladd(t4, t54, -t68) - T::fmuladd(s_q3, t34, t68))),
+                    )),
+            p.izz3,
+            T::fmuladd(-t49, t71, t48 * t72),
+        );
     let t77 = tau4
-        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
-            * p.ixx3 + (t49 * t73 - t50 * t72));
+        + T::fmuladd(
+            T::fmuladd(-t20, t44, c_q2 * t63)
+                + (T::fmuladd(t5, t61, t25 * t43) - T::fmuladd(t3, t58, t24 * t42)),
+            p.ixx3,
+            T::fmuladd(-t50, t72, t49 * t73),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t9 * t10 + t8 * t11) * t76
-                    - ((t5 * t8 + t3 * t10) * t74
-                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
-                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
-                            + (t5 * t9 - t3 * t11) * t77)),
-                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
-                    - (t28 + t28 + p.l3 * t53) * t70
-                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
-                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
-                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
+                T::fmuladd(
+                    T::fmuladd(t8, t11, t9 * t10),
+                    t76,
+                    -T::fmuladd(
+                        T::fmuladd(t3, t10, t5 * t8),
+                        t74,
+                        T::fmuladd(
+                            T::fmuladd(-t3, t11, t5 * t9),
+                            t77,
+                            T::fmuladd(
+                                T::fmuladd(t9, p.l3, t6 + (t0 + t0 + t6)),
+                                t75,
+                                T::fmuladd(t11, p.l3, t7 + (t1 + t1 + t7)) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-s_q2, t12, T::fmuladd(-t4, t10, t2 * t8)),
+                    t74,
+                    T::fmuladd(
+                        -T::fmuladd(c_q2, t53, T::fmuladd(t3, t51, t5 * t52)),
+                        t77,
+                        T::fmuladd(
+                            -T::fmuladd(p.l3, t53, t28 + t28),
+                            t70,
+                            T::fmuladd(
+                                -T::fmuladd(p.l3, t52, t27 + t27),
+                                t75,
+                                T::fmuladd(p.l3, t51, t26 + t26) * t69,
+                            ),
+                        ),
+                    ),
+                ),
+                t76
+                    + T::fmuladd(
+                        t12 * p.l3,
+                        t70,
+                        -T::fmuladd(t10 * p.l3, t75, t8 * p.l3 * t69),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7500,72 +10206,74 @@ pub fn contribution_link4<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, _, _, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = c_q1 * dq1;
     let t27 = s_q1 * dq1;
-    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t28 = T::fmuladd(-dq1, t27, c_q1 * ddq1);
     let t29 = p.l1 * t28;
-    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t30 = T::fmuladd(s_q1, ddq1, dq1 * t26);
     let t31 = p.l1 * t30;
     let t32 = s_q2 * dq2;
-    let t33 = c_q2 * t26 - s_q1 * t32;
-    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t33 = T::fmuladd(-s_q1, t32, c_q2 * t26);
+    let t34 = T::fmuladd(c_q1, t32, c_q2 * t27);
     let t35 = c_q2 * dq2;
-    let t36 = s_q2 * t26 + s_q1 * t35;
-    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t36 = T::fmuladd(s_q1, t35, s_q2 * t26);
+    let t37 = T::fmuladd(-s_q2, t27, c_q1 * t35);
     let t38 = t3 * p.l2;
     let t39 = t5 * p.l2;
     let t40 = c_q2 * p.l2;
     let t41 = t26 * t32;
-    let t42 = dq2 * t35 + s_q2 * ddq2;
-    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t42 = T::fmuladd(s_q2, ddq2, dq2 * t35);
+    let t43 = T::fmuladd(c_q2, t28, -t41) - T::fmuladd(s_q1, t42, t41);
     let t44 = p.l2 * t43;
     let t45 = t27 * t32;
-    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t46 = T::fmuladd(c_q2, t30, -t45) + T::fmuladd(c_q1, t42, -t45);
     let t47 = p.l2 * t46;
-    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t48 = T::fmuladd(-dq2, t32, c_q2 * ddq2);
     let t49 = p.l2 * t48;
     let t50 = t26 * t35;
-    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t51 = T::fmuladd(s_q2, t28, t50) + T::fmuladd(s_q1, t48, t50);
     let t52 = t27 * t35;
-    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t53 = T::fmuladd(c_q1, t48, -t52) - T::fmuladd(s_q2, t30, t52);
     let t54 = c_q3 * dq3;
     let t55 = s_q3 * dq3;
-    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
-    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
-    let t58 = c_q3 * t35 - s_q2 * t55;
-    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
-    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
-    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t56 = T::fmuladd(-s_q3, t27, c_q1 * t54) + T::fmuladd(-t2, t55, c_q3 * t33);
+    let t57 = T::fmuladd(t4, t55, c_q3 * t34) + T::fmuladd(s_q1, t54, s_q3 * t26);
+    let t58 = T::fmuladd(-s_q2, t55, c_q3 * t35);
+    let t59 = T::fmuladd(c_q1, t55, c_q3 * t27) + T::fmuladd(t2, t54, s_q3 * t33);
+    let t60 = T::fmuladd(-s_q1, t55, c_q3 * t26) + T::fmuladd(-s_q3, t34, t4 * t54);
+    let t61 = T::fmuladd(s_q2, t54, s_q3 * t35);
     let t62 = t3 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = t8 * p.l3;
@@ -7575,20 +10283,20 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = c_q2 * c_q3;
     let t69 = p.l3 * t68;
     let t70 = t12 * p.l3;
-    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t71 = T::fmuladd(-dq3, t55, c_q3 * ddq3);
     let t72 = t27 * t54;
     let t73 = t33 * t55;
-    let t74 = dq3 * t54 + s_q3 * ddq3;
-    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
-        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t74 = T::fmuladd(s_q3, ddq3, dq3 * t54);
+    let t75 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(s_q3, t30, t72)
+        + (T::fmuladd(c_q3, t43, -t73) - T::fmuladd(t2, t74, t73));
     let t76 = p.l3 * t75;
     let t77 = t34 * t55;
     let t78 = t26 * t54;
-    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
-        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t79 = T::fmuladd(c_q3, t46, -t77) + T::fmuladd(t4, t74, -t77)
+        + (T::fmuladd(s_q3, t28, t78) + T::fmuladd(s_q1, t71, t78));
     let t80 = p.l3 * t79;
     let t81 = t35 * t55;
-    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t82 = T::fmuladd(c_q3, t48, -t81) - T::fmuladd(s_q2, t74, t81);
     let t83 = p.l3 * t82;
     let t84 = t35 * t54;
     let t85 = t27 * t55;
@@ -7597,92 +10305,184 @@ pub fn contribution_link4<T: crate::Real>(
     let t88 = t34 * t54;
     let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
-    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
-    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
-    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
-    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
-    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
-    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
-    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
-    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t91 = T::fmuladd(t3, t89, s_q4 * t36) - T::fmuladd(-t9, t90, c_q4 * t56);
+    let t92 = T::fmuladd(t11, t90, c_q4 * t57) + T::fmuladd(t5, t89, s_q4 * t37);
+    let t93 = T::fmuladd(-t13, t90, c_q4 * t58) + T::fmuladd(-s_q4, t32, c_q2 * t89);
+    let t94 = T::fmuladd(t9, t89, s_q4 * t56) + T::fmuladd(-t3, t90, c_q4 * t36);
+    let t95 = T::fmuladd(-s_q4, t57, t11 * t89) + T::fmuladd(-t5, t90, c_q4 * t37);
+    let t96 = T::fmuladd(c_q2, t90, c_q4 * t32) + T::fmuladd(t13, t89, s_q4 * t58);
+    let t97 = T::fmuladd(t25, t93, T::fmuladd(t23, t92, t19 * t91));
+    let t98 = T::fmuladd(-t12, t96, T::fmuladd(-t10, t95, t8 * t94));
+    let t99 = T::fmuladd(t24, t61, T::fmuladd(-t18, t59, t22 * t60));
     let t100 = t21 - t20;
-    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t101 = T::fmuladd(c_q4, t62, t2 * s_q4);
     let t102 = t16 - t17;
-    let t103 = c_q4 * t65 + t4 * s_q4;
-    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t103 = T::fmuladd(t4, s_q4, c_q4 * t65);
+    let t104 = T::fmuladd(-s_q2, s_q4, c_q4 * t68);
     let t105 = t36 * t89;
-    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t106 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
     let t107 = t56 * t90;
-    let t108 = dq4 * t89 + s_q4 * ddq4;
-    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
-        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t108 = T::fmuladd(s_q4, ddq4, dq4 * t89);
+    let t109 = T::fmuladd(s_q4, t51, t105) + T::fmuladd(t3, t106, t105)
+        - (T::fmuladd(c_q4, t75, -t107) - T::fmuladd(t9, t108, t107));
     let t110 = t57 * t90;
     let t111 = t37 * t89;
-    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
-        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t112 = T::fmuladd(c_q4, t79, -t110) + T::fmuladd(t11, t108, -t110)
+        + (T::fmuladd(s_q4, t53, t111) + T::fmuladd(t5, t106, t111));
     let t113 = t58 * t90;
     let t114 = t32 * t89;
-    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
-        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t115 = T::fmuladd(c_q4, t82, -t113) - T::fmuladd(t13, t108, t113)
+        + (T::fmuladd(c_q2, t106, -t114) - T::fmuladd(s_q4, t42, t114));
     let t116 = t56 * t89;
     let t117 = t36 * t90;
     let t118 = t57 * t89;
     let t119 = t37 * t90;
     let t120 = t32 * t90;
     let t121 = t58 * t89;
-    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
-    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t122 = p.m4 * T::fmuladd(-p.l4, t109, t76 + (t44 + (t29 + t29 + t44) + t76));
+    let t123 = p.m4 * T::fmuladd(p.l4, t115, t83 + (t49 + t49 + t83));
     let t124 = t97 * p.ixx4;
     let t125 = t98 * p.iyy4;
     let t126 = t99 * p.izz4;
-    let t127 = (t8
-        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
-            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
-        - (t60 * t95
-            + t10
-                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
-                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
-        - (t61 * t96
-            + t12
-                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
-                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
-        + (t99 * t124 - t97 * t126);
-    let t128 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t127 = T::fmuladd(
+        T::fmuladd(
+            -t59,
+            t94,
+            t8
+                * (T::fmuladd(s_q4, t75, t116) + T::fmuladd(t9, t106, t116)
+                    + (T::fmuladd(c_q4, t51, -t117) - T::fmuladd(t3, t108, t117))),
+        )
+            - T::fmuladd(
+                t10,
+                T::fmuladd(t11, t106, -t118) - T::fmuladd(s_q4, t79, t118)
+                    + (T::fmuladd(c_q4, t53, -t119) - T::fmuladd(t5, t108, t119)),
+                t60 * t95,
+            )
+            - T::fmuladd(
+                t12,
+                T::fmuladd(c_q4, t42, -t120) + T::fmuladd(c_q2, t108, -t120)
+                    + (T::fmuladd(s_q4, t82, t121) + T::fmuladd(t13, t106, t121)),
+                t61 * t96,
+            ),
+        p.iyy4,
+        T::fmuladd(-t97, t126, t99 * t124),
+    );
+    let t128 = T::fmuladd(
+        p.g,
+        p.m4,
+        p.m4 * T::fmuladd(p.l4, t112, t80 + (t47 + (t31 + t31 + t47) + t80)),
+    );
     let t129 = tau5
-        + ((t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
-            + (t22
-                * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
-                    + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
-                - (t59 * t91
-                    + t18
-                        * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
-                            + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
-            + (t97 * t125 - t98 * t124));
+        + T::fmuladd(
+            T::fmuladd(
+                t24,
+                T::fmuladd(s_q3, t48, t84) + T::fmuladd(s_q2, t71, t84),
+                t61 * t93,
+            )
+                + (T::fmuladd(
+                    -t60,
+                    t92,
+                    t22
+                        * (T::fmuladd(c_q3, t28, -t87) - T::fmuladd(s_q1, t74, t87)
+                            + (T::fmuladd(t4, t71, -t88) - T::fmuladd(s_q3, t46, t88))),
+                )
+                    - T::fmuladd(
+                        t18,
+                        T::fmuladd(c_q3, t30, -t85) + T::fmuladd(c_q1, t74, -t85)
+                            + (T::fmuladd(s_q3, t43, t86) + T::fmuladd(t2, t71, t86)),
+                        t59 * t91,
+                    )),
+            p.izz4,
+            T::fmuladd(-t98, t124, t97 * t125),
+        );
     let t130 = tau4
-        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
-            * p.ixx4 + (t98 * t126 - t99 * t125));
+        - T::fmuladd(
+            T::fmuladd(-t93, t96, t25 * t115)
+                + (T::fmuladd(t19, t109, t91 * t94) + T::fmuladd(t23, t112, t92 * t95)),
+            p.ixx4,
+            T::fmuladd(-t99, t125, t98 * t126),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t19 * t100 + t23 * t102) * t130
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
-                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t128)
-                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t129,
-                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
-                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
-                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t128
-                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
-                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
-                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
-                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
-                        * t129,
-                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
-                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
-                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t128)
-                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
-                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t129,
-                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t128 - t25 * p.l4 * t123),
+                T::fmuladd(
+                    -T::fmuladd(-t10, t18, t8 * t22),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(t10, t19, t8 * t23),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t23, t102, t19 * t100),
+                            t130,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t102, t14 + (t6 + (t0 + t0 + t6) + t14)),
+                                t128,
+                                T::fmuladd(-p.l4, t100, t15 + (t7 + (t1 + t1 + t7) + t15))
+                                    * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t24,
+                        c_q2 * s_q3,
+                        T::fmuladd(-t22, t5 * s_q3, t18 * (t3 * s_q3)),
+                    ),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t12,
+                            T::fmuladd(s_q4, t68, s_q2 * c_q4),
+                            T::fmuladd(
+                                -t10,
+                                T::fmuladd(-s_q4, t65, t4 * c_q4),
+                                t8 * T::fmuladd(-s_q4, t62, t2 * c_q4),
+                            ),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(t25, t104, T::fmuladd(t23, t103, t19 * t101)),
+                            t130,
+                            T::fmuladd(
+                                -T::fmuladd(p.l4, t104, t69 + (t40 + t40 + t69)),
+                                t123,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l4, t103, t66 + (t39 + t39 + t66)),
+                                    t128,
+                                    T::fmuladd(p.l4, t101, t63 + (t38 + t38 + t63)) * t122,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t13, t24, T::fmuladd(-t9, t18, t11 * t22)),
+                    t129,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t12,
+                            t12 * s_q4,
+                            T::fmuladd(t10, t10 * s_q4, t8 * (t8 * s_q4)),
+                        ),
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(p.l4, t12 * c_q4, t70 + t70),
+                            t123,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t10 * c_q4, t67 + t67),
+                                t128,
+                                T::fmuladd(p.l4, t8 * c_q4, t64 + t64) * t122,
+                            ),
+                        ),
+                    ),
+                ),
+                t130
+                    + T::fmuladd(
+                        -t25 * p.l4,
+                        t123,
+                        T::fmuladd(-t23 * p.l4, t128, t19 * p.l4 * t122),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7706,83 +10506,85 @@ pub fn contribution_link5<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5], [c_q1, c_q2, c_q3, c_q4, c_q5]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = c_q1 * dq1;
     let t37 = s_q1 * dq1;
-    let t38 = c_q1 * ddq1 - dq1 * t37;
+    let t38 = T::fmuladd(-dq1, t37, c_q1 * ddq1);
     let t39 = p.l1 * t38;
-    let t40 = dq1 * t36 + s_q1 * ddq1;
+    let t40 = T::fmuladd(s_q1, ddq1, dq1 * t36);
     let t41 = p.l1 * t40;
     let t42 = s_q2 * dq2;
-    let t43 = c_q2 * t36 - s_q1 * t42;
-    let t44 = c_q2 * t37 + c_q1 * t42;
+    let t43 = T::fmuladd(-s_q1, t42, c_q2 * t36);
+    let t44 = T::fmuladd(c_q1, t42, c_q2 * t37);
     let t45 = c_q2 * dq2;
-    let t46 = s_q2 * t36 + s_q1 * t45;
-    let t47 = c_q1 * t45 - s_q2 * t37;
+    let t46 = T::fmuladd(s_q1, t45, s_q2 * t36);
+    let t47 = T::fmuladd(-s_q2, t37, c_q1 * t45);
     let t48 = t3 * p.l2;
     let t49 = t5 * p.l2;
     let t50 = c_q2 * p.l2;
     let t51 = t36 * t42;
-    let t52 = dq2 * t45 + s_q2 * ddq2;
-    let t53 = c_q2 * t38 - t51 - (t51 + s_q1 * t52);
+    let t52 = T::fmuladd(s_q2, ddq2, dq2 * t45);
+    let t53 = T::fmuladd(c_q2, t38, -t51) - T::fmuladd(s_q1, t52, t51);
     let t54 = p.l2 * t53;
     let t55 = t37 * t42;
-    let t56 = c_q2 * t40 - t55 + (c_q1 * t52 - t55);
+    let t56 = T::fmuladd(c_q2, t40, -t55) + T::fmuladd(c_q1, t52, -t55);
     let t57 = p.l2 * t56;
-    let t58 = c_q2 * ddq2 - dq2 * t42;
+    let t58 = T::fmuladd(-dq2, t42, c_q2 * ddq2);
     let t59 = p.l2 * t58;
     let t60 = t36 * t45;
-    let t61 = t60 + s_q2 * t38 + (t60 + s_q1 * t58);
+    let t61 = T::fmuladd(s_q2, t38, t60) + T::fmuladd(s_q1, t58, t60);
     let t62 = t37 * t45;
-    let t63 = c_q1 * t58 - t62 - (t62 + s_q2 * t40);
+    let t63 = T::fmuladd(c_q1, t58, -t62) - T::fmuladd(s_q2, t40, t62);
     let t64 = c_q3 * dq3;
     let t65 = s_q3 * dq3;
-    let t66 = c_q1 * t64 - s_q3 * t37 + (c_q3 * t43 - t2 * t65);
-    let t67 = c_q3 * t44 + t4 * t65 + (s_q3 * t36 + s_q1 * t64);
-    let t68 = c_q3 * t45 - s_q2 * t65;
-    let t69 = c_q3 * t37 + c_q1 * t65 + (s_q3 * t43 + t2 * t64);
-    let t70 = c_q3 * t36 - s_q1 * t65 + (t4 * t64 - s_q3 * t44);
-    let t71 = s_q3 * t45 + s_q2 * t64;
+    let t66 = T::fmuladd(-s_q3, t37, c_q1 * t64) + T::fmuladd(-t2, t65, c_q3 * t43);
+    let t67 = T::fmuladd(t4, t65, c_q3 * t44) + T::fmuladd(s_q1, t64, s_q3 * t36);
+    let t68 = T::fmuladd(-s_q2, t65, c_q3 * t45);
+    let t69 = T::fmuladd(c_q1, t65, c_q3 * t37) + T::fmuladd(t2, t64, s_q3 * t43);
+    let t70 = T::fmuladd(-s_q1, t65, c_q3 * t36) + T::fmuladd(-s_q3, t44, t4 * t64);
+    let t71 = T::fmuladd(s_q2, t64, s_q3 * t45);
     let t72 = t3 * c_q3;
     let t73 = p.l3 * t72;
     let t74 = t8 * p.l3;
@@ -7795,74 +10597,74 @@ pub fn contribution_link5<T: crate::Real>(
     let t81 = c_q2 * s_q3;
     let t82 = t3 * s_q3;
     let t83 = t5 * s_q3;
-    let t84 = c_q3 * ddq3 - dq3 * t65;
+    let t84 = T::fmuladd(-dq3, t65, c_q3 * ddq3);
     let t85 = t37 * t64;
     let t86 = t43 * t65;
-    let t87 = dq3 * t64 + s_q3 * ddq3;
-    let t88 = c_q1 * t84 - t85 - (t85 + s_q3 * t40)
-        + (c_q3 * t53 - t86 - (t86 + t2 * t87));
+    let t87 = T::fmuladd(s_q3, ddq3, dq3 * t64);
+    let t88 = T::fmuladd(c_q1, t84, -t85) - T::fmuladd(s_q3, t40, t85)
+        + (T::fmuladd(c_q3, t53, -t86) - T::fmuladd(t2, t87, t86));
     let t89 = p.l3 * t88;
     let t90 = t44 * t65;
     let t91 = t36 * t64;
-    let t92 = c_q3 * t56 - t90 + (t4 * t87 - t90)
-        + (t91 + s_q3 * t38 + (t91 + s_q1 * t84));
+    let t92 = T::fmuladd(c_q3, t56, -t90) + T::fmuladd(t4, t87, -t90)
+        + (T::fmuladd(s_q3, t38, t91) + T::fmuladd(s_q1, t84, t91));
     let t93 = p.l3 * t92;
     let t94 = t45 * t65;
-    let t95 = c_q3 * t58 - t94 - (t94 + s_q2 * t87);
+    let t95 = T::fmuladd(c_q3, t58, -t94) - T::fmuladd(s_q2, t87, t94);
     let t96 = p.l3 * t95;
     let t97 = t45 * t64;
-    let t98 = t97 + s_q3 * t58 + (t97 + s_q2 * t84);
+    let t98 = T::fmuladd(s_q3, t58, t97) + T::fmuladd(s_q2, t84, t97);
     let t99 = t37 * t65;
     let t100 = t43 * t64;
-    let t101 = c_q3 * t40 - t99 + (c_q1 * t87 - t99)
-        + (t100 + s_q3 * t53 + (t100 + t2 * t84));
+    let t101 = T::fmuladd(c_q3, t40, -t99) + T::fmuladd(c_q1, t87, -t99)
+        + (T::fmuladd(s_q3, t53, t100) + T::fmuladd(t2, t84, t100));
     let t102 = t36 * t65;
     let t103 = t44 * t64;
-    let t104 = c_q3 * t38 - t102 - (t102 + s_q1 * t87)
-        + (t4 * t84 - t103 - (t103 + s_q3 * t56));
+    let t104 = T::fmuladd(c_q3, t38, -t102) - T::fmuladd(s_q1, t87, t102)
+        + (T::fmuladd(t4, t84, -t103) - T::fmuladd(s_q3, t56, t103));
     let t105 = c_q4 * dq4;
     let t106 = s_q4 * dq4;
-    let t107 = s_q4 * t46 + t3 * t105 - (c_q4 * t66 - t9 * t106);
-    let t108 = c_q4 * t67 + t11 * t106 + (s_q4 * t47 + t5 * t105);
-    let t109 = c_q4 * t68 - t13 * t106 + (c_q2 * t105 - s_q4 * t42);
-    let t110 = s_q4 * t66 + t9 * t105 + (c_q4 * t46 - t3 * t106);
-    let t111 = t11 * t105 - s_q4 * t67 + (c_q4 * t47 - t5 * t106);
-    let t112 = c_q4 * t42 + c_q2 * t106 + (s_q4 * t68 + t13 * t105);
+    let t107 = T::fmuladd(t3, t105, s_q4 * t46) - T::fmuladd(-t9, t106, c_q4 * t66);
+    let t108 = T::fmuladd(t11, t106, c_q4 * t67) + T::fmuladd(t5, t105, s_q4 * t47);
+    let t109 = T::fmuladd(-t13, t106, c_q4 * t68) + T::fmuladd(-s_q4, t42, c_q2 * t105);
+    let t110 = T::fmuladd(t9, t105, s_q4 * t66) + T::fmuladd(-t3, t106, c_q4 * t46);
+    let t111 = T::fmuladd(-s_q4, t67, t11 * t105) + T::fmuladd(-t5, t106, c_q4 * t47);
+    let t112 = T::fmuladd(c_q2, t106, c_q4 * t42) + T::fmuladd(t13, t105, s_q4 * t68);
     let t113 = t21 - t20;
     let t114 = p.l4 * t113;
-    let t115 = t2 * s_q4 + c_q4 * t72;
+    let t115 = T::fmuladd(c_q4, t72, t2 * s_q4);
     let t116 = p.l4 * t115;
     let t117 = t8 * c_q4;
     let t118 = p.l4 * t117;
     let t119 = t19 * p.l4;
     let t120 = t16 - t17;
     let t121 = p.l4 * t120;
-    let t122 = c_q4 * t75 + t4 * s_q4;
+    let t122 = T::fmuladd(t4, s_q4, c_q4 * t75);
     let t123 = p.l4 * t122;
     let t124 = t10 * c_q4;
     let t125 = p.l4 * t124;
     let t126 = t23 * p.l4;
-    let t127 = c_q4 * t78 - s_q2 * s_q4;
+    let t127 = T::fmuladd(-s_q2, s_q4, c_q4 * t78);
     let t128 = p.l4 * t127;
     let t129 = t12 * c_q4;
     let t130 = p.l4 * t129;
     let t131 = t25 * p.l4;
     let t132 = t46 * t105;
-    let t133 = c_q4 * ddq4 - dq4 * t106;
+    let t133 = T::fmuladd(-dq4, t106, c_q4 * ddq4);
     let t134 = t66 * t106;
-    let t135 = dq4 * t105 + s_q4 * ddq4;
-    let t136 = t132 + s_q4 * t61 + (t132 + t3 * t133)
-        - (c_q4 * t88 - t134 - (t134 + t9 * t135));
+    let t135 = T::fmuladd(s_q4, ddq4, dq4 * t105);
+    let t136 = T::fmuladd(s_q4, t61, t132) + T::fmuladd(t3, t133, t132)
+        - (T::fmuladd(c_q4, t88, -t134) - T::fmuladd(t9, t135, t134));
     let t137 = p.l4 * t136;
     let t138 = t67 * t106;
     let t139 = t47 * t105;
-    let t140 = c_q4 * t92 - t138 + (t11 * t135 - t138)
-        + (t139 + s_q4 * t63 + (t139 + t5 * t133));
+    let t140 = T::fmuladd(c_q4, t92, -t138) + T::fmuladd(t11, t135, -t138)
+        + (T::fmuladd(s_q4, t63, t139) + T::fmuladd(t5, t133, t139));
     let t141 = p.l4 * t140;
     let t142 = t68 * t106;
     let t143 = t42 * t105;
-    let t144 = c_q4 * t95 - t142 - (t142 + t13 * t135)
-        + (c_q2 * t133 - t143 - (t143 + s_q4 * t52));
+    let t144 = T::fmuladd(c_q4, t95, -t142) - T::fmuladd(t13, t135, t142)
+        + (T::fmuladd(c_q2, t133, -t143) - T::fmuladd(s_q4, t52, t143));
     let t145 = p.l4 * t144;
     let t146 = t66 * t105;
     let t147 = t46 * t106;
@@ -7872,40 +10674,40 @@ pub fn contribution_link5<T: crate::Real>(
     let t151 = t68 * t105;
     let t152 = s_q5 * dq5;
     let t153 = c_q5 * dq5;
-    let t154 = c_q5 * t107 - t18 * t152 - (t8 * t153 - s_q5 * t69);
-    let t155 = c_q5 * t108 + t22 * t152 + (s_q5 * t70 + t10 * t153);
-    let t156 = c_q5 * t109 - t24 * t152 - (s_q5 * t71 + t12 * t153);
-    let t157 = s_q5 * t107 + t18 * t153 - (c_q5 * t69 + t8 * t152);
-    let t158 = c_q5 * t70 - t10 * t152 + (t22 * t153 - s_q5 * t108);
-    let t159 = c_q5 * t71 - t12 * t152 + (s_q5 * t109 + t24 * t153);
-    let t160 = t25 * t156 + (t19 * t154 + t23 * t155);
-    let t161 = t27 * t110 - t31 * t111 - t34 * t112;
-    let t162 = t35 * t159 + (t29 * t157 + t33 * t158);
-    let t163 = t32 + c_q5 * t113;
-    let t164 = c_q5 * t115 - s_q5 * t82;
-    let t165 = t9 * s_q5 - c_q5 * t117;
+    let t154 = T::fmuladd(-t18, t152, c_q5 * t107) - T::fmuladd(-s_q5, t69, t8 * t153);
+    let t155 = T::fmuladd(t22, t152, c_q5 * t108) + T::fmuladd(t10, t153, s_q5 * t70);
+    let t156 = T::fmuladd(-t24, t152, c_q5 * t109) - T::fmuladd(t12, t153, s_q5 * t71);
+    let t157 = T::fmuladd(t18, t153, s_q5 * t107) - T::fmuladd(t8, t152, c_q5 * t69);
+    let t158 = T::fmuladd(-t10, t152, c_q5 * t70) + T::fmuladd(-s_q5, t108, t22 * t153);
+    let t159 = T::fmuladd(-t12, t152, c_q5 * t71) + T::fmuladd(t24, t153, s_q5 * t109);
+    let t160 = T::fmuladd(t25, t156, T::fmuladd(t23, t155, t19 * t154));
+    let t161 = T::fmuladd(-t34, t112, T::fmuladd(-t31, t111, t27 * t110));
+    let t162 = T::fmuladd(t35, t159, T::fmuladd(t33, t158, t29 * t157));
+    let t163 = T::fmuladd(c_q5, t113, t32);
+    let t164 = T::fmuladd(-s_q5, t82, c_q5 * t115);
+    let t165 = T::fmuladd(-c_q5, t117, t9 * s_q5);
     let t166 = t19 * c_q5;
-    let t167 = t28 + c_q5 * t120;
-    let t168 = c_q5 * t122 - s_q5 * t83;
-    let t169 = c_q5 * t124 + t11 * s_q5;
+    let t167 = T::fmuladd(c_q5, t120, t28);
+    let t168 = T::fmuladd(-s_q5, t83, c_q5 * t122);
+    let t169 = T::fmuladd(t11, s_q5, c_q5 * t124);
     let t170 = t23 * c_q5;
-    let t171 = c_q5 * t127 - s_q5 * t81;
-    let t172 = c_q5 * t129 + t13 * s_q5;
+    let t171 = T::fmuladd(-s_q5, t81, c_q5 * t127);
+    let t172 = T::fmuladd(t13, s_q5, c_q5 * t129);
     let t173 = t25 * c_q5;
     let t174 = t107 * t152;
-    let t175 = dq5 * t153 + s_q5 * ddq5;
-    let t176 = c_q5 * ddq5 - dq5 * t152;
+    let t175 = T::fmuladd(s_q5, ddq5, dq5 * t153);
+    let t176 = T::fmuladd(-dq5, t152, c_q5 * ddq5);
     let t177 = t69 * t153;
-    let t178 = c_q5 * t136 - t174 - (t174 + t18 * t175)
-        - (t8 * t176 - t177 - (t177 + s_q5 * t101));
+    let t178 = T::fmuladd(c_q5, t136, -t174) - T::fmuladd(t18, t175, t174)
+        - (T::fmuladd(t8, t176, -t177) - T::fmuladd(s_q5, t101, t177));
     let t179 = t108 * t152;
     let t180 = t70 * t153;
-    let t181 = c_q5 * t140 - t179 + (t22 * t175 - t179)
-        + (t180 + s_q5 * t104 + (t180 + t10 * t176));
+    let t181 = T::fmuladd(c_q5, t140, -t179) + T::fmuladd(t22, t175, -t179)
+        + (T::fmuladd(s_q5, t104, t180) + T::fmuladd(t10, t176, t180));
     let t182 = t109 * t152;
     let t183 = t71 * t153;
-    let t184 = c_q5 * t144 - t182 - (t182 + t24 * t175)
-        - (t183 + s_q5 * t98 + (t183 + t12 * t176));
+    let t184 = T::fmuladd(c_q5, t144, -t182) - T::fmuladd(t24, t175, t182)
+        - (T::fmuladd(s_q5, t98, t183) + T::fmuladd(t12, t176, t183));
     let t185 = t71 * t152;
     let t186 = t109 * t153;
     let t187 = t107 * t153;
@@ -7913,77 +10715,214 @@ pub fn contribution_link5<T: crate::Real>(
     let t189 = t70 * t152;
     let t190 = t108 * t153;
     let t191 = p.m5
-        * (t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137 - p.l5 * t178);
-    let t192 = p.m5 * (t145 + (t96 + (t59 + t59 + t96) + t145) + p.l5 * t184);
+        * T::fmuladd(-p.l5, t178, t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137);
+    let t192 = p.m5 * T::fmuladd(p.l5, t184, t145 + (t96 + (t59 + t59 + t96) + t145));
     let t193 = t160 * p.ixx5;
     let t194 = t161 * p.iyy5;
     let t195 = t162 * p.izz5;
-    let t196 = (t110 * t157
-        + t27
-            * (t146 + s_q4 * t88 + (t146 + t9 * t133)
-                + (c_q4 * t61 - t147 - (t147 + t3 * t135)))
-        - (t111 * t158
-            + t31
-                * (t11 * t133 - t148 - (t148 + s_q4 * t92)
-                    + (c_q4 * t63 - t149 - (t149 + t5 * t135))))
-        - (t112 * t159
-            + t34
-                * (c_q4 * t52 - t150 + (c_q2 * t135 - t150)
-                    + (t151 + s_q4 * t95 + (t151 + t13 * t133))))) * p.iyy5
-        + (t162 * t193 - t160 * t195);
-    let t197 = p.m5
-        * (t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141) + p.l5 * t181)
-        + p.g * p.m5;
+    let t196 = T::fmuladd(
+        T::fmuladd(
+            t27,
+            T::fmuladd(s_q4, t88, t146) + T::fmuladd(t9, t133, t146)
+                + (T::fmuladd(c_q4, t61, -t147) - T::fmuladd(t3, t135, t147)),
+            t110 * t157,
+        )
+            - T::fmuladd(
+                t31,
+                T::fmuladd(t11, t133, -t148) - T::fmuladd(s_q4, t92, t148)
+                    + (T::fmuladd(c_q4, t63, -t149) - T::fmuladd(t5, t135, t149)),
+                t111 * t158,
+            )
+            - T::fmuladd(
+                t34,
+                T::fmuladd(c_q4, t52, -t150) + T::fmuladd(c_q2, t135, -t150)
+                    + (T::fmuladd(s_q4, t95, t151) + T::fmuladd(t13, t133, t151)),
+                t112 * t159,
+            ),
+        p.iyy5,
+        T::fmuladd(-t160, t195, t162 * t193),
+    );
+    let t197 = T::fmuladd(
+        p.g,
+        p.m5,
+        p.m5
+            * T::fmuladd(
+                p.l5,
+                t181,
+                t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141),
+            ),
+    );
     let t198 = tau5
-        - ((t156 * t159
-            + t35
-                * (c_q5 * t98 - t185 - (t185 + t12 * t175)
-                    + (t186 + s_q5 * t144 + (t186 + t24 * t176)))
-            + (t154 * t157
-                + t29
-                    * (t187 + s_q5 * t136 + (t187 + t18 * t176)
-                        - (c_q5 * t101 - t188 + (t8 * t175 - t188)))
-                + (t33
-                    * (c_q5 * t104 - t189 - (t189 + t10 * t175)
-                        + (t22 * t176 - t190 - (t190 + s_q5 * t140))) - t155 * t158)))
-            * p.izz5 + (t160 * t194 - t161 * t193));
+        - T::fmuladd(
+            T::fmuladd(
+                t35,
+                T::fmuladd(c_q5, t98, -t185) - T::fmuladd(t12, t175, t185)
+                    + (T::fmuladd(s_q5, t144, t186) + T::fmuladd(t24, t176, t186)),
+                t156 * t159,
+            )
+                + (T::fmuladd(
+                    t29,
+                    T::fmuladd(s_q5, t136, t187) + T::fmuladd(t18, t176, t187)
+                        - (T::fmuladd(c_q5, t101, -t188) + T::fmuladd(t8, t175, -t188)),
+                    t154 * t157,
+                )
+                    + T::fmuladd(
+                        -t155,
+                        t158,
+                        t33
+                            * (T::fmuladd(c_q5, t104, -t189)
+                                - T::fmuladd(t10, t175, t189)
+                                + (T::fmuladd(t22, t176, -t190)
+                                    - T::fmuladd(s_q5, t140, t190))),
+                    )),
+            p.izz5,
+            T::fmuladd(-t161, t193, t160 * t194),
+        );
     let t199 = tau6
-        + ((t25 * t184 - t112 * t156
-            + (t110 * t154 + t19 * t178 + (t111 * t155 + t23 * t181))) * p.ixx5
-            + (t161 * t195 - t162 * t194));
+        + T::fmuladd(
+            T::fmuladd(-t112, t156, t25 * t184)
+                + (T::fmuladd(t19, t178, t110 * t154)
+                    + T::fmuladd(t23, t181, t111 * t155)),
+            p.ixx5,
+            T::fmuladd(-t162, t194, t161 * t195),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t29 * (s_q5 * t113 - t30) + t33 * (t26 - s_q5 * t120)) * t198
-                    - ((t23 * t27 + t19 * t31) * t196
-                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114
-                            - p.l5 * t163) * t191
-                            + (t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121)
-                                + p.l5 * t167) * t197 + (t19 * t163 + t23 * t167) * t199)),
-                (t35 * (c_q5 * t81 + s_q5 * t127)
-                    + (t29 * (s_q5 * t115 + c_q5 * t82)
-                        - t33 * (c_q5 * t83 + s_q5 * t122))) * t198
-                    + ((t116 + (t73 + (t48 + t48 + t73) + t116) + p.l5 * t164) * t191
-                        - (t123 + (t76 + (t49 + t49 + t76) + t123) + p.l5 * t168) * t197
-                        - (t128 + (t79 + (t50 + t50 + t79) + t128) + p.l5 * t171) * t192
-                        - (t25 * t171 + (t19 * t164 + t23 * t168)) * t199
-                        - (t27 * (t2 * c_q4 - s_q4 * t72)
-                            - t31 * (t4 * c_q4 - s_q4 * t75)
-                            - t34 * (s_q2 * c_q4 + s_q4 * t78)) * t196),
-                (t35 * (t13 * c_q5 - s_q5 * t129)
-                    + (t33 * (t11 * c_q5 - s_q5 * t124)
-                        - t29 * (s_q5 * t117 + t9 * c_q5))) * t198
-                    + ((t130 + (t80 + t80 + t130) + p.l5 * t172) * t192
-                        - ((t118 + (t74 + t74 + t118) - p.l5 * t165) * t191
-                            + (t125 + (t77 + t77 + t125) + p.l5 * t169) * t197)
-                        - (t19 * t165 + t23 * t169 - t25 * t172) * t199
-                        - (t27 * (t8 * s_q4) + t31 * (t10 * s_q4) + t34 * (t12 * s_q4))
-                            * t196),
-                (t119 + t119 + p.l5 * t166) * t191 - (t126 + t126 + p.l5 * t170) * t197
-                    - (t131 + t131 + p.l5 * t173) * t192
-                    - (t25 * t173 + (t19 * t166 + t23 * t170)) * t199
-                    - (t27 * t120 - t22 * t31 - t24 * t34) * t196,
-                t198 + (t34 * p.l5 * t192 - (t27 * p.l5 * t191 + t31 * p.l5 * t197)),
+                T::fmuladd(
+                    T::fmuladd(
+                        t33,
+                        T::fmuladd(-s_q5, t120, t26),
+                        t29 * T::fmuladd(s_q5, t113, -t30),
+                    ),
+                    t198,
+                    -T::fmuladd(
+                        T::fmuladd(t19, t31, t23 * t27),
+                        t196,
+                        T::fmuladd(
+                            T::fmuladd(t23, t167, t19 * t163),
+                            t199,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l5,
+                                    t167,
+                                    t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121),
+                                ),
+                                t197,
+                                T::fmuladd(
+                                    -p.l5,
+                                    t163,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114,
+                                ) * t191,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t35,
+                        T::fmuladd(s_q5, t127, c_q5 * t81),
+                        T::fmuladd(
+                            -t33,
+                            T::fmuladd(s_q5, t122, c_q5 * t83),
+                            t29 * T::fmuladd(c_q5, t82, s_q5 * t115),
+                        ),
+                    ),
+                    t198,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q4, t78, s_q2 * c_q4),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q4, t75, t4 * c_q4),
+                                t27 * T::fmuladd(-s_q4, t72, t2 * c_q4),
+                            ),
+                        ),
+                        t196,
+                        T::fmuladd(
+                            -T::fmuladd(t25, t171, T::fmuladd(t23, t168, t19 * t164)),
+                            t199,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l5,
+                                    t171,
+                                    t128 + (t79 + (t50 + t50 + t79) + t128),
+                                ),
+                                t192,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l5,
+                                        t168,
+                                        t123 + (t76 + (t49 + t49 + t76) + t123),
+                                    ),
+                                    t197,
+                                    T::fmuladd(
+                                        p.l5,
+                                        t164,
+                                        t116 + (t73 + (t48 + t48 + t73) + t116),
+                                    ) * t191,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t35,
+                        T::fmuladd(-s_q5, t129, t13 * c_q5),
+                        T::fmuladd(
+                            -t29,
+                            T::fmuladd(t9, c_q5, s_q5 * t117),
+                            t33 * T::fmuladd(-s_q5, t124, t11 * c_q5),
+                        ),
+                    ),
+                    t198,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            t12 * s_q4,
+                            T::fmuladd(t31, t10 * s_q4, t27 * (t8 * s_q4)),
+                        ),
+                        t196,
+                        T::fmuladd(
+                            -T::fmuladd(-t25, t172, T::fmuladd(t23, t169, t19 * t165)),
+                            t199,
+                            T::fmuladd(
+                                T::fmuladd(p.l5, t172, t130 + (t80 + t80 + t130)),
+                                t192,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l5, t169, t125 + (t77 + t77 + t125)),
+                                    t197,
+                                    T::fmuladd(-p.l5, t165, t118 + (t74 + t74 + t118)) * t191,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-t24, t34, T::fmuladd(-t22, t31, t27 * t120)),
+                    t196,
+                    T::fmuladd(
+                        -T::fmuladd(t25, t173, T::fmuladd(t23, t170, t19 * t166)),
+                        t199,
+                        T::fmuladd(
+                            -T::fmuladd(p.l5, t173, t131 + t131),
+                            t192,
+                            T::fmuladd(
+                                -T::fmuladd(p.l5, t170, t126 + t126),
+                                t197,
+                                T::fmuladd(p.l5, t166, t119 + t119) * t191,
+                            ),
+                        ),
+                    ),
+                ),
+                t198
+                    + T::fmuladd(
+                        t34 * p.l5,
+                        t192,
+                        -T::fmuladd(t31 * p.l5, t197, t27 * p.l5 * t191),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8006,94 +10945,96 @@ pub fn contribution_link6<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, tau6, tau7, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = t19 * s_q6;
-    let t37 = t29 * c_q6 + t36;
+    let t37 = T::fmuladd(t29, c_q6, t36);
     let t38 = t19 * c_q6;
-    let t39 = t38 - t29 * s_q6;
+    let t39 = T::fmuladd(-t29, s_q6, t38);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 - t40;
+    let t41 = T::fmuladd(t33, c_q6, -t40);
     let t42 = t23 * c_q6;
-    let t43 = t33 * s_q6 + t42;
-    let t44 = t35 * c_q6 + t25 * s_q6;
-    let t45 = t25 * c_q6 - t35 * s_q6;
+    let t43 = T::fmuladd(t33, s_q6, t42);
+    let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
+    let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
     let t46 = c_q1 * dq1;
     let t47 = s_q1 * dq1;
-    let t48 = c_q1 * ddq1 - dq1 * t47;
+    let t48 = T::fmuladd(-dq1, t47, c_q1 * ddq1);
     let t49 = p.l1 * t48;
-    let t50 = dq1 * t46 + s_q1 * ddq1;
+    let t50 = T::fmuladd(s_q1, ddq1, dq1 * t46);
     let t51 = p.l1 * t50;
     let t52 = s_q2 * dq2;
-    let t53 = c_q2 * t46 - s_q1 * t52;
-    let t54 = c_q2 * t47 + c_q1 * t52;
+    let t53 = T::fmuladd(-s_q1, t52, c_q2 * t46);
+    let t54 = T::fmuladd(c_q1, t52, c_q2 * t47);
     let t55 = c_q2 * dq2;
-    let t56 = s_q2 * t46 + s_q1 * t55;
-    let t57 = c_q1 * t55 - s_q2 * t47;
+    let t56 = T::fmuladd(s_q1, t55, s_q2 * t46);
+    let t57 = T::fmuladd(-s_q2, t47, c_q1 * t55);
     let t58 = t3 * p.l2;
     let t59 = t5 * p.l2;
     let t60 = c_q2 * p.l2;
     let t61 = t46 * t52;
-    let t62 = dq2 * t55 + s_q2 * ddq2;
-    let t63 = c_q2 * t48 - t61 - (t61 + s_q1 * t62);
+    let t62 = T::fmuladd(s_q2, ddq2, dq2 * t55);
+    let t63 = T::fmuladd(c_q2, t48, -t61) - T::fmuladd(s_q1, t62, t61);
     let t64 = p.l2 * t63;
     let t65 = t47 * t52;
-    let t66 = c_q2 * t50 - t65 + (c_q1 * t62 - t65);
+    let t66 = T::fmuladd(c_q2, t50, -t65) + T::fmuladd(c_q1, t62, -t65);
     let t67 = p.l2 * t66;
-    let t68 = c_q2 * ddq2 - dq2 * t52;
+    let t68 = T::fmuladd(-dq2, t52, c_q2 * ddq2);
     let t69 = p.l2 * t68;
     let t70 = t46 * t55;
-    let t71 = t70 + s_q2 * t48 + (t70 + s_q1 * t68);
+    let t71 = T::fmuladd(s_q2, t48, t70) + T::fmuladd(s_q1, t68, t70);
     let t72 = t47 * t55;
-    let t73 = c_q1 * t68 - t72 - (t72 + s_q2 * t50);
+    let t73 = T::fmuladd(c_q1, t68, -t72) - T::fmuladd(s_q2, t50, t72);
     let t74 = c_q3 * dq3;
     let t75 = s_q3 * dq3;
-    let t76 = c_q1 * t74 - s_q3 * t47 + (c_q3 * t53 - t2 * t75);
-    let t77 = c_q3 * t54 + t4 * t75 + (s_q3 * t46 + s_q1 * t74);
-    let t78 = c_q3 * t55 - s_q2 * t75;
-    let t79 = c_q3 * t47 + c_q1 * t75 + (s_q3 * t53 + t2 * t74);
-    let t80 = c_q3 * t46 - s_q1 * t75 + (t4 * t74 - s_q3 * t54);
-    let t81 = s_q3 * t55 + s_q2 * t74;
+    let t76 = T::fmuladd(-s_q3, t47, c_q1 * t74) + T::fmuladd(-t2, t75, c_q3 * t53);
+    let t77 = T::fmuladd(t4, t75, c_q3 * t54) + T::fmuladd(s_q1, t74, s_q3 * t46);
+    let t78 = T::fmuladd(-s_q2, t75, c_q3 * t55);
+    let t79 = T::fmuladd(c_q1, t75, c_q3 * t47) + T::fmuladd(t2, t74, s_q3 * t53);
+    let t80 = T::fmuladd(-s_q1, t75, c_q3 * t46) + T::fmuladd(-s_q3, t54, t4 * t74);
+    let t81 = T::fmuladd(s_q2, t74, s_q3 * t55);
     let t82 = t3 * c_q3;
     let t83 = p.l3 * t82;
     let t84 = t8 * p.l3;
@@ -8106,142 +11047,142 @@ pub fn contribution_link6<T: crate::Real>(
     let t91 = c_q2 * s_q3;
     let t92 = t3 * s_q3;
     let t93 = t5 * s_q3;
-    let t94 = c_q3 * ddq3 - dq3 * t75;
+    let t94 = T::fmuladd(-dq3, t75, c_q3 * ddq3);
     let t95 = t47 * t74;
     let t96 = t53 * t75;
-    let t97 = dq3 * t74 + s_q3 * ddq3;
-    let t98 = c_q1 * t94 - t95 - (t95 + s_q3 * t50)
-        + (c_q3 * t63 - t96 - (t96 + t2 * t97));
+    let t97 = T::fmuladd(s_q3, ddq3, dq3 * t74);
+    let t98 = T::fmuladd(c_q1, t94, -t95) - T::fmuladd(s_q3, t50, t95)
+        + (T::fmuladd(c_q3, t63, -t96) - T::fmuladd(t2, t97, t96));
     let t99 = p.l3 * t98;
     let t100 = t54 * t75;
     let t101 = t46 * t74;
-    let t102 = c_q3 * t66 - t100 + (t4 * t97 - t100)
-        + (t101 + s_q3 * t48 + (t101 + s_q1 * t94));
+    let t102 = T::fmuladd(c_q3, t66, -t100) + T::fmuladd(t4, t97, -t100)
+        + (T::fmuladd(s_q3, t48, t101) + T::fmuladd(s_q1, t94, t101));
     let t103 = p.l3 * t102;
     let t104 = t55 * t75;
-    let t105 = c_q3 * t68 - t104 - (t104 + s_q2 * t97);
+    let t105 = T::fmuladd(c_q3, t68, -t104) - T::fmuladd(s_q2, t97, t104);
     let t106 = p.l3 * t105;
     let t107 = t55 * t74;
-    let t108 = t107 + s_q3 * t68 + (t107 + s_q2 * t94);
+    let t108 = T::fmuladd(s_q3, t68, t107) + T::fmuladd(s_q2, t94, t107);
     let t109 = t47 * t75;
     let t110 = t53 * t74;
-    let t111 = c_q3 * t50 - t109 + (c_q1 * t97 - t109)
-        + (t110 + s_q3 * t63 + (t110 + t2 * t94));
+    let t111 = T::fmuladd(c_q3, t50, -t109) + T::fmuladd(c_q1, t97, -t109)
+        + (T::fmuladd(s_q3, t63, t110) + T::fmuladd(t2, t94, t110));
     let t112 = t46 * t75;
     let t113 = t54 * t74;
-    let t114 = c_q3 * t48 - t112 - (t112 + s_q1 * t97)
-        + (t4 * t94 - t113 - (t113 + s_q3 * t66));
+    let t114 = T::fmuladd(c_q3, t48, -t112) - T::fmuladd(s_q1, t97, t112)
+        + (T::fmuladd(t4, t94, -t113) - T::fmuladd(s_q3, t66, t113));
     let t115 = c_q4 * dq4;
     let t116 = s_q4 * dq4;
-    let t117 = s_q4 * t56 + t3 * t115 - (c_q4 * t76 - t9 * t116);
-    let t118 = c_q4 * t77 + t11 * t116 + (s_q4 * t57 + t5 * t115);
-    let t119 = c_q4 * t78 - t13 * t116 + (c_q2 * t115 - s_q4 * t52);
-    let t120 = s_q4 * t76 + t9 * t115 + (c_q4 * t56 - t3 * t116);
-    let t121 = t11 * t115 - s_q4 * t77 + (c_q4 * t57 - t5 * t116);
-    let t122 = c_q4 * t52 + c_q2 * t116 + (s_q4 * t78 + t13 * t115);
+    let t117 = T::fmuladd(t3, t115, s_q4 * t56) - T::fmuladd(-t9, t116, c_q4 * t76);
+    let t118 = T::fmuladd(t11, t116, c_q4 * t77) + T::fmuladd(t5, t115, s_q4 * t57);
+    let t119 = T::fmuladd(-t13, t116, c_q4 * t78) + T::fmuladd(-s_q4, t52, c_q2 * t115);
+    let t120 = T::fmuladd(t9, t115, s_q4 * t76) + T::fmuladd(-t3, t116, c_q4 * t56);
+    let t121 = T::fmuladd(-s_q4, t77, t11 * t115) + T::fmuladd(-t5, t116, c_q4 * t57);
+    let t122 = T::fmuladd(c_q2, t116, c_q4 * t52) + T::fmuladd(t13, t115, s_q4 * t78);
     let t123 = t21 - t20;
     let t124 = p.l4 * t123;
-    let t125 = t2 * s_q4 + c_q4 * t82;
+    let t125 = T::fmuladd(c_q4, t82, t2 * s_q4);
     let t126 = p.l4 * t125;
     let t127 = t8 * c_q4;
     let t128 = p.l4 * t127;
     let t129 = t19 * p.l4;
     let t130 = t16 - t17;
     let t131 = p.l4 * t130;
-    let t132 = c_q4 * t85 + t4 * s_q4;
+    let t132 = T::fmuladd(t4, s_q4, c_q4 * t85);
     let t133 = p.l4 * t132;
     let t134 = t10 * c_q4;
     let t135 = p.l4 * t134;
     let t136 = t23 * p.l4;
-    let t137 = c_q4 * t88 - s_q2 * s_q4;
+    let t137 = T::fmuladd(-s_q2, s_q4, c_q4 * t88);
     let t138 = p.l4 * t137;
     let t139 = t12 * c_q4;
     let t140 = p.l4 * t139;
     let t141 = t25 * p.l4;
-    let t142 = t2 * c_q4 - s_q4 * t82;
-    let t143 = t4 * c_q4 - s_q4 * t85;
-    let t144 = s_q2 * c_q4 + s_q4 * t88;
+    let t142 = T::fmuladd(-s_q4, t82, t2 * c_q4);
+    let t143 = T::fmuladd(-s_q4, t85, t4 * c_q4);
+    let t144 = T::fmuladd(s_q4, t88, s_q2 * c_q4);
     let t145 = t8 * s_q4;
     let t146 = t10 * s_q4;
     let t147 = t12 * s_q4;
     let t148 = t56 * t115;
-    let t149 = c_q4 * ddq4 - dq4 * t116;
+    let t149 = T::fmuladd(-dq4, t116, c_q4 * ddq4);
     let t150 = t76 * t116;
-    let t151 = dq4 * t115 + s_q4 * ddq4;
-    let t152 = t148 + s_q4 * t71 + (t148 + t3 * t149)
-        - (c_q4 * t98 - t150 - (t150 + t9 * t151));
+    let t151 = T::fmuladd(s_q4, ddq4, dq4 * t115);
+    let t152 = T::fmuladd(s_q4, t71, t148) + T::fmuladd(t3, t149, t148)
+        - (T::fmuladd(c_q4, t98, -t150) - T::fmuladd(t9, t151, t150));
     let t153 = p.l4 * t152;
     let t154 = t77 * t116;
     let t155 = t57 * t115;
-    let t156 = c_q4 * t102 - t154 + (t11 * t151 - t154)
-        + (t155 + s_q4 * t73 + (t155 + t5 * t149));
+    let t156 = T::fmuladd(c_q4, t102, -t154) + T::fmuladd(t11, t151, -t154)
+        + (T::fmuladd(s_q4, t73, t155) + T::fmuladd(t5, t149, t155));
     let t157 = p.l4 * t156;
     let t158 = t78 * t116;
     let t159 = t52 * t115;
-    let t160 = c_q4 * t105 - t158 - (t158 + t13 * t151)
-        + (c_q2 * t149 - t159 - (t159 + s_q4 * t62));
+    let t160 = T::fmuladd(c_q4, t105, -t158) - T::fmuladd(t13, t151, t158)
+        + (T::fmuladd(c_q2, t149, -t159) - T::fmuladd(s_q4, t62, t159));
     let t161 = p.l4 * t160;
     let t162 = t76 * t115;
     let t163 = t56 * t116;
-    let t164 = t162 + s_q4 * t98 + (t162 + t9 * t149)
-        + (c_q4 * t71 - t163 - (t163 + t3 * t151));
+    let t164 = T::fmuladd(s_q4, t98, t162) + T::fmuladd(t9, t149, t162)
+        + (T::fmuladd(c_q4, t71, -t163) - T::fmuladd(t3, t151, t163));
     let t165 = t77 * t115;
     let t166 = t57 * t116;
-    let t167 = t11 * t149 - t165 - (t165 + s_q4 * t102)
-        + (c_q4 * t73 - t166 - (t166 + t5 * t151));
+    let t167 = T::fmuladd(t11, t149, -t165) - T::fmuladd(s_q4, t102, t165)
+        + (T::fmuladd(c_q4, t73, -t166) - T::fmuladd(t5, t151, t166));
     let t168 = t52 * t116;
     let t169 = t78 * t115;
-    let t170 = c_q4 * t62 - t168 + (c_q2 * t151 - t168)
-        + (t169 + s_q4 * t105 + (t169 + t13 * t149));
+    let t170 = T::fmuladd(c_q4, t62, -t168) + T::fmuladd(c_q2, t151, -t168)
+        + (T::fmuladd(s_q4, t105, t169) + T::fmuladd(t13, t149, t169));
     let t171 = s_q5 * dq5;
     let t172 = c_q5 * dq5;
-    let t173 = c_q5 * t117 - t18 * t171 - (t8 * t172 - s_q5 * t79);
-    let t174 = c_q5 * t118 + t22 * t171 + (s_q5 * t80 + t10 * t172);
-    let t175 = c_q5 * t119 - t24 * t171 - (s_q5 * t81 + t12 * t172);
-    let t176 = s_q5 * t117 + t18 * t172 - (c_q5 * t79 + t8 * t171);
-    let t177 = c_q5 * t80 - t10 * t171 + (t22 * t172 - s_q5 * t118);
-    let t178 = c_q5 * t81 - t12 * t171 + (s_q5 * t119 + t24 * t172);
-    let t179 = t32 + c_q5 * t123;
+    let t173 = T::fmuladd(-t18, t171, c_q5 * t117) - T::fmuladd(-s_q5, t79, t8 * t172);
+    let t174 = T::fmuladd(t22, t171, c_q5 * t118) + T::fmuladd(t10, t172, s_q5 * t80);
+    let t175 = T::fmuladd(-t24, t171, c_q5 * t119) - T::fmuladd(t12, t172, s_q5 * t81);
+    let t176 = T::fmuladd(t18, t172, s_q5 * t117) - T::fmuladd(t8, t171, c_q5 * t79);
+    let t177 = T::fmuladd(-t10, t171, c_q5 * t80) + T::fmuladd(-s_q5, t118, t22 * t172);
+    let t178 = T::fmuladd(-t12, t171, c_q5 * t81) + T::fmuladd(t24, t172, s_q5 * t119);
+    let t179 = T::fmuladd(c_q5, t123, t32);
     let t180 = p.l5 * t179;
-    let t181 = c_q5 * t125 - s_q5 * t92;
+    let t181 = T::fmuladd(-s_q5, t92, c_q5 * t125);
     let t182 = p.l5 * t181;
-    let t183 = t9 * s_q5 - c_q5 * t127;
+    let t183 = T::fmuladd(-c_q5, t127, t9 * s_q5);
     let t184 = p.l5 * t183;
     let t185 = t19 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t27 * p.l5;
-    let t188 = t28 + c_q5 * t130;
+    let t188 = T::fmuladd(c_q5, t130, t28);
     let t189 = p.l5 * t188;
-    let t190 = c_q5 * t132 - s_q5 * t93;
+    let t190 = T::fmuladd(-s_q5, t93, c_q5 * t132);
     let t191 = p.l5 * t190;
-    let t192 = c_q5 * t134 + t11 * s_q5;
+    let t192 = T::fmuladd(t11, s_q5, c_q5 * t134);
     let t193 = p.l5 * t192;
     let t194 = t23 * c_q5;
     let t195 = p.l5 * t194;
     let t196 = t31 * p.l5;
-    let t197 = c_q5 * t137 - s_q5 * t91;
+    let t197 = T::fmuladd(-s_q5, t91, c_q5 * t137);
     let t198 = p.l5 * t197;
-    let t199 = c_q5 * t139 + t13 * s_q5;
+    let t199 = T::fmuladd(t13, s_q5, c_q5 * t139);
     let t200 = p.l5 * t199;
     let t201 = t25 * c_q5;
     let t202 = p.l5 * t201;
     let t203 = t34 * p.l5;
     let t204 = t117 * t171;
-    let t205 = dq5 * t172 + s_q5 * ddq5;
-    let t206 = c_q5 * ddq5 - dq5 * t171;
+    let t205 = T::fmuladd(s_q5, ddq5, dq5 * t172);
+    let t206 = T::fmuladd(-dq5, t171, c_q5 * ddq5);
     let t207 = t79 * t172;
-    let t208 = c_q5 * t152 - t204 - (t204 + t18 * t205)
-        - (t8 * t206 - t207 - (t207 + s_q5 * t111));
+    let t208 = T::fmuladd(c_q5, t152, -t204) - T::fmuladd(t18, t205, t204)
+        - (T::fmuladd(t8, t206, -t207) - T::fmuladd(s_q5, t111, t207));
     let t209 = p.l5 * t208;
     let t210 = t118 * t171;
     let t211 = t80 * t172;
-    let t212 = c_q5 * t156 - t210 + (t22 * t205 - t210)
-        + (t211 + s_q5 * t114 + (t211 + t10 * t206));
+    let t212 = T::fmuladd(c_q5, t156, -t210) + T::fmuladd(t22, t205, -t210)
+        + (T::fmuladd(s_q5, t114, t211) + T::fmuladd(t10, t206, t211));
     let t213 = p.l5 * t212;
     let t214 = t119 * t171;
     let t215 = t81 * t172;
-    let t216 = c_q5 * t160 - t214 - (t214 + t24 * t205)
-        - (t215 + s_q5 * t108 + (t215 + t12 * t206));
+    let t216 = T::fmuladd(c_q5, t160, -t214) - T::fmuladd(t24, t205, t214)
+        - (T::fmuladd(s_q5, t108, t215) + T::fmuladd(t12, t206, t215));
     let t217 = p.l5 * t216;
     let t218 = t81 * t171;
     let t219 = t119 * t172;
@@ -8251,40 +11192,40 @@ pub fn contribution_link6<T: crate::Real>(
     let t223 = t118 * t172;
     let t224 = s_q6 * dq6;
     let t225 = c_q6 * dq6;
-    let t226 = c_q6 * t173 - t29 * t224 + (s_q6 * t120 + t19 * t225);
-    let t227 = c_q6 * t174 + t33 * t224 + (s_q6 * t121 + t23 * t225);
-    let t228 = c_q6 * t175 - t35 * t224 + (t25 * t225 - s_q6 * t122);
-    let t229 = c_q6 * t120 - t19 * t224 - (s_q6 * t173 + t29 * t225);
-    let t230 = t33 * t225 - s_q6 * t174 + (c_q6 * t121 - t23 * t224);
-    let t231 = c_q6 * t122 + t25 * t224 + (s_q6 * t175 + t35 * t225);
-    let t232 = t45 * t228 + (t39 * t226 + t43 * t227);
-    let t233 = t27 * t229 - t31 * t230 - t34 * t231;
-    let t234 = t44 * t178 + (t37 * t176 + t41 * t177);
-    let t235 = t40 + c_q6 * t179;
-    let t236 = c_q6 * t181 + s_q6 * t142;
-    let t237 = c_q6 * t183 + s_q6 * t145;
-    let t238 = c_q6 * t185 + s_q6 * t130;
-    let t239 = c_q6 * t188 - t36;
-    let t240 = c_q6 * t190 + s_q6 * t143;
-    let t241 = c_q6 * t192 - s_q6 * t146;
-    let t242 = c_q6 * t194 + t22 * s_q6;
-    let t243 = c_q6 * t197 - s_q6 * t144;
-    let t244 = s_q6 * t147 - c_q6 * t199;
-    let t245 = c_q6 * t201 - t24 * s_q6;
+    let t226 = T::fmuladd(-t29, t224, c_q6 * t173) + T::fmuladd(t19, t225, s_q6 * t120);
+    let t227 = T::fmuladd(t33, t224, c_q6 * t174) + T::fmuladd(t23, t225, s_q6 * t121);
+    let t228 = T::fmuladd(-t35, t224, c_q6 * t175) + T::fmuladd(-s_q6, t122, t25 * t225);
+    let t229 = T::fmuladd(-t19, t224, c_q6 * t120) - T::fmuladd(t29, t225, s_q6 * t173);
+    let t230 = T::fmuladd(-s_q6, t174, t33 * t225) + T::fmuladd(-t23, t224, c_q6 * t121);
+    let t231 = T::fmuladd(t25, t224, c_q6 * t122) + T::fmuladd(t35, t225, s_q6 * t175);
+    let t232 = T::fmuladd(t45, t228, T::fmuladd(t43, t227, t39 * t226));
+    let t233 = T::fmuladd(-t34, t231, T::fmuladd(-t31, t230, t27 * t229));
+    let t234 = T::fmuladd(t44, t178, T::fmuladd(t41, t177, t37 * t176));
+    let t235 = T::fmuladd(c_q6, t179, t40);
+    let t236 = T::fmuladd(s_q6, t142, c_q6 * t181);
+    let t237 = T::fmuladd(s_q6, t145, c_q6 * t183);
+    let t238 = T::fmuladd(s_q6, t130, c_q6 * t185);
+    let t239 = T::fmuladd(c_q6, t188, -t36);
+    let t240 = T::fmuladd(s_q6, t143, c_q6 * t190);
+    let t241 = T::fmuladd(-s_q6, t146, c_q6 * t192);
+    let t242 = T::fmuladd(t22, s_q6, c_q6 * t194);
+    let t243 = T::fmuladd(-s_q6, t144, c_q6 * t197);
+    let t244 = T::fmuladd(-c_q6, t199, s_q6 * t147);
+    let t245 = T::fmuladd(-t24, s_q6, c_q6 * t201);
     let t246 = t173 * t224;
-    let t247 = dq6 * t225 + s_q6 * ddq6;
+    let t247 = T::fmuladd(s_q6, ddq6, dq6 * t225);
     let t248 = t120 * t225;
-    let t249 = c_q6 * ddq6 - dq6 * t224;
-    let t250 = c_q6 * t208 - t246 - (t246 + t29 * t247)
-        + (t248 + s_q6 * t164 + (t248 + t19 * t249));
+    let t249 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
+    let t250 = T::fmuladd(c_q6, t208, -t246) - T::fmuladd(t29, t247, t246)
+        + (T::fmuladd(s_q6, t164, t248) + T::fmuladd(t19, t249, t248));
     let t251 = t174 * t224;
     let t252 = t121 * t225;
-    let t253 = c_q6 * t212 - t251 + (t33 * t247 - t251)
-        + (t252 + s_q6 * t167 + (t252 + t23 * t249));
+    let t253 = T::fmuladd(c_q6, t212, -t251) + T::fmuladd(t33, t247, -t251)
+        + (T::fmuladd(s_q6, t167, t252) + T::fmuladd(t23, t249, t252));
     let t254 = t175 * t224;
     let t255 = t122 * t225;
-    let t256 = c_q6 * t216 - t254 - (t254 + t35 * t247)
-        + (t25 * t249 - t255 - (t255 + s_q6 * t170));
+    let t256 = T::fmuladd(c_q6, t216, -t254) - T::fmuladd(t35, t247, t254)
+        + (T::fmuladd(t25, t249, -t255) - T::fmuladd(s_q6, t170, t255));
     let t257 = t120 * t224;
     let t258 = t173 * t225;
     let t259 = t174 * t225;
@@ -8292,96 +11233,282 @@ pub fn contribution_link6<T: crate::Real>(
     let t261 = t122 * t224;
     let t262 = t175 * t225;
     let t263 = p.m6
-        * (t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209
-            - p.l6 * t250);
+        * T::fmuladd(
+            -p.l6,
+            t250,
+            t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209,
+        );
     let t264 = p.m6
-        * (t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217) + p.l6 * t256);
+        * T::fmuladd(
+            p.l6,
+            t256,
+            t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217),
+        );
     let t265 = t232 * p.ixx6;
     let t266 = t233 * p.iyy6;
     let t267 = t234 * p.izz6;
-    let t268 = (t176 * t229
-        + t27
-            * (c_q6 * t164 - t257 - (t257 + t19 * t247)
-                - (t258 + s_q6 * t208 + (t258 + t29 * t249)))
-        - (t177 * t230
-            + t31
-                * (t33 * t249 - t259 - (t259 + s_q6 * t212)
-                    + (c_q6 * t167 - t260 - (t260 + t23 * t247))))
-        - (t178 * t231
-            + t34
-                * (c_q6 * t170 - t261 + (t25 * t247 - t261)
-                    + (t262 + s_q6 * t216 + (t262 + t35 * t249))))) * p.iyy6
-        + (t234 * t265 - t232 * t267);
-    let t269 = p.m6
-        * (t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213)
-            + p.l6 * t253) + p.g * p.m6;
+    let t268 = T::fmuladd(
+        T::fmuladd(
+            t27,
+            T::fmuladd(c_q6, t164, -t257) - T::fmuladd(t19, t247, t257)
+                - (T::fmuladd(s_q6, t208, t258) + T::fmuladd(t29, t249, t258)),
+            t176 * t229,
+        )
+            - T::fmuladd(
+                t31,
+                T::fmuladd(t33, t249, -t259) - T::fmuladd(s_q6, t212, t259)
+                    + (T::fmuladd(c_q6, t167, -t260) - T::fmuladd(t23, t247, t260)),
+                t177 * t230,
+            )
+            - T::fmuladd(
+                t34,
+                T::fmuladd(c_q6, t170, -t261) + T::fmuladd(t25, t247, -t261)
+                    + (T::fmuladd(s_q6, t216, t262) + T::fmuladd(t35, t249, t262)),
+                t178 * t231,
+            ),
+        p.iyy6,
+        T::fmuladd(-t232, t267, t234 * t265),
+    );
+    let t269 = T::fmuladd(
+        p.g,
+        p.m6,
+        p.m6
+            * T::fmuladd(
+                p.l6,
+                t253,
+                t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213),
+            ),
+    );
     let t270 = tau7
-        + ((t178 * t228
-            + t44
-                * (c_q5 * t108 - t218 - (t218 + t12 * t205)
-                    + (t219 + s_q5 * t160 + (t219 + t24 * t206)))
-            + (t176 * t226
-                + t37
-                    * (t220 + s_q5 * t152 + (t220 + t18 * t206)
-                        - (c_q5 * t111 - t221 + (t8 * t205 - t221)))
-                + (t41
-                    * (c_q5 * t114 - t222 - (t222 + t10 * t205)
-                        + (t22 * t206 - t223 - (t223 + s_q5 * t156))) - t177 * t227)))
-            * p.izz6 + (t232 * t266 - t233 * t265));
+        + T::fmuladd(
+            T::fmuladd(
+                t44,
+                T::fmuladd(c_q5, t108, -t218) - T::fmuladd(t12, t205, t218)
+                    + (T::fmuladd(s_q5, t160, t219) + T::fmuladd(t24, t206, t219)),
+                t178 * t228,
+            )
+                + (T::fmuladd(
+                    t37,
+                    T::fmuladd(s_q5, t152, t220) + T::fmuladd(t18, t206, t220)
+                        - (T::fmuladd(c_q5, t111, -t221) + T::fmuladd(t8, t205, -t221)),
+                    t176 * t226,
+                )
+                    + T::fmuladd(
+                        -t177,
+                        t227,
+                        t41
+                            * (T::fmuladd(c_q5, t114, -t222)
+                                - T::fmuladd(t10, t205, t222)
+                                + (T::fmuladd(t22, t206, -t223)
+                                    - T::fmuladd(s_q5, t156, t223))),
+                    )),
+            p.izz6,
+            T::fmuladd(-t233, t265, t232 * t266),
+        );
     let t271 = tau6
-        - ((t45 * t256 - t228 * t231
-            + (t226 * t229 + t39 * t250 + (t227 * t230 + t43 * t253))) * p.ixx6
-            + (t233 * t267 - t234 * t266));
+        - T::fmuladd(
+            T::fmuladd(-t228, t231, t45 * t256)
+                + (T::fmuladd(t39, t250, t226 * t229)
+                    + T::fmuladd(t43, t253, t227 * t230)),
+            p.ixx6,
+            T::fmuladd(-t234, t266, t233 * t267),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t39 * t235 + t43 * t239) * t271
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180 - t180
-                        - p.l6 * t235) * t263
-                        + (t189
-                            + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189)
-                            + p.l6 * t239) * t269)
-                    - (t27 * (t42 - s_q6 * t179) + t31 * (t38 + s_q6 * t188)) * t268
-                    - (t37 * (s_q5 * t123 - t30) + t41 * (t26 - s_q5 * t130)) * t270,
-                (t45 * t243 + (t39 * t236 + t43 * t240)) * t271
-                    + ((t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182)
-                        + p.l6 * t236) * t263
-                        - (t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191)
-                            + p.l6 * t240) * t269
-                        - (t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198)
-                            + p.l6 * t243) * t264)
-                    - (t27 * (c_q6 * t142 - s_q6 * t181)
-                        - t31 * (c_q6 * t143 - s_q6 * t190)
-                        - t34 * (c_q6 * t144 + s_q6 * t197)) * t268
-                    - (t44 * (c_q5 * t91 + s_q5 * t137)
-                        + (t37 * (s_q5 * t125 + c_q5 * t92)
-                            - t41 * (c_q5 * t93 + s_q5 * t132))) * t270,
-                (t45 * t244 + (t39 * t237 + t43 * t241)) * t271
-                    - ((p.l6 * t244 - (t200 + (t140 + (t90 + t90 + t140) + t200))) * t264
-                        + ((t128 + (t84 + t84 + t128) - t184 - t184 - p.l6 * t237) * t263
-                            + (t193 + (t135 + (t87 + t87 + t135) + t193) + p.l6 * t241)
-                                * t269))
-                    - (t27 * (c_q6 * t145 - s_q6 * t183)
-                        + t31 * (s_q6 * t192 + c_q6 * t146)
-                        + t34 * (c_q6 * t147 + s_q6 * t199)) * t268
-                    - (t44 * (t13 * c_q5 - s_q5 * t139)
-                        + (t41 * (t11 * c_q5 - s_q5 * t134)
-                            - t37 * (s_q5 * t127 + t9 * c_q5))) * t270,
-                (t45 * t245 + (t39 * t238 + t43 * t242)) * t271
-                    + ((t186 + (t129 + t129 + t186) + p.l6 * t238) * t263
-                        - (t195 + (t136 + t136 + t195) + p.l6 * t242) * t269
-                        - (t202 + (t141 + t141 + t202) + p.l6 * t245) * t264)
-                    - (t27 * (c_q6 * t130 - s_q6 * t185)
-                        - t31 * (t22 * c_q6 - s_q6 * t194)
-                        - t34 * (t24 * c_q6 + s_q6 * t201)) * t268
-                    - (t44 * (t25 * s_q5) + (t37 * (t19 * s_q5) - t41 * (t23 * s_q5)))
-                        * t270,
-                (t203 + t203 + p.l6 * (t34 * c_q6)) * t264
-                    - ((t187 + t187 + p.l6 * (t27 * c_q6)) * t263
-                        + (t196 + t196 + p.l6 * (t31 * c_q6)) * t269)
-                    - (t27 * (t27 * s_q6) + t31 * (t31 * s_q6) + t34 * (t34 * s_q6))
-                        * t268 - (t35 * t44 + (t29 * t37 + t33 * t41)) * t270,
-                t271 + (t39 * p.l6 * t263 - t43 * p.l6 * t269 - t45 * p.l6 * t264),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t41,
+                        T::fmuladd(-s_q5, t130, t26),
+                        t37 * T::fmuladd(s_q5, t123, -t30),
+                    ),
+                    t270,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t31,
+                            T::fmuladd(s_q6, t188, t38),
+                            t27 * T::fmuladd(-s_q6, t179, t42),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t43, t239, t39 * t235),
+                            t271,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t239,
+                                    t189
+                                        + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189),
+                                ),
+                                t269,
+                                T::fmuladd(
+                                    -p.l6,
+                                    t235,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180
+                                        - t180,
+                                ) * t263,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        T::fmuladd(s_q5, t137, c_q5 * t91),
+                        T::fmuladd(
+                            -t41,
+                            T::fmuladd(s_q5, t132, c_q5 * t93),
+                            t37 * T::fmuladd(c_q5, t92, s_q5 * t125),
+                        ),
+                    ),
+                    t270,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q6, t197, c_q6 * t144),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q6, t190, c_q6 * t143),
+                                t27 * T::fmuladd(-s_q6, t181, c_q6 * t142),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t243, T::fmuladd(t43, t240, t39 * t236)),
+                            t271,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l6,
+                                    t243,
+                                    t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198),
+                                ),
+                                t264,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l6,
+                                        t240,
+                                        t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191),
+                                    ),
+                                    t269,
+                                    T::fmuladd(
+                                        p.l6,
+                                        t236,
+                                        t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182),
+                                    ) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        T::fmuladd(-s_q5, t139, t13 * c_q5),
+                        T::fmuladd(
+                            -t37,
+                            T::fmuladd(t9, c_q5, s_q5 * t127),
+                            t41 * T::fmuladd(-s_q5, t134, t11 * c_q5),
+                        ),
+                    ),
+                    t270,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            T::fmuladd(s_q6, t199, c_q6 * t147),
+                            T::fmuladd(
+                                t31,
+                                T::fmuladd(c_q6, t146, s_q6 * t192),
+                                t27 * T::fmuladd(-s_q6, t183, c_q6 * t145),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t244, T::fmuladd(t43, t241, t39 * t237)),
+                            t271,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t244,
+                                    -(t200 + (t140 + (t90 + t90 + t140) + t200)),
+                                ),
+                                t264,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        p.l6,
+                                        t241,
+                                        t193 + (t135 + (t87 + t87 + t135) + t193),
+                                    ),
+                                    t269,
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t237,
+                                        t128 + (t84 + t84 + t128) - t184 - t184,
+                                    ) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t44,
+                        t25 * s_q5,
+                        T::fmuladd(-t41, t23 * s_q5, t37 * (t19 * s_q5)),
+                    ),
+                    t270,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t34,
+                            T::fmuladd(s_q6, t201, t24 * c_q6),
+                            T::fmuladd(
+                                -t31,
+                                T::fmuladd(-s_q6, t194, t22 * c_q6),
+                                t27 * T::fmuladd(-s_q6, t185, c_q6 * t130),
+                            ),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(t45, t245, T::fmuladd(t43, t242, t39 * t238)),
+                            t271,
+                            T::fmuladd(
+                                -T::fmuladd(p.l6, t245, t202 + (t141 + t141 + t202)),
+                                t264,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l6, t242, t195 + (t136 + t136 + t195)),
+                                    t269,
+                                    T::fmuladd(p.l6, t238, t186 + (t129 + t129 + t186)) * t263,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t35, t44, T::fmuladd(t33, t41, t29 * t37)),
+                    t270,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t34,
+                            t34 * s_q6,
+                            T::fmuladd(t31, t31 * s_q6, t27 * (t27 * s_q6)),
+                        ),
+                        t268,
+                        T::fmuladd(
+                            T::fmuladd(p.l6, t34 * c_q6, t203 + t203),
+                            t264,
+                            -T::fmuladd(
+                                T::fmuladd(p.l6, t31 * c_q6, t196 + t196),
+                                t269,
+                                T::fmuladd(p.l6, t27 * c_q6, t187 + t187) * t263,
+                            ),
+                        ),
+                    ),
+                ),
+                t271
+                    + T::fmuladd(
+                        -t45 * p.l6,
+                        t264,
+                        T::fmuladd(-t43 * p.l6, t269, t39 * p.l6 * t263),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -8403,101 +11530,112 @@ pub fn contribution_link7<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, tau7, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = t19 * s_q6;
-    let t37 = t29 * c_q6 + t36;
+    let t37 = T::fmuladd(t29, c_q6, t36);
     let t38 = t19 * c_q6;
-    let t39 = t38 - t29 * s_q6;
+    let t39 = T::fmuladd(-t29, s_q6, t38);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 - t40;
+    let t41 = T::fmuladd(t33, c_q6, -t40);
     let t42 = t23 * c_q6;
-    let t43 = t33 * s_q6 + t42;
-    let t44 = t35 * c_q6 + t25 * s_q6;
-    let t45 = t25 * c_q6 - t35 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t46 = t27 * c_q7 + t37 * s_q7;
-    let t47 = t37 * c_q7 - t27 * s_q7;
-    let t48 = t31 * c_q7 + t41 * s_q7;
-    let t49 = t41 * c_q7 - t31 * s_q7;
-    let t50 = t34 * c_q7 + t44 * s_q7;
-    let t51 = t44 * c_q7 - t34 * s_q7;
+    let t43 = T::fmuladd(t33, s_q6, t42);
+    let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
+    let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
+    let t46 = T::fmuladd(t37, s_q7, t27 * c_q7);
+    let t47 = T::fmuladd(-t27, s_q7, t37 * c_q7);
+    let t48 = T::fmuladd(t41, s_q7, t31 * c_q7);
+    let t49 = T::fmuladd(-t31, s_q7, t41 * c_q7);
+    let t50 = T::fmuladd(t44, s_q7, t34 * c_q7);
+    let t51 = T::fmuladd(-t34, s_q7, t44 * c_q7);
     let t52 = c_q1 * dq1;
     let t53 = s_q1 * dq1;
-    let t54 = c_q1 * ddq1 - dq1 * t53;
+    let t54 = T::fmuladd(-dq1, t53, c_q1 * ddq1);
     let t55 = p.l1 * t54;
-    let t56 = dq1 * t52 + s_q1 * ddq1;
+    let t56 = T::fmuladd(s_q1, ddq1, dq1 * t52);
     let t57 = p.l1 * t56;
     let t58 = s_q2 * dq2;
-    let t59 = c_q2 * t52 - s_q1 * t58;
-    let t60 = c_q2 * t53 + c_q1 * t58;
+    let t59 = T::fmuladd(-s_q1, t58, c_q2 * t52);
+    let t60 = T::fmuladd(c_q1, t58, c_q2 * t53);
     let t61 = c_q2 * dq2;
-    let t62 = s_q2 * t52 + s_q1 * t61;
-    let t63 = c_q1 * t61 - s_q2 * t53;
+    let t62 = T::fmuladd(s_q1, t61, s_q2 * t52);
+    let t63 = T::fmuladd(-s_q2, t53, c_q1 * t61);
     let t64 = t3 * p.l2;
     let t65 = t5 * p.l2;
     let t66 = c_q2 * p.l2;
     let t67 = t52 * t58;
-    let t68 = dq2 * t61 + s_q2 * ddq2;
-    let t69 = c_q2 * t54 - t67 - (t67 + s_q1 * t68);
+    let t68 = T::fmuladd(s_q2, ddq2, dq2 * t61);
+    let t69 = T::fmuladd(c_q2, t54, -t67) - T::fmuladd(s_q1, t68, t67);
     let t70 = p.l2 * t69;
     let t71 = t53 * t58;
-    let t72 = c_q2 * t56 - t71 + (c_q1 * t68 - t71);
+    let t72 = T::fmuladd(c_q2, t56, -t71) + T::fmuladd(c_q1, t68, -t71);
     let t73 = p.l2 * t72;
-    let t74 = c_q2 * ddq2 - dq2 * t58;
+    let t74 = T::fmuladd(-dq2, t58, c_q2 * ddq2);
     let t75 = p.l2 * t74;
     let t76 = t52 * t61;
-    let t77 = t76 + s_q2 * t54 + (t76 + s_q1 * t74);
+    let t77 = T::fmuladd(s_q2, t54, t76) + T::fmuladd(s_q1, t74, t76);
     let t78 = t53 * t61;
-    let t79 = c_q1 * t74 - t78 - (t78 + s_q2 * t56);
+    let t79 = T::fmuladd(c_q1, t74, -t78) - T::fmuladd(s_q2, t56, t78);
     let t80 = c_q3 * dq3;
     let t81 = s_q3 * dq3;
-    let t82 = c_q1 * t80 - s_q3 * t53 + (c_q3 * t59 - t2 * t81);
-    let t83 = c_q3 * t60 + t4 * t81 + (s_q3 * t52 + s_q1 * t80);
-    let t84 = c_q3 * t61 - s_q2 * t81;
-    let t85 = c_q3 * t53 + c_q1 * t81 + (s_q3 * t59 + t2 * t80);
-    let t86 = c_q3 * t52 - s_q1 * t81 + (t4 * t80 - s_q3 * t60);
-    let t87 = s_q3 * t61 + s_q2 * t80;
+    let t82 = T::fmuladd(-s_q3, t53, c_q1 * t80) + T::fmuladd(-t2, t81, c_q3 * t59);
+    let t83 = T::fmuladd(t4, t81, c_q3 * t60) + T::fmuladd(s_q1, t80, s_q3 * t52);
+    let t84 = T::fmuladd(-s_q2, t81, c_q3 * t61);
+    let t85 = T::fmuladd(c_q1, t81, c_q3 * t53) + T::fmuladd(t2, t80, s_q3 * t59);
+    let t86 = T::fmuladd(-s_q1, t81, c_q3 * t52) + T::fmuladd(-s_q3, t60, t4 * t80);
+    let t87 = T::fmuladd(s_q2, t80, s_q3 * t61);
     let t88 = t3 * c_q3;
     let t89 = p.l3 * t88;
     let t90 = t8 * p.l3;
@@ -8510,221 +11648,221 @@ pub fn contribution_link7<T: crate::Real>(
     let t97 = c_q2 * s_q3;
     let t98 = t3 * s_q3;
     let t99 = t5 * s_q3;
-    let t100 = c_q3 * ddq3 - dq3 * t81;
+    let t100 = T::fmuladd(-dq3, t81, c_q3 * ddq3);
     let t101 = t53 * t80;
     let t102 = t59 * t81;
-    let t103 = dq3 * t80 + s_q3 * ddq3;
-    let t104 = c_q1 * t100 - t101 - (t101 + s_q3 * t56)
-        + (c_q3 * t69 - t102 - (t102 + t2 * t103));
+    let t103 = T::fmuladd(s_q3, ddq3, dq3 * t80);
+    let t104 = T::fmuladd(c_q1, t100, -t101) - T::fmuladd(s_q3, t56, t101)
+        + (T::fmuladd(c_q3, t69, -t102) - T::fmuladd(t2, t103, t102));
     let t105 = p.l3 * t104;
     let t106 = t60 * t81;
     let t107 = t52 * t80;
-    let t108 = c_q3 * t72 - t106 + (t4 * t103 - t106)
-        + (t107 + s_q3 * t54 + (t107 + s_q1 * t100));
+    let t108 = T::fmuladd(c_q3, t72, -t106) + T::fmuladd(t4, t103, -t106)
+        + (T::fmuladd(s_q3, t54, t107) + T::fmuladd(s_q1, t100, t107));
     let t109 = p.l3 * t108;
     let t110 = t61 * t81;
-    let t111 = c_q3 * t74 - t110 - (t110 + s_q2 * t103);
+    let t111 = T::fmuladd(c_q3, t74, -t110) - T::fmuladd(s_q2, t103, t110);
     let t112 = p.l3 * t111;
     let t113 = t61 * t80;
-    let t114 = t113 + s_q3 * t74 + (t113 + s_q2 * t100);
+    let t114 = T::fmuladd(s_q3, t74, t113) + T::fmuladd(s_q2, t100, t113);
     let t115 = t53 * t81;
     let t116 = t59 * t80;
-    let t117 = c_q3 * t56 - t115 + (c_q1 * t103 - t115)
-        + (t116 + s_q3 * t69 + (t116 + t2 * t100));
+    let t117 = T::fmuladd(c_q3, t56, -t115) + T::fmuladd(c_q1, t103, -t115)
+        + (T::fmuladd(s_q3, t69, t116) + T::fmuladd(t2, t100, t116));
     let t118 = t52 * t81;
     let t119 = t60 * t80;
-    let t120 = c_q3 * t54 - t118 - (t118 + s_q1 * t103)
-        + (t4 * t100 - t119 - (t119 + s_q3 * t72));
+    let t120 = T::fmuladd(c_q3, t54, -t118) - T::fmuladd(s_q1, t103, t118)
+        + (T::fmuladd(t4, t100, -t119) - T::fmuladd(s_q3, t72, t119));
     let t121 = c_q4 * dq4;
     let t122 = s_q4 * dq4;
-    let t123 = s_q4 * t62 + t3 * t121 - (c_q4 * t82 - t9 * t122);
-    let t124 = c_q4 * t83 + t11 * t122 + (s_q4 * t63 + t5 * t121);
-    let t125 = c_q4 * t84 - t13 * t122 + (c_q2 * t121 - s_q4 * t58);
-    let t126 = s_q4 * t82 + t9 * t121 + (c_q4 * t62 - t3 * t122);
-    let t127 = t11 * t121 - s_q4 * t83 + (c_q4 * t63 - t5 * t122);
-    let t128 = c_q4 * t58 + c_q2 * t122 + (s_q4 * t84 + t13 * t121);
+    let t123 = T::fmuladd(t3, t121, s_q4 * t62) - T::fmuladd(-t9, t122, c_q4 * t82);
+    let t124 = T::fmuladd(t11, t122, c_q4 * t83) + T::fmuladd(t5, t121, s_q4 * t63);
+    let t125 = T::fmuladd(-t13, t122, c_q4 * t84) + T::fmuladd(-s_q4, t58, c_q2 * t121);
+    let t126 = T::fmuladd(t9, t121, s_q4 * t82) + T::fmuladd(-t3, t122, c_q4 * t62);
+    let t127 = T::fmuladd(-s_q4, t83, t11 * t121) + T::fmuladd(-t5, t122, c_q4 * t63);
+    let t128 = T::fmuladd(c_q2, t122, c_q4 * t58) + T::fmuladd(t13, t121, s_q4 * t84);
     let t129 = t21 - t20;
     let t130 = p.l4 * t129;
-    let t131 = t2 * s_q4 + c_q4 * t88;
+    let t131 = T::fmuladd(c_q4, t88, t2 * s_q4);
     let t132 = p.l4 * t131;
     let t133 = t8 * c_q4;
     let t134 = p.l4 * t133;
     let t135 = t19 * p.l4;
     let t136 = t16 - t17;
     let t137 = p.l4 * t136;
-    let t138 = c_q4 * t91 + t4 * s_q4;
+    let t138 = T::fmuladd(t4, s_q4, c_q4 * t91);
     let t139 = p.l4 * t138;
     let t140 = t10 * c_q4;
     let t141 = p.l4 * t140;
     let t142 = t23 * p.l4;
-    let t143 = c_q4 * t94 - s_q2 * s_q4;
+    let t143 = T::fmuladd(-s_q2, s_q4, c_q4 * t94);
     let t144 = p.l4 * t143;
     let t145 = t12 * c_q4;
     let t146 = p.l4 * t145;
     let t147 = t25 * p.l4;
-    let t148 = t2 * c_q4 - s_q4 * t88;
-    let t149 = t4 * c_q4 - s_q4 * t91;
-    let t150 = s_q2 * c_q4 + s_q4 * t94;
+    let t148 = T::fmuladd(-s_q4, t88, t2 * c_q4);
+    let t149 = T::fmuladd(-s_q4, t91, t4 * c_q4);
+    let t150 = T::fmuladd(s_q4, t94, s_q2 * c_q4);
     let t151 = t8 * s_q4;
     let t152 = t10 * s_q4;
     let t153 = t12 * s_q4;
     let t154 = t62 * t121;
-    let t155 = c_q4 * ddq4 - dq4 * t122;
+    let t155 = T::fmuladd(-dq4, t122, c_q4 * ddq4);
     let t156 = t82 * t122;
-    let t157 = dq4 * t121 + s_q4 * ddq4;
-    let t158 = t154 + s_q4 * t77 + (t154 + t3 * t155)
-        - (c_q4 * t104 - t156 - (t156 + t9 * t157));
+    let t157 = T::fmuladd(s_q4, ddq4, dq4 * t121);
+    let t158 = T::fmuladd(s_q4, t77, t154) + T::fmuladd(t3, t155, t154)
+        - (T::fmuladd(c_q4, t104, -t156) - T::fmuladd(t9, t157, t156));
     let t159 = p.l4 * t158;
     let t160 = t83 * t122;
     let t161 = t63 * t121;
-    let t162 = c_q4 * t108 - t160 + (t11 * t157 - t160)
-        + (t161 + s_q4 * t79 + (t161 + t5 * t155));
+    let t162 = T::fmuladd(c_q4, t108, -t160) + T::fmuladd(t11, t157, -t160)
+        + (T::fmuladd(s_q4, t79, t161) + T::fmuladd(t5, t155, t161));
     let t163 = p.l4 * t162;
     let t164 = t84 * t122;
     let t165 = t58 * t121;
-    let t166 = c_q4 * t111 - t164 - (t164 + t13 * t157)
-        + (c_q2 * t155 - t165 - (t165 + s_q4 * t68));
+    let t166 = T::fmuladd(c_q4, t111, -t164) - T::fmuladd(t13, t157, t164)
+        + (T::fmuladd(c_q2, t155, -t165) - T::fmuladd(s_q4, t68, t165));
     let t167 = p.l4 * t166;
     let t168 = t82 * t121;
     let t169 = t62 * t122;
-    let t170 = t168 + s_q4 * t104 + (t168 + t9 * t155)
-        + (c_q4 * t77 - t169 - (t169 + t3 * t157));
+    let t170 = T::fmuladd(s_q4, t104, t168) + T::fmuladd(t9, t155, t168)
+        + (T::fmuladd(c_q4, t77, -t169) - T::fmuladd(t3, t157, t169));
     let t171 = t83 * t121;
     let t172 = t63 * t122;
-    let t173 = t11 * t155 - t171 - (t171 + s_q4 * t108)
-        + (c_q4 * t79 - t172 - (t172 + t5 * t157));
+    let t173 = T::fmuladd(t11, t155, -t171) - T::fmuladd(s_q4, t108, t171)
+        + (T::fmuladd(c_q4, t79, -t172) - T::fmuladd(t5, t157, t172));
     let t174 = t58 * t122;
     let t175 = t84 * t121;
-    let t176 = c_q4 * t68 - t174 + (c_q2 * t157 - t174)
-        + (t175 + s_q4 * t111 + (t175 + t13 * t155));
+    let t176 = T::fmuladd(c_q4, t68, -t174) + T::fmuladd(c_q2, t157, -t174)
+        + (T::fmuladd(s_q4, t111, t175) + T::fmuladd(t13, t155, t175));
     let t177 = s_q5 * dq5;
     let t178 = c_q5 * dq5;
-    let t179 = c_q5 * t123 - t18 * t177 - (t8 * t178 - s_q5 * t85);
-    let t180 = c_q5 * t124 + t22 * t177 + (s_q5 * t86 + t10 * t178);
-    let t181 = c_q5 * t125 - t24 * t177 - (s_q5 * t87 + t12 * t178);
-    let t182 = s_q5 * t123 + t18 * t178 - (c_q5 * t85 + t8 * t177);
-    let t183 = c_q5 * t86 - t10 * t177 + (t22 * t178 - s_q5 * t124);
-    let t184 = c_q5 * t87 - t12 * t177 + (s_q5 * t125 + t24 * t178);
-    let t185 = t32 + c_q5 * t129;
+    let t179 = T::fmuladd(-t18, t177, c_q5 * t123) - T::fmuladd(-s_q5, t85, t8 * t178);
+    let t180 = T::fmuladd(t22, t177, c_q5 * t124) + T::fmuladd(t10, t178, s_q5 * t86);
+    let t181 = T::fmuladd(-t24, t177, c_q5 * t125) - T::fmuladd(t12, t178, s_q5 * t87);
+    let t182 = T::fmuladd(t18, t178, s_q5 * t123) - T::fmuladd(t8, t177, c_q5 * t85);
+    let t183 = T::fmuladd(-t10, t177, c_q5 * t86) + T::fmuladd(-s_q5, t124, t22 * t178);
+    let t184 = T::fmuladd(-t12, t177, c_q5 * t87) + T::fmuladd(t24, t178, s_q5 * t125);
+    let t185 = T::fmuladd(c_q5, t129, t32);
     let t186 = p.l5 * t185;
-    let t187 = c_q5 * t131 - s_q5 * t98;
+    let t187 = T::fmuladd(-s_q5, t98, c_q5 * t131);
     let t188 = p.l5 * t187;
-    let t189 = t9 * s_q5 - c_q5 * t133;
+    let t189 = T::fmuladd(-c_q5, t133, t9 * s_q5);
     let t190 = p.l5 * t189;
     let t191 = t19 * c_q5;
     let t192 = p.l5 * t191;
     let t193 = t27 * p.l5;
-    let t194 = t28 + c_q5 * t136;
+    let t194 = T::fmuladd(c_q5, t136, t28);
     let t195 = p.l5 * t194;
-    let t196 = c_q5 * t138 - s_q5 * t99;
+    let t196 = T::fmuladd(-s_q5, t99, c_q5 * t138);
     let t197 = p.l5 * t196;
-    let t198 = c_q5 * t140 + t11 * s_q5;
+    let t198 = T::fmuladd(t11, s_q5, c_q5 * t140);
     let t199 = p.l5 * t198;
     let t200 = t23 * c_q5;
     let t201 = p.l5 * t200;
     let t202 = t31 * p.l5;
-    let t203 = c_q5 * t143 - s_q5 * t97;
+    let t203 = T::fmuladd(-s_q5, t97, c_q5 * t143);
     let t204 = p.l5 * t203;
-    let t205 = c_q5 * t145 + t13 * s_q5;
+    let t205 = T::fmuladd(t13, s_q5, c_q5 * t145);
     let t206 = p.l5 * t205;
     let t207 = t25 * c_q5;
     let t208 = p.l5 * t207;
     let t209 = t34 * p.l5;
-    let t210 = s_q5 * t129 - t30;
-    let t211 = t26 - s_q5 * t136;
-    let t212 = c_q5 * t97 + s_q5 * t143;
-    let t213 = s_q5 * t131 + c_q5 * t98;
-    let t214 = c_q5 * t99 + s_q5 * t138;
-    let t215 = t13 * c_q5 - s_q5 * t145;
-    let t216 = s_q5 * t133 + t9 * c_q5;
-    let t217 = t11 * c_q5 - s_q5 * t140;
+    let t210 = T::fmuladd(s_q5, t129, -t30);
+    let t211 = T::fmuladd(-s_q5, t136, t26);
+    let t212 = T::fmuladd(s_q5, t143, c_q5 * t97);
+    let t213 = T::fmuladd(c_q5, t98, s_q5 * t131);
+    let t214 = T::fmuladd(s_q5, t138, c_q5 * t99);
+    let t215 = T::fmuladd(-s_q5, t145, t13 * c_q5);
+    let t216 = T::fmuladd(t9, c_q5, s_q5 * t133);
+    let t217 = T::fmuladd(-s_q5, t140, t11 * c_q5);
     let t218 = t25 * s_q5;
     let t219 = t19 * s_q5;
     let t220 = t23 * s_q5;
     let t221 = t123 * t177;
-    let t222 = dq5 * t178 + s_q5 * ddq5;
-    let t223 = c_q5 * ddq5 - dq5 * t177;
+    let t222 = T::fmuladd(s_q5, ddq5, dq5 * t178);
+    let t223 = T::fmuladd(-dq5, t177, c_q5 * ddq5);
     let t224 = t85 * t178;
-    let t225 = c_q5 * t158 - t221 - (t221 + t18 * t222)
-        - (t8 * t223 - t224 - (t224 + s_q5 * t117));
+    let t225 = T::fmuladd(c_q5, t158, -t221) - T::fmuladd(t18, t222, t221)
+        - (T::fmuladd(t8, t223, -t224) - T::fmuladd(s_q5, t117, t224));
     let t226 = p.l5 * t225;
     let t227 = t124 * t177;
     let t228 = t86 * t178;
-    let t229 = c_q5 * t162 - t227 + (t22 * t222 - t227)
-        + (t228 + s_q5 * t120 + (t228 + t10 * t223));
+    let t229 = T::fmuladd(c_q5, t162, -t227) + T::fmuladd(t22, t222, -t227)
+        + (T::fmuladd(s_q5, t120, t228) + T::fmuladd(t10, t223, t228));
     let t230 = p.l5 * t229;
     let t231 = t125 * t177;
     let t232 = t87 * t178;
-    let t233 = c_q5 * t166 - t231 - (t231 + t24 * t222)
-        - (t232 + s_q5 * t114 + (t232 + t12 * t223));
+    let t233 = T::fmuladd(c_q5, t166, -t231) - T::fmuladd(t24, t222, t231)
+        - (T::fmuladd(s_q5, t114, t232) + T::fmuladd(t12, t223, t232));
     let t234 = p.l5 * t233;
     let t235 = t87 * t177;
     let t236 = t125 * t178;
-    let t237 = c_q5 * t114 - t235 - (t235 + t12 * t222)
-        + (t236 + s_q5 * t166 + (t236 + t24 * t223));
+    let t237 = T::fmuladd(c_q5, t114, -t235) - T::fmuladd(t12, t222, t235)
+        + (T::fmuladd(s_q5, t166, t236) + T::fmuladd(t24, t223, t236));
     let t238 = t123 * t178;
     let t239 = t85 * t177;
-    let t240 = t238 + s_q5 * t158 + (t238 + t18 * t223)
-        - (c_q5 * t117 - t239 + (t8 * t222 - t239));
+    let t240 = T::fmuladd(s_q5, t158, t238) + T::fmuladd(t18, t223, t238)
+        - (T::fmuladd(c_q5, t117, -t239) + T::fmuladd(t8, t222, -t239));
     let t241 = t86 * t177;
     let t242 = t124 * t178;
-    let t243 = c_q5 * t120 - t241 - (t241 + t10 * t222)
-        + (t22 * t223 - t242 - (t242 + s_q5 * t162));
+    let t243 = T::fmuladd(c_q5, t120, -t241) - T::fmuladd(t10, t222, t241)
+        + (T::fmuladd(t22, t223, -t242) - T::fmuladd(s_q5, t162, t242));
     let t244 = s_q6 * dq6;
     let t245 = c_q6 * dq6;
-    let t246 = c_q6 * t179 - t29 * t244 + (s_q6 * t126 + t19 * t245);
-    let t247 = c_q6 * t180 + t33 * t244 + (s_q6 * t127 + t23 * t245);
-    let t248 = c_q6 * t181 - t35 * t244 + (t25 * t245 - s_q6 * t128);
-    let t249 = c_q6 * t126 - t19 * t244 - (s_q6 * t179 + t29 * t245);
-    let t250 = t33 * t245 - s_q6 * t180 + (c_q6 * t127 - t23 * t244);
-    let t251 = c_q6 * t128 + t25 * t244 + (s_q6 * t181 + t35 * t245);
-    let t252 = t40 + c_q6 * t185;
+    let t246 = T::fmuladd(-t29, t244, c_q6 * t179) + T::fmuladd(t19, t245, s_q6 * t126);
+    let t247 = T::fmuladd(t33, t244, c_q6 * t180) + T::fmuladd(t23, t245, s_q6 * t127);
+    let t248 = T::fmuladd(-t35, t244, c_q6 * t181) + T::fmuladd(-s_q6, t128, t25 * t245);
+    let t249 = T::fmuladd(-t19, t244, c_q6 * t126) - T::fmuladd(t29, t245, s_q6 * t179);
+    let t250 = T::fmuladd(-s_q6, t180, t33 * t245) + T::fmuladd(-t23, t244, c_q6 * t127);
+    let t251 = T::fmuladd(t25, t244, c_q6 * t128) + T::fmuladd(t35, t245, s_q6 * t181);
+    let t252 = T::fmuladd(c_q6, t185, t40);
     let t253 = p.l6 * t252;
-    let t254 = c_q6 * t187 + s_q6 * t148;
+    let t254 = T::fmuladd(s_q6, t148, c_q6 * t187);
     let t255 = p.l6 * t254;
-    let t256 = c_q6 * t189 + s_q6 * t151;
+    let t256 = T::fmuladd(s_q6, t151, c_q6 * t189);
     let t257 = p.l6 * t256;
-    let t258 = c_q6 * t191 + s_q6 * t136;
+    let t258 = T::fmuladd(s_q6, t136, c_q6 * t191);
     let t259 = p.l6 * t258;
     let t260 = t27 * c_q6;
     let t261 = p.l6 * t260;
     let t262 = t39 * p.l6;
-    let t263 = c_q6 * t194 - t36;
+    let t263 = T::fmuladd(c_q6, t194, -t36);
     let t264 = p.l6 * t263;
-    let t265 = c_q6 * t196 + s_q6 * t149;
+    let t265 = T::fmuladd(s_q6, t149, c_q6 * t196);
     let t266 = p.l6 * t265;
-    let t267 = c_q6 * t198 - s_q6 * t152;
+    let t267 = T::fmuladd(-s_q6, t152, c_q6 * t198);
     let t268 = p.l6 * t267;
-    let t269 = c_q6 * t200 + t22 * s_q6;
+    let t269 = T::fmuladd(t22, s_q6, c_q6 * t200);
     let t270 = p.l6 * t269;
     let t271 = t31 * c_q6;
     let t272 = p.l6 * t271;
     let t273 = t43 * p.l6;
-    let t274 = c_q6 * t203 - s_q6 * t150;
+    let t274 = T::fmuladd(-s_q6, t150, c_q6 * t203);
     let t275 = p.l6 * t274;
-    let t276 = s_q6 * t153 - c_q6 * t205;
+    let t276 = T::fmuladd(-c_q6, t205, s_q6 * t153);
     let t277 = p.l6 * t276;
-    let t278 = c_q6 * t207 - t24 * s_q6;
+    let t278 = T::fmuladd(-t24, s_q6, c_q6 * t207);
     let t279 = p.l6 * t278;
     let t280 = t34 * c_q6;
     let t281 = p.l6 * t280;
     let t282 = t45 * p.l6;
     let t283 = t179 * t244;
-    let t284 = dq6 * t245 + s_q6 * ddq6;
+    let t284 = T::fmuladd(s_q6, ddq6, dq6 * t245);
     let t285 = t126 * t245;
-    let t286 = c_q6 * ddq6 - dq6 * t244;
-    let t287 = c_q6 * t225 - t283 - (t283 + t29 * t284)
-        + (t285 + s_q6 * t170 + (t285 + t19 * t286));
+    let t286 = T::fmuladd(-dq6, t244, c_q6 * ddq6);
+    let t287 = T::fmuladd(c_q6, t225, -t283) - T::fmuladd(t29, t284, t283)
+        + (T::fmuladd(s_q6, t170, t285) + T::fmuladd(t19, t286, t285));
     let t288 = p.l6 * t287;
     let t289 = t180 * t244;
     let t290 = t127 * t245;
-    let t291 = c_q6 * t229 - t289 + (t33 * t284 - t289)
-        + (t290 + s_q6 * t173 + (t290 + t23 * t286));
+    let t291 = T::fmuladd(c_q6, t229, -t289) + T::fmuladd(t33, t284, -t289)
+        + (T::fmuladd(s_q6, t173, t290) + T::fmuladd(t23, t286, t290));
     let t292 = p.l6 * t291;
     let t293 = t181 * t244;
     let t294 = t128 * t245;
-    let t295 = c_q6 * t233 - t293 - (t293 + t35 * t284)
-        + (t25 * t286 - t294 - (t294 + s_q6 * t176));
+    let t295 = T::fmuladd(c_q6, t233, -t293) - T::fmuladd(t35, t284, t293)
+        + (T::fmuladd(t25, t286, -t294) - T::fmuladd(s_q6, t176, t294));
     let t296 = p.l6 * t295;
     let t297 = t126 * t244;
     let t298 = t179 * t245;
@@ -8734,46 +11872,46 @@ pub fn contribution_link7<T: crate::Real>(
     let t302 = t181 * t245;
     let t303 = s_q7 * dq7;
     let t304 = c_q7 * dq7;
-    let t305 = c_q7 * t246 - t37 * t303 - (s_q7 * t182 + t27 * t304);
-    let t306 = c_q7 * t247 + t41 * t303 + (s_q7 * t183 + t31 * t304);
-    let t307 = c_q7 * t248 - t44 * t303 - (s_q7 * t184 + t34 * t304);
-    let t308 = c_q7 * t182 - t27 * t303 + (s_q7 * t246 + t37 * t304);
-    let t309 = c_q7 * t183 - t31 * t303 + (t41 * t304 - s_q7 * t247);
-    let t310 = c_q7 * t184 - t34 * t303 + (s_q7 * t248 + t44 * t304);
-    let t311 = t45 * t307 + (t39 * t305 + t43 * t306);
-    let t312 = t46 * t249 - t48 * t250 - t50 * t251;
-    let t313 = t51 * t310 + (t47 * t308 + t49 * t309);
-    let t314 = c_q7 * t252 - s_q7 * t210;
-    let t315 = c_q7 * t254 - s_q7 * t213;
-    let t316 = c_q7 * t256 + s_q7 * t216;
-    let t317 = c_q7 * t258 - s_q7 * t219;
-    let t318 = c_q7 * t260 + t29 * s_q7;
+    let t305 = T::fmuladd(-t37, t303, c_q7 * t246) - T::fmuladd(t27, t304, s_q7 * t182);
+    let t306 = T::fmuladd(t41, t303, c_q7 * t247) + T::fmuladd(t31, t304, s_q7 * t183);
+    let t307 = T::fmuladd(-t44, t303, c_q7 * t248) - T::fmuladd(t34, t304, s_q7 * t184);
+    let t308 = T::fmuladd(-t27, t303, c_q7 * t182) + T::fmuladd(t37, t304, s_q7 * t246);
+    let t309 = T::fmuladd(-t31, t303, c_q7 * t183) + T::fmuladd(-s_q7, t247, t41 * t304);
+    let t310 = T::fmuladd(-t34, t303, c_q7 * t184) + T::fmuladd(t44, t304, s_q7 * t248);
+    let t311 = T::fmuladd(t45, t307, T::fmuladd(t43, t306, t39 * t305));
+    let t312 = T::fmuladd(-t50, t251, T::fmuladd(-t48, t250, t46 * t249));
+    let t313 = T::fmuladd(t51, t310, T::fmuladd(t49, t309, t47 * t308));
+    let t314 = T::fmuladd(-s_q7, t210, c_q7 * t252);
+    let t315 = T::fmuladd(-s_q7, t213, c_q7 * t254);
+    let t316 = T::fmuladd(s_q7, t216, c_q7 * t256);
+    let t317 = T::fmuladd(-s_q7, t219, c_q7 * t258);
+    let t318 = T::fmuladd(t29, s_q7, c_q7 * t260);
     let t319 = t39 * c_q7;
-    let t320 = c_q7 * t263 + s_q7 * t211;
-    let t321 = c_q7 * t265 - s_q7 * t214;
-    let t322 = c_q7 * t267 + s_q7 * t217;
-    let t323 = c_q7 * t269 - s_q7 * t220;
-    let t324 = c_q7 * t271 + t33 * s_q7;
+    let t320 = T::fmuladd(s_q7, t211, c_q7 * t263);
+    let t321 = T::fmuladd(-s_q7, t214, c_q7 * t265);
+    let t322 = T::fmuladd(s_q7, t217, c_q7 * t267);
+    let t323 = T::fmuladd(-s_q7, t220, c_q7 * t269);
+    let t324 = T::fmuladd(t33, s_q7, c_q7 * t271);
     let t325 = t43 * c_q7;
-    let t326 = c_q7 * t274 - s_q7 * t212;
-    let t327 = c_q7 * t276 - s_q7 * t215;
-    let t328 = c_q7 * t278 - s_q7 * t218;
-    let t329 = c_q7 * t280 + t35 * s_q7;
+    let t326 = T::fmuladd(-s_q7, t212, c_q7 * t274);
+    let t327 = T::fmuladd(-s_q7, t215, c_q7 * t276);
+    let t328 = T::fmuladd(-s_q7, t218, c_q7 * t278);
+    let t329 = T::fmuladd(t35, s_q7, c_q7 * t280);
     let t330 = t45 * c_q7;
     let t331 = t246 * t303;
-    let t332 = dq7 * t304 + s_q7 * ddq7;
+    let t332 = T::fmuladd(s_q7, ddq7, dq7 * t304);
     let t333 = t182 * t304;
-    let t334 = c_q7 * ddq7 - dq7 * t303;
-    let t335 = c_q7 * t287 - t331 - (t331 + t37 * t332)
-        - (t333 + s_q7 * t240 + (t333 + t27 * t334));
+    let t334 = T::fmuladd(-dq7, t303, c_q7 * ddq7);
+    let t335 = T::fmuladd(c_q7, t287, -t331) - T::fmuladd(t37, t332, t331)
+        - (T::fmuladd(s_q7, t240, t333) + T::fmuladd(t27, t334, t333));
     let t336 = t247 * t303;
     let t337 = t183 * t304;
-    let t338 = c_q7 * t291 - t336 + (t41 * t332 - t336)
-        + (t337 + s_q7 * t243 + (t337 + t31 * t334));
+    let t338 = T::fmuladd(c_q7, t291, -t336) + T::fmuladd(t41, t332, -t336)
+        + (T::fmuladd(s_q7, t243, t337) + T::fmuladd(t31, t334, t337));
     let t339 = t248 * t303;
     let t340 = t184 * t304;
-    let t341 = c_q7 * t295 - t339 - (t339 + t44 * t332)
-        - (t340 + s_q7 * t237 + (t340 + t34 * t334));
+    let t341 = T::fmuladd(c_q7, t295, -t339) - T::fmuladd(t44, t332, t339)
+        - (T::fmuladd(s_q7, t237, t340) + T::fmuladd(t34, t334, t340));
     let t342 = t184 * t303;
     let t343 = t248 * t304;
     let t344 = t182 * t303;
@@ -8781,116 +11919,339 @@ pub fn contribution_link7<T: crate::Real>(
     let t346 = t183 * t303;
     let t347 = t247 * t304;
     let t348 = p.m7
-        * (t105 + (t70 + (t55 + t55 + t70) + t105) - t159 - t159 - t226 - t226 - t288
-            - t288 - p.l7 * t335);
+        * T::fmuladd(
+            -p.l7,
+            t335,
+            t105 + (t70 + (t55 + t55 + t70) + t105) - t159 - t159 - t226 - t226 - t288
+                - t288,
+        );
     let t349 = p.m7
-        * (t296 + (t234 + (t167 + (t112 + (t75 + t75 + t112) + t167) + t234) + t296)
-            + p.l7 * t341);
+        * T::fmuladd(
+            p.l7,
+            t341,
+            t296 + (t234 + (t167 + (t112 + (t75 + t75 + t112) + t167) + t234) + t296),
+        );
     let t350 = t311 * p.ixx7;
     let t351 = t312 * p.iyy7;
     let t352 = t313 * p.izz7;
-    let t353 = (t249 * t308
-        + t46
-            * (c_q6 * t170 - t297 - (t297 + t19 * t284)
-                - (t298 + s_q6 * t225 + (t298 + t29 * t286)))
-        - (t250 * t309
-            + t48
-                * (t33 * t286 - t299 - (t299 + s_q6 * t229)
-                    + (c_q6 * t173 - t300 - (t300 + t23 * t284))))
-        - (t251 * t310
-            + t50
-                * (c_q6 * t176 - t301 + (t25 * t284 - t301)
-                    + (t302 + s_q6 * t233 + (t302 + t35 * t286))))) * p.iyy7
-        + (t313 * t350 - t311 * t352);
-    let t354 = p.m7
-        * (t292
-            + (t230 + (t163 + (t109 + (t73 + (t57 + t57 + t73) + t109) + t163) + t230)
-                + t292) + p.l7 * t338) + p.g * p.m7;
+    let t353 = T::fmuladd(
+        T::fmuladd(
+            t46,
+            T::fmuladd(c_q6, t170, -t297) - T::fmuladd(t19, t284, t297)
+                - (T::fmuladd(s_q6, t225, t298) + T::fmuladd(t29, t286, t298)),
+            t249 * t308,
+        )
+            - T::fmuladd(
+                t48,
+                T::fmuladd(t33, t286, -t299) - T::fmuladd(s_q6, t229, t299)
+                    + (T::fmuladd(c_q6, t173, -t300) - T::fmuladd(t23, t284, t300)),
+                t250 * t309,
+            )
+            - T::fmuladd(
+                t50,
+                T::fmuladd(c_q6, t176, -t301) + T::fmuladd(t25, t284, -t301)
+                    + (T::fmuladd(s_q6, t233, t302) + T::fmuladd(t35, t286, t302)),
+                t251 * t310,
+            ),
+        p.iyy7,
+        T::fmuladd(-t311, t352, t313 * t350),
+    );
+    let t354 = T::fmuladd(
+        p.g,
+        p.m7,
+        p.m7
+            * T::fmuladd(
+                p.l7,
+                t338,
+                t292
+                    + (t230
+                        + (t163 + (t109 + (t73 + (t57 + t57 + t73) + t109) + t163)
+                            + t230) + t292),
+            ),
+    );
     let t355 = tau7
-        - ((t307 * t310
-            + t51
-                * (c_q7 * t237 - t342 - (t342 + t34 * t332)
-                    + (t343 + s_q7 * t295 + (t343 + t44 * t334)))
-            + (t305 * t308
-                + t47
-                    * (c_q7 * t240 - t344 - (t344 + t27 * t332)
-                        + (t345 + s_q7 * t287 + (t345 + t37 * t334)))
-                + (t49
-                    * (c_q7 * t243 - t346 - (t346 + t31 * t332)
-                        + (t41 * t334 - t347 - (t347 + s_q7 * t291))) - t306 * t309)))
-            * p.izz7 + (t311 * t351 - t312 * t350));
+        - T::fmuladd(
+            T::fmuladd(
+                t51,
+                T::fmuladd(c_q7, t237, -t342) - T::fmuladd(t34, t332, t342)
+                    + (T::fmuladd(s_q7, t295, t343) + T::fmuladd(t44, t334, t343)),
+                t307 * t310,
+            )
+                + (T::fmuladd(
+                    t47,
+                    T::fmuladd(c_q7, t240, -t344) - T::fmuladd(t27, t332, t344)
+                        + (T::fmuladd(s_q7, t287, t345) + T::fmuladd(t37, t334, t345)),
+                    t305 * t308,
+                )
+                    + T::fmuladd(
+                        -t306,
+                        t309,
+                        t49
+                            * (T::fmuladd(c_q7, t243, -t346)
+                                - T::fmuladd(t31, t332, t346)
+                                + (T::fmuladd(t41, t334, -t347)
+                                    - T::fmuladd(s_q7, t291, t347))),
+                    )),
+            p.izz7,
+            T::fmuladd(-t312, t350, t311 * t351),
+        );
     let t356 = tau8
-        + ((t45 * t341 - t251 * t307
-            + (t249 * t305 + t39 * t335 + (t250 * t306 + t43 * t338))) * p.ixx7
-            + (t312 * t352 - t313 * t351));
+        + T::fmuladd(
+            T::fmuladd(-t251, t307, t45 * t341)
+                + (T::fmuladd(t39, t335, t249 * t305)
+                    + T::fmuladd(t43, t338, t250 * t306)),
+            p.ixx7,
+            T::fmuladd(-t313, t351, t312 * t352),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t47 * (c_q7 * t210 + s_q7 * t252) + t49 * (c_q7 * t211 - s_q7 * t263))
-                    * t355
-                    - ((t46 * (t42 - s_q6 * t185) + t48 * (t38 + s_q6 * t194)) * t353
-                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t130 - t130 - t186 - t186
-                            - t253 - t253 - p.l7 * t314) * t348
-                            + (t264
-                                + (t195
-                                    + (t137 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t137) + t195)
-                                    + t264) + p.l7 * t320) * t354
-                            + (t39 * t314 + t43 * t320) * t356)),
-                (t51 * (c_q7 * t212 + s_q7 * t274)
-                    + (t47 * (c_q7 * t213 + s_q7 * t254)
-                        - t49 * (c_q7 * t214 + s_q7 * t265))) * t355
-                    + ((t255
-                        + (t188 + (t132 + (t89 + (t64 + t64 + t89) + t132) + t188)
-                            + t255) + p.l7 * t315) * t348
-                        - (t266
-                            + (t197 + (t139 + (t92 + (t65 + t65 + t92) + t139) + t197)
-                                + t266) + p.l7 * t321) * t354
-                        - (t275
-                            + (t204 + (t144 + (t95 + (t66 + t66 + t95) + t144) + t204)
-                                + t275) + p.l7 * t326) * t349
-                        - (t45 * t326 + (t39 * t315 + t43 * t321)) * t356
-                        - (t46 * (c_q6 * t148 - s_q6 * t187)
-                            - t48 * (c_q6 * t149 - s_q6 * t196)
-                            - t50 * (c_q6 * t150 + s_q6 * t203)) * t353),
-                (t51 * (c_q7 * t215 + s_q7 * t276)
-                    + (t47 * (s_q7 * t256 - c_q7 * t216)
-                        + t49 * (c_q7 * t217 - s_q7 * t267))) * t355
-                    - ((t46 * (c_q6 * t151 - s_q6 * t189)
-                        + t48 * (s_q6 * t198 + c_q6 * t152)
-                        + t50 * (c_q6 * t153 + s_q6 * t205)) * t353
-                        + ((t277 + (t277 - (t206 + (t146 + (t96 + t96 + t146) + t206)))
-                            + p.l7 * t327) * t349
-                            + ((t134 + (t90 + t90 + t134) - t190 - t190 - t257 - t257
-                                - p.l7 * t316) * t348
-                                + (t268 + (t199 + (t141 + (t93 + t93 + t141) + t199) + t268)
-                                    + p.l7 * t322) * t354)
-                            + (t45 * t327 + (t39 * t316 + t43 * t322)) * t356)),
-                (t51 * (c_q7 * t218 + s_q7 * t278)
-                    + (t47 * (c_q7 * t219 + s_q7 * t258)
-                        - t49 * (c_q7 * t220 + s_q7 * t269))) * t355
-                    + ((t259 + (t192 + (t135 + t135 + t192) + t259) + p.l7 * t317) * t348
-                        - (t270 + (t201 + (t142 + t142 + t201) + t270) + p.l7 * t323)
-                            * t354
-                        - (t279 + (t208 + (t147 + t147 + t208) + t279) + p.l7 * t328)
-                            * t349 - (t45 * t328 + (t39 * t317 + t43 * t323)) * t356
-                        - (t46 * (c_q6 * t136 - s_q6 * t191)
-                            - t48 * (t22 * c_q6 - s_q6 * t200)
-                            - t50 * (t24 * c_q6 + s_q6 * t207)) * t353),
-                (t51 * (t35 * c_q7 - s_q7 * t280)
-                    + (t47 * (t29 * c_q7 - s_q7 * t260)
-                        + t49 * (t33 * c_q7 - s_q7 * t271))) * t355
-                    + ((t281 + (t209 + t209 + t281) + p.l7 * t329) * t349
-                        - ((t261 + (t193 + t193 + t261) + p.l7 * t318) * t348
-                            + (t272 + (t202 + t202 + t272) + p.l7 * t324) * t354)
-                        - (t43 * t324 - t39 * t318 - t45 * t329) * t356
-                        - (t46 * (t27 * s_q6) + t48 * (t31 * s_q6) + t50 * (t34 * s_q6))
-                            * t353),
-                (t37 * t46 + t41 * t48 + t44 * t50) * t353
-                    + ((t262 + t262 + p.l7 * t319) * t348
-                        - (t273 + t273 + p.l7 * t325) * t354
-                        - (t282 + t282 + p.l7 * t330) * t349
-                        - (t45 * t330 + (t39 * t319 + t43 * t325)) * t356),
-                t355 + (t50 * p.l7 * t349 - (t46 * p.l7 * t348 + t48 * p.l7 * t354)),
+                T::fmuladd(
+                    T::fmuladd(
+                        t49,
+                        T::fmuladd(-s_q7, t263, c_q7 * t211),
+                        t47 * T::fmuladd(s_q7, t252, c_q7 * t210),
+                    ),
+                    t355,
+                    -T::fmuladd(
+                        T::fmuladd(
+                            t48,
+                            T::fmuladd(s_q6, t194, t38),
+                            t46 * T::fmuladd(-s_q6, t185, t42),
+                        ),
+                        t353,
+                        T::fmuladd(
+                            T::fmuladd(t43, t320, t39 * t314),
+                            t356,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l7,
+                                    t320,
+                                    t264
+                                        + (t195
+                                            + (t137 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t137) + t195)
+                                            + t264),
+                                ),
+                                t354,
+                                T::fmuladd(
+                                    -p.l7,
+                                    t314,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t130 - t130 - t186
+                                        - t186 - t253 - t253,
+                                ) * t348,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t51,
+                        T::fmuladd(s_q7, t274, c_q7 * t212),
+                        T::fmuladd(
+                            -t49,
+                            T::fmuladd(s_q7, t265, c_q7 * t214),
+                            t47 * T::fmuladd(s_q7, t254, c_q7 * t213),
+                        ),
+                    ),
+                    t355,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t50,
+                            T::fmuladd(s_q6, t203, c_q6 * t150),
+                            T::fmuladd(
+                                -t48,
+                                T::fmuladd(-s_q6, t196, c_q6 * t149),
+                                t46 * T::fmuladd(-s_q6, t187, c_q6 * t148),
+                            ),
+                        ),
+                        t353,
+                        T::fmuladd(
+                            -T::fmuladd(t45, t326, T::fmuladd(t43, t321, t39 * t315)),
+                            t356,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l7,
+                                    t326,
+                                    t275
+                                        + (t204 + (t144 + (t95 + (t66 + t66 + t95) + t144) + t204)
+                                            + t275),
+                                ),
+                                t349,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l7,
+                                        t321,
+                                        t266
+                                            + (t197 + (t139 + (t92 + (t65 + t65 + t92) + t139) + t197)
+                                                + t266),
+                                    ),
+                                    t354,
+                                    T::fmuladd(
+                                        p.l7,
+                                        t315,
+                                        t255
+                                            + (t188 + (t132 + (t89 + (t64 + t64 + t89) + t132) + t188)
+                                                + t255),
+                                    ) * t348,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t51,
+                        T::fmuladd(s_q7, t276, c_q7 * t215),
+                        T::fmuladd(
+                            t49,
+                            T::fmuladd(-s_q7, t267, c_q7 * t217),
+                            t47 * T::fmuladd(-c_q7, t216, s_q7 * t256),
+                        ),
+                    ),
+                    t355,
+                    -T::fmuladd(
+                        T::fmuladd(
+                            t50,
+                            T::fmuladd(s_q6, t205, c_q6 * t153),
+                            T::fmuladd(
+                                t48,
+                                T::fmuladd(c_q6, t152, s_q6 * t198),
+                                t46 * T::fmuladd(-s_q6, t189, c_q6 * t151),
+                            ),
+                        ),
+                        t353,
+                        T::fmuladd(
+                            T::fmuladd(t45, t327, T::fmuladd(t43, t322, t39 * t316)),
+                            t356,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l7,
+                                    t327,
+                                    t277 + (t277 - (t206 + (t146 + (t96 + t96 + t146) + t206))),
+                                ),
+                                t349,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        p.l7,
+                                        t322,
+                                        t268 + (t199 + (t141 + (t93 + t93 + t141) + t199) + t268),
+                                    ),
+                                    t354,
+                                    T::fmuladd(
+                                        -p.l7,
+                                        t316,
+                                        t134 + (t90 + t90 + t134) - t190 - t190 - t257 - t257,
+                                    ) * t348,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t51,
+                        T::fmuladd(s_q7, t278, c_q7 * t218),
+                        T::fmuladd(
+                            -t49,
+                            T::fmuladd(s_q7, t269, c_q7 * t220),
+                            t47 * T::fmuladd(s_q7, t258, c_q7 * t219),
+                        ),
+                    ),
+                    t355,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t50,
+                            T::fmuladd(s_q6, t207, t24 * c_q6),
+                            T::fmuladd(
+                                -t48,
+                                T::fmuladd(-s_q6, t200, t22 * c_q6),
+                                t46 * T::fmuladd(-s_q6, t191, c_q6 * t136),
+                            ),
+                        ),
+                        t353,
+                        T::fmuladd(
+                            -T::fmuladd(t45, t328, T::fmuladd(t43, t323, t39 * t317)),
+                            t356,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l7,
+                                    t328,
+                                    t279 + (t208 + (t147 + t147 + t208) + t279),
+                                ),
+                                t349,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l7,
+                                        t323,
+                                        t270 + (t201 + (t142 + t142 + t201) + t270),
+                                    ),
+                                    t354,
+                                    T::fmuladd(
+                                        p.l7,
+                                        t317,
+                                        t259 + (t192 + (t135 + t135 + t192) + t259),
+                                    ) * t348,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t51,
+                        T::fmuladd(-s_q7, t280, t35 * c_q7),
+                        T::fmuladd(
+                            t49,
+                            T::fmuladd(-s_q7, t271, t33 * c_q7),
+                            t47 * T::fmuladd(-s_q7, t260, t29 * c_q7),
+                        ),
+                    ),
+                    t355,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t50,
+                            t34 * s_q6,
+                            T::fmuladd(t48, t31 * s_q6, t46 * (t27 * s_q6)),
+                        ),
+                        t353,
+                        T::fmuladd(
+                            -T::fmuladd(-t45, t329, T::fmuladd(-t39, t318, t43 * t324)),
+                            t356,
+                            T::fmuladd(
+                                T::fmuladd(p.l7, t329, t281 + (t209 + t209 + t281)),
+                                t349,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l7, t324, t272 + (t202 + t202 + t272)),
+                                    t354,
+                                    T::fmuladd(p.l7, t318, t261 + (t193 + t193 + t261)) * t348,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(t44, t50, T::fmuladd(t41, t48, t37 * t46)),
+                    t353,
+                    T::fmuladd(
+                        -T::fmuladd(t45, t330, T::fmuladd(t43, t325, t39 * t319)),
+                        t356,
+                        T::fmuladd(
+                            -T::fmuladd(p.l7, t330, t282 + t282),
+                            t349,
+                            T::fmuladd(
+                                -T::fmuladd(p.l7, t325, t273 + t273),
+                                t354,
+                                T::fmuladd(p.l7, t319, t262 + t262) * t348,
+                            ),
+                        ),
+                    ),
+                ),
+                t355
+                    + T::fmuladd(
+                        t50 * p.l7,
+                        t349,
+                        -T::fmuladd(t48 * p.l7, t354, t46 * p.l7 * t348),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -8911,108 +12272,120 @@ pub fn contribution_link8<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
     let t6 = t2 * p.l2;
     let t7 = t4 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = c_q1 * c_q3 - t2 * s_q3;
-    let t9 = c_q1 * s_q3 + t2 * c_q3;
-    let t10 = s_q1 * c_q3 + t4 * s_q3;
-    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
     let t14 = t9 * p.l3;
     let t15 = t11 * p.l3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t16 = t9 * c_q4;
     let t17 = t3 * s_q4;
     let t18 = t17 - t16;
-    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
     let t20 = t11 * c_q4;
     let t21 = t5 * s_q4;
     let t22 = t20 - t21;
-    let t23 = t11 * s_q4 + t5 * c_q4;
-    let t24 = t13 * c_q4 + c_q2 * s_q4;
-    let t25 = c_q2 * c_q4 - t13 * s_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
     let t26 = t8 * c_q5;
-    let t27 = t26 + t18 * s_q5;
+    let t27 = T::fmuladd(t18, s_q5, t26);
     let t28 = t8 * s_q5;
-    let t29 = t18 * c_q5 - t28;
+    let t29 = T::fmuladd(t18, c_q5, -t28);
     let t30 = t10 * c_q5;
-    let t31 = t30 + t22 * s_q5;
+    let t31 = T::fmuladd(t22, s_q5, t30);
     let t32 = t10 * s_q5;
-    let t33 = t22 * c_q5 - t32;
-    let t34 = t12 * c_q5 + t24 * s_q5;
-    let t35 = t24 * c_q5 - t12 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t33 = T::fmuladd(t22, c_q5, -t32);
+    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
     let t36 = t19 * s_q6;
-    let t37 = t29 * c_q6 + t36;
+    let t37 = T::fmuladd(t29, c_q6, t36);
     let t38 = t19 * c_q6;
-    let t39 = t38 - t29 * s_q6;
+    let t39 = T::fmuladd(-t29, s_q6, t38);
     let t40 = t23 * s_q6;
-    let t41 = t33 * c_q6 - t40;
+    let t41 = T::fmuladd(t33, c_q6, -t40);
     let t42 = t23 * c_q6;
-    let t43 = t33 * s_q6 + t42;
-    let t44 = t35 * c_q6 + t25 * s_q6;
-    let t45 = t25 * c_q6 - t35 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t46 = t27 * c_q7 + t37 * s_q7;
-    let t47 = t37 * c_q7 - t27 * s_q7;
-    let t48 = t31 * c_q7 + t41 * s_q7;
-    let t49 = t41 * c_q7 - t31 * s_q7;
-    let t50 = t34 * c_q7 + t44 * s_q7;
-    let t51 = t44 * c_q7 - t34 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t52 = t47 * c_q8 + t39 * s_q8;
-    let t53 = t39 * c_q8 - t47 * s_q8;
-    let t54 = t49 * c_q8 - t43 * s_q8;
-    let t55 = t49 * s_q8 + t43 * c_q8;
-    let t56 = t51 * c_q8 + t45 * s_q8;
-    let t57 = t45 * c_q8 - t51 * s_q8;
+    let t43 = T::fmuladd(t33, s_q6, t42);
+    let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
+    let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
+    let t46 = T::fmuladd(t37, s_q7, t27 * c_q7);
+    let t47 = T::fmuladd(-t27, s_q7, t37 * c_q7);
+    let t48 = T::fmuladd(t41, s_q7, t31 * c_q7);
+    let t49 = T::fmuladd(-t31, s_q7, t41 * c_q7);
+    let t50 = T::fmuladd(t44, s_q7, t34 * c_q7);
+    let t51 = T::fmuladd(-t34, s_q7, t44 * c_q7);
+    let t52 = T::fmuladd(t39, s_q8, t47 * c_q8);
+    let t53 = T::fmuladd(-t47, s_q8, t39 * c_q8);
+    let t54 = T::fmuladd(-t43, s_q8, t49 * c_q8);
+    let t55 = T::fmuladd(t43, c_q8, t49 * s_q8);
+    let t56 = T::fmuladd(t45, s_q8, t51 * c_q8);
+    let t57 = T::fmuladd(-t51, s_q8, t45 * c_q8);
     let t58 = c_q1 * dq1;
     let t59 = s_q1 * dq1;
-    let t60 = c_q1 * ddq1 - dq1 * t59;
+    let t60 = T::fmuladd(-dq1, t59, c_q1 * ddq1);
     let t61 = p.l1 * t60;
-    let t62 = dq1 * t58 + s_q1 * ddq1;
+    let t62 = T::fmuladd(s_q1, ddq1, dq1 * t58);
     let t63 = p.l1 * t62;
     let t64 = s_q2 * dq2;
-    let t65 = c_q2 * t58 - s_q1 * t64;
-    let t66 = c_q2 * t59 + c_q1 * t64;
+    let t65 = T::fmuladd(-s_q1, t64, c_q2 * t58);
+    let t66 = T::fmuladd(c_q1, t64, c_q2 * t59);
     let t67 = c_q2 * dq2;
-    let t68 = s_q2 * t58 + s_q1 * t67;
-    let t69 = c_q1 * t67 - s_q2 * t59;
+    let t68 = T::fmuladd(s_q1, t67, s_q2 * t58);
+    let t69 = T::fmuladd(-s_q2, t59, c_q1 * t67);
     let t70 = t3 * p.l2;
     let t71 = t5 * p.l2;
     let t72 = c_q2 * p.l2;
     let t73 = t58 * t64;
-    let t74 = dq2 * t67 + s_q2 * ddq2;
-    let t75 = c_q2 * t60 - t73 - (t73 + s_q1 * t74);
+    let t74 = T::fmuladd(s_q2, ddq2, dq2 * t67);
+    let t75 = T::fmuladd(c_q2, t60, -t73) - T::fmuladd(s_q1, t74, t73);
     let t76 = p.l2 * t75;
     let t77 = t59 * t64;
-    let t78 = c_q2 * t62 - t77 + (c_q1 * t74 - t77);
+    let t78 = T::fmuladd(c_q2, t62, -t77) + T::fmuladd(c_q1, t74, -t77);
     let t79 = p.l2 * t78;
-    let t80 = c_q2 * ddq2 - dq2 * t64;
+    let t80 = T::fmuladd(-dq2, t64, c_q2 * ddq2);
     let t81 = p.l2 * t80;
     let t82 = t58 * t67;
-    let t83 = t82 + s_q2 * t60 + (t82 + s_q1 * t80);
+    let t83 = T::fmuladd(s_q2, t60, t82) + T::fmuladd(s_q1, t80, t82);
     let t84 = t59 * t67;
-    let t85 = c_q1 * t80 - t84 - (t84 + s_q2 * t62);
+    let t85 = T::fmuladd(c_q1, t80, -t84) - T::fmuladd(s_q2, t62, t84);
     let t86 = c_q3 * dq3;
     let t87 = s_q3 * dq3;
-    let t88 = c_q1 * t86 - s_q3 * t59 + (c_q3 * t65 - t2 * t87);
-    let t89 = c_q3 * t66 + t4 * t87 + (s_q3 * t58 + s_q1 * t86);
-    let t90 = c_q3 * t67 - s_q2 * t87;
-    let t91 = c_q3 * t59 + c_q1 * t87 + (s_q3 * t65 + t2 * t86);
-    let t92 = c_q3 * t58 - s_q1 * t87 + (t4 * t86 - s_q3 * t66);
-    let t93 = s_q3 * t67 + s_q2 * t86;
+    let t88 = T::fmuladd(-s_q3, t59, c_q1 * t86) + T::fmuladd(-t2, t87, c_q3 * t65);
+    let t89 = T::fmuladd(t4, t87, c_q3 * t66) + T::fmuladd(s_q1, t86, s_q3 * t58);
+    let t90 = T::fmuladd(-s_q2, t87, c_q3 * t67);
+    let t91 = T::fmuladd(c_q1, t87, c_q3 * t59) + T::fmuladd(t2, t86, s_q3 * t65);
+    let t92 = T::fmuladd(-s_q1, t87, c_q3 * t58) + T::fmuladd(-s_q3, t66, t4 * t86);
+    let t93 = T::fmuladd(s_q2, t86, s_q3 * t67);
     let t94 = t3 * c_q3;
     let t95 = p.l3 * t94;
     let t96 = t8 * p.l3;
@@ -9025,309 +12398,309 @@ pub fn contribution_link8<T: crate::Real>(
     let t103 = c_q2 * s_q3;
     let t104 = t3 * s_q3;
     let t105 = t5 * s_q3;
-    let t106 = c_q3 * ddq3 - dq3 * t87;
+    let t106 = T::fmuladd(-dq3, t87, c_q3 * ddq3);
     let t107 = t59 * t86;
     let t108 = t65 * t87;
-    let t109 = dq3 * t86 + s_q3 * ddq3;
-    let t110 = c_q1 * t106 - t107 - (t107 + s_q3 * t62)
-        + (c_q3 * t75 - t108 - (t108 + t2 * t109));
+    let t109 = T::fmuladd(s_q3, ddq3, dq3 * t86);
+    let t110 = T::fmuladd(c_q1, t106, -t107) - T::fmuladd(s_q3, t62, t107)
+        + (T::fmuladd(c_q3, t75, -t108) - T::fmuladd(t2, t109, t108));
     let t111 = p.l3 * t110;
     let t112 = t66 * t87;
     let t113 = t58 * t86;
-    let t114 = c_q3 * t78 - t112 + (t4 * t109 - t112)
-        + (t113 + s_q3 * t60 + (t113 + s_q1 * t106));
+    let t114 = T::fmuladd(c_q3, t78, -t112) + T::fmuladd(t4, t109, -t112)
+        + (T::fmuladd(s_q3, t60, t113) + T::fmuladd(s_q1, t106, t113));
     let t115 = p.l3 * t114;
     let t116 = t67 * t87;
-    let t117 = c_q3 * t80 - t116 - (t116 + s_q2 * t109);
+    let t117 = T::fmuladd(c_q3, t80, -t116) - T::fmuladd(s_q2, t109, t116);
     let t118 = p.l3 * t117;
     let t119 = t67 * t86;
-    let t120 = t119 + s_q3 * t80 + (t119 + s_q2 * t106);
+    let t120 = T::fmuladd(s_q3, t80, t119) + T::fmuladd(s_q2, t106, t119);
     let t121 = t59 * t87;
     let t122 = t65 * t86;
-    let t123 = c_q3 * t62 - t121 + (c_q1 * t109 - t121)
-        + (t122 + s_q3 * t75 + (t122 + t2 * t106));
+    let t123 = T::fmuladd(c_q3, t62, -t121) + T::fmuladd(c_q1, t109, -t121)
+        + (T::fmuladd(s_q3, t75, t122) + T::fmuladd(t2, t106, t122));
     let t124 = t58 * t87;
     let t125 = t66 * t86;
-    let t126 = c_q3 * t60 - t124 - (t124 + s_q1 * t109)
-        + (t4 * t106 - t125 - (t125 + s_q3 * t78));
+    let t126 = T::fmuladd(c_q3, t60, -t124) - T::fmuladd(s_q1, t109, t124)
+        + (T::fmuladd(t4, t106, -t125) - T::fmuladd(s_q3, t78, t125));
     let t127 = c_q4 * dq4;
     let t128 = s_q4 * dq4;
-    let t129 = s_q4 * t68 + t3 * t127 - (c_q4 * t88 - t9 * t128);
-    let t130 = c_q4 * t89 + t11 * t128 + (s_q4 * t69 + t5 * t127);
-    let t131 = c_q4 * t90 - t13 * t128 + (c_q2 * t127 - s_q4 * t64);
-    let t132 = s_q4 * t88 + t9 * t127 + (c_q4 * t68 - t3 * t128);
-    let t133 = t11 * t127 - s_q4 * t89 + (c_q4 * t69 - t5 * t128);
-    let t134 = c_q4 * t64 + c_q2 * t128 + (s_q4 * t90 + t13 * t127);
+    let t129 = T::fmuladd(t3, t127, s_q4 * t68) - T::fmuladd(-t9, t128, c_q4 * t88);
+    let t130 = T::fmuladd(t11, t128, c_q4 * t89) + T::fmuladd(t5, t127, s_q4 * t69);
+    let t131 = T::fmuladd(-t13, t128, c_q4 * t90) + T::fmuladd(-s_q4, t64, c_q2 * t127);
+    let t132 = T::fmuladd(t9, t127, s_q4 * t88) + T::fmuladd(-t3, t128, c_q4 * t68);
+    let t133 = T::fmuladd(-s_q4, t89, t11 * t127) + T::fmuladd(-t5, t128, c_q4 * t69);
+    let t134 = T::fmuladd(c_q2, t128, c_q4 * t64) + T::fmuladd(t13, t127, s_q4 * t90);
     let t135 = t21 - t20;
     let t136 = p.l4 * t135;
-    let t137 = t2 * s_q4 + c_q4 * t94;
+    let t137 = T::fmuladd(c_q4, t94, t2 * s_q4);
     let t138 = p.l4 * t137;
     let t139 = t8 * c_q4;
     let t140 = p.l4 * t139;
     let t141 = t19 * p.l4;
     let t142 = t16 - t17;
     let t143 = p.l4 * t142;
-    let t144 = c_q4 * t97 + t4 * s_q4;
+    let t144 = T::fmuladd(t4, s_q4, c_q4 * t97);
     let t145 = p.l4 * t144;
     let t146 = t10 * c_q4;
     let t147 = p.l4 * t146;
     let t148 = t23 * p.l4;
-    let t149 = c_q4 * t100 - s_q2 * s_q4;
+    let t149 = T::fmuladd(-s_q2, s_q4, c_q4 * t100);
     let t150 = p.l4 * t149;
     let t151 = t12 * c_q4;
     let t152 = p.l4 * t151;
     let t153 = t25 * p.l4;
-    let t154 = t2 * c_q4 - s_q4 * t94;
-    let t155 = t4 * c_q4 - s_q4 * t97;
-    let t156 = s_q2 * c_q4 + s_q4 * t100;
+    let t154 = T::fmuladd(-s_q4, t94, t2 * c_q4);
+    let t155 = T::fmuladd(-s_q4, t97, t4 * c_q4);
+    let t156 = T::fmuladd(s_q4, t100, s_q2 * c_q4);
     let t157 = t8 * s_q4;
     let t158 = t10 * s_q4;
     let t159 = t12 * s_q4;
     let t160 = t68 * t127;
-    let t161 = c_q4 * ddq4 - dq4 * t128;
+    let t161 = T::fmuladd(-dq4, t128, c_q4 * ddq4);
     let t162 = t88 * t128;
-    let t163 = dq4 * t127 + s_q4 * ddq4;
-    let t164 = t160 + s_q4 * t83 + (t160 + t3 * t161)
-        - (c_q4 * t110 - t162 - (t162 + t9 * t163));
+    let t163 = T::fmuladd(s_q4, ddq4, dq4 * t127);
+    let t164 = T::fmuladd(s_q4, t83, t160) + T::fmuladd(t3, t161, t160)
+        - (T::fmuladd(c_q4, t110, -t162) - T::fmuladd(t9, t163, t162));
     let t165 = p.l4 * t164;
     let t166 = t89 * t128;
     let t167 = t69 * t127;
-    let t168 = c_q4 * t114 - t166 + (t11 * t163 - t166)
-        + (t167 + s_q4 * t85 + (t167 + t5 * t161));
+    let t168 = T::fmuladd(c_q4, t114, -t166) + T::fmuladd(t11, t163, -t166)
+        + (T::fmuladd(s_q4, t85, t167) + T::fmuladd(t5, t161, t167));
     let t169 = p.l4 * t168;
     let t170 = t90 * t128;
     let t171 = t64 * t127;
-    let t172 = c_q4 * t117 - t170 - (t170 + t13 * t163)
-        + (c_q2 * t161 - t171 - (t171 + s_q4 * t74));
+    let t172 = T::fmuladd(c_q4, t117, -t170) - T::fmuladd(t13, t163, t170)
+        + (T::fmuladd(c_q2, t161, -t171) - T::fmuladd(s_q4, t74, t171));
     let t173 = p.l4 * t172;
     let t174 = t88 * t127;
     let t175 = t68 * t128;
-    let t176 = t174 + s_q4 * t110 + (t174 + t9 * t161)
-        + (c_q4 * t83 - t175 - (t175 + t3 * t163));
+    let t176 = T::fmuladd(s_q4, t110, t174) + T::fmuladd(t9, t161, t174)
+        + (T::fmuladd(c_q4, t83, -t175) - T::fmuladd(t3, t163, t175));
     let t177 = t89 * t127;
     let t178 = t69 * t128;
-    let t179 = t11 * t161 - t177 - (t177 + s_q4 * t114)
-        + (c_q4 * t85 - t178 - (t178 + t5 * t163));
+    let t179 = T::fmuladd(t11, t161, -t177) - T::fmuladd(s_q4, t114, t177)
+        + (T::fmuladd(c_q4, t85, -t178) - T::fmuladd(t5, t163, t178));
     let t180 = t64 * t128;
     let t181 = t90 * t127;
-    let t182 = c_q4 * t74 - t180 + (c_q2 * t163 - t180)
-        + (t181 + s_q4 * t117 + (t181 + t13 * t161));
+    let t182 = T::fmuladd(c_q4, t74, -t180) + T::fmuladd(c_q2, t163, -t180)
+        + (T::fmuladd(s_q4, t117, t181) + T::fmuladd(t13, t161, t181));
     let t183 = s_q5 * dq5;
     let t184 = c_q5 * dq5;
-    let t185 = c_q5 * t129 - t18 * t183 - (t8 * t184 - s_q5 * t91);
-    let t186 = c_q5 * t130 + t22 * t183 + (s_q5 * t92 + t10 * t184);
-    let t187 = c_q5 * t131 - t24 * t183 - (s_q5 * t93 + t12 * t184);
-    let t188 = s_q5 * t129 + t18 * t184 - (c_q5 * t91 + t8 * t183);
-    let t189 = c_q5 * t92 - t10 * t183 + (t22 * t184 - s_q5 * t130);
-    let t190 = c_q5 * t93 - t12 * t183 + (s_q5 * t131 + t24 * t184);
-    let t191 = t32 + c_q5 * t135;
+    let t185 = T::fmuladd(-t18, t183, c_q5 * t129) - T::fmuladd(-s_q5, t91, t8 * t184);
+    let t186 = T::fmuladd(t22, t183, c_q5 * t130) + T::fmuladd(t10, t184, s_q5 * t92);
+    let t187 = T::fmuladd(-t24, t183, c_q5 * t131) - T::fmuladd(t12, t184, s_q5 * t93);
+    let t188 = T::fmuladd(t18, t184, s_q5 * t129) - T::fmuladd(t8, t183, c_q5 * t91);
+    let t189 = T::fmuladd(-t10, t183, c_q5 * t92) + T::fmuladd(-s_q5, t130, t22 * t184);
+    let t190 = T::fmuladd(-t12, t183, c_q5 * t93) + T::fmuladd(t24, t184, s_q5 * t131);
+    let t191 = T::fmuladd(c_q5, t135, t32);
     let t192 = p.l5 * t191;
-    let t193 = c_q5 * t137 - s_q5 * t104;
+    let t193 = T::fmuladd(-s_q5, t104, c_q5 * t137);
     let t194 = p.l5 * t193;
-    let t195 = t9 * s_q5 - c_q5 * t139;
+    let t195 = T::fmuladd(-c_q5, t139, t9 * s_q5);
     let t196 = p.l5 * t195;
     let t197 = t19 * c_q5;
     let t198 = p.l5 * t197;
     let t199 = t27 * p.l5;
-    let t200 = t28 + c_q5 * t142;
+    let t200 = T::fmuladd(c_q5, t142, t28);
     let t201 = p.l5 * t200;
-    let t202 = c_q5 * t144 - s_q5 * t105;
+    let t202 = T::fmuladd(-s_q5, t105, c_q5 * t144);
     let t203 = p.l5 * t202;
-    let t204 = c_q5 * t146 + t11 * s_q5;
+    let t204 = T::fmuladd(t11, s_q5, c_q5 * t146);
     let t205 = p.l5 * t204;
     let t206 = t23 * c_q5;
     let t207 = p.l5 * t206;
     let t208 = t31 * p.l5;
-    let t209 = c_q5 * t149 - s_q5 * t103;
+    let t209 = T::fmuladd(-s_q5, t103, c_q5 * t149);
     let t210 = p.l5 * t209;
-    let t211 = c_q5 * t151 + t13 * s_q5;
+    let t211 = T::fmuladd(t13, s_q5, c_q5 * t151);
     let t212 = p.l5 * t211;
     let t213 = t25 * c_q5;
     let t214 = p.l5 * t213;
     let t215 = t34 * p.l5;
-    let t216 = s_q5 * t135 - t30;
-    let t217 = t26 - s_q5 * t142;
-    let t218 = c_q5 * t103 + s_q5 * t149;
-    let t219 = s_q5 * t137 + c_q5 * t104;
-    let t220 = c_q5 * t105 + s_q5 * t144;
-    let t221 = t13 * c_q5 - s_q5 * t151;
-    let t222 = s_q5 * t139 + t9 * c_q5;
-    let t223 = t11 * c_q5 - s_q5 * t146;
+    let t216 = T::fmuladd(s_q5, t135, -t30);
+    let t217 = T::fmuladd(-s_q5, t142, t26);
+    let t218 = T::fmuladd(s_q5, t149, c_q5 * t103);
+    let t219 = T::fmuladd(c_q5, t104, s_q5 * t137);
+    let t220 = T::fmuladd(s_q5, t144, c_q5 * t105);
+    let t221 = T::fmuladd(-s_q5, t151, t13 * c_q5);
+    let t222 = T::fmuladd(t9, c_q5, s_q5 * t139);
+    let t223 = T::fmuladd(-s_q5, t146, t11 * c_q5);
     let t224 = t25 * s_q5;
     let t225 = t19 * s_q5;
     let t226 = t23 * s_q5;
     let t227 = t129 * t183;
-    let t228 = dq5 * t184 + s_q5 * ddq5;
-    let t229 = c_q5 * ddq5 - dq5 * t183;
+    let t228 = T::fmuladd(s_q5, ddq5, dq5 * t184);
+    let t229 = T::fmuladd(-dq5, t183, c_q5 * ddq5);
     let t230 = t91 * t184;
-    let t231 = c_q5 * t164 - t227 - (t227 + t18 * t228)
-        - (t8 * t229 - t230 - (t230 + s_q5 * t123));
+    let t231 = T::fmuladd(c_q5, t164, -t227) - T::fmuladd(t18, t228, t227)
+        - (T::fmuladd(t8, t229, -t230) - T::fmuladd(s_q5, t123, t230));
     let t232 = p.l5 * t231;
     let t233 = t130 * t183;
     let t234 = t92 * t184;
-    let t235 = c_q5 * t168 - t233 + (t22 * t228 - t233)
-        + (t234 + s_q5 * t126 + (t234 + t10 * t229));
+    let t235 = T::fmuladd(c_q5, t168, -t233) + T::fmuladd(t22, t228, -t233)
+        + (T::fmuladd(s_q5, t126, t234) + T::fmuladd(t10, t229, t234));
     let t236 = p.l5 * t235;
     let t237 = t131 * t183;
     let t238 = t93 * t184;
-    let t239 = c_q5 * t172 - t237 - (t237 + t24 * t228)
-        - (t238 + s_q5 * t120 + (t238 + t12 * t229));
+    let t239 = T::fmuladd(c_q5, t172, -t237) - T::fmuladd(t24, t228, t237)
+        - (T::fmuladd(s_q5, t120, t238) + T::fmuladd(t12, t229, t238));
     let t240 = p.l5 * t239;
     let t241 = t93 * t183;
     let t242 = t131 * t184;
-    let t243 = c_q5 * t120 - t241 - (t241 + t12 * t228)
-        + (t242 + s_q5 * t172 + (t242 + t24 * t229));
+    let t243 = T::fmuladd(c_q5, t120, -t241) - T::fmuladd(t12, t228, t241)
+        + (T::fmuladd(s_q5, t172, t242) + T::fmuladd(t24, t229, t242));
     let t244 = t129 * t184;
     let t245 = t91 * t183;
-    let t246 = t244 + s_q5 * t164 + (t244 + t18 * t229)
-        - (c_q5 * t123 - t245 + (t8 * t228 - t245));
+    let t246 = T::fmuladd(s_q5, t164, t244) + T::fmuladd(t18, t229, t244)
+        - (T::fmuladd(c_q5, t123, -t245) + T::fmuladd(t8, t228, -t245));
     let t247 = t92 * t183;
     let t248 = t130 * t184;
-    let t249 = c_q5 * t126 - t247 - (t247 + t10 * t228)
-        + (t22 * t229 - t248 - (t248 + s_q5 * t168));
+    let t249 = T::fmuladd(c_q5, t126, -t247) - T::fmuladd(t10, t228, t247)
+        + (T::fmuladd(t22, t229, -t248) - T::fmuladd(s_q5, t168, t248));
     let t250 = s_q6 * dq6;
     let t251 = c_q6 * dq6;
-    let t252 = c_q6 * t185 - t29 * t250 + (s_q6 * t132 + t19 * t251);
-    let t253 = c_q6 * t186 + t33 * t250 + (s_q6 * t133 + t23 * t251);
-    let t254 = c_q6 * t187 - t35 * t250 + (t25 * t251 - s_q6 * t134);
-    let t255 = c_q6 * t132 - t19 * t250 - (s_q6 * t185 + t29 * t251);
-    let t256 = t33 * t251 - s_q6 * t186 + (c_q6 * t133 - t23 * t250);
-    let t257 = c_q6 * t134 + t25 * t250 + (s_q6 * t187 + t35 * t251);
-    let t258 = t40 + c_q6 * t191;
+    let t252 = T::fmuladd(-t29, t250, c_q6 * t185) + T::fmuladd(t19, t251, s_q6 * t132);
+    let t253 = T::fmuladd(t33, t250, c_q6 * t186) + T::fmuladd(t23, t251, s_q6 * t133);
+    let t254 = T::fmuladd(-t35, t250, c_q6 * t187) + T::fmuladd(-s_q6, t134, t25 * t251);
+    let t255 = T::fmuladd(-t19, t250, c_q6 * t132) - T::fmuladd(t29, t251, s_q6 * t185);
+    let t256 = T::fmuladd(-s_q6, t186, t33 * t251) + T::fmuladd(-t23, t250, c_q6 * t133);
+    let t257 = T::fmuladd(t25, t250, c_q6 * t134) + T::fmuladd(t35, t251, s_q6 * t187);
+    let t258 = T::fmuladd(c_q6, t191, t40);
     let t259 = p.l6 * t258;
-    let t260 = c_q6 * t193 + s_q6 * t154;
+    let t260 = T::fmuladd(s_q6, t154, c_q6 * t193);
     let t261 = p.l6 * t260;
-    let t262 = c_q6 * t195 + s_q6 * t157;
+    let t262 = T::fmuladd(s_q6, t157, c_q6 * t195);
     let t263 = p.l6 * t262;
-    let t264 = c_q6 * t197 + s_q6 * t142;
+    let t264 = T::fmuladd(s_q6, t142, c_q6 * t197);
     let t265 = p.l6 * t264;
     let t266 = t27 * c_q6;
     let t267 = p.l6 * t266;
     let t268 = t39 * p.l6;
-    let t269 = c_q6 * t200 - t36;
+    let t269 = T::fmuladd(c_q6, t200, -t36);
     let t270 = p.l6 * t269;
-    let t271 = c_q6 * t202 + s_q6 * t155;
+    let t271 = T::fmuladd(s_q6, t155, c_q6 * t202);
     let t272 = p.l6 * t271;
-    let t273 = c_q6 * t204 - s_q6 * t158;
+    let t273 = T::fmuladd(-s_q6, t158, c_q6 * t204);
     let t274 = p.l6 * t273;
-    let t275 = c_q6 * t206 + t22 * s_q6;
+    let t275 = T::fmuladd(t22, s_q6, c_q6 * t206);
     let t276 = p.l6 * t275;
     let t277 = t31 * c_q6;
     let t278 = p.l6 * t277;
     let t279 = t43 * p.l6;
-    let t280 = c_q6 * t209 - s_q6 * t156;
+    let t280 = T::fmuladd(-s_q6, t156, c_q6 * t209);
     let t281 = p.l6 * t280;
-    let t282 = s_q6 * t159 - c_q6 * t211;
+    let t282 = T::fmuladd(-c_q6, t211, s_q6 * t159);
     let t283 = p.l6 * t282;
-    let t284 = c_q6 * t213 - t24 * s_q6;
+    let t284 = T::fmuladd(-t24, s_q6, c_q6 * t213);
     let t285 = p.l6 * t284;
     let t286 = t34 * c_q6;
     let t287 = p.l6 * t286;
     let t288 = t45 * p.l6;
-    let t289 = t42 - s_q6 * t191;
-    let t290 = t38 + s_q6 * t200;
-    let t291 = c_q6 * t154 - s_q6 * t193;
-    let t292 = c_q6 * t155 - s_q6 * t202;
-    let t293 = c_q6 * t156 + s_q6 * t209;
-    let t294 = c_q6 * t157 - s_q6 * t195;
-    let t295 = s_q6 * t204 + c_q6 * t158;
-    let t296 = c_q6 * t159 + s_q6 * t211;
-    let t297 = c_q6 * t142 - s_q6 * t197;
-    let t298 = t22 * c_q6 - s_q6 * t206;
-    let t299 = t24 * c_q6 + s_q6 * t213;
+    let t289 = T::fmuladd(-s_q6, t191, t42);
+    let t290 = T::fmuladd(s_q6, t200, t38);
+    let t291 = T::fmuladd(-s_q6, t193, c_q6 * t154);
+    let t292 = T::fmuladd(-s_q6, t202, c_q6 * t155);
+    let t293 = T::fmuladd(s_q6, t209, c_q6 * t156);
+    let t294 = T::fmuladd(-s_q6, t195, c_q6 * t157);
+    let t295 = T::fmuladd(c_q6, t158, s_q6 * t204);
+    let t296 = T::fmuladd(s_q6, t211, c_q6 * t159);
+    let t297 = T::fmuladd(-s_q6, t197, c_q6 * t142);
+    let t298 = T::fmuladd(-s_q6, t206, t22 * c_q6);
+    let t299 = T::fmuladd(s_q6, t213, t24 * c_q6);
     let t300 = t27 * s_q6;
     let t301 = t31 * s_q6;
     let t302 = t34 * s_q6;
     let t303 = t185 * t250;
-    let t304 = dq6 * t251 + s_q6 * ddq6;
+    let t304 = T::fmuladd(s_q6, ddq6, dq6 * t251);
     let t305 = t132 * t251;
-    let t306 = c_q6 * ddq6 - dq6 * t250;
-    let t307 = c_q6 * t231 - t303 - (t303 + t29 * t304)
-        + (t305 + s_q6 * t176 + (t305 + t19 * t306));
+    let t306 = T::fmuladd(-dq6, t250, c_q6 * ddq6);
+    let t307 = T::fmuladd(c_q6, t231, -t303) - T::fmuladd(t29, t304, t303)
+        + (T::fmuladd(s_q6, t176, t305) + T::fmuladd(t19, t306, t305));
     let t308 = p.l6 * t307;
     let t309 = t186 * t250;
     let t310 = t133 * t251;
-    let t311 = c_q6 * t235 - t309 + (t33 * t304 - t309)
-        + (t310 + s_q6 * t179 + (t310 + t23 * t306));
+    let t311 = T::fmuladd(c_q6, t235, -t309) + T::fmuladd(t33, t304, -t309)
+        + (T::fmuladd(s_q6, t179, t310) + T::fmuladd(t23, t306, t310));
     let t312 = p.l6 * t311;
     let t313 = t187 * t250;
     let t314 = t134 * t251;
-    let t315 = c_q6 * t239 - t313 - (t313 + t35 * t304)
-        + (t25 * t306 - t314 - (t314 + s_q6 * t182));
+    let t315 = T::fmuladd(c_q6, t239, -t313) - T::fmuladd(t35, t304, t313)
+        + (T::fmuladd(t25, t306, -t314) - T::fmuladd(s_q6, t182, t314));
     let t316 = p.l6 * t315;
     let t317 = t132 * t250;
     let t318 = t185 * t251;
-    let t319 = c_q6 * t176 - t317 - (t317 + t19 * t304)
-        - (t318 + s_q6 * t231 + (t318 + t29 * t306));
+    let t319 = T::fmuladd(c_q6, t176, -t317) - T::fmuladd(t19, t304, t317)
+        - (T::fmuladd(s_q6, t231, t318) + T::fmuladd(t29, t306, t318));
     let t320 = t186 * t251;
     let t321 = t133 * t250;
-    let t322 = t33 * t306 - t320 - (t320 + s_q6 * t235)
-        + (c_q6 * t179 - t321 - (t321 + t23 * t304));
+    let t322 = T::fmuladd(t33, t306, -t320) - T::fmuladd(s_q6, t235, t320)
+        + (T::fmuladd(c_q6, t179, -t321) - T::fmuladd(t23, t304, t321));
     let t323 = t134 * t250;
     let t324 = t187 * t251;
-    let t325 = c_q6 * t182 - t323 + (t25 * t304 - t323)
-        + (t324 + s_q6 * t239 + (t324 + t35 * t306));
+    let t325 = T::fmuladd(c_q6, t182, -t323) + T::fmuladd(t25, t304, -t323)
+        + (T::fmuladd(s_q6, t239, t324) + T::fmuladd(t35, t306, t324));
     let t326 = s_q7 * dq7;
     let t327 = c_q7 * dq7;
-    let t328 = c_q7 * t252 - t37 * t326 - (s_q7 * t188 + t27 * t327);
-    let t329 = c_q7 * t253 + t41 * t326 + (s_q7 * t189 + t31 * t327);
-    let t330 = c_q7 * t254 - t44 * t326 - (s_q7 * t190 + t34 * t327);
-    let t331 = c_q7 * t188 - t27 * t326 + (s_q7 * t252 + t37 * t327);
-    let t332 = c_q7 * t189 - t31 * t326 + (t41 * t327 - s_q7 * t253);
-    let t333 = c_q7 * t190 - t34 * t326 + (s_q7 * t254 + t44 * t327);
-    let t334 = c_q7 * t258 - s_q7 * t216;
+    let t328 = T::fmuladd(-t37, t326, c_q7 * t252) - T::fmuladd(t27, t327, s_q7 * t188);
+    let t329 = T::fmuladd(t41, t326, c_q7 * t253) + T::fmuladd(t31, t327, s_q7 * t189);
+    let t330 = T::fmuladd(-t44, t326, c_q7 * t254) - T::fmuladd(t34, t327, s_q7 * t190);
+    let t331 = T::fmuladd(-t27, t326, c_q7 * t188) + T::fmuladd(t37, t327, s_q7 * t252);
+    let t332 = T::fmuladd(-t31, t326, c_q7 * t189) + T::fmuladd(-s_q7, t253, t41 * t327);
+    let t333 = T::fmuladd(-t34, t326, c_q7 * t190) + T::fmuladd(t44, t327, s_q7 * t254);
+    let t334 = T::fmuladd(-s_q7, t216, c_q7 * t258);
     let t335 = p.l7 * t334;
-    let t336 = c_q7 * t260 - s_q7 * t219;
+    let t336 = T::fmuladd(-s_q7, t219, c_q7 * t260);
     let t337 = p.l7 * t336;
-    let t338 = c_q7 * t262 + s_q7 * t222;
+    let t338 = T::fmuladd(s_q7, t222, c_q7 * t262);
     let t339 = p.l7 * t338;
-    let t340 = c_q7 * t264 - s_q7 * t225;
+    let t340 = T::fmuladd(-s_q7, t225, c_q7 * t264);
     let t341 = p.l7 * t340;
-    let t342 = c_q7 * t266 + t29 * s_q7;
+    let t342 = T::fmuladd(t29, s_q7, c_q7 * t266);
     let t343 = p.l7 * t342;
     let t344 = t39 * c_q7;
     let t345 = p.l7 * t344;
     let t346 = t46 * p.l7;
-    let t347 = c_q7 * t269 + s_q7 * t217;
+    let t347 = T::fmuladd(s_q7, t217, c_q7 * t269);
     let t348 = p.l7 * t347;
-    let t349 = c_q7 * t271 - s_q7 * t220;
+    let t349 = T::fmuladd(-s_q7, t220, c_q7 * t271);
     let t350 = p.l7 * t349;
-    let t351 = c_q7 * t273 + s_q7 * t223;
+    let t351 = T::fmuladd(s_q7, t223, c_q7 * t273);
     let t352 = p.l7 * t351;
-    let t353 = c_q7 * t275 - s_q7 * t226;
+    let t353 = T::fmuladd(-s_q7, t226, c_q7 * t275);
     let t354 = p.l7 * t353;
-    let t355 = c_q7 * t277 + t33 * s_q7;
+    let t355 = T::fmuladd(t33, s_q7, c_q7 * t277);
     let t356 = p.l7 * t355;
     let t357 = t43 * c_q7;
     let t358 = p.l7 * t357;
     let t359 = t48 * p.l7;
-    let t360 = c_q7 * t280 - s_q7 * t218;
+    let t360 = T::fmuladd(-s_q7, t218, c_q7 * t280);
     let t361 = p.l7 * t360;
-    let t362 = c_q7 * t282 - s_q7 * t221;
+    let t362 = T::fmuladd(-s_q7, t221, c_q7 * t282);
     let t363 = p.l7 * t362;
-    let t364 = c_q7 * t284 - s_q7 * t224;
+    let t364 = T::fmuladd(-s_q7, t224, c_q7 * t284);
     let t365 = p.l7 * t364;
-    let t366 = c_q7 * t286 + t35 * s_q7;
+    let t366 = T::fmuladd(t35, s_q7, c_q7 * t286);
     let t367 = p.l7 * t366;
     let t368 = t45 * c_q7;
     let t369 = p.l7 * t368;
     let t370 = t50 * p.l7;
     let t371 = t252 * t326;
-    let t372 = dq7 * t327 + s_q7 * ddq7;
+    let t372 = T::fmuladd(s_q7, ddq7, dq7 * t327);
     let t373 = t188 * t327;
-    let t374 = c_q7 * ddq7 - dq7 * t326;
-    let t375 = c_q7 * t307 - t371 - (t371 + t37 * t372)
-        - (t373 + s_q7 * t246 + (t373 + t27 * t374));
+    let t374 = T::fmuladd(-dq7, t326, c_q7 * ddq7);
+    let t375 = T::fmuladd(c_q7, t307, -t371) - T::fmuladd(t37, t372, t371)
+        - (T::fmuladd(s_q7, t246, t373) + T::fmuladd(t27, t374, t373));
     let t376 = p.l7 * t375;
     let t377 = t253 * t326;
     let t378 = t189 * t327;
-    let t379 = c_q7 * t311 - t377 + (t41 * t372 - t377)
-        + (t378 + s_q7 * t249 + (t378 + t31 * t374));
+    let t379 = T::fmuladd(c_q7, t311, -t377) + T::fmuladd(t41, t372, -t377)
+        + (T::fmuladd(s_q7, t249, t378) + T::fmuladd(t31, t374, t378));
     let t380 = p.l7 * t379;
     let t381 = t254 * t326;
     let t382 = t190 * t327;
-    let t383 = c_q7 * t315 - t381 - (t381 + t44 * t372)
-        - (t382 + s_q7 * t243 + (t382 + t34 * t374));
+    let t383 = T::fmuladd(c_q7, t315, -t381) - T::fmuladd(t44, t372, t381)
+        - (T::fmuladd(s_q7, t243, t382) + T::fmuladd(t34, t374, t382));
     let t384 = p.l7 * t383;
     let t385 = t190 * t326;
     let t386 = t254 * t327;
@@ -9337,46 +12710,46 @@ pub fn contribution_link8<T: crate::Real>(
     let t390 = t253 * t327;
     let t391 = s_q8 * dq8;
     let t392 = c_q8 * dq8;
-    let t393 = c_q8 * t328 - t47 * t391 + (s_q8 * t255 + t39 * t392);
-    let t394 = c_q8 * t329 + t49 * t391 + (s_q8 * t256 + t43 * t392);
-    let t395 = c_q8 * t330 - t51 * t391 + (t45 * t392 - s_q8 * t257);
-    let t396 = c_q8 * t255 - t39 * t391 - (s_q8 * t328 + t47 * t392);
-    let t397 = t49 * t392 - s_q8 * t329 + (c_q8 * t256 - t43 * t391);
-    let t398 = c_q8 * t257 + t45 * t391 + (s_q8 * t330 + t51 * t392);
-    let t399 = t57 * t395 + (t53 * t393 + t55 * t394);
-    let t400 = t46 * t396 - t48 * t397 - t50 * t398;
-    let t401 = t56 * t333 + (t52 * t331 + t54 * t332);
-    let t402 = c_q8 * t334 + s_q8 * t289;
-    let t403 = c_q8 * t336 + s_q8 * t291;
-    let t404 = c_q8 * t338 + s_q8 * t294;
-    let t405 = c_q8 * t340 + s_q8 * t297;
-    let t406 = s_q8 * t300 - c_q8 * t342;
-    let t407 = c_q8 * t344 - t37 * s_q8;
-    let t408 = c_q8 * t347 - s_q8 * t290;
-    let t409 = c_q8 * t349 + s_q8 * t292;
-    let t410 = c_q8 * t351 - s_q8 * t295;
-    let t411 = c_q8 * t353 + s_q8 * t298;
-    let t412 = c_q8 * t355 - s_q8 * t301;
-    let t413 = c_q8 * t357 + t41 * s_q8;
-    let t414 = c_q8 * t360 - s_q8 * t293;
-    let t415 = c_q8 * t362 + s_q8 * t296;
-    let t416 = c_q8 * t364 - s_q8 * t299;
-    let t417 = s_q8 * t302 - c_q8 * t366;
-    let t418 = c_q8 * t368 - t44 * s_q8;
+    let t393 = T::fmuladd(-t47, t391, c_q8 * t328) + T::fmuladd(t39, t392, s_q8 * t255);
+    let t394 = T::fmuladd(t49, t391, c_q8 * t329) + T::fmuladd(t43, t392, s_q8 * t256);
+    let t395 = T::fmuladd(-t51, t391, c_q8 * t330) + T::fmuladd(-s_q8, t257, t45 * t392);
+    let t396 = T::fmuladd(-t39, t391, c_q8 * t255) - T::fmuladd(t47, t392, s_q8 * t328);
+    let t397 = T::fmuladd(-s_q8, t329, t49 * t392) + T::fmuladd(-t43, t391, c_q8 * t256);
+    let t398 = T::fmuladd(t45, t391, c_q8 * t257) + T::fmuladd(t51, t392, s_q8 * t330);
+    let t399 = T::fmuladd(t57, t395, T::fmuladd(t55, t394, t53 * t393));
+    let t400 = T::fmuladd(-t50, t398, T::fmuladd(-t48, t397, t46 * t396));
+    let t401 = T::fmuladd(t56, t333, T::fmuladd(t54, t332, t52 * t331));
+    let t402 = T::fmuladd(s_q8, t289, c_q8 * t334);
+    let t403 = T::fmuladd(s_q8, t291, c_q8 * t336);
+    let t404 = T::fmuladd(s_q8, t294, c_q8 * t338);
+    let t405 = T::fmuladd(s_q8, t297, c_q8 * t340);
+    let t406 = T::fmuladd(-c_q8, t342, s_q8 * t300);
+    let t407 = T::fmuladd(-t37, s_q8, c_q8 * t344);
+    let t408 = T::fmuladd(-s_q8, t290, c_q8 * t347);
+    let t409 = T::fmuladd(s_q8, t292, c_q8 * t349);
+    let t410 = T::fmuladd(-s_q8, t295, c_q8 * t351);
+    let t411 = T::fmuladd(s_q8, t298, c_q8 * t353);
+    let t412 = T::fmuladd(-s_q8, t301, c_q8 * t355);
+    let t413 = T::fmuladd(t41, s_q8, c_q8 * t357);
+    let t414 = T::fmuladd(-s_q8, t293, c_q8 * t360);
+    let t415 = T::fmuladd(s_q8, t296, c_q8 * t362);
+    let t416 = T::fmuladd(-s_q8, t299, c_q8 * t364);
+    let t417 = T::fmuladd(-c_q8, t366, s_q8 * t302);
+    let t418 = T::fmuladd(-t44, s_q8, c_q8 * t368);
     let t419 = t328 * t391;
-    let t420 = dq8 * t392 + s_q8 * ddq8;
+    let t420 = T::fmuladd(s_q8, ddq8, dq8 * t392);
     let t421 = t255 * t392;
-    let t422 = c_q8 * ddq8 - dq8 * t391;
-    let t423 = c_q8 * t375 - t419 - (t419 + t47 * t420)
-        + (t421 + s_q8 * t319 + (t421 + t39 * t422));
+    let t422 = T::fmuladd(-dq8, t391, c_q8 * ddq8);
+    let t423 = T::fmuladd(c_q8, t375, -t419) - T::fmuladd(t47, t420, t419)
+        + (T::fmuladd(s_q8, t319, t421) + T::fmuladd(t39, t422, t421));
     let t424 = t329 * t391;
     let t425 = t256 * t392;
-    let t426 = c_q8 * t379 - t424 + (t49 * t420 - t424)
-        + (t425 + s_q8 * t322 + (t425 + t43 * t422));
+    let t426 = T::fmuladd(c_q8, t379, -t424) + T::fmuladd(t49, t420, -t424)
+        + (T::fmuladd(s_q8, t322, t425) + T::fmuladd(t43, t422, t425));
     let t427 = t330 * t391;
     let t428 = t257 * t392;
-    let t429 = c_q8 * t383 - t427 - (t427 + t51 * t420)
-        + (t45 * t422 - t428 - (t428 + s_q8 * t325));
+    let t429 = T::fmuladd(c_q8, t383, -t427) - T::fmuladd(t51, t420, t427)
+        + (T::fmuladd(t45, t422, -t428) - T::fmuladd(s_q8, t325, t428));
     let t430 = t255 * t391;
     let t431 = t328 * t392;
     let t432 = t329 * t392;
@@ -9384,139 +12757,404 @@ pub fn contribution_link8<T: crate::Real>(
     let t434 = t257 * t391;
     let t435 = t330 * t392;
     let t436 = p.m8
-        * (t111 + (t76 + (t61 + t61 + t76) + t111) - t165 - t165 - t232 - t232 - t308
-            - t308 - t376 - t376 - p.l8 * t423);
+        * T::fmuladd(
+            -p.l8,
+            t423,
+            t111 + (t76 + (t61 + t61 + t76) + t111) - t165 - t165 - t232 - t232 - t308
+                - t308 - t376 - t376,
+        );
     let t437 = p.m8
-        * (t384
-            + (t316 + (t240 + (t173 + (t118 + (t81 + t81 + t118) + t173) + t240) + t316)
-                + t384) + p.l8 * t429);
+        * T::fmuladd(
+            p.l8,
+            t429,
+            t384
+                + (t316
+                    + (t240 + (t173 + (t118 + (t81 + t81 + t118) + t173) + t240) + t316)
+                    + t384),
+        );
     let t438 = t399 * p.ixx8;
     let t439 = t400 * p.iyy8;
     let t440 = t401 * p.izz8;
-    let t441 = (t331 * t396
-        + t46
-            * (c_q8 * t319 - t430 - (t430 + t39 * t420)
-                - (t431 + s_q8 * t375 + (t431 + t47 * t422)))
-        - (t332 * t397
-            + t48
-                * (t49 * t422 - t432 - (t432 + s_q8 * t379)
-                    + (c_q8 * t322 - t433 - (t433 + t43 * t420))))
-        - (t333 * t398
-            + t50
-                * (c_q8 * t325 - t434 + (t45 * t420 - t434)
-                    + (t435 + s_q8 * t383 + (t435 + t51 * t422))))) * p.iyy8
-        + (t401 * t438 - t399 * t440);
-    let t442 = (t333 * t395
-        + t56
-            * (c_q7 * t243 - t385 - (t385 + t34 * t372)
-                + (t386 + s_q7 * t315 + (t386 + t44 * t374)))
-        + (t331 * t393
-            + t52
-                * (c_q7 * t246 - t387 - (t387 + t27 * t372)
-                    + (t388 + s_q7 * t307 + (t388 + t37 * t374)))
-            + (t54
-                * (c_q7 * t249 - t389 - (t389 + t31 * t372)
-                    + (t41 * t374 - t390 - (t390 + s_q7 * t311))) - t332 * t394)))
-        * p.izz8 + (t399 * t439 - t400 * t438);
-    let t443 = p.m8
-        * (t380
-            + (t312
-                + (t236
-                    + (t169 + (t115 + (t79 + (t63 + t63 + t79) + t115) + t169) + t236)
-                    + t312) + t380) + p.l8 * t426) + p.g * p.m8;
+    let t441 = T::fmuladd(
+        T::fmuladd(
+            t46,
+            T::fmuladd(c_q8, t319, -t430) - T::fmuladd(t39, t420, t430)
+                - (T::fmuladd(s_q8, t375, t431) + T::fmuladd(t47, t422, t431)),
+            t331 * t396,
+        )
+            - T::fmuladd(
+                t48,
+                T::fmuladd(t49, t422, -t432) - T::fmuladd(s_q8, t379, t432)
+                    + (T::fmuladd(c_q8, t322, -t433) - T::fmuladd(t43, t420, t433)),
+                t332 * t397,
+            )
+            - T::fmuladd(
+                t50,
+                T::fmuladd(c_q8, t325, -t434) + T::fmuladd(t45, t420, -t434)
+                    + (T::fmuladd(s_q8, t383, t435) + T::fmuladd(t51, t422, t435)),
+                t333 * t398,
+            ),
+        p.iyy8,
+        T::fmuladd(-t399, t440, t401 * t438),
+    );
+    let t442 = T::fmuladd(
+        T::fmuladd(
+            t56,
+            T::fmuladd(c_q7, t243, -t385) - T::fmuladd(t34, t372, t385)
+                + (T::fmuladd(s_q7, t315, t386) + T::fmuladd(t44, t374, t386)),
+            t333 * t395,
+        )
+            + (T::fmuladd(
+                t52,
+                T::fmuladd(c_q7, t246, -t387) - T::fmuladd(t27, t372, t387)
+                    + (T::fmuladd(s_q7, t307, t388) + T::fmuladd(t37, t374, t388)),
+                t331 * t393,
+            )
+                + T::fmuladd(
+                    -t332,
+                    t394,
+                    t54
+                        * (T::fmuladd(c_q7, t249, -t389) - T::fmuladd(t31, t372, t389)
+                            + (T::fmuladd(t41, t374, -t390)
+                                - T::fmuladd(s_q7, t311, t390))),
+                )),
+        p.izz8,
+        T::fmuladd(-t400, t438, t399 * t439),
+    );
+    let t443 = T::fmuladd(
+        p.g,
+        p.m8,
+        p.m8
+            * T::fmuladd(
+                p.l8,
+                t426,
+                t380
+                    + (t312
+                        + (t236
+                            + (t169 + (t115 + (t79 + (t63 + t63 + t79) + t115) + t169)
+                                + t236) + t312) + t380),
+            ),
+    );
     let t444 = tau8
-        - ((t57 * t429 - t395 * t398
-            + (t393 * t396 + t53 * t423 + (t394 * t397 + t55 * t426))) * p.ixx8
-            + (t400 * t440 - t401 * t439));
+        - T::fmuladd(
+            T::fmuladd(-t395, t398, t57 * t429)
+                + (T::fmuladd(t53, t423, t393 * t396)
+                    + T::fmuladd(t55, t426, t394 * t397)),
+            p.ixx8,
+            T::fmuladd(-t401, t439, t400 * t440),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t53 * t402 + t55 * t408) * t444
-                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t136 - t136 - t192 - t192
-                        - t259 - t259 - t335 - t335 - p.l8 * t402) * t436
-                        + (t348
-                            + (t270
-                                + (t201
-                                    + (t143 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t143) + t201)
-                                    + t270) + t348) + p.l8 * t408) * t443)
-                    - (t46 * (c_q8 * t289 - s_q8 * t334)
-                        + t48 * (s_q8 * t347 + c_q8 * t290)) * t441
-                    - (t52 * (c_q7 * t216 + s_q7 * t258)
-                        + t54 * (c_q7 * t217 - s_q7 * t269)) * t442,
-                (t57 * t414 + (t53 * t403 + t55 * t409)) * t444
-                    + ((t337
-                        + (t261
-                            + (t194 + (t138 + (t95 + (t70 + t70 + t95) + t138) + t194)
-                                + t261) + t337) + p.l8 * t403) * t436
-                        - (t350
-                            + (t272
-                                + (t203 + (t145 + (t98 + (t71 + t71 + t98) + t145) + t203)
-                                    + t272) + t350) + p.l8 * t409) * t443
-                        - (t361
-                            + (t281
-                                + (t210 + (t150 + (t101 + (t72 + t72 + t101) + t150) + t210)
-                                    + t281) + t361) + p.l8 * t414) * t437)
-                    - (t46 * (c_q8 * t291 - s_q8 * t336)
-                        - t48 * (c_q8 * t292 - s_q8 * t349)
-                        - t50 * (c_q8 * t293 + s_q8 * t360)) * t441
-                    - (t56 * (c_q7 * t218 + s_q7 * t280)
-                        + (t52 * (c_q7 * t219 + s_q7 * t260)
-                            - t54 * (c_q7 * t220 + s_q7 * t271))) * t442,
-                (t57 * t415 + (t53 * t404 + t55 * t410)) * t444
-                    - ((t363
-                        + (t283 + (t283 - (t212 + (t152 + (t102 + t102 + t152) + t212)))
-                            + t363) + p.l8 * t415) * t437
-                        + ((t140 + (t96 + t96 + t140) - t196 - t196 - t263 - t263 - t339
-                            - t339 - p.l8 * t404) * t436
-                            + (t352
-                                + (t274 + (t205 + (t147 + (t99 + t99 + t147) + t205) + t274)
-                                    + t352) + p.l8 * t410) * t443))
-                    - (t46 * (c_q8 * t294 - s_q8 * t338)
-                        + t48 * (s_q8 * t351 + c_q8 * t295)
-                        - t50 * (s_q8 * t362 - c_q8 * t296)) * t441
-                    - (t56 * (c_q7 * t221 + s_q7 * t282)
-                        + (t52 * (s_q7 * t262 - c_q7 * t222)
-                            + t54 * (c_q7 * t223 - s_q7 * t273))) * t442,
-                (t57 * t416 + (t53 * t405 + t55 * t411)) * t444
-                    + ((t341 + (t265 + (t198 + (t141 + t141 + t198) + t265) + t341)
-                        + p.l8 * t405) * t436
-                        - (t354 + (t276 + (t207 + (t148 + t148 + t207) + t276) + t354)
-                            + p.l8 * t411) * t443
-                        - (t365 + (t285 + (t214 + (t153 + t153 + t214) + t285) + t365)
-                            + p.l8 * t416) * t437)
-                    - (t46 * (c_q8 * t297 - s_q8 * t340)
-                        - t48 * (c_q8 * t298 - s_q8 * t353)
-                        - t50 * (c_q8 * t299 + s_q8 * t364)) * t441
-                    - (t56 * (c_q7 * t224 + s_q7 * t284)
-                        + (t52 * (c_q7 * t225 + s_q7 * t264)
-                            - t54 * (c_q7 * t226 + s_q7 * t275))) * t442,
-                (t57 * t417 + (t53 * t406 + t55 * t412)) * t444
-                    - ((p.l8 * t417 - (t367 + (t287 + (t215 + t215 + t287) + t367)))
-                        * t437
-                        + ((t343 + (t267 + (t199 + t199 + t267) + t343) - p.l8 * t406)
-                            * t436
-                            + (t356 + (t278 + (t208 + t208 + t278) + t356) + p.l8 * t412)
-                                * t443))
-                    - (t46 * (c_q8 * t300 + s_q8 * t342)
-                        + t48 * (s_q8 * t355 + c_q8 * t301)
-                        + t50 * (c_q8 * t302 + s_q8 * t366)) * t441
-                    - (t56 * (t35 * c_q7 - s_q7 * t286)
-                        + (t52 * (t29 * c_q7 - s_q7 * t266)
-                            + t54 * (t33 * c_q7 - s_q7 * t277))) * t442,
-                (t46 * (t37 * c_q8 + s_q8 * t344) + t48 * (t41 * c_q8 - s_q8 * t357)
-                    + t50 * (t44 * c_q8 + s_q8 * t368)) * t441
-                    + ((t57 * t418 + (t53 * t407 + t55 * t413)) * t444
-                        + ((t345 + (t268 + t268 + t345) + p.l8 * t407) * t436
-                            - (t358 + (t279 + t279 + t358) + p.l8 * t413) * t443
-                            - (t369 + (t288 + t288 + t369) + p.l8 * t418) * t437))
-                    - (t56 * (t45 * s_q7) + (t52 * (t39 * s_q7) - t54 * (t43 * s_q7)))
-                        * t442,
-                (t370 + t370 + p.l8 * (t50 * c_q8)) * t437
-                    - ((t346 + t346 + p.l8 * (t46 * c_q8)) * t436
-                        + (t359 + t359 + p.l8 * (t48 * c_q8)) * t443)
-                    - (t46 * (t46 * s_q8) + t48 * (t48 * s_q8) + t50 * (t50 * s_q8))
-                        * t441 - (t51 * t56 + (t47 * t52 + t49 * t54)) * t442,
-                t444 + (t53 * p.l8 * t436 - t55 * p.l8 * t443 - t57 * p.l8 * t437),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t54,
+                        T::fmuladd(-s_q7, t269, c_q7 * t217),
+                        t52 * T::fmuladd(s_q7, t258, c_q7 * t216),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t48,
+                            T::fmuladd(c_q8, t290, s_q8 * t347),
+                            t46 * T::fmuladd(-s_q8, t334, c_q8 * t289),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t55, t408, t53 * t402),
+                            t444,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l8,
+                                    t408,
+                                    t348
+                                        + (t270
+                                            + (t201
+                                                + (t143 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t143) + t201)
+                                                + t270) + t348),
+                                ),
+                                t443,
+                                T::fmuladd(
+                                    -p.l8,
+                                    t402,
+                                    t15 + (t7 + (t1 + t1 + t7) + t15) - t136 - t136 - t192
+                                        - t192 - t259 - t259 - t335 - t335,
+                                ) * t436,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t56,
+                        T::fmuladd(s_q7, t280, c_q7 * t218),
+                        T::fmuladd(
+                            -t54,
+                            T::fmuladd(s_q7, t271, c_q7 * t220),
+                            t52 * T::fmuladd(s_q7, t260, c_q7 * t219),
+                        ),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t50,
+                            T::fmuladd(s_q8, t360, c_q8 * t293),
+                            T::fmuladd(
+                                -t48,
+                                T::fmuladd(-s_q8, t349, c_q8 * t292),
+                                t46 * T::fmuladd(-s_q8, t336, c_q8 * t291),
+                            ),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t57, t414, T::fmuladd(t55, t409, t53 * t403)),
+                            t444,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l8,
+                                    t414,
+                                    t361
+                                        + (t281
+                                            + (t210 + (t150 + (t101 + (t72 + t72 + t101) + t150) + t210)
+                                                + t281) + t361),
+                                ),
+                                t437,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l8,
+                                        t409,
+                                        t350
+                                            + (t272
+                                                + (t203 + (t145 + (t98 + (t71 + t71 + t98) + t145) + t203)
+                                                    + t272) + t350),
+                                    ),
+                                    t443,
+                                    T::fmuladd(
+                                        p.l8,
+                                        t403,
+                                        t337
+                                            + (t261
+                                                + (t194 + (t138 + (t95 + (t70 + t70 + t95) + t138) + t194)
+                                                    + t261) + t337),
+                                    ) * t436,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t56,
+                        T::fmuladd(s_q7, t282, c_q7 * t221),
+                        T::fmuladd(
+                            t54,
+                            T::fmuladd(-s_q7, t273, c_q7 * t223),
+                            t52 * T::fmuladd(-c_q7, t222, s_q7 * t262),
+                        ),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t50,
+                            T::fmuladd(-c_q8, t296, s_q8 * t362),
+                            T::fmuladd(
+                                t48,
+                                T::fmuladd(c_q8, t295, s_q8 * t351),
+                                t46 * T::fmuladd(-s_q8, t338, c_q8 * t294),
+                            ),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t57, t415, T::fmuladd(t55, t410, t53 * t404)),
+                            t444,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l8,
+                                    t415,
+                                    t363
+                                        + (t283
+                                            + (t283 - (t212 + (t152 + (t102 + t102 + t152) + t212)))
+                                            + t363),
+                                ),
+                                t437,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        p.l8,
+                                        t410,
+                                        t352
+                                            + (t274 + (t205 + (t147 + (t99 + t99 + t147) + t205) + t274)
+                                                + t352),
+                                    ),
+                                    t443,
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t404,
+                                        t140 + (t96 + t96 + t140) - t196 - t196 - t263 - t263 - t339
+                                            - t339,
+                                    ) * t436,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t56,
+                        T::fmuladd(s_q7, t284, c_q7 * t224),
+                        T::fmuladd(
+                            -t54,
+                            T::fmuladd(s_q7, t275, c_q7 * t226),
+                            t52 * T::fmuladd(s_q7, t264, c_q7 * t225),
+                        ),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t50,
+                            T::fmuladd(s_q8, t364, c_q8 * t299),
+                            T::fmuladd(
+                                -t48,
+                                T::fmuladd(-s_q8, t353, c_q8 * t298),
+                                t46 * T::fmuladd(-s_q8, t340, c_q8 * t297),
+                            ),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t57, t416, T::fmuladd(t55, t411, t53 * t405)),
+                            t444,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l8,
+                                    t416,
+                                    t365 + (t285 + (t214 + (t153 + t153 + t214) + t285) + t365),
+                                ),
+                                t437,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l8,
+                                        t411,
+                                        t354 + (t276 + (t207 + (t148 + t148 + t207) + t276) + t354),
+                                    ),
+                                    t443,
+                                    T::fmuladd(
+                                        p.l8,
+                                        t405,
+                                        t341 + (t265 + (t198 + (t141 + t141 + t198) + t265) + t341),
+                                    ) * t436,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t56,
+                        T::fmuladd(-s_q7, t286, t35 * c_q7),
+                        T::fmuladd(
+                            t54,
+                            T::fmuladd(-s_q7, t277, t33 * c_q7),
+                            t52 * T::fmuladd(-s_q7, t266, t29 * c_q7),
+                        ),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t50,
+                            T::fmuladd(s_q8, t366, c_q8 * t302),
+                            T::fmuladd(
+                                t48,
+                                T::fmuladd(c_q8, t301, s_q8 * t355),
+                                t46 * T::fmuladd(s_q8, t342, c_q8 * t300),
+                            ),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t57, t417, T::fmuladd(t55, t412, t53 * t406)),
+                            t444,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l8,
+                                    t417,
+                                    -(t367 + (t287 + (t215 + t215 + t287) + t367)),
+                                ),
+                                t437,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        p.l8,
+                                        t412,
+                                        t356 + (t278 + (t208 + t208 + t278) + t356),
+                                    ),
+                                    t443,
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t406,
+                                        t343 + (t267 + (t199 + t199 + t267) + t343),
+                                    ) * t436,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t56,
+                        t45 * s_q7,
+                        T::fmuladd(-t54, t43 * s_q7, t52 * (t39 * s_q7)),
+                    ),
+                    t442,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t50,
+                            T::fmuladd(s_q8, t368, t44 * c_q8),
+                            T::fmuladd(
+                                t48,
+                                T::fmuladd(-s_q8, t357, t41 * c_q8),
+                                t46 * T::fmuladd(s_q8, t344, t37 * c_q8),
+                            ),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(t57, t418, T::fmuladd(t55, t413, t53 * t407)),
+                            t444,
+                            T::fmuladd(
+                                -T::fmuladd(p.l8, t418, t369 + (t288 + t288 + t369)),
+                                t437,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l8, t413, t358 + (t279 + t279 + t358)),
+                                    t443,
+                                    T::fmuladd(p.l8, t407, t345 + (t268 + t268 + t345)) * t436,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t51, t56, T::fmuladd(t49, t54, t47 * t52)),
+                    t442,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t50,
+                            t50 * s_q8,
+                            T::fmuladd(t48, t48 * s_q8, t46 * (t46 * s_q8)),
+                        ),
+                        t441,
+                        T::fmuladd(
+                            T::fmuladd(p.l8, t50 * c_q8, t370 + t370),
+                            t437,
+                            -T::fmuladd(
+                                T::fmuladd(p.l8, t48 * c_q8, t359 + t359),
+                                t443,
+                                T::fmuladd(p.l8, t46 * c_q8, t346 + t346) * t436,
+                            ),
+                        ),
+                    ),
+                ),
+                t444
+                    + T::fmuladd(
+                        -t57 * p.l8,
+                        t437,
+                        T::fmuladd(-t55 * p.l8, t443, t53 * p.l8 * t436),
+                    ),
             ],
         ]),
     )

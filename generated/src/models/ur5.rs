@@ -300,7 +300,7 @@ pub const URDF: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("urdf", URDF)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 239 additions, 242 multiplications, 0 divisions, 6 sin_cos calls (487 operations). Built from the recursive form (1497 with the structured form).
+/// Cost: 239 additions, 242 multiplications, 0 divisions, 5 sin_cos calls (486 operations). Built from the recursive form (1496 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -308,216 +308,382 @@ pub fn mass_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t1 = T::lit(0.000289) * p.m_ft_sensor;
-    let t2 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t3 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t4 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t5 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t6 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t7 = c_5 * p.m_tool;
-    let t8 = s_5 * p.m_tool;
-    let t9 = T::lit(0.004) * t7 + T::lit(0.003) * t8;
-    let t10 = T::lit(0.004) * t8 + (-T::lit(0.003)) * t7;
-    let t11 = s_5 * t3;
-    let t12 = c_5 * t3;
-    let t13 = s_5 * t2 + t12;
-    let t14 = t11 + c_5 * t5;
+    let t2 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t3 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t4 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t5 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t6 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t7 = T::lit(0.7071067811865476) * p.m_tool;
+    let t8 = T::lit(0.7071067811865476) * p.m_tool;
+    let t9 = T::fmuladd(T::lit(0.003), t8, T::lit(0.004) * t7);
+    let t10 = T::fmuladd(-T::lit(0.003), t7, T::lit(0.004) * t8);
+    let t11 = T::lit(0.7071067811865476) * t3;
+    let t12 = T::lit(0.7071067811865476) * t3;
+    let t13 = T::fmuladd(T::lit(0.7071067811865476), t2, t12);
+    let t14 = T::fmuladd(T::lit(0.7071067811865476), t5, t11);
     let t15 = T::lit(0.00225) * p.m_tool;
     let t16 = T::lit(0.0045) * p.m_tool;
     let t17 = T::lit(0.00140625) * p.m_tool;
     let t18 = p.m_ft_sensor + p.m_tool;
-    let t19 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t19 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t20 = T::lit(0.0823) * t19;
     let t21 = T::lit(0.1646) * t19;
     let t22 = T::lit(0.00677329) * t18;
     let t23 = p.m_wrist_3_link + t18;
-    let t24 = T::lit(0.081141) * p.m_wrist_3_link + (t19 + T::lit(0.0823) * t18);
+    let t24 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t18, t19),
+    );
     let t25 = p.ixx_wrist_3_link + t0
         + (p.ixx_ft_sensor + t1
-            + (c_5 * (c_5 * t2 - t11) - s_5 * (t12 - s_5 * t5) + t16 + t17) + t21 + t22);
-    let t26 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t13 - s_5 * t14));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t5, t12),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t2, -t11),
+            ) + t16 + t17) + t21 + t22);
+    let t26 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t14,
+                T::lit(0.7071067811865476) * t13,
+            ));
     let t27 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t4 - s_5 * t6 + (-T::lit(0.0375)) * t9)
-            + (-T::lit(0.0823)) * t9);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t9,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t9,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t6,
+                        T::lit(0.7071067811865476) * t4,
+                    ),
+                ),
+        );
     let t28 = p.iyy_wrist_3_link + t0
-        + (t22 + (p.iyy_ft_sensor + t1 + (t17 + (s_5 * t13 + c_5 * t14 + t16)) + t21));
+        + (t22
+            + (p.iyy_ft_sensor + t1
+                + (t17
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t14,
+                        T::lit(0.7071067811865476) * t13,
+                    ) + t16)) + t21));
     let t29 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t4 + c_5 * t6 + (-T::lit(0.0375)) * t10)
-            + (-T::lit(0.0823)) * t10);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t10,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t10,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t6,
+                        T::lit(0.7071067811865476) * t4,
+                    ),
+                ),
+        );
     let t30 = p.izz_wrist_3_link
         + (t21
             + (p.izz_ft_sensor
-                + (t16 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t15 + t15)))
+                + (t16
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool) - (t15 + t15)))
                 - (t20 + t20)));
     let t31 = c_wrist_3_joint * t9;
     let t32 = s_wrist_3_joint * t10;
     let t33 = t31 - t32;
-    let t34 = s_wrist_3_joint * t9 + c_wrist_3_joint * t10;
+    let t34 = T::fmuladd(c_wrist_3_joint, t10, s_wrist_3_joint * t9);
     let t35 = s_wrist_3_joint * t26;
     let t36 = c_wrist_3_joint * t26;
-    let t37 = s_wrist_3_joint * t25 + t36;
-    let t38 = t35 + c_wrist_3_joint * t28;
-    let t39 = c_wrist_3_joint * t27 - s_wrist_3_joint * t29;
-    let t40 = s_wrist_3_joint * t27 + c_wrist_3_joint * t29;
+    let t37 = T::fmuladd(s_wrist_3_joint, t25, t36);
+    let t38 = T::fmuladd(c_wrist_3_joint, t28, t35);
+    let t39 = T::fmuladd(-s_wrist_3_joint, t29, c_wrist_3_joint * t27);
+    let t40 = T::fmuladd(c_wrist_3_joint, t29, s_wrist_3_joint * t27);
     let t41 = -t40;
     let t42 = (-T::lit(0.09465)) * t34;
     let t43 = (-T::lit(0.1893)) * t34;
     let t44 = T::lit(0.0089586225) * t23;
     let t45 = p.m_wrist_2_link + t23;
-    let t46 = T::lit(0.01634) * p.m_wrist_2_link + t24;
-    let t47 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t23 - t34);
-    let t48 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t25 - t35)
-            - s_wrist_3_joint * (t36 - s_wrist_3_joint * t28) + t43 + t44);
+    let t46 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t24);
+    let t47 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t23, -t34),
+    );
+    let t48 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t28, t36),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t25, -t35),
+        ) + t43 + t44);
     let t49 = p.ixz_wrist_2_link + t39;
-    let t50 = s_wrist_3_joint * t38 - c_wrist_3_joint * t37 + (-T::lit(0.09465)) * t33
-        - p.ixy_wrist_2_link;
-    let t51 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t50 = T::fmuladd(
+        -T::lit(0.09465),
+        t33,
+        T::fmuladd(-c_wrist_3_joint, t37, s_wrist_3_joint * t38),
+    ) - p.ixy_wrist_2_link;
+    let t51 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t44 + (t30 + t43));
-    let t52 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t24 - t40);
-    let t53 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t43 + (s_wrist_3_joint * t37 + c_wrist_3_joint * t38 - (t42 + t42)));
-    let t54 = c_wrist_2_joint * t33 - s_wrist_2_joint * t46;
-    let t55 = s_wrist_2_joint * t33 + c_wrist_2_joint * t46;
+    let t52 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t24, -t40);
+    let t53 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t43
+            + (T::fmuladd(c_wrist_3_joint, t38, s_wrist_3_joint * t37) - (t42 + t42)));
+    let t54 = T::fmuladd(-s_wrist_2_joint, t46, c_wrist_2_joint * t33);
+    let t55 = T::fmuladd(c_wrist_2_joint, t46, s_wrist_2_joint * t33);
     let t56 = s_wrist_2_joint * t49;
     let t57 = c_wrist_2_joint * t49;
-    let t58 = s_wrist_2_joint * t48 + t57;
-    let t59 = t56 + c_wrist_2_joint * t51;
+    let t58 = T::fmuladd(s_wrist_2_joint, t48, t57);
+    let t59 = T::fmuladd(c_wrist_2_joint, t51, t56);
     let t60 = c_wrist_2_joint * t50;
     let t61 = s_wrist_2_joint * t52;
     let t62 = t60 - t61;
-    let t63 = s_wrist_2_joint * t50 + c_wrist_2_joint * t52;
+    let t63 = T::fmuladd(c_wrist_2_joint, t52, s_wrist_2_joint * t50);
     let t64 = T::lit(0.10915) * t55;
     let t65 = T::lit(0.2183) * t55;
     let t66 = T::lit(0.0119137225) * t45;
     let t67 = p.m_wrist_1_link + t45;
-    let t68 = (-T::lit(0.01634)) * p.m_wrist_1_link - t47;
-    let t69 = T::lit(0.10735) * p.m_wrist_1_link + (t55 + T::lit(0.10915) * t45);
-    let t70 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t48 - t56)
-            - s_wrist_2_joint * (t57 - s_wrist_2_joint * t51) + t65 + t66);
+    let t68 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t47);
+    let t69 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t45, t55),
+    );
+    let t70 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t51, t57),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t48, -t56),
+        ) + t65 + t66);
     let t71 = t61 - t60 - p.ixz_wrist_1_link;
     let t72 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t58 - s_wrist_2_joint * t59 + (-T::lit(0.10915)) * t54);
-    let t73 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t54,
+            T::fmuladd(-s_wrist_2_joint, t59, c_wrist_2_joint * t58),
+        );
+    let t73 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t66 + (t53 + t65));
-    let t74 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t47 - t63);
-    let t75 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t65 + (s_wrist_2_joint * t58 + c_wrist_2_joint * t59 - (t64 + t64)));
-    let t76 = c_wrist_1_joint * t54 - s_wrist_1_joint * t68;
-    let t77 = s_wrist_1_joint * t54 + c_wrist_1_joint * t68;
+    let t74 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t47, -t63);
+    let t75 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t65
+            + (T::fmuladd(c_wrist_2_joint, t59, s_wrist_2_joint * t58) - (t64 + t64)));
+    let t76 = T::fmuladd(-s_wrist_1_joint, t68, c_wrist_1_joint * t54);
+    let t77 = T::fmuladd(c_wrist_1_joint, t68, s_wrist_1_joint * t54);
     let t78 = s_wrist_1_joint * t71;
     let t79 = c_wrist_1_joint * t71;
-    let t80 = s_wrist_1_joint * t70 + t79;
-    let t81 = t78 + c_wrist_1_joint * t73;
-    let t82 = c_wrist_1_joint * t72 - s_wrist_1_joint * t74;
-    let t83 = s_wrist_1_joint * t72 + c_wrist_1_joint * t74;
+    let t80 = T::fmuladd(s_wrist_1_joint, t70, t79);
+    let t81 = T::fmuladd(c_wrist_1_joint, t73, t78);
+    let t82 = T::fmuladd(-s_wrist_1_joint, t74, c_wrist_1_joint * t72);
+    let t83 = T::fmuladd(c_wrist_1_joint, t74, s_wrist_1_joint * t72);
     let t84 = (-T::lit(0.39225)) * t76;
     let t85 = (-T::lit(0.7845)) * t76;
     let t86 = T::lit(0.1538600625) * t67;
     let t87 = p.m_forearm_link + t67;
-    let t88 = (-T::lit(0.24225)) * p.m_forearm_link + (t76 + (-T::lit(0.39225)) * t67);
-    let t89 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t70 - t78)
-            - s_wrist_1_joint * (t79 - s_wrist_1_joint * t73) - (t84 + t84) + t85);
+    let t88 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t67, t76),
+    );
+    let t89 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t73, t79),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t70, -t78),
+        ) - (t84 + t84) + t85);
     let t90 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t80 - s_wrist_1_joint * t81 + T::lit(0.39225) * t77);
-    let t91 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t82 + T::lit(0.39225) * t69);
-    let t92 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t80 + c_wrist_1_joint * t81 + t85 + t86);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t77,
+            T::fmuladd(-s_wrist_1_joint, t81, c_wrist_1_joint * t80),
+        );
+    let t91 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t69, t82);
+    let t92 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t81, s_wrist_1_joint * t80) + t85 + t86);
     let t93 = t83 - p.ixy_forearm_link;
-    let t94 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t94 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t86 + (t75 + t85));
     let t95 = s_elbow_joint * t77;
-    let t96 = c_elbow_joint * t88 - t95;
-    let t97 = s_elbow_joint * t88 + c_elbow_joint * t77;
+    let t96 = T::fmuladd(c_elbow_joint, t88, -t95);
+    let t97 = T::fmuladd(c_elbow_joint, t77, s_elbow_joint * t88);
     let t98 = s_elbow_joint * t90;
     let t99 = c_elbow_joint * t90;
-    let t100 = s_elbow_joint * t89 + t99;
-    let t101 = t98 + c_elbow_joint * t92;
-    let t102 = c_elbow_joint * t91 - s_elbow_joint * t93;
-    let t103 = s_elbow_joint * t91 + c_elbow_joint * t93;
+    let t100 = T::fmuladd(s_elbow_joint, t89, t99);
+    let t101 = T::fmuladd(c_elbow_joint, t92, t98);
+    let t102 = T::fmuladd(-s_elbow_joint, t93, c_elbow_joint * t91);
+    let t103 = T::fmuladd(c_elbow_joint, t93, s_elbow_joint * t91);
     let t104 = (-T::lit(0.425)) * t96;
     let t105 = (-T::lit(0.85)) * t96;
     let t106 = T::lit(0.180625) * t87;
     let t107 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t100 - s_elbow_joint * t101 + T::lit(0.425) * t97);
-    let t108 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t96 + (-T::lit(0.425)) * t87))
-        + c_shoulder_lift_joint * t97;
-    let t109 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t102 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t69)))
-        + c_shoulder_lift_joint * (t103 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t97,
+            T::fmuladd(-s_elbow_joint, t101, c_elbow_joint * t100),
+        );
+    let t108 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t97,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t87, t96),
+            ),
+    );
+    let t109 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t103 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t69),
+                    t102,
+                )),
+    );
     let t110 = T::lit(0.089159) * t108;
     let t111 = t94 + t104;
-    let t112 = s_shoulder_lift_joint * t102 + c_shoulder_lift_joint * t103;
+    let t112 = T::fmuladd(c_shoulder_lift_joint, t103, s_shoulder_lift_joint * t102);
     let t113 = t75 + t84;
-    let t114 = t113 + (-T::lit(0.425)) * (c_elbow_joint * t76 - t95);
-    let t115 = s_shoulder_lift_joint * (c_elbow_joint * t82 - s_elbow_joint * t83)
-        + c_shoulder_lift_joint * (s_elbow_joint * t82 + c_elbow_joint * t83);
-    let t116 = (-T::lit(0.10915)) * t55 - t53;
+    let t114 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t76, -t95), t113);
+    let t115 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t83, s_elbow_joint * t82),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t83, c_elbow_joint * t82),
+    );
+    let t116 = T::fmuladd(-T::lit(0.10915), t55, -t53);
     let t117 = s_wrist_1_joint * t55;
-    let t118 = c_wrist_1_joint * t62 - s_wrist_1_joint * t116;
-    let t119 = s_wrist_1_joint * t62 + c_wrist_1_joint * t116 + T::lit(0.39225) * t54;
-    let t120 = t63 + T::lit(0.39225) * t117;
-    let t121 = t120
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t55) + c_elbow_joint * t117);
-    let t122 = s_shoulder_lift_joint * (c_elbow_joint * t118 - s_elbow_joint * t119)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t118 + c_elbow_joint * t119 + T::lit(0.425) * t54);
+    let t118 = T::fmuladd(-s_wrist_1_joint, t116, c_wrist_1_joint * t62);
+    let t119 = T::fmuladd(
+        T::lit(0.39225),
+        t54,
+        T::fmuladd(c_wrist_1_joint, t116, s_wrist_1_joint * t62),
+    );
+    let t120 = T::fmuladd(T::lit(0.39225), t117, t63);
+    let t121 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t117, s_elbow_joint * (c_wrist_1_joint * t55)),
+        t120,
+    );
+    let t122 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t54,
+            T::fmuladd(c_elbow_joint, t119, s_elbow_joint * t118),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t119, c_elbow_joint * t118),
+    );
     let t123 = t32 - t31;
     let t124 = t30 + t42;
     let t125 = c_wrist_2_joint * t34;
     let t126 = s_wrist_2_joint * t34;
-    let t127 = s_wrist_2_joint * t39 + c_wrist_2_joint * t124;
-    let t128 = c_wrist_2_joint * t39 - s_wrist_2_joint * t124 + T::lit(0.10915) * t123;
-    let t129 = t40 + (-T::lit(0.10915)) * t125;
-    let t130 = s_wrist_1_joint * t125 + c_wrist_1_joint * t123;
-    let t131 = c_wrist_1_joint * t128 - s_wrist_1_joint * t129;
-    let t132 = s_wrist_1_joint * t128 + c_wrist_1_joint * t129
-        + (-T::lit(0.39225)) * t126;
-    let t133 = t127 + T::lit(0.39225) * t130;
-    let t134 = t133
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t123 - c_wrist_1_joint * t125)
-                - c_elbow_joint * t130);
-    let t135 = s_shoulder_lift_joint * (c_elbow_joint * t131 - s_elbow_joint * t132)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t131 + c_elbow_joint * t132 + (-T::lit(0.425)) * t126);
+    let t127 = T::fmuladd(c_wrist_2_joint, t124, s_wrist_2_joint * t39);
+    let t128 = T::fmuladd(
+        T::lit(0.10915),
+        t123,
+        T::fmuladd(-s_wrist_2_joint, t124, c_wrist_2_joint * t39),
+    );
+    let t129 = T::fmuladd(-T::lit(0.10915), t125, t40);
+    let t130 = T::fmuladd(c_wrist_1_joint, t123, s_wrist_1_joint * t125);
+    let t131 = T::fmuladd(-s_wrist_1_joint, t129, c_wrist_1_joint * t128);
+    let t132 = T::fmuladd(
+        -T::lit(0.39225),
+        t126,
+        T::fmuladd(c_wrist_1_joint, t129, s_wrist_1_joint * t128),
+    );
+    let t133 = T::fmuladd(T::lit(0.39225), t130, t127);
+    let t134 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t130,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t125, s_wrist_1_joint * t123),
+        ),
+        t133,
+    );
+    let t135 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t126,
+            T::fmuladd(c_elbow_joint, t132, s_elbow_joint * t131),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t132, c_elbow_joint * t131),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                    + (T::lit(0.178318) * t108
-                        + (s_shoulder_lift_joint
-                            * (s_shoulder_lift_joint
-                                * (p.izz_upper_arm_link
-                                    + T::lit(0.0128504896) * p.m_upper_arm_link
-                                    + (c_elbow_joint * (c_elbow_joint * t89 - t98)
-                                        - s_elbow_joint * (t99 - s_elbow_joint * t92)
-                                        - (t104 + t104) + t105)) + c_shoulder_lift_joint * t107)
-                            + c_shoulder_lift_joint
-                                * (s_shoulder_lift_joint * t107
-                                    + c_shoulder_lift_joint
-                                        * (p.iyy_upper_arm_link
-                                            + T::lit(0.0580067396) * p.m_upper_arm_link
-                                            + (s_elbow_joint * t100 + c_elbow_joint * t101 + t105
-                                                + t106))) - (t110 + t110))),
+                T::fmuladd(T::lit(0.0000037249), p.m_shoulder_link, p.iyy_shoulder_link)
+                    + T::fmuladd(
+                        T::lit(0.178318),
+                        t108,
+                        T::fmuladd(
+                            c_shoulder_lift_joint,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    T::lit(0.0580067396),
+                                    p.m_upper_arm_link,
+                                    p.iyy_upper_arm_link,
+                                )
+                                    + (T::fmuladd(c_elbow_joint, t101, s_elbow_joint * t100)
+                                        + t105 + t106),
+                                s_shoulder_lift_joint * t107,
+                            ),
+                            s_shoulder_lift_joint
+                                * T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    t107,
+                                    s_shoulder_lift_joint
+                                        * (T::fmuladd(
+                                            T::lit(0.0128504896),
+                                            p.m_upper_arm_link,
+                                            p.izz_upper_arm_link,
+                                        )
+                                            + (T::fmuladd(
+                                                -s_elbow_joint,
+                                                T::fmuladd(-s_elbow_joint, t92, t99),
+                                                c_elbow_joint * T::fmuladd(c_elbow_joint, t89, -t98),
+                                            ) - (t104 + t104) + t105)),
+                                ),
+                        ) - (t110 + t110),
+                    ),
                 t109,
                 t112,
                 t115,
@@ -526,7 +692,7 @@ pub fn mass_matrix<T: crate::Real>(
             ],
             [
                 t109,
-                p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                T::fmuladd(T::lit(0.04515625), p.m_upper_arm_link, p.ixx_upper_arm_link)
                     + (t106 + (t94 + t105)),
                 t111,
                 t114,
@@ -542,7 +708,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 344 additions, 459 multiplications, 0 divisions, 6 sin_cos calls (809 operations). Built from the recursive form (1960 with the structured form).
+/// Cost: 344 additions, 459 multiplications, 0 divisions, 5 sin_cos calls (808 operations). Built from the recursive form (1959 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -553,274 +719,584 @@ pub fn bias<T: crate::Real>(
     wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t4 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t5 = t1 * t1;
     let t6 = t0 * t1;
-    let t7 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t8 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t9 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t10 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t11 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t7 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t8 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t9 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t11 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t12 = dshoulder_lift_joint + delbow_joint;
-    let t13 = T::lit(0.425) * t5
-        + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint);
+    let t13 = T::fmuladd(
+        T::lit(0.425),
+        dshoulder_lift_joint * dshoulder_lift_joint,
+        T::lit(0.425) * t5,
+    );
     let t14 = (-T::lit(0.425)) * t3;
-    let t15 = (-T::lit(0.24225)) * t12 + (-T::lit(0.0265)) * t10;
+    let t15 = T::fmuladd(-T::lit(0.0265), t10, (-T::lit(0.24225)) * t12);
     let t16 = t11 * t11;
     let t17 = t10 * t11;
-    let t18 = p.izz_forearm_link * t10 + p.iyz_forearm_link * t11
-        - p.ixz_forearm_link * t12;
-    let t19 = p.iyz_forearm_link * t10 + p.iyy_forearm_link * t11
-        - p.ixy_forearm_link * t12;
-    let t20 = p.ixx_forearm_link * t12
-        - (p.ixz_forearm_link * t10 + p.ixy_forearm_link * t11);
-    let t21 = c_wrist_1_joint * t10 + s_wrist_1_joint * t11;
-    let t22 = c_wrist_1_joint * t11 - s_wrist_1_joint * t10;
+    let t18 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t12,
+        T::fmuladd(p.iyz_forearm_link, t11, p.izz_forearm_link * t10),
+    );
+    let t19 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t12,
+        T::fmuladd(p.iyy_forearm_link, t11, p.iyz_forearm_link * t10),
+    );
+    let t20 = T::fmuladd(
+        p.ixx_forearm_link,
+        t12,
+        -T::fmuladd(p.ixy_forearm_link, t11, p.ixz_forearm_link * t10),
+    );
+    let t21 = T::fmuladd(s_wrist_1_joint, t11, c_wrist_1_joint * t10);
+    let t22 = T::fmuladd(-s_wrist_1_joint, t10, c_wrist_1_joint * t11);
     let t23 = dwrist_1_joint + t12;
-    let t24 = T::lit(0.10735) * t22 + T::lit(0.01634) * t23;
+    let t24 = T::fmuladd(T::lit(0.01634), t23, T::lit(0.10735) * t22);
     let t25 = t21 * t23;
     let t26 = t21 * t21;
-    let t27 = p.ixy_wrist_1_link * t23
-        + (p.ixx_wrist_1_link * t21 - p.ixz_wrist_1_link * t22);
-    let t28 = p.izz_wrist_1_link * t22 - p.ixz_wrist_1_link * t21
-        - p.iyz_wrist_1_link * t23;
-    let t29 = p.iyy_wrist_1_link * t23
-        + (p.ixy_wrist_1_link * t21 - p.iyz_wrist_1_link * t22);
-    let t30 = c_wrist_2_joint * t21 + s_wrist_2_joint * t23;
-    let t31 = c_wrist_2_joint * t23 - s_wrist_2_joint * t21;
+    let t27 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t23,
+        T::fmuladd(-p.ixz_wrist_1_link, t22, p.ixx_wrist_1_link * t21),
+    );
+    let t28 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t23,
+        T::fmuladd(-p.ixz_wrist_1_link, t21, p.izz_wrist_1_link * t22),
+    );
+    let t29 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t23,
+        T::fmuladd(-p.iyz_wrist_1_link, t22, p.ixy_wrist_1_link * t21),
+    );
+    let t30 = T::fmuladd(s_wrist_2_joint, t23, c_wrist_2_joint * t21);
+    let t31 = T::fmuladd(-s_wrist_2_joint, t21, c_wrist_2_joint * t23);
     let t32 = dwrist_2_joint - t22;
-    let t33 = T::lit(0.09285) * t31 + (-T::lit(0.01634)) * t32;
+    let t33 = T::fmuladd(-T::lit(0.01634), t32, T::lit(0.09285) * t31);
     let t34 = t30 * t32;
     let t35 = t30 * t30;
-    let t36 = p.ixx_wrist_2_link * t30 + p.ixz_wrist_2_link * t31
-        - p.ixy_wrist_2_link * t32;
-    let t37 = p.ixz_wrist_2_link * t30 + p.izz_wrist_2_link * t31
-        - p.iyz_wrist_2_link * t32;
-    let t38 = p.iyy_wrist_2_link * t32
-        - (p.ixy_wrist_2_link * t30 + p.iyz_wrist_2_link * t31);
-    let t39 = c_wrist_3_joint * t30 - s_wrist_3_joint * t32;
-    let t40 = s_wrist_3_joint * t30 + c_wrist_3_joint * t32;
+    let t36 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t32,
+        T::fmuladd(p.ixz_wrist_2_link, t31, p.ixx_wrist_2_link * t30),
+    );
+    let t37 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t32,
+        T::fmuladd(p.izz_wrist_2_link, t31, p.ixz_wrist_2_link * t30),
+    );
+    let t38 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t32,
+        -T::fmuladd(p.iyz_wrist_2_link, t31, p.ixy_wrist_2_link * t30),
+    );
+    let t39 = T::fmuladd(-s_wrist_3_joint, t32, c_wrist_3_joint * t30);
+    let t40 = T::fmuladd(c_wrist_3_joint, t32, s_wrist_3_joint * t30);
     let t41 = dwrist_3_joint + t31;
     let t42 = t39 * t41;
     let t43 = t40 * t41;
     let t44 = t39 * t39;
     let t45 = t40 * t40;
-    let t46 = p.ixz_wrist_3_link * t41
-        + (p.ixx_wrist_3_link * t39 - p.ixy_wrist_3_link * t40);
-    let t47 = p.iyz_wrist_3_link * t41
-        + (p.ixy_wrist_3_link * t39 - p.iyy_wrist_3_link * t40);
-    let t48 = p.izz_wrist_3_link * t41
-        + (p.ixz_wrist_3_link * t39 - p.iyz_wrist_3_link * t40);
-    let t49 = p.ixz_ft_sensor * t41 + (p.ixx_ft_sensor * t39 - p.ixy_ft_sensor * t40);
-    let t50 = p.iyz_ft_sensor * t41 + (p.ixy_ft_sensor * t39 - p.iyy_ft_sensor * t40);
-    let t51 = p.izz_ft_sensor * t41 + (p.ixz_ft_sensor * t39 - p.iyz_ft_sensor * t40);
-    let t52 = c_5 * t39 - s_5 * t40;
-    let t53 = s_5 * t39 + c_5 * t40;
-    let t54 = (-T::lit(0.06)) * t53 + T::lit(0.003) * t41;
-    let t55 = T::lit(0.004) * t41 + (-T::lit(0.06)) * t52;
-    let t56 = (-T::lit(0.003)) * t52 + T::lit(0.004) * t53;
-    let t57 = p.ixz_tool * t41 + (p.ixx_tool * t52 - p.ixy_tool * t53);
-    let t58 = p.iyz_tool * t41 + (p.ixy_tool * t52 - p.iyy_tool * t53);
-    let t59 = p.izz_tool * t41 + (p.ixz_tool * t52 - p.iyz_tool * t53);
+    let t46 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.ixy_wrist_3_link, t40, p.ixx_wrist_3_link * t39),
+    );
+    let t47 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.iyy_wrist_3_link, t40, p.ixy_wrist_3_link * t39),
+    );
+    let t48 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.iyz_wrist_3_link, t40, p.ixz_wrist_3_link * t39),
+    );
+    let t49 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t41,
+        T::fmuladd(-p.ixy_ft_sensor, t40, p.ixx_ft_sensor * t39),
+    );
+    let t50 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t41,
+        T::fmuladd(-p.iyy_ft_sensor, t40, p.ixy_ft_sensor * t39),
+    );
+    let t51 = T::fmuladd(
+        p.izz_ft_sensor,
+        t41,
+        T::fmuladd(-p.iyz_ft_sensor, t40, p.ixz_ft_sensor * t39),
+    );
+    let t52 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t40,
+        T::lit(0.7071067811865476) * t39,
+    );
+    let t53 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t40,
+        T::lit(0.7071067811865476) * t39,
+    );
+    let t54 = T::fmuladd(T::lit(0.003), t41, (-T::lit(0.06)) * t53);
+    let t55 = T::fmuladd(-T::lit(0.06), t52, T::lit(0.004) * t41);
+    let t56 = T::fmuladd(T::lit(0.004), t53, (-T::lit(0.003)) * t52);
+    let t57 = T::fmuladd(
+        p.ixz_tool,
+        t41,
+        T::fmuladd(-p.ixy_tool, t53, p.ixx_tool * t52),
+    );
+    let t58 = T::fmuladd(
+        p.iyz_tool,
+        t41,
+        T::fmuladd(-p.iyy_tool, t53, p.ixy_tool * t52),
+    );
+    let t59 = T::fmuladd(
+        p.izz_tool,
+        t41,
+        T::fmuladd(-p.iyz_tool, t53, p.ixz_tool * t52),
+    );
     let t60 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t6 + (-T::lit(0.11336)) * t2);
-    let t61 = delbow_joint * t11 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t62 = delbow_joint * t10 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+        * T::fmuladd(
+            -T::lit(0.11336),
+            t2,
+            T::fmuladd(-T::lit(0.2125), t6, T::lit(0.11336) * t2),
+        );
+    let t61 = T::fmuladd(
+        delbow_joint,
+        t11,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t62 = T::fmuladd(
+        delbow_joint,
+        t10,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t63 = t14 + t14;
-    let t64 = c_elbow_joint * t13 + (-T::lit(0.425)) * (s_elbow_joint * t6);
-    let t65 = (-T::lit(0.425)) * (c_elbow_joint * t6) - s_elbow_joint * t13;
+    let t64 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t6, c_elbow_joint * t13);
+    let t65 = T::fmuladd(-s_elbow_joint, t13, (-T::lit(0.425)) * (c_elbow_joint * t6));
     let t66 = p.m_forearm_link
-        * (T::lit(0.24225) * t16 - t12 * t15 + (t64 + (-T::lit(0.0265)) * t62));
+        * (T::fmuladd(-t12, t15, T::lit(0.24225) * t16)
+            + T::fmuladd(-T::lit(0.0265), t62, t64));
     let t67 = p.m_forearm_link
-        * (T::lit(0.0265) * (t11 * t12) + (-T::lit(0.24225)) * t17
-            + (t65 + (-T::lit(0.0265)) * t61));
+        * (T::fmuladd(-T::lit(0.24225), t17, T::lit(0.0265) * (t11 * t12))
+            + T::fmuladd(-T::lit(0.0265), t61, t65));
     let t68 = p.m_forearm_link
-        * (t10 * t15 + (-T::lit(0.0265)) * t16 + (t63 + (-T::lit(0.24225)) * t62));
-    let t69 = dwrist_1_joint * t22 + (c_wrist_1_joint * t61 - s_wrist_1_joint * t62);
-    let t70 = dwrist_1_joint * t21 + (s_wrist_1_joint * t61 + c_wrist_1_joint * t62);
-    let t71 = T::lit(0.39225) * t16 + T::lit(0.39225) * (t12 * t12) + t64;
-    let t72 = (-T::lit(0.39225)) * t17 + t65;
-    let t73 = (-T::lit(0.39225)) * (t10 * t12) + (t63 + (-T::lit(0.39225)) * t62);
-    let t74 = c_wrist_1_joint * t71 + s_wrist_1_joint * t72;
-    let t75 = c_wrist_1_joint * t72 - s_wrist_1_joint * t71;
+        * (T::fmuladd(-T::lit(0.0265), t16, t10 * t15)
+            + T::fmuladd(-T::lit(0.24225), t62, t63));
+    let t69 = T::fmuladd(
+        dwrist_1_joint,
+        t22,
+        T::fmuladd(-s_wrist_1_joint, t62, c_wrist_1_joint * t61),
+    );
+    let t70 = T::fmuladd(
+        dwrist_1_joint,
+        t21,
+        T::fmuladd(c_wrist_1_joint, t62, s_wrist_1_joint * t61),
+    );
+    let t71 = T::fmuladd(T::lit(0.39225), t12 * t12, T::lit(0.39225) * t16) + t64;
+    let t72 = T::fmuladd(-T::lit(0.39225), t17, t65);
+    let t73 = T::fmuladd(
+        -T::lit(0.39225),
+        t10 * t12,
+        T::fmuladd(-T::lit(0.39225), t62, t63),
+    );
+    let t74 = T::fmuladd(s_wrist_1_joint, t72, c_wrist_1_joint * t71);
+    let t75 = T::fmuladd(-s_wrist_1_joint, t71, c_wrist_1_joint * t72);
     let t76 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t21 * t22) + T::lit(0.10735) * t25
-            + (t74 + (-T::lit(0.10735)) * t70));
+        * (T::fmuladd(T::lit(0.10735), t25, (-T::lit(0.01634)) * (t21 * t22))
+            + T::fmuladd(-T::lit(0.10735), t70, t74));
     let t77 = p.m_wrist_1_link
-        * (t23 * t24 + T::lit(0.01634) * t26 + (t75 + (-T::lit(0.10735)) * t69));
+        * (T::fmuladd(T::lit(0.01634), t26, t23 * t24)
+            + T::fmuladd(-T::lit(0.10735), t69, t75));
     let t78 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t26 - t22 * t24 + (t73 + (-T::lit(0.01634)) * t69));
-    let t79 = dwrist_2_joint * t31 + c_wrist_2_joint * t69;
-    let t80 = dwrist_2_joint * t30 + s_wrist_2_joint * t69;
-    let t81 = T::lit(0.10915) * t25 + (t74 + (-T::lit(0.10915)) * t70);
-    let t82 = T::lit(0.10915) * (t22 * t23) + (t75 + (-T::lit(0.10915)) * t69);
-    let t83 = (-T::lit(0.10915)) * t26 + (-T::lit(0.10915)) * (t22 * t22) + t73;
-    let t84 = c_wrist_2_joint * t81 + s_wrist_2_joint * t83;
-    let t85 = c_wrist_2_joint * t83 - s_wrist_2_joint * t81;
+        * (T::fmuladd(-t22, t24, (-T::lit(0.10735)) * t26)
+            + T::fmuladd(-T::lit(0.01634), t69, t73));
+    let t79 = T::fmuladd(c_wrist_2_joint, t69, dwrist_2_joint * t31);
+    let t80 = T::fmuladd(s_wrist_2_joint, t69, dwrist_2_joint * t30);
+    let t81 = T::fmuladd(T::lit(0.10915), t25, T::fmuladd(-T::lit(0.10915), t70, t74));
+    let t82 = T::fmuladd(
+        T::lit(0.10915),
+        t22 * t23,
+        T::fmuladd(-T::lit(0.10915), t69, t75),
+    );
+    let t83 = T::fmuladd(-T::lit(0.10915), t22 * t22, (-T::lit(0.10915)) * t26) + t73;
+    let t84 = T::fmuladd(s_wrist_2_joint, t83, c_wrist_2_joint * t81);
+    let t85 = T::fmuladd(-s_wrist_2_joint, t81, c_wrist_2_joint * t83);
     let t86 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t30 * t31) + T::lit(0.09285) * t34
-            + (t84 + ((-T::lit(0.09285)) * t80 + (-T::lit(0.01634)) * t70)));
+        * (T::fmuladd(T::lit(0.09285), t34, T::lit(0.01634) * (t30 * t31))
+            + (t84 + T::fmuladd(-T::lit(0.01634), t70, (-T::lit(0.09285)) * t80)));
     let t87 = p.m_wrist_2_link
-        * (t32 * t33 + (-T::lit(0.01634)) * t35 + (t85 + (-T::lit(0.09285)) * t79));
+        * (T::fmuladd(-T::lit(0.01634), t35, t32 * t33)
+            + T::fmuladd(-T::lit(0.09285), t79, t85));
     let t88 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t35 - t31 * t33 + (T::lit(0.01634) * t79 - t82));
-    let t89 = c_wrist_3_joint * t79 - s_wrist_3_joint * t70 - dwrist_3_joint * t40;
-    let t90 = dwrist_3_joint * t39 + (s_wrist_3_joint * t79 + c_wrist_3_joint * t70);
-    let t91 = T::lit(0.09465) * t34 + (t84 + (-T::lit(0.09465)) * t80);
-    let t92 = T::lit(0.09465) * (t31 * t32) + (t85 + (-T::lit(0.09465)) * t79);
-    let t93 = (-T::lit(0.09465)) * t35 + (-T::lit(0.09465)) * (t31 * t31) - t82;
-    let t94 = c_wrist_3_joint * t91 - s_wrist_3_joint * t93;
-    let t95 = s_wrist_3_joint * t91 + c_wrist_3_joint * t93;
+        * (T::fmuladd(-t31, t33, (-T::lit(0.09285)) * t35)
+            + T::fmuladd(T::lit(0.01634), t79, -t82));
+    let t89 = T::fmuladd(
+        -dwrist_3_joint,
+        t40,
+        T::fmuladd(-s_wrist_3_joint, t70, c_wrist_3_joint * t79),
+    );
+    let t90 = T::fmuladd(
+        dwrist_3_joint,
+        t39,
+        T::fmuladd(c_wrist_3_joint, t70, s_wrist_3_joint * t79),
+    );
+    let t91 = T::fmuladd(T::lit(0.09465), t34, T::fmuladd(-T::lit(0.09465), t80, t84));
+    let t92 = T::fmuladd(
+        T::lit(0.09465),
+        t31 * t32,
+        T::fmuladd(-T::lit(0.09465), t79, t85),
+    );
+    let t93 = T::fmuladd(-T::lit(0.09465), t31 * t31, (-T::lit(0.09465)) * t35) - t82;
+    let t94 = T::fmuladd(-s_wrist_3_joint, t93, c_wrist_3_joint * t91);
+    let t95 = T::fmuladd(c_wrist_3_joint, t93, s_wrist_3_joint * t91);
     let t96 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t42 + (t94 + (-T::lit(0.081141)) * t90));
+        * T::fmuladd(T::lit(0.081141), t42, T::fmuladd(-T::lit(0.081141), t90, t94));
     let t97 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t43 + ((-T::lit(0.081141)) * t89 - t95));
-    let t98 = T::lit(0.0823) * t42 + (t94 + (-T::lit(0.0823)) * t90);
-    let t99 = (-T::lit(0.0823)) * t43 + ((-T::lit(0.0823)) * t89 - t95);
-    let t100 = (-T::lit(0.0823)) * t44 + (-T::lit(0.0823)) * t45 + t92;
-    let t101 = p.m_ft_sensor * (T::lit(0.017) * t42 + (t98 + (-T::lit(0.017)) * t90));
-    let t102 = p.m_ft_sensor * ((-T::lit(0.017)) * t43 + (t99 + (-T::lit(0.017)) * t89));
-    let t103 = c_5 * t89 - s_5 * t90;
-    let t104 = s_5 * t89 + c_5 * t90;
-    let t105 = T::lit(0.0375) * t42 + (t98 + (-T::lit(0.0375)) * t90);
-    let t106 = (-T::lit(0.0375)) * t43 + (t99 + (-T::lit(0.0375)) * t89);
+        * T::fmuladd(-T::lit(0.081141), t43, T::fmuladd(-T::lit(0.081141), t89, -t95));
+    let t98 = T::fmuladd(T::lit(0.0823), t42, T::fmuladd(-T::lit(0.0823), t90, t94));
+    let t99 = T::fmuladd(-T::lit(0.0823), t43, T::fmuladd(-T::lit(0.0823), t89, -t95));
+    let t100 = T::fmuladd(-T::lit(0.0823), t45, (-T::lit(0.0823)) * t44) + t92;
+    let t101 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t42, T::fmuladd(-T::lit(0.017), t90, t98));
+    let t102 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t43, T::fmuladd(-T::lit(0.017), t89, t99));
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t90,
+        T::lit(0.7071067811865476) * t89,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t90,
+        T::lit(0.7071067811865476) * t89,
+    );
+    let t105 = T::fmuladd(T::lit(0.0375), t42, T::fmuladd(-T::lit(0.0375), t90, t98));
+    let t106 = T::fmuladd(-T::lit(0.0375), t43, T::fmuladd(-T::lit(0.0375), t89, t99));
     let t107 = p.m_tool
-        * (c_5 * t105 + s_5 * t106 + ((-T::lit(0.06)) * t104 + (-T::lit(0.003)) * t80)
-            - (t53 * t56 + t41 * t55));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t106,
+            T::lit(0.7071067811865476) * t105,
+        ) + T::fmuladd(-T::lit(0.003), t80, (-T::lit(0.06)) * t104)
+            - T::fmuladd(t41, t55, t53 * t56));
     let t108 = p.m_tool
-        * (t41 * t54 - t52 * t56
-            + (c_5 * t106 - s_5 * t105
-                + ((-T::lit(0.004)) * t80 + (-T::lit(0.06)) * t103)));
+        * (T::fmuladd(-t52, t56, t41 * t54)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t105,
+                T::lit(0.7071067811865476) * t106,
+            ) + T::fmuladd(-T::lit(0.06), t103, (-T::lit(0.004)) * t80)));
     let t109 = p.m_tool
-        * (t52 * t55 + t53 * t54
-            + ((-T::lit(0.0375)) * t44 + (-T::lit(0.0375)) * t45 + t100
-                + ((-T::lit(0.003)) * t103 + T::lit(0.004) * t104)));
-    let t110 = (-T::lit(0.003)) * t109 + (-T::lit(0.06)) * t108
-        + (p.ixx_tool * t103 - p.ixy_tool * t104 - p.ixz_tool * t80
-            - (t53 * t59 + t41 * t58));
-    let t111 = T::lit(0.06) * t107 + (-T::lit(0.004)) * t109
-        + (t41 * t57 - t52 * t59
-            + (p.ixy_tool * t103 - p.iyy_tool * t104 - p.iyz_tool * t80));
-    let t112 = c_5 * t107 - s_5 * t108;
-    let t113 = s_5 * t107 + c_5 * t108;
+        * (T::fmuladd(t53, t54, t52 * t55)
+            + (T::fmuladd(-T::lit(0.0375), t45, (-T::lit(0.0375)) * t44) + t100
+                + T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103)));
+    let t110 = T::fmuladd(-T::lit(0.06), t108, (-T::lit(0.003)) * t109)
+        + (T::fmuladd(-p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103))
+            - T::fmuladd(t41, t58, t53 * t59));
+    let t111 = T::fmuladd(-T::lit(0.004), t109, T::lit(0.06) * t107)
+        + (T::fmuladd(-t52, t59, t41 * t57)
+            + T::fmuladd(
+                -p.iyz_tool,
+                t80,
+                T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+            ));
+    let t112 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t108,
+        T::lit(0.7071067811865476) * t107,
+    );
+    let t113 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t108,
+        T::lit(0.7071067811865476) * t107,
+    );
     let t114 = t101 + t112;
     let t115 = t102 + t113;
     let t116 = t96 + t114;
     let t117 = t97 + t115;
-    let t118 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t44 + (-T::lit(0.081141)) * t45 + t92)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t44 + (-T::lit(0.017)) * t45 + t100)
-            + t109);
-    let t119 = (-T::lit(0.081141)) * t97
-        + (p.ixx_wrist_3_link * t89 - p.ixy_wrist_3_link * t90 - p.ixz_wrist_3_link * t80
-            - (t40 * t48 + t41 * t47))
-        + ((-T::lit(0.017)) * t102
-            + (p.ixx_ft_sensor * t89 - p.ixy_ft_sensor * t90 - p.ixz_ft_sensor * t80
-                - (t40 * t51 + t41 * t50))
-            + (c_5 * t110 - s_5 * t111 + (-T::lit(0.0375)) * t113)
-            + (-T::lit(0.0823)) * t115);
-    let t120 = T::lit(0.081141) * t96
-        + (t41 * t46 - t39 * t48
-            + (p.ixy_wrist_3_link * t89 - p.iyy_wrist_3_link * t90
-                - p.iyz_wrist_3_link * t80))
-        + (T::lit(0.017) * t101
-            + (t41 * t49 - t39 * t51
-                + (p.ixy_ft_sensor * t89 - p.iyy_ft_sensor * t90
-                    - p.iyz_ft_sensor * t80))
-            + (s_5 * t110 + c_5 * t111 + T::lit(0.0375) * t112) + T::lit(0.0823) * t114);
-    let t121 = t39 * t47 + t40 * t46
-        + (p.ixz_wrist_3_link * t89 - p.iyz_wrist_3_link * t90
-            - p.izz_wrist_3_link * t80)
-        + (t39 * t50 + t40 * t49
-            + (p.ixz_ft_sensor * t89 - p.iyz_ft_sensor * t90 - p.izz_ft_sensor * t80)
-            + (T::lit(0.004) * t108 + T::lit(0.003) * t107
-                + (t52 * t58 + t53 * t57
-                    + (p.ixz_tool * t103 - p.iyz_tool * t104 - p.izz_tool * t80))));
-    let t122 = c_wrist_3_joint * t116 - s_wrist_3_joint * t117;
+    let t118 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t45, (-T::lit(0.081141)) * t44) + t92,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t45, (-T::lit(0.017)) * t44) + t100,
+            t109,
+        ),
+    );
+    let t119 = T::fmuladd(
+        -T::lit(0.081141),
+        t97,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t90, p.ixx_wrist_3_link * t89),
+        ) - T::fmuladd(t41, t47, t40 * t48),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t115,
+            T::fmuladd(
+                -T::lit(0.017),
+                t102,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t90, p.ixx_ft_sensor * t89),
+                ) - T::fmuladd(t41, t50, t40 * t51),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t113,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t111,
+                        T::lit(0.7071067811865476) * t110,
+                    ),
+                ),
+        );
+    let t120 = T::fmuladd(
+        T::lit(0.081141),
+        t96,
+        T::fmuladd(-t39, t48, t41 * t46)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t80,
+                T::fmuladd(-p.iyy_wrist_3_link, t90, p.ixy_wrist_3_link * t89),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t114,
+            T::fmuladd(
+                T::lit(0.017),
+                t101,
+                T::fmuladd(-t39, t51, t41 * t49)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t80,
+                        T::fmuladd(-p.iyy_ft_sensor, t90, p.ixy_ft_sensor * t89),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t112,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t111,
+                        T::lit(0.7071067811865476) * t110,
+                    ),
+                ),
+        );
+    let t121 = T::fmuladd(t40, t46, t39 * t47)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyz_wrist_3_link, t90, p.ixz_wrist_3_link * t89),
+        )
+        + (T::fmuladd(t40, t49, t39 * t50)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t80,
+                T::fmuladd(-p.iyz_ft_sensor, t90, p.ixz_ft_sensor * t89),
+            )
+            + (T::fmuladd(T::lit(0.003), t107, T::lit(0.004) * t108)
+                + (T::fmuladd(t53, t57, t52 * t58)
+                    + T::fmuladd(
+                        -p.izz_tool,
+                        t80,
+                        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+                    ))));
+    let t122 = T::fmuladd(-s_wrist_3_joint, t117, c_wrist_3_joint * t116);
     let t123 = t86 + t122;
     let t124 = t87 + t118;
-    let t125 = t88 - (s_wrist_3_joint * t116 + c_wrist_3_joint * t117);
-    let t126 = T::lit(0.01634) * t88 + (-T::lit(0.09285)) * t87
-        + (t31 * t38 - t32 * t37
-            + (p.ixx_wrist_2_link * t79 - p.ixz_wrist_2_link * t80
-                - p.ixy_wrist_2_link * t70))
-        + (c_wrist_3_joint * t119 - s_wrist_3_joint * t120 + (-T::lit(0.09465)) * t118);
-    let t127 = T::lit(0.09285) * t86
-        + (t32 * t36 - t30 * t38
-            + (p.ixz_wrist_2_link * t79 - p.izz_wrist_2_link * t80
-                - p.iyz_wrist_2_link * t70)) + (t121 + T::lit(0.09465) * t122);
-    let t128 = (-T::lit(0.01634)) * t86
-        + (t30 * t37 - t31 * t36
-            + (p.iyy_wrist_2_link * t70
-                + (p.iyz_wrist_2_link * t80 - p.ixy_wrist_2_link * t79)))
-        - (s_wrist_3_joint * t119 + c_wrist_3_joint * t120);
-    let t129 = c_wrist_2_joint * t123 - s_wrist_2_joint * t124;
+    let t125 = t88 - T::fmuladd(c_wrist_3_joint, t117, s_wrist_3_joint * t116);
+    let t126 = T::fmuladd(-T::lit(0.09285), t87, T::lit(0.01634) * t88)
+        + (T::fmuladd(-t32, t37, t31 * t38)
+            + T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t70,
+                T::fmuladd(-p.ixz_wrist_2_link, t80, p.ixx_wrist_2_link * t79),
+            ))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t118,
+            T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119),
+        );
+    let t127 = T::fmuladd(
+        T::lit(0.09285),
+        t86,
+        T::fmuladd(-t30, t38, t32 * t36)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t70,
+                T::fmuladd(-p.izz_wrist_2_link, t80, p.ixz_wrist_2_link * t79),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t122, t121);
+    let t128 = T::fmuladd(
+        -T::lit(0.01634),
+        t86,
+        T::fmuladd(-t31, t36, t30 * t37)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t70,
+                T::fmuladd(-p.ixy_wrist_2_link, t79, p.iyz_wrist_2_link * t80),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+    let t129 = T::fmuladd(-s_wrist_2_joint, t124, c_wrist_2_joint * t123);
     let t130 = t76 + t129;
     let t131 = t77 - t125;
-    let t132 = t78 + (s_wrist_2_joint * t123 + c_wrist_2_joint * t124);
-    let t133 = (-T::lit(0.01634)) * t78 + (-T::lit(0.10735)) * t77
-        + (t22 * t29 - t23 * t28 + (p.ixx_wrist_1_link * t69 + p.ixz_wrist_1_link * t70))
-        + (c_wrist_2_joint * t126 - s_wrist_2_joint * t127 + T::lit(0.10915) * t125);
-    let t134 = T::lit(0.10735) * t76
-        + (t23 * t27 - t21 * t29 - (p.ixz_wrist_1_link * t69 + p.izz_wrist_1_link * t70))
-        + (T::lit(0.10915) * t129 - t128);
-    let t135 = T::lit(0.01634) * t76
-        + (t21 * t28 - t22 * t27 + (p.ixy_wrist_1_link * t69 + p.iyz_wrist_1_link * t70))
-        + (s_wrist_2_joint * t126 + c_wrist_2_joint * t127);
-    let t136 = s_wrist_1_joint * t130 + c_wrist_1_joint * t131;
-    let t137 = (-T::lit(0.0265)) * t67
-        + (t11 * t20 - t12 * t19 + (p.izz_forearm_link * t61 - p.iyz_forearm_link * t62))
-        + (c_wrist_1_joint * t133 - s_wrist_1_joint * t134);
-    let t138 = T::lit(0.0265) * t66 + T::lit(0.24225) * t68
-        + (t12 * t18 - t10 * t20 + (p.iyz_forearm_link * t61 - p.iyy_forearm_link * t62))
-        + (s_wrist_1_joint * t133 + c_wrist_1_joint * t134 + T::lit(0.39225) * t132);
-    let t139 = (-T::lit(0.24225)) * t67
-        + (t10 * t19 - t11 * t18 + (p.ixy_forearm_link * t62 - p.ixz_forearm_link * t61))
-        + (t135 + (-T::lit(0.39225)) * t136);
+    let t132 = t78 + T::fmuladd(c_wrist_2_joint, t124, s_wrist_2_joint * t123);
+    let t133 = T::fmuladd(-T::lit(0.10735), t77, (-T::lit(0.01634)) * t78)
+        + (T::fmuladd(-t23, t28, t22 * t29)
+            + T::fmuladd(p.ixz_wrist_1_link, t70, p.ixx_wrist_1_link * t69))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t125,
+            T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126),
+        );
+    let t134 = T::fmuladd(
+        T::lit(0.10735),
+        t76,
+        T::fmuladd(-t21, t29, t23 * t27)
+            - T::fmuladd(p.izz_wrist_1_link, t70, p.ixz_wrist_1_link * t69),
+    ) + T::fmuladd(T::lit(0.10915), t129, -t128);
+    let t135 = T::fmuladd(
+        T::lit(0.01634),
+        t76,
+        T::fmuladd(-t22, t27, t21 * t28)
+            + T::fmuladd(p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
+    ) + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+    let t136 = T::fmuladd(c_wrist_1_joint, t131, s_wrist_1_joint * t130);
+    let t137 = T::fmuladd(
+        -T::lit(0.0265),
+        t67,
+        T::fmuladd(-t12, t19, t11 * t20)
+            + T::fmuladd(-p.iyz_forearm_link, t62, p.izz_forearm_link * t61),
+    ) + T::fmuladd(-s_wrist_1_joint, t134, c_wrist_1_joint * t133);
+    let t138 = T::fmuladd(T::lit(0.24225), t68, T::lit(0.0265) * t66)
+        + (T::fmuladd(-t10, t20, t12 * t18)
+            + T::fmuladd(-p.iyy_forearm_link, t62, p.iyz_forearm_link * t61))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t132,
+            T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133),
+        );
+    let t139 = T::fmuladd(
+        -T::lit(0.24225),
+        t67,
+        T::fmuladd(-t11, t18, t10 * t19)
+            + T::fmuladd(-p.ixz_forearm_link, t61, p.ixy_forearm_link * t62),
+    ) + T::fmuladd(-T::lit(0.39225), t136, t135);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_shoulder_lift_joint
-                    * ((-T::lit(0.11336)) * t60
-                        + (t1 * t9 - dshoulder_lift_joint * t8
-                            + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3))
-                        + (c_elbow_joint * t137 - s_elbow_joint * t138))
-                    + c_shoulder_lift_joint
-                        * (T::lit(0.11336)
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.2125),
+                        p.m_upper_arm_link
+                            * T::fmuladd(
+                                -T::lit(0.2125),
+                                t3,
+                                T::fmuladd(-T::lit(0.11336), t5, t0 * t4),
+                            ),
+                        T::lit(0.11336)
                             * (p.m_upper_arm_link
-                                * (T::lit(0.2125) * t5 - dshoulder_lift_joint * t4
-                                    + (-T::lit(0.11336)) * t3))
-                            + T::lit(0.2125)
-                                * (p.m_upper_arm_link
-                                    * (t0 * t4 + (-T::lit(0.11336)) * t5
-                                        + (-T::lit(0.2125)) * t3))
-                            + (dshoulder_lift_joint * t7 - t0 * t9
-                                + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3))
-                            + (s_elbow_joint * t137 + c_elbow_joint * t138
-                                + T::lit(0.425) * (t68 + t132))),
-                (-T::lit(0.2125)) * t60
-                    + (t0 * t8 - t1 * t7
-                        + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2))
-                    + (t139
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t66 + (c_wrist_1_joint * t130 - s_wrist_1_joint * t131))
-                                + c_elbow_joint * (t67 + t136))),
+                                * T::fmuladd(
+                                    -T::lit(0.11336),
+                                    t3,
+                                    T::fmuladd(-dshoulder_lift_joint, t4, T::lit(0.2125) * t5),
+                                )),
+                    )
+                        + (T::fmuladd(-t0, t9, dshoulder_lift_joint * t7)
+                            + T::fmuladd(
+                                -p.iyy_upper_arm_link,
+                                t3,
+                                p.iyz_upper_arm_link * t2,
+                            ))
+                        + T::fmuladd(
+                            T::lit(0.425),
+                            t68 + t132,
+                            T::fmuladd(c_elbow_joint, t138, s_elbow_joint * t137),
+                        ),
+                    s_shoulder_lift_joint
+                        * (T::fmuladd(
+                            -T::lit(0.11336),
+                            t60,
+                            T::fmuladd(-dshoulder_lift_joint, t8, t1 * t9)
+                                + T::fmuladd(
+                                    -p.iyz_upper_arm_link,
+                                    t3,
+                                    p.izz_upper_arm_link * t2,
+                                ),
+                        ) + T::fmuladd(-s_elbow_joint, t138, c_elbow_joint * t137)),
+                ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t60,
+                    T::fmuladd(-t1, t7, t0 * t8)
+                        + T::fmuladd(
+                            -p.ixz_upper_arm_link,
+                            t2,
+                            p.ixy_upper_arm_link * t3,
+                        ),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t67 + t136,
+                            s_elbow_joint
+                                * (t66
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t131,
+                                        c_wrist_1_joint * t130,
+                                    )),
+                        ),
+                        t139,
+                    ),
                 t139,
                 t135,
                 t128,
@@ -831,7 +1307,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 56 additions, 88 multiplications, 0 divisions, 6 sin_cos calls (150 operations). Built from the recursive form (161 with the structured form).
+/// Cost: 56 additions, 88 multiplications, 0 divisions, 5 sin_cos calls (149 operations). Built from the recursive form (160 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -839,79 +1315,163 @@ pub fn gravity<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * p.g;
     let t1 = c_shoulder_lift_joint * p.g;
-    let t2 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t3 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t2 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t3 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t4 = p.m_forearm_link * t3;
-    let t5 = c_wrist_1_joint * t2 + s_wrist_1_joint * t3;
-    let t6 = c_wrist_1_joint * t3 - s_wrist_1_joint * t2;
+    let t5 = T::fmuladd(s_wrist_1_joint, t3, c_wrist_1_joint * t2);
+    let t6 = T::fmuladd(-s_wrist_1_joint, t2, c_wrist_1_joint * t3);
     let t7 = p.m_wrist_1_link * t5;
     let t8 = c_wrist_2_joint * t5;
     let t9 = s_wrist_2_joint * t5;
     let t10 = p.m_wrist_2_link * t8;
     let t11 = p.m_wrist_2_link * t9;
     let t12 = p.m_wrist_2_link * t6;
-    let t13 = c_wrist_3_joint * t8 + s_wrist_3_joint * t6;
-    let t14 = c_wrist_3_joint * t6 - s_wrist_3_joint * t8;
+    let t13 = T::fmuladd(s_wrist_3_joint, t6, c_wrist_3_joint * t8);
+    let t14 = T::fmuladd(-s_wrist_3_joint, t8, c_wrist_3_joint * t6);
     let t15 = p.m_wrist_3_link * t13;
     let t16 = p.m_wrist_3_link * t14;
     let t17 = p.m_ft_sensor * t13;
     let t18 = p.m_ft_sensor * t14;
-    let t19 = p.m_tool * (c_5 * t13 + s_5 * t14);
-    let t20 = p.m_tool * (c_5 * t14 - s_5 * t13);
+    let t19 = p.m_tool
+        * T::fmuladd(T::lit(0.7071067811865476), t14, T::lit(0.7071067811865476) * t13);
+    let t20 = p.m_tool
+        * T::fmuladd(-T::lit(0.7071067811865476), t13, T::lit(0.7071067811865476) * t14);
     let t21 = p.m_tool * t9;
-    let t22 = T::lit(0.003) * t21 + (-T::lit(0.06)) * t20;
-    let t23 = T::lit(0.06) * t19 + T::lit(0.004) * t21;
-    let t24 = T::lit(0.004) * t20 + T::lit(0.003) * t19;
-    let t25 = c_5 * t19 - s_5 * t20;
-    let t26 = s_5 * t19 + c_5 * t20;
+    let t22 = T::fmuladd(-T::lit(0.06), t20, T::lit(0.003) * t21);
+    let t23 = T::fmuladd(T::lit(0.004), t21, T::lit(0.06) * t19);
+    let t24 = T::fmuladd(T::lit(0.003), t19, T::lit(0.004) * t20);
+    let t25 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t20,
+        T::lit(0.7071067811865476) * t19,
+    );
+    let t26 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t20,
+        T::lit(0.7071067811865476) * t19,
+    );
     let t27 = t17 + t25;
     let t28 = t18 + t26;
     let t29 = t15 + t27;
     let t30 = t16 + t28;
-    let t31 = p.m_wrist_3_link * t9 + (p.m_ft_sensor * t9 + t21);
-    let t32 = (-T::lit(0.081141)) * t16
-        + ((-T::lit(0.017)) * t18 + (c_5 * t22 - s_5 * t23 + (-T::lit(0.0375)) * t26)
-            + (-T::lit(0.0823)) * t28);
-    let t33 = T::lit(0.081141) * t15
-        + (T::lit(0.017) * t17 + (s_5 * t22 + c_5 * t23 + T::lit(0.0375) * t25)
-            + T::lit(0.0823) * t27);
-    let t34 = c_wrist_3_joint * t29 - s_wrist_3_joint * t30;
-    let t35 = t7 + (c_wrist_2_joint * (t10 + t34) + s_wrist_2_joint * (t11 + t31));
-    let t36 = p.m_wrist_1_link * t6
-        + (t12 + (s_wrist_3_joint * t29 + c_wrist_3_joint * t30));
-    let t37 = T::lit(0.01634) * t7
-        + (s_wrist_2_joint
-            * ((-T::lit(0.01634)) * t12 + T::lit(0.09285) * t11
-                + (c_wrist_3_joint * t32 - s_wrist_3_joint * t33
-                    + T::lit(0.09465) * t31))
-            + c_wrist_2_joint * (T::lit(0.09285) * t10 + (t24 + T::lit(0.09465) * t34)));
-    let t38 = s_wrist_1_joint * t35 + c_wrist_1_joint * t36;
-    let t39 = (-T::lit(0.24225)) * t4 + (t37 + (-T::lit(0.39225)) * t38);
+    let t31 = T::fmuladd(p.m_wrist_3_link, t9, T::fmuladd(p.m_ft_sensor, t9, t21));
+    let t32 = T::fmuladd(
+        -T::lit(0.081141),
+        t16,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t28,
+            T::fmuladd(
+                -T::lit(0.017),
+                t18,
+                T::fmuladd(
+                    -T::lit(0.0375),
+                    t26,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t23,
+                        T::lit(0.7071067811865476) * t22,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t33 = T::fmuladd(
+        T::lit(0.081141),
+        t15,
+        T::fmuladd(
+            T::lit(0.0823),
+            t27,
+            T::fmuladd(
+                T::lit(0.017),
+                t17,
+                T::fmuladd(
+                    T::lit(0.0375),
+                    t25,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t23,
+                        T::lit(0.7071067811865476) * t22,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t34 = T::fmuladd(-s_wrist_3_joint, t30, c_wrist_3_joint * t29);
+    let t35 = t7 + T::fmuladd(s_wrist_2_joint, t11 + t31, c_wrist_2_joint * (t10 + t34));
+    let t36 = T::fmuladd(
+        p.m_wrist_1_link,
+        t6,
+        t12 + T::fmuladd(c_wrist_3_joint, t30, s_wrist_3_joint * t29),
+    );
+    let t37 = T::fmuladd(
+        T::lit(0.01634),
+        t7,
+        T::fmuladd(
+            c_wrist_2_joint,
+            T::fmuladd(T::lit(0.09285), t10, T::fmuladd(T::lit(0.09465), t34, t24)),
+            s_wrist_2_joint
+                * (T::fmuladd(T::lit(0.09285), t11, (-T::lit(0.01634)) * t12)
+                    + T::fmuladd(
+                        T::lit(0.09465),
+                        t31,
+                        T::fmuladd(-s_wrist_3_joint, t33, c_wrist_3_joint * t32),
+                    )),
+        ),
+    );
+    let t38 = T::fmuladd(c_wrist_1_joint, t36, s_wrist_1_joint * t35);
+    let t39 = T::fmuladd(-T::lit(0.24225), t4, T::fmuladd(-T::lit(0.39225), t38, t37));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 T::lit(0.0),
-                (-T::lit(0.2125)) * (p.m_upper_arm_link * t1)
-                    + (t39
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (p.m_forearm_link * t2
-                                    + (c_wrist_1_joint * t35 - s_wrist_1_joint * t36))
-                                + c_elbow_joint * (t4 + t38))),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    p.m_upper_arm_link * t1,
+                    T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t4 + t38,
+                            s_elbow_joint
+                                * T::fmuladd(
+                                    p.m_forearm_link,
+                                    t2,
+                                    T::fmuladd(-s_wrist_1_joint, t36, c_wrist_1_joint * t35),
+                                ),
+                        ),
+                        t39,
+                    ),
+                ),
                 t39,
                 t37,
-                (-T::lit(0.01634)) * t10
-                    - (s_wrist_3_joint * t32 + c_wrist_3_joint * t33),
+                T::fmuladd(
+                    -T::lit(0.01634),
+                    t10,
+                    -T::fmuladd(c_wrist_3_joint, t33, s_wrist_3_joint * t32),
+                ),
                 t24,
             ],
         ]),
@@ -982,7 +1542,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2066 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2065 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -996,295 +1556,623 @@ pub fn generalized_forces<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
-    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
     let t6 = s_shoulder_lift_joint * p.g;
     let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
     let t11 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        * (T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
             + (t7
-                + ((-T::lit(0.2125)) * ddshoulder_lift_joint
-                    + (-T::lit(0.11336)) * t4)));
-    let t12 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t13 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t14 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t15 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t16 = c_elbow_joint * t1 - s_elbow_joint * t0;
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                )));
+    let t12 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t13 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t14 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t15 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t16 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t17 = dshoulder_lift_joint + delbow_joint;
-    let t18 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t16;
-    let t19 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t15;
+    let t18 = T::fmuladd(
+        delbow_joint,
+        t16,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t19 = T::fmuladd(
+        -delbow_joint,
+        t15,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t20 = ddshoulder_lift_joint + ddelbow_joint;
     let t21 = t6
-        + (T::lit(0.425) * t9
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t22 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t23 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
-    let t24 = c_elbow_joint * t21 + s_elbow_joint * t22;
-    let t25 = c_elbow_joint * t22 - s_elbow_joint * t21;
-    let t26 = (-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t9,
+        );
+    let t22 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
+    let t23 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+    let t24 = T::fmuladd(s_elbow_joint, t22, c_elbow_joint * t21);
+    let t25 = T::fmuladd(-s_elbow_joint, t21, c_elbow_joint * t22);
+    let t26 = T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17);
     let t27 = t16 * t16;
     let t28 = t15 * t16;
     let t29 = p.m_forearm_link
-        * (T::lit(0.24225) * t27 - t17 * t26 + (t24 + T::lit(0.0265) * t19));
+        * (T::fmuladd(-t17, t26, T::lit(0.24225) * t27)
+            + T::fmuladd(T::lit(0.0265), t19, t24));
     let t30 = p.m_forearm_link
-        * (T::lit(0.0265) * (t16 * t17) + (-T::lit(0.24225)) * t28
-            + (t25 + ((-T::lit(0.24225)) * t20 + (-T::lit(0.0265)) * t18)));
+        * (T::fmuladd(-T::lit(0.24225), t28, T::lit(0.0265) * (t16 * t17))
+            + (t25 + T::fmuladd(-T::lit(0.0265), t18, (-T::lit(0.24225)) * t20)));
     let t31 = p.m_forearm_link
-        * (t15 * t26 + (-T::lit(0.0265)) * t27 + (t23 + T::lit(0.24225) * t19));
-    let t32 = p.izz_forearm_link * t15 + p.iyz_forearm_link * t16
-        - p.ixz_forearm_link * t17;
-    let t33 = p.iyz_forearm_link * t15 + p.iyy_forearm_link * t16
-        - p.ixy_forearm_link * t17;
-    let t34 = p.ixx_forearm_link * t17
-        - (p.ixz_forearm_link * t15 + p.ixy_forearm_link * t16);
-    let t35 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16;
-    let t36 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15;
+        * (T::fmuladd(-T::lit(0.0265), t27, t15 * t26)
+            + T::fmuladd(T::lit(0.24225), t19, t23));
+    let t32 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t17,
+        T::fmuladd(p.iyz_forearm_link, t16, p.izz_forearm_link * t15),
+    );
+    let t33 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t17,
+        T::fmuladd(p.iyy_forearm_link, t16, p.iyz_forearm_link * t15),
+    );
+    let t34 = T::fmuladd(
+        p.ixx_forearm_link,
+        t17,
+        -T::fmuladd(p.ixy_forearm_link, t16, p.ixz_forearm_link * t15),
+    );
+    let t35 = T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15);
+    let t36 = T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16);
     let t37 = dwrist_1_joint + t17;
-    let t38 = c_wrist_1_joint * t18 + s_wrist_1_joint * t19 + dwrist_1_joint * t36;
-    let t39 = c_wrist_1_joint * t19 - s_wrist_1_joint * t18 - dwrist_1_joint * t35;
+    let t38 = T::fmuladd(
+        dwrist_1_joint,
+        t36,
+        T::fmuladd(s_wrist_1_joint, t19, c_wrist_1_joint * t18),
+    );
+    let t39 = T::fmuladd(
+        -dwrist_1_joint,
+        t35,
+        T::fmuladd(-s_wrist_1_joint, t18, c_wrist_1_joint * t19),
+    );
     let t40 = ddwrist_1_joint + t20;
-    let t41 = t24 + (T::lit(0.39225) * t27 + T::lit(0.39225) * (t17 * t17));
-    let t42 = (-T::lit(0.39225)) * t28 + (t25 + (-T::lit(0.39225)) * t20);
-    let t43 = (-T::lit(0.39225)) * (t15 * t17) + (t23 + T::lit(0.39225) * t19);
-    let t44 = c_wrist_1_joint * t41 + s_wrist_1_joint * t42;
-    let t45 = c_wrist_1_joint * t42 - s_wrist_1_joint * t41;
-    let t46 = T::lit(0.10735) * t36 + T::lit(0.01634) * t37;
+    let t41 = t24 + T::fmuladd(T::lit(0.39225), t17 * t17, T::lit(0.39225) * t27);
+    let t42 = T::fmuladd(-T::lit(0.39225), t28, T::fmuladd(-T::lit(0.39225), t20, t25));
+    let t43 = T::fmuladd(
+        -T::lit(0.39225),
+        t15 * t17,
+        T::fmuladd(T::lit(0.39225), t19, t23),
+    );
+    let t44 = T::fmuladd(s_wrist_1_joint, t42, c_wrist_1_joint * t41);
+    let t45 = T::fmuladd(-s_wrist_1_joint, t41, c_wrist_1_joint * t42);
+    let t46 = T::fmuladd(T::lit(0.01634), t37, T::lit(0.10735) * t36);
     let t47 = t35 * t37;
     let t48 = t35 * t35;
     let t49 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t35 * t36) + T::lit(0.10735) * t47
-            + (t44 + (T::lit(0.10735) * t39 + T::lit(0.01634) * t40)));
+        * (T::fmuladd(T::lit(0.10735), t47, (-T::lit(0.01634)) * (t35 * t36))
+            + (t44 + T::fmuladd(T::lit(0.01634), t40, T::lit(0.10735) * t39)));
     let t50 = p.m_wrist_1_link
-        * (t37 * t46 + T::lit(0.01634) * t48 + (t45 + (-T::lit(0.10735)) * t38));
+        * (T::fmuladd(T::lit(0.01634), t48, t37 * t46)
+            + T::fmuladd(-T::lit(0.10735), t38, t45));
     let t51 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t48 - t36 * t46 + (t43 + (-T::lit(0.01634)) * t38));
-    let t52 = p.ixy_wrist_1_link * t37
-        + (p.ixx_wrist_1_link * t35 - p.ixz_wrist_1_link * t36);
-    let t53 = p.izz_wrist_1_link * t36 - p.ixz_wrist_1_link * t35
-        - p.iyz_wrist_1_link * t37;
-    let t54 = p.iyy_wrist_1_link * t37
-        + (p.ixy_wrist_1_link * t35 - p.iyz_wrist_1_link * t36);
-    let t55 = c_wrist_2_joint * t35 + s_wrist_2_joint * t37;
-    let t56 = c_wrist_2_joint * t37 - s_wrist_2_joint * t35;
+        * (T::fmuladd(-t36, t46, (-T::lit(0.10735)) * t48)
+            + T::fmuladd(-T::lit(0.01634), t38, t43));
+    let t52 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t36, p.ixx_wrist_1_link * t35),
+    );
+    let t53 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t35, p.izz_wrist_1_link * t36),
+    );
+    let t54 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.iyz_wrist_1_link, t36, p.ixy_wrist_1_link * t35),
+    );
+    let t55 = T::fmuladd(s_wrist_2_joint, t37, c_wrist_2_joint * t35);
+    let t56 = T::fmuladd(-s_wrist_2_joint, t35, c_wrist_2_joint * t37);
     let t57 = dwrist_2_joint - t36;
-    let t58 = c_wrist_2_joint * t38 + s_wrist_2_joint * t40 + dwrist_2_joint * t56;
-    let t59 = c_wrist_2_joint * t40 - s_wrist_2_joint * t38 - dwrist_2_joint * t55;
+    let t58 = T::fmuladd(
+        dwrist_2_joint,
+        t56,
+        T::fmuladd(s_wrist_2_joint, t40, c_wrist_2_joint * t38),
+    );
+    let t59 = T::fmuladd(
+        -dwrist_2_joint,
+        t55,
+        T::fmuladd(-s_wrist_2_joint, t38, c_wrist_2_joint * t40),
+    );
     let t60 = ddwrist_2_joint - t39;
-    let t61 = T::lit(0.10915) * t47 + (t44 + T::lit(0.10915) * t39);
-    let t62 = T::lit(0.10915) * (t36 * t37) + (t45 + (-T::lit(0.10915)) * t38);
-    let t63 = t43 + ((-T::lit(0.10915)) * t48 + (-T::lit(0.10915)) * (t36 * t36));
-    let t64 = c_wrist_2_joint * t61 + s_wrist_2_joint * t63;
-    let t65 = c_wrist_2_joint * t63 - s_wrist_2_joint * t61;
-    let t66 = T::lit(0.09285) * t56 + (-T::lit(0.01634)) * t57;
+    let t61 = T::fmuladd(T::lit(0.10915), t47, T::fmuladd(T::lit(0.10915), t39, t44));
+    let t62 = T::fmuladd(
+        T::lit(0.10915),
+        t36 * t37,
+        T::fmuladd(-T::lit(0.10915), t38, t45),
+    );
+    let t63 = t43 + T::fmuladd(-T::lit(0.10915), t36 * t36, (-T::lit(0.10915)) * t48);
+    let t64 = T::fmuladd(s_wrist_2_joint, t63, c_wrist_2_joint * t61);
+    let t65 = T::fmuladd(-s_wrist_2_joint, t61, c_wrist_2_joint * t63);
+    let t66 = T::fmuladd(-T::lit(0.01634), t57, T::lit(0.09285) * t56);
     let t67 = t55 * t57;
     let t68 = t55 * t55;
     let t69 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t55 * t56) + T::lit(0.09285) * t67
-            + (t64 + (T::lit(0.09285) * t59 + (-T::lit(0.01634)) * t60)));
+        * (T::fmuladd(T::lit(0.09285), t67, T::lit(0.01634) * (t55 * t56))
+            + (t64 + T::fmuladd(-T::lit(0.01634), t60, T::lit(0.09285) * t59)));
     let t70 = p.m_wrist_2_link
-        * (t57 * t66 + (-T::lit(0.01634)) * t68 + (t65 + (-T::lit(0.09285)) * t58));
+        * (T::fmuladd(-T::lit(0.01634), t68, t57 * t66)
+            + T::fmuladd(-T::lit(0.09285), t58, t65));
     let t71 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t68 - t56 * t66 + (T::lit(0.01634) * t58 - t62));
-    let t72 = p.ixx_wrist_2_link * t55 + p.ixz_wrist_2_link * t56
-        - p.ixy_wrist_2_link * t57;
-    let t73 = p.ixz_wrist_2_link * t55 + p.izz_wrist_2_link * t56
-        - p.iyz_wrist_2_link * t57;
-    let t74 = p.iyy_wrist_2_link * t57
-        - (p.ixy_wrist_2_link * t55 + p.iyz_wrist_2_link * t56);
-    let t75 = c_wrist_3_joint * t55 - s_wrist_3_joint * t57;
-    let t76 = s_wrist_3_joint * t55 + c_wrist_3_joint * t57;
+        * (T::fmuladd(-t56, t66, (-T::lit(0.09285)) * t68)
+            + T::fmuladd(T::lit(0.01634), t58, -t62));
+    let t72 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t57,
+        T::fmuladd(p.ixz_wrist_2_link, t56, p.ixx_wrist_2_link * t55),
+    );
+    let t73 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t57,
+        T::fmuladd(p.izz_wrist_2_link, t56, p.ixz_wrist_2_link * t55),
+    );
+    let t74 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t57,
+        -T::fmuladd(p.iyz_wrist_2_link, t56, p.ixy_wrist_2_link * t55),
+    );
+    let t75 = T::fmuladd(-s_wrist_3_joint, t57, c_wrist_3_joint * t55);
+    let t76 = T::fmuladd(c_wrist_3_joint, t57, s_wrist_3_joint * t55);
     let t77 = dwrist_3_joint + t56;
-    let t78 = c_wrist_3_joint * t58 - s_wrist_3_joint * t60 - dwrist_3_joint * t76;
-    let t79 = s_wrist_3_joint * t58 + c_wrist_3_joint * t60 + dwrist_3_joint * t75;
+    let t78 = T::fmuladd(
+        -dwrist_3_joint,
+        t76,
+        T::fmuladd(-s_wrist_3_joint, t60, c_wrist_3_joint * t58),
+    );
+    let t79 = T::fmuladd(
+        dwrist_3_joint,
+        t75,
+        T::fmuladd(c_wrist_3_joint, t60, s_wrist_3_joint * t58),
+    );
     let t80 = ddwrist_3_joint + t59;
-    let t81 = T::lit(0.09465) * t67 + (t64 + T::lit(0.09465) * t59);
-    let t82 = T::lit(0.09465) * (t56 * t57) + (t65 + (-T::lit(0.09465)) * t58);
-    let t83 = (-T::lit(0.09465)) * t68 + (-T::lit(0.09465)) * (t56 * t56) - t62;
-    let t84 = c_wrist_3_joint * t81 - s_wrist_3_joint * t83;
-    let t85 = s_wrist_3_joint * t81 + c_wrist_3_joint * t83;
+    let t81 = T::fmuladd(T::lit(0.09465), t67, T::fmuladd(T::lit(0.09465), t59, t64));
+    let t82 = T::fmuladd(
+        T::lit(0.09465),
+        t56 * t57,
+        T::fmuladd(-T::lit(0.09465), t58, t65),
+    );
+    let t83 = T::fmuladd(-T::lit(0.09465), t56 * t56, (-T::lit(0.09465)) * t68) - t62;
+    let t84 = T::fmuladd(-s_wrist_3_joint, t83, c_wrist_3_joint * t81);
+    let t85 = T::fmuladd(c_wrist_3_joint, t83, s_wrist_3_joint * t81);
     let t86 = t75 * t77;
     let t87 = t76 * t77;
     let t88 = t75 * t75;
     let t89 = t76 * t76;
     let t90 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t86 + (t84 + (-T::lit(0.081141)) * t79));
+        * T::fmuladd(T::lit(0.081141), t86, T::fmuladd(-T::lit(0.081141), t79, t84));
     let t91 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t87 + ((-T::lit(0.081141)) * t78 - t85));
-    let t92 = p.ixz_wrist_3_link * t77
-        + (p.ixx_wrist_3_link * t75 - p.ixy_wrist_3_link * t76);
-    let t93 = p.iyz_wrist_3_link * t77
-        + (p.ixy_wrist_3_link * t75 - p.iyy_wrist_3_link * t76);
-    let t94 = p.izz_wrist_3_link * t77
-        + (p.ixz_wrist_3_link * t75 - p.iyz_wrist_3_link * t76);
-    let t95 = T::lit(0.0823) * t86 + (t84 + (-T::lit(0.0823)) * t79);
-    let t96 = (-T::lit(0.0823)) * t87 + ((-T::lit(0.0823)) * t78 - t85);
-    let t97 = t82 + ((-T::lit(0.0823)) * t88 + (-T::lit(0.0823)) * t89);
-    let t98 = p.m_ft_sensor * (T::lit(0.017) * t86 + (t95 + (-T::lit(0.017)) * t79));
-    let t99 = p.m_ft_sensor * ((-T::lit(0.017)) * t87 + (t96 + (-T::lit(0.017)) * t78));
-    let t100 = p.ixz_ft_sensor * t77 + (p.ixx_ft_sensor * t75 - p.ixy_ft_sensor * t76);
-    let t101 = p.iyz_ft_sensor * t77 + (p.ixy_ft_sensor * t75 - p.iyy_ft_sensor * t76);
-    let t102 = p.izz_ft_sensor * t77 + (p.ixz_ft_sensor * t75 - p.iyz_ft_sensor * t76);
-    let t103 = c_5 * t75 - s_5 * t76;
-    let t104 = s_5 * t75 + c_5 * t76;
-    let t105 = c_5 * t78 - s_5 * t79;
-    let t106 = s_5 * t78 + c_5 * t79;
-    let t107 = T::lit(0.0375) * t86 + (t95 + (-T::lit(0.0375)) * t79);
-    let t108 = (-T::lit(0.0375)) * t87 + (t96 + (-T::lit(0.0375)) * t78);
-    let t109 = (-T::lit(0.06)) * t104 + T::lit(0.003) * t77;
-    let t110 = T::lit(0.004) * t77 + (-T::lit(0.06)) * t103;
-    let t111 = (-T::lit(0.003)) * t103 + T::lit(0.004) * t104;
+        * T::fmuladd(-T::lit(0.081141), t87, T::fmuladd(-T::lit(0.081141), t78, -t85));
+    let t92 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.ixy_wrist_3_link, t76, p.ixx_wrist_3_link * t75),
+    );
+    let t93 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyy_wrist_3_link, t76, p.ixy_wrist_3_link * t75),
+    );
+    let t94 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyz_wrist_3_link, t76, p.ixz_wrist_3_link * t75),
+    );
+    let t95 = T::fmuladd(T::lit(0.0823), t86, T::fmuladd(-T::lit(0.0823), t79, t84));
+    let t96 = T::fmuladd(-T::lit(0.0823), t87, T::fmuladd(-T::lit(0.0823), t78, -t85));
+    let t97 = t82 + T::fmuladd(-T::lit(0.0823), t89, (-T::lit(0.0823)) * t88);
+    let t98 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t86, T::fmuladd(-T::lit(0.017), t79, t95));
+    let t99 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t87, T::fmuladd(-T::lit(0.017), t78, t96));
+    let t100 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t77,
+        T::fmuladd(-p.ixy_ft_sensor, t76, p.ixx_ft_sensor * t75),
+    );
+    let t101 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyy_ft_sensor, t76, p.ixy_ft_sensor * t75),
+    );
+    let t102 = T::fmuladd(
+        p.izz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyz_ft_sensor, t76, p.ixz_ft_sensor * t75),
+    );
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t86, T::fmuladd(-T::lit(0.0375), t79, t95));
+    let t108 = T::fmuladd(-T::lit(0.0375), t87, T::fmuladd(-T::lit(0.0375), t78, t96));
+    let t109 = T::fmuladd(T::lit(0.003), t77, (-T::lit(0.06)) * t104);
+    let t110 = T::fmuladd(-T::lit(0.06), t103, T::lit(0.004) * t77);
+    let t111 = T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103);
     let t112 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + T::lit(0.003) * t80)
-            - (t104 * t111 + t77 * t110));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(T::lit(0.003), t80, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t77, t110, t104 * t111));
     let t113 = p.m_tool
-        * (t77 * t109 - t103 * t111
-            + (c_5 * t108 - s_5 * t107
-                + (T::lit(0.004) * t80 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t103, t111, t77 * t109)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, T::lit(0.004) * t80)));
     let t114 = p.m_tool
-        * (t103 * t110 + t104 * t109
-            + (t97 + ((-T::lit(0.0375)) * t88 + (-T::lit(0.0375)) * t89)
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t115 = p.ixz_tool * t77 + (p.ixx_tool * t103 - p.ixy_tool * t104);
-    let t116 = p.iyz_tool * t77 + (p.ixy_tool * t103 - p.iyy_tool * t104);
-    let t117 = p.izz_tool * t77 + (p.ixz_tool * t103 - p.iyz_tool * t104);
-    let t118 = (-T::lit(0.003)) * t114 + (-T::lit(0.06)) * t113
-        + (p.ixz_tool * t80 + (p.ixx_tool * t105 - p.ixy_tool * t106)
-            - (t104 * t117 + t77 * t116));
-    let t119 = T::lit(0.06) * t112 + (-T::lit(0.004)) * t114
-        + (p.iyz_tool * t80 + (p.ixy_tool * t105 - p.iyy_tool * t106)
-            + (t77 * t115 - t103 * t117));
-    let t120 = c_5 * t112 - s_5 * t113;
-    let t121 = s_5 * t112 + c_5 * t113;
+        * (T::fmuladd(t104, t109, t103 * t110)
+            + (t97 + T::fmuladd(-T::lit(0.0375), t89, (-T::lit(0.0375)) * t88)
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t115 = T::fmuladd(
+        p.ixz_tool,
+        t77,
+        T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103),
+    );
+    let t116 = T::fmuladd(
+        p.iyz_tool,
+        t77,
+        T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+    );
+    let t117 = T::fmuladd(
+        p.izz_tool,
+        t77,
+        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+    );
+    let t118 = T::fmuladd(-T::lit(0.06), t113, (-T::lit(0.003)) * t114)
+        + (T::fmuladd(p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t77, t116, t104 * t117));
+    let t119 = T::fmuladd(-T::lit(0.004), t114, T::lit(0.06) * t112)
+        + (T::fmuladd(p.iyz_tool, t80, T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105))
+            + T::fmuladd(-t103, t117, t77 * t115));
+    let t120 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
+    let t121 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
     let t122 = t98 + t120;
     let t123 = t99 + t121;
     let t124 = t90 + t122;
     let t125 = t91 + t123;
-    let t126 = p.m_wrist_3_link
-        * (t82 + ((-T::lit(0.081141)) * t88 + (-T::lit(0.081141)) * t89))
-        + (p.m_ft_sensor * (t97 + ((-T::lit(0.017)) * t88 + (-T::lit(0.017)) * t89))
-            + t114);
-    let t127 = (-T::lit(0.081141)) * t91
-        + (p.ixz_wrist_3_link * t80
-            + (p.ixx_wrist_3_link * t78 - p.ixy_wrist_3_link * t79)
-            - (t76 * t94 + t77 * t93))
-        + ((-T::lit(0.017)) * t99
-            + (p.ixz_ft_sensor * t80 + (p.ixx_ft_sensor * t78 - p.ixy_ft_sensor * t79)
-                - (t76 * t102 + t77 * t101))
-            + (c_5 * t118 - s_5 * t119 + (-T::lit(0.0375)) * t121)
-            + (-T::lit(0.0823)) * t123);
-    let t128 = T::lit(0.081141) * t90
-        + (p.iyz_wrist_3_link * t80
-            + (p.ixy_wrist_3_link * t78 - p.iyy_wrist_3_link * t79)
-            + (t77 * t92 - t75 * t94))
-        + (T::lit(0.017) * t98
-            + (p.iyz_ft_sensor * t80 + (p.ixy_ft_sensor * t78 - p.iyy_ft_sensor * t79)
-                + (t77 * t100 - t75 * t102))
-            + (s_5 * t118 + c_5 * t119 + T::lit(0.0375) * t120) + T::lit(0.0823) * t122);
-    let t129 = p.izz_wrist_3_link * t80
-        + (p.ixz_wrist_3_link * t78 - p.iyz_wrist_3_link * t79) + (t75 * t93 + t76 * t92)
-        + (p.izz_ft_sensor * t80 + (p.ixz_ft_sensor * t78 - p.iyz_ft_sensor * t79)
-            + (t75 * t101 + t76 * t100)
-            + (T::lit(0.004) * t113 + T::lit(0.003) * t112
-                + (p.izz_tool * t80 + (p.ixz_tool * t105 - p.iyz_tool * t106)
-                    + (t103 * t116 + t104 * t115))));
-    let t130 = c_wrist_3_joint * t124 - s_wrist_3_joint * t125;
+    let t126 = T::fmuladd(
+        p.m_wrist_3_link,
+        t82 + T::fmuladd(-T::lit(0.081141), t89, (-T::lit(0.081141)) * t88),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t97 + T::fmuladd(-T::lit(0.017), t89, (-T::lit(0.017)) * t88),
+            t114,
+        ),
+    );
+    let t127 = T::fmuladd(
+        -T::lit(0.081141),
+        t91,
+        T::fmuladd(
+            p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t79, p.ixx_wrist_3_link * t78),
+        ) - T::fmuladd(t77, t93, t76 * t94),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t123,
+            T::fmuladd(
+                -T::lit(0.017),
+                t99,
+                T::fmuladd(
+                    p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t79, p.ixx_ft_sensor * t78),
+                ) - T::fmuladd(t77, t101, t76 * t102),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t121,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t128 = T::fmuladd(
+        T::lit(0.081141),
+        t90,
+        T::fmuladd(
+            p.iyz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyy_wrist_3_link, t79, p.ixy_wrist_3_link * t78),
+        ) + T::fmuladd(-t75, t94, t77 * t92),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t122,
+            T::fmuladd(
+                T::lit(0.017),
+                t98,
+                T::fmuladd(
+                    p.iyz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.iyy_ft_sensor, t79, p.ixy_ft_sensor * t78),
+                ) + T::fmuladd(-t75, t102, t77 * t100),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t120,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t129 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t80,
+        T::fmuladd(-p.iyz_wrist_3_link, t79, p.ixz_wrist_3_link * t78),
+    ) + T::fmuladd(t76, t92, t75 * t93)
+        + (T::fmuladd(
+            p.izz_ft_sensor,
+            t80,
+            T::fmuladd(-p.iyz_ft_sensor, t79, p.ixz_ft_sensor * t78),
+        ) + T::fmuladd(t76, t100, t75 * t101)
+            + (T::fmuladd(T::lit(0.003), t112, T::lit(0.004) * t113)
+                + (T::fmuladd(
+                    p.izz_tool,
+                    t80,
+                    T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                ) + T::fmuladd(t104, t115, t103 * t116))));
+    let t130 = T::fmuladd(-s_wrist_3_joint, t125, c_wrist_3_joint * t124);
     let t131 = t69 + t130;
     let t132 = t70 + t126;
-    let t133 = t71 - (s_wrist_3_joint * t124 + c_wrist_3_joint * t125);
-    let t134 = T::lit(0.01634) * t71 + (-T::lit(0.09285)) * t70
-        + (p.ixx_wrist_2_link * t58 + p.ixz_wrist_2_link * t59 - p.ixy_wrist_2_link * t60
-            + (t56 * t74 - t57 * t73))
-        + (c_wrist_3_joint * t127 - s_wrist_3_joint * t128 + (-T::lit(0.09465)) * t126);
-    let t135 = T::lit(0.09285) * t69
-        + (p.ixz_wrist_2_link * t58 + p.izz_wrist_2_link * t59 - p.iyz_wrist_2_link * t60
-            + (t57 * t72 - t55 * t74)) + (t129 + T::lit(0.09465) * t130);
-    let t136 = (-T::lit(0.01634)) * t69
-        + (p.iyy_wrist_2_link * t60
-            - (p.ixy_wrist_2_link * t58 + p.iyz_wrist_2_link * t59)
-            + (t55 * t73 - t56 * t72))
-        - (s_wrist_3_joint * t127 + c_wrist_3_joint * t128);
-    let t137 = c_wrist_2_joint * t131 - s_wrist_2_joint * t132;
+    let t133 = t71 - T::fmuladd(c_wrist_3_joint, t125, s_wrist_3_joint * t124);
+    let t134 = T::fmuladd(-T::lit(0.09285), t70, T::lit(0.01634) * t71)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t60,
+            T::fmuladd(p.ixz_wrist_2_link, t59, p.ixx_wrist_2_link * t58),
+        ) + T::fmuladd(-t57, t73, t56 * t74))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t126,
+            T::fmuladd(-s_wrist_3_joint, t128, c_wrist_3_joint * t127),
+        );
+    let t135 = T::fmuladd(
+        T::lit(0.09285),
+        t69,
+        T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t60,
+            T::fmuladd(p.izz_wrist_2_link, t59, p.ixz_wrist_2_link * t58),
+        ) + T::fmuladd(-t55, t74, t57 * t72),
+    ) + T::fmuladd(T::lit(0.09465), t130, t129);
+    let t136 = T::fmuladd(
+        -T::lit(0.01634),
+        t69,
+        T::fmuladd(
+            p.iyy_wrist_2_link,
+            t60,
+            -T::fmuladd(p.iyz_wrist_2_link, t59, p.ixy_wrist_2_link * t58),
+        ) + T::fmuladd(-t56, t72, t55 * t73),
+    ) - T::fmuladd(c_wrist_3_joint, t128, s_wrist_3_joint * t127);
+    let t137 = T::fmuladd(-s_wrist_2_joint, t132, c_wrist_2_joint * t131);
     let t138 = t49 + t137;
     let t139 = t50 - t133;
-    let t140 = t51 + (s_wrist_2_joint * t131 + c_wrist_2_joint * t132);
-    let t141 = (-T::lit(0.01634)) * t51 + (-T::lit(0.10735)) * t50
-        + (p.ixy_wrist_1_link * t40
-            + (p.ixx_wrist_1_link * t38 - p.ixz_wrist_1_link * t39)
-            + (t36 * t54 - t37 * t53))
-        + (c_wrist_2_joint * t134 - s_wrist_2_joint * t135 + T::lit(0.10915) * t133);
-    let t142 = T::lit(0.10735) * t49
-        + (p.izz_wrist_1_link * t39 - p.ixz_wrist_1_link * t38 - p.iyz_wrist_1_link * t40
-            + (t37 * t52 - t35 * t54)) + (T::lit(0.10915) * t137 - t136);
-    let t143 = T::lit(0.01634) * t49
-        + (p.iyy_wrist_1_link * t40
-            + (p.ixy_wrist_1_link * t38 - p.iyz_wrist_1_link * t39)
-            + (t35 * t53 - t36 * t52))
-        + (s_wrist_2_joint * t134 + c_wrist_2_joint * t135);
-    let t144 = s_wrist_1_joint * t138 + c_wrist_1_joint * t139;
-    let t145 = (-T::lit(0.0265)) * t30
-        + (p.izz_forearm_link * t18 + p.iyz_forearm_link * t19 - p.ixz_forearm_link * t20
-            + (t16 * t34 - t17 * t33))
-        + (c_wrist_1_joint * t141 - s_wrist_1_joint * t142);
-    let t146 = T::lit(0.0265) * t29 + T::lit(0.24225) * t31
-        + (p.iyz_forearm_link * t18 + p.iyy_forearm_link * t19 - p.ixy_forearm_link * t20
-            + (t17 * t32 - t15 * t34))
-        + (s_wrist_1_joint * t141 + c_wrist_1_joint * t142 + T::lit(0.39225) * t140);
-    let t147 = (-T::lit(0.24225)) * t30
-        + (p.ixx_forearm_link * t20
-            - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
-            + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t140 = t51 + T::fmuladd(c_wrist_2_joint, t132, s_wrist_2_joint * t131);
+    let t141 = T::fmuladd(-T::lit(0.10735), t50, (-T::lit(0.01634)) * t51)
+        + (T::fmuladd(
+            p.ixy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t39, p.ixx_wrist_1_link * t38),
+        ) + T::fmuladd(-t37, t53, t36 * t54))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t133,
+            T::fmuladd(-s_wrist_2_joint, t135, c_wrist_2_joint * t134),
+        );
+    let t142 = T::fmuladd(
+        T::lit(0.10735),
+        t49,
+        T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t38, p.izz_wrist_1_link * t39),
+        ) + T::fmuladd(-t35, t54, t37 * t52),
+    ) + T::fmuladd(T::lit(0.10915), t137, -t136);
+    let t143 = T::fmuladd(
+        T::lit(0.01634),
+        t49,
+        T::fmuladd(
+            p.iyy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.iyz_wrist_1_link, t39, p.ixy_wrist_1_link * t38),
+        ) + T::fmuladd(-t36, t52, t35 * t53),
+    ) + T::fmuladd(c_wrist_2_joint, t135, s_wrist_2_joint * t134);
+    let t144 = T::fmuladd(c_wrist_1_joint, t139, s_wrist_1_joint * t138);
+    let t145 = T::fmuladd(
+        -T::lit(0.0265),
+        t30,
+        T::fmuladd(
+            -p.ixz_forearm_link,
+            t20,
+            T::fmuladd(p.iyz_forearm_link, t19, p.izz_forearm_link * t18),
+        ) + T::fmuladd(-t17, t33, t16 * t34),
+    ) + T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t141);
+    let t146 = T::fmuladd(T::lit(0.24225), t31, T::lit(0.0265) * t29)
+        + (T::fmuladd(
+            -p.ixy_forearm_link,
+            t20,
+            T::fmuladd(p.iyy_forearm_link, t19, p.iyz_forearm_link * t18),
+        ) + T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t140,
+            T::fmuladd(c_wrist_1_joint, t142, s_wrist_1_joint * t141),
+        );
+    let t147 = T::fmuladd(
+        -T::lit(0.24225),
+        t30,
+        T::fmuladd(
+            p.ixx_forearm_link,
+            t20,
+            -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
+        ) + T::fmuladd(-t16, t32, t15 * t33),
+    ) + T::fmuladd(-T::lit(0.39225), t144, t143);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (p.m_shoulder_link * ddshoulder_pan_joint)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                T::fmuladd(
+                    T::lit(0.0000037249),
+                    p.m_shoulder_link * ddshoulder_pan_joint,
+                    ddshoulder_pan_joint * p.iyy_shoulder_link,
+                )
+                    + T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    T::lit(0.2125),
+                                    t5,
+                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
-                (-T::lit(0.2125)) * t11
-                    + (ddshoulder_lift_joint * p.ixx_upper_arm_link
-                        - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
-                        + (t0 * t13 - t1 * t12))
-                    + (t147
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t29 + (c_wrist_1_joint * t138 - s_wrist_1_joint * t139))
-                                + c_elbow_joint * (t30 + t144))),
+                                    * (T::fmuladd(
+                                        -dshoulder_lift_joint,
+                                        t8,
+                                        T::lit(0.2125) * t9,
+                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
+                        )
+                            + (T::fmuladd(
+                                -ddshoulder_lift_joint,
+                                p.ixy_upper_arm_link,
+                                T::fmuladd(
+                                    p.iyy_upper_arm_link,
+                                    t5,
+                                    p.iyz_upper_arm_link * t4,
+                                ),
+                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t31 + t140,
+                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t11,
+                                T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixz_upper_arm_link,
+                                    T::fmuladd(
+                                        p.iyz_upper_arm_link,
+                                        t5,
+                                        p.izz_upper_arm_link * t4,
+                                    ),
+                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+                    ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t11,
+                    T::fmuladd(
+                        ddshoulder_lift_joint,
+                        p.ixx_upper_arm_link,
+                        -T::fmuladd(p.ixy_upper_arm_link, t5, p.ixz_upper_arm_link * t4),
+                    ) + T::fmuladd(-t1, t12, t0 * t13),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t30 + t144,
+                            s_elbow_joint
+                                * (t29
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t139,
+                                        c_wrist_1_joint * t138,
+                                    )),
+                        ),
+                        t147,
+                    ),
                 t147,
                 t143,
                 t136,
@@ -1295,7 +2183,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2066 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2065 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1309,295 +2197,623 @@ pub fn inverse_dynamics<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
-    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
     let t6 = s_shoulder_lift_joint * p.g;
     let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
     let t11 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        * (T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
             + (t7
-                + ((-T::lit(0.2125)) * ddshoulder_lift_joint
-                    + (-T::lit(0.11336)) * t4)));
-    let t12 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t13 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t14 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t15 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t16 = c_elbow_joint * t1 - s_elbow_joint * t0;
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                )));
+    let t12 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t13 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t14 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t15 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t16 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t17 = dshoulder_lift_joint + delbow_joint;
-    let t18 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t16;
-    let t19 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t15;
+    let t18 = T::fmuladd(
+        delbow_joint,
+        t16,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t19 = T::fmuladd(
+        -delbow_joint,
+        t15,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t20 = ddshoulder_lift_joint + ddelbow_joint;
     let t21 = t6
-        + (T::lit(0.425) * t9
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t22 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t23 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
-    let t24 = c_elbow_joint * t21 + s_elbow_joint * t22;
-    let t25 = c_elbow_joint * t22 - s_elbow_joint * t21;
-    let t26 = (-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t9,
+        );
+    let t22 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
+    let t23 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+    let t24 = T::fmuladd(s_elbow_joint, t22, c_elbow_joint * t21);
+    let t25 = T::fmuladd(-s_elbow_joint, t21, c_elbow_joint * t22);
+    let t26 = T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17);
     let t27 = t16 * t16;
     let t28 = t15 * t16;
     let t29 = p.m_forearm_link
-        * (T::lit(0.24225) * t27 - t17 * t26 + (t24 + T::lit(0.0265) * t19));
+        * (T::fmuladd(-t17, t26, T::lit(0.24225) * t27)
+            + T::fmuladd(T::lit(0.0265), t19, t24));
     let t30 = p.m_forearm_link
-        * (T::lit(0.0265) * (t16 * t17) + (-T::lit(0.24225)) * t28
-            + (t25 + ((-T::lit(0.24225)) * t20 + (-T::lit(0.0265)) * t18)));
+        * (T::fmuladd(-T::lit(0.24225), t28, T::lit(0.0265) * (t16 * t17))
+            + (t25 + T::fmuladd(-T::lit(0.0265), t18, (-T::lit(0.24225)) * t20)));
     let t31 = p.m_forearm_link
-        * (t15 * t26 + (-T::lit(0.0265)) * t27 + (t23 + T::lit(0.24225) * t19));
-    let t32 = p.izz_forearm_link * t15 + p.iyz_forearm_link * t16
-        - p.ixz_forearm_link * t17;
-    let t33 = p.iyz_forearm_link * t15 + p.iyy_forearm_link * t16
-        - p.ixy_forearm_link * t17;
-    let t34 = p.ixx_forearm_link * t17
-        - (p.ixz_forearm_link * t15 + p.ixy_forearm_link * t16);
-    let t35 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16;
-    let t36 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15;
+        * (T::fmuladd(-T::lit(0.0265), t27, t15 * t26)
+            + T::fmuladd(T::lit(0.24225), t19, t23));
+    let t32 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t17,
+        T::fmuladd(p.iyz_forearm_link, t16, p.izz_forearm_link * t15),
+    );
+    let t33 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t17,
+        T::fmuladd(p.iyy_forearm_link, t16, p.iyz_forearm_link * t15),
+    );
+    let t34 = T::fmuladd(
+        p.ixx_forearm_link,
+        t17,
+        -T::fmuladd(p.ixy_forearm_link, t16, p.ixz_forearm_link * t15),
+    );
+    let t35 = T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15);
+    let t36 = T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16);
     let t37 = dwrist_1_joint + t17;
-    let t38 = c_wrist_1_joint * t18 + s_wrist_1_joint * t19 + dwrist_1_joint * t36;
-    let t39 = c_wrist_1_joint * t19 - s_wrist_1_joint * t18 - dwrist_1_joint * t35;
+    let t38 = T::fmuladd(
+        dwrist_1_joint,
+        t36,
+        T::fmuladd(s_wrist_1_joint, t19, c_wrist_1_joint * t18),
+    );
+    let t39 = T::fmuladd(
+        -dwrist_1_joint,
+        t35,
+        T::fmuladd(-s_wrist_1_joint, t18, c_wrist_1_joint * t19),
+    );
     let t40 = ddwrist_1_joint + t20;
-    let t41 = t24 + (T::lit(0.39225) * t27 + T::lit(0.39225) * (t17 * t17));
-    let t42 = (-T::lit(0.39225)) * t28 + (t25 + (-T::lit(0.39225)) * t20);
-    let t43 = (-T::lit(0.39225)) * (t15 * t17) + (t23 + T::lit(0.39225) * t19);
-    let t44 = c_wrist_1_joint * t41 + s_wrist_1_joint * t42;
-    let t45 = c_wrist_1_joint * t42 - s_wrist_1_joint * t41;
-    let t46 = T::lit(0.10735) * t36 + T::lit(0.01634) * t37;
+    let t41 = t24 + T::fmuladd(T::lit(0.39225), t17 * t17, T::lit(0.39225) * t27);
+    let t42 = T::fmuladd(-T::lit(0.39225), t28, T::fmuladd(-T::lit(0.39225), t20, t25));
+    let t43 = T::fmuladd(
+        -T::lit(0.39225),
+        t15 * t17,
+        T::fmuladd(T::lit(0.39225), t19, t23),
+    );
+    let t44 = T::fmuladd(s_wrist_1_joint, t42, c_wrist_1_joint * t41);
+    let t45 = T::fmuladd(-s_wrist_1_joint, t41, c_wrist_1_joint * t42);
+    let t46 = T::fmuladd(T::lit(0.01634), t37, T::lit(0.10735) * t36);
     let t47 = t35 * t37;
     let t48 = t35 * t35;
     let t49 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t35 * t36) + T::lit(0.10735) * t47
-            + (t44 + (T::lit(0.10735) * t39 + T::lit(0.01634) * t40)));
+        * (T::fmuladd(T::lit(0.10735), t47, (-T::lit(0.01634)) * (t35 * t36))
+            + (t44 + T::fmuladd(T::lit(0.01634), t40, T::lit(0.10735) * t39)));
     let t50 = p.m_wrist_1_link
-        * (t37 * t46 + T::lit(0.01634) * t48 + (t45 + (-T::lit(0.10735)) * t38));
+        * (T::fmuladd(T::lit(0.01634), t48, t37 * t46)
+            + T::fmuladd(-T::lit(0.10735), t38, t45));
     let t51 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t48 - t36 * t46 + (t43 + (-T::lit(0.01634)) * t38));
-    let t52 = p.ixy_wrist_1_link * t37
-        + (p.ixx_wrist_1_link * t35 - p.ixz_wrist_1_link * t36);
-    let t53 = p.izz_wrist_1_link * t36 - p.ixz_wrist_1_link * t35
-        - p.iyz_wrist_1_link * t37;
-    let t54 = p.iyy_wrist_1_link * t37
-        + (p.ixy_wrist_1_link * t35 - p.iyz_wrist_1_link * t36);
-    let t55 = c_wrist_2_joint * t35 + s_wrist_2_joint * t37;
-    let t56 = c_wrist_2_joint * t37 - s_wrist_2_joint * t35;
+        * (T::fmuladd(-t36, t46, (-T::lit(0.10735)) * t48)
+            + T::fmuladd(-T::lit(0.01634), t38, t43));
+    let t52 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t36, p.ixx_wrist_1_link * t35),
+    );
+    let t53 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t35, p.izz_wrist_1_link * t36),
+    );
+    let t54 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.iyz_wrist_1_link, t36, p.ixy_wrist_1_link * t35),
+    );
+    let t55 = T::fmuladd(s_wrist_2_joint, t37, c_wrist_2_joint * t35);
+    let t56 = T::fmuladd(-s_wrist_2_joint, t35, c_wrist_2_joint * t37);
     let t57 = dwrist_2_joint - t36;
-    let t58 = c_wrist_2_joint * t38 + s_wrist_2_joint * t40 + dwrist_2_joint * t56;
-    let t59 = c_wrist_2_joint * t40 - s_wrist_2_joint * t38 - dwrist_2_joint * t55;
+    let t58 = T::fmuladd(
+        dwrist_2_joint,
+        t56,
+        T::fmuladd(s_wrist_2_joint, t40, c_wrist_2_joint * t38),
+    );
+    let t59 = T::fmuladd(
+        -dwrist_2_joint,
+        t55,
+        T::fmuladd(-s_wrist_2_joint, t38, c_wrist_2_joint * t40),
+    );
     let t60 = ddwrist_2_joint - t39;
-    let t61 = T::lit(0.10915) * t47 + (t44 + T::lit(0.10915) * t39);
-    let t62 = T::lit(0.10915) * (t36 * t37) + (t45 + (-T::lit(0.10915)) * t38);
-    let t63 = t43 + ((-T::lit(0.10915)) * t48 + (-T::lit(0.10915)) * (t36 * t36));
-    let t64 = c_wrist_2_joint * t61 + s_wrist_2_joint * t63;
-    let t65 = c_wrist_2_joint * t63 - s_wrist_2_joint * t61;
-    let t66 = T::lit(0.09285) * t56 + (-T::lit(0.01634)) * t57;
+    let t61 = T::fmuladd(T::lit(0.10915), t47, T::fmuladd(T::lit(0.10915), t39, t44));
+    let t62 = T::fmuladd(
+        T::lit(0.10915),
+        t36 * t37,
+        T::fmuladd(-T::lit(0.10915), t38, t45),
+    );
+    let t63 = t43 + T::fmuladd(-T::lit(0.10915), t36 * t36, (-T::lit(0.10915)) * t48);
+    let t64 = T::fmuladd(s_wrist_2_joint, t63, c_wrist_2_joint * t61);
+    let t65 = T::fmuladd(-s_wrist_2_joint, t61, c_wrist_2_joint * t63);
+    let t66 = T::fmuladd(-T::lit(0.01634), t57, T::lit(0.09285) * t56);
     let t67 = t55 * t57;
     let t68 = t55 * t55;
     let t69 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t55 * t56) + T::lit(0.09285) * t67
-            + (t64 + (T::lit(0.09285) * t59 + (-T::lit(0.01634)) * t60)));
+        * (T::fmuladd(T::lit(0.09285), t67, T::lit(0.01634) * (t55 * t56))
+            + (t64 + T::fmuladd(-T::lit(0.01634), t60, T::lit(0.09285) * t59)));
     let t70 = p.m_wrist_2_link
-        * (t57 * t66 + (-T::lit(0.01634)) * t68 + (t65 + (-T::lit(0.09285)) * t58));
+        * (T::fmuladd(-T::lit(0.01634), t68, t57 * t66)
+            + T::fmuladd(-T::lit(0.09285), t58, t65));
     let t71 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t68 - t56 * t66 + (T::lit(0.01634) * t58 - t62));
-    let t72 = p.ixx_wrist_2_link * t55 + p.ixz_wrist_2_link * t56
-        - p.ixy_wrist_2_link * t57;
-    let t73 = p.ixz_wrist_2_link * t55 + p.izz_wrist_2_link * t56
-        - p.iyz_wrist_2_link * t57;
-    let t74 = p.iyy_wrist_2_link * t57
-        - (p.ixy_wrist_2_link * t55 + p.iyz_wrist_2_link * t56);
-    let t75 = c_wrist_3_joint * t55 - s_wrist_3_joint * t57;
-    let t76 = s_wrist_3_joint * t55 + c_wrist_3_joint * t57;
+        * (T::fmuladd(-t56, t66, (-T::lit(0.09285)) * t68)
+            + T::fmuladd(T::lit(0.01634), t58, -t62));
+    let t72 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t57,
+        T::fmuladd(p.ixz_wrist_2_link, t56, p.ixx_wrist_2_link * t55),
+    );
+    let t73 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t57,
+        T::fmuladd(p.izz_wrist_2_link, t56, p.ixz_wrist_2_link * t55),
+    );
+    let t74 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t57,
+        -T::fmuladd(p.iyz_wrist_2_link, t56, p.ixy_wrist_2_link * t55),
+    );
+    let t75 = T::fmuladd(-s_wrist_3_joint, t57, c_wrist_3_joint * t55);
+    let t76 = T::fmuladd(c_wrist_3_joint, t57, s_wrist_3_joint * t55);
     let t77 = dwrist_3_joint + t56;
-    let t78 = c_wrist_3_joint * t58 - s_wrist_3_joint * t60 - dwrist_3_joint * t76;
-    let t79 = s_wrist_3_joint * t58 + c_wrist_3_joint * t60 + dwrist_3_joint * t75;
+    let t78 = T::fmuladd(
+        -dwrist_3_joint,
+        t76,
+        T::fmuladd(-s_wrist_3_joint, t60, c_wrist_3_joint * t58),
+    );
+    let t79 = T::fmuladd(
+        dwrist_3_joint,
+        t75,
+        T::fmuladd(c_wrist_3_joint, t60, s_wrist_3_joint * t58),
+    );
     let t80 = ddwrist_3_joint + t59;
-    let t81 = T::lit(0.09465) * t67 + (t64 + T::lit(0.09465) * t59);
-    let t82 = T::lit(0.09465) * (t56 * t57) + (t65 + (-T::lit(0.09465)) * t58);
-    let t83 = (-T::lit(0.09465)) * t68 + (-T::lit(0.09465)) * (t56 * t56) - t62;
-    let t84 = c_wrist_3_joint * t81 - s_wrist_3_joint * t83;
-    let t85 = s_wrist_3_joint * t81 + c_wrist_3_joint * t83;
+    let t81 = T::fmuladd(T::lit(0.09465), t67, T::fmuladd(T::lit(0.09465), t59, t64));
+    let t82 = T::fmuladd(
+        T::lit(0.09465),
+        t56 * t57,
+        T::fmuladd(-T::lit(0.09465), t58, t65),
+    );
+    let t83 = T::fmuladd(-T::lit(0.09465), t56 * t56, (-T::lit(0.09465)) * t68) - t62;
+    let t84 = T::fmuladd(-s_wrist_3_joint, t83, c_wrist_3_joint * t81);
+    let t85 = T::fmuladd(c_wrist_3_joint, t83, s_wrist_3_joint * t81);
     let t86 = t75 * t77;
     let t87 = t76 * t77;
     let t88 = t75 * t75;
     let t89 = t76 * t76;
     let t90 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t86 + (t84 + (-T::lit(0.081141)) * t79));
+        * T::fmuladd(T::lit(0.081141), t86, T::fmuladd(-T::lit(0.081141), t79, t84));
     let t91 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t87 + ((-T::lit(0.081141)) * t78 - t85));
-    let t92 = p.ixz_wrist_3_link * t77
-        + (p.ixx_wrist_3_link * t75 - p.ixy_wrist_3_link * t76);
-    let t93 = p.iyz_wrist_3_link * t77
-        + (p.ixy_wrist_3_link * t75 - p.iyy_wrist_3_link * t76);
-    let t94 = p.izz_wrist_3_link * t77
-        + (p.ixz_wrist_3_link * t75 - p.iyz_wrist_3_link * t76);
-    let t95 = T::lit(0.0823) * t86 + (t84 + (-T::lit(0.0823)) * t79);
-    let t96 = (-T::lit(0.0823)) * t87 + ((-T::lit(0.0823)) * t78 - t85);
-    let t97 = t82 + ((-T::lit(0.0823)) * t88 + (-T::lit(0.0823)) * t89);
-    let t98 = p.m_ft_sensor * (T::lit(0.017) * t86 + (t95 + (-T::lit(0.017)) * t79));
-    let t99 = p.m_ft_sensor * ((-T::lit(0.017)) * t87 + (t96 + (-T::lit(0.017)) * t78));
-    let t100 = p.ixz_ft_sensor * t77 + (p.ixx_ft_sensor * t75 - p.ixy_ft_sensor * t76);
-    let t101 = p.iyz_ft_sensor * t77 + (p.ixy_ft_sensor * t75 - p.iyy_ft_sensor * t76);
-    let t102 = p.izz_ft_sensor * t77 + (p.ixz_ft_sensor * t75 - p.iyz_ft_sensor * t76);
-    let t103 = c_5 * t75 - s_5 * t76;
-    let t104 = s_5 * t75 + c_5 * t76;
-    let t105 = c_5 * t78 - s_5 * t79;
-    let t106 = s_5 * t78 + c_5 * t79;
-    let t107 = T::lit(0.0375) * t86 + (t95 + (-T::lit(0.0375)) * t79);
-    let t108 = (-T::lit(0.0375)) * t87 + (t96 + (-T::lit(0.0375)) * t78);
-    let t109 = (-T::lit(0.06)) * t104 + T::lit(0.003) * t77;
-    let t110 = T::lit(0.004) * t77 + (-T::lit(0.06)) * t103;
-    let t111 = (-T::lit(0.003)) * t103 + T::lit(0.004) * t104;
+        * T::fmuladd(-T::lit(0.081141), t87, T::fmuladd(-T::lit(0.081141), t78, -t85));
+    let t92 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.ixy_wrist_3_link, t76, p.ixx_wrist_3_link * t75),
+    );
+    let t93 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyy_wrist_3_link, t76, p.ixy_wrist_3_link * t75),
+    );
+    let t94 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyz_wrist_3_link, t76, p.ixz_wrist_3_link * t75),
+    );
+    let t95 = T::fmuladd(T::lit(0.0823), t86, T::fmuladd(-T::lit(0.0823), t79, t84));
+    let t96 = T::fmuladd(-T::lit(0.0823), t87, T::fmuladd(-T::lit(0.0823), t78, -t85));
+    let t97 = t82 + T::fmuladd(-T::lit(0.0823), t89, (-T::lit(0.0823)) * t88);
+    let t98 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t86, T::fmuladd(-T::lit(0.017), t79, t95));
+    let t99 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t87, T::fmuladd(-T::lit(0.017), t78, t96));
+    let t100 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t77,
+        T::fmuladd(-p.ixy_ft_sensor, t76, p.ixx_ft_sensor * t75),
+    );
+    let t101 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyy_ft_sensor, t76, p.ixy_ft_sensor * t75),
+    );
+    let t102 = T::fmuladd(
+        p.izz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyz_ft_sensor, t76, p.ixz_ft_sensor * t75),
+    );
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t86, T::fmuladd(-T::lit(0.0375), t79, t95));
+    let t108 = T::fmuladd(-T::lit(0.0375), t87, T::fmuladd(-T::lit(0.0375), t78, t96));
+    let t109 = T::fmuladd(T::lit(0.003), t77, (-T::lit(0.06)) * t104);
+    let t110 = T::fmuladd(-T::lit(0.06), t103, T::lit(0.004) * t77);
+    let t111 = T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103);
     let t112 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + T::lit(0.003) * t80)
-            - (t104 * t111 + t77 * t110));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(T::lit(0.003), t80, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t77, t110, t104 * t111));
     let t113 = p.m_tool
-        * (t77 * t109 - t103 * t111
-            + (c_5 * t108 - s_5 * t107
-                + (T::lit(0.004) * t80 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t103, t111, t77 * t109)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, T::lit(0.004) * t80)));
     let t114 = p.m_tool
-        * (t103 * t110 + t104 * t109
-            + (t97 + ((-T::lit(0.0375)) * t88 + (-T::lit(0.0375)) * t89)
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t115 = p.ixz_tool * t77 + (p.ixx_tool * t103 - p.ixy_tool * t104);
-    let t116 = p.iyz_tool * t77 + (p.ixy_tool * t103 - p.iyy_tool * t104);
-    let t117 = p.izz_tool * t77 + (p.ixz_tool * t103 - p.iyz_tool * t104);
-    let t118 = (-T::lit(0.003)) * t114 + (-T::lit(0.06)) * t113
-        + (p.ixz_tool * t80 + (p.ixx_tool * t105 - p.ixy_tool * t106)
-            - (t104 * t117 + t77 * t116));
-    let t119 = T::lit(0.06) * t112 + (-T::lit(0.004)) * t114
-        + (p.iyz_tool * t80 + (p.ixy_tool * t105 - p.iyy_tool * t106)
-            + (t77 * t115 - t103 * t117));
-    let t120 = c_5 * t112 - s_5 * t113;
-    let t121 = s_5 * t112 + c_5 * t113;
+        * (T::fmuladd(t104, t109, t103 * t110)
+            + (t97 + T::fmuladd(-T::lit(0.0375), t89, (-T::lit(0.0375)) * t88)
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t115 = T::fmuladd(
+        p.ixz_tool,
+        t77,
+        T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103),
+    );
+    let t116 = T::fmuladd(
+        p.iyz_tool,
+        t77,
+        T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+    );
+    let t117 = T::fmuladd(
+        p.izz_tool,
+        t77,
+        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+    );
+    let t118 = T::fmuladd(-T::lit(0.06), t113, (-T::lit(0.003)) * t114)
+        + (T::fmuladd(p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t77, t116, t104 * t117));
+    let t119 = T::fmuladd(-T::lit(0.004), t114, T::lit(0.06) * t112)
+        + (T::fmuladd(p.iyz_tool, t80, T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105))
+            + T::fmuladd(-t103, t117, t77 * t115));
+    let t120 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
+    let t121 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
     let t122 = t98 + t120;
     let t123 = t99 + t121;
     let t124 = t90 + t122;
     let t125 = t91 + t123;
-    let t126 = p.m_wrist_3_link
-        * (t82 + ((-T::lit(0.081141)) * t88 + (-T::lit(0.081141)) * t89))
-        + (p.m_ft_sensor * (t97 + ((-T::lit(0.017)) * t88 + (-T::lit(0.017)) * t89))
-            + t114);
-    let t127 = (-T::lit(0.081141)) * t91
-        + (p.ixz_wrist_3_link * t80
-            + (p.ixx_wrist_3_link * t78 - p.ixy_wrist_3_link * t79)
-            - (t76 * t94 + t77 * t93))
-        + ((-T::lit(0.017)) * t99
-            + (p.ixz_ft_sensor * t80 + (p.ixx_ft_sensor * t78 - p.ixy_ft_sensor * t79)
-                - (t76 * t102 + t77 * t101))
-            + (c_5 * t118 - s_5 * t119 + (-T::lit(0.0375)) * t121)
-            + (-T::lit(0.0823)) * t123);
-    let t128 = T::lit(0.081141) * t90
-        + (p.iyz_wrist_3_link * t80
-            + (p.ixy_wrist_3_link * t78 - p.iyy_wrist_3_link * t79)
-            + (t77 * t92 - t75 * t94))
-        + (T::lit(0.017) * t98
-            + (p.iyz_ft_sensor * t80 + (p.ixy_ft_sensor * t78 - p.iyy_ft_sensor * t79)
-                + (t77 * t100 - t75 * t102))
-            + (s_5 * t118 + c_5 * t119 + T::lit(0.0375) * t120) + T::lit(0.0823) * t122);
-    let t129 = p.izz_wrist_3_link * t80
-        + (p.ixz_wrist_3_link * t78 - p.iyz_wrist_3_link * t79) + (t75 * t93 + t76 * t92)
-        + (p.izz_ft_sensor * t80 + (p.ixz_ft_sensor * t78 - p.iyz_ft_sensor * t79)
-            + (t75 * t101 + t76 * t100)
-            + (T::lit(0.004) * t113 + T::lit(0.003) * t112
-                + (p.izz_tool * t80 + (p.ixz_tool * t105 - p.iyz_tool * t106)
-                    + (t103 * t116 + t104 * t115))));
-    let t130 = c_wrist_3_joint * t124 - s_wrist_3_joint * t125;
+    let t126 = T::fmuladd(
+        p.m_wrist_3_link,
+        t82 + T::fmuladd(-T::lit(0.081141), t89, (-T::lit(0.081141)) * t88),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t97 + T::fmuladd(-T::lit(0.017), t89, (-T::lit(0.017)) * t88),
+            t114,
+        ),
+    );
+    let t127 = T::fmuladd(
+        -T::lit(0.081141),
+        t91,
+        T::fmuladd(
+            p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t79, p.ixx_wrist_3_link * t78),
+        ) - T::fmuladd(t77, t93, t76 * t94),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t123,
+            T::fmuladd(
+                -T::lit(0.017),
+                t99,
+                T::fmuladd(
+                    p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t79, p.ixx_ft_sensor * t78),
+                ) - T::fmuladd(t77, t101, t76 * t102),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t121,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t128 = T::fmuladd(
+        T::lit(0.081141),
+        t90,
+        T::fmuladd(
+            p.iyz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyy_wrist_3_link, t79, p.ixy_wrist_3_link * t78),
+        ) + T::fmuladd(-t75, t94, t77 * t92),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t122,
+            T::fmuladd(
+                T::lit(0.017),
+                t98,
+                T::fmuladd(
+                    p.iyz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.iyy_ft_sensor, t79, p.ixy_ft_sensor * t78),
+                ) + T::fmuladd(-t75, t102, t77 * t100),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t120,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t129 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t80,
+        T::fmuladd(-p.iyz_wrist_3_link, t79, p.ixz_wrist_3_link * t78),
+    ) + T::fmuladd(t76, t92, t75 * t93)
+        + (T::fmuladd(
+            p.izz_ft_sensor,
+            t80,
+            T::fmuladd(-p.iyz_ft_sensor, t79, p.ixz_ft_sensor * t78),
+        ) + T::fmuladd(t76, t100, t75 * t101)
+            + (T::fmuladd(T::lit(0.003), t112, T::lit(0.004) * t113)
+                + (T::fmuladd(
+                    p.izz_tool,
+                    t80,
+                    T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                ) + T::fmuladd(t104, t115, t103 * t116))));
+    let t130 = T::fmuladd(-s_wrist_3_joint, t125, c_wrist_3_joint * t124);
     let t131 = t69 + t130;
     let t132 = t70 + t126;
-    let t133 = t71 - (s_wrist_3_joint * t124 + c_wrist_3_joint * t125);
-    let t134 = T::lit(0.01634) * t71 + (-T::lit(0.09285)) * t70
-        + (p.ixx_wrist_2_link * t58 + p.ixz_wrist_2_link * t59 - p.ixy_wrist_2_link * t60
-            + (t56 * t74 - t57 * t73))
-        + (c_wrist_3_joint * t127 - s_wrist_3_joint * t128 + (-T::lit(0.09465)) * t126);
-    let t135 = T::lit(0.09285) * t69
-        + (p.ixz_wrist_2_link * t58 + p.izz_wrist_2_link * t59 - p.iyz_wrist_2_link * t60
-            + (t57 * t72 - t55 * t74)) + (t129 + T::lit(0.09465) * t130);
-    let t136 = (-T::lit(0.01634)) * t69
-        + (p.iyy_wrist_2_link * t60
-            - (p.ixy_wrist_2_link * t58 + p.iyz_wrist_2_link * t59)
-            + (t55 * t73 - t56 * t72))
-        - (s_wrist_3_joint * t127 + c_wrist_3_joint * t128);
-    let t137 = c_wrist_2_joint * t131 - s_wrist_2_joint * t132;
+    let t133 = t71 - T::fmuladd(c_wrist_3_joint, t125, s_wrist_3_joint * t124);
+    let t134 = T::fmuladd(-T::lit(0.09285), t70, T::lit(0.01634) * t71)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t60,
+            T::fmuladd(p.ixz_wrist_2_link, t59, p.ixx_wrist_2_link * t58),
+        ) + T::fmuladd(-t57, t73, t56 * t74))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t126,
+            T::fmuladd(-s_wrist_3_joint, t128, c_wrist_3_joint * t127),
+        );
+    let t135 = T::fmuladd(
+        T::lit(0.09285),
+        t69,
+        T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t60,
+            T::fmuladd(p.izz_wrist_2_link, t59, p.ixz_wrist_2_link * t58),
+        ) + T::fmuladd(-t55, t74, t57 * t72),
+    ) + T::fmuladd(T::lit(0.09465), t130, t129);
+    let t136 = T::fmuladd(
+        -T::lit(0.01634),
+        t69,
+        T::fmuladd(
+            p.iyy_wrist_2_link,
+            t60,
+            -T::fmuladd(p.iyz_wrist_2_link, t59, p.ixy_wrist_2_link * t58),
+        ) + T::fmuladd(-t56, t72, t55 * t73),
+    ) - T::fmuladd(c_wrist_3_joint, t128, s_wrist_3_joint * t127);
+    let t137 = T::fmuladd(-s_wrist_2_joint, t132, c_wrist_2_joint * t131);
     let t138 = t49 + t137;
     let t139 = t50 - t133;
-    let t140 = t51 + (s_wrist_2_joint * t131 + c_wrist_2_joint * t132);
-    let t141 = (-T::lit(0.01634)) * t51 + (-T::lit(0.10735)) * t50
-        + (p.ixy_wrist_1_link * t40
-            + (p.ixx_wrist_1_link * t38 - p.ixz_wrist_1_link * t39)
-            + (t36 * t54 - t37 * t53))
-        + (c_wrist_2_joint * t134 - s_wrist_2_joint * t135 + T::lit(0.10915) * t133);
-    let t142 = T::lit(0.10735) * t49
-        + (p.izz_wrist_1_link * t39 - p.ixz_wrist_1_link * t38 - p.iyz_wrist_1_link * t40
-            + (t37 * t52 - t35 * t54)) + (T::lit(0.10915) * t137 - t136);
-    let t143 = T::lit(0.01634) * t49
-        + (p.iyy_wrist_1_link * t40
-            + (p.ixy_wrist_1_link * t38 - p.iyz_wrist_1_link * t39)
-            + (t35 * t53 - t36 * t52))
-        + (s_wrist_2_joint * t134 + c_wrist_2_joint * t135);
-    let t144 = s_wrist_1_joint * t138 + c_wrist_1_joint * t139;
-    let t145 = (-T::lit(0.0265)) * t30
-        + (p.izz_forearm_link * t18 + p.iyz_forearm_link * t19 - p.ixz_forearm_link * t20
-            + (t16 * t34 - t17 * t33))
-        + (c_wrist_1_joint * t141 - s_wrist_1_joint * t142);
-    let t146 = T::lit(0.0265) * t29 + T::lit(0.24225) * t31
-        + (p.iyz_forearm_link * t18 + p.iyy_forearm_link * t19 - p.ixy_forearm_link * t20
-            + (t17 * t32 - t15 * t34))
-        + (s_wrist_1_joint * t141 + c_wrist_1_joint * t142 + T::lit(0.39225) * t140);
-    let t147 = (-T::lit(0.24225)) * t30
-        + (p.ixx_forearm_link * t20
-            - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
-            + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t140 = t51 + T::fmuladd(c_wrist_2_joint, t132, s_wrist_2_joint * t131);
+    let t141 = T::fmuladd(-T::lit(0.10735), t50, (-T::lit(0.01634)) * t51)
+        + (T::fmuladd(
+            p.ixy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t39, p.ixx_wrist_1_link * t38),
+        ) + T::fmuladd(-t37, t53, t36 * t54))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t133,
+            T::fmuladd(-s_wrist_2_joint, t135, c_wrist_2_joint * t134),
+        );
+    let t142 = T::fmuladd(
+        T::lit(0.10735),
+        t49,
+        T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t38, p.izz_wrist_1_link * t39),
+        ) + T::fmuladd(-t35, t54, t37 * t52),
+    ) + T::fmuladd(T::lit(0.10915), t137, -t136);
+    let t143 = T::fmuladd(
+        T::lit(0.01634),
+        t49,
+        T::fmuladd(
+            p.iyy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.iyz_wrist_1_link, t39, p.ixy_wrist_1_link * t38),
+        ) + T::fmuladd(-t36, t52, t35 * t53),
+    ) + T::fmuladd(c_wrist_2_joint, t135, s_wrist_2_joint * t134);
+    let t144 = T::fmuladd(c_wrist_1_joint, t139, s_wrist_1_joint * t138);
+    let t145 = T::fmuladd(
+        -T::lit(0.0265),
+        t30,
+        T::fmuladd(
+            -p.ixz_forearm_link,
+            t20,
+            T::fmuladd(p.iyz_forearm_link, t19, p.izz_forearm_link * t18),
+        ) + T::fmuladd(-t17, t33, t16 * t34),
+    ) + T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t141);
+    let t146 = T::fmuladd(T::lit(0.24225), t31, T::lit(0.0265) * t29)
+        + (T::fmuladd(
+            -p.ixy_forearm_link,
+            t20,
+            T::fmuladd(p.iyy_forearm_link, t19, p.iyz_forearm_link * t18),
+        ) + T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t140,
+            T::fmuladd(c_wrist_1_joint, t142, s_wrist_1_joint * t141),
+        );
+    let t147 = T::fmuladd(
+        -T::lit(0.24225),
+        t30,
+        T::fmuladd(
+            p.ixx_forearm_link,
+            t20,
+            -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
+        ) + T::fmuladd(-t16, t32, t15 * t33),
+    ) + T::fmuladd(-T::lit(0.39225), t144, t143);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (p.m_shoulder_link * ddshoulder_pan_joint)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                T::fmuladd(
+                    T::lit(0.0000037249),
+                    p.m_shoulder_link * ddshoulder_pan_joint,
+                    ddshoulder_pan_joint * p.iyy_shoulder_link,
+                )
+                    + T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    T::lit(0.2125),
+                                    t5,
+                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
-                (-T::lit(0.2125)) * t11
-                    + (ddshoulder_lift_joint * p.ixx_upper_arm_link
-                        - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
-                        + (t0 * t13 - t1 * t12))
-                    + (t147
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t29 + (c_wrist_1_joint * t138 - s_wrist_1_joint * t139))
-                                + c_elbow_joint * (t30 + t144))),
+                                    * (T::fmuladd(
+                                        -dshoulder_lift_joint,
+                                        t8,
+                                        T::lit(0.2125) * t9,
+                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
+                        )
+                            + (T::fmuladd(
+                                -ddshoulder_lift_joint,
+                                p.ixy_upper_arm_link,
+                                T::fmuladd(
+                                    p.iyy_upper_arm_link,
+                                    t5,
+                                    p.iyz_upper_arm_link * t4,
+                                ),
+                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t31 + t140,
+                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t11,
+                                T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixz_upper_arm_link,
+                                    T::fmuladd(
+                                        p.iyz_upper_arm_link,
+                                        t5,
+                                        p.izz_upper_arm_link * t4,
+                                    ),
+                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+                    ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t11,
+                    T::fmuladd(
+                        ddshoulder_lift_joint,
+                        p.ixx_upper_arm_link,
+                        -T::fmuladd(p.ixy_upper_arm_link, t5, p.ixz_upper_arm_link * t4),
+                    ) + T::fmuladd(-t1, t12, t0 * t13),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t30 + t144,
+                            s_elbow_joint
+                                * (t29
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t139,
+                                        c_wrist_1_joint * t138,
+                                    )),
+                        ),
+                        t147,
+                    ),
                 t147,
                 t143,
                 t136,
@@ -1608,7 +2824,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 593 additions, 702 multiplications, 0 divisions, 6 sin_cos calls (1301 operations). Built from the recursive form (2968 with the structured form).
+/// Cost: 593 additions, 702 multiplications, 0 divisions, 5 sin_cos calls (1300 operations). Built from the recursive form (2967 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -1622,454 +2838,877 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[tau_shoulder_pan_joint, tau_shoulder_lift_joint, tau_elbow_joint,
     tau_wrist_1_joint, tau_wrist_2_joint, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = s_shoulder_lift_joint * p.g;
     let t5 = c_shoulder_lift_joint * p.g;
-    let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t7 = t1 * t1;
     let t8 = t0 * t1;
-    let t9 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t10 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t11 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t9 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t11 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
     let t15 = (-T::lit(0.425)) * t3;
     let t16 = t4
-        + (T::lit(0.425) * t7
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t17 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t7,
+        );
+    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
     let t18 = t13 * t13;
     let t19 = t12 * t13;
-    let t20 = p.izz_forearm_link * t12 + p.iyz_forearm_link * t13
-        - p.ixz_forearm_link * t14;
-    let t21 = p.iyz_forearm_link * t12 + p.iyy_forearm_link * t13
-        - p.ixy_forearm_link * t14;
-    let t22 = p.ixx_forearm_link * t14
-        - (p.ixz_forearm_link * t12 + p.ixy_forearm_link * t13);
-    let t23 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t24 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t20 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t14,
+        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+    );
+    let t21 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t14,
+        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+    );
+    let t22 = T::fmuladd(
+        p.ixx_forearm_link,
+        t14,
+        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+    );
+    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t25 = dwrist_1_joint + t14;
-    let t26 = T::lit(0.10735) * t24 + T::lit(0.01634) * t25;
+    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
     let t27 = t23 * t25;
     let t28 = t23 * t23;
-    let t29 = p.ixy_wrist_1_link * t25
-        + (p.ixx_wrist_1_link * t23 - p.ixz_wrist_1_link * t24);
-    let t30 = p.izz_wrist_1_link * t24 - p.ixz_wrist_1_link * t23
-        - p.iyz_wrist_1_link * t25;
-    let t31 = p.iyy_wrist_1_link * t25
-        + (p.ixy_wrist_1_link * t23 - p.iyz_wrist_1_link * t24);
-    let t32 = c_wrist_2_joint * t23 + s_wrist_2_joint * t25;
-    let t33 = c_wrist_2_joint * t25 - s_wrist_2_joint * t23;
+    let t29 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+    );
+    let t30 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+    );
+    let t31 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+    );
+    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
     let t34 = dwrist_2_joint - t24;
-    let t35 = T::lit(0.09285) * t33 + (-T::lit(0.01634)) * t34;
+    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
     let t36 = t32 * t34;
     let t37 = t32 * t32;
-    let t38 = p.ixx_wrist_2_link * t32 + p.ixz_wrist_2_link * t33
-        - p.ixy_wrist_2_link * t34;
-    let t39 = p.ixz_wrist_2_link * t32 + p.izz_wrist_2_link * t33
-        - p.iyz_wrist_2_link * t34;
-    let t40 = p.iyy_wrist_2_link * t34
-        - (p.ixy_wrist_2_link * t32 + p.iyz_wrist_2_link * t33);
-    let t41 = c_wrist_3_joint * t32 - s_wrist_3_joint * t34;
-    let t42 = s_wrist_3_joint * t32 + c_wrist_3_joint * t34;
+    let t38 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t34,
+        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+    );
+    let t39 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t34,
+        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+    );
+    let t40 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t34,
+        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+    );
+    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
     let t43 = dwrist_3_joint + t33;
     let t44 = t41 * t43;
     let t45 = t42 * t43;
     let t46 = t41 * t41;
     let t47 = t42 * t42;
-    let t48 = p.ixz_wrist_3_link * t43
-        + (p.ixx_wrist_3_link * t41 - p.ixy_wrist_3_link * t42);
-    let t49 = p.iyz_wrist_3_link * t43
-        + (p.ixy_wrist_3_link * t41 - p.iyy_wrist_3_link * t42);
-    let t50 = p.izz_wrist_3_link * t43
-        + (p.ixz_wrist_3_link * t41 - p.iyz_wrist_3_link * t42);
-    let t51 = p.ixz_ft_sensor * t43 + (p.ixx_ft_sensor * t41 - p.ixy_ft_sensor * t42);
-    let t52 = p.iyz_ft_sensor * t43 + (p.ixy_ft_sensor * t41 - p.iyy_ft_sensor * t42);
-    let t53 = p.izz_ft_sensor * t43 + (p.ixz_ft_sensor * t41 - p.iyz_ft_sensor * t42);
-    let t54 = c_5 * t41 - s_5 * t42;
-    let t55 = s_5 * t41 + c_5 * t42;
-    let t56 = (-T::lit(0.06)) * t55 + T::lit(0.003) * t43;
-    let t57 = T::lit(0.004) * t43 + (-T::lit(0.06)) * t54;
-    let t58 = (-T::lit(0.003)) * t54 + T::lit(0.004) * t55;
-    let t59 = p.ixz_tool * t43 + (p.ixx_tool * t54 - p.ixy_tool * t55);
-    let t60 = p.iyz_tool * t43 + (p.ixy_tool * t54 - p.iyy_tool * t55);
-    let t61 = p.izz_tool * t43 + (p.ixz_tool * t54 - p.iyz_tool * t55);
-    let t62 = delbow_joint * t13 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t63 = delbow_joint * t12 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+    let t48 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+    );
+    let t49 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+    );
+    let t50 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+    );
+    let t51 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t43,
+        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+    );
+    let t52 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+    );
+    let t53 = T::fmuladd(
+        p.izz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+    );
+    let t54 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t55 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+    let t59 = T::fmuladd(
+        p.ixz_tool,
+        t43,
+        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+    );
+    let t60 = T::fmuladd(
+        p.iyz_tool,
+        t43,
+        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+    );
+    let t61 = T::fmuladd(
+        p.izz_tool,
+        t43,
+        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+    );
+    let t62 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t63 = T::fmuladd(
+        delbow_joint,
+        t12,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t64 = t15 + t15;
     let t65 = p.m_forearm_link
-        * (t12 * t17 + (-T::lit(0.0265)) * t18 + (t64 + (-T::lit(0.24225)) * t63));
-    let t66 = dwrist_1_joint * t24 + (c_wrist_1_joint * t62 - s_wrist_1_joint * t63);
-    let t67 = dwrist_1_joint * t23 + (s_wrist_1_joint * t62 + c_wrist_1_joint * t63);
-    let t68 = (-T::lit(0.39225)) * (t12 * t14) + (t64 + (-T::lit(0.39225)) * t63);
+        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+            + T::fmuladd(-T::lit(0.24225), t63, t64));
+    let t66 = T::fmuladd(
+        dwrist_1_joint,
+        t24,
+        T::fmuladd(-s_wrist_1_joint, t63, c_wrist_1_joint * t62),
+    );
+    let t67 = T::fmuladd(
+        dwrist_1_joint,
+        t23,
+        T::fmuladd(c_wrist_1_joint, t63, s_wrist_1_joint * t62),
+    );
+    let t68 = T::fmuladd(
+        -T::lit(0.39225),
+        t12 * t14,
+        T::fmuladd(-T::lit(0.39225), t63, t64),
+    );
     let t69 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t28 - t24 * t26 + (t68 + (-T::lit(0.01634)) * t66));
-    let t70 = dwrist_2_joint * t33 + c_wrist_2_joint * t66;
-    let t71 = dwrist_2_joint * t32 + s_wrist_2_joint * t66;
-    let t72 = (-T::lit(0.10915)) * t28 + (-T::lit(0.10915)) * (t24 * t24) + t68;
-    let t73 = c_wrist_3_joint * t70 - s_wrist_3_joint * t67 - dwrist_3_joint * t42;
-    let t74 = dwrist_3_joint * t41 + (s_wrist_3_joint * t70 + c_wrist_3_joint * t67);
-    let t75 = c_5 * t73 - s_5 * t74;
-    let t76 = s_5 * t73 + c_5 * t74;
+        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+            + T::fmuladd(-T::lit(0.01634), t66, t68));
+    let t70 = T::fmuladd(c_wrist_2_joint, t66, dwrist_2_joint * t33);
+    let t71 = T::fmuladd(s_wrist_2_joint, t66, dwrist_2_joint * t32);
+    let t72 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t68;
+    let t73 = T::fmuladd(
+        -dwrist_3_joint,
+        t42,
+        T::fmuladd(-s_wrist_3_joint, t67, c_wrist_3_joint * t70),
+    );
+    let t74 = T::fmuladd(
+        dwrist_3_joint,
+        t41,
+        T::fmuladd(c_wrist_3_joint, t67, s_wrist_3_joint * t70),
+    );
+    let t75 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t74,
+        T::lit(0.7071067811865476) * t73,
+    );
+    let t76 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t74,
+        T::lit(0.7071067811865476) * t73,
+    );
     let t77 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t8
-            + (t5 + (-T::lit(0.11336)) * t2));
-    let t78 = t5 + (-T::lit(0.425)) * t8;
-    let t79 = c_elbow_joint * t16 + s_elbow_joint * t78;
-    let t80 = c_elbow_joint * t78 - s_elbow_joint * t16;
+        * (T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2)
+            + T::fmuladd(-T::lit(0.11336), t2, t5));
+    let t78 = T::fmuladd(-T::lit(0.425), t8, t5);
+    let t79 = T::fmuladd(s_elbow_joint, t78, c_elbow_joint * t16);
+    let t80 = T::fmuladd(-s_elbow_joint, t16, c_elbow_joint * t78);
     let t81 = p.m_forearm_link
-        * (T::lit(0.24225) * t18 - t14 * t17 + ((-T::lit(0.0265)) * t63 + t79));
+        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+            + T::fmuladd(-T::lit(0.0265), t63, t79));
     let t82 = p.m_forearm_link
-        * (T::lit(0.0265) * (t13 * t14) + (-T::lit(0.24225)) * t19
-            + ((-T::lit(0.0265)) * t62 + t80));
-    let t83 = T::lit(0.39225) * t18 + T::lit(0.39225) * (t14 * t14) + t79;
-    let t84 = (-T::lit(0.39225)) * t19 + t80;
-    let t85 = c_wrist_1_joint * t83 + s_wrist_1_joint * t84;
-    let t86 = c_wrist_1_joint * t84 - s_wrist_1_joint * t83;
+        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+            + T::fmuladd(-T::lit(0.0265), t62, t80));
+    let t83 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t79;
+    let t84 = T::fmuladd(-T::lit(0.39225), t19, t80);
+    let t85 = T::fmuladd(s_wrist_1_joint, t84, c_wrist_1_joint * t83);
+    let t86 = T::fmuladd(-s_wrist_1_joint, t83, c_wrist_1_joint * t84);
     let t87 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t23 * t24) + T::lit(0.10735) * t27
-            + ((-T::lit(0.10735)) * t67 + t85));
+        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+            + T::fmuladd(-T::lit(0.10735), t67, t85));
     let t88 = p.m_wrist_1_link
-        * (t25 * t26 + T::lit(0.01634) * t28 + ((-T::lit(0.10735)) * t66 + t86));
-    let t89 = T::lit(0.10915) * t27 + ((-T::lit(0.10915)) * t67 + t85);
-    let t90 = T::lit(0.10915) * (t24 * t25) + ((-T::lit(0.10915)) * t66 + t86);
-    let t91 = s_wrist_2_joint * t72 + c_wrist_2_joint * t89;
-    let t92 = c_wrist_2_joint * t72 - s_wrist_2_joint * t89;
+        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+            + T::fmuladd(-T::lit(0.10735), t66, t86));
+    let t89 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t67, t85));
+    let t90 = T::fmuladd(
+        T::lit(0.10915),
+        t24 * t25,
+        T::fmuladd(-T::lit(0.10915), t66, t86),
+    );
+    let t91 = T::fmuladd(c_wrist_2_joint, t89, s_wrist_2_joint * t72);
+    let t92 = T::fmuladd(-s_wrist_2_joint, t89, c_wrist_2_joint * t72);
     let t93 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t32 * t33) + T::lit(0.09285) * t36
-            + ((-T::lit(0.09285)) * t71 + (-T::lit(0.01634)) * t67 + t91));
+        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+            + (T::fmuladd(-T::lit(0.01634), t67, (-T::lit(0.09285)) * t71) + t91));
     let t94 = p.m_wrist_2_link
-        * (t34 * t35 + (-T::lit(0.01634)) * t37 + ((-T::lit(0.09285)) * t70 + t92));
+        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+            + T::fmuladd(-T::lit(0.09285), t70, t92));
     let t95 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t37 - t33 * t35 + (T::lit(0.01634) * t70 - t90));
-    let t96 = T::lit(0.09465) * t36 + ((-T::lit(0.09465)) * t71 + t91);
-    let t97 = T::lit(0.09465) * (t33 * t34) + ((-T::lit(0.09465)) * t70 + t92);
-    let t98 = (-T::lit(0.09465)) * t37 + (-T::lit(0.09465)) * (t33 * t33) - t90;
-    let t99 = c_wrist_3_joint * t96 - s_wrist_3_joint * t98;
-    let t100 = s_wrist_3_joint * t96 + c_wrist_3_joint * t98;
+        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+            + T::fmuladd(T::lit(0.01634), t70, -t90));
+    let t96 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t71, t91));
+    let t97 = T::fmuladd(
+        T::lit(0.09465),
+        t33 * t34,
+        T::fmuladd(-T::lit(0.09465), t70, t92),
+    );
+    let t98 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t90;
+    let t99 = T::fmuladd(-s_wrist_3_joint, t98, c_wrist_3_joint * t96);
+    let t100 = T::fmuladd(c_wrist_3_joint, t98, s_wrist_3_joint * t96);
     let t101 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t44 + ((-T::lit(0.081141)) * t74 + t99));
+        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t74, t99));
     let t102 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t45 + ((-T::lit(0.081141)) * t73 - t100));
-    let t103 = T::lit(0.0823) * t44 + ((-T::lit(0.0823)) * t74 + t99);
-    let t104 = (-T::lit(0.0823)) * t45 + ((-T::lit(0.0823)) * t73 - t100);
-    let t105 = (-T::lit(0.0823)) * t46 + (-T::lit(0.0823)) * t47 + t97;
-    let t106 = p.m_ft_sensor * (T::lit(0.017) * t44 + ((-T::lit(0.017)) * t74 + t103));
+        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t73, -t100));
+    let t103 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t74, t99));
+    let t104 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t73, -t100));
+    let t105 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t97;
+    let t106 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t74, t103));
     let t107 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t45 + ((-T::lit(0.017)) * t73 + t104));
-    let t108 = T::lit(0.0375) * t44 + ((-T::lit(0.0375)) * t74 + t103);
-    let t109 = (-T::lit(0.0375)) * t45 + ((-T::lit(0.0375)) * t73 + t104);
+        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t73, t104));
+    let t108 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t74, t103));
+    let t109 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t73, t104));
     let t110 = p.m_tool
-        * ((-T::lit(0.06)) * t76 + (-T::lit(0.003)) * t71 + (c_5 * t108 + s_5 * t109)
-            - (t55 * t58 + t43 * t57));
+        * (T::fmuladd(-T::lit(0.003), t71, (-T::lit(0.06)) * t76)
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t109,
+                T::lit(0.7071067811865476) * t108,
+            ) - T::fmuladd(t43, t57, t55 * t58));
     let t111 = p.m_tool
-        * (t43 * t56 - t54 * t58
-            + ((-T::lit(0.004)) * t71 + (-T::lit(0.06)) * t75
-                + (c_5 * t109 - s_5 * t108)));
+        * (T::fmuladd(-t54, t58, t43 * t56)
+            + (T::fmuladd(-T::lit(0.06), t75, (-T::lit(0.004)) * t71)
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t108,
+                    T::lit(0.7071067811865476) * t109,
+                )));
     let t112 = p.m_tool
-        * (t54 * t57 + t55 * t56
-            + ((-T::lit(0.003)) * t75 + T::lit(0.004) * t76
-                + ((-T::lit(0.0375)) * t46 + (-T::lit(0.0375)) * t47 + t105)));
-    let t113 = p.ixx_tool * t75 - p.ixy_tool * t76 - p.ixz_tool * t71
-        - (t55 * t61 + t43 * t60) + ((-T::lit(0.003)) * t112 + (-T::lit(0.06)) * t111);
-    let t114 = t43 * t59 - t54 * t61
-        + (p.ixy_tool * t75 - p.iyy_tool * t76 - p.iyz_tool * t71)
-        + (T::lit(0.06) * t110 + (-T::lit(0.004)) * t112);
-    let t115 = c_5 * t110 - s_5 * t111;
-    let t116 = s_5 * t110 + c_5 * t111;
+        * (T::fmuladd(t55, t56, t54 * t57)
+            + (T::fmuladd(T::lit(0.004), t76, (-T::lit(0.003)) * t75)
+                + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t105)));
+    let t113 = T::fmuladd(
+        -p.ixz_tool,
+        t71,
+        T::fmuladd(-p.ixy_tool, t76, p.ixx_tool * t75),
+    ) - T::fmuladd(t43, t60, t55 * t61)
+        + T::fmuladd(-T::lit(0.06), t111, (-T::lit(0.003)) * t112);
+    let t114 = T::fmuladd(-t54, t61, t43 * t59)
+        + T::fmuladd(-p.iyz_tool, t71, T::fmuladd(-p.iyy_tool, t76, p.ixy_tool * t75))
+        + T::fmuladd(-T::lit(0.004), t112, T::lit(0.06) * t110);
+    let t115 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t111,
+        T::lit(0.7071067811865476) * t110,
+    );
+    let t116 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t111,
+        T::lit(0.7071067811865476) * t110,
+    );
     let t117 = t106 + t115;
     let t118 = t107 + t116;
     let t119 = t101 + t117;
     let t120 = t102 + t118;
-    let t121 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t46 + (-T::lit(0.081141)) * t47 + t97)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t46 + (-T::lit(0.017)) * t47 + t105)
-            + t112);
-    let t122 = p.ixx_wrist_3_link * t73 - p.ixy_wrist_3_link * t74
-        - p.ixz_wrist_3_link * t71 - (t42 * t50 + t43 * t49) + (-T::lit(0.081141)) * t102
-        + (p.ixx_ft_sensor * t73 - p.ixy_ft_sensor * t74 - p.ixz_ft_sensor * t71
-            - (t42 * t53 + t43 * t52) + (-T::lit(0.017)) * t107
-            + (c_5 * t113 - s_5 * t114 + (-T::lit(0.0375)) * t116)
-            + (-T::lit(0.0823)) * t118);
-    let t123 = t43 * t48 - t41 * t50
-        + (p.ixy_wrist_3_link * t73 - p.iyy_wrist_3_link * t74
-            - p.iyz_wrist_3_link * t71) + T::lit(0.081141) * t101
-        + (t43 * t51 - t41 * t53
-            + (p.ixy_ft_sensor * t73 - p.iyy_ft_sensor * t74 - p.iyz_ft_sensor * t71)
-            + T::lit(0.017) * t106 + (s_5 * t113 + c_5 * t114 + T::lit(0.0375) * t115)
-            + T::lit(0.0823) * t117);
-    let t124 = t41 * t49 + t42 * t48
-        + (p.ixz_wrist_3_link * t73 - p.iyz_wrist_3_link * t74
-            - p.izz_wrist_3_link * t71)
-        + (t41 * t52 + t42 * t51
-            + (p.ixz_ft_sensor * t73 - p.iyz_ft_sensor * t74 - p.izz_ft_sensor * t71)
-            + (t54 * t60 + t55 * t59
-                + (p.ixz_tool * t75 - p.iyz_tool * t76 - p.izz_tool * t71)
-                + (T::lit(0.004) * t111 + T::lit(0.003) * t110)));
-    let t125 = c_wrist_3_joint * t119 - s_wrist_3_joint * t120;
+    let t121 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t97,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t105,
+            t112,
+        ),
+    );
+    let t122 = T::fmuladd(
+        -T::lit(0.081141),
+        t102,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t71,
+            T::fmuladd(-p.ixy_wrist_3_link, t74, p.ixx_wrist_3_link * t73),
+        ) - T::fmuladd(t43, t49, t42 * t50),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t118,
+            T::fmuladd(
+                -T::lit(0.017),
+                t107,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t71,
+                    T::fmuladd(-p.ixy_ft_sensor, t74, p.ixx_ft_sensor * t73),
+                ) - T::fmuladd(t43, t52, t42 * t53),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t116,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t114,
+                        T::lit(0.7071067811865476) * t113,
+                    ),
+                ),
+        );
+    let t123 = T::fmuladd(
+        T::lit(0.081141),
+        t101,
+        T::fmuladd(-t41, t50, t43 * t48)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t71,
+                T::fmuladd(-p.iyy_wrist_3_link, t74, p.ixy_wrist_3_link * t73),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t117,
+            T::fmuladd(
+                T::lit(0.017),
+                t106,
+                T::fmuladd(-t41, t53, t43 * t51)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t71,
+                        T::fmuladd(-p.iyy_ft_sensor, t74, p.ixy_ft_sensor * t73),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t115,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t114,
+                        T::lit(0.7071067811865476) * t113,
+                    ),
+                ),
+        );
+    let t124 = T::fmuladd(t42, t48, t41 * t49)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t71,
+            T::fmuladd(-p.iyz_wrist_3_link, t74, p.ixz_wrist_3_link * t73),
+        )
+        + (T::fmuladd(t42, t51, t41 * t52)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t71,
+                T::fmuladd(-p.iyz_ft_sensor, t74, p.ixz_ft_sensor * t73),
+            )
+            + (T::fmuladd(t55, t59, t54 * t60)
+                + T::fmuladd(
+                    -p.izz_tool,
+                    t71,
+                    T::fmuladd(-p.iyz_tool, t76, p.ixz_tool * t75),
+                ) + T::fmuladd(T::lit(0.003), t110, T::lit(0.004) * t111)));
+    let t125 = T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119);
     let t126 = t93 + t125;
     let t127 = t94 + t121;
-    let t128 = t95 - (s_wrist_3_joint * t119 + c_wrist_3_joint * t120);
-    let t129 = t33 * t40 - t34 * t39
-        + (p.ixx_wrist_2_link * t70 - p.ixz_wrist_2_link * t71
-            - p.ixy_wrist_2_link * t67)
-        + (T::lit(0.01634) * t95 + (-T::lit(0.09285)) * t94)
-        + (c_wrist_3_joint * t122 - s_wrist_3_joint * t123 + (-T::lit(0.09465)) * t121);
-    let t130 = t34 * t38 - t32 * t40
-        + (p.ixz_wrist_2_link * t70 - p.izz_wrist_2_link * t71
-            - p.iyz_wrist_2_link * t67) + T::lit(0.09285) * t93
-        + (t124 + T::lit(0.09465) * t125);
-    let t131 = t32 * t39 - t33 * t38
-        + (p.iyy_wrist_2_link * t67
-            + (p.iyz_wrist_2_link * t71 - p.ixy_wrist_2_link * t70))
-        + (-T::lit(0.01634)) * t93 - (s_wrist_3_joint * t122 + c_wrist_3_joint * t123);
-    let t132 = c_wrist_2_joint * t126 - s_wrist_2_joint * t127;
+    let t128 = t95 - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+    let t129 = T::fmuladd(-t34, t39, t33 * t40)
+        + T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t67,
+            T::fmuladd(-p.ixz_wrist_2_link, t71, p.ixx_wrist_2_link * t70),
+        ) + T::fmuladd(-T::lit(0.09285), t94, T::lit(0.01634) * t95)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t121,
+            T::fmuladd(-s_wrist_3_joint, t123, c_wrist_3_joint * t122),
+        );
+    let t130 = T::fmuladd(
+        T::lit(0.09285),
+        t93,
+        T::fmuladd(-t32, t40, t34 * t38)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t67,
+                T::fmuladd(-p.izz_wrist_2_link, t71, p.ixz_wrist_2_link * t70),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t125, t124);
+    let t131 = T::fmuladd(
+        -T::lit(0.01634),
+        t93,
+        T::fmuladd(-t33, t38, t32 * t39)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t67,
+                T::fmuladd(-p.ixy_wrist_2_link, t70, p.iyz_wrist_2_link * t71),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t123, s_wrist_3_joint * t122);
+    let t132 = T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126);
     let t133 = t87 + t132;
     let t134 = t88 - t128;
-    let t135 = t69 + (s_wrist_2_joint * t126 + c_wrist_2_joint * t127);
-    let t136 = t24 * t31 - t25 * t30
-        + (p.ixx_wrist_1_link * t66 + p.ixz_wrist_1_link * t67)
-        + ((-T::lit(0.01634)) * t69 + (-T::lit(0.10735)) * t88)
-        + (c_wrist_2_joint * t129 - s_wrist_2_joint * t130 + T::lit(0.10915) * t128);
-    let t137 = t25 * t29 - t23 * t31
-        - (p.ixz_wrist_1_link * t66 + p.izz_wrist_1_link * t67) + T::lit(0.10735) * t87
-        + (T::lit(0.10915) * t132 - t131);
-    let t138 = t23 * t30 - t24 * t29
-        + (p.ixy_wrist_1_link * t66 + p.iyz_wrist_1_link * t67) + T::lit(0.01634) * t87
-        + (s_wrist_2_joint * t129 + c_wrist_2_joint * t130);
-    let t139 = s_wrist_1_joint * t133 + c_wrist_1_joint * t134;
-    let t140 = t13 * t22 - t14 * t21
-        + (p.izz_forearm_link * t62 - p.iyz_forearm_link * t63) + (-T::lit(0.0265)) * t82
-        + (c_wrist_1_joint * t136 - s_wrist_1_joint * t137);
-    let t141 = t14 * t20 - t12 * t22
-        + (p.iyz_forearm_link * t62 - p.iyy_forearm_link * t63)
-        + (T::lit(0.24225) * t65 + T::lit(0.0265) * t81)
-        + (s_wrist_1_joint * t136 + c_wrist_1_joint * t137 + T::lit(0.39225) * t135);
-    let t142 = t12 * t21 - t13 * t20
-        + (p.ixy_forearm_link * t63 - p.ixz_forearm_link * t62)
-        + (-T::lit(0.24225)) * t82 + (t138 + (-T::lit(0.39225)) * t139);
+    let t135 = t69 + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+    let t136 = T::fmuladd(-t25, t30, t24 * t31)
+        + T::fmuladd(p.ixz_wrist_1_link, t67, p.ixx_wrist_1_link * t66)
+        + T::fmuladd(-T::lit(0.10735), t88, (-T::lit(0.01634)) * t69)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t128,
+            T::fmuladd(-s_wrist_2_joint, t130, c_wrist_2_joint * t129),
+        );
+    let t137 = T::fmuladd(
+        T::lit(0.10735),
+        t87,
+        T::fmuladd(-t23, t31, t25 * t29)
+            - T::fmuladd(p.izz_wrist_1_link, t67, p.ixz_wrist_1_link * t66),
+    ) + T::fmuladd(T::lit(0.10915), t132, -t131);
+    let t138 = T::fmuladd(
+        T::lit(0.01634),
+        t87,
+        T::fmuladd(-t24, t29, t23 * t30)
+            + T::fmuladd(p.iyz_wrist_1_link, t67, p.ixy_wrist_1_link * t66),
+    ) + T::fmuladd(c_wrist_2_joint, t130, s_wrist_2_joint * t129);
+    let t139 = T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133);
+    let t140 = T::fmuladd(
+        -T::lit(0.0265),
+        t82,
+        T::fmuladd(-t14, t21, t13 * t22)
+            + T::fmuladd(-p.iyz_forearm_link, t63, p.izz_forearm_link * t62),
+    ) + T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+    let t141 = T::fmuladd(-t12, t22, t14 * t20)
+        + T::fmuladd(-p.iyy_forearm_link, t63, p.iyz_forearm_link * t62)
+        + T::fmuladd(T::lit(0.0265), t81, T::lit(0.24225) * t65)
+        + T::fmuladd(
+            T::lit(0.39225),
+            t135,
+            T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136),
+        );
+    let t142 = T::fmuladd(
+        -T::lit(0.24225),
+        t82,
+        T::fmuladd(-t13, t20, t12 * t21)
+            + T::fmuladd(-p.ixz_forearm_link, t62, p.ixy_forearm_link * t63),
+    ) + T::fmuladd(-T::lit(0.39225), t139, t138);
     let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t144 = T::lit(0.000289) * p.m_ft_sensor;
-    let t145 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t146 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t147 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t148 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t149 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t150 = c_5 * p.m_tool;
-    let t151 = s_5 * p.m_tool;
-    let t152 = T::lit(0.004) * t150 + T::lit(0.003) * t151;
-    let t153 = T::lit(0.004) * t151 + (-T::lit(0.003)) * t150;
-    let t154 = s_5 * t146;
-    let t155 = c_5 * t146;
-    let t156 = s_5 * t145 + t155;
-    let t157 = t154 + c_5 * t148;
+    let t145 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t146 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t147 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t148 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t149 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t150 = T::lit(0.7071067811865476) * p.m_tool;
+    let t151 = T::lit(0.7071067811865476) * p.m_tool;
+    let t152 = T::fmuladd(T::lit(0.003), t151, T::lit(0.004) * t150);
+    let t153 = T::fmuladd(-T::lit(0.003), t150, T::lit(0.004) * t151);
+    let t154 = T::lit(0.7071067811865476) * t146;
+    let t155 = T::lit(0.7071067811865476) * t146;
+    let t156 = T::fmuladd(T::lit(0.7071067811865476), t145, t155);
+    let t157 = T::fmuladd(T::lit(0.7071067811865476), t148, t154);
     let t158 = T::lit(0.00225) * p.m_tool;
     let t159 = T::lit(0.0045) * p.m_tool;
     let t160 = T::lit(0.00140625) * p.m_tool;
     let t161 = p.m_ft_sensor + p.m_tool;
-    let t162 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t162 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t163 = T::lit(0.0823) * t162;
     let t164 = T::lit(0.1646) * t162;
     let t165 = T::lit(0.00677329) * t161;
     let t166 = p.m_wrist_3_link + t161;
-    let t167 = T::lit(0.081141) * p.m_wrist_3_link + (t162 + T::lit(0.0823) * t161);
+    let t167 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t161, t162),
+    );
     let t168 = p.ixx_wrist_3_link + t143
         + (p.ixx_ft_sensor + t144
-            + (c_5 * (c_5 * t145 - t154) - s_5 * (t155 - s_5 * t148) + t159 + t160)
-            + t164 + t165);
-    let t169 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t156 - s_5 * t157));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t148, t155),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t145, -t154),
+            ) + t159 + t160) + t164 + t165);
+    let t169 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t157,
+                T::lit(0.7071067811865476) * t156,
+            ));
     let t170 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t147 - s_5 * t149 + (-T::lit(0.0375)) * t152)
-            + (-T::lit(0.0823)) * t152);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t152,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t152,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t149,
+                        T::lit(0.7071067811865476) * t147,
+                    ),
+                ),
+        );
     let t171 = p.iyy_wrist_3_link + t143
         + (t165
-            + (p.iyy_ft_sensor + t144 + (t160 + (s_5 * t156 + c_5 * t157 + t159))
-                + t164));
+            + (p.iyy_ft_sensor + t144
+                + (t160
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t157,
+                        T::lit(0.7071067811865476) * t156,
+                    ) + t159)) + t164));
     let t172 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t147 + c_5 * t149 + (-T::lit(0.0375)) * t153)
-            + (-T::lit(0.0823)) * t153);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t153,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t153,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t149,
+                        T::lit(0.7071067811865476) * t147,
+                    ),
+                ),
+        );
     let t173 = p.izz_wrist_3_link
         + (t164
             + (p.izz_ft_sensor
-                + (t159 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t158 + t158)))
-                - (t163 + t163)));
+                + (t159
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                        - (t158 + t158))) - (t163 + t163)));
     let t174 = c_wrist_3_joint * t152;
     let t175 = s_wrist_3_joint * t153;
     let t176 = t174 - t175;
-    let t177 = s_wrist_3_joint * t152 + c_wrist_3_joint * t153;
+    let t177 = T::fmuladd(c_wrist_3_joint, t153, s_wrist_3_joint * t152);
     let t178 = s_wrist_3_joint * t169;
     let t179 = c_wrist_3_joint * t169;
-    let t180 = s_wrist_3_joint * t168 + t179;
-    let t181 = t178 + c_wrist_3_joint * t171;
-    let t182 = c_wrist_3_joint * t170 - s_wrist_3_joint * t172;
-    let t183 = s_wrist_3_joint * t170 + c_wrist_3_joint * t172;
+    let t180 = T::fmuladd(s_wrist_3_joint, t168, t179);
+    let t181 = T::fmuladd(c_wrist_3_joint, t171, t178);
+    let t182 = T::fmuladd(-s_wrist_3_joint, t172, c_wrist_3_joint * t170);
+    let t183 = T::fmuladd(c_wrist_3_joint, t172, s_wrist_3_joint * t170);
     let t184 = -t183;
     let t185 = (-T::lit(0.09465)) * t177;
     let t186 = (-T::lit(0.1893)) * t177;
     let t187 = T::lit(0.0089586225) * t166;
     let t188 = p.m_wrist_2_link + t166;
-    let t189 = T::lit(0.01634) * p.m_wrist_2_link + t167;
-    let t190 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t166 - t177);
-    let t191 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t168 - t178)
-            - s_wrist_3_joint * (t179 - s_wrist_3_joint * t171) + t186 + t187);
+    let t189 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t167);
+    let t190 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t166, -t177),
+    );
+    let t191 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t171, t179),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t168, -t178),
+        ) + t186 + t187);
     let t192 = p.ixz_wrist_2_link + t182;
-    let t193 = s_wrist_3_joint * t181 - c_wrist_3_joint * t180
-        + (-T::lit(0.09465)) * t176 - p.ixy_wrist_2_link;
-    let t194 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t193 = T::fmuladd(
+        -T::lit(0.09465),
+        t176,
+        T::fmuladd(-c_wrist_3_joint, t180, s_wrist_3_joint * t181),
+    ) - p.ixy_wrist_2_link;
+    let t194 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t187 + (t173 + t186));
-    let t195 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t167 - t183);
-    let t196 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t186 + (s_wrist_3_joint * t180 + c_wrist_3_joint * t181 - (t185 + t185)));
-    let t197 = c_wrist_2_joint * t176 - s_wrist_2_joint * t189;
-    let t198 = s_wrist_2_joint * t176 + c_wrist_2_joint * t189;
+    let t195 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t167, -t183);
+    let t196 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t186
+            + (T::fmuladd(c_wrist_3_joint, t181, s_wrist_3_joint * t180)
+                - (t185 + t185)));
+    let t197 = T::fmuladd(-s_wrist_2_joint, t189, c_wrist_2_joint * t176);
+    let t198 = T::fmuladd(c_wrist_2_joint, t189, s_wrist_2_joint * t176);
     let t199 = s_wrist_2_joint * t192;
     let t200 = c_wrist_2_joint * t192;
-    let t201 = s_wrist_2_joint * t191 + t200;
-    let t202 = t199 + c_wrist_2_joint * t194;
+    let t201 = T::fmuladd(s_wrist_2_joint, t191, t200);
+    let t202 = T::fmuladd(c_wrist_2_joint, t194, t199);
     let t203 = c_wrist_2_joint * t193;
     let t204 = s_wrist_2_joint * t195;
     let t205 = t203 - t204;
-    let t206 = s_wrist_2_joint * t193 + c_wrist_2_joint * t195;
+    let t206 = T::fmuladd(c_wrist_2_joint, t195, s_wrist_2_joint * t193);
     let t207 = T::lit(0.10915) * t198;
     let t208 = T::lit(0.2183) * t198;
     let t209 = T::lit(0.0119137225) * t188;
     let t210 = p.m_wrist_1_link + t188;
-    let t211 = (-T::lit(0.01634)) * p.m_wrist_1_link - t190;
-    let t212 = T::lit(0.10735) * p.m_wrist_1_link + (t198 + T::lit(0.10915) * t188);
-    let t213 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t191 - t199)
-            - s_wrist_2_joint * (t200 - s_wrist_2_joint * t194) + t208 + t209);
+    let t211 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t190);
+    let t212 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t188, t198),
+    );
+    let t213 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t194, t200),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t191, -t199),
+        ) + t208 + t209);
     let t214 = t204 - t203 - p.ixz_wrist_1_link;
     let t215 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t201 - s_wrist_2_joint * t202 + (-T::lit(0.10915)) * t197);
-    let t216 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t197,
+            T::fmuladd(-s_wrist_2_joint, t202, c_wrist_2_joint * t201),
+        );
+    let t216 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t209 + (t196 + t208));
-    let t217 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t190 - t206);
-    let t218 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t208 + (s_wrist_2_joint * t201 + c_wrist_2_joint * t202 - (t207 + t207)));
-    let t219 = c_wrist_1_joint * t197 - s_wrist_1_joint * t211;
-    let t220 = s_wrist_1_joint * t197 + c_wrist_1_joint * t211;
+    let t217 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t190, -t206);
+    let t218 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t208
+            + (T::fmuladd(c_wrist_2_joint, t202, s_wrist_2_joint * t201)
+                - (t207 + t207)));
+    let t219 = T::fmuladd(-s_wrist_1_joint, t211, c_wrist_1_joint * t197);
+    let t220 = T::fmuladd(c_wrist_1_joint, t211, s_wrist_1_joint * t197);
     let t221 = s_wrist_1_joint * t214;
     let t222 = c_wrist_1_joint * t214;
-    let t223 = s_wrist_1_joint * t213 + t222;
-    let t224 = t221 + c_wrist_1_joint * t216;
-    let t225 = c_wrist_1_joint * t215 - s_wrist_1_joint * t217;
-    let t226 = s_wrist_1_joint * t215 + c_wrist_1_joint * t217;
+    let t223 = T::fmuladd(s_wrist_1_joint, t213, t222);
+    let t224 = T::fmuladd(c_wrist_1_joint, t216, t221);
+    let t225 = T::fmuladd(-s_wrist_1_joint, t217, c_wrist_1_joint * t215);
+    let t226 = T::fmuladd(c_wrist_1_joint, t217, s_wrist_1_joint * t215);
     let t227 = (-T::lit(0.39225)) * t219;
     let t228 = (-T::lit(0.7845)) * t219;
     let t229 = T::lit(0.1538600625) * t210;
     let t230 = p.m_forearm_link + t210;
-    let t231 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t219 + (-T::lit(0.39225)) * t210);
-    let t232 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t213 - t221)
-            - s_wrist_1_joint * (t222 - s_wrist_1_joint * t216) - (t227 + t227) + t228);
+    let t231 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t210, t219),
+    );
+    let t232 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t216, t222),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t213, -t221),
+        ) - (t227 + t227) + t228);
     let t233 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t223 - s_wrist_1_joint * t224 + T::lit(0.39225) * t220);
-    let t234 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t225 + T::lit(0.39225) * t212);
-    let t235 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t223 + c_wrist_1_joint * t224 + t228 + t229);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t220,
+            T::fmuladd(-s_wrist_1_joint, t224, c_wrist_1_joint * t223),
+        );
+    let t234 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t212, t225);
+    let t235 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t224, s_wrist_1_joint * t223) + t228 + t229);
     let t236 = t226 - p.ixy_forearm_link;
-    let t237 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t237 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t229 + (t218 + t228));
     let t238 = s_elbow_joint * t220;
-    let t239 = c_elbow_joint * t231 - t238;
-    let t240 = s_elbow_joint * t231 + c_elbow_joint * t220;
+    let t239 = T::fmuladd(c_elbow_joint, t231, -t238);
+    let t240 = T::fmuladd(c_elbow_joint, t220, s_elbow_joint * t231);
     let t241 = s_elbow_joint * t233;
     let t242 = c_elbow_joint * t233;
-    let t243 = s_elbow_joint * t232 + t242;
-    let t244 = t241 + c_elbow_joint * t235;
-    let t245 = c_elbow_joint * t234 - s_elbow_joint * t236;
-    let t246 = s_elbow_joint * t234 + c_elbow_joint * t236;
+    let t243 = T::fmuladd(s_elbow_joint, t232, t242);
+    let t244 = T::fmuladd(c_elbow_joint, t235, t241);
+    let t245 = T::fmuladd(-s_elbow_joint, t236, c_elbow_joint * t234);
+    let t246 = T::fmuladd(c_elbow_joint, t236, s_elbow_joint * t234);
     let t247 = (-T::lit(0.425)) * t239;
     let t248 = (-T::lit(0.85)) * t239;
     let t249 = T::lit(0.180625) * t230;
     let t250 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t243 - s_elbow_joint * t244 + T::lit(0.425) * t240);
-    let t251 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t239 + (-T::lit(0.425)) * t230))
-        + c_shoulder_lift_joint * t240;
-    let t252 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t245 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t212)))
-        + c_shoulder_lift_joint * (t246 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t240,
+            T::fmuladd(-s_elbow_joint, t244, c_elbow_joint * t243),
+        );
+    let t251 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t240,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t230, t239),
+            ),
+    );
+    let t252 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t246 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t212),
+                    t245,
+                )),
+    );
     let t253 = T::lit(0.089159) * t251;
     let t254 = t237 + t247;
-    let t255 = s_shoulder_lift_joint * t245 + c_shoulder_lift_joint * t246;
+    let t255 = T::fmuladd(c_shoulder_lift_joint, t246, s_shoulder_lift_joint * t245);
     let t256 = t218 + t227;
-    let t257 = t256 + (-T::lit(0.425)) * (c_elbow_joint * t219 - t238);
-    let t258 = s_shoulder_lift_joint * (c_elbow_joint * t225 - s_elbow_joint * t226)
-        + c_shoulder_lift_joint * (s_elbow_joint * t225 + c_elbow_joint * t226);
-    let t259 = (-T::lit(0.10915)) * t198 - t196;
+    let t257 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t219, -t238), t256);
+    let t258 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t226, s_elbow_joint * t225),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t226, c_elbow_joint * t225),
+    );
+    let t259 = T::fmuladd(-T::lit(0.10915), t198, -t196);
     let t260 = s_wrist_1_joint * t198;
-    let t261 = c_wrist_1_joint * t205 - s_wrist_1_joint * t259;
-    let t262 = s_wrist_1_joint * t205 + c_wrist_1_joint * t259 + T::lit(0.39225) * t197;
-    let t263 = t206 + T::lit(0.39225) * t260;
-    let t264 = t263
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t198) + c_elbow_joint * t260);
-    let t265 = s_shoulder_lift_joint * (c_elbow_joint * t261 - s_elbow_joint * t262)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t261 + c_elbow_joint * t262 + T::lit(0.425) * t197);
+    let t261 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t205);
+    let t262 = T::fmuladd(
+        T::lit(0.39225),
+        t197,
+        T::fmuladd(c_wrist_1_joint, t259, s_wrist_1_joint * t205),
+    );
+    let t263 = T::fmuladd(T::lit(0.39225), t260, t206);
+    let t264 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t260, s_elbow_joint * (c_wrist_1_joint * t198)),
+        t263,
+    );
+    let t265 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t197,
+            T::fmuladd(c_elbow_joint, t262, s_elbow_joint * t261),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t262, c_elbow_joint * t261),
+    );
     let t266 = t175 - t174;
     let t267 = t173 + t185;
     let t268 = c_wrist_2_joint * t177;
     let t269 = s_wrist_2_joint * t177;
-    let t270 = s_wrist_2_joint * t182 + c_wrist_2_joint * t267;
-    let t271 = c_wrist_2_joint * t182 - s_wrist_2_joint * t267 + T::lit(0.10915) * t266;
-    let t272 = t183 + (-T::lit(0.10915)) * t268;
-    let t273 = s_wrist_1_joint * t268 + c_wrist_1_joint * t266;
-    let t274 = c_wrist_1_joint * t271 - s_wrist_1_joint * t272;
-    let t275 = s_wrist_1_joint * t271 + c_wrist_1_joint * t272
-        + (-T::lit(0.39225)) * t269;
-    let t276 = t270 + T::lit(0.39225) * t273;
-    let t277 = t276
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t266 - c_wrist_1_joint * t268)
-                - c_elbow_joint * t273);
-    let t278 = s_shoulder_lift_joint * (c_elbow_joint * t274 - s_elbow_joint * t275)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t274 + c_elbow_joint * t275 + (-T::lit(0.425)) * t269);
+    let t270 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t182);
+    let t271 = T::fmuladd(
+        T::lit(0.10915),
+        t266,
+        T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t182),
+    );
+    let t272 = T::fmuladd(-T::lit(0.10915), t268, t183);
+    let t273 = T::fmuladd(c_wrist_1_joint, t266, s_wrist_1_joint * t268);
+    let t274 = T::fmuladd(-s_wrist_1_joint, t272, c_wrist_1_joint * t271);
+    let t275 = T::fmuladd(
+        -T::lit(0.39225),
+        t269,
+        T::fmuladd(c_wrist_1_joint, t272, s_wrist_1_joint * t271),
+    );
+    let t276 = T::fmuladd(T::lit(0.39225), t273, t270);
+    let t277 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t273,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t268, s_wrist_1_joint * t266),
+        ),
+        t276,
+    );
+    let t278 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t269,
+            T::fmuladd(c_elbow_joint, t275, s_elbow_joint * t274),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t275, c_elbow_joint * t274),
+    );
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t251
-                            + (s_shoulder_lift_joint
-                                * (s_shoulder_lift_joint
-                                    * (p.izz_upper_arm_link
-                                        + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t232 - t241)
-                                            - s_elbow_joint * (t242 - s_elbow_joint * t235)
-                                            - (t247 + t247) + t248)) + c_shoulder_lift_joint * t250)
-                                + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t250
-                                        + c_shoulder_lift_joint
-                                            * (p.iyy_upper_arm_link
-                                                + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t243 + c_elbow_joint * t244 + t248
-                                                    + t249))) - (t253 + t253))),
+                    T::fmuladd(
+                        T::lit(0.0000037249),
+                        p.m_shoulder_link,
+                        p.iyy_shoulder_link,
+                    )
+                        + T::fmuladd(
+                            T::lit(0.178318),
+                            t251,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    T::fmuladd(
+                                        T::lit(0.0580067396),
+                                        p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (T::fmuladd(c_elbow_joint, t244, s_elbow_joint * t243)
+                                            + t248 + t249),
+                                    s_shoulder_lift_joint * t250,
+                                ),
+                                s_shoulder_lift_joint
+                                    * T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        t250,
+                                        s_shoulder_lift_joint
+                                            * (T::fmuladd(
+                                                T::lit(0.0128504896),
+                                                p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (T::fmuladd(
+                                                    -s_elbow_joint,
+                                                    T::fmuladd(-s_elbow_joint, t235, t242),
+                                                    c_elbow_joint * T::fmuladd(c_elbow_joint, t232, -t241),
+                                                ) - (t247 + t247) + t248)),
+                                    ),
+                            ) - (t253 + t253),
+                        ),
                     t252,
                     t255,
                     t258,
@@ -2078,8 +3717,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                 ],
                 [
                     t252,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t249 + (t237 + t248)),
+                    T::fmuladd(
+                        T::lit(0.04515625),
+                        p.m_upper_arm_link,
+                        p.ixx_upper_arm_link,
+                    ) + (t249 + (t237 + t248)),
                     t254,
                     t257,
                     t264,
@@ -2095,33 +3737,73 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau_shoulder_pan_joint
-                        - (s_shoulder_lift_joint
-                            * (t1 * t11 - dshoulder_lift_joint * t10
-                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
-                                + (-T::lit(0.11336)) * t77
-                                + (c_elbow_joint * t140 - s_elbow_joint * t141))
-                            + c_shoulder_lift_joint
-                                * (dshoulder_lift_joint * t9 - t0 * t11
-                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
-                                    + (T::lit(0.2125)
+                        - T::fmuladd(
+                            c_shoulder_lift_joint,
+                            T::fmuladd(-t0, t11, dshoulder_lift_joint * t9)
+                                + T::fmuladd(
+                                    -p.iyy_upper_arm_link,
+                                    t3,
+                                    p.iyz_upper_arm_link * t2,
+                                )
+                                + T::fmuladd(
+                                    T::lit(0.11336),
+                                    p.m_upper_arm_link
+                                        * (T::fmuladd(
+                                            -dshoulder_lift_joint,
+                                            t6,
+                                            T::lit(0.2125) * t7,
+                                        ) + T::fmuladd(-T::lit(0.11336), t3, t4)),
+                                    T::lit(0.2125)
                                         * (p.m_upper_arm_link
-                                            * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                                + (-T::lit(0.2125)) * t3))
-                                        + T::lit(0.11336)
-                                            * (p.m_upper_arm_link
-                                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                                    + (t4 + (-T::lit(0.11336)) * t3))))
-                                    + (s_elbow_joint * t140 + c_elbow_joint * t141
-                                        + T::lit(0.425) * (t65 + t135)))),
+                                            * T::fmuladd(
+                                                -T::lit(0.2125),
+                                                t3,
+                                                T::fmuladd(-T::lit(0.11336), t7, t0 * t6),
+                                            )),
+                                )
+                                + T::fmuladd(
+                                    T::lit(0.425),
+                                    t65 + t135,
+                                    T::fmuladd(c_elbow_joint, t141, s_elbow_joint * t140),
+                                ),
+                            s_shoulder_lift_joint
+                                * (T::fmuladd(
+                                    -T::lit(0.11336),
+                                    t77,
+                                    T::fmuladd(-dshoulder_lift_joint, t10, t1 * t11)
+                                        + T::fmuladd(
+                                            -p.iyz_upper_arm_link,
+                                            t3,
+                                            p.izz_upper_arm_link * t2,
+                                        ),
+                                ) + T::fmuladd(-s_elbow_joint, t141, c_elbow_joint * t140)),
+                        ),
                     tau_shoulder_lift_joint
-                        - (t0 * t10 - t1 * t9
-                            + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2)
-                            + (-T::lit(0.2125)) * t77
-                            + (t142
-                                + (-T::lit(0.425))
-                                    * (s_elbow_joint
-                                        * (t81 + (c_wrist_1_joint * t133 - s_wrist_1_joint * t134))
-                                        + c_elbow_joint * (t82 + t139)))),
+                        - (T::fmuladd(
+                            -T::lit(0.2125),
+                            t77,
+                            T::fmuladd(-t1, t9, t0 * t10)
+                                + T::fmuladd(
+                                    -p.ixz_upper_arm_link,
+                                    t2,
+                                    p.ixy_upper_arm_link * t3,
+                                ),
+                        )
+                            + T::fmuladd(
+                                -T::lit(0.425),
+                                T::fmuladd(
+                                    c_elbow_joint,
+                                    t82 + t139,
+                                    s_elbow_joint
+                                        * (t81
+                                            + T::fmuladd(
+                                                -s_wrist_1_joint,
+                                                t134,
+                                                c_wrist_1_joint * t133,
+                                            )),
+                                ),
+                                t142,
+                            )),
                     tau_elbow_joint - t142,
                     tau_wrist_1_joint - t138,
                     tau_wrist_2_joint - t131,
@@ -2133,7 +3815,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 639 additions, 789 multiplications, 0 divisions, 6 sin_cos calls (1434 operations). Built from the recursive form (2996 with the structured form).
+/// Cost: 639 additions, 789 multiplications, 0 divisions, 5 sin_cos calls (1433 operations). Built from the recursive form (2995 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -2148,505 +3830,999 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = s_shoulder_lift_joint * p.g;
     let t5 = c_shoulder_lift_joint * p.g;
-    let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t7 = t1 * t1;
     let t8 = t0 * t1;
-    let t9 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t10 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t11 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t9 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t11 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = T::lit(0.425) * t7
-        + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint);
+    let t15 = T::fmuladd(
+        T::lit(0.425),
+        dshoulder_lift_joint * dshoulder_lift_joint,
+        T::lit(0.425) * t7,
+    );
     let t16 = (-T::lit(0.425)) * t3;
-    let t17 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
     let t18 = t13 * t13;
     let t19 = t12 * t13;
-    let t20 = p.izz_forearm_link * t12 + p.iyz_forearm_link * t13
-        - p.ixz_forearm_link * t14;
-    let t21 = p.iyz_forearm_link * t12 + p.iyy_forearm_link * t13
-        - p.ixy_forearm_link * t14;
-    let t22 = p.ixx_forearm_link * t14
-        - (p.ixz_forearm_link * t12 + p.ixy_forearm_link * t13);
-    let t23 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t24 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t20 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t14,
+        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+    );
+    let t21 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t14,
+        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+    );
+    let t22 = T::fmuladd(
+        p.ixx_forearm_link,
+        t14,
+        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+    );
+    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t25 = dwrist_1_joint + t14;
-    let t26 = T::lit(0.10735) * t24 + T::lit(0.01634) * t25;
+    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
     let t27 = t23 * t25;
     let t28 = t23 * t23;
-    let t29 = p.ixy_wrist_1_link * t25
-        + (p.ixx_wrist_1_link * t23 - p.ixz_wrist_1_link * t24);
-    let t30 = p.izz_wrist_1_link * t24 - p.ixz_wrist_1_link * t23
-        - p.iyz_wrist_1_link * t25;
-    let t31 = p.iyy_wrist_1_link * t25
-        + (p.ixy_wrist_1_link * t23 - p.iyz_wrist_1_link * t24);
-    let t32 = c_wrist_2_joint * t23 + s_wrist_2_joint * t25;
-    let t33 = c_wrist_2_joint * t25 - s_wrist_2_joint * t23;
+    let t29 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+    );
+    let t30 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+    );
+    let t31 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+    );
+    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
     let t34 = dwrist_2_joint - t24;
-    let t35 = T::lit(0.09285) * t33 + (-T::lit(0.01634)) * t34;
+    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
     let t36 = t32 * t34;
     let t37 = t32 * t32;
-    let t38 = p.ixx_wrist_2_link * t32 + p.ixz_wrist_2_link * t33
-        - p.ixy_wrist_2_link * t34;
-    let t39 = p.ixz_wrist_2_link * t32 + p.izz_wrist_2_link * t33
-        - p.iyz_wrist_2_link * t34;
-    let t40 = p.iyy_wrist_2_link * t34
-        - (p.ixy_wrist_2_link * t32 + p.iyz_wrist_2_link * t33);
-    let t41 = c_wrist_3_joint * t32 - s_wrist_3_joint * t34;
-    let t42 = s_wrist_3_joint * t32 + c_wrist_3_joint * t34;
+    let t38 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t34,
+        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+    );
+    let t39 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t34,
+        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+    );
+    let t40 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t34,
+        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+    );
+    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
     let t43 = dwrist_3_joint + t33;
     let t44 = t41 * t43;
     let t45 = t42 * t43;
     let t46 = t41 * t41;
     let t47 = t42 * t42;
-    let t48 = p.ixz_wrist_3_link * t43
-        + (p.ixx_wrist_3_link * t41 - p.ixy_wrist_3_link * t42);
-    let t49 = p.iyz_wrist_3_link * t43
-        + (p.ixy_wrist_3_link * t41 - p.iyy_wrist_3_link * t42);
-    let t50 = p.izz_wrist_3_link * t43
-        + (p.ixz_wrist_3_link * t41 - p.iyz_wrist_3_link * t42);
-    let t51 = p.ixz_ft_sensor * t43 + (p.ixx_ft_sensor * t41 - p.ixy_ft_sensor * t42);
-    let t52 = p.iyz_ft_sensor * t43 + (p.ixy_ft_sensor * t41 - p.iyy_ft_sensor * t42);
-    let t53 = p.izz_ft_sensor * t43 + (p.ixz_ft_sensor * t41 - p.iyz_ft_sensor * t42);
-    let t54 = c_5 * t41 - s_5 * t42;
-    let t55 = s_5 * t41 + c_5 * t42;
-    let t56 = (-T::lit(0.06)) * t55 + T::lit(0.003) * t43;
-    let t57 = T::lit(0.004) * t43 + (-T::lit(0.06)) * t54;
-    let t58 = (-T::lit(0.003)) * t54 + T::lit(0.004) * t55;
-    let t59 = p.ixz_tool * t43 + (p.ixx_tool * t54 - p.ixy_tool * t55);
-    let t60 = p.iyz_tool * t43 + (p.ixy_tool * t54 - p.iyy_tool * t55);
-    let t61 = p.izz_tool * t43 + (p.ixz_tool * t54 - p.iyz_tool * t55);
+    let t48 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+    );
+    let t49 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+    );
+    let t50 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+    );
+    let t51 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t43,
+        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+    );
+    let t52 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+    );
+    let t53 = T::fmuladd(
+        p.izz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+    );
+    let t54 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t55 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+    let t59 = T::fmuladd(
+        p.ixz_tool,
+        t43,
+        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+    );
+    let t60 = T::fmuladd(
+        p.iyz_tool,
+        t43,
+        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+    );
+    let t61 = T::fmuladd(
+        p.izz_tool,
+        t43,
+        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+    );
     let t62 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t8 + (-T::lit(0.11336)) * t2);
-    let t63 = delbow_joint * t13 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t64 = delbow_joint * t12 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+        * T::fmuladd(
+            -T::lit(0.11336),
+            t2,
+            T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2),
+        );
+    let t63 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t64 = T::fmuladd(
+        delbow_joint,
+        t12,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t65 = t16 + t16;
-    let t66 = c_elbow_joint * t15 + (-T::lit(0.425)) * (s_elbow_joint * t8);
-    let t67 = (-T::lit(0.425)) * (c_elbow_joint * t8) - s_elbow_joint * t15;
+    let t66 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t8, c_elbow_joint * t15);
+    let t67 = T::fmuladd(-s_elbow_joint, t15, (-T::lit(0.425)) * (c_elbow_joint * t8));
     let t68 = p.m_forearm_link
-        * (T::lit(0.24225) * t18 - t14 * t17 + (t66 + (-T::lit(0.0265)) * t64));
+        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+            + T::fmuladd(-T::lit(0.0265), t64, t66));
     let t69 = p.m_forearm_link
-        * (T::lit(0.0265) * (t13 * t14) + (-T::lit(0.24225)) * t19
-            + (t67 + (-T::lit(0.0265)) * t63));
+        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+            + T::fmuladd(-T::lit(0.0265), t63, t67));
     let t70 = p.m_forearm_link
-        * (t12 * t17 + (-T::lit(0.0265)) * t18 + (t65 + (-T::lit(0.24225)) * t64));
-    let t71 = dwrist_1_joint * t24 + (c_wrist_1_joint * t63 - s_wrist_1_joint * t64);
-    let t72 = dwrist_1_joint * t23 + (s_wrist_1_joint * t63 + c_wrist_1_joint * t64);
-    let t73 = T::lit(0.39225) * t18 + T::lit(0.39225) * (t14 * t14) + t66;
-    let t74 = (-T::lit(0.39225)) * t19 + t67;
-    let t75 = (-T::lit(0.39225)) * (t12 * t14) + (t65 + (-T::lit(0.39225)) * t64);
-    let t76 = c_wrist_1_joint * t73 + s_wrist_1_joint * t74;
-    let t77 = c_wrist_1_joint * t74 - s_wrist_1_joint * t73;
+        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+            + T::fmuladd(-T::lit(0.24225), t64, t65));
+    let t71 = T::fmuladd(
+        dwrist_1_joint,
+        t24,
+        T::fmuladd(-s_wrist_1_joint, t64, c_wrist_1_joint * t63),
+    );
+    let t72 = T::fmuladd(
+        dwrist_1_joint,
+        t23,
+        T::fmuladd(c_wrist_1_joint, t64, s_wrist_1_joint * t63),
+    );
+    let t73 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t66;
+    let t74 = T::fmuladd(-T::lit(0.39225), t19, t67);
+    let t75 = T::fmuladd(
+        -T::lit(0.39225),
+        t12 * t14,
+        T::fmuladd(-T::lit(0.39225), t64, t65),
+    );
+    let t76 = T::fmuladd(s_wrist_1_joint, t74, c_wrist_1_joint * t73);
+    let t77 = T::fmuladd(-s_wrist_1_joint, t73, c_wrist_1_joint * t74);
     let t78 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t23 * t24) + T::lit(0.10735) * t27
-            + (t76 + (-T::lit(0.10735)) * t72));
+        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+            + T::fmuladd(-T::lit(0.10735), t72, t76));
     let t79 = p.m_wrist_1_link
-        * (t25 * t26 + T::lit(0.01634) * t28 + (t77 + (-T::lit(0.10735)) * t71));
+        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+            + T::fmuladd(-T::lit(0.10735), t71, t77));
     let t80 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t28 - t24 * t26 + (t75 + (-T::lit(0.01634)) * t71));
-    let t81 = dwrist_2_joint * t33 + c_wrist_2_joint * t71;
-    let t82 = dwrist_2_joint * t32 + s_wrist_2_joint * t71;
-    let t83 = T::lit(0.10915) * t27 + (t76 + (-T::lit(0.10915)) * t72);
-    let t84 = T::lit(0.10915) * (t24 * t25) + (t77 + (-T::lit(0.10915)) * t71);
-    let t85 = (-T::lit(0.10915)) * t28 + (-T::lit(0.10915)) * (t24 * t24) + t75;
-    let t86 = c_wrist_2_joint * t83 + s_wrist_2_joint * t85;
-    let t87 = c_wrist_2_joint * t85 - s_wrist_2_joint * t83;
+        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+            + T::fmuladd(-T::lit(0.01634), t71, t75));
+    let t81 = T::fmuladd(c_wrist_2_joint, t71, dwrist_2_joint * t33);
+    let t82 = T::fmuladd(s_wrist_2_joint, t71, dwrist_2_joint * t32);
+    let t83 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t72, t76));
+    let t84 = T::fmuladd(
+        T::lit(0.10915),
+        t24 * t25,
+        T::fmuladd(-T::lit(0.10915), t71, t77),
+    );
+    let t85 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t75;
+    let t86 = T::fmuladd(s_wrist_2_joint, t85, c_wrist_2_joint * t83);
+    let t87 = T::fmuladd(-s_wrist_2_joint, t83, c_wrist_2_joint * t85);
     let t88 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t32 * t33) + T::lit(0.09285) * t36
-            + (t86 + ((-T::lit(0.09285)) * t82 + (-T::lit(0.01634)) * t72)));
+        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+            + (t86 + T::fmuladd(-T::lit(0.01634), t72, (-T::lit(0.09285)) * t82)));
     let t89 = p.m_wrist_2_link
-        * (t34 * t35 + (-T::lit(0.01634)) * t37 + (t87 + (-T::lit(0.09285)) * t81));
+        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+            + T::fmuladd(-T::lit(0.09285), t81, t87));
     let t90 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t37 - t33 * t35 + (T::lit(0.01634) * t81 - t84));
-    let t91 = c_wrist_3_joint * t81 - s_wrist_3_joint * t72 - dwrist_3_joint * t42;
-    let t92 = dwrist_3_joint * t41 + (s_wrist_3_joint * t81 + c_wrist_3_joint * t72);
-    let t93 = T::lit(0.09465) * t36 + (t86 + (-T::lit(0.09465)) * t82);
-    let t94 = T::lit(0.09465) * (t33 * t34) + (t87 + (-T::lit(0.09465)) * t81);
-    let t95 = (-T::lit(0.09465)) * t37 + (-T::lit(0.09465)) * (t33 * t33) - t84;
-    let t96 = c_wrist_3_joint * t93 - s_wrist_3_joint * t95;
-    let t97 = s_wrist_3_joint * t93 + c_wrist_3_joint * t95;
+        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+            + T::fmuladd(T::lit(0.01634), t81, -t84));
+    let t91 = T::fmuladd(
+        -dwrist_3_joint,
+        t42,
+        T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t81),
+    );
+    let t92 = T::fmuladd(
+        dwrist_3_joint,
+        t41,
+        T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t81),
+    );
+    let t93 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t82, t86));
+    let t94 = T::fmuladd(
+        T::lit(0.09465),
+        t33 * t34,
+        T::fmuladd(-T::lit(0.09465), t81, t87),
+    );
+    let t95 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t84;
+    let t96 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t93);
+    let t97 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t93);
     let t98 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t44 + (t96 + (-T::lit(0.081141)) * t92));
+        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t92, t96));
     let t99 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t45 + ((-T::lit(0.081141)) * t91 - t97));
-    let t100 = T::lit(0.0823) * t44 + (t96 + (-T::lit(0.0823)) * t92);
-    let t101 = (-T::lit(0.0823)) * t45 + ((-T::lit(0.0823)) * t91 - t97);
-    let t102 = (-T::lit(0.0823)) * t46 + (-T::lit(0.0823)) * t47 + t94;
-    let t103 = p.m_ft_sensor * (T::lit(0.017) * t44 + (t100 + (-T::lit(0.017)) * t92));
+        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t91, -t97));
+    let t100 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t92, t96));
+    let t101 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t91, -t97));
+    let t102 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t94;
+    let t103 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t92, t100));
     let t104 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t45 + (t101 + (-T::lit(0.017)) * t91));
-    let t105 = c_5 * t91 - s_5 * t92;
-    let t106 = s_5 * t91 + c_5 * t92;
-    let t107 = T::lit(0.0375) * t44 + (t100 + (-T::lit(0.0375)) * t92);
-    let t108 = (-T::lit(0.0375)) * t45 + (t101 + (-T::lit(0.0375)) * t91);
+        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t91, t101));
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t92,
+        T::lit(0.7071067811865476) * t91,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t92,
+        T::lit(0.7071067811865476) * t91,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t92, t100));
+    let t108 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t91, t101));
     let t109 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + (-T::lit(0.003)) * t82)
-            - (t55 * t58 + t43 * t57));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(-T::lit(0.003), t82, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t43, t57, t55 * t58));
     let t110 = p.m_tool
-        * (t43 * t56 - t54 * t58
-            + (c_5 * t108 - s_5 * t107
-                + ((-T::lit(0.004)) * t82 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t54, t58, t43 * t56)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, (-T::lit(0.004)) * t82)));
     let t111 = p.m_tool
-        * (t54 * t57 + t55 * t56
-            + ((-T::lit(0.0375)) * t46 + (-T::lit(0.0375)) * t47 + t102
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t112 = (-T::lit(0.003)) * t111 + (-T::lit(0.06)) * t110
-        + (p.ixx_tool * t105 - p.ixy_tool * t106 - p.ixz_tool * t82
-            - (t55 * t61 + t43 * t60));
-    let t113 = T::lit(0.06) * t109 + (-T::lit(0.004)) * t111
-        + (t43 * t59 - t54 * t61
-            + (p.ixy_tool * t105 - p.iyy_tool * t106 - p.iyz_tool * t82));
-    let t114 = c_5 * t109 - s_5 * t110;
-    let t115 = s_5 * t109 + c_5 * t110;
+        * (T::fmuladd(t55, t56, t54 * t57)
+            + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t102
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t112 = T::fmuladd(-T::lit(0.06), t110, (-T::lit(0.003)) * t111)
+        + (T::fmuladd(-p.ixz_tool, t82, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t43, t60, t55 * t61));
+    let t113 = T::fmuladd(-T::lit(0.004), t111, T::lit(0.06) * t109)
+        + (T::fmuladd(-t54, t61, t43 * t59)
+            + T::fmuladd(
+                -p.iyz_tool,
+                t82,
+                T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105),
+            ));
+    let t114 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t110,
+        T::lit(0.7071067811865476) * t109,
+    );
+    let t115 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t110,
+        T::lit(0.7071067811865476) * t109,
+    );
     let t116 = t103 + t114;
     let t117 = t104 + t115;
     let t118 = t98 + t116;
     let t119 = t99 + t117;
-    let t120 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t46 + (-T::lit(0.081141)) * t47 + t94)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t46 + (-T::lit(0.017)) * t47 + t102)
-            + t111);
-    let t121 = (-T::lit(0.081141)) * t99
-        + (p.ixx_wrist_3_link * t91 - p.ixy_wrist_3_link * t92 - p.ixz_wrist_3_link * t82
-            - (t42 * t50 + t43 * t49))
-        + ((-T::lit(0.017)) * t104
-            + (p.ixx_ft_sensor * t91 - p.ixy_ft_sensor * t92 - p.ixz_ft_sensor * t82
-                - (t42 * t53 + t43 * t52))
-            + (c_5 * t112 - s_5 * t113 + (-T::lit(0.0375)) * t115)
-            + (-T::lit(0.0823)) * t117);
-    let t122 = T::lit(0.081141) * t98
-        + (t43 * t48 - t41 * t50
-            + (p.ixy_wrist_3_link * t91 - p.iyy_wrist_3_link * t92
-                - p.iyz_wrist_3_link * t82))
-        + (T::lit(0.017) * t103
-            + (t43 * t51 - t41 * t53
-                + (p.ixy_ft_sensor * t91 - p.iyy_ft_sensor * t92
-                    - p.iyz_ft_sensor * t82))
-            + (s_5 * t112 + c_5 * t113 + T::lit(0.0375) * t114) + T::lit(0.0823) * t116);
-    let t123 = t41 * t49 + t42 * t48
-        + (p.ixz_wrist_3_link * t91 - p.iyz_wrist_3_link * t92
-            - p.izz_wrist_3_link * t82)
-        + (t41 * t52 + t42 * t51
-            + (p.ixz_ft_sensor * t91 - p.iyz_ft_sensor * t92 - p.izz_ft_sensor * t82)
-            + (T::lit(0.004) * t110 + T::lit(0.003) * t109
-                + (t54 * t60 + t55 * t59
-                    + (p.ixz_tool * t105 - p.iyz_tool * t106 - p.izz_tool * t82))));
-    let t124 = c_wrist_3_joint * t118 - s_wrist_3_joint * t119;
+    let t120 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t94,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t102,
+            t111,
+        ),
+    );
+    let t121 = T::fmuladd(
+        -T::lit(0.081141),
+        t99,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t82,
+            T::fmuladd(-p.ixy_wrist_3_link, t92, p.ixx_wrist_3_link * t91),
+        ) - T::fmuladd(t43, t49, t42 * t50),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t117,
+            T::fmuladd(
+                -T::lit(0.017),
+                t104,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t82,
+                    T::fmuladd(-p.ixy_ft_sensor, t92, p.ixx_ft_sensor * t91),
+                ) - T::fmuladd(t43, t52, t42 * t53),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t115,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t113,
+                        T::lit(0.7071067811865476) * t112,
+                    ),
+                ),
+        );
+    let t122 = T::fmuladd(
+        T::lit(0.081141),
+        t98,
+        T::fmuladd(-t41, t50, t43 * t48)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t82,
+                T::fmuladd(-p.iyy_wrist_3_link, t92, p.ixy_wrist_3_link * t91),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t116,
+            T::fmuladd(
+                T::lit(0.017),
+                t103,
+                T::fmuladd(-t41, t53, t43 * t51)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t82,
+                        T::fmuladd(-p.iyy_ft_sensor, t92, p.ixy_ft_sensor * t91),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t114,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t113,
+                        T::lit(0.7071067811865476) * t112,
+                    ),
+                ),
+        );
+    let t123 = T::fmuladd(t42, t48, t41 * t49)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t82,
+            T::fmuladd(-p.iyz_wrist_3_link, t92, p.ixz_wrist_3_link * t91),
+        )
+        + (T::fmuladd(t42, t51, t41 * t52)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t82,
+                T::fmuladd(-p.iyz_ft_sensor, t92, p.ixz_ft_sensor * t91),
+            )
+            + (T::fmuladd(T::lit(0.003), t109, T::lit(0.004) * t110)
+                + (T::fmuladd(t55, t59, t54 * t60)
+                    + T::fmuladd(
+                        -p.izz_tool,
+                        t82,
+                        T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                    ))));
+    let t124 = T::fmuladd(-s_wrist_3_joint, t119, c_wrist_3_joint * t118);
     let t125 = t88 + t124;
     let t126 = t89 + t120;
-    let t127 = t90 - (s_wrist_3_joint * t118 + c_wrist_3_joint * t119);
-    let t128 = T::lit(0.01634) * t90 + (-T::lit(0.09285)) * t89
-        + (t33 * t40 - t34 * t39
-            + (p.ixx_wrist_2_link * t81 - p.ixz_wrist_2_link * t82
-                - p.ixy_wrist_2_link * t72))
-        + (c_wrist_3_joint * t121 - s_wrist_3_joint * t122 + (-T::lit(0.09465)) * t120);
-    let t129 = T::lit(0.09285) * t88
-        + (t34 * t38 - t32 * t40
-            + (p.ixz_wrist_2_link * t81 - p.izz_wrist_2_link * t82
-                - p.iyz_wrist_2_link * t72)) + (t123 + T::lit(0.09465) * t124);
-    let t130 = (-T::lit(0.01634)) * t88
-        + (t32 * t39 - t33 * t38
-            + (p.iyy_wrist_2_link * t72
-                + (p.iyz_wrist_2_link * t82 - p.ixy_wrist_2_link * t81)))
-        - (s_wrist_3_joint * t121 + c_wrist_3_joint * t122);
-    let t131 = c_wrist_2_joint * t125 - s_wrist_2_joint * t126;
+    let t127 = t90 - T::fmuladd(c_wrist_3_joint, t119, s_wrist_3_joint * t118);
+    let t128 = T::fmuladd(-T::lit(0.09285), t89, T::lit(0.01634) * t90)
+        + (T::fmuladd(-t34, t39, t33 * t40)
+            + T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t72,
+                T::fmuladd(-p.ixz_wrist_2_link, t82, p.ixx_wrist_2_link * t81),
+            ))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t120,
+            T::fmuladd(-s_wrist_3_joint, t122, c_wrist_3_joint * t121),
+        );
+    let t129 = T::fmuladd(
+        T::lit(0.09285),
+        t88,
+        T::fmuladd(-t32, t40, t34 * t38)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t72,
+                T::fmuladd(-p.izz_wrist_2_link, t82, p.ixz_wrist_2_link * t81),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t124, t123);
+    let t130 = T::fmuladd(
+        -T::lit(0.01634),
+        t88,
+        T::fmuladd(-t33, t38, t32 * t39)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t72,
+                T::fmuladd(-p.ixy_wrist_2_link, t81, p.iyz_wrist_2_link * t82),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t122, s_wrist_3_joint * t121);
+    let t131 = T::fmuladd(-s_wrist_2_joint, t126, c_wrist_2_joint * t125);
     let t132 = t78 + t131;
     let t133 = t79 - t127;
-    let t134 = t80 + (s_wrist_2_joint * t125 + c_wrist_2_joint * t126);
-    let t135 = (-T::lit(0.01634)) * t80 + (-T::lit(0.10735)) * t79
-        + (t24 * t31 - t25 * t30 + (p.ixx_wrist_1_link * t71 + p.ixz_wrist_1_link * t72))
-        + (c_wrist_2_joint * t128 - s_wrist_2_joint * t129 + T::lit(0.10915) * t127);
-    let t136 = T::lit(0.10735) * t78
-        + (t25 * t29 - t23 * t31 - (p.ixz_wrist_1_link * t71 + p.izz_wrist_1_link * t72))
-        + (T::lit(0.10915) * t131 - t130);
-    let t137 = T::lit(0.01634) * t78
-        + (t23 * t30 - t24 * t29 + (p.ixy_wrist_1_link * t71 + p.iyz_wrist_1_link * t72))
-        + (s_wrist_2_joint * t128 + c_wrist_2_joint * t129);
-    let t138 = s_wrist_1_joint * t132 + c_wrist_1_joint * t133;
-    let t139 = (-T::lit(0.0265)) * t69
-        + (t13 * t22 - t14 * t21 + (p.izz_forearm_link * t63 - p.iyz_forearm_link * t64))
-        + (c_wrist_1_joint * t135 - s_wrist_1_joint * t136);
-    let t140 = T::lit(0.0265) * t68 + T::lit(0.24225) * t70
-        + (t14 * t20 - t12 * t22 + (p.iyz_forearm_link * t63 - p.iyy_forearm_link * t64))
-        + (s_wrist_1_joint * t135 + c_wrist_1_joint * t136 + T::lit(0.39225) * t134);
-    let t141 = (-T::lit(0.24225)) * t69
-        + (t12 * t21 - t13 * t20 + (p.ixy_forearm_link * t64 - p.ixz_forearm_link * t63))
-        + (t137 + (-T::lit(0.39225)) * t138);
-    let t142 = c_elbow_joint * t4 + s_elbow_joint * t5;
-    let t143 = c_elbow_joint * t5 - s_elbow_joint * t4;
+    let t134 = t80 + T::fmuladd(c_wrist_2_joint, t126, s_wrist_2_joint * t125);
+    let t135 = T::fmuladd(-T::lit(0.10735), t79, (-T::lit(0.01634)) * t80)
+        + (T::fmuladd(-t25, t30, t24 * t31)
+            + T::fmuladd(p.ixz_wrist_1_link, t72, p.ixx_wrist_1_link * t71))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t127,
+            T::fmuladd(-s_wrist_2_joint, t129, c_wrist_2_joint * t128),
+        );
+    let t136 = T::fmuladd(
+        T::lit(0.10735),
+        t78,
+        T::fmuladd(-t23, t31, t25 * t29)
+            - T::fmuladd(p.izz_wrist_1_link, t72, p.ixz_wrist_1_link * t71),
+    ) + T::fmuladd(T::lit(0.10915), t131, -t130);
+    let t137 = T::fmuladd(
+        T::lit(0.01634),
+        t78,
+        T::fmuladd(-t24, t29, t23 * t30)
+            + T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t71),
+    ) + T::fmuladd(c_wrist_2_joint, t129, s_wrist_2_joint * t128);
+    let t138 = T::fmuladd(c_wrist_1_joint, t133, s_wrist_1_joint * t132);
+    let t139 = T::fmuladd(
+        -T::lit(0.0265),
+        t69,
+        T::fmuladd(-t14, t21, t13 * t22)
+            + T::fmuladd(-p.iyz_forearm_link, t64, p.izz_forearm_link * t63),
+    ) + T::fmuladd(-s_wrist_1_joint, t136, c_wrist_1_joint * t135);
+    let t140 = T::fmuladd(T::lit(0.24225), t70, T::lit(0.0265) * t68)
+        + (T::fmuladd(-t12, t22, t14 * t20)
+            + T::fmuladd(-p.iyy_forearm_link, t64, p.iyz_forearm_link * t63))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t134,
+            T::fmuladd(c_wrist_1_joint, t136, s_wrist_1_joint * t135),
+        );
+    let t141 = T::fmuladd(
+        -T::lit(0.24225),
+        t69,
+        T::fmuladd(-t13, t20, t12 * t21)
+            + T::fmuladd(-p.ixz_forearm_link, t63, p.ixy_forearm_link * t64),
+    ) + T::fmuladd(-T::lit(0.39225), t138, t137);
+    let t142 = T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4);
+    let t143 = T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5);
     let t144 = p.m_forearm_link * t143;
-    let t145 = c_wrist_1_joint * t142 + s_wrist_1_joint * t143;
-    let t146 = c_wrist_1_joint * t143 - s_wrist_1_joint * t142;
+    let t145 = T::fmuladd(s_wrist_1_joint, t143, c_wrist_1_joint * t142);
+    let t146 = T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t143);
     let t147 = p.m_wrist_1_link * t145;
     let t148 = c_wrist_2_joint * t145;
     let t149 = s_wrist_2_joint * t145;
     let t150 = p.m_wrist_2_link * t148;
     let t151 = p.m_wrist_2_link * t149;
     let t152 = p.m_wrist_2_link * t146;
-    let t153 = c_wrist_3_joint * t148 + s_wrist_3_joint * t146;
-    let t154 = c_wrist_3_joint * t146 - s_wrist_3_joint * t148;
+    let t153 = T::fmuladd(s_wrist_3_joint, t146, c_wrist_3_joint * t148);
+    let t154 = T::fmuladd(-s_wrist_3_joint, t148, c_wrist_3_joint * t146);
     let t155 = p.m_wrist_3_link * t153;
     let t156 = p.m_wrist_3_link * t154;
     let t157 = p.m_ft_sensor * t153;
     let t158 = p.m_ft_sensor * t154;
-    let t159 = p.m_tool * (c_5 * t153 + s_5 * t154);
-    let t160 = p.m_tool * (c_5 * t154 - s_5 * t153);
+    let t159 = p.m_tool
+        * T::fmuladd(
+            T::lit(0.7071067811865476),
+            t154,
+            T::lit(0.7071067811865476) * t153,
+        );
+    let t160 = p.m_tool
+        * T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t153,
+            T::lit(0.7071067811865476) * t154,
+        );
     let t161 = p.m_tool * t149;
-    let t162 = T::lit(0.003) * t161 + (-T::lit(0.06)) * t160;
-    let t163 = T::lit(0.06) * t159 + T::lit(0.004) * t161;
-    let t164 = T::lit(0.004) * t160 + T::lit(0.003) * t159;
-    let t165 = c_5 * t159 - s_5 * t160;
-    let t166 = s_5 * t159 + c_5 * t160;
+    let t162 = T::fmuladd(-T::lit(0.06), t160, T::lit(0.003) * t161);
+    let t163 = T::fmuladd(T::lit(0.004), t161, T::lit(0.06) * t159);
+    let t164 = T::fmuladd(T::lit(0.003), t159, T::lit(0.004) * t160);
+    let t165 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t160,
+        T::lit(0.7071067811865476) * t159,
+    );
+    let t166 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t160,
+        T::lit(0.7071067811865476) * t159,
+    );
     let t167 = t157 + t165;
     let t168 = t158 + t166;
     let t169 = t155 + t167;
     let t170 = t156 + t168;
-    let t171 = p.m_wrist_3_link * t149 + (p.m_ft_sensor * t149 + t161);
-    let t172 = (-T::lit(0.081141)) * t156
-        + ((-T::lit(0.017)) * t158 + (c_5 * t162 - s_5 * t163 + (-T::lit(0.0375)) * t166)
-            + (-T::lit(0.0823)) * t168);
-    let t173 = T::lit(0.081141) * t155
-        + (T::lit(0.017) * t157 + (s_5 * t162 + c_5 * t163 + T::lit(0.0375) * t165)
-            + T::lit(0.0823) * t167);
-    let t174 = c_wrist_3_joint * t169 - s_wrist_3_joint * t170;
+    let t171 = T::fmuladd(p.m_wrist_3_link, t149, T::fmuladd(p.m_ft_sensor, t149, t161));
+    let t172 = T::fmuladd(
+        -T::lit(0.081141),
+        t156,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t168,
+            T::fmuladd(
+                -T::lit(0.017),
+                t158,
+                T::fmuladd(
+                    -T::lit(0.0375),
+                    t166,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t163,
+                        T::lit(0.7071067811865476) * t162,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t173 = T::fmuladd(
+        T::lit(0.081141),
+        t155,
+        T::fmuladd(
+            T::lit(0.0823),
+            t167,
+            T::fmuladd(
+                T::lit(0.017),
+                t157,
+                T::fmuladd(
+                    T::lit(0.0375),
+                    t165,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t163,
+                        T::lit(0.7071067811865476) * t162,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t174 = T::fmuladd(-s_wrist_3_joint, t170, c_wrist_3_joint * t169);
     let t175 = t147
-        + (c_wrist_2_joint * (t150 + t174) + s_wrist_2_joint * (t151 + t171));
-    let t176 = p.m_wrist_1_link * t146
-        + (t152 + (s_wrist_3_joint * t169 + c_wrist_3_joint * t170));
-    let t177 = T::lit(0.01634) * t147
-        + (s_wrist_2_joint
-            * ((-T::lit(0.01634)) * t152 + T::lit(0.09285) * t151
-                + (c_wrist_3_joint * t172 - s_wrist_3_joint * t173
-                    + T::lit(0.09465) * t171))
-            + c_wrist_2_joint
-                * (T::lit(0.09285) * t150 + (t164 + T::lit(0.09465) * t174)));
-    let t178 = s_wrist_1_joint * t175 + c_wrist_1_joint * t176;
-    let t179 = (-T::lit(0.24225)) * t144 + (t177 + (-T::lit(0.39225)) * t178);
+        + T::fmuladd(s_wrist_2_joint, t151 + t171, c_wrist_2_joint * (t150 + t174));
+    let t176 = T::fmuladd(
+        p.m_wrist_1_link,
+        t146,
+        t152 + T::fmuladd(c_wrist_3_joint, t170, s_wrist_3_joint * t169),
+    );
+    let t177 = T::fmuladd(
+        T::lit(0.01634),
+        t147,
+        T::fmuladd(
+            c_wrist_2_joint,
+            T::fmuladd(T::lit(0.09285), t150, T::fmuladd(T::lit(0.09465), t174, t164)),
+            s_wrist_2_joint
+                * (T::fmuladd(T::lit(0.09285), t151, (-T::lit(0.01634)) * t152)
+                    + T::fmuladd(
+                        T::lit(0.09465),
+                        t171,
+                        T::fmuladd(-s_wrist_3_joint, t173, c_wrist_3_joint * t172),
+                    )),
+        ),
+    );
+    let t178 = T::fmuladd(c_wrist_1_joint, t176, s_wrist_1_joint * t175);
+    let t179 = T::fmuladd(
+        -T::lit(0.24225),
+        t144,
+        T::fmuladd(-T::lit(0.39225), t178, t177),
+    );
     let t180 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t181 = T::lit(0.000289) * p.m_ft_sensor;
-    let t182 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t183 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t184 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t185 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t186 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t187 = c_5 * p.m_tool;
-    let t188 = s_5 * p.m_tool;
-    let t189 = T::lit(0.004) * t187 + T::lit(0.003) * t188;
-    let t190 = T::lit(0.004) * t188 + (-T::lit(0.003)) * t187;
-    let t191 = s_5 * t183;
-    let t192 = c_5 * t183;
-    let t193 = s_5 * t182 + t192;
-    let t194 = t191 + c_5 * t185;
+    let t182 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t183 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t184 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t185 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t186 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t187 = T::lit(0.7071067811865476) * p.m_tool;
+    let t188 = T::lit(0.7071067811865476) * p.m_tool;
+    let t189 = T::fmuladd(T::lit(0.003), t188, T::lit(0.004) * t187);
+    let t190 = T::fmuladd(-T::lit(0.003), t187, T::lit(0.004) * t188);
+    let t191 = T::lit(0.7071067811865476) * t183;
+    let t192 = T::lit(0.7071067811865476) * t183;
+    let t193 = T::fmuladd(T::lit(0.7071067811865476), t182, t192);
+    let t194 = T::fmuladd(T::lit(0.7071067811865476), t185, t191);
     let t195 = T::lit(0.00225) * p.m_tool;
     let t196 = T::lit(0.0045) * p.m_tool;
     let t197 = T::lit(0.00140625) * p.m_tool;
     let t198 = p.m_ft_sensor + p.m_tool;
-    let t199 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t199 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t200 = T::lit(0.0823) * t199;
     let t201 = T::lit(0.1646) * t199;
     let t202 = T::lit(0.00677329) * t198;
     let t203 = p.m_wrist_3_link + t198;
-    let t204 = T::lit(0.081141) * p.m_wrist_3_link + (t199 + T::lit(0.0823) * t198);
+    let t204 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t198, t199),
+    );
     let t205 = p.ixx_wrist_3_link + t180
         + (p.ixx_ft_sensor + t181
-            + (c_5 * (c_5 * t182 - t191) - s_5 * (t192 - s_5 * t185) + t196 + t197)
-            + t201 + t202);
-    let t206 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t193 - s_5 * t194));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t185, t192),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t182, -t191),
+            ) + t196 + t197) + t201 + t202);
+    let t206 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t194,
+                T::lit(0.7071067811865476) * t193,
+            ));
     let t207 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t184 - s_5 * t186 + (-T::lit(0.0375)) * t189)
-            + (-T::lit(0.0823)) * t189);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t189,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t189,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t186,
+                        T::lit(0.7071067811865476) * t184,
+                    ),
+                ),
+        );
     let t208 = p.iyy_wrist_3_link + t180
         + (t202
-            + (p.iyy_ft_sensor + t181 + (t197 + (s_5 * t193 + c_5 * t194 + t196))
-                + t201));
+            + (p.iyy_ft_sensor + t181
+                + (t197
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t194,
+                        T::lit(0.7071067811865476) * t193,
+                    ) + t196)) + t201));
     let t209 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t184 + c_5 * t186 + (-T::lit(0.0375)) * t190)
-            + (-T::lit(0.0823)) * t190);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t190,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t190,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t186,
+                        T::lit(0.7071067811865476) * t184,
+                    ),
+                ),
+        );
     let t210 = p.izz_wrist_3_link
         + (t201
             + (p.izz_ft_sensor
-                + (t196 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t195 + t195)))
-                - (t200 + t200)));
+                + (t196
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                        - (t195 + t195))) - (t200 + t200)));
     let t211 = c_wrist_3_joint * t189;
     let t212 = s_wrist_3_joint * t190;
     let t213 = t211 - t212;
-    let t214 = s_wrist_3_joint * t189 + c_wrist_3_joint * t190;
+    let t214 = T::fmuladd(c_wrist_3_joint, t190, s_wrist_3_joint * t189);
     let t215 = s_wrist_3_joint * t206;
     let t216 = c_wrist_3_joint * t206;
-    let t217 = s_wrist_3_joint * t205 + t216;
-    let t218 = t215 + c_wrist_3_joint * t208;
-    let t219 = c_wrist_3_joint * t207 - s_wrist_3_joint * t209;
-    let t220 = s_wrist_3_joint * t207 + c_wrist_3_joint * t209;
+    let t217 = T::fmuladd(s_wrist_3_joint, t205, t216);
+    let t218 = T::fmuladd(c_wrist_3_joint, t208, t215);
+    let t219 = T::fmuladd(-s_wrist_3_joint, t209, c_wrist_3_joint * t207);
+    let t220 = T::fmuladd(c_wrist_3_joint, t209, s_wrist_3_joint * t207);
     let t221 = -t220;
     let t222 = (-T::lit(0.09465)) * t214;
     let t223 = (-T::lit(0.1893)) * t214;
     let t224 = T::lit(0.0089586225) * t203;
     let t225 = p.m_wrist_2_link + t203;
-    let t226 = T::lit(0.01634) * p.m_wrist_2_link + t204;
-    let t227 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t203 - t214);
-    let t228 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t205 - t215)
-            - s_wrist_3_joint * (t216 - s_wrist_3_joint * t208) + t223 + t224);
+    let t226 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t204);
+    let t227 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t203, -t214),
+    );
+    let t228 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t208, t216),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t205, -t215),
+        ) + t223 + t224);
     let t229 = p.ixz_wrist_2_link + t219;
-    let t230 = s_wrist_3_joint * t218 - c_wrist_3_joint * t217
-        + (-T::lit(0.09465)) * t213 - p.ixy_wrist_2_link;
-    let t231 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t230 = T::fmuladd(
+        -T::lit(0.09465),
+        t213,
+        T::fmuladd(-c_wrist_3_joint, t217, s_wrist_3_joint * t218),
+    ) - p.ixy_wrist_2_link;
+    let t231 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t224 + (t210 + t223));
-    let t232 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t204 - t220);
-    let t233 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t223 + (s_wrist_3_joint * t217 + c_wrist_3_joint * t218 - (t222 + t222)));
-    let t234 = c_wrist_2_joint * t213 - s_wrist_2_joint * t226;
-    let t235 = s_wrist_2_joint * t213 + c_wrist_2_joint * t226;
+    let t232 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t204, -t220);
+    let t233 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t223
+            + (T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217)
+                - (t222 + t222)));
+    let t234 = T::fmuladd(-s_wrist_2_joint, t226, c_wrist_2_joint * t213);
+    let t235 = T::fmuladd(c_wrist_2_joint, t226, s_wrist_2_joint * t213);
     let t236 = s_wrist_2_joint * t229;
     let t237 = c_wrist_2_joint * t229;
-    let t238 = s_wrist_2_joint * t228 + t237;
-    let t239 = t236 + c_wrist_2_joint * t231;
+    let t238 = T::fmuladd(s_wrist_2_joint, t228, t237);
+    let t239 = T::fmuladd(c_wrist_2_joint, t231, t236);
     let t240 = c_wrist_2_joint * t230;
     let t241 = s_wrist_2_joint * t232;
     let t242 = t240 - t241;
-    let t243 = s_wrist_2_joint * t230 + c_wrist_2_joint * t232;
+    let t243 = T::fmuladd(c_wrist_2_joint, t232, s_wrist_2_joint * t230);
     let t244 = T::lit(0.10915) * t235;
     let t245 = T::lit(0.2183) * t235;
     let t246 = T::lit(0.0119137225) * t225;
     let t247 = p.m_wrist_1_link + t225;
-    let t248 = (-T::lit(0.01634)) * p.m_wrist_1_link - t227;
-    let t249 = T::lit(0.10735) * p.m_wrist_1_link + (t235 + T::lit(0.10915) * t225);
-    let t250 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t228 - t236)
-            - s_wrist_2_joint * (t237 - s_wrist_2_joint * t231) + t245 + t246);
+    let t248 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t227);
+    let t249 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t225, t235),
+    );
+    let t250 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t231, t237),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t228, -t236),
+        ) + t245 + t246);
     let t251 = t241 - t240 - p.ixz_wrist_1_link;
     let t252 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t238 - s_wrist_2_joint * t239 + (-T::lit(0.10915)) * t234);
-    let t253 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t234,
+            T::fmuladd(-s_wrist_2_joint, t239, c_wrist_2_joint * t238),
+        );
+    let t253 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t246 + (t233 + t245));
-    let t254 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t227 - t243);
-    let t255 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t245 + (s_wrist_2_joint * t238 + c_wrist_2_joint * t239 - (t244 + t244)));
-    let t256 = c_wrist_1_joint * t234 - s_wrist_1_joint * t248;
-    let t257 = s_wrist_1_joint * t234 + c_wrist_1_joint * t248;
+    let t254 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t227, -t243);
+    let t255 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t245
+            + (T::fmuladd(c_wrist_2_joint, t239, s_wrist_2_joint * t238)
+                - (t244 + t244)));
+    let t256 = T::fmuladd(-s_wrist_1_joint, t248, c_wrist_1_joint * t234);
+    let t257 = T::fmuladd(c_wrist_1_joint, t248, s_wrist_1_joint * t234);
     let t258 = s_wrist_1_joint * t251;
     let t259 = c_wrist_1_joint * t251;
-    let t260 = s_wrist_1_joint * t250 + t259;
-    let t261 = t258 + c_wrist_1_joint * t253;
-    let t262 = c_wrist_1_joint * t252 - s_wrist_1_joint * t254;
-    let t263 = s_wrist_1_joint * t252 + c_wrist_1_joint * t254;
+    let t260 = T::fmuladd(s_wrist_1_joint, t250, t259);
+    let t261 = T::fmuladd(c_wrist_1_joint, t253, t258);
+    let t262 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t252);
+    let t263 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t252);
     let t264 = (-T::lit(0.39225)) * t256;
     let t265 = (-T::lit(0.7845)) * t256;
     let t266 = T::lit(0.1538600625) * t247;
     let t267 = p.m_forearm_link + t247;
-    let t268 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t256 + (-T::lit(0.39225)) * t247);
-    let t269 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t250 - t258)
-            - s_wrist_1_joint * (t259 - s_wrist_1_joint * t253) - (t264 + t264) + t265);
+    let t268 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t247, t256),
+    );
+    let t269 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t253, t259),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t250, -t258),
+        ) - (t264 + t264) + t265);
     let t270 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t260 - s_wrist_1_joint * t261 + T::lit(0.39225) * t257);
-    let t271 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t262 + T::lit(0.39225) * t249);
-    let t272 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t260 + c_wrist_1_joint * t261 + t265 + t266);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t257,
+            T::fmuladd(-s_wrist_1_joint, t261, c_wrist_1_joint * t260),
+        );
+    let t271 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t249, t262);
+    let t272 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t261, s_wrist_1_joint * t260) + t265 + t266);
     let t273 = t263 - p.ixy_forearm_link;
-    let t274 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t274 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t266 + (t255 + t265));
     let t275 = s_elbow_joint * t257;
-    let t276 = c_elbow_joint * t268 - t275;
-    let t277 = s_elbow_joint * t268 + c_elbow_joint * t257;
+    let t276 = T::fmuladd(c_elbow_joint, t268, -t275);
+    let t277 = T::fmuladd(c_elbow_joint, t257, s_elbow_joint * t268);
     let t278 = s_elbow_joint * t270;
     let t279 = c_elbow_joint * t270;
-    let t280 = s_elbow_joint * t269 + t279;
-    let t281 = t278 + c_elbow_joint * t272;
-    let t282 = c_elbow_joint * t271 - s_elbow_joint * t273;
-    let t283 = s_elbow_joint * t271 + c_elbow_joint * t273;
+    let t280 = T::fmuladd(s_elbow_joint, t269, t279);
+    let t281 = T::fmuladd(c_elbow_joint, t272, t278);
+    let t282 = T::fmuladd(-s_elbow_joint, t273, c_elbow_joint * t271);
+    let t283 = T::fmuladd(c_elbow_joint, t273, s_elbow_joint * t271);
     let t284 = (-T::lit(0.425)) * t276;
     let t285 = (-T::lit(0.85)) * t276;
     let t286 = T::lit(0.180625) * t267;
     let t287 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t280 - s_elbow_joint * t281 + T::lit(0.425) * t277);
-    let t288 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t276 + (-T::lit(0.425)) * t267))
-        + c_shoulder_lift_joint * t277;
-    let t289 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t282 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t249)))
-        + c_shoulder_lift_joint * (t283 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t277,
+            T::fmuladd(-s_elbow_joint, t281, c_elbow_joint * t280),
+        );
+    let t288 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t277,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t267, t276),
+            ),
+    );
+    let t289 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t283 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t249),
+                    t282,
+                )),
+    );
     let t290 = T::lit(0.089159) * t288;
     let t291 = t274 + t284;
-    let t292 = s_shoulder_lift_joint * t282 + c_shoulder_lift_joint * t283;
+    let t292 = T::fmuladd(c_shoulder_lift_joint, t283, s_shoulder_lift_joint * t282);
     let t293 = t255 + t264;
-    let t294 = t293 + (-T::lit(0.425)) * (c_elbow_joint * t256 - t275);
-    let t295 = s_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t263)
-        + c_shoulder_lift_joint * (s_elbow_joint * t262 + c_elbow_joint * t263);
-    let t296 = (-T::lit(0.10915)) * t235 - t233;
+    let t294 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t256, -t275), t293);
+    let t295 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t263, s_elbow_joint * t262),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t263, c_elbow_joint * t262),
+    );
+    let t296 = T::fmuladd(-T::lit(0.10915), t235, -t233);
     let t297 = s_wrist_1_joint * t235;
-    let t298 = c_wrist_1_joint * t242 - s_wrist_1_joint * t296;
-    let t299 = s_wrist_1_joint * t242 + c_wrist_1_joint * t296 + T::lit(0.39225) * t234;
-    let t300 = t243 + T::lit(0.39225) * t297;
-    let t301 = t300
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t235) + c_elbow_joint * t297);
-    let t302 = s_shoulder_lift_joint * (c_elbow_joint * t298 - s_elbow_joint * t299)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t298 + c_elbow_joint * t299 + T::lit(0.425) * t234);
+    let t298 = T::fmuladd(-s_wrist_1_joint, t296, c_wrist_1_joint * t242);
+    let t299 = T::fmuladd(
+        T::lit(0.39225),
+        t234,
+        T::fmuladd(c_wrist_1_joint, t296, s_wrist_1_joint * t242),
+    );
+    let t300 = T::fmuladd(T::lit(0.39225), t297, t243);
+    let t301 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t297, s_elbow_joint * (c_wrist_1_joint * t235)),
+        t300,
+    );
+    let t302 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t234,
+            T::fmuladd(c_elbow_joint, t299, s_elbow_joint * t298),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t299, c_elbow_joint * t298),
+    );
     let t303 = t212 - t211;
     let t304 = t210 + t222;
     let t305 = c_wrist_2_joint * t214;
     let t306 = s_wrist_2_joint * t214;
-    let t307 = s_wrist_2_joint * t219 + c_wrist_2_joint * t304;
-    let t308 = c_wrist_2_joint * t219 - s_wrist_2_joint * t304 + T::lit(0.10915) * t303;
-    let t309 = t220 + (-T::lit(0.10915)) * t305;
-    let t310 = s_wrist_1_joint * t305 + c_wrist_1_joint * t303;
-    let t311 = c_wrist_1_joint * t308 - s_wrist_1_joint * t309;
-    let t312 = s_wrist_1_joint * t308 + c_wrist_1_joint * t309
-        + (-T::lit(0.39225)) * t306;
-    let t313 = t307 + T::lit(0.39225) * t310;
-    let t314 = t313
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t303 - c_wrist_1_joint * t305)
-                - c_elbow_joint * t310);
-    let t315 = s_shoulder_lift_joint * (c_elbow_joint * t311 - s_elbow_joint * t312)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t311 + c_elbow_joint * t312 + (-T::lit(0.425)) * t306);
+    let t307 = T::fmuladd(c_wrist_2_joint, t304, s_wrist_2_joint * t219);
+    let t308 = T::fmuladd(
+        T::lit(0.10915),
+        t303,
+        T::fmuladd(-s_wrist_2_joint, t304, c_wrist_2_joint * t219),
+    );
+    let t309 = T::fmuladd(-T::lit(0.10915), t305, t220);
+    let t310 = T::fmuladd(c_wrist_1_joint, t303, s_wrist_1_joint * t305);
+    let t311 = T::fmuladd(-s_wrist_1_joint, t309, c_wrist_1_joint * t308);
+    let t312 = T::fmuladd(
+        -T::lit(0.39225),
+        t306,
+        T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t308),
+    );
+    let t313 = T::fmuladd(T::lit(0.39225), t310, t307);
+    let t314 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t310,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t305, s_wrist_1_joint * t303),
+        ),
+        t313,
+    );
+    let t315 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t306,
+            T::fmuladd(c_elbow_joint, t312, s_elbow_joint * t311),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t312, c_elbow_joint * t311),
+    );
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t288
-                            + (s_shoulder_lift_joint
-                                * (s_shoulder_lift_joint
-                                    * (p.izz_upper_arm_link
-                                        + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t269 - t278)
-                                            - s_elbow_joint * (t279 - s_elbow_joint * t272)
-                                            - (t284 + t284) + t285)) + c_shoulder_lift_joint * t287)
-                                + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t287
-                                        + c_shoulder_lift_joint
-                                            * (p.iyy_upper_arm_link
-                                                + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t280 + c_elbow_joint * t281 + t285
-                                                    + t286))) - (t290 + t290))),
+                    T::fmuladd(
+                        T::lit(0.0000037249),
+                        p.m_shoulder_link,
+                        p.iyy_shoulder_link,
+                    )
+                        + T::fmuladd(
+                            T::lit(0.178318),
+                            t288,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    T::fmuladd(
+                                        T::lit(0.0580067396),
+                                        p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (T::fmuladd(c_elbow_joint, t281, s_elbow_joint * t280)
+                                            + t285 + t286),
+                                    s_shoulder_lift_joint * t287,
+                                ),
+                                s_shoulder_lift_joint
+                                    * T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        t287,
+                                        s_shoulder_lift_joint
+                                            * (T::fmuladd(
+                                                T::lit(0.0128504896),
+                                                p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (T::fmuladd(
+                                                    -s_elbow_joint,
+                                                    T::fmuladd(-s_elbow_joint, t272, t279),
+                                                    c_elbow_joint * T::fmuladd(c_elbow_joint, t269, -t278),
+                                                ) - (t284 + t284) + t285)),
+                                    ),
+                            ) - (t290 + t290),
+                        ),
                     t289,
                     t292,
                     t295,
@@ -2655,8 +4831,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                 ],
                 [
                     t289,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t286 + (t274 + t285)),
+                    T::fmuladd(
+                        T::lit(0.04515625),
+                        p.m_upper_arm_link,
+                        p.ixx_upper_arm_link,
+                    ) + (t286 + (t274 + t285)),
                     t291,
                     t294,
                     t301,
@@ -2671,32 +4850,72 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t62
-                            + (t1 * t11 - dshoulder_lift_joint * t10
-                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3))
-                            + (c_elbow_joint * t139 - s_elbow_joint * t140))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                    T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    -T::lit(0.2125),
+                                    t3,
+                                    T::fmuladd(-T::lit(0.11336), t7, t0 * t6),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                        + (-T::lit(0.11336)) * t3))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                            + (-T::lit(0.2125)) * t3))
-                                + (dshoulder_lift_joint * t9 - t0 * t11
-                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3))
-                                + (s_elbow_joint * t139 + c_elbow_joint * t140
-                                    + T::lit(0.425) * (t70 + t134))),
-                    (-T::lit(0.2125)) * t62
-                        + (t0 * t10 - t1 * t9
-                            + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2))
-                        + (t141
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (t68 + (c_wrist_1_joint * t132 - s_wrist_1_joint * t133))
-                                    + c_elbow_joint * (t69 + t138))),
+                                    * T::fmuladd(
+                                        -T::lit(0.11336),
+                                        t3,
+                                        T::fmuladd(-dshoulder_lift_joint, t6, T::lit(0.2125) * t7),
+                                    )),
+                        )
+                            + (T::fmuladd(-t0, t11, dshoulder_lift_joint * t9)
+                                + T::fmuladd(
+                                    -p.iyy_upper_arm_link,
+                                    t3,
+                                    p.iyz_upper_arm_link * t2,
+                                ))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t70 + t134,
+                                T::fmuladd(c_elbow_joint, t140, s_elbow_joint * t139),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t62,
+                                T::fmuladd(-dshoulder_lift_joint, t10, t1 * t11)
+                                    + T::fmuladd(
+                                        -p.iyz_upper_arm_link,
+                                        t3,
+                                        p.izz_upper_arm_link * t2,
+                                    ),
+                            ) + T::fmuladd(-s_elbow_joint, t140, c_elbow_joint * t139)),
+                    ),
+                    T::fmuladd(
+                        -T::lit(0.2125),
+                        t62,
+                        T::fmuladd(-t1, t9, t0 * t10)
+                            + T::fmuladd(
+                                -p.ixz_upper_arm_link,
+                                t2,
+                                p.ixy_upper_arm_link * t3,
+                            ),
+                    )
+                        + T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t69 + t138,
+                                s_elbow_joint
+                                    * (t68
+                                        + T::fmuladd(
+                                            -s_wrist_1_joint,
+                                            t133,
+                                            c_wrist_1_joint * t132,
+                                        )),
+                            ),
+                            t141,
+                        ),
                     t141,
                     t137,
                     t130,
@@ -2708,17 +4927,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     T::lit(0.0),
-                    (-T::lit(0.2125)) * (p.m_upper_arm_link * t5)
-                        + (t179
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (p.m_forearm_link * t142
-                                        + (c_wrist_1_joint * t175 - s_wrist_1_joint * t176))
-                                    + c_elbow_joint * (t144 + t178))),
+                    T::fmuladd(
+                        -T::lit(0.2125),
+                        p.m_upper_arm_link * t5,
+                        T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t144 + t178,
+                                s_elbow_joint
+                                    * T::fmuladd(
+                                        p.m_forearm_link,
+                                        t142,
+                                        T::fmuladd(-s_wrist_1_joint, t176, c_wrist_1_joint * t175),
+                                    ),
+                            ),
+                            t179,
+                        ),
+                    ),
                     t179,
                     t177,
-                    (-T::lit(0.01634)) * t150
-                        - (s_wrist_3_joint * t172 + c_wrist_3_joint * t173),
+                    T::fmuladd(
+                        -T::lit(0.01634),
+                        t150,
+                        -T::fmuladd(c_wrist_3_joint, t173, s_wrist_3_joint * t172),
+                    ),
                     t164,
                 ],
             ]),
@@ -2727,7 +4960,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 221 additions, 297 multiplications, 0 divisions, 7 sin_cos calls (525 operations). Built from the structured form.
+/// Cost: 221 additions, 297 multiplications, 0 divisions, 6 sin_cos calls (524 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -2736,63 +4969,105 @@ pub fn coupling_matrix<T: crate::Real>(
     let [[shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
     wrist_2_joint, wrist_3_joint]] = q.data.0;
     let _ = p;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t4 = (-T::lit(0.425)) * t0;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t5 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t6 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t7 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t8 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t9 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t10 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let t11 = t4 + (-T::lit(0.39225)) * t5;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t12 = t5 * c_wrist_1_joint - t6 * s_wrist_1_joint;
-    let t13 = t5 * s_wrist_1_joint + t6 * c_wrist_1_joint;
-    let t14 = t7 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let t15 = t7 * s_wrist_1_joint + t8 * c_wrist_1_joint;
-    let t16 = t9 * c_wrist_1_joint + t10 * s_wrist_1_joint;
-    let t17 = t10 * c_wrist_1_joint - t9 * s_wrist_1_joint;
-    let t18 = t11 + T::lit(0.10915) * s_shoulder_pan_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t19 = t12 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t5 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t6 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t7 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t8 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t9 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t11 = T::fmuladd(-T::lit(0.39225), t5, t4);
+    let t12 = T::fmuladd(-t6, s_wrist_1_joint, t5 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t6, c_wrist_1_joint, t5 * s_wrist_1_joint);
+    let t14 = T::fmuladd(-t8, s_wrist_1_joint, t7 * c_wrist_1_joint);
+    let t15 = T::fmuladd(t8, c_wrist_1_joint, t7 * s_wrist_1_joint);
+    let t16 = T::fmuladd(t10, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t17 = T::fmuladd(-t9, s_wrist_1_joint, t10 * c_wrist_1_joint);
+    let t18 = T::fmuladd(T::lit(0.10915), s_shoulder_pan_joint, t11);
+    let t19 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t12 * c_wrist_2_joint);
     let t20 = t12 * s_wrist_2_joint;
     let t21 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t22 = t21 - t20;
     let t23 = t14 * c_wrist_2_joint;
     let t24 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t25 = t23 - t24;
-    let t26 = t14 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t26 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t14 * s_wrist_2_joint);
     let t27 = t16 * c_wrist_2_joint;
     let t28 = t16 * s_wrist_2_joint;
-    let t29 = t18 + T::lit(0.09465) * t13;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t30 = t19 * c_wrist_3_joint - t13 * s_wrist_3_joint;
-    let t31 = t19 * s_wrist_3_joint + t13 * c_wrist_3_joint;
+    let t29 = T::fmuladd(T::lit(0.09465), t13, t18);
+    let t30 = T::fmuladd(-t13, s_wrist_3_joint, t19 * c_wrist_3_joint);
+    let t31 = T::fmuladd(t13, c_wrist_3_joint, t19 * s_wrist_3_joint);
     let t32 = t15 * s_wrist_3_joint;
-    let t33 = t25 * c_wrist_3_joint - t32;
+    let t33 = T::fmuladd(t25, c_wrist_3_joint, -t32);
     let t34 = t15 * c_wrist_3_joint;
-    let t35 = t25 * s_wrist_3_joint + t34;
-    let t36 = t27 * c_wrist_3_joint + t17 * s_wrist_3_joint;
-    let t37 = t17 * c_wrist_3_joint - t27 * s_wrist_3_joint;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t38 = t30 * c_6 - t31 * s_6;
-    let t39 = t30 * s_6 + t31 * c_6;
-    let t40 = t33 * c_6 - t35 * s_6;
-    let t41 = t33 * s_6 + t35 * c_6;
-    let t42 = t36 * c_6 + t37 * s_6;
-    let t43 = t37 * c_6 - t36 * s_6;
+    let t35 = T::fmuladd(t25, s_wrist_3_joint, t34);
+    let t36 = T::fmuladd(t17, s_wrist_3_joint, t27 * c_wrist_3_joint);
+    let t37 = T::fmuladd(-t27, s_wrist_3_joint, t17 * c_wrist_3_joint);
+    let t38 = T::fmuladd(
+        -t31,
+        T::lit(0.7071067811865476),
+        t30 * T::lit(0.7071067811865476),
+    );
+    let t39 = T::fmuladd(
+        t31,
+        T::lit(0.7071067811865476),
+        t30 * T::lit(0.7071067811865476),
+    );
+    let t40 = T::fmuladd(
+        -t35,
+        T::lit(0.7071067811865476),
+        t33 * T::lit(0.7071067811865476),
+    );
+    let t41 = T::fmuladd(
+        t35,
+        T::lit(0.7071067811865476),
+        t33 * T::lit(0.7071067811865476),
+    );
+    let t42 = T::fmuladd(
+        t37,
+        T::lit(0.7071067811865476),
+        t36 * T::lit(0.7071067811865476),
+    );
+    let t43 = T::fmuladd(
+        -t36,
+        T::lit(0.7071067811865476),
+        t37 * T::lit(0.7071067811865476),
+    );
     let t44 = T::lit(0.425) * t2;
     let t45 = T::lit(0.425) * t1;
     let t46 = T::lit(0.24225) * t6;
@@ -2800,7 +5075,7 @@ pub fn coupling_matrix<T: crate::Real>(
     let t48 = T::lit(0.24225) * t8;
     let t49 = (-T::lit(0.425)) * c_shoulder_lift_joint;
     let t50 = (-T::lit(0.24225)) * t10;
-    let t51 = t44 + T::lit(0.39225) * t7;
+    let t51 = T::fmuladd(T::lit(0.39225), t7, t44);
     let t52 = T::lit(0.39225) * t6;
     let t53 = t45 + t52;
     let t54 = T::lit(0.01634) * t12;
@@ -2810,21 +5085,21 @@ pub fn coupling_matrix<T: crate::Real>(
     let t58 = (-T::lit(0.39225)) * t10;
     let t59 = t49 + t58;
     let t60 = T::lit(0.01634) * t16;
-    let t61 = t51 + T::lit(0.10915) * c_shoulder_pan_joint;
+    let t61 = T::fmuladd(T::lit(0.10915), c_shoulder_pan_joint, t51);
     let t62 = t13 * s_wrist_2_joint;
-    let t63 = T::lit(0.01634) * t62 + T::lit(0.09285) * t12;
+    let t63 = T::fmuladd(T::lit(0.09285), t12, T::lit(0.01634) * t62);
     let t64 = t20 - t21;
     let t65 = t15 * s_wrist_2_joint;
-    let t66 = T::lit(0.01634) * t65 + T::lit(0.09285) * t14;
+    let t66 = T::fmuladd(T::lit(0.09285), t14, T::lit(0.01634) * t65);
     let t67 = t17 * s_wrist_2_joint;
-    let t68 = (-T::lit(0.01634)) * t67 + T::lit(0.09285) * t16;
-    let t69 = t17 * t67 + (t13 * t62 + t15 * t65);
-    let t70 = t16 * t27 + (t12 * t19 + t14 * t25);
+    let t68 = T::fmuladd(T::lit(0.09285), t16, (-T::lit(0.01634)) * t67);
+    let t69 = T::fmuladd(t17, t67, T::fmuladd(t15, t65, t13 * t62));
+    let t70 = T::fmuladd(t16, t27, T::fmuladd(t14, t25, t12 * t19));
     let t71 = t24 - t23;
     let t72 = t13 * c_wrist_2_joint;
     let t73 = t15 * c_wrist_2_joint;
     let t74 = t17 * c_wrist_2_joint;
-    let t75 = t61 + (-T::lit(0.09465)) * t15;
+    let t75 = T::fmuladd(-T::lit(0.09465), t15, t61);
     let t76 = T::lit(0.09465) * t12;
     let t77 = t53 + t76;
     let t78 = T::lit(0.081141) * t62;
@@ -2837,36 +5112,36 @@ pub fn coupling_matrix<T: crate::Real>(
     let t85 = t59 + t84;
     let t86 = (-T::lit(0.081141)) * t67;
     let t87 = t58 + t84;
-    let t88 = s_wrist_3_joint * t71 - t34;
-    let t89 = t26 * t31 - t22 * t88;
-    let t90 = t16 * c_wrist_3_joint + s_wrist_3_joint * t74;
-    let t91 = t14 * c_wrist_3_joint - s_wrist_3_joint * t73;
-    let t92 = t12 * c_wrist_3_joint - s_wrist_3_joint * t72;
-    let t93 = t28 * t90 + (t26 * t91 - t22 * t92);
+    let t88 = T::fmuladd(s_wrist_3_joint, t71, -t34);
+    let t89 = T::fmuladd(-t22, t88, t26 * t31);
+    let t90 = T::fmuladd(s_wrist_3_joint, t74, t16 * c_wrist_3_joint);
+    let t91 = T::fmuladd(-s_wrist_3_joint, t73, t14 * c_wrist_3_joint);
+    let t92 = T::fmuladd(-s_wrist_3_joint, t72, t12 * c_wrist_3_joint);
+    let t93 = T::fmuladd(t28, t90, T::fmuladd(-t22, t92, t26 * t91));
     let t94 = t28 * s_wrist_3_joint;
     let t95 = t26 * s_wrist_3_joint;
     let t96 = t22 * s_wrist_3_joint;
-    let t97 = -(t28 * t94 + (t26 * t95 + t22 * t96));
-    let t98 = t26 * t30 - t33 * t64;
-    let t99 = t30 * t62 + t33 * t65 - t36 * t67;
-    let t100 = -(t19 * t30 + t25 * t33 + t27 * t36);
-    let t101 = t32 + c_wrist_3_joint * t71;
-    let t102 = -(t31 * t101 + t30 * t35);
-    let t103 = c_wrist_3_joint * t74 - t16 * s_wrist_3_joint;
-    let t104 = c_wrist_3_joint * t72 + t12 * s_wrist_3_joint;
-    let t105 = c_wrist_3_joint * t73 + t14 * s_wrist_3_joint;
-    let t106 = t37 * t103 + (t31 * t104 + t35 * t105);
+    let t97 = -T::fmuladd(t28, t94, T::fmuladd(t22, t96, t26 * t95));
+    let t98 = T::fmuladd(-t33, t64, t26 * t30);
+    let t99 = T::fmuladd(-t36, t67, T::fmuladd(t33, t65, t30 * t62));
+    let t100 = -T::fmuladd(t27, t36, T::fmuladd(t25, t33, t19 * t30));
+    let t101 = T::fmuladd(c_wrist_3_joint, t71, t32);
+    let t102 = -T::fmuladd(t30, t35, t31 * t101);
+    let t103 = T::fmuladd(-t16, s_wrist_3_joint, c_wrist_3_joint * t74);
+    let t104 = T::fmuladd(t12, s_wrist_3_joint, c_wrist_3_joint * t72);
+    let t105 = T::fmuladd(t14, s_wrist_3_joint, c_wrist_3_joint * t73);
+    let t106 = T::fmuladd(t37, t103, T::fmuladd(t35, t105, t31 * t104));
     let t107 = t28 * c_wrist_3_joint;
     let t108 = t22 * c_wrist_3_joint;
     let t109 = t26 * c_wrist_3_joint;
-    let t110 = t75 + T::lit(0.0823) * t26;
+    let t110 = T::fmuladd(T::lit(0.0823), t26, t75);
     let t111 = T::lit(0.0823) * t62;
     let t112 = t77 + t111;
     let t113 = T::lit(0.017) * t62;
     let t114 = t79 + t111;
     let t115 = t76 + t111;
     let t116 = (-T::lit(0.0823)) * t19;
-    let t117 = t29 + (-T::lit(0.0823)) * t64;
+    let t117 = T::fmuladd(-T::lit(0.0823), t64, t29);
     let t118 = T::lit(0.0823) * t65;
     let t119 = t81 + t118;
     let t120 = T::lit(0.017) * t65;
@@ -2879,26 +5154,82 @@ pub fn coupling_matrix<T: crate::Real>(
     let t127 = t87 + t124;
     let t128 = t84 + t124;
     let t129 = (-T::lit(0.0823)) * t27;
-    let t130 = c_6 * t101 - s_6 * t88;
-    let t131 = s_6 * t101 + c_6 * t88;
+    let t130 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t88,
+        T::lit(0.7071067811865476) * t101,
+    );
+    let t131 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t88,
+        T::lit(0.7071067811865476) * t101,
+    );
     let t132 = T::lit(0.0375) * t62;
-    let t133 = c_6 * t104 + s_6 * t92;
-    let t134 = c_6 * t92 - s_6 * t104;
-    let t135 = T::lit(0.06) * t62 + ((-T::lit(0.004)) * t133 + T::lit(0.003) * t134);
-    let t136 = s_6 * t108 + c_6 * t96;
+    let t133 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t92,
+        T::lit(0.7071067811865476) * t104,
+    );
+    let t134 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t104,
+        T::lit(0.7071067811865476) * t92,
+    );
+    let t135 = T::fmuladd(
+        T::lit(0.06),
+        t62,
+        T::fmuladd(T::lit(0.003), t134, (-T::lit(0.004)) * t133),
+    );
+    let t136 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t96,
+        T::lit(0.7071067811865476) * t108,
+    );
     let t137 = T::lit(0.0375) * t65;
-    let t138 = c_6 * t105 + s_6 * t91;
-    let t139 = c_6 * t91 - s_6 * t105;
-    let t140 = T::lit(0.06) * t65 + ((-T::lit(0.004)) * t138 + T::lit(0.003) * t139);
-    let t141 = s_6 * t109 + c_6 * t95;
+    let t138 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t91,
+        T::lit(0.7071067811865476) * t105,
+    );
+    let t139 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t105,
+        T::lit(0.7071067811865476) * t91,
+    );
+    let t140 = T::fmuladd(
+        T::lit(0.06),
+        t65,
+        T::fmuladd(T::lit(0.003), t139, (-T::lit(0.004)) * t138),
+    );
+    let t141 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t95,
+        T::lit(0.7071067811865476) * t109,
+    );
     let t142 = (-T::lit(0.0375)) * t67;
-    let t143 = c_6 * t103 - s_6 * t90;
-    let t144 = c_6 * t90 + s_6 * t103;
-    let t145 = (-T::lit(0.06)) * t67 + (T::lit(0.004) * t143 + T::lit(0.003) * t144);
-    let t146 = c_6 * t94 + s_6 * t107;
-    let t147 = t28 * t144 + (t26 * t139 - t22 * t134);
-    let t148 = t38 * t62 + t40 * t65 - t42 * t67;
-    let t149 = t43 * t143 + (t39 * t133 + t41 * t138);
+    let t143 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t90,
+        T::lit(0.7071067811865476) * t103,
+    );
+    let t144 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t103,
+        T::lit(0.7071067811865476) * t90,
+    );
+    let t145 = T::fmuladd(
+        -T::lit(0.06),
+        t67,
+        T::fmuladd(T::lit(0.003), t144, T::lit(0.004) * t143),
+    );
+    let t146 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t107,
+        T::lit(0.7071067811865476) * t94,
+    );
+    let t147 = T::fmuladd(t28, t144, T::fmuladd(-t22, t134, t26 * t139));
+    let t148 = T::fmuladd(-t42, t67, T::fmuladd(t40, t65, t38 * t62));
+    let t149 = T::fmuladd(t43, t143, T::fmuladd(t41, t138, t39 * t133));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2908,54 +5239,82 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.2125) * t2 + T::lit(0.11336) * c_shoulder_pan_joint,
-                (-T::lit(0.2125)) * t0 + T::lit(0.11336) * s_shoulder_pan_joint,
+                T::fmuladd(T::lit(0.11336), c_shoulder_pan_joint, T::lit(0.2125) * t2),
+                T::fmuladd(
+                    T::lit(0.11336),
+                    s_shoulder_pan_joint,
+                    (-T::lit(0.2125)) * t0,
+                ),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t1 + s_shoulder_pan_joint * t3,
-                c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t2,
+                T::fmuladd(s_shoulder_pan_joint, t3, c_shoulder_pan_joint * t1),
+                T::fmuladd(s_shoulder_pan_joint, t2, c_shoulder_pan_joint * t0),
                 T::lit(0.0),
-                t44 + (T::lit(0.24225) * t7 + T::lit(0.0265) * c_shoulder_pan_joint),
-                t4 + ((-T::lit(0.24225)) * t5 + T::lit(0.0265) * s_shoulder_pan_joint),
+                t44
+                    + T::fmuladd(
+                        T::lit(0.0265),
+                        c_shoulder_pan_joint,
+                        T::lit(0.24225) * t7,
+                    ),
+                t4
+                    + T::fmuladd(
+                        T::lit(0.0265),
+                        s_shoulder_pan_joint,
+                        (-T::lit(0.24225)) * t5,
+                    ),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t6 + s_shoulder_pan_joint * t8,
-                c_shoulder_pan_joint * t5 + s_shoulder_pan_joint * t7,
+                T::fmuladd(s_shoulder_pan_joint, t8, c_shoulder_pan_joint * t6),
+                T::fmuladd(s_shoulder_pan_joint, t7, c_shoulder_pan_joint * t5),
                 T::lit(0.0),
                 t51
-                    + ((-T::lit(0.01634)) * t15
-                        + T::lit(0.10735) * c_shoulder_pan_joint),
-                t11 + (T::lit(0.01634) * t13 + T::lit(0.10735) * s_shoulder_pan_joint),
+                    + T::fmuladd(
+                        T::lit(0.10735),
+                        c_shoulder_pan_joint,
+                        (-T::lit(0.01634)) * t15,
+                    ),
+                t11
+                    + T::fmuladd(
+                        T::lit(0.10735),
+                        s_shoulder_pan_joint,
+                        T::lit(0.01634) * t13,
+                    ),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t13 + s_shoulder_pan_joint * t15,
-                c_shoulder_pan_joint * t12 + s_shoulder_pan_joint * t14,
+                T::fmuladd(s_shoulder_pan_joint, t15, c_shoulder_pan_joint * t13),
+                T::fmuladd(s_shoulder_pan_joint, t14, c_shoulder_pan_joint * t12),
                 T::lit(0.0),
-                t61 + (T::lit(0.01634) * t26 + (-T::lit(0.09285)) * t15),
-                t18 + (T::lit(0.09285) * t13 + (-T::lit(0.01634)) * t64),
+                t61 + T::fmuladd(-T::lit(0.09285), t15, T::lit(0.01634) * t26),
+                t18 + T::fmuladd(-T::lit(0.01634), t64, T::lit(0.09285) * t13),
                 T::lit(0.0),
-                t13 * t26 - t15 * t64,
-                t13 * t25 - t15 * t19,
-                t22 * t71 - t19 * t26,
-                t75 + T::lit(0.081141) * t26,
-                t29 + (-T::lit(0.081141)) * t64,
+                T::fmuladd(-t15, t64, t13 * t26),
+                T::fmuladd(-t15, t19, t13 * t25),
+                T::fmuladd(-t19, t26, t22 * t71),
+                T::fmuladd(T::lit(0.081141), t26, t75),
+                T::fmuladd(-T::lit(0.081141), t64, t29),
                 T::lit(0.0),
                 t89,
                 t98,
                 t102,
-                t110 + T::lit(0.017) * t26,
-                t117 + (-T::lit(0.017)) * t64,
+                T::fmuladd(T::lit(0.017), t26, t110),
+                T::fmuladd(-T::lit(0.017), t64, t117),
                 T::lit(0.0),
                 t89,
                 t98,
                 t102,
-                t110 + T::lit(0.0375) * t26
-                    + (T::lit(0.06) * t26
-                        + (T::lit(0.004) * t130 + T::lit(0.003) * t131)),
-                t117 + (-T::lit(0.0375)) * t64
-                    + (T::lit(0.004) * t38 + T::lit(0.003) * t39
-                        + (-T::lit(0.06)) * t64),
+                T::fmuladd(T::lit(0.0375), t26, t110)
+                    + T::fmuladd(
+                        T::lit(0.06),
+                        t26,
+                        T::fmuladd(T::lit(0.003), t131, T::lit(0.004) * t130),
+                    ),
+                T::fmuladd(-T::lit(0.0375), t64, t117)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t64,
+                        T::fmuladd(T::lit(0.003), t39, T::lit(0.004) * t38),
+                    ),
                 T::lit(0.0),
-                t26 * t39 - t22 * t131,
-                t26 * t38 - t40 * t64,
-                -(t39 * t130 + t38 * t41),
+                T::fmuladd(-t22, t131, t26 * t39),
+                T::fmuladd(-t40, t64, t26 * t38),
+                -T::fmuladd(t38, t41, t39 * t130),
             ],
             [
                 T::lit(0.0),
@@ -3144,26 +5503,59 @@ pub fn coupling_matrix<T: crate::Real>(
                 t97,
                 t100,
                 T::lit(0.0),
-                t116 + (-T::lit(0.017)) * t19,
-                t123 + (-T::lit(0.017)) * t25,
-                t129 + (-T::lit(0.017)) * t27,
+                T::fmuladd(-T::lit(0.017), t19, t116),
+                T::fmuladd(-T::lit(0.017), t25, t123),
+                T::fmuladd(-T::lit(0.017), t27, t129),
                 t97,
                 t100,
                 T::lit(0.0),
-                t116 + (-T::lit(0.0375)) * t19
-                    + ((-T::lit(0.06)) * t19
-                        + (T::lit(0.004) * (c_6 * t108 - s_6 * t96)
-                            + T::lit(0.003) * t136)),
-                t123 + (-T::lit(0.0375)) * t25
-                    + ((-T::lit(0.06)) * t25
-                        + (T::lit(0.004) * (s_6 * t95 - c_6 * t109)
-                            + (-T::lit(0.003)) * t141)),
-                t129 + (-T::lit(0.0375)) * t27
-                    + ((-T::lit(0.06)) * t27
-                        + (T::lit(0.004) * (s_6 * t94 - c_6 * t107)
-                            + (-T::lit(0.003)) * t146)),
-                -(t28 * t146 + (t26 * t141 + t22 * t136)),
-                -(t19 * t38 + t25 * t40 + t27 * t42),
+                T::fmuladd(-T::lit(0.0375), t19, t116)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t19,
+                        T::fmuladd(
+                            T::lit(0.003),
+                            t136,
+                            T::lit(0.004)
+                                * T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t96,
+                                    T::lit(0.7071067811865476) * t108,
+                                ),
+                        ),
+                    ),
+                T::fmuladd(-T::lit(0.0375), t25, t123)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t25,
+                        T::fmuladd(
+                            -T::lit(0.003),
+                            t141,
+                            T::lit(0.004)
+                                * T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t109,
+                                    T::lit(0.7071067811865476) * t95,
+                                ),
+                        ),
+                    ),
+                T::fmuladd(-T::lit(0.0375), t27, t129)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t27,
+                        T::fmuladd(
+                            -T::lit(0.003),
+                            t146,
+                            T::lit(0.004)
+                                * T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t107,
+                                    T::lit(0.7071067811865476) * t94,
+                                ),
+                        ),
+                    ),
+                -T::fmuladd(t28, t146, T::fmuladd(t22, t136, t26 * t141)),
+                -T::fmuladd(t27, t42, T::fmuladd(t25, t40, t19 * t38)),
                 T::lit(0.0),
             ],
             [
@@ -3209,9 +5601,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.004)) * t39 + T::lit(0.003) * t38,
-                (-T::lit(0.004)) * t41 + T::lit(0.003) * t40,
-                T::lit(0.004) * t43 + T::lit(0.003) * t42,
+                T::fmuladd(T::lit(0.003), t38, (-T::lit(0.004)) * t39),
+                T::fmuladd(T::lit(0.003), t40, (-T::lit(0.004)) * t41),
+                T::fmuladd(T::lit(0.003), t42, T::lit(0.004) * t43),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
@@ -3221,7 +5613,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 270 additions, 424 multiplications, 0 divisions, 7 sin_cos calls (701 operations). Built from the structured form.
+/// Cost: 270 additions, 424 multiplications, 0 divisions, 6 sin_cos calls (700 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3232,246 +5624,542 @@ pub fn kinetic_energy<T: crate::Real>(
     wrist_2_joint, wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
-    let t17 = s_shoulder_pan_joint * c_wrist_2_joint - t10 * s_wrist_2_joint;
-    let t18 = t12 * c_wrist_2_joint - c_shoulder_pan_joint * s_wrist_2_joint;
-    let t19 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t16 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t10 * c_wrist_2_joint);
+    let t17 = T::fmuladd(-t10, s_wrist_2_joint, s_shoulder_pan_joint * c_wrist_2_joint);
+    let t18 = T::fmuladd(-c_shoulder_pan_joint, s_wrist_2_joint, t12 * c_wrist_2_joint);
+    let t19 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t20 = t14 * c_wrist_2_joint;
     let t21 = t14 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t22 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
-    let t23 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
-    let t24 = t18 * c_wrist_3_joint - t13 * s_wrist_3_joint;
-    let t25 = t18 * s_wrist_3_joint + t13 * c_wrist_3_joint;
-    let t26 = t20 * c_wrist_3_joint + t15 * s_wrist_3_joint;
-    let t27 = t15 * c_wrist_3_joint - t20 * s_wrist_3_joint;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t22 = T::fmuladd(-t11, s_wrist_3_joint, t16 * c_wrist_3_joint);
+    let t23 = T::fmuladd(t11, c_wrist_3_joint, t16 * s_wrist_3_joint);
+    let t24 = T::fmuladd(-t13, s_wrist_3_joint, t18 * c_wrist_3_joint);
+    let t25 = T::fmuladd(t13, c_wrist_3_joint, t18 * s_wrist_3_joint);
+    let t26 = T::fmuladd(t15, s_wrist_3_joint, t20 * c_wrist_3_joint);
+    let t27 = T::fmuladd(-t20, s_wrist_3_joint, t15 * c_wrist_3_joint);
     let t28 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t29 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t30 = s_shoulder_pan_joint * t29 + c_shoulder_pan_joint * t28;
+    let t30 = T::fmuladd(c_shoulder_pan_joint, t28, s_shoulder_pan_joint * t29);
     let t31 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t32 = c_shoulder_lift_joint * t29 + c_shoulder_pan_joint * t31;
-    let t33 = T::lit(0.2125) * t32 + T::lit(0.11336) * t28;
-    let t34 = c_shoulder_lift_joint * t28 - s_shoulder_pan_joint * t31;
-    let t35 = (-T::lit(0.2125)) * t34 + T::lit(0.11336) * t29;
+    let t32 = T::fmuladd(c_shoulder_pan_joint, t31, c_shoulder_lift_joint * t29);
+    let t33 = T::fmuladd(T::lit(0.11336), t28, T::lit(0.2125) * t32);
+    let t34 = T::fmuladd(-s_shoulder_pan_joint, t31, c_shoulder_lift_joint * t28);
+    let t35 = T::fmuladd(T::lit(0.11336), t29, (-T::lit(0.2125)) * t34);
     let t36 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t37 = c_shoulder_pan_joint * t36 - s_shoulder_lift_joint * t29;
-    let t38 = s_shoulder_lift_joint * t28 + s_shoulder_pan_joint * t36;
-    let t39 = c_shoulder_pan_joint * t38 - s_shoulder_pan_joint * t37;
-    let t40 = t0 * t28 + t2 * t29;
-    let t41 = c_shoulder_lift_joint * t36 + (t1 * t32 - t3 * t34);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t29, c_shoulder_pan_joint * t36);
+    let t38 = T::fmuladd(s_shoulder_pan_joint, t36, s_shoulder_lift_joint * t28);
+    let t39 = T::fmuladd(-s_shoulder_pan_joint, t37, c_shoulder_pan_joint * t38);
+    let t40 = T::fmuladd(t2, t29, t0 * t28);
+    let t41 = T::fmuladd(c_shoulder_lift_joint, t36, T::fmuladd(-t3, t34, t1 * t32));
     let t42 = T::lit(0.425) * t32;
     let t43 = s_elbow_joint * delbow_joint;
     let t44 = c_elbow_joint * delbow_joint;
-    let t45 = c_elbow_joint * t32 + t0 * t43 + (s_elbow_joint * t37 + t1 * t44);
-    let t46 = t42 + (T::lit(0.24225) * t45 + T::lit(0.0265) * t28);
+    let t45 = T::fmuladd(t0, t43, c_elbow_joint * t32)
+        + T::fmuladd(t1, t44, s_elbow_joint * t37);
+    let t46 = t42 + T::fmuladd(T::lit(0.0265), t28, T::lit(0.24225) * t45);
     let t47 = (-T::lit(0.425)) * t34;
-    let t48 = c_elbow_joint * t34 - t2 * t43 - (s_elbow_joint * t38 + t3 * t44);
-    let t49 = t47 + ((-T::lit(0.24225)) * t48 + T::lit(0.0265) * t29);
+    let t48 = T::fmuladd(-t2, t43, c_elbow_joint * t34)
+        - T::fmuladd(t3, t44, s_elbow_joint * t38);
+    let t49 = t47 + T::fmuladd(T::lit(0.0265), t29, (-T::lit(0.24225)) * t48);
     let t50 = (-T::lit(0.425)) * t36;
-    let t51 = c_elbow_joint * t36 - s_shoulder_lift_joint * t43
-        + (c_shoulder_lift_joint * t44 - s_elbow_joint * t31);
-    let t52 = t50 + (-T::lit(0.24225)) * t51;
-    let t53 = t0 * t44 - s_elbow_joint * t32 + (c_elbow_joint * t37 - t1 * t43);
-    let t54 = s_elbow_joint * t34 + t2 * t44 + (c_elbow_joint * t38 - t3 * t43);
-    let t55 = c_elbow_joint * t31 + c_shoulder_lift_joint * t43
-        + (s_elbow_joint * t36 + s_shoulder_lift_joint * t44);
-    let t56 = c_shoulder_pan_joint * t54 - s_shoulder_pan_joint * t53;
-    let t57 = t4 * t28 + t6 * t29;
-    let t58 = t9 * t51 + (t5 * t45 - t7 * t48);
-    let t59 = t42 + T::lit(0.39225) * t45;
+    let t51 = T::fmuladd(-s_shoulder_lift_joint, t43, c_elbow_joint * t36)
+        + T::fmuladd(-s_elbow_joint, t31, c_shoulder_lift_joint * t44);
+    let t52 = T::fmuladd(-T::lit(0.24225), t51, t50);
+    let t53 = T::fmuladd(-s_elbow_joint, t32, t0 * t44)
+        + T::fmuladd(-t1, t43, c_elbow_joint * t37);
+    let t54 = T::fmuladd(t2, t44, s_elbow_joint * t34)
+        + T::fmuladd(-t3, t43, c_elbow_joint * t38);
+    let t55 = T::fmuladd(c_shoulder_lift_joint, t43, c_elbow_joint * t31)
+        + T::fmuladd(s_shoulder_lift_joint, t44, s_elbow_joint * t36);
+    let t56 = T::fmuladd(-s_shoulder_pan_joint, t53, c_shoulder_pan_joint * t54);
+    let t57 = T::fmuladd(t6, t29, t4 * t28);
+    let t58 = T::fmuladd(t9, t51, T::fmuladd(-t7, t48, t5 * t45));
+    let t59 = T::fmuladd(T::lit(0.39225), t45, t42);
     let t60 = c_wrist_1_joint * dwrist_1_joint;
     let t61 = s_wrist_1_joint * dwrist_1_joint;
-    let t62 = t4 * t60 - s_wrist_1_joint * t45 + (c_wrist_1_joint * t53 - t5 * t61);
-    let t63 = t59 + (T::lit(0.01634) * t62 + T::lit(0.10735) * t28);
-    let t64 = t47 + (-T::lit(0.39225)) * t48;
-    let t65 = s_wrist_1_joint * t48 + t6 * t60 + (c_wrist_1_joint * t54 - t7 * t61);
-    let t66 = t64 + (T::lit(0.01634) * t65 + T::lit(0.10735) * t29);
-    let t67 = t50 + (-T::lit(0.39225)) * t51;
-    let t68 = c_wrist_1_joint * t55 + t9 * t61 + (s_wrist_1_joint * t51 + t8 * t60);
-    let t69 = t67 + T::lit(0.01634) * t68;
-    let t70 = c_wrist_1_joint * t45 + t4 * t61 + (s_wrist_1_joint * t53 + t5 * t60);
-    let t71 = c_wrist_1_joint * t48 - t6 * t61 - (s_wrist_1_joint * t54 + t7 * t60);
-    let t72 = c_wrist_1_joint * t51 - t8 * t61 + (t9 * t60 - s_wrist_1_joint * t55);
-    let t73 = c_shoulder_pan_joint * t65 - s_shoulder_pan_joint * t62;
-    let t74 = t10 * t28 + t12 * t29;
-    let t75 = t15 * t72 + (t11 * t70 - t13 * t71);
-    let t76 = t59 + T::lit(0.10915) * t28;
+    let t62 = T::fmuladd(-s_wrist_1_joint, t45, t4 * t60)
+        + T::fmuladd(-t5, t61, c_wrist_1_joint * t53);
+    let t63 = t59 + T::fmuladd(T::lit(0.10735), t28, T::lit(0.01634) * t62);
+    let t64 = T::fmuladd(-T::lit(0.39225), t48, t47);
+    let t65 = T::fmuladd(t6, t60, s_wrist_1_joint * t48)
+        + T::fmuladd(-t7, t61, c_wrist_1_joint * t54);
+    let t66 = t64 + T::fmuladd(T::lit(0.10735), t29, T::lit(0.01634) * t65);
+    let t67 = T::fmuladd(-T::lit(0.39225), t51, t50);
+    let t68 = T::fmuladd(t9, t61, c_wrist_1_joint * t55)
+        + T::fmuladd(t8, t60, s_wrist_1_joint * t51);
+    let t69 = T::fmuladd(T::lit(0.01634), t68, t67);
+    let t70 = T::fmuladd(t4, t61, c_wrist_1_joint * t45)
+        + T::fmuladd(t5, t60, s_wrist_1_joint * t53);
+    let t71 = T::fmuladd(-t6, t61, c_wrist_1_joint * t48)
+        - T::fmuladd(t7, t60, s_wrist_1_joint * t54);
+    let t72 = T::fmuladd(-t8, t61, c_wrist_1_joint * t51)
+        + T::fmuladd(-s_wrist_1_joint, t55, t9 * t60);
+    let t73 = T::fmuladd(-s_shoulder_pan_joint, t62, c_shoulder_pan_joint * t65);
+    let t74 = T::fmuladd(t12, t29, t10 * t28);
+    let t75 = T::fmuladd(t15, t72, T::fmuladd(-t13, t71, t11 * t70));
+    let t76 = T::fmuladd(T::lit(0.10915), t28, t59);
     let t77 = s_wrist_2_joint * dwrist_2_joint;
     let t78 = c_wrist_2_joint * dwrist_2_joint;
-    let t79 = c_wrist_2_joint * t28 - s_shoulder_pan_joint * t77
-        - (t10 * t78 - s_wrist_2_joint * t70);
-    let t80 = t76 + (T::lit(0.01634) * t79 + T::lit(0.09285) * t62);
-    let t81 = t64 + T::lit(0.10915) * t29;
-    let t82 = s_wrist_2_joint * t71 + t12 * t78
-        - (c_wrist_2_joint * t29 + c_shoulder_pan_joint * t77);
-    let t83 = t81 + ((-T::lit(0.01634)) * t82 + T::lit(0.09285) * t65);
-    let t84 = s_wrist_2_joint * t72 + t14 * t78;
-    let t85 = t67 + ((-T::lit(0.01634)) * t84 + T::lit(0.09285) * t68);
-    let t86 = s_wrist_2_joint * t28 + s_shoulder_pan_joint * t78
-        - (c_wrist_2_joint * t70 + t10 * t77);
-    let t87 = c_wrist_2_joint * t71 - t12 * t77
-        - (c_shoulder_pan_joint * t78 - s_wrist_2_joint * t29);
-    let t88 = c_wrist_2_joint * t72 - t14 * t77;
-    let t89 = t15 * t84 + (t11 * t79 - t13 * t82);
-    let t90 = t20 * t68 + (t16 * t62 + t18 * t65);
-    let t91 = t17 * t86 - t19 * t87 - t21 * t88;
-    let t92 = t76 + T::lit(0.09465) * t62;
-    let t93 = t92 + T::lit(0.081141) * t79;
-    let t94 = t81 + T::lit(0.09465) * t65;
-    let t95 = t94 + (-T::lit(0.081141)) * t82;
-    let t96 = t67 + T::lit(0.09465) * t68;
-    let t97 = t96 + (-T::lit(0.081141)) * t84;
+    let t79 = T::fmuladd(-s_shoulder_pan_joint, t77, c_wrist_2_joint * t28)
+        - T::fmuladd(-s_wrist_2_joint, t70, t10 * t78);
+    let t80 = t76 + T::fmuladd(T::lit(0.09285), t62, T::lit(0.01634) * t79);
+    let t81 = T::fmuladd(T::lit(0.10915), t29, t64);
+    let t82 = T::fmuladd(t12, t78, s_wrist_2_joint * t71)
+        - T::fmuladd(c_shoulder_pan_joint, t77, c_wrist_2_joint * t29);
+    let t83 = t81 + T::fmuladd(T::lit(0.09285), t65, (-T::lit(0.01634)) * t82);
+    let t84 = T::fmuladd(t14, t78, s_wrist_2_joint * t72);
+    let t85 = t67 + T::fmuladd(T::lit(0.09285), t68, (-T::lit(0.01634)) * t84);
+    let t86 = T::fmuladd(s_shoulder_pan_joint, t78, s_wrist_2_joint * t28)
+        - T::fmuladd(t10, t77, c_wrist_2_joint * t70);
+    let t87 = T::fmuladd(-t12, t77, c_wrist_2_joint * t71)
+        - T::fmuladd(-s_wrist_2_joint, t29, c_shoulder_pan_joint * t78);
+    let t88 = T::fmuladd(-t14, t77, c_wrist_2_joint * t72);
+    let t89 = T::fmuladd(t15, t84, T::fmuladd(-t13, t82, t11 * t79));
+    let t90 = T::fmuladd(t20, t68, T::fmuladd(t18, t65, t16 * t62));
+    let t91 = T::fmuladd(-t21, t88, T::fmuladd(-t19, t87, t17 * t86));
+    let t92 = T::fmuladd(T::lit(0.09465), t62, t76);
+    let t93 = T::fmuladd(T::lit(0.081141), t79, t92);
+    let t94 = T::fmuladd(T::lit(0.09465), t65, t81);
+    let t95 = T::fmuladd(-T::lit(0.081141), t82, t94);
+    let t96 = T::fmuladd(T::lit(0.09465), t68, t67);
+    let t97 = T::fmuladd(-T::lit(0.081141), t84, t96);
     let t98 = s_wrist_3_joint * dwrist_3_joint;
     let t99 = c_wrist_3_joint * dwrist_3_joint;
-    let t100 = c_wrist_3_joint * t86 - t16 * t98 - (s_wrist_3_joint * t62 + t11 * t99);
-    let t101 = s_wrist_3_joint * t86 + t16 * t99 + (c_wrist_3_joint * t62 - t11 * t98);
-    let t102 = c_wrist_3_joint * t87 - t18 * t98 - (s_wrist_3_joint * t65 + t13 * t99);
-    let t103 = s_wrist_3_joint * t87 + t18 * t99 + (c_wrist_3_joint * t65 - t13 * t98);
-    let t104 = c_wrist_3_joint * t88 - t20 * t98 + (t15 * t99 - s_wrist_3_joint * t68);
-    let t105 = c_wrist_3_joint * t68 + t15 * t98 + (s_wrist_3_joint * t88 + t20 * t99);
-    let t106 = t21 * t105 + (t19 * t103 - t17 * t101);
-    let t107 = t22 * t79 - t24 * t82 - t26 * t84;
-    let t108 = t27 * t104 - (t23 * t100 + t25 * t102);
-    let t109 = t92 + T::lit(0.0823) * t79;
-    let t110 = t109 + T::lit(0.017) * t79;
-    let t111 = t94 + (-T::lit(0.0823)) * t82;
-    let t112 = t111 + (-T::lit(0.017)) * t82;
-    let t113 = t96 + (-T::lit(0.0823)) * t84;
-    let t114 = t113 + (-T::lit(0.017)) * t84;
-    let t115 = c_6 * t100 - s_6 * t101;
-    let t116 = s_6 * t100 + c_6 * t101;
-    let t117 = t109 + T::lit(0.0375) * t79
-        + (T::lit(0.06) * t79 + (T::lit(0.004) * t115 + T::lit(0.003) * t116));
-    let t118 = c_6 * t102 - s_6 * t103;
-    let t119 = s_6 * t102 + c_6 * t103;
-    let t120 = t111 + (-T::lit(0.0375)) * t82
-        + ((-T::lit(0.06)) * t82 + (T::lit(0.004) * t118 + T::lit(0.003) * t119));
-    let t121 = c_6 * t104 - s_6 * t105;
-    let t122 = c_6 * t105 + s_6 * t104;
-    let t123 = t113 + (-T::lit(0.0375)) * t84
-        + ((-T::lit(0.06)) * t84 + (T::lit(0.004) * t121 + T::lit(0.003) * t122));
-    let t124 = t21 * t122 + (t19 * t119 - t17 * t116);
-    let t125 = (t22 * c_6 - t23 * s_6) * t79 - (t24 * c_6 - t25 * s_6) * t82
-        - (t26 * c_6 + t27 * s_6) * t84;
-    let t126 = (t27 * c_6 - t26 * s_6) * t121
-        - ((t22 * s_6 + t23 * c_6) * t115 + (t24 * s_6 + t25 * c_6) * t118);
-    T::lit(0.5)
-        * (t126 * (t126 * p.izz_tool + (t124 * p.ixz_tool + t125 * p.iyz_tool))
-            + (t124 * (t126 * p.ixz_tool + (t124 * p.ixx_tool + t125 * p.ixy_tool))
-                + t125 * (t126 * p.iyz_tool + (t124 * p.ixy_tool + t125 * p.iyy_tool))))
-        + (T::lit(0.5) * (p.m_tool * (t123 * t123 + (t117 * t117 + t120 * t120)))
-            + (T::lit(0.5)
-                * (t108
-                    * (t108 * p.izz_ft_sensor
-                        + (t106 * p.ixz_ft_sensor + t107 * p.iyz_ft_sensor))
-                    + (t106
-                        * (t108 * p.ixz_ft_sensor
-                            + (t106 * p.ixx_ft_sensor + t107 * p.ixy_ft_sensor))
-                        + t107
-                            * (t108 * p.iyz_ft_sensor
-                                + (t106 * p.ixy_ft_sensor + t107 * p.iyy_ft_sensor))))
-                + (T::lit(0.5)
-                    * (p.m_ft_sensor * (t114 * t114 + (t110 * t110 + t112 * t112)))
-                    + (T::lit(0.5)
-                        * (t108
-                            * (t108 * p.izz_wrist_3_link
-                                + (t106 * p.ixz_wrist_3_link + t107 * p.iyz_wrist_3_link))
-                            + (t106
-                                * (t108 * p.ixz_wrist_3_link
-                                    + (t106 * p.ixx_wrist_3_link + t107 * p.ixy_wrist_3_link))
-                                + t107
-                                    * (t108 * p.iyz_wrist_3_link
-                                        + (t106 * p.ixy_wrist_3_link + t107 * p.iyy_wrist_3_link))))
-                        + (T::lit(0.5)
-                            * (p.m_wrist_3_link * (t97 * t97 + (t93 * t93 + t95 * t95)))
-                            + (T::lit(0.5)
-                                * (t91
-                                    * (t91 * p.iyy_wrist_2_link
-                                        - (t89 * p.ixy_wrist_2_link + t90 * p.iyz_wrist_2_link))
-                                    + (t89
-                                        * (t89 * p.ixx_wrist_2_link + t90 * p.ixz_wrist_2_link
-                                            - t91 * p.ixy_wrist_2_link)
-                                        + t90
-                                            * (t89 * p.ixz_wrist_2_link + t90 * p.izz_wrist_2_link
-                                                - t91 * p.iyz_wrist_2_link)))
-                                + (T::lit(0.5)
-                                    * (p.m_wrist_2_link * (t85 * t85 + (t80 * t80 + t83 * t83)))
-                                    + (T::lit(0.5)
-                                        * (t75
-                                            * (t75 * p.iyy_wrist_1_link
-                                                + (t73 * p.ixy_wrist_1_link - t74 * p.iyz_wrist_1_link))
-                                            + (t73
-                                                * (t75 * p.ixy_wrist_1_link
-                                                    + (t73 * p.ixx_wrist_1_link - t74 * p.ixz_wrist_1_link))
-                                                + t74
-                                                    * (t74 * p.izz_wrist_1_link - t73 * p.ixz_wrist_1_link
-                                                        - t75 * p.iyz_wrist_1_link)))
-                                        + (T::lit(0.5)
-                                            * (p.m_wrist_1_link * (t69 * t69 + (t63 * t63 + t66 * t66)))
-                                            + (T::lit(0.5)
-                                                * (t58
-                                                    * (t58 * p.ixx_forearm_link
-                                                        - (t56 * p.ixz_forearm_link + t57 * p.ixy_forearm_link))
-                                                    + (t56
-                                                        * (t56 * p.izz_forearm_link + t57 * p.iyz_forearm_link
-                                                            - t58 * p.ixz_forearm_link)
-                                                        + t57
-                                                            * (t56 * p.iyz_forearm_link + t57 * p.iyy_forearm_link
-                                                                - t58 * p.ixy_forearm_link)))
-                                                + (T::lit(0.5)
-                                                    * (p.m_forearm_link * (t52 * t52 + (t46 * t46 + t49 * t49)))
-                                                    + (T::lit(0.5)
-                                                        * (t41
-                                                            * (t41 * p.ixx_upper_arm_link
-                                                                - (t39 * p.ixz_upper_arm_link + t40 * p.ixy_upper_arm_link))
-                                                            + (t39
-                                                                * (t39 * p.izz_upper_arm_link + t40 * p.iyz_upper_arm_link
-                                                                    - t41 * p.ixz_upper_arm_link)
-                                                                + t40
-                                                                    * (t39 * p.iyz_upper_arm_link + t40 * p.iyy_upper_arm_link
-                                                                        - t41 * p.ixy_upper_arm_link)))
-                                                        + (T::lit(0.5)
-                                                            * (p.m_upper_arm_link
-                                                                * (T::lit(0.04515625) * (t36 * t36)
-                                                                    + (t33 * t33 + t35 * t35)))
-                                                            + (T::lit(0.5)
-                                                                * (p.m_shoulder_link
-                                                                    * (T::lit(0.0000037249) * (t28 * t28)
-                                                                        + T::lit(0.0000037249) * (t29 * t29)))
-                                                                + T::lit(0.5)
-                                                                    * (t30 * (t30 * p.iyy_shoulder_link))))))))))))))))
+    let t100 = T::fmuladd(-t16, t98, c_wrist_3_joint * t86)
+        - T::fmuladd(t11, t99, s_wrist_3_joint * t62);
+    let t101 = T::fmuladd(t16, t99, s_wrist_3_joint * t86)
+        + T::fmuladd(-t11, t98, c_wrist_3_joint * t62);
+    let t102 = T::fmuladd(-t18, t98, c_wrist_3_joint * t87)
+        - T::fmuladd(t13, t99, s_wrist_3_joint * t65);
+    let t103 = T::fmuladd(t18, t99, s_wrist_3_joint * t87)
+        + T::fmuladd(-t13, t98, c_wrist_3_joint * t65);
+    let t104 = T::fmuladd(-t20, t98, c_wrist_3_joint * t88)
+        + T::fmuladd(-s_wrist_3_joint, t68, t15 * t99);
+    let t105 = T::fmuladd(t15, t98, c_wrist_3_joint * t68)
+        + T::fmuladd(t20, t99, s_wrist_3_joint * t88);
+    let t106 = T::fmuladd(t21, t105, T::fmuladd(-t17, t101, t19 * t103));
+    let t107 = T::fmuladd(-t26, t84, T::fmuladd(-t24, t82, t22 * t79));
+    let t108 = T::fmuladd(t27, t104, -T::fmuladd(t25, t102, t23 * t100));
+    let t109 = T::fmuladd(T::lit(0.0823), t79, t92);
+    let t110 = T::fmuladd(T::lit(0.017), t79, t109);
+    let t111 = T::fmuladd(-T::lit(0.0823), t82, t94);
+    let t112 = T::fmuladd(-T::lit(0.017), t82, t111);
+    let t113 = T::fmuladd(-T::lit(0.0823), t84, t96);
+    let t114 = T::fmuladd(-T::lit(0.017), t84, t113);
+    let t115 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t101,
+        T::lit(0.7071067811865476) * t100,
+    );
+    let t116 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t101,
+        T::lit(0.7071067811865476) * t100,
+    );
+    let t117 = T::fmuladd(T::lit(0.0375), t79, t109)
+        + T::fmuladd(
+            T::lit(0.06),
+            t79,
+            T::fmuladd(T::lit(0.003), t116, T::lit(0.004) * t115),
+        );
+    let t118 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t103,
+        T::lit(0.7071067811865476) * t102,
+    );
+    let t119 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t103,
+        T::lit(0.7071067811865476) * t102,
+    );
+    let t120 = T::fmuladd(-T::lit(0.0375), t82, t111)
+        + T::fmuladd(
+            -T::lit(0.06),
+            t82,
+            T::fmuladd(T::lit(0.003), t119, T::lit(0.004) * t118),
+        );
+    let t121 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t105,
+        T::lit(0.7071067811865476) * t104,
+    );
+    let t122 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t104,
+        T::lit(0.7071067811865476) * t105,
+    );
+    let t123 = T::fmuladd(-T::lit(0.0375), t84, t113)
+        + T::fmuladd(
+            -T::lit(0.06),
+            t84,
+            T::fmuladd(T::lit(0.003), t122, T::lit(0.004) * t121),
+        );
+    let t124 = T::fmuladd(t21, t122, T::fmuladd(-t17, t116, t19 * t119));
+    let t125 = T::fmuladd(
+        -T::fmuladd(t27, T::lit(0.7071067811865476), t26 * T::lit(0.7071067811865476)),
+        t84,
+        T::fmuladd(
+            -T::fmuladd(
+                -t25,
+                T::lit(0.7071067811865476),
+                t24 * T::lit(0.7071067811865476),
+            ),
+            t82,
+            T::fmuladd(
+                -t23,
+                T::lit(0.7071067811865476),
+                t22 * T::lit(0.7071067811865476),
+            ) * t79,
+        ),
+    );
+    let t126 = T::fmuladd(
+        T::fmuladd(-t26, T::lit(0.7071067811865476), t27 * T::lit(0.7071067811865476)),
+        t121,
+        -T::fmuladd(
+            T::fmuladd(
+                t25,
+                T::lit(0.7071067811865476),
+                t24 * T::lit(0.7071067811865476),
+            ),
+            t118,
+            T::fmuladd(t23, T::lit(0.7071067811865476), t22 * T::lit(0.7071067811865476))
+                * t115,
+        ),
+    );
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t126,
+            T::fmuladd(
+                t126,
+                p.izz_tool,
+                T::fmuladd(t125, p.iyz_tool, t124 * p.ixz_tool),
+            ),
+            T::fmuladd(
+                t125,
+                T::fmuladd(
+                    t126,
+                    p.iyz_tool,
+                    T::fmuladd(t125, p.iyy_tool, t124 * p.ixy_tool),
+                ),
+                t124
+                    * T::fmuladd(
+                        t126,
+                        p.ixz_tool,
+                        T::fmuladd(t125, p.ixy_tool, t124 * p.ixx_tool),
+                    ),
+            ),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m_tool * T::fmuladd(t123, t123, T::fmuladd(t120, t120, t117 * t117)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t108,
+                    T::fmuladd(
+                        t108,
+                        p.izz_ft_sensor,
+                        T::fmuladd(t107, p.iyz_ft_sensor, t106 * p.ixz_ft_sensor),
+                    ),
+                    T::fmuladd(
+                        t107,
+                        T::fmuladd(
+                            t108,
+                            p.iyz_ft_sensor,
+                            T::fmuladd(t107, p.iyy_ft_sensor, t106 * p.ixy_ft_sensor),
+                        ),
+                        t106
+                            * T::fmuladd(
+                                t108,
+                                p.ixz_ft_sensor,
+                                T::fmuladd(t107, p.ixy_ft_sensor, t106 * p.ixx_ft_sensor),
+                            ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m_ft_sensor
+                        * T::fmuladd(t114, t114, T::fmuladd(t112, t112, t110 * t110)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t108,
+                            T::fmuladd(
+                                t108,
+                                p.izz_wrist_3_link,
+                                T::fmuladd(
+                                    t107,
+                                    p.iyz_wrist_3_link,
+                                    t106 * p.ixz_wrist_3_link,
+                                ),
+                            ),
+                            T::fmuladd(
+                                t107,
+                                T::fmuladd(
+                                    t108,
+                                    p.iyz_wrist_3_link,
+                                    T::fmuladd(
+                                        t107,
+                                        p.iyy_wrist_3_link,
+                                        t106 * p.ixy_wrist_3_link,
+                                    ),
+                                ),
+                                t106
+                                    * T::fmuladd(
+                                        t108,
+                                        p.ixz_wrist_3_link,
+                                        T::fmuladd(
+                                            t107,
+                                            p.ixy_wrist_3_link,
+                                            t106 * p.ixx_wrist_3_link,
+                                        ),
+                                    ),
+                            ),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m_wrist_3_link
+                                * T::fmuladd(t97, t97, T::fmuladd(t95, t95, t93 * t93)),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t91,
+                                    T::fmuladd(
+                                        t91,
+                                        p.iyy_wrist_2_link,
+                                        -T::fmuladd(
+                                            t90,
+                                            p.iyz_wrist_2_link,
+                                            t89 * p.ixy_wrist_2_link,
+                                        ),
+                                    ),
+                                    T::fmuladd(
+                                        t90,
+                                        T::fmuladd(
+                                            -t91,
+                                            p.iyz_wrist_2_link,
+                                            T::fmuladd(
+                                                t90,
+                                                p.izz_wrist_2_link,
+                                                t89 * p.ixz_wrist_2_link,
+                                            ),
+                                        ),
+                                        t89
+                                            * T::fmuladd(
+                                                -t91,
+                                                p.ixy_wrist_2_link,
+                                                T::fmuladd(
+                                                    t90,
+                                                    p.ixz_wrist_2_link,
+                                                    t89 * p.ixx_wrist_2_link,
+                                                ),
+                                            ),
+                                    ),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m_wrist_2_link
+                                        * T::fmuladd(t85, t85, T::fmuladd(t83, t83, t80 * t80)),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t75,
+                                            T::fmuladd(
+                                                t75,
+                                                p.iyy_wrist_1_link,
+                                                T::fmuladd(
+                                                    -t74,
+                                                    p.iyz_wrist_1_link,
+                                                    t73 * p.ixy_wrist_1_link,
+                                                ),
+                                            ),
+                                            T::fmuladd(
+                                                t74,
+                                                T::fmuladd(
+                                                    -t75,
+                                                    p.iyz_wrist_1_link,
+                                                    T::fmuladd(
+                                                        -t73,
+                                                        p.ixz_wrist_1_link,
+                                                        t74 * p.izz_wrist_1_link,
+                                                    ),
+                                                ),
+                                                t73
+                                                    * T::fmuladd(
+                                                        t75,
+                                                        p.ixy_wrist_1_link,
+                                                        T::fmuladd(
+                                                            -t74,
+                                                            p.ixz_wrist_1_link,
+                                                            t73 * p.ixx_wrist_1_link,
+                                                        ),
+                                                    ),
+                                            ),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m_wrist_1_link
+                                                * T::fmuladd(t69, t69, T::fmuladd(t66, t66, t63 * t63)),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                T::fmuladd(
+                                                    t58,
+                                                    T::fmuladd(
+                                                        t58,
+                                                        p.ixx_forearm_link,
+                                                        -T::fmuladd(
+                                                            t57,
+                                                            p.ixy_forearm_link,
+                                                            t56 * p.ixz_forearm_link,
+                                                        ),
+                                                    ),
+                                                    T::fmuladd(
+                                                        t57,
+                                                        T::fmuladd(
+                                                            -t58,
+                                                            p.ixy_forearm_link,
+                                                            T::fmuladd(
+                                                                t57,
+                                                                p.iyy_forearm_link,
+                                                                t56 * p.iyz_forearm_link,
+                                                            ),
+                                                        ),
+                                                        t56
+                                                            * T::fmuladd(
+                                                                -t58,
+                                                                p.ixz_forearm_link,
+                                                                T::fmuladd(
+                                                                    t57,
+                                                                    p.iyz_forearm_link,
+                                                                    t56 * p.izz_forearm_link,
+                                                                ),
+                                                            ),
+                                                    ),
+                                                ),
+                                                T::fmuladd(
+                                                    T::lit(0.5),
+                                                    p.m_forearm_link
+                                                        * T::fmuladd(t52, t52, T::fmuladd(t49, t49, t46 * t46)),
+                                                    T::fmuladd(
+                                                        T::lit(0.5),
+                                                        T::fmuladd(
+                                                            t41,
+                                                            T::fmuladd(
+                                                                t41,
+                                                                p.ixx_upper_arm_link,
+                                                                -T::fmuladd(
+                                                                    t40,
+                                                                    p.ixy_upper_arm_link,
+                                                                    t39 * p.ixz_upper_arm_link,
+                                                                ),
+                                                            ),
+                                                            T::fmuladd(
+                                                                t40,
+                                                                T::fmuladd(
+                                                                    -t41,
+                                                                    p.ixy_upper_arm_link,
+                                                                    T::fmuladd(
+                                                                        t40,
+                                                                        p.iyy_upper_arm_link,
+                                                                        t39 * p.iyz_upper_arm_link,
+                                                                    ),
+                                                                ),
+                                                                t39
+                                                                    * T::fmuladd(
+                                                                        -t41,
+                                                                        p.ixz_upper_arm_link,
+                                                                        T::fmuladd(
+                                                                            t40,
+                                                                            p.iyz_upper_arm_link,
+                                                                            t39 * p.izz_upper_arm_link,
+                                                                        ),
+                                                                    ),
+                                                            ),
+                                                        ),
+                                                        T::fmuladd(
+                                                            T::lit(0.5),
+                                                            p.m_upper_arm_link
+                                                                * T::fmuladd(
+                                                                    T::lit(0.04515625),
+                                                                    t36 * t36,
+                                                                    T::fmuladd(t35, t35, t33 * t33),
+                                                                ),
+                                                            T::fmuladd(
+                                                                T::lit(0.5),
+                                                                t30 * (t30 * p.iyy_shoulder_link),
+                                                                T::lit(0.5)
+                                                                    * (p.m_shoulder_link
+                                                                        * T::fmuladd(
+                                                                            T::lit(0.0000037249),
+                                                                            t29 * t29,
+                                                                            T::lit(0.0000037249) * (t28 * t28),
+                                                                        )),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 30 additions, 49 multiplications, 0 divisions, 6 sin_cos calls (85 operations). Built from the structured form.
+/// Cost: 30 additions, 49 multiplications, 0 divisions, 5 sin_cos calls (84 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3479,47 +6167,102 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
+    let t0 = T::fmuladd(-T::lit(0.425), s_shoulder_lift_joint, T::lit(0.089159));
+    let t1 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
     );
-    let t0 = T::lit(0.089159) + (-T::lit(0.425)) * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t1 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t2 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let t3 = t0 + (-T::lit(0.39225)) * t1;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t4 = t1 * c_wrist_1_joint + t2 * s_wrist_1_joint;
-    let t5 = t2 * c_wrist_1_joint - t1 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t2 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t3 = T::fmuladd(-T::lit(0.39225), t1, t0);
+    let t4 = T::fmuladd(t2, s_wrist_1_joint, t1 * c_wrist_1_joint);
+    let t5 = T::fmuladd(-t1, s_wrist_1_joint, t2 * c_wrist_1_joint);
     let t6 = t4 * c_wrist_2_joint;
     let t7 = t4 * s_wrist_2_joint;
-    let t8 = t3 + (-T::lit(0.09465)) * t5;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t9 = t6 * c_wrist_3_joint + t5 * s_wrist_3_joint;
-    let t10 = t5 * c_wrist_3_joint - t6 * s_wrist_3_joint;
-    let t11 = t8 + (-T::lit(0.0823)) * t7;
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    p.m_tool
-        * ((t11 + (-T::lit(0.0375)) * t7
-            + ((-T::lit(0.06)) * t7
-                + (T::lit(0.004) * (t9 * c_5 + t10 * s_5)
-                    + (-T::lit(0.003)) * (t10 * c_5 - t9 * s_5)))) * p.g)
-        + (p.m_ft_sensor * ((t11 + (-T::lit(0.017)) * t7) * p.g)
-            + (p.m_wrist_3_link * ((t8 + (-T::lit(0.081141)) * t7) * p.g)
-                + (p.m_wrist_2_link
-                    * ((t3 + ((-T::lit(0.01634)) * t7 + (-T::lit(0.09285)) * t5)) * p.g)
-                    + (p.m_wrist_1_link * ((t3 + (-T::lit(0.01634)) * t5) * p.g)
-                        + (p.m_forearm_link * ((t0 + (-T::lit(0.24225)) * t1) * p.g)
-                            + (T::lit(0.063549) * (p.m_shoulder_link * p.g)
-                                + p.m_upper_arm_link
-                                    * ((T::lit(0.089159)
-                                        + (-T::lit(0.2125)) * s_shoulder_lift_joint) * p.g)))))))
+    let t8 = T::fmuladd(-T::lit(0.09465), t5, t3);
+    let t9 = T::fmuladd(t5, s_wrist_3_joint, t6 * c_wrist_3_joint);
+    let t10 = T::fmuladd(-t6, s_wrist_3_joint, t5 * c_wrist_3_joint);
+    let t11 = T::fmuladd(-T::lit(0.0823), t7, t8);
+    T::fmuladd(
+        p.m_tool,
+        (T::fmuladd(-T::lit(0.0375), t7, t11)
+            + T::fmuladd(
+                -T::lit(0.06),
+                t7,
+                T::fmuladd(
+                    -T::lit(0.003),
+                    T::fmuladd(
+                        -t9,
+                        T::lit(0.7071067811865476),
+                        t10 * T::lit(0.7071067811865476),
+                    ),
+                    T::lit(0.004)
+                        * T::fmuladd(
+                            t10,
+                            T::lit(0.7071067811865476),
+                            t9 * T::lit(0.7071067811865476),
+                        ),
+                ),
+            )) * p.g,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t7, t11) * p.g,
+            T::fmuladd(
+                p.m_wrist_3_link,
+                T::fmuladd(-T::lit(0.081141), t7, t8) * p.g,
+                T::fmuladd(
+                    p.m_wrist_2_link,
+                    (t3 + T::fmuladd(-T::lit(0.09285), t5, (-T::lit(0.01634)) * t7))
+                        * p.g,
+                    T::fmuladd(
+                        p.m_wrist_1_link,
+                        T::fmuladd(-T::lit(0.01634), t5, t3) * p.g,
+                        T::fmuladd(
+                            p.m_forearm_link,
+                            T::fmuladd(-T::lit(0.24225), t1, t0) * p.g,
+                            T::fmuladd(
+                                p.m_upper_arm_link,
+                                T::fmuladd(
+                                    -T::lit(0.2125),
+                                    s_shoulder_lift_joint,
+                                    T::lit(0.089159),
+                                ) * p.g,
+                                T::lit(0.063549) * (p.m_shoulder_link * p.g),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 2853 additions, 3121 multiplications, 0 divisions, 6 sin_cos calls (5980 operations). Built from the recursive form.
+/// Cost: 2853 additions, 3121 multiplications, 0 divisions, 5 sin_cos calls (5979 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -3539,31 +6282,49 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
+    let t0 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
     );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t0 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t1 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t2 = t0 * c_wrist_1_joint + t1 * s_wrist_1_joint;
-    let t3 = t1 * c_wrist_1_joint - t0 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t1 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t2 = T::fmuladd(t1, s_wrist_1_joint, t0 * c_wrist_1_joint);
+    let t3 = T::fmuladd(-t0, s_wrist_1_joint, t1 * c_wrist_1_joint);
     let t4 = t2 * c_wrist_2_joint;
     let t5 = t2 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t6 = t4 * c_wrist_3_joint + t3 * s_wrist_3_joint;
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t6 = T::fmuladd(t3, s_wrist_3_joint, t4 * c_wrist_3_joint);
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
     let t8 = c_shoulder_lift_joint * dshoulder_lift_joint;
     let t9 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t10 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t11 = dshoulder_lift_joint * t10;
     let t12 = dshoulder_lift_joint * t9;
-    let t13 = s_shoulder_lift_joint * ddshoulder_pan_joint + t11;
-    let t14 = c_shoulder_lift_joint * ddshoulder_pan_joint - t12;
+    let t13 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t11);
+    let t14 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t12);
     let t15 = s_shoulder_lift_joint * p.g;
     let t16 = c_shoulder_lift_joint * p.g;
     let t17 = (-T::lit(0.11336)) * t13;
@@ -3575,29 +6336,47 @@ pub fn linearisation_terms<T: crate::Real>(
     let t23 = t9 * t10;
     let t24 = p.iyz_upper_arm_link * t10;
     let t25 = dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t26 = p.izz_upper_arm_link * t9 + t24 - t25;
+    let t26 = T::fmuladd(p.izz_upper_arm_link, t9, t24) - t25;
     let t27 = p.iyz_upper_arm_link * t9;
     let t28 = dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t29 = t27 + p.iyy_upper_arm_link * t10 - t28;
-    let t30 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t9 + p.ixy_upper_arm_link * t10);
+    let t29 = T::fmuladd(p.iyy_upper_arm_link, t10, t27) - t28;
+    let t30 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t10, p.ixz_upper_arm_link * t9),
+    );
     let t31 = p.iyz_upper_arm_link * t14;
     let t32 = p.iyz_upper_arm_link * t13;
     let t33 = t10 * t30;
     let t34 = t9 * t30;
-    let t35 = c_elbow_joint * t9 + s_elbow_joint * t10;
-    let t36 = c_elbow_joint * t10 - s_elbow_joint * t9;
+    let t35 = T::fmuladd(s_elbow_joint, t10, c_elbow_joint * t9);
+    let t36 = T::fmuladd(-s_elbow_joint, t9, c_elbow_joint * t10);
     let t37 = dshoulder_lift_joint + delbow_joint;
-    let t38 = c_elbow_joint * t13 + s_elbow_joint * t14 + delbow_joint * t36;
-    let t39 = c_elbow_joint * t14 - s_elbow_joint * t13 - delbow_joint * t35;
+    let t38 = T::fmuladd(
+        delbow_joint,
+        t36,
+        T::fmuladd(s_elbow_joint, t14, c_elbow_joint * t13),
+    );
+    let t39 = T::fmuladd(
+        -delbow_joint,
+        t35,
+        T::fmuladd(-s_elbow_joint, t13, c_elbow_joint * t14),
+    );
     let t40 = ddshoulder_lift_joint + ddelbow_joint;
     let t41 = t15
-        + (T::lit(0.425) * t21
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t42 = (-T::lit(0.425)) * t23 + (t16 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t43 = T::lit(0.425) * t14 + (-T::lit(0.425)) * t12;
-    let t44 = c_elbow_joint * t41 + s_elbow_joint * t42;
-    let t45 = c_elbow_joint * t42 - s_elbow_joint * t41;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t21,
+        );
+    let t42 = T::fmuladd(
+        -T::lit(0.425),
+        t23,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t16),
+    );
+    let t43 = T::fmuladd(-T::lit(0.425), t12, T::lit(0.425) * t14);
+    let t44 = T::fmuladd(s_elbow_joint, t42, c_elbow_joint * t41);
+    let t45 = T::fmuladd(-s_elbow_joint, t41, c_elbow_joint * t42);
     let t46 = (-T::lit(0.0265)) * t38;
     let t47 = T::lit(0.0265) * t36;
     let t48 = (-T::lit(0.24225)) * t37;
@@ -3608,39 +6387,53 @@ pub fn linearisation_terms<T: crate::Real>(
     let t53 = T::lit(0.0265) * t52;
     let t54 = t35 * t36;
     let t55 = p.m_forearm_link
-        * (T::lit(0.24225) * t51 - t37 * t50 + (t44 + T::lit(0.0265) * t39));
+        * (T::fmuladd(-t37, t50, T::lit(0.24225) * t51)
+            + T::fmuladd(T::lit(0.0265), t39, t44));
     let t56 = p.m_forearm_link
-        * (t53 + (-T::lit(0.24225)) * t54 + (t45 + ((-T::lit(0.24225)) * t40 + t46)));
+        * (T::fmuladd(-T::lit(0.24225), t54, t53)
+            + (t45 + T::fmuladd(-T::lit(0.24225), t40, t46)));
     let t57 = p.m_forearm_link
-        * (t35 * t50 + (-T::lit(0.0265)) * t51 + (t43 + T::lit(0.24225) * t39));
+        * (T::fmuladd(-T::lit(0.0265), t51, t35 * t50)
+            + T::fmuladd(T::lit(0.24225), t39, t43));
     let t58 = p.iyz_forearm_link * t36;
     let t59 = p.ixz_forearm_link * t37;
-    let t60 = p.izz_forearm_link * t35 + t58 - t59;
+    let t60 = T::fmuladd(p.izz_forearm_link, t35, t58) - t59;
     let t61 = p.iyz_forearm_link * t35;
     let t62 = p.ixy_forearm_link * t37;
-    let t63 = t61 + p.iyy_forearm_link * t36 - t62;
-    let t64 = p.ixx_forearm_link * t37
-        - (p.ixz_forearm_link * t35 + p.ixy_forearm_link * t36);
+    let t63 = T::fmuladd(p.iyy_forearm_link, t36, t61) - t62;
+    let t64 = T::fmuladd(
+        p.ixx_forearm_link,
+        t37,
+        -T::fmuladd(p.ixy_forearm_link, t36, p.ixz_forearm_link * t35),
+    );
     let t65 = p.iyz_forearm_link * t39;
     let t66 = p.iyz_forearm_link * t38;
     let t67 = t36 * t64;
     let t68 = t35 * t64;
-    let t69 = c_wrist_1_joint * t35 + s_wrist_1_joint * t36;
-    let t70 = c_wrist_1_joint * t36 - s_wrist_1_joint * t35;
+    let t69 = T::fmuladd(s_wrist_1_joint, t36, c_wrist_1_joint * t35);
+    let t70 = T::fmuladd(-s_wrist_1_joint, t35, c_wrist_1_joint * t36);
     let t71 = dwrist_1_joint + t37;
-    let t72 = c_wrist_1_joint * t38 + s_wrist_1_joint * t39 + dwrist_1_joint * t70;
-    let t73 = c_wrist_1_joint * t39 - s_wrist_1_joint * t38 - dwrist_1_joint * t69;
+    let t72 = T::fmuladd(
+        dwrist_1_joint,
+        t70,
+        T::fmuladd(s_wrist_1_joint, t39, c_wrist_1_joint * t38),
+    );
+    let t73 = T::fmuladd(
+        -dwrist_1_joint,
+        t69,
+        T::fmuladd(-s_wrist_1_joint, t38, c_wrist_1_joint * t39),
+    );
     let t74 = ddwrist_1_joint + t40;
     let t75 = t35 * t37;
-    let t76 = t44 + (T::lit(0.39225) * t51 + T::lit(0.39225) * (t37 * t37));
-    let t77 = (-T::lit(0.39225)) * t54 + (t45 + (-T::lit(0.39225)) * t40);
-    let t78 = (-T::lit(0.39225)) * t75 + (t43 + T::lit(0.39225) * t39);
-    let t79 = c_wrist_1_joint * t76 + s_wrist_1_joint * t77;
-    let t80 = c_wrist_1_joint * t77 - s_wrist_1_joint * t76;
+    let t76 = t44 + T::fmuladd(T::lit(0.39225), t37 * t37, T::lit(0.39225) * t51);
+    let t77 = T::fmuladd(-T::lit(0.39225), t54, T::fmuladd(-T::lit(0.39225), t40, t45));
+    let t78 = T::fmuladd(-T::lit(0.39225), t75, T::fmuladd(T::lit(0.39225), t39, t43));
+    let t79 = T::fmuladd(s_wrist_1_joint, t77, c_wrist_1_joint * t76);
+    let t80 = T::fmuladd(-s_wrist_1_joint, t76, c_wrist_1_joint * t77);
     let t81 = (-T::lit(0.10735)) * t72;
     let t82 = (-T::lit(0.01634)) * t72;
     let t83 = T::lit(0.01634) * t71;
-    let t84 = T::lit(0.10735) * t70 + t83;
+    let t84 = T::fmuladd(T::lit(0.10735), t70, t83);
     let t85 = T::lit(0.10735) * t69;
     let t86 = (-T::lit(0.10735)) * t69;
     let t87 = (-T::lit(0.01634)) * t69;
@@ -3649,27 +6442,39 @@ pub fn linearisation_terms<T: crate::Real>(
     let t90 = t69 * t69;
     let t91 = t80 + t81;
     let t92 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * t88 + T::lit(0.10735) * t89
-            + (t79 + (T::lit(0.10735) * t73 + T::lit(0.01634) * t74)));
-    let t93 = p.m_wrist_1_link * (t71 * t84 + T::lit(0.01634) * t90 + t91);
-    let t94 = p.m_wrist_1_link * ((-T::lit(0.10735)) * t90 - t70 * t84 + (t78 + t82));
+        * (T::fmuladd(T::lit(0.10735), t89, (-T::lit(0.01634)) * t88)
+            + (t79 + T::fmuladd(T::lit(0.01634), t74, T::lit(0.10735) * t73)));
+    let t93 = p.m_wrist_1_link * (T::fmuladd(T::lit(0.01634), t90, t71 * t84) + t91);
+    let t94 = p.m_wrist_1_link
+        * (T::fmuladd(-t70, t84, (-T::lit(0.10735)) * t90) + (t78 + t82));
     let t95 = p.ixz_wrist_1_link * t70;
     let t96 = p.ixy_wrist_1_link * t71;
-    let t97 = t96 + (p.ixx_wrist_1_link * t69 - t95);
+    let t97 = t96 + T::fmuladd(p.ixx_wrist_1_link, t69, -t95);
     let t98 = p.ixz_wrist_1_link * t69;
     let t99 = p.iyz_wrist_1_link * t71;
-    let t100 = p.izz_wrist_1_link * t70 - t98 - t99;
-    let t101 = p.iyy_wrist_1_link * t71
-        + (p.ixy_wrist_1_link * t69 - p.iyz_wrist_1_link * t70);
+    let t100 = T::fmuladd(p.izz_wrist_1_link, t70, -t98) - t99;
+    let t101 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t71,
+        T::fmuladd(-p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
+    );
     let t102 = p.ixz_wrist_1_link * t73;
     let t103 = p.ixz_wrist_1_link * t72;
     let t104 = t70 * t101;
     let t105 = t69 * t101;
-    let t106 = c_wrist_2_joint * t69 + s_wrist_2_joint * t71;
-    let t107 = c_wrist_2_joint * t71 - s_wrist_2_joint * t69;
+    let t106 = T::fmuladd(s_wrist_2_joint, t71, c_wrist_2_joint * t69);
+    let t107 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t71);
     let t108 = dwrist_2_joint - t70;
-    let t109 = c_wrist_2_joint * t72 + s_wrist_2_joint * t74 + dwrist_2_joint * t107;
-    let t110 = c_wrist_2_joint * t74 - s_wrist_2_joint * t72 - dwrist_2_joint * t106;
+    let t109 = T::fmuladd(
+        dwrist_2_joint,
+        t107,
+        T::fmuladd(s_wrist_2_joint, t74, c_wrist_2_joint * t72),
+    );
+    let t110 = T::fmuladd(
+        -dwrist_2_joint,
+        t106,
+        T::fmuladd(-s_wrist_2_joint, t72, c_wrist_2_joint * t74),
+    );
     let t111 = ddwrist_2_joint - t73;
     let t112 = (-T::lit(0.10915)) * t72;
     let t113 = T::lit(0.10915) * t70;
@@ -3679,152 +6484,271 @@ pub fn linearisation_terms<T: crate::Real>(
     let t117 = t70 * t71;
     let t118 = T::lit(0.10915) * t117;
     let t119 = t70 * t70;
-    let t120 = T::lit(0.10915) * t89 + (t79 + T::lit(0.10915) * t73);
+    let t120 = T::fmuladd(T::lit(0.10915), t89, T::fmuladd(T::lit(0.10915), t73, t79));
     let t121 = t118 + (t80 + t112);
-    let t122 = t78 + ((-T::lit(0.10915)) * t90 + (-T::lit(0.10915)) * t119);
-    let t123 = c_wrist_2_joint * t120 + s_wrist_2_joint * t122;
-    let t124 = c_wrist_2_joint * t122 - s_wrist_2_joint * t120;
+    let t122 = t78 + T::fmuladd(-T::lit(0.10915), t119, (-T::lit(0.10915)) * t90);
+    let t123 = T::fmuladd(s_wrist_2_joint, t122, c_wrist_2_joint * t120);
+    let t124 = T::fmuladd(-s_wrist_2_joint, t120, c_wrist_2_joint * t122);
     let t125 = (-T::lit(0.01634)) * t108;
-    let t126 = T::lit(0.09285) * t107 + t125;
+    let t126 = T::fmuladd(T::lit(0.09285), t107, t125);
     let t127 = t106 * t107;
     let t128 = t106 * t108;
     let t129 = t106 * t106;
-    let t130 = t124 + (-T::lit(0.09285)) * t109;
+    let t130 = T::fmuladd(-T::lit(0.09285), t109, t124);
     let t131 = p.m_wrist_2_link
-        * (T::lit(0.01634) * t127 + T::lit(0.09285) * t128
-            + (t123 + (T::lit(0.09285) * t110 + (-T::lit(0.01634)) * t111)));
-    let t132 = p.m_wrist_2_link * (t108 * t126 + (-T::lit(0.01634)) * t129 + t130);
+        * (T::fmuladd(T::lit(0.09285), t128, T::lit(0.01634) * t127)
+            + (t123 + T::fmuladd(-T::lit(0.01634), t111, T::lit(0.09285) * t110)));
+    let t132 = p.m_wrist_2_link
+        * (T::fmuladd(-T::lit(0.01634), t129, t108 * t126) + t130);
     let t133 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t129 - t107 * t126 + (T::lit(0.01634) * t109 - t121));
+        * (T::fmuladd(-t107, t126, (-T::lit(0.09285)) * t129)
+            + T::fmuladd(T::lit(0.01634), t109, -t121));
     let t134 = p.ixz_wrist_2_link * t107;
     let t135 = p.ixy_wrist_2_link * t108;
-    let t136 = p.ixx_wrist_2_link * t106 + t134 - t135;
+    let t136 = T::fmuladd(p.ixx_wrist_2_link, t106, t134) - t135;
     let t137 = p.ixz_wrist_2_link * t106;
     let t138 = p.iyz_wrist_2_link * t108;
-    let t139 = t137 + p.izz_wrist_2_link * t107 - t138;
-    let t140 = p.iyy_wrist_2_link * t108
-        - (p.ixy_wrist_2_link * t106 + p.iyz_wrist_2_link * t107);
+    let t139 = T::fmuladd(p.izz_wrist_2_link, t107, t137) - t138;
+    let t140 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t108,
+        -T::fmuladd(p.iyz_wrist_2_link, t107, p.ixy_wrist_2_link * t106),
+    );
     let t141 = p.ixz_wrist_2_link * t110;
     let t142 = p.ixz_wrist_2_link * t109;
     let t143 = t107 * t140;
     let t144 = t106 * t140;
-    let t145 = c_wrist_3_joint * t106 - s_wrist_3_joint * t108;
-    let t146 = s_wrist_3_joint * t106 + c_wrist_3_joint * t108;
+    let t145 = T::fmuladd(-s_wrist_3_joint, t108, c_wrist_3_joint * t106);
+    let t146 = T::fmuladd(c_wrist_3_joint, t108, s_wrist_3_joint * t106);
     let t147 = dwrist_3_joint + t107;
-    let t148 = c_wrist_3_joint * t109 - s_wrist_3_joint * t111 - dwrist_3_joint * t146;
-    let t149 = s_wrist_3_joint * t109 + c_wrist_3_joint * t111 + dwrist_3_joint * t145;
+    let t148 = T::fmuladd(
+        -dwrist_3_joint,
+        t146,
+        T::fmuladd(-s_wrist_3_joint, t111, c_wrist_3_joint * t109),
+    );
+    let t149 = T::fmuladd(
+        dwrist_3_joint,
+        t145,
+        T::fmuladd(c_wrist_3_joint, t111, s_wrist_3_joint * t109),
+    );
     let t150 = ddwrist_3_joint + t110;
     let t151 = t107 * t108;
     let t152 = t107 * t107;
-    let t153 = T::lit(0.09465) * t128 + (t123 + T::lit(0.09465) * t110);
-    let t154 = T::lit(0.09465) * t151 + (t124 + (-T::lit(0.09465)) * t109);
-    let t155 = (-T::lit(0.09465)) * t129 + (-T::lit(0.09465)) * t152 - t121;
-    let t156 = c_wrist_3_joint * t153 - s_wrist_3_joint * t155;
-    let t157 = s_wrist_3_joint * t153 + c_wrist_3_joint * t155;
+    let t153 = T::fmuladd(
+        T::lit(0.09465),
+        t128,
+        T::fmuladd(T::lit(0.09465), t110, t123),
+    );
+    let t154 = T::fmuladd(
+        T::lit(0.09465),
+        t151,
+        T::fmuladd(-T::lit(0.09465), t109, t124),
+    );
+    let t155 = T::fmuladd(-T::lit(0.09465), t152, (-T::lit(0.09465)) * t129) - t121;
+    let t156 = T::fmuladd(-s_wrist_3_joint, t155, c_wrist_3_joint * t153);
+    let t157 = T::fmuladd(c_wrist_3_joint, t155, s_wrist_3_joint * t153);
     let t158 = t145 * t147;
     let t159 = t146 * t147;
     let t160 = t145 * t145;
     let t161 = t146 * t146;
     let t162 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t158 + (t156 + (-T::lit(0.081141)) * t149));
+        * T::fmuladd(T::lit(0.081141), t158, T::fmuladd(-T::lit(0.081141), t149, t156));
     let t163 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t159 + ((-T::lit(0.081141)) * t148 - t157));
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t159,
+            T::fmuladd(-T::lit(0.081141), t148, -t157),
+        );
     let t164 = p.ixy_wrist_3_link * t146;
     let t165 = p.ixz_wrist_3_link * t147;
-    let t166 = t165 + (p.ixx_wrist_3_link * t145 - t164);
+    let t166 = t165 + T::fmuladd(p.ixx_wrist_3_link, t145, -t164);
     let t167 = p.ixy_wrist_3_link * t145;
     let t168 = p.iyz_wrist_3_link * t147;
-    let t169 = t168 + (t167 - p.iyy_wrist_3_link * t146);
-    let t170 = p.izz_wrist_3_link * t147
-        + (p.ixz_wrist_3_link * t145 - p.iyz_wrist_3_link * t146);
+    let t169 = t168 + T::fmuladd(-p.iyy_wrist_3_link, t146, t167);
+    let t170 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t147,
+        T::fmuladd(-p.iyz_wrist_3_link, t146, p.ixz_wrist_3_link * t145),
+    );
     let t171 = p.ixy_wrist_3_link * t149;
     let t172 = p.ixy_wrist_3_link * t148;
     let t173 = t146 * t170;
     let t174 = t145 * t170;
-    let t175 = T::lit(0.0823) * t158 + (t156 + (-T::lit(0.0823)) * t149);
-    let t176 = (-T::lit(0.0823)) * t159 + ((-T::lit(0.0823)) * t148 - t157);
-    let t177 = t154 + ((-T::lit(0.0823)) * t160 + (-T::lit(0.0823)) * t161);
-    let t178 = p.m_ft_sensor * (T::lit(0.017) * t158 + (t175 + (-T::lit(0.017)) * t149));
+    let t175 = T::fmuladd(T::lit(0.0823), t158, T::fmuladd(-T::lit(0.0823), t149, t156));
+    let t176 = T::fmuladd(
+        -T::lit(0.0823),
+        t159,
+        T::fmuladd(-T::lit(0.0823), t148, -t157),
+    );
+    let t177 = t154 + T::fmuladd(-T::lit(0.0823), t161, (-T::lit(0.0823)) * t160);
+    let t178 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t158, T::fmuladd(-T::lit(0.017), t149, t175));
     let t179 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t159 + (t176 + (-T::lit(0.017)) * t148));
+        * T::fmuladd(-T::lit(0.017), t159, T::fmuladd(-T::lit(0.017), t148, t176));
     let t180 = p.ixy_ft_sensor * t146;
     let t181 = p.ixz_ft_sensor * t147;
-    let t182 = t181 + (p.ixx_ft_sensor * t145 - t180);
+    let t182 = t181 + T::fmuladd(p.ixx_ft_sensor, t145, -t180);
     let t183 = p.ixy_ft_sensor * t145;
     let t184 = p.iyz_ft_sensor * t147;
-    let t185 = t184 + (t183 - p.iyy_ft_sensor * t146);
-    let t186 = p.izz_ft_sensor * t147
-        + (p.ixz_ft_sensor * t145 - p.iyz_ft_sensor * t146);
+    let t185 = t184 + T::fmuladd(-p.iyy_ft_sensor, t146, t183);
+    let t186 = T::fmuladd(
+        p.izz_ft_sensor,
+        t147,
+        T::fmuladd(-p.iyz_ft_sensor, t146, p.ixz_ft_sensor * t145),
+    );
     let t187 = p.ixy_ft_sensor * t149;
     let t188 = p.ixy_ft_sensor * t148;
     let t189 = t146 * t186;
     let t190 = t145 * t186;
-    let t191 = c_5 * t145 - s_5 * t146;
-    let t192 = s_5 * t145 + c_5 * t146;
-    let t193 = c_5 * t148 - s_5 * t149;
-    let t194 = s_5 * t148 + c_5 * t149;
-    let t195 = T::lit(0.0375) * t158 + (t175 + (-T::lit(0.0375)) * t149);
-    let t196 = (-T::lit(0.0375)) * t159 + (t176 + (-T::lit(0.0375)) * t148);
-    let t197 = s_5 * t196;
-    let t198 = c_5 * t196;
+    let t191 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t146,
+        T::lit(0.7071067811865476) * t145,
+    );
+    let t192 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t146,
+        T::lit(0.7071067811865476) * t145,
+    );
+    let t193 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t149,
+        T::lit(0.7071067811865476) * t148,
+    );
+    let t194 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t149,
+        T::lit(0.7071067811865476) * t148,
+    );
+    let t195 = T::fmuladd(T::lit(0.0375), t158, T::fmuladd(-T::lit(0.0375), t149, t175));
+    let t196 = T::fmuladd(
+        -T::lit(0.0375),
+        t159,
+        T::fmuladd(-T::lit(0.0375), t148, t176),
+    );
+    let t197 = T::lit(0.7071067811865476) * t196;
+    let t198 = T::lit(0.7071067811865476) * t196;
     let t199 = (-T::lit(0.06)) * t193;
     let t200 = T::lit(0.003) * t147;
-    let t201 = (-T::lit(0.06)) * t192 + t200;
+    let t201 = T::fmuladd(-T::lit(0.06), t192, t200);
     let t202 = T::lit(0.004) * t147;
     let t203 = (-T::lit(0.06)) * t191;
     let t204 = t202 + t203;
-    let t205 = (-T::lit(0.003)) * t191 + T::lit(0.004) * t192;
+    let t205 = T::fmuladd(T::lit(0.004), t192, (-T::lit(0.003)) * t191);
     let t206 = t192 * t205;
     let t207 = t191 * t205;
     let t208 = p.m_tool
-        * (c_5 * t195 + t197 + ((-T::lit(0.06)) * t194 + T::lit(0.003) * t150)
-            - (t206 + t147 * t204));
+        * (T::fmuladd(T::lit(0.7071067811865476), t195, t197)
+            + T::fmuladd(T::lit(0.003), t150, (-T::lit(0.06)) * t194)
+            - T::fmuladd(t147, t204, t206));
     let t209 = p.m_tool
-        * (t147 * t201 - t207 + (t198 - s_5 * t195 + (T::lit(0.004) * t150 + t199)));
+        * (T::fmuladd(t147, t201, -t207)
+            + (T::fmuladd(-T::lit(0.7071067811865476), t195, t198)
+                + T::fmuladd(T::lit(0.004), t150, t199)));
     let t210 = p.m_tool
-        * (t191 * t204 + t192 * t201
-            + (t177 + ((-T::lit(0.0375)) * t160 + (-T::lit(0.0375)) * t161)
-                + ((-T::lit(0.003)) * t193 + T::lit(0.004) * t194)));
+        * (T::fmuladd(t192, t201, t191 * t204)
+            + (t177 + T::fmuladd(-T::lit(0.0375), t161, (-T::lit(0.0375)) * t160)
+                + T::fmuladd(T::lit(0.004), t194, (-T::lit(0.003)) * t193)));
     let t211 = p.ixy_tool * t192;
     let t212 = p.ixz_tool * t147;
-    let t213 = t212 + (p.ixx_tool * t191 - t211);
+    let t213 = t212 + T::fmuladd(p.ixx_tool, t191, -t211);
     let t214 = p.ixy_tool * t191;
     let t215 = p.iyz_tool * t147;
-    let t216 = t215 + (t214 - p.iyy_tool * t192);
-    let t217 = p.izz_tool * t147 + (p.ixz_tool * t191 - p.iyz_tool * t192);
+    let t216 = t215 + T::fmuladd(-p.iyy_tool, t192, t214);
+    let t217 = T::fmuladd(
+        p.izz_tool,
+        t147,
+        T::fmuladd(-p.iyz_tool, t192, p.ixz_tool * t191),
+    );
     let t218 = p.ixy_tool * t194;
     let t219 = p.ixy_tool * t193;
     let t220 = t192 * t217;
     let t221 = t191 * t217;
-    let t222 = (-T::lit(0.003)) * t210 + (-T::lit(0.06)) * t209
-        + (p.ixz_tool * t150 + (p.ixx_tool * t193 - t218) - (t220 + t147 * t216));
-    let t223 = T::lit(0.06) * t208 + (-T::lit(0.004)) * t210
-        + (p.iyz_tool * t150 + (t219 - p.iyy_tool * t194) + (t147 * t213 - t221));
-    let t224 = c_5 * t208 - s_5 * t209;
-    let t225 = s_5 * t208 + c_5 * t209;
+    let t222 = T::fmuladd(-T::lit(0.06), t209, (-T::lit(0.003)) * t210)
+        + (T::fmuladd(p.ixz_tool, t150, T::fmuladd(p.ixx_tool, t193, -t218))
+            - T::fmuladd(t147, t216, t220));
+    let t223 = T::fmuladd(-T::lit(0.004), t210, T::lit(0.06) * t208)
+        + (T::fmuladd(p.iyz_tool, t150, T::fmuladd(-p.iyy_tool, t194, t219))
+            + T::fmuladd(t147, t213, -t221));
+    let t224 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t209,
+        T::lit(0.7071067811865476) * t208,
+    );
+    let t225 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t209,
+        T::lit(0.7071067811865476) * t208,
+    );
     let t226 = t178 + t224;
     let t227 = t179 + t225;
     let t228 = t162 + t226;
     let t229 = t163 + t227;
-    let t230 = p.m_wrist_3_link
-        * (t154 + ((-T::lit(0.081141)) * t160 + (-T::lit(0.081141)) * t161))
-        + (p.m_ft_sensor * (t177 + ((-T::lit(0.017)) * t160 + (-T::lit(0.017)) * t161))
-            + t210);
-    let t231 = (-T::lit(0.081141)) * t163
-        + (p.ixz_wrist_3_link * t150 + (p.ixx_wrist_3_link * t148 - t171)
-            - (t173 + t147 * t169))
-        + ((-T::lit(0.017)) * t179
-            + (p.ixz_ft_sensor * t150 + (p.ixx_ft_sensor * t148 - t187)
-                - (t189 + t147 * t185))
-            + (c_5 * t222 - s_5 * t223 + (-T::lit(0.0375)) * t225)
-            + (-T::lit(0.0823)) * t227);
-    let t232 = T::lit(0.081141) * t162
-        + (p.iyz_wrist_3_link * t150 + (t172 - p.iyy_wrist_3_link * t149)
-            + (t147 * t166 - t174))
-        + (T::lit(0.017) * t178
-            + (p.iyz_ft_sensor * t150 + (t188 - p.iyy_ft_sensor * t149)
-                + (t147 * t182 - t190))
-            + (s_5 * t222 + c_5 * t223 + T::lit(0.0375) * t224) + T::lit(0.0823) * t226);
+    let t230 = T::fmuladd(
+        p.m_wrist_3_link,
+        t154 + T::fmuladd(-T::lit(0.081141), t161, (-T::lit(0.081141)) * t160),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t177 + T::fmuladd(-T::lit(0.017), t161, (-T::lit(0.017)) * t160),
+            t210,
+        ),
+    );
+    let t231 = T::fmuladd(
+        -T::lit(0.081141),
+        t163,
+        T::fmuladd(p.ixz_wrist_3_link, t150, T::fmuladd(p.ixx_wrist_3_link, t148, -t171))
+            - T::fmuladd(t147, t169, t173),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t227,
+            T::fmuladd(
+                -T::lit(0.017),
+                t179,
+                T::fmuladd(
+                    p.ixz_ft_sensor,
+                    t150,
+                    T::fmuladd(p.ixx_ft_sensor, t148, -t187),
+                ) - T::fmuladd(t147, t185, t189),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t225,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t223,
+                        T::lit(0.7071067811865476) * t222,
+                    ),
+                ),
+        );
+    let t232 = T::fmuladd(
+        T::lit(0.081141),
+        t162,
+        T::fmuladd(p.iyz_wrist_3_link, t150, T::fmuladd(-p.iyy_wrist_3_link, t149, t172))
+            + T::fmuladd(t147, t166, -t174),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t226,
+            T::fmuladd(
+                T::lit(0.017),
+                t178,
+                T::fmuladd(
+                    p.iyz_ft_sensor,
+                    t150,
+                    T::fmuladd(-p.iyy_ft_sensor, t149, t188),
+                ) + T::fmuladd(t147, t182, -t190),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t224,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t223,
+                        T::lit(0.7071067811865476) * t222,
+                    ),
+                ),
+        );
     let t233 = c_wrist_3_joint * t228;
     let t234 = s_wrist_3_joint * t229;
     let t235 = t233 - t234;
@@ -3837,20 +6761,39 @@ pub fn linearisation_terms<T: crate::Real>(
     let t242 = t131 + t235;
     let t243 = t132 + t230;
     let t244 = t133 - (t236 + t237);
-    let t245 = T::lit(0.01634) * t133 + (-T::lit(0.09285)) * t132
-        + (p.ixx_wrist_2_link * t109 + t141 - p.ixy_wrist_2_link * t111
-            + (t143 - t108 * t139)) + (t238 - t239 + (-T::lit(0.09465)) * t230);
-    let t246 = T::lit(0.09285) * t131
-        + (t142 + p.izz_wrist_2_link * t110 - p.iyz_wrist_2_link * t111
-            + (t108 * t136 - t144))
-        + (p.izz_wrist_3_link * t150
-            + (p.ixz_wrist_3_link * t148 - p.iyz_wrist_3_link * t149)
-            + (t145 * t169 + t146 * t166)
-            + (p.izz_ft_sensor * t150 + (p.ixz_ft_sensor * t148 - p.iyz_ft_sensor * t149)
-                + (t145 * t185 + t146 * t182)
-                + (T::lit(0.004) * t209 + T::lit(0.003) * t208
-                    + (p.izz_tool * t150 + (p.ixz_tool * t193 - p.iyz_tool * t194)
-                        + (t191 * t216 + t192 * t213)))) + T::lit(0.09465) * t235);
+    let t245 = T::fmuladd(-T::lit(0.09285), t132, T::lit(0.01634) * t133)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t111,
+            T::fmuladd(p.ixx_wrist_2_link, t109, t141),
+        ) + T::fmuladd(-t108, t139, t143))
+        + T::fmuladd(-T::lit(0.09465), t230, t238 - t239);
+    let t246 = T::fmuladd(
+        T::lit(0.09285),
+        t131,
+        T::fmuladd(-p.iyz_wrist_2_link, t111, T::fmuladd(p.izz_wrist_2_link, t110, t142))
+            + T::fmuladd(t108, t136, -t144),
+    )
+        + T::fmuladd(
+            T::lit(0.09465),
+            t235,
+            T::fmuladd(
+                p.izz_wrist_3_link,
+                t150,
+                T::fmuladd(-p.iyz_wrist_3_link, t149, p.ixz_wrist_3_link * t148),
+            ) + T::fmuladd(t146, t166, t145 * t169)
+                + (T::fmuladd(
+                    p.izz_ft_sensor,
+                    t150,
+                    T::fmuladd(-p.iyz_ft_sensor, t149, p.ixz_ft_sensor * t148),
+                ) + T::fmuladd(t146, t182, t145 * t185)
+                    + (T::fmuladd(T::lit(0.003), t208, T::lit(0.004) * t209)
+                        + (T::fmuladd(
+                            p.izz_tool,
+                            t150,
+                            T::fmuladd(-p.iyz_tool, t194, p.ixz_tool * t193),
+                        ) + T::fmuladd(t192, t213, t191 * t216)))),
+        );
     let t247 = c_wrist_2_joint * t242;
     let t248 = s_wrist_2_joint * t243;
     let t249 = t247 - t248;
@@ -3861,17 +6804,32 @@ pub fn linearisation_terms<T: crate::Real>(
     let t254 = t92 + t249;
     let t255 = t93 - t244;
     let t256 = t94 + (t250 + t251);
-    let t257 = (-T::lit(0.01634)) * t94 + (-T::lit(0.10735)) * t93
-        + (p.ixy_wrist_1_link * t74 + (p.ixx_wrist_1_link * t72 - t102)
-            + (t104 - t71 * t100)) + (t252 - t253 + T::lit(0.10915) * t244);
-    let t258 = T::lit(0.10735) * t92
-        + (p.izz_wrist_1_link * t73 - t103 - p.iyz_wrist_1_link * t74
-            + (t71 * t97 - t105))
-        + (T::lit(0.10915) * t249
-            - ((-T::lit(0.01634)) * t131
-                + (p.iyy_wrist_2_link * t111
-                    - (p.ixy_wrist_2_link * t109 + p.iyz_wrist_2_link * t110)
-                    + (t106 * t139 - t107 * t136)) - (t240 + t241)));
+    let t257 = T::fmuladd(-T::lit(0.10735), t93, (-T::lit(0.01634)) * t94)
+        + (T::fmuladd(
+            p.ixy_wrist_1_link,
+            t74,
+            T::fmuladd(p.ixx_wrist_1_link, t72, -t102),
+        ) + T::fmuladd(-t71, t100, t104))
+        + T::fmuladd(T::lit(0.10915), t244, t252 - t253);
+    let t258 = T::fmuladd(
+        T::lit(0.10735),
+        t92,
+        T::fmuladd(-p.iyz_wrist_1_link, t74, T::fmuladd(p.izz_wrist_1_link, t73, -t103))
+            + T::fmuladd(t71, t97, -t105),
+    )
+        + T::fmuladd(
+            T::lit(0.10915),
+            t249,
+            -(T::fmuladd(
+                -T::lit(0.01634),
+                t131,
+                T::fmuladd(
+                    p.iyy_wrist_2_link,
+                    t111,
+                    -T::fmuladd(p.iyz_wrist_2_link, t110, p.ixy_wrist_2_link * t109),
+                ) + T::fmuladd(-t107, t136, t106 * t139),
+            ) - (t240 + t241)),
+        );
     let t259 = c_wrist_1_joint * t254;
     let t260 = s_wrist_1_joint * t255;
     let t261 = s_wrist_1_joint * t254;
@@ -3880,234 +6838,377 @@ pub fn linearisation_terms<T: crate::Real>(
     let t264 = s_wrist_1_joint * t258;
     let t265 = s_wrist_1_joint * t257;
     let t266 = c_wrist_1_joint * t258;
-    let t267 = (-T::lit(0.0265)) * t56
-        + (p.izz_forearm_link * t38 + t65 - p.ixz_forearm_link * t40 + (t67 - t37 * t63))
-        + (t263 - t264);
-    let t268 = T::lit(0.0265) * t55 + T::lit(0.24225) * t57
-        + (t66 + p.iyy_forearm_link * t39 - p.ixy_forearm_link * t40 + (t37 * t60 - t68))
-        + (t265 + t266 + T::lit(0.39225) * t256);
+    let t267 = T::fmuladd(
+        -T::lit(0.0265),
+        t56,
+        T::fmuladd(-p.ixz_forearm_link, t40, T::fmuladd(p.izz_forearm_link, t38, t65))
+            + T::fmuladd(-t37, t63, t67),
+    ) + (t263 - t264);
+    let t268 = T::fmuladd(T::lit(0.24225), t57, T::lit(0.0265) * t55)
+        + (T::fmuladd(-p.ixy_forearm_link, t40, T::fmuladd(p.iyy_forearm_link, t39, t66))
+            + T::fmuladd(t37, t60, -t68))
+        + T::fmuladd(T::lit(0.39225), t256, t265 + t266);
     let t269 = c_elbow_joint * t267;
     let t270 = s_elbow_joint * t268;
     let t271 = s_elbow_joint * t267;
     let t272 = c_elbow_joint * t268;
     let t273 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t274 = T::lit(0.000289) * p.m_ft_sensor;
-    let t275 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t276 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t277 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t278 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t279 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t280 = c_5 * p.m_tool;
-    let t281 = s_5 * p.m_tool;
-    let t282 = T::lit(0.004) * t280 + T::lit(0.003) * t281;
-    let t283 = T::lit(0.004) * t281 + (-T::lit(0.003)) * t280;
-    let t284 = s_5 * t276;
-    let t285 = c_5 * t276;
-    let t286 = s_5 * t275 + t285;
-    let t287 = t284 + c_5 * t278;
+    let t275 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t276 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t277 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t278 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t279 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t280 = T::lit(0.7071067811865476) * p.m_tool;
+    let t281 = T::lit(0.7071067811865476) * p.m_tool;
+    let t282 = T::fmuladd(T::lit(0.003), t281, T::lit(0.004) * t280);
+    let t283 = T::fmuladd(-T::lit(0.003), t280, T::lit(0.004) * t281);
+    let t284 = T::lit(0.7071067811865476) * t276;
+    let t285 = T::lit(0.7071067811865476) * t276;
+    let t286 = T::fmuladd(T::lit(0.7071067811865476), t275, t285);
+    let t287 = T::fmuladd(T::lit(0.7071067811865476), t278, t284);
     let t288 = T::lit(0.00225) * p.m_tool;
     let t289 = T::lit(0.0045) * p.m_tool;
     let t290 = T::lit(0.00140625) * p.m_tool;
     let t291 = p.m_ft_sensor + p.m_tool;
-    let t292 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t292 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t293 = T::lit(0.0823) * t292;
     let t294 = T::lit(0.1646) * t292;
     let t295 = T::lit(0.00677329) * t291;
     let t296 = p.m_wrist_3_link + t291;
-    let t297 = T::lit(0.081141) * p.m_wrist_3_link + (t292 + T::lit(0.0823) * t291);
+    let t297 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t291, t292),
+    );
     let t298 = p.ixx_wrist_3_link + t273
         + (p.ixx_ft_sensor + t274
-            + (c_5 * (c_5 * t275 - t284) - s_5 * (t285 - s_5 * t278) + t289 + t290)
-            + t294 + t295);
-    let t299 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t286 - s_5 * t287));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t278, t285),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t275, -t284),
+            ) + t289 + t290) + t294 + t295);
+    let t299 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t287,
+                T::lit(0.7071067811865476) * t286,
+            ));
     let t300 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t277 - s_5 * t279 + (-T::lit(0.0375)) * t282)
-            + (-T::lit(0.0823)) * t282);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t282,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t282,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t279,
+                        T::lit(0.7071067811865476) * t277,
+                    ),
+                ),
+        );
     let t301 = p.iyy_wrist_3_link + t273
         + (t295
-            + (p.iyy_ft_sensor + t274 + (t290 + (s_5 * t286 + c_5 * t287 + t289))
-                + t294));
+            + (p.iyy_ft_sensor + t274
+                + (t290
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t287,
+                        T::lit(0.7071067811865476) * t286,
+                    ) + t289)) + t294));
     let t302 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t277 + c_5 * t279 + (-T::lit(0.0375)) * t283)
-            + (-T::lit(0.0823)) * t283);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t283,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t283,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t279,
+                        T::lit(0.7071067811865476) * t277,
+                    ),
+                ),
+        );
     let t303 = p.izz_wrist_3_link
         + (t294
             + (p.izz_ft_sensor
-                + (t289 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t288 + t288)))
-                - (t293 + t293)));
+                + (t289
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                        - (t288 + t288))) - (t293 + t293)));
     let t304 = c_wrist_3_joint * t282;
     let t305 = s_wrist_3_joint * t283;
     let t306 = t304 - t305;
-    let t307 = s_wrist_3_joint * t282 + c_wrist_3_joint * t283;
+    let t307 = T::fmuladd(c_wrist_3_joint, t283, s_wrist_3_joint * t282);
     let t308 = s_wrist_3_joint * t299;
     let t309 = c_wrist_3_joint * t299;
-    let t310 = s_wrist_3_joint * t298 + t309;
-    let t311 = t308 + c_wrist_3_joint * t301;
-    let t312 = c_wrist_3_joint * t300 - s_wrist_3_joint * t302;
-    let t313 = s_wrist_3_joint * t300 + c_wrist_3_joint * t302;
+    let t310 = T::fmuladd(s_wrist_3_joint, t298, t309);
+    let t311 = T::fmuladd(c_wrist_3_joint, t301, t308);
+    let t312 = T::fmuladd(-s_wrist_3_joint, t302, c_wrist_3_joint * t300);
+    let t313 = T::fmuladd(c_wrist_3_joint, t302, s_wrist_3_joint * t300);
     let t314 = -t313;
     let t315 = (-T::lit(0.09465)) * t307;
     let t316 = (-T::lit(0.1893)) * t307;
     let t317 = T::lit(0.0089586225) * t296;
     let t318 = p.m_wrist_2_link + t296;
-    let t319 = T::lit(0.01634) * p.m_wrist_2_link + t297;
-    let t320 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t296 - t307);
-    let t321 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t298 - t308)
-            - s_wrist_3_joint * (t309 - s_wrist_3_joint * t301) + t316 + t317);
+    let t319 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t297);
+    let t320 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t296, -t307),
+    );
+    let t321 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t301, t309),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t298, -t308),
+        ) + t316 + t317);
     let t322 = p.ixz_wrist_2_link + t312;
-    let t323 = s_wrist_3_joint * t311 - c_wrist_3_joint * t310
-        + (-T::lit(0.09465)) * t306 - p.ixy_wrist_2_link;
-    let t324 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t323 = T::fmuladd(
+        -T::lit(0.09465),
+        t306,
+        T::fmuladd(-c_wrist_3_joint, t310, s_wrist_3_joint * t311),
+    ) - p.ixy_wrist_2_link;
+    let t324 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t317 + (t303 + t316));
-    let t325 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t297 - t313);
-    let t326 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t316 + (s_wrist_3_joint * t310 + c_wrist_3_joint * t311 - (t315 + t315)));
-    let t327 = c_wrist_2_joint * t306 - s_wrist_2_joint * t319;
-    let t328 = s_wrist_2_joint * t306 + c_wrist_2_joint * t319;
+    let t325 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t297, -t313);
+    let t326 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t316
+            + (T::fmuladd(c_wrist_3_joint, t311, s_wrist_3_joint * t310)
+                - (t315 + t315)));
+    let t327 = T::fmuladd(-s_wrist_2_joint, t319, c_wrist_2_joint * t306);
+    let t328 = T::fmuladd(c_wrist_2_joint, t319, s_wrist_2_joint * t306);
     let t329 = s_wrist_2_joint * t322;
     let t330 = c_wrist_2_joint * t322;
-    let t331 = s_wrist_2_joint * t321 + t330;
-    let t332 = t329 + c_wrist_2_joint * t324;
+    let t331 = T::fmuladd(s_wrist_2_joint, t321, t330);
+    let t332 = T::fmuladd(c_wrist_2_joint, t324, t329);
     let t333 = c_wrist_2_joint * t323;
     let t334 = s_wrist_2_joint * t325;
     let t335 = t333 - t334;
-    let t336 = s_wrist_2_joint * t323 + c_wrist_2_joint * t325;
+    let t336 = T::fmuladd(c_wrist_2_joint, t325, s_wrist_2_joint * t323);
     let t337 = T::lit(0.10915) * t328;
     let t338 = T::lit(0.2183) * t328;
     let t339 = T::lit(0.0119137225) * t318;
     let t340 = p.m_wrist_1_link + t318;
-    let t341 = (-T::lit(0.01634)) * p.m_wrist_1_link - t320;
-    let t342 = T::lit(0.10735) * p.m_wrist_1_link + (t328 + T::lit(0.10915) * t318);
-    let t343 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t321 - t329)
-            - s_wrist_2_joint * (t330 - s_wrist_2_joint * t324) + t338 + t339);
+    let t341 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t320);
+    let t342 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t318, t328),
+    );
+    let t343 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t324, t330),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t321, -t329),
+        ) + t338 + t339);
     let t344 = t334 - t333 - p.ixz_wrist_1_link;
     let t345 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t331 - s_wrist_2_joint * t332 + (-T::lit(0.10915)) * t327);
-    let t346 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t327,
+            T::fmuladd(-s_wrist_2_joint, t332, c_wrist_2_joint * t331),
+        );
+    let t346 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t339 + (t326 + t338));
-    let t347 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t320 - t336);
-    let t348 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t338 + (s_wrist_2_joint * t331 + c_wrist_2_joint * t332 - (t337 + t337)));
-    let t349 = c_wrist_1_joint * t327 - s_wrist_1_joint * t341;
-    let t350 = s_wrist_1_joint * t327 + c_wrist_1_joint * t341;
+    let t347 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t320, -t336);
+    let t348 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t338
+            + (T::fmuladd(c_wrist_2_joint, t332, s_wrist_2_joint * t331)
+                - (t337 + t337)));
+    let t349 = T::fmuladd(-s_wrist_1_joint, t341, c_wrist_1_joint * t327);
+    let t350 = T::fmuladd(c_wrist_1_joint, t341, s_wrist_1_joint * t327);
     let t351 = s_wrist_1_joint * t344;
     let t352 = c_wrist_1_joint * t344;
-    let t353 = s_wrist_1_joint * t343 + t352;
-    let t354 = t351 + c_wrist_1_joint * t346;
-    let t355 = c_wrist_1_joint * t345 - s_wrist_1_joint * t347;
-    let t356 = s_wrist_1_joint * t345 + c_wrist_1_joint * t347;
+    let t353 = T::fmuladd(s_wrist_1_joint, t343, t352);
+    let t354 = T::fmuladd(c_wrist_1_joint, t346, t351);
+    let t355 = T::fmuladd(-s_wrist_1_joint, t347, c_wrist_1_joint * t345);
+    let t356 = T::fmuladd(c_wrist_1_joint, t347, s_wrist_1_joint * t345);
     let t357 = (-T::lit(0.39225)) * t349;
     let t358 = (-T::lit(0.7845)) * t349;
     let t359 = T::lit(0.1538600625) * t340;
     let t360 = p.m_forearm_link + t340;
-    let t361 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t349 + (-T::lit(0.39225)) * t340);
-    let t362 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t343 - t351)
-            - s_wrist_1_joint * (t352 - s_wrist_1_joint * t346) - (t357 + t357) + t358);
+    let t361 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t340, t349),
+    );
+    let t362 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t346, t352),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t343, -t351),
+        ) - (t357 + t357) + t358);
     let t363 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t353 - s_wrist_1_joint * t354 + T::lit(0.39225) * t350);
-    let t364 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t355 + T::lit(0.39225) * t342);
-    let t365 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t353 + c_wrist_1_joint * t354 + t358 + t359);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t350,
+            T::fmuladd(-s_wrist_1_joint, t354, c_wrist_1_joint * t353),
+        );
+    let t364 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t342, t355);
+    let t365 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t354, s_wrist_1_joint * t353) + t358 + t359);
     let t366 = t356 - p.ixy_forearm_link;
-    let t367 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t367 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t359 + (t348 + t358));
     let t368 = s_elbow_joint * t350;
-    let t369 = c_elbow_joint * t361 - t368;
-    let t370 = s_elbow_joint * t361 + c_elbow_joint * t350;
+    let t369 = T::fmuladd(c_elbow_joint, t361, -t368);
+    let t370 = T::fmuladd(c_elbow_joint, t350, s_elbow_joint * t361);
     let t371 = s_elbow_joint * t363;
     let t372 = c_elbow_joint * t363;
-    let t373 = s_elbow_joint * t362 + t372;
-    let t374 = t371 + c_elbow_joint * t365;
-    let t375 = c_elbow_joint * t364 - s_elbow_joint * t366;
-    let t376 = s_elbow_joint * t364 + c_elbow_joint * t366;
+    let t373 = T::fmuladd(s_elbow_joint, t362, t372);
+    let t374 = T::fmuladd(c_elbow_joint, t365, t371);
+    let t375 = T::fmuladd(-s_elbow_joint, t366, c_elbow_joint * t364);
+    let t376 = T::fmuladd(c_elbow_joint, t366, s_elbow_joint * t364);
     let t377 = (-T::lit(0.425)) * t369;
     let t378 = (-T::lit(0.85)) * t369;
     let t379 = T::lit(0.180625) * t360;
     let t380 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t373 - s_elbow_joint * t374 + T::lit(0.425) * t370);
-    let t381 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t369 + (-T::lit(0.425)) * t360))
-        + c_shoulder_lift_joint * t370;
-    let t382 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t375 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t342)))
-        + c_shoulder_lift_joint * (t376 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t370,
+            T::fmuladd(-s_elbow_joint, t374, c_elbow_joint * t373),
+        );
+    let t381 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t370,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t360, t369),
+            ),
+    );
+    let t382 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t376 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t342),
+                    t375,
+                )),
+    );
     let t383 = T::lit(0.089159) * t381;
     let t384 = t367 + t377;
-    let t385 = s_shoulder_lift_joint * t375 + c_shoulder_lift_joint * t376;
+    let t385 = T::fmuladd(c_shoulder_lift_joint, t376, s_shoulder_lift_joint * t375);
     let t386 = t348 + t357;
-    let t387 = t386 + (-T::lit(0.425)) * (c_elbow_joint * t349 - t368);
-    let t388 = s_shoulder_lift_joint * (c_elbow_joint * t355 - s_elbow_joint * t356)
-        + c_shoulder_lift_joint * (s_elbow_joint * t355 + c_elbow_joint * t356);
-    let t389 = (-T::lit(0.10915)) * t328 - t326;
+    let t387 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t349, -t368), t386);
+    let t388 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t356, s_elbow_joint * t355),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t356, c_elbow_joint * t355),
+    );
+    let t389 = T::fmuladd(-T::lit(0.10915), t328, -t326);
     let t390 = s_wrist_1_joint * t328;
-    let t391 = c_wrist_1_joint * t335 - s_wrist_1_joint * t389;
-    let t392 = s_wrist_1_joint * t335 + c_wrist_1_joint * t389 + T::lit(0.39225) * t327;
-    let t393 = t336 + T::lit(0.39225) * t390;
-    let t394 = t393
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t328) + c_elbow_joint * t390);
-    let t395 = s_shoulder_lift_joint * (c_elbow_joint * t391 - s_elbow_joint * t392)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t391 + c_elbow_joint * t392 + T::lit(0.425) * t327);
+    let t391 = T::fmuladd(-s_wrist_1_joint, t389, c_wrist_1_joint * t335);
+    let t392 = T::fmuladd(
+        T::lit(0.39225),
+        t327,
+        T::fmuladd(c_wrist_1_joint, t389, s_wrist_1_joint * t335),
+    );
+    let t393 = T::fmuladd(T::lit(0.39225), t390, t336);
+    let t394 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t390, s_elbow_joint * (c_wrist_1_joint * t328)),
+        t393,
+    );
+    let t395 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t327,
+            T::fmuladd(c_elbow_joint, t392, s_elbow_joint * t391),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t392, c_elbow_joint * t391),
+    );
     let t396 = t305 - t304;
     let t397 = t303 + t315;
     let t398 = c_wrist_2_joint * t307;
     let t399 = s_wrist_2_joint * t307;
-    let t400 = s_wrist_2_joint * t312 + c_wrist_2_joint * t397;
-    let t401 = c_wrist_2_joint * t312 - s_wrist_2_joint * t397 + T::lit(0.10915) * t396;
-    let t402 = t313 + (-T::lit(0.10915)) * t398;
-    let t403 = s_wrist_1_joint * t398 + c_wrist_1_joint * t396;
-    let t404 = c_wrist_1_joint * t401 - s_wrist_1_joint * t402;
-    let t405 = s_wrist_1_joint * t401 + c_wrist_1_joint * t402
-        + (-T::lit(0.39225)) * t399;
-    let t406 = t400 + T::lit(0.39225) * t403;
-    let t407 = t406
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t396 - c_wrist_1_joint * t398)
-                - c_elbow_joint * t403);
-    let t408 = s_shoulder_lift_joint * (c_elbow_joint * t404 - s_elbow_joint * t405)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t404 + c_elbow_joint * t405 + (-T::lit(0.425)) * t399);
+    let t400 = T::fmuladd(c_wrist_2_joint, t397, s_wrist_2_joint * t312);
+    let t401 = T::fmuladd(
+        T::lit(0.10915),
+        t396,
+        T::fmuladd(-s_wrist_2_joint, t397, c_wrist_2_joint * t312),
+    );
+    let t402 = T::fmuladd(-T::lit(0.10915), t398, t313);
+    let t403 = T::fmuladd(c_wrist_1_joint, t396, s_wrist_1_joint * t398);
+    let t404 = T::fmuladd(-s_wrist_1_joint, t402, c_wrist_1_joint * t401);
+    let t405 = T::fmuladd(
+        -T::lit(0.39225),
+        t399,
+        T::fmuladd(c_wrist_1_joint, t402, s_wrist_1_joint * t401),
+    );
+    let t406 = T::fmuladd(T::lit(0.39225), t403, t400);
+    let t407 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t403,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t398, s_wrist_1_joint * t396),
+        ),
+        t406,
+    );
+    let t408 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t399,
+            T::fmuladd(c_elbow_joint, t405, s_elbow_joint * t404),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t405, c_elbow_joint * t404),
+    );
     let t409 = t23 + t23;
-    let t410 = t21 - t9 * t9;
+    let t410 = T::fmuladd(-t9, t9, t21);
     let t411 = p.m_upper_arm_link
-        * ((-T::lit(0.11336)) * t12 + (-T::lit(0.2125)) * t410
-            + ((-T::lit(0.11336)) * t14 - t15));
-    let t412 = p.izz_upper_arm_link * t10 - t27;
-    let t413 = t24 - p.iyy_upper_arm_link * t9;
-    let t414 = p.ixz_upper_arm_link * t10 - p.ixy_upper_arm_link * t9;
-    let t415 = t16 + (-T::lit(0.425)) * t409;
-    let t416 = (-T::lit(0.425)) * t410 - t15;
-    let t417 = (-T::lit(0.425)) * t13 + (-T::lit(0.425)) * t11;
-    let t418 = c_elbow_joint * t415 + s_elbow_joint * t416;
-    let t419 = c_elbow_joint * t416 - s_elbow_joint * t415;
+        * (T::fmuladd(-T::lit(0.2125), t410, (-T::lit(0.11336)) * t12)
+            + T::fmuladd(-T::lit(0.11336), t14, -t15));
+    let t412 = T::fmuladd(p.izz_upper_arm_link, t10, -t27);
+    let t413 = T::fmuladd(-p.iyy_upper_arm_link, t9, t24);
+    let t414 = T::fmuladd(-p.ixy_upper_arm_link, t9, p.ixz_upper_arm_link * t10);
+    let t415 = T::fmuladd(-T::lit(0.425), t409, t16);
+    let t416 = T::fmuladd(-T::lit(0.425), t410, -t15);
+    let t417 = T::fmuladd(-T::lit(0.425), t11, (-T::lit(0.425)) * t13);
+    let t418 = T::fmuladd(s_elbow_joint, t416, c_elbow_joint * t415);
+    let t419 = T::fmuladd(-s_elbow_joint, t415, c_elbow_joint * t416);
     let t420 = (-T::lit(0.0265)) * t39;
     let t421 = (-T::lit(0.24225)) * t38;
     let t422 = (-T::lit(0.0265)) * t36;
     let t423 = t54 + t54;
-    let t424 = t53 + (-T::lit(0.24225)) * t423;
-    let t425 = t51 - t35 * t35;
-    let t426 = (-T::lit(0.0265)) * t75 + (-T::lit(0.24225)) * t425;
-    let t427 = t36 * t50 + (-T::lit(0.0265)) * t54 + T::lit(0.0265) * t423;
+    let t424 = T::fmuladd(-T::lit(0.24225), t423, t53);
+    let t425 = T::fmuladd(-t35, t35, t51);
+    let t426 = T::fmuladd(-T::lit(0.24225), t425, (-T::lit(0.0265)) * t75);
+    let t427 = T::fmuladd(
+        T::lit(0.0265),
+        t423,
+        T::fmuladd(-T::lit(0.0265), t54, t36 * t50),
+    );
     let t428 = p.m_forearm_link * (t424 + (t46 + t418));
     let t429 = p.m_forearm_link * (t426 + (t419 + t420));
     let t430 = p.m_forearm_link * (t427 + (t417 + t421));
-    let t431 = p.izz_forearm_link * t36 - t61;
-    let t432 = t58 - p.iyy_forearm_link * t35;
-    let t433 = p.ixz_forearm_link * t36 - p.ixy_forearm_link * t35;
-    let t434 = p.izz_forearm_link * t39 - t66 - (t68 + t36 * t433 + t37 * t432);
-    let t435 = t65 - p.iyy_forearm_link * t38 + (t37 * t431 - (t67 - t35 * t433));
-    let t436 = t36 * t63 + t35 * t432 - (t36 * t431 - t35 * t60)
-        - (p.ixz_forearm_link * t39 - p.ixy_forearm_link * t38);
+    let t431 = T::fmuladd(p.izz_forearm_link, t36, -t61);
+    let t432 = T::fmuladd(-p.iyy_forearm_link, t35, t58);
+    let t433 = T::fmuladd(-p.ixy_forearm_link, t35, p.ixz_forearm_link * t36);
+    let t434 = T::fmuladd(p.izz_forearm_link, t39, -t66)
+        - T::fmuladd(t37, t432, T::fmuladd(t36, t433, t68));
+    let t435 = T::fmuladd(-p.iyy_forearm_link, t38, t65)
+        + T::fmuladd(t37, t431, -T::fmuladd(-t35, t433, t67));
+    let t436 = T::fmuladd(t35, t432, t36 * t63) - T::fmuladd(-t35, t60, t36 * t431)
+        - T::fmuladd(-p.ixy_forearm_link, t38, p.ixz_forearm_link * t39);
     let t437 = (-T::lit(0.39225)) * t38;
     let t438 = (-T::lit(0.39225)) * t423;
     let t439 = (-T::lit(0.39225)) * t425;
@@ -4115,113 +7216,152 @@ pub fn linearisation_terms<T: crate::Real>(
     let t441 = t418 + t438;
     let t442 = t419 + t439;
     let t443 = t440 + (t417 + t437);
-    let t444 = c_wrist_1_joint * t441 + s_wrist_1_joint * t442;
-    let t445 = c_wrist_1_joint * t442 - s_wrist_1_joint * t441;
+    let t444 = T::fmuladd(s_wrist_1_joint, t442, c_wrist_1_joint * t441);
+    let t445 = T::fmuladd(-s_wrist_1_joint, t441, c_wrist_1_joint * t442);
     let t446 = (-T::lit(0.10735)) * t73;
     let t447 = (-T::lit(0.01634)) * t73;
-    let t448 = (-T::lit(0.01634)) * (t119 - t90) + T::lit(0.10735) * t117;
+    let t448 = T::fmuladd(T::lit(0.10735), t117, (-T::lit(0.01634)) * (t119 - t90));
     let t449 = t88 + t88;
-    let t450 = (-T::lit(0.10735)) * t89 + T::lit(0.01634) * t449;
-    let t451 = (-T::lit(0.10735)) * t449 - ((-T::lit(0.10735)) * t88 - t69 * t84);
+    let t450 = T::fmuladd(T::lit(0.01634), t449, (-T::lit(0.10735)) * t89);
+    let t451 = T::fmuladd(
+        -T::lit(0.10735),
+        t449,
+        -T::fmuladd(-t69, t84, (-T::lit(0.10735)) * t88),
+    );
     let t452 = p.m_wrist_1_link * (t448 + (t81 + t444));
     let t453 = p.m_wrist_1_link * (t450 + (t445 + t446));
     let t454 = p.m_wrist_1_link * (t451 + (t443 + t447));
-    let t455 = t98 + p.ixx_wrist_1_link * t70;
-    let t456 = t95 + p.izz_wrist_1_link * t69;
-    let t457 = p.ixy_wrist_1_link * t70 + p.iyz_wrist_1_link * t69;
-    let t458 = t103 + p.ixx_wrist_1_link * t73 + (t70 * t457 - t105 + t71 * t456);
-    let t459 = t71 * t455 - (t104 + t69 * t457) - (t102 + p.izz_wrist_1_link * t72);
-    let t460 = p.ixy_wrist_1_link * t73 + p.iyz_wrist_1_link * t72
-        + (t70 * t100 - t69 * t456 - (t70 * t455 - t69 * t97));
+    let t455 = T::fmuladd(p.ixx_wrist_1_link, t70, t98);
+    let t456 = T::fmuladd(p.izz_wrist_1_link, t69, t95);
+    let t457 = T::fmuladd(p.iyz_wrist_1_link, t69, p.ixy_wrist_1_link * t70);
+    let t458 = T::fmuladd(p.ixx_wrist_1_link, t73, t103)
+        + T::fmuladd(t71, t456, T::fmuladd(t70, t457, -t105));
+    let t459 = T::fmuladd(t71, t455, -T::fmuladd(t69, t457, t104))
+        - T::fmuladd(p.izz_wrist_1_link, t72, t102);
+    let t460 = T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t73)
+        + (T::fmuladd(-t69, t456, t70 * t100) - T::fmuladd(-t69, t97, t70 * t455));
     let t461 = c_wrist_2_joint * t70;
     let t462 = s_wrist_2_joint * t70;
-    let t463 = c_wrist_2_joint * t73 - dwrist_2_joint * t462;
-    let t464 = s_wrist_2_joint * t73 + dwrist_2_joint * t461;
+    let t463 = T::fmuladd(-dwrist_2_joint, t462, c_wrist_2_joint * t73);
+    let t464 = T::fmuladd(dwrist_2_joint, t461, s_wrist_2_joint * t73);
     let t465 = (-T::lit(0.10915)) * t73;
-    let t466 = (-T::lit(0.10915)) * t449 + T::lit(0.10915) * t449;
+    let t466 = T::fmuladd(T::lit(0.10915), t449, (-T::lit(0.10915)) * t449);
     let t467 = t118 + (t112 + t444);
     let t468 = t116 + (t445 + t465);
     let t469 = t443 + t466;
-    let t470 = c_wrist_2_joint * t467 + s_wrist_2_joint * t469;
-    let t471 = c_wrist_2_joint * t469 - s_wrist_2_joint * t467;
-    let t472 = t82 + (-T::lit(0.09285)) * t464;
+    let t470 = T::fmuladd(s_wrist_2_joint, t469, c_wrist_2_joint * t467);
+    let t471 = T::fmuladd(-s_wrist_2_joint, t467, c_wrist_2_joint * t469);
+    let t472 = T::fmuladd(-T::lit(0.09285), t464, t82);
     let t473 = (-T::lit(0.09285)) * t463;
     let t474 = T::lit(0.01634) * t463;
-    let t475 = t87 + (-T::lit(0.09285)) * t462;
-    let t476 = t108 * t461 + t69 * t106;
-    let t477 = T::lit(0.01634) * (t107 * t461 - t106 * t462) + T::lit(0.09285) * t476;
+    let t475 = T::fmuladd(-T::lit(0.09285), t462, t87);
+    let t476 = T::fmuladd(t69, t106, t108 * t461);
+    let t477 = T::fmuladd(
+        T::lit(0.09285),
+        t476,
+        T::lit(0.01634) * T::fmuladd(-t106, t462, t107 * t461),
+    );
     let t478 = t106 * t461;
     let t479 = t478 + t478;
-    let t480 = t69 * t126 + t108 * t475 + (-T::lit(0.01634)) * t479;
-    let t481 = (-T::lit(0.09285)) * t479 - (t107 * t475 - t126 * t462);
+    let t480 = T::fmuladd(-T::lit(0.01634), t479, T::fmuladd(t108, t475, t69 * t126));
+    let t481 = T::fmuladd(-T::lit(0.09285), t479, -T::fmuladd(-t126, t462, t107 * t475));
     let t482 = p.m_wrist_2_link * (t477 + (t470 + t472));
     let t483 = p.m_wrist_2_link * (t480 + (t471 + t473));
     let t484 = p.m_wrist_2_link * (t481 + (t474 - t468));
     let t485 = p.ixy_wrist_2_link * t69;
-    let t486 = p.ixx_wrist_2_link * t461 - p.ixz_wrist_2_link * t462 - t485;
+    let t486 = T::fmuladd(-p.ixz_wrist_2_link, t462, p.ixx_wrist_2_link * t461) - t485;
     let t487 = p.iyz_wrist_2_link * t69;
-    let t488 = p.ixz_wrist_2_link * t461 - p.izz_wrist_2_link * t462 - t487;
+    let t488 = T::fmuladd(-p.izz_wrist_2_link, t462, p.ixz_wrist_2_link * t461) - t487;
     let t489 = p.iyy_wrist_2_link * t69;
-    let t490 = t489 - (p.ixy_wrist_2_link * t461 - p.iyz_wrist_2_link * t462);
-    let t491 = p.ixx_wrist_2_link * t463 - p.ixz_wrist_2_link * t464
-        - p.ixy_wrist_2_link * t72
-        + (t107 * t490 - t140 * t462 - (t69 * t139 + t108 * t488));
-    let t492 = p.ixz_wrist_2_link * t463 - p.izz_wrist_2_link * t464
-        - p.iyz_wrist_2_link * t72
-        + (t69 * t136 + t108 * t486 - (t140 * t461 + t106 * t490));
-    let t493 = p.iyy_wrist_2_link * t72
-        - (p.ixy_wrist_2_link * t463 - p.iyz_wrist_2_link * t464)
-        + (t139 * t461 + t106 * t488 - (t107 * t486 - t136 * t462));
+    let t490 = t489 - T::fmuladd(-p.iyz_wrist_2_link, t462, p.ixy_wrist_2_link * t461);
+    let t491 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t72,
+        T::fmuladd(-p.ixz_wrist_2_link, t464, p.ixx_wrist_2_link * t463),
+    ) + (T::fmuladd(-t140, t462, t107 * t490) - T::fmuladd(t108, t488, t69 * t139));
+    let t492 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t72,
+        T::fmuladd(-p.izz_wrist_2_link, t464, p.ixz_wrist_2_link * t463),
+    ) + (T::fmuladd(t108, t486, t69 * t136) - T::fmuladd(t106, t490, t140 * t461));
+    let t493 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t72,
+        -T::fmuladd(-p.iyz_wrist_2_link, t464, p.ixy_wrist_2_link * t463),
+    ) + (T::fmuladd(t106, t488, t139 * t461) - T::fmuladd(-t136, t462, t107 * t486));
     let t494 = s_wrist_3_joint * t69;
-    let t495 = c_wrist_3_joint * t461 - t494;
+    let t495 = T::fmuladd(c_wrist_3_joint, t461, -t494);
     let t496 = c_wrist_3_joint * t69;
-    let t497 = s_wrist_3_joint * t461 + t496;
-    let t498 = c_wrist_3_joint * t463 - s_wrist_3_joint * t72 - dwrist_3_joint * t497;
-    let t499 = s_wrist_3_joint * t463 + c_wrist_3_joint * t72 + dwrist_3_joint * t495;
+    let t497 = T::fmuladd(s_wrist_3_joint, t461, t496);
+    let t498 = T::fmuladd(
+        -dwrist_3_joint,
+        t497,
+        T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t463),
+    );
+    let t499 = T::fmuladd(
+        dwrist_3_joint,
+        t495,
+        T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t463),
+    );
     let t500 = (-T::lit(0.09465)) * t464;
     let t501 = (-T::lit(0.09465)) * t463;
     let t502 = T::lit(0.09465) * t476;
-    let t503 = T::lit(0.09465) * (t69 * t107 - t108 * t462);
+    let t503 = T::lit(0.09465) * T::fmuladd(-t108, t462, t69 * t107);
     let t504 = t107 * t462;
-    let t505 = (-T::lit(0.09465)) * t479 + T::lit(0.09465) * (t504 + t504);
+    let t505 = T::fmuladd(T::lit(0.09465), t504 + t504, (-T::lit(0.09465)) * t479);
     let t506 = t502 + (t470 + t500);
     let t507 = t503 + (t471 + t501);
     let t508 = t505 - t468;
-    let t509 = c_wrist_3_joint * t506 - s_wrist_3_joint * t508;
-    let t510 = s_wrist_3_joint * t506 + c_wrist_3_joint * t508;
+    let t509 = T::fmuladd(-s_wrist_3_joint, t508, c_wrist_3_joint * t506);
+    let t510 = T::fmuladd(c_wrist_3_joint, t508, s_wrist_3_joint * t506);
     let t511 = (-T::lit(0.081141)) * t499;
     let t512 = (-T::lit(0.081141)) * t498;
-    let t513 = t147 * t495 - t145 * t462;
+    let t513 = T::fmuladd(-t145, t462, t147 * t495);
     let t514 = T::lit(0.081141) * t513;
-    let t515 = t147 * t497 - t146 * t462;
+    let t515 = T::fmuladd(-t146, t462, t147 * t497);
     let t516 = (-T::lit(0.081141)) * t515;
     let t517 = t145 * t495;
     let t518 = t517 + t517;
     let t519 = t146 * t497;
     let t520 = t519 + t519;
-    let t521 = (-T::lit(0.081141)) * t518 + (-T::lit(0.081141)) * t520;
+    let t521 = T::fmuladd(-T::lit(0.081141), t520, (-T::lit(0.081141)) * t518);
     let t522 = p.m_wrist_3_link * (t514 + (t509 + t511));
     let t523 = p.m_wrist_3_link * (t516 + (t512 - t510));
-    let t524 = p.ixx_wrist_3_link * t495 - p.ixy_wrist_3_link * t497
-        - p.ixz_wrist_3_link * t462;
-    let t525 = p.ixy_wrist_3_link * t495 - p.iyy_wrist_3_link * t497
-        - p.iyz_wrist_3_link * t462;
-    let t526 = p.ixz_wrist_3_link * t495 - p.iyz_wrist_3_link * t497
-        - p.izz_wrist_3_link * t462;
-    let t527 = p.ixx_wrist_3_link * t498 - p.ixy_wrist_3_link * t499
-        - p.ixz_wrist_3_link * t464
-        - (t170 * t497 + t146 * t526 + (t147 * t525 - t169 * t462));
-    let t528 = p.ixy_wrist_3_link * t498 - p.iyy_wrist_3_link * t499
-        - p.iyz_wrist_3_link * t464
-        + (t147 * t524 - t166 * t462 - (t170 * t495 + t145 * t526));
-    let t529 = p.ixz_wrist_3_link * t498 - p.iyz_wrist_3_link * t499
-        - p.izz_wrist_3_link * t464
-        + (t169 * t495 + t145 * t525 + (t166 * t497 + t146 * t524));
+    let t524 = T::fmuladd(
+        -p.ixz_wrist_3_link,
+        t462,
+        T::fmuladd(-p.ixy_wrist_3_link, t497, p.ixx_wrist_3_link * t495),
+    );
+    let t525 = T::fmuladd(
+        -p.iyz_wrist_3_link,
+        t462,
+        T::fmuladd(-p.iyy_wrist_3_link, t497, p.ixy_wrist_3_link * t495),
+    );
+    let t526 = T::fmuladd(
+        -p.izz_wrist_3_link,
+        t462,
+        T::fmuladd(-p.iyz_wrist_3_link, t497, p.ixz_wrist_3_link * t495),
+    );
+    let t527 = T::fmuladd(
+        -p.ixz_wrist_3_link,
+        t464,
+        T::fmuladd(-p.ixy_wrist_3_link, t499, p.ixx_wrist_3_link * t498),
+    ) - (T::fmuladd(t146, t526, t170 * t497) + T::fmuladd(-t169, t462, t147 * t525));
+    let t528 = T::fmuladd(
+        -p.iyz_wrist_3_link,
+        t464,
+        T::fmuladd(-p.iyy_wrist_3_link, t499, p.ixy_wrist_3_link * t498),
+    ) + (T::fmuladd(-t166, t462, t147 * t524) - T::fmuladd(t145, t526, t170 * t495));
+    let t529 = T::fmuladd(
+        -p.izz_wrist_3_link,
+        t464,
+        T::fmuladd(-p.iyz_wrist_3_link, t499, p.ixz_wrist_3_link * t498),
+    ) + (T::fmuladd(t145, t525, t169 * t495) + T::fmuladd(t146, t524, t166 * t497));
     let t530 = (-T::lit(0.0823)) * t499;
     let t531 = (-T::lit(0.0823)) * t498;
     let t532 = T::lit(0.0823) * t513;
     let t533 = (-T::lit(0.0823)) * t515;
-    let t534 = (-T::lit(0.0823)) * t518 + (-T::lit(0.0823)) * t520;
+    let t534 = T::fmuladd(-T::lit(0.0823), t520, (-T::lit(0.0823)) * t518);
     let t535 = t532 + (t509 + t530);
     let t536 = t533 + (t531 - t510);
     let t537 = t507 + t534;
@@ -4229,115 +7369,237 @@ pub fn linearisation_terms<T: crate::Real>(
     let t539 = (-T::lit(0.017)) * t498;
     let t540 = T::lit(0.017) * t513;
     let t541 = (-T::lit(0.017)) * t515;
-    let t542 = (-T::lit(0.017)) * t518 + (-T::lit(0.017)) * t520;
+    let t542 = T::fmuladd(-T::lit(0.017), t520, (-T::lit(0.017)) * t518);
     let t543 = p.m_ft_sensor * (t540 + (t535 + t538));
     let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
-    let t545 = p.ixx_ft_sensor * t495 - p.ixy_ft_sensor * t497 - p.ixz_ft_sensor * t462;
-    let t546 = p.ixy_ft_sensor * t495 - p.iyy_ft_sensor * t497 - p.iyz_ft_sensor * t462;
-    let t547 = p.ixz_ft_sensor * t495 - p.iyz_ft_sensor * t497 - p.izz_ft_sensor * t462;
-    let t548 = p.ixx_ft_sensor * t498 - p.ixy_ft_sensor * t499 - p.ixz_ft_sensor * t464
-        - (t186 * t497 + t146 * t547 + (t147 * t546 - t185 * t462));
-    let t549 = p.ixy_ft_sensor * t498 - p.iyy_ft_sensor * t499 - p.iyz_ft_sensor * t464
-        + (t147 * t545 - t182 * t462 - (t186 * t495 + t145 * t547));
-    let t550 = p.ixz_ft_sensor * t498 - p.iyz_ft_sensor * t499 - p.izz_ft_sensor * t464
-        + (t185 * t495 + t145 * t546 + (t182 * t497 + t146 * t545));
-    let t551 = c_5 * t495 - s_5 * t497;
-    let t552 = s_5 * t495 + c_5 * t497;
-    let t553 = c_5 * t498 - s_5 * t499;
-    let t554 = s_5 * t498 + c_5 * t499;
+    let t545 = T::fmuladd(
+        -p.ixz_ft_sensor,
+        t462,
+        T::fmuladd(-p.ixy_ft_sensor, t497, p.ixx_ft_sensor * t495),
+    );
+    let t546 = T::fmuladd(
+        -p.iyz_ft_sensor,
+        t462,
+        T::fmuladd(-p.iyy_ft_sensor, t497, p.ixy_ft_sensor * t495),
+    );
+    let t547 = T::fmuladd(
+        -p.izz_ft_sensor,
+        t462,
+        T::fmuladd(-p.iyz_ft_sensor, t497, p.ixz_ft_sensor * t495),
+    );
+    let t548 = T::fmuladd(
+        -p.ixz_ft_sensor,
+        t464,
+        T::fmuladd(-p.ixy_ft_sensor, t499, p.ixx_ft_sensor * t498),
+    ) - (T::fmuladd(t146, t547, t186 * t497) + T::fmuladd(-t185, t462, t147 * t546));
+    let t549 = T::fmuladd(
+        -p.iyz_ft_sensor,
+        t464,
+        T::fmuladd(-p.iyy_ft_sensor, t499, p.ixy_ft_sensor * t498),
+    ) + (T::fmuladd(-t182, t462, t147 * t545) - T::fmuladd(t145, t547, t186 * t495));
+    let t550 = T::fmuladd(
+        -p.izz_ft_sensor,
+        t464,
+        T::fmuladd(-p.iyz_ft_sensor, t499, p.ixz_ft_sensor * t498),
+    ) + (T::fmuladd(t145, t546, t185 * t495) + T::fmuladd(t146, t545, t182 * t497));
+    let t551 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t497,
+        T::lit(0.7071067811865476) * t495,
+    );
+    let t552 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t497,
+        T::lit(0.7071067811865476) * t495,
+    );
+    let t553 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t499,
+        T::lit(0.7071067811865476) * t498,
+    );
+    let t554 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t499,
+        T::lit(0.7071067811865476) * t498,
+    );
     let t555 = (-T::lit(0.0375)) * t499;
     let t556 = (-T::lit(0.0375)) * t498;
     let t557 = T::lit(0.0375) * t513;
     let t558 = (-T::lit(0.0375)) * t515;
-    let t559 = (-T::lit(0.0375)) * t518 + (-T::lit(0.0375)) * t520;
+    let t559 = T::fmuladd(-T::lit(0.0375), t520, (-T::lit(0.0375)) * t518);
     let t560 = t557 + (t535 + t555);
     let t561 = t558 + (t536 + t556);
-    let t562 = (-T::lit(0.06)) * t554 + (-T::lit(0.003)) * t464;
-    let t563 = (-T::lit(0.004)) * t464 + (-T::lit(0.06)) * t553;
-    let t564 = (-T::lit(0.003)) * t553 + T::lit(0.004) * t554;
-    let t565 = (-T::lit(0.06)) * t552 + (-T::lit(0.003)) * t462;
-    let t566 = (-T::lit(0.004)) * t462 + (-T::lit(0.06)) * t551;
-    let t567 = (-T::lit(0.003)) * t551 + T::lit(0.004) * t552;
-    let t568 = t205 * t552 + t192 * t567 + (t147 * t566 - t204 * t462);
-    let t569 = t147 * t565 - t201 * t462 - (t205 * t551 + t191 * t567);
-    let t570 = t204 * t551 + t191 * t566 + (t201 * t552 + t192 * t565);
-    let t571 = p.m_tool * (c_5 * t560 + s_5 * t561 + t562 - t568);
-    let t572 = p.m_tool * (t569 + (c_5 * t561 - s_5 * t560 + t563));
+    let t562 = T::fmuladd(-T::lit(0.003), t464, (-T::lit(0.06)) * t554);
+    let t563 = T::fmuladd(-T::lit(0.06), t553, (-T::lit(0.004)) * t464);
+    let t564 = T::fmuladd(T::lit(0.004), t554, (-T::lit(0.003)) * t553);
+    let t565 = T::fmuladd(-T::lit(0.003), t462, (-T::lit(0.06)) * t552);
+    let t566 = T::fmuladd(-T::lit(0.06), t551, (-T::lit(0.004)) * t462);
+    let t567 = T::fmuladd(T::lit(0.004), t552, (-T::lit(0.003)) * t551);
+    let t568 = T::fmuladd(t192, t567, t205 * t552)
+        + T::fmuladd(-t204, t462, t147 * t566);
+    let t569 = T::fmuladd(-t201, t462, t147 * t565)
+        - T::fmuladd(t191, t567, t205 * t551);
+    let t570 = T::fmuladd(t191, t566, t204 * t551) + T::fmuladd(t192, t565, t201 * t552);
+    let t571 = p.m_tool
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t561,
+            T::lit(0.7071067811865476) * t560,
+        ) + t562 - t568);
+    let t572 = p.m_tool
+        * (t569
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t560,
+                T::lit(0.7071067811865476) * t561,
+            ) + t563));
     let t573 = p.m_tool * (t570 + (t537 + t559 + t564));
-    let t574 = p.ixx_tool * t551 - p.ixy_tool * t552 - p.ixz_tool * t462;
-    let t575 = p.ixy_tool * t551 - p.iyy_tool * t552 - p.iyz_tool * t462;
-    let t576 = p.ixz_tool * t551 - p.iyz_tool * t552 - p.izz_tool * t462;
-    let t577 = p.ixx_tool * t553 - p.ixy_tool * t554 - p.ixz_tool * t464
-        - (t217 * t552 + t192 * t576 + (t147 * t575 - t216 * t462));
-    let t578 = p.ixy_tool * t553 - p.iyy_tool * t554 - p.iyz_tool * t464
-        + (t147 * t574 - t213 * t462 - (t217 * t551 + t191 * t576));
-    let t579 = p.ixz_tool * t553 - p.iyz_tool * t554 - p.izz_tool * t464
-        + (t216 * t551 + t191 * t575 + (t213 * t552 + t192 * t574));
-    let t580 = (-T::lit(0.003)) * t573 + (-T::lit(0.06)) * t572 + t577;
-    let t581 = T::lit(0.06) * t571 + (-T::lit(0.004)) * t573 + t578;
-    let t582 = c_5 * t571 - s_5 * t572;
-    let t583 = s_5 * t571 + c_5 * t572;
+    let t574 = T::fmuladd(
+        -p.ixz_tool,
+        t462,
+        T::fmuladd(-p.ixy_tool, t552, p.ixx_tool * t551),
+    );
+    let t575 = T::fmuladd(
+        -p.iyz_tool,
+        t462,
+        T::fmuladd(-p.iyy_tool, t552, p.ixy_tool * t551),
+    );
+    let t576 = T::fmuladd(
+        -p.izz_tool,
+        t462,
+        T::fmuladd(-p.iyz_tool, t552, p.ixz_tool * t551),
+    );
+    let t577 = T::fmuladd(
+        -p.ixz_tool,
+        t464,
+        T::fmuladd(-p.ixy_tool, t554, p.ixx_tool * t553),
+    ) - (T::fmuladd(t192, t576, t217 * t552) + T::fmuladd(-t216, t462, t147 * t575));
+    let t578 = T::fmuladd(
+        -p.iyz_tool,
+        t464,
+        T::fmuladd(-p.iyy_tool, t554, p.ixy_tool * t553),
+    ) + (T::fmuladd(-t213, t462, t147 * t574) - T::fmuladd(t191, t576, t217 * t551));
+    let t579 = T::fmuladd(
+        -p.izz_tool,
+        t464,
+        T::fmuladd(-p.iyz_tool, t554, p.ixz_tool * t553),
+    ) + (T::fmuladd(t191, t575, t216 * t551) + T::fmuladd(t192, t574, t213 * t552));
+    let t580 = T::fmuladd(-T::lit(0.06), t572, (-T::lit(0.003)) * t573) + t577;
+    let t581 = T::fmuladd(-T::lit(0.004), t573, T::lit(0.06) * t571) + t578;
+    let t582 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t572,
+        T::lit(0.7071067811865476) * t571,
+    );
+    let t583 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t572,
+        T::lit(0.7071067811865476) * t571,
+    );
     let t584 = t543 + t582;
     let t585 = t544 + t583;
     let t586 = t522 + t584;
     let t587 = t523 + t585;
-    let t588 = p.m_wrist_3_link * (t507 + t521) + (p.m_ft_sensor * (t537 + t542) + t573);
-    let t589 = (-T::lit(0.081141)) * t523 + t527
-        + ((-T::lit(0.017)) * t544 + t548
-            + (c_5 * t580 - s_5 * t581 + (-T::lit(0.0375)) * t583)
-            + (-T::lit(0.0823)) * t585);
-    let t590 = T::lit(0.081141) * t522 + t528
-        + (T::lit(0.017) * t543 + t549
-            + (s_5 * t580 + c_5 * t581 + T::lit(0.0375) * t582) + T::lit(0.0823) * t584);
-    let t591 = t529 + (t550 + (T::lit(0.004) * t572 + T::lit(0.003) * t571 + t579));
-    let t592 = c_wrist_3_joint * t586 - s_wrist_3_joint * t587;
+    let t588 = T::fmuladd(
+        p.m_wrist_3_link,
+        t507 + t521,
+        T::fmuladd(p.m_ft_sensor, t537 + t542, t573),
+    );
+    let t589 = T::fmuladd(-T::lit(0.081141), t523, t527)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t585,
+            T::fmuladd(-T::lit(0.017), t544, t548)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t583,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t581,
+                        T::lit(0.7071067811865476) * t580,
+                    ),
+                ),
+        );
+    let t590 = T::fmuladd(T::lit(0.081141), t522, t528)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t584,
+            T::fmuladd(T::lit(0.017), t543, t549)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t582,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t581,
+                        T::lit(0.7071067811865476) * t580,
+                    ),
+                ),
+        );
+    let t591 = t529
+        + (t550 + (T::fmuladd(T::lit(0.003), t571, T::lit(0.004) * t572) + t579));
+    let t592 = T::fmuladd(-s_wrist_3_joint, t587, c_wrist_3_joint * t586);
     let t593 = t482 + t592;
     let t594 = t483 + t588;
-    let t595 = t484 - (s_wrist_3_joint * t586 + c_wrist_3_joint * t587);
-    let t596 = T::lit(0.01634) * t484 + (-T::lit(0.09285)) * t483 + t491
-        + (c_wrist_3_joint * t589 - s_wrist_3_joint * t590 + (-T::lit(0.09465)) * t588);
-    let t597 = T::lit(0.09285) * t482 + t492 + (t591 + T::lit(0.09465) * t592);
-    let t598 = (-T::lit(0.01634)) * t482 + t493
-        - (s_wrist_3_joint * t589 + c_wrist_3_joint * t590);
-    let t599 = c_wrist_2_joint * t593 - s_wrist_2_joint * t594;
+    let t595 = t484 - T::fmuladd(c_wrist_3_joint, t587, s_wrist_3_joint * t586);
+    let t596 = T::fmuladd(-T::lit(0.09285), t483, T::lit(0.01634) * t484) + t491
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t588,
+            T::fmuladd(-s_wrist_3_joint, t590, c_wrist_3_joint * t589),
+        );
+    let t597 = T::fmuladd(T::lit(0.09285), t482, t492)
+        + T::fmuladd(T::lit(0.09465), t592, t591);
+    let t598 = T::fmuladd(-T::lit(0.01634), t482, t493)
+        - T::fmuladd(c_wrist_3_joint, t590, s_wrist_3_joint * t589);
+    let t599 = T::fmuladd(-s_wrist_2_joint, t594, c_wrist_2_joint * t593);
     let t600 = t452 + t599;
     let t601 = t453 - t595;
-    let t602 = t454 + (s_wrist_2_joint * t593 + c_wrist_2_joint * t594);
-    let t603 = (-T::lit(0.01634)) * t454 + (-T::lit(0.10735)) * t453 + t458
-        + (c_wrist_2_joint * t596 - s_wrist_2_joint * t597 + T::lit(0.10915) * t595);
-    let t604 = T::lit(0.10735) * t452 + t459 + (T::lit(0.10915) * t599 - t598);
-    let t605 = T::lit(0.01634) * t452 + t460
-        + (s_wrist_2_joint * t596 + c_wrist_2_joint * t597);
-    let t606 = s_wrist_1_joint * t600 + c_wrist_1_joint * t601;
-    let t607 = (-T::lit(0.0265)) * t429 + t434
-        + (c_wrist_1_joint * t603 - s_wrist_1_joint * t604);
-    let t608 = T::lit(0.0265) * t428 + T::lit(0.24225) * t430 + t435
-        + (s_wrist_1_joint * t603 + c_wrist_1_joint * t604 + T::lit(0.39225) * t602);
-    let t609 = (-T::lit(0.24225)) * t429 + t436 + (t605 + (-T::lit(0.39225)) * t606);
+    let t602 = t454 + T::fmuladd(c_wrist_2_joint, t594, s_wrist_2_joint * t593);
+    let t603 = T::fmuladd(-T::lit(0.10735), t453, (-T::lit(0.01634)) * t454) + t458
+        + T::fmuladd(
+            T::lit(0.10915),
+            t595,
+            T::fmuladd(-s_wrist_2_joint, t597, c_wrist_2_joint * t596),
+        );
+    let t604 = T::fmuladd(T::lit(0.10735), t452, t459)
+        + T::fmuladd(T::lit(0.10915), t599, -t598);
+    let t605 = T::fmuladd(T::lit(0.01634), t452, t460)
+        + T::fmuladd(c_wrist_2_joint, t597, s_wrist_2_joint * t596);
+    let t606 = T::fmuladd(c_wrist_1_joint, t601, s_wrist_1_joint * t600);
+    let t607 = T::fmuladd(-T::lit(0.0265), t429, t434)
+        + T::fmuladd(-s_wrist_1_joint, t604, c_wrist_1_joint * t603);
+    let t608 = T::fmuladd(T::lit(0.24225), t430, T::lit(0.0265) * t428) + t435
+        + T::fmuladd(
+            T::lit(0.39225),
+            t602,
+            T::fmuladd(c_wrist_1_joint, t604, s_wrist_1_joint * t603),
+        );
+    let t609 = T::fmuladd(-T::lit(0.24225), t429, t436)
+        + T::fmuladd(-T::lit(0.39225), t606, t605);
     let t610 = p.m_forearm_link * (t424 + (t45 + t46));
     let t611 = p.m_forearm_link * (t426 + (t420 - t44));
     let t612 = p.m_forearm_link * (t421 + t427);
     let t613 = t45 + t438;
     let t614 = t439 - t44;
     let t615 = t437 + t440;
-    let t616 = c_wrist_1_joint * t613 + s_wrist_1_joint * t614;
-    let t617 = c_wrist_1_joint * t614 - s_wrist_1_joint * t613;
+    let t616 = T::fmuladd(s_wrist_1_joint, t614, c_wrist_1_joint * t613);
+    let t617 = T::fmuladd(-s_wrist_1_joint, t613, c_wrist_1_joint * t614);
     let t618 = p.m_wrist_1_link * (t448 + (t81 + t616));
     let t619 = p.m_wrist_1_link * (t450 + (t446 + t617));
     let t620 = p.m_wrist_1_link * (t451 + (t447 + t615));
     let t621 = t118 + (t112 + t616);
     let t622 = t116 + (t465 + t617);
     let t623 = t466 + t615;
-    let t624 = c_wrist_2_joint * t621 + s_wrist_2_joint * t623;
-    let t625 = c_wrist_2_joint * t623 - s_wrist_2_joint * t621;
+    let t624 = T::fmuladd(s_wrist_2_joint, t623, c_wrist_2_joint * t621);
+    let t625 = T::fmuladd(-s_wrist_2_joint, t621, c_wrist_2_joint * t623);
     let t626 = p.m_wrist_2_link * (t477 + (t472 + t624));
     let t627 = p.m_wrist_2_link * (t480 + (t473 + t625));
     let t628 = p.m_wrist_2_link * (t481 + (t474 - t622));
     let t629 = t502 + (t500 + t624);
     let t630 = t503 + (t501 + t625);
     let t631 = t505 - t622;
-    let t632 = c_wrist_3_joint * t629 - s_wrist_3_joint * t631;
-    let t633 = s_wrist_3_joint * t629 + c_wrist_3_joint * t631;
+    let t632 = T::fmuladd(-s_wrist_3_joint, t631, c_wrist_3_joint * t629);
+    let t633 = T::fmuladd(c_wrist_3_joint, t631, s_wrist_3_joint * t629);
     let t634 = p.m_wrist_3_link * (t514 + (t511 + t632));
     let t635 = p.m_wrist_3_link * (t516 + (t512 - t633));
     let t636 = t532 + (t530 + t632);
@@ -4347,64 +7609,128 @@ pub fn linearisation_terms<T: crate::Real>(
     let t640 = p.m_ft_sensor * (t541 + (t539 + t637));
     let t641 = t557 + (t555 + t636);
     let t642 = t558 + (t556 + t637);
-    let t643 = p.m_tool * (t562 + (c_5 * t641 + s_5 * t642) - t568);
-    let t644 = p.m_tool * (t569 + (t563 + (c_5 * t642 - s_5 * t641)));
+    let t643 = p.m_tool
+        * (t562
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t642,
+                T::lit(0.7071067811865476) * t641,
+            ) - t568);
+    let t644 = p.m_tool
+        * (t569
+            + (t563
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t641,
+                    T::lit(0.7071067811865476) * t642,
+                )));
     let t645 = p.m_tool * (t570 + (t564 + (t559 + t638)));
-    let t646 = t577 + ((-T::lit(0.003)) * t645 + (-T::lit(0.06)) * t644);
-    let t647 = t578 + (T::lit(0.06) * t643 + (-T::lit(0.004)) * t645);
-    let t648 = c_5 * t643 - s_5 * t644;
-    let t649 = s_5 * t643 + c_5 * t644;
+    let t646 = t577 + T::fmuladd(-T::lit(0.06), t644, (-T::lit(0.003)) * t645);
+    let t647 = t578 + T::fmuladd(-T::lit(0.004), t645, T::lit(0.06) * t643);
+    let t648 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t644,
+        T::lit(0.7071067811865476) * t643,
+    );
+    let t649 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t644,
+        T::lit(0.7071067811865476) * t643,
+    );
     let t650 = t639 + t648;
     let t651 = t640 + t649;
     let t652 = t634 + t650;
     let t653 = t635 + t651;
-    let t654 = p.m_wrist_3_link * (t521 + t630) + (p.m_ft_sensor * (t542 + t638) + t645);
-    let t655 = t527 + (-T::lit(0.081141)) * t635
-        + (t548 + (-T::lit(0.017)) * t640
-            + (c_5 * t646 - s_5 * t647 + (-T::lit(0.0375)) * t649)
-            + (-T::lit(0.0823)) * t651);
-    let t656 = t528 + T::lit(0.081141) * t634
-        + (t549 + T::lit(0.017) * t639
-            + (s_5 * t646 + c_5 * t647 + T::lit(0.0375) * t648) + T::lit(0.0823) * t650);
-    let t657 = t529 + (t550 + (t579 + (T::lit(0.004) * t644 + T::lit(0.003) * t643)));
-    let t658 = c_wrist_3_joint * t652 - s_wrist_3_joint * t653;
+    let t654 = T::fmuladd(
+        p.m_wrist_3_link,
+        t521 + t630,
+        T::fmuladd(p.m_ft_sensor, t542 + t638, t645),
+    );
+    let t655 = T::fmuladd(-T::lit(0.081141), t635, t527)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t651,
+            T::fmuladd(-T::lit(0.017), t640, t548)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t649,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t647,
+                        T::lit(0.7071067811865476) * t646,
+                    ),
+                ),
+        );
+    let t656 = T::fmuladd(T::lit(0.081141), t634, t528)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t650,
+            T::fmuladd(T::lit(0.017), t639, t549)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t648,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t647,
+                        T::lit(0.7071067811865476) * t646,
+                    ),
+                ),
+        );
+    let t657 = t529
+        + (t550 + (t579 + T::fmuladd(T::lit(0.003), t643, T::lit(0.004) * t644)));
+    let t658 = T::fmuladd(-s_wrist_3_joint, t653, c_wrist_3_joint * t652);
     let t659 = t626 + t658;
     let t660 = t627 + t654;
-    let t661 = t628 - (s_wrist_3_joint * t652 + c_wrist_3_joint * t653);
-    let t662 = t491 + (T::lit(0.01634) * t628 + (-T::lit(0.09285)) * t627)
-        + (c_wrist_3_joint * t655 - s_wrist_3_joint * t656 + (-T::lit(0.09465)) * t654);
-    let t663 = t492 + T::lit(0.09285) * t626 + (t657 + T::lit(0.09465) * t658);
-    let t664 = t493 + (-T::lit(0.01634)) * t626
-        - (s_wrist_3_joint * t655 + c_wrist_3_joint * t656);
-    let t665 = c_wrist_2_joint * t659 - s_wrist_2_joint * t660;
+    let t661 = t628 - T::fmuladd(c_wrist_3_joint, t653, s_wrist_3_joint * t652);
+    let t662 = t491 + T::fmuladd(-T::lit(0.09285), t627, T::lit(0.01634) * t628)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t654,
+            T::fmuladd(-s_wrist_3_joint, t656, c_wrist_3_joint * t655),
+        );
+    let t663 = T::fmuladd(T::lit(0.09285), t626, t492)
+        + T::fmuladd(T::lit(0.09465), t658, t657);
+    let t664 = T::fmuladd(-T::lit(0.01634), t626, t493)
+        - T::fmuladd(c_wrist_3_joint, t656, s_wrist_3_joint * t655);
+    let t665 = T::fmuladd(-s_wrist_2_joint, t660, c_wrist_2_joint * t659);
     let t666 = t618 + t665;
     let t667 = t619 - t661;
-    let t668 = t620 + (s_wrist_2_joint * t659 + c_wrist_2_joint * t660);
-    let t669 = t458 + ((-T::lit(0.01634)) * t620 + (-T::lit(0.10735)) * t619)
-        + (c_wrist_2_joint * t662 - s_wrist_2_joint * t663 + T::lit(0.10915) * t661);
-    let t670 = t459 + T::lit(0.10735) * t618 + (T::lit(0.10915) * t665 - t664);
-    let t671 = t460 + T::lit(0.01634) * t618
-        + (s_wrist_2_joint * t662 + c_wrist_2_joint * t663);
-    let t672 = s_wrist_1_joint * t666 + c_wrist_1_joint * t667;
-    let t673 = t434 + (-T::lit(0.0265)) * t611
-        + (c_wrist_1_joint * t669 - s_wrist_1_joint * t670);
-    let t674 = t435 + (T::lit(0.0265) * t610 + T::lit(0.24225) * t612)
-        + (s_wrist_1_joint * t669 + c_wrist_1_joint * t670 + T::lit(0.39225) * t668);
-    let t675 = t436 + (-T::lit(0.24225)) * t611 + (t671 + (-T::lit(0.39225)) * t672);
+    let t668 = t620 + T::fmuladd(c_wrist_2_joint, t660, s_wrist_2_joint * t659);
+    let t669 = t458 + T::fmuladd(-T::lit(0.10735), t619, (-T::lit(0.01634)) * t620)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t661,
+            T::fmuladd(-s_wrist_2_joint, t663, c_wrist_2_joint * t662),
+        );
+    let t670 = T::fmuladd(T::lit(0.10735), t618, t459)
+        + T::fmuladd(T::lit(0.10915), t665, -t664);
+    let t671 = T::fmuladd(T::lit(0.01634), t618, t460)
+        + T::fmuladd(c_wrist_2_joint, t663, s_wrist_2_joint * t662);
+    let t672 = T::fmuladd(c_wrist_1_joint, t667, s_wrist_1_joint * t666);
+    let t673 = T::fmuladd(-T::lit(0.0265), t611, t434)
+        + T::fmuladd(-s_wrist_1_joint, t670, c_wrist_1_joint * t669);
+    let t674 = t435 + T::fmuladd(T::lit(0.24225), t612, T::lit(0.0265) * t610)
+        + T::fmuladd(
+            T::lit(0.39225),
+            t668,
+            T::fmuladd(c_wrist_1_joint, t670, s_wrist_1_joint * t669),
+        );
+    let t675 = T::fmuladd(-T::lit(0.24225), t611, t436)
+        + T::fmuladd(-T::lit(0.39225), t672, t671);
     let t676 = p.m_wrist_1_link * (t91 + t448);
     let t677 = p.m_wrist_1_link * (t450 + (t446 - t79));
     let t678 = p.m_wrist_1_link * (t447 + t451);
     let t679 = t116 + (t465 - t79);
-    let t680 = c_wrist_2_joint * t121 + s_wrist_2_joint * t466;
-    let t681 = c_wrist_2_joint * t466 - s_wrist_2_joint * t121;
+    let t680 = T::fmuladd(s_wrist_2_joint, t466, c_wrist_2_joint * t121);
+    let t681 = T::fmuladd(-s_wrist_2_joint, t121, c_wrist_2_joint * t466);
     let t682 = p.m_wrist_2_link * (t477 + (t472 + t680));
     let t683 = p.m_wrist_2_link * (t480 + (t473 + t681));
     let t684 = p.m_wrist_2_link * (t481 + (t474 - t679));
     let t685 = t502 + (t500 + t680);
     let t686 = t503 + (t501 + t681);
     let t687 = t505 - t679;
-    let t688 = c_wrist_3_joint * t685 - s_wrist_3_joint * t687;
-    let t689 = s_wrist_3_joint * t685 + c_wrist_3_joint * t687;
+    let t688 = T::fmuladd(-s_wrist_3_joint, t687, c_wrist_3_joint * t685);
+    let t689 = T::fmuladd(c_wrist_3_joint, t687, s_wrist_3_joint * t685);
     let t690 = p.m_wrist_3_link * (t514 + (t511 + t688));
     let t691 = p.m_wrist_3_link * (t516 + (t512 - t689));
     let t692 = t532 + (t530 + t688);
@@ -4414,500 +7740,1060 @@ pub fn linearisation_terms<T: crate::Real>(
     let t696 = p.m_ft_sensor * (t541 + (t539 + t693));
     let t697 = t557 + (t555 + t692);
     let t698 = t558 + (t556 + t693);
-    let t699 = p.m_tool * (t562 + (c_5 * t697 + s_5 * t698) - t568);
-    let t700 = p.m_tool * (t569 + (t563 + (c_5 * t698 - s_5 * t697)));
+    let t699 = p.m_tool
+        * (t562
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t698,
+                T::lit(0.7071067811865476) * t697,
+            ) - t568);
+    let t700 = p.m_tool
+        * (t569
+            + (t563
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t697,
+                    T::lit(0.7071067811865476) * t698,
+                )));
     let t701 = p.m_tool * (t570 + (t564 + (t559 + t694)));
-    let t702 = t577 + ((-T::lit(0.003)) * t701 + (-T::lit(0.06)) * t700);
-    let t703 = t578 + (T::lit(0.06) * t699 + (-T::lit(0.004)) * t701);
-    let t704 = c_5 * t699 - s_5 * t700;
-    let t705 = s_5 * t699 + c_5 * t700;
+    let t702 = t577 + T::fmuladd(-T::lit(0.06), t700, (-T::lit(0.003)) * t701);
+    let t703 = t578 + T::fmuladd(-T::lit(0.004), t701, T::lit(0.06) * t699);
+    let t704 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t700,
+        T::lit(0.7071067811865476) * t699,
+    );
+    let t705 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t700,
+        T::lit(0.7071067811865476) * t699,
+    );
     let t706 = t695 + t704;
     let t707 = t696 + t705;
     let t708 = t690 + t706;
     let t709 = t691 + t707;
-    let t710 = p.m_wrist_3_link * (t521 + t686) + (p.m_ft_sensor * (t542 + t694) + t701);
-    let t711 = t527 + (-T::lit(0.081141)) * t691
-        + (t548 + (-T::lit(0.017)) * t696
-            + (c_5 * t702 - s_5 * t703 + (-T::lit(0.0375)) * t705)
-            + (-T::lit(0.0823)) * t707);
-    let t712 = t528 + T::lit(0.081141) * t690
-        + (t549 + T::lit(0.017) * t695
-            + (s_5 * t702 + c_5 * t703 + T::lit(0.0375) * t704) + T::lit(0.0823) * t706);
-    let t713 = t529 + (t550 + (t579 + (T::lit(0.004) * t700 + T::lit(0.003) * t699)));
-    let t714 = c_wrist_3_joint * t708 - s_wrist_3_joint * t709;
+    let t710 = T::fmuladd(
+        p.m_wrist_3_link,
+        t521 + t686,
+        T::fmuladd(p.m_ft_sensor, t542 + t694, t701),
+    );
+    let t711 = T::fmuladd(-T::lit(0.081141), t691, t527)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t707,
+            T::fmuladd(-T::lit(0.017), t696, t548)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t705,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t703,
+                        T::lit(0.7071067811865476) * t702,
+                    ),
+                ),
+        );
+    let t712 = T::fmuladd(T::lit(0.081141), t690, t528)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t706,
+            T::fmuladd(T::lit(0.017), t695, t549)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t704,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t703,
+                        T::lit(0.7071067811865476) * t702,
+                    ),
+                ),
+        );
+    let t713 = t529
+        + (t550 + (t579 + T::fmuladd(T::lit(0.003), t699, T::lit(0.004) * t700)));
+    let t714 = T::fmuladd(-s_wrist_3_joint, t709, c_wrist_3_joint * t708);
     let t715 = t682 + t714;
     let t716 = t683 + t710;
-    let t717 = t684 - (s_wrist_3_joint * t708 + c_wrist_3_joint * t709);
-    let t718 = t491 + (T::lit(0.01634) * t684 + (-T::lit(0.09285)) * t683)
-        + (c_wrist_3_joint * t711 - s_wrist_3_joint * t712 + (-T::lit(0.09465)) * t710);
-    let t719 = t492 + T::lit(0.09285) * t682 + (t713 + T::lit(0.09465) * t714);
-    let t720 = t493 + (-T::lit(0.01634)) * t682
-        - (s_wrist_3_joint * t711 + c_wrist_3_joint * t712);
-    let t721 = c_wrist_2_joint * t715 - s_wrist_2_joint * t716;
+    let t717 = t684 - T::fmuladd(c_wrist_3_joint, t709, s_wrist_3_joint * t708);
+    let t718 = t491 + T::fmuladd(-T::lit(0.09285), t683, T::lit(0.01634) * t684)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t710,
+            T::fmuladd(-s_wrist_3_joint, t712, c_wrist_3_joint * t711),
+        );
+    let t719 = T::fmuladd(T::lit(0.09285), t682, t492)
+        + T::fmuladd(T::lit(0.09465), t714, t713);
+    let t720 = T::fmuladd(-T::lit(0.01634), t682, t493)
+        - T::fmuladd(c_wrist_3_joint, t712, s_wrist_3_joint * t711);
+    let t721 = T::fmuladd(-s_wrist_2_joint, t716, c_wrist_2_joint * t715);
     let t722 = t676 + t721;
     let t723 = t677 - t717;
-    let t724 = t678 + (s_wrist_2_joint * t715 + c_wrist_2_joint * t716);
-    let t725 = t458 + ((-T::lit(0.01634)) * t678 + (-T::lit(0.10735)) * t677)
-        + (c_wrist_2_joint * t718 - s_wrist_2_joint * t719 + T::lit(0.10915) * t717);
-    let t726 = t459 + T::lit(0.10735) * t676 + (T::lit(0.10915) * t721 - t720);
-    let t727 = t460 + T::lit(0.01634) * t676
-        + (s_wrist_2_joint * t718 + c_wrist_2_joint * t719);
-    let t728 = t259 + s_wrist_1_joint * t722 + (c_wrist_1_joint * t723 - t260);
-    let t729 = c_wrist_1_joint * t725 - t265 - (t266 + s_wrist_1_joint * t726);
-    let t730 = t263 + s_wrist_1_joint * t725 + (c_wrist_1_joint * t726 - t264)
-        + T::lit(0.39225) * t724;
-    let t731 = t727 + (-T::lit(0.39225)) * t728;
+    let t724 = t678 + T::fmuladd(c_wrist_2_joint, t716, s_wrist_2_joint * t715);
+    let t725 = t458 + T::fmuladd(-T::lit(0.10735), t677, (-T::lit(0.01634)) * t678)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t717,
+            T::fmuladd(-s_wrist_2_joint, t719, c_wrist_2_joint * t718),
+        );
+    let t726 = T::fmuladd(T::lit(0.10735), t676, t459)
+        + T::fmuladd(T::lit(0.10915), t721, -t720);
+    let t727 = T::fmuladd(T::lit(0.01634), t676, t460)
+        + T::fmuladd(c_wrist_2_joint, t719, s_wrist_2_joint * t718);
+    let t728 = T::fmuladd(s_wrist_1_joint, t722, t259)
+        + T::fmuladd(c_wrist_1_joint, t723, -t260);
+    let t729 = T::fmuladd(c_wrist_1_joint, t725, -t265)
+        - T::fmuladd(s_wrist_1_joint, t726, t266);
+    let t730 = T::fmuladd(
+        T::lit(0.39225),
+        t724,
+        T::fmuladd(s_wrist_1_joint, t725, t263)
+            + T::fmuladd(c_wrist_1_joint, t726, -t264),
+    );
+    let t731 = T::fmuladd(-T::lit(0.39225), t728, t727);
     let t732 = t127 + t127;
     let t733 = p.m_wrist_2_link
-        * (t130 + (T::lit(0.01634) * (t152 - t129) + T::lit(0.09285) * t151));
+        * (t130 + T::fmuladd(T::lit(0.09285), t151, T::lit(0.01634) * (t152 - t129)));
     let t734 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t128 + (-T::lit(0.01634)) * t732
-            + ((-T::lit(0.09285)) * t110 - t123));
+        * (T::fmuladd(-T::lit(0.01634), t732, (-T::lit(0.09285)) * t128)
+            + T::fmuladd(-T::lit(0.09285), t110, -t123));
     let t735 = p.m_wrist_2_link
-        * (T::lit(0.01634) * t110
-            + ((-T::lit(0.09285)) * t732 - ((-T::lit(0.09285)) * t127 - t106 * t126)));
-    let t736 = p.ixx_wrist_2_link * t107 - t137;
-    let t737 = t134 - p.izz_wrist_2_link * t106;
-    let t738 = p.ixy_wrist_2_link * t107 - p.iyz_wrist_2_link * t106;
+        * T::fmuladd(
+            T::lit(0.01634),
+            t110,
+            T::fmuladd(
+                -T::lit(0.09285),
+                t732,
+                -T::fmuladd(-t106, t126, (-T::lit(0.09285)) * t127),
+            ),
+        );
+    let t736 = T::fmuladd(p.ixx_wrist_2_link, t107, -t137);
+    let t737 = T::fmuladd(-p.izz_wrist_2_link, t106, t134);
+    let t738 = T::fmuladd(-p.iyz_wrist_2_link, t106, p.ixy_wrist_2_link * t107);
     let t739 = c_wrist_3_joint * t107;
     let t740 = s_wrist_3_joint * t107;
-    let t741 = c_wrist_3_joint * t110 - dwrist_3_joint * t740;
-    let t742 = s_wrist_3_joint * t110 + dwrist_3_joint * t739;
-    let t743 = (-T::lit(0.09465)) * t732 + T::lit(0.09465) * t732;
-    let t744 = (-T::lit(0.09465)) * t128 + ((-T::lit(0.09465)) * t110 - t123);
-    let t745 = c_wrist_3_joint * t154 - s_wrist_3_joint * t743;
-    let t746 = s_wrist_3_joint * t154 + c_wrist_3_joint * t743;
-    let t747 = t147 * t739 - t106 * t145;
-    let t748 = t147 * t740 - t106 * t146;
+    let t741 = T::fmuladd(-dwrist_3_joint, t740, c_wrist_3_joint * t110);
+    let t742 = T::fmuladd(dwrist_3_joint, t739, s_wrist_3_joint * t110);
+    let t743 = T::fmuladd(T::lit(0.09465), t732, (-T::lit(0.09465)) * t732);
+    let t744 = T::fmuladd(
+        -T::lit(0.09465),
+        t128,
+        T::fmuladd(-T::lit(0.09465), t110, -t123),
+    );
+    let t745 = T::fmuladd(-s_wrist_3_joint, t743, c_wrist_3_joint * t154);
+    let t746 = T::fmuladd(c_wrist_3_joint, t743, s_wrist_3_joint * t154);
+    let t747 = T::fmuladd(-t106, t145, t147 * t739);
+    let t748 = T::fmuladd(-t106, t146, t147 * t740);
     let t749 = t145 * t739;
     let t750 = t749 + t749;
     let t751 = t146 * t740;
     let t752 = t751 + t751;
     let t753 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t747 + (t745 + (-T::lit(0.081141)) * t742));
+        * T::fmuladd(T::lit(0.081141), t747, T::fmuladd(-T::lit(0.081141), t742, t745));
     let t754 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t748 + ((-T::lit(0.081141)) * t741 - t746));
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t748,
+            T::fmuladd(-T::lit(0.081141), t741, -t746),
+        );
     let t755 = p.ixz_wrist_3_link * t106;
-    let t756 = p.ixx_wrist_3_link * t739 - p.ixy_wrist_3_link * t740 - t755;
+    let t756 = T::fmuladd(-p.ixy_wrist_3_link, t740, p.ixx_wrist_3_link * t739) - t755;
     let t757 = p.iyz_wrist_3_link * t106;
-    let t758 = p.ixy_wrist_3_link * t739 - p.iyy_wrist_3_link * t740 - t757;
+    let t758 = T::fmuladd(-p.iyy_wrist_3_link, t740, p.ixy_wrist_3_link * t739) - t757;
     let t759 = p.izz_wrist_3_link * t106;
-    let t760 = p.ixz_wrist_3_link * t739 - p.iyz_wrist_3_link * t740 - t759;
-    let t761 = T::lit(0.0823) * t747 + (t745 + (-T::lit(0.0823)) * t742);
-    let t762 = (-T::lit(0.0823)) * t748 + ((-T::lit(0.0823)) * t741 - t746);
-    let t763 = t744 + ((-T::lit(0.0823)) * t750 + (-T::lit(0.0823)) * t752);
-    let t764 = p.m_ft_sensor * (T::lit(0.017) * t747 + (t761 + (-T::lit(0.017)) * t742));
+    let t760 = T::fmuladd(-p.iyz_wrist_3_link, t740, p.ixz_wrist_3_link * t739) - t759;
+    let t761 = T::fmuladd(T::lit(0.0823), t747, T::fmuladd(-T::lit(0.0823), t742, t745));
+    let t762 = T::fmuladd(
+        -T::lit(0.0823),
+        t748,
+        T::fmuladd(-T::lit(0.0823), t741, -t746),
+    );
+    let t763 = t744 + T::fmuladd(-T::lit(0.0823), t752, (-T::lit(0.0823)) * t750);
+    let t764 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t747, T::fmuladd(-T::lit(0.017), t742, t761));
     let t765 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t748 + (t762 + (-T::lit(0.017)) * t741));
+        * T::fmuladd(-T::lit(0.017), t748, T::fmuladd(-T::lit(0.017), t741, t762));
     let t766 = p.ixz_ft_sensor * t106;
-    let t767 = p.ixx_ft_sensor * t739 - p.ixy_ft_sensor * t740 - t766;
+    let t767 = T::fmuladd(-p.ixy_ft_sensor, t740, p.ixx_ft_sensor * t739) - t766;
     let t768 = p.iyz_ft_sensor * t106;
-    let t769 = p.ixy_ft_sensor * t739 - p.iyy_ft_sensor * t740 - t768;
+    let t769 = T::fmuladd(-p.iyy_ft_sensor, t740, p.ixy_ft_sensor * t739) - t768;
     let t770 = p.izz_ft_sensor * t106;
-    let t771 = p.ixz_ft_sensor * t739 - p.iyz_ft_sensor * t740 - t770;
-    let t772 = c_5 * t739 - s_5 * t740;
-    let t773 = s_5 * t739 + c_5 * t740;
-    let t774 = c_5 * t741 - s_5 * t742;
-    let t775 = s_5 * t741 + c_5 * t742;
-    let t776 = T::lit(0.0375) * t747 + (t761 + (-T::lit(0.0375)) * t742);
-    let t777 = (-T::lit(0.0375)) * t748 + (t762 + (-T::lit(0.0375)) * t741);
+    let t771 = T::fmuladd(-p.iyz_ft_sensor, t740, p.ixz_ft_sensor * t739) - t770;
+    let t772 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t740,
+        T::lit(0.7071067811865476) * t739,
+    );
+    let t773 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t740,
+        T::lit(0.7071067811865476) * t739,
+    );
+    let t774 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t742,
+        T::lit(0.7071067811865476) * t741,
+    );
+    let t775 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t742,
+        T::lit(0.7071067811865476) * t741,
+    );
+    let t776 = T::fmuladd(T::lit(0.0375), t747, T::fmuladd(-T::lit(0.0375), t742, t761));
+    let t777 = T::fmuladd(
+        -T::lit(0.0375),
+        t748,
+        T::fmuladd(-T::lit(0.0375), t741, t762),
+    );
     let t778 = (-T::lit(0.003)) * t106;
-    let t779 = (-T::lit(0.06)) * t773 + t778;
+    let t779 = T::fmuladd(-T::lit(0.06), t773, t778);
     let t780 = (-T::lit(0.004)) * t106;
-    let t781 = t780 + (-T::lit(0.06)) * t772;
-    let t782 = (-T::lit(0.003)) * t772 + T::lit(0.004) * t773;
+    let t781 = T::fmuladd(-T::lit(0.06), t772, t780);
+    let t782 = T::fmuladd(T::lit(0.004), t773, (-T::lit(0.003)) * t772);
     let t783 = p.m_tool
-        * (c_5 * t776 + s_5 * t777 + ((-T::lit(0.06)) * t775 + (-T::lit(0.003)) * t109)
-            - (t205 * t773 + t192 * t782 + (t147 * t781 - t106 * t204)));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t777,
+            T::lit(0.7071067811865476) * t776,
+        ) + T::fmuladd(-T::lit(0.003), t109, (-T::lit(0.06)) * t775)
+            - (T::fmuladd(t192, t782, t205 * t773)
+                + T::fmuladd(-t106, t204, t147 * t781)));
     let t784 = p.m_tool
-        * (t147 * t779 - t106 * t201 - (t205 * t772 + t191 * t782)
-            + (c_5 * t777 - s_5 * t776
-                + ((-T::lit(0.004)) * t109 + (-T::lit(0.06)) * t774)));
+        * (T::fmuladd(-t106, t201, t147 * t779) - T::fmuladd(t191, t782, t205 * t772)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t776,
+                T::lit(0.7071067811865476) * t777,
+            ) + T::fmuladd(-T::lit(0.06), t774, (-T::lit(0.004)) * t109)));
     let t785 = p.m_tool
-        * (t204 * t772 + t191 * t781 + (t201 * t773 + t192 * t779)
-            + (t763 + ((-T::lit(0.0375)) * t750 + (-T::lit(0.0375)) * t752)
-                + ((-T::lit(0.003)) * t774 + T::lit(0.004) * t775)));
+        * (T::fmuladd(t191, t781, t204 * t772) + T::fmuladd(t192, t779, t201 * t773)
+            + (t763 + T::fmuladd(-T::lit(0.0375), t752, (-T::lit(0.0375)) * t750)
+                + T::fmuladd(T::lit(0.004), t775, (-T::lit(0.003)) * t774)));
     let t786 = p.ixz_tool * t106;
-    let t787 = p.ixx_tool * t772 - p.ixy_tool * t773 - t786;
+    let t787 = T::fmuladd(-p.ixy_tool, t773, p.ixx_tool * t772) - t786;
     let t788 = p.iyz_tool * t106;
-    let t789 = p.ixy_tool * t772 - p.iyy_tool * t773 - t788;
+    let t789 = T::fmuladd(-p.iyy_tool, t773, p.ixy_tool * t772) - t788;
     let t790 = p.izz_tool * t106;
-    let t791 = p.ixz_tool * t772 - p.iyz_tool * t773 - t790;
-    let t792 = (-T::lit(0.003)) * t785 + (-T::lit(0.06)) * t784
-        + (p.ixx_tool * t774 - p.ixy_tool * t775 - p.ixz_tool * t109
-            - (t217 * t773 + t192 * t791 + (t147 * t789 - t106 * t216)));
-    let t793 = T::lit(0.06) * t783 + (-T::lit(0.004)) * t785
-        + (p.ixy_tool * t774 - p.iyy_tool * t775 - p.iyz_tool * t109
-            + (t147 * t787 - t106 * t213 - (t217 * t772 + t191 * t791)));
-    let t794 = c_5 * t783 - s_5 * t784;
-    let t795 = s_5 * t783 + c_5 * t784;
+    let t791 = T::fmuladd(-p.iyz_tool, t773, p.ixz_tool * t772) - t790;
+    let t792 = T::fmuladd(-T::lit(0.06), t784, (-T::lit(0.003)) * t785)
+        + (T::fmuladd(
+            -p.ixz_tool,
+            t109,
+            T::fmuladd(-p.ixy_tool, t775, p.ixx_tool * t774),
+        )
+            - (T::fmuladd(t192, t791, t217 * t773)
+                + T::fmuladd(-t106, t216, t147 * t789)));
+    let t793 = T::fmuladd(-T::lit(0.004), t785, T::lit(0.06) * t783)
+        + (T::fmuladd(
+            -p.iyz_tool,
+            t109,
+            T::fmuladd(-p.iyy_tool, t775, p.ixy_tool * t774),
+        )
+            + (T::fmuladd(-t106, t213, t147 * t787)
+                - T::fmuladd(t191, t791, t217 * t772)));
+    let t794 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t784,
+        T::lit(0.7071067811865476) * t783,
+    );
+    let t795 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t784,
+        T::lit(0.7071067811865476) * t783,
+    );
     let t796 = t764 + t794;
     let t797 = t765 + t795;
     let t798 = t753 + t796;
     let t799 = t754 + t797;
-    let t800 = p.m_wrist_3_link
-        * (t744 + ((-T::lit(0.081141)) * t750 + (-T::lit(0.081141)) * t752))
-        + (p.m_ft_sensor * (t763 + ((-T::lit(0.017)) * t750 + (-T::lit(0.017)) * t752))
-            + t785);
-    let t801 = (-T::lit(0.081141)) * t754
-        + (p.ixx_wrist_3_link * t741 - p.ixy_wrist_3_link * t742
-            - p.ixz_wrist_3_link * t109
-            - (t170 * t740 + t146 * t760 + (t147 * t758 - t106 * t169)))
-        + ((-T::lit(0.017)) * t765
-            + (p.ixx_ft_sensor * t741 - p.ixy_ft_sensor * t742 - p.ixz_ft_sensor * t109
-                - (t186 * t740 + t146 * t771 + (t147 * t769 - t106 * t185)))
-            + (c_5 * t792 - s_5 * t793 + (-T::lit(0.0375)) * t795)
-            + (-T::lit(0.0823)) * t797);
-    let t802 = T::lit(0.081141) * t753
-        + (p.ixy_wrist_3_link * t741 - p.iyy_wrist_3_link * t742
-            - p.iyz_wrist_3_link * t109
-            + (t147 * t756 - t106 * t166 - (t170 * t739 + t145 * t760)))
-        + (T::lit(0.017) * t764
-            + (p.ixy_ft_sensor * t741 - p.iyy_ft_sensor * t742 - p.iyz_ft_sensor * t109
-                + (t147 * t767 - t106 * t182 - (t186 * t739 + t145 * t771)))
-            + (s_5 * t792 + c_5 * t793 + T::lit(0.0375) * t794) + T::lit(0.0823) * t796);
-    let t803 = p.ixz_wrist_3_link * t741 - p.iyz_wrist_3_link * t742
-        - p.izz_wrist_3_link * t109
-        + (t169 * t739 + t145 * t758 + (t166 * t740 + t146 * t756))
-        + (p.ixz_ft_sensor * t741 - p.iyz_ft_sensor * t742 - p.izz_ft_sensor * t109
-            + (t185 * t739 + t145 * t769 + (t182 * t740 + t146 * t767))
-            + (T::lit(0.004) * t784 + T::lit(0.003) * t783
-                + (p.ixz_tool * t774 - p.iyz_tool * t775 - p.izz_tool * t109
-                    + (t216 * t772 + t191 * t789 + (t213 * t773 + t192 * t787)))));
-    let t804 = c_wrist_3_joint * t798 - s_wrist_3_joint * t799;
+    let t800 = T::fmuladd(
+        p.m_wrist_3_link,
+        t744 + T::fmuladd(-T::lit(0.081141), t752, (-T::lit(0.081141)) * t750),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t763 + T::fmuladd(-T::lit(0.017), t752, (-T::lit(0.017)) * t750),
+            t785,
+        ),
+    );
+    let t801 = T::fmuladd(
+        -T::lit(0.081141),
+        t754,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t109,
+            T::fmuladd(-p.ixy_wrist_3_link, t742, p.ixx_wrist_3_link * t741),
+        ) - (T::fmuladd(t146, t760, t170 * t740) + T::fmuladd(-t106, t169, t147 * t758)),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t797,
+            T::fmuladd(
+                -T::lit(0.017),
+                t765,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t109,
+                    T::fmuladd(-p.ixy_ft_sensor, t742, p.ixx_ft_sensor * t741),
+                )
+                    - (T::fmuladd(t146, t771, t186 * t740)
+                        + T::fmuladd(-t106, t185, t147 * t769)),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t795,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t793,
+                        T::lit(0.7071067811865476) * t792,
+                    ),
+                ),
+        );
+    let t802 = T::fmuladd(
+        T::lit(0.081141),
+        t753,
+        T::fmuladd(
+            -p.iyz_wrist_3_link,
+            t109,
+            T::fmuladd(-p.iyy_wrist_3_link, t742, p.ixy_wrist_3_link * t741),
+        ) + (T::fmuladd(-t106, t166, t147 * t756) - T::fmuladd(t145, t760, t170 * t739)),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t796,
+            T::fmuladd(
+                T::lit(0.017),
+                t764,
+                T::fmuladd(
+                    -p.iyz_ft_sensor,
+                    t109,
+                    T::fmuladd(-p.iyy_ft_sensor, t742, p.ixy_ft_sensor * t741),
+                )
+                    + (T::fmuladd(-t106, t182, t147 * t767)
+                        - T::fmuladd(t145, t771, t186 * t739)),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t794,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t793,
+                        T::lit(0.7071067811865476) * t792,
+                    ),
+                ),
+        );
+    let t803 = T::fmuladd(
+        -p.izz_wrist_3_link,
+        t109,
+        T::fmuladd(-p.iyz_wrist_3_link, t742, p.ixz_wrist_3_link * t741),
+    ) + (T::fmuladd(t145, t758, t169 * t739) + T::fmuladd(t146, t756, t166 * t740))
+        + (T::fmuladd(
+            -p.izz_ft_sensor,
+            t109,
+            T::fmuladd(-p.iyz_ft_sensor, t742, p.ixz_ft_sensor * t741),
+        ) + (T::fmuladd(t145, t769, t185 * t739) + T::fmuladd(t146, t767, t182 * t740))
+            + (T::fmuladd(T::lit(0.003), t783, T::lit(0.004) * t784)
+                + (T::fmuladd(
+                    -p.izz_tool,
+                    t109,
+                    T::fmuladd(-p.iyz_tool, t775, p.ixz_tool * t774),
+                )
+                    + (T::fmuladd(t191, t789, t216 * t772)
+                        + T::fmuladd(t192, t787, t213 * t773)))));
+    let t804 = T::fmuladd(-s_wrist_3_joint, t799, c_wrist_3_joint * t798);
     let t805 = t733 + t804;
     let t806 = t734 + t800;
-    let t807 = t735 - (s_wrist_3_joint * t798 + c_wrist_3_joint * t799);
-    let t808 = T::lit(0.01634) * t735 + (-T::lit(0.09285)) * t734
-        + (p.ixx_wrist_2_link * t110 - t142 - (t144 + t107 * t738 + t108 * t737))
-        + (c_wrist_3_joint * t801 - s_wrist_3_joint * t802 + (-T::lit(0.09465)) * t800);
-    let t809 = T::lit(0.09285) * t733
-        + (t141 - p.izz_wrist_2_link * t109 + (t108 * t736 - (t143 - t106 * t738)))
-        + (t803 + T::lit(0.09465) * t804);
-    let t810 = (-T::lit(0.01634)) * t733
-        + (t107 * t139 + t106 * t737 - (t107 * t736 - t106 * t136)
-            - (p.ixy_wrist_2_link * t110 - p.iyz_wrist_2_link * t109))
-        - (s_wrist_3_joint * t801 + c_wrist_3_joint * t802);
-    let t811 = c_wrist_2_joint * t805 - t250 - (t251 + s_wrist_2_joint * t806);
-    let t812 = t247 + s_wrist_2_joint * t805 + (c_wrist_2_joint * t806 - t248);
-    let t813 = t252 + s_wrist_2_joint * t808 + (c_wrist_2_joint * t809 - t253);
-    let t814 = c_wrist_2_joint * t808 - s_wrist_2_joint * t245
-        - (c_wrist_2_joint * t246 + s_wrist_2_joint * t809) + T::lit(0.10915) * t807;
-    let t815 = T::lit(0.10915) * t811 - t810;
-    let t816 = s_wrist_1_joint * t811 - c_wrist_1_joint * t807;
-    let t817 = c_wrist_1_joint * t814 - s_wrist_1_joint * t815;
-    let t818 = s_wrist_1_joint * t814 + c_wrist_1_joint * t815 + T::lit(0.39225) * t812;
-    let t819 = t813 + (-T::lit(0.39225)) * t816;
+    let t807 = t735 - T::fmuladd(c_wrist_3_joint, t799, s_wrist_3_joint * t798);
+    let t808 = T::fmuladd(-T::lit(0.09285), t734, T::lit(0.01634) * t735)
+        + (T::fmuladd(p.ixx_wrist_2_link, t110, -t142)
+            - T::fmuladd(t108, t737, T::fmuladd(t107, t738, t144)))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t800,
+            T::fmuladd(-s_wrist_3_joint, t802, c_wrist_3_joint * t801),
+        );
+    let t809 = T::fmuladd(
+        T::lit(0.09285),
+        t733,
+        T::fmuladd(-p.izz_wrist_2_link, t109, t141)
+            + T::fmuladd(t108, t736, -T::fmuladd(-t106, t738, t143)),
+    ) + T::fmuladd(T::lit(0.09465), t804, t803);
+    let t810 = T::fmuladd(
+        -T::lit(0.01634),
+        t733,
+        T::fmuladd(t106, t737, t107 * t139) - T::fmuladd(-t106, t136, t107 * t736)
+            - T::fmuladd(-p.iyz_wrist_2_link, t109, p.ixy_wrist_2_link * t110),
+    ) - T::fmuladd(c_wrist_3_joint, t802, s_wrist_3_joint * t801);
+    let t811 = T::fmuladd(c_wrist_2_joint, t805, -t250)
+        - T::fmuladd(s_wrist_2_joint, t806, t251);
+    let t812 = T::fmuladd(s_wrist_2_joint, t805, t247)
+        + T::fmuladd(c_wrist_2_joint, t806, -t248);
+    let t813 = T::fmuladd(s_wrist_2_joint, t808, t252)
+        + T::fmuladd(c_wrist_2_joint, t809, -t253);
+    let t814 = T::fmuladd(
+        T::lit(0.10915),
+        t807,
+        T::fmuladd(-s_wrist_2_joint, t245, c_wrist_2_joint * t808)
+            - T::fmuladd(s_wrist_2_joint, t809, c_wrist_2_joint * t246),
+    );
+    let t815 = T::fmuladd(T::lit(0.10915), t811, -t810);
+    let t816 = T::fmuladd(-c_wrist_1_joint, t807, s_wrist_1_joint * t811);
+    let t817 = T::fmuladd(-s_wrist_1_joint, t815, c_wrist_1_joint * t814);
+    let t818 = T::fmuladd(
+        T::lit(0.39225),
+        t812,
+        T::fmuladd(c_wrist_1_joint, t815, s_wrist_1_joint * t814),
+    );
+    let t819 = T::fmuladd(-T::lit(0.39225), t816, t813);
     let t820 = t145 * t146;
     let t821 = t820 + t820;
     let t822 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t158 + (T::lit(0.081141) * t149 - t156));
-    let t823 = t167 + p.ixx_wrist_3_link * t146;
-    let t824 = t164 + p.iyy_wrist_3_link * t145;
-    let t825 = p.ixz_wrist_3_link * t146 + p.iyz_wrist_3_link * t145;
-    let t826 = T::lit(0.0823) * t821 + (-T::lit(0.0823)) * t821;
-    let t827 = (-T::lit(0.0823)) * t158 + (T::lit(0.0823) * t149 - t156);
-    let t828 = p.m_ft_sensor * ((-T::lit(0.017)) * t158 + (t827 + T::lit(0.017) * t149));
-    let t829 = t183 + p.ixx_ft_sensor * t146;
-    let t830 = t180 + p.iyy_ft_sensor * t145;
-    let t831 = p.ixz_ft_sensor * t146 + p.iyz_ft_sensor * t145;
-    let t832 = (-T::lit(0.0375)) * t158 + (t827 + T::lit(0.0375) * t149);
-    let t833 = T::lit(0.003) * t192 + T::lit(0.004) * t191;
+        * T::fmuladd(-T::lit(0.081141), t158, T::fmuladd(T::lit(0.081141), t149, -t156));
+    let t823 = T::fmuladd(p.ixx_wrist_3_link, t146, t167);
+    let t824 = T::fmuladd(p.iyy_wrist_3_link, t145, t164);
+    let t825 = T::fmuladd(p.iyz_wrist_3_link, t145, p.ixz_wrist_3_link * t146);
+    let t826 = T::fmuladd(-T::lit(0.0823), t821, T::lit(0.0823) * t821);
+    let t827 = T::fmuladd(
+        -T::lit(0.0823),
+        t158,
+        T::fmuladd(T::lit(0.0823), t149, -t156),
+    );
+    let t828 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t158, T::fmuladd(T::lit(0.017), t149, t827));
+    let t829 = T::fmuladd(p.ixx_ft_sensor, t146, t183);
+    let t830 = T::fmuladd(p.iyy_ft_sensor, t145, t180);
+    let t831 = T::fmuladd(p.iyz_ft_sensor, t145, p.ixz_ft_sensor * t146);
+    let t832 = T::fmuladd(-T::lit(0.0375), t158, T::fmuladd(T::lit(0.0375), t149, t827));
+    let t833 = T::fmuladd(T::lit(0.004), t191, T::lit(0.003) * t192);
     let t834 = t191 * t192;
     let t835 = p.m_tool
-        * (t199 + (t198 + s_5 * t832)
-            - (t207 + t192 * t833 + T::lit(0.06) * (t147 * t192)));
+        * (t199 + T::fmuladd(T::lit(0.7071067811865476), t832, t198)
+            - T::fmuladd(T::lit(0.06), t147 * t192, T::fmuladd(t192, t833, t207)));
     let t836 = p.m_tool
-        * ((-T::lit(0.06)) * (t147 * t191) - (t191 * t833 - t206)
-            + (c_5 * t832 - t197 + T::lit(0.06) * t194));
+        * (T::fmuladd(-T::lit(0.06), t147 * t191, -T::fmuladd(t191, t833, -t206))
+            + T::fmuladd(
+                T::lit(0.06),
+                t194,
+                T::fmuladd(T::lit(0.7071067811865476), t832, -t197),
+            ));
     let t837 = p.m_tool
-        * (T::lit(0.06) * t834 - t192 * t204 + (t191 * t201 + (-T::lit(0.06)) * t834)
-            + (t826 + (T::lit(0.0375) * t821 + (-T::lit(0.0375)) * t821)
-                + (T::lit(0.003) * t194 + T::lit(0.004) * t193)));
-    let t838 = t214 + p.ixx_tool * t192;
-    let t839 = t211 + p.iyy_tool * t191;
-    let t840 = p.ixz_tool * t192 + p.iyz_tool * t191;
-    let t841 = (-T::lit(0.003)) * t837 + (-T::lit(0.06)) * t836
-        - (t219 + p.ixx_tool * t194 + (t221 - t192 * t840 - t147 * t839));
-    let t842 = T::lit(0.06) * t835 + (-T::lit(0.004)) * t837
-        + (t220 + t191 * t840 - t147 * t838 - (t218 + p.iyy_tool * t193));
-    let t843 = c_5 * t835 - s_5 * t836;
-    let t844 = s_5 * t835 + c_5 * t836;
+        * (T::fmuladd(-t192, t204, T::lit(0.06) * t834)
+            + T::fmuladd(-T::lit(0.06), t834, t191 * t201)
+            + (t826 + T::fmuladd(-T::lit(0.0375), t821, T::lit(0.0375) * t821)
+                + T::fmuladd(T::lit(0.004), t193, T::lit(0.003) * t194)));
+    let t838 = T::fmuladd(p.ixx_tool, t192, t214);
+    let t839 = T::fmuladd(p.iyy_tool, t191, t211);
+    let t840 = T::fmuladd(p.iyz_tool, t191, p.ixz_tool * t192);
+    let t841 = T::fmuladd(-T::lit(0.06), t836, (-T::lit(0.003)) * t837)
+        - (T::fmuladd(p.ixx_tool, t194, t219)
+            + T::fmuladd(-t147, t839, T::fmuladd(-t192, t840, t221)));
+    let t842 = T::fmuladd(-T::lit(0.004), t837, T::lit(0.06) * t835)
+        + (T::fmuladd(-t147, t838, T::fmuladd(t191, t840, t220))
+            - T::fmuladd(p.iyy_tool, t193, t218));
+    let t843 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t836,
+        T::lit(0.7071067811865476) * t835,
+    );
+    let t844 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t836,
+        T::lit(0.7071067811865476) * t835,
+    );
     let t845 = t179 + t843;
     let t846 = t828 + t844;
     let t847 = t163 + t845;
     let t848 = t822 + t846;
-    let t849 = p.m_wrist_3_link * (T::lit(0.081141) * t821 + (-T::lit(0.081141)) * t821)
-        + (p.m_ft_sensor * (t826 + (T::lit(0.017) * t821 + (-T::lit(0.017)) * t821))
-            + t837);
-    let t850 = (-T::lit(0.081141)) * t822
-        - (t172 + p.ixx_wrist_3_link * t149 + (t174 - t146 * t825 - t147 * t824))
-        + ((-T::lit(0.017)) * t828
-            - (t188 + p.ixx_ft_sensor * t149 + (t190 - t146 * t831 - t147 * t830))
-            + (c_5 * t841 - s_5 * t842 + (-T::lit(0.0375)) * t844)
-            + (-T::lit(0.0823)) * t846);
-    let t851 = T::lit(0.081141) * t163
-        + (t173 + t145 * t825 - t147 * t823 - (t171 + p.iyy_wrist_3_link * t148))
-        + (T::lit(0.017) * t179
-            + (t189 + t145 * t831 - t147 * t829 - (t187 + p.iyy_ft_sensor * t148))
-            + (s_5 * t841 + c_5 * t842 + T::lit(0.0375) * t843) + T::lit(0.0823) * t845);
-    let t852 = t145 * t166 - t146 * t823 - (t146 * t169 + t145 * t824)
-        - (p.ixz_wrist_3_link * t149 + p.iyz_wrist_3_link * t148)
-        + (t145 * t182 - t146 * t829 - (t146 * t185 + t145 * t830)
-            - (p.ixz_ft_sensor * t149 + p.iyz_ft_sensor * t148)
-            + (T::lit(0.004) * t836 + T::lit(0.003) * t835
-                + (t191 * t213 - t192 * t838 - (t192 * t216 + t191 * t839)
-                    - (p.ixz_tool * t194 + p.iyz_tool * t193))));
-    let t853 = c_wrist_3_joint * t847 - t236 - (t237 + s_wrist_3_joint * t848);
-    let t854 = t233 + s_wrist_3_joint * t847 + (c_wrist_3_joint * t848 - t234);
-    let t855 = t238 + s_wrist_3_joint * t850 + (c_wrist_3_joint * t851 - t239);
-    let t856 = c_wrist_3_joint * t850 - t240 - (t241 + s_wrist_3_joint * t851)
-        + (-T::lit(0.09465)) * t849;
-    let t857 = t852 + T::lit(0.09465) * t853;
-    let t858 = c_wrist_2_joint * t853 - s_wrist_2_joint * t849;
-    let t859 = s_wrist_2_joint * t853 + c_wrist_2_joint * t849;
-    let t860 = s_wrist_2_joint * t856 + c_wrist_2_joint * t857;
-    let t861 = c_wrist_2_joint * t856 - s_wrist_2_joint * t857
-        + (-T::lit(0.10915)) * t854;
-    let t862 = t855 + T::lit(0.10915) * t858;
-    let t863 = s_wrist_1_joint * t858 + c_wrist_1_joint * t854;
-    let t864 = c_wrist_1_joint * t861 - s_wrist_1_joint * t862;
-    let t865 = s_wrist_1_joint * t861 + c_wrist_1_joint * t862 + T::lit(0.39225) * t859;
-    let t866 = t860 + (-T::lit(0.39225)) * t863;
+    let t849 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t821, T::lit(0.081141) * t821),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t826 + T::fmuladd(-T::lit(0.017), t821, T::lit(0.017) * t821),
+            t837,
+        ),
+    );
+    let t850 = T::fmuladd(
+        -T::lit(0.081141),
+        t822,
+        -(T::fmuladd(p.ixx_wrist_3_link, t149, t172)
+            + T::fmuladd(-t147, t824, T::fmuladd(-t146, t825, t174))),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t846,
+            T::fmuladd(
+                -T::lit(0.017),
+                t828,
+                -(T::fmuladd(p.ixx_ft_sensor, t149, t188)
+                    + T::fmuladd(-t147, t830, T::fmuladd(-t146, t831, t190))),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t844,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t842,
+                        T::lit(0.7071067811865476) * t841,
+                    ),
+                ),
+        );
+    let t851 = T::fmuladd(
+        T::lit(0.081141),
+        t163,
+        T::fmuladd(-t147, t823, T::fmuladd(t145, t825, t173))
+            - T::fmuladd(p.iyy_wrist_3_link, t148, t171),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t845,
+            T::fmuladd(
+                T::lit(0.017),
+                t179,
+                T::fmuladd(-t147, t829, T::fmuladd(t145, t831, t189))
+                    - T::fmuladd(p.iyy_ft_sensor, t148, t187),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t843,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t842,
+                        T::lit(0.7071067811865476) * t841,
+                    ),
+                ),
+        );
+    let t852 = T::fmuladd(-t146, t823, t145 * t166) - T::fmuladd(t145, t824, t146 * t169)
+        - T::fmuladd(p.iyz_wrist_3_link, t148, p.ixz_wrist_3_link * t149)
+        + (T::fmuladd(-t146, t829, t145 * t182) - T::fmuladd(t145, t830, t146 * t185)
+            - T::fmuladd(p.iyz_ft_sensor, t148, p.ixz_ft_sensor * t149)
+            + (T::fmuladd(T::lit(0.003), t835, T::lit(0.004) * t836)
+                + (T::fmuladd(-t192, t838, t191 * t213)
+                    - T::fmuladd(t191, t839, t192 * t216)
+                    - T::fmuladd(p.iyz_tool, t193, p.ixz_tool * t194))));
+    let t853 = T::fmuladd(c_wrist_3_joint, t847, -t236)
+        - T::fmuladd(s_wrist_3_joint, t848, t237);
+    let t854 = T::fmuladd(s_wrist_3_joint, t847, t233)
+        + T::fmuladd(c_wrist_3_joint, t848, -t234);
+    let t855 = T::fmuladd(s_wrist_3_joint, t850, t238)
+        + T::fmuladd(c_wrist_3_joint, t851, -t239);
+    let t856 = T::fmuladd(
+        -T::lit(0.09465),
+        t849,
+        T::fmuladd(c_wrist_3_joint, t850, -t240)
+            - T::fmuladd(s_wrist_3_joint, t851, t241),
+    );
+    let t857 = T::fmuladd(T::lit(0.09465), t853, t852);
+    let t858 = T::fmuladd(-s_wrist_2_joint, t849, c_wrist_2_joint * t853);
+    let t859 = T::fmuladd(c_wrist_2_joint, t849, s_wrist_2_joint * t853);
+    let t860 = T::fmuladd(c_wrist_2_joint, t857, s_wrist_2_joint * t856);
+    let t861 = T::fmuladd(
+        -T::lit(0.10915),
+        t854,
+        T::fmuladd(-s_wrist_2_joint, t857, c_wrist_2_joint * t856),
+    );
+    let t862 = T::fmuladd(T::lit(0.10915), t858, t855);
+    let t863 = T::fmuladd(c_wrist_1_joint, t854, s_wrist_1_joint * t858);
+    let t864 = T::fmuladd(-s_wrist_1_joint, t862, c_wrist_1_joint * t861);
+    let t865 = T::fmuladd(
+        T::lit(0.39225),
+        t859,
+        T::fmuladd(c_wrist_1_joint, t862, s_wrist_1_joint * t861),
+    );
+    let t866 = T::fmuladd(-T::lit(0.39225), t863, t860);
     let t867 = c_shoulder_lift_joint * t10;
     let t868 = t867 + t867;
-    let t869 = s_shoulder_lift_joint * t10 + c_shoulder_lift_joint * t9;
+    let t869 = T::fmuladd(c_shoulder_lift_joint, t9, s_shoulder_lift_joint * t10);
     let t870 = p.m_upper_arm_link
-        * ((-T::lit(0.11336)) * t8 + (T::lit(0.11336) * t8 + (-T::lit(0.2125)) * t869));
-    let t871 = s_shoulder_lift_joint * p.izz_upper_arm_link
-        + c_shoulder_lift_joint * p.iyz_upper_arm_link;
-    let t872 = s_shoulder_lift_joint * p.iyz_upper_arm_link
-        + c_shoulder_lift_joint * p.iyy_upper_arm_link;
-    let t873 = s_shoulder_lift_joint * p.ixz_upper_arm_link
-        + c_shoulder_lift_joint * p.ixy_upper_arm_link;
-    let t874 = c_elbow_joint * t8 - s_elbow_joint * t7 + t1 * delbow_joint;
-    let t875 = c_elbow_joint * t7 + s_elbow_joint * t8 + t0 * delbow_joint;
+        * T::fmuladd(
+            -T::lit(0.11336),
+            t8,
+            T::fmuladd(-T::lit(0.2125), t869, T::lit(0.11336) * t8),
+        );
+    let t871 = T::fmuladd(
+        c_shoulder_lift_joint,
+        p.iyz_upper_arm_link,
+        s_shoulder_lift_joint * p.izz_upper_arm_link,
+    );
+    let t872 = T::fmuladd(
+        c_shoulder_lift_joint,
+        p.iyy_upper_arm_link,
+        s_shoulder_lift_joint * p.iyz_upper_arm_link,
+    );
+    let t873 = T::fmuladd(
+        c_shoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        s_shoulder_lift_joint * p.ixz_upper_arm_link,
+    );
+    let t874 = T::fmuladd(
+        t1,
+        delbow_joint,
+        T::fmuladd(-s_elbow_joint, t7, c_elbow_joint * t8),
+    );
+    let t875 = T::fmuladd(
+        t0,
+        delbow_joint,
+        T::fmuladd(s_elbow_joint, t8, c_elbow_joint * t7),
+    );
     let t876 = (-T::lit(0.425)) * t7;
     let t877 = t876 + t876;
-    let t878 = T::lit(0.425) * (c_elbow_joint * t868)
-        + (-T::lit(0.425)) * (s_elbow_joint * t869);
-    let t879 = (-T::lit(0.425)) * (c_elbow_joint * t869)
-        + (-T::lit(0.425)) * (s_elbow_joint * t868);
+    let t878 = T::fmuladd(
+        -T::lit(0.425),
+        s_elbow_joint * t869,
+        T::lit(0.425) * (c_elbow_joint * t868),
+    );
+    let t879 = T::fmuladd(
+        -T::lit(0.425),
+        s_elbow_joint * t868,
+        (-T::lit(0.425)) * (c_elbow_joint * t869),
+    );
     let t880 = t1 * t36;
     let t881 = t880 + t880;
     let t882 = t0 * t37;
-    let t883 = t0 * t36 + t1 * t35;
+    let t883 = T::fmuladd(t1, t35, t0 * t36);
     let t884 = p.m_forearm_link
-        * (T::lit(0.24225) * t881 + T::lit(0.0265) * t882
-            + (t878 + (-T::lit(0.0265)) * t875));
+        * (T::fmuladd(T::lit(0.0265), t882, T::lit(0.24225) * t881)
+            + T::fmuladd(-T::lit(0.0265), t875, t878));
     let t885 = p.m_forearm_link
-        * (T::lit(0.0265) * (t1 * t37) + (-T::lit(0.24225)) * t883
-            + (t879 + (-T::lit(0.0265)) * t874));
+        * (T::fmuladd(-T::lit(0.24225), t883, T::lit(0.0265) * (t1 * t37))
+            + T::fmuladd(-T::lit(0.0265), t874, t879));
     let t886 = p.m_forearm_link
-        * (t0 * t50 + (-T::lit(0.0265)) * (t0 * t35) + (-T::lit(0.0265)) * t881
-            + (t877 + (-T::lit(0.24225)) * t875));
-    let t887 = t0 * p.izz_forearm_link + t1 * p.iyz_forearm_link;
-    let t888 = t0 * p.iyz_forearm_link + t1 * p.iyy_forearm_link;
-    let t889 = t0 * p.ixz_forearm_link + t1 * p.ixy_forearm_link;
-    let t890 = c_wrist_1_joint * t874 - s_wrist_1_joint * t875 + t3 * dwrist_1_joint;
-    let t891 = s_wrist_1_joint * t874 + c_wrist_1_joint * t875 + t2 * dwrist_1_joint;
-    let t892 = t878 + T::lit(0.39225) * t881;
-    let t893 = t879 + (-T::lit(0.39225)) * t883;
-    let t894 = (-T::lit(0.39225)) * t882 + (t877 + (-T::lit(0.39225)) * t875);
-    let t895 = c_wrist_1_joint * t892 + s_wrist_1_joint * t893;
-    let t896 = c_wrist_1_joint * t893 - s_wrist_1_joint * t892;
+        * (T::fmuladd(
+            -T::lit(0.0265),
+            t881,
+            T::fmuladd(-T::lit(0.0265), t0 * t35, t0 * t50),
+        ) + T::fmuladd(-T::lit(0.24225), t875, t877));
+    let t887 = T::fmuladd(t1, p.iyz_forearm_link, t0 * p.izz_forearm_link);
+    let t888 = T::fmuladd(t1, p.iyy_forearm_link, t0 * p.iyz_forearm_link);
+    let t889 = T::fmuladd(t1, p.ixy_forearm_link, t0 * p.ixz_forearm_link);
+    let t890 = T::fmuladd(
+        t3,
+        dwrist_1_joint,
+        T::fmuladd(-s_wrist_1_joint, t875, c_wrist_1_joint * t874),
+    );
+    let t891 = T::fmuladd(
+        t2,
+        dwrist_1_joint,
+        T::fmuladd(c_wrist_1_joint, t875, s_wrist_1_joint * t874),
+    );
+    let t892 = T::fmuladd(T::lit(0.39225), t881, t878);
+    let t893 = T::fmuladd(-T::lit(0.39225), t883, t879);
+    let t894 = T::fmuladd(
+        -T::lit(0.39225),
+        t882,
+        T::fmuladd(-T::lit(0.39225), t875, t877),
+    );
+    let t895 = T::fmuladd(s_wrist_1_joint, t893, c_wrist_1_joint * t892);
+    let t896 = T::fmuladd(-s_wrist_1_joint, t892, c_wrist_1_joint * t893);
     let t897 = t2 * t71;
     let t898 = t3 * t71;
     let t899 = t2 * t69;
     let t900 = t899 + t899;
     let t901 = t3 * t70;
     let t902 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t2 * t70 + t3 * t69) + T::lit(0.10735) * t897
-            + (t895 + (-T::lit(0.10735)) * t891));
+        * (T::fmuladd(
+            T::lit(0.10735),
+            t897,
+            (-T::lit(0.01634)) * T::fmuladd(t3, t69, t2 * t70),
+        ) + T::fmuladd(-T::lit(0.10735), t891, t895));
     let t903 = p.m_wrist_1_link
-        * (T::lit(0.10735) * t898 + T::lit(0.01634) * t900
-            + (t896 + (-T::lit(0.10735)) * t890));
+        * (T::fmuladd(T::lit(0.01634), t900, T::lit(0.10735) * t898)
+            + T::fmuladd(-T::lit(0.10735), t890, t896));
     let t904 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t900 - (t3 * t84 + T::lit(0.10735) * t901)
-            + (t894 + (-T::lit(0.01634)) * t890));
-    let t905 = t2 * p.ixx_wrist_1_link - t3 * p.ixz_wrist_1_link;
-    let t906 = t3 * p.izz_wrist_1_link - t2 * p.ixz_wrist_1_link;
-    let t907 = t2 * p.ixy_wrist_1_link - t3 * p.iyz_wrist_1_link;
-    let t908 = c_wrist_2_joint * t890 - t5 * dwrist_2_joint;
-    let t909 = s_wrist_2_joint * t890 + t4 * dwrist_2_joint;
-    let t910 = T::lit(0.10915) * t897 + (t895 + (-T::lit(0.10915)) * t891);
-    let t911 = T::lit(0.10915) * t898 + (t896 + (-T::lit(0.10915)) * t890);
-    let t912 = t894 + ((-T::lit(0.10915)) * t900 + (-T::lit(0.10915)) * (t901 + t901));
-    let t913 = c_wrist_2_joint * t910 + s_wrist_2_joint * t912;
-    let t914 = c_wrist_2_joint * t912 - s_wrist_2_joint * t910;
-    let t915 = (-T::lit(0.09285)) * t5 + T::lit(0.01634) * t3;
-    let t916 = t4 * t108 - t3 * t106;
+        * (T::fmuladd(
+            -T::lit(0.10735),
+            t900,
+            -T::fmuladd(T::lit(0.10735), t901, t3 * t84),
+        ) + T::fmuladd(-T::lit(0.01634), t890, t894));
+    let t905 = T::fmuladd(-t3, p.ixz_wrist_1_link, t2 * p.ixx_wrist_1_link);
+    let t906 = T::fmuladd(-t2, p.ixz_wrist_1_link, t3 * p.izz_wrist_1_link);
+    let t907 = T::fmuladd(-t3, p.iyz_wrist_1_link, t2 * p.ixy_wrist_1_link);
+    let t908 = T::fmuladd(-t5, dwrist_2_joint, c_wrist_2_joint * t890);
+    let t909 = T::fmuladd(t4, dwrist_2_joint, s_wrist_2_joint * t890);
+    let t910 = T::fmuladd(
+        T::lit(0.10915),
+        t897,
+        T::fmuladd(-T::lit(0.10915), t891, t895),
+    );
+    let t911 = T::fmuladd(
+        T::lit(0.10915),
+        t898,
+        T::fmuladd(-T::lit(0.10915), t890, t896),
+    );
+    let t912 = t894
+        + T::fmuladd(-T::lit(0.10915), t901 + t901, (-T::lit(0.10915)) * t900);
+    let t913 = T::fmuladd(s_wrist_2_joint, t912, c_wrist_2_joint * t910);
+    let t914 = T::fmuladd(-s_wrist_2_joint, t910, c_wrist_2_joint * t912);
+    let t915 = T::fmuladd(T::lit(0.01634), t3, (-T::lit(0.09285)) * t5);
+    let t916 = T::fmuladd(-t3, t106, t4 * t108);
     let t917 = t4 * t106;
     let t918 = t917 + t917;
     let t919 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t4 * t107 - t5 * t106) + T::lit(0.09285) * t916
-            + (t913 + ((-T::lit(0.09285)) * t909 + (-T::lit(0.01634)) * t891)));
+        * (T::fmuladd(
+            T::lit(0.09285),
+            t916,
+            T::lit(0.01634) * T::fmuladd(-t5, t106, t4 * t107),
+        ) + (t913 + T::fmuladd(-T::lit(0.01634), t891, (-T::lit(0.09285)) * t909)));
     let t920 = p.m_wrist_2_link
-        * (t108 * t915 - t3 * t126 + (-T::lit(0.01634)) * t918
-            + (t914 + (-T::lit(0.09285)) * t908));
+        * (T::fmuladd(-T::lit(0.01634), t918, T::fmuladd(-t3, t126, t108 * t915))
+            + T::fmuladd(-T::lit(0.09285), t908, t914));
     let t921 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t918 - (t107 * t915 - t5 * t126)
-            + (T::lit(0.01634) * t908 - t911));
-    let t922 = t3 * p.ixy_wrist_2_link
-        + (t4 * p.ixx_wrist_2_link - t5 * p.ixz_wrist_2_link);
-    let t923 = t3 * p.iyz_wrist_2_link
-        + (t4 * p.ixz_wrist_2_link - t5 * p.izz_wrist_2_link);
-    let t924 = t3 * p.iyy_wrist_2_link
-        + (t4 * p.ixy_wrist_2_link - t5 * p.iyz_wrist_2_link);
-    let t925 = t4 * s_wrist_3_joint - t3 * c_wrist_3_joint;
-    let t926 = c_wrist_3_joint * t908 - s_wrist_3_joint * t891 - dwrist_3_joint * t925;
-    let t927 = s_wrist_3_joint * t908 + c_wrist_3_joint * t891 + t6 * dwrist_3_joint;
+        * (T::fmuladd(-T::lit(0.09285), t918, -T::fmuladd(-t5, t126, t107 * t915))
+            + T::fmuladd(T::lit(0.01634), t908, -t911));
+    let t922 = T::fmuladd(
+        t3,
+        p.ixy_wrist_2_link,
+        T::fmuladd(-t5, p.ixz_wrist_2_link, t4 * p.ixx_wrist_2_link),
+    );
+    let t923 = T::fmuladd(
+        t3,
+        p.iyz_wrist_2_link,
+        T::fmuladd(-t5, p.izz_wrist_2_link, t4 * p.ixz_wrist_2_link),
+    );
+    let t924 = T::fmuladd(
+        t3,
+        p.iyy_wrist_2_link,
+        T::fmuladd(-t5, p.iyz_wrist_2_link, t4 * p.ixy_wrist_2_link),
+    );
+    let t925 = T::fmuladd(-t3, c_wrist_3_joint, t4 * s_wrist_3_joint);
+    let t926 = T::fmuladd(
+        -dwrist_3_joint,
+        t925,
+        T::fmuladd(-s_wrist_3_joint, t891, c_wrist_3_joint * t908),
+    );
+    let t927 = T::fmuladd(
+        t6,
+        dwrist_3_joint,
+        T::fmuladd(c_wrist_3_joint, t891, s_wrist_3_joint * t908),
+    );
     let t928 = t5 * t107;
-    let t929 = T::lit(0.09465) * t916 + (t913 + (-T::lit(0.09465)) * t909);
-    let t930 = (-T::lit(0.09465)) * (t5 * t108 + t3 * t107)
-        + (t914 + (-T::lit(0.09465)) * t908);
-    let t931 = (-T::lit(0.09465)) * t918 + T::lit(0.09465) * (t928 + t928) - t911;
-    let t932 = c_wrist_3_joint * t929 - s_wrist_3_joint * t931;
-    let t933 = s_wrist_3_joint * t929 + c_wrist_3_joint * t931;
-    let t934 = t6 * t147 - t5 * t145;
-    let t935 = t147 * t925 - t5 * t146;
+    let t929 = T::fmuladd(
+        T::lit(0.09465),
+        t916,
+        T::fmuladd(-T::lit(0.09465), t909, t913),
+    );
+    let t930 = T::fmuladd(
+        -T::lit(0.09465),
+        T::fmuladd(t3, t107, t5 * t108),
+        T::fmuladd(-T::lit(0.09465), t908, t914),
+    );
+    let t931 = T::fmuladd(T::lit(0.09465), t928 + t928, (-T::lit(0.09465)) * t918)
+        - t911;
+    let t932 = T::fmuladd(-s_wrist_3_joint, t931, c_wrist_3_joint * t929);
+    let t933 = T::fmuladd(c_wrist_3_joint, t931, s_wrist_3_joint * t929);
+    let t934 = T::fmuladd(-t5, t145, t6 * t147);
+    let t935 = T::fmuladd(-t5, t146, t147 * t925);
     let t936 = t6 * t145;
     let t937 = t936 + t936;
     let t938 = t146 * t925;
     let t939 = t938 + t938;
     let t940 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t934 + (t932 + (-T::lit(0.081141)) * t927));
+        * T::fmuladd(T::lit(0.081141), t934, T::fmuladd(-T::lit(0.081141), t927, t932));
     let t941 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t935 + ((-T::lit(0.081141)) * t926 - t933));
-    let t942 = t6 * p.ixx_wrist_3_link - p.ixy_wrist_3_link * t925
-        - t5 * p.ixz_wrist_3_link;
-    let t943 = t6 * p.ixy_wrist_3_link - p.iyy_wrist_3_link * t925
-        - t5 * p.iyz_wrist_3_link;
-    let t944 = t6 * p.ixz_wrist_3_link - p.iyz_wrist_3_link * t925
-        - t5 * p.izz_wrist_3_link;
-    let t945 = T::lit(0.0823) * t934 + (t932 + (-T::lit(0.0823)) * t927);
-    let t946 = (-T::lit(0.0823)) * t935 + ((-T::lit(0.0823)) * t926 - t933);
-    let t947 = t930 + ((-T::lit(0.0823)) * t937 + (-T::lit(0.0823)) * t939);
-    let t948 = p.m_ft_sensor * (T::lit(0.017) * t934 + (t945 + (-T::lit(0.017)) * t927));
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t935,
+            T::fmuladd(-T::lit(0.081141), t926, -t933),
+        );
+    let t942 = T::fmuladd(
+        -t5,
+        p.ixz_wrist_3_link,
+        T::fmuladd(-p.ixy_wrist_3_link, t925, t6 * p.ixx_wrist_3_link),
+    );
+    let t943 = T::fmuladd(
+        -t5,
+        p.iyz_wrist_3_link,
+        T::fmuladd(-p.iyy_wrist_3_link, t925, t6 * p.ixy_wrist_3_link),
+    );
+    let t944 = T::fmuladd(
+        -t5,
+        p.izz_wrist_3_link,
+        T::fmuladd(-p.iyz_wrist_3_link, t925, t6 * p.ixz_wrist_3_link),
+    );
+    let t945 = T::fmuladd(T::lit(0.0823), t934, T::fmuladd(-T::lit(0.0823), t927, t932));
+    let t946 = T::fmuladd(
+        -T::lit(0.0823),
+        t935,
+        T::fmuladd(-T::lit(0.0823), t926, -t933),
+    );
+    let t947 = t930 + T::fmuladd(-T::lit(0.0823), t939, (-T::lit(0.0823)) * t937);
+    let t948 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t934, T::fmuladd(-T::lit(0.017), t927, t945));
     let t949 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t935 + (t946 + (-T::lit(0.017)) * t926));
-    let t950 = t6 * p.ixx_ft_sensor - p.ixy_ft_sensor * t925 - t5 * p.ixz_ft_sensor;
-    let t951 = t6 * p.ixy_ft_sensor - p.iyy_ft_sensor * t925 - t5 * p.iyz_ft_sensor;
-    let t952 = t6 * p.ixz_ft_sensor - p.iyz_ft_sensor * t925 - t5 * p.izz_ft_sensor;
-    let t953 = t6 * c_5 - s_5 * t925;
-    let t954 = t6 * s_5 + c_5 * t925;
-    let t955 = c_5 * t926 - s_5 * t927;
-    let t956 = s_5 * t926 + c_5 * t927;
-    let t957 = T::lit(0.0375) * t934 + (t945 + (-T::lit(0.0375)) * t927);
-    let t958 = (-T::lit(0.0375)) * t935 + (t946 + (-T::lit(0.0375)) * t926);
-    let t959 = (-T::lit(0.06)) * t954 + (-T::lit(0.003)) * t5;
-    let t960 = (-T::lit(0.004)) * t5 + (-T::lit(0.06)) * t953;
-    let t961 = (-T::lit(0.003)) * t953 + T::lit(0.004) * t954;
+        * T::fmuladd(-T::lit(0.017), t935, T::fmuladd(-T::lit(0.017), t926, t946));
+    let t950 = T::fmuladd(
+        -t5,
+        p.ixz_ft_sensor,
+        T::fmuladd(-p.ixy_ft_sensor, t925, t6 * p.ixx_ft_sensor),
+    );
+    let t951 = T::fmuladd(
+        -t5,
+        p.iyz_ft_sensor,
+        T::fmuladd(-p.iyy_ft_sensor, t925, t6 * p.ixy_ft_sensor),
+    );
+    let t952 = T::fmuladd(
+        -t5,
+        p.izz_ft_sensor,
+        T::fmuladd(-p.iyz_ft_sensor, t925, t6 * p.ixz_ft_sensor),
+    );
+    let t953 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t925,
+        t6 * T::lit(0.7071067811865476),
+    );
+    let t954 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t925,
+        t6 * T::lit(0.7071067811865476),
+    );
+    let t955 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t927,
+        T::lit(0.7071067811865476) * t926,
+    );
+    let t956 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t927,
+        T::lit(0.7071067811865476) * t926,
+    );
+    let t957 = T::fmuladd(T::lit(0.0375), t934, T::fmuladd(-T::lit(0.0375), t927, t945));
+    let t958 = T::fmuladd(
+        -T::lit(0.0375),
+        t935,
+        T::fmuladd(-T::lit(0.0375), t926, t946),
+    );
+    let t959 = T::fmuladd(-T::lit(0.003), t5, (-T::lit(0.06)) * t954);
+    let t960 = T::fmuladd(-T::lit(0.06), t953, (-T::lit(0.004)) * t5);
+    let t961 = T::fmuladd(T::lit(0.004), t954, (-T::lit(0.003)) * t953);
     let t962 = p.m_tool
-        * (c_5 * t957 + s_5 * t958 + ((-T::lit(0.06)) * t956 + (-T::lit(0.003)) * t909)
-            - (t205 * t954 + t192 * t961 + (t147 * t960 - t5 * t204)));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t958,
+            T::lit(0.7071067811865476) * t957,
+        ) + T::fmuladd(-T::lit(0.003), t909, (-T::lit(0.06)) * t956)
+            - (T::fmuladd(t192, t961, t205 * t954)
+                + T::fmuladd(-t5, t204, t147 * t960)));
     let t963 = p.m_tool
-        * (t147 * t959 - t5 * t201 - (t205 * t953 + t191 * t961)
-            + (c_5 * t958 - s_5 * t957
-                + ((-T::lit(0.004)) * t909 + (-T::lit(0.06)) * t955)));
+        * (T::fmuladd(-t5, t201, t147 * t959) - T::fmuladd(t191, t961, t205 * t953)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t957,
+                T::lit(0.7071067811865476) * t958,
+            ) + T::fmuladd(-T::lit(0.06), t955, (-T::lit(0.004)) * t909)));
     let t964 = p.m_tool
-        * (t204 * t953 + t191 * t960 + (t201 * t954 + t192 * t959)
-            + (t947 + ((-T::lit(0.0375)) * t937 + (-T::lit(0.0375)) * t939)
-                + ((-T::lit(0.003)) * t955 + T::lit(0.004) * t956)));
-    let t965 = p.ixx_tool * t953 - p.ixy_tool * t954 - t5 * p.ixz_tool;
-    let t966 = p.ixy_tool * t953 - p.iyy_tool * t954 - t5 * p.iyz_tool;
-    let t967 = p.ixz_tool * t953 - p.iyz_tool * t954 - t5 * p.izz_tool;
-    let t968 = (-T::lit(0.003)) * t964 + (-T::lit(0.06)) * t963
-        + (p.ixx_tool * t955 - p.ixy_tool * t956 - p.ixz_tool * t909
-            - (t217 * t954 + t192 * t967 + (t147 * t966 - t5 * t216)));
-    let t969 = T::lit(0.06) * t962 + (-T::lit(0.004)) * t964
-        + (p.ixy_tool * t955 - p.iyy_tool * t956 - p.iyz_tool * t909
-            + (t147 * t965 - t5 * t213 - (t217 * t953 + t191 * t967)));
-    let t970 = c_5 * t962 - s_5 * t963;
-    let t971 = s_5 * t962 + c_5 * t963;
+        * (T::fmuladd(t191, t960, t204 * t953) + T::fmuladd(t192, t959, t201 * t954)
+            + (t947 + T::fmuladd(-T::lit(0.0375), t939, (-T::lit(0.0375)) * t937)
+                + T::fmuladd(T::lit(0.004), t956, (-T::lit(0.003)) * t955)));
+    let t965 = T::fmuladd(
+        -t5,
+        p.ixz_tool,
+        T::fmuladd(-p.ixy_tool, t954, p.ixx_tool * t953),
+    );
+    let t966 = T::fmuladd(
+        -t5,
+        p.iyz_tool,
+        T::fmuladd(-p.iyy_tool, t954, p.ixy_tool * t953),
+    );
+    let t967 = T::fmuladd(
+        -t5,
+        p.izz_tool,
+        T::fmuladd(-p.iyz_tool, t954, p.ixz_tool * t953),
+    );
+    let t968 = T::fmuladd(-T::lit(0.06), t963, (-T::lit(0.003)) * t964)
+        + (T::fmuladd(
+            -p.ixz_tool,
+            t909,
+            T::fmuladd(-p.ixy_tool, t956, p.ixx_tool * t955),
+        ) - (T::fmuladd(t192, t967, t217 * t954) + T::fmuladd(-t5, t216, t147 * t966)));
+    let t969 = T::fmuladd(-T::lit(0.004), t964, T::lit(0.06) * t962)
+        + (T::fmuladd(
+            -p.iyz_tool,
+            t909,
+            T::fmuladd(-p.iyy_tool, t956, p.ixy_tool * t955),
+        ) + (T::fmuladd(-t5, t213, t147 * t965) - T::fmuladd(t191, t967, t217 * t953)));
+    let t970 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t963,
+        T::lit(0.7071067811865476) * t962,
+    );
+    let t971 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t963,
+        T::lit(0.7071067811865476) * t962,
+    );
     let t972 = t948 + t970;
     let t973 = t949 + t971;
     let t974 = t940 + t972;
     let t975 = t941 + t973;
-    let t976 = p.m_wrist_3_link
-        * (t930 + ((-T::lit(0.081141)) * t937 + (-T::lit(0.081141)) * t939))
-        + (p.m_ft_sensor * (t947 + ((-T::lit(0.017)) * t937 + (-T::lit(0.017)) * t939))
-            + t964);
-    let t977 = (-T::lit(0.081141)) * t941
-        + (p.ixx_wrist_3_link * t926 - p.ixy_wrist_3_link * t927
-            - p.ixz_wrist_3_link * t909
-            - (t170 * t925 + t146 * t944 + (t147 * t943 - t5 * t169)))
-        + ((-T::lit(0.017)) * t949
-            + (p.ixx_ft_sensor * t926 - p.ixy_ft_sensor * t927 - p.ixz_ft_sensor * t909
-                - (t186 * t925 + t146 * t952 + (t147 * t951 - t5 * t185)))
-            + (c_5 * t968 - s_5 * t969 + (-T::lit(0.0375)) * t971)
-            + (-T::lit(0.0823)) * t973);
-    let t978 = T::lit(0.081141) * t940
-        + (p.ixy_wrist_3_link * t926 - p.iyy_wrist_3_link * t927
-            - p.iyz_wrist_3_link * t909
-            + (t147 * t942 - t5 * t166 - (t6 * t170 + t145 * t944)))
-        + (T::lit(0.017) * t948
-            + (p.ixy_ft_sensor * t926 - p.iyy_ft_sensor * t927 - p.iyz_ft_sensor * t909
-                + (t147 * t950 - t5 * t182 - (t6 * t186 + t145 * t952)))
-            + (s_5 * t968 + c_5 * t969 + T::lit(0.0375) * t970) + T::lit(0.0823) * t972);
-    let t979 = p.ixz_wrist_3_link * t926 - p.iyz_wrist_3_link * t927
-        - p.izz_wrist_3_link * t909
-        + (t6 * t169 + t145 * t943 + (t166 * t925 + t146 * t942))
-        + (p.ixz_ft_sensor * t926 - p.iyz_ft_sensor * t927 - p.izz_ft_sensor * t909
-            + (t6 * t185 + t145 * t951 + (t182 * t925 + t146 * t950))
-            + (T::lit(0.004) * t963 + T::lit(0.003) * t962
-                + (p.ixz_tool * t955 - p.iyz_tool * t956 - p.izz_tool * t909
-                    + (t216 * t953 + t191 * t966 + (t213 * t954 + t192 * t965)))));
-    let t980 = c_wrist_3_joint * t974 - s_wrist_3_joint * t975;
+    let t976 = T::fmuladd(
+        p.m_wrist_3_link,
+        t930 + T::fmuladd(-T::lit(0.081141), t939, (-T::lit(0.081141)) * t937),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t947 + T::fmuladd(-T::lit(0.017), t939, (-T::lit(0.017)) * t937),
+            t964,
+        ),
+    );
+    let t977 = T::fmuladd(
+        -T::lit(0.081141),
+        t941,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t909,
+            T::fmuladd(-p.ixy_wrist_3_link, t927, p.ixx_wrist_3_link * t926),
+        ) - (T::fmuladd(t146, t944, t170 * t925) + T::fmuladd(-t5, t169, t147 * t943)),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t973,
+            T::fmuladd(
+                -T::lit(0.017),
+                t949,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t909,
+                    T::fmuladd(-p.ixy_ft_sensor, t927, p.ixx_ft_sensor * t926),
+                )
+                    - (T::fmuladd(t146, t952, t186 * t925)
+                        + T::fmuladd(-t5, t185, t147 * t951)),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t971,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t969,
+                        T::lit(0.7071067811865476) * t968,
+                    ),
+                ),
+        );
+    let t978 = T::fmuladd(
+        T::lit(0.081141),
+        t940,
+        T::fmuladd(
+            -p.iyz_wrist_3_link,
+            t909,
+            T::fmuladd(-p.iyy_wrist_3_link, t927, p.ixy_wrist_3_link * t926),
+        ) + (T::fmuladd(-t5, t166, t147 * t942) - T::fmuladd(t145, t944, t6 * t170)),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t972,
+            T::fmuladd(
+                T::lit(0.017),
+                t948,
+                T::fmuladd(
+                    -p.iyz_ft_sensor,
+                    t909,
+                    T::fmuladd(-p.iyy_ft_sensor, t927, p.ixy_ft_sensor * t926),
+                )
+                    + (T::fmuladd(-t5, t182, t147 * t950)
+                        - T::fmuladd(t145, t952, t6 * t186)),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t970,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t969,
+                        T::lit(0.7071067811865476) * t968,
+                    ),
+                ),
+        );
+    let t979 = T::fmuladd(
+        -p.izz_wrist_3_link,
+        t909,
+        T::fmuladd(-p.iyz_wrist_3_link, t927, p.ixz_wrist_3_link * t926),
+    ) + (T::fmuladd(t145, t943, t6 * t169) + T::fmuladd(t146, t942, t166 * t925))
+        + (T::fmuladd(
+            -p.izz_ft_sensor,
+            t909,
+            T::fmuladd(-p.iyz_ft_sensor, t927, p.ixz_ft_sensor * t926),
+        ) + (T::fmuladd(t145, t951, t6 * t185) + T::fmuladd(t146, t950, t182 * t925))
+            + (T::fmuladd(T::lit(0.003), t962, T::lit(0.004) * t963)
+                + (T::fmuladd(
+                    -p.izz_tool,
+                    t909,
+                    T::fmuladd(-p.iyz_tool, t956, p.ixz_tool * t955),
+                )
+                    + (T::fmuladd(t191, t966, t216 * t953)
+                        + T::fmuladd(t192, t965, t213 * t954)))));
+    let t980 = T::fmuladd(-s_wrist_3_joint, t975, c_wrist_3_joint * t974);
     let t981 = t919 + t980;
     let t982 = t920 + t976;
-    let t983 = t921 - (s_wrist_3_joint * t974 + c_wrist_3_joint * t975);
-    let t984 = T::lit(0.01634) * t921 + (-T::lit(0.09285)) * t920
-        + (p.ixx_wrist_2_link * t908 - p.ixz_wrist_2_link * t909
-            - p.ixy_wrist_2_link * t891
-            - (t5 * t140 + t107 * t924 + (t108 * t923 - t3 * t139)))
-        + (c_wrist_3_joint * t977 - s_wrist_3_joint * t978 + (-T::lit(0.09465)) * t976);
-    let t985 = T::lit(0.09285) * t919
-        + (p.ixz_wrist_2_link * t908 - p.izz_wrist_2_link * t909
-            - p.iyz_wrist_2_link * t891
-            + (t108 * t922 - t3 * t136 - (t4 * t140 - t106 * t924)))
-        + (t979 + T::lit(0.09465) * t980);
-    let t986 = (-T::lit(0.01634)) * t919
-        + (p.iyy_wrist_2_link * t891
-            - (p.ixy_wrist_2_link * t908 - p.iyz_wrist_2_link * t909)
-            + (t4 * t139 + t106 * t923 - (t107 * t922 - t5 * t136)))
-        - (s_wrist_3_joint * t977 + c_wrist_3_joint * t978);
-    let t987 = c_wrist_2_joint * t981 - s_wrist_2_joint * t982;
+    let t983 = t921 - T::fmuladd(c_wrist_3_joint, t975, s_wrist_3_joint * t974);
+    let t984 = T::fmuladd(-T::lit(0.09285), t920, T::lit(0.01634) * t921)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t891,
+            T::fmuladd(-p.ixz_wrist_2_link, t909, p.ixx_wrist_2_link * t908),
+        ) - (T::fmuladd(t107, t924, t5 * t140) + T::fmuladd(-t3, t139, t108 * t923)))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t976,
+            T::fmuladd(-s_wrist_3_joint, t978, c_wrist_3_joint * t977),
+        );
+    let t985 = T::fmuladd(
+        T::lit(0.09285),
+        t919,
+        T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t891,
+            T::fmuladd(-p.izz_wrist_2_link, t909, p.ixz_wrist_2_link * t908),
+        ) + (T::fmuladd(-t3, t136, t108 * t922) - T::fmuladd(-t106, t924, t4 * t140)),
+    ) + T::fmuladd(T::lit(0.09465), t980, t979);
+    let t986 = T::fmuladd(
+        -T::lit(0.01634),
+        t919,
+        T::fmuladd(
+            p.iyy_wrist_2_link,
+            t891,
+            -T::fmuladd(-p.iyz_wrist_2_link, t909, p.ixy_wrist_2_link * t908),
+        ) + (T::fmuladd(t106, t923, t4 * t139) - T::fmuladd(-t5, t136, t107 * t922)),
+    ) - T::fmuladd(c_wrist_3_joint, t978, s_wrist_3_joint * t977);
+    let t987 = T::fmuladd(-s_wrist_2_joint, t982, c_wrist_2_joint * t981);
     let t988 = t902 + t987;
     let t989 = t903 - t983;
-    let t990 = t904 + (s_wrist_2_joint * t981 + c_wrist_2_joint * t982);
-    let t991 = (-T::lit(0.01634)) * t904 + (-T::lit(0.10735)) * t903
-        + (p.ixx_wrist_1_link * t890 + p.ixz_wrist_1_link * t891
-            + (t3 * t101 + t70 * t907 - t71 * t906))
-        + (c_wrist_2_joint * t984 - s_wrist_2_joint * t985 + T::lit(0.10915) * t983);
-    let t992 = T::lit(0.10735) * t902
-        + (t71 * t905 - (t2 * t101 + t69 * t907)
-            - (p.ixz_wrist_1_link * t890 + p.izz_wrist_1_link * t891))
-        + (T::lit(0.10915) * t987 - t986);
-    let t993 = T::lit(0.01634) * t902
-        + (p.ixy_wrist_1_link * t890 + p.iyz_wrist_1_link * t891
-            + (t2 * t100 + t69 * t906 - (t3 * t97 + t70 * t905)))
-        + (s_wrist_2_joint * t984 + c_wrist_2_joint * t985);
-    let t994 = s_wrist_1_joint * t988 + c_wrist_1_joint * t989;
-    let t995 = (-T::lit(0.0265)) * t885
-        + (p.izz_forearm_link * t874 - p.iyz_forearm_link * t875
-            + (t1 * t64 - t36 * t889 - t37 * t888))
-        + (c_wrist_1_joint * t991 - s_wrist_1_joint * t992);
-    let t996 = T::lit(0.0265) * t884 + T::lit(0.24225) * t886
-        + (p.iyz_forearm_link * t874 - p.iyy_forearm_link * t875
-            + (t37 * t887 - (t0 * t64 - t35 * t889)))
-        + (s_wrist_1_joint * t991 + c_wrist_1_joint * t992 + T::lit(0.39225) * t990);
-    let t997 = (-T::lit(0.24225)) * t885
-        + (t0 * t63 + t35 * t888 - (t1 * t60 + t36 * t887)
-            - (p.ixz_forearm_link * t874 - p.ixy_forearm_link * t875))
-        + (t993 + (-T::lit(0.39225)) * t994);
+    let t990 = t904 + T::fmuladd(c_wrist_2_joint, t982, s_wrist_2_joint * t981);
+    let t991 = T::fmuladd(-T::lit(0.10735), t903, (-T::lit(0.01634)) * t904)
+        + (T::fmuladd(p.ixz_wrist_1_link, t891, p.ixx_wrist_1_link * t890)
+            + T::fmuladd(-t71, t906, T::fmuladd(t70, t907, t3 * t101)))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t983,
+            T::fmuladd(-s_wrist_2_joint, t985, c_wrist_2_joint * t984),
+        );
+    let t992 = T::fmuladd(
+        T::lit(0.10735),
+        t902,
+        T::fmuladd(t71, t905, -T::fmuladd(t69, t907, t2 * t101))
+            - T::fmuladd(p.izz_wrist_1_link, t891, p.ixz_wrist_1_link * t890),
+    ) + T::fmuladd(T::lit(0.10915), t987, -t986);
+    let t993 = T::fmuladd(
+        T::lit(0.01634),
+        t902,
+        T::fmuladd(p.iyz_wrist_1_link, t891, p.ixy_wrist_1_link * t890)
+            + (T::fmuladd(t69, t906, t2 * t100) - T::fmuladd(t70, t905, t3 * t97)),
+    ) + T::fmuladd(c_wrist_2_joint, t985, s_wrist_2_joint * t984);
+    let t994 = T::fmuladd(c_wrist_1_joint, t989, s_wrist_1_joint * t988);
+    let t995 = T::fmuladd(
+        -T::lit(0.0265),
+        t885,
+        T::fmuladd(-p.iyz_forearm_link, t875, p.izz_forearm_link * t874)
+            + T::fmuladd(-t37, t888, T::fmuladd(-t36, t889, t1 * t64)),
+    ) + T::fmuladd(-s_wrist_1_joint, t992, c_wrist_1_joint * t991);
+    let t996 = T::fmuladd(T::lit(0.24225), t886, T::lit(0.0265) * t884)
+        + (T::fmuladd(-p.iyy_forearm_link, t875, p.iyz_forearm_link * t874)
+            + T::fmuladd(t37, t887, -T::fmuladd(-t35, t889, t0 * t64)))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t990,
+            T::fmuladd(c_wrist_1_joint, t992, s_wrist_1_joint * t991),
+        );
+    let t997 = T::fmuladd(
+        -T::lit(0.24225),
+        t885,
+        T::fmuladd(t35, t888, t0 * t63) - T::fmuladd(t36, t887, t1 * t60)
+            - T::fmuladd(-p.ixy_forearm_link, t875, p.ixz_forearm_link * t874),
+    ) + T::fmuladd(-T::lit(0.39225), t994, t993);
     let t998 = (-T::lit(0.2125)) * t9;
-    let t999 = p.m_upper_arm_link * (T::lit(0.11336) * t10 + (-T::lit(0.11336)) * t10);
+    let t999 = p.m_upper_arm_link
+        * T::fmuladd(-T::lit(0.11336), t10, T::lit(0.11336) * t10);
     let t1000 = (-T::lit(0.425)) * t9;
     let t1001 = dshoulder_lift_joint + dshoulder_lift_joint;
     let t1002 = t1000 + t1000;
@@ -4916,107 +8802,157 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1005 = (-T::lit(0.24225)) * t35;
     let t1006 = t48 + t50;
     let t1007 = p.m_forearm_link * (t49 + t1003 - t1006);
-    let t1008 = p.m_forearm_link * (t47 + (t422 + (-T::lit(0.425)) * t1004));
+    let t1008 = p.m_forearm_link * (t47 + T::fmuladd(-T::lit(0.425), t1004, t422));
     let t1009 = p.m_forearm_link * (t1005 + (t1002 + t1005));
-    let t1010 = t431 + (p.ixx_forearm_link * t36 - (t63 - t62));
-    let t1011 = t432 + (t60 - t59 - p.ixx_forearm_link * t35);
+    let t1010 = t431 + T::fmuladd(p.ixx_forearm_link, t36, -(t63 - t62));
+    let t1011 = t432 + T::fmuladd(-p.ixx_forearm_link, t35, t60 - t59);
     let t1012 = (-T::lit(0.39225)) * t35;
     let t1013 = t37 + t37;
-    let t1014 = t1003 + T::lit(0.39225) * t1013;
+    let t1014 = T::fmuladd(T::lit(0.39225), t1013, t1003);
     let t1015 = t1012 + (t1002 + t1012);
-    let t1016 = c_wrist_1_joint * t1014 + (-T::lit(0.425)) * (s_wrist_1_joint * t1004);
-    let t1017 = (-T::lit(0.425)) * (c_wrist_1_joint * t1004) - s_wrist_1_joint * t1014;
+    let t1016 = T::fmuladd(
+        -T::lit(0.425),
+        s_wrist_1_joint * t1004,
+        c_wrist_1_joint * t1014,
+    );
+    let t1017 = T::fmuladd(
+        -s_wrist_1_joint,
+        t1014,
+        (-T::lit(0.425)) * (c_wrist_1_joint * t1004),
+    );
     let t1018 = (-T::lit(0.10735)) * t70;
     let t1019 = (-T::lit(0.01634)) * t70;
     let t1020 = t83 + t84;
     let t1021 = p.m_wrist_1_link * (t85 + (t86 + t1016));
     let t1022 = p.m_wrist_1_link * (t1020 + (t1017 + t1018));
     let t1023 = p.m_wrist_1_link * (t1019 + (t1015 + t1019));
-    let t1024 = t455 + (p.iyy_wrist_1_link * t70 - (t100 - t99));
-    let t1025 = t96 + t97 - p.iyy_wrist_1_link * t69 - t456;
-    let t1026 = c_wrist_2_joint * dwrist_2_joint + t461;
-    let t1027 = s_wrist_2_joint * dwrist_2_joint + t462;
+    let t1024 = t455 + T::fmuladd(p.iyy_wrist_1_link, t70, -(t100 - t99));
+    let t1025 = T::fmuladd(-p.iyy_wrist_1_link, t69, t96 + t97) - t456;
+    let t1026 = T::fmuladd(c_wrist_2_joint, dwrist_2_joint, t461);
+    let t1027 = T::fmuladd(s_wrist_2_joint, dwrist_2_joint, t462);
     let t1028 = (-T::lit(0.10915)) * t70;
     let t1029 = t114 + (t115 + t1016);
     let t1030 = t113 + (t1017 + t1028);
-    let t1031 = c_wrist_2_joint * t1029 + s_wrist_2_joint * t1015;
-    let t1032 = c_wrist_2_joint * t1015 - s_wrist_2_joint * t1029;
-    let t1033 = t87 + (-T::lit(0.09285)) * t1027;
+    let t1031 = T::fmuladd(s_wrist_2_joint, t1015, c_wrist_2_joint * t1029);
+    let t1032 = T::fmuladd(-s_wrist_2_joint, t1029, c_wrist_2_joint * t1015);
+    let t1033 = T::fmuladd(-T::lit(0.09285), t1027, t87);
     let t1034 = (-T::lit(0.09285)) * t1026;
     let t1035 = T::lit(0.01634) * t1026;
     let t1036 = s_wrist_2_joint * t108;
-    let t1037 = T::lit(0.01634) * (s_wrist_2_joint * t107 + c_wrist_2_joint * t106)
-        + T::lit(0.09285) * t1036;
+    let t1037 = T::fmuladd(
+        T::lit(0.09285),
+        t1036,
+        T::lit(0.01634) * T::fmuladd(c_wrist_2_joint, t106, s_wrist_2_joint * t107),
+    );
     let t1038 = c_wrist_2_joint * t108;
     let t1039 = s_wrist_2_joint * t106;
     let t1040 = t1039 + t1039;
-    let t1041 = T::lit(0.09285) * t1038 + (-T::lit(0.01634)) * t1040;
+    let t1041 = T::fmuladd(-T::lit(0.01634), t1040, T::lit(0.09285) * t1038);
     let t1042 = c_wrist_2_joint * t107;
-    let t1043 = (-T::lit(0.09285)) * t1040
-        - (c_wrist_2_joint * t126 + T::lit(0.09285) * t1042);
+    let t1043 = T::fmuladd(
+        -T::lit(0.09285),
+        t1040,
+        -T::fmuladd(T::lit(0.09285), t1042, c_wrist_2_joint * t126),
+    );
     let t1044 = p.m_wrist_2_link * (t1037 + (t1031 + t1033));
     let t1045 = p.m_wrist_2_link * (t1041 + (t1032 + t1034));
     let t1046 = p.m_wrist_2_link * (t1043 + (t1035 - t1030));
-    let t1047 = s_wrist_2_joint * p.ixx_wrist_2_link
-        + c_wrist_2_joint * p.ixz_wrist_2_link;
-    let t1048 = s_wrist_2_joint * p.ixz_wrist_2_link
-        + c_wrist_2_joint * p.izz_wrist_2_link;
-    let t1049 = s_wrist_2_joint * p.ixy_wrist_2_link
-        + c_wrist_2_joint * p.iyz_wrist_2_link;
-    let t1050 = p.ixx_wrist_2_link * t1026 - p.ixz_wrist_2_link * t1027 - t485
-        + (c_wrist_2_joint * t140 - t107 * t1049 - t108 * t1048);
-    let t1051 = p.ixz_wrist_2_link * t1026 - p.izz_wrist_2_link * t1027 - t487
-        + (t108 * t1047 - (s_wrist_2_joint * t140 - t106 * t1049));
-    let t1052 = t489 - (p.ixy_wrist_2_link * t1026 - p.iyz_wrist_2_link * t1027)
-        + (s_wrist_2_joint * t139 + t106 * t1048
-            - (c_wrist_2_joint * t136 + t107 * t1047));
+    let t1047 = T::fmuladd(
+        c_wrist_2_joint,
+        p.ixz_wrist_2_link,
+        s_wrist_2_joint * p.ixx_wrist_2_link,
+    );
+    let t1048 = T::fmuladd(
+        c_wrist_2_joint,
+        p.izz_wrist_2_link,
+        s_wrist_2_joint * p.ixz_wrist_2_link,
+    );
+    let t1049 = T::fmuladd(
+        c_wrist_2_joint,
+        p.iyz_wrist_2_link,
+        s_wrist_2_joint * p.ixy_wrist_2_link,
+    );
+    let t1050 = T::fmuladd(-p.ixz_wrist_2_link, t1027, p.ixx_wrist_2_link * t1026) - t485
+        + T::fmuladd(-t108, t1048, T::fmuladd(-t107, t1049, c_wrist_2_joint * t140));
+    let t1051 = T::fmuladd(-p.izz_wrist_2_link, t1027, p.ixz_wrist_2_link * t1026) - t487
+        + T::fmuladd(t108, t1047, -T::fmuladd(-t106, t1049, s_wrist_2_joint * t140));
+    let t1052 = t489 - T::fmuladd(-p.iyz_wrist_2_link, t1027, p.ixy_wrist_2_link * t1026)
+        + (T::fmuladd(t106, t1048, s_wrist_2_joint * t139)
+            - T::fmuladd(t107, t1047, c_wrist_2_joint * t136));
     let t1053 = s_wrist_2_joint * c_wrist_3_joint;
     let t1054 = s_wrist_2_joint * s_wrist_3_joint;
-    let t1055 = c_wrist_3_joint * t1026 - t494 - dwrist_3_joint * t1054;
-    let t1056 = t496 + s_wrist_3_joint * t1026 + dwrist_3_joint * t1053;
+    let t1055 = T::fmuladd(
+        -dwrist_3_joint,
+        t1054,
+        T::fmuladd(c_wrist_3_joint, t1026, -t494),
+    );
+    let t1056 = T::fmuladd(
+        dwrist_3_joint,
+        t1053,
+        T::fmuladd(s_wrist_3_joint, t1026, t496),
+    );
     let t1057 = (-T::lit(0.09465)) * t1027;
     let t1058 = (-T::lit(0.09465)) * t1026;
     let t1059 = T::lit(0.09465) * t1036;
     let t1060 = T::lit(0.09465) * t1038;
-    let t1061 = (-T::lit(0.09465)) * t1040 + (-T::lit(0.09465)) * (t1042 + t1042);
+    let t1061 = T::fmuladd(-T::lit(0.09465), t1042 + t1042, (-T::lit(0.09465)) * t1040);
     let t1062 = t1059 + (t1031 + t1057);
     let t1063 = t1060 + (t1032 + t1058);
     let t1064 = t1061 - t1030;
-    let t1065 = c_wrist_3_joint * t1062 - s_wrist_3_joint * t1064;
-    let t1066 = s_wrist_3_joint * t1062 + c_wrist_3_joint * t1064;
+    let t1065 = T::fmuladd(-s_wrist_3_joint, t1064, c_wrist_3_joint * t1062);
+    let t1066 = T::fmuladd(c_wrist_3_joint, t1064, s_wrist_3_joint * t1062);
     let t1067 = (-T::lit(0.081141)) * t1056;
     let t1068 = (-T::lit(0.081141)) * t1055;
-    let t1069 = t147 * t1053 + c_wrist_2_joint * t145;
+    let t1069 = T::fmuladd(c_wrist_2_joint, t145, t147 * t1053);
     let t1070 = T::lit(0.081141) * t1069;
-    let t1071 = t147 * t1054 + c_wrist_2_joint * t146;
+    let t1071 = T::fmuladd(c_wrist_2_joint, t146, t147 * t1054);
     let t1072 = (-T::lit(0.081141)) * t1071;
     let t1073 = t145 * t1053;
     let t1074 = t1073 + t1073;
     let t1075 = t146 * t1054;
     let t1076 = t1075 + t1075;
-    let t1077 = (-T::lit(0.081141)) * t1074 + (-T::lit(0.081141)) * t1076;
+    let t1077 = T::fmuladd(-T::lit(0.081141), t1076, (-T::lit(0.081141)) * t1074);
     let t1078 = p.m_wrist_3_link * (t1070 + (t1065 + t1067));
     let t1079 = p.m_wrist_3_link * (t1072 + (t1068 - t1066));
-    let t1080 = c_wrist_2_joint * p.ixz_wrist_3_link
-        + (p.ixx_wrist_3_link * t1053 - p.ixy_wrist_3_link * t1054);
-    let t1081 = c_wrist_2_joint * p.iyz_wrist_3_link
-        + (p.ixy_wrist_3_link * t1053 - p.iyy_wrist_3_link * t1054);
-    let t1082 = c_wrist_2_joint * p.izz_wrist_3_link
-        + (p.ixz_wrist_3_link * t1053 - p.iyz_wrist_3_link * t1054);
-    let t1083 = p.ixx_wrist_3_link * t1055 - p.ixy_wrist_3_link * t1056
-        - p.ixz_wrist_3_link * t1027
-        - (t170 * t1054 + t146 * t1082 + (c_wrist_2_joint * t169 + t147 * t1081));
-    let t1084 = p.ixy_wrist_3_link * t1055 - p.iyy_wrist_3_link * t1056
-        - p.iyz_wrist_3_link * t1027
-        + (c_wrist_2_joint * t166 + t147 * t1080 - (t170 * t1053 + t145 * t1082));
-    let t1085 = p.ixz_wrist_3_link * t1055 - p.iyz_wrist_3_link * t1056
-        - p.izz_wrist_3_link * t1027
-        + (t169 * t1053 + t145 * t1081 + (t166 * t1054 + t146 * t1080));
+    let t1080 = T::fmuladd(
+        c_wrist_2_joint,
+        p.ixz_wrist_3_link,
+        T::fmuladd(-p.ixy_wrist_3_link, t1054, p.ixx_wrist_3_link * t1053),
+    );
+    let t1081 = T::fmuladd(
+        c_wrist_2_joint,
+        p.iyz_wrist_3_link,
+        T::fmuladd(-p.iyy_wrist_3_link, t1054, p.ixy_wrist_3_link * t1053),
+    );
+    let t1082 = T::fmuladd(
+        c_wrist_2_joint,
+        p.izz_wrist_3_link,
+        T::fmuladd(-p.iyz_wrist_3_link, t1054, p.ixz_wrist_3_link * t1053),
+    );
+    let t1083 = T::fmuladd(
+        -p.ixz_wrist_3_link,
+        t1027,
+        T::fmuladd(-p.ixy_wrist_3_link, t1056, p.ixx_wrist_3_link * t1055),
+    )
+        - (T::fmuladd(t146, t1082, t170 * t1054)
+            + T::fmuladd(t147, t1081, c_wrist_2_joint * t169));
+    let t1084 = T::fmuladd(
+        -p.iyz_wrist_3_link,
+        t1027,
+        T::fmuladd(-p.iyy_wrist_3_link, t1056, p.ixy_wrist_3_link * t1055),
+    )
+        + (T::fmuladd(t147, t1080, c_wrist_2_joint * t166)
+            - T::fmuladd(t145, t1082, t170 * t1053));
+    let t1085 = T::fmuladd(
+        -p.izz_wrist_3_link,
+        t1027,
+        T::fmuladd(-p.iyz_wrist_3_link, t1056, p.ixz_wrist_3_link * t1055),
+    ) + (T::fmuladd(t145, t1081, t169 * t1053) + T::fmuladd(t146, t1080, t166 * t1054));
     let t1086 = (-T::lit(0.0823)) * t1056;
     let t1087 = (-T::lit(0.0823)) * t1055;
     let t1088 = T::lit(0.0823) * t1069;
     let t1089 = (-T::lit(0.0823)) * t1071;
-    let t1090 = (-T::lit(0.0823)) * t1074 + (-T::lit(0.0823)) * t1076;
+    let t1090 = T::fmuladd(-T::lit(0.0823), t1076, (-T::lit(0.0823)) * t1074);
     let t1091 = t1088 + (t1065 + t1086);
     let t1092 = t1089 + (t1087 - t1066);
     let t1093 = t1063 + t1090;
@@ -5024,101 +8960,228 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1095 = (-T::lit(0.017)) * t1055;
     let t1096 = T::lit(0.017) * t1069;
     let t1097 = (-T::lit(0.017)) * t1071;
-    let t1098 = (-T::lit(0.017)) * t1074 + (-T::lit(0.017)) * t1076;
+    let t1098 = T::fmuladd(-T::lit(0.017), t1076, (-T::lit(0.017)) * t1074);
     let t1099 = p.m_ft_sensor * (t1096 + (t1091 + t1094));
     let t1100 = p.m_ft_sensor * (t1097 + (t1092 + t1095));
-    let t1101 = c_wrist_2_joint * p.ixz_ft_sensor
-        + (p.ixx_ft_sensor * t1053 - p.ixy_ft_sensor * t1054);
-    let t1102 = c_wrist_2_joint * p.iyz_ft_sensor
-        + (p.ixy_ft_sensor * t1053 - p.iyy_ft_sensor * t1054);
-    let t1103 = c_wrist_2_joint * p.izz_ft_sensor
-        + (p.ixz_ft_sensor * t1053 - p.iyz_ft_sensor * t1054);
-    let t1104 = p.ixx_ft_sensor * t1055 - p.ixy_ft_sensor * t1056
-        - p.ixz_ft_sensor * t1027
-        - (t186 * t1054 + t146 * t1103 + (c_wrist_2_joint * t185 + t147 * t1102));
-    let t1105 = p.ixy_ft_sensor * t1055 - p.iyy_ft_sensor * t1056
-        - p.iyz_ft_sensor * t1027
-        + (c_wrist_2_joint * t182 + t147 * t1101 - (t186 * t1053 + t145 * t1103));
-    let t1106 = p.ixz_ft_sensor * t1055 - p.iyz_ft_sensor * t1056
-        - p.izz_ft_sensor * t1027
-        + (t185 * t1053 + t145 * t1102 + (t182 * t1054 + t146 * t1101));
-    let t1107 = c_5 * t1053 - s_5 * t1054;
-    let t1108 = s_5 * t1053 + c_5 * t1054;
-    let t1109 = c_5 * t1055 - s_5 * t1056;
-    let t1110 = s_5 * t1055 + c_5 * t1056;
+    let t1101 = T::fmuladd(
+        c_wrist_2_joint,
+        p.ixz_ft_sensor,
+        T::fmuladd(-p.ixy_ft_sensor, t1054, p.ixx_ft_sensor * t1053),
+    );
+    let t1102 = T::fmuladd(
+        c_wrist_2_joint,
+        p.iyz_ft_sensor,
+        T::fmuladd(-p.iyy_ft_sensor, t1054, p.ixy_ft_sensor * t1053),
+    );
+    let t1103 = T::fmuladd(
+        c_wrist_2_joint,
+        p.izz_ft_sensor,
+        T::fmuladd(-p.iyz_ft_sensor, t1054, p.ixz_ft_sensor * t1053),
+    );
+    let t1104 = T::fmuladd(
+        -p.ixz_ft_sensor,
+        t1027,
+        T::fmuladd(-p.ixy_ft_sensor, t1056, p.ixx_ft_sensor * t1055),
+    )
+        - (T::fmuladd(t146, t1103, t186 * t1054)
+            + T::fmuladd(t147, t1102, c_wrist_2_joint * t185));
+    let t1105 = T::fmuladd(
+        -p.iyz_ft_sensor,
+        t1027,
+        T::fmuladd(-p.iyy_ft_sensor, t1056, p.ixy_ft_sensor * t1055),
+    )
+        + (T::fmuladd(t147, t1101, c_wrist_2_joint * t182)
+            - T::fmuladd(t145, t1103, t186 * t1053));
+    let t1106 = T::fmuladd(
+        -p.izz_ft_sensor,
+        t1027,
+        T::fmuladd(-p.iyz_ft_sensor, t1056, p.ixz_ft_sensor * t1055),
+    ) + (T::fmuladd(t145, t1102, t185 * t1053) + T::fmuladd(t146, t1101, t182 * t1054));
+    let t1107 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1054,
+        T::lit(0.7071067811865476) * t1053,
+    );
+    let t1108 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1054,
+        T::lit(0.7071067811865476) * t1053,
+    );
+    let t1109 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1056,
+        T::lit(0.7071067811865476) * t1055,
+    );
+    let t1110 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1056,
+        T::lit(0.7071067811865476) * t1055,
+    );
     let t1111 = (-T::lit(0.0375)) * t1056;
     let t1112 = (-T::lit(0.0375)) * t1055;
     let t1113 = T::lit(0.0375) * t1069;
     let t1114 = (-T::lit(0.0375)) * t1071;
-    let t1115 = (-T::lit(0.0375)) * t1074 + (-T::lit(0.0375)) * t1076;
+    let t1115 = T::fmuladd(-T::lit(0.0375), t1076, (-T::lit(0.0375)) * t1074);
     let t1116 = t1113 + (t1091 + t1111);
     let t1117 = t1114 + (t1092 + t1112);
-    let t1118 = (-T::lit(0.06)) * t1110 + (-T::lit(0.003)) * t1027;
-    let t1119 = (-T::lit(0.004)) * t1027 + (-T::lit(0.06)) * t1109;
-    let t1120 = (-T::lit(0.003)) * t1109 + T::lit(0.004) * t1110;
-    let t1121 = (-T::lit(0.06)) * t1108 + T::lit(0.003) * c_wrist_2_joint;
-    let t1122 = T::lit(0.004) * c_wrist_2_joint + (-T::lit(0.06)) * t1107;
-    let t1123 = (-T::lit(0.003)) * t1107 + T::lit(0.004) * t1108;
-    let t1124 = t205 * t1108 + t192 * t1123 + (c_wrist_2_joint * t204 + t147 * t1122);
-    let t1125 = c_wrist_2_joint * t201 + t147 * t1121 - (t205 * t1107 + t191 * t1123);
-    let t1126 = t204 * t1107 + t191 * t1122 + (t201 * t1108 + t192 * t1121);
-    let t1127 = p.m_tool * (c_5 * t1116 + s_5 * t1117 + t1118 - t1124);
-    let t1128 = p.m_tool * (t1125 + (c_5 * t1117 - s_5 * t1116 + t1119));
+    let t1118 = T::fmuladd(-T::lit(0.003), t1027, (-T::lit(0.06)) * t1110);
+    let t1119 = T::fmuladd(-T::lit(0.06), t1109, (-T::lit(0.004)) * t1027);
+    let t1120 = T::fmuladd(T::lit(0.004), t1110, (-T::lit(0.003)) * t1109);
+    let t1121 = T::fmuladd(T::lit(0.003), c_wrist_2_joint, (-T::lit(0.06)) * t1108);
+    let t1122 = T::fmuladd(-T::lit(0.06), t1107, T::lit(0.004) * c_wrist_2_joint);
+    let t1123 = T::fmuladd(T::lit(0.004), t1108, (-T::lit(0.003)) * t1107);
+    let t1124 = T::fmuladd(t192, t1123, t205 * t1108)
+        + T::fmuladd(t147, t1122, c_wrist_2_joint * t204);
+    let t1125 = T::fmuladd(t147, t1121, c_wrist_2_joint * t201)
+        - T::fmuladd(t191, t1123, t205 * t1107);
+    let t1126 = T::fmuladd(t191, t1122, t204 * t1107)
+        + T::fmuladd(t192, t1121, t201 * t1108);
+    let t1127 = p.m_tool
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1117,
+            T::lit(0.7071067811865476) * t1116,
+        ) + t1118 - t1124);
+    let t1128 = p.m_tool
+        * (t1125
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t1116,
+                T::lit(0.7071067811865476) * t1117,
+            ) + t1119));
     let t1129 = p.m_tool * (t1126 + (t1093 + t1115 + t1120));
-    let t1130 = c_wrist_2_joint * p.ixz_tool + (p.ixx_tool * t1107 - p.ixy_tool * t1108);
-    let t1131 = c_wrist_2_joint * p.iyz_tool + (p.ixy_tool * t1107 - p.iyy_tool * t1108);
-    let t1132 = c_wrist_2_joint * p.izz_tool + (p.ixz_tool * t1107 - p.iyz_tool * t1108);
-    let t1133 = p.ixx_tool * t1109 - p.ixy_tool * t1110 - p.ixz_tool * t1027
-        - (t217 * t1108 + t192 * t1132 + (c_wrist_2_joint * t216 + t147 * t1131));
-    let t1134 = p.ixy_tool * t1109 - p.iyy_tool * t1110 - p.iyz_tool * t1027
-        + (c_wrist_2_joint * t213 + t147 * t1130 - (t217 * t1107 + t191 * t1132));
-    let t1135 = p.ixz_tool * t1109 - p.iyz_tool * t1110 - p.izz_tool * t1027
-        + (t216 * t1107 + t191 * t1131 + (t213 * t1108 + t192 * t1130));
-    let t1136 = (-T::lit(0.003)) * t1129 + (-T::lit(0.06)) * t1128 + t1133;
-    let t1137 = T::lit(0.06) * t1127 + (-T::lit(0.004)) * t1129 + t1134;
-    let t1138 = c_5 * t1127 - s_5 * t1128;
-    let t1139 = s_5 * t1127 + c_5 * t1128;
+    let t1130 = T::fmuladd(
+        c_wrist_2_joint,
+        p.ixz_tool,
+        T::fmuladd(-p.ixy_tool, t1108, p.ixx_tool * t1107),
+    );
+    let t1131 = T::fmuladd(
+        c_wrist_2_joint,
+        p.iyz_tool,
+        T::fmuladd(-p.iyy_tool, t1108, p.ixy_tool * t1107),
+    );
+    let t1132 = T::fmuladd(
+        c_wrist_2_joint,
+        p.izz_tool,
+        T::fmuladd(-p.iyz_tool, t1108, p.ixz_tool * t1107),
+    );
+    let t1133 = T::fmuladd(
+        -p.ixz_tool,
+        t1027,
+        T::fmuladd(-p.ixy_tool, t1110, p.ixx_tool * t1109),
+    )
+        - (T::fmuladd(t192, t1132, t217 * t1108)
+            + T::fmuladd(t147, t1131, c_wrist_2_joint * t216));
+    let t1134 = T::fmuladd(
+        -p.iyz_tool,
+        t1027,
+        T::fmuladd(-p.iyy_tool, t1110, p.ixy_tool * t1109),
+    )
+        + (T::fmuladd(t147, t1130, c_wrist_2_joint * t213)
+            - T::fmuladd(t191, t1132, t217 * t1107));
+    let t1135 = T::fmuladd(
+        -p.izz_tool,
+        t1027,
+        T::fmuladd(-p.iyz_tool, t1110, p.ixz_tool * t1109),
+    ) + (T::fmuladd(t191, t1131, t216 * t1107) + T::fmuladd(t192, t1130, t213 * t1108));
+    let t1136 = T::fmuladd(-T::lit(0.06), t1128, (-T::lit(0.003)) * t1129) + t1133;
+    let t1137 = T::fmuladd(-T::lit(0.004), t1129, T::lit(0.06) * t1127) + t1134;
+    let t1138 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1128,
+        T::lit(0.7071067811865476) * t1127,
+    );
+    let t1139 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1128,
+        T::lit(0.7071067811865476) * t1127,
+    );
     let t1140 = t1099 + t1138;
     let t1141 = t1100 + t1139;
     let t1142 = t1078 + t1140;
     let t1143 = t1079 + t1141;
-    let t1144 = p.m_wrist_3_link * (t1063 + t1077)
-        + (p.m_ft_sensor * (t1093 + t1098) + t1129);
-    let t1145 = (-T::lit(0.081141)) * t1079 + t1083
-        + ((-T::lit(0.017)) * t1100 + t1104
-            + (c_5 * t1136 - s_5 * t1137 + (-T::lit(0.0375)) * t1139)
-            + (-T::lit(0.0823)) * t1141);
-    let t1146 = T::lit(0.081141) * t1078 + t1084
-        + (T::lit(0.017) * t1099 + t1105
-            + (s_5 * t1136 + c_5 * t1137 + T::lit(0.0375) * t1138)
-            + T::lit(0.0823) * t1140);
+    let t1144 = T::fmuladd(
+        p.m_wrist_3_link,
+        t1063 + t1077,
+        T::fmuladd(p.m_ft_sensor, t1093 + t1098, t1129),
+    );
+    let t1145 = T::fmuladd(-T::lit(0.081141), t1079, t1083)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t1141,
+            T::fmuladd(-T::lit(0.017), t1100, t1104)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t1139,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1137,
+                        T::lit(0.7071067811865476) * t1136,
+                    ),
+                ),
+        );
+    let t1146 = T::fmuladd(T::lit(0.081141), t1078, t1084)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t1140,
+            T::fmuladd(T::lit(0.017), t1099, t1105)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t1138,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t1137,
+                        T::lit(0.7071067811865476) * t1136,
+                    ),
+                ),
+        );
     let t1147 = t1085
-        + (t1106 + (T::lit(0.004) * t1128 + T::lit(0.003) * t1127 + t1135));
-    let t1148 = c_wrist_3_joint * t1142 - s_wrist_3_joint * t1143;
+        + (t1106 + (T::fmuladd(T::lit(0.003), t1127, T::lit(0.004) * t1128) + t1135));
+    let t1148 = T::fmuladd(-s_wrist_3_joint, t1143, c_wrist_3_joint * t1142);
     let t1149 = t1044 + t1148;
     let t1150 = t1045 + t1144;
-    let t1151 = t1046 - (s_wrist_3_joint * t1142 + c_wrist_3_joint * t1143);
-    let t1152 = T::lit(0.01634) * t1046 + (-T::lit(0.09285)) * t1045 + t1050
-        + (c_wrist_3_joint * t1145 - s_wrist_3_joint * t1146
-            + (-T::lit(0.09465)) * t1144);
-    let t1153 = T::lit(0.09285) * t1044 + t1051 + (t1147 + T::lit(0.09465) * t1148);
-    let t1154 = (-T::lit(0.01634)) * t1044 + t1052
-        - (s_wrist_3_joint * t1145 + c_wrist_3_joint * t1146);
-    let t1155 = c_wrist_2_joint * t1149 - s_wrist_2_joint * t1150;
+    let t1151 = t1046 - T::fmuladd(c_wrist_3_joint, t1143, s_wrist_3_joint * t1142);
+    let t1152 = T::fmuladd(-T::lit(0.09285), t1045, T::lit(0.01634) * t1046) + t1050
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t1144,
+            T::fmuladd(-s_wrist_3_joint, t1146, c_wrist_3_joint * t1145),
+        );
+    let t1153 = T::fmuladd(T::lit(0.09285), t1044, t1051)
+        + T::fmuladd(T::lit(0.09465), t1148, t1147);
+    let t1154 = T::fmuladd(-T::lit(0.01634), t1044, t1052)
+        - T::fmuladd(c_wrist_3_joint, t1146, s_wrist_3_joint * t1145);
+    let t1155 = T::fmuladd(-s_wrist_2_joint, t1150, c_wrist_2_joint * t1149);
     let t1156 = t1021 + t1155;
     let t1157 = t1022 - t1151;
-    let t1158 = t1023 + (s_wrist_2_joint * t1149 + c_wrist_2_joint * t1150);
-    let t1159 = (-T::lit(0.01634)) * t1023 + (-T::lit(0.10735)) * t1022 + t1024
-        + (c_wrist_2_joint * t1152 - s_wrist_2_joint * t1153 + T::lit(0.10915) * t1151);
-    let t1160 = T::lit(0.10735) * t1021 + t1025 + (T::lit(0.10915) * t1155 - t1154);
-    let t1161 = T::lit(0.01634) * t1021
-        + (s_wrist_2_joint * t1152 + c_wrist_2_joint * t1153);
-    let t1162 = s_wrist_1_joint * t1156 + c_wrist_1_joint * t1157;
-    let t1163 = (-T::lit(0.0265)) * t1008 + t1010
-        + (c_wrist_1_joint * t1159 - s_wrist_1_joint * t1160);
-    let t1164 = T::lit(0.0265) * t1007 + T::lit(0.24225) * t1009 + t1011
-        + (s_wrist_1_joint * t1159 + c_wrist_1_joint * t1160 + T::lit(0.39225) * t1158);
-    let t1165 = (-T::lit(0.24225)) * t1008 + (t1161 + (-T::lit(0.39225)) * t1162);
+    let t1158 = t1023 + T::fmuladd(c_wrist_2_joint, t1150, s_wrist_2_joint * t1149);
+    let t1159 = T::fmuladd(-T::lit(0.10735), t1022, (-T::lit(0.01634)) * t1023) + t1024
+        + T::fmuladd(
+            T::lit(0.10915),
+            t1151,
+            T::fmuladd(-s_wrist_2_joint, t1153, c_wrist_2_joint * t1152),
+        );
+    let t1160 = T::fmuladd(T::lit(0.10735), t1021, t1025)
+        + T::fmuladd(T::lit(0.10915), t1155, -t1154);
+    let t1161 = T::fmuladd(
+        T::lit(0.01634),
+        t1021,
+        T::fmuladd(c_wrist_2_joint, t1153, s_wrist_2_joint * t1152),
+    );
+    let t1162 = T::fmuladd(c_wrist_1_joint, t1157, s_wrist_1_joint * t1156);
+    let t1163 = T::fmuladd(-T::lit(0.0265), t1008, t1010)
+        + T::fmuladd(-s_wrist_1_joint, t1160, c_wrist_1_joint * t1159);
+    let t1164 = T::fmuladd(T::lit(0.24225), t1009, T::lit(0.0265) * t1007) + t1011
+        + T::fmuladd(
+            T::lit(0.39225),
+            t1158,
+            T::fmuladd(c_wrist_1_joint, t1160, s_wrist_1_joint * t1159),
+        );
+    let t1165 = T::fmuladd(
+        -T::lit(0.24225),
+        t1008,
+        T::fmuladd(-T::lit(0.39225), t1162, t1161),
+    );
     let t1166 = p.m_forearm_link * (t49 - t1006);
     let t1167 = p.m_forearm_link * (t47 + t422);
     let t1168 = p.m_forearm_link * (t1005 + t1005);
@@ -5130,16 +9193,16 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1174 = p.m_wrist_1_link * (t1019 + (t1019 + t1169));
     let t1175 = t114 + (t115 + t1170);
     let t1176 = t113 + (t1028 + t1171);
-    let t1177 = c_wrist_2_joint * t1175 + s_wrist_2_joint * t1169;
-    let t1178 = c_wrist_2_joint * t1169 - s_wrist_2_joint * t1175;
+    let t1177 = T::fmuladd(s_wrist_2_joint, t1169, c_wrist_2_joint * t1175);
+    let t1178 = T::fmuladd(-s_wrist_2_joint, t1175, c_wrist_2_joint * t1169);
     let t1179 = p.m_wrist_2_link * (t1037 + (t1033 + t1177));
     let t1180 = p.m_wrist_2_link * (t1041 + (t1034 + t1178));
     let t1181 = p.m_wrist_2_link * (t1043 + (t1035 - t1176));
     let t1182 = t1059 + (t1057 + t1177);
     let t1183 = t1060 + (t1058 + t1178);
     let t1184 = t1061 - t1176;
-    let t1185 = c_wrist_3_joint * t1182 - s_wrist_3_joint * t1184;
-    let t1186 = s_wrist_3_joint * t1182 + c_wrist_3_joint * t1184;
+    let t1185 = T::fmuladd(-s_wrist_3_joint, t1184, c_wrist_3_joint * t1182);
+    let t1186 = T::fmuladd(c_wrist_3_joint, t1184, s_wrist_3_joint * t1182);
     let t1187 = p.m_wrist_3_link * (t1070 + (t1067 + t1185));
     let t1188 = p.m_wrist_3_link * (t1072 + (t1068 - t1186));
     let t1189 = t1088 + (t1086 + t1185);
@@ -5149,54 +9212,120 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1193 = p.m_ft_sensor * (t1097 + (t1095 + t1190));
     let t1194 = t1113 + (t1111 + t1189);
     let t1195 = t1114 + (t1112 + t1190);
-    let t1196 = p.m_tool * (t1118 + (c_5 * t1194 + s_5 * t1195) - t1124);
-    let t1197 = p.m_tool * (t1125 + (t1119 + (c_5 * t1195 - s_5 * t1194)));
+    let t1196 = p.m_tool
+        * (t1118
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t1195,
+                T::lit(0.7071067811865476) * t1194,
+            ) - t1124);
+    let t1197 = p.m_tool
+        * (t1125
+            + (t1119
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t1194,
+                    T::lit(0.7071067811865476) * t1195,
+                )));
     let t1198 = p.m_tool * (t1126 + (t1120 + (t1115 + t1191)));
-    let t1199 = t1133 + ((-T::lit(0.003)) * t1198 + (-T::lit(0.06)) * t1197);
-    let t1200 = t1134 + (T::lit(0.06) * t1196 + (-T::lit(0.004)) * t1198);
-    let t1201 = c_5 * t1196 - s_5 * t1197;
-    let t1202 = s_5 * t1196 + c_5 * t1197;
+    let t1199 = t1133 + T::fmuladd(-T::lit(0.06), t1197, (-T::lit(0.003)) * t1198);
+    let t1200 = t1134 + T::fmuladd(-T::lit(0.004), t1198, T::lit(0.06) * t1196);
+    let t1201 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1197,
+        T::lit(0.7071067811865476) * t1196,
+    );
+    let t1202 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1197,
+        T::lit(0.7071067811865476) * t1196,
+    );
     let t1203 = t1192 + t1201;
     let t1204 = t1193 + t1202;
     let t1205 = t1187 + t1203;
     let t1206 = t1188 + t1204;
-    let t1207 = p.m_wrist_3_link * (t1077 + t1183)
-        + (p.m_ft_sensor * (t1098 + t1191) + t1198);
-    let t1208 = t1083 + (-T::lit(0.081141)) * t1188
-        + (t1104 + (-T::lit(0.017)) * t1193
-            + (c_5 * t1199 - s_5 * t1200 + (-T::lit(0.0375)) * t1202)
-            + (-T::lit(0.0823)) * t1204);
-    let t1209 = t1084 + T::lit(0.081141) * t1187
-        + (t1105 + T::lit(0.017) * t1192
-            + (s_5 * t1199 + c_5 * t1200 + T::lit(0.0375) * t1201)
-            + T::lit(0.0823) * t1203);
+    let t1207 = T::fmuladd(
+        p.m_wrist_3_link,
+        t1077 + t1183,
+        T::fmuladd(p.m_ft_sensor, t1098 + t1191, t1198),
+    );
+    let t1208 = T::fmuladd(-T::lit(0.081141), t1188, t1083)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t1204,
+            T::fmuladd(-T::lit(0.017), t1193, t1104)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t1202,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1200,
+                        T::lit(0.7071067811865476) * t1199,
+                    ),
+                ),
+        );
+    let t1209 = T::fmuladd(T::lit(0.081141), t1187, t1084)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t1203,
+            T::fmuladd(T::lit(0.017), t1192, t1105)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t1201,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t1200,
+                        T::lit(0.7071067811865476) * t1199,
+                    ),
+                ),
+        );
     let t1210 = t1085
-        + (t1106 + (t1135 + (T::lit(0.004) * t1197 + T::lit(0.003) * t1196)));
-    let t1211 = c_wrist_3_joint * t1205 - s_wrist_3_joint * t1206;
+        + (t1106 + (t1135 + T::fmuladd(T::lit(0.003), t1196, T::lit(0.004) * t1197)));
+    let t1211 = T::fmuladd(-s_wrist_3_joint, t1206, c_wrist_3_joint * t1205);
     let t1212 = t1179 + t1211;
     let t1213 = t1180 + t1207;
-    let t1214 = t1181 - (s_wrist_3_joint * t1205 + c_wrist_3_joint * t1206);
-    let t1215 = t1050 + (T::lit(0.01634) * t1181 + (-T::lit(0.09285)) * t1180)
-        + (c_wrist_3_joint * t1208 - s_wrist_3_joint * t1209
-            + (-T::lit(0.09465)) * t1207);
-    let t1216 = t1051 + T::lit(0.09285) * t1179 + (t1210 + T::lit(0.09465) * t1211);
-    let t1217 = t1052 + (-T::lit(0.01634)) * t1179
-        - (s_wrist_3_joint * t1208 + c_wrist_3_joint * t1209);
-    let t1218 = c_wrist_2_joint * t1212 - s_wrist_2_joint * t1213;
+    let t1214 = t1181 - T::fmuladd(c_wrist_3_joint, t1206, s_wrist_3_joint * t1205);
+    let t1215 = t1050 + T::fmuladd(-T::lit(0.09285), t1180, T::lit(0.01634) * t1181)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t1207,
+            T::fmuladd(-s_wrist_3_joint, t1209, c_wrist_3_joint * t1208),
+        );
+    let t1216 = T::fmuladd(T::lit(0.09285), t1179, t1051)
+        + T::fmuladd(T::lit(0.09465), t1211, t1210);
+    let t1217 = T::fmuladd(-T::lit(0.01634), t1179, t1052)
+        - T::fmuladd(c_wrist_3_joint, t1209, s_wrist_3_joint * t1208);
+    let t1218 = T::fmuladd(-s_wrist_2_joint, t1213, c_wrist_2_joint * t1212);
     let t1219 = t1172 + t1218;
     let t1220 = t1173 - t1214;
-    let t1221 = t1174 + (s_wrist_2_joint * t1212 + c_wrist_2_joint * t1213);
-    let t1222 = t1024 + ((-T::lit(0.01634)) * t1174 + (-T::lit(0.10735)) * t1173)
-        + (c_wrist_2_joint * t1215 - s_wrist_2_joint * t1216 + T::lit(0.10915) * t1214);
-    let t1223 = t1025 + T::lit(0.10735) * t1172 + (T::lit(0.10915) * t1218 - t1217);
-    let t1224 = T::lit(0.01634) * t1172
-        + (s_wrist_2_joint * t1215 + c_wrist_2_joint * t1216);
-    let t1225 = s_wrist_1_joint * t1219 + c_wrist_1_joint * t1220;
-    let t1226 = t1010 + (-T::lit(0.0265)) * t1167
-        + (c_wrist_1_joint * t1222 - s_wrist_1_joint * t1223);
-    let t1227 = t1011 + (T::lit(0.0265) * t1166 + T::lit(0.24225) * t1168)
-        + (s_wrist_1_joint * t1222 + c_wrist_1_joint * t1223 + T::lit(0.39225) * t1221);
-    let t1228 = (-T::lit(0.24225)) * t1167 + (t1224 + (-T::lit(0.39225)) * t1225);
+    let t1221 = t1174 + T::fmuladd(c_wrist_2_joint, t1213, s_wrist_2_joint * t1212);
+    let t1222 = t1024 + T::fmuladd(-T::lit(0.10735), t1173, (-T::lit(0.01634)) * t1174)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t1214,
+            T::fmuladd(-s_wrist_2_joint, t1216, c_wrist_2_joint * t1215),
+        );
+    let t1223 = T::fmuladd(T::lit(0.10735), t1172, t1025)
+        + T::fmuladd(T::lit(0.10915), t1218, -t1217);
+    let t1224 = T::fmuladd(
+        T::lit(0.01634),
+        t1172,
+        T::fmuladd(c_wrist_2_joint, t1216, s_wrist_2_joint * t1215),
+    );
+    let t1225 = T::fmuladd(c_wrist_1_joint, t1220, s_wrist_1_joint * t1219);
+    let t1226 = T::fmuladd(-T::lit(0.0265), t1167, t1010)
+        + T::fmuladd(-s_wrist_1_joint, t1223, c_wrist_1_joint * t1222);
+    let t1227 = t1011 + T::fmuladd(T::lit(0.24225), t1168, T::lit(0.0265) * t1166)
+        + T::fmuladd(
+            T::lit(0.39225),
+            t1221,
+            T::fmuladd(c_wrist_1_joint, t1223, s_wrist_1_joint * t1222),
+        );
+    let t1228 = T::fmuladd(
+        -T::lit(0.24225),
+        t1167,
+        T::fmuladd(-T::lit(0.39225), t1225, t1224),
+    );
     let t1229 = p.m_wrist_1_link * (t85 + t86);
     let t1230 = p.m_wrist_1_link * (t1018 + t1020);
     let t1231 = p.m_wrist_1_link * (t1019 + t1019);
@@ -5210,8 +9339,8 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1239 = t1059 + (t1057 + t1234);
     let t1240 = t1060 + (t1058 - t1235);
     let t1241 = t1061 - t1233;
-    let t1242 = c_wrist_3_joint * t1239 - s_wrist_3_joint * t1241;
-    let t1243 = s_wrist_3_joint * t1239 + c_wrist_3_joint * t1241;
+    let t1242 = T::fmuladd(-s_wrist_3_joint, t1241, c_wrist_3_joint * t1239);
+    let t1243 = T::fmuladd(c_wrist_3_joint, t1241, s_wrist_3_joint * t1239);
     let t1244 = p.m_wrist_3_link * (t1070 + (t1067 + t1242));
     let t1245 = p.m_wrist_3_link * (t1072 + (t1068 - t1243));
     let t1246 = t1088 + (t1086 + t1242);
@@ -5221,61 +9350,123 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1250 = p.m_ft_sensor * (t1097 + (t1095 + t1247));
     let t1251 = t1113 + (t1111 + t1246);
     let t1252 = t1114 + (t1112 + t1247);
-    let t1253 = p.m_tool * (t1118 + (c_5 * t1251 + s_5 * t1252) - t1124);
-    let t1254 = p.m_tool * (t1125 + (t1119 + (c_5 * t1252 - s_5 * t1251)));
+    let t1253 = p.m_tool
+        * (t1118
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t1252,
+                T::lit(0.7071067811865476) * t1251,
+            ) - t1124);
+    let t1254 = p.m_tool
+        * (t1125
+            + (t1119
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t1251,
+                    T::lit(0.7071067811865476) * t1252,
+                )));
     let t1255 = p.m_tool * (t1126 + (t1120 + (t1115 + t1248)));
-    let t1256 = t1133 + ((-T::lit(0.003)) * t1255 + (-T::lit(0.06)) * t1254);
-    let t1257 = t1134 + (T::lit(0.06) * t1253 + (-T::lit(0.004)) * t1255);
-    let t1258 = c_5 * t1253 - s_5 * t1254;
-    let t1259 = s_5 * t1253 + c_5 * t1254;
+    let t1256 = t1133 + T::fmuladd(-T::lit(0.06), t1254, (-T::lit(0.003)) * t1255);
+    let t1257 = t1134 + T::fmuladd(-T::lit(0.004), t1255, T::lit(0.06) * t1253);
+    let t1258 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1254,
+        T::lit(0.7071067811865476) * t1253,
+    );
+    let t1259 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1254,
+        T::lit(0.7071067811865476) * t1253,
+    );
     let t1260 = t1249 + t1258;
     let t1261 = t1250 + t1259;
     let t1262 = t1244 + t1260;
     let t1263 = t1245 + t1261;
-    let t1264 = p.m_wrist_3_link * (t1077 + t1240)
-        + (p.m_ft_sensor * (t1098 + t1248) + t1255);
-    let t1265 = t1083 + (-T::lit(0.081141)) * t1245
-        + (t1104 + (-T::lit(0.017)) * t1250
-            + (c_5 * t1256 - s_5 * t1257 + (-T::lit(0.0375)) * t1259)
-            + (-T::lit(0.0823)) * t1261);
-    let t1266 = t1084 + T::lit(0.081141) * t1244
-        + (t1105 + T::lit(0.017) * t1249
-            + (s_5 * t1256 + c_5 * t1257 + T::lit(0.0375) * t1258)
-            + T::lit(0.0823) * t1260);
+    let t1264 = T::fmuladd(
+        p.m_wrist_3_link,
+        t1077 + t1240,
+        T::fmuladd(p.m_ft_sensor, t1098 + t1248, t1255),
+    );
+    let t1265 = T::fmuladd(-T::lit(0.081141), t1245, t1083)
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t1261,
+            T::fmuladd(-T::lit(0.017), t1250, t1104)
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t1259,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1257,
+                        T::lit(0.7071067811865476) * t1256,
+                    ),
+                ),
+        );
+    let t1266 = T::fmuladd(T::lit(0.081141), t1244, t1084)
+        + T::fmuladd(
+            T::lit(0.0823),
+            t1260,
+            T::fmuladd(T::lit(0.017), t1249, t1105)
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t1258,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t1257,
+                        T::lit(0.7071067811865476) * t1256,
+                    ),
+                ),
+        );
     let t1267 = t1085
-        + (t1106 + (t1135 + (T::lit(0.004) * t1254 + T::lit(0.003) * t1253)));
-    let t1268 = c_wrist_3_joint * t1262 - s_wrist_3_joint * t1263;
+        + (t1106 + (t1135 + T::fmuladd(T::lit(0.003), t1253, T::lit(0.004) * t1254)));
+    let t1268 = T::fmuladd(-s_wrist_3_joint, t1263, c_wrist_3_joint * t1262);
     let t1269 = t1236 + t1268;
     let t1270 = t1237 + t1264;
-    let t1271 = t1238 - (s_wrist_3_joint * t1262 + c_wrist_3_joint * t1263);
-    let t1272 = t1050 + (T::lit(0.01634) * t1238 + (-T::lit(0.09285)) * t1237)
-        + (c_wrist_3_joint * t1265 - s_wrist_3_joint * t1266
-            + (-T::lit(0.09465)) * t1264);
-    let t1273 = t1051 + T::lit(0.09285) * t1236 + (t1267 + T::lit(0.09465) * t1268);
-    let t1274 = t1052 + (-T::lit(0.01634)) * t1236
-        - (s_wrist_3_joint * t1265 + c_wrist_3_joint * t1266);
-    let t1275 = c_wrist_2_joint * t1269 - s_wrist_2_joint * t1270;
+    let t1271 = t1238 - T::fmuladd(c_wrist_3_joint, t1263, s_wrist_3_joint * t1262);
+    let t1272 = t1050 + T::fmuladd(-T::lit(0.09285), t1237, T::lit(0.01634) * t1238)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t1264,
+            T::fmuladd(-s_wrist_3_joint, t1266, c_wrist_3_joint * t1265),
+        );
+    let t1273 = T::fmuladd(T::lit(0.09285), t1236, t1051)
+        + T::fmuladd(T::lit(0.09465), t1268, t1267);
+    let t1274 = T::fmuladd(-T::lit(0.01634), t1236, t1052)
+        - T::fmuladd(c_wrist_3_joint, t1266, s_wrist_3_joint * t1265);
+    let t1275 = T::fmuladd(-s_wrist_2_joint, t1270, c_wrist_2_joint * t1269);
     let t1276 = t1229 + t1275;
     let t1277 = t1230 - t1271;
-    let t1278 = t1231 + (s_wrist_2_joint * t1269 + c_wrist_2_joint * t1270);
-    let t1279 = t1024 + ((-T::lit(0.01634)) * t1231 + (-T::lit(0.10735)) * t1230)
-        + (c_wrist_2_joint * t1272 - s_wrist_2_joint * t1273 + T::lit(0.10915) * t1271);
-    let t1280 = t1025 + T::lit(0.10735) * t1229 + (T::lit(0.10915) * t1275 - t1274);
-    let t1281 = T::lit(0.01634) * t1229
-        + (s_wrist_2_joint * t1272 + c_wrist_2_joint * t1273);
-    let t1282 = s_wrist_1_joint * t1276 + c_wrist_1_joint * t1277;
-    let t1283 = c_wrist_1_joint * t1279 - s_wrist_1_joint * t1280;
-    let t1284 = s_wrist_1_joint * t1279 + c_wrist_1_joint * t1280
-        + T::lit(0.39225) * t1278;
-    let t1285 = t1281 + (-T::lit(0.39225)) * t1282;
+    let t1278 = t1231 + T::fmuladd(c_wrist_2_joint, t1270, s_wrist_2_joint * t1269);
+    let t1279 = t1024 + T::fmuladd(-T::lit(0.10735), t1230, (-T::lit(0.01634)) * t1231)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t1271,
+            T::fmuladd(-s_wrist_2_joint, t1273, c_wrist_2_joint * t1272),
+        );
+    let t1280 = T::fmuladd(T::lit(0.10735), t1229, t1025)
+        + T::fmuladd(T::lit(0.10915), t1275, -t1274);
+    let t1281 = T::fmuladd(
+        T::lit(0.01634),
+        t1229,
+        T::fmuladd(c_wrist_2_joint, t1273, s_wrist_2_joint * t1272),
+    );
+    let t1282 = T::fmuladd(c_wrist_1_joint, t1277, s_wrist_1_joint * t1276);
+    let t1283 = T::fmuladd(-s_wrist_1_joint, t1280, c_wrist_1_joint * t1279);
+    let t1284 = T::fmuladd(
+        T::lit(0.39225),
+        t1278,
+        T::fmuladd(c_wrist_1_joint, t1280, s_wrist_1_joint * t1279),
+    );
+    let t1285 = T::fmuladd(-T::lit(0.39225), t1282, t1281);
     let t1286 = T::lit(0.01634) * t107;
-    let t1287 = p.m_wrist_2_link * (T::lit(0.09285) * t106 + (-T::lit(0.09285)) * t106);
-    let t1288 = p.m_wrist_2_link * ((-T::lit(0.09285)) * t107 + (t125 + t126));
+    let t1287 = p.m_wrist_2_link
+        * T::fmuladd(-T::lit(0.09285), t106, T::lit(0.09285) * t106);
+    let t1288 = p.m_wrist_2_link * T::fmuladd(-T::lit(0.09285), t107, t125 + t126);
     let t1289 = p.m_wrist_2_link * (t1286 + t1286);
-    let t1290 = t739 - c_wrist_3_joint * dwrist_3_joint;
-    let t1291 = t740 - s_wrist_3_joint * dwrist_3_joint;
-    let t1292 = T::lit(0.09465) * t106 + (-T::lit(0.09465)) * t106;
-    let t1293 = T::lit(0.09465) * t107 + (-T::lit(0.09465)) * t107;
+    let t1290 = T::fmuladd(-c_wrist_3_joint, dwrist_3_joint, t739);
+    let t1291 = T::fmuladd(-s_wrist_3_joint, dwrist_3_joint, t740);
+    let t1292 = T::fmuladd(-T::lit(0.09465), t106, T::lit(0.09465) * t106);
+    let t1293 = T::fmuladd(-T::lit(0.09465), t107, T::lit(0.09465) * t107);
     let t1294 = c_wrist_3_joint * t1292;
     let t1295 = s_wrist_3_joint * t1292;
     let t1296 = s_wrist_3_joint * t147;
@@ -5285,185 +9476,431 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1300 = c_wrist_3_joint * t146;
     let t1301 = t1300 + t1300;
     let t1302 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t1296 + (t1294 + (-T::lit(0.081141)) * t1291));
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t1296,
+            T::fmuladd(-T::lit(0.081141), t1291, t1294),
+        );
     let t1303 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t1297 + ((-T::lit(0.081141)) * t1290 - t1295));
-    let t1304 = s_wrist_3_joint * p.ixx_wrist_3_link
-        + c_wrist_3_joint * p.ixy_wrist_3_link;
-    let t1305 = s_wrist_3_joint * p.ixy_wrist_3_link
-        + c_wrist_3_joint * p.iyy_wrist_3_link;
-    let t1306 = s_wrist_3_joint * p.ixz_wrist_3_link
-        + c_wrist_3_joint * p.iyz_wrist_3_link;
-    let t1307 = (-T::lit(0.0823)) * t1296 + (t1294 + (-T::lit(0.0823)) * t1291);
-    let t1308 = (-T::lit(0.0823)) * t1297 + ((-T::lit(0.0823)) * t1290 - t1295);
-    let t1309 = t1293 + (T::lit(0.0823) * t1299 + (-T::lit(0.0823)) * t1301);
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t1297,
+            T::fmuladd(-T::lit(0.081141), t1290, -t1295),
+        );
+    let t1304 = T::fmuladd(
+        c_wrist_3_joint,
+        p.ixy_wrist_3_link,
+        s_wrist_3_joint * p.ixx_wrist_3_link,
+    );
+    let t1305 = T::fmuladd(
+        c_wrist_3_joint,
+        p.iyy_wrist_3_link,
+        s_wrist_3_joint * p.ixy_wrist_3_link,
+    );
+    let t1306 = T::fmuladd(
+        c_wrist_3_joint,
+        p.iyz_wrist_3_link,
+        s_wrist_3_joint * p.ixz_wrist_3_link,
+    );
+    let t1307 = T::fmuladd(
+        -T::lit(0.0823),
+        t1296,
+        T::fmuladd(-T::lit(0.0823), t1291, t1294),
+    );
+    let t1308 = T::fmuladd(
+        -T::lit(0.0823),
+        t1297,
+        T::fmuladd(-T::lit(0.0823), t1290, -t1295),
+    );
+    let t1309 = t1293 + T::fmuladd(-T::lit(0.0823), t1301, T::lit(0.0823) * t1299);
     let t1310 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t1296 + (t1307 + (-T::lit(0.017)) * t1291));
+        * T::fmuladd(-T::lit(0.017), t1296, T::fmuladd(-T::lit(0.017), t1291, t1307));
     let t1311 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t1297 + (t1308 + (-T::lit(0.017)) * t1290));
-    let t1312 = s_wrist_3_joint * p.ixx_ft_sensor + c_wrist_3_joint * p.ixy_ft_sensor;
-    let t1313 = s_wrist_3_joint * p.ixy_ft_sensor + c_wrist_3_joint * p.iyy_ft_sensor;
-    let t1314 = s_wrist_3_joint * p.ixz_ft_sensor + c_wrist_3_joint * p.iyz_ft_sensor;
-    let t1315 = s_wrist_3_joint * c_5 + c_wrist_3_joint * s_5;
-    let t1316 = c_wrist_3_joint * c_5 - s_wrist_3_joint * s_5;
-    let t1317 = c_5 * t1290 - s_5 * t1291;
-    let t1318 = s_5 * t1290 + c_5 * t1291;
-    let t1319 = (-T::lit(0.0375)) * t1296 + (t1307 + (-T::lit(0.0375)) * t1291);
-    let t1320 = (-T::lit(0.0375)) * t1297 + (t1308 + (-T::lit(0.0375)) * t1290);
-    let t1321 = T::lit(0.003) * t1315 + T::lit(0.004) * t1316;
+        * T::fmuladd(-T::lit(0.017), t1297, T::fmuladd(-T::lit(0.017), t1290, t1308));
+    let t1312 = T::fmuladd(
+        c_wrist_3_joint,
+        p.ixy_ft_sensor,
+        s_wrist_3_joint * p.ixx_ft_sensor,
+    );
+    let t1313 = T::fmuladd(
+        c_wrist_3_joint,
+        p.iyy_ft_sensor,
+        s_wrist_3_joint * p.ixy_ft_sensor,
+    );
+    let t1314 = T::fmuladd(
+        c_wrist_3_joint,
+        p.iyz_ft_sensor,
+        s_wrist_3_joint * p.ixz_ft_sensor,
+    );
+    let t1315 = T::fmuladd(
+        c_wrist_3_joint,
+        T::lit(0.7071067811865476),
+        s_wrist_3_joint * T::lit(0.7071067811865476),
+    );
+    let t1316 = T::fmuladd(
+        -s_wrist_3_joint,
+        T::lit(0.7071067811865476),
+        c_wrist_3_joint * T::lit(0.7071067811865476),
+    );
+    let t1317 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1291,
+        T::lit(0.7071067811865476) * t1290,
+    );
+    let t1318 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1291,
+        T::lit(0.7071067811865476) * t1290,
+    );
+    let t1319 = T::fmuladd(
+        -T::lit(0.0375),
+        t1296,
+        T::fmuladd(-T::lit(0.0375), t1291, t1307),
+    );
+    let t1320 = T::fmuladd(
+        -T::lit(0.0375),
+        t1297,
+        T::fmuladd(-T::lit(0.0375), t1290, t1308),
+    );
+    let t1321 = T::fmuladd(T::lit(0.004), t1316, T::lit(0.003) * t1315);
     let t1322 = p.m_tool
-        * (c_5 * t1319 + s_5 * t1320 + (t778 + (-T::lit(0.06)) * t1318)
-            - (t205 * t1316 + t192 * t1321 + T::lit(0.06) * (t147 * t1315)));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1320,
+            T::lit(0.7071067811865476) * t1319,
+        ) + T::fmuladd(-T::lit(0.06), t1318, t778)
+            - T::fmuladd(
+                T::lit(0.06),
+                t147 * t1315,
+                T::fmuladd(t192, t1321, t205 * t1316),
+            ));
     let t1323 = p.m_tool
-        * ((-T::lit(0.06)) * (t147 * t1316) - (t191 * t1321 - t205 * t1315)
-            + (c_5 * t1320 - s_5 * t1319 + (t780 + (-T::lit(0.06)) * t1317)));
+        * (T::fmuladd(
+            -T::lit(0.06),
+            t147 * t1316,
+            -T::fmuladd(-t205, t1315, t191 * t1321),
+        )
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t1319,
+                T::lit(0.7071067811865476) * t1320,
+            ) + T::fmuladd(-T::lit(0.06), t1317, t780)));
     let t1324 = p.m_tool
-        * (T::lit(0.06) * (t191 * t1315) - t204 * t1315
-            + (t201 * t1316 + (-T::lit(0.06)) * (t192 * t1316))
-            + (t1309 + (T::lit(0.0375) * t1299 + (-T::lit(0.0375)) * t1301)
-                + ((-T::lit(0.003)) * t1317 + T::lit(0.004) * t1318)));
-    let t1325 = p.ixx_tool * t1315 + p.ixy_tool * t1316;
-    let t1326 = p.ixy_tool * t1315 + p.iyy_tool * t1316;
-    let t1327 = p.ixz_tool * t1315 + p.iyz_tool * t1316;
-    let t1328 = (-T::lit(0.003)) * t1324 + (-T::lit(0.06)) * t1323
-        + (p.ixx_tool * t1317 - p.ixy_tool * t1318 - t786
-            - (t217 * t1316 - t192 * t1327 - t147 * t1326));
-    let t1329 = T::lit(0.06) * t1322 + (-T::lit(0.004)) * t1324
-        + (p.ixy_tool * t1317 - p.iyy_tool * t1318 - t788
-            + (t217 * t1315 + t191 * t1327 - t147 * t1325));
-    let t1330 = c_5 * t1322 - s_5 * t1323;
-    let t1331 = s_5 * t1322 + c_5 * t1323;
+        * (T::fmuladd(-t204, t1315, T::lit(0.06) * (t191 * t1315))
+            + T::fmuladd(-T::lit(0.06), t192 * t1316, t201 * t1316)
+            + (t1309 + T::fmuladd(-T::lit(0.0375), t1301, T::lit(0.0375) * t1299)
+                + T::fmuladd(T::lit(0.004), t1318, (-T::lit(0.003)) * t1317)));
+    let t1325 = T::fmuladd(p.ixy_tool, t1316, p.ixx_tool * t1315);
+    let t1326 = T::fmuladd(p.iyy_tool, t1316, p.ixy_tool * t1315);
+    let t1327 = T::fmuladd(p.iyz_tool, t1316, p.ixz_tool * t1315);
+    let t1328 = T::fmuladd(-T::lit(0.06), t1323, (-T::lit(0.003)) * t1324)
+        + (T::fmuladd(-p.ixy_tool, t1318, p.ixx_tool * t1317) - t786
+            - T::fmuladd(-t147, t1326, T::fmuladd(-t192, t1327, t217 * t1316)));
+    let t1329 = T::fmuladd(-T::lit(0.004), t1324, T::lit(0.06) * t1322)
+        + (T::fmuladd(-p.iyy_tool, t1318, p.ixy_tool * t1317) - t788
+            + T::fmuladd(-t147, t1325, T::fmuladd(t191, t1327, t217 * t1315)));
+    let t1330 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1323,
+        T::lit(0.7071067811865476) * t1322,
+    );
+    let t1331 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1323,
+        T::lit(0.7071067811865476) * t1322,
+    );
     let t1332 = t1310 + t1330;
     let t1333 = t1311 + t1331;
     let t1334 = t1302 + t1332;
     let t1335 = t1303 + t1333;
-    let t1336 = p.m_wrist_3_link
-        * (t1293 + (T::lit(0.081141) * t1299 + (-T::lit(0.081141)) * t1301))
-        + (p.m_ft_sensor * (t1309 + (T::lit(0.017) * t1299 + (-T::lit(0.017)) * t1301))
-            + t1324);
-    let t1337 = (-T::lit(0.081141)) * t1303
-        + (p.ixx_wrist_3_link * t1290 - p.ixy_wrist_3_link * t1291 - t755
-            - (c_wrist_3_joint * t170 - t146 * t1306 - t147 * t1305))
-        + ((-T::lit(0.017)) * t1311
-            + (p.ixx_ft_sensor * t1290 - p.ixy_ft_sensor * t1291 - t766
-                - (c_wrist_3_joint * t186 - t146 * t1314 - t147 * t1313))
-            + (c_5 * t1328 - s_5 * t1329 + (-T::lit(0.0375)) * t1331)
-            + (-T::lit(0.0823)) * t1333);
-    let t1338 = T::lit(0.081141) * t1302
-        + (p.ixy_wrist_3_link * t1290 - p.iyy_wrist_3_link * t1291 - t757
-            + (s_wrist_3_joint * t170 + t145 * t1306 - t147 * t1304))
-        + (T::lit(0.017) * t1310
-            + (p.ixy_ft_sensor * t1290 - p.iyy_ft_sensor * t1291 - t768
-                + (s_wrist_3_joint * t186 + t145 * t1314 - t147 * t1312))
-            + (s_5 * t1328 + c_5 * t1329 + T::lit(0.0375) * t1330)
-            + T::lit(0.0823) * t1332);
-    let t1339 = p.ixz_wrist_3_link * t1290 - p.iyz_wrist_3_link * t1291 - t759
-        + (c_wrist_3_joint * t166 - t146 * t1304
-            - (s_wrist_3_joint * t169 + t145 * t1305))
-        + (p.ixz_ft_sensor * t1290 - p.iyz_ft_sensor * t1291 - t770
-            + (c_wrist_3_joint * t182 - t146 * t1312
-                - (s_wrist_3_joint * t185 + t145 * t1313))
-            + (T::lit(0.004) * t1323 + T::lit(0.003) * t1322
-                + (p.ixz_tool * t1317 - p.iyz_tool * t1318 - t790
-                    + (t213 * t1316 - t192 * t1325 - (t216 * t1315 + t191 * t1326)))));
-    let t1340 = c_wrist_3_joint * t1334 - s_wrist_3_joint * t1335;
+    let t1336 = T::fmuladd(
+        p.m_wrist_3_link,
+        t1293 + T::fmuladd(-T::lit(0.081141), t1301, T::lit(0.081141) * t1299),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t1309 + T::fmuladd(-T::lit(0.017), t1301, T::lit(0.017) * t1299),
+            t1324,
+        ),
+    );
+    let t1337 = T::fmuladd(
+        -T::lit(0.081141),
+        t1303,
+        T::fmuladd(-p.ixy_wrist_3_link, t1291, p.ixx_wrist_3_link * t1290) - t755
+            - T::fmuladd(-t147, t1305, T::fmuladd(-t146, t1306, c_wrist_3_joint * t170)),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t1333,
+            T::fmuladd(
+                -T::lit(0.017),
+                t1311,
+                T::fmuladd(-p.ixy_ft_sensor, t1291, p.ixx_ft_sensor * t1290) - t766
+                    - T::fmuladd(
+                        -t147,
+                        t1313,
+                        T::fmuladd(-t146, t1314, c_wrist_3_joint * t186),
+                    ),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t1331,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1329,
+                        T::lit(0.7071067811865476) * t1328,
+                    ),
+                ),
+        );
+    let t1338 = T::fmuladd(
+        T::lit(0.081141),
+        t1302,
+        T::fmuladd(-p.iyy_wrist_3_link, t1291, p.ixy_wrist_3_link * t1290) - t757
+            + T::fmuladd(-t147, t1304, T::fmuladd(t145, t1306, s_wrist_3_joint * t170)),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t1332,
+            T::fmuladd(
+                T::lit(0.017),
+                t1310,
+                T::fmuladd(-p.iyy_ft_sensor, t1291, p.ixy_ft_sensor * t1290) - t768
+                    + T::fmuladd(
+                        -t147,
+                        t1312,
+                        T::fmuladd(t145, t1314, s_wrist_3_joint * t186),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t1330,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t1329,
+                        T::lit(0.7071067811865476) * t1328,
+                    ),
+                ),
+        );
+    let t1339 = T::fmuladd(-p.iyz_wrist_3_link, t1291, p.ixz_wrist_3_link * t1290) - t759
+        + (T::fmuladd(-t146, t1304, c_wrist_3_joint * t166)
+            - T::fmuladd(t145, t1305, s_wrist_3_joint * t169))
+        + (T::fmuladd(-p.iyz_ft_sensor, t1291, p.ixz_ft_sensor * t1290) - t770
+            + (T::fmuladd(-t146, t1312, c_wrist_3_joint * t182)
+                - T::fmuladd(t145, t1313, s_wrist_3_joint * t185))
+            + (T::fmuladd(T::lit(0.003), t1322, T::lit(0.004) * t1323)
+                + (T::fmuladd(-p.iyz_tool, t1318, p.ixz_tool * t1317) - t790
+                    + (T::fmuladd(-t192, t1325, t213 * t1316)
+                        - T::fmuladd(t191, t1326, t216 * t1315)))));
+    let t1340 = T::fmuladd(-s_wrist_3_joint, t1335, c_wrist_3_joint * t1334);
     let t1341 = t1287 + t1340;
     let t1342 = t1288 + t1336;
-    let t1343 = t1289 - (s_wrist_3_joint * t1334 + c_wrist_3_joint * t1335);
-    let t1344 = T::lit(0.01634) * t1289 + (-T::lit(0.09285)) * t1288
-        + (t736 + (p.iyy_wrist_2_link * t107 - (t139 - t138)))
-        + (c_wrist_3_joint * t1337 - s_wrist_3_joint * t1338
-            + (-T::lit(0.09465)) * t1336);
-    let t1345 = T::lit(0.09285) * t1287
-        + (t737 + (t136 - t135 - p.iyy_wrist_2_link * t106))
-        + (t1339 + T::lit(0.09465) * t1340);
-    let t1346 = (-T::lit(0.01634)) * t1287
-        - (s_wrist_3_joint * t1337 + c_wrist_3_joint * t1338);
-    let t1347 = c_wrist_2_joint * t1341 - s_wrist_2_joint * t1342;
-    let t1348 = s_wrist_2_joint * t1341 + c_wrist_2_joint * t1342;
-    let t1349 = s_wrist_2_joint * t1344 + c_wrist_2_joint * t1345;
-    let t1350 = c_wrist_2_joint * t1344 - s_wrist_2_joint * t1345
-        + T::lit(0.10915) * t1343;
-    let t1351 = T::lit(0.10915) * t1347 - t1346;
-    let t1352 = s_wrist_1_joint * t1347 - c_wrist_1_joint * t1343;
-    let t1353 = c_wrist_1_joint * t1350 - s_wrist_1_joint * t1351;
-    let t1354 = s_wrist_1_joint * t1350 + c_wrist_1_joint * t1351
-        + T::lit(0.39225) * t1348;
-    let t1355 = t1349 + (-T::lit(0.39225)) * t1352;
+    let t1343 = t1289 - T::fmuladd(c_wrist_3_joint, t1335, s_wrist_3_joint * t1334);
+    let t1344 = T::fmuladd(-T::lit(0.09285), t1288, T::lit(0.01634) * t1289)
+        + (t736 + T::fmuladd(p.iyy_wrist_2_link, t107, -(t139 - t138)))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t1336,
+            T::fmuladd(-s_wrist_3_joint, t1338, c_wrist_3_joint * t1337),
+        );
+    let t1345 = T::fmuladd(
+        T::lit(0.09285),
+        t1287,
+        t737 + T::fmuladd(-p.iyy_wrist_2_link, t106, t136 - t135),
+    ) + T::fmuladd(T::lit(0.09465), t1340, t1339);
+    let t1346 = T::fmuladd(
+        -T::lit(0.01634),
+        t1287,
+        -T::fmuladd(c_wrist_3_joint, t1338, s_wrist_3_joint * t1337),
+    );
+    let t1347 = T::fmuladd(-s_wrist_2_joint, t1342, c_wrist_2_joint * t1341);
+    let t1348 = T::fmuladd(c_wrist_2_joint, t1342, s_wrist_2_joint * t1341);
+    let t1349 = T::fmuladd(c_wrist_2_joint, t1345, s_wrist_2_joint * t1344);
+    let t1350 = T::fmuladd(
+        T::lit(0.10915),
+        t1343,
+        T::fmuladd(-s_wrist_2_joint, t1345, c_wrist_2_joint * t1344),
+    );
+    let t1351 = T::fmuladd(T::lit(0.10915), t1347, -t1346);
+    let t1352 = T::fmuladd(-c_wrist_1_joint, t1343, s_wrist_1_joint * t1347);
+    let t1353 = T::fmuladd(-s_wrist_1_joint, t1351, c_wrist_1_joint * t1350);
+    let t1354 = T::fmuladd(
+        T::lit(0.39225),
+        t1348,
+        T::fmuladd(c_wrist_1_joint, t1351, s_wrist_1_joint * t1350),
+    );
+    let t1355 = T::fmuladd(-T::lit(0.39225), t1352, t1349);
     let t1356 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t145 + (-T::lit(0.081141)) * t145);
+        * T::fmuladd(-T::lit(0.081141), t145, T::lit(0.081141) * t145);
     let t1357 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t146 + T::lit(0.081141) * t146);
-    let t1358 = T::lit(0.0823) * t145 + (-T::lit(0.0823)) * t145;
-    let t1359 = (-T::lit(0.0823)) * t146 + T::lit(0.0823) * t146;
+        * T::fmuladd(T::lit(0.081141), t146, (-T::lit(0.081141)) * t146);
+    let t1358 = T::fmuladd(-T::lit(0.0823), t145, T::lit(0.0823) * t145);
+    let t1359 = T::fmuladd(T::lit(0.0823), t146, (-T::lit(0.0823)) * t146);
     let t1360 = p.m_ft_sensor
-        * (T::lit(0.017) * t145 + ((-T::lit(0.017)) * t145 + t1358));
+        * T::fmuladd(T::lit(0.017), t145, T::fmuladd(-T::lit(0.017), t145, t1358));
     let t1361 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t146 + (t1359 + T::lit(0.017) * t146));
-    let t1362 = T::lit(0.0375) * t145 + ((-T::lit(0.0375)) * t145 + t1358);
-    let t1363 = (-T::lit(0.0375)) * t146 + (t1359 + T::lit(0.0375) * t146);
-    let t1364 = p.m_tool * (t203 + (c_5 * t1362 + s_5 * t1363) - (t202 + t204));
+        * T::fmuladd(-T::lit(0.017), t146, T::fmuladd(T::lit(0.017), t146, t1359));
+    let t1362 = T::fmuladd(
+        T::lit(0.0375),
+        t145,
+        T::fmuladd(-T::lit(0.0375), t145, t1358),
+    );
+    let t1363 = T::fmuladd(
+        -T::lit(0.0375),
+        t146,
+        T::fmuladd(T::lit(0.0375), t146, t1359),
+    );
+    let t1364 = p.m_tool
+        * (t203
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t1363,
+                T::lit(0.7071067811865476) * t1362,
+            ) - (t202 + t204));
     let t1365 = p.m_tool
-        * (t200 + t201 + (T::lit(0.06) * t192 + (c_5 * t1363 - s_5 * t1362)));
+        * (t200 + t201
+            + T::fmuladd(
+                T::lit(0.06),
+                t192,
+                T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t1362,
+                    T::lit(0.7071067811865476) * t1363,
+                ),
+            ));
     let t1366 = p.m_tool * (t833 + t833);
-    let t1367 = T::lit(0.004) * t1365 + T::lit(0.003) * t1364;
-    let t1368 = (-T::lit(0.003)) * t1366 + (-T::lit(0.06)) * t1365
-        - (t838 + (p.izz_tool * t192 + (t215 + t216)));
-    let t1369 = T::lit(0.06) * t1364 + (-T::lit(0.004)) * t1366
-        + (t212 + t213 - p.izz_tool * t191 - t839);
-    let t1370 = c_5 * t1364 - s_5 * t1365;
-    let t1371 = s_5 * t1364 + c_5 * t1365;
+    let t1367 = T::fmuladd(T::lit(0.003), t1364, T::lit(0.004) * t1365);
+    let t1368 = T::fmuladd(-T::lit(0.06), t1365, (-T::lit(0.003)) * t1366)
+        - (t838 + T::fmuladd(p.izz_tool, t192, t215 + t216));
+    let t1369 = T::fmuladd(-T::lit(0.004), t1366, T::lit(0.06) * t1364)
+        + (T::fmuladd(-p.izz_tool, t191, t212 + t213) - t839);
+    let t1370 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t1365,
+        T::lit(0.7071067811865476) * t1364,
+    );
+    let t1371 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t1365,
+        T::lit(0.7071067811865476) * t1364,
+    );
     let t1372 = t1360 + t1370;
     let t1373 = t1361 + t1371;
     let t1374 = t1356 + t1372;
     let t1375 = t1357 + t1373;
-    let t1376 = (-T::lit(0.081141)) * t1357
-        - (t823 + (p.izz_wrist_3_link * t146 + (t168 + t169)))
-        + ((-T::lit(0.017)) * t1361 - (t829 + (p.izz_ft_sensor * t146 + (t184 + t185)))
-            + (c_5 * t1368 - s_5 * t1369 + (-T::lit(0.0375)) * t1371)
-            + (-T::lit(0.0823)) * t1373);
-    let t1377 = T::lit(0.081141) * t1356
-        + (t165 + t166 - p.izz_wrist_3_link * t145 - t824)
-        + (T::lit(0.017) * t1360 + (t181 + t182 - p.izz_ft_sensor * t145 - t830)
-            + (s_5 * t1368 + c_5 * t1369 + T::lit(0.0375) * t1370)
-            + T::lit(0.0823) * t1372);
-    let t1378 = c_wrist_3_joint * t1374 - s_wrist_3_joint * t1375;
-    let t1379 = s_wrist_3_joint * t1374 + c_wrist_3_joint * t1375;
-    let t1380 = s_wrist_3_joint * t1376 + c_wrist_3_joint * t1377;
-    let t1381 = c_wrist_3_joint * t1376 - s_wrist_3_joint * t1377
-        + (-T::lit(0.09465)) * t1366;
-    let t1382 = t1367 + T::lit(0.09465) * t1378;
-    let t1383 = c_wrist_2_joint * t1378 - s_wrist_2_joint * t1366;
-    let t1384 = s_wrist_2_joint * t1378 + c_wrist_2_joint * t1366;
-    let t1385 = s_wrist_2_joint * t1381 + c_wrist_2_joint * t1382;
-    let t1386 = c_wrist_2_joint * t1381 - s_wrist_2_joint * t1382
-        + (-T::lit(0.10915)) * t1379;
-    let t1387 = t1380 + T::lit(0.10915) * t1383;
-    let t1388 = s_wrist_1_joint * t1383 + c_wrist_1_joint * t1379;
-    let t1389 = c_wrist_1_joint * t1386 - s_wrist_1_joint * t1387;
-    let t1390 = s_wrist_1_joint * t1386 + c_wrist_1_joint * t1387
-        + T::lit(0.39225) * t1384;
-    let t1391 = t1385 + (-T::lit(0.39225)) * t1388;
+    let t1376 = T::fmuladd(
+        -T::lit(0.081141),
+        t1357,
+        -(t823 + T::fmuladd(p.izz_wrist_3_link, t146, t168 + t169)),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t1373,
+            T::fmuladd(
+                -T::lit(0.017),
+                t1361,
+                -(t829 + T::fmuladd(p.izz_ft_sensor, t146, t184 + t185)),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t1371,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1369,
+                        T::lit(0.7071067811865476) * t1368,
+                    ),
+                ),
+        );
+    let t1377 = T::fmuladd(
+        T::lit(0.081141),
+        t1356,
+        T::fmuladd(-p.izz_wrist_3_link, t145, t165 + t166) - t824,
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t1372,
+            T::fmuladd(
+                T::lit(0.017),
+                t1360,
+                T::fmuladd(-p.izz_ft_sensor, t145, t181 + t182) - t830,
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t1370,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t1369,
+                        T::lit(0.7071067811865476) * t1368,
+                    ),
+                ),
+        );
+    let t1378 = T::fmuladd(-s_wrist_3_joint, t1375, c_wrist_3_joint * t1374);
+    let t1379 = T::fmuladd(c_wrist_3_joint, t1375, s_wrist_3_joint * t1374);
+    let t1380 = T::fmuladd(c_wrist_3_joint, t1377, s_wrist_3_joint * t1376);
+    let t1381 = T::fmuladd(
+        -T::lit(0.09465),
+        t1366,
+        T::fmuladd(-s_wrist_3_joint, t1377, c_wrist_3_joint * t1376),
+    );
+    let t1382 = T::fmuladd(T::lit(0.09465), t1378, t1367);
+    let t1383 = T::fmuladd(-s_wrist_2_joint, t1366, c_wrist_2_joint * t1378);
+    let t1384 = T::fmuladd(c_wrist_2_joint, t1366, s_wrist_2_joint * t1378);
+    let t1385 = T::fmuladd(c_wrist_2_joint, t1382, s_wrist_2_joint * t1381);
+    let t1386 = T::fmuladd(
+        -T::lit(0.10915),
+        t1379,
+        T::fmuladd(-s_wrist_2_joint, t1382, c_wrist_2_joint * t1381),
+    );
+    let t1387 = T::fmuladd(T::lit(0.10915), t1383, t1380);
+    let t1388 = T::fmuladd(c_wrist_1_joint, t1379, s_wrist_1_joint * t1383);
+    let t1389 = T::fmuladd(-s_wrist_1_joint, t1387, c_wrist_1_joint * t1386);
+    let t1390 = T::fmuladd(
+        T::lit(0.39225),
+        t1384,
+        T::fmuladd(c_wrist_1_joint, t1387, s_wrist_1_joint * t1386),
+    );
+    let t1391 = T::fmuladd(-T::lit(0.39225), t1388, t1385);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t381
-                            + (s_shoulder_lift_joint
-                                * (s_shoulder_lift_joint
-                                    * (p.izz_upper_arm_link
-                                        + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t362 - t371)
-                                            - s_elbow_joint * (t372 - s_elbow_joint * t365)
-                                            - (t377 + t377) + t378)) + c_shoulder_lift_joint * t380)
-                                + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t380
-                                        + c_shoulder_lift_joint
-                                            * (p.iyy_upper_arm_link
-                                                + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t373 + c_elbow_joint * t374 + t378
-                                                    + t379))) - (t383 + t383))),
+                    T::fmuladd(
+                        T::lit(0.0000037249),
+                        p.m_shoulder_link,
+                        p.iyy_shoulder_link,
+                    )
+                        + T::fmuladd(
+                            T::lit(0.178318),
+                            t381,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    T::fmuladd(
+                                        T::lit(0.0580067396),
+                                        p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (T::fmuladd(c_elbow_joint, t374, s_elbow_joint * t373)
+                                            + t378 + t379),
+                                    s_shoulder_lift_joint * t380,
+                                ),
+                                s_shoulder_lift_joint
+                                    * T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        t380,
+                                        s_shoulder_lift_joint
+                                            * (T::fmuladd(
+                                                T::lit(0.0128504896),
+                                                p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (T::fmuladd(
+                                                    -s_elbow_joint,
+                                                    T::fmuladd(-s_elbow_joint, t365, t372),
+                                                    c_elbow_joint * T::fmuladd(c_elbow_joint, t362, -t371),
+                                                ) - (t377 + t377) + t378)),
+                                    ),
+                            ) - (t383 + t383),
+                        ),
                     t382,
                     t385,
                     t388,
@@ -5472,8 +9909,11 @@ pub fn linearisation_terms<T: crate::Real>(
                 ],
                 [
                     t382,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t379 + (t367 + t378)),
+                    T::fmuladd(
+                        T::lit(0.04515625),
+                        p.m_upper_arm_link,
+                        p.ixx_upper_arm_link,
+                    ) + (t379 + (t367 + t378)),
                     t384,
                     t387,
                     t394,
@@ -5496,121 +9936,227 @@ pub fn linearisation_terms<T: crate::Real>(
                     T::lit(0.0),
                 ],
                 [
-                    -(c_shoulder_lift_joint
-                        * ((-T::lit(0.11336))
-                            * (p.m_upper_arm_link
-                                * (t22 + (-T::lit(0.2125)) * t23
-                                    + (t16
-                                        + ((-T::lit(0.2125)) * ddshoulder_lift_joint + t17))))
-                            + (p.izz_upper_arm_link * t13 + t31
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t33 - dshoulder_lift_joint * t29)) + (t269 - t270))
-                        + s_shoulder_lift_joint
-                            * ((-T::lit(0.11336)) * t411
-                                + (p.izz_upper_arm_link * t14 - t32
-                                    - (t34 + t10 * t414 + dshoulder_lift_joint * t413))
-                                + (c_elbow_joint * t607 - s_elbow_joint * t608))
-                        + (c_shoulder_lift_joint
-                            * (T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * (t22 + (-T::lit(0.2125)) * t409 + (t16 + t17)))
-                                + T::lit(0.2125)
+                    -(T::fmuladd(
+                        s_shoulder_lift_joint,
+                        T::fmuladd(
+                            -T::lit(0.11336),
+                            t411,
+                            T::fmuladd(p.izz_upper_arm_link, t14, -t32)
+                                - T::fmuladd(
+                                    dshoulder_lift_joint,
+                                    t413,
+                                    T::fmuladd(t10, t414, t34),
+                                ),
+                        ) + T::fmuladd(-s_elbow_joint, t608, c_elbow_joint * t607),
+                        c_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                p.m_upper_arm_link
+                                    * (T::fmuladd(-T::lit(0.2125), t23, t22)
+                                        + (t16
+                                            + T::fmuladd(-T::lit(0.2125), ddshoulder_lift_joint, t17))),
+                                T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixz_upper_arm_link,
+                                    T::fmuladd(p.izz_upper_arm_link, t13, t31),
+                                ) + T::fmuladd(-dshoulder_lift_joint, t29, t33),
+                            ) + (t269 - t270)),
+                    )
+                        + T::fmuladd(
+                            -s_shoulder_lift_joint,
+                            T::fmuladd(
+                                T::lit(0.2125),
+                                p.m_upper_arm_link
+                                    * T::fmuladd(
+                                        T::lit(0.2125),
+                                        t14,
+                                        T::fmuladd(-T::lit(0.11336), t21, t9 * t20),
+                                    ),
+                                T::lit(0.11336)
                                     * (p.m_upper_arm_link
-                                        * ((-T::lit(0.2125)) * t13
-                                            + (t10 * t20 + (-T::lit(0.11336)) * t23
-                                                + T::lit(0.11336) * t409)))
-                                + (t31 - p.iyy_upper_arm_link * t13
-                                    + (dshoulder_lift_joint * t412 - (t33 - t9 * t414)))
-                                + (s_elbow_joint * t607 + c_elbow_joint * t608
-                                    + T::lit(0.425) * (t430 + t602)))
-                            - s_shoulder_lift_joint
-                                * (T::lit(0.11336)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t21 - dshoulder_lift_joint * t20
-                                            + (t15 + T::lit(0.11336) * t14)))
-                                    + T::lit(0.2125)
+                                        * (T::fmuladd(
+                                            -dshoulder_lift_joint,
+                                            t20,
+                                            T::lit(0.2125) * t21,
+                                        ) + T::fmuladd(T::lit(0.11336), t14, t15))),
+                            )
+                                + (T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixy_upper_arm_link,
+                                    T::fmuladd(p.iyy_upper_arm_link, t14, t32),
+                                ) + T::fmuladd(dshoulder_lift_joint, t26, -t34))
+                                + T::fmuladd(T::lit(0.425), t57 + t256, t271 + t272),
+                            c_shoulder_lift_joint
+                                * (T::fmuladd(
+                                    T::lit(0.2125),
+                                    p.m_upper_arm_link
+                                        * T::fmuladd(
+                                            -T::lit(0.2125),
+                                            t13,
+                                            T::fmuladd(
+                                                T::lit(0.11336),
+                                                t409,
+                                                T::fmuladd(-T::lit(0.11336), t23, t10 * t20),
+                                            ),
+                                        ),
+                                    T::lit(0.11336)
                                         * (p.m_upper_arm_link
-                                            * (T::lit(0.2125) * t14
-                                                + (t9 * t20 + (-T::lit(0.11336)) * t21)))
-                                    + (t32 + p.iyy_upper_arm_link * t14
-                                        - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                        + (dshoulder_lift_joint * t26 - t34))
-                                    + (t271 + t272 + T::lit(0.425) * (t57 + t256))))),
-                    -((-T::lit(0.2125)) * t411
-                        + (t10 * t29 + t9 * t413 - (t10 * t412 - t9 * t26)
-                            - (p.ixz_upper_arm_link * t14 - p.ixy_upper_arm_link * t13))
-                        + (t609
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (t428 + (c_wrist_1_joint * t600 - s_wrist_1_joint * t601))
-                                    + c_elbow_joint * (t429 + t606)))),
+                                            * (T::fmuladd(-T::lit(0.2125), t409, t22) + (t16 + t17))),
+                                )
+                                    + (T::fmuladd(-p.iyy_upper_arm_link, t13, t31)
+                                        + T::fmuladd(
+                                            dshoulder_lift_joint,
+                                            t412,
+                                            -T::fmuladd(-t9, t414, t33),
+                                        ))
+                                    + T::fmuladd(
+                                        T::lit(0.425),
+                                        t430 + t602,
+                                        T::fmuladd(c_elbow_joint, t608, s_elbow_joint * t607),
+                                    )),
+                        )),
+                    -(T::fmuladd(
+                        -T::lit(0.2125),
+                        t411,
+                        T::fmuladd(t9, t413, t10 * t29)
+                            - T::fmuladd(-t9, t26, t10 * t412)
+                            - T::fmuladd(
+                                -p.ixy_upper_arm_link,
+                                t13,
+                                p.ixz_upper_arm_link * t14,
+                            ),
+                    )
+                        + T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t429 + t606,
+                                s_elbow_joint
+                                    * (t428
+                                        + T::fmuladd(
+                                            -s_wrist_1_joint,
+                                            t601,
+                                            c_wrist_1_joint * t600,
+                                        )),
+                            ),
+                            t609,
+                        )),
                     -t609,
                     -t605,
                     -t598,
                     -t591,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t673 - t271 - (t272 + s_elbow_joint * t674))
-                        + c_shoulder_lift_joint
-                            * (t269 + s_elbow_joint * t673
-                                + (c_elbow_joint * t674 - t270)
-                                + T::lit(0.425) * (t612 + t668))),
-                    -(t675
-                        + (-T::lit(0.425))
-                            * (c_elbow_joint * (t55 + (t259 - t260))
-                                + s_elbow_joint
-                                    * (t610 + (c_wrist_1_joint * t666 - s_wrist_1_joint * t667))
-                                + (c_elbow_joint * (t611 + t672)
-                                    - s_elbow_joint * (t56 + (t261 + t262))))),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t612 + t668,
+                            T::fmuladd(s_elbow_joint, t673, t269)
+                                + T::fmuladd(c_elbow_joint, t674, -t270),
+                        ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(c_elbow_joint, t673, -t271)
+                                - T::fmuladd(s_elbow_joint, t674, t272)),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            s_elbow_joint,
+                            t610
+                                + T::fmuladd(
+                                    -s_wrist_1_joint,
+                                    t667,
+                                    c_wrist_1_joint * t666,
+                                ),
+                            c_elbow_joint * (t55 + (t259 - t260)),
+                        )
+                            + T::fmuladd(
+                                -s_elbow_joint,
+                                t56 + (t261 + t262),
+                                c_elbow_joint * (t611 + t672),
+                            ),
+                        t675,
+                    ),
                     -t675,
                     -t671,
                     -t664,
                     -t657,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t729 - s_elbow_joint * t730)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t729 + c_elbow_joint * t730
-                                + T::lit(0.425) * t724)),
-                    -(t731
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t722 - t261
-                                    - (t262 + s_wrist_1_joint * t723)) + c_elbow_joint * t728)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t724,
+                            T::fmuladd(c_elbow_joint, t730, s_elbow_joint * t729),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t730, c_elbow_joint * t729),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t728,
+                            s_elbow_joint
+                                * (T::fmuladd(c_wrist_1_joint, t722, -t261)
+                                    - T::fmuladd(s_wrist_1_joint, t723, t262)),
+                        ),
+                        t731,
+                    ),
                     -t731,
                     -t727,
                     -t720,
                     -t713,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t817 - s_elbow_joint * t818)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t817 + c_elbow_joint * t818
-                                + T::lit(0.425) * t812)),
-                    -(t819
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t811 + s_wrist_1_joint * t807)
-                                + c_elbow_joint * t816)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t812,
+                            T::fmuladd(c_elbow_joint, t818, s_elbow_joint * t817),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t818, c_elbow_joint * t817),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t816,
+                            s_elbow_joint
+                                * T::fmuladd(s_wrist_1_joint, t807, c_wrist_1_joint * t811),
+                        ),
+                        t819,
+                    ),
                     -t819,
                     -t813,
                     -t810,
                     -t803,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t864 - s_elbow_joint * t865)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t864 + c_elbow_joint * t865
-                                + T::lit(0.425) * t859)),
-                    -(t866
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t858 - s_wrist_1_joint * t854)
-                                + c_elbow_joint * t863)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t859,
+                            T::fmuladd(c_elbow_joint, t865, s_elbow_joint * t864),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t865, c_elbow_joint * t864),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t863,
+                            s_elbow_joint
+                                * T::fmuladd(-s_wrist_1_joint, t854, c_wrist_1_joint * t858),
+                        ),
+                        t866,
+                    ),
                     -t866,
                     -t860,
                     t855,
@@ -5621,126 +10167,254 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -(s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t870
-                            + (t8 * p.izz_upper_arm_link - t7 * p.iyz_upper_arm_link
-                                + (c_shoulder_lift_joint * t30 - t10 * t873
-                                    - dshoulder_lift_joint * t872))
-                            + (c_elbow_joint * t995 - s_elbow_joint * t996))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    -T::lit(0.2125),
+                                    t7,
+                                    T::fmuladd(
+                                        -T::lit(0.11336),
+                                        t868,
+                                        T::fmuladd(
+                                            -T::lit(0.11336),
+                                            s_shoulder_lift_joint * t9,
+                                            s_shoulder_lift_joint * t20,
+                                        ),
+                                    ),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * ((-T::lit(0.11336)) * t7
-                                        + (T::lit(0.2125) * t868 + T::lit(0.11336) * t7)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * ((-T::lit(0.2125)) * t7
-                                            + (s_shoulder_lift_joint * t20
-                                                + (-T::lit(0.11336)) * (s_shoulder_lift_joint * t9)
-                                                + (-T::lit(0.11336)) * t868)))
-                                + (t8 * p.iyz_upper_arm_link - t7 * p.iyy_upper_arm_link
-                                    + (dshoulder_lift_joint * t871
-                                        - (s_shoulder_lift_joint * t30 - t9 * t873)))
-                                + (s_elbow_joint * t995 + c_elbow_joint * t996
-                                    + T::lit(0.425) * (t886 + t990)))),
-                    -((-T::lit(0.2125)) * t870
-                        + (s_shoulder_lift_joint * t29 + t9 * t872
-                            - (c_shoulder_lift_joint * t26 + t10 * t871)
-                            - (t8 * p.ixz_upper_arm_link - t7 * p.ixy_upper_arm_link))
-                        + (t997
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (t884 + (c_wrist_1_joint * t988 - s_wrist_1_joint * t989))
-                                    + c_elbow_joint * (t885 + t994)))),
+                                    * T::fmuladd(
+                                        -T::lit(0.11336),
+                                        t7,
+                                        T::fmuladd(T::lit(0.11336), t7, T::lit(0.2125) * t868),
+                                    )),
+                        )
+                            + (T::fmuladd(
+                                -t7,
+                                p.iyy_upper_arm_link,
+                                t8 * p.iyz_upper_arm_link,
+                            )
+                                + T::fmuladd(
+                                    dshoulder_lift_joint,
+                                    t871,
+                                    -T::fmuladd(-t9, t873, s_shoulder_lift_joint * t30),
+                                ))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t886 + t990,
+                                T::fmuladd(c_elbow_joint, t996, s_elbow_joint * t995),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t870,
+                                T::fmuladd(
+                                    -t7,
+                                    p.iyz_upper_arm_link,
+                                    t8 * p.izz_upper_arm_link,
+                                )
+                                    + T::fmuladd(
+                                        -dshoulder_lift_joint,
+                                        t872,
+                                        T::fmuladd(-t10, t873, c_shoulder_lift_joint * t30),
+                                    ),
+                            ) + T::fmuladd(-s_elbow_joint, t996, c_elbow_joint * t995)),
+                    ),
+                    -(T::fmuladd(
+                        -T::lit(0.2125),
+                        t870,
+                        T::fmuladd(t9, t872, s_shoulder_lift_joint * t29)
+                            - T::fmuladd(t10, t871, c_shoulder_lift_joint * t26)
+                            - T::fmuladd(
+                                -t7,
+                                p.ixy_upper_arm_link,
+                                t8 * p.ixz_upper_arm_link,
+                            ),
+                    )
+                        + T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t885 + t994,
+                                s_elbow_joint
+                                    * (t884
+                                        + T::fmuladd(
+                                            -s_wrist_1_joint,
+                                            t989,
+                                            c_wrist_1_joint * t988,
+                                        )),
+                            ),
+                            t997,
+                        )),
                     -t997,
                     -t993,
                     -t986,
                     -t979,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t999
-                            + (t412 + (p.ixx_upper_arm_link * t10 - (t29 - t28)))
-                            + (c_elbow_joint * t1163 - s_elbow_joint * t1164))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
-                                * (p.m_upper_arm_link * (t19 - (t18 + t20)))
-                                + T::lit(0.2125) * (p.m_upper_arm_link * (t998 + t998))
-                                + (t413 + (t26 - t25 - p.ixx_upper_arm_link * t9))
-                                + (s_elbow_joint * t1163 + c_elbow_joint * t1164
-                                    + T::lit(0.425) * (t1009 + t1158)))),
-                    -((-T::lit(0.2125)) * t999
-                        + (t1165
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link * (t998 + t998),
+                            T::lit(0.11336) * (p.m_upper_arm_link * (t19 - (t18 + t20))),
+                        ) + (t413 + T::fmuladd(-p.ixx_upper_arm_link, t9, t26 - t25))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t1009 + t1158,
+                                T::fmuladd(c_elbow_joint, t1164, s_elbow_joint * t1163),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t999,
+                                t412 + T::fmuladd(p.ixx_upper_arm_link, t10, -(t29 - t28)),
+                            ) + T::fmuladd(-s_elbow_joint, t1164, c_elbow_joint * t1163)),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.2125),
+                        t999,
+                        T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t1008 + t1162,
+                                s_elbow_joint
                                     * (t1007
-                                        + (c_wrist_1_joint * t1156 - s_wrist_1_joint * t1157))
-                                    + c_elbow_joint * (t1008 + t1162)))),
+                                        + T::fmuladd(
+                                            -s_wrist_1_joint,
+                                            t1157,
+                                            c_wrist_1_joint * t1156,
+                                        )),
+                            ),
+                            t1165,
+                        ),
+                    ),
                     -t1165,
                     -t1161,
                     -t1154,
                     -t1147,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1226 - s_elbow_joint * t1227)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1226 + c_elbow_joint * t1227
-                                + T::lit(0.425) * (t1168 + t1221))),
-                    -(t1228
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t1168 + t1221,
+                            T::fmuladd(c_elbow_joint, t1227, s_elbow_joint * t1226),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t1227, c_elbow_joint * t1226),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t1167 + t1225,
+                            s_elbow_joint
                                 * (t1166
-                                    + (c_wrist_1_joint * t1219 - s_wrist_1_joint * t1220))
-                                + c_elbow_joint * (t1167 + t1225))),
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t1220,
+                                        c_wrist_1_joint * t1219,
+                                    )),
+                        ),
+                        t1228,
+                    ),
                     -t1228,
                     -t1224,
                     -t1217,
                     -t1210,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1283 - s_elbow_joint * t1284)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1283 + c_elbow_joint * t1284
-                                + T::lit(0.425) * t1278)),
-                    -(t1285
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t1276 - s_wrist_1_joint * t1277)
-                                + c_elbow_joint * t1282)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t1278,
+                            T::fmuladd(c_elbow_joint, t1284, s_elbow_joint * t1283),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t1284, c_elbow_joint * t1283),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t1282,
+                            s_elbow_joint
+                                * T::fmuladd(
+                                    -s_wrist_1_joint,
+                                    t1277,
+                                    c_wrist_1_joint * t1276,
+                                ),
+                        ),
+                        t1285,
+                    ),
                     -t1285,
                     -t1281,
                     -t1274,
                     -t1267,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1353 - s_elbow_joint * t1354)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1353 + c_elbow_joint * t1354
-                                + T::lit(0.425) * t1348)),
-                    -(t1355
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t1347 + s_wrist_1_joint * t1343)
-                                + c_elbow_joint * t1352)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t1348,
+                            T::fmuladd(c_elbow_joint, t1354, s_elbow_joint * t1353),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t1354, c_elbow_joint * t1353),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t1352,
+                            s_elbow_joint
+                                * T::fmuladd(
+                                    s_wrist_1_joint,
+                                    t1343,
+                                    c_wrist_1_joint * t1347,
+                                ),
+                        ),
+                        t1355,
+                    ),
                     -t1355,
                     -t1349,
                     -t1346,
                     -t1339,
                 ],
                 [
-                    -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1389 - s_elbow_joint * t1390)
-                        + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1389 + c_elbow_joint * t1390
-                                + T::lit(0.425) * t1384)),
-                    -(t1391
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (c_wrist_1_joint * t1383 - s_wrist_1_joint * t1379)
-                                + c_elbow_joint * t1388)),
+                    -T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.425),
+                            t1384,
+                            T::fmuladd(c_elbow_joint, t1390, s_elbow_joint * t1389),
+                        ),
+                        s_shoulder_lift_joint
+                            * T::fmuladd(-s_elbow_joint, t1390, c_elbow_joint * t1389),
+                    ),
+                    -T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t1388,
+                            s_elbow_joint
+                                * T::fmuladd(
+                                    -s_wrist_1_joint,
+                                    t1379,
+                                    c_wrist_1_joint * t1383,
+                                ),
+                        ),
+                        t1391,
+                    ),
                     -t1391,
                     -t1385,
                     t1380,
@@ -5900,7 +10574,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 547 additions, 843 multiplications, 0 divisions, 6 sin_cos calls (1396 operations). Built from the recursive form.
+/// Cost: 547 additions, 843 multiplications, 0 divisions, 5 sin_cos calls (1395 operations). Built from the recursive form.
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -5914,131 +10588,218 @@ pub fn regressor<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
-    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
     let t6 = s_shoulder_lift_joint * p.g;
     let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
-    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
-        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
+        + (t7
+            + T::fmuladd(
+                -T::lit(0.11336),
+                t4,
+                (-T::lit(0.2125)) * ddshoulder_lift_joint,
+            ));
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
-    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t15 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t16 = T::fmuladd(
+        -delbow_joint,
+        t12,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t17 = ddshoulder_lift_joint + ddelbow_joint;
     let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
-    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
-    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t21 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
-    let t22 = c_elbow_joint * t19 + s_elbow_joint * t20;
-    let t23 = c_elbow_joint * t20 - s_elbow_joint * t19;
-    let t24 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+    let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
+    let t20 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
+    let t21 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+    let t22 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19);
+    let t23 = T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20);
+    let t24 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
     let t25 = t13 * t13;
     let t26 = t13 * t14;
     let t27 = t12 * t13;
-    let t28 = T::lit(0.24225) * t25 - t14 * t24 + (t22 + T::lit(0.0265) * t16);
-    let t29 = T::lit(0.0265) * t26 + (-T::lit(0.24225)) * t27
-        + (t23 + ((-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15));
-    let t30 = t12 * t24 + (-T::lit(0.0265)) * t25 + (t21 + T::lit(0.24225) * t16);
-    let t31 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t32 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t28 = T::fmuladd(-t14, t24, T::lit(0.24225) * t25)
+        + T::fmuladd(T::lit(0.0265), t16, t22);
+    let t29 = T::fmuladd(-T::lit(0.24225), t27, T::lit(0.0265) * t26)
+        + (t23 + T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17));
+    let t30 = T::fmuladd(-T::lit(0.0265), t25, t12 * t24)
+        + T::fmuladd(T::lit(0.24225), t16, t21);
+    let t31 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t32 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t33 = dwrist_1_joint + t14;
-    let t34 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t32;
-    let t35 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t31;
+    let t34 = T::fmuladd(
+        dwrist_1_joint,
+        t32,
+        T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
+    );
+    let t35 = T::fmuladd(
+        -dwrist_1_joint,
+        t31,
+        T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
+    );
     let t36 = ddwrist_1_joint + t17;
     let t37 = t14 * t14;
     let t38 = t12 * t14;
-    let t39 = t22 + (T::lit(0.39225) * t25 + T::lit(0.39225) * t37);
-    let t40 = (-T::lit(0.39225)) * t27 + (t23 + (-T::lit(0.39225)) * t17);
-    let t41 = (-T::lit(0.39225)) * t38 + (t21 + T::lit(0.39225) * t16);
-    let t42 = c_wrist_1_joint * t39 + s_wrist_1_joint * t40;
-    let t43 = c_wrist_1_joint * t40 - s_wrist_1_joint * t39;
-    let t44 = T::lit(0.10735) * t32 + T::lit(0.01634) * t33;
+    let t39 = t22 + T::fmuladd(T::lit(0.39225), t37, T::lit(0.39225) * t25);
+    let t40 = T::fmuladd(-T::lit(0.39225), t27, T::fmuladd(-T::lit(0.39225), t17, t23));
+    let t41 = T::fmuladd(-T::lit(0.39225), t38, T::fmuladd(T::lit(0.39225), t16, t21));
+    let t42 = T::fmuladd(s_wrist_1_joint, t40, c_wrist_1_joint * t39);
+    let t43 = T::fmuladd(-s_wrist_1_joint, t39, c_wrist_1_joint * t40);
+    let t44 = T::fmuladd(T::lit(0.01634), t33, T::lit(0.10735) * t32);
     let t45 = t31 * t32;
     let t46 = t31 * t33;
     let t47 = t31 * t31;
-    let t48 = (-T::lit(0.01634)) * t45 + T::lit(0.10735) * t46
-        + (t42 + (T::lit(0.10735) * t35 + T::lit(0.01634) * t36));
-    let t49 = t33 * t44 + T::lit(0.01634) * t47 + (t43 + (-T::lit(0.10735)) * t34);
-    let t50 = (-T::lit(0.10735)) * t47 - t32 * t44 + (t41 + (-T::lit(0.01634)) * t34);
-    let t51 = c_wrist_2_joint * t31 + s_wrist_2_joint * t33;
-    let t52 = c_wrist_2_joint * t33 - s_wrist_2_joint * t31;
+    let t48 = T::fmuladd(T::lit(0.10735), t46, (-T::lit(0.01634)) * t45)
+        + (t42 + T::fmuladd(T::lit(0.01634), t36, T::lit(0.10735) * t35));
+    let t49 = T::fmuladd(T::lit(0.01634), t47, t33 * t44)
+        + T::fmuladd(-T::lit(0.10735), t34, t43);
+    let t50 = T::fmuladd(-t32, t44, (-T::lit(0.10735)) * t47)
+        + T::fmuladd(-T::lit(0.01634), t34, t41);
+    let t51 = T::fmuladd(s_wrist_2_joint, t33, c_wrist_2_joint * t31);
+    let t52 = T::fmuladd(-s_wrist_2_joint, t31, c_wrist_2_joint * t33);
     let t53 = dwrist_2_joint - t32;
-    let t54 = c_wrist_2_joint * t34 + s_wrist_2_joint * t36 + dwrist_2_joint * t52;
-    let t55 = c_wrist_2_joint * t36 - s_wrist_2_joint * t34 - dwrist_2_joint * t51;
+    let t54 = T::fmuladd(
+        dwrist_2_joint,
+        t52,
+        T::fmuladd(s_wrist_2_joint, t36, c_wrist_2_joint * t34),
+    );
+    let t55 = T::fmuladd(
+        -dwrist_2_joint,
+        t51,
+        T::fmuladd(-s_wrist_2_joint, t34, c_wrist_2_joint * t36),
+    );
     let t56 = ddwrist_2_joint - t35;
     let t57 = t32 * t33;
     let t58 = t32 * t32;
-    let t59 = T::lit(0.10915) * t46 + (t42 + T::lit(0.10915) * t35);
-    let t60 = T::lit(0.10915) * t57 + (t43 + (-T::lit(0.10915)) * t34);
-    let t61 = t41 + ((-T::lit(0.10915)) * t47 + (-T::lit(0.10915)) * t58);
-    let t62 = c_wrist_2_joint * t59 + s_wrist_2_joint * t61;
-    let t63 = c_wrist_2_joint * t61 - s_wrist_2_joint * t59;
-    let t64 = T::lit(0.09285) * t52 + (-T::lit(0.01634)) * t53;
+    let t59 = T::fmuladd(T::lit(0.10915), t46, T::fmuladd(T::lit(0.10915), t35, t42));
+    let t60 = T::fmuladd(T::lit(0.10915), t57, T::fmuladd(-T::lit(0.10915), t34, t43));
+    let t61 = t41 + T::fmuladd(-T::lit(0.10915), t58, (-T::lit(0.10915)) * t47);
+    let t62 = T::fmuladd(s_wrist_2_joint, t61, c_wrist_2_joint * t59);
+    let t63 = T::fmuladd(-s_wrist_2_joint, t59, c_wrist_2_joint * t61);
+    let t64 = T::fmuladd(-T::lit(0.01634), t53, T::lit(0.09285) * t52);
     let t65 = t51 * t52;
     let t66 = t51 * t53;
     let t67 = t51 * t51;
-    let t68 = T::lit(0.01634) * t65 + T::lit(0.09285) * t66
-        + (t62 + (T::lit(0.09285) * t55 + (-T::lit(0.01634)) * t56));
-    let t69 = t53 * t64 + (-T::lit(0.01634)) * t67 + (t63 + (-T::lit(0.09285)) * t54);
-    let t70 = (-T::lit(0.09285)) * t67 - t52 * t64 + (T::lit(0.01634) * t54 - t60);
-    let t71 = c_wrist_3_joint * t51 - s_wrist_3_joint * t53;
-    let t72 = s_wrist_3_joint * t51 + c_wrist_3_joint * t53;
+    let t68 = T::fmuladd(T::lit(0.09285), t66, T::lit(0.01634) * t65)
+        + (t62 + T::fmuladd(-T::lit(0.01634), t56, T::lit(0.09285) * t55));
+    let t69 = T::fmuladd(-T::lit(0.01634), t67, t53 * t64)
+        + T::fmuladd(-T::lit(0.09285), t54, t63);
+    let t70 = T::fmuladd(-t52, t64, (-T::lit(0.09285)) * t67)
+        + T::fmuladd(T::lit(0.01634), t54, -t60);
+    let t71 = T::fmuladd(-s_wrist_3_joint, t53, c_wrist_3_joint * t51);
+    let t72 = T::fmuladd(c_wrist_3_joint, t53, s_wrist_3_joint * t51);
     let t73 = dwrist_3_joint + t52;
-    let t74 = c_wrist_3_joint * t54 - s_wrist_3_joint * t56 - dwrist_3_joint * t72;
-    let t75 = s_wrist_3_joint * t54 + c_wrist_3_joint * t56 + dwrist_3_joint * t71;
+    let t74 = T::fmuladd(
+        -dwrist_3_joint,
+        t72,
+        T::fmuladd(-s_wrist_3_joint, t56, c_wrist_3_joint * t54),
+    );
+    let t75 = T::fmuladd(
+        dwrist_3_joint,
+        t71,
+        T::fmuladd(c_wrist_3_joint, t56, s_wrist_3_joint * t54),
+    );
     let t76 = ddwrist_3_joint + t55;
     let t77 = t52 * t53;
     let t78 = t52 * t52;
-    let t79 = T::lit(0.09465) * t66 + (t62 + T::lit(0.09465) * t55);
-    let t80 = T::lit(0.09465) * t77 + (t63 + (-T::lit(0.09465)) * t54);
-    let t81 = (-T::lit(0.09465)) * t67 + (-T::lit(0.09465)) * t78 - t60;
-    let t82 = c_wrist_3_joint * t79 - s_wrist_3_joint * t81;
-    let t83 = s_wrist_3_joint * t79 + c_wrist_3_joint * t81;
+    let t79 = T::fmuladd(T::lit(0.09465), t66, T::fmuladd(T::lit(0.09465), t55, t62));
+    let t80 = T::fmuladd(T::lit(0.09465), t77, T::fmuladd(-T::lit(0.09465), t54, t63));
+    let t81 = T::fmuladd(-T::lit(0.09465), t78, (-T::lit(0.09465)) * t67) - t60;
+    let t82 = T::fmuladd(-s_wrist_3_joint, t81, c_wrist_3_joint * t79);
+    let t83 = T::fmuladd(c_wrist_3_joint, t81, s_wrist_3_joint * t79);
     let t84 = t71 * t73;
     let t85 = t72 * t73;
     let t86 = t71 * t71;
     let t87 = t72 * t72;
-    let t88 = T::lit(0.081141) * t84 + (t82 + (-T::lit(0.081141)) * t75);
-    let t89 = (-T::lit(0.081141)) * t85 + ((-T::lit(0.081141)) * t74 - t83);
-    let t90 = t80 + ((-T::lit(0.081141)) * t86 + (-T::lit(0.081141)) * t87);
-    let t91 = T::lit(0.0823) * t84 + (t82 + (-T::lit(0.0823)) * t75);
-    let t92 = (-T::lit(0.0823)) * t85 + ((-T::lit(0.0823)) * t74 - t83);
-    let t93 = t80 + ((-T::lit(0.0823)) * t86 + (-T::lit(0.0823)) * t87);
-    let t94 = T::lit(0.017) * t84 + (t91 + (-T::lit(0.017)) * t75);
-    let t95 = (-T::lit(0.017)) * t85 + (t92 + (-T::lit(0.017)) * t74);
-    let t96 = t93 + ((-T::lit(0.017)) * t86 + (-T::lit(0.017)) * t87);
-    let t97 = c_5 * t71 - s_5 * t72;
-    let t98 = s_5 * t71 + c_5 * t72;
-    let t99 = c_5 * t74 - s_5 * t75;
-    let t100 = s_5 * t74 + c_5 * t75;
-    let t101 = T::lit(0.0375) * t84 + (t91 + (-T::lit(0.0375)) * t75);
-    let t102 = (-T::lit(0.0375)) * t85 + (t92 + (-T::lit(0.0375)) * t74);
-    let t103 = (-T::lit(0.06)) * t98 + T::lit(0.003) * t73;
-    let t104 = T::lit(0.004) * t73 + (-T::lit(0.06)) * t97;
-    let t105 = (-T::lit(0.003)) * t97 + T::lit(0.004) * t98;
-    let t106 = c_5 * t101 + s_5 * t102 + ((-T::lit(0.06)) * t100 + T::lit(0.003) * t76)
-        - (t98 * t105 + t73 * t104);
-    let t107 = t73 * t103 - t97 * t105
-        + (c_5 * t102 - s_5 * t101 + (T::lit(0.004) * t76 + (-T::lit(0.06)) * t99));
-    let t108 = t97 * t104 + t98 * t103
-        + (t93 + ((-T::lit(0.0375)) * t86 + (-T::lit(0.0375)) * t87)
-            + ((-T::lit(0.003)) * t99 + T::lit(0.004) * t100));
+    let t88 = T::fmuladd(T::lit(0.081141), t84, T::fmuladd(-T::lit(0.081141), t75, t82));
+    let t89 = T::fmuladd(
+        -T::lit(0.081141),
+        t85,
+        T::fmuladd(-T::lit(0.081141), t74, -t83),
+    );
+    let t90 = t80 + T::fmuladd(-T::lit(0.081141), t87, (-T::lit(0.081141)) * t86);
+    let t91 = T::fmuladd(T::lit(0.0823), t84, T::fmuladd(-T::lit(0.0823), t75, t82));
+    let t92 = T::fmuladd(-T::lit(0.0823), t85, T::fmuladd(-T::lit(0.0823), t74, -t83));
+    let t93 = t80 + T::fmuladd(-T::lit(0.0823), t87, (-T::lit(0.0823)) * t86);
+    let t94 = T::fmuladd(T::lit(0.017), t84, T::fmuladd(-T::lit(0.017), t75, t91));
+    let t95 = T::fmuladd(-T::lit(0.017), t85, T::fmuladd(-T::lit(0.017), t74, t92));
+    let t96 = t93 + T::fmuladd(-T::lit(0.017), t87, (-T::lit(0.017)) * t86);
+    let t97 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t72,
+        T::lit(0.7071067811865476) * t71,
+    );
+    let t98 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t72,
+        T::lit(0.7071067811865476) * t71,
+    );
+    let t99 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t75,
+        T::lit(0.7071067811865476) * t74,
+    );
+    let t100 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t75,
+        T::lit(0.7071067811865476) * t74,
+    );
+    let t101 = T::fmuladd(T::lit(0.0375), t84, T::fmuladd(-T::lit(0.0375), t75, t91));
+    let t102 = T::fmuladd(-T::lit(0.0375), t85, T::fmuladd(-T::lit(0.0375), t74, t92));
+    let t103 = T::fmuladd(T::lit(0.003), t73, (-T::lit(0.06)) * t98);
+    let t104 = T::fmuladd(-T::lit(0.06), t97, T::lit(0.004) * t73);
+    let t105 = T::fmuladd(T::lit(0.004), t98, (-T::lit(0.003)) * t97);
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t102,
+        T::lit(0.7071067811865476) * t101,
+    ) + T::fmuladd(T::lit(0.003), t76, (-T::lit(0.06)) * t100)
+        - T::fmuladd(t73, t104, t98 * t105);
+    let t107 = T::fmuladd(-t97, t105, t73 * t103)
+        + (T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t101,
+            T::lit(0.7071067811865476) * t102,
+        ) + T::fmuladd(-T::lit(0.06), t99, T::lit(0.004) * t76));
+    let t108 = T::fmuladd(t98, t103, t97 * t104)
+        + (t93 + T::fmuladd(-T::lit(0.0375), t87, (-T::lit(0.0375)) * t86)
+            + T::fmuladd(T::lit(0.004), t100, (-T::lit(0.003)) * t99));
     let t109 = t0 * t0;
     let t110 = -t27;
     let t111 = t12 * t12;
@@ -6051,7 +10812,7 @@ pub fn regressor<T: crate::Real>(
     let t118 = t97 * t98;
     let t119 = s_shoulder_lift_joint * t2;
     let t120 = c_shoulder_lift_joint * t3;
-    let t121 = T::lit(0.0265) * t28 + T::lit(0.24225) * t30;
+    let t121 = T::fmuladd(T::lit(0.24225), t30, T::lit(0.0265) * t28);
     let t122 = (-T::lit(0.24225)) * t29;
     let t123 = c_elbow_joint * t29;
     let t124 = c_elbow_joint * t26;
@@ -6067,28 +10828,32 @@ pub fn regressor<T: crate::Real>(
     let t134 = t111 - t25;
     let t135 = t16 - t38;
     let t136 = t15 + t26;
-    let t137 = (-T::lit(0.01634)) * t50 + (-T::lit(0.10735)) * t49;
+    let t137 = T::fmuladd(-T::lit(0.10735), t49, (-T::lit(0.01634)) * t50);
     let t138 = T::lit(0.01634) * t48;
     let t139 = c_wrist_1_joint * t48;
     let t140 = s_wrist_1_joint * t48;
-    let t141 = t140 + c_wrist_1_joint * t49;
-    let t142 = c_wrist_1_joint * t137 + (-T::lit(0.10735)) * t140;
-    let t143 = s_wrist_1_joint * t137 + T::lit(0.10735) * t139 + T::lit(0.39225) * t50;
-    let t144 = t138 + (-T::lit(0.39225)) * t141;
+    let t141 = T::fmuladd(c_wrist_1_joint, t49, t140);
+    let t142 = T::fmuladd(-T::lit(0.10735), t140, c_wrist_1_joint * t137);
+    let t143 = T::fmuladd(
+        T::lit(0.39225),
+        t50,
+        T::fmuladd(T::lit(0.10735), t139, s_wrist_1_joint * t137),
+    );
+    let t144 = T::fmuladd(-T::lit(0.39225), t141, t138);
     let t145 = s_wrist_1_joint * t46;
-    let t146 = c_wrist_1_joint * t34 - t145;
+    let t146 = T::fmuladd(c_wrist_1_joint, t34, -t145);
     let t147 = c_wrist_1_joint * t46;
-    let t148 = s_wrist_1_joint * t34 + t147;
+    let t148 = T::fmuladd(s_wrist_1_joint, t34, t147);
     let t149 = t33 * t33;
     let t150 = t149 - t47;
     let t151 = t36 + t45;
     let t152 = t34 - t57;
-    let t153 = c_wrist_1_joint * t151 - s_wrist_1_joint * t150;
-    let t154 = s_wrist_1_joint * t151 + c_wrist_1_joint * t150;
+    let t153 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t151);
+    let t154 = T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t151);
     let t155 = t46 - t35;
     let t156 = t34 + t57;
-    let t157 = c_wrist_1_joint * t155 + s_wrist_1_joint * t156;
-    let t158 = s_wrist_1_joint * t155 - c_wrist_1_joint * t156;
+    let t157 = T::fmuladd(s_wrist_1_joint, t156, c_wrist_1_joint * t155);
+    let t158 = T::fmuladd(-c_wrist_1_joint, t156, s_wrist_1_joint * t155);
     let t159 = c_wrist_1_joint * t57;
     let t160 = t145 + t159;
     let t161 = s_wrist_1_joint * t57;
@@ -6096,263 +10861,373 @@ pub fn regressor<T: crate::Real>(
     let t163 = t149 - t58;
     let t164 = t45 - t36;
     let t165 = -(t35 + t46);
-    let t166 = c_wrist_1_joint * t163 - s_wrist_1_joint * t164;
-    let t167 = s_wrist_1_joint * t163 + c_wrist_1_joint * t164;
-    let t168 = t159 + s_wrist_1_joint * t35;
-    let t169 = c_wrist_1_joint * t35 - t161;
-    let t170 = T::lit(0.01634) * t70 + (-T::lit(0.09285)) * t69;
+    let t166 = T::fmuladd(-s_wrist_1_joint, t164, c_wrist_1_joint * t163);
+    let t167 = T::fmuladd(c_wrist_1_joint, t164, s_wrist_1_joint * t163);
+    let t168 = T::fmuladd(s_wrist_1_joint, t35, t159);
+    let t169 = T::fmuladd(c_wrist_1_joint, t35, -t161);
+    let t170 = T::fmuladd(-T::lit(0.09285), t69, T::lit(0.01634) * t70);
     let t171 = c_wrist_2_joint * t68;
-    let t172 = t171 - s_wrist_2_joint * t69;
+    let t172 = T::fmuladd(-s_wrist_2_joint, t69, t171);
     let t173 = s_wrist_2_joint * t68;
-    let t174 = t173 + c_wrist_2_joint * t69;
-    let t175 = s_wrist_2_joint * t170 + T::lit(0.09285) * t171;
-    let t176 = c_wrist_2_joint * t170 + (-T::lit(0.09285)) * t173
-        + T::lit(0.10915) * t70;
-    let t177 = T::lit(0.10915) * t172 + T::lit(0.01634) * t68;
-    let t178 = s_wrist_1_joint * t172 - c_wrist_1_joint * t70;
-    let t179 = c_wrist_1_joint * t176 - s_wrist_1_joint * t177;
-    let t180 = s_wrist_1_joint * t176 + c_wrist_1_joint * t177 + T::lit(0.39225) * t174;
-    let t181 = t175 + (-T::lit(0.39225)) * t178;
+    let t174 = T::fmuladd(c_wrist_2_joint, t69, t173);
+    let t175 = T::fmuladd(T::lit(0.09285), t171, s_wrist_2_joint * t170);
+    let t176 = T::fmuladd(
+        T::lit(0.10915),
+        t70,
+        T::fmuladd(-T::lit(0.09285), t173, c_wrist_2_joint * t170),
+    );
+    let t177 = T::fmuladd(T::lit(0.01634), t68, T::lit(0.10915) * t172);
+    let t178 = T::fmuladd(-c_wrist_1_joint, t70, s_wrist_1_joint * t172);
+    let t179 = T::fmuladd(-s_wrist_1_joint, t177, c_wrist_1_joint * t176);
+    let t180 = T::fmuladd(
+        T::lit(0.39225),
+        t174,
+        T::fmuladd(c_wrist_1_joint, t177, s_wrist_1_joint * t176),
+    );
+    let t181 = T::fmuladd(-T::lit(0.39225), t178, t175);
     let t182 = s_wrist_2_joint * t66;
-    let t183 = c_wrist_2_joint * t54 - t182;
+    let t183 = T::fmuladd(c_wrist_2_joint, t54, -t182);
     let t184 = c_wrist_2_joint * t66;
-    let t185 = s_wrist_2_joint * t54 + t184;
+    let t185 = T::fmuladd(s_wrist_2_joint, t54, t184);
     let t186 = s_wrist_1_joint * t65;
-    let t187 = c_wrist_1_joint * t183 - t186;
+    let t187 = T::fmuladd(c_wrist_1_joint, t183, -t186);
     let t188 = c_wrist_1_joint * t65;
-    let t189 = s_wrist_1_joint * t183 + t188;
+    let t189 = T::fmuladd(s_wrist_1_joint, t183, t188);
     let t190 = t53 * t53;
     let t191 = t67 - t190;
     let t192 = t56 + t65;
     let t193 = t77 - t54;
-    let t194 = c_wrist_2_joint * t192 + s_wrist_2_joint * t191;
-    let t195 = c_wrist_2_joint * t191 - s_wrist_2_joint * t192;
-    let t196 = s_wrist_1_joint * t193 - c_wrist_1_joint * t194;
-    let t197 = s_wrist_1_joint * t194 + c_wrist_1_joint * t193;
+    let t194 = T::fmuladd(s_wrist_2_joint, t191, c_wrist_2_joint * t192);
+    let t195 = T::fmuladd(-s_wrist_2_joint, t192, c_wrist_2_joint * t191);
+    let t196 = T::fmuladd(-c_wrist_1_joint, t194, s_wrist_1_joint * t193);
+    let t197 = T::fmuladd(c_wrist_1_joint, t193, s_wrist_1_joint * t194);
     let t198 = t67 - t78;
     let t199 = t55 - t66;
     let t200 = t54 + t77;
-    let t201 = c_wrist_2_joint * t199 - s_wrist_2_joint * t200;
-    let t202 = s_wrist_2_joint * t199 + c_wrist_2_joint * t200;
-    let t203 = c_wrist_1_joint * t201 + s_wrist_1_joint * t198;
-    let t204 = s_wrist_1_joint * t201 - c_wrist_1_joint * t198;
+    let t201 = T::fmuladd(-s_wrist_2_joint, t200, c_wrist_2_joint * t199);
+    let t202 = T::fmuladd(c_wrist_2_joint, t200, s_wrist_2_joint * t199);
+    let t203 = T::fmuladd(s_wrist_1_joint, t198, c_wrist_1_joint * t201);
+    let t204 = T::fmuladd(-c_wrist_1_joint, t198, s_wrist_1_joint * t201);
     let t205 = c_wrist_2_joint * t77;
     let t206 = t182 + t205;
     let t207 = s_wrist_2_joint * t77;
     let t208 = t207 - t184;
-    let t209 = c_wrist_1_joint * t206 + s_wrist_1_joint * t56;
-    let t210 = s_wrist_1_joint * t206 - c_wrist_1_joint * t56;
+    let t209 = T::fmuladd(s_wrist_1_joint, t56, c_wrist_1_joint * t206);
+    let t210 = T::fmuladd(-c_wrist_1_joint, t56, s_wrist_1_joint * t206);
     let t211 = t190 - t78;
     let t212 = t65 - t56;
     let t213 = t55 + t66;
-    let t214 = c_wrist_2_joint * t211 - s_wrist_2_joint * t212;
-    let t215 = s_wrist_2_joint * t211 + c_wrist_2_joint * t212;
-    let t216 = c_wrist_1_joint * t214 - s_wrist_1_joint * t213;
-    let t217 = s_wrist_1_joint * t214 + c_wrist_1_joint * t213;
-    let t218 = t205 + s_wrist_2_joint * t55;
-    let t219 = c_wrist_2_joint * t55 - t207;
-    let t220 = t186 - c_wrist_1_joint * t218;
-    let t221 = t188 + s_wrist_1_joint * t218;
+    let t214 = T::fmuladd(-s_wrist_2_joint, t212, c_wrist_2_joint * t211);
+    let t215 = T::fmuladd(c_wrist_2_joint, t212, s_wrist_2_joint * t211);
+    let t216 = T::fmuladd(-s_wrist_1_joint, t213, c_wrist_1_joint * t214);
+    let t217 = T::fmuladd(c_wrist_1_joint, t213, s_wrist_1_joint * t214);
+    let t218 = T::fmuladd(s_wrist_2_joint, t55, t205);
+    let t219 = T::fmuladd(c_wrist_2_joint, t55, -t207);
+    let t220 = T::fmuladd(-c_wrist_1_joint, t218, t186);
+    let t221 = T::fmuladd(s_wrist_1_joint, t218, t188);
     let t222 = c_wrist_3_joint * t88;
     let t223 = s_wrist_3_joint * t89;
     let t224 = t222 - t223;
     let t225 = s_wrist_3_joint * t88;
     let t226 = c_wrist_3_joint * t89;
     let t227 = t225 + t226;
-    let t228 = (-T::lit(0.081141)) * t223 + T::lit(0.081141) * t222;
-    let t229 = (-T::lit(0.081141)) * t226 + (-T::lit(0.081141)) * t225
-        + (-T::lit(0.09465)) * t90;
+    let t228 = T::fmuladd(T::lit(0.081141), t222, (-T::lit(0.081141)) * t223);
+    let t229 = T::fmuladd(
+        -T::lit(0.09465),
+        t90,
+        T::fmuladd(-T::lit(0.081141), t225, (-T::lit(0.081141)) * t226),
+    );
     let t230 = c_wrist_2_joint * t224;
-    let t231 = t230 - s_wrist_2_joint * t90;
+    let t231 = T::fmuladd(-s_wrist_2_joint, t90, t230);
     let t232 = s_wrist_2_joint * t224;
-    let t233 = t232 + c_wrist_2_joint * t90;
-    let t234 = s_wrist_2_joint * t229 + T::lit(0.09465) * t230;
-    let t235 = c_wrist_2_joint * t229 + (-T::lit(0.09465)) * t232
-        + (-T::lit(0.10915)) * t227;
-    let t236 = t228 + T::lit(0.10915) * t231;
-    let t237 = s_wrist_1_joint * t231 + c_wrist_1_joint * t227;
-    let t238 = c_wrist_1_joint * t235 - s_wrist_1_joint * t236;
-    let t239 = s_wrist_1_joint * t235 + c_wrist_1_joint * t236 + T::lit(0.39225) * t233;
-    let t240 = t234 + (-T::lit(0.39225)) * t237;
+    let t233 = T::fmuladd(c_wrist_2_joint, t90, t232);
+    let t234 = T::fmuladd(T::lit(0.09465), t230, s_wrist_2_joint * t229);
+    let t235 = T::fmuladd(
+        -T::lit(0.10915),
+        t227,
+        T::fmuladd(-T::lit(0.09465), t232, c_wrist_2_joint * t229),
+    );
+    let t236 = T::fmuladd(T::lit(0.10915), t231, t228);
+    let t237 = T::fmuladd(c_wrist_1_joint, t227, s_wrist_1_joint * t231);
+    let t238 = T::fmuladd(-s_wrist_1_joint, t236, c_wrist_1_joint * t235);
+    let t239 = T::fmuladd(
+        T::lit(0.39225),
+        t233,
+        T::fmuladd(c_wrist_1_joint, t236, s_wrist_1_joint * t235),
+    );
+    let t240 = T::fmuladd(-T::lit(0.39225), t237, t234);
     let t241 = s_wrist_3_joint * t84;
-    let t242 = c_wrist_3_joint * t74 - t241;
+    let t242 = T::fmuladd(c_wrist_3_joint, t74, -t241);
     let t243 = c_wrist_3_joint * t84;
-    let t244 = s_wrist_3_joint * t74 + t243;
+    let t244 = T::fmuladd(s_wrist_3_joint, t74, t243);
     let t245 = -t244;
     let t246 = s_wrist_2_joint * t114;
-    let t247 = c_wrist_2_joint * t242 - t246;
+    let t247 = T::fmuladd(c_wrist_2_joint, t242, -t246);
     let t248 = c_wrist_2_joint * t114;
-    let t249 = s_wrist_2_joint * t242 + t248;
-    let t250 = c_wrist_1_joint * t247 - s_wrist_1_joint * t244;
-    let t251 = s_wrist_1_joint * t247 + c_wrist_1_joint * t244;
-    let t252 = s_shoulder_lift_joint * (c_elbow_joint * t250 - s_elbow_joint * t251)
-        + c_shoulder_lift_joint * (s_elbow_joint * t250 + c_elbow_joint * t251);
+    let t249 = T::fmuladd(s_wrist_2_joint, t242, t248);
+    let t250 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t247);
+    let t251 = T::fmuladd(c_wrist_1_joint, t244, s_wrist_1_joint * t247);
+    let t252 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t251, s_elbow_joint * t250),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t251, c_elbow_joint * t250),
+    );
     let t253 = t86 - t87;
     let t254 = t75 + t84;
     let t255 = t74 - t85;
-    let t256 = c_wrist_3_joint * t254 + s_wrist_3_joint * t255;
-    let t257 = c_wrist_3_joint * t255 - s_wrist_3_joint * t254;
+    let t256 = T::fmuladd(s_wrist_3_joint, t255, c_wrist_3_joint * t254);
+    let t257 = T::fmuladd(-s_wrist_3_joint, t254, c_wrist_3_joint * t255);
     let t258 = -t257;
-    let t259 = c_wrist_2_joint * t256 + s_wrist_2_joint * t253;
-    let t260 = c_wrist_2_joint * t253 - s_wrist_2_joint * t256;
-    let t261 = c_wrist_1_joint * t259 + s_wrist_1_joint * t257;
-    let t262 = c_wrist_1_joint * t257 - s_wrist_1_joint * t259;
-    let t263 = c_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t261)
-        - s_shoulder_lift_joint * (c_elbow_joint * t261 + s_elbow_joint * t262);
+    let t259 = T::fmuladd(s_wrist_2_joint, t253, c_wrist_2_joint * t256);
+    let t260 = T::fmuladd(-s_wrist_2_joint, t256, c_wrist_2_joint * t253);
+    let t261 = T::fmuladd(s_wrist_1_joint, t257, c_wrist_1_joint * t259);
+    let t262 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t257);
+    let t263 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        T::fmuladd(s_elbow_joint, t262, c_elbow_joint * t261),
+        c_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t261, c_elbow_joint * t262),
+    );
     let t264 = t73 * t73;
     let t265 = t264 - t86;
     let t266 = t76 - t114;
     let t267 = t74 + t85;
-    let t268 = c_wrist_3_joint * t266 - s_wrist_3_joint * t265;
-    let t269 = s_wrist_3_joint * t266 + c_wrist_3_joint * t265;
+    let t268 = T::fmuladd(-s_wrist_3_joint, t265, c_wrist_3_joint * t266);
+    let t269 = T::fmuladd(c_wrist_3_joint, t265, s_wrist_3_joint * t266);
     let t270 = -t269;
-    let t271 = c_wrist_2_joint * t268 - s_wrist_2_joint * t267;
-    let t272 = s_wrist_2_joint * t268 + c_wrist_2_joint * t267;
-    let t273 = c_wrist_1_joint * t271 - s_wrist_1_joint * t269;
-    let t274 = s_wrist_1_joint * t271 + c_wrist_1_joint * t269;
-    let t275 = s_shoulder_lift_joint * (c_elbow_joint * t273 - s_elbow_joint * t274)
-        + c_shoulder_lift_joint * (s_elbow_joint * t273 + c_elbow_joint * t274);
+    let t271 = T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t268);
+    let t272 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t268);
+    let t273 = T::fmuladd(-s_wrist_1_joint, t269, c_wrist_1_joint * t271);
+    let t274 = T::fmuladd(c_wrist_1_joint, t269, s_wrist_1_joint * t271);
+    let t275 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t274, s_elbow_joint * t273),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t274, c_elbow_joint * t273),
+    );
     let t276 = c_wrist_3_joint * t85;
-    let t277 = t276 + s_wrist_3_joint * t75;
+    let t277 = T::fmuladd(s_wrist_3_joint, t75, t276);
     let t278 = s_wrist_3_joint * t85;
-    let t279 = t278 - c_wrist_3_joint * t75;
+    let t279 = T::fmuladd(-c_wrist_3_joint, t75, t278);
     let t280 = -t279;
-    let t281 = t246 + c_wrist_2_joint * t277;
-    let t282 = s_wrist_2_joint * t277 - t248;
-    let t283 = c_wrist_1_joint * t281 - s_wrist_1_joint * t279;
-    let t284 = s_wrist_1_joint * t281 + c_wrist_1_joint * t279;
-    let t285 = s_shoulder_lift_joint * (c_elbow_joint * t283 - s_elbow_joint * t284)
-        + c_shoulder_lift_joint * (s_elbow_joint * t283 + c_elbow_joint * t284);
+    let t281 = T::fmuladd(c_wrist_2_joint, t277, t246);
+    let t282 = T::fmuladd(s_wrist_2_joint, t277, -t248);
+    let t283 = T::fmuladd(-s_wrist_1_joint, t279, c_wrist_1_joint * t281);
+    let t284 = T::fmuladd(c_wrist_1_joint, t279, s_wrist_1_joint * t281);
+    let t285 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t284, s_elbow_joint * t283),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t284, c_elbow_joint * t283),
+    );
     let t286 = t264 - t87;
     let t287 = t76 + t114;
     let t288 = t84 - t75;
-    let t289 = c_wrist_3_joint * t286 + s_wrist_3_joint * t287;
-    let t290 = c_wrist_3_joint * t287 - s_wrist_3_joint * t286;
+    let t289 = T::fmuladd(s_wrist_3_joint, t287, c_wrist_3_joint * t286);
+    let t290 = T::fmuladd(-s_wrist_3_joint, t286, c_wrist_3_joint * t287);
     let t291 = -t290;
-    let t292 = c_wrist_2_joint * t289 + s_wrist_2_joint * t288;
-    let t293 = c_wrist_2_joint * t288 - s_wrist_2_joint * t289;
-    let t294 = c_wrist_1_joint * t292 + s_wrist_1_joint * t290;
-    let t295 = c_wrist_1_joint * t290 - s_wrist_1_joint * t292;
-    let t296 = c_shoulder_lift_joint * (c_elbow_joint * t295 - s_elbow_joint * t294)
-        - s_shoulder_lift_joint * (c_elbow_joint * t294 + s_elbow_joint * t295);
+    let t292 = T::fmuladd(s_wrist_2_joint, t288, c_wrist_2_joint * t289);
+    let t293 = T::fmuladd(-s_wrist_2_joint, t289, c_wrist_2_joint * t288);
+    let t294 = T::fmuladd(s_wrist_1_joint, t290, c_wrist_1_joint * t292);
+    let t295 = T::fmuladd(-s_wrist_1_joint, t292, c_wrist_1_joint * t290);
+    let t296 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        T::fmuladd(s_elbow_joint, t295, c_elbow_joint * t294),
+        c_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t294, c_elbow_joint * t295),
+    );
     let t297 = t241 - t276;
     let t298 = t243 + t278;
     let t299 = s_wrist_2_joint * t76;
-    let t300 = c_wrist_2_joint * t297 - t299;
+    let t300 = T::fmuladd(c_wrist_2_joint, t297, -t299);
     let t301 = c_wrist_2_joint * t76;
-    let t302 = s_wrist_2_joint * t297 + t301;
-    let t303 = c_wrist_1_joint * t300 + s_wrist_1_joint * t298;
-    let t304 = s_wrist_1_joint * t300 - c_wrist_1_joint * t298;
-    let t305 = s_shoulder_lift_joint * (c_elbow_joint * t303 - s_elbow_joint * t304)
-        + c_shoulder_lift_joint * (s_elbow_joint * t303 + c_elbow_joint * t304);
-    let t306 = (-T::lit(0.017)) * t95 + (-T::lit(0.0823)) * t95;
-    let t307 = T::lit(0.017) * t94 + T::lit(0.0823) * t94;
-    let t308 = c_wrist_3_joint * t94 - s_wrist_3_joint * t95;
-    let t309 = s_wrist_3_joint * t94 + c_wrist_3_joint * t95;
-    let t310 = s_wrist_3_joint * t306 + c_wrist_3_joint * t307;
-    let t311 = c_wrist_3_joint * t306 - s_wrist_3_joint * t307
-        + (-T::lit(0.09465)) * t96;
+    let t302 = T::fmuladd(s_wrist_2_joint, t297, t301);
+    let t303 = T::fmuladd(s_wrist_1_joint, t298, c_wrist_1_joint * t300);
+    let t304 = T::fmuladd(-c_wrist_1_joint, t298, s_wrist_1_joint * t300);
+    let t305 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t304, s_elbow_joint * t303),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t304, c_elbow_joint * t303),
+    );
+    let t306 = T::fmuladd(-T::lit(0.0823), t95, (-T::lit(0.017)) * t95);
+    let t307 = T::fmuladd(T::lit(0.0823), t94, T::lit(0.017) * t94);
+    let t308 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t94);
+    let t309 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t94);
+    let t310 = T::fmuladd(c_wrist_3_joint, t307, s_wrist_3_joint * t306);
+    let t311 = T::fmuladd(
+        -T::lit(0.09465),
+        t96,
+        T::fmuladd(-s_wrist_3_joint, t307, c_wrist_3_joint * t306),
+    );
     let t312 = c_wrist_2_joint * t308;
-    let t313 = t312 - s_wrist_2_joint * t96;
+    let t313 = T::fmuladd(-s_wrist_2_joint, t96, t312);
     let t314 = s_wrist_2_joint * t308;
-    let t315 = t314 + c_wrist_2_joint * t96;
-    let t316 = s_wrist_2_joint * t311 + T::lit(0.09465) * t312;
-    let t317 = c_wrist_2_joint * t311 + (-T::lit(0.09465)) * t314
-        + (-T::lit(0.10915)) * t309;
-    let t318 = t310 + T::lit(0.10915) * t313;
-    let t319 = s_wrist_1_joint * t313 + c_wrist_1_joint * t309;
-    let t320 = c_wrist_1_joint * t317 - s_wrist_1_joint * t318;
-    let t321 = s_wrist_1_joint * t317 + c_wrist_1_joint * t318 + T::lit(0.39225) * t315;
-    let t322 = t316 + (-T::lit(0.39225)) * t319;
-    let t323 = (-T::lit(0.003)) * t108 + (-T::lit(0.06)) * t107;
-    let t324 = T::lit(0.06) * t106 + (-T::lit(0.004)) * t108;
-    let t325 = T::lit(0.004) * t107 + T::lit(0.003) * t106;
-    let t326 = c_5 * t106 - s_5 * t107;
-    let t327 = s_5 * t106 + c_5 * t107;
-    let t328 = c_5 * t323 - s_5 * t324 + (-T::lit(0.0375)) * t327
-        + (-T::lit(0.0823)) * t327;
-    let t329 = s_5 * t323 + c_5 * t324 + T::lit(0.0375) * t326 + T::lit(0.0823) * t326;
-    let t330 = c_wrist_3_joint * t326 - s_wrist_3_joint * t327;
-    let t331 = s_wrist_3_joint * t326 + c_wrist_3_joint * t327;
-    let t332 = s_wrist_3_joint * t328 + c_wrist_3_joint * t329;
-    let t333 = c_wrist_3_joint * t328 - s_wrist_3_joint * t329
-        + (-T::lit(0.09465)) * t108;
-    let t334 = t325 + T::lit(0.09465) * t330;
-    let t335 = c_wrist_2_joint * t330 - s_wrist_2_joint * t108;
-    let t336 = s_wrist_2_joint * t330 + c_wrist_2_joint * t108;
-    let t337 = s_wrist_2_joint * t333 + c_wrist_2_joint * t334;
-    let t338 = c_wrist_2_joint * t333 - s_wrist_2_joint * t334
-        + (-T::lit(0.10915)) * t331;
-    let t339 = t332 + T::lit(0.10915) * t335;
-    let t340 = s_wrist_1_joint * t335 + c_wrist_1_joint * t331;
-    let t341 = c_wrist_1_joint * t338 - s_wrist_1_joint * t339;
-    let t342 = s_wrist_1_joint * t338 + c_wrist_1_joint * t339 + T::lit(0.39225) * t336;
-    let t343 = t337 + (-T::lit(0.39225)) * t340;
-    let t344 = s_5 * t117;
-    let t345 = c_5 * t99 - t344;
-    let t346 = c_5 * t117;
-    let t347 = s_5 * t99 + t346;
-    let t348 = c_wrist_3_joint * t345 - s_wrist_3_joint * t347;
-    let t349 = s_wrist_3_joint * t345 + c_wrist_3_joint * t347;
+    let t315 = T::fmuladd(c_wrist_2_joint, t96, t314);
+    let t316 = T::fmuladd(T::lit(0.09465), t312, s_wrist_2_joint * t311);
+    let t317 = T::fmuladd(
+        -T::lit(0.10915),
+        t309,
+        T::fmuladd(-T::lit(0.09465), t314, c_wrist_2_joint * t311),
+    );
+    let t318 = T::fmuladd(T::lit(0.10915), t313, t310);
+    let t319 = T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t313);
+    let t320 = T::fmuladd(-s_wrist_1_joint, t318, c_wrist_1_joint * t317);
+    let t321 = T::fmuladd(
+        T::lit(0.39225),
+        t315,
+        T::fmuladd(c_wrist_1_joint, t318, s_wrist_1_joint * t317),
+    );
+    let t322 = T::fmuladd(-T::lit(0.39225), t319, t316);
+    let t323 = T::fmuladd(-T::lit(0.06), t107, (-T::lit(0.003)) * t108);
+    let t324 = T::fmuladd(-T::lit(0.004), t108, T::lit(0.06) * t106);
+    let t325 = T::fmuladd(T::lit(0.003), t106, T::lit(0.004) * t107);
+    let t326 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t107,
+        T::lit(0.7071067811865476) * t106,
+    );
+    let t327 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t107,
+        T::lit(0.7071067811865476) * t106,
+    );
+    let t328 = T::fmuladd(
+        -T::lit(0.0823),
+        t327,
+        T::fmuladd(
+            -T::lit(0.0375),
+            t327,
+            T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t324,
+                T::lit(0.7071067811865476) * t323,
+            ),
+        ),
+    );
+    let t329 = T::fmuladd(
+        T::lit(0.0823),
+        t326,
+        T::fmuladd(
+            T::lit(0.0375),
+            t326,
+            T::fmuladd(
+                T::lit(0.7071067811865476),
+                t324,
+                T::lit(0.7071067811865476) * t323,
+            ),
+        ),
+    );
+    let t330 = T::fmuladd(-s_wrist_3_joint, t327, c_wrist_3_joint * t326);
+    let t331 = T::fmuladd(c_wrist_3_joint, t327, s_wrist_3_joint * t326);
+    let t332 = T::fmuladd(c_wrist_3_joint, t329, s_wrist_3_joint * t328);
+    let t333 = T::fmuladd(
+        -T::lit(0.09465),
+        t108,
+        T::fmuladd(-s_wrist_3_joint, t329, c_wrist_3_joint * t328),
+    );
+    let t334 = T::fmuladd(T::lit(0.09465), t330, t325);
+    let t335 = T::fmuladd(-s_wrist_2_joint, t108, c_wrist_2_joint * t330);
+    let t336 = T::fmuladd(c_wrist_2_joint, t108, s_wrist_2_joint * t330);
+    let t337 = T::fmuladd(c_wrist_2_joint, t334, s_wrist_2_joint * t333);
+    let t338 = T::fmuladd(
+        -T::lit(0.10915),
+        t331,
+        T::fmuladd(-s_wrist_2_joint, t334, c_wrist_2_joint * t333),
+    );
+    let t339 = T::fmuladd(T::lit(0.10915), t335, t332);
+    let t340 = T::fmuladd(c_wrist_1_joint, t331, s_wrist_1_joint * t335);
+    let t341 = T::fmuladd(-s_wrist_1_joint, t339, c_wrist_1_joint * t338);
+    let t342 = T::fmuladd(
+        T::lit(0.39225),
+        t336,
+        T::fmuladd(c_wrist_1_joint, t339, s_wrist_1_joint * t338),
+    );
+    let t343 = T::fmuladd(-T::lit(0.39225), t340, t337);
+    let t344 = T::lit(0.7071067811865476) * t117;
+    let t345 = T::fmuladd(T::lit(0.7071067811865476), t99, -t344);
+    let t346 = T::lit(0.7071067811865476) * t117;
+    let t347 = T::fmuladd(T::lit(0.7071067811865476), t99, t346);
+    let t348 = T::fmuladd(-s_wrist_3_joint, t347, c_wrist_3_joint * t345);
+    let t349 = T::fmuladd(c_wrist_3_joint, t347, s_wrist_3_joint * t345);
     let t350 = s_wrist_2_joint * t118;
-    let t351 = c_wrist_2_joint * t348 - t350;
+    let t351 = T::fmuladd(c_wrist_2_joint, t348, -t350);
     let t352 = c_wrist_2_joint * t118;
-    let t353 = s_wrist_2_joint * t348 + t352;
-    let t354 = c_wrist_1_joint * t351 - s_wrist_1_joint * t349;
-    let t355 = s_wrist_1_joint * t351 + c_wrist_1_joint * t349;
+    let t353 = T::fmuladd(s_wrist_2_joint, t348, t352);
+    let t354 = T::fmuladd(-s_wrist_1_joint, t349, c_wrist_1_joint * t351);
+    let t355 = T::fmuladd(c_wrist_1_joint, t349, s_wrist_1_joint * t351);
     let t356 = t97 * t97;
     let t357 = t98 * t98;
     let t358 = t356 - t357;
     let t359 = t100 + t117;
     let t360 = t99 - t116;
-    let t361 = c_5 * t359 + s_5 * t360;
-    let t362 = c_5 * t360 - s_5 * t359;
-    let t363 = c_wrist_3_joint * t361 + s_wrist_3_joint * t362;
-    let t364 = c_wrist_3_joint * t362 - s_wrist_3_joint * t361;
-    let t365 = c_wrist_2_joint * t363 + s_wrist_2_joint * t358;
-    let t366 = c_wrist_2_joint * t358 - s_wrist_2_joint * t363;
-    let t367 = c_wrist_1_joint * t365 + s_wrist_1_joint * t364;
-    let t368 = c_wrist_1_joint * t364 - s_wrist_1_joint * t365;
+    let t361 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t360,
+        T::lit(0.7071067811865476) * t359,
+    );
+    let t362 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t359,
+        T::lit(0.7071067811865476) * t360,
+    );
+    let t363 = T::fmuladd(s_wrist_3_joint, t362, c_wrist_3_joint * t361);
+    let t364 = T::fmuladd(-s_wrist_3_joint, t361, c_wrist_3_joint * t362);
+    let t365 = T::fmuladd(s_wrist_2_joint, t358, c_wrist_2_joint * t363);
+    let t366 = T::fmuladd(-s_wrist_2_joint, t363, c_wrist_2_joint * t358);
+    let t367 = T::fmuladd(s_wrist_1_joint, t364, c_wrist_1_joint * t365);
+    let t368 = T::fmuladd(-s_wrist_1_joint, t365, c_wrist_1_joint * t364);
     let t369 = t264 - t356;
     let t370 = t76 - t118;
     let t371 = t99 + t116;
-    let t372 = c_5 * t370 - s_5 * t369;
-    let t373 = s_5 * t370 + c_5 * t369;
-    let t374 = c_wrist_3_joint * t372 - s_wrist_3_joint * t373;
-    let t375 = s_wrist_3_joint * t372 + c_wrist_3_joint * t373;
-    let t376 = c_wrist_2_joint * t374 - s_wrist_2_joint * t371;
-    let t377 = s_wrist_2_joint * t374 + c_wrist_2_joint * t371;
-    let t378 = c_wrist_1_joint * t376 - s_wrist_1_joint * t375;
-    let t379 = s_wrist_1_joint * t376 + c_wrist_1_joint * t375;
-    let t380 = c_5 * t116;
-    let t381 = t380 + s_5 * t100;
-    let t382 = s_5 * t116;
-    let t383 = t382 - c_5 * t100;
-    let t384 = c_wrist_3_joint * t381 - s_wrist_3_joint * t383;
-    let t385 = s_wrist_3_joint * t381 + c_wrist_3_joint * t383;
-    let t386 = t350 + c_wrist_2_joint * t384;
-    let t387 = s_wrist_2_joint * t384 - t352;
-    let t388 = c_wrist_1_joint * t386 - s_wrist_1_joint * t385;
-    let t389 = s_wrist_1_joint * t386 + c_wrist_1_joint * t385;
+    let t372 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t369,
+        T::lit(0.7071067811865476) * t370,
+    );
+    let t373 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t369,
+        T::lit(0.7071067811865476) * t370,
+    );
+    let t374 = T::fmuladd(-s_wrist_3_joint, t373, c_wrist_3_joint * t372);
+    let t375 = T::fmuladd(c_wrist_3_joint, t373, s_wrist_3_joint * t372);
+    let t376 = T::fmuladd(-s_wrist_2_joint, t371, c_wrist_2_joint * t374);
+    let t377 = T::fmuladd(c_wrist_2_joint, t371, s_wrist_2_joint * t374);
+    let t378 = T::fmuladd(-s_wrist_1_joint, t375, c_wrist_1_joint * t376);
+    let t379 = T::fmuladd(c_wrist_1_joint, t375, s_wrist_1_joint * t376);
+    let t380 = T::lit(0.7071067811865476) * t116;
+    let t381 = T::fmuladd(T::lit(0.7071067811865476), t100, t380);
+    let t382 = T::lit(0.7071067811865476) * t116;
+    let t383 = T::fmuladd(-T::lit(0.7071067811865476), t100, t382);
+    let t384 = T::fmuladd(-s_wrist_3_joint, t383, c_wrist_3_joint * t381);
+    let t385 = T::fmuladd(c_wrist_3_joint, t383, s_wrist_3_joint * t381);
+    let t386 = T::fmuladd(c_wrist_2_joint, t384, t350);
+    let t387 = T::fmuladd(s_wrist_2_joint, t384, -t352);
+    let t388 = T::fmuladd(-s_wrist_1_joint, t385, c_wrist_1_joint * t386);
+    let t389 = T::fmuladd(c_wrist_1_joint, t385, s_wrist_1_joint * t386);
     let t390 = t264 - t357;
     let t391 = t76 + t118;
     let t392 = t117 - t100;
-    let t393 = c_5 * t390 + s_5 * t391;
-    let t394 = c_5 * t391 - s_5 * t390;
-    let t395 = c_wrist_3_joint * t393 + s_wrist_3_joint * t394;
-    let t396 = c_wrist_3_joint * t394 - s_wrist_3_joint * t393;
-    let t397 = c_wrist_2_joint * t395 + s_wrist_2_joint * t392;
-    let t398 = c_wrist_2_joint * t392 - s_wrist_2_joint * t395;
-    let t399 = c_wrist_1_joint * t397 + s_wrist_1_joint * t396;
-    let t400 = c_wrist_1_joint * t396 - s_wrist_1_joint * t397;
+    let t393 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t391,
+        T::lit(0.7071067811865476) * t390,
+    );
+    let t394 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t390,
+        T::lit(0.7071067811865476) * t391,
+    );
+    let t395 = T::fmuladd(s_wrist_3_joint, t394, c_wrist_3_joint * t393);
+    let t396 = T::fmuladd(-s_wrist_3_joint, t393, c_wrist_3_joint * t394);
+    let t397 = T::fmuladd(s_wrist_2_joint, t392, c_wrist_2_joint * t395);
+    let t398 = T::fmuladd(-s_wrist_2_joint, t395, c_wrist_2_joint * t392);
+    let t399 = T::fmuladd(s_wrist_1_joint, t396, c_wrist_1_joint * t397);
+    let t400 = T::fmuladd(-s_wrist_1_joint, t397, c_wrist_1_joint * t396);
     let t401 = t344 - t380;
     let t402 = t346 + t382;
-    let t403 = c_wrist_3_joint * t401 + s_wrist_3_joint * t402;
-    let t404 = s_wrist_3_joint * t401 - c_wrist_3_joint * t402;
-    let t405 = c_wrist_2_joint * t403 - t299;
-    let t406 = t301 + s_wrist_2_joint * t403;
-    let t407 = c_wrist_1_joint * t405 - s_wrist_1_joint * t404;
-    let t408 = s_wrist_1_joint * t405 + c_wrist_1_joint * t404;
+    let t403 = T::fmuladd(s_wrist_3_joint, t402, c_wrist_3_joint * t401);
+    let t404 = T::fmuladd(-c_wrist_3_joint, t402, s_wrist_3_joint * t401);
+    let t405 = T::fmuladd(c_wrist_2_joint, t403, -t299);
+    let t406 = T::fmuladd(s_wrist_2_joint, t403, t301);
+    let t407 = T::fmuladd(-s_wrist_1_joint, t404, c_wrist_1_joint * t405);
+    let t408 = T::fmuladd(c_wrist_1_joint, t404, s_wrist_1_joint * t405);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6412,14 +11287,21 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
-                    + c_shoulder_lift_joint
-                        * (T::lit(0.11336)
-                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                + (t6 + T::lit(0.11336) * t5))
-                            + T::lit(0.2125)
-                                * (T::lit(0.2125) * t5
-                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.2125),
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            t5,
+                            T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                        ),
+                        T::lit(0.11336)
+                            * (T::fmuladd(-dshoulder_lift_joint, t8, T::lit(0.2125) * t9)
+                                + T::fmuladd(T::lit(0.11336), t5, t6)),
+                    ),
+                    (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11),
+                ),
                 (-T::lit(0.2125)) * t11,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6435,8 +11317,11 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t18 - t9)
-                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    t10 - ddshoulder_lift_joint,
+                    s_shoulder_lift_joint * (t18 - t9),
+                ),
                 -(t3 + t5),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6444,8 +11329,11 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (t109 - t18)
-                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    ddshoulder_lift_joint + t10,
+                    c_shoulder_lift_joint * (t109 - t18),
+                ),
                 t2 - t4,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6453,7 +11341,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * t5 - t119,
+                T::fmuladd(c_shoulder_lift_joint, t5, -t119),
                 t10,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6461,7 +11349,11 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    t2 + t4,
+                    s_shoulder_lift_joint * (t5 - t3),
+                ),
                 t109 - t9,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6469,7 +11361,7 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t120 + s_shoulder_lift_joint * t4,
+                T::fmuladd(s_shoulder_lift_joint, t4, t120),
                 -t10,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6477,19 +11369,32 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * ((-T::lit(0.0265)) * t123 - s_elbow_joint * t121)
-                    + c_shoulder_lift_joint
-                        * ((-T::lit(0.0265)) * (s_elbow_joint * t29)
-                            + c_elbow_joint * t121 + T::lit(0.425) * t30),
-                t122 + (-T::lit(0.425)) * (s_elbow_joint * t28 + t123),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t30,
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t121,
+                            (-T::lit(0.0265)) * (s_elbow_joint * t29),
+                        ),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t121, (-T::lit(0.0265)) * t123),
+                ),
+                T::fmuladd(-T::lit(0.425), T::fmuladd(s_elbow_joint, t28, t123), t122),
                 t122,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t124 + t125)
-                    + c_shoulder_lift_joint * (t126 - t127),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    t126 - t127,
+                    s_shoulder_lift_joint * (t124 + t125),
+                ),
                 t17,
                 t17,
                 T::lit(0.0),
@@ -6497,9 +11402,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t128 - s_elbow_joint * t129)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t128 + c_elbow_joint * t129),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t129, s_elbow_joint * t128),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t129, c_elbow_joint * t128),
+                ),
                 t130,
                 t130,
                 T::lit(0.0),
@@ -6507,9 +11415,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t131 - s_elbow_joint * t132)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t132 + s_elbow_joint * t131),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t131, c_elbow_joint * t132),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t132, c_elbow_joint * t131),
+                ),
                 t133,
                 t133,
                 T::lit(0.0),
@@ -6517,8 +11428,11 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t16 - t126)
-                    - s_shoulder_lift_joint * (t124 + s_elbow_joint * t16),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t16, t124),
+                    c_shoulder_lift_joint * T::fmuladd(c_elbow_joint, t16, -t126),
+                ),
                 t27,
                 t27,
                 T::lit(0.0),
@@ -6526,9 +11440,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t135 - s_elbow_joint * t136)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t135 + c_elbow_joint * t136),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t136, s_elbow_joint * t135),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t136, c_elbow_joint * t135),
+                ),
                 t134,
                 t134,
                 T::lit(0.0),
@@ -6536,8 +11453,11 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t15 - t125)
-                    + c_shoulder_lift_joint * (t127 + s_elbow_joint * t15),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t15, t127),
+                    s_shoulder_lift_joint * T::fmuladd(c_elbow_joint, t15, -t125),
+                ),
                 t110,
                 t110,
                 T::lit(0.0),
@@ -6545,23 +11465,37 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t143)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t142 + c_elbow_joint * t143
-                            + T::lit(0.425) * t50),
-                t144
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint * (t139 - s_wrist_1_joint * t49)
-                            + c_elbow_joint * t141),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t50,
+                        T::fmuladd(c_elbow_joint, t143, s_elbow_joint * t142),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t143, c_elbow_joint * t142),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t141,
+                        s_elbow_joint * T::fmuladd(-s_wrist_1_joint, t49, t139),
+                    ),
+                    t144,
+                ),
                 t144,
                 t138,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t146 - s_elbow_joint * t148)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t146 + c_elbow_joint * t148),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t148, s_elbow_joint * t146),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t148, c_elbow_joint * t146),
+                ),
                 t113,
                 t113,
                 t113,
@@ -6569,9 +11503,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t153 - s_elbow_joint * t154)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t153 + c_elbow_joint * t154),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t154, s_elbow_joint * t153),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t154, c_elbow_joint * t153),
+                ),
                 t152,
                 t152,
                 t152,
@@ -6579,9 +11516,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t157 - s_elbow_joint * t158)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t157 + c_elbow_joint * t158),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t158, s_elbow_joint * t157),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t158, c_elbow_joint * t157),
+                ),
                 t112,
                 t112,
                 t112,
@@ -6589,9 +11529,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t160 - s_elbow_joint * t162)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t160 + c_elbow_joint * t162),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t162, s_elbow_joint * t160),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t162, c_elbow_joint * t160),
+                ),
                 t36,
                 t36,
                 t36,
@@ -6599,9 +11542,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t166 - s_elbow_joint * t167)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t166 + c_elbow_joint * t167),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t167, s_elbow_joint * t166),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t167, c_elbow_joint * t166),
+                ),
                 t165,
                 t165,
                 t165,
@@ -6609,9 +11555,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t169 - s_elbow_joint * t168)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t168 + s_elbow_joint * t169),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t169, c_elbow_joint * t168),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t168, c_elbow_joint * t169),
+                ),
                 t45,
                 t45,
                 t45,
@@ -6619,24 +11568,38 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t179 - s_elbow_joint * t180)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t179 + c_elbow_joint * t180
-                            + T::lit(0.425) * t174),
-                t181
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t172 + s_wrist_1_joint * t70)
-                            + c_elbow_joint * t178),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t174,
+                        T::fmuladd(c_elbow_joint, t180, s_elbow_joint * t179),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t180, c_elbow_joint * t179),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t178,
+                        s_elbow_joint
+                            * T::fmuladd(s_wrist_1_joint, t70, c_wrist_1_joint * t172),
+                    ),
+                    t181,
+                ),
                 t181,
                 t175,
                 (-T::lit(0.01634)) * t68,
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t187 - s_elbow_joint * t189)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t187 + c_elbow_joint * t189),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t189, s_elbow_joint * t187),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t189, c_elbow_joint * t187),
+                ),
                 t185,
                 t185,
                 t185,
@@ -6644,9 +11607,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t196 + s_elbow_joint * t197)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t196 - c_elbow_joint * t197),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(-c_elbow_joint, t197, s_elbow_joint * t196),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(s_elbow_joint, t197, c_elbow_joint * t196),
+                ),
                 t195,
                 t195,
                 t195,
@@ -6654,9 +11620,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t203 - s_elbow_joint * t204)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t203 + c_elbow_joint * t204),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t204, s_elbow_joint * t203),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t204, c_elbow_joint * t203),
+                ),
                 t202,
                 t202,
                 t202,
@@ -6664,9 +11633,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t209 - s_elbow_joint * t210)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t209 + c_elbow_joint * t210),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t210, s_elbow_joint * t209),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t210, c_elbow_joint * t209),
+                ),
                 t208,
                 t208,
                 t208,
@@ -6674,9 +11646,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t216 - s_elbow_joint * t217)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t216 + c_elbow_joint * t217),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t217, s_elbow_joint * t216),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t217, c_elbow_joint * t216),
+                ),
                 t215,
                 t215,
                 t215,
@@ -6684,9 +11659,12 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t220 + s_elbow_joint * t221)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t220 - c_elbow_joint * t221),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(-c_elbow_joint, t221, s_elbow_joint * t220),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(s_elbow_joint, t221, c_elbow_joint * t220),
+                ),
                 t219,
                 t219,
                 t219,
@@ -6694,15 +11672,26 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t238 - s_elbow_joint * t239)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t238 + c_elbow_joint * t239
-                            + T::lit(0.425) * t233),
-                t240
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t231 - s_wrist_1_joint * t227)
-                            + c_elbow_joint * t237),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t233,
+                        T::fmuladd(c_elbow_joint, t239, s_elbow_joint * t238),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t239, c_elbow_joint * t238),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t237,
+                        s_elbow_joint
+                            * T::fmuladd(-s_wrist_1_joint, t227, c_wrist_1_joint * t231),
+                    ),
+                    t240,
+                ),
                 t240,
                 t234,
                 -t228,
@@ -6715,15 +11704,26 @@ pub fn regressor<T: crate::Real>(
             [t296, t293, t293, t293, t291, t288],
             [t305, t302, t302, t302, t298, t76],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t320 - s_elbow_joint * t321)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t320 + c_elbow_joint * t321
-                            + T::lit(0.425) * t315),
-                t322
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t313 - s_wrist_1_joint * t309)
-                            + c_elbow_joint * t319),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t315,
+                        T::fmuladd(c_elbow_joint, t321, s_elbow_joint * t320),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t321, c_elbow_joint * t320),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t319,
+                        s_elbow_joint
+                            * T::fmuladd(-s_wrist_1_joint, t309, c_wrist_1_joint * t313),
+                    ),
+                    t322,
+                ),
                 t322,
                 t316,
                 -t310,
@@ -6736,24 +11736,38 @@ pub fn regressor<T: crate::Real>(
             [t296, t293, t293, t293, t291, t288],
             [t305, t302, t302, t302, t298, t76],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t341 - s_elbow_joint * t342)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t341 + c_elbow_joint * t342
-                            + T::lit(0.425) * t336),
-                t343
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t335 - s_wrist_1_joint * t331)
-                            + c_elbow_joint * t340),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t336,
+                        T::fmuladd(c_elbow_joint, t342, s_elbow_joint * t341),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t342, c_elbow_joint * t341),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t340,
+                        s_elbow_joint
+                            * T::fmuladd(-s_wrist_1_joint, t331, c_wrist_1_joint * t335),
+                    ),
+                    t343,
+                ),
                 t343,
                 t337,
                 -t332,
                 t325,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t354 - s_elbow_joint * t355)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t354 + c_elbow_joint * t355),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t355, s_elbow_joint * t354),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t355, c_elbow_joint * t354),
+                ),
                 t353,
                 t353,
                 t353,
@@ -6761,9 +11775,12 @@ pub fn regressor<T: crate::Real>(
                 t118,
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t368 - s_elbow_joint * t367)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t367 + s_elbow_joint * t368),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t368, c_elbow_joint * t367),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t367, c_elbow_joint * t368),
+                ),
                 t366,
                 t366,
                 t366,
@@ -6771,9 +11788,12 @@ pub fn regressor<T: crate::Real>(
                 t358,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t378 - s_elbow_joint * t379)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t378 + c_elbow_joint * t379),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t379, s_elbow_joint * t378),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t379, c_elbow_joint * t378),
+                ),
                 t377,
                 t377,
                 t377,
@@ -6781,9 +11801,12 @@ pub fn regressor<T: crate::Real>(
                 t371,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t388 - s_elbow_joint * t389)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t388 + c_elbow_joint * t389),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t389, s_elbow_joint * t388),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t389, c_elbow_joint * t388),
+                ),
                 t387,
                 t387,
                 t387,
@@ -6791,9 +11814,12 @@ pub fn regressor<T: crate::Real>(
                 -t118,
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t400 - s_elbow_joint * t399)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t399 + s_elbow_joint * t400),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t400, c_elbow_joint * t399),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t399, c_elbow_joint * t400),
+                ),
                 t398,
                 t398,
                 t398,
@@ -6801,9 +11827,12 @@ pub fn regressor<T: crate::Real>(
                 t392,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t407 - s_elbow_joint * t408)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t407 + c_elbow_joint * t408),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t408, s_elbow_joint * t407),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t408, c_elbow_joint * t407),
+                ),
                 t406,
                 t406,
                 t406,
@@ -6851,7 +11880,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 411 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1044 operations). Built from the recursive form.
+/// Cost: 411 additions, 627 multiplications, 0 divisions, 5 sin_cos calls (1043 operations). Built from the recursive form.
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -6865,123 +11894,229 @@ pub fn base_regressor<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
     let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
-    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
     let t6 = s_shoulder_lift_joint * p.g;
     let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
-    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
-        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
+        + (t7
+            + T::fmuladd(
+                -T::lit(0.11336),
+                t4,
+                (-T::lit(0.2125)) * ddshoulder_lift_joint,
+            ));
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
-    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t15 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t16 = T::fmuladd(
+        -delbow_joint,
+        t12,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t17 = ddshoulder_lift_joint + ddelbow_joint;
     let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
-    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
-    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
+    let t20 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
     let t21 = t13 * t13;
     let t22 = t13 * t14;
     let t23 = t12 * t13;
-    let t24 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t25 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t24 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t25 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t26 = dwrist_1_joint + t14;
-    let t27 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t25;
-    let t28 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t24;
+    let t27 = T::fmuladd(
+        dwrist_1_joint,
+        t25,
+        T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
+    );
+    let t28 = T::fmuladd(
+        -dwrist_1_joint,
+        t24,
+        T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
+    );
     let t29 = ddwrist_1_joint + t17;
     let t30 = t14 * t14;
     let t31 = t12 * t14;
-    let t32 = c_elbow_joint * t19 + s_elbow_joint * t20
-        + (T::lit(0.39225) * t21 + T::lit(0.39225) * t30);
-    let t33 = (-T::lit(0.39225)) * t23
-        + (c_elbow_joint * t20 - s_elbow_joint * t19 + (-T::lit(0.39225)) * t17);
-    let t34 = (-T::lit(0.39225)) * t31
-        + (T::lit(0.425) * t5 + (-T::lit(0.425)) * t3 + T::lit(0.39225) * t16);
-    let t35 = c_wrist_1_joint * t32 + s_wrist_1_joint * t33;
-    let t36 = c_wrist_1_joint * t33 - s_wrist_1_joint * t32;
-    let t37 = T::lit(0.10735) * t25 + T::lit(0.01634) * t26;
+    let t32 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19)
+        + T::fmuladd(T::lit(0.39225), t30, T::lit(0.39225) * t21);
+    let t33 = T::fmuladd(
+        -T::lit(0.39225),
+        t23,
+        T::fmuladd(
+            -T::lit(0.39225),
+            t17,
+            T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20),
+        ),
+    );
+    let t34 = T::fmuladd(
+        -T::lit(0.39225),
+        t31,
+        T::fmuladd(
+            T::lit(0.39225),
+            t16,
+            T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5),
+        ),
+    );
+    let t35 = T::fmuladd(s_wrist_1_joint, t33, c_wrist_1_joint * t32);
+    let t36 = T::fmuladd(-s_wrist_1_joint, t32, c_wrist_1_joint * t33);
+    let t37 = T::fmuladd(T::lit(0.01634), t26, T::lit(0.10735) * t25);
     let t38 = t24 * t25;
     let t39 = t24 * t26;
     let t40 = t24 * t24;
-    let t41 = (-T::lit(0.01634)) * t38 + T::lit(0.10735) * t39
-        + (t35 + (T::lit(0.10735) * t28 + T::lit(0.01634) * t29));
-    let t42 = t26 * t37 + T::lit(0.01634) * t40 + (t36 + (-T::lit(0.10735)) * t27);
-    let t43 = (-T::lit(0.10735)) * t40 - t25 * t37 + (t34 + (-T::lit(0.01634)) * t27);
-    let t44 = c_wrist_2_joint * t24 + s_wrist_2_joint * t26;
-    let t45 = c_wrist_2_joint * t26 - s_wrist_2_joint * t24;
+    let t41 = T::fmuladd(T::lit(0.10735), t39, (-T::lit(0.01634)) * t38)
+        + (t35 + T::fmuladd(T::lit(0.01634), t29, T::lit(0.10735) * t28));
+    let t42 = T::fmuladd(T::lit(0.01634), t40, t26 * t37)
+        + T::fmuladd(-T::lit(0.10735), t27, t36);
+    let t43 = T::fmuladd(-t25, t37, (-T::lit(0.10735)) * t40)
+        + T::fmuladd(-T::lit(0.01634), t27, t34);
+    let t44 = T::fmuladd(s_wrist_2_joint, t26, c_wrist_2_joint * t24);
+    let t45 = T::fmuladd(-s_wrist_2_joint, t24, c_wrist_2_joint * t26);
     let t46 = dwrist_2_joint - t25;
-    let t47 = c_wrist_2_joint * t27 + s_wrist_2_joint * t29 + dwrist_2_joint * t45;
-    let t48 = c_wrist_2_joint * t29 - s_wrist_2_joint * t27 - dwrist_2_joint * t44;
+    let t47 = T::fmuladd(
+        dwrist_2_joint,
+        t45,
+        T::fmuladd(s_wrist_2_joint, t29, c_wrist_2_joint * t27),
+    );
+    let t48 = T::fmuladd(
+        -dwrist_2_joint,
+        t44,
+        T::fmuladd(-s_wrist_2_joint, t27, c_wrist_2_joint * t29),
+    );
     let t49 = ddwrist_2_joint - t28;
     let t50 = t25 * t26;
     let t51 = t25 * t25;
-    let t52 = T::lit(0.10915) * t39 + (t35 + T::lit(0.10915) * t28);
-    let t53 = T::lit(0.10915) * t50 + (t36 + (-T::lit(0.10915)) * t27);
-    let t54 = t34 + ((-T::lit(0.10915)) * t40 + (-T::lit(0.10915)) * t51);
-    let t55 = c_wrist_2_joint * t52 + s_wrist_2_joint * t54;
-    let t56 = c_wrist_2_joint * t54 - s_wrist_2_joint * t52;
-    let t57 = T::lit(0.09285) * t45 + (-T::lit(0.01634)) * t46;
+    let t52 = T::fmuladd(T::lit(0.10915), t39, T::fmuladd(T::lit(0.10915), t28, t35));
+    let t53 = T::fmuladd(T::lit(0.10915), t50, T::fmuladd(-T::lit(0.10915), t27, t36));
+    let t54 = t34 + T::fmuladd(-T::lit(0.10915), t51, (-T::lit(0.10915)) * t40);
+    let t55 = T::fmuladd(s_wrist_2_joint, t54, c_wrist_2_joint * t52);
+    let t56 = T::fmuladd(-s_wrist_2_joint, t52, c_wrist_2_joint * t54);
+    let t57 = T::fmuladd(-T::lit(0.01634), t46, T::lit(0.09285) * t45);
     let t58 = t44 * t45;
     let t59 = t44 * t46;
     let t60 = t44 * t44;
-    let t61 = T::lit(0.01634) * t58 + T::lit(0.09285) * t59
-        + (t55 + (T::lit(0.09285) * t48 + (-T::lit(0.01634)) * t49));
-    let t62 = t46 * t57 + (-T::lit(0.01634)) * t60 + (t56 + (-T::lit(0.09285)) * t47);
-    let t63 = (-T::lit(0.09285)) * t60 - t45 * t57 + (T::lit(0.01634) * t47 - t53);
-    let t64 = c_wrist_3_joint * t44 - s_wrist_3_joint * t46;
-    let t65 = s_wrist_3_joint * t44 + c_wrist_3_joint * t46;
+    let t61 = T::fmuladd(T::lit(0.09285), t59, T::lit(0.01634) * t58)
+        + (t55 + T::fmuladd(-T::lit(0.01634), t49, T::lit(0.09285) * t48));
+    let t62 = T::fmuladd(-T::lit(0.01634), t60, t46 * t57)
+        + T::fmuladd(-T::lit(0.09285), t47, t56);
+    let t63 = T::fmuladd(-t45, t57, (-T::lit(0.09285)) * t60)
+        + T::fmuladd(T::lit(0.01634), t47, -t53);
+    let t64 = T::fmuladd(-s_wrist_3_joint, t46, c_wrist_3_joint * t44);
+    let t65 = T::fmuladd(c_wrist_3_joint, t46, s_wrist_3_joint * t44);
     let t66 = dwrist_3_joint + t45;
-    let t67 = c_wrist_3_joint * t47 - s_wrist_3_joint * t49 - dwrist_3_joint * t65;
-    let t68 = s_wrist_3_joint * t47 + c_wrist_3_joint * t49 + dwrist_3_joint * t64;
+    let t67 = T::fmuladd(
+        -dwrist_3_joint,
+        t65,
+        T::fmuladd(-s_wrist_3_joint, t49, c_wrist_3_joint * t47),
+    );
+    let t68 = T::fmuladd(
+        dwrist_3_joint,
+        t64,
+        T::fmuladd(c_wrist_3_joint, t49, s_wrist_3_joint * t47),
+    );
     let t69 = ddwrist_3_joint + t48;
     let t70 = t45 * t46;
     let t71 = t45 * t45;
-    let t72 = T::lit(0.09465) * t59 + (t55 + T::lit(0.09465) * t48);
-    let t73 = (-T::lit(0.09465)) * t60 + (-T::lit(0.09465)) * t71 - t53;
+    let t72 = T::fmuladd(T::lit(0.09465), t59, T::fmuladd(T::lit(0.09465), t48, t55));
+    let t73 = T::fmuladd(-T::lit(0.09465), t71, (-T::lit(0.09465)) * t60) - t53;
     let t74 = t64 * t66;
     let t75 = t65 * t66;
     let t76 = t64 * t64;
     let t77 = t65 * t65;
-    let t78 = T::lit(0.0823) * t74
-        + (c_wrist_3_joint * t72 - s_wrist_3_joint * t73 + (-T::lit(0.0823)) * t68);
-    let t79 = (-T::lit(0.0823)) * t75
-        + ((-T::lit(0.0823)) * t67 - (s_wrist_3_joint * t72 + c_wrist_3_joint * t73));
-    let t80 = T::lit(0.09465) * t70 + (t56 + (-T::lit(0.09465)) * t47)
-        + ((-T::lit(0.0823)) * t76 + (-T::lit(0.0823)) * t77);
-    let t81 = T::lit(0.017) * t74 + (t78 + (-T::lit(0.017)) * t68);
-    let t82 = (-T::lit(0.017)) * t75 + (t79 + (-T::lit(0.017)) * t67);
-    let t83 = t80 + ((-T::lit(0.017)) * t76 + (-T::lit(0.017)) * t77);
-    let t84 = c_5 * t64 - s_5 * t65;
-    let t85 = s_5 * t64 + c_5 * t65;
-    let t86 = c_5 * t67 - s_5 * t68;
-    let t87 = s_5 * t67 + c_5 * t68;
-    let t88 = T::lit(0.0375) * t74 + (t78 + (-T::lit(0.0375)) * t68);
-    let t89 = (-T::lit(0.0375)) * t75 + (t79 + (-T::lit(0.0375)) * t67);
-    let t90 = (-T::lit(0.06)) * t85 + T::lit(0.003) * t66;
-    let t91 = T::lit(0.004) * t66 + (-T::lit(0.06)) * t84;
-    let t92 = (-T::lit(0.003)) * t84 + T::lit(0.004) * t85;
-    let t93 = c_5 * t88 + s_5 * t89 + ((-T::lit(0.06)) * t87 + T::lit(0.003) * t69)
-        - (t85 * t92 + t66 * t91);
-    let t94 = t66 * t90 - t84 * t92
-        + (c_5 * t89 - s_5 * t88 + (T::lit(0.004) * t69 + (-T::lit(0.06)) * t86));
-    let t95 = t84 * t91 + t85 * t90
-        + (t80 + ((-T::lit(0.0375)) * t76 + (-T::lit(0.0375)) * t77)
-            + ((-T::lit(0.003)) * t86 + T::lit(0.004) * t87));
+    let t78 = T::fmuladd(
+        T::lit(0.0823),
+        t74,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t68,
+            T::fmuladd(-s_wrist_3_joint, t73, c_wrist_3_joint * t72),
+        ),
+    );
+    let t79 = T::fmuladd(
+        -T::lit(0.0823),
+        t75,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t67,
+            -T::fmuladd(c_wrist_3_joint, t73, s_wrist_3_joint * t72),
+        ),
+    );
+    let t80 = T::fmuladd(T::lit(0.09465), t70, T::fmuladd(-T::lit(0.09465), t47, t56))
+        + T::fmuladd(-T::lit(0.0823), t77, (-T::lit(0.0823)) * t76);
+    let t81 = T::fmuladd(T::lit(0.017), t74, T::fmuladd(-T::lit(0.017), t68, t78));
+    let t82 = T::fmuladd(-T::lit(0.017), t75, T::fmuladd(-T::lit(0.017), t67, t79));
+    let t83 = t80 + T::fmuladd(-T::lit(0.017), t77, (-T::lit(0.017)) * t76);
+    let t84 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t65,
+        T::lit(0.7071067811865476) * t64,
+    );
+    let t85 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t65,
+        T::lit(0.7071067811865476) * t64,
+    );
+    let t86 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t68,
+        T::lit(0.7071067811865476) * t67,
+    );
+    let t87 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t68,
+        T::lit(0.7071067811865476) * t67,
+    );
+    let t88 = T::fmuladd(T::lit(0.0375), t74, T::fmuladd(-T::lit(0.0375), t68, t78));
+    let t89 = T::fmuladd(-T::lit(0.0375), t75, T::fmuladd(-T::lit(0.0375), t67, t79));
+    let t90 = T::fmuladd(T::lit(0.003), t66, (-T::lit(0.06)) * t85);
+    let t91 = T::fmuladd(-T::lit(0.06), t84, T::lit(0.004) * t66);
+    let t92 = T::fmuladd(T::lit(0.004), t85, (-T::lit(0.003)) * t84);
+    let t93 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t89,
+        T::lit(0.7071067811865476) * t88,
+    ) + T::fmuladd(T::lit(0.003), t69, (-T::lit(0.06)) * t87)
+        - T::fmuladd(t66, t91, t85 * t92);
+    let t94 = T::fmuladd(-t84, t92, t66 * t90)
+        + (T::fmuladd(-T::lit(0.7071067811865476), t88, T::lit(0.7071067811865476) * t89)
+            + T::fmuladd(-T::lit(0.06), t86, T::lit(0.004) * t69));
+    let t95 = T::fmuladd(t85, t90, t84 * t91)
+        + (t80 + T::fmuladd(-T::lit(0.0375), t77, (-T::lit(0.0375)) * t76)
+            + T::fmuladd(T::lit(0.004), t87, (-T::lit(0.003)) * t86));
     let t96 = t0 * t0;
     let t97 = t12 * t12;
     let t98 = t51 - t40;
@@ -7000,176 +12135,270 @@ pub fn base_regressor<T: crate::Real>(
     let t111 = t97 - t21;
     let t112 = t16 - t31;
     let t113 = t15 + t22;
-    let t114 = (-T::lit(0.01634)) * t43 + (-T::lit(0.10735)) * t42;
+    let t114 = T::fmuladd(-T::lit(0.10735), t42, (-T::lit(0.01634)) * t43);
     let t115 = T::lit(0.01634) * t41;
     let t116 = c_wrist_1_joint * t41;
     let t117 = s_wrist_1_joint * t41;
-    let t118 = t117 + c_wrist_1_joint * t42;
-    let t119 = c_wrist_1_joint * t114 + (-T::lit(0.10735)) * t117;
-    let t120 = s_wrist_1_joint * t114 + T::lit(0.10735) * t116 + T::lit(0.39225) * t43;
-    let t121 = t115 + (-T::lit(0.39225)) * t118;
+    let t118 = T::fmuladd(c_wrist_1_joint, t42, t117);
+    let t119 = T::fmuladd(-T::lit(0.10735), t117, c_wrist_1_joint * t114);
+    let t120 = T::fmuladd(
+        T::lit(0.39225),
+        t43,
+        T::fmuladd(T::lit(0.10735), t116, s_wrist_1_joint * t114),
+    );
+    let t121 = T::fmuladd(-T::lit(0.39225), t118, t115);
     let t122 = t26 * t26;
     let t123 = t122 - t40;
     let t124 = t29 + t38;
     let t125 = t27 - t50;
-    let t126 = c_wrist_1_joint * t124 - s_wrist_1_joint * t123;
-    let t127 = s_wrist_1_joint * t124 + c_wrist_1_joint * t123;
+    let t126 = T::fmuladd(-s_wrist_1_joint, t123, c_wrist_1_joint * t124);
+    let t127 = T::fmuladd(c_wrist_1_joint, t123, s_wrist_1_joint * t124);
     let t128 = t39 - t28;
     let t129 = t27 + t50;
-    let t130 = c_wrist_1_joint * t128 + s_wrist_1_joint * t129;
-    let t131 = s_wrist_1_joint * t128 - c_wrist_1_joint * t129;
+    let t130 = T::fmuladd(s_wrist_1_joint, t129, c_wrist_1_joint * t128);
+    let t131 = T::fmuladd(-c_wrist_1_joint, t129, s_wrist_1_joint * t128);
     let t132 = c_wrist_1_joint * t50;
-    let t133 = s_wrist_1_joint * t39 + t132;
+    let t133 = T::fmuladd(s_wrist_1_joint, t39, t132);
     let t134 = s_wrist_1_joint * t50;
-    let t135 = t134 - c_wrist_1_joint * t39;
+    let t135 = T::fmuladd(-c_wrist_1_joint, t39, t134);
     let t136 = t122 - t51;
     let t137 = t38 - t29;
     let t138 = -(t28 + t39);
-    let t139 = c_wrist_1_joint * t136 - s_wrist_1_joint * t137;
-    let t140 = s_wrist_1_joint * t136 + c_wrist_1_joint * t137;
-    let t141 = t132 + s_wrist_1_joint * t28;
-    let t142 = c_wrist_1_joint * t28 - t134;
-    let t143 = T::lit(0.01634) * t63 + (-T::lit(0.09285)) * t62;
+    let t139 = T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+    let t140 = T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136);
+    let t141 = T::fmuladd(s_wrist_1_joint, t28, t132);
+    let t142 = T::fmuladd(c_wrist_1_joint, t28, -t134);
+    let t143 = T::fmuladd(-T::lit(0.09285), t62, T::lit(0.01634) * t63);
     let t144 = c_wrist_2_joint * t61;
-    let t145 = t144 - s_wrist_2_joint * t62;
+    let t145 = T::fmuladd(-s_wrist_2_joint, t62, t144);
     let t146 = s_wrist_2_joint * t61;
-    let t147 = t146 + c_wrist_2_joint * t62;
-    let t148 = s_wrist_2_joint * t143 + T::lit(0.09285) * t144;
-    let t149 = c_wrist_2_joint * t143 + (-T::lit(0.09285)) * t146
-        + T::lit(0.10915) * t63;
-    let t150 = T::lit(0.10915) * t145 + T::lit(0.01634) * t61;
-    let t151 = s_wrist_1_joint * t145 - c_wrist_1_joint * t63;
-    let t152 = c_wrist_1_joint * t149 - s_wrist_1_joint * t150;
-    let t153 = s_wrist_1_joint * t149 + c_wrist_1_joint * t150 + T::lit(0.39225) * t147;
-    let t154 = t148 + (-T::lit(0.39225)) * t151;
+    let t147 = T::fmuladd(c_wrist_2_joint, t62, t146);
+    let t148 = T::fmuladd(T::lit(0.09285), t144, s_wrist_2_joint * t143);
+    let t149 = T::fmuladd(
+        T::lit(0.10915),
+        t63,
+        T::fmuladd(-T::lit(0.09285), t146, c_wrist_2_joint * t143),
+    );
+    let t150 = T::fmuladd(T::lit(0.01634), t61, T::lit(0.10915) * t145);
+    let t151 = T::fmuladd(-c_wrist_1_joint, t63, s_wrist_1_joint * t145);
+    let t152 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t149);
+    let t153 = T::fmuladd(
+        T::lit(0.39225),
+        t147,
+        T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t149),
+    );
+    let t154 = T::fmuladd(-T::lit(0.39225), t151, t148);
     let t155 = t46 * t46;
     let t156 = t60 - t155;
     let t157 = t49 + t58;
     let t158 = t70 - t47;
-    let t159 = c_wrist_2_joint * t157 + s_wrist_2_joint * t156;
-    let t160 = c_wrist_2_joint * t156 - s_wrist_2_joint * t157;
-    let t161 = s_wrist_1_joint * t158 - c_wrist_1_joint * t159;
-    let t162 = s_wrist_1_joint * t159 + c_wrist_1_joint * t158;
+    let t159 = T::fmuladd(s_wrist_2_joint, t156, c_wrist_2_joint * t157);
+    let t160 = T::fmuladd(-s_wrist_2_joint, t157, c_wrist_2_joint * t156);
+    let t161 = T::fmuladd(-c_wrist_1_joint, t159, s_wrist_1_joint * t158);
+    let t162 = T::fmuladd(c_wrist_1_joint, t158, s_wrist_1_joint * t159);
     let t163 = t60 - t71;
     let t164 = t48 - t59;
     let t165 = t47 + t70;
-    let t166 = c_wrist_2_joint * t164 - s_wrist_2_joint * t165;
-    let t167 = s_wrist_2_joint * t164 + c_wrist_2_joint * t165;
-    let t168 = c_wrist_1_joint * t166 + s_wrist_1_joint * t163;
-    let t169 = s_wrist_1_joint * t166 - c_wrist_1_joint * t163;
+    let t166 = T::fmuladd(-s_wrist_2_joint, t165, c_wrist_2_joint * t164);
+    let t167 = T::fmuladd(c_wrist_2_joint, t165, s_wrist_2_joint * t164);
+    let t168 = T::fmuladd(s_wrist_1_joint, t163, c_wrist_1_joint * t166);
+    let t169 = T::fmuladd(-c_wrist_1_joint, t163, s_wrist_1_joint * t166);
     let t170 = c_wrist_2_joint * t70;
-    let t171 = s_wrist_2_joint * t59 + t170;
+    let t171 = T::fmuladd(s_wrist_2_joint, t59, t170);
     let t172 = s_wrist_2_joint * t70;
-    let t173 = t172 - c_wrist_2_joint * t59;
-    let t174 = c_wrist_1_joint * t171 + s_wrist_1_joint * t49;
-    let t175 = s_wrist_1_joint * t171 - c_wrist_1_joint * t49;
+    let t173 = T::fmuladd(-c_wrist_2_joint, t59, t172);
+    let t174 = T::fmuladd(s_wrist_1_joint, t49, c_wrist_1_joint * t171);
+    let t175 = T::fmuladd(-c_wrist_1_joint, t49, s_wrist_1_joint * t171);
     let t176 = t155 - t71;
     let t177 = t58 - t49;
     let t178 = t48 + t59;
-    let t179 = c_wrist_2_joint * t176 - s_wrist_2_joint * t177;
-    let t180 = s_wrist_2_joint * t176 + c_wrist_2_joint * t177;
-    let t181 = c_wrist_1_joint * t179 - s_wrist_1_joint * t178;
-    let t182 = s_wrist_1_joint * t179 + c_wrist_1_joint * t178;
-    let t183 = t170 + s_wrist_2_joint * t48;
-    let t184 = c_wrist_2_joint * t48 - t172;
-    let t185 = s_wrist_1_joint * t58 - c_wrist_1_joint * t183;
-    let t186 = c_wrist_1_joint * t58 + s_wrist_1_joint * t183;
+    let t179 = T::fmuladd(-s_wrist_2_joint, t177, c_wrist_2_joint * t176);
+    let t180 = T::fmuladd(c_wrist_2_joint, t177, s_wrist_2_joint * t176);
+    let t181 = T::fmuladd(-s_wrist_1_joint, t178, c_wrist_1_joint * t179);
+    let t182 = T::fmuladd(c_wrist_1_joint, t178, s_wrist_1_joint * t179);
+    let t183 = T::fmuladd(s_wrist_2_joint, t48, t170);
+    let t184 = T::fmuladd(c_wrist_2_joint, t48, -t172);
+    let t185 = T::fmuladd(-c_wrist_1_joint, t183, s_wrist_1_joint * t58);
+    let t186 = T::fmuladd(s_wrist_1_joint, t183, c_wrist_1_joint * t58);
     let t187 = t76 - t77;
     let t188 = t68 + t74;
     let t189 = t67 - t75;
-    let t190 = c_wrist_3_joint * t188 + s_wrist_3_joint * t189;
-    let t191 = c_wrist_3_joint * t189 - s_wrist_3_joint * t188;
-    let t192 = c_wrist_2_joint * t190 + s_wrist_2_joint * t187;
-    let t193 = c_wrist_2_joint * t187 - s_wrist_2_joint * t190;
-    let t194 = c_wrist_1_joint * t192 + s_wrist_1_joint * t191;
-    let t195 = c_wrist_1_joint * t191 - s_wrist_1_joint * t192;
+    let t190 = T::fmuladd(s_wrist_3_joint, t189, c_wrist_3_joint * t188);
+    let t191 = T::fmuladd(-s_wrist_3_joint, t188, c_wrist_3_joint * t189);
+    let t192 = T::fmuladd(s_wrist_2_joint, t187, c_wrist_2_joint * t190);
+    let t193 = T::fmuladd(-s_wrist_2_joint, t190, c_wrist_2_joint * t187);
+    let t194 = T::fmuladd(s_wrist_1_joint, t191, c_wrist_1_joint * t192);
+    let t195 = T::fmuladd(-s_wrist_1_joint, t192, c_wrist_1_joint * t191);
     let t196 = t66 * t66;
-    let t197 = (-T::lit(0.017)) * t82 + (-T::lit(0.0823)) * t82;
-    let t198 = T::lit(0.017) * t81 + T::lit(0.0823) * t81;
-    let t199 = c_wrist_3_joint * t81 - s_wrist_3_joint * t82;
-    let t200 = s_wrist_3_joint * t81 + c_wrist_3_joint * t82;
-    let t201 = s_wrist_3_joint * t197 + c_wrist_3_joint * t198;
-    let t202 = c_wrist_3_joint * t197 - s_wrist_3_joint * t198
-        + (-T::lit(0.09465)) * t83;
+    let t197 = T::fmuladd(-T::lit(0.0823), t82, (-T::lit(0.017)) * t82);
+    let t198 = T::fmuladd(T::lit(0.0823), t81, T::lit(0.017) * t81);
+    let t199 = T::fmuladd(-s_wrist_3_joint, t82, c_wrist_3_joint * t81);
+    let t200 = T::fmuladd(c_wrist_3_joint, t82, s_wrist_3_joint * t81);
+    let t201 = T::fmuladd(c_wrist_3_joint, t198, s_wrist_3_joint * t197);
+    let t202 = T::fmuladd(
+        -T::lit(0.09465),
+        t83,
+        T::fmuladd(-s_wrist_3_joint, t198, c_wrist_3_joint * t197),
+    );
     let t203 = c_wrist_2_joint * t199;
-    let t204 = t203 - s_wrist_2_joint * t83;
+    let t204 = T::fmuladd(-s_wrist_2_joint, t83, t203);
     let t205 = s_wrist_2_joint * t199;
-    let t206 = t205 + c_wrist_2_joint * t83;
-    let t207 = s_wrist_2_joint * t202 + T::lit(0.09465) * t203;
-    let t208 = c_wrist_2_joint * t202 + (-T::lit(0.09465)) * t205
-        + (-T::lit(0.10915)) * t200;
-    let t209 = t201 + T::lit(0.10915) * t204;
-    let t210 = s_wrist_1_joint * t204 + c_wrist_1_joint * t200;
-    let t211 = c_wrist_1_joint * t208 - s_wrist_1_joint * t209;
-    let t212 = s_wrist_1_joint * t208 + c_wrist_1_joint * t209 + T::lit(0.39225) * t206;
-    let t213 = t207 + (-T::lit(0.39225)) * t210;
-    let t214 = (-T::lit(0.003)) * t95 + (-T::lit(0.06)) * t94;
-    let t215 = T::lit(0.06) * t93 + (-T::lit(0.004)) * t95;
-    let t216 = T::lit(0.004) * t94 + T::lit(0.003) * t93;
-    let t217 = c_5 * t93 - s_5 * t94;
-    let t218 = s_5 * t93 + c_5 * t94;
-    let t219 = c_5 * t214 - s_5 * t215 + (-T::lit(0.0375)) * t218
-        + (-T::lit(0.0823)) * t218;
-    let t220 = s_5 * t214 + c_5 * t215 + T::lit(0.0375) * t217 + T::lit(0.0823) * t217;
-    let t221 = c_wrist_3_joint * t217 - s_wrist_3_joint * t218;
-    let t222 = s_wrist_3_joint * t217 + c_wrist_3_joint * t218;
-    let t223 = s_wrist_3_joint * t219 + c_wrist_3_joint * t220;
-    let t224 = c_wrist_3_joint * t219 - s_wrist_3_joint * t220
-        + (-T::lit(0.09465)) * t95;
-    let t225 = t216 + T::lit(0.09465) * t221;
-    let t226 = c_wrist_2_joint * t221 - s_wrist_2_joint * t95;
-    let t227 = s_wrist_2_joint * t221 + c_wrist_2_joint * t95;
-    let t228 = s_wrist_2_joint * t224 + c_wrist_2_joint * t225;
-    let t229 = c_wrist_2_joint * t224 - s_wrist_2_joint * t225
-        + (-T::lit(0.10915)) * t222;
-    let t230 = t223 + T::lit(0.10915) * t226;
-    let t231 = s_wrist_1_joint * t226 + c_wrist_1_joint * t222;
-    let t232 = c_wrist_1_joint * t229 - s_wrist_1_joint * t230;
-    let t233 = s_wrist_1_joint * t229 + c_wrist_1_joint * t230 + T::lit(0.39225) * t227;
-    let t234 = t228 + (-T::lit(0.39225)) * t231;
+    let t206 = T::fmuladd(c_wrist_2_joint, t83, t205);
+    let t207 = T::fmuladd(T::lit(0.09465), t203, s_wrist_2_joint * t202);
+    let t208 = T::fmuladd(
+        -T::lit(0.10915),
+        t200,
+        T::fmuladd(-T::lit(0.09465), t205, c_wrist_2_joint * t202),
+    );
+    let t209 = T::fmuladd(T::lit(0.10915), t204, t201);
+    let t210 = T::fmuladd(c_wrist_1_joint, t200, s_wrist_1_joint * t204);
+    let t211 = T::fmuladd(-s_wrist_1_joint, t209, c_wrist_1_joint * t208);
+    let t212 = T::fmuladd(
+        T::lit(0.39225),
+        t206,
+        T::fmuladd(c_wrist_1_joint, t209, s_wrist_1_joint * t208),
+    );
+    let t213 = T::fmuladd(-T::lit(0.39225), t210, t207);
+    let t214 = T::fmuladd(-T::lit(0.06), t94, (-T::lit(0.003)) * t95);
+    let t215 = T::fmuladd(-T::lit(0.004), t95, T::lit(0.06) * t93);
+    let t216 = T::fmuladd(T::lit(0.003), t93, T::lit(0.004) * t94);
+    let t217 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t94,
+        T::lit(0.7071067811865476) * t93,
+    );
+    let t218 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t94,
+        T::lit(0.7071067811865476) * t93,
+    );
+    let t219 = T::fmuladd(
+        -T::lit(0.0823),
+        t218,
+        T::fmuladd(
+            -T::lit(0.0375),
+            t218,
+            T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t215,
+                T::lit(0.7071067811865476) * t214,
+            ),
+        ),
+    );
+    let t220 = T::fmuladd(
+        T::lit(0.0823),
+        t217,
+        T::fmuladd(
+            T::lit(0.0375),
+            t217,
+            T::fmuladd(
+                T::lit(0.7071067811865476),
+                t215,
+                T::lit(0.7071067811865476) * t214,
+            ),
+        ),
+    );
+    let t221 = T::fmuladd(-s_wrist_3_joint, t218, c_wrist_3_joint * t217);
+    let t222 = T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217);
+    let t223 = T::fmuladd(c_wrist_3_joint, t220, s_wrist_3_joint * t219);
+    let t224 = T::fmuladd(
+        -T::lit(0.09465),
+        t95,
+        T::fmuladd(-s_wrist_3_joint, t220, c_wrist_3_joint * t219),
+    );
+    let t225 = T::fmuladd(T::lit(0.09465), t221, t216);
+    let t226 = T::fmuladd(-s_wrist_2_joint, t95, c_wrist_2_joint * t221);
+    let t227 = T::fmuladd(c_wrist_2_joint, t95, s_wrist_2_joint * t221);
+    let t228 = T::fmuladd(c_wrist_2_joint, t225, s_wrist_2_joint * t224);
+    let t229 = T::fmuladd(
+        -T::lit(0.10915),
+        t222,
+        T::fmuladd(-s_wrist_2_joint, t225, c_wrist_2_joint * t224),
+    );
+    let t230 = T::fmuladd(T::lit(0.10915), t226, t223);
+    let t231 = T::fmuladd(c_wrist_1_joint, t222, s_wrist_1_joint * t226);
+    let t232 = T::fmuladd(-s_wrist_1_joint, t230, c_wrist_1_joint * t229);
+    let t233 = T::fmuladd(
+        T::lit(0.39225),
+        t227,
+        T::fmuladd(c_wrist_1_joint, t230, s_wrist_1_joint * t229),
+    );
+    let t234 = T::fmuladd(-T::lit(0.39225), t231, t228);
     let t235 = t84 * t84;
     let t236 = t85 * t85;
     let t237 = t235 - t236;
     let t238 = t87 + t100;
     let t239 = t86 - t99;
-    let t240 = c_5 * t238 + s_5 * t239;
-    let t241 = c_5 * t239 - s_5 * t238;
-    let t242 = c_wrist_3_joint * t240 + s_wrist_3_joint * t241;
-    let t243 = c_wrist_3_joint * t241 - s_wrist_3_joint * t240;
-    let t244 = c_wrist_2_joint * t242 + s_wrist_2_joint * t237;
-    let t245 = c_wrist_2_joint * t237 - s_wrist_2_joint * t242;
-    let t246 = c_wrist_1_joint * t244 + s_wrist_1_joint * t243;
-    let t247 = c_wrist_1_joint * t243 - s_wrist_1_joint * t244;
+    let t240 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t239,
+        T::lit(0.7071067811865476) * t238,
+    );
+    let t241 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t238,
+        T::lit(0.7071067811865476) * t239,
+    );
+    let t242 = T::fmuladd(s_wrist_3_joint, t241, c_wrist_3_joint * t240);
+    let t243 = T::fmuladd(-s_wrist_3_joint, t240, c_wrist_3_joint * t241);
+    let t244 = T::fmuladd(s_wrist_2_joint, t237, c_wrist_2_joint * t242);
+    let t245 = T::fmuladd(-s_wrist_2_joint, t242, c_wrist_2_joint * t237);
+    let t246 = T::fmuladd(s_wrist_1_joint, t243, c_wrist_1_joint * t244);
+    let t247 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t243);
     let t248 = t196 - t235;
     let t249 = t69 - t101;
     let t250 = t86 + t99;
-    let t251 = c_5 * t249 - s_5 * t248;
-    let t252 = s_5 * t249 + c_5 * t248;
-    let t253 = c_wrist_3_joint * t251 - s_wrist_3_joint * t252;
-    let t254 = s_wrist_3_joint * t251 + c_wrist_3_joint * t252;
-    let t255 = c_wrist_2_joint * t253 - s_wrist_2_joint * t250;
-    let t256 = s_wrist_2_joint * t253 + c_wrist_2_joint * t250;
-    let t257 = c_wrist_1_joint * t255 - s_wrist_1_joint * t254;
-    let t258 = s_wrist_1_joint * t255 + c_wrist_1_joint * t254;
+    let t251 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t248,
+        T::lit(0.7071067811865476) * t249,
+    );
+    let t252 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t248,
+        T::lit(0.7071067811865476) * t249,
+    );
+    let t253 = T::fmuladd(-s_wrist_3_joint, t252, c_wrist_3_joint * t251);
+    let t254 = T::fmuladd(c_wrist_3_joint, t252, s_wrist_3_joint * t251);
+    let t255 = T::fmuladd(-s_wrist_2_joint, t250, c_wrist_2_joint * t253);
+    let t256 = T::fmuladd(c_wrist_2_joint, t250, s_wrist_2_joint * t253);
+    let t257 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t255);
+    let t258 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t255);
     let t259 = t196 - t236;
     let t260 = t69 + t101;
     let t261 = t100 - t87;
-    let t262 = c_5 * t259 + s_5 * t260;
-    let t263 = c_5 * t260 - s_5 * t259;
-    let t264 = c_wrist_3_joint * t262 + s_wrist_3_joint * t263;
-    let t265 = c_wrist_3_joint * t263 - s_wrist_3_joint * t262;
-    let t266 = c_wrist_2_joint * t264 + s_wrist_2_joint * t261;
-    let t267 = c_wrist_2_joint * t261 - s_wrist_2_joint * t264;
-    let t268 = c_wrist_1_joint * t266 + s_wrist_1_joint * t265;
-    let t269 = c_wrist_1_joint * t265 - s_wrist_1_joint * t266;
-    let t270 = s_5 * t100 - c_5 * t99;
-    let t271 = c_5 * t100 + s_5 * t99;
-    let t272 = c_wrist_3_joint * t270 + s_wrist_3_joint * t271;
-    let t273 = s_wrist_3_joint * t270 - c_wrist_3_joint * t271;
-    let t274 = c_wrist_2_joint * t272 - s_wrist_2_joint * t69;
-    let t275 = c_wrist_2_joint * t69 + s_wrist_2_joint * t272;
-    let t276 = c_wrist_1_joint * t274 - s_wrist_1_joint * t273;
-    let t277 = s_wrist_1_joint * t274 + c_wrist_1_joint * t273;
+    let t262 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t260,
+        T::lit(0.7071067811865476) * t259,
+    );
+    let t263 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t259,
+        T::lit(0.7071067811865476) * t260,
+    );
+    let t264 = T::fmuladd(s_wrist_3_joint, t263, c_wrist_3_joint * t262);
+    let t265 = T::fmuladd(-s_wrist_3_joint, t262, c_wrist_3_joint * t263);
+    let t266 = T::fmuladd(s_wrist_2_joint, t261, c_wrist_2_joint * t264);
+    let t267 = T::fmuladd(-s_wrist_2_joint, t264, c_wrist_2_joint * t261);
+    let t268 = T::fmuladd(s_wrist_1_joint, t265, c_wrist_1_joint * t266);
+    let t269 = T::fmuladd(-s_wrist_1_joint, t266, c_wrist_1_joint * t265);
+    let t270 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t99,
+        T::lit(0.7071067811865476) * t100,
+    );
+    let t271 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t99,
+        T::lit(0.7071067811865476) * t100,
+    );
+    let t272 = T::fmuladd(s_wrist_3_joint, t271, c_wrist_3_joint * t270);
+    let t273 = T::fmuladd(-c_wrist_3_joint, t271, s_wrist_3_joint * t270);
+    let t274 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t272);
+    let t275 = T::fmuladd(s_wrist_2_joint, t272, c_wrist_2_joint * t69);
+    let t276 = T::fmuladd(-s_wrist_1_joint, t273, c_wrist_1_joint * t274);
+    let t277 = T::fmuladd(c_wrist_1_joint, t273, s_wrist_1_joint * t274);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -7181,14 +12410,21 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
-                    + c_shoulder_lift_joint
-                        * (T::lit(0.11336)
-                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                + (t6 + T::lit(0.11336) * t5))
-                            + T::lit(0.2125)
-                                * (T::lit(0.2125) * t5
-                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.2125),
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            t5,
+                            T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                        ),
+                        T::lit(0.11336)
+                            * (T::fmuladd(-dshoulder_lift_joint, t8, T::lit(0.2125) * t9)
+                                + T::fmuladd(T::lit(0.11336), t5, t6)),
+                    ),
+                    (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11),
+                ),
                 (-T::lit(0.2125)) * t11,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7196,7 +12432,7 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * t2 - t102,
+                T::fmuladd(s_shoulder_lift_joint, t2, -t102),
                 ddshoulder_lift_joint,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7204,8 +12440,11 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t18 - t9)
-                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    t10 - ddshoulder_lift_joint,
+                    s_shoulder_lift_joint * (t18 - t9),
+                ),
                 -(t3 + t5),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7213,8 +12452,11 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (t96 - t18)
-                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    ddshoulder_lift_joint + t10,
+                    c_shoulder_lift_joint * (t96 - t18),
+                ),
                 t2 - t4,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7222,7 +12464,11 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    t2 + t4,
+                    s_shoulder_lift_joint * (t5 - t3),
+                ),
                 t96 - t9,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7230,7 +12476,7 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                t102 + s_shoulder_lift_joint * t4,
+                T::fmuladd(s_shoulder_lift_joint, t4, t102),
                 -t10,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7238,8 +12484,11 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (t103 + s_elbow_joint * t31)
-                    + c_shoulder_lift_joint * (t104 - c_elbow_joint * t31),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(-c_elbow_joint, t31, t104),
+                    s_shoulder_lift_joint * T::fmuladd(s_elbow_joint, t31, t103),
+                ),
                 t17,
                 t17,
                 T::lit(0.0),
@@ -7247,9 +12496,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t105 - s_elbow_joint * t106)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t105 + c_elbow_joint * t106),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t106, s_elbow_joint * t105),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t106, c_elbow_joint * t105),
+                ),
                 t107,
                 t107,
                 T::lit(0.0),
@@ -7257,9 +12509,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t108 - s_elbow_joint * t109)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t109 + s_elbow_joint * t108),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t108, c_elbow_joint * t109),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t109, c_elbow_joint * t108),
+                ),
                 t110,
                 t110,
                 T::lit(0.0),
@@ -7267,8 +12522,11 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t16 - t104)
-                    - s_shoulder_lift_joint * (t103 + s_elbow_joint * t16),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t16, t103),
+                    c_shoulder_lift_joint * T::fmuladd(c_elbow_joint, t16, -t104),
+                ),
                 t23,
                 t23,
                 T::lit(0.0),
@@ -7276,9 +12534,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t112 - s_elbow_joint * t113)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t112 + c_elbow_joint * t113),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t113, s_elbow_joint * t112),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t113, c_elbow_joint * t112),
+                ),
                 t111,
                 t111,
                 T::lit(0.0),
@@ -7286,23 +12547,37 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t119 - s_elbow_joint * t120)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t119 + c_elbow_joint * t120
-                            + T::lit(0.425) * t43),
-                t121
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint * (t116 - s_wrist_1_joint * t42)
-                            + c_elbow_joint * t118),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t43,
+                        T::fmuladd(c_elbow_joint, t120, s_elbow_joint * t119),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t120, c_elbow_joint * t119),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t118,
+                        s_elbow_joint * T::fmuladd(-s_wrist_1_joint, t42, t116),
+                    ),
+                    t121,
+                ),
                 t121,
                 t115,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t126 - s_elbow_joint * t127)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t126 + c_elbow_joint * t127),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t127, s_elbow_joint * t126),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t127, c_elbow_joint * t126),
+                ),
                 t125,
                 t125,
                 t125,
@@ -7310,9 +12585,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t130 - s_elbow_joint * t131)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t130 + c_elbow_joint * t131),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t131, s_elbow_joint * t130),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t131, c_elbow_joint * t130),
+                ),
                 t98,
                 t98,
                 t98,
@@ -7320,9 +12598,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t133 - s_elbow_joint * t135)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t133 + c_elbow_joint * t135),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t135, s_elbow_joint * t133),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t135, c_elbow_joint * t133),
+                ),
                 t29,
                 t29,
                 t29,
@@ -7330,9 +12611,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t139 - s_elbow_joint * t140)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t139 + c_elbow_joint * t140),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t140, s_elbow_joint * t139),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t140, c_elbow_joint * t139),
+                ),
                 t138,
                 t138,
                 t138,
@@ -7340,9 +12624,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t141)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t141 + s_elbow_joint * t142),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t142, c_elbow_joint * t141),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t141, c_elbow_joint * t142),
+                ),
                 t38,
                 t38,
                 t38,
@@ -7350,24 +12637,38 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t152 - s_elbow_joint * t153)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t152 + c_elbow_joint * t153
-                            + T::lit(0.425) * t147),
-                t154
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t145 + s_wrist_1_joint * t63)
-                            + c_elbow_joint * t151),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t147,
+                        T::fmuladd(c_elbow_joint, t153, s_elbow_joint * t152),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t153, c_elbow_joint * t152),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t151,
+                        s_elbow_joint
+                            * T::fmuladd(s_wrist_1_joint, t63, c_wrist_1_joint * t145),
+                    ),
+                    t154,
+                ),
                 t154,
                 t148,
                 (-T::lit(0.01634)) * t61,
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t161 + s_elbow_joint * t162)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t161 - c_elbow_joint * t162),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(-c_elbow_joint, t162, s_elbow_joint * t161),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(s_elbow_joint, t162, c_elbow_joint * t161),
+                ),
                 t160,
                 t160,
                 t160,
@@ -7375,9 +12676,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t168 - s_elbow_joint * t169)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t168 + c_elbow_joint * t169),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t169, s_elbow_joint * t168),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t169, c_elbow_joint * t168),
+                ),
                 t167,
                 t167,
                 t167,
@@ -7385,9 +12689,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t174 - s_elbow_joint * t175)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t174 + c_elbow_joint * t175),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t175, s_elbow_joint * t174),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t175, c_elbow_joint * t174),
+                ),
                 t173,
                 t173,
                 t173,
@@ -7395,9 +12702,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t181 - s_elbow_joint * t182)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t181 + c_elbow_joint * t182),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t182, s_elbow_joint * t181),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t182, c_elbow_joint * t181),
+                ),
                 t180,
                 t180,
                 t180,
@@ -7405,9 +12715,12 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t185 + s_elbow_joint * t186)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t185 - c_elbow_joint * t186),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(-c_elbow_joint, t186, s_elbow_joint * t185),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(s_elbow_joint, t186, c_elbow_joint * t185),
+                ),
                 t184,
                 t184,
                 t184,
@@ -7415,24 +12728,38 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t211 - s_elbow_joint * t212)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t211 + c_elbow_joint * t212
-                            + T::lit(0.425) * t206),
-                t213
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t204 - s_wrist_1_joint * t200)
-                            + c_elbow_joint * t210),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t206,
+                        T::fmuladd(c_elbow_joint, t212, s_elbow_joint * t211),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t212, c_elbow_joint * t211),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t210,
+                        s_elbow_joint
+                            * T::fmuladd(-s_wrist_1_joint, t200, c_wrist_1_joint * t204),
+                    ),
+                    t213,
+                ),
                 t213,
                 t207,
                 -t201,
                 T::lit(0.0),
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t195 - s_elbow_joint * t194)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t194 + s_elbow_joint * t195),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t195, c_elbow_joint * t194),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t194, c_elbow_joint * t195),
+                ),
                 t193,
                 t193,
                 t193,
@@ -7440,24 +12767,38 @@ pub fn base_regressor<T: crate::Real>(
                 t187,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t232 - s_elbow_joint * t233)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t232 + c_elbow_joint * t233
-                            + T::lit(0.425) * t227),
-                t234
-                    + (-T::lit(0.425))
-                        * (s_elbow_joint
-                            * (c_wrist_1_joint * t226 - s_wrist_1_joint * t222)
-                            + c_elbow_joint * t231),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t227,
+                        T::fmuladd(c_elbow_joint, t233, s_elbow_joint * t232),
+                    ),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t233, c_elbow_joint * t232),
+                ),
+                T::fmuladd(
+                    -T::lit(0.425),
+                    T::fmuladd(
+                        c_elbow_joint,
+                        t231,
+                        s_elbow_joint
+                            * T::fmuladd(-s_wrist_1_joint, t222, c_wrist_1_joint * t226),
+                    ),
+                    t234,
+                ),
                 t234,
                 t228,
                 -t223,
                 t216,
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t247 - s_elbow_joint * t246)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t246 + s_elbow_joint * t247),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t247, c_elbow_joint * t246),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t246, c_elbow_joint * t247),
+                ),
                 t245,
                 t245,
                 t245,
@@ -7465,9 +12806,12 @@ pub fn base_regressor<T: crate::Real>(
                 t237,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t257 - s_elbow_joint * t258)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t257 + c_elbow_joint * t258),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t258, s_elbow_joint * t257),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t258, c_elbow_joint * t257),
+                ),
                 t256,
                 t256,
                 t256,
@@ -7475,9 +12819,12 @@ pub fn base_regressor<T: crate::Real>(
                 t250,
             ],
             [
-                c_shoulder_lift_joint * (c_elbow_joint * t269 - s_elbow_joint * t268)
-                    - s_shoulder_lift_joint
-                        * (c_elbow_joint * t268 + s_elbow_joint * t269),
+                T::fmuladd(
+                    -s_shoulder_lift_joint,
+                    T::fmuladd(s_elbow_joint, t269, c_elbow_joint * t268),
+                    c_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t268, c_elbow_joint * t269),
+                ),
                 t267,
                 t267,
                 t267,
@@ -7485,9 +12832,12 @@ pub fn base_regressor<T: crate::Real>(
                 t261,
             ],
             [
-                s_shoulder_lift_joint * (c_elbow_joint * t276 - s_elbow_joint * t277)
-                    + c_shoulder_lift_joint
-                        * (s_elbow_joint * t276 + c_elbow_joint * t277),
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(c_elbow_joint, t277, s_elbow_joint * t276),
+                    s_shoulder_lift_joint
+                        * T::fmuladd(-s_elbow_joint, t277, c_elbow_joint * t276),
+                ),
                 t275,
                 t275,
                 t275,
@@ -7530,85 +12880,170 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
         nalgebra::ArrayStorage([
             [
                 T::lit(0.000000000000002)
-                    * (T::lit(1862450000.0) * p.m_shoulder_link
-                        + T::lit(500000000000000.0) * p.iyy_shoulder_link
-                        + T::lit(500000000000000.0) * p.iyy_upper_arm_link
-                        + T::lit(9531550491375.0) * p.m_forearm_link
-                        + T::lit(500000000000000.0) * p.izz_forearm_link + t0 + t1 + t2
-                        + t3 + t4 + t5 + t6 + t7
-                        - T::lit(569672629369.0) * p.m_wrist_3_link),
+                    * T::fmuladd(
+                        -T::lit(569672629369.0),
+                        p.m_wrist_3_link,
+                        T::fmuladd(
+                            T::lit(500000000000000.0),
+                            p.izz_forearm_link,
+                            T::fmuladd(
+                                T::lit(9531550491375.0),
+                                p.m_forearm_link,
+                                T::fmuladd(
+                                    T::lit(500000000000000.0),
+                                    p.iyy_upper_arm_link,
+                                    T::fmuladd(
+                                        T::lit(500000000000000.0),
+                                        p.iyy_shoulder_link,
+                                        T::lit(1862450000.0) * p.m_shoulder_link,
+                                    ),
+                                ),
+                            ),
+                        ) + t0 + t1 + t2 + t3 + t4 + t5 + t6 + t7,
+                    ),
                 T::lit(0.00000000004)
-                    * (T::lit(25000000000.0) * p.m_upper_arm_link
-                        + T::lit(19120458891.0) * p.m_forearm_link),
+                    * T::fmuladd(
+                        T::lit(19120458891.0),
+                        p.m_forearm_link,
+                        T::lit(25000000000.0) * p.m_upper_arm_link,
+                    ),
                 T::lit(0.0000000000001)
-                    * (T::lit(10000000000000.0) * p.ixx_upper_arm_link + t8),
+                    * T::fmuladd(T::lit(10000000000000.0), p.ixx_upper_arm_link, t8),
                 p.ixy_upper_arm_link,
                 T::lit(0.0000000000000001)
-                    * (T::lit(10000000000000000.0) * p.ixz_upper_arm_link
-                        + T::lit(352366477590400.0) * p.m_forearm_link
-                        + T::lit(39578199737.0) * p.m_wrist_3_link),
+                    * T::fmuladd(
+                        T::lit(39578199737.0),
+                        p.m_wrist_3_link,
+                        T::fmuladd(
+                            T::lit(352366477590400.0),
+                            p.m_forearm_link,
+                            T::lit(10000000000000000.0) * p.ixz_upper_arm_link,
+                        ),
+                    ),
                 p.iyz_upper_arm_link,
                 T::lit(0.0000000000001)
-                    * (T::lit(10000000000000.0) * p.izz_upper_arm_link - t8
-                        - T::lit(10000000000000.0) * p.iyy_upper_arm_link),
-                T::lit(0.0000125) * (T::lit(80000.0) * p.ixx_forearm_link - t9),
+                    * T::fmuladd(
+                        -T::lit(10000000000000.0),
+                        p.iyy_upper_arm_link,
+                        T::fmuladd(T::lit(10000000000000.0), p.izz_upper_arm_link, -t8),
+                    ),
+                T::lit(0.0000125) * T::fmuladd(T::lit(80000.0), p.ixx_forearm_link, -t9),
                 p.ixy_forearm_link,
                 T::lit(0.00000000000000001)
-                    * (T::lit(1949235313760000.0) * p.m_forearm_link
-                        + T::lit(100000000000000000.0) * p.ixz_forearm_link
-                        + T::lit(365283502273.0) * p.m_wrist_3_link),
+                    * T::fmuladd(
+                        T::lit(365283502273.0),
+                        p.m_wrist_3_link,
+                        T::fmuladd(
+                            T::lit(100000000000000000.0),
+                            p.ixz_forearm_link,
+                            T::lit(1949235313760000.0) * p.m_forearm_link,
+                        ),
+                    ),
                 T::lit(0.0000125)
-                    * (T::lit(80000.0) * p.iyy_forearm_link - t9
-                        - T::lit(80000.0) * p.izz_forearm_link),
+                    * T::fmuladd(
+                        -T::lit(80000.0),
+                        p.izz_forearm_link,
+                        T::fmuladd(T::lit(80000.0), p.iyy_forearm_link, -t9),
+                    ),
                 p.iyz_forearm_link,
                 T::lit(0.0000000000002)
-                    * (T::lit(3750508904390.0) * p.m_forearm_link
-                        + T::lit(5000000000000.0) * p.m_wrist_1_link
-                        - T::lit(25868104403.0) * p.m_wrist_3_link),
+                    * T::fmuladd(
+                        -T::lit(25868104403.0),
+                        p.m_wrist_3_link,
+                        T::fmuladd(
+                            T::lit(5000000000000.0),
+                            p.m_wrist_1_link,
+                            T::lit(3750508904390.0) * p.m_forearm_link,
+                        ),
+                    ),
                 p.ixy_wrist_1_link,
                 p.ixz_wrist_1_link,
                 T::lit(0.000000000000002)
-                    * (t1 + t2 + t3 + t4 + t5 + t6 + t7 + t10
-                        + T::lit(500000000000000.0) * p.iyy_wrist_1_link - t11),
+                    * (T::fmuladd(
+                        T::lit(500000000000000.0),
+                        p.iyy_wrist_1_link,
+                        t1 + t2 + t3 + t4 + t5 + t6 + t7 + t10,
+                    ) - t11),
                 T::lit(0.000000000000000025)
-                    * (T::lit(40000000000000000.0) * p.iyz_wrist_1_link
-                        + T::lit(6086661493.0) * p.m_wrist_3_link
-                        - T::lit(882479743168.0) * p.m_forearm_link),
+                    * T::fmuladd(
+                        -T::lit(882479743168.0),
+                        p.m_forearm_link,
+                        T::fmuladd(
+                            T::lit(6086661493.0),
+                            p.m_wrist_3_link,
+                            T::lit(40000000000000000.0) * p.iyz_wrist_1_link,
+                        ),
+                    ),
                 T::lit(0.000000000000002)
-                    * (t11 + T::lit(500000000000000.0) * p.izz_wrist_1_link - t0 - t1
-                        - t2 - t3 - t4 - t5 - t6 - t7 - t10),
+                    * (T::fmuladd(T::lit(500000000000000.0), p.izz_wrist_1_link, t11)
+                        - t0 - t1 - t2 - t3 - t4 - t5 - t6 - t7 - t10),
                 T::lit(0.0000000000001)
-                    * (T::lit(10000000000000.0) * p.m_wrist_2_link
-                        + T::lit(2250812506440.0) * p.m_wrist_3_link
-                        - T::lit(1586106340253.0) * p.m_forearm_link),
+                    * T::fmuladd(
+                        -T::lit(1586106340253.0),
+                        p.m_forearm_link,
+                        T::fmuladd(
+                            T::lit(2250812506440.0),
+                            p.m_wrist_3_link,
+                            T::lit(10000000000000.0) * p.m_wrist_2_link,
+                        ),
+                    ),
                 p.ixy_wrist_2_link,
                 p.ixz_wrist_2_link,
                 T::lit(0.0000000000000002)
-                    * (T::lit(5000000000000000.0) * p.iyy_wrist_2_link + t14 + t15 + t16
-                        + t17 + t18 + t19 - t12 - t13),
+                    * (T::fmuladd(T::lit(5000000000000000.0), p.iyy_wrist_2_link, t14)
+                        + t15 + t16 + t17 + t18 + t19 - t12 - t13),
                 T::lit(0.00000000000000001)
-                    * (T::lit(100000000000000000.0) * p.iyz_wrist_2_link
-                        + T::lit(662008974393.0) * p.m_wrist_3_link
-                        - T::lit(466505596796.0) * p.m_forearm_link),
+                    * T::fmuladd(
+                        -T::lit(466505596796.0),
+                        p.m_forearm_link,
+                        T::fmuladd(
+                            T::lit(662008974393.0),
+                            p.m_wrist_3_link,
+                            T::lit(100000000000000000.0) * p.iyz_wrist_2_link,
+                        ),
+                    ),
                 T::lit(0.0000000000000002)
-                    * (t12 + t13 + T::lit(5000000000000000.0) * p.izz_wrist_2_link - t14
-                        - t15 - t16 - t17 - t18 - t19
-                        - T::lit(5000000000000000.0) * p.ixx_wrist_2_link),
+                    * T::fmuladd(
+                        -T::lit(5000000000000000.0),
+                        p.ixx_wrist_2_link,
+                        T::fmuladd(
+                            T::lit(5000000000000000.0),
+                            p.izz_wrist_2_link,
+                            t12 + t13,
+                        ) - t14 - t15 - t16 - t17 - t18 - t19,
+                    ),
                 T::lit(0.00000000000001)
-                    * (T::lit(2609967532703.0) * p.m_forearm_link
-                        + T::lit(78009237023600.0) * p.m_wrist_3_link
-                        + T::lit(100000000000000.0) * p.m_ft_sensor),
+                    * T::fmuladd(
+                        T::lit(100000000000000.0),
+                        p.m_ft_sensor,
+                        T::fmuladd(
+                            T::lit(78009237023600.0),
+                            p.m_wrist_3_link,
+                            T::lit(2609967532703.0) * p.m_forearm_link,
+                        ),
+                    ),
                 T::lit(0.5)
-                    * (p.ixx_tool + T::lit(2.0) * p.ixy_wrist_3_link
-                        + T::lit(2.0) * p.ixy_ft_sensor - p.iyy_tool),
+                    * (T::fmuladd(
+                        T::lit(2.0),
+                        p.ixy_ft_sensor,
+                        T::fmuladd(T::lit(2.0), p.ixy_wrist_3_link, p.ixx_tool),
+                    ) - p.iyy_tool),
                 p.m_tool,
                 T::lit(0.5)
-                    * (p.iyy_wrist_3_link + p.iyy_ft_sensor + T::lit(2.0) * p.ixy_tool
-                        - p.ixx_wrist_3_link - p.ixx_ft_sensor),
+                    * (T::fmuladd(
+                        T::lit(2.0),
+                        p.ixy_tool,
+                        p.iyy_wrist_3_link + p.iyy_ft_sensor,
+                    ) - p.ixx_wrist_3_link - p.ixx_ft_sensor),
                 T::lit(0.000000000001)
-                    * (t20 + t21 + t22 + t23 + T::lit(1000000000000.0) * p.ixz_tool),
+                    * T::fmuladd(
+                        T::lit(1000000000000.0),
+                        p.ixz_tool,
+                        t20 + t21 + t22 + t23,
+                    ),
                 T::lit(0.000000000001)
-                    * (t21 + t23 + T::lit(1000000000000.0) * p.iyz_tool - t20 - t22),
+                    * (T::fmuladd(T::lit(1000000000000.0), p.iyz_tool, t21 + t23) - t20
+                        - t22),
                 p.izz_wrist_3_link + p.izz_ft_sensor + p.izz_tool,
             ],
         ]),
@@ -7634,19 +13069,32 @@ pub fn contribution_shoulder_link<T: crate::Real>(
     );
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
+    );
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau_shoulder_pan_joint
-                    - (t4 + s_shoulder_pan_joint * t3 + (c_shoulder_pan_joint * t2 - t4))
-                        * p.iyy_shoulder_link
-                    + ((-T::lit(0.0000037249))
-                        * (c_shoulder_pan_joint * (p.m_shoulder_link * t2))
-                        + (-T::lit(0.0000037249))
-                            * (s_shoulder_pan_joint * (p.m_shoulder_link * t3))),
+                T::fmuladd(
+                    -(T::fmuladd(s_shoulder_pan_joint, t3, t4)
+                        + T::fmuladd(c_shoulder_pan_joint, t2, -t4)),
+                    p.iyy_shoulder_link,
+                    tau_shoulder_pan_joint,
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0000037249),
+                        s_shoulder_pan_joint * (p.m_shoulder_link * t3),
+                        (-T::lit(0.0000037249))
+                            * (c_shoulder_pan_joint * (p.m_shoulder_link * t2)),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7671,77 +13119,151 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let [[dshoulder_pan_joint, dshoulder_lift_joint, _, _, _, _]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, _, _, _, _]] = qdd.data.0;
     let [[_, tau_shoulder_lift_joint, tau_elbow_joint, _, _, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
-        shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
-    );
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        ],
+    ) = crate::sin_cos_array([shoulder_pan_joint, shoulder_lift_joint]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t4 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t5 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t6 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t5;
-    let t7 = dshoulder_pan_joint * t4 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t6 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t5,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t7 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t4,
+    );
     let t8 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t9 = c_shoulder_lift_joint * t5 + c_shoulder_pan_joint * t8;
-    let t10 = c_shoulder_lift_joint * t4 - s_shoulder_pan_joint * t8;
+    let t9 = T::fmuladd(c_shoulder_pan_joint, t8, c_shoulder_lift_joint * t5);
+    let t10 = T::fmuladd(-s_shoulder_pan_joint, t8, c_shoulder_lift_joint * t4);
     let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t12 = c_shoulder_pan_joint * t11 - s_shoulder_lift_joint * t5;
-    let t13 = s_shoulder_lift_joint * t4 + s_shoulder_pan_joint * t11;
-    let t14 = c_shoulder_pan_joint * t13 - s_shoulder_pan_joint * t12;
-    let t15 = t0 * t4 + t2 * t5;
-    let t16 = c_shoulder_lift_joint * t11 + (t1 * t9 - t3 * t10);
+    let t12 = T::fmuladd(-s_shoulder_lift_joint, t5, c_shoulder_pan_joint * t11);
+    let t13 = T::fmuladd(s_shoulder_pan_joint, t11, s_shoulder_lift_joint * t4);
+    let t14 = T::fmuladd(-s_shoulder_pan_joint, t12, c_shoulder_pan_joint * t13);
+    let t15 = T::fmuladd(t2, t5, t0 * t4);
+    let t16 = T::fmuladd(c_shoulder_lift_joint, t11, T::fmuladd(-t3, t10, t1 * t9));
     let t17 = t5 * t8;
-    let t18 = dshoulder_lift_joint * t11 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t19 = c_shoulder_lift_joint * t7 - t17 + (c_shoulder_pan_joint * t18 - t17);
+    let t18 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t11,
+    );
+    let t19 = T::fmuladd(c_shoulder_lift_joint, t7, -t17)
+        + T::fmuladd(c_shoulder_pan_joint, t18, -t17);
     let t20 = t4 * t8;
-    let t21 = c_shoulder_lift_joint * t6 - t20 - (t20 + s_shoulder_pan_joint * t18);
-    let t22 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t8;
+    let t21 = T::fmuladd(c_shoulder_lift_joint, t6, -t20)
+        - T::fmuladd(s_shoulder_pan_joint, t18, t20);
+    let t22 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t8,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t23 = t4 * t11;
     let t24 = t5 * t11;
-    let t25 = c_shoulder_pan_joint
-        * (t23 + s_shoulder_lift_joint * t6 + (t23 + s_shoulder_pan_joint * t22))
-        - t5 * t13
-        - (t4 * t12
-            + s_shoulder_pan_joint
-                * (c_shoulder_pan_joint * t22 - t24
-                    - (t24 + s_shoulder_lift_joint * t7)));
-    let t26 = t0 * t6 - t4 * t9 + (t5 * t10 + t2 * t7);
-    let t27 = c_shoulder_lift_joint * t22 - t8 * t11
-        + (t9 * t12 + t1 * t19 - (t10 * t13 + t3 * t21));
-    let t28 = p.m_upper_arm_link * (T::lit(0.2125) * t19 + T::lit(0.11336) * t6);
-    let t29 = p.m_upper_arm_link * ((-T::lit(0.2125)) * t21 + T::lit(0.11336) * t7);
-    let t30 = t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
-        - t16 * p.ixz_upper_arm_link;
-    let t31 = t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
-        - t16 * p.ixy_upper_arm_link;
-    let t32 = t16 * p.ixx_upper_arm_link
-        - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link);
+    let t25 = T::fmuladd(
+        -t5,
+        t13,
+        c_shoulder_pan_joint
+            * (T::fmuladd(s_shoulder_lift_joint, t6, t23)
+                + T::fmuladd(s_shoulder_pan_joint, t22, t23)),
+    )
+        - T::fmuladd(
+            s_shoulder_pan_joint,
+            T::fmuladd(c_shoulder_pan_joint, t22, -t24)
+                - T::fmuladd(s_shoulder_lift_joint, t7, t24),
+            t4 * t12,
+        );
+    let t26 = T::fmuladd(-t4, t9, t0 * t6) + T::fmuladd(t2, t7, t5 * t10);
+    let t27 = T::fmuladd(-t8, t11, c_shoulder_lift_joint * t22)
+        + (T::fmuladd(t1, t19, t9 * t12) - T::fmuladd(t3, t21, t10 * t13));
+    let t28 = p.m_upper_arm_link * T::fmuladd(T::lit(0.11336), t6, T::lit(0.2125) * t19);
+    let t29 = p.m_upper_arm_link
+        * T::fmuladd(T::lit(0.11336), t7, (-T::lit(0.2125)) * t21);
+    let t30 = T::fmuladd(
+        -t16,
+        p.ixz_upper_arm_link,
+        T::fmuladd(t15, p.iyz_upper_arm_link, t14 * p.izz_upper_arm_link),
+    );
+    let t31 = T::fmuladd(
+        -t16,
+        p.ixy_upper_arm_link,
+        T::fmuladd(t15, p.iyy_upper_arm_link, t14 * p.iyz_upper_arm_link),
+    );
+    let t32 = T::fmuladd(
+        t16,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(t15, p.ixy_upper_arm_link, t14 * p.ixz_upper_arm_link),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t2)
-                    * (t25 * p.iyz_upper_arm_link + t26 * p.iyy_upper_arm_link
-                        - t27 * p.ixy_upper_arm_link + (t16 * t30 - t14 * t32))
-                    + ((c_shoulder_pan_joint * t1 + s_shoulder_pan_joint * t3)
-                        * (t25 * p.izz_upper_arm_link + t26 * p.iyz_upper_arm_link
-                            - t27 * p.ixz_upper_arm_link + (t15 * t32 - t16 * t31))
-                        + ((T::lit(0.2125) * t2 + T::lit(0.11336) * c_shoulder_pan_joint)
-                            * t28
-                            + ((-T::lit(0.2125)) * t0
-                                + T::lit(0.11336) * s_shoulder_pan_joint) * t29))),
+                -T::fmuladd(
+                    T::fmuladd(s_shoulder_pan_joint, t2, c_shoulder_pan_joint * t0),
+                    T::fmuladd(
+                        -t27,
+                        p.ixy_upper_arm_link,
+                        T::fmuladd(t26, p.iyy_upper_arm_link, t25 * p.iyz_upper_arm_link),
+                    ) + T::fmuladd(-t14, t32, t16 * t30),
+                    T::fmuladd(
+                        T::fmuladd(s_shoulder_pan_joint, t3, c_shoulder_pan_joint * t1),
+                        T::fmuladd(
+                            -t27,
+                            p.ixz_upper_arm_link,
+                            T::fmuladd(
+                                t26,
+                                p.iyz_upper_arm_link,
+                                t25 * p.izz_upper_arm_link,
+                            ),
+                        ) + T::fmuladd(-t16, t31, t15 * t32),
+                        T::fmuladd(
+                            T::fmuladd(
+                                T::lit(0.11336),
+                                s_shoulder_pan_joint,
+                                (-T::lit(0.2125)) * t0,
+                            ),
+                            t29,
+                            T::fmuladd(
+                                T::lit(0.11336),
+                                c_shoulder_pan_joint,
+                                T::lit(0.2125) * t2,
+                            ) * t28,
+                        ),
+                    ),
+                ),
                 tau_shoulder_lift_joint - tau_elbow_joint
-                    - (t27 * p.ixx_upper_arm_link
-                        - (t25 * p.ixz_upper_arm_link + t26 * p.ixy_upper_arm_link)
-                        + (t14 * t31 - t15 * t30))
-                    + ((-T::lit(0.2125)) * (t1 * t28) + (-T::lit(0.2125)) * (t3 * t29)
-                        + (-T::lit(0.2125))
-                            * (c_shoulder_lift_joint
-                                * (T::lit(0.2125) * (p.m_upper_arm_link * t22)
-                                    - p.g * p.m_upper_arm_link))),
+                    - (T::fmuladd(
+                        t27,
+                        p.ixx_upper_arm_link,
+                        -T::fmuladd(
+                            t26,
+                            p.ixy_upper_arm_link,
+                            t25 * p.ixz_upper_arm_link,
+                        ),
+                    ) + T::fmuladd(-t15, t30, t14 * t31))
+                    + T::fmuladd(
+                        -T::lit(0.2125),
+                        c_shoulder_lift_joint
+                            * T::fmuladd(
+                                -p.g,
+                                p.m_upper_arm_link,
+                                T::lit(0.2125) * (p.m_upper_arm_link * t22),
+                            ),
+                        T::fmuladd(
+                            -T::lit(0.2125),
+                            t3 * t29,
+                            (-T::lit(0.2125)) * (t1 * t28),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7767,124 +13289,226 @@ pub fn contribution_forearm_link<T: crate::Real>(
         .data
         .0;
     let [[_, _, tau_elbow_joint, tau_wrist_1_joint, _, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
-        shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
-    );
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        ],
+    ) = crate::sin_cos_array([shoulder_pan_joint, shoulder_lift_joint, elbow_joint]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
     let t9 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t10 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t11 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t10;
-    let t12 = dshoulder_pan_joint * t9 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t11 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t10,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t12 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t9,
+    );
     let t13 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t14 = c_shoulder_lift_joint * t10 + c_shoulder_pan_joint * t13;
-    let t15 = c_shoulder_lift_joint * t9 - s_shoulder_pan_joint * t13;
+    let t14 = T::fmuladd(c_shoulder_pan_joint, t13, c_shoulder_lift_joint * t10);
+    let t15 = T::fmuladd(-s_shoulder_pan_joint, t13, c_shoulder_lift_joint * t9);
     let t16 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t17 = c_shoulder_pan_joint * t16 - s_shoulder_lift_joint * t10;
-    let t18 = s_shoulder_lift_joint * t9 + s_shoulder_pan_joint * t16;
+    let t17 = T::fmuladd(-s_shoulder_lift_joint, t10, c_shoulder_pan_joint * t16);
+    let t18 = T::fmuladd(s_shoulder_pan_joint, t16, s_shoulder_lift_joint * t9);
     let t19 = t10 * t13;
-    let t20 = dshoulder_lift_joint * t16 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t21 = c_shoulder_lift_joint * t12 - t19 + (c_shoulder_pan_joint * t20 - t19);
+    let t20 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t16,
+    );
+    let t21 = T::fmuladd(c_shoulder_lift_joint, t12, -t19)
+        + T::fmuladd(c_shoulder_pan_joint, t20, -t19);
     let t22 = t9 * t13;
-    let t23 = c_shoulder_lift_joint * t11 - t22 - (t22 + s_shoulder_pan_joint * t20);
-    let t24 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t13;
+    let t23 = T::fmuladd(c_shoulder_lift_joint, t11, -t22)
+        - T::fmuladd(s_shoulder_pan_joint, t20, t22);
+    let t24 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t13,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t25 = t9 * t16;
-    let t26 = t25 + s_shoulder_lift_joint * t11 + (t25 + s_shoulder_pan_joint * t24);
+    let t26 = T::fmuladd(s_shoulder_lift_joint, t11, t25)
+        + T::fmuladd(s_shoulder_pan_joint, t24, t25);
     let t27 = t10 * t16;
-    let t28 = c_shoulder_pan_joint * t24 - t27 - (t27 + s_shoulder_lift_joint * t12);
+    let t28 = T::fmuladd(c_shoulder_pan_joint, t24, -t27)
+        - T::fmuladd(s_shoulder_lift_joint, t12, t27);
     let t29 = s_elbow_joint * delbow_joint;
     let t30 = c_elbow_joint * delbow_joint;
-    let t31 = c_elbow_joint * t14 + t0 * t29 + (s_elbow_joint * t17 + t1 * t30);
-    let t32 = c_elbow_joint * t15 - t2 * t29 - (s_elbow_joint * t18 + t3 * t30);
-    let t33 = c_elbow_joint * t16 - s_shoulder_lift_joint * t29
-        + (c_shoulder_lift_joint * t30 - s_elbow_joint * t13);
-    let t34 = t0 * t30 - s_elbow_joint * t14 + (c_elbow_joint * t17 - t1 * t29);
-    let t35 = s_elbow_joint * t15 + t2 * t30 + (c_elbow_joint * t18 - t3 * t29);
-    let t36 = c_shoulder_pan_joint * t35 - s_shoulder_pan_joint * t34;
-    let t37 = t4 * t9 + t6 * t10;
-    let t38 = t8 * t33 + (t5 * t31 - t7 * t32);
+    let t31 = T::fmuladd(t0, t29, c_elbow_joint * t14)
+        + T::fmuladd(t1, t30, s_elbow_joint * t17);
+    let t32 = T::fmuladd(-t2, t29, c_elbow_joint * t15)
+        - T::fmuladd(t3, t30, s_elbow_joint * t18);
+    let t33 = T::fmuladd(-s_shoulder_lift_joint, t29, c_elbow_joint * t16)
+        + T::fmuladd(-s_elbow_joint, t13, c_shoulder_lift_joint * t30);
+    let t34 = T::fmuladd(-s_elbow_joint, t14, t0 * t30)
+        + T::fmuladd(-t1, t29, c_elbow_joint * t17);
+    let t35 = T::fmuladd(t2, t30, s_elbow_joint * t15)
+        + T::fmuladd(-t3, t29, c_elbow_joint * t18);
+    let t36 = T::fmuladd(-s_shoulder_pan_joint, t34, c_shoulder_pan_joint * t35);
+    let t37 = T::fmuladd(t6, t10, t4 * t9);
+    let t38 = T::fmuladd(t8, t33, T::fmuladd(-t7, t32, t5 * t31));
     let t39 = t14 * t29;
-    let t40 = delbow_joint * t30 + s_elbow_joint * ddelbow_joint;
+    let t40 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t30);
     let t41 = t17 * t30;
-    let t42 = c_elbow_joint * ddelbow_joint - delbow_joint * t29;
-    let t43 = c_elbow_joint * t21 - t39 + (t0 * t40 - t39)
-        + (t41 + s_elbow_joint * t28 + (t41 + t1 * t42));
+    let t42 = T::fmuladd(-delbow_joint, t29, c_elbow_joint * ddelbow_joint);
+    let t43 = T::fmuladd(c_elbow_joint, t21, -t39) + T::fmuladd(t0, t40, -t39)
+        + (T::fmuladd(s_elbow_joint, t28, t41) + T::fmuladd(t1, t42, t41));
     let t44 = t15 * t29;
     let t45 = t18 * t30;
-    let t46 = c_elbow_joint * t23 - t44 - (t44 + t2 * t40)
-        - (t45 + s_elbow_joint * t26 + (t45 + t3 * t42));
+    let t46 = T::fmuladd(c_elbow_joint, t23, -t44) - T::fmuladd(t2, t40, t44)
+        - (T::fmuladd(s_elbow_joint, t26, t45) + T::fmuladd(t3, t42, t45));
     let t47 = t16 * t29;
     let t48 = t13 * t30;
-    let t49 = c_elbow_joint * t24 - t47 - (t47 + s_shoulder_lift_joint * t40)
-        + (c_shoulder_lift_joint * t42 - t48 - (t48 + s_elbow_joint * t20));
+    let t49 = T::fmuladd(c_elbow_joint, t24, -t47)
+        - T::fmuladd(s_shoulder_lift_joint, t40, t47)
+        + (T::fmuladd(c_shoulder_lift_joint, t42, -t48)
+            - T::fmuladd(s_elbow_joint, t20, t48));
     let t50 = t15 * t30;
     let t51 = t18 * t29;
     let t52 = t14 * t30;
     let t53 = t17 * t29;
-    let t54 = c_shoulder_pan_joint
-        * (t50 + s_elbow_joint * t23 + (t50 + t2 * t42)
-            + (c_elbow_joint * t26 - t51 - (t51 + t3 * t40))) - t10 * t35
-        - (t9 * t34
-            + s_shoulder_pan_joint
-                * (t0 * t42 - t52 - (t52 + s_elbow_joint * t21)
-                    + (c_elbow_joint * t28 - t53 - (t53 + t1 * t40))));
-    let t55 = t4 * t11 - t9 * t31 + (t10 * t32 + t6 * t12);
-    let t56 = t8 * t49
-        - t33
-            * (c_elbow_joint * t13 + c_shoulder_lift_joint * t29
-                + (s_elbow_joint * t16 + s_shoulder_lift_joint * t30))
-        + (t31 * t34 + t5 * t43 - (t32 * t35 + t7 * t46));
+    let t54 = T::fmuladd(
+        -t10,
+        t35,
+        c_shoulder_pan_joint
+            * (T::fmuladd(s_elbow_joint, t23, t50) + T::fmuladd(t2, t42, t50)
+                + (T::fmuladd(c_elbow_joint, t26, -t51) - T::fmuladd(t3, t40, t51))),
+    )
+        - T::fmuladd(
+            s_shoulder_pan_joint,
+            T::fmuladd(t0, t42, -t52) - T::fmuladd(s_elbow_joint, t21, t52)
+                + (T::fmuladd(c_elbow_joint, t28, -t53) - T::fmuladd(t1, t40, t53)),
+            t9 * t34,
+        );
+    let t55 = T::fmuladd(-t9, t31, t4 * t11) + T::fmuladd(t6, t12, t10 * t32);
+    let t56 = T::fmuladd(
+        -t33,
+        T::fmuladd(c_shoulder_lift_joint, t29, c_elbow_joint * t13)
+            + T::fmuladd(s_shoulder_lift_joint, t30, s_elbow_joint * t16),
+        t8 * t49,
+    ) + (T::fmuladd(t5, t43, t31 * t34) - T::fmuladd(t7, t46, t32 * t35));
     let t57 = p.m_forearm_link
-        * (T::lit(0.425) * t21 + (T::lit(0.24225) * t43 + T::lit(0.0265) * t11));
+        * T::fmuladd(
+            T::lit(0.425),
+            t21,
+            T::fmuladd(T::lit(0.0265), t11, T::lit(0.24225) * t43),
+        );
     let t58 = p.m_forearm_link
-        * ((-T::lit(0.425)) * t23 + ((-T::lit(0.24225)) * t46 + T::lit(0.0265) * t12));
-    let t59 = t36 * p.izz_forearm_link + t37 * p.iyz_forearm_link
-        - t38 * p.ixz_forearm_link;
-    let t60 = t36 * p.iyz_forearm_link + t37 * p.iyy_forearm_link
-        - t38 * p.ixy_forearm_link;
-    let t61 = t38 * p.ixx_forearm_link
-        - (t36 * p.ixz_forearm_link + t37 * p.ixy_forearm_link);
-    let t62 = p.m_forearm_link * ((-T::lit(0.425)) * t24 + (-T::lit(0.24225)) * t49)
-        + p.g * p.m_forearm_link;
+        * T::fmuladd(
+            -T::lit(0.425),
+            t23,
+            T::fmuladd(T::lit(0.0265), t12, (-T::lit(0.24225)) * t46),
+        );
+    let t59 = T::fmuladd(
+        -t38,
+        p.ixz_forearm_link,
+        T::fmuladd(t37, p.iyz_forearm_link, t36 * p.izz_forearm_link),
+    );
+    let t60 = T::fmuladd(
+        -t38,
+        p.ixy_forearm_link,
+        T::fmuladd(t37, p.iyy_forearm_link, t36 * p.iyz_forearm_link),
+    );
+    let t61 = T::fmuladd(
+        t38,
+        p.ixx_forearm_link,
+        -T::fmuladd(t37, p.ixy_forearm_link, t36 * p.ixz_forearm_link),
+    );
+    let t62 = T::fmuladd(
+        p.g,
+        p.m_forearm_link,
+        p.m_forearm_link * T::fmuladd(-T::lit(0.24225), t49, (-T::lit(0.425)) * t24),
+    );
     let t63 = tau_elbow_joint - tau_wrist_1_joint
-        - (t56 * p.ixx_forearm_link
-            - (t54 * p.ixz_forearm_link + t55 * p.ixy_forearm_link)
-            + (t36 * t60 - t37 * t59));
+        - (T::fmuladd(
+            t56,
+            p.ixx_forearm_link,
+            -T::fmuladd(t55, p.ixy_forearm_link, t54 * p.ixz_forearm_link),
+        ) + T::fmuladd(-t37, t59, t36 * t60));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_shoulder_pan_joint * t4 + s_shoulder_pan_joint * t6)
-                    * (t54 * p.iyz_forearm_link + t55 * p.iyy_forearm_link
-                        - t56 * p.ixy_forearm_link + (t38 * t59 - t36 * t61))
-                    + ((c_shoulder_pan_joint * t5 + s_shoulder_pan_joint * t7)
-                        * (t54 * p.izz_forearm_link + t55 * p.iyz_forearm_link
-                            - t56 * p.ixz_forearm_link + (t37 * t61 - t38 * t60))
-                        + ((T::lit(0.425) * t2
-                            + (T::lit(0.24225) * t6
-                                + T::lit(0.0265) * c_shoulder_pan_joint)) * t57
-                            + ((-T::lit(0.425)) * t0
-                                + ((-T::lit(0.24225)) * t4
-                                    + T::lit(0.0265) * s_shoulder_pan_joint)) * t58))),
+                -T::fmuladd(
+                    T::fmuladd(s_shoulder_pan_joint, t6, c_shoulder_pan_joint * t4),
+                    T::fmuladd(
+                        -t56,
+                        p.ixy_forearm_link,
+                        T::fmuladd(t55, p.iyy_forearm_link, t54 * p.iyz_forearm_link),
+                    ) + T::fmuladd(-t36, t61, t38 * t59),
+                    T::fmuladd(
+                        T::fmuladd(s_shoulder_pan_joint, t7, c_shoulder_pan_joint * t5),
+                        T::fmuladd(
+                            -t56,
+                            p.ixz_forearm_link,
+                            T::fmuladd(t55, p.iyz_forearm_link, t54 * p.izz_forearm_link),
+                        ) + T::fmuladd(-t38, t60, t37 * t61),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -T::lit(0.425),
+                                t0,
+                                T::fmuladd(
+                                    T::lit(0.0265),
+                                    s_shoulder_pan_joint,
+                                    (-T::lit(0.24225)) * t4,
+                                ),
+                            ),
+                            t58,
+                            T::fmuladd(
+                                T::lit(0.425),
+                                t2,
+                                T::fmuladd(
+                                    T::lit(0.0265),
+                                    c_shoulder_pan_joint,
+                                    T::lit(0.24225) * t6,
+                                ),
+                            ) * t57,
+                        ),
+                    ),
+                ),
                 t63
-                    - (((-T::lit(0.425)) * c_shoulder_lift_joint
-                        + (-T::lit(0.24225)) * t8) * t62
-                        + ((T::lit(0.425) * t1 + T::lit(0.24225) * t5) * t57
-                            + (T::lit(0.425) * t3 + T::lit(0.24225) * t7) * t58)),
+                    - T::fmuladd(
+                        T::fmuladd(
+                            -T::lit(0.24225),
+                            t8,
+                            (-T::lit(0.425)) * c_shoulder_lift_joint,
+                        ),
+                        t62,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.24225), t7, T::lit(0.425) * t3),
+                            t58,
+                            T::fmuladd(T::lit(0.24225), t5, T::lit(0.425) * t1) * t57,
+                        ),
+                    ),
                 t63
-                    + ((-T::lit(0.24225)) * (t5 * t57) + (-T::lit(0.24225)) * (t7 * t58)
-                        + T::lit(0.24225) * (t8 * t62)),
+                    + T::fmuladd(
+                        T::lit(0.24225),
+                        t8 * t62,
+                        T::fmuladd(
+                            -T::lit(0.24225),
+                            t7 * t58,
+                            (-T::lit(0.24225)) * (t5 * t57),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7911,185 +13535,304 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint, _,
     _]] = qdd.data.0;
     let [[_, _, _, tau_wrist_1_joint, tau_wrist_2_joint, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
     let t16 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t17 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t18 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t17;
-    let t19 = dshoulder_pan_joint * t16 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t18 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t17,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t19 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t16,
+    );
     let t20 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t21 = c_shoulder_lift_joint * t17 + c_shoulder_pan_joint * t20;
-    let t22 = c_shoulder_lift_joint * t16 - s_shoulder_pan_joint * t20;
+    let t21 = T::fmuladd(c_shoulder_pan_joint, t20, c_shoulder_lift_joint * t17);
+    let t22 = T::fmuladd(-s_shoulder_pan_joint, t20, c_shoulder_lift_joint * t16);
     let t23 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t24 = c_shoulder_pan_joint * t23 - s_shoulder_lift_joint * t17;
-    let t25 = s_shoulder_lift_joint * t16 + s_shoulder_pan_joint * t23;
+    let t24 = T::fmuladd(-s_shoulder_lift_joint, t17, c_shoulder_pan_joint * t23);
+    let t25 = T::fmuladd(s_shoulder_pan_joint, t23, s_shoulder_lift_joint * t16);
     let t26 = t17 * t20;
-    let t27 = dshoulder_lift_joint * t23 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t28 = c_shoulder_lift_joint * t19 - t26 + (c_shoulder_pan_joint * t27 - t26);
+    let t27 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t23,
+    );
+    let t28 = T::fmuladd(c_shoulder_lift_joint, t19, -t26)
+        + T::fmuladd(c_shoulder_pan_joint, t27, -t26);
     let t29 = t16 * t20;
-    let t30 = c_shoulder_lift_joint * t18 - t29 - (t29 + s_shoulder_pan_joint * t27);
-    let t31 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t20;
+    let t30 = T::fmuladd(c_shoulder_lift_joint, t18, -t29)
+        - T::fmuladd(s_shoulder_pan_joint, t27, t29);
+    let t31 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t20,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t32 = t16 * t23;
-    let t33 = t32 + s_shoulder_lift_joint * t18 + (t32 + s_shoulder_pan_joint * t31);
+    let t33 = T::fmuladd(s_shoulder_lift_joint, t18, t32)
+        + T::fmuladd(s_shoulder_pan_joint, t31, t32);
     let t34 = t17 * t23;
-    let t35 = c_shoulder_pan_joint * t31 - t34 - (t34 + s_shoulder_lift_joint * t19);
+    let t35 = T::fmuladd(c_shoulder_pan_joint, t31, -t34)
+        - T::fmuladd(s_shoulder_lift_joint, t19, t34);
     let t36 = s_elbow_joint * delbow_joint;
     let t37 = c_elbow_joint * delbow_joint;
-    let t38 = c_elbow_joint * t21 + t0 * t36 + (s_elbow_joint * t24 + t1 * t37);
-    let t39 = c_elbow_joint * t22 - t2 * t36 - (s_elbow_joint * t25 + t3 * t37);
-    let t40 = c_elbow_joint * t23 - s_shoulder_lift_joint * t36
-        + (c_shoulder_lift_joint * t37 - s_elbow_joint * t20);
-    let t41 = t0 * t37 - s_elbow_joint * t21 + (c_elbow_joint * t24 - t1 * t36);
-    let t42 = s_elbow_joint * t22 + t2 * t37 + (c_elbow_joint * t25 - t3 * t36);
-    let t43 = c_elbow_joint * t20 + c_shoulder_lift_joint * t36
-        + (s_elbow_joint * t23 + s_shoulder_lift_joint * t37);
+    let t38 = T::fmuladd(t0, t36, c_elbow_joint * t21)
+        + T::fmuladd(t1, t37, s_elbow_joint * t24);
+    let t39 = T::fmuladd(-t2, t36, c_elbow_joint * t22)
+        - T::fmuladd(t3, t37, s_elbow_joint * t25);
+    let t40 = T::fmuladd(-s_shoulder_lift_joint, t36, c_elbow_joint * t23)
+        + T::fmuladd(-s_elbow_joint, t20, c_shoulder_lift_joint * t37);
+    let t41 = T::fmuladd(-s_elbow_joint, t21, t0 * t37)
+        + T::fmuladd(-t1, t36, c_elbow_joint * t24);
+    let t42 = T::fmuladd(t2, t37, s_elbow_joint * t22)
+        + T::fmuladd(-t3, t36, c_elbow_joint * t25);
+    let t43 = T::fmuladd(c_shoulder_lift_joint, t36, c_elbow_joint * t20)
+        + T::fmuladd(s_shoulder_lift_joint, t37, s_elbow_joint * t23);
     let t44 = t21 * t36;
-    let t45 = delbow_joint * t37 + s_elbow_joint * ddelbow_joint;
+    let t45 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t37);
     let t46 = t24 * t37;
-    let t47 = c_elbow_joint * ddelbow_joint - delbow_joint * t36;
-    let t48 = c_elbow_joint * t28 - t44 + (t0 * t45 - t44)
-        + (t46 + s_elbow_joint * t35 + (t46 + t1 * t47));
+    let t47 = T::fmuladd(-delbow_joint, t36, c_elbow_joint * ddelbow_joint);
+    let t48 = T::fmuladd(c_elbow_joint, t28, -t44) + T::fmuladd(t0, t45, -t44)
+        + (T::fmuladd(s_elbow_joint, t35, t46) + T::fmuladd(t1, t47, t46));
     let t49 = t22 * t36;
     let t50 = t25 * t37;
-    let t51 = c_elbow_joint * t30 - t49 - (t49 + t2 * t45)
-        - (t50 + s_elbow_joint * t33 + (t50 + t3 * t47));
+    let t51 = T::fmuladd(c_elbow_joint, t30, -t49) - T::fmuladd(t2, t45, t49)
+        - (T::fmuladd(s_elbow_joint, t33, t50) + T::fmuladd(t3, t47, t50));
     let t52 = t23 * t36;
     let t53 = t20 * t37;
-    let t54 = c_elbow_joint * t31 - t52 - (t52 + s_shoulder_lift_joint * t45)
-        + (c_shoulder_lift_joint * t47 - t53 - (t53 + s_elbow_joint * t27));
+    let t54 = T::fmuladd(c_elbow_joint, t31, -t52)
+        - T::fmuladd(s_shoulder_lift_joint, t45, t52)
+        + (T::fmuladd(c_shoulder_lift_joint, t47, -t53)
+            - T::fmuladd(s_elbow_joint, t27, t53));
     let t55 = t22 * t37;
     let t56 = t25 * t36;
-    let t57 = t55 + s_elbow_joint * t30 + (t55 + t2 * t47)
-        + (c_elbow_joint * t33 - t56 - (t56 + t3 * t45));
+    let t57 = T::fmuladd(s_elbow_joint, t30, t55) + T::fmuladd(t2, t47, t55)
+        + (T::fmuladd(c_elbow_joint, t33, -t56) - T::fmuladd(t3, t45, t56));
     let t58 = t21 * t37;
     let t59 = t24 * t36;
-    let t60 = t0 * t47 - t58 - (t58 + s_elbow_joint * t28)
-        + (c_elbow_joint * t35 - t59 - (t59 + t1 * t45));
+    let t60 = T::fmuladd(t0, t47, -t58) - T::fmuladd(s_elbow_joint, t28, t58)
+        + (T::fmuladd(c_elbow_joint, t35, -t59) - T::fmuladd(t1, t45, t59));
     let t61 = c_wrist_1_joint * dwrist_1_joint;
     let t62 = s_wrist_1_joint * dwrist_1_joint;
-    let t63 = t4 * t61 - s_wrist_1_joint * t38 + (c_wrist_1_joint * t41 - t5 * t62);
-    let t64 = s_wrist_1_joint * t39 + t6 * t61 + (c_wrist_1_joint * t42 - t7 * t62);
-    let t65 = c_wrist_1_joint * t38 + t4 * t62 + (s_wrist_1_joint * t41 + t5 * t61);
-    let t66 = c_wrist_1_joint * t39 - t6 * t62 - (s_wrist_1_joint * t42 + t7 * t61);
-    let t67 = c_wrist_1_joint * t40 - t8 * t62 + (t9 * t61 - s_wrist_1_joint * t43);
-    let t68 = c_shoulder_pan_joint * t64 - s_shoulder_pan_joint * t63;
-    let t69 = t10 * t16 + t12 * t17;
-    let t70 = t15 * t67 + (t11 * t65 - t13 * t66);
+    let t63 = T::fmuladd(-s_wrist_1_joint, t38, t4 * t61)
+        + T::fmuladd(-t5, t62, c_wrist_1_joint * t41);
+    let t64 = T::fmuladd(t6, t61, s_wrist_1_joint * t39)
+        + T::fmuladd(-t7, t62, c_wrist_1_joint * t42);
+    let t65 = T::fmuladd(t4, t62, c_wrist_1_joint * t38)
+        + T::fmuladd(t5, t61, s_wrist_1_joint * t41);
+    let t66 = T::fmuladd(-t6, t62, c_wrist_1_joint * t39)
+        - T::fmuladd(t7, t61, s_wrist_1_joint * t42);
+    let t67 = T::fmuladd(-t8, t62, c_wrist_1_joint * t40)
+        + T::fmuladd(-s_wrist_1_joint, t43, t9 * t61);
+    let t68 = T::fmuladd(-s_shoulder_pan_joint, t63, c_shoulder_pan_joint * t64);
+    let t69 = T::fmuladd(t12, t17, t10 * t16);
+    let t70 = T::fmuladd(t15, t67, T::fmuladd(-t13, t66, t11 * t65));
     let t71 = T::lit(0.39225) * t5;
     let t72 = T::lit(0.01634) * t10;
     let t73 = T::lit(0.39225) * t7;
     let t74 = T::lit(0.01634) * t12;
     let t75 = (-T::lit(0.39225)) * t9;
     let t76 = T::lit(0.01634) * t14;
-    let t77 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t62;
+    let t77 = T::fmuladd(-dwrist_1_joint, t62, c_wrist_1_joint * ddwrist_1_joint);
     let t78 = t38 * t61;
     let t79 = t41 * t62;
-    let t80 = dwrist_1_joint * t61 + s_wrist_1_joint * ddwrist_1_joint;
-    let t81 = t4 * t77 - t78 - (t78 + s_wrist_1_joint * t48)
-        + (c_wrist_1_joint * t60 - t79 - (t79 + t5 * t80));
+    let t80 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t61);
+    let t81 = T::fmuladd(t4, t77, -t78) - T::fmuladd(s_wrist_1_joint, t48, t78)
+        + (T::fmuladd(c_wrist_1_joint, t60, -t79) - T::fmuladd(t5, t80, t79));
     let t82 = t39 * t61;
     let t83 = t42 * t62;
-    let t84 = t82 + s_wrist_1_joint * t51 + (t82 + t6 * t77)
-        + (c_wrist_1_joint * t57 - t83 - (t83 + t7 * t80));
+    let t84 = T::fmuladd(s_wrist_1_joint, t51, t82) + T::fmuladd(t6, t77, t82)
+        + (T::fmuladd(c_wrist_1_joint, t57, -t83) - T::fmuladd(t7, t80, t83));
     let t85 = t20 * t36;
     let t86 = t23 * t37;
-    let t87 = c_elbow_joint * t27 - t85 + (c_shoulder_lift_joint * t45 - t85)
-        + (t86 + s_elbow_joint * t31 + (t86 + s_shoulder_lift_joint * t47));
+    let t87 = T::fmuladd(c_elbow_joint, t27, -t85)
+        + T::fmuladd(c_shoulder_lift_joint, t45, -t85)
+        + (T::fmuladd(s_elbow_joint, t31, t86)
+            + T::fmuladd(s_shoulder_lift_joint, t47, t86));
     let t88 = t43 * t62;
     let t89 = t40 * t61;
-    let t90 = c_shoulder_pan_joint * t84 - t17 * t64
-        - (t16 * t63 + s_shoulder_pan_joint * t81);
-    let t91 = t10 * t18 - t16 * t65 + (t17 * t66 + t12 * t19);
+    let t90 = T::fmuladd(-t17, t64, c_shoulder_pan_joint * t84)
+        - T::fmuladd(s_shoulder_pan_joint, t81, t16 * t63);
+    let t91 = T::fmuladd(-t16, t65, t10 * t18) + T::fmuladd(t12, t19, t17 * t66);
     let t92 = t40 * t62;
     let t93 = t43 * t61;
     let t94 = t38 * t62;
     let t95 = t41 * t61;
     let t96 = t39 * t62;
     let t97 = t42 * t61;
-    let t98 = t15
-        * (c_wrist_1_joint * t54 - t92 - (t92 + t8 * t80)
-            + (t9 * t77 - t93 - (t93 + s_wrist_1_joint * t87)))
-        - (c_wrist_1_joint * t43 + t9 * t62 + (s_wrist_1_joint * t40 + t8 * t61)) * t67
-        + (t63 * t65
-            + t11
-                * (c_wrist_1_joint * t48 - t94 + (t4 * t80 - t94)
-                    + (t95 + s_wrist_1_joint * t60 + (t95 + t5 * t77)))
-            - (t64 * t66
-                + t13
-                    * (c_wrist_1_joint * t51 - t96 - (t96 + t6 * t80)
-                        - (t97 + s_wrist_1_joint * t57 + (t97 + t7 * t77)))));
+    let t98 = T::fmuladd(
+        -(T::fmuladd(t9, t62, c_wrist_1_joint * t43)
+            + T::fmuladd(t8, t61, s_wrist_1_joint * t40)),
+        t67,
+        t15
+            * (T::fmuladd(c_wrist_1_joint, t54, -t92) - T::fmuladd(t8, t80, t92)
+                + (T::fmuladd(t9, t77, -t93) - T::fmuladd(s_wrist_1_joint, t87, t93))),
+    )
+        + (T::fmuladd(
+            t11,
+            T::fmuladd(c_wrist_1_joint, t48, -t94) + T::fmuladd(t4, t80, -t94)
+                + (T::fmuladd(s_wrist_1_joint, t60, t95) + T::fmuladd(t5, t77, t95)),
+            t63 * t65,
+        )
+            - T::fmuladd(
+                t13,
+                T::fmuladd(c_wrist_1_joint, t51, -t96) - T::fmuladd(t6, t80, t96)
+                    - (T::fmuladd(s_wrist_1_joint, t57, t97) + T::fmuladd(t7, t77, t97)),
+                t64 * t66,
+            ));
     let t99 = p.m_wrist_1_link
-        * (T::lit(0.425) * t28 + T::lit(0.39225) * t48
-            + (T::lit(0.01634) * t81 + T::lit(0.10735) * t18));
+        * (T::fmuladd(T::lit(0.39225), t48, T::lit(0.425) * t28)
+            + T::fmuladd(T::lit(0.10735), t18, T::lit(0.01634) * t81));
     let t100 = p.m_wrist_1_link
-        * ((-T::lit(0.425)) * t30 + (-T::lit(0.39225)) * t51
-            + (T::lit(0.01634) * t84 + T::lit(0.10735) * t19));
-    let t101 = t70 * p.ixy_wrist_1_link
-        + (t68 * p.ixx_wrist_1_link - t69 * p.ixz_wrist_1_link);
-    let t102 = t69 * p.izz_wrist_1_link - t68 * p.ixz_wrist_1_link
-        - t70 * p.iyz_wrist_1_link;
-    let t103 = t70 * p.iyy_wrist_1_link
-        + (t68 * p.ixy_wrist_1_link - t69 * p.iyz_wrist_1_link);
-    let t104 = p.m_wrist_1_link
-        * ((-T::lit(0.425)) * t31 + (-T::lit(0.39225)) * t54
-            + T::lit(0.01634)
-                * (c_wrist_1_joint * t87 - t88 + (t9 * t80 - t88)
-                    + (t89 + s_wrist_1_joint * t54 + (t89 + t8 * t77))))
-        + p.g * p.m_wrist_1_link;
+        * (T::fmuladd(-T::lit(0.39225), t51, (-T::lit(0.425)) * t30)
+            + T::fmuladd(T::lit(0.10735), t19, T::lit(0.01634) * t84));
+    let t101 = T::fmuladd(
+        t70,
+        p.ixy_wrist_1_link,
+        T::fmuladd(-t69, p.ixz_wrist_1_link, t68 * p.ixx_wrist_1_link),
+    );
+    let t102 = T::fmuladd(
+        -t70,
+        p.iyz_wrist_1_link,
+        T::fmuladd(-t68, p.ixz_wrist_1_link, t69 * p.izz_wrist_1_link),
+    );
+    let t103 = T::fmuladd(
+        t70,
+        p.iyy_wrist_1_link,
+        T::fmuladd(-t69, p.iyz_wrist_1_link, t68 * p.ixy_wrist_1_link),
+    );
+    let t104 = T::fmuladd(
+        p.g,
+        p.m_wrist_1_link,
+        p.m_wrist_1_link
+            * T::fmuladd(
+                T::lit(0.01634),
+                T::fmuladd(c_wrist_1_joint, t87, -t88) + T::fmuladd(t9, t80, -t88)
+                    + (T::fmuladd(s_wrist_1_joint, t54, t89) + T::fmuladd(t8, t77, t89)),
+                T::fmuladd(-T::lit(0.39225), t54, (-T::lit(0.425)) * t31),
+            ),
+    );
     let t105 = tau_wrist_1_joint
-        - (t98 * p.iyy_wrist_1_link
-            + (t90 * p.ixy_wrist_1_link - t91 * p.iyz_wrist_1_link)
-            + (t68 * t102 - t69 * t101));
+        - (T::fmuladd(
+            t98,
+            p.iyy_wrist_1_link,
+            T::fmuladd(-t91, p.iyz_wrist_1_link, t90 * p.ixy_wrist_1_link),
+        ) + T::fmuladd(-t69, t101, t68 * t102));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (c_shoulder_pan_joint * t10 + s_shoulder_pan_joint * t12)
-                    * (tau_wrist_2_joint
-                        - (t91 * p.izz_wrist_1_link - t90 * p.ixz_wrist_1_link
-                            - t98 * p.iyz_wrist_1_link + (t70 * t101 - t68 * t103)))
-                    - ((c_shoulder_pan_joint * t11 + s_shoulder_pan_joint * t13)
-                        * (t98 * p.ixy_wrist_1_link
-                            + (t90 * p.ixx_wrist_1_link - t91 * p.ixz_wrist_1_link)
-                            + (t69 * t103 - t70 * t102))
-                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
-                            + ((-T::lit(0.01634)) * t13
-                                + T::lit(0.10735) * c_shoulder_pan_joint)) * t99
-                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
-                                + (T::lit(0.01634) * t11
-                                    + T::lit(0.10735) * s_shoulder_pan_joint)) * t100)),
+                T::fmuladd(
+                    T::fmuladd(s_shoulder_pan_joint, t12, c_shoulder_pan_joint * t10),
+                    tau_wrist_2_joint
+                        - (T::fmuladd(
+                            -t98,
+                            p.iyz_wrist_1_link,
+                            T::fmuladd(
+                                -t90,
+                                p.ixz_wrist_1_link,
+                                t91 * p.izz_wrist_1_link,
+                            ),
+                        ) + T::fmuladd(-t68, t103, t70 * t101)),
+                    -T::fmuladd(
+                        T::fmuladd(
+                            s_shoulder_pan_joint,
+                            t13,
+                            c_shoulder_pan_joint * t11,
+                        ),
+                        T::fmuladd(
+                            t98,
+                            p.ixy_wrist_1_link,
+                            T::fmuladd(
+                                -t91,
+                                p.ixz_wrist_1_link,
+                                t90 * p.ixx_wrist_1_link,
+                            ),
+                        ) + T::fmuladd(-t70, t102, t69 * t103),
+                        T::fmuladd(
+                            T::fmuladd(-T::lit(0.39225), t4, (-T::lit(0.425)) * t0)
+                                + T::fmuladd(
+                                    T::lit(0.10735),
+                                    s_shoulder_pan_joint,
+                                    T::lit(0.01634) * t11,
+                                ),
+                            t100,
+                            (T::fmuladd(T::lit(0.39225), t6, T::lit(0.425) * t2)
+                                + T::fmuladd(
+                                    T::lit(0.10735),
+                                    c_shoulder_pan_joint,
+                                    (-T::lit(0.01634)) * t13,
+                                )) * t99,
+                        ),
+                    ),
+                ),
                 t105
-                    - (((-T::lit(0.425)) * c_shoulder_lift_joint + t75 + t76) * t104
-                        + ((T::lit(0.425) * t1 + t71 + t72) * t99
-                            + (T::lit(0.425) * t3 + t73 + t74) * t100)),
-                t105 - ((t75 + t76) * t104 + ((t71 + t72) * t99 + (t73 + t74) * t100)),
+                    - T::fmuladd(
+                        T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t75) + t76,
+                        t104,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.425), t3, t73) + t74,
+                            t100,
+                            (T::fmuladd(T::lit(0.425), t1, t71) + t72) * t99,
+                        ),
+                    ),
                 t105
-                    + ((-T::lit(0.01634)) * (t10 * t99)
-                        + (-T::lit(0.01634)) * (t12 * t100)
-                        + (-T::lit(0.01634)) * (t14 * t104)),
+                    - T::fmuladd(
+                        t75 + t76,
+                        t104,
+                        T::fmuladd(t73 + t74, t100, (t71 + t72) * t99),
+                    ),
+                t105
+                    + T::fmuladd(
+                        -T::lit(0.01634),
+                        t14 * t104,
+                        T::fmuladd(
+                            -T::lit(0.01634),
+                            t12 * t100,
+                            (-T::lit(0.01634)) * (t10 * t99),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -8114,239 +13857,363 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, _]] = qdd.data.0;
     let [[_, _, _, _, tau_wrist_2_joint, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t16 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t10 * c_wrist_2_joint);
     let t17 = t10 * s_wrist_2_joint;
     let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t19 = t18 - t17;
     let t20 = t12 * c_wrist_2_joint;
     let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t22 = t20 - t21;
-    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t23 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t24 = t14 * c_wrist_2_joint;
     let t25 = t14 * s_wrist_2_joint;
     let t26 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t27 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t28 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t27;
-    let t29 = dshoulder_pan_joint * t26 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t28 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t27,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t29 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t26,
+    );
     let t30 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t31 = c_shoulder_lift_joint * t27 + c_shoulder_pan_joint * t30;
-    let t32 = c_shoulder_lift_joint * t26 - s_shoulder_pan_joint * t30;
+    let t31 = T::fmuladd(c_shoulder_pan_joint, t30, c_shoulder_lift_joint * t27);
+    let t32 = T::fmuladd(-s_shoulder_pan_joint, t30, c_shoulder_lift_joint * t26);
     let t33 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t34 = c_shoulder_pan_joint * t33 - s_shoulder_lift_joint * t27;
-    let t35 = s_shoulder_lift_joint * t26 + s_shoulder_pan_joint * t33;
+    let t34 = T::fmuladd(-s_shoulder_lift_joint, t27, c_shoulder_pan_joint * t33);
+    let t35 = T::fmuladd(s_shoulder_pan_joint, t33, s_shoulder_lift_joint * t26);
     let t36 = t27 * t30;
-    let t37 = dshoulder_lift_joint * t33 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t38 = c_shoulder_lift_joint * t29 - t36 + (c_shoulder_pan_joint * t37 - t36);
+    let t37 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t33,
+    );
+    let t38 = T::fmuladd(c_shoulder_lift_joint, t29, -t36)
+        + T::fmuladd(c_shoulder_pan_joint, t37, -t36);
     let t39 = t26 * t30;
-    let t40 = c_shoulder_lift_joint * t28 - t39 - (t39 + s_shoulder_pan_joint * t37);
-    let t41 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t30;
+    let t40 = T::fmuladd(c_shoulder_lift_joint, t28, -t39)
+        - T::fmuladd(s_shoulder_pan_joint, t37, t39);
+    let t41 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t30,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t42 = t26 * t33;
-    let t43 = t42 + s_shoulder_lift_joint * t28 + (t42 + s_shoulder_pan_joint * t41);
+    let t43 = T::fmuladd(s_shoulder_lift_joint, t28, t42)
+        + T::fmuladd(s_shoulder_pan_joint, t41, t42);
     let t44 = t27 * t33;
-    let t45 = c_shoulder_pan_joint * t41 - t44 - (t44 + s_shoulder_lift_joint * t29);
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t41, -t44)
+        - T::fmuladd(s_shoulder_lift_joint, t29, t44);
     let t46 = s_elbow_joint * delbow_joint;
     let t47 = c_elbow_joint * delbow_joint;
-    let t48 = c_elbow_joint * t31 + t0 * t46 + (s_elbow_joint * t34 + t1 * t47);
-    let t49 = c_elbow_joint * t32 - t2 * t46 - (s_elbow_joint * t35 + t3 * t47);
-    let t50 = c_elbow_joint * t33 - s_shoulder_lift_joint * t46
-        + (c_shoulder_lift_joint * t47 - s_elbow_joint * t30);
-    let t51 = t0 * t47 - s_elbow_joint * t31 + (c_elbow_joint * t34 - t1 * t46);
-    let t52 = s_elbow_joint * t32 + t2 * t47 + (c_elbow_joint * t35 - t3 * t46);
-    let t53 = c_elbow_joint * t30 + c_shoulder_lift_joint * t46
-        + (s_elbow_joint * t33 + s_shoulder_lift_joint * t47);
+    let t48 = T::fmuladd(t0, t46, c_elbow_joint * t31)
+        + T::fmuladd(t1, t47, s_elbow_joint * t34);
+    let t49 = T::fmuladd(-t2, t46, c_elbow_joint * t32)
+        - T::fmuladd(t3, t47, s_elbow_joint * t35);
+    let t50 = T::fmuladd(-s_shoulder_lift_joint, t46, c_elbow_joint * t33)
+        + T::fmuladd(-s_elbow_joint, t30, c_shoulder_lift_joint * t47);
+    let t51 = T::fmuladd(-s_elbow_joint, t31, t0 * t47)
+        + T::fmuladd(-t1, t46, c_elbow_joint * t34);
+    let t52 = T::fmuladd(t2, t47, s_elbow_joint * t32)
+        + T::fmuladd(-t3, t46, c_elbow_joint * t35);
+    let t53 = T::fmuladd(c_shoulder_lift_joint, t46, c_elbow_joint * t30)
+        + T::fmuladd(s_shoulder_lift_joint, t47, s_elbow_joint * t33);
     let t54 = t31 * t46;
-    let t55 = delbow_joint * t47 + s_elbow_joint * ddelbow_joint;
+    let t55 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t47);
     let t56 = t34 * t47;
-    let t57 = c_elbow_joint * ddelbow_joint - delbow_joint * t46;
-    let t58 = c_elbow_joint * t38 - t54 + (t0 * t55 - t54)
-        + (t56 + s_elbow_joint * t45 + (t56 + t1 * t57));
+    let t57 = T::fmuladd(-delbow_joint, t46, c_elbow_joint * ddelbow_joint);
+    let t58 = T::fmuladd(c_elbow_joint, t38, -t54) + T::fmuladd(t0, t55, -t54)
+        + (T::fmuladd(s_elbow_joint, t45, t56) + T::fmuladd(t1, t57, t56));
     let t59 = t32 * t46;
     let t60 = t35 * t47;
-    let t61 = c_elbow_joint * t40 - t59 - (t59 + t2 * t55)
-        - (t60 + s_elbow_joint * t43 + (t60 + t3 * t57));
+    let t61 = T::fmuladd(c_elbow_joint, t40, -t59) - T::fmuladd(t2, t55, t59)
+        - (T::fmuladd(s_elbow_joint, t43, t60) + T::fmuladd(t3, t57, t60));
     let t62 = t33 * t46;
     let t63 = t30 * t47;
-    let t64 = c_elbow_joint * t41 - t62 - (t62 + s_shoulder_lift_joint * t55)
-        + (c_shoulder_lift_joint * t57 - t63 - (t63 + s_elbow_joint * t37));
+    let t64 = T::fmuladd(c_elbow_joint, t41, -t62)
+        - T::fmuladd(s_shoulder_lift_joint, t55, t62)
+        + (T::fmuladd(c_shoulder_lift_joint, t57, -t63)
+            - T::fmuladd(s_elbow_joint, t37, t63));
     let t65 = t32 * t47;
     let t66 = t35 * t46;
-    let t67 = t65 + s_elbow_joint * t40 + (t65 + t2 * t57)
-        + (c_elbow_joint * t43 - t66 - (t66 + t3 * t55));
+    let t67 = T::fmuladd(s_elbow_joint, t40, t65) + T::fmuladd(t2, t57, t65)
+        + (T::fmuladd(c_elbow_joint, t43, -t66) - T::fmuladd(t3, t55, t66));
     let t68 = t31 * t47;
     let t69 = t34 * t46;
-    let t70 = t0 * t57 - t68 - (t68 + s_elbow_joint * t38)
-        + (c_elbow_joint * t45 - t69 - (t69 + t1 * t55));
+    let t70 = T::fmuladd(t0, t57, -t68) - T::fmuladd(s_elbow_joint, t38, t68)
+        + (T::fmuladd(c_elbow_joint, t45, -t69) - T::fmuladd(t1, t55, t69));
     let t71 = c_wrist_1_joint * dwrist_1_joint;
     let t72 = s_wrist_1_joint * dwrist_1_joint;
-    let t73 = t4 * t71 - s_wrist_1_joint * t48 + (c_wrist_1_joint * t51 - t5 * t72);
-    let t74 = s_wrist_1_joint * t49 + t6 * t71 + (c_wrist_1_joint * t52 - t7 * t72);
-    let t75 = c_wrist_1_joint * t53 + t9 * t72 + (s_wrist_1_joint * t50 + t8 * t71);
-    let t76 = c_wrist_1_joint * t48 + t4 * t72 + (s_wrist_1_joint * t51 + t5 * t71);
-    let t77 = c_wrist_1_joint * t49 - t6 * t72 - (s_wrist_1_joint * t52 + t7 * t71);
-    let t78 = c_wrist_1_joint * t50 - t8 * t72 + (t9 * t71 - s_wrist_1_joint * t53);
+    let t73 = T::fmuladd(-s_wrist_1_joint, t48, t4 * t71)
+        + T::fmuladd(-t5, t72, c_wrist_1_joint * t51);
+    let t74 = T::fmuladd(t6, t71, s_wrist_1_joint * t49)
+        + T::fmuladd(-t7, t72, c_wrist_1_joint * t52);
+    let t75 = T::fmuladd(t9, t72, c_wrist_1_joint * t53)
+        + T::fmuladd(t8, t71, s_wrist_1_joint * t50);
+    let t76 = T::fmuladd(t4, t72, c_wrist_1_joint * t48)
+        + T::fmuladd(t5, t71, s_wrist_1_joint * t51);
+    let t77 = T::fmuladd(-t6, t72, c_wrist_1_joint * t49)
+        - T::fmuladd(t7, t71, s_wrist_1_joint * t52);
+    let t78 = T::fmuladd(-t8, t72, c_wrist_1_joint * t50)
+        + T::fmuladd(-s_wrist_1_joint, t53, t9 * t71);
     let t79 = T::lit(0.39225) * t5;
     let t80 = T::lit(0.39225) * t7;
     let t81 = (-T::lit(0.39225)) * t9;
-    let t82 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t72;
+    let t82 = T::fmuladd(-dwrist_1_joint, t72, c_wrist_1_joint * ddwrist_1_joint);
     let t83 = t48 * t71;
     let t84 = t51 * t72;
-    let t85 = dwrist_1_joint * t71 + s_wrist_1_joint * ddwrist_1_joint;
-    let t86 = t4 * t82 - t83 - (t83 + s_wrist_1_joint * t58)
-        + (c_wrist_1_joint * t70 - t84 - (t84 + t5 * t85));
+    let t85 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t71);
+    let t86 = T::fmuladd(t4, t82, -t83) - T::fmuladd(s_wrist_1_joint, t58, t83)
+        + (T::fmuladd(c_wrist_1_joint, t70, -t84) - T::fmuladd(t5, t85, t84));
     let t87 = t49 * t71;
     let t88 = t52 * t72;
-    let t89 = t87 + s_wrist_1_joint * t61 + (t87 + t6 * t82)
-        + (c_wrist_1_joint * t67 - t88 - (t88 + t7 * t85));
+    let t89 = T::fmuladd(s_wrist_1_joint, t61, t87) + T::fmuladd(t6, t82, t87)
+        + (T::fmuladd(c_wrist_1_joint, t67, -t88) - T::fmuladd(t7, t85, t88));
     let t90 = t30 * t46;
     let t91 = t33 * t47;
-    let t92 = c_elbow_joint * t37 - t90 + (c_shoulder_lift_joint * t55 - t90)
-        + (t91 + s_elbow_joint * t41 + (t91 + s_shoulder_lift_joint * t57));
+    let t92 = T::fmuladd(c_elbow_joint, t37, -t90)
+        + T::fmuladd(c_shoulder_lift_joint, t55, -t90)
+        + (T::fmuladd(s_elbow_joint, t41, t91)
+            + T::fmuladd(s_shoulder_lift_joint, t57, t91));
     let t93 = t53 * t72;
     let t94 = t50 * t71;
-    let t95 = c_wrist_1_joint * t92 - t93 + (t9 * t85 - t93)
-        + (t94 + s_wrist_1_joint * t64 + (t94 + t8 * t82));
+    let t95 = T::fmuladd(c_wrist_1_joint, t92, -t93) + T::fmuladd(t9, t85, -t93)
+        + (T::fmuladd(s_wrist_1_joint, t64, t94) + T::fmuladd(t8, t82, t94));
     let t96 = t50 * t72;
     let t97 = t53 * t71;
-    let t98 = c_wrist_1_joint * t64 - t96 - (t96 + t8 * t85)
-        + (t9 * t82 - t97 - (t97 + s_wrist_1_joint * t92));
+    let t98 = T::fmuladd(c_wrist_1_joint, t64, -t96) - T::fmuladd(t8, t85, t96)
+        + (T::fmuladd(t9, t82, -t97) - T::fmuladd(s_wrist_1_joint, t92, t97));
     let t99 = t48 * t72;
     let t100 = t51 * t71;
-    let t101 = c_wrist_1_joint * t58 - t99 + (t4 * t85 - t99)
-        + (t100 + s_wrist_1_joint * t70 + (t100 + t5 * t82));
+    let t101 = T::fmuladd(c_wrist_1_joint, t58, -t99) + T::fmuladd(t4, t85, -t99)
+        + (T::fmuladd(s_wrist_1_joint, t70, t100) + T::fmuladd(t5, t82, t100));
     let t102 = t49 * t72;
     let t103 = t52 * t71;
-    let t104 = c_wrist_1_joint * t61 - t102 - (t102 + t6 * t85)
-        - (t103 + s_wrist_1_joint * t67 + (t103 + t7 * t82));
+    let t104 = T::fmuladd(c_wrist_1_joint, t61, -t102) - T::fmuladd(t6, t85, t102)
+        - (T::fmuladd(s_wrist_1_joint, t67, t103) + T::fmuladd(t7, t82, t103));
     let t105 = s_wrist_2_joint * dwrist_2_joint;
     let t106 = c_wrist_2_joint * dwrist_2_joint;
-    let t107 = c_wrist_2_joint * t26 - s_shoulder_pan_joint * t105
-        - (t10 * t106 - s_wrist_2_joint * t76);
-    let t108 = s_wrist_2_joint * t77 + t12 * t106
-        - (c_wrist_2_joint * t27 + c_shoulder_pan_joint * t105);
-    let t109 = s_wrist_2_joint * t78 + t14 * t106;
-    let t110 = s_wrist_2_joint * t26 + s_shoulder_pan_joint * t106
-        - (c_wrist_2_joint * t76 + t10 * t105);
-    let t111 = c_wrist_2_joint * t77 - t12 * t105
-        - (c_shoulder_pan_joint * t106 - s_wrist_2_joint * t27);
-    let t112 = c_wrist_2_joint * t78 - t14 * t105;
-    let t113 = t15 * t109 + (t11 * t107 - t13 * t108);
-    let t114 = t24 * t75 + (t16 * t73 + t22 * t74);
-    let t115 = t19 * t110 - t23 * t111 - t25 * t112;
+    let t107 = T::fmuladd(-s_shoulder_pan_joint, t105, c_wrist_2_joint * t26)
+        - T::fmuladd(-s_wrist_2_joint, t76, t10 * t106);
+    let t108 = T::fmuladd(t12, t106, s_wrist_2_joint * t77)
+        - T::fmuladd(c_shoulder_pan_joint, t105, c_wrist_2_joint * t27);
+    let t109 = T::fmuladd(t14, t106, s_wrist_2_joint * t78);
+    let t110 = T::fmuladd(s_shoulder_pan_joint, t106, s_wrist_2_joint * t26)
+        - T::fmuladd(t10, t105, c_wrist_2_joint * t76);
+    let t111 = T::fmuladd(-t12, t105, c_wrist_2_joint * t77)
+        - T::fmuladd(-s_wrist_2_joint, t27, c_shoulder_pan_joint * t106);
+    let t112 = T::fmuladd(-t14, t105, c_wrist_2_joint * t78);
+    let t113 = T::fmuladd(t15, t109, T::fmuladd(-t13, t108, t11 * t107));
+    let t114 = T::fmuladd(t24, t75, T::fmuladd(t22, t74, t16 * t73));
+    let t115 = T::fmuladd(-t25, t112, T::fmuladd(-t23, t111, t19 * t110));
     let t116 = t11 * s_wrist_2_joint;
-    let t117 = T::lit(0.01634) * t116 + T::lit(0.09285) * t10;
+    let t117 = T::fmuladd(T::lit(0.09285), t10, T::lit(0.01634) * t116);
     let t118 = t17 - t18;
     let t119 = t13 * s_wrist_2_joint;
-    let t120 = T::lit(0.01634) * t119 + T::lit(0.09285) * t12;
+    let t120 = T::fmuladd(T::lit(0.09285), t12, T::lit(0.01634) * t119);
     let t121 = t15 * s_wrist_2_joint;
-    let t122 = (-T::lit(0.01634)) * t121 + T::lit(0.09285) * t14;
+    let t122 = T::fmuladd(T::lit(0.09285), t14, (-T::lit(0.01634)) * t121);
     let t123 = t26 * t105;
-    let t124 = dwrist_2_joint * t106 + s_wrist_2_joint * ddwrist_2_joint;
-    let t125 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t105;
+    let t124 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t106);
+    let t125 = T::fmuladd(-dwrist_2_joint, t105, c_wrist_2_joint * ddwrist_2_joint);
     let t126 = t76 * t106;
-    let t127 = c_wrist_2_joint * t28 - t123 - (t123 + s_shoulder_pan_joint * t124)
-        - (t10 * t125 - t126 - (t126 + s_wrist_2_joint * t101));
+    let t127 = T::fmuladd(c_wrist_2_joint, t28, -t123)
+        - T::fmuladd(s_shoulder_pan_joint, t124, t123)
+        - (T::fmuladd(t10, t125, -t126) - T::fmuladd(s_wrist_2_joint, t101, t126));
     let t128 = t77 * t106;
     let t129 = t27 * t105;
-    let t130 = t128 + s_wrist_2_joint * t104 + (t128 + t12 * t125)
-        - (c_wrist_2_joint * t29 - t129 + (c_shoulder_pan_joint * t124 - t129));
+    let t130 = T::fmuladd(s_wrist_2_joint, t104, t128) + T::fmuladd(t12, t125, t128)
+        - (T::fmuladd(c_wrist_2_joint, t29, -t129)
+            + T::fmuladd(c_shoulder_pan_joint, t124, -t129));
     let t131 = t78 * t106;
-    let t132 = t131 + s_wrist_2_joint * t98 + (t131 + t14 * t125);
-    let t133 = t15 * t132 - t75 * t109
-        + (t73 * t107 + t11 * t127 - (t74 * t108 + t13 * t130));
-    let t134 = t75 * t112 + t24 * t95
-        + (t73 * t110 + t16 * t86 + (t74 * t111 + t22 * t89));
+    let t132 = T::fmuladd(s_wrist_2_joint, t98, t131) + T::fmuladd(t14, t125, t131);
+    let t133 = T::fmuladd(-t75, t109, t15 * t132)
+        + (T::fmuladd(t11, t127, t73 * t107) - T::fmuladd(t13, t130, t74 * t108));
+    let t134 = T::fmuladd(t24, t95, t75 * t112)
+        + (T::fmuladd(t16, t86, t73 * t110) + T::fmuladd(t22, t89, t74 * t111));
     let t135 = t26 * t106;
     let t136 = t76 * t105;
     let t137 = t77 * t105;
     let t138 = t27 * t106;
     let t139 = t78 * t105;
-    let t140 = t107 * t110
-        + t19
-            * (t135 + s_wrist_2_joint * t28 + (t135 + s_shoulder_pan_joint * t125)
-                - (c_wrist_2_joint * t101 - t136 + (t10 * t124 - t136)))
-        - (t108 * t111
-            + t23
-                * (c_wrist_2_joint * t104 - t137 - (t137 + t12 * t124)
-                    - (c_shoulder_pan_joint * t125 - t138
-                        - (t138 + s_wrist_2_joint * t29))))
-        - (t109 * t112 + t25 * (c_wrist_2_joint * t98 - t139 - (t139 + t14 * t124)));
+    let t140 = T::fmuladd(
+        t19,
+        T::fmuladd(s_wrist_2_joint, t28, t135)
+            + T::fmuladd(s_shoulder_pan_joint, t125, t135)
+            - (T::fmuladd(c_wrist_2_joint, t101, -t136) + T::fmuladd(t10, t124, -t136)),
+        t107 * t110,
+    )
+        - T::fmuladd(
+            t23,
+            T::fmuladd(c_wrist_2_joint, t104, -t137) - T::fmuladd(t12, t124, t137)
+                - (T::fmuladd(c_shoulder_pan_joint, t125, -t138)
+                    - T::fmuladd(s_wrist_2_joint, t29, t138)),
+            t108 * t111,
+        )
+        - T::fmuladd(
+            t25,
+            T::fmuladd(c_wrist_2_joint, t98, -t139) - T::fmuladd(t14, t124, t139),
+            t109 * t112,
+        );
     let t141 = p.m_wrist_2_link
-        * (T::lit(0.425) * t38 + T::lit(0.39225) * t58 + T::lit(0.10915) * t28
-            + (T::lit(0.01634) * t127 + T::lit(0.09285) * t86));
+        * (T::fmuladd(
+            T::lit(0.10915),
+            t28,
+            T::fmuladd(T::lit(0.39225), t58, T::lit(0.425) * t38),
+        ) + T::fmuladd(T::lit(0.09285), t86, T::lit(0.01634) * t127));
     let t142 = p.m_wrist_2_link
-        * ((-T::lit(0.425)) * t40 + (-T::lit(0.39225)) * t61 + T::lit(0.10915) * t29
-            + ((-T::lit(0.01634)) * t130 + T::lit(0.09285) * t89));
-    let t143 = t113 * p.ixx_wrist_2_link + t114 * p.ixz_wrist_2_link
-        - t115 * p.ixy_wrist_2_link;
-    let t144 = t113 * p.ixz_wrist_2_link + t114 * p.izz_wrist_2_link
-        - t115 * p.iyz_wrist_2_link;
-    let t145 = t115 * p.iyy_wrist_2_link
-        - (t113 * p.ixy_wrist_2_link + t114 * p.iyz_wrist_2_link);
-    let t146 = t133 * p.ixx_wrist_2_link + t134 * p.ixz_wrist_2_link
-        - t140 * p.ixy_wrist_2_link + (t114 * t145 - t115 * t144);
-    let t147 = p.m_wrist_2_link
-        * ((-T::lit(0.425)) * t41 + (-T::lit(0.39225)) * t64
-            + ((-T::lit(0.01634)) * t132 + T::lit(0.09285) * t95))
-        + p.g * p.m_wrist_2_link;
-    let t148 = (t15 * t121 + (t11 * t116 + t13 * t119)) * t146;
+        * (T::fmuladd(
+            T::lit(0.10915),
+            t29,
+            T::fmuladd(-T::lit(0.39225), t61, (-T::lit(0.425)) * t40),
+        ) + T::fmuladd(T::lit(0.09285), t89, (-T::lit(0.01634)) * t130));
+    let t143 = T::fmuladd(
+        -t115,
+        p.ixy_wrist_2_link,
+        T::fmuladd(t114, p.ixz_wrist_2_link, t113 * p.ixx_wrist_2_link),
+    );
+    let t144 = T::fmuladd(
+        -t115,
+        p.iyz_wrist_2_link,
+        T::fmuladd(t114, p.izz_wrist_2_link, t113 * p.ixz_wrist_2_link),
+    );
+    let t145 = T::fmuladd(
+        t115,
+        p.iyy_wrist_2_link,
+        -T::fmuladd(t114, p.iyz_wrist_2_link, t113 * p.ixy_wrist_2_link),
+    );
+    let t146 = T::fmuladd(
+        -t140,
+        p.ixy_wrist_2_link,
+        T::fmuladd(t134, p.ixz_wrist_2_link, t133 * p.ixx_wrist_2_link),
+    ) + T::fmuladd(-t115, t144, t114 * t145);
+    let t147 = T::fmuladd(
+        p.g,
+        p.m_wrist_2_link,
+        p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.39225), t64, (-T::lit(0.425)) * t41)
+                + T::fmuladd(T::lit(0.09285), t95, (-T::lit(0.01634)) * t132)),
+    );
+    let t148 = T::fmuladd(t15, t121, T::fmuladd(t13, t119, t11 * t116)) * t146;
     let t149 = tau_wrist_2_joint
-        - (t140 * p.iyy_wrist_2_link
-            - (t133 * p.ixy_wrist_2_link + t134 * p.iyz_wrist_2_link)
-            + (t113 * t144 - t114 * t143));
+        - (T::fmuladd(
+            t140,
+            p.iyy_wrist_2_link,
+            -T::fmuladd(t134, p.iyz_wrist_2_link, t133 * p.ixy_wrist_2_link),
+        ) + T::fmuladd(-t114, t143, t113 * t144));
     let t150 = tau_wrist_3_joint
-        + (t133 * p.ixz_wrist_2_link + t134 * p.izz_wrist_2_link
-            - t140 * p.iyz_wrist_2_link + (t115 * t143 - t113 * t145));
-    let t151 = (t14 * t24 + (t10 * t16 + t12 * t22)) * t150;
+        + (T::fmuladd(
+            -t140,
+            p.iyz_wrist_2_link,
+            T::fmuladd(t134, p.izz_wrist_2_link, t133 * p.ixz_wrist_2_link),
+        ) + T::fmuladd(-t113, t145, t115 * t143));
+    let t151 = T::fmuladd(t14, t24, T::fmuladd(t12, t22, t10 * t16)) * t150;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t19 * (t21 - t20) - t16 * t23) * t149
-                    - ((t11 * t23 - t13 * t118) * t146
-                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
-                            + T::lit(0.10915) * c_shoulder_pan_joint
-                            + (T::lit(0.01634) * t23 + (-T::lit(0.09285)) * t13)) * t141
-                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
-                                + T::lit(0.10915) * s_shoulder_pan_joint
-                                + (T::lit(0.09285) * t11 + (-T::lit(0.01634)) * t118))
-                                * t142) + (t11 * t22 - t13 * t16) * t150),
+                T::fmuladd(
+                    T::fmuladd(-t16, t23, t19 * (t21 - t20)),
+                    t149,
+                    -T::fmuladd(
+                        T::fmuladd(-t13, t16, t11 * t22),
+                        t150,
+                        T::fmuladd(
+                            T::fmuladd(-t13, t118, t11 * t23),
+                            t146,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.10915),
+                                    s_shoulder_pan_joint,
+                                    T::fmuladd(-T::lit(0.39225), t4, (-T::lit(0.425)) * t0),
+                                )
+                                    + T::fmuladd(-T::lit(0.01634), t118, T::lit(0.09285) * t11),
+                                t142,
+                                (T::fmuladd(
+                                    T::lit(0.10915),
+                                    c_shoulder_pan_joint,
+                                    T::fmuladd(T::lit(0.39225), t6, T::lit(0.425) * t2),
+                                )
+                                    + T::fmuladd(-T::lit(0.09285), t13, T::lit(0.01634) * t23))
+                                    * t141,
+                            ),
+                        ),
+                    ),
+                ),
                 -(t148
-                    + (((-T::lit(0.425)) * c_shoulder_lift_joint + t81 + t122) * t147
-                        + ((T::lit(0.425) * t1 + t79 + t117) * t141
-                            + (T::lit(0.425) * t3 + t80 + t120) * t142)) + t151),
+                    + T::fmuladd(
+                        T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t81) + t122,
+                        t147,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.425), t3, t80) + t120,
+                            t142,
+                            (T::fmuladd(T::lit(0.425), t1, t79) + t117) * t141,
+                        ),
+                    ) + t151),
                 -(t148
-                    + ((t81 + t122) * t147 + ((t79 + t117) * t141 + (t80 + t120) * t142))
+                    + T::fmuladd(
+                        t81 + t122,
+                        t147,
+                        T::fmuladd(t80 + t120, t142, (t79 + t117) * t141),
+                    ) + t151),
+                -(t148 + T::fmuladd(t122, t147, T::fmuladd(t120, t142, t117 * t141))
                     + t151),
-                -(t148 + (t122 * t147 + (t117 * t141 + t120 * t142)) + t151),
                 t149
-                    + (T::lit(0.01634) * (t16 * t141) + T::lit(0.01634) * (t22 * t142)
-                        + T::lit(0.01634) * (t24 * t147)),
+                    + T::fmuladd(
+                        T::lit(0.01634),
+                        t24 * t147,
+                        T::fmuladd(
+                            T::lit(0.01634),
+                            t22 * t142,
+                            T::lit(0.01634) * (t16 * t141),
+                        ),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -8370,157 +14237,210 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let [[_, _, _, _, _, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t16 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t10 * c_wrist_2_joint);
     let t17 = t10 * s_wrist_2_joint;
     let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t19 = t18 - t17;
     let t20 = t12 * c_wrist_2_joint;
     let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t22 = t20 - t21;
-    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t23 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t24 = t14 * c_wrist_2_joint;
     let t25 = t14 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
-    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t26 = T::fmuladd(-t11, s_wrist_3_joint, t16 * c_wrist_3_joint);
+    let t27 = T::fmuladd(t11, c_wrist_3_joint, t16 * s_wrist_3_joint);
     let t28 = t13 * s_wrist_3_joint;
-    let t29 = t22 * c_wrist_3_joint - t28;
+    let t29 = T::fmuladd(t22, c_wrist_3_joint, -t28);
     let t30 = t13 * c_wrist_3_joint;
-    let t31 = t22 * s_wrist_3_joint + t30;
-    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
-    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
+    let t31 = T::fmuladd(t22, s_wrist_3_joint, t30);
+    let t32 = T::fmuladd(t15, s_wrist_3_joint, t24 * c_wrist_3_joint);
+    let t33 = T::fmuladd(-t24, s_wrist_3_joint, t15 * c_wrist_3_joint);
     let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t36 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t35;
-    let t37 = dshoulder_pan_joint * t34 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t36 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t35,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t37 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t34,
+    );
     let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t39 = c_shoulder_lift_joint * t35 + c_shoulder_pan_joint * t38;
-    let t40 = c_shoulder_lift_joint * t34 - s_shoulder_pan_joint * t38;
+    let t39 = T::fmuladd(c_shoulder_pan_joint, t38, c_shoulder_lift_joint * t35);
+    let t40 = T::fmuladd(-s_shoulder_pan_joint, t38, c_shoulder_lift_joint * t34);
     let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t42 = c_shoulder_pan_joint * t41 - s_shoulder_lift_joint * t35;
-    let t43 = s_shoulder_lift_joint * t34 + s_shoulder_pan_joint * t41;
+    let t42 = T::fmuladd(-s_shoulder_lift_joint, t35, c_shoulder_pan_joint * t41);
+    let t43 = T::fmuladd(s_shoulder_pan_joint, t41, s_shoulder_lift_joint * t34);
     let t44 = t35 * t38;
-    let t45 = dshoulder_lift_joint * t41 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t46 = c_shoulder_lift_joint * t37 - t44 + (c_shoulder_pan_joint * t45 - t44);
+    let t45 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t41,
+    );
+    let t46 = T::fmuladd(c_shoulder_lift_joint, t37, -t44)
+        + T::fmuladd(c_shoulder_pan_joint, t45, -t44);
     let t47 = t34 * t38;
-    let t48 = c_shoulder_lift_joint * t36 - t47 - (t47 + s_shoulder_pan_joint * t45);
-    let t49 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t38;
+    let t48 = T::fmuladd(c_shoulder_lift_joint, t36, -t47)
+        - T::fmuladd(s_shoulder_pan_joint, t45, t47);
+    let t49 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t38,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t50 = t34 * t41;
-    let t51 = t50 + s_shoulder_lift_joint * t36 + (t50 + s_shoulder_pan_joint * t49);
+    let t51 = T::fmuladd(s_shoulder_lift_joint, t36, t50)
+        + T::fmuladd(s_shoulder_pan_joint, t49, t50);
     let t52 = t35 * t41;
-    let t53 = c_shoulder_pan_joint * t49 - t52 - (t52 + s_shoulder_lift_joint * t37);
+    let t53 = T::fmuladd(c_shoulder_pan_joint, t49, -t52)
+        - T::fmuladd(s_shoulder_lift_joint, t37, t52);
     let t54 = s_elbow_joint * delbow_joint;
     let t55 = c_elbow_joint * delbow_joint;
-    let t56 = c_elbow_joint * t39 + t0 * t54 + (s_elbow_joint * t42 + t1 * t55);
-    let t57 = c_elbow_joint * t40 - t2 * t54 - (s_elbow_joint * t43 + t3 * t55);
-    let t58 = c_elbow_joint * t41 - s_shoulder_lift_joint * t54
-        + (c_shoulder_lift_joint * t55 - s_elbow_joint * t38);
-    let t59 = t0 * t55 - s_elbow_joint * t39 + (c_elbow_joint * t42 - t1 * t54);
-    let t60 = s_elbow_joint * t40 + t2 * t55 + (c_elbow_joint * t43 - t3 * t54);
-    let t61 = c_elbow_joint * t38 + c_shoulder_lift_joint * t54
-        + (s_elbow_joint * t41 + s_shoulder_lift_joint * t55);
+    let t56 = T::fmuladd(t0, t54, c_elbow_joint * t39)
+        + T::fmuladd(t1, t55, s_elbow_joint * t42);
+    let t57 = T::fmuladd(-t2, t54, c_elbow_joint * t40)
+        - T::fmuladd(t3, t55, s_elbow_joint * t43);
+    let t58 = T::fmuladd(-s_shoulder_lift_joint, t54, c_elbow_joint * t41)
+        + T::fmuladd(-s_elbow_joint, t38, c_shoulder_lift_joint * t55);
+    let t59 = T::fmuladd(-s_elbow_joint, t39, t0 * t55)
+        + T::fmuladd(-t1, t54, c_elbow_joint * t42);
+    let t60 = T::fmuladd(t2, t55, s_elbow_joint * t40)
+        + T::fmuladd(-t3, t54, c_elbow_joint * t43);
+    let t61 = T::fmuladd(c_shoulder_lift_joint, t54, c_elbow_joint * t38)
+        + T::fmuladd(s_shoulder_lift_joint, t55, s_elbow_joint * t41);
     let t62 = t39 * t54;
-    let t63 = delbow_joint * t55 + s_elbow_joint * ddelbow_joint;
+    let t63 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t55);
     let t64 = t42 * t55;
-    let t65 = c_elbow_joint * ddelbow_joint - delbow_joint * t54;
-    let t66 = c_elbow_joint * t46 - t62 + (t0 * t63 - t62)
-        + (t64 + s_elbow_joint * t53 + (t64 + t1 * t65));
+    let t65 = T::fmuladd(-delbow_joint, t54, c_elbow_joint * ddelbow_joint);
+    let t66 = T::fmuladd(c_elbow_joint, t46, -t62) + T::fmuladd(t0, t63, -t62)
+        + (T::fmuladd(s_elbow_joint, t53, t64) + T::fmuladd(t1, t65, t64));
     let t67 = t40 * t54;
     let t68 = t43 * t55;
-    let t69 = c_elbow_joint * t48 - t67 - (t67 + t2 * t63)
-        - (t68 + s_elbow_joint * t51 + (t68 + t3 * t65));
+    let t69 = T::fmuladd(c_elbow_joint, t48, -t67) - T::fmuladd(t2, t63, t67)
+        - (T::fmuladd(s_elbow_joint, t51, t68) + T::fmuladd(t3, t65, t68));
     let t70 = t41 * t54;
     let t71 = t38 * t55;
-    let t72 = c_elbow_joint * t49 - t70 - (t70 + s_shoulder_lift_joint * t63)
-        + (c_shoulder_lift_joint * t65 - t71 - (t71 + s_elbow_joint * t45));
+    let t72 = T::fmuladd(c_elbow_joint, t49, -t70)
+        - T::fmuladd(s_shoulder_lift_joint, t63, t70)
+        + (T::fmuladd(c_shoulder_lift_joint, t65, -t71)
+            - T::fmuladd(s_elbow_joint, t45, t71));
     let t73 = t40 * t55;
     let t74 = t43 * t54;
-    let t75 = t73 + s_elbow_joint * t48 + (t73 + t2 * t65)
-        + (c_elbow_joint * t51 - t74 - (t74 + t3 * t63));
+    let t75 = T::fmuladd(s_elbow_joint, t48, t73) + T::fmuladd(t2, t65, t73)
+        + (T::fmuladd(c_elbow_joint, t51, -t74) - T::fmuladd(t3, t63, t74));
     let t76 = t39 * t55;
     let t77 = t42 * t54;
-    let t78 = t0 * t65 - t76 - (t76 + s_elbow_joint * t46)
-        + (c_elbow_joint * t53 - t77 - (t77 + t1 * t63));
+    let t78 = T::fmuladd(t0, t65, -t76) - T::fmuladd(s_elbow_joint, t46, t76)
+        + (T::fmuladd(c_elbow_joint, t53, -t77) - T::fmuladd(t1, t63, t77));
     let t79 = c_wrist_1_joint * dwrist_1_joint;
     let t80 = s_wrist_1_joint * dwrist_1_joint;
-    let t81 = t4 * t79 - s_wrist_1_joint * t56 + (c_wrist_1_joint * t59 - t5 * t80);
-    let t82 = s_wrist_1_joint * t57 + t6 * t79 + (c_wrist_1_joint * t60 - t7 * t80);
-    let t83 = c_wrist_1_joint * t61 + t9 * t80 + (s_wrist_1_joint * t58 + t8 * t79);
-    let t84 = c_wrist_1_joint * t56 + t4 * t80 + (s_wrist_1_joint * t59 + t5 * t79);
-    let t85 = c_wrist_1_joint * t57 - t6 * t80 - (s_wrist_1_joint * t60 + t7 * t79);
-    let t86 = c_wrist_1_joint * t58 - t8 * t80 + (t9 * t79 - s_wrist_1_joint * t61);
+    let t81 = T::fmuladd(-s_wrist_1_joint, t56, t4 * t79)
+        + T::fmuladd(-t5, t80, c_wrist_1_joint * t59);
+    let t82 = T::fmuladd(t6, t79, s_wrist_1_joint * t57)
+        + T::fmuladd(-t7, t80, c_wrist_1_joint * t60);
+    let t83 = T::fmuladd(t9, t80, c_wrist_1_joint * t61)
+        + T::fmuladd(t8, t79, s_wrist_1_joint * t58);
+    let t84 = T::fmuladd(t4, t80, c_wrist_1_joint * t56)
+        + T::fmuladd(t5, t79, s_wrist_1_joint * t59);
+    let t85 = T::fmuladd(-t6, t80, c_wrist_1_joint * t57)
+        - T::fmuladd(t7, t79, s_wrist_1_joint * t60);
+    let t86 = T::fmuladd(-t8, t80, c_wrist_1_joint * t58)
+        + T::fmuladd(-s_wrist_1_joint, t61, t9 * t79);
     let t87 = T::lit(0.39225) * t5;
     let t88 = T::lit(0.39225) * t7;
     let t89 = (-T::lit(0.39225)) * t9;
-    let t90 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t80;
+    let t90 = T::fmuladd(-dwrist_1_joint, t80, c_wrist_1_joint * ddwrist_1_joint);
     let t91 = t56 * t79;
     let t92 = t59 * t80;
-    let t93 = dwrist_1_joint * t79 + s_wrist_1_joint * ddwrist_1_joint;
-    let t94 = t4 * t90 - t91 - (t91 + s_wrist_1_joint * t66)
-        + (c_wrist_1_joint * t78 - t92 - (t92 + t5 * t93));
+    let t93 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t79);
+    let t94 = T::fmuladd(t4, t90, -t91) - T::fmuladd(s_wrist_1_joint, t66, t91)
+        + (T::fmuladd(c_wrist_1_joint, t78, -t92) - T::fmuladd(t5, t93, t92));
     let t95 = t57 * t79;
     let t96 = t60 * t80;
-    let t97 = t95 + s_wrist_1_joint * t69 + (t95 + t6 * t90)
-        + (c_wrist_1_joint * t75 - t96 - (t96 + t7 * t93));
+    let t97 = T::fmuladd(s_wrist_1_joint, t69, t95) + T::fmuladd(t6, t90, t95)
+        + (T::fmuladd(c_wrist_1_joint, t75, -t96) - T::fmuladd(t7, t93, t96));
     let t98 = t38 * t54;
     let t99 = t41 * t55;
-    let t100 = c_elbow_joint * t45 - t98 + (c_shoulder_lift_joint * t63 - t98)
-        + (t99 + s_elbow_joint * t49 + (t99 + s_shoulder_lift_joint * t65));
+    let t100 = T::fmuladd(c_elbow_joint, t45, -t98)
+        + T::fmuladd(c_shoulder_lift_joint, t63, -t98)
+        + (T::fmuladd(s_elbow_joint, t49, t99)
+            + T::fmuladd(s_shoulder_lift_joint, t65, t99));
     let t101 = t61 * t80;
     let t102 = t58 * t79;
-    let t103 = c_wrist_1_joint * t100 - t101 + (t9 * t93 - t101)
-        + (t102 + s_wrist_1_joint * t72 + (t102 + t8 * t90));
+    let t103 = T::fmuladd(c_wrist_1_joint, t100, -t101) + T::fmuladd(t9, t93, -t101)
+        + (T::fmuladd(s_wrist_1_joint, t72, t102) + T::fmuladd(t8, t90, t102));
     let t104 = t58 * t80;
     let t105 = t61 * t79;
-    let t106 = c_wrist_1_joint * t72 - t104 - (t104 + t8 * t93)
-        + (t9 * t90 - t105 - (t105 + s_wrist_1_joint * t100));
+    let t106 = T::fmuladd(c_wrist_1_joint, t72, -t104) - T::fmuladd(t8, t93, t104)
+        + (T::fmuladd(t9, t90, -t105) - T::fmuladd(s_wrist_1_joint, t100, t105));
     let t107 = t56 * t80;
     let t108 = t59 * t79;
-    let t109 = c_wrist_1_joint * t66 - t107 + (t4 * t93 - t107)
-        + (t108 + s_wrist_1_joint * t78 + (t108 + t5 * t90));
+    let t109 = T::fmuladd(c_wrist_1_joint, t66, -t107) + T::fmuladd(t4, t93, -t107)
+        + (T::fmuladd(s_wrist_1_joint, t78, t108) + T::fmuladd(t5, t90, t108));
     let t110 = t57 * t80;
     let t111 = t60 * t79;
-    let t112 = c_wrist_1_joint * t69 - t110 - (t110 + t6 * t93)
-        - (t111 + s_wrist_1_joint * t75 + (t111 + t7 * t90));
+    let t112 = T::fmuladd(c_wrist_1_joint, t69, -t110) - T::fmuladd(t6, t93, t110)
+        - (T::fmuladd(s_wrist_1_joint, t75, t111) + T::fmuladd(t7, t90, t111));
     let t113 = s_wrist_2_joint * dwrist_2_joint;
     let t114 = c_wrist_2_joint * dwrist_2_joint;
-    let t115 = c_wrist_2_joint * t34 - s_shoulder_pan_joint * t113
-        - (t10 * t114 - s_wrist_2_joint * t84);
-    let t116 = s_wrist_2_joint * t85 + t12 * t114
-        - (c_wrist_2_joint * t35 + c_shoulder_pan_joint * t113);
-    let t117 = s_wrist_2_joint * t86 + t14 * t114;
-    let t118 = s_wrist_2_joint * t34 + s_shoulder_pan_joint * t114
-        - (c_wrist_2_joint * t84 + t10 * t113);
-    let t119 = c_wrist_2_joint * t85 - t12 * t113
-        - (c_shoulder_pan_joint * t114 - s_wrist_2_joint * t35);
-    let t120 = c_wrist_2_joint * t86 - t14 * t113;
+    let t115 = T::fmuladd(-s_shoulder_pan_joint, t113, c_wrist_2_joint * t34)
+        - T::fmuladd(-s_wrist_2_joint, t84, t10 * t114);
+    let t116 = T::fmuladd(t12, t114, s_wrist_2_joint * t85)
+        - T::fmuladd(c_shoulder_pan_joint, t113, c_wrist_2_joint * t35);
+    let t117 = T::fmuladd(t14, t114, s_wrist_2_joint * t86);
+    let t118 = T::fmuladd(s_shoulder_pan_joint, t114, s_wrist_2_joint * t34)
+        - T::fmuladd(t10, t113, c_wrist_2_joint * t84);
+    let t119 = T::fmuladd(-t12, t113, c_wrist_2_joint * t85)
+        - T::fmuladd(-s_wrist_2_joint, t35, c_shoulder_pan_joint * t114);
+    let t120 = T::fmuladd(-t14, t113, c_wrist_2_joint * t86);
     let t121 = t11 * s_wrist_2_joint;
     let t122 = t17 - t18;
     let t123 = t13 * s_wrist_2_joint;
@@ -8530,44 +14450,48 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t127 = t13 * c_wrist_2_joint;
     let t128 = t15 * c_wrist_2_joint;
     let t129 = t34 * t113;
-    let t130 = dwrist_2_joint * t114 + s_wrist_2_joint * ddwrist_2_joint;
-    let t131 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t113;
+    let t130 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t114);
+    let t131 = T::fmuladd(-dwrist_2_joint, t113, c_wrist_2_joint * ddwrist_2_joint);
     let t132 = t84 * t114;
-    let t133 = c_wrist_2_joint * t36 - t129 - (t129 + s_shoulder_pan_joint * t130)
-        - (t10 * t131 - t132 - (t132 + s_wrist_2_joint * t109));
+    let t133 = T::fmuladd(c_wrist_2_joint, t36, -t129)
+        - T::fmuladd(s_shoulder_pan_joint, t130, t129)
+        - (T::fmuladd(t10, t131, -t132) - T::fmuladd(s_wrist_2_joint, t109, t132));
     let t134 = t85 * t114;
     let t135 = t35 * t113;
-    let t136 = t134 + s_wrist_2_joint * t112 + (t134 + t12 * t131)
-        - (c_wrist_2_joint * t37 - t135 + (c_shoulder_pan_joint * t130 - t135));
+    let t136 = T::fmuladd(s_wrist_2_joint, t112, t134) + T::fmuladd(t12, t131, t134)
+        - (T::fmuladd(c_wrist_2_joint, t37, -t135)
+            + T::fmuladd(c_shoulder_pan_joint, t130, -t135));
     let t137 = t86 * t114;
-    let t138 = t137 + s_wrist_2_joint * t106 + (t137 + t14 * t131);
+    let t138 = T::fmuladd(s_wrist_2_joint, t106, t137) + T::fmuladd(t14, t131, t137);
     let t139 = t34 * t114;
     let t140 = t84 * t113;
-    let t141 = t139 + s_wrist_2_joint * t36 + (t139 + s_shoulder_pan_joint * t131)
-        - (c_wrist_2_joint * t109 - t140 + (t10 * t130 - t140));
+    let t141 = T::fmuladd(s_wrist_2_joint, t36, t139)
+        + T::fmuladd(s_shoulder_pan_joint, t131, t139)
+        - (T::fmuladd(c_wrist_2_joint, t109, -t140) + T::fmuladd(t10, t130, -t140));
     let t142 = t85 * t113;
     let t143 = t35 * t114;
-    let t144 = c_wrist_2_joint * t112 - t142 - (t142 + t12 * t130)
-        - (c_shoulder_pan_joint * t131 - t143 - (t143 + s_wrist_2_joint * t37));
+    let t144 = T::fmuladd(c_wrist_2_joint, t112, -t142) - T::fmuladd(t12, t130, t142)
+        - (T::fmuladd(c_shoulder_pan_joint, t131, -t143)
+            - T::fmuladd(s_wrist_2_joint, t37, t143));
     let t145 = t86 * t113;
-    let t146 = c_wrist_2_joint * t106 - t145 - (t145 + t14 * t130);
+    let t146 = T::fmuladd(c_wrist_2_joint, t106, -t145) - T::fmuladd(t14, t130, t145);
     let t147 = s_wrist_3_joint * dwrist_3_joint;
     let t148 = c_wrist_3_joint * dwrist_3_joint;
-    let t149 = c_wrist_3_joint * t118 - t16 * t147
-        - (s_wrist_3_joint * t81 + t11 * t148);
-    let t150 = s_wrist_3_joint * t118 + t16 * t148
-        + (c_wrist_3_joint * t81 - t11 * t147);
-    let t151 = c_wrist_3_joint * t119 - t22 * t147
-        - (s_wrist_3_joint * t82 + t13 * t148);
-    let t152 = s_wrist_3_joint * t119 + t22 * t148
-        + (c_wrist_3_joint * t82 - t13 * t147);
-    let t153 = c_wrist_3_joint * t120 - t24 * t147
-        + (t15 * t148 - s_wrist_3_joint * t83);
-    let t154 = c_wrist_3_joint * t83 + t15 * t147
-        + (s_wrist_3_joint * t120 + t24 * t148);
-    let t155 = t25 * t154 + (t23 * t152 - t19 * t150);
-    let t156 = t26 * t115 - t29 * t116 - t32 * t117;
-    let t157 = t33 * t153 - (t27 * t149 + t31 * t151);
+    let t149 = T::fmuladd(-t16, t147, c_wrist_3_joint * t118)
+        - T::fmuladd(t11, t148, s_wrist_3_joint * t81);
+    let t150 = T::fmuladd(t16, t148, s_wrist_3_joint * t118)
+        + T::fmuladd(-t11, t147, c_wrist_3_joint * t81);
+    let t151 = T::fmuladd(-t22, t147, c_wrist_3_joint * t119)
+        - T::fmuladd(t13, t148, s_wrist_3_joint * t82);
+    let t152 = T::fmuladd(t22, t148, s_wrist_3_joint * t119)
+        + T::fmuladd(-t13, t147, c_wrist_3_joint * t82);
+    let t153 = T::fmuladd(-t24, t147, c_wrist_3_joint * t120)
+        + T::fmuladd(-s_wrist_3_joint, t83, t15 * t148);
+    let t154 = T::fmuladd(t15, t147, c_wrist_3_joint * t83)
+        + T::fmuladd(t24, t148, s_wrist_3_joint * t120);
+    let t155 = T::fmuladd(t25, t154, T::fmuladd(-t19, t150, t23 * t152));
+    let t156 = T::fmuladd(-t32, t117, T::fmuladd(-t29, t116, t26 * t115));
+    let t157 = T::fmuladd(t33, t153, -T::fmuladd(t31, t151, t27 * t149));
     let t158 = T::lit(0.09465) * t10;
     let t159 = T::lit(0.081141) * t121;
     let t160 = T::lit(0.09465) * t12;
@@ -8575,114 +14499,260 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t162 = T::lit(0.09465) * t14;
     let t163 = (-T::lit(0.081141)) * t124;
     let t164 = t83 * t147;
-    let t165 = dwrist_3_joint * t148 + s_wrist_3_joint * ddwrist_3_joint;
+    let t165 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t148);
     let t166 = t120 * t148;
-    let t167 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t147;
+    let t167 = T::fmuladd(-dwrist_3_joint, t147, c_wrist_3_joint * ddwrist_3_joint);
     let t168 = t119 * t148;
     let t169 = t82 * t147;
     let t170 = t118 * t148;
     let t171 = t81 * t147;
-    let t172 = t117 * t154
-        + t25
-            * (c_wrist_3_joint * t103 - t164 + (t15 * t165 - t164)
-                + (t166 + s_wrist_3_joint * t146 + (t166 + t24 * t167)))
-        + (t116 * t152
-            + t23
-                * (t168 + s_wrist_3_joint * t144 + (t168 + t22 * t167)
-                    + (c_wrist_3_joint * t97 - t169 - (t169 + t13 * t165)))
-            - (t115 * t150
-                + t19
-                    * (t170 + s_wrist_3_joint * t141 + (t170 + t16 * t167)
-                        + (c_wrist_3_joint * t94 - t171 - (t171 + t11 * t165)))));
-    let t173 = t115 * t149 + t26 * t133 - (t116 * t151 + t29 * t136)
-        - (t117 * t153 + t32 * t138);
+    let t172 = T::fmuladd(
+        t25,
+        T::fmuladd(c_wrist_3_joint, t103, -t164) + T::fmuladd(t15, t165, -t164)
+            + (T::fmuladd(s_wrist_3_joint, t146, t166) + T::fmuladd(t24, t167, t166)),
+        t117 * t154,
+    )
+        + (T::fmuladd(
+            t23,
+            T::fmuladd(s_wrist_3_joint, t144, t168) + T::fmuladd(t22, t167, t168)
+                + (T::fmuladd(c_wrist_3_joint, t97, -t169)
+                    - T::fmuladd(t13, t165, t169)),
+            t116 * t152,
+        )
+            - T::fmuladd(
+                t19,
+                T::fmuladd(s_wrist_3_joint, t141, t170) + T::fmuladd(t16, t167, t170)
+                    + (T::fmuladd(c_wrist_3_joint, t94, -t171)
+                        - T::fmuladd(t11, t165, t171)),
+                t115 * t150,
+            ));
+    let t173 = T::fmuladd(t26, t133, t115 * t149) - T::fmuladd(t29, t136, t116 * t151)
+        - T::fmuladd(t32, t138, t117 * t153);
     let t174 = t120 * t147;
     let t175 = t83 * t148;
     let t176 = t118 * t147;
     let t177 = t81 * t148;
     let t178 = t119 * t147;
     let t179 = t82 * t148;
-    let t180 = t33
-        * (c_wrist_3_joint * t146 - t174 - (t174 + t24 * t165)
-            + (t15 * t167 - t175 - (t175 + s_wrist_3_joint * t103))) - t153 * t154
-        - (t149 * t150
-            + t27
-                * (c_wrist_3_joint * t141 - t176 - (t176 + t16 * t165)
-                    - (t177 + s_wrist_3_joint * t94 + (t177 + t11 * t167)))
-            + (t151 * t152
-                + t31
-                    * (c_wrist_3_joint * t144 - t178 - (t178 + t22 * t165)
-                        - (t179 + s_wrist_3_joint * t97 + (t179 + t13 * t167)))));
+    let t180 = T::fmuladd(
+        -t153,
+        t154,
+        t33
+            * (T::fmuladd(c_wrist_3_joint, t146, -t174) - T::fmuladd(t24, t165, t174)
+                + (T::fmuladd(t15, t167, -t175)
+                    - T::fmuladd(s_wrist_3_joint, t103, t175))),
+    )
+        - (T::fmuladd(
+            t27,
+            T::fmuladd(c_wrist_3_joint, t141, -t176) - T::fmuladd(t16, t165, t176)
+                - (T::fmuladd(s_wrist_3_joint, t94, t177) + T::fmuladd(t11, t167, t177)),
+            t149 * t150,
+        )
+            + T::fmuladd(
+                t31,
+                T::fmuladd(c_wrist_3_joint, t144, -t178) - T::fmuladd(t22, t165, t178)
+                    - (T::fmuladd(s_wrist_3_joint, t97, t179)
+                        + T::fmuladd(t13, t167, t179)),
+                t151 * t152,
+            ));
     let t181 = p.m_wrist_3_link
-        * (T::lit(0.425) * t46 + T::lit(0.39225) * t66 + T::lit(0.10915) * t36
-            + T::lit(0.09465) * t94 + T::lit(0.081141) * t133);
+        * T::fmuladd(
+            T::lit(0.081141),
+            t133,
+            T::fmuladd(
+                T::lit(0.09465),
+                t94,
+                T::fmuladd(
+                    T::lit(0.10915),
+                    t36,
+                    T::fmuladd(T::lit(0.39225), t66, T::lit(0.425) * t46),
+                ),
+            ),
+        );
     let t182 = p.m_wrist_3_link
-        * ((-T::lit(0.425)) * t48 + (-T::lit(0.39225)) * t69 + T::lit(0.10915) * t37
-            + T::lit(0.09465) * t97 + (-T::lit(0.081141)) * t136);
-    let t183 = t157 * p.ixz_wrist_3_link
-        + (t155 * p.ixx_wrist_3_link + t156 * p.ixy_wrist_3_link);
-    let t184 = t157 * p.iyz_wrist_3_link
-        + (t155 * p.ixy_wrist_3_link + t156 * p.iyy_wrist_3_link);
-    let t185 = t157 * p.izz_wrist_3_link
-        + (t155 * p.ixz_wrist_3_link + t156 * p.iyz_wrist_3_link);
-    let t186 = t180 * p.ixz_wrist_3_link
-        + (t172 * p.ixx_wrist_3_link + t173 * p.ixy_wrist_3_link)
-        + (t156 * t185 - t157 * t184);
-    let t187 = t180 * p.iyz_wrist_3_link
-        + (t172 * p.ixy_wrist_3_link + t173 * p.iyy_wrist_3_link)
-        + (t157 * t183 - t155 * t185);
-    let t188 = p.m_wrist_3_link
-        * ((-T::lit(0.425)) * t49 + (-T::lit(0.39225)) * t72 + T::lit(0.09465) * t103
-            + (-T::lit(0.081141)) * t138) + p.g * p.m_wrist_3_link;
-    let t189 = (t25 * (t14 * c_wrist_3_joint + s_wrist_3_joint * t128)
-        + (t23 * (t12 * c_wrist_3_joint - s_wrist_3_joint * t127)
-            - t19 * (t10 * c_wrist_3_joint - s_wrist_3_joint * t126))) * t186;
-    let t190 = (t26 * t121 + t29 * t123 - t32 * t124) * t187;
+        * T::fmuladd(
+            -T::lit(0.081141),
+            t136,
+            T::fmuladd(
+                T::lit(0.09465),
+                t97,
+                T::fmuladd(
+                    T::lit(0.10915),
+                    t37,
+                    T::fmuladd(-T::lit(0.39225), t69, (-T::lit(0.425)) * t48),
+                ),
+            ),
+        );
+    let t183 = T::fmuladd(
+        t157,
+        p.ixz_wrist_3_link,
+        T::fmuladd(t156, p.ixy_wrist_3_link, t155 * p.ixx_wrist_3_link),
+    );
+    let t184 = T::fmuladd(
+        t157,
+        p.iyz_wrist_3_link,
+        T::fmuladd(t156, p.iyy_wrist_3_link, t155 * p.ixy_wrist_3_link),
+    );
+    let t185 = T::fmuladd(
+        t157,
+        p.izz_wrist_3_link,
+        T::fmuladd(t156, p.iyz_wrist_3_link, t155 * p.ixz_wrist_3_link),
+    );
+    let t186 = T::fmuladd(
+        t180,
+        p.ixz_wrist_3_link,
+        T::fmuladd(t173, p.ixy_wrist_3_link, t172 * p.ixx_wrist_3_link),
+    ) + T::fmuladd(-t157, t184, t156 * t185);
+    let t187 = T::fmuladd(
+        t180,
+        p.iyz_wrist_3_link,
+        T::fmuladd(t173, p.iyy_wrist_3_link, t172 * p.ixy_wrist_3_link),
+    ) + T::fmuladd(-t155, t185, t157 * t183);
+    let t188 = T::fmuladd(
+        p.g,
+        p.m_wrist_3_link,
+        p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t138,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t103,
+                    T::fmuladd(-T::lit(0.39225), t72, (-T::lit(0.425)) * t49),
+                ),
+            ),
+    );
+    let t189 = T::fmuladd(
+        t25,
+        T::fmuladd(s_wrist_3_joint, t128, t14 * c_wrist_3_joint),
+        T::fmuladd(
+            -t19,
+            T::fmuladd(-s_wrist_3_joint, t126, t10 * c_wrist_3_joint),
+            t23 * T::fmuladd(-s_wrist_3_joint, t127, t12 * c_wrist_3_joint),
+        ),
+    ) * t186;
+    let t190 = T::fmuladd(-t32, t124, T::fmuladd(t29, t123, t26 * t121)) * t187;
     let t191 = tau_wrist_3_joint
-        - (t180 * p.izz_wrist_3_link
-            + (t172 * p.ixz_wrist_3_link + t173 * p.iyz_wrist_3_link)
-            + (t155 * t184 - t156 * t183));
-    let t192 = (t33 * (c_wrist_3_joint * t128 - t14 * s_wrist_3_joint)
-        + (t27 * (c_wrist_3_joint * t126 + t10 * s_wrist_3_joint)
-            + t31 * (c_wrist_3_joint * t127 + t12 * s_wrist_3_joint))) * t191;
+        - (T::fmuladd(
+            t180,
+            p.izz_wrist_3_link,
+            T::fmuladd(t173, p.iyz_wrist_3_link, t172 * p.ixz_wrist_3_link),
+        ) + T::fmuladd(-t156, t183, t155 * t184));
+    let t192 = T::fmuladd(
+        t33,
+        T::fmuladd(-t14, s_wrist_3_joint, c_wrist_3_joint * t128),
+        T::fmuladd(
+            t31,
+            T::fmuladd(t12, s_wrist_3_joint, c_wrist_3_joint * t127),
+            t27 * T::fmuladd(t10, s_wrist_3_joint, c_wrist_3_joint * t126),
+        ),
+    ) * t191;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t23 * t26 - t29 * t122) * t187
-                    + ((t23 * t27 - t19 * (s_wrist_3_joint * t125 - t30)) * t186
-                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
-                            + T::lit(0.10915) * c_shoulder_pan_joint
-                            + (-T::lit(0.09465)) * t13 + T::lit(0.081141) * t23) * t181
-                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
-                                + T::lit(0.10915) * s_shoulder_pan_joint
-                                + T::lit(0.09465) * t11 + (-T::lit(0.081141)) * t122)
-                                * t182))
-                    + (t27 * (t28 + c_wrist_3_joint * t125) + t26 * t31) * t191),
+                -T::fmuladd(
+                    T::fmuladd(t26, t31, t27 * T::fmuladd(c_wrist_3_joint, t125, t28)),
+                    t191,
+                    T::fmuladd(
+                        T::fmuladd(-t29, t122, t23 * t26),
+                        t187,
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t19,
+                                T::fmuladd(s_wrist_3_joint, t125, -t30),
+                                t23 * t27,
+                            ),
+                            t186,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    -T::lit(0.081141),
+                                    t122,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t11,
+                                        T::fmuladd(
+                                            T::lit(0.10915),
+                                            s_shoulder_pan_joint,
+                                            T::fmuladd(-T::lit(0.39225), t4, (-T::lit(0.425)) * t0),
+                                        ),
+                                    ),
+                                ),
+                                t182,
+                                T::fmuladd(
+                                    T::lit(0.081141),
+                                    t23,
+                                    T::fmuladd(
+                                        -T::lit(0.09465),
+                                        t13,
+                                        T::fmuladd(
+                                            T::lit(0.10915),
+                                            c_shoulder_pan_joint,
+                                            T::fmuladd(T::lit(0.39225), t6, T::lit(0.425) * t2),
+                                        ),
+                                    ),
+                                ) * t181,
+                            ),
+                        ),
+                    ),
+                ),
                 t192
                     - (t190
                         + (t189
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t89 + t162
-                                + t163) * t188
-                                + ((T::lit(0.425) * t1 + t87 + t158 + t159) * t181
-                                    + (T::lit(0.425) * t3 + t88 + t160 + t161) * t182)))),
+                            + T::fmuladd(
+                                T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t89)
+                                    + t162 + t163,
+                                t188,
+                                T::fmuladd(
+                                    T::fmuladd(T::lit(0.425), t3, t88) + t160 + t161,
+                                    t182,
+                                    (T::fmuladd(T::lit(0.425), t1, t87) + t158 + t159) * t181,
+                                ),
+                            ))),
                 t192
                     - (t190
                         + (t189
-                            + ((t163 + (t89 + t162)) * t188
-                                + ((t159 + (t87 + t158)) * t181
-                                    + (t161 + (t88 + t160)) * t182)))),
+                            + T::fmuladd(
+                                t163 + (t89 + t162),
+                                t188,
+                                T::fmuladd(
+                                    t161 + (t88 + t160),
+                                    t182,
+                                    (t159 + (t87 + t158)) * t181,
+                                ),
+                            ))),
                 t192
                     - (t190
                         + (t189
-                            + ((t162 + t163) * t188
-                                + ((t158 + t159) * t181 + (t160 + t161) * t182)))),
-                (t16 * t26 + t22 * t29 + t24 * t32) * t187
-                    + ((t25 * (t25 * s_wrist_3_joint)
-                        + (t23 * (t23 * s_wrist_3_joint)
-                            + t19 * (t19 * s_wrist_3_joint))) * t186
-                        + (T::lit(0.081141) * (t16 * t181)
-                            + T::lit(0.081141) * (t22 * t182)
-                            + T::lit(0.081141) * (t24 * t188))),
+                            + T::fmuladd(
+                                t162 + t163,
+                                t188,
+                                T::fmuladd(t160 + t161, t182, (t158 + t159) * t181),
+                            ))),
+                T::fmuladd(
+                    T::fmuladd(t24, t32, T::fmuladd(t22, t29, t16 * t26)),
+                    t187,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t25,
+                            t25 * s_wrist_3_joint,
+                            T::fmuladd(
+                                t19,
+                                t19 * s_wrist_3_joint,
+                                t23 * (t23 * s_wrist_3_joint),
+                            ),
+                        ),
+                        t186,
+                        T::fmuladd(
+                            T::lit(0.081141),
+                            t24 * t188,
+                            T::fmuladd(
+                                T::lit(0.081141),
+                                t22 * t182,
+                                T::lit(0.081141) * (t16 * t181),
+                            ),
+                        ),
+                    ),
+                ),
                 t191,
             ],
         ]),
@@ -8706,157 +14776,210 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t16 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t10 * c_wrist_2_joint);
     let t17 = t10 * s_wrist_2_joint;
     let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t19 = t18 - t17;
     let t20 = t12 * c_wrist_2_joint;
     let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t22 = t20 - t21;
-    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t23 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t24 = t14 * c_wrist_2_joint;
     let t25 = t14 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
-    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t26 = T::fmuladd(-t11, s_wrist_3_joint, t16 * c_wrist_3_joint);
+    let t27 = T::fmuladd(t11, c_wrist_3_joint, t16 * s_wrist_3_joint);
     let t28 = t13 * s_wrist_3_joint;
-    let t29 = t22 * c_wrist_3_joint - t28;
+    let t29 = T::fmuladd(t22, c_wrist_3_joint, -t28);
     let t30 = t13 * c_wrist_3_joint;
-    let t31 = t22 * s_wrist_3_joint + t30;
-    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
-    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
+    let t31 = T::fmuladd(t22, s_wrist_3_joint, t30);
+    let t32 = T::fmuladd(t15, s_wrist_3_joint, t24 * c_wrist_3_joint);
+    let t33 = T::fmuladd(-t24, s_wrist_3_joint, t15 * c_wrist_3_joint);
     let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t36 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t35;
-    let t37 = dshoulder_pan_joint * t34 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t36 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t35,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t37 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t34,
+    );
     let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t39 = c_shoulder_lift_joint * t35 + c_shoulder_pan_joint * t38;
-    let t40 = c_shoulder_lift_joint * t34 - s_shoulder_pan_joint * t38;
+    let t39 = T::fmuladd(c_shoulder_pan_joint, t38, c_shoulder_lift_joint * t35);
+    let t40 = T::fmuladd(-s_shoulder_pan_joint, t38, c_shoulder_lift_joint * t34);
     let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t42 = c_shoulder_pan_joint * t41 - s_shoulder_lift_joint * t35;
-    let t43 = s_shoulder_lift_joint * t34 + s_shoulder_pan_joint * t41;
+    let t42 = T::fmuladd(-s_shoulder_lift_joint, t35, c_shoulder_pan_joint * t41);
+    let t43 = T::fmuladd(s_shoulder_pan_joint, t41, s_shoulder_lift_joint * t34);
     let t44 = t35 * t38;
-    let t45 = dshoulder_lift_joint * t41 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t46 = c_shoulder_lift_joint * t37 - t44 + (c_shoulder_pan_joint * t45 - t44);
+    let t45 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t41,
+    );
+    let t46 = T::fmuladd(c_shoulder_lift_joint, t37, -t44)
+        + T::fmuladd(c_shoulder_pan_joint, t45, -t44);
     let t47 = t34 * t38;
-    let t48 = c_shoulder_lift_joint * t36 - t47 - (t47 + s_shoulder_pan_joint * t45);
-    let t49 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t38;
+    let t48 = T::fmuladd(c_shoulder_lift_joint, t36, -t47)
+        - T::fmuladd(s_shoulder_pan_joint, t45, t47);
+    let t49 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t38,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t50 = t34 * t41;
-    let t51 = t50 + s_shoulder_lift_joint * t36 + (t50 + s_shoulder_pan_joint * t49);
+    let t51 = T::fmuladd(s_shoulder_lift_joint, t36, t50)
+        + T::fmuladd(s_shoulder_pan_joint, t49, t50);
     let t52 = t35 * t41;
-    let t53 = c_shoulder_pan_joint * t49 - t52 - (t52 + s_shoulder_lift_joint * t37);
+    let t53 = T::fmuladd(c_shoulder_pan_joint, t49, -t52)
+        - T::fmuladd(s_shoulder_lift_joint, t37, t52);
     let t54 = s_elbow_joint * delbow_joint;
     let t55 = c_elbow_joint * delbow_joint;
-    let t56 = c_elbow_joint * t39 + t0 * t54 + (s_elbow_joint * t42 + t1 * t55);
-    let t57 = c_elbow_joint * t40 - t2 * t54 - (s_elbow_joint * t43 + t3 * t55);
-    let t58 = c_elbow_joint * t41 - s_shoulder_lift_joint * t54
-        + (c_shoulder_lift_joint * t55 - s_elbow_joint * t38);
-    let t59 = t0 * t55 - s_elbow_joint * t39 + (c_elbow_joint * t42 - t1 * t54);
-    let t60 = s_elbow_joint * t40 + t2 * t55 + (c_elbow_joint * t43 - t3 * t54);
-    let t61 = c_elbow_joint * t38 + c_shoulder_lift_joint * t54
-        + (s_elbow_joint * t41 + s_shoulder_lift_joint * t55);
+    let t56 = T::fmuladd(t0, t54, c_elbow_joint * t39)
+        + T::fmuladd(t1, t55, s_elbow_joint * t42);
+    let t57 = T::fmuladd(-t2, t54, c_elbow_joint * t40)
+        - T::fmuladd(t3, t55, s_elbow_joint * t43);
+    let t58 = T::fmuladd(-s_shoulder_lift_joint, t54, c_elbow_joint * t41)
+        + T::fmuladd(-s_elbow_joint, t38, c_shoulder_lift_joint * t55);
+    let t59 = T::fmuladd(-s_elbow_joint, t39, t0 * t55)
+        + T::fmuladd(-t1, t54, c_elbow_joint * t42);
+    let t60 = T::fmuladd(t2, t55, s_elbow_joint * t40)
+        + T::fmuladd(-t3, t54, c_elbow_joint * t43);
+    let t61 = T::fmuladd(c_shoulder_lift_joint, t54, c_elbow_joint * t38)
+        + T::fmuladd(s_shoulder_lift_joint, t55, s_elbow_joint * t41);
     let t62 = t39 * t54;
-    let t63 = delbow_joint * t55 + s_elbow_joint * ddelbow_joint;
+    let t63 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t55);
     let t64 = t42 * t55;
-    let t65 = c_elbow_joint * ddelbow_joint - delbow_joint * t54;
-    let t66 = c_elbow_joint * t46 - t62 + (t0 * t63 - t62)
-        + (t64 + s_elbow_joint * t53 + (t64 + t1 * t65));
+    let t65 = T::fmuladd(-delbow_joint, t54, c_elbow_joint * ddelbow_joint);
+    let t66 = T::fmuladd(c_elbow_joint, t46, -t62) + T::fmuladd(t0, t63, -t62)
+        + (T::fmuladd(s_elbow_joint, t53, t64) + T::fmuladd(t1, t65, t64));
     let t67 = t40 * t54;
     let t68 = t43 * t55;
-    let t69 = c_elbow_joint * t48 - t67 - (t67 + t2 * t63)
-        - (t68 + s_elbow_joint * t51 + (t68 + t3 * t65));
+    let t69 = T::fmuladd(c_elbow_joint, t48, -t67) - T::fmuladd(t2, t63, t67)
+        - (T::fmuladd(s_elbow_joint, t51, t68) + T::fmuladd(t3, t65, t68));
     let t70 = t41 * t54;
     let t71 = t38 * t55;
-    let t72 = c_elbow_joint * t49 - t70 - (t70 + s_shoulder_lift_joint * t63)
-        + (c_shoulder_lift_joint * t65 - t71 - (t71 + s_elbow_joint * t45));
+    let t72 = T::fmuladd(c_elbow_joint, t49, -t70)
+        - T::fmuladd(s_shoulder_lift_joint, t63, t70)
+        + (T::fmuladd(c_shoulder_lift_joint, t65, -t71)
+            - T::fmuladd(s_elbow_joint, t45, t71));
     let t73 = t40 * t55;
     let t74 = t43 * t54;
-    let t75 = t73 + s_elbow_joint * t48 + (t73 + t2 * t65)
-        + (c_elbow_joint * t51 - t74 - (t74 + t3 * t63));
+    let t75 = T::fmuladd(s_elbow_joint, t48, t73) + T::fmuladd(t2, t65, t73)
+        + (T::fmuladd(c_elbow_joint, t51, -t74) - T::fmuladd(t3, t63, t74));
     let t76 = t39 * t55;
     let t77 = t42 * t54;
-    let t78 = t0 * t65 - t76 - (t76 + s_elbow_joint * t46)
-        + (c_elbow_joint * t53 - t77 - (t77 + t1 * t63));
+    let t78 = T::fmuladd(t0, t65, -t76) - T::fmuladd(s_elbow_joint, t46, t76)
+        + (T::fmuladd(c_elbow_joint, t53, -t77) - T::fmuladd(t1, t63, t77));
     let t79 = c_wrist_1_joint * dwrist_1_joint;
     let t80 = s_wrist_1_joint * dwrist_1_joint;
-    let t81 = t4 * t79 - s_wrist_1_joint * t56 + (c_wrist_1_joint * t59 - t5 * t80);
-    let t82 = s_wrist_1_joint * t57 + t6 * t79 + (c_wrist_1_joint * t60 - t7 * t80);
-    let t83 = c_wrist_1_joint * t61 + t9 * t80 + (s_wrist_1_joint * t58 + t8 * t79);
-    let t84 = c_wrist_1_joint * t56 + t4 * t80 + (s_wrist_1_joint * t59 + t5 * t79);
-    let t85 = c_wrist_1_joint * t57 - t6 * t80 - (s_wrist_1_joint * t60 + t7 * t79);
-    let t86 = c_wrist_1_joint * t58 - t8 * t80 + (t9 * t79 - s_wrist_1_joint * t61);
+    let t81 = T::fmuladd(-s_wrist_1_joint, t56, t4 * t79)
+        + T::fmuladd(-t5, t80, c_wrist_1_joint * t59);
+    let t82 = T::fmuladd(t6, t79, s_wrist_1_joint * t57)
+        + T::fmuladd(-t7, t80, c_wrist_1_joint * t60);
+    let t83 = T::fmuladd(t9, t80, c_wrist_1_joint * t61)
+        + T::fmuladd(t8, t79, s_wrist_1_joint * t58);
+    let t84 = T::fmuladd(t4, t80, c_wrist_1_joint * t56)
+        + T::fmuladd(t5, t79, s_wrist_1_joint * t59);
+    let t85 = T::fmuladd(-t6, t80, c_wrist_1_joint * t57)
+        - T::fmuladd(t7, t79, s_wrist_1_joint * t60);
+    let t86 = T::fmuladd(-t8, t80, c_wrist_1_joint * t58)
+        + T::fmuladd(-s_wrist_1_joint, t61, t9 * t79);
     let t87 = T::lit(0.39225) * t5;
     let t88 = T::lit(0.39225) * t7;
     let t89 = (-T::lit(0.39225)) * t9;
-    let t90 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t80;
+    let t90 = T::fmuladd(-dwrist_1_joint, t80, c_wrist_1_joint * ddwrist_1_joint);
     let t91 = t56 * t79;
     let t92 = t59 * t80;
-    let t93 = dwrist_1_joint * t79 + s_wrist_1_joint * ddwrist_1_joint;
-    let t94 = t4 * t90 - t91 - (t91 + s_wrist_1_joint * t66)
-        + (c_wrist_1_joint * t78 - t92 - (t92 + t5 * t93));
+    let t93 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t79);
+    let t94 = T::fmuladd(t4, t90, -t91) - T::fmuladd(s_wrist_1_joint, t66, t91)
+        + (T::fmuladd(c_wrist_1_joint, t78, -t92) - T::fmuladd(t5, t93, t92));
     let t95 = t57 * t79;
     let t96 = t60 * t80;
-    let t97 = t95 + s_wrist_1_joint * t69 + (t95 + t6 * t90)
-        + (c_wrist_1_joint * t75 - t96 - (t96 + t7 * t93));
+    let t97 = T::fmuladd(s_wrist_1_joint, t69, t95) + T::fmuladd(t6, t90, t95)
+        + (T::fmuladd(c_wrist_1_joint, t75, -t96) - T::fmuladd(t7, t93, t96));
     let t98 = t38 * t54;
     let t99 = t41 * t55;
-    let t100 = c_elbow_joint * t45 - t98 + (c_shoulder_lift_joint * t63 - t98)
-        + (t99 + s_elbow_joint * t49 + (t99 + s_shoulder_lift_joint * t65));
+    let t100 = T::fmuladd(c_elbow_joint, t45, -t98)
+        + T::fmuladd(c_shoulder_lift_joint, t63, -t98)
+        + (T::fmuladd(s_elbow_joint, t49, t99)
+            + T::fmuladd(s_shoulder_lift_joint, t65, t99));
     let t101 = t61 * t80;
     let t102 = t58 * t79;
-    let t103 = c_wrist_1_joint * t100 - t101 + (t9 * t93 - t101)
-        + (t102 + s_wrist_1_joint * t72 + (t102 + t8 * t90));
+    let t103 = T::fmuladd(c_wrist_1_joint, t100, -t101) + T::fmuladd(t9, t93, -t101)
+        + (T::fmuladd(s_wrist_1_joint, t72, t102) + T::fmuladd(t8, t90, t102));
     let t104 = t58 * t80;
     let t105 = t61 * t79;
-    let t106 = c_wrist_1_joint * t72 - t104 - (t104 + t8 * t93)
-        + (t9 * t90 - t105 - (t105 + s_wrist_1_joint * t100));
+    let t106 = T::fmuladd(c_wrist_1_joint, t72, -t104) - T::fmuladd(t8, t93, t104)
+        + (T::fmuladd(t9, t90, -t105) - T::fmuladd(s_wrist_1_joint, t100, t105));
     let t107 = t56 * t80;
     let t108 = t59 * t79;
-    let t109 = c_wrist_1_joint * t66 - t107 + (t4 * t93 - t107)
-        + (t108 + s_wrist_1_joint * t78 + (t108 + t5 * t90));
+    let t109 = T::fmuladd(c_wrist_1_joint, t66, -t107) + T::fmuladd(t4, t93, -t107)
+        + (T::fmuladd(s_wrist_1_joint, t78, t108) + T::fmuladd(t5, t90, t108));
     let t110 = t57 * t80;
     let t111 = t60 * t79;
-    let t112 = c_wrist_1_joint * t69 - t110 - (t110 + t6 * t93)
-        - (t111 + s_wrist_1_joint * t75 + (t111 + t7 * t90));
+    let t112 = T::fmuladd(c_wrist_1_joint, t69, -t110) - T::fmuladd(t6, t93, t110)
+        - (T::fmuladd(s_wrist_1_joint, t75, t111) + T::fmuladd(t7, t90, t111));
     let t113 = s_wrist_2_joint * dwrist_2_joint;
     let t114 = c_wrist_2_joint * dwrist_2_joint;
-    let t115 = c_wrist_2_joint * t34 - s_shoulder_pan_joint * t113
-        - (t10 * t114 - s_wrist_2_joint * t84);
-    let t116 = s_wrist_2_joint * t85 + t12 * t114
-        - (c_wrist_2_joint * t35 + c_shoulder_pan_joint * t113);
-    let t117 = s_wrist_2_joint * t86 + t14 * t114;
-    let t118 = s_wrist_2_joint * t34 + s_shoulder_pan_joint * t114
-        - (c_wrist_2_joint * t84 + t10 * t113);
-    let t119 = c_wrist_2_joint * t85 - t12 * t113
-        - (c_shoulder_pan_joint * t114 - s_wrist_2_joint * t35);
-    let t120 = c_wrist_2_joint * t86 - t14 * t113;
+    let t115 = T::fmuladd(-s_shoulder_pan_joint, t113, c_wrist_2_joint * t34)
+        - T::fmuladd(-s_wrist_2_joint, t84, t10 * t114);
+    let t116 = T::fmuladd(t12, t114, s_wrist_2_joint * t85)
+        - T::fmuladd(c_shoulder_pan_joint, t113, c_wrist_2_joint * t35);
+    let t117 = T::fmuladd(t14, t114, s_wrist_2_joint * t86);
+    let t118 = T::fmuladd(s_shoulder_pan_joint, t114, s_wrist_2_joint * t34)
+        - T::fmuladd(t10, t113, c_wrist_2_joint * t84);
+    let t119 = T::fmuladd(-t12, t113, c_wrist_2_joint * t85)
+        - T::fmuladd(-s_wrist_2_joint, t35, c_shoulder_pan_joint * t114);
+    let t120 = T::fmuladd(-t14, t113, c_wrist_2_joint * t86);
     let t121 = t11 * s_wrist_2_joint;
     let t122 = t17 - t18;
     let t123 = t13 * s_wrist_2_joint;
@@ -8866,86 +14989,108 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t127 = t13 * c_wrist_2_joint;
     let t128 = t15 * c_wrist_2_joint;
     let t129 = t34 * t113;
-    let t130 = dwrist_2_joint * t114 + s_wrist_2_joint * ddwrist_2_joint;
-    let t131 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t113;
+    let t130 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t114);
+    let t131 = T::fmuladd(-dwrist_2_joint, t113, c_wrist_2_joint * ddwrist_2_joint);
     let t132 = t84 * t114;
-    let t133 = c_wrist_2_joint * t36 - t129 - (t129 + s_shoulder_pan_joint * t130)
-        - (t10 * t131 - t132 - (t132 + s_wrist_2_joint * t109));
+    let t133 = T::fmuladd(c_wrist_2_joint, t36, -t129)
+        - T::fmuladd(s_shoulder_pan_joint, t130, t129)
+        - (T::fmuladd(t10, t131, -t132) - T::fmuladd(s_wrist_2_joint, t109, t132));
     let t134 = t85 * t114;
     let t135 = t35 * t113;
-    let t136 = t134 + s_wrist_2_joint * t112 + (t134 + t12 * t131)
-        - (c_wrist_2_joint * t37 - t135 + (c_shoulder_pan_joint * t130 - t135));
+    let t136 = T::fmuladd(s_wrist_2_joint, t112, t134) + T::fmuladd(t12, t131, t134)
+        - (T::fmuladd(c_wrist_2_joint, t37, -t135)
+            + T::fmuladd(c_shoulder_pan_joint, t130, -t135));
     let t137 = t86 * t114;
-    let t138 = t137 + s_wrist_2_joint * t106 + (t137 + t14 * t131);
+    let t138 = T::fmuladd(s_wrist_2_joint, t106, t137) + T::fmuladd(t14, t131, t137);
     let t139 = t34 * t114;
     let t140 = t84 * t113;
-    let t141 = t139 + s_wrist_2_joint * t36 + (t139 + s_shoulder_pan_joint * t131)
-        - (c_wrist_2_joint * t109 - t140 + (t10 * t130 - t140));
+    let t141 = T::fmuladd(s_wrist_2_joint, t36, t139)
+        + T::fmuladd(s_shoulder_pan_joint, t131, t139)
+        - (T::fmuladd(c_wrist_2_joint, t109, -t140) + T::fmuladd(t10, t130, -t140));
     let t142 = t85 * t113;
     let t143 = t35 * t114;
-    let t144 = c_wrist_2_joint * t112 - t142 - (t142 + t12 * t130)
-        - (c_shoulder_pan_joint * t131 - t143 - (t143 + s_wrist_2_joint * t37));
+    let t144 = T::fmuladd(c_wrist_2_joint, t112, -t142) - T::fmuladd(t12, t130, t142)
+        - (T::fmuladd(c_shoulder_pan_joint, t131, -t143)
+            - T::fmuladd(s_wrist_2_joint, t37, t143));
     let t145 = t86 * t113;
-    let t146 = c_wrist_2_joint * t106 - t145 - (t145 + t14 * t130);
+    let t146 = T::fmuladd(c_wrist_2_joint, t106, -t145) - T::fmuladd(t14, t130, t145);
     let t147 = s_wrist_3_joint * dwrist_3_joint;
     let t148 = c_wrist_3_joint * dwrist_3_joint;
-    let t149 = c_wrist_3_joint * t118 - t16 * t147
-        - (s_wrist_3_joint * t81 + t11 * t148);
-    let t150 = s_wrist_3_joint * t118 + t16 * t148
-        + (c_wrist_3_joint * t81 - t11 * t147);
-    let t151 = c_wrist_3_joint * t119 - t22 * t147
-        - (s_wrist_3_joint * t82 + t13 * t148);
-    let t152 = s_wrist_3_joint * t119 + t22 * t148
-        + (c_wrist_3_joint * t82 - t13 * t147);
-    let t153 = c_wrist_3_joint * t120 - t24 * t147
-        + (t15 * t148 - s_wrist_3_joint * t83);
-    let t154 = c_wrist_3_joint * t83 + t15 * t147
-        + (s_wrist_3_joint * t120 + t24 * t148);
-    let t155 = t25 * t154 + (t23 * t152 - t19 * t150);
-    let t156 = t26 * t115 - t29 * t116 - t32 * t117;
-    let t157 = t33 * t153 - (t27 * t149 + t31 * t151);
+    let t149 = T::fmuladd(-t16, t147, c_wrist_3_joint * t118)
+        - T::fmuladd(t11, t148, s_wrist_3_joint * t81);
+    let t150 = T::fmuladd(t16, t148, s_wrist_3_joint * t118)
+        + T::fmuladd(-t11, t147, c_wrist_3_joint * t81);
+    let t151 = T::fmuladd(-t22, t147, c_wrist_3_joint * t119)
+        - T::fmuladd(t13, t148, s_wrist_3_joint * t82);
+    let t152 = T::fmuladd(t22, t148, s_wrist_3_joint * t119)
+        + T::fmuladd(-t13, t147, c_wrist_3_joint * t82);
+    let t153 = T::fmuladd(-t24, t147, c_wrist_3_joint * t120)
+        + T::fmuladd(-s_wrist_3_joint, t83, t15 * t148);
+    let t154 = T::fmuladd(t15, t147, c_wrist_3_joint * t83)
+        + T::fmuladd(t24, t148, s_wrist_3_joint * t120);
+    let t155 = T::fmuladd(t25, t154, T::fmuladd(-t19, t150, t23 * t152));
+    let t156 = T::fmuladd(-t32, t117, T::fmuladd(-t29, t116, t26 * t115));
+    let t157 = T::fmuladd(t33, t153, -T::fmuladd(t31, t151, t27 * t149));
     let t158 = T::lit(0.09465) * t10;
     let t159 = T::lit(0.09465) * t12;
     let t160 = T::lit(0.09465) * t14;
     let t161 = t83 * t147;
-    let t162 = dwrist_3_joint * t148 + s_wrist_3_joint * ddwrist_3_joint;
+    let t162 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t148);
     let t163 = t120 * t148;
-    let t164 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t147;
+    let t164 = T::fmuladd(-dwrist_3_joint, t147, c_wrist_3_joint * ddwrist_3_joint);
     let t165 = t119 * t148;
     let t166 = t82 * t147;
     let t167 = t118 * t148;
     let t168 = t81 * t147;
-    let t169 = t117 * t154
-        + t25
-            * (c_wrist_3_joint * t103 - t161 + (t15 * t162 - t161)
-                + (t163 + s_wrist_3_joint * t146 + (t163 + t24 * t164)))
-        + (t116 * t152
-            + t23
-                * (t165 + s_wrist_3_joint * t144 + (t165 + t22 * t164)
-                    + (c_wrist_3_joint * t97 - t166 - (t166 + t13 * t162)))
-            - (t115 * t150
-                + t19
-                    * (t167 + s_wrist_3_joint * t141 + (t167 + t16 * t164)
-                        + (c_wrist_3_joint * t94 - t168 - (t168 + t11 * t162)))));
-    let t170 = t115 * t149 + t26 * t133 - (t116 * t151 + t29 * t136)
-        - (t117 * t153 + t32 * t138);
+    let t169 = T::fmuladd(
+        t25,
+        T::fmuladd(c_wrist_3_joint, t103, -t161) + T::fmuladd(t15, t162, -t161)
+            + (T::fmuladd(s_wrist_3_joint, t146, t163) + T::fmuladd(t24, t164, t163)),
+        t117 * t154,
+    )
+        + (T::fmuladd(
+            t23,
+            T::fmuladd(s_wrist_3_joint, t144, t165) + T::fmuladd(t22, t164, t165)
+                + (T::fmuladd(c_wrist_3_joint, t97, -t166)
+                    - T::fmuladd(t13, t162, t166)),
+            t116 * t152,
+        )
+            - T::fmuladd(
+                t19,
+                T::fmuladd(s_wrist_3_joint, t141, t167) + T::fmuladd(t16, t164, t167)
+                    + (T::fmuladd(c_wrist_3_joint, t94, -t168)
+                        - T::fmuladd(t11, t162, t168)),
+                t115 * t150,
+            ));
+    let t170 = T::fmuladd(t26, t133, t115 * t149) - T::fmuladd(t29, t136, t116 * t151)
+        - T::fmuladd(t32, t138, t117 * t153);
     let t171 = t120 * t147;
     let t172 = t83 * t148;
     let t173 = t118 * t147;
     let t174 = t81 * t148;
     let t175 = t119 * t147;
     let t176 = t82 * t148;
-    let t177 = t33
-        * (c_wrist_3_joint * t146 - t171 - (t171 + t24 * t162)
-            + (t15 * t164 - t172 - (t172 + s_wrist_3_joint * t103))) - t153 * t154
-        - (t149 * t150
-            + t27
-                * (c_wrist_3_joint * t141 - t173 - (t173 + t16 * t162)
-                    - (t174 + s_wrist_3_joint * t94 + (t174 + t11 * t164)))
-            + (t151 * t152
-                + t31
-                    * (c_wrist_3_joint * t144 - t175 - (t175 + t22 * t162)
-                        - (t176 + s_wrist_3_joint * t97 + (t176 + t13 * t164)))));
+    let t177 = T::fmuladd(
+        -t153,
+        t154,
+        t33
+            * (T::fmuladd(c_wrist_3_joint, t146, -t171) - T::fmuladd(t24, t162, t171)
+                + (T::fmuladd(t15, t164, -t172)
+                    - T::fmuladd(s_wrist_3_joint, t103, t172))),
+    )
+        - (T::fmuladd(
+            t27,
+            T::fmuladd(c_wrist_3_joint, t141, -t173) - T::fmuladd(t16, t162, t173)
+                - (T::fmuladd(s_wrist_3_joint, t94, t174) + T::fmuladd(t11, t164, t174)),
+            t149 * t150,
+        )
+            + T::fmuladd(
+                t31,
+                T::fmuladd(c_wrist_3_joint, t144, -t175) - T::fmuladd(t22, t162, t175)
+                    - (T::fmuladd(s_wrist_3_joint, t97, t176)
+                        + T::fmuladd(t13, t164, t176)),
+                t151 * t152,
+            ));
     let t178 = T::lit(0.0823) * t121;
     let t179 = T::lit(0.017) * t121;
     let t180 = T::lit(0.0823) * t123;
@@ -8953,76 +15098,228 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t182 = (-T::lit(0.0823)) * t124;
     let t183 = (-T::lit(0.017)) * t124;
     let t184 = p.m_ft_sensor
-        * (T::lit(0.425) * t46 + T::lit(0.39225) * t66 + T::lit(0.10915) * t36
-            + T::lit(0.09465) * t94 + T::lit(0.0823) * t133 + T::lit(0.017) * t133);
+        * T::fmuladd(
+            T::lit(0.017),
+            t133,
+            T::fmuladd(
+                T::lit(0.0823),
+                t133,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t94,
+                    T::fmuladd(
+                        T::lit(0.10915),
+                        t36,
+                        T::fmuladd(T::lit(0.39225), t66, T::lit(0.425) * t46),
+                    ),
+                ),
+            ),
+        );
     let t185 = p.m_ft_sensor
-        * ((-T::lit(0.425)) * t48 + (-T::lit(0.39225)) * t69 + T::lit(0.10915) * t37
-            + T::lit(0.09465) * t97 + (-T::lit(0.0823)) * t136
-            + (-T::lit(0.017)) * t136);
-    let t186 = t157 * p.ixz_ft_sensor
-        + (t155 * p.ixx_ft_sensor + t156 * p.ixy_ft_sensor);
-    let t187 = t157 * p.iyz_ft_sensor
-        + (t155 * p.ixy_ft_sensor + t156 * p.iyy_ft_sensor);
-    let t188 = t157 * p.izz_ft_sensor
-        + (t155 * p.ixz_ft_sensor + t156 * p.iyz_ft_sensor);
-    let t189 = t177 * p.ixz_ft_sensor + (t169 * p.ixx_ft_sensor + t170 * p.ixy_ft_sensor)
-        + (t156 * t188 - t157 * t187);
-    let t190 = t177 * p.iyz_ft_sensor + (t169 * p.ixy_ft_sensor + t170 * p.iyy_ft_sensor)
-        + (t157 * t186 - t155 * t188);
-    let t191 = t177 * p.izz_ft_sensor + (t169 * p.ixz_ft_sensor + t170 * p.iyz_ft_sensor)
-        + (t155 * t187 - t156 * t186);
-    let t192 = p.m_ft_sensor
-        * ((-T::lit(0.425)) * t49 + (-T::lit(0.39225)) * t72 + T::lit(0.09465) * t103
-            + (-T::lit(0.0823)) * t138 + (-T::lit(0.017)) * t138) + p.g * p.m_ft_sensor;
-    let t193 = (t25 * (t14 * c_wrist_3_joint + s_wrist_3_joint * t128)
-        + (t23 * (t12 * c_wrist_3_joint - s_wrist_3_joint * t127)
-            - t19 * (t10 * c_wrist_3_joint - s_wrist_3_joint * t126))) * t189;
-    let t194 = (t26 * t121 + t29 * t123 - t32 * t124) * t190;
-    let t195 = (t33 * (c_wrist_3_joint * t128 - t14 * s_wrist_3_joint)
-        + (t27 * (c_wrist_3_joint * t126 + t10 * s_wrist_3_joint)
-            + t31 * (c_wrist_3_joint * t127 + t12 * s_wrist_3_joint))) * t191;
+        * T::fmuladd(
+            -T::lit(0.017),
+            t136,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t136,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t97,
+                    T::fmuladd(
+                        T::lit(0.10915),
+                        t37,
+                        T::fmuladd(-T::lit(0.39225), t69, (-T::lit(0.425)) * t48),
+                    ),
+                ),
+            ),
+        );
+    let t186 = T::fmuladd(
+        t157,
+        p.ixz_ft_sensor,
+        T::fmuladd(t156, p.ixy_ft_sensor, t155 * p.ixx_ft_sensor),
+    );
+    let t187 = T::fmuladd(
+        t157,
+        p.iyz_ft_sensor,
+        T::fmuladd(t156, p.iyy_ft_sensor, t155 * p.ixy_ft_sensor),
+    );
+    let t188 = T::fmuladd(
+        t157,
+        p.izz_ft_sensor,
+        T::fmuladd(t156, p.iyz_ft_sensor, t155 * p.ixz_ft_sensor),
+    );
+    let t189 = T::fmuladd(
+        t177,
+        p.ixz_ft_sensor,
+        T::fmuladd(t170, p.ixy_ft_sensor, t169 * p.ixx_ft_sensor),
+    ) + T::fmuladd(-t157, t187, t156 * t188);
+    let t190 = T::fmuladd(
+        t177,
+        p.iyz_ft_sensor,
+        T::fmuladd(t170, p.iyy_ft_sensor, t169 * p.ixy_ft_sensor),
+    ) + T::fmuladd(-t155, t188, t157 * t186);
+    let t191 = T::fmuladd(
+        t177,
+        p.izz_ft_sensor,
+        T::fmuladd(t170, p.iyz_ft_sensor, t169 * p.ixz_ft_sensor),
+    ) + T::fmuladd(-t156, t186, t155 * t187);
+    let t192 = T::fmuladd(
+        p.g,
+        p.m_ft_sensor,
+        p.m_ft_sensor
+            * T::fmuladd(
+                -T::lit(0.017),
+                t138,
+                T::fmuladd(
+                    -T::lit(0.0823),
+                    t138,
+                    T::fmuladd(
+                        T::lit(0.09465),
+                        t103,
+                        T::fmuladd(-T::lit(0.39225), t72, (-T::lit(0.425)) * t49),
+                    ),
+                ),
+            ),
+    );
+    let t193 = T::fmuladd(
+        t25,
+        T::fmuladd(s_wrist_3_joint, t128, t14 * c_wrist_3_joint),
+        T::fmuladd(
+            -t19,
+            T::fmuladd(-s_wrist_3_joint, t126, t10 * c_wrist_3_joint),
+            t23 * T::fmuladd(-s_wrist_3_joint, t127, t12 * c_wrist_3_joint),
+        ),
+    ) * t189;
+    let t194 = T::fmuladd(-t32, t124, T::fmuladd(t29, t123, t26 * t121)) * t190;
+    let t195 = T::fmuladd(
+        t33,
+        T::fmuladd(-t14, s_wrist_3_joint, c_wrist_3_joint * t128),
+        T::fmuladd(
+            t31,
+            T::fmuladd(t12, s_wrist_3_joint, c_wrist_3_joint * t127),
+            t27 * T::fmuladd(t10, s_wrist_3_joint, c_wrist_3_joint * t126),
+        ),
+    ) * t191;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t27 * (t28 + c_wrist_3_joint * t125) + t26 * t31) * t191
-                    - ((t23 * t26 - t29 * t122) * t190
-                        + ((t23 * t27 - t19 * (s_wrist_3_joint * t125 - t30)) * t189
-                            + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
-                                + T::lit(0.10915) * c_shoulder_pan_joint
-                                + (-T::lit(0.09465)) * t13 + T::lit(0.0823) * t23
-                                + T::lit(0.017) * t23) * t184
-                                + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
-                                    + T::lit(0.10915) * s_shoulder_pan_joint
-                                    + T::lit(0.09465) * t11 + (-T::lit(0.0823)) * t122
-                                    + (-T::lit(0.017)) * t122) * t185))),
+                T::fmuladd(
+                    T::fmuladd(t26, t31, t27 * T::fmuladd(c_wrist_3_joint, t125, t28)),
+                    t191,
+                    -T::fmuladd(
+                        T::fmuladd(-t29, t122, t23 * t26),
+                        t190,
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t19,
+                                T::fmuladd(s_wrist_3_joint, t125, -t30),
+                                t23 * t27,
+                            ),
+                            t189,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    -T::lit(0.017),
+                                    t122,
+                                    T::fmuladd(
+                                        -T::lit(0.0823),
+                                        t122,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t11,
+                                            T::fmuladd(
+                                                T::lit(0.10915),
+                                                s_shoulder_pan_joint,
+                                                T::fmuladd(-T::lit(0.39225), t4, (-T::lit(0.425)) * t0),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                                t185,
+                                T::fmuladd(
+                                    T::lit(0.017),
+                                    t23,
+                                    T::fmuladd(
+                                        T::lit(0.0823),
+                                        t23,
+                                        T::fmuladd(
+                                            -T::lit(0.09465),
+                                            t13,
+                                            T::fmuladd(
+                                                T::lit(0.10915),
+                                                c_shoulder_pan_joint,
+                                                T::fmuladd(T::lit(0.39225), t6, T::lit(0.425) * t2),
+                                            ),
+                                        ),
+                                    ),
+                                ) * t184,
+                            ),
+                        ),
+                    ),
+                ),
                 -(t195
                     + (t194
                         + (t193
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t89 + t160
-                                + t182 + t183) * t192
-                                + ((T::lit(0.425) * t1 + t87 + t158 + t178 + t179) * t184
-                                    + (T::lit(0.425) * t3 + t88 + t159 + t180 + t181)
-                                        * t185))))),
+                            + T::fmuladd(
+                                T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t89)
+                                    + t160 + t182 + t183,
+                                t192,
+                                T::fmuladd(
+                                    T::fmuladd(T::lit(0.425), t3, t88) + t159 + t180 + t181,
+                                    t185,
+                                    (T::fmuladd(T::lit(0.425), t1, t87) + t158 + t178 + t179)
+                                        * t184,
+                                ),
+                            )))),
                 -(t195
                     + (t194
                         + (t193
-                            + ((t183 + (t89 + t160 + t182)) * t192
-                                + ((t179 + (t87 + t158 + t178)) * t184
-                                    + (t181 + (t88 + t159 + t180)) * t185))))),
+                            + T::fmuladd(
+                                t183 + (t89 + t160 + t182),
+                                t192,
+                                T::fmuladd(
+                                    t181 + (t88 + t159 + t180),
+                                    t185,
+                                    (t179 + (t87 + t158 + t178)) * t184,
+                                ),
+                            )))),
                 -(t195
                     + (t194
                         + (t193
-                            + ((t183 + (t160 + t182)) * t192
-                                + ((t179 + (t158 + t178)) * t184
-                                    + (t181 + (t159 + t180)) * t185))))),
-                (t16 * t26 + t22 * t29 + t24 * t32) * t190
-                    + ((t25 * (t25 * s_wrist_3_joint)
-                        + (t23 * (t23 * s_wrist_3_joint)
-                            + t19 * (t19 * s_wrist_3_joint))) * t189
-                        - (((-T::lit(0.0823)) * t24 + (-T::lit(0.017)) * t24) * t192
-                            + (((-T::lit(0.0823)) * t16 + (-T::lit(0.017)) * t16) * t184
-                                + ((-T::lit(0.0823)) * t22 + (-T::lit(0.017)) * t22)
-                                    * t185))),
+                            + T::fmuladd(
+                                t183 + (t160 + t182),
+                                t192,
+                                T::fmuladd(
+                                    t181 + (t159 + t180),
+                                    t185,
+                                    (t179 + (t158 + t178)) * t184,
+                                ),
+                            )))),
+                T::fmuladd(
+                    T::fmuladd(t24, t32, T::fmuladd(t22, t29, t16 * t26)),
+                    t190,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t25,
+                            t25 * s_wrist_3_joint,
+                            T::fmuladd(
+                                t19,
+                                t19 * s_wrist_3_joint,
+                                t23 * (t23 * s_wrist_3_joint),
+                            ),
+                        ),
+                        t189,
+                        -T::fmuladd(
+                            T::fmuladd(-T::lit(0.017), t24, (-T::lit(0.0823)) * t24),
+                            t192,
+                            T::fmuladd(
+                                T::fmuladd(-T::lit(0.017), t22, (-T::lit(0.0823)) * t22),
+                                t185,
+                                T::fmuladd(-T::lit(0.017), t16, (-T::lit(0.0823)) * t16)
+                                    * t184,
+                            ),
+                        ),
+                    ),
+                ),
                 -t191,
             ],
         ]),
@@ -9030,7 +15327,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `tool` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 495 additions, 616 multiplications, 0 divisions, 7 sin_cos calls (1118 operations). Built from the structured form.
+/// Cost: 495 additions, 616 multiplications, 0 divisions, 6 sin_cos calls (1117 operations). Built from the structured form.
 #[inline]
 pub fn contribution_tool<T: crate::Real>(
     p: &Params<T>,
@@ -9046,164 +15343,240 @@ pub fn contribution_tool<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
-    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
-    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
-    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
-    let t8 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t9 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
-    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
-    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
-    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
-    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
-    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t4 = T::fmuladd(-t1, s_elbow_joint, t0 * c_elbow_joint);
+    let t5 = T::fmuladd(t1, c_elbow_joint, t0 * s_elbow_joint);
+    let t6 = T::fmuladd(-t3, s_elbow_joint, t2 * c_elbow_joint);
+    let t7 = T::fmuladd(t3, c_elbow_joint, t2 * s_elbow_joint);
+    let t8 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t9 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t10 = T::fmuladd(-t5, s_wrist_1_joint, t4 * c_wrist_1_joint);
+    let t11 = T::fmuladd(t5, c_wrist_1_joint, t4 * s_wrist_1_joint);
+    let t12 = T::fmuladd(-t7, s_wrist_1_joint, t6 * c_wrist_1_joint);
+    let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
+    let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
+    let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
+    let t16 = T::fmuladd(s_shoulder_pan_joint, s_wrist_2_joint, t10 * c_wrist_2_joint);
     let t17 = t10 * s_wrist_2_joint;
     let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t19 = t18 - t17;
     let t20 = t12 * c_wrist_2_joint;
     let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t22 = t20 - t21;
-    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t23 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t24 = t14 * c_wrist_2_joint;
     let t25 = t14 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
-    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t26 = T::fmuladd(-t11, s_wrist_3_joint, t16 * c_wrist_3_joint);
+    let t27 = T::fmuladd(t11, c_wrist_3_joint, t16 * s_wrist_3_joint);
     let t28 = t13 * s_wrist_3_joint;
-    let t29 = t22 * c_wrist_3_joint - t28;
+    let t29 = T::fmuladd(t22, c_wrist_3_joint, -t28);
     let t30 = t13 * c_wrist_3_joint;
-    let t31 = t22 * s_wrist_3_joint + t30;
-    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
-    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t34 = t26 * c_6 - t27 * s_6;
-    let t35 = t26 * s_6 + t27 * c_6;
-    let t36 = t29 * c_6 - t31 * s_6;
-    let t37 = t29 * s_6 + t31 * c_6;
-    let t38 = t32 * c_6 + t33 * s_6;
-    let t39 = t33 * c_6 - t32 * s_6;
+    let t31 = T::fmuladd(t22, s_wrist_3_joint, t30);
+    let t32 = T::fmuladd(t15, s_wrist_3_joint, t24 * c_wrist_3_joint);
+    let t33 = T::fmuladd(-t24, s_wrist_3_joint, t15 * c_wrist_3_joint);
+    let t34 = T::fmuladd(
+        -t27,
+        T::lit(0.7071067811865476),
+        t26 * T::lit(0.7071067811865476),
+    );
+    let t35 = T::fmuladd(
+        t27,
+        T::lit(0.7071067811865476),
+        t26 * T::lit(0.7071067811865476),
+    );
+    let t36 = T::fmuladd(
+        -t31,
+        T::lit(0.7071067811865476),
+        t29 * T::lit(0.7071067811865476),
+    );
+    let t37 = T::fmuladd(
+        t31,
+        T::lit(0.7071067811865476),
+        t29 * T::lit(0.7071067811865476),
+    );
+    let t38 = T::fmuladd(
+        t33,
+        T::lit(0.7071067811865476),
+        t32 * T::lit(0.7071067811865476),
+    );
+    let t39 = T::fmuladd(
+        -t32,
+        T::lit(0.7071067811865476),
+        t33 * T::lit(0.7071067811865476),
+    );
     let t40 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t41 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t42 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t41;
-    let t43 = dshoulder_pan_joint * t40 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t42 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t41,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t43 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t40,
+    );
     let t44 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t45 = c_shoulder_lift_joint * t41 + c_shoulder_pan_joint * t44;
-    let t46 = c_shoulder_lift_joint * t40 - s_shoulder_pan_joint * t44;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, c_shoulder_lift_joint * t41);
+    let t46 = T::fmuladd(-s_shoulder_pan_joint, t44, c_shoulder_lift_joint * t40);
     let t47 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t48 = c_shoulder_pan_joint * t47 - s_shoulder_lift_joint * t41;
-    let t49 = s_shoulder_lift_joint * t40 + s_shoulder_pan_joint * t47;
+    let t48 = T::fmuladd(-s_shoulder_lift_joint, t41, c_shoulder_pan_joint * t47);
+    let t49 = T::fmuladd(s_shoulder_pan_joint, t47, s_shoulder_lift_joint * t40);
     let t50 = t41 * t44;
-    let t51 = dshoulder_lift_joint * t47 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t52 = c_shoulder_lift_joint * t43 - t50 + (c_shoulder_pan_joint * t51 - t50);
+    let t51 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t47,
+    );
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t43, -t50)
+        + T::fmuladd(c_shoulder_pan_joint, t51, -t50);
     let t53 = t40 * t44;
-    let t54 = c_shoulder_lift_joint * t42 - t53 - (t53 + s_shoulder_pan_joint * t51);
-    let t55 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t44;
+    let t54 = T::fmuladd(c_shoulder_lift_joint, t42, -t53)
+        - T::fmuladd(s_shoulder_pan_joint, t51, t53);
+    let t55 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t44,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t56 = t40 * t47;
-    let t57 = t56 + s_shoulder_lift_joint * t42 + (t56 + s_shoulder_pan_joint * t55);
+    let t57 = T::fmuladd(s_shoulder_lift_joint, t42, t56)
+        + T::fmuladd(s_shoulder_pan_joint, t55, t56);
     let t58 = t41 * t47;
-    let t59 = c_shoulder_pan_joint * t55 - t58 - (t58 + s_shoulder_lift_joint * t43);
+    let t59 = T::fmuladd(c_shoulder_pan_joint, t55, -t58)
+        - T::fmuladd(s_shoulder_lift_joint, t43, t58);
     let t60 = s_elbow_joint * delbow_joint;
     let t61 = c_elbow_joint * delbow_joint;
-    let t62 = c_elbow_joint * t45 + t0 * t60 + (s_elbow_joint * t48 + t1 * t61);
-    let t63 = c_elbow_joint * t46 - t2 * t60 - (s_elbow_joint * t49 + t3 * t61);
-    let t64 = c_elbow_joint * t47 - s_shoulder_lift_joint * t60
-        + (c_shoulder_lift_joint * t61 - s_elbow_joint * t44);
-    let t65 = t0 * t61 - s_elbow_joint * t45 + (c_elbow_joint * t48 - t1 * t60);
-    let t66 = s_elbow_joint * t46 + t2 * t61 + (c_elbow_joint * t49 - t3 * t60);
-    let t67 = c_elbow_joint * t44 + c_shoulder_lift_joint * t60
-        + (s_elbow_joint * t47 + s_shoulder_lift_joint * t61);
+    let t62 = T::fmuladd(t0, t60, c_elbow_joint * t45)
+        + T::fmuladd(t1, t61, s_elbow_joint * t48);
+    let t63 = T::fmuladd(-t2, t60, c_elbow_joint * t46)
+        - T::fmuladd(t3, t61, s_elbow_joint * t49);
+    let t64 = T::fmuladd(-s_shoulder_lift_joint, t60, c_elbow_joint * t47)
+        + T::fmuladd(-s_elbow_joint, t44, c_shoulder_lift_joint * t61);
+    let t65 = T::fmuladd(-s_elbow_joint, t45, t0 * t61)
+        + T::fmuladd(-t1, t60, c_elbow_joint * t48);
+    let t66 = T::fmuladd(t2, t61, s_elbow_joint * t46)
+        + T::fmuladd(-t3, t60, c_elbow_joint * t49);
+    let t67 = T::fmuladd(c_shoulder_lift_joint, t60, c_elbow_joint * t44)
+        + T::fmuladd(s_shoulder_lift_joint, t61, s_elbow_joint * t47);
     let t68 = t45 * t60;
-    let t69 = delbow_joint * t61 + s_elbow_joint * ddelbow_joint;
+    let t69 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t61);
     let t70 = t48 * t61;
-    let t71 = c_elbow_joint * ddelbow_joint - delbow_joint * t60;
-    let t72 = c_elbow_joint * t52 - t68 + (t0 * t69 - t68)
-        + (t70 + s_elbow_joint * t59 + (t70 + t1 * t71));
+    let t71 = T::fmuladd(-delbow_joint, t60, c_elbow_joint * ddelbow_joint);
+    let t72 = T::fmuladd(c_elbow_joint, t52, -t68) + T::fmuladd(t0, t69, -t68)
+        + (T::fmuladd(s_elbow_joint, t59, t70) + T::fmuladd(t1, t71, t70));
     let t73 = t46 * t60;
     let t74 = t49 * t61;
-    let t75 = c_elbow_joint * t54 - t73 - (t73 + t2 * t69)
-        - (t74 + s_elbow_joint * t57 + (t74 + t3 * t71));
+    let t75 = T::fmuladd(c_elbow_joint, t54, -t73) - T::fmuladd(t2, t69, t73)
+        - (T::fmuladd(s_elbow_joint, t57, t74) + T::fmuladd(t3, t71, t74));
     let t76 = t47 * t60;
     let t77 = t44 * t61;
-    let t78 = c_elbow_joint * t55 - t76 - (t76 + s_shoulder_lift_joint * t69)
-        + (c_shoulder_lift_joint * t71 - t77 - (t77 + s_elbow_joint * t51));
+    let t78 = T::fmuladd(c_elbow_joint, t55, -t76)
+        - T::fmuladd(s_shoulder_lift_joint, t69, t76)
+        + (T::fmuladd(c_shoulder_lift_joint, t71, -t77)
+            - T::fmuladd(s_elbow_joint, t51, t77));
     let t79 = t46 * t61;
     let t80 = t49 * t60;
-    let t81 = t79 + s_elbow_joint * t54 + (t79 + t2 * t71)
-        + (c_elbow_joint * t57 - t80 - (t80 + t3 * t69));
+    let t81 = T::fmuladd(s_elbow_joint, t54, t79) + T::fmuladd(t2, t71, t79)
+        + (T::fmuladd(c_elbow_joint, t57, -t80) - T::fmuladd(t3, t69, t80));
     let t82 = t45 * t61;
     let t83 = t48 * t60;
-    let t84 = t0 * t71 - t82 - (t82 + s_elbow_joint * t52)
-        + (c_elbow_joint * t59 - t83 - (t83 + t1 * t69));
+    let t84 = T::fmuladd(t0, t71, -t82) - T::fmuladd(s_elbow_joint, t52, t82)
+        + (T::fmuladd(c_elbow_joint, t59, -t83) - T::fmuladd(t1, t69, t83));
     let t85 = c_wrist_1_joint * dwrist_1_joint;
     let t86 = s_wrist_1_joint * dwrist_1_joint;
-    let t87 = t4 * t85 - s_wrist_1_joint * t62 + (c_wrist_1_joint * t65 - t5 * t86);
-    let t88 = s_wrist_1_joint * t63 + t6 * t85 + (c_wrist_1_joint * t66 - t7 * t86);
-    let t89 = c_wrist_1_joint * t67 + t9 * t86 + (s_wrist_1_joint * t64 + t8 * t85);
-    let t90 = c_wrist_1_joint * t62 + t4 * t86 + (s_wrist_1_joint * t65 + t5 * t85);
-    let t91 = c_wrist_1_joint * t63 - t6 * t86 - (s_wrist_1_joint * t66 + t7 * t85);
-    let t92 = c_wrist_1_joint * t64 - t8 * t86 + (t9 * t85 - s_wrist_1_joint * t67);
+    let t87 = T::fmuladd(-s_wrist_1_joint, t62, t4 * t85)
+        + T::fmuladd(-t5, t86, c_wrist_1_joint * t65);
+    let t88 = T::fmuladd(t6, t85, s_wrist_1_joint * t63)
+        + T::fmuladd(-t7, t86, c_wrist_1_joint * t66);
+    let t89 = T::fmuladd(t9, t86, c_wrist_1_joint * t67)
+        + T::fmuladd(t8, t85, s_wrist_1_joint * t64);
+    let t90 = T::fmuladd(t4, t86, c_wrist_1_joint * t62)
+        + T::fmuladd(t5, t85, s_wrist_1_joint * t65);
+    let t91 = T::fmuladd(-t6, t86, c_wrist_1_joint * t63)
+        - T::fmuladd(t7, t85, s_wrist_1_joint * t66);
+    let t92 = T::fmuladd(-t8, t86, c_wrist_1_joint * t64)
+        + T::fmuladd(-s_wrist_1_joint, t67, t9 * t85);
     let t93 = T::lit(0.39225) * t5;
     let t94 = T::lit(0.39225) * t7;
     let t95 = (-T::lit(0.39225)) * t9;
-    let t96 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t86;
+    let t96 = T::fmuladd(-dwrist_1_joint, t86, c_wrist_1_joint * ddwrist_1_joint);
     let t97 = t62 * t85;
     let t98 = t65 * t86;
-    let t99 = dwrist_1_joint * t85 + s_wrist_1_joint * ddwrist_1_joint;
-    let t100 = t4 * t96 - t97 - (t97 + s_wrist_1_joint * t72)
-        + (c_wrist_1_joint * t84 - t98 - (t98 + t5 * t99));
+    let t99 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t85);
+    let t100 = T::fmuladd(t4, t96, -t97) - T::fmuladd(s_wrist_1_joint, t72, t97)
+        + (T::fmuladd(c_wrist_1_joint, t84, -t98) - T::fmuladd(t5, t99, t98));
     let t101 = t63 * t85;
     let t102 = t66 * t86;
-    let t103 = t101 + s_wrist_1_joint * t75 + (t101 + t6 * t96)
-        + (c_wrist_1_joint * t81 - t102 - (t102 + t7 * t99));
+    let t103 = T::fmuladd(s_wrist_1_joint, t75, t101) + T::fmuladd(t6, t96, t101)
+        + (T::fmuladd(c_wrist_1_joint, t81, -t102) - T::fmuladd(t7, t99, t102));
     let t104 = t44 * t60;
     let t105 = t47 * t61;
-    let t106 = c_elbow_joint * t51 - t104 + (c_shoulder_lift_joint * t69 - t104)
-        + (t105 + s_elbow_joint * t55 + (t105 + s_shoulder_lift_joint * t71));
+    let t106 = T::fmuladd(c_elbow_joint, t51, -t104)
+        + T::fmuladd(c_shoulder_lift_joint, t69, -t104)
+        + (T::fmuladd(s_elbow_joint, t55, t105)
+            + T::fmuladd(s_shoulder_lift_joint, t71, t105));
     let t107 = t67 * t86;
     let t108 = t64 * t85;
-    let t109 = c_wrist_1_joint * t106 - t107 + (t9 * t99 - t107)
-        + (t108 + s_wrist_1_joint * t78 + (t108 + t8 * t96));
+    let t109 = T::fmuladd(c_wrist_1_joint, t106, -t107) + T::fmuladd(t9, t99, -t107)
+        + (T::fmuladd(s_wrist_1_joint, t78, t108) + T::fmuladd(t8, t96, t108));
     let t110 = t64 * t86;
     let t111 = t67 * t85;
-    let t112 = c_wrist_1_joint * t78 - t110 - (t110 + t8 * t99)
-        + (t9 * t96 - t111 - (t111 + s_wrist_1_joint * t106));
+    let t112 = T::fmuladd(c_wrist_1_joint, t78, -t110) - T::fmuladd(t8, t99, t110)
+        + (T::fmuladd(t9, t96, -t111) - T::fmuladd(s_wrist_1_joint, t106, t111));
     let t113 = t62 * t86;
     let t114 = t65 * t85;
-    let t115 = c_wrist_1_joint * t72 - t113 + (t4 * t99 - t113)
-        + (t114 + s_wrist_1_joint * t84 + (t114 + t5 * t96));
+    let t115 = T::fmuladd(c_wrist_1_joint, t72, -t113) + T::fmuladd(t4, t99, -t113)
+        + (T::fmuladd(s_wrist_1_joint, t84, t114) + T::fmuladd(t5, t96, t114));
     let t116 = t63 * t86;
     let t117 = t66 * t85;
-    let t118 = c_wrist_1_joint * t75 - t116 - (t116 + t6 * t99)
-        - (t117 + s_wrist_1_joint * t81 + (t117 + t7 * t96));
+    let t118 = T::fmuladd(c_wrist_1_joint, t75, -t116) - T::fmuladd(t6, t99, t116)
+        - (T::fmuladd(s_wrist_1_joint, t81, t117) + T::fmuladd(t7, t96, t117));
     let t119 = s_wrist_2_joint * dwrist_2_joint;
     let t120 = c_wrist_2_joint * dwrist_2_joint;
-    let t121 = c_wrist_2_joint * t40 - s_shoulder_pan_joint * t119
-        - (t10 * t120 - s_wrist_2_joint * t90);
-    let t122 = s_wrist_2_joint * t91 + t12 * t120
-        - (c_wrist_2_joint * t41 + c_shoulder_pan_joint * t119);
-    let t123 = s_wrist_2_joint * t92 + t14 * t120;
-    let t124 = s_wrist_2_joint * t40 + s_shoulder_pan_joint * t120
-        - (c_wrist_2_joint * t90 + t10 * t119);
-    let t125 = c_wrist_2_joint * t91 - t12 * t119
-        - (c_shoulder_pan_joint * t120 - s_wrist_2_joint * t41);
-    let t126 = c_wrist_2_joint * t92 - t14 * t119;
+    let t121 = T::fmuladd(-s_shoulder_pan_joint, t119, c_wrist_2_joint * t40)
+        - T::fmuladd(-s_wrist_2_joint, t90, t10 * t120);
+    let t122 = T::fmuladd(t12, t120, s_wrist_2_joint * t91)
+        - T::fmuladd(c_shoulder_pan_joint, t119, c_wrist_2_joint * t41);
+    let t123 = T::fmuladd(t14, t120, s_wrist_2_joint * t92);
+    let t124 = T::fmuladd(s_shoulder_pan_joint, t120, s_wrist_2_joint * t40)
+        - T::fmuladd(t10, t119, c_wrist_2_joint * t90);
+    let t125 = T::fmuladd(-t12, t119, c_wrist_2_joint * t91)
+        - T::fmuladd(-s_wrist_2_joint, t41, c_shoulder_pan_joint * t120);
+    let t126 = T::fmuladd(-t14, t119, c_wrist_2_joint * t92);
     let t127 = t11 * s_wrist_2_joint;
     let t128 = t17 - t18;
     let t129 = t13 * s_wrist_2_joint;
@@ -9213,208 +15586,505 @@ pub fn contribution_tool<T: crate::Real>(
     let t133 = t13 * c_wrist_2_joint;
     let t134 = t15 * c_wrist_2_joint;
     let t135 = t40 * t119;
-    let t136 = dwrist_2_joint * t120 + s_wrist_2_joint * ddwrist_2_joint;
-    let t137 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t119;
+    let t136 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t120);
+    let t137 = T::fmuladd(-dwrist_2_joint, t119, c_wrist_2_joint * ddwrist_2_joint);
     let t138 = t90 * t120;
-    let t139 = c_wrist_2_joint * t42 - t135 - (t135 + s_shoulder_pan_joint * t136)
-        - (t10 * t137 - t138 - (t138 + s_wrist_2_joint * t115));
+    let t139 = T::fmuladd(c_wrist_2_joint, t42, -t135)
+        - T::fmuladd(s_shoulder_pan_joint, t136, t135)
+        - (T::fmuladd(t10, t137, -t138) - T::fmuladd(s_wrist_2_joint, t115, t138));
     let t140 = t91 * t120;
     let t141 = t41 * t119;
-    let t142 = t140 + s_wrist_2_joint * t118 + (t140 + t12 * t137)
-        - (c_wrist_2_joint * t43 - t141 + (c_shoulder_pan_joint * t136 - t141));
+    let t142 = T::fmuladd(s_wrist_2_joint, t118, t140) + T::fmuladd(t12, t137, t140)
+        - (T::fmuladd(c_wrist_2_joint, t43, -t141)
+            + T::fmuladd(c_shoulder_pan_joint, t136, -t141));
     let t143 = t92 * t120;
-    let t144 = t143 + s_wrist_2_joint * t112 + (t143 + t14 * t137);
+    let t144 = T::fmuladd(s_wrist_2_joint, t112, t143) + T::fmuladd(t14, t137, t143);
     let t145 = t40 * t120;
     let t146 = t90 * t119;
-    let t147 = t145 + s_wrist_2_joint * t42 + (t145 + s_shoulder_pan_joint * t137)
-        - (c_wrist_2_joint * t115 - t146 + (t10 * t136 - t146));
+    let t147 = T::fmuladd(s_wrist_2_joint, t42, t145)
+        + T::fmuladd(s_shoulder_pan_joint, t137, t145)
+        - (T::fmuladd(c_wrist_2_joint, t115, -t146) + T::fmuladd(t10, t136, -t146));
     let t148 = t91 * t119;
     let t149 = t41 * t120;
-    let t150 = c_wrist_2_joint * t118 - t148 - (t148 + t12 * t136)
-        - (c_shoulder_pan_joint * t137 - t149 - (t149 + s_wrist_2_joint * t43));
+    let t150 = T::fmuladd(c_wrist_2_joint, t118, -t148) - T::fmuladd(t12, t136, t148)
+        - (T::fmuladd(c_shoulder_pan_joint, t137, -t149)
+            - T::fmuladd(s_wrist_2_joint, t43, t149));
     let t151 = t92 * t119;
-    let t152 = c_wrist_2_joint * t112 - t151 - (t151 + t14 * t136);
+    let t152 = T::fmuladd(c_wrist_2_joint, t112, -t151) - T::fmuladd(t14, t136, t151);
     let t153 = s_wrist_3_joint * dwrist_3_joint;
     let t154 = c_wrist_3_joint * dwrist_3_joint;
-    let t155 = c_wrist_3_joint * t124 - t16 * t153
-        - (s_wrist_3_joint * t87 + t11 * t154);
-    let t156 = s_wrist_3_joint * t124 + t16 * t154
-        + (c_wrist_3_joint * t87 - t11 * t153);
-    let t157 = c_wrist_3_joint * t125 - t22 * t153
-        - (s_wrist_3_joint * t88 + t13 * t154);
-    let t158 = s_wrist_3_joint * t125 + t22 * t154
-        + (c_wrist_3_joint * t88 - t13 * t153);
-    let t159 = c_wrist_3_joint * t126 - t24 * t153
-        + (t15 * t154 - s_wrist_3_joint * t89);
-    let t160 = c_wrist_3_joint * t89 + t15 * t153
-        + (s_wrist_3_joint * t126 + t24 * t154);
+    let t155 = T::fmuladd(-t16, t153, c_wrist_3_joint * t124)
+        - T::fmuladd(t11, t154, s_wrist_3_joint * t87);
+    let t156 = T::fmuladd(t16, t154, s_wrist_3_joint * t124)
+        + T::fmuladd(-t11, t153, c_wrist_3_joint * t87);
+    let t157 = T::fmuladd(-t22, t153, c_wrist_3_joint * t125)
+        - T::fmuladd(t13, t154, s_wrist_3_joint * t88);
+    let t158 = T::fmuladd(t22, t154, s_wrist_3_joint * t125)
+        + T::fmuladd(-t13, t153, c_wrist_3_joint * t88);
+    let t159 = T::fmuladd(-t24, t153, c_wrist_3_joint * t126)
+        + T::fmuladd(-s_wrist_3_joint, t89, t15 * t154);
+    let t160 = T::fmuladd(t15, t153, c_wrist_3_joint * t89)
+        + T::fmuladd(t24, t154, s_wrist_3_joint * t126);
     let t161 = T::lit(0.09465) * t10;
     let t162 = T::lit(0.09465) * t12;
     let t163 = T::lit(0.09465) * t14;
-    let t164 = s_wrist_3_joint * t131 - t30;
-    let t165 = t14 * c_wrist_3_joint + s_wrist_3_joint * t134;
-    let t166 = t12 * c_wrist_3_joint - s_wrist_3_joint * t133;
-    let t167 = t10 * c_wrist_3_joint - s_wrist_3_joint * t132;
+    let t164 = T::fmuladd(s_wrist_3_joint, t131, -t30);
+    let t165 = T::fmuladd(s_wrist_3_joint, t134, t14 * c_wrist_3_joint);
+    let t166 = T::fmuladd(-s_wrist_3_joint, t133, t12 * c_wrist_3_joint);
+    let t167 = T::fmuladd(-s_wrist_3_joint, t132, t10 * c_wrist_3_joint);
     let t168 = t25 * s_wrist_3_joint;
     let t169 = t23 * s_wrist_3_joint;
     let t170 = t19 * s_wrist_3_joint;
-    let t171 = t28 + c_wrist_3_joint * t131;
-    let t172 = c_wrist_3_joint * t134 - t14 * s_wrist_3_joint;
-    let t173 = c_wrist_3_joint * t132 + t10 * s_wrist_3_joint;
-    let t174 = c_wrist_3_joint * t133 + t12 * s_wrist_3_joint;
+    let t171 = T::fmuladd(c_wrist_3_joint, t131, t28);
+    let t172 = T::fmuladd(-t14, s_wrist_3_joint, c_wrist_3_joint * t134);
+    let t173 = T::fmuladd(t10, s_wrist_3_joint, c_wrist_3_joint * t132);
+    let t174 = T::fmuladd(t12, s_wrist_3_joint, c_wrist_3_joint * t133);
     let t175 = t25 * c_wrist_3_joint;
     let t176 = t19 * c_wrist_3_joint;
     let t177 = t23 * c_wrist_3_joint;
     let t178 = t89 * t153;
-    let t179 = dwrist_3_joint * t154 + s_wrist_3_joint * ddwrist_3_joint;
+    let t179 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t154);
     let t180 = t126 * t154;
-    let t181 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t153;
-    let t182 = c_wrist_3_joint * t109 - t178 + (t15 * t179 - t178)
-        + (t180 + s_wrist_3_joint * t152 + (t180 + t24 * t181));
+    let t181 = T::fmuladd(-dwrist_3_joint, t153, c_wrist_3_joint * ddwrist_3_joint);
+    let t182 = T::fmuladd(c_wrist_3_joint, t109, -t178) + T::fmuladd(t15, t179, -t178)
+        + (T::fmuladd(s_wrist_3_joint, t152, t180) + T::fmuladd(t24, t181, t180));
     let t183 = t125 * t154;
     let t184 = t88 * t153;
-    let t185 = t183 + s_wrist_3_joint * t150 + (t183 + t22 * t181)
-        + (c_wrist_3_joint * t103 - t184 - (t184 + t13 * t179));
+    let t185 = T::fmuladd(s_wrist_3_joint, t150, t183) + T::fmuladd(t22, t181, t183)
+        + (T::fmuladd(c_wrist_3_joint, t103, -t184) - T::fmuladd(t13, t179, t184));
     let t186 = t124 * t154;
     let t187 = t87 * t153;
-    let t188 = t186 + s_wrist_3_joint * t147 + (t186 + t16 * t181)
-        + (c_wrist_3_joint * t100 - t187 - (t187 + t11 * t179));
+    let t188 = T::fmuladd(s_wrist_3_joint, t147, t186) + T::fmuladd(t16, t181, t186)
+        + (T::fmuladd(c_wrist_3_joint, t100, -t187) - T::fmuladd(t11, t179, t187));
     let t189 = t126 * t153;
     let t190 = t89 * t154;
-    let t191 = c_wrist_3_joint * t152 - t189 - (t189 + t24 * t179)
-        + (t15 * t181 - t190 - (t190 + s_wrist_3_joint * t109));
+    let t191 = T::fmuladd(c_wrist_3_joint, t152, -t189) - T::fmuladd(t24, t179, t189)
+        + (T::fmuladd(t15, t181, -t190) - T::fmuladd(s_wrist_3_joint, t109, t190));
     let t192 = t124 * t153;
     let t193 = t87 * t154;
-    let t194 = c_wrist_3_joint * t147 - t192 - (t192 + t16 * t179)
-        - (t193 + s_wrist_3_joint * t100 + (t193 + t11 * t181));
+    let t194 = T::fmuladd(c_wrist_3_joint, t147, -t192) - T::fmuladd(t16, t179, t192)
+        - (T::fmuladd(s_wrist_3_joint, t100, t193) + T::fmuladd(t11, t181, t193));
     let t195 = t125 * t153;
     let t196 = t88 * t154;
-    let t197 = c_wrist_3_joint * t150 - t195 - (t195 + t22 * t179)
-        - (t196 + s_wrist_3_joint * t103 + (t196 + t13 * t181));
+    let t197 = T::fmuladd(c_wrist_3_joint, t150, -t195) - T::fmuladd(t22, t179, t195)
+        - (T::fmuladd(s_wrist_3_joint, t103, t196) + T::fmuladd(t13, t181, t196));
     let t198 = T::lit(0.0823) * t127;
     let t199 = T::lit(0.0823) * t129;
     let t200 = (-T::lit(0.0823)) * t130;
-    let t201 = c_6 * t155 - s_6 * t156;
-    let t202 = s_6 * t155 + c_6 * t156;
-    let t203 = c_6 * t157 - s_6 * t158;
-    let t204 = s_6 * t157 + c_6 * t158;
-    let t205 = c_6 * t159 - s_6 * t160;
-    let t206 = c_6 * t160 + s_6 * t159;
-    let t207 = t25 * t206 + (t23 * t204 - t19 * t202);
-    let t208 = t34 * t121 - t36 * t122 - t38 * t123;
-    let t209 = t39 * t205 - (t35 * t201 + t37 * t203);
-    let t210 = c_6 * t171 - s_6 * t164;
-    let t211 = s_6 * t171 + c_6 * t164;
+    let t201 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t156,
+        T::lit(0.7071067811865476) * t155,
+    );
+    let t202 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t156,
+        T::lit(0.7071067811865476) * t155,
+    );
+    let t203 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t158,
+        T::lit(0.7071067811865476) * t157,
+    );
+    let t204 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t158,
+        T::lit(0.7071067811865476) * t157,
+    );
+    let t205 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t160,
+        T::lit(0.7071067811865476) * t159,
+    );
+    let t206 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t159,
+        T::lit(0.7071067811865476) * t160,
+    );
+    let t207 = T::fmuladd(t25, t206, T::fmuladd(-t19, t202, t23 * t204));
+    let t208 = T::fmuladd(-t38, t123, T::fmuladd(-t36, t122, t34 * t121));
+    let t209 = T::fmuladd(t39, t205, -T::fmuladd(t37, t203, t35 * t201));
+    let t210 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t164,
+        T::lit(0.7071067811865476) * t171,
+    );
+    let t211 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t164,
+        T::lit(0.7071067811865476) * t171,
+    );
     let t212 = T::lit(0.0375) * t127;
-    let t213 = c_6 * t173 + s_6 * t167;
-    let t214 = c_6 * t167 - s_6 * t173;
-    let t215 = T::lit(0.06) * t127 + ((-T::lit(0.004)) * t213 + T::lit(0.003) * t214);
-    let t216 = s_6 * t176 + c_6 * t170;
+    let t213 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t167,
+        T::lit(0.7071067811865476) * t173,
+    );
+    let t214 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t173,
+        T::lit(0.7071067811865476) * t167,
+    );
+    let t215 = T::fmuladd(
+        T::lit(0.06),
+        t127,
+        T::fmuladd(T::lit(0.003), t214, (-T::lit(0.004)) * t213),
+    );
+    let t216 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t170,
+        T::lit(0.7071067811865476) * t176,
+    );
     let t217 = T::lit(0.0375) * t129;
-    let t218 = c_6 * t174 + s_6 * t166;
-    let t219 = c_6 * t166 - s_6 * t174;
-    let t220 = T::lit(0.06) * t129 + ((-T::lit(0.004)) * t218 + T::lit(0.003) * t219);
-    let t221 = s_6 * t177 + c_6 * t169;
+    let t218 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t166,
+        T::lit(0.7071067811865476) * t174,
+    );
+    let t219 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t174,
+        T::lit(0.7071067811865476) * t166,
+    );
+    let t220 = T::fmuladd(
+        T::lit(0.06),
+        t129,
+        T::fmuladd(T::lit(0.003), t219, (-T::lit(0.004)) * t218),
+    );
+    let t221 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t169,
+        T::lit(0.7071067811865476) * t177,
+    );
     let t222 = (-T::lit(0.0375)) * t130;
-    let t223 = c_6 * t172 - s_6 * t165;
-    let t224 = c_6 * t165 + s_6 * t172;
-    let t225 = (-T::lit(0.06)) * t130 + (T::lit(0.004) * t223 + T::lit(0.003) * t224);
-    let t226 = c_6 * t168 + s_6 * t175;
-    let t227 = c_6 * t194 - s_6 * t188;
-    let t228 = s_6 * t194 + c_6 * t188;
-    let t229 = c_6 * t197 - s_6 * t185;
-    let t230 = s_6 * t197 + c_6 * t185;
-    let t231 = c_6 * t191 - s_6 * t182;
-    let t232 = c_6 * t182 + s_6 * t191;
-    let t233 = t123 * t206 + t25 * t232
-        + (t122 * t204 + t23 * t230 - (t121 * t202 + t19 * t228));
-    let t234 = t121 * t201 + t34 * t139 - (t122 * t203 + t36 * t142)
-        - (t123 * t205 + t38 * t144);
-    let t235 = t39 * t231 - t205 * t206
-        - (t201 * t202 + t35 * t227 + (t203 * t204 + t37 * t229));
+    let t223 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t165,
+        T::lit(0.7071067811865476) * t172,
+    );
+    let t224 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t172,
+        T::lit(0.7071067811865476) * t165,
+    );
+    let t225 = T::fmuladd(
+        -T::lit(0.06),
+        t130,
+        T::fmuladd(T::lit(0.003), t224, T::lit(0.004) * t223),
+    );
+    let t226 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t175,
+        T::lit(0.7071067811865476) * t168,
+    );
+    let t227 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t188,
+        T::lit(0.7071067811865476) * t194,
+    );
+    let t228 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t188,
+        T::lit(0.7071067811865476) * t194,
+    );
+    let t229 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t185,
+        T::lit(0.7071067811865476) * t197,
+    );
+    let t230 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t185,
+        T::lit(0.7071067811865476) * t197,
+    );
+    let t231 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t182,
+        T::lit(0.7071067811865476) * t191,
+    );
+    let t232 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t191,
+        T::lit(0.7071067811865476) * t182,
+    );
+    let t233 = T::fmuladd(t25, t232, t123 * t206)
+        + (T::fmuladd(t23, t230, t122 * t204) - T::fmuladd(t19, t228, t121 * t202));
+    let t234 = T::fmuladd(t34, t139, t121 * t201) - T::fmuladd(t36, t142, t122 * t203)
+        - T::fmuladd(t38, t144, t123 * t205);
+    let t235 = T::fmuladd(-t205, t206, t39 * t231)
+        - (T::fmuladd(t35, t227, t201 * t202) + T::fmuladd(t37, t229, t203 * t204));
     let t236 = p.m_tool
-        * (T::lit(0.425) * t52 + T::lit(0.39225) * t72 + T::lit(0.10915) * t42
-            + T::lit(0.09465) * t100 + T::lit(0.0823) * t139 + T::lit(0.0375) * t139
-            + (T::lit(0.06) * t139 + (T::lit(0.004) * t227 + T::lit(0.003) * t228)));
+        * (T::fmuladd(
+            T::lit(0.0375),
+            t139,
+            T::fmuladd(
+                T::lit(0.0823),
+                t139,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t100,
+                    T::fmuladd(
+                        T::lit(0.10915),
+                        t42,
+                        T::fmuladd(T::lit(0.39225), t72, T::lit(0.425) * t52),
+                    ),
+                ),
+            ),
+        )
+            + T::fmuladd(
+                T::lit(0.06),
+                t139,
+                T::fmuladd(T::lit(0.003), t228, T::lit(0.004) * t227),
+            ));
     let t237 = p.m_tool
-        * ((-T::lit(0.425)) * t54 + (-T::lit(0.39225)) * t75 + T::lit(0.10915) * t43
-            + T::lit(0.09465) * t103 + (-T::lit(0.0823)) * t142
-            + (-T::lit(0.0375)) * t142
-            + ((-T::lit(0.06)) * t142 + (T::lit(0.004) * t229 + T::lit(0.003) * t230)));
-    let t238 = t209 * p.ixz_tool + (t207 * p.ixx_tool + t208 * p.ixy_tool);
-    let t239 = t209 * p.iyz_tool + (t207 * p.ixy_tool + t208 * p.iyy_tool);
-    let t240 = t209 * p.izz_tool + (t207 * p.ixz_tool + t208 * p.iyz_tool);
-    let t241 = t235 * p.ixz_tool + (t233 * p.ixx_tool + t234 * p.ixy_tool)
-        + (t208 * t240 - t209 * t239);
-    let t242 = t235 * p.iyz_tool + (t233 * p.ixy_tool + t234 * p.iyy_tool)
-        + (t209 * t238 - t207 * t240);
-    let t243 = t235 * p.izz_tool + (t233 * p.ixz_tool + t234 * p.iyz_tool)
-        + (t207 * t239 - t208 * t238);
-    let t244 = p.m_tool
-        * ((-T::lit(0.425)) * t55 + (-T::lit(0.39225)) * t78 + T::lit(0.09465) * t109
-            + (-T::lit(0.0823)) * t144 + (-T::lit(0.0375)) * t144
-            + ((-T::lit(0.06)) * t144 + (T::lit(0.004) * t231 + T::lit(0.003) * t232)))
-        + p.g * p.m_tool;
-    let t245 = (t25 * t224 + (t23 * t219 - t19 * t214)) * t241;
-    let t246 = (t34 * t127 + t36 * t129 - t38 * t130) * t242;
-    let t247 = (t39 * t223 + (t35 * t213 + t37 * t218)) * t243;
+        * (T::fmuladd(
+            -T::lit(0.0375),
+            t142,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t142,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t103,
+                    T::fmuladd(
+                        T::lit(0.10915),
+                        t43,
+                        T::fmuladd(-T::lit(0.39225), t75, (-T::lit(0.425)) * t54),
+                    ),
+                ),
+            ),
+        )
+            + T::fmuladd(
+                -T::lit(0.06),
+                t142,
+                T::fmuladd(T::lit(0.003), t230, T::lit(0.004) * t229),
+            ));
+    let t238 = T::fmuladd(
+        t209,
+        p.ixz_tool,
+        T::fmuladd(t208, p.ixy_tool, t207 * p.ixx_tool),
+    );
+    let t239 = T::fmuladd(
+        t209,
+        p.iyz_tool,
+        T::fmuladd(t208, p.iyy_tool, t207 * p.ixy_tool),
+    );
+    let t240 = T::fmuladd(
+        t209,
+        p.izz_tool,
+        T::fmuladd(t208, p.iyz_tool, t207 * p.ixz_tool),
+    );
+    let t241 = T::fmuladd(
+        t235,
+        p.ixz_tool,
+        T::fmuladd(t234, p.ixy_tool, t233 * p.ixx_tool),
+    ) + T::fmuladd(-t209, t239, t208 * t240);
+    let t242 = T::fmuladd(
+        t235,
+        p.iyz_tool,
+        T::fmuladd(t234, p.iyy_tool, t233 * p.ixy_tool),
+    ) + T::fmuladd(-t207, t240, t209 * t238);
+    let t243 = T::fmuladd(
+        t235,
+        p.izz_tool,
+        T::fmuladd(t234, p.iyz_tool, t233 * p.ixz_tool),
+    ) + T::fmuladd(-t208, t238, t207 * t239);
+    let t244 = T::fmuladd(
+        p.g,
+        p.m_tool,
+        p.m_tool
+            * (T::fmuladd(
+                -T::lit(0.0375),
+                t144,
+                T::fmuladd(
+                    -T::lit(0.0823),
+                    t144,
+                    T::fmuladd(
+                        T::lit(0.09465),
+                        t109,
+                        T::fmuladd(-T::lit(0.39225), t78, (-T::lit(0.425)) * t55),
+                    ),
+                ),
+            )
+                + T::fmuladd(
+                    -T::lit(0.06),
+                    t144,
+                    T::fmuladd(T::lit(0.003), t232, T::lit(0.004) * t231),
+                )),
+    );
+    let t245 = T::fmuladd(t25, t224, T::fmuladd(-t19, t214, t23 * t219)) * t241;
+    let t246 = T::fmuladd(-t38, t130, T::fmuladd(t36, t129, t34 * t127)) * t242;
+    let t247 = T::fmuladd(t39, t223, T::fmuladd(t37, t218, t35 * t213)) * t243;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t210 + t34 * t37) * t243
-                    - ((t23 * t34 - t36 * t128) * t242
-                        + ((t23 * t35 - t19 * t211) * t241
-                            + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
-                                + T::lit(0.10915) * c_shoulder_pan_joint
-                                + (-T::lit(0.09465)) * t13 + T::lit(0.0823) * t23
-                                + T::lit(0.0375) * t23
-                                + (T::lit(0.06) * t23
-                                    + (T::lit(0.004) * t210 + T::lit(0.003) * t211))) * t236
-                                + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
-                                    + T::lit(0.10915) * s_shoulder_pan_joint
-                                    + T::lit(0.09465) * t11 + (-T::lit(0.0823)) * t128
-                                    + (-T::lit(0.0375)) * t128
-                                    + (T::lit(0.004) * t34 + T::lit(0.003) * t35
-                                        + (-T::lit(0.06)) * t128)) * t237))),
+                T::fmuladd(
+                    T::fmuladd(t34, t37, t35 * t210),
+                    t243,
+                    -T::fmuladd(
+                        T::fmuladd(-t36, t128, t23 * t34),
+                        t242,
+                        T::fmuladd(
+                            T::fmuladd(-t19, t211, t23 * t35),
+                            t241,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    -T::lit(0.0375),
+                                    t128,
+                                    T::fmuladd(
+                                        -T::lit(0.0823),
+                                        t128,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t11,
+                                            T::fmuladd(
+                                                T::lit(0.10915),
+                                                s_shoulder_pan_joint,
+                                                T::fmuladd(-T::lit(0.39225), t4, (-T::lit(0.425)) * t0),
+                                            ),
+                                        ),
+                                    ),
+                                )
+                                    + T::fmuladd(
+                                        -T::lit(0.06),
+                                        t128,
+                                        T::fmuladd(T::lit(0.003), t35, T::lit(0.004) * t34),
+                                    ),
+                                t237,
+                                (T::fmuladd(
+                                    T::lit(0.0375),
+                                    t23,
+                                    T::fmuladd(
+                                        T::lit(0.0823),
+                                        t23,
+                                        T::fmuladd(
+                                            -T::lit(0.09465),
+                                            t13,
+                                            T::fmuladd(
+                                                T::lit(0.10915),
+                                                c_shoulder_pan_joint,
+                                                T::fmuladd(T::lit(0.39225), t6, T::lit(0.425) * t2),
+                                            ),
+                                        ),
+                                    ),
+                                )
+                                    + T::fmuladd(
+                                        T::lit(0.06),
+                                        t23,
+                                        T::fmuladd(T::lit(0.003), t211, T::lit(0.004) * t210),
+                                    )) * t236,
+                            ),
+                        ),
+                    ),
+                ),
                 -(t247
                     + (t246
                         + (t245
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t95 + t163
-                                + t200 + t222 + t225) * t244
-                                + ((T::lit(0.425) * t1 + t93 + t161 + t198 + t212 + t215)
-                                    * t236
-                                    + (T::lit(0.425) * t3 + t94 + t162 + t199 + t217 + t220)
-                                        * t237))))),
+                            + T::fmuladd(
+                                T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t95)
+                                    + t163 + t200 + t222 + t225,
+                                t244,
+                                T::fmuladd(
+                                    T::fmuladd(T::lit(0.425), t3, t94) + t162 + t199 + t217
+                                        + t220,
+                                    t237,
+                                    (T::fmuladd(T::lit(0.425), t1, t93) + t161 + t198 + t212
+                                        + t215) * t236,
+                                ),
+                            )))),
                 -(t247
                     + (t246
                         + (t245
-                            + ((t225 + (t95 + t163 + t200 + t222)) * t244
-                                + ((t215 + (t93 + t161 + t198 + t212)) * t236
-                                    + (t220 + (t94 + t162 + t199 + t217)) * t237))))),
+                            + T::fmuladd(
+                                t225 + (t95 + t163 + t200 + t222),
+                                t244,
+                                T::fmuladd(
+                                    t220 + (t94 + t162 + t199 + t217),
+                                    t237,
+                                    (t215 + (t93 + t161 + t198 + t212)) * t236,
+                                ),
+                            )))),
                 -(t247
                     + (t246
                         + (t245
-                            + ((t225 + (t163 + t200 + t222)) * t244
-                                + ((t215 + (t161 + t198 + t212)) * t236
-                                    + (t220 + (t162 + t199 + t217)) * t237))))),
-                (t16 * t34 + t22 * t36 + t24 * t38) * t242
-                    + ((t25 * t226 + (t23 * t221 + t19 * t216)) * t241
-                        - (((-T::lit(0.0823)) * t24 + (-T::lit(0.0375)) * t24
-                            + ((-T::lit(0.06)) * t24
-                                + (T::lit(0.004) * (s_6 * t168 - c_6 * t175)
-                                    + (-T::lit(0.003)) * t226))) * t244
-                            + (((-T::lit(0.0823)) * t16 + (-T::lit(0.0375)) * t16
-                                + ((-T::lit(0.06)) * t16
-                                    + (T::lit(0.004) * (c_6 * t176 - s_6 * t170)
-                                        + T::lit(0.003) * t216))) * t236
-                                + ((-T::lit(0.0823)) * t22 + (-T::lit(0.0375)) * t22
-                                    + ((-T::lit(0.06)) * t22
-                                        + (T::lit(0.004) * (s_6 * t169 - c_6 * t177)
-                                            + (-T::lit(0.003)) * t221))) * t237))),
+                            + T::fmuladd(
+                                t225 + (t163 + t200 + t222),
+                                t244,
+                                T::fmuladd(
+                                    t220 + (t162 + t199 + t217),
+                                    t237,
+                                    (t215 + (t161 + t198 + t212)) * t236,
+                                ),
+                            )))),
+                T::fmuladd(
+                    T::fmuladd(t24, t38, T::fmuladd(t22, t36, t16 * t34)),
+                    t242,
+                    T::fmuladd(
+                        T::fmuladd(t25, t226, T::fmuladd(t19, t216, t23 * t221)),
+                        t241,
+                        -T::fmuladd(
+                            T::fmuladd(-T::lit(0.0375), t24, (-T::lit(0.0823)) * t24)
+                                + T::fmuladd(
+                                    -T::lit(0.06),
+                                    t24,
+                                    T::fmuladd(
+                                        -T::lit(0.003),
+                                        t226,
+                                        T::lit(0.004)
+                                            * T::fmuladd(
+                                                -T::lit(0.7071067811865476),
+                                                t175,
+                                                T::lit(0.7071067811865476) * t168,
+                                            ),
+                                    ),
+                                ),
+                            t244,
+                            T::fmuladd(
+                                T::fmuladd(-T::lit(0.0375), t22, (-T::lit(0.0823)) * t22)
+                                    + T::fmuladd(
+                                        -T::lit(0.06),
+                                        t22,
+                                        T::fmuladd(
+                                            -T::lit(0.003),
+                                            t221,
+                                            T::lit(0.004)
+                                                * T::fmuladd(
+                                                    -T::lit(0.7071067811865476),
+                                                    t177,
+                                                    T::lit(0.7071067811865476) * t169,
+                                                ),
+                                        ),
+                                    ),
+                                t237,
+                                (T::fmuladd(-T::lit(0.0375), t16, (-T::lit(0.0823)) * t16)
+                                    + T::fmuladd(
+                                        -T::lit(0.06),
+                                        t16,
+                                        T::fmuladd(
+                                            T::lit(0.003),
+                                            t216,
+                                            T::lit(0.004)
+                                                * T::fmuladd(
+                                                    -T::lit(0.7071067811865476),
+                                                    t170,
+                                                    T::lit(0.7071067811865476) * t176,
+                                                ),
+                                        ),
+                                    )) * t236,
+                            ),
+                        ),
+                    ),
+                ),
                 -(t243
-                    + ((T::lit(0.004) * t39 + T::lit(0.003) * t38) * t244
-                        + (((-T::lit(0.004)) * t35 + T::lit(0.003) * t34) * t236
-                            + ((-T::lit(0.004)) * t37 + T::lit(0.003) * t36) * t237))),
+                    + T::fmuladd(
+                        T::fmuladd(T::lit(0.003), t38, T::lit(0.004) * t39),
+                        t244,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.003), t36, (-T::lit(0.004)) * t37),
+                            t237,
+                            T::fmuladd(T::lit(0.003), t34, (-T::lit(0.004)) * t35) * t236,
+                        ),
+                    )),
             ],
         ]),
     )
@@ -9572,20 +16242,20 @@ pub fn forward_dynamics<T: crate::Real>(
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
-    ("mass_matrix", 487, 6),
-    ("bias", 809, 6),
-    ("gravity", 150, 6),
+    ("mass_matrix", 486, 5),
+    ("bias", 808, 5),
+    ("gravity", 149, 5),
     ("input_matrix", 0, 0),
-    ("generalized_forces", 860, 6),
-    ("inverse_dynamics", 860, 6),
-    ("mass_matrix_and_rhs", 1301, 6),
-    ("mass_matrix_bias_gravity", 1434, 6),
-    ("coupling_matrix", 525, 7),
-    ("kinetic_energy", 701, 7),
-    ("potential_energy", 85, 6),
-    ("linearisation_terms", 5980, 6),
-    ("regressor", 1396, 6),
-    ("base_regressor", 1044, 6),
+    ("generalized_forces", 859, 5),
+    ("inverse_dynamics", 859, 5),
+    ("mass_matrix_and_rhs", 1300, 5),
+    ("mass_matrix_bias_gravity", 1433, 5),
+    ("coupling_matrix", 524, 6),
+    ("kinetic_energy", 700, 6),
+    ("potential_energy", 84, 5),
+    ("linearisation_terms", 5979, 5),
+    ("regressor", 1395, 5),
+    ("base_regressor", 1043, 5),
     ("base_parameters", 177, 0),
     ("contribution_shoulder_link", 25, 1),
     ("contribution_upper_arm_link", 178, 2),
@@ -9594,5 +16264,5 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("contribution_wrist_2_link", 702, 5),
     ("contribution_wrist_3_link", 904, 6),
     ("contribution_ft_sensor", 931, 6),
-    ("contribution_tool", 1118, 7),
+    ("contribution_tool", 1117, 6),
 ];
