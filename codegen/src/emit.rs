@@ -49,6 +49,7 @@ impl Names<'_> {
 use quote::ToTokens;
 
 mod fused;
+mod scopes;
 mod trig;
 
 fn literal(r: &Rational) -> TokenStream {
@@ -222,7 +223,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         }
     }
     let outputs = program.outputs.iter().map(|&o| emitter.at(o, 1)).collect();
-    Body { lets, outputs, cost: program.cost(), reads: program.inputs() }
+    Body { lets: scopes::bounded(lets), outputs, cost: program.cost(), reads: program.inputs() }
 }
 
 fn cost_doc(c: &Cost) -> String {
