@@ -224,12 +224,15 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
     }
     let mut aux: Vec<Aux> = Vec::new();
     if !dependent.is_empty() {
-        if dependent.len() > 3 {
+        if dependent.len() > SYMBOLIC_LIMIT {
             return Err(ModelError::new(
-                format!("{} dependent coordinates: the generator closes at most 3 per model", dependent.len()),
+                format!(
+                    "{} dependent coordinates: the symbolic closure takes at most {SYMBOLIC_LIMIT} per model",
+                    dependent.len()
+                ),
                 model.constraints.first().map(|c| c.span.clone()),
             )
-            .hint("split the mechanism's loops or choose more independent coordinates"));
+            .hint("this is the expanded form's limit; such a model gets the structured form, which solves each loop at run time"));
         }
         let d = simplify(vec![det(&phi_d)]).remove(0);
         if d.is_zero() {
@@ -327,6 +330,86 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
         }
     }
 
+    let mobility = check_assembly(model, &residual, &phi_q, &phi_d)?;
+    Ok(Closure { residual, jacobian_dependent: phi_d, rates, aux, mobility })
+}
+
+/// The most dependent coordinates the symbolic closure ([`closure`]) names intermediates for; a model with more
+/// is not expanded, and its loops are closed at run time by the structured form (`crate::structured_loops`).
+pub const SYMBOLIC_LIMIT: usize = 3;
+
+/// The closure without its symbolic intermediates, for a model whose forms are not expanded: Φ, Φ_d and the
+/// rates of the independent coordinates (the dependent rates are left zero, since the structured form computes
+/// them at run time), with the same checks of the assembly pose and the mobility as [`closure`].
+pub fn checked(model: &Model) -> Result<Closure, ModelError> {
+    let nq = model.nq();
+    let residual: Vec<Expr> = simplify(model.constraints.iter().flat_map(|c| c.residual.clone()).collect());
+    let coords: Vec<Sym> = (0..nq).map(Sym::Coord).collect();
+    let phi_q: Vec<Vec<Expr>> = cas::jacobian(residual.clone(), coords).into_iter().map(simplify).collect();
+    let dependent = model.dependent_coordinates();
+    let phi_d: Vec<Vec<Expr>> = phi_q.iter().map(|r| dependent.iter().map(|&c| r[c].clone()).collect()).collect();
+    let mut rates: Vec<Expr> = vec![Expr::zero(); nq];
+    for (k, j) in model.independent().into_iter().enumerate() {
+        rates[j] = Expr::sym(Sym::Vel(k));
+    }
+    let mobility = check_assembly(model, &residual, &phi_q, &phi_d)?;
+    Ok(Closure { residual, jacobian_dependent: phi_d, rates, aux: Vec::new(), mobility })
+}
+
+/// The independent loops of a model: groups of constraint equations (rows of Φ, in order) with the dependent
+/// coordinates they fix (indices into `q`, in order), such that Φ_d is block diagonal with these blocks. Two
+/// equations are in one loop when they share a dependent coordinate, directly or through others. `None` when a
+/// group has not as many equations as dependent coordinates.
+pub fn loops(model: &Model) -> Option<Vec<(Vec<usize>, Vec<usize>)>> {
+    let rows: Vec<Expr> = model.constraints.iter().flat_map(|c| c.residual.clone()).collect();
+    let dependent = model.dependent_coordinates();
+    let uses: Vec<Vec<usize>> = rows
+        .iter()
+        .map(|e| dependent.iter().copied().filter(|&d| e.any_sym(|s| s == Sym::Coord(d))).collect())
+        .collect();
+    // Union of equations by shared dependent coordinates (a small fixed-point merge, in order).
+    let mut group: Vec<usize> = (0..rows.len()).collect();
+    loop {
+        let mut changed = false;
+        for a in 0..rows.len() {
+            for b in a + 1..rows.len() {
+                if group[a] != group[b] && uses[a].iter().any(|d| uses[b].contains(d)) {
+                    let (keep, drop) = (group[a].min(group[b]), group[a].max(group[b]));
+                    group.iter_mut().filter(|g| **g == drop).for_each(|g| *g = keep);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let mut out: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for g in 0..rows.len() {
+        let eqs: Vec<usize> = (0..rows.len()).filter(|&r| group[r] == g).collect();
+        if eqs.is_empty() {
+            continue;
+        }
+        let deps: Vec<usize> = dependent.iter().copied().filter(|d| eqs.iter().any(|&r| uses[r].contains(d))).collect();
+        if deps.len() != eqs.len() {
+            return None;
+        }
+        out.push((eqs, deps));
+    }
+    // Every dependent coordinate must be fixed by some loop.
+    (out.iter().map(|(_, d)| d.len()).sum::<usize>() == dependent.len()).then_some(out)
+}
+
+/// Checks the declared assembly pose (closed, Φ_d regular) for every parameter set and returns the mobility.
+fn check_assembly(
+    model: &Model,
+    residual: &[Expr],
+    phi_q: &[Vec<Expr>],
+    phi_d: &[Vec<Expr>],
+) -> Result<usize, ModelError> {
+    let nq = model.nq();
+    let independent = model.independent();
+    let dependent = model.dependent_coordinates();
     // The assembly pose, for every parameter set, and the mobility there.
     let span =
         model.assembly.as_ref().map(|a| a.span.clone()).or_else(|| model.constraints.first().map(|c| c.span.clone()));
@@ -388,7 +471,7 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
                 for &i in &independent {
                     q[i] += 0.4 * (next(&mut state) - 0.5);
                 }
-                if let Some(q) = close_numerically(&residual, &phi_d, &dependent, &set.values, q) {
+                if let Some(q) = close_numerically(residual, phi_d, &dependent, &set.values, q) {
                     ranks.push(rank(full(&q)));
                 }
             }
@@ -411,5 +494,5 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
         )
         .hint("declare as many independent coordinates as the mobility; mark the others `dependent = true` and close them with constraints"));
     }
-    Ok(Closure { residual, jacobian_dependent: phi_d, rates, aux, mobility })
+    Ok(mobility)
 }

@@ -63,7 +63,16 @@ struct Emitter<'a> {
     names: &'a Names<'a>,
     bound: Vec<Option<Ident>>,
     angle_names: Vec<(Ident, Ident)>,
+    /// For a sum of more than [`MAX_TERMS`] operands: the temporaries holding its partial sums.
+    partial: Vec<Option<Vec<Ident>>>,
 }
+
+/// The most operands one emitted sum has; a longer sum is split into partial sums bound to temporaries.
+const MAX_TERMS: usize = 16;
+/// The most leaves (symbols, numbers and temporaries) one emitted expression reads; a larger subexpression is
+/// bound to a temporary, so that no statement is so long or deeply nested that rustc needs more than its
+/// default stack (style guide, "Bounded output").
+const MAX_SIZE: usize = 48;
 
 impl Emitter<'_> {
     fn expr(&self, n: usize) -> (TokenStream, u8) {
@@ -88,23 +97,11 @@ impl Emitter<'_> {
             Node::Leaf(Leaf::Sin(k)) => (self.angle_names[*k].0.to_token_stream(), 3),
             Node::Leaf(Leaf::Cos(k)) => (self.angle_names[*k].1.to_token_stream(), 3),
             Node::Num(r) => (literal(r), 3),
-            Node::Add(ops) => {
-                let mut ops = ops.clone();
-                let mut out = TokenStream::new();
-                if let Some(pos) = ops.iter().position(|(neg, _)| !neg) {
-                    let first = ops.remove(pos);
-                    out.extend(self.at(first.1, 1));
-                } else {
-                    let first = ops.remove(0);
-                    let t = self.at(first.1, 3);
-                    out.extend(quote!(-#t));
-                }
-                for (neg, id) in ops {
-                    let t = self.at(id, 2);
-                    out.extend(if neg { quote!(- #t) } else { quote!(+ #t) });
-                }
-                (out, 1)
+            Node::Add(_) if self.partial[n].is_some() => {
+                let parts = self.partial[n].iter().flatten();
+                (quote!(#(#parts)+*), 1)
             }
+            Node::Add(ops) => (self.sum(ops), 1),
             Node::Mul(a, b) => {
                 let (a, b) = (self.at(*a, 2), self.at(*b, 3));
                 (quote!(#a * #b), 2)
@@ -131,6 +128,25 @@ impl Emitter<'_> {
                 (quote!(T::lit(1.0) / #a), 2)
             }
         }
+    }
+
+    /// The tokens of a sum of `ops` (a subtracted operand marked `true`), with a positive operand first.
+    fn sum(&self, ops: &[(bool, usize)]) -> TokenStream {
+        let mut ops = ops.to_vec();
+        let mut out = TokenStream::new();
+        if let Some(pos) = ops.iter().position(|(neg, _)| !neg) {
+            let first = ops.remove(pos);
+            out.extend(self.at(first.1, 1));
+        } else {
+            let first = ops.remove(0);
+            let t = self.at(first.1, 3);
+            out.extend(quote!(-#t));
+        }
+        for (neg, id) in ops {
+            let t = self.at(id, 2);
+            out.extend(if neg { quote!(- #t) } else { quote!(+ #t) });
+        }
+        out
     }
 }
 
@@ -171,7 +187,10 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         };
         angle_names.push((s, c));
     }
-    let mut emitter = Emitter { program, names: &names, bound, angle_names };
+    let partial = vec![None; program.nodes.len()];
+    let mut emitter = Emitter { program, names: &names, bound, angle_names, partial };
+    // How many leaves each node's inline expression reads (a bound node reads as one).
+    let mut size = vec![1usize; program.nodes.len()];
     let mut lets = TokenStream::new();
     let used_angles = program.used_angles();
     let mut sin_used = vec![false; program.angles.len()];
@@ -191,18 +210,48 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     }
     let mut next_temp = 0;
     let mut emitted_angles = vec![false; program.angles.len()];
+    let mut temp = |lets: &mut TokenStream, t: TokenStream| {
+        let id = Ident::new(&format!("t{next_temp}"), Span::call_site());
+        next_temp += 1;
+        lets.extend(quote!(let #id = #t;));
+        id
+    };
     for &n in &live {
         let node = &program.nodes[n];
         let trivial = matches!(node, Node::Leaf(_) | Node::Num(_));
+        // A long sum becomes partial sums of at most MAX_TERMS operands, level by level.
+        if let Node::Add(ops) = node {
+            if ops.len() > MAX_TERMS {
+                let mut parts: Vec<Ident> = ops
+                    .chunks(MAX_TERMS)
+                    .map(|c| emitter.sum(c))
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .map(|t| temp(&mut lets, t))
+                    .collect();
+                while parts.len() > MAX_TERMS {
+                    let sums: Vec<TokenStream> = parts.chunks(MAX_TERMS).map(|c| quote!(#(#c)+*)).collect();
+                    parts = sums.into_iter().map(|t| temp(&mut lets, t)).collect();
+                }
+                emitter.partial[n] = Some(parts);
+            }
+        }
+        size[n] = match node {
+            Node::Leaf(_) | Node::Num(_) => 1,
+            Node::Add(_) if emitter.partial[n].is_some() => emitter.partial[n].as_ref().map_or(1, Vec::len),
+            Node::Add(ops) => ops.iter().map(|(_, i)| size[*i]).sum(),
+            Node::Mul(a, b) => size[*a] + size[*b],
+            Node::Scale(_, a) | Node::Recip(a) => size[*a] + 1,
+            Node::Pow(a, k) => size[*a] * *k as usize,
+        };
         // Bases of powers are bound so that `x * x` does not compute `x` twice.
         let pow_base = pow_bases[n];
         let angle_arg = program.angles.contains(&n);
-        if !trivial && (uses[n] > 1 || pow_base || angle_arg) {
+        if !trivial && (uses[n] > 1 || pow_base || angle_arg || size[n] > MAX_SIZE) {
             let (t, _) = emitter.inline(n);
-            let id = Ident::new(&format!("t{next_temp}"), Span::call_site());
-            next_temp += 1;
-            lets.extend(quote!(let #id = #t;));
+            let id = temp(&mut lets, t);
             emitter.bound[n] = Some(id);
+            size[n] = 1;
         }
         // Emit each used angle's sine and cosine right after its argument is available.
         for &k in &used_angles {
@@ -507,7 +556,8 @@ pub fn module(
     });
 
     let empty_closure = Closure::default();
-    let closure = expanded.map(|d| &d.closure).unwrap_or(&empty_closure);
+    let closure =
+        expanded.map(|d| &d.closure).or(structured.and_then(|s| s.closure.as_ref())).unwrap_or(&empty_closure);
     let emit_choice = |name: &str,
                        doc: &str,
                        args: TokenStream,
@@ -793,13 +843,15 @@ pub fn module(
             flat(&closure.jacobian_dependent),
             &matrix(nc, nc),
         );
-        let rates: Vec<Expr> = dependent.iter().map(|&j| closure.rates[j].clone()).collect();
-        emit(
+        let rates: Option<Vec<Expr>> = expanded.map(|_| dependent.iter().map(|&j| closure.rates[j].clone()).collect());
+        emit_either(
             "dependent_velocities",
             "The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.",
             quote!(#q_arg_c, #qd_arg_c),
             quote!(nalgebra::SVector<T, NC>),
             rates,
+            st(&|s| s.dependent_rates.clone()),
+            None,
             &matrix(nc, 1),
         );
         let dep_idx = dependent.iter().map(|&i| Literal::usize_unsuffixed(i));

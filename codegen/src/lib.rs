@@ -51,6 +51,8 @@ pub mod report;
 pub mod simplify;
 #[cfg(feature = "cas")]
 pub mod structured;
+#[cfg(feature = "cas")]
+pub mod structured_loops;
 pub mod syntax;
 pub mod urdf;
 
@@ -115,14 +117,16 @@ pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
 #[cfg(feature = "cas")]
 /// The most coordinates a body's pose may depend on for the closed forms to be expanded. Expanded forms
 /// multiply every product out, so they grow exponentially along a chain: a body six joints down a spatial chain
-/// already has tens of thousands of terms. Models with loops are always expanded (their closure needs it).
+/// already has tens of thousands of terms. A model with loops is expanded under the same limit and only when its
+/// symbolic closure can name its intermediates (at most `closure::SYMBOLIC_LIMIT` dependent coordinates).
 pub const EXPANSION_LIMIT: usize = 4;
 
 #[cfg(feature = "cas")]
 /// Why the closed forms of `model` are not expanded, or `None` when they are.
 pub fn not_expanded(model: &Model) -> Option<String> {
-    if !model.dependent_coordinates().is_empty() {
-        return None;
+    let nd = model.dependent_coordinates().len();
+    if nd > closure::SYMBOLIC_LIMIT {
+        return Some(format!("the model has {nd} dependent coordinates, more than the {} of the symbolic closure; its loops are closed at run time", closure::SYMBOLIC_LIMIT));
     }
     model.bodies.iter().find_map(|b| {
         let mut coords = std::collections::BTreeSet::new();
@@ -158,7 +162,15 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let structured = structured::structured(model);
+    let mut structured = structured::structured(model);
+    // A loop model that is not expanded still needs Φ and Φ_d (constraint functions) and its checks.
+    let checked = match (&derivation, model.constraints.is_empty()) {
+        (None, false) => Some(closure::checked(model)?),
+        _ => None,
+    };
+    if let Some(s) = &mut structured {
+        s.closure = checked.clone();
+    }
     lap("structured", &mut timings);
     let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
     lap("emission", &mut timings);
@@ -169,8 +181,9 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, derivation.as_ref(), why.as_deref().unwrap_or(""), &functions);
-    let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure));
+    let equations =
+        report::equations_file(model, derivation.as_ref(), checked.as_ref(), why.as_deref().unwrap_or(""), &functions);
+    let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure).or(checked.as_ref()));
     lap("rendering", &mut timings);
     Ok(Generated {
         name: model.name.clone(),

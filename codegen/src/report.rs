@@ -26,9 +26,18 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
 
 /// The equations file of a model, as Markdown. Without a derivation (`expanded` is `None`, and `why` says
 /// why the closed forms were not expanded), it lists the model and the cost of each generated function.
-pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, functions: &[Function]) -> String {
+///
+/// `checked` is the closure without symbolic intermediates (`closure::checked`) of a loop model that is not
+/// expanded; its dependent rates are solved at run time, loop by loop, and listed so.
+pub fn equations_file(
+    model: &Model,
+    expanded: Option<&Derivation>,
+    checked: Option<&Closure>,
+    why: &str,
+    functions: &[Function],
+) -> String {
     let empty = Closure::default();
-    let closure = expanded.map(|d| &d.closure).unwrap_or(&empty);
+    let closure = expanded.map(|d| &d.closure).or(checked).unwrap_or(&empty);
     let mut o = String::new();
     let n = model.dof();
     let _ = writeln!(o, "<!-- {} -->\n", header(&model.file));
@@ -60,7 +69,7 @@ pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, f
     let _ = writeln!(
         o,
         "\nDegrees of freedom: {n}; mobility from the constraints (Sec. 3.2): {} = {} coordinates − rank Φ_q. Inputs: {}.\n",
-        expanded.map(|d| d.closure.mobility).unwrap_or(n),
+        expanded.map(|d| d.closure.mobility).or(checked.map(|c| c.mobility)).unwrap_or(n),
         model.nq(),
         if inputs.is_empty() { "none".to_string() } else { inputs.join(", ") }
     );
@@ -74,14 +83,33 @@ pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, f
                 row += 1;
             }
         }
-        for (j, c) in model.coordinates.iter().enumerate().filter(|(_, c)| !c.independent) {
-            let _ = writeln!(o, "dot({}) = {}", c.name, show(model, closure, &closure.rates[j]));
+        if expanded.is_some() {
+            for (j, c) in model.coordinates.iter().enumerate().filter(|(_, c)| !c.independent) {
+                let _ = writeln!(o, "dot({}) = {}", c.name, show(model, closure, &closure.rates[j]));
+            }
+        } else {
+            let loops = crate::closure::loops(model).unwrap_or_default();
+            for (k, (eqs, deps)) in loops.iter().enumerate() {
+                let rows: Vec<String> = eqs.iter().map(|r| format!("Phi{}", r + 1)).collect();
+                let names: Vec<&str> = deps.iter().map(|&d| model.coordinates[d].name.as_str()).collect();
+                let _ = writeln!(
+                    o,
+                    "loop {}: ({}) from {}, solved at run time: dot = G dot(q_i) with G = -Phi_D^-1 Phi_i, ddot = G ddot(q_i) + gamma with gamma = -Phi_D^-1 (dPhi_q/dt) dot(q)",
+                    k + 1,
+                    names.join(", "),
+                    rows.join(", ")
+                );
+            }
         }
         for a in &closure.aux {
             let _ = writeln!(o, "{} = {}", a.name, show(model, closure, &a.definition));
         }
         let _ = writeln!(o, "```\n");
-        let _ = writeln!(o, "G[d,i] = ∂dot(d)/∂dot(i) are the dependent velocity ratios (q̇_d = −Φ_d⁻¹ Φ_i q̇_i) and S[d,i,k] = ∂(dG[d,i]/dt)/∂dot(k). In the paper's notation, G[q3,q1] = (L1/L3) Δ3 and G[q2,q1] = (L1/L2) Δ2.\n");
+        if expanded.is_some() {
+            let _ = writeln!(o, "G[d,i] = ∂dot(d)/∂dot(i) are the dependent velocity ratios (q̇_d = −Φ_d⁻¹ Φ_i q̇_i) and S[d,i,k] = ∂(dG[d,i]/dt)/∂dot(k). In the paper's notation, G[q3,q1] = (L1/L3) Δ3 and G[q2,q1] = (L1/L2) Δ2.\n");
+        } else {
+            let _ = writeln!(o, "Each loop's Φ_D is a block of Φ_d; the generated code solves it by an unrolled cofactor inverse at the current q.\n");
+        }
     }
 
     let _ = writeln!(o, "## Parameters\n\n| parameter | unit | meaning |\n|---|---|---|");

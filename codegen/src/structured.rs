@@ -10,8 +10,9 @@
 //! number (such as Rᵀ R = 1 on the diagonal, or the joint axis in its own body frame) are recognised by
 //! evaluation at random points and then checked at others, so the common-subexpression pass sees only real work.
 //!
-//! Models with loop-closure constraints keep the expanded forms only: their dependent rates need the closure's
-//! symbolic Jacobian. Everything here is plain arithmetic on [`Program`] nodes; no CAS is involved.
+//! A model with loop-closure constraints gets its dependent rates and accelerations as nodes from
+//! `crate::structured_loops` (solved at run time, loop by loop). Everything here is plain arithmetic on
+//! [`Program`] nodes; no CAS is involved.
 
 use std::collections::BTreeMap;
 
@@ -34,6 +35,11 @@ pub struct Structured {
     pub contributions: Vec<Vec<usize>>,
     /// The same terms by the recursive form (`crate::recursive`), for a model declared in tree form.
     pub tree: Option<Terms>,
+    /// The rates q̇_d of the dependent coordinates, in `DEPENDENT` order (empty for an open model).
+    pub dependent_rates: Vec<usize>,
+    /// The closure's residual and Φ_d for the constraint functions, set by `crate::generate` for a loop model
+    /// whose closed forms are not expanded (`None` otherwise).
+    pub closure: Option<crate::closure::Closure>,
 }
 
 /// The output nodes of the equations' terms, in one form.
@@ -79,17 +85,22 @@ impl Structured {
 }
 
 /// Forward-mode derivatives on a program's nodes, memoised per node.
-struct Differentiator {
+pub(crate) struct Differentiator {
     memo: BTreeMap<usize, usize>,
 }
 
 impl Differentiator {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Differentiator { memo: BTreeMap::new() }
     }
 
+    /// Fixes the derivative of node `n` to `d` (a loop's rate, whose derivative is its acceleration).
+    pub(crate) fn seed(&mut self, n: usize, d: usize) {
+        self.memo.insert(n, d);
+    }
+
     /// The derivative of node `n`, where `leaf` gives the derivative of each symbol (`None`: zero).
-    fn d(&mut self, p: &mut Program, n: usize, leaf: &impl Fn(&mut Program, Sym) -> Option<usize>) -> usize {
+    pub(crate) fn d(&mut self, p: &mut Program, n: usize, leaf: &impl Fn(&mut Program, Sym) -> Option<usize>) -> usize {
         if let Some(&d) = self.memo.get(&n) {
             return d;
         }
@@ -294,25 +305,26 @@ pub(crate) fn cross(p: &mut Program, a: &[usize], b: &[usize]) -> [usize; 3] {
     })
 }
 
-/// Builds the structured programs of an open model (one without dependent coordinates); `None` otherwise.
+/// Builds the structured programs of a model; `None` when its loops cannot be closed loop by loop
+/// (`crate::structured_loops`).
 pub fn structured(model: &Model) -> Option<Structured> {
-    if !model.dependent_coordinates().is_empty() {
-        return None;
-    }
     let n = model.dof();
     let nu = model.inputs();
-    let independent = model.independent();
-    let rate_of = |i: usize| independent.iter().position(|&c| c == i);
     let mut p = Program::default();
+    let loops = crate::structured_loops::loop_nodes(&mut p, model)?;
     let zero = p.num(Rational::ZERO);
     let half = Rational::new(1, 2);
-    // Time derivatives: q → q̇ → q̈.
+    // Time derivatives: q → q̇ → q̈, with a dependent coordinate's rate and acceleration from its loop.
+    let rates = loops.rates.clone();
     let tangent_leaf = |p: &mut Program, s: Sym| match s {
-        Sym::Coord(i) => rate_of(i).map(|k| p.expr(&crate::expr::Expr::sym(Sym::Vel(k)))),
+        Sym::Coord(i) => rates.get(i).copied(),
         Sym::Vel(k) => Some(p.expr(&crate::expr::Expr::sym(Sym::Acc(k)))),
         _ => None,
     };
     let mut time = Differentiator::new();
+    for &(rate, acc) in &loops.accelerations {
+        time.seed(rate, acc);
+    }
     // One differentiator per rate and per input, shared by all bodies (a node's derivative is fixed).
     let mut by_rate: Vec<Differentiator> = (0..n).map(|_| Differentiator::new()).collect();
     let mut by_input: Vec<Differentiator> = (0..nu).map(|_| Differentiator::new()).collect();
@@ -502,6 +514,8 @@ pub fn structured(model: &Model) -> Option<Structured> {
         potential_energy,
         contributions,
         tree: None,
+        dependent_rates: loops.dependent_rates,
+        closure: None,
     };
     s.tree = crate::recursive::tree(&mut s.graph, model);
     fold_identities(&mut s);
@@ -514,6 +528,7 @@ impl Structured {
         v.extend(self.coupling.iter_mut());
         v.push(&mut self.kinetic_energy);
         v.push(&mut self.potential_energy);
+        v.extend(self.dependent_rates.iter_mut());
         for c in &mut self.contributions {
             v.extend(c.iter_mut());
         }

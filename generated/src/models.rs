@@ -6,8 +6,12 @@ pub mod chain_2;
 pub mod chain_4;
 pub mod chain_6;
 pub mod chain_8;
+pub mod etmicae;
+pub mod etmicae_open;
 pub mod exo_four_bar;
 pub mod exo_four_bar_full;
+pub mod exo_four_bar_full_open;
+pub mod exo_four_bar_open;
 pub mod exo_parallel;
 pub mod exo_parallel_coupler;
 pub mod human;
@@ -29,39 +33,51 @@ macro_rules! for_each_model {
         coordinates : ["q1", "q2", "q3", "q4", "q5", "q6"], velocities : ["q1", "q2",
         "q3", "q4", "q5", "q6"] }); $callback ! (chain_8 { loops : false, coordinates :
         ["q1", "q2", "q3", "q4", "q5", "q6", "q7", "q8"], velocities : ["q1", "q2", "q3",
-        "q4", "q5", "q6", "q7", "q8"] }); $callback ! (exo_four_bar { loops : true,
+        "q4", "q5", "q6", "q7", "q8"] }); $callback ! (etmicae { loops : true,
+        coordinates : ["qr1", "qr2", "qr3", "qr4", "qr5", "qr6", "qr7", "qr8", "qr9",
+        "ql1", "ql2", "ql3", "ql4", "ql5", "ql6", "ql7", "ql8", "ql9"], velocities :
+        ["qr1", "qr4", "qr5", "qr6", "qr7", "qr8", "qr9", "ql1", "ql4", "ql5", "ql6",
+        "ql7", "ql8", "ql9"] }); $callback ! (etmicae_open { loops : false, coordinates :
+        ["qr1", "qr2", "qr3", "qr4", "qr5", "qr6", "qr7", "qr8", "qr9", "ql1", "ql2",
+        "ql3", "ql4", "ql5", "ql6", "ql7", "ql8", "ql9"], velocities : ["qr1", "qr2",
+        "qr3", "qr4", "qr5", "qr6", "qr7", "qr8", "qr9", "ql1", "ql2", "ql3", "ql4",
+        "ql5", "ql6", "ql7", "ql8", "ql9"] }); $callback ! (exo_four_bar { loops : true,
         coordinates : ["q1", "q2", "q3", "q4"], velocities : ["q1", "q4"] }); $callback !
         (exo_four_bar_full { loops : true, coordinates : ["q1", "q2", "q3", "q4"],
-        velocities : ["q1", "q4"] }); $callback ! (exo_parallel { loops : false,
-        coordinates : ["q1", "q4"], velocities : ["q1", "q4"] }); $callback !
-        (exo_parallel_coupler { loops : false, coordinates : ["q1", "q4"], velocities :
-        ["q1", "q4"] }); $callback ! (human { loops : false, coordinates :
-        ["hip_r_flexion", "hip_l_flexion", "hip_r_adduction", "hip_l_adduction",
-        "hip_r_rotation", "hip_l_rotation", "knee_r", "knee_l", "ankle_r", "ankle_l",
-        "subtalar_r", "subtalar_l", "toes_r", "toes_l", "lumbar_flexion",
-        "lumbar_bending", "lumbar_rotation", "thorax_flexion", "thorax_bending",
-        "thorax_rotation", "neck_flexion", "neck_bending", "neck_rotation",
-        "shoulder_r_flexion", "shoulder_r_abduction", "shoulder_r_rotation", "elbow_r",
-        "pronation_r", "wrist_flexion_r", "wrist_deviation_r", "shoulder_l_flexion",
-        "shoulder_l_abduction", "shoulder_l_rotation", "elbow_l", "pronation_l",
-        "wrist_flexion_l", "wrist_deviation_l"], velocities : ["hip_r_flexion",
-        "hip_l_flexion", "hip_r_adduction", "hip_l_adduction", "hip_r_rotation",
-        "hip_l_rotation", "knee_r", "knee_l", "ankle_r", "ankle_l", "subtalar_r",
-        "subtalar_l", "toes_r", "toes_l", "lumbar_flexion", "lumbar_bending",
-        "lumbar_rotation", "thorax_flexion", "thorax_bending", "thorax_rotation",
-        "neck_flexion", "neck_bending", "neck_rotation", "shoulder_r_flexion",
-        "shoulder_r_abduction", "shoulder_r_rotation", "elbow_r", "pronation_r",
-        "wrist_flexion_r", "wrist_deviation_r", "shoulder_l_flexion",
-        "shoulder_l_abduction", "shoulder_l_rotation", "elbow_l", "pronation_l",
-        "wrist_flexion_l", "wrist_deviation_l"] }); $callback ! (panda { loops : false,
-        coordinates : ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
+        velocities : ["q1", "q4"] }); $callback ! (exo_four_bar_full_open { loops :
+        false, coordinates : ["q1", "q2", "q3", "q4"], velocities : ["q1", "q2", "q3",
+        "q4"] }); $callback ! (exo_four_bar_open { loops : false, coordinates : ["q1",
+        "q2", "q3", "q4"], velocities : ["q1", "q2", "q3", "q4"] }); $callback !
+        (exo_parallel { loops : false, coordinates : ["q1", "q4"], velocities : ["q1",
+        "q4"] }); $callback ! (exo_parallel_coupler { loops : false, coordinates : ["q1",
+        "q4"], velocities : ["q1", "q4"] }); $callback ! (human { loops : false,
+        coordinates : ["hip_r_flexion", "hip_l_flexion", "hip_r_adduction",
+        "hip_l_adduction", "hip_r_rotation", "hip_l_rotation", "knee_r", "knee_l",
+        "ankle_r", "ankle_l", "subtalar_r", "subtalar_l", "toes_r", "toes_l",
+        "lumbar_flexion", "lumbar_bending", "lumbar_rotation", "thorax_flexion",
+        "thorax_bending", "thorax_rotation", "neck_flexion", "neck_bending",
+        "neck_rotation", "shoulder_r_flexion", "shoulder_r_abduction",
+        "shoulder_r_rotation", "elbow_r", "pronation_r", "wrist_flexion_r",
+        "wrist_deviation_r", "shoulder_l_flexion", "shoulder_l_abduction",
+        "shoulder_l_rotation", "elbow_l", "pronation_l", "wrist_flexion_l",
+        "wrist_deviation_l"], velocities : ["hip_r_flexion", "hip_l_flexion",
+        "hip_r_adduction", "hip_l_adduction", "hip_r_rotation", "hip_l_rotation",
+        "knee_r", "knee_l", "ankle_r", "ankle_l", "subtalar_r", "subtalar_l", "toes_r",
+        "toes_l", "lumbar_flexion", "lumbar_bending", "lumbar_rotation",
+        "thorax_flexion", "thorax_bending", "thorax_rotation", "neck_flexion",
+        "neck_bending", "neck_rotation", "shoulder_r_flexion", "shoulder_r_abduction",
+        "shoulder_r_rotation", "elbow_r", "pronation_r", "wrist_flexion_r",
+        "wrist_deviation_r", "shoulder_l_flexion", "shoulder_l_abduction",
+        "shoulder_l_rotation", "elbow_l", "pronation_l", "wrist_flexion_l",
+        "wrist_deviation_l"] }); $callback ! (panda { loops : false, coordinates :
+        ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5",
+        "panda_joint6", "panda_joint7", "panda_finger_joint1", "panda_finger_joint2"],
+        velocities : ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
         "panda_joint5", "panda_joint6", "panda_joint7", "panda_finger_joint1",
-        "panda_finger_joint2"], velocities : ["panda_joint1", "panda_joint2",
-        "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7",
-        "panda_finger_joint1", "panda_finger_joint2"] }); $callback ! (ur5 { loops :
-        false, coordinates : ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-        "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"], velocities :
+        "panda_finger_joint2"] }); $callback ! (ur5 { loops : false, coordinates :
         ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
-        "wrist_2_joint", "wrist_3_joint"] });
+        "wrist_2_joint", "wrist_3_joint"], velocities : ["shoulder_pan_joint",
+        "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint",
+        "wrist_3_joint"] });
     };
 }

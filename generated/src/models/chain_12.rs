@@ -1013,7 +1013,7 @@ pub fn bias<T: crate::Real>(
     let t117 = p.iyy12 * t109;
     let t118 = p.izz12 * t110;
     let t119 = s_q2 * t15;
-    let t120 = p.m2 * (t11 * (p.l2 * dq2) + p.l2 * t14);
+    let t120 = p.m2 * (t11 * (dq2 * p.l2) + p.l2 * t14);
     let t121 = dq3 * t20 + s_q3 * t13;
     let t122 = c_q3 * t13 - dq3 * t19;
     let t123 = t11 * t23 + t1 * t14;
@@ -1599,7 +1599,7 @@ pub fn generalized_forces<T: crate::Real>(
     let t16 = t11 + ddq1 * t0;
     let t17 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t18 = s_q2 * t17;
-    let t19 = p.m2 * (t16 + p.l2 * t15 - t12 * (p.l2 * dq2));
+    let t19 = p.m2 * (t16 + p.l2 * t15 - t12 * (dq2 * p.l2));
     let t20 = dq2 * p.ixx2;
     let t21 = p.iyy2 * t12;
     let t22 = p.izz2 * t13;
@@ -1963,7 +1963,7 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t16 = t11 + ddq1 * t0;
     let t17 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t18 = s_q2 * t17;
-    let t19 = p.m2 * (t16 + p.l2 * t15 - t12 * (p.l2 * dq2));
+    let t19 = p.m2 * (t16 + p.l2 * t15 - t12 * (dq2 * p.l2));
     let t20 = dq2 * p.ixx2;
     let t21 = p.iyy2 * t12;
     let t22 = p.izz2 * t13;
@@ -2451,7 +2451,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t140 = dq12 * t112 + (s_q12 * t139 + c_q12 * t137);
     let t141 = t113 * t119 - t114 * t121
         + p.iyy12 * (dq12 * t113 + (c_q12 * t139 - s_q12 * t137));
-    let t142 = p.m2 * (t11 - p.l2 * t15 - t12 * (p.l2 * dq2));
+    let t142 = p.m2 * (t11 - p.l2 * t15 - t12 * (dq2 * p.l2));
     let t143 = t11 - t1 * t15 - t12 * t25;
     let t144 = t17 + t12 * t24;
     let t145 = s_q3 * t26 + c_q3 * t143;
@@ -3284,7 +3284,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t119 = p.iyy12 * t111;
     let t120 = p.izz12 * t112;
     let t121 = s_q2 * t17;
-    let t122 = p.m2 * (t13 * (p.l2 * dq2) + p.l2 * t16);
+    let t122 = p.m2 * (t13 * (dq2 * p.l2) + p.l2 * t16);
     let t123 = dq3 * t22 + s_q3 * t15;
     let t124 = c_q3 * t15 - dq3 * t21;
     let t125 = t13 * t25 + t1 * t16;
@@ -5825,23 +5825,23 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
+    let t0 = dq1 * c_q1;
     let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * t2;
     let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
+    let t8 = dq2 * s_q2;
     let t9 = t0 * c_q2 - s_q1 * t8;
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
     let t12 = t2 * c_q2 + c_q1 * t8;
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = p.l2 * t15;
     let t17 = t0 * s_q2 + s_q1 * t15;
     let t18 = c_q1 * t15 - t2 * s_q2;
@@ -5853,9 +5853,9 @@ pub fn kinetic_energy<T: crate::Real>(
     let t23 = t6 * c_q3 - t22;
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
+    let t26 = dq3 * c_q3;
     let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
+    let t28 = dq3 * s_q3;
     let t29 = t27 + (t9 * c_q3 - t5 * t28);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
@@ -5875,8 +5875,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
+    let t47 = dq4 * s_q4;
+    let t48 = dq4 * c_q4;
     let t49 = t15 * s_q4 + s_q2 * t48;
     let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
     let t51 = p.l4 * t50;
@@ -5895,8 +5895,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t64 = t23 * c_q4 - c_q1 * t46;
     let t65 = t7 * s_q4 - t42 * c_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
+    let t66 = dq5 * s_q5;
+    let t67 = dq5 * c_q5;
     let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
     let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
     let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
@@ -5910,8 +5910,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t78 = t65 * c_q5 - t43 * s_q5;
     let t79 = t64 * c_q5 - t44 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
+    let t80 = dq6 * s_q6;
+    let t81 = dq6 * c_q6;
     let t82 = t59 * c_q6 - t77 * s_q6;
     let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
     let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
@@ -5925,8 +5925,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t92 = t58 * s_q6 + t78 * c_q6;
     let t93 = t79 * c_q6 - t57 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t94 = s_q7 * dq7;
-    let t95 = c_q7 * dq7;
+    let t94 = dq7 * s_q7;
+    let t95 = dq7 * c_q7;
     let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
     let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
     let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
@@ -5940,8 +5940,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t106 = t92 * c_q7 - t71 * s_q7;
     let t107 = t93 * c_q7 - t73 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t108 = s_q8 * dq8;
-    let t109 = c_q8 * dq8;
+    let t108 = dq8 * s_q8;
+    let t109 = dq8 * c_q8;
     let t110 = t82 * c_q8 - t105 * s_q8;
     let t111 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
     let t112 = t82 * t108 + t84 * c_q8 + (t105 * t109 + t96 * s_q8);
@@ -5955,8 +5955,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t120 = t106 * c_q8 + t87 * s_q8;
     let t121 = t107 * c_q8 - t88 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t122 = s_q9 * dq9;
-    let t123 = c_q9 * dq9;
+    let t122 = dq9 * s_q9;
+    let t123 = dq9 * c_q9;
     let t124 = t111 * c_q9 - t119 * t122 - (t103 * t123 + t104 * s_q9);
     let t125 = t113 * c_q9 - t120 * t122 - (t99 * t123 + t100 * s_q9);
     let t126 = t117 * c_q9 + t121 * t122 + (t101 * t123 + t102 * s_q9);
@@ -5970,8 +5970,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t134 = t120 * c_q9 - t99 * s_q9;
     let t135 = t121 * c_q9 - t101 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t136 = s_q10 * dq10;
-    let t137 = c_q10 * dq10;
+    let t136 = dq10 * s_q10;
+    let t137 = dq10 * c_q10;
     let t138 = t110 * c_q10 - t133 * s_q10;
     let t139 = t124 * c_q10 - t133 * t136 + (t110 * t137 - t112 * s_q10);
     let t140 = t110 * t136 + t112 * c_q10 + (t133 * t137 + t124 * s_q10);
@@ -5985,8 +5985,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t148 = t134 * c_q10 + t115 * s_q10;
     let t149 = t135 * c_q10 - t116 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t150 = s_q11 * dq11;
-    let t151 = c_q11 * dq11;
+    let t150 = dq11 * s_q11;
+    let t151 = dq11 * c_q11;
     let t152 = t139 * c_q11 - t147 * t150 - (t131 * t151 + t132 * s_q11);
     let t153 = t141 * c_q11 - t148 * t150 - (t127 * t151 + t128 * s_q11);
     let t154 = t145 * c_q11 + t149 * t150 + (t129 * t151 + t130 * s_q11);
@@ -6000,8 +6000,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t162 = t148 * c_q11 - t127 * s_q11;
     let t163 = t149 * c_q11 - t129 * s_q11;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t164 = s_q12 * dq12;
-    let t165 = c_q12 * dq12;
+    let t164 = dq12 * s_q12;
+    let t165 = dq12 * c_q12;
     let t166 = t152 * c_q12 - t161 * t164 + (t138 * t165 - t140 * s_q12);
     let t167 = t153 * c_q12 - t162 * t164 + (t143 * t165 + t142 * s_q12);
     let t168 = t154 * c_q12 + t163 * t164 + (t144 * t165 + t146 * s_q12);
@@ -6087,6 +6087,43 @@ pub fn kinetic_energy<T: crate::Real>(
     let t244 = p.l11 * t154;
     let t245 = t242 + t243 + t244;
     let t246 = t244 + t245 + p.l12 * t168;
+    let t247 = T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t216 * t216)))
+        + (T::lit(0.5)
+            * (t172 * (p.izz3 * t172)
+                + (t170 * (p.ixx3 * t170) + t171 * (p.iyy3 * t171)))
+            + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
+                    + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
+                        + T::lit(0.5) * (t4 * (t4 * p.izz1)))
+                    + T::lit(0.5)
+                        * (t20 * (t20 * p.izz2)
+                            + (t19 * (t19 * p.iyy2) + t169 * (p.ixx2 * t169))))));
+    let t248 = T::lit(0.5) * (p.m7 * (t209 * t209 + (t222 * t222 + t237 * t237)))
+        + (T::lit(0.5)
+            * (t181 * (p.izz6 * t181)
+                + (t179 * (p.ixx6 * t179) + t180 * (p.iyy6 * t180)))
+            + (T::lit(0.5) * (p.m6 * (t208 * t208 + (t220 * t220 + t235 * t235)))
+                + (T::lit(0.5)
+                    * (t178 * (p.izz5 * t178)
+                        + (t176 * (p.ixx5 * t176) + t177 * (p.iyy5 * t177)))
+                    + (T::lit(0.5) * (p.m5 * (t207 * t207 + (t218 * t218 + t233 * t233)))
+                        + (T::lit(0.5)
+                            * (t175 * (p.izz4 * t175)
+                                + (t173 * (p.ixx4 * t173) + t174 * (p.iyy4 * t174)))
+                            + t247)))));
+    let t249 = T::lit(0.5) * (p.m10 * (t212 * t212 + (t228 * t228 + t243 * t243)))
+        + (T::lit(0.5)
+            * (t190 * (p.izz9 * t190)
+                + (t188 * (p.ixx9 * t188) + t189 * (p.iyy9 * t189)))
+            + (T::lit(0.5) * (p.m9 * (t211 * t211 + (t226 * t226 + t241 * t241)))
+                + (T::lit(0.5)
+                    * (t187 * (p.izz8 * t187)
+                        + (t185 * (p.ixx8 * t185) + t186 * (p.iyy8 * t186)))
+                    + (T::lit(0.5) * (p.m8 * (t210 * t210 + (t224 * t224 + t239 * t239)))
+                        + (T::lit(0.5)
+                            * (t184 * (p.izz7 * t184)
+                                + (t182 * (p.ixx7 * t182) + t183 * (p.iyy7 * t183)))
+                            + t248)))));
     T::lit(0.5)
         * (t199 * (p.izz12 * t199) + (t197 * (p.ixx12 * t197) + t198 * (p.iyy12 * t198)))
         + (T::lit(0.5) * (p.m12 * (t214 * t214 + (t231 * t231 + t246 * t246)))
@@ -6097,51 +6134,7 @@ pub fn kinetic_energy<T: crate::Real>(
                     + (T::lit(0.5)
                         * (t193 * (p.izz10 * t193)
                             + (t191 * (p.ixx10 * t191) + t192 * (p.iyy10 * t192)))
-                        + (T::lit(0.5)
-                            * (p.m10 * (t212 * t212 + (t228 * t228 + t243 * t243)))
-                            + (T::lit(0.5)
-                                * (t190 * (p.izz9 * t190)
-                                    + (t188 * (p.ixx9 * t188) + t189 * (p.iyy9 * t189)))
-                                + (T::lit(0.5)
-                                    * (p.m9 * (t211 * t211 + (t226 * t226 + t241 * t241)))
-                                    + (T::lit(0.5)
-                                        * (t187 * (p.izz8 * t187)
-                                            + (t185 * (p.ixx8 * t185) + t186 * (p.iyy8 * t186)))
-                                        + (T::lit(0.5)
-                                            * (p.m8 * (t210 * t210 + (t224 * t224 + t239 * t239)))
-                                            + (T::lit(0.5)
-                                                * (t184 * (p.izz7 * t184)
-                                                    + (t182 * (p.ixx7 * t182) + t183 * (p.iyy7 * t183)))
-                                                + (T::lit(0.5)
-                                                    * (p.m7 * (t209 * t209 + (t222 * t222 + t237 * t237)))
-                                                    + (T::lit(0.5)
-                                                        * (t181 * (p.izz6 * t181)
-                                                            + (t179 * (p.ixx6 * t179) + t180 * (p.iyy6 * t180)))
-                                                        + (T::lit(0.5)
-                                                            * (p.m6 * (t208 * t208 + (t220 * t220 + t235 * t235)))
-                                                            + (T::lit(0.5)
-                                                                * (t178 * (p.izz5 * t178)
-                                                                    + (t176 * (p.ixx5 * t176) + t177 * (p.iyy5 * t177)))
-                                                                + (T::lit(0.5)
-                                                                    * (p.m5 * (t207 * t207 + (t218 * t218 + t233 * t233)))
-                                                                    + (T::lit(0.5)
-                                                                        * (t175 * (p.izz4 * t175)
-                                                                            + (t173 * (p.ixx4 * t173) + t174 * (p.iyy4 * t174)))
-                                                                        + (T::lit(0.5)
-                                                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t216 * t216)))
-                                                                            + (T::lit(0.5)
-                                                                                * (t172 * (p.izz3 * t172)
-                                                                                    + (t170 * (p.ixx3 * t170) + t171 * (p.iyy3 * t171)))
-                                                                                + (T::lit(0.5)
-                                                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                                                                                    + (T::lit(0.5)
-                                                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                                                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                                                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                                                                        + T::lit(0.5)
-                                                                                            * (t20 * (t20 * p.izz2)
-                                                                                                + (t19 * (t19 * p.iyy2)
-                                                                                                    + t169 * (p.ixx2 * t169)))))))))))))))))))))))
+                        + t249))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -6231,10 +6224,10 @@ pub fn contribution_link1<T: crate::Real>(
     let [[ddq1, _, _, _, _, _, _, _, _, _, _, _]] = qdd.data.0;
     let [[tau1, _, _, _, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
+    let t0 = dq1 * c_q1;
+    let t1 = dq1 * s_q1;
     let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t3 = s_q1 * ddq1 + dq1 * t0;
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -6274,28 +6267,28 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = c_q1 * c_q2;
     let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
+    let t11 = dq2 * s_q2;
     let t12 = t1 * c_q2 - s_q1 * t11;
     let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
+    let t14 = dq2 * c_q2;
     let t15 = t1 * s_q2 + s_q1 * t14;
     let t16 = c_q1 * t14 - t2 * s_q2;
     let t17 = c_q1 * t15 - s_q1 * t16;
     let t18 = t2 * t8 + t1 * t9;
     let t19 = c_q1 * s_q2;
     let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
+    let t21 = s_q2 * ddq2 + dq2 * t14;
     let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
     let t23 = t2 * t11;
     let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
@@ -6308,18 +6301,19 @@ pub fn contribution_link2<T: crate::Real>(
     let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
     let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
     let t33 = p.ixx2 * t32;
+    let t34 = (t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
+        + (c_q1 * t19 + s_q1 * t10)
+            * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
+                - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2)))) * p.iyy2
+                + (t18 * t33 - t30 * t32))
+        + (s_q1 * t8 + c_q1 * t9)
+            * (tau3
+                + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
+                    + (t29 * t32 - t17 * t33)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
-                        * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                -t34,
                 tau2
                     - (t17 * t30 - t18 * t29
                         + p.ixx2
@@ -6358,22 +6352,22 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -6382,7 +6376,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -6399,9 +6393,9 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
-    let t40 = c_q3 * dq3;
+    let t40 = dq3 * c_q3;
     let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
+    let t42 = dq3 * s_q3;
     let t43 = t41 + (t13 * c_q3 - t8 * t42);
     let t44 = t1 * s_q3 + s_q1 * t40;
     let t45 = t14 * c_q3 + t10 * t42 + t44;
@@ -6419,7 +6413,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t57 = t2 * t40;
     let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t60 = s_q3 * ddq3 + dq3 * t40;
     let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
@@ -6509,22 +6503,22 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -6533,7 +6527,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -6552,9 +6546,9 @@ pub fn contribution_link4<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -6581,7 +6575,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = t2 * t42;
     let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t71 = s_q3 * ddq3 + dq3 * t42;
     let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
@@ -6601,8 +6595,8 @@ pub fn contribution_link4<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
-    let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
+    let t90 = dq4 * s_q4;
+    let t91 = dq4 * c_q4;
     let t92 = t15 * s_q4 + s_q2 * t91;
     let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
     let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
@@ -6621,7 +6615,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t107 = t11 * c_q4 + t56 * s_q4;
     let t108 = t16 * t91;
     let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t110 = s_q4 * ddq4 + dq4 * t91;
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
@@ -6654,24 +6648,23 @@ pub fn contribution_link4<T: crate::Real>(
     let t138 = p.ixx4 * t135;
     let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
     let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+    let t141 = t65
+        * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+            + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+        - (t87 * t129
+            + t66
+                * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                        - (t123 + t20 * t110))))
+        - (t50 * t95
+            + t41
+                * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                    + (c_q3 * t114 - t125 - (t125 + t71 * t88))));
+    let t142 = t138 * t139 - t135 * t140 + p.iyy4 * t141;
+    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
         - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
+    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
+    let t145 = tau5
         + (t135 * t137 - t136 * t138
             + p.izz4
                 * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
@@ -6681,37 +6674,37 @@ pub fn contribution_link4<T: crate::Real>(
                         - (t49 * t127
                             + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
                                 + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
+    let t146 = tau4
         - (t136 * t140 - t137 * t139
             + p.ixx4
                 * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
+    let t147 = (t105 * t126 + (t98 * t107 + t102 * t106)) * t146
+        + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
+            - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+            - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+        - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+            - t41 * (t104 + c_q3 * t101)) * t142
+        - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55))) * t145;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
+                (t97 * t107 + t100 * t106) * t146
                     - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
+                    - (t65 * t106 + t66 * t107) * t142
+                    - (t65 * t131 - t66 * t132) * t145,
+                t147,
                 (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
                     - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
                     - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
+                        * t142
                     - (t38 * t130
                         + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
+                        * t145,
+                t146
+                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
                         - p.l4 * (t89 - t38 * s_q4) * t133),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6742,22 +6735,22 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -6766,7 +6759,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -6785,9 +6778,9 @@ pub fn contribution_link5<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -6818,7 +6811,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -6841,8 +6834,8 @@ pub fn contribution_link5<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -6877,7 +6870,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t129 = t11 * c_q4 + t56 * s_q4;
     let t130 = t16 * t97;
     let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t132 = s_q4 * ddq4 + dq4 * t97;
     let t133 = t45 * t96;
     let t134 = t47 * t96;
     let t135 = t15 * t97;
@@ -6905,8 +6898,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t155 = t103 - c_q1 * t94;
     let t156 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
+    let t157 = dq5 * s_q5;
+    let t158 = dq5 * c_q5;
     let t159 = t66 * s_q5;
     let t160 = t104 * c_q5 + t159;
     let t161 = t106 * c_q5 - t68 * s_q5;
@@ -6920,7 +6913,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t169 = t126 * c_q5;
     let t170 = t66 * c_q5;
     let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
+    let t172 = s_q5 * ddq5 + dq5 * t158;
     let t173 = c_q5 * ddq5 - dq5 * t157;
     let t174 = t49 * t158;
     let t175 = t99 * t157;
@@ -6961,85 +6954,82 @@ pub fn contribution_link5<T: crate::Real>(
     let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
         - (t76 * c_q4 - t133 - (t133 + t56 * t132));
     let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
+    let t211 = t202 * t204 - t203 * t205
+        + p.izz5
+            * (t184 * t192
+                + t193
+                    * (t87 * c_q5 - t178 - (t178 + t41 * t172)
+                        + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
+                + (t185 * t188
+                    + t194
+                        * (t195 + t156 * t173 + (t195 + s_q5 * t209)
+                            - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
+                    + (t196
+                        * (c_q5 * t208 - t197 - (t197 + t66 * t172)
+                            + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
+                        - t186 * t190)));
+    let t212 = t152 * t188
+        + t187
+            * (t33 * c_q4 - t144 - (t144 + t11 * t132)
+                + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
+        - (t153 * t190
+            + t189
+                * (t36 * t131 - t146 - (t146 + t81 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
+                        - (t147 + t20 * t132))))
+        - (t101 * t192
+            + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
+                + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191);
+    let t213 = t205 * t206 - t202 * t207 + p.iyy5 * t212;
+    let t214 = t142 * c_q5 - t176 - (t176 + t154 * t172)
         - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
+    let t215 = c_q5 * t209 - t182 - (t182 + t156 * t172)
         - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
+    let t216 = t138 * c_q5 - t175 + (t155 * t172 - t175)
         + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
+    let t217 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t215);
+    let t218 = p.g * p.m5
+        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t216);
+    let t219 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t214);
+    let t220 = tau5 - t211;
+    let t221 = tau6
         + (t203 * t207 - t204 * t206
             + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+                * (t150 * t214 - t101 * t184
+                    + (t152 * t185 + t129 * t215 + (t153 * t186 + t128 * t216))));
+    let t222 = (t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t217
+        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t218
+        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t219
+        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t221
+        - ((t8 * c_q4 - t51 * s_q4) * t187 - (t10 * c_q4 - t58 * s_q4) * t189
+            - (t119 + c_q3 * t113) * t191) * t213;
+    let t223 = ((t38 * c_q5 - t124 * s_q5) * t193
+        + ((t69 * c_q5 - t116 * s_q5) * t196 - (t108 * s_q5 + t70 * c_q5) * t194)) * t220
+        + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t219
+            - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t217
+                + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t218)
+            - (t129 * t162 + t128 * t165 - t150 * t168) * t221
+            - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191) * t213);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
+                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t220
+                    - ((t128 * t187 + t129 * t189) * t213
                         + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
+                            - p.l5 * t160) * t217
                             + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
+                                + p.l5 * t164) * t218
+                            + (t129 * t160 + t128 * t164) * t221)),
                 ((t67 * c_q5 + t122 * s_q5) * t193
                     + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t220 + t222,
+                t223,
+                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t213
+                    + ((t200 + t200 + p.l5 * t201) * t217
+                        - (t121 + t121 + p.l5 * t166) * t218
+                        - (t127 + t127 + p.l5 * t169) * t219
+                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t221),
+                t220 + (p.l5 * t191 * t219 - (p.l5 * t187 * t217 + p.l5 * t189 * t218)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7068,22 +7058,22 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6, tau7, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -7092,7 +7082,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -7111,9 +7101,9 @@ pub fn contribution_link6<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -7144,7 +7134,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -7167,8 +7157,8 @@ pub fn contribution_link6<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -7210,7 +7200,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -7240,8 +7230,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -7264,7 +7254,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
     let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
+    let t189 = s_q5 * ddq5 + dq5 * t166;
     let t190 = c_q5 * ddq5 - dq5 * t165;
     let t191 = t49 * t166;
     let t192 = t99 * t165;
@@ -7291,8 +7281,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t213 = t163 * c_q5 - t167;
     let t214 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
+    let t215 = dq6 * s_q6;
+    let t216 = dq6 * c_q6;
     let t217 = t128 * s_q6;
     let t218 = t168 * c_q6 + t217;
     let t219 = t170 * c_q6 + t130 * s_q6;
@@ -7305,7 +7295,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t226 = t185 * c_q6 - t136 * s_q6;
     let t227 = t128 * c_q6;
     let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
+    let t229 = s_q6 * ddq6 + dq6 * t216;
     let t230 = c_q6 * ddq6 - dq6 * t215;
     let t231 = t101 * t216;
     let t232 = t101 * t215;
@@ -7367,7 +7357,21 @@ pub fn contribution_link6<T: crate::Real>(
         + (t200 + t66 * t190 + (t200 + s_q5 * t274));
     let t282 = p.l5 * t280;
     let t283 = p.l5 * t281;
-    let t284 = t271 * t272 - t268 * t273
+    let t284 = t268 * t270 - t269 * t271
+        + p.izz6
+            * (t209 * t239
+                + t252
+                    * (t87 * c_q5 - t195 - (t195 + t41 * t189)
+                        + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
+                + (t205 * t241
+                    + t253
+                        * (t212 + t164 * t190 + (t212 + s_q5 * t277)
+                            - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
+                    + (t254
+                        * (c_q5 * t274 - t214 - (t214 + t66 * t189)
+                            + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
+                        - t207 * t245)));
+    let t285 = t271 * t272 - t268 * t273
         + p.iyy6
             * (t205 * t242
                 + t204
@@ -7381,92 +7385,76 @@ pub fn contribution_link6<T: crate::Real>(
                     + t208
                         * (t157 * c_q6 - t232 + (t158 * t229 - t232)
                             + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
+    let t286 = c_q6 * t279 - t237 - (t237 + t210 * t229)
         + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
+    let t287 = c_q6 * t280 - t233 - (t233 + t211 * t229)
         + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
+    let t288 = t235 + t128 * t230 + (t235 + s_q6 * t276)
         + (t213 * t229 - t236 + (c_q6 * t281 - t236));
-    let t288 = p.m6
+    let t289 = p.m6
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t286);
-    let t289 = p.g * p.m6
+            - p.l6 * t287);
+    let t290 = p.g * p.m6
         + p.m6
             * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t287);
-    let t290 = p.l5 * t279;
-    let t291 = p.m6
-        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
-    let t292 = tau7
-        + (t268 * t270 - t269 * t271
-            + p.izz6
-                * (t209 * t239
-                    + t252
-                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                    + (t205 * t241
-                        + t253
-                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                        + (t254
-                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                            - t207 * t245))));
-    let t293 = tau6
+                + p.l6 * t288);
+    let t291 = p.l5 * t279;
+    let t292 = p.m6
+        * (t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291) + p.l6 * t286);
+    let t293 = tau7 + t284;
+    let t294 = tau6
         - (t269 * t273 - t270 * t272
             + p.ixx6
-                * (t238 * t285 - t239 * t240
-                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
+                * (t238 * t286 - t239 * t240
+                    + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
+    let t295 = (t218 * t243 - t222 * t244) * t294
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+            - p.l6 * t218) * t289
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176)
+                - p.l6 * t222) * t290)
+        - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
+        - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t293;
+    let t296 = (t224 * t238 + (t219 * t243 + t244 * t258)) * t294
+        + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + p.l6 * t219) * t289
+            - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257) + p.l6 * t258)
+                * t290
+            - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + p.l6 * t224)
+                * t292)
+        - (t204 * (t130 * c_q6 - t170 * s_q6) - t206 * (t131 * c_q6 - s_q6 * t256)
+            - t208 * (t132 * c_q6 + t181 * s_q6)) * t285;
+    let t297 = (t225 * t238 + (t220 * t243 - t223 * t244)) * t294
+        - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223) * t290))
+        - (t204 * (t133 * c_q6 - t172 * s_q6) + t206 * (t134 * c_q6 + t177 * s_q6)
+            + t208 * (t135 * c_q6 + t183 * s_q6)) * t285;
+    let t298 = (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
+        + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
+        + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t294
+            + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
+                - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
+                - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
+        - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254)) * t293;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t288
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t289)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t288
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t289
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t291)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
+                t295,
+                t296
                     - ((t67 * c_q5 + t122 * s_q5) * t252
                         + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t289))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
+                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t293,
+                t297
                     - ((t38 * c_q5 - t124 * s_q5) * t252
                         + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t292,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
+                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t293,
+                t298,
+                (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
+                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
+                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)
                     - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t284
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
-                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
+                        + t208 * (t208 * s_q6)) * t285
+                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t293,
+                t294 + (p.l6 * t243 * t289 - p.l6 * t244 * t290 - p.l6 * t238 * t292),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7494,22 +7482,22 @@ pub fn contribution_link7<T: crate::Real>(
     let [[_, _, _, _, _, _, tau7, tau8, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -7518,7 +7506,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -7537,9 +7525,9 @@ pub fn contribution_link7<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -7570,7 +7558,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -7593,8 +7581,8 @@ pub fn contribution_link7<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -7636,7 +7624,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -7666,8 +7654,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -7699,7 +7687,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -7726,8 +7714,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -7748,7 +7736,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t243 = p.l6 * t242;
     let t244 = t128 * c_q6;
     let t245 = t129 * c_q6;
-    let t246 = dq6 * t225 + s_q6 * ddq6;
+    let t246 = s_q6 * ddq6 + dq6 * t225;
     let t247 = c_q6 * ddq6 - dq6 * t224;
     let t248 = t101 * t225;
     let t249 = t101 * t224;
@@ -7775,8 +7763,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t270 = t233 + t220 * c_q6;
     let t271 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t272 = s_q7 * dq7;
-    let t273 = c_q7 * dq7;
+    let t272 = dq7 * s_q7;
+    let t273 = dq7 * c_q7;
     let t274 = t227 * c_q7 - t188 * s_q7;
     let t275 = t229 * c_q7 - t192 * s_q7;
     let t276 = t231 * c_q7 + t194 * s_q7;
@@ -7785,7 +7773,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t279 = t238 * c_q7 - t191 * s_q7;
     let t280 = t240 * c_q7 - t193 * s_q7;
     let t281 = t242 * c_q7 - t196 * s_q7;
-    let t282 = dq7 * t273 + s_q7 * ddq7;
+    let t282 = s_q7 * ddq7 + dq7 * t273;
     let t283 = c_q7 * ddq7 - dq7 * t272;
     let t284 = t258 * t272;
     let t285 = t214 * t273;
@@ -7884,7 +7872,21 @@ pub fn contribution_link7<T: crate::Real>(
         + (t222 * t246 - t253 + (c_q6 * t360 - t253));
     let t366 = p.l6 * t364;
     let t367 = p.l6 * t365;
-    let t368 = t347 * t348 - t344 * t349
+    let t368 = t344 * t346 - t345 * t347
+        + p.izz7
+            * (t290 * t298
+                + t299
+                    * (c_q7 * t355 - t300 - (t300 + t217 * t282)
+                        + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
+                + (t291 * t294
+                    + t302
+                        * (c_q7 * t356 - t303 - (t303 + t213 * t282)
+                            + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
+                    + (t305
+                        * (c_q7 * t357 - t306 - (t306 + t215 * t282)
+                            + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
+                        - t292 * t296)));
+    let t369 = t347 * t348 - t344 * t349
         + p.iyy7
             * (t259 * t294
                 + t293
@@ -7898,114 +7900,90 @@ pub fn contribution_link7<T: crate::Real>(
                     + t297
                         * (t157 * c_q6 - t249 + (t158 * t246 - t249)
                             + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
-    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
+    let t370 = c_q7 * t363 - t288 - (t288 + t269 * t282)
         - (t289 + t217 * t283 + (t289 + s_q7 * t355));
-    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
+    let t371 = c_q7 * t364 - t284 - (t284 + t270 * t282)
         - (t285 + t213 * t283 + (t285 + s_q7 * t356));
-    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
+    let t372 = t286 - c_q7 * t365 - (t271 * t282 - t286)
         - (t287 + t215 * t283 + (t287 + s_q7 * t357));
-    let t372 = p.m7
+    let t373 = p.m7
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
-            - p.l7 * t370);
-    let t373 = p.g * p.m7
+            - p.l7 * t371);
+    let t374 = p.g * p.m7
         + p.m7
             * (t367
                 + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
-                    + t367) - p.l7 * t371);
-    let t374 = p.l5 * t358;
-    let t375 = p.l6 * t363;
-    let t376 = p.m7
-        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
-            + p.l7 * t369);
-    let t377 = tau7
-        - (t344 * t346 - t345 * t347
-            + p.izz7
-                * (t290 * t298
-                    + t299
-                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
-                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
-                    + (t291 * t294
-                        + t302
-                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
-                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
-                        + (t305
-                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
-                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
-                            - t292 * t296))));
-    let t378 = tau8
+                    + t367) - p.l7 * t372);
+    let t375 = p.l5 * t358;
+    let t376 = p.l6 * t363;
+    let t377 = p.m7
+        * (t376 + (t375 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t375) + t376)
+            + p.l7 * t370);
+    let t378 = tau7 - t368;
+    let t379 = tau8
         + (t345 * t349 - t346 * t348
             + p.ixx7
-                * (t255 * t369 - t257 * t290
-                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
+                * (t255 * t370 - t257 * t290
+                    + (t259 * t291 + t260 * t371 + (t263 * t292 - t261 * t372))));
+    let t380 = ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
+        * t378
+        - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t369
+            + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+                - t228 - p.l7 * t274) * t373
+                + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176)
+                    - t235 - t235 - p.l7 * t277) * t374
+                + (t260 * t274 - t261 * t277) * t379));
+    let t381 = (t230 + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+        + p.l7 * t275) * t373
+        - (t313 + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311) + t313)
+            - p.l7 * t314) * t374
+        - (t239 + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + t239)
+            + p.l7 * t279) * t377 - (t255 * t279 + (t260 * t275 - t261 * t314)) * t379
+        - ((t130 * c_q6 - t170 * s_q6) * t293 - t295 * (t131 * c_q6 - s_q6 * t310)
+            - (t132 * c_q6 + t181 * s_q6) * t297) * t369;
+    let t382 = ((t133 * c_q6 - t172 * s_q6) * t293 + (t134 * c_q6 + t177 * s_q6) * t295
+        + (t135 * c_q6 + t183 * s_q6) * t297) * t369
+        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + p.l7 * t280)
+            * t377
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - p.l7 * t276)
+                * t373
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - p.l7 * t278)
+                    * t374) + (t255 * t280 + (t260 * t276 - t261 * t278)) * t379);
+    let t383 = (t293 * (t164 * c_q6 + s_q6 * t316) + t295 * (c_q6 * t318 - t179 * s_q6)
+        + (t136 * c_q6 + t185 * s_q6) * t297) * t369
+        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324) * t373
+            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325) * t374
+            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281) * t377
+            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t379);
+    let t384 = (t299 * (t219 * c_q7 - s_q7 * t332)
+        + (t302 * (t220 * c_q7 - s_q7 * t328) + t305 * (t222 * c_q7 - s_q7 * t330)))
+        * t378
+        + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t377
+            - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t373
+                + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t374)
+            + (t255 * t335 + (t260 * t333 - t261 * t334)) * t379
+            - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6) + t297 * (t217 * s_q6))
+                * t369);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
-                    * t377
-                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - p.l7 * t274) * t372
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - p.l7 * t277) * t373
-                            + (t260 * t274 - t261 * t277) * t378)),
+                t380,
                 ((t191 * c_q7 + t238 * s_q7) * t299
                     + ((t192 * c_q7 + t229 * s_q7) * t302
-                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
-                    + ((t230
-                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                            + t230) + p.l7 * t275) * t372
-                        - (t313
-                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
-                                + t313) - p.l7 * t314) * t373
-                        - (t239
-                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                + t239) + p.l7 * t279) * t376
-                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
-                        - ((t130 * c_q6 - t170 * s_q6) * t293
-                            - t295 * (t131 * c_q6 - s_q6 * t310)
-                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
+                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t378 + t381,
                 ((t193 * c_q7 + t240 * s_q7) * t299
                     + ((t231 * s_q7 - t194 * c_q7) * t302
-                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
-                    - (((t133 * c_q6 - t172 * s_q6) * t293
-                        + (t134 * c_q6 + t177 * s_q6) * t295
-                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
-                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + p.l7 * t280) * t376
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - p.l7 * t276) * t372
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - p.l7 * t278) * t373)
-                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
+                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t378 - t382,
                 ((t196 * c_q7 + t242 * s_q7) * t299
                     + (t302 * (c_q7 * t319 + s_q7 * t320)
-                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
-                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
-                        + t295 * (c_q6 * t318 - t179 * s_q6)
-                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
-                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
-                            * t372
-                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
-                                * t373
-                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
-                                * t376
-                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
-                (t299 * (t219 * c_q7 - s_q7 * t332)
-                    + (t302 * (t220 * c_q7 - s_q7 * t328)
-                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
-                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
-                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
-                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
-                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
-                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
-                            + t297 * (t217 * s_q6)) * t368),
-                (t270 * t293 + t271 * t295 + t269 * t297) * t368
-                    + ((t336 + t336 + p.l7 * t339) * t372
-                        - (t337 + t337 + p.l7 * t340) * t373
-                        - (t343 + t343 + p.l7 * t338) * t376
-                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
-                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
+                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t378 + t383,
+                t384,
+                (t270 * t293 + t271 * t295 + t269 * t297) * t369
+                    + ((t336 + t336 + p.l7 * t339) * t373
+                        - (t337 + t337 + p.l7 * t340) * t374
+                        - (t343 + t343 + p.l7 * t338) * t377
+                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t379),
+                t378 + (p.l7 * t297 * t377 - (p.l7 * t293 * t373 + p.l7 * t295 * t374)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8032,22 +8010,22 @@ pub fn contribution_link8<T: crate::Real>(
     let [[_, _, _, _, _, _, _, tau8, tau9, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -8056,7 +8034,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -8075,9 +8053,9 @@ pub fn contribution_link8<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -8108,7 +8086,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -8131,8 +8109,8 @@ pub fn contribution_link8<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -8174,7 +8152,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -8204,8 +8182,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -8237,7 +8215,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -8264,8 +8242,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -8294,7 +8272,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -8321,8 +8299,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -8339,7 +8317,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t295 = p.l7 * t294;
     let t296 = t242 * c_q7 - t196 * s_q7;
     let t297 = p.l7 * t296;
-    let t298 = dq7 * t281 + s_q7 * ddq7;
+    let t298 = s_q7 * ddq7 + dq7 * t281;
     let t299 = c_q7 * ddq7 - dq7 * t280;
     let t300 = t266 * t280;
     let t301 = t214 * t281;
@@ -8366,8 +8344,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t322 = t216 * t280;
     let t323 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t324 = s_q8 * dq8;
-    let t325 = c_q8 * dq8;
+    let t324 = dq8 * s_q8;
+    let t325 = dq8 * c_q8;
     let t326 = t282 * c_q8 + t245 * s_q8;
     let t327 = t284 * c_q8 + t248 * s_q8;
     let t328 = t286 * c_q8 + t250 * s_q8;
@@ -8376,7 +8354,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t331 = t292 * c_q8 - t249 * s_q8;
     let t332 = t294 * c_q8 + t252 * s_q8;
     let t333 = t296 * c_q8 - t253 * s_q8;
-    let t334 = dq8 * t325 + s_q8 * ddq8;
+    let t334 = s_q8 * ddq8 + dq8 * t325;
     let t335 = c_q8 * ddq8 - dq8 * t324;
     let t336 = t307 * t324;
     let t337 = t267 * t325;
@@ -8516,7 +8494,21 @@ pub fn contribution_link8<T: crate::Real>(
         - (t303 + t215 * t299 + (t303 + s_q7 * t436));
     let t453 = p.l7 * t451;
     let t454 = p.l7 * t452;
-    let t455 = t426 * t427 - t423 * t428
+    let t455 = t423 * t425 - t424 * t426
+        + p.izz8
+            * (t314 * t343
+                + t357
+                    * (c_q7 * t434 - t316 - (t316 + t217 * t298)
+                        + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
+                + (t310 * t345
+                    + t358
+                        * (c_q7 * t435 - t319 - (t319 + t213 * t298)
+                            + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
+                    + (t359
+                        * (c_q7 * t436 - t322 - (t322 + t215 * t298)
+                            + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
+                        - t312 * t349)));
+    let t456 = t426 * t427 - t423 * t428
         + p.iyy8
             * (t310 * t346
                 + t309
@@ -8530,133 +8522,114 @@ pub fn contribution_link8<T: crate::Real>(
                     + t313
                         * (t263 * t334 - t355 + (c_q8 * t444 - t355)
                             + (t356 + t315 * t335 + (t356 + s_q8 * t450)))));
-    let t456 = c_q8 * t450 - t340 - (t340 + t315 * t334)
+    let t457 = c_q8 * t450 - t340 - (t340 + t315 * t334)
         + (t263 * t335 - t341 - (t341 + s_q8 * t444));
-    let t457 = c_q8 * t451 - t336 - (t336 + t318 * t334)
+    let t458 = c_q8 * t451 - t336 - (t336 + t318 * t334)
         + (t337 + t268 * t335 + (t337 + s_q8 * t442));
-    let t458 = t338 + c_q8 * t452 - (t321 * t334 - t338)
+    let t459 = t338 + c_q8 * t452 - (t321 * t334 - t338)
         - (t339 + t269 * t335 + (t339 + s_q8 * t443));
-    let t459 = p.m8
+    let t460 = p.m8
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
-            - t453 - t453 - p.l8 * t457);
-    let t460 = p.g * p.m8
+            - t453 - t453 - p.l8 * t458);
+    let t461 = p.g * p.m8
         + p.m8
             * (t449
                 + (t441 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t441)
-                    + t449) - t454 - t454 - p.l8 * t458);
-    let t461 = p.l5 * t437;
-    let t462 = p.l6 * t445;
-    let t463 = p.l7 * t450;
-    let t464 = p.m8
-        * (t463
-            + (t462 + (t461 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t461) + t462)
-                + t463) + p.l8 * t456);
-    let t465 = tau9
-        + (t423 * t425 - t424 * t426
-            + p.izz8
-                * (t314 * t343
-                    + t357
-                        * (c_q7 * t434 - t316 - (t316 + t217 * t298)
-                            + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
-                    + (t310 * t345
-                        + t358
-                            * (c_q7 * t435 - t319 - (t319 + t213 * t298)
-                                + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
-                        + (t359
-                            * (c_q7 * t436 - t322 - (t322 + t215 * t298)
-                                + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
-                            - t312 * t349))));
-    let t466 = tau8
+                    + t449) - t454 - t454 - p.l8 * t459);
+    let t462 = p.l5 * t437;
+    let t463 = p.l6 * t445;
+    let t464 = p.l7 * t450;
+    let t465 = p.m8
+        * (t464
+            + (t463 + (t462 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t462) + t463)
+                + t464) + p.l8 * t457);
+    let t466 = tau9 + t455;
+    let t467 = tau8
         - (t424 * t428 - t425 * t427
             + p.ixx8
-                * (t342 * t456 - t343 * t344
-                    + (t345 * t346 + t347 * t457 + (t349 * t350 - t348 * t458))));
+                * (t342 * t457 - t343 * t344
+                    + (t345 * t346 + t347 * t458 + (t349 * t350 - t348 * t459))));
+    let t468 = (t326 * t347 - t329 * t348) * t467
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+            - t228 - t283 - t283 - p.l8 * t326) * t460
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+                - t235 - t289 - t289 - p.l8 * t329) * t461)
+        - (t309 * (t245 * c_q8 - t282 * s_q8) - t311 * (t288 * s_q8 - t247 * c_q8))
+            * t456;
+    let t469 = (t331 * t342 + (t327 * t347 - t348 * t369)) * t467
+        + ((t285
+            + (t230 + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+                + t285) + p.l8 * t327) * t460
+            - (t366 + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363) + t366)
+                - t368 - t368 - p.l8 * t369) * t461
+            - (t293
+                + (t239
+                    + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + t239)
+                    + t293) + p.l8 * t331) * t465);
+    let t470 = (t332 * t342 + (t328 * t347 - t330 * t348)) * t467
+        - ((t295 + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + t295)
+            + p.l8 * t332) * t465
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287
+                - p.l8 * t328) * t460
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                    - p.l8 * t330) * t461))
+        - (t309 * (t250 * c_q8 - t286 * s_q8) - t311 * (t290 * s_q8 - t251 * c_q8)
+            - t313 * (t294 * s_q8 - t252 * c_q8)) * t456;
+    let t471 = (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
+        + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
+        + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t467
+            + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
+                + p.l8 * t385) * t460
+                - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
+                    - p.l8 * t386) * t461
+                - (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                    + p.l8 * t333) * t465));
+    let t472 = (t342 * t402 + (t347 * t403 - t348 * t404)) * t467
+        - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419))) * t465
+            + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403) * t460
+                + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404) * t461))
+        - (t309 * (c_q8 * t389 + s_q8 * t397) + t311 * (c_q8 * t390 + s_q8 * t399)
+            + t313 * (c_q8 * t391 + s_q8 * t401)) * t456;
+    let t473 = (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
+        + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
+        + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t467
+            + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
+                - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
+                - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
+        - (t357 * (t263 * s_q7) + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t466;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t326 * t347 - t329 * t348) * t466
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t459
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t460)
-                    - (t309 * (t245 * c_q8 - t282 * s_q8)
-                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t455
+                t468
                     - ((t188 * c_q7 + t227 * s_q7) * t358
-                        + (t190 * c_q7 + t234 * s_q7) * t359) * t465,
-                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
-                    + ((t285
-                        + (t230
-                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                + t230) + t285) + p.l8 * t327) * t459
-                        - (t366
-                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
-                                + t366) - t368 - t368 - p.l8 * t369) * t460
-                        - (t293
-                            + (t239
-                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                    + t239) + t293) + p.l8 * t331) * t464)
+                        + (t190 * c_q7 + t234 * s_q7) * t359) * t466,
+                t469
                     - (t309 * (t248 * c_q8 - t284 * s_q8)
                         - t311 * (c_q8 * t364 + s_q8 * t367)
-                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t455
+                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t456
                     - ((t191 * c_q7 + t238 * s_q7) * t357
                         + ((t192 * c_q7 + t229 * s_q7) * t358
-                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t465,
-                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
-                    - ((t295
-                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + t295) + p.l8 * t332) * t464
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - p.l8 * t328) * t459
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - p.l8 * t330) * t460))
-                    - (t309 * (t250 * c_q8 - t286 * s_q8)
-                        - t311 * (t290 * s_q8 - t251 * c_q8)
-                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t455
+                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t466,
+                t470
                     - ((t193 * c_q7 + t240 * s_q7) * t357
                         + ((t231 * s_q7 - t194 * c_q7) * t358
-                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t465,
-                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
-                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t455
-                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
-                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
-                            + p.l8 * t385) * t459
-                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
-                                - p.l8 * t386) * t460
-                            - (t297
-                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                + p.l8 * t333) * t464))
+                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t466,
+                t471
                     - ((t196 * c_q7 + t242 * s_q7) * t357
                         + (t358 * (c_q7 * t374 + s_q7 * t375)
-                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t465,
-                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
-                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
-                        * t464
-                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
-                            * t459
-                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
-                                * t460))
-                    - (t309 * (c_q8 * t389 + s_q8 * t397)
-                        + t311 * (c_q8 * t390 + s_q8 * t399)
-                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t455
+                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t466,
+                t472
                     - (t357 * (t219 * c_q7 - s_q7 * t396)
                         + (t358 * (t220 * c_q7 - s_q7 * t392)
-                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t465,
-                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
-                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t455
-                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
-                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t459
-                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t460
-                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t464))
-                    - (t357 * (t263 * s_q7)
-                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t465,
-                (t422 + t422 + p.l8 * (t313 * c_q8)) * t464
-                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t459
-                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t460)
+                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t466,
+                t473,
+                (t422 + t422 + p.l8 * (t313 * c_q8)) * t465
+                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t460
+                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t461)
                     - (t309 * (t309 * s_q8) + t311 * (t311 * s_q8)
-                        + t313 * (t313 * s_q8)) * t455
-                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t465,
-                t466 + (p.l8 * t347 * t459 - p.l8 * t348 * t460 - p.l8 * t342 * t464),
+                        + t313 * (t313 * s_q8)) * t456
+                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t466,
+                t467 + (p.l8 * t347 * t460 - p.l8 * t348 * t461 - p.l8 * t342 * t465),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8682,22 +8655,22 @@ pub fn contribution_link9<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, tau9, tau10, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -8706,7 +8679,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -8725,9 +8698,9 @@ pub fn contribution_link9<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -8758,7 +8731,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -8781,8 +8754,8 @@ pub fn contribution_link9<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -8824,7 +8797,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -8854,8 +8827,8 @@ pub fn contribution_link9<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -8887,7 +8860,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -8914,8 +8887,8 @@ pub fn contribution_link9<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -8944,7 +8917,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -8971,8 +8944,8 @@ pub fn contribution_link9<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -8997,7 +8970,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t303 = t231 * s_q7 - t194 * c_q7;
     let t304 = t195 * c_q7 + t236 * s_q7;
     let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
+    let t306 = s_q7 * ddq7 + dq7 * t281;
     let t307 = c_q7 * ddq7 - dq7 * t280;
     let t308 = t266 * t280;
     let t309 = t214 * t281;
@@ -9024,8 +8997,8 @@ pub fn contribution_link9<T: crate::Real>(
     let t330 = t216 * t280;
     let t331 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
+    let t332 = dq8 * s_q8;
+    let t333 = dq8 * c_q8;
     let t334 = t282 * c_q8 + t245 * s_q8;
     let t335 = p.l8 * t334;
     let t336 = t284 * c_q8 + t248 * s_q8;
@@ -9042,7 +9015,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t347 = p.l8 * t346;
     let t348 = t296 * c_q8 - t253 * s_q8;
     let t349 = p.l8 * t348;
-    let t350 = dq8 * t333 + s_q8 * ddq8;
+    let t350 = s_q8 * ddq8 + dq8 * t333;
     let t351 = c_q8 * ddq8 - dq8 * t332;
     let t352 = t315 * t332;
     let t353 = t267 * t333;
@@ -9069,8 +9042,8 @@ pub fn contribution_link9<T: crate::Real>(
     let t374 = t326 * c_q8 + t268 * s_q8;
     let t375 = t329 * c_q8 - t269 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t376 = s_q9 * dq9;
-    let t377 = c_q9 * dq9;
+    let t376 = dq9 * s_q9;
+    let t377 = dq9 * c_q9;
     let t378 = t334 * c_q9 - t298 * s_q9;
     let t379 = t336 * c_q9 - t301 * s_q9;
     let t380 = t338 * c_q9 - t303 * s_q9;
@@ -9079,7 +9052,7 @@ pub fn contribution_link9<T: crate::Real>(
     let t383 = t344 * c_q9 - t300 * s_q9;
     let t384 = t346 * c_q9 - t302 * s_q9;
     let t385 = t348 * c_q9 - t305 * s_q9;
-    let t386 = dq9 * t377 + s_q9 * ddq9;
+    let t386 = s_q9 * ddq9 + dq9 * t377;
     let t387 = c_q9 * ddq9 - dq9 * t376;
     let t388 = t361 * t376;
     let t389 = t318 * t377;
@@ -9275,7 +9248,21 @@ pub fn contribution_link9<T: crate::Real>(
         - (t355 + t269 * t351 + (t355 + s_q8 * t537));
     let t555 = p.l8 * t553;
     let t556 = p.l8 * t554;
-    let t557 = t520 * t521 - t517 * t522
+    let t557 = t517 * t519 - t518 * t520
+        + p.izz9
+            * (t394 * t402
+                + t403
+                    * (c_q9 * t544 - t404 - (t404 + t321 * t386)
+                        + (t405 + t373 * t387 + (t405 + s_q9 * t552)))
+                + (t395 * t398
+                    + t406
+                        * (c_q9 * t545 - t407 - (t407 + t317 * t386)
+                            + (t408 + t374 * t387 + (t408 + s_q9 * t553)))
+                    + (t409
+                        * (c_q9 * t546 - t410 - (t410 + t319 * t386)
+                            + (t375 * t387 - t411 + (s_q9 * t554 - t411)))
+                        - t396 * t400)));
+    let t558 = t520 * t521 - t517 * t522
         + p.iyy9
             * (t362 * t398
                 + t397
@@ -9289,159 +9276,130 @@ pub fn contribution_link9<T: crate::Real>(
                     + t401
                         * (t263 * t350 - t371 + (c_q8 * t538 - t371)
                             + (t372 + t323 * t351 + (t372 + s_q8 * t547)))));
-    let t558 = c_q9 * t552 - t392 - (t392 + t373 * t386)
+    let t559 = c_q9 * t552 - t392 - (t392 + t373 * t386)
         - (t393 + t321 * t387 + (t393 + s_q9 * t544));
-    let t559 = c_q9 * t553 - t388 - (t388 + t374 * t386)
+    let t560 = c_q9 * t553 - t388 - (t388 + t374 * t386)
         - (t389 + t317 * t387 + (t389 + s_q9 * t545));
-    let t560 = t390 + c_q9 * t554 - (t375 * t386 - t390)
+    let t561 = t390 + c_q9 * t554 - (t375 * t386 - t390)
         - (t391 + t319 * t387 + (t391 + s_q9 * t546));
-    let t561 = p.m9
+    let t562 = p.m9
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t527 - t527 - t534 - t534 - t542 - t542
-            - t550 - t550 - t555 - t555 - p.l9 * t559);
-    let t562 = p.g * p.m9
+            - t550 - t550 - t555 - t555 - p.l9 * t560);
+    let t563 = p.g * p.m9
         + p.m9
             * (t543
                 + (t535 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t535)
-                    + t543) - t551 - t551 - t556 - t556 - p.l9 * t560);
-    let t563 = p.l5 * t531;
-    let t564 = p.l6 * t539;
-    let t565 = p.l7 * t547;
-    let t566 = p.l8 * t552;
-    let t567 = p.m9
-        * (t566
-            + (t565
-                + (t564
-                    + (t563 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t563) + t564)
-                    + t565) + t566) + p.l9 * t558);
-    let t568 = tau9
-        - (t517 * t519 - t518 * t520
-            + p.izz9
-                * (t394 * t402
-                    + t403
-                        * (c_q9 * t544 - t404 - (t404 + t321 * t386)
-                            + (t405 + t373 * t387 + (t405 + s_q9 * t552)))
-                    + (t395 * t398
-                        + t406
-                            * (c_q9 * t545 - t407 - (t407 + t317 * t386)
-                                + (t408 + t374 * t387 + (t408 + s_q9 * t553)))
-                        + (t409
-                            * (c_q9 * t546 - t410 - (t410 + t319 * t386)
-                                + (t375 * t387 - t411 + (s_q9 * t554 - t411)))
-                            - t396 * t400))));
-    let t569 = tau10
+                    + t543) - t551 - t551 - t556 - t556 - p.l9 * t561);
+    let t564 = p.l5 * t531;
+    let t565 = p.l6 * t539;
+    let t566 = p.l7 * t547;
+    let t567 = p.l8 * t552;
+    let t568 = p.m9
+        * (t567
+            + (t566
+                + (t565
+                    + (t564 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t564) + t565)
+                    + t566) + t567) + p.l9 * t559);
+    let t569 = tau9 - t557;
+    let t570 = tau10
         + (t518 * t522 - t519 * t521
             + p.ixx9
-                * (t358 * t558 - t360 * t394
-                    + (t362 * t395 + t363 * t559 + (t366 * t396 - t364 * t560))));
+                * (t358 * t559 - t360 * t394
+                    + (t362 * t395 + t363 * t560 + (t366 * t396 - t364 * t561))));
+    let t571 = ((t245 * c_q8 - t282 * s_q8) * t397 - (t288 * s_q8 - t247 * c_q8) * t399)
+        * t558
+        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+            - t228 - t283 - t283 - t335 - t335 - p.l9 * t378) * t562
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+                - t235 - t289 - t289 - t341 - t341 - p.l9 * t381) * t563
+            + (t363 * t378 - t364 * t381) * t570);
+    let t572 = (t337
+        + (t285
+            + (t230 + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+                + t285) + t337) + p.l9 * t379) * t562
+        - (t418 + (t415 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t415) + t418) - t421
+            - t421 - t423 - t423 - p.l9 * t424) * t563
+        - (t345
+            + (t293
+                + (t239
+                    + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + t239)
+                    + t293) + t345) + p.l9 * t383) * t568;
+    let t573 = (t347
+        + (t295 + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + t295)
+            + t347) + p.l9 * t384) * t568
+        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287 - t339
+            - t339 - p.l9 * t380) * t562
+            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                - t343 - t343 - p.l9 * t382) * t563)
+        + (t358 * t384 + (t363 * t380 - t364 * t382)) * t570;
+    let t574 = (t397 * (c_q8 * t434 + s_q8 * t438) + t399 * (c_q8 * t435 + s_q8 * t439)
+        + (t253 * c_q8 + t296 * s_q8) * t401) * t558
+        + ((t445 + (t441 + (t433 + (t427 + (t425 + t425 + t427) + t433) + t441) + t445)
+            + p.l9 * t446) * t562
+            - (t432 + (t180 + (t121 + t121 + t180) + t432) - t440 - t440 - t444 - t444
+                - p.l9 * t447) * t563
+            - (t349
+                + (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297) + t349)
+                + p.l9 * t385) * t568
+            - (t358 * t385 + (t363 * t446 - t364 * t447)) * t570);
+    let t575 = (t397 * (c_q8 * t450 + s_q8 * t461) + t399 * (c_q8 * t451 + s_q8 * t463)
+        + t401 * (c_q8 * t452 + s_q8 * t465)) * t558
+        + ((t510 + (t510 - (t509 + (t508 + (t507 + t507 + t508) + t509))) + p.l9 * t471)
+            * t568
+            + ((t462 + (t454 + (t448 + t448 + t454) + t462) - t469 - t469 - p.l9 * t472)
+                * t562
+                + (t464 + (t456 + (t449 + t449 + t456) + t464) - t470 - t470
+                    - p.l9 * t473) * t563)
+            + (t358 * t471 + (t363 * t472 - t364 * t473)) * t570);
+    let t576 = (t397 * (t278 * c_q8 + s_q8 * t477) + t399 * (t279 * c_q8 - s_q8 * t478)
+        + t401 * (t277 * c_q8 + s_q8 * t476)) * t558
+        + ((t487 + (t479 + (t474 + t474 + t479) + t487) + p.l9 * t490) * t562
+            + (p.l9 * t491 - (t488 + (t480 + (t475 + t475 + t480) + t488))) * t563
+            - (t513 + (t512 + (t511 + t511 + t512) + t513) + p.l9 * t489) * t568
+            - (t358 * t489 + (t363 * t490 - t364 * t491)) * t570);
+    let t577 = (t403 * (t323 * c_q9 - s_q9 * t498)
+        + (t406 * (t326 * c_q9 - s_q9 * t494) + t409 * (t329 * c_q9 - s_q9 * t496)))
+        * t569
+        + ((t515 + (t514 + t514 + t515) + p.l9 * t501) * t568
+            - ((t495 + (t492 + t492 + t495) + p.l9 * t499) * t562
+                + (t497 + (t493 + t493 + t497) + p.l9 * t500) * t563)
+            + (t358 * t501 + (t363 * t499 - t364 * t500)) * t570
+            - (t397 * (t317 * s_q8) + t399 * (t319 * s_q8) + t401 * (t321 * s_q8))
+                * t558);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 ((t298 * c_q9 + t334 * s_q9) * t406 + (t299 * c_q9 + t340 * s_q9) * t409)
-                    * t568
-                    - (((t245 * c_q8 - t282 * s_q8) * t397
-                        - (t288 * s_q8 - t247 * c_q8) * t399) * t557
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - t283 - t283 - t335 - t335
-                            - p.l9 * t378) * t561
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - t289 - t289 - t341 - t341
-                                - p.l9 * t381) * t562
-                            + (t363 * t378 - t364 * t381) * t569)),
+                    * t569 - t571,
                 ((t300 * c_q9 + t344 * s_q9) * t403
                     + ((t301 * c_q9 + t336 * s_q9) * t406
-                        + t409 * (s_q9 * t422 - c_q9 * t419))) * t568
-                    + ((t337
-                        + (t285
-                            + (t230
-                                + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                    + t230) + t285) + t337) + p.l9 * t379) * t561
-                        - (t418
-                            + (t415 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t415)
-                                + t418) - t421 - t421 - t423 - t423 - p.l9 * t424) * t562
-                        - (t345
-                            + (t293
-                                + (t239
-                                    + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                        + t239) + t293) + t345) + p.l9 * t383) * t567
-                        - (t358 * t383 + (t363 * t379 - t364 * t424)) * t569
+                        + t409 * (s_q9 * t422 - c_q9 * t419))) * t569
+                    + (t572 - (t358 * t383 + (t363 * t379 - t364 * t424)) * t570
                         - ((t248 * c_q8 - t284 * s_q8) * t397
                             - t399 * (c_q8 * t416 + s_q8 * t420)
-                            - (t249 * c_q8 + t292 * s_q8) * t401) * t557),
+                            - (t249 * c_q8 + t292 * s_q8) * t401) * t558),
                 ((t302 * c_q9 + t346 * s_q9) * t403
                     + ((t303 * c_q9 + t338 * s_q9) * t406
-                        + (t304 * c_q9 + t342 * s_q9) * t409)) * t568
+                        + (t304 * c_q9 + t342 * s_q9) * t409)) * t569
                     - (((t250 * c_q8 - t286 * s_q8) * t397
                         - (t290 * s_q8 - t251 * c_q8) * t399
-                        - (t294 * s_q8 - t252 * c_q8) * t401) * t557
-                        + ((t347
-                            + (t295
-                                + (t241
-                                    + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                    + t295) + t347) + p.l9 * t384) * t567
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - t287 - t287 - t339 - t339 - p.l9 * t380) * t561
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - t291 - t291 - t343 - t343 - p.l9 * t382) * t562)
-                            + (t358 * t384 + (t363 * t380 - t364 * t382)) * t569)),
+                        - (t294 * s_q8 - t252 * c_q8) * t401) * t558 + t573),
                 ((t305 * c_q9 + t348 * s_q9) * t403
                     + (t406 * (c_q9 * t436 + s_q9 * t442)
-                        + t409 * (s_q9 * t443 - c_q9 * t437))) * t568
-                    + ((t397 * (c_q8 * t434 + s_q8 * t438)
-                        + t399 * (c_q8 * t435 + s_q8 * t439)
-                        + (t253 * c_q8 + t296 * s_q8) * t401) * t557
-                        + ((t445
-                            + (t441
-                                + (t433 + (t427 + (t425 + t425 + t427) + t433) + t441)
-                                + t445) + p.l9 * t446) * t561
-                            - (t432 + (t180 + (t121 + t121 + t180) + t432) - t440 - t440
-                                - t444 - t444 - p.l9 * t447) * t562
-                            - (t349
-                                + (t297
-                                    + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                    + t349) + p.l9 * t385) * t567
-                            - (t358 * t385 + (t363 * t446 - t364 * t447)) * t569)),
+                        + t409 * (s_q9 * t443 - c_q9 * t437))) * t569 + t574,
                 (t403 * (c_q9 * t458 + s_q9 * t466)
                     + (t406 * (c_q9 * t459 + s_q9 * t467)
-                        + t409 * (c_q9 * t460 + s_q9 * t468))) * t568
-                    - ((t397 * (c_q8 * t450 + s_q8 * t461)
-                        + t399 * (c_q8 * t451 + s_q8 * t463)
-                        + t401 * (c_q8 * t452 + s_q8 * t465)) * t557
-                        + ((t510 + (t510 - (t509 + (t508 + (t507 + t507 + t508) + t509)))
-                            + p.l9 * t471) * t567
-                            + ((t462 + (t454 + (t448 + t448 + t454) + t462) - t469 - t469
-                                - p.l9 * t472) * t561
-                                + (t464 + (t456 + (t449 + t449 + t456) + t464) - t470 - t470
-                                    - p.l9 * t473) * t562)
-                            + (t358 * t471 + (t363 * t472 - t364 * t473)) * t569)),
+                        + t409 * (c_q9 * t460 + s_q9 * t468))) * t569 - t575,
                 (t403 * (c_q9 * t481 + s_q9 * t484)
                     + (t406 * (c_q9 * t482 + s_q9 * t485)
-                        - t409 * (c_q9 * t483 + s_q9 * t486))) * t568
-                    + ((t397 * (t278 * c_q8 + s_q8 * t477)
-                        + t399 * (t279 * c_q8 - s_q8 * t478)
-                        + t401 * (t277 * c_q8 + s_q8 * t476)) * t557
-                        + ((t487 + (t479 + (t474 + t474 + t479) + t487) + p.l9 * t490)
-                            * t561
-                            + (p.l9 * t491
-                                - (t488 + (t480 + (t475 + t475 + t480) + t488))) * t562
-                            - (t513 + (t512 + (t511 + t511 + t512) + t513) + p.l9 * t489)
-                                * t567
-                            - (t358 * t489 + (t363 * t490 - t364 * t491)) * t569)),
-                (t403 * (t323 * c_q9 - s_q9 * t498)
-                    + (t406 * (t326 * c_q9 - s_q9 * t494)
-                        + t409 * (t329 * c_q9 - s_q9 * t496))) * t568
-                    + ((t515 + (t514 + t514 + t515) + p.l9 * t501) * t567
-                        - ((t495 + (t492 + t492 + t495) + p.l9 * t499) * t561
-                            + (t497 + (t493 + t493 + t497) + p.l9 * t500) * t562)
-                        + (t358 * t501 + (t363 * t499 - t364 * t500)) * t569
-                        - (t397 * (t317 * s_q8) + t399 * (t319 * s_q8)
-                            + t401 * (t321 * s_q8)) * t557),
-                (t374 * t397 + t375 * t399 + t373 * t401) * t557
-                    + ((t502 + t502 + p.l9 * t505) * t561
-                        - (t503 + t503 + p.l9 * t506) * t562
-                        - (t516 + t516 + p.l9 * t504) * t567
-                        - (t358 * t504 + (t363 * t505 + t364 * t506)) * t569),
-                t568 + (p.l9 * t401 * t567 - (p.l9 * t397 * t561 + p.l9 * t399 * t562)),
+                        - t409 * (c_q9 * t483 + s_q9 * t486))) * t569 + t576,
+                t577,
+                (t374 * t397 + t375 * t399 + t373 * t401) * t558
+                    + ((t502 + t502 + p.l9 * t505) * t562
+                        - (t503 + t503 + p.l9 * t506) * t563
+                        - (t516 + t516 + p.l9 * t504) * t568
+                        - (t358 * t504 + (t363 * t505 + t364 * t506)) * t570),
+                t569 + (p.l9 * t401 * t568 - (p.l9 * t397 * t562 + p.l9 * t399 * t563)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -9468,22 +9426,22 @@ pub fn contribution_link10<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, tau10, tau11, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -9492,7 +9450,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -9511,9 +9469,9 @@ pub fn contribution_link10<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -9544,7 +9502,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -9567,8 +9525,8 @@ pub fn contribution_link10<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -9610,7 +9568,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -9640,8 +9598,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -9673,7 +9631,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -9700,8 +9658,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -9730,7 +9688,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -9757,8 +9715,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -9783,7 +9741,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t303 = t231 * s_q7 - t194 * c_q7;
     let t304 = t195 * c_q7 + t236 * s_q7;
     let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
+    let t306 = s_q7 * ddq7 + dq7 * t281;
     let t307 = c_q7 * ddq7 - dq7 * t280;
     let t308 = t266 * t280;
     let t309 = t214 * t281;
@@ -9810,8 +9768,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t330 = t216 * t280;
     let t331 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
+    let t332 = dq8 * s_q8;
+    let t333 = dq8 * c_q8;
     let t334 = t282 * c_q8 + t245 * s_q8;
     let t335 = p.l8 * t334;
     let t336 = t284 * c_q8 + t248 * s_q8;
@@ -9836,7 +9794,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t355 = t290 * s_q8 - t251 * c_q8;
     let t356 = t294 * s_q8 - t252 * c_q8;
     let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
+    let t358 = s_q8 * ddq8 + dq8 * t333;
     let t359 = c_q8 * ddq8 - dq8 * t332;
     let t360 = t315 * t332;
     let t361 = t267 * t333;
@@ -9863,8 +9821,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t382 = t326 * c_q8 + t268 * s_q8;
     let t383 = t329 * c_q8 - t269 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
+    let t384 = dq9 * s_q9;
+    let t385 = dq9 * c_q9;
     let t386 = t334 * c_q9 - t298 * s_q9;
     let t387 = p.l9 * t386;
     let t388 = t336 * c_q9 - t301 * s_q9;
@@ -9881,7 +9839,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t399 = p.l9 * t398;
     let t400 = t348 * c_q9 - t305 * s_q9;
     let t401 = p.l9 * t400;
-    let t402 = dq9 * t385 + s_q9 * ddq9;
+    let t402 = s_q9 * ddq9 + dq9 * t385;
     let t403 = c_q9 * ddq9 - dq9 * t384;
     let t404 = t369 * t384;
     let t405 = t318 * t385;
@@ -9908,8 +9866,8 @@ pub fn contribution_link10<T: crate::Real>(
     let t426 = t320 * t384;
     let t427 = t373 * t385;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t428 = s_q10 * dq10;
-    let t429 = c_q10 * dq10;
+    let t428 = dq10 * s_q10;
+    let t429 = dq10 * c_q10;
     let t430 = t386 * c_q10 + t350 * s_q10;
     let t431 = t388 * c_q10 + t352 * s_q10;
     let t432 = t390 * c_q10 + t354 * s_q10;
@@ -9918,7 +9876,7 @@ pub fn contribution_link10<T: crate::Real>(
     let t435 = t396 * c_q10 - t353 * s_q10;
     let t436 = t398 * c_q10 - t356 * s_q10;
     let t437 = t400 * c_q10 - t357 * s_q10;
-    let t438 = dq10 * t429 + s_q10 * ddq10;
+    let t438 = s_q10 * ddq10 + dq10 * t429;
     let t439 = c_q10 * ddq10 - dq10 * t428;
     let t440 = t411 * t428;
     let t441 = t370 * t429;
@@ -10173,7 +10131,21 @@ pub fn contribution_link10<T: crate::Real>(
         - (t407 + t319 * t403 + (t407 + s_q9 * t643));
     let t660 = p.l9 * t658;
     let t661 = p.l9 * t659;
-    let t662 = t617 * t618 - t614 * t619
+    let t662 = t614 * t616 - t615 * t617
+        + p.izz10
+            * (t418 * t447
+                + t461
+                    * (c_q9 * t641 - t420 - (t420 + t321 * t402)
+                        + (t421 + t381 * t403 + (t421 + s_q9 * t652)))
+                + (t414 * t449
+                    + t462
+                        * (c_q9 * t642 - t423 - (t423 + t317 * t402)
+                            + (t424 + t382 * t403 + (t424 + s_q9 * t653)))
+                    + (t463
+                        * (c_q9 * t643 - t426 - (t426 + t319 * t402)
+                            + (t383 * t403 - t427 + (s_q9 * t654 - t427)))
+                        - t416 * t453)));
+    let t663 = t617 * t618 - t614 * t619
         + p.iyy10
             * (t414 * t450
                 + t413
@@ -10187,185 +10159,158 @@ pub fn contribution_link10<T: crate::Real>(
                     + t417
                         * (t366 * t438 - t459 + (c_q10 * t651 - t459)
                             + (t460 + t419 * t439 + (t460 + s_q10 * t657)))));
-    let t663 = c_q10 * t657 - t444 - (t444 + t419 * t438)
+    let t664 = c_q10 * t657 - t444 - (t444 + t419 * t438)
         + (t366 * t439 - t445 - (t445 + s_q10 * t651));
-    let t664 = c_q10 * t658 - t440 - (t440 + t422 * t438)
+    let t665 = c_q10 * t658 - t440 - (t440 + t422 * t438)
         + (t441 + t371 * t439 + (t441 + s_q10 * t649));
-    let t665 = t442 + c_q10 * t659 - (t425 * t438 - t442)
+    let t666 = t442 + c_q10 * t659 - (t425 * t438 - t442)
         - (t443 + t372 * t439 + (t443 + s_q10 * t650));
-    let t666 = p.m10
+    let t667 = p.m10
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t624 - t624 - t631 - t631 - t639 - t639
-            - t647 - t647 - t655 - t655 - t660 - t660 - p.l10 * t664);
-    let t667 = p.g * p.m10
+            - t647 - t647 - t655 - t655 - t660 - t660 - p.l10 * t665);
+    let t668 = p.g * p.m10
         + p.m10
             * (t640
                 + (t632 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t632)
-                    + t640) - t648 - t648 - t656 - t656 - t661 - t661 - p.l10 * t665);
-    let t668 = p.l5 * t628;
-    let t669 = p.l6 * t636;
-    let t670 = p.l7 * t644;
-    let t671 = p.l8 * t652;
-    let t672 = p.l9 * t657;
-    let t673 = p.m10
-        * (t672
-            + (t671
-                + (t670
-                    + (t669
-                        + (t668 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t668)
-                            + t669) + t670) + t671) + t672) + p.l10 * t663);
-    let t674 = tau11
-        + (t614 * t616 - t615 * t617
-            + p.izz10
-                * (t418 * t447
-                    + t461
-                        * (c_q9 * t641 - t420 - (t420 + t321 * t402)
-                            + (t421 + t381 * t403 + (t421 + s_q9 * t652)))
-                    + (t414 * t449
-                        + t462
-                            * (c_q9 * t642 - t423 - (t423 + t317 * t402)
-                                + (t424 + t382 * t403 + (t424 + s_q9 * t653)))
-                        + (t463
-                            * (c_q9 * t643 - t426 - (t426 + t319 * t402)
-                                + (t383 * t403 - t427 + (s_q9 * t654 - t427)))
-                            - t416 * t453))));
-    let t675 = tau10
+                    + t640) - t648 - t648 - t656 - t656 - t661 - t661 - p.l10 * t666);
+    let t669 = p.l5 * t628;
+    let t670 = p.l6 * t636;
+    let t671 = p.l7 * t644;
+    let t672 = p.l8 * t652;
+    let t673 = p.l9 * t657;
+    let t674 = p.m10
+        * (t673
+            + (t672
+                + (t671
+                    + (t670
+                        + (t669 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t669)
+                            + t670) + t671) + t672) + t673) + p.l10 * t664);
+    let t675 = (t399
+        + (t347
+            + (t295
+                + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + t295)
+                + t347) + t399) + p.l10 * t436) * t674
+        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287 - t339
+            - t339 - t391 - t391 - p.l10 * t432) * t667
+            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                - t343 - t343 - t395 - t395 - p.l10 * t434) * t668);
+    let t676 = tau11 + t662;
+    let t677 = tau10
         - (t615 * t619 - t616 * t618
             + p.ixx10
-                * (t446 * t663 - t447 * t448
-                    + (t449 * t450 + t451 * t664 + (t453 * t454 - t452 * t665))));
+                * (t446 * t664 - t447 * t448
+                    + (t449 * t450 + t451 * t665 + (t453 * t454 - t452 * t666))));
+    let t678 = (t430 * t451 - t433 * t452) * t677
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+            - t228 - t283 - t283 - t335 - t335 - t387 - t387 - p.l10 * t430) * t667
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+                - t235 - t289 - t289 - t341 - t341 - t393 - t393 - p.l10 * t433) * t668)
+        - (t413 * (t350 * c_q10 - t386 * s_q10) - t415 * (t351 * c_q10 + t392 * s_q10))
+            * t663;
+    let t679 = (t389
+        + (t337
+            + (t285
+                + (t230
+                    + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+                    + t285) + t337) + t389) + p.l10 * t431) * t667
+        - (t470 + (t467 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t467) + t470) - t473
+            - t473 - t476 - t476 - t478 - t478 - p.l10 * t479) * t668
+        - (t397
+            + (t345
+                + (t293
+                    + (t239
+                        + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                            + t239) + t293) + t345) + t397) + p.l10 * t435) * t674;
+    let t680 = (t437 * t446 + (t451 * t507 - t452 * t508)) * t677
+        + ((t506
+            + (t500
+                + (t496 + (t488 + (t482 + (t480 + t480 + t482) + t488) + t496) + t500)
+                + t506) + p.l10 * t507) * t667
+            - (t487 + (t180 + (t121 + t121 + t180) + t487) - t495 - t495 - t499 - t499
+                - t505 - t505 - p.l10 * t508) * t668
+            - (t401
+                + (t349
+                    + (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                        + t349) + t401) + p.l10 * t437) * t674);
+    let t681 = (t446 * t540 + (t451 * t541 - t452 * t542)) * t677
+        - ((t603 + (t602 + (t602 - (t601 + (t600 + (t599 + t599 + t600) + t601))) + t603)
+            + p.l10 * t540) * t674
+            + ((t523 + (t515 + (t509 + t509 + t515) + t523) - t533 - t533 - t538 - t538
+                - p.l10 * t541) * t667
+                + (t525 + (t517 + (t510 + t510 + t517) + t525) - t534 - t534 - t539
+                    - t539 - p.l10 * t542) * t668))
+        - (t413 * (c_q10 * t527 - s_q10 * t536) - t415 * (s_q10 * t537 - c_q10 * t528)
+            - t417 * (s_q10 * t535 - c_q10 * t529)) * t663;
+    let t682 = (t413 * (c_q10 * t558 + s_q10 * t562)
+        + t415 * (c_q10 * t559 + s_q10 * t563) + t417 * (c_q10 * t560 + s_q10 * t561))
+        * t663
+        + ((t446 * t566 + (t451 * t567 - t452 * t568)) * t677
+            + ((t564 + (t556 + (t548 + (t543 + t543 + t548) + t556) + t564)
+                + p.l10 * t567) * t667
+                + (t565 + (t565 - (t557 + (t549 + (t544 + t544 + t549) + t557)))
+                    + p.l10 * t568) * t668
+                - (t607 + (t606 + (t605 + (t604 + t604 + t605) + t606) + t607)
+                    + p.l10 * t566) * t674));
+    let t683 = (t446 * t584 + (t451 * t585 - t452 * t586)) * t677
+        - ((p.l10 * t584 - (t610 + (t609 + (t608 + t608 + t609) + t610))) * t674
+            + ((t580 + (t575 + (t569 + t569 + t575) + t580) - p.l10 * t585) * t667
+                + (t582 + (t577 + (t570 + t570 + t577) + t582) - p.l10 * t586) * t668))
+        - (t413 * (c_q10 * t571 + s_q10 * t579) + t415 * (c_q10 * t572 + s_q10 * t581)
+            + t417 * (c_q10 * t573 + s_q10 * t583)) * t663;
+    let t684 = (t413 * (t382 * c_q10 + s_q10 * t590)
+        + t415 * (t383 * c_q10 - s_q10 * t591) + t417 * (t381 * c_q10 + s_q10 * t589))
+        * t663
+        + ((t446 * t594 + (t451 * t595 + t452 * t596)) * t677
+            + ((t592 + (t587 + t587 + t592) + p.l10 * t595) * t667
+                - (t593 + (t588 + t588 + t593) + p.l10 * t596) * t668
+                - (t612 + (t611 + t611 + t612) + p.l10 * t594) * t674))
+        - (t461 * (t366 * s_q9) + (t462 * (t371 * s_q9) - t463 * (t372 * s_q9))) * t676;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t430 * t451 - t433 * t452) * t675
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - t335 - t335 - t387 - t387
-                        - p.l10 * t430) * t666
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                            - t393 - p.l10 * t433) * t667)
-                    - (t413 * (t350 * c_q10 - t386 * s_q10)
-                        - t415 * (t351 * c_q10 + t392 * s_q10)) * t662
+                t678
                     - ((t298 * c_q9 + t334 * s_q9) * t462
-                        + (t299 * c_q9 + t340 * s_q9) * t463) * t674,
-                (t435 * t446 + (t431 * t451 - t452 * t479)) * t675
-                    + ((t389
-                        + (t337
-                            + (t285
-                                + (t230
-                                    + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                        + t230) + t285) + t337) + t389) + p.l10 * t431) * t666
-                        - (t470
-                            + (t467 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t467)
-                                + t470) - t473 - t473 - t476 - t476 - t478 - t478
-                            - p.l10 * t479) * t667
-                        - (t397
-                            + (t345
-                                + (t293
-                                    + (t239
-                                        + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                            + t239) + t293) + t345) + t397) + p.l10 * t435) * t673)
+                        + (t299 * c_q9 + t340 * s_q9) * t463) * t676,
+                (t435 * t446 + (t431 * t451 - t452 * t479)) * t677 + t679
                     - (t413 * (t352 * c_q10 - t388 * s_q10)
                         - t415 * (c_q10 * t474 + s_q10 * t477)
-                        - t417 * (t353 * c_q10 + t396 * s_q10)) * t662
+                        - t417 * (t353 * c_q10 + t396 * s_q10)) * t663
                     - ((t300 * c_q9 + t344 * s_q9) * t461
                         + ((t301 * c_q9 + t336 * s_q9) * t462
-                            + t463 * (s_q9 * t475 - c_q9 * t471))) * t674,
-                (t436 * t446 + (t432 * t451 - t434 * t452)) * t675
-                    - ((t399
-                        + (t347
-                            + (t295
-                                + (t241
-                                    + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                    + t295) + t347) + t399) + p.l10 * t436) * t673
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - t339 - t339 - t391 - t391 - p.l10 * t432) * t666
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - t343 - t343 - t395 - t395 - p.l10 * t434)
-                                * t667))
+                            + t463 * (s_q9 * t475 - c_q9 * t471))) * t676,
+                (t436 * t446 + (t432 * t451 - t434 * t452)) * t677 - t675
                     - (t413 * (t354 * c_q10 - t390 * s_q10)
                         - t415 * (t355 * c_q10 + t394 * s_q10)
-                        - t417 * (t356 * c_q10 + t398 * s_q10)) * t662
+                        - t417 * (t356 * c_q10 + t398 * s_q10)) * t663
                     - ((t302 * c_q9 + t346 * s_q9) * t461
                         + ((t303 * c_q9 + t338 * s_q9) * t462
-                            + (t304 * c_q9 + t342 * s_q9) * t463)) * t674,
+                            + (t304 * c_q9 + t342 * s_q9) * t463)) * t676,
                 (t413 * (c_q10 * t501 + s_q10 * t503)
                     + t415 * (c_q10 * t502 + s_q10 * t504)
-                    + t417 * (t357 * c_q10 + t400 * s_q10)) * t662
-                    + ((t437 * t446 + (t451 * t507 - t452 * t508)) * t675
-                        + ((t506
-                            + (t500
-                                + (t496
-                                    + (t488 + (t482 + (t480 + t480 + t482) + t488) + t496)
-                                    + t500) + t506) + p.l10 * t507) * t666
-                            - (t487 + (t180 + (t121 + t121 + t180) + t487) - t495 - t495
-                                - t499 - t499 - t505 - t505 - p.l10 * t508) * t667
-                            - (t401
-                                + (t349
-                                    + (t297
-                                        + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                        + t349) + t401) + p.l10 * t437) * t673))
+                    + t417 * (t357 * c_q10 + t400 * s_q10)) * t663 + t680
                     - ((t305 * c_q9 + t348 * s_q9) * t461
                         + (t462 * (c_q9 * t491 + s_q9 * t497)
-                            + t463 * (s_q9 * t498 - c_q9 * t492))) * t674,
-                (t446 * t540 + (t451 * t541 - t452 * t542)) * t675
-                    - ((t603
-                        + (t602 + (t602 - (t601 + (t600 + (t599 + t599 + t600) + t601)))
-                            + t603) + p.l10 * t540) * t673
-                        + ((t523 + (t515 + (t509 + t509 + t515) + t523) - t533 - t533
-                            - t538 - t538 - p.l10 * t541) * t666
-                            + (t525 + (t517 + (t510 + t510 + t517) + t525) - t534 - t534
-                                - t539 - t539 - p.l10 * t542) * t667))
-                    - (t413 * (c_q10 * t527 - s_q10 * t536)
-                        - t415 * (s_q10 * t537 - c_q10 * t528)
-                        - t417 * (s_q10 * t535 - c_q10 * t529)) * t662
+                            + t463 * (s_q9 * t498 - c_q9 * t492))) * t676,
+                t681
                     - (t461 * (c_q9 * t519 + s_q9 * t530)
                         + (t462 * (c_q9 * t520 + s_q9 * t531)
-                            + t463 * (c_q9 * t521 + s_q9 * t532))) * t674,
-                (t413 * (c_q10 * t558 + s_q10 * t562)
-                    + t415 * (c_q10 * t559 + s_q10 * t563)
-                    + t417 * (c_q10 * t560 + s_q10 * t561)) * t662
-                    + ((t446 * t566 + (t451 * t567 - t452 * t568)) * t675
-                        + ((t564 + (t556 + (t548 + (t543 + t543 + t548) + t556) + t564)
-                            + p.l10 * t567) * t666
-                            + (t565
-                                + (t565 - (t557 + (t549 + (t544 + t544 + t549) + t557)))
-                                + p.l10 * t568) * t667
-                            - (t607
-                                + (t606 + (t605 + (t604 + t604 + t605) + t606) + t607)
-                                + p.l10 * t566) * t673))
+                            + t463 * (c_q9 * t521 + s_q9 * t532))) * t676,
+                t682
                     - (t461 * (c_q9 * t550 + s_q9 * t553)
                         + (t462 * (c_q9 * t551 + s_q9 * t554)
-                            - t463 * (c_q9 * t552 + s_q9 * t555))) * t674,
-                (t446 * t584 + (t451 * t585 - t452 * t586)) * t675
-                    - ((p.l10 * t584 - (t610 + (t609 + (t608 + t608 + t609) + t610)))
-                        * t673
-                        + ((t580 + (t575 + (t569 + t569 + t575) + t580) - p.l10 * t585)
-                            * t666
-                            + (t582 + (t577 + (t570 + t570 + t577) + t582)
-                                - p.l10 * t586) * t667))
-                    - (t413 * (c_q10 * t571 + s_q10 * t579)
-                        + t415 * (c_q10 * t572 + s_q10 * t581)
-                        + t417 * (c_q10 * t573 + s_q10 * t583)) * t662
+                            - t463 * (c_q9 * t552 + s_q9 * t555))) * t676,
+                t683
                     - (t461 * (t323 * c_q9 - s_q9 * t578)
                         + (t462 * (t326 * c_q9 - s_q9 * t574)
-                            + t463 * (t329 * c_q9 - s_q9 * t576))) * t674,
-                (t413 * (t382 * c_q10 + s_q10 * t590)
-                    + t415 * (t383 * c_q10 - s_q10 * t591)
-                    + t417 * (t381 * c_q10 + s_q10 * t589)) * t662
-                    + ((t446 * t594 + (t451 * t595 + t452 * t596)) * t675
-                        + ((t592 + (t587 + t587 + t592) + p.l10 * t595) * t666
-                            - (t593 + (t588 + t588 + t593) + p.l10 * t596) * t667
-                            - (t612 + (t611 + t611 + t612) + p.l10 * t594) * t673))
-                    - (t461 * (t366 * s_q9)
-                        + (t462 * (t371 * s_q9) - t463 * (t372 * s_q9))) * t674,
-                (t613 + t613 + p.l10 * (t417 * c_q10)) * t673
-                    - ((t597 + t597 + p.l10 * (t413 * c_q10)) * t666
-                        + (t598 + t598 + p.l10 * (t415 * c_q10)) * t667)
+                            + t463 * (t329 * c_q9 - s_q9 * t576))) * t676,
+                t684,
+                (t613 + t613 + p.l10 * (t417 * c_q10)) * t674
+                    - ((t597 + t597 + p.l10 * (t413 * c_q10)) * t667
+                        + (t598 + t598 + p.l10 * (t415 * c_q10)) * t668)
                     - (t413 * (t413 * s_q10) + t415 * (t415 * s_q10)
-                        + t417 * (t417 * s_q10)) * t662
-                    - (t419 * t461 + (t422 * t462 + t425 * t463)) * t674,
-                t675 + (p.l10 * t451 * t666 - p.l10 * t452 * t667 - p.l10 * t446 * t673),
+                        + t417 * (t417 * s_q10)) * t663
+                    - (t419 * t461 + (t422 * t462 + t425 * t463)) * t676,
+                t677 + (p.l10 * t451 * t667 - p.l10 * t452 * t668 - p.l10 * t446 * t674),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -10391,22 +10336,22 @@ pub fn contribution_link11<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, _, tau11, tau12]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -10415,7 +10360,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -10434,9 +10379,9 @@ pub fn contribution_link11<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -10467,7 +10412,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -10490,8 +10435,8 @@ pub fn contribution_link11<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -10533,7 +10478,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -10563,8 +10508,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -10596,7 +10541,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -10623,8 +10568,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -10653,7 +10598,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -10680,8 +10625,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -10706,7 +10651,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t303 = t231 * s_q7 - t194 * c_q7;
     let t304 = t195 * c_q7 + t236 * s_q7;
     let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
+    let t306 = s_q7 * ddq7 + dq7 * t281;
     let t307 = c_q7 * ddq7 - dq7 * t280;
     let t308 = t266 * t280;
     let t309 = t214 * t281;
@@ -10733,8 +10678,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t330 = t216 * t280;
     let t331 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
+    let t332 = dq8 * s_q8;
+    let t333 = dq8 * c_q8;
     let t334 = t282 * c_q8 + t245 * s_q8;
     let t335 = p.l8 * t334;
     let t336 = t284 * c_q8 + t248 * s_q8;
@@ -10759,7 +10704,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t355 = t290 * s_q8 - t251 * c_q8;
     let t356 = t294 * s_q8 - t252 * c_q8;
     let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
+    let t358 = s_q8 * ddq8 + dq8 * t333;
     let t359 = c_q8 * ddq8 - dq8 * t332;
     let t360 = t315 * t332;
     let t361 = t267 * t333;
@@ -10786,8 +10731,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t382 = t326 * c_q8 + t268 * s_q8;
     let t383 = t329 * c_q8 - t269 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
+    let t384 = dq9 * s_q9;
+    let t385 = dq9 * c_q9;
     let t386 = t334 * c_q9 - t298 * s_q9;
     let t387 = p.l9 * t386;
     let t388 = t336 * c_q9 - t301 * s_q9;
@@ -10812,7 +10757,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t407 = t303 * c_q9 + t338 * s_q9;
     let t408 = t304 * c_q9 + t342 * s_q9;
     let t409 = t305 * c_q9 + t348 * s_q9;
-    let t410 = dq9 * t385 + s_q9 * ddq9;
+    let t410 = s_q9 * ddq9 + dq9 * t385;
     let t411 = c_q9 * ddq9 - dq9 * t384;
     let t412 = t369 * t384;
     let t413 = t318 * t385;
@@ -10839,8 +10784,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t434 = t320 * t384;
     let t435 = t373 * t385;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t436 = s_q10 * dq10;
-    let t437 = c_q10 * dq10;
+    let t436 = dq10 * s_q10;
+    let t437 = dq10 * c_q10;
     let t438 = t386 * c_q10 + t350 * s_q10;
     let t439 = p.l10 * t438;
     let t440 = t388 * c_q10 + t352 * s_q10;
@@ -10857,7 +10802,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t451 = p.l10 * t450;
     let t452 = t400 * c_q10 - t357 * s_q10;
     let t453 = p.l10 * t452;
-    let t454 = dq10 * t437 + s_q10 * ddq10;
+    let t454 = s_q10 * ddq10 + dq10 * t437;
     let t455 = c_q10 * ddq10 - dq10 * t436;
     let t456 = t419 * t436;
     let t457 = t370 * t437;
@@ -10884,8 +10829,8 @@ pub fn contribution_link11<T: crate::Real>(
     let t478 = t430 * c_q10 + t371 * s_q10;
     let t479 = t433 * c_q10 - t372 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t480 = s_q11 * dq11;
-    let t481 = c_q11 * dq11;
+    let t480 = dq11 * s_q11;
+    let t481 = dq11 * c_q11;
     let t482 = t438 * c_q11 - t402 * s_q11;
     let t483 = t440 * c_q11 - t405 * s_q11;
     let t484 = t442 * c_q11 - t407 * s_q11;
@@ -10894,7 +10839,7 @@ pub fn contribution_link11<T: crate::Real>(
     let t487 = t448 * c_q11 - t404 * s_q11;
     let t488 = t450 * c_q11 - t406 * s_q11;
     let t489 = t452 * c_q11 - t409 * s_q11;
-    let t490 = dq11 * t481 + s_q11 * ddq11;
+    let t490 = s_q11 * ddq11 + dq11 * t481;
     let t491 = c_q11 * ddq11 - dq11 * t480;
     let t492 = t465 * t480;
     let t493 = t422 * t481;
@@ -11223,7 +11168,21 @@ pub fn contribution_link11<T: crate::Real>(
         - (t459 + t372 * t455 + (t459 + s_q10 * t762));
     let t780 = p.l10 * t778;
     let t781 = p.l10 * t779;
-    let t782 = t729 * t730 - t726 * t731
+    let t782 = t726 * t728 - t727 * t729
+        + p.izz11
+            * (t498 * t506
+                + t507
+                    * (c_q11 * t769 - t508 - (t508 + t425 * t490)
+                        + (t509 + t477 * t491 + (t509 + s_q11 * t777)))
+                + (t499 * t502
+                    + t510
+                        * (c_q11 * t770 - t511 - (t511 + t421 * t490)
+                            + (t512 + t478 * t491 + (t512 + s_q11 * t778)))
+                    + (t513
+                        * (c_q11 * t771 - t514 - (t514 + t423 * t490)
+                            + (t479 * t491 - t515 + (s_q11 * t779 - t515)))
+                        - t500 * t504)));
+    let t783 = t729 * t730 - t726 * t731
         + p.iyy11
             * (t466 * t502
                 + t501
@@ -11237,216 +11196,185 @@ pub fn contribution_link11<T: crate::Real>(
                     + t505
                         * (t366 * t454 - t475 + (c_q10 * t763 - t475)
                             + (t476 + t427 * t455 + (t476 + s_q10 * t772)))));
-    let t783 = c_q11 * t777 - t496 - (t496 + t477 * t490)
+    let t784 = c_q11 * t777 - t496 - (t496 + t477 * t490)
         - (t497 + t425 * t491 + (t497 + s_q11 * t769));
-    let t784 = c_q11 * t778 - t492 - (t492 + t478 * t490)
+    let t785 = c_q11 * t778 - t492 - (t492 + t478 * t490)
         - (t493 + t421 * t491 + (t493 + s_q11 * t770));
-    let t785 = t494 + c_q11 * t779 - (t479 * t490 - t494)
+    let t786 = t494 + c_q11 * t779 - (t479 * t490 - t494)
         - (t495 + t423 * t491 + (t495 + s_q11 * t771));
-    let t786 = p.m11
+    let t787 = p.m11
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t736 - t736 - t743 - t743 - t751 - t751
-            - t759 - t759 - t767 - t767 - t775 - t775 - t780 - t780 - p.l11 * t784);
-    let t787 = p.g * p.m11
+            - t759 - t759 - t767 - t767 - t775 - t775 - t780 - t780 - p.l11 * t785);
+    let t788 = p.g * p.m11
         + p.m11
             * (t752
                 + (t744 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t744)
                     + t752) - t760 - t760 - t768 - t768 - t776 - t776 - t781 - t781
-                - p.l11 * t785);
-    let t788 = p.l5 * t740;
-    let t789 = p.l6 * t748;
-    let t790 = p.l7 * t756;
-    let t791 = p.l8 * t764;
-    let t792 = p.l9 * t772;
-    let t793 = p.l10 * t777;
-    let t794 = p.m11
-        * (t793
-            + (t792
-                + (t791
-                    + (t790
-                        + (t789
-                            + (t788 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t788)
-                                + t789) + t790) + t791) + t792) + t793) + p.l11 * t783);
-    let t795 = tau11
-        - (t726 * t728 - t727 * t729
-            + p.izz11
-                * (t498 * t506
-                    + t507
-                        * (c_q11 * t769 - t508 - (t508 + t425 * t490)
-                            + (t509 + t477 * t491 + (t509 + s_q11 * t777)))
-                    + (t499 * t502
-                        + t510
-                            * (c_q11 * t770 - t511 - (t511 + t421 * t490)
-                                + (t512 + t478 * t491 + (t512 + s_q11 * t778)))
-                        + (t513
-                            * (c_q11 * t771 - t514 - (t514 + t423 * t490)
-                                + (t479 * t491 - t515 + (s_q11 * t779 - t515)))
-                            - t500 * t504))));
-    let t796 = tau12
+                - p.l11 * t786);
+    let t789 = p.l5 * t740;
+    let t790 = p.l6 * t748;
+    let t791 = p.l7 * t756;
+    let t792 = p.l8 * t764;
+    let t793 = p.l9 * t772;
+    let t794 = p.l10 * t777;
+    let t795 = p.m11
+        * (t794
+            + (t793
+                + (t792
+                    + (t791
+                        + (t790
+                            + (t789 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t789)
+                                + t790) + t791) + t792) + t793) + t794) + p.l11 * t784);
+    let t796 = (t451
+        + (t399
+            + (t347
+                + (t295
+                    + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
+                        + t295) + t347) + t399) + t451) + p.l11 * t488) * t795
+        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287 - t339
+            - t339 - t391 - t391 - t443 - t443 - p.l11 * t484) * t787
+            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                - t343 - t343 - t395 - t395 - t447 - t447 - p.l11 * t486) * t788);
+    let t797 = tau11 - t782;
+    let t798 = tau12
         + (t727 * t731 - t728 * t730
             + p.ixx11
-                * (t462 * t783 - t464 * t498
-                    + (t466 * t499 + t467 * t784 + (t470 * t500 - t468 * t785))));
+                * (t462 * t784 - t464 * t498
+                    + (t466 * t499 + t467 * t785 + (t470 * t500 - t468 * t786))));
+    let t799 = (t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+        - t228 - t283 - t283 - t335 - t335 - t387 - t387 - t439 - t439 - p.l11 * t482)
+        * t787
+        + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+            - t235 - t289 - t289 - t341 - t341 - t393 - t393 - t445 - t445
+            - p.l11 * t485) * t788 + (t467 * t482 - t468 * t485) * t798;
+    let t800 = (t441
+        + (t389
+            + (t337
+                + (t285
+                    + (t230
+                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                            + t230) + t285) + t337) + t389) + t441) + p.l11 * t483)
+        * t787
+        - (t522 + (t519 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t519) + t522) - t525
+            - t525 - t528 - t528 - t531 - t531 - t533 - t533 - p.l11 * t534) * t788
+        - (t449
+            + (t397
+                + (t345
+                    + (t293
+                        + (t239
+                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                + t239) + t293) + t345) + t397) + t449) + p.l11 * t487)
+            * t795;
+    let t801 = (t567
+        + (t563
+            + (t555
+                + (t551 + (t543 + (t537 + (t535 + t535 + t537) + t543) + t551) + t555)
+                + t563) + t567) + p.l11 * t568) * t787
+        - (t542 + (t180 + (t121 + t121 + t180) + t542) - t550 - t550 - t554 - t554 - t562
+            - t562 - t566 - t566 - p.l11 * t569) * t788
+        - (t453
+            + (t401
+                + (t349
+                    + (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                        + t349) + t401) + t453) + p.l11 * t489) * t795;
+    let t802 = (t710
+        + (t709 + (t708 + (t708 - (t707 + (t706 + (t705 + t705 + t706) + t707))) + t709)
+            + t710) + p.l11 * t609) * t795
+        + ((t584 + (t576 + (t570 + t570 + t576) + t584) - t594 - t594 - t602 - t602
+            - t607 - t607 - p.l11 * t610) * t787
+            + (t586 + (t578 + (t571 + t571 + t578) + t586) - t595 - t595 - t603 - t603
+                - t608 - t608 - p.l11 * t611) * t788)
+        + (t462 * t609 + (t467 * t610 - t468 * t611)) * t798;
+    let t803 = (t501 * (c_q10 * t627 + s_q10 * t634)
+        + t503 * (c_q10 * t628 + s_q10 * t635) + t505 * (c_q10 * t629 + s_q10 * t633))
+        * t783
+        + ((t641 + (t636 + (t625 + (t617 + (t612 + t612 + t617) + t625) + t636) + t641)
+            + p.l11 * t644) * t787
+            + (t642
+                + (t637 + (t637 - (t626 + (t618 + (t613 + t613 + t618) + t626))) + t642)
+                + p.l11 * t645) * t788
+            - (t715
+                + (t714 + (t713 + (t712 + (t711 + t711 + t712) + t713) + t714) + t715)
+                + p.l11 * t643) * t795
+            - (t462 * t643 + (t467 * t644 - t468 * t645)) * t798);
+    let t804 = (t501 * (c_q10 * t648 + s_q10 * t659)
+        + t503 * (c_q10 * t649 + s_q10 * t661) + t505 * (c_q10 * t650 + s_q10 * t663))
+        * t783
+        + ((t719 + (t719 - (t718 + (t717 + (t716 + t716 + t717) + t718))) + p.l11 * t669)
+            * t795
+            + ((t660 + (t652 + (t646 + t646 + t652) + t660) - t667 - t667 - p.l11 * t670)
+                * t787
+                + (t662 + (t654 + (t647 + t647 + t654) + t662) - t668 - t668
+                    - p.l11 * t671) * t788)
+            + (t462 * t669 + (t467 * t670 - t468 * t671)) * t798);
+    let t805 = (t501 * (t382 * c_q10 + s_q10 * t675)
+        + t503 * (t383 * c_q10 - s_q10 * t676) + t505 * (t381 * c_q10 + s_q10 * t674))
+        * t783
+        + ((t685 + (t677 + (t672 + t672 + t677) + t685) + p.l11 * t688) * t787
+            + (p.l11 * t689 - (t686 + (t678 + (t673 + t673 + t678) + t686))) * t788
+            - (t722 + (t721 + (t720 + t720 + t721) + t722) + p.l11 * t687) * t795
+            - (t462 * t687 + (t467 * t688 - t468 * t689)) * t798);
+    let t806 = (t507 * (t427 * c_q11 - s_q11 * t696)
+        + (t510 * (t430 * c_q11 - s_q11 * t692) + t513 * (t433 * c_q11 - s_q11 * t694)))
+        * t797
+        + ((t724 + (t723 + t723 + t724) + p.l11 * t699) * t795
+            - ((t693 + (t690 + t690 + t693) + p.l11 * t697) * t787
+                + (t695 + (t691 + t691 + t695) + p.l11 * t698) * t788)
+            + (t462 * t699 + (t467 * t697 - t468 * t698)) * t798
+            - (t501 * (t421 * s_q10) + t503 * (t423 * s_q10) + t505 * (t425 * s_q10))
+                * t783);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 ((t402 * c_q11 + t438 * s_q11) * t510
-                    + (t403 * c_q11 + t444 * s_q11) * t513) * t795
+                    + (t403 * c_q11 + t444 * s_q11) * t513) * t797
                     - (((t350 * c_q10 - t386 * s_q10) * t501
-                        - (t351 * c_q10 + t392 * s_q10) * t503) * t782
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - t283 - t283 - t335 - t335 - t387
-                            - t387 - t439 - t439 - p.l11 * t482) * t786
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                                - t393 - t445 - t445 - p.l11 * t485) * t787
-                            + (t467 * t482 - t468 * t485) * t796)),
+                        - (t351 * c_q10 + t392 * s_q10) * t503) * t783 + t799),
                 ((t404 * c_q11 + t448 * s_q11) * t507
                     + ((t405 * c_q11 + t440 * s_q11) * t510
-                        + t513 * (c_q11 * t529 + s_q11 * t532))) * t795
-                    + ((t441
-                        + (t389
-                            + (t337
-                                + (t285
-                                    + (t230
-                                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                            + t230) + t285) + t337) + t389) + t441) + p.l11 * t483)
-                        * t786
-                        - (t522
-                            + (t519 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t519)
-                                + t522) - t525 - t525 - t528 - t528 - t531 - t531 - t533
-                            - t533 - p.l11 * t534) * t787
-                        - (t449
-                            + (t397
-                                + (t345
-                                    + (t293
-                                        + (t239
-                                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                                + t239) + t293) + t345) + t397) + t449) + p.l11 * t487)
-                            * t794 - (t462 * t487 + (t467 * t483 - t468 * t534)) * t796
+                        + t513 * (c_q11 * t529 + s_q11 * t532))) * t797
+                    + (t800 - (t462 * t487 + (t467 * t483 - t468 * t534)) * t798
                         - ((t352 * c_q10 - t388 * s_q10) * t501
                             - t503 * (c_q10 * t526 + s_q10 * t530)
-                            - (t353 * c_q10 + t396 * s_q10) * t505) * t782),
+                            - (t353 * c_q10 + t396 * s_q10) * t505) * t783),
                 ((t406 * c_q11 + t450 * s_q11) * t507
                     + ((t407 * c_q11 + t442 * s_q11) * t510
-                        + (t408 * c_q11 + t446 * s_q11) * t513)) * t795
+                        + (t408 * c_q11 + t446 * s_q11) * t513)) * t797
                     - (((t354 * c_q10 - t390 * s_q10) * t501
                         - (t355 * c_q10 + t394 * s_q10) * t503
-                        - (t356 * c_q10 + t398 * s_q10) * t505) * t782
-                        + ((t451
-                            + (t399
-                                + (t347
-                                    + (t295
-                                        + (t241
-                                            + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                            + t295) + t347) + t399) + t451) + p.l11 * t488) * t794
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - t287 - t287 - t339 - t339 - t391 - t391 - t443 - t443
-                                - p.l11 * t484) * t786
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - t291 - t291 - t343 - t343 - t395 - t395 - t447 - t447
-                                    - p.l11 * t486) * t787)
-                            + (t462 * t488 + (t467 * t484 - t468 * t486)) * t796)),
+                        - (t356 * c_q10 + t398 * s_q10) * t505) * t783
+                        + (t796 + (t462 * t488 + (t467 * t484 - t468 * t486)) * t798)),
                 ((t409 * c_q11 + t452 * s_q11) * t507
                     + (t510 * (c_q11 * t558 + s_q11 * t564)
-                        + t513 * (c_q11 * t559 + s_q11 * t565))) * t795
+                        + t513 * (c_q11 * t559 + s_q11 * t565))) * t797
                     + ((t501 * (c_q10 * t556 + s_q10 * t560)
                         + t503 * (c_q10 * t557 + s_q10 * t561)
-                        + (t357 * c_q10 + t400 * s_q10) * t505) * t782
-                        + ((t567
-                            + (t563
-                                + (t555
-                                    + (t551
-                                        + (t543 + (t537 + (t535 + t535 + t537) + t543) + t551)
-                                        + t555) + t563) + t567) + p.l11 * t568) * t786
-                            - (t542 + (t180 + (t121 + t121 + t180) + t542) - t550 - t550
-                                - t554 - t554 - t562 - t562 - t566 - t566 - p.l11 * t569)
-                                * t787
-                            - (t453
-                                + (t401
-                                    + (t349
-                                        + (t297
-                                            + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                            + t349) + t401) + t453) + p.l11 * t489) * t794
-                            - (t462 * t489 + (t467 * t568 - t468 * t569)) * t796)),
+                        + (t357 * c_q10 + t400 * s_q10) * t505) * t783
+                        + (t801 - (t462 * t489 + (t467 * t568 - t468 * t569)) * t798)),
                 (t507 * (c_q11 * t596 + s_q11 * t604)
                     + (t510 * (c_q11 * t597 + s_q11 * t605)
-                        + t513 * (c_q11 * t598 + s_q11 * t606))) * t795
+                        + t513 * (c_q11 * t598 + s_q11 * t606))) * t797
                     - ((t501 * (c_q10 * t588 - s_q10 * t600)
                         - t503 * (s_q10 * t601 - c_q10 * t589)
-                        - t505 * (s_q10 * t599 - c_q10 * t590)) * t782
-                        + ((t710
-                            + (t709
-                                + (t708
-                                    + (t708 - (t707 + (t706 + (t705 + t705 + t706) + t707)))
-                                    + t709) + t710) + p.l11 * t609) * t794
-                            + ((t584 + (t576 + (t570 + t570 + t576) + t584) - t594 - t594
-                                - t602 - t602 - t607 - t607 - p.l11 * t610) * t786
-                                + (t586 + (t578 + (t571 + t571 + t578) + t586) - t595 - t595
-                                    - t603 - t603 - t608 - t608 - p.l11 * t611) * t787)
-                            + (t462 * t609 + (t467 * t610 - t468 * t611)) * t796)),
+                        - t505 * (s_q10 * t599 - c_q10 * t590)) * t783 + t802),
                 (t507 * (c_q11 * t630 + s_q11 * t638)
                     + (t510 * (c_q11 * t631 + s_q11 * t639)
-                        + t513 * (s_q11 * t640 - c_q11 * t632))) * t795
-                    + ((t501 * (c_q10 * t627 + s_q10 * t634)
-                        + t503 * (c_q10 * t628 + s_q10 * t635)
-                        + t505 * (c_q10 * t629 + s_q10 * t633)) * t782
-                        + ((t641
-                            + (t636
-                                + (t625 + (t617 + (t612 + t612 + t617) + t625) + t636)
-                                + t641) + p.l11 * t644) * t786
-                            + (t642
-                                + (t637
-                                    + (t637 - (t626 + (t618 + (t613 + t613 + t618) + t626)))
-                                    + t642) + p.l11 * t645) * t787
-                            - (t715
-                                + (t714
-                                    + (t713 + (t712 + (t711 + t711 + t712) + t713) + t714)
-                                    + t715) + p.l11 * t643) * t794
-                            - (t462 * t643 + (t467 * t644 - t468 * t645)) * t796)),
+                        + t513 * (s_q11 * t640 - c_q11 * t632))) * t797 + t803,
                 (t507 * (c_q11 * t656 + s_q11 * t664)
                     + (t510 * (c_q11 * t657 + s_q11 * t665)
-                        + t513 * (c_q11 * t658 + s_q11 * t666))) * t795
-                    - ((t501 * (c_q10 * t648 + s_q10 * t659)
-                        + t503 * (c_q10 * t649 + s_q10 * t661)
-                        + t505 * (c_q10 * t650 + s_q10 * t663)) * t782
-                        + ((t719 + (t719 - (t718 + (t717 + (t716 + t716 + t717) + t718)))
-                            + p.l11 * t669) * t794
-                            + ((t660 + (t652 + (t646 + t646 + t652) + t660) - t667 - t667
-                                - p.l11 * t670) * t786
-                                + (t662 + (t654 + (t647 + t647 + t654) + t662) - t668 - t668
-                                    - p.l11 * t671) * t787)
-                            + (t462 * t669 + (t467 * t670 - t468 * t671)) * t796)),
+                        + t513 * (c_q11 * t658 + s_q11 * t666))) * t797 - t804,
                 (t507 * (c_q11 * t679 + s_q11 * t682)
                     + (t510 * (c_q11 * t680 + s_q11 * t683)
-                        - t513 * (c_q11 * t681 + s_q11 * t684))) * t795
-                    + ((t501 * (t382 * c_q10 + s_q10 * t675)
-                        + t503 * (t383 * c_q10 - s_q10 * t676)
-                        + t505 * (t381 * c_q10 + s_q10 * t674)) * t782
-                        + ((t685 + (t677 + (t672 + t672 + t677) + t685) + p.l11 * t688)
-                            * t786
-                            + (p.l11 * t689
-                                - (t686 + (t678 + (t673 + t673 + t678) + t686))) * t787
-                            - (t722 + (t721 + (t720 + t720 + t721) + t722)
-                                + p.l11 * t687) * t794
-                            - (t462 * t687 + (t467 * t688 - t468 * t689)) * t796)),
-                (t507 * (t427 * c_q11 - s_q11 * t696)
-                    + (t510 * (t430 * c_q11 - s_q11 * t692)
-                        + t513 * (t433 * c_q11 - s_q11 * t694))) * t795
-                    + ((t724 + (t723 + t723 + t724) + p.l11 * t699) * t794
-                        - ((t693 + (t690 + t690 + t693) + p.l11 * t697) * t786
-                            + (t695 + (t691 + t691 + t695) + p.l11 * t698) * t787)
-                        + (t462 * t699 + (t467 * t697 - t468 * t698)) * t796
-                        - (t501 * (t421 * s_q10) + t503 * (t423 * s_q10)
-                            + t505 * (t425 * s_q10)) * t782),
-                (t478 * t501 + t479 * t503 + t477 * t505) * t782
-                    + ((t700 + t700 + p.l11 * t703) * t786
-                        - (t701 + t701 + p.l11 * t704) * t787
-                        - (t725 + t725 + p.l11 * t702) * t794
-                        - (t462 * t702 + (t467 * t703 + t468 * t704)) * t796),
-                t795
-                    + (p.l11 * t505 * t794
-                        - (p.l11 * t501 * t786 + p.l11 * t503 * t787)),
+                        - t513 * (c_q11 * t681 + s_q11 * t684))) * t797 + t805,
+                t806,
+                (t478 * t501 + t479 * t503 + t477 * t505) * t783
+                    + ((t700 + t700 + p.l11 * t703) * t787
+                        - (t701 + t701 + p.l11 * t704) * t788
+                        - (t725 + t725 + p.l11 * t702) * t795
+                        - (t462 * t702 + (t467 * t703 + t468 * t704)) * t798),
+                t797
+                    + (p.l11 * t505 * t795
+                        - (p.l11 * t501 * t787 + p.l11 * t503 * t788)),
                 T::lit(0.0),
             ],
         ]),
@@ -11471,22 +11399,22 @@ pub fn contribution_link12<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, _, _, tau12]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -11495,7 +11423,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -11514,9 +11442,9 @@ pub fn contribution_link12<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -11547,7 +11475,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -11570,8 +11498,8 @@ pub fn contribution_link12<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -11613,7 +11541,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -11643,8 +11571,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -11676,7 +11604,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -11703,8 +11631,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -11733,7 +11661,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -11760,8 +11688,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -11786,7 +11714,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t303 = t231 * s_q7 - t194 * c_q7;
     let t304 = t195 * c_q7 + t236 * s_q7;
     let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
+    let t306 = s_q7 * ddq7 + dq7 * t281;
     let t307 = c_q7 * ddq7 - dq7 * t280;
     let t308 = t266 * t280;
     let t309 = t214 * t281;
@@ -11813,8 +11741,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t330 = t216 * t280;
     let t331 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
+    let t332 = dq8 * s_q8;
+    let t333 = dq8 * c_q8;
     let t334 = t282 * c_q8 + t245 * s_q8;
     let t335 = p.l8 * t334;
     let t336 = t284 * c_q8 + t248 * s_q8;
@@ -11839,7 +11767,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t355 = t290 * s_q8 - t251 * c_q8;
     let t356 = t294 * s_q8 - t252 * c_q8;
     let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
+    let t358 = s_q8 * ddq8 + dq8 * t333;
     let t359 = c_q8 * ddq8 - dq8 * t332;
     let t360 = t315 * t332;
     let t361 = t267 * t333;
@@ -11866,8 +11794,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t382 = t326 * c_q8 + t268 * s_q8;
     let t383 = t329 * c_q8 - t269 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
+    let t384 = dq9 * s_q9;
+    let t385 = dq9 * c_q9;
     let t386 = t334 * c_q9 - t298 * s_q9;
     let t387 = p.l9 * t386;
     let t388 = t336 * c_q9 - t301 * s_q9;
@@ -11892,7 +11820,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t407 = t303 * c_q9 + t338 * s_q9;
     let t408 = t304 * c_q9 + t342 * s_q9;
     let t409 = t305 * c_q9 + t348 * s_q9;
-    let t410 = dq9 * t385 + s_q9 * ddq9;
+    let t410 = s_q9 * ddq9 + dq9 * t385;
     let t411 = c_q9 * ddq9 - dq9 * t384;
     let t412 = t369 * t384;
     let t413 = t318 * t385;
@@ -11919,8 +11847,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t434 = t320 * t384;
     let t435 = t373 * t385;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t436 = s_q10 * dq10;
-    let t437 = c_q10 * dq10;
+    let t436 = dq10 * s_q10;
+    let t437 = dq10 * c_q10;
     let t438 = t386 * c_q10 + t350 * s_q10;
     let t439 = p.l10 * t438;
     let t440 = t388 * c_q10 + t352 * s_q10;
@@ -11945,7 +11873,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t459 = t355 * c_q10 + t394 * s_q10;
     let t460 = t356 * c_q10 + t398 * s_q10;
     let t461 = t357 * c_q10 + t400 * s_q10;
-    let t462 = dq10 * t437 + s_q10 * ddq10;
+    let t462 = s_q10 * ddq10 + dq10 * t437;
     let t463 = c_q10 * ddq10 - dq10 * t436;
     let t464 = t419 * t436;
     let t465 = t370 * t437;
@@ -11972,8 +11900,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t486 = t430 * c_q10 + t371 * s_q10;
     let t487 = t433 * c_q10 - t372 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t488 = s_q11 * dq11;
-    let t489 = c_q11 * dq11;
+    let t488 = dq11 * s_q11;
+    let t489 = dq11 * c_q11;
     let t490 = t438 * c_q11 - t402 * s_q11;
     let t491 = p.l11 * t490;
     let t492 = t440 * c_q11 - t405 * s_q11;
@@ -11990,7 +11918,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t503 = p.l11 * t502;
     let t504 = t452 * c_q11 - t409 * s_q11;
     let t505 = p.l11 * t504;
-    let t506 = dq11 * t489 + s_q11 * ddq11;
+    let t506 = s_q11 * ddq11 + dq11 * t489;
     let t507 = c_q11 * ddq11 - dq11 * t488;
     let t508 = t473 * t488;
     let t509 = t422 * t489;
@@ -12017,8 +11945,8 @@ pub fn contribution_link12<T: crate::Real>(
     let t530 = t424 * t488;
     let t531 = t477 * t489;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t532 = s_q12 * dq12;
-    let t533 = c_q12 * dq12;
+    let t532 = dq12 * s_q12;
+    let t533 = dq12 * c_q12;
     let t534 = t490 * c_q12 + t454 * s_q12;
     let t535 = t492 * c_q12 + t456 * s_q12;
     let t536 = t494 * c_q12 + t458 * s_q12;
@@ -12027,7 +11955,7 @@ pub fn contribution_link12<T: crate::Real>(
     let t539 = t500 * c_q12 - t457 * s_q12;
     let t540 = t502 * c_q12 - t460 * s_q12;
     let t541 = t504 * c_q12 - t461 * s_q12;
-    let t542 = dq12 * t533 + s_q12 * ddq12;
+    let t542 = s_q12 * ddq12 + dq12 * t533;
     let t543 = c_q12 * ddq12 - dq12 * t532;
     let t544 = t515 * t532;
     let t545 = t474 * t533;
@@ -12477,88 +12405,154 @@ pub fn contribution_link12<T: crate::Real>(
                 + (t859 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t859)
                     + t867) - t875 - t875 - t883 - t883 - t891 - t891 - t899 - t899
                 - t904 - t904 - p.l12 * t909);
-    let t912 = p.l5 * t855;
-    let t913 = p.l6 * t863;
-    let t914 = p.l7 * t871;
-    let t915 = p.l8 * t879;
-    let t916 = p.l9 * t887;
-    let t917 = p.l10 * t895;
-    let t918 = p.l11 * t900;
-    let t919 = p.m12
-        * (t918
-            + (t917
-                + (t916
-                    + (t915
-                        + (t914
-                            + (t913
-                                + (t912 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t912)
-                                    + t913) + t914) + t915) + t916) + t917) + t918)
+    let t912 = (t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+        - t228 - t283 - t283 - t335 - t335 - t387 - t387 - t439 - t439 - t491 - t491
+        - p.l12 * t534) * t910
+        + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+            - t235 - t289 - t289 - t341 - t341 - t393 - t393 - t445 - t445 - t497 - t497
+            - p.l12 * t537) * t911;
+    let t913 = p.l5 * t855;
+    let t914 = p.l6 * t863;
+    let t915 = p.l7 * t871;
+    let t916 = p.l8 * t879;
+    let t917 = p.l9 * t887;
+    let t918 = p.l10 * t895;
+    let t919 = p.l11 * t900;
+    let t920 = p.m12
+        * (t919
+            + (t918
+                + (t917
+                    + (t916
+                        + (t915
+                            + (t914
+                                + (t913 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t913)
+                                    + t914) + t915) + t916) + t917) + t918) + t919)
             + p.l12 * t907);
-    let t920 = tau12
+    let t921 = (t503
+        + (t451
+            + (t399
+                + (t347
+                    + (t295
+                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
+                            + t295) + t347) + t399) + t451) + t503) + p.l12 * t540)
+        * t920
+        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287 - t339
+            - t339 - t391 - t391 - t443 - t443 - t495 - t495 - p.l12 * t536) * t910
+            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                - t343 - t343 - t395 - t395 - t447 - t447 - t499 - t499 - p.l12 * t538)
+                * t911);
+    let t922 = (t819
+        + (t818
+            + (t817
+                + (t816 + (t816 - (t815 + (t814 + (t813 + t813 + t814) + t815))) + t817)
+                + t818) + t819) + p.l12 * t678) * t920
+        + ((t645 + (t637 + (t631 + t631 + t637) + t645) - t655 - t655 - t663 - t663
+            - t671 - t671 - t676 - t676 - p.l12 * t679) * t910
+            + (t647 + (t639 + (t632 + t632 + t639) + t647) - t656 - t656 - t664 - t664
+                - t672 - t672 - t677 - t677 - p.l12 * t680) * t911);
+    let t923 = tau12
         - (t842 * t846 - t843 * t845
             + p.ixx12
                 * (t550 * t907 - t551 * t552
                     + (t553 * t554 + t555 * t908 + (t557 * t558 - t556 * t909))));
+    let t924 = (t493
+        + (t441
+            + (t389
+                + (t337
+                    + (t285
+                        + (t230
+                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                                + t230) + t285) + t337) + t389) + t441) + t493)
+        + p.l12 * t535) * t910
+        - (t574 + (t571 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t571) + t574) - t577
+            - t577 - t580 - t580 - t583 - t583 - t586 - t586 - t588 - t588
+            - p.l12 * t589) * t911
+        - (t501
+            + (t449
+                + (t397
+                    + (t345
+                        + (t293
+                            + (t239
+                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                    + t239) + t293) + t345) + t397) + t449) + t501)
+            + p.l12 * t539) * t920;
+    let t925 = (t628
+        + (t622
+            + (t618
+                + (t610
+                    + (t606 + (t598 + (t592 + (t590 + t590 + t592) + t598) + t606)
+                        + t610) + t618) + t622) + t628) + p.l12 * t629) * t910
+        - (t597 + (t180 + (t121 + t121 + t180) + t597) - t605 - t605 - t609 - t609 - t617
+            - t617 - t621 - t621 - t627 - t627 - p.l12 * t630) * t911
+        - (t505
+            + (t453
+                + (t401
+                    + (t349
+                        + (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                            + t349) + t401) + t453) + t505) + p.l12 * t541) * t920;
+    let t926 = (t550 * t720 + (t555 * t721 - t556 * t722)) * t923
+        + ((t718
+            + (t710
+                + (t705 + (t694 + (t686 + (t681 + t681 + t686) + t694) + t705) + t710)
+                + t718) + p.l12 * t721) * t910
+            + (t719
+                + (t711
+                    + (t706 + (t706 - (t695 + (t687 + (t682 + t682 + t687) + t695)))
+                        + t711) + t719) + p.l12 * t722) * t911
+            - (t825
+                + (t824
+                    + (t823 + (t822 + (t821 + (t820 + t820 + t821) + t822) + t823)
+                        + t824) + t825) + p.l12 * t720) * t920);
+    let t927 = (t550 * t754 + (t555 * t755 - t556 * t756)) * t923
+        - ((t830 + (t829 + (t829 - (t828 + (t827 + (t826 + t826 + t827) + t828))) + t830)
+            + p.l12 * t754) * t920
+            + ((t737 + (t729 + (t723 + t723 + t729) + t737) - t747 - t747 - t752 - t752
+                - p.l12 * t755) * t910
+                + (t739 + (t731 + (t724 + t724 + t731) + t739) - t748 - t748 - t753
+                    - t753 - p.l12 * t756) * t911))
+        - (t517 * (c_q12 * t741 - s_q12 * t750) - t519 * (s_q12 * t751 - c_q12 * t742)
+            - t521 * (s_q12 * t749 - c_q12 * t743)) * t906;
+    let t928 = (t517 * (c_q12 * t772 + s_q12 * t776)
+        + t519 * (c_q12 * t773 + s_q12 * t777) + t521 * (c_q12 * t774 + s_q12 * t775))
+        * t906
+        + ((t550 * t780 + (t555 * t781 - t556 * t782)) * t923
+            + ((t778 + (t770 + (t762 + (t757 + t757 + t762) + t770) + t778)
+                + p.l12 * t781) * t910
+                + (t779 + (t779 - (t771 + (t763 + (t758 + t758 + t763) + t771)))
+                    + p.l12 * t782) * t911
+                - (t834 + (t833 + (t832 + (t831 + t831 + t832) + t833) + t834)
+                    + p.l12 * t780) * t920));
+    let t929 = (t550 * t798 + (t555 * t799 - t556 * t800)) * t923
+        - ((p.l12 * t798 - (t837 + (t836 + (t835 + t835 + t836) + t837))) * t920
+            + ((t794 + (t789 + (t783 + t783 + t789) + t794) - p.l12 * t799) * t910
+                + (t796 + (t791 + (t784 + t784 + t791) + t796) - p.l12 * t800) * t911))
+        - (t517 * (c_q12 * t785 + s_q12 * t793) + t519 * (c_q12 * t786 + s_q12 * t795)
+            + t521 * (c_q12 * t787 + s_q12 * t797)) * t906;
+    let t930 = (t517 * (t486 * c_q12 + s_q12 * t804)
+        + t519 * (t487 * c_q12 - s_q12 * t805) + t521 * (t485 * c_q12 + s_q12 * t803))
+        * t906
+        + ((t550 * t808 + (t555 * t809 + t556 * t810)) * t923
+            + ((t806 + (t801 + t801 + t806) + p.l12 * t809) * t910
+                - (t807 + (t802 + t802 + t807) + p.l12 * t810) * t911
+                - (t839 + (t838 + t838 + t839) + p.l12 * t808) * t920))
+        - (t565 * (t470 * s_q11) + (t566 * (t475 * s_q11) - t567 * (t476 * s_q11)))
+            * t905;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t534 * t555 - t537 * t556) * t920
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - t335 - t335 - t387 - t387 - t439
-                        - t439 - t491 - t491 - p.l12 * t534) * t910
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                            - t393 - t445 - t445 - t497 - t497 - p.l12 * t537) * t911)
+                (t534 * t555 - t537 * t556) * t923 - t912
                     - (t517 * (t454 * c_q12 - t490 * s_q12)
                         - t519 * (t455 * c_q12 + t496 * s_q12)) * t906
                     - ((t402 * c_q11 + t438 * s_q11) * t566
                         + (t403 * c_q11 + t444 * s_q11) * t567) * t905,
-                (t539 * t550 + (t535 * t555 - t556 * t589)) * t920
-                    + ((t493
-                        + (t441
-                            + (t389
-                                + (t337
-                                    + (t285
-                                        + (t230
-                                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                                + t230) + t285) + t337) + t389) + t441) + t493)
-                        + p.l12 * t535) * t910
-                        - (t574
-                            + (t571 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t571)
-                                + t574) - t577 - t577 - t580 - t580 - t583 - t583 - t586
-                            - t586 - t588 - t588 - p.l12 * t589) * t911
-                        - (t501
-                            + (t449
-                                + (t397
-                                    + (t345
-                                        + (t293
-                                            + (t239
-                                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                                    + t239) + t293) + t345) + t397) + t449) + t501)
-                            + p.l12 * t539) * t919)
+                (t539 * t550 + (t535 * t555 - t556 * t589)) * t923 + t924
                     - (t517 * (t456 * c_q12 - t492 * s_q12)
                         - t519 * (c_q12 * t584 + s_q12 * t587)
                         - t521 * (t457 * c_q12 + t500 * s_q12)) * t906
                     - ((t404 * c_q11 + t448 * s_q11) * t565
                         + ((t405 * c_q11 + t440 * s_q11) * t566
                             + t567 * (c_q11 * t581 + s_q11 * t585))) * t905,
-                (t540 * t550 + (t536 * t555 - t538 * t556)) * t920
-                    - ((t503
-                        + (t451
-                            + (t399
-                                + (t347
-                                    + (t295
-                                        + (t241
-                                            + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                            + t295) + t347) + t399) + t451) + t503) + p.l12 * t540)
-                        * t919
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - t339 - t339 - t391 - t391 - t443 - t443 - t495
-                            - t495 - p.l12 * t536) * t910
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - t343 - t343 - t395 - t395 - t447 - t447
-                                - t499 - t499 - p.l12 * t538) * t911))
+                (t540 * t550 + (t536 * t555 - t538 * t556)) * t923 - t921
                     - (t517 * (t458 * c_q12 - t494 * s_q12)
                         - t519 * (t459 * c_q12 + t498 * s_q12)
                         - t521 * (t460 * c_q12 + t502 * s_q12)) * t906
@@ -12568,40 +12562,11 @@ pub fn contribution_link12<T: crate::Real>(
                 (t517 * (c_q12 * t623 + s_q12 * t625)
                     + t519 * (c_q12 * t624 + s_q12 * t626)
                     + t521 * (t461 * c_q12 + t504 * s_q12)) * t906
-                    + ((t541 * t550 + (t555 * t629 - t556 * t630)) * t920
-                        + ((t628
-                            + (t622
-                                + (t618
-                                    + (t610
-                                        + (t606
-                                            + (t598 + (t592 + (t590 + t590 + t592) + t598) + t606)
-                                            + t610) + t618) + t622) + t628) + p.l12 * t629) * t910
-                            - (t597 + (t180 + (t121 + t121 + t180) + t597) - t605 - t605
-                                - t609 - t609 - t617 - t617 - t621 - t621 - t627 - t627
-                                - p.l12 * t630) * t911
-                            - (t505
-                                + (t453
-                                    + (t401
-                                        + (t349
-                                            + (t297
-                                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                                + t349) + t401) + t453) + t505) + p.l12 * t541) * t919))
+                    + ((t541 * t550 + (t555 * t629 - t556 * t630)) * t923 + t925)
                     - ((t409 * c_q11 + t452 * s_q11) * t565
                         + (t566 * (c_q11 * t613 + s_q11 * t619)
                             + t567 * (c_q11 * t614 + s_q11 * t620))) * t905,
-                (t550 * t678 + (t555 * t679 - t556 * t680)) * t920
-                    - ((t819
-                        + (t818
-                            + (t817
-                                + (t816
-                                    + (t816 - (t815 + (t814 + (t813 + t813 + t814) + t815)))
-                                    + t817) + t818) + t819) + p.l12 * t678) * t919
-                        + ((t645 + (t637 + (t631 + t631 + t637) + t645) - t655 - t655
-                            - t663 - t663 - t671 - t671 - t676 - t676 - p.l12 * t679)
-                            * t910
-                            + (t647 + (t639 + (t632 + t632 + t639) + t647) - t656 - t656
-                                - t664 - t664 - t672 - t672 - t677 - t677 - p.l12 * t680)
-                                * t911))
+                (t550 * t678 + (t555 * t679 - t556 * t680)) * t923 - t922
                     - (t517 * (c_q12 * t665 - s_q12 * t674)
                         - t519 * (c_q12 * t666 + s_q12 * t675)
                         - t521 * (c_q12 * t667 + s_q12 * t673)) * t906
@@ -12610,84 +12575,30 @@ pub fn contribution_link12<T: crate::Real>(
                             + t567 * (c_q11 * t659 + s_q11 * t670))) * t905,
                 (t517 * (c_q12 * t712 + s_q12 * t716)
                     + t519 * (c_q12 * t713 + s_q12 * t717)
-                    + t521 * (c_q12 * t714 + s_q12 * t715)) * t906
-                    + ((t550 * t720 + (t555 * t721 - t556 * t722)) * t920
-                        + ((t718
-                            + (t710
-                                + (t705
-                                    + (t694 + (t686 + (t681 + t681 + t686) + t694) + t705)
-                                    + t710) + t718) + p.l12 * t721) * t910
-                            + (t719
-                                + (t711
-                                    + (t706
-                                        + (t706 - (t695 + (t687 + (t682 + t682 + t687) + t695)))
-                                        + t711) + t719) + p.l12 * t722) * t911
-                            - (t825
-                                + (t824
-                                    + (t823
-                                        + (t822 + (t821 + (t820 + t820 + t821) + t822) + t823)
-                                        + t824) + t825) + p.l12 * t720) * t919))
+                    + t521 * (c_q12 * t714 + s_q12 * t715)) * t906 + t926
                     - (t565 * (c_q11 * t699 + s_q11 * t707)
                         + (t566 * (c_q11 * t700 + s_q11 * t708)
                             + t567 * (s_q11 * t709 - c_q11 * t701))) * t905,
-                (t550 * t754 + (t555 * t755 - t556 * t756)) * t920
-                    - ((t830
-                        + (t829 + (t829 - (t828 + (t827 + (t826 + t826 + t827) + t828)))
-                            + t830) + p.l12 * t754) * t919
-                        + ((t737 + (t729 + (t723 + t723 + t729) + t737) - t747 - t747
-                            - t752 - t752 - p.l12 * t755) * t910
-                            + (t739 + (t731 + (t724 + t724 + t731) + t739) - t748 - t748
-                                - t753 - t753 - p.l12 * t756) * t911))
-                    - (t517 * (c_q12 * t741 - s_q12 * t750)
-                        - t519 * (s_q12 * t751 - c_q12 * t742)
-                        - t521 * (s_q12 * t749 - c_q12 * t743)) * t906
+                t927
                     - (t565 * (c_q11 * t733 + s_q11 * t744)
                         + (t566 * (c_q11 * t734 + s_q11 * t745)
                             + t567 * (c_q11 * t735 + s_q11 * t746))) * t905,
-                (t517 * (c_q12 * t772 + s_q12 * t776)
-                    + t519 * (c_q12 * t773 + s_q12 * t777)
-                    + t521 * (c_q12 * t774 + s_q12 * t775)) * t906
-                    + ((t550 * t780 + (t555 * t781 - t556 * t782)) * t920
-                        + ((t778 + (t770 + (t762 + (t757 + t757 + t762) + t770) + t778)
-                            + p.l12 * t781) * t910
-                            + (t779
-                                + (t779 - (t771 + (t763 + (t758 + t758 + t763) + t771)))
-                                + p.l12 * t782) * t911
-                            - (t834
-                                + (t833 + (t832 + (t831 + t831 + t832) + t833) + t834)
-                                + p.l12 * t780) * t919))
+                t928
                     - (t565 * (c_q11 * t764 + s_q11 * t767)
                         + (t566 * (c_q11 * t765 + s_q11 * t768)
                             - t567 * (c_q11 * t766 + s_q11 * t769))) * t905,
-                (t550 * t798 + (t555 * t799 - t556 * t800)) * t920
-                    - ((p.l12 * t798 - (t837 + (t836 + (t835 + t835 + t836) + t837)))
-                        * t919
-                        + ((t794 + (t789 + (t783 + t783 + t789) + t794) - p.l12 * t799)
-                            * t910
-                            + (t796 + (t791 + (t784 + t784 + t791) + t796)
-                                - p.l12 * t800) * t911))
-                    - (t517 * (c_q12 * t785 + s_q12 * t793)
-                        + t519 * (c_q12 * t786 + s_q12 * t795)
-                        + t521 * (c_q12 * t787 + s_q12 * t797)) * t906
+                t929
                     - (t565 * (t427 * c_q11 - s_q11 * t792)
                         + (t566 * (t430 * c_q11 - s_q11 * t788)
                             + t567 * (t433 * c_q11 - s_q11 * t790))) * t905,
-                (t517 * (t486 * c_q12 + s_q12 * t804)
-                    + t519 * (t487 * c_q12 - s_q12 * t805)
-                    + t521 * (t485 * c_q12 + s_q12 * t803)) * t906
-                    + ((t550 * t808 + (t555 * t809 + t556 * t810)) * t920
-                        + ((t806 + (t801 + t801 + t806) + p.l12 * t809) * t910
-                            - (t807 + (t802 + t802 + t807) + p.l12 * t810) * t911
-                            - (t839 + (t838 + t838 + t839) + p.l12 * t808) * t919))
-                    - (t565 * (t470 * s_q11)
-                        + (t566 * (t475 * s_q11) - t567 * (t476 * s_q11))) * t905,
-                (t840 + t840 + p.l12 * (t521 * c_q12)) * t919
+                t930,
+                (t840 + t840 + p.l12 * (t521 * c_q12)) * t920
                     - ((t811 + t811 + p.l12 * (t517 * c_q12)) * t910
                         + (t812 + t812 + p.l12 * (t519 * c_q12)) * t911)
                     - (t517 * (t517 * s_q12) + t519 * (t519 * s_q12)
                         + t521 * (t521 * s_q12)) * t906
                     - (t523 * t565 + (t526 * t566 + t529 * t567)) * t905,
-                t920 + (p.l12 * t555 * t910 - p.l12 * t556 * t911 - p.l12 * t550 * t919),
+                t923 + (p.l12 * t555 * t910 - p.l12 * t556 * t911 - p.l12 * t550 * t920),
             ],
         ]),
     )

@@ -185,7 +185,7 @@ pub fn generalized_forces<T: crate::Real>(
     let t2 = dq1 * s_q2;
     let t3 = dq1 * c_q2;
     let t4 = ddq1 * c_q2 - dq2 * t2;
-    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (dq2 * p.l2));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;
@@ -225,7 +225,7 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t2 = dq1 * s_q2;
     let t3 = dq1 * c_q2;
     let t4 = ddq1 * c_q2 - dq2 * t2;
-    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (dq2 * p.l2));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;

@@ -252,7 +252,7 @@ pub fn bias<T: crate::Real>(
     let t29 = p.iyy4 * t21;
     let t30 = p.izz4 * t22;
     let t31 = s_q2 * t7;
-    let t32 = p.m2 * (t3 * (p.l2 * dq2) + p.l2 * t6);
+    let t32 = p.m2 * (t3 * (dq2 * p.l2) + p.l2 * t6);
     let t33 = dq3 * t12 + s_q3 * t5;
     let t34 = c_q3 * t5 - dq3 * t11;
     let t35 = t3 * t15 + t1 * t6;
@@ -384,7 +384,7 @@ pub fn generalized_forces<T: crate::Real>(
     let t8 = t3 + ddq1 * t0;
     let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (dq2 * p.l2));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
@@ -482,7 +482,7 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t8 = t3 + ddq1 * t0;
     let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (dq2 * p.l2));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
@@ -607,7 +607,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t35 = c_q3 * t6 - dq3 * t13;
     let t36 = dq4 * t24 + (s_q4 * t35 + c_q4 * t7);
     let t37 = t25 * t31 - t26 * t33 + p.iyy4 * (dq4 * t25 + (c_q4 * t35 - s_q4 * t7));
-    let t38 = p.m2 * (t3 - p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t38 = p.m2 * (t3 - p.l2 * t7 - t4 * (dq2 * p.l2));
     let t39 = t3 - t1 * t7 - t4 * t17;
     let t40 = t9 + t4 * t16;
     let t41 = s_q3 * t18 + c_q3 * t39;
@@ -769,7 +769,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t31 = p.iyy4 * t23;
     let t32 = p.izz4 * t24;
     let t33 = s_q2 * t9;
-    let t34 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
+    let t34 = p.m2 * (t5 * (dq2 * p.l2) + p.l2 * t8);
     let t35 = dq3 * t14 + s_q3 * t7;
     let t36 = c_q3 * t7 - dq3 * t13;
     let t37 = t5 * t17 + t1 * t8;
@@ -1085,23 +1085,23 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
+    let t0 = dq1 * c_q1;
     let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * t2;
     let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
+    let t8 = dq2 * s_q2;
     let t9 = t0 * c_q2 - s_q1 * t8;
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
     let t12 = t2 * c_q2 + c_q1 * t8;
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = p.l2 * t15;
     let t17 = t0 * s_q2 + s_q1 * t15;
     let t18 = c_q1 * t15 - t2 * s_q2;
@@ -1113,9 +1113,9 @@ pub fn kinetic_energy<T: crate::Real>(
     let t23 = t6 * c_q3 - t22;
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
+    let t26 = dq3 * c_q3;
     let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
+    let t28 = dq3 * s_q3;
     let t29 = t27 + (t9 * c_q3 - t5 * t28);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
@@ -1135,8 +1135,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
+    let t47 = dq4 * s_q4;
+    let t48 = dq4 * c_q4;
     let t49 = t15 * s_q4 + s_q2 * t48;
     let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
     let t51 = t34 + t35 + p.l4 * t50;
@@ -1155,17 +1155,18 @@ pub fn kinetic_energy<T: crate::Real>(
     let t61 = t40 * (t24 * c_q4 + c_q2 * s_q4)
         + (t45 * (t23 * c_q4 - c_q1 * t46) - t39 * (t7 * s_q4 - t42 * c_q4));
     let t62 = t30 + t31 - p.l4 * t54;
+    let t63 = T::lit(0.5) * (p.m4 * (t53 * t53 + (t51 * t51 + t62 * t62)))
+        + (T::lit(0.5)
+            * (t58 * (p.izz3 * t58) + (t56 * (p.ixx3 * t56) + t57 * (p.iyy3 * t57)))
+            + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
+                    + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
+                        + T::lit(0.5) * (t4 * (t4 * p.izz1)))
+                    + T::lit(0.5)
+                        * (t20 * (t20 * p.izz2)
+                            + (t19 * (t19 * p.iyy2) + t55 * (p.ixx2 * t55))))));
     T::lit(0.5) * (t61 * (p.izz4 * t61) + (t59 * (p.ixx4 * t59) + t60 * (p.iyy4 * t60)))
-        + (T::lit(0.5) * (p.m4 * (t53 * t53 + (t51 * t51 + t62 * t62)))
-            + (T::lit(0.5)
-                * (t58 * (p.izz3 * t58) + (t56 * (p.ixx3 * t56) + t57 * (p.iyy3 * t57)))
-                + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                    + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                        + T::lit(0.5)
-                            * (t20 * (t20 * p.izz2)
-                                + (t19 * (t19 * p.iyy2) + t55 * (p.ixx2 * t55)))))))
+        + t63
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -1267,1209 +1268,1105 @@ pub fn linearisation_terms<T: crate::Real>(
     let t52 = t51 * t24;
     let t53 = t52 * p.m4 * p.l3 * p.l4;
     let t54 = t43 * t45;
-    let t55 = s_q2 * p.l2;
-    let t56 = s_q2 * c_q3;
-    let t57 = s_q2 * c_q4;
-    let t58 = t57 * p.m4;
-    let t59 = s_q4 * c_q2;
+    let t55 = p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + T::lit(4.0) * (p.m3 * t0) + t2
+        + T::lit(4.0) * (p.m4 * t0) + t4 + t5 + p.ixx3 + p.ixx4 + p.iyy2 + p.izz1
+        + T::lit(4.0) * (t6 * t9) + t12 + T::lit(4.0) * (t16 * t17) + t18 * t23
+        + t24 * t25;
+    let t56 = T::lit(4.0) * t30 + T::lit(4.0) * (t32 * t17) + T::lit(4.0) * t42
+        + t43 * t44 + t46 * t47 + t48 * t49 + T::lit(2.0) * (t50 * t49)
+        + T::lit(4.0) * t53 + t54 * t47 - T::lit(4.0) * t14 - T::lit(4.0) * t27 - t35
+        - T::lit(4.0) * t38;
+    let t57 = s_q2 * p.l2;
+    let t58 = s_q2 * c_q3;
+    let t59 = s_q2 * c_q4;
     let t60 = t59 * p.m4;
-    let t61 = t56 * c_q4;
+    let t61 = s_q4 * c_q2;
     let t62 = t61 * p.m4;
-    let t63 = t59 * c_q4;
-    let t64 = t56 * t45;
-    let t65 = s_q3
-        * (T::lit(2.0) * (t55 * p.l3 * t17) + t56 * t44
-            + T::lit(2.0) * (t58 * p.l2 * p.l4) + T::lit(2.0) * (t60 * p.l3 * p.l4)
-            + T::lit(4.0) * (t62 * p.l3 * p.l4) + t63 * t47 + t64 * t47);
-    let t66 = t2 + t4 + p.iyy4 + p.izz3;
-    let t67 = c_q3 * p.l1 * p.l3;
-    let t68 = t15 * p.l2 * p.l3;
-    let t69 = c_q2 * c_q4;
-    let t70 = t69 * p.m4;
-    let t71 = t70 * p.l3 * p.l4;
-    let t72 = t39 * p.m4;
-    let t73 = t72 * p.l1 * p.l4;
-    let t74 = t13 * c_q3;
-    let t75 = t74 * p.m4;
-    let t76 = t75 * p.l3 * p.l4;
-    let t77 = t29 * p.l2 * p.l4;
-    let t78 = c_q2 * t45;
-    let t79 = t74 * c_q4;
-    let t80 = c_q2 * t66 + T::lit(2.0) * (t67 * t17) + T::lit(2.0) * (t68 * t17)
-        + T::lit(4.0) * t71 + T::lit(2.0) * t73 + T::lit(2.0) * t77 + t78 * t47
-        + t79 * t49 - T::lit(2.0) * t76;
-    let t81 = t5 + p.ixx4;
-    let t82 = s_q3
-        * (s_q2 * t81 + T::lit(2.0) * (t58 * p.l3 * p.l4)
+    let t63 = t58 * c_q4;
+    let t64 = t63 * p.m4;
+    let t65 = t61 * c_q4;
+    let t66 = t58 * t45;
+    let t67 = s_q3
+        * (T::lit(2.0) * (t57 * p.l3 * t17) + t58 * t44
+            + T::lit(2.0) * (t60 * p.l2 * p.l4) + T::lit(2.0) * (t62 * p.l3 * p.l4)
+            + T::lit(4.0) * (t64 * p.l3 * p.l4) + t65 * t47 + t66 * t47);
+    let t68 = t2 + t4 + p.iyy4 + p.izz3;
+    let t69 = c_q3 * p.l1 * p.l3;
+    let t70 = t15 * p.l2 * p.l3;
+    let t71 = c_q2 * c_q4;
+    let t72 = t71 * p.m4;
+    let t73 = t72 * p.l3 * p.l4;
+    let t74 = t39 * p.m4;
+    let t75 = t74 * p.l1 * p.l4;
+    let t76 = t13 * c_q3;
+    let t77 = t76 * p.m4;
+    let t78 = t77 * p.l3 * p.l4;
+    let t79 = t29 * p.l2 * p.l4;
+    let t80 = c_q2 * t45;
+    let t81 = t76 * c_q4;
+    let t82 = c_q2 * t68 + T::lit(2.0) * (t69 * t17) + T::lit(2.0) * (t70 * t17)
+        + T::lit(4.0) * t73 + T::lit(2.0) * t75 + T::lit(2.0) * t79 + t80 * t47
+        + t81 * t49 - T::lit(2.0) * t78;
+    let t83 = t5 + p.ixx4;
+    let t84 = s_q3
+        * (s_q2 * t83 + T::lit(2.0) * (t60 * p.l3 * p.l4)
             - T::lit(2.0) * (s_q4 * p.m4 * p.l1 * p.l4)
-            - T::lit(2.0) * (t60 * p.l2 * p.l4));
-    let t83 = c_q3 * p.l2 * p.l3;
-    let t84 = t72 * p.l2 * p.l4;
-    let t85 = s_q3 * s_q4;
-    let t86 = T::lit(2.0) * (p.m4 * p.l3 * p.l4) + c_q4 * t47;
-    let t87 = t85 * t86;
-    let t88 = t10 * p.l2 * p.l4;
-    let t89 = t72 * p.l3 * p.l4;
-    let t90 = c_q3 * t81 + T::lit(2.0) * t88 + T::lit(2.0) * t89;
+            - T::lit(2.0) * (t62 * p.l2 * p.l4));
+    let t85 = c_q3 * p.l2 * p.l3;
+    let t86 = t74 * p.l2 * p.l4;
+    let t87 = s_q3 * s_q4;
+    let t88 = T::lit(2.0) * (p.m4 * p.l3 * p.l4) + c_q4 * t47;
+    let t89 = t87 * t88;
+    let t90 = t10 * p.l2 * p.l4;
+    let t91 = t74 * p.l3 * p.l4;
+    let t92 = c_q3 * t83 + T::lit(2.0) * t90 + T::lit(2.0) * t91;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t91 = s_q1 * s_q3;
-    let t92 = t91 * p.l3;
-    let t93 = c_q1 * c_q2;
-    let t94 = t93 * p.l2;
-    let t95 = t91 * c_q4 * p.m4 * p.l4;
-    let t96 = t13 * c_q1;
-    let t97 = t96 * p.m4 * p.l4;
-    let t98 = t93 * c_q3;
-    let t99 = t98 * p.l3;
-    let t100 = t98 * c_q4 * p.m4 * p.l4;
-    let t101 = t5 + p.ixx3 + p.ixx4 + p.iyy2 - t20 - t21 - t22 - p.iyy4 - p.izz2
+    let t93 = s_q1 * s_q3;
+    let t94 = t93 * p.l3;
+    let t95 = c_q1 * c_q2;
+    let t96 = t95 * p.l2;
+    let t97 = t93 * c_q4 * p.m4 * p.l4;
+    let t98 = t13 * c_q1;
+    let t99 = t98 * p.m4 * p.l4;
+    let t100 = t95 * c_q3;
+    let t101 = t100 * p.l3;
+    let t102 = t100 * c_q4 * p.m4 * p.l4;
+    let t103 = t5 + p.ixx3 + p.ixx4 + p.iyy2 - t20 - t21 - t22 - p.iyy4 - p.izz2
         - p.izz3;
-    let t102 = s_q2 * ddq1;
-    let t103 = s_q4 * ddq1 * p.m4;
-    let t104 = s_q1 * s_q2;
-    let t105 = c_q2 * dq1;
-    let t106 = t105 * dq2;
-    let t107 = c_q3 * dq1;
+    let t104 = s_q2 * ddq1;
+    let t105 = s_q4 * ddq1 * p.m4;
+    let t106 = s_q1 * s_q2;
+    let t107 = c_q2 * dq1;
     let t108 = t107 * dq2;
-    let t109 = c_q4 * dq1;
-    let t110 = t109 * dq4 * p.m4;
-    let t111 = p.ixx3 + p.ixx4 + p.iyy4 + p.izz3 + T::lit(2.0) * t2 + T::lit(8.0) * t3
+    let t109 = c_q3 * dq1;
+    let t110 = t109 * dq2;
+    let t111 = c_q4 * dq1;
+    let t112 = t111 * dq4 * p.m4;
+    let t113 = p.ixx3 + p.ixx4 + p.iyy4 + p.izz3 + T::lit(2.0) * t2 + T::lit(8.0) * t3
         - p.iyy3 - p.izz4;
-    let t112 = s_q2 * c_q2;
-    let t113 = t56 * ddq1;
-    let t114 = t59 * ddq1 * p.m4;
-    let t115 = s_q4 * c_q3;
-    let t116 = t115 * ddq1 * p.m4;
-    let t117 = s_q3 * c_q2;
-    let t118 = t117 * ddq2;
-    let t119 = t56 * ddq3;
-    let t120 = t104 * c_q3;
-    let t121 = s_q1 * s_q4;
-    let t122 = t121 * c_q2;
-    let t123 = t13 * dq1;
-    let t124 = t123 * dq2 * p.m4;
-    let t125 = t15 * dq1;
-    let t126 = t125 * dq2;
-    let t127 = t18 * dq1;
-    let t128 = t39 * dq1;
-    let t129 = t128 * dq2 * p.m4;
-    let t130 = t24 * dq1;
-    let t131 = t45 * dq1;
-    let t132 = s_q2 * s_q3;
-    let t133 = t132 * dq1;
-    let t134 = t133 * dq3;
-    let t135 = t85 * dq1;
-    let t136 = t69 * dq1;
-    let t137 = t136 * dq4 * p.m4;
-    let t138 = p.ixx4 + p.iyy4 - p.izz4;
-    let t139 = t132 * p.l2 * p.l3;
-    let t140 = dq2 * dq2;
-    let t141 = T::lit(2.0) * t5;
-    let t142 = p.iyy4 - p.ixx4 - p.izz4 - t141;
-    let t143 = dq3 * dq3;
-    let t144 = t112 * c_q3;
-    let t145 = t144 * ddq1;
-    let t146 = t61 * ddq1 * p.m4;
-    let t147 = s_q4 * t18;
-    let t148 = t115 * c_q4;
-    let t149 = t132 * s_q4;
-    let t150 = t149 * ddq2 * p.m4;
-    let t151 = t117 * c_q3;
-    let t152 = t117 * c_q4;
-    let t153 = t152 * ddq2 * p.m4;
-    let t154 = t61 * ddq3 * p.m4;
-    let t155 = s_q2 * t45;
-    let t156 = t59 * c_q3;
-    let t157 = t156 * ddq3 * p.m4;
-    let t158 = t149 * ddq4 * p.m4;
-    let t159 = t152 * ddq4 * p.m4;
-    let t160 = t26 * dq1;
-    let t161 = t28 * dq1;
-    let t162 = t161 * dq2 * p.m4;
-    let t163 = t31 * dq1;
-    let t164 = t163 * dq2;
-    let t165 = t33 * dq1;
-    let t166 = t132 * c_q2;
-    let t167 = t166 * dq1;
-    let t168 = t167 * dq3;
-    let t169 = t132 * c_q4;
-    let t170 = t169 * dq1;
-    let t171 = t170 * dq3 * p.m4;
-    let t172 = t85 * c_q4;
-    let t173 = t172 * dq1;
-    let t174 = t74 * dq1;
-    let t175 = t174 * dq4 * p.m4;
-    let t176 = t51 * dq1;
-    let t177 = c_q3 * t45;
-    let t178 = t177 * dq1;
-    let t179 = c_q2 * t24;
-    let t180 = t132 * c_q3;
-    let t181 = t169 * p.m4;
-    let t182 = t181 * p.l2 * p.l4;
-    let t183 = t85 * c_q2;
-    let t184 = t183 * p.m4;
-    let t185 = t184 * p.l3 * p.l4;
-    let t186 = t13 * c_q4;
-    let t187 = dq4 * dq4;
-    let t188 = t144 * c_q4;
-    let t189 = t188 * ddq1 * p.m4;
-    let t190 = t112 * t24;
-    let t191 = t112 * t45;
-    let t192 = t115 * t18;
-    let t193 = t192 * ddq1 * p.m4;
-    let t194 = t149 * c_q4;
-    let t195 = t151 * c_q4;
-    let t196 = t156 * c_q4;
-    let t197 = t36 * dq1;
-    let t198 = t197 * dq2 * p.m4;
-    let t199 = t40 * dq1;
+    let t114 = s_q2 * c_q2;
+    let t115 = t58 * ddq1;
+    let t116 = t61 * ddq1 * p.m4;
+    let t117 = s_q4 * c_q3;
+    let t118 = t117 * ddq1 * p.m4;
+    let t119 = s_q3 * c_q2;
+    let t120 = t119 * ddq2;
+    let t121 = t58 * ddq3;
+    let t122 = t106 * c_q3;
+    let t123 = s_q1 * s_q4;
+    let t124 = t123 * c_q2;
+    let t125 = t13 * dq1;
+    let t126 = t125 * dq2 * p.m4;
+    let t127 = t15 * dq1;
+    let t128 = t127 * dq2;
+    let t129 = t18 * dq1;
+    let t130 = t39 * dq1;
+    let t131 = t130 * dq2 * p.m4;
+    let t132 = t24 * dq1;
+    let t133 = t45 * dq1;
+    let t134 = s_q2 * s_q3;
+    let t135 = t134 * dq1;
+    let t136 = t135 * dq3;
+    let t137 = t87 * dq1;
+    let t138 = t71 * dq1;
+    let t139 = t138 * dq4 * p.m4;
+    let t140 = p.ixx4 + p.iyy4 - p.izz4;
+    let t141 = t134 * p.l2 * p.l3;
+    let t142 = dq2 * dq2;
+    let t143 = T::lit(2.0) * t5;
+    let t144 = p.iyy4 - p.ixx4 - p.izz4 - t143;
+    let t145 = dq3 * dq3;
+    let t146 = t114 * c_q3;
+    let t147 = t146 * ddq1;
+    let t148 = t63 * ddq1 * p.m4;
+    let t149 = s_q4 * t18;
+    let t150 = t117 * c_q4;
+    let t151 = t134 * s_q4;
+    let t152 = t151 * ddq2 * p.m4;
+    let t153 = t119 * c_q3;
+    let t154 = t119 * c_q4;
+    let t155 = t154 * ddq2 * p.m4;
+    let t156 = t63 * ddq3 * p.m4;
+    let t157 = s_q2 * t45;
+    let t158 = t61 * c_q3;
+    let t159 = t158 * ddq3 * p.m4;
+    let t160 = t151 * ddq4 * p.m4;
+    let t161 = t154 * ddq4 * p.m4;
+    let t162 = t26 * dq1;
+    let t163 = t28 * dq1;
+    let t164 = t163 * dq2 * p.m4;
+    let t165 = t31 * dq1;
+    let t166 = t165 * dq2;
+    let t167 = t33 * dq1;
+    let t168 = t134 * c_q2;
+    let t169 = t168 * dq1;
+    let t170 = t169 * dq3;
+    let t171 = t134 * c_q4;
+    let t172 = t171 * dq1;
+    let t173 = t172 * dq3 * p.m4;
+    let t174 = t87 * c_q4;
+    let t175 = t174 * dq1;
+    let t176 = t76 * dq1;
+    let t177 = t176 * dq4 * p.m4;
+    let t178 = t51 * dq1;
+    let t179 = c_q3 * t45;
+    let t180 = t179 * dq1;
+    let t181 = c_q2 * t24;
+    let t182 = t134 * c_q3;
+    let t183 = t171 * p.m4;
+    let t184 = t183 * p.l2 * p.l4;
+    let t185 = t87 * c_q2;
+    let t186 = t185 * p.m4;
+    let t187 = t186 * p.l3 * p.l4;
+    let t188 = t13 * c_q4;
+    let t189 = dq4 * dq4;
+    let t190 = t146 * c_q4;
+    let t191 = t190 * ddq1 * p.m4;
+    let t192 = t114 * t24;
+    let t193 = t114 * t45;
+    let t194 = t117 * t18;
+    let t195 = t194 * ddq1 * p.m4;
+    let t196 = t151 * c_q4;
+    let t197 = t153 * c_q4;
+    let t198 = t158 * c_q4;
+    let t199 = t36 * dq1;
     let t200 = t199 * dq2 * p.m4;
-    let t201 = t43 * dq1;
-    let t202 = t46 * dq1;
-    let t203 = t48 * dq1;
-    let t204 = t166 * c_q3;
-    let t205 = t204 * dq1;
-    let t206 = t166 * c_q4;
+    let t201 = t40 * dq1;
+    let t202 = t201 * dq2 * p.m4;
+    let t203 = t43 * dq1;
+    let t204 = t46 * dq1;
+    let t205 = t48 * dq1;
+    let t206 = t168 * c_q3;
     let t207 = t206 * dq1;
-    let t208 = t207 * dq3 * p.m4;
-    let t209 = t85 * t18;
-    let t210 = t209 * dq1;
-    let t211 = t210 * dq3 * p.m4;
-    let t212 = t197 * dq4 * p.m4;
-    let t213 = t26 * c_q4;
-    let t214 = t213 * dq1;
-    let t215 = t199 * dq4 * p.m4;
-    let t216 = t69 * t24;
-    let t217 = t132 * t45;
-    let t218 = t183 * c_q3;
-    let t219 = t180 * c_q4;
-    let t220 = t183 * c_q4;
-    let t221 = t15 * t45;
-    let t222 = t112 * c_q4;
-    let t223 = t222 * t24;
-    let t224 = t148 * t18;
-    let t225 = t151 * t45;
-    let t226 = t50 * dq1;
-    let t227 = t52 * dq1;
-    let t228 = t204 * c_q4;
-    let t229 = t228 * dq1;
-    let t230 = t172 * t18;
+    let t208 = t168 * c_q4;
+    let t209 = t208 * dq1;
+    let t210 = t209 * dq3 * p.m4;
+    let t211 = t87 * t18;
+    let t212 = t211 * dq1;
+    let t213 = t212 * dq3 * p.m4;
+    let t214 = t199 * dq4 * p.m4;
+    let t215 = t26 * c_q4;
+    let t216 = t215 * dq1;
+    let t217 = t201 * dq4 * p.m4;
+    let t218 = t71 * t24;
+    let t219 = t134 * t45;
+    let t220 = t185 * c_q3;
+    let t221 = t182 * c_q4;
+    let t222 = t185 * c_q4;
+    let t223 = t15 * t45;
+    let t224 = t114 * c_q4;
+    let t225 = t224 * t24;
+    let t226 = t150 * t18;
+    let t227 = t153 * t45;
+    let t228 = t50 * dq1;
+    let t229 = t52 * dq1;
+    let t230 = t206 * c_q4;
     let t231 = t230 * dq1;
-    let t232 = t26 * t24;
+    let t232 = t174 * t18;
     let t233 = t232 * dq1;
-    let t234 = t31 * t45;
+    let t234 = t26 * t24;
     let t235 = t234 * dq1;
-    let t236 = t179 * t45;
-    let t237 = t218 * c_q4;
-    let t238 = t180 * t45;
-    let t239 = t190 * t45;
-    let t240 = t54 * dq1;
-    let t241 = t204 * t45;
-    let t242 = t241 * dq1;
-    let t243 = t213 * t24;
+    let t236 = t31 * t45;
+    let t237 = t236 * dq1;
+    let t238 = t181 * t45;
+    let t239 = t220 * c_q4;
+    let t240 = t182 * t45;
+    let t241 = t192 * t45;
+    let t242 = t54 * dq1;
+    let t243 = t206 * t45;
     let t244 = t243 * dq1;
-    let t245 = s_q3 * ddq3;
-    let t246 = c_q1 * c_q3;
-    let t247 = t246 * p.l3;
-    let t248 = t117 * ddq1;
-    let t249 = s_q3 * c_q3;
-    let t250 = s_q3 * c_q4;
-    let t251 = t250 * ddq3 * p.m4;
-    let t252 = t115 * ddq4 * p.m4;
-    let t253 = t91 * c_q2;
-    let t254 = t253 * p.l3;
-    let t255 = t246 * c_q4 * p.m4 * p.l4;
-    let t256 = t133 * dq2;
-    let t257 = t125 * dq3;
-    let t258 = t13 * dq2;
-    let t259 = p.izz4 - p.ixx4 - p.iyy4;
-    let t260 = p.ixx4 + p.izz4 + t141 - p.iyy4;
-    let t261 = t152 * ddq1 * p.m4;
-    let t262 = s_q3 * t18;
-    let t263 = t249 * c_q4;
-    let t264 = s_q2 * t24;
-    let t265 = t253 * c_q4 * p.m4 * p.l4;
-    let t266 = t170 * dq2 * p.m4;
-    let t267 = t161 * dq3 * p.m4;
-    let t268 = t183 * dq1;
-    let t269 = t268 * dq4 * p.m4;
-    let t270 = t85 * c_q3;
-    let t271 = t270 * dq1;
-    let t272 = t180 * dq2;
-    let t273 = t186 * dq2;
-    let t274 = t149 * c_q2;
-    let t275 = t249 * t18;
-    let t276 = t250 * t18;
-    let t277 = t249 * t45;
-    let t278 = t57 * t24;
-    let t279 = t270 * c_q4;
-    let t280 = t279 * dq1;
-    let t281 = t219 * dq2;
-    let t282 = t13 * t24;
-    let t283 = t282 * dq2;
-    let t284 = t274 * c_q4;
-    let t285 = t263 * t18;
-    let t286 = t264 * t45;
-    let t287 = t166 * t45;
-    let t288 = t287 * dq1;
-    let t289 = t270 * t18;
+    let t245 = t215 * t24;
+    let t246 = t245 * dq1;
+    let t247 = T::lit(2.0) * (dq1 * dq2 * t103) + T::lit(4.0) * (t104 * p.l1 * p.l2 * t9)
+        + s_q2 * ddq3 * t68 + t106 * p.l2 * p.g * t9
+        + T::lit(4.0) * (t108 * p.l1 * p.l2 * t9) + T::lit(2.0) * (t109 * dq4 * t47)
+        + c_q2 * dq2 * dq3 * t113 + T::lit(2.0) * (t114 * ddq1 * t23)
+        + T::lit(4.0) * (t115 * p.l1 * p.l3 * t17) + T::lit(4.0) * (t116 * p.l1 * p.l4)
+        + T::lit(2.0) * (t121 * p.l2 * p.l3 * t17)
+        + T::lit(4.0) * (t59 * ddq3 * p.m4 * p.l3 * p.l4) + t122 * p.l3 * p.g * t17
+        + t124 * p.m4 * p.l4 * p.g + T::lit(4.0) * (t128 * p.l1 * p.l3 * t17)
+        + T::lit(4.0) * (t129 * dq2 * t23);
+    let t248 = T::lit(2.0) * (t132 * dq2 * t25) + T::lit(2.0) * (t133 * dq2 * t49)
+        + T::lit(4.0) * (t137 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t139 * p.l1 * p.l4)
+        + T::lit(8.0) * (t71 * dq2 * dq3 * p.m4 * p.l3 * p.l4) + t134 * dq2 * dq4 * t140
+        + T::lit(2.0) * (t141 * t142 * t17) + t15 * dq3 * dq4 * t144
+        + T::lit(8.0) * (t147 * p.l2 * p.l3 * t17) + T::lit(4.0) * (t148 * p.l1 * p.l4)
+        + T::lit(8.0) * (t149 * ddq1 * p.m4 * p.l2 * p.l4)
+        + T::lit(2.0) * (t150 * ddq1 * t49) + T::lit(2.0) * (t152 * p.l3 * p.l4)
+        + t153 * ddq2 * t25 + T::lit(2.0) * (t156 * p.l2 * p.l4) + t157 * ddq3 * t47;
+    let t249 = T::lit(2.0) * (t159 * p.l3 * p.l4) + t122 * c_q4 * p.m4 * p.l4 * p.g
+        + T::lit(4.0) * (t164 * p.l1 * p.l4) + T::lit(16.0) * (t166 * p.l2 * p.l3 * t17)
+        + T::lit(2.0) * (t175 * dq3 * t47) + T::lit(4.0) * (t165 * dq4 * t49)
+        + T::lit(8.0) * (t178 * dq4 * p.m4 * p.l2 * p.l4)
+        + T::lit(4.0) * (t180 * dq4 * t49) + T::lit(2.0) * (t181 * dq2 * dq3 * t25)
+        + T::lit(2.0) * (t80 * dq2 * dq3 * t47)
+        + T::lit(4.0) * (t171 * dq2 * dq4 * p.m4 * p.l3 * p.l4) + t182 * t142 * t44
+        + T::lit(2.0) * (t184 * t142) + T::lit(2.0) * (t187 * t142)
+        + T::lit(2.0) * (t188 * dq3 * dq4 * t49) + T::lit(2.0) * (t187 * t189);
+    let t250 = T::lit(8.0) * (t191 * p.l2 * p.l4) + T::lit(2.0) * (t192 * ddq1 * t44)
+        + T::lit(2.0) * (t193 * ddq1 * t47) + T::lit(8.0) * (t195 * p.l3 * p.l4)
+        + t196 * ddq2 * t47 + t198 * ddq3 * t47 + T::lit(16.0) * (t202 * p.l2 * p.l4)
+        + T::lit(4.0) * (t203 * dq2 * t44) + T::lit(4.0) * (t204 * dq2 * t47)
+        + T::lit(2.0) * (t205 * dq2 * t49) + T::lit(4.0) * (t207 * dq3 * t25)
+        + T::lit(4.0) * (t216 * dq4 * t49) + T::lit(8.0) * (t217 * p.l3 * p.l4)
+        + T::lit(2.0) * (t219 * dq2 * dq4 * t47)
+        + T::lit(4.0) * (t220 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t221 * p.m4 * p.l3 * p.l4 * t142);
+    let t251 = t222 * t142 * t47 + T::lit(2.0) * (t223 * dq3 * dq4 * t47)
+        + t222 * t145 * t49 + T::lit(8.0) * (t225 * ddq1 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t226 * ddq1 * t47) + t227 * ddq2 * t49
+        + T::lit(8.0) * (t228 * dq2 * t49)
+        + T::lit(16.0) * (t229 * dq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t233 * dq3 * t49) + T::lit(8.0) * (t237 * dq4 * t47)
+        + T::lit(2.0) * (t238 * dq2 * dq3 * t49) + T::lit(2.0) * (t239 * dq2 * dq4 * t47)
+        + t240 * t142 * t47 + T::lit(2.0) * (t241 * ddq1 * t47)
+        + T::lit(4.0) * (t242 * dq2 * t47) + T::lit(4.0) * (t244 * dq3 * t49);
+    let t252 = T::lit(4.0) * (t246 * dq4 * t49) - T::lit(4.0) * (t105 * p.l2 * p.l4)
+        - T::lit(8.0) * (t110 * p.l2 * p.l3 * t17) - T::lit(4.0) * (t112 * p.l2 * p.l4)
+        - T::lit(4.0) * (t118 * p.l3 * p.l4) - T::lit(2.0) * (t120 * p.l2 * p.l3 * t17)
+        - t119 * ddq4 * t83 - T::lit(4.0) * (t126 * p.l1 * p.l4)
+        - T::lit(8.0) * (t131 * p.l2 * p.l4) - T::lit(4.0) * (t136 * p.l1 * p.l3 * t17)
+        - T::lit(4.0) * (t130 * dq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t13 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t141 * t145 * t17) - T::lit(2.0) * (t155 * p.l2 * p.l4)
+        - T::lit(2.0) * (t160 * p.l2 * p.l4) - T::lit(2.0) * (t161 * p.l3 * p.l4);
+    let t253 = -(T::lit(16.0) * (t162 * dq2 * p.m4 * p.l2 * p.l4))
+        - T::lit(8.0) * (t167 * dq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t170 * p.l2 * p.l3 * t17) - T::lit(4.0) * (t173 * p.l1 * p.l4)
+        - T::lit(4.0) * (t177 * p.l1 * p.l4)
+        - T::lit(4.0) * (t76 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
+        - T::lit(2.0) * (t184 * t145) - T::lit(2.0) * (t187 * t145)
+        - T::lit(2.0) * (t184 * t189) - T::lit(4.0) * (t197 * ddq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(16.0) * (t200 * p.l3 * p.l4) - T::lit(8.0) * (t210 * p.l2 * p.l4)
+        - T::lit(8.0) * (t213 * p.l3 * p.l4) - T::lit(8.0) * (t214 * p.l2 * p.l4)
+        - T::lit(8.0) * (t218 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(16.0) * (t231 * dq3 * p.m4 * p.l3 * p.l4);
+    let t254 = -(T::lit(8.0) * (t235 * dq4 * p.m4 * p.l3 * p.l4));
+    let t255 = s_q3 * ddq3;
+    let t256 = c_q1 * c_q3;
+    let t257 = t256 * p.l3;
+    let t258 = t119 * ddq1;
+    let t259 = s_q3 * c_q3;
+    let t260 = s_q3 * c_q4;
+    let t261 = t260 * ddq3 * p.m4;
+    let t262 = t117 * ddq4 * p.m4;
+    let t263 = t93 * c_q2;
+    let t264 = t263 * p.l3;
+    let t265 = t256 * c_q4 * p.m4 * p.l4;
+    let t266 = t135 * dq2;
+    let t267 = t127 * dq3;
+    let t268 = t13 * dq2;
+    let t269 = p.izz4 - p.ixx4 - p.iyy4;
+    let t270 = p.ixx4 + p.izz4 + t143 - p.iyy4;
+    let t271 = t154 * ddq1 * p.m4;
+    let t272 = s_q3 * t18;
+    let t273 = t259 * c_q4;
+    let t274 = s_q2 * t24;
+    let t275 = t263 * c_q4 * p.m4 * p.l4;
+    let t276 = t172 * dq2 * p.m4;
+    let t277 = t163 * dq3 * p.m4;
+    let t278 = t185 * dq1;
+    let t279 = t278 * dq4 * p.m4;
+    let t280 = t87 * c_q3;
+    let t281 = t280 * dq1;
+    let t282 = t182 * dq2;
+    let t283 = t188 * dq2;
+    let t284 = t151 * c_q2;
+    let t285 = t259 * t18;
+    let t286 = t260 * t18;
+    let t287 = t259 * t45;
+    let t288 = t59 * t24;
+    let t289 = t280 * c_q4;
     let t290 = t289 * dq1;
-    let t291 = t238 * dq2;
-    let t292 = t186 * t24;
+    let t291 = t221 * dq2;
+    let t292 = t13 * t24;
     let t293 = t292 * dq2;
-    let t294 = t275 * t45;
-    let t295 = t279 * t18;
-    let t296 = t295 * dq1;
-    let t297 = t57 * ddq1 * p.m4;
-    let t298 = t115 * ddq3 * p.m4;
-    let t299 = t250 * ddq4 * p.m4;
-    let t300 = t104 * c_q4;
-    let t301 = t85 * c_q1;
-    let t302 = t123 * dq4 * p.m4;
-    let t303 = t85 * p.m4;
-    let t304 = t303 * p.l1 * p.l4;
-    let t305 = t156 * ddq1 * p.m4;
-    let t306 = s_q4 * t24;
-    let t307 = t122 * c_q3;
-    let t308 = t174 * dq2 * p.m4;
-    let t309 = t268 * dq3 * p.m4;
-    let t310 = t161 * dq4 * p.m4;
-    let t311 = t181 * p.l3 * p.l4;
-    let t312 = t184 * p.l2 * p.l4;
-    let t313 = s_q4 * c_q4;
-    let t314 = t313 * t18;
-    let t315 = t313 * t24;
-    let t316 = t149 * c_q3;
-    let t317 = t117 * t45;
-    let t318 = t144 * t45;
-    let t319 = t147 * t24;
-    let t320 = t316 * c_q4;
-    let t321 = t314 * t24;
-    let t322 = dq1 * dq1;
-    let t323 = t105 * dq3;
-    let t324 = p.ixx3 + p.ixx4 - p.iyy4 - p.izz3 - p.iyy3 - p.izz4;
-    let t325 = T::lit(2.0) * (t248 * p.l2 * p.l3 * t17);
-    let t326 = t97 * p.g;
-    let t327 = t99 * p.g * t17;
-    let t328 = t133 * dq4;
-    let t329 = T::lit(2.0) * (t14 * t322);
-    let t330 = T::lit(2.0) * (t16 * t322 * t17);
-    let t331 = t18 * t322;
-    let t332 = t24 * t322;
-    let t333 = t332 * t44;
-    let t334 = t45 * t322;
-    let t335 = t149 * ddq1 * p.m4;
-    let t336 = T::lit(2.0) * (t335 * p.l3 * p.l4);
-    let t337 = T::lit(2.0) * (t261 * p.l2 * p.l4);
-    let t338 = t100 * p.g;
-    let t339 = t174 * dq3 * p.m4;
-    let t340 = T::lit(4.0) * (t339 * p.l3 * p.l4);
-    let t341 = t179 * dq1;
-    let t342 = t27 * t322;
-    let t343 = T::lit(2.0) * (t30 * t322);
-    let t344 = t32 * t322 * t17;
-    let t345 = t34 * t322;
-    let t346 = t194 * ddq1;
-    let t347 = t79 * dq1;
-    let t348 = t347 * dq3 * t47;
-    let t349 = t216 * dq1;
-    let t350 = t217 * dq1;
-    let t351 = t350 * dq4;
-    let t352 = t218 * dq1;
-    let t353 = t38 * t322;
-    let t354 = t42 * t322;
-    let t355 = t43 * t322;
-    let t356 = T::lit(2.0) * (t355 * t25);
-    let t357 = t46 * t322;
-    let t358 = T::lit(2.0) * (t357 * t49);
-    let t359 = t48 * t322 * t47;
-    let t360 = t236 * dq1;
-    let t361 = t237 * dq1;
-    let t362 = t50 * t322 * t47;
-    let t363 = T::lit(4.0) * t362;
-    let t364 = t53 * t322;
-    let t365 = T::lit(8.0) * t364;
-    let t366 = T::lit(2.0) * (t54 * t322 * t49);
-    let t367 = s_q3 * ddq2;
-    let t368 = c_q3 * dq2;
-    let t369 = t368 * dq3;
-    let t370 = T::lit(2.0) * (t113 * p.l2 * p.l3 * t17);
-    let t371 = T::lit(4.0) * (t297 * p.l3 * p.l4);
-    let t372 = t250 * ddq2 * p.m4;
-    let t373 = t132 * c_q1;
-    let t374 = t373 * p.l3 * p.g * t17;
-    let t375 = T::lit(4.0) * (t302 * p.l3 * p.l4);
-    let t376 = t125 * dq4;
-    let t377 = T::lit(2.0) * (t132 * p.l1 * p.l3 * t322 * t17);
-    let t378 = t303 * p.l3 * p.l4;
-    let t379 = T::lit(2.0) * (t378 * t322);
-    let t380 = t39 * dq2;
-    let t381 = t380 * dq3 * p.m4;
-    let t382 = t24 * dq2;
-    let t383 = t45 * dq2;
-    let t384 = t85 * dq2;
-    let t385 = t384 * dq4 * p.m4;
-    let t386 = T::lit(2.0) * (t146 * p.l2 * p.l4);
-    let t387 = t155 * ddq1 * t47;
-    let t388 = T::lit(2.0) * (t305 * p.l3 * p.l4);
-    let t389 = t373 * c_q4 * p.m4 * p.l4 * p.g;
-    let t390 = t180 * dq1;
-    let t391 = t186 * dq1;
-    let t392 = T::lit(2.0) * (t391 * dq4 * t49);
-    let t393 = T::lit(4.0) * (t166 * p.l2 * p.l3 * t322 * t17);
-    let t394 = T::lit(2.0) * (t181 * p.l1 * p.l4 * t322);
-    let t395 = t172 * t322 * t49;
-    let t396 = t33 * dq2;
-    let t397 = t270 * dq2;
-    let t398 = t196 * ddq1;
-    let t399 = t219 * dq1;
-    let t400 = t220 * dq1;
-    let t401 = t282 * dq1;
-    let t402 = t221 * dq1;
-    let t403 = t402 * dq4;
-    let t404 = T::lit(2.0) * (t204 * t322 * t44);
-    let t405 = t206 * p.m4;
-    let t406 = T::lit(4.0) * (t405 * p.l2 * p.l4 * t322);
-    let t407 = t209 * p.m4;
-    let t408 = T::lit(4.0) * (t407 * p.l3 * p.l4 * t322);
-    let t409 = t48 * dq2;
-    let t410 = t279 * dq2;
-    let t411 = t238 * dq1;
-    let t412 = t292 * dq1;
-    let t413 = T::lit(8.0) * (t228 * p.m4 * p.l3 * p.l4 * t322);
-    let t414 = T::lit(2.0) * (t230 * t322 * t47);
-    let t415 = T::lit(2.0) * (t241 * t322 * t47);
-    let t416 = c_q3 * t322 * t49;
-    let t417 = T::lit(2.0) * (t88 * t322);
-    let t418 = t115 * ddq2 * p.m4;
-    let t419 = t93 * c_q4 * p.m4 * p.l4 * p.g;
-    let t420 = T::lit(2.0) * (t70 * p.l1 * p.l4 * t322);
-    let t421 = T::lit(2.0) * (t89 * t322);
-    let t422 = t384 * dq3 * p.m4;
-    let t423 = t380 * dq4 * p.m4;
-    let t424 = T::lit(2.0) * (t335 * p.l2 * p.l4);
-    let t425 = T::lit(2.0) * (t261 * p.l3 * p.l4);
-    let t426 = s_q3 * t45;
-    let t427 = t96 * c_q3 * p.m4 * p.l4 * p.g;
-    let t428 = T::lit(4.0) * (t267 * p.l3 * p.l4);
-    let t429 = t170 * dq4 * p.m4;
-    let t430 = T::lit(2.0) * (t75 * p.l1 * p.l4 * t322);
-    let t431 = T::lit(2.0) * (t31 * t322 * t47);
-    let t432 = t51 * p.m4;
-    let t433 = T::lit(4.0) * (t432 * p.l2 * p.l4 * t322);
-    let t434 = T::lit(2.0) * (t177 * t322 * t47);
-    let t435 = t402 * dq3 * t49;
-    let t436 = T::lit(4.0) * (t37 * p.l2 * p.l4 * t322);
-    let t437 = T::lit(2.0) * (t213 * t322 * t47);
-    let t438 = T::lit(4.0) * (t41 * p.l3 * p.l4 * t322);
-    let t439 = T::lit(4.0) * (t232 * p.m4 * p.l3 * p.l4 * t322);
-    let t440 = T::lit(4.0) * (t234 * t322 * t49);
-    let t441 = T::lit(2.0) * (t243 * t322 * t47);
-    let t442 = p.iyy4 + p.izz3 + p.iyy3 + p.izz4 - p.ixx3 - p.ixx4;
-    let t443 = t11 * t322;
-    let t444 = T::lit(2.0) * (t250 * ddq1 * p.m4 * p.l1 * p.l4);
-    let t445 = T::lit(2.0) * (t418 * p.l3 * p.l4);
-    let t446 = t95 * p.g;
-    let t447 = T::lit(2.0) * (t84 * t140);
-    let t448 = t24 * t140;
-    let t449 = t45 * t140 * t47;
-    let t450 = t390 * dq2;
-    let t451 = T::lit(4.0) * (t266 * p.l2 * p.l4);
-    let t452 = t268 * dq2 * p.m4;
-    let t453 = t177 * dq2;
-    let t454 = t34 * t140;
-    let t455 = t399 * dq2 * p.m4 * p.l3 * p.l4;
-    let t456 = t400 * dq2 * t49;
-    let t457 = T::lit(2.0) * t353;
-    let t458 = T::lit(2.0) * t354;
-    let t459 = T::lit(2.0) * t359;
-    let t460 = T::lit(2.0) * (t48 * t140 * t49);
-    let t461 = T::lit(4.0) * (t411 * dq2 * t49);
-    let t462 = T::lit(2.0) * (t116 * p.l1 * p.l4);
-    let t463 = T::lit(2.0) * (t372 * p.l3 * p.l4);
-    let t464 = t121 * c_q3 * p.m4 * p.l4 * p.g;
-    let t465 = T::lit(2.0) * (t303 * p.l2 * p.l4 * t140);
-    let t466 = T::lit(2.0) * (t146 * p.l3 * p.l4);
-    let t467 = T::lit(2.0) * (t305 * p.l2 * p.l4);
-    let t468 = t301 * c_q2 * p.m4 * p.l4 * p.g;
-    let t469 = T::lit(4.0) * (t308 * p.l2 * p.l4);
-    let t470 = t78 * dq1;
-    let t471 = t166 * t322 * t49;
-    let t472 = T::lit(2.0) * (t184 * p.l1 * p.l4 * t322);
-    let t473 = t270 * p.m4 * p.l3 * p.l4;
-    let t474 = T::lit(4.0) * (t473 * t322);
-    let t475 = t172 * dq2;
-    let t476 = T::lit(4.0) * (t473 * t140);
-    let t477 = T::lit(8.0) * (t401 * dq2 * p.m4 * p.l3 * p.l4);
-    let t478 = t402 * dq2 * t47;
-    let t479 = T::lit(2.0) * (t405 * p.l3 * p.l4 * t322);
-    let t480 = T::lit(2.0) * (t407 * p.l2 * p.l4 * t322);
-    let t481 = T::lit(2.0) * (t279 * t322 * t49);
-    let t482 = T::lit(2.0) * (t279 * t140 * t47);
-    let t483 = T::lit(4.0) * (t412 * dq2 * t49);
-    let t484 = T::lit(2.0) * (t287 * t322 * t47);
-    let t485 = T::lit(4.0) * (t289 * p.m4 * p.l3 * p.l4 * t322);
-    let t486 = T::lit(2.0) * (t295 * t322 * t47);
-    let t487 = s_q2 * dq2;
-    let t488 = s_q4 * dq4;
-    let t489 = t488 * p.m4;
-    let t490 = t56 * dq2;
-    let t491 = t115 * dq2 * p.m4;
-    let t492 = t117 * dq3;
-    let t493 = t249 * dq3;
-    let t494 = t61 * dq2 * p.m4;
-    let t495 = t152 * dq3 * p.m4;
-    let t496 = T::lit(4.0) * (t263 * dq3 * p.m4 * p.l3 * p.l4);
-    let t497 = t156 * dq4 * p.m4;
-    let t498 = T::lit(2.0) * (t306 * dq4 * p.m4 * p.l3 * p.l4);
-    let t499 = t277 * dq3;
-    let t500 = t315 * dq4;
-    let t501 = s_q2 * dq1;
-    let t502 = T::lit(4.0) * (t501 * p.l1 * p.l2 * t9);
-    let t503 = s_q4 * dq1 * p.m4;
-    let t504 = T::lit(4.0) * (t503 * p.l2 * p.l4);
-    let t505 = s_q2 * dq3;
-    let t506 = t112 * dq1;
-    let t507 = t56 * dq1;
-    let t508 = T::lit(4.0) * (t507 * p.l1 * p.l3 * t17);
-    let t509 = t59 * dq1 * p.m4;
-    let t510 = T::lit(4.0) * (t509 * p.l1 * p.l4);
-    let t511 = T::lit(4.0) * (t115 * dq1 * p.m4 * p.l3 * p.l4);
-    let t512 = t117 * dq2;
-    let t513 = t117 * dq4;
-    let t514 = t144 * dq1;
-    let t515 = T::lit(8.0) * (t514 * p.l2 * p.l3 * t17);
-    let t516 = t61 * dq1 * p.m4;
-    let t517 = T::lit(4.0) * (t516 * p.l1 * p.l4);
-    let t518 = T::lit(8.0) * (t147 * dq1 * p.m4 * p.l2 * p.l4);
-    let t519 = t148 * dq1;
-    let t520 = t149 * dq2 * p.m4;
-    let t521 = t152 * dq2 * p.m4;
-    let t522 = T::lit(2.0) * (t264 * dq3 * t25);
-    let t523 = t152 * dq4 * p.m4;
-    let t524 = t188 * dq1 * p.m4;
-    let t525 = T::lit(8.0) * (t524 * p.l2 * p.l4);
-    let t526 = t190 * dq1;
-    let t527 = t191 * dq1;
-    let t528 = t192 * dq1 * p.m4;
-    let t529 = T::lit(8.0) * (t528 * p.l3 * p.l4);
-    let t530 = T::lit(8.0) * (t278 * dq3 * p.m4 * p.l3 * p.l4);
-    let t531 = T::lit(4.0) * (t316 * dq4 * p.m4 * p.l3 * p.l4);
-    let t532 = T::lit(2.0) * (t317 * dq4 * t49);
-    let t533 = T::lit(8.0) * (t223 * dq1 * p.m4 * p.l3 * p.l4);
-    let t534 = t224 * dq1;
-    let t535 = T::lit(2.0) * (t286 * dq3 * t49);
-    let t536 = T::lit(2.0) * (t320 * dq4 * t47);
-    let t537 = t239 * dq1;
-    let t538 = s_q3 * dq3;
-    let t539 = t117 * dq1;
-    let t540 = T::lit(4.0) * (t539 * p.l1 * p.l3 * t17);
-    let t541 = t249 * dq1;
-    let t542 = t250 * dq3 * p.m4;
-    let t543 = t56 * dq4;
-    let t544 = T::lit(4.0) * (t59 * dq4 * p.m4 * p.l3 * p.l4);
-    let t545 = t115 * dq4 * p.m4;
-    let t546 = T::lit(4.0) * (t152 * dq1 * p.m4 * p.l1 * p.l4);
-    let t547 = T::lit(4.0) * (t262 * dq1 * p.l2 * p.l3 * t17);
-    let t548 = T::lit(8.0) * (t263 * dq1 * p.m4 * p.l3 * p.l4);
-    let t549 = t264 * dq2;
-    let t550 = T::lit(2.0) * (t63 * dq4 * t47);
-    let t551 = T::lit(4.0) * (t274 * dq1 * p.m4 * p.l3 * p.l4);
-    let t552 = t275 * dq1;
-    let t553 = T::lit(4.0) * (t276 * dq1 * p.m4 * p.l2 * p.l4);
-    let t554 = t277 * dq1;
-    let t555 = T::lit(8.0) * (t278 * dq2 * p.m4 * p.l3 * p.l4);
-    let t556 = T::lit(2.0) * (t64 * dq4 * t47);
-    let t557 = t284 * dq1;
-    let t558 = T::lit(8.0) * (t285 * dq1 * p.m4 * p.l3 * p.l4);
-    let t559 = t286 * dq2;
-    let t560 = t294 * dq1;
-    let t561 = T::lit(4.0) * (t503 * p.l3 * p.l4);
-    let t562 = T::lit(4.0) * (t57 * dq1 * p.m4 * p.l1 * p.l4);
-    let t563 = t56 * dq3;
-    let t564 = T::lit(4.0) * (t59 * dq3 * p.m4 * p.l3 * p.l4);
-    let t565 = t115 * dq3 * p.m4;
-    let t566 = t250 * dq4 * p.m4;
-    let t567 = T::lit(4.0) * (t222 * dq1 * p.m4 * p.l2 * p.l4);
-    let t568 = t156 * dq1 * p.m4;
-    let t569 = T::lit(4.0) * (t568 * p.l1 * p.l4);
-    let t570 = T::lit(4.0) * (t306 * dq1 * p.m4 * p.l3 * p.l4);
-    let t571 = t156 * dq3 * p.m4;
-    let t572 = t63 * dq3;
-    let t573 = t149 * dq4 * p.m4;
-    let t574 = T::lit(4.0) * (t524 * p.l3 * p.l4);
-    let t575 = T::lit(4.0) * (t528 * p.l2 * p.l4);
-    let t576 = t314 * dq1;
-    let t577 = t315 * dq1;
-    let t578 = T::lit(4.0) * (t316 * dq2 * p.m4 * p.l3 * p.l4);
-    let t579 = t317 * dq2;
-    let t580 = t64 * dq3;
-    let t581 = t318 * dq1;
-    let t582 = T::lit(4.0) * (t319 * dq1 * p.m4 * p.l3 * p.l4);
-    let t583 = t320 * dq2;
-    let t584 = t321 * dq1;
-    let t585 = t61 * dq3 * p.m4;
-    let t586 = s_q3 * dq2;
-    let t587 = T::lit(4.0) * (t586 * p.l2 * p.l3 * t17);
-    let t588 = s_q3 * dq4;
-    let t589 = T::lit(4.0) * (t507 * p.l2 * p.l3 * t17);
-    let t590 = t249 * dq2;
-    let t591 = t250 * dq2 * p.m4;
-    let t592 = T::lit(4.0) * (t591 * p.l2 * p.l4);
-    let t593 = T::lit(4.0) * (t516 * p.l2 * p.l4);
-    let t594 = t264 * dq1;
-    let t595 = T::lit(4.0) * (t568 * p.l3 * p.l4);
-    let t596 = T::lit(8.0) * (t263 * dq2 * p.m4 * p.l3 * p.l4);
-    let t597 = T::lit(2.0) * (t426 * dq4 * t49);
-    let t598 = T::lit(8.0) * (t278 * dq1 * p.m4 * p.l3 * p.l4);
-    let t599 = t196 * dq1;
-    let t600 = t277 * dq2;
-    let t601 = t286 * dq1;
-    let t602 = T::lit(4.0) * (t491 * p.l2 * p.l4);
-    let t603 = t313 * dq2;
-    let t604 = T::lit(4.0) * (t149 * dq1 * p.m4 * p.l2 * p.l4);
-    let t605 = T::lit(4.0) * (t306 * dq2 * p.m4 * p.l3 * p.l4);
-    let t606 = t426 * dq3;
-    let t607 = T::lit(4.0) * (t316 * dq1 * p.m4 * p.l3 * p.l4);
-    let t608 = t317 * dq1;
-    let t609 = t315 * dq2;
-    let t610 = t320 * dq1;
-    let t611 = T::lit(4.0) * (s_q4 * dq3 * p.m4 * p.l3 * p.l4);
-    let t612 = T::lit(4.0) * (t509 * p.l3 * p.l4);
-    let t613 = T::lit(4.0) * (t591 * p.l3 * p.l4);
-    let t614 = t313 * dq3;
-    let t615 = T::lit(4.0) * (t516 * p.l3 * p.l4);
-    let t616 = t63 * dq1;
-    let t617 = t426 * dq2;
-    let t618 = t64 * dq1;
+    let t294 = t284 * c_q4;
+    let t295 = t273 * t18;
+    let t296 = t274 * t45;
+    let t297 = t168 * t45;
+    let t298 = t297 * dq1;
+    let t299 = t280 * t18;
+    let t300 = t299 * dq1;
+    let t301 = t240 * dq2;
+    let t302 = t188 * t24;
+    let t303 = t302 * dq2;
+    let t304 = t285 * t45;
+    let t305 = t289 * t18;
+    let t306 = t305 * dq1;
+    let t307 = T::lit(2.0) * (dq1 * dq3 * t44) + s_q2 * ddq2 * t44
+        + T::lit(2.0) * (t255 * p.l1 * p.l3 * t17)
+        + T::lit(8.0) * (t111 * dq3 * p.m4 * p.l3 * p.l4) + c_q2 * t142 * t44
+        + T::lit(2.0) * (t69 * t145 * t17) + T::lit(4.0) * (t258 * p.l1 * p.l3 * t17)
+        + T::lit(2.0) * (t259 * ddq1 * t25)
+        + T::lit(4.0) * (t59 * ddq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t119 * ddq3 * p.l2 * p.l3 * t17)
+        + T::lit(2.0) * (t261 * p.l1 * p.l4) + T::lit(2.0) * (t262 * p.l1 * p.l4)
+        + t264 * p.g * t17 + T::lit(4.0) * (t137 * dq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t267 * p.l1 * p.l3 * t17) + T::lit(2.0) * (t129 * dq3 * t25);
+    let t308 = T::lit(4.0) * (t132 * dq3 * t25) + T::lit(2.0) * (t133 * dq3 * t47)
+        + t15 * dq2 * dq4 * t269 + T::lit(4.0) * (t73 * t142) + t134 * dq3 * dq4 * t270
+        + T::lit(2.0) * (t70 * t145 * t17) + T::lit(2.0) * (t75 * t145)
+        + T::lit(2.0) * (t75 * t189) + T::lit(4.0) * (t271 * p.l1 * p.l4)
+        + T::lit(4.0) * (t272 * ddq1 * p.l2 * p.l3 * t17)
+        + T::lit(2.0) * (t274 * ddq2 * t25) + t157 * ddq2 * t47
+        + T::lit(2.0) * (t154 * ddq3 * p.m4 * p.l2 * p.l4)
+        + T::lit(2.0) * (t158 * ddq4 * p.m4 * p.l2 * p.l4) + t275 * p.g
+        + T::lit(2.0) * (t175 * dq2 * t47);
+    let t309 = T::lit(4.0) * (t277 * p.l1 * p.l4)
+        + T::lit(4.0) * (t165 * dq3 * p.l2 * p.l3 * t17)
+        + T::lit(2.0) * (t169 * dq4 * t47)
+        + T::lit(8.0) * (t281 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t282 * dq3 * t44) + T::lit(2.0) * (t283 * dq4 * t49)
+        + T::lit(2.0) * (t78 * t142) + T::lit(2.0) * (t181 * t142 * t25)
+        + t80 * t142 * t47 + T::lit(2.0) * (t79 * t145) + T::lit(2.0) * (t78 * t189)
+        + T::lit(2.0) * (t79 * t189) + T::lit(2.0) * (t285 * ddq1 * t44)
+        + T::lit(4.0) * (t286 * ddq1 * p.m4 * p.l2 * p.l4)
+        + T::lit(2.0) * (t287 * ddq1 * t49) + t198 * ddq2 * t49;
+    let t310 = t196 * ddq3 * t49 + T::lit(4.0) * (t207 * dq2 * t25)
+        + T::lit(4.0) * (t201 * dq3 * p.m4 * p.l2 * p.l4)
+        + T::lit(4.0) * (t203 * dq3 * t44) + T::lit(2.0) * (t204 * dq3 * t49)
+        + T::lit(4.0) * (t205 * dq3 * t49) + T::lit(4.0) * (t290 * dq4 * t47)
+        + T::lit(16.0) * (t291 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(8.0) * (t293 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t223 * dq2 * dq4 * t49) + t81 * t142 * t47
+        + T::lit(2.0) * (t219 * dq3 * dq4 * t49) + t81 * t145 * t49
+        + T::lit(2.0) * (t294 * ddq1 * t49)
+        + T::lit(8.0) * (t295 * ddq1 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t296 * ddq2 * t49);
+    let t311 = T::lit(4.0) * (t233 * dq2 * t49) + T::lit(2.0) * (t228 * dq3 * t49)
+        + T::lit(16.0) * (t229 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t298 * dq4 * t49) + T::lit(4.0) * (t301 * dq3 * t47)
+        + T::lit(4.0) * (t303 * dq4 * t47) + T::lit(2.0) * (t238 * t142 * t49)
+        + T::lit(2.0) * (t304 * ddq1 * t47) + T::lit(4.0) * (t244 * dq2 * t49)
+        + T::lit(4.0) * (t242 * dq3 * t47) + T::lit(4.0) * (t306 * dq4 * t49)
+        - t257 * p.g * t17 - T::lit(2.0) * (t58 * ddq2 * p.l2 * p.l3 * t17)
+        - t58 * ddq4 * t83 - t265 * p.g - T::lit(4.0) * (t266 * p.l1 * p.l3 * t17);
+    let t312 = -(T::lit(4.0) * (t268 * dq4 * p.m4 * p.l3 * p.l4))
+        - T::lit(2.0) * (t70 * t142 * t17)
+        - T::lit(4.0) * (t87 * dq3 * dq4 * p.m4 * p.l1 * p.l4)
+        - T::lit(8.0) * (t273 * ddq1 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t63 * ddq2 * p.m4 * p.l2 * p.l4)
+        - T::lit(2.0) * (t158 * ddq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t151 * ddq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t63 * ddq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t169 * dq2 * p.l2 * p.l3 * t17)
+        - T::lit(4.0) * (t276 * p.l1 * p.l4)
+        - T::lit(8.0) * (t178 * dq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(16.0) * (t167 * dq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t279 * p.l1 * p.l4)
+        - T::lit(4.0) * (t28 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t79 * t142)
+        - T::lit(4.0) * (t185 * dq3 * dq4 * p.m4 * p.l2 * p.l4);
+    let t313 = -(T::lit(2.0) * (t78 * t145))
+        - T::lit(4.0) * (t284 * ddq1 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t288 * ddq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t209 * dq2 * p.m4 * p.l2 * p.l4)
+        - T::lit(8.0) * (t212 * dq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t199 * dq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t209 * dq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t212 * dq4 * p.m4 * p.l2 * p.l4)
+        - T::lit(8.0) * (t218 * p.m4 * p.l3 * p.l4 * t142)
+        - T::lit(16.0) * (t231 * dq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t300 * dq4 * p.m4 * p.l3 * p.l4);
+    let t314 = t59 * ddq1 * p.m4;
+    let t315 = t117 * ddq3 * p.m4;
+    let t316 = t260 * ddq4 * p.m4;
+    let t317 = t106 * c_q4;
+    let t318 = t87 * c_q1;
+    let t319 = t125 * dq4 * p.m4;
+    let t320 = t87 * p.m4;
+    let t321 = t320 * p.l1 * p.l4;
+    let t322 = t158 * ddq1 * p.m4;
+    let t323 = s_q4 * t24;
+    let t324 = t124 * c_q3;
+    let t325 = t176 * dq2 * p.m4;
+    let t326 = t278 * dq3 * p.m4;
+    let t327 = t163 * dq4 * p.m4;
+    let t328 = t183 * p.l3 * p.l4;
+    let t329 = t186 * p.l2 * p.l4;
+    let t330 = s_q4 * c_q4;
+    let t331 = t330 * t18;
+    let t332 = t330 * t24;
+    let t333 = t151 * c_q3;
+    let t334 = t119 * t45;
+    let t335 = t146 * t45;
+    let t336 = t149 * t24;
+    let t337 = t333 * c_q4;
+    let t338 = t331 * t24;
+    let t339 = T::lit(4.0) * (t105 * p.l3 * p.l4) + T::lit(2.0) * (t110 * t47)
+        + T::lit(4.0) * (t112 * p.l3 * p.l4) + T::lit(2.0) * (c_q2 * dq3 * dq4 * t49)
+        + T::lit(4.0) * (t314 * p.l1 * p.l4) + t120 * t47 + t121 * t49
+        + T::lit(4.0) * (t61 * ddq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t315 * p.l1 * p.l4) + T::lit(2.0) * (t316 * p.l1 * p.l4)
+        + t317 * p.m4 * p.l4 * p.g + t318 * p.m4 * p.l4 * p.g
+        + T::lit(4.0) * (t138 * dq2 * p.m4 * p.l1 * p.l4)
+        + T::lit(2.0) * (t129 * dq4 * t49) + T::lit(2.0) * (t132 * dq4 * t47)
+        + t134 * t142 * t49;
+    let t340 = T::lit(4.0) * (t71 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t39 * dq3 * dq4 * p.m4 * p.l1 * p.l4) + t134 * t145 * t47
+        + T::lit(2.0) * (t147 * t49) + T::lit(4.0) * (t224 * ddq1 * p.m4 * p.l2 * p.l4)
+        + T::lit(4.0) * (t322 * p.l1 * p.l4) + T::lit(2.0) * (t152 * p.l2 * p.l4)
+        + T::lit(2.0) * (t156 * p.l3 * p.l4) + T::lit(2.0) * (t159 * p.l2 * p.l4)
+        + T::lit(2.0) * (t65 * ddq3 * t47) + T::lit(2.0) * (t160 * p.l3 * p.l4)
+        + T::lit(2.0) * (t161 * p.l2 * p.l4) + t324 * p.m4 * p.l4 * p.g
+        + T::lit(4.0) * (t166 * t49) + T::lit(8.0) * (t178 * dq2 * p.m4 * p.l2 * p.l4)
+        + T::lit(4.0) * (t180 * dq2 * t49);
+    let t341 = T::lit(2.0) * (t170 * t47)
+        + T::lit(8.0) * (t281 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t327 * p.l1 * p.l4) + T::lit(4.0) * (t283 * dq3 * t49)
+        + T::lit(2.0) * (t282 * dq4 * t49)
+        + T::lit(4.0) * (t185 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t328 * t142) + T::lit(2.0) * (t329 * t142)
+        + T::lit(4.0) * (t28 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
+        + T::lit(4.0) * (t80 * dq3 * dq4 * t47) + T::lit(2.0) * (t328 * t189)
+        + T::lit(4.0) * (t191 * p.l3 * p.l4) + T::lit(4.0) * (t195 * p.l2 * p.l4)
+        + T::lit(2.0) * (t331 * ddq1 * t47) + T::lit(2.0) * (t332 * ddq1 * t49)
+        + T::lit(4.0) * (t333 * ddq2 * p.m4 * p.l3 * p.l4);
+    let t342 = T::lit(2.0) * (t334 * ddq2 * t49) + T::lit(2.0) * (t66 * ddq3 * t47)
+        + T::lit(4.0) * (t216 * dq2 * t49) + T::lit(8.0) * (t202 * p.l3 * p.l4)
+        + T::lit(4.0) * (t290 * dq3 * t47) + T::lit(4.0) * (t217 * p.l2 * p.l4)
+        + T::lit(2.0) * (t203 * dq4 * t49) + T::lit(4.0) * (t204 * dq4 * t47)
+        + T::lit(4.0) * (t205 * dq4 * t49)
+        + T::lit(8.0) * (t293 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t291 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t222 * dq2 * dq4 * t47) + T::lit(2.0) * (t219 * t142 * t47)
+        + T::lit(4.0) * (t220 * p.m4 * p.l3 * p.l4 * t142)
+        + T::lit(4.0) * (t81 * dq3 * dq4 * t49) + T::lit(2.0) * (t219 * t145 * t49);
+    let t343 = T::lit(4.0) * (t335 * ddq1 * t47)
+        + T::lit(4.0) * (t336 * ddq1 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t337 * ddq2 * t47) + T::lit(8.0) * (t237 * dq2 * t47)
+        + T::lit(4.0) * (t298 * dq3 * t49) + T::lit(8.0) * (t228 * dq4 * t49)
+        + T::lit(4.0) * (t229 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t303 * dq3 * t47) + T::lit(4.0) * (t301 * dq4 * t47)
+        + T::lit(2.0) * (t239 * t142 * t47) + T::lit(2.0) * (t338 * ddq1 * t47)
+        + T::lit(4.0) * (t246 * dq2 * t49) + T::lit(4.0) * (t306 * dq3 * t49)
+        + T::lit(4.0) * (t242 * dq4 * t47)
+        - T::lit(4.0) * (t111 * dq2 * p.m4 * p.l2 * p.l4)
+        - T::lit(4.0) * (t131 * p.l3 * p.l4);
+    let t344 = -(T::lit(4.0) * (t319 * p.l1 * p.l4))
+        - T::lit(8.0) * (t268 * dq3 * p.m4 * p.l3 * p.l4) - T::lit(2.0) * (t321 * t145)
+        - T::lit(2.0) * (t321 * t189) - T::lit(4.0) * (t323 * ddq1 * p.m4 * p.l3 * p.l4)
+        - T::lit(2.0) * (t155 * p.l3 * p.l4) - T::lit(4.0) * (t325 * p.l1 * p.l4)
+        - T::lit(4.0) * (t326 * p.l1 * p.l4)
+        - T::lit(4.0) * (t162 * dq4 * p.m4 * p.l2 * p.l4)
+        - T::lit(4.0) * (t167 * dq4 * p.m4 * p.l3 * p.l4) - T::lit(2.0) * (t328 * t145)
+        - T::lit(2.0) * (t329 * t145) - T::lit(2.0) * (t329 * t189)
+        - T::lit(8.0) * (t200 * p.l2 * p.l4) - T::lit(4.0) * (t210 * p.l3 * p.l4)
+        - T::lit(4.0) * (t213 * p.l2 * p.l4);
+    let t345 = -(T::lit(4.0) * (t214 * p.l3 * p.l4))
+        - T::lit(8.0) * (t235 * dq2 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t300 * dq3 * p.m4 * p.l3 * p.l4);
+    let t346 = dq1 * dq1;
+    let t347 = t107 * dq3;
+    let t348 = p.ixx3 + p.ixx4 - p.iyy4 - p.izz3 - p.iyy3 - p.izz4;
+    let t349 = T::lit(2.0) * (t258 * p.l2 * p.l3 * t17);
+    let t350 = t99 * p.g;
+    let t351 = t101 * p.g * t17;
+    let t352 = t135 * dq4;
+    let t353 = T::lit(2.0) * (t14 * t346);
+    let t354 = T::lit(2.0) * (t16 * t346 * t17);
+    let t355 = t18 * t346;
+    let t356 = t24 * t346;
+    let t357 = t356 * t44;
+    let t358 = t45 * t346;
+    let t359 = t151 * ddq1 * p.m4;
+    let t360 = T::lit(2.0) * (t359 * p.l3 * p.l4);
+    let t361 = T::lit(2.0) * (t271 * p.l2 * p.l4);
+    let t362 = t102 * p.g;
+    let t363 = t176 * dq3 * p.m4;
+    let t364 = T::lit(4.0) * (t363 * p.l3 * p.l4);
+    let t365 = t181 * dq1;
+    let t366 = t27 * t346;
+    let t367 = T::lit(2.0) * (t30 * t346);
+    let t368 = t32 * t346 * t17;
+    let t369 = t34 * t346;
+    let t370 = t196 * ddq1;
+    let t371 = t81 * dq1;
+    let t372 = t371 * dq3 * t47;
+    let t373 = t218 * dq1;
+    let t374 = t219 * dq1;
+    let t375 = t374 * dq4;
+    let t376 = t220 * dq1;
+    let t377 = t38 * t346;
+    let t378 = t42 * t346;
+    let t379 = t43 * t346;
+    let t380 = T::lit(2.0) * (t379 * t25);
+    let t381 = t46 * t346;
+    let t382 = T::lit(2.0) * (t381 * t49);
+    let t383 = t48 * t346 * t47;
+    let t384 = t238 * dq1;
+    let t385 = t239 * dq1;
+    let t386 = t50 * t346 * t47;
+    let t387 = T::lit(4.0) * t386;
+    let t388 = t53 * t346;
+    let t389 = T::lit(8.0) * t388;
+    let t390 = T::lit(2.0) * (t54 * t346 * t49);
+    let t391 = t346 * t23 + t347 * t348 + T::lit(4.0) * (t85 * t346 * t17) + t350
+        + t352 * t144 + t353 + T::lit(2.0) * (t355 * t103) + T::lit(4.0) * (t86 * t346)
+        + t357 + t358 * t47 + t360 + t153 * ddq1 * t25 + t364
+        + T::lit(2.0) * (t365 * dq3 * t25) + T::lit(4.0) * (t279 * p.l2 * p.l4)
+        + T::lit(8.0) * t366;
+    let t392 = T::lit(4.0) * t369 + t370 * t47 + T::lit(2.0) * t372
+        + T::lit(2.0) * (t375 * t47) + T::lit(4.0) * (t376 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(8.0) * t377 + t380 + t382 + t383 + t227 * ddq1 * t49
+        + T::lit(2.0) * (t384 * dq3 * t49) + T::lit(2.0) * (t385 * dq4 * t47) + t387
+        + t390 - t96 * p.g * t9 - T::lit(2.0) * (t6 * t346 * t9);
+    let t393 = -t349 - t351 - T::lit(4.0) * (t267 * p.l2 * p.l3 * t17) - t354 - t361
+        - t362 - T::lit(4.0) * (t277 * p.l2 * p.l4) - t367 - T::lit(8.0) * t368
+        - T::lit(4.0) * (t197 * ddq1 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t373 * dq3 * p.m4 * p.l3 * p.l4) - T::lit(8.0) * t378 - t389;
+    let t394 = s_q3 * ddq2;
+    let t395 = c_q3 * dq2;
+    let t396 = t395 * dq3;
+    let t397 = T::lit(2.0) * (t115 * p.l2 * p.l3 * t17);
+    let t398 = T::lit(4.0) * (t314 * p.l3 * p.l4);
+    let t399 = t260 * ddq2 * p.m4;
+    let t400 = t134 * c_q1;
+    let t401 = t400 * p.l3 * p.g * t17;
+    let t402 = T::lit(4.0) * (t319 * p.l3 * p.l4);
+    let t403 = t127 * dq4;
+    let t404 = T::lit(2.0) * (t134 * p.l1 * p.l3 * t346 * t17);
+    let t405 = t320 * p.l3 * p.l4;
+    let t406 = T::lit(2.0) * (t405 * t346);
+    let t407 = t39 * dq2;
+    let t408 = t407 * dq3 * p.m4;
+    let t409 = t24 * dq2;
+    let t410 = t45 * dq2;
+    let t411 = t87 * dq2;
+    let t412 = t411 * dq4 * p.m4;
+    let t413 = T::lit(2.0) * (t148 * p.l2 * p.l4);
+    let t414 = t157 * ddq1 * t47;
+    let t415 = T::lit(2.0) * (t322 * p.l3 * p.l4);
+    let t416 = t400 * c_q4 * p.m4 * p.l4 * p.g;
+    let t417 = t182 * dq1;
+    let t418 = t188 * dq1;
+    let t419 = T::lit(2.0) * (t418 * dq4 * t49);
+    let t420 = T::lit(4.0) * (t168 * p.l2 * p.l3 * t346 * t17);
+    let t421 = T::lit(2.0) * (t183 * p.l1 * p.l4 * t346);
+    let t422 = t174 * t346 * t49;
+    let t423 = t33 * dq2;
+    let t424 = t280 * dq2;
+    let t425 = t198 * ddq1;
+    let t426 = t221 * dq1;
+    let t427 = t222 * dq1;
+    let t428 = t292 * dq1;
+    let t429 = t223 * dq1;
+    let t430 = t429 * dq4;
+    let t431 = T::lit(2.0) * (t206 * t346 * t44);
+    let t432 = t208 * p.m4;
+    let t433 = T::lit(4.0) * (t432 * p.l2 * p.l4 * t346);
+    let t434 = t211 * p.m4;
+    let t435 = T::lit(4.0) * (t434 * p.l3 * p.l4 * t346);
+    let t436 = t48 * dq2;
+    let t437 = t289 * dq2;
+    let t438 = t240 * dq1;
+    let t439 = t302 * dq1;
+    let t440 = T::lit(8.0) * (t230 * p.m4 * p.l3 * p.l4 * t346);
+    let t441 = T::lit(2.0) * (t232 * t346 * t47);
+    let t442 = T::lit(2.0) * (t243 * t346 * t47);
+    let t443 = T::lit(2.0) * (dq2 * dq3 * t25) + t104 * t44
+        + T::lit(4.0) * (t394 * p.l2 * p.l3 * t17) + s_q3 * ddq4 * t83
+        + T::lit(4.0) * (t396 * p.l2 * p.l3 * t17) + c_q3 * dq3 * dq4 * t270 + t398
+        + T::lit(2.0) * (t259 * ddq2 * t44) + T::lit(4.0) * (t399 * p.l2 * p.l4)
+        + T::lit(2.0) * (t316 * p.l3 * p.l4) + t401
+        + T::lit(4.0) * (t136 * p.l2 * p.l3 * t17) + t403 * t270 + t404
+        + T::lit(4.0) * (t408 * p.l2 * p.l4) + T::lit(4.0) * (t409 * dq3 * t44);
+    let t444 = T::lit(2.0) * (t410 * dq3 * t49) + T::lit(2.0) * (t405 * t145)
+        + T::lit(2.0) * (t274 * ddq1 * t25) + t414
+        + T::lit(8.0) * (t273 * ddq2 * p.m4 * p.l3 * p.l4) + t150 * ddq3 * t49 + t416
+        + T::lit(4.0) * (t417 * dq3 * t44) + T::lit(4.0) * (t173 * p.l2 * p.l4)
+        + T::lit(4.0) * (t326 * p.l3 * p.l4) + T::lit(4.0) * (t177 * p.l2 * p.l4) + t419
+        + t420 + t421 + t422 + T::lit(16.0) * (t423 * dq3 * p.m4 * p.l3 * p.l4);
+    let t445 = T::lit(2.0) * (t179 * dq3 * dq4 * t49) + t174 * t145 * t47 + t425 * t49
+        + T::lit(2.0) * (t287 * ddq2 * t47)
+        + T::lit(16.0) * (t426 * dq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t427 * dq3 * t47)
+        + T::lit(8.0) * (t428 * dq4 * p.m4 * p.l3 * p.l4) + T::lit(2.0) * (t430 * t49)
+        + t431 + t433 + t435 + T::lit(4.0) * (t436 * dq3 * t47)
+        + T::lit(4.0) * (t437 * dq4 * t49) + T::lit(2.0) * (t296 * ddq1 * t49)
+        + T::lit(4.0) * (t438 * dq3 * t47) + T::lit(4.0) * (t439 * dq4 * t47);
+    let t446 = t440 + t441 + t442 - T::lit(8.0) * (c_q4 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
+        - t397 - T::lit(2.0) * (t315 * p.l3 * p.l4) - t402 - t406
+        - T::lit(4.0) * (t412 * p.l2 * p.l4) - T::lit(2.0) * (t405 * t189) - t413 - t415
+        - T::lit(8.0) * (t424 * dq4 * p.m4 * p.l3 * p.l4)
+        - T::lit(8.0) * (t288 * ddq1 * p.m4 * p.l3 * p.l4);
+    let t447 = c_q3 * t346 * t49;
+    let t448 = T::lit(2.0) * (t90 * t346);
+    let t449 = t117 * ddq2 * p.m4;
+    let t450 = t95 * c_q4 * p.m4 * p.l4 * p.g;
+    let t451 = T::lit(2.0) * (t72 * p.l1 * p.l4 * t346);
+    let t452 = T::lit(2.0) * (t91 * t346);
+    let t453 = t411 * dq3 * p.m4;
+    let t454 = t407 * dq4 * p.m4;
+    let t455 = T::lit(2.0) * (t359 * p.l2 * p.l4);
+    let t456 = T::lit(2.0) * (t271 * p.l3 * p.l4);
+    let t457 = s_q3 * t45;
+    let t458 = t98 * c_q3 * p.m4 * p.l4 * p.g;
+    let t459 = T::lit(4.0) * (t277 * p.l3 * p.l4);
+    let t460 = t172 * dq4 * p.m4;
+    let t461 = T::lit(2.0) * (t77 * p.l1 * p.l4 * t346);
+    let t462 = T::lit(2.0) * (t31 * t346 * t47);
+    let t463 = t51 * p.m4;
+    let t464 = T::lit(4.0) * (t463 * p.l2 * p.l4 * t346);
+    let t465 = T::lit(2.0) * (t179 * t346 * t47);
+    let t466 = t429 * dq3 * t49;
+    let t467 = T::lit(4.0) * (t37 * p.l2 * p.l4 * t346);
+    let t468 = T::lit(2.0) * (t215 * t346 * t47);
+    let t469 = T::lit(4.0) * (t41 * p.l3 * p.l4 * t346);
+    let t470 = T::lit(4.0) * (t234 * p.m4 * p.l3 * p.l4 * t346);
+    let t471 = T::lit(4.0) * (t236 * t346 * t49);
+    let t472 = T::lit(2.0) * (t245 * t346 * t47);
+    let t473 = T::lit(2.0) * (dq2 * dq4 * t47) + t255 * t47
+        + T::lit(2.0) * (s_q4 * ddq4 * p.m4 * p.l2 * p.l4) + t447 + t448
+        + c_q3 * t145 * t47 + T::lit(2.0) * (t90 * t189) + t258 * t47
+        + T::lit(4.0) * (t449 * p.l2 * p.l4) + T::lit(2.0) * (t330 * ddq2 * t49)
+        + T::lit(2.0) * (t262 * p.l3 * p.l4) + T::lit(2.0) * (t267 * t47) + t452
+        + T::lit(4.0) * (t454 * p.l2 * p.l4) + T::lit(2.0) * (t409 * dq4 * t49)
+        + T::lit(4.0) * (t410 * dq4 * t49);
+    let t474 = T::lit(2.0) * (t91 * t189) + t455
+        + T::lit(4.0) * (t323 * ddq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t457 * ddq3 * t49) + t458 + T::lit(4.0) * (t363 * p.l2 * p.l4)
+        + T::lit(2.0) * (t417 * dq4 * t49) + T::lit(4.0) * (t460 * p.l2 * p.l4) + t461
+        + t462 + t465 + T::lit(4.0) * (t423 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t174 * dq3 * dq4 * t47) + T::lit(2.0) * (t179 * t145 * t49)
+        + T::lit(4.0) * (t333 * ddq1 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t334 * ddq1 * t49);
+    let t475 = T::lit(2.0) * (t332 * ddq2 * t47)
+        + T::lit(8.0) * (t428 * dq3 * p.m4 * p.l3 * p.l4) + T::lit(4.0) * t466
+        + T::lit(4.0) * (t426 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t427 * dq4 * t47) + t467 + t468
+        + T::lit(4.0) * (t437 * dq3 * t49) + T::lit(4.0) * (t436 * dq4 * t47)
+        + T::lit(2.0) * (t337 * ddq1 * t47) + T::lit(4.0) * (t439 * dq3 * t47)
+        + T::lit(4.0) * (t438 * dq4 * t47) + t470 + t471 + t472
+        - T::lit(2.0) * (t261 * p.l3 * p.l4);
+    let t476 = -t450 - t451 - T::lit(4.0) * (t453 * p.l2 * p.l4)
+        - T::lit(2.0) * (t91 * t145) - t456 - t459 - t464
+        - T::lit(8.0) * (t424 * dq3 * p.m4 * p.l3 * p.l4) - t469;
+    let t477 = p.iyy4 + p.izz3 + p.iyy3 + p.izz4 - p.ixx3 - p.ixx4;
+    let t478 = t397 + t398 + t401 + t404 + t413 + t414 + t415 + t416 + t419 + t420 + t421
+        + t422 + t431 + t433 + t435 + t440;
+    let t479 = t441 + t442 + t104 * t68 + t108 * t477
+        + T::lit(4.0) * (t128 * p.l2 * p.l3 * t17) + t403 * t140
+        + T::lit(4.0) * (t164 * p.l2 * p.l4) + T::lit(2.0) * (t365 * dq2 * t44)
+        + T::lit(4.0) * (t327 * p.l3 * p.l4) + t425 * t47
+        + T::lit(2.0) * (t371 * dq2 * t49)
+        + T::lit(8.0) * (t373 * dq2 * p.m4 * p.l3 * p.l4) + T::lit(2.0) * (t430 * t47)
+        + T::lit(2.0) * (t384 * dq2 * t47) - t402 - t406;
+    let t480 = -(T::lit(4.0) * (t325 * p.l3 * p.l4));
+    let t481 = t11 * t346;
+    let t482 = T::lit(2.0) * (t260 * ddq1 * p.m4 * p.l1 * p.l4);
+    let t483 = T::lit(2.0) * (t449 * p.l3 * p.l4);
+    let t484 = t97 * p.g;
+    let t485 = T::lit(2.0) * (t86 * t142);
+    let t486 = t24 * t142;
+    let t487 = t45 * t142 * t47;
+    let t488 = t417 * dq2;
+    let t489 = T::lit(4.0) * (t276 * p.l2 * p.l4);
+    let t490 = t278 * dq2 * p.m4;
+    let t491 = t179 * dq2;
+    let t492 = t34 * t142;
+    let t493 = t426 * dq2 * p.m4 * p.l3 * p.l4;
+    let t494 = t427 * dq2 * t49;
+    let t495 = T::lit(2.0) * t377;
+    let t496 = T::lit(2.0) * t378;
+    let t497 = T::lit(2.0) * t383;
+    let t498 = T::lit(2.0) * (t48 * t142 * t49);
+    let t499 = T::lit(4.0) * (t438 * dq2 * t49);
+    let t500 = t349 + t361 + t380 + t386 + t390 + t346 * t25 + t142 * t44
+        + T::lit(2.0) * (s_q3 * ddq1 * p.l1 * p.l3 * t17) + t94 * p.g * t17
+        + t395 * dq4 * t269 + T::lit(4.0) * (t11 * t142) + t482 + t484 + t352 * t269
+        + t355 * t44 + T::lit(2.0) * t357;
+    let t501 = t358 * t49 + T::lit(2.0) * (t486 * t25) + t487 + t150 * ddq2 * t49
+        + T::lit(4.0) * (t488 * t25) + T::lit(4.0) * (t463 * p.l3 * p.l4 * t346)
+        + T::lit(8.0) * t369 + T::lit(2.0) * (t491 * dq4 * t49) + t370 * t49
+        + T::lit(2.0) * t494 + T::lit(2.0) * (t375 * t49) + t495 + t381 * t47 + t497
+        + t498 + t499;
+    let t502 = -t351 - t354 - t360 - t362 - t367 - t389 - T::lit(4.0) * t481
+        - T::lit(2.0) * (t85 * t142 * t17) - t483
+        - T::lit(4.0) * (t266 * p.l2 * p.l3 * t17) - T::lit(4.0) * (t454 * p.l3 * p.l4)
+        - t485 - t489 - T::lit(4.0) * (t490 * p.l3 * p.l4)
+        - T::lit(4.0) * (t460 * p.l3 * p.l4) - T::lit(2.0) * t368;
+    let t503 = -(T::lit(8.0) * t492) - T::lit(16.0) * t493 - t496;
+    let t504 = T::lit(2.0) * (t118 * p.l1 * p.l4);
+    let t505 = T::lit(2.0) * (t399 * p.l3 * p.l4);
+    let t506 = t123 * c_q3 * p.m4 * p.l4 * p.g;
+    let t507 = T::lit(2.0) * (t320 * p.l2 * p.l4 * t142);
+    let t508 = T::lit(2.0) * (t148 * p.l3 * p.l4);
+    let t509 = T::lit(2.0) * (t322 * p.l2 * p.l4);
+    let t510 = t318 * c_q2 * p.m4 * p.l4 * p.g;
+    let t511 = T::lit(4.0) * (t325 * p.l2 * p.l4);
+    let t512 = t80 * dq1;
+    let t513 = t168 * t346 * t49;
+    let t514 = T::lit(2.0) * (t186 * p.l1 * p.l4 * t346);
+    let t515 = t280 * p.m4 * p.l3 * p.l4;
+    let t516 = T::lit(4.0) * (t515 * t346);
+    let t517 = t174 * dq2;
+    let t518 = T::lit(4.0) * (t515 * t142);
+    let t519 = T::lit(8.0) * (t428 * dq2 * p.m4 * p.l3 * p.l4);
+    let t520 = t429 * dq2 * t47;
+    let t521 = T::lit(2.0) * (t432 * p.l3 * p.l4 * t346);
+    let t522 = T::lit(2.0) * (t434 * p.l2 * p.l4 * t346);
+    let t523 = T::lit(2.0) * (t289 * t346 * t49);
+    let t524 = T::lit(2.0) * (t289 * t142 * t47);
+    let t525 = T::lit(4.0) * (t439 * dq2 * t49);
+    let t526 = T::lit(2.0) * (t297 * t346 * t47);
+    let t527 = T::lit(4.0) * (t299 * p.m4 * p.l3 * p.l4 * t346);
+    let t528 = T::lit(2.0) * (t305 * t346 * t47);
+    let t529 = T::lit(2.0) * (dq3 * dq4 * t49) + t394 * t47
+        + T::lit(4.0) * (s_q4 * ddq3 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t107 * dq4 * t49)
+        + T::lit(4.0) * (c_q4 * dq3 * dq4 * p.m4 * p.l3 * p.l4) + t115 * t49
+        + T::lit(4.0) * (t116 * p.l3 * p.l4) + t504 + T::lit(2.0) * (t330 * ddq3 * t47)
+        + t506 + T::lit(2.0) * (t128 * t49) + T::lit(4.0) * (t139 * p.l3 * p.l4)
+        + T::lit(4.0) * (t412 * p.l3 * p.l4) + t507
+        + T::lit(4.0) * (t45 * dq3 * dq4 * t47) + t508;
+    let t530 = t509 + T::lit(2.0) * (t65 * ddq1 * t47)
+        + T::lit(2.0) * (t457 * ddq2 * t49) + t510 + T::lit(4.0) * (t164 * p.l3 * p.l4)
+        + T::lit(4.0) * (t512 * dq4 * t47) + t513 + t514
+        + T::lit(4.0) * (t517 * dq4 * t47) + t518 + T::lit(2.0) * (t66 * ddq1 * t47)
+        + T::lit(4.0) * t520 + T::lit(4.0) * (t371 * dq4 * t49) + t521 + t522 + t523;
+    let t531 = t524 + t525 + t526 + t527 + t528 - t505 - t511
+        - T::lit(4.0) * (t177 * p.l3 * p.l4) - t516 - t519;
+    let t532 = t447 + t448 + t452 + t458 + t461 + t462 + t465 + t467 + t468 + t470 + t471
+        + t472 + t266 * t270 + T::lit(4.0) * (t125 * dq3 * p.m4 * p.l3 * p.l4)
+        + t267 * t269 + T::lit(2.0) * (t418 * dq3 * t47);
+    let t533 = T::lit(2.0) * (t374 * dq2 * t49) + T::lit(2.0) * t466
+        + T::lit(2.0) * (t385 * dq2 * t49) - t450 - t451 - t455 - t456 - t459 - t464
+        - t469 - t258 * t83 - T::lit(4.0) * (t490 * p.l2 * p.l4)
+        - T::lit(4.0) * (t376 * dq2 * p.m4 * p.l3 * p.l4);
+    let t534 = t504 + t505 + t506 + t507 + t509 + t510 + t513 + t514 + t518 + t521 + t522
+        + t523 + t524 + t525 + t526 + t527;
+    let t535 = t528 + t394 * t83 + t396 * t140 + T::lit(4.0) * (t126 * p.l3 * p.l4)
+        + t128 * t144 + t136 * t140 + T::lit(4.0) * (t408 * p.l3 * p.l4)
+        + T::lit(2.0) * (t418 * dq2 * t47) + T::lit(4.0) * (t173 * p.l3 * p.l4)
+        + T::lit(2.0) * (t491 * dq3 * t47) + T::lit(2.0) * t520
+        + T::lit(2.0) * (t374 * dq3 * t47) - t508 - t511 - t516 - t519;
+    let t536 = -(t115 * t83);
+    let t537 = t350 + t353 + t360 + t361 + t364 + t382 + t387 + t390 + t482 + t483 + t484
+        + t495 + t497 + t498 + t499 + t142 * t49;
+    let t538 = t145 * t47 + T::lit(2.0) * (s_q4 * ddq2 * p.m4 * p.l2 * p.l4)
+        + T::lit(2.0) * (t347 * t47) + t355 * t47 + t356 * t49 + t486 * t47
+        + T::lit(2.0) * t487 + T::lit(2.0) * (t45 * t145 * t49)
+        + T::lit(2.0) * (t488 * t47) + T::lit(4.0) * (t512 * dq3 * t49)
+        + T::lit(2.0) * t366 + T::lit(2.0) * t369 + T::lit(4.0) * (t517 * dq3 * t49)
+        + T::lit(4.0) * t494 + T::lit(4.0) * t372 + t379 * t47;
+    let t539 = -t362 - t367 - t485 - t489 - t496 - T::lit(2.0) * t481
+        - T::lit(2.0) * (t11 * t145) - T::lit(4.0) * (t138 * dq3 * p.m4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t453 * p.l3 * p.l4) - T::lit(2.0) * t492 - T::lit(4.0) * t493
+        - T::lit(2.0) * t388;
+    let t540 = s_q2 * dq2;
+    let t541 = s_q4 * dq4;
+    let t542 = t541 * p.m4;
+    let t543 = t58 * dq2;
+    let t544 = t117 * dq2 * p.m4;
+    let t545 = t119 * dq3;
+    let t546 = t259 * dq3;
+    let t547 = t63 * dq2 * p.m4;
+    let t548 = t154 * dq3 * p.m4;
+    let t549 = T::lit(4.0) * (t273 * dq3 * p.m4 * p.l3 * p.l4);
+    let t550 = t158 * dq4 * p.m4;
+    let t551 = T::lit(2.0) * (t323 * dq4 * p.m4 * p.l3 * p.l4);
+    let t552 = t287 * dq3;
+    let t553 = t332 * dq4;
+    let t554 = T::lit(2.0) * (t540 * p.l1 * p.l2 * t9)
+        + T::lit(2.0) * (t542 * p.l3 * p.l4) + t114 * dq2 * t23
+        + T::lit(2.0) * (t543 * p.l1 * p.l3 * t17)
+        + T::lit(2.0) * (t61 * dq2 * p.m4 * p.l1 * p.l4)
+        + T::lit(2.0) * (t545 * p.l1 * p.l3 * t17) + t546 * t25
+        + T::lit(2.0) * (t59 * dq4 * p.m4 * p.l1 * p.l4)
+        + T::lit(4.0) * (t146 * dq2 * p.l2 * p.l3 * t17)
+        + T::lit(2.0) * (t547 * p.l1 * p.l4)
+        + T::lit(4.0) * (t149 * dq2 * p.m4 * p.l2 * p.l4) + t150 * dq2 * t49
+        + T::lit(2.0) * (t548 * p.l1 * p.l4)
+        + T::lit(2.0) * (t272 * dq3 * p.l2 * p.l3 * t17) + t146 * dq4 * t49
+        + T::lit(2.0) * (t224 * dq4 * p.m4 * p.l2 * p.l4);
+    let t555 = T::lit(2.0) * (t550 * p.l1 * p.l4)
+        + T::lit(4.0) * (t190 * dq2 * p.m4 * p.l2 * p.l4) + t192 * dq2 * t44
+        + t193 * dq2 * t47 + T::lit(4.0) * (t194 * dq2 * p.m4 * p.l3 * p.l4)
+        + t285 * dq3 * t44 + T::lit(2.0) * (t286 * dq3 * p.m4 * p.l2 * p.l4) + t552 * t49
+        + T::lit(2.0) * (t190 * dq4 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t194 * dq4 * p.m4 * p.l2 * p.l4) + t331 * dq4 * t47 + t553 * t49
+        + T::lit(4.0) * (t225 * dq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(2.0) * (t226 * dq2 * t47) + t294 * dq3 * t49
+        + T::lit(4.0) * (t295 * dq3 * p.m4 * p.l3 * p.l4);
+    let t556 = T::lit(2.0) * (t335 * dq4 * t47)
+        + T::lit(2.0) * (t336 * dq4 * p.m4 * p.l3 * p.l4) + t241 * dq2 * t47
+        + t304 * dq3 * t47 + t338 * dq4 * t47
+        - T::lit(2.0) * (s_q4 * dq2 * p.m4 * p.l2 * p.l4)
+        - T::lit(2.0) * (t544 * p.l3 * p.l4) - t549 - t551
+        - T::lit(2.0) * (t284 * dq3 * p.m4 * p.l3 * p.l4);
+    let t557 = s_q2 * dq1;
+    let t558 = T::lit(4.0) * (t557 * p.l1 * p.l2 * t9);
+    let t559 = s_q4 * dq1 * p.m4;
+    let t560 = T::lit(4.0) * (t559 * p.l2 * p.l4);
+    let t561 = s_q2 * dq3;
+    let t562 = t114 * dq1;
+    let t563 = t58 * dq1;
+    let t564 = T::lit(4.0) * (t563 * p.l1 * p.l3 * t17);
+    let t565 = t61 * dq1 * p.m4;
+    let t566 = T::lit(4.0) * (t565 * p.l1 * p.l4);
+    let t567 = T::lit(4.0) * (t117 * dq1 * p.m4 * p.l3 * p.l4);
+    let t568 = t119 * dq2;
+    let t569 = t119 * dq4;
+    let t570 = t146 * dq1;
+    let t571 = T::lit(8.0) * (t570 * p.l2 * p.l3 * t17);
+    let t572 = t63 * dq1 * p.m4;
+    let t573 = T::lit(4.0) * (t572 * p.l1 * p.l4);
+    let t574 = T::lit(8.0) * (t149 * dq1 * p.m4 * p.l2 * p.l4);
+    let t575 = t150 * dq1;
+    let t576 = t151 * dq2 * p.m4;
+    let t577 = t154 * dq2 * p.m4;
+    let t578 = T::lit(2.0) * (t274 * dq3 * t25);
+    let t579 = t154 * dq4 * p.m4;
+    let t580 = t190 * dq1 * p.m4;
+    let t581 = T::lit(8.0) * (t580 * p.l2 * p.l4);
+    let t582 = t192 * dq1;
+    let t583 = t193 * dq1;
+    let t584 = t194 * dq1 * p.m4;
+    let t585 = T::lit(8.0) * (t584 * p.l3 * p.l4);
+    let t586 = T::lit(8.0) * (t288 * dq3 * p.m4 * p.l3 * p.l4);
+    let t587 = T::lit(4.0) * (t333 * dq4 * p.m4 * p.l3 * p.l4);
+    let t588 = T::lit(2.0) * (t334 * dq4 * t49);
+    let t589 = T::lit(8.0) * (t225 * dq1 * p.m4 * p.l3 * p.l4);
+    let t590 = t226 * dq1;
+    let t591 = T::lit(2.0) * (t296 * dq3 * t49);
+    let t592 = T::lit(2.0) * (t337 * dq4 * t47);
+    let t593 = t241 * dq1;
+    let t594 = t558 + t561 * t113 + T::lit(2.0) * (t562 * t23) + t564 + t566
+        + T::lit(8.0) * (t59 * dq3 * p.m4 * p.l3 * p.l4) + t569 * t269 + t571 + t573
+        + t574 + T::lit(2.0) * (t575 * t49) + T::lit(4.0) * (t576 * p.l3 * p.l4)
+        + T::lit(2.0) * (t153 * dq2 * t25) + t578 + T::lit(2.0) * (t157 * dq3 * t47)
+        + t581;
+    let t595 = T::lit(2.0) * (t582 * t44) + T::lit(2.0) * (t583 * t47) + t585
+        + T::lit(2.0) * (t196 * dq2 * t47) + t587 + t588 + t589
+        + T::lit(4.0) * (t590 * t47) + T::lit(2.0) * (t227 * dq2 * t49) + t591 + t592
+        + T::lit(2.0) * (t593 * t47) - t560 - t567
+        - T::lit(4.0) * (t568 * p.l2 * p.l3 * t17) - T::lit(4.0) * (t577 * p.l2 * p.l4);
+    let t596 = -(T::lit(4.0) * (t579 * p.l3 * p.l4))
+        - T::lit(8.0) * (t197 * dq2 * p.m4 * p.l3 * p.l4) - t586;
+    let t597 = s_q3 * dq3;
+    let t598 = t119 * dq1;
+    let t599 = T::lit(4.0) * (t598 * p.l1 * p.l3 * t17);
+    let t600 = t259 * dq1;
+    let t601 = t260 * dq3 * p.m4;
+    let t602 = t58 * dq4;
+    let t603 = T::lit(4.0) * (t61 * dq4 * p.m4 * p.l3 * p.l4);
+    let t604 = t117 * dq4 * p.m4;
+    let t605 = T::lit(4.0) * (t154 * dq1 * p.m4 * p.l1 * p.l4);
+    let t606 = T::lit(4.0) * (t272 * dq1 * p.l2 * p.l3 * t17);
+    let t607 = T::lit(8.0) * (t273 * dq1 * p.m4 * p.l3 * p.l4);
+    let t608 = t274 * dq2;
+    let t609 = T::lit(2.0) * (t65 * dq4 * t47);
+    let t610 = T::lit(4.0) * (t284 * dq1 * p.m4 * p.l3 * p.l4);
+    let t611 = t285 * dq1;
+    let t612 = T::lit(4.0) * (t286 * dq1 * p.m4 * p.l2 * p.l4);
+    let t613 = t287 * dq1;
+    let t614 = T::lit(8.0) * (t288 * dq2 * p.m4 * p.l3 * p.l4);
+    let t615 = T::lit(2.0) * (t66 * dq4 * t47);
+    let t616 = t294 * dq1;
+    let t617 = T::lit(8.0) * (t295 * dq1 * p.m4 * p.l3 * p.l4);
+    let t618 = t296 * dq2;
+    let t619 = t304 * dq1;
+    let t620 = t540 * t113 + T::lit(4.0) * (t597 * p.l1 * p.l3 * t17) + t599
+        + T::lit(2.0) * (t600 * t25) + T::lit(8.0) * (t59 * dq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t545 * p.l2 * p.l3 * t17) + T::lit(4.0) * (t601 * p.l1 * p.l4)
+        + t602 * t144 + t603 + T::lit(4.0) * (t604 * p.l1 * p.l4) + t605 + t606
+        + T::lit(2.0) * (t608 * t25) + T::lit(2.0) * (t157 * dq2 * t47)
+        + T::lit(4.0) * (t548 * p.l2 * p.l4) + T::lit(4.0) * (t550 * p.l2 * p.l4);
+    let t621 = t609 + T::lit(2.0) * (t611 * t44) + t612 + T::lit(2.0) * (t613 * t49)
+        + T::lit(2.0) * (t196 * dq3 * t49) + t615 + T::lit(2.0) * (t616 * t49) + t617
+        + T::lit(2.0) * (t618 * t49) + T::lit(2.0) * (t619 * t47) - t607
+        - T::lit(4.0) * (t151 * dq3 * p.m4 * p.l3 * p.l4) - t610 - t614;
+    let t622 = T::lit(4.0) * (t559 * p.l3 * p.l4);
+    let t623 = T::lit(4.0) * (t59 * dq1 * p.m4 * p.l1 * p.l4);
+    let t624 = t58 * dq3;
+    let t625 = T::lit(4.0) * (t61 * dq3 * p.m4 * p.l3 * p.l4);
+    let t626 = t117 * dq3 * p.m4;
+    let t627 = t260 * dq4 * p.m4;
+    let t628 = T::lit(4.0) * (t224 * dq1 * p.m4 * p.l2 * p.l4);
+    let t629 = t158 * dq1 * p.m4;
+    let t630 = T::lit(4.0) * (t629 * p.l1 * p.l4);
+    let t631 = T::lit(4.0) * (t323 * dq1 * p.m4 * p.l3 * p.l4);
+    let t632 = t158 * dq3 * p.m4;
+    let t633 = t65 * dq3;
+    let t634 = t151 * dq4 * p.m4;
+    let t635 = T::lit(4.0) * (t580 * p.l3 * p.l4);
+    let t636 = T::lit(4.0) * (t584 * p.l2 * p.l4);
+    let t637 = t331 * dq1;
+    let t638 = t332 * dq1;
+    let t639 = T::lit(4.0) * (t333 * dq2 * p.m4 * p.l3 * p.l4);
+    let t640 = t334 * dq2;
+    let t641 = t66 * dq3;
+    let t642 = t335 * dq1;
+    let t643 = T::lit(4.0) * (t336 * dq1 * p.m4 * p.l3 * p.l4);
+    let t644 = t337 * dq2;
+    let t645 = t338 * dq1;
+    let t646 = t622 + t623 + t568 * t269 + t624 * t144 + t625
+        + T::lit(4.0) * (t626 * p.l1 * p.l4) + T::lit(4.0) * (t627 * p.l1 * p.l4)
+        + T::lit(2.0) * (t570 * t49) + t628 + t630 + T::lit(4.0) * (t632 * p.l2 * p.l4)
+        + T::lit(2.0) * (t633 * t47) + T::lit(4.0) * (t634 * p.l3 * p.l4)
+        + T::lit(4.0) * (t579 * p.l2 * p.l4) + t635 + t636;
+    let t647 = T::lit(2.0) * (t637 * t47) + T::lit(2.0) * (t638 * t49) + t639
+        + T::lit(2.0) * (t640 * t49) + T::lit(2.0) * (t641 * t47)
+        + T::lit(4.0) * (t642 * t47) + t643 + T::lit(2.0) * (t644 * t47)
+        + T::lit(2.0) * (t645 * t47) - t631 - T::lit(4.0) * (t577 * p.l3 * p.l4);
+    let t648 = t63 * dq3 * p.m4;
+    let t649 = t560 + t567 + t578 + t587 + t588 + t591 + t592 + t561 * t348
+        + T::lit(2.0) * (t562 * t103) + t569 * t270 + T::lit(2.0) * (t575 * t47)
+        + T::lit(4.0) * (t634 * p.l2 * p.l4) + T::lit(2.0) * (t582 * t25)
+        + T::lit(2.0) * (t583 * t49) + T::lit(2.0) * (t198 * dq3 * t49)
+        + T::lit(4.0) * (t590 * t49);
+    let t650 = T::lit(2.0) * (t593 * t49) - t558 - t564 - t566 - t571 - t573 - t574
+        - t581 - t585 - t586 - t589 - T::lit(4.0) * (t624 * p.l2 * p.l3 * t17)
+        - T::lit(4.0) * (t648 * p.l2 * p.l4) - T::lit(4.0) * (t632 * p.l3 * p.l4);
+    let t651 = s_q3 * dq2;
+    let t652 = T::lit(4.0) * (t651 * p.l2 * p.l3 * t17);
+    let t653 = s_q3 * dq4;
+    let t654 = T::lit(4.0) * (t563 * p.l2 * p.l3 * t17);
+    let t655 = t259 * dq2;
+    let t656 = t260 * dq2 * p.m4;
+    let t657 = T::lit(4.0) * (t656 * p.l2 * p.l4);
+    let t658 = T::lit(4.0) * (t572 * p.l2 * p.l4);
+    let t659 = t274 * dq1;
+    let t660 = T::lit(4.0) * (t629 * p.l3 * p.l4);
+    let t661 = T::lit(8.0) * (t273 * dq2 * p.m4 * p.l3 * p.l4);
+    let t662 = T::lit(2.0) * (t457 * dq4 * t49);
+    let t663 = T::lit(8.0) * (t288 * dq1 * p.m4 * p.l3 * p.l4);
+    let t664 = t198 * dq1;
+    let t665 = t287 * dq2;
+    let t666 = t296 * dq1;
+    let t667 = t557 * t348 + t652 + t653 * t270 + T::lit(2.0) * (t655 * t44) + t657
+        + T::lit(2.0) * (t659 * t25) + t661 + T::lit(2.0) * (t150 * dq3 * t49) + t662
+        + T::lit(2.0) * (t664 * t49) + T::lit(2.0) * (t665 * t47)
+        + T::lit(2.0) * (t666 * t49) - t654 - T::lit(4.0) * (t626 * p.l3 * p.l4) - t658
+        - t660;
+    let t668 = -t663;
+    let t669 = T::lit(4.0) * (t544 * p.l2 * p.l4);
+    let t670 = t330 * dq2;
+    let t671 = T::lit(4.0) * (t151 * dq1 * p.m4 * p.l2 * p.l4);
+    let t672 = T::lit(4.0) * (t323 * dq2 * p.m4 * p.l3 * p.l4);
+    let t673 = t457 * dq3;
+    let t674 = T::lit(4.0) * (t333 * dq1 * p.m4 * p.l3 * p.l4);
+    let t675 = t334 * dq1;
+    let t676 = t332 * dq2;
+    let t677 = t337 * dq1;
+    let t678 = t603 + t607 + t609 + t610 + t614 + t615 + t540 * t477
+        + T::lit(2.0) * (t600 * t44) + T::lit(4.0) * (t543 * p.l2 * p.l3 * t17)
+        + t602 * t140 + T::lit(4.0) * (t547 * p.l2 * p.l4) + T::lit(2.0) * (t608 * t44)
+        + T::lit(4.0) * (t158 * dq2 * p.m4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t63 * dq4 * p.m4 * p.l3 * p.l4) + T::lit(2.0) * (t611 * t25)
+        + T::lit(2.0) * (t613 * t47);
+    let t679 = T::lit(2.0) * (t198 * dq2 * t47) + T::lit(2.0) * (t616 * t47)
+        + T::lit(2.0) * (t618 * t47) + T::lit(2.0) * (t619 * t49) - t599 - t605 - t606
+        - t612 - t617;
+    let t680 = T::lit(4.0) * (s_q4 * dq3 * p.m4 * p.l3 * p.l4);
+    let t681 = T::lit(4.0) * (t565 * p.l3 * p.l4);
+    let t682 = T::lit(4.0) * (t656 * p.l3 * p.l4);
+    let t683 = t330 * dq3;
+    let t684 = T::lit(4.0) * (t572 * p.l3 * p.l4);
+    let t685 = t65 * dq1;
+    let t686 = t457 * dq2;
+    let t687 = t66 * dq1;
+    let t688 = t631 + t568 * t144 + t624 * t269 + T::lit(2.0) * (t570 * t47)
+        + T::lit(2.0) * (t633 * t49) + T::lit(2.0) * (t637 * t49)
+        + T::lit(2.0) * (t638 * t47) + T::lit(2.0) * (t640 * t47)
+        + T::lit(2.0) * (t641 * t49) + T::lit(4.0) * (t642 * t49)
+        + T::lit(2.0) * (t644 * t49) + T::lit(2.0) * (t645 * t49) - t622 - t623 - t625
+        - t628;
+    let t689 = -t630 - t635 - t636 - t639 - t643 - T::lit(4.0) * (t576 * p.l2 * p.l4)
+        - T::lit(4.0) * (t648 * p.l3 * p.l4);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
+                [t55 + t56, t67, t82, t84],
                 [
-                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + T::lit(4.0) * (p.m3 * t0)
-                        + t2 + T::lit(4.0) * (p.m4 * t0) + t4 + t5 + p.ixx3 + p.ixx4
-                        + p.iyy2 + p.izz1 + T::lit(4.0) * (t6 * t9) + t12
-                        + T::lit(4.0) * (t16 * t17) + t18 * t23 + t24 * t25
-                        + T::lit(4.0) * t30 + T::lit(4.0) * (t32 * t17)
-                        + T::lit(4.0) * t42 + t43 * t44 + t46 * t47 + t48 * t49
-                        + T::lit(2.0) * (t50 * t49) + T::lit(4.0) * t53 + t54 * t47
-                        - T::lit(4.0) * t14 - T::lit(4.0) * t27 - t35
-                        - T::lit(4.0) * t38,
-                    t65,
-                    t80,
-                    t82,
-                ],
-                [
-                    t65,
+                    t67,
                     t5 + t20 + t21 + t22 + p.iyy3 + p.izz4 + t35 + p.ixx2
-                        + T::lit(4.0) * (t83 * t17) + T::lit(4.0) * t84 + t24 * t44
+                        + T::lit(4.0) * (t85 * t17) + T::lit(4.0) * t86 + t24 * t44
                         + t45 * t49 + t48 * t47,
-                    t87,
-                    t90,
+                    t89,
+                    t92,
                 ],
-                [t80, t87, t2 + t4 + t12 + p.iyy4 + p.izz3 + t45 * t47, T::lit(0.0)],
-                [t82, t90, T::lit(0.0), t81],
+                [t82, t89, t2 + t4 + t12 + p.iyy4 + p.izz3 + t45 * t47, T::lit(0.0)],
+                [t84, t92, T::lit(0.0), t83],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
                     p.g
-                        * (t92 * t17 + t95 + t97
+                        * (t94 * t17 + t97 + t99
                             - c_q1 * p.l1 * (p.m1 + t7 + t8 + T::lit(2.0) * p.m2)
-                            - t94 * t9 - t99 * t17 - t100),
-                    s_q1 * p.g * (t55 * t9 + t56 * p.l3 * t17 + t60 * p.l4 + t62 * p.l4),
-                    p.g * (t265 + t254 * t17 - t255 - t247 * t17),
-                    p.m4 * p.l4 * p.g * (t300 + t301 + t307),
+                            - t96 * t9 - t101 * t17 - t102),
+                    s_q1 * p.g * (t57 * t9 + t58 * p.l3 * t17 + t62 * p.l4 + t64 * p.l4),
+                    p.g * (t275 + t264 * t17 - t265 - t257 * t17),
+                    p.m4 * p.l4 * p.g * (t317 + t318 + t324),
                 ],
                 [
-                    T::lit(2.0) * (dq1 * dq2 * t101)
-                        + T::lit(4.0) * (t102 * p.l1 * p.l2 * t9) + s_q2 * ddq3 * t66
-                        + t104 * p.l2 * p.g * t9
-                        + T::lit(4.0) * (t106 * p.l1 * p.l2 * t9)
-                        + T::lit(2.0) * (t107 * dq4 * t47) + c_q2 * dq2 * dq3 * t111
-                        + T::lit(2.0) * (t112 * ddq1 * t23)
-                        + T::lit(4.0) * (t113 * p.l1 * p.l3 * t17)
-                        + T::lit(4.0) * (t114 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t119 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t57 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + t120 * p.l3 * p.g * t17 + t122 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t126 * p.l1 * p.l3 * t17)
-                        + T::lit(4.0) * (t127 * dq2 * t23)
-                        + T::lit(2.0) * (t130 * dq2 * t25)
-                        + T::lit(2.0) * (t131 * dq2 * t49)
-                        + T::lit(4.0) * (t135 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t137 * p.l1 * p.l4)
-                        + T::lit(8.0) * (t69 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
-                        + t132 * dq2 * dq4 * t138 + T::lit(2.0) * (t139 * t140 * t17)
-                        + t15 * dq3 * dq4 * t142
-                        + T::lit(8.0) * (t145 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t146 * p.l1 * p.l4)
-                        + T::lit(8.0) * (t147 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t148 * ddq1 * t49)
-                        + T::lit(2.0) * (t150 * p.l3 * p.l4) + t151 * ddq2 * t25
-                        + T::lit(2.0) * (t154 * p.l2 * p.l4) + t155 * ddq3 * t47
-                        + T::lit(2.0) * (t157 * p.l3 * p.l4)
-                        + t120 * c_q4 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t162 * p.l1 * p.l4)
-                        + T::lit(16.0) * (t164 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t173 * dq3 * t47)
-                        + T::lit(4.0) * (t163 * dq4 * t49)
-                        + T::lit(8.0) * (t176 * dq4 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t178 * dq4 * t49)
-                        + T::lit(2.0) * (t179 * dq2 * dq3 * t25)
-                        + T::lit(2.0) * (t78 * dq2 * dq3 * t47)
-                        + T::lit(4.0) * (t169 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + t180 * t140 * t44 + T::lit(2.0) * (t182 * t140)
-                        + T::lit(2.0) * (t185 * t140)
-                        + T::lit(2.0) * (t186 * dq3 * dq4 * t49)
-                        + T::lit(2.0) * (t185 * t187)
-                        + T::lit(8.0) * (t189 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t190 * ddq1 * t44)
-                        + T::lit(2.0) * (t191 * ddq1 * t47)
-                        + T::lit(8.0) * (t193 * p.l3 * p.l4) + t194 * ddq2 * t47
-                        + t196 * ddq3 * t47 + T::lit(16.0) * (t200 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t201 * dq2 * t44)
-                        + T::lit(4.0) * (t202 * dq2 * t47)
-                        + T::lit(2.0) * (t203 * dq2 * t49)
-                        + T::lit(4.0) * (t205 * dq3 * t25)
-                        + T::lit(4.0) * (t214 * dq4 * t49)
-                        + T::lit(8.0) * (t215 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t217 * dq2 * dq4 * t47)
-                        + T::lit(4.0) * (t218 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t219 * p.m4 * p.l3 * p.l4 * t140)
-                        + t220 * t140 * t47 + T::lit(2.0) * (t221 * dq3 * dq4 * t47)
-                        + t220 * t143 * t49
-                        + T::lit(8.0) * (t223 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t224 * ddq1 * t47) + t225 * ddq2 * t49
-                        + T::lit(8.0) * (t226 * dq2 * t49)
-                        + T::lit(16.0) * (t227 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t231 * dq3 * t49)
-                        + T::lit(8.0) * (t235 * dq4 * t47)
-                        + T::lit(2.0) * (t236 * dq2 * dq3 * t49)
-                        + T::lit(2.0) * (t237 * dq2 * dq4 * t47) + t238 * t140 * t47
-                        + T::lit(2.0) * (t239 * ddq1 * t47)
-                        + T::lit(4.0) * (t240 * dq2 * t47)
-                        + T::lit(4.0) * (t242 * dq3 * t49)
-                        + T::lit(4.0) * (t244 * dq4 * t49)
-                        - T::lit(4.0) * (t103 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t108 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t110 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t116 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t118 * p.l2 * p.l3 * t17) - t117 * ddq4 * t81
-                        - T::lit(4.0) * (t124 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t129 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t134 * p.l1 * p.l3 * t17)
-                        - T::lit(4.0) * (t128 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t13 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t139 * t143 * t17)
-                        - T::lit(2.0) * (t153 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t158 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t159 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t160 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t165 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t168 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t171 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t175 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t74 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t182 * t143) - T::lit(2.0) * (t185 * t143)
-                        - T::lit(2.0) * (t182 * t187)
-                        - T::lit(4.0) * (t195 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t198 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t208 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t211 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t212 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t216 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t229 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t233 * dq4 * p.m4 * p.l3 * p.l4),
-                    t322 * t23 + t323 * t324 + T::lit(4.0) * (t83 * t322 * t17) + t326
-                        + t328 * t142 + t329 + T::lit(2.0) * (t331 * t101)
-                        + T::lit(4.0) * (t84 * t322) + t333 + t334 * t47 + t336
-                        + t151 * ddq1 * t25 + t340 + T::lit(2.0) * (t341 * dq3 * t25)
-                        + T::lit(4.0) * (t269 * p.l2 * p.l4) + T::lit(8.0) * t342
-                        + T::lit(4.0) * t345 + t346 * t47 + T::lit(2.0) * t348
-                        + T::lit(2.0) * (t351 * t47)
-                        + T::lit(4.0) * (t352 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(8.0) * t353 + t356 + t358 + t359 + t225 * ddq1 * t49
-                        + T::lit(2.0) * (t360 * dq3 * t49)
-                        + T::lit(2.0) * (t361 * dq4 * t47) + t363 + t366 - t94 * p.g * t9
-                        - T::lit(2.0) * (t6 * t322 * t9) - t325 - t327
-                        - T::lit(4.0) * (t257 * p.l2 * p.l3 * t17) - t330 - t337 - t338
-                        - T::lit(4.0) * (t267 * p.l2 * p.l4) - t343 - T::lit(8.0) * t344
-                        - T::lit(4.0) * (t195 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t349 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * t354 - t365,
-                    t370 + t371 + t374 + t377 + t386 + t387 + t388 + t389 + t392 + t393
-                        + t394 + t395 + t404 + t406 + t408 + t413 + t414 + t415
-                        + t102 * t66 + t106 * t442
-                        + T::lit(4.0) * (t126 * p.l2 * p.l3 * t17) + t376 * t138
-                        + T::lit(4.0) * (t162 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t341 * dq2 * t44)
-                        + T::lit(4.0) * (t310 * p.l3 * p.l4) + t398 * t47
-                        + T::lit(2.0) * (t347 * dq2 * t49)
-                        + T::lit(8.0) * (t349 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t403 * t47) + T::lit(2.0) * (t360 * dq2 * t47)
-                        - t375 - t379 - T::lit(4.0) * (t308 * p.l3 * p.l4),
-                    t416 + t417 + t421 + t427 + t430 + t431 + t434 + t436 + t437 + t439
-                        + t440 + t441 + t256 * t260
-                        + T::lit(4.0) * (t123 * dq3 * p.m4 * p.l3 * p.l4) + t257 * t259
-                        + T::lit(2.0) * (t391 * dq3 * t47)
-                        + T::lit(2.0) * (t350 * dq2 * t49) + T::lit(2.0) * t435
-                        + T::lit(2.0) * (t361 * dq2 * t49) - t419 - t420 - t424 - t425
-                        - t428 - t433 - t438 - t248 * t81
-                        - T::lit(4.0) * (t452 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t352 * dq2 * p.m4 * p.l3 * p.l4),
+                    t247 + t248 + t249 + t250 + t251 + t252 + t253 + t254,
+                    t391 + t392 + t393,
+                    t478 + t479 + t480,
+                    t532 + t533,
                 ],
                 [
-                    T::lit(2.0) * (dq1 * dq3 * t44) + s_q2 * ddq2 * t44
-                        + T::lit(2.0) * (t245 * p.l1 * p.l3 * t17)
-                        + T::lit(8.0) * (t109 * dq3 * p.m4 * p.l3 * p.l4)
-                        + c_q2 * t140 * t44 + T::lit(2.0) * (t67 * t143 * t17)
-                        + T::lit(4.0) * (t248 * p.l1 * p.l3 * t17)
-                        + T::lit(2.0) * (t249 * ddq1 * t25)
-                        + T::lit(4.0) * (t57 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t117 * ddq3 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t251 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t252 * p.l1 * p.l4) + t254 * p.g * t17
-                        + T::lit(4.0) * (t135 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t257 * p.l1 * p.l3 * t17)
-                        + T::lit(2.0) * (t127 * dq3 * t25)
-                        + T::lit(4.0) * (t130 * dq3 * t25)
-                        + T::lit(2.0) * (t131 * dq3 * t47) + t15 * dq2 * dq4 * t259
-                        + T::lit(4.0) * (t71 * t140) + t132 * dq3 * dq4 * t260
-                        + T::lit(2.0) * (t68 * t143 * t17) + T::lit(2.0) * (t73 * t143)
-                        + T::lit(2.0) * (t73 * t187) + T::lit(4.0) * (t261 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t262 * ddq1 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t264 * ddq2 * t25) + t155 * ddq2 * t47
-                        + T::lit(2.0) * (t152 * ddq3 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t156 * ddq4 * p.m4 * p.l2 * p.l4) + t265 * p.g
-                        + T::lit(2.0) * (t173 * dq2 * t47)
-                        + T::lit(4.0) * (t267 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t163 * dq3 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t167 * dq4 * t47)
-                        + T::lit(8.0) * (t271 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t272 * dq3 * t44)
-                        + T::lit(2.0) * (t273 * dq4 * t49) + T::lit(2.0) * (t76 * t140)
-                        + T::lit(2.0) * (t179 * t140 * t25) + t78 * t140 * t47
-                        + T::lit(2.0) * (t77 * t143) + T::lit(2.0) * (t76 * t187)
-                        + T::lit(2.0) * (t77 * t187) + T::lit(2.0) * (t275 * ddq1 * t44)
-                        + T::lit(4.0) * (t276 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t277 * ddq1 * t49) + t196 * ddq2 * t49
-                        + t194 * ddq3 * t49 + T::lit(4.0) * (t205 * dq2 * t25)
-                        + T::lit(4.0) * (t199 * dq3 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t201 * dq3 * t44)
-                        + T::lit(2.0) * (t202 * dq3 * t49)
-                        + T::lit(4.0) * (t203 * dq3 * t49)
-                        + T::lit(4.0) * (t280 * dq4 * t47)
-                        + T::lit(16.0) * (t281 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(8.0) * (t283 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t221 * dq2 * dq4 * t49) + t79 * t140 * t47
-                        + T::lit(2.0) * (t217 * dq3 * dq4 * t49) + t79 * t143 * t49
-                        + T::lit(2.0) * (t284 * ddq1 * t49)
-                        + T::lit(8.0) * (t285 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t286 * ddq2 * t49)
-                        + T::lit(4.0) * (t231 * dq2 * t49)
-                        + T::lit(2.0) * (t226 * dq3 * t49)
-                        + T::lit(16.0) * (t227 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t288 * dq4 * t49)
-                        + T::lit(4.0) * (t291 * dq3 * t47)
-                        + T::lit(4.0) * (t293 * dq4 * t47)
-                        + T::lit(2.0) * (t236 * t140 * t49)
-                        + T::lit(2.0) * (t294 * ddq1 * t47)
-                        + T::lit(4.0) * (t242 * dq2 * t49)
-                        + T::lit(4.0) * (t240 * dq3 * t47)
-                        + T::lit(4.0) * (t296 * dq4 * t49) - t247 * p.g * t17
-                        - T::lit(2.0) * (t56 * ddq2 * p.l2 * p.l3 * t17)
-                        - t56 * ddq4 * t81 - t255 * p.g
-                        - T::lit(4.0) * (t256 * p.l1 * p.l3 * t17)
-                        - T::lit(4.0) * (t258 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t68 * t140 * t17)
-                        - T::lit(4.0) * (t85 * dq3 * dq4 * p.m4 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t263 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t61 * ddq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t156 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t149 * ddq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t61 * ddq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t167 * dq2 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t266 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t176 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t165 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t269 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t28 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t77 * t140)
-                        - T::lit(4.0) * (t183 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t76 * t143)
-                        - T::lit(4.0) * (t274 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t278 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t207 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t210 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t197 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t207 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t210 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t216 * p.m4 * p.l3 * p.l4 * t140)
-                        - T::lit(16.0) * (t229 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t290 * dq4 * p.m4 * p.l3 * p.l4),
-                    T::lit(2.0) * (dq2 * dq3 * t25) + t102 * t44
-                        + T::lit(4.0) * (t367 * p.l2 * p.l3 * t17) + s_q3 * ddq4 * t81
-                        + T::lit(4.0) * (t369 * p.l2 * p.l3 * t17)
-                        + c_q3 * dq3 * dq4 * t260 + t371
-                        + T::lit(2.0) * (t249 * ddq2 * t44)
-                        + T::lit(4.0) * (t372 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t299 * p.l3 * p.l4) + t374
-                        + T::lit(4.0) * (t134 * p.l2 * p.l3 * t17) + t376 * t260 + t377
-                        + T::lit(4.0) * (t381 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t382 * dq3 * t44)
-                        + T::lit(2.0) * (t383 * dq3 * t49) + T::lit(2.0) * (t378 * t143)
-                        + T::lit(2.0) * (t264 * ddq1 * t25) + t387
-                        + T::lit(8.0) * (t263 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + t148 * ddq3 * t49 + t389 + T::lit(4.0) * (t390 * dq3 * t44)
-                        + T::lit(4.0) * (t171 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t309 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t175 * p.l2 * p.l4) + t392 + t393 + t394 + t395
-                        + T::lit(16.0) * (t396 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t177 * dq3 * dq4 * t49) + t172 * t143 * t47
-                        + t398 * t49 + T::lit(2.0) * (t277 * ddq2 * t47)
-                        + T::lit(16.0) * (t399 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t400 * dq3 * t47)
-                        + T::lit(8.0) * (t401 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t403 * t49) + t404 + t406 + t408
-                        + T::lit(4.0) * (t409 * dq3 * t47)
-                        + T::lit(4.0) * (t410 * dq4 * t49)
-                        + T::lit(2.0) * (t286 * ddq1 * t49)
-                        + T::lit(4.0) * (t411 * dq3 * t47)
-                        + T::lit(4.0) * (t412 * dq4 * t47) + t413 + t414 + t415
-                        - T::lit(8.0) * (c_q4 * dq2 * dq3 * p.m4 * p.l3 * p.l4) - t370
-                        - T::lit(2.0) * (t298 * p.l3 * p.l4) - t375 - t379
-                        - T::lit(4.0) * (t385 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t378 * t187) - t386 - t388
-                        - T::lit(8.0) * (t397 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t278 * ddq1 * p.m4 * p.l3 * p.l4),
-                    t325 + t337 + t356 + t362 + t366 + t322 * t25 + t140 * t44
-                        + T::lit(2.0) * (s_q3 * ddq1 * p.l1 * p.l3 * t17)
-                        + t92 * p.g * t17 + t368 * dq4 * t259
-                        + T::lit(4.0) * (t11 * t140) + t444 + t446 + t328 * t259
-                        + t331 * t44 + T::lit(2.0) * t333 + t334 * t49
-                        + T::lit(2.0) * (t448 * t25) + t449 + t148 * ddq2 * t49
-                        + T::lit(4.0) * (t450 * t25)
-                        + T::lit(4.0) * (t432 * p.l3 * p.l4 * t322) + T::lit(8.0) * t345
-                        + T::lit(2.0) * (t453 * dq4 * t49) + t346 * t49
-                        + T::lit(2.0) * t456 + T::lit(2.0) * (t351 * t49) + t457
-                        + t357 * t47 + t459 + t460 + t461 - t327 - t330 - t336 - t338
-                        - t343 - t365 - T::lit(4.0) * t443
-                        - T::lit(2.0) * (t83 * t140 * t17) - t445
-                        - T::lit(4.0) * (t256 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t423 * p.l3 * p.l4) - t447 - t451
-                        - T::lit(4.0) * (t452 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t429 * p.l3 * p.l4) - T::lit(2.0) * t344
-                        - T::lit(8.0) * t454 - T::lit(16.0) * t455 - t458,
-                    t462 + t463 + t464 + t465 + t467 + t468 + t471 + t472 + t476 + t479
-                        + t480 + t481 + t482 + t483 + t484 + t485 + t486 + t367 * t81
-                        + t369 * t138 + T::lit(4.0) * (t124 * p.l3 * p.l4) + t126 * t142
-                        + t134 * t138 + T::lit(4.0) * (t381 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t391 * dq2 * t47)
-                        + T::lit(4.0) * (t171 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t453 * dq3 * t47) + T::lit(2.0) * t478
-                        + T::lit(2.0) * (t350 * dq3 * t47) - t466 - t469 - t474 - t477
-                        - t113 * t81,
+                    t307 + t308 + t309 + t310 + t311 + t312 + t313,
+                    t443 + t444 + t445 + t446,
+                    t500 + t501 + t502 + t503,
+                    t534 + t535 + t536,
                 ],
                 [
-                    T::lit(4.0) * (t103 * p.l3 * p.l4) + T::lit(2.0) * (t108 * t47)
-                        + T::lit(4.0) * (t110 * p.l3 * p.l4)
-                        + T::lit(2.0) * (c_q2 * dq3 * dq4 * t49)
-                        + T::lit(4.0) * (t297 * p.l1 * p.l4) + t118 * t47 + t119 * t49
-                        + T::lit(4.0) * (t59 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t298 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t299 * p.l1 * p.l4) + t300 * p.m4 * p.l4 * p.g
-                        + t301 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t136 * dq2 * p.m4 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t127 * dq4 * t49)
-                        + T::lit(2.0) * (t130 * dq4 * t47) + t132 * t140 * t49
-                        + T::lit(4.0) * (t69 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t39 * dq3 * dq4 * p.m4 * p.l1 * p.l4)
-                        + t132 * t143 * t47 + T::lit(2.0) * (t145 * t49)
-                        + T::lit(4.0) * (t222 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t305 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t150 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t154 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t157 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t63 * ddq3 * t47)
-                        + T::lit(2.0) * (t158 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t159 * p.l2 * p.l4) + t307 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t164 * t49)
-                        + T::lit(8.0) * (t176 * dq2 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t178 * dq2 * t49) + T::lit(2.0) * (t168 * t47)
-                        + T::lit(8.0) * (t271 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t310 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t273 * dq3 * t49)
-                        + T::lit(2.0) * (t272 * dq4 * t49)
-                        + T::lit(4.0) * (t183 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t311 * t140) + T::lit(2.0) * (t312 * t140)
-                        + T::lit(4.0) * (t28 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t78 * dq3 * dq4 * t47)
-                        + T::lit(2.0) * (t311 * t187)
-                        + T::lit(4.0) * (t189 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t193 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t314 * ddq1 * t47)
-                        + T::lit(2.0) * (t315 * ddq1 * t49)
-                        + T::lit(4.0) * (t316 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t317 * ddq2 * t49)
-                        + T::lit(2.0) * (t64 * ddq3 * t47)
-                        + T::lit(4.0) * (t214 * dq2 * t49)
-                        + T::lit(8.0) * (t200 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t280 * dq3 * t47)
-                        + T::lit(4.0) * (t215 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t201 * dq4 * t49)
-                        + T::lit(4.0) * (t202 * dq4 * t47)
-                        + T::lit(4.0) * (t203 * dq4 * t49)
-                        + T::lit(8.0) * (t283 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t281 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t220 * dq2 * dq4 * t47)
-                        + T::lit(2.0) * (t217 * t140 * t47)
-                        + T::lit(4.0) * (t218 * p.m4 * p.l3 * p.l4 * t140)
-                        + T::lit(4.0) * (t79 * dq3 * dq4 * t49)
-                        + T::lit(2.0) * (t217 * t143 * t49)
-                        + T::lit(4.0) * (t318 * ddq1 * t47)
-                        + T::lit(4.0) * (t319 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t320 * ddq2 * t47)
-                        + T::lit(8.0) * (t235 * dq2 * t47)
-                        + T::lit(4.0) * (t288 * dq3 * t49)
-                        + T::lit(8.0) * (t226 * dq4 * t49)
-                        + T::lit(4.0) * (t227 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t293 * dq3 * t47)
-                        + T::lit(4.0) * (t291 * dq4 * t47)
-                        + T::lit(2.0) * (t237 * t140 * t47)
-                        + T::lit(2.0) * (t321 * ddq1 * t47)
-                        + T::lit(4.0) * (t244 * dq2 * t49)
-                        + T::lit(4.0) * (t296 * dq3 * t49)
-                        + T::lit(4.0) * (t240 * dq4 * t47)
-                        - T::lit(4.0) * (t109 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t129 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t302 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t258 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t304 * t143) - T::lit(2.0) * (t304 * t187)
-                        - T::lit(4.0) * (t306 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t153 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t308 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t309 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t160 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t165 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t311 * t143) - T::lit(2.0) * (t312 * t143)
-                        - T::lit(2.0) * (t312 * t187)
-                        - T::lit(8.0) * (t198 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t208 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t211 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t212 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t233 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t290 * dq3 * p.m4 * p.l3 * p.l4),
-                    T::lit(2.0) * (dq2 * dq4 * t47) + t245 * t47
-                        + T::lit(2.0) * (s_q4 * ddq4 * p.m4 * p.l2 * p.l4) + t416 + t417
-                        + c_q3 * t143 * t47 + T::lit(2.0) * (t88 * t187) + t248 * t47
-                        + T::lit(4.0) * (t418 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t313 * ddq2 * t49)
-                        + T::lit(2.0) * (t252 * p.l3 * p.l4) + T::lit(2.0) * (t257 * t47)
-                        + t421 + T::lit(4.0) * (t423 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t382 * dq4 * t49)
-                        + T::lit(4.0) * (t383 * dq4 * t49) + T::lit(2.0) * (t89 * t187)
-                        + t424 + T::lit(4.0) * (t306 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t426 * ddq3 * t49) + t427
-                        + T::lit(4.0) * (t339 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t390 * dq4 * t49)
-                        + T::lit(4.0) * (t429 * p.l2 * p.l4) + t430 + t431 + t434
-                        + T::lit(4.0) * (t396 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t172 * dq3 * dq4 * t47)
-                        + T::lit(2.0) * (t177 * t143 * t49)
-                        + T::lit(4.0) * (t316 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t317 * ddq1 * t49)
-                        + T::lit(2.0) * (t315 * ddq2 * t47)
-                        + T::lit(8.0) * (t401 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * t435
-                        + T::lit(4.0) * (t399 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t400 * dq4 * t47) + t436 + t437
-                        + T::lit(4.0) * (t410 * dq3 * t49)
-                        + T::lit(4.0) * (t409 * dq4 * t47)
-                        + T::lit(2.0) * (t320 * ddq1 * t47)
-                        + T::lit(4.0) * (t412 * dq3 * t47)
-                        + T::lit(4.0) * (t411 * dq4 * t47) + t439 + t440 + t441
-                        - T::lit(2.0) * (t251 * p.l3 * p.l4) - t419 - t420
-                        - T::lit(4.0) * (t422 * p.l2 * p.l4) - T::lit(2.0) * (t89 * t143)
-                        - t425 - t428 - t433
-                        - T::lit(8.0) * (t397 * dq3 * p.m4 * p.l3 * p.l4) - t438,
-                    T::lit(2.0) * (dq3 * dq4 * t49) + t367 * t47
-                        + T::lit(4.0) * (s_q4 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t105 * dq4 * t49)
-                        + T::lit(4.0) * (c_q4 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        + t113 * t49 + T::lit(4.0) * (t114 * p.l3 * p.l4) + t462
-                        + T::lit(2.0) * (t313 * ddq3 * t47) + t464
-                        + T::lit(2.0) * (t126 * t49) + T::lit(4.0) * (t137 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t385 * p.l3 * p.l4) + t465
-                        + T::lit(4.0) * (t45 * dq3 * dq4 * t47) + t466 + t467
-                        + T::lit(2.0) * (t63 * ddq1 * t47)
-                        + T::lit(2.0) * (t426 * ddq2 * t49) + t468
-                        + T::lit(4.0) * (t162 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t470 * dq4 * t47) + t471 + t472
-                        + T::lit(4.0) * (t475 * dq4 * t47) + t476
-                        + T::lit(2.0) * (t64 * ddq1 * t47) + T::lit(4.0) * t478
-                        + T::lit(4.0) * (t347 * dq4 * t49) + t479 + t480 + t481 + t482
-                        + t483 + t484 + t485 + t486 - t463 - t469
-                        - T::lit(4.0) * (t175 * p.l3 * p.l4) - t474 - t477,
-                    t326 + t329 + t336 + t337 + t340 + t358 + t363 + t366 + t444 + t445
-                        + t446 + t457 + t459 + t460 + t461 + t140 * t49 + t143 * t47
-                        + T::lit(2.0) * (s_q4 * ddq2 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t323 * t47) + t331 * t47 + t332 * t49
-                        + t448 * t47 + T::lit(2.0) * t449
-                        + T::lit(2.0) * (t45 * t143 * t49) + T::lit(2.0) * (t450 * t47)
-                        + T::lit(4.0) * (t470 * dq3 * t49) + T::lit(2.0) * t342
-                        + T::lit(2.0) * t345 + T::lit(4.0) * (t475 * dq3 * t49)
-                        + T::lit(4.0) * t456 + T::lit(4.0) * t348 + t355 * t47 - t338
-                        - t343 - t447 - t451 - t458 - T::lit(2.0) * t443
-                        - T::lit(2.0) * (t11 * t143)
-                        - T::lit(4.0) * (t136 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t422 * p.l3 * p.l4) - T::lit(2.0) * t454
-                        - T::lit(4.0) * t455 - T::lit(2.0) * t364,
+                    t339 + t340 + t341 + t342 + t343 + t344 + t345,
+                    t473 + t474 + t475 + t476,
+                    t529 + t530 + t531,
+                    t537 + t538 + t539,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
+                    T::lit(2.0) * (t554 + t555 + t556),
+                    t649 + t650,
+                    t678 + t679,
+                    t688 + t689,
+                ],
+                [
+                    t594 + t595 + t596,
                     T::lit(2.0)
-                        * (T::lit(2.0) * (t487 * p.l1 * p.l2 * t9)
-                            + T::lit(2.0) * (t489 * p.l3 * p.l4) + t112 * dq2 * t23
-                            + T::lit(2.0) * (t490 * p.l1 * p.l3 * t17)
-                            + T::lit(2.0) * (t59 * dq2 * p.m4 * p.l1 * p.l4)
-                            + T::lit(2.0) * (t492 * p.l1 * p.l3 * t17) + t493 * t25
-                            + T::lit(2.0) * (t57 * dq4 * p.m4 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t144 * dq2 * p.l2 * p.l3 * t17)
-                            + T::lit(2.0) * (t494 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t147 * dq2 * p.m4 * p.l2 * p.l4)
-                            + t148 * dq2 * t49 + T::lit(2.0) * (t495 * p.l1 * p.l4)
-                            + T::lit(2.0) * (t262 * dq3 * p.l2 * p.l3 * t17)
-                            + t144 * dq4 * t49
-                            + T::lit(2.0) * (t222 * dq4 * p.m4 * p.l2 * p.l4)
-                            + T::lit(2.0) * (t497 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t188 * dq2 * p.m4 * p.l2 * p.l4)
-                            + t190 * dq2 * t44 + t191 * dq2 * t47
-                            + T::lit(4.0) * (t192 * dq2 * p.m4 * p.l3 * p.l4)
-                            + t275 * dq3 * t44
-                            + T::lit(2.0) * (t276 * dq3 * p.m4 * p.l2 * p.l4)
-                            + t499 * t49
-                            + T::lit(2.0) * (t188 * dq4 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t192 * dq4 * p.m4 * p.l2 * p.l4)
-                            + t314 * dq4 * t47 + t500 * t49
-                            + T::lit(4.0) * (t223 * dq2 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t224 * dq2 * t47) + t284 * dq3 * t49
-                            + T::lit(4.0) * (t285 * dq3 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t318 * dq4 * t47)
-                            + T::lit(2.0) * (t319 * dq4 * p.m4 * p.l3 * p.l4)
-                            + t239 * dq2 * t47 + t294 * dq3 * t47 + t321 * dq4 * t47
-                            - T::lit(2.0) * (s_q4 * dq2 * p.m4 * p.l2 * p.l4)
-                            - T::lit(2.0) * (t491 * p.l3 * p.l4) - t496 - t498
-                            - T::lit(2.0) * (t274 * dq3 * p.m4 * p.l3 * p.l4)),
-                    t504 + t511 + t522 + t531 + t532 + t535 + t536 + t505 * t324
-                        + T::lit(2.0) * (t506 * t101) + t513 * t260
-                        + T::lit(2.0) * (t519 * t47) + T::lit(4.0) * (t573 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t526 * t25) + T::lit(2.0) * (t527 * t49)
-                        + T::lit(2.0) * (t196 * dq3 * t49) + T::lit(4.0) * (t534 * t49)
-                        + T::lit(2.0) * (t537 * t49) - t502 - t508 - t510 - t515 - t517
-                        - t518 - t525 - t529 - t530 - t533
-                        - T::lit(4.0) * (t563 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t585 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t571 * p.l3 * p.l4),
-                    t544 + t548 + t550 + t551 + t555 + t556 + t487 * t442
-                        + T::lit(2.0) * (t541 * t44)
-                        + T::lit(4.0) * (t490 * p.l2 * p.l3 * t17) + t543 * t138
-                        + T::lit(4.0) * (t494 * p.l2 * p.l4) + T::lit(2.0) * (t549 * t44)
-                        + T::lit(4.0) * (t156 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t61 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t552 * t25) + T::lit(2.0) * (t554 * t47)
-                        + T::lit(2.0) * (t196 * dq2 * t47) + T::lit(2.0) * (t557 * t47)
-                        + T::lit(2.0) * (t559 * t47) + T::lit(2.0) * (t560 * t49) - t540
-                        - t546 - t547 - t553 - t558,
-                    t570 + t512 * t142 + t563 * t259 + T::lit(2.0) * (t514 * t47)
-                        + T::lit(2.0) * (t572 * t49) + T::lit(2.0) * (t576 * t49)
-                        + T::lit(2.0) * (t577 * t47) + T::lit(2.0) * (t579 * t47)
-                        + T::lit(2.0) * (t580 * t49) + T::lit(4.0) * (t581 * t49)
-                        + T::lit(2.0) * (t583 * t49) + T::lit(2.0) * (t584 * t49) - t561
-                        - t562 - t564 - t567 - t569 - t574 - t575 - t578 - t582
-                        - T::lit(4.0) * (t520 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t585 * p.l3 * p.l4),
+                        * (t549 + t551 + T::lit(2.0) * (t597 * p.l2 * p.l3 * t17)
+                            + t546 * t44 + T::lit(2.0) * (t601 * p.l2 * p.l4)
+                            + T::lit(2.0) * (t604 * p.l2 * p.l4) + t330 * dq4 * t49
+                            + t552 * t47 + t553 * t47),
+                    t654 + t658 + t660 + t662 + t663 + t557 * t477 + t653 * t269
+                        + T::lit(2.0) * (t655 * t25) + T::lit(2.0) * (t659 * t44)
+                        + T::lit(2.0) * (t664 * t47) + T::lit(2.0) * (t665 * t49)
+                        + T::lit(2.0) * (t666 * t47) - t652 - t657 - t661
+                        - T::lit(4.0) * (t627 * p.l3 * p.l4),
+                    t597 * t140 + t598 * t144 + T::lit(2.0) * (t670 * t47)
+                        + T::lit(4.0) * (t601 * p.l3 * p.l4) + T::lit(2.0) * (t673 * t47)
+                        + T::lit(2.0) * (t675 * t47) + T::lit(2.0) * (t676 * t49)
+                        + T::lit(2.0) * (t677 * t49) - t669 - t671 - t672 - t674,
                 ],
                 [
-                    t502 + t505 * t111 + T::lit(2.0) * (t506 * t23) + t508 + t510
-                        + T::lit(8.0) * (t57 * dq3 * p.m4 * p.l3 * p.l4) + t513 * t259
-                        + t515 + t517 + t518 + T::lit(2.0) * (t519 * t49)
-                        + T::lit(4.0) * (t520 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t151 * dq2 * t25) + t522
-                        + T::lit(2.0) * (t155 * dq3 * t47) + t525
-                        + T::lit(2.0) * (t526 * t44) + T::lit(2.0) * (t527 * t47) + t529
-                        + T::lit(2.0) * (t194 * dq2 * t47) + t531 + t532 + t533
-                        + T::lit(4.0) * (t534 * t47) + T::lit(2.0) * (t225 * dq2 * t49)
-                        + t535 + t536 + T::lit(2.0) * (t537 * t47) - t504 - t511
-                        - T::lit(4.0) * (t512 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t521 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t523 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t195 * dq2 * p.m4 * p.l3 * p.l4) - t530,
-                    T::lit(2.0)
-                        * (t496 + t498 + T::lit(2.0) * (t538 * p.l2 * p.l3 * t17)
-                            + t493 * t44 + T::lit(2.0) * (t542 * p.l2 * p.l4)
-                            + T::lit(2.0) * (t545 * p.l2 * p.l4) + t313 * dq4 * t49
-                            + t499 * t47 + t500 * t47),
-                    t589 + t593 + t595 + t597 + t598 + t501 * t442 + t588 * t259
-                        + T::lit(2.0) * (t590 * t25) + T::lit(2.0) * (t594 * t44)
-                        + T::lit(2.0) * (t599 * t47) + T::lit(2.0) * (t600 * t49)
-                        + T::lit(2.0) * (t601 * t47) - t587 - t592 - t596
-                        - T::lit(4.0) * (t566 * p.l3 * p.l4),
-                    t538 * t138 + t539 * t142 + T::lit(2.0) * (t603 * t47)
-                        + T::lit(4.0) * (t542 * p.l3 * p.l4) + T::lit(2.0) * (t606 * t47)
-                        + T::lit(2.0) * (t608 * t47) + T::lit(2.0) * (t609 * t49)
-                        + T::lit(2.0) * (t610 * t49) - t602 - t604 - t605 - t607,
+                    t620 + t621,
+                    t667 + t668,
+                    T::lit(2.0) * (t541 * t88),
+                    t682 + t651 * t140 + t563 * t269 + T::lit(2.0) * (t683 * t49)
+                        + T::lit(2.0) * (t685 * t49) + T::lit(2.0) * (t686 * t47)
+                        + T::lit(2.0) * (t687 * t49) - t680 - t681 - t684,
                 ],
                 [
-                    t487 * t111 + T::lit(4.0) * (t538 * p.l1 * p.l3 * t17) + t540
-                        + T::lit(2.0) * (t541 * t25)
-                        + T::lit(8.0) * (t57 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t492 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t542 * p.l1 * p.l4) + t543 * t142 + t544
-                        + T::lit(4.0) * (t545 * p.l1 * p.l4) + t546 + t547
-                        + T::lit(2.0) * (t549 * t25) + T::lit(2.0) * (t155 * dq2 * t47)
-                        + T::lit(4.0) * (t495 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t497 * p.l2 * p.l4) + t550
-                        + T::lit(2.0) * (t552 * t44) + t553 + T::lit(2.0) * (t554 * t49)
-                        + T::lit(2.0) * (t194 * dq3 * t49) + t556
-                        + T::lit(2.0) * (t557 * t49) + t558 + T::lit(2.0) * (t559 * t49)
-                        + T::lit(2.0) * (t560 * t47) - t548
-                        - T::lit(4.0) * (t149 * dq3 * p.m4 * p.l3 * p.l4) - t551 - t555,
-                    t501 * t324 + t587 + t588 * t260 + T::lit(2.0) * (t590 * t44) + t592
-                        + T::lit(2.0) * (t594 * t25) + t596
-                        + T::lit(2.0) * (t148 * dq3 * t49) + t597
-                        + T::lit(2.0) * (t599 * t49) + T::lit(2.0) * (t600 * t47)
-                        + T::lit(2.0) * (t601 * t49) - t589
-                        - T::lit(4.0) * (t565 * p.l3 * p.l4) - t593 - t595 - t598,
-                    T::lit(2.0) * (t488 * t86),
-                    t613 + t586 * t138 + t507 * t259 + T::lit(2.0) * (t614 * t49)
-                        + T::lit(2.0) * (t616 * t49) + T::lit(2.0) * (t617 * t47)
-                        + T::lit(2.0) * (t618 * t49) - t611 - t612 - t615,
-                ],
-                [
-                    t561 + t562 + t512 * t259 + t563 * t142 + t564
-                        + T::lit(4.0) * (t565 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t566 * p.l1 * p.l4) + T::lit(2.0) * (t514 * t49)
-                        + t567 + t569 + T::lit(4.0) * (t571 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t572 * t47) + T::lit(4.0) * (t573 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t523 * p.l2 * p.l4) + t574 + t575
-                        + T::lit(2.0) * (t576 * t47) + T::lit(2.0) * (t577 * t49) + t578
-                        + T::lit(2.0) * (t579 * t49) + T::lit(2.0) * (t580 * t47)
-                        + T::lit(4.0) * (t581 * t47) + t582 + T::lit(2.0) * (t583 * t47)
-                        + T::lit(2.0) * (t584 * t47) - t570
-                        - T::lit(4.0) * (t521 * p.l3 * p.l4),
-                    t538 * t260 + T::lit(4.0) * (t489 * p.l2 * p.l4) + t539 * t260 + t602
-                        + T::lit(2.0) * (t603 * t49) + T::lit(4.0) * (t545 * p.l3 * p.l4)
-                        + t604 + t605 + T::lit(2.0) * (t606 * t49) + t607
-                        + T::lit(2.0) * (t608 * t49) + T::lit(2.0) * (t609 * t47)
-                        + T::lit(2.0) * (t610 * t47),
-                    t586 * t259 + t611 + t507 * t138 + t612 + T::lit(2.0) * (t614 * t47)
-                        + t615 + T::lit(2.0) * (t616 * t47) + T::lit(2.0) * (t617 * t49)
-                        + T::lit(2.0) * (t618 * t47) - t613,
+                    t646 + t647,
+                    t597 * t270 + T::lit(4.0) * (t542 * p.l2 * p.l4) + t598 * t270 + t669
+                        + T::lit(2.0) * (t670 * t49) + T::lit(4.0) * (t604 * p.l3 * p.l4)
+                        + t671 + t672 + T::lit(2.0) * (t673 * t49) + t674
+                        + T::lit(2.0) * (t675 * t49) + T::lit(2.0) * (t676 * t47)
+                        + T::lit(2.0) * (t677 * t47),
+                    t651 * t269 + t680 + t563 * t140 + t681 + T::lit(2.0) * (t683 * t47)
+                        + t684 + T::lit(2.0) * (t685 * t47) + T::lit(2.0) * (t686 * t49)
+                        + T::lit(2.0) * (t687 * t47) - t682,
                     T::lit(0.0),
                 ],
             ]),
@@ -2653,284 +2550,455 @@ pub fn regressor<T: crate::Real>(
     let t75 = t48 * t9;
     let t76 = t75 * dq1 * dq3;
     let t77 = t76 * t17;
-    let t78 = p.l4 * p.l4;
+    let t78 = t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
+        + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37 + T::lit(2.0) * t38
+        + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53 + T::lit(4.0) * t55 + t58;
+    let t79 = T::lit(2.0) * t66 + t68 + t71 - t25 - T::lit(2.0) * t27 - T::lit(2.0) * t29
+        - t35 - T::lit(8.0) * t15 - T::lit(4.0) * t44 - T::lit(4.0) * t47
+        - T::lit(2.0) * t54 - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
+        - T::lit(2.0) * t77;
+    let t80 = p.l4 * p.l4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t79 = s_q4 * dq1;
-    let t80 = s_q2 * s_q4;
-    let t81 = T::lit(4.0) * t11;
-    let t82 = t81 - t78;
-    let t83 = c_q2 * c_q4;
-    let t84 = c_q3 * c_q4;
-    let t85 = t36 * ddq4;
-    let t86 = s_q3 * s_q4;
-    let t87 = s_q4 * c_q2;
-    let t88 = t87 * dq1;
-    let t89 = s_q4 * c_q3;
-    let t90 = s_q2 * c_q4;
-    let t91 = t41 * dq3 * dq4;
-    let t92 = s_q3 * c_q4;
-    let t93 = t92 * p.l1 * p.l4;
-    let t94 = dq4 * dq4;
-    let t95 = t80 * c_q2;
-    let t96 = t30 * c_q4;
-    let t97 = t96 * ddq1;
-    let t98 = c_q4 * t33;
-    let t99 = t36 * c_q4;
-    let t100 = t86 * c_q2;
-    let t101 = t80 * c_q3;
-    let t102 = c_q4 * c_q4;
-    let t103 = c_q2 * t102;
-    let t104 = t103 * ddq3;
-    let t105 = t41 * c_q4;
-    let t106 = t105 * dq1;
-    let t107 = t106 * dq2;
-    let t108 = s_q4 * t9;
-    let t109 = t89 * c_q4;
-    let t110 = t109 * dq1 * dq2;
-    let t111 = t45 * c_q4;
-    let t112 = t48 * c_q4;
-    let t113 = t60 * dq4;
-    let t114 = t13 * c_q4;
-    let t115 = t87 * c_q3;
-    let t116 = t115 * dq1;
-    let t117 = s_q4 * t33;
-    let t118 = s_q2 * t102 * dq2 * dq3;
-    let t119 = t36 * s_q4;
-    let t120 = t119 * p.l3 * p.l4;
-    let t121 = t111 * p.l2 * p.l4;
-    let t122 = t87 * c_q4;
-    let t123 = t122 * dq3 * dq4;
-    let t124 = t95 * c_q3;
-    let t125 = t9 * t102 * ddq1;
-    let t126 = t33 * t102;
-    let t127 = t126 * ddq1;
-    let t128 = t56 * c_q4;
-    let t129 = t100 * c_q4;
-    let t130 = t129 * ddq2;
-    let t131 = t101 * c_q4;
-    let t132 = t131 * ddq3;
-    let t133 = t59 * c_q4;
-    let t134 = t133 * dq1;
-    let t135 = t13 * t102;
-    let t136 = t135 * dq1 * dq2;
-    let t137 = t89 * t9;
-    let t138 = t137 * dq1;
-    let t139 = t119 * c_q2;
-    let t140 = t92 * t9;
-    let t141 = t48 * t102;
-    let t142 = t141 * dq1 * dq3;
-    let t143 = s_q4 * c_q4;
-    let t144 = t143 * t9;
-    let t145 = t144 * dq1 * dq4;
-    let t146 = t143 * t33;
+    let t81 = s_q4 * dq1;
+    let t82 = s_q2 * s_q4;
+    let t83 = T::lit(4.0) * t11;
+    let t84 = t83 - t80;
+    let t85 = c_q2 * c_q4;
+    let t86 = c_q3 * c_q4;
+    let t87 = t36 * ddq4;
+    let t88 = s_q3 * s_q4;
+    let t89 = s_q4 * c_q2;
+    let t90 = t89 * dq1;
+    let t91 = s_q4 * c_q3;
+    let t92 = s_q2 * c_q4;
+    let t93 = t41 * dq3 * dq4;
+    let t94 = s_q3 * c_q4;
+    let t95 = t94 * p.l1 * p.l4;
+    let t96 = dq4 * dq4;
+    let t97 = t82 * c_q2;
+    let t98 = t30 * c_q4;
+    let t99 = t98 * ddq1;
+    let t100 = c_q4 * t33;
+    let t101 = t36 * c_q4;
+    let t102 = t88 * c_q2;
+    let t103 = t82 * c_q3;
+    let t104 = c_q4 * c_q4;
+    let t105 = c_q2 * t104;
+    let t106 = t105 * ddq3;
+    let t107 = t41 * c_q4;
+    let t108 = t107 * dq1;
+    let t109 = t108 * dq2;
+    let t110 = s_q4 * t9;
+    let t111 = t91 * c_q4;
+    let t112 = t111 * dq1 * dq2;
+    let t113 = t45 * c_q4;
+    let t114 = t48 * c_q4;
+    let t115 = t60 * dq4;
+    let t116 = t13 * c_q4;
+    let t117 = t89 * c_q3;
+    let t118 = t117 * dq1;
+    let t119 = s_q4 * t33;
+    let t120 = s_q2 * t104 * dq2 * dq3;
+    let t121 = t36 * s_q4;
+    let t122 = t121 * p.l3 * p.l4;
+    let t123 = t113 * p.l2 * p.l4;
+    let t124 = t89 * c_q4;
+    let t125 = t124 * dq3 * dq4;
+    let t126 = t97 * c_q3;
+    let t127 = t9 * t104 * ddq1;
+    let t128 = t33 * t104;
+    let t129 = t128 * ddq1;
+    let t130 = t56 * c_q4;
+    let t131 = t102 * c_q4;
+    let t132 = t131 * ddq2;
+    let t133 = t103 * c_q4;
+    let t134 = t133 * ddq3;
+    let t135 = t59 * c_q4;
+    let t136 = t135 * dq1;
+    let t137 = t13 * t104;
+    let t138 = t137 * dq1 * dq2;
+    let t139 = t91 * t9;
+    let t140 = t139 * dq1;
+    let t141 = t121 * c_q2;
+    let t142 = t94 * t9;
+    let t143 = t48 * t104;
+    let t144 = t143 * dq1 * dq3;
+    let t145 = s_q4 * c_q4;
+    let t146 = t145 * t9;
     let t147 = t146 * dq1 * dq4;
-    let t148 = t90 * t33;
-    let t149 = t119 * c_q3;
-    let t150 = t45 * t102;
-    let t151 = t150 * dq2 * dq4;
-    let t152 = t119 * c_q4;
-    let t153 = t152 * t78;
-    let t154 = t41 * t102;
-    let t155 = t154 * dq3 * dq4;
-    let t156 = t124 * c_q4 * ddq1;
-    let t157 = t56 * t102;
-    let t158 = t157 * ddq2;
-    let t159 = t114 * t33;
-    let t160 = t109 * t9;
-    let t161 = t160 * dq1 * dq2;
-    let t162 = t139 * c_q4;
-    let t163 = t162 * dq1 * dq3;
-    let t164 = t112 * t9;
-    let t165 = t59 * t102;
-    let t166 = t165 * dq1 * dq4;
-    let t167 = t108 * t33;
-    let t168 = t64 * t102;
-    let t169 = t168 * dq2 * dq3;
-    let t170 = t149 * c_q4;
-    let t171 = t170 * dq2 * dq4;
-    let t172 = t67 * t102;
-    let t173 = t69 * t102 * ddq1;
-    let t174 = t72 * t102;
-    let t175 = t174 * dq1 * dq2;
-    let t176 = t75 * t102;
-    let t177 = t176 * dq1 * dq3;
-    let t178 = t144 * t33;
-    let t179 = t178 * dq1 * dq4;
-    let t180 = T::lit(2.0) * t14;
-    let t181 = T::lit(2.0) * t49;
-    let t182 = T::lit(2.0) * t65;
-    let t183 = t67 * t52;
-    let t184 = T::lit(2.0) * t73;
-    let t185 = T::lit(2.0) * t76;
-    let t186 = t45 * dq2 * dq4;
-    let t187 = T::lit(2.0) * t110;
-    let t188 = T::lit(2.0) * t113;
-    let t189 = T::lit(2.0) * t118;
-    let t190 = T::lit(2.0) * t123;
-    let t191 = T::lit(2.0) * t136;
-    let t192 = T::lit(2.0) * t142;
-    let t193 = T::lit(2.0) * t145;
-    let t194 = T::lit(2.0) * t147;
-    let t195 = T::lit(2.0) * t151;
-    let t196 = t152 * t52;
-    let t197 = T::lit(2.0) * t155;
-    let t198 = t152 * t28;
-    let t199 = T::lit(2.0) * t156;
-    let t200 = T::lit(4.0) * t161;
-    let t201 = T::lit(2.0) * t163;
-    let t202 = T::lit(4.0) * t166;
-    let t203 = T::lit(2.0) * t169;
-    let t204 = T::lit(2.0) * t171;
-    let t205 = t172 * t52;
-    let t206 = T::lit(2.0) * t175;
-    let t207 = T::lit(2.0) * t177;
-    let t208 = T::lit(2.0) * t179;
-    let t209 = s_q2 * c_q1;
-    let t210 = s_q2 * p.l1;
-    let t211 = dq1 * dq1;
-    let t212 = c_q3 * ddq2;
-    let t213 = t212 * p.l2 * p.l3;
-    let t214 = T::lit(2.0) * (t209 * p.l2 * p.g);
-    let t215 = T::lit(4.0) * (t210 * p.l2 * t211);
-    let t216 = s_q3 * dq2;
-    let t217 = t216 * dq3;
-    let t218 = t217 * p.l2 * p.l3;
-    let t219 = t36 * ddq1;
-    let t220 = t219 * p.l2 * p.l3;
-    let t221 = t33 * ddq2;
-    let t222 = t221 * t17;
-    let t223 = t209 * c_q3;
-    let t224 = t223 * p.l3 * p.g;
-    let t225 = t42 * dq3;
-    let t226 = t225 * p.l2 * p.l3;
-    let t227 = t41 * p.l1 * p.l3 * t211;
-    let t228 = t48 * dq2 * dq3;
-    let t229 = t228 * t17;
-    let t230 = t56 * ddq1;
-    let t231 = t230 * t17;
-    let t232 = t64 * dq1;
+    let t148 = t145 * t33;
+    let t149 = t148 * dq1 * dq4;
+    let t150 = t92 * t33;
+    let t151 = t121 * c_q3;
+    let t152 = t45 * t104;
+    let t153 = t152 * dq2 * dq4;
+    let t154 = t121 * c_q4;
+    let t155 = t154 * t80;
+    let t156 = t41 * t104;
+    let t157 = t156 * dq3 * dq4;
+    let t158 = t126 * c_q4 * ddq1;
+    let t159 = t56 * t104;
+    let t160 = t159 * ddq2;
+    let t161 = t116 * t33;
+    let t162 = t111 * t9;
+    let t163 = t162 * dq1 * dq2;
+    let t164 = t141 * c_q4;
+    let t165 = t164 * dq1 * dq3;
+    let t166 = t114 * t9;
+    let t167 = t59 * t104;
+    let t168 = t167 * dq1 * dq4;
+    let t169 = t110 * t33;
+    let t170 = t64 * t104;
+    let t171 = t170 * dq2 * dq3;
+    let t172 = t151 * c_q4;
+    let t173 = t172 * dq2 * dq4;
+    let t174 = t67 * t104;
+    let t175 = t69 * t104 * ddq1;
+    let t176 = t72 * t104;
+    let t177 = t176 * dq1 * dq2;
+    let t178 = t75 * t104;
+    let t179 = t178 * dq1 * dq3;
+    let t180 = t146 * t33;
+    let t181 = t180 * dq1 * dq4;
+    let t182 = t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t80)
+        + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
+        + T::lit(4.0) * t21 + T::lit(2.0) * t24 + T::lit(4.0) * (t81 * dq2 * p.l2 * p.l4)
+        + T::lit(8.0) * t32 + t10 * t84 + T::lit(4.0) * t37 + T::lit(4.0) * t38
+        + T::lit(4.0) * (t85 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq3 * p.l1 * p.l4) + t87 * t80;
+    let t183 = T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
+        + T::lit(2.0) * (t14 * (t80 - t83))
+        + T::lit(4.0) * (t91 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
+        + T::lit(4.0) * t53 + T::lit(2.0) * (t93 * t80)
+        + T::lit(4.0) * (t99 * p.l1 * p.l4) + T::lit(8.0) * t55 + T::lit(4.0) * t58
+        + T::lit(2.0) * (t101 * ddq2 * p.l2 * p.l4)
+        + T::lit(2.0) * (t102 * ddq2 * p.l3 * p.l4)
+        + T::lit(2.0) * (t98 * ddq3 * p.l2 * p.l4) + t106 * t80
+        + T::lit(2.0) * (t101 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g;
+    let t184 = T::lit(2.0) * (t112 * t80)
+        + T::lit(8.0) * (t114 * dq1 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t115 * t80)
+        + T::lit(4.0) * (t119 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
+        + T::lit(4.0) * (t113 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
+        + T::lit(2.0) * (t123 * t52) + T::lit(2.0) * (t122 * t28)
+        + T::lit(4.0) * (t86 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71 + t127 * t80
+        + T::lit(4.0) * (t130 * ddq2 * p.l3 * p.l4) + t132 * t80
+        + T::lit(4.0) * (t141 * dq1 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t144 * t80);
+    let t185 = T::lit(2.0) * (t149 * t80)
+        + T::lit(8.0) * (t150 * dq2 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t153 * t80)
+        + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t155 * t28
+        + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t160 * t80
+        + T::lit(2.0) * (t165 * t80) + T::lit(2.0) * (t171 * t80) + t174 * t80 * t52
+        + t175 * t80 - t25 - T::lit(4.0) * (t81 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
+        - T::lit(4.0) * t29 - T::lit(4.0) * (t82 * ddq1 * p.l1 * p.l4);
+    let t186 = -(T::lit(4.0) * t35) - T::lit(2.0) * (t88 * ddq4 * p.l1 * p.l4)
+        - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
+        - T::lit(4.0) * (t90 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
+        - T::lit(4.0) * (t92 * dq1 * dq4 * p.l1 * p.l4)
+        - T::lit(8.0) * (t92 * dq2 * dq3 * p.l3 * p.l4)
+        - T::lit(4.0) * (t89 * dq3 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t91 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
+        - T::lit(2.0) * (t95 * t28) - T::lit(2.0) * (t95 * t96)
+        - T::lit(4.0) * (t97 * ddq1 * p.l2 * p.l4)
+        - T::lit(4.0) * (t100 * ddq1 * p.l3 * p.l4)
+        - T::lit(2.0) * (t103 * ddq3 * p.l3 * p.l4);
+    let t187 = -(T::lit(2.0) * (t102 * ddq4 * p.l2 * p.l4)) - T::lit(16.0) * t61
+        - T::lit(4.0) * (t109 * p.l1 * p.l4)
+        - T::lit(8.0) * (t110 * dq1 * dq2 * p.l2 * p.l4)
+        - T::lit(4.0) * (t113 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
+        - T::lit(4.0) * (t116 * dq1 * dq4 * p.l2 * p.l4)
+        - T::lit(4.0) * (t118 * dq4 * p.l1 * p.l4) - T::lit(2.0) * (t120 * t80)
+        - T::lit(2.0) * (t122 * t52) - T::lit(4.0) * (t117 * dq3 * dq4 * p.l2 * p.l4)
+        - T::lit(2.0) * (t125 * t80) - T::lit(2.0) * (t123 * t28)
+        - T::lit(2.0) * (t122 * t96) - T::lit(2.0) * (t123 * t96)
+        - T::lit(4.0) * (t126 * ddq1 * p.l3 * p.l4);
+    let t188 = -(t129 * t80) - t134 * t80 - T::lit(8.0) * (t136 * dq2 * p.l2 * p.l4)
+        - T::lit(8.0) * t74 - T::lit(2.0) * (t138 * t80)
+        - T::lit(8.0) * (t140 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
+        - T::lit(4.0) * (t142 * dq1 * dq3 * p.l2 * p.l4)
+        - T::lit(4.0) * (t136 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t140 * dq4 * p.l2 * p.l4) - T::lit(2.0) * (t147 * t80)
+        - T::lit(4.0) * (t151 * dq2 * dq4 * p.l3 * p.l4) - t155 * t52
+        - T::lit(2.0) * (t157 * t80) - T::lit(2.0) * (t158 * t80)
+        - T::lit(8.0) * (t161 * dq1 * dq2 * p.l3 * p.l4);
+    let t189 = -(T::lit(4.0) * (t163 * t80))
+        - T::lit(8.0) * (t166 * dq1 * dq3 * p.l3 * p.l4) - T::lit(4.0) * (t168 * t80)
+        - T::lit(4.0) * (t169 * dq1 * dq4 * p.l3 * p.l4) - T::lit(2.0) * (t173 * t80)
+        - T::lit(2.0) * (t177 * t80) - T::lit(2.0) * (t179 * t80)
+        - T::lit(2.0) * (t181 * t80);
+    let t190 = T::lit(2.0) * t14;
+    let t191 = T::lit(2.0) * t49;
+    let t192 = T::lit(2.0) * t65;
+    let t193 = t67 * t52;
+    let t194 = T::lit(2.0) * t73;
+    let t195 = T::lit(2.0) * t76;
+    let t196 = t45 * dq2 * dq4;
+    let t197 = T::lit(2.0) * t112;
+    let t198 = T::lit(2.0) * t115;
+    let t199 = T::lit(2.0) * t120;
+    let t200 = T::lit(2.0) * t125;
+    let t201 = T::lit(2.0) * t138;
+    let t202 = T::lit(2.0) * t144;
+    let t203 = T::lit(2.0) * t147;
+    let t204 = T::lit(2.0) * t149;
+    let t205 = T::lit(2.0) * t153;
+    let t206 = t154 * t52;
+    let t207 = T::lit(2.0) * t157;
+    let t208 = t154 * t28;
+    let t209 = T::lit(2.0) * t158;
+    let t210 = T::lit(4.0) * t163;
+    let t211 = T::lit(2.0) * t165;
+    let t212 = T::lit(4.0) * t168;
+    let t213 = T::lit(2.0) * t171;
+    let t214 = T::lit(2.0) * t173;
+    let t215 = t174 * t52;
+    let t216 = T::lit(2.0) * t177;
+    let t217 = T::lit(2.0) * t179;
+    let t218 = T::lit(2.0) * t181;
+    let t219 = t10 + t19 + t129 + t134 + t196 + t199 + t200 + t201 + t203 + t206 + t207
+        + t209 + t210 + t212 + t214 + t216;
+    let t220 = t217 + t218 - t26 - t93 - t106 - t127 - t132 - t160 - t175 - t190 - t197
+        - t198 - t202 - t204 - t205 - t208;
+    let t221 = -t211 - t213 - t215;
+    let t222 = t26 + t34 + t93 + t106 + t127 + t132 + t160 + t175 + t194 + t195 + t197
+        + t198 + t202 + t204 + t205 + t208;
+    let t223 = t211 + t213 + t215 - t57 - t70 - t129 - t134 - t191 - t192 - t193 - t196
+        - t199 - t200 - t201 - t203 - t206;
+    let t224 = -t207 - t209 - t210 - t212 - t214 - t216 - t217 - t218;
+    let t225 = s_q2 * c_q1;
+    let t226 = s_q2 * p.l1;
+    let t227 = dq1 * dq1;
+    let t228 = c_q3 * ddq2;
+    let t229 = t228 * p.l2 * p.l3;
+    let t230 = T::lit(2.0) * (t225 * p.l2 * p.g);
+    let t231 = T::lit(4.0) * (t226 * p.l2 * t227);
+    let t232 = s_q3 * dq2;
     let t233 = t232 * dq3;
-    let t234 = t233 * t17;
-    let t235 = t59 * p.l2 * p.l3 * t211;
-    let t236 = t72 * t17 * t211;
-    let t237 = c_q3 * ddq4;
-    let t238 = s_q4 * p.l2 * p.l4;
-    let t239 = s_q3 * dq3 * dq4;
-    let t240 = t84 * ddq2;
-    let t241 = t102 * ddq2;
-    let t242 = s_q4 * c_q1 * c_q2;
-    let t243 = t46 * dq4;
-    let t244 = t13 * t211;
-    let t245 = t89 * p.l3 * p.l4;
-    let t246 = t92 * dq2;
-    let t247 = t246 * dq3;
-    let t248 = t143 * dq2 * dq4;
-    let t249 = t99 * ddq1;
-    let t250 = t100 * ddq1;
-    let t251 = t86 * c_q4;
-    let t252 = t251 * ddq3;
-    let t253 = t106 * dq3;
-    let t254 = t119 * dq1;
-    let t255 = t109 * t78;
-    let t256 = s_q3 * t102;
-    let t257 = t256 * dq3 * dq4;
-    let t258 = t129 * ddq1;
-    let t259 = t126 * ddq2;
-    let t260 = t148 * dq1;
-    let t261 = t115 * c_q4 * dq1;
-    let t262 = t261 * dq3;
-    let t263 = t149 * dq1;
-    let t264 = t150 * dq1;
-    let t265 = t264 * dq4;
-    let t266 = t141 * dq2 * dq3;
-    let t267 = t146 * dq2 * dq4;
-    let t268 = t157 * ddq1;
-    let t269 = t168 * dq1;
-    let t270 = t269 * dq3;
-    let t271 = t170 * dq1;
-    let t272 = t271 * dq4;
-    let t273 = t6 * dq3;
-    let t274 = T::lit(2.0) * t228;
-    let t275 = T::lit(2.0) * t233;
-    let t276 = t72 * t211;
-    let t277 = T::lit(2.0) * t248;
-    let t278 = t109 * t211;
-    let t279 = T::lit(2.0) * t257;
-    let t280 = t109 * t28;
-    let t281 = T::lit(2.0) * t262;
-    let t282 = T::lit(2.0) * t265;
-    let t283 = t135 * t211;
-    let t284 = T::lit(2.0) * t266;
-    let t285 = T::lit(2.0) * t267;
-    let t286 = T::lit(2.0) * t270;
-    let t287 = T::lit(2.0) * t272;
-    let t288 = T::lit(2.0) * (t160 * t211);
-    let t289 = t174 * t211;
-    let t290 = c_q3 * ddq1 * p.l1;
-    let t291 = s_q1 * c_q3;
-    let t292 = s_q3 * p.l2;
-    let t293 = t31 * p.l2;
-    let t294 = t23 * c_q2;
-    let t295 = t43 * p.l2;
-    let t296 = t45 * p.l1;
-    let t297 = t48 * p.l3;
-    let t298 = t232 * dq2;
-    let t299 = t62 * p.l2;
-    let t300 = t102 * ddq3;
-    let t301 = t48 * t17;
-    let t302 = t143 * dq3 * dq4;
-    let t303 = t103 * ddq1;
-    let t304 = t251 * ddq2;
-    let t305 = t122 * dq1;
-    let t306 = t305 * dq4;
-    let t307 = t112 * p.l3 * p.l4;
-    let t308 = t256 * dq2;
-    let t309 = t308 * dq4;
-    let t310 = t131 * ddq1;
-    let t311 = t261 * dq2;
-    let t312 = t154 * dq1;
-    let t313 = t312 * dq4;
-    let t314 = t141 * t78;
-    let t315 = t269 * dq2;
-    let t316 = t48 * t211;
-    let t317 = t48 * t52;
-    let t318 = T::lit(2.0) * t298;
-    let t319 = t75 * t211;
-    let t320 = t216 * dq4;
-    let t321 = t42 * dq4;
-    let t322 = T::lit(2.0) * t302;
-    let t323 = T::lit(2.0) * t306;
-    let t324 = T::lit(2.0) * t309;
-    let t325 = T::lit(2.0) * t311;
-    let t326 = T::lit(2.0) * t313;
-    let t327 = t141 * t211;
-    let t328 = t141 * t52;
-    let t329 = T::lit(2.0) * t315;
-    let t330 = t162 * t211;
-    let t331 = t176 * t211;
-    let t332 = s_q4 * p.l3;
-    let t333 = t46 * dq2;
-    let t334 = t143 * p.l4;
-    let t335 = t305 * dq3;
-    let t336 = t117 * p.l3;
-    let t337 = t308 * dq3;
-    let t338 = t264 * dq2;
-    let t339 = t312 * dq3;
-    let t340 = t146 * p.l4;
-    let t341 = t271 * dq2;
-    let t342 = t143 * t52;
-    let t343 = t143 * t28;
-    let t344 = T::lit(2.0) * t335;
-    let t345 = t59 * t211;
-    let t346 = T::lit(2.0) * t337;
-    let t347 = T::lit(2.0) * t338;
-    let t348 = T::lit(2.0) * t339;
-    let t349 = t144 * t211;
-    let t350 = t146 * t211;
-    let t351 = t146 * t52;
-    let t352 = T::lit(2.0) * t341;
-    let t353 = T::lit(2.0) * (t165 * t211);
-    let t354 = t178 * t211;
+    let t234 = t233 * p.l2 * p.l3;
+    let t235 = t36 * ddq1;
+    let t236 = t235 * p.l2 * p.l3;
+    let t237 = t33 * ddq2;
+    let t238 = t237 * t17;
+    let t239 = t225 * c_q3;
+    let t240 = t239 * p.l3 * p.g;
+    let t241 = t42 * dq3;
+    let t242 = t241 * p.l2 * p.l3;
+    let t243 = t41 * p.l1 * p.l3 * t227;
+    let t244 = t48 * dq2 * dq3;
+    let t245 = t244 * t17;
+    let t246 = t56 * ddq1;
+    let t247 = t246 * t17;
+    let t248 = t64 * dq1;
+    let t249 = t248 * dq3;
+    let t250 = t249 * t17;
+    let t251 = t59 * p.l2 * p.l3 * t227;
+    let t252 = t72 * t17 * t227;
+    let t253 = c_q3 * ddq4;
+    let t254 = s_q4 * p.l2 * p.l4;
+    let t255 = s_q3 * dq3 * dq4;
+    let t256 = t86 * ddq2;
+    let t257 = t104 * ddq2;
+    let t258 = s_q4 * c_q1 * c_q2;
+    let t259 = t46 * dq4;
+    let t260 = t13 * t227;
+    let t261 = t91 * p.l3 * p.l4;
+    let t262 = t94 * dq2;
+    let t263 = t262 * dq3;
+    let t264 = t145 * dq2 * dq4;
+    let t265 = t101 * ddq1;
+    let t266 = t102 * ddq1;
+    let t267 = t88 * c_q4;
+    let t268 = t267 * ddq3;
+    let t269 = t108 * dq3;
+    let t270 = t121 * dq1;
+    let t271 = t111 * t80;
+    let t272 = s_q3 * t104;
+    let t273 = t272 * dq3 * dq4;
+    let t274 = t131 * ddq1;
+    let t275 = t128 * ddq2;
+    let t276 = t150 * dq1;
+    let t277 = t117 * c_q4 * dq1;
+    let t278 = t277 * dq3;
+    let t279 = t151 * dq1;
+    let t280 = t152 * dq1;
+    let t281 = t280 * dq4;
+    let t282 = t143 * dq2 * dq3;
+    let t283 = t148 * dq2 * dq4;
+    let t284 = t159 * ddq1;
+    let t285 = t170 * dq1;
+    let t286 = t285 * dq3;
+    let t287 = t172 * dq1;
+    let t288 = t287 * dq4;
+    let t289 = t230 + t231 + ddq2 * (t80 + t83) + T::lit(8.0) * t229 + t253 * t80
+        + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t236
+        + T::lit(4.0) * (t256 * p.l2 * p.l4) + T::lit(4.0) * t238
+        + T::lit(2.0) * (t88 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t240
+        + t258 * p.l4 * p.g + T::lit(8.0) * t242 + t260 * t84 + T::lit(4.0) * t243;
+    let t290 = T::lit(2.0) * (t89 * p.l1 * p.l4 * t227) + T::lit(2.0) * (t264 * t80)
+        + T::lit(2.0) * (t261 * t28) + T::lit(4.0) * t247
+        + T::lit(2.0) * (t265 * p.l2 * p.l4) + T::lit(2.0) * (t266 * p.l3 * p.l4)
+        + T::lit(4.0) * (t100 * ddq2 * p.l3 * p.l4) + t268 * t80
+        + t239 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t269 * p.l2 * p.l4)
+        + T::lit(8.0) * t250 + T::lit(4.0) * (t118 * dq3 * p.l3 * p.l4)
+        + T::lit(8.0) * t251 + T::lit(2.0) * (t107 * p.l1 * p.l4 * t227)
+        + T::lit(4.0) * (t110 * p.l2 * p.l4 * t227) + T::lit(2.0) * (t273 * t80);
+    let t291 = t271 * t28 + T::lit(4.0) * (t130 * ddq1 * p.l3 * p.l4) + t274 * t80
+        + t275 * t80 + T::lit(8.0) * (t276 * dq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t278 * t80) + T::lit(2.0) * (t281 * t80)
+        + T::lit(4.0) * (t135 * p.l2 * p.l4 * t227) + T::lit(4.0) * t252
+        + t137 * t80 * t227 + T::lit(4.0) * (t139 * p.l3 * p.l4 * t227) + t284 * t80
+        + T::lit(2.0) * (t286 * t80) + T::lit(4.0) * (t161 * p.l3 * p.l4 * t227)
+        + T::lit(2.0) * (t162 * t80 * t227) + t176 * t80 * t227;
+    let t292 = -(T::lit(2.0) * (t254 * t227)) - T::lit(8.0) * t234
+        - T::lit(2.0) * (t255 * t80) - T::lit(2.0) * (t254 * t96) - t257 * t80
+        - T::lit(2.0) * (t259 * t80) - T::lit(2.0) * (t261 * t227) - T::lit(8.0) * t245
+        - T::lit(4.0) * (t263 * p.l2 * p.l4)
+        - T::lit(4.0) * (t91 * dq2 * dq4 * p.l2 * p.l4) - T::lit(2.0) * (t261 * t96)
+        - T::lit(4.0) * (t270 * dq4 * p.l2 * p.l4) - t271 * t227
+        - T::lit(8.0) * (t114 * dq2 * dq3 * p.l3 * p.l4)
+        - T::lit(4.0) * (t119 * dq2 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t279 * dq4 * p.l3 * p.l4);
+    let t293 = -(T::lit(2.0) * (t282 * t80)) - T::lit(2.0) * (t283 * t80)
+        - T::lit(2.0) * (t288 * t80);
+    let t294 = t6 * dq3;
+    let t295 = T::lit(2.0) * t244;
+    let t296 = T::lit(2.0) * t249;
+    let t297 = t72 * t227;
+    let t298 = T::lit(2.0) * t264;
+    let t299 = t111 * t227;
+    let t300 = T::lit(2.0) * t273;
+    let t301 = t111 * t28;
+    let t302 = T::lit(2.0) * t278;
+    let t303 = T::lit(2.0) * t281;
+    let t304 = t137 * t227;
+    let t305 = T::lit(2.0) * t282;
+    let t306 = T::lit(2.0) * t283;
+    let t307 = T::lit(2.0) * t286;
+    let t308 = T::lit(2.0) * t288;
+    let t309 = T::lit(2.0) * (t162 * t227);
+    let t310 = t176 * t227;
+    let t311 = t255 + t257 + t259 + t260 + t294 + t299 + t305 + t306 + t308 - t268 - t274
+        - t275 - t284 - t298 - t300 - t301;
+    let t312 = -t302 - t303 - t304 - t307 - t309 - t310;
+    let t313 = ddq2 + t268 + t274 + t275 + t284 + t294 + t295 + t298 + t300 + t301 + t302
+        + t303 + t304 + t307 + t309 + t310;
+    let t314 = -t237 - t246 - t255 - t257 - t259 - t296 - t297 - t299 - t305 - t306
+        - t308;
+    let t315 = c_q3 * ddq1 * p.l1;
+    let t316 = s_q1 * c_q3;
+    let t317 = s_q3 * p.l2;
+    let t318 = t31 * p.l2;
+    let t319 = t23 * c_q2;
+    let t320 = t43 * p.l2;
+    let t321 = t45 * p.l1;
+    let t322 = t48 * p.l3;
+    let t323 = t248 * dq2;
+    let t324 = t62 * p.l2;
+    let t325 = t104 * ddq3;
+    let t326 = t48 * t17;
+    let t327 = t145 * dq3 * dq4;
+    let t328 = t105 * ddq1;
+    let t329 = t267 * ddq2;
+    let t330 = t124 * dq1;
+    let t331 = t330 * dq4;
+    let t332 = t114 * p.l3 * p.l4;
+    let t333 = t272 * dq2;
+    let t334 = t333 * dq4;
+    let t335 = t133 * ddq1;
+    let t336 = t277 * dq2;
+    let t337 = t156 * dq1;
+    let t338 = t337 * dq4;
+    let t339 = t143 * t80;
+    let t340 = t285 * dq2;
+    let t341 = T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
+        + T::lit(4.0) * (t315 * p.l3) + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t316 * p.l3 * p.g) + T::lit(4.0) * (t317 * p.l3 * t52)
+        + T::lit(4.0) * (t318 * p.l3) + T::lit(4.0) * (t85 * ddq1 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq1 * p.l1 * p.l4)
+        + T::lit(2.0) * (t88 * ddq2 * p.l3 * p.l4) + t325 * t80
+        + t316 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t319 * p.l3 * p.g)
+        + T::lit(4.0) * (t321 * p.l3 * t227) + T::lit(4.0) * (t262 * dq4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t326 * t52);
+    let t342 = T::lit(2.0) * (t94 * p.l2 * p.l4 * t52)
+        + T::lit(2.0) * (t99 * p.l2 * p.l4) + t328 * t80 + t329 * t80
+        + t319 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t113 * p.l1 * p.l4 * t227)
+        + T::lit(4.0) * (t324 * p.l3 * t227) + T::lit(2.0) * (t334 * t80)
+        + T::lit(4.0) * (t332 * t52) + T::lit(4.0) * (t75 * t17 * t227)
+        + T::lit(2.0) * (t142 * p.l2 * p.l4 * t227) + t339 * t52
+        + T::lit(4.0) * (t166 * p.l3 * p.l4 * t227) + t178 * t80 * t227
+        - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4) - T::lit(8.0) * (t320 * p.l3);
+    let t343 = -(T::lit(4.0) * (t90 * dq4 * p.l3 * p.l4)) - T::lit(4.0) * (t326 * t227)
+        - T::lit(2.0) * (t327 * t80) - T::lit(2.0) * (t103 * ddq1 * p.l3 * p.l4)
+        - T::lit(4.0) * (t109 * p.l2 * p.l4) - T::lit(8.0) * (t323 * t17)
+        - T::lit(4.0) * (t118 * dq2 * p.l3 * p.l4)
+        - T::lit(4.0) * (t108 * dq4 * p.l3 * p.l4) - T::lit(2.0) * (t331 * t80)
+        - T::lit(4.0) * (t332 * t227) - t335 * t80
+        - T::lit(8.0) * (t276 * dq2 * p.l3 * p.l4) - T::lit(2.0) * (t336 * t80)
+        - T::lit(2.0) * (t338 * t80) - T::lit(2.0) * (t141 * p.l3 * p.l4 * t227)
+        - t339 * t227;
+    let t344 = -(T::lit(2.0) * (t340 * t80)) - t164 * t80 * t227;
+    let t345 = t48 * t227;
+    let t346 = t48 * t52;
+    let t347 = T::lit(2.0) * t323;
+    let t348 = t75 * t227;
+    let t349 = t232 * dq4;
+    let t350 = t42 * dq4;
+    let t351 = T::lit(2.0) * t327;
+    let t352 = T::lit(2.0) * t331;
+    let t353 = T::lit(2.0) * t334;
+    let t354 = T::lit(2.0) * t336;
+    let t355 = T::lit(2.0) * t338;
+    let t356 = t143 * t227;
+    let t357 = t143 * t52;
+    let t358 = T::lit(2.0) * t340;
+    let t359 = t164 * t227;
+    let t360 = t178 * t227;
+    let t361 = t2 + ddq3 + t335 + t349 + t351 + t352 + t354 + t355 + t356 + t358 + t359
+        - t7 - t325 - t328 - t329 - t350;
+    let t362 = -t353 - t357 - t360;
+    let t363 = t325 + t328 + t329 + t345 + t347 + t350 + t353 + t357 + t360 - t7 - t335
+        - t346 - t348 - t349 - t351 - t352;
+    let t364 = -t354 - t355 - t356 - t358 - t359;
+    let t365 = s_q4 * p.l3;
+    let t366 = t46 * dq2;
+    let t367 = t145 * p.l4;
+    let t368 = t330 * dq3;
+    let t369 = t119 * p.l3;
+    let t370 = t333 * dq3;
+    let t371 = t280 * dq2;
+    let t372 = t337 * dq3;
+    let t373 = t148 * p.l4;
+    let t374 = t287 * dq2;
+    let t375 = ddq4 * p.l4 + t228 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
+        + T::lit(2.0) * (t365 * t227) + T::lit(2.0) * (t365 * t28) + t235 * p.l4
+        + T::lit(2.0) * (t256 * p.l3) + t225 * c_q4 * p.g + T::lit(2.0) * (t366 * p.l4)
+        + T::lit(4.0) * (t90 * dq3 * p.l3) + T::lit(2.0) * (t92 * p.l1 * t227)
+        + T::lit(2.0) * (t91 * p.l2 * t52) + t367 * t28 + T::lit(2.0) * (t265 * p.l3)
+        + t258 * c_q3 * p.g + T::lit(4.0) * (t270 * dq2 * p.l2);
+    let t376 = T::lit(4.0) * (t269 * p.l3) + T::lit(2.0) * (t368 * p.l4)
+        + T::lit(2.0) * (t116 * p.l2 * t227) + T::lit(2.0) * (t117 * p.l1 * t227)
+        + T::lit(2.0) * (t369 * t52) + T::lit(4.0) * (t279 * dq2 * p.l3)
+        + T::lit(2.0) * (t372 * p.l4) + T::lit(2.0) * (t135 * p.l3 * t227)
+        + T::lit(2.0) * (t139 * p.l2 * t227) + t146 * p.l4 * t227 + t373 * t52
+        + T::lit(2.0) * (t374 * p.l4) + T::lit(2.0) * (t167 * p.l4 * t227)
+        + T::lit(2.0) * (t169 * p.l3 * t227) + t180 * p.l4 * t227
+        - T::lit(2.0) * (t88 * ddq1 * p.l1);
+    let t377 = -(s_q1 * s_q3 * s_q4 * p.g) - T::lit(4.0) * (t263 * p.l3) - t367 * t52
+        - T::lit(2.0) * (t266 * p.l2) - t59 * p.l4 * t227 - T::lit(2.0) * (t369 * t227)
+        - T::lit(2.0) * (t370 * p.l4) - T::lit(2.0) * (t371 * p.l4) - t373 * t227;
+    let t378 = t145 * t52;
+    let t379 = t145 * t28;
+    let t380 = T::lit(2.0) * t368;
+    let t381 = t59 * t227;
+    let t382 = T::lit(2.0) * t370;
+    let t383 = T::lit(2.0) * t371;
+    let t384 = T::lit(2.0) * t372;
+    let t385 = t146 * t227;
+    let t386 = t148 * t227;
+    let t387 = t148 * t52;
+    let t388 = T::lit(2.0) * t374;
+    let t389 = T::lit(2.0) * (t167 * t227);
+    let t390 = t180 * t227;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
@@ -2938,259 +3006,78 @@ pub fn regressor<T: crate::Real>(
                 T::lit(4.0) * (ddq1 * t0) + t1 + T::lit(4.0) * t3 + t5 + t12
                     - T::lit(4.0) * t8 - T::lit(2.0) * t15,
                 p.l2
-                    * (ddq2 * p.l2 + t209 * p.g + T::lit(2.0) * (t210 * t211)
-                        + t13 * p.l2 * t211),
+                    * (ddq2 * p.l2 + t225 * p.g + T::lit(2.0) * (t226 * t227)
+                        + t13 * p.l2 * t227),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
-                    + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37
-                    + T::lit(2.0) * t38 + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53
-                    + T::lit(4.0) * t55 + t58 + T::lit(2.0) * t66 + t68 + t71 - t25
-                    - T::lit(2.0) * t27 - T::lit(2.0) * t29 - t35 - T::lit(8.0) * t15
-                    - T::lit(4.0) * t44 - T::lit(4.0) * t47 - T::lit(2.0) * t54
-                    - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
-                    - T::lit(2.0) * t77,
-                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t213 + t214 + t215
-                    + T::lit(2.0) * t220 + t222 + t224 + T::lit(4.0) * t226
-                    + T::lit(4.0) * (t13 * t11 * t211) + T::lit(2.0) * t227 + t231
-                    + T::lit(2.0) * t234 + T::lit(4.0) * t235 + t236 - T::lit(4.0) * t218
-                    - T::lit(2.0) * t229,
+                t78 + t79,
+                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t229 + t230 + t231
+                    + T::lit(2.0) * t236 + t238 + t240 + T::lit(4.0) * t242
+                    + T::lit(4.0) * (t13 * t11 * t227) + T::lit(2.0) * t243 + t247
+                    + T::lit(2.0) * t250 + T::lit(4.0) * t251 + t252 - T::lit(4.0) * t234
+                    - T::lit(2.0) * t245,
                 p.l3
-                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t290 + t291 * p.g
-                        + T::lit(2.0) * (t292 * t52) + T::lit(2.0) * t293 + t294 * p.g
-                        + T::lit(2.0) * (t296 * t211) + t297 * t52
-                        + T::lit(2.0) * (t299 * t211) + t75 * p.l3 * t211
-                        - T::lit(4.0) * t295 - t297 * t211
-                        - T::lit(2.0) * (t298 * p.l3)),
+                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t315 + t316 * p.g
+                        + T::lit(2.0) * (t317 * t52) + T::lit(2.0) * t318 + t319 * p.g
+                        + T::lit(2.0) * (t321 * t227) + t322 * t52
+                        + T::lit(2.0) * (t324 * t227) + t75 * p.l3 * t227
+                        - T::lit(4.0) * t320 - t322 * t227
+                        - T::lit(2.0) * (t323 * p.l3)),
                 T::lit(0.0),
             ],
             [
-                t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t78)
-                    + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
-                    + T::lit(4.0) * t21 + T::lit(2.0) * t24
-                    + T::lit(4.0) * (t79 * dq2 * p.l2 * p.l4) + T::lit(8.0) * t32
-                    + t10 * t82 + T::lit(4.0) * t37 + T::lit(4.0) * t38
-                    + T::lit(4.0) * (t83 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq3 * p.l1 * p.l4) + t85 * t78
-                    + T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t14 * (t78 - t81))
-                    + T::lit(4.0) * (t89 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
-                    + T::lit(4.0) * t53 + T::lit(2.0) * (t91 * t78)
-                    + T::lit(4.0) * (t97 * p.l1 * p.l4) + T::lit(8.0) * t55
-                    + T::lit(4.0) * t58 + T::lit(2.0) * (t99 * ddq2 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t100 * ddq2 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t96 * ddq3 * p.l2 * p.l4) + t104 * t78
-                    + T::lit(2.0) * (t99 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t110 * t78)
-                    + T::lit(8.0) * (t112 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t113 * t78)
-                    + T::lit(4.0) * (t117 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
-                    + T::lit(4.0) * (t111 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
-                    + T::lit(2.0) * (t121 * t52) + T::lit(2.0) * (t120 * t28)
-                    + T::lit(4.0) * (t84 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71
-                    + t125 * t78 + T::lit(4.0) * (t128 * ddq2 * p.l3 * p.l4) + t130 * t78
-                    + T::lit(4.0) * (t139 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t142 * t78) + T::lit(2.0) * (t147 * t78)
-                    + T::lit(8.0) * (t148 * dq2 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t151 * t78)
-                    + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t153 * t28
-                    + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t158 * t78
-                    + T::lit(2.0) * (t163 * t78) + T::lit(2.0) * (t169 * t78)
-                    + t172 * t78 * t52 + t173 * t78 - t25
-                    - T::lit(4.0) * (t79 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
-                    - T::lit(4.0) * t29 - T::lit(4.0) * (t80 * ddq1 * p.l1 * p.l4)
-                    - T::lit(4.0) * t35 - T::lit(2.0) * (t86 * ddq4 * p.l1 * p.l4)
-                    - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
-                    - T::lit(4.0) * (t88 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
-                    - T::lit(4.0) * (t90 * dq1 * dq4 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t90 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t87 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t89 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
-                    - T::lit(2.0) * (t93 * t28) - T::lit(2.0) * (t93 * t94)
-                    - T::lit(4.0) * (t95 * ddq1 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t98 * ddq1 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t101 * ddq3 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t100 * ddq4 * p.l2 * p.l4) - T::lit(16.0) * t61
-                    - T::lit(4.0) * (t107 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t108 * dq1 * dq2 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t111 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
-                    - T::lit(4.0) * (t114 * dq1 * dq4 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t116 * dq4 * p.l1 * p.l4)
-                    - T::lit(2.0) * (t118 * t78) - T::lit(2.0) * (t120 * t52)
-                    - T::lit(4.0) * (t115 * dq3 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t123 * t78) - T::lit(2.0) * (t121 * t28)
-                    - T::lit(2.0) * (t120 * t94) - T::lit(2.0) * (t121 * t94)
-                    - T::lit(4.0) * (t124 * ddq1 * p.l3 * p.l4) - t127 * t78 - t132 * t78
-                    - T::lit(8.0) * (t134 * dq2 * p.l2 * p.l4) - T::lit(8.0) * t74
-                    - T::lit(2.0) * (t136 * t78)
-                    - T::lit(8.0) * (t138 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
-                    - T::lit(4.0) * (t140 * dq1 * dq3 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t134 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t138 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t145 * t78)
-                    - T::lit(4.0) * (t149 * dq2 * dq4 * p.l3 * p.l4) - t153 * t52
-                    - T::lit(2.0) * (t155 * t78) - T::lit(2.0) * (t156 * t78)
-                    - T::lit(8.0) * (t159 * dq1 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t161 * t78)
-                    - T::lit(8.0) * (t164 * dq1 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t166 * t78)
-                    - T::lit(4.0) * (t167 * dq1 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t171 * t78) - T::lit(2.0) * (t175 * t78)
-                    - T::lit(2.0) * (t177 * t78) - T::lit(2.0) * (t179 * t78),
-                t214 + t215 + ddq2 * (t78 + t81) + T::lit(8.0) * t213 + t237 * t78
-                    + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t220
-                    + T::lit(4.0) * (t240 * p.l2 * p.l4) + T::lit(4.0) * t222
-                    + T::lit(2.0) * (t86 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t224
-                    + t242 * p.l4 * p.g + T::lit(8.0) * t226 + t244 * t82
-                    + T::lit(4.0) * t227 + T::lit(2.0) * (t87 * p.l1 * p.l4 * t211)
-                    + T::lit(2.0) * (t248 * t78) + T::lit(2.0) * (t245 * t28)
-                    + T::lit(4.0) * t231 + T::lit(2.0) * (t249 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t250 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t98 * ddq2 * p.l3 * p.l4) + t252 * t78
-                    + t223 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t253 * p.l2 * p.l4)
-                    + T::lit(8.0) * t234 + T::lit(4.0) * (t116 * dq3 * p.l3 * p.l4)
-                    + T::lit(8.0) * t235 + T::lit(2.0) * (t105 * p.l1 * p.l4 * t211)
-                    + T::lit(4.0) * (t108 * p.l2 * p.l4 * t211)
-                    + T::lit(2.0) * (t257 * t78) + t255 * t28
-                    + T::lit(4.0) * (t128 * ddq1 * p.l3 * p.l4) + t258 * t78 + t259 * t78
-                    + T::lit(8.0) * (t260 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t262 * t78) + T::lit(2.0) * (t265 * t78)
-                    + T::lit(4.0) * (t133 * p.l2 * p.l4 * t211) + T::lit(4.0) * t236
-                    + t135 * t78 * t211 + T::lit(4.0) * (t137 * p.l3 * p.l4 * t211)
-                    + t268 * t78 + T::lit(2.0) * (t270 * t78)
-                    + T::lit(4.0) * (t159 * p.l3 * p.l4 * t211)
-                    + T::lit(2.0) * (t160 * t78 * t211) + t174 * t78 * t211
-                    - T::lit(2.0) * (t238 * t211) - T::lit(8.0) * t218
-                    - T::lit(2.0) * (t239 * t78) - T::lit(2.0) * (t238 * t94)
-                    - t241 * t78 - T::lit(2.0) * (t243 * t78)
-                    - T::lit(2.0) * (t245 * t211) - T::lit(8.0) * t229
-                    - T::lit(4.0) * (t247 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t89 * dq2 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t245 * t94)
-                    - T::lit(4.0) * (t254 * dq4 * p.l2 * p.l4) - t255 * t211
-                    - T::lit(8.0) * (t112 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t117 * dq2 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t263 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t266 * t78) - T::lit(2.0) * (t267 * t78)
-                    - T::lit(2.0) * (t272 * t78),
-                T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
-                    + T::lit(4.0) * (t290 * p.l3)
-                    + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t291 * p.l3 * p.g)
-                    + T::lit(4.0) * (t292 * p.l3 * t52) + T::lit(4.0) * (t293 * p.l3)
-                    + T::lit(4.0) * (t83 * ddq1 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq1 * p.l1 * p.l4)
-                    + T::lit(2.0) * (t86 * ddq2 * p.l3 * p.l4) + t300 * t78
-                    + t291 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t294 * p.l3 * p.g)
-                    + T::lit(4.0) * (t296 * p.l3 * t211)
-                    + T::lit(4.0) * (t246 * dq4 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t301 * t52)
-                    + T::lit(2.0) * (t92 * p.l2 * p.l4 * t52)
-                    + T::lit(2.0) * (t97 * p.l2 * p.l4) + t303 * t78 + t304 * t78
-                    + t294 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t111 * p.l1 * p.l4 * t211)
-                    + T::lit(4.0) * (t299 * p.l3 * t211) + T::lit(2.0) * (t309 * t78)
-                    + T::lit(4.0) * (t307 * t52) + T::lit(4.0) * (t75 * t17 * t211)
-                    + T::lit(2.0) * (t140 * p.l2 * p.l4 * t211) + t314 * t52
-                    + T::lit(4.0) * (t164 * p.l3 * p.l4 * t211) + t176 * t78 * t211
-                    - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(8.0) * (t295 * p.l3)
-                    - T::lit(4.0) * (t88 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t301 * t211) - T::lit(2.0) * (t302 * t78)
-                    - T::lit(2.0) * (t101 * ddq1 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t107 * p.l2 * p.l4) - T::lit(8.0) * (t298 * t17)
-                    - T::lit(4.0) * (t116 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t106 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t306 * t78) - T::lit(4.0) * (t307 * t211)
-                    - t310 * t78 - T::lit(8.0) * (t260 * dq2 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t311 * t78) - T::lit(2.0) * (t313 * t78)
-                    - T::lit(2.0) * (t139 * p.l3 * p.l4 * t211) - t314 * t211
-                    - T::lit(2.0) * (t315 * t78) - t162 * t78 * t211,
-                p.l4
-                    * (ddq4 * p.l4 + t212 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
-                        + T::lit(2.0) * (t332 * t211) + T::lit(2.0) * (t332 * t28)
-                        + t219 * p.l4 + T::lit(2.0) * (t240 * p.l3) + t209 * c_q4 * p.g
-                        + T::lit(2.0) * (t333 * p.l4) + T::lit(4.0) * (t88 * dq3 * p.l3)
-                        + T::lit(2.0) * (t90 * p.l1 * t211)
-                        + T::lit(2.0) * (t89 * p.l2 * t52) + t334 * t28
-                        + T::lit(2.0) * (t249 * p.l3) + t242 * c_q3 * p.g
-                        + T::lit(4.0) * (t254 * dq2 * p.l2) + T::lit(4.0) * (t253 * p.l3)
-                        + T::lit(2.0) * (t335 * p.l4)
-                        + T::lit(2.0) * (t114 * p.l2 * t211)
-                        + T::lit(2.0) * (t115 * p.l1 * t211) + T::lit(2.0) * (t336 * t52)
-                        + T::lit(4.0) * (t263 * dq2 * p.l3) + T::lit(2.0) * (t339 * p.l4)
-                        + T::lit(2.0) * (t133 * p.l3 * t211)
-                        + T::lit(2.0) * (t137 * p.l2 * t211) + t144 * p.l4 * t211
-                        + t340 * t52 + T::lit(2.0) * (t341 * p.l4)
-                        + T::lit(2.0) * (t165 * p.l4 * t211)
-                        + T::lit(2.0) * (t167 * p.l3 * t211) + t178 * p.l4 * t211
-                        - T::lit(2.0) * (t86 * ddq1 * p.l1) - s_q1 * s_q3 * s_q4 * p.g
-                        - T::lit(4.0) * (t247 * p.l3) - t334 * t52
-                        - T::lit(2.0) * (t250 * p.l2) - t59 * p.l4 * t211
-                        - T::lit(2.0) * (t336 * t211) - T::lit(2.0) * (t337 * p.l4)
-                        - T::lit(2.0) * (t338 * p.l4) - t340 * t211),
+                t182 + t183 + t184 + t185 + t186 + t187 + t188 + t189,
+                t289 + t290 + t291 + t292 + t293,
+                t341 + t342 + t343 + t344,
+                p.l4 * (t375 + t376 + t377),
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [T::lit(0.0), ddq2, T::lit(0.0), T::lit(0.0)],
             [
-                ddq1 + t57 + t70 + t180 + t181 + t182 + t183 - t10 - t26 - t34 - t184
-                    - t185,
-                t221 + t230 + t275 + t276 - t244 - t273 - t274,
-                t7 + t317 + t319 - t316 - t318,
+                ddq1 + t57 + t70 + t190 + t191 + t192 + t193 - t10 - t26 - t34 - t194
+                    - t195,
+                t237 + t246 + t296 + t297 - t260 - t294 - t295,
+                t7 + t346 + t348 - t345 - t347,
                 T::lit(0.0),
             ],
             [
-                ddq1 + t57 + t70 + t85 + t91 + t180 + t181 + t182 + t183 + t186 - t10
-                    - t26 - t34 - t184 - t185,
-                t221 + t230 + t237 + t275 + t276 - t239 - t243 - t244 - t273 - t274,
-                t7 + t317 + t319 + t320 - t316 - t318 - t321,
-                ddq4 + t212 + t219 + t225 + t333 - t217,
+                ddq1 + t57 + t70 + t87 + t93 + t190 + t191 + t192 + t193 + t196 - t10
+                    - t26 - t34 - t194 - t195,
+                t237 + t246 + t253 + t296 + t297 - t255 - t259 - t260 - t294 - t295,
+                t7 + t346 + t348 + t349 - t345 - t347 - t350,
+                ddq4 + t228 + t235 + t241 + t366 - t233,
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [ddq1 + t180 - t10, -t244, T::lit(0.0), T::lit(0.0)],
+            [ddq1 + t190 - t10, -t260, T::lit(0.0), T::lit(0.0)],
             [
-                t26 + t34 + t184 + t185 - t57 - t70 - t181 - t182 - t183,
-                ddq2 + t273 + t274 - t221 - t230 - t275 - t276,
-                t316 + t318 - t7 - t317 - t319,
+                t26 + t34 + t194 + t195 - t57 - t70 - t191 - t192 - t193,
+                ddq2 + t294 + t295 - t237 - t246 - t296 - t297,
+                t345 + t347 - t7 - t346 - t348,
                 T::lit(0.0),
             ],
             [
-                t10 + t19 + t127 + t132 + t186 + t189 + t190 + t191 + t193 + t196 + t197
-                    + t199 + t200 + t202 + t204 + t206 + t207 + t208 - t26 - t91 - t104
-                    - t125 - t130 - t158 - t173 - t180 - t187 - t188 - t192 - t194 - t195
-                    - t198 - t201 - t203 - t205,
-                t239 + t241 + t243 + t244 + t273 + t278 + t284 + t285 + t287 - t252
-                    - t258 - t259 - t268 - t277 - t279 - t280 - t281 - t282 - t283 - t286
-                    - t288 - t289,
-                t2 + ddq3 + t310 + t320 + t322 + t323 + t325 + t326 + t327 + t329 + t330
-                    - t7 - t300 - t303 - t304 - t321 - t324 - t328 - t331,
-                t225 + t342 + t345 + t346 + t347 + t350 - t217 - t333 - t343 - t344
-                    - t348 - t349 - t351 - t352 - t353 - t354,
+                t219 + t220 + t221,
+                t311 + t312,
+                t361 + t362,
+                t241 + t378 + t381 + t382 + t383 + t386 - t233 - t366 - t379 - t380
+                    - t384 - t385 - t387 - t388 - t389 - t390,
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [c_q2 * (t2 - T::lit(2.0) * t7), t244, T::lit(0.0), T::lit(0.0)],
+            [c_q2 * (t2 - T::lit(2.0) * t7), t260, T::lit(0.0), T::lit(0.0)],
             [
-                t10 + t19 - t26 - t180,
+                t10 + t19 - t26 - t190,
                 t6 * (dq3 + c_q2 * dq1),
                 t2 + ddq3 - t7,
                 T::lit(0.0),
             ],
             [
-                t26 + t34 + t91 + t104 + t125 + t130 + t158 + t173 + t184 + t185 + t187
-                    + t188 + t192 + t194 + t195 + t198 + t201 + t203 + t205 - t57 - t70
-                    - t127 - t132 - t181 - t182 - t183 - t186 - t189 - t190 - t191 - t193
-                    - t196 - t197 - t199 - t200 - t202 - t204 - t206 - t207 - t208,
-                ddq2 + t252 + t258 + t259 + t268 + t273 + t274 + t277 + t279 + t280
-                    + t281 + t282 + t283 + t286 + t288 + t289 - t221 - t230 - t239 - t241
-                    - t243 - t275 - t276 - t278 - t284 - t285 - t287,
-                t300 + t303 + t304 + t316 + t318 + t321 + t324 + t328 + t331 - t7 - t310
-                    - t317 - t319 - t320 - t322 - t323 - t325 - t326 - t327 - t329
-                    - t330,
-                t217 + t333 + t343 + t344 + t348 + t349 + t351 + t352 + t353 + t354
-                    - t225 - t342 - t345 - t346 - t347 - t350,
+                t222 + t223 + t224,
+                t313 + t314,
+                t363 + t364,
+                t233 + t366 + t379 + t380 + t384 + t385 + t387 + t388 + t389 + t390
+                    - t241 - t378 - t381 - t382 - t383 - t386,
             ],
         ]),
     )
@@ -3289,226 +3176,391 @@ pub fn base_regressor<T: crate::Real>(
     let t75 = t48 * t9;
     let t76 = t75 * dq1 * dq3;
     let t77 = t76 * t17;
-    let t78 = p.l4 * p.l4;
+    let t78 = t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
+        + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37 + T::lit(2.0) * t38
+        + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53 + T::lit(4.0) * t55 + t58;
+    let t79 = T::lit(2.0) * t66 + t68 + t71 - t25 - T::lit(2.0) * t27 - T::lit(2.0) * t29
+        - t35 - T::lit(8.0) * t15 - T::lit(4.0) * t44 - T::lit(4.0) * t47
+        - T::lit(2.0) * t54 - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
+        - T::lit(2.0) * t77;
+    let t80 = p.l4 * p.l4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t79 = s_q4 * dq1;
-    let t80 = s_q2 * s_q4;
-    let t81 = T::lit(4.0) * t11;
-    let t82 = t81 - t78;
-    let t83 = c_q2 * c_q4;
-    let t84 = c_q3 * c_q4;
-    let t85 = t36 * ddq4;
-    let t86 = s_q3 * s_q4;
-    let t87 = s_q4 * c_q2;
-    let t88 = t87 * dq1;
-    let t89 = s_q4 * c_q3;
-    let t90 = s_q2 * c_q4;
-    let t91 = t41 * dq3 * dq4;
-    let t92 = s_q3 * c_q4;
-    let t93 = t92 * p.l1 * p.l4;
-    let t94 = dq4 * dq4;
-    let t95 = t80 * c_q2;
-    let t96 = t30 * c_q4;
-    let t97 = t96 * ddq1;
-    let t98 = c_q4 * t33;
-    let t99 = t36 * c_q4;
-    let t100 = t86 * c_q2;
-    let t101 = t80 * c_q3;
-    let t102 = c_q4 * c_q4;
-    let t103 = c_q2 * t102;
-    let t104 = t103 * ddq3;
-    let t105 = t41 * c_q4;
-    let t106 = t105 * dq1;
-    let t107 = t106 * dq2;
-    let t108 = s_q4 * t9;
-    let t109 = t89 * c_q4;
-    let t110 = t109 * dq1 * dq2;
-    let t111 = t45 * c_q4;
-    let t112 = t48 * c_q4;
-    let t113 = t60 * dq4;
-    let t114 = t13 * c_q4;
-    let t115 = t87 * c_q3;
-    let t116 = t115 * dq1;
-    let t117 = s_q4 * t33;
-    let t118 = s_q2 * t102 * dq2 * dq3;
-    let t119 = t36 * s_q4;
-    let t120 = t119 * p.l3 * p.l4;
-    let t121 = t111 * p.l2 * p.l4;
-    let t122 = t87 * c_q4;
-    let t123 = t122 * dq3 * dq4;
-    let t124 = t95 * c_q3;
-    let t125 = t9 * t102 * ddq1;
-    let t126 = t33 * t102;
-    let t127 = t126 * ddq1;
-    let t128 = t56 * c_q4;
-    let t129 = t100 * c_q4;
-    let t130 = t129 * ddq2;
-    let t131 = t101 * c_q4;
-    let t132 = t131 * ddq3;
-    let t133 = t59 * c_q4;
-    let t134 = t133 * dq1;
-    let t135 = t13 * t102;
-    let t136 = t135 * dq1 * dq2;
-    let t137 = t89 * t9;
-    let t138 = t137 * dq1;
-    let t139 = t119 * c_q2;
-    let t140 = t92 * t9;
-    let t141 = t48 * t102;
-    let t142 = t141 * dq1 * dq3;
-    let t143 = s_q4 * c_q4;
-    let t144 = t143 * t9;
-    let t145 = t144 * dq1 * dq4;
-    let t146 = t143 * t33;
+    let t81 = s_q4 * dq1;
+    let t82 = s_q2 * s_q4;
+    let t83 = T::lit(4.0) * t11;
+    let t84 = t83 - t80;
+    let t85 = c_q2 * c_q4;
+    let t86 = c_q3 * c_q4;
+    let t87 = t36 * ddq4;
+    let t88 = s_q3 * s_q4;
+    let t89 = s_q4 * c_q2;
+    let t90 = t89 * dq1;
+    let t91 = s_q4 * c_q3;
+    let t92 = s_q2 * c_q4;
+    let t93 = t41 * dq3 * dq4;
+    let t94 = s_q3 * c_q4;
+    let t95 = t94 * p.l1 * p.l4;
+    let t96 = dq4 * dq4;
+    let t97 = t82 * c_q2;
+    let t98 = t30 * c_q4;
+    let t99 = t98 * ddq1;
+    let t100 = c_q4 * t33;
+    let t101 = t36 * c_q4;
+    let t102 = t88 * c_q2;
+    let t103 = t82 * c_q3;
+    let t104 = c_q4 * c_q4;
+    let t105 = c_q2 * t104;
+    let t106 = t105 * ddq3;
+    let t107 = t41 * c_q4;
+    let t108 = t107 * dq1;
+    let t109 = t108 * dq2;
+    let t110 = s_q4 * t9;
+    let t111 = t91 * c_q4;
+    let t112 = t111 * dq1 * dq2;
+    let t113 = t45 * c_q4;
+    let t114 = t48 * c_q4;
+    let t115 = t60 * dq4;
+    let t116 = t13 * c_q4;
+    let t117 = t89 * c_q3;
+    let t118 = t117 * dq1;
+    let t119 = s_q4 * t33;
+    let t120 = s_q2 * t104 * dq2 * dq3;
+    let t121 = t36 * s_q4;
+    let t122 = t121 * p.l3 * p.l4;
+    let t123 = t113 * p.l2 * p.l4;
+    let t124 = t89 * c_q4;
+    let t125 = t124 * dq3 * dq4;
+    let t126 = t97 * c_q3;
+    let t127 = t9 * t104 * ddq1;
+    let t128 = t33 * t104;
+    let t129 = t128 * ddq1;
+    let t130 = t56 * c_q4;
+    let t131 = t102 * c_q4;
+    let t132 = t131 * ddq2;
+    let t133 = t103 * c_q4;
+    let t134 = t133 * ddq3;
+    let t135 = t59 * c_q4;
+    let t136 = t135 * dq1;
+    let t137 = t13 * t104;
+    let t138 = t137 * dq1 * dq2;
+    let t139 = t91 * t9;
+    let t140 = t139 * dq1;
+    let t141 = t121 * c_q2;
+    let t142 = t94 * t9;
+    let t143 = t48 * t104;
+    let t144 = t143 * dq1 * dq3;
+    let t145 = s_q4 * c_q4;
+    let t146 = t145 * t9;
     let t147 = t146 * dq1 * dq4;
-    let t148 = t90 * t33;
-    let t149 = t119 * c_q3;
-    let t150 = t45 * t102;
-    let t151 = t150 * dq2 * dq4;
-    let t152 = t119 * c_q4;
-    let t153 = t152 * t78;
-    let t154 = t41 * t102;
-    let t155 = t154 * dq3 * dq4;
-    let t156 = t124 * c_q4 * ddq1;
-    let t157 = t56 * t102;
-    let t158 = t157 * ddq2;
-    let t159 = t114 * t33;
-    let t160 = t109 * t9;
-    let t161 = t160 * dq1 * dq2;
-    let t162 = t139 * c_q4;
-    let t163 = t162 * dq1 * dq3;
-    let t164 = t112 * t9;
-    let t165 = t59 * t102;
-    let t166 = t165 * dq1 * dq4;
-    let t167 = t108 * t33;
-    let t168 = t64 * t102;
-    let t169 = t168 * dq2 * dq3;
-    let t170 = t149 * c_q4;
-    let t171 = t170 * dq2 * dq4;
-    let t172 = t67 * t102;
-    let t173 = t69 * t102 * ddq1;
-    let t174 = t72 * t102;
-    let t175 = t174 * dq1 * dq2;
-    let t176 = t75 * t102;
-    let t177 = t176 * dq1 * dq3;
-    let t178 = t144 * t33;
-    let t179 = t178 * dq1 * dq4;
-    let t180 = T::lit(2.0) * t14;
-    let t181 = T::lit(2.0) * t49;
-    let t182 = T::lit(2.0) * t65;
-    let t183 = t67 * t52;
-    let t184 = T::lit(2.0) * t73;
-    let t185 = T::lit(2.0) * t76;
-    let t186 = t45 * dq2 * dq4;
-    let t187 = s_q2 * c_q1;
-    let t188 = s_q2 * p.l1;
-    let t189 = dq1 * dq1;
-    let t190 = c_q3 * ddq2;
-    let t191 = t190 * p.l2 * p.l3;
-    let t192 = T::lit(2.0) * (t187 * p.l2 * p.g);
-    let t193 = T::lit(4.0) * (t188 * p.l2 * t189);
-    let t194 = s_q3 * dq2;
-    let t195 = t194 * dq3;
-    let t196 = t195 * p.l2 * p.l3;
-    let t197 = t36 * ddq1;
-    let t198 = t197 * p.l2 * p.l3;
-    let t199 = t33 * ddq2;
-    let t200 = t199 * t17;
-    let t201 = t187 * c_q3;
-    let t202 = t201 * p.l3 * p.g;
-    let t203 = t42 * dq3;
+    let t148 = t145 * t33;
+    let t149 = t148 * dq1 * dq4;
+    let t150 = t92 * t33;
+    let t151 = t121 * c_q3;
+    let t152 = t45 * t104;
+    let t153 = t152 * dq2 * dq4;
+    let t154 = t121 * c_q4;
+    let t155 = t154 * t80;
+    let t156 = t41 * t104;
+    let t157 = t156 * dq3 * dq4;
+    let t158 = t126 * c_q4 * ddq1;
+    let t159 = t56 * t104;
+    let t160 = t159 * ddq2;
+    let t161 = t116 * t33;
+    let t162 = t111 * t9;
+    let t163 = t162 * dq1 * dq2;
+    let t164 = t141 * c_q4;
+    let t165 = t164 * dq1 * dq3;
+    let t166 = t114 * t9;
+    let t167 = t59 * t104;
+    let t168 = t167 * dq1 * dq4;
+    let t169 = t110 * t33;
+    let t170 = t64 * t104;
+    let t171 = t170 * dq2 * dq3;
+    let t172 = t151 * c_q4;
+    let t173 = t172 * dq2 * dq4;
+    let t174 = t67 * t104;
+    let t175 = t69 * t104 * ddq1;
+    let t176 = t72 * t104;
+    let t177 = t176 * dq1 * dq2;
+    let t178 = t75 * t104;
+    let t179 = t178 * dq1 * dq3;
+    let t180 = t146 * t33;
+    let t181 = t180 * dq1 * dq4;
+    let t182 = t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t80)
+        + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
+        + T::lit(4.0) * t21 + T::lit(2.0) * t24 + T::lit(4.0) * (t81 * dq2 * p.l2 * p.l4)
+        + T::lit(8.0) * t32 + t10 * t84 + T::lit(4.0) * t37 + T::lit(4.0) * t38
+        + T::lit(4.0) * (t85 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq3 * p.l1 * p.l4) + t87 * t80;
+    let t183 = T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
+        + T::lit(2.0) * (t14 * (t80 - t83))
+        + T::lit(4.0) * (t91 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
+        + T::lit(4.0) * t53 + T::lit(2.0) * (t93 * t80)
+        + T::lit(4.0) * (t99 * p.l1 * p.l4) + T::lit(8.0) * t55 + T::lit(4.0) * t58
+        + T::lit(2.0) * (t101 * ddq2 * p.l2 * p.l4)
+        + T::lit(2.0) * (t102 * ddq2 * p.l3 * p.l4)
+        + T::lit(2.0) * (t98 * ddq3 * p.l2 * p.l4) + t106 * t80
+        + T::lit(2.0) * (t101 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g;
+    let t184 = T::lit(2.0) * (t112 * t80)
+        + T::lit(8.0) * (t114 * dq1 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t115 * t80)
+        + T::lit(4.0) * (t119 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
+        + T::lit(4.0) * (t113 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
+        + T::lit(2.0) * (t123 * t52) + T::lit(2.0) * (t122 * t28)
+        + T::lit(4.0) * (t86 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71 + t127 * t80
+        + T::lit(4.0) * (t130 * ddq2 * p.l3 * p.l4) + t132 * t80
+        + T::lit(4.0) * (t141 * dq1 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t144 * t80);
+    let t185 = T::lit(2.0) * (t149 * t80)
+        + T::lit(8.0) * (t150 * dq2 * dq3 * p.l3 * p.l4) + T::lit(2.0) * (t153 * t80)
+        + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t155 * t28
+        + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t160 * t80
+        + T::lit(2.0) * (t165 * t80) + T::lit(2.0) * (t171 * t80) + t174 * t80 * t52
+        + t175 * t80 - t25 - T::lit(4.0) * (t81 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
+        - T::lit(4.0) * t29 - T::lit(4.0) * (t82 * ddq1 * p.l1 * p.l4);
+    let t186 = -(T::lit(4.0) * t35) - T::lit(2.0) * (t88 * ddq4 * p.l1 * p.l4)
+        - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
+        - T::lit(4.0) * (t90 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
+        - T::lit(4.0) * (t92 * dq1 * dq4 * p.l1 * p.l4)
+        - T::lit(8.0) * (t92 * dq2 * dq3 * p.l3 * p.l4)
+        - T::lit(4.0) * (t89 * dq3 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t91 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
+        - T::lit(2.0) * (t95 * t28) - T::lit(2.0) * (t95 * t96)
+        - T::lit(4.0) * (t97 * ddq1 * p.l2 * p.l4)
+        - T::lit(4.0) * (t100 * ddq1 * p.l3 * p.l4)
+        - T::lit(2.0) * (t103 * ddq3 * p.l3 * p.l4);
+    let t187 = -(T::lit(2.0) * (t102 * ddq4 * p.l2 * p.l4)) - T::lit(16.0) * t61
+        - T::lit(4.0) * (t109 * p.l1 * p.l4)
+        - T::lit(8.0) * (t110 * dq1 * dq2 * p.l2 * p.l4)
+        - T::lit(4.0) * (t113 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
+        - T::lit(4.0) * (t116 * dq1 * dq4 * p.l2 * p.l4)
+        - T::lit(4.0) * (t118 * dq4 * p.l1 * p.l4) - T::lit(2.0) * (t120 * t80)
+        - T::lit(2.0) * (t122 * t52) - T::lit(4.0) * (t117 * dq3 * dq4 * p.l2 * p.l4)
+        - T::lit(2.0) * (t125 * t80) - T::lit(2.0) * (t123 * t28)
+        - T::lit(2.0) * (t122 * t96) - T::lit(2.0) * (t123 * t96)
+        - T::lit(4.0) * (t126 * ddq1 * p.l3 * p.l4);
+    let t188 = -(t129 * t80) - t134 * t80 - T::lit(8.0) * (t136 * dq2 * p.l2 * p.l4)
+        - T::lit(8.0) * t74 - T::lit(2.0) * (t138 * t80)
+        - T::lit(8.0) * (t140 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
+        - T::lit(4.0) * (t142 * dq1 * dq3 * p.l2 * p.l4)
+        - T::lit(4.0) * (t136 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t140 * dq4 * p.l2 * p.l4) - T::lit(2.0) * (t147 * t80)
+        - T::lit(4.0) * (t151 * dq2 * dq4 * p.l3 * p.l4) - t155 * t52
+        - T::lit(2.0) * (t157 * t80) - T::lit(2.0) * (t158 * t80)
+        - T::lit(8.0) * (t161 * dq1 * dq2 * p.l3 * p.l4);
+    let t189 = -(T::lit(4.0) * (t163 * t80))
+        - T::lit(8.0) * (t166 * dq1 * dq3 * p.l3 * p.l4) - T::lit(4.0) * (t168 * t80)
+        - T::lit(4.0) * (t169 * dq1 * dq4 * p.l3 * p.l4) - T::lit(2.0) * (t173 * t80)
+        - T::lit(2.0) * (t177 * t80) - T::lit(2.0) * (t179 * t80)
+        - T::lit(2.0) * (t181 * t80);
+    let t190 = T::lit(2.0) * t14;
+    let t191 = T::lit(2.0) * t49;
+    let t192 = T::lit(2.0) * t65;
+    let t193 = t67 * t52;
+    let t194 = T::lit(2.0) * t73;
+    let t195 = T::lit(2.0) * t76;
+    let t196 = t45 * dq2 * dq4;
+    let t197 = t10 + t19 + t129 + t134 + t196 + T::lit(2.0) * t120 + T::lit(2.0) * t125
+        + T::lit(2.0) * t138 + T::lit(2.0) * t147 + t154 * t52 + T::lit(2.0) * t157
+        + T::lit(2.0) * t158 + T::lit(4.0) * t163 + T::lit(4.0) * t168
+        + T::lit(2.0) * t173 + T::lit(2.0) * t177;
+    let t198 = T::lit(2.0) * t179 + T::lit(2.0) * t181 - t26 - t93 - t106 - t127 - t132
+        - t160 - t175 - t190 - T::lit(2.0) * t112 - T::lit(2.0) * t115
+        - T::lit(2.0) * t144 - T::lit(2.0) * t149 - T::lit(2.0) * t153 - t154 * t28;
+    let t199 = -(T::lit(2.0) * t165) - T::lit(2.0) * t171 - t174 * t52;
+    let t200 = s_q2 * c_q1;
+    let t201 = s_q2 * p.l1;
+    let t202 = dq1 * dq1;
+    let t203 = c_q3 * ddq2;
     let t204 = t203 * p.l2 * p.l3;
-    let t205 = t41 * p.l1 * p.l3 * t189;
-    let t206 = t48 * dq2 * dq3;
-    let t207 = t206 * t17;
-    let t208 = t56 * ddq1;
-    let t209 = t208 * t17;
-    let t210 = t64 * dq1;
-    let t211 = t210 * dq3;
-    let t212 = t211 * t17;
-    let t213 = t59 * p.l2 * p.l3 * t189;
-    let t214 = t72 * t17 * t189;
-    let t215 = c_q3 * ddq4;
-    let t216 = s_q4 * p.l2 * p.l4;
-    let t217 = s_q3 * dq3 * dq4;
-    let t218 = t84 * ddq2;
-    let t219 = t102 * ddq2;
-    let t220 = s_q4 * c_q1 * c_q2;
-    let t221 = t46 * dq4;
-    let t222 = t13 * t189;
-    let t223 = t89 * p.l3 * p.l4;
-    let t224 = t92 * dq2;
-    let t225 = t224 * dq3;
-    let t226 = t143 * dq2 * dq4;
-    let t227 = t99 * ddq1;
-    let t228 = t100 * ddq1;
-    let t229 = t86 * c_q4;
-    let t230 = t229 * ddq3;
-    let t231 = t106 * dq3;
-    let t232 = t119 * dq1;
-    let t233 = t109 * t78;
-    let t234 = s_q3 * t102;
-    let t235 = t234 * dq3 * dq4;
-    let t236 = t129 * ddq1;
-    let t237 = t126 * ddq2;
-    let t238 = t148 * dq1;
-    let t239 = t115 * c_q4 * dq1;
-    let t240 = t239 * dq3;
-    let t241 = t149 * dq1;
-    let t242 = t150 * dq1;
-    let t243 = t242 * dq4;
-    let t244 = t141 * dq2 * dq3;
-    let t245 = t146 * dq2 * dq4;
-    let t246 = t157 * ddq1;
-    let t247 = t168 * dq1;
-    let t248 = t247 * dq3;
-    let t249 = t170 * dq1;
-    let t250 = t249 * dq4;
-    let t251 = t6 * dq3;
-    let t252 = T::lit(2.0) * t206;
-    let t253 = T::lit(2.0) * t211;
-    let t254 = t72 * t189;
-    let t255 = c_q3 * ddq1 * p.l1;
-    let t256 = s_q1 * c_q3;
-    let t257 = s_q3 * p.l2;
-    let t258 = t31 * p.l2;
-    let t259 = t23 * c_q2;
-    let t260 = t43 * p.l2;
-    let t261 = t45 * p.l1;
-    let t262 = t48 * p.l3;
-    let t263 = t210 * dq2;
-    let t264 = t62 * p.l2;
-    let t265 = t102 * ddq3;
-    let t266 = t48 * t17;
-    let t267 = t143 * dq3 * dq4;
-    let t268 = t103 * ddq1;
-    let t269 = t229 * ddq2;
-    let t270 = t122 * dq1;
-    let t271 = t270 * dq4;
-    let t272 = t112 * p.l3 * p.l4;
-    let t273 = t234 * dq2;
-    let t274 = t273 * dq4;
-    let t275 = t131 * ddq1;
-    let t276 = t239 * dq2;
-    let t277 = t154 * dq1;
-    let t278 = t277 * dq4;
-    let t279 = t141 * t78;
-    let t280 = t247 * dq2;
-    let t281 = t48 * t189;
-    let t282 = t48 * t52;
-    let t283 = T::lit(2.0) * t263;
-    let t284 = t75 * t189;
-    let t285 = t194 * dq4;
-    let t286 = t42 * dq4;
-    let t287 = s_q4 * p.l3;
-    let t288 = t46 * dq2;
-    let t289 = t143 * p.l4;
-    let t290 = t270 * dq3;
-    let t291 = t117 * p.l3;
-    let t292 = t273 * dq3;
-    let t293 = t242 * dq2;
-    let t294 = t277 * dq3;
-    let t295 = t146 * p.l4;
-    let t296 = t249 * dq2;
+    let t205 = T::lit(2.0) * (t200 * p.l2 * p.g);
+    let t206 = T::lit(4.0) * (t201 * p.l2 * t202);
+    let t207 = s_q3 * dq2;
+    let t208 = t207 * dq3;
+    let t209 = t208 * p.l2 * p.l3;
+    let t210 = t36 * ddq1;
+    let t211 = t210 * p.l2 * p.l3;
+    let t212 = t33 * ddq2;
+    let t213 = t212 * t17;
+    let t214 = t200 * c_q3;
+    let t215 = t214 * p.l3 * p.g;
+    let t216 = t42 * dq3;
+    let t217 = t216 * p.l2 * p.l3;
+    let t218 = t41 * p.l1 * p.l3 * t202;
+    let t219 = t48 * dq2 * dq3;
+    let t220 = t219 * t17;
+    let t221 = t56 * ddq1;
+    let t222 = t221 * t17;
+    let t223 = t64 * dq1;
+    let t224 = t223 * dq3;
+    let t225 = t224 * t17;
+    let t226 = t59 * p.l2 * p.l3 * t202;
+    let t227 = t72 * t17 * t202;
+    let t228 = c_q3 * ddq4;
+    let t229 = s_q4 * p.l2 * p.l4;
+    let t230 = s_q3 * dq3 * dq4;
+    let t231 = t86 * ddq2;
+    let t232 = t104 * ddq2;
+    let t233 = s_q4 * c_q1 * c_q2;
+    let t234 = t46 * dq4;
+    let t235 = t13 * t202;
+    let t236 = t91 * p.l3 * p.l4;
+    let t237 = t94 * dq2;
+    let t238 = t237 * dq3;
+    let t239 = t145 * dq2 * dq4;
+    let t240 = t101 * ddq1;
+    let t241 = t102 * ddq1;
+    let t242 = t88 * c_q4;
+    let t243 = t242 * ddq3;
+    let t244 = t108 * dq3;
+    let t245 = t121 * dq1;
+    let t246 = t111 * t80;
+    let t247 = s_q3 * t104;
+    let t248 = t247 * dq3 * dq4;
+    let t249 = t131 * ddq1;
+    let t250 = t128 * ddq2;
+    let t251 = t150 * dq1;
+    let t252 = t117 * c_q4 * dq1;
+    let t253 = t252 * dq3;
+    let t254 = t151 * dq1;
+    let t255 = t152 * dq1;
+    let t256 = t255 * dq4;
+    let t257 = t143 * dq2 * dq3;
+    let t258 = t148 * dq2 * dq4;
+    let t259 = t159 * ddq1;
+    let t260 = t170 * dq1;
+    let t261 = t260 * dq3;
+    let t262 = t172 * dq1;
+    let t263 = t262 * dq4;
+    let t264 = t205 + t206 + ddq2 * (t80 + t83) + T::lit(8.0) * t204 + t228 * t80
+        + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t211
+        + T::lit(4.0) * (t231 * p.l2 * p.l4) + T::lit(4.0) * t213
+        + T::lit(2.0) * (t88 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t215
+        + t233 * p.l4 * p.g + T::lit(8.0) * t217 + t235 * t84 + T::lit(4.0) * t218;
+    let t265 = T::lit(2.0) * (t89 * p.l1 * p.l4 * t202) + T::lit(2.0) * (t239 * t80)
+        + T::lit(2.0) * (t236 * t28) + T::lit(4.0) * t222
+        + T::lit(2.0) * (t240 * p.l2 * p.l4) + T::lit(2.0) * (t241 * p.l3 * p.l4)
+        + T::lit(4.0) * (t100 * ddq2 * p.l3 * p.l4) + t243 * t80
+        + t214 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t244 * p.l2 * p.l4)
+        + T::lit(8.0) * t225 + T::lit(4.0) * (t118 * dq3 * p.l3 * p.l4)
+        + T::lit(8.0) * t226 + T::lit(2.0) * (t107 * p.l1 * p.l4 * t202)
+        + T::lit(4.0) * (t110 * p.l2 * p.l4 * t202) + T::lit(2.0) * (t248 * t80);
+    let t266 = t246 * t28 + T::lit(4.0) * (t130 * ddq1 * p.l3 * p.l4) + t249 * t80
+        + t250 * t80 + T::lit(8.0) * (t251 * dq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t253 * t80) + T::lit(2.0) * (t256 * t80)
+        + T::lit(4.0) * (t135 * p.l2 * p.l4 * t202) + T::lit(4.0) * t227
+        + t137 * t80 * t202 + T::lit(4.0) * (t139 * p.l3 * p.l4 * t202) + t259 * t80
+        + T::lit(2.0) * (t261 * t80) + T::lit(4.0) * (t161 * p.l3 * p.l4 * t202)
+        + T::lit(2.0) * (t162 * t80 * t202) + t176 * t80 * t202;
+    let t267 = -(T::lit(2.0) * (t229 * t202)) - T::lit(8.0) * t209
+        - T::lit(2.0) * (t230 * t80) - T::lit(2.0) * (t229 * t96) - t232 * t80
+        - T::lit(2.0) * (t234 * t80) - T::lit(2.0) * (t236 * t202) - T::lit(8.0) * t220
+        - T::lit(4.0) * (t238 * p.l2 * p.l4)
+        - T::lit(4.0) * (t91 * dq2 * dq4 * p.l2 * p.l4) - T::lit(2.0) * (t236 * t96)
+        - T::lit(4.0) * (t245 * dq4 * p.l2 * p.l4) - t246 * t202
+        - T::lit(8.0) * (t114 * dq2 * dq3 * p.l3 * p.l4)
+        - T::lit(4.0) * (t119 * dq2 * dq4 * p.l3 * p.l4)
+        - T::lit(4.0) * (t254 * dq4 * p.l3 * p.l4);
+    let t268 = -(T::lit(2.0) * (t257 * t80)) - T::lit(2.0) * (t258 * t80)
+        - T::lit(2.0) * (t263 * t80);
+    let t269 = t6 * dq3;
+    let t270 = T::lit(2.0) * t219;
+    let t271 = T::lit(2.0) * t224;
+    let t272 = t72 * t202;
+    let t273 = t230 + t232 + t234 + t235 + t269 + t111 * t202 + T::lit(2.0) * t257
+        + T::lit(2.0) * t258 + T::lit(2.0) * t263 - t243 - t249 - t250 - t259
+        - T::lit(2.0) * t239 - T::lit(2.0) * t248 - t111 * t28;
+    let t274 = -(T::lit(2.0) * t253) - T::lit(2.0) * t256 - t137 * t202
+        - T::lit(2.0) * t261 - T::lit(2.0) * (t162 * t202) - t176 * t202;
+    let t275 = c_q3 * ddq1 * p.l1;
+    let t276 = s_q1 * c_q3;
+    let t277 = s_q3 * p.l2;
+    let t278 = t31 * p.l2;
+    let t279 = t23 * c_q2;
+    let t280 = t43 * p.l2;
+    let t281 = t45 * p.l1;
+    let t282 = t48 * p.l3;
+    let t283 = t223 * dq2;
+    let t284 = t62 * p.l2;
+    let t285 = t104 * ddq3;
+    let t286 = t48 * t17;
+    let t287 = t145 * dq3 * dq4;
+    let t288 = t105 * ddq1;
+    let t289 = t242 * ddq2;
+    let t290 = t124 * dq1;
+    let t291 = t290 * dq4;
+    let t292 = t114 * p.l3 * p.l4;
+    let t293 = t247 * dq2;
+    let t294 = t293 * dq4;
+    let t295 = t133 * ddq1;
+    let t296 = t252 * dq2;
+    let t297 = t156 * dq1;
+    let t298 = t297 * dq4;
+    let t299 = t143 * t80;
+    let t300 = t260 * dq2;
+    let t301 = T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
+        + T::lit(4.0) * (t275 * p.l3) + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
+        + T::lit(2.0) * (t276 * p.l3 * p.g) + T::lit(4.0) * (t277 * p.l3 * t52)
+        + T::lit(4.0) * (t278 * p.l3) + T::lit(4.0) * (t85 * ddq1 * p.l3 * p.l4)
+        + T::lit(2.0) * (t86 * ddq1 * p.l1 * p.l4)
+        + T::lit(2.0) * (t88 * ddq2 * p.l3 * p.l4) + t285 * t80
+        + t276 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t279 * p.l3 * p.g)
+        + T::lit(4.0) * (t281 * p.l3 * t202) + T::lit(4.0) * (t237 * dq4 * p.l3 * p.l4)
+        + T::lit(4.0) * (t286 * t52);
+    let t302 = T::lit(2.0) * (t94 * p.l2 * p.l4 * t52)
+        + T::lit(2.0) * (t99 * p.l2 * p.l4) + t288 * t80 + t289 * t80
+        + t279 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t113 * p.l1 * p.l4 * t202)
+        + T::lit(4.0) * (t284 * p.l3 * t202) + T::lit(2.0) * (t294 * t80)
+        + T::lit(4.0) * (t292 * t52) + T::lit(4.0) * (t75 * t17 * t202)
+        + T::lit(2.0) * (t142 * p.l2 * p.l4 * t202) + t299 * t52
+        + T::lit(4.0) * (t166 * p.l3 * p.l4 * t202) + t178 * t80 * t202
+        - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4) - T::lit(8.0) * (t280 * p.l3);
+    let t303 = -(T::lit(4.0) * (t90 * dq4 * p.l3 * p.l4)) - T::lit(4.0) * (t286 * t202)
+        - T::lit(2.0) * (t287 * t80) - T::lit(2.0) * (t103 * ddq1 * p.l3 * p.l4)
+        - T::lit(4.0) * (t109 * p.l2 * p.l4) - T::lit(8.0) * (t283 * t17)
+        - T::lit(4.0) * (t118 * dq2 * p.l3 * p.l4)
+        - T::lit(4.0) * (t108 * dq4 * p.l3 * p.l4) - T::lit(2.0) * (t291 * t80)
+        - T::lit(4.0) * (t292 * t202) - t295 * t80
+        - T::lit(8.0) * (t251 * dq2 * p.l3 * p.l4) - T::lit(2.0) * (t296 * t80)
+        - T::lit(2.0) * (t298 * t80) - T::lit(2.0) * (t141 * p.l3 * p.l4 * t202)
+        - t299 * t202;
+    let t304 = -(T::lit(2.0) * (t300 * t80)) - t164 * t80 * t202;
+    let t305 = t48 * t202;
+    let t306 = t48 * t52;
+    let t307 = T::lit(2.0) * t283;
+    let t308 = t75 * t202;
+    let t309 = t207 * dq4;
+    let t310 = t42 * dq4;
+    let t311 = t2 + ddq3 + t295 + t309 + T::lit(2.0) * t287 + T::lit(2.0) * t291
+        + T::lit(2.0) * t296 + T::lit(2.0) * t298 + t143 * t202 + T::lit(2.0) * t300
+        + t164 * t202 - t7 - t285 - t288 - t289 - t310;
+    let t312 = -(T::lit(2.0) * t294) - t143 * t52 - t178 * t202;
+    let t313 = s_q4 * p.l3;
+    let t314 = t46 * dq2;
+    let t315 = t145 * p.l4;
+    let t316 = t290 * dq3;
+    let t317 = t119 * p.l3;
+    let t318 = t293 * dq3;
+    let t319 = t255 * dq2;
+    let t320 = t297 * dq3;
+    let t321 = t148 * p.l4;
+    let t322 = t262 * dq2;
+    let t323 = ddq4 * p.l4 + t203 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
+        + T::lit(2.0) * (t313 * t202) + T::lit(2.0) * (t313 * t28) + t210 * p.l4
+        + T::lit(2.0) * (t231 * p.l3) + t200 * c_q4 * p.g + T::lit(2.0) * (t314 * p.l4)
+        + T::lit(4.0) * (t90 * dq3 * p.l3) + T::lit(2.0) * (t92 * p.l1 * t202)
+        + T::lit(2.0) * (t91 * p.l2 * t52) + t315 * t28 + T::lit(2.0) * (t240 * p.l3)
+        + t233 * c_q3 * p.g + T::lit(4.0) * (t245 * dq2 * p.l2);
+    let t324 = T::lit(4.0) * (t244 * p.l3) + T::lit(2.0) * (t316 * p.l4)
+        + T::lit(2.0) * (t116 * p.l2 * t202) + T::lit(2.0) * (t117 * p.l1 * t202)
+        + T::lit(2.0) * (t317 * t52) + T::lit(4.0) * (t254 * dq2 * p.l3)
+        + T::lit(2.0) * (t320 * p.l4) + T::lit(2.0) * (t135 * p.l3 * t202)
+        + T::lit(2.0) * (t139 * p.l2 * t202) + t146 * p.l4 * t202 + t321 * t52
+        + T::lit(2.0) * (t322 * p.l4) + T::lit(2.0) * (t167 * p.l4 * t202)
+        + T::lit(2.0) * (t169 * p.l3 * t202) + t180 * p.l4 * t202
+        - T::lit(2.0) * (t88 * ddq1 * p.l1);
+    let t325 = -(s_q1 * s_q3 * s_q4 * p.g) - T::lit(4.0) * (t238 * p.l3) - t315 * t52
+        - T::lit(2.0) * (t241 * p.l2) - t59 * p.l4 * t202 - T::lit(2.0) * (t317 * t202)
+        - T::lit(2.0) * (t318 * p.l4) - T::lit(2.0) * (t319 * p.l4) - t321 * t202;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
@@ -3516,243 +3568,61 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(4.0) * (ddq1 * t0) + t1 + T::lit(4.0) * t3 + t5 + t12
                     - T::lit(4.0) * t8 - T::lit(2.0) * t15,
                 p.l2
-                    * (ddq2 * p.l2 + t187 * p.g + T::lit(2.0) * (t188 * t189)
-                        + t13 * p.l2 * t189),
+                    * (ddq2 * p.l2 + t200 * p.g + T::lit(2.0) * (t201 * t202)
+                        + t13 * p.l2 * t202),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
-                    + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37
-                    + T::lit(2.0) * t38 + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53
-                    + T::lit(4.0) * t55 + t58 + T::lit(2.0) * t66 + t68 + t71 - t25
-                    - T::lit(2.0) * t27 - T::lit(2.0) * t29 - t35 - T::lit(8.0) * t15
-                    - T::lit(4.0) * t44 - T::lit(4.0) * t47 - T::lit(2.0) * t54
-                    - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
-                    - T::lit(2.0) * t77,
-                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t191 + t192 + t193
-                    + T::lit(2.0) * t198 + t200 + t202 + T::lit(4.0) * t204
-                    + T::lit(4.0) * (t13 * t11 * t189) + T::lit(2.0) * t205 + t209
-                    + T::lit(2.0) * t212 + T::lit(4.0) * t213 + t214 - T::lit(4.0) * t196
-                    - T::lit(2.0) * t207,
+                t78 + t79,
+                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t204 + t205 + t206
+                    + T::lit(2.0) * t211 + t213 + t215 + T::lit(4.0) * t217
+                    + T::lit(4.0) * (t13 * t11 * t202) + T::lit(2.0) * t218 + t222
+                    + T::lit(2.0) * t225 + T::lit(4.0) * t226 + t227 - T::lit(4.0) * t209
+                    - T::lit(2.0) * t220,
                 p.l3
-                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t255 + t256 * p.g
-                        + T::lit(2.0) * (t257 * t52) + T::lit(2.0) * t258 + t259 * p.g
-                        + T::lit(2.0) * (t261 * t189) + t262 * t52
-                        + T::lit(2.0) * (t264 * t189) + t75 * p.l3 * t189
-                        - T::lit(4.0) * t260 - t262 * t189
-                        - T::lit(2.0) * (t263 * p.l3)),
+                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t275 + t276 * p.g
+                        + T::lit(2.0) * (t277 * t52) + T::lit(2.0) * t278 + t279 * p.g
+                        + T::lit(2.0) * (t281 * t202) + t282 * t52
+                        + T::lit(2.0) * (t284 * t202) + t75 * p.l3 * t202
+                        - T::lit(4.0) * t280 - t282 * t202
+                        - T::lit(2.0) * (t283 * p.l3)),
                 T::lit(0.0),
             ],
             [
-                t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t78)
-                    + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
-                    + T::lit(4.0) * t21 + T::lit(2.0) * t24
-                    + T::lit(4.0) * (t79 * dq2 * p.l2 * p.l4) + T::lit(8.0) * t32
-                    + t10 * t82 + T::lit(4.0) * t37 + T::lit(4.0) * t38
-                    + T::lit(4.0) * (t83 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq3 * p.l1 * p.l4) + t85 * t78
-                    + T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t14 * (t78 - t81))
-                    + T::lit(4.0) * (t89 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
-                    + T::lit(4.0) * t53 + T::lit(2.0) * (t91 * t78)
-                    + T::lit(4.0) * (t97 * p.l1 * p.l4) + T::lit(8.0) * t55
-                    + T::lit(4.0) * t58 + T::lit(2.0) * (t99 * ddq2 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t100 * ddq2 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t96 * ddq3 * p.l2 * p.l4) + t104 * t78
-                    + T::lit(2.0) * (t99 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t110 * t78)
-                    + T::lit(8.0) * (t112 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t113 * t78)
-                    + T::lit(4.0) * (t117 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
-                    + T::lit(4.0) * (t111 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
-                    + T::lit(2.0) * (t121 * t52) + T::lit(2.0) * (t120 * t28)
-                    + T::lit(4.0) * (t84 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71
-                    + t125 * t78 + T::lit(4.0) * (t128 * ddq2 * p.l3 * p.l4) + t130 * t78
-                    + T::lit(4.0) * (t139 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t142 * t78) + T::lit(2.0) * (t147 * t78)
-                    + T::lit(8.0) * (t148 * dq2 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t151 * t78)
-                    + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t153 * t28
-                    + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t158 * t78
-                    + T::lit(2.0) * (t163 * t78) + T::lit(2.0) * (t169 * t78)
-                    + t172 * t78 * t52 + t173 * t78 - t25
-                    - T::lit(4.0) * (t79 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
-                    - T::lit(4.0) * t29 - T::lit(4.0) * (t80 * ddq1 * p.l1 * p.l4)
-                    - T::lit(4.0) * t35 - T::lit(2.0) * (t86 * ddq4 * p.l1 * p.l4)
-                    - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
-                    - T::lit(4.0) * (t88 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
-                    - T::lit(4.0) * (t90 * dq1 * dq4 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t90 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t87 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t89 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
-                    - T::lit(2.0) * (t93 * t28) - T::lit(2.0) * (t93 * t94)
-                    - T::lit(4.0) * (t95 * ddq1 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t98 * ddq1 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t101 * ddq3 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t100 * ddq4 * p.l2 * p.l4) - T::lit(16.0) * t61
-                    - T::lit(4.0) * (t107 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t108 * dq1 * dq2 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t111 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
-                    - T::lit(4.0) * (t114 * dq1 * dq4 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t116 * dq4 * p.l1 * p.l4)
-                    - T::lit(2.0) * (t118 * t78) - T::lit(2.0) * (t120 * t52)
-                    - T::lit(4.0) * (t115 * dq3 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t123 * t78) - T::lit(2.0) * (t121 * t28)
-                    - T::lit(2.0) * (t120 * t94) - T::lit(2.0) * (t121 * t94)
-                    - T::lit(4.0) * (t124 * ddq1 * p.l3 * p.l4) - t127 * t78 - t132 * t78
-                    - T::lit(8.0) * (t134 * dq2 * p.l2 * p.l4) - T::lit(8.0) * t74
-                    - T::lit(2.0) * (t136 * t78)
-                    - T::lit(8.0) * (t138 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
-                    - T::lit(4.0) * (t140 * dq1 * dq3 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t134 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t138 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t145 * t78)
-                    - T::lit(4.0) * (t149 * dq2 * dq4 * p.l3 * p.l4) - t153 * t52
-                    - T::lit(2.0) * (t155 * t78) - T::lit(2.0) * (t156 * t78)
-                    - T::lit(8.0) * (t159 * dq1 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t161 * t78)
-                    - T::lit(8.0) * (t164 * dq1 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t166 * t78)
-                    - T::lit(4.0) * (t167 * dq1 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t171 * t78) - T::lit(2.0) * (t175 * t78)
-                    - T::lit(2.0) * (t177 * t78) - T::lit(2.0) * (t179 * t78),
-                t192 + t193 + ddq2 * (t78 + t81) + T::lit(8.0) * t191 + t215 * t78
-                    + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t198
-                    + T::lit(4.0) * (t218 * p.l2 * p.l4) + T::lit(4.0) * t200
-                    + T::lit(2.0) * (t86 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t202
-                    + t220 * p.l4 * p.g + T::lit(8.0) * t204 + t222 * t82
-                    + T::lit(4.0) * t205 + T::lit(2.0) * (t87 * p.l1 * p.l4 * t189)
-                    + T::lit(2.0) * (t226 * t78) + T::lit(2.0) * (t223 * t28)
-                    + T::lit(4.0) * t209 + T::lit(2.0) * (t227 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t228 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t98 * ddq2 * p.l3 * p.l4) + t230 * t78
-                    + t201 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t231 * p.l2 * p.l4)
-                    + T::lit(8.0) * t212 + T::lit(4.0) * (t116 * dq3 * p.l3 * p.l4)
-                    + T::lit(8.0) * t213 + T::lit(2.0) * (t105 * p.l1 * p.l4 * t189)
-                    + T::lit(4.0) * (t108 * p.l2 * p.l4 * t189)
-                    + T::lit(2.0) * (t235 * t78) + t233 * t28
-                    + T::lit(4.0) * (t128 * ddq1 * p.l3 * p.l4) + t236 * t78 + t237 * t78
-                    + T::lit(8.0) * (t238 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t240 * t78) + T::lit(2.0) * (t243 * t78)
-                    + T::lit(4.0) * (t133 * p.l2 * p.l4 * t189) + T::lit(4.0) * t214
-                    + t135 * t78 * t189 + T::lit(4.0) * (t137 * p.l3 * p.l4 * t189)
-                    + t246 * t78 + T::lit(2.0) * (t248 * t78)
-                    + T::lit(4.0) * (t159 * p.l3 * p.l4 * t189)
-                    + T::lit(2.0) * (t160 * t78 * t189) + t174 * t78 * t189
-                    - T::lit(2.0) * (t216 * t189) - T::lit(8.0) * t196
-                    - T::lit(2.0) * (t217 * t78) - T::lit(2.0) * (t216 * t94)
-                    - t219 * t78 - T::lit(2.0) * (t221 * t78)
-                    - T::lit(2.0) * (t223 * t189) - T::lit(8.0) * t207
-                    - T::lit(4.0) * (t225 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t89 * dq2 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t223 * t94)
-                    - T::lit(4.0) * (t232 * dq4 * p.l2 * p.l4) - t233 * t189
-                    - T::lit(8.0) * (t112 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t117 * dq2 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t241 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t244 * t78) - T::lit(2.0) * (t245 * t78)
-                    - T::lit(2.0) * (t250 * t78),
-                T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
-                    + T::lit(4.0) * (t255 * p.l3)
-                    + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t256 * p.l3 * p.g)
-                    + T::lit(4.0) * (t257 * p.l3 * t52) + T::lit(4.0) * (t258 * p.l3)
-                    + T::lit(4.0) * (t83 * ddq1 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq1 * p.l1 * p.l4)
-                    + T::lit(2.0) * (t86 * ddq2 * p.l3 * p.l4) + t265 * t78
-                    + t256 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t259 * p.l3 * p.g)
-                    + T::lit(4.0) * (t261 * p.l3 * t189)
-                    + T::lit(4.0) * (t224 * dq4 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t266 * t52)
-                    + T::lit(2.0) * (t92 * p.l2 * p.l4 * t52)
-                    + T::lit(2.0) * (t97 * p.l2 * p.l4) + t268 * t78 + t269 * t78
-                    + t259 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t111 * p.l1 * p.l4 * t189)
-                    + T::lit(4.0) * (t264 * p.l3 * t189) + T::lit(2.0) * (t274 * t78)
-                    + T::lit(4.0) * (t272 * t52) + T::lit(4.0) * (t75 * t17 * t189)
-                    + T::lit(2.0) * (t140 * p.l2 * p.l4 * t189) + t279 * t52
-                    + T::lit(4.0) * (t164 * p.l3 * p.l4 * t189) + t176 * t78 * t189
-                    - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(8.0) * (t260 * p.l3)
-                    - T::lit(4.0) * (t88 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t266 * t189) - T::lit(2.0) * (t267 * t78)
-                    - T::lit(2.0) * (t101 * ddq1 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t107 * p.l2 * p.l4) - T::lit(8.0) * (t263 * t17)
-                    - T::lit(4.0) * (t116 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t106 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t271 * t78) - T::lit(4.0) * (t272 * t189)
-                    - t275 * t78 - T::lit(8.0) * (t238 * dq2 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t276 * t78) - T::lit(2.0) * (t278 * t78)
-                    - T::lit(2.0) * (t139 * p.l3 * p.l4 * t189) - t279 * t189
-                    - T::lit(2.0) * (t280 * t78) - t162 * t78 * t189,
-                p.l4
-                    * (ddq4 * p.l4 + t190 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
-                        + T::lit(2.0) * (t287 * t189) + T::lit(2.0) * (t287 * t28)
-                        + t197 * p.l4 + T::lit(2.0) * (t218 * p.l3) + t187 * c_q4 * p.g
-                        + T::lit(2.0) * (t288 * p.l4) + T::lit(4.0) * (t88 * dq3 * p.l3)
-                        + T::lit(2.0) * (t90 * p.l1 * t189)
-                        + T::lit(2.0) * (t89 * p.l2 * t52) + t289 * t28
-                        + T::lit(2.0) * (t227 * p.l3) + t220 * c_q3 * p.g
-                        + T::lit(4.0) * (t232 * dq2 * p.l2) + T::lit(4.0) * (t231 * p.l3)
-                        + T::lit(2.0) * (t290 * p.l4)
-                        + T::lit(2.0) * (t114 * p.l2 * t189)
-                        + T::lit(2.0) * (t115 * p.l1 * t189) + T::lit(2.0) * (t291 * t52)
-                        + T::lit(4.0) * (t241 * dq2 * p.l3) + T::lit(2.0) * (t294 * p.l4)
-                        + T::lit(2.0) * (t133 * p.l3 * t189)
-                        + T::lit(2.0) * (t137 * p.l2 * t189) + t144 * p.l4 * t189
-                        + t295 * t52 + T::lit(2.0) * (t296 * p.l4)
-                        + T::lit(2.0) * (t165 * p.l4 * t189)
-                        + T::lit(2.0) * (t167 * p.l3 * t189) + t178 * p.l4 * t189
-                        - T::lit(2.0) * (t86 * ddq1 * p.l1) - s_q1 * s_q3 * s_q4 * p.g
-                        - T::lit(4.0) * (t225 * p.l3) - t289 * t52
-                        - T::lit(2.0) * (t228 * p.l2) - t59 * p.l4 * t189
-                        - T::lit(2.0) * (t291 * t189) - T::lit(2.0) * (t292 * p.l4)
-                        - T::lit(2.0) * (t293 * p.l4) - t295 * t189),
+                t182 + t183 + t184 + t185 + t186 + t187 + t188 + t189,
+                t264 + t265 + t266 + t267 + t268,
+                t301 + t302 + t303 + t304,
+                p.l4 * (t323 + t324 + t325),
             ],
             [T::lit(0.0), ddq2, T::lit(0.0), T::lit(0.0)],
             [
-                ddq1 + t57 + t70 + t180 + t181 + t182 + t183 - t10 - t26 - t34 - t184
-                    - t185,
-                t199 + t208 + t253 + t254 - t222 - t251 - t252,
-                t7 + t282 + t284 - t281 - t283,
+                ddq1 + t57 + t70 + t190 + t191 + t192 + t193 - t10 - t26 - t34 - t194
+                    - t195,
+                t212 + t221 + t271 + t272 - t235 - t269 - t270,
+                t7 + t306 + t308 - t305 - t307,
                 T::lit(0.0),
             ],
             [
-                ddq1 + t57 + t70 + t85 + t91 + t180 + t181 + t182 + t183 + t186 - t10
-                    - t26 - t34 - t184 - t185,
-                t199 + t208 + t215 + t253 + t254 - t217 - t221 - t222 - t251 - t252,
-                t7 + t282 + t284 + t285 - t281 - t283 - t286,
-                ddq4 + t190 + t197 + t203 + t288 - t195,
+                ddq1 + t57 + t70 + t87 + t93 + t190 + t191 + t192 + t193 + t196 - t10
+                    - t26 - t34 - t194 - t195,
+                t212 + t221 + t228 + t271 + t272 - t230 - t234 - t235 - t269 - t270,
+                t7 + t306 + t308 + t309 - t305 - t307 - t310,
+                ddq4 + t203 + t210 + t216 + t314 - t208,
             ],
-            [ddq1 + t180 - t10, -t222, T::lit(0.0), T::lit(0.0)],
+            [ddq1 + t190 - t10, -t235, T::lit(0.0), T::lit(0.0)],
             [
-                t10 + t19 + t127 + t132 + t186 + T::lit(2.0) * t118 + T::lit(2.0) * t123
-                    + T::lit(2.0) * t136 + T::lit(2.0) * t145 + t152 * t52
-                    + T::lit(2.0) * t155 + T::lit(2.0) * t156 + T::lit(4.0) * t161
-                    + T::lit(4.0) * t166 + T::lit(2.0) * t171 + T::lit(2.0) * t175
-                    + T::lit(2.0) * t177 + T::lit(2.0) * t179 - t26 - t91 - t104 - t125
-                    - t130 - t158 - t173 - t180 - T::lit(2.0) * t110 - T::lit(2.0) * t113
-                    - T::lit(2.0) * t142 - T::lit(2.0) * t147 - T::lit(2.0) * t151
-                    - t152 * t28 - T::lit(2.0) * t163 - T::lit(2.0) * t169 - t172 * t52,
-                t217 + t219 + t221 + t222 + t251 + t109 * t189 + T::lit(2.0) * t244
-                    + T::lit(2.0) * t245 + T::lit(2.0) * t250 - t230 - t236 - t237 - t246
-                    - T::lit(2.0) * t226 - T::lit(2.0) * t235 - t109 * t28
-                    - T::lit(2.0) * t240 - T::lit(2.0) * t243 - t135 * t189
-                    - T::lit(2.0) * t248 - T::lit(2.0) * (t160 * t189) - t174 * t189,
-                t2 + ddq3 + t275 + t285 + T::lit(2.0) * t267 + T::lit(2.0) * t271
-                    + T::lit(2.0) * t276 + T::lit(2.0) * t278 + t141 * t189
-                    + T::lit(2.0) * t280 + t162 * t189 - t7 - t265 - t268 - t269 - t286
-                    - T::lit(2.0) * t274 - t141 * t52 - t176 * t189,
-                t203 + t143 * t52 + t59 * t189 + T::lit(2.0) * t292 + T::lit(2.0) * t293
-                    + t146 * t189 - t195 - t288 - t143 * t28 - T::lit(2.0) * t290
-                    - T::lit(2.0) * t294 - t144 * t189 - t146 * t52 - T::lit(2.0) * t296
-                    - T::lit(2.0) * (t165 * t189) - t178 * t189,
+                t197 + t198 + t199,
+                t273 + t274,
+                t311 + t312,
+                t216 + t145 * t52 + t59 * t202 + T::lit(2.0) * t318 + T::lit(2.0) * t319
+                    + t148 * t202 - t208 - t314 - t145 * t28 - T::lit(2.0) * t316
+                    - T::lit(2.0) * t320 - t146 * t202 - t148 * t52 - T::lit(2.0) * t322
+                    - T::lit(2.0) * (t167 * t202) - t180 * t202,
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                t10 + t19 - t26 - t180,
+                t10 + t19 - t26 - t190,
                 t6 * (dq3 + c_q2 * dq1),
                 t2 + ddq3 - t7,
                 T::lit(0.0),
@@ -3867,22 +3737,22 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -3891,7 +3761,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -3908,9 +3778,9 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
-    let t40 = c_q3 * dq3;
+    let t40 = dq3 * c_q3;
     let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
+    let t42 = dq3 * s_q3;
     let t43 = t41 + (t13 * c_q3 - t8 * t42);
     let t44 = t1 * s_q3 + s_q1 * t40;
     let t45 = t14 * c_q3 + t10 * t42 + t44;
@@ -3928,7 +3798,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t57 = t2 * t40;
     let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t60 = s_q3 * ddq3 + dq3 * t40;
     let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
@@ -4010,22 +3880,22 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -4034,7 +3904,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -4053,9 +3923,9 @@ pub fn contribution_link4<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -4082,7 +3952,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = t2 * t42;
     let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t71 = s_q3 * ddq3 + dq3 * t42;
     let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
@@ -4102,8 +3972,8 @@ pub fn contribution_link4<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
-    let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
+    let t90 = dq4 * s_q4;
+    let t91 = dq4 * c_q4;
     let t92 = t15 * s_q4 + s_q2 * t91;
     let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
     let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
@@ -4122,7 +3992,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t107 = t11 * c_q4 + t56 * s_q4;
     let t108 = t16 * t91;
     let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t110 = s_q4 * ddq4 + dq4 * t91;
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
@@ -4164,54 +4034,53 @@ pub fn contribution_link4<T: crate::Real>(
                     - (t49 * t127
                         + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
                             + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132)));
-    let t142 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+    let t142 = t65
+        * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+            + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+        - (t87 * t129
+            + t66
+                * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                        - (t123 + t20 * t110))))
+        - (t50 * t95
+            + t41
+                * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                    + (c_q3 * t114 - t125 - (t125 + t71 * t88))));
+    let t143 = t138 * t139 - t135 * t140 + p.iyy4 * t142;
+    let t144 = t33 * s_q4 + t108 + (t108 + t11 * t109)
         - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
-    let t145 = tau4
+    let t145 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t144);
+    let t146 = tau4
         - (t136 * t140 - t137 * t139
             + p.ixx4
                 * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
+                    + (t127 * t128 + t107 * t144 + (t93 * t129 + t106 * t116))));
+    let t147 = (t105 * t126 + (t98 * t107 + t102 * t106)) * t146
+        + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t145
+            - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+            - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+        - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+            - t41 * (t104 + c_q3 * t101)) * t143
+        - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55))) * t141;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
+                (t97 * t107 + t100 * t106) * t146
                     - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
-                    - (t65 * t106 + t66 * t107) * t142
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t145)
+                    - (t65 * t106 + t66 * t107) * t143
                     - (t65 * t131 - t66 * t132) * t141,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t142
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t141,
+                t147,
                 (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
                     - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t145)
                     - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t142
+                        * t143
                     - (t38 * t130
                         + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
                         * t141,
-                t145
-                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
+                t146
+                    + (p.l4 * t107 * t145 - p.l4 * (t103 + c_q1 * t104) * t134
                         - p.l4 * (t89 - t38 * s_q4) * t133),
             ],
         ]),

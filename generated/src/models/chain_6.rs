@@ -388,7 +388,7 @@ pub fn bias<T: crate::Real>(
     let t51 = p.iyy6 * t43;
     let t52 = p.izz6 * t44;
     let t53 = s_q2 * t9;
-    let t54 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
+    let t54 = p.m2 * (t5 * (dq2 * p.l2) + p.l2 * t8);
     let t55 = dq3 * t14 + s_q3 * t7;
     let t56 = c_q3 * t7 - dq3 * t13;
     let t57 = t5 * t17 + t1 * t8;
@@ -636,7 +636,7 @@ pub fn generalized_forces<T: crate::Real>(
     let t10 = t5 + ddq1 * t0;
     let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (dq2 * p.l2));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
@@ -798,7 +798,7 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t10 = t5 + ddq1 * t0;
     let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (dq2 * p.l2));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
@@ -1011,7 +1011,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t61 = c_q5 * t58 - s_q5 * t56 - dq5 * t36;
     let t62 = dq6 * t46 + (s_q6 * t61 + c_q6 * t59);
     let t63 = t47 * t53 - t48 * t55 + p.iyy6 * (dq6 * t47 + (c_q6 * t61 - s_q6 * t59));
-    let t64 = p.m2 * (t5 - p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t64 = p.m2 * (t5 - p.l2 * t9 - t6 * (dq2 * p.l2));
     let t65 = t5 - t1 * t9 - t6 * t19;
     let t66 = t11 + t6 * t18;
     let t67 = s_q3 * t20 + c_q3 * t65;
@@ -1306,7 +1306,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
     let t55 = s_q2 * t11;
-    let t56 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
+    let t56 = p.m2 * (t7 * (dq2 * p.l2) + p.l2 * t10);
     let t57 = dq3 * t16 + s_q3 * t9;
     let t58 = c_q3 * t9 - dq3 * t15;
     let t59 = t7 * t19 + t1 * t10;
@@ -2020,23 +2020,23 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
+    let t0 = dq1 * c_q1;
     let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * t2;
     let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
+    let t8 = dq2 * s_q2;
     let t9 = t0 * c_q2 - s_q1 * t8;
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
     let t12 = t2 * c_q2 + c_q1 * t8;
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = p.l2 * t15;
     let t17 = t0 * s_q2 + s_q1 * t15;
     let t18 = c_q1 * t15 - t2 * s_q2;
@@ -2048,9 +2048,9 @@ pub fn kinetic_energy<T: crate::Real>(
     let t23 = t6 * c_q3 - t22;
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
+    let t26 = dq3 * c_q3;
     let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
+    let t28 = dq3 * s_q3;
     let t29 = t27 + (t9 * c_q3 - t5 * t28);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
@@ -2070,8 +2070,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
+    let t47 = dq4 * s_q4;
+    let t48 = dq4 * c_q4;
     let t49 = t15 * s_q4 + s_q2 * t48;
     let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
     let t51 = p.l4 * t50;
@@ -2090,8 +2090,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t64 = t23 * c_q4 - c_q1 * t46;
     let t65 = t7 * s_q4 - t42 * c_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
+    let t66 = dq5 * s_q5;
+    let t67 = dq5 * c_q5;
     let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
     let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
     let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
@@ -2105,8 +2105,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t78 = t65 * c_q5 - t43 * s_q5;
     let t79 = t64 * c_q5 - t44 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
+    let t80 = dq6 * s_q6;
+    let t81 = dq6 * c_q6;
     let t82 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
     let t83 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
     let t84 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
@@ -2138,6 +2138,16 @@ pub fn kinetic_energy<T: crate::Real>(
     let t106 = p.l5 * t70;
     let t107 = t51 + t52 + t106;
     let t108 = t106 + t107 + p.l6 * t84;
+    let t109 = T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t102 * t102)))
+        + (T::lit(0.5)
+            * (t88 * (p.izz3 * t88) + (t86 * (p.ixx3 * t86) + t87 * (p.iyy3 * t87)))
+            + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
+                    + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
+                        + T::lit(0.5) * (t4 * (t4 * p.izz1)))
+                    + T::lit(0.5)
+                        * (t20 * (t20 * p.izz2)
+                            + (t19 * (t19 * p.iyy2) + t85 * (p.ixx2 * t85))))));
     T::lit(0.5) * (t97 * (p.izz6 * t97) + (t95 * (p.ixx6 * t95) + t96 * (p.iyy6 * t96)))
         + (T::lit(0.5) * (p.m6 * (t100 * t100 + (t105 * t105 + t108 * t108)))
             + (T::lit(0.5)
@@ -2145,20 +2155,7 @@ pub fn kinetic_energy<T: crate::Real>(
                 + (T::lit(0.5) * (p.m5 * (t99 * t99 + (t104 * t104 + t107 * t107)))
                     + (T::lit(0.5)
                         * (t91 * (p.izz4 * t91)
-                            + (t89 * (p.ixx4 * t89) + t90 * (p.iyy4 * t90)))
-                        + (T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t102 * t102)))
-                            + (T::lit(0.5)
-                                * (t88 * (p.izz3 * t88)
-                                    + (t86 * (p.ixx3 * t86) + t87 * (p.iyy3 * t87)))
-                                + (T::lit(0.5)
-                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                                    + (T::lit(0.5)
-                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                        + T::lit(0.5)
-                                            * (t20 * (t20 * p.izz2)
-                                                + (t19 * (t19 * p.iyy2) + t85 * (p.ixx2 * t85)))))))))))
+                            + (t89 * (p.ixx4 * t89) + t90 * (p.iyy4 * t90))) + t109))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -2211,10 +2208,10 @@ pub fn contribution_link1<T: crate::Real>(
     let [[ddq1, _, _, _, _, _]] = qdd.data.0;
     let [[tau1, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
+    let t0 = dq1 * c_q1;
+    let t1 = dq1 * s_q1;
     let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t3 = s_q1 * ddq1 + dq1 * t0;
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -2248,28 +2245,28 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = c_q1 * c_q2;
     let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
+    let t11 = dq2 * s_q2;
     let t12 = t1 * c_q2 - s_q1 * t11;
     let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
+    let t14 = dq2 * c_q2;
     let t15 = t1 * s_q2 + s_q1 * t14;
     let t16 = c_q1 * t14 - t2 * s_q2;
     let t17 = c_q1 * t15 - s_q1 * t16;
     let t18 = t2 * t8 + t1 * t9;
     let t19 = c_q1 * s_q2;
     let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
+    let t21 = s_q2 * ddq2 + dq2 * t14;
     let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
     let t23 = t2 * t11;
     let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
@@ -2282,18 +2279,19 @@ pub fn contribution_link2<T: crate::Real>(
     let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
     let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
     let t33 = p.ixx2 * t32;
+    let t34 = (t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
+        + (c_q1 * t19 + s_q1 * t10)
+            * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
+                - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2)))) * p.iyy2
+                + (t18 * t33 - t30 * t32))
+        + (s_q1 * t8 + c_q1 * t9)
+            * (tau3
+                + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
+                    + (t29 * t32 - t17 * t33)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
-                        * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                -t34,
                 tau2
                     - (t17 * t30 - t18 * t29
                         + p.ixx2
@@ -2326,22 +2324,22 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -2350,7 +2348,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -2367,9 +2365,9 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
-    let t40 = c_q3 * dq3;
+    let t40 = dq3 * c_q3;
     let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
+    let t42 = dq3 * s_q3;
     let t43 = t41 + (t13 * c_q3 - t8 * t42);
     let t44 = t1 * s_q3 + s_q1 * t40;
     let t45 = t14 * c_q3 + t10 * t42 + t44;
@@ -2387,7 +2385,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t57 = t2 * t40;
     let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t60 = s_q3 * ddq3 + dq3 * t40;
     let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
@@ -2471,22 +2469,22 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -2495,7 +2493,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -2514,9 +2512,9 @@ pub fn contribution_link4<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -2543,7 +2541,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = t2 * t42;
     let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t71 = s_q3 * ddq3 + dq3 * t42;
     let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
@@ -2563,8 +2561,8 @@ pub fn contribution_link4<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
-    let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
+    let t90 = dq4 * s_q4;
+    let t91 = dq4 * c_q4;
     let t92 = t15 * s_q4 + s_q2 * t91;
     let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
     let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
@@ -2583,7 +2581,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t107 = t11 * c_q4 + t56 * s_q4;
     let t108 = t16 * t91;
     let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t110 = s_q4 * ddq4 + dq4 * t91;
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
@@ -2616,24 +2614,23 @@ pub fn contribution_link4<T: crate::Real>(
     let t138 = p.ixx4 * t135;
     let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
     let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+    let t141 = t65
+        * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+            + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+        - (t87 * t129
+            + t66
+                * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                        - (t123 + t20 * t110))))
+        - (t50 * t95
+            + t41
+                * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                    + (c_q3 * t114 - t125 - (t125 + t71 * t88))));
+    let t142 = t138 * t139 - t135 * t140 + p.iyy4 * t141;
+    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
         - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
+    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
+    let t145 = tau5
         + (t135 * t137 - t136 * t138
             + p.izz4
                 * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
@@ -2643,37 +2640,37 @@ pub fn contribution_link4<T: crate::Real>(
                         - (t49 * t127
                             + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
                                 + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
+    let t146 = tau4
         - (t136 * t140 - t137 * t139
             + p.ixx4
                 * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
+    let t147 = (t105 * t126 + (t98 * t107 + t102 * t106)) * t146
+        + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
+            - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+            - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+        - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+            - t41 * (t104 + c_q3 * t101)) * t142
+        - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55))) * t145;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
+                (t97 * t107 + t100 * t106) * t146
                     - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
+                    - (t65 * t106 + t66 * t107) * t142
+                    - (t65 * t131 - t66 * t132) * t145,
+                t147,
                 (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
                     - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
                     - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
+                        * t142
                     - (t38 * t130
                         + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
+                        * t145,
+                t146
+                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
                         - p.l4 * (t89 - t38 * s_q4) * t133),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2698,22 +2695,22 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -2722,7 +2719,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -2741,9 +2738,9 @@ pub fn contribution_link5<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -2774,7 +2771,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -2797,8 +2794,8 @@ pub fn contribution_link5<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -2833,7 +2830,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t129 = t11 * c_q4 + t56 * s_q4;
     let t130 = t16 * t97;
     let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t132 = s_q4 * ddq4 + dq4 * t97;
     let t133 = t45 * t96;
     let t134 = t47 * t96;
     let t135 = t15 * t97;
@@ -2861,8 +2858,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t155 = t103 - c_q1 * t94;
     let t156 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
+    let t157 = dq5 * s_q5;
+    let t158 = dq5 * c_q5;
     let t159 = t66 * s_q5;
     let t160 = t104 * c_q5 + t159;
     let t161 = t106 * c_q5 - t68 * s_q5;
@@ -2876,7 +2873,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t169 = t126 * c_q5;
     let t170 = t66 * c_q5;
     let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
+    let t172 = s_q5 * ddq5 + dq5 * t158;
     let t173 = c_q5 * ddq5 - dq5 * t157;
     let t174 = t49 * t158;
     let t175 = t99 * t157;
@@ -2917,85 +2914,82 @@ pub fn contribution_link5<T: crate::Real>(
     let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
         - (t76 * c_q4 - t133 - (t133 + t56 * t132));
     let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
+    let t211 = t202 * t204 - t203 * t205
+        + p.izz5
+            * (t184 * t192
+                + t193
+                    * (t87 * c_q5 - t178 - (t178 + t41 * t172)
+                        + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
+                + (t185 * t188
+                    + t194
+                        * (t195 + t156 * t173 + (t195 + s_q5 * t209)
+                            - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
+                    + (t196
+                        * (c_q5 * t208 - t197 - (t197 + t66 * t172)
+                            + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
+                        - t186 * t190)));
+    let t212 = t152 * t188
+        + t187
+            * (t33 * c_q4 - t144 - (t144 + t11 * t132)
+                + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
+        - (t153 * t190
+            + t189
+                * (t36 * t131 - t146 - (t146 + t81 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
+                        - (t147 + t20 * t132))))
+        - (t101 * t192
+            + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
+                + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191);
+    let t213 = t205 * t206 - t202 * t207 + p.iyy5 * t212;
+    let t214 = t142 * c_q5 - t176 - (t176 + t154 * t172)
         - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
+    let t215 = c_q5 * t209 - t182 - (t182 + t156 * t172)
         - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
+    let t216 = t138 * c_q5 - t175 + (t155 * t172 - t175)
         + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
+    let t217 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t215);
+    let t218 = p.g * p.m5
+        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t216);
+    let t219 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t214);
+    let t220 = tau5 - t211;
+    let t221 = tau6
         + (t203 * t207 - t204 * t206
             + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+                * (t150 * t214 - t101 * t184
+                    + (t152 * t185 + t129 * t215 + (t153 * t186 + t128 * t216))));
+    let t222 = (t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t217
+        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t218
+        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t219
+        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t221
+        - ((t8 * c_q4 - t51 * s_q4) * t187 - (t10 * c_q4 - t58 * s_q4) * t189
+            - (t119 + c_q3 * t113) * t191) * t213;
+    let t223 = ((t38 * c_q5 - t124 * s_q5) * t193
+        + ((t69 * c_q5 - t116 * s_q5) * t196 - (t108 * s_q5 + t70 * c_q5) * t194)) * t220
+        + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t219
+            - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t217
+                + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t218)
+            - (t129 * t162 + t128 * t165 - t150 * t168) * t221
+            - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191) * t213);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
+                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t220
+                    - ((t128 * t187 + t129 * t189) * t213
                         + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
+                            - p.l5 * t160) * t217
                             + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
+                                + p.l5 * t164) * t218
+                            + (t129 * t160 + t128 * t164) * t221)),
                 ((t67 * c_q5 + t122 * s_q5) * t193
                     + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t220 + t222,
+                t223,
+                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t213
+                    + ((t200 + t200 + p.l5 * t201) * t217
+                        - (t121 + t121 + p.l5 * t166) * t218
+                        - (t127 + t127 + p.l5 * t169) * t219
+                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t221),
+                t220 + (p.l5 * t191 * t219 - (p.l5 * t187 * t217 + p.l5 * t189 * t218)),
                 T::lit(0.0),
             ],
         ]),
@@ -3018,22 +3012,22 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -3042,7 +3036,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -3061,9 +3055,9 @@ pub fn contribution_link6<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -3094,7 +3088,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -3117,8 +3111,8 @@ pub fn contribution_link6<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -3160,7 +3154,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -3190,8 +3184,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -3214,7 +3208,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
     let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
+    let t189 = s_q5 * ddq5 + dq5 * t166;
     let t190 = c_q5 * ddq5 - dq5 * t165;
     let t191 = t49 * t166;
     let t192 = t99 * t165;
@@ -3241,8 +3235,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t213 = t163 * c_q5 - t167;
     let t214 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
+    let t215 = dq6 * s_q6;
+    let t216 = dq6 * c_q6;
     let t217 = t128 * s_q6;
     let t218 = t168 * c_q6 + t217;
     let t219 = t170 * c_q6 + t130 * s_q6;
@@ -3255,7 +3249,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t226 = t185 * c_q6 - t136 * s_q6;
     let t227 = t128 * c_q6;
     let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
+    let t229 = s_q6 * ddq6 + dq6 * t216;
     let t230 = c_q6 * ddq6 - dq6 * t215;
     let t231 = t101 * t216;
     let t232 = t101 * t215;
@@ -3366,49 +3360,47 @@ pub fn contribution_link6<T: crate::Real>(
             + p.ixx6
                 * (t238 * t286 - t239 * t240
                     + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
+    let t294 = (t218 * t243 - t222 * t244) * t293
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+            - p.l6 * t218) * t289
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176)
+                - p.l6 * t222) * t290)
+        - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
+        - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t284;
+    let t295 = (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
+        + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + p.l6 * t219) * t289
+            - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257) + p.l6 * t258)
+                * t290
+            - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + p.l6 * t224)
+                * t292)
+        - (t204 * (t130 * c_q6 - t170 * s_q6) - t206 * (t131 * c_q6 - s_q6 * t256)
+            - t208 * (t132 * c_q6 + t181 * s_q6)) * t285;
+    let t296 = (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
+        - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223) * t290))
+        - (t204 * (t133 * c_q6 - t172 * s_q6) + t206 * (t134 * c_q6 + t177 * s_q6)
+            + t208 * (t135 * c_q6 + t183 * s_q6)) * t285;
+    let t297 = (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
+        + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
+        + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
+            + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
+                - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
+                - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
+        - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254)) * t284;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t289
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t290)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t284,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t289
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t290
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t292)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t285
+                t294,
+                t295
                     - ((t67 * c_q5 + t122 * s_q5) * t252
                         + ((t106 * s_q5 + t68 * c_q5) * t253
                             - t254 * (t114 * s_q5 + c_q5 * t255))) * t284,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t290))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t285
+                t296
                     - ((t38 * c_q5 - t124 * s_q5) * t252
                         + ((t69 * c_q5 - t116 * s_q5) * t254
                             - (t108 * s_q5 + t70 * c_q5) * t253)) * t284,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t284,
+                t297,
                 (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
                     - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
                         + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)

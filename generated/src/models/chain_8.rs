@@ -569,7 +569,7 @@ pub fn bias<T: crate::Real>(
     let t73 = p.iyy8 * t65;
     let t74 = p.izz8 * t66;
     let t75 = s_q2 * t11;
-    let t76 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
+    let t76 = p.m2 * (t7 * (dq2 * p.l2) + p.l2 * t10);
     let t77 = dq3 * t16 + s_q3 * t9;
     let t78 = c_q3 * t9 - dq3 * t15;
     let t79 = t7 * t19 + t1 * t10;
@@ -920,7 +920,7 @@ pub fn generalized_forces<T: crate::Real>(
     let t12 = t7 + ddq1 * t0;
     let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (dq2 * p.l2));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
@@ -1148,7 +1148,7 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t12 = t7 + ddq1 * t0;
     let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (dq2 * p.l2));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
@@ -1451,7 +1451,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t87 = c_q7 * t84 - s_q7 * t82 - dq7 * t58;
     let t88 = dq8 * t68 + (s_q8 * t87 + c_q8 * t85);
     let t89 = t69 * t75 - t70 * t77 + p.iyy8 * (dq8 * t69 + (c_q8 * t87 - s_q8 * t85));
-    let t90 = p.m2 * (t7 - p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t90 = p.m2 * (t7 - p.l2 * t11 - t8 * (dq2 * p.l2));
     let t91 = t7 - t1 * t11 - t8 * t21;
     let t92 = t13 + t8 * t20;
     let t93 = s_q3 * t22 + c_q3 * t91;
@@ -1896,7 +1896,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t75 = p.iyy8 * t67;
     let t76 = p.izz8 * t68;
     let t77 = s_q2 * t13;
-    let t78 = p.m2 * (t9 * (p.l2 * dq2) + p.l2 * t12);
+    let t78 = p.m2 * (t9 * (dq2 * p.l2) + p.l2 * t12);
     let t79 = dq3 * t18 + s_q3 * t11;
     let t80 = c_q3 * t11 - dq3 * t17;
     let t81 = t9 * t21 + t1 * t12;
@@ -3091,23 +3091,23 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
+    let t0 = dq1 * c_q1;
     let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * t2;
     let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
+    let t8 = dq2 * s_q2;
     let t9 = t0 * c_q2 - s_q1 * t8;
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
     let t12 = t2 * c_q2 + c_q1 * t8;
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = p.l2 * t15;
     let t17 = t0 * s_q2 + s_q1 * t15;
     let t18 = c_q1 * t15 - t2 * s_q2;
@@ -3119,9 +3119,9 @@ pub fn kinetic_energy<T: crate::Real>(
     let t23 = t6 * c_q3 - t22;
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
+    let t26 = dq3 * c_q3;
     let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
+    let t28 = dq3 * s_q3;
     let t29 = t27 + (t9 * c_q3 - t5 * t28);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
@@ -3141,8 +3141,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
+    let t47 = dq4 * s_q4;
+    let t48 = dq4 * c_q4;
     let t49 = t15 * s_q4 + s_q2 * t48;
     let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
     let t51 = p.l4 * t50;
@@ -3161,8 +3161,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t64 = t23 * c_q4 - c_q1 * t46;
     let t65 = t7 * s_q4 - t42 * c_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
+    let t66 = dq5 * s_q5;
+    let t67 = dq5 * c_q5;
     let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
     let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
     let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
@@ -3176,8 +3176,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t78 = t65 * c_q5 - t43 * s_q5;
     let t79 = t64 * c_q5 - t44 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
+    let t80 = dq6 * s_q6;
+    let t81 = dq6 * c_q6;
     let t82 = t59 * c_q6 - t77 * s_q6;
     let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
     let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
@@ -3191,8 +3191,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t92 = t58 * s_q6 + t78 * c_q6;
     let t93 = t79 * c_q6 - t57 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t94 = s_q7 * dq7;
-    let t95 = c_q7 * dq7;
+    let t94 = dq7 * s_q7;
+    let t95 = dq7 * c_q7;
     let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
     let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
     let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
@@ -3206,8 +3206,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t106 = t92 * c_q7 - t71 * s_q7;
     let t107 = t93 * c_q7 - t73 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t108 = s_q8 * dq8;
-    let t109 = c_q8 * dq8;
+    let t108 = dq8 * s_q8;
+    let t109 = dq8 * c_q8;
     let t110 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
     let t111 = t97 * c_q8 - t106 * t108 + (t87 * t109 + t86 * s_q8);
     let t112 = t98 * c_q8 + t107 * t108 + (t88 * t109 + t90 * s_q8);
@@ -3257,41 +3257,36 @@ pub fn kinetic_energy<T: crate::Real>(
     let t152 = p.l7 * t98;
     let t153 = t150 + t151 + t152;
     let t154 = t152 + t153 + p.l8 * t112;
+    let t155 = T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t140 * t140)))
+        + (T::lit(0.5)
+            * (t116 * (p.izz3 * t116)
+                + (t114 * (p.ixx3 * t114) + t115 * (p.iyy3 * t115)))
+            + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
+                    + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
+                        + T::lit(0.5) * (t4 * (t4 * p.izz1)))
+                    + T::lit(0.5)
+                        * (t20 * (t20 * p.izz2)
+                            + (t19 * (t19 * p.iyy2) + t113 * (p.ixx2 * t113))))));
+    let t156 = T::lit(0.5) * (p.m7 * (t137 * t137 + (t146 * t146 + t153 * t153)))
+        + (T::lit(0.5)
+            * (t125 * (p.izz6 * t125)
+                + (t123 * (p.ixx6 * t123) + t124 * (p.iyy6 * t124)))
+            + (T::lit(0.5) * (p.m6 * (t136 * t136 + (t144 * t144 + t151 * t151)))
+                + (T::lit(0.5)
+                    * (t122 * (p.izz5 * t122)
+                        + (t120 * (p.ixx5 * t120) + t121 * (p.iyy5 * t121)))
+                    + (T::lit(0.5) * (p.m5 * (t135 * t135 + (t142 * t142 + t149 * t149)))
+                        + (T::lit(0.5)
+                            * (t119 * (p.izz4 * t119)
+                                + (t117 * (p.ixx4 * t117) + t118 * (p.iyy4 * t118)))
+                            + t155)))));
     T::lit(0.5)
         * (t131 * (p.izz8 * t131) + (t129 * (p.ixx8 * t129) + t130 * (p.iyy8 * t130)))
         + (T::lit(0.5) * (p.m8 * (t138 * t138 + (t147 * t147 + t154 * t154)))
             + (T::lit(0.5)
                 * (t128 * (p.izz7 * t128)
-                    + (t126 * (p.ixx7 * t126) + t127 * (p.iyy7 * t127)))
-                + (T::lit(0.5) * (p.m7 * (t137 * t137 + (t146 * t146 + t153 * t153)))
-                    + (T::lit(0.5)
-                        * (t125 * (p.izz6 * t125)
-                            + (t123 * (p.ixx6 * t123) + t124 * (p.iyy6 * t124)))
-                        + (T::lit(0.5)
-                            * (p.m6 * (t136 * t136 + (t144 * t144 + t151 * t151)))
-                            + (T::lit(0.5)
-                                * (t122 * (p.izz5 * t122)
-                                    + (t120 * (p.ixx5 * t120) + t121 * (p.iyy5 * t121)))
-                                + (T::lit(0.5)
-                                    * (p.m5 * (t135 * t135 + (t142 * t142 + t149 * t149)))
-                                    + (T::lit(0.5)
-                                        * (t119 * (p.izz4 * t119)
-                                            + (t117 * (p.ixx4 * t117) + t118 * (p.iyy4 * t118)))
-                                        + (T::lit(0.5)
-                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t140 * t140)))
-                                            + (T::lit(0.5)
-                                                * (t116 * (p.izz3 * t116)
-                                                    + (t114 * (p.ixx3 * t114) + t115 * (p.iyy3 * t115)))
-                                                + (T::lit(0.5)
-                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                                                    + (T::lit(0.5)
-                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                                        + T::lit(0.5)
-                                                            * (t20 * (t20 * p.izz2)
-                                                                + (t19 * (t19 * p.iyy2)
-                                                                    + t113 * (p.ixx2 * t113)))))))))))))))
+                    + (t126 * (p.ixx7 * t126) + t127 * (p.iyy7 * t127))) + t156))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -3355,10 +3350,10 @@ pub fn contribution_link1<T: crate::Real>(
     let [[ddq1, _, _, _, _, _, _, _]] = qdd.data.0;
     let [[tau1, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
+    let t0 = dq1 * c_q1;
+    let t1 = dq1 * s_q1;
     let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t3 = s_q1 * ddq1 + dq1 * t0;
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -3394,28 +3389,28 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = c_q1 * c_q2;
     let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
+    let t11 = dq2 * s_q2;
     let t12 = t1 * c_q2 - s_q1 * t11;
     let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
+    let t14 = dq2 * c_q2;
     let t15 = t1 * s_q2 + s_q1 * t14;
     let t16 = c_q1 * t14 - t2 * s_q2;
     let t17 = c_q1 * t15 - s_q1 * t16;
     let t18 = t2 * t8 + t1 * t9;
     let t19 = c_q1 * s_q2;
     let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
+    let t21 = s_q2 * ddq2 + dq2 * t14;
     let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
     let t23 = t2 * t11;
     let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
@@ -3428,18 +3423,19 @@ pub fn contribution_link2<T: crate::Real>(
     let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
     let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
     let t33 = p.ixx2 * t32;
+    let t34 = (t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
+        + (c_q1 * t19 + s_q1 * t10)
+            * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
+                - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2)))) * p.iyy2
+                + (t18 * t33 - t30 * t32))
+        + (s_q1 * t8 + c_q1 * t9)
+            * (tau3
+                + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
+                    + (t29 * t32 - t17 * t33)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
-                        * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                -t34,
                 tau2
                     - (t17 * t30 - t18 * t29
                         + p.ixx2
@@ -3474,22 +3470,22 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -3498,7 +3494,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -3515,9 +3511,9 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
-    let t40 = c_q3 * dq3;
+    let t40 = dq3 * c_q3;
     let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
+    let t42 = dq3 * s_q3;
     let t43 = t41 + (t13 * c_q3 - t8 * t42);
     let t44 = t1 * s_q3 + s_q1 * t40;
     let t45 = t14 * c_q3 + t10 * t42 + t44;
@@ -3535,7 +3531,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t57 = t2 * t40;
     let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t60 = s_q3 * ddq3 + dq3 * t40;
     let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
@@ -3621,22 +3617,22 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -3645,7 +3641,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -3664,9 +3660,9 @@ pub fn contribution_link4<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -3693,7 +3689,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t68 = t2 * t42;
     let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t71 = s_q3 * ddq3 + dq3 * t42;
     let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
@@ -3713,8 +3709,8 @@ pub fn contribution_link4<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
-    let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
+    let t90 = dq4 * s_q4;
+    let t91 = dq4 * c_q4;
     let t92 = t15 * s_q4 + s_q2 * t91;
     let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
     let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
@@ -3733,7 +3729,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t107 = t11 * c_q4 + t56 * s_q4;
     let t108 = t16 * t91;
     let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t110 = s_q4 * ddq4 + dq4 * t91;
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
@@ -3766,24 +3762,23 @@ pub fn contribution_link4<T: crate::Real>(
     let t138 = p.ixx4 * t135;
     let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
     let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+    let t141 = t65
+        * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+            + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+        - (t87 * t129
+            + t66
+                * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                        - (t123 + t20 * t110))))
+        - (t50 * t95
+            + t41
+                * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                    + (c_q3 * t114 - t125 - (t125 + t71 * t88))));
+    let t142 = t138 * t139 - t135 * t140 + p.iyy4 * t141;
+    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
         - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
+    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
+    let t145 = tau5
         + (t135 * t137 - t136 * t138
             + p.izz4
                 * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
@@ -3793,37 +3788,37 @@ pub fn contribution_link4<T: crate::Real>(
                         - (t49 * t127
                             + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
                                 + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
+    let t146 = tau4
         - (t136 * t140 - t137 * t139
             + p.ixx4
                 * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
+    let t147 = (t105 * t126 + (t98 * t107 + t102 * t106)) * t146
+        + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
+            - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+            - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+        - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+            - t41 * (t104 + c_q3 * t101)) * t142
+        - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55))) * t145;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
+                (t97 * t107 + t100 * t106) * t146
                     - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
+                    - (t65 * t106 + t66 * t107) * t142
+                    - (t65 * t131 - t66 * t132) * t145,
+                t147,
                 (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
                     - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
                     - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
+                        * t142
                     - (t38 * t130
                         + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
+                        * t145,
+                t146
+                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
                         - p.l4 * (t89 - t38 * s_q4) * t133),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3850,22 +3845,22 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -3874,7 +3869,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -3893,9 +3888,9 @@ pub fn contribution_link5<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -3926,7 +3921,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -3949,8 +3944,8 @@ pub fn contribution_link5<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -3985,7 +3980,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t129 = t11 * c_q4 + t56 * s_q4;
     let t130 = t16 * t97;
     let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t132 = s_q4 * ddq4 + dq4 * t97;
     let t133 = t45 * t96;
     let t134 = t47 * t96;
     let t135 = t15 * t97;
@@ -4013,8 +4008,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t155 = t103 - c_q1 * t94;
     let t156 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
+    let t157 = dq5 * s_q5;
+    let t158 = dq5 * c_q5;
     let t159 = t66 * s_q5;
     let t160 = t104 * c_q5 + t159;
     let t161 = t106 * c_q5 - t68 * s_q5;
@@ -4028,7 +4023,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t169 = t126 * c_q5;
     let t170 = t66 * c_q5;
     let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
+    let t172 = s_q5 * ddq5 + dq5 * t158;
     let t173 = c_q5 * ddq5 - dq5 * t157;
     let t174 = t49 * t158;
     let t175 = t99 * t157;
@@ -4069,85 +4064,82 @@ pub fn contribution_link5<T: crate::Real>(
     let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
         - (t76 * c_q4 - t133 - (t133 + t56 * t132));
     let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
+    let t211 = t202 * t204 - t203 * t205
+        + p.izz5
+            * (t184 * t192
+                + t193
+                    * (t87 * c_q5 - t178 - (t178 + t41 * t172)
+                        + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
+                + (t185 * t188
+                    + t194
+                        * (t195 + t156 * t173 + (t195 + s_q5 * t209)
+                            - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
+                    + (t196
+                        * (c_q5 * t208 - t197 - (t197 + t66 * t172)
+                            + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
+                        - t186 * t190)));
+    let t212 = t152 * t188
+        + t187
+            * (t33 * c_q4 - t144 - (t144 + t11 * t132)
+                + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
+        - (t153 * t190
+            + t189
+                * (t36 * t131 - t146 - (t146 + t81 * s_q4)
+                    + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
+                        - (t147 + t20 * t132))))
+        - (t101 * t192
+            + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
+                + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191);
+    let t213 = t205 * t206 - t202 * t207 + p.iyy5 * t212;
+    let t214 = t142 * c_q5 - t176 - (t176 + t154 * t172)
         - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
+    let t215 = c_q5 * t209 - t182 - (t182 + t156 * t172)
         - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
+    let t216 = t138 * c_q5 - t175 + (t155 * t172 - t175)
         + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
+    let t217 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t215);
+    let t218 = p.g * p.m5
+        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t216);
+    let t219 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t214);
+    let t220 = tau5 - t211;
+    let t221 = tau6
         + (t203 * t207 - t204 * t206
             + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+                * (t150 * t214 - t101 * t184
+                    + (t152 * t185 + t129 * t215 + (t153 * t186 + t128 * t216))));
+    let t222 = (t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t217
+        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t218
+        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t219
+        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t221
+        - ((t8 * c_q4 - t51 * s_q4) * t187 - (t10 * c_q4 - t58 * s_q4) * t189
+            - (t119 + c_q3 * t113) * t191) * t213;
+    let t223 = ((t38 * c_q5 - t124 * s_q5) * t193
+        + ((t69 * c_q5 - t116 * s_q5) * t196 - (t108 * s_q5 + t70 * c_q5) * t194)) * t220
+        + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t219
+            - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t217
+                + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t218)
+            - (t129 * t162 + t128 * t165 - t150 * t168) * t221
+            - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191) * t213);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
+                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t220
+                    - ((t128 * t187 + t129 * t189) * t213
                         + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
+                            - p.l5 * t160) * t217
                             + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
+                                + p.l5 * t164) * t218
+                            + (t129 * t160 + t128 * t164) * t221)),
                 ((t67 * c_q5 + t122 * s_q5) * t193
                     + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t220 + t222,
+                t223,
+                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t213
+                    + ((t200 + t200 + p.l5 * t201) * t217
+                        - (t121 + t121 + p.l5 * t166) * t218
+                        - (t127 + t127 + p.l5 * t169) * t219
+                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t221),
+                t220 + (p.l5 * t191 * t219 - (p.l5 * t187 * t217 + p.l5 * t189 * t218)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4172,22 +4164,22 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6, tau7, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -4196,7 +4188,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -4215,9 +4207,9 @@ pub fn contribution_link6<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -4248,7 +4240,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -4271,8 +4263,8 @@ pub fn contribution_link6<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -4314,7 +4306,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -4344,8 +4336,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -4368,7 +4360,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
     let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
+    let t189 = s_q5 * ddq5 + dq5 * t166;
     let t190 = c_q5 * ddq5 - dq5 * t165;
     let t191 = t49 * t166;
     let t192 = t99 * t165;
@@ -4395,8 +4387,8 @@ pub fn contribution_link6<T: crate::Real>(
     let t213 = t163 * c_q5 - t167;
     let t214 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
+    let t215 = dq6 * s_q6;
+    let t216 = dq6 * c_q6;
     let t217 = t128 * s_q6;
     let t218 = t168 * c_q6 + t217;
     let t219 = t170 * c_q6 + t130 * s_q6;
@@ -4409,7 +4401,7 @@ pub fn contribution_link6<T: crate::Real>(
     let t226 = t185 * c_q6 - t136 * s_q6;
     let t227 = t128 * c_q6;
     let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
+    let t229 = s_q6 * ddq6 + dq6 * t216;
     let t230 = c_q6 * ddq6 - dq6 * t215;
     let t231 = t101 * t216;
     let t232 = t101 * t215;
@@ -4471,7 +4463,21 @@ pub fn contribution_link6<T: crate::Real>(
         + (t200 + t66 * t190 + (t200 + s_q5 * t274));
     let t282 = p.l5 * t280;
     let t283 = p.l5 * t281;
-    let t284 = t271 * t272 - t268 * t273
+    let t284 = t268 * t270 - t269 * t271
+        + p.izz6
+            * (t209 * t239
+                + t252
+                    * (t87 * c_q5 - t195 - (t195 + t41 * t189)
+                        + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
+                + (t205 * t241
+                    + t253
+                        * (t212 + t164 * t190 + (t212 + s_q5 * t277)
+                            - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
+                    + (t254
+                        * (c_q5 * t274 - t214 - (t214 + t66 * t189)
+                            + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
+                        - t207 * t245)));
+    let t285 = t271 * t272 - t268 * t273
         + p.iyy6
             * (t205 * t242
                 + t204
@@ -4485,92 +4491,76 @@ pub fn contribution_link6<T: crate::Real>(
                     + t208
                         * (t157 * c_q6 - t232 + (t158 * t229 - t232)
                             + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
+    let t286 = c_q6 * t279 - t237 - (t237 + t210 * t229)
         + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
+    let t287 = c_q6 * t280 - t233 - (t233 + t211 * t229)
         + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
+    let t288 = t235 + t128 * t230 + (t235 + s_q6 * t276)
         + (t213 * t229 - t236 + (c_q6 * t281 - t236));
-    let t288 = p.m6
+    let t289 = p.m6
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t286);
-    let t289 = p.g * p.m6
+            - p.l6 * t287);
+    let t290 = p.g * p.m6
         + p.m6
             * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t287);
-    let t290 = p.l5 * t279;
-    let t291 = p.m6
-        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
-    let t292 = tau7
-        + (t268 * t270 - t269 * t271
-            + p.izz6
-                * (t209 * t239
-                    + t252
-                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                    + (t205 * t241
-                        + t253
-                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                        + (t254
-                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                            - t207 * t245))));
-    let t293 = tau6
+                + p.l6 * t288);
+    let t291 = p.l5 * t279;
+    let t292 = p.m6
+        * (t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291) + p.l6 * t286);
+    let t293 = tau7 + t284;
+    let t294 = tau6
         - (t269 * t273 - t270 * t272
             + p.ixx6
-                * (t238 * t285 - t239 * t240
-                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
+                * (t238 * t286 - t239 * t240
+                    + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
+    let t295 = (t218 * t243 - t222 * t244) * t294
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+            - p.l6 * t218) * t289
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176)
+                - p.l6 * t222) * t290)
+        - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
+        - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t293;
+    let t296 = (t224 * t238 + (t219 * t243 + t244 * t258)) * t294
+        + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + p.l6 * t219) * t289
+            - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257) + p.l6 * t258)
+                * t290
+            - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + p.l6 * t224)
+                * t292)
+        - (t204 * (t130 * c_q6 - t170 * s_q6) - t206 * (t131 * c_q6 - s_q6 * t256)
+            - t208 * (t132 * c_q6 + t181 * s_q6)) * t285;
+    let t297 = (t225 * t238 + (t220 * t243 - t223 * t244)) * t294
+        - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223) * t290))
+        - (t204 * (t133 * c_q6 - t172 * s_q6) + t206 * (t134 * c_q6 + t177 * s_q6)
+            + t208 * (t135 * c_q6 + t183 * s_q6)) * t285;
+    let t298 = (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
+        + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
+        + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t294
+            + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
+                - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
+                - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
+        - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254)) * t293;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t288
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t289)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t288
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t289
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t291)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
+                t295,
+                t296
                     - ((t67 * c_q5 + t122 * s_q5) * t252
                         + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t289))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
+                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t293,
+                t297
                     - ((t38 * c_q5 - t124 * s_q5) * t252
                         + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t292,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
+                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t293,
+                t298,
+                (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
+                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
+                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)
                     - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t284
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
-                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
+                        + t208 * (t208 * s_q6)) * t285
+                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t293,
+                t294 + (p.l6 * t243 * t289 - p.l6 * t244 * t290 - p.l6 * t238 * t292),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4594,22 +4584,22 @@ pub fn contribution_link7<T: crate::Real>(
     let [[_, _, _, _, _, _, tau7, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -4618,7 +4608,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -4637,9 +4627,9 @@ pub fn contribution_link7<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -4670,7 +4660,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -4693,8 +4683,8 @@ pub fn contribution_link7<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -4736,7 +4726,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -4766,8 +4756,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -4799,7 +4789,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -4826,8 +4816,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -4848,7 +4838,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t243 = p.l6 * t242;
     let t244 = t128 * c_q6;
     let t245 = t129 * c_q6;
-    let t246 = dq6 * t225 + s_q6 * ddq6;
+    let t246 = s_q6 * ddq6 + dq6 * t225;
     let t247 = c_q6 * ddq6 - dq6 * t224;
     let t248 = t101 * t225;
     let t249 = t101 * t224;
@@ -4875,8 +4865,8 @@ pub fn contribution_link7<T: crate::Real>(
     let t270 = t233 + t220 * c_q6;
     let t271 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t272 = s_q7 * dq7;
-    let t273 = c_q7 * dq7;
+    let t272 = dq7 * s_q7;
+    let t273 = dq7 * c_q7;
     let t274 = t227 * c_q7 - t188 * s_q7;
     let t275 = t229 * c_q7 - t192 * s_q7;
     let t276 = t231 * c_q7 + t194 * s_q7;
@@ -4885,7 +4875,7 @@ pub fn contribution_link7<T: crate::Real>(
     let t279 = t238 * c_q7 - t191 * s_q7;
     let t280 = t240 * c_q7 - t193 * s_q7;
     let t281 = t242 * c_q7 - t196 * s_q7;
-    let t282 = dq7 * t273 + s_q7 * ddq7;
+    let t282 = s_q7 * ddq7 + dq7 * t273;
     let t283 = c_q7 * ddq7 - dq7 * t272;
     let t284 = t258 * t272;
     let t285 = t214 * t273;
@@ -4984,7 +4974,21 @@ pub fn contribution_link7<T: crate::Real>(
         + (t222 * t246 - t253 + (c_q6 * t360 - t253));
     let t366 = p.l6 * t364;
     let t367 = p.l6 * t365;
-    let t368 = t347 * t348 - t344 * t349
+    let t368 = t344 * t346 - t345 * t347
+        + p.izz7
+            * (t290 * t298
+                + t299
+                    * (c_q7 * t355 - t300 - (t300 + t217 * t282)
+                        + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
+                + (t291 * t294
+                    + t302
+                        * (c_q7 * t356 - t303 - (t303 + t213 * t282)
+                            + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
+                    + (t305
+                        * (c_q7 * t357 - t306 - (t306 + t215 * t282)
+                            + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
+                        - t292 * t296)));
+    let t369 = t347 * t348 - t344 * t349
         + p.iyy7
             * (t259 * t294
                 + t293
@@ -4998,114 +5002,90 @@ pub fn contribution_link7<T: crate::Real>(
                     + t297
                         * (t157 * c_q6 - t249 + (t158 * t246 - t249)
                             + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
-    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
+    let t370 = c_q7 * t363 - t288 - (t288 + t269 * t282)
         - (t289 + t217 * t283 + (t289 + s_q7 * t355));
-    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
+    let t371 = c_q7 * t364 - t284 - (t284 + t270 * t282)
         - (t285 + t213 * t283 + (t285 + s_q7 * t356));
-    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
+    let t372 = t286 - c_q7 * t365 - (t271 * t282 - t286)
         - (t287 + t215 * t283 + (t287 + s_q7 * t357));
-    let t372 = p.m7
+    let t373 = p.m7
         * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
-            - p.l7 * t370);
-    let t373 = p.g * p.m7
+            - p.l7 * t371);
+    let t374 = p.g * p.m7
         + p.m7
             * (t367
                 + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
-                    + t367) - p.l7 * t371);
-    let t374 = p.l5 * t358;
-    let t375 = p.l6 * t363;
-    let t376 = p.m7
-        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
-            + p.l7 * t369);
-    let t377 = tau7
-        - (t344 * t346 - t345 * t347
-            + p.izz7
-                * (t290 * t298
-                    + t299
-                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
-                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
-                    + (t291 * t294
-                        + t302
-                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
-                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
-                        + (t305
-                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
-                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
-                            - t292 * t296))));
-    let t378 = tau8
+                    + t367) - p.l7 * t372);
+    let t375 = p.l5 * t358;
+    let t376 = p.l6 * t363;
+    let t377 = p.m7
+        * (t376 + (t375 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t375) + t376)
+            + p.l7 * t370);
+    let t378 = tau7 - t368;
+    let t379 = tau8
         + (t345 * t349 - t346 * t348
             + p.ixx7
-                * (t255 * t369 - t257 * t290
-                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
+                * (t255 * t370 - t257 * t290
+                    + (t259 * t291 + t260 * t371 + (t263 * t292 - t261 * t372))));
+    let t380 = ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
+        * t378
+        - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t369
+            + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+                - t228 - p.l7 * t274) * t373
+                + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176)
+                    - t235 - t235 - p.l7 * t277) * t374
+                + (t260 * t274 - t261 * t277) * t379));
+    let t381 = (t230 + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+        + p.l7 * t275) * t373
+        - (t313 + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311) + t313)
+            - p.l7 * t314) * t374
+        - (t239 + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + t239)
+            + p.l7 * t279) * t377 - (t255 * t279 + (t260 * t275 - t261 * t314)) * t379
+        - ((t130 * c_q6 - t170 * s_q6) * t293 - t295 * (t131 * c_q6 - s_q6 * t310)
+            - (t132 * c_q6 + t181 * s_q6) * t297) * t369;
+    let t382 = ((t133 * c_q6 - t172 * s_q6) * t293 + (t134 * c_q6 + t177 * s_q6) * t295
+        + (t135 * c_q6 + t183 * s_q6) * t297) * t369
+        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + p.l7 * t280)
+            * t377
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - p.l7 * t276)
+                * t373
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - p.l7 * t278)
+                    * t374) + (t255 * t280 + (t260 * t276 - t261 * t278)) * t379);
+    let t383 = (t293 * (t164 * c_q6 + s_q6 * t316) + t295 * (c_q6 * t318 - t179 * s_q6)
+        + (t136 * c_q6 + t185 * s_q6) * t297) * t369
+        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324) * t373
+            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325) * t374
+            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281) * t377
+            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t379);
+    let t384 = (t299 * (t219 * c_q7 - s_q7 * t332)
+        + (t302 * (t220 * c_q7 - s_q7 * t328) + t305 * (t222 * c_q7 - s_q7 * t330)))
+        * t378
+        + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t377
+            - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t373
+                + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t374)
+            + (t255 * t335 + (t260 * t333 - t261 * t334)) * t379
+            - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6) + t297 * (t217 * s_q6))
+                * t369);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
-                    * t377
-                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - p.l7 * t274) * t372
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - p.l7 * t277) * t373
-                            + (t260 * t274 - t261 * t277) * t378)),
+                t380,
                 ((t191 * c_q7 + t238 * s_q7) * t299
                     + ((t192 * c_q7 + t229 * s_q7) * t302
-                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
-                    + ((t230
-                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                            + t230) + p.l7 * t275) * t372
-                        - (t313
-                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
-                                + t313) - p.l7 * t314) * t373
-                        - (t239
-                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                + t239) + p.l7 * t279) * t376
-                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
-                        - ((t130 * c_q6 - t170 * s_q6) * t293
-                            - t295 * (t131 * c_q6 - s_q6 * t310)
-                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
+                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t378 + t381,
                 ((t193 * c_q7 + t240 * s_q7) * t299
                     + ((t231 * s_q7 - t194 * c_q7) * t302
-                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
-                    - (((t133 * c_q6 - t172 * s_q6) * t293
-                        + (t134 * c_q6 + t177 * s_q6) * t295
-                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
-                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + p.l7 * t280) * t376
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - p.l7 * t276) * t372
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - p.l7 * t278) * t373)
-                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
+                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t378 - t382,
                 ((t196 * c_q7 + t242 * s_q7) * t299
                     + (t302 * (c_q7 * t319 + s_q7 * t320)
-                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
-                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
-                        + t295 * (c_q6 * t318 - t179 * s_q6)
-                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
-                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
-                            * t372
-                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
-                                * t373
-                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
-                                * t376
-                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
-                (t299 * (t219 * c_q7 - s_q7 * t332)
-                    + (t302 * (t220 * c_q7 - s_q7 * t328)
-                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
-                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
-                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
-                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
-                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
-                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
-                            + t297 * (t217 * s_q6)) * t368),
-                (t270 * t293 + t271 * t295 + t269 * t297) * t368
-                    + ((t336 + t336 + p.l7 * t339) * t372
-                        - (t337 + t337 + p.l7 * t340) * t373
-                        - (t343 + t343 + p.l7 * t338) * t376
-                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
-                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
+                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t378 + t383,
+                t384,
+                (t270 * t293 + t271 * t295 + t269 * t297) * t369
+                    + ((t336 + t336 + p.l7 * t339) * t373
+                        - (t337 + t337 + p.l7 * t340) * t374
+                        - (t343 + t343 + p.l7 * t338) * t377
+                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t379),
+                t378 + (p.l7 * t297 * t377 - (p.l7 * t293 * t373 + p.l7 * t295 * t374)),
                 T::lit(0.0),
             ],
         ]),
@@ -5128,22 +5108,22 @@ pub fn contribution_link8<T: crate::Real>(
     let [[_, _, _, _, _, _, _, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
+    let t1 = dq1 * c_q1;
+    let t2 = dq1 * s_q1;
     let t3 = p.l1 * c_q1;
     let t4 = c_q1 * ddq1 - dq1 * t2;
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = s_q1 * ddq1 + dq1 * t1;
     let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = t1 * c_q2 - s_q1 * t12;
     let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = t1 * s_q2 + s_q1 * t15;
     let t17 = c_q1 * t15 - t2 * s_q2;
     let t18 = p.l2 * t10;
@@ -5152,7 +5132,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t24 = s_q2 * ddq2 + dq2 * t15;
     let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
@@ -5171,9 +5151,9 @@ pub fn contribution_link8<T: crate::Real>(
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
+    let t42 = dq3 * c_q3;
     let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
+    let t44 = dq3 * s_q3;
     let t45 = t43 + (t13 * c_q3 - t8 * t44);
     let t46 = t1 * s_q3 + s_q1 * t42;
     let t47 = t14 * c_q3 + t10 * t44 + t46;
@@ -5204,7 +5184,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t72 = t2 * t42;
     let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t75 = s_q3 * ddq3 + dq3 * t42;
     let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
@@ -5227,8 +5207,8 @@ pub fn contribution_link8<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
+    let t96 = dq4 * s_q4;
+    let t97 = dq4 * c_q4;
     let t98 = t15 * s_q4 + s_q2 * t97;
     let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
     let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
@@ -5270,7 +5250,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t136 = t113 + c_q3 * t119;
     let t137 = t16 * t97;
     let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t139 = s_q4 * ddq4 + dq4 * t97;
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
@@ -5300,8 +5280,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t163 = t103 - c_q1 * t94;
     let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
+    let t165 = dq5 * s_q5;
+    let t166 = dq5 * c_q5;
     let t167 = t66 * s_q5;
     let t168 = t104 * c_q5 + t167;
     let t169 = p.l5 * t168;
@@ -5333,7 +5313,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t195 = t69 * c_q5 - t116 * s_q5;
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t198 = s_q5 * ddq5 + dq5 * t166;
     let t199 = c_q5 * ddq5 - dq5 * t165;
     let t200 = t49 * t166;
     let t201 = t99 * t165;
@@ -5360,8 +5340,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t222 = t163 * c_q5 - t167;
     let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
+    let t224 = dq6 * s_q6;
+    let t225 = dq6 * c_q6;
     let t226 = t128 * s_q6;
     let t227 = t168 * c_q6 + t226;
     let t228 = p.l6 * t227;
@@ -5390,7 +5370,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t251 = t134 * c_q6 + t177 * s_q6;
     let t252 = t135 * c_q6 + t183 * s_q6;
     let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t254 = s_q6 * ddq6 + dq6 * t225;
     let t255 = c_q6 * ddq6 - dq6 * t224;
     let t256 = t101 * t225;
     let t257 = t101 * t224;
@@ -5417,8 +5397,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t278 = t233 + t220 * c_q6;
     let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
+    let t280 = dq7 * s_q7;
+    let t281 = dq7 * c_q7;
     let t282 = t227 * c_q7 - t188 * s_q7;
     let t283 = p.l7 * t282;
     let t284 = t229 * c_q7 - t192 * s_q7;
@@ -5435,7 +5415,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t295 = p.l7 * t294;
     let t296 = t242 * c_q7 - t196 * s_q7;
     let t297 = p.l7 * t296;
-    let t298 = dq7 * t281 + s_q7 * ddq7;
+    let t298 = s_q7 * ddq7 + dq7 * t281;
     let t299 = c_q7 * ddq7 - dq7 * t280;
     let t300 = t266 * t280;
     let t301 = t214 * t281;
@@ -5462,8 +5442,8 @@ pub fn contribution_link8<T: crate::Real>(
     let t322 = t216 * t280;
     let t323 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t324 = s_q8 * dq8;
-    let t325 = c_q8 * dq8;
+    let t324 = dq8 * s_q8;
+    let t325 = dq8 * c_q8;
     let t326 = t282 * c_q8 + t245 * s_q8;
     let t327 = t284 * c_q8 + t248 * s_q8;
     let t328 = t286 * c_q8 + t250 * s_q8;
@@ -5472,7 +5452,7 @@ pub fn contribution_link8<T: crate::Real>(
     let t331 = t292 * c_q8 - t249 * s_q8;
     let t332 = t294 * c_q8 + t252 * s_q8;
     let t333 = t296 * c_q8 - t253 * s_q8;
-    let t334 = dq8 * t325 + s_q8 * ddq8;
+    let t334 = s_q8 * ddq8 + dq8 * t325;
     let t335 = c_q8 * ddq8 - dq8 * t324;
     let t336 = t307 * t324;
     let t337 = t267 * t325;
@@ -5666,85 +5646,80 @@ pub fn contribution_link8<T: crate::Real>(
             + p.ixx8
                 * (t342 * t457 - t343 * t344
                     + (t345 * t346 + t347 * t458 + (t349 * t350 - t348 * t459))));
+    let t467 = (t326 * t347 - t329 * t348) * t466
+        - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169 - t228
+            - t228 - t283 - t283 - p.l8 * t326) * t460
+            + (t176 + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112) + t176) - t235
+                - t235 - t289 - t289 - p.l8 * t329) * t461)
+        - (t309 * (t245 * c_q8 - t282 * s_q8) - t311 * (t288 * s_q8 - t247 * c_q8))
+            * t456;
+    let t468 = (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
+        + ((t285
+            + (t230 + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171) + t230)
+                + t285) + p.l8 * t327) * t460
+            - (t366 + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363) + t366)
+                - t368 - t368 - p.l8 * t369) * t461
+            - (t293
+                + (t239
+                    + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182) + t239)
+                    + t293) + p.l8 * t331) * t465);
+    let t469 = (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
+        - ((t295 + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))) + t295)
+            + p.l8 * t332) * t465
+            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287 - t287
+                - p.l8 * t328) * t460
+                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237 - t291 - t291
+                    - p.l8 * t330) * t461))
+        - (t309 * (t250 * c_q8 - t286 * s_q8) - t311 * (t290 * s_q8 - t251 * c_q8)
+            - t313 * (t294 * s_q8 - t252 * c_q8)) * t456;
+    let t470 = (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
+        + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
+        + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
+            + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
+                + p.l8 * t385) * t460
+                - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
+                    - p.l8 * t386) * t461
+                - (t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                    + p.l8 * t333) * t465));
+    let t471 = (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
+        - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419))) * t465
+            + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403) * t460
+                + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404) * t461))
+        - (t309 * (c_q8 * t389 + s_q8 * t397) + t311 * (c_q8 * t390 + s_q8 * t399)
+            + t313 * (c_q8 * t391 + s_q8 * t401)) * t456;
+    let t472 = (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
+        + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
+        + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
+            + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
+                - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
+                - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
+        - (t357 * (t263 * s_q7) + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t455;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t326 * t347 - t329 * t348) * t466
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t460
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t461)
-                    - (t309 * (t245 * c_q8 - t282 * s_q8)
-                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t456
+                t467
                     - ((t188 * c_q7 + t227 * s_q7) * t358
                         + (t190 * c_q7 + t234 * s_q7) * t359) * t455,
-                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
-                    + ((t285
-                        + (t230
-                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                + t230) + t285) + p.l8 * t327) * t460
-                        - (t366
-                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
-                                + t366) - t368 - t368 - p.l8 * t369) * t461
-                        - (t293
-                            + (t239
-                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                    + t239) + t293) + p.l8 * t331) * t465)
+                t468
                     - (t309 * (t248 * c_q8 - t284 * s_q8)
                         - t311 * (c_q8 * t364 + s_q8 * t367)
                         - t313 * (t249 * c_q8 + t292 * s_q8)) * t456
                     - ((t191 * c_q7 + t238 * s_q7) * t357
                         + ((t192 * c_q7 + t229 * s_q7) * t358
                             - t359 * (c_q7 * t361 + s_q7 * t365))) * t455,
-                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
-                    - ((t295
-                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + t295) + p.l8 * t332) * t465
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - p.l8 * t328) * t460
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - p.l8 * t330) * t461))
-                    - (t309 * (t250 * c_q8 - t286 * s_q8)
-                        - t311 * (t290 * s_q8 - t251 * c_q8)
-                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t456
+                t469
                     - ((t193 * c_q7 + t240 * s_q7) * t357
                         + ((t231 * s_q7 - t194 * c_q7) * t358
                             + (t195 * c_q7 + t236 * s_q7) * t359)) * t455,
-                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
-                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
-                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
-                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
-                            + p.l8 * t385) * t460
-                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
-                                - p.l8 * t386) * t461
-                            - (t297
-                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                + p.l8 * t333) * t465))
+                t470
                     - ((t196 * c_q7 + t242 * s_q7) * t357
                         + (t358 * (c_q7 * t374 + s_q7 * t375)
                             - t359 * (t197 * c_q7 + s_q7 * t376))) * t455,
-                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
-                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
-                        * t465
-                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
-                            * t460
-                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
-                                * t461))
-                    - (t309 * (c_q8 * t389 + s_q8 * t397)
-                        + t311 * (c_q8 * t390 + s_q8 * t399)
-                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t456
+                t471
                     - (t357 * (t219 * c_q7 - s_q7 * t396)
                         + (t358 * (t220 * c_q7 - s_q7 * t392)
                             + t359 * (t222 * c_q7 - s_q7 * t394))) * t455,
-                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
-                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
-                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
-                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
-                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
-                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
-                    - (t357 * (t263 * s_q7)
-                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t455,
+                t472,
                 (t422 + t422 + p.l8 * (t313 * c_q8)) * t465
                     - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t460
                         + (t416 + t416 + p.l8 * (t311 * c_q8)) * t461)

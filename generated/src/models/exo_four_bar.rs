@@ -148,7 +148,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form.
+/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form (81 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -176,7 +176,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form.
+/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form (228 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -231,7 +231,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (51 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -260,7 +260,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -274,7 +274,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form (277 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -323,17 +323,17 @@ pub fn generalized_forces<T: crate::Real>(
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
     let t29 = s_q4 * c_q4;
+    let t30 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+        + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+        + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7 + ddq1 * t10 * t12
+        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+        + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+        + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+        + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
-                    + ddq1 * t10 * t12
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
+                t30,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
             ],
@@ -342,7 +342,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form (277 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -391,17 +391,17 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
     let t29 = s_q4 * c_q4;
+    let t30 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+        + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+        + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7 + ddq1 * t10 * t12
+        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+        + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+        + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+        + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
-                    + ddq1 * t10 * t12
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
+                t30,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
             ],
@@ -410,7 +410,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form).
+/// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form, 289 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -483,7 +483,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form.
+/// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form (280 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -564,7 +564,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
+/// Cost: 7 additions, 47 multiplications, 1 divisions, 4 sin_cos calls (59 operations). Built from the structured form (65 with the expanded form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -572,33 +572,40 @@ pub fn coupling_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t2 = s_q3 * p.l1 * t0 * t1;
-    let t3 = c_q3 * p.l1 * t0 * t1;
-    let t4 = T::lit(1.0) / p.l3;
-    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t2 = c_q2 * p.l2;
+    let t3 = p.l1 * s_q1;
+    let t4 = p.l2 * s_q2;
+    let t5 = p.l3 * s_q3;
+    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
+    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t9 = s_q3 * t8;
+    let t10 = p.l3 * t9;
+    let t11 = c_q3 * t8;
+    let t12 = p.l3 * t11;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(s_q1 * p.l1),
-                c_q1 * p.l1,
+                -t3,
+                t0,
                 T::lit(1.0),
-                -t2,
-                t3,
-                p.l1 * t4 * t0 * t1,
-                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
-                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
-                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
-                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
-                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                t10,
+                -t12,
+                -t8,
+                p.l2 * (s_q2 * t7) + T::lit(2.0) * t10,
+                (-T::lit(2.0)) * t12 - p.l2 * (c_q2 * t7),
+                -t7,
+                -(p.l4 * (t11 * c_q4)),
+                -(p.l4 * (t9 * c_q4)),
                 T::lit(0.0),
                 T::lit(0.0),
-                s_q4 * p.l1 * t4 * t0 * t1,
-                c_q4 * p.l1 * t4 * t0 * t1,
+                -(c_q3 * (t11 * s_q4) + s_q3 * (t9 * s_q4)),
+                -(t9 * (s_q3 * c_q4) + t11 * (c_q3 * c_q4)),
             ],
             [
                 T::lit(0.0),
@@ -610,8 +617,8 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(s_q3 * s_q4 * p.l4),
-                s_q4 * c_q3 * p.l4,
+                -(p.l4 * (s_q3 * s_q4)),
+                p.l4 * (c_q3 * s_q4),
                 -(c_q4 * p.l4),
                 T::lit(1.0),
                 T::lit(0.0),
@@ -622,7 +629,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
+/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (100 with the structured form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -647,7 +654,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -705,7 +712,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form (29 with the structured form).
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -913,8 +920,158 @@ pub fn linearisation_terms<T: crate::Real>(
     let t152 = t151 * t0;
     let t153 = t145 * t12;
     let t154 = t153 * t0;
-    let t155 = t12 * dq1;
-    let t156 = t59 * t9;
+    let t155 = s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t52
+        + s_q3 * p.l3 * p.g * t9 * t37
+        + T::lit(2.0) * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
+        + T::lit(4.0) * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
+        + t61 * t21 * t62 * t7 + t65 * t55 * t57
+        + T::lit(2.0) * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+        + t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
+        + t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7 + t68 * t21 * t62 * t7
+        + t72 * t21 * t14 * t7 + t75 * t21 * t57 * t7
+        + t77 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+        + T::lit(2.0) * (t17 * t53 * t9 * t21 * t62)
+        + T::lit(2.0) * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7);
+    let t156 = T::lit(2.0) * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
+        + t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
+        + t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
+        + T::lit(2.0) * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
+        + T::lit(2.0) * (t78 * t1 * t53 * t52 * t67 * t62 * t7) + t81 * t21 * t14 * t7
+        + t82 * t21 * t57 * t7
+        + T::lit(2.0) * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+        + T::lit(2.0) * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+        + t90 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+        + t92 * t20 * t50 * t53 * t76 * t36 * t14 * t7
+        + t88 * t50 * t53 * t76 * t62 * t49 * t7 + t89 * t50 * t53 * t76 * t62 * t49 * t7
+        + t91 * t50 * t53 * t76 * t62 * t49 * t7 + t92 * t93 * t53 * t76 * t57 * t49 * t7
+        + T::lit(2.0) * (t94 * t9 * t21 * t62);
+    let t157 = T::lit(2.0) * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
+        + T::lit(2.0) * (t96 * t9 * t21 * t62) + T::lit(2.0) * (t97 * t9 * t21 * t62)
+        + T::lit(4.0) * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(2.0) * (t69 * t76 * t62 * t7)
+        + T::lit(2.0) * (t19 * t53 * t80 * t67 * t62)
+        + T::lit(4.0) * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
+        + T::lit(2.0) * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+        + T::lit(2.0) * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+        + T::lit(3.0) * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
+        + T::lit(2.0) * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
+        + T::lit(3.0) * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
+        + T::lit(3.0) * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
+        + t104 * t50 * t53 * t52 * t67 * t57 * t7 + t94 * t80 * t21 * t62
+        + t96 * t80 * t21 * t62;
+    let t158 = t97 * t80 * t21 * t62 + t103 * p.l1 * t1 * t53 * t80 * t21 * t57
+        + T::lit(2.0) * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+        + T::lit(2.0) * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
+        + T::lit(2.0) * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+        + T::lit(2.0) * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+        + t109 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+        + t110 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+        + t111 * t20 * t50 * t53 * t76 * t36 * t14 * t7
+        + t112 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+        + t109 * t93 * t53 * t76 * t14 * t49 * t7
+        + t110 * t93 * t53 * t76 * t14 * t49 * t7
+        + t111 * t93 * t53 * t76 * t57 * t49 * t7
+        + t112 * t93 * t53 * t76 * t14 * t49 * t7 + T::lit(2.0) * (t113 * t9 * t21 * t14)
+        + T::lit(2.0) * (t114 * t9 * t21 * t57);
+    let t159 = T::lit(2.0) * (t115 * t9 * t21 * t14)
+        + T::lit(2.0) * (t116 * t9 * t21 * t14)
+        + T::lit(4.0) * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(4.0) * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(4.0) * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(4.0) * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+        + T::lit(2.0) * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
+        + T::lit(2.0) * (t81 * t76 * t57 * t7)
+        + T::lit(2.0) * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
+        + T::lit(2.0) * (t82 * t76 * t14 * t7)
+        + T::lit(4.0) * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
+        + T::lit(2.0) * (t31 * t53 * t80 * t67 * t62)
+        + T::lit(2.0) * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        + T::lit(2.0) * (t119 * p.l1 * t53 * t80 * t67 * t62)
+        + T::lit(2.0) * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
+        + T::lit(4.0) * (t35 * t53 * t80 * t67 * t62);
+    let t160 = T::lit(4.0) * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+        + T::lit(4.0) * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+        + T::lit(4.0) * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+        + T::lit(4.0) * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+        + T::lit(3.0) * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
+        + T::lit(3.0) * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
+        + T::lit(3.0) * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
+        + T::lit(3.0) * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
+        + t113 * t80 * t21 * t14 + t114 * t80 * t21 * t57 + t115 * t80 * t21 * t14
+        + t116 * t80 * t21 * t14
+        + T::lit(8.0) * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(4.0) * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+        + T::lit(8.0) * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(4.0) * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24);
+    let t161 = T::lit(4.0) * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(4.0) * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(8.0) * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+        + T::lit(8.0) * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
+        + T::lit(2.0) * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
+        + T::lit(2.0) * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
+        + T::lit(4.0) * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
+        + T::lit(2.0) * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
+        + T::lit(2.0) * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
+        + T::lit(4.0) * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
+        + T::lit(2.0) * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
+        + T::lit(2.0) * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
+        + T::lit(4.0) * (t137 * p.l1 * t53 * t80 * t67 * t62)
+        + T::lit(2.0) * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        + T::lit(2.0) * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        + T::lit(4.0) * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14);
+    let t162 = T::lit(8.0) * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(8.0) * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(8.0) * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+        + T::lit(8.0) * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+        + T::lit(4.0) * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
+        + T::lit(4.0) * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
+        + T::lit(4.0) * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
+        + T::lit(4.0) * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
+        + T::lit(4.0) * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        + T::lit(4.0) * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        + T::lit(4.0) * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
+        + T::lit(4.0) * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
+        - c_q2 * p.l1 * p.m2 * p.g * t3 * t36 - c_q3 * p.l1 * p.g * t3 * t37 * t49
+        - T::lit(2.0) * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
+        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t49;
+    let t163 = -(t53 * t55 * t11) - t56 * t9 - t64 * t21 * t62 * t7
+        - T::lit(2.0) * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+        - t69 * t21 * t62 * t7
+        - T::lit(2.0) * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+        - t77 * t50 * t53 * t76 * t62 * t49 * t7
+        - T::lit(2.0) * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
+        - t79 * t1 * t53 * t52 * t67 * t62 * t7 - t18 * t53 * t80 * t21 * t62
+        - T::lit(2.0) * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+        - T::lit(2.0) * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+        - T::lit(2.0) * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+        - t88 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+        - t89 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+        - t91 * t20 * t1 * t53 * t76 * t36 * t62 * t7;
+    let t164 = -(t90 * t50 * t53 * t76 * t62 * t49 * t7)
+        - T::lit(2.0) * (t95 * t9 * t21 * t62)
+        - T::lit(4.0) * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
+        - T::lit(2.0) * (t68 * t76 * t62 * t7)
+        - T::lit(2.0) * (t5 * p.l1 * t53 * t80 * t67 * t62)
+        - T::lit(4.0) * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
+        - T::lit(4.0) * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
+        - T::lit(4.0) * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
+        - T::lit(3.0) * (t99 * t1 * t53 * t52 * t67 * t62 * t7) - t95 * t80 * t21 * t62
+        - T::lit(4.0) * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
+        - T::lit(4.0) * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
+        - T::lit(8.0) * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
+        - T::lit(2.0) * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
+        - T::lit(2.0) * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
+        - T::lit(2.0) * (t121 * p.l1 * t53 * t80 * t67 * t62);
+    let t165 = -(T::lit(2.0) * (t33 * t53 * t80 * t67 * t62))
+        - T::lit(8.0) * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
+        - T::lit(4.0) * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
+        - T::lit(4.0) * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
+        - T::lit(4.0) * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
+        - T::lit(4.0) * (t129 * p.l1 * t53 * t80 * t67 * t62)
+        - T::lit(4.0) * (t133 * p.l1 * t53 * t80 * t67 * t62)
+        - T::lit(4.0) * (t145 * p.l1 * t53 * t80 * t67 * t62);
+    let t166 = t12 * dq1;
+    let t167 = t59 * t9;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -925,178 +1082,8 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t52
-                        + s_q3 * p.l3 * p.g * t9 * t37
-                        + T::lit(2.0) * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
-                        + T::lit(4.0) * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
-                        + t61 * t21 * t62 * t7 + t65 * t55 * t57
-                        + T::lit(2.0)
-                            * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
-                        + t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
-                        + t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
-                        + t68 * t21 * t62 * t7 + t72 * t21 * t14 * t7
-                        + t75 * t21 * t57 * t7
-                        + t77 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        + T::lit(2.0) * (t17 * t53 * t9 * t21 * t62)
-                        + T::lit(2.0)
-                            * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
-                        + t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
-                        + t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
-                        + T::lit(2.0) * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + T::lit(2.0) * (t78 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + t81 * t21 * t14 * t7 + t82 * t21 * t57 * t7
-                        + T::lit(2.0)
-                            * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        + T::lit(2.0)
-                            * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + t90 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        + t92 * t20 * t50 * t53 * t76 * t36 * t14 * t7
-                        + t88 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t89 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t91 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t92 * t93 * t53 * t76 * t57 * t49 * t7
-                        + T::lit(2.0) * (t94 * t9 * t21 * t62)
-                        + T::lit(2.0) * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t96 * t9 * t21 * t62)
-                        + T::lit(2.0) * (t97 * t9 * t21 * t62)
-                        + T::lit(4.0) * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(2.0) * (t69 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t19 * t53 * t80 * t67 * t62)
-                        + T::lit(4.0) * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + T::lit(2.0) * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(2.0) * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + T::lit(3.0) * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + T::lit(2.0) * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + T::lit(3.0) * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + t104 * t50 * t53 * t52 * t67 * t57 * t7 + t94 * t80 * t21 * t62
-                        + t96 * t80 * t21 * t62 + t97 * t80 * t21 * t62
-                        + t103 * p.l1 * t1 * t53 * t80 * t21 * t57
-                        + T::lit(2.0)
-                            * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
-                        + T::lit(2.0)
-                            * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + t109 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t110 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t111 * t20 * t50 * t53 * t76 * t36 * t14 * t7
-                        + t112 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t109 * t93 * t53 * t76 * t14 * t49 * t7
-                        + t110 * t93 * t53 * t76 * t14 * t49 * t7
-                        + t111 * t93 * t53 * t76 * t57 * t49 * t7
-                        + t112 * t93 * t53 * t76 * t14 * t49 * t7
-                        + T::lit(2.0) * (t113 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t114 * t9 * t21 * t57)
-                        + T::lit(2.0) * (t115 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t116 * t9 * t21 * t14)
-                        + T::lit(4.0) * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(2.0) * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t81 * t76 * t57 * t7)
-                        + T::lit(2.0) * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t82 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t31 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(2.0) * (t119 * p.l1 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t35 * t53 * t80 * t67 * t62)
-                        + T::lit(4.0) * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(4.0) * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + T::lit(4.0) * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(4.0) * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(3.0) * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
-                        + T::lit(3.0) * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + t113 * t80 * t21 * t14 + t114 * t80 * t21 * t57
-                        + t115 * t80 * t21 * t14 + t116 * t80 * t21 * t14
-                        + T::lit(8.0) * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(4.0) * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(2.0) * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(2.0) * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(2.0) * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(2.0) * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(2.0) * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t137 * p.l1 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(2.0) * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(8.0) * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        - c_q2 * p.l1 * p.m2 * p.g * t3 * t36
-                        - c_q3 * p.l1 * p.g * t3 * t37 * t49
-                        - T::lit(2.0) * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t49
-                        - t53 * t55 * t11 - t56 * t9 - t64 * t21 * t62 * t7
-                        - T::lit(2.0)
-                            * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
-                        - t69 * t21 * t62 * t7
-                        - T::lit(2.0)
-                            * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - t77 * t50 * t53 * t76 * t62 * t49 * t7
-                        - T::lit(2.0) * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - t79 * t1 * t53 * t52 * t67 * t62 * t7
-                        - t18 * t53 * t80 * t21 * t62
-                        - T::lit(2.0)
-                            * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - T::lit(2.0)
-                            * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - T::lit(2.0)
-                            * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - t88 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t89 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t91 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t90 * t50 * t53 * t76 * t62 * t49 * t7
-                        - T::lit(2.0) * (t95 * t9 * t21 * t62)
-                        - T::lit(4.0) * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(2.0) * (t68 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t5 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(4.0) * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(4.0) * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(3.0) * (t99 * t1 * t53 * t52 * t67 * t62 * t7)
-                        - t95 * t80 * t21 * t62
-                        - T::lit(4.0) * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(4.0) * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(8.0) * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(2.0) * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t121 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(2.0) * (t33 * t53 * t80 * t67 * t62)
-                        - T::lit(8.0) * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(4.0) * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t129 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t133 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t145 * p.l1 * t53 * t80 * t67 * t62),
+                    t155 + t156 + t157 + t158 + t159 + t160 + t161 + t162 + t163 + t164
+                        + t165,
                     s_q4 * p.l1 * t1 * t3
                         * (s_q3 * p.m4 * p.l4 * p.g
                             + T::lit(2.0) * (c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49))
@@ -1107,7 +1094,7 @@ pub fn linearisation_terms<T: crate::Real>(
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
                             + T::lit(2.0) * (dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7)
                             + T::lit(2.0) * (t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7)
-                            + T::lit(4.0) * (t155 * dq4 * p.l1 * t1 * t3 * t14 * t7)
+                            + T::lit(4.0) * (t166 * dq4 * p.l1 * t1 * t3 * t14 * t7)
                             + T::lit(2.0) * (t58 * p.l1 * t1 * t53 * t3 * t14 * t49))
                         * t7,
                     t53 * t9 * t14 + T::lit(2.0) * (t65 * t9 * t57) - t56,
@@ -1119,12 +1106,12 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     T::lit(2.0)
                         * (t4
-                            * (t155 * p.l1 * t1 * t3 * t57 * t49
+                            * (t166 * p.l1 * t1 * t3 * t57 * t49
                                 + t58 * dq4 * p.l1 * t1 * t3 * t14 * t7
                                 - dq1 * p.l1 * t1 * t3 * t11 * t49) * t7),
-                    T::lit(2.0) * (t156 * t57),
+                    T::lit(2.0) * (t167 * t57),
                 ],
-                [T::lit(2.0) * (t156 * t14), T::lit(0.0)],
+                [T::lit(2.0) * (t167 * t14), T::lit(0.0)],
             ]),
         ),
     )
@@ -1376,7 +1363,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -1401,7 +1388,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form (112 with the structured form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -1437,18 +1424,16 @@ pub fn contribution_link3<T: crate::Real>(
     let t17 = t10 * t16 * p.l1;
     let t18 = t5 * c_q2 * c_q3 * p.l1;
     let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+        - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t6 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 -(t1 * t3
                     * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
-                        + t1 * (dq1 * dq1) * t3 * t4
-                            * (t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12
-                                + t17 * t9 * t14 * t12 + t19 * t9 * t14 * t12
-                                + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
-                                - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
-                                - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
-                                - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
+                        + t1 * (dq1 * dq1) * t3 * t4 * t20) * t6),
                 T::lit(0.0),
             ],
         ]),
@@ -1456,7 +1441,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form.
+/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form (35 with the structured form).
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -1487,7 +1472,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form (215 with the structured form).
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -1655,7 +1640,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("inverse_dynamics", 171, 4),
     ("mass_matrix_and_rhs", 165, 4),
     ("mass_matrix_bias_gravity", 161, 4),
-    ("coupling_matrix", 65, 4),
+    ("coupling_matrix", 59, 4),
     ("kinetic_energy", 42, 4),
     ("potential_energy", 22, 4),
     ("constraint_residual", 21, 3),

@@ -154,7 +154,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form.
+/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form (104 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -192,7 +192,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form.
+/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form (276 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -261,31 +261,23 @@ pub fn bias<T: crate::Real>(
     let t45 = t4 * dq1 * p.l1 * p.m2;
     let t46 = p.l1 * t15 * t10 * t18;
     let t47 = t46 * t46;
+    let t48 = t1 * (T::lit(1.0) / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
+        + t1 * t28 * t6 * (p.m3 * t27 + p.i3 + T::lit(4.0) * (p.m2 * t27) + p.i4y) * t36
+            * t13 + T::lit(2.0) * (t37 * t18 * t36) + T::lit(2.0) * (t38 * t18 * t36)
+        + T::lit(2.0) * (t37 * t26 * t13) + T::lit(2.0) * (t38 * t26 * t13)
+        + c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36 * t13
+        + T::lit(2.0) * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
+        + T::lit(2.0) * (t44 * p.l3 * t43 * t10 * t18)
+        + T::lit(2.0) * (t45 * p.l2 * t47 * t10 * t13)
+        - T::lit(2.0) * (t45 * p.l3 * t43 * t10 * t18)
+        - T::lit(2.0) * (t44 * p.l2 * t47 * t10 * t13);
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                dq1
-                    * (t1 * (T::lit(1.0) / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
-                        + t1 * t28 * t6
-                            * (p.m3 * t27 + p.i3 + T::lit(4.0) * (p.m2 * t27) + p.i4y)
-                            * t36 * t13 + T::lit(2.0) * (t37 * t18 * t36)
-                        + T::lit(2.0) * (t38 * t18 * t36)
-                        + T::lit(2.0) * (t37 * t26 * t13)
-                        + T::lit(2.0) * (t38 * t26 * t13)
-                        + c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36 * t13
-                        + T::lit(2.0) * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
-                        + T::lit(2.0) * (t44 * p.l3 * t43 * t10 * t18)
-                        + T::lit(2.0) * (t45 * p.l2 * t47 * t10 * t13)
-                        - T::lit(2.0) * (t45 * p.l3 * t43 * t10 * t18)
-                        - T::lit(2.0) * (t44 * p.l2 * t47 * t10 * t13)),
-                t41 * (dq1 * dq1) * t43 * t40,
-            ],
-        ]),
+        nalgebra::ArrayStorage([[dq1 * t48, t41 * (dq1 * dq1) * t43 * t40]]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (51 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -314,7 +306,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -328,7 +320,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
+/// Cost: 94 additions, 224 multiplications, 1 divisions, 4 sin_cos calls (323 operations). Built from the structured form (330 with the expanded form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -339,101 +331,125 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
-    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q2 * c_q3;
-    let t2 = s_q3 * c_q2;
-    let t3 = t2 - t1;
-    let t4 = T::lit(1.0) / t3;
-    let t5 = s_q1 * c_q3;
-    let t6 = s_q3 * c_q1;
-    let t7 = t6 - t5;
-    let t8 = s_q1 * c_q2;
-    let t9 = s_q2 * c_q1;
-    let t10 = t8 - t9;
-    let t11 = T::lit(1.0) / p.l2;
-    let t12 = p.l1 * t11 * t4 * t7;
-    let t13 = t12 * t12;
-    let t14 = p.l2 * p.l2;
-    let t15 = p.m2 * t14 + p.i2;
-    let t16 = T::lit(1.0) / p.l3;
-    let t17 = p.l1 * t16 * t4 * t10;
-    let t18 = t17 * t17;
-    let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
+    let t1 = c_q3 * p.l3;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t2 = c_q2 * p.l2;
+    let t3 = p.l1 * s_q1;
+    let t4 = p.l2 * s_q2;
+    let t5 = p.l3 * s_q3;
+    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
+    let t7 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
+    let t8 = t6 * t7;
+    let t9 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
+    let t10 = t6 * t9;
+    let t11 = dq1 * t8;
+    let t12 = dq1 * t10;
+    let t13 = dq1 * c_q1;
+    let t14 = p.l1 * t13;
+    let t15 = c_q2 * t11;
+    let t16 = p.l2 * t15;
+    let t17 = c_q3 * t12;
+    let t18 = p.l3 * t17;
+    let t19 = T::lit(2.0) * (t12 * t18)
+        + ((-T::lit(2.0)) * (dq1 * t14) + T::lit(2.0) * (t11 * t16));
+    let t20 = dq1 * s_q1;
+    let t21 = p.l1 * t20;
+    let t22 = s_q2 * t11;
+    let t23 = p.l2 * t22;
+    let t24 = s_q3 * t12;
+    let t25 = p.l3 * t24;
+    let t26 = T::lit(2.0) * (t12 * t25)
+        + ((-T::lit(2.0)) * (dq1 * t21) + T::lit(2.0) * (t11 * t23));
+    let t27 = t8 * ddq1;
+    let t28 = t10 * ddq1;
+    let t29 = s_q3 * t10;
+    let t30 = p.l3 * t29;
+    let t31 = c_q3 * t10;
+    let t32 = p.l3 * t31;
+    let t33 = t6 * t6
+        * ((-T::lit(4.0)) * (t4 * t25 - t1 * t16) + T::lit(4.0) * (t5 * t23 - t2 * t18));
+    let t34 = t28
+        + dq1
+            * (t6
+                * ((-T::lit(4.0)) * (t3 * t23 + t2 * t14)
+                    + (-T::lit(4.0)) * (t4 * t21 + t0 * t16)) - t9 * t33);
+    let t35 = s_q3 * t34 - t12 * t17;
+    let t36 = p.l3 * t35;
+    let t37 = t12 * t24 + c_q3 * t34;
+    let t38 = p.l3 * t37;
+    let t39 = t27
+        + dq1
+            * (t6
+                * (T::lit(4.0) * (t3 * t25 + t1 * t14)
+                    + T::lit(4.0) * (t5 * t21 + t0 * t18)) - t7 * t33);
+    let t40 = ddq1 * p.i1
+        + (t3 * (p.l1 * (s_q1 * ddq1 + dq1 * t13) * p.m1)
+            + t0 * (p.l1 * (c_q1 * ddq1 - dq1 * t20) * p.m1 + p.m1 * p.g))
+        + (t10
+            * ((t6 * (T::lit(2.0) * (t2 * t19) + T::lit(2.0) * (t4 * t26)) + t28) * p.i3)
+            + (t30 * (t36 * p.m3) - t32 * (p.g * p.m3 - t38 * p.m3)))
+        + (t8
+            * ((t6 * ((-T::lit(2.0)) * (t1 * t19) + (-T::lit(2.0)) * (t5 * t26)) + t27)
+                * p.i2)
+            + ((p.l2 * (s_q2 * t8) + T::lit(2.0) * t30)
+                * ((p.l2 * (s_q2 * t39 - t11 * t15) + T::lit(2.0) * t36) * p.m2)
+                + ((-T::lit(2.0)) * t32 - p.l2 * (c_q2 * t8))
+                    * (((-T::lit(2.0)) * t38 - p.l2 * (t11 * t22 + c_q2 * t39)) * p.m2
+                        + p.g * p.m2)));
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t21 = dq1 * dq1;
-    let t22 = T::lit(1.0) / (t3 * t3);
-    let t23 = s_q1 * s_q3;
-    let t24 = c_q1 * c_q3;
-    let t25 = t9 * p.l1;
-    let t26 = s_q1 * s_q2;
-    let t27 = t26 * s_q3;
-    let t28 = t27 * c_q3 * p.l1;
-    let t29 = c_q3 * c_q3;
-    let t30 = t8 * t29 * p.l1;
-    let t31 = t9 * t29 * p.l1;
-    let t32 = t6 * c_q2 * c_q3 * p.l1;
-    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
-        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
-        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
-        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
-        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
-    let t34 = T::lit(1.0) / t19;
-    let t35 = c_q1 * c_q2;
-    let t36 = t6 * p.l1;
-    let t37 = t27 * c_q2 * p.l1;
-    let t38 = c_q2 * c_q2;
-    let t39 = t5 * t38 * p.l1;
-    let t40 = t9 * c_q2 * c_q3 * p.l1;
-    let t41 = t6 * t38 * p.l1;
-    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
-        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
-        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
-        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
-        - t41 * t16 * t22 * t10;
-    let t43 = s_q2 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = c_q4 * c_q4;
-    let t46 = p.m4 * (p.l4 * p.l4);
-    let t47 = t46 + p.i4z - p.i4y;
-    let t48 = s_q4 * c_q4;
-    let t49 = t43 * p.m2 * t0 * t21 * t22;
-    let t50 = t44 * p.m2 * t0 * t21 * t22;
-    let t51 = t1 * p.l1 * p.m2;
-    let t52 = t2 * p.l1 * p.m2;
+    let t41 = s_q3 * c_q4;
+    let t42 = c_q3 * c_q4;
+    let t43 = s_q3 * s_q4;
+    let t44 = dq4 * s_q4;
+    let t45 = t17 * c_q4 + s_q3 * t44;
+    let t46 = t24 * c_q4 - c_q3 * t44;
+    let t47 = dq4 * c_q4;
+    let t48 = s_q3 * t47 - t17 * s_q4;
+    let t49 = c_q3 * t47 + t24 * s_q4;
+    let t50 = c_q3 * t48 - s_q3 * t49;
+    let t51 = t24 * t41 + t17 * t42;
+    let t52 = c_q3 * s_q4;
+    let t53 = t17 * t44;
+    let t54 = ddq4 * s_q4 + dq4 * t47;
+    let t55 = t37 * c_q4 - t53 + (s_q3 * t54 - t53);
+    let t56 = t24 * t44;
+    let t57 = t35 * c_q4 - t56 - (t56 + c_q3 * t54);
+    let t58 = ddq4 * c_q4 - dq4 * t44;
+    let t59 = t17 * t47;
+    let t60 = t24 * t47;
+    let t61 = p.l4 * t55 * p.m4;
+    let t62 = t50 * p.i4y;
+    let t63 = t51 * p.i4z;
+    let t64 = p.g * p.m4 - p.l4 * t57 * p.m4;
+    let t65 = c_q4 * t47 + (t43 * t45 - t46 * t52);
+    let t66 = p.i4x * t65;
+    let t67 = p.l4 * (t31 * c_q4) * t61 - p.l4 * (t29 * c_q4) * t64
+        - (c_q3 * (t31 * s_q4) + s_q3 * (t29 * s_q4))
+            * ((t24 * t48 + c_q3 * (s_q3 * t58 - t59 - (t59 + t37 * s_q4))
+                - (s_q3 * (t60 + c_q3 * t58 + (t60 + t35 * s_q4)) - t17 * t49)) * p.i4y
+                + (t63 * t65 - t51 * t66))
+        - (t29 * t41 + t31 * t42)
+            * (t62 * t65 - t50 * t66
+                - (t35 * t41 - t24 * t45 + (t37 * t42 + t17 * t46)) * p.i4z);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
-                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10
-                    + ddq1 * t13 * t15 + ddq1 * t18 * t20
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
-                    + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
-                    + t0 * t34 * t21 * t22 * t20 * t42 * t10
-                    + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + t45 * ddq1 * t18 * t47
-                    + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
-                    + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
-                    + T::lit(2.0) * (t49 * t33 * t10) + T::lit(2.0) * (t50 * t33 * t10)
-                    + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
-                    + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
-                    + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
-                    - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
-                    - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10),
-                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t48 * t21 * t18 * t47,
+                t40 + t67,
+                c_q4 * p.l4 * (p.l4 * t58 * p.m4) + (p.l4 * t43 * t61 + p.l4 * t52 * t64)
+                    + (t51 * t62 - t50 * t63
+                        + p.i4x
+                            * (c_q4 * t58 - t44 * t47
+                                + (t45 * t48 + t43 * t55 - (t46 * t49 + t52 * t57)))),
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
+/// Cost: 94 additions, 224 multiplications, 1 divisions, 4 sin_cos calls (323 operations). Built from the structured form (330 with the expanded form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -444,101 +460,125 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
-    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q2 * c_q3;
-    let t2 = s_q3 * c_q2;
-    let t3 = t2 - t1;
-    let t4 = T::lit(1.0) / t3;
-    let t5 = s_q1 * c_q3;
-    let t6 = s_q3 * c_q1;
-    let t7 = t6 - t5;
-    let t8 = s_q1 * c_q2;
-    let t9 = s_q2 * c_q1;
-    let t10 = t8 - t9;
-    let t11 = T::lit(1.0) / p.l2;
-    let t12 = p.l1 * t11 * t4 * t7;
-    let t13 = t12 * t12;
-    let t14 = p.l2 * p.l2;
-    let t15 = p.m2 * t14 + p.i2;
-    let t16 = T::lit(1.0) / p.l3;
-    let t17 = p.l1 * t16 * t4 * t10;
-    let t18 = t17 * t17;
-    let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
+    let t1 = c_q3 * p.l3;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t2 = c_q2 * p.l2;
+    let t3 = p.l1 * s_q1;
+    let t4 = p.l2 * s_q2;
+    let t5 = p.l3 * s_q3;
+    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
+    let t7 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
+    let t8 = t6 * t7;
+    let t9 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
+    let t10 = t6 * t9;
+    let t11 = dq1 * t8;
+    let t12 = dq1 * t10;
+    let t13 = dq1 * c_q1;
+    let t14 = p.l1 * t13;
+    let t15 = c_q2 * t11;
+    let t16 = p.l2 * t15;
+    let t17 = c_q3 * t12;
+    let t18 = p.l3 * t17;
+    let t19 = T::lit(2.0) * (t12 * t18)
+        + ((-T::lit(2.0)) * (dq1 * t14) + T::lit(2.0) * (t11 * t16));
+    let t20 = dq1 * s_q1;
+    let t21 = p.l1 * t20;
+    let t22 = s_q2 * t11;
+    let t23 = p.l2 * t22;
+    let t24 = s_q3 * t12;
+    let t25 = p.l3 * t24;
+    let t26 = T::lit(2.0) * (t12 * t25)
+        + ((-T::lit(2.0)) * (dq1 * t21) + T::lit(2.0) * (t11 * t23));
+    let t27 = t8 * ddq1;
+    let t28 = t10 * ddq1;
+    let t29 = s_q3 * t10;
+    let t30 = p.l3 * t29;
+    let t31 = c_q3 * t10;
+    let t32 = p.l3 * t31;
+    let t33 = t6 * t6
+        * ((-T::lit(4.0)) * (t4 * t25 - t1 * t16) + T::lit(4.0) * (t5 * t23 - t2 * t18));
+    let t34 = t28
+        + dq1
+            * (t6
+                * ((-T::lit(4.0)) * (t3 * t23 + t2 * t14)
+                    + (-T::lit(4.0)) * (t4 * t21 + t0 * t16)) - t9 * t33);
+    let t35 = s_q3 * t34 - t12 * t17;
+    let t36 = p.l3 * t35;
+    let t37 = t12 * t24 + c_q3 * t34;
+    let t38 = p.l3 * t37;
+    let t39 = t27
+        + dq1
+            * (t6
+                * (T::lit(4.0) * (t3 * t25 + t1 * t14)
+                    + T::lit(4.0) * (t5 * t21 + t0 * t18)) - t7 * t33);
+    let t40 = ddq1 * p.i1
+        + (t3 * (p.l1 * (s_q1 * ddq1 + dq1 * t13) * p.m1)
+            + t0 * (p.l1 * (c_q1 * ddq1 - dq1 * t20) * p.m1 + p.m1 * p.g))
+        + (t10
+            * ((t6 * (T::lit(2.0) * (t2 * t19) + T::lit(2.0) * (t4 * t26)) + t28) * p.i3)
+            + (t30 * (t36 * p.m3) - t32 * (p.g * p.m3 - t38 * p.m3)))
+        + (t8
+            * ((t6 * ((-T::lit(2.0)) * (t1 * t19) + (-T::lit(2.0)) * (t5 * t26)) + t27)
+                * p.i2)
+            + ((p.l2 * (s_q2 * t8) + T::lit(2.0) * t30)
+                * ((p.l2 * (s_q2 * t39 - t11 * t15) + T::lit(2.0) * t36) * p.m2)
+                + ((-T::lit(2.0)) * t32 - p.l2 * (c_q2 * t8))
+                    * (((-T::lit(2.0)) * t38 - p.l2 * (t11 * t22 + c_q2 * t39)) * p.m2
+                        + p.g * p.m2)));
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t21 = dq1 * dq1;
-    let t22 = T::lit(1.0) / (t3 * t3);
-    let t23 = s_q1 * s_q3;
-    let t24 = c_q1 * c_q3;
-    let t25 = t9 * p.l1;
-    let t26 = s_q1 * s_q2;
-    let t27 = t26 * s_q3;
-    let t28 = t27 * c_q3 * p.l1;
-    let t29 = c_q3 * c_q3;
-    let t30 = t8 * t29 * p.l1;
-    let t31 = t9 * t29 * p.l1;
-    let t32 = t6 * c_q2 * c_q3 * p.l1;
-    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
-        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
-        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
-        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
-        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
-    let t34 = T::lit(1.0) / t19;
-    let t35 = c_q1 * c_q2;
-    let t36 = t6 * p.l1;
-    let t37 = t27 * c_q2 * p.l1;
-    let t38 = c_q2 * c_q2;
-    let t39 = t5 * t38 * p.l1;
-    let t40 = t9 * c_q2 * c_q3 * p.l1;
-    let t41 = t6 * t38 * p.l1;
-    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
-        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
-        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
-        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
-        - t41 * t16 * t22 * t10;
-    let t43 = s_q2 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = c_q4 * c_q4;
-    let t46 = p.m4 * (p.l4 * p.l4);
-    let t47 = t46 + p.i4z - p.i4y;
-    let t48 = s_q4 * c_q4;
-    let t49 = t43 * p.m2 * t0 * t21 * t22;
-    let t50 = t44 * p.m2 * t0 * t21 * t22;
-    let t51 = t1 * p.l1 * p.m2;
-    let t52 = t2 * p.l1 * p.m2;
+    let t41 = s_q3 * c_q4;
+    let t42 = c_q3 * c_q4;
+    let t43 = s_q3 * s_q4;
+    let t44 = dq4 * s_q4;
+    let t45 = t17 * c_q4 + s_q3 * t44;
+    let t46 = t24 * c_q4 - c_q3 * t44;
+    let t47 = dq4 * c_q4;
+    let t48 = s_q3 * t47 - t17 * s_q4;
+    let t49 = c_q3 * t47 + t24 * s_q4;
+    let t50 = c_q3 * t48 - s_q3 * t49;
+    let t51 = t24 * t41 + t17 * t42;
+    let t52 = c_q3 * s_q4;
+    let t53 = t17 * t44;
+    let t54 = ddq4 * s_q4 + dq4 * t47;
+    let t55 = t37 * c_q4 - t53 + (s_q3 * t54 - t53);
+    let t56 = t24 * t44;
+    let t57 = t35 * c_q4 - t56 - (t56 + c_q3 * t54);
+    let t58 = ddq4 * c_q4 - dq4 * t44;
+    let t59 = t17 * t47;
+    let t60 = t24 * t47;
+    let t61 = p.l4 * t55 * p.m4;
+    let t62 = t50 * p.i4y;
+    let t63 = t51 * p.i4z;
+    let t64 = p.g * p.m4 - p.l4 * t57 * p.m4;
+    let t65 = c_q4 * t47 + (t43 * t45 - t46 * t52);
+    let t66 = p.i4x * t65;
+    let t67 = p.l4 * (t31 * c_q4) * t61 - p.l4 * (t29 * c_q4) * t64
+        - (c_q3 * (t31 * s_q4) + s_q3 * (t29 * s_q4))
+            * ((t24 * t48 + c_q3 * (s_q3 * t58 - t59 - (t59 + t37 * s_q4))
+                - (s_q3 * (t60 + c_q3 * t58 + (t60 + t35 * s_q4)) - t17 * t49)) * p.i4y
+                + (t63 * t65 - t51 * t66))
+        - (t29 * t41 + t31 * t42)
+            * (t62 * t65 - t50 * t66
+                - (t35 * t41 - t24 * t45 + (t37 * t42 + t17 * t46)) * p.i4z);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
-                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10
-                    + ddq1 * t13 * t15 + ddq1 * t18 * t20
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
-                    + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
-                    + t0 * t34 * t21 * t22 * t20 * t42 * t10
-                    + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + t45 * ddq1 * t18 * t47
-                    + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
-                    + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
-                    + T::lit(2.0) * (t49 * t33 * t10) + T::lit(2.0) * (t50 * t33 * t10)
-                    + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
-                    + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
-                    + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
-                    - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
-                    - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10),
-                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t48 * t21 * t18 * t47,
+                t40 + t67,
+                c_q4 * p.l4 * (p.l4 * t58 * p.m4) + (p.l4 * t43 * t61 + p.l4 * t52 * t64)
+                    + (t51 * t62 - t50 * t63
+                        + p.i4x
+                            * (c_q4 * t58 - t44 * t47
+                                + (t45 * t48 + t43 * t55 - (t46 * t49 + t52 * t57)))),
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 63 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded M, h, g form (319 with the expanded form).
+/// Cost: 63 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded M, h, g form (319 with the expanded form, 341 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -614,6 +654,15 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t50 = s_q4 * c_q4;
     let t51 = t2 * dq1 * p.l1 * p.m2;
     let t52 = t3 * dq1 * p.l1 * p.m2;
+    let t53 = t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+        + t27 * t39 * t22 * t20 * t47 * t16 + T::lit(2.0) * (t48 * t8 * t47)
+        + T::lit(2.0) * (t49 * t8 * t47) + T::lit(2.0) * (t48 * t38 * t16)
+        + T::lit(2.0) * (t49 * t38 * t16) + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+        + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+        + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+        + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+        - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+        - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -630,20 +679,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1
-                        - dq1
-                            * (t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
-                                + t27 * t39 * t22 * t20 * t47 * t16
-                                + T::lit(2.0) * (t48 * t8 * t47)
-                                + T::lit(2.0) * (t49 * t8 * t47)
-                                + T::lit(2.0) * (t48 * t38 * t16)
-                                + T::lit(2.0) * (t49 * t38 * t16)
-                                + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
-                                + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
-                                + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
-                                + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
-                                - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
-                                - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16))
+                    tau1 - dq1 * t53
                         - p.g
                             * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t5 * t8
                                 + c_q3 * p.l1 * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
@@ -657,7 +693,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 59 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (313 operations). Built from the expanded form.
+/// Cost: 59 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (313 operations). Built from the expanded form (333 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -735,6 +771,15 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t50 = s_q4 * c_q4;
     let t51 = t2 * dq1 * p.l1 * p.m2;
     let t52 = t3 * dq1 * p.l1 * p.m2;
+    let t53 = t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+        + t27 * t39 * t22 * t20 * t47 * t16 + T::lit(2.0) * (t48 * t8 * t47)
+        + T::lit(2.0) * (t49 * t8 * t47) + T::lit(2.0) * (t48 * t38 * t16)
+        + T::lit(2.0) * (t49 * t38 * t16) + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+        + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+        + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+        + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+        - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+        - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -749,24 +794,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             ]),
         ),
         nalgebra::SVector::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    dq1
-                        * (t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
-                            + t27 * t39 * t22 * t20 * t47 * t16
-                            + T::lit(2.0) * (t48 * t8 * t47)
-                            + T::lit(2.0) * (t49 * t8 * t47)
-                            + T::lit(2.0) * (t48 * t38 * t16)
-                            + T::lit(2.0) * (t49 * t38 * t16)
-                            + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
-                            + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
-                            + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
-                            + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
-                            - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
-                            - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16)),
-                    t50 * (dq1 * dq1) * t18 * t26,
-                ],
-            ]),
+            nalgebra::ArrayStorage([[dq1 * t53, t50 * (dq1 * dq1) * t18 * t26]]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
@@ -783,7 +811,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
+/// Cost: 7 additions, 47 multiplications, 1 divisions, 4 sin_cos calls (59 operations). Built from the structured form (65 with the expanded form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -791,33 +819,40 @@ pub fn coupling_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t2 = s_q3 * p.l1 * t0 * t1;
-    let t3 = c_q3 * p.l1 * t0 * t1;
-    let t4 = T::lit(1.0) / p.l3;
-    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t2 = c_q2 * p.l2;
+    let t3 = p.l1 * s_q1;
+    let t4 = p.l2 * s_q2;
+    let t5 = p.l3 * s_q3;
+    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
+    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t9 = s_q3 * t8;
+    let t10 = p.l3 * t9;
+    let t11 = c_q3 * t8;
+    let t12 = p.l3 * t11;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(s_q1 * p.l1),
-                c_q1 * p.l1,
+                -t3,
+                t0,
                 T::lit(1.0),
-                -t2,
-                t3,
-                p.l1 * t4 * t0 * t1,
-                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
-                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
-                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
-                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
-                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                t10,
+                -t12,
+                -t8,
+                p.l2 * (s_q2 * t7) + T::lit(2.0) * t10,
+                (-T::lit(2.0)) * t12 - p.l2 * (c_q2 * t7),
+                -t7,
+                -(p.l4 * (t11 * c_q4)),
+                -(p.l4 * (t9 * c_q4)),
                 T::lit(0.0),
                 T::lit(0.0),
-                s_q4 * p.l1 * t4 * t0 * t1,
-                c_q4 * p.l1 * t4 * t0 * t1,
+                -(c_q3 * (t11 * s_q4) + s_q3 * (t9 * s_q4)),
+                -(t9 * (s_q3 * c_q4) + t11 * (c_q3 * c_q4)),
             ],
             [
                 T::lit(0.0),
@@ -829,8 +864,8 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(s_q3 * s_q4 * p.l4),
-                s_q4 * c_q3 * p.l4,
+                -(p.l4 * (s_q3 * s_q4)),
+                p.l4 * (c_q3 * s_q4),
                 -(c_q4 * p.l4),
                 T::lit(1.0),
                 T::lit(0.0),
@@ -841,7 +876,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form.
+/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form (125 with the structured form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -866,17 +901,17 @@ pub fn kinetic_energy<T: crate::Real>(
     let t10 = p.l3 * p.l3;
     let t11 = T::lit(1.0) / (t3 * t3);
     let (_, c_q4) = crate::sin_cos(q4);
-    T::lit(0.5)
-        * (t0 * (p.m1 * t1 + p.i1) + dq4 * dq4 * (t2 + p.i4x)
-            + t0 * (t6 * t6) * (p.m2 * (p.l2 * p.l2) + p.i2)
-            + t0 * t9 * (p.m3 * t10 + p.i3 + T::lit(4.0) * (p.m2 * t10) + p.i4y)
-            + T::lit(4.0) * (s_q2 * s_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
-            + T::lit(4.0) * (c_q2 * c_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
-            + c_q4 * c_q4 * t0 * t9 * (t2 + p.i4z - p.i4y))
+    let t12 = t0 * (p.m1 * t1 + p.i1) + dq4 * dq4 * (t2 + p.i4x)
+        + t0 * (t6 * t6) * (p.m2 * (p.l2 * p.l2) + p.i2)
+        + t0 * t9 * (p.m3 * t10 + p.i3 + T::lit(4.0) * (p.m2 * t10) + p.i4y)
+        + T::lit(4.0) * (s_q2 * s_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+        + T::lit(4.0) * (c_q2 * c_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+        + c_q4 * c_q4 * t0 * t9 * (t2 + p.i4z - p.i4y);
+    T::lit(0.5) * t12
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -934,7 +969,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form (29 with the structured form).
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -1357,13 +1392,439 @@ pub fn linearisation_terms<T: crate::Real>(
     let t367 = t366 * p.m2;
     let t368 = t343 * t42;
     let t369 = t368 * p.m2;
-    let t370 = t30 * dq1;
-    let t371 = dq1 * t0;
-    let t372 = t23 * dq1 * p.m2 * t0 * t26;
-    let t373 = t27 * dq1 * p.m2 * t0 * t26;
-    let t374 = t2 * dq1 * p.l1 * p.m2;
-    let t375 = t3 * dq1 * p.l1 * p.m2;
-    let t376 = t79 * t20;
+    let t370 = s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t11
+        + s_q3 * p.l3 * p.g * t20 * t51
+        + T::lit(2.0) * (t30 * ddq1 * t0 * t69 * t26 * t77 * t66 * t18)
+        + T::lit(4.0) * (t79 * dq4 * t0 * t69 * t26 * t32 * t66 * t18)
+        + t86 * t26 * t87 * t9 + t89 * t26 * t95 * t18 + t100 * t73 * t77
+        + T::lit(4.0) * (t102 * p.l3 * t20 * t5 * t9)
+        + T::lit(4.0) * (t101 * p.l2 * t11 * t5 * t18)
+        + T::lit(2.0) * (t7 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t18)
+        + T::lit(2.0) * (t106 * t104 * t9 * t95 * t18)
+        + T::lit(2.0) * (t33 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+        + T::lit(4.0) * (t110 * t11 * t5) + t111 * t104 * t50 * t95 * t18
+        + t52 * t103 * t1 * t14 * t70 * t104 * t50 * t95 * t18;
+    let t371 = T::lit(6.0) * (t113 * t1 * t70 * t104 * t50 * t9 * t18)
+        + T::lit(6.0) * (t114 * t14 * t70 * t104 * t9 * t66 * t18)
+        + T::lit(4.0) * (t115 * p.l2 * t70 * t11 * t5 * t66)
+        + T::lit(4.0) * (t116 * p.l3 * t70 * t20 * t5 * t50) + t118 * t26 * t9 * t84
+        + T::lit(2.0) * (t120 * t26 * t9)
+        + T::lit(2.0) * (t59 * p.m2 * t0 * t70 * t26 * t9)
+        + T::lit(2.0) * (t64 * p.m2 * t0 * t70 * t26 * t9) + t121 * t26 * t95 * t18
+        + t128 * t26 * t32 * t18 + t131 * t26 * t77 * t18
+        + T::lit(2.0) * (t48 * p.m2 * t0 * t70 * t26 * t18)
+        + T::lit(2.0) * (t112 * t132 * t5)
+        + T::lit(2.0) * (t111 * t133 * t9 * t134 * t18)
+        + T::lit(4.0) * (t52 * p.m2 * t103 * t14 * t70 * t133 * t9 * t18)
+        + T::lit(4.0) * (t34 * p.m2 * t103 * t1 * t70 * t133 * t9 * t18);
+    let t372 = t105 * t68 * t70 * t133 * t50 * t9 * t134
+        + T::lit(2.0) * (t135 * t14 * t70 * t133 * t9 * t66)
+        + t106 * t133 * t87 * t9 * t66 + T::lit(2.0) * (t53 * t70 * t11 * t26 * t87)
+        + T::lit(2.0) * (t136 * t1 * t70 * t133 * t50 * t18)
+        + t108 * t133 * t50 * t99 * t18 + T::lit(2.0) * (t35 * t70 * t20 * t26 * t99)
+        + T::lit(2.0) * (t137 * p.l3 * t70 * t132 * t5 * t9)
+        + T::lit(2.0) * (t138 * p.l3 * t70 * t132 * t5 * t9)
+        + T::lit(2.0) * (t137 * p.l2 * t70 * t123 * t5 * t18)
+        + T::lit(2.0) * (t138 * p.l2 * t70 * t123 * t5 * t18)
+        + T::lit(2.0) * (t126 * t103 * t1 * t69 * t70 * t104 * t77 * t9 * t18)
+        + T::lit(2.0) * (t129 * t103 * t1 * t69 * t70 * t104 * t9 * t32 * t18)
+        + T::lit(2.0) * (t140 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+        + T::lit(2.0) * (t143 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+        + T::lit(2.0) * (t144 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9);
+    let t373 = T::lit(4.0) * (t147 * t11 * t5)
+        + t38 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
+        + t52 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
+        + T::lit(2.0) * (t149 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+        + T::lit(4.0) * (t153 * t20 * t5) + T::lit(4.0) * (t154 * t20 * t5)
+        + T::lit(4.0) * (t155 * t20 * t5)
+        + T::lit(2.0) * (t157 * t1 * t70 * t20 * t104 * t9 * t84)
+        + t160 * t1 * t70 * t20 * t104 * t9 * t134
+        + T::lit(2.0) * (t161 * t1 * t70 * t20 * t104 * t9 * t162)
+        + T::lit(2.0) * (t158 * t14 * t70 * t11 * t104 * t95 * t18)
+        + T::lit(2.0) * (t160 * t14 * t70 * t11 * t104 * t165 * t18)
+        + T::lit(4.0) * (t53 * p.m2 * p.l2 * t70 * t123 * t26)
+        + t54 * t70 * t123 * t26 * (t166 - t83)
+        + T::lit(4.0) * (t35 * p.m2 * p.l3 * t70 * t132 * t26)
+        + t36 * t70 * t132 * t26 * (t98 - t90 - t91 - t94);
+    let t374 = t167 * t26 * t32 * t18 + t168 * t26 * t77 * t18
+        + T::lit(2.0) * (t169 * t5) + T::lit(2.0) * (t146 * t123 * t5)
+        + T::lit(2.0) * (t148 * t123 * t5) + T::lit(2.0) * (t156 * t132 * t5)
+        + T::lit(2.0) * (t149 * t103 * t1 * t14 * t70 * t133 * t87 * t9 * t18)
+        + T::lit(2.0) * (t150 * t103 * t1 * t14 * t70 * t133 * t9 * t173 * t18)
+        + T::lit(2.0) * (t141 * t103 * t1 * t14 * t70 * t133 * t9 * t99 * t18)
+        + T::lit(2.0) * (t176 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+        + t183 * t68 * t70 * t133 * t50 * t9 * t84
+        + t184 * t68 * t70 * t133 * t50 * t9 * t164
+        + T::lit(2.0) * (t186 * t1 * t70 * t133 * t50 * t9)
+        + t189 * t68 * t70 * t133 * t87 * t50 * t9
+        + t190 * t68 * t70 * t133 * t50 * t9 * t173
+        + T::lit(2.0) * (t188 * t14 * t70 * t133 * t9 * t66);
+    let t375 = t189 * t1 * t14 * t70 * t133 * t9 * t134 * t66
+        + t190 * t1 * t14 * t70 * t133 * t165 * t9 * t66
+        + T::lit(4.0) * (t191 * t11 * t26) + T::lit(2.0) * (t192 * t11 * t26 * t134)
+        + T::lit(2.0) * (t193 * t11 * t26 * t165)
+        + T::lit(2.0) * (t194 * t11 * t26 * t84)
+        + T::lit(2.0) * (t195 * t11 * t26 * t164) + T::lit(4.0) * (t196 * t11 * t26)
+        + t201 * t1 * t14 * t70 * t133 * t50 * t162 * t18
+        + T::lit(2.0) * (t204 * t1 * t70 * t133 * t50 * t18)
+        + t205 * t1 * t69 * t70 * t133 * t50 * t32 * t18
+        + t197 * t69 * t70 * t133 * t95 * t66 * t18
+        + t198 * t69 * t70 * t133 * t159 * t66 * t18
+        + T::lit(2.0) * (t200 * t14 * t70 * t133 * t66 * t18)
+        + t202 * t69 * t70 * t133 * t99 * t66 * t18
+        + t205 * t206 * t70 * t133 * t77 * t66 * t18;
+    let t376 = T::lit(2.0) * (t207 * t20 * t26 * t162) + T::lit(4.0) * (t209 * t20 * t26)
+        + T::lit(2.0) * (t176 * p.l1 * t14 * t70 * t20 * t26 * t32)
+        + T::lit(2.0) * (t210 * t20 * t26 * t95)
+        + T::lit(2.0) * (t211 * t20 * t26 * t159) + T::lit(4.0) * (t212 * t20 * t26)
+        + T::lit(4.0) * (t88 * t1 * t70 * t20 * t133 * t9 * t95)
+        + T::lit(2.0) * (t117 * t133 * t9 * t84)
+        + T::lit(2.0) * (t118 * t133 * t9 * t134)
+        + T::lit(2.0) * (t122 * t133 * t99 * t18)
+        + T::lit(4.0) * (t85 * t14 * t70 * t11 * t133 * t87 * t18)
+        + T::lit(2.0) * (t7 * p.l1 * t70 * t123 * t104 * t84)
+        + T::lit(2.0) * (t55 * t70 * t123 * t104 * t134)
+        + T::lit(2.0) * (t37 * t70 * t132 * t104 * t99)
+        + t216 * t1 * t70 * t20 * t104 * t9 * (t166 + t217)
+        + T::lit(4.0) * (t218 * t1 * t70 * t20 * t104 * t9 * t219);
+    let t377 = T::lit(8.0) * (t175 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+        + T::lit(2.0) * (t220 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+        + t151 * t0 * t1 * t70 * t20 * t104 * t9 * (t82 + t217)
+        + t222 * t1 * t70 * t20 * t104 * (t217 - t82) * t9
+        + T::lit(2.0) * (t226 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+        + T::lit(8.0) * (t182 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+        + t213 * t14 * t70 * t11 * t104 * (t227 + t228 + t229 + t230) * t18
+        + T::lit(8.0) * (t172 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        + T::lit(4.0) * (t215 * t14 * t70 * t11 * t104 * t232 * t18)
+        + T::lit(2.0) * (t220 * t69 * t70 * t11 * t104 * t32 * t18)
+        + t221 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t235) * t18
+        + T::lit(4.0) * (t222 * t14 * t70 * t11 * t104 * t236 * t18)
+        + t223 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t237) * t18
+        + T::lit(8.0) * (t179 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        + t226 * t69 * t70 * t11 * t104 * t77 * t18
+        + t193 * t123 * t26 * (t83 + T::lit(11.0) * t82);
+    let t378 = t194 * t123 * t26 * t87 + t195 * t123 * t26 * (t83 - t238)
+        + t207 * t132 * t26 * (t90 + t91 + t94 + t229) + t210 * t132 * t26 * t99
+        + t211 * t132 * t26 * (t90 + t91 + t94 - t93)
+        + t225 * p.l1 * t14 * t70 * t132 * t26 * t77
+        + T::lit(2.0) * (t239 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+        + T::lit(8.0) * (t243 * t103 * t14 * t70 * t133 * t9 * t18)
+        + T::lit(8.0) * (t245 * t103 * t1 * t70 * t133 * t9 * t18)
+        + T::lit(2.0) * (t246 * t103 * t1 * t69 * t70 * t133 * t9 * t32 * t18)
+        + T::lit(8.0) * (t250 * t103 * t1 * t70 * t133 * t9 * t18)
+        + T::lit(2.0) * (t251 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+        + T::lit(8.0) * (t253 * t103 * t14 * t70 * t133 * t9 * t18)
+        + T::lit(2.0) * (t254 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+        + T::lit(8.0) * (t256 * t103 * t1 * t70 * t133 * t9 * t18)
+        + T::lit(8.0) * (t258 * t103 * t14 * t70 * t133 * t9 * t18);
+    let t379 = T::lit(4.0) * (t264 * t1 * t70 * t133 * t50 * t9)
+        + T::lit(4.0) * (t260 * t14 * t70 * t133 * t9 * t66)
+        + T::lit(4.0) * (t262 * t14 * t70 * t133 * t9 * t66)
+        + T::lit(4.0) * (t266 * t14 * t70 * t133 * t9 * t66)
+        + T::lit(8.0) * (t268 * t11 * t26)
+        + T::lit(4.0) * (t272 * t1 * t70 * t133 * t50 * t18)
+        + t273 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+        + t274 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+        + T::lit(4.0) * (t276 * t1 * t70 * t133 * t50 * t18)
+        + t277 * t1 * t69 * t70 * t133 * t50 * t32 * t18
+        + T::lit(4.0) * (t279 * t1 * t70 * t133 * t50 * t18)
+        + t282 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+        + t273 * t206 * t70 * t133 * t32 * t66 * t18
+        + t274 * t206 * t70 * t133 * t32 * t66 * t18
+        + t277 * t206 * t70 * t133 * t77 * t66 * t18
+        + T::lit(4.0) * (t281 * t14 * t70 * t133 * t66 * t18);
+    let t380 = t282 * t206 * t70 * t133 * t32 * t66 * t18
+        + T::lit(2.0) * (t283 * t20 * t26 * t32) + T::lit(8.0) * (t284 * t20 * t26)
+        + T::lit(2.0) * (t286 * t20 * t26 * t77) + T::lit(2.0) * (t288 * t20 * t26 * t32)
+        + T::lit(2.0) * (t289 * t20 * t26 * t32)
+        + T::lit(4.0) * (t127 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(4.0) * (t297 * t1 * t70 * t20 * t133 * t9 * t236)
+        + T::lit(4.0) * (t298 * t1 * t70 * t20 * t133 * t9 * t99)
+        + T::lit(4.0) * (t299 * t1 * t70 * t20 * t133 * t9 * t162)
+        + T::lit(4.0) * (t130 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+        + T::lit(2.0) * (t301 * t1 * t70 * t20 * t133 * t165 * t9)
+        + T::lit(2.0) * (t302 * t1 * t70 * t20 * t133 * t87 * t9)
+        + T::lit(8.0) * (t119 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        + T::lit(4.0) * (t125 * t11 * t133 * t18)
+        + T::lit(2.0) * (t291 * t14 * t70 * t11 * t133 * t292 * t18);
+    let t381 = T::lit(2.0) * (t167 * t133 * t77 * t18)
+        + T::lit(4.0) * (t293 * t14 * t70 * t11 * t133 * t294 * t18)
+        + T::lit(2.0) * (t295 * t14 * t70 * t11 * t133 * t95 * t18)
+        + T::lit(4.0) * (t296 * t14 * t70 * t11 * t133 * t84 * t18)
+        + T::lit(8.0) * (t297 * t14 * t70 * t11 * t133 * t303 * t18)
+        + T::lit(2.0) * (t168 * t133 * t32 * t18)
+        + T::lit(4.0) * (t300 * t14 * t70 * t11 * t133 * t224 * t18)
+        + T::lit(4.0) * (t301 * t14 * t70 * t11 * t133 * t173 * t18)
+        + T::lit(4.0) * (t302 * t14 * t70 * t11 * t133 * t134 * t18)
+        + T::lit(4.0) * (t63 * t70 * t123 * t104 * t236)
+        + T::lit(2.0) * (t65 * t70 * t123 * t104 * t165)
+        + T::lit(2.0) * (t203 * p.l1 * t70 * t123 * t104 * t87)
+        + T::lit(4.0) * (t170 * t104) + T::lit(2.0) * (t44 * t70 * t132 * t104 * t292)
+        + T::lit(2.0) * (t126 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        + T::lit(2.0) * (t185 * p.l1 * t70 * t132 * t104 * t95);
+    let t382 = T::lit(2.0) * (t129 * p.l1 * t14 * t70 * t132 * t104 * t32)
+        + T::lit(4.0) * (t49 * t70 * t132 * t104 * t224)
+        + T::lit(4.0) * (t304 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+        + T::lit(16.0) * (t241 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+        + T::lit(4.0) * (t243 * t0 * t70 * t20 * t104 * t9)
+        + T::lit(4.0) * (t305 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+        + T::lit(4.0) * (t306 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+        + T::lit(4.0) * (t253 * t0 * t70 * t20 * t104 * t9)
+        + T::lit(4.0) * (t307 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+        + T::lit(4.0) * (t258 * t0 * t70 * t20 * t104 * t9)
+        + T::lit(3.0) * (t304 * t69 * t70 * t11 * t104 * t32 * t18)
+        + T::lit(4.0) * (t245 * t0 * t70 * t11 * t104 * t18)
+        + T::lit(3.0) * (t305 * t69 * t70 * t11 * t104 * t77 * t18)
+        + T::lit(16.0) * (t248 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        + T::lit(4.0) * (t250 * t0 * t70 * t11 * t104 * t18)
+        + T::lit(3.0) * (t306 * t69 * t70 * t11 * t104 * t32 * t18);
+    let t383 = T::lit(3.0) * (t307 * t69 * t70 * t11 * t104 * t32 * t18)
+        + T::lit(4.0) * (t256 * t0 * t70 * t11 * t104 * t18)
+        + T::lit(12.0) * (t267 * t123 * t26) + T::lit(12.0) * (t269 * t123 * t26)
+        + T::lit(12.0) * (t270 * t123 * t26) + t283 * t132 * t26 * t32
+        + T::lit(12.0) * (t285 * t132 * t26) + t286 * t132 * t26 * t77
+        + T::lit(12.0) * (t287 * t132 * t26) + t288 * t132 * t26 * t32
+        + t289 * t132 * t26 * t32 + T::lit(12.0) * (t290 * t132 * t26)
+        + T::lit(4.0) * (t308 * t1 * t70 * t20 * t133 * t9 * t232)
+        + T::lit(8.0) * (t309 * t1 * t70 * t20 * t133 * t9 * t219)
+        + T::lit(4.0) * (t311 * t0 * t70 * t20 * t133 * t9)
+        + T::lit(8.0) * (t313 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9);
+    let t384 = T::lit(4.0) * (t315 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+        + T::lit(24.0) * (t318 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        + T::lit(4.0) * (t319 * t1 * t70 * t20 * t133 * t9 * t234)
+        + T::lit(8.0) * (t320 * t1 * t70 * t20 * t133 * t9 * t214)
+        + T::lit(4.0) * (t322 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+        + T::lit(12.0) * (t325 * t0 * t70 * t20 * t133 * t9)
+        + T::lit(4.0) * (t326 * t1 * t70 * t20 * t133 * t303 * t9)
+        + T::lit(8.0) * (t327 * t1 * t70 * t20 * t133 * (t92 - t90 - t91 - t94) * t9)
+        + T::lit(4.0) * (t329 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(4.0) * (t333 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(8.0) * (t335 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        + T::lit(8.0) * (t337 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+        + T::lit(4.0) * (t340 * t1 * t70 * t20 * t133 * t9 * t341)
+        + T::lit(8.0) * (t342 * t1 * t70 * t20 * t133 * t9 * t224)
+        + T::lit(4.0) * (t344 * t0 * t70 * t20 * t133 * t9)
+        + T::lit(2.0) * (t315 * t69 * t70 * t11 * t133 * t32 * t18);
+    let t385 = T::lit(2.0) * (t322 * t69 * t70 * t11 * t133 * t32 * t18)
+        + T::lit(8.0) * (t326 * t14 * t70 * t11 * t133 * t236 * t18)
+        + T::lit(4.0) * (t327 * t14 * t70 * t11 * t133 * t345 * t18)
+        + T::lit(2.0) * (t329 * t69 * t70 * t11 * t133 * t77 * t18)
+        + T::lit(24.0) * (t331 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        + T::lit(2.0) * (t333 * t69 * t70 * t11 * t133 * t77 * t18)
+        + T::lit(4.0) * (t337 * t69 * t70 * t11 * t133 * t32 * t18)
+        + T::lit(12.0) * (t339 * t0 * t70 * t11 * t133 * t18)
+        + T::lit(8.0) * (t340 * t14 * t70 * t11 * t133 * (t83 - t233) * t18)
+        + T::lit(4.0) * (t271 * p.l1 * t70 * t123 * t104 * t232)
+        + T::lit(4.0) * (t310 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        + T::lit(4.0) * (t275 * p.l1 * t70 * t123 * t104 * t234)
+        + T::lit(12.0) * (t324 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        + T::lit(4.0) * (t278 * p.l1 * t70 * t123 * t104 * t303)
+        + T::lit(4.0) * (t280 * p.l1 * t70 * t123 * t104 * t341)
+        + T::lit(4.0) * (t343 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104);
+    let t386 = T::lit(2.0) * (t314 * p.l1 * t14 * t70 * t132 * t104 * t32)
+        + T::lit(2.0) * (t321 * p.l1 * t14 * t70 * t132 * t104 * t32)
+        + T::lit(4.0) * (t263 * p.l1 * t70 * t132 * t104 * t345)
+        + T::lit(2.0) * (t328 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        + T::lit(2.0) * (t332 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        + T::lit(4.0) * (t336 * p.l1 * t14 * t70 * t132 * t104 * t32)
+        + T::lit(12.0) * (t338 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        + T::lit(8.0) * (t347 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(8.0) * (t353 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(8.0) * (t359 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+        + T::lit(16.0) * (t363 * t0 * t70 * t20 * t133 * t9)
+        + T::lit(8.0) * (t365 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+        + T::lit(32.0) * (t367 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        + T::lit(4.0) * (t347 * t69 * t70 * t11 * t133 * t77 * t18)
+        + T::lit(16.0) * (t349 * t0 * t70 * t11 * t133 * t18)
+        + T::lit(32.0) * (t351 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18);
+    let t387 = T::lit(4.0) * (t353 * t69 * t70 * t11 * t133 * t77 * t18)
+        + T::lit(16.0) * (t355 * t0 * t70 * t11 * t133 * t18)
+        + T::lit(32.0) * (t357 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        + T::lit(4.0) * (t359 * t69 * t70 * t11 * t133 * t32 * t18)
+        + T::lit(16.0) * (t361 * t0 * t70 * t11 * t133 * t18)
+        + T::lit(4.0) * (t365 * t69 * t70 * t11 * t133 * t77 * t18)
+        + T::lit(32.0) * (t369 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        + T::lit(16.0) * (t362 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        + T::lit(4.0) * (t346 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        + T::lit(16.0) * (t348 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        + T::lit(4.0) * (t352 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        + T::lit(16.0) * (t354 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        + T::lit(4.0) * (t358 * p.l1 * t14 * t70 * t132 * t104 * t32)
+        + T::lit(16.0) * (t360 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        + T::lit(4.0) * (t364 * p.l1 * t14 * t70 * t132 * t104 * t77)
+        - c_q2 * p.l1 * p.m2 * p.g * t5 * t50;
+    let t388 = -(c_q3 * p.l1 * p.g * t5 * t51 * t66)
+        - T::lit(2.0) * (t67 * t68 * t26 * t50 * t9 * t13)
+        - T::lit(2.0) * (t67 * t69 * t26 * t22 * t66 * t18)
+        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t14 * t5 * t66
+        - t70 * (t71 * t71) * t13 - t70 * t73 * t22 - t74 * t20
+        - T::lit(4.0) * (t75 * t9 * t66) - T::lit(4.0) * (t76 * t9 * t66)
+        - T::lit(4.0) * (t75 * t50 * t18) - T::lit(4.0) * (t76 * t50 * t18)
+        - t81 * t26 * t9 * t84 - t97 * t26 * t99 * t18
+        - T::lit(4.0) * (t25 * t70 * t26 * t50 * t66)
+        - T::lit(4.0) * (t29 * t70 * t26 * t50 * t66)
+        - T::lit(4.0) * (t101 * p.l3 * t20 * t5 * t9);
+    let t389 = -(T::lit(4.0) * (t102 * p.l2 * t11 * t5 * t18))
+        - T::lit(2.0) * (t16 * t103 * t1 * t14 * t70 * t104 * t9 * t95 * t18)
+        - T::lit(2.0) * (t108 * t104 * t9 * t84 * t18) - t109 * t104 * t9 * t84 * t66
+        - t34 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t66
+        - T::lit(2.0) * (t38 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+        - T::lit(4.0) * (t112 * t20 * t5)
+        - T::lit(6.0) * (t114 * t1 * t70 * t104 * t50 * t9 * t18)
+        - T::lit(6.0) * (t113 * t14 * t70 * t104 * t9 * t66 * t18)
+        - T::lit(4.0) * (t116 * p.l2 * t70 * t11 * t5 * t66)
+        - T::lit(4.0) * (t115 * p.l3 * t70 * t20 * t5 * t50) - t117 * t26 * t9 * t84
+        - T::lit(2.0) * (t62 * p.m2 * t0 * t70 * t26 * t9) - t122 * t26 * t95 * t18
+        - T::lit(2.0) * (t110 * t123 * t5) - T::lit(2.0) * (t125 * t26 * t18);
+    let t390 = -(T::lit(2.0) * (t43 * p.m2 * t0 * t70 * t26 * t18))
+        - T::lit(2.0) * (t45 * p.m2 * t0 * t70 * t26 * t18)
+        - T::lit(2.0) * (t109 * t133 * t9 * t99 * t18)
+        - T::lit(2.0) * (t135 * t1 * t70 * t133 * t50 * t9)
+        - T::lit(4.0) * (t54 * p.m2 * p.l2 * t70 * t11 * t26)
+        - T::lit(2.0) * (t136 * t14 * t70 * t133 * t66 * t18)
+        - t107 * t69 * t70 * t133 * t99 * t66 * t18
+        - T::lit(4.0) * (t36 * p.m2 * p.l3 * t70 * t20 * t26)
+        - T::lit(4.0) * (t24 * p.l2 * p.l3 * t70 * t11 * t20)
+        - T::lit(4.0) * (t28 * p.l2 * p.l3 * t70 * t11 * t20)
+        - T::lit(2.0) * (t141 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+        - T::lit(4.0) * (t145 * t11 * t5) - T::lit(4.0) * (t146 * t11 * t5)
+        - T::lit(4.0) * (t148 * t11 * t5)
+        - T::lit(2.0) * (t150 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+        - T::lit(2.0) * (t151 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18);
+    let t391 = -(T::lit(2.0) * (t152 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18))
+        - T::lit(4.0) * (t156 * t20 * t5)
+        - T::lit(2.0) * (t158 * t1 * t70 * t20 * t104 * t9 * t159)
+        - T::lit(2.0) * (t157 * t14 * t70 * t11 * t104 * t164 * t18)
+        - t161 * t14 * t70 * t11 * t104 * t99 * t18 - T::lit(2.0) * (t147 * t123 * t5)
+        - T::lit(2.0) * (t170 * t5) - T::lit(2.0) * (t154 * t132 * t5)
+        - T::lit(2.0) * (t155 * t132 * t5)
+        - T::lit(2.0) * (t140 * t103 * t1 * t14 * t70 * t133 * t9 * t162 * t18)
+        - T::lit(4.0) * (t172 * t103 * t14 * t70 * t133 * t9 * t18)
+        - T::lit(4.0) * (t175 * t103 * t1 * t70 * t133 * t9 * t18)
+        - T::lit(2.0) * (t143 * t103 * t1 * t14 * t70 * t133 * t9 * t95 * t18)
+        - T::lit(2.0) * (t151 * t103 * t1 * t14 * t70 * t133 * t9 * t84 * t18)
+        - T::lit(2.0) * (t152 * t103 * t1 * t14 * t70 * t133 * t9 * t164 * t18)
+        - T::lit(2.0) * (t144 * t103 * t1 * t14 * t70 * t133 * t9 * t159 * t18);
+    let t392 = -(T::lit(4.0) * (t179 * t103 * t14 * t70 * t133 * t9 * t18))
+        - T::lit(4.0) * (t182 * t103 * t1 * t70 * t133 * t9 * t18)
+        - T::lit(2.0) * (t188 * t1 * t70 * t133 * t50 * t9)
+        - t183 * t1 * t14 * t70 * t133 * t9 * t84 * t66
+        - t184 * t1 * t14 * t70 * t133 * t9 * t164 * t66
+        - T::lit(2.0) * (t186 * t14 * t70 * t133 * t9 * t66)
+        - t197 * t1 * t14 * t70 * t133 * t50 * t95 * t18
+        - t198 * t1 * t14 * t70 * t133 * t50 * t159 * t18
+        - T::lit(2.0) * (t200 * t1 * t70 * t133 * t50 * t18)
+        - t202 * t1 * t14 * t70 * t133 * t50 * t99 * t18
+        - t201 * t69 * t70 * t133 * t162 * t66 * t18
+        - T::lit(2.0) * (t204 * t14 * t70 * t133 * t66 * t18)
+        - T::lit(2.0) * (t208 * t20 * t26 * t99)
+        - T::lit(4.0) * (t96 * t1 * t70 * t20 * t133 * t9 * t99)
+        - T::lit(2.0) * (t121 * t133 * t95 * t18)
+        - T::lit(4.0) * (t80 * t14 * t70 * t11 * t133 * t84 * t18);
+    let t393 = -(T::lit(2.0) * (t16 * p.l1 * t70 * t132 * t104 * t95))
+        - T::lit(4.0) * (t213 * t1 * t70 * t20 * t104 * t9 * t214)
+        - T::lit(2.0) * (t172 * t0 * t70 * t20 * t104 * t9)
+        - T::lit(3.0) * (t215 * t1 * t70 * t20 * t104 * t9 * t84)
+        - T::lit(4.0)
+            * (t221 * t1 * t70 * t20 * t104 * t9 * (t90 + t91 + t94 + T::lit(3.0) * t92))
+        - T::lit(4.0) * (t223 * t1 * t70 * t20 * t104 * t9 * t224)
+        - T::lit(2.0) * (t179 * t0 * t70 * t20 * t104 * t9)
+        - T::lit(4.0) * (t216 * t14 * t70 * t11 * t104 * t234 * t18)
+        - T::lit(3.0) * (t218 * t14 * t70 * t11 * t104 * t95 * t18)
+        - T::lit(2.0) * (t175 * t0 * t70 * t11 * t104 * t18)
+        - T::lit(4.0) * (t151 * p.i2 * t0 * t1 * t14 * t70 * t11 * t104 * t18)
+        - T::lit(2.0) * (t182 * t0 * t70 * t11 * t104 * t18)
+        - T::lit(6.0) * (t191 * t123 * t26) - t192 * t123 * t26 * (t83 + t166)
+        - T::lit(6.0) * (t196 * t123 * t26)
+        - t208 * t132 * t26 * (t90 + t91 + t94 + t237);
+    let t394 = -(T::lit(6.0) * (t209 * t132 * t26)) - T::lit(6.0) * (t212 * t132 * t26)
+        - T::lit(8.0) * (t241 * t103 * t1 * t70 * t133 * t9 * t18)
+        - T::lit(8.0) * (t248 * t103 * t14 * t70 * t133 * t9 * t18)
+        - T::lit(4.0) * (t260 * t1 * t70 * t133 * t50 * t9)
+        - T::lit(4.0) * (t262 * t1 * t70 * t133 * t50 * t9)
+        - T::lit(4.0) * (t266 * t1 * t70 * t133 * t50 * t9)
+        - T::lit(4.0) * (t264 * t14 * t70 * t133 * t9 * t66)
+        - T::lit(8.0) * (t267 * t11 * t26) - T::lit(8.0) * (t269 * t11 * t26)
+        - T::lit(8.0) * (t270 * t11 * t26)
+        - T::lit(4.0) * (t281 * t1 * t70 * t133 * t50 * t18)
+        - T::lit(4.0) * (t272 * t14 * t70 * t133 * t66 * t18)
+        - T::lit(4.0) * (t276 * t14 * t70 * t133 * t66 * t18)
+        - T::lit(4.0) * (t279 * t14 * t70 * t133 * t66 * t18)
+        - T::lit(8.0) * (t285 * t20 * t26);
+    let t395 = -(T::lit(8.0) * (t287 * t20 * t26)) - T::lit(8.0) * (t290 * t20 * t26)
+        - T::lit(4.0) * (t120 * t20 * t133 * t9)
+        - T::lit(8.0) * (t124 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        - T::lit(4.0) * (t291 * t1 * t70 * t20 * t133 * t9 * t292)
+        - T::lit(2.0) * (t293 * t1 * t70 * t20 * t133 * t9 * t294)
+        - T::lit(4.0) * (t295 * t1 * t70 * t20 * t133 * t9 * t95)
+        - T::lit(2.0) * (t296 * t1 * t70 * t20 * t133 * t9 * t84)
+        - T::lit(8.0) * (t300 * t1 * t70 * t20 * t133 * t9 * t224)
+        - T::lit(2.0) * (t298 * t14 * t70 * t11 * t133 * t99 * t18)
+        - T::lit(2.0) * (t299 * t14 * t70 * t11 * t133 * t162 * t18)
+        - T::lit(4.0) * (t169 * t104) - T::lit(2.0) * (t60 * t70 * t123 * t104 * t294)
+        - T::lit(2.0) * (t199 * p.l1 * t70 * t123 * t104 * t84)
+        - T::lit(2.0) * (t187 * p.l1 * t70 * t132 * t104 * t99)
+        - T::lit(2.0) * (t46 * t70 * t132 * t104 * t162);
+    let t396 = -(T::lit(16.0) * (t245 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9))
+        - T::lit(4.0) * (t248 * t0 * t70 * t20 * t104 * t9)
+        - T::lit(16.0) * (t250 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+        - T::lit(16.0) * (t256 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+        - T::lit(4.0) * (t241 * t0 * t70 * t11 * t104 * t18)
+        - T::lit(16.0) * (t243 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        - T::lit(16.0) * (t253 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        - T::lit(16.0) * (t258 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+        - T::lit(12.0) * (t268 * t123 * t26) - T::lit(12.0) * (t284 * t132 * t26)
+        - T::lit(12.0) * (t331 * t0 * t70 * t20 * t133 * t9)
+        - T::lit(24.0) * (t339 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        - T::lit(8.0) * (t308 * t14 * t70 * t11 * t133 * t232 * t18)
+        - T::lit(4.0) * (t309 * t14 * t70 * t11 * t133 * t219 * t18)
+        - T::lit(8.0) * (t311 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        - T::lit(4.0) * (t313 * t0 * t70 * t11 * t133 * t18);
+    let t397 = -(T::lit(12.0) * (t318 * t0 * t70 * t11 * t133 * t18))
+        - T::lit(8.0) * (t319 * t14 * t70 * t11 * t133 * t234 * t18)
+        - T::lit(4.0) * (t320 * t14 * t70 * t11 * t133 * t214 * t18)
+        - T::lit(24.0) * (t325 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        - T::lit(4.0) * (t335 * t0 * t70 * t11 * t133 * t18)
+        - T::lit(4.0) * (t342 * t14 * t70 * t11 * t133 * t224 * t18)
+        - T::lit(8.0) * (t344 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        - T::lit(12.0) * (t330 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        - T::lit(4.0) * (t259 * p.l1 * t70 * t132 * t104 * t219)
+        - T::lit(4.0) * (t312 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        - T::lit(12.0) * (t317 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        - T::lit(4.0) * (t261 * p.l1 * t70 * t132 * t104 * t214)
+        - T::lit(4.0) * (t334 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+        - T::lit(4.0) * (t265 * p.l1 * t70 * t132 * t104 * t224)
+        - T::lit(32.0) * (t349 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        - T::lit(16.0) * (t351 * t0 * t70 * t20 * t133 * t9);
+    let t398 = -(T::lit(32.0) * (t355 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9))
+        - T::lit(16.0) * (t357 * t0 * t70 * t20 * t133 * t9)
+        - T::lit(32.0) * (t361 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+        - T::lit(16.0) * (t369 * t0 * t70 * t20 * t133 * t9)
+        - T::lit(32.0) * (t363 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+        - T::lit(16.0) * (t367 * t0 * t70 * t11 * t133 * t18)
+        - T::lit(16.0) * (t350 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        - T::lit(16.0) * (t356 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        - T::lit(16.0) * (t368 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+        - T::lit(16.0) * (t366 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104);
+    let t399 = t370 + t371 + t372 + t373 + t374 + t375 + t376 + t377 + t378 + t379 + t380
+        + t381 + t382 + t383 + t384 + t385;
+    let t400 = t386 + t387 + t388 + t389 + t390 + t391 + t392 + t393 + t394 + t395 + t396
+        + t397 + t398;
+    let t401 = t30 * dq1;
+    let t402 = dq1 * t0;
+    let t403 = t23 * dq1 * p.m2 * t0 * t26;
+    let t404 = t27 * dq1 * p.m2 * t0 * t26;
+    let t405 = t2 * dq1 * p.l1 * p.m2;
+    let t406 = t3 * dq1 * p.l1 * p.m2;
+    let t407 = t401 * t0 * t69 * t26 * t77 * t66 * t18 + t78 * dq4 * t20 * t32
+        + T::lit(2.0) * (t406 * p.l3 * t20 * t5 * t9)
+        + T::lit(2.0) * (t405 * p.l2 * t11 * t5 * t18)
+        - t402 * t68 * t26 * t50 * t9 * t13 - t402 * t69 * t26 * t22 * t66 * t18
+        - T::lit(2.0) * (t403 * t9 * t66) - T::lit(2.0) * (t404 * t9 * t66)
+        - T::lit(2.0) * (t403 * t50 * t18) - T::lit(2.0) * (t404 * t50 * t18)
+        - T::lit(2.0) * (t405 * p.l3 * t20 * t5 * t9)
+        - T::lit(2.0) * (t406 * p.l2 * t11 * t5 * t18);
+    let t408 = t79 * t20;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -1379,486 +1840,7 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t11
-                        + s_q3 * p.l3 * p.g * t20 * t51
-                        + T::lit(2.0) * (t30 * ddq1 * t0 * t69 * t26 * t77 * t66 * t18)
-                        + T::lit(4.0) * (t79 * dq4 * t0 * t69 * t26 * t32 * t66 * t18)
-                        + t86 * t26 * t87 * t9 + t89 * t26 * t95 * t18 + t100 * t73 * t77
-                        + T::lit(4.0) * (t102 * p.l3 * t20 * t5 * t9)
-                        + T::lit(4.0) * (t101 * p.l2 * t11 * t5 * t18)
-                        + T::lit(2.0)
-                            * (t7 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t18)
-                        + T::lit(2.0) * (t106 * t104 * t9 * t95 * t18)
-                        + T::lit(2.0) * (t33 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + T::lit(4.0) * (t110 * t11 * t5) + t111 * t104 * t50 * t95 * t18
-                        + t52 * t103 * t1 * t14 * t70 * t104 * t50 * t95 * t18
-                        + T::lit(6.0) * (t113 * t1 * t70 * t104 * t50 * t9 * t18)
-                        + T::lit(6.0) * (t114 * t14 * t70 * t104 * t9 * t66 * t18)
-                        + T::lit(4.0) * (t115 * p.l2 * t70 * t11 * t5 * t66)
-                        + T::lit(4.0) * (t116 * p.l3 * t70 * t20 * t5 * t50)
-                        + t118 * t26 * t9 * t84 + T::lit(2.0) * (t120 * t26 * t9)
-                        + T::lit(2.0) * (t59 * p.m2 * t0 * t70 * t26 * t9)
-                        + T::lit(2.0) * (t64 * p.m2 * t0 * t70 * t26 * t9)
-                        + t121 * t26 * t95 * t18 + t128 * t26 * t32 * t18
-                        + t131 * t26 * t77 * t18
-                        + T::lit(2.0) * (t48 * p.m2 * t0 * t70 * t26 * t18)
-                        + T::lit(2.0) * (t112 * t132 * t5)
-                        + T::lit(2.0) * (t111 * t133 * t9 * t134 * t18)
-                        + T::lit(4.0) * (t52 * p.m2 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + T::lit(4.0) * (t34 * p.m2 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + t105 * t68 * t70 * t133 * t50 * t9 * t134
-                        + T::lit(2.0) * (t135 * t14 * t70 * t133 * t9 * t66)
-                        + t106 * t133 * t87 * t9 * t66
-                        + T::lit(2.0) * (t53 * t70 * t11 * t26 * t87)
-                        + T::lit(2.0) * (t136 * t1 * t70 * t133 * t50 * t18)
-                        + t108 * t133 * t50 * t99 * t18
-                        + T::lit(2.0) * (t35 * t70 * t20 * t26 * t99)
-                        + T::lit(2.0) * (t137 * p.l3 * t70 * t132 * t5 * t9)
-                        + T::lit(2.0) * (t138 * p.l3 * t70 * t132 * t5 * t9)
-                        + T::lit(2.0) * (t137 * p.l2 * t70 * t123 * t5 * t18)
-                        + T::lit(2.0) * (t138 * p.l2 * t70 * t123 * t5 * t18)
-                        + T::lit(2.0)
-                            * (t126 * t103 * t1 * t69 * t70 * t104 * t77 * t9 * t18)
-                        + T::lit(2.0)
-                            * (t129 * t103 * t1 * t69 * t70 * t104 * t9 * t32 * t18)
-                        + T::lit(2.0) * (t140 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + T::lit(2.0) * (t143 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + T::lit(2.0) * (t144 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + T::lit(4.0) * (t147 * t11 * t5)
-                        + t38 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
-                        + t52 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
-                        + T::lit(2.0)
-                            * (t149 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        + T::lit(4.0) * (t153 * t20 * t5)
-                        + T::lit(4.0) * (t154 * t20 * t5)
-                        + T::lit(4.0) * (t155 * t20 * t5)
-                        + T::lit(2.0) * (t157 * t1 * t70 * t20 * t104 * t9 * t84)
-                        + t160 * t1 * t70 * t20 * t104 * t9 * t134
-                        + T::lit(2.0) * (t161 * t1 * t70 * t20 * t104 * t9 * t162)
-                        + T::lit(2.0) * (t158 * t14 * t70 * t11 * t104 * t95 * t18)
-                        + T::lit(2.0) * (t160 * t14 * t70 * t11 * t104 * t165 * t18)
-                        + T::lit(4.0) * (t53 * p.m2 * p.l2 * t70 * t123 * t26)
-                        + t54 * t70 * t123 * t26 * (t166 - t83)
-                        + T::lit(4.0) * (t35 * p.m2 * p.l3 * t70 * t132 * t26)
-                        + t36 * t70 * t132 * t26 * (t98 - t90 - t91 - t94)
-                        + t167 * t26 * t32 * t18 + t168 * t26 * t77 * t18
-                        + T::lit(2.0) * (t169 * t5) + T::lit(2.0) * (t146 * t123 * t5)
-                        + T::lit(2.0) * (t148 * t123 * t5)
-                        + T::lit(2.0) * (t156 * t132 * t5)
-                        + T::lit(2.0)
-                            * (t149 * t103 * t1 * t14 * t70 * t133 * t87 * t9 * t18)
-                        + T::lit(2.0)
-                            * (t150 * t103 * t1 * t14 * t70 * t133 * t9 * t173 * t18)
-                        + T::lit(2.0)
-                            * (t141 * t103 * t1 * t14 * t70 * t133 * t9 * t99 * t18)
-                        + T::lit(2.0)
-                            * (t176 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + t183 * t68 * t70 * t133 * t50 * t9 * t84
-                        + t184 * t68 * t70 * t133 * t50 * t9 * t164
-                        + T::lit(2.0) * (t186 * t1 * t70 * t133 * t50 * t9)
-                        + t189 * t68 * t70 * t133 * t87 * t50 * t9
-                        + t190 * t68 * t70 * t133 * t50 * t9 * t173
-                        + T::lit(2.0) * (t188 * t14 * t70 * t133 * t9 * t66)
-                        + t189 * t1 * t14 * t70 * t133 * t9 * t134 * t66
-                        + t190 * t1 * t14 * t70 * t133 * t165 * t9 * t66
-                        + T::lit(4.0) * (t191 * t11 * t26)
-                        + T::lit(2.0) * (t192 * t11 * t26 * t134)
-                        + T::lit(2.0) * (t193 * t11 * t26 * t165)
-                        + T::lit(2.0) * (t194 * t11 * t26 * t84)
-                        + T::lit(2.0) * (t195 * t11 * t26 * t164)
-                        + T::lit(4.0) * (t196 * t11 * t26)
-                        + t201 * t1 * t14 * t70 * t133 * t50 * t162 * t18
-                        + T::lit(2.0) * (t204 * t1 * t70 * t133 * t50 * t18)
-                        + t205 * t1 * t69 * t70 * t133 * t50 * t32 * t18
-                        + t197 * t69 * t70 * t133 * t95 * t66 * t18
-                        + t198 * t69 * t70 * t133 * t159 * t66 * t18
-                        + T::lit(2.0) * (t200 * t14 * t70 * t133 * t66 * t18)
-                        + t202 * t69 * t70 * t133 * t99 * t66 * t18
-                        + t205 * t206 * t70 * t133 * t77 * t66 * t18
-                        + T::lit(2.0) * (t207 * t20 * t26 * t162)
-                        + T::lit(4.0) * (t209 * t20 * t26)
-                        + T::lit(2.0) * (t176 * p.l1 * t14 * t70 * t20 * t26 * t32)
-                        + T::lit(2.0) * (t210 * t20 * t26 * t95)
-                        + T::lit(2.0) * (t211 * t20 * t26 * t159)
-                        + T::lit(4.0) * (t212 * t20 * t26)
-                        + T::lit(4.0) * (t88 * t1 * t70 * t20 * t133 * t9 * t95)
-                        + T::lit(2.0) * (t117 * t133 * t9 * t84)
-                        + T::lit(2.0) * (t118 * t133 * t9 * t134)
-                        + T::lit(2.0) * (t122 * t133 * t99 * t18)
-                        + T::lit(4.0) * (t85 * t14 * t70 * t11 * t133 * t87 * t18)
-                        + T::lit(2.0) * (t7 * p.l1 * t70 * t123 * t104 * t84)
-                        + T::lit(2.0) * (t55 * t70 * t123 * t104 * t134)
-                        + T::lit(2.0) * (t37 * t70 * t132 * t104 * t99)
-                        + t216 * t1 * t70 * t20 * t104 * t9 * (t166 + t217)
-                        + T::lit(4.0) * (t218 * t1 * t70 * t20 * t104 * t9 * t219)
-                        + T::lit(8.0) * (t175 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        + T::lit(2.0) * (t220 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + t151 * t0 * t1 * t70 * t20 * t104 * t9 * (t82 + t217)
-                        + t222 * t1 * t70 * t20 * t104 * (t217 - t82) * t9
-                        + T::lit(2.0) * (t226 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
-                        + T::lit(8.0) * (t182 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        + t213 * t14 * t70 * t11 * t104 * (t227 + t228 + t229 + t230)
-                            * t18
-                        + T::lit(8.0) * (t172 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        + T::lit(4.0) * (t215 * t14 * t70 * t11 * t104 * t232 * t18)
-                        + T::lit(2.0) * (t220 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + t221 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t235)
-                            * t18
-                        + T::lit(4.0) * (t222 * t14 * t70 * t11 * t104 * t236 * t18)
-                        + t223 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t237)
-                            * t18
-                        + T::lit(8.0) * (t179 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        + t226 * t69 * t70 * t11 * t104 * t77 * t18
-                        + t193 * t123 * t26 * (t83 + T::lit(11.0) * t82)
-                        + t194 * t123 * t26 * t87 + t195 * t123 * t26 * (t83 - t238)
-                        + t207 * t132 * t26 * (t90 + t91 + t94 + t229)
-                        + t210 * t132 * t26 * t99
-                        + t211 * t132 * t26 * (t90 + t91 + t94 - t93)
-                        + t225 * p.l1 * t14 * t70 * t132 * t26 * t77
-                        + T::lit(2.0)
-                            * (t239 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + T::lit(8.0) * (t243 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + T::lit(8.0) * (t245 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + T::lit(2.0)
-                            * (t246 * t103 * t1 * t69 * t70 * t133 * t9 * t32 * t18)
-                        + T::lit(8.0) * (t250 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + T::lit(2.0)
-                            * (t251 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + T::lit(8.0) * (t253 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + T::lit(2.0)
-                            * (t254 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + T::lit(8.0) * (t256 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + T::lit(8.0) * (t258 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + T::lit(4.0) * (t264 * t1 * t70 * t133 * t50 * t9)
-                        + T::lit(4.0) * (t260 * t14 * t70 * t133 * t9 * t66)
-                        + T::lit(4.0) * (t262 * t14 * t70 * t133 * t9 * t66)
-                        + T::lit(4.0) * (t266 * t14 * t70 * t133 * t9 * t66)
-                        + T::lit(8.0) * (t268 * t11 * t26)
-                        + T::lit(4.0) * (t272 * t1 * t70 * t133 * t50 * t18)
-                        + t273 * t1 * t69 * t70 * t133 * t77 * t50 * t18
-                        + t274 * t1 * t69 * t70 * t133 * t77 * t50 * t18
-                        + T::lit(4.0) * (t276 * t1 * t70 * t133 * t50 * t18)
-                        + t277 * t1 * t69 * t70 * t133 * t50 * t32 * t18
-                        + T::lit(4.0) * (t279 * t1 * t70 * t133 * t50 * t18)
-                        + t282 * t1 * t69 * t70 * t133 * t77 * t50 * t18
-                        + t273 * t206 * t70 * t133 * t32 * t66 * t18
-                        + t274 * t206 * t70 * t133 * t32 * t66 * t18
-                        + t277 * t206 * t70 * t133 * t77 * t66 * t18
-                        + T::lit(4.0) * (t281 * t14 * t70 * t133 * t66 * t18)
-                        + t282 * t206 * t70 * t133 * t32 * t66 * t18
-                        + T::lit(2.0) * (t283 * t20 * t26 * t32)
-                        + T::lit(8.0) * (t284 * t20 * t26)
-                        + T::lit(2.0) * (t286 * t20 * t26 * t77)
-                        + T::lit(2.0) * (t288 * t20 * t26 * t32)
-                        + T::lit(2.0) * (t289 * t20 * t26 * t32)
-                        + T::lit(4.0) * (t127 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(4.0) * (t297 * t1 * t70 * t20 * t133 * t9 * t236)
-                        + T::lit(4.0) * (t298 * t1 * t70 * t20 * t133 * t9 * t99)
-                        + T::lit(4.0) * (t299 * t1 * t70 * t20 * t133 * t9 * t162)
-                        + T::lit(4.0) * (t130 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + T::lit(2.0) * (t301 * t1 * t70 * t20 * t133 * t165 * t9)
-                        + T::lit(2.0) * (t302 * t1 * t70 * t20 * t133 * t87 * t9)
-                        + T::lit(8.0) * (t119 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + T::lit(4.0) * (t125 * t11 * t133 * t18)
-                        + T::lit(2.0) * (t291 * t14 * t70 * t11 * t133 * t292 * t18)
-                        + T::lit(2.0) * (t167 * t133 * t77 * t18)
-                        + T::lit(4.0) * (t293 * t14 * t70 * t11 * t133 * t294 * t18)
-                        + T::lit(2.0) * (t295 * t14 * t70 * t11 * t133 * t95 * t18)
-                        + T::lit(4.0) * (t296 * t14 * t70 * t11 * t133 * t84 * t18)
-                        + T::lit(8.0) * (t297 * t14 * t70 * t11 * t133 * t303 * t18)
-                        + T::lit(2.0) * (t168 * t133 * t32 * t18)
-                        + T::lit(4.0) * (t300 * t14 * t70 * t11 * t133 * t224 * t18)
-                        + T::lit(4.0) * (t301 * t14 * t70 * t11 * t133 * t173 * t18)
-                        + T::lit(4.0) * (t302 * t14 * t70 * t11 * t133 * t134 * t18)
-                        + T::lit(4.0) * (t63 * t70 * t123 * t104 * t236)
-                        + T::lit(2.0) * (t65 * t70 * t123 * t104 * t165)
-                        + T::lit(2.0) * (t203 * p.l1 * t70 * t123 * t104 * t87)
-                        + T::lit(4.0) * (t170 * t104)
-                        + T::lit(2.0) * (t44 * t70 * t132 * t104 * t292)
-                        + T::lit(2.0) * (t126 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + T::lit(2.0) * (t185 * p.l1 * t70 * t132 * t104 * t95)
-                        + T::lit(2.0) * (t129 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + T::lit(4.0) * (t49 * t70 * t132 * t104 * t224)
-                        + T::lit(4.0) * (t304 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + T::lit(16.0) * (t241 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        + T::lit(4.0) * (t243 * t0 * t70 * t20 * t104 * t9)
-                        + T::lit(4.0) * (t305 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
-                        + T::lit(4.0) * (t306 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + T::lit(4.0) * (t253 * t0 * t70 * t20 * t104 * t9)
-                        + T::lit(4.0) * (t307 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + T::lit(4.0) * (t258 * t0 * t70 * t20 * t104 * t9)
-                        + T::lit(3.0) * (t304 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + T::lit(4.0) * (t245 * t0 * t70 * t11 * t104 * t18)
-                        + T::lit(3.0) * (t305 * t69 * t70 * t11 * t104 * t77 * t18)
-                        + T::lit(16.0)
-                            * (t248 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        + T::lit(4.0) * (t250 * t0 * t70 * t11 * t104 * t18)
-                        + T::lit(3.0) * (t306 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + T::lit(3.0) * (t307 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + T::lit(4.0) * (t256 * t0 * t70 * t11 * t104 * t18)
-                        + T::lit(12.0) * (t267 * t123 * t26)
-                        + T::lit(12.0) * (t269 * t123 * t26)
-                        + T::lit(12.0) * (t270 * t123 * t26) + t283 * t132 * t26 * t32
-                        + T::lit(12.0) * (t285 * t132 * t26) + t286 * t132 * t26 * t77
-                        + T::lit(12.0) * (t287 * t132 * t26) + t288 * t132 * t26 * t32
-                        + t289 * t132 * t26 * t32 + T::lit(12.0) * (t290 * t132 * t26)
-                        + T::lit(4.0) * (t308 * t1 * t70 * t20 * t133 * t9 * t232)
-                        + T::lit(8.0) * (t309 * t1 * t70 * t20 * t133 * t9 * t219)
-                        + T::lit(4.0) * (t311 * t0 * t70 * t20 * t133 * t9)
-                        + T::lit(8.0) * (t313 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + T::lit(4.0) * (t315 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + T::lit(24.0) * (t318 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + T::lit(4.0) * (t319 * t1 * t70 * t20 * t133 * t9 * t234)
-                        + T::lit(8.0) * (t320 * t1 * t70 * t20 * t133 * t9 * t214)
-                        + T::lit(4.0) * (t322 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + T::lit(12.0) * (t325 * t0 * t70 * t20 * t133 * t9)
-                        + T::lit(4.0) * (t326 * t1 * t70 * t20 * t133 * t303 * t9)
-                        + T::lit(8.0)
-                            * (t327 * t1 * t70 * t20 * t133 * (t92 - t90 - t91 - t94)
-                                * t9)
-                        + T::lit(4.0) * (t329 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(4.0) * (t333 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(8.0) * (t335 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + T::lit(8.0) * (t337 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + T::lit(4.0) * (t340 * t1 * t70 * t20 * t133 * t9 * t341)
-                        + T::lit(8.0) * (t342 * t1 * t70 * t20 * t133 * t9 * t224)
-                        + T::lit(4.0) * (t344 * t0 * t70 * t20 * t133 * t9)
-                        + T::lit(2.0) * (t315 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + T::lit(2.0) * (t322 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + T::lit(8.0) * (t326 * t14 * t70 * t11 * t133 * t236 * t18)
-                        + T::lit(4.0) * (t327 * t14 * t70 * t11 * t133 * t345 * t18)
-                        + T::lit(2.0) * (t329 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + T::lit(24.0)
-                            * (t331 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + T::lit(2.0) * (t333 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + T::lit(4.0) * (t337 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + T::lit(12.0) * (t339 * t0 * t70 * t11 * t133 * t18)
-                        + T::lit(8.0)
-                            * (t340 * t14 * t70 * t11 * t133 * (t83 - t233) * t18)
-                        + T::lit(4.0) * (t271 * p.l1 * t70 * t123 * t104 * t232)
-                        + T::lit(4.0) * (t310 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + T::lit(4.0) * (t275 * p.l1 * t70 * t123 * t104 * t234)
-                        + T::lit(12.0) * (t324 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + T::lit(4.0) * (t278 * p.l1 * t70 * t123 * t104 * t303)
-                        + T::lit(4.0) * (t280 * p.l1 * t70 * t123 * t104 * t341)
-                        + T::lit(4.0) * (t343 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + T::lit(2.0) * (t314 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + T::lit(2.0) * (t321 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + T::lit(4.0) * (t263 * p.l1 * t70 * t132 * t104 * t345)
-                        + T::lit(2.0) * (t328 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + T::lit(2.0) * (t332 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + T::lit(4.0) * (t336 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + T::lit(12.0) * (t338 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + T::lit(8.0) * (t347 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(8.0) * (t353 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(8.0) * (t359 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + T::lit(16.0) * (t363 * t0 * t70 * t20 * t133 * t9)
-                        + T::lit(8.0) * (t365 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + T::lit(32.0) * (t367 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + T::lit(4.0) * (t347 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + T::lit(16.0) * (t349 * t0 * t70 * t11 * t133 * t18)
-                        + T::lit(32.0)
-                            * (t351 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + T::lit(4.0) * (t353 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + T::lit(16.0) * (t355 * t0 * t70 * t11 * t133 * t18)
-                        + T::lit(32.0)
-                            * (t357 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + T::lit(4.0) * (t359 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + T::lit(16.0) * (t361 * t0 * t70 * t11 * t133 * t18)
-                        + T::lit(4.0) * (t365 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + T::lit(32.0)
-                            * (t369 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + T::lit(16.0) * (t362 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + T::lit(4.0) * (t346 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + T::lit(16.0) * (t348 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + T::lit(4.0) * (t352 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + T::lit(16.0) * (t354 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + T::lit(4.0) * (t358 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + T::lit(16.0) * (t360 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + T::lit(4.0) * (t364 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        - c_q2 * p.l1 * p.m2 * p.g * t5 * t50
-                        - c_q3 * p.l1 * p.g * t5 * t51 * t66
-                        - T::lit(2.0) * (t67 * t68 * t26 * t50 * t9 * t13)
-                        - T::lit(2.0) * (t67 * t69 * t26 * t22 * t66 * t18)
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t14 * t5 * t66
-                        - t70 * (t71 * t71) * t13 - t70 * t73 * t22 - t74 * t20
-                        - T::lit(4.0) * (t75 * t9 * t66) - T::lit(4.0) * (t76 * t9 * t66)
-                        - T::lit(4.0) * (t75 * t50 * t18)
-                        - T::lit(4.0) * (t76 * t50 * t18) - t81 * t26 * t9 * t84
-                        - t97 * t26 * t99 * t18
-                        - T::lit(4.0) * (t25 * t70 * t26 * t50 * t66)
-                        - T::lit(4.0) * (t29 * t70 * t26 * t50 * t66)
-                        - T::lit(4.0) * (t101 * p.l3 * t20 * t5 * t9)
-                        - T::lit(4.0) * (t102 * p.l2 * t11 * t5 * t18)
-                        - T::lit(2.0)
-                            * (t16 * t103 * t1 * t14 * t70 * t104 * t9 * t95 * t18)
-                        - T::lit(2.0) * (t108 * t104 * t9 * t84 * t18)
-                        - t109 * t104 * t9 * t84 * t66
-                        - t34 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t66
-                        - T::lit(2.0)
-                            * (t38 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - T::lit(4.0) * (t112 * t20 * t5)
-                        - T::lit(6.0) * (t114 * t1 * t70 * t104 * t50 * t9 * t18)
-                        - T::lit(6.0) * (t113 * t14 * t70 * t104 * t9 * t66 * t18)
-                        - T::lit(4.0) * (t116 * p.l2 * t70 * t11 * t5 * t66)
-                        - T::lit(4.0) * (t115 * p.l3 * t70 * t20 * t5 * t50)
-                        - t117 * t26 * t9 * t84
-                        - T::lit(2.0) * (t62 * p.m2 * t0 * t70 * t26 * t9)
-                        - t122 * t26 * t95 * t18 - T::lit(2.0) * (t110 * t123 * t5)
-                        - T::lit(2.0) * (t125 * t26 * t18)
-                        - T::lit(2.0) * (t43 * p.m2 * t0 * t70 * t26 * t18)
-                        - T::lit(2.0) * (t45 * p.m2 * t0 * t70 * t26 * t18)
-                        - T::lit(2.0) * (t109 * t133 * t9 * t99 * t18)
-                        - T::lit(2.0) * (t135 * t1 * t70 * t133 * t50 * t9)
-                        - T::lit(4.0) * (t54 * p.m2 * p.l2 * t70 * t11 * t26)
-                        - T::lit(2.0) * (t136 * t14 * t70 * t133 * t66 * t18)
-                        - t107 * t69 * t70 * t133 * t99 * t66 * t18
-                        - T::lit(4.0) * (t36 * p.m2 * p.l3 * t70 * t20 * t26)
-                        - T::lit(4.0) * (t24 * p.l2 * p.l3 * t70 * t11 * t20)
-                        - T::lit(4.0) * (t28 * p.l2 * p.l3 * t70 * t11 * t20)
-                        - T::lit(2.0) * (t141 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        - T::lit(4.0) * (t145 * t11 * t5)
-                        - T::lit(4.0) * (t146 * t11 * t5)
-                        - T::lit(4.0) * (t148 * t11 * t5)
-                        - T::lit(2.0)
-                            * (t150 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - T::lit(2.0)
-                            * (t151 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - T::lit(2.0)
-                            * (t152 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - T::lit(4.0) * (t156 * t20 * t5)
-                        - T::lit(2.0) * (t158 * t1 * t70 * t20 * t104 * t9 * t159)
-                        - T::lit(2.0) * (t157 * t14 * t70 * t11 * t104 * t164 * t18)
-                        - t161 * t14 * t70 * t11 * t104 * t99 * t18
-                        - T::lit(2.0) * (t147 * t123 * t5) - T::lit(2.0) * (t170 * t5)
-                        - T::lit(2.0) * (t154 * t132 * t5)
-                        - T::lit(2.0) * (t155 * t132 * t5)
-                        - T::lit(2.0)
-                            * (t140 * t103 * t1 * t14 * t70 * t133 * t9 * t162 * t18)
-                        - T::lit(4.0) * (t172 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - T::lit(4.0) * (t175 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - T::lit(2.0)
-                            * (t143 * t103 * t1 * t14 * t70 * t133 * t9 * t95 * t18)
-                        - T::lit(2.0)
-                            * (t151 * t103 * t1 * t14 * t70 * t133 * t9 * t84 * t18)
-                        - T::lit(2.0)
-                            * (t152 * t103 * t1 * t14 * t70 * t133 * t9 * t164 * t18)
-                        - T::lit(2.0)
-                            * (t144 * t103 * t1 * t14 * t70 * t133 * t9 * t159 * t18)
-                        - T::lit(4.0) * (t179 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - T::lit(4.0) * (t182 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - T::lit(2.0) * (t188 * t1 * t70 * t133 * t50 * t9)
-                        - t183 * t1 * t14 * t70 * t133 * t9 * t84 * t66
-                        - t184 * t1 * t14 * t70 * t133 * t9 * t164 * t66
-                        - T::lit(2.0) * (t186 * t14 * t70 * t133 * t9 * t66)
-                        - t197 * t1 * t14 * t70 * t133 * t50 * t95 * t18
-                        - t198 * t1 * t14 * t70 * t133 * t50 * t159 * t18
-                        - T::lit(2.0) * (t200 * t1 * t70 * t133 * t50 * t18)
-                        - t202 * t1 * t14 * t70 * t133 * t50 * t99 * t18
-                        - t201 * t69 * t70 * t133 * t162 * t66 * t18
-                        - T::lit(2.0) * (t204 * t14 * t70 * t133 * t66 * t18)
-                        - T::lit(2.0) * (t208 * t20 * t26 * t99)
-                        - T::lit(4.0) * (t96 * t1 * t70 * t20 * t133 * t9 * t99)
-                        - T::lit(2.0) * (t121 * t133 * t95 * t18)
-                        - T::lit(4.0) * (t80 * t14 * t70 * t11 * t133 * t84 * t18)
-                        - T::lit(2.0) * (t16 * p.l1 * t70 * t132 * t104 * t95)
-                        - T::lit(4.0) * (t213 * t1 * t70 * t20 * t104 * t9 * t214)
-                        - T::lit(2.0) * (t172 * t0 * t70 * t20 * t104 * t9)
-                        - T::lit(3.0) * (t215 * t1 * t70 * t20 * t104 * t9 * t84)
-                        - T::lit(4.0)
-                            * (t221 * t1 * t70 * t20 * t104 * t9
-                                * (t90 + t91 + t94 + T::lit(3.0) * t92))
-                        - T::lit(4.0) * (t223 * t1 * t70 * t20 * t104 * t9 * t224)
-                        - T::lit(2.0) * (t179 * t0 * t70 * t20 * t104 * t9)
-                        - T::lit(4.0) * (t216 * t14 * t70 * t11 * t104 * t234 * t18)
-                        - T::lit(3.0) * (t218 * t14 * t70 * t11 * t104 * t95 * t18)
-                        - T::lit(2.0) * (t175 * t0 * t70 * t11 * t104 * t18)
-                        - T::lit(4.0)
-                            * (t151 * p.i2 * t0 * t1 * t14 * t70 * t11 * t104 * t18)
-                        - T::lit(2.0) * (t182 * t0 * t70 * t11 * t104 * t18)
-                        - T::lit(6.0) * (t191 * t123 * t26)
-                        - t192 * t123 * t26 * (t83 + t166)
-                        - T::lit(6.0) * (t196 * t123 * t26)
-                        - t208 * t132 * t26 * (t90 + t91 + t94 + t237)
-                        - T::lit(6.0) * (t209 * t132 * t26)
-                        - T::lit(6.0) * (t212 * t132 * t26)
-                        - T::lit(8.0) * (t241 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - T::lit(8.0) * (t248 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - T::lit(4.0) * (t260 * t1 * t70 * t133 * t50 * t9)
-                        - T::lit(4.0) * (t262 * t1 * t70 * t133 * t50 * t9)
-                        - T::lit(4.0) * (t266 * t1 * t70 * t133 * t50 * t9)
-                        - T::lit(4.0) * (t264 * t14 * t70 * t133 * t9 * t66)
-                        - T::lit(8.0) * (t267 * t11 * t26)
-                        - T::lit(8.0) * (t269 * t11 * t26)
-                        - T::lit(8.0) * (t270 * t11 * t26)
-                        - T::lit(4.0) * (t281 * t1 * t70 * t133 * t50 * t18)
-                        - T::lit(4.0) * (t272 * t14 * t70 * t133 * t66 * t18)
-                        - T::lit(4.0) * (t276 * t14 * t70 * t133 * t66 * t18)
-                        - T::lit(4.0) * (t279 * t14 * t70 * t133 * t66 * t18)
-                        - T::lit(8.0) * (t285 * t20 * t26)
-                        - T::lit(8.0) * (t287 * t20 * t26)
-                        - T::lit(8.0) * (t290 * t20 * t26)
-                        - T::lit(4.0) * (t120 * t20 * t133 * t9)
-                        - T::lit(8.0) * (t124 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - T::lit(4.0) * (t291 * t1 * t70 * t20 * t133 * t9 * t292)
-                        - T::lit(2.0) * (t293 * t1 * t70 * t20 * t133 * t9 * t294)
-                        - T::lit(4.0) * (t295 * t1 * t70 * t20 * t133 * t9 * t95)
-                        - T::lit(2.0) * (t296 * t1 * t70 * t20 * t133 * t9 * t84)
-                        - T::lit(8.0) * (t300 * t1 * t70 * t20 * t133 * t9 * t224)
-                        - T::lit(2.0) * (t298 * t14 * t70 * t11 * t133 * t99 * t18)
-                        - T::lit(2.0) * (t299 * t14 * t70 * t11 * t133 * t162 * t18)
-                        - T::lit(4.0) * (t169 * t104)
-                        - T::lit(2.0) * (t60 * t70 * t123 * t104 * t294)
-                        - T::lit(2.0) * (t199 * p.l1 * t70 * t123 * t104 * t84)
-                        - T::lit(2.0) * (t187 * p.l1 * t70 * t132 * t104 * t99)
-                        - T::lit(2.0) * (t46 * t70 * t132 * t104 * t162)
-                        - T::lit(16.0) * (t245 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - T::lit(4.0) * (t248 * t0 * t70 * t20 * t104 * t9)
-                        - T::lit(16.0) * (t250 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - T::lit(16.0) * (t256 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - T::lit(4.0) * (t241 * t0 * t70 * t11 * t104 * t18)
-                        - T::lit(16.0)
-                            * (t243 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - T::lit(16.0)
-                            * (t253 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - T::lit(16.0)
-                            * (t258 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - T::lit(12.0) * (t268 * t123 * t26)
-                        - T::lit(12.0) * (t284 * t132 * t26)
-                        - T::lit(12.0) * (t331 * t0 * t70 * t20 * t133 * t9)
-                        - T::lit(24.0) * (t339 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - T::lit(8.0) * (t308 * t14 * t70 * t11 * t133 * t232 * t18)
-                        - T::lit(4.0) * (t309 * t14 * t70 * t11 * t133 * t219 * t18)
-                        - T::lit(8.0) * (t311 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - T::lit(4.0) * (t313 * t0 * t70 * t11 * t133 * t18)
-                        - T::lit(12.0) * (t318 * t0 * t70 * t11 * t133 * t18)
-                        - T::lit(8.0) * (t319 * t14 * t70 * t11 * t133 * t234 * t18)
-                        - T::lit(4.0) * (t320 * t14 * t70 * t11 * t133 * t214 * t18)
-                        - T::lit(24.0)
-                            * (t325 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - T::lit(4.0) * (t335 * t0 * t70 * t11 * t133 * t18)
-                        - T::lit(4.0) * (t342 * t14 * t70 * t11 * t133 * t224 * t18)
-                        - T::lit(8.0) * (t344 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - T::lit(12.0) * (t330 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - T::lit(4.0) * (t259 * p.l1 * t70 * t132 * t104 * t219)
-                        - T::lit(4.0) * (t312 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - T::lit(12.0) * (t317 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - T::lit(4.0) * (t261 * p.l1 * t70 * t132 * t104 * t214)
-                        - T::lit(4.0) * (t334 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - T::lit(4.0) * (t265 * p.l1 * t70 * t132 * t104 * t224)
-                        - T::lit(32.0) * (t349 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - T::lit(16.0) * (t351 * t0 * t70 * t20 * t133 * t9)
-                        - T::lit(32.0) * (t355 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - T::lit(16.0) * (t357 * t0 * t70 * t20 * t133 * t9)
-                        - T::lit(32.0) * (t361 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - T::lit(16.0) * (t369 * t0 * t70 * t20 * t133 * t9)
-                        - T::lit(32.0)
-                            * (t363 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - T::lit(16.0) * (t367 * t0 * t70 * t11 * t133 * t18)
-                        - T::lit(16.0) * (t350 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - T::lit(16.0) * (t356 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - T::lit(16.0) * (t368 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - T::lit(16.0) * (t366 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104),
+                    t399 + t400,
                     s_q4 * p.l1 * t14 * t5
                         * (s_q3 * p.m4 * p.l4 * p.g
                             + T::lit(2.0) * (c_q4 * p.l1 * t14 * t70 * t5 * t77 * t66))
@@ -1869,7 +1851,7 @@ pub fn linearisation_terms<T: crate::Real>(
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
                             + T::lit(2.0) * (dq1 * dq4 * p.l1 * t14 * t5 * t77 * t18)
                             + T::lit(2.0) * (t78 * ddq1 * p.l1 * t14 * t5 * t32 * t18)
-                            + T::lit(4.0) * (t370 * dq4 * p.l1 * t14 * t5 * t32 * t18)
+                            + T::lit(4.0) * (t401 * dq4 * p.l1 * t14 * t5 * t32 * t18)
                             + T::lit(2.0) * (t78 * p.l1 * t14 * t70 * t5 * t32 * t66))
                         * t18,
                     t70 * t20 * t32 + T::lit(2.0) * (t100 * t20 * t77) - t74,
@@ -1878,23 +1860,8 @@ pub fn linearisation_terms<T: crate::Real>(
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [
-                    T::lit(2.0)
-                        * (t370 * t0 * t69 * t26 * t77 * t66 * t18
-                            + t78 * dq4 * t20 * t32
-                            + T::lit(2.0) * (t375 * p.l3 * t20 * t5 * t9)
-                            + T::lit(2.0) * (t374 * p.l2 * t11 * t5 * t18)
-                            - t371 * t68 * t26 * t50 * t9 * t13
-                            - t371 * t69 * t26 * t22 * t66 * t18
-                            - T::lit(2.0) * (t372 * t9 * t66)
-                            - T::lit(2.0) * (t373 * t9 * t66)
-                            - T::lit(2.0) * (t372 * t50 * t18)
-                            - T::lit(2.0) * (t373 * t50 * t18)
-                            - T::lit(2.0) * (t374 * p.l3 * t20 * t5 * t9)
-                            - T::lit(2.0) * (t375 * p.l2 * t11 * t5 * t18)),
-                    T::lit(2.0) * (t376 * t77),
-                ],
-                [T::lit(2.0) * (t376 * t32), T::lit(0.0)],
+                [T::lit(2.0) * t407, T::lit(2.0) * (t408 * t77)],
+                [T::lit(2.0) * (t408 * t32), T::lit(0.0)],
             ]),
         ),
     )
@@ -2031,15 +1998,26 @@ pub fn regressor<T: crate::Real>(
     let t48 = t46 * t34 * t8 * t16;
     let t49 = t1 * p.l1;
     let t50 = t2 * p.l1;
+    let t51 = c_q2 * p.l1 * p.g * t4 * t14 + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+        + ddq1 * (p.l2 * p.l2) * t31 + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t33)
+        + t35 * t44 * t14 + T::lit(4.0) * (t35 * t24 * t7)
+        + T::lit(4.0) * (t45 * ddq1 * t34 * t16 * t14 * t7)
+        + T::lit(4.0) * (t46 * ddq1 * t34 * t16 * t14 * t7)
+        + T::lit(2.0) * (t47 * t14 * t24) + T::lit(2.0) * (t48 * t14 * t24)
+        + T::lit(2.0) * (t47 * t44 * t7) + T::lit(2.0) * (t48 * t44 * t7)
+        + T::lit(2.0) * (t49 * p.l3 * t8 * t33 * t4 * t14)
+        + T::lit(2.0) * (t50 * p.l2 * t8 * t31 * t4 * t7)
+        - T::lit(2.0) * (t50 * p.l3 * t8 * t33 * t4 * t14)
+        - T::lit(2.0) * (t49 * p.l2 * t8 * t31 * t4 * t7);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t51 = c_q4 * p.l1;
-    let t52 = t51 * p.l4 * t17;
-    let t53 = c_q4 * ddq1 * p.l1;
-    let t54 = s_q4 * dq1 * dq4 * p.l1;
-    let t55 = c_q4 * c_q4;
-    let t56 = s_q4 * c_q4;
-    let t57 = t51 * t17;
-    let t58 = t56 * t8 * t33;
+    let t52 = c_q4 * p.l1;
+    let t53 = t52 * p.l4 * t17;
+    let t54 = c_q4 * ddq1 * p.l1;
+    let t55 = s_q4 * dq1 * dq4 * p.l1;
+    let t56 = c_q4 * c_q4;
+    let t57 = s_q4 * c_q4;
+    let t58 = t52 * t17;
+    let t59 = t57 * t8 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
@@ -2049,42 +2027,27 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [t26 * (t27 + t28) * t7, T::lit(0.0)],
-            [
-                c_q2 * p.l1 * p.g * t4 * t14
-                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
-                    + ddq1 * (p.l2 * p.l2) * t31
-                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t33) + t35 * t44 * t14
-                    + T::lit(4.0) * (t35 * t24 * t7)
-                    + T::lit(4.0) * (t45 * ddq1 * t34 * t16 * t14 * t7)
-                    + T::lit(4.0) * (t46 * ddq1 * t34 * t16 * t14 * t7)
-                    + T::lit(2.0) * (t47 * t14 * t24) + T::lit(2.0) * (t48 * t14 * t24)
-                    + T::lit(2.0) * (t47 * t44 * t7) + T::lit(2.0) * (t48 * t44 * t7)
-                    + T::lit(2.0) * (t49 * p.l3 * t8 * t33 * t4 * t14)
-                    + T::lit(2.0) * (t50 * p.l2 * t8 * t31 * t4 * t7)
-                    - T::lit(2.0) * (t50 * p.l3 * t8 * t33 * t4 * t14)
-                    - T::lit(2.0) * (t49 * p.l2 * t8 * t31 * t4 * t7),
-                T::lit(0.0),
-            ],
+            [t51, T::lit(0.0)],
             [t30 * (t0 * t11 * t4 * t14 + t29 * t8 * t4 * t44), T::lit(0.0)],
             [
-                t52 * t4
-                    * (s_q3 * p.g + t53 * p.l4 * t17 * t4 * t7 + t52 * t8 * t4 * t24
-                        - T::lit(2.0) * (t54 * p.l4 * t17 * t4 * t7)) * t7,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t8 * t33),
+                t53 * t4
+                    * (s_q3 * p.g + t54 * p.l4 * t17 * t4 * t7 + t53 * t8 * t4 * t24
+                        - T::lit(2.0) * (t55 * p.l4 * t17 * t4 * t7)) * t7,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t57 * p.l4 * t8 * t33),
             ],
             [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + T::lit(2.0) * (t56 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
-                        - t55 * ddq1 * p.l1 * t17 * t4 * t7
-                        - t55 * p.l1 * t17 * t8 * t4 * t24) * t7,
-                -t58,
+                    * (t27 + t28 + T::lit(2.0) * (t57 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t56 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t56 * p.l1 * t17 * t8 * t4 * t24) * t7,
+                -t59,
             ],
             [
-                t57 * t4
-                    * (t53 * t17 * t4 * t7 + t57 * t8 * t4 * t24
-                        - T::lit(2.0) * (t54 * t17 * t4 * t7)) * t7,
-                t58,
+                t58 * t4
+                    * (t54 * t17 * t4 * t7 + t58 * t8 * t4 * t24
+                        - T::lit(2.0) * (t55 * t17 * t4 * t7)) * t7,
+                t59,
             ],
         ]),
     )
@@ -2163,10 +2126,21 @@ pub fn base_regressor<T: crate::Real>(
     let t47 = t45 * t33 * t8 * t16;
     let t48 = t1 * p.l1;
     let t49 = t2 * p.l1;
+    let t50 = c_q2 * p.l1 * p.g * t4 * t14 + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+        + ddq1 * (p.l2 * p.l2) * t30 + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t32)
+        + t34 * t43 * t14 + T::lit(4.0) * (t34 * t24 * t7)
+        + T::lit(4.0) * (t44 * ddq1 * t33 * t16 * t14 * t7)
+        + T::lit(4.0) * (t45 * ddq1 * t33 * t16 * t14 * t7)
+        + T::lit(2.0) * (t46 * t14 * t24) + T::lit(2.0) * (t47 * t14 * t24)
+        + T::lit(2.0) * (t46 * t43 * t7) + T::lit(2.0) * (t47 * t43 * t7)
+        + T::lit(2.0) * (t48 * p.l3 * t8 * t32 * t4 * t14)
+        + T::lit(2.0) * (t49 * p.l2 * t8 * t30 * t4 * t7)
+        - T::lit(2.0) * (t49 * p.l3 * t8 * t32 * t4 * t14)
+        - T::lit(2.0) * (t48 * p.l2 * t8 * t30 * t4 * t7);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t50 = c_q4 * p.l1 * p.l4 * t17;
-    let t51 = c_q4 * c_q4;
-    let t52 = s_q4 * c_q4;
+    let t51 = c_q4 * p.l1 * p.l4 * t17;
+    let t52 = c_q4 * c_q4;
+    let t53 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
@@ -2176,37 +2150,22 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [t26 * (t27 + t28) * t7, T::lit(0.0)],
+            [t50, T::lit(0.0)],
             [
-                c_q2 * p.l1 * p.g * t4 * t14
-                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
-                    + ddq1 * (p.l2 * p.l2) * t30
-                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t32) + t34 * t43 * t14
-                    + T::lit(4.0) * (t34 * t24 * t7)
-                    + T::lit(4.0) * (t44 * ddq1 * t33 * t16 * t14 * t7)
-                    + T::lit(4.0) * (t45 * ddq1 * t33 * t16 * t14 * t7)
-                    + T::lit(2.0) * (t46 * t14 * t24) + T::lit(2.0) * (t47 * t14 * t24)
-                    + T::lit(2.0) * (t46 * t43 * t7) + T::lit(2.0) * (t47 * t43 * t7)
-                    + T::lit(2.0) * (t48 * p.l3 * t8 * t32 * t4 * t14)
-                    + T::lit(2.0) * (t49 * p.l2 * t8 * t30 * t4 * t7)
-                    - T::lit(2.0) * (t49 * p.l3 * t8 * t32 * t4 * t14)
-                    - T::lit(2.0) * (t48 * p.l2 * t8 * t30 * t4 * t7),
-                T::lit(0.0),
-            ],
-            [
-                t50 * t4
+                t51 * t4
                     * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t17 * t4 * t7
-                        + t50 * t8 * t4 * t24
+                        + t51 * t8 * t4 * t24
                         - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7))
                     * t7,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t8 * t32),
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t53 * p.l4 * t8 * t32),
             ],
             [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + T::lit(2.0) * (t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
-                        - t51 * ddq1 * p.l1 * t17 * t4 * t7
-                        - t51 * p.l1 * t17 * t8 * t4 * t24) * t7,
-                -(t52 * t8 * t32),
+                    * (t27 + t28 + T::lit(2.0) * (t53 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t52 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t52 * p.l1 * t17 * t8 * t4 * t24) * t7,
+                -(t53 * t8 * t32),
             ],
         ]),
     )
@@ -2235,7 +2194,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -2260,7 +2219,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form (112 with the structured form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -2296,18 +2255,16 @@ pub fn contribution_link3<T: crate::Real>(
     let t17 = t10 * t16 * p.l1;
     let t18 = t5 * c_q2 * c_q3 * p.l1;
     let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+        - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t6 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 -(t1 * t3
                     * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
-                        + t1 * (dq1 * dq1) * t3 * t4
-                            * (t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12
-                                + t17 * t9 * t14 * t12 + t19 * t9 * t14 * t12
-                                + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
-                                - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
-                                - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
-                                - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
+                        + t1 * (dq1 * dq1) * t3 * t4 * t20) * t6),
                 T::lit(0.0),
             ],
         ]),
@@ -2315,7 +2272,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations). Built from the expanded form.
+/// Cost: 33 additions, 110 multiplications, 1 divisions, 3 sin_cos calls (147 operations). Built from the structured form (269 with the expanded form).
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -2328,88 +2285,67 @@ pub fn contribution_coupler<T: crate::Real>(
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = s_q2 * c_q3;
-    let t1 = s_q3 * c_q2;
-    let t2 = t1 - t0;
-    let t3 = T::lit(1.0) / t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q1 * c_q3;
-    let t5 = s_q3 * c_q1;
-    let t6 = t5 - t4;
-    let t7 = s_q1 * c_q2;
-    let t8 = s_q2 * c_q1;
-    let t9 = t7 - t8;
-    let t10 = T::lit(1.0) / p.l2;
-    let t11 = p.l1 * t10 * t3 * t6;
-    let t12 = t11 * t11;
-    let t13 = p.l2 * p.l2;
-    let t14 = p.m2 * t13 + p.i2;
-    let t15 = T::lit(1.0) / p.l3;
-    let t16 = p.l1 * t15 * t3 * t9;
-    let t17 = t16 * t16;
-    let t18 = p.l1 * p.l1;
-    let t19 = dq1 * dq1;
-    let t20 = T::lit(1.0) / (t2 * t2);
-    let t21 = s_q1 * s_q3;
-    let t22 = c_q1 * c_q3;
-    let t23 = t8 * p.l1;
-    let t24 = s_q1 * s_q2;
-    let t25 = t24 * s_q3;
-    let t26 = t25 * c_q3 * p.l1;
-    let t27 = c_q3 * c_q3;
-    let t28 = t7 * t27 * p.l1;
-    let t29 = t8 * t27 * p.l1;
-    let t30 = t5 * c_q2 * c_q3 * p.l1;
-    let t31 = t21 * p.l1 * t15 * t3 * t9 + t22 * p.l1 * t15 * t3 * t9
-        + t23 * t10 * t20 * t6 + t30 * t10 * t20 * t6 + t26 * t15 * t20 * t9
-        + t28 * t15 * t20 * t9 + t29 * t15 * t20 * t9 - t21 - t22 - t23 * t15 * t20 * t9
-        - t26 * t10 * t20 * t6 - t28 * t10 * t20 * t6 - t29 * t10 * t20 * t6
-        - t30 * t15 * t20 * t9;
-    let t32 = c_q1 * c_q2;
-    let t33 = t5 * p.l1;
-    let t34 = t25 * c_q2 * p.l1;
-    let t35 = c_q2 * c_q2;
-    let t36 = t4 * t35 * p.l1;
-    let t37 = t8 * c_q2 * c_q3 * p.l1;
-    let t38 = t5 * t35 * p.l1;
-    let t39 = t24 + t32 + t33 * t15 * t20 * t9 + t34 * t10 * t20 * t6
-        + t36 * t10 * t20 * t6 + t38 * t10 * t20 * t6 + t37 * t15 * t20 * t9
-        - t24 * p.l1 * t10 * t3 * t6 - t32 * p.l1 * t10 * t3 * t6 - t33 * t10 * t20 * t6
-        - t37 * t10 * t20 * t6 - t34 * t15 * t20 * t9 - t36 * t15 * t20 * t9
-        - t38 * t15 * t20 * t9;
-    let t40 = s_q2 * s_q3;
-    let t41 = c_q2 * c_q3;
-    let t42 = t40 * p.m2 * t18 * t19 * t20;
-    let t43 = t41 * p.m2 * t18 * t19 * t20;
-    let t44 = t0 * p.l1 * p.m2;
-    let t45 = t1 * p.l1 * p.m2;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                T::lit(2.0) * (t45 * p.l3 * t19 * t17 * t3 * t6)
-                    + T::lit(2.0) * (t44 * p.l2 * t19 * t12 * t3 * t9)
-                    - c_q2 * p.l1 * p.m2 * p.g * t3 * t6
-                    - T::lit(2.0) * (c_q3 * p.l1 * p.m2 * p.g * t3 * t9)
-                    - ddq1 * t12 * t14
-                    - T::lit(4.0) * (ddq1 * p.m2 * (p.l3 * p.l3) * t17)
-                    - t18 * (T::lit(1.0) / t13) * t19 * t20 * t31 * t6 * t14
-                    - T::lit(4.0) * (p.m2 * t18 * t19 * t20 * t39 * t9)
-                    - T::lit(4.0) * (t40 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
-                    - T::lit(4.0) * (t41 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
-                    - T::lit(2.0) * (t42 * t6 * t39) - T::lit(2.0) * (t43 * t6 * t39)
-                    - T::lit(2.0) * (t42 * t31 * t9) - T::lit(2.0) * (t43 * t31 * t9)
-                    - T::lit(2.0) * (t44 * p.l3 * t19 * t17 * t3 * t6)
-                    - T::lit(2.0) * (t45 * p.l2 * t19 * t12 * t3 * t9),
-                T::lit(0.0),
-            ],
-        ]),
-    )
+    let t0 = c_q1 * p.l1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = c_q3 * p.l3;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t2 = c_q2 * p.l2;
+    let t3 = p.l1 * s_q1;
+    let t4 = p.l2 * s_q2;
+    let t5 = p.l3 * s_q3;
+    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
+    let t7 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
+    let t8 = t6 * t7;
+    let t9 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
+    let t10 = t6 * t9;
+    let t11 = dq1 * t8;
+    let t12 = dq1 * t10;
+    let t13 = p.l1 * (dq1 * c_q1);
+    let t14 = c_q2 * t11;
+    let t15 = p.l2 * t14;
+    let t16 = c_q3 * t12;
+    let t17 = p.l3 * t16;
+    let t18 = p.l1 * (dq1 * s_q1);
+    let t19 = s_q2 * t11;
+    let t20 = p.l2 * t19;
+    let t21 = s_q3 * t12;
+    let t22 = p.l3 * t21;
+    let t23 = t8 * ddq1;
+    let t24 = t6 * t6
+        * ((-T::lit(4.0)) * (t4 * t22 - t1 * t15) + T::lit(4.0) * (t5 * t20 - t2 * t17));
+    let t25 = t10 * ddq1
+        + dq1
+            * (t6
+                * ((-T::lit(4.0)) * (t3 * t20 + t2 * t13)
+                    + (-T::lit(4.0)) * (t4 * t18 + t0 * t15)) - t9 * t24);
+    let t26 = t23
+        + dq1
+            * (t6
+                * (T::lit(4.0) * (t3 * t22 + t1 * t13)
+                    + T::lit(4.0) * (t5 * t18 + t0 * t17)) - t7 * t24);
+    let t27 = t8
+        * ((t6
+            * ((-T::lit(2.0))
+                * (t1
+                    * (T::lit(2.0) * (t12 * t17)
+                        + ((-T::lit(2.0)) * (dq1 * t13) + T::lit(2.0) * (t11 * t15))))
+                + (-T::lit(2.0))
+                    * (t5
+                        * (T::lit(2.0) * (t12 * t22)
+                            + ((-T::lit(2.0)) * (dq1 * t18)
+                                + T::lit(2.0) * (t11 * t20))))) + t23) * p.i2)
+        + ((p.l2 * (s_q2 * t8) + T::lit(2.0) * (p.l3 * (s_q3 * t10)))
+            * ((p.l2 * (s_q2 * t26 - t11 * t14)
+                + T::lit(2.0) * (p.l3 * (s_q3 * t25 - t12 * t16))) * p.m2)
+            + ((-T::lit(2.0)) * (p.l3 * (c_q3 * t10)) - p.l2 * (c_q2 * t8))
+                * (((-T::lit(2.0)) * (p.l3 * (t12 * t21 + c_q3 * t25))
+                    - p.l2 * (t11 * t19 + c_q2 * t26)) * p.m2 + p.g * p.m2));
+    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([[-t27, T::lit(0.0)]]))
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form (215 with the structured form).
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -2573,11 +2509,11 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("bias", 262, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
-    ("generalized_forces", 330, 4),
-    ("inverse_dynamics", 330, 4),
+    ("generalized_forces", 323, 4),
+    ("inverse_dynamics", 323, 4),
     ("mass_matrix_and_rhs", 317, 4),
     ("mass_matrix_bias_gravity", 313, 4),
-    ("coupling_matrix", 65, 4),
+    ("coupling_matrix", 59, 4),
     ("kinetic_energy", 79, 4),
     ("potential_energy", 22, 4),
     ("constraint_residual", 21, 3),
@@ -2589,6 +2525,6 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("base_parameters", 15, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 104, 3),
-    ("contribution_coupler", 269, 3),
+    ("contribution_coupler", 147, 3),
     ("contribution_leg", 149, 4),
 ];

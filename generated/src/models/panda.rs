@@ -1838,31 +1838,30 @@ pub fn generalized_forces<T: crate::Real>(
         + (p.izz_panda_link3 * t22 + (p.ixz_panda_link3 * t20 + p.iyz_panda_link3 * t21)
             + (t17 * t35 - t18 * t34))
         + (s_panda_joint4 * t190 + c_panda_joint4 * t191 + (-T::lit(0.0825)) * t189);
+    let t198 = ddpanda_joint1 * p.izz_panda_link1
+        + (T::lit(0.003875)
+            * (p.m_panda_link1
+                * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0))
+            + (-T::lit(0.002081))
+                * (p.m_panda_link1
+                    * ((-T::lit(0.002081)) * ddpanda_joint1 + (-T::lit(0.003875)) * t0)))
+        - (s_panda_joint2
+            * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
+                + (ddpanda_joint2 * p.ixz_panda_link2
+                    + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
+                    - (t2 * t16 + dpanda_joint2 * t15))
+                + (c_panda_joint3 * t195 - s_panda_joint3 * t196
+                    + (-T::lit(0.316))
+                        * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
+            + c_panda_joint2
+                * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
+                    + (ddpanda_joint2 * p.iyz_panda_link2
+                        + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
+                        + (dpanda_joint2 * t14 + t1 * t16)) - t197));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddpanda_joint1 * p.izz_panda_link1
-                    + (T::lit(0.003875)
-                        * (p.m_panda_link1
-                            * (T::lit(0.003875) * ddpanda_joint1
-                                + (-T::lit(0.002081)) * t0))
-                        + (-T::lit(0.002081))
-                            * (p.m_panda_link1
-                                * ((-T::lit(0.002081)) * ddpanda_joint1
-                                    + (-T::lit(0.003875)) * t0)))
-                    - (s_panda_joint2
-                        * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
-                            + (ddpanda_joint2 * p.ixz_panda_link2
-                                + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
-                                - (t2 * t16 + dpanda_joint2 * t15))
-                            + (c_panda_joint3 * t195 - s_panda_joint3 * t196
-                                + (-T::lit(0.316))
-                                    * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
-                        + c_panda_joint2
-                            * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
-                                + (ddpanda_joint2 * p.iyz_panda_link2
-                                    + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
-                                    + (dpanda_joint2 * t14 + t1 * t16)) - t197)),
+                t198,
                 (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11
                     + (ddpanda_joint2 * p.izz_panda_link2
                         + (p.iyz_panda_link2 * t5 - p.ixz_panda_link2 * t4)
@@ -2269,31 +2268,30 @@ pub fn inverse_dynamics<T: crate::Real>(
         + (p.izz_panda_link3 * t22 + (p.ixz_panda_link3 * t20 + p.iyz_panda_link3 * t21)
             + (t17 * t35 - t18 * t34))
         + (s_panda_joint4 * t190 + c_panda_joint4 * t191 + (-T::lit(0.0825)) * t189);
+    let t198 = ddpanda_joint1 * p.izz_panda_link1
+        + (T::lit(0.003875)
+            * (p.m_panda_link1
+                * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0))
+            + (-T::lit(0.002081))
+                * (p.m_panda_link1
+                    * ((-T::lit(0.002081)) * ddpanda_joint1 + (-T::lit(0.003875)) * t0)))
+        - (s_panda_joint2
+            * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
+                + (ddpanda_joint2 * p.ixz_panda_link2
+                    + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
+                    - (t2 * t16 + dpanda_joint2 * t15))
+                + (c_panda_joint3 * t195 - s_panda_joint3 * t196
+                    + (-T::lit(0.316))
+                        * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
+            + c_panda_joint2
+                * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
+                    + (ddpanda_joint2 * p.iyz_panda_link2
+                        + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
+                        + (dpanda_joint2 * t14 + t1 * t16)) - t197));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddpanda_joint1 * p.izz_panda_link1
-                    + (T::lit(0.003875)
-                        * (p.m_panda_link1
-                            * (T::lit(0.003875) * ddpanda_joint1
-                                + (-T::lit(0.002081)) * t0))
-                        + (-T::lit(0.002081))
-                            * (p.m_panda_link1
-                                * ((-T::lit(0.002081)) * ddpanda_joint1
-                                    + (-T::lit(0.003875)) * t0)))
-                    - (s_panda_joint2
-                        * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
-                            + (ddpanda_joint2 * p.ixz_panda_link2
-                                + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
-                                - (t2 * t16 + dpanda_joint2 * t15))
-                            + (c_panda_joint3 * t195 - s_panda_joint3 * t196
-                                + (-T::lit(0.316))
-                                    * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
-                        + c_panda_joint2
-                            * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
-                                + (ddpanda_joint2 * p.iyz_panda_link2
-                                    + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
-                                    + (dpanda_joint2 * t14 + t1 * t16)) - t197)),
+                t198,
                 (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11
                     + (ddpanda_joint2 * p.izz_panda_link2
                         + (p.iyz_panda_link2 * t5 - p.ixz_panda_link2 * t4)
@@ -5104,8 +5102,8 @@ pub fn kinetic_energy<T: crate::Real>(
         .data
         .0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
     let t2 = (-T::lit(0.003875)) * t0 + (-T::lit(0.002081)) * t1;
     let t3 = T::lit(0.003875) * t1 + (-T::lit(0.002081)) * t0;
     let t4 = s_panda_joint1 * t0 + c_panda_joint1 * t1;
@@ -5113,9 +5111,9 @@ pub fn kinetic_energy<T: crate::Real>(
     let t5 = c_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * c_panda_joint2;
     let t7 = s_panda_joint1 * s_panda_joint2;
-    let t8 = c_panda_joint2 * dpanda_joint2;
+    let t8 = dpanda_joint2 * c_panda_joint2;
     let t9 = c_panda_joint1 * t8 - t0 * s_panda_joint2;
-    let t10 = s_panda_joint2 * dpanda_joint2;
+    let t10 = dpanda_joint2 * s_panda_joint2;
     let t11 = t0 * c_panda_joint2 + c_panda_joint1 * t10;
     let t12 = T::lit(0.02872) * t9 + T::lit(0.003141) * t11 + (-T::lit(0.003495)) * t1;
     let t13 = t1 * s_panda_joint2 + s_panda_joint1 * t8;
@@ -5132,8 +5130,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t22 = s_panda_joint2 * c_panda_joint3;
     let t23 = s_panda_joint2 * s_panda_joint3;
     let t24 = T::lit(0.316) * t9;
-    let t25 = s_panda_joint3 * dpanda_joint3;
-    let t26 = c_panda_joint3 * dpanda_joint3;
+    let t25 = dpanda_joint3 * s_panda_joint3;
+    let t26 = dpanda_joint3 * c_panda_joint3;
     let t27 = t1 * s_panda_joint3 + s_panda_joint1 * t26;
     let t28 = t11 * c_panda_joint3 + t5 * t25 + t27;
     let t29 = c_panda_joint1 * t26 - t0 * s_panda_joint3;
@@ -5157,8 +5155,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
     let t43 = s_panda_joint2 * s_panda_joint4;
     let t44 = t24 + (-T::lit(0.0825)) * t28;
-    let t45 = s_panda_joint4 * dpanda_joint4;
-    let t46 = c_panda_joint4 * dpanda_joint4;
+    let t45 = dpanda_joint4 * s_panda_joint4;
+    let t46 = dpanda_joint4 * c_panda_joint4;
     let t47 = t8 * s_panda_joint4 + s_panda_joint2 * t46;
     let t48 = c_panda_joint1 * t47 - t0 * t43 - (t21 * t45 + t28 * c_panda_joint4);
     let t49 = t30 + T::lit(0.0825) * t31;
@@ -5179,8 +5177,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t61 = c_panda_joint2 * c_panda_joint4 + c_panda_joint3 * t43;
     let t62 = t7 * c_panda_joint4 - t39 * s_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t63 = s_panda_joint5 * dpanda_joint5;
-    let t64 = c_panda_joint5 * dpanda_joint5;
+    let t63 = dpanda_joint5 * s_panda_joint5;
+    let t64 = dpanda_joint5 * c_panda_joint5;
     let t65 = (-T::lit(0.0825)) * t48;
     let t66 = t34 + T::lit(0.384) * t50;
     let t67 = (-T::lit(0.0825)) * t52;
@@ -5197,8 +5195,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t78 = t41 * c_panda_joint5 + t57 * s_panda_joint5;
     let t79 = t40 * c_panda_joint5 - t58 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t80 = s_panda_joint6 * dpanda_joint6;
-    let t81 = c_panda_joint6 * dpanda_joint6;
+    let t80 = dpanda_joint6 * s_panda_joint6;
+    let t81 = dpanda_joint6 * c_panda_joint6;
     let t82 = t50 * c_panda_joint6 - t61 * t80 - (t71 * t81 + t72 * s_panda_joint6);
     let t83 = t55 * c_panda_joint6 - t54 * t80 - (t73 * t81 + t74 * s_panda_joint6);
     let t84 = t56 * c_panda_joint6 - t62 * t80 - (t75 * t81 + t76 * s_panda_joint6);
@@ -5212,8 +5210,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t92 = t54 * c_panda_joint6 - t73 * s_panda_joint6;
     let t93 = t62 * c_panda_joint6 - t75 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t94 = s_panda_joint7 * dpanda_joint7;
-    let t95 = c_panda_joint7 * dpanda_joint7;
+    let t94 = dpanda_joint7 * s_panda_joint7;
+    let t95 = dpanda_joint7 * c_panda_joint7;
     let t96 = t89 * t95 + t90 * s_panda_joint7 + (t68 * c_panda_joint7 - t77 * t94);
     let t97 = t69 * c_panda_joint7 - t78 * t94 - (t85 * t95 + t86 * s_panda_joint7);
     let t98 = t79 * t94 + t70 * c_panda_joint7 - (t87 * t95 + t88 * s_panda_joint7);
@@ -5260,7 +5258,7 @@ pub fn kinetic_energy<T: crate::Real>(
     let t136 = t67 + (t51 + t134) + t135;
     let t137 = (-T::lit(0.0584)) * t82;
     let t138 = t133 + (t136 + t137 + T::lit(0.01) * t108)
-        + (t111 * dpanda_finger_joint2 + t108 * panda_finger_joint2);
+        + (dpanda_finger_joint2 * t111 + t108 * panda_finger_joint2);
     let t139 = (-T::lit(0.025)) * t83;
     let t140 = t44 + T::lit(0.384) * t55;
     let t141 = t140 + T::lit(0.088) * t86;
@@ -5268,7 +5266,7 @@ pub fn kinetic_energy<T: crate::Real>(
     let t143 = t65 + t141 + t142;
     let t144 = (-T::lit(0.0584)) * t83;
     let t145 = t139 + (t143 + t144 + (-T::lit(0.01)) * t109)
-        - (t112 * dpanda_finger_joint2 + t109 * panda_finger_joint2);
+        - (dpanda_finger_joint2 * t112 + t109 * panda_finger_joint2);
     let t146 = (-T::lit(0.025)) * t84;
     let t147 = (-T::lit(0.0825)) * t59;
     let t148 = t49 + T::lit(0.384) * t56;
@@ -5277,26 +5275,26 @@ pub fn kinetic_energy<T: crate::Real>(
     let t151 = t147 + t149 + t150;
     let t152 = (-T::lit(0.0584)) * t84;
     let t153 = t146 + (t151 + t152 + (-T::lit(0.01)) * t110)
-        - (t110 * panda_finger_joint2 - t113 * dpanda_finger_joint2);
+        - (t110 * panda_finger_joint2 - dpanda_finger_joint2 * t113);
     let t154 = t133
         + (t137
             + (t135
                 + (t67
                     + (t51
                         + (t134
-                            - (t111 * dpanda_finger_joint1 + t108 * panda_finger_joint1)
+                            - (dpanda_finger_joint1 * t111 + t108 * panda_finger_joint1)
                             + (-T::lit(0.01)) * t108)))));
     let t155 = t139
         + (t144
             + (t142
                 + (t65
-                    + (t141 + (t112 * dpanda_finger_joint1 + t109 * panda_finger_joint1)
+                    + (t141 + (dpanda_finger_joint1 * t112 + t109 * panda_finger_joint1)
                         + T::lit(0.01) * t109))));
     let t156 = t146
         + (t152
             + (t150
                 + (t147
-                    + (t149 + (t110 * panda_finger_joint1 - t113 * dpanda_finger_joint1)
+                    + (t149 + (t110 * panda_finger_joint1 - dpanda_finger_joint1 * t113)
                         + T::lit(0.01) * t110))));
     let t157 = t136 + (-T::lit(0.04)) * t82;
     let t158 = t143 + (-T::lit(0.04)) * t83;
@@ -5325,6 +5323,104 @@ pub fn kinetic_energy<T: crate::Real>(
         + (t49 + T::lit(0.104419) * t56 + (-T::lit(0.05317)) * t59);
     let t171 = (-T::lit(0.066502)) * t9
         + (t24 + (-T::lit(0.027518)) * t28 + (-T::lit(0.039252)) * t42);
+    let t172 = T::lit(0.5)
+        * (t116
+            * (p.izz_panda_link3 * t116
+                + (p.ixz_panda_link3 * t115 + p.iyz_panda_link3 * t117))
+            + (t115
+                * (p.ixz_panda_link3 * t116
+                    + (p.ixx_panda_link3 * t115 + p.ixy_panda_link3 * t117))
+                + t117
+                    * (p.iyz_panda_link3 * t116
+                        + (p.ixy_panda_link3 * t115 + p.iyy_panda_link3 * t117))))
+        + (T::lit(0.5) * (p.m_panda_link3 * (t37 * t37 + (t33 * t33 + t171 * t171)))
+            + (T::lit(0.5) * (p.m_panda_link2 * (t16 * t16 + (t12 * t12 + t15 * t15)))
+                + (T::lit(0.5) * (p.m_panda_link1 * (t2 * t2 + t3 * t3))
+                    + T::lit(0.5) * (t4 * (t4 * p.izz_panda_link1)))
+                + T::lit(0.5)
+                    * (t114
+                        * (t17 * p.ixz_panda_link2 - t18 * p.iyz_panda_link2
+                            + p.izz_panda_link2 * t114)
+                        + (t17
+                            * (t17 * p.ixx_panda_link2 - t18 * p.ixy_panda_link2
+                                + p.ixz_panda_link2 * t114)
+                            - t18
+                                * (t17 * p.ixy_panda_link2 - t18 * p.iyy_panda_link2
+                                    + p.iyz_panda_link2 * t114)))));
+    let t173 = T::lit(0.5)
+        * (t122
+            * (p.izz_panda_link5 * t122
+                + (p.ixz_panda_link5 * t121 + p.iyz_panda_link5 * t123))
+            + (t121
+                * (p.ixz_panda_link5 * t122
+                    + (p.ixx_panda_link5 * t121 + p.ixy_panda_link5 * t123))
+                + t123
+                    * (p.iyz_panda_link5 * t122
+                        + (p.ixy_panda_link5 * t121 + p.iyy_panda_link5 * t123))))
+        + (T::lit(0.5) * (p.m_panda_link5 * (t166 * t166 + (t167 * t167 + t168 * t168)))
+            + (T::lit(0.5)
+                * (t119
+                    * (p.izz_panda_link4 * t119
+                        + (p.iyz_panda_link4 * t120 - p.ixz_panda_link4 * t118))
+                    + (t120
+                        * (p.iyz_panda_link4 * t119
+                            + (p.iyy_panda_link4 * t120 - p.ixy_panda_link4 * t118))
+                        - t118
+                            * (p.ixz_panda_link4 * t119
+                                + (p.ixy_panda_link4 * t120 - p.ixx_panda_link4 * t118))))
+                + (T::lit(0.5)
+                    * (p.m_panda_link4 * (t53 * t53 + (t169 * t169 + t170 * t170)))
+                    + t172)));
+    let t174 = T::lit(0.5)
+        * (t128
+            * (p.izz_panda_link7 * t128
+                + (p.ixz_panda_link7 * t127 - p.iyz_panda_link7 * t129))
+            + (t127
+                * (p.ixz_panda_link7 * t128
+                    + (p.ixx_panda_link7 * t127 - p.ixy_panda_link7 * t129))
+                - t129
+                    * (p.iyz_panda_link7 * t128
+                        + (p.ixy_panda_link7 * t127 - p.iyy_panda_link7 * t129))))
+        + (T::lit(0.5) * (p.m_panda_link7 * (t160 * t160 + (t161 * t161 + t162 * t162)))
+            + (T::lit(0.5)
+                * (t125
+                    * (p.izz_panda_link6 * t125
+                        + (p.iyz_panda_link6 * t126 - p.ixz_panda_link6 * t124))
+                    + (t126
+                        * (p.iyz_panda_link6 * t125
+                            + (p.iyy_panda_link6 * t126 - p.ixy_panda_link6 * t124))
+                        - t124
+                            * (p.ixz_panda_link6 * t125
+                                + (p.ixy_panda_link6 * t126 - p.ixx_panda_link6 * t124))))
+                + (T::lit(0.5)
+                    * (p.m_panda_link6 * (t163 * t163 + (t164 * t164 + t165 * t165)))
+                    + t173)));
+    let t175 = T::lit(0.5)
+        * (t131
+            * (p.izz_panda_leftfinger * t131
+                + (p.ixz_panda_leftfinger * t130 - p.iyz_panda_leftfinger * t132))
+            + (t130
+                * (p.ixz_panda_leftfinger * t131
+                    + (p.ixx_panda_leftfinger * t130 - p.ixy_panda_leftfinger * t132))
+                - t132
+                    * (p.iyz_panda_leftfinger * t131
+                        + (p.ixy_panda_leftfinger * t130
+                            - p.iyy_panda_leftfinger * t132))))
+        + (T::lit(0.5)
+            * (p.m_panda_leftfinger * (t154 * t154 + (t155 * t155 + t156 * t156)))
+            + (T::lit(0.5)
+                * (t131
+                    * (p.izz_panda_hand * t131
+                        + (p.ixz_panda_hand * t130 - p.iyz_panda_hand * t132))
+                    + (t130
+                        * (p.ixz_panda_hand * t131
+                            + (p.ixx_panda_hand * t130 - p.ixy_panda_hand * t132))
+                        - t132
+                            * (p.iyz_panda_hand * t131
+                                + (p.ixy_panda_hand * t130 - p.iyy_panda_hand * t132))))
+                + (T::lit(0.5)
+                    * (p.m_panda_hand * (t157 * t157 + (t158 * t158 + t159 * t159)))
+                    + t174)));
     T::lit(0.5)
         * (t131
             * (p.izz_panda_rightfinger * t131
@@ -5338,114 +5434,7 @@ pub fn kinetic_energy<T: crate::Real>(
                             - p.iyy_panda_rightfinger * t132))))
         + (T::lit(0.5)
             * (p.m_panda_rightfinger * (t138 * t138 + (t145 * t145 + t153 * t153)))
-            + (T::lit(0.5)
-                * (t131
-                    * (p.izz_panda_leftfinger * t131
-                        + (p.ixz_panda_leftfinger * t130
-                            - p.iyz_panda_leftfinger * t132))
-                    + (t130
-                        * (p.ixz_panda_leftfinger * t131
-                            + (p.ixx_panda_leftfinger * t130
-                                - p.ixy_panda_leftfinger * t132))
-                        - t132
-                            * (p.iyz_panda_leftfinger * t131
-                                + (p.ixy_panda_leftfinger * t130
-                                    - p.iyy_panda_leftfinger * t132))))
-                + (T::lit(0.5)
-                    * (p.m_panda_leftfinger
-                        * (t154 * t154 + (t155 * t155 + t156 * t156)))
-                    + (T::lit(0.5)
-                        * (t131
-                            * (p.izz_panda_hand * t131
-                                + (p.ixz_panda_hand * t130 - p.iyz_panda_hand * t132))
-                            + (t130
-                                * (p.ixz_panda_hand * t131
-                                    + (p.ixx_panda_hand * t130 - p.ixy_panda_hand * t132))
-                                - t132
-                                    * (p.iyz_panda_hand * t131
-                                        + (p.ixy_panda_hand * t130 - p.iyy_panda_hand * t132))))
-                        + (T::lit(0.5)
-                            * (p.m_panda_hand
-                                * (t157 * t157 + (t158 * t158 + t159 * t159)))
-                            + (T::lit(0.5)
-                                * (t128
-                                    * (p.izz_panda_link7 * t128
-                                        + (p.ixz_panda_link7 * t127 - p.iyz_panda_link7 * t129))
-                                    + (t127
-                                        * (p.ixz_panda_link7 * t128
-                                            + (p.ixx_panda_link7 * t127 - p.ixy_panda_link7 * t129))
-                                        - t129
-                                            * (p.iyz_panda_link7 * t128
-                                                + (p.ixy_panda_link7 * t127 - p.iyy_panda_link7 * t129))))
-                                + (T::lit(0.5)
-                                    * (p.m_panda_link7
-                                        * (t160 * t160 + (t161 * t161 + t162 * t162)))
-                                    + (T::lit(0.5)
-                                        * (t125
-                                            * (p.izz_panda_link6 * t125
-                                                + (p.iyz_panda_link6 * t126 - p.ixz_panda_link6 * t124))
-                                            + (t126
-                                                * (p.iyz_panda_link6 * t125
-                                                    + (p.iyy_panda_link6 * t126 - p.ixy_panda_link6 * t124))
-                                                - t124
-                                                    * (p.ixz_panda_link6 * t125
-                                                        + (p.ixy_panda_link6 * t126 - p.ixx_panda_link6 * t124))))
-                                        + (T::lit(0.5)
-                                            * (p.m_panda_link6
-                                                * (t163 * t163 + (t164 * t164 + t165 * t165)))
-                                            + (T::lit(0.5)
-                                                * (t122
-                                                    * (p.izz_panda_link5 * t122
-                                                        + (p.ixz_panda_link5 * t121 + p.iyz_panda_link5 * t123))
-                                                    + (t121
-                                                        * (p.ixz_panda_link5 * t122
-                                                            + (p.ixx_panda_link5 * t121 + p.ixy_panda_link5 * t123))
-                                                        + t123
-                                                            * (p.iyz_panda_link5 * t122
-                                                                + (p.ixy_panda_link5 * t121 + p.iyy_panda_link5 * t123))))
-                                                + (T::lit(0.5)
-                                                    * (p.m_panda_link5
-                                                        * (t166 * t166 + (t167 * t167 + t168 * t168)))
-                                                    + (T::lit(0.5)
-                                                        * (t119
-                                                            * (p.izz_panda_link4 * t119
-                                                                + (p.iyz_panda_link4 * t120 - p.ixz_panda_link4 * t118))
-                                                            + (t120
-                                                                * (p.iyz_panda_link4 * t119
-                                                                    + (p.iyy_panda_link4 * t120 - p.ixy_panda_link4 * t118))
-                                                                - t118
-                                                                    * (p.ixz_panda_link4 * t119
-                                                                        + (p.ixy_panda_link4 * t120 - p.ixx_panda_link4 * t118))))
-                                                        + (T::lit(0.5)
-                                                            * (p.m_panda_link4
-                                                                * (t53 * t53 + (t169 * t169 + t170 * t170)))
-                                                            + (T::lit(0.5)
-                                                                * (t116
-                                                                    * (p.izz_panda_link3 * t116
-                                                                        + (p.ixz_panda_link3 * t115 + p.iyz_panda_link3 * t117))
-                                                                    + (t115
-                                                                        * (p.ixz_panda_link3 * t116
-                                                                            + (p.ixx_panda_link3 * t115 + p.ixy_panda_link3 * t117))
-                                                                        + t117
-                                                                            * (p.iyz_panda_link3 * t116
-                                                                                + (p.ixy_panda_link3 * t115 + p.iyy_panda_link3 * t117))))
-                                                                + (T::lit(0.5)
-                                                                    * (p.m_panda_link3
-                                                                        * (t37 * t37 + (t33 * t33 + t171 * t171)))
-                                                                    + (T::lit(0.5)
-                                                                        * (p.m_panda_link2 * (t16 * t16 + (t12 * t12 + t15 * t15)))
-                                                                        + (T::lit(0.5) * (p.m_panda_link1 * (t2 * t2 + t3 * t3))
-                                                                            + T::lit(0.5) * (t4 * (t4 * p.izz_panda_link1)))
-                                                                        + T::lit(0.5)
-                                                                            * (t114
-                                                                                * (t17 * p.ixz_panda_link2 - t18 * p.iyz_panda_link2
-                                                                                    + p.izz_panda_link2 * t114)
-                                                                                + (t17
-                                                                                    * (t17 * p.ixx_panda_link2 - t18 * p.ixy_panda_link2
-                                                                                        + p.ixz_panda_link2 * t114)
-                                                                                    - t18
-                                                                                        * (t17 * p.ixy_panda_link2 - t18 * p.iyy_panda_link2
-                                                                                            + p.iyz_panda_link2 * t114)))))))))))))))))))
+            + t175)
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -5485,6 +5474,27 @@ pub fn potential_energy<T: crate::Real>(
     let t17 = t13 + t14 + t15 + t16;
     let t18 = (-T::lit(0.0584)) * t7;
     let t19 = (-T::lit(0.025)) * t7;
+    let t20 = p.m_panda_link6
+        * (p.g
+            * (t15 + (t14 + (t12 + T::lit(0.060149) * t6 + T::lit(0.010517) * t5))
+                + (-T::lit(0.014117)) * t7))
+        + (p.m_panda_link5
+            * (p.g
+                * (t15 + (t14 + (t12 + T::lit(0.041065) * t5)) + (-T::lit(0.011953)) * t4
+                    + (-T::lit(0.038437)) * t3))
+            + (p.m_panda_link4
+                * (p.g
+                    * (t14 + (t11 + T::lit(0.104419) * t3) + (-T::lit(0.05317)) * t2
+                        + (-T::lit(0.027454)) * t1))
+                + (p.m_panda_link3
+                    * (p.g
+                        * (T::lit(0.039252) * t1 + t11 + (-T::lit(0.027518)) * t0
+                            + (-T::lit(0.066502)) * c_panda_joint2))
+                    + (T::lit(0.333) * (p.m_panda_link1 * p.g)
+                        + p.m_panda_link2
+                            * (p.g
+                                * (T::lit(0.02872) * c_panda_joint2
+                                    + (T::lit(0.333) + T::lit(0.003141) * s_panda_joint2)))))));
     p.m_panda_rightfinger
         * (p.g * (t17 + t18 + T::lit(0.01) * t10 + t19 + t10 * panda_finger_joint2))
         + (p.m_panda_leftfinger
@@ -5500,31 +5510,7 @@ pub fn potential_energy<T: crate::Real>(
                 + (p.m_panda_link7
                     * (p.g
                         * (t15 + (t14 + (t13 + T::lit(0.010517) * t8))
-                            + T::lit(0.004252) * t9 + (-T::lit(0.061597)) * t7))
-                    + (p.m_panda_link6
-                        * (p.g
-                            * (t15
-                                + (t14
-                                    + (t12 + T::lit(0.060149) * t6 + T::lit(0.010517) * t5))
-                                + (-T::lit(0.014117)) * t7))
-                        + (p.m_panda_link5
-                            * (p.g
-                                * (t15 + (t14 + (t12 + T::lit(0.041065) * t5))
-                                    + (-T::lit(0.011953)) * t4 + (-T::lit(0.038437)) * t3))
-                            + (p.m_panda_link4
-                                * (p.g
-                                    * (t14 + (t11 + T::lit(0.104419) * t3)
-                                        + (-T::lit(0.05317)) * t2 + (-T::lit(0.027454)) * t1))
-                                + (p.m_panda_link3
-                                    * (p.g
-                                        * (T::lit(0.039252) * t1 + t11 + (-T::lit(0.027518)) * t0
-                                            + (-T::lit(0.066502)) * c_panda_joint2))
-                                    + (T::lit(0.333) * (p.m_panda_link1 * p.g)
-                                        + p.m_panda_link2
-                                            * (p.g
-                                                * (T::lit(0.02872) * c_panda_joint2
-                                                    + (T::lit(0.333)
-                                                        + T::lit(0.003141) * s_panda_joint2)))))))))))
+                            + T::lit(0.004252) * t9 + (-T::lit(0.061597)) * t7)) + t20)))
 }
 /// The contribution C_kᵀ f_k of body `panda_link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -5542,9 +5528,9 @@ pub fn contribution_panda_link1<T: crate::Real>(
     let [[ddpanda_joint1, _, _, _, _, _, _, _, _]] = qdd.data.0;
     let [[tau_panda_joint1, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
@@ -5589,17 +5575,17 @@ pub fn contribution_panda_link2<T: crate::Real>(
     let [[ddpanda_joint1, ddpanda_joint2, _, _, _, _, _, _, _]] = qdd.data.0;
     let [[_, tau_panda_joint2, tau_panda_joint3, _, _, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -5610,7 +5596,7 @@ pub fn contribution_panda_link2<T: crate::Real>(
     let t17 = t0 * t7;
     let t18 = c_panda_joint1 * t16 - t17 - (t17 + t2 * s_panda_joint2);
     let t19 = t0 * t9;
-    let t20 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t20 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t21 = t2 * c_panda_joint2 - t19 + (c_panda_joint1 * t20 - t19);
     let t22 = t1 * t7;
     let t23 = t3 * s_panda_joint2 + t22 + (t22 + s_panda_joint1 * t16);
@@ -5685,17 +5671,17 @@ pub fn contribution_panda_link3<T: crate::Real>(
         .0;
     let [[_, _, tau_panda_joint3, tau_panda_joint4, _, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -5704,7 +5690,7 @@ pub fn contribution_panda_link3<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -5715,8 +5701,8 @@ pub fn contribution_panda_link3<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -5732,7 +5718,7 @@ pub fn contribution_panda_link3<T: crate::Real>(
     let t41 = s_panda_joint2 * t22;
     let t42 = c_panda_joint2 * s_panda_joint3;
     let t43 = t10 * t28;
-    let t44 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t44 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t45 = t1 * t29;
     let t46 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t47 = t3 * s_panda_joint3 + t45 + (t45 + s_panda_joint1 * t46);
@@ -5854,17 +5840,17 @@ pub fn contribution_panda_link4<T: crate::Real>(
     ] = qdd.data.0;
     let [[_, _, _, tau_panda_joint4, tau_panda_joint5, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -5873,7 +5859,7 @@ pub fn contribution_panda_link4<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -5884,8 +5870,8 @@ pub fn contribution_panda_link4<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -5908,7 +5894,7 @@ pub fn contribution_panda_link4<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -5936,8 +5922,8 @@ pub fn contribution_panda_link4<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -5964,7 +5950,7 @@ pub fn contribution_panda_link4<T: crate::Real>(
     let t96 = t70 + t49 * c_panda_joint4;
     let t97 = s_panda_joint3 * t70;
     let t98 = t8 * t73;
-    let t99 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t99 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t100 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t101 = t31 * t74;
     let t102 = t7 * t74;
@@ -6039,6 +6025,16 @@ pub fn contribution_panda_link4<T: crate::Real>(
         + (t128 * t131 + t127 * t132
             + (p.iyz_panda_link4 * t135
                 + (p.iyy_panda_link4 * t136 - p.ixy_panda_link4 * t139)));
+    let t145 = (t85 * t90 + t93 * t124 - t96 * t123) * t143
+        - (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.104419) * t95
+            + (-T::lit(0.0825)) * t49 + T::lit(0.05317) * t96
+            + (-T::lit(0.027454)) * t48) * t125
+            + ((T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.104419) * t83
+                + (-T::lit(0.05317)) * t85 + (-T::lit(0.027454)) * t126) * t140
+                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.104419) * t92
+                    + (-T::lit(0.05317)) * t93 + (-T::lit(0.027454)) * t45) * t141)
+            - (t27 * t95 + (t39 * t92 - t43 * t83)) * t142
+            - (t119 * t126 + t45 * t120 + t48 * t122) * t144);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6051,18 +6047,7 @@ pub fn contribution_panda_link4<T: crate::Real>(
                             + T::lit(0.027454) * t43) * t141
                         - (t39 * t90 - t43 * t80) * t142
                         + (t39 * t119 + t43 * t120) * t144),
-                (t85 * t90 + t93 * t124 - t96 * t123) * t143
-                    - (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.104419) * t95
-                        + (-T::lit(0.0825)) * t49 + T::lit(0.05317) * t96
-                        + (-T::lit(0.027454)) * t48) * t125
-                        + ((T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                            + T::lit(0.104419) * t83 + (-T::lit(0.05317)) * t85
-                            + (-T::lit(0.027454)) * t126) * t140
-                            + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                + T::lit(0.104419) * t92 + (-T::lit(0.05317)) * t93
-                                + (-T::lit(0.027454)) * t45) * t141)
-                        - (t27 * t95 + (t39 * t92 - t43 * t83)) * t142
-                        - (t119 * t126 + t45 * t120 + t48 * t122) * t144),
+                t145,
                 -(((-T::lit(0.104419)) * t97 + T::lit(0.0825) * t27
                     + (-T::lit(0.05317)) * (t27 * c_panda_joint4)
                     + (-T::lit(0.027454)) * t26) * t125
@@ -6109,17 +6094,17 @@ pub fn contribution_panda_link5<T: crate::Real>(
     _, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, tau_panda_joint5, tau_panda_joint6, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -6128,7 +6113,7 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -6139,8 +6124,8 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -6163,7 +6148,7 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -6191,8 +6176,8 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -6225,7 +6210,7 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -6255,8 +6240,8 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -6277,7 +6262,7 @@ pub fn contribution_panda_link5<T: crate::Real>(
     let t150 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
     let t151 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t152 = t103 * s_panda_joint5;
-    let t153 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t153 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t154 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t155 = t76 * t132;
     let t156 = t76 * t131;
@@ -6361,19 +6346,57 @@ pub fn contribution_panda_link5<T: crate::Real>(
                     + ((-T::lit(0.0825)) * t68
                         + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
                             + T::lit(0.041065) * t197)) + (-T::lit(0.011953)) * t193));
-    let t206 = tau_panda_joint5
+    let t206 = (t129 * t148 - (t92 * t181 + t130 * t144)) * t204
+        + (((-T::lit(0.0825)) * t49
+            + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                + T::lit(0.041065) * t148) + T::lit(0.0825) * t99
+            + (-T::lit(0.011953)) * t149 + (-T::lit(0.038437)) * t98) * t205
+            + (((-T::lit(0.038437)) * t83
+                + ((-T::lit(0.0825)) * t85
+                    + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                        + (-T::lit(0.041065)) * t181) + (-T::lit(0.011953)) * t180))
+                * t202
+                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                    + (-T::lit(0.041065)) * t144 + (-T::lit(0.0825)) * t95
+                    + (-T::lit(0.011953)) * t145 + (-T::lit(0.038437)) * t94) * t203));
+    let t207 = tau_panda_joint5
         - (t183 * t186 - t185 * t187
             + (p.izz_panda_link5 * t196
                 + (p.ixz_panda_link5 * t200 + p.iyz_panda_link5 * t201)));
-    let t207 = tau_panda_joint6
+    let t208 = tau_panda_joint6
         - (t184 * t187 - t183 * t188
             + (p.iyz_panda_link5 * t196
                 + (p.ixy_panda_link5 * t200 + p.iyy_panda_link5 * t201)));
+    let t209 = (t86 * t172 - t96 * t174 - t100 * t170) * t208
+        - ((t129 * t150 - (t92 * t137 + t130 * t146)) * t204
+            + ((T::lit(0.0825) * t27
+                + ((-T::lit(0.384)) * t100 + T::lit(0.041065) * t150)
+                + (-T::lit(0.0825)) * t101 + (-T::lit(0.011953)) * t151
+                + T::lit(0.038437) * t100) * t205
+                + (((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
+                    + (-T::lit(0.041065)) * t137 + T::lit(0.0825) * t87
+                    + T::lit(0.011953) * t138 + (-T::lit(0.038437)) * t86) * t202
+                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
+                        + (-T::lit(0.041065)) * t146 + (-T::lit(0.0825)) * t97
+                        + (-T::lit(0.011953)) * t147 + T::lit(0.038437) * t96) * t203)));
+    let t210 = (t102 * t170 - (t93 * t172 + t126 * t174)) * t208
+        - ((T::lit(0.384) * t102 + (-T::lit(0.041065)) * t152 + (-T::lit(0.0825)) * t103
+            + (-T::lit(0.011953)) * (t103 * c_panda_joint5) + (-T::lit(0.038437)) * t102)
+            * t205
+            + (((-T::lit(0.011953)) * (t91 * c_panda_joint5)
+                + ((-T::lit(0.0825)) * t91
+                    + ((-T::lit(0.041065)) * t139 + (-T::lit(0.384)) * t93))
+                + T::lit(0.038437) * t93) * t202
+                + ((-T::lit(0.384)) * t126 + (-T::lit(0.041065)) * t182
+                    + (-T::lit(0.0825)) * t130
+                    + (-T::lit(0.011953)) * (t130 * c_panda_joint5)
+                    + T::lit(0.038437) * t126) * t203)
+            - (t129 * t152 + (t92 * t139 + t130 * t182)) * t204);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t143 * t178 + t136 * t177) * t206
-                    + ((t80 * t172 + t92 * t174) * t207
+                (t143 * t178 + t136 * t177) * t207
+                    + ((t80 * t172 + t92 * t174) * t208
                         - (((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
                             + T::lit(0.384) * t80 + (-T::lit(0.041065)) * t134
                             + T::lit(0.0825) * t82 + T::lit(0.011953) * t136
@@ -6383,53 +6406,11 @@ pub fn contribution_panda_link5<T: crate::Real>(
                                 + (-T::lit(0.0825)) * t93 + (-T::lit(0.011953)) * t143
                                 + (-T::lit(0.038437)) * t92) * t203
                             - (t92 * t134 + t130 * t141) * t204)),
-                (t149 * t176 + (t145 * t178 - t177 * t180)) * t206
-                    + ((t98 * t170 + (t83 * t172 + t94 * t174)) * t207
-                        - ((t129 * t148 - (t92 * t181 + t130 * t144)) * t204
-                            + (((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.041065) * t148) + T::lit(0.0825) * t99
-                                + (-T::lit(0.011953)) * t149 + (-T::lit(0.038437)) * t98)
-                                * t205
-                                + (((-T::lit(0.038437)) * t83
-                                    + ((-T::lit(0.0825)) * t85
-                                        + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                            + T::lit(0.384) * t83 + (-T::lit(0.041065)) * t181)
-                                        + (-T::lit(0.011953)) * t180)) * t202
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + (-T::lit(0.041065)) * t144
-                                        + (-T::lit(0.0825)) * t95 + (-T::lit(0.011953)) * t145
-                                        + (-T::lit(0.038437)) * t94) * t203)))),
-                (t151 * t176 + (t147 * t178 + t138 * t177)) * t206
-                    + ((t86 * t172 - t96 * t174 - t100 * t170) * t207
-                        - ((t129 * t150 - (t92 * t137 + t130 * t146)) * t204
-                            + ((T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.041065) * t150)
-                                + (-T::lit(0.0825)) * t101 + (-T::lit(0.011953)) * t151
-                                + T::lit(0.038437) * t100) * t205
-                                + (((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + (-T::lit(0.041065)) * t137 + T::lit(0.0825) * t87
-                                    + T::lit(0.011953) * t138 + (-T::lit(0.038437)) * t86)
-                                    * t202
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + (-T::lit(0.041065)) * t146 + (-T::lit(0.0825)) * t97
-                                        + (-T::lit(0.011953)) * t147 + T::lit(0.038437) * t96)
-                                        * t203)))),
-                (t102 * t170 - (t93 * t172 + t126 * t174)) * t207
-                    - ((T::lit(0.384) * t102 + (-T::lit(0.041065)) * t152
-                        + (-T::lit(0.0825)) * t103
-                        + (-T::lit(0.011953)) * (t103 * c_panda_joint5)
-                        + (-T::lit(0.038437)) * t102) * t205
-                        + (((-T::lit(0.011953)) * (t91 * c_panda_joint5)
-                            + ((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.041065)) * t139 + (-T::lit(0.384)) * t93))
-                            + T::lit(0.038437) * t93) * t202
-                            + ((-T::lit(0.384)) * t126 + (-T::lit(0.041065)) * t182
-                                + (-T::lit(0.0825)) * t130
-                                + (-T::lit(0.011953)) * (t130 * c_panda_joint5)
-                                + T::lit(0.038437) * t126) * t203)
-                        - (t129 * t152 + (t92 * t139 + t130 * t182)) * t204),
-                t206
+                (t149 * t176 + (t145 * t178 - t177 * t180)) * t207
+                    + ((t98 * t170 + (t83 * t172 + t94 * t174)) * t208 - t206),
+                (t151 * t176 + (t147 * t178 + t138 * t177)) * t207 + t209,
+                t210,
+                t207
                     - (((-T::lit(0.041065)) * t170 + (-T::lit(0.011953)) * t176) * t205
                         + (((-T::lit(0.041065)) * t172 + T::lit(0.011953) * t177) * t202
                             + ((-T::lit(0.041065)) * t174 + (-T::lit(0.011953)) * t178)
@@ -6461,17 +6442,17 @@ pub fn contribution_panda_link6<T: crate::Real>(
     ddpanda_joint6, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, tau_panda_joint6, tau_panda_joint7, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -6480,7 +6461,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -6491,8 +6472,8 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -6515,7 +6496,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -6543,8 +6524,8 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -6577,7 +6558,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -6607,8 +6588,8 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -6631,7 +6612,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t153 = t103 * s_panda_joint5;
     let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t155 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t157 = t76 * t132;
     let t158 = t76 * t131;
@@ -6658,8 +6639,8 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t179 = t141 + t125 * s_panda_joint5;
     let t180 = t133 - t126 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
+    let t181 = dpanda_joint6 * s_panda_joint6;
+    let t182 = dpanda_joint6 * c_panda_joint6;
     let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
     let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
     let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
@@ -6678,7 +6659,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
     let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
     let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
     let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
+    let t201 = s_panda_joint6 * ddpanda_joint6 + dpanda_joint6 * t182;
     let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
     let t203 = t77 * t182;
     let t204 = t77 * t181;
@@ -6791,19 +6772,60 @@ pub fn contribution_panda_link6<T: crate::Real>(
                     + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
                         + T::lit(0.060149) * t257 + T::lit(0.010517) * t254))
                 + (-T::lit(0.014117)) * t262);
-    let t270 = tau_panda_joint6
+    let t270 = (T::lit(0.0825) * t99
+        + ((-T::lit(0.0825)) * t49
+            + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                + T::lit(0.060149) * t195 + T::lit(0.010517) * t149))
+        + (-T::lit(0.014117)) * t196) * t269
+        + (((-T::lit(0.0825)) * t85
+            + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                + T::lit(0.060149) * t230 + (-T::lit(0.010517)) * t229)
+            + (-T::lit(0.014117)) * t231) * t266
+            + ((-T::lit(0.0825)) * t95
+                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                    + T::lit(0.060149) * t191 + (-T::lit(0.010517)) * t145)
+                + (-T::lit(0.014117)) * t192) * t267)
+        - (t178 * t196 + (t180 * t192 - t179 * t231)) * t268;
+    let t271 = tau_panda_joint6
         - (p.izz_panda_link6 * t260
             + (p.iyz_panda_link6 * t261 - p.ixz_panda_link6 * t265)
             - (t241 * t244 + t243 * t245));
-    let t271 = tau_panda_joint7
+    let t272 = tau_panda_joint7
         - (t242 * t245 + t241 * t246
             + (p.iyz_panda_link6 * t260
                 + (p.iyy_panda_link6 * t261 - p.ixy_panda_link6 * t265)));
+    let t273 = (t137 * t218 + t147 * t220 - t151 * t222) * t272
+        - (((-T::lit(0.0825)) * t101
+            + (T::lit(0.0825) * t27
+                + ((-T::lit(0.384)) * t100 + T::lit(0.060149) * t197
+                    + T::lit(0.010517) * t151)) + T::lit(0.014117) * t198) * t269
+            + ((T::lit(0.0825) * t87
+                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
+                    + T::lit(0.060149) * t185 + (-T::lit(0.010517)) * t137)
+                + (-T::lit(0.014117)) * t186) * t266
+                + ((-T::lit(0.0825)) * t97
+                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
+                        + T::lit(0.060149) * t193 + (-T::lit(0.010517)) * t147)
+                    + T::lit(0.014117) * t194) * t267)
+            + (t179 * t186 + t180 * t194 + t178 * t198) * t268);
+    let t274 = (t199 * t224 + (t225 * t234 + t226 * t235)) * t271
+        + ((t139 * t218 + t220 * t232 + t153 * t222) * t272
+            - (((-T::lit(0.0825)) * t103
+                + (T::lit(0.384) * t102 + T::lit(0.060149) * t199
+                    + (-T::lit(0.010517)) * t153) + (-T::lit(0.014117)) * t200) * t269
+                + (((-T::lit(0.0825)) * t91
+                    + ((-T::lit(0.010517)) * t139
+                        + ((-T::lit(0.384)) * t93 + T::lit(0.060149) * t234))
+                    + T::lit(0.014117) * t236) * t266
+                    + ((-T::lit(0.0825)) * t130
+                        + ((-T::lit(0.384)) * t126 + T::lit(0.060149) * t235
+                            + (-T::lit(0.010517)) * t232) + T::lit(0.014117) * t237)
+                        * t267) - (t178 * t200 - (t180 * t237 - t179 * t236)) * t268));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t183 * t225 + t188 * t226) * t270
-                    + ((t134 * t218 + t142 * t220) * t271
+                (t183 * t225 + t188 * t226) * t271
+                    + ((t134 * t218 + t142 * t220) * t272
                         - ((T::lit(0.0825) * t82
                             + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
                                 + T::lit(0.384) * t80 + T::lit(0.060149) * t183
@@ -6814,56 +6836,11 @@ pub fn contribution_panda_link6<T: crate::Real>(
                                     + T::lit(0.384) * t92 + T::lit(0.060149) * t188
                                     + (-T::lit(0.010517)) * t142) + (-T::lit(0.014117)) * t190)
                                 * t267 - (t180 * t190 - t179 * t184) * t268)),
-                (t195 * t224 + (t225 * t230 + t191 * t226)) * t270
-                    + ((t218 * t229 + t145 * t220 - t149 * t222) * t271
-                        - ((T::lit(0.0825) * t99
-                            + ((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.060149) * t195 + T::lit(0.010517) * t149))
-                            + (-T::lit(0.014117)) * t196) * t269
-                            + (((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.060149) * t230
-                                    + (-T::lit(0.010517)) * t229) + (-T::lit(0.014117)) * t231)
-                                * t266
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.060149) * t191
-                                        + (-T::lit(0.010517)) * t145) + (-T::lit(0.014117)) * t192)
-                                    * t267)
-                            - (t178 * t196 + (t180 * t192 - t179 * t231)) * t268)),
-                (t197 * t224 + (t185 * t225 + t193 * t226)) * t270
-                    + ((t137 * t218 + t147 * t220 - t151 * t222) * t271
-                        - (((-T::lit(0.0825)) * t101
-                            + (T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.060149) * t197
-                                    + T::lit(0.010517) * t151)) + T::lit(0.014117) * t198)
-                            * t269
-                            + ((T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.060149) * t185 + (-T::lit(0.010517)) * t137)
-                                + (-T::lit(0.014117)) * t186) * t266
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.060149) * t193 + (-T::lit(0.010517)) * t147)
-                                    + T::lit(0.014117) * t194) * t267)
-                            + (t179 * t186 + t180 * t194 + t178 * t198) * t268)),
-                (t199 * t224 + (t225 * t234 + t226 * t235)) * t270
-                    + ((t139 * t218 + t220 * t232 + t153 * t222) * t271
-                        - (((-T::lit(0.0825)) * t103
-                            + (T::lit(0.384) * t102 + T::lit(0.060149) * t199
-                                + (-T::lit(0.010517)) * t153) + (-T::lit(0.014117)) * t200)
-                            * t269
-                            + (((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.010517)) * t139
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.060149) * t234))
-                                + T::lit(0.014117) * t236) * t266
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.060149) * t235
-                                        + (-T::lit(0.010517)) * t232) + T::lit(0.014117) * t237)
-                                    * t267)
-                            - (t178 * t200 - (t180 * t237 - t179 * t236)) * t268)),
-                (t174 * t218 + t176 * t220 + t172 * t222) * t271
+                (t195 * t224 + (t225 * t230 + t191 * t226)) * t271
+                    + ((t218 * t229 + t145 * t220 - t149 * t222) * t272 - t270),
+                (t197 * t224 + (t185 * t225 + t193 * t226)) * t271 + t273,
+                t274,
+                (t174 * t218 + t176 * t220 + t172 * t222) * t272
                     - ((t178 * t238 + (t179 * t239 + t180 * t240)) * t268
                         + ((T::lit(0.060149) * (t178 * c_panda_joint6)
                             + (-T::lit(0.010517)) * t172 + T::lit(0.014117) * t238)
@@ -6874,7 +6851,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
                                 + (T::lit(0.060149) * (t180 * c_panda_joint6)
                                     + (-T::lit(0.010517)) * t176 + T::lit(0.014117) * t240)
                                     * t267))),
-                t270
+                t271
                     - ((T::lit(0.060149) * t224 + T::lit(0.014117) * t222) * t269
                         + ((T::lit(0.060149) * t225 + T::lit(0.014117) * t218) * t266
                             + (T::lit(0.060149) * t226 + T::lit(0.014117) * t220)
@@ -6905,17 +6882,17 @@ pub fn contribution_panda_link7<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, tau_panda_joint7, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -6924,7 +6901,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -6935,8 +6912,8 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -6959,7 +6936,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -6987,8 +6964,8 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -7021,7 +6998,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -7051,8 +7028,8 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -7075,7 +7052,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t153 = t103 * s_panda_joint5;
     let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t155 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t157 = t76 * t132;
     let t158 = t76 * t131;
@@ -7102,8 +7079,8 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t179 = t141 + t125 * s_panda_joint5;
     let t180 = t133 - t126 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
+    let t181 = dpanda_joint6 * s_panda_joint6;
+    let t182 = dpanda_joint6 * c_panda_joint6;
     let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
     let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
     let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
@@ -7122,7 +7099,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
     let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
     let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
+    let t201 = s_panda_joint6 * ddpanda_joint6 + dpanda_joint6 * t182;
     let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
     let t203 = t77 * t182;
     let t204 = t77 * t181;
@@ -7155,8 +7132,8 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t225 = t189 - t174 * s_panda_joint6;
     let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
+    let t227 = dpanda_joint7 * s_panda_joint7;
+    let t228 = dpanda_joint7 * c_panda_joint7;
     let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
     let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
     let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
@@ -7173,7 +7150,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
     let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
     let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
     let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
+    let t245 = s_panda_joint7 * ddpanda_joint7 + dpanda_joint7 * t228;
     let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
     let t247 = t219 * t227;
     let t248 = t170 * t228;
@@ -7323,79 +7300,71 @@ pub fn contribution_panda_link7<T: crate::Real>(
                     + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
                         + T::lit(0.088) * t323 + T::lit(0.010517) * t329))
                 + T::lit(0.004252) * t333 + (-T::lit(0.061597)) * t326);
-    let t343 = tau_panda_joint7
+    let t343 = (T::lit(0.0825) * t99
+        + ((-T::lit(0.0825)) * t49
+            + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                + T::lit(0.088) * t195 + T::lit(0.010517) * t239))
+        + T::lit(0.004252) * t240 + (-T::lit(0.061597)) * t196) * t342
+        + (((-T::lit(0.0825)) * t85
+            + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                + T::lit(0.088) * t278 + T::lit(0.010517) * t280)
+            + (-T::lit(0.004252)) * t281 + (-T::lit(0.061597)) * t279) * t338
+            + ((-T::lit(0.0825)) * t95
+                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                    + T::lit(0.088) * t191 + T::lit(0.010517) * t235)
+                + (-T::lit(0.004252)) * t236 + (-T::lit(0.061597)) * t192) * t339);
+    let t344 = (t224 * t242 - (t225 * t232 + t226 * t238)) * t340
+        + (((-T::lit(0.0825)) * t101
+            + (T::lit(0.0825) * t27
+                + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
+                    + T::lit(0.010517) * t241)) + T::lit(0.004252) * t242
+            + T::lit(0.061597) * t198) * t342
+            + ((T::lit(0.0825) * t87
+                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86 + T::lit(0.088) * t185
+                    + T::lit(0.010517) * t231) + (-T::lit(0.004252)) * t232
+                + (-T::lit(0.061597)) * t186) * t338
+                + ((-T::lit(0.0825)) * t97
+                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
+                        + T::lit(0.088) * t193 + T::lit(0.010517) * t237)
+                    + (-T::lit(0.004252)) * t238 + T::lit(0.061597) * t194) * t339));
+    let t345 = tau_panda_joint7
         - (t307 * t310 + t309 * t311
             + (p.izz_panda_link7 * t332
                 + (p.ixz_panda_link7 * t336 - p.iyz_panda_link7 * t337)));
+    let t346 = (t229 * t273 - t233 * t274) * t345
+        - ((T::lit(0.0825) * t82
+            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38 + T::lit(0.384) * t80
+                + T::lit(0.088) * t183 + T::lit(0.010517) * t229)
+            + (-T::lit(0.004252)) * t230 + (-T::lit(0.061597)) * t184) * t338
+            + ((-T::lit(0.0825)) * t93
+                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23 + T::lit(0.384) * t92
+                    + T::lit(0.088) * t188 + T::lit(0.010517) * t233)
+                + (-T::lit(0.004252)) * t234 + (-T::lit(0.061597)) * t190) * t339
+            - (t225 * t230 + t226 * t234) * t340 - (t184 * t264 + t190 * t268) * t341);
+    let t347 = (t200 * t262 - (t264 * t286 + t268 * t287)) * t341
+        - ((t224 * t244 - (t225 * t290 + t226 * t291)) * t340
+            + (((-T::lit(0.0825)) * t103
+                + (T::lit(0.384) * t102 + T::lit(0.088) * t199 + T::lit(0.010517) * t243)
+                + T::lit(0.004252) * t244 + (-T::lit(0.061597)) * t200) * t342
+                + (((-T::lit(0.0825)) * t91
+                    + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t284
+                        + T::lit(0.010517) * t288) + (-T::lit(0.004252)) * t290
+                    + T::lit(0.061597) * t286) * t338
+                    + ((-T::lit(0.0825)) * t130
+                        + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t285
+                            + T::lit(0.010517) * t289) + (-T::lit(0.004252)) * t291
+                        + T::lit(0.061597) * t287) * t339)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t229 * t273 - t233 * t274) * t343
-                    - ((T::lit(0.0825) * t82
-                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                            + T::lit(0.384) * t80 + T::lit(0.088) * t183
-                            + T::lit(0.010517) * t229) + (-T::lit(0.004252)) * t230
-                        + (-T::lit(0.061597)) * t184) * t338
-                        + ((-T::lit(0.0825)) * t93
-                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                + T::lit(0.384) * t92 + T::lit(0.088) * t188
-                                + T::lit(0.010517) * t233) + (-T::lit(0.004252)) * t234
-                            + (-T::lit(0.061597)) * t190) * t339
-                        - (t225 * t230 + t226 * t234) * t340
-                        - (t184 * t264 + t190 * t268) * t341),
-                (t273 * t280 - t235 * t274 - t239 * t270) * t343
+                t346,
+                (t273 * t280 - t235 * t274 - t239 * t270) * t345
                     + ((t196 * t262 + (t264 * t279 + t192 * t268)) * t341
-                        - ((t224 * t240 - (t225 * t281 + t226 * t236)) * t340
-                            + ((T::lit(0.0825) * t99
-                                + ((-T::lit(0.0825)) * t49
-                                    + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                        + T::lit(0.088) * t195 + T::lit(0.010517) * t239))
-                                + T::lit(0.004252) * t240 + (-T::lit(0.061597)) * t196)
-                                * t342
-                                + (((-T::lit(0.0825)) * t85
-                                    + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                        + T::lit(0.384) * t83 + T::lit(0.088) * t278
-                                        + T::lit(0.010517) * t280) + (-T::lit(0.004252)) * t281
-                                    + (-T::lit(0.061597)) * t279) * t338
-                                    + ((-T::lit(0.0825)) * t95
-                                        + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                            + T::lit(0.384) * t94 + T::lit(0.088) * t191
-                                            + T::lit(0.010517) * t235) + (-T::lit(0.004252)) * t236
-                                        + (-T::lit(0.061597)) * t192) * t339)))),
-                (t231 * t273 - t237 * t274 - t241 * t270) * t343
-                    + ((t186 * t264 - t194 * t268 - t198 * t262) * t341
-                        - ((t224 * t242 - (t225 * t232 + t226 * t238)) * t340
-                            + (((-T::lit(0.0825)) * t101
-                                + (T::lit(0.0825) * t27
-                                    + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
-                                        + T::lit(0.010517) * t241)) + T::lit(0.004252) * t242
-                                + T::lit(0.061597) * t198) * t342
-                                + ((T::lit(0.0825) * t87
-                                    + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                        + T::lit(0.088) * t185 + T::lit(0.010517) * t231)
-                                    + (-T::lit(0.004252)) * t232 + (-T::lit(0.061597)) * t186)
-                                    * t338
-                                    + ((-T::lit(0.0825)) * t97
-                                        + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                            + T::lit(0.088) * t193 + T::lit(0.010517) * t237)
-                                        + (-T::lit(0.004252)) * t238 + T::lit(0.061597) * t194)
-                                        * t339)))),
-                (t273 * t288 - t274 * t289 - t243 * t270) * t343
-                    + ((t200 * t262 - (t264 * t286 + t268 * t287)) * t341
-                        - ((t224 * t244 - (t225 * t290 + t226 * t291)) * t340
-                            + (((-T::lit(0.0825)) * t103
-                                + (T::lit(0.384) * t102 + T::lit(0.088) * t199
-                                    + T::lit(0.010517) * t243) + T::lit(0.004252) * t244
-                                + (-T::lit(0.061597)) * t200) * t342
-                                + (((-T::lit(0.0825)) * t91
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t284
-                                        + T::lit(0.010517) * t288) + (-T::lit(0.004252)) * t290
-                                    + T::lit(0.061597) * t286) * t338
-                                    + ((-T::lit(0.0825)) * t130
-                                        + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t285
-                                            + T::lit(0.010517) * t289) + (-T::lit(0.004252)) * t291
-                                        + T::lit(0.061597) * t287) * t339)))),
-                (t273 * t299 - t274 * t300 - t270 * t298) * t343
+                        - ((t224 * t240 - (t225 * t281 + t226 * t236)) * t340 + t343)),
+                (t231 * t273 - t237 * t274 - t241 * t270) * t345
+                    + ((t186 * t264 - t194 * t268 - t198 * t262) * t341 - t344),
+                (t273 * t288 - t274 * t289 - t243 * t270) * t345 + t347,
+                (t273 * t299 - t274 * t300 - t270 * t298) * t345
                     - ((t262 * t292 + (t268 * t294 - t264 * t293)) * t341
                         + ((t224 * t301 - (t225 * t302 + t226 * t303)) * t340
                             + ((T::lit(0.088) * t297 + T::lit(0.010517) * t298
@@ -7418,7 +7387,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
                                     + T::lit(0.010517) * (t226 * c_panda_joint7)
                                     + T::lit(0.004252) * t306 + T::lit(0.061597) * t220)
                                     * t339)))),
-                t343
+                t345
                     - (((-T::lit(0.010517)) * t270 + T::lit(0.004252) * t262) * t342
                         + (((-T::lit(0.010517)) * (t271 - t272)
                             + T::lit(0.004252) * t264) * t338
@@ -7451,17 +7420,17 @@ pub fn contribution_panda_hand<T: crate::Real>(
         .data
         .0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -7470,7 +7439,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -7481,8 +7450,8 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -7505,7 +7474,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -7533,8 +7502,8 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -7567,7 +7536,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -7597,8 +7566,8 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -7621,7 +7590,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t153 = t103 * s_panda_joint5;
     let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t155 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t157 = t76 * t132;
     let t158 = t76 * t131;
@@ -7648,8 +7617,8 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t179 = t141 + t125 * s_panda_joint5;
     let t180 = t133 - t126 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
+    let t181 = dpanda_joint6 * s_panda_joint6;
+    let t182 = dpanda_joint6 * c_panda_joint6;
     let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
     let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
     let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
@@ -7668,7 +7637,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
     let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
     let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
+    let t201 = s_panda_joint6 * ddpanda_joint6 + dpanda_joint6 * t182;
     let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
     let t203 = t77 * t182;
     let t204 = t77 * t181;
@@ -7701,8 +7670,8 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t225 = t189 - t174 * s_panda_joint6;
     let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
+    let t227 = dpanda_joint7 * s_panda_joint7;
+    let t228 = dpanda_joint7 * c_panda_joint7;
     let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
     let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
     let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
@@ -7719,7 +7688,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
     let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
     let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
     let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
+    let t245 = s_panda_joint7 * ddpanda_joint7 + dpanda_joint7 * t228;
     let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
     let t247 = t219 * t227;
     let t248 = t170 * t228;
@@ -7876,7 +7845,19 @@ pub fn contribution_panda_hand<T: crate::Real>(
         + (-T::lit(0.0184)) * tau_panda_finger_joint2
         - (p.ixz_panda_hand * t340 + (p.ixx_panda_hand * t341 - p.ixy_panda_hand * t342)
             - (t314 * t317 + t313 * t315));
-    let t348 = t280 * tau_panda_finger_joint1
+    let t348 = (t184 * t276 + t190 * t278) * t344
+        + ((T::lit(0.0825) * t82
+            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38 + T::lit(0.384) * t80
+                + T::lit(0.088) * t183) + (-T::lit(0.107)) * t184
+            + (-T::lit(0.04)) * t184) * t345
+            + ((-T::lit(0.0825)) * t93
+                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23 + T::lit(0.384) * t92
+                    + T::lit(0.088) * t188) + (-T::lit(0.107)) * t190
+                + (-T::lit(0.04)) * t190) * t346
+            - (t225 * (t230 * c_7 - t229 * s_7) + t226 * (t234 * c_7 - t233 * s_7))
+                * t347)
+        - ((t229 * c_7 + t230 * s_7) * t281 - (t233 * c_7 + t234 * s_7) * t282) * t343;
+    let t349 = t280 * tau_panda_finger_joint1
         - (p.g * p.m_panda_hand + t280 * tau_panda_finger_joint2)
         - p.m_panda_hand
             * ((-T::lit(0.0825)) * t122
@@ -7884,104 +7865,77 @@ pub fn contribution_panda_hand<T: crate::Real>(
                     + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
                         + T::lit(0.088) * t328)) + (-T::lit(0.107)) * t331
                 + (-T::lit(0.04)) * t331);
+    let t350 = (t224 * (t240 * c_7 + t239 * s_7)
+        - (t225 * (c_7 * t289 - s_7 * t288) + t226 * (t236 * c_7 - t235 * s_7))) * t347
+        + ((T::lit(0.0825) * t99
+            + ((-T::lit(0.0825)) * t49
+                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                    + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
+            + (-T::lit(0.04)) * t196) * t349
+            + (((-T::lit(0.0825)) * t85
+                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                    + T::lit(0.088) * t286) + (-T::lit(0.107)) * t287
+                + (-T::lit(0.04)) * t287) * t345
+                + ((-T::lit(0.0825)) * t95
+                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                        + T::lit(0.088) * t191) + (-T::lit(0.107)) * t192
+                    + (-T::lit(0.04)) * t192) * t346));
+    let t351 = (t224 * (t242 * c_7 + t241 * s_7)
+        - (t225 * (t232 * c_7 - t231 * s_7) + t226 * (t238 * c_7 - t237 * s_7))) * t347
+        + (((-T::lit(0.0825)) * t101
+            + (T::lit(0.0825) * t27 + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
+            + T::lit(0.107) * t198 + T::lit(0.04) * t198) * t349
+            + ((T::lit(0.0825) * t87
+                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86 + T::lit(0.088) * t185)
+                + (-T::lit(0.107)) * t186 + (-T::lit(0.04)) * t186) * t345
+                + ((-T::lit(0.0825)) * t97
+                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
+                        + T::lit(0.088) * t193) + T::lit(0.107) * t194
+                    + T::lit(0.04) * t194) * t346));
+    let t352 = (t224 * (t244 * c_7 + t243 * s_7)
+        - (t225 * (c_7 * t298 - s_7 * t296) + t226 * (c_7 * t299 - s_7 * t297))) * t347
+        + (((-T::lit(0.0825)) * t103 + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
+            + (-T::lit(0.107)) * t200 + (-T::lit(0.04)) * t200) * t349
+            + (((-T::lit(0.0825)) * t91 + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t292)
+                + T::lit(0.107) * t294 + T::lit(0.04) * t294) * t345
+                + ((-T::lit(0.0825)) * t130
+                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t293)
+                    + T::lit(0.107) * t295 + T::lit(0.04) * t295) * t346));
+    let t353 = (t224 * (c_7 * t309 + s_7 * t306)
+        - (t225 * (c_7 * t310 - s_7 * t307) + t226 * (c_7 * t311 - s_7 * t308))) * t347
+        + ((T::lit(0.088) * t305 + T::lit(0.107) * t300 + T::lit(0.04) * t300) * t349
+            + (((-T::lit(0.088)) * t303 + (-T::lit(0.107)) * t301
+                + (-T::lit(0.04)) * t301) * t345
+                + (T::lit(0.088) * t304 + T::lit(0.107) * t302 + T::lit(0.04) * t302)
+                    * t346)) - (t274 * t300 + (t278 * t302 - t276 * t301)) * t344
+        - (t281 * (c_7 * t307 + s_7 * t310) - t282 * (c_7 * t308 + s_7 * t311)
+            - t280 * (c_7 * t306 - s_7 * t309)) * t343;
+    let t354 = (t224 * (c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7))
+        + (t225 * (c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7))
+            + t226 * (c_7 * (t226 * s_panda_joint7) + s_7 * (t226 * c_panda_joint7))))
+        * t347
+        + ((T::lit(0.088) * t224 + T::lit(0.107) * t222 + T::lit(0.04) * t222) * t349
+            + ((T::lit(0.088) * t225 + T::lit(0.107) * t218 + T::lit(0.04) * t218) * t345
+                + (T::lit(0.088) * t226 + T::lit(0.107) * t220 + T::lit(0.04) * t220)
+                    * t346)) - (t222 * t274 + (t218 * t276 + t220 * t278)) * t344;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t276 + t190 * t278) * t344
-                    + ((T::lit(0.0825) * t82
-                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                            + T::lit(0.384) * t80 + T::lit(0.088) * t183)
-                        + (-T::lit(0.107)) * t184 + (-T::lit(0.04)) * t184) * t345
-                        + ((-T::lit(0.0825)) * t93
-                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                + T::lit(0.384) * t92 + T::lit(0.088) * t188)
-                            + (-T::lit(0.107)) * t190 + (-T::lit(0.04)) * t190) * t346
-                        - (t225 * (t230 * c_7 - t229 * s_7)
-                            + t226 * (t234 * c_7 - t233 * s_7)) * t347)
-                    - ((t229 * c_7 + t230 * s_7) * t281
-                        - (t233 * c_7 + t234 * s_7) * t282) * t343,
-                (t196 * t274 + (t276 * t287 + t192 * t278)) * t344
-                    + ((t224 * (t240 * c_7 + t239 * s_7)
-                        - (t225 * (c_7 * t289 - s_7 * t288)
-                            + t226 * (t236 * c_7 - t235 * s_7))) * t347
-                        + ((T::lit(0.0825) * t99
-                            + ((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
-                            + (-T::lit(0.04)) * t196) * t348
-                            + (((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.088) * t286)
-                                + (-T::lit(0.107)) * t287 + (-T::lit(0.04)) * t287) * t345
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.088) * t191)
-                                    + (-T::lit(0.107)) * t192 + (-T::lit(0.04)) * t192)
-                                    * t346)))
+                t348,
+                (t196 * t274 + (t276 * t287 + t192 * t278)) * t344 + t350
                     - (t281 * (c_7 * t288 + s_7 * t289)
                         - (t235 * c_7 + t236 * s_7) * t282
                         - (t239 * c_7 - t240 * s_7) * t280) * t343,
-                (t186 * t276 - t194 * t278 - t198 * t274) * t344
-                    + ((t224 * (t242 * c_7 + t241 * s_7)
-                        - (t225 * (t232 * c_7 - t231 * s_7)
-                            + t226 * (t238 * c_7 - t237 * s_7))) * t347
-                        + (((-T::lit(0.0825)) * t101
-                            + (T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
-                            + T::lit(0.107) * t198 + T::lit(0.04) * t198) * t348
-                            + ((T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.088) * t185) + (-T::lit(0.107)) * t186
-                                + (-T::lit(0.04)) * t186) * t345
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.088) * t193) + T::lit(0.107) * t194
-                                    + T::lit(0.04) * t194) * t346)))
+                (t186 * t276 - t194 * t278 - t198 * t274) * t344 + t351
                     - ((t231 * c_7 + t232 * s_7) * t281
                         - (t237 * c_7 + t238 * s_7) * t282
                         - (t241 * c_7 - t242 * s_7) * t280) * t343,
-                (t200 * t274 - (t276 * t294 + t278 * t295)) * t344
-                    + ((t224 * (t244 * c_7 + t243 * s_7)
-                        - (t225 * (c_7 * t298 - s_7 * t296)
-                            + t226 * (c_7 * t299 - s_7 * t297))) * t347
-                        + (((-T::lit(0.0825)) * t103
-                            + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
-                            + (-T::lit(0.107)) * t200 + (-T::lit(0.04)) * t200) * t348
-                            + (((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t292)
-                                + T::lit(0.107) * t294 + T::lit(0.04) * t294) * t345
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t293)
-                                    + T::lit(0.107) * t295 + T::lit(0.04) * t295) * t346)))
+                (t200 * t274 - (t276 * t294 + t278 * t295)) * t344 + t352
                     - (t281 * (c_7 * t296 + s_7 * t298)
                         - t282 * (c_7 * t297 + s_7 * t299)
                         - (t243 * c_7 - t244 * s_7) * t280) * t343,
-                (t224 * (c_7 * t309 + s_7 * t306)
-                    - (t225 * (c_7 * t310 - s_7 * t307)
-                        + t226 * (c_7 * t311 - s_7 * t308))) * t347
-                    + ((T::lit(0.088) * t305 + T::lit(0.107) * t300
-                        + T::lit(0.04) * t300) * t348
-                        + (((-T::lit(0.088)) * t303 + (-T::lit(0.107)) * t301
-                            + (-T::lit(0.04)) * t301) * t345
-                            + (T::lit(0.088) * t304 + T::lit(0.107) * t302
-                                + T::lit(0.04) * t302) * t346))
-                    - (t274 * t300 + (t278 * t302 - t276 * t301)) * t344
-                    - (t281 * (c_7 * t307 + s_7 * t310)
-                        - t282 * (c_7 * t308 + s_7 * t311)
-                        - t280 * (c_7 * t306 - s_7 * t309)) * t343,
-                (t224 * (c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7))
-                    + (t225
-                        * (c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7))
-                        + t226
-                            * (c_7 * (t226 * s_panda_joint7)
-                                + s_7 * (t226 * c_panda_joint7)))) * t347
-                    + ((T::lit(0.088) * t224 + T::lit(0.107) * t222
-                        + T::lit(0.04) * t222) * t348
-                        + ((T::lit(0.088) * t225 + T::lit(0.107) * t218
-                            + T::lit(0.04) * t218) * t345
-                            + (T::lit(0.088) * t226 + T::lit(0.107) * t220
-                                + T::lit(0.04) * t220) * t346))
-                    - (t222 * t274 + (t218 * t276 + t220 * t278)) * t344,
+                t353,
+                t354,
                 -t343,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8008,17 +7962,17 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, tau_panda_finger_joint1, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -8027,7 +7981,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -8038,8 +7992,8 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -8062,7 +8016,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -8090,8 +8044,8 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -8124,7 +8078,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -8154,8 +8108,8 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -8178,7 +8132,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t153 = t103 * s_panda_joint5;
     let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t155 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t157 = t76 * t132;
     let t158 = t76 * t131;
@@ -8205,8 +8159,8 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t179 = t141 + t125 * s_panda_joint5;
     let t180 = t133 - t126 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
+    let t181 = dpanda_joint6 * s_panda_joint6;
+    let t182 = dpanda_joint6 * c_panda_joint6;
     let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
     let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
     let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
@@ -8225,7 +8179,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
     let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
     let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
+    let t201 = s_panda_joint6 * ddpanda_joint6 + dpanda_joint6 * t182;
     let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
     let t203 = t77 * t182;
     let t204 = t77 * t181;
@@ -8258,8 +8212,8 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t225 = t189 - t174 * s_panda_joint6;
     let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
+    let t227 = dpanda_joint7 * s_panda_joint7;
+    let t228 = dpanda_joint7 * c_panda_joint7;
     let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
     let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
     let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
@@ -8276,7 +8230,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
     let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
     let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
+    let t245 = s_panda_joint7 * ddpanda_joint7 + dpanda_joint7 * t228;
     let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
     let t247 = t219 * t227;
     let t248 = t170 * t228;
@@ -8335,9 +8289,9 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     let t294 = t270 * c_7 + t262 * s_7;
     let t295 = t273 * c_7 - t264 * s_7;
     let t296 = t274 * c_7 + t268 * s_7;
-    let t297 = t284 * dpanda_finger_joint1;
-    let t298 = t285 * dpanda_finger_joint1;
-    let t299 = t283 * dpanda_finger_joint1;
+    let t297 = dpanda_finger_joint1 * t284;
+    let t298 = dpanda_finger_joint1 * t285;
+    let t299 = dpanda_finger_joint1 * t283;
     let t300 = s_panda_joint2 * t37;
     let t301 = t85 * c_panda_joint5 + s_panda_joint5 * t300;
     let t302 = t85 * s_panda_joint5 - c_panda_joint5 * t300;
@@ -8470,7 +8424,20 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
         - (p.ixz_panda_leftfinger * t368
             + (p.ixx_panda_leftfinger * t372 - p.ixy_panda_leftfinger * t373)
             - (t342 * t345 + t341 * t343));
-    let t379 = p.m_panda_leftfinger
+    let t379 = (t184 * t289 + t190 * t292) * t375
+        + (((-T::lit(0.107)) * t184
+            + (T::lit(0.0825) * t82
+                + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38 + T::lit(0.384) * t80
+                    + T::lit(0.088) * t183 + t275 * panda_finger_joint1
+                    + T::lit(0.01) * t275)) + (-T::lit(0.0584)) * t184
+            + (-T::lit(0.025)) * t184) * t376
+            - ((-T::lit(0.107)) * t190
+                + ((-T::lit(0.0825)) * t93
+                    + (T::lit(0.316) * t13 + T::lit(0.0825) * t23 + T::lit(0.384) * t92
+                        + T::lit(0.088) * t188 + t276 * panda_finger_joint1
+                        + T::lit(0.01) * t276)) + (-T::lit(0.0584)) * t190
+                + (-T::lit(0.025)) * t190) * t377 - (t225 * t275 + t226 * t276) * t378);
+    let t380 = p.m_panda_leftfinger
         * ((-T::lit(0.107)) * t359
             + ((-T::lit(0.0825)) * t122
                 + ((-T::lit(0.0825)) * t68
@@ -8481,129 +8448,115 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
                         + (-T::lit(0.01)) * t369))) + (-T::lit(0.0584)) * t359
             + (-T::lit(0.025)) * t359)
         + (p.g * p.m_panda_leftfinger + t294 * tau_panda_finger_joint1);
+    let t381 = ((-T::lit(0.107)) * t304
+        + ((-T::lit(0.0825)) * t85
+            + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                + T::lit(0.088) * t303 + panda_finger_joint1 * t307
+                + T::lit(0.01) * t307)) + (-T::lit(0.0584)) * t304
+        + (-T::lit(0.025)) * t304) * t376
+        - ((-T::lit(0.107)) * t192
+            + ((-T::lit(0.0825)) * t95
+                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                    + T::lit(0.088) * t191 + t278 * panda_finger_joint1
+                    + T::lit(0.01) * t278)) + (-T::lit(0.0584)) * t192
+            + (-T::lit(0.025)) * t192) * t377
+        - ((-T::lit(0.107)) * t196
+            + (T::lit(0.0825) * t99
+                + ((-T::lit(0.0825)) * t49
+                    + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                        + T::lit(0.088) * t195 - t277 * panda_finger_joint1
+                        + (-T::lit(0.01)) * t277))) + (-T::lit(0.0584)) * t196
+            + (-T::lit(0.025)) * t196) * t380;
+    let t382 = ((-T::lit(0.107)) * t186
+        + (T::lit(0.0825) * t87
+            + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86 + T::lit(0.088) * t185
+                + t280 * panda_finger_joint1 + T::lit(0.01) * t280))
+        + (-T::lit(0.0584)) * t186 + (-T::lit(0.025)) * t186) * t376
+        - (T::lit(0.107) * t194
+            + ((-T::lit(0.0825)) * t97
+                + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96 + T::lit(0.088) * t193
+                    + t281 * panda_finger_joint1 + T::lit(0.01) * t281))
+            + T::lit(0.0584) * t194 + T::lit(0.025) * t194) * t377
+        - (T::lit(0.107) * t198
+            + ((-T::lit(0.0825)) * t101
+                + (T::lit(0.0825) * t27
+                    + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
+                        - t279 * panda_finger_joint1 + (-T::lit(0.01)) * t279)))
+            + T::lit(0.0584) * t198 + T::lit(0.025) * t198) * t380;
+    let t383 = (T::lit(0.107) * t312
+        + ((-T::lit(0.0825)) * t91
+            + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310 + panda_finger_joint1 * t318
+                + T::lit(0.01) * t318)) + T::lit(0.0584) * t312 + T::lit(0.025) * t312)
+        * t376
+        - (T::lit(0.107) * t313
+            + ((-T::lit(0.0825)) * t130
+                + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311
+                    + panda_finger_joint1 * t319 + T::lit(0.01) * t319))
+            + T::lit(0.0584) * t313 + T::lit(0.025) * t313) * t377
+        - ((-T::lit(0.107)) * t200
+            + ((-T::lit(0.0825)) * t103
+                + (T::lit(0.384) * t102 + T::lit(0.088) * t199
+                    - t282 * panda_finger_joint1 + (-T::lit(0.01)) * t282))
+            + (-T::lit(0.0584)) * t200 + (-T::lit(0.025)) * t200) * t380;
+    let t384 = (t224 * t332 - (t225 * t333 + t226 * t334)) * t378
+        + (((-T::lit(0.107)) * t321
+            + ((-T::lit(0.088)) * t323 + panda_finger_joint1 * t333
+                + T::lit(0.01) * t333) + (-T::lit(0.0584)) * t321
+            + (-T::lit(0.025)) * t321) * t376
+            - (T::lit(0.107) * t322
+                + (T::lit(0.088) * t324 + panda_finger_joint1 * t334
+                    + T::lit(0.01) * t334) + T::lit(0.0584) * t322
+                + T::lit(0.025) * t322) * t377
+            - (T::lit(0.107) * t320
+                + (T::lit(0.088) * t325 - panda_finger_joint1 * t332
+                    + (-T::lit(0.01)) * t332) + T::lit(0.0584) * t320
+                + T::lit(0.025) * t320) * t380)
+        - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375;
+    let t385 = (t224 * t335 + (t225 * t336 + t226 * t337)) * t378
+        + ((T::lit(0.107) * t218
+            + (T::lit(0.088) * t225 - panda_finger_joint1 * t336
+                + (-T::lit(0.01)) * t336) + T::lit(0.0584) * t218 + T::lit(0.025) * t218)
+            * t376
+            - (T::lit(0.107) * t220
+                + (T::lit(0.088) * t226 - panda_finger_joint1 * t337
+                    + (-T::lit(0.01)) * t337) + T::lit(0.0584) * t220
+                + T::lit(0.025) * t220) * t377
+            - (T::lit(0.107) * t222
+                + (T::lit(0.088) * t224 - panda_finger_joint1 * t335
+                    + (-T::lit(0.01)) * t335) + T::lit(0.0584) * t222
+                + T::lit(0.025) * t222) * t380)
+        - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t289 + t190 * t292) * t375
-                    + (((-T::lit(0.107)) * t184
-                        + (T::lit(0.0825) * t82
-                            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                                + T::lit(0.384) * t80 + T::lit(0.088) * t183
-                                + t275 * panda_finger_joint1 + T::lit(0.01) * t275))
-                        + (-T::lit(0.0584)) * t184 + (-T::lit(0.025)) * t184) * t376
-                        - ((-T::lit(0.107)) * t190
-                            + ((-T::lit(0.0825)) * t93
-                                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                    + T::lit(0.384) * t92 + T::lit(0.088) * t188
-                                    + t276 * panda_finger_joint1 + T::lit(0.01) * t276))
-                            + (-T::lit(0.0584)) * t190 + (-T::lit(0.025)) * t190) * t377
-                        - (t225 * t275 + t226 * t276) * t378)
+                t379
                     - ((t229 * c_7 + t230 * s_7) * t295
                         - (t233 * c_7 + t234 * s_7) * t296) * t374,
                 (t196 * t286 + (t289 * t304 + t192 * t292)) * t375
-                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t378
-                        + (((-T::lit(0.107)) * t304
-                            + ((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.088) * t303
-                                    + panda_finger_joint1 * t307 + T::lit(0.01) * t307))
-                            + (-T::lit(0.0584)) * t304 + (-T::lit(0.025)) * t304) * t376
-                            - ((-T::lit(0.107)) * t192
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.088) * t191
-                                        + t278 * panda_finger_joint1 + T::lit(0.01) * t278))
-                                + (-T::lit(0.0584)) * t192 + (-T::lit(0.025)) * t192) * t377
-                            - ((-T::lit(0.107)) * t196
-                                + (T::lit(0.0825) * t99
-                                    + ((-T::lit(0.0825)) * t49
-                                        + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                            + T::lit(0.088) * t195 - t277 * panda_finger_joint1
-                                            + (-T::lit(0.01)) * t277))) + (-T::lit(0.0584)) * t196
-                                + (-T::lit(0.025)) * t196) * t379))
+                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t378 + t381)
                     - (t295 * (c_7 * t305 + s_7 * t306)
                         - (t235 * c_7 + t236 * s_7) * t296
                         - (t239 * c_7 - t240 * s_7) * t294) * t374,
                 (t186 * t289 - t194 * t292 - t198 * t286) * t375
-                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t378
-                        + (((-T::lit(0.107)) * t186
-                            + (T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.088) * t185 + t280 * panda_finger_joint1
-                                    + T::lit(0.01) * t280)) + (-T::lit(0.0584)) * t186
-                            + (-T::lit(0.025)) * t186) * t376
-                            - (T::lit(0.107) * t194
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.088) * t193 + t281 * panda_finger_joint1
-                                        + T::lit(0.01) * t281)) + T::lit(0.0584) * t194
-                                + T::lit(0.025) * t194) * t377
-                            - (T::lit(0.107) * t198
-                                + ((-T::lit(0.0825)) * t101
-                                    + (T::lit(0.0825) * t27
-                                        + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
-                                            - t279 * panda_finger_joint1 + (-T::lit(0.01)) * t279)))
-                                + T::lit(0.0584) * t198 + T::lit(0.025) * t198) * t379))
+                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t378 + t382)
                     - ((t231 * c_7 + t232 * s_7) * t295
                         - (t237 * c_7 + t238 * s_7) * t296
                         - (t241 * c_7 - t242 * s_7) * t294) * t374,
                 (t200 * t286 - (t289 * t312 + t292 * t313)) * t375
-                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t378
-                        + ((T::lit(0.107) * t312
-                            + ((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310
-                                    + panda_finger_joint1 * t318 + T::lit(0.01) * t318))
-                            + T::lit(0.0584) * t312 + T::lit(0.025) * t312) * t376
-                            - (T::lit(0.107) * t313
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311
-                                        + panda_finger_joint1 * t319 + T::lit(0.01) * t319))
-                                + T::lit(0.0584) * t313 + T::lit(0.025) * t313) * t377
-                            - ((-T::lit(0.107)) * t200
-                                + ((-T::lit(0.0825)) * t103
-                                    + (T::lit(0.384) * t102 + T::lit(0.088) * t199
-                                        - t282 * panda_finger_joint1 + (-T::lit(0.01)) * t282))
-                                + (-T::lit(0.0584)) * t200 + (-T::lit(0.025)) * t200)
-                                * t379))
+                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t378 + t383)
                     - (t295 * (c_7 * t314 + s_7 * t316)
                         - t296 * (c_7 * t315 + s_7 * t317)
                         - (t243 * c_7 - t244 * s_7) * t294) * t374,
-                (t224 * t332 - (t225 * t333 + t226 * t334)) * t378
-                    + (((-T::lit(0.107)) * t321
-                        + ((-T::lit(0.088)) * t323 + panda_finger_joint1 * t333
-                            + T::lit(0.01) * t333) + (-T::lit(0.0584)) * t321
-                        + (-T::lit(0.025)) * t321) * t376
-                        - (T::lit(0.107) * t322
-                            + (T::lit(0.088) * t324 + panda_finger_joint1 * t334
-                                + T::lit(0.01) * t334) + T::lit(0.0584) * t322
-                            + T::lit(0.025) * t322) * t377
-                        - (T::lit(0.107) * t320
-                            + (T::lit(0.088) * t325 - panda_finger_joint1 * t332
-                                + (-T::lit(0.01)) * t332) + T::lit(0.0584) * t320
-                            + T::lit(0.025) * t320) * t379)
-                    - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375
+                t384
                     - (t295 * (c_7 * t327 + s_7 * t330)
                         - t296 * (c_7 * t328 + s_7 * t331)
                         - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                (t224 * t335 + (t225 * t336 + t226 * t337)) * t378
-                    + ((T::lit(0.107) * t218
-                        + (T::lit(0.088) * t225 - panda_finger_joint1 * t336
-                            + (-T::lit(0.01)) * t336) + T::lit(0.0584) * t218
-                        + T::lit(0.025) * t218) * t376
-                        - (T::lit(0.107) * t220
-                            + (T::lit(0.088) * t226 - panda_finger_joint1 * t337
-                                + (-T::lit(0.01)) * t337) + T::lit(0.0584) * t220
-                            + T::lit(0.025) * t220) * t377
-                        - (T::lit(0.107) * t222
-                            + (T::lit(0.088) * t224 - panda_finger_joint1 * t335
-                                + (-T::lit(0.01)) * t335) + T::lit(0.0584) * t222
-                            + T::lit(0.025) * t222) * t379)
-                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
+                t385,
                 (panda_finger_joint1 * t338 + T::lit(0.01) * t338) * t376
                     - (panda_finger_joint1 * t339 + T::lit(0.01) * t339) * t377
-                    - ((-T::lit(0.01)) * t286 - t286 * panda_finger_joint1) * t379
+                    - ((-T::lit(0.01)) * t286 - t286 * panda_finger_joint1) * t380
                     - t374,
-                t294 * t379 + (t295 * t376 + t296 * t377),
+                t294 * t380 + (t295 * t376 + t296 * t377),
                 T::lit(0.0),
             ],
         ]),
@@ -8628,17 +8581,17 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, _, ddpanda_finger_joint2]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, _, tau_panda_finger_joint2]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
+    let t0 = dpanda_joint1 * s_panda_joint1;
+    let t1 = dpanda_joint1 * c_panda_joint1;
+    let t2 = s_panda_joint1 * ddpanda_joint1 + dpanda_joint1 * t1;
     let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t4 = c_panda_joint1 * c_panda_joint2;
     let t5 = s_panda_joint1 * c_panda_joint2;
     let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
+    let t7 = dpanda_joint2 * c_panda_joint2;
     let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
+    let t9 = dpanda_joint2 * s_panda_joint2;
     let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
     let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
     let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
@@ -8647,7 +8600,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t15 = t0 * t7;
     let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
     let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
+    let t18 = s_panda_joint2 * ddpanda_joint2 + dpanda_joint2 * t7;
     let t19 = t1 * t7;
     let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
     let t21 = t1 * t9;
@@ -8658,8 +8611,8 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t25 = c_panda_joint1 * c_panda_joint3;
     let t26 = s_panda_joint2 * c_panda_joint3;
     let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
+    let t28 = dpanda_joint3 * s_panda_joint3;
+    let t29 = dpanda_joint3 * c_panda_joint3;
     let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
     let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
     let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
@@ -8682,7 +8635,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t48 = c_panda_joint2 * s_panda_joint3;
     let t49 = c_panda_joint2 * c_panda_joint3;
     let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
+    let t51 = s_panda_joint3 * ddpanda_joint3 + dpanda_joint3 * t29;
     let t52 = t1 * t29;
     let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
     let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
@@ -8710,8 +8663,8 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t70 = s_panda_joint2 * s_panda_joint4;
     let t71 = t6 * c_panda_joint4;
     let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
+    let t73 = dpanda_joint4 * s_panda_joint4;
+    let t74 = dpanda_joint4 * c_panda_joint4;
     let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
     let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
     let t77 = c_panda_joint3 * t75 - t28 * t70
@@ -8744,7 +8697,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t102 = c_panda_joint3 * t89 - t84;
     let t103 = t72 + t26 * s_panda_joint4;
     let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
+    let t105 = s_panda_joint4 * ddpanda_joint4 + dpanda_joint4 * t74;
     let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
     let t107 = t31 * t74;
     let t108 = t7 * t74;
@@ -8774,8 +8727,8 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t129 = t72 + c_panda_joint3 * t70;
     let t130 = t71 - t79;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
+    let t131 = dpanda_joint5 * s_panda_joint5;
+    let t132 = dpanda_joint5 * c_panda_joint5;
     let t133 = t39 * c_panda_joint5;
     let t134 = t133 - t82 * s_panda_joint5;
     let t135 = t39 * s_panda_joint5;
@@ -8798,7 +8751,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
     let t153 = t103 * s_panda_joint5;
     let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
+    let t155 = s_panda_joint5 * ddpanda_joint5 + dpanda_joint5 * t132;
     let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
     let t157 = t76 * t132;
     let t158 = t76 * t131;
@@ -8825,8 +8778,8 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t179 = t141 + t125 * s_panda_joint5;
     let t180 = t133 - t126 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
+    let t181 = dpanda_joint6 * s_panda_joint6;
+    let t182 = dpanda_joint6 * c_panda_joint6;
     let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
     let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
     let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
@@ -8845,7 +8798,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
     let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
     let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
+    let t201 = s_panda_joint6 * ddpanda_joint6 + dpanda_joint6 * t182;
     let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
     let t203 = t77 * t182;
     let t204 = t77 * t181;
@@ -8878,8 +8831,8 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t225 = t189 - t174 * s_panda_joint6;
     let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
+    let t227 = dpanda_joint7 * s_panda_joint7;
+    let t228 = dpanda_joint7 * c_panda_joint7;
     let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
     let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
     let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
@@ -8896,7 +8849,7 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
     let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
     let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
+    let t245 = s_panda_joint7 * ddpanda_joint7 + dpanda_joint7 * t228;
     let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
     let t247 = t219 * t227;
     let t248 = t170 * t228;
@@ -8955,9 +8908,9 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     let t294 = t270 * c_7 + t262 * s_7;
     let t295 = t273 * c_7 - t264 * s_7;
     let t296 = t274 * c_7 + t268 * s_7;
-    let t297 = t284 * dpanda_finger_joint2;
-    let t298 = t285 * dpanda_finger_joint2;
-    let t299 = t283 * dpanda_finger_joint2;
+    let t297 = dpanda_finger_joint2 * t284;
+    let t298 = dpanda_finger_joint2 * t285;
+    let t299 = dpanda_finger_joint2 * t283;
     let t300 = s_panda_joint2 * t37;
     let t301 = t85 * c_panda_joint5 + s_panda_joint5 * t300;
     let t302 = t85 * s_panda_joint5 - c_panda_joint5 * t300;
@@ -9087,7 +9040,21 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
                 + (-T::lit(0.0584)) * t361 + (-T::lit(0.01)) * t371)
             - (t298 - t296 * ddpanda_finger_joint2
                 + (t298 + panda_finger_joint2 * t371))) - t296 * tau_panda_finger_joint2;
-    let t379 = t294 * tau_panda_finger_joint2 - p.g * p.m_panda_rightfinger
+    let t379 = (t184 * t289 + t190 * t292) * t375
+        - ((t225 * t275 + t226 * t276) * t376
+            + (((-T::lit(0.025)) * t184
+                + (T::lit(0.0825) * t82
+                    + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
+                        + T::lit(0.384) * t80 + T::lit(0.088) * t183)
+                    + (-T::lit(0.107)) * t184 + (-T::lit(0.0584)) * t184
+                    + (-T::lit(0.01)) * t275) - t275 * panda_finger_joint2) * t377
+                + ((-T::lit(0.025)) * t190
+                    + ((-T::lit(0.0825)) * t93
+                        + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
+                            + T::lit(0.384) * t92 + T::lit(0.088) * t188)
+                        + (-T::lit(0.107)) * t190 + (-T::lit(0.0584)) * t190
+                        + (-T::lit(0.01)) * t276) - t276 * panda_finger_joint2) * t378));
+    let t380 = t294 * tau_panda_finger_joint2 - p.g * p.m_panda_rightfinger
         - p.m_panda_rightfinger
             * ((-T::lit(0.025)) * t359
                 + ((-T::lit(0.0825)) * t122
@@ -9097,135 +9064,111 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
                     + (-T::lit(0.0584)) * t359 + T::lit(0.01) * t369)
                 + (t299 + t294 * ddpanda_finger_joint2
                     + (t299 + panda_finger_joint2 * t369)));
+    let t381 = ((-T::lit(0.025)) * t196
+        + (T::lit(0.0825) * t99
+            + ((-T::lit(0.0825)) * t49
+                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
+                    + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
+            + (-T::lit(0.0584)) * t196 + T::lit(0.01) * t277)
+        + t277 * panda_finger_joint2) * t380
+        - (((-T::lit(0.025)) * t304
+            + ((-T::lit(0.0825)) * t85
+                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
+                    + T::lit(0.088) * t303) + (-T::lit(0.107)) * t304
+                + (-T::lit(0.0584)) * t304 + (-T::lit(0.01)) * t307)
+            - panda_finger_joint2 * t307) * t377
+            + ((-T::lit(0.025)) * t192
+                + ((-T::lit(0.0825)) * t95
+                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
+                        + T::lit(0.088) * t191) + (-T::lit(0.107)) * t192
+                    + (-T::lit(0.0584)) * t192 + (-T::lit(0.01)) * t278)
+                - t278 * panda_finger_joint2) * t378);
+    let t382 = (T::lit(0.025) * t198
+        + ((-T::lit(0.0825)) * t101
+            + (T::lit(0.0825) * t27 + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
+            + T::lit(0.107) * t198 + T::lit(0.0584) * t198 + T::lit(0.01) * t279)
+        + t279 * panda_finger_joint2) * t380
+        - (((-T::lit(0.025)) * t186
+            + (T::lit(0.0825) * t87
+                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86 + T::lit(0.088) * t185)
+                + (-T::lit(0.107)) * t186 + (-T::lit(0.0584)) * t186
+                + (-T::lit(0.01)) * t280) - t280 * panda_finger_joint2) * t377
+            + (T::lit(0.025) * t194
+                + ((-T::lit(0.0825)) * t97
+                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
+                        + T::lit(0.088) * t193) + T::lit(0.107) * t194
+                    + T::lit(0.0584) * t194 + (-T::lit(0.01)) * t281)
+                - t281 * panda_finger_joint2) * t378);
+    let t383 = ((-T::lit(0.025)) * t200
+        + ((-T::lit(0.0825)) * t103 + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
+            + (-T::lit(0.107)) * t200 + (-T::lit(0.0584)) * t200 + T::lit(0.01) * t282)
+        + t282 * panda_finger_joint2) * t380
+        - ((T::lit(0.025) * t312
+            + ((-T::lit(0.0825)) * t91 + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310)
+                + T::lit(0.107) * t312 + T::lit(0.0584) * t312 + (-T::lit(0.01)) * t318)
+            - panda_finger_joint2 * t318) * t377
+            + (T::lit(0.025) * t313
+                + ((-T::lit(0.0825)) * t130
+                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311)
+                    + T::lit(0.107) * t313 + T::lit(0.0584) * t313
+                    + (-T::lit(0.01)) * t319) - panda_finger_joint2 * t319) * t378);
+    let t384 = (t224 * t332 - (t225 * t333 + t226 * t334)) * t376
+        + ((T::lit(0.025) * t320
+            + (T::lit(0.088) * t325 + T::lit(0.107) * t320 + T::lit(0.0584) * t320
+                + T::lit(0.01) * t332) + panda_finger_joint2 * t332) * t380
+            - (((-T::lit(0.025)) * t321
+                + ((-T::lit(0.088)) * t323 + (-T::lit(0.107)) * t321
+                    + (-T::lit(0.0584)) * t321 + (-T::lit(0.01)) * t333)
+                - panda_finger_joint2 * t333) * t377
+                + (T::lit(0.025) * t322
+                    + (T::lit(0.088) * t324 + T::lit(0.107) * t322
+                        + T::lit(0.0584) * t322 + (-T::lit(0.01)) * t334)
+                    - panda_finger_joint2 * t334) * t378))
+        - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375;
+    let t385 = (t224 * t335 + (t225 * t336 + t226 * t337)) * t376
+        + ((T::lit(0.025) * t222
+            + (T::lit(0.088) * t224 + T::lit(0.107) * t222 + T::lit(0.0584) * t222
+                + T::lit(0.01) * t335) + panda_finger_joint2 * t335) * t380
+            - ((T::lit(0.025) * t218
+                + (T::lit(0.088) * t225 + T::lit(0.107) * t218 + T::lit(0.0584) * t218
+                    + T::lit(0.01) * t336) + panda_finger_joint2 * t336) * t377
+                + (T::lit(0.025) * t220
+                    + (T::lit(0.088) * t226 + T::lit(0.107) * t220
+                        + T::lit(0.0584) * t220 + T::lit(0.01) * t337)
+                    + panda_finger_joint2 * t337) * t378))
+        - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t289 + t190 * t292) * t375
-                    - ((t225 * t275 + t226 * t276) * t376
-                        + (((-T::lit(0.025)) * t184
-                            + (T::lit(0.0825) * t82
-                                + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                                    + T::lit(0.384) * t80 + T::lit(0.088) * t183)
-                                + (-T::lit(0.107)) * t184 + (-T::lit(0.0584)) * t184
-                                + (-T::lit(0.01)) * t275) - t275 * panda_finger_joint2)
-                            * t377
-                            + ((-T::lit(0.025)) * t190
-                                + ((-T::lit(0.0825)) * t93
-                                    + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                        + T::lit(0.384) * t92 + T::lit(0.088) * t188)
-                                    + (-T::lit(0.107)) * t190 + (-T::lit(0.0584)) * t190
-                                    + (-T::lit(0.01)) * t276) - t276 * panda_finger_joint2)
-                                * t378))
+                t379
                     - ((t229 * c_7 + t230 * s_7) * t295
                         - (t233 * c_7 + t234 * s_7) * t296) * t374,
                 (t196 * t286 + (t289 * t304 + t192 * t292)) * t375
-                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t376
-                        + (((-T::lit(0.025)) * t196
-                            + (T::lit(0.0825) * t99
-                                + ((-T::lit(0.0825)) * t49
-                                    + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                        + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
-                                + (-T::lit(0.0584)) * t196 + T::lit(0.01) * t277)
-                            + t277 * panda_finger_joint2) * t379
-                            - (((-T::lit(0.025)) * t304
-                                + ((-T::lit(0.0825)) * t85
-                                    + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                        + T::lit(0.384) * t83 + T::lit(0.088) * t303)
-                                    + (-T::lit(0.107)) * t304 + (-T::lit(0.0584)) * t304
-                                    + (-T::lit(0.01)) * t307) - panda_finger_joint2 * t307)
-                                * t377
-                                + ((-T::lit(0.025)) * t192
-                                    + ((-T::lit(0.0825)) * t95
-                                        + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                            + T::lit(0.384) * t94 + T::lit(0.088) * t191)
-                                        + (-T::lit(0.107)) * t192 + (-T::lit(0.0584)) * t192
-                                        + (-T::lit(0.01)) * t278) - t278 * panda_finger_joint2)
-                                    * t378)))
+                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t376 + t381)
                     - (t295 * (c_7 * t305 + s_7 * t306)
                         - (t235 * c_7 + t236 * s_7) * t296
                         - (t239 * c_7 - t240 * s_7) * t294) * t374,
                 (t186 * t289 - t194 * t292 - t198 * t286) * t375
-                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t376
-                        + ((T::lit(0.025) * t198
-                            + ((-T::lit(0.0825)) * t101
-                                + (T::lit(0.0825) * t27
-                                    + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
-                                + T::lit(0.107) * t198 + T::lit(0.0584) * t198
-                                + T::lit(0.01) * t279) + t279 * panda_finger_joint2) * t379
-                            - (((-T::lit(0.025)) * t186
-                                + (T::lit(0.0825) * t87
-                                    + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                        + T::lit(0.088) * t185) + (-T::lit(0.107)) * t186
-                                    + (-T::lit(0.0584)) * t186 + (-T::lit(0.01)) * t280)
-                                - t280 * panda_finger_joint2) * t377
-                                + (T::lit(0.025) * t194
-                                    + ((-T::lit(0.0825)) * t97
-                                        + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                            + T::lit(0.088) * t193) + T::lit(0.107) * t194
-                                        + T::lit(0.0584) * t194 + (-T::lit(0.01)) * t281)
-                                    - t281 * panda_finger_joint2) * t378)))
+                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t376 + t382)
                     - ((t231 * c_7 + t232 * s_7) * t295
                         - (t237 * c_7 + t238 * s_7) * t296
                         - (t241 * c_7 - t242 * s_7) * t294) * t374,
                 (t200 * t286 - (t289 * t312 + t292 * t313)) * t375
-                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t376
-                        + (((-T::lit(0.025)) * t200
-                            + ((-T::lit(0.0825)) * t103
-                                + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
-                                + (-T::lit(0.107)) * t200 + (-T::lit(0.0584)) * t200
-                                + T::lit(0.01) * t282) + t282 * panda_finger_joint2) * t379
-                            - ((T::lit(0.025) * t312
-                                + ((-T::lit(0.0825)) * t91
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310)
-                                    + T::lit(0.107) * t312 + T::lit(0.0584) * t312
-                                    + (-T::lit(0.01)) * t318) - panda_finger_joint2 * t318)
-                                * t377
-                                + (T::lit(0.025) * t313
-                                    + ((-T::lit(0.0825)) * t130
-                                        + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311)
-                                        + T::lit(0.107) * t313 + T::lit(0.0584) * t313
-                                        + (-T::lit(0.01)) * t319) - panda_finger_joint2 * t319)
-                                    * t378)))
+                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t376 + t383)
                     - (t295 * (c_7 * t314 + s_7 * t316)
                         - t296 * (c_7 * t315 + s_7 * t317)
                         - (t243 * c_7 - t244 * s_7) * t294) * t374,
-                (t224 * t332 - (t225 * t333 + t226 * t334)) * t376
-                    + ((T::lit(0.025) * t320
-                        + (T::lit(0.088) * t325 + T::lit(0.107) * t320
-                            + T::lit(0.0584) * t320 + T::lit(0.01) * t332)
-                        + panda_finger_joint2 * t332) * t379
-                        - (((-T::lit(0.025)) * t321
-                            + ((-T::lit(0.088)) * t323 + (-T::lit(0.107)) * t321
-                                + (-T::lit(0.0584)) * t321 + (-T::lit(0.01)) * t333)
-                            - panda_finger_joint2 * t333) * t377
-                            + (T::lit(0.025) * t322
-                                + (T::lit(0.088) * t324 + T::lit(0.107) * t322
-                                    + T::lit(0.0584) * t322 + (-T::lit(0.01)) * t334)
-                                - panda_finger_joint2 * t334) * t378))
-                    - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375
+                t384
                     - (t295 * (c_7 * t327 + s_7 * t330)
                         - t296 * (c_7 * t328 + s_7 * t331)
                         - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                (t224 * t335 + (t225 * t336 + t226 * t337)) * t376
-                    + ((T::lit(0.025) * t222
-                        + (T::lit(0.088) * t224 + T::lit(0.107) * t222
-                            + T::lit(0.0584) * t222 + T::lit(0.01) * t335)
-                        + panda_finger_joint2 * t335) * t379
-                        - ((T::lit(0.025) * t218
-                            + (T::lit(0.088) * t225 + T::lit(0.107) * t218
-                                + T::lit(0.0584) * t218 + T::lit(0.01) * t336)
-                            + panda_finger_joint2 * t336) * t377
-                            + (T::lit(0.025) * t220
-                                + (T::lit(0.088) * t226 + T::lit(0.107) * t220
-                                    + T::lit(0.0584) * t220 + T::lit(0.01) * t337)
-                                + panda_finger_joint2 * t337) * t378))
-                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
-                (T::lit(0.01) * t286 + t286 * panda_finger_joint2) * t379
+                t385,
+                (T::lit(0.01) * t286 + t286 * panda_finger_joint2) * t380
                     - (((-T::lit(0.01)) * t338 - panda_finger_joint2 * t338) * t377
                         + ((-T::lit(0.01)) * t339 - panda_finger_joint2 * t339) * t378)
                     - t374,
                 T::lit(0.0),
-                t295 * t377 - t296 * t378 + t294 * t379,
+                t295 * t377 - t296 * t378 + t294 * t380,
             ],
         ]),
     )

@@ -1251,31 +1251,31 @@ pub fn generalized_forces<T: crate::Real>(
         + (p.ixx_forearm_link * t20
             - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
             + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t148 = s_shoulder_lift_joint
+        * ((-T::lit(0.11336)) * t11
+            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
+                - ddshoulder_lift_joint * p.ixz_upper_arm_link
+                + (t1 * t14 - dshoulder_lift_joint * t13))
+            + (c_elbow_joint * t145 - s_elbow_joint * t146))
+        + c_shoulder_lift_joint
+            * (T::lit(0.11336)
+                * (p.m_upper_arm_link
+                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                        + (t6 + T::lit(0.11336) * t5)))
+                + T::lit(0.2125)
+                    * (p.m_upper_arm_link
+                        * (T::lit(0.2125) * t5 + (t0 * t8 + (-T::lit(0.11336)) * t9)))
+                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
+                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
+                    + (dshoulder_lift_joint * t12 - t0 * t14))
+                + (s_elbow_joint * t145 + c_elbow_joint * t146
+                    + T::lit(0.425) * (t31 + t140)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 ddshoulder_pan_joint * p.iyy_shoulder_link
                     + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
+                    + t148,
                 (-T::lit(0.2125)) * t11
                     + (ddshoulder_lift_joint * p.ixx_upper_arm_link
                         - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
@@ -1564,31 +1564,31 @@ pub fn inverse_dynamics<T: crate::Real>(
         + (p.ixx_forearm_link * t20
             - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
             + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t148 = s_shoulder_lift_joint
+        * ((-T::lit(0.11336)) * t11
+            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
+                - ddshoulder_lift_joint * p.ixz_upper_arm_link
+                + (t1 * t14 - dshoulder_lift_joint * t13))
+            + (c_elbow_joint * t145 - s_elbow_joint * t146))
+        + c_shoulder_lift_joint
+            * (T::lit(0.11336)
+                * (p.m_upper_arm_link
+                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                        + (t6 + T::lit(0.11336) * t5)))
+                + T::lit(0.2125)
+                    * (p.m_upper_arm_link
+                        * (T::lit(0.2125) * t5 + (t0 * t8 + (-T::lit(0.11336)) * t9)))
+                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
+                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
+                    + (dshoulder_lift_joint * t12 - t0 * t14))
+                + (s_elbow_joint * t145 + c_elbow_joint * t146
+                    + T::lit(0.425) * (t31 + t140)));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 ddshoulder_pan_joint * p.iyy_shoulder_link
                     + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
+                    + t148,
                 (-T::lit(0.2125)) * t11
                     + (ddshoulder_lift_joint * p.ixx_upper_arm_link
                         - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
@@ -1863,256 +1863,257 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t142 = t12 * t21 - t13 * t20
         + (p.ixy_forearm_link * t63 - p.ixz_forearm_link * t62)
         + (-T::lit(0.24225)) * t82 + (t138 + (-T::lit(0.39225)) * t139);
-    let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
-    let t144 = T::lit(0.000289) * p.m_ft_sensor;
-    let t145 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t146 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t147 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t148 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t149 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t150 = c_5 * p.m_tool;
-    let t151 = s_5 * p.m_tool;
-    let t152 = T::lit(0.004) * t150 + T::lit(0.003) * t151;
-    let t153 = T::lit(0.004) * t151 + (-T::lit(0.003)) * t150;
-    let t154 = s_5 * t146;
-    let t155 = c_5 * t146;
-    let t156 = s_5 * t145 + t155;
-    let t157 = t154 + c_5 * t148;
-    let t158 = T::lit(0.00225) * p.m_tool;
-    let t159 = T::lit(0.0045) * p.m_tool;
-    let t160 = T::lit(0.00140625) * p.m_tool;
-    let t161 = p.m_ft_sensor + p.m_tool;
-    let t162 = T::lit(0.017) * p.m_ft_sensor
+    let t143 = tau_shoulder_pan_joint
+        - (s_shoulder_lift_joint
+            * (t1 * t11 - dshoulder_lift_joint * t10
+                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
+                + (-T::lit(0.11336)) * t77
+                + (c_elbow_joint * t140 - s_elbow_joint * t141))
+            + c_shoulder_lift_joint
+                * (dshoulder_lift_joint * t9 - t0 * t11
+                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
+                    + (T::lit(0.2125)
+                        * (p.m_upper_arm_link
+                            * (t0 * t6 + (-T::lit(0.11336)) * t7
+                                + (-T::lit(0.2125)) * t3))
+                        + T::lit(0.11336)
+                            * (p.m_upper_arm_link
+                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
+                                    + (t4 + (-T::lit(0.11336)) * t3))))
+                    + (s_elbow_joint * t140 + c_elbow_joint * t141
+                        + T::lit(0.425) * (t65 + t135))));
+    let t144 = T::lit(0.006583861881) * p.m_wrist_3_link;
+    let t145 = T::lit(0.000289) * p.m_ft_sensor;
+    let t146 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
+    let t147 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
+    let t148 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
+    let t149 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
+    let t150 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
+    let t151 = c_5 * p.m_tool;
+    let t152 = s_5 * p.m_tool;
+    let t153 = T::lit(0.004) * t151 + T::lit(0.003) * t152;
+    let t154 = T::lit(0.004) * t152 + (-T::lit(0.003)) * t151;
+    let t155 = s_5 * t147;
+    let t156 = c_5 * t147;
+    let t157 = s_5 * t146 + t156;
+    let t158 = t155 + c_5 * t149;
+    let t159 = T::lit(0.00225) * p.m_tool;
+    let t160 = T::lit(0.0045) * p.m_tool;
+    let t161 = T::lit(0.00140625) * p.m_tool;
+    let t162 = p.m_ft_sensor + p.m_tool;
+    let t163 = T::lit(0.017) * p.m_ft_sensor
         + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
-    let t163 = T::lit(0.0823) * t162;
-    let t164 = T::lit(0.1646) * t162;
-    let t165 = T::lit(0.00677329) * t161;
-    let t166 = p.m_wrist_3_link + t161;
-    let t167 = T::lit(0.081141) * p.m_wrist_3_link + (t162 + T::lit(0.0823) * t161);
-    let t168 = p.ixx_wrist_3_link + t143
-        + (p.ixx_ft_sensor + t144
-            + (c_5 * (c_5 * t145 - t154) - s_5 * (t155 - s_5 * t148) + t159 + t160)
-            + t164 + t165);
-    let t169 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t156 - s_5 * t157));
-    let t170 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t147 - s_5 * t149 + (-T::lit(0.0375)) * t152)
-            + (-T::lit(0.0823)) * t152);
-    let t171 = p.iyy_wrist_3_link + t143
-        + (t165
-            + (p.iyy_ft_sensor + t144 + (t160 + (s_5 * t156 + c_5 * t157 + t159))
-                + t164));
-    let t172 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t147 + c_5 * t149 + (-T::lit(0.0375)) * t153)
+    let t164 = T::lit(0.0823) * t163;
+    let t165 = T::lit(0.1646) * t163;
+    let t166 = T::lit(0.00677329) * t162;
+    let t167 = p.m_wrist_3_link + t162;
+    let t168 = T::lit(0.081141) * p.m_wrist_3_link + (t163 + T::lit(0.0823) * t162);
+    let t169 = p.ixx_wrist_3_link + t144
+        + (p.ixx_ft_sensor + t145
+            + (c_5 * (c_5 * t146 - t155) - s_5 * (t156 - s_5 * t149) + t160 + t161)
+            + t165 + t166);
+    let t170 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t157 - s_5 * t158));
+    let t171 = p.ixz_wrist_3_link
+        + (p.ixz_ft_sensor + (c_5 * t148 - s_5 * t150 + (-T::lit(0.0375)) * t153)
             + (-T::lit(0.0823)) * t153);
-    let t173 = p.izz_wrist_3_link
-        + (t164
+    let t172 = p.iyy_wrist_3_link + t144
+        + (t166
+            + (p.iyy_ft_sensor + t145 + (t161 + (s_5 * t157 + c_5 * t158 + t160))
+                + t165));
+    let t173 = p.iyz_wrist_3_link
+        + (p.iyz_ft_sensor + (s_5 * t148 + c_5 * t150 + (-T::lit(0.0375)) * t154)
+            + (-T::lit(0.0823)) * t154);
+    let t174 = p.izz_wrist_3_link
+        + (t165
             + (p.izz_ft_sensor
-                + (t159 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t158 + t158)))
-                - (t163 + t163)));
-    let t174 = c_wrist_3_joint * t152;
-    let t175 = s_wrist_3_joint * t153;
-    let t176 = t174 - t175;
-    let t177 = s_wrist_3_joint * t152 + c_wrist_3_joint * t153;
-    let t178 = s_wrist_3_joint * t169;
-    let t179 = c_wrist_3_joint * t169;
-    let t180 = s_wrist_3_joint * t168 + t179;
-    let t181 = t178 + c_wrist_3_joint * t171;
-    let t182 = c_wrist_3_joint * t170 - s_wrist_3_joint * t172;
-    let t183 = s_wrist_3_joint * t170 + c_wrist_3_joint * t172;
-    let t184 = -t183;
-    let t185 = (-T::lit(0.09465)) * t177;
-    let t186 = (-T::lit(0.1893)) * t177;
-    let t187 = T::lit(0.0089586225) * t166;
-    let t188 = p.m_wrist_2_link + t166;
-    let t189 = T::lit(0.01634) * p.m_wrist_2_link + t167;
-    let t190 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t166 - t177);
-    let t191 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t168 - t178)
-            - s_wrist_3_joint * (t179 - s_wrist_3_joint * t171) + t186 + t187);
-    let t192 = p.ixz_wrist_2_link + t182;
-    let t193 = s_wrist_3_joint * t181 - c_wrist_3_joint * t180
-        + (-T::lit(0.09465)) * t176 - p.ixy_wrist_2_link;
-    let t194 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
-        + (t187 + (t173 + t186));
-    let t195 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t167 - t183);
-    let t196 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t186 + (s_wrist_3_joint * t180 + c_wrist_3_joint * t181 - (t185 + t185)));
-    let t197 = c_wrist_2_joint * t176 - s_wrist_2_joint * t189;
-    let t198 = s_wrist_2_joint * t176 + c_wrist_2_joint * t189;
-    let t199 = s_wrist_2_joint * t192;
-    let t200 = c_wrist_2_joint * t192;
-    let t201 = s_wrist_2_joint * t191 + t200;
-    let t202 = t199 + c_wrist_2_joint * t194;
-    let t203 = c_wrist_2_joint * t193;
-    let t204 = s_wrist_2_joint * t195;
-    let t205 = t203 - t204;
-    let t206 = s_wrist_2_joint * t193 + c_wrist_2_joint * t195;
-    let t207 = T::lit(0.10915) * t198;
-    let t208 = T::lit(0.2183) * t198;
-    let t209 = T::lit(0.0119137225) * t188;
-    let t210 = p.m_wrist_1_link + t188;
-    let t211 = (-T::lit(0.01634)) * p.m_wrist_1_link - t190;
-    let t212 = T::lit(0.10735) * p.m_wrist_1_link + (t198 + T::lit(0.10915) * t188);
-    let t213 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t191 - t199)
-            - s_wrist_2_joint * (t200 - s_wrist_2_joint * t194) + t208 + t209);
-    let t214 = t204 - t203 - p.ixz_wrist_1_link;
-    let t215 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t201 - s_wrist_2_joint * t202 + (-T::lit(0.10915)) * t197);
-    let t216 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
-        + (t209 + (t196 + t208));
-    let t217 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t190 - t206);
-    let t218 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t208 + (s_wrist_2_joint * t201 + c_wrist_2_joint * t202 - (t207 + t207)));
-    let t219 = c_wrist_1_joint * t197 - s_wrist_1_joint * t211;
-    let t220 = s_wrist_1_joint * t197 + c_wrist_1_joint * t211;
-    let t221 = s_wrist_1_joint * t214;
-    let t222 = c_wrist_1_joint * t214;
-    let t223 = s_wrist_1_joint * t213 + t222;
-    let t224 = t221 + c_wrist_1_joint * t216;
-    let t225 = c_wrist_1_joint * t215 - s_wrist_1_joint * t217;
-    let t226 = s_wrist_1_joint * t215 + c_wrist_1_joint * t217;
-    let t227 = (-T::lit(0.39225)) * t219;
-    let t228 = (-T::lit(0.7845)) * t219;
-    let t229 = T::lit(0.1538600625) * t210;
-    let t230 = p.m_forearm_link + t210;
-    let t231 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t219 + (-T::lit(0.39225)) * t210);
-    let t232 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t213 - t221)
-            - s_wrist_1_joint * (t222 - s_wrist_1_joint * t216) - (t227 + t227) + t228);
-    let t233 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t223 - s_wrist_1_joint * t224 + T::lit(0.39225) * t220);
-    let t234 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t225 + T::lit(0.39225) * t212);
-    let t235 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t223 + c_wrist_1_joint * t224 + t228 + t229);
-    let t236 = t226 - p.ixy_forearm_link;
-    let t237 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
-        + (t229 + (t218 + t228));
-    let t238 = s_elbow_joint * t220;
-    let t239 = c_elbow_joint * t231 - t238;
-    let t240 = s_elbow_joint * t231 + c_elbow_joint * t220;
-    let t241 = s_elbow_joint * t233;
-    let t242 = c_elbow_joint * t233;
-    let t243 = s_elbow_joint * t232 + t242;
-    let t244 = t241 + c_elbow_joint * t235;
-    let t245 = c_elbow_joint * t234 - s_elbow_joint * t236;
-    let t246 = s_elbow_joint * t234 + c_elbow_joint * t236;
-    let t247 = (-T::lit(0.425)) * t239;
-    let t248 = (-T::lit(0.85)) * t239;
-    let t249 = T::lit(0.180625) * t230;
-    let t250 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t243 - s_elbow_joint * t244 + T::lit(0.425) * t240);
-    let t251 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t239 + (-T::lit(0.425)) * t230))
-        + c_shoulder_lift_joint * t240;
+                + (t160 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t159 + t159)))
+                - (t164 + t164)));
+    let t175 = c_wrist_3_joint * t153;
+    let t176 = s_wrist_3_joint * t154;
+    let t177 = t175 - t176;
+    let t178 = s_wrist_3_joint * t153 + c_wrist_3_joint * t154;
+    let t179 = s_wrist_3_joint * t170;
+    let t180 = c_wrist_3_joint * t170;
+    let t181 = s_wrist_3_joint * t169 + t180;
+    let t182 = t179 + c_wrist_3_joint * t172;
+    let t183 = c_wrist_3_joint * t171 - s_wrist_3_joint * t173;
+    let t184 = s_wrist_3_joint * t171 + c_wrist_3_joint * t173;
+    let t185 = -t184;
+    let t186 = (-T::lit(0.09465)) * t178;
+    let t187 = (-T::lit(0.1893)) * t178;
+    let t188 = T::lit(0.0089586225) * t167;
+    let t189 = p.m_wrist_2_link + t167;
+    let t190 = T::lit(0.01634) * p.m_wrist_2_link + t168;
+    let t191 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t167 - t178);
+    let t192 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
+        + (c_wrist_3_joint * (c_wrist_3_joint * t169 - t179)
+            - s_wrist_3_joint * (t180 - s_wrist_3_joint * t172) + t187 + t188);
+    let t193 = p.ixz_wrist_2_link + t183;
+    let t194 = s_wrist_3_joint * t182 - c_wrist_3_joint * t181
+        + (-T::lit(0.09465)) * t177 - p.ixy_wrist_2_link;
+    let t195 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+        + (t188 + (t174 + t187));
+    let t196 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
+        + ((-T::lit(0.09465)) * t168 - t184);
+    let t197 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
+        + (t187 + (s_wrist_3_joint * t181 + c_wrist_3_joint * t182 - (t186 + t186)));
+    let t198 = c_wrist_2_joint * t177 - s_wrist_2_joint * t190;
+    let t199 = s_wrist_2_joint * t177 + c_wrist_2_joint * t190;
+    let t200 = s_wrist_2_joint * t193;
+    let t201 = c_wrist_2_joint * t193;
+    let t202 = s_wrist_2_joint * t192 + t201;
+    let t203 = t200 + c_wrist_2_joint * t195;
+    let t204 = c_wrist_2_joint * t194;
+    let t205 = s_wrist_2_joint * t196;
+    let t206 = t204 - t205;
+    let t207 = s_wrist_2_joint * t194 + c_wrist_2_joint * t196;
+    let t208 = T::lit(0.10915) * t199;
+    let t209 = T::lit(0.2183) * t199;
+    let t210 = T::lit(0.0119137225) * t189;
+    let t211 = p.m_wrist_1_link + t189;
+    let t212 = (-T::lit(0.01634)) * p.m_wrist_1_link - t191;
+    let t213 = T::lit(0.10735) * p.m_wrist_1_link + (t199 + T::lit(0.10915) * t189);
+    let t214 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
+        + (c_wrist_2_joint * (c_wrist_2_joint * t192 - t200)
+            - s_wrist_2_joint * (t201 - s_wrist_2_joint * t195) + t209 + t210);
+    let t215 = t205 - t204 - p.ixz_wrist_1_link;
+    let t216 = p.ixy_wrist_1_link
+        + (c_wrist_2_joint * t202 - s_wrist_2_joint * t203 + (-T::lit(0.10915)) * t198);
+    let t217 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + (t210 + (t197 + t209));
+    let t218 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
+        + (T::lit(0.10915) * t191 - t207);
+    let t219 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
+        + (t209 + (s_wrist_2_joint * t202 + c_wrist_2_joint * t203 - (t208 + t208)));
+    let t220 = c_wrist_1_joint * t198 - s_wrist_1_joint * t212;
+    let t221 = s_wrist_1_joint * t198 + c_wrist_1_joint * t212;
+    let t222 = s_wrist_1_joint * t215;
+    let t223 = c_wrist_1_joint * t215;
+    let t224 = s_wrist_1_joint * t214 + t223;
+    let t225 = t222 + c_wrist_1_joint * t217;
+    let t226 = c_wrist_1_joint * t216 - s_wrist_1_joint * t218;
+    let t227 = s_wrist_1_joint * t216 + c_wrist_1_joint * t218;
+    let t228 = (-T::lit(0.39225)) * t220;
+    let t229 = (-T::lit(0.7845)) * t220;
+    let t230 = T::lit(0.1538600625) * t211;
+    let t231 = p.m_forearm_link + t211;
+    let t232 = (-T::lit(0.24225)) * p.m_forearm_link
+        + (t220 + (-T::lit(0.39225)) * t211);
+    let t233 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
+        + (c_wrist_1_joint * (c_wrist_1_joint * t214 - t222)
+            - s_wrist_1_joint * (t223 - s_wrist_1_joint * t217) - (t228 + t228) + t229);
+    let t234 = p.iyz_forearm_link
+        + (c_wrist_1_joint * t224 - s_wrist_1_joint * t225 + T::lit(0.39225) * t221);
+    let t235 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
+        + (t226 + T::lit(0.39225) * t213);
+    let t236 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
+        + (s_wrist_1_joint * t224 + c_wrist_1_joint * t225 + t229 + t230);
+    let t237 = t227 - p.ixy_forearm_link;
+    let t238 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+        + (t230 + (t219 + t229));
+    let t239 = s_elbow_joint * t221;
+    let t240 = c_elbow_joint * t232 - t239;
+    let t241 = s_elbow_joint * t232 + c_elbow_joint * t221;
+    let t242 = s_elbow_joint * t234;
+    let t243 = c_elbow_joint * t234;
+    let t244 = s_elbow_joint * t233 + t243;
+    let t245 = t242 + c_elbow_joint * t236;
+    let t246 = c_elbow_joint * t235 - s_elbow_joint * t237;
+    let t247 = s_elbow_joint * t235 + c_elbow_joint * t237;
+    let t248 = (-T::lit(0.425)) * t240;
+    let t249 = (-T::lit(0.85)) * t240;
+    let t250 = T::lit(0.180625) * t231;
+    let t251 = p.iyz_upper_arm_link
+        + (c_elbow_joint * t244 - s_elbow_joint * t245 + T::lit(0.425) * t241);
     let t252 = s_shoulder_lift_joint
+        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t240 + (-T::lit(0.425)) * t231))
+        + c_shoulder_lift_joint * t241;
+    let t253 = s_shoulder_lift_joint
         * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t245 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t212)))
-        + c_shoulder_lift_joint * (t246 - p.ixy_upper_arm_link);
-    let t253 = T::lit(0.089159) * t251;
-    let t254 = t237 + t247;
-    let t255 = s_shoulder_lift_joint * t245 + c_shoulder_lift_joint * t246;
-    let t256 = t218 + t227;
-    let t257 = t256 + (-T::lit(0.425)) * (c_elbow_joint * t219 - t238);
-    let t258 = s_shoulder_lift_joint * (c_elbow_joint * t225 - s_elbow_joint * t226)
-        + c_shoulder_lift_joint * (s_elbow_joint * t225 + c_elbow_joint * t226);
-    let t259 = (-T::lit(0.10915)) * t198 - t196;
-    let t260 = s_wrist_1_joint * t198;
-    let t261 = c_wrist_1_joint * t205 - s_wrist_1_joint * t259;
-    let t262 = s_wrist_1_joint * t205 + c_wrist_1_joint * t259 + T::lit(0.39225) * t197;
-    let t263 = t206 + T::lit(0.39225) * t260;
-    let t264 = t263
+            + (t246 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t213)))
+        + c_shoulder_lift_joint * (t247 - p.ixy_upper_arm_link);
+    let t254 = T::lit(0.089159) * t252;
+    let t255 = t238 + t248;
+    let t256 = s_shoulder_lift_joint * t246 + c_shoulder_lift_joint * t247;
+    let t257 = t219 + t228;
+    let t258 = t257 + (-T::lit(0.425)) * (c_elbow_joint * t220 - t239);
+    let t259 = s_shoulder_lift_joint * (c_elbow_joint * t226 - s_elbow_joint * t227)
+        + c_shoulder_lift_joint * (s_elbow_joint * t226 + c_elbow_joint * t227);
+    let t260 = (-T::lit(0.10915)) * t199 - t197;
+    let t261 = s_wrist_1_joint * t199;
+    let t262 = c_wrist_1_joint * t206 - s_wrist_1_joint * t260;
+    let t263 = s_wrist_1_joint * t206 + c_wrist_1_joint * t260 + T::lit(0.39225) * t198;
+    let t264 = t207 + T::lit(0.39225) * t261;
+    let t265 = t264
         + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t198) + c_elbow_joint * t260);
-    let t265 = s_shoulder_lift_joint * (c_elbow_joint * t261 - s_elbow_joint * t262)
+            * (s_elbow_joint * (c_wrist_1_joint * t199) + c_elbow_joint * t261);
+    let t266 = s_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t263)
         + c_shoulder_lift_joint
-            * (s_elbow_joint * t261 + c_elbow_joint * t262 + T::lit(0.425) * t197);
-    let t266 = t175 - t174;
-    let t267 = t173 + t185;
-    let t268 = c_wrist_2_joint * t177;
-    let t269 = s_wrist_2_joint * t177;
-    let t270 = s_wrist_2_joint * t182 + c_wrist_2_joint * t267;
-    let t271 = c_wrist_2_joint * t182 - s_wrist_2_joint * t267 + T::lit(0.10915) * t266;
-    let t272 = t183 + (-T::lit(0.10915)) * t268;
-    let t273 = s_wrist_1_joint * t268 + c_wrist_1_joint * t266;
-    let t274 = c_wrist_1_joint * t271 - s_wrist_1_joint * t272;
-    let t275 = s_wrist_1_joint * t271 + c_wrist_1_joint * t272
-        + (-T::lit(0.39225)) * t269;
-    let t276 = t270 + T::lit(0.39225) * t273;
-    let t277 = t276
+            * (s_elbow_joint * t262 + c_elbow_joint * t263 + T::lit(0.425) * t198);
+    let t267 = t176 - t175;
+    let t268 = t174 + t186;
+    let t269 = c_wrist_2_joint * t178;
+    let t270 = s_wrist_2_joint * t178;
+    let t271 = s_wrist_2_joint * t183 + c_wrist_2_joint * t268;
+    let t272 = c_wrist_2_joint * t183 - s_wrist_2_joint * t268 + T::lit(0.10915) * t267;
+    let t273 = t184 + (-T::lit(0.10915)) * t269;
+    let t274 = s_wrist_1_joint * t269 + c_wrist_1_joint * t267;
+    let t275 = c_wrist_1_joint * t272 - s_wrist_1_joint * t273;
+    let t276 = s_wrist_1_joint * t272 + c_wrist_1_joint * t273
+        + (-T::lit(0.39225)) * t270;
+    let t277 = t271 + T::lit(0.39225) * t274;
+    let t278 = t277
         + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t266 - c_wrist_1_joint * t268)
-                - c_elbow_joint * t273);
-    let t278 = s_shoulder_lift_joint * (c_elbow_joint * t274 - s_elbow_joint * t275)
+            * (s_elbow_joint * (s_wrist_1_joint * t267 - c_wrist_1_joint * t269)
+                - c_elbow_joint * t274);
+    let t279 = s_shoulder_lift_joint * (c_elbow_joint * t275 - s_elbow_joint * t276)
         + c_shoulder_lift_joint
-            * (s_elbow_joint * t274 + c_elbow_joint * t275 + (-T::lit(0.425)) * t269);
+            * (s_elbow_joint * t275 + c_elbow_joint * t276 + (-T::lit(0.425)) * t270);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
                     p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t251
+                        + (T::lit(0.178318) * t252
                             + (s_shoulder_lift_joint
                                 * (s_shoulder_lift_joint
                                     * (p.izz_upper_arm_link
                                         + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t232 - t241)
-                                            - s_elbow_joint * (t242 - s_elbow_joint * t235)
-                                            - (t247 + t247) + t248)) + c_shoulder_lift_joint * t250)
+                                        + (c_elbow_joint * (c_elbow_joint * t233 - t242)
+                                            - s_elbow_joint * (t243 - s_elbow_joint * t236)
+                                            - (t248 + t248) + t249)) + c_shoulder_lift_joint * t251)
                                 + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t250
+                                    * (s_shoulder_lift_joint * t251
                                         + c_shoulder_lift_joint
                                             * (p.iyy_upper_arm_link
                                                 + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t243 + c_elbow_joint * t244 + t248
-                                                    + t249))) - (t253 + t253))),
-                    t252,
+                                                + (s_elbow_joint * t244 + c_elbow_joint * t245 + t249
+                                                    + t250))) - (t254 + t254))),
+                    t253,
+                    t256,
+                    t259,
+                    t266,
+                    t279,
+                ],
+                [
+                    t253,
+                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                        + (t250 + (t238 + t249)),
                     t255,
                     t258,
                     t265,
                     t278,
                 ],
-                [
-                    t252,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t249 + (t237 + t248)),
-                    t254,
-                    t257,
-                    t264,
-                    t277,
-                ],
-                [t255, t254, t237, t256, t263, t276],
-                [t258, t257, t256, t218, t206, t270],
-                [t265, t264, t263, t206, t196, t184],
-                [t278, t277, t276, t270, t184, t173],
+                [t256, t255, t238, t257, t264, t277],
+                [t259, t258, t257, t219, t207, t271],
+                [t266, t265, t264, t207, t197, t185],
+                [t279, t278, t277, t271, t185, t174],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau_shoulder_pan_joint
-                        - (s_shoulder_lift_joint
-                            * (t1 * t11 - dshoulder_lift_joint * t10
-                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
-                                + (-T::lit(0.11336)) * t77
-                                + (c_elbow_joint * t140 - s_elbow_joint * t141))
-                            + c_shoulder_lift_joint
-                                * (dshoulder_lift_joint * t9 - t0 * t11
-                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
-                                    + (T::lit(0.2125)
-                                        * (p.m_upper_arm_link
-                                            * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                                + (-T::lit(0.2125)) * t3))
-                                        + T::lit(0.11336)
-                                            * (p.m_upper_arm_link
-                                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                                    + (t4 + (-T::lit(0.11336)) * t3))))
-                                    + (s_elbow_joint * t140 + c_elbow_joint * t141
-                                        + T::lit(0.425) * (t65 + t135)))),
+                    t143,
                     tau_shoulder_lift_joint
                         - (t0 * t10 - t1 * t9
                             + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2)
@@ -3314,8 +3315,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = s_shoulder_pan_joint * t1 + c_shoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
@@ -3323,12 +3324,12 @@ pub fn kinetic_energy<T: crate::Real>(
     let t3 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t4 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t6 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t6 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t7 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t6;
     let t8 = T::lit(0.11336) * t0 + T::lit(0.2125) * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t6;
     let t10 = (-T::lit(0.2125)) * t9 + T::lit(0.11336) * t1;
-    let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t11 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t12 = c_shoulder_pan_joint * t11 - t1 * s_shoulder_lift_joint;
     let t13 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t11;
     let t14 = c_shoulder_pan_joint * t13 - s_shoulder_pan_joint * t12;
@@ -3340,8 +3341,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t19 = s_shoulder_pan_joint * s_elbow_joint;
     let t20 = c_shoulder_lift_joint * c_elbow_joint - t17;
     let t21 = T::lit(0.425) * t7;
-    let t22 = s_elbow_joint * delbow_joint;
-    let t23 = c_elbow_joint * delbow_joint;
+    let t22 = delbow_joint * s_elbow_joint;
+    let t23 = delbow_joint * c_elbow_joint;
     let t24 = t11 * s_elbow_joint + s_shoulder_lift_joint * t23;
     let t25 = t7 * c_elbow_joint + t3 * t22 + (c_shoulder_pan_joint * t24 - t1 * t17);
     let t26 = T::lit(0.0265) * t0 + t21 + T::lit(0.24225) * t25;
@@ -3363,8 +3364,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t39 = t3 * c_elbow_joint - c_shoulder_pan_joint * t17;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
     let t40 = T::lit(0.39225) * t25;
-    let t41 = s_wrist_1_joint * dwrist_1_joint;
-    let t42 = c_wrist_1_joint * dwrist_1_joint;
+    let t41 = dwrist_1_joint * s_wrist_1_joint;
+    let t42 = dwrist_1_joint * c_wrist_1_joint;
     let t43 = (-T::lit(0.39225)) * t28;
     let t44 = (-T::lit(0.39225)) * t31;
     let t45 = t30 + t44;
@@ -3384,8 +3385,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t58 = t37 * c_wrist_1_joint + t18 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let t59 = T::lit(0.10915) * t0;
-    let t60 = s_wrist_2_joint * dwrist_2_joint;
-    let t61 = c_wrist_2_joint * dwrist_2_joint;
+    let t60 = dwrist_2_joint * s_wrist_2_joint;
+    let t61 = dwrist_2_joint * c_wrist_2_joint;
     let t62 = T::lit(0.10915) * t1;
     let t63 = t47 * t61 + t56 * s_wrist_2_joint;
     let t64 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t60
@@ -3403,8 +3404,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t72 = t47 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t73 = c_wrist_2_joint * c_wrist_3_joint;
-    let t74 = s_wrist_3_joint * dwrist_3_joint;
-    let t75 = c_wrist_3_joint * dwrist_3_joint;
+    let t74 = dwrist_3_joint * s_wrist_3_joint;
+    let t75 = dwrist_3_joint * c_wrist_3_joint;
     let t76 = c_wrist_2_joint * s_wrist_3_joint;
     let t77 = t48 * t74 + t55 * c_wrist_3_joint
         + (t47 * (c_wrist_2_joint * t75 - t60 * s_wrist_3_joint) + t56 * t76);
@@ -3477,7 +3478,71 @@ pub fn kinetic_energy<T: crate::Real>(
     let t130 = t45 + T::lit(0.01634) * t55;
     let t131 = t21 + T::lit(0.10735) * t0 + t40 + T::lit(0.01634) * t50;
     let t132 = T::lit(0.10735) * t1 + (t27 + t43 + T::lit(0.01634) * t49);
-    T::lit(0.5)
+    let t133 = T::lit(0.5) * (p.m_forearm_link * (t32 * t32 + (t26 * t26 + t29 * t29)))
+        + (T::lit(0.5)
+            * (p.m_upper_arm_link
+                * (T::lit(0.04515625) * (t11 * t11) + (t8 * t8 + t10 * t10)))
+            + (T::lit(0.5)
+                * (p.m_shoulder_link
+                    * (T::lit(0.0000037249) * (t0 * t0)
+                        + T::lit(0.0000037249) * (t1 * t1)))
+                + T::lit(0.5) * (t2 * (t2 * p.iyy_shoulder_link)))
+            + T::lit(0.5)
+                * (t95
+                    * (p.ixx_upper_arm_link * t95
+                        - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link))
+                    + (t14
+                        * (t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
+                            - p.ixz_upper_arm_link * t95)
+                        + t15
+                            * (t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
+                                - p.ixy_upper_arm_link * t95))));
+    let t134 = T::lit(0.5)
+        * (t99
+            * (p.iyy_wrist_1_link * t99
+                + (p.ixy_wrist_1_link * t100 - p.iyz_wrist_1_link * t101))
+            + (t100
+                * (p.ixy_wrist_1_link * t99
+                    + (p.ixx_wrist_1_link * t100 - p.ixz_wrist_1_link * t101))
+                + t101
+                    * (p.izz_wrist_1_link * t101 - p.ixz_wrist_1_link * t100
+                        - p.iyz_wrist_1_link * t99)))
+        + (T::lit(0.5) * (p.m_wrist_1_link * (t130 * t130 + (t131 * t131 + t132 * t132)))
+            + (T::lit(0.5)
+                * (t96
+                    * (p.ixx_forearm_link * t96
+                        - (p.ixz_forearm_link * t97 + p.ixy_forearm_link * t98))
+                    + (t97
+                        * (p.izz_forearm_link * t97 + p.iyz_forearm_link * t98
+                            - p.ixz_forearm_link * t96)
+                        + t98
+                            * (p.iyz_forearm_link * t97 + p.iyy_forearm_link * t98
+                                - p.ixy_forearm_link * t96))) + t133));
+    let t135 = T::lit(0.5)
+        * (t106
+            * (p.izz_wrist_3_link * t106
+                + (p.ixz_wrist_3_link * t105 + p.iyz_wrist_3_link * t107))
+            + (t105
+                * (p.ixz_wrist_3_link * t106
+                    + (p.ixx_wrist_3_link * t105 + p.ixy_wrist_3_link * t107))
+                + t107
+                    * (p.iyz_wrist_3_link * t106
+                        + (p.ixy_wrist_3_link * t105 + p.iyy_wrist_3_link * t107))))
+        + (T::lit(0.5) * (p.m_wrist_3_link * (t124 * t124 + (t125 * t125 + t126 * t126)))
+            + (T::lit(0.5)
+                * (t104
+                    * (p.iyy_wrist_2_link * t104
+                        - (p.ixy_wrist_2_link * t102 + p.iyz_wrist_2_link * t103))
+                    + (t102
+                        * (p.ixx_wrist_2_link * t102 + p.ixz_wrist_2_link * t103
+                            - p.ixy_wrist_2_link * t104)
+                        + t103
+                            * (p.ixz_wrist_2_link * t102 + p.izz_wrist_2_link * t103
+                                - p.iyz_wrist_2_link * t104)))
+                + (T::lit(0.5)
+                    * (p.m_wrist_2_link * (t127 * t127 + (t128 * t128 + t129 * t129)))
+                    + t134)));
+    let t136 = T::lit(0.5)
         * (t109 * (p.izz_tool * t109 + (p.ixz_tool * t108 + p.iyz_tool * t110))
             + (t108 * (p.ixz_tool * t109 + (p.ixx_tool * t108 + p.ixy_tool * t110))
                 + t110 * (p.iyz_tool * t109 + (p.ixy_tool * t108 + p.iyy_tool * t110))))
@@ -3494,76 +3559,8 @@ pub fn kinetic_energy<T: crate::Real>(
                                 + (p.ixy_ft_sensor * t105 + p.iyy_ft_sensor * t107))))
                 + (T::lit(0.5)
                     * (p.m_ft_sensor * (t121 * t121 + (t122 * t122 + t123 * t123)))
-                    + (T::lit(0.5)
-                        * (t106
-                            * (p.izz_wrist_3_link * t106
-                                + (p.ixz_wrist_3_link * t105 + p.iyz_wrist_3_link * t107))
-                            + (t105
-                                * (p.ixz_wrist_3_link * t106
-                                    + (p.ixx_wrist_3_link * t105 + p.ixy_wrist_3_link * t107))
-                                + t107
-                                    * (p.iyz_wrist_3_link * t106
-                                        + (p.ixy_wrist_3_link * t105 + p.iyy_wrist_3_link * t107))))
-                        + (T::lit(0.5)
-                            * (p.m_wrist_3_link
-                                * (t124 * t124 + (t125 * t125 + t126 * t126)))
-                            + (T::lit(0.5)
-                                * (t104
-                                    * (p.iyy_wrist_2_link * t104
-                                        - (p.ixy_wrist_2_link * t102 + p.iyz_wrist_2_link * t103))
-                                    + (t102
-                                        * (p.ixx_wrist_2_link * t102 + p.ixz_wrist_2_link * t103
-                                            - p.ixy_wrist_2_link * t104)
-                                        + t103
-                                            * (p.ixz_wrist_2_link * t102 + p.izz_wrist_2_link * t103
-                                                - p.iyz_wrist_2_link * t104)))
-                                + (T::lit(0.5)
-                                    * (p.m_wrist_2_link
-                                        * (t127 * t127 + (t128 * t128 + t129 * t129)))
-                                    + (T::lit(0.5)
-                                        * (t99
-                                            * (p.iyy_wrist_1_link * t99
-                                                + (p.ixy_wrist_1_link * t100 - p.iyz_wrist_1_link * t101))
-                                            + (t100
-                                                * (p.ixy_wrist_1_link * t99
-                                                    + (p.ixx_wrist_1_link * t100 - p.ixz_wrist_1_link * t101))
-                                                + t101
-                                                    * (p.izz_wrist_1_link * t101 - p.ixz_wrist_1_link * t100
-                                                        - p.iyz_wrist_1_link * t99)))
-                                        + (T::lit(0.5)
-                                            * (p.m_wrist_1_link
-                                                * (t130 * t130 + (t131 * t131 + t132 * t132)))
-                                            + (T::lit(0.5)
-                                                * (t96
-                                                    * (p.ixx_forearm_link * t96
-                                                        - (p.ixz_forearm_link * t97 + p.ixy_forearm_link * t98))
-                                                    + (t97
-                                                        * (p.izz_forearm_link * t97 + p.iyz_forearm_link * t98
-                                                            - p.ixz_forearm_link * t96)
-                                                        + t98
-                                                            * (p.iyz_forearm_link * t97 + p.iyy_forearm_link * t98
-                                                                - p.ixy_forearm_link * t96)))
-                                                + (T::lit(0.5)
-                                                    * (p.m_forearm_link * (t32 * t32 + (t26 * t26 + t29 * t29)))
-                                                    + (T::lit(0.5)
-                                                        * (p.m_upper_arm_link
-                                                            * (T::lit(0.04515625) * (t11 * t11)
-                                                                + (t8 * t8 + t10 * t10)))
-                                                        + (T::lit(0.5)
-                                                            * (p.m_shoulder_link
-                                                                * (T::lit(0.0000037249) * (t0 * t0)
-                                                                    + T::lit(0.0000037249) * (t1 * t1)))
-                                                            + T::lit(0.5) * (t2 * (t2 * p.iyy_shoulder_link)))
-                                                        + T::lit(0.5)
-                                                            * (t95
-                                                                * (p.ixx_upper_arm_link * t95
-                                                                    - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link))
-                                                                + (t14
-                                                                    * (t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
-                                                                        - p.ixz_upper_arm_link * t95)
-                                                                    + t15
-                                                                        * (t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
-                                                                            - p.ixy_upper_arm_link * t95)))))))))))))))
+                    + t135)));
+    t136
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -3599,7 +3596,7 @@ pub fn potential_energy<T: crate::Real>(
     let t11 = T::lit(0.089159) + t7;
     let t12 = t8 + t11;
     let t13 = t9 + t12;
-    p.m_tool
+    let t14 = p.m_tool
         * (p.g
             * (T::lit(0.089159) + T::lit(0.004) * (t5 * c_5 + t6 * s_5) + t7 + t8 + t9
                 + t10 + (-T::lit(0.0375)) * t4 + (-T::lit(0.003)) * (t6 * c_5 - t5 * s_5)
@@ -3614,7 +3611,8 @@ pub fn potential_energy<T: crate::Real>(
                                 + p.m_upper_arm_link
                                     * (p.g
                                         * (T::lit(0.089159)
-                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))))
+                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))));
+    t14
 }
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3634,10 +3632,10 @@ pub fn contribution_shoulder_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -3676,27 +3674,27 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * t12 - s_shoulder_pan_joint * t11;
     let t14 = t0 * t4 + t1 * t5;
     let t15 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t16 = t1 * t7;
-    let t17 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t17 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t18 = t3 * c_shoulder_lift_joint - t16 + (c_shoulder_pan_joint * t17 - t16);
     let t19 = t0 * t7;
     let t20 = t2 * c_shoulder_lift_joint - t19 - (t19 + s_shoulder_pan_joint * t17);
@@ -3774,25 +3772,25 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -3808,8 +3806,8 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let t27 = s_shoulder_pan_joint * s_elbow_joint;
     let t28 = t6 * c_elbow_joint;
     let t29 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t30 = s_elbow_joint * delbow_joint;
-    let t31 = c_elbow_joint * delbow_joint;
+    let t30 = delbow_joint * s_elbow_joint;
+    let t31 = delbow_joint * c_elbow_joint;
     let t32 = t10 * s_elbow_joint + s_shoulder_lift_joint * t31;
     let t33 = t8 * c_elbow_joint + t4 * t30 + (c_shoulder_pan_joint * t32 - t1 * t24);
     let t34 = t9 * c_elbow_joint - t5 * t30 - (t12 * s_elbow_joint + t6 * t31);
@@ -3824,7 +3822,7 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let t42 = t39 + c_shoulder_lift_joint * t41;
     let t43 = t28 + c_shoulder_lift_joint * t27;
     let t44 = t8 * t30;
-    let t45 = delbow_joint * t31 + s_elbow_joint * ddelbow_joint;
+    let t45 = s_elbow_joint * ddelbow_joint + delbow_joint * t31;
     let t46 = t10 * t31;
     let t47 = c_elbow_joint * ddelbow_joint - delbow_joint * t30;
     let t48 = t1 * t32;
@@ -3945,25 +3943,25 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -3981,8 +3979,8 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
     let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
+    let t32 = delbow_joint * s_elbow_joint;
+    let t33 = delbow_joint * c_elbow_joint;
     let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
     let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
     let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
@@ -4004,7 +4002,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t51 = t43 + c_shoulder_lift_joint * t50;
     let t52 = t30 + c_shoulder_lift_joint * t29;
     let t53 = t8 * t32;
-    let t54 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t54 = s_elbow_joint * ddelbow_joint + delbow_joint * t33;
     let t55 = t10 * t33;
     let t56 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
     let t57 = t19 * s_elbow_joint + t55 + (t55 + s_shoulder_lift_joint * t56);
@@ -4031,8 +4029,8 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t73 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
     let t74 = t23 - c_shoulder_pan_joint * t24;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t75 = s_wrist_1_joint * dwrist_1_joint;
-    let t76 = c_wrist_1_joint * dwrist_1_joint;
+    let t75 = dwrist_1_joint * s_wrist_1_joint;
+    let t76 = dwrist_1_joint * c_wrist_1_joint;
     let t77 = t52 * c_wrist_1_joint;
     let t78 = t77 + t42 * s_wrist_1_joint;
     let t79 = t51 * c_wrist_1_joint;
@@ -4044,7 +4042,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t85 = c_wrist_1_joint * t84 + t31 * s_wrist_1_joint;
     let t86 = T::lit(0.01634) * t85;
     let t87 = t31 * c_wrist_1_joint - s_wrist_1_joint * t84;
-    let t88 = dwrist_1_joint * t76 + s_wrist_1_joint * ddwrist_1_joint;
+    let t88 = s_wrist_1_joint * ddwrist_1_joint + dwrist_1_joint * t76;
     let t89 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t75;
     let t90 = t35 * t76;
     let t91 = t40 * t75;
@@ -4191,25 +4189,25 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -4227,8 +4225,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
     let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
+    let t32 = delbow_joint * s_elbow_joint;
+    let t33 = delbow_joint * c_elbow_joint;
     let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
     let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
     let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
@@ -4252,7 +4250,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t53 = t25 - s_shoulder_lift_joint * t29;
     let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = s_elbow_joint * ddelbow_joint + delbow_joint * t33;
     let t57 = t10 * t33;
     let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
     let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
@@ -4279,8 +4277,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
     let t76 = t23 - c_shoulder_pan_joint * t24;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
+    let t77 = dwrist_1_joint * s_wrist_1_joint;
+    let t78 = dwrist_1_joint * c_wrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
     let t80 = t79 + t42 * s_wrist_1_joint;
     let t81 = t51 * c_wrist_1_joint;
@@ -4298,7 +4296,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t93 = t48 * c_wrist_1_joint - t92;
     let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
     let t95 = t49 * c_wrist_1_joint;
-    let t96 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
+    let t96 = s_wrist_1_joint * ddwrist_1_joint + dwrist_1_joint * t78;
     let t97 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
     let t98 = t35 * t78;
     let t99 = t40 * t77;
@@ -4328,8 +4326,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t122 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t123 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t124 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t125 = s_wrist_2_joint * dwrist_2_joint;
-    let t126 = c_wrist_2_joint * dwrist_2_joint;
+    let t125 = dwrist_2_joint * s_wrist_2_joint;
+    let t126 = dwrist_2_joint * c_wrist_2_joint;
     let t127 = t123 - t91 * s_wrist_2_joint;
     let t128 = t122 - t93 * s_wrist_2_joint;
     let t129 = (t95 + t53 * s_wrist_1_joint) * s_wrist_2_joint;
@@ -4339,7 +4337,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t133 = (-T::lit(0.01634)) * t132;
     let t134 = T::lit(0.09285) * t89;
     let t135 = t0 * t125;
-    let t136 = dwrist_2_joint * t126 + s_wrist_2_joint * ddwrist_2_joint;
+    let t136 = s_wrist_2_joint * ddwrist_2_joint + dwrist_2_joint * t126;
     let t137 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t125;
     let t138 = t1 * t125;
     let t139 = t0 * t126;
@@ -4512,25 +4510,25 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -4548,8 +4546,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
     let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
+    let t32 = delbow_joint * s_elbow_joint;
+    let t33 = delbow_joint * c_elbow_joint;
     let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
     let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
     let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
@@ -4573,7 +4571,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t53 = t25 - s_shoulder_lift_joint * t29;
     let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = s_elbow_joint * ddelbow_joint + delbow_joint * t33;
     let t57 = t10 * t33;
     let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
     let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
@@ -4600,8 +4598,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
     let t76 = t23 - c_shoulder_pan_joint * t24;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
+    let t77 = dwrist_1_joint * s_wrist_1_joint;
+    let t78 = dwrist_1_joint * c_wrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
     let t80 = t79 + t42 * s_wrist_1_joint;
     let t81 = t51 * c_wrist_1_joint;
@@ -4621,7 +4619,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t95 = t49 * c_wrist_1_joint;
     let t96 = t95 + t53 * s_wrist_1_joint;
     let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
+    let t98 = s_wrist_1_joint * ddwrist_1_joint + dwrist_1_joint * t78;
     let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
     let t100 = t35 * t78;
     let t101 = t40 * t77;
@@ -4651,8 +4649,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
+    let t127 = dwrist_2_joint * s_wrist_2_joint;
+    let t128 = dwrist_2_joint * c_wrist_2_joint;
     let t129 = t125 - t91 * s_wrist_2_joint;
     let t130 = t124 - t93 * s_wrist_2_joint;
     let t131 = t96 * s_wrist_2_joint;
@@ -4664,7 +4662,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
+    let t140 = s_wrist_2_joint * ddwrist_2_joint + dwrist_2_joint * t128;
     let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
     let t142 = t1 * t127;
     let t143 = t0 * t128;
@@ -4692,14 +4690,14 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t161 = t89 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
+    let t163 = dwrist_3_joint * s_wrist_3_joint;
+    let t164 = dwrist_3_joint * c_wrist_3_joint;
     let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
     let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
     let t167 = T::lit(0.09465) * t89;
     let t168 = (-T::lit(0.081141)) * t134;
     let t169 = c_wrist_2_joint * s_wrist_3_joint;
-    let t170 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
+    let t170 = s_wrist_3_joint * ddwrist_3_joint + dwrist_3_joint * t164;
     let t171 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
     let t172 = t127 * t164;
     let t173 = t127 * t163;
@@ -4838,41 +4836,37 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
         - (t216 * t219 - t218 * t220
             + (p.izz_wrist_3_link * t234
                 + (p.ixz_wrist_3_link * t235 + p.iyz_wrist_3_link * t236)));
+    let t243 = (t129 * t183 + t130 * t185) * t237
+        + ((T::lit(0.39225) * t42
+            + (T::lit(0.425) * t5
+                + (T::lit(0.10915) * c_shoulder_pan_joint + T::lit(0.081141) * t129))
+            + (-T::lit(0.09465)) * t80) * t238
+            + (T::lit(0.10915) * s_shoulder_pan_joint
+                + ((-T::lit(0.39225)) * t48
+                    + ((-T::lit(0.425)) * t4 + T::lit(0.081141) * t130))
+                + T::lit(0.09465) * t82) * t239
+            - (t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
+                - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t240)
+        + ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t192
+            + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t195) * t242;
+    let t244 = (t202
+        + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
+            + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195)) * t242
+        - ((t183 * t201 + t131 * t185 - t204) * t237
+            + ((t205
+                - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
+                    - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint))) * t240
+                + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167 + t168) * t241
+                    + ((T::lit(0.39225) * t45
+                        + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
+                        + T::lit(0.09465) * t199) * t238
+                        + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
+                            + T::lit(0.09465) * t85) * t239))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t129 * t183 + t130 * t185) * t237
-                    + ((T::lit(0.39225) * t42
-                        + (T::lit(0.425) * t5
-                            + (T::lit(0.10915) * c_shoulder_pan_joint
-                                + T::lit(0.081141) * t129)) + (-T::lit(0.09465)) * t80)
-                        * t238
-                        + (T::lit(0.10915) * s_shoulder_pan_joint
-                            + ((-T::lit(0.39225)) * t48
-                                + ((-T::lit(0.425)) * t4 + T::lit(0.081141) * t130))
-                            + T::lit(0.09465) * t82) * t239
-                        - (t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                            - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint))
-                            * t240)
-                    + ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t192
-                        + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t195)
-                        * t242),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195))
-                    * t242
-                    - ((t183 * t201 + t131 * t185 - t204) * t237
-                        + ((t205
-                            - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t240
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t168) * t241
-                                + ((T::lit(0.39225) * t45
-                                    + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
-                                    + T::lit(0.09465) * t199) * t238
-                                    + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
-                                        + T::lit(0.09465) * t85) * t239)))),
+                -t243,
+                t244,
                 (t202
                     + (t192 * (c_wrist_3_joint * t210 + s_wrist_3_joint * t207)
                         + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t195))
@@ -4933,25 +4927,25 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -4969,8 +4963,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
     let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
+    let t32 = delbow_joint * s_elbow_joint;
+    let t33 = delbow_joint * c_elbow_joint;
     let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
     let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
     let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
@@ -4994,7 +4988,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t53 = t25 - s_shoulder_lift_joint * t29;
     let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = s_elbow_joint * ddelbow_joint + delbow_joint * t33;
     let t57 = t10 * t33;
     let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
     let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
@@ -5021,8 +5015,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
     let t76 = t23 - c_shoulder_pan_joint * t24;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
+    let t77 = dwrist_1_joint * s_wrist_1_joint;
+    let t78 = dwrist_1_joint * c_wrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
     let t80 = t79 + t42 * s_wrist_1_joint;
     let t81 = t51 * c_wrist_1_joint;
@@ -5042,7 +5036,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t95 = t49 * c_wrist_1_joint;
     let t96 = t95 + t53 * s_wrist_1_joint;
     let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
+    let t98 = s_wrist_1_joint * ddwrist_1_joint + dwrist_1_joint * t78;
     let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
     let t100 = t35 * t78;
     let t101 = t40 * t77;
@@ -5072,8 +5066,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
+    let t127 = dwrist_2_joint * s_wrist_2_joint;
+    let t128 = dwrist_2_joint * c_wrist_2_joint;
     let t129 = t125 - t91 * s_wrist_2_joint;
     let t130 = t124 - t93 * s_wrist_2_joint;
     let t131 = t96 * s_wrist_2_joint;
@@ -5085,7 +5079,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
+    let t140 = s_wrist_2_joint * ddwrist_2_joint + dwrist_2_joint * t128;
     let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
     let t142 = t1 * t127;
     let t143 = t0 * t128;
@@ -5113,13 +5107,13 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t161 = t89 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
+    let t163 = dwrist_3_joint * s_wrist_3_joint;
+    let t164 = dwrist_3_joint * c_wrist_3_joint;
     let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
     let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
     let t167 = T::lit(0.09465) * t89;
     let t168 = c_wrist_2_joint * s_wrist_3_joint;
-    let t169 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
+    let t169 = s_wrist_3_joint * ddwrist_3_joint + dwrist_3_joint * t164;
     let t170 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
     let t171 = t127 * t164;
     let t172 = t127 * t163;
@@ -5259,60 +5253,59 @@ pub fn contribution_ft_sensor<T: crate::Real>(
         + p.m_ft_sensor
             * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67 + T::lit(0.09465) * t234
                 + (-T::lit(0.0823)) * t231 + (-T::lit(0.017)) * t231);
+    let t244 = (t203
+        + (t191 * (c_wrist_3_joint * t204 + s_wrist_3_joint * t200)
+            + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t194)) * t238
+        + ((t182 * t202 + t131 * t184 - t205) * t239
+            + ((t206
+                - (t157 * (c_wrist_3_joint * t200 - s_wrist_3_joint * t204)
+                    - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint))) * t242
+                + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167 + t197 + t198)
+                    * t243
+                    + ((T::lit(0.09465) * t200
+                        + (T::lit(0.39225) * t45
+                            + (T::lit(0.425) * t13
+                                + (T::lit(0.0823) * t202 + T::lit(0.017) * t202)))) * t240
+                        + (T::lit(0.09465) * t85
+                            + (t83
+                                + (T::lit(0.425) * t6
+                                    + (T::lit(0.0823) * t131 + T::lit(0.017) * t131))))
+                            * t241))));
+    let t245 = (t203
+        + (t191 * (c_wrist_3_joint * t211 + s_wrist_3_joint * t208)
+            + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t194)) * t238
+        + ((t182 * t210 + t132 * t184 - t205) * t239
+            + ((t206
+                - (t157 * (c_wrist_3_joint * t208 - s_wrist_3_joint * t211)
+                    - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint))) * t242
+                + ((t198 + (t87 + t167 + t197)) * t243
+                    + ((T::lit(0.09465) * t208
+                        + (T::lit(0.39225) * t46
+                            + (T::lit(0.0823) * t210 + T::lit(0.017) * t210))) * t240
+                        + (T::lit(0.09465) * t86
+                            + (t83 + (T::lit(0.0823) * t132 + T::lit(0.017) * t132)))
+                            * t241))));
+    let t246 = ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
+        + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
+        + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
+            - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
+            - (((-T::lit(0.09465)) * t80
+                + (T::lit(0.39225) * t42
+                    + (T::lit(0.425) * t5
+                        + (T::lit(0.10915) * c_shoulder_pan_joint + T::lit(0.0823) * t129
+                            + T::lit(0.017) * t129)))) * t240
+                + (T::lit(0.09465) * t82
+                    + (T::lit(0.10915) * s_shoulder_pan_joint
+                        + ((-T::lit(0.39225)) * t48
+                            + ((-T::lit(0.425)) * t4
+                                + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
+            - (t129 * t182 + t130 * t184) * t239);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
-                    + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
-                    + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                        - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.017) * t129)))) * t240
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
-                        - (t129 * t182 + t130 * t184) * t239),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t204 + s_wrist_3_joint * t200)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t202 + t131 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t200 - s_wrist_3_joint * t204)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t242
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t197 + t198) * t243
-                                + ((T::lit(0.09465) * t200
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t202 + T::lit(0.017) * t202)))) * t240
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.017) * t131))))
-                                        * t241))))),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t211 + s_wrist_3_joint * t208)
-                        + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t210 + t132 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t208 - s_wrist_3_joint * t211)
-                                - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint)))
-                            * t242
-                            + ((t198 + (t87 + t167 + t197)) * t243
-                                + ((T::lit(0.09465) * t208
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t210 + T::lit(0.017) * t210))) * t240
-                                    + (T::lit(0.09465) * t86
-                                        + (t83 + (T::lit(0.0823) * t132 + T::lit(0.017) * t132)))
-                                        * t241))))),
+                t246,
+                -t244,
+                -t245,
                 (t205 - (t182 * t212 + t184 * t213)) * t239
                     - ((t206
                         - (t157 * (t115 * c_wrist_3_joint - s_wrist_3_joint * t214)
@@ -5360,25 +5353,25 @@ pub fn contribution_tool<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t3 = s_shoulder_pan_joint * ddshoulder_pan_joint + dshoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
     let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t10 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
     let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t15 = s_shoulder_lift_joint * ddshoulder_lift_joint + dshoulder_lift_joint * t10;
     let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
     let t17 = t0 * t7;
     let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
@@ -5396,8 +5389,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
     let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
+    let t32 = delbow_joint * s_elbow_joint;
+    let t33 = delbow_joint * c_elbow_joint;
     let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
     let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
     let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
@@ -5421,7 +5414,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t53 = t25 - s_shoulder_lift_joint * t29;
     let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = s_elbow_joint * ddelbow_joint + delbow_joint * t33;
     let t57 = t10 * t33;
     let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
     let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
@@ -5448,8 +5441,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
     let t76 = t23 - c_shoulder_pan_joint * t24;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
+    let t77 = dwrist_1_joint * s_wrist_1_joint;
+    let t78 = dwrist_1_joint * c_wrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
     let t80 = t79 + t42 * s_wrist_1_joint;
     let t81 = t51 * c_wrist_1_joint;
@@ -5469,7 +5462,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t95 = t49 * c_wrist_1_joint;
     let t96 = t95 + t53 * s_wrist_1_joint;
     let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
+    let t98 = s_wrist_1_joint * ddwrist_1_joint + dwrist_1_joint * t78;
     let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
     let t100 = t35 * t78;
     let t101 = t40 * t77;
@@ -5499,8 +5492,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
+    let t127 = dwrist_2_joint * s_wrist_2_joint;
+    let t128 = dwrist_2_joint * c_wrist_2_joint;
     let t129 = t125 - t91 * s_wrist_2_joint;
     let t130 = t124 - t93 * s_wrist_2_joint;
     let t131 = t96 * s_wrist_2_joint;
@@ -5512,7 +5505,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
+    let t140 = s_wrist_2_joint * ddwrist_2_joint + dwrist_2_joint * t128;
     let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
     let t142 = t1 * t127;
     let t143 = t0 * t128;
@@ -5540,8 +5533,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t161 = t89 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
+    let t163 = dwrist_3_joint * s_wrist_3_joint;
+    let t164 = dwrist_3_joint * c_wrist_3_joint;
     let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
     let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
     let t167 = T::lit(0.09465) * t89;
@@ -5555,7 +5548,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t175 = t137 * c_wrist_3_joint + t85 * s_wrist_3_joint;
     let t176 = t138 * c_wrist_3_joint + t86 * s_wrist_3_joint;
     let t177 = c_wrist_2_joint * s_wrist_3_joint;
-    let t178 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
+    let t178 = s_wrist_3_joint * ddwrist_3_joint + dwrist_3_joint * t164;
     let t179 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
     let t180 = t127 * t164;
     let t181 = t127 * t163;
@@ -5747,87 +5740,84 @@ pub fn contribution_tool<T: crate::Real>(
                         + ((-T::lit(0.425)) * t19 + T::lit(0.004) * t301)))
                 + (-T::lit(0.0375)) * t291 + T::lit(0.003) * t305
                 + (-T::lit(0.06)) * t291);
+    let t316 = (t242 - (t157 * t243 - t159 * t212)) * t314
+        + ((t216
+            + (t215
+                + (t206
+                    + (t167 + (t87 + ((-T::lit(0.425)) * c_shoulder_lift_joint + t275))))
+                + t276)) * t315
+            + ((T::lit(0.09465) * t230
+                + (T::lit(0.39225) * t45
+                    + (T::lit(0.425) * t13
+                        + (T::lit(0.0823) * t232 + T::lit(0.0375) * t232
+                            + (-T::lit(0.004)) * t239 + T::lit(0.06) * t232)))
+                + T::lit(0.003) * t243) * t312
+                + (T::lit(0.09465) * t85
+                    + (t83
+                        + (T::lit(0.425) * t6
+                            + (T::lit(0.0823) * t131 + T::lit(0.0375) * t131
+                                + (-T::lit(0.004)) * t211 + T::lit(0.06) * t131)))
+                    + T::lit(0.003) * t212) * t313));
+    let t317 = (t220 * t247 + t132 * t222 - t240) * t311
+        + ((t242 - (t157 * t252 - t159 * t214)) * t314
+            + ((t216 + (t276 + (t215 + (t206 + (t167 + (t87 + t275)))))) * t315
+                + ((T::lit(0.09465) * t245
+                    + (T::lit(0.39225) * t46
+                        + (T::lit(0.0823) * t247 + T::lit(0.0375) * t247
+                            + (-T::lit(0.004)) * t251 + T::lit(0.06) * t247))
+                    + T::lit(0.003) * t252) * t312
+                    + (T::lit(0.09465) * t86
+                        + (t83
+                            + (T::lit(0.0823) * t132 + T::lit(0.0375) * t132
+                                + (-T::lit(0.004)) * t213 + T::lit(0.06) * t132))
+                        + T::lit(0.003) * t214) * t313)));
+    let t318 = (t207 * t227 + t209 * t228) * t310
+        + ((t157 * t208 - t159 * t210) * t314
+            - (((-T::lit(0.09465)) * t80
+                + (T::lit(0.39225) * t42
+                    + (T::lit(0.425) * t5
+                        + (T::lit(0.10915) * c_shoulder_pan_joint + T::lit(0.0823) * t129
+                            + T::lit(0.0375) * t129 + T::lit(0.004) * t207
+                            + T::lit(0.06) * t129))) + T::lit(0.003) * t208) * t312
+                + (T::lit(0.09465) * t82
+                    + (T::lit(0.10915) * s_shoulder_pan_joint
+                        + ((-T::lit(0.39225)) * t48
+                            + ((-T::lit(0.425)) * t4
+                                + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
+                                    + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
+                    + T::lit(0.003) * t210) * t313)
+            - (t129 * t220 + t130 * t222) * t311);
+    let t319 = (t240 - (t220 * t253 + t222 * t254)) * t311
+        - ((t242 - (t157 * t263 - t159 * t264)) * t314
+            + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
+                + ((T::lit(0.09465) * t115
+                    + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
+                        + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
+                    + T::lit(0.003) * t263) * t312
+                    + (T::lit(0.09465) * t117
+                        + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
+                            + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
+                        + T::lit(0.003) * t264) * t313)))
+        - (t238 + (t227 * t261 + t228 * t262)) * t310;
+    let t320 = (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
+        - (((-T::lit(0.0823)) * t151 + T::lit(0.004) * (s_6 * t266 - c_6 * t273)
+            + (-T::lit(0.0375)) * t151 + (-T::lit(0.003)) * t274
+            + (-T::lit(0.06)) * t151) * t315
+            + (((-T::lit(0.0823)) * t152 + (-T::lit(0.0375)) * t152
+                + T::lit(0.004) * (c_6 * t269 - s_6 * t267) + (-T::lit(0.06)) * t152
+                + T::lit(0.003) * t270) * t312
+                + (T::lit(0.0823) * t265 + T::lit(0.0375) * t265
+                    + T::lit(0.004) * (s_6 * t268 - c_6 * t271) + T::lit(0.06) * t265
+                    + (-T::lit(0.003)) * t272) * t313));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t207 * t227 + t209 * t228) * t310
-                    + ((t157 * t208 - t159 * t210) * t314
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.0375) * t129
-                                        + T::lit(0.004) * t207 + T::lit(0.06) * t129)))
-                            + T::lit(0.003) * t208) * t312
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
-                                                + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
-                                + T::lit(0.003) * t210) * t313)
-                        - (t129 * t220 + t130 * t222) * t311),
+                t318,
                 -((t238 + (t227 * t239 + t211 * t228)) * t310
-                    + ((t220 * t232 + t131 * t222 - t240) * t311
-                        + ((t242 - (t157 * t243 - t159 * t212)) * t314
-                            + ((t216
-                                + (t215
-                                    + (t206
-                                        + (t167
-                                            + (t87
-                                                + ((-T::lit(0.425)) * c_shoulder_lift_joint + t275))))
-                                    + t276)) * t315
-                                + ((T::lit(0.09465) * t230
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t232 + T::lit(0.0375) * t232
-                                                + (-T::lit(0.004)) * t239 + T::lit(0.06) * t232)))
-                                    + T::lit(0.003) * t243) * t312
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.0375) * t131
-                                                    + (-T::lit(0.004)) * t211 + T::lit(0.06) * t131)))
-                                        + T::lit(0.003) * t212) * t313))))),
-                -((t238 + (t227 * t251 + t213 * t228)) * t310
-                    + ((t220 * t247 + t132 * t222 - t240) * t311
-                        + ((t242 - (t157 * t252 - t159 * t214)) * t314
-                            + ((t216 + (t276 + (t215 + (t206 + (t167 + (t87 + t275))))))
-                                * t315
-                                + ((T::lit(0.09465) * t245
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t247 + T::lit(0.0375) * t247
-                                            + (-T::lit(0.004)) * t251 + T::lit(0.06) * t247))
-                                    + T::lit(0.003) * t252) * t312
-                                    + (T::lit(0.09465) * t86
-                                        + (t83
-                                            + (T::lit(0.0823) * t132 + T::lit(0.0375) * t132
-                                                + (-T::lit(0.004)) * t213 + T::lit(0.06) * t132))
-                                        + T::lit(0.003) * t214) * t313))))),
-                (t240 - (t220 * t253 + t222 * t254)) * t311
-                    - ((t242 - (t157 * t263 - t159 * t264)) * t314
-                        + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
-                            + ((T::lit(0.09465) * t115
-                                + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
-                                    + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
-                                + T::lit(0.003) * t263) * t312
-                                + (T::lit(0.09465) * t117
-                                    + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
-                                        + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
-                                    + T::lit(0.003) * t264) * t313)))
-                    - (t238 + (t227 * t261 + t228 * t262)) * t310,
-                (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
-                    - (((-T::lit(0.0823)) * t151
-                        + T::lit(0.004) * (s_6 * t266 - c_6 * t273)
-                        + (-T::lit(0.0375)) * t151 + (-T::lit(0.003)) * t274
-                        + (-T::lit(0.06)) * t151) * t315
-                        + (((-T::lit(0.0823)) * t152 + (-T::lit(0.0375)) * t152
-                            + T::lit(0.004) * (c_6 * t269 - s_6 * t267)
-                            + (-T::lit(0.06)) * t152 + T::lit(0.003) * t270) * t312
-                            + (T::lit(0.0823) * t265 + T::lit(0.0375) * t265
-                                + T::lit(0.004) * (s_6 * t268 - c_6 * t271)
-                                + T::lit(0.06) * t265 + (-T::lit(0.003)) * t272) * t313))
-                    - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
+                    + ((t220 * t232 + t131 * t222 - t240) * t311 + t316)),
+                -((t238 + (t227 * t251 + t213 * t228)) * t310 + t317),
+                t319,
+                t320 - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
                 -(t310
                     + ((T::lit(0.004) * t226 + T::lit(0.003) * t224) * t315
                         + (((-T::lit(0.004)) * t227 + T::lit(0.003) * t220) * t312
