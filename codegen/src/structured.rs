@@ -324,6 +324,11 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mut time = Differentiator::new();
     for &(rate, acc) in &loops.accelerations {
         time.seed(rate, acc);
+        // Products take a scale out of their factors, so a scaled rate is also seeded without its scale.
+        if let Node::Scale(r, inner) = p.nodes[rate].clone() {
+            let unscaled = p.scale(r.recip(), acc);
+            time.seed(inner, unscaled);
+        }
     }
     // One differentiator per rate and per input, shared by all bodies (a node's derivative is fixed).
     let mut by_rate: Vec<Differentiator> = (0..n).map(|_| Differentiator::new()).collect();

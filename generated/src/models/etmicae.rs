@@ -1512,7 +1512,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 1714 additions, 2554 multiplications, 2 divisions, 18 sin_cos calls (4288 operations). Built from the structured form.
+/// Cost: 1692 additions, 2502 multiplications, 2 divisions, 18 sin_cos calls (4214 operations). Built from the structured form.
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -1542,1217 +1542,1183 @@ pub fn bias<T: crate::Real>(
     let t10 = p.l2 * c_ql2;
     let t11 = p.l3 * c_ql3;
     let t12 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t13 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
-    let t14 = t12 * t13;
-    let t15 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t16 = t12 * t15;
-    let t17 = dqr1 * t14;
-    let t18 = dqr1 * t16;
-    let t19 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
-    let t20 = T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9);
-    let t21 = t19 * t20;
-    let t22 = (-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9);
-    let t23 = t19 * t22;
-    let t24 = dql1 * t21;
-    let t25 = dql1 * t23;
-    let t26 = p.l1 * (dqr1 * c_qr1);
-    let t27 = c_qr2 * t17;
-    let t28 = p.l2 * t27;
-    let t29 = c_qr3 * t18;
-    let t30 = p.l3 * t29;
-    let t31 = T::lit(2.0) * (t18 * t30)
-        + ((-T::lit(2.0)) * (dqr1 * t26) + T::lit(2.0) * (t17 * t28));
-    let t32 = p.l1 * (dqr1 * s_qr1);
-    let t33 = s_qr2 * t17;
-    let t34 = p.l2 * t33;
-    let t35 = s_qr3 * t18;
-    let t36 = p.l3 * t35;
-    let t37 = T::lit(2.0) * (t18 * t36)
-        + ((-T::lit(2.0)) * (dqr1 * t32) + T::lit(2.0) * (t17 * t34));
-    let t38 = p.l1 * (dql1 * c_ql1);
-    let t39 = c_ql2 * t24;
-    let t40 = p.l2 * t39;
-    let t41 = c_ql3 * t25;
-    let t42 = p.l3 * t41;
-    let t43 = T::lit(2.0) * (t25 * t42)
-        + ((-T::lit(2.0)) * (dql1 * t38) + T::lit(2.0) * (t24 * t40));
-    let t44 = p.l1 * (dql1 * s_ql1);
-    let t45 = s_ql2 * t24;
-    let t46 = p.l2 * t45;
-    let t47 = s_ql3 * t25;
-    let t48 = p.l3 * t47;
-    let t49 = T::lit(2.0) * (t25 * t48)
-        + ((-T::lit(2.0)) * (dql1 * t44) + T::lit(2.0) * (t24 * t46));
-    let t50 = s_qr3 * t16;
-    let t51 = p.l3 * t50;
-    let t52 = c_qr3 * t16;
-    let t53 = p.l3 * t52;
-    let t54 = t12 * t12
-        * ((-T::lit(4.0)) * (t4 * t36 - t1 * t28) + T::lit(4.0) * (t5 * t34 - t2 * t30));
-    let t55 = dqr1
-        * (t12
-            * ((-T::lit(4.0)) * (t3 * t34 + t2 * t26)
-                + (-T::lit(4.0)) * (t4 * t32 + t0 * t28)) - t15 * t54);
-    let t56 = s_qr3 * t55 - t18 * t29;
-    let t57 = p.l3 * t56;
-    let t58 = t18 * t35 + c_qr3 * t55;
-    let t59 = p.l3 * t58;
-    let t60 = dqr1
-        * (t12
-            * (T::lit(4.0) * (t3 * t36 + t1 * t26) + T::lit(4.0) * (t5 * t32 + t0 * t30))
-            - t13 * t54);
+    let t13 = t12 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t14 = t12 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t15 = dqr1 * t13;
+    let t16 = dqr1 * t14;
+    let t17 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
+    let t18 = t17 * (T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9));
+    let t19 = t17 * ((-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9));
+    let t20 = dql1 * t18;
+    let t21 = dql1 * t19;
+    let t22 = c_qr2 * t15;
+    let t23 = c_qr3 * t16;
+    let t24 = T::lit(2.0) * (t16 * (p.l3 * t23))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+            + T::lit(2.0) * (t15 * (p.l2 * t22)));
+    let t25 = s_qr2 * t15;
+    let t26 = s_qr3 * t16;
+    let t27 = T::lit(2.0) * (t16 * (p.l3 * t26))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+            + T::lit(2.0) * (t15 * (p.l2 * t25)));
+    let t28 = t12 * ((-T::lit(2.0)) * (t1 * t24) + (-T::lit(2.0)) * (t5 * t27));
+    let t29 = t12 * (T::lit(2.0) * (t2 * t24) + T::lit(2.0) * (t4 * t27));
+    let t30 = c_ql2 * t20;
+    let t31 = c_ql3 * t21;
+    let t32 = T::lit(2.0) * (t21 * (p.l3 * t31))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+            + T::lit(2.0) * (t20 * (p.l2 * t30)));
+    let t33 = s_ql2 * t20;
+    let t34 = s_ql3 * t21;
+    let t35 = T::lit(2.0) * (t21 * (p.l3 * t34))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+            + T::lit(2.0) * (t20 * (p.l2 * t33)));
+    let t36 = t17 * ((-T::lit(2.0)) * (t11 * t32) + (-T::lit(2.0)) * (t8 * t35));
+    let t37 = t17 * (T::lit(2.0) * (t10 * t32) + T::lit(2.0) * (t7 * t35));
+    let t38 = s_qr3 * t14;
+    let t39 = p.l3 * t38;
+    let t40 = c_qr3 * t14;
+    let t41 = p.l3 * t40;
+    let t42 = s_qr3 * t29 - t16 * t23;
+    let t43 = p.l3 * t42;
+    let t44 = t16 * t26 + c_qr3 * t29;
+    let t45 = p.l3 * t44;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t61 = s_qr3 * c_qr4;
-    let t62 = s_qr3 * s_qr4;
-    let t63 = c_qr3 * c_qr4;
-    let t64 = dqr4 * s_qr4;
-    let t65 = t29 * c_qr4 + s_qr3 * t64;
-    let t66 = dqr4 * c_qr4;
-    let t67 = s_qr3 * t66 - t29 * s_qr4;
-    let t68 = t35 * c_qr4 - c_qr3 * t64;
-    let t69 = c_qr3 * t66 + t35 * s_qr4;
-    let t70 = t52 * c_qr4;
-    let t71 = t50 * c_qr4;
-    let t72 = c_qr3 * s_qr4;
-    let t73 = t52 * s_qr4;
-    let t74 = dqr4 * t64;
-    let t75 = t29 * t64;
-    let t76 = dqr4 * t66;
-    let t77 = t35 * t64;
-    let t78 = t29 * t66;
-    let t79 = t35 * t66;
-    let t80 = t58 * c_qr4 - t75 + (s_qr3 * t76 - t75);
-    let t81 = t56 * c_qr4 - t77 - (t77 + c_qr3 * t76);
-    let t82 = t78 + s_qr3 * t74 + (t78 + t58 * s_qr4);
+    let t46 = s_qr3 * c_qr4;
+    let t47 = s_qr3 * s_qr4;
+    let t48 = c_qr3 * c_qr4;
+    let t49 = dqr4 * s_qr4;
+    let t50 = t23 * c_qr4 + s_qr3 * t49;
+    let t51 = dqr4 * c_qr4;
+    let t52 = s_qr3 * t51 - t23 * s_qr4;
+    let t53 = t26 * c_qr4 - c_qr3 * t49;
+    let t54 = c_qr3 * t51 + t26 * s_qr4;
+    let t55 = t40 * c_qr4;
+    let t56 = t38 * c_qr4;
+    let t57 = c_qr3 * s_qr4;
+    let t58 = t40 * s_qr4;
+    let t59 = dqr4 * t49;
+    let t60 = t23 * t49;
+    let t61 = dqr4 * t51;
+    let t62 = t26 * t49;
+    let t63 = t23 * t51;
+    let t64 = t26 * t51;
+    let t65 = t44 * c_qr4 - t60 + (s_qr3 * t61 - t60);
+    let t66 = t42 * c_qr4 - t62 - (t62 + c_qr3 * t61);
+    let t67 = t63 + s_qr3 * t59 + (t63 + t44 * s_qr4);
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t83 = c_qr3 * c_qr5 - t62 * s_qr5;
-    let t84 = s_qr3 * c_qr5;
-    let t85 = s_qr4 * s_qr5;
-    let t86 = s_qr3 * s_qr5;
-    let t87 = c_qr4 * c_qr5;
-    let t88 = dqr5 * s_qr5;
-    let t89 = dqr5 * c_qr5;
-    let t90 = t35 * c_qr5 - c_qr3 * t88 - (t67 * s_qr5 + t62 * t89);
-    let t91 = c_qr3 * t89 + t35 * s_qr5 + (t67 * c_qr5 - t62 * t88);
-    let t92 = t66 * s_qr5 + s_qr4 * t89;
-    let t93 = c_qr3 * t92 + t35 * t85 - (t29 * c_qr5 + s_qr3 * t88);
-    let t94 = c_qr4 * t89 - t64 * s_qr5;
-    let t95 = t64 * c_qr5 + c_qr4 * t88;
-    let t96 = t63 * t93 - t61 * t90 - s_qr4 * t94;
-    let t97 = t50 * s_qr5 - t73 * c_qr5;
-    let t98 = t52 * s_qr5 + t50 * s_qr4 * c_qr5;
-    let t99 = s_qr4 * c_qr5;
-    let t100 = t61 * c_qr5;
-    let t101 = t63 * c_qr5;
-    let t102 = c_qr4 * s_qr5;
-    let t103 = t50 * t85 - t52 * c_qr5;
-    let t104 = t50 * c_qr5 + t73 * s_qr5;
-    let t105 = c_qr3 * t102;
-    let t106 = t61 * s_qr5;
-    let t107 = c_qr3 * t99 - t86;
-    let t108 = t62 * c_qr5 + c_qr3 * s_qr5;
-    let t109 = t64 * t88;
-    let t110 = dqr5 * t89;
-    let t111 = dqr5 * t88;
-    let t112 = t35 * t89;
-    let t113 = t67 * t88;
-    let t114 = t29 * t89;
-    let t115 = t69 * t88;
-    let t116 = t66 * t89;
-    let t117 = t35 * t92;
-    let t118 = t29 * t88;
-    let t119 = t35 * t88;
-    let t120 = t67 * t89;
-    let t121 = t64 * t89;
-    let t122 = t86 - t72 * c_qr5;
-    let t123 = s_qr3 * t89 - t29 * s_qr5 - (t69 * c_qr5 - t72 * t88);
-    let t124 = t76 * c_qr5 - t109 + (c_qr4 * t110 - t109);
-    let t125 = t112 - c_qr3 * t111 + (t112 + t56 * s_qr5)
-        - (t113 + t82 * c_qr5 + (t113 + t62 * t110));
-    let t126 = t84 + c_qr3 * t85;
-    let t127 = t114 + s_qr3 * t111 + (t114 + t58 * s_qr5)
-        + ((t79 - c_qr3 * t74 + (t79 + t56 * s_qr4)) * c_qr5 - t115
-            - (t115 + t72 * t110));
-    let t128 = t117 + c_qr3 * (t116 - t74 * s_qr5 + (t116 - s_qr4 * t111))
-        + (t117 + t56 * t85) - (t58 * c_qr5 - t118 + (s_qr3 * t110 - t118));
-    let t129 = t56 * c_qr5 - t119 - (t119 + c_qr3 * t110)
-        - (t120 - t82 * s_qr5 + (t120 - t62 * t111));
-    let t130 = t121 + c_qr4 * t111 + (t121 + t76 * s_qr5);
-    let t131 = t96 * p.itz;
-    let t132 = t80 * p.ct * p.mt;
-    let t133 = t81 * p.ct * p.mt;
+    let t68 = c_qr3 * c_qr5 - t47 * s_qr5;
+    let t69 = s_qr3 * c_qr5;
+    let t70 = s_qr4 * s_qr5;
+    let t71 = s_qr3 * s_qr5;
+    let t72 = c_qr4 * c_qr5;
+    let t73 = dqr5 * s_qr5;
+    let t74 = dqr5 * c_qr5;
+    let t75 = t26 * c_qr5 - c_qr3 * t73 - (t52 * s_qr5 + t47 * t74);
+    let t76 = c_qr3 * t74 + t26 * s_qr5 + (t52 * c_qr5 - t47 * t73);
+    let t77 = t51 * s_qr5 + s_qr4 * t74;
+    let t78 = c_qr3 * t77 + t26 * t70 - (t23 * c_qr5 + s_qr3 * t73);
+    let t79 = c_qr4 * t74 - t49 * s_qr5;
+    let t80 = t49 * c_qr5 + c_qr4 * t73;
+    let t81 = t48 * t78 - t46 * t75 - s_qr4 * t79;
+    let t82 = t38 * s_qr5 - t58 * c_qr5;
+    let t83 = t40 * s_qr5 + t38 * s_qr4 * c_qr5;
+    let t84 = s_qr4 * c_qr5;
+    let t85 = t46 * c_qr5;
+    let t86 = t48 * c_qr5;
+    let t87 = c_qr4 * s_qr5;
+    let t88 = t38 * t70 - t40 * c_qr5;
+    let t89 = t38 * c_qr5 + t58 * s_qr5;
+    let t90 = c_qr3 * t87;
+    let t91 = t46 * s_qr5;
+    let t92 = c_qr3 * t84 - t71;
+    let t93 = t47 * c_qr5 + c_qr3 * s_qr5;
+    let t94 = t49 * t73;
+    let t95 = dqr5 * t74;
+    let t96 = dqr5 * t73;
+    let t97 = t26 * t74;
+    let t98 = t52 * t73;
+    let t99 = t23 * t74;
+    let t100 = t54 * t73;
+    let t101 = t51 * t74;
+    let t102 = t26 * t77;
+    let t103 = t23 * t73;
+    let t104 = t26 * t73;
+    let t105 = t52 * t74;
+    let t106 = t49 * t74;
+    let t107 = t71 - t57 * c_qr5;
+    let t108 = s_qr3 * t74 - t23 * s_qr5 - (t54 * c_qr5 - t57 * t73);
+    let t109 = t61 * c_qr5 - t94 + (c_qr4 * t95 - t94);
+    let t110 = t97 - c_qr3 * t96 + (t97 + t42 * s_qr5)
+        - (t98 + t67 * c_qr5 + (t98 + t47 * t95));
+    let t111 = t69 + c_qr3 * t70;
+    let t112 = t99 + s_qr3 * t96 + (t99 + t44 * s_qr5)
+        + ((t64 - c_qr3 * t59 + (t64 + t42 * s_qr4)) * c_qr5 - t100
+            - (t100 + t57 * t95));
+    let t113 = t102 + c_qr3 * (t101 - t59 * s_qr5 + (t101 - s_qr4 * t96))
+        + (t102 + t42 * t70) - (t44 * c_qr5 - t103 + (s_qr3 * t95 - t103));
+    let t114 = t42 * c_qr5 - t104 - (t104 + c_qr3 * t95)
+        - (t105 - t67 * s_qr5 + (t105 - t47 * t96));
+    let t115 = t106 + c_qr4 * t96 + (t106 + t61 * s_qr5);
+    let t116 = t81 * p.itz;
+    let t117 = t65 * p.ct * p.mt;
+    let t118 = t66 * p.ct * p.mt;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t134 = s_qr5 * s_qr6;
-    let t135 = s_qr4 * c_qr6;
-    let t136 = s_qr3 * s_qr6;
-    let t137 = s_qr4 * s_qr6;
-    let t138 = dqr6 * c_qr6;
-    let t139 = dqr6 * s_qr6;
-    let t140 = t65 * c_qr6 + t61 * t139 - (t83 * t138 + t90 * s_qr6);
-    let t141 = t89 * s_qr6 + s_qr5 * t138;
-    let t142 = c_qr4 * t141 - t64 * t134 + (t66 * c_qr6 - s_qr4 * t139);
-    let t143 = s_qr3 * t138 - t29 * s_qr6;
-    let t144 = t90 * c_qr6 - t83 * t139 - (c_qr4 * t143 - t64 * t136);
-    let t145 = c_qr3 * t138 + t35 * s_qr6;
-    let t146 = t70 * p.lt;
-    let t147 = t70 * c_qr6 - t104 * s_qr6;
-    let t148 = t62 * p.lt;
-    let t149 = t62 * c_qr6 + t106 * s_qr6;
-    let t150 = t108 * s_qr6;
-    let t151 = t83 * c_qr6;
-    let t152 = t61 * s_qr6 - t151;
-    let t153 = t71 * p.lt;
-    let t154 = t71 * c_qr6 - t103 * s_qr6;
-    let t155 = t72 * p.lt;
-    let t156 = t72 * c_qr6 + t105 * s_qr6;
-    let t157 = t107 * s_qr6;
-    let t158 = c_qr4 * p.lt;
-    let t159 = c_qr4 * c_qr6 - s_qr4 * t134;
-    let t160 = c_qr4 * (c_qr5 * s_qr6);
-    let t161 = c_qr4 * (s_qr5 * c_qr6) - t137;
-    let t162 = t104 * c_qr6 + c_qr4 * (t52 * s_qr6);
-    let t163 = t103 * c_qr6 + c_qr4 * (t50 * s_qr6);
-    let t164 = c_qr4 * s_qr6 + t85 * c_qr6;
-    let t165 = s_qr4 * t136 - t106 * c_qr6;
-    let t166 = t87 * c_qr6;
-    let t167 = t108 * c_qr6;
-    let t168 = t107 * c_qr6;
-    let t169 = t83 * s_qr6;
-    let t170 = t169 + c_qr4 * (s_qr3 * c_qr6);
-    let t171 = t65 * t139;
-    let t172 = dqr6 * t138;
-    let t173 = dqr6 * t139;
-    let t174 = t90 * t138;
-    let t175 = t68 * t139;
-    let t176 = t93 * t138;
-    let t177 = t89 * t138;
-    let t178 = t64 * t141;
-    let t179 = t66 * t139;
-    let t180 = t66 * t138;
-    let t181 = t94 * t139;
-    let t182 = t90 * t139;
-    let t183 = t29 * t138;
-    let t184 = t64 * t143;
-    let t185 = t93 * t139;
-    let t186 = t35 * t138;
-    let t187 = t64 * t145;
-    let t188 = t80 * p.lt;
-    let t189 = t80 * c_qr6 - t171 + (t61 * t172 - t171)
-        - (t174 - t83 * t173 + (t174 + t129 * s_qr6));
-    let t190 = t81 * p.lt;
-    let t191 = t81 * c_qr6 - t175 - (t175 + t63 * t172)
-        - (t176 - t126 * t173 + (t176 + t128 * s_qr6));
-    let t192 = t74 * p.lt;
-    let t193 = c_qr4 * (t177 - t111 * s_qr6 + (t177 - s_qr5 * t173)) - t178
-        - (t178 + t76 * t134) - (t179 + t74 * c_qr6 + (t179 + s_qr4 * t172));
-    let t194 = t68 * c_qr6 - t63 * t139 - (t93 * s_qr6 + t126 * t138);
-    let t195 = t151 - c_qr4 * t136;
-    let t196 = t126 * c_qr6;
-    let t197 = c_qr3 * s_qr6;
-    let t198 = t196 + c_qr4 * t197;
-    let t199 = t93 * c_qr6 - t126 * t139 + (c_qr4 * t145 - t64 * t197);
-    let t200 = t137 - t102 * c_qr6;
-    let t201 = t66 * s_qr6 + s_qr4 * t138 - (t94 * c_qr6 - t102 * t139);
-    let t202 = t135 + c_qr4 * t134;
-    let t203 = t180 - t74 * s_qr6 + (t180 - s_qr4 * t173)
-        + (t181 + t130 * c_qr6 + (t181 + t102 * t172));
-    let t204 = t61 * c_qr6 + t169;
-    let t205 = t129 * c_qr6 - t182 - (t182 + t83 * t172)
-        + (t184 + c_qr4 * (t183 + s_qr3 * t173 + (t183 + t58 * s_qr6))
-            + (t184 + t76 * t136));
-    let t206 = t126 * s_qr6;
-    let t207 = t63 * c_qr6 - t206;
-    let t208 = t128 * c_qr6 - t185 - (t185 + t126 * t172)
-        + (c_qr4 * (t186 - c_qr3 * t173 + (t186 + t56 * s_qr6)) - t187
-            - (t187 + t76 * t197));
-    let t209 = (t188 + p.cs * t189) * p.ms;
-    let t210 = (t190 + p.cs * t191) * p.ms;
-    let t211 = (p.cs * t193 - t192) * p.ms;
+    let t119 = s_qr5 * s_qr6;
+    let t120 = s_qr4 * c_qr6;
+    let t121 = s_qr3 * s_qr6;
+    let t122 = s_qr4 * s_qr6;
+    let t123 = dqr6 * c_qr6;
+    let t124 = dqr6 * s_qr6;
+    let t125 = t50 * c_qr6 + t46 * t124 - (t68 * t123 + t75 * s_qr6);
+    let t126 = t74 * s_qr6 + s_qr5 * t123;
+    let t127 = c_qr4 * t126 - t49 * t119 + (t51 * c_qr6 - s_qr4 * t124);
+    let t128 = s_qr3 * t123 - t23 * s_qr6;
+    let t129 = t75 * c_qr6 - t68 * t124 - (c_qr4 * t128 - t49 * t121);
+    let t130 = c_qr3 * t123 + t26 * s_qr6;
+    let t131 = t55 * p.lt;
+    let t132 = t55 * c_qr6 - t89 * s_qr6;
+    let t133 = t47 * p.lt;
+    let t134 = t47 * c_qr6 + t91 * s_qr6;
+    let t135 = t93 * s_qr6;
+    let t136 = t68 * c_qr6;
+    let t137 = t46 * s_qr6 - t136;
+    let t138 = t56 * p.lt;
+    let t139 = t56 * c_qr6 - t88 * s_qr6;
+    let t140 = t57 * p.lt;
+    let t141 = t57 * c_qr6 + t90 * s_qr6;
+    let t142 = t92 * s_qr6;
+    let t143 = c_qr4 * p.lt;
+    let t144 = c_qr4 * c_qr6 - s_qr4 * t119;
+    let t145 = c_qr4 * (c_qr5 * s_qr6);
+    let t146 = c_qr4 * (s_qr5 * c_qr6) - t122;
+    let t147 = t89 * c_qr6 + c_qr4 * (t40 * s_qr6);
+    let t148 = t88 * c_qr6 + c_qr4 * (t38 * s_qr6);
+    let t149 = c_qr4 * s_qr6 + t70 * c_qr6;
+    let t150 = s_qr4 * t121 - t91 * c_qr6;
+    let t151 = t72 * c_qr6;
+    let t152 = t93 * c_qr6;
+    let t153 = t92 * c_qr6;
+    let t154 = t68 * s_qr6;
+    let t155 = t154 + c_qr4 * (s_qr3 * c_qr6);
+    let t156 = t50 * t124;
+    let t157 = dqr6 * t123;
+    let t158 = dqr6 * t124;
+    let t159 = t75 * t123;
+    let t160 = t53 * t124;
+    let t161 = t78 * t123;
+    let t162 = t74 * t123;
+    let t163 = t49 * t126;
+    let t164 = t51 * t124;
+    let t165 = t51 * t123;
+    let t166 = t79 * t124;
+    let t167 = t75 * t124;
+    let t168 = t23 * t123;
+    let t169 = t49 * t128;
+    let t170 = t78 * t124;
+    let t171 = t26 * t123;
+    let t172 = t49 * t130;
+    let t173 = t65 * p.lt;
+    let t174 = t65 * c_qr6 - t156 + (t46 * t157 - t156)
+        - (t159 - t68 * t158 + (t159 + t114 * s_qr6));
+    let t175 = t66 * p.lt;
+    let t176 = t66 * c_qr6 - t160 - (t160 + t48 * t157)
+        - (t161 - t111 * t158 + (t161 + t113 * s_qr6));
+    let t177 = t59 * p.lt;
+    let t178 = c_qr4 * (t162 - t96 * s_qr6 + (t162 - s_qr5 * t158)) - t163
+        - (t163 + t61 * t119) - (t164 + t59 * c_qr6 + (t164 + s_qr4 * t157));
+    let t179 = t53 * c_qr6 - t48 * t124 - (t78 * s_qr6 + t111 * t123);
+    let t180 = t136 - c_qr4 * t121;
+    let t181 = t111 * c_qr6;
+    let t182 = c_qr3 * s_qr6;
+    let t183 = t181 + c_qr4 * t182;
+    let t184 = t78 * c_qr6 - t111 * t124 + (c_qr4 * t130 - t49 * t182);
+    let t185 = t122 - t87 * c_qr6;
+    let t186 = t51 * s_qr6 + s_qr4 * t123 - (t79 * c_qr6 - t87 * t124);
+    let t187 = t120 + c_qr4 * t119;
+    let t188 = t165 - t59 * s_qr6 + (t165 - s_qr4 * t158)
+        + (t166 + t115 * c_qr6 + (t166 + t87 * t157));
+    let t189 = t46 * c_qr6 + t154;
+    let t190 = t114 * c_qr6 - t167 - (t167 + t68 * t157)
+        + (t169 + c_qr4 * (t168 + s_qr3 * t158 + (t168 + t44 * s_qr6))
+            + (t169 + t61 * t121));
+    let t191 = t111 * s_qr6;
+    let t192 = t48 * c_qr6 - t191;
+    let t193 = t113 * c_qr6 - t170 - (t170 + t111 * t157)
+        + (c_qr4 * (t171 - c_qr3 * t158 + (t171 + t42 * s_qr6)) - t172
+            - (t172 + t61 * t182));
+    let t194 = (t173 + p.cs * t174) * p.ms;
+    let t195 = (t175 + p.cs * t176) * p.ms;
+    let t196 = (p.cs * t178 - t177) * p.ms;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t212 = dqr7 * s_qr7;
-    let t213 = dqr7 * c_qr7;
-    let t214 = t147 * p.ls;
-    let t215 = t149 * p.ls;
-    let t216 = t150 * p.ls;
-    let t217 = t152 * p.ls;
-    let t218 = t154 * p.ls;
-    let t219 = t156 * p.ls;
-    let t220 = t157 * p.ls;
-    let t221 = t159 * p.ls;
-    let t222 = t160 * p.ls;
-    let t223 = t161 * p.ls;
-    let t224 = t147 * c_qr7 - t162 * s_qr7;
-    let t225 = t154 * c_qr7 - t163 * s_qr7;
-    let t226 = t159 * c_qr7 - t164 * s_qr7;
-    let t227 = t149 * c_qr7 - t165 * s_qr7;
-    let t228 = t160 * c_qr7 + t166 * s_qr7;
-    let t229 = t150 * c_qr7 + t167 * s_qr7;
-    let t230 = t157 * c_qr7 + t168 * s_qr7;
-    let t231 = t152 * c_qr7 + t170 * s_qr7;
-    let t232 = t162 * c_qr7 + t147 * s_qr7;
-    let t233 = t163 * c_qr7 + t154 * s_qr7;
-    let t234 = t164 * c_qr7 + t159 * s_qr7;
-    let t235 = t165 * c_qr7 + t149 * s_qr7;
-    let t236 = t160 * s_qr7 - t166 * c_qr7;
-    let t237 = t150 * s_qr7 - t167 * c_qr7;
-    let t238 = t168 * c_qr7 - t157 * s_qr7;
-    let t239 = t152 * s_qr7 - t170 * c_qr7;
-    let t240 = t142 * t212;
-    let t241 = dqr7 * t213;
-    let t242 = dqr7 * t212;
-    let t243 = t140 * t212;
-    let t244 = t144 * t213;
-    let t245 = t142 * t213;
-    let t246 = t144 * t212;
-    let t247 = t140 * t213;
-    let t248 = t189 * p.ls;
-    let t249 = t191 * p.ls;
-    let t250 = t193 * p.ls;
-    let t251 = t201 * t213;
-    let t252 = t193 * c_qr7 - t240 - (t240 + t202 * t241)
-        - (t251 - t200 * t242 + (t251 + t203 * s_qr7));
-    let t253 = t142 * c_qr7 - t202 * t212 - (t200 * t213 + t201 * s_qr7);
-    let t254 = t140 * c_qr7 + t204 * t212 - (t144 * s_qr7 + t195 * t213);
-    let t255 = t189 * c_qr7 - t243 - (t243 - t204 * t241)
-        - (t244 - t195 * t242 + (t244 + t205 * s_qr7));
-    let t256 = t194 * c_qr7 - t207 * t212 - (t198 * t213 + t199 * s_qr7);
-    let t257 = t194 * t212;
-    let t258 = t199 * t213;
-    let t259 = t191 * c_qr7 - t257 - (t257 + t207 * t241)
-        - (t258 - t198 * t242 + (t258 + t208 * s_qr7));
-    let t260 = t195 * c_qr7 - t204 * s_qr7;
-    let t261 = t144 * c_qr7 - t195 * t212 + (t140 * s_qr7 - t204 * t213);
-    let t262 = t198 * c_qr7 + t207 * s_qr7;
-    let t263 = t199 * c_qr7 - t198 * t212 + (t207 * t213 + t194 * s_qr7);
-    let t264 = t200 * c_qr7 + t202 * s_qr7;
-    let t265 = t201 * c_qr7 - t200 * t212 + (t142 * s_qr7 + t202 * t213);
-    let t266 = t202 * c_qr7 - t200 * s_qr7;
-    let t267 = t201 * t212;
-    let t268 = t203 * c_qr7 - t267 - (t267 + t200 * t241)
-        + (t245 - t202 * t242 + (t245 + t193 * s_qr7));
-    let t269 = t204 * c_qr7 + t195 * s_qr7;
-    let t270 = t205 * c_qr7 - t246 - (t246 + t195 * t241)
-        + (t247 + t204 * t242 + (t247 + t189 * s_qr7));
-    let t271 = t207 * c_qr7 - t198 * s_qr7;
-    let t272 = t199 * t212;
-    let t273 = t194 * t213;
-    let t274 = t208 * c_qr7 - t272 - (t272 + t198 * t241)
-        + (t273 - t207 * t242 + (t273 + t191 * s_qr7));
+    let t197 = dqr7 * s_qr7;
+    let t198 = dqr7 * c_qr7;
+    let t199 = t132 * p.ls;
+    let t200 = t134 * p.ls;
+    let t201 = t135 * p.ls;
+    let t202 = t137 * p.ls;
+    let t203 = t139 * p.ls;
+    let t204 = t141 * p.ls;
+    let t205 = t142 * p.ls;
+    let t206 = t144 * p.ls;
+    let t207 = t145 * p.ls;
+    let t208 = t146 * p.ls;
+    let t209 = t132 * c_qr7 - t147 * s_qr7;
+    let t210 = t139 * c_qr7 - t148 * s_qr7;
+    let t211 = t144 * c_qr7 - t149 * s_qr7;
+    let t212 = t134 * c_qr7 - t150 * s_qr7;
+    let t213 = t145 * c_qr7 + t151 * s_qr7;
+    let t214 = t135 * c_qr7 + t152 * s_qr7;
+    let t215 = t142 * c_qr7 + t153 * s_qr7;
+    let t216 = t137 * c_qr7 + t155 * s_qr7;
+    let t217 = t147 * c_qr7 + t132 * s_qr7;
+    let t218 = t148 * c_qr7 + t139 * s_qr7;
+    let t219 = t149 * c_qr7 + t144 * s_qr7;
+    let t220 = t150 * c_qr7 + t134 * s_qr7;
+    let t221 = t145 * s_qr7 - t151 * c_qr7;
+    let t222 = t135 * s_qr7 - t152 * c_qr7;
+    let t223 = t153 * c_qr7 - t142 * s_qr7;
+    let t224 = t137 * s_qr7 - t155 * c_qr7;
+    let t225 = t127 * t197;
+    let t226 = dqr7 * t198;
+    let t227 = dqr7 * t197;
+    let t228 = t125 * t197;
+    let t229 = t129 * t198;
+    let t230 = t127 * t198;
+    let t231 = t129 * t197;
+    let t232 = t125 * t198;
+    let t233 = t174 * p.ls;
+    let t234 = t176 * p.ls;
+    let t235 = t178 * p.ls;
+    let t236 = t186 * t198;
+    let t237 = t178 * c_qr7 - t225 - (t225 + t187 * t226)
+        - (t236 - t185 * t227 + (t236 + t188 * s_qr7));
+    let t238 = t127 * c_qr7 - t187 * t197 - (t185 * t198 + t186 * s_qr7);
+    let t239 = t125 * c_qr7 + t189 * t197 - (t129 * s_qr7 + t180 * t198);
+    let t240 = t174 * c_qr7 - t228 - (t228 - t189 * t226)
+        - (t229 - t180 * t227 + (t229 + t190 * s_qr7));
+    let t241 = t179 * c_qr7 - t192 * t197 - (t183 * t198 + t184 * s_qr7);
+    let t242 = t179 * t197;
+    let t243 = t184 * t198;
+    let t244 = t176 * c_qr7 - t242 - (t242 + t192 * t226)
+        - (t243 - t183 * t227 + (t243 + t193 * s_qr7));
+    let t245 = t180 * c_qr7 - t189 * s_qr7;
+    let t246 = t129 * c_qr7 - t180 * t197 + (t125 * s_qr7 - t189 * t198);
+    let t247 = t183 * c_qr7 + t192 * s_qr7;
+    let t248 = t184 * c_qr7 - t183 * t197 + (t192 * t198 + t179 * s_qr7);
+    let t249 = t185 * c_qr7 + t187 * s_qr7;
+    let t250 = t186 * c_qr7 - t185 * t197 + (t127 * s_qr7 + t187 * t198);
+    let t251 = t187 * c_qr7 - t185 * s_qr7;
+    let t252 = t186 * t197;
+    let t253 = t188 * c_qr7 - t252 - (t252 + t185 * t226)
+        + (t230 - t187 * t227 + (t230 + t178 * s_qr7));
+    let t254 = t189 * c_qr7 + t180 * s_qr7;
+    let t255 = t190 * c_qr7 - t231 - (t231 + t180 * t226)
+        + (t232 + t189 * t227 + (t232 + t174 * s_qr7));
+    let t256 = t192 * c_qr7 - t183 * s_qr7;
+    let t257 = t184 * t197;
+    let t258 = t179 * t198;
+    let t259 = t193 * c_qr7 - t257 - (t257 + t183 * t226)
+        + (t258 - t192 * t227 + (t258 + t176 * s_qr7));
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t275 = dqr8 * s_qr8;
-    let t276 = dqr8 * c_qr8;
-    let t277 = c_qr4 * t276 - t64 * s_qr8;
-    let t278 = t224 * c_qr8 + t97 * s_qr8;
-    let t279 = t227 * c_qr8 + t100 * s_qr8;
-    let t280 = t229 * c_qr8 + t83 * s_qr8;
-    let t281 = t231 * c_qr8;
-    let t282 = t225 * c_qr8 - t98 * s_qr8;
-    let t283 = t226 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t284 = t97 * c_qr8 - t224 * s_qr8;
-    let t285 = t98 * c_qr8 + t225 * s_qr8;
-    let t286 = t100 * c_qr8 - t227 * s_qr8;
-    let t287 = t99 * c_qr8 + t226 * s_qr8;
-    let t288 = t83 * c_qr8 - t229 * s_qr8;
-    let t289 = t102 * c_qr8 + t228 * s_qr8;
-    let t290 = t231 * s_qr8;
-    let t291 = dqr8 * t276;
-    let t292 = dqr8 * t275;
-    let t293 = t91 * t276;
-    let t294 = t64 * t276;
-    let t295 = t88 * t277;
-    let t296 = t91 * t275;
-    let t297 = t95 * t275;
-    let t298 = t254 * t275;
-    let t299 = t255 * c_qr8 - t298 - (t298 - t269 * t291)
-        + (t293 - t108 * t292 + (t293 + t125 * s_qr8));
-    let t300 = t256 * t275;
-    let t301 = t123 * t276;
-    let t302 = t259 * c_qr8 - t300 - (t300 + t271 * t291)
-        + (t301 - t122 * t292 + (t301 - t127 * s_qr8));
-    let t303 = t253 * t275;
-    let t304 = c_qr4 * s_qr8;
-    let t305 = t252 * c_qr8 - t303 - (t303 + t266 * t291)
-        - (t295 + c_qr5 * (t294 + c_qr4 * t292 + (t294 + t76 * s_qr8))
-            + (t295 + t110 * t304));
-    let t306 = t266 * s_qr8;
-    let t307 = t87 * c_qr8 - t306;
-    let t308 = t253 * c_qr8 - t266 * t275 + (c_qr5 * t277 - t88 * t304);
-    let t309 = t95 * c_qr8 + t87 * t275 + (t266 * t276 + t253 * s_qr8);
-    let t310 = t254 * c_qr8 + t269 * t275 + (t91 * s_qr8 + t108 * t276);
-    let t311 = t91 * c_qr8 - t108 * t275 - (t254 * s_qr8 - t269 * t276);
-    let t312 = t108 * c_qr8 + t269 * s_qr8;
-    let t313 = t256 * c_qr8 - t271 * t275 + (t122 * t276 + t123 * s_qr8);
-    let t314 = t123 * c_qr8 - t122 * t275 - (t271 * t276 + t256 * s_qr8);
-    let t315 = t122 * c_qr8 - t271 * s_qr8;
-    let t316 = t254 * t276;
-    let t317 = t125 * c_qr8 - t296 - (t296 + t108 * t291)
-        - (t316 + t269 * t292 + (t316 + t255 * s_qr8));
-    let t318 = t123 * t275;
-    let t319 = t256 * t276;
-    let t320 = t127 * c_qr8 + t318 + (t318 + t122 * t291)
-        + (t319 - t271 * t292 + (t319 + t259 * s_qr8));
-    let t321 = t253 * t276;
-    let t322 = t124 * c_qr8 - t297 + (t87 * t291 - t297)
-        + (t321 - t266 * t292 + (t321 + t252 * s_qr8));
-    let t323 = t266 * c_qr8;
-    let t324 = t323 + c_qr5 * t304;
-    let t325 = t108 * s_qr8 - t269 * c_qr8;
-    let t326 = t271 * c_qr8 + t122 * s_qr8;
-    let t327 = (t270 * p.fx - t188 - t248 - p.fy * t299) * p.mf;
-    let t328 = (t274 * p.fx - t190 - t249 - p.fy * t302) * p.mf;
-    let t329 = (t192 + t268 * p.fx - t250 - p.fy * t305) * p.mf;
+    let t260 = dqr8 * s_qr8;
+    let t261 = dqr8 * c_qr8;
+    let t262 = c_qr4 * t261 - t49 * s_qr8;
+    let t263 = t209 * c_qr8 + t82 * s_qr8;
+    let t264 = t212 * c_qr8 + t85 * s_qr8;
+    let t265 = t214 * c_qr8 + t68 * s_qr8;
+    let t266 = t216 * c_qr8;
+    let t267 = t210 * c_qr8 - t83 * s_qr8;
+    let t268 = t211 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t269 = t82 * c_qr8 - t209 * s_qr8;
+    let t270 = t83 * c_qr8 + t210 * s_qr8;
+    let t271 = t85 * c_qr8 - t212 * s_qr8;
+    let t272 = t84 * c_qr8 + t211 * s_qr8;
+    let t273 = t68 * c_qr8 - t214 * s_qr8;
+    let t274 = t87 * c_qr8 + t213 * s_qr8;
+    let t275 = t216 * s_qr8;
+    let t276 = dqr8 * t261;
+    let t277 = dqr8 * t260;
+    let t278 = t76 * t261;
+    let t279 = t49 * t261;
+    let t280 = t73 * t262;
+    let t281 = t76 * t260;
+    let t282 = t80 * t260;
+    let t283 = t239 * t260;
+    let t284 = t240 * c_qr8 - t283 - (t283 - t254 * t276)
+        + (t278 - t93 * t277 + (t278 + t110 * s_qr8));
+    let t285 = t241 * t260;
+    let t286 = t108 * t261;
+    let t287 = t244 * c_qr8 - t285 - (t285 + t256 * t276)
+        + (t286 - t107 * t277 + (t286 - t112 * s_qr8));
+    let t288 = t238 * t260;
+    let t289 = c_qr4 * s_qr8;
+    let t290 = t237 * c_qr8 - t288 - (t288 + t251 * t276)
+        - (t280 + c_qr5 * (t279 + c_qr4 * t277 + (t279 + t61 * s_qr8))
+            + (t280 + t95 * t289));
+    let t291 = t251 * s_qr8;
+    let t292 = t72 * c_qr8 - t291;
+    let t293 = t238 * c_qr8 - t251 * t260 + (c_qr5 * t262 - t73 * t289);
+    let t294 = t80 * c_qr8 + t72 * t260 + (t251 * t261 + t238 * s_qr8);
+    let t295 = t239 * c_qr8 + t254 * t260 + (t76 * s_qr8 + t93 * t261);
+    let t296 = t76 * c_qr8 - t93 * t260 - (t239 * s_qr8 - t254 * t261);
+    let t297 = t93 * c_qr8 + t254 * s_qr8;
+    let t298 = t241 * c_qr8 - t256 * t260 + (t107 * t261 + t108 * s_qr8);
+    let t299 = t108 * c_qr8 - t107 * t260 - (t256 * t261 + t241 * s_qr8);
+    let t300 = t107 * c_qr8 - t256 * s_qr8;
+    let t301 = t239 * t261;
+    let t302 = t110 * c_qr8 - t281 - (t281 + t93 * t276)
+        - (t301 + t254 * t277 + (t301 + t240 * s_qr8));
+    let t303 = t108 * t260;
+    let t304 = t241 * t261;
+    let t305 = t112 * c_qr8 + t303 + (t303 + t107 * t276)
+        + (t304 - t256 * t277 + (t304 + t244 * s_qr8));
+    let t306 = t238 * t261;
+    let t307 = t109 * c_qr8 - t282 + (t72 * t276 - t282)
+        + (t306 - t251 * t277 + (t306 + t237 * s_qr8));
+    let t308 = t251 * c_qr8;
+    let t309 = t308 + c_qr5 * t289;
+    let t310 = t93 * s_qr8 - t254 * c_qr8;
+    let t311 = t256 * c_qr8 + t107 * s_qr8;
+    let t312 = (t255 * p.fx - t173 - t233 - p.fy * t284) * p.mf;
+    let t313 = (t259 * p.fx - t175 - t234 - p.fy * t287) * p.mf;
+    let t314 = (t177 + t253 * p.fx - t235 - p.fy * t290) * p.mf;
     let (s_qr9, c_qr9) = crate::sin_cos(qr9);
-    let t330 = dqr9 * s_qr9;
-    let t331 = dqr9 * c_qr9;
-    let t332 = t232 * c_qr9 + t278 * s_qr9;
-    let t333 = t235 * c_qr9 + t279 * s_qr9;
-    let t334 = t237 * c_qr9 + t280 * s_qr9;
-    let t335 = t239 * c_qr9 + t281 * s_qr9;
-    let t336 = t233 * c_qr9 + t282 * s_qr9;
-    let t337 = t234 * c_qr9 + t283 * s_qr9;
-    let t338 = dqr9 * t331;
-    let t339 = dqr9 * t330;
-    let t340 = t261 * t330;
-    let t341 = t310 * t331;
-    let t342 = t270 * c_qr9 - t340 - (t340 + t260 * t338)
-        + (t341 - t325 * t339 + (t341 + t299 * s_qr9));
-    let t343 = t263 * t330;
-    let t344 = t313 * t331;
-    let t345 = t274 * c_qr9 - t343 - (t343 + t262 * t338)
-        + (t344 - t326 * t339 + (t344 + t302 * s_qr9));
-    let t346 = t265 * t330;
-    let t347 = t308 * t331;
-    let t348 = t268 * c_qr9 - t346 - (t346 + t264 * t338)
-        + (t347 - t324 * t339 + (t347 + t305 * s_qr9));
-    let t349 = t308 * t330;
-    let t350 = t265 * t331;
-    let t351 = t308 * c_qr9 - t324 * t330 - (t264 * t331 + t265 * s_qr9);
-    let t352 = t310 * c_qr9 - t325 * t330 - (t260 * t331 + t261 * s_qr9);
-    let t353 = t310 * t330;
-    let t354 = t261 * t331;
-    let t355 = t313 * c_qr9 - t326 * t330 - (t262 * t331 + t263 * s_qr9);
-    let t356 = t313 * t330;
-    let t357 = t263 * t331;
-    let t358 = t260 * c_qr9 + t325 * s_qr9;
-    let t359 = t261 * c_qr9 - t260 * t330 + (t325 * t331 + t310 * s_qr9);
-    let t360 = t262 * c_qr9 + t326 * s_qr9;
-    let t361 = t263 * c_qr9 - t262 * t330 + (t326 * t331 + t313 * s_qr9);
-    let t362 = t264 * c_qr9 + t324 * s_qr9;
-    let t363 = t265 * c_qr9 - t264 * t330 + (t324 * t331 + t308 * s_qr9);
-    let t364 = t324 * c_qr9 - t264 * s_qr9;
-    let t365 = t325 * c_qr9 - t260 * s_qr9;
-    let t366 = t326 * c_qr9 - t262 * s_qr9;
-    let t367 = (t270 * p.mx - t188 + p.ex * t342 - t248 - t299 * p.my) * p.me;
-    let t368 = (t274 * p.mx + p.ex * t345 - t190 - t249 - t302 * p.my) * p.me;
-    let t369 = (t192 + (t268 * p.mx + p.ex * t348) - t250 - t305 * p.my) * p.me;
-    let t370 = s_ql3 * t23;
-    let t371 = p.l3 * t370;
-    let t372 = c_ql3 * t23;
-    let t373 = p.l3 * t372;
-    let t374 = t19 * t19
-        * ((-T::lit(4.0)) * (t7 * t48 - t11 * t40)
-            + T::lit(4.0) * (t8 * t46 - t10 * t42));
-    let t375 = dql1
-        * (t19
-            * ((-T::lit(4.0)) * (t10 * t38 + t6 * t46)
-                + (-T::lit(4.0)) * (t9 * t40 + t7 * t44)) - t22 * t374);
-    let t376 = s_ql3 * t375 - t25 * t41;
-    let t377 = p.l3 * t376;
-    let t378 = t25 * t47 + c_ql3 * t375;
-    let t379 = p.l3 * t378;
-    let t380 = dql1
-        * (t19
-            * (T::lit(4.0) * (t11 * t38 + t6 * t48)
-                + T::lit(4.0) * (t9 * t42 + t8 * t44)) - t20 * t374);
+    let t315 = dqr9 * s_qr9;
+    let t316 = dqr9 * c_qr9;
+    let t317 = t217 * c_qr9 + t263 * s_qr9;
+    let t318 = t220 * c_qr9 + t264 * s_qr9;
+    let t319 = t222 * c_qr9 + t265 * s_qr9;
+    let t320 = t224 * c_qr9 + t266 * s_qr9;
+    let t321 = t218 * c_qr9 + t267 * s_qr9;
+    let t322 = t219 * c_qr9 + t268 * s_qr9;
+    let t323 = dqr9 * t316;
+    let t324 = dqr9 * t315;
+    let t325 = t246 * t315;
+    let t326 = t295 * t316;
+    let t327 = t255 * c_qr9 - t325 - (t325 + t245 * t323)
+        + (t326 - t310 * t324 + (t326 + t284 * s_qr9));
+    let t328 = t248 * t315;
+    let t329 = t298 * t316;
+    let t330 = t259 * c_qr9 - t328 - (t328 + t247 * t323)
+        + (t329 - t311 * t324 + (t329 + t287 * s_qr9));
+    let t331 = t250 * t315;
+    let t332 = t293 * t316;
+    let t333 = t253 * c_qr9 - t331 - (t331 + t249 * t323)
+        + (t332 - t309 * t324 + (t332 + t290 * s_qr9));
+    let t334 = t293 * t315;
+    let t335 = t250 * t316;
+    let t336 = t293 * c_qr9 - t309 * t315 - (t249 * t316 + t250 * s_qr9);
+    let t337 = t295 * c_qr9 - t310 * t315 - (t245 * t316 + t246 * s_qr9);
+    let t338 = t295 * t315;
+    let t339 = t246 * t316;
+    let t340 = t298 * c_qr9 - t311 * t315 - (t247 * t316 + t248 * s_qr9);
+    let t341 = t298 * t315;
+    let t342 = t248 * t316;
+    let t343 = t245 * c_qr9 + t310 * s_qr9;
+    let t344 = t246 * c_qr9 - t245 * t315 + (t310 * t316 + t295 * s_qr9);
+    let t345 = t247 * c_qr9 + t311 * s_qr9;
+    let t346 = t248 * c_qr9 - t247 * t315 + (t311 * t316 + t298 * s_qr9);
+    let t347 = t249 * c_qr9 + t309 * s_qr9;
+    let t348 = t250 * c_qr9 - t249 * t315 + (t309 * t316 + t293 * s_qr9);
+    let t349 = t309 * c_qr9 - t249 * s_qr9;
+    let t350 = t310 * c_qr9 - t245 * s_qr9;
+    let t351 = t311 * c_qr9 - t247 * s_qr9;
+    let t352 = (t255 * p.mx - t173 + p.ex * t327 - t233 - t284 * p.my) * p.me;
+    let t353 = (t259 * p.mx + p.ex * t330 - t175 - t234 - t287 * p.my) * p.me;
+    let t354 = (t177 + (t253 * p.mx + p.ex * t333) - t235 - t290 * p.my) * p.me;
+    let t355 = s_ql3 * t19;
+    let t356 = p.l3 * t355;
+    let t357 = c_ql3 * t19;
+    let t358 = p.l3 * t357;
+    let t359 = s_ql3 * t37 - t21 * t31;
+    let t360 = p.l3 * t359;
+    let t361 = t21 * t34 + c_ql3 * t37;
+    let t362 = p.l3 * t361;
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t381 = s_ql3 * c_ql4;
-    let t382 = s_ql3 * s_ql4;
-    let t383 = c_ql3 * c_ql4;
-    let t384 = dql4 * s_ql4;
-    let t385 = t41 * c_ql4 + s_ql3 * t384;
-    let t386 = dql4 * c_ql4;
-    let t387 = s_ql3 * t386 - t41 * s_ql4;
-    let t388 = t47 * c_ql4 - c_ql3 * t384;
-    let t389 = c_ql3 * t386 + t47 * s_ql4;
-    let t390 = t372 * c_ql4;
-    let t391 = t370 * c_ql4;
-    let t392 = c_ql3 * s_ql4;
-    let t393 = t372 * s_ql4;
-    let t394 = dql4 * t384;
-    let t395 = t41 * t384;
-    let t396 = dql4 * t386;
-    let t397 = t47 * t384;
-    let t398 = t41 * t386;
-    let t399 = t47 * t386;
-    let t400 = t378 * c_ql4 - t395 + (s_ql3 * t396 - t395);
-    let t401 = t376 * c_ql4 - t397 - (t397 + c_ql3 * t396);
-    let t402 = t398 + s_ql3 * t394 + (t398 + t378 * s_ql4);
+    let t363 = s_ql3 * c_ql4;
+    let t364 = s_ql3 * s_ql4;
+    let t365 = c_ql3 * c_ql4;
+    let t366 = dql4 * s_ql4;
+    let t367 = t31 * c_ql4 + s_ql3 * t366;
+    let t368 = dql4 * c_ql4;
+    let t369 = s_ql3 * t368 - t31 * s_ql4;
+    let t370 = t34 * c_ql4 - c_ql3 * t366;
+    let t371 = c_ql3 * t368 + t34 * s_ql4;
+    let t372 = t357 * c_ql4;
+    let t373 = t355 * c_ql4;
+    let t374 = c_ql3 * s_ql4;
+    let t375 = t357 * s_ql4;
+    let t376 = dql4 * t366;
+    let t377 = t31 * t366;
+    let t378 = dql4 * t368;
+    let t379 = t34 * t366;
+    let t380 = t31 * t368;
+    let t381 = t34 * t368;
+    let t382 = t361 * c_ql4 - t377 + (s_ql3 * t378 - t377);
+    let t383 = t359 * c_ql4 - t379 - (t379 + c_ql3 * t378);
+    let t384 = t380 + s_ql3 * t376 + (t380 + t361 * s_ql4);
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t403 = c_ql3 * c_ql5 - t382 * s_ql5;
-    let t404 = s_ql3 * c_ql5;
-    let t405 = s_ql4 * s_ql5;
-    let t406 = s_ql3 * s_ql5;
-    let t407 = c_ql4 * c_ql5;
-    let t408 = dql5 * s_ql5;
-    let t409 = dql5 * c_ql5;
-    let t410 = t47 * c_ql5 - c_ql3 * t408 - (t387 * s_ql5 + t382 * t409);
-    let t411 = c_ql3 * t409 + t47 * s_ql5 + (t387 * c_ql5 - t382 * t408);
-    let t412 = t386 * s_ql5 + s_ql4 * t409;
-    let t413 = c_ql3 * t412 + t47 * t405 - (t41 * c_ql5 + s_ql3 * t408);
-    let t414 = c_ql4 * t409 - t384 * s_ql5;
-    let t415 = t384 * c_ql5 + c_ql4 * t408;
-    let t416 = t383 * t413 - t381 * t410 - s_ql4 * t414;
-    let t417 = t370 * s_ql5 - t393 * c_ql5;
-    let t418 = t372 * s_ql5 + t370 * s_ql4 * c_ql5;
-    let t419 = s_ql4 * c_ql5;
-    let t420 = t381 * c_ql5;
-    let t421 = t383 * c_ql5;
-    let t422 = c_ql4 * s_ql5;
-    let t423 = t370 * t405 - t372 * c_ql5;
-    let t424 = t370 * c_ql5 + t393 * s_ql5;
-    let t425 = c_ql3 * t422;
-    let t426 = t381 * s_ql5;
-    let t427 = c_ql3 * t419 - t406;
-    let t428 = t382 * c_ql5 + c_ql3 * s_ql5;
-    let t429 = t384 * t408;
-    let t430 = dql5 * t409;
-    let t431 = dql5 * t408;
-    let t432 = t47 * t409;
-    let t433 = t387 * t408;
-    let t434 = t41 * t409;
-    let t435 = t389 * t408;
-    let t436 = t386 * t409;
-    let t437 = t47 * t412;
-    let t438 = t41 * t408;
-    let t439 = t47 * t408;
-    let t440 = t387 * t409;
-    let t441 = t384 * t409;
-    let t442 = t406 - t392 * c_ql5;
-    let t443 = s_ql3 * t409 - t41 * s_ql5 - (t389 * c_ql5 - t392 * t408);
-    let t444 = t396 * c_ql5 - t429 + (c_ql4 * t430 - t429);
-    let t445 = t432 - c_ql3 * t431 + (t432 + t376 * s_ql5)
-        - (t433 + t402 * c_ql5 + (t433 + t382 * t430));
-    let t446 = t404 + c_ql3 * t405;
-    let t447 = t434 + s_ql3 * t431 + (t434 + t378 * s_ql5)
-        + ((t399 - c_ql3 * t394 + (t399 + t376 * s_ql4)) * c_ql5 - t435
-            - (t435 + t392 * t430));
-    let t448 = t437 + c_ql3 * (t436 - t394 * s_ql5 + (t436 - s_ql4 * t431))
-        + (t437 + t376 * t405) - (t378 * c_ql5 - t438 + (s_ql3 * t430 - t438));
-    let t449 = t376 * c_ql5 - t439 - (t439 + c_ql3 * t430)
-        - (t440 - t402 * s_ql5 + (t440 - t382 * t431));
-    let t450 = t441 + c_ql4 * t431 + (t441 + t396 * s_ql5);
-    let t451 = p.itz * t416;
-    let t452 = p.mt * (p.ct * t400);
-    let t453 = p.mt * (p.ct * t401);
+    let t385 = c_ql3 * c_ql5 - t364 * s_ql5;
+    let t386 = s_ql3 * c_ql5;
+    let t387 = s_ql4 * s_ql5;
+    let t388 = s_ql3 * s_ql5;
+    let t389 = c_ql4 * c_ql5;
+    let t390 = dql5 * s_ql5;
+    let t391 = dql5 * c_ql5;
+    let t392 = t34 * c_ql5 - c_ql3 * t390 - (t369 * s_ql5 + t364 * t391);
+    let t393 = c_ql3 * t391 + t34 * s_ql5 + (t369 * c_ql5 - t364 * t390);
+    let t394 = t368 * s_ql5 + s_ql4 * t391;
+    let t395 = c_ql3 * t394 + t34 * t387 - (t31 * c_ql5 + s_ql3 * t390);
+    let t396 = c_ql4 * t391 - t366 * s_ql5;
+    let t397 = t366 * c_ql5 + c_ql4 * t390;
+    let t398 = t365 * t395 - t363 * t392 - s_ql4 * t396;
+    let t399 = t355 * s_ql5 - t375 * c_ql5;
+    let t400 = t357 * s_ql5 + t355 * s_ql4 * c_ql5;
+    let t401 = s_ql4 * c_ql5;
+    let t402 = t363 * c_ql5;
+    let t403 = t365 * c_ql5;
+    let t404 = c_ql4 * s_ql5;
+    let t405 = t355 * t387 - t357 * c_ql5;
+    let t406 = t355 * c_ql5 + t375 * s_ql5;
+    let t407 = c_ql3 * t404;
+    let t408 = t363 * s_ql5;
+    let t409 = c_ql3 * t401 - t388;
+    let t410 = t364 * c_ql5 + c_ql3 * s_ql5;
+    let t411 = t366 * t390;
+    let t412 = dql5 * t391;
+    let t413 = dql5 * t390;
+    let t414 = t34 * t391;
+    let t415 = t369 * t390;
+    let t416 = t31 * t391;
+    let t417 = t371 * t390;
+    let t418 = t368 * t391;
+    let t419 = t34 * t394;
+    let t420 = t31 * t390;
+    let t421 = t34 * t390;
+    let t422 = t369 * t391;
+    let t423 = t366 * t391;
+    let t424 = t388 - t374 * c_ql5;
+    let t425 = s_ql3 * t391 - t31 * s_ql5 - (t371 * c_ql5 - t374 * t390);
+    let t426 = t378 * c_ql5 - t411 + (c_ql4 * t412 - t411);
+    let t427 = t414 - c_ql3 * t413 + (t414 + t359 * s_ql5)
+        - (t415 + t384 * c_ql5 + (t415 + t364 * t412));
+    let t428 = t386 + c_ql3 * t387;
+    let t429 = t416 + s_ql3 * t413 + (t416 + t361 * s_ql5)
+        + ((t381 - c_ql3 * t376 + (t381 + t359 * s_ql4)) * c_ql5 - t417
+            - (t417 + t374 * t412));
+    let t430 = t419 + c_ql3 * (t418 - t376 * s_ql5 + (t418 - s_ql4 * t413))
+        + (t419 + t359 * t387) - (t361 * c_ql5 - t420 + (s_ql3 * t412 - t420));
+    let t431 = t359 * c_ql5 - t421 - (t421 + c_ql3 * t412)
+        - (t422 - t384 * s_ql5 + (t422 - t364 * t413));
+    let t432 = t423 + c_ql4 * t413 + (t423 + t378 * s_ql5);
+    let t433 = p.itz * t398;
+    let t434 = p.mt * (p.ct * t382);
+    let t435 = p.mt * (p.ct * t383);
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t454 = s_ql5 * s_ql6;
-    let t455 = s_ql4 * c_ql6;
-    let t456 = s_ql3 * s_ql6;
-    let t457 = s_ql4 * s_ql6;
-    let t458 = dql6 * c_ql6;
-    let t459 = dql6 * s_ql6;
-    let t460 = t385 * c_ql6 + t381 * t459 - (t403 * t458 + t410 * s_ql6);
-    let t461 = t409 * s_ql6 + s_ql5 * t458;
-    let t462 = c_ql4 * t461 - t384 * t454 + (t386 * c_ql6 - s_ql4 * t459);
-    let t463 = s_ql3 * t458 - t41 * s_ql6;
-    let t464 = t410 * c_ql6 - t403 * t459 - (c_ql4 * t463 - t384 * t456);
-    let t465 = c_ql3 * t458 + t47 * s_ql6;
-    let t466 = p.lt * t390;
-    let t467 = t390 * c_ql6 - t424 * s_ql6;
-    let t468 = p.lt * t382;
-    let t469 = t382 * c_ql6 + t426 * s_ql6;
-    let t470 = t428 * s_ql6;
-    let t471 = t403 * c_ql6;
-    let t472 = t381 * s_ql6 - t471;
-    let t473 = p.lt * t391;
-    let t474 = t391 * c_ql6 - t423 * s_ql6;
-    let t475 = p.lt * t392;
-    let t476 = t392 * c_ql6 + t425 * s_ql6;
-    let t477 = t427 * s_ql6;
-    let t478 = p.lt * c_ql4;
-    let t479 = c_ql4 * c_ql6 - s_ql4 * t454;
-    let t480 = c_ql4 * (c_ql5 * s_ql6);
-    let t481 = c_ql4 * (s_ql5 * c_ql6) - t457;
-    let t482 = t424 * c_ql6 + c_ql4 * (t372 * s_ql6);
-    let t483 = t423 * c_ql6 + c_ql4 * (t370 * s_ql6);
-    let t484 = c_ql4 * s_ql6 + t405 * c_ql6;
-    let t485 = s_ql4 * t456 - t426 * c_ql6;
-    let t486 = t407 * c_ql6;
-    let t487 = t428 * c_ql6;
-    let t488 = t427 * c_ql6;
-    let t489 = t403 * s_ql6;
-    let t490 = t489 + c_ql4 * (s_ql3 * c_ql6);
-    let t491 = t385 * t459;
-    let t492 = dql6 * t458;
-    let t493 = dql6 * t459;
-    let t494 = t410 * t458;
-    let t495 = t388 * t459;
-    let t496 = t413 * t458;
-    let t497 = t409 * t458;
-    let t498 = t384 * t461;
-    let t499 = t386 * t459;
-    let t500 = t386 * t458;
-    let t501 = t414 * t459;
-    let t502 = t410 * t459;
-    let t503 = t41 * t458;
-    let t504 = t384 * t463;
-    let t505 = t413 * t459;
-    let t506 = t47 * t458;
-    let t507 = t384 * t465;
-    let t508 = p.lt * t400;
-    let t509 = t400 * c_ql6 - t491 + (t381 * t492 - t491)
-        - (t494 - t403 * t493 + (t494 + t449 * s_ql6));
-    let t510 = p.lt * t401;
-    let t511 = t401 * c_ql6 - t495 - (t495 + t383 * t492)
-        - (t496 - t446 * t493 + (t496 + t448 * s_ql6));
-    let t512 = p.lt * t394;
-    let t513 = c_ql4 * (t497 - t431 * s_ql6 + (t497 - s_ql5 * t493)) - t498
-        - (t498 + t396 * t454) - (t499 + t394 * c_ql6 + (t499 + s_ql4 * t492));
-    let t514 = t388 * c_ql6 - t383 * t459 - (t413 * s_ql6 + t446 * t458);
-    let t515 = t471 - c_ql4 * t456;
-    let t516 = t446 * c_ql6;
-    let t517 = c_ql3 * s_ql6;
-    let t518 = t516 + c_ql4 * t517;
-    let t519 = t413 * c_ql6 - t446 * t459 + (c_ql4 * t465 - t384 * t517);
-    let t520 = t457 - t422 * c_ql6;
-    let t521 = t386 * s_ql6 + s_ql4 * t458 - (t414 * c_ql6 - t422 * t459);
-    let t522 = t455 + c_ql4 * t454;
-    let t523 = t500 - t394 * s_ql6 + (t500 - s_ql4 * t493)
-        + (t501 + t450 * c_ql6 + (t501 + t422 * t492));
-    let t524 = t381 * c_ql6 + t489;
-    let t525 = t449 * c_ql6 - t502 - (t502 + t403 * t492)
-        + (t504 + c_ql4 * (t503 + s_ql3 * t493 + (t503 + t378 * s_ql6))
-            + (t504 + t396 * t456));
-    let t526 = t446 * s_ql6;
-    let t527 = t383 * c_ql6 - t526;
-    let t528 = t448 * c_ql6 - t505 - (t505 + t446 * t492)
-        + (c_ql4 * (t506 - c_ql3 * t493 + (t506 + t376 * s_ql6)) - t507
-            - (t507 + t396 * t517));
-    let t529 = p.ms * (t508 + p.cs * t509);
-    let t530 = p.ms * (t510 + p.cs * t511);
-    let t531 = p.ms * (p.cs * t513 - t512);
+    let t436 = s_ql5 * s_ql6;
+    let t437 = s_ql4 * c_ql6;
+    let t438 = s_ql3 * s_ql6;
+    let t439 = s_ql4 * s_ql6;
+    let t440 = dql6 * c_ql6;
+    let t441 = dql6 * s_ql6;
+    let t442 = t367 * c_ql6 + t363 * t441 - (t385 * t440 + t392 * s_ql6);
+    let t443 = t391 * s_ql6 + s_ql5 * t440;
+    let t444 = c_ql4 * t443 - t366 * t436 + (t368 * c_ql6 - s_ql4 * t441);
+    let t445 = s_ql3 * t440 - t31 * s_ql6;
+    let t446 = t392 * c_ql6 - t385 * t441 - (c_ql4 * t445 - t366 * t438);
+    let t447 = c_ql3 * t440 + t34 * s_ql6;
+    let t448 = p.lt * t372;
+    let t449 = t372 * c_ql6 - t406 * s_ql6;
+    let t450 = p.lt * t364;
+    let t451 = t364 * c_ql6 + t408 * s_ql6;
+    let t452 = t410 * s_ql6;
+    let t453 = t385 * c_ql6;
+    let t454 = t363 * s_ql6 - t453;
+    let t455 = p.lt * t373;
+    let t456 = t373 * c_ql6 - t405 * s_ql6;
+    let t457 = p.lt * t374;
+    let t458 = t374 * c_ql6 + t407 * s_ql6;
+    let t459 = t409 * s_ql6;
+    let t460 = p.lt * c_ql4;
+    let t461 = c_ql4 * c_ql6 - s_ql4 * t436;
+    let t462 = c_ql4 * (c_ql5 * s_ql6);
+    let t463 = c_ql4 * (s_ql5 * c_ql6) - t439;
+    let t464 = t406 * c_ql6 + c_ql4 * (t357 * s_ql6);
+    let t465 = t405 * c_ql6 + c_ql4 * (t355 * s_ql6);
+    let t466 = c_ql4 * s_ql6 + t387 * c_ql6;
+    let t467 = s_ql4 * t438 - t408 * c_ql6;
+    let t468 = t389 * c_ql6;
+    let t469 = t410 * c_ql6;
+    let t470 = t409 * c_ql6;
+    let t471 = t385 * s_ql6;
+    let t472 = t471 + c_ql4 * (s_ql3 * c_ql6);
+    let t473 = t367 * t441;
+    let t474 = dql6 * t440;
+    let t475 = dql6 * t441;
+    let t476 = t392 * t440;
+    let t477 = t370 * t441;
+    let t478 = t395 * t440;
+    let t479 = t391 * t440;
+    let t480 = t366 * t443;
+    let t481 = t368 * t441;
+    let t482 = t368 * t440;
+    let t483 = t396 * t441;
+    let t484 = t392 * t441;
+    let t485 = t31 * t440;
+    let t486 = t366 * t445;
+    let t487 = t395 * t441;
+    let t488 = t34 * t440;
+    let t489 = t366 * t447;
+    let t490 = p.lt * t382;
+    let t491 = t382 * c_ql6 - t473 + (t363 * t474 - t473)
+        - (t476 - t385 * t475 + (t476 + t431 * s_ql6));
+    let t492 = p.lt * t383;
+    let t493 = t383 * c_ql6 - t477 - (t477 + t365 * t474)
+        - (t478 - t428 * t475 + (t478 + t430 * s_ql6));
+    let t494 = p.lt * t376;
+    let t495 = c_ql4 * (t479 - t413 * s_ql6 + (t479 - s_ql5 * t475)) - t480
+        - (t480 + t378 * t436) - (t481 + t376 * c_ql6 + (t481 + s_ql4 * t474));
+    let t496 = t370 * c_ql6 - t365 * t441 - (t395 * s_ql6 + t428 * t440);
+    let t497 = t453 - c_ql4 * t438;
+    let t498 = t428 * c_ql6;
+    let t499 = c_ql3 * s_ql6;
+    let t500 = t498 + c_ql4 * t499;
+    let t501 = t395 * c_ql6 - t428 * t441 + (c_ql4 * t447 - t366 * t499);
+    let t502 = t439 - t404 * c_ql6;
+    let t503 = t368 * s_ql6 + s_ql4 * t440 - (t396 * c_ql6 - t404 * t441);
+    let t504 = t437 + c_ql4 * t436;
+    let t505 = t482 - t376 * s_ql6 + (t482 - s_ql4 * t475)
+        + (t483 + t432 * c_ql6 + (t483 + t404 * t474));
+    let t506 = t363 * c_ql6 + t471;
+    let t507 = t431 * c_ql6 - t484 - (t484 + t385 * t474)
+        + (t486 + c_ql4 * (t485 + s_ql3 * t475 + (t485 + t361 * s_ql6))
+            + (t486 + t378 * t438));
+    let t508 = t428 * s_ql6;
+    let t509 = t365 * c_ql6 - t508;
+    let t510 = t430 * c_ql6 - t487 - (t487 + t428 * t474)
+        + (c_ql4 * (t488 - c_ql3 * t475 + (t488 + t359 * s_ql6)) - t489
+            - (t489 + t378 * t499));
+    let t511 = p.ms * (t490 + p.cs * t491);
+    let t512 = p.ms * (t492 + p.cs * t493);
+    let t513 = p.ms * (p.cs * t495 - t494);
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t532 = dql7 * s_ql7;
-    let t533 = dql7 * c_ql7;
-    let t534 = p.ls * t467;
-    let t535 = p.ls * t469;
-    let t536 = p.ls * t470;
-    let t537 = p.ls * t472;
-    let t538 = p.ls * t474;
-    let t539 = p.ls * t476;
-    let t540 = p.ls * t477;
-    let t541 = p.ls * t479;
-    let t542 = p.ls * t480;
-    let t543 = p.ls * t481;
-    let t544 = t467 * c_ql7 - t482 * s_ql7;
-    let t545 = t474 * c_ql7 - t483 * s_ql7;
-    let t546 = t479 * c_ql7 - t484 * s_ql7;
-    let t547 = t469 * c_ql7 - t485 * s_ql7;
-    let t548 = t480 * c_ql7 + t486 * s_ql7;
-    let t549 = t470 * c_ql7 + t487 * s_ql7;
-    let t550 = t477 * c_ql7 + t488 * s_ql7;
-    let t551 = t472 * c_ql7 + t490 * s_ql7;
-    let t552 = t482 * c_ql7 + t467 * s_ql7;
-    let t553 = t483 * c_ql7 + t474 * s_ql7;
-    let t554 = t484 * c_ql7 + t479 * s_ql7;
-    let t555 = t485 * c_ql7 + t469 * s_ql7;
-    let t556 = t480 * s_ql7 - t486 * c_ql7;
-    let t557 = t470 * s_ql7 - t487 * c_ql7;
-    let t558 = t488 * c_ql7 - t477 * s_ql7;
-    let t559 = t472 * s_ql7 - t490 * c_ql7;
-    let t560 = t462 * t532;
-    let t561 = dql7 * t533;
-    let t562 = dql7 * t532;
-    let t563 = t460 * t532;
-    let t564 = t464 * t533;
-    let t565 = t462 * t533;
-    let t566 = t464 * t532;
-    let t567 = t460 * t533;
-    let t568 = p.ls * t509;
-    let t569 = p.ls * t511;
-    let t570 = p.ls * t513;
-    let t571 = t521 * t533;
-    let t572 = t513 * c_ql7 - t560 - (t560 + t522 * t561)
-        - (t571 - t520 * t562 + (t571 + t523 * s_ql7));
-    let t573 = t462 * c_ql7 - t522 * t532 - (t520 * t533 + t521 * s_ql7);
-    let t574 = t460 * c_ql7 + t524 * t532 - (t464 * s_ql7 + t515 * t533);
-    let t575 = t509 * c_ql7 - t563 - (t563 - t524 * t561)
-        - (t564 - t515 * t562 + (t564 + t525 * s_ql7));
-    let t576 = t514 * c_ql7 - t527 * t532 - (t518 * t533 + t519 * s_ql7);
-    let t577 = t514 * t532;
-    let t578 = t519 * t533;
-    let t579 = t511 * c_ql7 - t577 - (t577 + t527 * t561)
-        - (t578 - t518 * t562 + (t578 + t528 * s_ql7));
-    let t580 = t515 * c_ql7 - t524 * s_ql7;
-    let t581 = t464 * c_ql7 - t515 * t532 + (t460 * s_ql7 - t524 * t533);
-    let t582 = t518 * c_ql7 + t527 * s_ql7;
-    let t583 = t519 * c_ql7 - t518 * t532 + (t527 * t533 + t514 * s_ql7);
-    let t584 = t520 * c_ql7 + t522 * s_ql7;
-    let t585 = t521 * c_ql7 - t520 * t532 + (t462 * s_ql7 + t522 * t533);
-    let t586 = t522 * c_ql7 - t520 * s_ql7;
-    let t587 = t521 * t532;
-    let t588 = t523 * c_ql7 - t587 - (t587 + t520 * t561)
-        + (t565 - t522 * t562 + (t565 + t513 * s_ql7));
-    let t589 = t524 * c_ql7 + t515 * s_ql7;
-    let t590 = t525 * c_ql7 - t566 - (t566 + t515 * t561)
-        + (t567 + t524 * t562 + (t567 + t509 * s_ql7));
-    let t591 = t527 * c_ql7 - t518 * s_ql7;
-    let t592 = t519 * t532;
-    let t593 = t514 * t533;
-    let t594 = t528 * c_ql7 - t592 - (t592 + t518 * t561)
-        + (t593 - t527 * t562 + (t593 + t511 * s_ql7));
+    let t514 = dql7 * s_ql7;
+    let t515 = dql7 * c_ql7;
+    let t516 = p.ls * t449;
+    let t517 = p.ls * t451;
+    let t518 = p.ls * t452;
+    let t519 = p.ls * t454;
+    let t520 = p.ls * t456;
+    let t521 = p.ls * t458;
+    let t522 = p.ls * t459;
+    let t523 = p.ls * t461;
+    let t524 = p.ls * t462;
+    let t525 = p.ls * t463;
+    let t526 = t449 * c_ql7 - t464 * s_ql7;
+    let t527 = t456 * c_ql7 - t465 * s_ql7;
+    let t528 = t461 * c_ql7 - t466 * s_ql7;
+    let t529 = t451 * c_ql7 - t467 * s_ql7;
+    let t530 = t462 * c_ql7 + t468 * s_ql7;
+    let t531 = t452 * c_ql7 + t469 * s_ql7;
+    let t532 = t459 * c_ql7 + t470 * s_ql7;
+    let t533 = t454 * c_ql7 + t472 * s_ql7;
+    let t534 = t464 * c_ql7 + t449 * s_ql7;
+    let t535 = t465 * c_ql7 + t456 * s_ql7;
+    let t536 = t466 * c_ql7 + t461 * s_ql7;
+    let t537 = t467 * c_ql7 + t451 * s_ql7;
+    let t538 = t462 * s_ql7 - t468 * c_ql7;
+    let t539 = t452 * s_ql7 - t469 * c_ql7;
+    let t540 = t470 * c_ql7 - t459 * s_ql7;
+    let t541 = t454 * s_ql7 - t472 * c_ql7;
+    let t542 = t444 * t514;
+    let t543 = dql7 * t515;
+    let t544 = dql7 * t514;
+    let t545 = t442 * t514;
+    let t546 = t446 * t515;
+    let t547 = t444 * t515;
+    let t548 = t446 * t514;
+    let t549 = t442 * t515;
+    let t550 = p.ls * t491;
+    let t551 = p.ls * t493;
+    let t552 = p.ls * t495;
+    let t553 = t503 * t515;
+    let t554 = t495 * c_ql7 - t542 - (t542 + t504 * t543)
+        - (t553 - t502 * t544 + (t553 + t505 * s_ql7));
+    let t555 = t444 * c_ql7 - t504 * t514 - (t502 * t515 + t503 * s_ql7);
+    let t556 = t442 * c_ql7 + t506 * t514 - (t446 * s_ql7 + t497 * t515);
+    let t557 = t491 * c_ql7 - t545 - (t545 - t506 * t543)
+        - (t546 - t497 * t544 + (t546 + t507 * s_ql7));
+    let t558 = t496 * c_ql7 - t509 * t514 - (t500 * t515 + t501 * s_ql7);
+    let t559 = t496 * t514;
+    let t560 = t501 * t515;
+    let t561 = t493 * c_ql7 - t559 - (t559 + t509 * t543)
+        - (t560 - t500 * t544 + (t560 + t510 * s_ql7));
+    let t562 = t497 * c_ql7 - t506 * s_ql7;
+    let t563 = t446 * c_ql7 - t497 * t514 + (t442 * s_ql7 - t506 * t515);
+    let t564 = t500 * c_ql7 + t509 * s_ql7;
+    let t565 = t501 * c_ql7 - t500 * t514 + (t509 * t515 + t496 * s_ql7);
+    let t566 = t502 * c_ql7 + t504 * s_ql7;
+    let t567 = t503 * c_ql7 - t502 * t514 + (t444 * s_ql7 + t504 * t515);
+    let t568 = t504 * c_ql7 - t502 * s_ql7;
+    let t569 = t503 * t514;
+    let t570 = t505 * c_ql7 - t569 - (t569 + t502 * t543)
+        + (t547 - t504 * t544 + (t547 + t495 * s_ql7));
+    let t571 = t506 * c_ql7 + t497 * s_ql7;
+    let t572 = t507 * c_ql7 - t548 - (t548 + t497 * t543)
+        + (t549 + t506 * t544 + (t549 + t491 * s_ql7));
+    let t573 = t509 * c_ql7 - t500 * s_ql7;
+    let t574 = t501 * t514;
+    let t575 = t496 * t515;
+    let t576 = t510 * c_ql7 - t574 - (t574 + t500 * t543)
+        + (t575 - t509 * t544 + (t575 + t493 * s_ql7));
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t595 = dql8 * s_ql8;
-    let t596 = dql8 * c_ql8;
-    let t597 = c_ql4 * t596 - t384 * s_ql8;
-    let t598 = t544 * c_ql8 + t417 * s_ql8;
-    let t599 = t547 * c_ql8 + t420 * s_ql8;
-    let t600 = t549 * c_ql8 + t403 * s_ql8;
-    let t601 = t551 * c_ql8;
-    let t602 = t545 * c_ql8 - t418 * s_ql8;
-    let t603 = t546 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t604 = t417 * c_ql8 - t544 * s_ql8;
-    let t605 = t418 * c_ql8 + t545 * s_ql8;
-    let t606 = t420 * c_ql8 - t547 * s_ql8;
-    let t607 = t419 * c_ql8 + t546 * s_ql8;
-    let t608 = t403 * c_ql8 - t549 * s_ql8;
-    let t609 = t422 * c_ql8 + t548 * s_ql8;
-    let t610 = t551 * s_ql8;
-    let t611 = dql8 * t596;
-    let t612 = dql8 * t595;
-    let t613 = t411 * t596;
-    let t614 = t384 * t596;
-    let t615 = t408 * t597;
-    let t616 = t411 * t595;
-    let t617 = t415 * t595;
-    let t618 = t574 * t595;
-    let t619 = t575 * c_ql8 - t618 - (t618 - t589 * t611)
-        + (t613 - t428 * t612 + (t613 + t445 * s_ql8));
-    let t620 = t576 * t595;
-    let t621 = t443 * t596;
-    let t622 = t579 * c_ql8 - t620 - (t620 + t591 * t611)
-        + (t621 - t442 * t612 + (t621 - t447 * s_ql8));
-    let t623 = t573 * t595;
-    let t624 = c_ql4 * s_ql8;
-    let t625 = t572 * c_ql8 - t623 - (t623 + t586 * t611)
-        - (t615 + c_ql5 * (t614 + c_ql4 * t612 + (t614 + t396 * s_ql8))
-            + (t615 + t430 * t624));
-    let t626 = t586 * s_ql8;
-    let t627 = t407 * c_ql8 - t626;
-    let t628 = t573 * c_ql8 - t586 * t595 + (c_ql5 * t597 - t408 * t624);
-    let t629 = t415 * c_ql8 + t407 * t595 + (t586 * t596 + t573 * s_ql8);
-    let t630 = t574 * c_ql8 + t589 * t595 + (t411 * s_ql8 + t428 * t596);
-    let t631 = t411 * c_ql8 - t428 * t595 - (t574 * s_ql8 - t589 * t596);
-    let t632 = t428 * c_ql8 + t589 * s_ql8;
-    let t633 = t576 * c_ql8 - t591 * t595 + (t442 * t596 + t443 * s_ql8);
-    let t634 = t443 * c_ql8 - t442 * t595 - (t591 * t596 + t576 * s_ql8);
-    let t635 = t442 * c_ql8 - t591 * s_ql8;
-    let t636 = t574 * t596;
-    let t637 = t445 * c_ql8 - t616 - (t616 + t428 * t611)
-        - (t636 + t589 * t612 + (t636 + t575 * s_ql8));
-    let t638 = t443 * t595;
-    let t639 = t576 * t596;
-    let t640 = t447 * c_ql8 + t638 + (t638 + t442 * t611)
-        + (t639 - t591 * t612 + (t639 + t579 * s_ql8));
-    let t641 = t573 * t596;
-    let t642 = t444 * c_ql8 - t617 + (t407 * t611 - t617)
-        + (t641 - t586 * t612 + (t641 + t572 * s_ql8));
-    let t643 = t586 * c_ql8;
-    let t644 = t643 + c_ql5 * t624;
-    let t645 = t428 * s_ql8 - t589 * c_ql8;
-    let t646 = t591 * c_ql8 + t442 * s_ql8;
-    let t647 = p.mf * (p.fx * t590 - t508 - t568 - p.fy * t619);
-    let t648 = p.mf * (p.fx * t594 - t510 - t569 - p.fy * t622);
-    let t649 = p.mf * (t512 + p.fx * t588 - t570 - p.fy * t625);
+    let t577 = dql8 * s_ql8;
+    let t578 = dql8 * c_ql8;
+    let t579 = c_ql4 * t578 - t366 * s_ql8;
+    let t580 = t526 * c_ql8 + t399 * s_ql8;
+    let t581 = t529 * c_ql8 + t402 * s_ql8;
+    let t582 = t531 * c_ql8 + t385 * s_ql8;
+    let t583 = t533 * c_ql8;
+    let t584 = t527 * c_ql8 - t400 * s_ql8;
+    let t585 = t528 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t586 = t399 * c_ql8 - t526 * s_ql8;
+    let t587 = t400 * c_ql8 + t527 * s_ql8;
+    let t588 = t402 * c_ql8 - t529 * s_ql8;
+    let t589 = t401 * c_ql8 + t528 * s_ql8;
+    let t590 = t385 * c_ql8 - t531 * s_ql8;
+    let t591 = t404 * c_ql8 + t530 * s_ql8;
+    let t592 = t533 * s_ql8;
+    let t593 = dql8 * t578;
+    let t594 = dql8 * t577;
+    let t595 = t393 * t578;
+    let t596 = t366 * t578;
+    let t597 = t390 * t579;
+    let t598 = t393 * t577;
+    let t599 = t397 * t577;
+    let t600 = t556 * t577;
+    let t601 = t557 * c_ql8 - t600 - (t600 - t571 * t593)
+        + (t595 - t410 * t594 + (t595 + t427 * s_ql8));
+    let t602 = t558 * t577;
+    let t603 = t425 * t578;
+    let t604 = t561 * c_ql8 - t602 - (t602 + t573 * t593)
+        + (t603 - t424 * t594 + (t603 - t429 * s_ql8));
+    let t605 = t555 * t577;
+    let t606 = c_ql4 * s_ql8;
+    let t607 = t554 * c_ql8 - t605 - (t605 + t568 * t593)
+        - (t597 + c_ql5 * (t596 + c_ql4 * t594 + (t596 + t378 * s_ql8))
+            + (t597 + t412 * t606));
+    let t608 = t568 * s_ql8;
+    let t609 = t389 * c_ql8 - t608;
+    let t610 = t555 * c_ql8 - t568 * t577 + (c_ql5 * t579 - t390 * t606);
+    let t611 = t397 * c_ql8 + t389 * t577 + (t568 * t578 + t555 * s_ql8);
+    let t612 = t556 * c_ql8 + t571 * t577 + (t393 * s_ql8 + t410 * t578);
+    let t613 = t393 * c_ql8 - t410 * t577 - (t556 * s_ql8 - t571 * t578);
+    let t614 = t410 * c_ql8 + t571 * s_ql8;
+    let t615 = t558 * c_ql8 - t573 * t577 + (t424 * t578 + t425 * s_ql8);
+    let t616 = t425 * c_ql8 - t424 * t577 - (t573 * t578 + t558 * s_ql8);
+    let t617 = t424 * c_ql8 - t573 * s_ql8;
+    let t618 = t556 * t578;
+    let t619 = t427 * c_ql8 - t598 - (t598 + t410 * t593)
+        - (t618 + t571 * t594 + (t618 + t557 * s_ql8));
+    let t620 = t425 * t577;
+    let t621 = t558 * t578;
+    let t622 = t429 * c_ql8 + t620 + (t620 + t424 * t593)
+        + (t621 - t573 * t594 + (t621 + t561 * s_ql8));
+    let t623 = t555 * t578;
+    let t624 = t426 * c_ql8 - t599 + (t389 * t593 - t599)
+        + (t623 - t568 * t594 + (t623 + t554 * s_ql8));
+    let t625 = t568 * c_ql8;
+    let t626 = t625 + c_ql5 * t606;
+    let t627 = t410 * s_ql8 - t571 * c_ql8;
+    let t628 = t573 * c_ql8 + t424 * s_ql8;
+    let t629 = p.mf * (p.fx * t572 - t490 - t550 - p.fy * t601);
+    let t630 = p.mf * (p.fx * t576 - t492 - t551 - p.fy * t604);
+    let t631 = p.mf * (t494 + p.fx * t570 - t552 - p.fy * t607);
     let (s_ql9, c_ql9) = crate::sin_cos(ql9);
-    let t650 = dql9 * s_ql9;
-    let t651 = dql9 * c_ql9;
-    let t652 = t552 * c_ql9 + t598 * s_ql9;
-    let t653 = t555 * c_ql9 + t599 * s_ql9;
-    let t654 = t557 * c_ql9 + t600 * s_ql9;
-    let t655 = t559 * c_ql9 + t601 * s_ql9;
-    let t656 = t553 * c_ql9 + t602 * s_ql9;
-    let t657 = t554 * c_ql9 + t603 * s_ql9;
-    let t658 = dql9 * t651;
-    let t659 = dql9 * t650;
-    let t660 = t581 * t650;
-    let t661 = t630 * t651;
-    let t662 = t590 * c_ql9 - t660 - (t660 + t580 * t658)
-        + (t661 - t645 * t659 + (t661 + t619 * s_ql9));
-    let t663 = t583 * t650;
-    let t664 = t633 * t651;
-    let t665 = t594 * c_ql9 - t663 - (t663 + t582 * t658)
-        + (t664 - t646 * t659 + (t664 + t622 * s_ql9));
-    let t666 = t585 * t650;
-    let t667 = t628 * t651;
-    let t668 = t588 * c_ql9 - t666 - (t666 + t584 * t658)
-        + (t667 - t644 * t659 + (t667 + t625 * s_ql9));
-    let t669 = t628 * t650;
-    let t670 = t585 * t651;
-    let t671 = t628 * c_ql9 - t644 * t650 - (t584 * t651 + t585 * s_ql9);
-    let t672 = t630 * c_ql9 - t645 * t650 - (t580 * t651 + t581 * s_ql9);
-    let t673 = t630 * t650;
-    let t674 = t581 * t651;
-    let t675 = t633 * c_ql9 - t646 * t650 - (t582 * t651 + t583 * s_ql9);
-    let t676 = t633 * t650;
-    let t677 = t583 * t651;
-    let t678 = t580 * c_ql9 + t645 * s_ql9;
-    let t679 = t581 * c_ql9 - t580 * t650 + (t645 * t651 + t630 * s_ql9);
-    let t680 = t582 * c_ql9 + t646 * s_ql9;
-    let t681 = t583 * c_ql9 - t582 * t650 + (t646 * t651 + t633 * s_ql9);
-    let t682 = t584 * c_ql9 + t644 * s_ql9;
-    let t683 = t585 * c_ql9 - t584 * t650 + (t644 * t651 + t628 * s_ql9);
-    let t684 = t644 * c_ql9 - t584 * s_ql9;
-    let t685 = t645 * c_ql9 - t580 * s_ql9;
-    let t686 = t646 * c_ql9 - t582 * s_ql9;
-    let t687 = p.me * (p.mx * t590 - t508 + p.ex * t662 - t568 - p.my * t619);
-    let t688 = p.me * (p.mx * t594 + p.ex * t665 - t510 - t569 - p.my * t622);
-    let t689 = p.me * (t512 + (p.mx * t588 + p.ex * t668) - t570 - p.my * t625);
-    let t690 = t105 * c_qr6 - s_qr4 * t197;
-    let t691 = c_qr7 * t690 - t156 * s_qr7;
-    let t692 = t156 * c_qr7 + s_qr7 * t690;
-    let t693 = s_qr8 * t692 - t101 * c_qr8;
-    let t694 = t101 * s_qr8 + c_qr8 * t692;
-    let t695 = c_qr9 * t691 - s_qr9 * t694;
-    let t696 = t84 + t72 * s_qr5;
-    let t697 = t230 * s_qr8 + c_qr8 * t696;
-    let t698 = t228 * c_qr8 - s_qr5 * t304;
-    let t699 = s_qr8 * t696 - t230 * c_qr8;
-    let t700 = t236 * c_qr9 + s_qr9 * t698;
-    let t701 = t238 * c_qr9 + s_qr9 * t699;
-    let t702 = t63 * s_qr6 + t196;
-    let t703 = t135 + t102 * s_qr6;
-    let t704 = t161 * s_qr7 + c_qr7 * t703;
-    let t705 = c_qr4 * (c_qr3 * c_qr6) - t206;
-    let t706 = c_qr7 * t705 - s_qr7 * t702;
-    let t707 = c_qr7 * t702 + s_qr7 * t705;
-    let t708 = s_qr8 * t707;
-    let t709 = t161 * c_qr7 - s_qr7 * t703;
-    let t710 = s_qr8 * t709;
-    let t711 = p.ls * t702;
-    let t712 = c_qr8 * t707;
-    let t713 = c_qr8 * t709;
-    let t714 = c_qr9 * t704 + s_qr9 * t713;
-    let t715 = c_qr9 * t706 - s_qr9 * t712;
-    let t716 = t260 * s_qr8;
-    let t717 = t262 * s_qr8;
-    let t718 = t264 * s_qr8;
-    let t719 = t260 * c_qr8;
-    let t720 = t262 * c_qr8;
-    let t721 = t264 * c_qr8;
-    let t722 = t266 * c_qr9 - s_qr9 * t721;
-    let t723 = t269 * c_qr9 + s_qr9 * t719;
-    let t724 = t271 * c_qr9 - s_qr9 * t720;
-    let t725 = c_qr5 * (c_qr4 * c_qr8) - t306;
-    let t726 = t425 * c_ql6 - s_ql4 * t517;
-    let t727 = c_ql7 * t726 - t476 * s_ql7;
-    let t728 = t476 * c_ql7 + s_ql7 * t726;
-    let t729 = s_ql8 * t728 - t421 * c_ql8;
-    let t730 = t421 * s_ql8 + c_ql8 * t728;
-    let t731 = c_ql9 * t727 - s_ql9 * t730;
-    let t732 = t404 + t392 * s_ql5;
-    let t733 = t550 * s_ql8 + c_ql8 * t732;
-    let t734 = t548 * c_ql8 - s_ql5 * t624;
-    let t735 = s_ql8 * t732 - t550 * c_ql8;
-    let t736 = t556 * c_ql9 + s_ql9 * t734;
-    let t737 = t558 * c_ql9 + s_ql9 * t735;
-    let t738 = t383 * s_ql6 + t516;
-    let t739 = t455 + t422 * s_ql6;
-    let t740 = t481 * s_ql7 + c_ql7 * t739;
-    let t741 = c_ql4 * (c_ql3 * c_ql6) - t526;
-    let t742 = c_ql7 * t741 - s_ql7 * t738;
-    let t743 = c_ql7 * t738 + s_ql7 * t741;
-    let t744 = s_ql8 * t743;
-    let t745 = t481 * c_ql7 - s_ql7 * t739;
-    let t746 = s_ql8 * t745;
-    let t747 = p.ls * t738;
-    let t748 = c_ql8 * t743;
-    let t749 = c_ql8 * t745;
-    let t750 = c_ql9 * t740 + s_ql9 * t749;
-    let t751 = c_ql9 * t742 - s_ql9 * t748;
-    let t752 = t580 * s_ql8;
-    let t753 = t582 * s_ql8;
-    let t754 = t584 * s_ql8;
-    let t755 = t580 * c_ql8;
-    let t756 = t582 * c_ql8;
-    let t757 = t584 * c_ql8;
-    let t758 = t586 * c_ql9 - s_ql9 * t757;
-    let t759 = t589 * c_ql9 + s_ql9 * t755;
-    let t760 = t591 * c_ql9 - s_ql9 * t756;
-    let t761 = c_ql5 * (c_ql4 * c_ql8) - t626;
-    let t762 = t16 * (t12 * (T::lit(2.0) * (t2 * t31) + T::lit(2.0) * (t4 * t37)) * p.i3)
-        + (t51 * (t57 * p.m3) + t53 * (t59 * p.m3))
-        + (t14
-            * (t12 * ((-T::lit(2.0)) * (t1 * t31) + (-T::lit(2.0)) * (t5 * t37)) * p.i2)
-            + ((p.l2 * (s_qr2 * t14) + T::lit(2.0) * t51)
-                * ((p.l2 * (s_qr2 * t60 - t17 * t27) + T::lit(2.0) * t57) * p.m2)
-                + ((-T::lit(2.0)) * t53 - p.l2 * (c_qr2 * t14))
-                    * (((-T::lit(2.0)) * t59 - p.l2 * (t17 * t33 + c_qr2 * t60))
-                        * p.m2)));
-    let t763 = t66 * t87 + (t65 * t108 + t68 * t122);
-    let t764 = t95 * t102 + (t83 * t91 + t123 * t126);
-    let t765 = p.ity * t764;
-    let t766 = p.itx * t763;
-    let t767 = (t68 * t93 + t63 * t128 - (t61 * t129 - t65 * t90)
-        - (t66 * t94 - s_qr4 * t130)) * p.itz + (t763 * t765 - t764 * t766);
-    let t768 = (t94 * t95 + t102 * t124
-        + (t90 * t91 + t83 * t125 + (t93 * t123 - t126 * t127))) * p.ity
-        + (t96 * t766 - t131 * t763);
-    let t769 = (t65 * t91 + t80 * t108 + (t81 * t122 + t68 * t123)
-        - (t66 * t95 + t74 * t87)) * p.itx + (t131 * t764 - t96 * t765);
-    let t770 = t87 * t142 + (t108 * t140 + t122 * t194);
-    let t771 = t91 * t195 + t123 * t198 - t95 * t200;
-    let t772 = p.isy * t771;
-    let t773 = p.isx * t770;
-    let t774 = (t142 * t201 + t202 * t203
-        + (t140 * t144 - t204 * t205 + (t194 * t199 + t207 * t208))) * p.isz
-        + (t770 * t772 - t771 * t773);
-    let t775 = t201 * t202 + (t199 * t207 - t144 * t204);
-    let t776 = p.isz * t775;
-    let t777 = (t91 * t144 + t125 * t195 + (t123 * t199 - t127 * t198)
-        - (t124 * t200 + t95 * t201)) * p.isy + (t773 * t775 - t770 * t776);
-    let t778 = (t87 * t193 - t95 * t142
-        + (t91 * t140 + t108 * t189 + (t123 * t194 + t122 * t191))) * p.isx
-        + (t771 * t776 - t772 * t775);
-    let t779 = t307 * t308 + (t310 * t312 + t313 * t315);
-    let t780 = t260 * t311 + t262 * t314 - t264 * t309;
-    let t781 = p.ify * t780;
-    let t782 = p.ifx * t779;
-    let t783 = (t268 * t324 + t265 * t308
-        + (t270 * t325 + t261 * t310 + (t274 * t326 + t263 * t313))) * p.ifz
-        + (t779 * t781 - t780 * t782);
-    let t784 = t265 * t324 + (t261 * t325 + t263 * t326);
-    let t785 = p.ifz * t784;
-    let t786 = (t261 * t311 + t260 * t317 + (t263 * t314 - t262 * t320)
-        - (t265 * t309 + t264 * t322)) * p.ify + (t782 * t784 - t779 * t785);
-    let t787 = (t305 * t307 - t308 * t309
-        + (t310 * t311 + t299 * t312 + (t313 * t314 + t302 * t315))) * p.ifx
-        + (t780 * t785 - t781 * t784);
-    let t788 = t762
-        + ((t63 * t103 - t61 * t104) * t767
-            + ((t83 * t97 - t98 * t126) * t768
-                + (t70 * p.ct * t132 + t71 * p.ct * t133
-                    + (t70 * t108 + t71 * t122) * t769)))
-        + ((t163 * t207 - t162 * t204) * t774
-            + ((t97 * t195 - t98 * t198) * t777
-                + ((t146 + p.cs * t147) * t209 + (t153 + p.cs * t154) * t210
-                    + (t108 * t147 + t122 * t154) * t778)))
-        + ((t232 * t325 + t233 * t326) * t783
-            + ((t260 * t284 - t262 * t285) * t786
-                + ((t232 * p.fx - t146 - t214 - p.fy * t278) * t327
-                    + (t233 * p.fx - t153 - t218 - p.fy * t282) * t328
-                    + (t278 * t312 + t282 * t315) * t787)));
-    let t789 = t307 * t351 + (t312 * t352 + t315 * t355);
-    let t790 = t311 * t358 + t314 * t360 - t309 * t362;
-    let t791 = p.iey * t790;
-    let t792 = p.iex * t789;
-    let t793 = (t351 * t363 + t348 * t364
-        + (t352 * t359 + t342 * t365 + (t355 * t361 + t345 * t366))) * p.iez
-        + (t789 * t791 - t790 * t792);
-    let t794 = t363 * t364 + (t359 * t365 + t361 * t366);
-    let t795 = p.iez * t794;
-    let t796 = (t317 * t358 + t311 * t359 + (t314 * t361 - t320 * t360)
-        - (t322 * t362 + t309 * t363)) * p.iey + (t792 * t794 - t789 * t795);
-    let t797 = (t307
-        * (t305 * c_qr9 - t349 - (t349 + t324 * t338)
-            - (t350 - t264 * t339 + (t350 + t268 * s_qr9))) - t309 * t351
-        + (t311 * t352
-            + t312
-                * (t299 * c_qr9 - t353 - (t353 + t325 * t338)
-                    - (t354 - t260 * t339 + (t354 + t270 * s_qr9)))
-            + (t314 * t355
-                + t315
-                    * (t302 * c_qr9 - t356 - (t356 + t326 * t338)
-                        - (t357 - t262 * t339 + (t357 + t274 * s_qr9)))))) * p.iex
-        + (t790 * t795 - t791 * t794);
-    let t798 = (t63 * t105 + t61 * t106 + s_qr4 * t85) * t767
-        + (t62 * p.ct * t132 - t72 * p.ct * t133 - c_qr4 * p.ct * (t74 * p.ct * p.mt)
-            + (c_qr4 * t87 + (t62 * t108 - t72 * t122)) * t769)
-        + ((t164 * t202 + (t207 * t690 - t165 * t204)) * t774
-            + ((t100 * t195 - t101 * t198 - t99 * t200) * t777
-                + ((t158 + p.cs * t159) * t211
-                    + ((t148 + p.cs * t149) * t209 - (t155 + p.cs * t156) * t210)
-                    + (t87 * t159 + (t108 * t149 - t122 * t156)) * t778)));
-    let t799 = (t286 * t358 + t360 * t693 - t287 * t362) * t796
-        + ((t307 * (t283 * c_qr9 - t234 * s_qr9)
-            + (t312 * (t279 * c_qr9 - t235 * s_qr9)
-                - t315 * (c_qr9 * t694 + s_qr9 * t691))) * t797
-            + ((t234 * p.mx + p.ex * t337 - t158 - t221 - t283 * p.my) * t369
-                + ((t235 * p.mx - t148 + p.ex * t333 - t215 - t279 * p.my) * t367
-                    + t368
-                        * (t219 + (t155 + (p.mx * t691 + p.ex * t695)) + p.my * t694))));
-    let t800 = t798
-        + ((t234 * t324 + (t235 * t325 + t326 * t691)) * t783
-            + ((t260 * t286 + t262 * t693 - t264 * t287) * t786
-                + ((t283 * t307 + (t279 * t312 - t315 * t694)) * t787
-                    + ((t234 * p.fx - t158 - t221 - p.fy * t283) * t329
-                        + ((t235 * p.fx - t148 - t215 - p.fy * t279) * t327
-                            + t328 * (t219 + (t155 + p.fx * t691) + p.fy * t694))))))
-        + ((t337 * t364 + (t333 * t365 + t366 * t695)) * t793 + t799);
-    let t801 = t768
-        + ((t83 * t195 + t198 * t696 - t102 * t200) * t777
-            + (p.cs * t160 * t211 + (p.cs * t150 * t209 - p.cs * t157 * t210)
-                + (t87 * t160 + (t108 * t150 - t122 * t157)) * t778))
-        + ((t236 * t324 + (t237 * t325 + t238 * t326)) * t783
-            + ((t260 * t288 + t262 * t697 - t264 * t289) * t786
-                + ((t307 * t698 + (t280 * t312 + t315 * t699)) * t787
-                    + (t329 * (t236 * p.fx - t222 - p.fy * t698)
-                        + ((t237 * p.fx - t216 - p.fy * t280) * t327
-                            + t328 * (t220 + t238 * p.fx - p.fy * t699))))));
-    let t802 = (t364 * t700 + (t334 * t365 + t366 * t701)) * t793
-        + ((t288 * t358 + t360 * t697 - t289 * t362) * t796
-            + ((t307 * (c_qr9 * t698 - t236 * s_qr9)
-                + (t312 * (t280 * c_qr9 - t237 * s_qr9)
-                    + t315 * (c_qr9 * t699 - t238 * s_qr9))) * t797
-                + (t369 * (t236 * p.mx + p.ex * t700 - t222 - p.my * t698)
-                    + ((t237 * p.mx + p.ex * t334 - t216 - t280 * p.my) * t367
-                        + t368 * (t220 + (t238 * p.mx + p.ex * t701) - p.my * t699)))));
-    let t803 = (t364 * t714 + (t335 * t365 + t366 * t715)) * t793
-        + ((t360 * t708 - t290 * t358 - t362 * t710) * t796
-            + ((t307 * (c_qr9 * t713 - s_qr9 * t704)
-                + (t312 * (t281 * c_qr9 - t239 * s_qr9)
-                    - t315 * (c_qr9 * t712 + s_qr9 * t706))) * t797
-                + (t369 * (p.mx * t704 + p.ex * t714 - t223 - p.my * t713)
-                    + ((t239 * p.mx + p.ex * t335 - t217 - t281 * p.my) * t367
-                        + t368 * (t711 + (p.mx * t706 + p.ex * t715) + p.my * t712)))));
-    let t804 = (t364 * t722 + (t366 * t724 - t365 * t723)) * t793
-        + ((t358 * t716 + t360 * t717 + t362 * t718) * t796
-            + (t369 * (t266 * p.mx + p.ex * t722 + p.my * t721)
-                + (t367 * (p.my * t719 - (t269 * p.mx + p.ex * t723))
-                    + t368 * (t271 * p.mx + p.ex * t724 + p.my * t720))
-                - (t307 * (c_qr9 * t721 + t266 * s_qr9)
-                    + (t312 * (c_qr9 * t719 - t269 * s_qr9)
-                        + t315 * (c_qr9 * t720 + t271 * s_qr9))) * t797));
-    let t805 = t23
-        * (t19 * (T::lit(2.0) * (t10 * t43) + T::lit(2.0) * (t7 * t49)) * p.i3)
-        + (t371 * (p.m3 * t377) + t373 * (p.m3 * t379))
-        + (t21
-            * (t19 * ((-T::lit(2.0)) * (t11 * t43) + (-T::lit(2.0)) * (t8 * t49)) * p.i2)
-            + ((p.l2 * (s_ql2 * t21) + T::lit(2.0) * t371)
-                * (p.m2 * (p.l2 * (s_ql2 * t380 - t24 * t39) + T::lit(2.0) * t377))
-                + ((-T::lit(2.0)) * t373 - p.l2 * (c_ql2 * t21))
+    let t632 = dql9 * s_ql9;
+    let t633 = dql9 * c_ql9;
+    let t634 = t534 * c_ql9 + t580 * s_ql9;
+    let t635 = t537 * c_ql9 + t581 * s_ql9;
+    let t636 = t539 * c_ql9 + t582 * s_ql9;
+    let t637 = t541 * c_ql9 + t583 * s_ql9;
+    let t638 = t535 * c_ql9 + t584 * s_ql9;
+    let t639 = t536 * c_ql9 + t585 * s_ql9;
+    let t640 = dql9 * t633;
+    let t641 = dql9 * t632;
+    let t642 = t563 * t632;
+    let t643 = t612 * t633;
+    let t644 = t572 * c_ql9 - t642 - (t642 + t562 * t640)
+        + (t643 - t627 * t641 + (t643 + t601 * s_ql9));
+    let t645 = t565 * t632;
+    let t646 = t615 * t633;
+    let t647 = t576 * c_ql9 - t645 - (t645 + t564 * t640)
+        + (t646 - t628 * t641 + (t646 + t604 * s_ql9));
+    let t648 = t567 * t632;
+    let t649 = t610 * t633;
+    let t650 = t570 * c_ql9 - t648 - (t648 + t566 * t640)
+        + (t649 - t626 * t641 + (t649 + t607 * s_ql9));
+    let t651 = t610 * t632;
+    let t652 = t567 * t633;
+    let t653 = t610 * c_ql9 - t626 * t632 - (t566 * t633 + t567 * s_ql9);
+    let t654 = t612 * c_ql9 - t627 * t632 - (t562 * t633 + t563 * s_ql9);
+    let t655 = t612 * t632;
+    let t656 = t563 * t633;
+    let t657 = t615 * c_ql9 - t628 * t632 - (t564 * t633 + t565 * s_ql9);
+    let t658 = t615 * t632;
+    let t659 = t565 * t633;
+    let t660 = t562 * c_ql9 + t627 * s_ql9;
+    let t661 = t563 * c_ql9 - t562 * t632 + (t627 * t633 + t612 * s_ql9);
+    let t662 = t564 * c_ql9 + t628 * s_ql9;
+    let t663 = t565 * c_ql9 - t564 * t632 + (t628 * t633 + t615 * s_ql9);
+    let t664 = t566 * c_ql9 + t626 * s_ql9;
+    let t665 = t567 * c_ql9 - t566 * t632 + (t626 * t633 + t610 * s_ql9);
+    let t666 = t626 * c_ql9 - t566 * s_ql9;
+    let t667 = t627 * c_ql9 - t562 * s_ql9;
+    let t668 = t628 * c_ql9 - t564 * s_ql9;
+    let t669 = p.me * (p.mx * t572 - t490 + p.ex * t644 - t550 - p.my * t601);
+    let t670 = p.me * (p.mx * t576 + p.ex * t647 - t492 - t551 - p.my * t604);
+    let t671 = p.me * (t494 + (p.mx * t570 + p.ex * t650) - t552 - p.my * t607);
+    let t672 = t90 * c_qr6 - s_qr4 * t182;
+    let t673 = c_qr7 * t672 - t141 * s_qr7;
+    let t674 = t141 * c_qr7 + s_qr7 * t672;
+    let t675 = s_qr8 * t674 - t86 * c_qr8;
+    let t676 = t86 * s_qr8 + c_qr8 * t674;
+    let t677 = c_qr9 * t673 - s_qr9 * t676;
+    let t678 = t69 + t57 * s_qr5;
+    let t679 = t215 * s_qr8 + c_qr8 * t678;
+    let t680 = t213 * c_qr8 - s_qr5 * t289;
+    let t681 = s_qr8 * t678 - t215 * c_qr8;
+    let t682 = t221 * c_qr9 + s_qr9 * t680;
+    let t683 = t223 * c_qr9 + s_qr9 * t681;
+    let t684 = t48 * s_qr6 + t181;
+    let t685 = t120 + t87 * s_qr6;
+    let t686 = t146 * s_qr7 + c_qr7 * t685;
+    let t687 = c_qr4 * (c_qr3 * c_qr6) - t191;
+    let t688 = c_qr7 * t687 - s_qr7 * t684;
+    let t689 = c_qr7 * t684 + s_qr7 * t687;
+    let t690 = s_qr8 * t689;
+    let t691 = t146 * c_qr7 - s_qr7 * t685;
+    let t692 = s_qr8 * t691;
+    let t693 = p.ls * t684;
+    let t694 = c_qr8 * t689;
+    let t695 = c_qr8 * t691;
+    let t696 = c_qr9 * t686 + s_qr9 * t695;
+    let t697 = c_qr9 * t688 - s_qr9 * t694;
+    let t698 = t245 * s_qr8;
+    let t699 = t247 * s_qr8;
+    let t700 = t249 * s_qr8;
+    let t701 = t245 * c_qr8;
+    let t702 = t247 * c_qr8;
+    let t703 = t249 * c_qr8;
+    let t704 = t251 * c_qr9 - s_qr9 * t703;
+    let t705 = t254 * c_qr9 + s_qr9 * t701;
+    let t706 = t256 * c_qr9 - s_qr9 * t702;
+    let t707 = c_qr5 * (c_qr4 * c_qr8) - t291;
+    let t708 = t407 * c_ql6 - s_ql4 * t499;
+    let t709 = c_ql7 * t708 - t458 * s_ql7;
+    let t710 = t458 * c_ql7 + s_ql7 * t708;
+    let t711 = s_ql8 * t710 - t403 * c_ql8;
+    let t712 = t403 * s_ql8 + c_ql8 * t710;
+    let t713 = c_ql9 * t709 - s_ql9 * t712;
+    let t714 = t386 + t374 * s_ql5;
+    let t715 = t532 * s_ql8 + c_ql8 * t714;
+    let t716 = t530 * c_ql8 - s_ql5 * t606;
+    let t717 = s_ql8 * t714 - t532 * c_ql8;
+    let t718 = t538 * c_ql9 + s_ql9 * t716;
+    let t719 = t540 * c_ql9 + s_ql9 * t717;
+    let t720 = t365 * s_ql6 + t498;
+    let t721 = t437 + t404 * s_ql6;
+    let t722 = t463 * s_ql7 + c_ql7 * t721;
+    let t723 = c_ql4 * (c_ql3 * c_ql6) - t508;
+    let t724 = c_ql7 * t723 - s_ql7 * t720;
+    let t725 = c_ql7 * t720 + s_ql7 * t723;
+    let t726 = s_ql8 * t725;
+    let t727 = t463 * c_ql7 - s_ql7 * t721;
+    let t728 = s_ql8 * t727;
+    let t729 = p.ls * t720;
+    let t730 = c_ql8 * t725;
+    let t731 = c_ql8 * t727;
+    let t732 = c_ql9 * t722 + s_ql9 * t731;
+    let t733 = c_ql9 * t724 - s_ql9 * t730;
+    let t734 = t562 * s_ql8;
+    let t735 = t564 * s_ql8;
+    let t736 = t566 * s_ql8;
+    let t737 = t562 * c_ql8;
+    let t738 = t564 * c_ql8;
+    let t739 = t566 * c_ql8;
+    let t740 = t568 * c_ql9 - s_ql9 * t739;
+    let t741 = t571 * c_ql9 + s_ql9 * t737;
+    let t742 = t573 * c_ql9 - s_ql9 * t738;
+    let t743 = c_ql5 * (c_ql4 * c_ql8) - t608;
+    let t744 = t51 * t72 + (t50 * t93 + t53 * t107);
+    let t745 = t80 * t87 + (t68 * t76 + t108 * t111);
+    let t746 = p.ity * t745;
+    let t747 = p.itx * t744;
+    let t748 = (t53 * t78 + t48 * t113 - (t46 * t114 - t50 * t75)
+        - (t51 * t79 - s_qr4 * t115)) * p.itz + (t744 * t746 - t745 * t747);
+    let t749 = (t79 * t80 + t87 * t109
+        + (t75 * t76 + t68 * t110 + (t78 * t108 - t111 * t112))) * p.ity
+        + (t81 * t747 - t116 * t744);
+    let t750 = (t50 * t76 + t65 * t93 + (t66 * t107 + t53 * t108)
+        - (t51 * t80 + t59 * t72)) * p.itx + (t116 * t745 - t81 * t746);
+    let t751 = t14 * (t29 * p.i3) + (t39 * (t43 * p.m3) + t41 * (t45 * p.m3))
+        + (t13 * (t28 * p.i2)
+            + ((p.l2 * (s_qr2 * t13) + T::lit(2.0) * t39)
+                * ((p.l2 * (s_qr2 * t28 - t15 * t22) + T::lit(2.0) * t43) * p.m2)
+                + ((-T::lit(2.0)) * t41 - p.l2 * (c_qr2 * t13))
+                    * (((-T::lit(2.0)) * t45 - p.l2 * (t15 * t25 + c_qr2 * t28))
+                        * p.m2)))
+        + ((t48 * t88 - t46 * t89) * t748
+            + ((t68 * t82 - t83 * t111) * t749
+                + (t55 * p.ct * t117 + t56 * p.ct * t118
+                    + (t55 * t93 + t56 * t107) * t750)));
+    let t752 = t72 * t127 + (t93 * t125 + t107 * t179);
+    let t753 = t76 * t180 + t108 * t183 - t80 * t185;
+    let t754 = p.isy * t753;
+    let t755 = p.isx * t752;
+    let t756 = (t127 * t186 + t187 * t188
+        + (t125 * t129 - t189 * t190 + (t179 * t184 + t192 * t193))) * p.isz
+        + (t752 * t754 - t753 * t755);
+    let t757 = t186 * t187 + (t184 * t192 - t129 * t189);
+    let t758 = p.isz * t757;
+    let t759 = (t76 * t129 + t110 * t180 + (t108 * t184 - t112 * t183)
+        - (t109 * t185 + t80 * t186)) * p.isy + (t755 * t757 - t752 * t758);
+    let t760 = (t72 * t178 - t80 * t127
+        + (t76 * t125 + t93 * t174 + (t108 * t179 + t107 * t176))) * p.isx
+        + (t753 * t758 - t754 * t757);
+    let t761 = t292 * t293 + (t295 * t297 + t298 * t300);
+    let t762 = t245 * t296 + t247 * t299 - t249 * t294;
+    let t763 = p.ify * t762;
+    let t764 = p.ifx * t761;
+    let t765 = (t253 * t309 + t250 * t293
+        + (t255 * t310 + t246 * t295 + (t259 * t311 + t248 * t298))) * p.ifz
+        + (t761 * t763 - t762 * t764);
+    let t766 = t250 * t309 + (t246 * t310 + t248 * t311);
+    let t767 = p.ifz * t766;
+    let t768 = (t246 * t296 + t245 * t302 + (t248 * t299 - t247 * t305)
+        - (t250 * t294 + t249 * t307)) * p.ify + (t764 * t766 - t761 * t767);
+    let t769 = (t290 * t292 - t293 * t294
+        + (t295 * t296 + t284 * t297 + (t298 * t299 + t287 * t300))) * p.ifx
+        + (t762 * t767 - t763 * t766);
+    let t770 = t751
+        + ((t148 * t192 - t147 * t189) * t756
+            + ((t82 * t180 - t83 * t183) * t759
+                + ((t131 + p.cs * t132) * t194 + (t138 + p.cs * t139) * t195
+                    + (t93 * t132 + t107 * t139) * t760)))
+        + ((t217 * t310 + t218 * t311) * t765
+            + ((t245 * t269 - t247 * t270) * t768
+                + ((t217 * p.fx - t131 - t199 - p.fy * t263) * t312
+                    + (t218 * p.fx - t138 - t203 - p.fy * t267) * t313
+                    + (t263 * t297 + t267 * t300) * t769)));
+    let t771 = t292 * t336 + (t297 * t337 + t300 * t340);
+    let t772 = t296 * t343 + t299 * t345 - t294 * t347;
+    let t773 = p.iey * t772;
+    let t774 = p.iex * t771;
+    let t775 = (t336 * t348 + t333 * t349
+        + (t337 * t344 + t327 * t350 + (t340 * t346 + t330 * t351))) * p.iez
+        + (t771 * t773 - t772 * t774);
+    let t776 = t348 * t349 + (t344 * t350 + t346 * t351);
+    let t777 = p.iez * t776;
+    let t778 = (t302 * t343 + t296 * t344 + (t299 * t346 - t305 * t345)
+        - (t307 * t347 + t294 * t348)) * p.iey + (t774 * t776 - t771 * t777);
+    let t779 = (t292
+        * (t290 * c_qr9 - t334 - (t334 + t309 * t323)
+            - (t335 - t249 * t324 + (t335 + t253 * s_qr9))) - t294 * t336
+        + (t296 * t337
+            + t297
+                * (t284 * c_qr9 - t338 - (t338 + t310 * t323)
+                    - (t339 - t245 * t324 + (t339 + t255 * s_qr9)))
+            + (t299 * t340
+                + t300
+                    * (t287 * c_qr9 - t341 - (t341 + t311 * t323)
+                        - (t342 - t247 * t324 + (t342 + t259 * s_qr9)))))) * p.iex
+        + (t772 * t777 - t773 * t776);
+    let t780 = (t48 * t90 + t46 * t91 + s_qr4 * t70) * t748
+        + (t47 * p.ct * t117 - t57 * p.ct * t118 - c_qr4 * p.ct * (t59 * p.ct * p.mt)
+            + (c_qr4 * t72 + (t47 * t93 - t57 * t107)) * t750)
+        + ((t149 * t187 + (t192 * t672 - t150 * t189)) * t756
+            + ((t85 * t180 - t86 * t183 - t84 * t185) * t759
+                + ((t143 + p.cs * t144) * t196
+                    + ((t133 + p.cs * t134) * t194 - (t140 + p.cs * t141) * t195)
+                    + (t72 * t144 + (t93 * t134 - t107 * t141)) * t760)));
+    let t781 = (t271 * t343 + t345 * t675 - t272 * t347) * t778
+        + ((t292 * (t268 * c_qr9 - t219 * s_qr9)
+            + (t297 * (t264 * c_qr9 - t220 * s_qr9)
+                - t300 * (c_qr9 * t676 + s_qr9 * t673))) * t779
+            + ((t219 * p.mx + p.ex * t322 - t143 - t206 - t268 * p.my) * t354
+                + ((t220 * p.mx - t133 + p.ex * t318 - t200 - t264 * p.my) * t352
+                    + t353
+                        * (t204 + (t140 + (p.mx * t673 + p.ex * t677)) + p.my * t676))));
+    let t782 = t780
+        + ((t219 * t309 + (t220 * t310 + t311 * t673)) * t765
+            + ((t245 * t271 + t247 * t675 - t249 * t272) * t768
+                + ((t268 * t292 + (t264 * t297 - t300 * t676)) * t769
+                    + ((t219 * p.fx - t143 - t206 - p.fy * t268) * t314
+                        + ((t220 * p.fx - t133 - t200 - p.fy * t264) * t312
+                            + t313 * (t204 + (t140 + p.fx * t673) + p.fy * t676))))))
+        + ((t322 * t349 + (t318 * t350 + t351 * t677)) * t775 + t781);
+    let t783 = t749
+        + ((t68 * t180 + t183 * t678 - t87 * t185) * t759
+            + (p.cs * t145 * t196 + (p.cs * t135 * t194 - p.cs * t142 * t195)
+                + (t72 * t145 + (t93 * t135 - t107 * t142)) * t760))
+        + ((t221 * t309 + (t222 * t310 + t223 * t311)) * t765
+            + ((t245 * t273 + t247 * t679 - t249 * t274) * t768
+                + ((t292 * t680 + (t265 * t297 + t300 * t681)) * t769
+                    + (t314 * (t221 * p.fx - t207 - p.fy * t680)
+                        + ((t222 * p.fx - t201 - p.fy * t265) * t312
+                            + t313 * (t205 + t223 * p.fx - p.fy * t681))))));
+    let t784 = (t349 * t682 + (t319 * t350 + t351 * t683)) * t775
+        + ((t273 * t343 + t345 * t679 - t274 * t347) * t778
+            + ((t292 * (c_qr9 * t680 - t221 * s_qr9)
+                + (t297 * (t265 * c_qr9 - t222 * s_qr9)
+                    + t300 * (c_qr9 * t681 - t223 * s_qr9))) * t779
+                + (t354 * (t221 * p.mx + p.ex * t682 - t207 - p.my * t680)
+                    + ((t222 * p.mx + p.ex * t319 - t201 - t265 * p.my) * t352
+                        + t353 * (t205 + (t223 * p.mx + p.ex * t683) - p.my * t681)))));
+    let t785 = (t349 * t696 + (t320 * t350 + t351 * t697)) * t775
+        + ((t345 * t690 - t275 * t343 - t347 * t692) * t778
+            + ((t292 * (c_qr9 * t695 - s_qr9 * t686)
+                + (t297 * (t266 * c_qr9 - t224 * s_qr9)
+                    - t300 * (c_qr9 * t694 + s_qr9 * t688))) * t779
+                + (t354 * (p.mx * t686 + p.ex * t696 - t208 - p.my * t695)
+                    + ((t224 * p.mx + p.ex * t320 - t202 - t266 * p.my) * t352
+                        + t353 * (t693 + (p.mx * t688 + p.ex * t697) + p.my * t694)))));
+    let t786 = (t349 * t704 + (t351 * t706 - t350 * t705)) * t775
+        + ((t343 * t698 + t345 * t699 + t347 * t700) * t778
+            + (t354 * (t251 * p.mx + p.ex * t704 + p.my * t703)
+                + (t352 * (p.my * t701 - (t254 * p.mx + p.ex * t705))
+                    + t353 * (t256 * p.mx + p.ex * t706 + p.my * t702))
+                - (t292 * (c_qr9 * t703 + t251 * s_qr9)
+                    + (t297 * (c_qr9 * t701 - t254 * s_qr9)
+                        + t300 * (c_qr9 * t702 + t256 * s_qr9))) * t779));
+    let t787 = t368 * t389 + (t367 * t410 + t370 * t424);
+    let t788 = t397 * t404 + (t385 * t393 + t425 * t428);
+    let t789 = p.ity * t788;
+    let t790 = p.itx * t787;
+    let t791 = p.itz
+        * (t370 * t395 + t365 * t430 - (t363 * t431 - t367 * t392)
+            - (t368 * t396 - s_ql4 * t432)) + (t787 * t789 - t788 * t790);
+    let t792 = p.ity
+        * (t396 * t397 + t404 * t426
+            + (t392 * t393 + t385 * t427 + (t395 * t425 - t428 * t429)))
+        + (t398 * t790 - t433 * t787);
+    let t793 = p.itx
+        * (t367 * t393 + t382 * t410 + (t383 * t424 + t370 * t425)
+            - (t368 * t397 + t376 * t389)) + (t433 * t788 - t398 * t789);
+    let t794 = t19 * (t37 * p.i3) + (t356 * (p.m3 * t360) + t358 * (p.m3 * t362))
+        + (t18 * (t36 * p.i2)
+            + ((p.l2 * (s_ql2 * t18) + T::lit(2.0) * t356)
+                * (p.m2 * (p.l2 * (s_ql2 * t36 - t20 * t30) + T::lit(2.0) * t360))
+                + ((-T::lit(2.0)) * t358 - p.l2 * (c_ql2 * t18))
                     * (p.m2
-                        * ((-T::lit(2.0)) * t379 - p.l2 * (t24 * t45 + c_ql2 * t380)))));
-    let t806 = t386 * t407 + (t385 * t428 + t388 * t442);
-    let t807 = t415 * t422 + (t403 * t411 + t443 * t446);
-    let t808 = p.ity * t807;
-    let t809 = p.itx * t806;
-    let t810 = p.itz
-        * (t388 * t413 + t383 * t448 - (t381 * t449 - t385 * t410)
-            - (t386 * t414 - s_ql4 * t450)) + (t806 * t808 - t807 * t809);
-    let t811 = p.ity
-        * (t414 * t415 + t422 * t444
-            + (t410 * t411 + t403 * t445 + (t413 * t443 - t446 * t447)))
-        + (t416 * t809 - t451 * t806);
-    let t812 = p.itx
-        * (t385 * t411 + t400 * t428 + (t401 * t442 + t388 * t443)
-            - (t386 * t415 + t394 * t407)) + (t451 * t807 - t416 * t808);
-    let t813 = t407 * t462 + (t428 * t460 + t442 * t514);
-    let t814 = t411 * t515 + t443 * t518 - t415 * t520;
-    let t815 = p.isy * t814;
-    let t816 = p.isx * t813;
-    let t817 = p.isz
-        * (t462 * t521 + t522 * t523
-            + (t460 * t464 - t524 * t525 + (t514 * t519 + t527 * t528)))
-        + (t813 * t815 - t814 * t816);
-    let t818 = t521 * t522 + (t519 * t527 - t464 * t524);
-    let t819 = p.isz * t818;
-    let t820 = p.isy
-        * (t411 * t464 + t445 * t515 + (t443 * t519 - t447 * t518)
-            - (t444 * t520 + t415 * t521)) + (t816 * t818 - t813 * t819);
-    let t821 = p.isx
-        * (t407 * t513 - t415 * t462
-            + (t411 * t460 + t428 * t509 + (t443 * t514 + t442 * t511)))
-        + (t814 * t819 - t815 * t818);
-    let t822 = t627 * t628 + (t630 * t632 + t633 * t635);
-    let t823 = t580 * t631 + t582 * t634 - t584 * t629;
-    let t824 = p.ify * t823;
-    let t825 = p.ifx * t822;
-    let t826 = p.ifz
-        * (t588 * t644 + t585 * t628
-            + (t590 * t645 + t581 * t630 + (t594 * t646 + t583 * t633)))
-        + (t822 * t824 - t823 * t825);
-    let t827 = t585 * t644 + (t581 * t645 + t583 * t646);
-    let t828 = p.ifz * t827;
-    let t829 = p.ify
-        * (t581 * t631 + t580 * t637 + (t583 * t634 - t582 * t640)
-            - (t585 * t629 + t584 * t642)) + (t825 * t827 - t822 * t828);
-    let t830 = p.ifx
-        * (t625 * t627 - t628 * t629
-            + (t630 * t631 + t619 * t632 + (t633 * t634 + t622 * t635)))
-        + (t823 * t828 - t824 * t827);
-    let t831 = t805
-        + ((t383 * t423 - t381 * t424) * t810
-            + ((t403 * t417 - t418 * t446) * t811
-                + (p.ct * t390 * t452 + p.ct * t391 * t453
-                    + (t390 * t428 + t391 * t442) * t812)))
-        + ((t483 * t527 - t482 * t524) * t817
-            + ((t417 * t515 - t418 * t518) * t820
-                + ((t466 + p.cs * t467) * t529 + (t473 + p.cs * t474) * t530
-                    + (t428 * t467 + t442 * t474) * t821)))
-        + ((t552 * t645 + t553 * t646) * t826
-            + ((t580 * t604 - t582 * t605) * t829
-                + ((p.fx * t552 - t466 - t534 - p.fy * t598) * t647
-                    + (p.fx * t553 - t473 - t538 - p.fy * t602) * t648
-                    + (t598 * t632 + t602 * t635) * t830)));
-    let t832 = t627 * t671 + (t632 * t672 + t635 * t675);
-    let t833 = t631 * t678 + t634 * t680 - t629 * t682;
-    let t834 = p.iey * t833;
-    let t835 = p.iex * t832;
-    let t836 = p.iez
-        * (t671 * t683 + t668 * t684
-            + (t672 * t679 + t662 * t685 + (t675 * t681 + t665 * t686)))
-        + (t832 * t834 - t833 * t835);
-    let t837 = t683 * t684 + (t679 * t685 + t681 * t686);
-    let t838 = p.iez * t837;
-    let t839 = p.iey
-        * (t637 * t678 + t631 * t679 + (t634 * t681 - t640 * t680)
-            - (t642 * t682 + t629 * t683)) + (t835 * t837 - t832 * t838);
-    let t840 = p.iex
-        * (t627
-            * (t625 * c_ql9 - t669 - (t669 + t644 * t658)
-                - (t670 - t584 * t659 + (t670 + t588 * s_ql9))) - t629 * t671
-            + (t631 * t672
-                + t632
-                    * (t619 * c_ql9 - t673 - (t673 + t645 * t658)
-                        - (t674 - t580 * t659 + (t674 + t590 * s_ql9)))
-                + (t634 * t675
-                    + t635
-                        * (t622 * c_ql9 - t676 - (t676 + t646 * t658)
-                            - (t677 - t582 * t659 + (t677 + t594 * s_ql9))))))
-        + (t833 * t838 - t834 * t837);
-    let t841 = (t383 * t425 + t381 * t426 + s_ql4 * t405) * t810
-        + (p.ct * t382 * t452 - p.ct * t392 * t453
-            - p.ct * c_ql4 * (p.mt * (p.ct * t394))
-            + (c_ql4 * t407 + (t382 * t428 - t392 * t442)) * t812)
-        + ((t484 * t522 + (t527 * t726 - t485 * t524)) * t817
-            + ((t420 * t515 - t421 * t518 - t419 * t520) * t820
-                + ((t478 + p.cs * t479) * t531
-                    + ((t468 + p.cs * t469) * t529 - (t475 + p.cs * t476) * t530)
-                    + (t407 * t479 + (t428 * t469 - t442 * t476)) * t821)));
-    let t842 = (t606 * t678 + t680 * t729 - t607 * t682) * t839
-        + ((t627 * (t603 * c_ql9 - t554 * s_ql9)
-            + (t632 * (t599 * c_ql9 - t555 * s_ql9)
-                - t635 * (c_ql9 * t730 + s_ql9 * t727))) * t840
-            + ((p.mx * t554 + p.ex * t657 - t478 - t541 - p.my * t603) * t689
-                + ((p.mx * t555 - t468 + p.ex * t653 - t535 - p.my * t599) * t687
-                    + t688
-                        * (t539 + (t475 + (p.mx * t727 + p.ex * t731)) + p.my * t730))));
-    let t843 = t841
-        + ((t554 * t644 + (t555 * t645 + t646 * t727)) * t826
-            + ((t580 * t606 + t582 * t729 - t584 * t607) * t829
-                + ((t603 * t627 + (t599 * t632 - t635 * t730)) * t830
-                    + ((p.fx * t554 - t478 - t541 - p.fy * t603) * t649
-                        + ((p.fx * t555 - t468 - t535 - p.fy * t599) * t647
-                            + t648 * (t539 + (t475 + p.fx * t727) + p.fy * t730))))))
-        + ((t657 * t684 + (t653 * t685 + t686 * t731)) * t836 + t842);
-    let t844 = t811
-        + ((t403 * t515 + t518 * t732 - t422 * t520) * t820
-            + (p.cs * t480 * t531 + (p.cs * t470 * t529 - p.cs * t477 * t530)
-                + (t407 * t480 + (t428 * t470 - t442 * t477)) * t821))
-        + ((t556 * t644 + (t557 * t645 + t558 * t646)) * t826
-            + ((t580 * t608 + t582 * t733 - t584 * t609) * t829
-                + ((t627 * t734 + (t600 * t632 + t635 * t735)) * t830
-                    + (t649 * (p.fx * t556 - t542 - p.fy * t734)
-                        + ((p.fx * t557 - t536 - p.fy * t600) * t647
-                            + t648 * (t540 + p.fx * t558 - p.fy * t735))))));
-    let t845 = (t684 * t736 + (t654 * t685 + t686 * t737)) * t836
-        + ((t608 * t678 + t680 * t733 - t609 * t682) * t839
-            + ((t627 * (c_ql9 * t734 - t556 * s_ql9)
-                + (t632 * (t600 * c_ql9 - t557 * s_ql9)
-                    + t635 * (c_ql9 * t735 - t558 * s_ql9))) * t840
-                + (t689 * (p.mx * t556 + p.ex * t736 - t542 - p.my * t734)
-                    + ((p.mx * t557 + p.ex * t654 - t536 - p.my * t600) * t687
-                        + t688 * (t540 + (p.mx * t558 + p.ex * t737) - p.my * t735)))));
-    let t846 = (t684 * t750 + (t655 * t685 + t686 * t751)) * t836
-        + ((t680 * t744 - t610 * t678 - t682 * t746) * t839
-            + ((t627 * (c_ql9 * t749 - s_ql9 * t740)
-                + (t632 * (t601 * c_ql9 - t559 * s_ql9)
-                    - t635 * (c_ql9 * t748 + s_ql9 * t742))) * t840
-                + (t689 * (p.mx * t740 + p.ex * t750 - t543 - p.my * t749)
-                    + ((p.mx * t559 + p.ex * t655 - t537 - p.my * t601) * t687
-                        + t688 * (t747 + (p.mx * t742 + p.ex * t751) + p.my * t748)))));
-    let t847 = (t684 * t758 + (t686 * t760 - t685 * t759)) * t836
-        + ((t678 * t752 + t680 * t753 + t682 * t754) * t839
-            + (t689 * (p.mx * t586 + p.ex * t758 + p.my * t757)
-                + (t687 * (p.my * t755 - (p.mx * t589 + p.ex * t759))
-                    + t688 * (p.mx * t591 + p.ex * t760 + p.my * t756))
-                - (t627 * (c_ql9 * t757 + t586 * s_ql9)
-                    + (t632 * (c_ql9 * t755 - t589 * s_ql9)
-                        + t635 * (c_ql9 * t756 + t591 * s_ql9))) * t840));
+                        * ((-T::lit(2.0)) * t362 - p.l2 * (t20 * t33 + c_ql2 * t36)))))
+        + ((t365 * t405 - t363 * t406) * t791
+            + ((t385 * t399 - t400 * t428) * t792
+                + (p.ct * t372 * t434 + p.ct * t373 * t435
+                    + (t372 * t410 + t373 * t424) * t793)));
+    let t795 = t389 * t444 + (t410 * t442 + t424 * t496);
+    let t796 = t393 * t497 + t425 * t500 - t397 * t502;
+    let t797 = p.isy * t796;
+    let t798 = p.isx * t795;
+    let t799 = p.isz
+        * (t444 * t503 + t504 * t505
+            + (t442 * t446 - t506 * t507 + (t496 * t501 + t509 * t510)))
+        + (t795 * t797 - t796 * t798);
+    let t800 = t503 * t504 + (t501 * t509 - t446 * t506);
+    let t801 = p.isz * t800;
+    let t802 = p.isy
+        * (t393 * t446 + t427 * t497 + (t425 * t501 - t429 * t500)
+            - (t426 * t502 + t397 * t503)) + (t798 * t800 - t795 * t801);
+    let t803 = p.isx
+        * (t389 * t495 - t397 * t444
+            + (t393 * t442 + t410 * t491 + (t425 * t496 + t424 * t493)))
+        + (t796 * t801 - t797 * t800);
+    let t804 = t609 * t610 + (t612 * t614 + t615 * t617);
+    let t805 = t562 * t613 + t564 * t616 - t566 * t611;
+    let t806 = p.ify * t805;
+    let t807 = p.ifx * t804;
+    let t808 = p.ifz
+        * (t570 * t626 + t567 * t610
+            + (t572 * t627 + t563 * t612 + (t576 * t628 + t565 * t615)))
+        + (t804 * t806 - t805 * t807);
+    let t809 = t567 * t626 + (t563 * t627 + t565 * t628);
+    let t810 = p.ifz * t809;
+    let t811 = p.ify
+        * (t563 * t613 + t562 * t619 + (t565 * t616 - t564 * t622)
+            - (t567 * t611 + t566 * t624)) + (t807 * t809 - t804 * t810);
+    let t812 = p.ifx
+        * (t607 * t609 - t610 * t611
+            + (t612 * t613 + t601 * t614 + (t615 * t616 + t604 * t617)))
+        + (t805 * t810 - t806 * t809);
+    let t813 = t794
+        + ((t465 * t509 - t464 * t506) * t799
+            + ((t399 * t497 - t400 * t500) * t802
+                + ((t448 + p.cs * t449) * t511 + (t455 + p.cs * t456) * t512
+                    + (t410 * t449 + t424 * t456) * t803)))
+        + ((t534 * t627 + t535 * t628) * t808
+            + ((t562 * t586 - t564 * t587) * t811
+                + ((p.fx * t534 - t448 - t516 - p.fy * t580) * t629
+                    + (p.fx * t535 - t455 - t520 - p.fy * t584) * t630
+                    + (t580 * t614 + t584 * t617) * t812)));
+    let t814 = t609 * t653 + (t614 * t654 + t617 * t657);
+    let t815 = t613 * t660 + t616 * t662 - t611 * t664;
+    let t816 = p.iey * t815;
+    let t817 = p.iex * t814;
+    let t818 = p.iez
+        * (t653 * t665 + t650 * t666
+            + (t654 * t661 + t644 * t667 + (t657 * t663 + t647 * t668)))
+        + (t814 * t816 - t815 * t817);
+    let t819 = t665 * t666 + (t661 * t667 + t663 * t668);
+    let t820 = p.iez * t819;
+    let t821 = p.iey
+        * (t619 * t660 + t613 * t661 + (t616 * t663 - t622 * t662)
+            - (t624 * t664 + t611 * t665)) + (t817 * t819 - t814 * t820);
+    let t822 = p.iex
+        * (t609
+            * (t607 * c_ql9 - t651 - (t651 + t626 * t640)
+                - (t652 - t566 * t641 + (t652 + t570 * s_ql9))) - t611 * t653
+            + (t613 * t654
+                + t614
+                    * (t601 * c_ql9 - t655 - (t655 + t627 * t640)
+                        - (t656 - t562 * t641 + (t656 + t572 * s_ql9)))
+                + (t616 * t657
+                    + t617
+                        * (t604 * c_ql9 - t658 - (t658 + t628 * t640)
+                            - (t659 - t564 * t641 + (t659 + t576 * s_ql9))))))
+        + (t815 * t820 - t816 * t819);
+    let t823 = (t365 * t407 + t363 * t408 + s_ql4 * t387) * t791
+        + (p.ct * t364 * t434 - p.ct * t374 * t435
+            - p.ct * c_ql4 * (p.mt * (p.ct * t376))
+            + (c_ql4 * t389 + (t364 * t410 - t374 * t424)) * t793)
+        + ((t466 * t504 + (t509 * t708 - t467 * t506)) * t799
+            + ((t402 * t497 - t403 * t500 - t401 * t502) * t802
+                + ((t460 + p.cs * t461) * t513
+                    + ((t450 + p.cs * t451) * t511 - (t457 + p.cs * t458) * t512)
+                    + (t389 * t461 + (t410 * t451 - t424 * t458)) * t803)));
+    let t824 = (t588 * t660 + t662 * t711 - t589 * t664) * t821
+        + ((t609 * (t585 * c_ql9 - t536 * s_ql9)
+            + (t614 * (t581 * c_ql9 - t537 * s_ql9)
+                - t617 * (c_ql9 * t712 + s_ql9 * t709))) * t822
+            + ((p.mx * t536 + p.ex * t639 - t460 - t523 - p.my * t585) * t671
+                + ((p.mx * t537 - t450 + p.ex * t635 - t517 - p.my * t581) * t669
+                    + t670
+                        * (t521 + (t457 + (p.mx * t709 + p.ex * t713)) + p.my * t712))));
+    let t825 = t823
+        + ((t536 * t626 + (t537 * t627 + t628 * t709)) * t808
+            + ((t562 * t588 + t564 * t711 - t566 * t589) * t811
+                + ((t585 * t609 + (t581 * t614 - t617 * t712)) * t812
+                    + ((p.fx * t536 - t460 - t523 - p.fy * t585) * t631
+                        + ((p.fx * t537 - t450 - t517 - p.fy * t581) * t629
+                            + t630 * (t521 + (t457 + p.fx * t709) + p.fy * t712))))))
+        + ((t639 * t666 + (t635 * t667 + t668 * t713)) * t818 + t824);
+    let t826 = t792
+        + ((t385 * t497 + t500 * t714 - t404 * t502) * t802
+            + (p.cs * t462 * t513 + (p.cs * t452 * t511 - p.cs * t459 * t512)
+                + (t389 * t462 + (t410 * t452 - t424 * t459)) * t803))
+        + ((t538 * t626 + (t539 * t627 + t540 * t628)) * t808
+            + ((t562 * t590 + t564 * t715 - t566 * t591) * t811
+                + ((t609 * t716 + (t582 * t614 + t617 * t717)) * t812
+                    + (t631 * (p.fx * t538 - t524 - p.fy * t716)
+                        + ((p.fx * t539 - t518 - p.fy * t582) * t629
+                            + t630 * (t522 + p.fx * t540 - p.fy * t717))))));
+    let t827 = (t666 * t718 + (t636 * t667 + t668 * t719)) * t818
+        + ((t590 * t660 + t662 * t715 - t591 * t664) * t821
+            + ((t609 * (c_ql9 * t716 - t538 * s_ql9)
+                + (t614 * (t582 * c_ql9 - t539 * s_ql9)
+                    + t617 * (c_ql9 * t717 - t540 * s_ql9))) * t822
+                + (t671 * (p.mx * t538 + p.ex * t718 - t524 - p.my * t716)
+                    + ((p.mx * t539 + p.ex * t636 - t518 - p.my * t582) * t669
+                        + t670 * (t522 + (p.mx * t540 + p.ex * t719) - p.my * t717)))));
+    let t828 = (t666 * t732 + (t637 * t667 + t668 * t733)) * t818
+        + ((t662 * t726 - t592 * t660 - t664 * t728) * t821
+            + ((t609 * (c_ql9 * t731 - s_ql9 * t722)
+                + (t614 * (t583 * c_ql9 - t541 * s_ql9)
+                    - t617 * (c_ql9 * t730 + s_ql9 * t724))) * t822
+                + (t671 * (p.mx * t722 + p.ex * t732 - t525 - p.my * t731)
+                    + ((p.mx * t541 + p.ex * t637 - t519 - p.my * t583) * t669
+                        + t670 * (t729 + (p.mx * t724 + p.ex * t733) + p.my * t730)))));
+    let t829 = (t666 * t740 + (t668 * t742 - t667 * t741)) * t818
+        + ((t660 * t734 + t662 * t735 + t664 * t736) * t821
+            + (t671 * (p.mx * t568 + p.ex * t740 + p.my * t739)
+                + (t669 * (p.my * t737 - (p.mx * t571 + p.ex * t741))
+                    + t670 * (p.mx * t573 + p.ex * t742 + p.my * t738))
+                - (t609 * (c_ql9 * t739 + t568 * s_ql9)
+                    + (t614 * (c_ql9 * t737 - t571 * s_ql9)
+                        + t617 * (c_ql9 * t738 + t573 * s_ql9))) * t822));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t788
-                    + ((t332 * t365 + t336 * t366) * t793
-                        + ((t284 * t358 - t285 * t360) * t796
-                            + ((t232 * p.mx - t146 + p.ex * t332 - t214 - t278 * p.my)
-                                * t367
-                                + (t233 * p.mx + p.ex * t336 - t153 - t218 - t282 * p.my)
-                                    * t368
-                                + (t312 * (t278 * c_qr9 - t232 * s_qr9)
-                                    + t315 * (t282 * c_qr9 - t233 * s_qr9)) * t797))),
-                t800,
-                t801 + t802,
-                t774 + (p.cs * t161 * t211 + (p.cs * t152 * t209 - t210 * (p.cs * t702)))
-                    + ((t324 * t704 + (t239 * t325 + t326 * t706)) * t783
-                        + ((t262 * t708 - t260 * t290 - t264 * t710) * t786
-                            + (t329 * (p.fx * t704 - t223 - p.fy * t713)
-                                + ((t239 * p.fx - t217 - p.fy * t281) * t327
-                                    + t328 * (t711 + p.fx * t706 + p.fy * t712))))) + t803,
-                (t266 * t324 + (t271 * t326 - t269 * t325)) * t783
-                    + ((t260 * t716 + t262 * t717 + t264 * t718) * t786
-                        + (t329 * (t266 * p.fx + p.fy * t721)
-                            + (t327 * (p.fy * t719 - t269 * p.fx)
-                                + t328 * (t271 * p.fx + p.fy * t720)))) + t804,
-                t787
-                    - (t329 * (p.fy * t725)
-                        + (t327 * (p.fy * t312) + t328 * (p.fy * t315)))
-                    + ((t307 * (c_qr9 * t725)
-                        + (t312 * (t312 * c_qr9) + t315 * (t315 * c_qr9))) * t797
-                        + (t369 * (p.ex * (s_qr9 * t725) - p.my * t725)
-                            + (t367 * (p.ex * (t312 * s_qr9) - t312 * p.my)
-                                + t368 * (p.ex * (t315 * s_qr9) - t315 * p.my)))
-                        - (t325 * t358 + t326 * t360 + t362 * (t87 * s_qr8 + t323))
-                            * t796),
-                t793
-                    + (t369 * (p.ex * t364)
-                        + (t367 * (p.ex * t365) + t368 * (p.ex * t366))),
-                t831
-                    + ((t652 * t685 + t656 * t686) * t836
-                        + ((t604 * t678 - t605 * t680) * t839
-                            + ((p.mx * t552 - t466 + p.ex * t652 - t534 - p.my * t598)
-                                * t687
-                                + (p.mx * t553 + p.ex * t656 - t473 - t538 - p.my * t602)
-                                    * t688
-                                + (t632 * (t598 * c_ql9 - t552 * s_ql9)
-                                    + t635 * (t602 * c_ql9 - t553 * s_ql9)) * t840))),
-                t843,
-                t844 + t845,
-                t817 + (p.cs * t481 * t531 + (p.cs * t472 * t529 - t530 * (p.cs * t738)))
-                    + ((t644 * t740 + (t559 * t645 + t646 * t742)) * t826
-                        + ((t582 * t744 - t580 * t610 - t584 * t746) * t829
-                            + (t649 * (p.fx * t740 - t543 - p.fy * t749)
-                                + ((p.fx * t559 - t537 - p.fy * t601) * t647
-                                    + t648 * (t747 + p.fx * t742 + p.fy * t748))))) + t846,
-                (t586 * t644 + (t591 * t646 - t589 * t645)) * t826
-                    + ((t580 * t752 + t582 * t753 + t584 * t754) * t829
-                        + (t649 * (p.fx * t586 + p.fy * t757)
-                            + (t647 * (p.fy * t755 - p.fx * t589)
-                                + t648 * (p.fx * t591 + p.fy * t756)))) + t847,
-                t830
-                    - (t649 * (p.fy * t761)
-                        + (t647 * (p.fy * t632) + t648 * (p.fy * t635)))
-                    + ((t627 * (c_ql9 * t761)
-                        + (t632 * (t632 * c_ql9) + t635 * (t635 * c_ql9))) * t840
-                        + (t689 * (p.ex * (s_ql9 * t761) - p.my * t761)
-                            + (t687 * (p.ex * (t632 * s_ql9) - p.my * t632)
-                                + t688 * (p.ex * (t635 * s_ql9) - p.my * t635)))
-                        - (t645 * t678 + t646 * t680 + t682 * (t407 * s_ql8 + t643))
-                            * t839),
-                t836
-                    + (t689 * (p.ex * t684)
-                        + (t687 * (p.ex * t685) + t688 * (p.ex * t686))),
+                t770
+                    + ((t317 * t350 + t321 * t351) * t775
+                        + ((t269 * t343 - t270 * t345) * t778
+                            + ((t217 * p.mx - t131 + p.ex * t317 - t199 - t263 * p.my)
+                                * t352
+                                + (t218 * p.mx + p.ex * t321 - t138 - t203 - t267 * p.my)
+                                    * t353
+                                + (t297 * (t263 * c_qr9 - t217 * s_qr9)
+                                    + t300 * (t267 * c_qr9 - t218 * s_qr9)) * t779))),
+                t782,
+                t783 + t784,
+                t756 + (p.cs * t146 * t196 + (p.cs * t137 * t194 - t195 * (p.cs * t684)))
+                    + ((t309 * t686 + (t224 * t310 + t311 * t688)) * t765
+                        + ((t247 * t690 - t245 * t275 - t249 * t692) * t768
+                            + (t314 * (p.fx * t686 - t208 - p.fy * t695)
+                                + ((t224 * p.fx - t202 - p.fy * t266) * t312
+                                    + t313 * (t693 + p.fx * t688 + p.fy * t694))))) + t785,
+                (t251 * t309 + (t256 * t311 - t254 * t310)) * t765
+                    + ((t245 * t698 + t247 * t699 + t249 * t700) * t768
+                        + (t314 * (t251 * p.fx + p.fy * t703)
+                            + (t312 * (p.fy * t701 - t254 * p.fx)
+                                + t313 * (t256 * p.fx + p.fy * t702)))) + t786,
+                t769
+                    - (t314 * (p.fy * t707)
+                        + (t312 * (p.fy * t297) + t313 * (p.fy * t300)))
+                    + ((t292 * (c_qr9 * t707)
+                        + (t297 * (t297 * c_qr9) + t300 * (t300 * c_qr9))) * t779
+                        + (t354 * (p.ex * (s_qr9 * t707) - p.my * t707)
+                            + (t352 * (p.ex * (t297 * s_qr9) - t297 * p.my)
+                                + t353 * (p.ex * (t300 * s_qr9) - t300 * p.my)))
+                        - (t310 * t343 + t311 * t345 + t347 * (t72 * s_qr8 + t308))
+                            * t778),
+                t775
+                    + (t354 * (p.ex * t349)
+                        + (t352 * (p.ex * t350) + t353 * (p.ex * t351))),
+                t813
+                    + ((t634 * t667 + t638 * t668) * t818
+                        + ((t586 * t660 - t587 * t662) * t821
+                            + ((p.mx * t534 - t448 + p.ex * t634 - t516 - p.my * t580)
+                                * t669
+                                + (p.mx * t535 + p.ex * t638 - t455 - t520 - p.my * t584)
+                                    * t670
+                                + (t614 * (t580 * c_ql9 - t534 * s_ql9)
+                                    + t617 * (t584 * c_ql9 - t535 * s_ql9)) * t822))),
+                t825,
+                t826 + t827,
+                t799 + (p.cs * t463 * t513 + (p.cs * t454 * t511 - t512 * (p.cs * t720)))
+                    + ((t626 * t722 + (t541 * t627 + t628 * t724)) * t808
+                        + ((t564 * t726 - t562 * t592 - t566 * t728) * t811
+                            + (t631 * (p.fx * t722 - t525 - p.fy * t731)
+                                + ((p.fx * t541 - t519 - p.fy * t583) * t629
+                                    + t630 * (t729 + p.fx * t724 + p.fy * t730))))) + t828,
+                (t568 * t626 + (t573 * t628 - t571 * t627)) * t808
+                    + ((t562 * t734 + t564 * t735 + t566 * t736) * t811
+                        + (t631 * (p.fx * t568 + p.fy * t739)
+                            + (t629 * (p.fy * t737 - p.fx * t571)
+                                + t630 * (p.fx * t573 + p.fy * t738)))) + t829,
+                t812
+                    - (t631 * (p.fy * t743)
+                        + (t629 * (p.fy * t614) + t630 * (p.fy * t617)))
+                    + ((t609 * (c_ql9 * t743)
+                        + (t614 * (t614 * c_ql9) + t617 * (t617 * c_ql9))) * t822
+                        + (t671 * (p.ex * (s_ql9 * t743) - p.my * t743)
+                            + (t669 * (p.ex * (t614 * s_ql9) - p.my * t614)
+                                + t670 * (p.ex * (t617 * s_ql9) - p.my * t617)))
+                        - (t627 * t660 + t628 * t662 + t664 * (t389 * s_ql8 + t625))
+                            * t821),
+                t818
+                    + (t671 * (p.ex * t666)
+                        + (t669 * (p.ex * t667) + t670 * (p.ex * t668))),
             ],
         ]),
     )
@@ -3147,7 +3113,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 1770 additions, 2611 multiplications, 2 divisions, 18 sin_cos calls (4401 operations). Built from the structured form.
+/// Cost: 1744 additions, 2559 multiplications, 2 divisions, 18 sin_cos calls (4323 operations). Built from the structured form.
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -3180,1267 +3146,1220 @@ pub fn generalized_forces<T: crate::Real>(
     let t10 = p.l2 * c_ql2;
     let t11 = p.l3 * c_ql3;
     let t12 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t13 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
-    let t14 = t12 * t13;
-    let t15 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t16 = t12 * t15;
-    let t17 = dqr1 * t14;
-    let t18 = dqr1 * t16;
-    let t19 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
-    let t20 = T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9);
-    let t21 = t19 * t20;
-    let t22 = (-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9);
-    let t23 = t19 * t22;
-    let t24 = dql1 * t21;
-    let t25 = dql1 * t23;
-    let t26 = dqr1 * c_qr1;
-    let t27 = p.l1 * t26;
-    let t28 = c_qr2 * t17;
-    let t29 = p.l2 * t28;
-    let t30 = c_qr3 * t18;
-    let t31 = p.l3 * t30;
-    let t32 = T::lit(2.0) * (t18 * t31)
-        + ((-T::lit(2.0)) * (dqr1 * t27) + T::lit(2.0) * (t17 * t29));
-    let t33 = dqr1 * s_qr1;
-    let t34 = p.l1 * t33;
-    let t35 = s_qr2 * t17;
-    let t36 = p.l2 * t35;
-    let t37 = s_qr3 * t18;
-    let t38 = p.l3 * t37;
-    let t39 = T::lit(2.0) * (t18 * t38)
-        + ((-T::lit(2.0)) * (dqr1 * t34) + T::lit(2.0) * (t17 * t36));
-    let t40 = t14 * ddqr1;
-    let t41 = t16 * ddqr1;
-    let t42 = dql1 * c_ql1;
-    let t43 = p.l1 * t42;
-    let t44 = c_ql2 * t24;
-    let t45 = p.l2 * t44;
-    let t46 = c_ql3 * t25;
-    let t47 = p.l3 * t46;
-    let t48 = T::lit(2.0) * (t25 * t47)
-        + ((-T::lit(2.0)) * (dql1 * t43) + T::lit(2.0) * (t24 * t45));
-    let t49 = dql1 * s_ql1;
-    let t50 = p.l1 * t49;
-    let t51 = s_ql2 * t24;
-    let t52 = p.l2 * t51;
-    let t53 = s_ql3 * t25;
-    let t54 = p.l3 * t53;
-    let t55 = T::lit(2.0) * (t25 * t54)
-        + ((-T::lit(2.0)) * (dql1 * t50) + T::lit(2.0) * (t24 * t52));
-    let t56 = t21 * ddql1;
-    let t57 = t23 * ddql1;
-    let t58 = p.m1 * p.g;
-    let t59 = s_qr3 * t16;
-    let t60 = p.l3 * t59;
-    let t61 = c_qr3 * t16;
-    let t62 = p.l3 * t61;
-    let t63 = t12 * t12
-        * ((-T::lit(4.0)) * (t4 * t38 - t1 * t29) + T::lit(4.0) * (t5 * t36 - t2 * t31));
-    let t64 = t41
-        + dqr1
-            * (t12
-                * ((-T::lit(4.0)) * (t3 * t36 + t2 * t27)
-                    + (-T::lit(4.0)) * (t4 * t34 + t0 * t29)) - t15 * t63);
-    let t65 = s_qr3 * t64 - t18 * t30;
-    let t66 = p.l3 * t65;
-    let t67 = t18 * t37 + c_qr3 * t64;
-    let t68 = p.l3 * t67;
-    let t69 = p.g * p.m3;
-    let t70 = t40
-        + dqr1
-            * (t12
-                * (T::lit(4.0) * (t3 * t38 + t1 * t27)
-                    + T::lit(4.0) * (t5 * t34 + t0 * t31)) - t13 * t63);
-    let t71 = p.g * p.m2;
-    let t72 = ddqr1 * p.i1
-        + (t3 * (p.l1 * (s_qr1 * ddqr1 + dqr1 * t26) * p.m1)
-            + t0 * (p.l1 * (c_qr1 * ddqr1 - dqr1 * t33) * p.m1 + t58))
-        + (t16
-            * ((t12 * (T::lit(2.0) * (t2 * t32) + T::lit(2.0) * (t4 * t39)) + t41)
-                * p.i3) + (t60 * (t66 * p.m3) - t62 * (t69 - t68 * p.m3)))
-        + (t14
-            * ((t12 * ((-T::lit(2.0)) * (t1 * t32) + (-T::lit(2.0)) * (t5 * t39)) + t40)
-                * p.i2)
-            + ((p.l2 * (s_qr2 * t14) + T::lit(2.0) * t60)
-                * ((p.l2 * (s_qr2 * t70 - t17 * t28) + T::lit(2.0) * t66) * p.m2)
-                + ((-T::lit(2.0)) * t62 - p.l2 * (c_qr2 * t14))
-                    * (((-T::lit(2.0)) * t68 - p.l2 * (t17 * t35 + c_qr2 * t70)) * p.m2
-                        + t71)));
+    let t13 = t12 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t14 = t12 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t15 = dqr1 * t13;
+    let t16 = dqr1 * t14;
+    let t17 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
+    let t18 = t17 * (T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9));
+    let t19 = t17 * ((-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9));
+    let t20 = dql1 * t18;
+    let t21 = dql1 * t19;
+    let t22 = dqr1 * c_qr1;
+    let t23 = c_qr2 * t15;
+    let t24 = c_qr3 * t16;
+    let t25 = T::lit(2.0) * (t16 * (p.l3 * t24))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * t22)) + T::lit(2.0) * (t15 * (p.l2 * t23)));
+    let t26 = dqr1 * s_qr1;
+    let t27 = s_qr2 * t15;
+    let t28 = s_qr3 * t16;
+    let t29 = T::lit(2.0) * (t16 * (p.l3 * t28))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * t26)) + T::lit(2.0) * (t15 * (p.l2 * t27)));
+    let t30 = t12 * ((-T::lit(2.0)) * (t1 * t25) + (-T::lit(2.0)) * (t5 * t29))
+        + t13 * ddqr1;
+    let t31 = t12 * (T::lit(2.0) * (t2 * t25) + T::lit(2.0) * (t4 * t29)) + t14 * ddqr1;
+    let t32 = dql1 * c_ql1;
+    let t33 = c_ql2 * t20;
+    let t34 = c_ql3 * t21;
+    let t35 = T::lit(2.0) * (t21 * (p.l3 * t34))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * t32)) + T::lit(2.0) * (t20 * (p.l2 * t33)));
+    let t36 = dql1 * s_ql1;
+    let t37 = s_ql2 * t20;
+    let t38 = s_ql3 * t21;
+    let t39 = T::lit(2.0) * (t21 * (p.l3 * t38))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * t36)) + T::lit(2.0) * (t20 * (p.l2 * t37)));
+    let t40 = t17 * ((-T::lit(2.0)) * (t11 * t35) + (-T::lit(2.0)) * (t8 * t39))
+        + t18 * ddql1;
+    let t41 = t17 * (T::lit(2.0) * (t10 * t35) + T::lit(2.0) * (t7 * t39)) + t19 * ddql1;
+    let t42 = p.m1 * p.g;
+    let t43 = s_qr3 * t14;
+    let t44 = p.l3 * t43;
+    let t45 = c_qr3 * t14;
+    let t46 = p.l3 * t45;
+    let t47 = s_qr3 * t31 - t16 * t24;
+    let t48 = p.l3 * t47;
+    let t49 = t16 * t28 + c_qr3 * t31;
+    let t50 = p.l3 * t49;
+    let t51 = p.g * p.m3;
+    let t52 = p.g * p.m2;
+    let t53 = ddqr1 * p.i1
+        + (t3 * (p.l1 * (s_qr1 * ddqr1 + dqr1 * t22) * p.m1)
+            + t0 * (p.l1 * (c_qr1 * ddqr1 - dqr1 * t26) * p.m1 + t42))
+        + (t14 * (t31 * p.i3) + (t44 * (t48 * p.m3) - t46 * (t51 - t50 * p.m3)))
+        + (t13 * (t30 * p.i2)
+            + ((p.l2 * (s_qr2 * t13) + T::lit(2.0) * t44)
+                * ((p.l2 * (s_qr2 * t30 - t15 * t23) + T::lit(2.0) * t48) * p.m2)
+                + ((-T::lit(2.0)) * t46 - p.l2 * (c_qr2 * t13))
+                    * (((-T::lit(2.0)) * t50 - p.l2 * (t15 * t27 + c_qr2 * t30)) * p.m2
+                        + t52)));
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t73 = s_qr3 * c_qr4;
-    let t74 = s_qr3 * s_qr4;
-    let t75 = c_qr3 * c_qr4;
-    let t76 = dqr4 * s_qr4;
-    let t77 = t30 * c_qr4 + s_qr3 * t76;
-    let t78 = dqr4 * c_qr4;
-    let t79 = s_qr3 * t78 - t30 * s_qr4;
-    let t80 = t37 * c_qr4 - c_qr3 * t76;
-    let t81 = c_qr3 * t78 + t37 * s_qr4;
-    let t82 = t61 * c_qr4;
-    let t83 = t59 * c_qr4;
-    let t84 = c_qr3 * s_qr4;
-    let t85 = t61 * s_qr4;
-    let t86 = ddqr4 * c_qr4 - dqr4 * t76;
-    let t87 = t30 * t76;
-    let t88 = ddqr4 * s_qr4 + dqr4 * t78;
-    let t89 = t67 * c_qr4 - t87 + (s_qr3 * t88 - t87);
-    let t90 = t37 * t76;
-    let t91 = t65 * c_qr4 - t90 - (t90 + c_qr3 * t88);
-    let t92 = t30 * t78;
-    let t93 = s_qr3 * t86 - t92 - (t92 + t67 * s_qr4);
-    let t94 = t37 * t78;
+    let t54 = s_qr3 * c_qr4;
+    let t55 = s_qr3 * s_qr4;
+    let t56 = c_qr3 * c_qr4;
+    let t57 = dqr4 * s_qr4;
+    let t58 = t24 * c_qr4 + s_qr3 * t57;
+    let t59 = dqr4 * c_qr4;
+    let t60 = s_qr3 * t59 - t24 * s_qr4;
+    let t61 = t28 * c_qr4 - c_qr3 * t57;
+    let t62 = c_qr3 * t59 + t28 * s_qr4;
+    let t63 = t45 * c_qr4;
+    let t64 = t43 * c_qr4;
+    let t65 = c_qr3 * s_qr4;
+    let t66 = t45 * s_qr4;
+    let t67 = ddqr4 * c_qr4 - dqr4 * t57;
+    let t68 = t24 * t57;
+    let t69 = ddqr4 * s_qr4 + dqr4 * t59;
+    let t70 = t49 * c_qr4 - t68 + (s_qr3 * t69 - t68);
+    let t71 = t28 * t57;
+    let t72 = t47 * c_qr4 - t71 - (t71 + c_qr3 * t69);
+    let t73 = t24 * t59;
+    let t74 = s_qr3 * t67 - t73 - (t73 + t49 * s_qr4);
+    let t75 = t28 * t59;
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t95 = c_qr3 * c_qr5 - t74 * s_qr5;
-    let t96 = s_qr3 * c_qr5;
-    let t97 = s_qr4 * s_qr5;
-    let t98 = s_qr3 * s_qr5;
-    let t99 = c_qr4 * c_qr5;
-    let t100 = dqr5 * s_qr5;
-    let t101 = dqr5 * c_qr5;
-    let t102 = t37 * c_qr5 - c_qr3 * t100 - (t79 * s_qr5 + t74 * t101);
-    let t103 = c_qr3 * t101 + t37 * s_qr5 + (t79 * c_qr5 - t74 * t100);
-    let t104 = t78 * s_qr5 + s_qr4 * t101;
-    let t105 = c_qr3 * t104 + t37 * t97 - (t30 * c_qr5 + s_qr3 * t100);
-    let t106 = c_qr4 * t101 - t76 * s_qr5;
-    let t107 = t76 * c_qr5 + c_qr4 * t100;
-    let t108 = t75 * t105 - t73 * t102 - s_qr4 * t106;
-    let t109 = t59 * s_qr5 - t85 * c_qr5;
-    let t110 = t61 * s_qr5 + t59 * s_qr4 * c_qr5;
-    let t111 = s_qr4 * c_qr5;
-    let t112 = t73 * c_qr5;
-    let t113 = t75 * c_qr5;
-    let t114 = c_qr4 * s_qr5;
-    let t115 = t59 * t97 - t61 * c_qr5;
-    let t116 = t59 * c_qr5 + t85 * s_qr5;
-    let t117 = c_qr3 * t114;
-    let t118 = t73 * s_qr5;
-    let t119 = c_qr3 * t111 - t98;
-    let t120 = t74 * c_qr5 + c_qr3 * s_qr5;
-    let t121 = t76 * t100;
-    let t122 = ddqr5 * s_qr5 + dqr5 * t101;
-    let t123 = t88 * c_qr5 - t121 + (c_qr4 * t122 - t121);
-    let t124 = ddqr5 * c_qr5 - dqr5 * t100;
-    let t125 = t37 * t101;
-    let t126 = t79 * t100;
-    let t127 = t125 + c_qr3 * t124 + (t125 + t65 * s_qr5)
-        + (t93 * c_qr5 - t126 - (t126 + t74 * t122));
-    let t128 = t30 * t101;
-    let t129 = t81 * t100;
-    let t130 = t78 * t101;
-    let t131 = t37 * t104;
-    let t132 = t30 * t100;
-    let t133 = t131 + c_qr3 * (t86 * s_qr5 + t130 + (t130 + s_qr4 * t124))
-        + (t131 + t65 * t97) - (t67 * c_qr5 - t132 + (s_qr3 * t122 - t132));
-    let t134 = t37 * t100;
-    let t135 = t79 * t101;
-    let t136 = t65 * c_qr5 - t134 - (t134 + c_qr3 * t122)
-        - (t93 * s_qr5 + t135 + (t135 + t74 * t124));
-    let t137 = t76 * t101;
-    let t138 = c_qr4 * t124 - t137 - (t137 + t88 * s_qr5);
-    let t139 = t98 - t84 * c_qr5;
-    let t140 = s_qr3 * t101 - t30 * s_qr5 - (t81 * c_qr5 - t84 * t100);
-    let t141 = t96 + c_qr3 * t97;
-    let t142 = t89 * p.ct * p.mt;
-    let t143 = t108 * p.itz;
-    let t144 = p.g * p.mt;
-    let t145 = t144 - t91 * p.ct * p.mt;
+    let t76 = c_qr3 * c_qr5 - t55 * s_qr5;
+    let t77 = s_qr3 * c_qr5;
+    let t78 = s_qr4 * s_qr5;
+    let t79 = s_qr3 * s_qr5;
+    let t80 = c_qr4 * c_qr5;
+    let t81 = dqr5 * s_qr5;
+    let t82 = dqr5 * c_qr5;
+    let t83 = t28 * c_qr5 - c_qr3 * t81 - (t60 * s_qr5 + t55 * t82);
+    let t84 = c_qr3 * t82 + t28 * s_qr5 + (t60 * c_qr5 - t55 * t81);
+    let t85 = t59 * s_qr5 + s_qr4 * t82;
+    let t86 = c_qr3 * t85 + t28 * t78 - (t24 * c_qr5 + s_qr3 * t81);
+    let t87 = c_qr4 * t82 - t57 * s_qr5;
+    let t88 = t57 * c_qr5 + c_qr4 * t81;
+    let t89 = t56 * t86 - t54 * t83 - s_qr4 * t87;
+    let t90 = t43 * s_qr5 - t66 * c_qr5;
+    let t91 = t45 * s_qr5 + t43 * s_qr4 * c_qr5;
+    let t92 = s_qr4 * c_qr5;
+    let t93 = t54 * c_qr5;
+    let t94 = t56 * c_qr5;
+    let t95 = c_qr4 * s_qr5;
+    let t96 = t43 * t78 - t45 * c_qr5;
+    let t97 = t43 * c_qr5 + t66 * s_qr5;
+    let t98 = c_qr3 * t95;
+    let t99 = t54 * s_qr5;
+    let t100 = c_qr3 * t92 - t79;
+    let t101 = t55 * c_qr5 + c_qr3 * s_qr5;
+    let t102 = t57 * t81;
+    let t103 = ddqr5 * s_qr5 + dqr5 * t82;
+    let t104 = t69 * c_qr5 - t102 + (c_qr4 * t103 - t102);
+    let t105 = ddqr5 * c_qr5 - dqr5 * t81;
+    let t106 = t28 * t82;
+    let t107 = t60 * t81;
+    let t108 = t106 + c_qr3 * t105 + (t106 + t47 * s_qr5)
+        + (t74 * c_qr5 - t107 - (t107 + t55 * t103));
+    let t109 = t24 * t82;
+    let t110 = t62 * t81;
+    let t111 = t59 * t82;
+    let t112 = t28 * t85;
+    let t113 = t24 * t81;
+    let t114 = t112 + c_qr3 * (t67 * s_qr5 + t111 + (t111 + s_qr4 * t105))
+        + (t112 + t47 * t78) - (t49 * c_qr5 - t113 + (s_qr3 * t103 - t113));
+    let t115 = t28 * t81;
+    let t116 = t60 * t82;
+    let t117 = t47 * c_qr5 - t115 - (t115 + c_qr3 * t103)
+        - (t74 * s_qr5 + t116 + (t116 + t55 * t105));
+    let t118 = t57 * t82;
+    let t119 = c_qr4 * t105 - t118 - (t118 + t69 * s_qr5);
+    let t120 = t79 - t65 * c_qr5;
+    let t121 = s_qr3 * t82 - t24 * s_qr5 - (t62 * c_qr5 - t65 * t81);
+    let t122 = t77 + c_qr3 * t78;
+    let t123 = t70 * p.ct * p.mt;
+    let t124 = t89 * p.itz;
+    let t125 = p.g * p.mt;
+    let t126 = t125 - t72 * p.ct * p.mt;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t146 = s_qr5 * s_qr6;
-    let t147 = s_qr4 * c_qr6;
-    let t148 = s_qr3 * s_qr6;
-    let t149 = s_qr4 * s_qr6;
-    let t150 = dqr6 * c_qr6;
-    let t151 = dqr6 * s_qr6;
-    let t152 = t77 * c_qr6 + t73 * t151 - (t95 * t150 + t102 * s_qr6);
-    let t153 = t101 * s_qr6 + s_qr5 * t150;
-    let t154 = c_qr4 * t153 - t76 * t146 + (t78 * c_qr6 - s_qr4 * t151);
-    let t155 = s_qr3 * t150 - t30 * s_qr6;
-    let t156 = t102 * c_qr6 - t95 * t151 - (c_qr4 * t155 - t76 * t148);
-    let t157 = c_qr3 * t150 + t37 * s_qr6;
-    let t158 = t82 * p.lt;
-    let t159 = t82 * c_qr6 - t116 * s_qr6;
-    let t160 = t74 * p.lt;
-    let t161 = t74 * c_qr6 + t118 * s_qr6;
-    let t162 = t120 * s_qr6;
-    let t163 = t95 * c_qr6;
-    let t164 = t73 * s_qr6 - t163;
-    let t165 = t83 * p.lt;
-    let t166 = t83 * c_qr6 - t115 * s_qr6;
-    let t167 = t84 * p.lt;
-    let t168 = t84 * c_qr6 + t117 * s_qr6;
-    let t169 = t119 * s_qr6;
-    let t170 = c_qr4 * p.lt;
-    let t171 = c_qr4 * c_qr6 - s_qr4 * t146;
-    let t172 = c_qr4 * (c_qr5 * s_qr6);
-    let t173 = c_qr4 * (s_qr5 * c_qr6) - t149;
-    let t174 = t116 * c_qr6 + c_qr4 * (t61 * s_qr6);
-    let t175 = t115 * c_qr6 + c_qr4 * (t59 * s_qr6);
-    let t176 = c_qr4 * s_qr6 + t97 * c_qr6;
-    let t177 = s_qr4 * t148 - t118 * c_qr6;
-    let t178 = t99 * c_qr6;
-    let t179 = t120 * c_qr6;
-    let t180 = t119 * c_qr6;
-    let t181 = t95 * s_qr6;
-    let t182 = t181 + c_qr4 * (s_qr3 * c_qr6);
-    let t183 = t89 * p.lt;
-    let t184 = t77 * t151;
-    let t185 = ddqr6 * s_qr6 + dqr6 * t150;
-    let t186 = ddqr6 * c_qr6 - dqr6 * t151;
-    let t187 = t102 * t150;
-    let t188 = t89 * c_qr6 - t184 + (t73 * t185 - t184)
-        - (t187 + t95 * t186 + (t187 + t136 * s_qr6));
-    let t189 = t91 * p.lt;
-    let t190 = t80 * t151;
-    let t191 = t105 * t150;
-    let t192 = t86 * p.lt;
-    let t193 = t101 * t150;
-    let t194 = t76 * t153;
-    let t195 = t78 * t151;
-    let t196 = c_qr4 * (t124 * s_qr6 + t193 + (t193 + s_qr5 * t186)) - t194
-        - (t194 + t88 * t146) + (t86 * c_qr6 - t195 - (t195 + s_qr4 * t185));
-    let t197 = t78 * t150;
-    let t198 = t106 * t151;
-    let t199 = t102 * t151;
-    let t200 = t30 * t150;
-    let t201 = t76 * t155;
-    let t202 = t136 * c_qr6 - t199 - (t199 + t95 * t185)
-        - (c_qr4 * (s_qr3 * t186 - t200 - (t200 + t67 * s_qr6)) - t201
-            - (t201 + t88 * t148));
-    let t203 = t105 * t151;
-    let t204 = t37 * t150;
-    let t205 = t76 * t157;
-    let t206 = t80 * c_qr6 - t75 * t151 - (t105 * s_qr6 + t141 * t150);
-    let t207 = t163 - c_qr4 * t148;
-    let t208 = t141 * c_qr6;
-    let t209 = c_qr3 * s_qr6;
-    let t210 = t208 + c_qr4 * t209;
-    let t211 = t105 * c_qr6 - t141 * t151 + (c_qr4 * t157 - t76 * t209);
-    let t212 = t149 - t114 * c_qr6;
-    let t213 = t78 * s_qr6 + s_qr4 * t150 - (t106 * c_qr6 - t114 * t151);
-    let t214 = t147 + c_qr4 * t146;
-    let t215 = t73 * c_qr6 + t181;
-    let t216 = t141 * s_qr6;
-    let t217 = t75 * c_qr6 - t216;
-    let t218 = (t183 + p.cs * t188) * p.ms;
-    let t219 = (t192 + p.cs * t196) * p.ms;
-    let t220 = p.g * p.ms;
+    let t127 = s_qr5 * s_qr6;
+    let t128 = s_qr4 * c_qr6;
+    let t129 = s_qr3 * s_qr6;
+    let t130 = s_qr4 * s_qr6;
+    let t131 = dqr6 * c_qr6;
+    let t132 = dqr6 * s_qr6;
+    let t133 = t58 * c_qr6 + t54 * t132 - (t76 * t131 + t83 * s_qr6);
+    let t134 = t82 * s_qr6 + s_qr5 * t131;
+    let t135 = c_qr4 * t134 - t57 * t127 + (t59 * c_qr6 - s_qr4 * t132);
+    let t136 = s_qr3 * t131 - t24 * s_qr6;
+    let t137 = t83 * c_qr6 - t76 * t132 - (c_qr4 * t136 - t57 * t129);
+    let t138 = c_qr3 * t131 + t28 * s_qr6;
+    let t139 = t63 * p.lt;
+    let t140 = t63 * c_qr6 - t97 * s_qr6;
+    let t141 = t55 * p.lt;
+    let t142 = t55 * c_qr6 + t99 * s_qr6;
+    let t143 = t101 * s_qr6;
+    let t144 = t76 * c_qr6;
+    let t145 = t54 * s_qr6 - t144;
+    let t146 = t64 * p.lt;
+    let t147 = t64 * c_qr6 - t96 * s_qr6;
+    let t148 = t65 * p.lt;
+    let t149 = t65 * c_qr6 + t98 * s_qr6;
+    let t150 = t100 * s_qr6;
+    let t151 = c_qr4 * p.lt;
+    let t152 = c_qr4 * c_qr6 - s_qr4 * t127;
+    let t153 = c_qr4 * (c_qr5 * s_qr6);
+    let t154 = c_qr4 * (s_qr5 * c_qr6) - t130;
+    let t155 = t97 * c_qr6 + c_qr4 * (t45 * s_qr6);
+    let t156 = t96 * c_qr6 + c_qr4 * (t43 * s_qr6);
+    let t157 = c_qr4 * s_qr6 + t78 * c_qr6;
+    let t158 = s_qr4 * t129 - t99 * c_qr6;
+    let t159 = t80 * c_qr6;
+    let t160 = t101 * c_qr6;
+    let t161 = t100 * c_qr6;
+    let t162 = t76 * s_qr6;
+    let t163 = t162 + c_qr4 * (s_qr3 * c_qr6);
+    let t164 = t70 * p.lt;
+    let t165 = t58 * t132;
+    let t166 = ddqr6 * s_qr6 + dqr6 * t131;
+    let t167 = ddqr6 * c_qr6 - dqr6 * t132;
+    let t168 = t83 * t131;
+    let t169 = t70 * c_qr6 - t165 + (t54 * t166 - t165)
+        - (t168 + t76 * t167 + (t168 + t117 * s_qr6));
+    let t170 = t72 * p.lt;
+    let t171 = t61 * t132;
+    let t172 = t86 * t131;
+    let t173 = t67 * p.lt;
+    let t174 = t82 * t131;
+    let t175 = t57 * t134;
+    let t176 = t59 * t132;
+    let t177 = c_qr4 * (t105 * s_qr6 + t174 + (t174 + s_qr5 * t167)) - t175
+        - (t175 + t69 * t127) + (t67 * c_qr6 - t176 - (t176 + s_qr4 * t166));
+    let t178 = t59 * t131;
+    let t179 = t87 * t132;
+    let t180 = t83 * t132;
+    let t181 = t24 * t131;
+    let t182 = t57 * t136;
+    let t183 = t117 * c_qr6 - t180 - (t180 + t76 * t166)
+        - (c_qr4 * (s_qr3 * t167 - t181 - (t181 + t49 * s_qr6)) - t182
+            - (t182 + t69 * t129));
+    let t184 = t86 * t132;
+    let t185 = t28 * t131;
+    let t186 = t57 * t138;
+    let t187 = t61 * c_qr6 - t56 * t132 - (t86 * s_qr6 + t122 * t131);
+    let t188 = t144 - c_qr4 * t129;
+    let t189 = t122 * c_qr6;
+    let t190 = c_qr3 * s_qr6;
+    let t191 = t189 + c_qr4 * t190;
+    let t192 = t86 * c_qr6 - t122 * t132 + (c_qr4 * t138 - t57 * t190);
+    let t193 = t130 - t95 * c_qr6;
+    let t194 = t59 * s_qr6 + s_qr4 * t131 - (t87 * c_qr6 - t95 * t132);
+    let t195 = t128 + c_qr4 * t127;
+    let t196 = t54 * c_qr6 + t162;
+    let t197 = t122 * s_qr6;
+    let t198 = t56 * c_qr6 - t197;
+    let t199 = (t164 + p.cs * t169) * p.ms;
+    let t200 = (t173 + p.cs * t177) * p.ms;
+    let t201 = p.g * p.ms;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t221 = dqr7 * s_qr7;
-    let t222 = dqr7 * c_qr7;
-    let t223 = t159 * p.ls;
-    let t224 = t161 * p.ls;
-    let t225 = t162 * p.ls;
-    let t226 = t164 * p.ls;
-    let t227 = t166 * p.ls;
-    let t228 = t168 * p.ls;
-    let t229 = t169 * p.ls;
-    let t230 = t171 * p.ls;
-    let t231 = t172 * p.ls;
-    let t232 = t173 * p.ls;
-    let t233 = t159 * c_qr7 - t174 * s_qr7;
-    let t234 = t166 * c_qr7 - t175 * s_qr7;
-    let t235 = t171 * c_qr7 - t176 * s_qr7;
-    let t236 = t161 * c_qr7 - t177 * s_qr7;
-    let t237 = t172 * c_qr7 + t178 * s_qr7;
-    let t238 = t162 * c_qr7 + t179 * s_qr7;
-    let t239 = t169 * c_qr7 + t180 * s_qr7;
-    let t240 = t164 * c_qr7 + t182 * s_qr7;
-    let t241 = t174 * c_qr7 + t159 * s_qr7;
-    let t242 = t175 * c_qr7 + t166 * s_qr7;
-    let t243 = t176 * c_qr7 + t171 * s_qr7;
-    let t244 = t177 * c_qr7 + t161 * s_qr7;
-    let t245 = t172 * s_qr7 - t178 * c_qr7;
-    let t246 = t162 * s_qr7 - t179 * c_qr7;
-    let t247 = t180 * c_qr7 - t169 * s_qr7;
-    let t248 = t164 * s_qr7 - t182 * c_qr7;
-    let t249 = t188 * p.ls;
-    let t250 = t196 * p.ls;
-    let t251 = t154 * t221;
-    let t252 = ddqr7 * s_qr7 + dqr7 * t222;
-    let t253 = ddqr7 * c_qr7 - dqr7 * t221;
-    let t254 = t152 * t221;
-    let t255 = t156 * t222;
-    let t256 = t154 * t222;
-    let t257 = t156 * t221;
-    let t258 = t152 * t222;
-    let t259 = t213 * t222;
-    let t260 = t154 * c_qr7 - t214 * t221 - (t212 * t222 + t213 * s_qr7);
-    let t261 = t152 * c_qr7 + t215 * t221 - (t156 * s_qr7 + t207 * t222);
-    let t262 = t206 * c_qr7 - t217 * t221 - (t210 * t222 + t211 * s_qr7);
-    let t263 = t206 * t221;
-    let t264 = t211 * t222;
-    let t265 = t207 * c_qr7 - t215 * s_qr7;
-    let t266 = t156 * c_qr7 - t207 * t221 + (t152 * s_qr7 - t215 * t222);
-    let t267 = t210 * c_qr7 + t217 * s_qr7;
-    let t268 = t211 * c_qr7 - t210 * t221 + (t217 * t222 + t206 * s_qr7);
-    let t269 = t212 * c_qr7 + t214 * s_qr7;
-    let t270 = t213 * c_qr7 - t212 * t221 + (t154 * s_qr7 + t214 * t222);
-    let t271 = t214 * c_qr7 - t212 * s_qr7;
-    let t272 = t213 * t221;
-    let t273 = t215 * c_qr7 + t207 * s_qr7;
-    let t274 = t217 * c_qr7 - t210 * s_qr7;
-    let t275 = t211 * t221;
-    let t276 = t206 * t222;
+    let t202 = dqr7 * s_qr7;
+    let t203 = dqr7 * c_qr7;
+    let t204 = t140 * p.ls;
+    let t205 = t142 * p.ls;
+    let t206 = t143 * p.ls;
+    let t207 = t145 * p.ls;
+    let t208 = t147 * p.ls;
+    let t209 = t149 * p.ls;
+    let t210 = t150 * p.ls;
+    let t211 = t152 * p.ls;
+    let t212 = t153 * p.ls;
+    let t213 = t154 * p.ls;
+    let t214 = t140 * c_qr7 - t155 * s_qr7;
+    let t215 = t147 * c_qr7 - t156 * s_qr7;
+    let t216 = t152 * c_qr7 - t157 * s_qr7;
+    let t217 = t142 * c_qr7 - t158 * s_qr7;
+    let t218 = t153 * c_qr7 + t159 * s_qr7;
+    let t219 = t143 * c_qr7 + t160 * s_qr7;
+    let t220 = t150 * c_qr7 + t161 * s_qr7;
+    let t221 = t145 * c_qr7 + t163 * s_qr7;
+    let t222 = t155 * c_qr7 + t140 * s_qr7;
+    let t223 = t156 * c_qr7 + t147 * s_qr7;
+    let t224 = t157 * c_qr7 + t152 * s_qr7;
+    let t225 = t158 * c_qr7 + t142 * s_qr7;
+    let t226 = t153 * s_qr7 - t159 * c_qr7;
+    let t227 = t143 * s_qr7 - t160 * c_qr7;
+    let t228 = t161 * c_qr7 - t150 * s_qr7;
+    let t229 = t145 * s_qr7 - t163 * c_qr7;
+    let t230 = t169 * p.ls;
+    let t231 = t177 * p.ls;
+    let t232 = t135 * t202;
+    let t233 = ddqr7 * s_qr7 + dqr7 * t203;
+    let t234 = ddqr7 * c_qr7 - dqr7 * t202;
+    let t235 = t133 * t202;
+    let t236 = t137 * t203;
+    let t237 = t135 * t203;
+    let t238 = t137 * t202;
+    let t239 = t133 * t203;
+    let t240 = t194 * t203;
+    let t241 = t135 * c_qr7 - t195 * t202 - (t193 * t203 + t194 * s_qr7);
+    let t242 = t133 * c_qr7 + t196 * t202 - (t137 * s_qr7 + t188 * t203);
+    let t243 = t187 * c_qr7 - t198 * t202 - (t191 * t203 + t192 * s_qr7);
+    let t244 = t187 * t202;
+    let t245 = t192 * t203;
+    let t246 = t188 * c_qr7 - t196 * s_qr7;
+    let t247 = t137 * c_qr7 - t188 * t202 + (t133 * s_qr7 - t196 * t203);
+    let t248 = t191 * c_qr7 + t198 * s_qr7;
+    let t249 = t192 * c_qr7 - t191 * t202 + (t198 * t203 + t187 * s_qr7);
+    let t250 = t193 * c_qr7 + t195 * s_qr7;
+    let t251 = t194 * c_qr7 - t193 * t202 + (t135 * s_qr7 + t195 * t203);
+    let t252 = t195 * c_qr7 - t193 * s_qr7;
+    let t253 = t194 * t202;
+    let t254 = t196 * c_qr7 + t188 * s_qr7;
+    let t255 = t198 * c_qr7 - t191 * s_qr7;
+    let t256 = t192 * t202;
+    let t257 = t187 * t203;
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t277 = dqr8 * s_qr8;
-    let t278 = dqr8 * c_qr8;
-    let t279 = c_qr4 * t278 - t76 * s_qr8;
-    let t280 = t233 * c_qr8 + t109 * s_qr8;
-    let t281 = t236 * c_qr8 + t112 * s_qr8;
-    let t282 = t238 * c_qr8 + t95 * s_qr8;
-    let t283 = t240 * c_qr8;
-    let t284 = t234 * c_qr8 - t110 * s_qr8;
-    let t285 = t235 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t286 = t109 * c_qr8 - t233 * s_qr8;
-    let t287 = t110 * c_qr8 + t234 * s_qr8;
-    let t288 = t112 * c_qr8 - t236 * s_qr8;
-    let t289 = t111 * c_qr8 + t235 * s_qr8;
-    let t290 = t95 * c_qr8 - t238 * s_qr8;
-    let t291 = t114 * c_qr8 + t237 * s_qr8;
-    let t292 = t240 * s_qr8;
-    let t293 = ddqr8 * s_qr8 + dqr8 * t278;
-    let t294 = ddqr8 * c_qr8 - dqr8 * t277;
-    let t295 = t103 * t278;
-    let t296 = t76 * t278;
-    let t297 = t100 * t279;
-    let t298 = t103 * t277;
-    let t299 = t107 * t277;
-    let t300 = t261 * t277;
-    let t301 = t262 * t277;
-    let t302 = t140 * t278;
-    let t303 = t260 * t277;
-    let t304 = c_qr4 * s_qr8;
-    let t305 = t271 * s_qr8;
-    let t306 = t99 * c_qr8 - t305;
-    let t307 = t260 * c_qr8 - t271 * t277 + (c_qr5 * t279 - t100 * t304);
-    let t308 = t107 * c_qr8 + t99 * t277 + (t271 * t278 + t260 * s_qr8);
-    let t309 = t261 * c_qr8 + t273 * t277 + (t103 * s_qr8 + t120 * t278);
-    let t310 = t103 * c_qr8 - t120 * t277 - (t261 * s_qr8 - t273 * t278);
-    let t311 = t120 * c_qr8 + t273 * s_qr8;
-    let t312 = t262 * c_qr8 - t274 * t277 + (t139 * t278 + t140 * s_qr8);
-    let t313 = t140 * c_qr8 - t139 * t277 - (t274 * t278 + t262 * s_qr8);
-    let t314 = t139 * c_qr8 - t274 * s_qr8;
-    let t315 = t261 * t278;
-    let t316 = t140 * t277;
-    let t317 = t262 * t278;
-    let t318 = t260 * t278;
-    let t319 = t271 * c_qr8;
-    let t320 = t319 + c_qr5 * t304;
-    let t321 = t120 * s_qr8 - t273 * c_qr8;
-    let t322 = t274 * c_qr8 + t139 * s_qr8;
-    let t323 = p.g * p.mf;
+    let t258 = dqr8 * s_qr8;
+    let t259 = dqr8 * c_qr8;
+    let t260 = c_qr4 * t259 - t57 * s_qr8;
+    let t261 = t214 * c_qr8 + t90 * s_qr8;
+    let t262 = t217 * c_qr8 + t93 * s_qr8;
+    let t263 = t219 * c_qr8 + t76 * s_qr8;
+    let t264 = t221 * c_qr8;
+    let t265 = t215 * c_qr8 - t91 * s_qr8;
+    let t266 = t216 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t267 = t90 * c_qr8 - t214 * s_qr8;
+    let t268 = t91 * c_qr8 + t215 * s_qr8;
+    let t269 = t93 * c_qr8 - t217 * s_qr8;
+    let t270 = t92 * c_qr8 + t216 * s_qr8;
+    let t271 = t76 * c_qr8 - t219 * s_qr8;
+    let t272 = t95 * c_qr8 + t218 * s_qr8;
+    let t273 = t221 * s_qr8;
+    let t274 = ddqr8 * s_qr8 + dqr8 * t259;
+    let t275 = ddqr8 * c_qr8 - dqr8 * t258;
+    let t276 = t84 * t259;
+    let t277 = t57 * t259;
+    let t278 = t81 * t260;
+    let t279 = t84 * t258;
+    let t280 = t88 * t258;
+    let t281 = t242 * t258;
+    let t282 = t243 * t258;
+    let t283 = t121 * t259;
+    let t284 = t241 * t258;
+    let t285 = c_qr4 * s_qr8;
+    let t286 = t252 * s_qr8;
+    let t287 = t80 * c_qr8 - t286;
+    let t288 = t241 * c_qr8 - t252 * t258 + (c_qr5 * t260 - t81 * t285);
+    let t289 = t88 * c_qr8 + t80 * t258 + (t252 * t259 + t241 * s_qr8);
+    let t290 = t242 * c_qr8 + t254 * t258 + (t84 * s_qr8 + t101 * t259);
+    let t291 = t84 * c_qr8 - t101 * t258 - (t242 * s_qr8 - t254 * t259);
+    let t292 = t101 * c_qr8 + t254 * s_qr8;
+    let t293 = t243 * c_qr8 - t255 * t258 + (t120 * t259 + t121 * s_qr8);
+    let t294 = t121 * c_qr8 - t120 * t258 - (t255 * t259 + t243 * s_qr8);
+    let t295 = t120 * c_qr8 - t255 * s_qr8;
+    let t296 = t242 * t259;
+    let t297 = t121 * t258;
+    let t298 = t243 * t259;
+    let t299 = t241 * t259;
+    let t300 = t252 * c_qr8;
+    let t301 = t300 + c_qr5 * t285;
+    let t302 = t101 * s_qr8 - t254 * c_qr8;
+    let t303 = t255 * c_qr8 + t120 * s_qr8;
+    let t304 = p.g * p.mf;
     let (s_qr9, c_qr9) = crate::sin_cos(qr9);
-    let t324 = dqr9 * s_qr9;
-    let t325 = dqr9 * c_qr9;
-    let t326 = t241 * c_qr9 + t280 * s_qr9;
-    let t327 = t244 * c_qr9 + t281 * s_qr9;
-    let t328 = t246 * c_qr9 + t282 * s_qr9;
-    let t329 = t248 * c_qr9 + t283 * s_qr9;
-    let t330 = t242 * c_qr9 + t284 * s_qr9;
-    let t331 = t243 * c_qr9 + t285 * s_qr9;
-    let t332 = ddqr9 * s_qr9 + dqr9 * t325;
-    let t333 = ddqr9 * c_qr9 - dqr9 * t324;
-    let t334 = t266 * t324;
-    let t335 = t309 * t325;
-    let t336 = t268 * t324;
-    let t337 = t312 * t325;
-    let t338 = t270 * t324;
-    let t339 = t307 * t325;
-    let t340 = t307 * t324;
-    let t341 = t270 * t325;
-    let t342 = t307 * c_qr9 - t320 * t324 - (t269 * t325 + t270 * s_qr9);
-    let t343 = t309 * c_qr9 - t321 * t324 - (t265 * t325 + t266 * s_qr9);
-    let t344 = t309 * t324;
-    let t345 = t266 * t325;
-    let t346 = t312 * c_qr9 - t322 * t324 - (t267 * t325 + t268 * s_qr9);
-    let t347 = t312 * t324;
-    let t348 = t268 * t325;
-    let t349 = t265 * c_qr9 + t321 * s_qr9;
-    let t350 = t266 * c_qr9 - t265 * t324 + (t321 * t325 + t309 * s_qr9);
-    let t351 = t267 * c_qr9 + t322 * s_qr9;
-    let t352 = t268 * c_qr9 - t267 * t324 + (t322 * t325 + t312 * s_qr9);
-    let t353 = t269 * c_qr9 + t320 * s_qr9;
-    let t354 = t270 * c_qr9 - t269 * t324 + (t320 * t325 + t307 * s_qr9);
-    let t355 = t320 * c_qr9 - t269 * s_qr9;
-    let t356 = t321 * c_qr9 - t265 * s_qr9;
-    let t357 = t322 * c_qr9 - t267 * s_qr9;
-    let t358 = p.g * p.me;
-    let t359 = s_ql3 * t23;
-    let t360 = p.l3 * t359;
-    let t361 = c_ql3 * t23;
-    let t362 = p.l3 * t361;
-    let t363 = t19 * t19
-        * ((-T::lit(4.0)) * (t7 * t54 - t11 * t45)
-            + T::lit(4.0) * (t8 * t52 - t10 * t47));
-    let t364 = t57
-        + dql1
-            * (t19
-                * ((-T::lit(4.0)) * (t10 * t43 + t6 * t52)
-                    + (-T::lit(4.0)) * (t9 * t45 + t7 * t50)) - t22 * t363);
-    let t365 = s_ql3 * t364 - t25 * t46;
-    let t366 = p.l3 * t365;
-    let t367 = t25 * t53 + c_ql3 * t364;
-    let t368 = p.l3 * t367;
-    let t369 = t56
-        + dql1
-            * (t19
-                * (T::lit(4.0) * (t11 * t43 + t6 * t54)
-                    + T::lit(4.0) * (t9 * t47 + t8 * t50)) - t20 * t363);
-    let t370 = ddql1 * p.i1
-        + (t6 * (p.m1 * (p.l1 * (s_ql1 * ddql1 + dql1 * t42)))
-            + t9 * (t58 + p.m1 * (p.l1 * (c_ql1 * ddql1 - dql1 * t49))))
-        + (t23
-            * ((t19 * (T::lit(2.0) * (t10 * t48) + T::lit(2.0) * (t7 * t55)) + t57)
-                * p.i3) + (t360 * (p.m3 * t366) - t362 * (t69 - p.m3 * t368)))
-        + (t21
-            * ((t19 * ((-T::lit(2.0)) * (t11 * t48) + (-T::lit(2.0)) * (t8 * t55)) + t56)
-                * p.i2)
-            + ((p.l2 * (s_ql2 * t21) + T::lit(2.0) * t360)
-                * (p.m2 * (p.l2 * (s_ql2 * t369 - t24 * t44) + T::lit(2.0) * t366))
-                + ((-T::lit(2.0)) * t362 - p.l2 * (c_ql2 * t21))
-                    * (t71
+    let t305 = dqr9 * s_qr9;
+    let t306 = dqr9 * c_qr9;
+    let t307 = t222 * c_qr9 + t261 * s_qr9;
+    let t308 = t225 * c_qr9 + t262 * s_qr9;
+    let t309 = t227 * c_qr9 + t263 * s_qr9;
+    let t310 = t229 * c_qr9 + t264 * s_qr9;
+    let t311 = t223 * c_qr9 + t265 * s_qr9;
+    let t312 = t224 * c_qr9 + t266 * s_qr9;
+    let t313 = ddqr9 * s_qr9 + dqr9 * t306;
+    let t314 = ddqr9 * c_qr9 - dqr9 * t305;
+    let t315 = t247 * t305;
+    let t316 = t290 * t306;
+    let t317 = t249 * t305;
+    let t318 = t293 * t306;
+    let t319 = t251 * t305;
+    let t320 = t288 * t306;
+    let t321 = t288 * t305;
+    let t322 = t251 * t306;
+    let t323 = t288 * c_qr9 - t301 * t305 - (t250 * t306 + t251 * s_qr9);
+    let t324 = t290 * c_qr9 - t302 * t305 - (t246 * t306 + t247 * s_qr9);
+    let t325 = t290 * t305;
+    let t326 = t247 * t306;
+    let t327 = t293 * c_qr9 - t303 * t305 - (t248 * t306 + t249 * s_qr9);
+    let t328 = t293 * t305;
+    let t329 = t249 * t306;
+    let t330 = t246 * c_qr9 + t302 * s_qr9;
+    let t331 = t247 * c_qr9 - t246 * t305 + (t302 * t306 + t290 * s_qr9);
+    let t332 = t248 * c_qr9 + t303 * s_qr9;
+    let t333 = t249 * c_qr9 - t248 * t305 + (t303 * t306 + t293 * s_qr9);
+    let t334 = t250 * c_qr9 + t301 * s_qr9;
+    let t335 = t251 * c_qr9 - t250 * t305 + (t301 * t306 + t288 * s_qr9);
+    let t336 = t301 * c_qr9 - t250 * s_qr9;
+    let t337 = t302 * c_qr9 - t246 * s_qr9;
+    let t338 = t303 * c_qr9 - t248 * s_qr9;
+    let t339 = p.g * p.me;
+    let t340 = s_ql3 * t19;
+    let t341 = p.l3 * t340;
+    let t342 = c_ql3 * t19;
+    let t343 = p.l3 * t342;
+    let t344 = s_ql3 * t41 - t21 * t34;
+    let t345 = p.l3 * t344;
+    let t346 = t21 * t38 + c_ql3 * t41;
+    let t347 = p.l3 * t346;
+    let t348 = ddql1 * p.i1
+        + (t6 * (p.m1 * (p.l1 * (s_ql1 * ddql1 + dql1 * t32)))
+            + t9 * (t42 + p.m1 * (p.l1 * (c_ql1 * ddql1 - dql1 * t36))))
+        + (t19 * (t41 * p.i3) + (t341 * (p.m3 * t345) - t343 * (t51 - p.m3 * t347)))
+        + (t18 * (t40 * p.i2)
+            + ((p.l2 * (s_ql2 * t18) + T::lit(2.0) * t341)
+                * (p.m2 * (p.l2 * (s_ql2 * t40 - t20 * t33) + T::lit(2.0) * t345))
+                + ((-T::lit(2.0)) * t343 - p.l2 * (c_ql2 * t18))
+                    * (t52
                         + p.m2
-                            * ((-T::lit(2.0)) * t368
-                                - p.l2 * (t24 * t51 + c_ql2 * t369)))));
+                            * ((-T::lit(2.0)) * t347
+                                - p.l2 * (t20 * t37 + c_ql2 * t40)))));
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t371 = s_ql3 * c_ql4;
-    let t372 = s_ql3 * s_ql4;
-    let t373 = c_ql3 * c_ql4;
-    let t374 = dql4 * s_ql4;
-    let t375 = t46 * c_ql4 + s_ql3 * t374;
-    let t376 = dql4 * c_ql4;
-    let t377 = s_ql3 * t376 - t46 * s_ql4;
-    let t378 = t53 * c_ql4 - c_ql3 * t374;
-    let t379 = c_ql3 * t376 + t53 * s_ql4;
-    let t380 = t361 * c_ql4;
-    let t381 = t359 * c_ql4;
-    let t382 = c_ql3 * s_ql4;
-    let t383 = t361 * s_ql4;
-    let t384 = ddql4 * c_ql4 - dql4 * t374;
-    let t385 = t46 * t374;
-    let t386 = ddql4 * s_ql4 + dql4 * t376;
-    let t387 = t367 * c_ql4 - t385 + (s_ql3 * t386 - t385);
-    let t388 = t53 * t374;
-    let t389 = t365 * c_ql4 - t388 - (t388 + c_ql3 * t386);
-    let t390 = t46 * t376;
-    let t391 = s_ql3 * t384 - t390 - (t390 + t367 * s_ql4);
-    let t392 = t53 * t376;
+    let t349 = s_ql3 * c_ql4;
+    let t350 = s_ql3 * s_ql4;
+    let t351 = c_ql3 * c_ql4;
+    let t352 = dql4 * s_ql4;
+    let t353 = t34 * c_ql4 + s_ql3 * t352;
+    let t354 = dql4 * c_ql4;
+    let t355 = s_ql3 * t354 - t34 * s_ql4;
+    let t356 = t38 * c_ql4 - c_ql3 * t352;
+    let t357 = c_ql3 * t354 + t38 * s_ql4;
+    let t358 = t342 * c_ql4;
+    let t359 = t340 * c_ql4;
+    let t360 = c_ql3 * s_ql4;
+    let t361 = t342 * s_ql4;
+    let t362 = ddql4 * c_ql4 - dql4 * t352;
+    let t363 = t34 * t352;
+    let t364 = ddql4 * s_ql4 + dql4 * t354;
+    let t365 = t346 * c_ql4 - t363 + (s_ql3 * t364 - t363);
+    let t366 = t38 * t352;
+    let t367 = t344 * c_ql4 - t366 - (t366 + c_ql3 * t364);
+    let t368 = t34 * t354;
+    let t369 = s_ql3 * t362 - t368 - (t368 + t346 * s_ql4);
+    let t370 = t38 * t354;
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t393 = c_ql3 * c_ql5 - t372 * s_ql5;
-    let t394 = s_ql3 * c_ql5;
-    let t395 = s_ql4 * s_ql5;
-    let t396 = s_ql3 * s_ql5;
-    let t397 = c_ql4 * c_ql5;
-    let t398 = dql5 * s_ql5;
-    let t399 = dql5 * c_ql5;
-    let t400 = t53 * c_ql5 - c_ql3 * t398 - (t377 * s_ql5 + t372 * t399);
-    let t401 = c_ql3 * t399 + t53 * s_ql5 + (t377 * c_ql5 - t372 * t398);
-    let t402 = t376 * s_ql5 + s_ql4 * t399;
-    let t403 = c_ql3 * t402 + t53 * t395 - (t46 * c_ql5 + s_ql3 * t398);
-    let t404 = c_ql4 * t399 - t374 * s_ql5;
-    let t405 = t374 * c_ql5 + c_ql4 * t398;
-    let t406 = t373 * t403 - t371 * t400 - s_ql4 * t404;
-    let t407 = t359 * s_ql5 - t383 * c_ql5;
-    let t408 = t361 * s_ql5 + t359 * s_ql4 * c_ql5;
-    let t409 = s_ql4 * c_ql5;
-    let t410 = t371 * c_ql5;
-    let t411 = t373 * c_ql5;
-    let t412 = c_ql4 * s_ql5;
-    let t413 = t359 * t395 - t361 * c_ql5;
-    let t414 = t359 * c_ql5 + t383 * s_ql5;
-    let t415 = c_ql3 * t412;
-    let t416 = t371 * s_ql5;
-    let t417 = c_ql3 * t409 - t396;
-    let t418 = t372 * c_ql5 + c_ql3 * s_ql5;
-    let t419 = t374 * t398;
-    let t420 = ddql5 * s_ql5 + dql5 * t399;
-    let t421 = t386 * c_ql5 - t419 + (c_ql4 * t420 - t419);
-    let t422 = ddql5 * c_ql5 - dql5 * t398;
-    let t423 = t53 * t399;
-    let t424 = t377 * t398;
-    let t425 = t423 + c_ql3 * t422 + (t423 + t365 * s_ql5)
-        + (t391 * c_ql5 - t424 - (t424 + t372 * t420));
-    let t426 = t46 * t399;
-    let t427 = t379 * t398;
-    let t428 = t376 * t399;
-    let t429 = t53 * t402;
-    let t430 = t46 * t398;
-    let t431 = t429 + c_ql3 * (t384 * s_ql5 + t428 + (t428 + s_ql4 * t422))
-        + (t429 + t365 * t395) - (t367 * c_ql5 - t430 + (s_ql3 * t420 - t430));
-    let t432 = t53 * t398;
-    let t433 = t377 * t399;
-    let t434 = t365 * c_ql5 - t432 - (t432 + c_ql3 * t420)
-        - (t391 * s_ql5 + t433 + (t433 + t372 * t422));
-    let t435 = t374 * t399;
-    let t436 = c_ql4 * t422 - t435 - (t435 + t386 * s_ql5);
-    let t437 = t396 - t382 * c_ql5;
-    let t438 = s_ql3 * t399 - t46 * s_ql5 - (t379 * c_ql5 - t382 * t398);
-    let t439 = t394 + c_ql3 * t395;
-    let t440 = p.mt * (p.ct * t387);
-    let t441 = p.itz * t406;
-    let t442 = t144 - p.mt * (p.ct * t389);
+    let t371 = c_ql3 * c_ql5 - t350 * s_ql5;
+    let t372 = s_ql3 * c_ql5;
+    let t373 = s_ql4 * s_ql5;
+    let t374 = s_ql3 * s_ql5;
+    let t375 = c_ql4 * c_ql5;
+    let t376 = dql5 * s_ql5;
+    let t377 = dql5 * c_ql5;
+    let t378 = t38 * c_ql5 - c_ql3 * t376 - (t355 * s_ql5 + t350 * t377);
+    let t379 = c_ql3 * t377 + t38 * s_ql5 + (t355 * c_ql5 - t350 * t376);
+    let t380 = t354 * s_ql5 + s_ql4 * t377;
+    let t381 = c_ql3 * t380 + t38 * t373 - (t34 * c_ql5 + s_ql3 * t376);
+    let t382 = c_ql4 * t377 - t352 * s_ql5;
+    let t383 = t352 * c_ql5 + c_ql4 * t376;
+    let t384 = t351 * t381 - t349 * t378 - s_ql4 * t382;
+    let t385 = t340 * s_ql5 - t361 * c_ql5;
+    let t386 = t342 * s_ql5 + t340 * s_ql4 * c_ql5;
+    let t387 = s_ql4 * c_ql5;
+    let t388 = t349 * c_ql5;
+    let t389 = t351 * c_ql5;
+    let t390 = c_ql4 * s_ql5;
+    let t391 = t340 * t373 - t342 * c_ql5;
+    let t392 = t340 * c_ql5 + t361 * s_ql5;
+    let t393 = c_ql3 * t390;
+    let t394 = t349 * s_ql5;
+    let t395 = c_ql3 * t387 - t374;
+    let t396 = t350 * c_ql5 + c_ql3 * s_ql5;
+    let t397 = t352 * t376;
+    let t398 = ddql5 * s_ql5 + dql5 * t377;
+    let t399 = t364 * c_ql5 - t397 + (c_ql4 * t398 - t397);
+    let t400 = ddql5 * c_ql5 - dql5 * t376;
+    let t401 = t38 * t377;
+    let t402 = t355 * t376;
+    let t403 = t401 + c_ql3 * t400 + (t401 + t344 * s_ql5)
+        + (t369 * c_ql5 - t402 - (t402 + t350 * t398));
+    let t404 = t34 * t377;
+    let t405 = t357 * t376;
+    let t406 = t354 * t377;
+    let t407 = t38 * t380;
+    let t408 = t34 * t376;
+    let t409 = t407 + c_ql3 * (t362 * s_ql5 + t406 + (t406 + s_ql4 * t400))
+        + (t407 + t344 * t373) - (t346 * c_ql5 - t408 + (s_ql3 * t398 - t408));
+    let t410 = t38 * t376;
+    let t411 = t355 * t377;
+    let t412 = t344 * c_ql5 - t410 - (t410 + c_ql3 * t398)
+        - (t369 * s_ql5 + t411 + (t411 + t350 * t400));
+    let t413 = t352 * t377;
+    let t414 = c_ql4 * t400 - t413 - (t413 + t364 * s_ql5);
+    let t415 = t374 - t360 * c_ql5;
+    let t416 = s_ql3 * t377 - t34 * s_ql5 - (t357 * c_ql5 - t360 * t376);
+    let t417 = t372 + c_ql3 * t373;
+    let t418 = p.mt * (p.ct * t365);
+    let t419 = p.itz * t384;
+    let t420 = t125 - p.mt * (p.ct * t367);
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t443 = s_ql5 * s_ql6;
-    let t444 = s_ql4 * c_ql6;
-    let t445 = s_ql3 * s_ql6;
-    let t446 = s_ql4 * s_ql6;
-    let t447 = dql6 * c_ql6;
-    let t448 = dql6 * s_ql6;
-    let t449 = t375 * c_ql6 + t371 * t448 - (t393 * t447 + t400 * s_ql6);
-    let t450 = t399 * s_ql6 + s_ql5 * t447;
-    let t451 = c_ql4 * t450 - t374 * t443 + (t376 * c_ql6 - s_ql4 * t448);
-    let t452 = s_ql3 * t447 - t46 * s_ql6;
-    let t453 = t400 * c_ql6 - t393 * t448 - (c_ql4 * t452 - t374 * t445);
-    let t454 = c_ql3 * t447 + t53 * s_ql6;
-    let t455 = p.lt * t380;
-    let t456 = t380 * c_ql6 - t414 * s_ql6;
-    let t457 = p.lt * t372;
-    let t458 = t372 * c_ql6 + t416 * s_ql6;
-    let t459 = t418 * s_ql6;
-    let t460 = t393 * c_ql6;
-    let t461 = t371 * s_ql6 - t460;
-    let t462 = p.lt * t381;
-    let t463 = t381 * c_ql6 - t413 * s_ql6;
-    let t464 = p.lt * t382;
-    let t465 = t382 * c_ql6 + t415 * s_ql6;
-    let t466 = t417 * s_ql6;
-    let t467 = p.lt * c_ql4;
-    let t468 = c_ql4 * c_ql6 - s_ql4 * t443;
-    let t469 = c_ql4 * (c_ql5 * s_ql6);
-    let t470 = c_ql4 * (s_ql5 * c_ql6) - t446;
-    let t471 = t414 * c_ql6 + c_ql4 * (t361 * s_ql6);
-    let t472 = t413 * c_ql6 + c_ql4 * (t359 * s_ql6);
-    let t473 = c_ql4 * s_ql6 + t395 * c_ql6;
-    let t474 = s_ql4 * t445 - t416 * c_ql6;
-    let t475 = t397 * c_ql6;
-    let t476 = t418 * c_ql6;
-    let t477 = t417 * c_ql6;
-    let t478 = t393 * s_ql6;
-    let t479 = t478 + c_ql4 * (s_ql3 * c_ql6);
-    let t480 = p.lt * t387;
-    let t481 = t375 * t448;
-    let t482 = ddql6 * s_ql6 + dql6 * t447;
-    let t483 = ddql6 * c_ql6 - dql6 * t448;
-    let t484 = t400 * t447;
-    let t485 = t387 * c_ql6 - t481 + (t371 * t482 - t481)
-        - (t484 + t393 * t483 + (t484 + t434 * s_ql6));
-    let t486 = p.lt * t389;
-    let t487 = t378 * t448;
-    let t488 = t403 * t447;
-    let t489 = p.lt * t384;
-    let t490 = t399 * t447;
-    let t491 = t374 * t450;
-    let t492 = t376 * t448;
-    let t493 = c_ql4 * (t422 * s_ql6 + t490 + (t490 + s_ql5 * t483)) - t491
-        - (t491 + t386 * t443) + (t384 * c_ql6 - t492 - (t492 + s_ql4 * t482));
-    let t494 = t376 * t447;
-    let t495 = t404 * t448;
-    let t496 = t400 * t448;
-    let t497 = t46 * t447;
-    let t498 = t374 * t452;
-    let t499 = t434 * c_ql6 - t496 - (t496 + t393 * t482)
-        - (c_ql4 * (s_ql3 * t483 - t497 - (t497 + t367 * s_ql6)) - t498
-            - (t498 + t386 * t445));
-    let t500 = t403 * t448;
-    let t501 = t53 * t447;
-    let t502 = t374 * t454;
-    let t503 = t378 * c_ql6 - t373 * t448 - (t403 * s_ql6 + t439 * t447);
-    let t504 = t460 - c_ql4 * t445;
-    let t505 = t439 * c_ql6;
-    let t506 = c_ql3 * s_ql6;
-    let t507 = t505 + c_ql4 * t506;
-    let t508 = t403 * c_ql6 - t439 * t448 + (c_ql4 * t454 - t374 * t506);
-    let t509 = t446 - t412 * c_ql6;
-    let t510 = t376 * s_ql6 + s_ql4 * t447 - (t404 * c_ql6 - t412 * t448);
-    let t511 = t444 + c_ql4 * t443;
-    let t512 = t371 * c_ql6 + t478;
-    let t513 = t439 * s_ql6;
-    let t514 = t373 * c_ql6 - t513;
-    let t515 = p.ms * (t480 + p.cs * t485);
-    let t516 = p.ms * (t489 + p.cs * t493);
+    let t421 = s_ql5 * s_ql6;
+    let t422 = s_ql4 * c_ql6;
+    let t423 = s_ql3 * s_ql6;
+    let t424 = s_ql4 * s_ql6;
+    let t425 = dql6 * c_ql6;
+    let t426 = dql6 * s_ql6;
+    let t427 = t353 * c_ql6 + t349 * t426 - (t371 * t425 + t378 * s_ql6);
+    let t428 = t377 * s_ql6 + s_ql5 * t425;
+    let t429 = c_ql4 * t428 - t352 * t421 + (t354 * c_ql6 - s_ql4 * t426);
+    let t430 = s_ql3 * t425 - t34 * s_ql6;
+    let t431 = t378 * c_ql6 - t371 * t426 - (c_ql4 * t430 - t352 * t423);
+    let t432 = c_ql3 * t425 + t38 * s_ql6;
+    let t433 = p.lt * t358;
+    let t434 = t358 * c_ql6 - t392 * s_ql6;
+    let t435 = p.lt * t350;
+    let t436 = t350 * c_ql6 + t394 * s_ql6;
+    let t437 = t396 * s_ql6;
+    let t438 = t371 * c_ql6;
+    let t439 = t349 * s_ql6 - t438;
+    let t440 = p.lt * t359;
+    let t441 = t359 * c_ql6 - t391 * s_ql6;
+    let t442 = p.lt * t360;
+    let t443 = t360 * c_ql6 + t393 * s_ql6;
+    let t444 = t395 * s_ql6;
+    let t445 = p.lt * c_ql4;
+    let t446 = c_ql4 * c_ql6 - s_ql4 * t421;
+    let t447 = c_ql4 * (c_ql5 * s_ql6);
+    let t448 = c_ql4 * (s_ql5 * c_ql6) - t424;
+    let t449 = t392 * c_ql6 + c_ql4 * (t342 * s_ql6);
+    let t450 = t391 * c_ql6 + c_ql4 * (t340 * s_ql6);
+    let t451 = c_ql4 * s_ql6 + t373 * c_ql6;
+    let t452 = s_ql4 * t423 - t394 * c_ql6;
+    let t453 = t375 * c_ql6;
+    let t454 = t396 * c_ql6;
+    let t455 = t395 * c_ql6;
+    let t456 = t371 * s_ql6;
+    let t457 = t456 + c_ql4 * (s_ql3 * c_ql6);
+    let t458 = p.lt * t365;
+    let t459 = t353 * t426;
+    let t460 = ddql6 * s_ql6 + dql6 * t425;
+    let t461 = ddql6 * c_ql6 - dql6 * t426;
+    let t462 = t378 * t425;
+    let t463 = t365 * c_ql6 - t459 + (t349 * t460 - t459)
+        - (t462 + t371 * t461 + (t462 + t412 * s_ql6));
+    let t464 = p.lt * t367;
+    let t465 = t356 * t426;
+    let t466 = t381 * t425;
+    let t467 = p.lt * t362;
+    let t468 = t377 * t425;
+    let t469 = t352 * t428;
+    let t470 = t354 * t426;
+    let t471 = c_ql4 * (t400 * s_ql6 + t468 + (t468 + s_ql5 * t461)) - t469
+        - (t469 + t364 * t421) + (t362 * c_ql6 - t470 - (t470 + s_ql4 * t460));
+    let t472 = t354 * t425;
+    let t473 = t382 * t426;
+    let t474 = t378 * t426;
+    let t475 = t34 * t425;
+    let t476 = t352 * t430;
+    let t477 = t412 * c_ql6 - t474 - (t474 + t371 * t460)
+        - (c_ql4 * (s_ql3 * t461 - t475 - (t475 + t346 * s_ql6)) - t476
+            - (t476 + t364 * t423));
+    let t478 = t381 * t426;
+    let t479 = t38 * t425;
+    let t480 = t352 * t432;
+    let t481 = t356 * c_ql6 - t351 * t426 - (t381 * s_ql6 + t417 * t425);
+    let t482 = t438 - c_ql4 * t423;
+    let t483 = t417 * c_ql6;
+    let t484 = c_ql3 * s_ql6;
+    let t485 = t483 + c_ql4 * t484;
+    let t486 = t381 * c_ql6 - t417 * t426 + (c_ql4 * t432 - t352 * t484);
+    let t487 = t424 - t390 * c_ql6;
+    let t488 = t354 * s_ql6 + s_ql4 * t425 - (t382 * c_ql6 - t390 * t426);
+    let t489 = t422 + c_ql4 * t421;
+    let t490 = t349 * c_ql6 + t456;
+    let t491 = t417 * s_ql6;
+    let t492 = t351 * c_ql6 - t491;
+    let t493 = p.ms * (t458 + p.cs * t463);
+    let t494 = p.ms * (t467 + p.cs * t471);
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t517 = dql7 * s_ql7;
-    let t518 = dql7 * c_ql7;
-    let t519 = p.ls * t456;
-    let t520 = p.ls * t458;
-    let t521 = p.ls * t459;
-    let t522 = p.ls * t461;
+    let t495 = dql7 * s_ql7;
+    let t496 = dql7 * c_ql7;
+    let t497 = p.ls * t434;
+    let t498 = p.ls * t436;
+    let t499 = p.ls * t437;
+    let t500 = p.ls * t439;
+    let t501 = p.ls * t441;
+    let t502 = p.ls * t443;
+    let t503 = p.ls * t444;
+    let t504 = p.ls * t446;
+    let t505 = p.ls * t447;
+    let t506 = p.ls * t448;
+    let t507 = t434 * c_ql7 - t449 * s_ql7;
+    let t508 = t441 * c_ql7 - t450 * s_ql7;
+    let t509 = t446 * c_ql7 - t451 * s_ql7;
+    let t510 = t436 * c_ql7 - t452 * s_ql7;
+    let t511 = t447 * c_ql7 + t453 * s_ql7;
+    let t512 = t437 * c_ql7 + t454 * s_ql7;
+    let t513 = t444 * c_ql7 + t455 * s_ql7;
+    let t514 = t439 * c_ql7 + t457 * s_ql7;
+    let t515 = t449 * c_ql7 + t434 * s_ql7;
+    let t516 = t450 * c_ql7 + t441 * s_ql7;
+    let t517 = t451 * c_ql7 + t446 * s_ql7;
+    let t518 = t452 * c_ql7 + t436 * s_ql7;
+    let t519 = t447 * s_ql7 - t453 * c_ql7;
+    let t520 = t437 * s_ql7 - t454 * c_ql7;
+    let t521 = t455 * c_ql7 - t444 * s_ql7;
+    let t522 = t439 * s_ql7 - t457 * c_ql7;
     let t523 = p.ls * t463;
-    let t524 = p.ls * t465;
-    let t525 = p.ls * t466;
-    let t526 = p.ls * t468;
-    let t527 = p.ls * t469;
-    let t528 = p.ls * t470;
-    let t529 = t456 * c_ql7 - t471 * s_ql7;
-    let t530 = t463 * c_ql7 - t472 * s_ql7;
-    let t531 = t468 * c_ql7 - t473 * s_ql7;
-    let t532 = t458 * c_ql7 - t474 * s_ql7;
-    let t533 = t469 * c_ql7 + t475 * s_ql7;
-    let t534 = t459 * c_ql7 + t476 * s_ql7;
-    let t535 = t466 * c_ql7 + t477 * s_ql7;
-    let t536 = t461 * c_ql7 + t479 * s_ql7;
-    let t537 = t471 * c_ql7 + t456 * s_ql7;
-    let t538 = t472 * c_ql7 + t463 * s_ql7;
-    let t539 = t473 * c_ql7 + t468 * s_ql7;
-    let t540 = t474 * c_ql7 + t458 * s_ql7;
-    let t541 = t469 * s_ql7 - t475 * c_ql7;
-    let t542 = t459 * s_ql7 - t476 * c_ql7;
-    let t543 = t477 * c_ql7 - t466 * s_ql7;
-    let t544 = t461 * s_ql7 - t479 * c_ql7;
-    let t545 = p.ls * t485;
-    let t546 = p.ls * t493;
-    let t547 = t451 * t517;
-    let t548 = ddql7 * s_ql7 + dql7 * t518;
-    let t549 = ddql7 * c_ql7 - dql7 * t517;
-    let t550 = t449 * t517;
-    let t551 = t453 * t518;
-    let t552 = t451 * t518;
-    let t553 = t453 * t517;
-    let t554 = t449 * t518;
-    let t555 = t510 * t518;
-    let t556 = t451 * c_ql7 - t511 * t517 - (t509 * t518 + t510 * s_ql7);
-    let t557 = t449 * c_ql7 + t512 * t517 - (t453 * s_ql7 + t504 * t518);
-    let t558 = t503 * c_ql7 - t514 * t517 - (t507 * t518 + t508 * s_ql7);
-    let t559 = t503 * t517;
-    let t560 = t508 * t518;
-    let t561 = t504 * c_ql7 - t512 * s_ql7;
-    let t562 = t453 * c_ql7 - t504 * t517 + (t449 * s_ql7 - t512 * t518);
-    let t563 = t507 * c_ql7 + t514 * s_ql7;
-    let t564 = t508 * c_ql7 - t507 * t517 + (t514 * t518 + t503 * s_ql7);
-    let t565 = t509 * c_ql7 + t511 * s_ql7;
-    let t566 = t510 * c_ql7 - t509 * t517 + (t451 * s_ql7 + t511 * t518);
-    let t567 = t511 * c_ql7 - t509 * s_ql7;
-    let t568 = t510 * t517;
-    let t569 = t512 * c_ql7 + t504 * s_ql7;
-    let t570 = t514 * c_ql7 - t507 * s_ql7;
-    let t571 = t508 * t517;
-    let t572 = t503 * t518;
+    let t524 = p.ls * t471;
+    let t525 = t429 * t495;
+    let t526 = ddql7 * s_ql7 + dql7 * t496;
+    let t527 = ddql7 * c_ql7 - dql7 * t495;
+    let t528 = t427 * t495;
+    let t529 = t431 * t496;
+    let t530 = t429 * t496;
+    let t531 = t431 * t495;
+    let t532 = t427 * t496;
+    let t533 = t488 * t496;
+    let t534 = t429 * c_ql7 - t489 * t495 - (t487 * t496 + t488 * s_ql7);
+    let t535 = t427 * c_ql7 + t490 * t495 - (t431 * s_ql7 + t482 * t496);
+    let t536 = t481 * c_ql7 - t492 * t495 - (t485 * t496 + t486 * s_ql7);
+    let t537 = t481 * t495;
+    let t538 = t486 * t496;
+    let t539 = t482 * c_ql7 - t490 * s_ql7;
+    let t540 = t431 * c_ql7 - t482 * t495 + (t427 * s_ql7 - t490 * t496);
+    let t541 = t485 * c_ql7 + t492 * s_ql7;
+    let t542 = t486 * c_ql7 - t485 * t495 + (t492 * t496 + t481 * s_ql7);
+    let t543 = t487 * c_ql7 + t489 * s_ql7;
+    let t544 = t488 * c_ql7 - t487 * t495 + (t429 * s_ql7 + t489 * t496);
+    let t545 = t489 * c_ql7 - t487 * s_ql7;
+    let t546 = t488 * t495;
+    let t547 = t490 * c_ql7 + t482 * s_ql7;
+    let t548 = t492 * c_ql7 - t485 * s_ql7;
+    let t549 = t486 * t495;
+    let t550 = t481 * t496;
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t573 = dql8 * s_ql8;
-    let t574 = dql8 * c_ql8;
-    let t575 = c_ql4 * t574 - t374 * s_ql8;
-    let t576 = t529 * c_ql8 + t407 * s_ql8;
-    let t577 = t532 * c_ql8 + t410 * s_ql8;
-    let t578 = t534 * c_ql8 + t393 * s_ql8;
-    let t579 = t536 * c_ql8;
-    let t580 = t530 * c_ql8 - t408 * s_ql8;
-    let t581 = t531 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t582 = t407 * c_ql8 - t529 * s_ql8;
-    let t583 = t408 * c_ql8 + t530 * s_ql8;
-    let t584 = t410 * c_ql8 - t532 * s_ql8;
-    let t585 = t409 * c_ql8 + t531 * s_ql8;
-    let t586 = t393 * c_ql8 - t534 * s_ql8;
-    let t587 = t412 * c_ql8 + t533 * s_ql8;
-    let t588 = t536 * s_ql8;
-    let t589 = ddql8 * s_ql8 + dql8 * t574;
-    let t590 = ddql8 * c_ql8 - dql8 * t573;
-    let t591 = t401 * t574;
-    let t592 = t374 * t574;
-    let t593 = t398 * t575;
-    let t594 = t401 * t573;
-    let t595 = t405 * t573;
-    let t596 = t557 * t573;
-    let t597 = t558 * t573;
-    let t598 = t438 * t574;
-    let t599 = t556 * t573;
-    let t600 = c_ql4 * s_ql8;
-    let t601 = t567 * s_ql8;
-    let t602 = t397 * c_ql8 - t601;
-    let t603 = t556 * c_ql8 - t567 * t573 + (c_ql5 * t575 - t398 * t600);
-    let t604 = t405 * c_ql8 + t397 * t573 + (t567 * t574 + t556 * s_ql8);
-    let t605 = t557 * c_ql8 + t569 * t573 + (t401 * s_ql8 + t418 * t574);
-    let t606 = t401 * c_ql8 - t418 * t573 - (t557 * s_ql8 - t569 * t574);
-    let t607 = t418 * c_ql8 + t569 * s_ql8;
-    let t608 = t558 * c_ql8 - t570 * t573 + (t437 * t574 + t438 * s_ql8);
-    let t609 = t438 * c_ql8 - t437 * t573 - (t570 * t574 + t558 * s_ql8);
-    let t610 = t437 * c_ql8 - t570 * s_ql8;
-    let t611 = t557 * t574;
-    let t612 = t438 * t573;
-    let t613 = t558 * t574;
-    let t614 = t556 * t574;
-    let t615 = t567 * c_ql8;
-    let t616 = t615 + c_ql5 * t600;
-    let t617 = t418 * s_ql8 - t569 * c_ql8;
-    let t618 = t570 * c_ql8 + t437 * s_ql8;
+    let t551 = dql8 * s_ql8;
+    let t552 = dql8 * c_ql8;
+    let t553 = c_ql4 * t552 - t352 * s_ql8;
+    let t554 = t507 * c_ql8 + t385 * s_ql8;
+    let t555 = t510 * c_ql8 + t388 * s_ql8;
+    let t556 = t512 * c_ql8 + t371 * s_ql8;
+    let t557 = t514 * c_ql8;
+    let t558 = t508 * c_ql8 - t386 * s_ql8;
+    let t559 = t509 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t560 = t385 * c_ql8 - t507 * s_ql8;
+    let t561 = t386 * c_ql8 + t508 * s_ql8;
+    let t562 = t388 * c_ql8 - t510 * s_ql8;
+    let t563 = t387 * c_ql8 + t509 * s_ql8;
+    let t564 = t371 * c_ql8 - t512 * s_ql8;
+    let t565 = t390 * c_ql8 + t511 * s_ql8;
+    let t566 = t514 * s_ql8;
+    let t567 = ddql8 * s_ql8 + dql8 * t552;
+    let t568 = ddql8 * c_ql8 - dql8 * t551;
+    let t569 = t379 * t552;
+    let t570 = t352 * t552;
+    let t571 = t376 * t553;
+    let t572 = t379 * t551;
+    let t573 = t383 * t551;
+    let t574 = t535 * t551;
+    let t575 = t536 * t551;
+    let t576 = t416 * t552;
+    let t577 = t534 * t551;
+    let t578 = c_ql4 * s_ql8;
+    let t579 = t545 * s_ql8;
+    let t580 = t375 * c_ql8 - t579;
+    let t581 = t534 * c_ql8 - t545 * t551 + (c_ql5 * t553 - t376 * t578);
+    let t582 = t383 * c_ql8 + t375 * t551 + (t545 * t552 + t534 * s_ql8);
+    let t583 = t535 * c_ql8 + t547 * t551 + (t379 * s_ql8 + t396 * t552);
+    let t584 = t379 * c_ql8 - t396 * t551 - (t535 * s_ql8 - t547 * t552);
+    let t585 = t396 * c_ql8 + t547 * s_ql8;
+    let t586 = t536 * c_ql8 - t548 * t551 + (t415 * t552 + t416 * s_ql8);
+    let t587 = t416 * c_ql8 - t415 * t551 - (t548 * t552 + t536 * s_ql8);
+    let t588 = t415 * c_ql8 - t548 * s_ql8;
+    let t589 = t535 * t552;
+    let t590 = t416 * t551;
+    let t591 = t536 * t552;
+    let t592 = t534 * t552;
+    let t593 = t545 * c_ql8;
+    let t594 = t593 + c_ql5 * t578;
+    let t595 = t396 * s_ql8 - t547 * c_ql8;
+    let t596 = t548 * c_ql8 + t415 * s_ql8;
     let (s_ql9, c_ql9) = crate::sin_cos(ql9);
-    let t619 = dql9 * s_ql9;
-    let t620 = dql9 * c_ql9;
-    let t621 = t537 * c_ql9 + t576 * s_ql9;
-    let t622 = t540 * c_ql9 + t577 * s_ql9;
-    let t623 = t542 * c_ql9 + t578 * s_ql9;
-    let t624 = t544 * c_ql9 + t579 * s_ql9;
-    let t625 = t538 * c_ql9 + t580 * s_ql9;
-    let t626 = t539 * c_ql9 + t581 * s_ql9;
-    let t627 = ddql9 * s_ql9 + dql9 * t620;
-    let t628 = ddql9 * c_ql9 - dql9 * t619;
-    let t629 = t562 * t619;
-    let t630 = t605 * t620;
-    let t631 = t564 * t619;
-    let t632 = t608 * t620;
-    let t633 = t566 * t619;
-    let t634 = t603 * t620;
-    let t635 = t603 * t619;
-    let t636 = t566 * t620;
-    let t637 = t603 * c_ql9 - t616 * t619 - (t565 * t620 + t566 * s_ql9);
-    let t638 = t605 * c_ql9 - t617 * t619 - (t561 * t620 + t562 * s_ql9);
-    let t639 = t605 * t619;
-    let t640 = t562 * t620;
-    let t641 = t608 * c_ql9 - t618 * t619 - (t563 * t620 + t564 * s_ql9);
-    let t642 = t608 * t619;
-    let t643 = t564 * t620;
-    let t644 = t561 * c_ql9 + t617 * s_ql9;
-    let t645 = t562 * c_ql9 - t561 * t619 + (t617 * t620 + t605 * s_ql9);
-    let t646 = t563 * c_ql9 + t618 * s_ql9;
-    let t647 = t564 * c_ql9 - t563 * t619 + (t618 * t620 + t608 * s_ql9);
-    let t648 = t565 * c_ql9 + t616 * s_ql9;
-    let t649 = t566 * c_ql9 - t565 * t619 + (t616 * t620 + t603 * s_ql9);
-    let t650 = t616 * c_ql9 - t565 * s_ql9;
-    let t651 = t617 * c_ql9 - t561 * s_ql9;
-    let t652 = t618 * c_ql9 - t563 * s_ql9;
-    let t653 = t117 * c_qr6 - s_qr4 * t209;
-    let t654 = c_qr7 * t653 - t168 * s_qr7;
-    let t655 = t168 * c_qr7 + s_qr7 * t653;
-    let t656 = s_qr8 * t655 - t113 * c_qr8;
-    let t657 = t113 * s_qr8 + c_qr8 * t655;
-    let t658 = c_qr9 * t654 - s_qr9 * t657;
-    let t659 = t96 + t84 * s_qr5;
-    let t660 = t239 * s_qr8 + c_qr8 * t659;
-    let t661 = t237 * c_qr8 - s_qr5 * t304;
-    let t662 = s_qr8 * t659 - t239 * c_qr8;
-    let t663 = t245 * c_qr9 + s_qr9 * t661;
-    let t664 = t247 * c_qr9 + s_qr9 * t662;
-    let t665 = t75 * s_qr6 + t208;
-    let t666 = t147 + t114 * s_qr6;
-    let t667 = t173 * s_qr7 + c_qr7 * t666;
-    let t668 = c_qr4 * (c_qr3 * c_qr6) - t216;
-    let t669 = c_qr7 * t668 - s_qr7 * t665;
-    let t670 = c_qr7 * t665 + s_qr7 * t668;
-    let t671 = s_qr8 * t670;
-    let t672 = t173 * c_qr7 - s_qr7 * t666;
-    let t673 = s_qr8 * t672;
-    let t674 = p.ls * t665;
-    let t675 = c_qr8 * t670;
-    let t676 = c_qr8 * t672;
-    let t677 = c_qr9 * t667 + s_qr9 * t676;
-    let t678 = c_qr9 * t669 - s_qr9 * t675;
-    let t679 = t265 * s_qr8;
-    let t680 = t267 * s_qr8;
-    let t681 = t269 * s_qr8;
-    let t682 = t265 * c_qr8;
-    let t683 = t267 * c_qr8;
-    let t684 = t269 * c_qr8;
-    let t685 = t271 * c_qr9 - s_qr9 * t684;
-    let t686 = t273 * c_qr9 + s_qr9 * t682;
-    let t687 = t274 * c_qr9 - s_qr9 * t683;
-    let t688 = c_qr5 * (c_qr4 * c_qr8) - t305;
-    let t689 = t415 * c_ql6 - s_ql4 * t506;
-    let t690 = c_ql7 * t689 - t465 * s_ql7;
-    let t691 = t465 * c_ql7 + s_ql7 * t689;
-    let t692 = s_ql8 * t691 - t411 * c_ql8;
-    let t693 = t411 * s_ql8 + c_ql8 * t691;
-    let t694 = c_ql9 * t690 - s_ql9 * t693;
-    let t695 = t394 + t382 * s_ql5;
-    let t696 = t535 * s_ql8 + c_ql8 * t695;
-    let t697 = t533 * c_ql8 - s_ql5 * t600;
-    let t698 = s_ql8 * t695 - t535 * c_ql8;
-    let t699 = t541 * c_ql9 + s_ql9 * t697;
-    let t700 = t543 * c_ql9 + s_ql9 * t698;
-    let t701 = t373 * s_ql6 + t505;
-    let t702 = t444 + t412 * s_ql6;
-    let t703 = t470 * s_ql7 + c_ql7 * t702;
-    let t704 = c_ql4 * (c_ql3 * c_ql6) - t513;
-    let t705 = c_ql7 * t704 - s_ql7 * t701;
-    let t706 = c_ql7 * t701 + s_ql7 * t704;
-    let t707 = s_ql8 * t706;
-    let t708 = t470 * c_ql7 - s_ql7 * t702;
-    let t709 = s_ql8 * t708;
-    let t710 = p.ls * t701;
-    let t711 = c_ql8 * t706;
-    let t712 = c_ql8 * t708;
-    let t713 = c_ql9 * t703 + s_ql9 * t712;
-    let t714 = c_ql9 * t705 - s_ql9 * t711;
-    let t715 = t561 * s_ql8;
-    let t716 = t563 * s_ql8;
-    let t717 = t565 * s_ql8;
-    let t718 = t561 * c_ql8;
-    let t719 = t563 * c_ql8;
-    let t720 = t565 * c_ql8;
-    let t721 = t567 * c_ql9 - s_ql9 * t720;
-    let t722 = t569 * c_ql9 + s_ql9 * t718;
-    let t723 = t570 * c_ql9 - s_ql9 * t719;
-    let t724 = c_ql5 * (c_ql4 * c_ql8) - t601;
-    let t725 = t78 * t99 + (t77 * t120 + t80 * t139);
-    let t726 = t107 * t114 + (t95 * t103 + t140 * t141);
+    let t597 = dql9 * s_ql9;
+    let t598 = dql9 * c_ql9;
+    let t599 = t515 * c_ql9 + t554 * s_ql9;
+    let t600 = t518 * c_ql9 + t555 * s_ql9;
+    let t601 = t520 * c_ql9 + t556 * s_ql9;
+    let t602 = t522 * c_ql9 + t557 * s_ql9;
+    let t603 = t516 * c_ql9 + t558 * s_ql9;
+    let t604 = t517 * c_ql9 + t559 * s_ql9;
+    let t605 = ddql9 * s_ql9 + dql9 * t598;
+    let t606 = ddql9 * c_ql9 - dql9 * t597;
+    let t607 = t540 * t597;
+    let t608 = t583 * t598;
+    let t609 = t542 * t597;
+    let t610 = t586 * t598;
+    let t611 = t544 * t597;
+    let t612 = t581 * t598;
+    let t613 = t581 * t597;
+    let t614 = t544 * t598;
+    let t615 = t581 * c_ql9 - t594 * t597 - (t543 * t598 + t544 * s_ql9);
+    let t616 = t583 * c_ql9 - t595 * t597 - (t539 * t598 + t540 * s_ql9);
+    let t617 = t583 * t597;
+    let t618 = t540 * t598;
+    let t619 = t586 * c_ql9 - t596 * t597 - (t541 * t598 + t542 * s_ql9);
+    let t620 = t586 * t597;
+    let t621 = t542 * t598;
+    let t622 = t539 * c_ql9 + t595 * s_ql9;
+    let t623 = t540 * c_ql9 - t539 * t597 + (t595 * t598 + t583 * s_ql9);
+    let t624 = t541 * c_ql9 + t596 * s_ql9;
+    let t625 = t542 * c_ql9 - t541 * t597 + (t596 * t598 + t586 * s_ql9);
+    let t626 = t543 * c_ql9 + t594 * s_ql9;
+    let t627 = t544 * c_ql9 - t543 * t597 + (t594 * t598 + t581 * s_ql9);
+    let t628 = t594 * c_ql9 - t543 * s_ql9;
+    let t629 = t595 * c_ql9 - t539 * s_ql9;
+    let t630 = t596 * c_ql9 - t541 * s_ql9;
+    let t631 = t98 * c_qr6 - s_qr4 * t190;
+    let t632 = c_qr7 * t631 - t149 * s_qr7;
+    let t633 = t149 * c_qr7 + s_qr7 * t631;
+    let t634 = s_qr8 * t633 - t94 * c_qr8;
+    let t635 = t94 * s_qr8 + c_qr8 * t633;
+    let t636 = c_qr9 * t632 - s_qr9 * t635;
+    let t637 = t77 + t65 * s_qr5;
+    let t638 = t220 * s_qr8 + c_qr8 * t637;
+    let t639 = t218 * c_qr8 - s_qr5 * t285;
+    let t640 = s_qr8 * t637 - t220 * c_qr8;
+    let t641 = t226 * c_qr9 + s_qr9 * t639;
+    let t642 = t228 * c_qr9 + s_qr9 * t640;
+    let t643 = t56 * s_qr6 + t189;
+    let t644 = t128 + t95 * s_qr6;
+    let t645 = t154 * s_qr7 + c_qr7 * t644;
+    let t646 = c_qr4 * (c_qr3 * c_qr6) - t197;
+    let t647 = c_qr7 * t646 - s_qr7 * t643;
+    let t648 = c_qr7 * t643 + s_qr7 * t646;
+    let t649 = s_qr8 * t648;
+    let t650 = t154 * c_qr7 - s_qr7 * t644;
+    let t651 = s_qr8 * t650;
+    let t652 = p.ls * t643;
+    let t653 = c_qr8 * t648;
+    let t654 = c_qr8 * t650;
+    let t655 = c_qr9 * t645 + s_qr9 * t654;
+    let t656 = c_qr9 * t647 - s_qr9 * t653;
+    let t657 = t246 * s_qr8;
+    let t658 = t248 * s_qr8;
+    let t659 = t250 * s_qr8;
+    let t660 = t246 * c_qr8;
+    let t661 = t248 * c_qr8;
+    let t662 = t250 * c_qr8;
+    let t663 = t252 * c_qr9 - s_qr9 * t662;
+    let t664 = t254 * c_qr9 + s_qr9 * t660;
+    let t665 = t255 * c_qr9 - s_qr9 * t661;
+    let t666 = c_qr5 * (c_qr4 * c_qr8) - t286;
+    let t667 = t393 * c_ql6 - s_ql4 * t484;
+    let t668 = c_ql7 * t667 - t443 * s_ql7;
+    let t669 = t443 * c_ql7 + s_ql7 * t667;
+    let t670 = s_ql8 * t669 - t389 * c_ql8;
+    let t671 = t389 * s_ql8 + c_ql8 * t669;
+    let t672 = c_ql9 * t668 - s_ql9 * t671;
+    let t673 = t372 + t360 * s_ql5;
+    let t674 = t513 * s_ql8 + c_ql8 * t673;
+    let t675 = t511 * c_ql8 - s_ql5 * t578;
+    let t676 = s_ql8 * t673 - t513 * c_ql8;
+    let t677 = t519 * c_ql9 + s_ql9 * t675;
+    let t678 = t521 * c_ql9 + s_ql9 * t676;
+    let t679 = t351 * s_ql6 + t483;
+    let t680 = t422 + t390 * s_ql6;
+    let t681 = t448 * s_ql7 + c_ql7 * t680;
+    let t682 = c_ql4 * (c_ql3 * c_ql6) - t491;
+    let t683 = c_ql7 * t682 - s_ql7 * t679;
+    let t684 = c_ql7 * t679 + s_ql7 * t682;
+    let t685 = s_ql8 * t684;
+    let t686 = t448 * c_ql7 - s_ql7 * t680;
+    let t687 = s_ql8 * t686;
+    let t688 = p.ls * t679;
+    let t689 = c_ql8 * t684;
+    let t690 = c_ql8 * t686;
+    let t691 = c_ql9 * t681 + s_ql9 * t690;
+    let t692 = c_ql9 * t683 - s_ql9 * t689;
+    let t693 = t539 * s_ql8;
+    let t694 = t541 * s_ql8;
+    let t695 = t543 * s_ql8;
+    let t696 = t539 * c_ql8;
+    let t697 = t541 * c_ql8;
+    let t698 = t543 * c_ql8;
+    let t699 = t545 * c_ql9 - s_ql9 * t698;
+    let t700 = t547 * c_ql9 + s_ql9 * t696;
+    let t701 = t548 * c_ql9 - s_ql9 * t697;
+    let t702 = c_ql5 * (c_ql4 * c_ql8) - t579;
+    let t703 = t59 * t80 + (t58 * t101 + t61 * t120);
+    let t704 = t88 * t95 + (t76 * t84 + t121 * t122);
+    let t705 = p.ity * t704;
+    let t706 = p.itx * t703;
+    let t707 = t80 * t135 + (t101 * t133 + t120 * t187);
+    let t708 = t84 * t188 + t121 * t191 - t88 * t193;
+    let t709 = p.isy * t708;
+    let t710 = p.isx * t707;
+    let t711 = t194 * t195 + (t192 * t198 - t137 * t196);
+    let t712 = p.isz * t711;
+    let t713 = t287 * t288 + (t290 * t292 + t293 * t295);
+    let t714 = t246 * t291 + t248 * t294 - t250 * t289;
+    let t715 = p.ify * t714;
+    let t716 = p.ifx * t713;
+    let t717 = t251 * t301 + (t247 * t302 + t249 * t303);
+    let t718 = p.ifz * t717;
+    let t719 = t287 * t323 + (t292 * t324 + t295 * t327);
+    let t720 = t291 * t330 + t294 * t332 - t289 * t334;
+    let t721 = p.iey * t720;
+    let t722 = p.iex * t719;
+    let t723 = t335 * t336 + (t331 * t337 + t333 * t338);
+    let t724 = p.iez * t723;
+    let t725 = t354 * t375 + (t353 * t396 + t356 * t415);
+    let t726 = t383 * t390 + (t371 * t379 + t416 * t417);
     let t727 = p.ity * t726;
     let t728 = p.itx * t725;
-    let t729 = t99 * t154 + (t120 * t152 + t139 * t206);
-    let t730 = t103 * t207 + t140 * t210 - t107 * t212;
+    let t729 = t375 * t429 + (t396 * t427 + t415 * t481);
+    let t730 = t379 * t482 + t416 * t485 - t383 * t487;
     let t731 = p.isy * t730;
     let t732 = p.isx * t729;
-    let t733 = t213 * t214 + (t211 * t217 - t156 * t215);
+    let t733 = t488 * t489 + (t486 * t492 - t431 * t490);
     let t734 = p.isz * t733;
-    let t735 = t306 * t307 + (t309 * t311 + t312 * t314);
-    let t736 = t265 * t310 + t267 * t313 - t269 * t308;
+    let t735 = t580 * t581 + (t583 * t585 + t586 * t588);
+    let t736 = t539 * t584 + t541 * t587 - t543 * t582;
     let t737 = p.ify * t736;
     let t738 = p.ifx * t735;
-    let t739 = t270 * t320 + (t266 * t321 + t268 * t322);
+    let t739 = t544 * t594 + (t540 * t595 + t542 * t596);
     let t740 = p.ifz * t739;
-    let t741 = t306 * t342 + (t311 * t343 + t314 * t346);
-    let t742 = t310 * t349 + t313 * t351 - t308 * t353;
+    let t741 = t580 * t615 + (t585 * t616 + t588 * t619);
+    let t742 = t584 * t622 + t587 * t624 - t582 * t626;
     let t743 = p.iey * t742;
     let t744 = p.iex * t741;
-    let t745 = t354 * t355 + (t350 * t356 + t352 * t357);
+    let t745 = t627 * t628 + (t623 * t629 + t625 * t630);
     let t746 = p.iez * t745;
-    let t747 = t376 * t397 + (t375 * t418 + t378 * t437);
-    let t748 = t405 * t412 + (t393 * t401 + t438 * t439);
-    let t749 = p.ity * t748;
-    let t750 = p.itx * t747;
-    let t751 = t397 * t451 + (t418 * t449 + t437 * t503);
-    let t752 = t401 * t504 + t438 * t507 - t405 * t509;
-    let t753 = p.isy * t752;
-    let t754 = p.isx * t751;
-    let t755 = t510 * t511 + (t508 * t514 - t453 * t512);
-    let t756 = p.isz * t755;
-    let t757 = t602 * t603 + (t605 * t607 + t608 * t610);
-    let t758 = t561 * t606 + t563 * t609 - t565 * t604;
-    let t759 = p.ify * t758;
-    let t760 = p.ifx * t757;
-    let t761 = t566 * t616 + (t562 * t617 + t564 * t618);
-    let t762 = p.ifz * t761;
-    let t763 = t602 * t637 + (t607 * t638 + t610 * t641);
-    let t764 = t606 * t644 + t609 * t646 - t604 * t648;
-    let t765 = p.iey * t764;
-    let t766 = p.iex * t763;
-    let t767 = t649 * t650 + (t645 * t651 + t647 * t652);
-    let t768 = p.iez * t767;
-    let t769 = (t80 * t105 + t75 * t133 - (t73 * t136 - t77 * t102)
-        - (t78 * t106 + s_qr4 * t138)) * p.itz + (t725 * t727 - t726 * t728);
-    let t770 = s_qr3 * t124 - t128 - (t128 + t67 * s_qr5)
-        - ((t94 + c_qr3 * t86 + (t94 + t65 * s_qr4)) * c_qr5 - t129
-            - (t129 + t84 * t122));
-    let t771 = t108 * t728 - t143 * t725
+    let t747 = (t61 * t86 + t56 * t114 - (t54 * t117 - t58 * t83)
+        - (t59 * t87 + s_qr4 * t119)) * p.itz + (t703 * t705 - t704 * t706);
+    let t748 = s_qr3 * t105 - t109 - (t109 + t49 * s_qr5)
+        - ((t75 + c_qr3 * t67 + (t75 + t47 * s_qr4)) * c_qr5 - t110
+            - (t110 + t65 * t103));
+    let t749 = t89 * t706 - t124 * t703
         + p.ity
-            * (t106 * t107 + t114 * t123
-                + (t102 * t103 + t95 * t127 + (t105 * t140 + t141 * t770)));
-    let t772 = t143 * t726 - t108 * t727
+            * (t87 * t88 + t95 * t104
+                + (t83 * t84 + t76 * t108 + (t86 * t121 + t122 * t748)));
+    let t750 = t124 * t704 - t89 * t705
         + p.itx
-            * (t86 * t99 - t78 * t107
-                + (t77 * t103 + t89 * t120 + (t80 * t140 + t91 * t139)));
-    let t773 = t86 * s_qr6 + t197 + (t197 + s_qr4 * t186)
-        - (t138 * c_qr6 - t198 - (t198 + t114 * t185));
-    let t774 = t133 * c_qr6 - t203 - (t203 + t141 * t185)
-        + (c_qr4 * (t204 + c_qr3 * t186 + (t204 + t65 * s_qr6)) - t205
-            - (t205 + t88 * t209));
-    let t775 = t729 * t731 - t730 * t732
+            * (t67 * t80 - t59 * t88
+                + (t58 * t84 + t70 * t101 + (t61 * t121 + t72 * t120)));
+    let t751 = t67 * s_qr6 + t178 + (t178 + s_qr4 * t167)
+        - (t119 * c_qr6 - t179 - (t179 + t95 * t166));
+    let t752 = t114 * c_qr6 - t184 - (t184 + t122 * t166)
+        + (c_qr4 * (t185 + c_qr3 * t167 + (t185 + t47 * s_qr6)) - t186
+            - (t186 + t69 * t190));
+    let t753 = t707 * t709 - t708 * t710
         + p.isz
-            * (t154 * t213 + t214 * t773
-                + (t152 * t156 - t202 * t215 + (t206 * t211 + t217 * t774)));
-    let t776 = t732 * t733 - t729 * t734
+            * (t135 * t194 + t195 * t751
+                + (t133 * t137 - t183 * t196 + (t187 * t192 + t198 * t752)));
+    let t754 = t710 * t711 - t707 * t712
         + p.isy
-            * (t103 * t156 + t127 * t207 + (t140 * t211 + t210 * t770)
-                - (t107 * t213 + t123 * t212));
-    let t777 = t91 * c_qr6 - t190 - (t190 + t75 * t185)
-        - (t191 + t133 * s_qr6 + (t191 + t141 * t186));
-    let t778 = t730 * t734 - t731 * t733
+            * (t84 * t137 + t108 * t188 + (t121 * t192 + t191 * t748)
+                - (t88 * t194 + t104 * t193));
+    let t755 = t72 * c_qr6 - t171 - (t171 + t56 * t166)
+        - (t172 + t114 * s_qr6 + (t172 + t122 * t167));
+    let t756 = t708 * t712 - t709 * t711
         + p.isx
-            * (t99 * t196 - t107 * t154
-                + (t103 * t152 + t120 * t188 + (t140 * t206 + t139 * t777)));
-    let t779 = t220 - p.ms * (t189 + p.cs * t777);
-    let t780 = c_qr7 * t773 - t272 - (t272 + t212 * t252)
-        + (t256 + t196 * s_qr7 + (t256 + t214 * t253));
-    let t781 = t202 * c_qr7 - t257 - (t257 + t207 * t252)
-        + (t258 + t188 * s_qr7 + (t258 - t215 * t253));
-    let t782 = c_qr7 * t774 - t275 - (t275 + t210 * t252)
-        + (t276 + t217 * t253 + (t276 + s_qr7 * t777));
-    let t783 = t735 * t737 - t736 * t738
+            * (t80 * t177 - t88 * t135
+                + (t84 * t133 + t101 * t169 + (t121 * t187 + t120 * t755)));
+    let t757 = t201 - p.ms * (t170 + p.cs * t755);
+    let t758 = c_qr7 * t751 - t253 - (t253 + t193 * t233)
+        + (t237 + t177 * s_qr7 + (t237 + t195 * t234));
+    let t759 = t183 * c_qr7 - t238 - (t238 + t188 * t233)
+        + (t239 + t169 * s_qr7 + (t239 - t196 * t234));
+    let t760 = c_qr7 * t752 - t256 - (t256 + t191 * t233)
+        + (t257 + t198 * t234 + (t257 + s_qr7 * t755));
+    let t761 = t713 * t715 - t714 * t716
         + p.ifz
-            * (t270 * t307 + t320 * t780
-                + (t266 * t309 + t321 * t781 + (t268 * t312 + t322 * t782)));
-    let t784 = t188 * c_qr7 - t254 - (t254 - t215 * t252)
-        - (t255 + t202 * s_qr7 + (t255 + t207 * t253));
-    let t785 = t127 * c_qr8 - t298 - (t298 + t120 * t293)
-        - (t315 - t273 * t294 + (t315 + s_qr8 * t784));
-    let t786 = c_qr7 * t777 - t263 - (t263 + t217 * t252)
-        - (t264 + t210 * t253 + (t264 + s_qr7 * t774));
-    let t787 = c_qr8 * t770 - t316 - (t316 + t139 * t293)
-        - (t317 + t274 * t294 + (t317 + s_qr8 * t786));
-    let t788 = t196 * c_qr7 - t251 - (t251 + t214 * t252)
-        - (t259 + t212 * t253 + (t259 + s_qr7 * t773));
-    let t789 = t123 * c_qr8 - t299 + (t99 * t293 - t299)
-        + (t318 + t271 * t294 + (t318 + s_qr8 * t788));
-    let t790 = t738 * t739 - t735 * t740
+            * (t251 * t288 + t301 * t758
+                + (t247 * t290 + t302 * t759 + (t249 * t293 + t303 * t760)));
+    let t762 = t169 * c_qr7 - t235 - (t235 - t196 * t233)
+        - (t236 + t183 * s_qr7 + (t236 + t188 * t234));
+    let t763 = t108 * c_qr8 - t279 - (t279 + t101 * t274)
+        - (t296 - t254 * t275 + (t296 + s_qr8 * t762));
+    let t764 = c_qr7 * t755 - t244 - (t244 + t198 * t233)
+        - (t245 + t191 * t234 + (t245 + s_qr7 * t752));
+    let t765 = c_qr8 * t748 - t297 - (t297 + t120 * t274)
+        - (t298 + t255 * t275 + (t298 + s_qr8 * t764));
+    let t766 = t177 * c_qr7 - t232 - (t232 + t195 * t233)
+        - (t240 + t193 * t234 + (t240 + s_qr7 * t751));
+    let t767 = t104 * c_qr8 - t280 + (t80 * t274 - t280)
+        + (t299 + t252 * t275 + (t299 + s_qr8 * t766));
+    let t768 = t716 * t717 - t713 * t718
         + p.ify
-            * (t266 * t310 + t265 * t785 + (t268 * t313 + t267 * t787)
-                - (t270 * t308 + t269 * t789));
-    let t791 = c_qr8 * t788 - t303 - (t303 + t271 * t293)
-        + (c_qr5 * (c_qr4 * t294 - t296 - (t296 + t88 * s_qr8)) - t297
-            - (t297 + t122 * t304));
-    let t792 = c_qr8 * t784 - t300 - (t300 - t273 * t293)
-        + (t295 + t127 * s_qr8 + (t295 + t120 * t294));
-    let t793 = c_qr8 * t786 - t301 - (t301 + t274 * t293)
-        + (t302 + t139 * t294 + (t302 + s_qr8 * t770));
-    let t794 = t736 * t740 - t737 * t739
+            * (t247 * t291 + t246 * t763 + (t249 * t294 + t248 * t765)
+                - (t251 * t289 + t250 * t767));
+    let t769 = c_qr8 * t766 - t284 - (t284 + t252 * t274)
+        + (c_qr5 * (c_qr4 * t275 - t277 - (t277 + t69 * s_qr8)) - t278
+            - (t278 + t103 * t285));
+    let t770 = c_qr8 * t762 - t281 - (t281 - t254 * t274)
+        + (t276 + t108 * s_qr8 + (t276 + t101 * t275));
+    let t771 = c_qr8 * t764 - t282 - (t282 + t255 * t274)
+        + (t283 + t120 * t275 + (t283 + s_qr8 * t748));
+    let t772 = t714 * t718 - t715 * t717
         + p.ifx
-            * (t306 * t791 - t307 * t308
-                + (t309 * t310 + t311 * t792 + (t312 * t313 + t314 * t793)));
-    let t795 = p.mf * (p.fx * t781 - t183 - t249 - p.fy * t792);
-    let t796 = p.ls * t777;
-    let t797 = t323 + p.mf * (p.fx * t782 - t189 - t796 - p.fy * t793);
-    let t798 = t72
-        + ((t75 * t115 - t73 * t116) * t769
-            + ((t95 * t109 - t110 * t141) * t771
-                + (t82 * p.ct * t142 - t83 * p.ct * t145
-                    + (t82 * t120 + t83 * t139) * t772)))
-        + ((t175 * t217 - t174 * t215) * t775
-            + ((t109 * t207 - t110 * t210) * t776
-                + ((t120 * t159 + t139 * t166) * t778
-                    + ((t158 + p.cs * t159) * t218 - (t165 + p.cs * t166) * t779))))
-        + ((t241 * t321 + t242 * t322) * t783
-            + ((t265 * t286 - t267 * t287) * t790
-                + ((t280 * t311 + t284 * t314) * t794
-                    + ((t241 * p.fx - t158 - t223 - p.fy * t280) * t795
-                        + (t242 * p.fx - t165 - t227 - p.fy * t284) * t797))));
-    let t799 = c_qr9 * t780 - t338 - (t338 + t269 * t332)
-        + (t339 + t320 * t333 + (t339 + s_qr9 * t791));
-    let t800 = c_qr9 * t781 - t334 - (t334 + t265 * t332)
-        + (t335 + t321 * t333 + (t335 + s_qr9 * t792));
-    let t801 = c_qr9 * t782 - t336 - (t336 + t267 * t332)
-        + (t337 + t322 * t333 + (t337 + s_qr9 * t793));
-    let t802 = t741 * t743 - t742 * t744
+            * (t287 * t769 - t288 * t289
+                + (t290 * t291 + t292 * t770 + (t293 * t294 + t295 * t771)));
+    let t773 = p.mf * (p.fx * t759 - t164 - t230 - p.fy * t770);
+    let t774 = p.ls * t755;
+    let t775 = t304 + p.mf * (p.fx * t760 - t170 - t774 - p.fy * t771);
+    let t776 = t53
+        + ((t56 * t96 - t54 * t97) * t747
+            + ((t76 * t90 - t91 * t122) * t749
+                + (t63 * p.ct * t123 - t64 * p.ct * t126
+                    + (t63 * t101 + t64 * t120) * t750)))
+        + ((t156 * t198 - t155 * t196) * t753
+            + ((t90 * t188 - t91 * t191) * t754
+                + ((t101 * t140 + t120 * t147) * t756
+                    + ((t139 + p.cs * t140) * t199 - (t146 + p.cs * t147) * t757))))
+        + ((t222 * t302 + t223 * t303) * t761
+            + ((t246 * t267 - t248 * t268) * t768
+                + ((t261 * t292 + t265 * t295) * t772
+                    + ((t222 * p.fx - t139 - t204 - p.fy * t261) * t773
+                        + (t223 * p.fx - t146 - t208 - p.fy * t265) * t775))));
+    let t777 = c_qr9 * t758 - t319 - (t319 + t250 * t313)
+        + (t320 + t301 * t314 + (t320 + s_qr9 * t769));
+    let t778 = c_qr9 * t759 - t315 - (t315 + t246 * t313)
+        + (t316 + t302 * t314 + (t316 + s_qr9 * t770));
+    let t779 = c_qr9 * t760 - t317 - (t317 + t248 * t313)
+        + (t318 + t303 * t314 + (t318 + s_qr9 * t771));
+    let t780 = t719 * t721 - t720 * t722
         + p.iez
-            * (t342 * t354 + t355 * t799
-                + (t343 * t350 + t356 * t800 + (t346 * t352 + t357 * t801)));
-    let t803 = t744 * t745 - t741 * t746
+            * (t323 * t335 + t336 * t777
+                + (t324 * t331 + t337 * t778 + (t327 * t333 + t338 * t779)));
+    let t781 = t722 * t723 - t719 * t724
         + p.iey
-            * (t310 * t350 + t349 * t785 + (t313 * t352 + t351 * t787)
-                - (t308 * t354 + t353 * t789));
-    let t804 = t742 * t746 - t743 * t745
+            * (t291 * t331 + t330 * t763 + (t294 * t333 + t332 * t765)
+                - (t289 * t335 + t334 * t767));
+    let t782 = t720 * t724 - t721 * t723
         + p.iex
-            * (t306
-                * (c_qr9 * t791 - t340 - (t340 + t320 * t332)
-                    - (t341 + t269 * t333 + (t341 + s_qr9 * t780))) - t308 * t342
-                + (t310 * t343
-                    + t311
-                        * (c_qr9 * t792 - t344 - (t344 + t321 * t332)
-                            - (t345 + t265 * t333 + (t345 + s_qr9 * t781)))
-                    + (t313 * t346
-                        + t314
-                            * (c_qr9 * t793 - t347 - (t347 + t322 * t332)
-                                - (t348 + t267 * t333 + (t348 + s_qr9 * t782))))));
-    let t805 = p.me * (p.mx * t781 - t183 + p.ex * t800 - t249 - p.my * t792);
-    let t806 = t358 + p.me * (p.mx * t782 + p.ex * t801 - t189 - t796 - p.my * t793);
-    let t807 = (t75 * t117 + t73 * t118 + s_qr4 * t97) * t769
-        + (c_qr4 * p.ct * (t86 * p.ct * p.mt) + (t74 * p.ct * t142 + t84 * p.ct * t145)
-            + (c_qr4 * t99 + (t74 * t120 - t84 * t139)) * t772)
-        + ((t176 * t214 + (t217 * t653 - t177 * t215)) * t775
-            + ((t112 * t207 - t113 * t210 - t111 * t212) * t776
-                + ((t99 * t171 + (t120 * t161 - t139 * t168)) * t778
-                    + ((t170 + p.cs * t171) * t219
-                        + ((t160 + p.cs * t161) * t218
-                            + (t167 + p.cs * t168) * t779)))));
-    let t808 = p.mf * (p.fx * t780 - t192 - t250 - p.fy * t791);
-    let t809 = p.me * (p.mx * t780 + p.ex * t799 - t192 - t250 - p.my * t791);
-    let t810 = (t288 * t349 + t351 * t656 - t289 * t353) * t803
-        + ((t306 * (t285 * c_qr9 - t243 * s_qr9)
-            + (t311 * (t281 * c_qr9 - t244 * s_qr9)
-                - t314 * (c_qr9 * t657 + s_qr9 * t654))) * t804
-            + ((t243 * p.mx + p.ex * t331 - t170 - t230 - t285 * p.my) * t809
-                + ((t244 * p.mx - t160 + p.ex * t327 - t224 - t281 * p.my) * t805
-                    + (t228 + (t167 + (p.mx * t654 + p.ex * t658)) + p.my * t657)
-                        * t806)));
-    let t811 = t807
-        + ((t243 * t320 + (t244 * t321 + t322 * t654)) * t783
-            + ((t265 * t288 + t267 * t656 - t269 * t289) * t790
-                + ((t285 * t306 + (t281 * t311 - t314 * t657)) * t794
-                    + ((t243 * p.fx - t170 - t230 - p.fy * t285) * t808
-                        + ((t244 * p.fx - t160 - t224 - p.fy * t281) * t795
-                            + (t228 + (t167 + p.fx * t654) + p.fy * t657) * t797)))))
-        + ((t331 * t355 + (t327 * t356 + t357 * t658)) * t802 + t810);
-    let t812 = t771
-        + ((t95 * t207 + t210 * t659 - t114 * t212) * t776
-            + ((t99 * t172 + (t120 * t162 - t139 * t169)) * t778
-                + (p.cs * t172 * t219 + (p.cs * t162 * t218 + p.cs * t169 * t779))))
-        + ((t245 * t320 + (t246 * t321 + t247 * t322)) * t783
-            + ((t265 * t290 + t267 * t660 - t269 * t291) * t790
-                + ((t306 * t661 + (t282 * t311 + t314 * t662)) * t794
-                    + ((t245 * p.fx - t231 - p.fy * t661) * t808
-                        + ((t246 * p.fx - t225 - p.fy * t282) * t795
-                            + (t229 + t247 * p.fx - p.fy * t662) * t797)))));
-    let t813 = (t355 * t663 + (t328 * t356 + t357 * t664)) * t802
-        + ((t290 * t349 + t351 * t660 - t291 * t353) * t803
-            + ((t306 * (c_qr9 * t661 - t245 * s_qr9)
-                + (t311 * (t282 * c_qr9 - t246 * s_qr9)
-                    + t314 * (c_qr9 * t662 - t247 * s_qr9))) * t804
-                + ((t245 * p.mx + p.ex * t663 - t231 - p.my * t661) * t809
-                    + ((t246 * p.mx + p.ex * t328 - t225 - t282 * p.my) * t805
-                        + (t229 + (t247 * p.mx + p.ex * t664) - p.my * t662) * t806))));
-    let t814 = (t355 * t677 + (t329 * t356 + t357 * t678)) * t802
-        + ((t351 * t671 - t292 * t349 - t353 * t673) * t803
-            + ((t306 * (c_qr9 * t676 - s_qr9 * t667)
-                + (t311 * (t283 * c_qr9 - t248 * s_qr9)
-                    - t314 * (c_qr9 * t675 + s_qr9 * t669))) * t804
-                + ((p.mx * t667 + p.ex * t677 - t232 - p.my * t676) * t809
-                    + ((t248 * p.mx + p.ex * t329 - t226 - t283 * p.my) * t805
-                        + (t674 + (p.mx * t669 + p.ex * t678) + p.my * t675) * t806))));
-    let t815 = (t355 * t685 + (t357 * t687 - t356 * t686)) * t802
-        + ((t349 * t679 + t351 * t680 + t353 * t681) * t803
-            + ((t271 * p.mx + p.ex * t685 + p.my * t684) * t809
-                + ((p.my * t682 - (t273 * p.mx + p.ex * t686)) * t805
-                    + (t274 * p.mx + p.ex * t687 + p.my * t683) * t806)
-                - (t306 * (c_qr9 * t684 + t271 * s_qr9)
-                    + (t311 * (c_qr9 * t682 - t273 * s_qr9)
-                        + t314 * (c_qr9 * t683 + t274 * s_qr9))) * t804));
-    let t816 = p.itz
-        * (t378 * t403 + t373 * t431 - (t371 * t434 - t375 * t400)
-            - (t376 * t404 + s_ql4 * t436)) + (t747 * t749 - t748 * t750);
-    let t817 = s_ql3 * t422 - t426 - (t426 + t367 * s_ql5)
-        - ((t392 + c_ql3 * t384 + (t392 + t365 * s_ql4)) * c_ql5 - t427
-            - (t427 + t382 * t420));
-    let t818 = t406 * t750 - t441 * t747
+            * (t287
+                * (c_qr9 * t769 - t321 - (t321 + t301 * t313)
+                    - (t322 + t250 * t314 + (t322 + s_qr9 * t758))) - t289 * t323
+                + (t291 * t324
+                    + t292
+                        * (c_qr9 * t770 - t325 - (t325 + t302 * t313)
+                            - (t326 + t246 * t314 + (t326 + s_qr9 * t759)))
+                    + (t294 * t327
+                        + t295
+                            * (c_qr9 * t771 - t328 - (t328 + t303 * t313)
+                                - (t329 + t248 * t314 + (t329 + s_qr9 * t760))))));
+    let t783 = p.me * (p.mx * t759 - t164 + p.ex * t778 - t230 - p.my * t770);
+    let t784 = t339 + p.me * (p.mx * t760 + p.ex * t779 - t170 - t774 - p.my * t771);
+    let t785 = (t56 * t98 + t54 * t99 + s_qr4 * t78) * t747
+        + (c_qr4 * p.ct * (t67 * p.ct * p.mt) + (t55 * p.ct * t123 + t65 * p.ct * t126)
+            + (c_qr4 * t80 + (t55 * t101 - t65 * t120)) * t750)
+        + ((t157 * t195 + (t198 * t631 - t158 * t196)) * t753
+            + ((t93 * t188 - t94 * t191 - t92 * t193) * t754
+                + ((t80 * t152 + (t101 * t142 - t120 * t149)) * t756
+                    + ((t151 + p.cs * t152) * t200
+                        + ((t141 + p.cs * t142) * t199
+                            + (t148 + p.cs * t149) * t757)))));
+    let t786 = p.mf * (p.fx * t758 - t173 - t231 - p.fy * t769);
+    let t787 = p.me * (p.mx * t758 + p.ex * t777 - t173 - t231 - p.my * t769);
+    let t788 = (t269 * t330 + t332 * t634 - t270 * t334) * t781
+        + ((t287 * (t266 * c_qr9 - t224 * s_qr9)
+            + (t292 * (t262 * c_qr9 - t225 * s_qr9)
+                - t295 * (c_qr9 * t635 + s_qr9 * t632))) * t782
+            + ((t224 * p.mx + p.ex * t312 - t151 - t211 - t266 * p.my) * t787
+                + ((t225 * p.mx - t141 + p.ex * t308 - t205 - t262 * p.my) * t783
+                    + (t209 + (t148 + (p.mx * t632 + p.ex * t636)) + p.my * t635)
+                        * t784)));
+    let t789 = t785
+        + ((t224 * t301 + (t225 * t302 + t303 * t632)) * t761
+            + ((t246 * t269 + t248 * t634 - t250 * t270) * t768
+                + ((t266 * t287 + (t262 * t292 - t295 * t635)) * t772
+                    + ((t224 * p.fx - t151 - t211 - p.fy * t266) * t786
+                        + ((t225 * p.fx - t141 - t205 - p.fy * t262) * t773
+                            + (t209 + (t148 + p.fx * t632) + p.fy * t635) * t775)))))
+        + ((t312 * t336 + (t308 * t337 + t338 * t636)) * t780 + t788);
+    let t790 = t749
+        + ((t76 * t188 + t191 * t637 - t95 * t193) * t754
+            + ((t80 * t153 + (t101 * t143 - t120 * t150)) * t756
+                + (p.cs * t153 * t200 + (p.cs * t143 * t199 + p.cs * t150 * t757))))
+        + ((t226 * t301 + (t227 * t302 + t228 * t303)) * t761
+            + ((t246 * t271 + t248 * t638 - t250 * t272) * t768
+                + ((t287 * t639 + (t263 * t292 + t295 * t640)) * t772
+                    + ((t226 * p.fx - t212 - p.fy * t639) * t786
+                        + ((t227 * p.fx - t206 - p.fy * t263) * t773
+                            + (t210 + t228 * p.fx - p.fy * t640) * t775)))));
+    let t791 = (t336 * t641 + (t309 * t337 + t338 * t642)) * t780
+        + ((t271 * t330 + t332 * t638 - t272 * t334) * t781
+            + ((t287 * (c_qr9 * t639 - t226 * s_qr9)
+                + (t292 * (t263 * c_qr9 - t227 * s_qr9)
+                    + t295 * (c_qr9 * t640 - t228 * s_qr9))) * t782
+                + ((t226 * p.mx + p.ex * t641 - t212 - p.my * t639) * t787
+                    + ((t227 * p.mx + p.ex * t309 - t206 - t263 * p.my) * t783
+                        + (t210 + (t228 * p.mx + p.ex * t642) - p.my * t640) * t784))));
+    let t792 = (t336 * t655 + (t310 * t337 + t338 * t656)) * t780
+        + ((t332 * t649 - t273 * t330 - t334 * t651) * t781
+            + ((t287 * (c_qr9 * t654 - s_qr9 * t645)
+                + (t292 * (t264 * c_qr9 - t229 * s_qr9)
+                    - t295 * (c_qr9 * t653 + s_qr9 * t647))) * t782
+                + ((p.mx * t645 + p.ex * t655 - t213 - p.my * t654) * t787
+                    + ((t229 * p.mx + p.ex * t310 - t207 - t264 * p.my) * t783
+                        + (t652 + (p.mx * t647 + p.ex * t656) + p.my * t653) * t784))));
+    let t793 = (t336 * t663 + (t338 * t665 - t337 * t664)) * t780
+        + ((t330 * t657 + t332 * t658 + t334 * t659) * t781
+            + ((t252 * p.mx + p.ex * t663 + p.my * t662) * t787
+                + ((p.my * t660 - (t254 * p.mx + p.ex * t664)) * t783
+                    + (t255 * p.mx + p.ex * t665 + p.my * t661) * t784)
+                - (t287 * (c_qr9 * t662 + t252 * s_qr9)
+                    + (t292 * (c_qr9 * t660 - t254 * s_qr9)
+                        + t295 * (c_qr9 * t661 + t255 * s_qr9))) * t782));
+    let t794 = p.itz
+        * (t356 * t381 + t351 * t409 - (t349 * t412 - t353 * t378)
+            - (t354 * t382 + s_ql4 * t414)) + (t725 * t727 - t726 * t728);
+    let t795 = s_ql3 * t400 - t404 - (t404 + t346 * s_ql5)
+        - ((t370 + c_ql3 * t362 + (t370 + t344 * s_ql4)) * c_ql5 - t405
+            - (t405 + t360 * t398));
+    let t796 = t384 * t728 - t419 * t725
         + p.ity
-            * (t404 * t405 + t412 * t421
-                + (t400 * t401 + t393 * t425 + (t403 * t438 + t439 * t817)));
-    let t819 = t441 * t748 - t406 * t749
+            * (t382 * t383 + t390 * t399
+                + (t378 * t379 + t371 * t403 + (t381 * t416 + t417 * t795)));
+    let t797 = t419 * t726 - t384 * t727
         + p.itx
-            * (t384 * t397 - t376 * t405
-                + (t375 * t401 + t387 * t418 + (t378 * t438 + t389 * t437)));
-    let t820 = t384 * s_ql6 + t494 + (t494 + s_ql4 * t483)
-        - (t436 * c_ql6 - t495 - (t495 + t412 * t482));
-    let t821 = t431 * c_ql6 - t500 - (t500 + t439 * t482)
-        + (c_ql4 * (t501 + c_ql3 * t483 + (t501 + t365 * s_ql6)) - t502
-            - (t502 + t386 * t506));
-    let t822 = t751 * t753 - t752 * t754
+            * (t362 * t375 - t354 * t383
+                + (t353 * t379 + t365 * t396 + (t356 * t416 + t367 * t415)));
+    let t798 = t362 * s_ql6 + t472 + (t472 + s_ql4 * t461)
+        - (t414 * c_ql6 - t473 - (t473 + t390 * t460));
+    let t799 = t409 * c_ql6 - t478 - (t478 + t417 * t460)
+        + (c_ql4 * (t479 + c_ql3 * t461 + (t479 + t344 * s_ql6)) - t480
+            - (t480 + t364 * t484));
+    let t800 = t729 * t731 - t730 * t732
         + p.isz
-            * (t451 * t510 + t511 * t820
-                + (t449 * t453 - t499 * t512 + (t503 * t508 + t514 * t821)));
-    let t823 = t754 * t755 - t751 * t756
+            * (t429 * t488 + t489 * t798
+                + (t427 * t431 - t477 * t490 + (t481 * t486 + t492 * t799)));
+    let t801 = t732 * t733 - t729 * t734
         + p.isy
-            * (t401 * t453 + t425 * t504 + (t438 * t508 + t507 * t817)
-                - (t405 * t510 + t421 * t509));
-    let t824 = t389 * c_ql6 - t487 - (t487 + t373 * t482)
-        - (t488 + t431 * s_ql6 + (t488 + t439 * t483));
-    let t825 = t752 * t756 - t753 * t755
+            * (t379 * t431 + t403 * t482 + (t416 * t486 + t485 * t795)
+                - (t383 * t488 + t399 * t487));
+    let t802 = t367 * c_ql6 - t465 - (t465 + t351 * t460)
+        - (t466 + t409 * s_ql6 + (t466 + t417 * t461));
+    let t803 = t730 * t734 - t731 * t733
         + p.isx
-            * (t397 * t493 - t405 * t451
-                + (t401 * t449 + t418 * t485 + (t438 * t503 + t437 * t824)));
-    let t826 = t220 - p.ms * (t486 + p.cs * t824);
-    let t827 = c_ql7 * t820 - t568 - (t568 + t509 * t548)
-        + (t552 + t493 * s_ql7 + (t552 + t511 * t549));
-    let t828 = t499 * c_ql7 - t553 - (t553 + t504 * t548)
-        + (t554 + t485 * s_ql7 + (t554 - t512 * t549));
-    let t829 = c_ql7 * t821 - t571 - (t571 + t507 * t548)
-        + (t572 + t514 * t549 + (t572 + s_ql7 * t824));
-    let t830 = t757 * t759 - t758 * t760
+            * (t375 * t471 - t383 * t429
+                + (t379 * t427 + t396 * t463 + (t416 * t481 + t415 * t802)));
+    let t804 = t201 - p.ms * (t464 + p.cs * t802);
+    let t805 = c_ql7 * t798 - t546 - (t546 + t487 * t526)
+        + (t530 + t471 * s_ql7 + (t530 + t489 * t527));
+    let t806 = t477 * c_ql7 - t531 - (t531 + t482 * t526)
+        + (t532 + t463 * s_ql7 + (t532 - t490 * t527));
+    let t807 = c_ql7 * t799 - t549 - (t549 + t485 * t526)
+        + (t550 + t492 * t527 + (t550 + s_ql7 * t802));
+    let t808 = t735 * t737 - t736 * t738
         + p.ifz
-            * (t566 * t603 + t616 * t827
-                + (t562 * t605 + t617 * t828 + (t564 * t608 + t618 * t829)));
-    let t831 = t485 * c_ql7 - t550 - (t550 - t512 * t548)
-        - (t551 + t499 * s_ql7 + (t551 + t504 * t549));
-    let t832 = t425 * c_ql8 - t594 - (t594 + t418 * t589)
-        - (t611 - t569 * t590 + (t611 + s_ql8 * t831));
-    let t833 = c_ql7 * t824 - t559 - (t559 + t514 * t548)
-        - (t560 + t507 * t549 + (t560 + s_ql7 * t821));
-    let t834 = c_ql8 * t817 - t612 - (t612 + t437 * t589)
-        - (t613 + t570 * t590 + (t613 + s_ql8 * t833));
-    let t835 = t493 * c_ql7 - t547 - (t547 + t511 * t548)
-        - (t555 + t509 * t549 + (t555 + s_ql7 * t820));
-    let t836 = t421 * c_ql8 - t595 + (t397 * t589 - t595)
-        + (t614 + t567 * t590 + (t614 + s_ql8 * t835));
-    let t837 = t760 * t761 - t757 * t762
+            * (t544 * t581 + t594 * t805
+                + (t540 * t583 + t595 * t806 + (t542 * t586 + t596 * t807)));
+    let t809 = t463 * c_ql7 - t528 - (t528 - t490 * t526)
+        - (t529 + t477 * s_ql7 + (t529 + t482 * t527));
+    let t810 = t403 * c_ql8 - t572 - (t572 + t396 * t567)
+        - (t589 - t547 * t568 + (t589 + s_ql8 * t809));
+    let t811 = c_ql7 * t802 - t537 - (t537 + t492 * t526)
+        - (t538 + t485 * t527 + (t538 + s_ql7 * t799));
+    let t812 = c_ql8 * t795 - t590 - (t590 + t415 * t567)
+        - (t591 + t548 * t568 + (t591 + s_ql8 * t811));
+    let t813 = t471 * c_ql7 - t525 - (t525 + t489 * t526)
+        - (t533 + t487 * t527 + (t533 + s_ql7 * t798));
+    let t814 = t399 * c_ql8 - t573 + (t375 * t567 - t573)
+        + (t592 + t545 * t568 + (t592 + s_ql8 * t813));
+    let t815 = t738 * t739 - t735 * t740
         + p.ify
-            * (t562 * t606 + t561 * t832 + (t564 * t609 + t563 * t834)
-                - (t566 * t604 + t565 * t836));
-    let t838 = c_ql8 * t835 - t599 - (t599 + t567 * t589)
-        + (c_ql5 * (c_ql4 * t590 - t592 - (t592 + t386 * s_ql8)) - t593
-            - (t593 + t420 * t600));
-    let t839 = c_ql8 * t831 - t596 - (t596 - t569 * t589)
-        + (t591 + t425 * s_ql8 + (t591 + t418 * t590));
-    let t840 = c_ql8 * t833 - t597 - (t597 + t570 * t589)
-        + (t598 + t437 * t590 + (t598 + s_ql8 * t817));
-    let t841 = t758 * t762 - t759 * t761
+            * (t540 * t584 + t539 * t810 + (t542 * t587 + t541 * t812)
+                - (t544 * t582 + t543 * t814));
+    let t816 = c_ql8 * t813 - t577 - (t577 + t545 * t567)
+        + (c_ql5 * (c_ql4 * t568 - t570 - (t570 + t364 * s_ql8)) - t571
+            - (t571 + t398 * t578));
+    let t817 = c_ql8 * t809 - t574 - (t574 - t547 * t567)
+        + (t569 + t403 * s_ql8 + (t569 + t396 * t568));
+    let t818 = c_ql8 * t811 - t575 - (t575 + t548 * t567)
+        + (t576 + t415 * t568 + (t576 + s_ql8 * t795));
+    let t819 = t736 * t740 - t737 * t739
         + p.ifx
-            * (t602 * t838 - t603 * t604
-                + (t605 * t606 + t607 * t839 + (t608 * t609 + t610 * t840)));
-    let t842 = p.mf * (p.fx * t828 - t480 - t545 - p.fy * t839);
-    let t843 = p.ls * t824;
-    let t844 = t323 + p.mf * (p.fx * t829 - t486 - t843 - p.fy * t840);
-    let t845 = t370
-        + ((t373 * t413 - t371 * t414) * t816
-            + ((t393 * t407 - t408 * t439) * t818
-                + (p.ct * t380 * t440 - p.ct * t381 * t442
-                    + (t380 * t418 + t381 * t437) * t819)))
-        + ((t472 * t514 - t471 * t512) * t822
-            + ((t407 * t504 - t408 * t507) * t823
-                + ((t418 * t456 + t437 * t463) * t825
-                    + ((t455 + p.cs * t456) * t515 - (t462 + p.cs * t463) * t826))))
-        + ((t537 * t617 + t538 * t618) * t830
-            + ((t561 * t582 - t563 * t583) * t837
-                + ((t576 * t607 + t580 * t610) * t841
-                    + ((p.fx * t537 - t455 - t519 - p.fy * t576) * t842
-                        + (p.fx * t538 - t462 - t523 - p.fy * t580) * t844))));
-    let t846 = c_ql9 * t827 - t633 - (t633 + t565 * t627)
-        + (t634 + t616 * t628 + (t634 + s_ql9 * t838));
-    let t847 = c_ql9 * t828 - t629 - (t629 + t561 * t627)
-        + (t630 + t617 * t628 + (t630 + s_ql9 * t839));
-    let t848 = c_ql9 * t829 - t631 - (t631 + t563 * t627)
-        + (t632 + t618 * t628 + (t632 + s_ql9 * t840));
-    let t849 = t763 * t765 - t764 * t766
+            * (t580 * t816 - t581 * t582
+                + (t583 * t584 + t585 * t817 + (t586 * t587 + t588 * t818)));
+    let t820 = p.mf * (p.fx * t806 - t458 - t523 - p.fy * t817);
+    let t821 = p.ls * t802;
+    let t822 = t304 + p.mf * (p.fx * t807 - t464 - t821 - p.fy * t818);
+    let t823 = t348
+        + ((t351 * t391 - t349 * t392) * t794
+            + ((t371 * t385 - t386 * t417) * t796
+                + (p.ct * t358 * t418 - p.ct * t359 * t420
+                    + (t358 * t396 + t359 * t415) * t797)))
+        + ((t450 * t492 - t449 * t490) * t800
+            + ((t385 * t482 - t386 * t485) * t801
+                + ((t396 * t434 + t415 * t441) * t803
+                    + ((t433 + p.cs * t434) * t493 - (t440 + p.cs * t441) * t804))))
+        + ((t515 * t595 + t516 * t596) * t808
+            + ((t539 * t560 - t541 * t561) * t815
+                + ((t554 * t585 + t558 * t588) * t819
+                    + ((p.fx * t515 - t433 - t497 - p.fy * t554) * t820
+                        + (p.fx * t516 - t440 - t501 - p.fy * t558) * t822))));
+    let t824 = c_ql9 * t805 - t611 - (t611 + t543 * t605)
+        + (t612 + t594 * t606 + (t612 + s_ql9 * t816));
+    let t825 = c_ql9 * t806 - t607 - (t607 + t539 * t605)
+        + (t608 + t595 * t606 + (t608 + s_ql9 * t817));
+    let t826 = c_ql9 * t807 - t609 - (t609 + t541 * t605)
+        + (t610 + t596 * t606 + (t610 + s_ql9 * t818));
+    let t827 = t741 * t743 - t742 * t744
         + p.iez
-            * (t637 * t649 + t650 * t846
-                + (t638 * t645 + t651 * t847 + (t641 * t647 + t652 * t848)));
-    let t850 = t766 * t767 - t763 * t768
+            * (t615 * t627 + t628 * t824
+                + (t616 * t623 + t629 * t825 + (t619 * t625 + t630 * t826)));
+    let t828 = t744 * t745 - t741 * t746
         + p.iey
-            * (t606 * t645 + t644 * t832 + (t609 * t647 + t646 * t834)
-                - (t604 * t649 + t648 * t836));
-    let t851 = t764 * t768 - t765 * t767
+            * (t584 * t623 + t622 * t810 + (t587 * t625 + t624 * t812)
+                - (t582 * t627 + t626 * t814));
+    let t829 = t742 * t746 - t743 * t745
         + p.iex
-            * (t602
-                * (c_ql9 * t838 - t635 - (t635 + t616 * t627)
-                    - (t636 + t565 * t628 + (t636 + s_ql9 * t827))) - t604 * t637
-                + (t606 * t638
-                    + t607
-                        * (c_ql9 * t839 - t639 - (t639 + t617 * t627)
-                            - (t640 + t561 * t628 + (t640 + s_ql9 * t828)))
-                    + (t609 * t641
-                        + t610
-                            * (c_ql9 * t840 - t642 - (t642 + t618 * t627)
-                                - (t643 + t563 * t628 + (t643 + s_ql9 * t829))))));
-    let t852 = p.me * (p.mx * t828 - t480 + p.ex * t847 - t545 - p.my * t839);
-    let t853 = t358 + p.me * (p.mx * t829 + p.ex * t848 - t486 - t843 - p.my * t840);
-    let t854 = (t373 * t415 + t371 * t416 + s_ql4 * t395) * t816
-        + (p.ct * c_ql4 * (p.mt * (p.ct * t384))
-            + (p.ct * t372 * t440 + p.ct * t382 * t442)
-            + (c_ql4 * t397 + (t372 * t418 - t382 * t437)) * t819)
-        + ((t473 * t511 + (t514 * t689 - t474 * t512)) * t822
-            + ((t410 * t504 - t411 * t507 - t409 * t509) * t823
-                + ((t397 * t468 + (t418 * t458 - t437 * t465)) * t825
-                    + ((t467 + p.cs * t468) * t516
-                        + ((t457 + p.cs * t458) * t515
-                            + (t464 + p.cs * t465) * t826)))));
-    let t855 = p.mf * (p.fx * t827 - t489 - t546 - p.fy * t838);
-    let t856 = p.me * (p.mx * t827 + p.ex * t846 - t489 - t546 - p.my * t838);
-    let t857 = (t584 * t644 + t646 * t692 - t585 * t648) * t850
-        + ((t602 * (t581 * c_ql9 - t539 * s_ql9)
-            + (t607 * (t577 * c_ql9 - t540 * s_ql9)
-                - t610 * (c_ql9 * t693 + s_ql9 * t690))) * t851
-            + ((p.mx * t539 + p.ex * t626 - t467 - t526 - p.my * t581) * t856
-                + ((p.mx * t540 - t457 + p.ex * t622 - t520 - p.my * t577) * t852
-                    + (t524 + (t464 + (p.mx * t690 + p.ex * t694)) + p.my * t693)
-                        * t853)));
-    let t858 = t854
-        + ((t539 * t616 + (t540 * t617 + t618 * t690)) * t830
-            + ((t561 * t584 + t563 * t692 - t565 * t585) * t837
-                + ((t581 * t602 + (t577 * t607 - t610 * t693)) * t841
-                    + ((p.fx * t539 - t467 - t526 - p.fy * t581) * t855
-                        + ((p.fx * t540 - t457 - t520 - p.fy * t577) * t842
-                            + (t524 + (t464 + p.fx * t690) + p.fy * t693) * t844)))))
-        + ((t626 * t650 + (t622 * t651 + t652 * t694)) * t849 + t857);
-    let t859 = t818
-        + ((t393 * t504 + t507 * t695 - t412 * t509) * t823
-            + ((t397 * t469 + (t418 * t459 - t437 * t466)) * t825
-                + (p.cs * t469 * t516 + (p.cs * t459 * t515 + p.cs * t466 * t826))))
-        + ((t541 * t616 + (t542 * t617 + t543 * t618)) * t830
-            + ((t561 * t586 + t563 * t696 - t565 * t587) * t837
-                + ((t602 * t697 + (t578 * t607 + t610 * t698)) * t841
-                    + ((p.fx * t541 - t527 - p.fy * t697) * t855
-                        + ((p.fx * t542 - t521 - p.fy * t578) * t842
-                            + (t525 + p.fx * t543 - p.fy * t698) * t844)))));
-    let t860 = (t650 * t699 + (t623 * t651 + t652 * t700)) * t849
-        + ((t586 * t644 + t646 * t696 - t587 * t648) * t850
-            + ((t602 * (c_ql9 * t697 - t541 * s_ql9)
-                + (t607 * (t578 * c_ql9 - t542 * s_ql9)
-                    + t610 * (c_ql9 * t698 - t543 * s_ql9))) * t851
-                + ((p.mx * t541 + p.ex * t699 - t527 - p.my * t697) * t856
-                    + ((p.mx * t542 + p.ex * t623 - t521 - p.my * t578) * t852
-                        + (t525 + (p.mx * t543 + p.ex * t700) - p.my * t698) * t853))));
-    let t861 = (t650 * t713 + (t624 * t651 + t652 * t714)) * t849
-        + ((t646 * t707 - t588 * t644 - t648 * t709) * t850
-            + ((t602 * (c_ql9 * t712 - s_ql9 * t703)
-                + (t607 * (t579 * c_ql9 - t544 * s_ql9)
-                    - t610 * (c_ql9 * t711 + s_ql9 * t705))) * t851
-                + ((p.mx * t703 + p.ex * t713 - t528 - p.my * t712) * t856
-                    + ((p.mx * t544 + p.ex * t624 - t522 - p.my * t579) * t852
-                        + (t710 + (p.mx * t705 + p.ex * t714) + p.my * t711) * t853))));
-    let t862 = (t650 * t721 + (t652 * t723 - t651 * t722)) * t849
-        + ((t644 * t715 + t646 * t716 + t648 * t717) * t850
-            + ((p.mx * t567 + p.ex * t721 + p.my * t720) * t856
-                + ((p.my * t718 - (p.mx * t569 + p.ex * t722)) * t852
-                    + (p.mx * t570 + p.ex * t723 + p.my * t719) * t853)
-                - (t602 * (c_ql9 * t720 + t567 * s_ql9)
-                    + (t607 * (c_ql9 * t718 - t569 * s_ql9)
-                        + t610 * (c_ql9 * t719 + t570 * s_ql9))) * t851));
+            * (t580
+                * (c_ql9 * t816 - t613 - (t613 + t594 * t605)
+                    - (t614 + t543 * t606 + (t614 + s_ql9 * t805))) - t582 * t615
+                + (t584 * t616
+                    + t585
+                        * (c_ql9 * t817 - t617 - (t617 + t595 * t605)
+                            - (t618 + t539 * t606 + (t618 + s_ql9 * t806)))
+                    + (t587 * t619
+                        + t588
+                            * (c_ql9 * t818 - t620 - (t620 + t596 * t605)
+                                - (t621 + t541 * t606 + (t621 + s_ql9 * t807))))));
+    let t830 = p.me * (p.mx * t806 - t458 + p.ex * t825 - t523 - p.my * t817);
+    let t831 = t339 + p.me * (p.mx * t807 + p.ex * t826 - t464 - t821 - p.my * t818);
+    let t832 = (t351 * t393 + t349 * t394 + s_ql4 * t373) * t794
+        + (p.ct * c_ql4 * (p.mt * (p.ct * t362))
+            + (p.ct * t350 * t418 + p.ct * t360 * t420)
+            + (c_ql4 * t375 + (t350 * t396 - t360 * t415)) * t797)
+        + ((t451 * t489 + (t492 * t667 - t452 * t490)) * t800
+            + ((t388 * t482 - t389 * t485 - t387 * t487) * t801
+                + ((t375 * t446 + (t396 * t436 - t415 * t443)) * t803
+                    + ((t445 + p.cs * t446) * t494
+                        + ((t435 + p.cs * t436) * t493
+                            + (t442 + p.cs * t443) * t804)))));
+    let t833 = p.mf * (p.fx * t805 - t467 - t524 - p.fy * t816);
+    let t834 = p.me * (p.mx * t805 + p.ex * t824 - t467 - t524 - p.my * t816);
+    let t835 = (t562 * t622 + t624 * t670 - t563 * t626) * t828
+        + ((t580 * (t559 * c_ql9 - t517 * s_ql9)
+            + (t585 * (t555 * c_ql9 - t518 * s_ql9)
+                - t588 * (c_ql9 * t671 + s_ql9 * t668))) * t829
+            + ((p.mx * t517 + p.ex * t604 - t445 - t504 - p.my * t559) * t834
+                + ((p.mx * t518 - t435 + p.ex * t600 - t498 - p.my * t555) * t830
+                    + (t502 + (t442 + (p.mx * t668 + p.ex * t672)) + p.my * t671)
+                        * t831)));
+    let t836 = t832
+        + ((t517 * t594 + (t518 * t595 + t596 * t668)) * t808
+            + ((t539 * t562 + t541 * t670 - t543 * t563) * t815
+                + ((t559 * t580 + (t555 * t585 - t588 * t671)) * t819
+                    + ((p.fx * t517 - t445 - t504 - p.fy * t559) * t833
+                        + ((p.fx * t518 - t435 - t498 - p.fy * t555) * t820
+                            + (t502 + (t442 + p.fx * t668) + p.fy * t671) * t822)))))
+        + ((t604 * t628 + (t600 * t629 + t630 * t672)) * t827 + t835);
+    let t837 = t796
+        + ((t371 * t482 + t485 * t673 - t390 * t487) * t801
+            + ((t375 * t447 + (t396 * t437 - t415 * t444)) * t803
+                + (p.cs * t447 * t494 + (p.cs * t437 * t493 + p.cs * t444 * t804))))
+        + ((t519 * t594 + (t520 * t595 + t521 * t596)) * t808
+            + ((t539 * t564 + t541 * t674 - t543 * t565) * t815
+                + ((t580 * t675 + (t556 * t585 + t588 * t676)) * t819
+                    + ((p.fx * t519 - t505 - p.fy * t675) * t833
+                        + ((p.fx * t520 - t499 - p.fy * t556) * t820
+                            + (t503 + p.fx * t521 - p.fy * t676) * t822)))));
+    let t838 = (t628 * t677 + (t601 * t629 + t630 * t678)) * t827
+        + ((t564 * t622 + t624 * t674 - t565 * t626) * t828
+            + ((t580 * (c_ql9 * t675 - t519 * s_ql9)
+                + (t585 * (t556 * c_ql9 - t520 * s_ql9)
+                    + t588 * (c_ql9 * t676 - t521 * s_ql9))) * t829
+                + ((p.mx * t519 + p.ex * t677 - t505 - p.my * t675) * t834
+                    + ((p.mx * t520 + p.ex * t601 - t499 - p.my * t556) * t830
+                        + (t503 + (p.mx * t521 + p.ex * t678) - p.my * t676) * t831))));
+    let t839 = (t628 * t691 + (t602 * t629 + t630 * t692)) * t827
+        + ((t624 * t685 - t566 * t622 - t626 * t687) * t828
+            + ((t580 * (c_ql9 * t690 - s_ql9 * t681)
+                + (t585 * (t557 * c_ql9 - t522 * s_ql9)
+                    - t588 * (c_ql9 * t689 + s_ql9 * t683))) * t829
+                + ((p.mx * t681 + p.ex * t691 - t506 - p.my * t690) * t834
+                    + ((p.mx * t522 + p.ex * t602 - t500 - p.my * t557) * t830
+                        + (t688 + (p.mx * t683 + p.ex * t692) + p.my * t689) * t831))));
+    let t840 = (t628 * t699 + (t630 * t701 - t629 * t700)) * t827
+        + ((t622 * t693 + t624 * t694 + t626 * t695) * t828
+            + ((p.mx * t545 + p.ex * t699 + p.my * t698) * t834
+                + ((p.my * t696 - (p.mx * t547 + p.ex * t700)) * t830
+                    + (p.mx * t548 + p.ex * t701 + p.my * t697) * t831)
+                - (t580 * (c_ql9 * t698 + t545 * s_ql9)
+                    + (t585 * (c_ql9 * t696 - t547 * s_ql9)
+                        + t588 * (c_ql9 * t697 + t548 * s_ql9))) * t829));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t798
-                    + ((t326 * t356 + t330 * t357) * t802
-                        + ((t286 * t349 - t287 * t351) * t803
-                            + ((t311 * (t280 * c_qr9 - t241 * s_qr9)
-                                + t314 * (t284 * c_qr9 - t242 * s_qr9)) * t804
-                                + ((t241 * p.mx - t158 + p.ex * t326 - t223 - t280 * p.my)
-                                    * t805
-                                    + (t242 * p.mx + p.ex * t330 - t165 - t227 - t284 * p.my)
-                                        * t806)))),
-                t811,
-                t812 + t813,
-                t775 + (p.cs * t173 * t219 + (p.cs * t164 * t218 + p.cs * t665 * t779))
-                    + ((t320 * t667 + (t248 * t321 + t322 * t669)) * t783
-                        + ((t267 * t671 - t265 * t292 - t269 * t673) * t790
-                            + ((p.fx * t667 - t232 - p.fy * t676) * t808
-                                + ((t248 * p.fx - t226 - p.fy * t283) * t795
-                                    + (t674 + p.fx * t669 + p.fy * t675) * t797)))) + t814,
-                (t271 * t320 + (t274 * t322 - t273 * t321)) * t783
-                    + ((t265 * t679 + t267 * t680 + t269 * t681) * t790
-                        + ((t271 * p.fx + p.fy * t684) * t808
-                            + ((p.fy * t682 - t273 * p.fx) * t795
-                                + (t274 * p.fx + p.fy * t683) * t797))) + t815,
-                t794 - (p.fy * t688 * t808 + (p.fy * t311 * t795 + p.fy * t314 * t797))
-                    + ((t306 * (c_qr9 * t688)
-                        + (t311 * (t311 * c_qr9) + t314 * (t314 * c_qr9))) * t804
-                        + ((p.ex * (s_qr9 * t688) - p.my * t688) * t809
-                            + ((p.ex * (t311 * s_qr9) - t311 * p.my) * t805
-                                + (p.ex * (t314 * s_qr9) - t314 * p.my) * t806))
-                        - (t321 * t349 + t322 * t351 + t353 * (t99 * s_qr8 + t319))
-                            * t803),
-                t802 + (p.ex * t355 * t809 + (p.ex * t356 * t805 + p.ex * t357 * t806)),
-                t845
-                    + ((t621 * t651 + t625 * t652) * t849
-                        + ((t582 * t644 - t583 * t646) * t850
-                            + ((t607 * (t576 * c_ql9 - t537 * s_ql9)
-                                + t610 * (t580 * c_ql9 - t538 * s_ql9)) * t851
-                                + ((p.mx * t537 - t455 + p.ex * t621 - t519 - p.my * t576)
-                                    * t852
-                                    + (p.mx * t538 + p.ex * t625 - t462 - t523 - p.my * t580)
-                                        * t853)))),
-                t858,
-                t859 + t860,
-                t822 + (p.cs * t470 * t516 + (p.cs * t461 * t515 + p.cs * t701 * t826))
-                    + ((t616 * t703 + (t544 * t617 + t618 * t705)) * t830
-                        + ((t563 * t707 - t561 * t588 - t565 * t709) * t837
-                            + ((p.fx * t703 - t528 - p.fy * t712) * t855
-                                + ((p.fx * t544 - t522 - p.fy * t579) * t842
-                                    + (t710 + p.fx * t705 + p.fy * t711) * t844)))) + t861,
-                (t567 * t616 + (t570 * t618 - t569 * t617)) * t830
-                    + ((t561 * t715 + t563 * t716 + t565 * t717) * t837
-                        + ((p.fx * t567 + p.fy * t720) * t855
-                            + ((p.fy * t718 - p.fx * t569) * t842
-                                + (p.fx * t570 + p.fy * t719) * t844))) + t862,
-                t841 - (p.fy * t724 * t855 + (p.fy * t607 * t842 + p.fy * t610 * t844))
-                    + ((t602 * (c_ql9 * t724)
-                        + (t607 * (t607 * c_ql9) + t610 * (t610 * c_ql9))) * t851
-                        + ((p.ex * (s_ql9 * t724) - p.my * t724) * t856
-                            + ((p.ex * (t607 * s_ql9) - p.my * t607) * t852
-                                + (p.ex * (t610 * s_ql9) - p.my * t610) * t853))
-                        - (t617 * t644 + t618 * t646 + t648 * (t397 * s_ql8 + t615))
-                            * t850),
-                t849 + (p.ex * t650 * t856 + (p.ex * t651 * t852 + p.ex * t652 * t853)),
+                t776
+                    + ((t307 * t337 + t311 * t338) * t780
+                        + ((t267 * t330 - t268 * t332) * t781
+                            + ((t292 * (t261 * c_qr9 - t222 * s_qr9)
+                                + t295 * (t265 * c_qr9 - t223 * s_qr9)) * t782
+                                + ((t222 * p.mx - t139 + p.ex * t307 - t204 - t261 * p.my)
+                                    * t783
+                                    + (t223 * p.mx + p.ex * t311 - t146 - t208 - t265 * p.my)
+                                        * t784)))),
+                t789,
+                t790 + t791,
+                t753 + (p.cs * t154 * t200 + (p.cs * t145 * t199 + p.cs * t643 * t757))
+                    + ((t301 * t645 + (t229 * t302 + t303 * t647)) * t761
+                        + ((t248 * t649 - t246 * t273 - t250 * t651) * t768
+                            + ((p.fx * t645 - t213 - p.fy * t654) * t786
+                                + ((t229 * p.fx - t207 - p.fy * t264) * t773
+                                    + (t652 + p.fx * t647 + p.fy * t653) * t775)))) + t792,
+                (t252 * t301 + (t255 * t303 - t254 * t302)) * t761
+                    + ((t246 * t657 + t248 * t658 + t250 * t659) * t768
+                        + ((t252 * p.fx + p.fy * t662) * t786
+                            + ((p.fy * t660 - t254 * p.fx) * t773
+                                + (t255 * p.fx + p.fy * t661) * t775))) + t793,
+                t772 - (p.fy * t666 * t786 + (p.fy * t292 * t773 + p.fy * t295 * t775))
+                    + ((t287 * (c_qr9 * t666)
+                        + (t292 * (t292 * c_qr9) + t295 * (t295 * c_qr9))) * t782
+                        + ((p.ex * (s_qr9 * t666) - p.my * t666) * t787
+                            + ((p.ex * (t292 * s_qr9) - t292 * p.my) * t783
+                                + (p.ex * (t295 * s_qr9) - t295 * p.my) * t784))
+                        - (t302 * t330 + t303 * t332 + t334 * (t80 * s_qr8 + t300))
+                            * t781),
+                t780 + (p.ex * t336 * t787 + (p.ex * t337 * t783 + p.ex * t338 * t784)),
+                t823
+                    + ((t599 * t629 + t603 * t630) * t827
+                        + ((t560 * t622 - t561 * t624) * t828
+                            + ((t585 * (t554 * c_ql9 - t515 * s_ql9)
+                                + t588 * (t558 * c_ql9 - t516 * s_ql9)) * t829
+                                + ((p.mx * t515 - t433 + p.ex * t599 - t497 - p.my * t554)
+                                    * t830
+                                    + (p.mx * t516 + p.ex * t603 - t440 - t501 - p.my * t558)
+                                        * t831)))),
+                t836,
+                t837 + t838,
+                t800 + (p.cs * t448 * t494 + (p.cs * t439 * t493 + p.cs * t679 * t804))
+                    + ((t594 * t681 + (t522 * t595 + t596 * t683)) * t808
+                        + ((t541 * t685 - t539 * t566 - t543 * t687) * t815
+                            + ((p.fx * t681 - t506 - p.fy * t690) * t833
+                                + ((p.fx * t522 - t500 - p.fy * t557) * t820
+                                    + (t688 + p.fx * t683 + p.fy * t689) * t822)))) + t839,
+                (t545 * t594 + (t548 * t596 - t547 * t595)) * t808
+                    + ((t539 * t693 + t541 * t694 + t543 * t695) * t815
+                        + ((p.fx * t545 + p.fy * t698) * t833
+                            + ((p.fy * t696 - p.fx * t547) * t820
+                                + (p.fx * t548 + p.fy * t697) * t822))) + t840,
+                t819 - (p.fy * t702 * t833 + (p.fy * t585 * t820 + p.fy * t588 * t822))
+                    + ((t580 * (c_ql9 * t702)
+                        + (t585 * (t585 * c_ql9) + t588 * (t588 * c_ql9))) * t829
+                        + ((p.ex * (s_ql9 * t702) - p.my * t702) * t834
+                            + ((p.ex * (t585 * s_ql9) - p.my * t585) * t830
+                                + (p.ex * (t588 * s_ql9) - p.my * t588) * t831))
+                        - (t595 * t622 + t596 * t624 + t626 * (t375 * s_ql8 + t593))
+                            * t828),
+                t827 + (p.ex * t628 * t834 + (p.ex * t629 * t830 + p.ex * t630 * t831)),
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 2316 additions, 3385 multiplications, 2 divisions, 18 sin_cos calls (5721 operations). Built from the structured form.
+/// Cost: 2294 additions, 3333 multiplications, 2 divisions, 18 sin_cos calls (5647 operations). Built from the structured form.
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -4474,1568 +4393,1531 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t10 = p.l2 * c_ql2;
     let t11 = p.l3 * c_ql3;
     let t12 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t13 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
-    let t14 = t12 * t13;
-    let t15 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t16 = t12 * t15;
-    let t17 = dqr1 * t14;
-    let t18 = dqr1 * t16;
-    let t19 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
-    let t20 = T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9);
-    let t21 = t19 * t20;
-    let t22 = (-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9);
-    let t23 = t19 * t22;
-    let t24 = dql1 * t21;
-    let t25 = dql1 * t23;
-    let t26 = dqr1 * c_qr1;
-    let t27 = p.l1 * t26;
-    let t28 = c_qr2 * t17;
-    let t29 = p.l2 * t28;
-    let t30 = c_qr3 * t18;
-    let t31 = p.l3 * t30;
-    let t32 = T::lit(2.0) * (t18 * t31)
-        + ((-T::lit(2.0)) * (dqr1 * t27) + T::lit(2.0) * (t17 * t29));
-    let t33 = dqr1 * s_qr1;
-    let t34 = p.l1 * t33;
-    let t35 = s_qr2 * t17;
-    let t36 = p.l2 * t35;
-    let t37 = s_qr3 * t18;
-    let t38 = p.l3 * t37;
-    let t39 = T::lit(2.0) * (t18 * t38)
-        + ((-T::lit(2.0)) * (dqr1 * t34) + T::lit(2.0) * (t17 * t36));
-    let t40 = dql1 * c_ql1;
-    let t41 = p.l1 * t40;
-    let t42 = c_ql2 * t24;
-    let t43 = p.l2 * t42;
-    let t44 = c_ql3 * t25;
-    let t45 = p.l3 * t44;
-    let t46 = T::lit(2.0) * (t25 * t45)
-        + ((-T::lit(2.0)) * (dql1 * t41) + T::lit(2.0) * (t24 * t43));
-    let t47 = dql1 * s_ql1;
-    let t48 = p.l1 * t47;
-    let t49 = s_ql2 * t24;
-    let t50 = p.l2 * t49;
-    let t51 = s_ql3 * t25;
-    let t52 = p.l3 * t51;
-    let t53 = T::lit(2.0) * (t25 * t52)
-        + ((-T::lit(2.0)) * (dql1 * t48) + T::lit(2.0) * (t24 * t50));
-    let t54 = p.m1 * p.g;
-    let t55 = s_qr3 * t16;
-    let t56 = p.l3 * t55;
-    let t57 = c_qr3 * t16;
-    let t58 = p.l3 * t57;
-    let t59 = t12 * t12
-        * ((-T::lit(4.0)) * (t4 * t38 - t1 * t29) + T::lit(4.0) * (t5 * t36 - t2 * t31));
-    let t60 = dqr1
-        * (t12
-            * ((-T::lit(4.0)) * (t3 * t36 + t2 * t27)
-                + (-T::lit(4.0)) * (t4 * t34 + t0 * t29)) - t15 * t59);
-    let t61 = s_qr3 * t60 - t18 * t30;
-    let t62 = p.l3 * t61;
-    let t63 = t18 * t37 + c_qr3 * t60;
-    let t64 = p.l3 * t63;
-    let t65 = p.g * p.m3;
-    let t66 = p.l2 * (s_qr2 * t14) + T::lit(2.0) * t56;
-    let t67 = (-T::lit(2.0)) * t58 - p.l2 * (c_qr2 * t14);
-    let t68 = dqr1
-        * (t12
-            * (T::lit(4.0) * (t3 * t38 + t1 * t27) + T::lit(4.0) * (t5 * t34 + t0 * t31))
-            - t13 * t59);
-    let t69 = p.g * p.m2;
+    let t13 = t12 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t14 = t12 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t15 = dqr1 * t13;
+    let t16 = dqr1 * t14;
+    let t17 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
+    let t18 = t17 * (T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9));
+    let t19 = t17 * ((-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9));
+    let t20 = dql1 * t18;
+    let t21 = dql1 * t19;
+    let t22 = dqr1 * c_qr1;
+    let t23 = c_qr2 * t15;
+    let t24 = c_qr3 * t16;
+    let t25 = T::lit(2.0) * (t16 * (p.l3 * t24))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * t22)) + T::lit(2.0) * (t15 * (p.l2 * t23)));
+    let t26 = dqr1 * s_qr1;
+    let t27 = s_qr2 * t15;
+    let t28 = s_qr3 * t16;
+    let t29 = T::lit(2.0) * (t16 * (p.l3 * t28))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * t26)) + T::lit(2.0) * (t15 * (p.l2 * t27)));
+    let t30 = t12 * ((-T::lit(2.0)) * (t1 * t25) + (-T::lit(2.0)) * (t5 * t29));
+    let t31 = t12 * (T::lit(2.0) * (t2 * t25) + T::lit(2.0) * (t4 * t29));
+    let t32 = dql1 * c_ql1;
+    let t33 = c_ql2 * t20;
+    let t34 = c_ql3 * t21;
+    let t35 = T::lit(2.0) * (t21 * (p.l3 * t34))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * t32)) + T::lit(2.0) * (t20 * (p.l2 * t33)));
+    let t36 = dql1 * s_ql1;
+    let t37 = s_ql2 * t20;
+    let t38 = s_ql3 * t21;
+    let t39 = T::lit(2.0) * (t21 * (p.l3 * t38))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * t36)) + T::lit(2.0) * (t20 * (p.l2 * t37)));
+    let t40 = t17 * ((-T::lit(2.0)) * (t11 * t35) + (-T::lit(2.0)) * (t8 * t39));
+    let t41 = t17 * (T::lit(2.0) * (t10 * t35) + T::lit(2.0) * (t7 * t39));
+    let t42 = p.m1 * p.g;
+    let t43 = s_qr3 * t14;
+    let t44 = p.l3 * t43;
+    let t45 = c_qr3 * t14;
+    let t46 = p.l3 * t45;
+    let t47 = s_qr3 * t31 - t16 * t24;
+    let t48 = p.l3 * t47;
+    let t49 = t16 * t28 + c_qr3 * t31;
+    let t50 = p.l3 * t49;
+    let t51 = p.g * p.m3;
+    let t52 = p.l2 * (s_qr2 * t13) + T::lit(2.0) * t44;
+    let t53 = (-T::lit(2.0)) * t46 - p.l2 * (c_qr2 * t13);
+    let t54 = p.g * p.m2;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t70 = s_qr3 * c_qr4;
-    let t71 = s_qr3 * s_qr4;
-    let t72 = c_qr3 * c_qr4;
-    let t73 = dqr4 * s_qr4;
-    let t74 = t30 * c_qr4 + s_qr3 * t73;
-    let t75 = dqr4 * c_qr4;
-    let t76 = s_qr3 * t75 - t30 * s_qr4;
-    let t77 = t37 * c_qr4 - c_qr3 * t73;
-    let t78 = c_qr3 * t75 + t37 * s_qr4;
-    let t79 = t57 * c_qr4;
-    let t80 = t55 * c_qr4;
-    let t81 = c_qr3 * s_qr4;
-    let t82 = t57 * s_qr4;
-    let t83 = dqr4 * t73;
-    let t84 = t30 * t73;
-    let t85 = dqr4 * t75;
-    let t86 = t37 * t73;
-    let t87 = t30 * t75;
-    let t88 = t37 * t75;
-    let t89 = t63 * c_qr4 - t84 + (s_qr3 * t85 - t84);
-    let t90 = t61 * c_qr4 - t86 - (t86 + c_qr3 * t85);
-    let t91 = t87 + s_qr3 * t83 + (t87 + t63 * s_qr4);
+    let t55 = s_qr3 * c_qr4;
+    let t56 = s_qr3 * s_qr4;
+    let t57 = c_qr3 * c_qr4;
+    let t58 = dqr4 * s_qr4;
+    let t59 = t24 * c_qr4 + s_qr3 * t58;
+    let t60 = dqr4 * c_qr4;
+    let t61 = s_qr3 * t60 - t24 * s_qr4;
+    let t62 = t28 * c_qr4 - c_qr3 * t58;
+    let t63 = c_qr3 * t60 + t28 * s_qr4;
+    let t64 = t45 * c_qr4;
+    let t65 = t43 * c_qr4;
+    let t66 = c_qr3 * s_qr4;
+    let t67 = t45 * s_qr4;
+    let t68 = dqr4 * t58;
+    let t69 = t24 * t58;
+    let t70 = dqr4 * t60;
+    let t71 = t28 * t58;
+    let t72 = t24 * t60;
+    let t73 = t28 * t60;
+    let t74 = t49 * c_qr4 - t69 + (s_qr3 * t70 - t69);
+    let t75 = t47 * c_qr4 - t71 - (t71 + c_qr3 * t70);
+    let t76 = t72 + s_qr3 * t68 + (t72 + t49 * s_qr4);
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t92 = c_qr3 * c_qr5 - t71 * s_qr5;
-    let t93 = s_qr3 * c_qr5;
-    let t94 = s_qr4 * s_qr5;
-    let t95 = s_qr3 * s_qr5;
-    let t96 = c_qr4 * c_qr5;
-    let t97 = dqr5 * s_qr5;
-    let t98 = dqr5 * c_qr5;
-    let t99 = t37 * c_qr5 - c_qr3 * t97 - (t76 * s_qr5 + t71 * t98);
-    let t100 = c_qr3 * t98 + t37 * s_qr5 + (t76 * c_qr5 - t71 * t97);
-    let t101 = t75 * s_qr5 + s_qr4 * t98;
-    let t102 = c_qr3 * t101 + t37 * t94 - (t30 * c_qr5 + s_qr3 * t97);
-    let t103 = c_qr4 * t98 - t73 * s_qr5;
-    let t104 = t73 * c_qr5 + c_qr4 * t97;
-    let t105 = t72 * t102 - t70 * t99 - s_qr4 * t103;
-    let t106 = t79 * p.ct;
-    let t107 = t71 * p.ct;
-    let t108 = t80 * p.ct;
-    let t109 = t81 * p.ct;
-    let t110 = c_qr4 * p.ct;
-    let t111 = t55 * s_qr5 - t82 * c_qr5;
-    let t112 = t57 * s_qr5 + t55 * s_qr4 * c_qr5;
-    let t113 = s_qr4 * c_qr5;
-    let t114 = t70 * c_qr5;
-    let t115 = t72 * c_qr5;
-    let t116 = c_qr4 * s_qr5;
-    let t117 = t55 * t94 - t57 * c_qr5;
-    let t118 = t55 * c_qr5 + t82 * s_qr5;
-    let t119 = t72 * t117 - t70 * t118;
-    let t120 = c_qr3 * t116;
-    let t121 = t70 * s_qr5;
-    let t122 = t72 * t120 + t70 * t121 + s_qr4 * t94;
-    let t123 = c_qr3 * t113 - t95;
-    let t124 = t71 * c_qr5 + c_qr3 * s_qr5;
-    let t125 = t73 * t97;
-    let t126 = dqr5 * t98;
-    let t127 = dqr5 * t97;
-    let t128 = t37 * t98;
-    let t129 = t76 * t97;
-    let t130 = t30 * t98;
-    let t131 = t78 * t97;
-    let t132 = t75 * t98;
-    let t133 = t37 * t101;
-    let t134 = t30 * t97;
-    let t135 = t37 * t97;
-    let t136 = t76 * t98;
-    let t137 = t73 * t98;
-    let t138 = t95 - t81 * c_qr5;
-    let t139 = s_qr3 * t98 - t30 * s_qr5 - (t78 * c_qr5 - t81 * t97);
-    let t140 = t85 * c_qr5 - t125 + (c_qr4 * t126 - t125);
-    let t141 = t128 - c_qr3 * t127 + (t128 + t61 * s_qr5)
-        - (t129 + t91 * c_qr5 + (t129 + t71 * t126));
-    let t142 = t93 + c_qr3 * t94;
-    let t143 = t130 + s_qr3 * t127 + (t130 + t63 * s_qr5)
-        + ((t88 - c_qr3 * t83 + (t88 + t61 * s_qr4)) * c_qr5 - t131
-            - (t131 + t81 * t126));
-    let t144 = t133 + c_qr3 * (t132 - t83 * s_qr5 + (t132 - s_qr4 * t127))
-        + (t133 + t61 * t94) - (t63 * c_qr5 - t134 + (s_qr3 * t126 - t134));
-    let t145 = t61 * c_qr5 - t135 - (t135 + c_qr3 * t126)
-        - (t136 - t91 * s_qr5 + (t136 - t71 * t127));
-    let t146 = t137 + c_qr4 * t127 + (t137 + t85 * s_qr5);
-    let t147 = t105 * p.itz;
-    let t148 = t89 * p.ct * p.mt;
-    let t149 = p.g * p.mt;
-    let t150 = t119 * p.itz;
+    let t77 = c_qr3 * c_qr5 - t56 * s_qr5;
+    let t78 = s_qr3 * c_qr5;
+    let t79 = s_qr4 * s_qr5;
+    let t80 = s_qr3 * s_qr5;
+    let t81 = c_qr4 * c_qr5;
+    let t82 = dqr5 * s_qr5;
+    let t83 = dqr5 * c_qr5;
+    let t84 = t28 * c_qr5 - c_qr3 * t82 - (t61 * s_qr5 + t56 * t83);
+    let t85 = c_qr3 * t83 + t28 * s_qr5 + (t61 * c_qr5 - t56 * t82);
+    let t86 = t60 * s_qr5 + s_qr4 * t83;
+    let t87 = c_qr3 * t86 + t28 * t79 - (t24 * c_qr5 + s_qr3 * t82);
+    let t88 = c_qr4 * t83 - t58 * s_qr5;
+    let t89 = t58 * c_qr5 + c_qr4 * t82;
+    let t90 = t57 * t87 - t55 * t84 - s_qr4 * t88;
+    let t91 = t64 * p.ct;
+    let t92 = t56 * p.ct;
+    let t93 = t65 * p.ct;
+    let t94 = t66 * p.ct;
+    let t95 = c_qr4 * p.ct;
+    let t96 = t43 * s_qr5 - t67 * c_qr5;
+    let t97 = t45 * s_qr5 + t43 * s_qr4 * c_qr5;
+    let t98 = s_qr4 * c_qr5;
+    let t99 = t55 * c_qr5;
+    let t100 = t57 * c_qr5;
+    let t101 = c_qr4 * s_qr5;
+    let t102 = t43 * t79 - t45 * c_qr5;
+    let t103 = t43 * c_qr5 + t67 * s_qr5;
+    let t104 = t57 * t102 - t55 * t103;
+    let t105 = c_qr3 * t101;
+    let t106 = t55 * s_qr5;
+    let t107 = t57 * t105 + t55 * t106 + s_qr4 * t79;
+    let t108 = c_qr3 * t98 - t80;
+    let t109 = t56 * c_qr5 + c_qr3 * s_qr5;
+    let t110 = t58 * t82;
+    let t111 = dqr5 * t83;
+    let t112 = dqr5 * t82;
+    let t113 = t28 * t83;
+    let t114 = t61 * t82;
+    let t115 = t24 * t83;
+    let t116 = t63 * t82;
+    let t117 = t60 * t83;
+    let t118 = t28 * t86;
+    let t119 = t24 * t82;
+    let t120 = t28 * t82;
+    let t121 = t61 * t83;
+    let t122 = t58 * t83;
+    let t123 = t80 - t66 * c_qr5;
+    let t124 = s_qr3 * t83 - t24 * s_qr5 - (t63 * c_qr5 - t66 * t82);
+    let t125 = t70 * c_qr5 - t110 + (c_qr4 * t111 - t110);
+    let t126 = t113 - c_qr3 * t112 + (t113 + t47 * s_qr5)
+        - (t114 + t76 * c_qr5 + (t114 + t56 * t111));
+    let t127 = t78 + c_qr3 * t79;
+    let t128 = t115 + s_qr3 * t112 + (t115 + t49 * s_qr5)
+        + ((t73 - c_qr3 * t68 + (t73 + t47 * s_qr4)) * c_qr5 - t116
+            - (t116 + t66 * t111));
+    let t129 = t118 + c_qr3 * (t117 - t68 * s_qr5 + (t117 - s_qr4 * t112))
+        + (t118 + t47 * t79) - (t49 * c_qr5 - t119 + (s_qr3 * t111 - t119));
+    let t130 = t47 * c_qr5 - t120 - (t120 + c_qr3 * t111)
+        - (t121 - t76 * s_qr5 + (t121 - t56 * t112));
+    let t131 = t122 + c_qr4 * t112 + (t122 + t70 * s_qr5);
+    let t132 = t90 * p.itz;
+    let t133 = t74 * p.ct * p.mt;
+    let t134 = p.g * p.mt;
+    let t135 = t104 * p.itz;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t151 = s_qr5 * s_qr6;
-    let t152 = s_qr4 * c_qr6;
-    let t153 = s_qr3 * s_qr6;
-    let t154 = s_qr4 * s_qr6;
-    let t155 = dqr6 * c_qr6;
-    let t156 = dqr6 * s_qr6;
-    let t157 = t74 * c_qr6 + t70 * t156 - (t92 * t155 + t99 * s_qr6);
-    let t158 = t98 * s_qr6 + s_qr5 * t155;
-    let t159 = c_qr4 * t158 - t73 * t151 + (t75 * c_qr6 - s_qr4 * t156);
-    let t160 = s_qr3 * t155 - t30 * s_qr6;
-    let t161 = t99 * c_qr6 - t92 * t156 - (c_qr4 * t160 - t73 * t153);
-    let t162 = c_qr3 * t155 + t37 * s_qr6;
-    let t163 = t79 * p.lt;
-    let t164 = t79 * c_qr6 - t118 * s_qr6;
-    let t165 = t163 + p.cs * t164;
-    let t166 = t71 * p.lt;
-    let t167 = t71 * c_qr6 + t121 * s_qr6;
-    let t168 = t166 + p.cs * t167;
-    let t169 = t124 * s_qr6;
-    let t170 = p.cs * t169;
-    let t171 = t92 * c_qr6;
-    let t172 = t70 * s_qr6 - t171;
+    let t136 = s_qr5 * s_qr6;
+    let t137 = s_qr4 * c_qr6;
+    let t138 = s_qr3 * s_qr6;
+    let t139 = s_qr4 * s_qr6;
+    let t140 = dqr6 * c_qr6;
+    let t141 = dqr6 * s_qr6;
+    let t142 = t59 * c_qr6 + t55 * t141 - (t77 * t140 + t84 * s_qr6);
+    let t143 = t83 * s_qr6 + s_qr5 * t140;
+    let t144 = c_qr4 * t143 - t58 * t136 + (t60 * c_qr6 - s_qr4 * t141);
+    let t145 = s_qr3 * t140 - t24 * s_qr6;
+    let t146 = t84 * c_qr6 - t77 * t141 - (c_qr4 * t145 - t58 * t138);
+    let t147 = c_qr3 * t140 + t28 * s_qr6;
+    let t148 = t64 * p.lt;
+    let t149 = t64 * c_qr6 - t103 * s_qr6;
+    let t150 = t148 + p.cs * t149;
+    let t151 = t56 * p.lt;
+    let t152 = t56 * c_qr6 + t106 * s_qr6;
+    let t153 = t151 + p.cs * t152;
+    let t154 = t109 * s_qr6;
+    let t155 = p.cs * t154;
+    let t156 = t77 * c_qr6;
+    let t157 = t55 * s_qr6 - t156;
+    let t158 = p.cs * t157;
+    let t159 = t65 * p.lt;
+    let t160 = t65 * c_qr6 - t102 * s_qr6;
+    let t161 = t159 + p.cs * t160;
+    let t162 = t66 * p.lt;
+    let t163 = t66 * c_qr6 + t105 * s_qr6;
+    let t164 = t162 + p.cs * t163;
+    let t165 = t108 * s_qr6;
+    let t166 = p.cs * t165;
+    let t167 = c_qr4 * p.lt;
+    let t168 = c_qr4 * c_qr6 - s_qr4 * t136;
+    let t169 = t167 + p.cs * t168;
+    let t170 = c_qr4 * (c_qr5 * s_qr6);
+    let t171 = p.cs * t170;
+    let t172 = c_qr4 * (s_qr5 * c_qr6) - t139;
     let t173 = p.cs * t172;
-    let t174 = t80 * p.lt;
-    let t175 = t80 * c_qr6 - t117 * s_qr6;
-    let t176 = t174 + p.cs * t175;
-    let t177 = t81 * p.lt;
-    let t178 = t81 * c_qr6 + t120 * s_qr6;
-    let t179 = t177 + p.cs * t178;
-    let t180 = t123 * s_qr6;
-    let t181 = p.cs * t180;
-    let t182 = c_qr4 * p.lt;
-    let t183 = c_qr4 * c_qr6 - s_qr4 * t151;
-    let t184 = t182 + p.cs * t183;
-    let t185 = c_qr4 * (c_qr5 * s_qr6);
-    let t186 = p.cs * t185;
-    let t187 = c_qr4 * (s_qr5 * c_qr6) - t154;
-    let t188 = p.cs * t187;
-    let t189 = t118 * c_qr6 + c_qr4 * (t57 * s_qr6);
-    let t190 = t117 * c_qr6 + c_qr4 * (t55 * s_qr6);
-    let t191 = c_qr4 * s_qr6 + t94 * c_qr6;
-    let t192 = s_qr4 * t153 - t121 * c_qr6;
-    let t193 = t96 * c_qr6;
-    let t194 = t124 * c_qr6;
-    let t195 = t123 * c_qr6;
-    let t196 = t92 * s_qr6;
-    let t197 = t196 + c_qr4 * (s_qr3 * c_qr6);
-    let t198 = t74 * t156;
-    let t199 = dqr6 * t155;
-    let t200 = dqr6 * t156;
-    let t201 = t99 * t155;
-    let t202 = t77 * t156;
-    let t203 = t102 * t155;
-    let t204 = t98 * t155;
-    let t205 = t73 * t158;
-    let t206 = t75 * t156;
-    let t207 = t75 * t155;
-    let t208 = t103 * t156;
-    let t209 = t99 * t156;
-    let t210 = t30 * t155;
-    let t211 = t73 * t160;
-    let t212 = t102 * t156;
-    let t213 = t37 * t155;
-    let t214 = t73 * t162;
-    let t215 = t89 * p.lt;
-    let t216 = t89 * c_qr6 - t198 + (t70 * t199 - t198)
-        - (t201 - t92 * t200 + (t201 + t145 * s_qr6));
-    let t217 = t90 * p.lt;
-    let t218 = t90 * c_qr6 - t202 - (t202 + t72 * t199)
-        - (t203 - t142 * t200 + (t203 + t144 * s_qr6));
-    let t219 = t83 * p.lt;
-    let t220 = c_qr4 * (t204 - t127 * s_qr6 + (t204 - s_qr5 * t200)) - t205
-        - (t205 + t85 * t151) - (t206 + t83 * c_qr6 + (t206 + s_qr4 * t199));
-    let t221 = t77 * c_qr6 - t72 * t156 - (t102 * s_qr6 + t142 * t155);
-    let t222 = t171 - c_qr4 * t153;
-    let t223 = t142 * c_qr6;
-    let t224 = c_qr3 * s_qr6;
-    let t225 = t223 + c_qr4 * t224;
-    let t226 = t102 * c_qr6 - t142 * t156 + (c_qr4 * t162 - t73 * t224);
-    let t227 = t154 - t116 * c_qr6;
-    let t228 = t75 * s_qr6 + s_qr4 * t155 - (t103 * c_qr6 - t116 * t156);
-    let t229 = t152 + c_qr4 * t151;
-    let t230 = t207 - t83 * s_qr6 + (t207 - s_qr4 * t200)
-        + (t208 + t146 * c_qr6 + (t208 + t116 * t199));
-    let t231 = t70 * c_qr6 + t196;
-    let t232 = t145 * c_qr6 - t209 - (t209 + t92 * t199)
-        + (t211 + c_qr4 * (t210 + s_qr3 * t200 + (t210 + t63 * s_qr6))
-            + (t211 + t85 * t153));
-    let t233 = t142 * s_qr6;
-    let t234 = t72 * c_qr6 - t233;
-    let t235 = t144 * c_qr6 - t212 - (t212 + t142 * t199)
-        + (c_qr4 * (t213 - c_qr3 * t200 + (t213 + t61 * s_qr6)) - t214
-            - (t214 + t85 * t224));
-    let t236 = (t215 + p.cs * t216) * p.ms;
-    let t237 = (p.cs * t220 - t219) * p.ms;
-    let t238 = p.g * p.ms;
-    let t239 = t165 * p.ms;
-    let t240 = t176 * p.ms;
-    let t241 = t168 * p.ms;
-    let t242 = t179 * p.ms;
-    let t243 = t184 * p.ms;
+    let t174 = t103 * c_qr6 + c_qr4 * (t45 * s_qr6);
+    let t175 = t102 * c_qr6 + c_qr4 * (t43 * s_qr6);
+    let t176 = c_qr4 * s_qr6 + t79 * c_qr6;
+    let t177 = s_qr4 * t138 - t106 * c_qr6;
+    let t178 = t81 * c_qr6;
+    let t179 = t109 * c_qr6;
+    let t180 = t108 * c_qr6;
+    let t181 = t77 * s_qr6;
+    let t182 = t181 + c_qr4 * (s_qr3 * c_qr6);
+    let t183 = t59 * t141;
+    let t184 = dqr6 * t140;
+    let t185 = dqr6 * t141;
+    let t186 = t84 * t140;
+    let t187 = t62 * t141;
+    let t188 = t87 * t140;
+    let t189 = t83 * t140;
+    let t190 = t58 * t143;
+    let t191 = t60 * t141;
+    let t192 = t60 * t140;
+    let t193 = t88 * t141;
+    let t194 = t84 * t141;
+    let t195 = t24 * t140;
+    let t196 = t58 * t145;
+    let t197 = t87 * t141;
+    let t198 = t28 * t140;
+    let t199 = t58 * t147;
+    let t200 = t74 * p.lt;
+    let t201 = t74 * c_qr6 - t183 + (t55 * t184 - t183)
+        - (t186 - t77 * t185 + (t186 + t130 * s_qr6));
+    let t202 = t75 * p.lt;
+    let t203 = t75 * c_qr6 - t187 - (t187 + t57 * t184)
+        - (t188 - t127 * t185 + (t188 + t129 * s_qr6));
+    let t204 = t68 * p.lt;
+    let t205 = c_qr4 * (t189 - t112 * s_qr6 + (t189 - s_qr5 * t185)) - t190
+        - (t190 + t70 * t136) - (t191 + t68 * c_qr6 + (t191 + s_qr4 * t184));
+    let t206 = t62 * c_qr6 - t57 * t141 - (t87 * s_qr6 + t127 * t140);
+    let t207 = t156 - c_qr4 * t138;
+    let t208 = t127 * c_qr6;
+    let t209 = c_qr3 * s_qr6;
+    let t210 = t208 + c_qr4 * t209;
+    let t211 = t87 * c_qr6 - t127 * t141 + (c_qr4 * t147 - t58 * t209);
+    let t212 = t139 - t101 * c_qr6;
+    let t213 = t60 * s_qr6 + s_qr4 * t140 - (t88 * c_qr6 - t101 * t141);
+    let t214 = t137 + c_qr4 * t136;
+    let t215 = t192 - t68 * s_qr6 + (t192 - s_qr4 * t185)
+        + (t193 + t131 * c_qr6 + (t193 + t101 * t184));
+    let t216 = t55 * c_qr6 + t181;
+    let t217 = t130 * c_qr6 - t194 - (t194 + t77 * t184)
+        + (t196 + c_qr4 * (t195 + s_qr3 * t185 + (t195 + t49 * s_qr6))
+            + (t196 + t70 * t138));
+    let t218 = t127 * s_qr6;
+    let t219 = t57 * c_qr6 - t218;
+    let t220 = t129 * c_qr6 - t197 - (t197 + t127 * t184)
+        + (c_qr4 * (t198 - c_qr3 * t185 + (t198 + t47 * s_qr6)) - t199
+            - (t199 + t70 * t209));
+    let t221 = (t200 + p.cs * t201) * p.ms;
+    let t222 = (p.cs * t205 - t204) * p.ms;
+    let t223 = p.g * p.ms;
+    let t224 = t150 * p.ms;
+    let t225 = t161 * p.ms;
+    let t226 = t153 * p.ms;
+    let t227 = t164 * p.ms;
+    let t228 = t169 * p.ms;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t244 = dqr7 * s_qr7;
-    let t245 = dqr7 * c_qr7;
-    let t246 = t164 * p.ls;
-    let t247 = t167 * p.ls;
-    let t248 = t169 * p.ls;
-    let t249 = t172 * p.ls;
-    let t250 = t175 * p.ls;
-    let t251 = t178 * p.ls;
-    let t252 = t180 * p.ls;
-    let t253 = t183 * p.ls;
-    let t254 = t185 * p.ls;
-    let t255 = t187 * p.ls;
-    let t256 = t164 * c_qr7 - t189 * s_qr7;
-    let t257 = t175 * c_qr7 - t190 * s_qr7;
-    let t258 = t183 * c_qr7 - t191 * s_qr7;
-    let t259 = t167 * c_qr7 - t192 * s_qr7;
-    let t260 = t185 * c_qr7 + t193 * s_qr7;
-    let t261 = t169 * c_qr7 + t194 * s_qr7;
-    let t262 = t180 * c_qr7 + t195 * s_qr7;
-    let t263 = t172 * c_qr7 + t197 * s_qr7;
-    let t264 = t189 * c_qr7 + t164 * s_qr7;
-    let t265 = t190 * c_qr7 + t175 * s_qr7;
-    let t266 = t191 * c_qr7 + t183 * s_qr7;
-    let t267 = t192 * c_qr7 + t167 * s_qr7;
-    let t268 = t185 * s_qr7 - t193 * c_qr7;
-    let t269 = t169 * s_qr7 - t194 * c_qr7;
-    let t270 = t195 * c_qr7 - t180 * s_qr7;
-    let t271 = t172 * s_qr7 - t197 * c_qr7;
-    let t272 = t159 * t244;
-    let t273 = dqr7 * t245;
-    let t274 = dqr7 * t244;
-    let t275 = t157 * t244;
-    let t276 = t161 * t245;
-    let t277 = t159 * t245;
-    let t278 = t161 * t244;
-    let t279 = t157 * t245;
-    let t280 = t216 * p.ls;
-    let t281 = t218 * p.ls;
-    let t282 = t220 * p.ls;
-    let t283 = t228 * t245;
-    let t284 = t220 * c_qr7 - t272 - (t272 + t229 * t273)
-        - (t283 - t227 * t274 + (t283 + t230 * s_qr7));
-    let t285 = t159 * c_qr7 - t229 * t244 - (t227 * t245 + t228 * s_qr7);
-    let t286 = t157 * c_qr7 + t231 * t244 - (t161 * s_qr7 + t222 * t245);
-    let t287 = t216 * c_qr7 - t275 - (t275 - t231 * t273)
-        - (t276 - t222 * t274 + (t276 + t232 * s_qr7));
-    let t288 = t221 * c_qr7 - t234 * t244 - (t225 * t245 + t226 * s_qr7);
-    let t289 = t221 * t244;
-    let t290 = t226 * t245;
-    let t291 = t218 * c_qr7 - t289 - (t289 + t234 * t273)
-        - (t290 - t225 * t274 + (t290 + t235 * s_qr7));
-    let t292 = t222 * c_qr7 - t231 * s_qr7;
-    let t293 = t161 * c_qr7 - t222 * t244 + (t157 * s_qr7 - t231 * t245);
-    let t294 = t225 * c_qr7 + t234 * s_qr7;
-    let t295 = t226 * c_qr7 - t225 * t244 + (t234 * t245 + t221 * s_qr7);
-    let t296 = t227 * c_qr7 + t229 * s_qr7;
-    let t297 = t228 * c_qr7 - t227 * t244 + (t159 * s_qr7 + t229 * t245);
-    let t298 = t229 * c_qr7 - t227 * s_qr7;
-    let t299 = t228 * t244;
-    let t300 = t230 * c_qr7 - t299 - (t299 + t227 * t273)
-        + (t277 - t229 * t274 + (t277 + t220 * s_qr7));
-    let t301 = t231 * c_qr7 + t222 * s_qr7;
-    let t302 = t232 * c_qr7 - t278 - (t278 + t222 * t273)
-        + (t279 + t231 * t274 + (t279 + t216 * s_qr7));
-    let t303 = t234 * c_qr7 - t225 * s_qr7;
-    let t304 = t226 * t244;
-    let t305 = t221 * t245;
-    let t306 = t235 * c_qr7 - t304 - (t304 + t225 * t273)
-        + (t305 - t234 * t274 + (t305 + t218 * s_qr7));
+    let t229 = dqr7 * s_qr7;
+    let t230 = dqr7 * c_qr7;
+    let t231 = t149 * p.ls;
+    let t232 = t152 * p.ls;
+    let t233 = t154 * p.ls;
+    let t234 = t157 * p.ls;
+    let t235 = t160 * p.ls;
+    let t236 = t163 * p.ls;
+    let t237 = t165 * p.ls;
+    let t238 = t168 * p.ls;
+    let t239 = t170 * p.ls;
+    let t240 = t172 * p.ls;
+    let t241 = t149 * c_qr7 - t174 * s_qr7;
+    let t242 = t160 * c_qr7 - t175 * s_qr7;
+    let t243 = t168 * c_qr7 - t176 * s_qr7;
+    let t244 = t152 * c_qr7 - t177 * s_qr7;
+    let t245 = t170 * c_qr7 + t178 * s_qr7;
+    let t246 = t154 * c_qr7 + t179 * s_qr7;
+    let t247 = t165 * c_qr7 + t180 * s_qr7;
+    let t248 = t157 * c_qr7 + t182 * s_qr7;
+    let t249 = t174 * c_qr7 + t149 * s_qr7;
+    let t250 = t175 * c_qr7 + t160 * s_qr7;
+    let t251 = t176 * c_qr7 + t168 * s_qr7;
+    let t252 = t177 * c_qr7 + t152 * s_qr7;
+    let t253 = t170 * s_qr7 - t178 * c_qr7;
+    let t254 = t154 * s_qr7 - t179 * c_qr7;
+    let t255 = t180 * c_qr7 - t165 * s_qr7;
+    let t256 = t157 * s_qr7 - t182 * c_qr7;
+    let t257 = t144 * t229;
+    let t258 = dqr7 * t230;
+    let t259 = dqr7 * t229;
+    let t260 = t142 * t229;
+    let t261 = t146 * t230;
+    let t262 = t144 * t230;
+    let t263 = t146 * t229;
+    let t264 = t142 * t230;
+    let t265 = t201 * p.ls;
+    let t266 = t203 * p.ls;
+    let t267 = t205 * p.ls;
+    let t268 = t213 * t230;
+    let t269 = t205 * c_qr7 - t257 - (t257 + t214 * t258)
+        - (t268 - t212 * t259 + (t268 + t215 * s_qr7));
+    let t270 = t144 * c_qr7 - t214 * t229 - (t212 * t230 + t213 * s_qr7);
+    let t271 = t142 * c_qr7 + t216 * t229 - (t146 * s_qr7 + t207 * t230);
+    let t272 = t201 * c_qr7 - t260 - (t260 - t216 * t258)
+        - (t261 - t207 * t259 + (t261 + t217 * s_qr7));
+    let t273 = t206 * c_qr7 - t219 * t229 - (t210 * t230 + t211 * s_qr7);
+    let t274 = t206 * t229;
+    let t275 = t211 * t230;
+    let t276 = t203 * c_qr7 - t274 - (t274 + t219 * t258)
+        - (t275 - t210 * t259 + (t275 + t220 * s_qr7));
+    let t277 = t207 * c_qr7 - t216 * s_qr7;
+    let t278 = t146 * c_qr7 - t207 * t229 + (t142 * s_qr7 - t216 * t230);
+    let t279 = t210 * c_qr7 + t219 * s_qr7;
+    let t280 = t211 * c_qr7 - t210 * t229 + (t219 * t230 + t206 * s_qr7);
+    let t281 = t212 * c_qr7 + t214 * s_qr7;
+    let t282 = t213 * c_qr7 - t212 * t229 + (t144 * s_qr7 + t214 * t230);
+    let t283 = t214 * c_qr7 - t212 * s_qr7;
+    let t284 = t213 * t229;
+    let t285 = t215 * c_qr7 - t284 - (t284 + t212 * t258)
+        + (t262 - t214 * t259 + (t262 + t205 * s_qr7));
+    let t286 = t216 * c_qr7 + t207 * s_qr7;
+    let t287 = t217 * c_qr7 - t263 - (t263 + t207 * t258)
+        + (t264 + t216 * t259 + (t264 + t201 * s_qr7));
+    let t288 = t219 * c_qr7 - t210 * s_qr7;
+    let t289 = t211 * t229;
+    let t290 = t206 * t230;
+    let t291 = t220 * c_qr7 - t289 - (t289 + t210 * t258)
+        + (t290 - t219 * t259 + (t290 + t203 * s_qr7));
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t307 = dqr8 * s_qr8;
-    let t308 = dqr8 * c_qr8;
-    let t309 = c_qr4 * t308 - t73 * s_qr8;
-    let t310 = t256 * c_qr8 + t111 * s_qr8;
-    let t311 = t264 * p.fx - t163 - t246 - p.fy * t310;
-    let t312 = t259 * c_qr8 + t114 * s_qr8;
-    let t313 = t267 * p.fx - t166 - t247 - p.fy * t312;
-    let t314 = t261 * c_qr8 + t92 * s_qr8;
-    let t315 = t269 * p.fx - t248 - p.fy * t314;
-    let t316 = t263 * c_qr8;
-    let t317 = t271 * p.fx - t249 - p.fy * t316;
-    let t318 = t257 * c_qr8 - t112 * s_qr8;
-    let t319 = t265 * p.fx - t174 - t250 - p.fy * t318;
-    let t320 = t258 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t321 = t266 * p.fx - t182 - t253 - p.fy * t320;
-    let t322 = t111 * c_qr8 - t256 * s_qr8;
-    let t323 = t112 * c_qr8 + t257 * s_qr8;
-    let t324 = t114 * c_qr8 - t259 * s_qr8;
-    let t325 = t113 * c_qr8 + t258 * s_qr8;
-    let t326 = t92 * c_qr8 - t261 * s_qr8;
-    let t327 = t116 * c_qr8 + t260 * s_qr8;
-    let t328 = t263 * s_qr8;
-    let t329 = dqr8 * t308;
-    let t330 = dqr8 * t307;
-    let t331 = t100 * t308;
-    let t332 = t73 * t308;
-    let t333 = t97 * t309;
-    let t334 = t100 * t307;
-    let t335 = t104 * t307;
-    let t336 = t286 * t307;
-    let t337 = t287 * c_qr8 - t336 - (t336 - t301 * t329)
-        + (t331 - t124 * t330 + (t331 + t141 * s_qr8));
-    let t338 = t288 * t307;
-    let t339 = t139 * t308;
-    let t340 = t291 * c_qr8 - t338 - (t338 + t303 * t329)
-        + (t339 - t138 * t330 + (t339 - t143 * s_qr8));
-    let t341 = t285 * t307;
-    let t342 = c_qr4 * s_qr8;
-    let t343 = t284 * c_qr8 - t341 - (t341 + t298 * t329)
-        - (t333 + c_qr5 * (t332 + c_qr4 * t330 + (t332 + t85 * s_qr8))
-            + (t333 + t126 * t342));
-    let t344 = t298 * s_qr8;
-    let t345 = t96 * c_qr8 - t344;
-    let t346 = t285 * c_qr8 - t298 * t307 + (c_qr5 * t309 - t97 * t342);
-    let t347 = t104 * c_qr8 + t96 * t307 + (t298 * t308 + t285 * s_qr8);
-    let t348 = t286 * c_qr8 + t301 * t307 + (t100 * s_qr8 + t124 * t308);
-    let t349 = t100 * c_qr8 - t124 * t307 - (t286 * s_qr8 - t301 * t308);
-    let t350 = t124 * c_qr8 + t301 * s_qr8;
-    let t351 = t288 * c_qr8 - t303 * t307 + (t138 * t308 + t139 * s_qr8);
-    let t352 = t139 * c_qr8 - t138 * t307 - (t303 * t308 + t288 * s_qr8);
-    let t353 = t138 * c_qr8 - t303 * s_qr8;
-    let t354 = t286 * t308;
-    let t355 = t141 * c_qr8 - t334 - (t334 + t124 * t329)
-        - (t354 + t301 * t330 + (t354 + t287 * s_qr8));
-    let t356 = t139 * t307;
-    let t357 = t288 * t308;
-    let t358 = t143 * c_qr8 + t356 + (t356 + t138 * t329)
-        + (t357 - t303 * t330 + (t357 + t291 * s_qr8));
-    let t359 = t285 * t308;
-    let t360 = t140 * c_qr8 - t335 + (t96 * t329 - t335)
-        + (t359 - t298 * t330 + (t359 + t284 * s_qr8));
-    let t361 = t298 * c_qr8;
-    let t362 = t361 + c_qr5 * t342;
-    let t363 = t124 * s_qr8 - t301 * c_qr8;
-    let t364 = t303 * c_qr8 + t138 * s_qr8;
-    let t365 = (t302 * p.fx - t215 - t280 - p.fy * t337) * p.mf;
-    let t366 = (t219 + t300 * p.fx - t282 - p.fy * t343) * p.mf;
-    let t367 = p.g * p.mf;
-    let t368 = t311 * p.mf;
-    let t369 = t319 * p.mf;
-    let t370 = t313 * p.mf;
-    let t371 = t321 * p.mf;
-    let t372 = t315 * p.mf;
-    let t373 = t317 * p.mf;
+    let t292 = dqr8 * s_qr8;
+    let t293 = dqr8 * c_qr8;
+    let t294 = c_qr4 * t293 - t58 * s_qr8;
+    let t295 = t241 * c_qr8 + t96 * s_qr8;
+    let t296 = t249 * p.fx - t148 - t231 - p.fy * t295;
+    let t297 = t244 * c_qr8 + t99 * s_qr8;
+    let t298 = t252 * p.fx - t151 - t232 - p.fy * t297;
+    let t299 = t246 * c_qr8 + t77 * s_qr8;
+    let t300 = t254 * p.fx - t233 - p.fy * t299;
+    let t301 = t248 * c_qr8;
+    let t302 = t256 * p.fx - t234 - p.fy * t301;
+    let t303 = t242 * c_qr8 - t97 * s_qr8;
+    let t304 = t250 * p.fx - t159 - t235 - p.fy * t303;
+    let t305 = t243 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t306 = t251 * p.fx - t167 - t238 - p.fy * t305;
+    let t307 = t96 * c_qr8 - t241 * s_qr8;
+    let t308 = t97 * c_qr8 + t242 * s_qr8;
+    let t309 = t99 * c_qr8 - t244 * s_qr8;
+    let t310 = t98 * c_qr8 + t243 * s_qr8;
+    let t311 = t77 * c_qr8 - t246 * s_qr8;
+    let t312 = t101 * c_qr8 + t245 * s_qr8;
+    let t313 = t248 * s_qr8;
+    let t314 = dqr8 * t293;
+    let t315 = dqr8 * t292;
+    let t316 = t85 * t293;
+    let t317 = t58 * t293;
+    let t318 = t82 * t294;
+    let t319 = t85 * t292;
+    let t320 = t89 * t292;
+    let t321 = t271 * t292;
+    let t322 = t272 * c_qr8 - t321 - (t321 - t286 * t314)
+        + (t316 - t109 * t315 + (t316 + t126 * s_qr8));
+    let t323 = t273 * t292;
+    let t324 = t124 * t293;
+    let t325 = t276 * c_qr8 - t323 - (t323 + t288 * t314)
+        + (t324 - t123 * t315 + (t324 - t128 * s_qr8));
+    let t326 = t270 * t292;
+    let t327 = c_qr4 * s_qr8;
+    let t328 = t269 * c_qr8 - t326 - (t326 + t283 * t314)
+        - (t318 + c_qr5 * (t317 + c_qr4 * t315 + (t317 + t70 * s_qr8))
+            + (t318 + t111 * t327));
+    let t329 = t283 * s_qr8;
+    let t330 = t81 * c_qr8 - t329;
+    let t331 = t270 * c_qr8 - t283 * t292 + (c_qr5 * t294 - t82 * t327);
+    let t332 = t89 * c_qr8 + t81 * t292 + (t283 * t293 + t270 * s_qr8);
+    let t333 = t271 * c_qr8 + t286 * t292 + (t85 * s_qr8 + t109 * t293);
+    let t334 = t85 * c_qr8 - t109 * t292 - (t271 * s_qr8 - t286 * t293);
+    let t335 = t109 * c_qr8 + t286 * s_qr8;
+    let t336 = t273 * c_qr8 - t288 * t292 + (t123 * t293 + t124 * s_qr8);
+    let t337 = t124 * c_qr8 - t123 * t292 - (t288 * t293 + t273 * s_qr8);
+    let t338 = t123 * c_qr8 - t288 * s_qr8;
+    let t339 = t271 * t293;
+    let t340 = t126 * c_qr8 - t319 - (t319 + t109 * t314)
+        - (t339 + t286 * t315 + (t339 + t272 * s_qr8));
+    let t341 = t124 * t292;
+    let t342 = t273 * t293;
+    let t343 = t128 * c_qr8 + t341 + (t341 + t123 * t314)
+        + (t342 - t288 * t315 + (t342 + t276 * s_qr8));
+    let t344 = t270 * t293;
+    let t345 = t125 * c_qr8 - t320 + (t81 * t314 - t320)
+        + (t344 - t283 * t315 + (t344 + t269 * s_qr8));
+    let t346 = t283 * c_qr8;
+    let t347 = t346 + c_qr5 * t327;
+    let t348 = t109 * s_qr8 - t286 * c_qr8;
+    let t349 = t288 * c_qr8 + t123 * s_qr8;
+    let t350 = (t287 * p.fx - t200 - t265 - p.fy * t322) * p.mf;
+    let t351 = (t204 + t285 * p.fx - t267 - p.fy * t328) * p.mf;
+    let t352 = p.g * p.mf;
+    let t353 = t296 * p.mf;
+    let t354 = t304 * p.mf;
+    let t355 = t298 * p.mf;
+    let t356 = t306 * p.mf;
+    let t357 = t300 * p.mf;
+    let t358 = t302 * p.mf;
     let (s_qr9, c_qr9) = crate::sin_cos(qr9);
-    let t374 = dqr9 * s_qr9;
-    let t375 = dqr9 * c_qr9;
-    let t376 = t264 * c_qr9 + t310 * s_qr9;
-    let t377 = t264 * p.mx - t163 + p.ex * t376 - t246 - t310 * p.my;
-    let t378 = t267 * c_qr9 + t312 * s_qr9;
-    let t379 = t267 * p.mx - t166 + p.ex * t378 - t247 - t312 * p.my;
-    let t380 = t269 * c_qr9 + t314 * s_qr9;
-    let t381 = t269 * p.mx + p.ex * t380 - t248 - t314 * p.my;
-    let t382 = t271 * c_qr9 + t316 * s_qr9;
-    let t383 = t271 * p.mx + p.ex * t382 - t249 - t316 * p.my;
-    let t384 = t265 * c_qr9 + t318 * s_qr9;
-    let t385 = t265 * p.mx + p.ex * t384 - t174 - t250 - t318 * p.my;
-    let t386 = t266 * c_qr9 + t320 * s_qr9;
-    let t387 = t266 * p.mx + p.ex * t386 - t182 - t253 - t320 * p.my;
-    let t388 = dqr9 * t375;
-    let t389 = dqr9 * t374;
-    let t390 = t293 * t374;
-    let t391 = t348 * t375;
-    let t392 = t302 * c_qr9 - t390 - (t390 + t292 * t388)
-        + (t391 - t363 * t389 + (t391 + t337 * s_qr9));
-    let t393 = t295 * t374;
-    let t394 = t351 * t375;
-    let t395 = t306 * c_qr9 - t393 - (t393 + t294 * t388)
-        + (t394 - t364 * t389 + (t394 + t340 * s_qr9));
-    let t396 = t297 * t374;
-    let t397 = t346 * t375;
-    let t398 = t300 * c_qr9 - t396 - (t396 + t296 * t388)
-        + (t397 - t362 * t389 + (t397 + t343 * s_qr9));
-    let t399 = t346 * t374;
-    let t400 = t297 * t375;
-    let t401 = t346 * c_qr9 - t362 * t374 - (t296 * t375 + t297 * s_qr9);
-    let t402 = t348 * c_qr9 - t363 * t374 - (t292 * t375 + t293 * s_qr9);
-    let t403 = t348 * t374;
-    let t404 = t293 * t375;
-    let t405 = t351 * c_qr9 - t364 * t374 - (t294 * t375 + t295 * s_qr9);
-    let t406 = t351 * t374;
-    let t407 = t295 * t375;
-    let t408 = t292 * c_qr9 + t363 * s_qr9;
-    let t409 = t293 * c_qr9 - t292 * t374 + (t363 * t375 + t348 * s_qr9);
-    let t410 = t294 * c_qr9 + t364 * s_qr9;
-    let t411 = t295 * c_qr9 - t294 * t374 + (t364 * t375 + t351 * s_qr9);
-    let t412 = t296 * c_qr9 + t362 * s_qr9;
-    let t413 = t297 * c_qr9 - t296 * t374 + (t362 * t375 + t346 * s_qr9);
-    let t414 = t362 * c_qr9 - t296 * s_qr9;
-    let t415 = t363 * c_qr9 - t292 * s_qr9;
-    let t416 = t364 * c_qr9 - t294 * s_qr9;
-    let t417 = (t302 * p.mx - t215 + p.ex * t392 - t280 - t337 * p.my) * p.me;
-    let t418 = (t219 + (t300 * p.mx + p.ex * t398) - t282 - t343 * p.my) * p.me;
-    let t419 = p.g * p.me;
-    let t420 = t377 * p.me;
-    let t421 = t385 * p.me;
-    let t422 = t379 * p.me;
-    let t423 = t387 * p.me;
-    let t424 = t381 * p.me;
-    let t425 = t383 * p.me;
-    let t426 = s_ql3 * t23;
-    let t427 = p.l3 * t426;
-    let t428 = c_ql3 * t23;
-    let t429 = p.l3 * t428;
-    let t430 = t19 * t19
-        * ((-T::lit(4.0)) * (t7 * t52 - t11 * t43)
-            + T::lit(4.0) * (t8 * t50 - t10 * t45));
-    let t431 = dql1
-        * (t19
-            * ((-T::lit(4.0)) * (t10 * t41 + t6 * t50)
-                + (-T::lit(4.0)) * (t9 * t43 + t7 * t48)) - t22 * t430);
-    let t432 = s_ql3 * t431 - t25 * t44;
-    let t433 = p.l3 * t432;
-    let t434 = t25 * t51 + c_ql3 * t431;
-    let t435 = p.l3 * t434;
-    let t436 = p.l2 * (s_ql2 * t21) + T::lit(2.0) * t427;
-    let t437 = (-T::lit(2.0)) * t429 - p.l2 * (c_ql2 * t21);
-    let t438 = dql1
-        * (t19
-            * (T::lit(4.0) * (t11 * t41 + t6 * t52)
-                + T::lit(4.0) * (t9 * t45 + t8 * t48)) - t20 * t430);
+    let t359 = dqr9 * s_qr9;
+    let t360 = dqr9 * c_qr9;
+    let t361 = t249 * c_qr9 + t295 * s_qr9;
+    let t362 = t249 * p.mx - t148 + p.ex * t361 - t231 - t295 * p.my;
+    let t363 = t252 * c_qr9 + t297 * s_qr9;
+    let t364 = t252 * p.mx - t151 + p.ex * t363 - t232 - t297 * p.my;
+    let t365 = t254 * c_qr9 + t299 * s_qr9;
+    let t366 = t254 * p.mx + p.ex * t365 - t233 - t299 * p.my;
+    let t367 = t256 * c_qr9 + t301 * s_qr9;
+    let t368 = t256 * p.mx + p.ex * t367 - t234 - t301 * p.my;
+    let t369 = t250 * c_qr9 + t303 * s_qr9;
+    let t370 = t250 * p.mx + p.ex * t369 - t159 - t235 - t303 * p.my;
+    let t371 = t251 * c_qr9 + t305 * s_qr9;
+    let t372 = t251 * p.mx + p.ex * t371 - t167 - t238 - t305 * p.my;
+    let t373 = dqr9 * t360;
+    let t374 = dqr9 * t359;
+    let t375 = t278 * t359;
+    let t376 = t333 * t360;
+    let t377 = t287 * c_qr9 - t375 - (t375 + t277 * t373)
+        + (t376 - t348 * t374 + (t376 + t322 * s_qr9));
+    let t378 = t280 * t359;
+    let t379 = t336 * t360;
+    let t380 = t291 * c_qr9 - t378 - (t378 + t279 * t373)
+        + (t379 - t349 * t374 + (t379 + t325 * s_qr9));
+    let t381 = t282 * t359;
+    let t382 = t331 * t360;
+    let t383 = t285 * c_qr9 - t381 - (t381 + t281 * t373)
+        + (t382 - t347 * t374 + (t382 + t328 * s_qr9));
+    let t384 = t331 * t359;
+    let t385 = t282 * t360;
+    let t386 = t331 * c_qr9 - t347 * t359 - (t281 * t360 + t282 * s_qr9);
+    let t387 = t333 * c_qr9 - t348 * t359 - (t277 * t360 + t278 * s_qr9);
+    let t388 = t333 * t359;
+    let t389 = t278 * t360;
+    let t390 = t336 * c_qr9 - t349 * t359 - (t279 * t360 + t280 * s_qr9);
+    let t391 = t336 * t359;
+    let t392 = t280 * t360;
+    let t393 = t277 * c_qr9 + t348 * s_qr9;
+    let t394 = t278 * c_qr9 - t277 * t359 + (t348 * t360 + t333 * s_qr9);
+    let t395 = t279 * c_qr9 + t349 * s_qr9;
+    let t396 = t280 * c_qr9 - t279 * t359 + (t349 * t360 + t336 * s_qr9);
+    let t397 = t281 * c_qr9 + t347 * s_qr9;
+    let t398 = t282 * c_qr9 - t281 * t359 + (t347 * t360 + t331 * s_qr9);
+    let t399 = t347 * c_qr9 - t281 * s_qr9;
+    let t400 = t348 * c_qr9 - t277 * s_qr9;
+    let t401 = t349 * c_qr9 - t279 * s_qr9;
+    let t402 = (t287 * p.mx - t200 + p.ex * t377 - t265 - t322 * p.my) * p.me;
+    let t403 = (t204 + (t285 * p.mx + p.ex * t383) - t267 - t328 * p.my) * p.me;
+    let t404 = p.g * p.me;
+    let t405 = t362 * p.me;
+    let t406 = t370 * p.me;
+    let t407 = t364 * p.me;
+    let t408 = t372 * p.me;
+    let t409 = t366 * p.me;
+    let t410 = t368 * p.me;
+    let t411 = s_ql3 * t19;
+    let t412 = p.l3 * t411;
+    let t413 = c_ql3 * t19;
+    let t414 = p.l3 * t413;
+    let t415 = s_ql3 * t41 - t21 * t34;
+    let t416 = p.l3 * t415;
+    let t417 = t21 * t38 + c_ql3 * t41;
+    let t418 = p.l3 * t417;
+    let t419 = p.l2 * (s_ql2 * t18) + T::lit(2.0) * t412;
+    let t420 = (-T::lit(2.0)) * t414 - p.l2 * (c_ql2 * t18);
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t439 = s_ql3 * c_ql4;
-    let t440 = s_ql3 * s_ql4;
-    let t441 = c_ql3 * c_ql4;
-    let t442 = dql4 * s_ql4;
-    let t443 = t44 * c_ql4 + s_ql3 * t442;
-    let t444 = dql4 * c_ql4;
-    let t445 = s_ql3 * t444 - t44 * s_ql4;
-    let t446 = t51 * c_ql4 - c_ql3 * t442;
-    let t447 = c_ql3 * t444 + t51 * s_ql4;
-    let t448 = t428 * c_ql4;
-    let t449 = t426 * c_ql4;
-    let t450 = c_ql3 * s_ql4;
-    let t451 = t428 * s_ql4;
-    let t452 = dql4 * t442;
-    let t453 = t44 * t442;
-    let t454 = dql4 * t444;
-    let t455 = t51 * t442;
-    let t456 = t44 * t444;
-    let t457 = t51 * t444;
-    let t458 = t434 * c_ql4 - t453 + (s_ql3 * t454 - t453);
-    let t459 = t432 * c_ql4 - t455 - (t455 + c_ql3 * t454);
-    let t460 = t456 + s_ql3 * t452 + (t456 + t434 * s_ql4);
+    let t421 = s_ql3 * c_ql4;
+    let t422 = s_ql3 * s_ql4;
+    let t423 = c_ql3 * c_ql4;
+    let t424 = dql4 * s_ql4;
+    let t425 = t34 * c_ql4 + s_ql3 * t424;
+    let t426 = dql4 * c_ql4;
+    let t427 = s_ql3 * t426 - t34 * s_ql4;
+    let t428 = t38 * c_ql4 - c_ql3 * t424;
+    let t429 = c_ql3 * t426 + t38 * s_ql4;
+    let t430 = t413 * c_ql4;
+    let t431 = t411 * c_ql4;
+    let t432 = c_ql3 * s_ql4;
+    let t433 = t413 * s_ql4;
+    let t434 = dql4 * t424;
+    let t435 = t34 * t424;
+    let t436 = dql4 * t426;
+    let t437 = t38 * t424;
+    let t438 = t34 * t426;
+    let t439 = t38 * t426;
+    let t440 = t417 * c_ql4 - t435 + (s_ql3 * t436 - t435);
+    let t441 = t415 * c_ql4 - t437 - (t437 + c_ql3 * t436);
+    let t442 = t438 + s_ql3 * t434 + (t438 + t417 * s_ql4);
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t461 = c_ql3 * c_ql5 - t440 * s_ql5;
-    let t462 = s_ql3 * c_ql5;
-    let t463 = s_ql4 * s_ql5;
-    let t464 = s_ql3 * s_ql5;
-    let t465 = c_ql4 * c_ql5;
-    let t466 = dql5 * s_ql5;
-    let t467 = dql5 * c_ql5;
-    let t468 = t51 * c_ql5 - c_ql3 * t466 - (t445 * s_ql5 + t440 * t467);
-    let t469 = c_ql3 * t467 + t51 * s_ql5 + (t445 * c_ql5 - t440 * t466);
-    let t470 = t444 * s_ql5 + s_ql4 * t467;
-    let t471 = c_ql3 * t470 + t51 * t463 - (t44 * c_ql5 + s_ql3 * t466);
-    let t472 = c_ql4 * t467 - t442 * s_ql5;
-    let t473 = t442 * c_ql5 + c_ql4 * t466;
-    let t474 = t441 * t471 - t439 * t468 - s_ql4 * t472;
-    let t475 = p.ct * t448;
-    let t476 = p.ct * t440;
-    let t477 = p.ct * t449;
-    let t478 = p.ct * t450;
-    let t479 = p.ct * c_ql4;
-    let t480 = t426 * s_ql5 - t451 * c_ql5;
-    let t481 = t428 * s_ql5 + t426 * s_ql4 * c_ql5;
-    let t482 = s_ql4 * c_ql5;
-    let t483 = t439 * c_ql5;
-    let t484 = t441 * c_ql5;
-    let t485 = c_ql4 * s_ql5;
-    let t486 = t426 * t463 - t428 * c_ql5;
-    let t487 = t426 * c_ql5 + t451 * s_ql5;
-    let t488 = t441 * t486 - t439 * t487;
-    let t489 = c_ql3 * t485;
-    let t490 = t439 * s_ql5;
-    let t491 = t441 * t489 + t439 * t490 + s_ql4 * t463;
-    let t492 = c_ql3 * t482 - t464;
-    let t493 = t440 * c_ql5 + c_ql3 * s_ql5;
-    let t494 = t442 * t466;
-    let t495 = dql5 * t467;
-    let t496 = dql5 * t466;
-    let t497 = t51 * t467;
-    let t498 = t445 * t466;
-    let t499 = t44 * t467;
-    let t500 = t447 * t466;
-    let t501 = t444 * t467;
-    let t502 = t51 * t470;
-    let t503 = t44 * t466;
-    let t504 = t51 * t466;
-    let t505 = t445 * t467;
-    let t506 = t442 * t467;
-    let t507 = t464 - t450 * c_ql5;
-    let t508 = s_ql3 * t467 - t44 * s_ql5 - (t447 * c_ql5 - t450 * t466);
-    let t509 = t454 * c_ql5 - t494 + (c_ql4 * t495 - t494);
-    let t510 = t497 - c_ql3 * t496 + (t497 + t432 * s_ql5)
-        - (t498 + t460 * c_ql5 + (t498 + t440 * t495));
-    let t511 = t462 + c_ql3 * t463;
-    let t512 = t499 + s_ql3 * t496 + (t499 + t434 * s_ql5)
-        + ((t457 - c_ql3 * t452 + (t457 + t432 * s_ql4)) * c_ql5 - t500
-            - (t500 + t450 * t495));
-    let t513 = t502 + c_ql3 * (t501 - t452 * s_ql5 + (t501 - s_ql4 * t496))
-        + (t502 + t432 * t463) - (t434 * c_ql5 - t503 + (s_ql3 * t495 - t503));
-    let t514 = t432 * c_ql5 - t504 - (t504 + c_ql3 * t495)
-        - (t505 - t460 * s_ql5 + (t505 - t440 * t496));
-    let t515 = t506 + c_ql4 * t496 + (t506 + t454 * s_ql5);
-    let t516 = p.itz * t474;
-    let t517 = p.mt * (p.ct * t458);
-    let t518 = p.itz * t488;
+    let t443 = c_ql3 * c_ql5 - t422 * s_ql5;
+    let t444 = s_ql3 * c_ql5;
+    let t445 = s_ql4 * s_ql5;
+    let t446 = s_ql3 * s_ql5;
+    let t447 = c_ql4 * c_ql5;
+    let t448 = dql5 * s_ql5;
+    let t449 = dql5 * c_ql5;
+    let t450 = t38 * c_ql5 - c_ql3 * t448 - (t427 * s_ql5 + t422 * t449);
+    let t451 = c_ql3 * t449 + t38 * s_ql5 + (t427 * c_ql5 - t422 * t448);
+    let t452 = t426 * s_ql5 + s_ql4 * t449;
+    let t453 = c_ql3 * t452 + t38 * t445 - (t34 * c_ql5 + s_ql3 * t448);
+    let t454 = c_ql4 * t449 - t424 * s_ql5;
+    let t455 = t424 * c_ql5 + c_ql4 * t448;
+    let t456 = t423 * t453 - t421 * t450 - s_ql4 * t454;
+    let t457 = p.ct * t430;
+    let t458 = p.ct * t422;
+    let t459 = p.ct * t431;
+    let t460 = p.ct * t432;
+    let t461 = p.ct * c_ql4;
+    let t462 = t411 * s_ql5 - t433 * c_ql5;
+    let t463 = t413 * s_ql5 + t411 * s_ql4 * c_ql5;
+    let t464 = s_ql4 * c_ql5;
+    let t465 = t421 * c_ql5;
+    let t466 = t423 * c_ql5;
+    let t467 = c_ql4 * s_ql5;
+    let t468 = t411 * t445 - t413 * c_ql5;
+    let t469 = t411 * c_ql5 + t433 * s_ql5;
+    let t470 = t423 * t468 - t421 * t469;
+    let t471 = c_ql3 * t467;
+    let t472 = t421 * s_ql5;
+    let t473 = t423 * t471 + t421 * t472 + s_ql4 * t445;
+    let t474 = c_ql3 * t464 - t446;
+    let t475 = t422 * c_ql5 + c_ql3 * s_ql5;
+    let t476 = t424 * t448;
+    let t477 = dql5 * t449;
+    let t478 = dql5 * t448;
+    let t479 = t38 * t449;
+    let t480 = t427 * t448;
+    let t481 = t34 * t449;
+    let t482 = t429 * t448;
+    let t483 = t426 * t449;
+    let t484 = t38 * t452;
+    let t485 = t34 * t448;
+    let t486 = t38 * t448;
+    let t487 = t427 * t449;
+    let t488 = t424 * t449;
+    let t489 = t446 - t432 * c_ql5;
+    let t490 = s_ql3 * t449 - t34 * s_ql5 - (t429 * c_ql5 - t432 * t448);
+    let t491 = t436 * c_ql5 - t476 + (c_ql4 * t477 - t476);
+    let t492 = t479 - c_ql3 * t478 + (t479 + t415 * s_ql5)
+        - (t480 + t442 * c_ql5 + (t480 + t422 * t477));
+    let t493 = t444 + c_ql3 * t445;
+    let t494 = t481 + s_ql3 * t478 + (t481 + t417 * s_ql5)
+        + ((t439 - c_ql3 * t434 + (t439 + t415 * s_ql4)) * c_ql5 - t482
+            - (t482 + t432 * t477));
+    let t495 = t484 + c_ql3 * (t483 - t434 * s_ql5 + (t483 - s_ql4 * t478))
+        + (t484 + t415 * t445) - (t417 * c_ql5 - t485 + (s_ql3 * t477 - t485));
+    let t496 = t415 * c_ql5 - t486 - (t486 + c_ql3 * t477)
+        - (t487 - t442 * s_ql5 + (t487 - t422 * t478));
+    let t497 = t488 + c_ql4 * t478 + (t488 + t436 * s_ql5);
+    let t498 = p.itz * t456;
+    let t499 = p.mt * (p.ct * t440);
+    let t500 = p.itz * t470;
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t519 = s_ql5 * s_ql6;
-    let t520 = s_ql4 * c_ql6;
-    let t521 = s_ql3 * s_ql6;
-    let t522 = s_ql4 * s_ql6;
-    let t523 = dql6 * c_ql6;
-    let t524 = dql6 * s_ql6;
-    let t525 = t443 * c_ql6 + t439 * t524 - (t461 * t523 + t468 * s_ql6);
-    let t526 = t467 * s_ql6 + s_ql5 * t523;
-    let t527 = c_ql4 * t526 - t442 * t519 + (t444 * c_ql6 - s_ql4 * t524);
-    let t528 = s_ql3 * t523 - t44 * s_ql6;
-    let t529 = t468 * c_ql6 - t461 * t524 - (c_ql4 * t528 - t442 * t521);
-    let t530 = c_ql3 * t523 + t51 * s_ql6;
-    let t531 = p.lt * t448;
-    let t532 = t448 * c_ql6 - t487 * s_ql6;
-    let t533 = t531 + p.cs * t532;
-    let t534 = p.lt * t440;
-    let t535 = t440 * c_ql6 + t490 * s_ql6;
-    let t536 = t534 + p.cs * t535;
-    let t537 = t493 * s_ql6;
+    let t501 = s_ql5 * s_ql6;
+    let t502 = s_ql4 * c_ql6;
+    let t503 = s_ql3 * s_ql6;
+    let t504 = s_ql4 * s_ql6;
+    let t505 = dql6 * c_ql6;
+    let t506 = dql6 * s_ql6;
+    let t507 = t425 * c_ql6 + t421 * t506 - (t443 * t505 + t450 * s_ql6);
+    let t508 = t449 * s_ql6 + s_ql5 * t505;
+    let t509 = c_ql4 * t508 - t424 * t501 + (t426 * c_ql6 - s_ql4 * t506);
+    let t510 = s_ql3 * t505 - t34 * s_ql6;
+    let t511 = t450 * c_ql6 - t443 * t506 - (c_ql4 * t510 - t424 * t503);
+    let t512 = c_ql3 * t505 + t38 * s_ql6;
+    let t513 = p.lt * t430;
+    let t514 = t430 * c_ql6 - t469 * s_ql6;
+    let t515 = t513 + p.cs * t514;
+    let t516 = p.lt * t422;
+    let t517 = t422 * c_ql6 + t472 * s_ql6;
+    let t518 = t516 + p.cs * t517;
+    let t519 = t475 * s_ql6;
+    let t520 = p.cs * t519;
+    let t521 = t443 * c_ql6;
+    let t522 = t421 * s_ql6 - t521;
+    let t523 = p.cs * t522;
+    let t524 = p.lt * t431;
+    let t525 = t431 * c_ql6 - t468 * s_ql6;
+    let t526 = t524 + p.cs * t525;
+    let t527 = p.lt * t432;
+    let t528 = t432 * c_ql6 + t471 * s_ql6;
+    let t529 = t527 + p.cs * t528;
+    let t530 = t474 * s_ql6;
+    let t531 = p.cs * t530;
+    let t532 = p.lt * c_ql4;
+    let t533 = c_ql4 * c_ql6 - s_ql4 * t501;
+    let t534 = t532 + p.cs * t533;
+    let t535 = c_ql4 * (c_ql5 * s_ql6);
+    let t536 = p.cs * t535;
+    let t537 = c_ql4 * (s_ql5 * c_ql6) - t504;
     let t538 = p.cs * t537;
-    let t539 = t461 * c_ql6;
-    let t540 = t439 * s_ql6 - t539;
-    let t541 = p.cs * t540;
-    let t542 = p.lt * t449;
-    let t543 = t449 * c_ql6 - t486 * s_ql6;
-    let t544 = t542 + p.cs * t543;
-    let t545 = p.lt * t450;
-    let t546 = t450 * c_ql6 + t489 * s_ql6;
-    let t547 = t545 + p.cs * t546;
-    let t548 = t492 * s_ql6;
-    let t549 = p.cs * t548;
-    let t550 = p.lt * c_ql4;
-    let t551 = c_ql4 * c_ql6 - s_ql4 * t519;
-    let t552 = t550 + p.cs * t551;
-    let t553 = c_ql4 * (c_ql5 * s_ql6);
-    let t554 = p.cs * t553;
-    let t555 = c_ql4 * (s_ql5 * c_ql6) - t522;
-    let t556 = p.cs * t555;
-    let t557 = t487 * c_ql6 + c_ql4 * (t428 * s_ql6);
-    let t558 = t486 * c_ql6 + c_ql4 * (t426 * s_ql6);
-    let t559 = c_ql4 * s_ql6 + t463 * c_ql6;
-    let t560 = s_ql4 * t521 - t490 * c_ql6;
-    let t561 = t465 * c_ql6;
-    let t562 = t493 * c_ql6;
-    let t563 = t492 * c_ql6;
-    let t564 = t461 * s_ql6;
-    let t565 = t564 + c_ql4 * (s_ql3 * c_ql6);
-    let t566 = t443 * t524;
-    let t567 = dql6 * t523;
-    let t568 = dql6 * t524;
-    let t569 = t468 * t523;
-    let t570 = t446 * t524;
-    let t571 = t471 * t523;
-    let t572 = t467 * t523;
-    let t573 = t442 * t526;
-    let t574 = t444 * t524;
-    let t575 = t444 * t523;
-    let t576 = t472 * t524;
-    let t577 = t468 * t524;
-    let t578 = t44 * t523;
-    let t579 = t442 * t528;
-    let t580 = t471 * t524;
-    let t581 = t51 * t523;
-    let t582 = t442 * t530;
-    let t583 = p.lt * t458;
-    let t584 = t458 * c_ql6 - t566 + (t439 * t567 - t566)
-        - (t569 - t461 * t568 + (t569 + t514 * s_ql6));
-    let t585 = p.lt * t459;
-    let t586 = t459 * c_ql6 - t570 - (t570 + t441 * t567)
-        - (t571 - t511 * t568 + (t571 + t513 * s_ql6));
-    let t587 = p.lt * t452;
-    let t588 = c_ql4 * (t572 - t496 * s_ql6 + (t572 - s_ql5 * t568)) - t573
-        - (t573 + t454 * t519) - (t574 + t452 * c_ql6 + (t574 + s_ql4 * t567));
-    let t589 = t446 * c_ql6 - t441 * t524 - (t471 * s_ql6 + t511 * t523);
-    let t590 = t539 - c_ql4 * t521;
-    let t591 = t511 * c_ql6;
-    let t592 = c_ql3 * s_ql6;
-    let t593 = t591 + c_ql4 * t592;
-    let t594 = t471 * c_ql6 - t511 * t524 + (c_ql4 * t530 - t442 * t592);
-    let t595 = t522 - t485 * c_ql6;
-    let t596 = t444 * s_ql6 + s_ql4 * t523 - (t472 * c_ql6 - t485 * t524);
-    let t597 = t520 + c_ql4 * t519;
-    let t598 = t575 - t452 * s_ql6 + (t575 - s_ql4 * t568)
-        + (t576 + t515 * c_ql6 + (t576 + t485 * t567));
-    let t599 = t439 * c_ql6 + t564;
-    let t600 = t514 * c_ql6 - t577 - (t577 + t461 * t567)
-        + (t579 + c_ql4 * (t578 + s_ql3 * t568 + (t578 + t434 * s_ql6))
-            + (t579 + t454 * t521));
-    let t601 = t511 * s_ql6;
-    let t602 = t441 * c_ql6 - t601;
-    let t603 = t513 * c_ql6 - t580 - (t580 + t511 * t567)
-        + (c_ql4 * (t581 - c_ql3 * t568 + (t581 + t432 * s_ql6)) - t582
-            - (t582 + t454 * t592));
-    let t604 = p.ms * (t583 + p.cs * t584);
-    let t605 = p.ms * (p.cs * t588 - t587);
-    let t606 = p.ms * t533;
-    let t607 = p.ms * t544;
-    let t608 = p.ms * t536;
-    let t609 = p.ms * t547;
-    let t610 = p.ms * t552;
+    let t539 = t469 * c_ql6 + c_ql4 * (t413 * s_ql6);
+    let t540 = t468 * c_ql6 + c_ql4 * (t411 * s_ql6);
+    let t541 = c_ql4 * s_ql6 + t445 * c_ql6;
+    let t542 = s_ql4 * t503 - t472 * c_ql6;
+    let t543 = t447 * c_ql6;
+    let t544 = t475 * c_ql6;
+    let t545 = t474 * c_ql6;
+    let t546 = t443 * s_ql6;
+    let t547 = t546 + c_ql4 * (s_ql3 * c_ql6);
+    let t548 = t425 * t506;
+    let t549 = dql6 * t505;
+    let t550 = dql6 * t506;
+    let t551 = t450 * t505;
+    let t552 = t428 * t506;
+    let t553 = t453 * t505;
+    let t554 = t449 * t505;
+    let t555 = t424 * t508;
+    let t556 = t426 * t506;
+    let t557 = t426 * t505;
+    let t558 = t454 * t506;
+    let t559 = t450 * t506;
+    let t560 = t34 * t505;
+    let t561 = t424 * t510;
+    let t562 = t453 * t506;
+    let t563 = t38 * t505;
+    let t564 = t424 * t512;
+    let t565 = p.lt * t440;
+    let t566 = t440 * c_ql6 - t548 + (t421 * t549 - t548)
+        - (t551 - t443 * t550 + (t551 + t496 * s_ql6));
+    let t567 = p.lt * t441;
+    let t568 = t441 * c_ql6 - t552 - (t552 + t423 * t549)
+        - (t553 - t493 * t550 + (t553 + t495 * s_ql6));
+    let t569 = p.lt * t434;
+    let t570 = c_ql4 * (t554 - t478 * s_ql6 + (t554 - s_ql5 * t550)) - t555
+        - (t555 + t436 * t501) - (t556 + t434 * c_ql6 + (t556 + s_ql4 * t549));
+    let t571 = t428 * c_ql6 - t423 * t506 - (t453 * s_ql6 + t493 * t505);
+    let t572 = t521 - c_ql4 * t503;
+    let t573 = t493 * c_ql6;
+    let t574 = c_ql3 * s_ql6;
+    let t575 = t573 + c_ql4 * t574;
+    let t576 = t453 * c_ql6 - t493 * t506 + (c_ql4 * t512 - t424 * t574);
+    let t577 = t504 - t467 * c_ql6;
+    let t578 = t426 * s_ql6 + s_ql4 * t505 - (t454 * c_ql6 - t467 * t506);
+    let t579 = t502 + c_ql4 * t501;
+    let t580 = t557 - t434 * s_ql6 + (t557 - s_ql4 * t550)
+        + (t558 + t497 * c_ql6 + (t558 + t467 * t549));
+    let t581 = t421 * c_ql6 + t546;
+    let t582 = t496 * c_ql6 - t559 - (t559 + t443 * t549)
+        + (t561 + c_ql4 * (t560 + s_ql3 * t550 + (t560 + t417 * s_ql6))
+            + (t561 + t436 * t503));
+    let t583 = t493 * s_ql6;
+    let t584 = t423 * c_ql6 - t583;
+    let t585 = t495 * c_ql6 - t562 - (t562 + t493 * t549)
+        + (c_ql4 * (t563 - c_ql3 * t550 + (t563 + t415 * s_ql6)) - t564
+            - (t564 + t436 * t574));
+    let t586 = p.ms * (t565 + p.cs * t566);
+    let t587 = p.ms * (p.cs * t570 - t569);
+    let t588 = p.ms * t515;
+    let t589 = p.ms * t526;
+    let t590 = p.ms * t518;
+    let t591 = p.ms * t529;
+    let t592 = p.ms * t534;
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t611 = dql7 * s_ql7;
-    let t612 = dql7 * c_ql7;
-    let t613 = p.ls * t532;
-    let t614 = p.ls * t535;
-    let t615 = p.ls * t537;
-    let t616 = p.ls * t540;
-    let t617 = p.ls * t543;
-    let t618 = p.ls * t546;
-    let t619 = p.ls * t548;
-    let t620 = p.ls * t551;
-    let t621 = p.ls * t553;
-    let t622 = p.ls * t555;
-    let t623 = t532 * c_ql7 - t557 * s_ql7;
-    let t624 = t543 * c_ql7 - t558 * s_ql7;
-    let t625 = t551 * c_ql7 - t559 * s_ql7;
-    let t626 = t535 * c_ql7 - t560 * s_ql7;
-    let t627 = t553 * c_ql7 + t561 * s_ql7;
-    let t628 = t537 * c_ql7 + t562 * s_ql7;
-    let t629 = t548 * c_ql7 + t563 * s_ql7;
-    let t630 = t540 * c_ql7 + t565 * s_ql7;
-    let t631 = t557 * c_ql7 + t532 * s_ql7;
-    let t632 = t558 * c_ql7 + t543 * s_ql7;
-    let t633 = t559 * c_ql7 + t551 * s_ql7;
-    let t634 = t560 * c_ql7 + t535 * s_ql7;
-    let t635 = t553 * s_ql7 - t561 * c_ql7;
-    let t636 = t537 * s_ql7 - t562 * c_ql7;
-    let t637 = t563 * c_ql7 - t548 * s_ql7;
-    let t638 = t540 * s_ql7 - t565 * c_ql7;
-    let t639 = t527 * t611;
-    let t640 = dql7 * t612;
-    let t641 = dql7 * t611;
-    let t642 = t525 * t611;
-    let t643 = t529 * t612;
-    let t644 = t527 * t612;
-    let t645 = t529 * t611;
-    let t646 = t525 * t612;
-    let t647 = p.ls * t584;
-    let t648 = p.ls * t586;
-    let t649 = p.ls * t588;
-    let t650 = t596 * t612;
-    let t651 = t588 * c_ql7 - t639 - (t639 + t597 * t640)
-        - (t650 - t595 * t641 + (t650 + t598 * s_ql7));
-    let t652 = t527 * c_ql7 - t597 * t611 - (t595 * t612 + t596 * s_ql7);
-    let t653 = t525 * c_ql7 + t599 * t611 - (t529 * s_ql7 + t590 * t612);
-    let t654 = t584 * c_ql7 - t642 - (t642 - t599 * t640)
-        - (t643 - t590 * t641 + (t643 + t600 * s_ql7));
-    let t655 = t589 * c_ql7 - t602 * t611 - (t593 * t612 + t594 * s_ql7);
-    let t656 = t589 * t611;
-    let t657 = t594 * t612;
-    let t658 = t586 * c_ql7 - t656 - (t656 + t602 * t640)
-        - (t657 - t593 * t641 + (t657 + t603 * s_ql7));
-    let t659 = t590 * c_ql7 - t599 * s_ql7;
-    let t660 = t529 * c_ql7 - t590 * t611 + (t525 * s_ql7 - t599 * t612);
-    let t661 = t593 * c_ql7 + t602 * s_ql7;
-    let t662 = t594 * c_ql7 - t593 * t611 + (t602 * t612 + t589 * s_ql7);
-    let t663 = t595 * c_ql7 + t597 * s_ql7;
-    let t664 = t596 * c_ql7 - t595 * t611 + (t527 * s_ql7 + t597 * t612);
-    let t665 = t597 * c_ql7 - t595 * s_ql7;
-    let t666 = t596 * t611;
-    let t667 = t598 * c_ql7 - t666 - (t666 + t595 * t640)
-        + (t644 - t597 * t641 + (t644 + t588 * s_ql7));
-    let t668 = t599 * c_ql7 + t590 * s_ql7;
-    let t669 = t600 * c_ql7 - t645 - (t645 + t590 * t640)
-        + (t646 + t599 * t641 + (t646 + t584 * s_ql7));
-    let t670 = t602 * c_ql7 - t593 * s_ql7;
-    let t671 = t594 * t611;
-    let t672 = t589 * t612;
-    let t673 = t603 * c_ql7 - t671 - (t671 + t593 * t640)
-        + (t672 - t602 * t641 + (t672 + t586 * s_ql7));
+    let t593 = dql7 * s_ql7;
+    let t594 = dql7 * c_ql7;
+    let t595 = p.ls * t514;
+    let t596 = p.ls * t517;
+    let t597 = p.ls * t519;
+    let t598 = p.ls * t522;
+    let t599 = p.ls * t525;
+    let t600 = p.ls * t528;
+    let t601 = p.ls * t530;
+    let t602 = p.ls * t533;
+    let t603 = p.ls * t535;
+    let t604 = p.ls * t537;
+    let t605 = t514 * c_ql7 - t539 * s_ql7;
+    let t606 = t525 * c_ql7 - t540 * s_ql7;
+    let t607 = t533 * c_ql7 - t541 * s_ql7;
+    let t608 = t517 * c_ql7 - t542 * s_ql7;
+    let t609 = t535 * c_ql7 + t543 * s_ql7;
+    let t610 = t519 * c_ql7 + t544 * s_ql7;
+    let t611 = t530 * c_ql7 + t545 * s_ql7;
+    let t612 = t522 * c_ql7 + t547 * s_ql7;
+    let t613 = t539 * c_ql7 + t514 * s_ql7;
+    let t614 = t540 * c_ql7 + t525 * s_ql7;
+    let t615 = t541 * c_ql7 + t533 * s_ql7;
+    let t616 = t542 * c_ql7 + t517 * s_ql7;
+    let t617 = t535 * s_ql7 - t543 * c_ql7;
+    let t618 = t519 * s_ql7 - t544 * c_ql7;
+    let t619 = t545 * c_ql7 - t530 * s_ql7;
+    let t620 = t522 * s_ql7 - t547 * c_ql7;
+    let t621 = t509 * t593;
+    let t622 = dql7 * t594;
+    let t623 = dql7 * t593;
+    let t624 = t507 * t593;
+    let t625 = t511 * t594;
+    let t626 = t509 * t594;
+    let t627 = t511 * t593;
+    let t628 = t507 * t594;
+    let t629 = p.ls * t566;
+    let t630 = p.ls * t568;
+    let t631 = p.ls * t570;
+    let t632 = t578 * t594;
+    let t633 = t570 * c_ql7 - t621 - (t621 + t579 * t622)
+        - (t632 - t577 * t623 + (t632 + t580 * s_ql7));
+    let t634 = t509 * c_ql7 - t579 * t593 - (t577 * t594 + t578 * s_ql7);
+    let t635 = t507 * c_ql7 + t581 * t593 - (t511 * s_ql7 + t572 * t594);
+    let t636 = t566 * c_ql7 - t624 - (t624 - t581 * t622)
+        - (t625 - t572 * t623 + (t625 + t582 * s_ql7));
+    let t637 = t571 * c_ql7 - t584 * t593 - (t575 * t594 + t576 * s_ql7);
+    let t638 = t571 * t593;
+    let t639 = t576 * t594;
+    let t640 = t568 * c_ql7 - t638 - (t638 + t584 * t622)
+        - (t639 - t575 * t623 + (t639 + t585 * s_ql7));
+    let t641 = t572 * c_ql7 - t581 * s_ql7;
+    let t642 = t511 * c_ql7 - t572 * t593 + (t507 * s_ql7 - t581 * t594);
+    let t643 = t575 * c_ql7 + t584 * s_ql7;
+    let t644 = t576 * c_ql7 - t575 * t593 + (t584 * t594 + t571 * s_ql7);
+    let t645 = t577 * c_ql7 + t579 * s_ql7;
+    let t646 = t578 * c_ql7 - t577 * t593 + (t509 * s_ql7 + t579 * t594);
+    let t647 = t579 * c_ql7 - t577 * s_ql7;
+    let t648 = t578 * t593;
+    let t649 = t580 * c_ql7 - t648 - (t648 + t577 * t622)
+        + (t626 - t579 * t623 + (t626 + t570 * s_ql7));
+    let t650 = t581 * c_ql7 + t572 * s_ql7;
+    let t651 = t582 * c_ql7 - t627 - (t627 + t572 * t622)
+        + (t628 + t581 * t623 + (t628 + t566 * s_ql7));
+    let t652 = t584 * c_ql7 - t575 * s_ql7;
+    let t653 = t576 * t593;
+    let t654 = t571 * t594;
+    let t655 = t585 * c_ql7 - t653 - (t653 + t575 * t622)
+        + (t654 - t584 * t623 + (t654 + t568 * s_ql7));
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t674 = dql8 * s_ql8;
-    let t675 = dql8 * c_ql8;
-    let t676 = c_ql4 * t675 - t442 * s_ql8;
-    let t677 = t623 * c_ql8 + t480 * s_ql8;
-    let t678 = p.fx * t631 - t531 - t613 - p.fy * t677;
-    let t679 = t626 * c_ql8 + t483 * s_ql8;
-    let t680 = p.fx * t634 - t534 - t614 - p.fy * t679;
-    let t681 = t628 * c_ql8 + t461 * s_ql8;
-    let t682 = p.fx * t636 - t615 - p.fy * t681;
-    let t683 = t630 * c_ql8;
-    let t684 = p.fx * t638 - t616 - p.fy * t683;
-    let t685 = t624 * c_ql8 - t481 * s_ql8;
-    let t686 = p.fx * t632 - t542 - t617 - p.fy * t685;
-    let t687 = t625 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t688 = p.fx * t633 - t550 - t620 - p.fy * t687;
-    let t689 = t480 * c_ql8 - t623 * s_ql8;
-    let t690 = t481 * c_ql8 + t624 * s_ql8;
-    let t691 = t483 * c_ql8 - t626 * s_ql8;
-    let t692 = t482 * c_ql8 + t625 * s_ql8;
-    let t693 = t461 * c_ql8 - t628 * s_ql8;
-    let t694 = t485 * c_ql8 + t627 * s_ql8;
-    let t695 = t630 * s_ql8;
-    let t696 = dql8 * t675;
-    let t697 = dql8 * t674;
-    let t698 = t469 * t675;
-    let t699 = t442 * t675;
-    let t700 = t466 * t676;
-    let t701 = t469 * t674;
-    let t702 = t473 * t674;
-    let t703 = t653 * t674;
-    let t704 = t654 * c_ql8 - t703 - (t703 - t668 * t696)
-        + (t698 - t493 * t697 + (t698 + t510 * s_ql8));
-    let t705 = t655 * t674;
-    let t706 = t508 * t675;
-    let t707 = t658 * c_ql8 - t705 - (t705 + t670 * t696)
-        + (t706 - t507 * t697 + (t706 - t512 * s_ql8));
-    let t708 = t652 * t674;
-    let t709 = c_ql4 * s_ql8;
-    let t710 = t651 * c_ql8 - t708 - (t708 + t665 * t696)
-        - (t700 + c_ql5 * (t699 + c_ql4 * t697 + (t699 + t454 * s_ql8))
-            + (t700 + t495 * t709));
-    let t711 = t665 * s_ql8;
-    let t712 = t465 * c_ql8 - t711;
-    let t713 = t652 * c_ql8 - t665 * t674 + (c_ql5 * t676 - t466 * t709);
-    let t714 = t473 * c_ql8 + t465 * t674 + (t665 * t675 + t652 * s_ql8);
-    let t715 = t653 * c_ql8 + t668 * t674 + (t469 * s_ql8 + t493 * t675);
-    let t716 = t469 * c_ql8 - t493 * t674 - (t653 * s_ql8 - t668 * t675);
-    let t717 = t493 * c_ql8 + t668 * s_ql8;
-    let t718 = t655 * c_ql8 - t670 * t674 + (t507 * t675 + t508 * s_ql8);
-    let t719 = t508 * c_ql8 - t507 * t674 - (t670 * t675 + t655 * s_ql8);
-    let t720 = t507 * c_ql8 - t670 * s_ql8;
-    let t721 = t653 * t675;
-    let t722 = t510 * c_ql8 - t701 - (t701 + t493 * t696)
-        - (t721 + t668 * t697 + (t721 + t654 * s_ql8));
-    let t723 = t508 * t674;
-    let t724 = t655 * t675;
-    let t725 = t512 * c_ql8 + t723 + (t723 + t507 * t696)
-        + (t724 - t670 * t697 + (t724 + t658 * s_ql8));
-    let t726 = t652 * t675;
-    let t727 = t509 * c_ql8 - t702 + (t465 * t696 - t702)
-        + (t726 - t665 * t697 + (t726 + t651 * s_ql8));
-    let t728 = t665 * c_ql8;
-    let t729 = t728 + c_ql5 * t709;
-    let t730 = t493 * s_ql8 - t668 * c_ql8;
-    let t731 = t670 * c_ql8 + t507 * s_ql8;
-    let t732 = p.mf * (p.fx * t669 - t583 - t647 - p.fy * t704);
-    let t733 = p.mf * (t587 + p.fx * t667 - t649 - p.fy * t710);
-    let t734 = p.mf * t678;
-    let t735 = p.mf * t686;
-    let t736 = p.mf * t680;
-    let t737 = p.mf * t688;
-    let t738 = p.mf * t682;
-    let t739 = p.mf * t684;
+    let t656 = dql8 * s_ql8;
+    let t657 = dql8 * c_ql8;
+    let t658 = c_ql4 * t657 - t424 * s_ql8;
+    let t659 = t605 * c_ql8 + t462 * s_ql8;
+    let t660 = p.fx * t613 - t513 - t595 - p.fy * t659;
+    let t661 = t608 * c_ql8 + t465 * s_ql8;
+    let t662 = p.fx * t616 - t516 - t596 - p.fy * t661;
+    let t663 = t610 * c_ql8 + t443 * s_ql8;
+    let t664 = p.fx * t618 - t597 - p.fy * t663;
+    let t665 = t612 * c_ql8;
+    let t666 = p.fx * t620 - t598 - p.fy * t665;
+    let t667 = t606 * c_ql8 - t463 * s_ql8;
+    let t668 = p.fx * t614 - t524 - t599 - p.fy * t667;
+    let t669 = t607 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t670 = p.fx * t615 - t532 - t602 - p.fy * t669;
+    let t671 = t462 * c_ql8 - t605 * s_ql8;
+    let t672 = t463 * c_ql8 + t606 * s_ql8;
+    let t673 = t465 * c_ql8 - t608 * s_ql8;
+    let t674 = t464 * c_ql8 + t607 * s_ql8;
+    let t675 = t443 * c_ql8 - t610 * s_ql8;
+    let t676 = t467 * c_ql8 + t609 * s_ql8;
+    let t677 = t612 * s_ql8;
+    let t678 = dql8 * t657;
+    let t679 = dql8 * t656;
+    let t680 = t451 * t657;
+    let t681 = t424 * t657;
+    let t682 = t448 * t658;
+    let t683 = t451 * t656;
+    let t684 = t455 * t656;
+    let t685 = t635 * t656;
+    let t686 = t636 * c_ql8 - t685 - (t685 - t650 * t678)
+        + (t680 - t475 * t679 + (t680 + t492 * s_ql8));
+    let t687 = t637 * t656;
+    let t688 = t490 * t657;
+    let t689 = t640 * c_ql8 - t687 - (t687 + t652 * t678)
+        + (t688 - t489 * t679 + (t688 - t494 * s_ql8));
+    let t690 = t634 * t656;
+    let t691 = c_ql4 * s_ql8;
+    let t692 = t633 * c_ql8 - t690 - (t690 + t647 * t678)
+        - (t682 + c_ql5 * (t681 + c_ql4 * t679 + (t681 + t436 * s_ql8))
+            + (t682 + t477 * t691));
+    let t693 = t647 * s_ql8;
+    let t694 = t447 * c_ql8 - t693;
+    let t695 = t634 * c_ql8 - t647 * t656 + (c_ql5 * t658 - t448 * t691);
+    let t696 = t455 * c_ql8 + t447 * t656 + (t647 * t657 + t634 * s_ql8);
+    let t697 = t635 * c_ql8 + t650 * t656 + (t451 * s_ql8 + t475 * t657);
+    let t698 = t451 * c_ql8 - t475 * t656 - (t635 * s_ql8 - t650 * t657);
+    let t699 = t475 * c_ql8 + t650 * s_ql8;
+    let t700 = t637 * c_ql8 - t652 * t656 + (t489 * t657 + t490 * s_ql8);
+    let t701 = t490 * c_ql8 - t489 * t656 - (t652 * t657 + t637 * s_ql8);
+    let t702 = t489 * c_ql8 - t652 * s_ql8;
+    let t703 = t635 * t657;
+    let t704 = t492 * c_ql8 - t683 - (t683 + t475 * t678)
+        - (t703 + t650 * t679 + (t703 + t636 * s_ql8));
+    let t705 = t490 * t656;
+    let t706 = t637 * t657;
+    let t707 = t494 * c_ql8 + t705 + (t705 + t489 * t678)
+        + (t706 - t652 * t679 + (t706 + t640 * s_ql8));
+    let t708 = t634 * t657;
+    let t709 = t491 * c_ql8 - t684 + (t447 * t678 - t684)
+        + (t708 - t647 * t679 + (t708 + t633 * s_ql8));
+    let t710 = t647 * c_ql8;
+    let t711 = t710 + c_ql5 * t691;
+    let t712 = t475 * s_ql8 - t650 * c_ql8;
+    let t713 = t652 * c_ql8 + t489 * s_ql8;
+    let t714 = p.mf * (p.fx * t651 - t565 - t629 - p.fy * t686);
+    let t715 = p.mf * (t569 + p.fx * t649 - t631 - p.fy * t692);
+    let t716 = p.mf * t660;
+    let t717 = p.mf * t668;
+    let t718 = p.mf * t662;
+    let t719 = p.mf * t670;
+    let t720 = p.mf * t664;
+    let t721 = p.mf * t666;
     let (s_ql9, c_ql9) = crate::sin_cos(ql9);
-    let t740 = dql9 * s_ql9;
-    let t741 = dql9 * c_ql9;
-    let t742 = t631 * c_ql9 + t677 * s_ql9;
-    let t743 = p.mx * t631 - t531 + p.ex * t742 - t613 - p.my * t677;
-    let t744 = t634 * c_ql9 + t679 * s_ql9;
-    let t745 = p.mx * t634 - t534 + p.ex * t744 - t614 - p.my * t679;
-    let t746 = t636 * c_ql9 + t681 * s_ql9;
-    let t747 = p.mx * t636 + p.ex * t746 - t615 - p.my * t681;
-    let t748 = t638 * c_ql9 + t683 * s_ql9;
-    let t749 = p.mx * t638 + p.ex * t748 - t616 - p.my * t683;
-    let t750 = t632 * c_ql9 + t685 * s_ql9;
-    let t751 = p.mx * t632 + p.ex * t750 - t542 - t617 - p.my * t685;
-    let t752 = t633 * c_ql9 + t687 * s_ql9;
-    let t753 = p.mx * t633 + p.ex * t752 - t550 - t620 - p.my * t687;
-    let t754 = dql9 * t741;
-    let t755 = dql9 * t740;
-    let t756 = t660 * t740;
-    let t757 = t715 * t741;
-    let t758 = t669 * c_ql9 - t756 - (t756 + t659 * t754)
-        + (t757 - t730 * t755 + (t757 + t704 * s_ql9));
-    let t759 = t662 * t740;
-    let t760 = t718 * t741;
-    let t761 = t673 * c_ql9 - t759 - (t759 + t661 * t754)
-        + (t760 - t731 * t755 + (t760 + t707 * s_ql9));
-    let t762 = t664 * t740;
-    let t763 = t713 * t741;
-    let t764 = t667 * c_ql9 - t762 - (t762 + t663 * t754)
-        + (t763 - t729 * t755 + (t763 + t710 * s_ql9));
-    let t765 = t713 * t740;
-    let t766 = t664 * t741;
-    let t767 = t713 * c_ql9 - t729 * t740 - (t663 * t741 + t664 * s_ql9);
-    let t768 = t715 * c_ql9 - t730 * t740 - (t659 * t741 + t660 * s_ql9);
-    let t769 = t715 * t740;
-    let t770 = t660 * t741;
-    let t771 = t718 * c_ql9 - t731 * t740 - (t661 * t741 + t662 * s_ql9);
-    let t772 = t718 * t740;
-    let t773 = t662 * t741;
-    let t774 = t659 * c_ql9 + t730 * s_ql9;
-    let t775 = t660 * c_ql9 - t659 * t740 + (t730 * t741 + t715 * s_ql9);
-    let t776 = t661 * c_ql9 + t731 * s_ql9;
-    let t777 = t662 * c_ql9 - t661 * t740 + (t731 * t741 + t718 * s_ql9);
-    let t778 = t663 * c_ql9 + t729 * s_ql9;
-    let t779 = t664 * c_ql9 - t663 * t740 + (t729 * t741 + t713 * s_ql9);
-    let t780 = t729 * c_ql9 - t663 * s_ql9;
-    let t781 = t730 * c_ql9 - t659 * s_ql9;
-    let t782 = t731 * c_ql9 - t661 * s_ql9;
-    let t783 = p.me * (p.mx * t669 - t583 + p.ex * t758 - t647 - p.my * t704);
-    let t784 = p.me * (t587 + (p.mx * t667 + p.ex * t764) - t649 - p.my * t710);
-    let t785 = p.me * t743;
-    let t786 = p.me * t751;
-    let t787 = p.me * t745;
-    let t788 = p.me * t753;
-    let t789 = p.me * t747;
-    let t790 = p.me * t749;
-    let t791 = t92 * t111 - t112 * t142;
-    let t792 = p.ity * t791;
-    let t793 = t79 * t124 + t80 * t138;
-    let t794 = p.itx * t793;
-    let t795 = t190 * t234 - t189 * t231;
-    let t796 = p.isz * t795;
-    let t797 = t111 * t222 - t112 * t225;
-    let t798 = p.isy * t797;
-    let t799 = t124 * t164 + t138 * t175;
-    let t800 = p.isx * t799;
-    let t801 = t264 * t363 + t265 * t364;
-    let t802 = p.ifz * t801;
-    let t803 = t292 * t322 - t294 * t323;
-    let t804 = p.ify * t803;
-    let t805 = t310 * t350 + t318 * t353;
-    let t806 = p.ifx * t805;
-    let t807 = p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-        + (t16 * (t16 * p.i3) + (t56 * (t56 * p.m3) + t58 * (t58 * p.m3)))
-        + (t14 * (t14 * p.i2) + (t66 * (t66 * p.m2) + t67 * (t67 * p.m2)))
-        + (t119 * t150
-            + (t791 * t792
-                + (t106 * (t106 * p.mt) + t108 * (t108 * p.mt) + t793 * t794)))
-        + (t795 * t796 + (t797 * t798 + (t165 * t239 + t176 * t240 + t799 * t800)))
-        + (t801 * t802 + (t803 * t804 + (t311 * t368 + t319 * t369 + t805 * t806)));
-    let t808 = t376 * t415 + t384 * t416;
-    let t809 = p.iez * t808;
-    let t810 = t322 * t408 - t323 * t410;
-    let t811 = p.iey * t810;
-    let t812 = t350 * (t310 * c_qr9 - t264 * s_qr9)
-        + t353 * (t318 * c_qr9 - t265 * s_qr9);
-    let t813 = p.iex * t812;
-    let t814 = c_qr4 * t96 + (t71 * t124 - t81 * t138);
-    let t815 = t120 * c_qr6 - s_qr4 * t224;
-    let t816 = t191 * t229 + (t234 * t815 - t192 * t231);
-    let t817 = t114 * t222 - t115 * t225 - t113 * t227;
-    let t818 = t96 * t183 + (t124 * t167 - t138 * t178);
-    let t819 = c_qr7 * t815 - t178 * s_qr7;
-    let t820 = t266 * t362 + (t267 * t363 + t364 * t819);
-    let t821 = t178 * c_qr7 + s_qr7 * t815;
-    let t822 = s_qr8 * t821 - t115 * c_qr8;
-    let t823 = t292 * t324 + t294 * t822 - t296 * t325;
-    let t824 = t115 * s_qr8 + c_qr8 * t821;
-    let t825 = t320 * t345 + (t312 * t350 - t353 * t824);
-    let t826 = t251 + (t177 + p.fx * t819) + p.fy * t824;
-    let t827 = c_qr9 * t819 - s_qr9 * t824;
-    let t828 = t386 * t414 + (t378 * t415 + t416 * t827);
-    let t829 = t324 * t408 + t410 * t822 - t325 * t412;
-    let t830 = t345 * (t320 * c_qr9 - t266 * s_qr9)
-        + (t350 * (t312 * c_qr9 - t267 * s_qr9) - t353 * (c_qr9 * t824 + s_qr9 * t819));
-    let t831 = t251 + (t177 + (p.mx * t819 + p.ex * t827)) + p.my * t824;
-    let t832 = t122 * t150 + t794 * t814
-        + (t796 * t816 + (t798 * t817 + (t168 * t239 - t179 * t240 + t800 * t818)))
-        + (t802 * t820 + (t804 * t823 + (t806 * t825 + (t313 * t368 + t369 * t826))))
-        + (t809 * t828 + (t811 * t829 + (t813 * t830 + (t379 * t420 + t421 * t831))));
-    let t833 = t93 + t81 * s_qr5;
-    let t834 = t92 * t222 + t225 * t833 - t116 * t227;
-    let t835 = t96 * t185 + (t124 * t169 - t138 * t180);
-    let t836 = t268 * t362 + (t269 * t363 + t270 * t364);
-    let t837 = t262 * s_qr8 + c_qr8 * t833;
-    let t838 = t292 * t326 + t294 * t837 - t296 * t327;
-    let t839 = t260 * c_qr8 - s_qr5 * t342;
-    let t840 = s_qr8 * t833 - t262 * c_qr8;
-    let t841 = t345 * t839 + (t314 * t350 + t353 * t840);
-    let t842 = t252 + t270 * p.fx - p.fy * t840;
-    let t843 = t268 * c_qr9 + s_qr9 * t839;
-    let t844 = t270 * c_qr9 + s_qr9 * t840;
-    let t845 = t414 * t843 + (t380 * t415 + t416 * t844);
-    let t846 = t326 * t408 + t410 * t837 - t327 * t412;
-    let t847 = t345 * (c_qr9 * t839 - t268 * s_qr9)
-        + (t350 * (t314 * c_qr9 - t269 * s_qr9) + t353 * (c_qr9 * t840 - t270 * s_qr9));
-    let t848 = t252 + (t270 * p.mx + p.ex * t844) - p.my * t840;
-    let t849 = t792 + (t798 * t834 + (t170 * t239 - t181 * t240 + t800 * t835))
-        + (t802 * t836 + (t804 * t838 + (t806 * t841 + (t315 * t368 + t369 * t842))))
-        + (t809 * t845 + (t811 * t846 + (t813 * t847 + (t381 * t420 + t421 * t848))));
-    let t850 = t72 * s_qr6 + t223;
-    let t851 = p.cs * t850;
-    let t852 = t152 + t116 * s_qr6;
-    let t853 = t187 * s_qr7 + c_qr7 * t852;
-    let t854 = c_qr4 * (c_qr3 * c_qr6) - t233;
-    let t855 = c_qr7 * t854 - s_qr7 * t850;
-    let t856 = t362 * t853 + (t271 * t363 + t364 * t855);
-    let t857 = c_qr7 * t850 + s_qr7 * t854;
-    let t858 = s_qr8 * t857;
-    let t859 = t187 * c_qr7 - s_qr7 * t852;
-    let t860 = s_qr8 * t859;
-    let t861 = t294 * t858 - t292 * t328 - t296 * t860;
-    let t862 = p.ls * t850;
-    let t863 = c_qr8 * t857;
-    let t864 = t862 + p.fx * t855 + p.fy * t863;
-    let t865 = c_qr8 * t859;
-    let t866 = c_qr9 * t853 + s_qr9 * t865;
-    let t867 = c_qr9 * t855 - s_qr9 * t863;
-    let t868 = t414 * t866 + (t382 * t415 + t416 * t867);
-    let t869 = t410 * t858 - t328 * t408 - t412 * t860;
-    let t870 = t345 * (c_qr9 * t865 - s_qr9 * t853)
-        + (t350 * (t316 * c_qr9 - t271 * s_qr9) - t353 * (c_qr9 * t863 + s_qr9 * t855));
-    let t871 = t862 + (p.mx * t855 + p.ex * t867) + p.my * t863;
-    let t872 = t796 + (t173 * t239 - t240 * t851)
-        + (t802 * t856 + (t804 * t861 + (t317 * t368 + t369 * t864)))
-        + (t809 * t868 + (t811 * t869 + (t813 * t870 + (t383 * t420 + t421 * t871))));
-    let t873 = t298 * t362 + (t303 * t364 - t301 * t363);
-    let t874 = t292 * s_qr8;
-    let t875 = t294 * s_qr8;
-    let t876 = t296 * s_qr8;
-    let t877 = t292 * t874 + t294 * t875 + t296 * t876;
-    let t878 = t292 * c_qr8;
-    let t879 = p.fy * t878 - t301 * p.fx;
-    let t880 = t294 * c_qr8;
-    let t881 = t303 * p.fx + p.fy * t880;
-    let t882 = t296 * c_qr8;
-    let t883 = t298 * c_qr9 - s_qr9 * t882;
-    let t884 = t301 * c_qr9 + s_qr9 * t878;
-    let t885 = t303 * c_qr9 - s_qr9 * t880;
-    let t886 = t414 * t883 + (t416 * t885 - t415 * t884);
-    let t887 = t408 * t874 + t410 * t875 + t412 * t876;
-    let t888 = p.my * t878 - (t301 * p.mx + p.ex * t884);
-    let t889 = t303 * p.mx + p.ex * t885 + p.my * t880;
-    let t890 = t345 * (c_qr9 * t882 + t298 * s_qr9)
-        + (t350 * (c_qr9 * t878 - t301 * s_qr9) + t353 * (c_qr9 * t880 + t303 * s_qr9));
-    let t891 = t802 * t873 + (t804 * t877 + (t368 * t879 + t369 * t881))
-        + (t809 * t886 + (t811 * t887 + (t420 * t888 + t421 * t889 - t813 * t890)));
-    let t892 = p.fy * t350;
-    let t893 = p.fy * t353;
-    let t894 = c_qr5 * (c_qr4 * c_qr8) - t344;
-    let t895 = t345 * (c_qr9 * t894) + (t350 * (t350 * c_qr9) + t353 * (t353 * c_qr9));
-    let t896 = p.ex * (t350 * s_qr9) - t350 * p.my;
-    let t897 = p.ex * (t353 * s_qr9) - t353 * p.my;
-    let t898 = t363 * t408 + t364 * t410 + t412 * (t96 * s_qr8 + t361);
-    let t899 = t806 - (t368 * t892 + t369 * t893)
-        + (t813 * t895 + (t420 * t896 + t421 * t897) - t811 * t898);
-    let t900 = p.ex * t415;
-    let t901 = p.ex * t416;
-    let t902 = t809 + (t420 * t900 + t421 * t901);
-    let t903 = p.isz * t816;
-    let t904 = p.isy * t817;
-    let t905 = p.isx * t818;
-    let t906 = p.ifz * t820;
-    let t907 = p.ify * t823;
-    let t908 = p.ifx * t825;
-    let t909 = p.mf * t826;
-    let t910 = p.iez * t828;
-    let t911 = p.iey * t829;
-    let t912 = p.iex * t830;
-    let t913 = p.me * t831;
-    let t914 = t122 * (t122 * p.itz)
-        + (t110 * (t110 * p.mt) + (t107 * (t107 * p.mt) + t109 * (t109 * p.mt))
-            + t814 * (p.itx * t814))
-        + (t816 * t903
-            + (t817 * t904 + (t184 * t243 + (t168 * t241 + t179 * t242) + t818 * t905)))
-        + (t820 * t906
-            + (t823 * t907
-                + (t825 * t908 + (t321 * t371 + (t313 * t370 + t826 * t909)))))
-        + (t828 * t910
-            + (t829 * t911
-                + (t830 * t912 + (t387 * t423 + (t379 * t422 + t831 * t913)))));
-    let t915 = t268 * p.fx - t254 - p.fy * t839;
-    let t916 = t268 * p.mx + p.ex * t843 - t254 - p.my * t839;
-    let t917 = t834 * t904 + (t186 * t243 + (t170 * t241 + t181 * t242) + t835 * t905)
-        + (t836 * t906
-            + (t838 * t907
-                + (t841 * t908 + (t371 * t915 + (t315 * t370 + t842 * t909)))))
-        + (t845 * t910
-            + (t846 * t911
-                + (t847 * t912 + (t423 * t916 + (t381 * t422 + t848 * t913)))));
-    let t918 = p.fx * t853 - t255 - p.fy * t865;
-    let t919 = p.mx * t853 + p.ex * t866 - t255 - p.my * t865;
-    let t920 = t903 + (t188 * t243 + (t173 * t241 + t242 * t851))
-        + (t856 * t906 + (t861 * t907 + (t371 * t918 + (t317 * t370 + t864 * t909))))
-        + (t868 * t910
-            + (t869 * t911
-                + (t870 * t912 + (t423 * t919 + (t383 * t422 + t871 * t913)))));
-    let t921 = t298 * p.fx + p.fy * t882;
-    let t922 = t298 * p.mx + p.ex * t883 + p.my * t882;
-    let t923 = t873 * t906 + (t877 * t907 + (t371 * t921 + (t370 * t879 + t881 * t909)))
-        + (t886 * t910
-            + (t887 * t911 + (t423 * t922 + (t422 * t888 + t889 * t913) - t890 * t912)));
-    let t924 = p.fy * t894;
-    let t925 = p.ex * (s_qr9 * t894) - p.my * t894;
-    let t926 = t908 - (t371 * t924 + (t370 * t892 + t893 * t909))
-        + (t895 * t912 + (t423 * t925 + (t422 * t896 + t897 * t913)) - t898 * t911);
-    let t927 = p.ex * t414;
-    let t928 = t910 + (t423 * t927 + (t422 * t900 + t901 * t913));
-    let t929 = p.ifz * t836;
-    let t930 = p.ify * t838;
-    let t931 = p.ifx * t841;
-    let t932 = p.mf * t915;
-    let t933 = p.mf * t842;
-    let t934 = p.iez * t845;
-    let t935 = p.iey * t846;
-    let t936 = p.iex * t847;
-    let t937 = p.me * t916;
-    let t938 = p.me * t848;
-    let t939 = t856 * t929 + (t861 * t930 + (t918 * t932 + (t317 * t372 + t864 * t933)))
-        + (t868 * t934
-            + (t869 * t935
-                + (t870 * t936 + (t919 * t937 + (t383 * t424 + t871 * t938)))));
-    let t940 = t873 * t929 + (t877 * t930 + (t921 * t932 + (t372 * t879 + t881 * t933)))
-        + (t886 * t934
-            + (t887 * t935 + (t922 * t937 + (t424 * t888 + t889 * t938) - t890 * t936)));
-    let t941 = t931 - (t924 * t932 + (t372 * t892 + t893 * t933))
-        + (t895 * t936 + (t925 * t937 + (t424 * t896 + t897 * t938)) - t898 * t935);
-    let t942 = t934 + (t927 * t937 + (t424 * t900 + t901 * t938));
-    let t943 = p.ifz * t856;
-    let t944 = p.ify * t861;
-    let t945 = p.mf * t918;
-    let t946 = p.mf * t864;
-    let t947 = p.iez * t868;
-    let t948 = p.iey * t869;
-    let t949 = p.iex * t870;
-    let t950 = p.me * t919;
-    let t951 = p.me * t871;
-    let t952 = t873 * t943 + (t877 * t944 + (t921 * t945 + (t373 * t879 + t881 * t946)))
-        + (t886 * t947
-            + (t887 * t948 + (t922 * t950 + (t425 * t888 + t889 * t951) - t890 * t949)));
-    let t953 = t895 * t949 + (t925 * t950 + (t425 * t896 + t897 * t951)) - t898 * t948
-        - (t924 * t945 + (t373 * t892 + t893 * t946));
-    let t954 = t947 + (t927 * t950 + (t425 * t900 + t901 * t951));
-    let t955 = p.mf * t921;
-    let t956 = p.mf * t879;
-    let t957 = p.mf * t881;
-    let t958 = p.iez * t886;
-    let t959 = p.iey * t887;
-    let t960 = p.iex * t890;
-    let t961 = p.me * t922;
-    let t962 = p.me * t888;
-    let t963 = p.me * t889;
-    let t964 = t925 * t961 + (t896 * t962 + t897 * t963) - t895 * t960 - t898 * t959
-        - (t924 * t955 + (t892 * t956 + t893 * t957));
-    let t965 = t958 + (t927 * t961 + (t900 * t962 + t901 * t963));
-    let t966 = t461 * t480 - t481 * t511;
-    let t967 = p.ity * t966;
-    let t968 = t448 * t493 + t449 * t507;
-    let t969 = p.itx * t968;
-    let t970 = t558 * t602 - t557 * t599;
-    let t971 = p.isz * t970;
-    let t972 = t480 * t590 - t481 * t593;
-    let t973 = p.isy * t972;
-    let t974 = t493 * t532 + t507 * t543;
-    let t975 = p.isx * t974;
-    let t976 = t631 * t730 + t632 * t731;
-    let t977 = p.ifz * t976;
-    let t978 = t659 * t689 - t661 * t690;
-    let t979 = p.ify * t978;
-    let t980 = t677 * t717 + t685 * t720;
-    let t981 = p.ifx * t980;
-    let t982 = p.i1 + (t6 * (t6 * p.m1) + t9 * (t9 * p.m1))
-        + (t23 * (t23 * p.i3) + (t427 * (p.m3 * t427) + t429 * (p.m3 * t429)))
-        + (t21 * (t21 * p.i2) + (t436 * (p.m2 * t436) + t437 * (p.m2 * t437)))
-        + (t488 * t518
-            + (t966 * t967
-                + (t475 * (p.mt * t475) + t477 * (p.mt * t477) + t968 * t969)))
-        + (t970 * t971 + (t972 * t973 + (t533 * t606 + t544 * t607 + t974 * t975)))
-        + (t976 * t977 + (t978 * t979 + (t678 * t734 + t686 * t735 + t980 * t981)));
-    let t983 = t742 * t781 + t750 * t782;
-    let t984 = p.iez * t983;
-    let t985 = t689 * t774 - t690 * t776;
-    let t986 = p.iey * t985;
-    let t987 = t717 * (t677 * c_ql9 - t631 * s_ql9)
-        + t720 * (t685 * c_ql9 - t632 * s_ql9);
-    let t988 = p.iex * t987;
-    let t989 = c_ql4 * t465 + (t440 * t493 - t450 * t507);
-    let t990 = t489 * c_ql6 - s_ql4 * t592;
-    let t991 = t559 * t597 + (t602 * t990 - t560 * t599);
-    let t992 = t483 * t590 - t484 * t593 - t482 * t595;
-    let t993 = t465 * t551 + (t493 * t535 - t507 * t546);
-    let t994 = c_ql7 * t990 - t546 * s_ql7;
-    let t995 = t633 * t729 + (t634 * t730 + t731 * t994);
-    let t996 = t546 * c_ql7 + s_ql7 * t990;
-    let t997 = s_ql8 * t996 - t484 * c_ql8;
-    let t998 = t659 * t691 + t661 * t997 - t663 * t692;
-    let t999 = t484 * s_ql8 + c_ql8 * t996;
-    let t1000 = t687 * t712 + (t679 * t717 - t720 * t999);
-    let t1001 = t618 + (t545 + p.fx * t994) + p.fy * t999;
-    let t1002 = c_ql9 * t994 - s_ql9 * t999;
-    let t1003 = t752 * t780 + (t744 * t781 + t782 * t1002);
-    let t1004 = t691 * t774 + t776 * t997 - t692 * t778;
-    let t1005 = t712 * (t687 * c_ql9 - t633 * s_ql9)
-        + (t717 * (t679 * c_ql9 - t634 * s_ql9) - t720 * (c_ql9 * t999 + s_ql9 * t994));
-    let t1006 = t618 + (t545 + (p.mx * t994 + p.ex * t1002)) + p.my * t999;
-    let t1007 = t491 * t518 + t969 * t989
-        + (t971 * t991 + (t973 * t992 + (t536 * t606 - t547 * t607 + t975 * t993)))
-        + (t977 * t995 + (t979 * t998 + (t981 * t1000 + (t680 * t734 + t735 * t1001))))
-        + (t984 * t1003
-            + (t986 * t1004 + (t988 * t1005 + (t745 * t785 + t786 * t1006))));
-    let t1008 = t462 + t450 * s_ql5;
-    let t1009 = t461 * t590 + t593 * t1008 - t485 * t595;
-    let t1010 = t465 * t553 + (t493 * t537 - t507 * t548);
-    let t1011 = t635 * t729 + (t636 * t730 + t637 * t731);
-    let t1012 = t629 * s_ql8 + c_ql8 * t1008;
-    let t1013 = t659 * t693 + t661 * t1012 - t663 * t694;
-    let t1014 = t627 * c_ql8 - s_ql5 * t709;
-    let t1015 = s_ql8 * t1008 - t629 * c_ql8;
-    let t1016 = t712 * t1014 + (t681 * t717 + t720 * t1015);
-    let t1017 = t619 + p.fx * t637 - p.fy * t1015;
-    let t1018 = t635 * c_ql9 + s_ql9 * t1014;
-    let t1019 = t637 * c_ql9 + s_ql9 * t1015;
-    let t1020 = t780 * t1018 + (t746 * t781 + t782 * t1019);
-    let t1021 = t693 * t774 + t776 * t1012 - t694 * t778;
-    let t1022 = t712 * (c_ql9 * t1014 - t635 * s_ql9)
-        + (t717 * (t681 * c_ql9 - t636 * s_ql9) + t720 * (c_ql9 * t1015 - t637 * s_ql9));
-    let t1023 = t619 + (p.mx * t637 + p.ex * t1019) - p.my * t1015;
-    let t1024 = t967 + (t973 * t1009 + (t538 * t606 - t549 * t607 + t975 * t1010))
-        + (t977 * t1011 + (t979 * t1013 + (t981 * t1016 + (t682 * t734 + t735 * t1017))))
-        + (t984 * t1020
-            + (t986 * t1021 + (t988 * t1022 + (t747 * t785 + t786 * t1023))));
-    let t1025 = t441 * s_ql6 + t591;
-    let t1026 = p.cs * t1025;
-    let t1027 = t520 + t485 * s_ql6;
-    let t1028 = t555 * s_ql7 + c_ql7 * t1027;
-    let t1029 = c_ql4 * (c_ql3 * c_ql6) - t601;
-    let t1030 = c_ql7 * t1029 - s_ql7 * t1025;
-    let t1031 = t729 * t1028 + (t638 * t730 + t731 * t1030);
-    let t1032 = c_ql7 * t1025 + s_ql7 * t1029;
-    let t1033 = s_ql8 * t1032;
-    let t1034 = t555 * c_ql7 - s_ql7 * t1027;
-    let t1035 = s_ql8 * t1034;
-    let t1036 = t661 * t1033 - t659 * t695 - t663 * t1035;
-    let t1037 = p.ls * t1025;
-    let t1038 = c_ql8 * t1032;
-    let t1039 = t1037 + p.fx * t1030 + p.fy * t1038;
-    let t1040 = c_ql8 * t1034;
-    let t1041 = c_ql9 * t1028 + s_ql9 * t1040;
-    let t1042 = c_ql9 * t1030 - s_ql9 * t1038;
-    let t1043 = t780 * t1041 + (t748 * t781 + t782 * t1042);
-    let t1044 = t776 * t1033 - t695 * t774 - t778 * t1035;
-    let t1045 = t712 * (c_ql9 * t1040 - s_ql9 * t1028)
-        + (t717 * (t683 * c_ql9 - t638 * s_ql9)
-            - t720 * (c_ql9 * t1038 + s_ql9 * t1030));
-    let t1046 = t1037 + (p.mx * t1030 + p.ex * t1042) + p.my * t1038;
-    let t1047 = t971 + (t541 * t606 - t607 * t1026)
-        + (t977 * t1031 + (t979 * t1036 + (t684 * t734 + t735 * t1039)))
-        + (t984 * t1043
-            + (t986 * t1044 + (t988 * t1045 + (t749 * t785 + t786 * t1046))));
-    let t1048 = t665 * t729 + (t670 * t731 - t668 * t730);
-    let t1049 = t659 * s_ql8;
-    let t1050 = t661 * s_ql8;
-    let t1051 = t663 * s_ql8;
-    let t1052 = t659 * t1049 + t661 * t1050 + t663 * t1051;
-    let t1053 = t659 * c_ql8;
-    let t1054 = p.fy * t1053 - p.fx * t668;
-    let t1055 = t661 * c_ql8;
-    let t1056 = p.fx * t670 + p.fy * t1055;
-    let t1057 = t663 * c_ql8;
-    let t1058 = t665 * c_ql9 - s_ql9 * t1057;
-    let t1059 = t668 * c_ql9 + s_ql9 * t1053;
-    let t1060 = t670 * c_ql9 - s_ql9 * t1055;
-    let t1061 = t780 * t1058 + (t782 * t1060 - t781 * t1059);
-    let t1062 = t774 * t1049 + t776 * t1050 + t778 * t1051;
-    let t1063 = p.my * t1053 - (p.mx * t668 + p.ex * t1059);
-    let t1064 = p.mx * t670 + p.ex * t1060 + p.my * t1055;
-    let t1065 = t712 * (c_ql9 * t1057 + t665 * s_ql9)
-        + (t717 * (c_ql9 * t1053 - t668 * s_ql9)
-            + t720 * (c_ql9 * t1055 + t670 * s_ql9));
-    let t1066 = t977 * t1048 + (t979 * t1052 + (t734 * t1054 + t735 * t1056))
-        + (t984 * t1061 + (t986 * t1062 + (t785 * t1063 + t786 * t1064 - t988 * t1065)));
-    let t1067 = p.fy * t717;
-    let t1068 = p.fy * t720;
-    let t1069 = c_ql5 * (c_ql4 * c_ql8) - t711;
-    let t1070 = t712 * (c_ql9 * t1069) + (t717 * (t717 * c_ql9) + t720 * (t720 * c_ql9));
-    let t1071 = p.ex * (t717 * s_ql9) - p.my * t717;
-    let t1072 = p.ex * (t720 * s_ql9) - p.my * t720;
-    let t1073 = t730 * t774 + t731 * t776 + t778 * (t465 * s_ql8 + t728);
-    let t1074 = t981 - (t734 * t1067 + t735 * t1068)
-        + (t988 * t1070 + (t785 * t1071 + t786 * t1072) - t986 * t1073);
-    let t1075 = p.ex * t781;
-    let t1076 = p.ex * t782;
-    let t1077 = t984 + (t785 * t1075 + t786 * t1076);
-    let t1078 = p.isz * t991;
-    let t1079 = p.isy * t992;
-    let t1080 = p.isx * t993;
-    let t1081 = p.ifz * t995;
-    let t1082 = p.ify * t998;
-    let t1083 = p.ifx * t1000;
-    let t1084 = p.mf * t1001;
-    let t1085 = p.iez * t1003;
-    let t1086 = p.iey * t1004;
-    let t1087 = p.iex * t1005;
-    let t1088 = p.me * t1006;
-    let t1089 = t491 * (p.itz * t491)
-        + (t479 * (p.mt * t479) + (t476 * (p.mt * t476) + t478 * (p.mt * t478))
-            + t989 * (p.itx * t989))
-        + (t991 * t1078
-            + (t992 * t1079
-                + (t552 * t610 + (t536 * t608 + t547 * t609) + t993 * t1080)))
-        + (t995 * t1081
-            + (t998 * t1082
-                + (t1000 * t1083 + (t688 * t737 + (t680 * t736 + t1001 * t1084)))))
-        + (t1003 * t1085
-            + (t1004 * t1086
-                + (t1005 * t1087 + (t753 * t788 + (t745 * t787 + t1006 * t1088)))));
-    let t1090 = p.fx * t635 - t621 - p.fy * t1014;
-    let t1091 = p.mx * t635 + p.ex * t1018 - t621 - p.my * t1014;
-    let t1092 = t1009 * t1079
-        + (t554 * t610 + (t538 * t608 + t549 * t609) + t1010 * t1080)
-        + (t1011 * t1081
-            + (t1013 * t1082
-                + (t1016 * t1083 + (t737 * t1090 + (t682 * t736 + t1017 * t1084)))))
-        + (t1020 * t1085
-            + (t1021 * t1086
-                + (t1022 * t1087 + (t788 * t1091 + (t747 * t787 + t1023 * t1088)))));
-    let t1093 = p.fx * t1028 - t622 - p.fy * t1040;
-    let t1094 = p.mx * t1028 + p.ex * t1041 - t622 - p.my * t1040;
-    let t1095 = t1078 + (t556 * t610 + (t541 * t608 + t609 * t1026))
-        + (t1031 * t1081
-            + (t1036 * t1082 + (t737 * t1093 + (t684 * t736 + t1039 * t1084))))
-        + (t1043 * t1085
-            + (t1044 * t1086
-                + (t1045 * t1087 + (t788 * t1094 + (t749 * t787 + t1046 * t1088)))));
-    let t1096 = p.fx * t665 + p.fy * t1057;
-    let t1097 = p.mx * t665 + p.ex * t1058 + p.my * t1057;
-    let t1098 = t1048 * t1081
-        + (t1052 * t1082 + (t737 * t1096 + (t736 * t1054 + t1056 * t1084)))
-        + (t1061 * t1085
-            + (t1062 * t1086
-                + (t788 * t1097 + (t787 * t1063 + t1064 * t1088) - t1065 * t1087)));
-    let t1099 = p.fy * t1069;
-    let t1100 = p.ex * (s_ql9 * t1069) - p.my * t1069;
-    let t1101 = t1083 - (t737 * t1099 + (t736 * t1067 + t1068 * t1084))
-        + (t1070 * t1087 + (t788 * t1100 + (t787 * t1071 + t1072 * t1088))
-            - t1073 * t1086);
-    let t1102 = p.ex * t780;
-    let t1103 = t1085 + (t788 * t1102 + (t787 * t1075 + t1076 * t1088));
-    let t1104 = p.ifz * t1011;
-    let t1105 = p.ify * t1013;
-    let t1106 = p.ifx * t1016;
-    let t1107 = p.mf * t1090;
-    let t1108 = p.mf * t1017;
-    let t1109 = p.iez * t1020;
-    let t1110 = p.iey * t1021;
-    let t1111 = p.iex * t1022;
-    let t1112 = p.me * t1091;
-    let t1113 = p.me * t1023;
-    let t1114 = t1031 * t1104
-        + (t1036 * t1105 + (t1093 * t1107 + (t684 * t738 + t1039 * t1108)))
-        + (t1043 * t1109
-            + (t1044 * t1110
-                + (t1045 * t1111 + (t1094 * t1112 + (t749 * t789 + t1046 * t1113)))));
-    let t1115 = t1048 * t1104
-        + (t1052 * t1105 + (t1096 * t1107 + (t738 * t1054 + t1056 * t1108)))
-        + (t1061 * t1109
-            + (t1062 * t1110
-                + (t1097 * t1112 + (t789 * t1063 + t1064 * t1113) - t1065 * t1111)));
-    let t1116 = t1106 - (t1099 * t1107 + (t738 * t1067 + t1068 * t1108))
-        + (t1070 * t1111 + (t1100 * t1112 + (t789 * t1071 + t1072 * t1113))
-            - t1073 * t1110);
-    let t1117 = t1109 + (t1102 * t1112 + (t789 * t1075 + t1076 * t1113));
-    let t1118 = p.ifz * t1031;
-    let t1119 = p.ify * t1036;
-    let t1120 = p.mf * t1093;
-    let t1121 = p.mf * t1039;
-    let t1122 = p.iez * t1043;
-    let t1123 = p.iey * t1044;
-    let t1124 = p.iex * t1045;
-    let t1125 = p.me * t1094;
-    let t1126 = p.me * t1046;
-    let t1127 = t1048 * t1118
-        + (t1052 * t1119 + (t1096 * t1120 + (t739 * t1054 + t1056 * t1121)))
-        + (t1061 * t1122
-            + (t1062 * t1123
-                + (t1097 * t1125 + (t790 * t1063 + t1064 * t1126) - t1065 * t1124)));
-    let t1128 = t1070 * t1124 + (t1100 * t1125 + (t790 * t1071 + t1072 * t1126))
-        - t1073 * t1123 - (t1099 * t1120 + (t739 * t1067 + t1068 * t1121));
-    let t1129 = t1122 + (t1102 * t1125 + (t790 * t1075 + t1076 * t1126));
-    let t1130 = p.mf * t1096;
-    let t1131 = p.mf * t1054;
-    let t1132 = p.mf * t1056;
-    let t1133 = p.iez * t1061;
-    let t1134 = p.iey * t1062;
-    let t1135 = p.iex * t1065;
-    let t1136 = p.me * t1097;
-    let t1137 = p.me * t1063;
-    let t1138 = p.me * t1064;
-    let t1139 = t1100 * t1136 + (t1071 * t1137 + t1072 * t1138) - t1070 * t1135
-        - t1073 * t1134 - (t1099 * t1130 + (t1067 * t1131 + t1068 * t1132));
-    let t1140 = t1133 + (t1102 * t1136 + (t1075 * t1137 + t1076 * t1138));
-    let t1141 = t75 * t96 + (t74 * t124 + t77 * t138);
-    let t1142 = t104 * t116 + (t92 * t100 + t139 * t142);
-    let t1143 = p.ity * t1142;
-    let t1144 = p.itx * t1141;
-    let t1145 = (t103 * t104 + t116 * t140
-        + (t99 * t100 + t92 * t141 + (t102 * t139 - t142 * t143))) * p.ity
-        + (t105 * t1144 - t147 * t1141);
-    let t1146 = (t74 * t100 + t89 * t124 + (t90 * t138 + t77 * t139)
-        - (t75 * t104 + t83 * t96)) * p.itx + (t147 * t1142 - t105 * t1143);
-    let t1147 = t96 * t159 + (t124 * t157 + t138 * t221);
-    let t1148 = t100 * t222 + t139 * t225 - t104 * t227;
-    let t1149 = p.isy * t1148;
-    let t1150 = p.isx * t1147;
-    let t1151 = t228 * t229 + (t226 * t234 - t161 * t231);
-    let t1152 = p.isz * t1151;
-    let t1153 = (t100 * t161 + t141 * t222 + (t139 * t226 - t143 * t225)
-        - (t140 * t227 + t104 * t228)) * p.isy + (t1150 * t1151 - t1147 * t1152);
-    let t1154 = (t96 * t220 - t104 * t159
-        + (t100 * t157 + t124 * t216 + (t139 * t221 + t138 * t218))) * p.isx
-        + (t1148 * t1152 - t1149 * t1151);
-    let t1155 = t345 * t346 + (t348 * t350 + t351 * t353);
-    let t1156 = t292 * t349 + t294 * t352 - t296 * t347;
-    let t1157 = p.ify * t1156;
-    let t1158 = p.ifx * t1155;
-    let t1159 = (t300 * t362 + t297 * t346
-        + (t302 * t363 + t293 * t348 + (t306 * t364 + t295 * t351))) * p.ifz
-        + (t1155 * t1157 - t1156 * t1158);
-    let t1160 = t297 * t362 + (t293 * t363 + t295 * t364);
-    let t1161 = p.ifz * t1160;
-    let t1162 = (t293 * t349 + t292 * t355 + (t295 * t352 - t294 * t358)
-        - (t297 * t347 + t296 * t360)) * p.ify + (t1158 * t1160 - t1155 * t1161);
-    let t1163 = t345 * t401 + (t350 * t402 + t353 * t405);
-    let t1164 = t349 * t408 + t352 * t410 - t347 * t412;
-    let t1165 = p.iey * t1164;
-    let t1166 = p.iex * t1163;
-    let t1167 = (t401 * t413 + t398 * t414
-        + (t402 * t409 + t392 * t415 + (t405 * t411 + t395 * t416))) * p.iez
-        + (t1163 * t1165 - t1164 * t1166);
-    let t1168 = t413 * t414 + (t409 * t415 + t411 * t416);
-    let t1169 = p.iez * t1168;
-    let t1170 = (t355 * t408 + t349 * t409 + (t352 * t411 - t358 * t410)
-        - (t360 * t412 + t347 * t413)) * p.iey + (t1166 * t1168 - t1163 * t1169);
-    let t1171 = (t345
-        * (t343 * c_qr9 - t399 - (t399 + t362 * t388)
-            - (t400 - t296 * t389 + (t400 + t300 * s_qr9))) - t347 * t401
-        + (t349 * t402
-            + t350
-                * (t337 * c_qr9 - t403 - (t403 + t363 * t388)
-                    - (t404 - t292 * t389 + (t404 + t302 * s_qr9)))
-            + (t352 * t405
-                + t353
-                    * (t340 * c_qr9 - t406 - (t406 + t364 * t388)
-                        - (t407 - t294 * t389 + (t407 + t306 * s_qr9)))))) * p.iex
-        + (t1164 * t1169 - t1165 * t1168);
-    let t1172 = t444 * t465 + (t443 * t493 + t446 * t507);
-    let t1173 = t473 * t485 + (t461 * t469 + t508 * t511);
-    let t1174 = p.ity * t1173;
-    let t1175 = p.itx * t1172;
-    let t1176 = p.ity
-        * (t472 * t473 + t485 * t509
-            + (t468 * t469 + t461 * t510 + (t471 * t508 - t511 * t512)))
-        + (t474 * t1175 - t516 * t1172);
-    let t1177 = p.itx
-        * (t443 * t469 + t458 * t493 + (t459 * t507 + t446 * t508)
-            - (t444 * t473 + t452 * t465)) + (t516 * t1173 - t474 * t1174);
-    let t1178 = t465 * t527 + (t493 * t525 + t507 * t589);
-    let t1179 = t469 * t590 + t508 * t593 - t473 * t595;
-    let t1180 = p.isy * t1179;
-    let t1181 = p.isx * t1178;
-    let t1182 = t596 * t597 + (t594 * t602 - t529 * t599);
-    let t1183 = p.isz * t1182;
-    let t1184 = p.isy
-        * (t469 * t529 + t510 * t590 + (t508 * t594 - t512 * t593)
-            - (t509 * t595 + t473 * t596)) + (t1181 * t1182 - t1178 * t1183);
-    let t1185 = p.isx
-        * (t465 * t588 - t473 * t527
-            + (t469 * t525 + t493 * t584 + (t508 * t589 + t507 * t586)))
-        + (t1179 * t1183 - t1180 * t1182);
-    let t1186 = t712 * t713 + (t715 * t717 + t718 * t720);
-    let t1187 = t659 * t716 + t661 * t719 - t663 * t714;
-    let t1188 = p.ify * t1187;
-    let t1189 = p.ifx * t1186;
-    let t1190 = p.ifz
-        * (t667 * t729 + t664 * t713
-            + (t669 * t730 + t660 * t715 + (t673 * t731 + t662 * t718)))
-        + (t1186 * t1188 - t1187 * t1189);
-    let t1191 = t664 * t729 + (t660 * t730 + t662 * t731);
-    let t1192 = p.ifz * t1191;
-    let t1193 = p.ify
-        * (t660 * t716 + t659 * t722 + (t662 * t719 - t661 * t725)
-            - (t664 * t714 + t663 * t727)) + (t1189 * t1191 - t1186 * t1192);
-    let t1194 = t712 * t767 + (t717 * t768 + t720 * t771);
-    let t1195 = t716 * t774 + t719 * t776 - t714 * t778;
-    let t1196 = p.iey * t1195;
-    let t1197 = p.iex * t1194;
-    let t1198 = p.iez
-        * (t767 * t779 + t764 * t780
-            + (t768 * t775 + t758 * t781 + (t771 * t777 + t761 * t782)))
-        + (t1194 * t1196 - t1195 * t1197);
-    let t1199 = t779 * t780 + (t775 * t781 + t777 * t782);
-    let t1200 = p.iez * t1199;
-    let t1201 = p.iey
-        * (t722 * t774 + t716 * t775 + (t719 * t777 - t725 * t776)
-            - (t727 * t778 + t714 * t779)) + (t1197 * t1199 - t1194 * t1200);
-    let t1202 = p.iex
-        * (t712
-            * (t710 * c_ql9 - t765 - (t765 + t729 * t754)
-                - (t766 - t663 * t755 + (t766 + t667 * s_ql9))) - t714 * t767
-            + (t716 * t768
-                + t717
-                    * (t704 * c_ql9 - t769 - (t769 + t730 * t754)
-                        - (t770 - t659 * t755 + (t770 + t669 * s_ql9)))
-                + (t719 * t771
-                    + t720
-                        * (t707 * c_ql9 - t772 - (t772 + t731 * t754)
-                            - (t773 - t661 * t755 + (t773 + t673 * s_ql9))))))
-        + (t1195 * t1200 - t1196 * t1199);
-    let t1203 = tau_r_hip_flexion
-        + (t0 * (p.l1 * (dqr1 * t33) * p.m1 - t54) - t3 * (p.l1 * (dqr1 * t26) * p.m1))
-        - (t16 * (t12 * (T::lit(2.0) * (t2 * t32) + T::lit(2.0) * (t4 * t39)) * p.i3)
-            + (t56 * (t62 * p.m3) + t58 * (t64 * p.m3 - t65)))
-        - (t14
-            * (t12 * ((-T::lit(2.0)) * (t1 * t32) + (-T::lit(2.0)) * (t5 * t39)) * p.i2)
-            + (t66 * ((p.l2 * (s_qr2 * t68 - t17 * t28) + T::lit(2.0) * t62) * p.m2)
-                + t67
-                    * (((-T::lit(2.0)) * t64 - p.l2 * (t17 * t35 + c_qr2 * t68)) * p.m2
-                        + t69)));
-    let t1204 = tau_r_knee
-        + ((t77 * t102 + t72 * t144 - (t70 * t145 - t74 * t99)
-            - (t75 * t103 - s_qr4 * t146)) * p.itz + (t1141 * t1143 - t1142 * t1144));
-    let t1205 = t90 * p.ct * p.mt - t149;
-    let t1206 = tau_r_knee - tau_r_ankle_flexion
-        - ((t159 * t228 + t229 * t230
-            + (t157 * t161 - t231 * t232 + (t221 * t226 + t234 * t235))) * p.isz
-            + (t1147 * t1149 - t1148 * t1150));
-    let t1207 = (t217 + p.cs * t218) * p.ms - t238;
-    let t1208 = tau_r_ankle_inversion
-        - ((t343 * t345 - t346 * t347
-            + (t348 * t349 + t337 * t350 + (t351 * t352 + t340 * t353))) * p.ifx
-            + (t1156 * t1161 - t1157 * t1160));
-    let t1209 = (t306 * p.fx - t217 - t281 - p.fy * t340) * p.mf + t367;
-    let t1210 = (t306 * p.mx + p.ex * t395 - t217 - t281 - t340 * p.my) * p.me + t419;
-    let t1211 = t1203
-        - (t119 * t1204 + (t791 * t1145 + (t793 * t1146 + (t106 * t148 + t108 * t1205))))
-        + (t795 * t1206 - (t797 * t1153 + (t799 * t1154 + (t165 * t236 + t176 * t1207))))
-        + (tau_r_ankle_flexion * (t265 * t303 - t264 * t301)
-            - tau_r_ankle_inversion * (t124 * t256 + t138 * t257))
-        + (t805 * t1208 - (t311 * t365 + t319 * t1209) - t803 * t1162 - t801 * t1159)
-        - (t808 * t1167
-            + (t810 * t1170 + (t812 * t1171 + (t377 * t417 + t385 * t1210))));
-    let t1212 = tau_r_hip_abduction
-        + (t110 * (t83 * p.ct * p.mt) + (t109 * t1205 - t107 * t148) - t814 * t1146
-            - t122 * t1204)
-        + (t816 * t1206
-            + (t179 * t1207 - t168 * t236 - t184 * t237 - t818 * t1154 - t817 * t1153))
-        + (tau_r_ankle_flexion * (t266 * t298 + (t303 * t819 - t267 * t301))
-            - tau_r_ankle_inversion * (t96 * t258 + (t124 * t259 - t138 * t821)))
-        + (t825 * t1208 - (t321 * t366 + (t313 * t365 + t826 * t1209)) - t823 * t1162
-            - t820 * t1159);
-    let t1213 = tau_l_hip_flexion
-        + (t9 * (p.m1 * (p.l1 * (dql1 * t47)) - t54)
-            - t6 * (p.m1 * (p.l1 * (dql1 * t40))))
-        - (t23 * (t19 * (T::lit(2.0) * (t10 * t46) + T::lit(2.0) * (t7 * t53)) * p.i3)
-            + (t427 * (p.m3 * t433) + t429 * (p.m3 * t435 - t65)))
-        - (t21
-            * (t19 * ((-T::lit(2.0)) * (t11 * t46) + (-T::lit(2.0)) * (t8 * t53)) * p.i2)
-            + (t436 * (p.m2 * (p.l2 * (s_ql2 * t438 - t24 * t42) + T::lit(2.0) * t433))
-                + t437
-                    * (t69
-                        + p.m2
-                            * ((-T::lit(2.0)) * t435
-                                - p.l2 * (t24 * t49 + c_ql2 * t438)))));
-    let t1214 = tau_l_knee
+    let t722 = dql9 * s_ql9;
+    let t723 = dql9 * c_ql9;
+    let t724 = t613 * c_ql9 + t659 * s_ql9;
+    let t725 = p.mx * t613 - t513 + p.ex * t724 - t595 - p.my * t659;
+    let t726 = t616 * c_ql9 + t661 * s_ql9;
+    let t727 = p.mx * t616 - t516 + p.ex * t726 - t596 - p.my * t661;
+    let t728 = t618 * c_ql9 + t663 * s_ql9;
+    let t729 = p.mx * t618 + p.ex * t728 - t597 - p.my * t663;
+    let t730 = t620 * c_ql9 + t665 * s_ql9;
+    let t731 = p.mx * t620 + p.ex * t730 - t598 - p.my * t665;
+    let t732 = t614 * c_ql9 + t667 * s_ql9;
+    let t733 = p.mx * t614 + p.ex * t732 - t524 - t599 - p.my * t667;
+    let t734 = t615 * c_ql9 + t669 * s_ql9;
+    let t735 = p.mx * t615 + p.ex * t734 - t532 - t602 - p.my * t669;
+    let t736 = dql9 * t723;
+    let t737 = dql9 * t722;
+    let t738 = t642 * t722;
+    let t739 = t697 * t723;
+    let t740 = t651 * c_ql9 - t738 - (t738 + t641 * t736)
+        + (t739 - t712 * t737 + (t739 + t686 * s_ql9));
+    let t741 = t644 * t722;
+    let t742 = t700 * t723;
+    let t743 = t655 * c_ql9 - t741 - (t741 + t643 * t736)
+        + (t742 - t713 * t737 + (t742 + t689 * s_ql9));
+    let t744 = t646 * t722;
+    let t745 = t695 * t723;
+    let t746 = t649 * c_ql9 - t744 - (t744 + t645 * t736)
+        + (t745 - t711 * t737 + (t745 + t692 * s_ql9));
+    let t747 = t695 * t722;
+    let t748 = t646 * t723;
+    let t749 = t695 * c_ql9 - t711 * t722 - (t645 * t723 + t646 * s_ql9);
+    let t750 = t697 * c_ql9 - t712 * t722 - (t641 * t723 + t642 * s_ql9);
+    let t751 = t697 * t722;
+    let t752 = t642 * t723;
+    let t753 = t700 * c_ql9 - t713 * t722 - (t643 * t723 + t644 * s_ql9);
+    let t754 = t700 * t722;
+    let t755 = t644 * t723;
+    let t756 = t641 * c_ql9 + t712 * s_ql9;
+    let t757 = t642 * c_ql9 - t641 * t722 + (t712 * t723 + t697 * s_ql9);
+    let t758 = t643 * c_ql9 + t713 * s_ql9;
+    let t759 = t644 * c_ql9 - t643 * t722 + (t713 * t723 + t700 * s_ql9);
+    let t760 = t645 * c_ql9 + t711 * s_ql9;
+    let t761 = t646 * c_ql9 - t645 * t722 + (t711 * t723 + t695 * s_ql9);
+    let t762 = t711 * c_ql9 - t645 * s_ql9;
+    let t763 = t712 * c_ql9 - t641 * s_ql9;
+    let t764 = t713 * c_ql9 - t643 * s_ql9;
+    let t765 = p.me * (p.mx * t651 - t565 + p.ex * t740 - t629 - p.my * t686);
+    let t766 = p.me * (t569 + (p.mx * t649 + p.ex * t746) - t631 - p.my * t692);
+    let t767 = p.me * t725;
+    let t768 = p.me * t733;
+    let t769 = p.me * t727;
+    let t770 = p.me * t735;
+    let t771 = p.me * t729;
+    let t772 = p.me * t731;
+    let t773 = t77 * t96 - t97 * t127;
+    let t774 = p.ity * t773;
+    let t775 = t64 * t109 + t65 * t123;
+    let t776 = p.itx * t775;
+    let t777 = t175 * t219 - t174 * t216;
+    let t778 = p.isz * t777;
+    let t779 = t96 * t207 - t97 * t210;
+    let t780 = p.isy * t779;
+    let t781 = t109 * t149 + t123 * t160;
+    let t782 = p.isx * t781;
+    let t783 = t249 * t348 + t250 * t349;
+    let t784 = p.ifz * t783;
+    let t785 = t277 * t307 - t279 * t308;
+    let t786 = p.ify * t785;
+    let t787 = t295 * t335 + t303 * t338;
+    let t788 = p.ifx * t787;
+    let t789 = p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
+        + (t14 * (t14 * p.i3) + (t44 * (t44 * p.m3) + t46 * (t46 * p.m3)))
+        + (t13 * (t13 * p.i2) + (t52 * (t52 * p.m2) + t53 * (t53 * p.m2)))
+        + (t104 * t135
+            + (t773 * t774 + (t91 * (t91 * p.mt) + t93 * (t93 * p.mt) + t775 * t776)))
+        + (t777 * t778 + (t779 * t780 + (t150 * t224 + t161 * t225 + t781 * t782)))
+        + (t783 * t784 + (t785 * t786 + (t296 * t353 + t304 * t354 + t787 * t788)));
+    let t790 = t361 * t400 + t369 * t401;
+    let t791 = p.iez * t790;
+    let t792 = t307 * t393 - t308 * t395;
+    let t793 = p.iey * t792;
+    let t794 = t335 * (t295 * c_qr9 - t249 * s_qr9)
+        + t338 * (t303 * c_qr9 - t250 * s_qr9);
+    let t795 = p.iex * t794;
+    let t796 = c_qr4 * t81 + (t56 * t109 - t66 * t123);
+    let t797 = t105 * c_qr6 - s_qr4 * t209;
+    let t798 = t176 * t214 + (t219 * t797 - t177 * t216);
+    let t799 = t99 * t207 - t100 * t210 - t98 * t212;
+    let t800 = t81 * t168 + (t109 * t152 - t123 * t163);
+    let t801 = c_qr7 * t797 - t163 * s_qr7;
+    let t802 = t251 * t347 + (t252 * t348 + t349 * t801);
+    let t803 = t163 * c_qr7 + s_qr7 * t797;
+    let t804 = s_qr8 * t803 - t100 * c_qr8;
+    let t805 = t277 * t309 + t279 * t804 - t281 * t310;
+    let t806 = t100 * s_qr8 + c_qr8 * t803;
+    let t807 = t305 * t330 + (t297 * t335 - t338 * t806);
+    let t808 = t236 + (t162 + p.fx * t801) + p.fy * t806;
+    let t809 = c_qr9 * t801 - s_qr9 * t806;
+    let t810 = t371 * t399 + (t363 * t400 + t401 * t809);
+    let t811 = t309 * t393 + t395 * t804 - t310 * t397;
+    let t812 = t330 * (t305 * c_qr9 - t251 * s_qr9)
+        + (t335 * (t297 * c_qr9 - t252 * s_qr9) - t338 * (c_qr9 * t806 + s_qr9 * t801));
+    let t813 = t236 + (t162 + (p.mx * t801 + p.ex * t809)) + p.my * t806;
+    let t814 = t107 * t135 + t776 * t796
+        + (t778 * t798 + (t780 * t799 + (t153 * t224 - t164 * t225 + t782 * t800)))
+        + (t784 * t802 + (t786 * t805 + (t788 * t807 + (t298 * t353 + t354 * t808))))
+        + (t791 * t810 + (t793 * t811 + (t795 * t812 + (t364 * t405 + t406 * t813))));
+    let t815 = t78 + t66 * s_qr5;
+    let t816 = t77 * t207 + t210 * t815 - t101 * t212;
+    let t817 = t81 * t170 + (t109 * t154 - t123 * t165);
+    let t818 = t253 * t347 + (t254 * t348 + t255 * t349);
+    let t819 = t247 * s_qr8 + c_qr8 * t815;
+    let t820 = t277 * t311 + t279 * t819 - t281 * t312;
+    let t821 = t245 * c_qr8 - s_qr5 * t327;
+    let t822 = s_qr8 * t815 - t247 * c_qr8;
+    let t823 = t330 * t821 + (t299 * t335 + t338 * t822);
+    let t824 = t237 + t255 * p.fx - p.fy * t822;
+    let t825 = t253 * c_qr9 + s_qr9 * t821;
+    let t826 = t255 * c_qr9 + s_qr9 * t822;
+    let t827 = t399 * t825 + (t365 * t400 + t401 * t826);
+    let t828 = t311 * t393 + t395 * t819 - t312 * t397;
+    let t829 = t330 * (c_qr9 * t821 - t253 * s_qr9)
+        + (t335 * (t299 * c_qr9 - t254 * s_qr9) + t338 * (c_qr9 * t822 - t255 * s_qr9));
+    let t830 = t237 + (t255 * p.mx + p.ex * t826) - p.my * t822;
+    let t831 = t774 + (t780 * t816 + (t155 * t224 - t166 * t225 + t782 * t817))
+        + (t784 * t818 + (t786 * t820 + (t788 * t823 + (t300 * t353 + t354 * t824))))
+        + (t791 * t827 + (t793 * t828 + (t795 * t829 + (t366 * t405 + t406 * t830))));
+    let t832 = t57 * s_qr6 + t208;
+    let t833 = p.cs * t832;
+    let t834 = t137 + t101 * s_qr6;
+    let t835 = t172 * s_qr7 + c_qr7 * t834;
+    let t836 = c_qr4 * (c_qr3 * c_qr6) - t218;
+    let t837 = c_qr7 * t836 - s_qr7 * t832;
+    let t838 = t347 * t835 + (t256 * t348 + t349 * t837);
+    let t839 = c_qr7 * t832 + s_qr7 * t836;
+    let t840 = s_qr8 * t839;
+    let t841 = t172 * c_qr7 - s_qr7 * t834;
+    let t842 = s_qr8 * t841;
+    let t843 = t279 * t840 - t277 * t313 - t281 * t842;
+    let t844 = p.ls * t832;
+    let t845 = c_qr8 * t839;
+    let t846 = t844 + p.fx * t837 + p.fy * t845;
+    let t847 = c_qr8 * t841;
+    let t848 = c_qr9 * t835 + s_qr9 * t847;
+    let t849 = c_qr9 * t837 - s_qr9 * t845;
+    let t850 = t399 * t848 + (t367 * t400 + t401 * t849);
+    let t851 = t395 * t840 - t313 * t393 - t397 * t842;
+    let t852 = t330 * (c_qr9 * t847 - s_qr9 * t835)
+        + (t335 * (t301 * c_qr9 - t256 * s_qr9) - t338 * (c_qr9 * t845 + s_qr9 * t837));
+    let t853 = t844 + (p.mx * t837 + p.ex * t849) + p.my * t845;
+    let t854 = t778 + (t158 * t224 - t225 * t833)
+        + (t784 * t838 + (t786 * t843 + (t302 * t353 + t354 * t846)))
+        + (t791 * t850 + (t793 * t851 + (t795 * t852 + (t368 * t405 + t406 * t853))));
+    let t855 = t283 * t347 + (t288 * t349 - t286 * t348);
+    let t856 = t277 * s_qr8;
+    let t857 = t279 * s_qr8;
+    let t858 = t281 * s_qr8;
+    let t859 = t277 * t856 + t279 * t857 + t281 * t858;
+    let t860 = t277 * c_qr8;
+    let t861 = p.fy * t860 - t286 * p.fx;
+    let t862 = t279 * c_qr8;
+    let t863 = t288 * p.fx + p.fy * t862;
+    let t864 = t281 * c_qr8;
+    let t865 = t283 * c_qr9 - s_qr9 * t864;
+    let t866 = t286 * c_qr9 + s_qr9 * t860;
+    let t867 = t288 * c_qr9 - s_qr9 * t862;
+    let t868 = t399 * t865 + (t401 * t867 - t400 * t866);
+    let t869 = t393 * t856 + t395 * t857 + t397 * t858;
+    let t870 = p.my * t860 - (t286 * p.mx + p.ex * t866);
+    let t871 = t288 * p.mx + p.ex * t867 + p.my * t862;
+    let t872 = t330 * (c_qr9 * t864 + t283 * s_qr9)
+        + (t335 * (c_qr9 * t860 - t286 * s_qr9) + t338 * (c_qr9 * t862 + t288 * s_qr9));
+    let t873 = t784 * t855 + (t786 * t859 + (t353 * t861 + t354 * t863))
+        + (t791 * t868 + (t793 * t869 + (t405 * t870 + t406 * t871 - t795 * t872)));
+    let t874 = p.fy * t335;
+    let t875 = p.fy * t338;
+    let t876 = c_qr5 * (c_qr4 * c_qr8) - t329;
+    let t877 = t330 * (c_qr9 * t876) + (t335 * (t335 * c_qr9) + t338 * (t338 * c_qr9));
+    let t878 = p.ex * (t335 * s_qr9) - t335 * p.my;
+    let t879 = p.ex * (t338 * s_qr9) - t338 * p.my;
+    let t880 = t348 * t393 + t349 * t395 + t397 * (t81 * s_qr8 + t346);
+    let t881 = t788 - (t353 * t874 + t354 * t875)
+        + (t795 * t877 + (t405 * t878 + t406 * t879) - t793 * t880);
+    let t882 = p.ex * t400;
+    let t883 = p.ex * t401;
+    let t884 = t791 + (t405 * t882 + t406 * t883);
+    let t885 = p.isz * t798;
+    let t886 = p.isy * t799;
+    let t887 = p.isx * t800;
+    let t888 = p.ifz * t802;
+    let t889 = p.ify * t805;
+    let t890 = p.ifx * t807;
+    let t891 = p.mf * t808;
+    let t892 = p.iez * t810;
+    let t893 = p.iey * t811;
+    let t894 = p.iex * t812;
+    let t895 = p.me * t813;
+    let t896 = t107 * (t107 * p.itz)
+        + (t95 * (t95 * p.mt) + (t92 * (t92 * p.mt) + t94 * (t94 * p.mt))
+            + t796 * (p.itx * t796))
+        + (t798 * t885
+            + (t799 * t886 + (t169 * t228 + (t153 * t226 + t164 * t227) + t800 * t887)))
+        + (t802 * t888
+            + (t805 * t889
+                + (t807 * t890 + (t306 * t356 + (t298 * t355 + t808 * t891)))))
+        + (t810 * t892
+            + (t811 * t893
+                + (t812 * t894 + (t372 * t408 + (t364 * t407 + t813 * t895)))));
+    let t897 = t253 * p.fx - t239 - p.fy * t821;
+    let t898 = t253 * p.mx + p.ex * t825 - t239 - p.my * t821;
+    let t899 = t816 * t886 + (t171 * t228 + (t155 * t226 + t166 * t227) + t817 * t887)
+        + (t818 * t888
+            + (t820 * t889
+                + (t823 * t890 + (t356 * t897 + (t300 * t355 + t824 * t891)))))
+        + (t827 * t892
+            + (t828 * t893
+                + (t829 * t894 + (t408 * t898 + (t366 * t407 + t830 * t895)))));
+    let t900 = p.fx * t835 - t240 - p.fy * t847;
+    let t901 = p.mx * t835 + p.ex * t848 - t240 - p.my * t847;
+    let t902 = t885 + (t173 * t228 + (t158 * t226 + t227 * t833))
+        + (t838 * t888 + (t843 * t889 + (t356 * t900 + (t302 * t355 + t846 * t891))))
+        + (t850 * t892
+            + (t851 * t893
+                + (t852 * t894 + (t408 * t901 + (t368 * t407 + t853 * t895)))));
+    let t903 = t283 * p.fx + p.fy * t864;
+    let t904 = t283 * p.mx + p.ex * t865 + p.my * t864;
+    let t905 = t855 * t888 + (t859 * t889 + (t356 * t903 + (t355 * t861 + t863 * t891)))
+        + (t868 * t892
+            + (t869 * t893 + (t408 * t904 + (t407 * t870 + t871 * t895) - t872 * t894)));
+    let t906 = p.fy * t876;
+    let t907 = p.ex * (s_qr9 * t876) - p.my * t876;
+    let t908 = t890 - (t356 * t906 + (t355 * t874 + t875 * t891))
+        + (t877 * t894 + (t408 * t907 + (t407 * t878 + t879 * t895)) - t880 * t893);
+    let t909 = p.ex * t399;
+    let t910 = t892 + (t408 * t909 + (t407 * t882 + t883 * t895));
+    let t911 = p.ifz * t818;
+    let t912 = p.ify * t820;
+    let t913 = p.ifx * t823;
+    let t914 = p.mf * t897;
+    let t915 = p.mf * t824;
+    let t916 = p.iez * t827;
+    let t917 = p.iey * t828;
+    let t918 = p.iex * t829;
+    let t919 = p.me * t898;
+    let t920 = p.me * t830;
+    let t921 = t838 * t911 + (t843 * t912 + (t900 * t914 + (t302 * t357 + t846 * t915)))
+        + (t850 * t916
+            + (t851 * t917
+                + (t852 * t918 + (t901 * t919 + (t368 * t409 + t853 * t920)))));
+    let t922 = t855 * t911 + (t859 * t912 + (t903 * t914 + (t357 * t861 + t863 * t915)))
+        + (t868 * t916
+            + (t869 * t917 + (t904 * t919 + (t409 * t870 + t871 * t920) - t872 * t918)));
+    let t923 = t913 - (t906 * t914 + (t357 * t874 + t875 * t915))
+        + (t877 * t918 + (t907 * t919 + (t409 * t878 + t879 * t920)) - t880 * t917);
+    let t924 = t916 + (t909 * t919 + (t409 * t882 + t883 * t920));
+    let t925 = p.ifz * t838;
+    let t926 = p.ify * t843;
+    let t927 = p.mf * t900;
+    let t928 = p.mf * t846;
+    let t929 = p.iez * t850;
+    let t930 = p.iey * t851;
+    let t931 = p.iex * t852;
+    let t932 = p.me * t901;
+    let t933 = p.me * t853;
+    let t934 = t855 * t925 + (t859 * t926 + (t903 * t927 + (t358 * t861 + t863 * t928)))
+        + (t868 * t929
+            + (t869 * t930 + (t904 * t932 + (t410 * t870 + t871 * t933) - t872 * t931)));
+    let t935 = t877 * t931 + (t907 * t932 + (t410 * t878 + t879 * t933)) - t880 * t930
+        - (t906 * t927 + (t358 * t874 + t875 * t928));
+    let t936 = t929 + (t909 * t932 + (t410 * t882 + t883 * t933));
+    let t937 = p.mf * t903;
+    let t938 = p.mf * t861;
+    let t939 = p.mf * t863;
+    let t940 = p.iez * t868;
+    let t941 = p.iey * t869;
+    let t942 = p.iex * t872;
+    let t943 = p.me * t904;
+    let t944 = p.me * t870;
+    let t945 = p.me * t871;
+    let t946 = t907 * t943 + (t878 * t944 + t879 * t945) - t877 * t942 - t880 * t941
+        - (t906 * t937 + (t874 * t938 + t875 * t939));
+    let t947 = t940 + (t909 * t943 + (t882 * t944 + t883 * t945));
+    let t948 = t443 * t462 - t463 * t493;
+    let t949 = p.ity * t948;
+    let t950 = t430 * t475 + t431 * t489;
+    let t951 = p.itx * t950;
+    let t952 = t540 * t584 - t539 * t581;
+    let t953 = p.isz * t952;
+    let t954 = t462 * t572 - t463 * t575;
+    let t955 = p.isy * t954;
+    let t956 = t475 * t514 + t489 * t525;
+    let t957 = p.isx * t956;
+    let t958 = t613 * t712 + t614 * t713;
+    let t959 = p.ifz * t958;
+    let t960 = t641 * t671 - t643 * t672;
+    let t961 = p.ify * t960;
+    let t962 = t659 * t699 + t667 * t702;
+    let t963 = p.ifx * t962;
+    let t964 = p.i1 + (t6 * (t6 * p.m1) + t9 * (t9 * p.m1))
+        + (t19 * (t19 * p.i3) + (t412 * (p.m3 * t412) + t414 * (p.m3 * t414)))
+        + (t18 * (t18 * p.i2) + (t419 * (p.m2 * t419) + t420 * (p.m2 * t420)))
+        + (t470 * t500
+            + (t948 * t949
+                + (t457 * (p.mt * t457) + t459 * (p.mt * t459) + t950 * t951)))
+        + (t952 * t953 + (t954 * t955 + (t515 * t588 + t526 * t589 + t956 * t957)))
+        + (t958 * t959 + (t960 * t961 + (t660 * t716 + t668 * t717 + t962 * t963)));
+    let t965 = t724 * t763 + t732 * t764;
+    let t966 = p.iez * t965;
+    let t967 = t671 * t756 - t672 * t758;
+    let t968 = p.iey * t967;
+    let t969 = t699 * (t659 * c_ql9 - t613 * s_ql9)
+        + t702 * (t667 * c_ql9 - t614 * s_ql9);
+    let t970 = p.iex * t969;
+    let t971 = c_ql4 * t447 + (t422 * t475 - t432 * t489);
+    let t972 = t471 * c_ql6 - s_ql4 * t574;
+    let t973 = t541 * t579 + (t584 * t972 - t542 * t581);
+    let t974 = t465 * t572 - t466 * t575 - t464 * t577;
+    let t975 = t447 * t533 + (t475 * t517 - t489 * t528);
+    let t976 = c_ql7 * t972 - t528 * s_ql7;
+    let t977 = t615 * t711 + (t616 * t712 + t713 * t976);
+    let t978 = t528 * c_ql7 + s_ql7 * t972;
+    let t979 = s_ql8 * t978 - t466 * c_ql8;
+    let t980 = t641 * t673 + t643 * t979 - t645 * t674;
+    let t981 = t466 * s_ql8 + c_ql8 * t978;
+    let t982 = t669 * t694 + (t661 * t699 - t702 * t981);
+    let t983 = t600 + (t527 + p.fx * t976) + p.fy * t981;
+    let t984 = c_ql9 * t976 - s_ql9 * t981;
+    let t985 = t734 * t762 + (t726 * t763 + t764 * t984);
+    let t986 = t673 * t756 + t758 * t979 - t674 * t760;
+    let t987 = t694 * (t669 * c_ql9 - t615 * s_ql9)
+        + (t699 * (t661 * c_ql9 - t616 * s_ql9) - t702 * (c_ql9 * t981 + s_ql9 * t976));
+    let t988 = t600 + (t527 + (p.mx * t976 + p.ex * t984)) + p.my * t981;
+    let t989 = t473 * t500 + t951 * t971
+        + (t953 * t973 + (t955 * t974 + (t518 * t588 - t529 * t589 + t957 * t975)))
+        + (t959 * t977 + (t961 * t980 + (t963 * t982 + (t662 * t716 + t717 * t983))))
+        + (t966 * t985 + (t968 * t986 + (t970 * t987 + (t727 * t767 + t768 * t988))));
+    let t990 = t444 + t432 * s_ql5;
+    let t991 = t443 * t572 + t575 * t990 - t467 * t577;
+    let t992 = t447 * t535 + (t475 * t519 - t489 * t530);
+    let t993 = t617 * t711 + (t618 * t712 + t619 * t713);
+    let t994 = t611 * s_ql8 + c_ql8 * t990;
+    let t995 = t641 * t675 + t643 * t994 - t645 * t676;
+    let t996 = t609 * c_ql8 - s_ql5 * t691;
+    let t997 = s_ql8 * t990 - t611 * c_ql8;
+    let t998 = t694 * t996 + (t663 * t699 + t702 * t997);
+    let t999 = t601 + p.fx * t619 - p.fy * t997;
+    let t1000 = t617 * c_ql9 + s_ql9 * t996;
+    let t1001 = t619 * c_ql9 + s_ql9 * t997;
+    let t1002 = t762 * t1000 + (t728 * t763 + t764 * t1001);
+    let t1003 = t675 * t756 + t758 * t994 - t676 * t760;
+    let t1004 = t694 * (c_ql9 * t996 - t617 * s_ql9)
+        + (t699 * (t663 * c_ql9 - t618 * s_ql9) + t702 * (c_ql9 * t997 - t619 * s_ql9));
+    let t1005 = t601 + (p.mx * t619 + p.ex * t1001) - p.my * t997;
+    let t1006 = t949 + (t955 * t991 + (t520 * t588 - t531 * t589 + t957 * t992))
+        + (t959 * t993 + (t961 * t995 + (t963 * t998 + (t664 * t716 + t717 * t999))))
+        + (t966 * t1002
+            + (t968 * t1003 + (t970 * t1004 + (t729 * t767 + t768 * t1005))));
+    let t1007 = t423 * s_ql6 + t573;
+    let t1008 = p.cs * t1007;
+    let t1009 = t502 + t467 * s_ql6;
+    let t1010 = t537 * s_ql7 + c_ql7 * t1009;
+    let t1011 = c_ql4 * (c_ql3 * c_ql6) - t583;
+    let t1012 = c_ql7 * t1011 - s_ql7 * t1007;
+    let t1013 = t711 * t1010 + (t620 * t712 + t713 * t1012);
+    let t1014 = c_ql7 * t1007 + s_ql7 * t1011;
+    let t1015 = s_ql8 * t1014;
+    let t1016 = t537 * c_ql7 - s_ql7 * t1009;
+    let t1017 = s_ql8 * t1016;
+    let t1018 = t643 * t1015 - t641 * t677 - t645 * t1017;
+    let t1019 = p.ls * t1007;
+    let t1020 = c_ql8 * t1014;
+    let t1021 = t1019 + p.fx * t1012 + p.fy * t1020;
+    let t1022 = c_ql8 * t1016;
+    let t1023 = c_ql9 * t1010 + s_ql9 * t1022;
+    let t1024 = c_ql9 * t1012 - s_ql9 * t1020;
+    let t1025 = t762 * t1023 + (t730 * t763 + t764 * t1024);
+    let t1026 = t758 * t1015 - t677 * t756 - t760 * t1017;
+    let t1027 = t694 * (c_ql9 * t1022 - s_ql9 * t1010)
+        + (t699 * (t665 * c_ql9 - t620 * s_ql9)
+            - t702 * (c_ql9 * t1020 + s_ql9 * t1012));
+    let t1028 = t1019 + (p.mx * t1012 + p.ex * t1024) + p.my * t1020;
+    let t1029 = t953 + (t523 * t588 - t589 * t1008)
+        + (t959 * t1013 + (t961 * t1018 + (t666 * t716 + t717 * t1021)))
+        + (t966 * t1025
+            + (t968 * t1026 + (t970 * t1027 + (t731 * t767 + t768 * t1028))));
+    let t1030 = t647 * t711 + (t652 * t713 - t650 * t712);
+    let t1031 = t641 * s_ql8;
+    let t1032 = t643 * s_ql8;
+    let t1033 = t645 * s_ql8;
+    let t1034 = t641 * t1031 + t643 * t1032 + t645 * t1033;
+    let t1035 = t641 * c_ql8;
+    let t1036 = p.fy * t1035 - p.fx * t650;
+    let t1037 = t643 * c_ql8;
+    let t1038 = p.fx * t652 + p.fy * t1037;
+    let t1039 = t645 * c_ql8;
+    let t1040 = t647 * c_ql9 - s_ql9 * t1039;
+    let t1041 = t650 * c_ql9 + s_ql9 * t1035;
+    let t1042 = t652 * c_ql9 - s_ql9 * t1037;
+    let t1043 = t762 * t1040 + (t764 * t1042 - t763 * t1041);
+    let t1044 = t756 * t1031 + t758 * t1032 + t760 * t1033;
+    let t1045 = p.my * t1035 - (p.mx * t650 + p.ex * t1041);
+    let t1046 = p.mx * t652 + p.ex * t1042 + p.my * t1037;
+    let t1047 = t694 * (c_ql9 * t1039 + t647 * s_ql9)
+        + (t699 * (c_ql9 * t1035 - t650 * s_ql9)
+            + t702 * (c_ql9 * t1037 + t652 * s_ql9));
+    let t1048 = t959 * t1030 + (t961 * t1034 + (t716 * t1036 + t717 * t1038))
+        + (t966 * t1043 + (t968 * t1044 + (t767 * t1045 + t768 * t1046 - t970 * t1047)));
+    let t1049 = p.fy * t699;
+    let t1050 = p.fy * t702;
+    let t1051 = c_ql5 * (c_ql4 * c_ql8) - t693;
+    let t1052 = t694 * (c_ql9 * t1051) + (t699 * (t699 * c_ql9) + t702 * (t702 * c_ql9));
+    let t1053 = p.ex * (t699 * s_ql9) - p.my * t699;
+    let t1054 = p.ex * (t702 * s_ql9) - p.my * t702;
+    let t1055 = t712 * t756 + t713 * t758 + t760 * (t447 * s_ql8 + t710);
+    let t1056 = t963 - (t716 * t1049 + t717 * t1050)
+        + (t970 * t1052 + (t767 * t1053 + t768 * t1054) - t968 * t1055);
+    let t1057 = p.ex * t763;
+    let t1058 = p.ex * t764;
+    let t1059 = t966 + (t767 * t1057 + t768 * t1058);
+    let t1060 = p.isz * t973;
+    let t1061 = p.isy * t974;
+    let t1062 = p.isx * t975;
+    let t1063 = p.ifz * t977;
+    let t1064 = p.ify * t980;
+    let t1065 = p.ifx * t982;
+    let t1066 = p.mf * t983;
+    let t1067 = p.iez * t985;
+    let t1068 = p.iey * t986;
+    let t1069 = p.iex * t987;
+    let t1070 = p.me * t988;
+    let t1071 = t473 * (p.itz * t473)
+        + (t461 * (p.mt * t461) + (t458 * (p.mt * t458) + t460 * (p.mt * t460))
+            + t971 * (p.itx * t971))
+        + (t973 * t1060
+            + (t974 * t1061
+                + (t534 * t592 + (t518 * t590 + t529 * t591) + t975 * t1062)))
+        + (t977 * t1063
+            + (t980 * t1064
+                + (t982 * t1065 + (t670 * t719 + (t662 * t718 + t983 * t1066)))))
+        + (t985 * t1067
+            + (t986 * t1068
+                + (t987 * t1069 + (t735 * t770 + (t727 * t769 + t988 * t1070)))));
+    let t1072 = p.fx * t617 - t603 - p.fy * t996;
+    let t1073 = p.mx * t617 + p.ex * t1000 - t603 - p.my * t996;
+    let t1074 = t991 * t1061 + (t536 * t592 + (t520 * t590 + t531 * t591) + t992 * t1062)
+        + (t993 * t1063
+            + (t995 * t1064
+                + (t998 * t1065 + (t719 * t1072 + (t664 * t718 + t999 * t1066)))))
+        + (t1002 * t1067
+            + (t1003 * t1068
+                + (t1004 * t1069 + (t770 * t1073 + (t729 * t769 + t1005 * t1070)))));
+    let t1075 = p.fx * t1010 - t604 - p.fy * t1022;
+    let t1076 = p.mx * t1010 + p.ex * t1023 - t604 - p.my * t1022;
+    let t1077 = t1060 + (t538 * t592 + (t523 * t590 + t591 * t1008))
+        + (t1013 * t1063
+            + (t1018 * t1064 + (t719 * t1075 + (t666 * t718 + t1021 * t1066))))
+        + (t1025 * t1067
+            + (t1026 * t1068
+                + (t1027 * t1069 + (t770 * t1076 + (t731 * t769 + t1028 * t1070)))));
+    let t1078 = p.fx * t647 + p.fy * t1039;
+    let t1079 = p.mx * t647 + p.ex * t1040 + p.my * t1039;
+    let t1080 = t1030 * t1063
+        + (t1034 * t1064 + (t719 * t1078 + (t718 * t1036 + t1038 * t1066)))
+        + (t1043 * t1067
+            + (t1044 * t1068
+                + (t770 * t1079 + (t769 * t1045 + t1046 * t1070) - t1047 * t1069)));
+    let t1081 = p.fy * t1051;
+    let t1082 = p.ex * (s_ql9 * t1051) - p.my * t1051;
+    let t1083 = t1065 - (t719 * t1081 + (t718 * t1049 + t1050 * t1066))
+        + (t1052 * t1069 + (t770 * t1082 + (t769 * t1053 + t1054 * t1070))
+            - t1055 * t1068);
+    let t1084 = p.ex * t762;
+    let t1085 = t1067 + (t770 * t1084 + (t769 * t1057 + t1058 * t1070));
+    let t1086 = p.ifz * t993;
+    let t1087 = p.ify * t995;
+    let t1088 = p.ifx * t998;
+    let t1089 = p.mf * t1072;
+    let t1090 = p.mf * t999;
+    let t1091 = p.iez * t1002;
+    let t1092 = p.iey * t1003;
+    let t1093 = p.iex * t1004;
+    let t1094 = p.me * t1073;
+    let t1095 = p.me * t1005;
+    let t1096 = t1013 * t1086
+        + (t1018 * t1087 + (t1075 * t1089 + (t666 * t720 + t1021 * t1090)))
+        + (t1025 * t1091
+            + (t1026 * t1092
+                + (t1027 * t1093 + (t1076 * t1094 + (t731 * t771 + t1028 * t1095)))));
+    let t1097 = t1030 * t1086
+        + (t1034 * t1087 + (t1078 * t1089 + (t720 * t1036 + t1038 * t1090)))
+        + (t1043 * t1091
+            + (t1044 * t1092
+                + (t1079 * t1094 + (t771 * t1045 + t1046 * t1095) - t1047 * t1093)));
+    let t1098 = t1088 - (t1081 * t1089 + (t720 * t1049 + t1050 * t1090))
+        + (t1052 * t1093 + (t1082 * t1094 + (t771 * t1053 + t1054 * t1095))
+            - t1055 * t1092);
+    let t1099 = t1091 + (t1084 * t1094 + (t771 * t1057 + t1058 * t1095));
+    let t1100 = p.ifz * t1013;
+    let t1101 = p.ify * t1018;
+    let t1102 = p.mf * t1075;
+    let t1103 = p.mf * t1021;
+    let t1104 = p.iez * t1025;
+    let t1105 = p.iey * t1026;
+    let t1106 = p.iex * t1027;
+    let t1107 = p.me * t1076;
+    let t1108 = p.me * t1028;
+    let t1109 = t1030 * t1100
+        + (t1034 * t1101 + (t1078 * t1102 + (t721 * t1036 + t1038 * t1103)))
+        + (t1043 * t1104
+            + (t1044 * t1105
+                + (t1079 * t1107 + (t772 * t1045 + t1046 * t1108) - t1047 * t1106)));
+    let t1110 = t1052 * t1106 + (t1082 * t1107 + (t772 * t1053 + t1054 * t1108))
+        - t1055 * t1105 - (t1081 * t1102 + (t721 * t1049 + t1050 * t1103));
+    let t1111 = t1104 + (t1084 * t1107 + (t772 * t1057 + t1058 * t1108));
+    let t1112 = p.mf * t1078;
+    let t1113 = p.mf * t1036;
+    let t1114 = p.mf * t1038;
+    let t1115 = p.iez * t1043;
+    let t1116 = p.iey * t1044;
+    let t1117 = p.iex * t1047;
+    let t1118 = p.me * t1079;
+    let t1119 = p.me * t1045;
+    let t1120 = p.me * t1046;
+    let t1121 = t1082 * t1118 + (t1053 * t1119 + t1054 * t1120) - t1052 * t1117
+        - t1055 * t1116 - (t1081 * t1112 + (t1049 * t1113 + t1050 * t1114));
+    let t1122 = t1115 + (t1084 * t1118 + (t1057 * t1119 + t1058 * t1120));
+    let t1123 = t60 * t81 + (t59 * t109 + t62 * t123);
+    let t1124 = t89 * t101 + (t77 * t85 + t124 * t127);
+    let t1125 = p.ity * t1124;
+    let t1126 = p.itx * t1123;
+    let t1127 = (t88 * t89 + t101 * t125
+        + (t84 * t85 + t77 * t126 + (t87 * t124 - t127 * t128))) * p.ity
+        + (t90 * t1126 - t132 * t1123);
+    let t1128 = (t59 * t85 + t74 * t109 + (t75 * t123 + t62 * t124)
+        - (t60 * t89 + t68 * t81)) * p.itx + (t132 * t1124 - t90 * t1125);
+    let t1129 = t81 * t144 + (t109 * t142 + t123 * t206);
+    let t1130 = t85 * t207 + t124 * t210 - t89 * t212;
+    let t1131 = p.isy * t1130;
+    let t1132 = p.isx * t1129;
+    let t1133 = t213 * t214 + (t211 * t219 - t146 * t216);
+    let t1134 = p.isz * t1133;
+    let t1135 = (t85 * t146 + t126 * t207 + (t124 * t211 - t128 * t210)
+        - (t125 * t212 + t89 * t213)) * p.isy + (t1132 * t1133 - t1129 * t1134);
+    let t1136 = (t81 * t205 - t89 * t144
+        + (t85 * t142 + t109 * t201 + (t124 * t206 + t123 * t203))) * p.isx
+        + (t1130 * t1134 - t1131 * t1133);
+    let t1137 = t330 * t331 + (t333 * t335 + t336 * t338);
+    let t1138 = t277 * t334 + t279 * t337 - t281 * t332;
+    let t1139 = p.ify * t1138;
+    let t1140 = p.ifx * t1137;
+    let t1141 = (t285 * t347 + t282 * t331
+        + (t287 * t348 + t278 * t333 + (t291 * t349 + t280 * t336))) * p.ifz
+        + (t1137 * t1139 - t1138 * t1140);
+    let t1142 = t282 * t347 + (t278 * t348 + t280 * t349);
+    let t1143 = p.ifz * t1142;
+    let t1144 = (t278 * t334 + t277 * t340 + (t280 * t337 - t279 * t343)
+        - (t282 * t332 + t281 * t345)) * p.ify + (t1140 * t1142 - t1137 * t1143);
+    let t1145 = t330 * t386 + (t335 * t387 + t338 * t390);
+    let t1146 = t334 * t393 + t337 * t395 - t332 * t397;
+    let t1147 = p.iey * t1146;
+    let t1148 = p.iex * t1145;
+    let t1149 = (t386 * t398 + t383 * t399
+        + (t387 * t394 + t377 * t400 + (t390 * t396 + t380 * t401))) * p.iez
+        + (t1145 * t1147 - t1146 * t1148);
+    let t1150 = t398 * t399 + (t394 * t400 + t396 * t401);
+    let t1151 = p.iez * t1150;
+    let t1152 = (t340 * t393 + t334 * t394 + (t337 * t396 - t343 * t395)
+        - (t345 * t397 + t332 * t398)) * p.iey + (t1148 * t1150 - t1145 * t1151);
+    let t1153 = (t330
+        * (t328 * c_qr9 - t384 - (t384 + t347 * t373)
+            - (t385 - t281 * t374 + (t385 + t285 * s_qr9))) - t332 * t386
+        + (t334 * t387
+            + t335
+                * (t322 * c_qr9 - t388 - (t388 + t348 * t373)
+                    - (t389 - t277 * t374 + (t389 + t287 * s_qr9)))
+            + (t337 * t390
+                + t338
+                    * (t325 * c_qr9 - t391 - (t391 + t349 * t373)
+                        - (t392 - t279 * t374 + (t392 + t291 * s_qr9)))))) * p.iex
+        + (t1146 * t1151 - t1147 * t1150);
+    let t1154 = t426 * t447 + (t425 * t475 + t428 * t489);
+    let t1155 = t455 * t467 + (t443 * t451 + t490 * t493);
+    let t1156 = p.ity * t1155;
+    let t1157 = p.itx * t1154;
+    let t1158 = p.ity
+        * (t454 * t455 + t467 * t491
+            + (t450 * t451 + t443 * t492 + (t453 * t490 - t493 * t494)))
+        + (t456 * t1157 - t498 * t1154);
+    let t1159 = p.itx
+        * (t425 * t451 + t440 * t475 + (t441 * t489 + t428 * t490)
+            - (t426 * t455 + t434 * t447)) + (t498 * t1155 - t456 * t1156);
+    let t1160 = t447 * t509 + (t475 * t507 + t489 * t571);
+    let t1161 = t451 * t572 + t490 * t575 - t455 * t577;
+    let t1162 = p.isy * t1161;
+    let t1163 = p.isx * t1160;
+    let t1164 = t578 * t579 + (t576 * t584 - t511 * t581);
+    let t1165 = p.isz * t1164;
+    let t1166 = p.isy
+        * (t451 * t511 + t492 * t572 + (t490 * t576 - t494 * t575)
+            - (t491 * t577 + t455 * t578)) + (t1163 * t1164 - t1160 * t1165);
+    let t1167 = p.isx
+        * (t447 * t570 - t455 * t509
+            + (t451 * t507 + t475 * t566 + (t490 * t571 + t489 * t568)))
+        + (t1161 * t1165 - t1162 * t1164);
+    let t1168 = t694 * t695 + (t697 * t699 + t700 * t702);
+    let t1169 = t641 * t698 + t643 * t701 - t645 * t696;
+    let t1170 = p.ify * t1169;
+    let t1171 = p.ifx * t1168;
+    let t1172 = p.ifz
+        * (t649 * t711 + t646 * t695
+            + (t651 * t712 + t642 * t697 + (t655 * t713 + t644 * t700)))
+        + (t1168 * t1170 - t1169 * t1171);
+    let t1173 = t646 * t711 + (t642 * t712 + t644 * t713);
+    let t1174 = p.ifz * t1173;
+    let t1175 = p.ify
+        * (t642 * t698 + t641 * t704 + (t644 * t701 - t643 * t707)
+            - (t646 * t696 + t645 * t709)) + (t1171 * t1173 - t1168 * t1174);
+    let t1176 = t694 * t749 + (t699 * t750 + t702 * t753);
+    let t1177 = t698 * t756 + t701 * t758 - t696 * t760;
+    let t1178 = p.iey * t1177;
+    let t1179 = p.iex * t1176;
+    let t1180 = p.iez
+        * (t749 * t761 + t746 * t762
+            + (t750 * t757 + t740 * t763 + (t753 * t759 + t743 * t764)))
+        + (t1176 * t1178 - t1177 * t1179);
+    let t1181 = t761 * t762 + (t757 * t763 + t759 * t764);
+    let t1182 = p.iez * t1181;
+    let t1183 = p.iey
+        * (t704 * t756 + t698 * t757 + (t701 * t759 - t707 * t758)
+            - (t709 * t760 + t696 * t761)) + (t1179 * t1181 - t1176 * t1182);
+    let t1184 = p.iex
+        * (t694
+            * (t692 * c_ql9 - t747 - (t747 + t711 * t736)
+                - (t748 - t645 * t737 + (t748 + t649 * s_ql9))) - t696 * t749
+            + (t698 * t750
+                + t699
+                    * (t686 * c_ql9 - t751 - (t751 + t712 * t736)
+                        - (t752 - t641 * t737 + (t752 + t651 * s_ql9)))
+                + (t701 * t753
+                    + t702
+                        * (t689 * c_ql9 - t754 - (t754 + t713 * t736)
+                            - (t755 - t643 * t737 + (t755 + t655 * s_ql9))))))
+        + (t1177 * t1182 - t1178 * t1181);
+    let t1185 = tau_r_knee
+        + ((t62 * t87 + t57 * t129 - (t55 * t130 - t59 * t84)
+            - (t60 * t88 - s_qr4 * t131)) * p.itz + (t1123 * t1125 - t1124 * t1126));
+    let t1186 = t75 * p.ct * p.mt - t134;
+    let t1187 = tau_r_hip_flexion
+        + (t0 * (p.l1 * (dqr1 * t26) * p.m1 - t42) - t3 * (p.l1 * (dqr1 * t22) * p.m1))
+        - (t14 * (t31 * p.i3) + (t44 * (t48 * p.m3) + t46 * (t50 * p.m3 - t51)))
+        - (t13 * (t30 * p.i2)
+            + (t52 * ((p.l2 * (s_qr2 * t30 - t15 * t23) + T::lit(2.0) * t48) * p.m2)
+                + t53
+                    * (((-T::lit(2.0)) * t50 - p.l2 * (t15 * t27 + c_qr2 * t30)) * p.m2
+                        + t54)))
+        - (t104 * t1185 + (t773 * t1127 + (t775 * t1128 + (t91 * t133 + t93 * t1186))));
+    let t1188 = tau_r_knee - tau_r_ankle_flexion
+        - ((t144 * t213 + t214 * t215
+            + (t142 * t146 - t216 * t217 + (t206 * t211 + t219 * t220))) * p.isz
+            + (t1129 * t1131 - t1130 * t1132));
+    let t1189 = (t202 + p.cs * t203) * p.ms - t223;
+    let t1190 = tau_r_ankle_inversion
+        - ((t328 * t330 - t331 * t332
+            + (t333 * t334 + t322 * t335 + (t336 * t337 + t325 * t338))) * p.ifx
+            + (t1138 * t1143 - t1139 * t1142));
+    let t1191 = (t291 * p.fx - t202 - t266 - p.fy * t325) * p.mf + t352;
+    let t1192 = (t291 * p.mx + p.ex * t380 - t202 - t266 - t325 * p.my) * p.me + t404;
+    let t1193 = tau_r_hip_abduction
+        + (t95 * (t68 * p.ct * p.mt) + (t94 * t1186 - t92 * t133) - t796 * t1128
+            - t107 * t1185)
+        + (t798 * t1188
+            + (t164 * t1189 - t153 * t221 - t169 * t222 - t800 * t1136 - t799 * t1135))
+        + (tau_r_ankle_flexion * (t251 * t283 + (t288 * t801 - t252 * t286))
+            - tau_r_ankle_inversion * (t81 * t243 + (t109 * t244 - t123 * t803)))
+        + (t807 * t1190 - (t306 * t351 + (t298 * t350 + t808 * t1191)) - t805 * t1144
+            - t802 * t1141);
+    let t1194 = tau_l_knee
         + (p.itz
-            * (t446 * t471 + t441 * t513 - (t439 * t514 - t443 * t468)
-                - (t444 * t472 - s_ql4 * t515)) + (t1172 * t1174 - t1173 * t1175));
-    let t1215 = p.mt * (p.ct * t459) - t149;
-    let t1216 = tau_l_knee - tau_l_ankle_flexion
+            * (t428 * t453 + t423 * t495 - (t421 * t496 - t425 * t450)
+                - (t426 * t454 - s_ql4 * t497)) + (t1154 * t1156 - t1155 * t1157));
+    let t1195 = p.mt * (p.ct * t441) - t134;
+    let t1196 = tau_l_hip_flexion
+        + (t9 * (p.m1 * (p.l1 * (dql1 * t36)) - t42)
+            - t6 * (p.m1 * (p.l1 * (dql1 * t32))))
+        - (t19 * (t41 * p.i3) + (t412 * (p.m3 * t416) + t414 * (p.m3 * t418 - t51)))
+        - (t18 * (t40 * p.i2)
+            + (t419 * (p.m2 * (p.l2 * (s_ql2 * t40 - t20 * t33) + T::lit(2.0) * t416))
+                + t420
+                    * (t54
+                        + p.m2
+                            * ((-T::lit(2.0)) * t418
+                                - p.l2 * (t20 * t37 + c_ql2 * t40)))))
+        - (t470 * t1194
+            + (t948 * t1158 + (t950 * t1159 + (t457 * t499 + t459 * t1195))));
+    let t1197 = tau_l_knee - tau_l_ankle_flexion
         - (p.isz
-            * (t527 * t596 + t597 * t598
-                + (t525 * t529 - t599 * t600 + (t589 * t594 + t602 * t603)))
-            + (t1178 * t1180 - t1179 * t1181));
-    let t1217 = p.ms * (t585 + p.cs * t586) - t238;
-    let t1218 = tau_l_ankle_inversion
+            * (t509 * t578 + t579 * t580
+                + (t507 * t511 - t581 * t582 + (t571 * t576 + t584 * t585)))
+            + (t1160 * t1162 - t1161 * t1163));
+    let t1198 = p.ms * (t567 + p.cs * t568) - t223;
+    let t1199 = tau_l_ankle_inversion
         - (p.ifx
-            * (t710 * t712 - t713 * t714
-                + (t715 * t716 + t704 * t717 + (t718 * t719 + t707 * t720)))
-            + (t1187 * t1192 - t1188 * t1191));
-    let t1219 = t367 + p.mf * (p.fx * t673 - t585 - t648 - p.fy * t707);
-    let t1220 = t419 + p.me * (p.mx * t673 + p.ex * t761 - t585 - t648 - p.my * t707);
-    let t1221 = t1213
-        - (t488 * t1214 + (t966 * t1176 + (t968 * t1177 + (t475 * t517 + t477 * t1215))))
-        + (t970 * t1216 - (t972 * t1184 + (t974 * t1185 + (t533 * t604 + t544 * t1217))))
-        + (tau_l_ankle_flexion * (t632 * t670 - t631 * t668)
-            - tau_l_ankle_inversion * (t493 * t623 + t507 * t624))
-        + (t980 * t1218 - (t678 * t732 + t686 * t1219) - t978 * t1193 - t976 * t1190)
-        - (t983 * t1198
-            + (t985 * t1201 + (t987 * t1202 + (t743 * t783 + t751 * t1220))));
-    let t1222 = tau_l_hip_abduction
-        + (t479 * (p.mt * (p.ct * t452)) + (t478 * t1215 - t476 * t517) - t989 * t1177
-            - t491 * t1214)
-        + (t991 * t1216
-            + (t547 * t1217 - t536 * t604 - t552 * t605 - t993 * t1185 - t992 * t1184))
-        + (tau_l_ankle_flexion * (t633 * t665 + (t670 * t994 - t634 * t668))
-            - tau_l_ankle_inversion * (t465 * t625 + (t493 * t626 - t507 * t996)))
-        + (t1000 * t1218 - (t688 * t733 + (t680 * t732 + t1001 * t1219)) - t998 * t1193
-            - t995 * t1190);
+            * (t692 * t694 - t695 * t696
+                + (t697 * t698 + t686 * t699 + (t700 * t701 + t689 * t702)))
+            + (t1169 * t1174 - t1170 * t1173));
+    let t1200 = t352 + p.mf * (p.fx * t655 - t567 - t630 - p.fy * t689);
+    let t1201 = t404 + p.me * (p.mx * t655 + p.ex * t743 - t567 - t630 - p.my * t689);
+    let t1202 = tau_l_hip_abduction
+        + (t461 * (p.mt * (p.ct * t434)) + (t460 * t1195 - t458 * t499) - t971 * t1159
+            - t473 * t1194)
+        + (t973 * t1197
+            + (t529 * t1198 - t518 * t586 - t534 * t587 - t975 * t1167 - t974 * t1166))
+        + (tau_l_ankle_flexion * (t615 * t647 + (t652 * t976 - t616 * t650))
+            - tau_l_ankle_inversion * (t447 * t607 + (t475 * t608 - t489 * t978)))
+        + (t982 * t1199 - (t670 * t715 + (t662 * t714 + t983 * t1200)) - t980 * t1175
+            - t977 * t1172);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t807
-                        + (t808 * t809
-                            + (t810 * t811 + (t377 * t420 + t385 * t421 + t812 * t813))),
-                    t832,
-                    t849,
-                    t872,
-                    t891,
+                    t789
+                        + (t790 * t791
+                            + (t792 * t793 + (t362 * t405 + t370 * t406 + t794 * t795))),
+                    t814,
+                    t831,
+                    t854,
+                    t873,
+                    t881,
+                    t884,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    t814,
+                    t896,
                     t899,
                     t902,
+                    t905,
+                    t908,
+                    t910,
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
@@ -6045,224 +5927,72 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     T::lit(0.0),
                 ],
                 [
-                    t832,
-                    t914,
-                    t917,
-                    t920,
-                    t923,
-                    t926,
-                    t928,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t849,
-                    t917,
-                    p.ity
-                        + (t834 * (p.isy * t834)
-                            + (t186 * (t186 * p.ms)
-                                + (t170 * (t170 * p.ms) + t181 * (t181 * p.ms))
-                                + t835 * (p.isx * t835)))
-                        + (t836 * t929
-                            + (t838 * t930
-                                + (t841 * t931
-                                    + (t915 * t932 + (t315 * t372 + t842 * t933)))))
-                        + (t845 * t934
-                            + (t846 * t935
-                                + (t847 * t936
-                                    + (t916 * t937 + (t381 * t424 + t848 * t938))))),
-                    t939,
-                    t940,
-                    t941,
-                    t942,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t872,
-                    t920,
-                    t939,
-                    p.isz
-                        + (t188 * (t188 * p.ms)
-                            + (t173 * (t173 * p.ms) + t851 * (p.ms * t851)))
-                        + (t856 * t943
-                            + (t861 * t944
-                                + (t918 * t945 + (t317 * t373 + t864 * t946))))
-                        + (t868 * t947
-                            + (t869 * t948
-                                + (t870 * t949
-                                    + (t919 * t950 + (t383 * t425 + t871 * t951))))),
-                    t952,
-                    t953,
-                    t954,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t891,
-                    t923,
-                    t940,
-                    t952,
-                    t873 * (p.ifz * t873)
-                        + (t877 * (p.ify * t877)
-                            + (t921 * t955 + (t879 * t956 + t881 * t957)))
-                        + (t886 * t958
-                            + (t887 * t959
-                                + (t890 * t960
-                                    + (t922 * t961 + (t888 * t962 + t889 * t963))))),
-                    t964,
-                    t965,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
+                    t831,
                     t899,
-                    t926,
-                    t941,
-                    t953,
-                    t964,
-                    p.ifx
-                        + (t924 * (p.mf * t924)
-                            + (t892 * (p.mf * t892) + t893 * (p.mf * t893)))
-                        + (t898 * (p.iey * t898)
-                            + (t895 * (p.iex * t895)
-                                + (t925 * (p.me * t925)
-                                    + (t896 * (p.me * t896) + t897 * (p.me * t897))))),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t902,
-                    t928,
-                    t942,
-                    t954,
-                    t965,
-                    T::lit(0.0),
-                    p.iez
-                        + (t927 * (p.me * t927)
-                            + (t900 * (p.me * t900) + t901 * (p.me * t901))),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t982
-                        + (t983 * t984
-                            + (t985 * t986 + (t743 * t785 + t751 * t786 + t987 * t988))),
-                    t1007,
-                    t1024,
-                    t1047,
-                    t1066,
-                    t1074,
-                    t1077,
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1007,
-                    t1089,
-                    t1092,
-                    t1095,
-                    t1098,
-                    t1101,
-                    t1103,
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1024,
-                    t1092,
                     p.ity
-                        + (t1009 * (p.isy * t1009)
-                            + (t554 * (p.ms * t554)
-                                + (t538 * (p.ms * t538) + t549 * (p.ms * t549))
-                                + t1010 * (p.isx * t1010)))
-                        + (t1011 * t1104
-                            + (t1013 * t1105
-                                + (t1016 * t1106
-                                    + (t1090 * t1107 + (t682 * t738 + t1017 * t1108)))))
-                        + (t1020 * t1109
-                            + (t1021 * t1110
-                                + (t1022 * t1111
-                                    + (t1091 * t1112 + (t747 * t789 + t1023 * t1113))))),
-                    t1114,
-                    t1115,
-                    t1116,
-                    t1117,
+                        + (t816 * (p.isy * t816)
+                            + (t171 * (t171 * p.ms)
+                                + (t155 * (t155 * p.ms) + t166 * (t166 * p.ms))
+                                + t817 * (p.isx * t817)))
+                        + (t818 * t911
+                            + (t820 * t912
+                                + (t823 * t913
+                                    + (t897 * t914 + (t300 * t357 + t824 * t915)))))
+                        + (t827 * t916
+                            + (t828 * t917
+                                + (t829 * t918
+                                    + (t898 * t919 + (t366 * t409 + t830 * t920))))),
+                    t921,
+                    t922,
+                    t923,
+                    t924,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1047,
-                    t1095,
-                    t1114,
+                    t854,
+                    t902,
+                    t921,
                     p.isz
-                        + (t556 * (p.ms * t556)
-                            + (t541 * (p.ms * t541) + t1026 * (p.ms * t1026)))
-                        + (t1031 * t1118
-                            + (t1036 * t1119
-                                + (t1093 * t1120 + (t684 * t739 + t1039 * t1121))))
-                        + (t1043 * t1122
-                            + (t1044 * t1123
-                                + (t1045 * t1124
-                                    + (t1094 * t1125 + (t749 * t790 + t1046 * t1126))))),
-                    t1127,
-                    t1128,
-                    t1129,
+                        + (t173 * (t173 * p.ms)
+                            + (t158 * (t158 * p.ms) + t833 * (p.ms * t833)))
+                        + (t838 * t925
+                            + (t843 * t926
+                                + (t900 * t927 + (t302 * t358 + t846 * t928))))
+                        + (t850 * t929
+                            + (t851 * t930
+                                + (t852 * t931
+                                    + (t901 * t932 + (t368 * t410 + t853 * t933))))),
+                    t934,
+                    t935,
+                    t936,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                 ],
                 [
+                    t873,
+                    t905,
+                    t922,
+                    t934,
+                    t855 * (p.ifz * t855)
+                        + (t859 * (p.ify * t859)
+                            + (t903 * t937 + (t861 * t938 + t863 * t939)))
+                        + (t868 * t940
+                            + (t869 * t941
+                                + (t872 * t942
+                                    + (t904 * t943 + (t870 * t944 + t871 * t945))))),
+                    t946,
+                    t947,
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
@@ -6270,138 +6000,294 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
-                    t1066,
-                    t1098,
-                    t1115,
-                    t1127,
-                    t1048 * (p.ifz * t1048)
-                        + (t1052 * (p.ify * t1052)
-                            + (t1096 * t1130 + (t1054 * t1131 + t1056 * t1132)))
-                        + (t1061 * t1133
-                            + (t1062 * t1134
-                                + (t1065 * t1135
-                                    + (t1097 * t1136 + (t1063 * t1137 + t1064 * t1138))))),
-                    t1139,
-                    t1140,
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1074,
-                    t1101,
-                    t1116,
-                    t1128,
-                    t1139,
+                    t881,
+                    t908,
+                    t923,
+                    t935,
+                    t946,
                     p.ifx
-                        + (t1099 * (p.mf * t1099)
-                            + (t1067 * (p.mf * t1067) + t1068 * (p.mf * t1068)))
-                        + (t1073 * (p.iey * t1073)
-                            + (t1070 * (p.iex * t1070)
-                                + (t1100 * (p.me * t1100)
-                                    + (t1071 * (p.me * t1071) + t1072 * (p.me * t1072))))),
+                        + (t906 * (p.mf * t906)
+                            + (t874 * (p.mf * t874) + t875 * (p.mf * t875)))
+                        + (t880 * (p.iey * t880)
+                            + (t877 * (p.iex * t877)
+                                + (t907 * (p.me * t907)
+                                    + (t878 * (p.me * t878) + t879 * (p.me * t879))))),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                     T::lit(0.0),
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1077,
-                    t1103,
-                    t1117,
-                    t1129,
-                    t1140,
+                    t884,
+                    t910,
+                    t924,
+                    t936,
+                    t947,
                     T::lit(0.0),
                     p.iez
-                        + (t1102 * (p.me * t1102)
-                            + (t1075 * (p.me * t1075) + t1076 * (p.me * t1076))),
+                        + (t909 * (p.me * t909)
+                            + (t882 * (p.me * t882) + t883 * (p.me * t883))),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t964
+                        + (t965 * t966
+                            + (t967 * t968 + (t725 * t767 + t733 * t768 + t969 * t970))),
+                    t989,
+                    t1006,
+                    t1029,
+                    t1048,
+                    t1056,
+                    t1059,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t989,
+                    t1071,
+                    t1074,
+                    t1077,
+                    t1080,
+                    t1083,
+                    t1085,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1006,
+                    t1074,
+                    p.ity
+                        + (t991 * (p.isy * t991)
+                            + (t536 * (p.ms * t536)
+                                + (t520 * (p.ms * t520) + t531 * (p.ms * t531))
+                                + t992 * (p.isx * t992)))
+                        + (t993 * t1086
+                            + (t995 * t1087
+                                + (t998 * t1088
+                                    + (t1072 * t1089 + (t664 * t720 + t999 * t1090)))))
+                        + (t1002 * t1091
+                            + (t1003 * t1092
+                                + (t1004 * t1093
+                                    + (t1073 * t1094 + (t729 * t771 + t1005 * t1095))))),
+                    t1096,
+                    t1097,
+                    t1098,
+                    t1099,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1029,
+                    t1077,
+                    t1096,
+                    p.isz
+                        + (t538 * (p.ms * t538)
+                            + (t523 * (p.ms * t523) + t1008 * (p.ms * t1008)))
+                        + (t1013 * t1100
+                            + (t1018 * t1101
+                                + (t1075 * t1102 + (t666 * t721 + t1021 * t1103))))
+                        + (t1025 * t1104
+                            + (t1026 * t1105
+                                + (t1027 * t1106
+                                    + (t1076 * t1107 + (t731 * t772 + t1028 * t1108))))),
+                    t1109,
+                    t1110,
+                    t1111,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1048,
+                    t1080,
+                    t1097,
+                    t1109,
+                    t1030 * (p.ifz * t1030)
+                        + (t1034 * (p.ify * t1034)
+                            + (t1078 * t1112 + (t1036 * t1113 + t1038 * t1114)))
+                        + (t1043 * t1115
+                            + (t1044 * t1116
+                                + (t1047 * t1117
+                                    + (t1079 * t1118 + (t1045 * t1119 + t1046 * t1120))))),
+                    t1121,
+                    t1122,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1056,
+                    t1083,
+                    t1098,
+                    t1110,
+                    t1121,
+                    p.ifx
+                        + (t1081 * (p.mf * t1081)
+                            + (t1049 * (p.mf * t1049) + t1050 * (p.mf * t1050)))
+                        + (t1055 * (p.iey * t1055)
+                            + (t1052 * (p.iex * t1052)
+                                + (t1082 * (p.me * t1082)
+                                    + (t1053 * (p.me * t1053) + t1054 * (p.me * t1054))))),
+                    T::lit(0.0),
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1059,
+                    t1085,
+                    t1099,
+                    t1111,
+                    t1122,
+                    T::lit(0.0),
+                    p.iez
+                        + (t1084 * (p.me * t1084)
+                            + (t1057 * (p.me * t1057) + t1058 * (p.me * t1058))),
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t1211,
-                    t1212
-                        - (t828 * t1167
-                            + (t829 * t1170
-                                + (t830 * t1171
-                                    + (t387 * t418 + (t379 * t417 + t831 * t1210))))),
-                    t181 * t1207 - t170 * t236 - t186 * t237 - t835 * t1154
-                        - t834 * t1153 - t1145
+                    t1187
+                        + (t777 * t1188
+                            - (t779 * t1135
+                                + (t781 * t1136 + (t150 * t221 + t161 * t1189))))
+                        + (tau_r_ankle_flexion * (t250 * t288 - t249 * t286)
+                            - tau_r_ankle_inversion * (t109 * t241 + t123 * t242))
+                        + (t787 * t1190 - (t296 * t350 + t304 * t1191) - t785 * t1144
+                            - t783 * t1141)
+                        - (t790 * t1149
+                            + (t792 * t1152
+                                + (t794 * t1153 + (t362 * t402 + t370 * t1192)))),
+                    t1193
+                        - (t810 * t1149
+                            + (t811 * t1152
+                                + (t812 * t1153
+                                    + (t372 * t403 + (t364 * t402 + t813 * t1192))))),
+                    t166 * t1189 - t155 * t221 - t171 * t222 - t817 * t1136
+                        - t816 * t1135 - t1127
                         - tau_r_ankle_inversion
-                            * (t96 * t260 + (t124 * t261 - t138 * t262))
-                        + (t841 * t1208 - (t366 * t915 + (t315 * t365 + t842 * t1209))
-                            - t838 * t1162 - t836 * t1159)
-                        - (t845 * t1167
-                            + (t846 * t1170
-                                + (t847 * t1171
-                                    + (t418 * t916 + (t381 * t417 + t848 * t1210))))),
+                            * (t81 * t245 + (t109 * t246 - t123 * t247))
+                        + (t823 * t1190 - (t351 * t897 + (t300 * t350 + t824 * t1191))
+                            - t820 * t1144 - t818 * t1141)
+                        - (t827 * t1149
+                            + (t828 * t1152
+                                + (t829 * t1153
+                                    + (t403 * t898 + (t366 * t402 + t830 * t1192))))),
                     tau_r_ankle_flexion
-                        + (t1206 + (t851 * t1207 - t173 * t236 - t188 * t237))
-                        - (t856 * t1159
-                            + (t861 * t1162
-                                + (t366 * t918 + (t317 * t365 + t864 * t1209))))
-                        - (t868 * t1167
-                            + (t869 * t1170
-                                + (t870 * t1171
-                                    + (t418 * t919 + (t383 * t417 + t871 * t1210))))),
+                        + (t1188 + (t833 * t1189 - t158 * t221 - t173 * t222))
+                        - (t838 * t1141
+                            + (t843 * t1144
+                                + (t351 * t900 + (t302 * t350 + t846 * t1191))))
+                        - (t850 * t1149
+                            + (t851 * t1152
+                                + (t852 * t1153
+                                    + (t403 * t901 + (t368 * t402 + t853 * t1192))))),
                     tau_r_ankle_flexion
-                        - (t873 * t1159
-                            + (t877 * t1162
-                                + (t366 * t921 + (t365 * t879 + t881 * t1209))))
-                        + (t890 * t1171 - (t418 * t922 + (t417 * t888 + t889 * t1210))
-                            - t887 * t1170 - t886 * t1167),
-                    t1208 + (t366 * t924 + (t365 * t892 + t893 * t1209))
-                        + (t898 * t1170
-                            - (t895 * t1171
-                                + (t418 * t925 + (t417 * t896 + t897 * t1210)))),
-                    -(t1167 + (t418 * t927 + (t417 * t900 + t901 * t1210))),
-                    t1221,
-                    t1222
-                        - (t1003 * t1198
-                            + (t1004 * t1201
-                                + (t1005 * t1202
-                                    + (t753 * t784 + (t745 * t783 + t1006 * t1220))))),
-                    t549 * t1217 - t538 * t604 - t554 * t605 - t1010 * t1185
-                        - t1009 * t1184 - t1176
+                        - (t855 * t1141
+                            + (t859 * t1144
+                                + (t351 * t903 + (t350 * t861 + t863 * t1191))))
+                        + (t872 * t1153 - (t403 * t904 + (t402 * t870 + t871 * t1192))
+                            - t869 * t1152 - t868 * t1149),
+                    t1190 + (t351 * t906 + (t350 * t874 + t875 * t1191))
+                        + (t880 * t1152
+                            - (t877 * t1153
+                                + (t403 * t907 + (t402 * t878 + t879 * t1192)))),
+                    -(t1149 + (t403 * t909 + (t402 * t882 + t883 * t1192))),
+                    t1196
+                        + (t952 * t1197
+                            - (t954 * t1166
+                                + (t956 * t1167 + (t515 * t586 + t526 * t1198))))
+                        + (tau_l_ankle_flexion * (t614 * t652 - t613 * t650)
+                            - tau_l_ankle_inversion * (t475 * t605 + t489 * t606))
+                        + (t962 * t1199 - (t660 * t714 + t668 * t1200) - t960 * t1175
+                            - t958 * t1172)
+                        - (t965 * t1180
+                            + (t967 * t1183
+                                + (t969 * t1184 + (t725 * t765 + t733 * t1201)))),
+                    t1202
+                        - (t985 * t1180
+                            + (t986 * t1183
+                                + (t987 * t1184
+                                    + (t735 * t766 + (t727 * t765 + t988 * t1201))))),
+                    t531 * t1198 - t520 * t586 - t536 * t587 - t992 * t1167
+                        - t991 * t1166 - t1158
                         - tau_l_ankle_inversion
-                            * (t465 * t627 + (t493 * t628 - t507 * t629))
-                        + (t1016 * t1218 - (t733 * t1090 + (t682 * t732 + t1017 * t1219))
-                            - t1013 * t1193 - t1011 * t1190)
-                        - (t1020 * t1198
-                            + (t1021 * t1201
-                                + (t1022 * t1202
-                                    + (t784 * t1091 + (t747 * t783 + t1023 * t1220))))),
+                            * (t447 * t609 + (t475 * t610 - t489 * t611))
+                        + (t998 * t1199 - (t715 * t1072 + (t664 * t714 + t999 * t1200))
+                            - t995 * t1175 - t993 * t1172)
+                        - (t1002 * t1180
+                            + (t1003 * t1183
+                                + (t1004 * t1184
+                                    + (t766 * t1073 + (t729 * t765 + t1005 * t1201))))),
                     tau_l_ankle_flexion
-                        + (t1216 + (t1026 * t1217 - t541 * t604 - t556 * t605))
-                        - (t1031 * t1190
-                            + (t1036 * t1193
-                                + (t733 * t1093 + (t684 * t732 + t1039 * t1219))))
-                        - (t1043 * t1198
-                            + (t1044 * t1201
-                                + (t1045 * t1202
-                                    + (t784 * t1094 + (t749 * t783 + t1046 * t1220))))),
+                        + (t1197 + (t1008 * t1198 - t523 * t586 - t538 * t587))
+                        - (t1013 * t1172
+                            + (t1018 * t1175
+                                + (t715 * t1075 + (t666 * t714 + t1021 * t1200))))
+                        - (t1025 * t1180
+                            + (t1026 * t1183
+                                + (t1027 * t1184
+                                    + (t766 * t1076 + (t731 * t765 + t1028 * t1201))))),
                     tau_l_ankle_flexion
-                        - (t1048 * t1190
-                            + (t1052 * t1193
-                                + (t733 * t1096 + (t732 * t1054 + t1056 * t1219))))
-                        + (t1065 * t1202
-                            - (t784 * t1097 + (t783 * t1063 + t1064 * t1220))
-                            - t1062 * t1201 - t1061 * t1198),
-                    t1218 + (t733 * t1099 + (t732 * t1067 + t1068 * t1219))
-                        + (t1073 * t1201
-                            - (t1070 * t1202
-                                + (t784 * t1100 + (t783 * t1071 + t1072 * t1220)))),
-                    -(t1198 + (t784 * t1102 + (t783 * t1075 + t1076 * t1220))),
+                        - (t1030 * t1172
+                            + (t1034 * t1175
+                                + (t715 * t1078 + (t714 * t1036 + t1038 * t1200))))
+                        + (t1047 * t1184
+                            - (t766 * t1079 + (t765 * t1045 + t1046 * t1201))
+                            - t1044 * t1183 - t1043 * t1180),
+                    t1199 + (t715 * t1081 + (t714 * t1049 + t1050 * t1200))
+                        + (t1055 * t1183
+                            - (t1052 * t1184
+                                + (t766 * t1082 + (t765 * t1053 + t1054 * t1201)))),
+                    -(t1180 + (t766 * t1084 + (t765 * t1057 + t1058 * t1201))),
                 ],
             ]),
         ),
@@ -6409,7 +6295,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 2286 additions, 3377 multiplications, 2 divisions, 18 sin_cos calls (5683 operations). Built from the structured form.
+/// Cost: 2264 additions, 3325 multiplications, 2 divisions, 18 sin_cos calls (5609 operations). Built from the structured form.
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -6443,1521 +6329,1501 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t10 = p.l2 * c_ql2;
     let t11 = p.l3 * c_ql3;
     let t12 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t13 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
-    let t14 = t12 * t13;
-    let t15 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t16 = t12 * t15;
-    let t17 = dqr1 * t14;
-    let t18 = dqr1 * t16;
-    let t19 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
-    let t20 = T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9);
-    let t21 = t19 * t20;
-    let t22 = (-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9);
-    let t23 = t19 * t22;
-    let t24 = dql1 * t21;
-    let t25 = dql1 * t23;
-    let t26 = p.l1 * (dqr1 * c_qr1);
-    let t27 = c_qr2 * t17;
-    let t28 = p.l2 * t27;
-    let t29 = c_qr3 * t18;
-    let t30 = p.l3 * t29;
-    let t31 = T::lit(2.0) * (t18 * t30)
-        + ((-T::lit(2.0)) * (dqr1 * t26) + T::lit(2.0) * (t17 * t28));
-    let t32 = p.l1 * (dqr1 * s_qr1);
-    let t33 = s_qr2 * t17;
-    let t34 = p.l2 * t33;
-    let t35 = s_qr3 * t18;
-    let t36 = p.l3 * t35;
-    let t37 = T::lit(2.0) * (t18 * t36)
-        + ((-T::lit(2.0)) * (dqr1 * t32) + T::lit(2.0) * (t17 * t34));
-    let t38 = p.l1 * (dql1 * c_ql1);
-    let t39 = c_ql2 * t24;
-    let t40 = p.l2 * t39;
-    let t41 = c_ql3 * t25;
+    let t13 = t12 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t14 = t12 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t15 = dqr1 * t13;
+    let t16 = dqr1 * t14;
+    let t17 = T::lit(1.0) / ((-T::lit(4.0)) * (t7 * t11) + T::lit(4.0) * (t8 * t10));
+    let t18 = t17 * (T::lit(4.0) * (t6 * t11) + (-T::lit(4.0)) * (t8 * t9));
+    let t19 = t17 * ((-T::lit(4.0)) * (t6 * t10) + T::lit(4.0) * (t7 * t9));
+    let t20 = dql1 * t18;
+    let t21 = dql1 * t19;
+    let t22 = c_qr2 * t15;
+    let t23 = c_qr3 * t16;
+    let t24 = T::lit(2.0) * (t16 * (p.l3 * t23))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+            + T::lit(2.0) * (t15 * (p.l2 * t22)));
+    let t25 = s_qr2 * t15;
+    let t26 = s_qr3 * t16;
+    let t27 = T::lit(2.0) * (t16 * (p.l3 * t26))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+            + T::lit(2.0) * (t15 * (p.l2 * t25)));
+    let t28 = t12 * ((-T::lit(2.0)) * (t1 * t24) + (-T::lit(2.0)) * (t5 * t27));
+    let t29 = t12 * (T::lit(2.0) * (t2 * t24) + T::lit(2.0) * (t4 * t27));
+    let t30 = c_ql2 * t20;
+    let t31 = c_ql3 * t21;
+    let t32 = T::lit(2.0) * (t21 * (p.l3 * t31))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+            + T::lit(2.0) * (t20 * (p.l2 * t30)));
+    let t33 = s_ql2 * t20;
+    let t34 = s_ql3 * t21;
+    let t35 = T::lit(2.0) * (t21 * (p.l3 * t34))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+            + T::lit(2.0) * (t20 * (p.l2 * t33)));
+    let t36 = t17 * ((-T::lit(2.0)) * (t11 * t32) + (-T::lit(2.0)) * (t8 * t35));
+    let t37 = t17 * (T::lit(2.0) * (t10 * t32) + T::lit(2.0) * (t7 * t35));
+    let t38 = p.m1 * p.g;
+    let t39 = s_qr3 * t14;
+    let t40 = p.l3 * t39;
+    let t41 = c_qr3 * t14;
     let t42 = p.l3 * t41;
-    let t43 = T::lit(2.0) * (t25 * t42)
-        + ((-T::lit(2.0)) * (dql1 * t38) + T::lit(2.0) * (t24 * t40));
-    let t44 = p.l1 * (dql1 * s_ql1);
-    let t45 = s_ql2 * t24;
-    let t46 = p.l2 * t45;
-    let t47 = s_ql3 * t25;
-    let t48 = p.l3 * t47;
-    let t49 = T::lit(2.0) * (t25 * t48)
-        + ((-T::lit(2.0)) * (dql1 * t44) + T::lit(2.0) * (t24 * t46));
-    let t50 = p.m1 * p.g;
-    let t51 = s_qr3 * t16;
-    let t52 = p.l3 * t51;
-    let t53 = c_qr3 * t16;
-    let t54 = p.l3 * t53;
-    let t55 = t12 * t12
-        * ((-T::lit(4.0)) * (t4 * t36 - t1 * t28) + T::lit(4.0) * (t5 * t34 - t2 * t30));
-    let t56 = dqr1
-        * (t12
-            * ((-T::lit(4.0)) * (t3 * t34 + t2 * t26)
-                + (-T::lit(4.0)) * (t4 * t32 + t0 * t28)) - t15 * t55);
-    let t57 = s_qr3 * t56 - t18 * t29;
-    let t58 = p.l3 * t57;
-    let t59 = t18 * t35 + c_qr3 * t56;
-    let t60 = p.l3 * t59;
-    let t61 = p.g * p.m3;
-    let t62 = p.l2 * (s_qr2 * t14) + T::lit(2.0) * t52;
-    let t63 = (-T::lit(2.0)) * t54 - p.l2 * (c_qr2 * t14);
-    let t64 = dqr1
-        * (t12
-            * (T::lit(4.0) * (t3 * t36 + t1 * t26) + T::lit(4.0) * (t5 * t32 + t0 * t30))
-            - t13 * t55);
-    let t65 = p.g * p.m2;
+    let t43 = s_qr3 * t29 - t16 * t23;
+    let t44 = p.l3 * t43;
+    let t45 = t16 * t26 + c_qr3 * t29;
+    let t46 = p.l3 * t45;
+    let t47 = p.g * p.m3;
+    let t48 = p.l2 * (s_qr2 * t13) + T::lit(2.0) * t40;
+    let t49 = (-T::lit(2.0)) * t42 - p.l2 * (c_qr2 * t13);
+    let t50 = p.g * p.m2;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t66 = s_qr3 * c_qr4;
-    let t67 = s_qr3 * s_qr4;
-    let t68 = c_qr3 * c_qr4;
-    let t69 = dqr4 * s_qr4;
-    let t70 = t29 * c_qr4 + s_qr3 * t69;
-    let t71 = dqr4 * c_qr4;
-    let t72 = s_qr3 * t71 - t29 * s_qr4;
-    let t73 = t35 * c_qr4 - c_qr3 * t69;
-    let t74 = c_qr3 * t71 + t35 * s_qr4;
-    let t75 = t53 * c_qr4;
-    let t76 = t51 * c_qr4;
-    let t77 = c_qr3 * s_qr4;
-    let t78 = t53 * s_qr4;
-    let t79 = dqr4 * t69;
-    let t80 = t29 * t69;
-    let t81 = dqr4 * t71;
-    let t82 = t35 * t69;
-    let t83 = t29 * t71;
-    let t84 = t35 * t71;
-    let t85 = t59 * c_qr4 - t80 + (s_qr3 * t81 - t80);
-    let t86 = t57 * c_qr4 - t82 - (t82 + c_qr3 * t81);
-    let t87 = t83 + s_qr3 * t79 + (t83 + t59 * s_qr4);
+    let t51 = s_qr3 * c_qr4;
+    let t52 = s_qr3 * s_qr4;
+    let t53 = c_qr3 * c_qr4;
+    let t54 = dqr4 * s_qr4;
+    let t55 = t23 * c_qr4 + s_qr3 * t54;
+    let t56 = dqr4 * c_qr4;
+    let t57 = s_qr3 * t56 - t23 * s_qr4;
+    let t58 = t26 * c_qr4 - c_qr3 * t54;
+    let t59 = c_qr3 * t56 + t26 * s_qr4;
+    let t60 = t41 * c_qr4;
+    let t61 = t39 * c_qr4;
+    let t62 = c_qr3 * s_qr4;
+    let t63 = t41 * s_qr4;
+    let t64 = dqr4 * t54;
+    let t65 = t23 * t54;
+    let t66 = dqr4 * t56;
+    let t67 = t26 * t54;
+    let t68 = t23 * t56;
+    let t69 = t26 * t56;
+    let t70 = t45 * c_qr4 - t65 + (s_qr3 * t66 - t65);
+    let t71 = t43 * c_qr4 - t67 - (t67 + c_qr3 * t66);
+    let t72 = t68 + s_qr3 * t64 + (t68 + t45 * s_qr4);
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t88 = c_qr3 * c_qr5 - t67 * s_qr5;
-    let t89 = s_qr3 * c_qr5;
-    let t90 = s_qr4 * s_qr5;
-    let t91 = s_qr3 * s_qr5;
-    let t92 = c_qr4 * c_qr5;
-    let t93 = dqr5 * s_qr5;
-    let t94 = dqr5 * c_qr5;
-    let t95 = t35 * c_qr5 - c_qr3 * t93 - (t72 * s_qr5 + t67 * t94);
-    let t96 = c_qr3 * t94 + t35 * s_qr5 + (t72 * c_qr5 - t67 * t93);
-    let t97 = t71 * s_qr5 + s_qr4 * t94;
-    let t98 = c_qr3 * t97 + t35 * t90 - (t29 * c_qr5 + s_qr3 * t93);
-    let t99 = c_qr4 * t94 - t69 * s_qr5;
-    let t100 = t69 * c_qr5 + c_qr4 * t93;
-    let t101 = t68 * t98 - t66 * t95 - s_qr4 * t99;
-    let t102 = t75 * p.ct;
-    let t103 = t67 * p.ct;
-    let t104 = t76 * p.ct;
-    let t105 = t77 * p.ct;
-    let t106 = c_qr4 * p.ct;
-    let t107 = t51 * s_qr5 - t78 * c_qr5;
-    let t108 = t53 * s_qr5 + t51 * s_qr4 * c_qr5;
-    let t109 = s_qr4 * c_qr5;
-    let t110 = t66 * c_qr5;
-    let t111 = t68 * c_qr5;
-    let t112 = c_qr4 * s_qr5;
-    let t113 = t51 * t90 - t53 * c_qr5;
-    let t114 = t51 * c_qr5 + t78 * s_qr5;
-    let t115 = t68 * t113 - t66 * t114;
-    let t116 = c_qr3 * t112;
-    let t117 = t66 * s_qr5;
-    let t118 = t68 * t116 + t66 * t117 + s_qr4 * t90;
-    let t119 = c_qr3 * t109 - t91;
-    let t120 = t67 * c_qr5 + c_qr3 * s_qr5;
-    let t121 = t69 * t93;
-    let t122 = dqr5 * t94;
-    let t123 = dqr5 * t93;
-    let t124 = t35 * t94;
-    let t125 = t72 * t93;
-    let t126 = t29 * t94;
-    let t127 = t74 * t93;
-    let t128 = t71 * t94;
-    let t129 = t35 * t97;
-    let t130 = t29 * t93;
-    let t131 = t35 * t93;
-    let t132 = t72 * t94;
-    let t133 = t69 * t94;
-    let t134 = t91 - t77 * c_qr5;
-    let t135 = s_qr3 * t94 - t29 * s_qr5 - (t74 * c_qr5 - t77 * t93);
-    let t136 = t81 * c_qr5 - t121 + (c_qr4 * t122 - t121);
-    let t137 = t124 - c_qr3 * t123 + (t124 + t57 * s_qr5)
-        - (t125 + t87 * c_qr5 + (t125 + t67 * t122));
-    let t138 = t89 + c_qr3 * t90;
-    let t139 = t126 + s_qr3 * t123 + (t126 + t59 * s_qr5)
-        + ((t84 - c_qr3 * t79 + (t84 + t57 * s_qr4)) * c_qr5 - t127
-            - (t127 + t77 * t122));
-    let t140 = t129 + c_qr3 * (t128 - t79 * s_qr5 + (t128 - s_qr4 * t123))
-        + (t129 + t57 * t90) - (t59 * c_qr5 - t130 + (s_qr3 * t122 - t130));
-    let t141 = t57 * c_qr5 - t131 - (t131 + c_qr3 * t122)
-        - (t132 - t87 * s_qr5 + (t132 - t67 * t123));
-    let t142 = t133 + c_qr4 * t123 + (t133 + t81 * s_qr5);
-    let t143 = t101 * p.itz;
-    let t144 = t85 * p.ct * p.mt;
-    let t145 = t86 * p.ct * p.mt;
-    let t146 = p.g * p.mt;
-    let t147 = t115 * p.itz;
+    let t73 = c_qr3 * c_qr5 - t52 * s_qr5;
+    let t74 = s_qr3 * c_qr5;
+    let t75 = s_qr4 * s_qr5;
+    let t76 = s_qr3 * s_qr5;
+    let t77 = c_qr4 * c_qr5;
+    let t78 = dqr5 * s_qr5;
+    let t79 = dqr5 * c_qr5;
+    let t80 = t26 * c_qr5 - c_qr3 * t78 - (t57 * s_qr5 + t52 * t79);
+    let t81 = c_qr3 * t79 + t26 * s_qr5 + (t57 * c_qr5 - t52 * t78);
+    let t82 = t56 * s_qr5 + s_qr4 * t79;
+    let t83 = c_qr3 * t82 + t26 * t75 - (t23 * c_qr5 + s_qr3 * t78);
+    let t84 = c_qr4 * t79 - t54 * s_qr5;
+    let t85 = t54 * c_qr5 + c_qr4 * t78;
+    let t86 = t53 * t83 - t51 * t80 - s_qr4 * t84;
+    let t87 = t60 * p.ct;
+    let t88 = t52 * p.ct;
+    let t89 = t61 * p.ct;
+    let t90 = t62 * p.ct;
+    let t91 = c_qr4 * p.ct;
+    let t92 = t39 * s_qr5 - t63 * c_qr5;
+    let t93 = t41 * s_qr5 + t39 * s_qr4 * c_qr5;
+    let t94 = s_qr4 * c_qr5;
+    let t95 = t51 * c_qr5;
+    let t96 = t53 * c_qr5;
+    let t97 = c_qr4 * s_qr5;
+    let t98 = t39 * t75 - t41 * c_qr5;
+    let t99 = t39 * c_qr5 + t63 * s_qr5;
+    let t100 = t53 * t98 - t51 * t99;
+    let t101 = c_qr3 * t97;
+    let t102 = t51 * s_qr5;
+    let t103 = t53 * t101 + t51 * t102 + s_qr4 * t75;
+    let t104 = c_qr3 * t94 - t76;
+    let t105 = t52 * c_qr5 + c_qr3 * s_qr5;
+    let t106 = t54 * t78;
+    let t107 = dqr5 * t79;
+    let t108 = dqr5 * t78;
+    let t109 = t26 * t79;
+    let t110 = t57 * t78;
+    let t111 = t23 * t79;
+    let t112 = t59 * t78;
+    let t113 = t56 * t79;
+    let t114 = t26 * t82;
+    let t115 = t23 * t78;
+    let t116 = t26 * t78;
+    let t117 = t57 * t79;
+    let t118 = t54 * t79;
+    let t119 = t76 - t62 * c_qr5;
+    let t120 = s_qr3 * t79 - t23 * s_qr5 - (t59 * c_qr5 - t62 * t78);
+    let t121 = t66 * c_qr5 - t106 + (c_qr4 * t107 - t106);
+    let t122 = t109 - c_qr3 * t108 + (t109 + t43 * s_qr5)
+        - (t110 + t72 * c_qr5 + (t110 + t52 * t107));
+    let t123 = t74 + c_qr3 * t75;
+    let t124 = t111 + s_qr3 * t108 + (t111 + t45 * s_qr5)
+        + ((t69 - c_qr3 * t64 + (t69 + t43 * s_qr4)) * c_qr5 - t112
+            - (t112 + t62 * t107));
+    let t125 = t114 + c_qr3 * (t113 - t64 * s_qr5 + (t113 - s_qr4 * t108))
+        + (t114 + t43 * t75) - (t45 * c_qr5 - t115 + (s_qr3 * t107 - t115));
+    let t126 = t43 * c_qr5 - t116 - (t116 + c_qr3 * t107)
+        - (t117 - t72 * s_qr5 + (t117 - t52 * t108));
+    let t127 = t118 + c_qr4 * t108 + (t118 + t66 * s_qr5);
+    let t128 = t86 * p.itz;
+    let t129 = t70 * p.ct * p.mt;
+    let t130 = t71 * p.ct * p.mt;
+    let t131 = p.g * p.mt;
+    let t132 = t100 * p.itz;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t148 = s_qr5 * s_qr6;
-    let t149 = s_qr4 * c_qr6;
-    let t150 = s_qr3 * s_qr6;
-    let t151 = s_qr4 * s_qr6;
-    let t152 = dqr6 * c_qr6;
-    let t153 = dqr6 * s_qr6;
-    let t154 = t70 * c_qr6 + t66 * t153 - (t88 * t152 + t95 * s_qr6);
-    let t155 = t94 * s_qr6 + s_qr5 * t152;
-    let t156 = c_qr4 * t155 - t69 * t148 + (t71 * c_qr6 - s_qr4 * t153);
-    let t157 = s_qr3 * t152 - t29 * s_qr6;
-    let t158 = t95 * c_qr6 - t88 * t153 - (c_qr4 * t157 - t69 * t150);
-    let t159 = c_qr3 * t152 + t35 * s_qr6;
-    let t160 = t75 * p.lt;
-    let t161 = t75 * c_qr6 - t114 * s_qr6;
-    let t162 = t160 + p.cs * t161;
-    let t163 = t67 * p.lt;
-    let t164 = t67 * c_qr6 + t117 * s_qr6;
-    let t165 = t163 + p.cs * t164;
-    let t166 = t120 * s_qr6;
-    let t167 = p.cs * t166;
-    let t168 = t88 * c_qr6;
-    let t169 = t66 * s_qr6 - t168;
+    let t133 = s_qr5 * s_qr6;
+    let t134 = s_qr4 * c_qr6;
+    let t135 = s_qr3 * s_qr6;
+    let t136 = s_qr4 * s_qr6;
+    let t137 = dqr6 * c_qr6;
+    let t138 = dqr6 * s_qr6;
+    let t139 = t55 * c_qr6 + t51 * t138 - (t73 * t137 + t80 * s_qr6);
+    let t140 = t79 * s_qr6 + s_qr5 * t137;
+    let t141 = c_qr4 * t140 - t54 * t133 + (t56 * c_qr6 - s_qr4 * t138);
+    let t142 = s_qr3 * t137 - t23 * s_qr6;
+    let t143 = t80 * c_qr6 - t73 * t138 - (c_qr4 * t142 - t54 * t135);
+    let t144 = c_qr3 * t137 + t26 * s_qr6;
+    let t145 = t60 * p.lt;
+    let t146 = t60 * c_qr6 - t99 * s_qr6;
+    let t147 = t145 + p.cs * t146;
+    let t148 = t52 * p.lt;
+    let t149 = t52 * c_qr6 + t102 * s_qr6;
+    let t150 = t148 + p.cs * t149;
+    let t151 = t105 * s_qr6;
+    let t152 = p.cs * t151;
+    let t153 = t73 * c_qr6;
+    let t154 = t51 * s_qr6 - t153;
+    let t155 = p.cs * t154;
+    let t156 = t61 * p.lt;
+    let t157 = t61 * c_qr6 - t98 * s_qr6;
+    let t158 = t156 + p.cs * t157;
+    let t159 = t62 * p.lt;
+    let t160 = t62 * c_qr6 + t101 * s_qr6;
+    let t161 = t159 + p.cs * t160;
+    let t162 = t104 * s_qr6;
+    let t163 = p.cs * t162;
+    let t164 = c_qr4 * p.lt;
+    let t165 = c_qr4 * c_qr6 - s_qr4 * t133;
+    let t166 = t164 + p.cs * t165;
+    let t167 = c_qr4 * (c_qr5 * s_qr6);
+    let t168 = p.cs * t167;
+    let t169 = c_qr4 * (s_qr5 * c_qr6) - t136;
     let t170 = p.cs * t169;
-    let t171 = t76 * p.lt;
-    let t172 = t76 * c_qr6 - t113 * s_qr6;
-    let t173 = t171 + p.cs * t172;
-    let t174 = t77 * p.lt;
-    let t175 = t77 * c_qr6 + t116 * s_qr6;
-    let t176 = t174 + p.cs * t175;
-    let t177 = t119 * s_qr6;
-    let t178 = p.cs * t177;
-    let t179 = c_qr4 * p.lt;
-    let t180 = c_qr4 * c_qr6 - s_qr4 * t148;
-    let t181 = t179 + p.cs * t180;
-    let t182 = c_qr4 * (c_qr5 * s_qr6);
-    let t183 = p.cs * t182;
-    let t184 = c_qr4 * (s_qr5 * c_qr6) - t151;
-    let t185 = p.cs * t184;
-    let t186 = t114 * c_qr6 + c_qr4 * (t53 * s_qr6);
-    let t187 = t113 * c_qr6 + c_qr4 * (t51 * s_qr6);
-    let t188 = c_qr4 * s_qr6 + t90 * c_qr6;
-    let t189 = s_qr4 * t150 - t117 * c_qr6;
-    let t190 = t92 * c_qr6;
-    let t191 = t120 * c_qr6;
-    let t192 = t119 * c_qr6;
-    let t193 = t88 * s_qr6;
-    let t194 = t193 + c_qr4 * (s_qr3 * c_qr6);
-    let t195 = t70 * t153;
-    let t196 = dqr6 * t152;
-    let t197 = dqr6 * t153;
-    let t198 = t95 * t152;
-    let t199 = t73 * t153;
-    let t200 = t98 * t152;
-    let t201 = t94 * t152;
-    let t202 = t69 * t155;
-    let t203 = t71 * t153;
-    let t204 = t71 * t152;
-    let t205 = t99 * t153;
-    let t206 = t95 * t153;
-    let t207 = t29 * t152;
-    let t208 = t69 * t157;
-    let t209 = t98 * t153;
-    let t210 = t35 * t152;
-    let t211 = t69 * t159;
-    let t212 = t85 * p.lt;
-    let t213 = t85 * c_qr6 - t195 + (t66 * t196 - t195)
-        - (t198 - t88 * t197 + (t198 + t141 * s_qr6));
-    let t214 = t86 * p.lt;
-    let t215 = t86 * c_qr6 - t199 - (t199 + t68 * t196)
-        - (t200 - t138 * t197 + (t200 + t140 * s_qr6));
-    let t216 = t79 * p.lt;
-    let t217 = c_qr4 * (t201 - t123 * s_qr6 + (t201 - s_qr5 * t197)) - t202
-        - (t202 + t81 * t148) - (t203 + t79 * c_qr6 + (t203 + s_qr4 * t196));
-    let t218 = t73 * c_qr6 - t68 * t153 - (t98 * s_qr6 + t138 * t152);
-    let t219 = t168 - c_qr4 * t150;
-    let t220 = t138 * c_qr6;
-    let t221 = c_qr3 * s_qr6;
-    let t222 = t220 + c_qr4 * t221;
-    let t223 = t98 * c_qr6 - t138 * t153 + (c_qr4 * t159 - t69 * t221);
-    let t224 = t151 - t112 * c_qr6;
-    let t225 = t71 * s_qr6 + s_qr4 * t152 - (t99 * c_qr6 - t112 * t153);
-    let t226 = t149 + c_qr4 * t148;
-    let t227 = t204 - t79 * s_qr6 + (t204 - s_qr4 * t197)
-        + (t205 + t142 * c_qr6 + (t205 + t112 * t196));
-    let t228 = t66 * c_qr6 + t193;
-    let t229 = t141 * c_qr6 - t206 - (t206 + t88 * t196)
-        + (t208 + c_qr4 * (t207 + s_qr3 * t197 + (t207 + t59 * s_qr6))
-            + (t208 + t81 * t150));
-    let t230 = t138 * s_qr6;
-    let t231 = t68 * c_qr6 - t230;
-    let t232 = t140 * c_qr6 - t209 - (t209 + t138 * t196)
-        + (c_qr4 * (t210 - c_qr3 * t197 + (t210 + t57 * s_qr6)) - t211
-            - (t211 + t81 * t221));
-    let t233 = (t212 + p.cs * t213) * p.ms;
-    let t234 = (t214 + p.cs * t215) * p.ms;
-    let t235 = (p.cs * t217 - t216) * p.ms;
-    let t236 = p.g * p.ms;
-    let t237 = t162 * p.ms;
-    let t238 = t173 * p.ms;
-    let t239 = t165 * p.ms;
-    let t240 = t176 * p.ms;
-    let t241 = t181 * p.ms;
+    let t171 = t99 * c_qr6 + c_qr4 * (t41 * s_qr6);
+    let t172 = t98 * c_qr6 + c_qr4 * (t39 * s_qr6);
+    let t173 = c_qr4 * s_qr6 + t75 * c_qr6;
+    let t174 = s_qr4 * t135 - t102 * c_qr6;
+    let t175 = t77 * c_qr6;
+    let t176 = t105 * c_qr6;
+    let t177 = t104 * c_qr6;
+    let t178 = t73 * s_qr6;
+    let t179 = t178 + c_qr4 * (s_qr3 * c_qr6);
+    let t180 = t55 * t138;
+    let t181 = dqr6 * t137;
+    let t182 = dqr6 * t138;
+    let t183 = t80 * t137;
+    let t184 = t58 * t138;
+    let t185 = t83 * t137;
+    let t186 = t79 * t137;
+    let t187 = t54 * t140;
+    let t188 = t56 * t138;
+    let t189 = t56 * t137;
+    let t190 = t84 * t138;
+    let t191 = t80 * t138;
+    let t192 = t23 * t137;
+    let t193 = t54 * t142;
+    let t194 = t83 * t138;
+    let t195 = t26 * t137;
+    let t196 = t54 * t144;
+    let t197 = t70 * p.lt;
+    let t198 = t70 * c_qr6 - t180 + (t51 * t181 - t180)
+        - (t183 - t73 * t182 + (t183 + t126 * s_qr6));
+    let t199 = t71 * p.lt;
+    let t200 = t71 * c_qr6 - t184 - (t184 + t53 * t181)
+        - (t185 - t123 * t182 + (t185 + t125 * s_qr6));
+    let t201 = t64 * p.lt;
+    let t202 = c_qr4 * (t186 - t108 * s_qr6 + (t186 - s_qr5 * t182)) - t187
+        - (t187 + t66 * t133) - (t188 + t64 * c_qr6 + (t188 + s_qr4 * t181));
+    let t203 = t58 * c_qr6 - t53 * t138 - (t83 * s_qr6 + t123 * t137);
+    let t204 = t153 - c_qr4 * t135;
+    let t205 = t123 * c_qr6;
+    let t206 = c_qr3 * s_qr6;
+    let t207 = t205 + c_qr4 * t206;
+    let t208 = t83 * c_qr6 - t123 * t138 + (c_qr4 * t144 - t54 * t206);
+    let t209 = t136 - t97 * c_qr6;
+    let t210 = t56 * s_qr6 + s_qr4 * t137 - (t84 * c_qr6 - t97 * t138);
+    let t211 = t134 + c_qr4 * t133;
+    let t212 = t189 - t64 * s_qr6 + (t189 - s_qr4 * t182)
+        + (t190 + t127 * c_qr6 + (t190 + t97 * t181));
+    let t213 = t51 * c_qr6 + t178;
+    let t214 = t126 * c_qr6 - t191 - (t191 + t73 * t181)
+        + (t193 + c_qr4 * (t192 + s_qr3 * t182 + (t192 + t45 * s_qr6))
+            + (t193 + t66 * t135));
+    let t215 = t123 * s_qr6;
+    let t216 = t53 * c_qr6 - t215;
+    let t217 = t125 * c_qr6 - t194 - (t194 + t123 * t181)
+        + (c_qr4 * (t195 - c_qr3 * t182 + (t195 + t43 * s_qr6)) - t196
+            - (t196 + t66 * t206));
+    let t218 = (t197 + p.cs * t198) * p.ms;
+    let t219 = (t199 + p.cs * t200) * p.ms;
+    let t220 = (p.cs * t202 - t201) * p.ms;
+    let t221 = p.g * p.ms;
+    let t222 = t147 * p.ms;
+    let t223 = t158 * p.ms;
+    let t224 = t150 * p.ms;
+    let t225 = t161 * p.ms;
+    let t226 = t166 * p.ms;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t242 = dqr7 * s_qr7;
-    let t243 = dqr7 * c_qr7;
-    let t244 = t161 * p.ls;
-    let t245 = t164 * p.ls;
-    let t246 = t166 * p.ls;
-    let t247 = t169 * p.ls;
-    let t248 = t172 * p.ls;
-    let t249 = t175 * p.ls;
-    let t250 = t177 * p.ls;
-    let t251 = t180 * p.ls;
-    let t252 = t182 * p.ls;
-    let t253 = t184 * p.ls;
-    let t254 = t161 * c_qr7 - t186 * s_qr7;
-    let t255 = t172 * c_qr7 - t187 * s_qr7;
-    let t256 = t180 * c_qr7 - t188 * s_qr7;
-    let t257 = t164 * c_qr7 - t189 * s_qr7;
-    let t258 = t182 * c_qr7 + t190 * s_qr7;
-    let t259 = t166 * c_qr7 + t191 * s_qr7;
-    let t260 = t177 * c_qr7 + t192 * s_qr7;
-    let t261 = t169 * c_qr7 + t194 * s_qr7;
-    let t262 = t186 * c_qr7 + t161 * s_qr7;
-    let t263 = t187 * c_qr7 + t172 * s_qr7;
-    let t264 = t188 * c_qr7 + t180 * s_qr7;
-    let t265 = t189 * c_qr7 + t164 * s_qr7;
-    let t266 = t182 * s_qr7 - t190 * c_qr7;
-    let t267 = t166 * s_qr7 - t191 * c_qr7;
-    let t268 = t192 * c_qr7 - t177 * s_qr7;
-    let t269 = t169 * s_qr7 - t194 * c_qr7;
-    let t270 = t156 * t242;
-    let t271 = dqr7 * t243;
-    let t272 = dqr7 * t242;
-    let t273 = t154 * t242;
-    let t274 = t158 * t243;
-    let t275 = t156 * t243;
-    let t276 = t158 * t242;
-    let t277 = t154 * t243;
-    let t278 = t213 * p.ls;
-    let t279 = t215 * p.ls;
-    let t280 = t217 * p.ls;
-    let t281 = t225 * t243;
-    let t282 = t217 * c_qr7 - t270 - (t270 + t226 * t271)
-        - (t281 - t224 * t272 + (t281 + t227 * s_qr7));
-    let t283 = t156 * c_qr7 - t226 * t242 - (t224 * t243 + t225 * s_qr7);
-    let t284 = t154 * c_qr7 + t228 * t242 - (t158 * s_qr7 + t219 * t243);
-    let t285 = t213 * c_qr7 - t273 - (t273 - t228 * t271)
-        - (t274 - t219 * t272 + (t274 + t229 * s_qr7));
-    let t286 = t218 * c_qr7 - t231 * t242 - (t222 * t243 + t223 * s_qr7);
-    let t287 = t218 * t242;
-    let t288 = t223 * t243;
-    let t289 = t215 * c_qr7 - t287 - (t287 + t231 * t271)
-        - (t288 - t222 * t272 + (t288 + t232 * s_qr7));
-    let t290 = t219 * c_qr7 - t228 * s_qr7;
-    let t291 = t158 * c_qr7 - t219 * t242 + (t154 * s_qr7 - t228 * t243);
-    let t292 = t222 * c_qr7 + t231 * s_qr7;
-    let t293 = t223 * c_qr7 - t222 * t242 + (t231 * t243 + t218 * s_qr7);
-    let t294 = t224 * c_qr7 + t226 * s_qr7;
-    let t295 = t225 * c_qr7 - t224 * t242 + (t156 * s_qr7 + t226 * t243);
-    let t296 = t226 * c_qr7 - t224 * s_qr7;
-    let t297 = t225 * t242;
-    let t298 = t227 * c_qr7 - t297 - (t297 + t224 * t271)
-        + (t275 - t226 * t272 + (t275 + t217 * s_qr7));
-    let t299 = t228 * c_qr7 + t219 * s_qr7;
-    let t300 = t229 * c_qr7 - t276 - (t276 + t219 * t271)
-        + (t277 + t228 * t272 + (t277 + t213 * s_qr7));
-    let t301 = t231 * c_qr7 - t222 * s_qr7;
-    let t302 = t223 * t242;
-    let t303 = t218 * t243;
-    let t304 = t232 * c_qr7 - t302 - (t302 + t222 * t271)
-        + (t303 - t231 * t272 + (t303 + t215 * s_qr7));
+    let t227 = dqr7 * s_qr7;
+    let t228 = dqr7 * c_qr7;
+    let t229 = t146 * p.ls;
+    let t230 = t149 * p.ls;
+    let t231 = t151 * p.ls;
+    let t232 = t154 * p.ls;
+    let t233 = t157 * p.ls;
+    let t234 = t160 * p.ls;
+    let t235 = t162 * p.ls;
+    let t236 = t165 * p.ls;
+    let t237 = t167 * p.ls;
+    let t238 = t169 * p.ls;
+    let t239 = t146 * c_qr7 - t171 * s_qr7;
+    let t240 = t157 * c_qr7 - t172 * s_qr7;
+    let t241 = t165 * c_qr7 - t173 * s_qr7;
+    let t242 = t149 * c_qr7 - t174 * s_qr7;
+    let t243 = t167 * c_qr7 + t175 * s_qr7;
+    let t244 = t151 * c_qr7 + t176 * s_qr7;
+    let t245 = t162 * c_qr7 + t177 * s_qr7;
+    let t246 = t154 * c_qr7 + t179 * s_qr7;
+    let t247 = t171 * c_qr7 + t146 * s_qr7;
+    let t248 = t172 * c_qr7 + t157 * s_qr7;
+    let t249 = t173 * c_qr7 + t165 * s_qr7;
+    let t250 = t174 * c_qr7 + t149 * s_qr7;
+    let t251 = t167 * s_qr7 - t175 * c_qr7;
+    let t252 = t151 * s_qr7 - t176 * c_qr7;
+    let t253 = t177 * c_qr7 - t162 * s_qr7;
+    let t254 = t154 * s_qr7 - t179 * c_qr7;
+    let t255 = t141 * t227;
+    let t256 = dqr7 * t228;
+    let t257 = dqr7 * t227;
+    let t258 = t139 * t227;
+    let t259 = t143 * t228;
+    let t260 = t141 * t228;
+    let t261 = t143 * t227;
+    let t262 = t139 * t228;
+    let t263 = t198 * p.ls;
+    let t264 = t200 * p.ls;
+    let t265 = t202 * p.ls;
+    let t266 = t210 * t228;
+    let t267 = t202 * c_qr7 - t255 - (t255 + t211 * t256)
+        - (t266 - t209 * t257 + (t266 + t212 * s_qr7));
+    let t268 = t141 * c_qr7 - t211 * t227 - (t209 * t228 + t210 * s_qr7);
+    let t269 = t139 * c_qr7 + t213 * t227 - (t143 * s_qr7 + t204 * t228);
+    let t270 = t198 * c_qr7 - t258 - (t258 - t213 * t256)
+        - (t259 - t204 * t257 + (t259 + t214 * s_qr7));
+    let t271 = t203 * c_qr7 - t216 * t227 - (t207 * t228 + t208 * s_qr7);
+    let t272 = t203 * t227;
+    let t273 = t208 * t228;
+    let t274 = t200 * c_qr7 - t272 - (t272 + t216 * t256)
+        - (t273 - t207 * t257 + (t273 + t217 * s_qr7));
+    let t275 = t204 * c_qr7 - t213 * s_qr7;
+    let t276 = t143 * c_qr7 - t204 * t227 + (t139 * s_qr7 - t213 * t228);
+    let t277 = t207 * c_qr7 + t216 * s_qr7;
+    let t278 = t208 * c_qr7 - t207 * t227 + (t216 * t228 + t203 * s_qr7);
+    let t279 = t209 * c_qr7 + t211 * s_qr7;
+    let t280 = t210 * c_qr7 - t209 * t227 + (t141 * s_qr7 + t211 * t228);
+    let t281 = t211 * c_qr7 - t209 * s_qr7;
+    let t282 = t210 * t227;
+    let t283 = t212 * c_qr7 - t282 - (t282 + t209 * t256)
+        + (t260 - t211 * t257 + (t260 + t202 * s_qr7));
+    let t284 = t213 * c_qr7 + t204 * s_qr7;
+    let t285 = t214 * c_qr7 - t261 - (t261 + t204 * t256)
+        + (t262 + t213 * t257 + (t262 + t198 * s_qr7));
+    let t286 = t216 * c_qr7 - t207 * s_qr7;
+    let t287 = t208 * t227;
+    let t288 = t203 * t228;
+    let t289 = t217 * c_qr7 - t287 - (t287 + t207 * t256)
+        + (t288 - t216 * t257 + (t288 + t200 * s_qr7));
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t305 = dqr8 * s_qr8;
-    let t306 = dqr8 * c_qr8;
-    let t307 = c_qr4 * t306 - t69 * s_qr8;
-    let t308 = t254 * c_qr8 + t107 * s_qr8;
-    let t309 = t262 * p.fx - t160 - t244 - p.fy * t308;
-    let t310 = t257 * c_qr8 + t110 * s_qr8;
-    let t311 = t265 * p.fx - t163 - t245 - p.fy * t310;
-    let t312 = t259 * c_qr8 + t88 * s_qr8;
-    let t313 = t267 * p.fx - t246 - p.fy * t312;
-    let t314 = t261 * c_qr8;
-    let t315 = t269 * p.fx - t247 - p.fy * t314;
-    let t316 = t255 * c_qr8 - t108 * s_qr8;
-    let t317 = t263 * p.fx - t171 - t248 - p.fy * t316;
-    let t318 = t256 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t319 = t264 * p.fx - t179 - t251 - p.fy * t318;
-    let t320 = t107 * c_qr8 - t254 * s_qr8;
-    let t321 = t108 * c_qr8 + t255 * s_qr8;
-    let t322 = t110 * c_qr8 - t257 * s_qr8;
-    let t323 = t109 * c_qr8 + t256 * s_qr8;
-    let t324 = t88 * c_qr8 - t259 * s_qr8;
-    let t325 = t112 * c_qr8 + t258 * s_qr8;
-    let t326 = t261 * s_qr8;
-    let t327 = dqr8 * t306;
-    let t328 = dqr8 * t305;
-    let t329 = t96 * t306;
-    let t330 = t69 * t306;
-    let t331 = t93 * t307;
-    let t332 = t96 * t305;
-    let t333 = t100 * t305;
-    let t334 = t284 * t305;
-    let t335 = t285 * c_qr8 - t334 - (t334 - t299 * t327)
-        + (t329 - t120 * t328 + (t329 + t137 * s_qr8));
-    let t336 = t286 * t305;
-    let t337 = t135 * t306;
-    let t338 = t289 * c_qr8 - t336 - (t336 + t301 * t327)
-        + (t337 - t134 * t328 + (t337 - t139 * s_qr8));
-    let t339 = t283 * t305;
-    let t340 = c_qr4 * s_qr8;
-    let t341 = t282 * c_qr8 - t339 - (t339 + t296 * t327)
-        - (t331 + c_qr5 * (t330 + c_qr4 * t328 + (t330 + t81 * s_qr8))
-            + (t331 + t122 * t340));
-    let t342 = t296 * s_qr8;
-    let t343 = t92 * c_qr8 - t342;
-    let t344 = t283 * c_qr8 - t296 * t305 + (c_qr5 * t307 - t93 * t340);
-    let t345 = t100 * c_qr8 + t92 * t305 + (t296 * t306 + t283 * s_qr8);
-    let t346 = t284 * c_qr8 + t299 * t305 + (t96 * s_qr8 + t120 * t306);
-    let t347 = t96 * c_qr8 - t120 * t305 - (t284 * s_qr8 - t299 * t306);
-    let t348 = t120 * c_qr8 + t299 * s_qr8;
-    let t349 = t286 * c_qr8 - t301 * t305 + (t134 * t306 + t135 * s_qr8);
-    let t350 = t135 * c_qr8 - t134 * t305 - (t301 * t306 + t286 * s_qr8);
-    let t351 = t134 * c_qr8 - t301 * s_qr8;
-    let t352 = t284 * t306;
-    let t353 = t137 * c_qr8 - t332 - (t332 + t120 * t327)
-        - (t352 + t299 * t328 + (t352 + t285 * s_qr8));
-    let t354 = t135 * t305;
-    let t355 = t286 * t306;
-    let t356 = t139 * c_qr8 + t354 + (t354 + t134 * t327)
-        + (t355 - t301 * t328 + (t355 + t289 * s_qr8));
-    let t357 = t283 * t306;
-    let t358 = t136 * c_qr8 - t333 + (t92 * t327 - t333)
-        + (t357 - t296 * t328 + (t357 + t282 * s_qr8));
-    let t359 = t296 * c_qr8;
-    let t360 = t359 + c_qr5 * t340;
-    let t361 = t120 * s_qr8 - t299 * c_qr8;
-    let t362 = t301 * c_qr8 + t134 * s_qr8;
-    let t363 = (t300 * p.fx - t212 - t278 - p.fy * t335) * p.mf;
-    let t364 = (t304 * p.fx - t214 - t279 - p.fy * t338) * p.mf;
-    let t365 = (t216 + t298 * p.fx - t280 - p.fy * t341) * p.mf;
-    let t366 = p.g * p.mf;
-    let t367 = t309 * p.mf;
-    let t368 = t317 * p.mf;
-    let t369 = t311 * p.mf;
-    let t370 = t319 * p.mf;
-    let t371 = t313 * p.mf;
-    let t372 = t315 * p.mf;
+    let t290 = dqr8 * s_qr8;
+    let t291 = dqr8 * c_qr8;
+    let t292 = c_qr4 * t291 - t54 * s_qr8;
+    let t293 = t239 * c_qr8 + t92 * s_qr8;
+    let t294 = t247 * p.fx - t145 - t229 - p.fy * t293;
+    let t295 = t242 * c_qr8 + t95 * s_qr8;
+    let t296 = t250 * p.fx - t148 - t230 - p.fy * t295;
+    let t297 = t244 * c_qr8 + t73 * s_qr8;
+    let t298 = t252 * p.fx - t231 - p.fy * t297;
+    let t299 = t246 * c_qr8;
+    let t300 = t254 * p.fx - t232 - p.fy * t299;
+    let t301 = t240 * c_qr8 - t93 * s_qr8;
+    let t302 = t248 * p.fx - t156 - t233 - p.fy * t301;
+    let t303 = t241 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t304 = t249 * p.fx - t164 - t236 - p.fy * t303;
+    let t305 = t92 * c_qr8 - t239 * s_qr8;
+    let t306 = t93 * c_qr8 + t240 * s_qr8;
+    let t307 = t95 * c_qr8 - t242 * s_qr8;
+    let t308 = t94 * c_qr8 + t241 * s_qr8;
+    let t309 = t73 * c_qr8 - t244 * s_qr8;
+    let t310 = t97 * c_qr8 + t243 * s_qr8;
+    let t311 = t246 * s_qr8;
+    let t312 = dqr8 * t291;
+    let t313 = dqr8 * t290;
+    let t314 = t81 * t291;
+    let t315 = t54 * t291;
+    let t316 = t78 * t292;
+    let t317 = t81 * t290;
+    let t318 = t85 * t290;
+    let t319 = t269 * t290;
+    let t320 = t270 * c_qr8 - t319 - (t319 - t284 * t312)
+        + (t314 - t105 * t313 + (t314 + t122 * s_qr8));
+    let t321 = t271 * t290;
+    let t322 = t120 * t291;
+    let t323 = t274 * c_qr8 - t321 - (t321 + t286 * t312)
+        + (t322 - t119 * t313 + (t322 - t124 * s_qr8));
+    let t324 = t268 * t290;
+    let t325 = c_qr4 * s_qr8;
+    let t326 = t267 * c_qr8 - t324 - (t324 + t281 * t312)
+        - (t316 + c_qr5 * (t315 + c_qr4 * t313 + (t315 + t66 * s_qr8))
+            + (t316 + t107 * t325));
+    let t327 = t281 * s_qr8;
+    let t328 = t77 * c_qr8 - t327;
+    let t329 = t268 * c_qr8 - t281 * t290 + (c_qr5 * t292 - t78 * t325);
+    let t330 = t85 * c_qr8 + t77 * t290 + (t281 * t291 + t268 * s_qr8);
+    let t331 = t269 * c_qr8 + t284 * t290 + (t81 * s_qr8 + t105 * t291);
+    let t332 = t81 * c_qr8 - t105 * t290 - (t269 * s_qr8 - t284 * t291);
+    let t333 = t105 * c_qr8 + t284 * s_qr8;
+    let t334 = t271 * c_qr8 - t286 * t290 + (t119 * t291 + t120 * s_qr8);
+    let t335 = t120 * c_qr8 - t119 * t290 - (t286 * t291 + t271 * s_qr8);
+    let t336 = t119 * c_qr8 - t286 * s_qr8;
+    let t337 = t269 * t291;
+    let t338 = t122 * c_qr8 - t317 - (t317 + t105 * t312)
+        - (t337 + t284 * t313 + (t337 + t270 * s_qr8));
+    let t339 = t120 * t290;
+    let t340 = t271 * t291;
+    let t341 = t124 * c_qr8 + t339 + (t339 + t119 * t312)
+        + (t340 - t286 * t313 + (t340 + t274 * s_qr8));
+    let t342 = t268 * t291;
+    let t343 = t121 * c_qr8 - t318 + (t77 * t312 - t318)
+        + (t342 - t281 * t313 + (t342 + t267 * s_qr8));
+    let t344 = t281 * c_qr8;
+    let t345 = t344 + c_qr5 * t325;
+    let t346 = t105 * s_qr8 - t284 * c_qr8;
+    let t347 = t286 * c_qr8 + t119 * s_qr8;
+    let t348 = (t285 * p.fx - t197 - t263 - p.fy * t320) * p.mf;
+    let t349 = (t289 * p.fx - t199 - t264 - p.fy * t323) * p.mf;
+    let t350 = (t201 + t283 * p.fx - t265 - p.fy * t326) * p.mf;
+    let t351 = p.g * p.mf;
+    let t352 = t294 * p.mf;
+    let t353 = t302 * p.mf;
+    let t354 = t296 * p.mf;
+    let t355 = t304 * p.mf;
+    let t356 = t298 * p.mf;
+    let t357 = t300 * p.mf;
     let (s_qr9, c_qr9) = crate::sin_cos(qr9);
-    let t373 = dqr9 * s_qr9;
-    let t374 = dqr9 * c_qr9;
-    let t375 = t262 * c_qr9 + t308 * s_qr9;
-    let t376 = t262 * p.mx - t160 + p.ex * t375 - t244 - t308 * p.my;
-    let t377 = t265 * c_qr9 + t310 * s_qr9;
-    let t378 = t265 * p.mx - t163 + p.ex * t377 - t245 - t310 * p.my;
-    let t379 = t267 * c_qr9 + t312 * s_qr9;
-    let t380 = t267 * p.mx + p.ex * t379 - t246 - t312 * p.my;
-    let t381 = t269 * c_qr9 + t314 * s_qr9;
-    let t382 = t269 * p.mx + p.ex * t381 - t247 - t314 * p.my;
-    let t383 = t263 * c_qr9 + t316 * s_qr9;
-    let t384 = t263 * p.mx + p.ex * t383 - t171 - t248 - t316 * p.my;
-    let t385 = t264 * c_qr9 + t318 * s_qr9;
-    let t386 = t264 * p.mx + p.ex * t385 - t179 - t251 - t318 * p.my;
-    let t387 = dqr9 * t374;
-    let t388 = dqr9 * t373;
-    let t389 = t291 * t373;
-    let t390 = t346 * t374;
-    let t391 = t300 * c_qr9 - t389 - (t389 + t290 * t387)
-        + (t390 - t361 * t388 + (t390 + t335 * s_qr9));
-    let t392 = t293 * t373;
-    let t393 = t349 * t374;
-    let t394 = t304 * c_qr9 - t392 - (t392 + t292 * t387)
-        + (t393 - t362 * t388 + (t393 + t338 * s_qr9));
-    let t395 = t295 * t373;
-    let t396 = t344 * t374;
-    let t397 = t298 * c_qr9 - t395 - (t395 + t294 * t387)
-        + (t396 - t360 * t388 + (t396 + t341 * s_qr9));
-    let t398 = t344 * t373;
-    let t399 = t295 * t374;
-    let t400 = t344 * c_qr9 - t360 * t373 - (t294 * t374 + t295 * s_qr9);
-    let t401 = t346 * c_qr9 - t361 * t373 - (t290 * t374 + t291 * s_qr9);
-    let t402 = t346 * t373;
-    let t403 = t291 * t374;
-    let t404 = t349 * c_qr9 - t362 * t373 - (t292 * t374 + t293 * s_qr9);
-    let t405 = t349 * t373;
-    let t406 = t293 * t374;
-    let t407 = t290 * c_qr9 + t361 * s_qr9;
-    let t408 = t291 * c_qr9 - t290 * t373 + (t361 * t374 + t346 * s_qr9);
-    let t409 = t292 * c_qr9 + t362 * s_qr9;
-    let t410 = t293 * c_qr9 - t292 * t373 + (t362 * t374 + t349 * s_qr9);
-    let t411 = t294 * c_qr9 + t360 * s_qr9;
-    let t412 = t295 * c_qr9 - t294 * t373 + (t360 * t374 + t344 * s_qr9);
-    let t413 = t360 * c_qr9 - t294 * s_qr9;
-    let t414 = t361 * c_qr9 - t290 * s_qr9;
-    let t415 = t362 * c_qr9 - t292 * s_qr9;
-    let t416 = (t300 * p.mx - t212 + p.ex * t391 - t278 - t335 * p.my) * p.me;
-    let t417 = (t304 * p.mx + p.ex * t394 - t214 - t279 - t338 * p.my) * p.me;
-    let t418 = (t216 + (t298 * p.mx + p.ex * t397) - t280 - t341 * p.my) * p.me;
-    let t419 = p.g * p.me;
-    let t420 = t376 * p.me;
-    let t421 = t384 * p.me;
-    let t422 = t378 * p.me;
-    let t423 = t386 * p.me;
-    let t424 = t380 * p.me;
-    let t425 = t382 * p.me;
-    let t426 = s_ql3 * t23;
-    let t427 = p.l3 * t426;
-    let t428 = c_ql3 * t23;
-    let t429 = p.l3 * t428;
-    let t430 = t19 * t19
-        * ((-T::lit(4.0)) * (t7 * t48 - t11 * t40)
-            + T::lit(4.0) * (t8 * t46 - t10 * t42));
-    let t431 = dql1
-        * (t19
-            * ((-T::lit(4.0)) * (t10 * t38 + t6 * t46)
-                + (-T::lit(4.0)) * (t9 * t40 + t7 * t44)) - t22 * t430);
-    let t432 = s_ql3 * t431 - t25 * t41;
-    let t433 = p.l3 * t432;
-    let t434 = t25 * t47 + c_ql3 * t431;
-    let t435 = p.l3 * t434;
-    let t436 = p.l2 * (s_ql2 * t21) + T::lit(2.0) * t427;
-    let t437 = (-T::lit(2.0)) * t429 - p.l2 * (c_ql2 * t21);
-    let t438 = dql1
-        * (t19
-            * (T::lit(4.0) * (t11 * t38 + t6 * t48)
-                + T::lit(4.0) * (t9 * t42 + t8 * t44)) - t20 * t430);
+    let t358 = dqr9 * s_qr9;
+    let t359 = dqr9 * c_qr9;
+    let t360 = t247 * c_qr9 + t293 * s_qr9;
+    let t361 = t247 * p.mx - t145 + p.ex * t360 - t229 - t293 * p.my;
+    let t362 = t250 * c_qr9 + t295 * s_qr9;
+    let t363 = t250 * p.mx - t148 + p.ex * t362 - t230 - t295 * p.my;
+    let t364 = t252 * c_qr9 + t297 * s_qr9;
+    let t365 = t252 * p.mx + p.ex * t364 - t231 - t297 * p.my;
+    let t366 = t254 * c_qr9 + t299 * s_qr9;
+    let t367 = t254 * p.mx + p.ex * t366 - t232 - t299 * p.my;
+    let t368 = t248 * c_qr9 + t301 * s_qr9;
+    let t369 = t248 * p.mx + p.ex * t368 - t156 - t233 - t301 * p.my;
+    let t370 = t249 * c_qr9 + t303 * s_qr9;
+    let t371 = t249 * p.mx + p.ex * t370 - t164 - t236 - t303 * p.my;
+    let t372 = dqr9 * t359;
+    let t373 = dqr9 * t358;
+    let t374 = t276 * t358;
+    let t375 = t331 * t359;
+    let t376 = t285 * c_qr9 - t374 - (t374 + t275 * t372)
+        + (t375 - t346 * t373 + (t375 + t320 * s_qr9));
+    let t377 = t278 * t358;
+    let t378 = t334 * t359;
+    let t379 = t289 * c_qr9 - t377 - (t377 + t277 * t372)
+        + (t378 - t347 * t373 + (t378 + t323 * s_qr9));
+    let t380 = t280 * t358;
+    let t381 = t329 * t359;
+    let t382 = t283 * c_qr9 - t380 - (t380 + t279 * t372)
+        + (t381 - t345 * t373 + (t381 + t326 * s_qr9));
+    let t383 = t329 * t358;
+    let t384 = t280 * t359;
+    let t385 = t329 * c_qr9 - t345 * t358 - (t279 * t359 + t280 * s_qr9);
+    let t386 = t331 * c_qr9 - t346 * t358 - (t275 * t359 + t276 * s_qr9);
+    let t387 = t331 * t358;
+    let t388 = t276 * t359;
+    let t389 = t334 * c_qr9 - t347 * t358 - (t277 * t359 + t278 * s_qr9);
+    let t390 = t334 * t358;
+    let t391 = t278 * t359;
+    let t392 = t275 * c_qr9 + t346 * s_qr9;
+    let t393 = t276 * c_qr9 - t275 * t358 + (t346 * t359 + t331 * s_qr9);
+    let t394 = t277 * c_qr9 + t347 * s_qr9;
+    let t395 = t278 * c_qr9 - t277 * t358 + (t347 * t359 + t334 * s_qr9);
+    let t396 = t279 * c_qr9 + t345 * s_qr9;
+    let t397 = t280 * c_qr9 - t279 * t358 + (t345 * t359 + t329 * s_qr9);
+    let t398 = t345 * c_qr9 - t279 * s_qr9;
+    let t399 = t346 * c_qr9 - t275 * s_qr9;
+    let t400 = t347 * c_qr9 - t277 * s_qr9;
+    let t401 = (t285 * p.mx - t197 + p.ex * t376 - t263 - t320 * p.my) * p.me;
+    let t402 = (t289 * p.mx + p.ex * t379 - t199 - t264 - t323 * p.my) * p.me;
+    let t403 = (t201 + (t283 * p.mx + p.ex * t382) - t265 - t326 * p.my) * p.me;
+    let t404 = p.g * p.me;
+    let t405 = t361 * p.me;
+    let t406 = t369 * p.me;
+    let t407 = t363 * p.me;
+    let t408 = t371 * p.me;
+    let t409 = t365 * p.me;
+    let t410 = t367 * p.me;
+    let t411 = s_ql3 * t19;
+    let t412 = p.l3 * t411;
+    let t413 = c_ql3 * t19;
+    let t414 = p.l3 * t413;
+    let t415 = s_ql3 * t37 - t21 * t31;
+    let t416 = p.l3 * t415;
+    let t417 = t21 * t34 + c_ql3 * t37;
+    let t418 = p.l3 * t417;
+    let t419 = p.l2 * (s_ql2 * t18) + T::lit(2.0) * t412;
+    let t420 = (-T::lit(2.0)) * t414 - p.l2 * (c_ql2 * t18);
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t439 = s_ql3 * c_ql4;
-    let t440 = s_ql3 * s_ql4;
-    let t441 = c_ql3 * c_ql4;
-    let t442 = dql4 * s_ql4;
-    let t443 = t41 * c_ql4 + s_ql3 * t442;
-    let t444 = dql4 * c_ql4;
-    let t445 = s_ql3 * t444 - t41 * s_ql4;
-    let t446 = t47 * c_ql4 - c_ql3 * t442;
-    let t447 = c_ql3 * t444 + t47 * s_ql4;
-    let t448 = t428 * c_ql4;
-    let t449 = t426 * c_ql4;
-    let t450 = c_ql3 * s_ql4;
-    let t451 = t428 * s_ql4;
-    let t452 = dql4 * t442;
-    let t453 = t41 * t442;
-    let t454 = dql4 * t444;
-    let t455 = t47 * t442;
-    let t456 = t41 * t444;
-    let t457 = t47 * t444;
-    let t458 = t434 * c_ql4 - t453 + (s_ql3 * t454 - t453);
-    let t459 = t432 * c_ql4 - t455 - (t455 + c_ql3 * t454);
-    let t460 = t456 + s_ql3 * t452 + (t456 + t434 * s_ql4);
+    let t421 = s_ql3 * c_ql4;
+    let t422 = s_ql3 * s_ql4;
+    let t423 = c_ql3 * c_ql4;
+    let t424 = dql4 * s_ql4;
+    let t425 = t31 * c_ql4 + s_ql3 * t424;
+    let t426 = dql4 * c_ql4;
+    let t427 = s_ql3 * t426 - t31 * s_ql4;
+    let t428 = t34 * c_ql4 - c_ql3 * t424;
+    let t429 = c_ql3 * t426 + t34 * s_ql4;
+    let t430 = t413 * c_ql4;
+    let t431 = t411 * c_ql4;
+    let t432 = c_ql3 * s_ql4;
+    let t433 = t413 * s_ql4;
+    let t434 = dql4 * t424;
+    let t435 = t31 * t424;
+    let t436 = dql4 * t426;
+    let t437 = t34 * t424;
+    let t438 = t31 * t426;
+    let t439 = t34 * t426;
+    let t440 = t417 * c_ql4 - t435 + (s_ql3 * t436 - t435);
+    let t441 = t415 * c_ql4 - t437 - (t437 + c_ql3 * t436);
+    let t442 = t438 + s_ql3 * t434 + (t438 + t417 * s_ql4);
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t461 = c_ql3 * c_ql5 - t440 * s_ql5;
-    let t462 = s_ql3 * c_ql5;
-    let t463 = s_ql4 * s_ql5;
-    let t464 = s_ql3 * s_ql5;
-    let t465 = c_ql4 * c_ql5;
-    let t466 = dql5 * s_ql5;
-    let t467 = dql5 * c_ql5;
-    let t468 = t47 * c_ql5 - c_ql3 * t466 - (t445 * s_ql5 + t440 * t467);
-    let t469 = c_ql3 * t467 + t47 * s_ql5 + (t445 * c_ql5 - t440 * t466);
-    let t470 = t444 * s_ql5 + s_ql4 * t467;
-    let t471 = c_ql3 * t470 + t47 * t463 - (t41 * c_ql5 + s_ql3 * t466);
-    let t472 = c_ql4 * t467 - t442 * s_ql5;
-    let t473 = t442 * c_ql5 + c_ql4 * t466;
-    let t474 = t441 * t471 - t439 * t468 - s_ql4 * t472;
-    let t475 = p.ct * t448;
-    let t476 = p.ct * t440;
-    let t477 = p.ct * t449;
-    let t478 = p.ct * t450;
-    let t479 = p.ct * c_ql4;
-    let t480 = t426 * s_ql5 - t451 * c_ql5;
-    let t481 = t428 * s_ql5 + t426 * s_ql4 * c_ql5;
-    let t482 = s_ql4 * c_ql5;
-    let t483 = t439 * c_ql5;
-    let t484 = t441 * c_ql5;
-    let t485 = c_ql4 * s_ql5;
-    let t486 = t426 * t463 - t428 * c_ql5;
-    let t487 = t426 * c_ql5 + t451 * s_ql5;
-    let t488 = t441 * t486 - t439 * t487;
-    let t489 = c_ql3 * t485;
-    let t490 = t439 * s_ql5;
-    let t491 = t441 * t489 + t439 * t490 + s_ql4 * t463;
-    let t492 = c_ql3 * t482 - t464;
-    let t493 = t440 * c_ql5 + c_ql3 * s_ql5;
-    let t494 = t442 * t466;
-    let t495 = dql5 * t467;
-    let t496 = dql5 * t466;
-    let t497 = t47 * t467;
-    let t498 = t445 * t466;
-    let t499 = t41 * t467;
-    let t500 = t447 * t466;
-    let t501 = t444 * t467;
-    let t502 = t47 * t470;
-    let t503 = t41 * t466;
-    let t504 = t47 * t466;
-    let t505 = t445 * t467;
-    let t506 = t442 * t467;
-    let t507 = t464 - t450 * c_ql5;
-    let t508 = s_ql3 * t467 - t41 * s_ql5 - (t447 * c_ql5 - t450 * t466);
-    let t509 = t454 * c_ql5 - t494 + (c_ql4 * t495 - t494);
-    let t510 = t497 - c_ql3 * t496 + (t497 + t432 * s_ql5)
-        - (t498 + t460 * c_ql5 + (t498 + t440 * t495));
-    let t511 = t462 + c_ql3 * t463;
-    let t512 = t499 + s_ql3 * t496 + (t499 + t434 * s_ql5)
-        + ((t457 - c_ql3 * t452 + (t457 + t432 * s_ql4)) * c_ql5 - t500
-            - (t500 + t450 * t495));
-    let t513 = t502 + c_ql3 * (t501 - t452 * s_ql5 + (t501 - s_ql4 * t496))
-        + (t502 + t432 * t463) - (t434 * c_ql5 - t503 + (s_ql3 * t495 - t503));
-    let t514 = t432 * c_ql5 - t504 - (t504 + c_ql3 * t495)
-        - (t505 - t460 * s_ql5 + (t505 - t440 * t496));
-    let t515 = t506 + c_ql4 * t496 + (t506 + t454 * s_ql5);
-    let t516 = p.itz * t474;
-    let t517 = p.mt * (p.ct * t458);
-    let t518 = p.mt * (p.ct * t459);
-    let t519 = p.itz * t488;
+    let t443 = c_ql3 * c_ql5 - t422 * s_ql5;
+    let t444 = s_ql3 * c_ql5;
+    let t445 = s_ql4 * s_ql5;
+    let t446 = s_ql3 * s_ql5;
+    let t447 = c_ql4 * c_ql5;
+    let t448 = dql5 * s_ql5;
+    let t449 = dql5 * c_ql5;
+    let t450 = t34 * c_ql5 - c_ql3 * t448 - (t427 * s_ql5 + t422 * t449);
+    let t451 = c_ql3 * t449 + t34 * s_ql5 + (t427 * c_ql5 - t422 * t448);
+    let t452 = t426 * s_ql5 + s_ql4 * t449;
+    let t453 = c_ql3 * t452 + t34 * t445 - (t31 * c_ql5 + s_ql3 * t448);
+    let t454 = c_ql4 * t449 - t424 * s_ql5;
+    let t455 = t424 * c_ql5 + c_ql4 * t448;
+    let t456 = t423 * t453 - t421 * t450 - s_ql4 * t454;
+    let t457 = p.ct * t430;
+    let t458 = p.ct * t422;
+    let t459 = p.ct * t431;
+    let t460 = p.ct * t432;
+    let t461 = p.ct * c_ql4;
+    let t462 = t411 * s_ql5 - t433 * c_ql5;
+    let t463 = t413 * s_ql5 + t411 * s_ql4 * c_ql5;
+    let t464 = s_ql4 * c_ql5;
+    let t465 = t421 * c_ql5;
+    let t466 = t423 * c_ql5;
+    let t467 = c_ql4 * s_ql5;
+    let t468 = t411 * t445 - t413 * c_ql5;
+    let t469 = t411 * c_ql5 + t433 * s_ql5;
+    let t470 = t423 * t468 - t421 * t469;
+    let t471 = c_ql3 * t467;
+    let t472 = t421 * s_ql5;
+    let t473 = t423 * t471 + t421 * t472 + s_ql4 * t445;
+    let t474 = c_ql3 * t464 - t446;
+    let t475 = t422 * c_ql5 + c_ql3 * s_ql5;
+    let t476 = t424 * t448;
+    let t477 = dql5 * t449;
+    let t478 = dql5 * t448;
+    let t479 = t34 * t449;
+    let t480 = t427 * t448;
+    let t481 = t31 * t449;
+    let t482 = t429 * t448;
+    let t483 = t426 * t449;
+    let t484 = t34 * t452;
+    let t485 = t31 * t448;
+    let t486 = t34 * t448;
+    let t487 = t427 * t449;
+    let t488 = t424 * t449;
+    let t489 = t446 - t432 * c_ql5;
+    let t490 = s_ql3 * t449 - t31 * s_ql5 - (t429 * c_ql5 - t432 * t448);
+    let t491 = t436 * c_ql5 - t476 + (c_ql4 * t477 - t476);
+    let t492 = t479 - c_ql3 * t478 + (t479 + t415 * s_ql5)
+        - (t480 + t442 * c_ql5 + (t480 + t422 * t477));
+    let t493 = t444 + c_ql3 * t445;
+    let t494 = t481 + s_ql3 * t478 + (t481 + t417 * s_ql5)
+        + ((t439 - c_ql3 * t434 + (t439 + t415 * s_ql4)) * c_ql5 - t482
+            - (t482 + t432 * t477));
+    let t495 = t484 + c_ql3 * (t483 - t434 * s_ql5 + (t483 - s_ql4 * t478))
+        + (t484 + t415 * t445) - (t417 * c_ql5 - t485 + (s_ql3 * t477 - t485));
+    let t496 = t415 * c_ql5 - t486 - (t486 + c_ql3 * t477)
+        - (t487 - t442 * s_ql5 + (t487 - t422 * t478));
+    let t497 = t488 + c_ql4 * t478 + (t488 + t436 * s_ql5);
+    let t498 = p.itz * t456;
+    let t499 = p.mt * (p.ct * t440);
+    let t500 = p.mt * (p.ct * t441);
+    let t501 = p.itz * t470;
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t520 = s_ql5 * s_ql6;
-    let t521 = s_ql4 * c_ql6;
-    let t522 = s_ql3 * s_ql6;
-    let t523 = s_ql4 * s_ql6;
-    let t524 = dql6 * c_ql6;
-    let t525 = dql6 * s_ql6;
-    let t526 = t443 * c_ql6 + t439 * t525 - (t461 * t524 + t468 * s_ql6);
-    let t527 = t467 * s_ql6 + s_ql5 * t524;
-    let t528 = c_ql4 * t527 - t442 * t520 + (t444 * c_ql6 - s_ql4 * t525);
-    let t529 = s_ql3 * t524 - t41 * s_ql6;
-    let t530 = t468 * c_ql6 - t461 * t525 - (c_ql4 * t529 - t442 * t522);
-    let t531 = c_ql3 * t524 + t47 * s_ql6;
-    let t532 = p.lt * t448;
-    let t533 = t448 * c_ql6 - t487 * s_ql6;
-    let t534 = t532 + p.cs * t533;
-    let t535 = p.lt * t440;
-    let t536 = t440 * c_ql6 + t490 * s_ql6;
-    let t537 = t535 + p.cs * t536;
-    let t538 = t493 * s_ql6;
+    let t502 = s_ql5 * s_ql6;
+    let t503 = s_ql4 * c_ql6;
+    let t504 = s_ql3 * s_ql6;
+    let t505 = s_ql4 * s_ql6;
+    let t506 = dql6 * c_ql6;
+    let t507 = dql6 * s_ql6;
+    let t508 = t425 * c_ql6 + t421 * t507 - (t443 * t506 + t450 * s_ql6);
+    let t509 = t449 * s_ql6 + s_ql5 * t506;
+    let t510 = c_ql4 * t509 - t424 * t502 + (t426 * c_ql6 - s_ql4 * t507);
+    let t511 = s_ql3 * t506 - t31 * s_ql6;
+    let t512 = t450 * c_ql6 - t443 * t507 - (c_ql4 * t511 - t424 * t504);
+    let t513 = c_ql3 * t506 + t34 * s_ql6;
+    let t514 = p.lt * t430;
+    let t515 = t430 * c_ql6 - t469 * s_ql6;
+    let t516 = t514 + p.cs * t515;
+    let t517 = p.lt * t422;
+    let t518 = t422 * c_ql6 + t472 * s_ql6;
+    let t519 = t517 + p.cs * t518;
+    let t520 = t475 * s_ql6;
+    let t521 = p.cs * t520;
+    let t522 = t443 * c_ql6;
+    let t523 = t421 * s_ql6 - t522;
+    let t524 = p.cs * t523;
+    let t525 = p.lt * t431;
+    let t526 = t431 * c_ql6 - t468 * s_ql6;
+    let t527 = t525 + p.cs * t526;
+    let t528 = p.lt * t432;
+    let t529 = t432 * c_ql6 + t471 * s_ql6;
+    let t530 = t528 + p.cs * t529;
+    let t531 = t474 * s_ql6;
+    let t532 = p.cs * t531;
+    let t533 = p.lt * c_ql4;
+    let t534 = c_ql4 * c_ql6 - s_ql4 * t502;
+    let t535 = t533 + p.cs * t534;
+    let t536 = c_ql4 * (c_ql5 * s_ql6);
+    let t537 = p.cs * t536;
+    let t538 = c_ql4 * (s_ql5 * c_ql6) - t505;
     let t539 = p.cs * t538;
-    let t540 = t461 * c_ql6;
-    let t541 = t439 * s_ql6 - t540;
-    let t542 = p.cs * t541;
-    let t543 = p.lt * t449;
-    let t544 = t449 * c_ql6 - t486 * s_ql6;
-    let t545 = t543 + p.cs * t544;
-    let t546 = p.lt * t450;
-    let t547 = t450 * c_ql6 + t489 * s_ql6;
-    let t548 = t546 + p.cs * t547;
-    let t549 = t492 * s_ql6;
-    let t550 = p.cs * t549;
-    let t551 = p.lt * c_ql4;
-    let t552 = c_ql4 * c_ql6 - s_ql4 * t520;
-    let t553 = t551 + p.cs * t552;
-    let t554 = c_ql4 * (c_ql5 * s_ql6);
-    let t555 = p.cs * t554;
-    let t556 = c_ql4 * (s_ql5 * c_ql6) - t523;
-    let t557 = p.cs * t556;
-    let t558 = t487 * c_ql6 + c_ql4 * (t428 * s_ql6);
-    let t559 = t486 * c_ql6 + c_ql4 * (t426 * s_ql6);
-    let t560 = c_ql4 * s_ql6 + t463 * c_ql6;
-    let t561 = s_ql4 * t522 - t490 * c_ql6;
-    let t562 = t465 * c_ql6;
-    let t563 = t493 * c_ql6;
-    let t564 = t492 * c_ql6;
-    let t565 = t461 * s_ql6;
-    let t566 = t565 + c_ql4 * (s_ql3 * c_ql6);
-    let t567 = t443 * t525;
-    let t568 = dql6 * t524;
-    let t569 = dql6 * t525;
-    let t570 = t468 * t524;
-    let t571 = t446 * t525;
-    let t572 = t471 * t524;
-    let t573 = t467 * t524;
-    let t574 = t442 * t527;
-    let t575 = t444 * t525;
-    let t576 = t444 * t524;
-    let t577 = t472 * t525;
-    let t578 = t468 * t525;
-    let t579 = t41 * t524;
-    let t580 = t442 * t529;
-    let t581 = t471 * t525;
-    let t582 = t47 * t524;
-    let t583 = t442 * t531;
-    let t584 = p.lt * t458;
-    let t585 = t458 * c_ql6 - t567 + (t439 * t568 - t567)
-        - (t570 - t461 * t569 + (t570 + t514 * s_ql6));
-    let t586 = p.lt * t459;
-    let t587 = t459 * c_ql6 - t571 - (t571 + t441 * t568)
-        - (t572 - t511 * t569 + (t572 + t513 * s_ql6));
-    let t588 = p.lt * t452;
-    let t589 = c_ql4 * (t573 - t496 * s_ql6 + (t573 - s_ql5 * t569)) - t574
-        - (t574 + t454 * t520) - (t575 + t452 * c_ql6 + (t575 + s_ql4 * t568));
-    let t590 = t446 * c_ql6 - t441 * t525 - (t471 * s_ql6 + t511 * t524);
-    let t591 = t540 - c_ql4 * t522;
-    let t592 = t511 * c_ql6;
-    let t593 = c_ql3 * s_ql6;
-    let t594 = t592 + c_ql4 * t593;
-    let t595 = t471 * c_ql6 - t511 * t525 + (c_ql4 * t531 - t442 * t593);
-    let t596 = t523 - t485 * c_ql6;
-    let t597 = t444 * s_ql6 + s_ql4 * t524 - (t472 * c_ql6 - t485 * t525);
-    let t598 = t521 + c_ql4 * t520;
-    let t599 = t576 - t452 * s_ql6 + (t576 - s_ql4 * t569)
-        + (t577 + t515 * c_ql6 + (t577 + t485 * t568));
-    let t600 = t439 * c_ql6 + t565;
-    let t601 = t514 * c_ql6 - t578 - (t578 + t461 * t568)
-        + (t580 + c_ql4 * (t579 + s_ql3 * t569 + (t579 + t434 * s_ql6))
-            + (t580 + t454 * t522));
-    let t602 = t511 * s_ql6;
-    let t603 = t441 * c_ql6 - t602;
-    let t604 = t513 * c_ql6 - t581 - (t581 + t511 * t568)
-        + (c_ql4 * (t582 - c_ql3 * t569 + (t582 + t432 * s_ql6)) - t583
-            - (t583 + t454 * t593));
-    let t605 = p.ms * (t584 + p.cs * t585);
-    let t606 = p.ms * (t586 + p.cs * t587);
-    let t607 = p.ms * (p.cs * t589 - t588);
-    let t608 = p.ms * t534;
-    let t609 = p.ms * t545;
-    let t610 = p.ms * t537;
-    let t611 = p.ms * t548;
-    let t612 = p.ms * t553;
+    let t540 = t469 * c_ql6 + c_ql4 * (t413 * s_ql6);
+    let t541 = t468 * c_ql6 + c_ql4 * (t411 * s_ql6);
+    let t542 = c_ql4 * s_ql6 + t445 * c_ql6;
+    let t543 = s_ql4 * t504 - t472 * c_ql6;
+    let t544 = t447 * c_ql6;
+    let t545 = t475 * c_ql6;
+    let t546 = t474 * c_ql6;
+    let t547 = t443 * s_ql6;
+    let t548 = t547 + c_ql4 * (s_ql3 * c_ql6);
+    let t549 = t425 * t507;
+    let t550 = dql6 * t506;
+    let t551 = dql6 * t507;
+    let t552 = t450 * t506;
+    let t553 = t428 * t507;
+    let t554 = t453 * t506;
+    let t555 = t449 * t506;
+    let t556 = t424 * t509;
+    let t557 = t426 * t507;
+    let t558 = t426 * t506;
+    let t559 = t454 * t507;
+    let t560 = t450 * t507;
+    let t561 = t31 * t506;
+    let t562 = t424 * t511;
+    let t563 = t453 * t507;
+    let t564 = t34 * t506;
+    let t565 = t424 * t513;
+    let t566 = p.lt * t440;
+    let t567 = t440 * c_ql6 - t549 + (t421 * t550 - t549)
+        - (t552 - t443 * t551 + (t552 + t496 * s_ql6));
+    let t568 = p.lt * t441;
+    let t569 = t441 * c_ql6 - t553 - (t553 + t423 * t550)
+        - (t554 - t493 * t551 + (t554 + t495 * s_ql6));
+    let t570 = p.lt * t434;
+    let t571 = c_ql4 * (t555 - t478 * s_ql6 + (t555 - s_ql5 * t551)) - t556
+        - (t556 + t436 * t502) - (t557 + t434 * c_ql6 + (t557 + s_ql4 * t550));
+    let t572 = t428 * c_ql6 - t423 * t507 - (t453 * s_ql6 + t493 * t506);
+    let t573 = t522 - c_ql4 * t504;
+    let t574 = t493 * c_ql6;
+    let t575 = c_ql3 * s_ql6;
+    let t576 = t574 + c_ql4 * t575;
+    let t577 = t453 * c_ql6 - t493 * t507 + (c_ql4 * t513 - t424 * t575);
+    let t578 = t505 - t467 * c_ql6;
+    let t579 = t426 * s_ql6 + s_ql4 * t506 - (t454 * c_ql6 - t467 * t507);
+    let t580 = t503 + c_ql4 * t502;
+    let t581 = t558 - t434 * s_ql6 + (t558 - s_ql4 * t551)
+        + (t559 + t497 * c_ql6 + (t559 + t467 * t550));
+    let t582 = t421 * c_ql6 + t547;
+    let t583 = t496 * c_ql6 - t560 - (t560 + t443 * t550)
+        + (t562 + c_ql4 * (t561 + s_ql3 * t551 + (t561 + t417 * s_ql6))
+            + (t562 + t436 * t504));
+    let t584 = t493 * s_ql6;
+    let t585 = t423 * c_ql6 - t584;
+    let t586 = t495 * c_ql6 - t563 - (t563 + t493 * t550)
+        + (c_ql4 * (t564 - c_ql3 * t551 + (t564 + t415 * s_ql6)) - t565
+            - (t565 + t436 * t575));
+    let t587 = p.ms * (t566 + p.cs * t567);
+    let t588 = p.ms * (t568 + p.cs * t569);
+    let t589 = p.ms * (p.cs * t571 - t570);
+    let t590 = p.ms * t516;
+    let t591 = p.ms * t527;
+    let t592 = p.ms * t519;
+    let t593 = p.ms * t530;
+    let t594 = p.ms * t535;
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t613 = dql7 * s_ql7;
-    let t614 = dql7 * c_ql7;
-    let t615 = p.ls * t533;
-    let t616 = p.ls * t536;
-    let t617 = p.ls * t538;
-    let t618 = p.ls * t541;
-    let t619 = p.ls * t544;
-    let t620 = p.ls * t547;
-    let t621 = p.ls * t549;
-    let t622 = p.ls * t552;
-    let t623 = p.ls * t554;
-    let t624 = p.ls * t556;
-    let t625 = t533 * c_ql7 - t558 * s_ql7;
-    let t626 = t544 * c_ql7 - t559 * s_ql7;
-    let t627 = t552 * c_ql7 - t560 * s_ql7;
-    let t628 = t536 * c_ql7 - t561 * s_ql7;
-    let t629 = t554 * c_ql7 + t562 * s_ql7;
-    let t630 = t538 * c_ql7 + t563 * s_ql7;
-    let t631 = t549 * c_ql7 + t564 * s_ql7;
-    let t632 = t541 * c_ql7 + t566 * s_ql7;
-    let t633 = t558 * c_ql7 + t533 * s_ql7;
-    let t634 = t559 * c_ql7 + t544 * s_ql7;
-    let t635 = t560 * c_ql7 + t552 * s_ql7;
-    let t636 = t561 * c_ql7 + t536 * s_ql7;
-    let t637 = t554 * s_ql7 - t562 * c_ql7;
-    let t638 = t538 * s_ql7 - t563 * c_ql7;
-    let t639 = t564 * c_ql7 - t549 * s_ql7;
-    let t640 = t541 * s_ql7 - t566 * c_ql7;
-    let t641 = t528 * t613;
-    let t642 = dql7 * t614;
-    let t643 = dql7 * t613;
-    let t644 = t526 * t613;
-    let t645 = t530 * t614;
-    let t646 = t528 * t614;
-    let t647 = t530 * t613;
-    let t648 = t526 * t614;
-    let t649 = p.ls * t585;
-    let t650 = p.ls * t587;
-    let t651 = p.ls * t589;
-    let t652 = t597 * t614;
-    let t653 = t589 * c_ql7 - t641 - (t641 + t598 * t642)
-        - (t652 - t596 * t643 + (t652 + t599 * s_ql7));
-    let t654 = t528 * c_ql7 - t598 * t613 - (t596 * t614 + t597 * s_ql7);
-    let t655 = t526 * c_ql7 + t600 * t613 - (t530 * s_ql7 + t591 * t614);
-    let t656 = t585 * c_ql7 - t644 - (t644 - t600 * t642)
-        - (t645 - t591 * t643 + (t645 + t601 * s_ql7));
-    let t657 = t590 * c_ql7 - t603 * t613 - (t594 * t614 + t595 * s_ql7);
-    let t658 = t590 * t613;
-    let t659 = t595 * t614;
-    let t660 = t587 * c_ql7 - t658 - (t658 + t603 * t642)
-        - (t659 - t594 * t643 + (t659 + t604 * s_ql7));
-    let t661 = t591 * c_ql7 - t600 * s_ql7;
-    let t662 = t530 * c_ql7 - t591 * t613 + (t526 * s_ql7 - t600 * t614);
-    let t663 = t594 * c_ql7 + t603 * s_ql7;
-    let t664 = t595 * c_ql7 - t594 * t613 + (t603 * t614 + t590 * s_ql7);
-    let t665 = t596 * c_ql7 + t598 * s_ql7;
-    let t666 = t597 * c_ql7 - t596 * t613 + (t528 * s_ql7 + t598 * t614);
-    let t667 = t598 * c_ql7 - t596 * s_ql7;
-    let t668 = t597 * t613;
-    let t669 = t599 * c_ql7 - t668 - (t668 + t596 * t642)
-        + (t646 - t598 * t643 + (t646 + t589 * s_ql7));
-    let t670 = t600 * c_ql7 + t591 * s_ql7;
-    let t671 = t601 * c_ql7 - t647 - (t647 + t591 * t642)
-        + (t648 + t600 * t643 + (t648 + t585 * s_ql7));
-    let t672 = t603 * c_ql7 - t594 * s_ql7;
-    let t673 = t595 * t613;
-    let t674 = t590 * t614;
-    let t675 = t604 * c_ql7 - t673 - (t673 + t594 * t642)
-        + (t674 - t603 * t643 + (t674 + t587 * s_ql7));
+    let t595 = dql7 * s_ql7;
+    let t596 = dql7 * c_ql7;
+    let t597 = p.ls * t515;
+    let t598 = p.ls * t518;
+    let t599 = p.ls * t520;
+    let t600 = p.ls * t523;
+    let t601 = p.ls * t526;
+    let t602 = p.ls * t529;
+    let t603 = p.ls * t531;
+    let t604 = p.ls * t534;
+    let t605 = p.ls * t536;
+    let t606 = p.ls * t538;
+    let t607 = t515 * c_ql7 - t540 * s_ql7;
+    let t608 = t526 * c_ql7 - t541 * s_ql7;
+    let t609 = t534 * c_ql7 - t542 * s_ql7;
+    let t610 = t518 * c_ql7 - t543 * s_ql7;
+    let t611 = t536 * c_ql7 + t544 * s_ql7;
+    let t612 = t520 * c_ql7 + t545 * s_ql7;
+    let t613 = t531 * c_ql7 + t546 * s_ql7;
+    let t614 = t523 * c_ql7 + t548 * s_ql7;
+    let t615 = t540 * c_ql7 + t515 * s_ql7;
+    let t616 = t541 * c_ql7 + t526 * s_ql7;
+    let t617 = t542 * c_ql7 + t534 * s_ql7;
+    let t618 = t543 * c_ql7 + t518 * s_ql7;
+    let t619 = t536 * s_ql7 - t544 * c_ql7;
+    let t620 = t520 * s_ql7 - t545 * c_ql7;
+    let t621 = t546 * c_ql7 - t531 * s_ql7;
+    let t622 = t523 * s_ql7 - t548 * c_ql7;
+    let t623 = t510 * t595;
+    let t624 = dql7 * t596;
+    let t625 = dql7 * t595;
+    let t626 = t508 * t595;
+    let t627 = t512 * t596;
+    let t628 = t510 * t596;
+    let t629 = t512 * t595;
+    let t630 = t508 * t596;
+    let t631 = p.ls * t567;
+    let t632 = p.ls * t569;
+    let t633 = p.ls * t571;
+    let t634 = t579 * t596;
+    let t635 = t571 * c_ql7 - t623 - (t623 + t580 * t624)
+        - (t634 - t578 * t625 + (t634 + t581 * s_ql7));
+    let t636 = t510 * c_ql7 - t580 * t595 - (t578 * t596 + t579 * s_ql7);
+    let t637 = t508 * c_ql7 + t582 * t595 - (t512 * s_ql7 + t573 * t596);
+    let t638 = t567 * c_ql7 - t626 - (t626 - t582 * t624)
+        - (t627 - t573 * t625 + (t627 + t583 * s_ql7));
+    let t639 = t572 * c_ql7 - t585 * t595 - (t576 * t596 + t577 * s_ql7);
+    let t640 = t572 * t595;
+    let t641 = t577 * t596;
+    let t642 = t569 * c_ql7 - t640 - (t640 + t585 * t624)
+        - (t641 - t576 * t625 + (t641 + t586 * s_ql7));
+    let t643 = t573 * c_ql7 - t582 * s_ql7;
+    let t644 = t512 * c_ql7 - t573 * t595 + (t508 * s_ql7 - t582 * t596);
+    let t645 = t576 * c_ql7 + t585 * s_ql7;
+    let t646 = t577 * c_ql7 - t576 * t595 + (t585 * t596 + t572 * s_ql7);
+    let t647 = t578 * c_ql7 + t580 * s_ql7;
+    let t648 = t579 * c_ql7 - t578 * t595 + (t510 * s_ql7 + t580 * t596);
+    let t649 = t580 * c_ql7 - t578 * s_ql7;
+    let t650 = t579 * t595;
+    let t651 = t581 * c_ql7 - t650 - (t650 + t578 * t624)
+        + (t628 - t580 * t625 + (t628 + t571 * s_ql7));
+    let t652 = t582 * c_ql7 + t573 * s_ql7;
+    let t653 = t583 * c_ql7 - t629 - (t629 + t573 * t624)
+        + (t630 + t582 * t625 + (t630 + t567 * s_ql7));
+    let t654 = t585 * c_ql7 - t576 * s_ql7;
+    let t655 = t577 * t595;
+    let t656 = t572 * t596;
+    let t657 = t586 * c_ql7 - t655 - (t655 + t576 * t624)
+        + (t656 - t585 * t625 + (t656 + t569 * s_ql7));
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t676 = dql8 * s_ql8;
-    let t677 = dql8 * c_ql8;
-    let t678 = c_ql4 * t677 - t442 * s_ql8;
-    let t679 = t625 * c_ql8 + t480 * s_ql8;
-    let t680 = p.fx * t633 - t532 - t615 - p.fy * t679;
-    let t681 = t628 * c_ql8 + t483 * s_ql8;
-    let t682 = p.fx * t636 - t535 - t616 - p.fy * t681;
-    let t683 = t630 * c_ql8 + t461 * s_ql8;
-    let t684 = p.fx * t638 - t617 - p.fy * t683;
-    let t685 = t632 * c_ql8;
-    let t686 = p.fx * t640 - t618 - p.fy * t685;
-    let t687 = t626 * c_ql8 - t481 * s_ql8;
-    let t688 = p.fx * t634 - t543 - t619 - p.fy * t687;
-    let t689 = t627 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t690 = p.fx * t635 - t551 - t622 - p.fy * t689;
-    let t691 = t480 * c_ql8 - t625 * s_ql8;
-    let t692 = t481 * c_ql8 + t626 * s_ql8;
-    let t693 = t483 * c_ql8 - t628 * s_ql8;
-    let t694 = t482 * c_ql8 + t627 * s_ql8;
-    let t695 = t461 * c_ql8 - t630 * s_ql8;
-    let t696 = t485 * c_ql8 + t629 * s_ql8;
-    let t697 = t632 * s_ql8;
-    let t698 = dql8 * t677;
-    let t699 = dql8 * t676;
-    let t700 = t469 * t677;
-    let t701 = t442 * t677;
-    let t702 = t466 * t678;
-    let t703 = t469 * t676;
-    let t704 = t473 * t676;
-    let t705 = t655 * t676;
-    let t706 = t656 * c_ql8 - t705 - (t705 - t670 * t698)
-        + (t700 - t493 * t699 + (t700 + t510 * s_ql8));
-    let t707 = t657 * t676;
-    let t708 = t508 * t677;
-    let t709 = t660 * c_ql8 - t707 - (t707 + t672 * t698)
-        + (t708 - t507 * t699 + (t708 - t512 * s_ql8));
-    let t710 = t654 * t676;
-    let t711 = c_ql4 * s_ql8;
-    let t712 = t653 * c_ql8 - t710 - (t710 + t667 * t698)
-        - (t702 + c_ql5 * (t701 + c_ql4 * t699 + (t701 + t454 * s_ql8))
-            + (t702 + t495 * t711));
-    let t713 = t667 * s_ql8;
-    let t714 = t465 * c_ql8 - t713;
-    let t715 = t654 * c_ql8 - t667 * t676 + (c_ql5 * t678 - t466 * t711);
-    let t716 = t473 * c_ql8 + t465 * t676 + (t667 * t677 + t654 * s_ql8);
-    let t717 = t655 * c_ql8 + t670 * t676 + (t469 * s_ql8 + t493 * t677);
-    let t718 = t469 * c_ql8 - t493 * t676 - (t655 * s_ql8 - t670 * t677);
-    let t719 = t493 * c_ql8 + t670 * s_ql8;
-    let t720 = t657 * c_ql8 - t672 * t676 + (t507 * t677 + t508 * s_ql8);
-    let t721 = t508 * c_ql8 - t507 * t676 - (t672 * t677 + t657 * s_ql8);
-    let t722 = t507 * c_ql8 - t672 * s_ql8;
-    let t723 = t655 * t677;
-    let t724 = t510 * c_ql8 - t703 - (t703 + t493 * t698)
-        - (t723 + t670 * t699 + (t723 + t656 * s_ql8));
-    let t725 = t508 * t676;
-    let t726 = t657 * t677;
-    let t727 = t512 * c_ql8 + t725 + (t725 + t507 * t698)
-        + (t726 - t672 * t699 + (t726 + t660 * s_ql8));
-    let t728 = t654 * t677;
-    let t729 = t509 * c_ql8 - t704 + (t465 * t698 - t704)
-        + (t728 - t667 * t699 + (t728 + t653 * s_ql8));
-    let t730 = t667 * c_ql8;
-    let t731 = t730 + c_ql5 * t711;
-    let t732 = t493 * s_ql8 - t670 * c_ql8;
-    let t733 = t672 * c_ql8 + t507 * s_ql8;
-    let t734 = p.mf * (p.fx * t671 - t584 - t649 - p.fy * t706);
-    let t735 = p.mf * (p.fx * t675 - t586 - t650 - p.fy * t709);
-    let t736 = p.mf * (t588 + p.fx * t669 - t651 - p.fy * t712);
-    let t737 = p.mf * t680;
-    let t738 = p.mf * t688;
-    let t739 = p.mf * t682;
-    let t740 = p.mf * t690;
-    let t741 = p.mf * t684;
-    let t742 = p.mf * t686;
+    let t658 = dql8 * s_ql8;
+    let t659 = dql8 * c_ql8;
+    let t660 = c_ql4 * t659 - t424 * s_ql8;
+    let t661 = t607 * c_ql8 + t462 * s_ql8;
+    let t662 = p.fx * t615 - t514 - t597 - p.fy * t661;
+    let t663 = t610 * c_ql8 + t465 * s_ql8;
+    let t664 = p.fx * t618 - t517 - t598 - p.fy * t663;
+    let t665 = t612 * c_ql8 + t443 * s_ql8;
+    let t666 = p.fx * t620 - t599 - p.fy * t665;
+    let t667 = t614 * c_ql8;
+    let t668 = p.fx * t622 - t600 - p.fy * t667;
+    let t669 = t608 * c_ql8 - t463 * s_ql8;
+    let t670 = p.fx * t616 - t525 - t601 - p.fy * t669;
+    let t671 = t609 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t672 = p.fx * t617 - t533 - t604 - p.fy * t671;
+    let t673 = t462 * c_ql8 - t607 * s_ql8;
+    let t674 = t463 * c_ql8 + t608 * s_ql8;
+    let t675 = t465 * c_ql8 - t610 * s_ql8;
+    let t676 = t464 * c_ql8 + t609 * s_ql8;
+    let t677 = t443 * c_ql8 - t612 * s_ql8;
+    let t678 = t467 * c_ql8 + t611 * s_ql8;
+    let t679 = t614 * s_ql8;
+    let t680 = dql8 * t659;
+    let t681 = dql8 * t658;
+    let t682 = t451 * t659;
+    let t683 = t424 * t659;
+    let t684 = t448 * t660;
+    let t685 = t451 * t658;
+    let t686 = t455 * t658;
+    let t687 = t637 * t658;
+    let t688 = t638 * c_ql8 - t687 - (t687 - t652 * t680)
+        + (t682 - t475 * t681 + (t682 + t492 * s_ql8));
+    let t689 = t639 * t658;
+    let t690 = t490 * t659;
+    let t691 = t642 * c_ql8 - t689 - (t689 + t654 * t680)
+        + (t690 - t489 * t681 + (t690 - t494 * s_ql8));
+    let t692 = t636 * t658;
+    let t693 = c_ql4 * s_ql8;
+    let t694 = t635 * c_ql8 - t692 - (t692 + t649 * t680)
+        - (t684 + c_ql5 * (t683 + c_ql4 * t681 + (t683 + t436 * s_ql8))
+            + (t684 + t477 * t693));
+    let t695 = t649 * s_ql8;
+    let t696 = t447 * c_ql8 - t695;
+    let t697 = t636 * c_ql8 - t649 * t658 + (c_ql5 * t660 - t448 * t693);
+    let t698 = t455 * c_ql8 + t447 * t658 + (t649 * t659 + t636 * s_ql8);
+    let t699 = t637 * c_ql8 + t652 * t658 + (t451 * s_ql8 + t475 * t659);
+    let t700 = t451 * c_ql8 - t475 * t658 - (t637 * s_ql8 - t652 * t659);
+    let t701 = t475 * c_ql8 + t652 * s_ql8;
+    let t702 = t639 * c_ql8 - t654 * t658 + (t489 * t659 + t490 * s_ql8);
+    let t703 = t490 * c_ql8 - t489 * t658 - (t654 * t659 + t639 * s_ql8);
+    let t704 = t489 * c_ql8 - t654 * s_ql8;
+    let t705 = t637 * t659;
+    let t706 = t492 * c_ql8 - t685 - (t685 + t475 * t680)
+        - (t705 + t652 * t681 + (t705 + t638 * s_ql8));
+    let t707 = t490 * t658;
+    let t708 = t639 * t659;
+    let t709 = t494 * c_ql8 + t707 + (t707 + t489 * t680)
+        + (t708 - t654 * t681 + (t708 + t642 * s_ql8));
+    let t710 = t636 * t659;
+    let t711 = t491 * c_ql8 - t686 + (t447 * t680 - t686)
+        + (t710 - t649 * t681 + (t710 + t635 * s_ql8));
+    let t712 = t649 * c_ql8;
+    let t713 = t712 + c_ql5 * t693;
+    let t714 = t475 * s_ql8 - t652 * c_ql8;
+    let t715 = t654 * c_ql8 + t489 * s_ql8;
+    let t716 = p.mf * (p.fx * t653 - t566 - t631 - p.fy * t688);
+    let t717 = p.mf * (p.fx * t657 - t568 - t632 - p.fy * t691);
+    let t718 = p.mf * (t570 + p.fx * t651 - t633 - p.fy * t694);
+    let t719 = p.mf * t662;
+    let t720 = p.mf * t670;
+    let t721 = p.mf * t664;
+    let t722 = p.mf * t672;
+    let t723 = p.mf * t666;
+    let t724 = p.mf * t668;
     let (s_ql9, c_ql9) = crate::sin_cos(ql9);
-    let t743 = dql9 * s_ql9;
-    let t744 = dql9 * c_ql9;
-    let t745 = t633 * c_ql9 + t679 * s_ql9;
-    let t746 = p.mx * t633 - t532 + p.ex * t745 - t615 - p.my * t679;
-    let t747 = t636 * c_ql9 + t681 * s_ql9;
-    let t748 = p.mx * t636 - t535 + p.ex * t747 - t616 - p.my * t681;
-    let t749 = t638 * c_ql9 + t683 * s_ql9;
-    let t750 = p.mx * t638 + p.ex * t749 - t617 - p.my * t683;
-    let t751 = t640 * c_ql9 + t685 * s_ql9;
-    let t752 = p.mx * t640 + p.ex * t751 - t618 - p.my * t685;
-    let t753 = t634 * c_ql9 + t687 * s_ql9;
-    let t754 = p.mx * t634 + p.ex * t753 - t543 - t619 - p.my * t687;
-    let t755 = t635 * c_ql9 + t689 * s_ql9;
-    let t756 = p.mx * t635 + p.ex * t755 - t551 - t622 - p.my * t689;
-    let t757 = dql9 * t744;
-    let t758 = dql9 * t743;
-    let t759 = t662 * t743;
-    let t760 = t717 * t744;
-    let t761 = t671 * c_ql9 - t759 - (t759 + t661 * t757)
-        + (t760 - t732 * t758 + (t760 + t706 * s_ql9));
-    let t762 = t664 * t743;
-    let t763 = t720 * t744;
-    let t764 = t675 * c_ql9 - t762 - (t762 + t663 * t757)
-        + (t763 - t733 * t758 + (t763 + t709 * s_ql9));
-    let t765 = t666 * t743;
-    let t766 = t715 * t744;
-    let t767 = t669 * c_ql9 - t765 - (t765 + t665 * t757)
-        + (t766 - t731 * t758 + (t766 + t712 * s_ql9));
-    let t768 = t715 * t743;
-    let t769 = t666 * t744;
-    let t770 = t715 * c_ql9 - t731 * t743 - (t665 * t744 + t666 * s_ql9);
-    let t771 = t717 * c_ql9 - t732 * t743 - (t661 * t744 + t662 * s_ql9);
-    let t772 = t717 * t743;
-    let t773 = t662 * t744;
-    let t774 = t720 * c_ql9 - t733 * t743 - (t663 * t744 + t664 * s_ql9);
-    let t775 = t720 * t743;
-    let t776 = t664 * t744;
-    let t777 = t661 * c_ql9 + t732 * s_ql9;
-    let t778 = t662 * c_ql9 - t661 * t743 + (t732 * t744 + t717 * s_ql9);
-    let t779 = t663 * c_ql9 + t733 * s_ql9;
-    let t780 = t664 * c_ql9 - t663 * t743 + (t733 * t744 + t720 * s_ql9);
-    let t781 = t665 * c_ql9 + t731 * s_ql9;
-    let t782 = t666 * c_ql9 - t665 * t743 + (t731 * t744 + t715 * s_ql9);
-    let t783 = t731 * c_ql9 - t665 * s_ql9;
-    let t784 = t732 * c_ql9 - t661 * s_ql9;
-    let t785 = t733 * c_ql9 - t663 * s_ql9;
-    let t786 = p.me * (p.mx * t671 - t584 + p.ex * t761 - t649 - p.my * t706);
-    let t787 = p.me * (p.mx * t675 + p.ex * t764 - t586 - t650 - p.my * t709);
-    let t788 = p.me * (t588 + (p.mx * t669 + p.ex * t767) - t651 - p.my * t712);
-    let t789 = p.me * t746;
-    let t790 = p.me * t754;
-    let t791 = p.me * t748;
-    let t792 = p.me * t756;
-    let t793 = p.me * t750;
-    let t794 = p.me * t752;
-    let t795 = t88 * t107 - t108 * t138;
-    let t796 = p.ity * t795;
-    let t797 = t75 * t120 + t76 * t134;
-    let t798 = p.itx * t797;
-    let t799 = t187 * t231 - t186 * t228;
-    let t800 = p.isz * t799;
-    let t801 = t107 * t219 - t108 * t222;
-    let t802 = p.isy * t801;
-    let t803 = t120 * t161 + t134 * t172;
-    let t804 = p.isx * t803;
-    let t805 = t262 * t361 + t263 * t362;
-    let t806 = p.ifz * t805;
-    let t807 = t290 * t320 - t292 * t321;
-    let t808 = p.ify * t807;
-    let t809 = t308 * t348 + t316 * t351;
-    let t810 = p.ifx * t809;
-    let t811 = p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-        + (t16 * (t16 * p.i3) + (t52 * (t52 * p.m3) + t54 * (t54 * p.m3)))
-        + (t14 * (t14 * p.i2) + (t62 * (t62 * p.m2) + t63 * (t63 * p.m2)))
-        + (t115 * t147
-            + (t795 * t796
-                + (t102 * (t102 * p.mt) + t104 * (t104 * p.mt) + t797 * t798)))
-        + (t799 * t800 + (t801 * t802 + (t162 * t237 + t173 * t238 + t803 * t804)))
-        + (t805 * t806 + (t807 * t808 + (t309 * t367 + t317 * t368 + t809 * t810)));
-    let t812 = t375 * t414 + t383 * t415;
-    let t813 = p.iez * t812;
-    let t814 = t320 * t407 - t321 * t409;
-    let t815 = p.iey * t814;
-    let t816 = t348 * (t308 * c_qr9 - t262 * s_qr9)
-        + t351 * (t316 * c_qr9 - t263 * s_qr9);
-    let t817 = p.iex * t816;
-    let t818 = c_qr4 * t92 + (t67 * t120 - t77 * t134);
-    let t819 = t116 * c_qr6 - s_qr4 * t221;
-    let t820 = t188 * t226 + (t231 * t819 - t189 * t228);
-    let t821 = t110 * t219 - t111 * t222 - t109 * t224;
-    let t822 = t92 * t180 + (t120 * t164 - t134 * t175);
-    let t823 = c_qr7 * t819 - t175 * s_qr7;
-    let t824 = t264 * t360 + (t265 * t361 + t362 * t823);
-    let t825 = t175 * c_qr7 + s_qr7 * t819;
-    let t826 = s_qr8 * t825 - t111 * c_qr8;
-    let t827 = t290 * t322 + t292 * t826 - t294 * t323;
-    let t828 = t111 * s_qr8 + c_qr8 * t825;
-    let t829 = t318 * t343 + (t310 * t348 - t351 * t828);
-    let t830 = t249 + (t174 + p.fx * t823) + p.fy * t828;
-    let t831 = c_qr9 * t823 - s_qr9 * t828;
-    let t832 = t385 * t413 + (t377 * t414 + t415 * t831);
-    let t833 = t322 * t407 + t409 * t826 - t323 * t411;
-    let t834 = t343 * (t318 * c_qr9 - t264 * s_qr9)
-        + (t348 * (t310 * c_qr9 - t265 * s_qr9) - t351 * (c_qr9 * t828 + s_qr9 * t823));
-    let t835 = t249 + (t174 + (p.mx * t823 + p.ex * t831)) + p.my * t828;
-    let t836 = t118 * t147 + t798 * t818
-        + (t800 * t820 + (t802 * t821 + (t165 * t237 - t176 * t238 + t804 * t822)))
-        + (t806 * t824 + (t808 * t827 + (t810 * t829 + (t311 * t367 + t368 * t830))))
-        + (t813 * t832 + (t815 * t833 + (t817 * t834 + (t378 * t420 + t421 * t835))));
-    let t837 = t89 + t77 * s_qr5;
-    let t838 = t88 * t219 + t222 * t837 - t112 * t224;
-    let t839 = t92 * t182 + (t120 * t166 - t134 * t177);
-    let t840 = t266 * t360 + (t267 * t361 + t268 * t362);
-    let t841 = t260 * s_qr8 + c_qr8 * t837;
-    let t842 = t290 * t324 + t292 * t841 - t294 * t325;
-    let t843 = t258 * c_qr8 - s_qr5 * t340;
-    let t844 = s_qr8 * t837 - t260 * c_qr8;
-    let t845 = t343 * t843 + (t312 * t348 + t351 * t844);
-    let t846 = t250 + t268 * p.fx - p.fy * t844;
-    let t847 = t266 * c_qr9 + s_qr9 * t843;
-    let t848 = t268 * c_qr9 + s_qr9 * t844;
-    let t849 = t413 * t847 + (t379 * t414 + t415 * t848);
-    let t850 = t324 * t407 + t409 * t841 - t325 * t411;
-    let t851 = t343 * (c_qr9 * t843 - t266 * s_qr9)
-        + (t348 * (t312 * c_qr9 - t267 * s_qr9) + t351 * (c_qr9 * t844 - t268 * s_qr9));
-    let t852 = t250 + (t268 * p.mx + p.ex * t848) - p.my * t844;
-    let t853 = t796 + (t802 * t838 + (t167 * t237 - t178 * t238 + t804 * t839))
-        + (t806 * t840 + (t808 * t842 + (t810 * t845 + (t313 * t367 + t368 * t846))))
-        + (t813 * t849 + (t815 * t850 + (t817 * t851 + (t380 * t420 + t421 * t852))));
-    let t854 = t68 * s_qr6 + t220;
-    let t855 = p.cs * t854;
-    let t856 = t149 + t112 * s_qr6;
-    let t857 = t184 * s_qr7 + c_qr7 * t856;
-    let t858 = c_qr4 * (c_qr3 * c_qr6) - t230;
-    let t859 = c_qr7 * t858 - s_qr7 * t854;
-    let t860 = t360 * t857 + (t269 * t361 + t362 * t859);
-    let t861 = c_qr7 * t854 + s_qr7 * t858;
-    let t862 = s_qr8 * t861;
-    let t863 = t184 * c_qr7 - s_qr7 * t856;
-    let t864 = s_qr8 * t863;
-    let t865 = t292 * t862 - t290 * t326 - t294 * t864;
-    let t866 = p.ls * t854;
-    let t867 = c_qr8 * t861;
-    let t868 = t866 + p.fx * t859 + p.fy * t867;
-    let t869 = c_qr8 * t863;
-    let t870 = c_qr9 * t857 + s_qr9 * t869;
-    let t871 = c_qr9 * t859 - s_qr9 * t867;
-    let t872 = t413 * t870 + (t381 * t414 + t415 * t871);
-    let t873 = t409 * t862 - t326 * t407 - t411 * t864;
-    let t874 = t343 * (c_qr9 * t869 - s_qr9 * t857)
-        + (t348 * (t314 * c_qr9 - t269 * s_qr9) - t351 * (c_qr9 * t867 + s_qr9 * t859));
-    let t875 = t866 + (p.mx * t859 + p.ex * t871) + p.my * t867;
-    let t876 = t800 + (t170 * t237 - t238 * t855)
-        + (t806 * t860 + (t808 * t865 + (t315 * t367 + t368 * t868)))
-        + (t813 * t872 + (t815 * t873 + (t817 * t874 + (t382 * t420 + t421 * t875))));
-    let t877 = t296 * t360 + (t301 * t362 - t299 * t361);
-    let t878 = t290 * s_qr8;
-    let t879 = t292 * s_qr8;
-    let t880 = t294 * s_qr8;
-    let t881 = t290 * t878 + t292 * t879 + t294 * t880;
-    let t882 = t290 * c_qr8;
-    let t883 = p.fy * t882 - t299 * p.fx;
-    let t884 = t292 * c_qr8;
-    let t885 = t301 * p.fx + p.fy * t884;
-    let t886 = t294 * c_qr8;
-    let t887 = t296 * c_qr9 - s_qr9 * t886;
-    let t888 = t299 * c_qr9 + s_qr9 * t882;
-    let t889 = t301 * c_qr9 - s_qr9 * t884;
-    let t890 = t413 * t887 + (t415 * t889 - t414 * t888);
-    let t891 = t407 * t878 + t409 * t879 + t411 * t880;
-    let t892 = p.my * t882 - (t299 * p.mx + p.ex * t888);
-    let t893 = t301 * p.mx + p.ex * t889 + p.my * t884;
-    let t894 = t343 * (c_qr9 * t886 + t296 * s_qr9)
-        + (t348 * (c_qr9 * t882 - t299 * s_qr9) + t351 * (c_qr9 * t884 + t301 * s_qr9));
-    let t895 = t806 * t877 + (t808 * t881 + (t367 * t883 + t368 * t885))
-        + (t813 * t890 + (t815 * t891 + (t420 * t892 + t421 * t893 - t817 * t894)));
-    let t896 = p.fy * t348;
-    let t897 = p.fy * t351;
-    let t898 = c_qr5 * (c_qr4 * c_qr8) - t342;
-    let t899 = t343 * (c_qr9 * t898) + (t348 * (t348 * c_qr9) + t351 * (t351 * c_qr9));
-    let t900 = p.ex * (t348 * s_qr9) - t348 * p.my;
-    let t901 = p.ex * (t351 * s_qr9) - t351 * p.my;
-    let t902 = t361 * t407 + t362 * t409 + t411 * (t92 * s_qr8 + t359);
-    let t903 = t810 - (t367 * t896 + t368 * t897)
-        + (t817 * t899 + (t420 * t900 + t421 * t901) - t815 * t902);
-    let t904 = p.ex * t414;
-    let t905 = p.ex * t415;
-    let t906 = t813 + (t420 * t904 + t421 * t905);
-    let t907 = p.isz * t820;
-    let t908 = p.isy * t821;
-    let t909 = p.isx * t822;
-    let t910 = p.ifz * t824;
-    let t911 = p.ify * t827;
-    let t912 = p.ifx * t829;
-    let t913 = p.mf * t830;
-    let t914 = p.iez * t832;
-    let t915 = p.iey * t833;
-    let t916 = p.iex * t834;
-    let t917 = p.me * t835;
-    let t918 = t118 * (t118 * p.itz)
-        + (t106 * (t106 * p.mt) + (t103 * (t103 * p.mt) + t105 * (t105 * p.mt))
-            + t818 * (p.itx * t818))
-        + (t820 * t907
-            + (t821 * t908 + (t181 * t241 + (t165 * t239 + t176 * t240) + t822 * t909)))
-        + (t824 * t910
-            + (t827 * t911
-                + (t829 * t912 + (t319 * t370 + (t311 * t369 + t830 * t913)))))
-        + (t832 * t914
-            + (t833 * t915
-                + (t834 * t916 + (t386 * t423 + (t378 * t422 + t835 * t917)))));
-    let t919 = t266 * p.fx - t252 - p.fy * t843;
-    let t920 = t266 * p.mx + p.ex * t847 - t252 - p.my * t843;
-    let t921 = t838 * t908 + (t183 * t241 + (t167 * t239 + t178 * t240) + t839 * t909)
-        + (t840 * t910
-            + (t842 * t911
-                + (t845 * t912 + (t370 * t919 + (t313 * t369 + t846 * t913)))))
-        + (t849 * t914
-            + (t850 * t915
-                + (t851 * t916 + (t423 * t920 + (t380 * t422 + t852 * t917)))));
-    let t922 = p.fx * t857 - t253 - p.fy * t869;
-    let t923 = p.mx * t857 + p.ex * t870 - t253 - p.my * t869;
-    let t924 = t907 + (t185 * t241 + (t170 * t239 + t240 * t855))
-        + (t860 * t910 + (t865 * t911 + (t370 * t922 + (t315 * t369 + t868 * t913))))
-        + (t872 * t914
-            + (t873 * t915
-                + (t874 * t916 + (t423 * t923 + (t382 * t422 + t875 * t917)))));
-    let t925 = t296 * p.fx + p.fy * t886;
-    let t926 = t296 * p.mx + p.ex * t887 + p.my * t886;
-    let t927 = t877 * t910 + (t881 * t911 + (t370 * t925 + (t369 * t883 + t885 * t913)))
-        + (t890 * t914
-            + (t891 * t915 + (t423 * t926 + (t422 * t892 + t893 * t917) - t894 * t916)));
-    let t928 = p.fy * t898;
-    let t929 = p.ex * (s_qr9 * t898) - p.my * t898;
-    let t930 = t912 - (t370 * t928 + (t369 * t896 + t897 * t913))
-        + (t899 * t916 + (t423 * t929 + (t422 * t900 + t901 * t917)) - t902 * t915);
-    let t931 = p.ex * t413;
-    let t932 = t914 + (t423 * t931 + (t422 * t904 + t905 * t917));
-    let t933 = p.ifz * t840;
-    let t934 = p.ify * t842;
-    let t935 = p.ifx * t845;
-    let t936 = p.mf * t919;
-    let t937 = p.mf * t846;
-    let t938 = p.iez * t849;
-    let t939 = p.iey * t850;
-    let t940 = p.iex * t851;
-    let t941 = p.me * t920;
-    let t942 = p.me * t852;
-    let t943 = t860 * t933 + (t865 * t934 + (t922 * t936 + (t315 * t371 + t868 * t937)))
-        + (t872 * t938
-            + (t873 * t939
-                + (t874 * t940 + (t923 * t941 + (t382 * t424 + t875 * t942)))));
-    let t944 = t877 * t933 + (t881 * t934 + (t925 * t936 + (t371 * t883 + t885 * t937)))
-        + (t890 * t938
-            + (t891 * t939 + (t926 * t941 + (t424 * t892 + t893 * t942) - t894 * t940)));
-    let t945 = t935 - (t928 * t936 + (t371 * t896 + t897 * t937))
-        + (t899 * t940 + (t929 * t941 + (t424 * t900 + t901 * t942)) - t902 * t939);
-    let t946 = t938 + (t931 * t941 + (t424 * t904 + t905 * t942));
-    let t947 = p.ifz * t860;
-    let t948 = p.ify * t865;
-    let t949 = p.mf * t922;
-    let t950 = p.mf * t868;
-    let t951 = p.iez * t872;
-    let t952 = p.iey * t873;
-    let t953 = p.iex * t874;
-    let t954 = p.me * t923;
-    let t955 = p.me * t875;
-    let t956 = t877 * t947 + (t881 * t948 + (t925 * t949 + (t372 * t883 + t885 * t950)))
-        + (t890 * t951
-            + (t891 * t952 + (t926 * t954 + (t425 * t892 + t893 * t955) - t894 * t953)));
-    let t957 = t899 * t953 + (t929 * t954 + (t425 * t900 + t901 * t955)) - t902 * t952
-        - (t928 * t949 + (t372 * t896 + t897 * t950));
-    let t958 = t951 + (t931 * t954 + (t425 * t904 + t905 * t955));
-    let t959 = p.mf * t925;
-    let t960 = p.mf * t883;
-    let t961 = p.mf * t885;
-    let t962 = p.iez * t890;
-    let t963 = p.iey * t891;
-    let t964 = p.iex * t894;
-    let t965 = p.me * t926;
-    let t966 = p.me * t892;
-    let t967 = p.me * t893;
-    let t968 = t929 * t965 + (t900 * t966 + t901 * t967) - t899 * t964 - t902 * t963
-        - (t928 * t959 + (t896 * t960 + t897 * t961));
-    let t969 = t962 + (t931 * t965 + (t904 * t966 + t905 * t967));
-    let t970 = t461 * t480 - t481 * t511;
-    let t971 = p.ity * t970;
-    let t972 = t448 * t493 + t449 * t507;
-    let t973 = p.itx * t972;
-    let t974 = t559 * t603 - t558 * t600;
-    let t975 = p.isz * t974;
-    let t976 = t480 * t591 - t481 * t594;
-    let t977 = p.isy * t976;
-    let t978 = t493 * t533 + t507 * t544;
-    let t979 = p.isx * t978;
-    let t980 = t633 * t732 + t634 * t733;
-    let t981 = p.ifz * t980;
-    let t982 = t661 * t691 - t663 * t692;
-    let t983 = p.ify * t982;
-    let t984 = t679 * t719 + t687 * t722;
-    let t985 = p.ifx * t984;
-    let t986 = p.i1 + (t6 * (t6 * p.m1) + t9 * (t9 * p.m1))
-        + (t23 * (t23 * p.i3) + (t427 * (p.m3 * t427) + t429 * (p.m3 * t429)))
-        + (t21 * (t21 * p.i2) + (t436 * (p.m2 * t436) + t437 * (p.m2 * t437)))
-        + (t488 * t519
-            + (t970 * t971
-                + (t475 * (p.mt * t475) + t477 * (p.mt * t477) + t972 * t973)))
-        + (t974 * t975 + (t976 * t977 + (t534 * t608 + t545 * t609 + t978 * t979)))
-        + (t980 * t981 + (t982 * t983 + (t680 * t737 + t688 * t738 + t984 * t985)));
-    let t987 = t745 * t784 + t753 * t785;
-    let t988 = p.iez * t987;
-    let t989 = t691 * t777 - t692 * t779;
-    let t990 = p.iey * t989;
-    let t991 = t719 * (t679 * c_ql9 - t633 * s_ql9)
-        + t722 * (t687 * c_ql9 - t634 * s_ql9);
-    let t992 = p.iex * t991;
-    let t993 = c_ql4 * t465 + (t440 * t493 - t450 * t507);
-    let t994 = t489 * c_ql6 - s_ql4 * t593;
-    let t995 = t560 * t598 + (t603 * t994 - t561 * t600);
-    let t996 = t483 * t591 - t484 * t594 - t482 * t596;
-    let t997 = t465 * t552 + (t493 * t536 - t507 * t547);
-    let t998 = c_ql7 * t994 - t547 * s_ql7;
-    let t999 = t635 * t731 + (t636 * t732 + t733 * t998);
-    let t1000 = t547 * c_ql7 + s_ql7 * t994;
-    let t1001 = s_ql8 * t1000 - t484 * c_ql8;
-    let t1002 = t661 * t693 + t663 * t1001 - t665 * t694;
-    let t1003 = t484 * s_ql8 + c_ql8 * t1000;
-    let t1004 = t689 * t714 + (t681 * t719 - t722 * t1003);
-    let t1005 = t620 + (t546 + p.fx * t998) + p.fy * t1003;
-    let t1006 = c_ql9 * t998 - s_ql9 * t1003;
-    let t1007 = t755 * t783 + (t747 * t784 + t785 * t1006);
-    let t1008 = t693 * t777 + t779 * t1001 - t694 * t781;
-    let t1009 = t714 * (t689 * c_ql9 - t635 * s_ql9)
-        + (t719 * (t681 * c_ql9 - t636 * s_ql9) - t722 * (c_ql9 * t1003 + s_ql9 * t998));
-    let t1010 = t620 + (t546 + (p.mx * t998 + p.ex * t1006)) + p.my * t1003;
-    let t1011 = t491 * t519 + t973 * t993
-        + (t975 * t995 + (t977 * t996 + (t537 * t608 - t548 * t609 + t979 * t997)))
-        + (t981 * t999 + (t983 * t1002 + (t985 * t1004 + (t682 * t737 + t738 * t1005))))
-        + (t988 * t1007
-            + (t990 * t1008 + (t992 * t1009 + (t748 * t789 + t790 * t1010))));
-    let t1012 = t462 + t450 * s_ql5;
-    let t1013 = t461 * t591 + t594 * t1012 - t485 * t596;
-    let t1014 = t465 * t554 + (t493 * t538 - t507 * t549);
-    let t1015 = t637 * t731 + (t638 * t732 + t639 * t733);
-    let t1016 = t631 * s_ql8 + c_ql8 * t1012;
-    let t1017 = t661 * t695 + t663 * t1016 - t665 * t696;
-    let t1018 = t629 * c_ql8 - s_ql5 * t711;
-    let t1019 = s_ql8 * t1012 - t631 * c_ql8;
-    let t1020 = t714 * t1018 + (t683 * t719 + t722 * t1019);
-    let t1021 = t621 + p.fx * t639 - p.fy * t1019;
-    let t1022 = t637 * c_ql9 + s_ql9 * t1018;
-    let t1023 = t639 * c_ql9 + s_ql9 * t1019;
-    let t1024 = t783 * t1022 + (t749 * t784 + t785 * t1023);
-    let t1025 = t695 * t777 + t779 * t1016 - t696 * t781;
-    let t1026 = t714 * (c_ql9 * t1018 - t637 * s_ql9)
-        + (t719 * (t683 * c_ql9 - t638 * s_ql9) + t722 * (c_ql9 * t1019 - t639 * s_ql9));
-    let t1027 = t621 + (p.mx * t639 + p.ex * t1023) - p.my * t1019;
-    let t1028 = t971 + (t977 * t1013 + (t539 * t608 - t550 * t609 + t979 * t1014))
-        + (t981 * t1015 + (t983 * t1017 + (t985 * t1020 + (t684 * t737 + t738 * t1021))))
-        + (t988 * t1024
-            + (t990 * t1025 + (t992 * t1026 + (t750 * t789 + t790 * t1027))));
-    let t1029 = t441 * s_ql6 + t592;
-    let t1030 = p.cs * t1029;
-    let t1031 = t521 + t485 * s_ql6;
-    let t1032 = t556 * s_ql7 + c_ql7 * t1031;
-    let t1033 = c_ql4 * (c_ql3 * c_ql6) - t602;
-    let t1034 = c_ql7 * t1033 - s_ql7 * t1029;
-    let t1035 = t731 * t1032 + (t640 * t732 + t733 * t1034);
-    let t1036 = c_ql7 * t1029 + s_ql7 * t1033;
-    let t1037 = s_ql8 * t1036;
-    let t1038 = t556 * c_ql7 - s_ql7 * t1031;
-    let t1039 = s_ql8 * t1038;
-    let t1040 = t663 * t1037 - t661 * t697 - t665 * t1039;
-    let t1041 = p.ls * t1029;
-    let t1042 = c_ql8 * t1036;
-    let t1043 = t1041 + p.fx * t1034 + p.fy * t1042;
-    let t1044 = c_ql8 * t1038;
-    let t1045 = c_ql9 * t1032 + s_ql9 * t1044;
-    let t1046 = c_ql9 * t1034 - s_ql9 * t1042;
-    let t1047 = t783 * t1045 + (t751 * t784 + t785 * t1046);
-    let t1048 = t779 * t1037 - t697 * t777 - t781 * t1039;
-    let t1049 = t714 * (c_ql9 * t1044 - s_ql9 * t1032)
-        + (t719 * (t685 * c_ql9 - t640 * s_ql9)
-            - t722 * (c_ql9 * t1042 + s_ql9 * t1034));
-    let t1050 = t1041 + (p.mx * t1034 + p.ex * t1046) + p.my * t1042;
-    let t1051 = t975 + (t542 * t608 - t609 * t1030)
-        + (t981 * t1035 + (t983 * t1040 + (t686 * t737 + t738 * t1043)))
-        + (t988 * t1047
-            + (t990 * t1048 + (t992 * t1049 + (t752 * t789 + t790 * t1050))));
-    let t1052 = t667 * t731 + (t672 * t733 - t670 * t732);
-    let t1053 = t661 * s_ql8;
-    let t1054 = t663 * s_ql8;
-    let t1055 = t665 * s_ql8;
-    let t1056 = t661 * t1053 + t663 * t1054 + t665 * t1055;
-    let t1057 = t661 * c_ql8;
-    let t1058 = p.fy * t1057 - p.fx * t670;
-    let t1059 = t663 * c_ql8;
-    let t1060 = p.fx * t672 + p.fy * t1059;
-    let t1061 = t665 * c_ql8;
-    let t1062 = t667 * c_ql9 - s_ql9 * t1061;
-    let t1063 = t670 * c_ql9 + s_ql9 * t1057;
-    let t1064 = t672 * c_ql9 - s_ql9 * t1059;
-    let t1065 = t783 * t1062 + (t785 * t1064 - t784 * t1063);
-    let t1066 = t777 * t1053 + t779 * t1054 + t781 * t1055;
-    let t1067 = p.my * t1057 - (p.mx * t670 + p.ex * t1063);
-    let t1068 = p.mx * t672 + p.ex * t1064 + p.my * t1059;
-    let t1069 = t714 * (c_ql9 * t1061 + t667 * s_ql9)
-        + (t719 * (c_ql9 * t1057 - t670 * s_ql9)
-            + t722 * (c_ql9 * t1059 + t672 * s_ql9));
-    let t1070 = t981 * t1052 + (t983 * t1056 + (t737 * t1058 + t738 * t1060))
-        + (t988 * t1065 + (t990 * t1066 + (t789 * t1067 + t790 * t1068 - t992 * t1069)));
-    let t1071 = p.fy * t719;
-    let t1072 = p.fy * t722;
-    let t1073 = c_ql5 * (c_ql4 * c_ql8) - t713;
-    let t1074 = t714 * (c_ql9 * t1073) + (t719 * (t719 * c_ql9) + t722 * (t722 * c_ql9));
-    let t1075 = p.ex * (t719 * s_ql9) - p.my * t719;
-    let t1076 = p.ex * (t722 * s_ql9) - p.my * t722;
-    let t1077 = t732 * t777 + t733 * t779 + t781 * (t465 * s_ql8 + t730);
-    let t1078 = t985 - (t737 * t1071 + t738 * t1072)
-        + (t992 * t1074 + (t789 * t1075 + t790 * t1076) - t990 * t1077);
-    let t1079 = p.ex * t784;
-    let t1080 = p.ex * t785;
-    let t1081 = t988 + (t789 * t1079 + t790 * t1080);
-    let t1082 = p.isz * t995;
-    let t1083 = p.isy * t996;
-    let t1084 = p.isx * t997;
-    let t1085 = p.ifz * t999;
-    let t1086 = p.ify * t1002;
-    let t1087 = p.ifx * t1004;
-    let t1088 = p.mf * t1005;
-    let t1089 = p.iez * t1007;
-    let t1090 = p.iey * t1008;
-    let t1091 = p.iex * t1009;
-    let t1092 = p.me * t1010;
-    let t1093 = t491 * (p.itz * t491)
-        + (t479 * (p.mt * t479) + (t476 * (p.mt * t476) + t478 * (p.mt * t478))
-            + t993 * (p.itx * t993))
-        + (t995 * t1082
-            + (t996 * t1083
-                + (t553 * t612 + (t537 * t610 + t548 * t611) + t997 * t1084)))
-        + (t999 * t1085
-            + (t1002 * t1086
-                + (t1004 * t1087 + (t690 * t740 + (t682 * t739 + t1005 * t1088)))))
-        + (t1007 * t1089
-            + (t1008 * t1090
-                + (t1009 * t1091 + (t756 * t792 + (t748 * t791 + t1010 * t1092)))));
-    let t1094 = p.fx * t637 - t623 - p.fy * t1018;
-    let t1095 = p.mx * t637 + p.ex * t1022 - t623 - p.my * t1018;
-    let t1096 = t1013 * t1083
-        + (t555 * t612 + (t539 * t610 + t550 * t611) + t1014 * t1084)
-        + (t1015 * t1085
-            + (t1017 * t1086
-                + (t1020 * t1087 + (t740 * t1094 + (t684 * t739 + t1021 * t1088)))))
-        + (t1024 * t1089
-            + (t1025 * t1090
-                + (t1026 * t1091 + (t792 * t1095 + (t750 * t791 + t1027 * t1092)))));
-    let t1097 = p.fx * t1032 - t624 - p.fy * t1044;
-    let t1098 = p.mx * t1032 + p.ex * t1045 - t624 - p.my * t1044;
-    let t1099 = t1082 + (t557 * t612 + (t542 * t610 + t611 * t1030))
-        + (t1035 * t1085
-            + (t1040 * t1086 + (t740 * t1097 + (t686 * t739 + t1043 * t1088))))
-        + (t1047 * t1089
-            + (t1048 * t1090
-                + (t1049 * t1091 + (t792 * t1098 + (t752 * t791 + t1050 * t1092)))));
-    let t1100 = p.fx * t667 + p.fy * t1061;
-    let t1101 = p.mx * t667 + p.ex * t1062 + p.my * t1061;
-    let t1102 = t1052 * t1085
-        + (t1056 * t1086 + (t740 * t1100 + (t739 * t1058 + t1060 * t1088)))
-        + (t1065 * t1089
-            + (t1066 * t1090
-                + (t792 * t1101 + (t791 * t1067 + t1068 * t1092) - t1069 * t1091)));
-    let t1103 = p.fy * t1073;
-    let t1104 = p.ex * (s_ql9 * t1073) - p.my * t1073;
-    let t1105 = t1087 - (t740 * t1103 + (t739 * t1071 + t1072 * t1088))
-        + (t1074 * t1091 + (t792 * t1104 + (t791 * t1075 + t1076 * t1092))
-            - t1077 * t1090);
-    let t1106 = p.ex * t783;
-    let t1107 = t1089 + (t792 * t1106 + (t791 * t1079 + t1080 * t1092));
-    let t1108 = p.ifz * t1015;
-    let t1109 = p.ify * t1017;
-    let t1110 = p.ifx * t1020;
-    let t1111 = p.mf * t1094;
-    let t1112 = p.mf * t1021;
-    let t1113 = p.iez * t1024;
-    let t1114 = p.iey * t1025;
-    let t1115 = p.iex * t1026;
-    let t1116 = p.me * t1095;
-    let t1117 = p.me * t1027;
-    let t1118 = t1035 * t1108
-        + (t1040 * t1109 + (t1097 * t1111 + (t686 * t741 + t1043 * t1112)))
-        + (t1047 * t1113
-            + (t1048 * t1114
-                + (t1049 * t1115 + (t1098 * t1116 + (t752 * t793 + t1050 * t1117)))));
-    let t1119 = t1052 * t1108
-        + (t1056 * t1109 + (t1100 * t1111 + (t741 * t1058 + t1060 * t1112)))
-        + (t1065 * t1113
-            + (t1066 * t1114
-                + (t1101 * t1116 + (t793 * t1067 + t1068 * t1117) - t1069 * t1115)));
-    let t1120 = t1110 - (t1103 * t1111 + (t741 * t1071 + t1072 * t1112))
-        + (t1074 * t1115 + (t1104 * t1116 + (t793 * t1075 + t1076 * t1117))
-            - t1077 * t1114);
-    let t1121 = t1113 + (t1106 * t1116 + (t793 * t1079 + t1080 * t1117));
-    let t1122 = p.ifz * t1035;
-    let t1123 = p.ify * t1040;
-    let t1124 = p.mf * t1097;
-    let t1125 = p.mf * t1043;
-    let t1126 = p.iez * t1047;
-    let t1127 = p.iey * t1048;
-    let t1128 = p.iex * t1049;
-    let t1129 = p.me * t1098;
-    let t1130 = p.me * t1050;
-    let t1131 = t1052 * t1122
-        + (t1056 * t1123 + (t1100 * t1124 + (t742 * t1058 + t1060 * t1125)))
-        + (t1065 * t1126
-            + (t1066 * t1127
-                + (t1101 * t1129 + (t794 * t1067 + t1068 * t1130) - t1069 * t1128)));
-    let t1132 = t1074 * t1128 + (t1104 * t1129 + (t794 * t1075 + t1076 * t1130))
-        - t1077 * t1127 - (t1103 * t1124 + (t742 * t1071 + t1072 * t1125));
-    let t1133 = t1126 + (t1106 * t1129 + (t794 * t1079 + t1080 * t1130));
-    let t1134 = p.mf * t1100;
-    let t1135 = p.mf * t1058;
-    let t1136 = p.mf * t1060;
-    let t1137 = p.iez * t1065;
-    let t1138 = p.iey * t1066;
-    let t1139 = p.iex * t1069;
-    let t1140 = p.me * t1101;
-    let t1141 = p.me * t1067;
-    let t1142 = p.me * t1068;
-    let t1143 = t1104 * t1140 + (t1075 * t1141 + t1076 * t1142) - t1074 * t1139
-        - t1077 * t1138 - (t1103 * t1134 + (t1071 * t1135 + t1072 * t1136));
-    let t1144 = t1137 + (t1106 * t1140 + (t1079 * t1141 + t1080 * t1142));
-    let t1145 = t71 * t92 + (t70 * t120 + t73 * t134);
-    let t1146 = t100 * t112 + (t88 * t96 + t135 * t138);
-    let t1147 = p.ity * t1146;
-    let t1148 = p.itx * t1145;
-    let t1149 = (t73 * t98 + t68 * t140 - (t66 * t141 - t70 * t95)
-        - (t71 * t99 - s_qr4 * t142)) * p.itz + (t1145 * t1147 - t1146 * t1148);
-    let t1150 = (t99 * t100 + t112 * t136
-        + (t95 * t96 + t88 * t137 + (t98 * t135 - t138 * t139))) * p.ity
-        + (t101 * t1148 - t143 * t1145);
-    let t1151 = (t70 * t96 + t85 * t120 + (t86 * t134 + t73 * t135)
-        - (t71 * t100 + t79 * t92)) * p.itx + (t143 * t1146 - t101 * t1147);
-    let t1152 = t16
-        * (t12 * (T::lit(2.0) * (t2 * t31) + T::lit(2.0) * (t4 * t37)) * p.i3)
-        + (t52 * (t58 * p.m3) + t54 * (t60 * p.m3))
-        + (t14
-            * (t12 * ((-T::lit(2.0)) * (t1 * t31) + (-T::lit(2.0)) * (t5 * t37)) * p.i2)
-            + (t62 * ((p.l2 * (s_qr2 * t64 - t17 * t27) + T::lit(2.0) * t58) * p.m2)
-                + t63
-                    * (((-T::lit(2.0)) * t60 - p.l2 * (t17 * t33 + c_qr2 * t64))
+    let t725 = dql9 * s_ql9;
+    let t726 = dql9 * c_ql9;
+    let t727 = t615 * c_ql9 + t661 * s_ql9;
+    let t728 = p.mx * t615 - t514 + p.ex * t727 - t597 - p.my * t661;
+    let t729 = t618 * c_ql9 + t663 * s_ql9;
+    let t730 = p.mx * t618 - t517 + p.ex * t729 - t598 - p.my * t663;
+    let t731 = t620 * c_ql9 + t665 * s_ql9;
+    let t732 = p.mx * t620 + p.ex * t731 - t599 - p.my * t665;
+    let t733 = t622 * c_ql9 + t667 * s_ql9;
+    let t734 = p.mx * t622 + p.ex * t733 - t600 - p.my * t667;
+    let t735 = t616 * c_ql9 + t669 * s_ql9;
+    let t736 = p.mx * t616 + p.ex * t735 - t525 - t601 - p.my * t669;
+    let t737 = t617 * c_ql9 + t671 * s_ql9;
+    let t738 = p.mx * t617 + p.ex * t737 - t533 - t604 - p.my * t671;
+    let t739 = dql9 * t726;
+    let t740 = dql9 * t725;
+    let t741 = t644 * t725;
+    let t742 = t699 * t726;
+    let t743 = t653 * c_ql9 - t741 - (t741 + t643 * t739)
+        + (t742 - t714 * t740 + (t742 + t688 * s_ql9));
+    let t744 = t646 * t725;
+    let t745 = t702 * t726;
+    let t746 = t657 * c_ql9 - t744 - (t744 + t645 * t739)
+        + (t745 - t715 * t740 + (t745 + t691 * s_ql9));
+    let t747 = t648 * t725;
+    let t748 = t697 * t726;
+    let t749 = t651 * c_ql9 - t747 - (t747 + t647 * t739)
+        + (t748 - t713 * t740 + (t748 + t694 * s_ql9));
+    let t750 = t697 * t725;
+    let t751 = t648 * t726;
+    let t752 = t697 * c_ql9 - t713 * t725 - (t647 * t726 + t648 * s_ql9);
+    let t753 = t699 * c_ql9 - t714 * t725 - (t643 * t726 + t644 * s_ql9);
+    let t754 = t699 * t725;
+    let t755 = t644 * t726;
+    let t756 = t702 * c_ql9 - t715 * t725 - (t645 * t726 + t646 * s_ql9);
+    let t757 = t702 * t725;
+    let t758 = t646 * t726;
+    let t759 = t643 * c_ql9 + t714 * s_ql9;
+    let t760 = t644 * c_ql9 - t643 * t725 + (t714 * t726 + t699 * s_ql9);
+    let t761 = t645 * c_ql9 + t715 * s_ql9;
+    let t762 = t646 * c_ql9 - t645 * t725 + (t715 * t726 + t702 * s_ql9);
+    let t763 = t647 * c_ql9 + t713 * s_ql9;
+    let t764 = t648 * c_ql9 - t647 * t725 + (t713 * t726 + t697 * s_ql9);
+    let t765 = t713 * c_ql9 - t647 * s_ql9;
+    let t766 = t714 * c_ql9 - t643 * s_ql9;
+    let t767 = t715 * c_ql9 - t645 * s_ql9;
+    let t768 = p.me * (p.mx * t653 - t566 + p.ex * t743 - t631 - p.my * t688);
+    let t769 = p.me * (p.mx * t657 + p.ex * t746 - t568 - t632 - p.my * t691);
+    let t770 = p.me * (t570 + (p.mx * t651 + p.ex * t749) - t633 - p.my * t694);
+    let t771 = p.me * t728;
+    let t772 = p.me * t736;
+    let t773 = p.me * t730;
+    let t774 = p.me * t738;
+    let t775 = p.me * t732;
+    let t776 = p.me * t734;
+    let t777 = t73 * t92 - t93 * t123;
+    let t778 = p.ity * t777;
+    let t779 = t60 * t105 + t61 * t119;
+    let t780 = p.itx * t779;
+    let t781 = t172 * t216 - t171 * t213;
+    let t782 = p.isz * t781;
+    let t783 = t92 * t204 - t93 * t207;
+    let t784 = p.isy * t783;
+    let t785 = t105 * t146 + t119 * t157;
+    let t786 = p.isx * t785;
+    let t787 = t247 * t346 + t248 * t347;
+    let t788 = p.ifz * t787;
+    let t789 = t275 * t305 - t277 * t306;
+    let t790 = p.ify * t789;
+    let t791 = t293 * t333 + t301 * t336;
+    let t792 = p.ifx * t791;
+    let t793 = p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
+        + (t14 * (t14 * p.i3) + (t40 * (t40 * p.m3) + t42 * (t42 * p.m3)))
+        + (t13 * (t13 * p.i2) + (t48 * (t48 * p.m2) + t49 * (t49 * p.m2)))
+        + (t100 * t132
+            + (t777 * t778 + (t87 * (t87 * p.mt) + t89 * (t89 * p.mt) + t779 * t780)))
+        + (t781 * t782 + (t783 * t784 + (t147 * t222 + t158 * t223 + t785 * t786)))
+        + (t787 * t788 + (t789 * t790 + (t294 * t352 + t302 * t353 + t791 * t792)));
+    let t794 = t360 * t399 + t368 * t400;
+    let t795 = p.iez * t794;
+    let t796 = t305 * t392 - t306 * t394;
+    let t797 = p.iey * t796;
+    let t798 = t333 * (t293 * c_qr9 - t247 * s_qr9)
+        + t336 * (t301 * c_qr9 - t248 * s_qr9);
+    let t799 = p.iex * t798;
+    let t800 = c_qr4 * t77 + (t52 * t105 - t62 * t119);
+    let t801 = t101 * c_qr6 - s_qr4 * t206;
+    let t802 = t173 * t211 + (t216 * t801 - t174 * t213);
+    let t803 = t95 * t204 - t96 * t207 - t94 * t209;
+    let t804 = t77 * t165 + (t105 * t149 - t119 * t160);
+    let t805 = c_qr7 * t801 - t160 * s_qr7;
+    let t806 = t249 * t345 + (t250 * t346 + t347 * t805);
+    let t807 = t160 * c_qr7 + s_qr7 * t801;
+    let t808 = s_qr8 * t807 - t96 * c_qr8;
+    let t809 = t275 * t307 + t277 * t808 - t279 * t308;
+    let t810 = t96 * s_qr8 + c_qr8 * t807;
+    let t811 = t303 * t328 + (t295 * t333 - t336 * t810);
+    let t812 = t234 + (t159 + p.fx * t805) + p.fy * t810;
+    let t813 = c_qr9 * t805 - s_qr9 * t810;
+    let t814 = t370 * t398 + (t362 * t399 + t400 * t813);
+    let t815 = t307 * t392 + t394 * t808 - t308 * t396;
+    let t816 = t328 * (t303 * c_qr9 - t249 * s_qr9)
+        + (t333 * (t295 * c_qr9 - t250 * s_qr9) - t336 * (c_qr9 * t810 + s_qr9 * t805));
+    let t817 = t234 + (t159 + (p.mx * t805 + p.ex * t813)) + p.my * t810;
+    let t818 = t103 * t132 + t780 * t800
+        + (t782 * t802 + (t784 * t803 + (t150 * t222 - t161 * t223 + t786 * t804)))
+        + (t788 * t806 + (t790 * t809 + (t792 * t811 + (t296 * t352 + t353 * t812))))
+        + (t795 * t814 + (t797 * t815 + (t799 * t816 + (t363 * t405 + t406 * t817))));
+    let t819 = t74 + t62 * s_qr5;
+    let t820 = t73 * t204 + t207 * t819 - t97 * t209;
+    let t821 = t77 * t167 + (t105 * t151 - t119 * t162);
+    let t822 = t251 * t345 + (t252 * t346 + t253 * t347);
+    let t823 = t245 * s_qr8 + c_qr8 * t819;
+    let t824 = t275 * t309 + t277 * t823 - t279 * t310;
+    let t825 = t243 * c_qr8 - s_qr5 * t325;
+    let t826 = s_qr8 * t819 - t245 * c_qr8;
+    let t827 = t328 * t825 + (t297 * t333 + t336 * t826);
+    let t828 = t235 + t253 * p.fx - p.fy * t826;
+    let t829 = t251 * c_qr9 + s_qr9 * t825;
+    let t830 = t253 * c_qr9 + s_qr9 * t826;
+    let t831 = t398 * t829 + (t364 * t399 + t400 * t830);
+    let t832 = t309 * t392 + t394 * t823 - t310 * t396;
+    let t833 = t328 * (c_qr9 * t825 - t251 * s_qr9)
+        + (t333 * (t297 * c_qr9 - t252 * s_qr9) + t336 * (c_qr9 * t826 - t253 * s_qr9));
+    let t834 = t235 + (t253 * p.mx + p.ex * t830) - p.my * t826;
+    let t835 = t778 + (t784 * t820 + (t152 * t222 - t163 * t223 + t786 * t821))
+        + (t788 * t822 + (t790 * t824 + (t792 * t827 + (t298 * t352 + t353 * t828))))
+        + (t795 * t831 + (t797 * t832 + (t799 * t833 + (t365 * t405 + t406 * t834))));
+    let t836 = t53 * s_qr6 + t205;
+    let t837 = p.cs * t836;
+    let t838 = t134 + t97 * s_qr6;
+    let t839 = t169 * s_qr7 + c_qr7 * t838;
+    let t840 = c_qr4 * (c_qr3 * c_qr6) - t215;
+    let t841 = c_qr7 * t840 - s_qr7 * t836;
+    let t842 = t345 * t839 + (t254 * t346 + t347 * t841);
+    let t843 = c_qr7 * t836 + s_qr7 * t840;
+    let t844 = s_qr8 * t843;
+    let t845 = t169 * c_qr7 - s_qr7 * t838;
+    let t846 = s_qr8 * t845;
+    let t847 = t277 * t844 - t275 * t311 - t279 * t846;
+    let t848 = p.ls * t836;
+    let t849 = c_qr8 * t843;
+    let t850 = t848 + p.fx * t841 + p.fy * t849;
+    let t851 = c_qr8 * t845;
+    let t852 = c_qr9 * t839 + s_qr9 * t851;
+    let t853 = c_qr9 * t841 - s_qr9 * t849;
+    let t854 = t398 * t852 + (t366 * t399 + t400 * t853);
+    let t855 = t394 * t844 - t311 * t392 - t396 * t846;
+    let t856 = t328 * (c_qr9 * t851 - s_qr9 * t839)
+        + (t333 * (t299 * c_qr9 - t254 * s_qr9) - t336 * (c_qr9 * t849 + s_qr9 * t841));
+    let t857 = t848 + (p.mx * t841 + p.ex * t853) + p.my * t849;
+    let t858 = t782 + (t155 * t222 - t223 * t837)
+        + (t788 * t842 + (t790 * t847 + (t300 * t352 + t353 * t850)))
+        + (t795 * t854 + (t797 * t855 + (t799 * t856 + (t367 * t405 + t406 * t857))));
+    let t859 = t281 * t345 + (t286 * t347 - t284 * t346);
+    let t860 = t275 * s_qr8;
+    let t861 = t277 * s_qr8;
+    let t862 = t279 * s_qr8;
+    let t863 = t275 * t860 + t277 * t861 + t279 * t862;
+    let t864 = t275 * c_qr8;
+    let t865 = p.fy * t864 - t284 * p.fx;
+    let t866 = t277 * c_qr8;
+    let t867 = t286 * p.fx + p.fy * t866;
+    let t868 = t279 * c_qr8;
+    let t869 = t281 * c_qr9 - s_qr9 * t868;
+    let t870 = t284 * c_qr9 + s_qr9 * t864;
+    let t871 = t286 * c_qr9 - s_qr9 * t866;
+    let t872 = t398 * t869 + (t400 * t871 - t399 * t870);
+    let t873 = t392 * t860 + t394 * t861 + t396 * t862;
+    let t874 = p.my * t864 - (t284 * p.mx + p.ex * t870);
+    let t875 = t286 * p.mx + p.ex * t871 + p.my * t866;
+    let t876 = t328 * (c_qr9 * t868 + t281 * s_qr9)
+        + (t333 * (c_qr9 * t864 - t284 * s_qr9) + t336 * (c_qr9 * t866 + t286 * s_qr9));
+    let t877 = t788 * t859 + (t790 * t863 + (t352 * t865 + t353 * t867))
+        + (t795 * t872 + (t797 * t873 + (t405 * t874 + t406 * t875 - t799 * t876)));
+    let t878 = p.fy * t333;
+    let t879 = p.fy * t336;
+    let t880 = c_qr5 * (c_qr4 * c_qr8) - t327;
+    let t881 = t328 * (c_qr9 * t880) + (t333 * (t333 * c_qr9) + t336 * (t336 * c_qr9));
+    let t882 = p.ex * (t333 * s_qr9) - t333 * p.my;
+    let t883 = p.ex * (t336 * s_qr9) - t336 * p.my;
+    let t884 = t346 * t392 + t347 * t394 + t396 * (t77 * s_qr8 + t344);
+    let t885 = t792 - (t352 * t878 + t353 * t879)
+        + (t799 * t881 + (t405 * t882 + t406 * t883) - t797 * t884);
+    let t886 = p.ex * t399;
+    let t887 = p.ex * t400;
+    let t888 = t795 + (t405 * t886 + t406 * t887);
+    let t889 = p.isz * t802;
+    let t890 = p.isy * t803;
+    let t891 = p.isx * t804;
+    let t892 = p.ifz * t806;
+    let t893 = p.ify * t809;
+    let t894 = p.ifx * t811;
+    let t895 = p.mf * t812;
+    let t896 = p.iez * t814;
+    let t897 = p.iey * t815;
+    let t898 = p.iex * t816;
+    let t899 = p.me * t817;
+    let t900 = t103 * (t103 * p.itz)
+        + (t91 * (t91 * p.mt) + (t88 * (t88 * p.mt) + t90 * (t90 * p.mt))
+            + t800 * (p.itx * t800))
+        + (t802 * t889
+            + (t803 * t890 + (t166 * t226 + (t150 * t224 + t161 * t225) + t804 * t891)))
+        + (t806 * t892
+            + (t809 * t893
+                + (t811 * t894 + (t304 * t355 + (t296 * t354 + t812 * t895)))))
+        + (t814 * t896
+            + (t815 * t897
+                + (t816 * t898 + (t371 * t408 + (t363 * t407 + t817 * t899)))));
+    let t901 = t251 * p.fx - t237 - p.fy * t825;
+    let t902 = t251 * p.mx + p.ex * t829 - t237 - p.my * t825;
+    let t903 = t820 * t890 + (t168 * t226 + (t152 * t224 + t163 * t225) + t821 * t891)
+        + (t822 * t892
+            + (t824 * t893
+                + (t827 * t894 + (t355 * t901 + (t298 * t354 + t828 * t895)))))
+        + (t831 * t896
+            + (t832 * t897
+                + (t833 * t898 + (t408 * t902 + (t365 * t407 + t834 * t899)))));
+    let t904 = p.fx * t839 - t238 - p.fy * t851;
+    let t905 = p.mx * t839 + p.ex * t852 - t238 - p.my * t851;
+    let t906 = t889 + (t170 * t226 + (t155 * t224 + t225 * t837))
+        + (t842 * t892 + (t847 * t893 + (t355 * t904 + (t300 * t354 + t850 * t895))))
+        + (t854 * t896
+            + (t855 * t897
+                + (t856 * t898 + (t408 * t905 + (t367 * t407 + t857 * t899)))));
+    let t907 = t281 * p.fx + p.fy * t868;
+    let t908 = t281 * p.mx + p.ex * t869 + p.my * t868;
+    let t909 = t859 * t892 + (t863 * t893 + (t355 * t907 + (t354 * t865 + t867 * t895)))
+        + (t872 * t896
+            + (t873 * t897 + (t408 * t908 + (t407 * t874 + t875 * t899) - t876 * t898)));
+    let t910 = p.fy * t880;
+    let t911 = p.ex * (s_qr9 * t880) - p.my * t880;
+    let t912 = t894 - (t355 * t910 + (t354 * t878 + t879 * t895))
+        + (t881 * t898 + (t408 * t911 + (t407 * t882 + t883 * t899)) - t884 * t897);
+    let t913 = p.ex * t398;
+    let t914 = t896 + (t408 * t913 + (t407 * t886 + t887 * t899));
+    let t915 = p.ifz * t822;
+    let t916 = p.ify * t824;
+    let t917 = p.ifx * t827;
+    let t918 = p.mf * t901;
+    let t919 = p.mf * t828;
+    let t920 = p.iez * t831;
+    let t921 = p.iey * t832;
+    let t922 = p.iex * t833;
+    let t923 = p.me * t902;
+    let t924 = p.me * t834;
+    let t925 = t842 * t915 + (t847 * t916 + (t904 * t918 + (t300 * t356 + t850 * t919)))
+        + (t854 * t920
+            + (t855 * t921
+                + (t856 * t922 + (t905 * t923 + (t367 * t409 + t857 * t924)))));
+    let t926 = t859 * t915 + (t863 * t916 + (t907 * t918 + (t356 * t865 + t867 * t919)))
+        + (t872 * t920
+            + (t873 * t921 + (t908 * t923 + (t409 * t874 + t875 * t924) - t876 * t922)));
+    let t927 = t917 - (t910 * t918 + (t356 * t878 + t879 * t919))
+        + (t881 * t922 + (t911 * t923 + (t409 * t882 + t883 * t924)) - t884 * t921);
+    let t928 = t920 + (t913 * t923 + (t409 * t886 + t887 * t924));
+    let t929 = p.ifz * t842;
+    let t930 = p.ify * t847;
+    let t931 = p.mf * t904;
+    let t932 = p.mf * t850;
+    let t933 = p.iez * t854;
+    let t934 = p.iey * t855;
+    let t935 = p.iex * t856;
+    let t936 = p.me * t905;
+    let t937 = p.me * t857;
+    let t938 = t859 * t929 + (t863 * t930 + (t907 * t931 + (t357 * t865 + t867 * t932)))
+        + (t872 * t933
+            + (t873 * t934 + (t908 * t936 + (t410 * t874 + t875 * t937) - t876 * t935)));
+    let t939 = t881 * t935 + (t911 * t936 + (t410 * t882 + t883 * t937)) - t884 * t934
+        - (t910 * t931 + (t357 * t878 + t879 * t932));
+    let t940 = t933 + (t913 * t936 + (t410 * t886 + t887 * t937));
+    let t941 = p.mf * t907;
+    let t942 = p.mf * t865;
+    let t943 = p.mf * t867;
+    let t944 = p.iez * t872;
+    let t945 = p.iey * t873;
+    let t946 = p.iex * t876;
+    let t947 = p.me * t908;
+    let t948 = p.me * t874;
+    let t949 = p.me * t875;
+    let t950 = t911 * t947 + (t882 * t948 + t883 * t949) - t881 * t946 - t884 * t945
+        - (t910 * t941 + (t878 * t942 + t879 * t943));
+    let t951 = t944 + (t913 * t947 + (t886 * t948 + t887 * t949));
+    let t952 = t443 * t462 - t463 * t493;
+    let t953 = p.ity * t952;
+    let t954 = t430 * t475 + t431 * t489;
+    let t955 = p.itx * t954;
+    let t956 = t541 * t585 - t540 * t582;
+    let t957 = p.isz * t956;
+    let t958 = t462 * t573 - t463 * t576;
+    let t959 = p.isy * t958;
+    let t960 = t475 * t515 + t489 * t526;
+    let t961 = p.isx * t960;
+    let t962 = t615 * t714 + t616 * t715;
+    let t963 = p.ifz * t962;
+    let t964 = t643 * t673 - t645 * t674;
+    let t965 = p.ify * t964;
+    let t966 = t661 * t701 + t669 * t704;
+    let t967 = p.ifx * t966;
+    let t968 = p.i1 + (t6 * (t6 * p.m1) + t9 * (t9 * p.m1))
+        + (t19 * (t19 * p.i3) + (t412 * (p.m3 * t412) + t414 * (p.m3 * t414)))
+        + (t18 * (t18 * p.i2) + (t419 * (p.m2 * t419) + t420 * (p.m2 * t420)))
+        + (t470 * t501
+            + (t952 * t953
+                + (t457 * (p.mt * t457) + t459 * (p.mt * t459) + t954 * t955)))
+        + (t956 * t957 + (t958 * t959 + (t516 * t590 + t527 * t591 + t960 * t961)))
+        + (t962 * t963 + (t964 * t965 + (t662 * t719 + t670 * t720 + t966 * t967)));
+    let t969 = t727 * t766 + t735 * t767;
+    let t970 = p.iez * t969;
+    let t971 = t673 * t759 - t674 * t761;
+    let t972 = p.iey * t971;
+    let t973 = t701 * (t661 * c_ql9 - t615 * s_ql9)
+        + t704 * (t669 * c_ql9 - t616 * s_ql9);
+    let t974 = p.iex * t973;
+    let t975 = c_ql4 * t447 + (t422 * t475 - t432 * t489);
+    let t976 = t471 * c_ql6 - s_ql4 * t575;
+    let t977 = t542 * t580 + (t585 * t976 - t543 * t582);
+    let t978 = t465 * t573 - t466 * t576 - t464 * t578;
+    let t979 = t447 * t534 + (t475 * t518 - t489 * t529);
+    let t980 = c_ql7 * t976 - t529 * s_ql7;
+    let t981 = t617 * t713 + (t618 * t714 + t715 * t980);
+    let t982 = t529 * c_ql7 + s_ql7 * t976;
+    let t983 = s_ql8 * t982 - t466 * c_ql8;
+    let t984 = t643 * t675 + t645 * t983 - t647 * t676;
+    let t985 = t466 * s_ql8 + c_ql8 * t982;
+    let t986 = t671 * t696 + (t663 * t701 - t704 * t985);
+    let t987 = t602 + (t528 + p.fx * t980) + p.fy * t985;
+    let t988 = c_ql9 * t980 - s_ql9 * t985;
+    let t989 = t737 * t765 + (t729 * t766 + t767 * t988);
+    let t990 = t675 * t759 + t761 * t983 - t676 * t763;
+    let t991 = t696 * (t671 * c_ql9 - t617 * s_ql9)
+        + (t701 * (t663 * c_ql9 - t618 * s_ql9) - t704 * (c_ql9 * t985 + s_ql9 * t980));
+    let t992 = t602 + (t528 + (p.mx * t980 + p.ex * t988)) + p.my * t985;
+    let t993 = t473 * t501 + t955 * t975
+        + (t957 * t977 + (t959 * t978 + (t519 * t590 - t530 * t591 + t961 * t979)))
+        + (t963 * t981 + (t965 * t984 + (t967 * t986 + (t664 * t719 + t720 * t987))))
+        + (t970 * t989 + (t972 * t990 + (t974 * t991 + (t730 * t771 + t772 * t992))));
+    let t994 = t444 + t432 * s_ql5;
+    let t995 = t443 * t573 + t576 * t994 - t467 * t578;
+    let t996 = t447 * t536 + (t475 * t520 - t489 * t531);
+    let t997 = t619 * t713 + (t620 * t714 + t621 * t715);
+    let t998 = t613 * s_ql8 + c_ql8 * t994;
+    let t999 = t643 * t677 + t645 * t998 - t647 * t678;
+    let t1000 = t611 * c_ql8 - s_ql5 * t693;
+    let t1001 = s_ql8 * t994 - t613 * c_ql8;
+    let t1002 = t696 * t1000 + (t665 * t701 + t704 * t1001);
+    let t1003 = t603 + p.fx * t621 - p.fy * t1001;
+    let t1004 = t619 * c_ql9 + s_ql9 * t1000;
+    let t1005 = t621 * c_ql9 + s_ql9 * t1001;
+    let t1006 = t765 * t1004 + (t731 * t766 + t767 * t1005);
+    let t1007 = t677 * t759 + t761 * t998 - t678 * t763;
+    let t1008 = t696 * (c_ql9 * t1000 - t619 * s_ql9)
+        + (t701 * (t665 * c_ql9 - t620 * s_ql9) + t704 * (c_ql9 * t1001 - t621 * s_ql9));
+    let t1009 = t603 + (p.mx * t621 + p.ex * t1005) - p.my * t1001;
+    let t1010 = t953 + (t959 * t995 + (t521 * t590 - t532 * t591 + t961 * t996))
+        + (t963 * t997 + (t965 * t999 + (t967 * t1002 + (t666 * t719 + t720 * t1003))))
+        + (t970 * t1006
+            + (t972 * t1007 + (t974 * t1008 + (t732 * t771 + t772 * t1009))));
+    let t1011 = t423 * s_ql6 + t574;
+    let t1012 = p.cs * t1011;
+    let t1013 = t503 + t467 * s_ql6;
+    let t1014 = t538 * s_ql7 + c_ql7 * t1013;
+    let t1015 = c_ql4 * (c_ql3 * c_ql6) - t584;
+    let t1016 = c_ql7 * t1015 - s_ql7 * t1011;
+    let t1017 = t713 * t1014 + (t622 * t714 + t715 * t1016);
+    let t1018 = c_ql7 * t1011 + s_ql7 * t1015;
+    let t1019 = s_ql8 * t1018;
+    let t1020 = t538 * c_ql7 - s_ql7 * t1013;
+    let t1021 = s_ql8 * t1020;
+    let t1022 = t645 * t1019 - t643 * t679 - t647 * t1021;
+    let t1023 = p.ls * t1011;
+    let t1024 = c_ql8 * t1018;
+    let t1025 = t1023 + p.fx * t1016 + p.fy * t1024;
+    let t1026 = c_ql8 * t1020;
+    let t1027 = c_ql9 * t1014 + s_ql9 * t1026;
+    let t1028 = c_ql9 * t1016 - s_ql9 * t1024;
+    let t1029 = t765 * t1027 + (t733 * t766 + t767 * t1028);
+    let t1030 = t761 * t1019 - t679 * t759 - t763 * t1021;
+    let t1031 = t696 * (c_ql9 * t1026 - s_ql9 * t1014)
+        + (t701 * (t667 * c_ql9 - t622 * s_ql9)
+            - t704 * (c_ql9 * t1024 + s_ql9 * t1016));
+    let t1032 = t1023 + (p.mx * t1016 + p.ex * t1028) + p.my * t1024;
+    let t1033 = t957 + (t524 * t590 - t591 * t1012)
+        + (t963 * t1017 + (t965 * t1022 + (t668 * t719 + t720 * t1025)))
+        + (t970 * t1029
+            + (t972 * t1030 + (t974 * t1031 + (t734 * t771 + t772 * t1032))));
+    let t1034 = t649 * t713 + (t654 * t715 - t652 * t714);
+    let t1035 = t643 * s_ql8;
+    let t1036 = t645 * s_ql8;
+    let t1037 = t647 * s_ql8;
+    let t1038 = t643 * t1035 + t645 * t1036 + t647 * t1037;
+    let t1039 = t643 * c_ql8;
+    let t1040 = p.fy * t1039 - p.fx * t652;
+    let t1041 = t645 * c_ql8;
+    let t1042 = p.fx * t654 + p.fy * t1041;
+    let t1043 = t647 * c_ql8;
+    let t1044 = t649 * c_ql9 - s_ql9 * t1043;
+    let t1045 = t652 * c_ql9 + s_ql9 * t1039;
+    let t1046 = t654 * c_ql9 - s_ql9 * t1041;
+    let t1047 = t765 * t1044 + (t767 * t1046 - t766 * t1045);
+    let t1048 = t759 * t1035 + t761 * t1036 + t763 * t1037;
+    let t1049 = p.my * t1039 - (p.mx * t652 + p.ex * t1045);
+    let t1050 = p.mx * t654 + p.ex * t1046 + p.my * t1041;
+    let t1051 = t696 * (c_ql9 * t1043 + t649 * s_ql9)
+        + (t701 * (c_ql9 * t1039 - t652 * s_ql9)
+            + t704 * (c_ql9 * t1041 + t654 * s_ql9));
+    let t1052 = t963 * t1034 + (t965 * t1038 + (t719 * t1040 + t720 * t1042))
+        + (t970 * t1047 + (t972 * t1048 + (t771 * t1049 + t772 * t1050 - t974 * t1051)));
+    let t1053 = p.fy * t701;
+    let t1054 = p.fy * t704;
+    let t1055 = c_ql5 * (c_ql4 * c_ql8) - t695;
+    let t1056 = t696 * (c_ql9 * t1055) + (t701 * (t701 * c_ql9) + t704 * (t704 * c_ql9));
+    let t1057 = p.ex * (t701 * s_ql9) - p.my * t701;
+    let t1058 = p.ex * (t704 * s_ql9) - p.my * t704;
+    let t1059 = t714 * t759 + t715 * t761 + t763 * (t447 * s_ql8 + t712);
+    let t1060 = t967 - (t719 * t1053 + t720 * t1054)
+        + (t974 * t1056 + (t771 * t1057 + t772 * t1058) - t972 * t1059);
+    let t1061 = p.ex * t766;
+    let t1062 = p.ex * t767;
+    let t1063 = t970 + (t771 * t1061 + t772 * t1062);
+    let t1064 = p.isz * t977;
+    let t1065 = p.isy * t978;
+    let t1066 = p.isx * t979;
+    let t1067 = p.ifz * t981;
+    let t1068 = p.ify * t984;
+    let t1069 = p.ifx * t986;
+    let t1070 = p.mf * t987;
+    let t1071 = p.iez * t989;
+    let t1072 = p.iey * t990;
+    let t1073 = p.iex * t991;
+    let t1074 = p.me * t992;
+    let t1075 = t473 * (p.itz * t473)
+        + (t461 * (p.mt * t461) + (t458 * (p.mt * t458) + t460 * (p.mt * t460))
+            + t975 * (p.itx * t975))
+        + (t977 * t1064
+            + (t978 * t1065
+                + (t535 * t594 + (t519 * t592 + t530 * t593) + t979 * t1066)))
+        + (t981 * t1067
+            + (t984 * t1068
+                + (t986 * t1069 + (t672 * t722 + (t664 * t721 + t987 * t1070)))))
+        + (t989 * t1071
+            + (t990 * t1072
+                + (t991 * t1073 + (t738 * t774 + (t730 * t773 + t992 * t1074)))));
+    let t1076 = p.fx * t619 - t605 - p.fy * t1000;
+    let t1077 = p.mx * t619 + p.ex * t1004 - t605 - p.my * t1000;
+    let t1078 = t995 * t1065 + (t537 * t594 + (t521 * t592 + t532 * t593) + t996 * t1066)
+        + (t997 * t1067
+            + (t999 * t1068
+                + (t1002 * t1069 + (t722 * t1076 + (t666 * t721 + t1003 * t1070)))))
+        + (t1006 * t1071
+            + (t1007 * t1072
+                + (t1008 * t1073 + (t774 * t1077 + (t732 * t773 + t1009 * t1074)))));
+    let t1079 = p.fx * t1014 - t606 - p.fy * t1026;
+    let t1080 = p.mx * t1014 + p.ex * t1027 - t606 - p.my * t1026;
+    let t1081 = t1064 + (t539 * t594 + (t524 * t592 + t593 * t1012))
+        + (t1017 * t1067
+            + (t1022 * t1068 + (t722 * t1079 + (t668 * t721 + t1025 * t1070))))
+        + (t1029 * t1071
+            + (t1030 * t1072
+                + (t1031 * t1073 + (t774 * t1080 + (t734 * t773 + t1032 * t1074)))));
+    let t1082 = p.fx * t649 + p.fy * t1043;
+    let t1083 = p.mx * t649 + p.ex * t1044 + p.my * t1043;
+    let t1084 = t1034 * t1067
+        + (t1038 * t1068 + (t722 * t1082 + (t721 * t1040 + t1042 * t1070)))
+        + (t1047 * t1071
+            + (t1048 * t1072
+                + (t774 * t1083 + (t773 * t1049 + t1050 * t1074) - t1051 * t1073)));
+    let t1085 = p.fy * t1055;
+    let t1086 = p.ex * (s_ql9 * t1055) - p.my * t1055;
+    let t1087 = t1069 - (t722 * t1085 + (t721 * t1053 + t1054 * t1070))
+        + (t1056 * t1073 + (t774 * t1086 + (t773 * t1057 + t1058 * t1074))
+            - t1059 * t1072);
+    let t1088 = p.ex * t765;
+    let t1089 = t1071 + (t774 * t1088 + (t773 * t1061 + t1062 * t1074));
+    let t1090 = p.ifz * t997;
+    let t1091 = p.ify * t999;
+    let t1092 = p.ifx * t1002;
+    let t1093 = p.mf * t1076;
+    let t1094 = p.mf * t1003;
+    let t1095 = p.iez * t1006;
+    let t1096 = p.iey * t1007;
+    let t1097 = p.iex * t1008;
+    let t1098 = p.me * t1077;
+    let t1099 = p.me * t1009;
+    let t1100 = t1017 * t1090
+        + (t1022 * t1091 + (t1079 * t1093 + (t668 * t723 + t1025 * t1094)))
+        + (t1029 * t1095
+            + (t1030 * t1096
+                + (t1031 * t1097 + (t1080 * t1098 + (t734 * t775 + t1032 * t1099)))));
+    let t1101 = t1034 * t1090
+        + (t1038 * t1091 + (t1082 * t1093 + (t723 * t1040 + t1042 * t1094)))
+        + (t1047 * t1095
+            + (t1048 * t1096
+                + (t1083 * t1098 + (t775 * t1049 + t1050 * t1099) - t1051 * t1097)));
+    let t1102 = t1092 - (t1085 * t1093 + (t723 * t1053 + t1054 * t1094))
+        + (t1056 * t1097 + (t1086 * t1098 + (t775 * t1057 + t1058 * t1099))
+            - t1059 * t1096);
+    let t1103 = t1095 + (t1088 * t1098 + (t775 * t1061 + t1062 * t1099));
+    let t1104 = p.ifz * t1017;
+    let t1105 = p.ify * t1022;
+    let t1106 = p.mf * t1079;
+    let t1107 = p.mf * t1025;
+    let t1108 = p.iez * t1029;
+    let t1109 = p.iey * t1030;
+    let t1110 = p.iex * t1031;
+    let t1111 = p.me * t1080;
+    let t1112 = p.me * t1032;
+    let t1113 = t1034 * t1104
+        + (t1038 * t1105 + (t1082 * t1106 + (t724 * t1040 + t1042 * t1107)))
+        + (t1047 * t1108
+            + (t1048 * t1109
+                + (t1083 * t1111 + (t776 * t1049 + t1050 * t1112) - t1051 * t1110)));
+    let t1114 = t1056 * t1110 + (t1086 * t1111 + (t776 * t1057 + t1058 * t1112))
+        - t1059 * t1109 - (t1085 * t1106 + (t724 * t1053 + t1054 * t1107));
+    let t1115 = t1108 + (t1088 * t1111 + (t776 * t1061 + t1062 * t1112));
+    let t1116 = p.mf * t1082;
+    let t1117 = p.mf * t1040;
+    let t1118 = p.mf * t1042;
+    let t1119 = p.iez * t1047;
+    let t1120 = p.iey * t1048;
+    let t1121 = p.iex * t1051;
+    let t1122 = p.me * t1083;
+    let t1123 = p.me * t1049;
+    let t1124 = p.me * t1050;
+    let t1125 = t1086 * t1122 + (t1057 * t1123 + t1058 * t1124) - t1056 * t1121
+        - t1059 * t1120 - (t1085 * t1116 + (t1053 * t1117 + t1054 * t1118));
+    let t1126 = t1119 + (t1088 * t1122 + (t1061 * t1123 + t1062 * t1124));
+    let t1127 = t56 * t77 + (t55 * t105 + t58 * t119);
+    let t1128 = t85 * t97 + (t73 * t81 + t120 * t123);
+    let t1129 = p.ity * t1128;
+    let t1130 = p.itx * t1127;
+    let t1131 = (t58 * t83 + t53 * t125 - (t51 * t126 - t55 * t80)
+        - (t56 * t84 - s_qr4 * t127)) * p.itz + (t1127 * t1129 - t1128 * t1130);
+    let t1132 = (t84 * t85 + t97 * t121
+        + (t80 * t81 + t73 * t122 + (t83 * t120 - t123 * t124))) * p.ity
+        + (t86 * t1130 - t128 * t1127);
+    let t1133 = (t55 * t81 + t70 * t105 + (t71 * t119 + t58 * t120)
+        - (t56 * t85 + t64 * t77)) * p.itx + (t128 * t1128 - t86 * t1129);
+    let t1134 = t77 * t141 + (t105 * t139 + t119 * t203);
+    let t1135 = t81 * t204 + t120 * t207 - t85 * t209;
+    let t1136 = p.isy * t1135;
+    let t1137 = p.isx * t1134;
+    let t1138 = (t141 * t210 + t211 * t212
+        + (t139 * t143 - t213 * t214 + (t203 * t208 + t216 * t217))) * p.isz
+        + (t1134 * t1136 - t1135 * t1137);
+    let t1139 = t210 * t211 + (t208 * t216 - t143 * t213);
+    let t1140 = p.isz * t1139;
+    let t1141 = (t81 * t143 + t122 * t204 + (t120 * t208 - t124 * t207)
+        - (t121 * t209 + t85 * t210)) * p.isy + (t1137 * t1139 - t1134 * t1140);
+    let t1142 = (t77 * t202 - t85 * t141
+        + (t81 * t139 + t105 * t198 + (t120 * t203 + t119 * t200))) * p.isx
+        + (t1135 * t1140 - t1136 * t1139);
+    let t1143 = t14 * (t29 * p.i3) + (t40 * (t44 * p.m3) + t42 * (t46 * p.m3))
+        + (t13 * (t28 * p.i2)
+            + (t48 * ((p.l2 * (s_qr2 * t28 - t15 * t22) + T::lit(2.0) * t44) * p.m2)
+                + t49
+                    * (((-T::lit(2.0)) * t46 - p.l2 * (t15 * t25 + c_qr2 * t28))
                         * p.m2)))
-        + (t115 * t1149 + (t795 * t1150 + (t102 * t144 + t104 * t145 + t797 * t1151)));
-    let t1153 = t92 * t156 + (t120 * t154 + t134 * t218);
-    let t1154 = t96 * t219 + t135 * t222 - t100 * t224;
-    let t1155 = p.isy * t1154;
-    let t1156 = p.isx * t1153;
-    let t1157 = (t156 * t225 + t226 * t227
-        + (t154 * t158 - t228 * t229 + (t218 * t223 + t231 * t232))) * p.isz
+        + (t100 * t1131 + (t777 * t1132 + (t87 * t129 + t89 * t130 + t779 * t1133)))
+        + (t781 * t1138 + (t783 * t1141 + (t147 * t218 + t158 * t219 + t785 * t1142)));
+    let t1144 = t328 * t329 + (t331 * t333 + t334 * t336);
+    let t1145 = t275 * t332 + t277 * t335 - t279 * t330;
+    let t1146 = p.ify * t1145;
+    let t1147 = p.ifx * t1144;
+    let t1148 = (t283 * t345 + t280 * t329
+        + (t285 * t346 + t276 * t331 + (t289 * t347 + t278 * t334))) * p.ifz
+        + (t1144 * t1146 - t1145 * t1147);
+    let t1149 = t280 * t345 + (t276 * t346 + t278 * t347);
+    let t1150 = p.ifz * t1149;
+    let t1151 = (t276 * t332 + t275 * t338 + (t278 * t335 - t277 * t341)
+        - (t280 * t330 + t279 * t343)) * p.ify + (t1147 * t1149 - t1144 * t1150);
+    let t1152 = (t326 * t328 - t329 * t330
+        + (t331 * t332 + t320 * t333 + (t334 * t335 + t323 * t336))) * p.ifx
+        + (t1145 * t1150 - t1146 * t1149);
+    let t1153 = t328 * t385 + (t333 * t386 + t336 * t389);
+    let t1154 = t332 * t392 + t335 * t394 - t330 * t396;
+    let t1155 = p.iey * t1154;
+    let t1156 = p.iex * t1153;
+    let t1157 = (t385 * t397 + t382 * t398
+        + (t386 * t393 + t376 * t399 + (t389 * t395 + t379 * t400))) * p.iez
         + (t1153 * t1155 - t1154 * t1156);
-    let t1158 = t225 * t226 + (t223 * t231 - t158 * t228);
-    let t1159 = p.isz * t1158;
-    let t1160 = (t96 * t158 + t137 * t219 + (t135 * t223 - t139 * t222)
-        - (t136 * t224 + t100 * t225)) * p.isy + (t1156 * t1158 - t1153 * t1159);
-    let t1161 = (t92 * t217 - t100 * t156
-        + (t96 * t154 + t120 * t213 + (t135 * t218 + t134 * t215))) * p.isx
+    let t1158 = t397 * t398 + (t393 * t399 + t395 * t400);
+    let t1159 = p.iez * t1158;
+    let t1160 = (t338 * t392 + t332 * t393 + (t335 * t395 - t341 * t394)
+        - (t343 * t396 + t330 * t397)) * p.iey + (t1156 * t1158 - t1153 * t1159);
+    let t1161 = (t328
+        * (t326 * c_qr9 - t383 - (t383 + t345 * t372)
+            - (t384 - t279 * t373 + (t384 + t283 * s_qr9))) - t330 * t385
+        + (t332 * t386
+            + t333
+                * (t320 * c_qr9 - t387 - (t387 + t346 * t372)
+                    - (t388 - t275 * t373 + (t388 + t285 * s_qr9)))
+            + (t335 * t389
+                + t336
+                    * (t323 * c_qr9 - t390 - (t390 + t347 * t372)
+                        - (t391 - t277 * t373 + (t391 + t289 * s_qr9)))))) * p.iex
         + (t1154 * t1159 - t1155 * t1158);
-    let t1162 = t343 * t344 + (t346 * t348 + t349 * t351);
-    let t1163 = t290 * t347 + t292 * t350 - t294 * t345;
-    let t1164 = p.ify * t1163;
-    let t1165 = p.ifx * t1162;
-    let t1166 = (t298 * t360 + t295 * t344
-        + (t300 * t361 + t291 * t346 + (t304 * t362 + t293 * t349))) * p.ifz
-        + (t1162 * t1164 - t1163 * t1165);
-    let t1167 = t295 * t360 + (t291 * t361 + t293 * t362);
-    let t1168 = p.ifz * t1167;
-    let t1169 = (t291 * t347 + t290 * t353 + (t293 * t350 - t292 * t356)
-        - (t295 * t345 + t294 * t358)) * p.ify + (t1165 * t1167 - t1162 * t1168);
-    let t1170 = (t341 * t343 - t344 * t345
-        + (t346 * t347 + t335 * t348 + (t349 * t350 + t338 * t351))) * p.ifx
-        + (t1163 * t1168 - t1164 * t1167);
-    let t1171 = t343 * t400 + (t348 * t401 + t351 * t404);
-    let t1172 = t347 * t407 + t350 * t409 - t345 * t411;
-    let t1173 = p.iey * t1172;
-    let t1174 = p.iex * t1171;
-    let t1175 = (t400 * t412 + t397 * t413
-        + (t401 * t408 + t391 * t414 + (t404 * t410 + t394 * t415))) * p.iez
-        + (t1171 * t1173 - t1172 * t1174);
-    let t1176 = t412 * t413 + (t408 * t414 + t410 * t415);
-    let t1177 = p.iez * t1176;
-    let t1178 = (t353 * t407 + t347 * t408 + (t350 * t410 - t356 * t409)
-        - (t358 * t411 + t345 * t412)) * p.iey + (t1174 * t1176 - t1171 * t1177);
-    let t1179 = (t343
-        * (t341 * c_qr9 - t398 - (t398 + t360 * t387)
-            - (t399 - t294 * t388 + (t399 + t298 * s_qr9))) - t345 * t400
-        + (t347 * t401
-            + t348
-                * (t335 * c_qr9 - t402 - (t402 + t361 * t387)
-                    - (t403 - t290 * t388 + (t403 + t300 * s_qr9)))
-            + (t350 * t404
-                + t351
-                    * (t338 * c_qr9 - t405 - (t405 + t362 * t387)
-                        - (t406 - t292 * t388 + (t406 + t304 * s_qr9)))))) * p.iex
-        + (t1172 * t1177 - t1173 * t1176);
-    let t1180 = t444 * t465 + (t443 * t493 + t446 * t507);
-    let t1181 = t473 * t485 + (t461 * t469 + t508 * t511);
-    let t1182 = p.ity * t1181;
-    let t1183 = p.itx * t1180;
-    let t1184 = p.itz
-        * (t446 * t471 + t441 * t513 - (t439 * t514 - t443 * t468)
-            - (t444 * t472 - s_ql4 * t515)) + (t1180 * t1182 - t1181 * t1183);
-    let t1185 = p.ity
-        * (t472 * t473 + t485 * t509
-            + (t468 * t469 + t461 * t510 + (t471 * t508 - t511 * t512)))
-        + (t474 * t1183 - t516 * t1180);
-    let t1186 = p.itx
-        * (t443 * t469 + t458 * t493 + (t459 * t507 + t446 * t508)
-            - (t444 * t473 + t452 * t465)) + (t516 * t1181 - t474 * t1182);
-    let t1187 = t23
-        * (t19 * (T::lit(2.0) * (t10 * t43) + T::lit(2.0) * (t7 * t49)) * p.i3)
-        + (t427 * (p.m3 * t433) + t429 * (p.m3 * t435))
-        + (t21
-            * (t19 * ((-T::lit(2.0)) * (t11 * t43) + (-T::lit(2.0)) * (t8 * t49)) * p.i2)
-            + (t436 * (p.m2 * (p.l2 * (s_ql2 * t438 - t24 * t39) + T::lit(2.0) * t433))
-                + t437
+    let t1162 = t426 * t447 + (t425 * t475 + t428 * t489);
+    let t1163 = t455 * t467 + (t443 * t451 + t490 * t493);
+    let t1164 = p.ity * t1163;
+    let t1165 = p.itx * t1162;
+    let t1166 = p.itz
+        * (t428 * t453 + t423 * t495 - (t421 * t496 - t425 * t450)
+            - (t426 * t454 - s_ql4 * t497)) + (t1162 * t1164 - t1163 * t1165);
+    let t1167 = p.ity
+        * (t454 * t455 + t467 * t491
+            + (t450 * t451 + t443 * t492 + (t453 * t490 - t493 * t494)))
+        + (t456 * t1165 - t498 * t1162);
+    let t1168 = p.itx
+        * (t425 * t451 + t440 * t475 + (t441 * t489 + t428 * t490)
+            - (t426 * t455 + t434 * t447)) + (t498 * t1163 - t456 * t1164);
+    let t1169 = t447 * t510 + (t475 * t508 + t489 * t572);
+    let t1170 = t451 * t573 + t490 * t576 - t455 * t578;
+    let t1171 = p.isy * t1170;
+    let t1172 = p.isx * t1169;
+    let t1173 = p.isz
+        * (t510 * t579 + t580 * t581
+            + (t508 * t512 - t582 * t583 + (t572 * t577 + t585 * t586)))
+        + (t1169 * t1171 - t1170 * t1172);
+    let t1174 = t579 * t580 + (t577 * t585 - t512 * t582);
+    let t1175 = p.isz * t1174;
+    let t1176 = p.isy
+        * (t451 * t512 + t492 * t573 + (t490 * t577 - t494 * t576)
+            - (t491 * t578 + t455 * t579)) + (t1172 * t1174 - t1169 * t1175);
+    let t1177 = p.isx
+        * (t447 * t571 - t455 * t510
+            + (t451 * t508 + t475 * t567 + (t490 * t572 + t489 * t569)))
+        + (t1170 * t1175 - t1171 * t1174);
+    let t1178 = t19 * (t37 * p.i3) + (t412 * (p.m3 * t416) + t414 * (p.m3 * t418))
+        + (t18 * (t36 * p.i2)
+            + (t419 * (p.m2 * (p.l2 * (s_ql2 * t36 - t20 * t30) + T::lit(2.0) * t416))
+                + t420
                     * (p.m2
-                        * ((-T::lit(2.0)) * t435 - p.l2 * (t24 * t45 + c_ql2 * t438)))))
-        + (t488 * t1184 + (t970 * t1185 + (t475 * t517 + t477 * t518 + t972 * t1186)));
-    let t1188 = t465 * t528 + (t493 * t526 + t507 * t590);
-    let t1189 = t469 * t591 + t508 * t594 - t473 * t596;
-    let t1190 = p.isy * t1189;
-    let t1191 = p.isx * t1188;
-    let t1192 = p.isz
-        * (t528 * t597 + t598 * t599
-            + (t526 * t530 - t600 * t601 + (t590 * t595 + t603 * t604)))
+                        * ((-T::lit(2.0)) * t418 - p.l2 * (t20 * t33 + c_ql2 * t36)))))
+        + (t470 * t1166 + (t952 * t1167 + (t457 * t499 + t459 * t500 + t954 * t1168)))
+        + (t956 * t1173 + (t958 * t1176 + (t516 * t587 + t527 * t588 + t960 * t1177)));
+    let t1179 = t696 * t697 + (t699 * t701 + t702 * t704);
+    let t1180 = t643 * t700 + t645 * t703 - t647 * t698;
+    let t1181 = p.ify * t1180;
+    let t1182 = p.ifx * t1179;
+    let t1183 = p.ifz
+        * (t651 * t713 + t648 * t697
+            + (t653 * t714 + t644 * t699 + (t657 * t715 + t646 * t702)))
+        + (t1179 * t1181 - t1180 * t1182);
+    let t1184 = t648 * t713 + (t644 * t714 + t646 * t715);
+    let t1185 = p.ifz * t1184;
+    let t1186 = p.ify
+        * (t644 * t700 + t643 * t706 + (t646 * t703 - t645 * t709)
+            - (t648 * t698 + t647 * t711)) + (t1182 * t1184 - t1179 * t1185);
+    let t1187 = p.ifx
+        * (t694 * t696 - t697 * t698
+            + (t699 * t700 + t688 * t701 + (t702 * t703 + t691 * t704)))
+        + (t1180 * t1185 - t1181 * t1184);
+    let t1188 = t696 * t752 + (t701 * t753 + t704 * t756);
+    let t1189 = t700 * t759 + t703 * t761 - t698 * t763;
+    let t1190 = p.iey * t1189;
+    let t1191 = p.iex * t1188;
+    let t1192 = p.iez
+        * (t752 * t764 + t749 * t765
+            + (t753 * t760 + t743 * t766 + (t756 * t762 + t746 * t767)))
         + (t1188 * t1190 - t1189 * t1191);
-    let t1193 = t597 * t598 + (t595 * t603 - t530 * t600);
-    let t1194 = p.isz * t1193;
-    let t1195 = p.isy
-        * (t469 * t530 + t510 * t591 + (t508 * t595 - t512 * t594)
-            - (t509 * t596 + t473 * t597)) + (t1191 * t1193 - t1188 * t1194);
-    let t1196 = p.isx
-        * (t465 * t589 - t473 * t528
-            + (t469 * t526 + t493 * t585 + (t508 * t590 + t507 * t587)))
+    let t1193 = t764 * t765 + (t760 * t766 + t762 * t767);
+    let t1194 = p.iez * t1193;
+    let t1195 = p.iey
+        * (t706 * t759 + t700 * t760 + (t703 * t762 - t709 * t761)
+            - (t711 * t763 + t698 * t764)) + (t1191 * t1193 - t1188 * t1194);
+    let t1196 = p.iex
+        * (t696
+            * (t694 * c_ql9 - t750 - (t750 + t713 * t739)
+                - (t751 - t647 * t740 + (t751 + t651 * s_ql9))) - t698 * t752
+            + (t700 * t753
+                + t701
+                    * (t688 * c_ql9 - t754 - (t754 + t714 * t739)
+                        - (t755 - t643 * t740 + (t755 + t653 * s_ql9)))
+                + (t703 * t756
+                    + t704
+                        * (t691 * c_ql9 - t757 - (t757 + t715 * t739)
+                            - (t758 - t645 * t740 + (t758 + t657 * s_ql9))))))
         + (t1189 * t1194 - t1190 * t1193);
-    let t1197 = t714 * t715 + (t717 * t719 + t720 * t722);
-    let t1198 = t661 * t718 + t663 * t721 - t665 * t716;
-    let t1199 = p.ify * t1198;
-    let t1200 = p.ifx * t1197;
-    let t1201 = p.ifz
-        * (t669 * t731 + t666 * t715
-            + (t671 * t732 + t662 * t717 + (t675 * t733 + t664 * t720)))
-        + (t1197 * t1199 - t1198 * t1200);
-    let t1202 = t666 * t731 + (t662 * t732 + t664 * t733);
-    let t1203 = p.ifz * t1202;
-    let t1204 = p.ify
-        * (t662 * t718 + t661 * t724 + (t664 * t721 - t663 * t727)
-            - (t666 * t716 + t665 * t729)) + (t1200 * t1202 - t1197 * t1203);
-    let t1205 = p.ifx
-        * (t712 * t714 - t715 * t716
-            + (t717 * t718 + t706 * t719 + (t720 * t721 + t709 * t722)))
-        + (t1198 * t1203 - t1199 * t1202);
-    let t1206 = t714 * t770 + (t719 * t771 + t722 * t774);
-    let t1207 = t718 * t777 + t721 * t779 - t716 * t781;
-    let t1208 = p.iey * t1207;
-    let t1209 = p.iex * t1206;
-    let t1210 = p.iez
-        * (t770 * t782 + t767 * t783
-            + (t771 * t778 + t761 * t784 + (t774 * t780 + t764 * t785)))
-        + (t1206 * t1208 - t1207 * t1209);
-    let t1211 = t782 * t783 + (t778 * t784 + t780 * t785);
-    let t1212 = p.iez * t1211;
-    let t1213 = p.iey
-        * (t724 * t777 + t718 * t778 + (t721 * t780 - t727 * t779)
-            - (t729 * t781 + t716 * t782)) + (t1209 * t1211 - t1206 * t1212);
-    let t1214 = p.iex
-        * (t714
-            * (t712 * c_ql9 - t768 - (t768 + t731 * t757)
-                - (t769 - t665 * t758 + (t769 + t669 * s_ql9))) - t716 * t770
-            + (t718 * t771
-                + t719
-                    * (t706 * c_ql9 - t772 - (t772 + t732 * t757)
-                        - (t773 - t661 * t758 + (t773 + t671 * s_ql9)))
-                + (t721 * t774
-                    + t722
-                        * (t709 * c_ql9 - t775 - (t775 + t733 * t757)
-                            - (t776 - t663 * t758 + (t776 + t675 * s_ql9))))))
-        + (t1207 * t1212 - t1208 * t1211);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t811
-                        + (t812 * t813
-                            + (t814 * t815 + (t376 * t420 + t384 * t421 + t816 * t817))),
-                    t836,
-                    t853,
-                    t876,
-                    t895,
+                    t793
+                        + (t794 * t795
+                            + (t796 * t797 + (t361 * t405 + t369 * t406 + t798 * t799))),
+                    t818,
+                    t835,
+                    t858,
+                    t877,
+                    t885,
+                    t888,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    t818,
+                    t900,
                     t903,
                     t906,
+                    t909,
+                    t912,
+                    t914,
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
@@ -7967,224 +7833,72 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     T::lit(0.0),
                 ],
                 [
-                    t836,
-                    t918,
-                    t921,
-                    t924,
-                    t927,
-                    t930,
-                    t932,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t853,
-                    t921,
-                    p.ity
-                        + (t838 * (p.isy * t838)
-                            + (t183 * (t183 * p.ms)
-                                + (t167 * (t167 * p.ms) + t178 * (t178 * p.ms))
-                                + t839 * (p.isx * t839)))
-                        + (t840 * t933
-                            + (t842 * t934
-                                + (t845 * t935
-                                    + (t919 * t936 + (t313 * t371 + t846 * t937)))))
-                        + (t849 * t938
-                            + (t850 * t939
-                                + (t851 * t940
-                                    + (t920 * t941 + (t380 * t424 + t852 * t942))))),
-                    t943,
-                    t944,
-                    t945,
-                    t946,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t876,
-                    t924,
-                    t943,
-                    p.isz
-                        + (t185 * (t185 * p.ms)
-                            + (t170 * (t170 * p.ms) + t855 * (p.ms * t855)))
-                        + (t860 * t947
-                            + (t865 * t948
-                                + (t922 * t949 + (t315 * t372 + t868 * t950))))
-                        + (t872 * t951
-                            + (t873 * t952
-                                + (t874 * t953
-                                    + (t923 * t954 + (t382 * t425 + t875 * t955))))),
-                    t956,
-                    t957,
-                    t958,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t895,
-                    t927,
-                    t944,
-                    t956,
-                    t877 * (p.ifz * t877)
-                        + (t881 * (p.ify * t881)
-                            + (t925 * t959 + (t883 * t960 + t885 * t961)))
-                        + (t890 * t962
-                            + (t891 * t963
-                                + (t894 * t964
-                                    + (t926 * t965 + (t892 * t966 + t893 * t967))))),
-                    t968,
-                    t969,
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
+                    t835,
                     t903,
-                    t930,
-                    t945,
-                    t957,
-                    t968,
-                    p.ifx
-                        + (t928 * (p.mf * t928)
-                            + (t896 * (p.mf * t896) + t897 * (p.mf * t897)))
-                        + (t902 * (p.iey * t902)
-                            + (t899 * (p.iex * t899)
-                                + (t929 * (p.me * t929)
-                                    + (t900 * (p.me * t900) + t901 * (p.me * t901))))),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    t906,
-                    t932,
-                    t946,
-                    t958,
-                    t969,
-                    T::lit(0.0),
-                    p.iez
-                        + (t931 * (p.me * t931)
-                            + (t904 * (p.me * t904) + t905 * (p.me * t905))),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t986
-                        + (t987 * t988
-                            + (t989 * t990 + (t746 * t789 + t754 * t790 + t991 * t992))),
-                    t1011,
-                    t1028,
-                    t1051,
-                    t1070,
-                    t1078,
-                    t1081,
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1011,
-                    t1093,
-                    t1096,
-                    t1099,
-                    t1102,
-                    t1105,
-                    t1107,
-                ],
-                [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1028,
-                    t1096,
                     p.ity
-                        + (t1013 * (p.isy * t1013)
-                            + (t555 * (p.ms * t555)
-                                + (t539 * (p.ms * t539) + t550 * (p.ms * t550))
-                                + t1014 * (p.isx * t1014)))
-                        + (t1015 * t1108
-                            + (t1017 * t1109
-                                + (t1020 * t1110
-                                    + (t1094 * t1111 + (t684 * t741 + t1021 * t1112)))))
-                        + (t1024 * t1113
-                            + (t1025 * t1114
-                                + (t1026 * t1115
-                                    + (t1095 * t1116 + (t750 * t793 + t1027 * t1117))))),
-                    t1118,
-                    t1119,
-                    t1120,
-                    t1121,
+                        + (t820 * (p.isy * t820)
+                            + (t168 * (t168 * p.ms)
+                                + (t152 * (t152 * p.ms) + t163 * (t163 * p.ms))
+                                + t821 * (p.isx * t821)))
+                        + (t822 * t915
+                            + (t824 * t916
+                                + (t827 * t917
+                                    + (t901 * t918 + (t298 * t356 + t828 * t919)))))
+                        + (t831 * t920
+                            + (t832 * t921
+                                + (t833 * t922
+                                    + (t902 * t923 + (t365 * t409 + t834 * t924))))),
+                    t925,
+                    t926,
+                    t927,
+                    t928,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1051,
-                    t1099,
-                    t1118,
+                    t858,
+                    t906,
+                    t925,
                     p.isz
-                        + (t557 * (p.ms * t557)
-                            + (t542 * (p.ms * t542) + t1030 * (p.ms * t1030)))
-                        + (t1035 * t1122
-                            + (t1040 * t1123
-                                + (t1097 * t1124 + (t686 * t742 + t1043 * t1125))))
-                        + (t1047 * t1126
-                            + (t1048 * t1127
-                                + (t1049 * t1128
-                                    + (t1098 * t1129 + (t752 * t794 + t1050 * t1130))))),
-                    t1131,
-                    t1132,
-                    t1133,
+                        + (t170 * (t170 * p.ms)
+                            + (t155 * (t155 * p.ms) + t837 * (p.ms * t837)))
+                        + (t842 * t929
+                            + (t847 * t930
+                                + (t904 * t931 + (t300 * t357 + t850 * t932))))
+                        + (t854 * t933
+                            + (t855 * t934
+                                + (t856 * t935
+                                    + (t905 * t936 + (t367 * t410 + t857 * t937))))),
+                    t938,
+                    t939,
+                    t940,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                 ],
                 [
+                    t877,
+                    t909,
+                    t926,
+                    t938,
+                    t859 * (p.ifz * t859)
+                        + (t863 * (p.ify * t863)
+                            + (t907 * t941 + (t865 * t942 + t867 * t943)))
+                        + (t872 * t944
+                            + (t873 * t945
+                                + (t876 * t946
+                                    + (t908 * t947 + (t874 * t948 + t875 * t949))))),
+                    t950,
+                    t951,
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
@@ -8192,197 +7906,326 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     T::lit(0.0),
                     T::lit(0.0),
                     T::lit(0.0),
-                    t1070,
-                    t1102,
-                    t1119,
-                    t1131,
-                    t1052 * (p.ifz * t1052)
-                        + (t1056 * (p.ify * t1056)
-                            + (t1100 * t1134 + (t1058 * t1135 + t1060 * t1136)))
-                        + (t1065 * t1137
-                            + (t1066 * t1138
-                                + (t1069 * t1139
-                                    + (t1101 * t1140 + (t1067 * t1141 + t1068 * t1142))))),
-                    t1143,
-                    t1144,
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1078,
-                    t1105,
-                    t1120,
-                    t1132,
-                    t1143,
+                    t885,
+                    t912,
+                    t927,
+                    t939,
+                    t950,
                     p.ifx
-                        + (t1103 * (p.mf * t1103)
-                            + (t1071 * (p.mf * t1071) + t1072 * (p.mf * t1072)))
-                        + (t1077 * (p.iey * t1077)
-                            + (t1074 * (p.iex * t1074)
-                                + (t1104 * (p.me * t1104)
-                                    + (t1075 * (p.me * t1075) + t1076 * (p.me * t1076))))),
+                        + (t910 * (p.mf * t910)
+                            + (t878 * (p.mf * t878) + t879 * (p.mf * t879)))
+                        + (t884 * (p.iey * t884)
+                            + (t881 * (p.iex * t881)
+                                + (t911 * (p.me * t911)
+                                    + (t882 * (p.me * t882) + t883 * (p.me * t883))))),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
                     T::lit(0.0),
                 ],
                 [
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    T::lit(0.0),
-                    t1081,
-                    t1107,
-                    t1121,
-                    t1133,
-                    t1144,
+                    t888,
+                    t914,
+                    t928,
+                    t940,
+                    t951,
                     T::lit(0.0),
                     p.iez
-                        + (t1106 * (p.me * t1106)
-                            + (t1079 * (p.me * t1079) + t1080 * (p.me * t1080))),
+                        + (t913 * (p.me * t913)
+                            + (t886 * (p.me * t886) + t887 * (p.me * t887))),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t968
+                        + (t969 * t970
+                            + (t971 * t972 + (t728 * t771 + t736 * t772 + t973 * t974))),
+                    t993,
+                    t1010,
+                    t1033,
+                    t1052,
+                    t1060,
+                    t1063,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t993,
+                    t1075,
+                    t1078,
+                    t1081,
+                    t1084,
+                    t1087,
+                    t1089,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1010,
+                    t1078,
+                    p.ity
+                        + (t995 * (p.isy * t995)
+                            + (t537 * (p.ms * t537)
+                                + (t521 * (p.ms * t521) + t532 * (p.ms * t532))
+                                + t996 * (p.isx * t996)))
+                        + (t997 * t1090
+                            + (t999 * t1091
+                                + (t1002 * t1092
+                                    + (t1076 * t1093 + (t666 * t723 + t1003 * t1094)))))
+                        + (t1006 * t1095
+                            + (t1007 * t1096
+                                + (t1008 * t1097
+                                    + (t1077 * t1098 + (t732 * t775 + t1009 * t1099))))),
+                    t1100,
+                    t1101,
+                    t1102,
+                    t1103,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1033,
+                    t1081,
+                    t1100,
+                    p.isz
+                        + (t539 * (p.ms * t539)
+                            + (t524 * (p.ms * t524) + t1012 * (p.ms * t1012)))
+                        + (t1017 * t1104
+                            + (t1022 * t1105
+                                + (t1079 * t1106 + (t668 * t724 + t1025 * t1107))))
+                        + (t1029 * t1108
+                            + (t1030 * t1109
+                                + (t1031 * t1110
+                                    + (t1080 * t1111 + (t734 * t776 + t1032 * t1112))))),
+                    t1113,
+                    t1114,
+                    t1115,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1052,
+                    t1084,
+                    t1101,
+                    t1113,
+                    t1034 * (p.ifz * t1034)
+                        + (t1038 * (p.ify * t1038)
+                            + (t1082 * t1116 + (t1040 * t1117 + t1042 * t1118)))
+                        + (t1047 * t1119
+                            + (t1048 * t1120
+                                + (t1051 * t1121
+                                    + (t1083 * t1122 + (t1049 * t1123 + t1050 * t1124))))),
+                    t1125,
+                    t1126,
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1060,
+                    t1087,
+                    t1102,
+                    t1114,
+                    t1125,
+                    p.ifx
+                        + (t1085 * (p.mf * t1085)
+                            + (t1053 * (p.mf * t1053) + t1054 * (p.mf * t1054)))
+                        + (t1059 * (p.iey * t1059)
+                            + (t1056 * (p.iex * t1056)
+                                + (t1086 * (p.me * t1086)
+                                    + (t1057 * (p.me * t1057) + t1058 * (p.me * t1058))))),
+                    T::lit(0.0),
+                ],
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    t1063,
+                    t1089,
+                    t1103,
+                    t1115,
+                    t1126,
+                    T::lit(0.0),
+                    p.iez
+                        + (t1088 * (p.me * t1088)
+                            + (t1061 * (p.me * t1061) + t1062 * (p.me * t1062))),
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t1152
-                        + (t799 * t1157
-                            + (t801 * t1160
-                                + (t162 * t233 + t173 * t234 + t803 * t1161)))
-                        + (t805 * t1166
-                            + (t807 * t1169
-                                + (t309 * t363 + t317 * t364 + t809 * t1170)))
-                        + (t812 * t1175
-                            + (t814 * t1178
-                                + (t376 * t416 + t384 * t417 + t816 * t1179))),
-                    t118 * t1149
-                        + (t103 * t144 - t105 * t145 - t106 * (t79 * p.ct * p.mt)
-                            + t818 * t1151)
-                        + (t820 * t1157
-                            + (t821 * t1160
-                                + (t181 * t235 + (t165 * t233 - t176 * t234)
-                                    + t822 * t1161)))
-                        + (t824 * t1166
-                            + (t827 * t1169
-                                + (t829 * t1170
-                                    + (t319 * t365 + (t311 * t363 + t364 * t830)))))
-                        + (t832 * t1175
-                            + (t833 * t1178
-                                + (t834 * t1179
-                                    + (t386 * t418 + (t378 * t416 + t417 * t835))))),
-                    t1150
-                        + (t838 * t1160
-                            + (t183 * t235 + (t167 * t233 - t178 * t234) + t839 * t1161))
-                        + (t840 * t1166
-                            + (t842 * t1169
-                                + (t845 * t1170
-                                    + (t365 * t919 + (t313 * t363 + t364 * t846)))))
-                        + (t849 * t1175
-                            + (t850 * t1178
-                                + (t851 * t1179
-                                    + (t418 * t920 + (t380 * t416 + t417 * t852))))),
-                    t1157 + (t185 * t235 + (t170 * t233 - t234 * t855))
-                        + (t860 * t1166
-                            + (t865 * t1169
-                                + (t365 * t922 + (t315 * t363 + t364 * t868))))
-                        + (t872 * t1175
-                            + (t873 * t1178
-                                + (t874 * t1179
-                                    + (t418 * t923 + (t382 * t416 + t417 * t875))))),
-                    t877 * t1166
-                        + (t881 * t1169 + (t365 * t925 + (t363 * t883 + t364 * t885)))
-                        + (t890 * t1175
-                            + (t891 * t1178
-                                + (t418 * t926 + (t416 * t892 + t417 * t893)
-                                    - t894 * t1179))),
-                    t1170 - (t365 * t928 + (t363 * t896 + t364 * t897))
-                        + (t899 * t1179 + (t418 * t929 + (t416 * t900 + t417 * t901))
-                            - t902 * t1178),
-                    t1175 + (t418 * t931 + (t416 * t904 + t417 * t905)),
-                    t1187
-                        + (t974 * t1192
-                            + (t976 * t1195
-                                + (t534 * t605 + t545 * t606 + t978 * t1196)))
-                        + (t980 * t1201
-                            + (t982 * t1204
-                                + (t680 * t734 + t688 * t735 + t984 * t1205)))
-                        + (t987 * t1210
-                            + (t989 * t1213
-                                + (t746 * t786 + t754 * t787 + t991 * t1214))),
-                    t491 * t1184
-                        + (t476 * t517 - t478 * t518 - t479 * (p.mt * (p.ct * t452))
-                            + t993 * t1186)
-                        + (t995 * t1192
-                            + (t996 * t1195
-                                + (t553 * t607 + (t537 * t605 - t548 * t606)
-                                    + t997 * t1196)))
-                        + (t999 * t1201
-                            + (t1002 * t1204
-                                + (t1004 * t1205
-                                    + (t690 * t736 + (t682 * t734 + t735 * t1005)))))
-                        + (t1007 * t1210
-                            + (t1008 * t1213
-                                + (t1009 * t1214
-                                    + (t756 * t788 + (t748 * t786 + t787 * t1010))))),
-                    t1185
-                        + (t1013 * t1195
-                            + (t555 * t607 + (t539 * t605 - t550 * t606)
-                                + t1014 * t1196))
-                        + (t1015 * t1201
-                            + (t1017 * t1204
-                                + (t1020 * t1205
-                                    + (t736 * t1094 + (t684 * t734 + t735 * t1021)))))
-                        + (t1024 * t1210
-                            + (t1025 * t1213
-                                + (t1026 * t1214
-                                    + (t788 * t1095 + (t750 * t786 + t787 * t1027))))),
-                    t1192 + (t557 * t607 + (t542 * t605 - t606 * t1030))
-                        + (t1035 * t1201
-                            + (t1040 * t1204
-                                + (t736 * t1097 + (t686 * t734 + t735 * t1043))))
-                        + (t1047 * t1210
-                            + (t1048 * t1213
-                                + (t1049 * t1214
-                                    + (t788 * t1098 + (t752 * t786 + t787 * t1050))))),
-                    t1052 * t1201
-                        + (t1056 * t1204
-                            + (t736 * t1100 + (t734 * t1058 + t735 * t1060)))
-                        + (t1065 * t1210
-                            + (t1066 * t1213
-                                + (t788 * t1101 + (t786 * t1067 + t787 * t1068)
-                                    - t1069 * t1214))),
-                    t1205 - (t736 * t1103 + (t734 * t1071 + t735 * t1072))
-                        + (t1074 * t1214 + (t788 * t1104 + (t786 * t1075 + t787 * t1076))
-                            - t1077 * t1213),
-                    t1210 + (t788 * t1106 + (t786 * t1079 + t787 * t1080)),
+                    t1143
+                        + (t787 * t1148
+                            + (t789 * t1151
+                                + (t294 * t348 + t302 * t349 + t791 * t1152)))
+                        + (t794 * t1157
+                            + (t796 * t1160
+                                + (t361 * t401 + t369 * t402 + t798 * t1161))),
+                    t103 * t1131
+                        + (t88 * t129 - t90 * t130 - t91 * (t64 * p.ct * p.mt)
+                            + t800 * t1133)
+                        + (t802 * t1138
+                            + (t803 * t1141
+                                + (t166 * t220 + (t150 * t218 - t161 * t219)
+                                    + t804 * t1142)))
+                        + (t806 * t1148
+                            + (t809 * t1151
+                                + (t811 * t1152
+                                    + (t304 * t350 + (t296 * t348 + t349 * t812)))))
+                        + (t814 * t1157
+                            + (t815 * t1160
+                                + (t816 * t1161
+                                    + (t371 * t403 + (t363 * t401 + t402 * t817))))),
+                    t1132
+                        + (t820 * t1141
+                            + (t168 * t220 + (t152 * t218 - t163 * t219) + t821 * t1142))
+                        + (t822 * t1148
+                            + (t824 * t1151
+                                + (t827 * t1152
+                                    + (t350 * t901 + (t298 * t348 + t349 * t828)))))
+                        + (t831 * t1157
+                            + (t832 * t1160
+                                + (t833 * t1161
+                                    + (t403 * t902 + (t365 * t401 + t402 * t834))))),
+                    t1138 + (t170 * t220 + (t155 * t218 - t219 * t837))
+                        + (t842 * t1148
+                            + (t847 * t1151
+                                + (t350 * t904 + (t300 * t348 + t349 * t850))))
+                        + (t854 * t1157
+                            + (t855 * t1160
+                                + (t856 * t1161
+                                    + (t403 * t905 + (t367 * t401 + t402 * t857))))),
+                    t859 * t1148
+                        + (t863 * t1151 + (t350 * t907 + (t348 * t865 + t349 * t867)))
+                        + (t872 * t1157
+                            + (t873 * t1160
+                                + (t403 * t908 + (t401 * t874 + t402 * t875)
+                                    - t876 * t1161))),
+                    t1152 - (t350 * t910 + (t348 * t878 + t349 * t879))
+                        + (t881 * t1161 + (t403 * t911 + (t401 * t882 + t402 * t883))
+                            - t884 * t1160),
+                    t1157 + (t403 * t913 + (t401 * t886 + t402 * t887)),
+                    t1178
+                        + (t962 * t1183
+                            + (t964 * t1186
+                                + (t662 * t716 + t670 * t717 + t966 * t1187)))
+                        + (t969 * t1192
+                            + (t971 * t1195
+                                + (t728 * t768 + t736 * t769 + t973 * t1196))),
+                    t473 * t1166
+                        + (t458 * t499 - t460 * t500 - t461 * (p.mt * (p.ct * t434))
+                            + t975 * t1168)
+                        + (t977 * t1173
+                            + (t978 * t1176
+                                + (t535 * t589 + (t519 * t587 - t530 * t588)
+                                    + t979 * t1177)))
+                        + (t981 * t1183
+                            + (t984 * t1186
+                                + (t986 * t1187
+                                    + (t672 * t718 + (t664 * t716 + t717 * t987)))))
+                        + (t989 * t1192
+                            + (t990 * t1195
+                                + (t991 * t1196
+                                    + (t738 * t770 + (t730 * t768 + t769 * t992))))),
+                    t1167
+                        + (t995 * t1176
+                            + (t537 * t589 + (t521 * t587 - t532 * t588) + t996 * t1177))
+                        + (t997 * t1183
+                            + (t999 * t1186
+                                + (t1002 * t1187
+                                    + (t718 * t1076 + (t666 * t716 + t717 * t1003)))))
+                        + (t1006 * t1192
+                            + (t1007 * t1195
+                                + (t1008 * t1196
+                                    + (t770 * t1077 + (t732 * t768 + t769 * t1009))))),
+                    t1173 + (t539 * t589 + (t524 * t587 - t588 * t1012))
+                        + (t1017 * t1183
+                            + (t1022 * t1186
+                                + (t718 * t1079 + (t668 * t716 + t717 * t1025))))
+                        + (t1029 * t1192
+                            + (t1030 * t1195
+                                + (t1031 * t1196
+                                    + (t770 * t1080 + (t734 * t768 + t769 * t1032))))),
+                    t1034 * t1183
+                        + (t1038 * t1186
+                            + (t718 * t1082 + (t716 * t1040 + t717 * t1042)))
+                        + (t1047 * t1192
+                            + (t1048 * t1195
+                                + (t770 * t1083 + (t768 * t1049 + t769 * t1050)
+                                    - t1051 * t1196))),
+                    t1187 - (t718 * t1085 + (t716 * t1053 + t717 * t1054))
+                        + (t1056 * t1196 + (t770 * t1086 + (t768 * t1057 + t769 * t1058))
+                            - t1059 * t1195),
+                    t1192 + (t770 * t1088 + (t768 * t1061 + t769 * t1062)),
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t0 * t50 - t54 * t61 + t63 * t65 - t104 * t146 - t173 * t236
-                        + t317 * t366 + t384 * t419,
-                    t105 * t146 + t176 * t236 + t366 * t830 + t419 * t835,
-                    t178 * t236 + t366 * t846 + t419 * t852,
-                    t236 * t855 + t366 * t868 + t419 * t875,
-                    t366 * t885 + t419 * t893,
-                    t419 * t901 - t366 * t897,
-                    t419 * t905,
-                    t9 * t50 - t61 * t429 + t65 * t437 - t146 * t477 - t236 * t545
-                        + t366 * t688 + t419 * t754,
-                    t146 * t478 + t236 * t548 + t366 * t1005 + t419 * t1010,
-                    t236 * t550 + t366 * t1021 + t419 * t1027,
-                    t236 * t1030 + t366 * t1043 + t419 * t1050,
-                    t366 * t1060 + t419 * t1068,
-                    t419 * t1076 - t366 * t1072,
-                    t419 * t1080,
+                    t0 * t38 - t42 * t47 + t49 * t50 - t89 * t131 - t158 * t221
+                        + t302 * t351 + t369 * t404,
+                    t90 * t131 + t161 * t221 + t351 * t812 + t404 * t817,
+                    t163 * t221 + t351 * t828 + t404 * t834,
+                    t221 * t837 + t351 * t850 + t404 * t857,
+                    t351 * t867 + t404 * t875,
+                    t404 * t883 - t351 * t879,
+                    t404 * t887,
+                    t9 * t38 - t47 * t414 + t50 * t420 - t131 * t459 - t221 * t527
+                        + t351 * t670 + t404 * t736,
+                    t131 * t460 + t221 * t530 + t351 * t987 + t404 * t992,
+                    t221 * t532 + t351 * t1003 + t404 * t1009,
+                    t221 * t1012 + t351 * t1025 + t404 * t1032,
+                    t351 * t1042 + t404 * t1050,
+                    t404 * t1058 - t351 * t1054,
+                    t404 * t1062,
                 ],
             ]),
         ),
@@ -10648,7 +10491,7 @@ pub fn contribution_link1_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 22 additions, 86 multiplications, 1 divisions, 3 sin_cos calls (112 operations). Built from the structured form.
+/// Cost: 14 additions, 69 multiplications, 1 divisions, 3 sin_cos calls (87 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3_r<T: crate::Real>(
     p: &Params<T>,
@@ -10671,46 +10514,30 @@ pub fn contribution_link3_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t8 = t6 * t7;
-    let t9 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t10 = dqr1 * t8;
-    let t11 = p.l1 * (dqr1 * c_qr1);
-    let t12 = p.l2 * (c_qr2 * t9);
-    let t13 = c_qr3 * t10;
-    let t14 = p.l3 * t13;
-    let t15 = p.l1 * (dqr1 * s_qr1);
-    let t16 = p.l2 * (s_qr2 * t9);
-    let t17 = s_qr3 * t10;
-    let t18 = p.l3 * t17;
-    let t19 = t8 * ddqr1;
-    let t20 = t19
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t16 + t2 * t11)
-                    + (-T::lit(4.0)) * (t4 * t15 + t0 * t12))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t4 * t18 - t1 * t12)
-                            + T::lit(4.0) * (t5 * t16 - t2 * t14))));
+    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t8 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
+    let t9 = dqr1 * t7;
+    let t10 = c_qr3 * t9;
+    let t11 = s_qr3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t2
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_qr2 * t8))))))
+            + T::lit(2.0)
+                * (t4
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_qr2 * t8)))))))
+        + t7 * ddqr1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t8
-                    * ((t6
-                        * (T::lit(2.0)
-                            * (t2
-                                * (T::lit(2.0) * (t10 * t14)
-                                    + ((-T::lit(2.0)) * (dqr1 * t11)
-                                        + T::lit(2.0) * (t9 * t12))))
-                            + T::lit(2.0)
-                                * (t4
-                                    * (T::lit(2.0) * (t10 * t18)
-                                        + ((-T::lit(2.0)) * (dqr1 * t15)
-                                            + T::lit(2.0) * (t9 * t16))))) + t19) * p.i3)
-                    + (p.l3 * (s_qr3 * t8) * (p.l3 * (s_qr3 * t20 - t10 * t13) * p.m3)
-                        + p.l3 * (c_qr3 * t8)
-                            * (p.l3 * (t10 * t17 + c_qr3 * t20) * p.m3 - p.g * p.m3))),
+                -(t7 * (t12 * p.i3)
+                    + (p.l3 * (s_qr3 * t7) * (p.l3 * (s_qr3 * t12 - t9 * t10) * p.m3)
+                        + p.l3 * (c_qr3 * t7)
+                            * (p.l3 * (t9 * t11 + c_qr3 * t12) * p.m3 - p.g * p.m3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -10730,7 +10557,7 @@ pub fn contribution_link3_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 33 additions, 110 multiplications, 1 divisions, 3 sin_cos calls (147 operations). Built from the structured form.
+/// Cost: 22 additions, 89 multiplications, 1 divisions, 3 sin_cos calls (115 operations). Built from the structured form.
 #[inline]
 pub fn contribution_coupler_r<T: crate::Real>(
     p: &Params<T>,
@@ -10753,56 +10580,33 @@ pub fn contribution_coupler_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5);
-    let t8 = t6 * t7;
-    let t9 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t10 = t6 * t9;
-    let t11 = dqr1 * t8;
-    let t12 = dqr1 * t10;
-    let t13 = p.l1 * (dqr1 * c_qr1);
-    let t14 = c_qr2 * t11;
-    let t15 = p.l2 * t14;
-    let t16 = c_qr3 * t12;
-    let t17 = p.l3 * t16;
-    let t18 = p.l1 * (dqr1 * s_qr1);
-    let t19 = s_qr2 * t11;
-    let t20 = p.l2 * t19;
-    let t21 = s_qr3 * t12;
-    let t22 = p.l3 * t21;
-    let t23 = t8 * ddqr1;
-    let t24 = t6 * t6
-        * ((-T::lit(4.0)) * (t4 * t22 - t1 * t15) + T::lit(4.0) * (t5 * t20 - t2 * t17));
-    let t25 = t10 * ddqr1
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t20 + t2 * t13)
-                    + (-T::lit(4.0)) * (t4 * t18 + t0 * t15)) - t9 * t24);
-    let t26 = t23
-        + dqr1
-            * (t6
-                * (T::lit(4.0) * (t3 * t22 + t1 * t13)
-                    + T::lit(4.0) * (t5 * t18 + t0 * t17)) - t7 * t24);
-    let t27 = t8
-        * ((t6
-            * ((-T::lit(2.0))
-                * (t1
-                    * (T::lit(2.0) * (t12 * t17)
-                        + ((-T::lit(2.0)) * (dqr1 * t13) + T::lit(2.0) * (t11 * t15))))
-                + (-T::lit(2.0))
-                    * (t5
-                        * (T::lit(2.0) * (t12 * t22)
-                            + ((-T::lit(2.0)) * (dqr1 * t18)
-                                + T::lit(2.0) * (t11 * t20))))) + t23) * p.i2)
-        + ((p.l2 * (s_qr2 * t8) + T::lit(2.0) * (p.l3 * (s_qr3 * t10)))
-            * ((p.l2 * (s_qr2 * t26 - t11 * t14)
-                + T::lit(2.0) * (p.l3 * (s_qr3 * t25 - t12 * t16))) * p.m2)
-            + ((-T::lit(2.0)) * (p.l3 * (c_qr3 * t10)) - p.l2 * (c_qr2 * t8))
-                * (((-T::lit(2.0)) * (p.l3 * (t12 * t21 + c_qr3 * t25))
-                    - p.l2 * (t11 * t19 + c_qr2 * t26)) * p.m2 + p.g * p.m2));
+    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
+    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t9 = dqr1 * t7;
+    let t10 = dqr1 * t8;
+    let t11 = c_qr2 * t9;
+    let t12 = c_qr3 * t10;
+    let t13 = T::lit(2.0) * (t10 * (p.l3 * t12))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+            + T::lit(2.0) * (t9 * (p.l2 * t11)));
+    let t14 = s_qr2 * t9;
+    let t15 = s_qr3 * t10;
+    let t16 = T::lit(2.0) * (t10 * (p.l3 * t15))
+        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+            + T::lit(2.0) * (t9 * (p.l2 * t14)));
+    let t17 = t6 * ((-T::lit(2.0)) * (t1 * t13) + (-T::lit(2.0)) * (t5 * t16))
+        + t7 * ddqr1;
+    let t18 = t6 * (T::lit(2.0) * (t2 * t13) + T::lit(2.0) * (t4 * t16)) + t8 * ddqr1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -t27,
+                -(t7 * (t17 * p.i2)
+                    + ((p.l2 * (s_qr2 * t7) + T::lit(2.0) * (p.l3 * (s_qr3 * t8)))
+                        * ((p.l2 * (s_qr2 * t17 - t9 * t11)
+                            + T::lit(2.0) * (p.l3 * (s_qr3 * t18 - t10 * t12))) * p.m2)
+                        + ((-T::lit(2.0)) * (p.l3 * (c_qr3 * t8)) - p.l2 * (c_qr2 * t7))
+                            * (((-T::lit(2.0)) * (p.l3 * (t10 * t15 + c_qr3 * t18))
+                                - p.l2 * (t9 * t14 + c_qr2 * t17)) * p.m2 + p.g * p.m2))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -10859,7 +10663,7 @@ pub fn contribution_hip_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `thigh_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 137 additions, 247 multiplications, 1 divisions, 5 sin_cos calls (390 operations). Built from the structured form.
+/// Cost: 135 additions, 247 multiplications, 1 divisions, 5 sin_cos calls (388 operations). Built from the structured form.
 #[inline]
 pub fn contribution_thigh_r<T: crate::Real>(
     p: &Params<T>,
@@ -10882,127 +10686,127 @@ pub fn contribution_thigh_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t8 = t6 * t7;
-    let t9 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t10 = dqr1 * t8;
-    let t11 = p.l2 * (c_qr2 * t9);
-    let t12 = c_qr3 * t10;
-    let t13 = p.l2 * (s_qr2 * t9);
-    let t14 = s_qr3 * t10;
-    let t15 = s_qr3 * t8;
-    let t16 = c_qr3 * t8;
-    let t17 = t8 * ddqr1
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t13 + t2 * (p.l1 * (dqr1 * c_qr1)))
-                    + (-T::lit(4.0)) * (t4 * (p.l1 * (dqr1 * s_qr1)) + t0 * t11))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t4 * (p.l3 * t14) - t1 * t11)
-                            + T::lit(4.0) * (t5 * t13 - t2 * (p.l3 * t12)))));
-    let t18 = s_qr3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_qr3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t8 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
+    let t9 = dqr1 * t7;
+    let t10 = c_qr3 * t9;
+    let t11 = s_qr3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t2
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_qr2 * t8))))))
+            + T::lit(2.0)
+                * (t4
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_qr2 * t8)))))))
+        + t7 * ddqr1;
+    let t13 = s_qr3 * t7;
+    let t14 = c_qr3 * t7;
+    let t15 = s_qr3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_qr3 * t12;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t20 = s_qr3 * c_qr4;
-    let t21 = s_qr3 * s_qr4;
-    let t22 = c_qr3 * c_qr4;
-    let t23 = dqr4 * s_qr4;
-    let t24 = t12 * c_qr4 + s_qr3 * t23;
-    let t25 = dqr4 * c_qr4;
-    let t26 = s_qr3 * t25 - t12 * s_qr4;
-    let t27 = t14 * c_qr4 - c_qr3 * t23;
-    let t28 = c_qr3 * t25 + t14 * s_qr4;
-    let t29 = t16 * c_qr4;
-    let t30 = t15 * c_qr4;
-    let t31 = c_qr3 * s_qr4;
-    let t32 = t16 * s_qr4;
-    let t33 = ddqr4 * c_qr4 - dqr4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddqr4 * s_qr4 + dqr4 * t25;
-    let t36 = t19 * c_qr4 - t34 + (s_qr3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_qr4 - t37 - (t37 + c_qr3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_qr3 * t33 - t39 - (t39 + t19 * s_qr4);
-    let t41 = t14 * t25;
+    let t17 = s_qr3 * c_qr4;
+    let t18 = s_qr3 * s_qr4;
+    let t19 = c_qr3 * c_qr4;
+    let t20 = dqr4 * s_qr4;
+    let t21 = t10 * c_qr4 + s_qr3 * t20;
+    let t22 = dqr4 * c_qr4;
+    let t23 = s_qr3 * t22 - t10 * s_qr4;
+    let t24 = t11 * c_qr4 - c_qr3 * t20;
+    let t25 = c_qr3 * t22 + t11 * s_qr4;
+    let t26 = t14 * c_qr4;
+    let t27 = t13 * c_qr4;
+    let t28 = c_qr3 * s_qr4;
+    let t29 = t14 * s_qr4;
+    let t30 = ddqr4 * c_qr4 - dqr4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddqr4 * s_qr4 + dqr4 * t22;
+    let t33 = t16 * c_qr4 - t31 + (s_qr3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_qr4 - t34 - (t34 + c_qr3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_qr3 * t30 - t36 - (t36 + t16 * s_qr4);
+    let t38 = t11 * t22;
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t42 = c_qr3 * c_qr5 - t21 * s_qr5;
-    let t43 = s_qr4 * s_qr5;
-    let t44 = c_qr4 * c_qr5;
-    let t45 = dqr5 * s_qr5;
-    let t46 = dqr5 * c_qr5;
-    let t47 = t14 * c_qr5 - c_qr3 * t45 - (t26 * s_qr5 + t21 * t46);
-    let t48 = c_qr3 * t46 + t14 * s_qr5 + (t26 * c_qr5 - t21 * t45);
-    let t49 = t25 * s_qr5 + s_qr4 * t46;
-    let t50 = c_qr3 * t49 + t14 * t43 - (t12 * c_qr5 + s_qr3 * t45);
-    let t51 = c_qr4 * t46 - t23 * s_qr5;
-    let t52 = t23 * c_qr5 + c_qr4 * t45;
-    let t53 = t22 * t50 - t20 * t47 - s_qr4 * t51;
-    let t54 = c_qr4 * s_qr5;
-    let t55 = t21 * c_qr5 + c_qr3 * s_qr5;
-    let t56 = t23 * t45;
-    let t57 = ddqr5 * s_qr5 + dqr5 * t46;
-    let t58 = ddqr5 * c_qr5 - dqr5 * t45;
-    let t59 = t14 * t46;
-    let t60 = t26 * t45;
-    let t61 = t12 * t46;
-    let t62 = t28 * t45;
-    let t63 = t25 * t46;
-    let t64 = t14 * t49;
-    let t65 = t12 * t45;
-    let t66 = t14 * t45;
-    let t67 = t26 * t46;
-    let t68 = t23 * t46;
-    let t69 = s_qr3 * s_qr5 - t31 * c_qr5;
-    let t70 = s_qr3 * t46 - t12 * s_qr5 - (t28 * c_qr5 - t31 * t45);
-    let t71 = s_qr3 * c_qr5 + c_qr3 * t43;
-    let t72 = t36 * p.ct * p.mt;
-    let t73 = t53 * p.itz;
-    let t74 = t25 * t44 + (t24 * t55 + t27 * t69);
-    let t75 = t52 * t54 + (t42 * t48 + t70 * t71);
-    let t76 = p.ity * t75;
-    let t77 = p.itx * t74;
-    let t78 = (t27 * t50
-        + t22
-            * (t64 + c_qr3 * (t33 * s_qr5 + t63 + (t63 + s_qr4 * t58))
-                + (t64 + t18 * t43) - (t19 * c_qr5 - t65 + (s_qr3 * t57 - t65)))
-        - (t20
-            * (t18 * c_qr5 - t66 - (t66 + c_qr3 * t57)
-                - (t40 * s_qr5 + t67 + (t67 + t21 * t58))) - t24 * t47)
-        - (t25 * t51 + s_qr4 * (c_qr4 * t58 - t68 - (t68 + t35 * s_qr5)))) * p.itz
-        + (t74 * t76 - t75 * t77);
-    let t79 = t53 * t77 - t73 * t74
+    let t39 = c_qr3 * c_qr5 - t18 * s_qr5;
+    let t40 = s_qr4 * s_qr5;
+    let t41 = c_qr4 * c_qr5;
+    let t42 = dqr5 * s_qr5;
+    let t43 = dqr5 * c_qr5;
+    let t44 = t11 * c_qr5 - c_qr3 * t42 - (t23 * s_qr5 + t18 * t43);
+    let t45 = c_qr3 * t43 + t11 * s_qr5 + (t23 * c_qr5 - t18 * t42);
+    let t46 = t22 * s_qr5 + s_qr4 * t43;
+    let t47 = c_qr3 * t46 + t11 * t40 - (t10 * c_qr5 + s_qr3 * t42);
+    let t48 = c_qr4 * t43 - t20 * s_qr5;
+    let t49 = t20 * c_qr5 + c_qr4 * t42;
+    let t50 = t19 * t47 - t17 * t44 - s_qr4 * t48;
+    let t51 = c_qr4 * s_qr5;
+    let t52 = t18 * c_qr5 + c_qr3 * s_qr5;
+    let t53 = t20 * t42;
+    let t54 = ddqr5 * s_qr5 + dqr5 * t43;
+    let t55 = ddqr5 * c_qr5 - dqr5 * t42;
+    let t56 = t11 * t43;
+    let t57 = t23 * t42;
+    let t58 = t10 * t43;
+    let t59 = t25 * t42;
+    let t60 = t22 * t43;
+    let t61 = t11 * t46;
+    let t62 = t10 * t42;
+    let t63 = t11 * t42;
+    let t64 = t23 * t43;
+    let t65 = t20 * t43;
+    let t66 = s_qr3 * s_qr5 - t28 * c_qr5;
+    let t67 = s_qr3 * t43 - t10 * s_qr5 - (t25 * c_qr5 - t28 * t42);
+    let t68 = s_qr3 * c_qr5 + c_qr3 * t40;
+    let t69 = t33 * p.ct * p.mt;
+    let t70 = t50 * p.itz;
+    let t71 = t22 * t41 + (t21 * t52 + t24 * t66);
+    let t72 = t49 * t51 + (t39 * t45 + t67 * t68);
+    let t73 = p.ity * t72;
+    let t74 = p.itx * t71;
+    let t75 = (t24 * t47
+        + t19
+            * (t61 + c_qr3 * (t30 * s_qr5 + t60 + (t60 + s_qr4 * t55))
+                + (t61 + t15 * t40) - (t16 * c_qr5 - t62 + (s_qr3 * t54 - t62)))
+        - (t17
+            * (t15 * c_qr5 - t63 - (t63 + c_qr3 * t54)
+                - (t37 * s_qr5 + t64 + (t64 + t18 * t55))) - t21 * t44)
+        - (t22 * t48 + s_qr4 * (c_qr4 * t55 - t65 - (t65 + t32 * s_qr5)))) * p.itz
+        + (t71 * t73 - t72 * t74);
+    let t76 = t50 * t74 - t70 * t71
         + p.ity
-            * (t51 * t52 + t54 * (t35 * c_qr5 - t56 + (c_qr4 * t57 - t56))
-                + (t47 * t48
-                    + t42
-                        * (t59 + c_qr3 * t58 + (t59 + t18 * s_qr5)
-                            + (t40 * c_qr5 - t60 - (t60 + t21 * t57)))
-                    + (t50 * t70
-                        + t71
-                            * (s_qr3 * t58 - t61 - (t61 + t19 * s_qr5)
-                                - ((t41 + c_qr3 * t33 + (t41 + t18 * s_qr4)) * c_qr5 - t62
-                                    - (t62 + t31 * t57))))));
-    let t80 = t73 * t75 - t53 * t76
+            * (t48 * t49 + t51 * (t32 * c_qr5 - t53 + (c_qr4 * t54 - t53))
+                + (t44 * t45
+                    + t39
+                        * (t56 + c_qr3 * t55 + (t56 + t15 * s_qr5)
+                            + (t37 * c_qr5 - t57 - (t57 + t18 * t54)))
+                    + (t47 * t67
+                        + t68
+                            * (s_qr3 * t55 - t58 - (t58 + t16 * s_qr5)
+                                - ((t38 + c_qr3 * t30 + (t38 + t15 * s_qr4)) * c_qr5 - t59
+                                    - (t59 + t28 * t54))))));
+    let t77 = t70 * t72 - t50 * t73
         + p.itx
-            * (t33 * t44 - t25 * t52
-                + (t24 * t48 + t36 * t55 + (t27 * t70 + t38 * t69)));
-    let t81 = tau_r_knee + t78;
-    let t82 = t38 * p.ct * p.mt - p.g * p.mt;
+            * (t30 * t41 - t22 * t49
+                + (t21 * t45 + t33 * t52 + (t24 * t67 + t35 * t66)));
+    let t78 = tau_r_knee + t75;
+    let t79 = t35 * p.ct * p.mt - p.g * p.mt;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t22 * (t15 * t43 - t16 * c_qr5) - t20 * (t15 * c_qr5 + t32 * s_qr5))
-                    * t81
-                    + ((t42 * (t15 * s_qr5 - t32 * c_qr5)
-                        - (t16 * s_qr5 + t15 * s_qr4 * c_qr5) * t71) * t79
-                        + ((t29 * t55 + t30 * t69) * t80
-                            + (t29 * p.ct * t72 + t30 * p.ct * t82)))),
-                t31 * p.ct * t82 - t21 * p.ct * t72 - c_qr4 * p.ct * (t33 * p.ct * p.mt)
-                    - (c_qr4 * t44 + (t21 * t55 - t31 * t69)) * t80
-                    - (t22 * (c_qr3 * t54) + t20 * (t20 * s_qr5) + s_qr4 * t43) * t81,
-                -t79,
+                -((t19 * (t13 * t40 - t14 * c_qr5) - t17 * (t13 * c_qr5 + t29 * s_qr5))
+                    * t78
+                    + ((t39 * (t13 * s_qr5 - t29 * c_qr5)
+                        - (t14 * s_qr5 + t13 * s_qr4 * c_qr5) * t68) * t76
+                        + ((t26 * t52 + t27 * t66) * t77
+                            + (t26 * p.ct * t69 + t27 * p.ct * t79)))),
+                t28 * p.ct * t79 - t18 * p.ct * t69 - c_qr4 * p.ct * (t30 * p.ct * p.mt)
+                    - (c_qr4 * t41 + (t18 * t52 - t28 * t66)) * t77
+                    - (t19 * (c_qr3 * t51) + t17 * (t17 * s_qr5) + s_qr4 * t40) * t78,
+                -t76,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -11020,7 +10824,7 @@ pub fn contribution_thigh_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `shank_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 255 additions, 410 multiplications, 1 divisions, 6 sin_cos calls (672 operations). Built from the structured form.
+/// Cost: 253 additions, 410 multiplications, 1 divisions, 6 sin_cos calls (670 operations). Built from the structured form.
 #[inline]
 pub fn contribution_shank_r<T: crate::Real>(
     p: &Params<T>,
@@ -11043,211 +10847,211 @@ pub fn contribution_shank_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t8 = t6 * t7;
-    let t9 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t10 = dqr1 * t8;
-    let t11 = p.l2 * (c_qr2 * t9);
-    let t12 = c_qr3 * t10;
-    let t13 = p.l2 * (s_qr2 * t9);
-    let t14 = s_qr3 * t10;
-    let t15 = s_qr3 * t8;
-    let t16 = c_qr3 * t8;
-    let t17 = t8 * ddqr1
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t13 + t2 * (p.l1 * (dqr1 * c_qr1)))
-                    + (-T::lit(4.0)) * (t4 * (p.l1 * (dqr1 * s_qr1)) + t0 * t11))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t4 * (p.l3 * t14) - t1 * t11)
-                            + T::lit(4.0) * (t5 * t13 - t2 * (p.l3 * t12)))));
-    let t18 = s_qr3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_qr3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t8 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
+    let t9 = dqr1 * t7;
+    let t10 = c_qr3 * t9;
+    let t11 = s_qr3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t2
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_qr2 * t8))))))
+            + T::lit(2.0)
+                * (t4
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_qr2 * t8)))))))
+        + t7 * ddqr1;
+    let t13 = s_qr3 * t7;
+    let t14 = c_qr3 * t7;
+    let t15 = s_qr3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_qr3 * t12;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t20 = s_qr3 * c_qr4;
-    let t21 = s_qr3 * s_qr4;
-    let t22 = c_qr3 * c_qr4;
-    let t23 = dqr4 * s_qr4;
-    let t24 = t12 * c_qr4 + s_qr3 * t23;
-    let t25 = dqr4 * c_qr4;
-    let t26 = s_qr3 * t25 - t12 * s_qr4;
-    let t27 = t14 * c_qr4 - c_qr3 * t23;
-    let t28 = c_qr3 * t25 + t14 * s_qr4;
-    let t29 = t16 * c_qr4;
-    let t30 = t15 * c_qr4;
-    let t31 = c_qr3 * s_qr4;
-    let t32 = t16 * s_qr4;
-    let t33 = ddqr4 * c_qr4 - dqr4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddqr4 * s_qr4 + dqr4 * t25;
-    let t36 = t19 * c_qr4 - t34 + (s_qr3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_qr4 - t37 - (t37 + c_qr3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_qr3 * t33 - t39 - (t39 + t19 * s_qr4);
-    let t41 = t14 * t25;
+    let t17 = s_qr3 * c_qr4;
+    let t18 = s_qr3 * s_qr4;
+    let t19 = c_qr3 * c_qr4;
+    let t20 = dqr4 * s_qr4;
+    let t21 = t10 * c_qr4 + s_qr3 * t20;
+    let t22 = dqr4 * c_qr4;
+    let t23 = s_qr3 * t22 - t10 * s_qr4;
+    let t24 = t11 * c_qr4 - c_qr3 * t20;
+    let t25 = c_qr3 * t22 + t11 * s_qr4;
+    let t26 = t14 * c_qr4;
+    let t27 = t13 * c_qr4;
+    let t28 = c_qr3 * s_qr4;
+    let t29 = t14 * s_qr4;
+    let t30 = ddqr4 * c_qr4 - dqr4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddqr4 * s_qr4 + dqr4 * t22;
+    let t33 = t16 * c_qr4 - t31 + (s_qr3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_qr4 - t34 - (t34 + c_qr3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_qr3 * t30 - t36 - (t36 + t16 * s_qr4);
+    let t38 = t11 * t22;
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t42 = c_qr3 * c_qr5 - t21 * s_qr5;
-    let t43 = s_qr3 * c_qr5;
-    let t44 = s_qr4 * s_qr5;
-    let t45 = s_qr3 * s_qr5;
-    let t46 = c_qr4 * c_qr5;
-    let t47 = dqr5 * s_qr5;
-    let t48 = dqr5 * c_qr5;
-    let t49 = t14 * c_qr5 - c_qr3 * t47 - (t26 * s_qr5 + t21 * t48);
-    let t50 = c_qr3 * t48 + t14 * s_qr5 + (t26 * c_qr5 - t21 * t47);
-    let t51 = t25 * s_qr5 + s_qr4 * t48;
-    let t52 = c_qr3 * t51 + t14 * t44 - (t12 * c_qr5 + s_qr3 * t47);
-    let t53 = c_qr4 * t48 - t23 * s_qr5;
-    let t54 = t23 * c_qr5 + c_qr4 * t47;
-    let t55 = s_qr4 * c_qr5;
-    let t56 = c_qr4 * s_qr5;
-    let t57 = t15 * t44 - t16 * c_qr5;
-    let t58 = t15 * c_qr5 + t32 * s_qr5;
-    let t59 = c_qr3 * t56;
-    let t60 = t20 * s_qr5;
-    let t61 = t21 * c_qr5 + c_qr3 * s_qr5;
-    let t62 = t23 * t47;
-    let t63 = ddqr5 * s_qr5 + dqr5 * t48;
-    let t64 = ddqr5 * c_qr5 - dqr5 * t47;
-    let t65 = t14 * t48;
-    let t66 = t26 * t47;
-    let t67 = t12 * t48;
-    let t68 = t28 * t47;
-    let t69 = t25 * t48;
-    let t70 = t14 * t51;
-    let t71 = t12 * t47;
-    let t72 = t70 + c_qr3 * (t33 * s_qr5 + t69 + (t69 + s_qr4 * t64)) + (t70 + t18 * t44)
-        - (t19 * c_qr5 - t71 + (s_qr3 * t63 - t71));
-    let t73 = t14 * t47;
-    let t74 = t26 * t48;
-    let t75 = t18 * c_qr5 - t73 - (t73 + c_qr3 * t63)
-        - (t40 * s_qr5 + t74 + (t74 + t21 * t64));
-    let t76 = t23 * t48;
-    let t77 = t45 - t31 * c_qr5;
-    let t78 = s_qr3 * t48 - t12 * s_qr5 - (t28 * c_qr5 - t31 * t47);
-    let t79 = t43 + c_qr3 * t44;
+    let t39 = c_qr3 * c_qr5 - t18 * s_qr5;
+    let t40 = s_qr3 * c_qr5;
+    let t41 = s_qr4 * s_qr5;
+    let t42 = s_qr3 * s_qr5;
+    let t43 = c_qr4 * c_qr5;
+    let t44 = dqr5 * s_qr5;
+    let t45 = dqr5 * c_qr5;
+    let t46 = t11 * c_qr5 - c_qr3 * t44 - (t23 * s_qr5 + t18 * t45);
+    let t47 = c_qr3 * t45 + t11 * s_qr5 + (t23 * c_qr5 - t18 * t44);
+    let t48 = t22 * s_qr5 + s_qr4 * t45;
+    let t49 = c_qr3 * t48 + t11 * t41 - (t10 * c_qr5 + s_qr3 * t44);
+    let t50 = c_qr4 * t45 - t20 * s_qr5;
+    let t51 = t20 * c_qr5 + c_qr4 * t44;
+    let t52 = s_qr4 * c_qr5;
+    let t53 = c_qr4 * s_qr5;
+    let t54 = t13 * t41 - t14 * c_qr5;
+    let t55 = t13 * c_qr5 + t29 * s_qr5;
+    let t56 = c_qr3 * t53;
+    let t57 = t17 * s_qr5;
+    let t58 = t18 * c_qr5 + c_qr3 * s_qr5;
+    let t59 = t20 * t44;
+    let t60 = ddqr5 * s_qr5 + dqr5 * t45;
+    let t61 = ddqr5 * c_qr5 - dqr5 * t44;
+    let t62 = t11 * t45;
+    let t63 = t23 * t44;
+    let t64 = t10 * t45;
+    let t65 = t25 * t44;
+    let t66 = t22 * t45;
+    let t67 = t11 * t48;
+    let t68 = t10 * t44;
+    let t69 = t67 + c_qr3 * (t30 * s_qr5 + t66 + (t66 + s_qr4 * t61)) + (t67 + t15 * t41)
+        - (t16 * c_qr5 - t68 + (s_qr3 * t60 - t68));
+    let t70 = t11 * t44;
+    let t71 = t23 * t45;
+    let t72 = t15 * c_qr5 - t70 - (t70 + c_qr3 * t60)
+        - (t37 * s_qr5 + t71 + (t71 + t18 * t61));
+    let t73 = t20 * t45;
+    let t74 = t42 - t28 * c_qr5;
+    let t75 = s_qr3 * t45 - t10 * s_qr5 - (t25 * c_qr5 - t28 * t44);
+    let t76 = t40 + c_qr3 * t41;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t80 = s_qr5 * s_qr6;
-    let t81 = s_qr3 * s_qr6;
-    let t82 = s_qr4 * s_qr6;
-    let t83 = dqr6 * c_qr6;
-    let t84 = dqr6 * s_qr6;
-    let t85 = t24 * c_qr6 + t20 * t84 - (t42 * t83 + t49 * s_qr6);
-    let t86 = t48 * s_qr6 + s_qr5 * t83;
-    let t87 = c_qr4 * t86 - t23 * t80 + (t25 * c_qr6 - s_qr4 * t84);
-    let t88 = s_qr3 * t83 - t12 * s_qr6;
-    let t89 = t49 * c_qr6 - t42 * t84 - (c_qr4 * t88 - t23 * t81);
-    let t90 = c_qr3 * t83 + t14 * s_qr6;
-    let t91 = t29 * c_qr6 - t58 * s_qr6;
-    let t92 = t21 * c_qr6 + t60 * s_qr6;
-    let t93 = t61 * s_qr6;
-    let t94 = t42 * c_qr6;
-    let t95 = t30 * c_qr6 - t57 * s_qr6;
-    let t96 = t31 * c_qr6 + t59 * s_qr6;
-    let t97 = (c_qr3 * t55 - t45) * s_qr6;
-    let t98 = c_qr4 * c_qr6 - s_qr4 * t80;
-    let t99 = c_qr4 * (c_qr5 * s_qr6);
-    let t100 = t24 * t84;
-    let t101 = ddqr6 * s_qr6 + dqr6 * t83;
-    let t102 = ddqr6 * c_qr6 - dqr6 * t84;
-    let t103 = t49 * t83;
-    let t104 = t36 * c_qr6 - t100 + (t20 * t101 - t100)
-        - (t103 + t42 * t102 + (t103 + t75 * s_qr6));
-    let t105 = t27 * t84;
-    let t106 = t52 * t83;
-    let t107 = t48 * t83;
-    let t108 = t23 * t86;
-    let t109 = t25 * t84;
-    let t110 = c_qr4 * (t64 * s_qr6 + t107 + (t107 + s_qr5 * t102)) - t108
-        - (t108 + t35 * t80) + (t33 * c_qr6 - t109 - (t109 + s_qr4 * t101));
-    let t111 = t25 * t83;
-    let t112 = t53 * t84;
-    let t113 = t49 * t84;
-    let t114 = t12 * t83;
-    let t115 = t23 * t88;
-    let t116 = t52 * t84;
-    let t117 = t14 * t83;
-    let t118 = t23 * t90;
-    let t119 = t27 * c_qr6 - t22 * t84 - (t52 * s_qr6 + t79 * t83);
-    let t120 = t94 - c_qr4 * t81;
-    let t121 = t79 * c_qr6;
-    let t122 = c_qr3 * s_qr6;
-    let t123 = t121 + c_qr4 * t122;
-    let t124 = t52 * c_qr6 - t79 * t84 + (c_qr4 * t90 - t23 * t122);
-    let t125 = t82 - t56 * c_qr6;
-    let t126 = t25 * s_qr6 + s_qr4 * t83 - (t53 * c_qr6 - t56 * t84);
-    let t127 = s_qr4 * c_qr6 + c_qr4 * t80;
-    let t128 = t20 * c_qr6 + t42 * s_qr6;
-    let t129 = t22 * c_qr6 - t79 * s_qr6;
-    let t130 = (t36 * p.lt + p.cs * t104) * p.ms;
-    let t131 = (t33 * p.lt + p.cs * t110) * p.ms;
-    let t132 = t46 * t87 + (t61 * t85 + t77 * t119);
-    let t133 = t50 * t120 + t78 * t123 - t54 * t125;
-    let t134 = p.isy * t133;
-    let t135 = p.isx * t132;
-    let t136 = t126 * t127 + (t124 * t129 - t89 * t128);
-    let t137 = p.isz * t136;
-    let t138 = t87 * t126
-        + t127
-            * (t33 * s_qr6 + t111 + (t111 + s_qr4 * t102)
-                - ((c_qr4 * t64 - t76 - (t76 + t35 * s_qr5)) * c_qr6 - t112
-                    - (t112 + t56 * t101)))
-        + (t85 * t89
-            - (t75 * c_qr6 - t113 - (t113 + t42 * t101)
-                - (c_qr4 * (s_qr3 * t102 - t114 - (t114 + t19 * s_qr6)) - t115
-                    - (t115 + t35 * t81))) * t128
-            + (t119 * t124
-                + t129
-                    * (t72 * c_qr6 - t116 - (t116 + t79 * t101)
-                        + (c_qr4 * (t117 + c_qr3 * t102 + (t117 + t18 * s_qr6)) - t118
-                            - (t118 + t35 * t122)))));
-    let t139 = t135 * t136 - t132 * t137
+    let t77 = s_qr5 * s_qr6;
+    let t78 = s_qr3 * s_qr6;
+    let t79 = s_qr4 * s_qr6;
+    let t80 = dqr6 * c_qr6;
+    let t81 = dqr6 * s_qr6;
+    let t82 = t21 * c_qr6 + t17 * t81 - (t39 * t80 + t46 * s_qr6);
+    let t83 = t45 * s_qr6 + s_qr5 * t80;
+    let t84 = c_qr4 * t83 - t20 * t77 + (t22 * c_qr6 - s_qr4 * t81);
+    let t85 = s_qr3 * t80 - t10 * s_qr6;
+    let t86 = t46 * c_qr6 - t39 * t81 - (c_qr4 * t85 - t20 * t78);
+    let t87 = c_qr3 * t80 + t11 * s_qr6;
+    let t88 = t26 * c_qr6 - t55 * s_qr6;
+    let t89 = t18 * c_qr6 + t57 * s_qr6;
+    let t90 = t58 * s_qr6;
+    let t91 = t39 * c_qr6;
+    let t92 = t27 * c_qr6 - t54 * s_qr6;
+    let t93 = t28 * c_qr6 + t56 * s_qr6;
+    let t94 = (c_qr3 * t52 - t42) * s_qr6;
+    let t95 = c_qr4 * c_qr6 - s_qr4 * t77;
+    let t96 = c_qr4 * (c_qr5 * s_qr6);
+    let t97 = t21 * t81;
+    let t98 = ddqr6 * s_qr6 + dqr6 * t80;
+    let t99 = ddqr6 * c_qr6 - dqr6 * t81;
+    let t100 = t46 * t80;
+    let t101 = t33 * c_qr6 - t97 + (t17 * t98 - t97)
+        - (t100 + t39 * t99 + (t100 + t72 * s_qr6));
+    let t102 = t24 * t81;
+    let t103 = t49 * t80;
+    let t104 = t45 * t80;
+    let t105 = t20 * t83;
+    let t106 = t22 * t81;
+    let t107 = c_qr4 * (t61 * s_qr6 + t104 + (t104 + s_qr5 * t99)) - t105
+        - (t105 + t32 * t77) + (t30 * c_qr6 - t106 - (t106 + s_qr4 * t98));
+    let t108 = t22 * t80;
+    let t109 = t50 * t81;
+    let t110 = t46 * t81;
+    let t111 = t10 * t80;
+    let t112 = t20 * t85;
+    let t113 = t49 * t81;
+    let t114 = t11 * t80;
+    let t115 = t20 * t87;
+    let t116 = t24 * c_qr6 - t19 * t81 - (t49 * s_qr6 + t76 * t80);
+    let t117 = t91 - c_qr4 * t78;
+    let t118 = t76 * c_qr6;
+    let t119 = c_qr3 * s_qr6;
+    let t120 = t118 + c_qr4 * t119;
+    let t121 = t49 * c_qr6 - t76 * t81 + (c_qr4 * t87 - t20 * t119);
+    let t122 = t79 - t53 * c_qr6;
+    let t123 = t22 * s_qr6 + s_qr4 * t80 - (t50 * c_qr6 - t53 * t81);
+    let t124 = s_qr4 * c_qr6 + c_qr4 * t77;
+    let t125 = t17 * c_qr6 + t39 * s_qr6;
+    let t126 = t19 * c_qr6 - t76 * s_qr6;
+    let t127 = (t33 * p.lt + p.cs * t101) * p.ms;
+    let t128 = (t30 * p.lt + p.cs * t107) * p.ms;
+    let t129 = t43 * t84 + (t58 * t82 + t74 * t116);
+    let t130 = t47 * t117 + t75 * t120 - t51 * t122;
+    let t131 = p.isy * t130;
+    let t132 = p.isx * t129;
+    let t133 = t123 * t124 + (t121 * t126 - t86 * t125);
+    let t134 = p.isz * t133;
+    let t135 = t84 * t123
+        + t124
+            * (t30 * s_qr6 + t108 + (t108 + s_qr4 * t99)
+                - ((c_qr4 * t61 - t73 - (t73 + t32 * s_qr5)) * c_qr6 - t109
+                    - (t109 + t53 * t98)))
+        + (t82 * t86
+            - (t72 * c_qr6 - t110 - (t110 + t39 * t98)
+                - (c_qr4 * (s_qr3 * t99 - t111 - (t111 + t16 * s_qr6)) - t112
+                    - (t112 + t32 * t78))) * t125
+            + (t116 * t121
+                + t126
+                    * (t69 * c_qr6 - t113 - (t113 + t76 * t98)
+                        + (c_qr4 * (t114 + c_qr3 * t99 + (t114 + t15 * s_qr6)) - t115
+                            - (t115 + t32 * t119)))));
+    let t136 = t132 * t133 - t129 * t134
         + p.isy
-            * (t50 * t89
-                + (t65 + c_qr3 * t64 + (t65 + t18 * s_qr5)
-                    + (t40 * c_qr5 - t66 - (t66 + t21 * t63))) * t120
-                + (t78 * t124
-                    + t123
-                        * (s_qr3 * t64 - t67 - (t67 + t19 * s_qr5)
-                            - ((t41 + c_qr3 * t33 + (t41 + t18 * s_qr4)) * c_qr5 - t68
-                                - (t68 + t31 * t63))))
-                - (t54 * t126 + (t35 * c_qr5 - t62 + (c_qr4 * t63 - t62)) * t125));
-    let t140 = t38 * c_qr6 - t105 - (t105 + t22 * t101)
-        - (t106 + t72 * s_qr6 + (t106 + t79 * t102));
-    let t141 = t133 * t137 - t134 * t136
+            * (t47 * t86
+                + (t62 + c_qr3 * t61 + (t62 + t15 * s_qr5)
+                    + (t37 * c_qr5 - t63 - (t63 + t18 * t60))) * t117
+                + (t75 * t121
+                    + t120
+                        * (s_qr3 * t61 - t64 - (t64 + t16 * s_qr5)
+                            - ((t38 + c_qr3 * t30 + (t38 + t15 * s_qr4)) * c_qr5 - t65
+                                - (t65 + t28 * t60))))
+                - (t51 * t123 + (t32 * c_qr5 - t59 + (c_qr4 * t60 - t59)) * t122));
+    let t137 = t35 * c_qr6 - t102 - (t102 + t19 * t98)
+        - (t103 + t69 * s_qr6 + (t103 + t76 * t99));
+    let t138 = t130 * t134 - t131 * t133
         + p.isx
-            * (t46 * t110 - t54 * t87
-                + (t50 * t85 + t61 * t104 + (t78 * t119 + t77 * t140)));
-    let t142 = tau_r_knee - tau_r_ankle_flexion
-        - (t132 * t134 - t133 * t135 + p.isz * t138);
-    let t143 = p.ms * (t38 * p.lt + p.cs * t140) - p.g * p.ms;
+            * (t43 * t107 - t51 * t84
+                + (t47 * t82 + t58 * t101 + (t75 * t116 + t74 * t137)));
+    let t139 = tau_r_knee - tau_r_ankle_flexion
+        - (t129 * t131 - t130 * t132 + p.isz * t135);
+    let t140 = p.ms * (t35 * p.lt + p.cs * t137) - p.g * p.ms;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t57 * c_qr6 + c_qr4 * (t15 * s_qr6)) * t129
-                    - (t58 * c_qr6 + c_qr4 * (t16 * s_qr6)) * t128) * t142
-                    - (((t15 * s_qr5 - t32 * c_qr5) * t120
-                        - (t16 * s_qr5 + t15 * s_qr4 * c_qr5) * t123) * t139
-                        + ((t61 * t91 + t77 * t95) * t141
-                            + ((t29 * p.lt + p.cs * t91) * t130
-                                + (t30 * p.lt + p.cs * t95) * t143))),
-                ((c_qr4 * s_qr6 + t44 * c_qr6) * t127
-                    + (t129 * (t59 * c_qr6 - s_qr4 * t122)
-                        - (s_qr4 * t81 - t60 * c_qr6) * t128)) * t142
-                    + ((t31 * p.lt + p.cs * t96) * t143
-                        - (t21 * p.lt + p.cs * t92) * t130
-                        - (c_qr4 * p.lt + p.cs * t98) * t131
-                        - (t46 * t98 + (t61 * t92 - t77 * t96)) * t141
-                        - (t20 * c_qr5 * t120 - t22 * c_qr5 * t123 - t55 * t125) * t139),
-                p.cs * t97 * t143 - p.cs * t93 * t130 - p.cs * t99 * t131
-                    - (t46 * t99 + (t61 * t93 - t77 * t97)) * t141
-                    - (t42 * t120 + t123 * (t43 + t31 * s_qr5) - t56 * t125) * t139,
-                t142
-                    + (p.cs * (t22 * s_qr6 + t121) * t143
-                        - p.cs * (t20 * s_qr6 - t94) * t130
-                        - p.cs * (c_qr4 * (s_qr5 * c_qr6) - t82) * t131),
+                ((t54 * c_qr6 + c_qr4 * (t13 * s_qr6)) * t126
+                    - (t55 * c_qr6 + c_qr4 * (t14 * s_qr6)) * t125) * t139
+                    - (((t13 * s_qr5 - t29 * c_qr5) * t117
+                        - (t14 * s_qr5 + t13 * s_qr4 * c_qr5) * t120) * t136
+                        + ((t58 * t88 + t74 * t92) * t138
+                            + ((t26 * p.lt + p.cs * t88) * t127
+                                + (t27 * p.lt + p.cs * t92) * t140))),
+                ((c_qr4 * s_qr6 + t41 * c_qr6) * t124
+                    + (t126 * (t56 * c_qr6 - s_qr4 * t119)
+                        - (s_qr4 * t78 - t57 * c_qr6) * t125)) * t139
+                    + ((t28 * p.lt + p.cs * t93) * t140
+                        - (t18 * p.lt + p.cs * t89) * t127
+                        - (c_qr4 * p.lt + p.cs * t95) * t128
+                        - (t43 * t95 + (t58 * t89 - t74 * t93)) * t138
+                        - (t17 * c_qr5 * t117 - t19 * c_qr5 * t120 - t52 * t122) * t136),
+                p.cs * t94 * t140 - p.cs * t90 * t127 - p.cs * t96 * t128
+                    - (t43 * t96 + (t58 * t90 - t74 * t94)) * t138
+                    - (t39 * t117 + t120 * (t40 + t28 * s_qr5) - t53 * t122) * t136,
+                t139
+                    + (p.cs * (t19 * s_qr6 + t118) * t140
+                        - p.cs * (t17 * s_qr6 - t91) * t127
+                        - p.cs * (c_qr4 * (s_qr5 * c_qr6) - t79) * t128),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -11367,7 +11171,7 @@ pub fn contribution_ankle_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `foot_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 486 additions, 734 multiplications, 1 divisions, 8 sin_cos calls (1229 operations). Built from the structured form.
+/// Cost: 484 additions, 734 multiplications, 1 divisions, 8 sin_cos calls (1227 operations). Built from the structured form.
 #[inline]
 pub fn contribution_foot_r<T: crate::Real>(
     p: &Params<T>,
@@ -11394,365 +11198,365 @@ pub fn contribution_foot_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t8 = t6 * t7;
-    let t9 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t10 = dqr1 * t8;
-    let t11 = p.l2 * (c_qr2 * t9);
-    let t12 = c_qr3 * t10;
-    let t13 = p.l2 * (s_qr2 * t9);
-    let t14 = s_qr3 * t10;
-    let t15 = s_qr3 * t8;
-    let t16 = c_qr3 * t8;
-    let t17 = t8 * ddqr1
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t13 + t2 * (p.l1 * (dqr1 * c_qr1)))
-                    + (-T::lit(4.0)) * (t4 * (p.l1 * (dqr1 * s_qr1)) + t0 * t11))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t4 * (p.l3 * t14) - t1 * t11)
-                            + T::lit(4.0) * (t5 * t13 - t2 * (p.l3 * t12)))));
-    let t18 = s_qr3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_qr3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t8 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
+    let t9 = dqr1 * t7;
+    let t10 = c_qr3 * t9;
+    let t11 = s_qr3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t2
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_qr2 * t8))))))
+            + T::lit(2.0)
+                * (t4
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_qr2 * t8)))))))
+        + t7 * ddqr1;
+    let t13 = s_qr3 * t7;
+    let t14 = c_qr3 * t7;
+    let t15 = s_qr3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_qr3 * t12;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t20 = s_qr3 * c_qr4;
-    let t21 = s_qr3 * s_qr4;
-    let t22 = c_qr3 * c_qr4;
-    let t23 = dqr4 * s_qr4;
-    let t24 = t12 * c_qr4 + s_qr3 * t23;
-    let t25 = dqr4 * c_qr4;
-    let t26 = s_qr3 * t25 - t12 * s_qr4;
-    let t27 = t14 * c_qr4 - c_qr3 * t23;
-    let t28 = c_qr3 * t25 + t14 * s_qr4;
-    let t29 = t16 * c_qr4;
-    let t30 = t15 * c_qr4;
-    let t31 = c_qr3 * s_qr4;
-    let t32 = t16 * s_qr4;
-    let t33 = ddqr4 * c_qr4 - dqr4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddqr4 * s_qr4 + dqr4 * t25;
-    let t36 = t19 * c_qr4 - t34 + (s_qr3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_qr4 - t37 - (t37 + c_qr3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_qr3 * t33 - t39 - (t39 + t19 * s_qr4);
-    let t41 = t14 * t25;
+    let t17 = s_qr3 * c_qr4;
+    let t18 = s_qr3 * s_qr4;
+    let t19 = c_qr3 * c_qr4;
+    let t20 = dqr4 * s_qr4;
+    let t21 = t10 * c_qr4 + s_qr3 * t20;
+    let t22 = dqr4 * c_qr4;
+    let t23 = s_qr3 * t22 - t10 * s_qr4;
+    let t24 = t11 * c_qr4 - c_qr3 * t20;
+    let t25 = c_qr3 * t22 + t11 * s_qr4;
+    let t26 = t14 * c_qr4;
+    let t27 = t13 * c_qr4;
+    let t28 = c_qr3 * s_qr4;
+    let t29 = t14 * s_qr4;
+    let t30 = ddqr4 * c_qr4 - dqr4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddqr4 * s_qr4 + dqr4 * t22;
+    let t33 = t16 * c_qr4 - t31 + (s_qr3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_qr4 - t34 - (t34 + c_qr3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_qr3 * t30 - t36 - (t36 + t16 * s_qr4);
+    let t38 = t11 * t22;
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t42 = c_qr3 * c_qr5 - t21 * s_qr5;
-    let t43 = s_qr3 * c_qr5;
-    let t44 = s_qr4 * s_qr5;
-    let t45 = s_qr3 * s_qr5;
-    let t46 = c_qr4 * c_qr5;
-    let t47 = dqr5 * s_qr5;
-    let t48 = dqr5 * c_qr5;
-    let t49 = t14 * c_qr5 - c_qr3 * t47 - (t26 * s_qr5 + t21 * t48);
-    let t50 = c_qr3 * t48 + t14 * s_qr5 + (t26 * c_qr5 - t21 * t47);
-    let t51 = t25 * s_qr5 + s_qr4 * t48;
-    let t52 = c_qr3 * t51 + t14 * t44 - (t12 * c_qr5 + s_qr3 * t47);
-    let t53 = c_qr4 * t48 - t23 * s_qr5;
-    let t54 = t23 * c_qr5 + c_qr4 * t47;
-    let t55 = t15 * s_qr5 - t32 * c_qr5;
-    let t56 = t16 * s_qr5 + t15 * s_qr4 * c_qr5;
-    let t57 = s_qr4 * c_qr5;
-    let t58 = t20 * c_qr5;
-    let t59 = t22 * c_qr5;
-    let t60 = c_qr4 * s_qr5;
-    let t61 = t15 * t44 - t16 * c_qr5;
-    let t62 = t15 * c_qr5 + t32 * s_qr5;
-    let t63 = c_qr3 * t60;
-    let t64 = t20 * s_qr5;
-    let t65 = c_qr3 * t57 - t45;
-    let t66 = t21 * c_qr5 + c_qr3 * s_qr5;
-    let t67 = t23 * t47;
-    let t68 = ddqr5 * s_qr5 + dqr5 * t48;
-    let t69 = ddqr5 * c_qr5 - dqr5 * t47;
-    let t70 = t14 * t48;
-    let t71 = t26 * t47;
-    let t72 = t70 + c_qr3 * t69 + (t70 + t18 * s_qr5)
-        + (t40 * c_qr5 - t71 - (t71 + t21 * t68));
-    let t73 = t12 * t48;
-    let t74 = t28 * t47;
-    let t75 = t25 * t48;
-    let t76 = t14 * t51;
-    let t77 = t12 * t47;
-    let t78 = t76 + c_qr3 * (t33 * s_qr5 + t75 + (t75 + s_qr4 * t69)) + (t76 + t18 * t44)
-        - (t19 * c_qr5 - t77 + (s_qr3 * t68 - t77));
-    let t79 = t14 * t47;
-    let t80 = t26 * t48;
-    let t81 = t18 * c_qr5 - t79 - (t79 + c_qr3 * t68)
-        - (t40 * s_qr5 + t80 + (t80 + t21 * t69));
-    let t82 = t23 * t48;
-    let t83 = t45 - t31 * c_qr5;
-    let t84 = s_qr3 * t48 - t12 * s_qr5 - (t28 * c_qr5 - t31 * t47);
-    let t85 = t43 + c_qr3 * t44;
+    let t39 = c_qr3 * c_qr5 - t18 * s_qr5;
+    let t40 = s_qr3 * c_qr5;
+    let t41 = s_qr4 * s_qr5;
+    let t42 = s_qr3 * s_qr5;
+    let t43 = c_qr4 * c_qr5;
+    let t44 = dqr5 * s_qr5;
+    let t45 = dqr5 * c_qr5;
+    let t46 = t11 * c_qr5 - c_qr3 * t44 - (t23 * s_qr5 + t18 * t45);
+    let t47 = c_qr3 * t45 + t11 * s_qr5 + (t23 * c_qr5 - t18 * t44);
+    let t48 = t22 * s_qr5 + s_qr4 * t45;
+    let t49 = c_qr3 * t48 + t11 * t41 - (t10 * c_qr5 + s_qr3 * t44);
+    let t50 = c_qr4 * t45 - t20 * s_qr5;
+    let t51 = t20 * c_qr5 + c_qr4 * t44;
+    let t52 = t13 * s_qr5 - t29 * c_qr5;
+    let t53 = t14 * s_qr5 + t13 * s_qr4 * c_qr5;
+    let t54 = s_qr4 * c_qr5;
+    let t55 = t17 * c_qr5;
+    let t56 = t19 * c_qr5;
+    let t57 = c_qr4 * s_qr5;
+    let t58 = t13 * t41 - t14 * c_qr5;
+    let t59 = t13 * c_qr5 + t29 * s_qr5;
+    let t60 = c_qr3 * t57;
+    let t61 = t17 * s_qr5;
+    let t62 = c_qr3 * t54 - t42;
+    let t63 = t18 * c_qr5 + c_qr3 * s_qr5;
+    let t64 = t20 * t44;
+    let t65 = ddqr5 * s_qr5 + dqr5 * t45;
+    let t66 = ddqr5 * c_qr5 - dqr5 * t44;
+    let t67 = t11 * t45;
+    let t68 = t23 * t44;
+    let t69 = t67 + c_qr3 * t66 + (t67 + t15 * s_qr5)
+        + (t37 * c_qr5 - t68 - (t68 + t18 * t65));
+    let t70 = t10 * t45;
+    let t71 = t25 * t44;
+    let t72 = t22 * t45;
+    let t73 = t11 * t48;
+    let t74 = t10 * t44;
+    let t75 = t73 + c_qr3 * (t30 * s_qr5 + t72 + (t72 + s_qr4 * t66)) + (t73 + t15 * t41)
+        - (t16 * c_qr5 - t74 + (s_qr3 * t65 - t74));
+    let t76 = t11 * t44;
+    let t77 = t23 * t45;
+    let t78 = t15 * c_qr5 - t76 - (t76 + c_qr3 * t65)
+        - (t37 * s_qr5 + t77 + (t77 + t18 * t66));
+    let t79 = t20 * t45;
+    let t80 = t42 - t28 * c_qr5;
+    let t81 = s_qr3 * t45 - t10 * s_qr5 - (t25 * c_qr5 - t28 * t44);
+    let t82 = t40 + c_qr3 * t41;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t86 = s_qr5 * s_qr6;
-    let t87 = s_qr4 * c_qr6;
-    let t88 = s_qr3 * s_qr6;
-    let t89 = s_qr4 * s_qr6;
-    let t90 = dqr6 * c_qr6;
-    let t91 = dqr6 * s_qr6;
-    let t92 = t24 * c_qr6 + t20 * t91 - (t42 * t90 + t49 * s_qr6);
-    let t93 = t48 * s_qr6 + s_qr5 * t90;
-    let t94 = c_qr4 * t93 - t23 * t86 + (t25 * c_qr6 - s_qr4 * t91);
-    let t95 = s_qr3 * t90 - t12 * s_qr6;
-    let t96 = t49 * c_qr6 - t42 * t91 - (c_qr4 * t95 - t23 * t88);
-    let t97 = c_qr3 * t90 + t14 * s_qr6;
-    let t98 = t29 * c_qr6 - t62 * s_qr6;
-    let t99 = t21 * c_qr6 + t64 * s_qr6;
-    let t100 = t66 * s_qr6;
-    let t101 = t42 * c_qr6;
-    let t102 = t20 * s_qr6 - t101;
-    let t103 = t30 * c_qr6 - t61 * s_qr6;
-    let t104 = t31 * c_qr6 + t63 * s_qr6;
-    let t105 = t65 * s_qr6;
-    let t106 = c_qr4 * c_qr6 - s_qr4 * t86;
-    let t107 = c_qr4 * (c_qr5 * s_qr6);
-    let t108 = c_qr4 * (s_qr5 * c_qr6) - t89;
-    let t109 = t62 * c_qr6 + c_qr4 * (t16 * s_qr6);
-    let t110 = t61 * c_qr6 + c_qr4 * (t15 * s_qr6);
-    let t111 = c_qr4 * s_qr6 + t44 * c_qr6;
-    let t112 = s_qr4 * t88 - t64 * c_qr6;
-    let t113 = t46 * c_qr6;
-    let t114 = t66 * c_qr6;
-    let t115 = t65 * c_qr6;
-    let t116 = t42 * s_qr6;
-    let t117 = t116 + c_qr4 * (s_qr3 * c_qr6);
-    let t118 = t24 * t91;
-    let t119 = ddqr6 * s_qr6 + dqr6 * t90;
-    let t120 = ddqr6 * c_qr6 - dqr6 * t91;
-    let t121 = t49 * t90;
-    let t122 = t36 * c_qr6 - t118 + (t20 * t119 - t118)
-        - (t121 + t42 * t120 + (t121 + t81 * s_qr6));
-    let t123 = t27 * t91;
-    let t124 = t52 * t90;
-    let t125 = t48 * t90;
-    let t126 = t23 * t93;
-    let t127 = t25 * t91;
-    let t128 = c_qr4 * (t69 * s_qr6 + t125 + (t125 + s_qr5 * t120)) - t126
-        - (t126 + t35 * t86) + (t33 * c_qr6 - t127 - (t127 + s_qr4 * t119));
-    let t129 = t25 * t90;
-    let t130 = t53 * t91;
-    let t131 = t49 * t91;
-    let t132 = t12 * t90;
-    let t133 = t23 * t95;
-    let t134 = t81 * c_qr6 - t131 - (t131 + t42 * t119)
-        - (c_qr4 * (s_qr3 * t120 - t132 - (t132 + t19 * s_qr6)) - t133
-            - (t133 + t35 * t88));
-    let t135 = t52 * t91;
-    let t136 = t14 * t90;
-    let t137 = t23 * t97;
-    let t138 = t27 * c_qr6 - t22 * t91 - (t52 * s_qr6 + t85 * t90);
-    let t139 = t101 - c_qr4 * t88;
-    let t140 = t85 * c_qr6;
-    let t141 = c_qr3 * s_qr6;
-    let t142 = t140 + c_qr4 * t141;
-    let t143 = t52 * c_qr6 - t85 * t91 + (c_qr4 * t97 - t23 * t141);
-    let t144 = t89 - t60 * c_qr6;
-    let t145 = t25 * s_qr6 + s_qr4 * t90 - (t53 * c_qr6 - t60 * t91);
-    let t146 = t87 + c_qr4 * t86;
-    let t147 = t20 * c_qr6 + t116;
-    let t148 = t85 * s_qr6;
-    let t149 = t22 * c_qr6 - t148;
+    let t83 = s_qr5 * s_qr6;
+    let t84 = s_qr4 * c_qr6;
+    let t85 = s_qr3 * s_qr6;
+    let t86 = s_qr4 * s_qr6;
+    let t87 = dqr6 * c_qr6;
+    let t88 = dqr6 * s_qr6;
+    let t89 = t21 * c_qr6 + t17 * t88 - (t39 * t87 + t46 * s_qr6);
+    let t90 = t45 * s_qr6 + s_qr5 * t87;
+    let t91 = c_qr4 * t90 - t20 * t83 + (t22 * c_qr6 - s_qr4 * t88);
+    let t92 = s_qr3 * t87 - t10 * s_qr6;
+    let t93 = t46 * c_qr6 - t39 * t88 - (c_qr4 * t92 - t20 * t85);
+    let t94 = c_qr3 * t87 + t11 * s_qr6;
+    let t95 = t26 * c_qr6 - t59 * s_qr6;
+    let t96 = t18 * c_qr6 + t61 * s_qr6;
+    let t97 = t63 * s_qr6;
+    let t98 = t39 * c_qr6;
+    let t99 = t17 * s_qr6 - t98;
+    let t100 = t27 * c_qr6 - t58 * s_qr6;
+    let t101 = t28 * c_qr6 + t60 * s_qr6;
+    let t102 = t62 * s_qr6;
+    let t103 = c_qr4 * c_qr6 - s_qr4 * t83;
+    let t104 = c_qr4 * (c_qr5 * s_qr6);
+    let t105 = c_qr4 * (s_qr5 * c_qr6) - t86;
+    let t106 = t59 * c_qr6 + c_qr4 * (t14 * s_qr6);
+    let t107 = t58 * c_qr6 + c_qr4 * (t13 * s_qr6);
+    let t108 = c_qr4 * s_qr6 + t41 * c_qr6;
+    let t109 = s_qr4 * t85 - t61 * c_qr6;
+    let t110 = t43 * c_qr6;
+    let t111 = t63 * c_qr6;
+    let t112 = t62 * c_qr6;
+    let t113 = t39 * s_qr6;
+    let t114 = t113 + c_qr4 * (s_qr3 * c_qr6);
+    let t115 = t21 * t88;
+    let t116 = ddqr6 * s_qr6 + dqr6 * t87;
+    let t117 = ddqr6 * c_qr6 - dqr6 * t88;
+    let t118 = t46 * t87;
+    let t119 = t33 * c_qr6 - t115 + (t17 * t116 - t115)
+        - (t118 + t39 * t117 + (t118 + t78 * s_qr6));
+    let t120 = t24 * t88;
+    let t121 = t49 * t87;
+    let t122 = t45 * t87;
+    let t123 = t20 * t90;
+    let t124 = t22 * t88;
+    let t125 = c_qr4 * (t66 * s_qr6 + t122 + (t122 + s_qr5 * t117)) - t123
+        - (t123 + t32 * t83) + (t30 * c_qr6 - t124 - (t124 + s_qr4 * t116));
+    let t126 = t22 * t87;
+    let t127 = t50 * t88;
+    let t128 = t46 * t88;
+    let t129 = t10 * t87;
+    let t130 = t20 * t92;
+    let t131 = t78 * c_qr6 - t128 - (t128 + t39 * t116)
+        - (c_qr4 * (s_qr3 * t117 - t129 - (t129 + t16 * s_qr6)) - t130
+            - (t130 + t32 * t85));
+    let t132 = t49 * t88;
+    let t133 = t11 * t87;
+    let t134 = t20 * t94;
+    let t135 = t24 * c_qr6 - t19 * t88 - (t49 * s_qr6 + t82 * t87);
+    let t136 = t98 - c_qr4 * t85;
+    let t137 = t82 * c_qr6;
+    let t138 = c_qr3 * s_qr6;
+    let t139 = t137 + c_qr4 * t138;
+    let t140 = t49 * c_qr6 - t82 * t88 + (c_qr4 * t94 - t20 * t138);
+    let t141 = t86 - t57 * c_qr6;
+    let t142 = t22 * s_qr6 + s_qr4 * t87 - (t50 * c_qr6 - t57 * t88);
+    let t143 = t84 + c_qr4 * t83;
+    let t144 = t17 * c_qr6 + t113;
+    let t145 = t82 * s_qr6;
+    let t146 = t19 * c_qr6 - t145;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t150 = dqr7 * s_qr7;
-    let t151 = dqr7 * c_qr7;
-    let t152 = t98 * c_qr7 - t109 * s_qr7;
-    let t153 = t103 * c_qr7 - t110 * s_qr7;
-    let t154 = t106 * c_qr7 - t111 * s_qr7;
-    let t155 = t99 * c_qr7 - t112 * s_qr7;
-    let t156 = t107 * c_qr7 + t113 * s_qr7;
-    let t157 = t100 * c_qr7 + t114 * s_qr7;
-    let t158 = t105 * c_qr7 + t115 * s_qr7;
-    let t159 = t102 * c_qr7 + t117 * s_qr7;
-    let t160 = t109 * c_qr7 + t98 * s_qr7;
-    let t161 = t110 * c_qr7 + t103 * s_qr7;
-    let t162 = t111 * c_qr7 + t106 * s_qr7;
-    let t163 = t112 * c_qr7 + t99 * s_qr7;
-    let t164 = t107 * s_qr7 - t113 * c_qr7;
-    let t165 = t100 * s_qr7 - t114 * c_qr7;
-    let t166 = t115 * c_qr7 - t105 * s_qr7;
-    let t167 = t102 * s_qr7 - t117 * c_qr7;
-    let t168 = t94 * t150;
-    let t169 = ddqr7 * s_qr7 + dqr7 * t151;
-    let t170 = ddqr7 * c_qr7 - dqr7 * t150;
-    let t171 = t92 * t150;
-    let t172 = t96 * t151;
-    let t173 = t94 * t151;
-    let t174 = t96 * t150;
-    let t175 = t92 * t151;
-    let t176 = t145 * t151;
-    let t177 = t94 * c_qr7 - t146 * t150 - (t144 * t151 + t145 * s_qr7);
-    let t178 = t92 * c_qr7 + t147 * t150 - (t96 * s_qr7 + t139 * t151);
-    let t179 = t138 * c_qr7 - t149 * t150 - (t142 * t151 + t143 * s_qr7);
-    let t180 = t138 * t150;
-    let t181 = t143 * t151;
-    let t182 = t139 * c_qr7 - t147 * s_qr7;
-    let t183 = t96 * c_qr7 - t139 * t150 + (t92 * s_qr7 - t147 * t151);
-    let t184 = t142 * c_qr7 + t149 * s_qr7;
-    let t185 = t143 * c_qr7 - t142 * t150 + (t149 * t151 + t138 * s_qr7);
-    let t186 = t144 * c_qr7 + t146 * s_qr7;
-    let t187 = t145 * c_qr7 - t144 * t150 + (t94 * s_qr7 + t146 * t151);
-    let t188 = t146 * c_qr7 - t144 * s_qr7;
-    let t189 = t145 * t150;
-    let t190 = t147 * c_qr7 + t139 * s_qr7;
-    let t191 = t149 * c_qr7 - t142 * s_qr7;
-    let t192 = t143 * t150;
-    let t193 = t138 * t151;
+    let t147 = dqr7 * s_qr7;
+    let t148 = dqr7 * c_qr7;
+    let t149 = t95 * c_qr7 - t106 * s_qr7;
+    let t150 = t100 * c_qr7 - t107 * s_qr7;
+    let t151 = t103 * c_qr7 - t108 * s_qr7;
+    let t152 = t96 * c_qr7 - t109 * s_qr7;
+    let t153 = t104 * c_qr7 + t110 * s_qr7;
+    let t154 = t97 * c_qr7 + t111 * s_qr7;
+    let t155 = t102 * c_qr7 + t112 * s_qr7;
+    let t156 = t99 * c_qr7 + t114 * s_qr7;
+    let t157 = t106 * c_qr7 + t95 * s_qr7;
+    let t158 = t107 * c_qr7 + t100 * s_qr7;
+    let t159 = t108 * c_qr7 + t103 * s_qr7;
+    let t160 = t109 * c_qr7 + t96 * s_qr7;
+    let t161 = t104 * s_qr7 - t110 * c_qr7;
+    let t162 = t97 * s_qr7 - t111 * c_qr7;
+    let t163 = t112 * c_qr7 - t102 * s_qr7;
+    let t164 = t99 * s_qr7 - t114 * c_qr7;
+    let t165 = t91 * t147;
+    let t166 = ddqr7 * s_qr7 + dqr7 * t148;
+    let t167 = ddqr7 * c_qr7 - dqr7 * t147;
+    let t168 = t89 * t147;
+    let t169 = t93 * t148;
+    let t170 = t91 * t148;
+    let t171 = t93 * t147;
+    let t172 = t89 * t148;
+    let t173 = t142 * t148;
+    let t174 = t91 * c_qr7 - t143 * t147 - (t141 * t148 + t142 * s_qr7);
+    let t175 = t89 * c_qr7 + t144 * t147 - (t93 * s_qr7 + t136 * t148);
+    let t176 = t135 * c_qr7 - t146 * t147 - (t139 * t148 + t140 * s_qr7);
+    let t177 = t135 * t147;
+    let t178 = t140 * t148;
+    let t179 = t136 * c_qr7 - t144 * s_qr7;
+    let t180 = t93 * c_qr7 - t136 * t147 + (t89 * s_qr7 - t144 * t148);
+    let t181 = t139 * c_qr7 + t146 * s_qr7;
+    let t182 = t140 * c_qr7 - t139 * t147 + (t146 * t148 + t135 * s_qr7);
+    let t183 = t141 * c_qr7 + t143 * s_qr7;
+    let t184 = t142 * c_qr7 - t141 * t147 + (t91 * s_qr7 + t143 * t148);
+    let t185 = t143 * c_qr7 - t141 * s_qr7;
+    let t186 = t142 * t147;
+    let t187 = t144 * c_qr7 + t136 * s_qr7;
+    let t188 = t146 * c_qr7 - t139 * s_qr7;
+    let t189 = t140 * t147;
+    let t190 = t135 * t148;
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t194 = dqr8 * s_qr8;
-    let t195 = dqr8 * c_qr8;
-    let t196 = c_qr4 * t195 - t23 * s_qr8;
-    let t197 = t152 * c_qr8 + t55 * s_qr8;
-    let t198 = t155 * c_qr8 + t58 * s_qr8;
-    let t199 = t157 * c_qr8 + t42 * s_qr8;
-    let t200 = t153 * c_qr8 - t56 * s_qr8;
-    let t201 = t154 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t202 = ddqr8 * s_qr8 + dqr8 * t195;
-    let t203 = ddqr8 * c_qr8 - dqr8 * t194;
-    let t204 = t50 * t195;
-    let t205 = t23 * t195;
-    let t206 = t47 * t196;
-    let t207 = t50 * t194;
-    let t208 = t54 * t194;
-    let t209 = t178 * t194;
-    let t210 = t179 * t194;
-    let t211 = t84 * t195;
-    let t212 = t177 * t194;
-    let t213 = c_qr4 * s_qr8;
-    let t214 = t188 * s_qr8;
-    let t215 = t46 * c_qr8 - t214;
-    let t216 = t177 * c_qr8 - t188 * t194 + (c_qr5 * t196 - t47 * t213);
-    let t217 = t54 * c_qr8 + t46 * t194 + (t188 * t195 + t177 * s_qr8);
-    let t218 = t178 * c_qr8 + t190 * t194 + (t50 * s_qr8 + t66 * t195);
-    let t219 = t50 * c_qr8 - t66 * t194 - (t178 * s_qr8 - t190 * t195);
-    let t220 = t66 * c_qr8 + t190 * s_qr8;
-    let t221 = t179 * c_qr8 - t191 * t194 + (t83 * t195 + t84 * s_qr8);
-    let t222 = t84 * c_qr8 - t83 * t194 - (t191 * t195 + t179 * s_qr8);
-    let t223 = t83 * c_qr8 - t191 * s_qr8;
-    let t224 = t178 * t195;
-    let t225 = t84 * t194;
-    let t226 = t179 * t195;
-    let t227 = t177 * t195;
-    let t228 = t188 * c_qr8 + c_qr5 * t213;
-    let t229 = t66 * s_qr8 - t190 * c_qr8;
-    let t230 = t191 * c_qr8 + t83 * s_qr8;
-    let t231 = t63 * c_qr6 - s_qr4 * t141;
-    let t232 = c_qr7 * t231 - t104 * s_qr7;
-    let t233 = t104 * c_qr7 + s_qr7 * t231;
-    let t234 = t59 * s_qr8 + c_qr8 * t233;
-    let t235 = t43 + t31 * s_qr5;
-    let t236 = t156 * c_qr8 - s_qr5 * t213;
-    let t237 = s_qr8 * t235 - t158 * c_qr8;
-    let t238 = t22 * s_qr6 + t140;
-    let t239 = t87 + t60 * s_qr6;
-    let t240 = t108 * s_qr7 + c_qr7 * t239;
-    let t241 = c_qr4 * (c_qr3 * c_qr6) - t148;
-    let t242 = c_qr7 * t241 - s_qr7 * t238;
-    let t243 = c_qr7 * t238 + s_qr7 * t241;
-    let t244 = t108 * c_qr7 - s_qr7 * t239;
-    let t245 = t215 * t216 + (t218 * t220 + t221 * t223);
-    let t246 = t182 * t219 + t184 * t222 - t186 * t217;
-    let t247 = p.ify * t246;
-    let t248 = p.ifx * t245;
-    let t249 = t187 * t228 + (t183 * t229 + t185 * t230);
-    let t250 = p.ifz * t249;
-    let t251 = s_qr3 * t69 - t73 - (t73 + t19 * s_qr5)
-        - ((t41 + c_qr3 * t33 + (t41 + t18 * s_qr4)) * c_qr5 - t74 - (t74 + t31 * t68));
-    let t252 = t33 * s_qr6 + t129 + (t129 + s_qr4 * t120)
-        - ((c_qr4 * t69 - t82 - (t82 + t35 * s_qr5)) * c_qr6 - t130
-            - (t130 + t60 * t119));
-    let t253 = t78 * c_qr6 - t135 - (t135 + t85 * t119)
-        + (c_qr4 * (t136 + c_qr3 * t120 + (t136 + t18 * s_qr6)) - t137
-            - (t137 + t35 * t141));
-    let t254 = t38 * c_qr6 - t123 - (t123 + t22 * t119)
-        - (t124 + t78 * s_qr6 + (t124 + t85 * t120));
-    let t255 = c_qr7 * t252 - t189 - (t189 + t144 * t169)
-        + (t173 + t128 * s_qr7 + (t173 + t146 * t170));
-    let t256 = t134 * c_qr7 - t174 - (t174 + t139 * t169)
-        + (t175 + t122 * s_qr7 + (t175 - t147 * t170));
-    let t257 = c_qr7 * t253 - t192 - (t192 + t142 * t169)
-        + (t193 + t149 * t170 + (t193 + s_qr7 * t254));
-    let t258 = t245 * t247 - t246 * t248
+    let t191 = dqr8 * s_qr8;
+    let t192 = dqr8 * c_qr8;
+    let t193 = c_qr4 * t192 - t20 * s_qr8;
+    let t194 = t149 * c_qr8 + t52 * s_qr8;
+    let t195 = t152 * c_qr8 + t55 * s_qr8;
+    let t196 = t154 * c_qr8 + t39 * s_qr8;
+    let t197 = t150 * c_qr8 - t53 * s_qr8;
+    let t198 = t151 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t199 = ddqr8 * s_qr8 + dqr8 * t192;
+    let t200 = ddqr8 * c_qr8 - dqr8 * t191;
+    let t201 = t47 * t192;
+    let t202 = t20 * t192;
+    let t203 = t44 * t193;
+    let t204 = t47 * t191;
+    let t205 = t51 * t191;
+    let t206 = t175 * t191;
+    let t207 = t176 * t191;
+    let t208 = t81 * t192;
+    let t209 = t174 * t191;
+    let t210 = c_qr4 * s_qr8;
+    let t211 = t185 * s_qr8;
+    let t212 = t43 * c_qr8 - t211;
+    let t213 = t174 * c_qr8 - t185 * t191 + (c_qr5 * t193 - t44 * t210);
+    let t214 = t51 * c_qr8 + t43 * t191 + (t185 * t192 + t174 * s_qr8);
+    let t215 = t175 * c_qr8 + t187 * t191 + (t47 * s_qr8 + t63 * t192);
+    let t216 = t47 * c_qr8 - t63 * t191 - (t175 * s_qr8 - t187 * t192);
+    let t217 = t63 * c_qr8 + t187 * s_qr8;
+    let t218 = t176 * c_qr8 - t188 * t191 + (t80 * t192 + t81 * s_qr8);
+    let t219 = t81 * c_qr8 - t80 * t191 - (t188 * t192 + t176 * s_qr8);
+    let t220 = t80 * c_qr8 - t188 * s_qr8;
+    let t221 = t175 * t192;
+    let t222 = t81 * t191;
+    let t223 = t176 * t192;
+    let t224 = t174 * t192;
+    let t225 = t185 * c_qr8 + c_qr5 * t210;
+    let t226 = t63 * s_qr8 - t187 * c_qr8;
+    let t227 = t188 * c_qr8 + t80 * s_qr8;
+    let t228 = t60 * c_qr6 - s_qr4 * t138;
+    let t229 = c_qr7 * t228 - t101 * s_qr7;
+    let t230 = t101 * c_qr7 + s_qr7 * t228;
+    let t231 = t56 * s_qr8 + c_qr8 * t230;
+    let t232 = t40 + t28 * s_qr5;
+    let t233 = t153 * c_qr8 - s_qr5 * t210;
+    let t234 = s_qr8 * t232 - t155 * c_qr8;
+    let t235 = t19 * s_qr6 + t137;
+    let t236 = t84 + t57 * s_qr6;
+    let t237 = t105 * s_qr7 + c_qr7 * t236;
+    let t238 = c_qr4 * (c_qr3 * c_qr6) - t145;
+    let t239 = c_qr7 * t238 - s_qr7 * t235;
+    let t240 = c_qr7 * t235 + s_qr7 * t238;
+    let t241 = t105 * c_qr7 - s_qr7 * t236;
+    let t242 = t212 * t213 + (t215 * t217 + t218 * t220);
+    let t243 = t179 * t216 + t181 * t219 - t183 * t214;
+    let t244 = p.ify * t243;
+    let t245 = p.ifx * t242;
+    let t246 = t184 * t225 + (t180 * t226 + t182 * t227);
+    let t247 = p.ifz * t246;
+    let t248 = s_qr3 * t66 - t70 - (t70 + t16 * s_qr5)
+        - ((t38 + c_qr3 * t30 + (t38 + t15 * s_qr4)) * c_qr5 - t71 - (t71 + t28 * t65));
+    let t249 = t30 * s_qr6 + t126 + (t126 + s_qr4 * t117)
+        - ((c_qr4 * t66 - t79 - (t79 + t32 * s_qr5)) * c_qr6 - t127
+            - (t127 + t57 * t116));
+    let t250 = t75 * c_qr6 - t132 - (t132 + t82 * t116)
+        + (c_qr4 * (t133 + c_qr3 * t117 + (t133 + t15 * s_qr6)) - t134
+            - (t134 + t32 * t138));
+    let t251 = t35 * c_qr6 - t120 - (t120 + t19 * t116)
+        - (t121 + t75 * s_qr6 + (t121 + t82 * t117));
+    let t252 = c_qr7 * t249 - t186 - (t186 + t141 * t166)
+        + (t170 + t125 * s_qr7 + (t170 + t143 * t167));
+    let t253 = t131 * c_qr7 - t171 - (t171 + t136 * t166)
+        + (t172 + t119 * s_qr7 + (t172 - t144 * t167));
+    let t254 = c_qr7 * t250 - t189 - (t189 + t139 * t166)
+        + (t190 + t146 * t167 + (t190 + s_qr7 * t251));
+    let t255 = t242 * t244 - t243 * t245
         + p.ifz
-            * (t187 * t216 + t228 * t255
-                + (t183 * t218 + t229 * t256 + (t185 * t221 + t230 * t257)));
-    let t259 = t122 * c_qr7 - t171 - (t171 - t147 * t169)
-        - (t172 + t134 * s_qr7 + (t172 + t139 * t170));
-    let t260 = c_qr7 * t254 - t180 - (t180 + t149 * t169)
-        - (t181 + t142 * t170 + (t181 + s_qr7 * t253));
-    let t261 = t128 * c_qr7 - t168 - (t168 + t146 * t169)
-        - (t176 + t144 * t170 + (t176 + s_qr7 * t252));
-    let t262 = t183 * t219
-        + t182
-            * (t72 * c_qr8 - t207 - (t207 + t66 * t202)
-                - (t224 - t190 * t203 + (t224 + s_qr8 * t259)))
-        + (t185 * t222
-            + t184
-                * (c_qr8 * t251 - t225 - (t225 + t83 * t202)
-                    - (t226 + t191 * t203 + (t226 + s_qr8 * t260))))
-        - (t187 * t217
-            + t186
-                * ((t35 * c_qr5 - t67 + (c_qr4 * t68 - t67)) * c_qr8 - t208
-                    + (t46 * t202 - t208)
-                    + (t227 + t188 * t203 + (t227 + s_qr8 * t261))));
-    let t263 = t248 * t249 - t245 * t250 + p.ify * t262;
-    let t264 = c_qr8 * t261 - t212 - (t212 + t188 * t202)
-        + (c_qr5 * (c_qr4 * t203 - t205 - (t205 + t35 * s_qr8)) - t206
-            - (t206 + t68 * t213));
-    let t265 = c_qr8 * t259 - t209 - (t209 - t190 * t202)
-        + (t204 + t72 * s_qr8 + (t204 + t66 * t203));
-    let t266 = c_qr8 * t260 - t210 - (t210 + t191 * t202)
-        + (t211 + t83 * t203 + (t211 + s_qr8 * t251));
-    let t267 = p.mf * (p.fx * t256 - t36 * p.lt - t122 * p.ls - p.fy * t265);
-    let t268 = p.g * p.mf
-        + p.mf * (p.fx * t257 - t38 * p.lt - p.ls * t254 - p.fy * t266);
-    let t269 = p.mf * (p.fx * t255 - t33 * p.lt - t128 * p.ls - p.fy * t264);
-    let t270 = tau_r_ankle_inversion
-        - (t246 * t250 - t247 * t249
+            * (t184 * t213 + t225 * t252
+                + (t180 * t215 + t226 * t253 + (t182 * t218 + t227 * t254)));
+    let t256 = t119 * c_qr7 - t168 - (t168 - t144 * t166)
+        - (t169 + t131 * s_qr7 + (t169 + t136 * t167));
+    let t257 = c_qr7 * t251 - t177 - (t177 + t146 * t166)
+        - (t178 + t139 * t167 + (t178 + s_qr7 * t250));
+    let t258 = t125 * c_qr7 - t165 - (t165 + t143 * t166)
+        - (t173 + t141 * t167 + (t173 + s_qr7 * t249));
+    let t259 = t180 * t216
+        + t179
+            * (t69 * c_qr8 - t204 - (t204 + t63 * t199)
+                - (t221 - t187 * t200 + (t221 + s_qr8 * t256)))
+        + (t182 * t219
+            + t181
+                * (c_qr8 * t248 - t222 - (t222 + t80 * t199)
+                    - (t223 + t188 * t200 + (t223 + s_qr8 * t257))))
+        - (t184 * t214
+            + t183
+                * ((t32 * c_qr5 - t64 + (c_qr4 * t65 - t64)) * c_qr8 - t205
+                    + (t43 * t199 - t205)
+                    + (t224 + t185 * t200 + (t224 + s_qr8 * t258))));
+    let t260 = t245 * t246 - t242 * t247 + p.ify * t259;
+    let t261 = c_qr8 * t258 - t209 - (t209 + t185 * t199)
+        + (c_qr5 * (c_qr4 * t200 - t202 - (t202 + t32 * s_qr8)) - t203
+            - (t203 + t65 * t210));
+    let t262 = c_qr8 * t256 - t206 - (t206 - t187 * t199)
+        + (t201 + t69 * s_qr8 + (t201 + t63 * t200));
+    let t263 = c_qr8 * t257 - t207 - (t207 + t188 * t199)
+        + (t208 + t80 * t200 + (t208 + s_qr8 * t248));
+    let t264 = p.mf * (p.fx * t253 - t33 * p.lt - t119 * p.ls - p.fy * t262);
+    let t265 = p.g * p.mf
+        + p.mf * (p.fx * t254 - t35 * p.lt - p.ls * t251 - p.fy * t263);
+    let t266 = p.mf * (p.fx * t252 - t30 * p.lt - t125 * p.ls - p.fy * t261);
+    let t267 = tau_r_ankle_inversion
+        - (t243 * t247 - t244 * t246
             + p.ifx
-                * (t215 * t264 - t216 * t217
-                    + (t218 * t219 + t220 * t265 + (t221 * t222 + t223 * t266))));
-    let t271 = (t201 * t215 + (t198 * t220 - t223 * t234)) * t270
-        - ((t162 * p.fx - c_qr4 * p.lt - t106 * p.ls - p.fy * t201) * t269
-            + ((t163 * p.fx - t21 * p.lt - t99 * p.ls - p.fy * t198) * t267
-                + (t104 * p.ls + (t31 * p.lt + p.fx * t232) + p.fy * t234) * t268))
-        - (t182 * (t58 * c_qr8 - t155 * s_qr8) + t184 * (s_qr8 * t233 - t59 * c_qr8)
-            - t186 * (t57 * c_qr8 + t154 * s_qr8)) * t263;
-    let t272 = (t215 * t236 + (t199 * t220 + t223 * t237)) * t270
-        - ((t164 * p.fx - t107 * p.ls - p.fy * t236) * t269
-            + ((t165 * p.fx - t100 * p.ls - p.fy * t199) * t267
-                + (t105 * p.ls + t166 * p.fx - p.fy * t237) * t268))
-        - (t182 * (t42 * c_qr8 - t157 * s_qr8) + t184 * (t158 * s_qr8 + c_qr8 * t235)
-            - t186 * (t60 * c_qr8 + t156 * s_qr8)) * t263
-        - (t164 * t228 + (t165 * t229 + t166 * t230)) * t258;
+                * (t212 * t261 - t213 * t214
+                    + (t215 * t216 + t217 * t262 + (t218 * t219 + t220 * t263))));
+    let t268 = (t198 * t212 + (t195 * t217 - t220 * t231)) * t267
+        - ((t159 * p.fx - c_qr4 * p.lt - t103 * p.ls - p.fy * t198) * t266
+            + ((t160 * p.fx - t18 * p.lt - t96 * p.ls - p.fy * t195) * t264
+                + (t101 * p.ls + (t28 * p.lt + p.fx * t229) + p.fy * t231) * t265))
+        - (t179 * (t55 * c_qr8 - t152 * s_qr8) + t181 * (s_qr8 * t230 - t56 * c_qr8)
+            - t183 * (t54 * c_qr8 + t151 * s_qr8)) * t260;
+    let t269 = (t212 * t233 + (t196 * t217 + t220 * t234)) * t267
+        - ((t161 * p.fx - t104 * p.ls - p.fy * t233) * t266
+            + ((t162 * p.fx - t97 * p.ls - p.fy * t196) * t264
+                + (t102 * p.ls + t163 * p.fx - p.fy * t234) * t265))
+        - (t179 * (t39 * c_qr8 - t154 * s_qr8) + t181 * (t155 * s_qr8 + c_qr8 * t232)
+            - t183 * (t57 * c_qr8 + t153 * s_qr8)) * t260
+        - (t161 * t225 + (t162 * t226 + t163 * t227)) * t255;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t197 * t220 + t200 * t223) * t270
-                    - ((t160 * p.fx - t29 * p.lt - t98 * p.ls - p.fy * t197) * t267
-                        + (t161 * p.fx - t30 * p.lt - t103 * p.ls - p.fy * t200) * t268)
-                    - (t182 * (t55 * c_qr8 - t152 * s_qr8)
-                        - t184 * (t56 * c_qr8 + t153 * s_qr8)) * t263
-                    - (t160 * t229 + t161 * t230) * t258,
-                t271 - (t162 * t228 + (t163 * t229 + t230 * t232)) * t258,
-                t272,
-                -((t228 * t240 + (t167 * t229 + t230 * t242)) * t258
-                    + ((t184 * (s_qr8 * t243) - t182 * (t159 * s_qr8)
-                        - t186 * (s_qr8 * t244)) * t263
-                        + ((p.fx * t240 - t108 * p.ls - p.fy * (c_qr8 * t244)) * t269
-                            + ((t167 * p.fx - t102 * p.ls - p.fy * (t159 * c_qr8)) * t267
-                                + (p.ls * t238 + p.fx * t242 + p.fy * (c_qr8 * t243))
-                                    * t268)))),
-                -((t188 * t228 + (t191 * t230 - t190 * t229)) * t258
-                    + ((t182 * (t182 * s_qr8) + t184 * (t184 * s_qr8)
-                        + t186 * (t186 * s_qr8)) * t263
-                        + ((t188 * p.fx + p.fy * (t186 * c_qr8)) * t269
-                            + ((p.fy * (t182 * c_qr8) - t190 * p.fx) * t267
-                                + (t191 * p.fx + p.fy * (t184 * c_qr8)) * t268)))),
-                p.fy * (c_qr5 * (c_qr4 * c_qr8) - t214) * t269
-                    + (p.fy * t220 * t267 + p.fy * t223 * t268) + t270,
+                (t194 * t217 + t197 * t220) * t267
+                    - ((t157 * p.fx - t26 * p.lt - t95 * p.ls - p.fy * t194) * t264
+                        + (t158 * p.fx - t27 * p.lt - t100 * p.ls - p.fy * t197) * t265)
+                    - (t179 * (t52 * c_qr8 - t149 * s_qr8)
+                        - t181 * (t53 * c_qr8 + t150 * s_qr8)) * t260
+                    - (t157 * t226 + t158 * t227) * t255,
+                t268 - (t159 * t225 + (t160 * t226 + t227 * t229)) * t255,
+                t269,
+                -((t225 * t237 + (t164 * t226 + t227 * t239)) * t255
+                    + ((t181 * (s_qr8 * t240) - t179 * (t156 * s_qr8)
+                        - t183 * (s_qr8 * t241)) * t260
+                        + ((p.fx * t237 - t105 * p.ls - p.fy * (c_qr8 * t241)) * t266
+                            + ((t164 * p.fx - t99 * p.ls - p.fy * (t156 * c_qr8)) * t264
+                                + (p.ls * t235 + p.fx * t239 + p.fy * (c_qr8 * t240))
+                                    * t265)))),
+                -((t185 * t225 + (t188 * t227 - t187 * t226)) * t255
+                    + ((t179 * (t179 * s_qr8) + t181 * (t181 * s_qr8)
+                        + t183 * (t183 * s_qr8)) * t260
+                        + ((t185 * p.fx + p.fy * (t183 * c_qr8)) * t266
+                            + ((p.fy * (t179 * c_qr8) - t187 * p.fx) * t264
+                                + (t188 * p.fx + p.fy * (t181 * c_qr8)) * t265)))),
+                p.fy * (c_qr5 * (c_qr4 * c_qr8) - t211) * t266
+                    + (p.fy * t217 * t264 + p.fy * t220 * t265) + t267,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -11767,7 +11571,7 @@ pub fn contribution_foot_r<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `toes_r` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 616 additions, 917 multiplications, 1 divisions, 9 sin_cos calls (1543 operations). Built from the structured form.
+/// Cost: 614 additions, 917 multiplications, 1 divisions, 9 sin_cos calls (1541 operations). Built from the structured form.
 #[inline]
 pub fn contribution_toes_r<T: crate::Real>(
     p: &Params<T>,
@@ -11794,455 +11598,455 @@ pub fn contribution_toes_r<T: crate::Real>(
     let t4 = p.l2 * s_qr2;
     let t5 = p.l3 * s_qr3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = (-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4);
-    let t8 = t6 * t7;
-    let t9 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t10 = dqr1 * t8;
-    let t11 = p.l2 * (c_qr2 * t9);
-    let t12 = c_qr3 * t10;
-    let t13 = p.l2 * (s_qr2 * t9);
-    let t14 = s_qr3 * t10;
-    let t15 = s_qr3 * t8;
-    let t16 = c_qr3 * t8;
-    let t17 = t8 * ddqr1
-        + dqr1
-            * (t6
-                * ((-T::lit(4.0)) * (t3 * t13 + t2 * (p.l1 * (dqr1 * c_qr1)))
-                    + (-T::lit(4.0)) * (t4 * (p.l1 * (dqr1 * s_qr1)) + t0 * t11))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t4 * (p.l3 * t14) - t1 * t11)
-                            + T::lit(4.0) * (t5 * t13 - t2 * (p.l3 * t12)))));
-    let t18 = s_qr3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_qr3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
+    let t8 = dqr1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
+    let t9 = dqr1 * t7;
+    let t10 = c_qr3 * t9;
+    let t11 = s_qr3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t2
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_qr2 * t8))))))
+            + T::lit(2.0)
+                * (t4
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_qr2 * t8)))))))
+        + t7 * ddqr1;
+    let t13 = s_qr3 * t7;
+    let t14 = c_qr3 * t7;
+    let t15 = s_qr3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_qr3 * t12;
     let (s_qr4, c_qr4) = crate::sin_cos(qr4);
-    let t20 = s_qr3 * c_qr4;
-    let t21 = s_qr3 * s_qr4;
-    let t22 = c_qr3 * c_qr4;
-    let t23 = dqr4 * s_qr4;
-    let t24 = t12 * c_qr4 + s_qr3 * t23;
-    let t25 = dqr4 * c_qr4;
-    let t26 = s_qr3 * t25 - t12 * s_qr4;
-    let t27 = t14 * c_qr4 - c_qr3 * t23;
-    let t28 = c_qr3 * t25 + t14 * s_qr4;
-    let t29 = t16 * c_qr4;
-    let t30 = t15 * c_qr4;
-    let t31 = c_qr3 * s_qr4;
-    let t32 = t16 * s_qr4;
-    let t33 = ddqr4 * c_qr4 - dqr4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddqr4 * s_qr4 + dqr4 * t25;
-    let t36 = t19 * c_qr4 - t34 + (s_qr3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_qr4 - t37 - (t37 + c_qr3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_qr3 * t33 - t39 - (t39 + t19 * s_qr4);
-    let t41 = t14 * t25;
+    let t17 = s_qr3 * c_qr4;
+    let t18 = s_qr3 * s_qr4;
+    let t19 = c_qr3 * c_qr4;
+    let t20 = dqr4 * s_qr4;
+    let t21 = t10 * c_qr4 + s_qr3 * t20;
+    let t22 = dqr4 * c_qr4;
+    let t23 = s_qr3 * t22 - t10 * s_qr4;
+    let t24 = t11 * c_qr4 - c_qr3 * t20;
+    let t25 = c_qr3 * t22 + t11 * s_qr4;
+    let t26 = t14 * c_qr4;
+    let t27 = t13 * c_qr4;
+    let t28 = c_qr3 * s_qr4;
+    let t29 = t14 * s_qr4;
+    let t30 = ddqr4 * c_qr4 - dqr4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddqr4 * s_qr4 + dqr4 * t22;
+    let t33 = t16 * c_qr4 - t31 + (s_qr3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_qr4 - t34 - (t34 + c_qr3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_qr3 * t30 - t36 - (t36 + t16 * s_qr4);
+    let t38 = t11 * t22;
     let (s_qr5, c_qr5) = crate::sin_cos(qr5);
-    let t42 = c_qr3 * c_qr5 - t21 * s_qr5;
-    let t43 = s_qr3 * c_qr5;
-    let t44 = s_qr4 * s_qr5;
-    let t45 = s_qr3 * s_qr5;
-    let t46 = c_qr4 * c_qr5;
-    let t47 = dqr5 * s_qr5;
-    let t48 = dqr5 * c_qr5;
-    let t49 = t14 * c_qr5 - c_qr3 * t47 - (t26 * s_qr5 + t21 * t48);
-    let t50 = c_qr3 * t48 + t14 * s_qr5 + (t26 * c_qr5 - t21 * t47);
-    let t51 = t25 * s_qr5 + s_qr4 * t48;
-    let t52 = c_qr3 * t51 + t14 * t44 - (t12 * c_qr5 + s_qr3 * t47);
-    let t53 = c_qr4 * t48 - t23 * s_qr5;
-    let t54 = t23 * c_qr5 + c_qr4 * t47;
-    let t55 = t15 * s_qr5 - t32 * c_qr5;
-    let t56 = t16 * s_qr5 + t15 * s_qr4 * c_qr5;
-    let t57 = s_qr4 * c_qr5;
-    let t58 = t20 * c_qr5;
-    let t59 = t22 * c_qr5;
-    let t60 = c_qr4 * s_qr5;
-    let t61 = t15 * t44 - t16 * c_qr5;
-    let t62 = t15 * c_qr5 + t32 * s_qr5;
-    let t63 = c_qr3 * t60;
-    let t64 = t20 * s_qr5;
-    let t65 = c_qr3 * t57 - t45;
-    let t66 = t21 * c_qr5 + c_qr3 * s_qr5;
-    let t67 = t23 * t47;
-    let t68 = ddqr5 * s_qr5 + dqr5 * t48;
-    let t69 = ddqr5 * c_qr5 - dqr5 * t47;
-    let t70 = t14 * t48;
-    let t71 = t26 * t47;
-    let t72 = t70 + c_qr3 * t69 + (t70 + t18 * s_qr5)
-        + (t40 * c_qr5 - t71 - (t71 + t21 * t68));
-    let t73 = t12 * t48;
-    let t74 = t28 * t47;
-    let t75 = t25 * t48;
-    let t76 = t14 * t51;
-    let t77 = t12 * t47;
-    let t78 = t76 + c_qr3 * (t33 * s_qr5 + t75 + (t75 + s_qr4 * t69)) + (t76 + t18 * t44)
-        - (t19 * c_qr5 - t77 + (s_qr3 * t68 - t77));
-    let t79 = t14 * t47;
-    let t80 = t26 * t48;
-    let t81 = t18 * c_qr5 - t79 - (t79 + c_qr3 * t68)
-        - (t40 * s_qr5 + t80 + (t80 + t21 * t69));
-    let t82 = t23 * t48;
-    let t83 = t45 - t31 * c_qr5;
-    let t84 = s_qr3 * t48 - t12 * s_qr5 - (t28 * c_qr5 - t31 * t47);
-    let t85 = t43 + c_qr3 * t44;
+    let t39 = c_qr3 * c_qr5 - t18 * s_qr5;
+    let t40 = s_qr3 * c_qr5;
+    let t41 = s_qr4 * s_qr5;
+    let t42 = s_qr3 * s_qr5;
+    let t43 = c_qr4 * c_qr5;
+    let t44 = dqr5 * s_qr5;
+    let t45 = dqr5 * c_qr5;
+    let t46 = t11 * c_qr5 - c_qr3 * t44 - (t23 * s_qr5 + t18 * t45);
+    let t47 = c_qr3 * t45 + t11 * s_qr5 + (t23 * c_qr5 - t18 * t44);
+    let t48 = t22 * s_qr5 + s_qr4 * t45;
+    let t49 = c_qr3 * t48 + t11 * t41 - (t10 * c_qr5 + s_qr3 * t44);
+    let t50 = c_qr4 * t45 - t20 * s_qr5;
+    let t51 = t20 * c_qr5 + c_qr4 * t44;
+    let t52 = t13 * s_qr5 - t29 * c_qr5;
+    let t53 = t14 * s_qr5 + t13 * s_qr4 * c_qr5;
+    let t54 = s_qr4 * c_qr5;
+    let t55 = t17 * c_qr5;
+    let t56 = t19 * c_qr5;
+    let t57 = c_qr4 * s_qr5;
+    let t58 = t13 * t41 - t14 * c_qr5;
+    let t59 = t13 * c_qr5 + t29 * s_qr5;
+    let t60 = c_qr3 * t57;
+    let t61 = t17 * s_qr5;
+    let t62 = c_qr3 * t54 - t42;
+    let t63 = t18 * c_qr5 + c_qr3 * s_qr5;
+    let t64 = t20 * t44;
+    let t65 = ddqr5 * s_qr5 + dqr5 * t45;
+    let t66 = ddqr5 * c_qr5 - dqr5 * t44;
+    let t67 = t11 * t45;
+    let t68 = t23 * t44;
+    let t69 = t67 + c_qr3 * t66 + (t67 + t15 * s_qr5)
+        + (t37 * c_qr5 - t68 - (t68 + t18 * t65));
+    let t70 = t10 * t45;
+    let t71 = t25 * t44;
+    let t72 = t22 * t45;
+    let t73 = t11 * t48;
+    let t74 = t10 * t44;
+    let t75 = t73 + c_qr3 * (t30 * s_qr5 + t72 + (t72 + s_qr4 * t66)) + (t73 + t15 * t41)
+        - (t16 * c_qr5 - t74 + (s_qr3 * t65 - t74));
+    let t76 = t11 * t44;
+    let t77 = t23 * t45;
+    let t78 = t15 * c_qr5 - t76 - (t76 + c_qr3 * t65)
+        - (t37 * s_qr5 + t77 + (t77 + t18 * t66));
+    let t79 = t20 * t45;
+    let t80 = t42 - t28 * c_qr5;
+    let t81 = s_qr3 * t45 - t10 * s_qr5 - (t25 * c_qr5 - t28 * t44);
+    let t82 = t40 + c_qr3 * t41;
     let (s_qr6, c_qr6) = crate::sin_cos(qr6);
-    let t86 = s_qr5 * s_qr6;
-    let t87 = s_qr4 * c_qr6;
-    let t88 = s_qr3 * s_qr6;
-    let t89 = s_qr4 * s_qr6;
-    let t90 = dqr6 * c_qr6;
-    let t91 = dqr6 * s_qr6;
-    let t92 = t24 * c_qr6 + t20 * t91 - (t42 * t90 + t49 * s_qr6);
-    let t93 = t48 * s_qr6 + s_qr5 * t90;
-    let t94 = c_qr4 * t93 - t23 * t86 + (t25 * c_qr6 - s_qr4 * t91);
-    let t95 = s_qr3 * t90 - t12 * s_qr6;
-    let t96 = t49 * c_qr6 - t42 * t91 - (c_qr4 * t95 - t23 * t88);
-    let t97 = c_qr3 * t90 + t14 * s_qr6;
-    let t98 = t29 * c_qr6 - t62 * s_qr6;
-    let t99 = t21 * c_qr6 + t64 * s_qr6;
-    let t100 = t66 * s_qr6;
-    let t101 = t42 * c_qr6;
-    let t102 = t20 * s_qr6 - t101;
-    let t103 = t30 * c_qr6 - t61 * s_qr6;
-    let t104 = t31 * c_qr6 + t63 * s_qr6;
-    let t105 = t65 * s_qr6;
-    let t106 = c_qr4 * c_qr6 - s_qr4 * t86;
-    let t107 = c_qr4 * (c_qr5 * s_qr6);
-    let t108 = c_qr4 * (s_qr5 * c_qr6) - t89;
-    let t109 = t62 * c_qr6 + c_qr4 * (t16 * s_qr6);
-    let t110 = t61 * c_qr6 + c_qr4 * (t15 * s_qr6);
-    let t111 = c_qr4 * s_qr6 + t44 * c_qr6;
-    let t112 = s_qr4 * t88 - t64 * c_qr6;
-    let t113 = t46 * c_qr6;
-    let t114 = t66 * c_qr6;
-    let t115 = t65 * c_qr6;
-    let t116 = t42 * s_qr6;
-    let t117 = t116 + c_qr4 * (s_qr3 * c_qr6);
-    let t118 = t24 * t91;
-    let t119 = ddqr6 * s_qr6 + dqr6 * t90;
-    let t120 = ddqr6 * c_qr6 - dqr6 * t91;
-    let t121 = t49 * t90;
-    let t122 = t36 * c_qr6 - t118 + (t20 * t119 - t118)
-        - (t121 + t42 * t120 + (t121 + t81 * s_qr6));
-    let t123 = t27 * t91;
-    let t124 = t52 * t90;
-    let t125 = t48 * t90;
-    let t126 = t23 * t93;
-    let t127 = t25 * t91;
-    let t128 = c_qr4 * (t69 * s_qr6 + t125 + (t125 + s_qr5 * t120)) - t126
-        - (t126 + t35 * t86) + (t33 * c_qr6 - t127 - (t127 + s_qr4 * t119));
-    let t129 = t25 * t90;
-    let t130 = t53 * t91;
-    let t131 = t49 * t91;
-    let t132 = t12 * t90;
-    let t133 = t23 * t95;
-    let t134 = t81 * c_qr6 - t131 - (t131 + t42 * t119)
-        - (c_qr4 * (s_qr3 * t120 - t132 - (t132 + t19 * s_qr6)) - t133
-            - (t133 + t35 * t88));
-    let t135 = t52 * t91;
-    let t136 = t14 * t90;
-    let t137 = t23 * t97;
-    let t138 = t27 * c_qr6 - t22 * t91 - (t52 * s_qr6 + t85 * t90);
-    let t139 = t101 - c_qr4 * t88;
-    let t140 = t85 * c_qr6;
-    let t141 = c_qr3 * s_qr6;
-    let t142 = t140 + c_qr4 * t141;
-    let t143 = t52 * c_qr6 - t85 * t91 + (c_qr4 * t97 - t23 * t141);
-    let t144 = t89 - t60 * c_qr6;
-    let t145 = t25 * s_qr6 + s_qr4 * t90 - (t53 * c_qr6 - t60 * t91);
-    let t146 = t87 + c_qr4 * t86;
-    let t147 = t20 * c_qr6 + t116;
-    let t148 = t85 * s_qr6;
-    let t149 = t22 * c_qr6 - t148;
+    let t83 = s_qr5 * s_qr6;
+    let t84 = s_qr4 * c_qr6;
+    let t85 = s_qr3 * s_qr6;
+    let t86 = s_qr4 * s_qr6;
+    let t87 = dqr6 * c_qr6;
+    let t88 = dqr6 * s_qr6;
+    let t89 = t21 * c_qr6 + t17 * t88 - (t39 * t87 + t46 * s_qr6);
+    let t90 = t45 * s_qr6 + s_qr5 * t87;
+    let t91 = c_qr4 * t90 - t20 * t83 + (t22 * c_qr6 - s_qr4 * t88);
+    let t92 = s_qr3 * t87 - t10 * s_qr6;
+    let t93 = t46 * c_qr6 - t39 * t88 - (c_qr4 * t92 - t20 * t85);
+    let t94 = c_qr3 * t87 + t11 * s_qr6;
+    let t95 = t26 * c_qr6 - t59 * s_qr6;
+    let t96 = t18 * c_qr6 + t61 * s_qr6;
+    let t97 = t63 * s_qr6;
+    let t98 = t39 * c_qr6;
+    let t99 = t17 * s_qr6 - t98;
+    let t100 = t27 * c_qr6 - t58 * s_qr6;
+    let t101 = t28 * c_qr6 + t60 * s_qr6;
+    let t102 = t62 * s_qr6;
+    let t103 = c_qr4 * c_qr6 - s_qr4 * t83;
+    let t104 = c_qr4 * (c_qr5 * s_qr6);
+    let t105 = c_qr4 * (s_qr5 * c_qr6) - t86;
+    let t106 = t59 * c_qr6 + c_qr4 * (t14 * s_qr6);
+    let t107 = t58 * c_qr6 + c_qr4 * (t13 * s_qr6);
+    let t108 = c_qr4 * s_qr6 + t41 * c_qr6;
+    let t109 = s_qr4 * t85 - t61 * c_qr6;
+    let t110 = t43 * c_qr6;
+    let t111 = t63 * c_qr6;
+    let t112 = t62 * c_qr6;
+    let t113 = t39 * s_qr6;
+    let t114 = t113 + c_qr4 * (s_qr3 * c_qr6);
+    let t115 = t21 * t88;
+    let t116 = ddqr6 * s_qr6 + dqr6 * t87;
+    let t117 = ddqr6 * c_qr6 - dqr6 * t88;
+    let t118 = t46 * t87;
+    let t119 = t33 * c_qr6 - t115 + (t17 * t116 - t115)
+        - (t118 + t39 * t117 + (t118 + t78 * s_qr6));
+    let t120 = t24 * t88;
+    let t121 = t49 * t87;
+    let t122 = t45 * t87;
+    let t123 = t20 * t90;
+    let t124 = t22 * t88;
+    let t125 = c_qr4 * (t66 * s_qr6 + t122 + (t122 + s_qr5 * t117)) - t123
+        - (t123 + t32 * t83) + (t30 * c_qr6 - t124 - (t124 + s_qr4 * t116));
+    let t126 = t22 * t87;
+    let t127 = t50 * t88;
+    let t128 = t46 * t88;
+    let t129 = t10 * t87;
+    let t130 = t20 * t92;
+    let t131 = t78 * c_qr6 - t128 - (t128 + t39 * t116)
+        - (c_qr4 * (s_qr3 * t117 - t129 - (t129 + t16 * s_qr6)) - t130
+            - (t130 + t32 * t85));
+    let t132 = t49 * t88;
+    let t133 = t11 * t87;
+    let t134 = t20 * t94;
+    let t135 = t24 * c_qr6 - t19 * t88 - (t49 * s_qr6 + t82 * t87);
+    let t136 = t98 - c_qr4 * t85;
+    let t137 = t82 * c_qr6;
+    let t138 = c_qr3 * s_qr6;
+    let t139 = t137 + c_qr4 * t138;
+    let t140 = t49 * c_qr6 - t82 * t88 + (c_qr4 * t94 - t20 * t138);
+    let t141 = t86 - t57 * c_qr6;
+    let t142 = t22 * s_qr6 + s_qr4 * t87 - (t50 * c_qr6 - t57 * t88);
+    let t143 = t84 + c_qr4 * t83;
+    let t144 = t17 * c_qr6 + t113;
+    let t145 = t82 * s_qr6;
+    let t146 = t19 * c_qr6 - t145;
     let (s_qr7, c_qr7) = crate::sin_cos(qr7);
-    let t150 = dqr7 * s_qr7;
-    let t151 = dqr7 * c_qr7;
-    let t152 = t98 * c_qr7 - t109 * s_qr7;
-    let t153 = t103 * c_qr7 - t110 * s_qr7;
-    let t154 = t106 * c_qr7 - t111 * s_qr7;
-    let t155 = t99 * c_qr7 - t112 * s_qr7;
-    let t156 = t107 * c_qr7 + t113 * s_qr7;
-    let t157 = t100 * c_qr7 + t114 * s_qr7;
-    let t158 = t105 * c_qr7 + t115 * s_qr7;
-    let t159 = t102 * c_qr7 + t117 * s_qr7;
-    let t160 = t109 * c_qr7 + t98 * s_qr7;
-    let t161 = t110 * c_qr7 + t103 * s_qr7;
-    let t162 = t111 * c_qr7 + t106 * s_qr7;
-    let t163 = t112 * c_qr7 + t99 * s_qr7;
-    let t164 = t107 * s_qr7 - t113 * c_qr7;
-    let t165 = t100 * s_qr7 - t114 * c_qr7;
-    let t166 = t115 * c_qr7 - t105 * s_qr7;
-    let t167 = t102 * s_qr7 - t117 * c_qr7;
-    let t168 = t94 * t150;
-    let t169 = ddqr7 * s_qr7 + dqr7 * t151;
-    let t170 = ddqr7 * c_qr7 - dqr7 * t150;
-    let t171 = t92 * t150;
-    let t172 = t96 * t151;
-    let t173 = t94 * t151;
-    let t174 = t96 * t150;
-    let t175 = t92 * t151;
-    let t176 = t145 * t151;
-    let t177 = t94 * c_qr7 - t146 * t150 - (t144 * t151 + t145 * s_qr7);
-    let t178 = t92 * c_qr7 + t147 * t150 - (t96 * s_qr7 + t139 * t151);
-    let t179 = t138 * c_qr7 - t149 * t150 - (t142 * t151 + t143 * s_qr7);
-    let t180 = t138 * t150;
-    let t181 = t143 * t151;
-    let t182 = t139 * c_qr7 - t147 * s_qr7;
-    let t183 = t96 * c_qr7 - t139 * t150 + (t92 * s_qr7 - t147 * t151);
-    let t184 = t142 * c_qr7 + t149 * s_qr7;
-    let t185 = t143 * c_qr7 - t142 * t150 + (t149 * t151 + t138 * s_qr7);
-    let t186 = t144 * c_qr7 + t146 * s_qr7;
-    let t187 = t145 * c_qr7 - t144 * t150 + (t94 * s_qr7 + t146 * t151);
-    let t188 = t146 * c_qr7 - t144 * s_qr7;
-    let t189 = t145 * t150;
-    let t190 = t147 * c_qr7 + t139 * s_qr7;
-    let t191 = t149 * c_qr7 - t142 * s_qr7;
-    let t192 = t143 * t150;
-    let t193 = t138 * t151;
+    let t147 = dqr7 * s_qr7;
+    let t148 = dqr7 * c_qr7;
+    let t149 = t95 * c_qr7 - t106 * s_qr7;
+    let t150 = t100 * c_qr7 - t107 * s_qr7;
+    let t151 = t103 * c_qr7 - t108 * s_qr7;
+    let t152 = t96 * c_qr7 - t109 * s_qr7;
+    let t153 = t104 * c_qr7 + t110 * s_qr7;
+    let t154 = t97 * c_qr7 + t111 * s_qr7;
+    let t155 = t102 * c_qr7 + t112 * s_qr7;
+    let t156 = t99 * c_qr7 + t114 * s_qr7;
+    let t157 = t106 * c_qr7 + t95 * s_qr7;
+    let t158 = t107 * c_qr7 + t100 * s_qr7;
+    let t159 = t108 * c_qr7 + t103 * s_qr7;
+    let t160 = t109 * c_qr7 + t96 * s_qr7;
+    let t161 = t104 * s_qr7 - t110 * c_qr7;
+    let t162 = t97 * s_qr7 - t111 * c_qr7;
+    let t163 = t112 * c_qr7 - t102 * s_qr7;
+    let t164 = t99 * s_qr7 - t114 * c_qr7;
+    let t165 = t91 * t147;
+    let t166 = ddqr7 * s_qr7 + dqr7 * t148;
+    let t167 = ddqr7 * c_qr7 - dqr7 * t147;
+    let t168 = t89 * t147;
+    let t169 = t93 * t148;
+    let t170 = t91 * t148;
+    let t171 = t93 * t147;
+    let t172 = t89 * t148;
+    let t173 = t142 * t148;
+    let t174 = t91 * c_qr7 - t143 * t147 - (t141 * t148 + t142 * s_qr7);
+    let t175 = t89 * c_qr7 + t144 * t147 - (t93 * s_qr7 + t136 * t148);
+    let t176 = t135 * c_qr7 - t146 * t147 - (t139 * t148 + t140 * s_qr7);
+    let t177 = t135 * t147;
+    let t178 = t140 * t148;
+    let t179 = t136 * c_qr7 - t144 * s_qr7;
+    let t180 = t93 * c_qr7 - t136 * t147 + (t89 * s_qr7 - t144 * t148);
+    let t181 = t139 * c_qr7 + t146 * s_qr7;
+    let t182 = t140 * c_qr7 - t139 * t147 + (t146 * t148 + t135 * s_qr7);
+    let t183 = t141 * c_qr7 + t143 * s_qr7;
+    let t184 = t142 * c_qr7 - t141 * t147 + (t91 * s_qr7 + t143 * t148);
+    let t185 = t143 * c_qr7 - t141 * s_qr7;
+    let t186 = t142 * t147;
+    let t187 = t144 * c_qr7 + t136 * s_qr7;
+    let t188 = t146 * c_qr7 - t139 * s_qr7;
+    let t189 = t140 * t147;
+    let t190 = t135 * t148;
     let (s_qr8, c_qr8) = crate::sin_cos(qr8);
-    let t194 = dqr8 * s_qr8;
-    let t195 = dqr8 * c_qr8;
-    let t196 = c_qr4 * t195 - t23 * s_qr8;
-    let t197 = t152 * c_qr8 + t55 * s_qr8;
-    let t198 = t155 * c_qr8 + t58 * s_qr8;
-    let t199 = t157 * c_qr8 + t42 * s_qr8;
-    let t200 = t159 * c_qr8;
-    let t201 = t153 * c_qr8 - t56 * s_qr8;
-    let t202 = t154 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
-    let t203 = ddqr8 * s_qr8 + dqr8 * t195;
-    let t204 = ddqr8 * c_qr8 - dqr8 * t194;
-    let t205 = t50 * t195;
-    let t206 = t23 * t195;
-    let t207 = t47 * t196;
-    let t208 = t50 * t194;
-    let t209 = t54 * t194;
-    let t210 = t178 * t194;
-    let t211 = t179 * t194;
-    let t212 = t84 * t195;
-    let t213 = t177 * t194;
-    let t214 = c_qr4 * s_qr8;
-    let t215 = t188 * s_qr8;
-    let t216 = t46 * c_qr8 - t215;
-    let t217 = t177 * c_qr8 - t188 * t194 + (c_qr5 * t196 - t47 * t214);
-    let t218 = t54 * c_qr8 + t46 * t194 + (t188 * t195 + t177 * s_qr8);
-    let t219 = t178 * c_qr8 + t190 * t194 + (t50 * s_qr8 + t66 * t195);
-    let t220 = t50 * c_qr8 - t66 * t194 - (t178 * s_qr8 - t190 * t195);
-    let t221 = t66 * c_qr8 + t190 * s_qr8;
-    let t222 = t179 * c_qr8 - t191 * t194 + (t83 * t195 + t84 * s_qr8);
-    let t223 = t84 * c_qr8 - t83 * t194 - (t191 * t195 + t179 * s_qr8);
-    let t224 = t83 * c_qr8 - t191 * s_qr8;
-    let t225 = t178 * t195;
-    let t226 = t84 * t194;
-    let t227 = t179 * t195;
-    let t228 = t177 * t195;
-    let t229 = t188 * c_qr8;
-    let t230 = t229 + c_qr5 * t214;
-    let t231 = t66 * s_qr8 - t190 * c_qr8;
-    let t232 = t191 * c_qr8 + t83 * s_qr8;
+    let t191 = dqr8 * s_qr8;
+    let t192 = dqr8 * c_qr8;
+    let t193 = c_qr4 * t192 - t20 * s_qr8;
+    let t194 = t149 * c_qr8 + t52 * s_qr8;
+    let t195 = t152 * c_qr8 + t55 * s_qr8;
+    let t196 = t154 * c_qr8 + t39 * s_qr8;
+    let t197 = t156 * c_qr8;
+    let t198 = t150 * c_qr8 - t53 * s_qr8;
+    let t199 = t151 * c_qr8 - c_qr5 * (s_qr4 * s_qr8);
+    let t200 = ddqr8 * s_qr8 + dqr8 * t192;
+    let t201 = ddqr8 * c_qr8 - dqr8 * t191;
+    let t202 = t47 * t192;
+    let t203 = t20 * t192;
+    let t204 = t44 * t193;
+    let t205 = t47 * t191;
+    let t206 = t51 * t191;
+    let t207 = t175 * t191;
+    let t208 = t176 * t191;
+    let t209 = t81 * t192;
+    let t210 = t174 * t191;
+    let t211 = c_qr4 * s_qr8;
+    let t212 = t185 * s_qr8;
+    let t213 = t43 * c_qr8 - t212;
+    let t214 = t174 * c_qr8 - t185 * t191 + (c_qr5 * t193 - t44 * t211);
+    let t215 = t51 * c_qr8 + t43 * t191 + (t185 * t192 + t174 * s_qr8);
+    let t216 = t175 * c_qr8 + t187 * t191 + (t47 * s_qr8 + t63 * t192);
+    let t217 = t47 * c_qr8 - t63 * t191 - (t175 * s_qr8 - t187 * t192);
+    let t218 = t63 * c_qr8 + t187 * s_qr8;
+    let t219 = t176 * c_qr8 - t188 * t191 + (t80 * t192 + t81 * s_qr8);
+    let t220 = t81 * c_qr8 - t80 * t191 - (t188 * t192 + t176 * s_qr8);
+    let t221 = t80 * c_qr8 - t188 * s_qr8;
+    let t222 = t175 * t192;
+    let t223 = t81 * t191;
+    let t224 = t176 * t192;
+    let t225 = t174 * t192;
+    let t226 = t185 * c_qr8;
+    let t227 = t226 + c_qr5 * t211;
+    let t228 = t63 * s_qr8 - t187 * c_qr8;
+    let t229 = t188 * c_qr8 + t80 * s_qr8;
     let (s_qr9, c_qr9) = crate::sin_cos(qr9);
-    let t233 = dqr9 * s_qr9;
-    let t234 = dqr9 * c_qr9;
-    let t235 = t160 * c_qr9 + t197 * s_qr9;
-    let t236 = t163 * c_qr9 + t198 * s_qr9;
-    let t237 = t165 * c_qr9 + t199 * s_qr9;
-    let t238 = t167 * c_qr9 + t200 * s_qr9;
-    let t239 = t161 * c_qr9 + t201 * s_qr9;
-    let t240 = t162 * c_qr9 + t202 * s_qr9;
-    let t241 = ddqr9 * s_qr9 + dqr9 * t234;
-    let t242 = ddqr9 * c_qr9 - dqr9 * t233;
-    let t243 = t183 * t233;
-    let t244 = t219 * t234;
-    let t245 = t185 * t233;
-    let t246 = t222 * t234;
-    let t247 = t187 * t233;
-    let t248 = t217 * t234;
-    let t249 = t217 * t233;
-    let t250 = t187 * t234;
-    let t251 = t217 * c_qr9 - t230 * t233 - (t186 * t234 + t187 * s_qr9);
-    let t252 = t219 * c_qr9 - t231 * t233 - (t182 * t234 + t183 * s_qr9);
-    let t253 = t219 * t233;
-    let t254 = t183 * t234;
-    let t255 = t222 * c_qr9 - t232 * t233 - (t184 * t234 + t185 * s_qr9);
-    let t256 = t222 * t233;
-    let t257 = t185 * t234;
-    let t258 = t182 * c_qr9 + t231 * s_qr9;
-    let t259 = t183 * c_qr9 - t182 * t233 + (t231 * t234 + t219 * s_qr9);
-    let t260 = t184 * c_qr9 + t232 * s_qr9;
-    let t261 = t185 * c_qr9 - t184 * t233 + (t232 * t234 + t222 * s_qr9);
-    let t262 = t186 * c_qr9 + t230 * s_qr9;
-    let t263 = t187 * c_qr9 - t186 * t233 + (t230 * t234 + t217 * s_qr9);
-    let t264 = t230 * c_qr9 - t186 * s_qr9;
-    let t265 = t231 * c_qr9 - t182 * s_qr9;
-    let t266 = t232 * c_qr9 - t184 * s_qr9;
-    let t267 = t63 * c_qr6 - s_qr4 * t141;
-    let t268 = c_qr7 * t267 - t104 * s_qr7;
-    let t269 = t104 * c_qr7 + s_qr7 * t267;
-    let t270 = t59 * s_qr8 + c_qr8 * t269;
-    let t271 = c_qr9 * t268 - s_qr9 * t270;
-    let t272 = t43 + t31 * s_qr5;
-    let t273 = t156 * c_qr8 - s_qr5 * t214;
-    let t274 = s_qr8 * t272 - t158 * c_qr8;
-    let t275 = t164 * c_qr9 + s_qr9 * t273;
-    let t276 = t166 * c_qr9 + s_qr9 * t274;
-    let t277 = t22 * s_qr6 + t140;
-    let t278 = t87 + t60 * s_qr6;
-    let t279 = t108 * s_qr7 + c_qr7 * t278;
-    let t280 = c_qr4 * (c_qr3 * c_qr6) - t148;
-    let t281 = c_qr7 * t280 - s_qr7 * t277;
-    let t282 = c_qr7 * t277 + s_qr7 * t280;
-    let t283 = t108 * c_qr7 - s_qr7 * t278;
-    let t284 = c_qr8 * t282;
-    let t285 = c_qr8 * t283;
-    let t286 = c_qr9 * t279 + s_qr9 * t285;
-    let t287 = c_qr9 * t281 - s_qr9 * t284;
-    let t288 = t182 * c_qr8;
-    let t289 = t184 * c_qr8;
-    let t290 = t186 * c_qr8;
-    let t291 = t188 * c_qr9 - s_qr9 * t290;
-    let t292 = t190 * c_qr9 + s_qr9 * t288;
-    let t293 = t191 * c_qr9 - s_qr9 * t289;
-    let t294 = c_qr5 * (c_qr4 * c_qr8) - t215;
-    let t295 = t216 * t251 + (t221 * t252 + t224 * t255);
-    let t296 = t220 * t258 + t223 * t260 - t218 * t262;
-    let t297 = p.iey * t296;
-    let t298 = p.iex * t295;
-    let t299 = t263 * t264 + (t259 * t265 + t261 * t266);
-    let t300 = p.iez * t299;
-    let t301 = s_qr3 * t69 - t73 - (t73 + t19 * s_qr5)
-        - ((t41 + c_qr3 * t33 + (t41 + t18 * s_qr4)) * c_qr5 - t74 - (t74 + t31 * t68));
-    let t302 = t33 * s_qr6 + t129 + (t129 + s_qr4 * t120)
-        - ((c_qr4 * t69 - t82 - (t82 + t35 * s_qr5)) * c_qr6 - t130
-            - (t130 + t60 * t119));
-    let t303 = t78 * c_qr6 - t135 - (t135 + t85 * t119)
-        + (c_qr4 * (t136 + c_qr3 * t120 + (t136 + t18 * s_qr6)) - t137
-            - (t137 + t35 * t141));
-    let t304 = t38 * c_qr6 - t123 - (t123 + t22 * t119)
-        - (t124 + t78 * s_qr6 + (t124 + t85 * t120));
-    let t305 = c_qr7 * t302 - t189 - (t189 + t144 * t169)
-        + (t173 + t128 * s_qr7 + (t173 + t146 * t170));
-    let t306 = t134 * c_qr7 - t174 - (t174 + t139 * t169)
-        + (t175 + t122 * s_qr7 + (t175 - t147 * t170));
-    let t307 = c_qr7 * t303 - t192 - (t192 + t142 * t169)
-        + (t193 + t149 * t170 + (t193 + s_qr7 * t304));
-    let t308 = t122 * c_qr7 - t171 - (t171 - t147 * t169)
-        - (t172 + t134 * s_qr7 + (t172 + t139 * t170));
-    let t309 = c_qr7 * t304 - t180 - (t180 + t149 * t169)
-        - (t181 + t142 * t170 + (t181 + s_qr7 * t303));
-    let t310 = t128 * c_qr7 - t168 - (t168 + t146 * t169)
-        - (t176 + t144 * t170 + (t176 + s_qr7 * t302));
-    let t311 = c_qr8 * t310 - t213 - (t213 + t188 * t203)
-        + (c_qr5 * (c_qr4 * t204 - t206 - (t206 + t35 * s_qr8)) - t207
-            - (t207 + t68 * t214));
-    let t312 = c_qr8 * t308 - t210 - (t210 - t190 * t203)
-        + (t205 + t72 * s_qr8 + (t205 + t66 * t204));
-    let t313 = c_qr8 * t309 - t211 - (t211 + t191 * t203)
-        + (t212 + t83 * t204 + (t212 + s_qr8 * t301));
-    let t314 = c_qr9 * t305 - t247 - (t247 + t186 * t241)
-        + (t248 + t230 * t242 + (t248 + s_qr9 * t311));
-    let t315 = c_qr9 * t306 - t243 - (t243 + t182 * t241)
-        + (t244 + t231 * t242 + (t244 + s_qr9 * t312));
-    let t316 = c_qr9 * t307 - t245 - (t245 + t184 * t241)
-        + (t246 + t232 * t242 + (t246 + s_qr9 * t313));
-    let t317 = t295 * t297 - t296 * t298
+    let t230 = dqr9 * s_qr9;
+    let t231 = dqr9 * c_qr9;
+    let t232 = t157 * c_qr9 + t194 * s_qr9;
+    let t233 = t160 * c_qr9 + t195 * s_qr9;
+    let t234 = t162 * c_qr9 + t196 * s_qr9;
+    let t235 = t164 * c_qr9 + t197 * s_qr9;
+    let t236 = t158 * c_qr9 + t198 * s_qr9;
+    let t237 = t159 * c_qr9 + t199 * s_qr9;
+    let t238 = ddqr9 * s_qr9 + dqr9 * t231;
+    let t239 = ddqr9 * c_qr9 - dqr9 * t230;
+    let t240 = t180 * t230;
+    let t241 = t216 * t231;
+    let t242 = t182 * t230;
+    let t243 = t219 * t231;
+    let t244 = t184 * t230;
+    let t245 = t214 * t231;
+    let t246 = t214 * t230;
+    let t247 = t184 * t231;
+    let t248 = t214 * c_qr9 - t227 * t230 - (t183 * t231 + t184 * s_qr9);
+    let t249 = t216 * c_qr9 - t228 * t230 - (t179 * t231 + t180 * s_qr9);
+    let t250 = t216 * t230;
+    let t251 = t180 * t231;
+    let t252 = t219 * c_qr9 - t229 * t230 - (t181 * t231 + t182 * s_qr9);
+    let t253 = t219 * t230;
+    let t254 = t182 * t231;
+    let t255 = t179 * c_qr9 + t228 * s_qr9;
+    let t256 = t180 * c_qr9 - t179 * t230 + (t228 * t231 + t216 * s_qr9);
+    let t257 = t181 * c_qr9 + t229 * s_qr9;
+    let t258 = t182 * c_qr9 - t181 * t230 + (t229 * t231 + t219 * s_qr9);
+    let t259 = t183 * c_qr9 + t227 * s_qr9;
+    let t260 = t184 * c_qr9 - t183 * t230 + (t227 * t231 + t214 * s_qr9);
+    let t261 = t227 * c_qr9 - t183 * s_qr9;
+    let t262 = t228 * c_qr9 - t179 * s_qr9;
+    let t263 = t229 * c_qr9 - t181 * s_qr9;
+    let t264 = t60 * c_qr6 - s_qr4 * t138;
+    let t265 = c_qr7 * t264 - t101 * s_qr7;
+    let t266 = t101 * c_qr7 + s_qr7 * t264;
+    let t267 = t56 * s_qr8 + c_qr8 * t266;
+    let t268 = c_qr9 * t265 - s_qr9 * t267;
+    let t269 = t40 + t28 * s_qr5;
+    let t270 = t153 * c_qr8 - s_qr5 * t211;
+    let t271 = s_qr8 * t269 - t155 * c_qr8;
+    let t272 = t161 * c_qr9 + s_qr9 * t270;
+    let t273 = t163 * c_qr9 + s_qr9 * t271;
+    let t274 = t19 * s_qr6 + t137;
+    let t275 = t84 + t57 * s_qr6;
+    let t276 = t105 * s_qr7 + c_qr7 * t275;
+    let t277 = c_qr4 * (c_qr3 * c_qr6) - t145;
+    let t278 = c_qr7 * t277 - s_qr7 * t274;
+    let t279 = c_qr7 * t274 + s_qr7 * t277;
+    let t280 = t105 * c_qr7 - s_qr7 * t275;
+    let t281 = c_qr8 * t279;
+    let t282 = c_qr8 * t280;
+    let t283 = c_qr9 * t276 + s_qr9 * t282;
+    let t284 = c_qr9 * t278 - s_qr9 * t281;
+    let t285 = t179 * c_qr8;
+    let t286 = t181 * c_qr8;
+    let t287 = t183 * c_qr8;
+    let t288 = t185 * c_qr9 - s_qr9 * t287;
+    let t289 = t187 * c_qr9 + s_qr9 * t285;
+    let t290 = t188 * c_qr9 - s_qr9 * t286;
+    let t291 = c_qr5 * (c_qr4 * c_qr8) - t212;
+    let t292 = t213 * t248 + (t218 * t249 + t221 * t252);
+    let t293 = t217 * t255 + t220 * t257 - t215 * t259;
+    let t294 = p.iey * t293;
+    let t295 = p.iex * t292;
+    let t296 = t260 * t261 + (t256 * t262 + t258 * t263);
+    let t297 = p.iez * t296;
+    let t298 = s_qr3 * t66 - t70 - (t70 + t16 * s_qr5)
+        - ((t38 + c_qr3 * t30 + (t38 + t15 * s_qr4)) * c_qr5 - t71 - (t71 + t28 * t65));
+    let t299 = t30 * s_qr6 + t126 + (t126 + s_qr4 * t117)
+        - ((c_qr4 * t66 - t79 - (t79 + t32 * s_qr5)) * c_qr6 - t127
+            - (t127 + t57 * t116));
+    let t300 = t75 * c_qr6 - t132 - (t132 + t82 * t116)
+        + (c_qr4 * (t133 + c_qr3 * t117 + (t133 + t15 * s_qr6)) - t134
+            - (t134 + t32 * t138));
+    let t301 = t35 * c_qr6 - t120 - (t120 + t19 * t116)
+        - (t121 + t75 * s_qr6 + (t121 + t82 * t117));
+    let t302 = c_qr7 * t299 - t186 - (t186 + t141 * t166)
+        + (t170 + t125 * s_qr7 + (t170 + t143 * t167));
+    let t303 = t131 * c_qr7 - t171 - (t171 + t136 * t166)
+        + (t172 + t119 * s_qr7 + (t172 - t144 * t167));
+    let t304 = c_qr7 * t300 - t189 - (t189 + t139 * t166)
+        + (t190 + t146 * t167 + (t190 + s_qr7 * t301));
+    let t305 = t119 * c_qr7 - t168 - (t168 - t144 * t166)
+        - (t169 + t131 * s_qr7 + (t169 + t136 * t167));
+    let t306 = c_qr7 * t301 - t177 - (t177 + t146 * t166)
+        - (t178 + t139 * t167 + (t178 + s_qr7 * t300));
+    let t307 = t125 * c_qr7 - t165 - (t165 + t143 * t166)
+        - (t173 + t141 * t167 + (t173 + s_qr7 * t299));
+    let t308 = c_qr8 * t307 - t210 - (t210 + t185 * t200)
+        + (c_qr5 * (c_qr4 * t201 - t203 - (t203 + t32 * s_qr8)) - t204
+            - (t204 + t65 * t211));
+    let t309 = c_qr8 * t305 - t207 - (t207 - t187 * t200)
+        + (t202 + t69 * s_qr8 + (t202 + t63 * t201));
+    let t310 = c_qr8 * t306 - t208 - (t208 + t188 * t200)
+        + (t209 + t80 * t201 + (t209 + s_qr8 * t298));
+    let t311 = c_qr9 * t302 - t244 - (t244 + t183 * t238)
+        + (t245 + t227 * t239 + (t245 + s_qr9 * t308));
+    let t312 = c_qr9 * t303 - t240 - (t240 + t179 * t238)
+        + (t241 + t228 * t239 + (t241 + s_qr9 * t309));
+    let t313 = c_qr9 * t304 - t242 - (t242 + t181 * t238)
+        + (t243 + t229 * t239 + (t243 + s_qr9 * t310));
+    let t314 = t292 * t294 - t293 * t295
         + p.iez
-            * (t251 * t263 + t264 * t314
-                + (t252 * t259 + t265 * t315 + (t255 * t261 + t266 * t316)));
-    let t318 = t220 * t259
-        + t258
-            * (t72 * c_qr8 - t208 - (t208 + t66 * t203)
-                - (t225 - t190 * t204 + (t225 + s_qr8 * t308)))
-        + (t223 * t261
-            + t260
-                * (c_qr8 * t301 - t226 - (t226 + t83 * t203)
-                    - (t227 + t191 * t204 + (t227 + s_qr8 * t309))))
-        - (t218 * t263
-            + t262
-                * ((t35 * c_qr5 - t67 + (c_qr4 * t68 - t67)) * c_qr8 - t209
-                    + (t46 * t203 - t209)
-                    + (t228 + t188 * t204 + (t228 + s_qr8 * t310))));
-    let t319 = t298 * t299 - t295 * t300 + p.iey * t318;
-    let t320 = t296 * t300 - t297 * t299
+            * (t248 * t260 + t261 * t311
+                + (t249 * t256 + t262 * t312 + (t252 * t258 + t263 * t313)));
+    let t315 = t217 * t256
+        + t255
+            * (t69 * c_qr8 - t205 - (t205 + t63 * t200)
+                - (t222 - t187 * t201 + (t222 + s_qr8 * t305)))
+        + (t220 * t258
+            + t257
+                * (c_qr8 * t298 - t223 - (t223 + t80 * t200)
+                    - (t224 + t188 * t201 + (t224 + s_qr8 * t306))))
+        - (t215 * t260
+            + t259
+                * ((t32 * c_qr5 - t64 + (c_qr4 * t65 - t64)) * c_qr8 - t206
+                    + (t43 * t200 - t206)
+                    + (t225 + t185 * t201 + (t225 + s_qr8 * t307))));
+    let t316 = t295 * t296 - t292 * t297 + p.iey * t315;
+    let t317 = t293 * t297 - t294 * t296
         + p.iex
-            * (t216
-                * (c_qr9 * t311 - t249 - (t249 + t230 * t241)
-                    - (t250 + t186 * t242 + (t250 + s_qr9 * t305))) - t218 * t251
-                + (t220 * t252
-                    + t221
-                        * (c_qr9 * t312 - t253 - (t253 + t231 * t241)
-                            - (t254 + t182 * t242 + (t254 + s_qr9 * t306)))
-                    + (t223 * t255
-                        + t224
-                            * (c_qr9 * t313 - t256 - (t256 + t232 * t241)
-                                - (t257 + t184 * t242 + (t257 + s_qr9 * t307))))));
+            * (t213
+                * (c_qr9 * t308 - t246 - (t246 + t227 * t238)
+                    - (t247 + t183 * t239 + (t247 + s_qr9 * t302))) - t215 * t248
+                + (t217 * t249
+                    + t218
+                        * (c_qr9 * t309 - t250 - (t250 + t228 * t238)
+                            - (t251 + t179 * t239 + (t251 + s_qr9 * t303)))
+                    + (t220 * t252
+                        + t221
+                            * (c_qr9 * t310 - t253 - (t253 + t229 * t238)
+                                - (t254 + t181 * t239 + (t254 + s_qr9 * t304))))));
+    let t318 = p.me
+        * (p.mx * t303 - t33 * p.lt + p.ex * t312 - t119 * p.ls - p.my * t309);
+    let t319 = p.g * p.me
+        + p.me * (p.mx * t304 + p.ex * t313 - t35 * p.lt - p.ls * t301 - p.my * t310);
+    let t320 = (t232 * t262 + t236 * t263) * t314
+        + (((t52 * c_qr8 - t149 * s_qr8) * t255 - (t53 * c_qr8 + t150 * s_qr8) * t257)
+            * t316
+            + ((t218 * (t194 * c_qr9 - t157 * s_qr9)
+                + t221 * (t198 * c_qr9 - t158 * s_qr9)) * t317
+                + ((t157 * p.mx - t26 * p.lt + p.ex * t232 - t95 * p.ls - t194 * p.my)
+                    * t318
+                    + (t158 * p.mx + p.ex * t236 - t27 * p.lt - t100 * p.ls
+                        - t198 * p.my) * t319)));
     let t321 = p.me
-        * (p.mx * t306 - t36 * p.lt + p.ex * t315 - t122 * p.ls - p.my * t312);
-    let t322 = p.g * p.me
-        + p.me * (p.mx * t307 + p.ex * t316 - t38 * p.lt - p.ls * t304 - p.my * t313);
-    let t323 = (t235 * t265 + t239 * t266) * t317
-        + (((t55 * c_qr8 - t152 * s_qr8) * t258 - (t56 * c_qr8 + t153 * s_qr8) * t260)
-            * t319
-            + ((t221 * (t197 * c_qr9 - t160 * s_qr9)
-                + t224 * (t201 * c_qr9 - t161 * s_qr9)) * t320
-                + ((t160 * p.mx - t29 * p.lt + p.ex * t235 - t98 * p.ls - t197 * p.my)
-                    * t321
-                    + (t161 * p.mx + p.ex * t239 - t30 * p.lt - t103 * p.ls
-                        - t201 * p.my) * t322)));
-    let t324 = p.me
-        * (p.mx * t305 + p.ex * t314 - t33 * p.lt - t128 * p.ls - p.my * t311);
-    let t325 = (t216 * (t202 * c_qr9 - t162 * s_qr9)
-        + (t221 * (t198 * c_qr9 - t163 * s_qr9) - t224 * (c_qr9 * t270 + s_qr9 * t268)))
-        * t320
-        + ((t162 * p.mx + p.ex * t240 - c_qr4 * p.lt - t106 * p.ls - t202 * p.my) * t324
-            + ((t163 * p.mx - t21 * p.lt + p.ex * t236 - t99 * p.ls - t198 * p.my) * t321
-                + (t104 * p.ls + (t31 * p.lt + (p.mx * t268 + p.ex * t271))
-                    + p.my * t270) * t322));
-    let t326 = ((t42 * c_qr8 - t157 * s_qr8) * t258
-        + t260 * (t158 * s_qr8 + c_qr8 * t272) - (t60 * c_qr8 + t156 * s_qr8) * t262)
-        * t319
-        + ((t216 * (c_qr9 * t273 - t164 * s_qr9)
-            + (t221 * (t199 * c_qr9 - t165 * s_qr9)
-                + t224 * (c_qr9 * t274 - t166 * s_qr9))) * t320
-            + ((t164 * p.mx + p.ex * t275 - t107 * p.ls - p.my * t273) * t324
-                + ((t165 * p.mx + p.ex * t237 - t100 * p.ls - t199 * p.my) * t321
-                    + (t105 * p.ls + (t166 * p.mx + p.ex * t276) - p.my * t274)
-                        * t322)));
-    let t327 = (t260 * (s_qr8 * t282) - t159 * s_qr8 * t258 - t262 * (s_qr8 * t283))
-        * t319
-        + ((t216 * (c_qr9 * t285 - s_qr9 * t279)
-            + (t221 * (t200 * c_qr9 - t167 * s_qr9)
-                - t224 * (c_qr9 * t284 + s_qr9 * t281))) * t320
-            + ((p.mx * t279 + p.ex * t286 - t108 * p.ls - p.my * t285) * t324
-                + ((t167 * p.mx + p.ex * t238 - t102 * p.ls - t200 * p.my) * t321
-                    + (p.ls * t277 + (p.mx * t281 + p.ex * t287) + p.my * t284)
-                        * t322)));
-    let t328 = (t216 * (c_qr9 * t290 + t188 * s_qr9)
-        + (t221 * (c_qr9 * t288 - t190 * s_qr9) + t224 * (c_qr9 * t289 + t191 * s_qr9)))
-        * t320
-        - ((t188 * p.mx + p.ex * t291 + p.my * t290) * t324
-            + ((p.my * t288 - (t190 * p.mx + p.ex * t292)) * t321
-                + (t191 * p.mx + p.ex * t293 + p.my * t289) * t322))
-        - (t258 * (t182 * s_qr8) + t260 * (t184 * s_qr8) + t262 * (t186 * s_qr8)) * t319
-        - (t264 * t291 + (t266 * t293 - t265 * t292)) * t317;
+        * (p.mx * t302 + p.ex * t311 - t30 * p.lt - t125 * p.ls - p.my * t308);
+    let t322 = (t213 * (t199 * c_qr9 - t159 * s_qr9)
+        + (t218 * (t195 * c_qr9 - t160 * s_qr9) - t221 * (c_qr9 * t267 + s_qr9 * t265)))
+        * t317
+        + ((t159 * p.mx + p.ex * t237 - c_qr4 * p.lt - t103 * p.ls - t199 * p.my) * t321
+            + ((t160 * p.mx - t18 * p.lt + p.ex * t233 - t96 * p.ls - t195 * p.my) * t318
+                + (t101 * p.ls + (t28 * p.lt + (p.mx * t265 + p.ex * t268))
+                    + p.my * t267) * t319));
+    let t323 = ((t39 * c_qr8 - t154 * s_qr8) * t255
+        + t257 * (t155 * s_qr8 + c_qr8 * t269) - (t57 * c_qr8 + t153 * s_qr8) * t259)
+        * t316
+        + ((t213 * (c_qr9 * t270 - t161 * s_qr9)
+            + (t218 * (t196 * c_qr9 - t162 * s_qr9)
+                + t221 * (c_qr9 * t271 - t163 * s_qr9))) * t317
+            + ((t161 * p.mx + p.ex * t272 - t104 * p.ls - p.my * t270) * t321
+                + ((t162 * p.mx + p.ex * t234 - t97 * p.ls - t196 * p.my) * t318
+                    + (t102 * p.ls + (t163 * p.mx + p.ex * t273) - p.my * t271)
+                        * t319)));
+    let t324 = (t257 * (s_qr8 * t279) - t156 * s_qr8 * t255 - t259 * (s_qr8 * t280))
+        * t316
+        + ((t213 * (c_qr9 * t282 - s_qr9 * t276)
+            + (t218 * (t197 * c_qr9 - t164 * s_qr9)
+                - t221 * (c_qr9 * t281 + s_qr9 * t278))) * t317
+            + ((p.mx * t276 + p.ex * t283 - t105 * p.ls - p.my * t282) * t321
+                + ((t164 * p.mx + p.ex * t235 - t99 * p.ls - t197 * p.my) * t318
+                    + (p.ls * t274 + (p.mx * t278 + p.ex * t284) + p.my * t281)
+                        * t319)));
+    let t325 = (t213 * (c_qr9 * t287 + t185 * s_qr9)
+        + (t218 * (c_qr9 * t285 - t187 * s_qr9) + t221 * (c_qr9 * t286 + t188 * s_qr9)))
+        * t317
+        - ((t185 * p.mx + p.ex * t288 + p.my * t287) * t321
+            + ((p.my * t285 - (t187 * p.mx + p.ex * t289)) * t318
+                + (t188 * p.mx + p.ex * t290 + p.my * t286) * t319))
+        - (t255 * (t179 * s_qr8) + t257 * (t181 * s_qr8) + t259 * (t183 * s_qr8)) * t316
+        - (t261 * t288 + (t263 * t290 - t262 * t289)) * t314;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -t323,
-                -((t240 * t264 + (t236 * t265 + t266 * t271)) * t317
-                    + (((t58 * c_qr8 - t155 * s_qr8) * t258
-                        + t260 * (s_qr8 * t269 - t59 * c_qr8)
-                        - (t57 * c_qr8 + t154 * s_qr8) * t262) * t319 + t325)),
-                -((t264 * t275 + (t237 * t265 + t266 * t276)) * t317 + t326),
-                -((t264 * t286 + (t238 * t265 + t266 * t287)) * t317 + t327),
-                t328,
-                (t231 * t258 + t232 * t260 + t262 * (t46 * s_qr8 + t229)) * t319
-                    - ((t216 * (c_qr9 * t294)
-                        + (t221 * (t221 * c_qr9) + t224 * (t224 * c_qr9))) * t320
-                        + ((p.ex * (s_qr9 * t294) - p.my * t294) * t324
-                            + ((p.ex * (t221 * s_qr9) - t221 * p.my) * t321
-                                + (p.ex * (t224 * s_qr9) - t224 * p.my) * t322))),
-                -(t317
-                    + (p.ex * t264 * t324 + (p.ex * t265 * t321 + p.ex * t266 * t322))),
+                -t320,
+                -((t237 * t261 + (t233 * t262 + t263 * t268)) * t314
+                    + (((t55 * c_qr8 - t152 * s_qr8) * t255
+                        + t257 * (s_qr8 * t266 - t56 * c_qr8)
+                        - (t54 * c_qr8 + t151 * s_qr8) * t259) * t316 + t322)),
+                -((t261 * t272 + (t234 * t262 + t263 * t273)) * t314 + t323),
+                -((t261 * t283 + (t235 * t262 + t263 * t284)) * t314 + t324),
+                t325,
+                (t228 * t255 + t229 * t257 + t259 * (t43 * s_qr8 + t226)) * t316
+                    - ((t213 * (c_qr9 * t291)
+                        + (t218 * (t218 * c_qr9) + t221 * (t221 * c_qr9))) * t317
+                        + ((p.ex * (s_qr9 * t291) - p.my * t291) * t321
+                            + ((p.ex * (t218 * s_qr9) - t218 * p.my) * t318
+                                + (p.ex * (t221 * s_qr9) - t221 * p.my) * t319))),
+                -(t314
+                    + (p.ex * t261 * t321 + (p.ex * t262 * t318 + p.ex * t263 * t319))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -12298,7 +12102,7 @@ pub fn contribution_link1_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 22 additions, 86 multiplications, 1 divisions, 3 sin_cos calls (112 operations). Built from the structured form.
+/// Cost: 14 additions, 69 multiplications, 1 divisions, 3 sin_cos calls (87 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3_l<T: crate::Real>(
     p: &Params<T>,
@@ -12321,28 +12125,23 @@ pub fn contribution_link3_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t8 = t6 * t7;
-    let t9 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
-    let t10 = dql1 * t8;
-    let t11 = p.l1 * (dql1 * c_ql1);
-    let t12 = p.l2 * (c_ql2 * t9);
-    let t13 = c_ql3 * t10;
-    let t14 = p.l3 * t13;
-    let t15 = p.l1 * (dql1 * s_ql1);
-    let t16 = p.l2 * (s_ql2 * t9);
-    let t17 = s_ql3 * t10;
-    let t18 = p.l3 * t17;
-    let t19 = t8 * ddql1;
-    let t20 = t19
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * t11 + t0 * t16)
-                    + (-T::lit(4.0)) * (t3 * t12 + t1 * t15))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t1 * t18 - t5 * t12)
-                            + T::lit(4.0) * (t2 * t16 - t4 * t14))));
+    let t7 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t8 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
+    let t9 = dql1 * t7;
+    let t10 = c_ql3 * t9;
+    let t11 = s_ql3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t4
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_ql2 * t8))))))
+            + T::lit(2.0)
+                * (t1
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_ql2 * t8)))))))
+        + t7 * ddql1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -12353,21 +12152,10 @@ pub fn contribution_link3_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(t8
-                    * ((t6
-                        * (T::lit(2.0)
-                            * (t4
-                                * (T::lit(2.0) * (t10 * t14)
-                                    + ((-T::lit(2.0)) * (dql1 * t11)
-                                        + T::lit(2.0) * (t9 * t12))))
-                            + T::lit(2.0)
-                                * (t1
-                                    * (T::lit(2.0) * (t10 * t18)
-                                        + ((-T::lit(2.0)) * (dql1 * t15)
-                                            + T::lit(2.0) * (t9 * t16))))) + t19) * p.i3)
-                    + (p.l3 * (s_ql3 * t8) * (p.m3 * (p.l3 * (s_ql3 * t20 - t10 * t13)))
-                        + p.l3 * (c_ql3 * t8)
-                            * (p.m3 * (p.l3 * (t10 * t17 + c_ql3 * t20)) - p.g * p.m3))),
+                -(t7 * (t12 * p.i3)
+                    + (p.l3 * (s_ql3 * t7) * (p.m3 * (p.l3 * (s_ql3 * t12 - t9 * t10)))
+                        + p.l3 * (c_ql3 * t7)
+                            * (p.m3 * (p.l3 * (t9 * t11 + c_ql3 * t12)) - p.g * p.m3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -12380,7 +12168,7 @@ pub fn contribution_link3_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 33 additions, 110 multiplications, 1 divisions, 3 sin_cos calls (147 operations). Built from the structured form.
+/// Cost: 22 additions, 89 multiplications, 1 divisions, 3 sin_cos calls (115 operations). Built from the structured form.
 #[inline]
 pub fn contribution_coupler_l<T: crate::Real>(
     p: &Params<T>,
@@ -12403,55 +12191,23 @@ pub fn contribution_coupler_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3);
-    let t8 = t6 * t7;
-    let t9 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t10 = t6 * t9;
-    let t11 = dql1 * t8;
-    let t12 = dql1 * t10;
-    let t13 = p.l1 * (dql1 * c_ql1);
-    let t14 = c_ql2 * t11;
-    let t15 = p.l2 * t14;
-    let t16 = c_ql3 * t12;
-    let t17 = p.l3 * t16;
-    let t18 = p.l1 * (dql1 * s_ql1);
-    let t19 = s_ql2 * t11;
-    let t20 = p.l2 * t19;
-    let t21 = s_ql3 * t12;
-    let t22 = p.l3 * t21;
-    let t23 = t8 * ddql1;
-    let t24 = t6 * t6
-        * ((-T::lit(4.0)) * (t1 * t22 - t5 * t15) + T::lit(4.0) * (t2 * t20 - t4 * t17));
-    let t25 = t10 * ddql1
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * t13 + t0 * t20)
-                    + (-T::lit(4.0)) * (t3 * t15 + t1 * t18)) - t9 * t24);
-    let t26 = t23
-        + dql1
-            * (t6
-                * (T::lit(4.0) * (t5 * t13 + t0 * t22)
-                    + T::lit(4.0) * (t3 * t17 + t2 * t18)) - t7 * t24);
-    let t27 = t8
-        * ((t6
-            * ((-T::lit(2.0))
-                * (t5
-                    * (T::lit(2.0) * (t12 * t17)
-                        + ((-T::lit(2.0)) * (dql1 * t13) + T::lit(2.0) * (t11 * t15))))
-                + (-T::lit(2.0))
-                    * (t2
-                        * (T::lit(2.0) * (t12 * t22)
-                            + ((-T::lit(2.0)) * (dql1 * t18)
-                                + T::lit(2.0) * (t11 * t20))))) + t23) * p.i2)
-        + ((p.l2 * (s_ql2 * t8) + T::lit(2.0) * (p.l3 * (s_ql3 * t10)))
-            * (p.m2
-                * (p.l2 * (s_ql2 * t26 - t11 * t14)
-                    + T::lit(2.0) * (p.l3 * (s_ql3 * t25 - t12 * t16))))
-            + ((-T::lit(2.0)) * (p.l3 * (c_ql3 * t10)) - p.l2 * (c_ql2 * t8))
-                * (p.g * p.m2
-                    + p.m2
-                        * ((-T::lit(2.0)) * (p.l3 * (t12 * t21 + c_ql3 * t25))
-                            - p.l2 * (t11 * t19 + c_ql2 * t26))));
+    let t7 = t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3));
+    let t8 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t9 = dql1 * t7;
+    let t10 = dql1 * t8;
+    let t11 = c_ql2 * t9;
+    let t12 = c_ql3 * t10;
+    let t13 = T::lit(2.0) * (t10 * (p.l3 * t12))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+            + T::lit(2.0) * (t9 * (p.l2 * t11)));
+    let t14 = s_ql2 * t9;
+    let t15 = s_ql3 * t10;
+    let t16 = T::lit(2.0) * (t10 * (p.l3 * t15))
+        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+            + T::lit(2.0) * (t9 * (p.l2 * t14)));
+    let t17 = t6 * ((-T::lit(2.0)) * (t5 * t13) + (-T::lit(2.0)) * (t2 * t16))
+        + t7 * ddql1;
+    let t18 = t6 * (T::lit(2.0) * (t4 * t13) + T::lit(2.0) * (t1 * t16)) + t8 * ddql1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -12462,7 +12218,16 @@ pub fn contribution_coupler_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t27,
+                -(t7 * (t17 * p.i2)
+                    + ((p.l2 * (s_ql2 * t7) + T::lit(2.0) * (p.l3 * (s_ql3 * t8)))
+                        * (p.m2
+                            * (p.l2 * (s_ql2 * t17 - t9 * t11)
+                                + T::lit(2.0) * (p.l3 * (s_ql3 * t18 - t10 * t12))))
+                        + ((-T::lit(2.0)) * (p.l3 * (c_ql3 * t8)) - p.l2 * (c_ql2 * t7))
+                            * (p.g * p.m2
+                                + p.m2
+                                    * ((-T::lit(2.0)) * (p.l3 * (t10 * t15 + c_ql3 * t18))
+                                        - p.l2 * (t9 * t14 + c_ql2 * t17))))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -12512,7 +12277,7 @@ pub fn contribution_hip_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `thigh_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 137 additions, 247 multiplications, 1 divisions, 5 sin_cos calls (390 operations). Built from the structured form.
+/// Cost: 135 additions, 247 multiplications, 1 divisions, 5 sin_cos calls (388 operations). Built from the structured form.
 #[inline]
 pub fn contribution_thigh_l<T: crate::Real>(
     p: &Params<T>,
@@ -12535,115 +12300,115 @@ pub fn contribution_thigh_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t8 = t6 * t7;
-    let t9 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
-    let t10 = dql1 * t8;
-    let t11 = p.l2 * (c_ql2 * t9);
-    let t12 = c_ql3 * t10;
-    let t13 = p.l2 * (s_ql2 * t9);
-    let t14 = s_ql3 * t10;
-    let t15 = s_ql3 * t8;
-    let t16 = c_ql3 * t8;
-    let t17 = t8 * ddql1
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * (p.l1 * (dql1 * c_ql1)) + t0 * t13)
-                    + (-T::lit(4.0)) * (t3 * t11 + t1 * (p.l1 * (dql1 * s_ql1))))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t1 * (p.l3 * t14) - t5 * t11)
-                            + T::lit(4.0) * (t2 * t13 - t4 * (p.l3 * t12)))));
-    let t18 = s_ql3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_ql3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t8 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
+    let t9 = dql1 * t7;
+    let t10 = c_ql3 * t9;
+    let t11 = s_ql3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t4
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_ql2 * t8))))))
+            + T::lit(2.0)
+                * (t1
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_ql2 * t8)))))))
+        + t7 * ddql1;
+    let t13 = s_ql3 * t7;
+    let t14 = c_ql3 * t7;
+    let t15 = s_ql3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_ql3 * t12;
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t20 = s_ql3 * c_ql4;
-    let t21 = s_ql3 * s_ql4;
-    let t22 = c_ql3 * c_ql4;
-    let t23 = dql4 * s_ql4;
-    let t24 = t12 * c_ql4 + s_ql3 * t23;
-    let t25 = dql4 * c_ql4;
-    let t26 = s_ql3 * t25 - t12 * s_ql4;
-    let t27 = t14 * c_ql4 - c_ql3 * t23;
-    let t28 = c_ql3 * t25 + t14 * s_ql4;
-    let t29 = t16 * c_ql4;
-    let t30 = t15 * c_ql4;
-    let t31 = c_ql3 * s_ql4;
-    let t32 = t16 * s_ql4;
-    let t33 = ddql4 * c_ql4 - dql4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddql4 * s_ql4 + dql4 * t25;
-    let t36 = t19 * c_ql4 - t34 + (s_ql3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_ql4 - t37 - (t37 + c_ql3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_ql3 * t33 - t39 - (t39 + t19 * s_ql4);
-    let t41 = t14 * t25;
+    let t17 = s_ql3 * c_ql4;
+    let t18 = s_ql3 * s_ql4;
+    let t19 = c_ql3 * c_ql4;
+    let t20 = dql4 * s_ql4;
+    let t21 = t10 * c_ql4 + s_ql3 * t20;
+    let t22 = dql4 * c_ql4;
+    let t23 = s_ql3 * t22 - t10 * s_ql4;
+    let t24 = t11 * c_ql4 - c_ql3 * t20;
+    let t25 = c_ql3 * t22 + t11 * s_ql4;
+    let t26 = t14 * c_ql4;
+    let t27 = t13 * c_ql4;
+    let t28 = c_ql3 * s_ql4;
+    let t29 = t14 * s_ql4;
+    let t30 = ddql4 * c_ql4 - dql4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddql4 * s_ql4 + dql4 * t22;
+    let t33 = t16 * c_ql4 - t31 + (s_ql3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_ql4 - t34 - (t34 + c_ql3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_ql3 * t30 - t36 - (t36 + t16 * s_ql4);
+    let t38 = t11 * t22;
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t42 = c_ql3 * c_ql5 - t21 * s_ql5;
-    let t43 = s_ql4 * s_ql5;
-    let t44 = c_ql4 * c_ql5;
-    let t45 = dql5 * s_ql5;
-    let t46 = dql5 * c_ql5;
-    let t47 = t14 * c_ql5 - c_ql3 * t45 - (t26 * s_ql5 + t21 * t46);
-    let t48 = c_ql3 * t46 + t14 * s_ql5 + (t26 * c_ql5 - t21 * t45);
-    let t49 = t25 * s_ql5 + s_ql4 * t46;
-    let t50 = c_ql3 * t49 + t14 * t43 - (t12 * c_ql5 + s_ql3 * t45);
-    let t51 = c_ql4 * t46 - t23 * s_ql5;
-    let t52 = t23 * c_ql5 + c_ql4 * t45;
-    let t53 = t22 * t50 - t20 * t47 - s_ql4 * t51;
-    let t54 = c_ql4 * s_ql5;
-    let t55 = t21 * c_ql5 + c_ql3 * s_ql5;
-    let t56 = t23 * t45;
-    let t57 = ddql5 * s_ql5 + dql5 * t46;
-    let t58 = ddql5 * c_ql5 - dql5 * t45;
-    let t59 = t14 * t46;
-    let t60 = t26 * t45;
-    let t61 = t12 * t46;
-    let t62 = t28 * t45;
-    let t63 = t25 * t46;
-    let t64 = t14 * t49;
-    let t65 = t12 * t45;
-    let t66 = t14 * t45;
-    let t67 = t26 * t46;
-    let t68 = t23 * t46;
-    let t69 = s_ql3 * s_ql5 - t31 * c_ql5;
-    let t70 = s_ql3 * t46 - t12 * s_ql5 - (t28 * c_ql5 - t31 * t45);
-    let t71 = s_ql3 * c_ql5 + c_ql3 * t43;
-    let t72 = p.mt * (p.ct * t36);
-    let t73 = p.itz * t53;
-    let t74 = t25 * t44 + (t24 * t55 + t27 * t69);
-    let t75 = t52 * t54 + (t42 * t48 + t70 * t71);
-    let t76 = p.ity * t75;
-    let t77 = p.itx * t74;
-    let t78 = p.itz
-        * (t27 * t50
-            + t22
-                * (t64 + c_ql3 * (t33 * s_ql5 + t63 + (t63 + s_ql4 * t58))
-                    + (t64 + t18 * t43) - (t19 * c_ql5 - t65 + (s_ql3 * t57 - t65)))
-            - (t20
-                * (t18 * c_ql5 - t66 - (t66 + c_ql3 * t57)
-                    - (t40 * s_ql5 + t67 + (t67 + t21 * t58))) - t24 * t47)
-            - (t25 * t51 + s_ql4 * (c_ql4 * t58 - t68 - (t68 + t35 * s_ql5))))
-        + (t74 * t76 - t75 * t77);
-    let t79 = t53 * t77 - t73 * t74
+    let t39 = c_ql3 * c_ql5 - t18 * s_ql5;
+    let t40 = s_ql4 * s_ql5;
+    let t41 = c_ql4 * c_ql5;
+    let t42 = dql5 * s_ql5;
+    let t43 = dql5 * c_ql5;
+    let t44 = t11 * c_ql5 - c_ql3 * t42 - (t23 * s_ql5 + t18 * t43);
+    let t45 = c_ql3 * t43 + t11 * s_ql5 + (t23 * c_ql5 - t18 * t42);
+    let t46 = t22 * s_ql5 + s_ql4 * t43;
+    let t47 = c_ql3 * t46 + t11 * t40 - (t10 * c_ql5 + s_ql3 * t42);
+    let t48 = c_ql4 * t43 - t20 * s_ql5;
+    let t49 = t20 * c_ql5 + c_ql4 * t42;
+    let t50 = t19 * t47 - t17 * t44 - s_ql4 * t48;
+    let t51 = c_ql4 * s_ql5;
+    let t52 = t18 * c_ql5 + c_ql3 * s_ql5;
+    let t53 = t20 * t42;
+    let t54 = ddql5 * s_ql5 + dql5 * t43;
+    let t55 = ddql5 * c_ql5 - dql5 * t42;
+    let t56 = t11 * t43;
+    let t57 = t23 * t42;
+    let t58 = t10 * t43;
+    let t59 = t25 * t42;
+    let t60 = t22 * t43;
+    let t61 = t11 * t46;
+    let t62 = t10 * t42;
+    let t63 = t11 * t42;
+    let t64 = t23 * t43;
+    let t65 = t20 * t43;
+    let t66 = s_ql3 * s_ql5 - t28 * c_ql5;
+    let t67 = s_ql3 * t43 - t10 * s_ql5 - (t25 * c_ql5 - t28 * t42);
+    let t68 = s_ql3 * c_ql5 + c_ql3 * t40;
+    let t69 = p.mt * (p.ct * t33);
+    let t70 = p.itz * t50;
+    let t71 = t22 * t41 + (t21 * t52 + t24 * t66);
+    let t72 = t49 * t51 + (t39 * t45 + t67 * t68);
+    let t73 = p.ity * t72;
+    let t74 = p.itx * t71;
+    let t75 = p.itz
+        * (t24 * t47
+            + t19
+                * (t61 + c_ql3 * (t30 * s_ql5 + t60 + (t60 + s_ql4 * t55))
+                    + (t61 + t15 * t40) - (t16 * c_ql5 - t62 + (s_ql3 * t54 - t62)))
+            - (t17
+                * (t15 * c_ql5 - t63 - (t63 + c_ql3 * t54)
+                    - (t37 * s_ql5 + t64 + (t64 + t18 * t55))) - t21 * t44)
+            - (t22 * t48 + s_ql4 * (c_ql4 * t55 - t65 - (t65 + t32 * s_ql5))))
+        + (t71 * t73 - t72 * t74);
+    let t76 = t50 * t74 - t70 * t71
         + p.ity
-            * (t51 * t52 + t54 * (t35 * c_ql5 - t56 + (c_ql4 * t57 - t56))
-                + (t47 * t48
-                    + t42
-                        * (t59 + c_ql3 * t58 + (t59 + t18 * s_ql5)
-                            + (t40 * c_ql5 - t60 - (t60 + t21 * t57)))
-                    + (t50 * t70
-                        + t71
-                            * (s_ql3 * t58 - t61 - (t61 + t19 * s_ql5)
-                                - ((t41 + c_ql3 * t33 + (t41 + t18 * s_ql4)) * c_ql5 - t62
-                                    - (t62 + t31 * t57))))));
-    let t80 = t73 * t75 - t53 * t76
+            * (t48 * t49 + t51 * (t32 * c_ql5 - t53 + (c_ql4 * t54 - t53))
+                + (t44 * t45
+                    + t39
+                        * (t56 + c_ql3 * t55 + (t56 + t15 * s_ql5)
+                            + (t37 * c_ql5 - t57 - (t57 + t18 * t54)))
+                    + (t47 * t67
+                        + t68
+                            * (s_ql3 * t55 - t58 - (t58 + t16 * s_ql5)
+                                - ((t38 + c_ql3 * t30 + (t38 + t15 * s_ql4)) * c_ql5 - t59
+                                    - (t59 + t28 * t54))))));
+    let t77 = t70 * t72 - t50 * t73
         + p.itx
-            * (t33 * t44 - t25 * t52
-                + (t24 * t48 + t36 * t55 + (t27 * t70 + t38 * t69)));
-    let t81 = tau_l_knee + t78;
-    let t82 = p.mt * (p.ct * t38) - p.g * p.mt;
+            * (t30 * t41 - t22 * t49
+                + (t21 * t45 + t33 * t52 + (t24 * t67 + t35 * t66)));
+    let t78 = tau_l_knee + t75;
+    let t79 = p.mt * (p.ct * t35) - p.g * p.mt;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -12654,17 +12419,17 @@ pub fn contribution_thigh_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -((t22 * (t15 * t43 - t16 * c_ql5) - t20 * (t15 * c_ql5 + t32 * s_ql5))
-                    * t81
-                    + ((t42 * (t15 * s_ql5 - t32 * c_ql5)
-                        - (t16 * s_ql5 + t15 * s_ql4 * c_ql5) * t71) * t79
-                        + ((t29 * t55 + t30 * t69) * t80
-                            + (p.ct * t29 * t72 + p.ct * t30 * t82)))),
-                p.ct * t31 * t82 - p.ct * t21 * t72
-                    - p.ct * c_ql4 * (p.mt * (p.ct * t33))
-                    - (c_ql4 * t44 + (t21 * t55 - t31 * t69)) * t80
-                    - (t22 * (c_ql3 * t54) + t20 * (t20 * s_ql5) + s_ql4 * t43) * t81,
-                -t79,
+                -((t19 * (t13 * t40 - t14 * c_ql5) - t17 * (t13 * c_ql5 + t29 * s_ql5))
+                    * t78
+                    + ((t39 * (t13 * s_ql5 - t29 * c_ql5)
+                        - (t14 * s_ql5 + t13 * s_ql4 * c_ql5) * t68) * t76
+                        + ((t26 * t52 + t27 * t66) * t77
+                            + (p.ct * t26 * t69 + p.ct * t27 * t79)))),
+                p.ct * t28 * t79 - p.ct * t18 * t69
+                    - p.ct * c_ql4 * (p.mt * (p.ct * t30))
+                    - (c_ql4 * t41 + (t18 * t52 - t28 * t66)) * t77
+                    - (t19 * (c_ql3 * t51) + t17 * (t17 * s_ql5) + s_ql4 * t40) * t78,
+                -t76,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -12675,7 +12440,7 @@ pub fn contribution_thigh_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `shank_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 255 additions, 410 multiplications, 1 divisions, 6 sin_cos calls (672 operations). Built from the structured form.
+/// Cost: 253 additions, 410 multiplications, 1 divisions, 6 sin_cos calls (670 operations). Built from the structured form.
 #[inline]
 pub fn contribution_shank_l<T: crate::Real>(
     p: &Params<T>,
@@ -12698,186 +12463,186 @@ pub fn contribution_shank_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t8 = t6 * t7;
-    let t9 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
-    let t10 = dql1 * t8;
-    let t11 = p.l2 * (c_ql2 * t9);
-    let t12 = c_ql3 * t10;
-    let t13 = p.l2 * (s_ql2 * t9);
-    let t14 = s_ql3 * t10;
-    let t15 = s_ql3 * t8;
-    let t16 = c_ql3 * t8;
-    let t17 = t8 * ddql1
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * (p.l1 * (dql1 * c_ql1)) + t0 * t13)
-                    + (-T::lit(4.0)) * (t3 * t11 + t1 * (p.l1 * (dql1 * s_ql1))))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t1 * (p.l3 * t14) - t5 * t11)
-                            + T::lit(4.0) * (t2 * t13 - t4 * (p.l3 * t12)))));
-    let t18 = s_ql3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_ql3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t8 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
+    let t9 = dql1 * t7;
+    let t10 = c_ql3 * t9;
+    let t11 = s_ql3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t4
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_ql2 * t8))))))
+            + T::lit(2.0)
+                * (t1
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_ql2 * t8)))))))
+        + t7 * ddql1;
+    let t13 = s_ql3 * t7;
+    let t14 = c_ql3 * t7;
+    let t15 = s_ql3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_ql3 * t12;
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t20 = s_ql3 * c_ql4;
-    let t21 = s_ql3 * s_ql4;
-    let t22 = c_ql3 * c_ql4;
-    let t23 = dql4 * s_ql4;
-    let t24 = t12 * c_ql4 + s_ql3 * t23;
-    let t25 = dql4 * c_ql4;
-    let t26 = s_ql3 * t25 - t12 * s_ql4;
-    let t27 = t14 * c_ql4 - c_ql3 * t23;
-    let t28 = c_ql3 * t25 + t14 * s_ql4;
-    let t29 = t16 * c_ql4;
-    let t30 = t15 * c_ql4;
-    let t31 = c_ql3 * s_ql4;
-    let t32 = t16 * s_ql4;
-    let t33 = ddql4 * c_ql4 - dql4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddql4 * s_ql4 + dql4 * t25;
-    let t36 = t19 * c_ql4 - t34 + (s_ql3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_ql4 - t37 - (t37 + c_ql3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_ql3 * t33 - t39 - (t39 + t19 * s_ql4);
-    let t41 = t14 * t25;
+    let t17 = s_ql3 * c_ql4;
+    let t18 = s_ql3 * s_ql4;
+    let t19 = c_ql3 * c_ql4;
+    let t20 = dql4 * s_ql4;
+    let t21 = t10 * c_ql4 + s_ql3 * t20;
+    let t22 = dql4 * c_ql4;
+    let t23 = s_ql3 * t22 - t10 * s_ql4;
+    let t24 = t11 * c_ql4 - c_ql3 * t20;
+    let t25 = c_ql3 * t22 + t11 * s_ql4;
+    let t26 = t14 * c_ql4;
+    let t27 = t13 * c_ql4;
+    let t28 = c_ql3 * s_ql4;
+    let t29 = t14 * s_ql4;
+    let t30 = ddql4 * c_ql4 - dql4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddql4 * s_ql4 + dql4 * t22;
+    let t33 = t16 * c_ql4 - t31 + (s_ql3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_ql4 - t34 - (t34 + c_ql3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_ql3 * t30 - t36 - (t36 + t16 * s_ql4);
+    let t38 = t11 * t22;
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t42 = c_ql3 * c_ql5 - t21 * s_ql5;
-    let t43 = s_ql3 * c_ql5;
-    let t44 = s_ql4 * s_ql5;
-    let t45 = s_ql3 * s_ql5;
-    let t46 = c_ql4 * c_ql5;
-    let t47 = dql5 * s_ql5;
-    let t48 = dql5 * c_ql5;
-    let t49 = t14 * c_ql5 - c_ql3 * t47 - (t26 * s_ql5 + t21 * t48);
-    let t50 = c_ql3 * t48 + t14 * s_ql5 + (t26 * c_ql5 - t21 * t47);
-    let t51 = t25 * s_ql5 + s_ql4 * t48;
-    let t52 = c_ql3 * t51 + t14 * t44 - (t12 * c_ql5 + s_ql3 * t47);
-    let t53 = c_ql4 * t48 - t23 * s_ql5;
-    let t54 = t23 * c_ql5 + c_ql4 * t47;
-    let t55 = s_ql4 * c_ql5;
-    let t56 = c_ql4 * s_ql5;
-    let t57 = t15 * t44 - t16 * c_ql5;
-    let t58 = t15 * c_ql5 + t32 * s_ql5;
-    let t59 = c_ql3 * t56;
-    let t60 = t20 * s_ql5;
-    let t61 = t21 * c_ql5 + c_ql3 * s_ql5;
-    let t62 = t23 * t47;
-    let t63 = ddql5 * s_ql5 + dql5 * t48;
-    let t64 = ddql5 * c_ql5 - dql5 * t47;
-    let t65 = t14 * t48;
-    let t66 = t26 * t47;
-    let t67 = t12 * t48;
-    let t68 = t28 * t47;
-    let t69 = t25 * t48;
-    let t70 = t14 * t51;
-    let t71 = t12 * t47;
-    let t72 = t70 + c_ql3 * (t33 * s_ql5 + t69 + (t69 + s_ql4 * t64)) + (t70 + t18 * t44)
-        - (t19 * c_ql5 - t71 + (s_ql3 * t63 - t71));
-    let t73 = t14 * t47;
-    let t74 = t26 * t48;
-    let t75 = t18 * c_ql5 - t73 - (t73 + c_ql3 * t63)
-        - (t40 * s_ql5 + t74 + (t74 + t21 * t64));
-    let t76 = t23 * t48;
-    let t77 = t45 - t31 * c_ql5;
-    let t78 = s_ql3 * t48 - t12 * s_ql5 - (t28 * c_ql5 - t31 * t47);
-    let t79 = t43 + c_ql3 * t44;
+    let t39 = c_ql3 * c_ql5 - t18 * s_ql5;
+    let t40 = s_ql3 * c_ql5;
+    let t41 = s_ql4 * s_ql5;
+    let t42 = s_ql3 * s_ql5;
+    let t43 = c_ql4 * c_ql5;
+    let t44 = dql5 * s_ql5;
+    let t45 = dql5 * c_ql5;
+    let t46 = t11 * c_ql5 - c_ql3 * t44 - (t23 * s_ql5 + t18 * t45);
+    let t47 = c_ql3 * t45 + t11 * s_ql5 + (t23 * c_ql5 - t18 * t44);
+    let t48 = t22 * s_ql5 + s_ql4 * t45;
+    let t49 = c_ql3 * t48 + t11 * t41 - (t10 * c_ql5 + s_ql3 * t44);
+    let t50 = c_ql4 * t45 - t20 * s_ql5;
+    let t51 = t20 * c_ql5 + c_ql4 * t44;
+    let t52 = s_ql4 * c_ql5;
+    let t53 = c_ql4 * s_ql5;
+    let t54 = t13 * t41 - t14 * c_ql5;
+    let t55 = t13 * c_ql5 + t29 * s_ql5;
+    let t56 = c_ql3 * t53;
+    let t57 = t17 * s_ql5;
+    let t58 = t18 * c_ql5 + c_ql3 * s_ql5;
+    let t59 = t20 * t44;
+    let t60 = ddql5 * s_ql5 + dql5 * t45;
+    let t61 = ddql5 * c_ql5 - dql5 * t44;
+    let t62 = t11 * t45;
+    let t63 = t23 * t44;
+    let t64 = t10 * t45;
+    let t65 = t25 * t44;
+    let t66 = t22 * t45;
+    let t67 = t11 * t48;
+    let t68 = t10 * t44;
+    let t69 = t67 + c_ql3 * (t30 * s_ql5 + t66 + (t66 + s_ql4 * t61)) + (t67 + t15 * t41)
+        - (t16 * c_ql5 - t68 + (s_ql3 * t60 - t68));
+    let t70 = t11 * t44;
+    let t71 = t23 * t45;
+    let t72 = t15 * c_ql5 - t70 - (t70 + c_ql3 * t60)
+        - (t37 * s_ql5 + t71 + (t71 + t18 * t61));
+    let t73 = t20 * t45;
+    let t74 = t42 - t28 * c_ql5;
+    let t75 = s_ql3 * t45 - t10 * s_ql5 - (t25 * c_ql5 - t28 * t44);
+    let t76 = t40 + c_ql3 * t41;
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t80 = s_ql5 * s_ql6;
-    let t81 = s_ql3 * s_ql6;
-    let t82 = s_ql4 * s_ql6;
-    let t83 = dql6 * c_ql6;
-    let t84 = dql6 * s_ql6;
-    let t85 = t24 * c_ql6 + t20 * t84 - (t42 * t83 + t49 * s_ql6);
-    let t86 = t48 * s_ql6 + s_ql5 * t83;
-    let t87 = c_ql4 * t86 - t23 * t80 + (t25 * c_ql6 - s_ql4 * t84);
-    let t88 = s_ql3 * t83 - t12 * s_ql6;
-    let t89 = t49 * c_ql6 - t42 * t84 - (c_ql4 * t88 - t23 * t81);
-    let t90 = c_ql3 * t83 + t14 * s_ql6;
-    let t91 = t29 * c_ql6 - t58 * s_ql6;
-    let t92 = t21 * c_ql6 + t60 * s_ql6;
-    let t93 = t61 * s_ql6;
-    let t94 = t42 * c_ql6;
-    let t95 = t30 * c_ql6 - t57 * s_ql6;
-    let t96 = t31 * c_ql6 + t59 * s_ql6;
-    let t97 = (c_ql3 * t55 - t45) * s_ql6;
-    let t98 = c_ql4 * c_ql6 - s_ql4 * t80;
-    let t99 = c_ql4 * (c_ql5 * s_ql6);
-    let t100 = t24 * t84;
-    let t101 = ddql6 * s_ql6 + dql6 * t83;
-    let t102 = ddql6 * c_ql6 - dql6 * t84;
-    let t103 = t49 * t83;
-    let t104 = t36 * c_ql6 - t100 + (t20 * t101 - t100)
-        - (t103 + t42 * t102 + (t103 + t75 * s_ql6));
-    let t105 = t27 * t84;
-    let t106 = t52 * t83;
-    let t107 = t48 * t83;
-    let t108 = t23 * t86;
-    let t109 = t25 * t84;
-    let t110 = c_ql4 * (t64 * s_ql6 + t107 + (t107 + s_ql5 * t102)) - t108
-        - (t108 + t35 * t80) + (t33 * c_ql6 - t109 - (t109 + s_ql4 * t101));
-    let t111 = t25 * t83;
-    let t112 = t53 * t84;
-    let t113 = t49 * t84;
-    let t114 = t12 * t83;
-    let t115 = t23 * t88;
-    let t116 = t52 * t84;
-    let t117 = t14 * t83;
-    let t118 = t23 * t90;
-    let t119 = t27 * c_ql6 - t22 * t84 - (t52 * s_ql6 + t79 * t83);
-    let t120 = t94 - c_ql4 * t81;
-    let t121 = t79 * c_ql6;
-    let t122 = c_ql3 * s_ql6;
-    let t123 = t121 + c_ql4 * t122;
-    let t124 = t52 * c_ql6 - t79 * t84 + (c_ql4 * t90 - t23 * t122);
-    let t125 = t82 - t56 * c_ql6;
-    let t126 = t25 * s_ql6 + s_ql4 * t83 - (t53 * c_ql6 - t56 * t84);
-    let t127 = s_ql4 * c_ql6 + c_ql4 * t80;
-    let t128 = t20 * c_ql6 + t42 * s_ql6;
-    let t129 = t22 * c_ql6 - t79 * s_ql6;
-    let t130 = p.ms * (p.lt * t36 + p.cs * t104);
-    let t131 = p.ms * (p.lt * t33 + p.cs * t110);
-    let t132 = t46 * t87 + (t61 * t85 + t77 * t119);
-    let t133 = t50 * t120 + t78 * t123 - t54 * t125;
-    let t134 = p.isy * t133;
-    let t135 = p.isx * t132;
-    let t136 = t126 * t127 + (t124 * t129 - t89 * t128);
-    let t137 = p.isz * t136;
-    let t138 = t87 * t126
-        + t127
-            * (t33 * s_ql6 + t111 + (t111 + s_ql4 * t102)
-                - ((c_ql4 * t64 - t76 - (t76 + t35 * s_ql5)) * c_ql6 - t112
-                    - (t112 + t56 * t101)))
-        + (t85 * t89
-            - (t75 * c_ql6 - t113 - (t113 + t42 * t101)
-                - (c_ql4 * (s_ql3 * t102 - t114 - (t114 + t19 * s_ql6)) - t115
-                    - (t115 + t35 * t81))) * t128
-            + (t119 * t124
-                + t129
-                    * (t72 * c_ql6 - t116 - (t116 + t79 * t101)
-                        + (c_ql4 * (t117 + c_ql3 * t102 + (t117 + t18 * s_ql6)) - t118
-                            - (t118 + t35 * t122)))));
-    let t139 = t135 * t136 - t132 * t137
+    let t77 = s_ql5 * s_ql6;
+    let t78 = s_ql3 * s_ql6;
+    let t79 = s_ql4 * s_ql6;
+    let t80 = dql6 * c_ql6;
+    let t81 = dql6 * s_ql6;
+    let t82 = t21 * c_ql6 + t17 * t81 - (t39 * t80 + t46 * s_ql6);
+    let t83 = t45 * s_ql6 + s_ql5 * t80;
+    let t84 = c_ql4 * t83 - t20 * t77 + (t22 * c_ql6 - s_ql4 * t81);
+    let t85 = s_ql3 * t80 - t10 * s_ql6;
+    let t86 = t46 * c_ql6 - t39 * t81 - (c_ql4 * t85 - t20 * t78);
+    let t87 = c_ql3 * t80 + t11 * s_ql6;
+    let t88 = t26 * c_ql6 - t55 * s_ql6;
+    let t89 = t18 * c_ql6 + t57 * s_ql6;
+    let t90 = t58 * s_ql6;
+    let t91 = t39 * c_ql6;
+    let t92 = t27 * c_ql6 - t54 * s_ql6;
+    let t93 = t28 * c_ql6 + t56 * s_ql6;
+    let t94 = (c_ql3 * t52 - t42) * s_ql6;
+    let t95 = c_ql4 * c_ql6 - s_ql4 * t77;
+    let t96 = c_ql4 * (c_ql5 * s_ql6);
+    let t97 = t21 * t81;
+    let t98 = ddql6 * s_ql6 + dql6 * t80;
+    let t99 = ddql6 * c_ql6 - dql6 * t81;
+    let t100 = t46 * t80;
+    let t101 = t33 * c_ql6 - t97 + (t17 * t98 - t97)
+        - (t100 + t39 * t99 + (t100 + t72 * s_ql6));
+    let t102 = t24 * t81;
+    let t103 = t49 * t80;
+    let t104 = t45 * t80;
+    let t105 = t20 * t83;
+    let t106 = t22 * t81;
+    let t107 = c_ql4 * (t61 * s_ql6 + t104 + (t104 + s_ql5 * t99)) - t105
+        - (t105 + t32 * t77) + (t30 * c_ql6 - t106 - (t106 + s_ql4 * t98));
+    let t108 = t22 * t80;
+    let t109 = t50 * t81;
+    let t110 = t46 * t81;
+    let t111 = t10 * t80;
+    let t112 = t20 * t85;
+    let t113 = t49 * t81;
+    let t114 = t11 * t80;
+    let t115 = t20 * t87;
+    let t116 = t24 * c_ql6 - t19 * t81 - (t49 * s_ql6 + t76 * t80);
+    let t117 = t91 - c_ql4 * t78;
+    let t118 = t76 * c_ql6;
+    let t119 = c_ql3 * s_ql6;
+    let t120 = t118 + c_ql4 * t119;
+    let t121 = t49 * c_ql6 - t76 * t81 + (c_ql4 * t87 - t20 * t119);
+    let t122 = t79 - t53 * c_ql6;
+    let t123 = t22 * s_ql6 + s_ql4 * t80 - (t50 * c_ql6 - t53 * t81);
+    let t124 = s_ql4 * c_ql6 + c_ql4 * t77;
+    let t125 = t17 * c_ql6 + t39 * s_ql6;
+    let t126 = t19 * c_ql6 - t76 * s_ql6;
+    let t127 = p.ms * (p.lt * t33 + p.cs * t101);
+    let t128 = p.ms * (p.lt * t30 + p.cs * t107);
+    let t129 = t43 * t84 + (t58 * t82 + t74 * t116);
+    let t130 = t47 * t117 + t75 * t120 - t51 * t122;
+    let t131 = p.isy * t130;
+    let t132 = p.isx * t129;
+    let t133 = t123 * t124 + (t121 * t126 - t86 * t125);
+    let t134 = p.isz * t133;
+    let t135 = t84 * t123
+        + t124
+            * (t30 * s_ql6 + t108 + (t108 + s_ql4 * t99)
+                - ((c_ql4 * t61 - t73 - (t73 + t32 * s_ql5)) * c_ql6 - t109
+                    - (t109 + t53 * t98)))
+        + (t82 * t86
+            - (t72 * c_ql6 - t110 - (t110 + t39 * t98)
+                - (c_ql4 * (s_ql3 * t99 - t111 - (t111 + t16 * s_ql6)) - t112
+                    - (t112 + t32 * t78))) * t125
+            + (t116 * t121
+                + t126
+                    * (t69 * c_ql6 - t113 - (t113 + t76 * t98)
+                        + (c_ql4 * (t114 + c_ql3 * t99 + (t114 + t15 * s_ql6)) - t115
+                            - (t115 + t32 * t119)))));
+    let t136 = t132 * t133 - t129 * t134
         + p.isy
-            * (t50 * t89
-                + (t65 + c_ql3 * t64 + (t65 + t18 * s_ql5)
-                    + (t40 * c_ql5 - t66 - (t66 + t21 * t63))) * t120
-                + (t78 * t124
-                    + t123
-                        * (s_ql3 * t64 - t67 - (t67 + t19 * s_ql5)
-                            - ((t41 + c_ql3 * t33 + (t41 + t18 * s_ql4)) * c_ql5 - t68
-                                - (t68 + t31 * t63))))
-                - (t54 * t126 + (t35 * c_ql5 - t62 + (c_ql4 * t63 - t62)) * t125));
-    let t140 = t38 * c_ql6 - t105 - (t105 + t22 * t101)
-        - (t106 + t72 * s_ql6 + (t106 + t79 * t102));
-    let t141 = t133 * t137 - t134 * t136
+            * (t47 * t86
+                + (t62 + c_ql3 * t61 + (t62 + t15 * s_ql5)
+                    + (t37 * c_ql5 - t63 - (t63 + t18 * t60))) * t117
+                + (t75 * t121
+                    + t120
+                        * (s_ql3 * t61 - t64 - (t64 + t16 * s_ql5)
+                            - ((t38 + c_ql3 * t30 + (t38 + t15 * s_ql4)) * c_ql5 - t65
+                                - (t65 + t28 * t60))))
+                - (t51 * t123 + (t32 * c_ql5 - t59 + (c_ql4 * t60 - t59)) * t122));
+    let t137 = t35 * c_ql6 - t102 - (t102 + t19 * t98)
+        - (t103 + t69 * s_ql6 + (t103 + t76 * t99));
+    let t138 = t130 * t134 - t131 * t133
         + p.isx
-            * (t46 * t110 - t54 * t87
-                + (t50 * t85 + t61 * t104 + (t78 * t119 + t77 * t140)));
-    let t142 = tau_l_knee - tau_l_ankle_flexion
-        - (t132 * t134 - t133 * t135 + p.isz * t138);
-    let t143 = p.ms * (p.lt * t38 + p.cs * t140) - p.g * p.ms;
+            * (t43 * t107 - t51 * t84
+                + (t47 * t82 + t58 * t101 + (t75 * t116 + t74 * t137)));
+    let t139 = tau_l_knee - tau_l_ankle_flexion
+        - (t129 * t131 - t130 * t132 + p.isz * t135);
+    let t140 = p.ms * (p.lt * t35 + p.cs * t137) - p.g * p.ms;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -12888,28 +12653,28 @@ pub fn contribution_shank_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                ((t57 * c_ql6 + c_ql4 * (t15 * s_ql6)) * t129
-                    - (t58 * c_ql6 + c_ql4 * (t16 * s_ql6)) * t128) * t142
-                    - (((t15 * s_ql5 - t32 * c_ql5) * t120
-                        - (t16 * s_ql5 + t15 * s_ql4 * c_ql5) * t123) * t139
-                        + ((t61 * t91 + t77 * t95) * t141
-                            + ((p.lt * t29 + p.cs * t91) * t130
-                                + (p.lt * t30 + p.cs * t95) * t143))),
-                ((c_ql4 * s_ql6 + t44 * c_ql6) * t127
-                    + (t129 * (t59 * c_ql6 - s_ql4 * t122)
-                        - (s_ql4 * t81 - t60 * c_ql6) * t128)) * t142
-                    + ((p.lt * t31 + p.cs * t96) * t143
-                        - (p.lt * t21 + p.cs * t92) * t130
-                        - (p.lt * c_ql4 + p.cs * t98) * t131
-                        - (t46 * t98 + (t61 * t92 - t77 * t96)) * t141
-                        - (t20 * c_ql5 * t120 - t22 * c_ql5 * t123 - t55 * t125) * t139),
-                p.cs * t97 * t143 - p.cs * t93 * t130 - p.cs * t99 * t131
-                    - (t46 * t99 + (t61 * t93 - t77 * t97)) * t141
-                    - (t42 * t120 + t123 * (t43 + t31 * s_ql5) - t56 * t125) * t139,
-                t142
-                    + (p.cs * (t22 * s_ql6 + t121) * t143
-                        - p.cs * (t20 * s_ql6 - t94) * t130
-                        - p.cs * (c_ql4 * (s_ql5 * c_ql6) - t82) * t131),
+                ((t54 * c_ql6 + c_ql4 * (t13 * s_ql6)) * t126
+                    - (t55 * c_ql6 + c_ql4 * (t14 * s_ql6)) * t125) * t139
+                    - (((t13 * s_ql5 - t29 * c_ql5) * t117
+                        - (t14 * s_ql5 + t13 * s_ql4 * c_ql5) * t120) * t136
+                        + ((t58 * t88 + t74 * t92) * t138
+                            + ((p.lt * t26 + p.cs * t88) * t127
+                                + (p.lt * t27 + p.cs * t92) * t140))),
+                ((c_ql4 * s_ql6 + t41 * c_ql6) * t124
+                    + (t126 * (t56 * c_ql6 - s_ql4 * t119)
+                        - (s_ql4 * t78 - t57 * c_ql6) * t125)) * t139
+                    + ((p.lt * t28 + p.cs * t93) * t140
+                        - (p.lt * t18 + p.cs * t89) * t127
+                        - (p.lt * c_ql4 + p.cs * t95) * t128
+                        - (t43 * t95 + (t58 * t89 - t74 * t93)) * t138
+                        - (t17 * c_ql5 * t117 - t19 * c_ql5 * t120 - t52 * t122) * t136),
+                p.cs * t94 * t140 - p.cs * t90 * t127 - p.cs * t96 * t128
+                    - (t43 * t96 + (t58 * t90 - t74 * t94)) * t138
+                    - (t39 * t117 + t120 * (t40 + t28 * s_ql5) - t53 * t122) * t136,
+                t139
+                    + (p.cs * (t19 * s_ql6 + t118) * t140
+                        - p.cs * (t17 * s_ql6 - t91) * t127
+                        - p.cs * (c_ql4 * (s_ql5 * c_ql6) - t79) * t128),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -13022,7 +12787,7 @@ pub fn contribution_ankle_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `foot_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 486 additions, 734 multiplications, 1 divisions, 8 sin_cos calls (1229 operations). Built from the structured form.
+/// Cost: 484 additions, 734 multiplications, 1 divisions, 8 sin_cos calls (1227 operations). Built from the structured form.
 #[inline]
 pub fn contribution_foot_l<T: crate::Real>(
     p: &Params<T>,
@@ -13049,339 +12814,339 @@ pub fn contribution_foot_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t8 = t6 * t7;
-    let t9 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
-    let t10 = dql1 * t8;
-    let t11 = p.l2 * (c_ql2 * t9);
-    let t12 = c_ql3 * t10;
-    let t13 = p.l2 * (s_ql2 * t9);
-    let t14 = s_ql3 * t10;
-    let t15 = s_ql3 * t8;
-    let t16 = c_ql3 * t8;
-    let t17 = t8 * ddql1
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * (p.l1 * (dql1 * c_ql1)) + t0 * t13)
-                    + (-T::lit(4.0)) * (t3 * t11 + t1 * (p.l1 * (dql1 * s_ql1))))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t1 * (p.l3 * t14) - t5 * t11)
-                            + T::lit(4.0) * (t2 * t13 - t4 * (p.l3 * t12)))));
-    let t18 = s_ql3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_ql3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t8 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
+    let t9 = dql1 * t7;
+    let t10 = c_ql3 * t9;
+    let t11 = s_ql3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t4
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_ql2 * t8))))))
+            + T::lit(2.0)
+                * (t1
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_ql2 * t8)))))))
+        + t7 * ddql1;
+    let t13 = s_ql3 * t7;
+    let t14 = c_ql3 * t7;
+    let t15 = s_ql3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_ql3 * t12;
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t20 = s_ql3 * c_ql4;
-    let t21 = s_ql3 * s_ql4;
-    let t22 = c_ql3 * c_ql4;
-    let t23 = dql4 * s_ql4;
-    let t24 = t12 * c_ql4 + s_ql3 * t23;
-    let t25 = dql4 * c_ql4;
-    let t26 = s_ql3 * t25 - t12 * s_ql4;
-    let t27 = t14 * c_ql4 - c_ql3 * t23;
-    let t28 = c_ql3 * t25 + t14 * s_ql4;
-    let t29 = t16 * c_ql4;
-    let t30 = t15 * c_ql4;
-    let t31 = c_ql3 * s_ql4;
-    let t32 = t16 * s_ql4;
-    let t33 = ddql4 * c_ql4 - dql4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddql4 * s_ql4 + dql4 * t25;
-    let t36 = t19 * c_ql4 - t34 + (s_ql3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_ql4 - t37 - (t37 + c_ql3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_ql3 * t33 - t39 - (t39 + t19 * s_ql4);
-    let t41 = t14 * t25;
+    let t17 = s_ql3 * c_ql4;
+    let t18 = s_ql3 * s_ql4;
+    let t19 = c_ql3 * c_ql4;
+    let t20 = dql4 * s_ql4;
+    let t21 = t10 * c_ql4 + s_ql3 * t20;
+    let t22 = dql4 * c_ql4;
+    let t23 = s_ql3 * t22 - t10 * s_ql4;
+    let t24 = t11 * c_ql4 - c_ql3 * t20;
+    let t25 = c_ql3 * t22 + t11 * s_ql4;
+    let t26 = t14 * c_ql4;
+    let t27 = t13 * c_ql4;
+    let t28 = c_ql3 * s_ql4;
+    let t29 = t14 * s_ql4;
+    let t30 = ddql4 * c_ql4 - dql4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddql4 * s_ql4 + dql4 * t22;
+    let t33 = t16 * c_ql4 - t31 + (s_ql3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_ql4 - t34 - (t34 + c_ql3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_ql3 * t30 - t36 - (t36 + t16 * s_ql4);
+    let t38 = t11 * t22;
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t42 = c_ql3 * c_ql5 - t21 * s_ql5;
-    let t43 = s_ql3 * c_ql5;
-    let t44 = s_ql4 * s_ql5;
-    let t45 = s_ql3 * s_ql5;
-    let t46 = c_ql4 * c_ql5;
-    let t47 = dql5 * s_ql5;
-    let t48 = dql5 * c_ql5;
-    let t49 = t14 * c_ql5 - c_ql3 * t47 - (t26 * s_ql5 + t21 * t48);
-    let t50 = c_ql3 * t48 + t14 * s_ql5 + (t26 * c_ql5 - t21 * t47);
-    let t51 = t25 * s_ql5 + s_ql4 * t48;
-    let t52 = c_ql3 * t51 + t14 * t44 - (t12 * c_ql5 + s_ql3 * t47);
-    let t53 = c_ql4 * t48 - t23 * s_ql5;
-    let t54 = t23 * c_ql5 + c_ql4 * t47;
-    let t55 = t15 * s_ql5 - t32 * c_ql5;
-    let t56 = t16 * s_ql5 + t15 * s_ql4 * c_ql5;
-    let t57 = s_ql4 * c_ql5;
-    let t58 = t20 * c_ql5;
-    let t59 = t22 * c_ql5;
-    let t60 = c_ql4 * s_ql5;
-    let t61 = t15 * t44 - t16 * c_ql5;
-    let t62 = t15 * c_ql5 + t32 * s_ql5;
-    let t63 = c_ql3 * t60;
-    let t64 = t20 * s_ql5;
-    let t65 = c_ql3 * t57 - t45;
-    let t66 = t21 * c_ql5 + c_ql3 * s_ql5;
-    let t67 = t23 * t47;
-    let t68 = ddql5 * s_ql5 + dql5 * t48;
-    let t69 = ddql5 * c_ql5 - dql5 * t47;
-    let t70 = t14 * t48;
-    let t71 = t26 * t47;
-    let t72 = t70 + c_ql3 * t69 + (t70 + t18 * s_ql5)
-        + (t40 * c_ql5 - t71 - (t71 + t21 * t68));
-    let t73 = t12 * t48;
-    let t74 = t28 * t47;
-    let t75 = t25 * t48;
-    let t76 = t14 * t51;
-    let t77 = t12 * t47;
-    let t78 = t76 + c_ql3 * (t33 * s_ql5 + t75 + (t75 + s_ql4 * t69)) + (t76 + t18 * t44)
-        - (t19 * c_ql5 - t77 + (s_ql3 * t68 - t77));
-    let t79 = t14 * t47;
-    let t80 = t26 * t48;
-    let t81 = t18 * c_ql5 - t79 - (t79 + c_ql3 * t68)
-        - (t40 * s_ql5 + t80 + (t80 + t21 * t69));
-    let t82 = t23 * t48;
-    let t83 = t45 - t31 * c_ql5;
-    let t84 = s_ql3 * t48 - t12 * s_ql5 - (t28 * c_ql5 - t31 * t47);
-    let t85 = t43 + c_ql3 * t44;
+    let t39 = c_ql3 * c_ql5 - t18 * s_ql5;
+    let t40 = s_ql3 * c_ql5;
+    let t41 = s_ql4 * s_ql5;
+    let t42 = s_ql3 * s_ql5;
+    let t43 = c_ql4 * c_ql5;
+    let t44 = dql5 * s_ql5;
+    let t45 = dql5 * c_ql5;
+    let t46 = t11 * c_ql5 - c_ql3 * t44 - (t23 * s_ql5 + t18 * t45);
+    let t47 = c_ql3 * t45 + t11 * s_ql5 + (t23 * c_ql5 - t18 * t44);
+    let t48 = t22 * s_ql5 + s_ql4 * t45;
+    let t49 = c_ql3 * t48 + t11 * t41 - (t10 * c_ql5 + s_ql3 * t44);
+    let t50 = c_ql4 * t45 - t20 * s_ql5;
+    let t51 = t20 * c_ql5 + c_ql4 * t44;
+    let t52 = t13 * s_ql5 - t29 * c_ql5;
+    let t53 = t14 * s_ql5 + t13 * s_ql4 * c_ql5;
+    let t54 = s_ql4 * c_ql5;
+    let t55 = t17 * c_ql5;
+    let t56 = t19 * c_ql5;
+    let t57 = c_ql4 * s_ql5;
+    let t58 = t13 * t41 - t14 * c_ql5;
+    let t59 = t13 * c_ql5 + t29 * s_ql5;
+    let t60 = c_ql3 * t57;
+    let t61 = t17 * s_ql5;
+    let t62 = c_ql3 * t54 - t42;
+    let t63 = t18 * c_ql5 + c_ql3 * s_ql5;
+    let t64 = t20 * t44;
+    let t65 = ddql5 * s_ql5 + dql5 * t45;
+    let t66 = ddql5 * c_ql5 - dql5 * t44;
+    let t67 = t11 * t45;
+    let t68 = t23 * t44;
+    let t69 = t67 + c_ql3 * t66 + (t67 + t15 * s_ql5)
+        + (t37 * c_ql5 - t68 - (t68 + t18 * t65));
+    let t70 = t10 * t45;
+    let t71 = t25 * t44;
+    let t72 = t22 * t45;
+    let t73 = t11 * t48;
+    let t74 = t10 * t44;
+    let t75 = t73 + c_ql3 * (t30 * s_ql5 + t72 + (t72 + s_ql4 * t66)) + (t73 + t15 * t41)
+        - (t16 * c_ql5 - t74 + (s_ql3 * t65 - t74));
+    let t76 = t11 * t44;
+    let t77 = t23 * t45;
+    let t78 = t15 * c_ql5 - t76 - (t76 + c_ql3 * t65)
+        - (t37 * s_ql5 + t77 + (t77 + t18 * t66));
+    let t79 = t20 * t45;
+    let t80 = t42 - t28 * c_ql5;
+    let t81 = s_ql3 * t45 - t10 * s_ql5 - (t25 * c_ql5 - t28 * t44);
+    let t82 = t40 + c_ql3 * t41;
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t86 = s_ql5 * s_ql6;
-    let t87 = s_ql4 * c_ql6;
-    let t88 = s_ql3 * s_ql6;
-    let t89 = s_ql4 * s_ql6;
-    let t90 = dql6 * c_ql6;
-    let t91 = dql6 * s_ql6;
-    let t92 = t24 * c_ql6 + t20 * t91 - (t42 * t90 + t49 * s_ql6);
-    let t93 = t48 * s_ql6 + s_ql5 * t90;
-    let t94 = c_ql4 * t93 - t23 * t86 + (t25 * c_ql6 - s_ql4 * t91);
-    let t95 = s_ql3 * t90 - t12 * s_ql6;
-    let t96 = t49 * c_ql6 - t42 * t91 - (c_ql4 * t95 - t23 * t88);
-    let t97 = c_ql3 * t90 + t14 * s_ql6;
-    let t98 = t29 * c_ql6 - t62 * s_ql6;
-    let t99 = t21 * c_ql6 + t64 * s_ql6;
-    let t100 = t66 * s_ql6;
-    let t101 = t42 * c_ql6;
-    let t102 = t20 * s_ql6 - t101;
-    let t103 = t30 * c_ql6 - t61 * s_ql6;
-    let t104 = t31 * c_ql6 + t63 * s_ql6;
-    let t105 = t65 * s_ql6;
-    let t106 = c_ql4 * c_ql6 - s_ql4 * t86;
-    let t107 = c_ql4 * (c_ql5 * s_ql6);
-    let t108 = c_ql4 * (s_ql5 * c_ql6) - t89;
-    let t109 = t62 * c_ql6 + c_ql4 * (t16 * s_ql6);
-    let t110 = t61 * c_ql6 + c_ql4 * (t15 * s_ql6);
-    let t111 = c_ql4 * s_ql6 + t44 * c_ql6;
-    let t112 = s_ql4 * t88 - t64 * c_ql6;
-    let t113 = t46 * c_ql6;
-    let t114 = t66 * c_ql6;
-    let t115 = t65 * c_ql6;
-    let t116 = t42 * s_ql6;
-    let t117 = t116 + c_ql4 * (s_ql3 * c_ql6);
-    let t118 = t24 * t91;
-    let t119 = ddql6 * s_ql6 + dql6 * t90;
-    let t120 = ddql6 * c_ql6 - dql6 * t91;
-    let t121 = t49 * t90;
-    let t122 = t36 * c_ql6 - t118 + (t20 * t119 - t118)
-        - (t121 + t42 * t120 + (t121 + t81 * s_ql6));
-    let t123 = t27 * t91;
-    let t124 = t52 * t90;
-    let t125 = t48 * t90;
-    let t126 = t23 * t93;
-    let t127 = t25 * t91;
-    let t128 = c_ql4 * (t69 * s_ql6 + t125 + (t125 + s_ql5 * t120)) - t126
-        - (t126 + t35 * t86) + (t33 * c_ql6 - t127 - (t127 + s_ql4 * t119));
-    let t129 = t25 * t90;
-    let t130 = t53 * t91;
-    let t131 = t49 * t91;
-    let t132 = t12 * t90;
-    let t133 = t23 * t95;
-    let t134 = t81 * c_ql6 - t131 - (t131 + t42 * t119)
-        - (c_ql4 * (s_ql3 * t120 - t132 - (t132 + t19 * s_ql6)) - t133
-            - (t133 + t35 * t88));
-    let t135 = t52 * t91;
-    let t136 = t14 * t90;
-    let t137 = t23 * t97;
-    let t138 = t27 * c_ql6 - t22 * t91 - (t52 * s_ql6 + t85 * t90);
-    let t139 = t101 - c_ql4 * t88;
-    let t140 = t85 * c_ql6;
-    let t141 = c_ql3 * s_ql6;
-    let t142 = t140 + c_ql4 * t141;
-    let t143 = t52 * c_ql6 - t85 * t91 + (c_ql4 * t97 - t23 * t141);
-    let t144 = t89 - t60 * c_ql6;
-    let t145 = t25 * s_ql6 + s_ql4 * t90 - (t53 * c_ql6 - t60 * t91);
-    let t146 = t87 + c_ql4 * t86;
-    let t147 = t20 * c_ql6 + t116;
-    let t148 = t85 * s_ql6;
-    let t149 = t22 * c_ql6 - t148;
+    let t83 = s_ql5 * s_ql6;
+    let t84 = s_ql4 * c_ql6;
+    let t85 = s_ql3 * s_ql6;
+    let t86 = s_ql4 * s_ql6;
+    let t87 = dql6 * c_ql6;
+    let t88 = dql6 * s_ql6;
+    let t89 = t21 * c_ql6 + t17 * t88 - (t39 * t87 + t46 * s_ql6);
+    let t90 = t45 * s_ql6 + s_ql5 * t87;
+    let t91 = c_ql4 * t90 - t20 * t83 + (t22 * c_ql6 - s_ql4 * t88);
+    let t92 = s_ql3 * t87 - t10 * s_ql6;
+    let t93 = t46 * c_ql6 - t39 * t88 - (c_ql4 * t92 - t20 * t85);
+    let t94 = c_ql3 * t87 + t11 * s_ql6;
+    let t95 = t26 * c_ql6 - t59 * s_ql6;
+    let t96 = t18 * c_ql6 + t61 * s_ql6;
+    let t97 = t63 * s_ql6;
+    let t98 = t39 * c_ql6;
+    let t99 = t17 * s_ql6 - t98;
+    let t100 = t27 * c_ql6 - t58 * s_ql6;
+    let t101 = t28 * c_ql6 + t60 * s_ql6;
+    let t102 = t62 * s_ql6;
+    let t103 = c_ql4 * c_ql6 - s_ql4 * t83;
+    let t104 = c_ql4 * (c_ql5 * s_ql6);
+    let t105 = c_ql4 * (s_ql5 * c_ql6) - t86;
+    let t106 = t59 * c_ql6 + c_ql4 * (t14 * s_ql6);
+    let t107 = t58 * c_ql6 + c_ql4 * (t13 * s_ql6);
+    let t108 = c_ql4 * s_ql6 + t41 * c_ql6;
+    let t109 = s_ql4 * t85 - t61 * c_ql6;
+    let t110 = t43 * c_ql6;
+    let t111 = t63 * c_ql6;
+    let t112 = t62 * c_ql6;
+    let t113 = t39 * s_ql6;
+    let t114 = t113 + c_ql4 * (s_ql3 * c_ql6);
+    let t115 = t21 * t88;
+    let t116 = ddql6 * s_ql6 + dql6 * t87;
+    let t117 = ddql6 * c_ql6 - dql6 * t88;
+    let t118 = t46 * t87;
+    let t119 = t33 * c_ql6 - t115 + (t17 * t116 - t115)
+        - (t118 + t39 * t117 + (t118 + t78 * s_ql6));
+    let t120 = t24 * t88;
+    let t121 = t49 * t87;
+    let t122 = t45 * t87;
+    let t123 = t20 * t90;
+    let t124 = t22 * t88;
+    let t125 = c_ql4 * (t66 * s_ql6 + t122 + (t122 + s_ql5 * t117)) - t123
+        - (t123 + t32 * t83) + (t30 * c_ql6 - t124 - (t124 + s_ql4 * t116));
+    let t126 = t22 * t87;
+    let t127 = t50 * t88;
+    let t128 = t46 * t88;
+    let t129 = t10 * t87;
+    let t130 = t20 * t92;
+    let t131 = t78 * c_ql6 - t128 - (t128 + t39 * t116)
+        - (c_ql4 * (s_ql3 * t117 - t129 - (t129 + t16 * s_ql6)) - t130
+            - (t130 + t32 * t85));
+    let t132 = t49 * t88;
+    let t133 = t11 * t87;
+    let t134 = t20 * t94;
+    let t135 = t24 * c_ql6 - t19 * t88 - (t49 * s_ql6 + t82 * t87);
+    let t136 = t98 - c_ql4 * t85;
+    let t137 = t82 * c_ql6;
+    let t138 = c_ql3 * s_ql6;
+    let t139 = t137 + c_ql4 * t138;
+    let t140 = t49 * c_ql6 - t82 * t88 + (c_ql4 * t94 - t20 * t138);
+    let t141 = t86 - t57 * c_ql6;
+    let t142 = t22 * s_ql6 + s_ql4 * t87 - (t50 * c_ql6 - t57 * t88);
+    let t143 = t84 + c_ql4 * t83;
+    let t144 = t17 * c_ql6 + t113;
+    let t145 = t82 * s_ql6;
+    let t146 = t19 * c_ql6 - t145;
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t150 = dql7 * s_ql7;
-    let t151 = dql7 * c_ql7;
-    let t152 = t98 * c_ql7 - t109 * s_ql7;
-    let t153 = t103 * c_ql7 - t110 * s_ql7;
-    let t154 = t106 * c_ql7 - t111 * s_ql7;
-    let t155 = t99 * c_ql7 - t112 * s_ql7;
-    let t156 = t107 * c_ql7 + t113 * s_ql7;
-    let t157 = t100 * c_ql7 + t114 * s_ql7;
-    let t158 = t105 * c_ql7 + t115 * s_ql7;
-    let t159 = t102 * c_ql7 + t117 * s_ql7;
-    let t160 = t109 * c_ql7 + t98 * s_ql7;
-    let t161 = t110 * c_ql7 + t103 * s_ql7;
-    let t162 = t111 * c_ql7 + t106 * s_ql7;
-    let t163 = t112 * c_ql7 + t99 * s_ql7;
-    let t164 = t107 * s_ql7 - t113 * c_ql7;
-    let t165 = t100 * s_ql7 - t114 * c_ql7;
-    let t166 = t115 * c_ql7 - t105 * s_ql7;
-    let t167 = t102 * s_ql7 - t117 * c_ql7;
-    let t168 = t94 * t150;
-    let t169 = ddql7 * s_ql7 + dql7 * t151;
-    let t170 = ddql7 * c_ql7 - dql7 * t150;
-    let t171 = t92 * t150;
-    let t172 = t96 * t151;
-    let t173 = t94 * t151;
-    let t174 = t96 * t150;
-    let t175 = t92 * t151;
-    let t176 = t145 * t151;
-    let t177 = t94 * c_ql7 - t146 * t150 - (t144 * t151 + t145 * s_ql7);
-    let t178 = t92 * c_ql7 + t147 * t150 - (t96 * s_ql7 + t139 * t151);
-    let t179 = t138 * c_ql7 - t149 * t150 - (t142 * t151 + t143 * s_ql7);
-    let t180 = t138 * t150;
-    let t181 = t143 * t151;
-    let t182 = t139 * c_ql7 - t147 * s_ql7;
-    let t183 = t96 * c_ql7 - t139 * t150 + (t92 * s_ql7 - t147 * t151);
-    let t184 = t142 * c_ql7 + t149 * s_ql7;
-    let t185 = t143 * c_ql7 - t142 * t150 + (t149 * t151 + t138 * s_ql7);
-    let t186 = t144 * c_ql7 + t146 * s_ql7;
-    let t187 = t145 * c_ql7 - t144 * t150 + (t94 * s_ql7 + t146 * t151);
-    let t188 = t146 * c_ql7 - t144 * s_ql7;
-    let t189 = t145 * t150;
-    let t190 = t147 * c_ql7 + t139 * s_ql7;
-    let t191 = t149 * c_ql7 - t142 * s_ql7;
-    let t192 = t143 * t150;
-    let t193 = t138 * t151;
+    let t147 = dql7 * s_ql7;
+    let t148 = dql7 * c_ql7;
+    let t149 = t95 * c_ql7 - t106 * s_ql7;
+    let t150 = t100 * c_ql7 - t107 * s_ql7;
+    let t151 = t103 * c_ql7 - t108 * s_ql7;
+    let t152 = t96 * c_ql7 - t109 * s_ql7;
+    let t153 = t104 * c_ql7 + t110 * s_ql7;
+    let t154 = t97 * c_ql7 + t111 * s_ql7;
+    let t155 = t102 * c_ql7 + t112 * s_ql7;
+    let t156 = t99 * c_ql7 + t114 * s_ql7;
+    let t157 = t106 * c_ql7 + t95 * s_ql7;
+    let t158 = t107 * c_ql7 + t100 * s_ql7;
+    let t159 = t108 * c_ql7 + t103 * s_ql7;
+    let t160 = t109 * c_ql7 + t96 * s_ql7;
+    let t161 = t104 * s_ql7 - t110 * c_ql7;
+    let t162 = t97 * s_ql7 - t111 * c_ql7;
+    let t163 = t112 * c_ql7 - t102 * s_ql7;
+    let t164 = t99 * s_ql7 - t114 * c_ql7;
+    let t165 = t91 * t147;
+    let t166 = ddql7 * s_ql7 + dql7 * t148;
+    let t167 = ddql7 * c_ql7 - dql7 * t147;
+    let t168 = t89 * t147;
+    let t169 = t93 * t148;
+    let t170 = t91 * t148;
+    let t171 = t93 * t147;
+    let t172 = t89 * t148;
+    let t173 = t142 * t148;
+    let t174 = t91 * c_ql7 - t143 * t147 - (t141 * t148 + t142 * s_ql7);
+    let t175 = t89 * c_ql7 + t144 * t147 - (t93 * s_ql7 + t136 * t148);
+    let t176 = t135 * c_ql7 - t146 * t147 - (t139 * t148 + t140 * s_ql7);
+    let t177 = t135 * t147;
+    let t178 = t140 * t148;
+    let t179 = t136 * c_ql7 - t144 * s_ql7;
+    let t180 = t93 * c_ql7 - t136 * t147 + (t89 * s_ql7 - t144 * t148);
+    let t181 = t139 * c_ql7 + t146 * s_ql7;
+    let t182 = t140 * c_ql7 - t139 * t147 + (t146 * t148 + t135 * s_ql7);
+    let t183 = t141 * c_ql7 + t143 * s_ql7;
+    let t184 = t142 * c_ql7 - t141 * t147 + (t91 * s_ql7 + t143 * t148);
+    let t185 = t143 * c_ql7 - t141 * s_ql7;
+    let t186 = t142 * t147;
+    let t187 = t144 * c_ql7 + t136 * s_ql7;
+    let t188 = t146 * c_ql7 - t139 * s_ql7;
+    let t189 = t140 * t147;
+    let t190 = t135 * t148;
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t194 = dql8 * s_ql8;
-    let t195 = dql8 * c_ql8;
-    let t196 = c_ql4 * t195 - t23 * s_ql8;
-    let t197 = t152 * c_ql8 + t55 * s_ql8;
-    let t198 = t155 * c_ql8 + t58 * s_ql8;
-    let t199 = t157 * c_ql8 + t42 * s_ql8;
-    let t200 = t153 * c_ql8 - t56 * s_ql8;
-    let t201 = t154 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t202 = ddql8 * s_ql8 + dql8 * t195;
-    let t203 = ddql8 * c_ql8 - dql8 * t194;
-    let t204 = t50 * t195;
-    let t205 = t23 * t195;
-    let t206 = t47 * t196;
-    let t207 = t50 * t194;
-    let t208 = t54 * t194;
-    let t209 = t178 * t194;
-    let t210 = t179 * t194;
-    let t211 = t84 * t195;
-    let t212 = t177 * t194;
-    let t213 = c_ql4 * s_ql8;
-    let t214 = t188 * s_ql8;
-    let t215 = t46 * c_ql8 - t214;
-    let t216 = t177 * c_ql8 - t188 * t194 + (c_ql5 * t196 - t47 * t213);
-    let t217 = t54 * c_ql8 + t46 * t194 + (t188 * t195 + t177 * s_ql8);
-    let t218 = t178 * c_ql8 + t190 * t194 + (t50 * s_ql8 + t66 * t195);
-    let t219 = t50 * c_ql8 - t66 * t194 - (t178 * s_ql8 - t190 * t195);
-    let t220 = t66 * c_ql8 + t190 * s_ql8;
-    let t221 = t179 * c_ql8 - t191 * t194 + (t83 * t195 + t84 * s_ql8);
-    let t222 = t84 * c_ql8 - t83 * t194 - (t191 * t195 + t179 * s_ql8);
-    let t223 = t83 * c_ql8 - t191 * s_ql8;
-    let t224 = t178 * t195;
-    let t225 = t84 * t194;
-    let t226 = t179 * t195;
-    let t227 = t177 * t195;
-    let t228 = t188 * c_ql8 + c_ql5 * t213;
-    let t229 = t66 * s_ql8 - t190 * c_ql8;
-    let t230 = t191 * c_ql8 + t83 * s_ql8;
-    let t231 = t63 * c_ql6 - s_ql4 * t141;
-    let t232 = c_ql7 * t231 - t104 * s_ql7;
-    let t233 = t104 * c_ql7 + s_ql7 * t231;
-    let t234 = t59 * s_ql8 + c_ql8 * t233;
-    let t235 = t43 + t31 * s_ql5;
-    let t236 = t156 * c_ql8 - s_ql5 * t213;
-    let t237 = s_ql8 * t235 - t158 * c_ql8;
-    let t238 = t22 * s_ql6 + t140;
-    let t239 = t87 + t60 * s_ql6;
-    let t240 = t108 * s_ql7 + c_ql7 * t239;
-    let t241 = c_ql4 * (c_ql3 * c_ql6) - t148;
-    let t242 = c_ql7 * t241 - s_ql7 * t238;
-    let t243 = c_ql7 * t238 + s_ql7 * t241;
-    let t244 = t108 * c_ql7 - s_ql7 * t239;
-    let t245 = t215 * t216 + (t218 * t220 + t221 * t223);
-    let t246 = t182 * t219 + t184 * t222 - t186 * t217;
-    let t247 = p.ify * t246;
-    let t248 = p.ifx * t245;
-    let t249 = t187 * t228 + (t183 * t229 + t185 * t230);
-    let t250 = p.ifz * t249;
-    let t251 = s_ql3 * t69 - t73 - (t73 + t19 * s_ql5)
-        - ((t41 + c_ql3 * t33 + (t41 + t18 * s_ql4)) * c_ql5 - t74 - (t74 + t31 * t68));
-    let t252 = t33 * s_ql6 + t129 + (t129 + s_ql4 * t120)
-        - ((c_ql4 * t69 - t82 - (t82 + t35 * s_ql5)) * c_ql6 - t130
-            - (t130 + t60 * t119));
-    let t253 = t78 * c_ql6 - t135 - (t135 + t85 * t119)
-        + (c_ql4 * (t136 + c_ql3 * t120 + (t136 + t18 * s_ql6)) - t137
-            - (t137 + t35 * t141));
-    let t254 = t38 * c_ql6 - t123 - (t123 + t22 * t119)
-        - (t124 + t78 * s_ql6 + (t124 + t85 * t120));
-    let t255 = c_ql7 * t252 - t189 - (t189 + t144 * t169)
-        + (t173 + t128 * s_ql7 + (t173 + t146 * t170));
-    let t256 = t134 * c_ql7 - t174 - (t174 + t139 * t169)
-        + (t175 + t122 * s_ql7 + (t175 - t147 * t170));
-    let t257 = c_ql7 * t253 - t192 - (t192 + t142 * t169)
-        + (t193 + t149 * t170 + (t193 + s_ql7 * t254));
-    let t258 = t245 * t247 - t246 * t248
+    let t191 = dql8 * s_ql8;
+    let t192 = dql8 * c_ql8;
+    let t193 = c_ql4 * t192 - t20 * s_ql8;
+    let t194 = t149 * c_ql8 + t52 * s_ql8;
+    let t195 = t152 * c_ql8 + t55 * s_ql8;
+    let t196 = t154 * c_ql8 + t39 * s_ql8;
+    let t197 = t150 * c_ql8 - t53 * s_ql8;
+    let t198 = t151 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t199 = ddql8 * s_ql8 + dql8 * t192;
+    let t200 = ddql8 * c_ql8 - dql8 * t191;
+    let t201 = t47 * t192;
+    let t202 = t20 * t192;
+    let t203 = t44 * t193;
+    let t204 = t47 * t191;
+    let t205 = t51 * t191;
+    let t206 = t175 * t191;
+    let t207 = t176 * t191;
+    let t208 = t81 * t192;
+    let t209 = t174 * t191;
+    let t210 = c_ql4 * s_ql8;
+    let t211 = t185 * s_ql8;
+    let t212 = t43 * c_ql8 - t211;
+    let t213 = t174 * c_ql8 - t185 * t191 + (c_ql5 * t193 - t44 * t210);
+    let t214 = t51 * c_ql8 + t43 * t191 + (t185 * t192 + t174 * s_ql8);
+    let t215 = t175 * c_ql8 + t187 * t191 + (t47 * s_ql8 + t63 * t192);
+    let t216 = t47 * c_ql8 - t63 * t191 - (t175 * s_ql8 - t187 * t192);
+    let t217 = t63 * c_ql8 + t187 * s_ql8;
+    let t218 = t176 * c_ql8 - t188 * t191 + (t80 * t192 + t81 * s_ql8);
+    let t219 = t81 * c_ql8 - t80 * t191 - (t188 * t192 + t176 * s_ql8);
+    let t220 = t80 * c_ql8 - t188 * s_ql8;
+    let t221 = t175 * t192;
+    let t222 = t81 * t191;
+    let t223 = t176 * t192;
+    let t224 = t174 * t192;
+    let t225 = t185 * c_ql8 + c_ql5 * t210;
+    let t226 = t63 * s_ql8 - t187 * c_ql8;
+    let t227 = t188 * c_ql8 + t80 * s_ql8;
+    let t228 = t60 * c_ql6 - s_ql4 * t138;
+    let t229 = c_ql7 * t228 - t101 * s_ql7;
+    let t230 = t101 * c_ql7 + s_ql7 * t228;
+    let t231 = t56 * s_ql8 + c_ql8 * t230;
+    let t232 = t40 + t28 * s_ql5;
+    let t233 = t153 * c_ql8 - s_ql5 * t210;
+    let t234 = s_ql8 * t232 - t155 * c_ql8;
+    let t235 = t19 * s_ql6 + t137;
+    let t236 = t84 + t57 * s_ql6;
+    let t237 = t105 * s_ql7 + c_ql7 * t236;
+    let t238 = c_ql4 * (c_ql3 * c_ql6) - t145;
+    let t239 = c_ql7 * t238 - s_ql7 * t235;
+    let t240 = c_ql7 * t235 + s_ql7 * t238;
+    let t241 = t105 * c_ql7 - s_ql7 * t236;
+    let t242 = t212 * t213 + (t215 * t217 + t218 * t220);
+    let t243 = t179 * t216 + t181 * t219 - t183 * t214;
+    let t244 = p.ify * t243;
+    let t245 = p.ifx * t242;
+    let t246 = t184 * t225 + (t180 * t226 + t182 * t227);
+    let t247 = p.ifz * t246;
+    let t248 = s_ql3 * t66 - t70 - (t70 + t16 * s_ql5)
+        - ((t38 + c_ql3 * t30 + (t38 + t15 * s_ql4)) * c_ql5 - t71 - (t71 + t28 * t65));
+    let t249 = t30 * s_ql6 + t126 + (t126 + s_ql4 * t117)
+        - ((c_ql4 * t66 - t79 - (t79 + t32 * s_ql5)) * c_ql6 - t127
+            - (t127 + t57 * t116));
+    let t250 = t75 * c_ql6 - t132 - (t132 + t82 * t116)
+        + (c_ql4 * (t133 + c_ql3 * t117 + (t133 + t15 * s_ql6)) - t134
+            - (t134 + t32 * t138));
+    let t251 = t35 * c_ql6 - t120 - (t120 + t19 * t116)
+        - (t121 + t75 * s_ql6 + (t121 + t82 * t117));
+    let t252 = c_ql7 * t249 - t186 - (t186 + t141 * t166)
+        + (t170 + t125 * s_ql7 + (t170 + t143 * t167));
+    let t253 = t131 * c_ql7 - t171 - (t171 + t136 * t166)
+        + (t172 + t119 * s_ql7 + (t172 - t144 * t167));
+    let t254 = c_ql7 * t250 - t189 - (t189 + t139 * t166)
+        + (t190 + t146 * t167 + (t190 + s_ql7 * t251));
+    let t255 = t242 * t244 - t243 * t245
         + p.ifz
-            * (t187 * t216 + t228 * t255
-                + (t183 * t218 + t229 * t256 + (t185 * t221 + t230 * t257)));
-    let t259 = t122 * c_ql7 - t171 - (t171 - t147 * t169)
-        - (t172 + t134 * s_ql7 + (t172 + t139 * t170));
-    let t260 = c_ql7 * t254 - t180 - (t180 + t149 * t169)
-        - (t181 + t142 * t170 + (t181 + s_ql7 * t253));
-    let t261 = t128 * c_ql7 - t168 - (t168 + t146 * t169)
-        - (t176 + t144 * t170 + (t176 + s_ql7 * t252));
-    let t262 = t183 * t219
-        + t182
-            * (t72 * c_ql8 - t207 - (t207 + t66 * t202)
-                - (t224 - t190 * t203 + (t224 + s_ql8 * t259)))
-        + (t185 * t222
-            + t184
-                * (c_ql8 * t251 - t225 - (t225 + t83 * t202)
-                    - (t226 + t191 * t203 + (t226 + s_ql8 * t260))))
-        - (t187 * t217
-            + t186
-                * ((t35 * c_ql5 - t67 + (c_ql4 * t68 - t67)) * c_ql8 - t208
-                    + (t46 * t202 - t208)
-                    + (t227 + t188 * t203 + (t227 + s_ql8 * t261))));
-    let t263 = t248 * t249 - t245 * t250 + p.ify * t262;
-    let t264 = c_ql8 * t261 - t212 - (t212 + t188 * t202)
-        + (c_ql5 * (c_ql4 * t203 - t205 - (t205 + t35 * s_ql8)) - t206
-            - (t206 + t68 * t213));
-    let t265 = c_ql8 * t259 - t209 - (t209 - t190 * t202)
-        + (t204 + t72 * s_ql8 + (t204 + t66 * t203));
-    let t266 = c_ql8 * t260 - t210 - (t210 + t191 * t202)
-        + (t211 + t83 * t203 + (t211 + s_ql8 * t251));
-    let t267 = p.mf * (p.fx * t256 - p.lt * t36 - p.ls * t122 - p.fy * t265);
-    let t268 = p.g * p.mf
-        + p.mf * (p.fx * t257 - p.lt * t38 - p.ls * t254 - p.fy * t266);
-    let t269 = p.mf * (p.fx * t255 - p.lt * t33 - p.ls * t128 - p.fy * t264);
-    let t270 = tau_l_ankle_inversion
-        - (t246 * t250 - t247 * t249
+            * (t184 * t213 + t225 * t252
+                + (t180 * t215 + t226 * t253 + (t182 * t218 + t227 * t254)));
+    let t256 = t119 * c_ql7 - t168 - (t168 - t144 * t166)
+        - (t169 + t131 * s_ql7 + (t169 + t136 * t167));
+    let t257 = c_ql7 * t251 - t177 - (t177 + t146 * t166)
+        - (t178 + t139 * t167 + (t178 + s_ql7 * t250));
+    let t258 = t125 * c_ql7 - t165 - (t165 + t143 * t166)
+        - (t173 + t141 * t167 + (t173 + s_ql7 * t249));
+    let t259 = t180 * t216
+        + t179
+            * (t69 * c_ql8 - t204 - (t204 + t63 * t199)
+                - (t221 - t187 * t200 + (t221 + s_ql8 * t256)))
+        + (t182 * t219
+            + t181
+                * (c_ql8 * t248 - t222 - (t222 + t80 * t199)
+                    - (t223 + t188 * t200 + (t223 + s_ql8 * t257))))
+        - (t184 * t214
+            + t183
+                * ((t32 * c_ql5 - t64 + (c_ql4 * t65 - t64)) * c_ql8 - t205
+                    + (t43 * t199 - t205)
+                    + (t224 + t185 * t200 + (t224 + s_ql8 * t258))));
+    let t260 = t245 * t246 - t242 * t247 + p.ify * t259;
+    let t261 = c_ql8 * t258 - t209 - (t209 + t185 * t199)
+        + (c_ql5 * (c_ql4 * t200 - t202 - (t202 + t32 * s_ql8)) - t203
+            - (t203 + t65 * t210));
+    let t262 = c_ql8 * t256 - t206 - (t206 - t187 * t199)
+        + (t201 + t69 * s_ql8 + (t201 + t63 * t200));
+    let t263 = c_ql8 * t257 - t207 - (t207 + t188 * t199)
+        + (t208 + t80 * t200 + (t208 + s_ql8 * t248));
+    let t264 = p.mf * (p.fx * t253 - p.lt * t33 - p.ls * t119 - p.fy * t262);
+    let t265 = p.g * p.mf
+        + p.mf * (p.fx * t254 - p.lt * t35 - p.ls * t251 - p.fy * t263);
+    let t266 = p.mf * (p.fx * t252 - p.lt * t30 - p.ls * t125 - p.fy * t261);
+    let t267 = tau_l_ankle_inversion
+        - (t243 * t247 - t244 * t246
             + p.ifx
-                * (t215 * t264 - t216 * t217
-                    + (t218 * t219 + t220 * t265 + (t221 * t222 + t223 * t266))));
-    let t271 = (t201 * t215 + (t198 * t220 - t223 * t234)) * t270
-        - ((p.fx * t162 - p.lt * c_ql4 - p.ls * t106 - p.fy * t201) * t269
-            + ((p.fx * t163 - p.lt * t21 - p.ls * t99 - p.fy * t198) * t267
-                + (p.ls * t104 + (p.lt * t31 + p.fx * t232) + p.fy * t234) * t268))
-        - (t182 * (t58 * c_ql8 - t155 * s_ql8) + t184 * (s_ql8 * t233 - t59 * c_ql8)
-            - t186 * (t57 * c_ql8 + t154 * s_ql8)) * t263;
-    let t272 = (t215 * t236 + (t199 * t220 + t223 * t237)) * t270
-        - ((p.fx * t164 - p.ls * t107 - p.fy * t236) * t269
-            + ((p.fx * t165 - p.ls * t100 - p.fy * t199) * t267
-                + (p.ls * t105 + p.fx * t166 - p.fy * t237) * t268))
-        - (t182 * (t42 * c_ql8 - t157 * s_ql8) + t184 * (t158 * s_ql8 + c_ql8 * t235)
-            - t186 * (t60 * c_ql8 + t156 * s_ql8)) * t263
-        - (t164 * t228 + (t165 * t229 + t166 * t230)) * t258;
+                * (t212 * t261 - t213 * t214
+                    + (t215 * t216 + t217 * t262 + (t218 * t219 + t220 * t263))));
+    let t268 = (t198 * t212 + (t195 * t217 - t220 * t231)) * t267
+        - ((p.fx * t159 - p.lt * c_ql4 - p.ls * t103 - p.fy * t198) * t266
+            + ((p.fx * t160 - p.lt * t18 - p.ls * t96 - p.fy * t195) * t264
+                + (p.ls * t101 + (p.lt * t28 + p.fx * t229) + p.fy * t231) * t265))
+        - (t179 * (t55 * c_ql8 - t152 * s_ql8) + t181 * (s_ql8 * t230 - t56 * c_ql8)
+            - t183 * (t54 * c_ql8 + t151 * s_ql8)) * t260;
+    let t269 = (t212 * t233 + (t196 * t217 + t220 * t234)) * t267
+        - ((p.fx * t161 - p.ls * t104 - p.fy * t233) * t266
+            + ((p.fx * t162 - p.ls * t97 - p.fy * t196) * t264
+                + (p.ls * t102 + p.fx * t163 - p.fy * t234) * t265))
+        - (t179 * (t39 * c_ql8 - t154 * s_ql8) + t181 * (t155 * s_ql8 + c_ql8 * t232)
+            - t183 * (t57 * c_ql8 + t153 * s_ql8)) * t260
+        - (t161 * t225 + (t162 * t226 + t163 * t227)) * t255;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -13392,29 +13157,29 @@ pub fn contribution_foot_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                (t197 * t220 + t200 * t223) * t270
-                    - ((p.fx * t160 - p.lt * t29 - p.ls * t98 - p.fy * t197) * t267
-                        + (p.fx * t161 - p.lt * t30 - p.ls * t103 - p.fy * t200) * t268)
-                    - (t182 * (t55 * c_ql8 - t152 * s_ql8)
-                        - t184 * (t56 * c_ql8 + t153 * s_ql8)) * t263
-                    - (t160 * t229 + t161 * t230) * t258,
-                t271 - (t162 * t228 + (t163 * t229 + t230 * t232)) * t258,
-                t272,
-                -((t228 * t240 + (t167 * t229 + t230 * t242)) * t258
-                    + ((t184 * (s_ql8 * t243) - t182 * (t159 * s_ql8)
-                        - t186 * (s_ql8 * t244)) * t263
-                        + ((p.fx * t240 - p.ls * t108 - p.fy * (c_ql8 * t244)) * t269
-                            + ((p.fx * t167 - p.ls * t102 - p.fy * (t159 * c_ql8)) * t267
-                                + (p.ls * t238 + p.fx * t242 + p.fy * (c_ql8 * t243))
-                                    * t268)))),
-                -((t188 * t228 + (t191 * t230 - t190 * t229)) * t258
-                    + ((t182 * (t182 * s_ql8) + t184 * (t184 * s_ql8)
-                        + t186 * (t186 * s_ql8)) * t263
-                        + ((p.fx * t188 + p.fy * (t186 * c_ql8)) * t269
-                            + ((p.fy * (t182 * c_ql8) - p.fx * t190) * t267
-                                + (p.fx * t191 + p.fy * (t184 * c_ql8)) * t268)))),
-                p.fy * (c_ql5 * (c_ql4 * c_ql8) - t214) * t269
-                    + (p.fy * t220 * t267 + p.fy * t223 * t268) + t270,
+                (t194 * t217 + t197 * t220) * t267
+                    - ((p.fx * t157 - p.lt * t26 - p.ls * t95 - p.fy * t194) * t264
+                        + (p.fx * t158 - p.lt * t27 - p.ls * t100 - p.fy * t197) * t265)
+                    - (t179 * (t52 * c_ql8 - t149 * s_ql8)
+                        - t181 * (t53 * c_ql8 + t150 * s_ql8)) * t260
+                    - (t157 * t226 + t158 * t227) * t255,
+                t268 - (t159 * t225 + (t160 * t226 + t227 * t229)) * t255,
+                t269,
+                -((t225 * t237 + (t164 * t226 + t227 * t239)) * t255
+                    + ((t181 * (s_ql8 * t240) - t179 * (t156 * s_ql8)
+                        - t183 * (s_ql8 * t241)) * t260
+                        + ((p.fx * t237 - p.ls * t105 - p.fy * (c_ql8 * t241)) * t266
+                            + ((p.fx * t164 - p.ls * t99 - p.fy * (t156 * c_ql8)) * t264
+                                + (p.ls * t235 + p.fx * t239 + p.fy * (c_ql8 * t240))
+                                    * t265)))),
+                -((t185 * t225 + (t188 * t227 - t187 * t226)) * t255
+                    + ((t179 * (t179 * s_ql8) + t181 * (t181 * s_ql8)
+                        + t183 * (t183 * s_ql8)) * t260
+                        + ((p.fx * t185 + p.fy * (t183 * c_ql8)) * t266
+                            + ((p.fy * (t179 * c_ql8) - p.fx * t187) * t264
+                                + (p.fx * t188 + p.fy * (t181 * c_ql8)) * t265)))),
+                p.fy * (c_ql5 * (c_ql4 * c_ql8) - t211) * t266
+                    + (p.fy * t217 * t264 + p.fy * t220 * t265) + t267,
                 T::lit(0.0),
             ],
         ]),
@@ -13422,7 +13187,7 @@ pub fn contribution_foot_l<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `toes_l` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 616 additions, 917 multiplications, 1 divisions, 9 sin_cos calls (1543 operations). Built from the structured form.
+/// Cost: 614 additions, 917 multiplications, 1 divisions, 9 sin_cos calls (1541 operations). Built from the structured form.
 #[inline]
 pub fn contribution_toes_l<T: crate::Real>(
     p: &Params<T>,
@@ -13449,436 +13214,436 @@ pub fn contribution_toes_l<T: crate::Real>(
     let t4 = p.l2 * c_ql2;
     let t5 = p.l3 * c_ql3;
     let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t5) + T::lit(4.0) * (t2 * t4));
-    let t7 = (-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3);
-    let t8 = t6 * t7;
-    let t9 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
-    let t10 = dql1 * t8;
-    let t11 = p.l2 * (c_ql2 * t9);
-    let t12 = c_ql3 * t10;
-    let t13 = p.l2 * (s_ql2 * t9);
-    let t14 = s_ql3 * t10;
-    let t15 = s_ql3 * t8;
-    let t16 = c_ql3 * t8;
-    let t17 = t8 * ddql1
-        + dql1
-            * (t6
-                * ((-T::lit(4.0)) * (t4 * (p.l1 * (dql1 * c_ql1)) + t0 * t13)
-                    + (-T::lit(4.0)) * (t3 * t11 + t1 * (p.l1 * (dql1 * s_ql1))))
-                - t7
-                    * (t6 * t6
-                        * ((-T::lit(4.0)) * (t1 * (p.l3 * t14) - t5 * t11)
-                            + T::lit(4.0) * (t2 * t13 - t4 * (p.l3 * t12)))));
-    let t18 = s_ql3 * t17 - t10 * t12;
-    let t19 = t10 * t14 + c_ql3 * t17;
+    let t7 = t6 * ((-T::lit(4.0)) * (t0 * t4) + T::lit(4.0) * (t1 * t3));
+    let t8 = dql1 * (t6 * (T::lit(4.0) * (t0 * t5) + (-T::lit(4.0)) * (t2 * t3)));
+    let t9 = dql1 * t7;
+    let t10 = c_ql3 * t9;
+    let t11 = s_ql3 * t9;
+    let t12 = t6
+        * (T::lit(2.0)
+            * (t4
+                * (T::lit(2.0) * (t9 * (p.l3 * t10))
+                    + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1)))
+                        + T::lit(2.0) * (t8 * (p.l2 * (c_ql2 * t8))))))
+            + T::lit(2.0)
+                * (t1
+                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
+                        + ((-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1)))
+                            + T::lit(2.0) * (t8 * (p.l2 * (s_ql2 * t8)))))))
+        + t7 * ddql1;
+    let t13 = s_ql3 * t7;
+    let t14 = c_ql3 * t7;
+    let t15 = s_ql3 * t12 - t9 * t10;
+    let t16 = t9 * t11 + c_ql3 * t12;
     let (s_ql4, c_ql4) = crate::sin_cos(ql4);
-    let t20 = s_ql3 * c_ql4;
-    let t21 = s_ql3 * s_ql4;
-    let t22 = c_ql3 * c_ql4;
-    let t23 = dql4 * s_ql4;
-    let t24 = t12 * c_ql4 + s_ql3 * t23;
-    let t25 = dql4 * c_ql4;
-    let t26 = s_ql3 * t25 - t12 * s_ql4;
-    let t27 = t14 * c_ql4 - c_ql3 * t23;
-    let t28 = c_ql3 * t25 + t14 * s_ql4;
-    let t29 = t16 * c_ql4;
-    let t30 = t15 * c_ql4;
-    let t31 = c_ql3 * s_ql4;
-    let t32 = t16 * s_ql4;
-    let t33 = ddql4 * c_ql4 - dql4 * t23;
-    let t34 = t12 * t23;
-    let t35 = ddql4 * s_ql4 + dql4 * t25;
-    let t36 = t19 * c_ql4 - t34 + (s_ql3 * t35 - t34);
-    let t37 = t14 * t23;
-    let t38 = t18 * c_ql4 - t37 - (t37 + c_ql3 * t35);
-    let t39 = t12 * t25;
-    let t40 = s_ql3 * t33 - t39 - (t39 + t19 * s_ql4);
-    let t41 = t14 * t25;
+    let t17 = s_ql3 * c_ql4;
+    let t18 = s_ql3 * s_ql4;
+    let t19 = c_ql3 * c_ql4;
+    let t20 = dql4 * s_ql4;
+    let t21 = t10 * c_ql4 + s_ql3 * t20;
+    let t22 = dql4 * c_ql4;
+    let t23 = s_ql3 * t22 - t10 * s_ql4;
+    let t24 = t11 * c_ql4 - c_ql3 * t20;
+    let t25 = c_ql3 * t22 + t11 * s_ql4;
+    let t26 = t14 * c_ql4;
+    let t27 = t13 * c_ql4;
+    let t28 = c_ql3 * s_ql4;
+    let t29 = t14 * s_ql4;
+    let t30 = ddql4 * c_ql4 - dql4 * t20;
+    let t31 = t10 * t20;
+    let t32 = ddql4 * s_ql4 + dql4 * t22;
+    let t33 = t16 * c_ql4 - t31 + (s_ql3 * t32 - t31);
+    let t34 = t11 * t20;
+    let t35 = t15 * c_ql4 - t34 - (t34 + c_ql3 * t32);
+    let t36 = t10 * t22;
+    let t37 = s_ql3 * t30 - t36 - (t36 + t16 * s_ql4);
+    let t38 = t11 * t22;
     let (s_ql5, c_ql5) = crate::sin_cos(ql5);
-    let t42 = c_ql3 * c_ql5 - t21 * s_ql5;
-    let t43 = s_ql3 * c_ql5;
-    let t44 = s_ql4 * s_ql5;
-    let t45 = s_ql3 * s_ql5;
-    let t46 = c_ql4 * c_ql5;
-    let t47 = dql5 * s_ql5;
-    let t48 = dql5 * c_ql5;
-    let t49 = t14 * c_ql5 - c_ql3 * t47 - (t26 * s_ql5 + t21 * t48);
-    let t50 = c_ql3 * t48 + t14 * s_ql5 + (t26 * c_ql5 - t21 * t47);
-    let t51 = t25 * s_ql5 + s_ql4 * t48;
-    let t52 = c_ql3 * t51 + t14 * t44 - (t12 * c_ql5 + s_ql3 * t47);
-    let t53 = c_ql4 * t48 - t23 * s_ql5;
-    let t54 = t23 * c_ql5 + c_ql4 * t47;
-    let t55 = t15 * s_ql5 - t32 * c_ql5;
-    let t56 = t16 * s_ql5 + t15 * s_ql4 * c_ql5;
-    let t57 = s_ql4 * c_ql5;
-    let t58 = t20 * c_ql5;
-    let t59 = t22 * c_ql5;
-    let t60 = c_ql4 * s_ql5;
-    let t61 = t15 * t44 - t16 * c_ql5;
-    let t62 = t15 * c_ql5 + t32 * s_ql5;
-    let t63 = c_ql3 * t60;
-    let t64 = t20 * s_ql5;
-    let t65 = c_ql3 * t57 - t45;
-    let t66 = t21 * c_ql5 + c_ql3 * s_ql5;
-    let t67 = t23 * t47;
-    let t68 = ddql5 * s_ql5 + dql5 * t48;
-    let t69 = ddql5 * c_ql5 - dql5 * t47;
-    let t70 = t14 * t48;
-    let t71 = t26 * t47;
-    let t72 = t70 + c_ql3 * t69 + (t70 + t18 * s_ql5)
-        + (t40 * c_ql5 - t71 - (t71 + t21 * t68));
-    let t73 = t12 * t48;
-    let t74 = t28 * t47;
-    let t75 = t25 * t48;
-    let t76 = t14 * t51;
-    let t77 = t12 * t47;
-    let t78 = t76 + c_ql3 * (t33 * s_ql5 + t75 + (t75 + s_ql4 * t69)) + (t76 + t18 * t44)
-        - (t19 * c_ql5 - t77 + (s_ql3 * t68 - t77));
-    let t79 = t14 * t47;
-    let t80 = t26 * t48;
-    let t81 = t18 * c_ql5 - t79 - (t79 + c_ql3 * t68)
-        - (t40 * s_ql5 + t80 + (t80 + t21 * t69));
-    let t82 = t23 * t48;
-    let t83 = t45 - t31 * c_ql5;
-    let t84 = s_ql3 * t48 - t12 * s_ql5 - (t28 * c_ql5 - t31 * t47);
-    let t85 = t43 + c_ql3 * t44;
+    let t39 = c_ql3 * c_ql5 - t18 * s_ql5;
+    let t40 = s_ql3 * c_ql5;
+    let t41 = s_ql4 * s_ql5;
+    let t42 = s_ql3 * s_ql5;
+    let t43 = c_ql4 * c_ql5;
+    let t44 = dql5 * s_ql5;
+    let t45 = dql5 * c_ql5;
+    let t46 = t11 * c_ql5 - c_ql3 * t44 - (t23 * s_ql5 + t18 * t45);
+    let t47 = c_ql3 * t45 + t11 * s_ql5 + (t23 * c_ql5 - t18 * t44);
+    let t48 = t22 * s_ql5 + s_ql4 * t45;
+    let t49 = c_ql3 * t48 + t11 * t41 - (t10 * c_ql5 + s_ql3 * t44);
+    let t50 = c_ql4 * t45 - t20 * s_ql5;
+    let t51 = t20 * c_ql5 + c_ql4 * t44;
+    let t52 = t13 * s_ql5 - t29 * c_ql5;
+    let t53 = t14 * s_ql5 + t13 * s_ql4 * c_ql5;
+    let t54 = s_ql4 * c_ql5;
+    let t55 = t17 * c_ql5;
+    let t56 = t19 * c_ql5;
+    let t57 = c_ql4 * s_ql5;
+    let t58 = t13 * t41 - t14 * c_ql5;
+    let t59 = t13 * c_ql5 + t29 * s_ql5;
+    let t60 = c_ql3 * t57;
+    let t61 = t17 * s_ql5;
+    let t62 = c_ql3 * t54 - t42;
+    let t63 = t18 * c_ql5 + c_ql3 * s_ql5;
+    let t64 = t20 * t44;
+    let t65 = ddql5 * s_ql5 + dql5 * t45;
+    let t66 = ddql5 * c_ql5 - dql5 * t44;
+    let t67 = t11 * t45;
+    let t68 = t23 * t44;
+    let t69 = t67 + c_ql3 * t66 + (t67 + t15 * s_ql5)
+        + (t37 * c_ql5 - t68 - (t68 + t18 * t65));
+    let t70 = t10 * t45;
+    let t71 = t25 * t44;
+    let t72 = t22 * t45;
+    let t73 = t11 * t48;
+    let t74 = t10 * t44;
+    let t75 = t73 + c_ql3 * (t30 * s_ql5 + t72 + (t72 + s_ql4 * t66)) + (t73 + t15 * t41)
+        - (t16 * c_ql5 - t74 + (s_ql3 * t65 - t74));
+    let t76 = t11 * t44;
+    let t77 = t23 * t45;
+    let t78 = t15 * c_ql5 - t76 - (t76 + c_ql3 * t65)
+        - (t37 * s_ql5 + t77 + (t77 + t18 * t66));
+    let t79 = t20 * t45;
+    let t80 = t42 - t28 * c_ql5;
+    let t81 = s_ql3 * t45 - t10 * s_ql5 - (t25 * c_ql5 - t28 * t44);
+    let t82 = t40 + c_ql3 * t41;
     let (s_ql6, c_ql6) = crate::sin_cos(ql6);
-    let t86 = s_ql5 * s_ql6;
-    let t87 = s_ql4 * c_ql6;
-    let t88 = s_ql3 * s_ql6;
-    let t89 = s_ql4 * s_ql6;
-    let t90 = dql6 * c_ql6;
-    let t91 = dql6 * s_ql6;
-    let t92 = t24 * c_ql6 + t20 * t91 - (t42 * t90 + t49 * s_ql6);
-    let t93 = t48 * s_ql6 + s_ql5 * t90;
-    let t94 = c_ql4 * t93 - t23 * t86 + (t25 * c_ql6 - s_ql4 * t91);
-    let t95 = s_ql3 * t90 - t12 * s_ql6;
-    let t96 = t49 * c_ql6 - t42 * t91 - (c_ql4 * t95 - t23 * t88);
-    let t97 = c_ql3 * t90 + t14 * s_ql6;
-    let t98 = t29 * c_ql6 - t62 * s_ql6;
-    let t99 = t21 * c_ql6 + t64 * s_ql6;
-    let t100 = t66 * s_ql6;
-    let t101 = t42 * c_ql6;
-    let t102 = t20 * s_ql6 - t101;
-    let t103 = t30 * c_ql6 - t61 * s_ql6;
-    let t104 = t31 * c_ql6 + t63 * s_ql6;
-    let t105 = t65 * s_ql6;
-    let t106 = c_ql4 * c_ql6 - s_ql4 * t86;
-    let t107 = c_ql4 * (c_ql5 * s_ql6);
-    let t108 = c_ql4 * (s_ql5 * c_ql6) - t89;
-    let t109 = t62 * c_ql6 + c_ql4 * (t16 * s_ql6);
-    let t110 = t61 * c_ql6 + c_ql4 * (t15 * s_ql6);
-    let t111 = c_ql4 * s_ql6 + t44 * c_ql6;
-    let t112 = s_ql4 * t88 - t64 * c_ql6;
-    let t113 = t46 * c_ql6;
-    let t114 = t66 * c_ql6;
-    let t115 = t65 * c_ql6;
-    let t116 = t42 * s_ql6;
-    let t117 = t116 + c_ql4 * (s_ql3 * c_ql6);
-    let t118 = t24 * t91;
-    let t119 = ddql6 * s_ql6 + dql6 * t90;
-    let t120 = ddql6 * c_ql6 - dql6 * t91;
-    let t121 = t49 * t90;
-    let t122 = t36 * c_ql6 - t118 + (t20 * t119 - t118)
-        - (t121 + t42 * t120 + (t121 + t81 * s_ql6));
-    let t123 = t27 * t91;
-    let t124 = t52 * t90;
-    let t125 = t48 * t90;
-    let t126 = t23 * t93;
-    let t127 = t25 * t91;
-    let t128 = c_ql4 * (t69 * s_ql6 + t125 + (t125 + s_ql5 * t120)) - t126
-        - (t126 + t35 * t86) + (t33 * c_ql6 - t127 - (t127 + s_ql4 * t119));
-    let t129 = t25 * t90;
-    let t130 = t53 * t91;
-    let t131 = t49 * t91;
-    let t132 = t12 * t90;
-    let t133 = t23 * t95;
-    let t134 = t81 * c_ql6 - t131 - (t131 + t42 * t119)
-        - (c_ql4 * (s_ql3 * t120 - t132 - (t132 + t19 * s_ql6)) - t133
-            - (t133 + t35 * t88));
-    let t135 = t52 * t91;
-    let t136 = t14 * t90;
-    let t137 = t23 * t97;
-    let t138 = t27 * c_ql6 - t22 * t91 - (t52 * s_ql6 + t85 * t90);
-    let t139 = t101 - c_ql4 * t88;
-    let t140 = t85 * c_ql6;
-    let t141 = c_ql3 * s_ql6;
-    let t142 = t140 + c_ql4 * t141;
-    let t143 = t52 * c_ql6 - t85 * t91 + (c_ql4 * t97 - t23 * t141);
-    let t144 = t89 - t60 * c_ql6;
-    let t145 = t25 * s_ql6 + s_ql4 * t90 - (t53 * c_ql6 - t60 * t91);
-    let t146 = t87 + c_ql4 * t86;
-    let t147 = t20 * c_ql6 + t116;
-    let t148 = t85 * s_ql6;
-    let t149 = t22 * c_ql6 - t148;
+    let t83 = s_ql5 * s_ql6;
+    let t84 = s_ql4 * c_ql6;
+    let t85 = s_ql3 * s_ql6;
+    let t86 = s_ql4 * s_ql6;
+    let t87 = dql6 * c_ql6;
+    let t88 = dql6 * s_ql6;
+    let t89 = t21 * c_ql6 + t17 * t88 - (t39 * t87 + t46 * s_ql6);
+    let t90 = t45 * s_ql6 + s_ql5 * t87;
+    let t91 = c_ql4 * t90 - t20 * t83 + (t22 * c_ql6 - s_ql4 * t88);
+    let t92 = s_ql3 * t87 - t10 * s_ql6;
+    let t93 = t46 * c_ql6 - t39 * t88 - (c_ql4 * t92 - t20 * t85);
+    let t94 = c_ql3 * t87 + t11 * s_ql6;
+    let t95 = t26 * c_ql6 - t59 * s_ql6;
+    let t96 = t18 * c_ql6 + t61 * s_ql6;
+    let t97 = t63 * s_ql6;
+    let t98 = t39 * c_ql6;
+    let t99 = t17 * s_ql6 - t98;
+    let t100 = t27 * c_ql6 - t58 * s_ql6;
+    let t101 = t28 * c_ql6 + t60 * s_ql6;
+    let t102 = t62 * s_ql6;
+    let t103 = c_ql4 * c_ql6 - s_ql4 * t83;
+    let t104 = c_ql4 * (c_ql5 * s_ql6);
+    let t105 = c_ql4 * (s_ql5 * c_ql6) - t86;
+    let t106 = t59 * c_ql6 + c_ql4 * (t14 * s_ql6);
+    let t107 = t58 * c_ql6 + c_ql4 * (t13 * s_ql6);
+    let t108 = c_ql4 * s_ql6 + t41 * c_ql6;
+    let t109 = s_ql4 * t85 - t61 * c_ql6;
+    let t110 = t43 * c_ql6;
+    let t111 = t63 * c_ql6;
+    let t112 = t62 * c_ql6;
+    let t113 = t39 * s_ql6;
+    let t114 = t113 + c_ql4 * (s_ql3 * c_ql6);
+    let t115 = t21 * t88;
+    let t116 = ddql6 * s_ql6 + dql6 * t87;
+    let t117 = ddql6 * c_ql6 - dql6 * t88;
+    let t118 = t46 * t87;
+    let t119 = t33 * c_ql6 - t115 + (t17 * t116 - t115)
+        - (t118 + t39 * t117 + (t118 + t78 * s_ql6));
+    let t120 = t24 * t88;
+    let t121 = t49 * t87;
+    let t122 = t45 * t87;
+    let t123 = t20 * t90;
+    let t124 = t22 * t88;
+    let t125 = c_ql4 * (t66 * s_ql6 + t122 + (t122 + s_ql5 * t117)) - t123
+        - (t123 + t32 * t83) + (t30 * c_ql6 - t124 - (t124 + s_ql4 * t116));
+    let t126 = t22 * t87;
+    let t127 = t50 * t88;
+    let t128 = t46 * t88;
+    let t129 = t10 * t87;
+    let t130 = t20 * t92;
+    let t131 = t78 * c_ql6 - t128 - (t128 + t39 * t116)
+        - (c_ql4 * (s_ql3 * t117 - t129 - (t129 + t16 * s_ql6)) - t130
+            - (t130 + t32 * t85));
+    let t132 = t49 * t88;
+    let t133 = t11 * t87;
+    let t134 = t20 * t94;
+    let t135 = t24 * c_ql6 - t19 * t88 - (t49 * s_ql6 + t82 * t87);
+    let t136 = t98 - c_ql4 * t85;
+    let t137 = t82 * c_ql6;
+    let t138 = c_ql3 * s_ql6;
+    let t139 = t137 + c_ql4 * t138;
+    let t140 = t49 * c_ql6 - t82 * t88 + (c_ql4 * t94 - t20 * t138);
+    let t141 = t86 - t57 * c_ql6;
+    let t142 = t22 * s_ql6 + s_ql4 * t87 - (t50 * c_ql6 - t57 * t88);
+    let t143 = t84 + c_ql4 * t83;
+    let t144 = t17 * c_ql6 + t113;
+    let t145 = t82 * s_ql6;
+    let t146 = t19 * c_ql6 - t145;
     let (s_ql7, c_ql7) = crate::sin_cos(ql7);
-    let t150 = dql7 * s_ql7;
-    let t151 = dql7 * c_ql7;
-    let t152 = t98 * c_ql7 - t109 * s_ql7;
-    let t153 = t103 * c_ql7 - t110 * s_ql7;
-    let t154 = t106 * c_ql7 - t111 * s_ql7;
-    let t155 = t99 * c_ql7 - t112 * s_ql7;
-    let t156 = t107 * c_ql7 + t113 * s_ql7;
-    let t157 = t100 * c_ql7 + t114 * s_ql7;
-    let t158 = t105 * c_ql7 + t115 * s_ql7;
-    let t159 = t102 * c_ql7 + t117 * s_ql7;
-    let t160 = t109 * c_ql7 + t98 * s_ql7;
-    let t161 = t110 * c_ql7 + t103 * s_ql7;
-    let t162 = t111 * c_ql7 + t106 * s_ql7;
-    let t163 = t112 * c_ql7 + t99 * s_ql7;
-    let t164 = t107 * s_ql7 - t113 * c_ql7;
-    let t165 = t100 * s_ql7 - t114 * c_ql7;
-    let t166 = t115 * c_ql7 - t105 * s_ql7;
-    let t167 = t102 * s_ql7 - t117 * c_ql7;
-    let t168 = t94 * t150;
-    let t169 = ddql7 * s_ql7 + dql7 * t151;
-    let t170 = ddql7 * c_ql7 - dql7 * t150;
-    let t171 = t92 * t150;
-    let t172 = t96 * t151;
-    let t173 = t94 * t151;
-    let t174 = t96 * t150;
-    let t175 = t92 * t151;
-    let t176 = t145 * t151;
-    let t177 = t94 * c_ql7 - t146 * t150 - (t144 * t151 + t145 * s_ql7);
-    let t178 = t92 * c_ql7 + t147 * t150 - (t96 * s_ql7 + t139 * t151);
-    let t179 = t138 * c_ql7 - t149 * t150 - (t142 * t151 + t143 * s_ql7);
-    let t180 = t138 * t150;
-    let t181 = t143 * t151;
-    let t182 = t139 * c_ql7 - t147 * s_ql7;
-    let t183 = t96 * c_ql7 - t139 * t150 + (t92 * s_ql7 - t147 * t151);
-    let t184 = t142 * c_ql7 + t149 * s_ql7;
-    let t185 = t143 * c_ql7 - t142 * t150 + (t149 * t151 + t138 * s_ql7);
-    let t186 = t144 * c_ql7 + t146 * s_ql7;
-    let t187 = t145 * c_ql7 - t144 * t150 + (t94 * s_ql7 + t146 * t151);
-    let t188 = t146 * c_ql7 - t144 * s_ql7;
-    let t189 = t145 * t150;
-    let t190 = t147 * c_ql7 + t139 * s_ql7;
-    let t191 = t149 * c_ql7 - t142 * s_ql7;
-    let t192 = t143 * t150;
-    let t193 = t138 * t151;
+    let t147 = dql7 * s_ql7;
+    let t148 = dql7 * c_ql7;
+    let t149 = t95 * c_ql7 - t106 * s_ql7;
+    let t150 = t100 * c_ql7 - t107 * s_ql7;
+    let t151 = t103 * c_ql7 - t108 * s_ql7;
+    let t152 = t96 * c_ql7 - t109 * s_ql7;
+    let t153 = t104 * c_ql7 + t110 * s_ql7;
+    let t154 = t97 * c_ql7 + t111 * s_ql7;
+    let t155 = t102 * c_ql7 + t112 * s_ql7;
+    let t156 = t99 * c_ql7 + t114 * s_ql7;
+    let t157 = t106 * c_ql7 + t95 * s_ql7;
+    let t158 = t107 * c_ql7 + t100 * s_ql7;
+    let t159 = t108 * c_ql7 + t103 * s_ql7;
+    let t160 = t109 * c_ql7 + t96 * s_ql7;
+    let t161 = t104 * s_ql7 - t110 * c_ql7;
+    let t162 = t97 * s_ql7 - t111 * c_ql7;
+    let t163 = t112 * c_ql7 - t102 * s_ql7;
+    let t164 = t99 * s_ql7 - t114 * c_ql7;
+    let t165 = t91 * t147;
+    let t166 = ddql7 * s_ql7 + dql7 * t148;
+    let t167 = ddql7 * c_ql7 - dql7 * t147;
+    let t168 = t89 * t147;
+    let t169 = t93 * t148;
+    let t170 = t91 * t148;
+    let t171 = t93 * t147;
+    let t172 = t89 * t148;
+    let t173 = t142 * t148;
+    let t174 = t91 * c_ql7 - t143 * t147 - (t141 * t148 + t142 * s_ql7);
+    let t175 = t89 * c_ql7 + t144 * t147 - (t93 * s_ql7 + t136 * t148);
+    let t176 = t135 * c_ql7 - t146 * t147 - (t139 * t148 + t140 * s_ql7);
+    let t177 = t135 * t147;
+    let t178 = t140 * t148;
+    let t179 = t136 * c_ql7 - t144 * s_ql7;
+    let t180 = t93 * c_ql7 - t136 * t147 + (t89 * s_ql7 - t144 * t148);
+    let t181 = t139 * c_ql7 + t146 * s_ql7;
+    let t182 = t140 * c_ql7 - t139 * t147 + (t146 * t148 + t135 * s_ql7);
+    let t183 = t141 * c_ql7 + t143 * s_ql7;
+    let t184 = t142 * c_ql7 - t141 * t147 + (t91 * s_ql7 + t143 * t148);
+    let t185 = t143 * c_ql7 - t141 * s_ql7;
+    let t186 = t142 * t147;
+    let t187 = t144 * c_ql7 + t136 * s_ql7;
+    let t188 = t146 * c_ql7 - t139 * s_ql7;
+    let t189 = t140 * t147;
+    let t190 = t135 * t148;
     let (s_ql8, c_ql8) = crate::sin_cos(ql8);
-    let t194 = dql8 * s_ql8;
-    let t195 = dql8 * c_ql8;
-    let t196 = c_ql4 * t195 - t23 * s_ql8;
-    let t197 = t152 * c_ql8 + t55 * s_ql8;
-    let t198 = t155 * c_ql8 + t58 * s_ql8;
-    let t199 = t157 * c_ql8 + t42 * s_ql8;
-    let t200 = t159 * c_ql8;
-    let t201 = t153 * c_ql8 - t56 * s_ql8;
-    let t202 = t154 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
-    let t203 = ddql8 * s_ql8 + dql8 * t195;
-    let t204 = ddql8 * c_ql8 - dql8 * t194;
-    let t205 = t50 * t195;
-    let t206 = t23 * t195;
-    let t207 = t47 * t196;
-    let t208 = t50 * t194;
-    let t209 = t54 * t194;
-    let t210 = t178 * t194;
-    let t211 = t179 * t194;
-    let t212 = t84 * t195;
-    let t213 = t177 * t194;
-    let t214 = c_ql4 * s_ql8;
-    let t215 = t188 * s_ql8;
-    let t216 = t46 * c_ql8 - t215;
-    let t217 = t177 * c_ql8 - t188 * t194 + (c_ql5 * t196 - t47 * t214);
-    let t218 = t54 * c_ql8 + t46 * t194 + (t188 * t195 + t177 * s_ql8);
-    let t219 = t178 * c_ql8 + t190 * t194 + (t50 * s_ql8 + t66 * t195);
-    let t220 = t50 * c_ql8 - t66 * t194 - (t178 * s_ql8 - t190 * t195);
-    let t221 = t66 * c_ql8 + t190 * s_ql8;
-    let t222 = t179 * c_ql8 - t191 * t194 + (t83 * t195 + t84 * s_ql8);
-    let t223 = t84 * c_ql8 - t83 * t194 - (t191 * t195 + t179 * s_ql8);
-    let t224 = t83 * c_ql8 - t191 * s_ql8;
-    let t225 = t178 * t195;
-    let t226 = t84 * t194;
-    let t227 = t179 * t195;
-    let t228 = t177 * t195;
-    let t229 = t188 * c_ql8;
-    let t230 = t229 + c_ql5 * t214;
-    let t231 = t66 * s_ql8 - t190 * c_ql8;
-    let t232 = t191 * c_ql8 + t83 * s_ql8;
+    let t191 = dql8 * s_ql8;
+    let t192 = dql8 * c_ql8;
+    let t193 = c_ql4 * t192 - t20 * s_ql8;
+    let t194 = t149 * c_ql8 + t52 * s_ql8;
+    let t195 = t152 * c_ql8 + t55 * s_ql8;
+    let t196 = t154 * c_ql8 + t39 * s_ql8;
+    let t197 = t156 * c_ql8;
+    let t198 = t150 * c_ql8 - t53 * s_ql8;
+    let t199 = t151 * c_ql8 - c_ql5 * (s_ql4 * s_ql8);
+    let t200 = ddql8 * s_ql8 + dql8 * t192;
+    let t201 = ddql8 * c_ql8 - dql8 * t191;
+    let t202 = t47 * t192;
+    let t203 = t20 * t192;
+    let t204 = t44 * t193;
+    let t205 = t47 * t191;
+    let t206 = t51 * t191;
+    let t207 = t175 * t191;
+    let t208 = t176 * t191;
+    let t209 = t81 * t192;
+    let t210 = t174 * t191;
+    let t211 = c_ql4 * s_ql8;
+    let t212 = t185 * s_ql8;
+    let t213 = t43 * c_ql8 - t212;
+    let t214 = t174 * c_ql8 - t185 * t191 + (c_ql5 * t193 - t44 * t211);
+    let t215 = t51 * c_ql8 + t43 * t191 + (t185 * t192 + t174 * s_ql8);
+    let t216 = t175 * c_ql8 + t187 * t191 + (t47 * s_ql8 + t63 * t192);
+    let t217 = t47 * c_ql8 - t63 * t191 - (t175 * s_ql8 - t187 * t192);
+    let t218 = t63 * c_ql8 + t187 * s_ql8;
+    let t219 = t176 * c_ql8 - t188 * t191 + (t80 * t192 + t81 * s_ql8);
+    let t220 = t81 * c_ql8 - t80 * t191 - (t188 * t192 + t176 * s_ql8);
+    let t221 = t80 * c_ql8 - t188 * s_ql8;
+    let t222 = t175 * t192;
+    let t223 = t81 * t191;
+    let t224 = t176 * t192;
+    let t225 = t174 * t192;
+    let t226 = t185 * c_ql8;
+    let t227 = t226 + c_ql5 * t211;
+    let t228 = t63 * s_ql8 - t187 * c_ql8;
+    let t229 = t188 * c_ql8 + t80 * s_ql8;
     let (s_ql9, c_ql9) = crate::sin_cos(ql9);
-    let t233 = dql9 * s_ql9;
-    let t234 = dql9 * c_ql9;
-    let t235 = t160 * c_ql9 + t197 * s_ql9;
-    let t236 = t163 * c_ql9 + t198 * s_ql9;
-    let t237 = t165 * c_ql9 + t199 * s_ql9;
-    let t238 = t167 * c_ql9 + t200 * s_ql9;
-    let t239 = t161 * c_ql9 + t201 * s_ql9;
-    let t240 = t162 * c_ql9 + t202 * s_ql9;
-    let t241 = ddql9 * s_ql9 + dql9 * t234;
-    let t242 = ddql9 * c_ql9 - dql9 * t233;
-    let t243 = t183 * t233;
-    let t244 = t219 * t234;
-    let t245 = t185 * t233;
-    let t246 = t222 * t234;
-    let t247 = t187 * t233;
-    let t248 = t217 * t234;
-    let t249 = t217 * t233;
-    let t250 = t187 * t234;
-    let t251 = t217 * c_ql9 - t230 * t233 - (t186 * t234 + t187 * s_ql9);
-    let t252 = t219 * c_ql9 - t231 * t233 - (t182 * t234 + t183 * s_ql9);
-    let t253 = t219 * t233;
-    let t254 = t183 * t234;
-    let t255 = t222 * c_ql9 - t232 * t233 - (t184 * t234 + t185 * s_ql9);
-    let t256 = t222 * t233;
-    let t257 = t185 * t234;
-    let t258 = t182 * c_ql9 + t231 * s_ql9;
-    let t259 = t183 * c_ql9 - t182 * t233 + (t231 * t234 + t219 * s_ql9);
-    let t260 = t184 * c_ql9 + t232 * s_ql9;
-    let t261 = t185 * c_ql9 - t184 * t233 + (t232 * t234 + t222 * s_ql9);
-    let t262 = t186 * c_ql9 + t230 * s_ql9;
-    let t263 = t187 * c_ql9 - t186 * t233 + (t230 * t234 + t217 * s_ql9);
-    let t264 = t230 * c_ql9 - t186 * s_ql9;
-    let t265 = t231 * c_ql9 - t182 * s_ql9;
-    let t266 = t232 * c_ql9 - t184 * s_ql9;
-    let t267 = t63 * c_ql6 - s_ql4 * t141;
-    let t268 = c_ql7 * t267 - t104 * s_ql7;
-    let t269 = t104 * c_ql7 + s_ql7 * t267;
-    let t270 = t59 * s_ql8 + c_ql8 * t269;
-    let t271 = c_ql9 * t268 - s_ql9 * t270;
-    let t272 = t43 + t31 * s_ql5;
-    let t273 = t156 * c_ql8 - s_ql5 * t214;
-    let t274 = s_ql8 * t272 - t158 * c_ql8;
-    let t275 = t164 * c_ql9 + s_ql9 * t273;
-    let t276 = t166 * c_ql9 + s_ql9 * t274;
-    let t277 = t22 * s_ql6 + t140;
-    let t278 = t87 + t60 * s_ql6;
-    let t279 = t108 * s_ql7 + c_ql7 * t278;
-    let t280 = c_ql4 * (c_ql3 * c_ql6) - t148;
-    let t281 = c_ql7 * t280 - s_ql7 * t277;
-    let t282 = c_ql7 * t277 + s_ql7 * t280;
-    let t283 = t108 * c_ql7 - s_ql7 * t278;
-    let t284 = c_ql8 * t282;
-    let t285 = c_ql8 * t283;
-    let t286 = c_ql9 * t279 + s_ql9 * t285;
-    let t287 = c_ql9 * t281 - s_ql9 * t284;
-    let t288 = t182 * c_ql8;
-    let t289 = t184 * c_ql8;
-    let t290 = t186 * c_ql8;
-    let t291 = t188 * c_ql9 - s_ql9 * t290;
-    let t292 = t190 * c_ql9 + s_ql9 * t288;
-    let t293 = t191 * c_ql9 - s_ql9 * t289;
-    let t294 = c_ql5 * (c_ql4 * c_ql8) - t215;
-    let t295 = t216 * t251 + (t221 * t252 + t224 * t255);
-    let t296 = t220 * t258 + t223 * t260 - t218 * t262;
-    let t297 = p.iey * t296;
-    let t298 = p.iex * t295;
-    let t299 = t263 * t264 + (t259 * t265 + t261 * t266);
-    let t300 = p.iez * t299;
-    let t301 = s_ql3 * t69 - t73 - (t73 + t19 * s_ql5)
-        - ((t41 + c_ql3 * t33 + (t41 + t18 * s_ql4)) * c_ql5 - t74 - (t74 + t31 * t68));
-    let t302 = t33 * s_ql6 + t129 + (t129 + s_ql4 * t120)
-        - ((c_ql4 * t69 - t82 - (t82 + t35 * s_ql5)) * c_ql6 - t130
-            - (t130 + t60 * t119));
-    let t303 = t78 * c_ql6 - t135 - (t135 + t85 * t119)
-        + (c_ql4 * (t136 + c_ql3 * t120 + (t136 + t18 * s_ql6)) - t137
-            - (t137 + t35 * t141));
-    let t304 = t38 * c_ql6 - t123 - (t123 + t22 * t119)
-        - (t124 + t78 * s_ql6 + (t124 + t85 * t120));
-    let t305 = c_ql7 * t302 - t189 - (t189 + t144 * t169)
-        + (t173 + t128 * s_ql7 + (t173 + t146 * t170));
-    let t306 = t134 * c_ql7 - t174 - (t174 + t139 * t169)
-        + (t175 + t122 * s_ql7 + (t175 - t147 * t170));
-    let t307 = c_ql7 * t303 - t192 - (t192 + t142 * t169)
-        + (t193 + t149 * t170 + (t193 + s_ql7 * t304));
-    let t308 = t122 * c_ql7 - t171 - (t171 - t147 * t169)
-        - (t172 + t134 * s_ql7 + (t172 + t139 * t170));
-    let t309 = c_ql7 * t304 - t180 - (t180 + t149 * t169)
-        - (t181 + t142 * t170 + (t181 + s_ql7 * t303));
-    let t310 = t128 * c_ql7 - t168 - (t168 + t146 * t169)
-        - (t176 + t144 * t170 + (t176 + s_ql7 * t302));
-    let t311 = c_ql8 * t310 - t213 - (t213 + t188 * t203)
-        + (c_ql5 * (c_ql4 * t204 - t206 - (t206 + t35 * s_ql8)) - t207
-            - (t207 + t68 * t214));
-    let t312 = c_ql8 * t308 - t210 - (t210 - t190 * t203)
-        + (t205 + t72 * s_ql8 + (t205 + t66 * t204));
-    let t313 = c_ql8 * t309 - t211 - (t211 + t191 * t203)
-        + (t212 + t83 * t204 + (t212 + s_ql8 * t301));
-    let t314 = c_ql9 * t305 - t247 - (t247 + t186 * t241)
-        + (t248 + t230 * t242 + (t248 + s_ql9 * t311));
-    let t315 = c_ql9 * t306 - t243 - (t243 + t182 * t241)
-        + (t244 + t231 * t242 + (t244 + s_ql9 * t312));
-    let t316 = c_ql9 * t307 - t245 - (t245 + t184 * t241)
-        + (t246 + t232 * t242 + (t246 + s_ql9 * t313));
-    let t317 = t295 * t297 - t296 * t298
+    let t230 = dql9 * s_ql9;
+    let t231 = dql9 * c_ql9;
+    let t232 = t157 * c_ql9 + t194 * s_ql9;
+    let t233 = t160 * c_ql9 + t195 * s_ql9;
+    let t234 = t162 * c_ql9 + t196 * s_ql9;
+    let t235 = t164 * c_ql9 + t197 * s_ql9;
+    let t236 = t158 * c_ql9 + t198 * s_ql9;
+    let t237 = t159 * c_ql9 + t199 * s_ql9;
+    let t238 = ddql9 * s_ql9 + dql9 * t231;
+    let t239 = ddql9 * c_ql9 - dql9 * t230;
+    let t240 = t180 * t230;
+    let t241 = t216 * t231;
+    let t242 = t182 * t230;
+    let t243 = t219 * t231;
+    let t244 = t184 * t230;
+    let t245 = t214 * t231;
+    let t246 = t214 * t230;
+    let t247 = t184 * t231;
+    let t248 = t214 * c_ql9 - t227 * t230 - (t183 * t231 + t184 * s_ql9);
+    let t249 = t216 * c_ql9 - t228 * t230 - (t179 * t231 + t180 * s_ql9);
+    let t250 = t216 * t230;
+    let t251 = t180 * t231;
+    let t252 = t219 * c_ql9 - t229 * t230 - (t181 * t231 + t182 * s_ql9);
+    let t253 = t219 * t230;
+    let t254 = t182 * t231;
+    let t255 = t179 * c_ql9 + t228 * s_ql9;
+    let t256 = t180 * c_ql9 - t179 * t230 + (t228 * t231 + t216 * s_ql9);
+    let t257 = t181 * c_ql9 + t229 * s_ql9;
+    let t258 = t182 * c_ql9 - t181 * t230 + (t229 * t231 + t219 * s_ql9);
+    let t259 = t183 * c_ql9 + t227 * s_ql9;
+    let t260 = t184 * c_ql9 - t183 * t230 + (t227 * t231 + t214 * s_ql9);
+    let t261 = t227 * c_ql9 - t183 * s_ql9;
+    let t262 = t228 * c_ql9 - t179 * s_ql9;
+    let t263 = t229 * c_ql9 - t181 * s_ql9;
+    let t264 = t60 * c_ql6 - s_ql4 * t138;
+    let t265 = c_ql7 * t264 - t101 * s_ql7;
+    let t266 = t101 * c_ql7 + s_ql7 * t264;
+    let t267 = t56 * s_ql8 + c_ql8 * t266;
+    let t268 = c_ql9 * t265 - s_ql9 * t267;
+    let t269 = t40 + t28 * s_ql5;
+    let t270 = t153 * c_ql8 - s_ql5 * t211;
+    let t271 = s_ql8 * t269 - t155 * c_ql8;
+    let t272 = t161 * c_ql9 + s_ql9 * t270;
+    let t273 = t163 * c_ql9 + s_ql9 * t271;
+    let t274 = t19 * s_ql6 + t137;
+    let t275 = t84 + t57 * s_ql6;
+    let t276 = t105 * s_ql7 + c_ql7 * t275;
+    let t277 = c_ql4 * (c_ql3 * c_ql6) - t145;
+    let t278 = c_ql7 * t277 - s_ql7 * t274;
+    let t279 = c_ql7 * t274 + s_ql7 * t277;
+    let t280 = t105 * c_ql7 - s_ql7 * t275;
+    let t281 = c_ql8 * t279;
+    let t282 = c_ql8 * t280;
+    let t283 = c_ql9 * t276 + s_ql9 * t282;
+    let t284 = c_ql9 * t278 - s_ql9 * t281;
+    let t285 = t179 * c_ql8;
+    let t286 = t181 * c_ql8;
+    let t287 = t183 * c_ql8;
+    let t288 = t185 * c_ql9 - s_ql9 * t287;
+    let t289 = t187 * c_ql9 + s_ql9 * t285;
+    let t290 = t188 * c_ql9 - s_ql9 * t286;
+    let t291 = c_ql5 * (c_ql4 * c_ql8) - t212;
+    let t292 = t213 * t248 + (t218 * t249 + t221 * t252);
+    let t293 = t217 * t255 + t220 * t257 - t215 * t259;
+    let t294 = p.iey * t293;
+    let t295 = p.iex * t292;
+    let t296 = t260 * t261 + (t256 * t262 + t258 * t263);
+    let t297 = p.iez * t296;
+    let t298 = s_ql3 * t66 - t70 - (t70 + t16 * s_ql5)
+        - ((t38 + c_ql3 * t30 + (t38 + t15 * s_ql4)) * c_ql5 - t71 - (t71 + t28 * t65));
+    let t299 = t30 * s_ql6 + t126 + (t126 + s_ql4 * t117)
+        - ((c_ql4 * t66 - t79 - (t79 + t32 * s_ql5)) * c_ql6 - t127
+            - (t127 + t57 * t116));
+    let t300 = t75 * c_ql6 - t132 - (t132 + t82 * t116)
+        + (c_ql4 * (t133 + c_ql3 * t117 + (t133 + t15 * s_ql6)) - t134
+            - (t134 + t32 * t138));
+    let t301 = t35 * c_ql6 - t120 - (t120 + t19 * t116)
+        - (t121 + t75 * s_ql6 + (t121 + t82 * t117));
+    let t302 = c_ql7 * t299 - t186 - (t186 + t141 * t166)
+        + (t170 + t125 * s_ql7 + (t170 + t143 * t167));
+    let t303 = t131 * c_ql7 - t171 - (t171 + t136 * t166)
+        + (t172 + t119 * s_ql7 + (t172 - t144 * t167));
+    let t304 = c_ql7 * t300 - t189 - (t189 + t139 * t166)
+        + (t190 + t146 * t167 + (t190 + s_ql7 * t301));
+    let t305 = t119 * c_ql7 - t168 - (t168 - t144 * t166)
+        - (t169 + t131 * s_ql7 + (t169 + t136 * t167));
+    let t306 = c_ql7 * t301 - t177 - (t177 + t146 * t166)
+        - (t178 + t139 * t167 + (t178 + s_ql7 * t300));
+    let t307 = t125 * c_ql7 - t165 - (t165 + t143 * t166)
+        - (t173 + t141 * t167 + (t173 + s_ql7 * t299));
+    let t308 = c_ql8 * t307 - t210 - (t210 + t185 * t200)
+        + (c_ql5 * (c_ql4 * t201 - t203 - (t203 + t32 * s_ql8)) - t204
+            - (t204 + t65 * t211));
+    let t309 = c_ql8 * t305 - t207 - (t207 - t187 * t200)
+        + (t202 + t69 * s_ql8 + (t202 + t63 * t201));
+    let t310 = c_ql8 * t306 - t208 - (t208 + t188 * t200)
+        + (t209 + t80 * t201 + (t209 + s_ql8 * t298));
+    let t311 = c_ql9 * t302 - t244 - (t244 + t183 * t238)
+        + (t245 + t227 * t239 + (t245 + s_ql9 * t308));
+    let t312 = c_ql9 * t303 - t240 - (t240 + t179 * t238)
+        + (t241 + t228 * t239 + (t241 + s_ql9 * t309));
+    let t313 = c_ql9 * t304 - t242 - (t242 + t181 * t238)
+        + (t243 + t229 * t239 + (t243 + s_ql9 * t310));
+    let t314 = t292 * t294 - t293 * t295
         + p.iez
-            * (t251 * t263 + t264 * t314
-                + (t252 * t259 + t265 * t315 + (t255 * t261 + t266 * t316)));
-    let t318 = t220 * t259
-        + t258
-            * (t72 * c_ql8 - t208 - (t208 + t66 * t203)
-                - (t225 - t190 * t204 + (t225 + s_ql8 * t308)))
-        + (t223 * t261
-            + t260
-                * (c_ql8 * t301 - t226 - (t226 + t83 * t203)
-                    - (t227 + t191 * t204 + (t227 + s_ql8 * t309))))
-        - (t218 * t263
-            + t262
-                * ((t35 * c_ql5 - t67 + (c_ql4 * t68 - t67)) * c_ql8 - t209
-                    + (t46 * t203 - t209)
-                    + (t228 + t188 * t204 + (t228 + s_ql8 * t310))));
-    let t319 = t298 * t299 - t295 * t300 + p.iey * t318;
-    let t320 = t296 * t300 - t297 * t299
+            * (t248 * t260 + t261 * t311
+                + (t249 * t256 + t262 * t312 + (t252 * t258 + t263 * t313)));
+    let t315 = t217 * t256
+        + t255
+            * (t69 * c_ql8 - t205 - (t205 + t63 * t200)
+                - (t222 - t187 * t201 + (t222 + s_ql8 * t305)))
+        + (t220 * t258
+            + t257
+                * (c_ql8 * t298 - t223 - (t223 + t80 * t200)
+                    - (t224 + t188 * t201 + (t224 + s_ql8 * t306))))
+        - (t215 * t260
+            + t259
+                * ((t32 * c_ql5 - t64 + (c_ql4 * t65 - t64)) * c_ql8 - t206
+                    + (t43 * t200 - t206)
+                    + (t225 + t185 * t201 + (t225 + s_ql8 * t307))));
+    let t316 = t295 * t296 - t292 * t297 + p.iey * t315;
+    let t317 = t293 * t297 - t294 * t296
         + p.iex
-            * (t216
-                * (c_ql9 * t311 - t249 - (t249 + t230 * t241)
-                    - (t250 + t186 * t242 + (t250 + s_ql9 * t305))) - t218 * t251
-                + (t220 * t252
-                    + t221
-                        * (c_ql9 * t312 - t253 - (t253 + t231 * t241)
-                            - (t254 + t182 * t242 + (t254 + s_ql9 * t306)))
-                    + (t223 * t255
-                        + t224
-                            * (c_ql9 * t313 - t256 - (t256 + t232 * t241)
-                                - (t257 + t184 * t242 + (t257 + s_ql9 * t307))))));
+            * (t213
+                * (c_ql9 * t308 - t246 - (t246 + t227 * t238)
+                    - (t247 + t183 * t239 + (t247 + s_ql9 * t302))) - t215 * t248
+                + (t217 * t249
+                    + t218
+                        * (c_ql9 * t309 - t250 - (t250 + t228 * t238)
+                            - (t251 + t179 * t239 + (t251 + s_ql9 * t303)))
+                    + (t220 * t252
+                        + t221
+                            * (c_ql9 * t310 - t253 - (t253 + t229 * t238)
+                                - (t254 + t181 * t239 + (t254 + s_ql9 * t304))))));
+    let t318 = p.me
+        * (p.mx * t303 - p.lt * t33 + p.ex * t312 - p.ls * t119 - p.my * t309);
+    let t319 = p.g * p.me
+        + p.me * (p.mx * t304 + p.ex * t313 - p.lt * t35 - p.ls * t301 - p.my * t310);
+    let t320 = (t232 * t262 + t236 * t263) * t314
+        + (((t52 * c_ql8 - t149 * s_ql8) * t255 - (t53 * c_ql8 + t150 * s_ql8) * t257)
+            * t316
+            + ((t218 * (t194 * c_ql9 - t157 * s_ql9)
+                + t221 * (t198 * c_ql9 - t158 * s_ql9)) * t317
+                + ((p.mx * t157 - p.lt * t26 + p.ex * t232 - p.ls * t95 - p.my * t194)
+                    * t318
+                    + (p.mx * t158 + p.ex * t236 - p.lt * t27 - p.ls * t100
+                        - p.my * t198) * t319)));
     let t321 = p.me
-        * (p.mx * t306 - p.lt * t36 + p.ex * t315 - p.ls * t122 - p.my * t312);
-    let t322 = p.g * p.me
-        + p.me * (p.mx * t307 + p.ex * t316 - p.lt * t38 - p.ls * t304 - p.my * t313);
-    let t323 = (t235 * t265 + t239 * t266) * t317
-        + (((t55 * c_ql8 - t152 * s_ql8) * t258 - (t56 * c_ql8 + t153 * s_ql8) * t260)
-            * t319
-            + ((t221 * (t197 * c_ql9 - t160 * s_ql9)
-                + t224 * (t201 * c_ql9 - t161 * s_ql9)) * t320
-                + ((p.mx * t160 - p.lt * t29 + p.ex * t235 - p.ls * t98 - p.my * t197)
-                    * t321
-                    + (p.mx * t161 + p.ex * t239 - p.lt * t30 - p.ls * t103
-                        - p.my * t201) * t322)));
-    let t324 = p.me
-        * (p.mx * t305 + p.ex * t314 - p.lt * t33 - p.ls * t128 - p.my * t311);
-    let t325 = (t216 * (t202 * c_ql9 - t162 * s_ql9)
-        + (t221 * (t198 * c_ql9 - t163 * s_ql9) - t224 * (c_ql9 * t270 + s_ql9 * t268)))
-        * t320
-        + ((p.mx * t162 + p.ex * t240 - p.lt * c_ql4 - p.ls * t106 - p.my * t202) * t324
-            + ((p.mx * t163 - p.lt * t21 + p.ex * t236 - p.ls * t99 - p.my * t198) * t321
-                + (p.ls * t104 + (p.lt * t31 + (p.mx * t268 + p.ex * t271))
-                    + p.my * t270) * t322));
-    let t326 = ((t42 * c_ql8 - t157 * s_ql8) * t258
-        + t260 * (t158 * s_ql8 + c_ql8 * t272) - (t60 * c_ql8 + t156 * s_ql8) * t262)
-        * t319
-        + ((t216 * (c_ql9 * t273 - t164 * s_ql9)
-            + (t221 * (t199 * c_ql9 - t165 * s_ql9)
-                + t224 * (c_ql9 * t274 - t166 * s_ql9))) * t320
-            + ((p.mx * t164 + p.ex * t275 - p.ls * t107 - p.my * t273) * t324
-                + ((p.mx * t165 + p.ex * t237 - p.ls * t100 - p.my * t199) * t321
-                    + (p.ls * t105 + (p.mx * t166 + p.ex * t276) - p.my * t274)
-                        * t322)));
-    let t327 = (t260 * (s_ql8 * t282) - t159 * s_ql8 * t258 - t262 * (s_ql8 * t283))
-        * t319
-        + ((t216 * (c_ql9 * t285 - s_ql9 * t279)
-            + (t221 * (t200 * c_ql9 - t167 * s_ql9)
-                - t224 * (c_ql9 * t284 + s_ql9 * t281))) * t320
-            + ((p.mx * t279 + p.ex * t286 - p.ls * t108 - p.my * t285) * t324
-                + ((p.mx * t167 + p.ex * t238 - p.ls * t102 - p.my * t200) * t321
-                    + (p.ls * t277 + (p.mx * t281 + p.ex * t287) + p.my * t284)
-                        * t322)));
-    let t328 = (t216 * (c_ql9 * t290 + t188 * s_ql9)
-        + (t221 * (c_ql9 * t288 - t190 * s_ql9) + t224 * (c_ql9 * t289 + t191 * s_ql9)))
-        * t320
-        - ((p.mx * t188 + p.ex * t291 + p.my * t290) * t324
-            + ((p.my * t288 - (p.mx * t190 + p.ex * t292)) * t321
-                + (p.mx * t191 + p.ex * t293 + p.my * t289) * t322))
-        - (t258 * (t182 * s_ql8) + t260 * (t184 * s_ql8) + t262 * (t186 * s_ql8)) * t319
-        - (t264 * t291 + (t266 * t293 - t265 * t292)) * t317;
+        * (p.mx * t302 + p.ex * t311 - p.lt * t30 - p.ls * t125 - p.my * t308);
+    let t322 = (t213 * (t199 * c_ql9 - t159 * s_ql9)
+        + (t218 * (t195 * c_ql9 - t160 * s_ql9) - t221 * (c_ql9 * t267 + s_ql9 * t265)))
+        * t317
+        + ((p.mx * t159 + p.ex * t237 - p.lt * c_ql4 - p.ls * t103 - p.my * t199) * t321
+            + ((p.mx * t160 - p.lt * t18 + p.ex * t233 - p.ls * t96 - p.my * t195) * t318
+                + (p.ls * t101 + (p.lt * t28 + (p.mx * t265 + p.ex * t268))
+                    + p.my * t267) * t319));
+    let t323 = ((t39 * c_ql8 - t154 * s_ql8) * t255
+        + t257 * (t155 * s_ql8 + c_ql8 * t269) - (t57 * c_ql8 + t153 * s_ql8) * t259)
+        * t316
+        + ((t213 * (c_ql9 * t270 - t161 * s_ql9)
+            + (t218 * (t196 * c_ql9 - t162 * s_ql9)
+                + t221 * (c_ql9 * t271 - t163 * s_ql9))) * t317
+            + ((p.mx * t161 + p.ex * t272 - p.ls * t104 - p.my * t270) * t321
+                + ((p.mx * t162 + p.ex * t234 - p.ls * t97 - p.my * t196) * t318
+                    + (p.ls * t102 + (p.mx * t163 + p.ex * t273) - p.my * t271)
+                        * t319)));
+    let t324 = (t257 * (s_ql8 * t279) - t156 * s_ql8 * t255 - t259 * (s_ql8 * t280))
+        * t316
+        + ((t213 * (c_ql9 * t282 - s_ql9 * t276)
+            + (t218 * (t197 * c_ql9 - t164 * s_ql9)
+                - t221 * (c_ql9 * t281 + s_ql9 * t278))) * t317
+            + ((p.mx * t276 + p.ex * t283 - p.ls * t105 - p.my * t282) * t321
+                + ((p.mx * t164 + p.ex * t235 - p.ls * t99 - p.my * t197) * t318
+                    + (p.ls * t274 + (p.mx * t278 + p.ex * t284) + p.my * t281)
+                        * t319)));
+    let t325 = (t213 * (c_ql9 * t287 + t185 * s_ql9)
+        + (t218 * (c_ql9 * t285 - t187 * s_ql9) + t221 * (c_ql9 * t286 + t188 * s_ql9)))
+        * t317
+        - ((p.mx * t185 + p.ex * t288 + p.my * t287) * t321
+            + ((p.my * t285 - (p.mx * t187 + p.ex * t289)) * t318
+                + (p.mx * t188 + p.ex * t290 + p.my * t286) * t319))
+        - (t255 * (t179 * s_ql8) + t257 * (t181 * s_ql8) + t259 * (t183 * s_ql8)) * t316
+        - (t261 * t288 + (t263 * t290 - t262 * t289)) * t314;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -13889,22 +13654,22 @@ pub fn contribution_toes_l<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t323,
-                -((t240 * t264 + (t236 * t265 + t266 * t271)) * t317
-                    + (((t58 * c_ql8 - t155 * s_ql8) * t258
-                        + t260 * (s_ql8 * t269 - t59 * c_ql8)
-                        - (t57 * c_ql8 + t154 * s_ql8) * t262) * t319 + t325)),
-                -((t264 * t275 + (t237 * t265 + t266 * t276)) * t317 + t326),
-                -((t264 * t286 + (t238 * t265 + t266 * t287)) * t317 + t327),
-                t328,
-                (t231 * t258 + t232 * t260 + t262 * (t46 * s_ql8 + t229)) * t319
-                    - ((t216 * (c_ql9 * t294)
-                        + (t221 * (t221 * c_ql9) + t224 * (t224 * c_ql9))) * t320
-                        + ((p.ex * (s_ql9 * t294) - p.my * t294) * t324
-                            + ((p.ex * (t221 * s_ql9) - p.my * t221) * t321
-                                + (p.ex * (t224 * s_ql9) - p.my * t224) * t322))),
-                -(t317
-                    + (p.ex * t264 * t324 + (p.ex * t265 * t321 + p.ex * t266 * t322))),
+                -t320,
+                -((t237 * t261 + (t233 * t262 + t263 * t268)) * t314
+                    + (((t55 * c_ql8 - t152 * s_ql8) * t255
+                        + t257 * (s_ql8 * t266 - t56 * c_ql8)
+                        - (t54 * c_ql8 + t151 * s_ql8) * t259) * t316 + t322)),
+                -((t261 * t272 + (t234 * t262 + t263 * t273)) * t314 + t323),
+                -((t261 * t283 + (t235 * t262 + t263 * t284)) * t314 + t324),
+                t325,
+                (t228 * t255 + t229 * t257 + t259 * (t43 * s_ql8 + t226)) * t316
+                    - ((t213 * (c_ql9 * t291)
+                        + (t218 * (t218 * c_ql9) + t221 * (t221 * c_ql9))) * t317
+                        + ((p.ex * (s_ql9 * t291) - p.my * t291) * t321
+                            + ((p.ex * (t218 * s_ql9) - p.my * t218) * t318
+                                + (p.ex * (t221 * s_ql9) - p.my * t221) * t319))),
+                -(t314
+                    + (p.ex * t261 * t321 + (p.ex * t262 * t318 + p.ex * t263 * t319))),
             ],
         ]),
     )
@@ -14438,12 +14203,12 @@ pub fn solve_closure<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 31] = [
     ("mass_matrix", 2970, 18),
-    ("bias", 4288, 18),
+    ("bias", 4214, 18),
     ("gravity", 539, 18),
     ("input_matrix", 0, 0),
-    ("generalized_forces", 4401, 18),
-    ("mass_matrix_and_rhs", 5721, 18),
-    ("mass_matrix_bias_gravity", 5683, 18),
+    ("generalized_forces", 4323, 18),
+    ("mass_matrix_and_rhs", 5647, 18),
+    ("mass_matrix_bias_gravity", 5609, 18),
     ("coupling_matrix", 1746, 18),
     ("kinetic_energy", 1199, 18),
     ("potential_energy", 163, 18),
@@ -14451,21 +14216,21 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 31] = [
     ("constraint_jacobian", 20, 4),
     ("dependent_velocities", 58, 6),
     ("contribution_link1_r", 23, 1),
-    ("contribution_link3_r", 112, 3),
-    ("contribution_coupler_r", 147, 3),
+    ("contribution_link3_r", 87, 3),
+    ("contribution_coupler_r", 115, 3),
     ("contribution_hip_r", 0, 0),
-    ("contribution_thigh_r", 390, 5),
-    ("contribution_shank_r", 672, 6),
+    ("contribution_thigh_r", 388, 5),
+    ("contribution_shank_r", 670, 6),
     ("contribution_ankle_r", 196, 7),
-    ("contribution_foot_r", 1229, 8),
-    ("contribution_toes_r", 1543, 9),
+    ("contribution_foot_r", 1227, 8),
+    ("contribution_toes_r", 1541, 9),
     ("contribution_link1_l", 23, 1),
-    ("contribution_link3_l", 112, 3),
-    ("contribution_coupler_l", 147, 3),
+    ("contribution_link3_l", 87, 3),
+    ("contribution_coupler_l", 115, 3),
     ("contribution_hip_l", 0, 0),
-    ("contribution_thigh_l", 390, 5),
-    ("contribution_shank_l", 672, 6),
+    ("contribution_thigh_l", 388, 5),
+    ("contribution_shank_l", 670, 6),
     ("contribution_ankle_l", 196, 7),
-    ("contribution_foot_l", 1229, 8),
-    ("contribution_toes_l", 1543, 9),
+    ("contribution_foot_l", 1227, 8),
+    ("contribution_toes_l", 1541, 9),
 ];
