@@ -247,7 +247,9 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         // Bases of powers are bound so that `x * x` does not compute `x` twice.
         let pow_base = pow_bases[n];
         let angle_arg = program.angles.contains(&n);
-        if !trivial && (uses[n] > 1 || pow_base || angle_arg || size[n] > MAX_SIZE) {
+        // An output read once is the function's result itself, so its size is bounded by its operands'.
+        let large = size[n] > MAX_SIZE && !(uses[n] == 1 && program.outputs.contains(&n));
+        if !trivial && (uses[n] > 1 || pow_base || angle_arg || large) {
             let (t, _) = emitter.inline(n);
             let id = temp(&mut lets, t);
             emitter.bound[n] = Some(id);

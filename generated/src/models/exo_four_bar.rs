@@ -323,17 +323,17 @@ pub fn generalized_forces<T: crate::Real>(
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
     let t29 = s_q4 * c_q4;
-    let t30 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-        + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-        + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7 + ddq1 * t10 * t12
-        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-        + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-        + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-        + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t30,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
+                    + ddq1 * t10 * t12
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
             ],
@@ -391,17 +391,17 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
     let t29 = s_q4 * c_q4;
-    let t30 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-        + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-        + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7 + ddq1 * t10 * t12
-        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-        + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-        + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-        + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t30,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
+                    + ddq1 * t10 * t12
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
             ],

@@ -622,22 +622,6 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t59 = c_q4 * t37 + (t33 * t35 - t36 * t45);
     let t60 = p.i4x * t59;
     let t61 = p.l4 * (t25 * c_q4 - t52 - (t52 + c_q3 * t51)) * p.m4 - p.g * p.m4;
-    let t62 = tau1
-        + (t0 * (p.l1 * (dq1 * t15) * p.m1 - p.m1 * p.g)
-            - t3 * (p.l1 * (dq1 * t11) * p.m1))
-        - (t8 * (t20 * p.i3) + (t22 * (t26 * p.m3) + t24 * (t28 * p.m3 - p.g * p.m3)))
-        - (t7 * (t19 * p.i2)
-            + (t29 * ((p.l2 * (s_q2 * t19 - t9 * t12) + T::lit(2.0) * t26) * p.m2)
-                + t30
-                    * (((-T::lit(2.0)) * t28 - p.l2 * (t9 * t16 + c_q2 * t19)) * p.m2
-                        + p.g * p.m2)))
-        + (t49
-            * (t56 * t59 - t40 * t60
-                - (t25 * t31 - t17 * t35 + (t13 * t36 + t27 * t32)) * p.i4z)
-            + (t48
-                * ((t17 * t38 - c_q3 * (t54 + s_q3 * t53 + (t54 + t27 * s_q4))
-                    - (s_q3 * (t55 - c_q3 * t53 + (t55 + t25 * s_q4)) - t13 * t39))
-                    * p.i4y + (t57 * t59 - t41 * t60)) - (t42 * t58 + t44 * t61)));
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -661,7 +645,27 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t62,
+                    tau1
+                        + (t0 * (p.l1 * (dq1 * t15) * p.m1 - p.m1 * p.g)
+                            - t3 * (p.l1 * (dq1 * t11) * p.m1))
+                        - (t8 * (t20 * p.i3)
+                            + (t22 * (t26 * p.m3) + t24 * (t28 * p.m3 - p.g * p.m3)))
+                        - (t7 * (t19 * p.i2)
+                            + (t29
+                                * ((p.l2 * (s_q2 * t19 - t9 * t12) + T::lit(2.0) * t26)
+                                    * p.m2)
+                                + t30
+                                    * (((-T::lit(2.0)) * t28 - p.l2 * (t9 * t16 + c_q2 * t19))
+                                        * p.m2 + p.g * p.m2)))
+                        + (t49
+                            * (t56 * t59 - t40 * t60
+                                - (t25 * t31 - t17 * t35 + (t13 * t36 + t27 * t32)) * p.i4z)
+                            + (t48
+                                * ((t17 * t38
+                                    - c_q3 * (t54 + s_q3 * t53 + (t54 + t27 * s_q4))
+                                    - (s_q3 * (t55 - c_q3 * t53 + (t55 + t25 * s_q4))
+                                        - t13 * t39)) * p.i4y + (t57 * t59 - t41 * t60))
+                                - (t42 * t58 + t44 * t61))),
                     tau4 - (t41 * t56 - t40 * t57)
                         + (t47 * (p.l4 * t53 * p.m4) + (t46 * t61 - t43 * t58)),
                 ],
@@ -753,19 +757,6 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t58 = p.g * p.m4;
     let t59 = c_q4 * t35 + (t31 * t33 - t34 * t43);
     let t60 = p.i4x * t59;
-    let t61 = t8 * (t18 * p.i3) + (t20 * (t24 * p.m3) + t22 * (t26 * p.m3))
-        + (t7 * (t17 * p.i2)
-            + (t27 * ((p.l2 * (s_q2 * t17 - t9 * t11) + T::lit(2.0) * t24) * p.m2)
-                + t28
-                    * (((-T::lit(2.0)) * t26 - p.l2 * (t9 * t14 + c_q2 * t17)) * p.m2)))
-        + (t40 * t56 + t42 * t57
-            - t46
-                * ((t15 * t36 - c_q3 * (t52 + s_q3 * t51 + (t52 + t25 * s_q4))
-                    - (s_q3 * (t53 - c_q3 * t51 + (t53 + t23 * s_q4)) - t12 * t37))
-                    * p.i4y + (t55 * t59 - t39 * t60))
-            - t47
-                * (t54 * t59 - t38 * t60
-                    - (t23 * t29 - t15 * t33 + (t12 * t34 + t25 * t30)) * p.i4z));
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -789,7 +780,24 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t61,
+                    t8 * (t18 * p.i3) + (t20 * (t24 * p.m3) + t22 * (t26 * p.m3))
+                        + (t7 * (t17 * p.i2)
+                            + (t27
+                                * ((p.l2 * (s_q2 * t17 - t9 * t11) + T::lit(2.0) * t24)
+                                    * p.m2)
+                                + t28
+                                    * (((-T::lit(2.0)) * t26 - p.l2 * (t9 * t14 + c_q2 * t17))
+                                        * p.m2)))
+                        + (t40 * t56 + t42 * t57
+                            - t46
+                                * ((t15 * t36
+                                    - c_q3 * (t52 + s_q3 * t51 + (t52 + t25 * s_q4))
+                                    - (s_q3 * (t53 - c_q3 * t51 + (t53 + t23 * s_q4))
+                                        - t12 * t37)) * p.i4y + (t55 * t59 - t39 * t60))
+                            - t47
+                                * (t54 * t59 - t38 * t60
+                                    - (t23 * t29 - t15 * t33 + (t12 * t34 + t25 * t30))
+                                        * p.i4z)),
                     t39 * t54 - t38 * t55
                         + (t41 * t56 - t44 * t57 - t45 * (p.l4 * t51 * p.m4)),
                 ],
@@ -1995,26 +2003,15 @@ pub fn regressor<T: crate::Real>(
     let t48 = t46 * t34 * t8 * t16;
     let t49 = t1 * p.l1;
     let t50 = t2 * p.l1;
-    let t51 = c_q2 * p.l1 * p.g * t4 * t14 + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
-        + ddq1 * (p.l2 * p.l2) * t31 + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t33)
-        + t35 * t44 * t14 + T::lit(4.0) * (t35 * t24 * t7)
-        + T::lit(4.0) * (t45 * ddq1 * t34 * t16 * t14 * t7)
-        + T::lit(4.0) * (t46 * ddq1 * t34 * t16 * t14 * t7)
-        + T::lit(2.0) * (t47 * t14 * t24) + T::lit(2.0) * (t48 * t14 * t24)
-        + T::lit(2.0) * (t47 * t44 * t7) + T::lit(2.0) * (t48 * t44 * t7)
-        + T::lit(2.0) * (t49 * p.l3 * t8 * t33 * t4 * t14)
-        + T::lit(2.0) * (t50 * p.l2 * t8 * t31 * t4 * t7)
-        - T::lit(2.0) * (t50 * p.l3 * t8 * t33 * t4 * t14)
-        - T::lit(2.0) * (t49 * p.l2 * t8 * t31 * t4 * t7);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t52 = c_q4 * p.l1;
-    let t53 = t52 * p.l4 * t17;
-    let t54 = c_q4 * ddq1 * p.l1;
-    let t55 = s_q4 * dq1 * dq4 * p.l1;
-    let t56 = c_q4 * c_q4;
-    let t57 = s_q4 * c_q4;
-    let t58 = t52 * t17;
-    let t59 = t57 * t8 * t33;
+    let t51 = c_q4 * p.l1;
+    let t52 = t51 * p.l4 * t17;
+    let t53 = c_q4 * ddq1 * p.l1;
+    let t54 = s_q4 * dq1 * dq4 * p.l1;
+    let t55 = c_q4 * c_q4;
+    let t56 = s_q4 * c_q4;
+    let t57 = t51 * t17;
+    let t58 = t56 * t8 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
@@ -2024,27 +2021,42 @@ pub fn regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [t26 * (t27 + t28) * t7, T::lit(0.0)],
-            [t51, T::lit(0.0)],
+            [
+                c_q2 * p.l1 * p.g * t4 * t14
+                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t31
+                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t33) + t35 * t44 * t14
+                    + T::lit(4.0) * (t35 * t24 * t7)
+                    + T::lit(4.0) * (t45 * ddq1 * t34 * t16 * t14 * t7)
+                    + T::lit(4.0) * (t46 * ddq1 * t34 * t16 * t14 * t7)
+                    + T::lit(2.0) * (t47 * t14 * t24) + T::lit(2.0) * (t48 * t14 * t24)
+                    + T::lit(2.0) * (t47 * t44 * t7) + T::lit(2.0) * (t48 * t44 * t7)
+                    + T::lit(2.0) * (t49 * p.l3 * t8 * t33 * t4 * t14)
+                    + T::lit(2.0) * (t50 * p.l2 * t8 * t31 * t4 * t7)
+                    - T::lit(2.0) * (t50 * p.l3 * t8 * t33 * t4 * t14)
+                    - T::lit(2.0) * (t49 * p.l2 * t8 * t31 * t4 * t7),
+                T::lit(0.0),
+            ],
             [t30 * (t0 * t11 * t4 * t14 + t29 * t8 * t4 * t44), T::lit(0.0)],
             [
-                t53 * t4
-                    * (s_q3 * p.g + t54 * p.l4 * t17 * t4 * t7 + t53 * t8 * t4 * t24
-                        - T::lit(2.0) * (t55 * p.l4 * t17 * t4 * t7)) * t7,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t57 * p.l4 * t8 * t33),
+                t52 * t4
+                    * (s_q3 * p.g + t53 * p.l4 * t17 * t4 * t7 + t52 * t8 * t4 * t24
+                        - T::lit(2.0) * (t54 * p.l4 * t17 * t4 * t7)) * t7,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t8 * t33),
             ],
             [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + T::lit(2.0) * (t57 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
-                        - t56 * ddq1 * p.l1 * t17 * t4 * t7
-                        - t56 * p.l1 * t17 * t8 * t4 * t24) * t7,
-                -t59,
+                    * (t27 + t28 + T::lit(2.0) * (t56 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t55 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t55 * p.l1 * t17 * t8 * t4 * t24) * t7,
+                -t58,
             ],
             [
-                t58 * t4
-                    * (t54 * t17 * t4 * t7 + t58 * t8 * t4 * t24
-                        - T::lit(2.0) * (t55 * t17 * t4 * t7)) * t7,
-                t59,
+                t57 * t4
+                    * (t53 * t17 * t4 * t7 + t57 * t8 * t4 * t24
+                        - T::lit(2.0) * (t54 * t17 * t4 * t7)) * t7,
+                t58,
             ],
         ]),
     )
@@ -2123,21 +2135,10 @@ pub fn base_regressor<T: crate::Real>(
     let t47 = t45 * t33 * t8 * t16;
     let t48 = t1 * p.l1;
     let t49 = t2 * p.l1;
-    let t50 = c_q2 * p.l1 * p.g * t4 * t14 + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
-        + ddq1 * (p.l2 * p.l2) * t30 + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t32)
-        + t34 * t43 * t14 + T::lit(4.0) * (t34 * t24 * t7)
-        + T::lit(4.0) * (t44 * ddq1 * t33 * t16 * t14 * t7)
-        + T::lit(4.0) * (t45 * ddq1 * t33 * t16 * t14 * t7)
-        + T::lit(2.0) * (t46 * t14 * t24) + T::lit(2.0) * (t47 * t14 * t24)
-        + T::lit(2.0) * (t46 * t43 * t7) + T::lit(2.0) * (t47 * t43 * t7)
-        + T::lit(2.0) * (t48 * p.l3 * t8 * t32 * t4 * t14)
-        + T::lit(2.0) * (t49 * p.l2 * t8 * t30 * t4 * t7)
-        - T::lit(2.0) * (t49 * p.l3 * t8 * t32 * t4 * t14)
-        - T::lit(2.0) * (t48 * p.l2 * t8 * t30 * t4 * t7);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t51 = c_q4 * p.l1 * p.l4 * t17;
-    let t52 = c_q4 * c_q4;
-    let t53 = s_q4 * c_q4;
+    let t50 = c_q4 * p.l1 * p.l4 * t17;
+    let t51 = c_q4 * c_q4;
+    let t52 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
@@ -2147,22 +2148,37 @@ pub fn base_regressor<T: crate::Real>(
                 T::lit(0.0),
             ],
             [t26 * (t27 + t28) * t7, T::lit(0.0)],
-            [t50, T::lit(0.0)],
             [
-                t51 * t4
+                c_q2 * p.l1 * p.g * t4 * t14
+                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t30
+                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t32) + t34 * t43 * t14
+                    + T::lit(4.0) * (t34 * t24 * t7)
+                    + T::lit(4.0) * (t44 * ddq1 * t33 * t16 * t14 * t7)
+                    + T::lit(4.0) * (t45 * ddq1 * t33 * t16 * t14 * t7)
+                    + T::lit(2.0) * (t46 * t14 * t24) + T::lit(2.0) * (t47 * t14 * t24)
+                    + T::lit(2.0) * (t46 * t43 * t7) + T::lit(2.0) * (t47 * t43 * t7)
+                    + T::lit(2.0) * (t48 * p.l3 * t8 * t32 * t4 * t14)
+                    + T::lit(2.0) * (t49 * p.l2 * t8 * t30 * t4 * t7)
+                    - T::lit(2.0) * (t49 * p.l3 * t8 * t32 * t4 * t14)
+                    - T::lit(2.0) * (t48 * p.l2 * t8 * t30 * t4 * t7),
+                T::lit(0.0),
+            ],
+            [
+                t50 * t4
                     * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t17 * t4 * t7
-                        + t51 * t8 * t4 * t24
+                        + t50 * t8 * t4 * t24
                         - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7))
                     * t7,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t53 * p.l4 * t8 * t32),
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t8 * t32),
             ],
             [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + T::lit(2.0) * (t53 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
-                        - t52 * ddq1 * p.l1 * t17 * t4 * t7
-                        - t52 * p.l1 * t17 * t8 * t4 * t24) * t7,
-                -(t53 * t8 * t32),
+                    * (t27 + t28 + T::lit(2.0) * (t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t51 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t51 * p.l1 * t17 * t8 * t4 * t24) * t7,
+                -(t52 * t8 * t32),
             ],
         ]),
     )

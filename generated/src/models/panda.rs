@@ -1838,30 +1838,31 @@ pub fn generalized_forces<T: crate::Real>(
         + (p.izz_panda_link3 * t22 + (p.ixz_panda_link3 * t20 + p.iyz_panda_link3 * t21)
             + (t17 * t35 - t18 * t34))
         + (s_panda_joint4 * t190 + c_panda_joint4 * t191 + (-T::lit(0.0825)) * t189);
-    let t198 = ddpanda_joint1 * p.izz_panda_link1
-        + (T::lit(0.003875)
-            * (p.m_panda_link1
-                * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0))
-            + (-T::lit(0.002081))
-                * (p.m_panda_link1
-                    * ((-T::lit(0.002081)) * ddpanda_joint1 + (-T::lit(0.003875)) * t0)))
-        - (s_panda_joint2
-            * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
-                + (ddpanda_joint2 * p.ixz_panda_link2
-                    + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
-                    - (t2 * t16 + dpanda_joint2 * t15))
-                + (c_panda_joint3 * t195 - s_panda_joint3 * t196
-                    + (-T::lit(0.316))
-                        * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
-            + c_panda_joint2
-                * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
-                    + (ddpanda_joint2 * p.iyz_panda_link2
-                        + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
-                        + (dpanda_joint2 * t14 + t1 * t16)) - t197));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t198,
+                ddpanda_joint1 * p.izz_panda_link1
+                    + (T::lit(0.003875)
+                        * (p.m_panda_link1
+                            * (T::lit(0.003875) * ddpanda_joint1
+                                + (-T::lit(0.002081)) * t0))
+                        + (-T::lit(0.002081))
+                            * (p.m_panda_link1
+                                * ((-T::lit(0.002081)) * ddpanda_joint1
+                                    + (-T::lit(0.003875)) * t0)))
+                    - (s_panda_joint2
+                        * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
+                            + (ddpanda_joint2 * p.ixz_panda_link2
+                                + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
+                                - (t2 * t16 + dpanda_joint2 * t15))
+                            + (c_panda_joint3 * t195 - s_panda_joint3 * t196
+                                + (-T::lit(0.316))
+                                    * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
+                        + c_panda_joint2
+                            * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
+                                + (ddpanda_joint2 * p.iyz_panda_link2
+                                    + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
+                                    + (dpanda_joint2 * t14 + t1 * t16)) - t197)),
                 (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11
                     + (ddpanda_joint2 * p.izz_panda_link2
                         + (p.iyz_panda_link2 * t5 - p.ixz_panda_link2 * t4)
@@ -2268,30 +2269,31 @@ pub fn inverse_dynamics<T: crate::Real>(
         + (p.izz_panda_link3 * t22 + (p.ixz_panda_link3 * t20 + p.iyz_panda_link3 * t21)
             + (t17 * t35 - t18 * t34))
         + (s_panda_joint4 * t190 + c_panda_joint4 * t191 + (-T::lit(0.0825)) * t189);
-    let t198 = ddpanda_joint1 * p.izz_panda_link1
-        + (T::lit(0.003875)
-            * (p.m_panda_link1
-                * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0))
-            + (-T::lit(0.002081))
-                * (p.m_panda_link1
-                    * ((-T::lit(0.002081)) * ddpanda_joint1 + (-T::lit(0.003875)) * t0)))
-        - (s_panda_joint2
-            * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
-                + (ddpanda_joint2 * p.ixz_panda_link2
-                    + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
-                    - (t2 * t16 + dpanda_joint2 * t15))
-                + (c_panda_joint3 * t195 - s_panda_joint3 * t196
-                    + (-T::lit(0.316))
-                        * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
-            + c_panda_joint2
-                * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
-                    + (ddpanda_joint2 * p.iyz_panda_link2
-                        + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
-                        + (dpanda_joint2 * t14 + t1 * t16)) - t197));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t198,
+                ddpanda_joint1 * p.izz_panda_link1
+                    + (T::lit(0.003875)
+                        * (p.m_panda_link1
+                            * (T::lit(0.003875) * ddpanda_joint1
+                                + (-T::lit(0.002081)) * t0))
+                        + (-T::lit(0.002081))
+                            * (p.m_panda_link1
+                                * ((-T::lit(0.002081)) * ddpanda_joint1
+                                    + (-T::lit(0.003875)) * t0)))
+                    - (s_panda_joint2
+                        * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12
+                            + (ddpanda_joint2 * p.ixz_panda_link2
+                                + (p.ixy_panda_link2 * t5 - p.ixx_panda_link2 * t4)
+                                - (t2 * t16 + dpanda_joint2 * t15))
+                            + (c_panda_joint3 * t195 - s_panda_joint3 * t196
+                                + (-T::lit(0.316))
+                                    * (s_panda_joint3 * t193 + c_panda_joint3 * t194)))
+                        + c_panda_joint2
+                            * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13
+                                + (ddpanda_joint2 * p.iyz_panda_link2
+                                    + (p.iyy_panda_link2 * t5 - p.ixy_panda_link2 * t4)
+                                    + (dpanda_joint2 * t14 + t1 * t16)) - t197)),
                 (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11
                     + (ddpanda_joint2 * p.izz_panda_link2
                         + (p.iyz_panda_link2 * t5 - p.ixz_panda_link2 * t4)
@@ -6025,16 +6027,6 @@ pub fn contribution_panda_link4<T: crate::Real>(
         + (t128 * t131 + t127 * t132
             + (p.iyz_panda_link4 * t135
                 + (p.iyy_panda_link4 * t136 - p.ixy_panda_link4 * t139)));
-    let t145 = (t85 * t90 + t93 * t124 - t96 * t123) * t143
-        - (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.104419) * t95
-            + (-T::lit(0.0825)) * t49 + T::lit(0.05317) * t96
-            + (-T::lit(0.027454)) * t48) * t125
-            + ((T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.104419) * t83
-                + (-T::lit(0.05317)) * t85 + (-T::lit(0.027454)) * t126) * t140
-                + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.104419) * t92
-                    + (-T::lit(0.05317)) * t93 + (-T::lit(0.027454)) * t45) * t141)
-            - (t27 * t95 + (t39 * t92 - t43 * t83)) * t142
-            - (t119 * t126 + t45 * t120 + t48 * t122) * t144);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6047,7 +6039,18 @@ pub fn contribution_panda_link4<T: crate::Real>(
                             + T::lit(0.027454) * t43) * t141
                         - (t39 * t90 - t43 * t80) * t142
                         + (t39 * t119 + t43 * t120) * t144),
-                t145,
+                (t85 * t90 + t93 * t124 - t96 * t123) * t143
+                    - (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.104419) * t95
+                        + (-T::lit(0.0825)) * t49 + T::lit(0.05317) * t96
+                        + (-T::lit(0.027454)) * t48) * t125
+                        + ((T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
+                            + T::lit(0.104419) * t83 + (-T::lit(0.05317)) * t85
+                            + (-T::lit(0.027454)) * t126) * t140
+                            + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
+                                + T::lit(0.104419) * t92 + (-T::lit(0.05317)) * t93
+                                + (-T::lit(0.027454)) * t45) * t141)
+                        - (t27 * t95 + (t39 * t92 - t43 * t83)) * t142
+                        - (t119 * t126 + t45 * t120 + t48 * t122) * t144),
                 -(((-T::lit(0.104419)) * t97 + T::lit(0.0825) * t27
                     + (-T::lit(0.05317)) * (t27 * c_panda_joint4)
                     + (-T::lit(0.027454)) * t26) * t125
@@ -6379,19 +6382,6 @@ pub fn contribution_panda_link5<T: crate::Real>(
                     + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
                         + (-T::lit(0.041065)) * t146 + (-T::lit(0.0825)) * t97
                         + (-T::lit(0.011953)) * t147 + T::lit(0.038437) * t96) * t203)));
-    let t210 = (t102 * t170 - (t93 * t172 + t126 * t174)) * t208
-        - ((T::lit(0.384) * t102 + (-T::lit(0.041065)) * t152 + (-T::lit(0.0825)) * t103
-            + (-T::lit(0.011953)) * (t103 * c_panda_joint5) + (-T::lit(0.038437)) * t102)
-            * t205
-            + (((-T::lit(0.011953)) * (t91 * c_panda_joint5)
-                + ((-T::lit(0.0825)) * t91
-                    + ((-T::lit(0.041065)) * t139 + (-T::lit(0.384)) * t93))
-                + T::lit(0.038437) * t93) * t202
-                + ((-T::lit(0.384)) * t126 + (-T::lit(0.041065)) * t182
-                    + (-T::lit(0.0825)) * t130
-                    + (-T::lit(0.011953)) * (t130 * c_panda_joint5)
-                    + T::lit(0.038437) * t126) * t203)
-            - (t129 * t152 + (t92 * t139 + t130 * t182)) * t204);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6409,7 +6399,20 @@ pub fn contribution_panda_link5<T: crate::Real>(
                 (t149 * t176 + (t145 * t178 - t177 * t180)) * t207
                     + ((t98 * t170 + (t83 * t172 + t94 * t174)) * t208 - t206),
                 (t151 * t176 + (t147 * t178 + t138 * t177)) * t207 + t209,
-                t210,
+                (t102 * t170 - (t93 * t172 + t126 * t174)) * t208
+                    - ((T::lit(0.384) * t102 + (-T::lit(0.041065)) * t152
+                        + (-T::lit(0.0825)) * t103
+                        + (-T::lit(0.011953)) * (t103 * c_panda_joint5)
+                        + (-T::lit(0.038437)) * t102) * t205
+                        + (((-T::lit(0.011953)) * (t91 * c_panda_joint5)
+                            + ((-T::lit(0.0825)) * t91
+                                + ((-T::lit(0.041065)) * t139 + (-T::lit(0.384)) * t93))
+                            + T::lit(0.038437) * t93) * t202
+                            + ((-T::lit(0.384)) * t126 + (-T::lit(0.041065)) * t182
+                                + (-T::lit(0.0825)) * t130
+                                + (-T::lit(0.011953)) * (t130 * c_panda_joint5)
+                                + T::lit(0.038437) * t126) * t203)
+                        - (t129 * t152 + (t92 * t139 + t130 * t182)) * t204),
                 t207
                     - (((-T::lit(0.041065)) * t170 + (-T::lit(0.011953)) * t176) * t205
                         + (((-T::lit(0.041065)) * t172 + T::lit(0.011953) * t177) * t202
@@ -6808,19 +6811,6 @@ pub fn contribution_panda_link6<T: crate::Real>(
                         + T::lit(0.060149) * t193 + (-T::lit(0.010517)) * t147)
                     + T::lit(0.014117) * t194) * t267)
             + (t179 * t186 + t180 * t194 + t178 * t198) * t268);
-    let t274 = (t199 * t224 + (t225 * t234 + t226 * t235)) * t271
-        + ((t139 * t218 + t220 * t232 + t153 * t222) * t272
-            - (((-T::lit(0.0825)) * t103
-                + (T::lit(0.384) * t102 + T::lit(0.060149) * t199
-                    + (-T::lit(0.010517)) * t153) + (-T::lit(0.014117)) * t200) * t269
-                + (((-T::lit(0.0825)) * t91
-                    + ((-T::lit(0.010517)) * t139
-                        + ((-T::lit(0.384)) * t93 + T::lit(0.060149) * t234))
-                    + T::lit(0.014117) * t236) * t266
-                    + ((-T::lit(0.0825)) * t130
-                        + ((-T::lit(0.384)) * t126 + T::lit(0.060149) * t235
-                            + (-T::lit(0.010517)) * t232) + T::lit(0.014117) * t237)
-                        * t267) - (t178 * t200 - (t180 * t237 - t179 * t236)) * t268));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6839,7 +6829,21 @@ pub fn contribution_panda_link6<T: crate::Real>(
                 (t195 * t224 + (t225 * t230 + t191 * t226)) * t271
                     + ((t218 * t229 + t145 * t220 - t149 * t222) * t272 - t270),
                 (t197 * t224 + (t185 * t225 + t193 * t226)) * t271 + t273,
-                t274,
+                (t199 * t224 + (t225 * t234 + t226 * t235)) * t271
+                    + ((t139 * t218 + t220 * t232 + t153 * t222) * t272
+                        - (((-T::lit(0.0825)) * t103
+                            + (T::lit(0.384) * t102 + T::lit(0.060149) * t199
+                                + (-T::lit(0.010517)) * t153) + (-T::lit(0.014117)) * t200)
+                            * t269
+                            + (((-T::lit(0.0825)) * t91
+                                + ((-T::lit(0.010517)) * t139
+                                    + ((-T::lit(0.384)) * t93 + T::lit(0.060149) * t234))
+                                + T::lit(0.014117) * t236) * t266
+                                + ((-T::lit(0.0825)) * t130
+                                    + ((-T::lit(0.384)) * t126 + T::lit(0.060149) * t235
+                                        + (-T::lit(0.010517)) * t232) + T::lit(0.014117) * t237)
+                                    * t267)
+                            - (t178 * t200 - (t180 * t237 - t179 * t236)) * t268)),
                 (t174 * t218 + t176 * t220 + t172 * t222) * t272
                     - ((t178 * t238 + (t179 * t239 + t180 * t240)) * t268
                         + ((T::lit(0.060149) * (t178 * c_panda_joint6)
@@ -7331,17 +7335,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
         - (t307 * t310 + t309 * t311
             + (p.izz_panda_link7 * t332
                 + (p.ixz_panda_link7 * t336 - p.iyz_panda_link7 * t337)));
-    let t346 = (t229 * t273 - t233 * t274) * t345
-        - ((T::lit(0.0825) * t82
-            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38 + T::lit(0.384) * t80
-                + T::lit(0.088) * t183 + T::lit(0.010517) * t229)
-            + (-T::lit(0.004252)) * t230 + (-T::lit(0.061597)) * t184) * t338
-            + ((-T::lit(0.0825)) * t93
-                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23 + T::lit(0.384) * t92
-                    + T::lit(0.088) * t188 + T::lit(0.010517) * t233)
-                + (-T::lit(0.004252)) * t234 + (-T::lit(0.061597)) * t190) * t339
-            - (t225 * t230 + t226 * t234) * t340 - (t184 * t264 + t190 * t268) * t341);
-    let t347 = (t200 * t262 - (t264 * t286 + t268 * t287)) * t341
+    let t346 = (t200 * t262 - (t264 * t286 + t268 * t287)) * t341
         - ((t224 * t244 - (t225 * t290 + t226 * t291)) * t340
             + (((-T::lit(0.0825)) * t103
                 + (T::lit(0.384) * t102 + T::lit(0.088) * t199 + T::lit(0.010517) * t243)
@@ -7357,13 +7351,25 @@ pub fn contribution_panda_link7<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t346,
+                (t229 * t273 - t233 * t274) * t345
+                    - ((T::lit(0.0825) * t82
+                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
+                            + T::lit(0.384) * t80 + T::lit(0.088) * t183
+                            + T::lit(0.010517) * t229) + (-T::lit(0.004252)) * t230
+                        + (-T::lit(0.061597)) * t184) * t338
+                        + ((-T::lit(0.0825)) * t93
+                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
+                                + T::lit(0.384) * t92 + T::lit(0.088) * t188
+                                + T::lit(0.010517) * t233) + (-T::lit(0.004252)) * t234
+                            + (-T::lit(0.061597)) * t190) * t339
+                        - (t225 * t230 + t226 * t234) * t340
+                        - (t184 * t264 + t190 * t268) * t341),
                 (t273 * t280 - t235 * t274 - t239 * t270) * t345
                     + ((t196 * t262 + (t264 * t279 + t192 * t268)) * t341
                         - ((t224 * t240 - (t225 * t281 + t226 * t236)) * t340 + t343)),
                 (t231 * t273 - t237 * t274 - t241 * t270) * t345
                     + ((t186 * t264 - t194 * t268 - t198 * t262) * t341 - t344),
-                (t273 * t288 - t274 * t289 - t243 * t270) * t345 + t347,
+                (t273 * t288 - t274 * t289 - t243 * t270) * t345 + t346,
                 (t273 * t299 - t274 * t300 - t270 * t298) * t345
                     - ((t262 * t292 + (t268 * t294 - t264 * t293)) * t341
                         + ((t224 * t301 - (t225 * t302 + t226 * t303)) * t340
@@ -7845,19 +7851,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
         + (-T::lit(0.0184)) * tau_panda_finger_joint2
         - (p.ixz_panda_hand * t340 + (p.ixx_panda_hand * t341 - p.ixy_panda_hand * t342)
             - (t314 * t317 + t313 * t315));
-    let t348 = (t184 * t276 + t190 * t278) * t344
-        + ((T::lit(0.0825) * t82
-            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38 + T::lit(0.384) * t80
-                + T::lit(0.088) * t183) + (-T::lit(0.107)) * t184
-            + (-T::lit(0.04)) * t184) * t345
-            + ((-T::lit(0.0825)) * t93
-                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23 + T::lit(0.384) * t92
-                    + T::lit(0.088) * t188) + (-T::lit(0.107)) * t190
-                + (-T::lit(0.04)) * t190) * t346
-            - (t225 * (t230 * c_7 - t229 * s_7) + t226 * (t234 * c_7 - t233 * s_7))
-                * t347)
-        - ((t229 * c_7 + t230 * s_7) * t281 - (t233 * c_7 + t234 * s_7) * t282) * t343;
-    let t349 = t280 * tau_panda_finger_joint1
+    let t348 = t280 * tau_panda_finger_joint1
         - (p.g * p.m_panda_hand + t280 * tau_panda_finger_joint2)
         - p.m_panda_hand
             * ((-T::lit(0.0825)) * t122
@@ -7865,13 +7859,13 @@ pub fn contribution_panda_hand<T: crate::Real>(
                     + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
                         + T::lit(0.088) * t328)) + (-T::lit(0.107)) * t331
                 + (-T::lit(0.04)) * t331);
-    let t350 = (t224 * (t240 * c_7 + t239 * s_7)
+    let t349 = (t224 * (t240 * c_7 + t239 * s_7)
         - (t225 * (c_7 * t289 - s_7 * t288) + t226 * (t236 * c_7 - t235 * s_7))) * t347
         + ((T::lit(0.0825) * t99
             + ((-T::lit(0.0825)) * t49
                 + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
                     + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
-            + (-T::lit(0.04)) * t196) * t349
+            + (-T::lit(0.04)) * t196) * t348
             + (((-T::lit(0.0825)) * t85
                 + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40 + T::lit(0.384) * t83
                     + T::lit(0.088) * t286) + (-T::lit(0.107)) * t287
@@ -7880,11 +7874,11 @@ pub fn contribution_panda_hand<T: crate::Real>(
                     + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44 + T::lit(0.384) * t94
                         + T::lit(0.088) * t191) + (-T::lit(0.107)) * t192
                     + (-T::lit(0.04)) * t192) * t346));
-    let t351 = (t224 * (t242 * c_7 + t241 * s_7)
+    let t350 = (t224 * (t242 * c_7 + t241 * s_7)
         - (t225 * (t232 * c_7 - t231 * s_7) + t226 * (t238 * c_7 - t237 * s_7))) * t347
         + (((-T::lit(0.0825)) * t101
             + (T::lit(0.0825) * t27 + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
-            + T::lit(0.107) * t198 + T::lit(0.04) * t198) * t349
+            + T::lit(0.107) * t198 + T::lit(0.04) * t198) * t348
             + ((T::lit(0.0825) * t87
                 + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86 + T::lit(0.088) * t185)
                 + (-T::lit(0.107)) * t186 + (-T::lit(0.04)) * t186) * t345
@@ -7892,50 +7886,69 @@ pub fn contribution_panda_hand<T: crate::Real>(
                     + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
                         + T::lit(0.088) * t193) + T::lit(0.107) * t194
                     + T::lit(0.04) * t194) * t346));
-    let t352 = (t224 * (t244 * c_7 + t243 * s_7)
+    let t351 = (t224 * (t244 * c_7 + t243 * s_7)
         - (t225 * (c_7 * t298 - s_7 * t296) + t226 * (c_7 * t299 - s_7 * t297))) * t347
         + (((-T::lit(0.0825)) * t103 + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
-            + (-T::lit(0.107)) * t200 + (-T::lit(0.04)) * t200) * t349
+            + (-T::lit(0.107)) * t200 + (-T::lit(0.04)) * t200) * t348
             + (((-T::lit(0.0825)) * t91 + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t292)
                 + T::lit(0.107) * t294 + T::lit(0.04) * t294) * t345
                 + ((-T::lit(0.0825)) * t130
                     + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t293)
                     + T::lit(0.107) * t295 + T::lit(0.04) * t295) * t346));
-    let t353 = (t224 * (c_7 * t309 + s_7 * t306)
-        - (t225 * (c_7 * t310 - s_7 * t307) + t226 * (c_7 * t311 - s_7 * t308))) * t347
-        + ((T::lit(0.088) * t305 + T::lit(0.107) * t300 + T::lit(0.04) * t300) * t349
-            + (((-T::lit(0.088)) * t303 + (-T::lit(0.107)) * t301
-                + (-T::lit(0.04)) * t301) * t345
-                + (T::lit(0.088) * t304 + T::lit(0.107) * t302 + T::lit(0.04) * t302)
-                    * t346)) - (t274 * t300 + (t278 * t302 - t276 * t301)) * t344
-        - (t281 * (c_7 * t307 + s_7 * t310) - t282 * (c_7 * t308 + s_7 * t311)
-            - t280 * (c_7 * t306 - s_7 * t309)) * t343;
-    let t354 = (t224 * (c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7))
-        + (t225 * (c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7))
-            + t226 * (c_7 * (t226 * s_panda_joint7) + s_7 * (t226 * c_panda_joint7))))
-        * t347
-        + ((T::lit(0.088) * t224 + T::lit(0.107) * t222 + T::lit(0.04) * t222) * t349
-            + ((T::lit(0.088) * t225 + T::lit(0.107) * t218 + T::lit(0.04) * t218) * t345
-                + (T::lit(0.088) * t226 + T::lit(0.107) * t220 + T::lit(0.04) * t220)
-                    * t346)) - (t222 * t274 + (t218 * t276 + t220 * t278)) * t344;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t348,
-                (t196 * t274 + (t276 * t287 + t192 * t278)) * t344 + t350
+                (t184 * t276 + t190 * t278) * t344
+                    + ((T::lit(0.0825) * t82
+                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
+                            + T::lit(0.384) * t80 + T::lit(0.088) * t183)
+                        + (-T::lit(0.107)) * t184 + (-T::lit(0.04)) * t184) * t345
+                        + ((-T::lit(0.0825)) * t93
+                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
+                                + T::lit(0.384) * t92 + T::lit(0.088) * t188)
+                            + (-T::lit(0.107)) * t190 + (-T::lit(0.04)) * t190) * t346
+                        - (t225 * (t230 * c_7 - t229 * s_7)
+                            + t226 * (t234 * c_7 - t233 * s_7)) * t347)
+                    - ((t229 * c_7 + t230 * s_7) * t281
+                        - (t233 * c_7 + t234 * s_7) * t282) * t343,
+                (t196 * t274 + (t276 * t287 + t192 * t278)) * t344 + t349
                     - (t281 * (c_7 * t288 + s_7 * t289)
                         - (t235 * c_7 + t236 * s_7) * t282
                         - (t239 * c_7 - t240 * s_7) * t280) * t343,
-                (t186 * t276 - t194 * t278 - t198 * t274) * t344 + t351
+                (t186 * t276 - t194 * t278 - t198 * t274) * t344 + t350
                     - ((t231 * c_7 + t232 * s_7) * t281
                         - (t237 * c_7 + t238 * s_7) * t282
                         - (t241 * c_7 - t242 * s_7) * t280) * t343,
-                (t200 * t274 - (t276 * t294 + t278 * t295)) * t344 + t352
+                (t200 * t274 - (t276 * t294 + t278 * t295)) * t344 + t351
                     - (t281 * (c_7 * t296 + s_7 * t298)
                         - t282 * (c_7 * t297 + s_7 * t299)
                         - (t243 * c_7 - t244 * s_7) * t280) * t343,
-                t353,
-                t354,
+                (t224 * (c_7 * t309 + s_7 * t306)
+                    - (t225 * (c_7 * t310 - s_7 * t307)
+                        + t226 * (c_7 * t311 - s_7 * t308))) * t347
+                    + ((T::lit(0.088) * t305 + T::lit(0.107) * t300
+                        + T::lit(0.04) * t300) * t348
+                        + (((-T::lit(0.088)) * t303 + (-T::lit(0.107)) * t301
+                            + (-T::lit(0.04)) * t301) * t345
+                            + (T::lit(0.088) * t304 + T::lit(0.107) * t302
+                                + T::lit(0.04) * t302) * t346))
+                    - (t274 * t300 + (t278 * t302 - t276 * t301)) * t344
+                    - (t281 * (c_7 * t307 + s_7 * t310)
+                        - t282 * (c_7 * t308 + s_7 * t311)
+                        - t280 * (c_7 * t306 - s_7 * t309)) * t343,
+                (t224 * (c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7))
+                    + (t225
+                        * (c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7))
+                        + t226
+                            * (c_7 * (t226 * s_panda_joint7)
+                                + s_7 * (t226 * c_panda_joint7)))) * t347
+                    + ((T::lit(0.088) * t224 + T::lit(0.107) * t222
+                        + T::lit(0.04) * t222) * t348
+                        + ((T::lit(0.088) * t225 + T::lit(0.107) * t218
+                            + T::lit(0.04) * t218) * t345
+                            + (T::lit(0.088) * t226 + T::lit(0.107) * t220
+                                + T::lit(0.04) * t220) * t346))
+                    - (t222 * t274 + (t218 * t276 + t220 * t278)) * t344,
                 -t343,
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8512,20 +8525,6 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
                     + (-T::lit(0.01)) * t332) + T::lit(0.0584) * t320
                 + T::lit(0.025) * t320) * t380)
         - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375;
-    let t385 = (t224 * t335 + (t225 * t336 + t226 * t337)) * t378
-        + ((T::lit(0.107) * t218
-            + (T::lit(0.088) * t225 - panda_finger_joint1 * t336
-                + (-T::lit(0.01)) * t336) + T::lit(0.0584) * t218 + T::lit(0.025) * t218)
-            * t376
-            - (T::lit(0.107) * t220
-                + (T::lit(0.088) * t226 - panda_finger_joint1 * t337
-                    + (-T::lit(0.01)) * t337) + T::lit(0.0584) * t220
-                + T::lit(0.025) * t220) * t377
-            - (T::lit(0.107) * t222
-                + (T::lit(0.088) * t224 - panda_finger_joint1 * t335
-                    + (-T::lit(0.01)) * t335) + T::lit(0.0584) * t222
-                + T::lit(0.025) * t222) * t380)
-        - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -8551,7 +8550,20 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
                     - (t295 * (c_7 * t327 + s_7 * t330)
                         - t296 * (c_7 * t328 + s_7 * t331)
                         - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                t385,
+                (t224 * t335 + (t225 * t336 + t226 * t337)) * t378
+                    + ((T::lit(0.107) * t218
+                        + (T::lit(0.088) * t225 - panda_finger_joint1 * t336
+                            + (-T::lit(0.01)) * t336) + T::lit(0.0584) * t218
+                        + T::lit(0.025) * t218) * t376
+                        - (T::lit(0.107) * t220
+                            + (T::lit(0.088) * t226 - panda_finger_joint1 * t337
+                                + (-T::lit(0.01)) * t337) + T::lit(0.0584) * t220
+                            + T::lit(0.025) * t220) * t377
+                        - (T::lit(0.107) * t222
+                            + (T::lit(0.088) * t224 - panda_finger_joint1 * t335
+                                + (-T::lit(0.01)) * t335) + T::lit(0.0584) * t222
+                            + T::lit(0.025) * t222) * t380)
+                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
                 (panda_finger_joint1 * t338 + T::lit(0.01) * t338) * t376
                     - (panda_finger_joint1 * t339 + T::lit(0.01) * t339) * t377
                     - ((-T::lit(0.01)) * t286 - t286 * panda_finger_joint1) * t380
@@ -9125,18 +9137,6 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
                         + T::lit(0.0584) * t322 + (-T::lit(0.01)) * t334)
                     - panda_finger_joint2 * t334) * t378))
         - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375;
-    let t385 = (t224 * t335 + (t225 * t336 + t226 * t337)) * t376
-        + ((T::lit(0.025) * t222
-            + (T::lit(0.088) * t224 + T::lit(0.107) * t222 + T::lit(0.0584) * t222
-                + T::lit(0.01) * t335) + panda_finger_joint2 * t335) * t380
-            - ((T::lit(0.025) * t218
-                + (T::lit(0.088) * t225 + T::lit(0.107) * t218 + T::lit(0.0584) * t218
-                    + T::lit(0.01) * t336) + panda_finger_joint2 * t336) * t377
-                + (T::lit(0.025) * t220
-                    + (T::lit(0.088) * t226 + T::lit(0.107) * t220
-                        + T::lit(0.0584) * t220 + T::lit(0.01) * t337)
-                    + panda_finger_joint2 * t337) * t378))
-        - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -9162,7 +9162,20 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
                     - (t295 * (c_7 * t327 + s_7 * t330)
                         - t296 * (c_7 * t328 + s_7 * t331)
                         - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                t385,
+                (t224 * t335 + (t225 * t336 + t226 * t337)) * t376
+                    + ((T::lit(0.025) * t222
+                        + (T::lit(0.088) * t224 + T::lit(0.107) * t222
+                            + T::lit(0.0584) * t222 + T::lit(0.01) * t335)
+                        + panda_finger_joint2 * t335) * t380
+                        - ((T::lit(0.025) * t218
+                            + (T::lit(0.088) * t225 + T::lit(0.107) * t218
+                                + T::lit(0.0584) * t218 + T::lit(0.01) * t336)
+                            + panda_finger_joint2 * t336) * t377
+                            + (T::lit(0.025) * t220
+                                + (T::lit(0.088) * t226 + T::lit(0.107) * t220
+                                    + T::lit(0.0584) * t220 + T::lit(0.01) * t337)
+                                + panda_finger_joint2 * t337) * t378))
+                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
                 (T::lit(0.01) * t286 + t286 * panda_finger_joint2) * t380
                     - (((-T::lit(0.01)) * t338 - panda_finger_joint2 * t338) * t377
                         + ((-T::lit(0.01)) * t339 - panda_finger_joint2 * t339) * t378)

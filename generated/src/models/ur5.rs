@@ -1863,257 +1863,256 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t142 = t12 * t21 - t13 * t20
         + (p.ixy_forearm_link * t63 - p.ixz_forearm_link * t62)
         + (-T::lit(0.24225)) * t82 + (t138 + (-T::lit(0.39225)) * t139);
-    let t143 = tau_shoulder_pan_joint
-        - (s_shoulder_lift_joint
-            * (t1 * t11 - dshoulder_lift_joint * t10
-                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
-                + (-T::lit(0.11336)) * t77
-                + (c_elbow_joint * t140 - s_elbow_joint * t141))
-            + c_shoulder_lift_joint
-                * (dshoulder_lift_joint * t9 - t0 * t11
-                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
-                    + (T::lit(0.2125)
-                        * (p.m_upper_arm_link
-                            * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                + (-T::lit(0.2125)) * t3))
-                        + T::lit(0.11336)
-                            * (p.m_upper_arm_link
-                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                    + (t4 + (-T::lit(0.11336)) * t3))))
-                    + (s_elbow_joint * t140 + c_elbow_joint * t141
-                        + T::lit(0.425) * (t65 + t135))));
-    let t144 = T::lit(0.006583861881) * p.m_wrist_3_link;
-    let t145 = T::lit(0.000289) * p.m_ft_sensor;
-    let t146 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t147 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t148 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t149 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t150 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t151 = c_5 * p.m_tool;
-    let t152 = s_5 * p.m_tool;
-    let t153 = T::lit(0.004) * t151 + T::lit(0.003) * t152;
-    let t154 = T::lit(0.004) * t152 + (-T::lit(0.003)) * t151;
-    let t155 = s_5 * t147;
-    let t156 = c_5 * t147;
-    let t157 = s_5 * t146 + t156;
-    let t158 = t155 + c_5 * t149;
-    let t159 = T::lit(0.00225) * p.m_tool;
-    let t160 = T::lit(0.0045) * p.m_tool;
-    let t161 = T::lit(0.00140625) * p.m_tool;
-    let t162 = p.m_ft_sensor + p.m_tool;
-    let t163 = T::lit(0.017) * p.m_ft_sensor
+    let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
+    let t144 = T::lit(0.000289) * p.m_ft_sensor;
+    let t145 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
+    let t146 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
+    let t147 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
+    let t148 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
+    let t149 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
+    let t150 = c_5 * p.m_tool;
+    let t151 = s_5 * p.m_tool;
+    let t152 = T::lit(0.004) * t150 + T::lit(0.003) * t151;
+    let t153 = T::lit(0.004) * t151 + (-T::lit(0.003)) * t150;
+    let t154 = s_5 * t146;
+    let t155 = c_5 * t146;
+    let t156 = s_5 * t145 + t155;
+    let t157 = t154 + c_5 * t148;
+    let t158 = T::lit(0.00225) * p.m_tool;
+    let t159 = T::lit(0.0045) * p.m_tool;
+    let t160 = T::lit(0.00140625) * p.m_tool;
+    let t161 = p.m_ft_sensor + p.m_tool;
+    let t162 = T::lit(0.017) * p.m_ft_sensor
         + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
-    let t164 = T::lit(0.0823) * t163;
-    let t165 = T::lit(0.1646) * t163;
-    let t166 = T::lit(0.00677329) * t162;
-    let t167 = p.m_wrist_3_link + t162;
-    let t168 = T::lit(0.081141) * p.m_wrist_3_link + (t163 + T::lit(0.0823) * t162);
-    let t169 = p.ixx_wrist_3_link + t144
-        + (p.ixx_ft_sensor + t145
-            + (c_5 * (c_5 * t146 - t155) - s_5 * (t156 - s_5 * t149) + t160 + t161)
-            + t165 + t166);
-    let t170 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t157 - s_5 * t158));
-    let t171 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t148 - s_5 * t150 + (-T::lit(0.0375)) * t153)
-            + (-T::lit(0.0823)) * t153);
-    let t172 = p.iyy_wrist_3_link + t144
-        + (t166
-            + (p.iyy_ft_sensor + t145 + (t161 + (s_5 * t157 + c_5 * t158 + t160))
-                + t165));
-    let t173 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t148 + c_5 * t150 + (-T::lit(0.0375)) * t154)
-            + (-T::lit(0.0823)) * t154);
-    let t174 = p.izz_wrist_3_link
+    let t163 = T::lit(0.0823) * t162;
+    let t164 = T::lit(0.1646) * t162;
+    let t165 = T::lit(0.00677329) * t161;
+    let t166 = p.m_wrist_3_link + t161;
+    let t167 = T::lit(0.081141) * p.m_wrist_3_link + (t162 + T::lit(0.0823) * t161);
+    let t168 = p.ixx_wrist_3_link + t143
+        + (p.ixx_ft_sensor + t144
+            + (c_5 * (c_5 * t145 - t154) - s_5 * (t155 - s_5 * t148) + t159 + t160)
+            + t164 + t165);
+    let t169 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t156 - s_5 * t157));
+    let t170 = p.ixz_wrist_3_link
+        + (p.ixz_ft_sensor + (c_5 * t147 - s_5 * t149 + (-T::lit(0.0375)) * t152)
+            + (-T::lit(0.0823)) * t152);
+    let t171 = p.iyy_wrist_3_link + t143
         + (t165
+            + (p.iyy_ft_sensor + t144 + (t160 + (s_5 * t156 + c_5 * t157 + t159))
+                + t164));
+    let t172 = p.iyz_wrist_3_link
+        + (p.iyz_ft_sensor + (s_5 * t147 + c_5 * t149 + (-T::lit(0.0375)) * t153)
+            + (-T::lit(0.0823)) * t153);
+    let t173 = p.izz_wrist_3_link
+        + (t164
             + (p.izz_ft_sensor
-                + (t160 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t159 + t159)))
-                - (t164 + t164)));
-    let t175 = c_wrist_3_joint * t153;
-    let t176 = s_wrist_3_joint * t154;
-    let t177 = t175 - t176;
-    let t178 = s_wrist_3_joint * t153 + c_wrist_3_joint * t154;
-    let t179 = s_wrist_3_joint * t170;
-    let t180 = c_wrist_3_joint * t170;
-    let t181 = s_wrist_3_joint * t169 + t180;
-    let t182 = t179 + c_wrist_3_joint * t172;
-    let t183 = c_wrist_3_joint * t171 - s_wrist_3_joint * t173;
-    let t184 = s_wrist_3_joint * t171 + c_wrist_3_joint * t173;
-    let t185 = -t184;
-    let t186 = (-T::lit(0.09465)) * t178;
-    let t187 = (-T::lit(0.1893)) * t178;
-    let t188 = T::lit(0.0089586225) * t167;
-    let t189 = p.m_wrist_2_link + t167;
-    let t190 = T::lit(0.01634) * p.m_wrist_2_link + t168;
-    let t191 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t167 - t178);
-    let t192 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t169 - t179)
-            - s_wrist_3_joint * (t180 - s_wrist_3_joint * t172) + t187 + t188);
-    let t193 = p.ixz_wrist_2_link + t183;
-    let t194 = s_wrist_3_joint * t182 - c_wrist_3_joint * t181
-        + (-T::lit(0.09465)) * t177 - p.ixy_wrist_2_link;
-    let t195 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
-        + (t188 + (t174 + t187));
-    let t196 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t168 - t184);
-    let t197 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t187 + (s_wrist_3_joint * t181 + c_wrist_3_joint * t182 - (t186 + t186)));
-    let t198 = c_wrist_2_joint * t177 - s_wrist_2_joint * t190;
-    let t199 = s_wrist_2_joint * t177 + c_wrist_2_joint * t190;
-    let t200 = s_wrist_2_joint * t193;
-    let t201 = c_wrist_2_joint * t193;
-    let t202 = s_wrist_2_joint * t192 + t201;
-    let t203 = t200 + c_wrist_2_joint * t195;
-    let t204 = c_wrist_2_joint * t194;
-    let t205 = s_wrist_2_joint * t196;
-    let t206 = t204 - t205;
-    let t207 = s_wrist_2_joint * t194 + c_wrist_2_joint * t196;
-    let t208 = T::lit(0.10915) * t199;
-    let t209 = T::lit(0.2183) * t199;
-    let t210 = T::lit(0.0119137225) * t189;
-    let t211 = p.m_wrist_1_link + t189;
-    let t212 = (-T::lit(0.01634)) * p.m_wrist_1_link - t191;
-    let t213 = T::lit(0.10735) * p.m_wrist_1_link + (t199 + T::lit(0.10915) * t189);
-    let t214 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t192 - t200)
-            - s_wrist_2_joint * (t201 - s_wrist_2_joint * t195) + t209 + t210);
-    let t215 = t205 - t204 - p.ixz_wrist_1_link;
-    let t216 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t202 - s_wrist_2_joint * t203 + (-T::lit(0.10915)) * t198);
-    let t217 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
-        + (t210 + (t197 + t209));
-    let t218 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t191 - t207);
-    let t219 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t209 + (s_wrist_2_joint * t202 + c_wrist_2_joint * t203 - (t208 + t208)));
-    let t220 = c_wrist_1_joint * t198 - s_wrist_1_joint * t212;
-    let t221 = s_wrist_1_joint * t198 + c_wrist_1_joint * t212;
-    let t222 = s_wrist_1_joint * t215;
-    let t223 = c_wrist_1_joint * t215;
-    let t224 = s_wrist_1_joint * t214 + t223;
-    let t225 = t222 + c_wrist_1_joint * t217;
-    let t226 = c_wrist_1_joint * t216 - s_wrist_1_joint * t218;
-    let t227 = s_wrist_1_joint * t216 + c_wrist_1_joint * t218;
-    let t228 = (-T::lit(0.39225)) * t220;
-    let t229 = (-T::lit(0.7845)) * t220;
-    let t230 = T::lit(0.1538600625) * t211;
-    let t231 = p.m_forearm_link + t211;
-    let t232 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t220 + (-T::lit(0.39225)) * t211);
-    let t233 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t214 - t222)
-            - s_wrist_1_joint * (t223 - s_wrist_1_joint * t217) - (t228 + t228) + t229);
-    let t234 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t224 - s_wrist_1_joint * t225 + T::lit(0.39225) * t221);
-    let t235 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t226 + T::lit(0.39225) * t213);
-    let t236 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t224 + c_wrist_1_joint * t225 + t229 + t230);
-    let t237 = t227 - p.ixy_forearm_link;
-    let t238 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
-        + (t230 + (t219 + t229));
-    let t239 = s_elbow_joint * t221;
-    let t240 = c_elbow_joint * t232 - t239;
-    let t241 = s_elbow_joint * t232 + c_elbow_joint * t221;
-    let t242 = s_elbow_joint * t234;
-    let t243 = c_elbow_joint * t234;
-    let t244 = s_elbow_joint * t233 + t243;
-    let t245 = t242 + c_elbow_joint * t236;
-    let t246 = c_elbow_joint * t235 - s_elbow_joint * t237;
-    let t247 = s_elbow_joint * t235 + c_elbow_joint * t237;
-    let t248 = (-T::lit(0.425)) * t240;
-    let t249 = (-T::lit(0.85)) * t240;
-    let t250 = T::lit(0.180625) * t231;
-    let t251 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t244 - s_elbow_joint * t245 + T::lit(0.425) * t241);
+                + (t159 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t158 + t158)))
+                - (t163 + t163)));
+    let t174 = c_wrist_3_joint * t152;
+    let t175 = s_wrist_3_joint * t153;
+    let t176 = t174 - t175;
+    let t177 = s_wrist_3_joint * t152 + c_wrist_3_joint * t153;
+    let t178 = s_wrist_3_joint * t169;
+    let t179 = c_wrist_3_joint * t169;
+    let t180 = s_wrist_3_joint * t168 + t179;
+    let t181 = t178 + c_wrist_3_joint * t171;
+    let t182 = c_wrist_3_joint * t170 - s_wrist_3_joint * t172;
+    let t183 = s_wrist_3_joint * t170 + c_wrist_3_joint * t172;
+    let t184 = -t183;
+    let t185 = (-T::lit(0.09465)) * t177;
+    let t186 = (-T::lit(0.1893)) * t177;
+    let t187 = T::lit(0.0089586225) * t166;
+    let t188 = p.m_wrist_2_link + t166;
+    let t189 = T::lit(0.01634) * p.m_wrist_2_link + t167;
+    let t190 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t166 - t177);
+    let t191 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
+        + (c_wrist_3_joint * (c_wrist_3_joint * t168 - t178)
+            - s_wrist_3_joint * (t179 - s_wrist_3_joint * t171) + t186 + t187);
+    let t192 = p.ixz_wrist_2_link + t182;
+    let t193 = s_wrist_3_joint * t181 - c_wrist_3_joint * t180
+        + (-T::lit(0.09465)) * t176 - p.ixy_wrist_2_link;
+    let t194 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+        + (t187 + (t173 + t186));
+    let t195 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
+        + ((-T::lit(0.09465)) * t167 - t183);
+    let t196 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
+        + (t186 + (s_wrist_3_joint * t180 + c_wrist_3_joint * t181 - (t185 + t185)));
+    let t197 = c_wrist_2_joint * t176 - s_wrist_2_joint * t189;
+    let t198 = s_wrist_2_joint * t176 + c_wrist_2_joint * t189;
+    let t199 = s_wrist_2_joint * t192;
+    let t200 = c_wrist_2_joint * t192;
+    let t201 = s_wrist_2_joint * t191 + t200;
+    let t202 = t199 + c_wrist_2_joint * t194;
+    let t203 = c_wrist_2_joint * t193;
+    let t204 = s_wrist_2_joint * t195;
+    let t205 = t203 - t204;
+    let t206 = s_wrist_2_joint * t193 + c_wrist_2_joint * t195;
+    let t207 = T::lit(0.10915) * t198;
+    let t208 = T::lit(0.2183) * t198;
+    let t209 = T::lit(0.0119137225) * t188;
+    let t210 = p.m_wrist_1_link + t188;
+    let t211 = (-T::lit(0.01634)) * p.m_wrist_1_link - t190;
+    let t212 = T::lit(0.10735) * p.m_wrist_1_link + (t198 + T::lit(0.10915) * t188);
+    let t213 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
+        + (c_wrist_2_joint * (c_wrist_2_joint * t191 - t199)
+            - s_wrist_2_joint * (t200 - s_wrist_2_joint * t194) + t208 + t209);
+    let t214 = t204 - t203 - p.ixz_wrist_1_link;
+    let t215 = p.ixy_wrist_1_link
+        + (c_wrist_2_joint * t201 - s_wrist_2_joint * t202 + (-T::lit(0.10915)) * t197);
+    let t216 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + (t209 + (t196 + t208));
+    let t217 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
+        + (T::lit(0.10915) * t190 - t206);
+    let t218 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
+        + (t208 + (s_wrist_2_joint * t201 + c_wrist_2_joint * t202 - (t207 + t207)));
+    let t219 = c_wrist_1_joint * t197 - s_wrist_1_joint * t211;
+    let t220 = s_wrist_1_joint * t197 + c_wrist_1_joint * t211;
+    let t221 = s_wrist_1_joint * t214;
+    let t222 = c_wrist_1_joint * t214;
+    let t223 = s_wrist_1_joint * t213 + t222;
+    let t224 = t221 + c_wrist_1_joint * t216;
+    let t225 = c_wrist_1_joint * t215 - s_wrist_1_joint * t217;
+    let t226 = s_wrist_1_joint * t215 + c_wrist_1_joint * t217;
+    let t227 = (-T::lit(0.39225)) * t219;
+    let t228 = (-T::lit(0.7845)) * t219;
+    let t229 = T::lit(0.1538600625) * t210;
+    let t230 = p.m_forearm_link + t210;
+    let t231 = (-T::lit(0.24225)) * p.m_forearm_link
+        + (t219 + (-T::lit(0.39225)) * t210);
+    let t232 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
+        + (c_wrist_1_joint * (c_wrist_1_joint * t213 - t221)
+            - s_wrist_1_joint * (t222 - s_wrist_1_joint * t216) - (t227 + t227) + t228);
+    let t233 = p.iyz_forearm_link
+        + (c_wrist_1_joint * t223 - s_wrist_1_joint * t224 + T::lit(0.39225) * t220);
+    let t234 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
+        + (t225 + T::lit(0.39225) * t212);
+    let t235 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
+        + (s_wrist_1_joint * t223 + c_wrist_1_joint * t224 + t228 + t229);
+    let t236 = t226 - p.ixy_forearm_link;
+    let t237 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+        + (t229 + (t218 + t228));
+    let t238 = s_elbow_joint * t220;
+    let t239 = c_elbow_joint * t231 - t238;
+    let t240 = s_elbow_joint * t231 + c_elbow_joint * t220;
+    let t241 = s_elbow_joint * t233;
+    let t242 = c_elbow_joint * t233;
+    let t243 = s_elbow_joint * t232 + t242;
+    let t244 = t241 + c_elbow_joint * t235;
+    let t245 = c_elbow_joint * t234 - s_elbow_joint * t236;
+    let t246 = s_elbow_joint * t234 + c_elbow_joint * t236;
+    let t247 = (-T::lit(0.425)) * t239;
+    let t248 = (-T::lit(0.85)) * t239;
+    let t249 = T::lit(0.180625) * t230;
+    let t250 = p.iyz_upper_arm_link
+        + (c_elbow_joint * t243 - s_elbow_joint * t244 + T::lit(0.425) * t240);
+    let t251 = s_shoulder_lift_joint
+        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t239 + (-T::lit(0.425)) * t230))
+        + c_shoulder_lift_joint * t240;
     let t252 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t240 + (-T::lit(0.425)) * t231))
-        + c_shoulder_lift_joint * t241;
-    let t253 = s_shoulder_lift_joint
         * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t246 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t213)))
-        + c_shoulder_lift_joint * (t247 - p.ixy_upper_arm_link);
-    let t254 = T::lit(0.089159) * t252;
-    let t255 = t238 + t248;
-    let t256 = s_shoulder_lift_joint * t246 + c_shoulder_lift_joint * t247;
-    let t257 = t219 + t228;
-    let t258 = t257 + (-T::lit(0.425)) * (c_elbow_joint * t220 - t239);
-    let t259 = s_shoulder_lift_joint * (c_elbow_joint * t226 - s_elbow_joint * t227)
-        + c_shoulder_lift_joint * (s_elbow_joint * t226 + c_elbow_joint * t227);
-    let t260 = (-T::lit(0.10915)) * t199 - t197;
-    let t261 = s_wrist_1_joint * t199;
-    let t262 = c_wrist_1_joint * t206 - s_wrist_1_joint * t260;
-    let t263 = s_wrist_1_joint * t206 + c_wrist_1_joint * t260 + T::lit(0.39225) * t198;
-    let t264 = t207 + T::lit(0.39225) * t261;
-    let t265 = t264
+            + (t245 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t212)))
+        + c_shoulder_lift_joint * (t246 - p.ixy_upper_arm_link);
+    let t253 = T::lit(0.089159) * t251;
+    let t254 = t237 + t247;
+    let t255 = s_shoulder_lift_joint * t245 + c_shoulder_lift_joint * t246;
+    let t256 = t218 + t227;
+    let t257 = t256 + (-T::lit(0.425)) * (c_elbow_joint * t219 - t238);
+    let t258 = s_shoulder_lift_joint * (c_elbow_joint * t225 - s_elbow_joint * t226)
+        + c_shoulder_lift_joint * (s_elbow_joint * t225 + c_elbow_joint * t226);
+    let t259 = (-T::lit(0.10915)) * t198 - t196;
+    let t260 = s_wrist_1_joint * t198;
+    let t261 = c_wrist_1_joint * t205 - s_wrist_1_joint * t259;
+    let t262 = s_wrist_1_joint * t205 + c_wrist_1_joint * t259 + T::lit(0.39225) * t197;
+    let t263 = t206 + T::lit(0.39225) * t260;
+    let t264 = t263
         + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t199) + c_elbow_joint * t261);
-    let t266 = s_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t263)
+            * (s_elbow_joint * (c_wrist_1_joint * t198) + c_elbow_joint * t260);
+    let t265 = s_shoulder_lift_joint * (c_elbow_joint * t261 - s_elbow_joint * t262)
         + c_shoulder_lift_joint
-            * (s_elbow_joint * t262 + c_elbow_joint * t263 + T::lit(0.425) * t198);
-    let t267 = t176 - t175;
-    let t268 = t174 + t186;
-    let t269 = c_wrist_2_joint * t178;
-    let t270 = s_wrist_2_joint * t178;
-    let t271 = s_wrist_2_joint * t183 + c_wrist_2_joint * t268;
-    let t272 = c_wrist_2_joint * t183 - s_wrist_2_joint * t268 + T::lit(0.10915) * t267;
-    let t273 = t184 + (-T::lit(0.10915)) * t269;
-    let t274 = s_wrist_1_joint * t269 + c_wrist_1_joint * t267;
-    let t275 = c_wrist_1_joint * t272 - s_wrist_1_joint * t273;
-    let t276 = s_wrist_1_joint * t272 + c_wrist_1_joint * t273
-        + (-T::lit(0.39225)) * t270;
-    let t277 = t271 + T::lit(0.39225) * t274;
-    let t278 = t277
+            * (s_elbow_joint * t261 + c_elbow_joint * t262 + T::lit(0.425) * t197);
+    let t266 = t175 - t174;
+    let t267 = t173 + t185;
+    let t268 = c_wrist_2_joint * t177;
+    let t269 = s_wrist_2_joint * t177;
+    let t270 = s_wrist_2_joint * t182 + c_wrist_2_joint * t267;
+    let t271 = c_wrist_2_joint * t182 - s_wrist_2_joint * t267 + T::lit(0.10915) * t266;
+    let t272 = t183 + (-T::lit(0.10915)) * t268;
+    let t273 = s_wrist_1_joint * t268 + c_wrist_1_joint * t266;
+    let t274 = c_wrist_1_joint * t271 - s_wrist_1_joint * t272;
+    let t275 = s_wrist_1_joint * t271 + c_wrist_1_joint * t272
+        + (-T::lit(0.39225)) * t269;
+    let t276 = t270 + T::lit(0.39225) * t273;
+    let t277 = t276
         + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t267 - c_wrist_1_joint * t269)
-                - c_elbow_joint * t274);
-    let t279 = s_shoulder_lift_joint * (c_elbow_joint * t275 - s_elbow_joint * t276)
+            * (s_elbow_joint * (s_wrist_1_joint * t266 - c_wrist_1_joint * t268)
+                - c_elbow_joint * t273);
+    let t278 = s_shoulder_lift_joint * (c_elbow_joint * t274 - s_elbow_joint * t275)
         + c_shoulder_lift_joint
-            * (s_elbow_joint * t275 + c_elbow_joint * t276 + (-T::lit(0.425)) * t270);
+            * (s_elbow_joint * t274 + c_elbow_joint * t275 + (-T::lit(0.425)) * t269);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
                     p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t252
+                        + (T::lit(0.178318) * t251
                             + (s_shoulder_lift_joint
                                 * (s_shoulder_lift_joint
                                     * (p.izz_upper_arm_link
                                         + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t233 - t242)
-                                            - s_elbow_joint * (t243 - s_elbow_joint * t236)
-                                            - (t248 + t248) + t249)) + c_shoulder_lift_joint * t251)
+                                        + (c_elbow_joint * (c_elbow_joint * t232 - t241)
+                                            - s_elbow_joint * (t242 - s_elbow_joint * t235)
+                                            - (t247 + t247) + t248)) + c_shoulder_lift_joint * t250)
                                 + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t251
+                                    * (s_shoulder_lift_joint * t250
                                         + c_shoulder_lift_joint
                                             * (p.iyy_upper_arm_link
                                                 + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t244 + c_elbow_joint * t245 + t249
-                                                    + t250))) - (t254 + t254))),
-                    t253,
-                    t256,
-                    t259,
-                    t266,
-                    t279,
-                ],
-                [
-                    t253,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t250 + (t238 + t249)),
+                                                + (s_elbow_joint * t243 + c_elbow_joint * t244 + t248
+                                                    + t249))) - (t253 + t253))),
+                    t252,
                     t255,
                     t258,
                     t265,
                     t278,
                 ],
-                [t256, t255, t238, t257, t264, t277],
-                [t259, t258, t257, t219, t207, t271],
-                [t266, t265, t264, t207, t197, t185],
-                [t279, t278, t277, t271, t185, t174],
+                [
+                    t252,
+                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                        + (t249 + (t237 + t248)),
+                    t254,
+                    t257,
+                    t264,
+                    t277,
+                ],
+                [t255, t254, t237, t256, t263, t276],
+                [t258, t257, t256, t218, t206, t270],
+                [t265, t264, t263, t206, t196, t184],
+                [t278, t277, t276, t270, t184, t173],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t143,
+                    tau_shoulder_pan_joint
+                        - (s_shoulder_lift_joint
+                            * (t1 * t11 - dshoulder_lift_joint * t10
+                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
+                                + (-T::lit(0.11336)) * t77
+                                + (c_elbow_joint * t140 - s_elbow_joint * t141))
+                            + c_shoulder_lift_joint
+                                * (dshoulder_lift_joint * t9 - t0 * t11
+                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
+                                    + (T::lit(0.2125)
+                                        * (p.m_upper_arm_link
+                                            * (t0 * t6 + (-T::lit(0.11336)) * t7
+                                                + (-T::lit(0.2125)) * t3))
+                                        + T::lit(0.11336)
+                                            * (p.m_upper_arm_link
+                                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
+                                                    + (t4 + (-T::lit(0.11336)) * t3))))
+                                    + (s_elbow_joint * t140 + c_elbow_joint * t141
+                                        + T::lit(0.425) * (t65 + t135)))),
                     tau_shoulder_lift_joint
                         - (t0 * t10 - t1 * t9
                             + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2)
@@ -3542,7 +3541,7 @@ pub fn kinetic_energy<T: crate::Real>(
                 + (T::lit(0.5)
                     * (p.m_wrist_2_link * (t127 * t127 + (t128 * t128 + t129 * t129)))
                     + t134)));
-    let t136 = T::lit(0.5)
+    T::lit(0.5)
         * (t109 * (p.izz_tool * t109 + (p.ixz_tool * t108 + p.iyz_tool * t110))
             + (t108 * (p.ixz_tool * t109 + (p.ixx_tool * t108 + p.ixy_tool * t110))
                 + t110 * (p.iyz_tool * t109 + (p.ixy_tool * t108 + p.iyy_tool * t110))))
@@ -3559,8 +3558,7 @@ pub fn kinetic_energy<T: crate::Real>(
                                 + (p.ixy_ft_sensor * t105 + p.iyy_ft_sensor * t107))))
                 + (T::lit(0.5)
                     * (p.m_ft_sensor * (t121 * t121 + (t122 * t122 + t123 * t123)))
-                    + t135)));
-    t136
+                    + t135)))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -3596,7 +3594,7 @@ pub fn potential_energy<T: crate::Real>(
     let t11 = T::lit(0.089159) + t7;
     let t12 = t8 + t11;
     let t13 = t9 + t12;
-    let t14 = p.m_tool
+    p.m_tool
         * (p.g
             * (T::lit(0.089159) + T::lit(0.004) * (t5 * c_5 + t6 * s_5) + t7 + t8 + t9
                 + t10 + (-T::lit(0.0375)) * t4 + (-T::lit(0.003)) * (t6 * c_5 - t5 * s_5)
@@ -3611,8 +3609,7 @@ pub fn potential_energy<T: crate::Real>(
                                 + p.m_upper_arm_link
                                     * (p.g
                                         * (T::lit(0.089159)
-                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))));
-    t14
+                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))))
 }
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -4849,24 +4846,26 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
                 - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t240)
         + ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t192
             + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t195) * t242;
-    let t244 = (t202
-        + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
-            + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195)) * t242
-        - ((t183 * t201 + t131 * t185 - t204) * t237
-            + ((t205
-                - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
-                    - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint))) * t240
-                + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167 + t168) * t241
-                    + ((T::lit(0.39225) * t45
-                        + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
-                        + T::lit(0.09465) * t199) * t238
-                        + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
-                            + T::lit(0.09465) * t85) * t239))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 -t243,
-                t244,
+                (t202
+                    + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
+                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195))
+                    * t242
+                    - ((t183 * t201 + t131 * t185 - t204) * t237
+                        + ((t205
+                            - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
+                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
+                            * t240
+                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
+                                + t168) * t241
+                                + ((T::lit(0.39225) * t45
+                                    + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
+                                    + T::lit(0.09465) * t199) * t238
+                                    + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
+                                        + T::lit(0.09465) * t85) * t239)))),
                 (t202
                     + (t192 * (c_wrist_3_joint * t210 + s_wrist_3_joint * t207)
                         + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t195))
@@ -5285,25 +5284,24 @@ pub fn contribution_ft_sensor<T: crate::Real>(
                         + (T::lit(0.09465) * t86
                             + (t83 + (T::lit(0.0823) * t132 + T::lit(0.017) * t132)))
                             * t241))));
-    let t246 = ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
-        + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
-        + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-            - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
-            - (((-T::lit(0.09465)) * t80
-                + (T::lit(0.39225) * t42
-                    + (T::lit(0.425) * t5
-                        + (T::lit(0.10915) * c_shoulder_pan_joint + T::lit(0.0823) * t129
-                            + T::lit(0.017) * t129)))) * t240
-                + (T::lit(0.09465) * t82
-                    + (T::lit(0.10915) * s_shoulder_pan_joint
-                        + ((-T::lit(0.39225)) * t48
-                            + ((-T::lit(0.425)) * t4
-                                + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
-            - (t129 * t182 + t130 * t184) * t239);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t246,
+                ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
+                    + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
+                    + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
+                        - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
+                        - (((-T::lit(0.09465)) * t80
+                            + (T::lit(0.39225) * t42
+                                + (T::lit(0.425) * t5
+                                    + (T::lit(0.10915) * c_shoulder_pan_joint
+                                        + T::lit(0.0823) * t129 + T::lit(0.017) * t129)))) * t240
+                            + (T::lit(0.09465) * t82
+                                + (T::lit(0.10915) * s_shoulder_pan_joint
+                                    + ((-T::lit(0.39225)) * t48
+                                        + ((-T::lit(0.425)) * t4
+                                            + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
+                        - (t129 * t182 + t130 * t184) * t239),
                 -t244,
                 -t245,
                 (t205 - (t182 * t212 + t184 * t213)) * t239
@@ -5771,35 +5769,7 @@ pub fn contribution_tool<T: crate::Real>(
                             + (T::lit(0.0823) * t132 + T::lit(0.0375) * t132
                                 + (-T::lit(0.004)) * t213 + T::lit(0.06) * t132))
                         + T::lit(0.003) * t214) * t313)));
-    let t318 = (t207 * t227 + t209 * t228) * t310
-        + ((t157 * t208 - t159 * t210) * t314
-            - (((-T::lit(0.09465)) * t80
-                + (T::lit(0.39225) * t42
-                    + (T::lit(0.425) * t5
-                        + (T::lit(0.10915) * c_shoulder_pan_joint + T::lit(0.0823) * t129
-                            + T::lit(0.0375) * t129 + T::lit(0.004) * t207
-                            + T::lit(0.06) * t129))) + T::lit(0.003) * t208) * t312
-                + (T::lit(0.09465) * t82
-                    + (T::lit(0.10915) * s_shoulder_pan_joint
-                        + ((-T::lit(0.39225)) * t48
-                            + ((-T::lit(0.425)) * t4
-                                + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
-                                    + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
-                    + T::lit(0.003) * t210) * t313)
-            - (t129 * t220 + t130 * t222) * t311);
-    let t319 = (t240 - (t220 * t253 + t222 * t254)) * t311
-        - ((t242 - (t157 * t263 - t159 * t264)) * t314
-            + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
-                + ((T::lit(0.09465) * t115
-                    + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
-                        + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
-                    + T::lit(0.003) * t263) * t312
-                    + (T::lit(0.09465) * t117
-                        + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
-                            + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
-                        + T::lit(0.003) * t264) * t313)))
-        - (t238 + (t227 * t261 + t228 * t262)) * t310;
-    let t320 = (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
+    let t318 = (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
         - (((-T::lit(0.0823)) * t151 + T::lit(0.004) * (s_6 * t266 - c_6 * t273)
             + (-T::lit(0.0375)) * t151 + (-T::lit(0.003)) * t274
             + (-T::lit(0.06)) * t151) * t315
@@ -5812,12 +5782,39 @@ pub fn contribution_tool<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t318,
+                (t207 * t227 + t209 * t228) * t310
+                    + ((t157 * t208 - t159 * t210) * t314
+                        - (((-T::lit(0.09465)) * t80
+                            + (T::lit(0.39225) * t42
+                                + (T::lit(0.425) * t5
+                                    + (T::lit(0.10915) * c_shoulder_pan_joint
+                                        + T::lit(0.0823) * t129 + T::lit(0.0375) * t129
+                                        + T::lit(0.004) * t207 + T::lit(0.06) * t129)))
+                            + T::lit(0.003) * t208) * t312
+                            + (T::lit(0.09465) * t82
+                                + (T::lit(0.10915) * s_shoulder_pan_joint
+                                    + ((-T::lit(0.39225)) * t48
+                                        + ((-T::lit(0.425)) * t4
+                                            + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
+                                                + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
+                                + T::lit(0.003) * t210) * t313)
+                        - (t129 * t220 + t130 * t222) * t311),
                 -((t238 + (t227 * t239 + t211 * t228)) * t310
                     + ((t220 * t232 + t131 * t222 - t240) * t311 + t316)),
                 -((t238 + (t227 * t251 + t213 * t228)) * t310 + t317),
-                t319,
-                t320 - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
+                (t240 - (t220 * t253 + t222 * t254)) * t311
+                    - ((t242 - (t157 * t263 - t159 * t264)) * t314
+                        + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
+                            + ((T::lit(0.09465) * t115
+                                + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
+                                    + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
+                                + T::lit(0.003) * t263) * t312
+                                + (T::lit(0.09465) * t117
+                                    + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
+                                        + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
+                                    + T::lit(0.003) * t264) * t313)))
+                    - (t238 + (t227 * t261 + t228 * t262)) * t310,
+                t318 - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
                 -(t310
                     + ((T::lit(0.004) * t226 + T::lit(0.003) * t224) * t315
                         + (((-T::lit(0.004)) * t227 + T::lit(0.003) * t220) * t312
