@@ -208,7 +208,8 @@ fn structured_programs_agree_with_the_expanded_forms_and_the_lagrangian_identiti
     for name in ["exo_parallel", "exo_parallel_coupler", "chain_2"] {
         compare_with_expanded(name);
     }
-    assert!(structured(&model("exo_four_bar")).is_none(), "loop models keep the expanded forms");
+    // Loop models get the structured form too; `structured_loops.rs` checks it against the expanded one.
+    assert!(structured(&model("exo_four_bar")).is_some_and(|s| s.dependent_rates.len() == 2), "a loop model's form");
     for name in ["chain_2", "chain_4", "chain_6", "chain_12"] {
         check_identities(name);
         compare_tree(name);
