@@ -162,7 +162,13 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let mut structured = structured::structured(model);
+    // A loop model that is expanded keeps its closed forms: the structured loop form is cheaper for a few of the
+    // four-bars' functions, but in f32 its bias of `exo_four_bar_full` is off by 6e-4 (tests/tests/precision.rs),
+    // where the closed forms, whose cancellations are symbolic, stay within 2e-5.
+    let mut structured = match (&derivation, model.constraints.is_empty()) {
+        (Some(_), false) => None,
+        _ => structured::structured(model),
+    };
     // A loop model that is not expanded still needs Φ and Φ_d (constraint functions) and its checks.
     let checked = match (&derivation, model.constraints.is_empty()) {
         (None, false) => Some(closure::checked(model)?),
@@ -170,6 +176,15 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
     };
     if let Some(s) = &mut structured {
         s.closure = checked.clone();
+    } else if derivation.is_none() && !model.constraints.is_empty() {
+        return Err(ModelError::new(
+            format!(
+                "the constraints do not fall into loops of at most {} dependent coordinates with as many equations each",
+                structured_loops::LOOP_LIMIT
+            ),
+            model.constraints.first().map(|c| c.span.clone()),
+        )
+        .hint("two equations are in one loop when they share a dependent coordinate; split a larger loop by choosing more independent coordinates"));
     }
     lap("structured", &mut timings);
     let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());

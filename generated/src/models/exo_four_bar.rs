@@ -148,7 +148,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form (81 with the structured form).
+/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -176,7 +176,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form (204 with the structured form).
+/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form.
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -231,7 +231,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (51 with the structured form).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -260,7 +260,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -274,7 +274,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form (252 with the structured form).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -342,7 +342,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form (252 with the structured form).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -410,7 +410,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form, 265 with the structured form).
+/// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -483,7 +483,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form (256 with the structured form).
+/// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -564,7 +564,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 7 additions, 47 multiplications, 1 divisions, 4 sin_cos calls (59 operations). Built from the structured form (65 with the expanded form).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -572,40 +572,33 @@ pub fn coupling_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = s_q3 * t8;
-    let t10 = p.l3 * t9;
-    let t11 = c_q3 * t8;
-    let t12 = p.l3 * t11;
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t2 = s_q3 * p.l1 * t0 * t1;
+    let t3 = c_q3 * p.l1 * t0 * t1;
+    let t4 = T::lit(1.0) / p.l3;
+    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -t3,
-                t0,
+                -(s_q1 * p.l1),
+                c_q1 * p.l1,
                 T::lit(1.0),
-                t10,
-                -t12,
-                -t8,
-                p.l2 * (s_q2 * t7) + T::lit(2.0) * t10,
-                (-T::lit(2.0)) * t12 - p.l2 * (c_q2 * t7),
-                -t7,
-                -(p.l4 * (t11 * c_q4)),
-                -(p.l4 * (t9 * c_q4)),
+                -t2,
+                t3,
+                p.l1 * t4 * t0 * t1,
+                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
+                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
+                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
+                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 T::lit(0.0),
                 T::lit(0.0),
-                -(c_q3 * (t11 * s_q4) + s_q3 * (t9 * s_q4)),
-                -(t9 * (s_q3 * c_q4) + t11 * (c_q3 * c_q4)),
+                s_q4 * p.l1 * t4 * t0 * t1,
+                c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
                 T::lit(0.0),
@@ -617,8 +610,8 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l4 * (s_q3 * s_q4)),
-                p.l4 * (c_q3 * s_q4),
+                -(s_q3 * s_q4 * p.l4),
+                s_q4 * c_q3 * p.l4,
                 -(c_q4 * p.l4),
                 T::lit(1.0),
                 T::lit(0.0),
@@ -629,7 +622,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (100 with the structured form).
+/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -654,7 +647,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -712,7 +705,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form (29 with the structured form).
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -1363,7 +1356,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -1388,7 +1381,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 14 additions, 69 multiplications, 1 divisions, 3 sin_cos calls (87 operations). Built from the structured form (104 with the expanded form).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -1401,39 +1394,39 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
+    let t0 = T::lit(1.0) / p.l3;
+    let t1 = p.l1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t8 = dq1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t9 = dq1 * t7;
-    let t10 = c_q3 * t9;
-    let t11 = s_q3 * t9;
-    let t12 = t6
-        * (T::lit(2.0)
-            * (t2
-                * (T::lit(2.0) * (t9 * (p.l3 * t10))
-                    + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * c_q1)))
-                        + T::lit(2.0) * (t8 * (p.l2 * (c_q2 * t8))))))
-            + T::lit(2.0)
-                * (t4
-                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
-                        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * s_q1)))
-                            + T::lit(2.0) * (t8 * (p.l2 * (s_q2 * t8))))))) + t7 * ddq1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = T::lit(1.0) / t2;
+    let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t5 = s_q2 * c_q1;
+    let t6 = s_q1 * c_q2 - t5;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = T::lit(1.0) / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = T::lit(1.0) / (t2 * t2);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t5 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+        - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t6 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t7 * (t12 * p.i3)
-                    + (p.l3 * (s_q3 * t7) * (p.l3 * (s_q3 * t12 - t9 * t10) * p.m3)
-                        + p.l3 * (c_q3 * t7)
-                            * (p.l3 * (t9 * t11 + c_q3 * t12) * p.m3 - p.g * p.m3))),
+                -(t1 * t3
+                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
+                        + t1 * (dq1 * dq1) * t3 * t4 * t20) * t6),
                 T::lit(0.0),
             ],
         ]),
@@ -1441,7 +1434,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form (35 with the structured form).
+/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -1472,7 +1465,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form (213 with the structured form).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -1640,7 +1633,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("inverse_dynamics", 171, 4),
     ("mass_matrix_and_rhs", 165, 4),
     ("mass_matrix_bias_gravity", 161, 4),
-    ("coupling_matrix", 59, 4),
+    ("coupling_matrix", 65, 4),
     ("kinetic_energy", 42, 4),
     ("potential_energy", 22, 4),
     ("constraint_residual", 21, 3),
@@ -1651,7 +1644,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("base_regressor", 175, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
-    ("contribution_link3", 87, 3),
+    ("contribution_link3", 104, 3),
     ("contribution_coupler", 23, 3),
     ("contribution_leg", 149, 4),
 ];

@@ -154,7 +154,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form (104 with the structured form).
+/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -192,7 +192,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 62 additions, 172 multiplications, 1 divisions, 4 sin_cos calls (239 operations). Built from the structured form (262 with the expanded form).
+/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form.
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -201,94 +201,83 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
+    let t0 = p.l1 * p.l1;
+    let t1 = dq1 * t0;
+    let t2 = p.l2 * p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = c_q2 * t9;
-    let t12 = c_q3 * t10;
-    let t13 = T::lit(2.0) * (t10 * (p.l3 * t12))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * c_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t11)));
-    let t14 = s_q2 * t9;
-    let t15 = s_q3 * t10;
-    let t16 = T::lit(2.0) * (t10 * (p.l3 * t15))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * s_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t14)));
-    let t17 = t6 * ((-T::lit(2.0)) * (t1 * t13) + (-T::lit(2.0)) * (t5 * t16));
-    let t18 = t6 * (T::lit(2.0) * (t2 * t13) + T::lit(2.0) * (t4 * t16));
-    let t19 = s_q3 * t8;
-    let t20 = p.l3 * t19;
-    let t21 = c_q3 * t8;
-    let t22 = p.l3 * t21;
-    let t23 = s_q3 * t18 - t10 * t12;
-    let t24 = p.l3 * t23;
-    let t25 = t10 * t15 + c_q3 * t18;
-    let t26 = p.l3 * t25;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t3 = s_q2 * c_q3;
+    let t4 = s_q3 * c_q2;
+    let t5 = t4 - t3;
+    let t6 = T::lit(1.0) / (t5 * t5);
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t7 = s_q1 * s_q3;
+    let t8 = c_q1 * c_q3;
+    let t9 = T::lit(1.0) / p.l3;
+    let t10 = T::lit(1.0) / t5;
+    let t11 = s_q1 * c_q2;
+    let t12 = s_q2 * c_q1;
+    let t13 = t11 - t12;
+    let t14 = t12 * p.l1;
+    let t15 = T::lit(1.0) / p.l2;
+    let t16 = s_q1 * c_q3;
+    let t17 = s_q3 * c_q1;
+    let t18 = t17 - t16;
+    let t19 = s_q1 * s_q2;
+    let t20 = t19 * s_q3;
+    let t21 = t20 * c_q3 * p.l1;
+    let t22 = c_q3 * c_q3;
+    let t23 = t11 * t22 * p.l1;
+    let t24 = t12 * t22 * p.l1;
+    let t25 = t17 * c_q2 * c_q3 * p.l1;
+    let t26 = t7 * p.l1 * t9 * t10 * t13 + t8 * p.l1 * t9 * t10 * t13
+        + t14 * t15 * t6 * t18 + t25 * t15 * t6 * t18 + t21 * t9 * t6 * t13
+        + t23 * t9 * t6 * t13 + t24 * t9 * t6 * t13 - t7 - t8 - t14 * t9 * t6 * t13
+        - t21 * t15 * t6 * t18 - t23 * t15 * t6 * t18 - t24 * t15 * t6 * t18
+        - t25 * t9 * t6 * t13;
+    let t27 = p.l3 * p.l3;
+    let t28 = T::lit(1.0) / t27;
+    let t29 = c_q1 * c_q2;
+    let t30 = t17 * p.l1;
+    let t31 = t20 * c_q2 * p.l1;
+    let t32 = c_q2 * c_q2;
+    let t33 = t16 * t32 * p.l1;
+    let t34 = t12 * c_q2 * c_q3 * p.l1;
+    let t35 = t17 * t32 * p.l1;
+    let t36 = t19 + t29 + t30 * t9 * t6 * t13 + t31 * t15 * t6 * t18
+        + t33 * t15 * t6 * t18 + t35 * t15 * t6 * t18 + t34 * t9 * t6 * t13
+        - t19 * p.l1 * t15 * t10 * t18 - t29 * p.l1 * t15 * t10 * t18
+        - t30 * t15 * t6 * t18 - t34 * t15 * t6 * t18 - t31 * t9 * t6 * t13
+        - t33 * t9 * t6 * t13 - t35 * t9 * t6 * t13;
+    let t37 = s_q2 * s_q3 * dq1 * p.m2 * t0 * t6;
+    let t38 = c_q2 * c_q3 * dq1 * p.m2 * t0 * t6;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t27 = s_q3 * c_q4;
-    let t28 = c_q3 * c_q4;
-    let t29 = s_q3 * s_q4;
-    let t30 = dq4 * s_q4;
-    let t31 = t12 * c_q4 + s_q3 * t30;
-    let t32 = t15 * c_q4 - c_q3 * t30;
-    let t33 = dq4 * c_q4;
-    let t34 = s_q3 * t33 - t12 * s_q4;
-    let t35 = c_q3 * t33 + t15 * s_q4;
-    let t36 = c_q3 * t34 - s_q3 * t35;
-    let t37 = t15 * t27 + t12 * t28;
-    let t38 = c_q3 * s_q4;
-    let t39 = t12 * t30;
-    let t40 = dq4 * t33;
-    let t41 = t15 * t30;
-    let t42 = dq4 * t30;
-    let t43 = t12 * t33;
-    let t44 = t15 * t33;
-    let t45 = t36 * p.i4y;
-    let t46 = t37 * p.i4z;
-    let t47 = p.l4 * (t25 * c_q4 - t39 + (s_q3 * t40 - t39)) * p.m4;
-    let t48 = p.l4 * (t23 * c_q4 - t41 - (t41 + c_q3 * t40)) * p.m4;
-    let t49 = c_q4 * t33 + (t29 * t31 - t32 * t38);
-    let t50 = p.i4x * t49;
-    let t51 = p.l4 * (t21 * c_q4) * t47 + p.l4 * (t19 * c_q4) * t48
-        - (c_q3 * (t21 * s_q4) + s_q3 * (t19 * s_q4))
-            * ((t15 * t34 - c_q3 * (t43 + s_q3 * t42 + (t43 + t25 * s_q4))
-                - (s_q3 * (t44 - c_q3 * t42 + (t44 + t23 * s_q4)) - t12 * t35)) * p.i4y
-                + (t46 * t49 - t37 * t50))
-        - (t19 * t27 + t21 * t28)
-            * (t45 * t49 - t36 * t50
-                - (t23 * t27 - t15 * t31 + (t12 * t32 + t25 * t28)) * p.i4z);
+    let t39 = p.m4 * (p.l4 * p.l4);
+    let t40 = t39 + p.i4z - p.i4y;
+    let t41 = s_q4 * c_q4;
+    let t42 = p.l1 * t9 * t10 * t13;
+    let t43 = t42 * t42;
+    let t44 = t3 * dq1 * p.l1 * p.m2;
+    let t45 = t4 * dq1 * p.l1 * p.m2;
+    let t46 = p.l1 * t15 * t10 * t18;
+    let t47 = t46 * t46;
+    let t48 = t1 * (T::lit(1.0) / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
+        + t1 * t28 * t6 * (p.m3 * t27 + p.i3 + T::lit(4.0) * (p.m2 * t27) + p.i4y) * t36
+            * t13 + T::lit(2.0) * (t37 * t18 * t36) + T::lit(2.0) * (t38 * t18 * t36)
+        + T::lit(2.0) * (t37 * t26 * t13) + T::lit(2.0) * (t38 * t26 * t13)
+        + c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36 * t13
+        + T::lit(2.0) * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
+        + T::lit(2.0) * (t44 * p.l3 * t43 * t10 * t18)
+        + T::lit(2.0) * (t45 * p.l2 * t47 * t10 * t13)
+        - T::lit(2.0) * (t45 * p.l3 * t43 * t10 * t18)
+        - T::lit(2.0) * (t44 * p.l2 * t47 * t10 * t13);
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                t8 * (t18 * p.i3) + (t20 * (t24 * p.m3) + t22 * (t26 * p.m3))
-                    + (t7 * (t17 * p.i2)
-                        + ((p.l2 * (s_q2 * t7) + T::lit(2.0) * t20)
-                            * ((p.l2 * (s_q2 * t17 - t9 * t11) + T::lit(2.0) * t24)
-                                * p.m2)
-                            + ((-T::lit(2.0)) * t22 - p.l2 * (c_q2 * t7))
-                                * (((-T::lit(2.0)) * t26 - p.l2 * (t9 * t14 + c_q2 * t17))
-                                    * p.m2))) + t51,
-                t37 * t45 - t36 * t46
-                    + (p.l4 * t29 * t47 - p.l4 * t38 * t48
-                        - c_q4 * p.l4 * (p.l4 * t42 * p.m4)),
-            ],
-        ]),
+        nalgebra::ArrayStorage([[dq1 * t48, t41 * (dq1 * dq1) * t43 * t40]]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form (51 with the structured form).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -317,7 +306,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -331,7 +320,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 81 additions, 198 multiplications, 1 divisions, 4 sin_cos calls (284 operations). Built from the structured form (330 with the expanded form).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -342,102 +331,102 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = dq1 * c_q1;
-    let t12 = c_q2 * t9;
-    let t13 = c_q3 * t10;
-    let t14 = T::lit(2.0) * (t10 * (p.l3 * t13))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t11)) + T::lit(2.0) * (t9 * (p.l2 * t12)));
-    let t15 = dq1 * s_q1;
-    let t16 = s_q2 * t9;
-    let t17 = s_q3 * t10;
-    let t18 = T::lit(2.0) * (t10 * (p.l3 * t17))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t15)) + T::lit(2.0) * (t9 * (p.l2 * t16)));
-    let t19 = t6 * ((-T::lit(2.0)) * (t1 * t14) + (-T::lit(2.0)) * (t5 * t18))
-        + t7 * ddq1;
-    let t20 = t6 * (T::lit(2.0) * (t2 * t14) + T::lit(2.0) * (t4 * t18)) + t8 * ddq1;
-    let t21 = s_q3 * t8;
-    let t22 = p.l3 * t21;
-    let t23 = c_q3 * t8;
-    let t24 = p.l3 * t23;
-    let t25 = s_q3 * t20 - t10 * t13;
-    let t26 = p.l3 * t25;
-    let t27 = t10 * t17 + c_q3 * t20;
-    let t28 = p.l3 * t27;
-    let t29 = ddq1 * p.i1
-        + (t3 * (p.l1 * (s_q1 * ddq1 + dq1 * t11) * p.m1)
-            + t0 * (p.l1 * (c_q1 * ddq1 - dq1 * t15) * p.m1 + p.m1 * p.g))
-        + (t8 * (t20 * p.i3) + (t22 * (t26 * p.m3) - t24 * (p.g * p.m3 - t28 * p.m3)))
-        + (t7 * (t19 * p.i2)
-            + ((p.l2 * (s_q2 * t7) + T::lit(2.0) * t22)
-                * ((p.l2 * (s_q2 * t19 - t9 * t12) + T::lit(2.0) * t26) * p.m2)
-                + ((-T::lit(2.0)) * t24 - p.l2 * (c_q2 * t7))
-                    * (((-T::lit(2.0)) * t28 - p.l2 * (t9 * t16 + c_q2 * t19)) * p.m2
-                        + p.g * p.m2)));
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = T::lit(1.0) / t3;
+    let t5 = s_q1 * c_q3;
+    let t6 = s_q3 * c_q1;
+    let t7 = t6 - t5;
+    let t8 = s_q1 * c_q2;
+    let t9 = s_q2 * c_q1;
+    let t10 = t8 - t9;
+    let t11 = T::lit(1.0) / p.l2;
+    let t12 = p.l1 * t11 * t4 * t7;
+    let t13 = t12 * t12;
+    let t14 = p.l2 * p.l2;
+    let t15 = p.m2 * t14 + p.i2;
+    let t16 = T::lit(1.0) / p.l3;
+    let t17 = p.l1 * t16 * t4 * t10;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t30 = s_q3 * c_q4;
-    let t31 = c_q3 * c_q4;
-    let t32 = s_q3 * s_q4;
-    let t33 = dq4 * s_q4;
-    let t34 = t13 * c_q4 + s_q3 * t33;
-    let t35 = t17 * c_q4 - c_q3 * t33;
-    let t36 = dq4 * c_q4;
-    let t37 = s_q3 * t36 - t13 * s_q4;
-    let t38 = c_q3 * t36 + t17 * s_q4;
-    let t39 = c_q3 * t37 - s_q3 * t38;
-    let t40 = t17 * t30 + t13 * t31;
-    let t41 = c_q3 * s_q4;
-    let t42 = t13 * t33;
-    let t43 = ddq4 * s_q4 + dq4 * t36;
-    let t44 = t27 * c_q4 - t42 + (s_q3 * t43 - t42);
-    let t45 = t17 * t33;
-    let t46 = t25 * c_q4 - t45 - (t45 + c_q3 * t43);
-    let t47 = ddq4 * c_q4 - dq4 * t33;
-    let t48 = t13 * t36;
-    let t49 = t17 * t36;
-    let t50 = p.l4 * t44 * p.m4;
-    let t51 = t39 * p.i4y;
-    let t52 = t40 * p.i4z;
-    let t53 = p.g * p.m4 - p.l4 * t46 * p.m4;
-    let t54 = c_q4 * t36 + (t32 * t34 - t35 * t41);
-    let t55 = p.i4x * t54;
-    let t56 = p.l4 * (t23 * c_q4) * t50 - p.l4 * (t21 * c_q4) * t53
-        - (c_q3 * (t23 * s_q4) + s_q3 * (t21 * s_q4))
-            * ((t17 * t37 + c_q3 * (s_q3 * t47 - t48 - (t48 + t27 * s_q4))
-                - (s_q3 * (t49 + c_q3 * t47 + (t49 + t25 * s_q4)) - t13 * t38)) * p.i4y
-                + (t52 * t54 - t40 * t55))
-        - (t21 * t30 + t23 * t31)
-            * (t51 * t54 - t39 * t55
-                - (t25 * t30 - t17 * t34 + (t27 * t31 + t13 * t35)) * p.i4z);
+    let t21 = dq1 * dq1;
+    let t22 = T::lit(1.0) / (t3 * t3);
+    let t23 = s_q1 * s_q3;
+    let t24 = c_q1 * c_q3;
+    let t25 = t9 * p.l1;
+    let t26 = s_q1 * s_q2;
+    let t27 = t26 * s_q3;
+    let t28 = t27 * c_q3 * p.l1;
+    let t29 = c_q3 * c_q3;
+    let t30 = t8 * t29 * p.l1;
+    let t31 = t9 * t29 * p.l1;
+    let t32 = t6 * c_q2 * c_q3 * p.l1;
+    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
+        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
+        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
+        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
+        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
+    let t34 = T::lit(1.0) / t19;
+    let t35 = c_q1 * c_q2;
+    let t36 = t6 * p.l1;
+    let t37 = t27 * c_q2 * p.l1;
+    let t38 = c_q2 * c_q2;
+    let t39 = t5 * t38 * p.l1;
+    let t40 = t9 * c_q2 * c_q3 * p.l1;
+    let t41 = t6 * t38 * p.l1;
+    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
+        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
+        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
+        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
+        - t41 * t16 * t22 * t10;
+    let t43 = s_q2 * s_q3;
+    let t44 = c_q2 * c_q3;
+    let t45 = c_q4 * c_q4;
+    let t46 = p.m4 * (p.l4 * p.l4);
+    let t47 = t46 + p.i4z - p.i4y;
+    let t48 = s_q4 * c_q4;
+    let t49 = t43 * p.m2 * t0 * t21 * t22;
+    let t50 = t44 * p.m2 * t0 * t21 * t22;
+    let t51 = t1 * p.l1 * p.m2;
+    let t52 = t2 * p.l1 * p.m2;
+    let t53 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+        + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
+        + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10 + ddq1 * t13 * t15
+        + ddq1 * t18 * t20 + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
+        + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
+        + t0 * t34 * t21 * t22 * t20 * t42 * t10
+        + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+        + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+        + t45 * ddq1 * t18 * t47
+        + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+        + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
+        + T::lit(2.0) * (t49 * t33 * t10);
+    let t54 = T::lit(2.0) * (t50 * t33 * t10)
+        + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
+        + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
+        + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
+        - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
+        - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t29 + t56,
-                c_q4 * p.l4 * (p.l4 * t47 * p.m4) + (p.l4 * t32 * t50 + p.l4 * t41 * t53)
-                    + (t40 * t51 - t39 * t52
-                        + p.i4x
-                            * (c_q4 * t47 - t33 * t36
-                                + (t34 * t37 + t32 * t44 - (t35 * t38 + t41 * t46)))),
+                t53 + t54,
+                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t48 * t21 * t18 * t47,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 81 additions, 198 multiplications, 1 divisions, 4 sin_cos calls (284 operations). Built from the structured form (330 with the expanded form).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -448,102 +437,102 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = dq1 * c_q1;
-    let t12 = c_q2 * t9;
-    let t13 = c_q3 * t10;
-    let t14 = T::lit(2.0) * (t10 * (p.l3 * t13))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t11)) + T::lit(2.0) * (t9 * (p.l2 * t12)));
-    let t15 = dq1 * s_q1;
-    let t16 = s_q2 * t9;
-    let t17 = s_q3 * t10;
-    let t18 = T::lit(2.0) * (t10 * (p.l3 * t17))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t15)) + T::lit(2.0) * (t9 * (p.l2 * t16)));
-    let t19 = t6 * ((-T::lit(2.0)) * (t1 * t14) + (-T::lit(2.0)) * (t5 * t18))
-        + t7 * ddq1;
-    let t20 = t6 * (T::lit(2.0) * (t2 * t14) + T::lit(2.0) * (t4 * t18)) + t8 * ddq1;
-    let t21 = s_q3 * t8;
-    let t22 = p.l3 * t21;
-    let t23 = c_q3 * t8;
-    let t24 = p.l3 * t23;
-    let t25 = s_q3 * t20 - t10 * t13;
-    let t26 = p.l3 * t25;
-    let t27 = t10 * t17 + c_q3 * t20;
-    let t28 = p.l3 * t27;
-    let t29 = ddq1 * p.i1
-        + (t3 * (p.l1 * (s_q1 * ddq1 + dq1 * t11) * p.m1)
-            + t0 * (p.l1 * (c_q1 * ddq1 - dq1 * t15) * p.m1 + p.m1 * p.g))
-        + (t8 * (t20 * p.i3) + (t22 * (t26 * p.m3) - t24 * (p.g * p.m3 - t28 * p.m3)))
-        + (t7 * (t19 * p.i2)
-            + ((p.l2 * (s_q2 * t7) + T::lit(2.0) * t22)
-                * ((p.l2 * (s_q2 * t19 - t9 * t12) + T::lit(2.0) * t26) * p.m2)
-                + ((-T::lit(2.0)) * t24 - p.l2 * (c_q2 * t7))
-                    * (((-T::lit(2.0)) * t28 - p.l2 * (t9 * t16 + c_q2 * t19)) * p.m2
-                        + p.g * p.m2)));
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = T::lit(1.0) / t3;
+    let t5 = s_q1 * c_q3;
+    let t6 = s_q3 * c_q1;
+    let t7 = t6 - t5;
+    let t8 = s_q1 * c_q2;
+    let t9 = s_q2 * c_q1;
+    let t10 = t8 - t9;
+    let t11 = T::lit(1.0) / p.l2;
+    let t12 = p.l1 * t11 * t4 * t7;
+    let t13 = t12 * t12;
+    let t14 = p.l2 * p.l2;
+    let t15 = p.m2 * t14 + p.i2;
+    let t16 = T::lit(1.0) / p.l3;
+    let t17 = p.l1 * t16 * t4 * t10;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t30 = s_q3 * c_q4;
-    let t31 = c_q3 * c_q4;
-    let t32 = s_q3 * s_q4;
-    let t33 = dq4 * s_q4;
-    let t34 = t13 * c_q4 + s_q3 * t33;
-    let t35 = t17 * c_q4 - c_q3 * t33;
-    let t36 = dq4 * c_q4;
-    let t37 = s_q3 * t36 - t13 * s_q4;
-    let t38 = c_q3 * t36 + t17 * s_q4;
-    let t39 = c_q3 * t37 - s_q3 * t38;
-    let t40 = t17 * t30 + t13 * t31;
-    let t41 = c_q3 * s_q4;
-    let t42 = t13 * t33;
-    let t43 = ddq4 * s_q4 + dq4 * t36;
-    let t44 = t27 * c_q4 - t42 + (s_q3 * t43 - t42);
-    let t45 = t17 * t33;
-    let t46 = t25 * c_q4 - t45 - (t45 + c_q3 * t43);
-    let t47 = ddq4 * c_q4 - dq4 * t33;
-    let t48 = t13 * t36;
-    let t49 = t17 * t36;
-    let t50 = p.l4 * t44 * p.m4;
-    let t51 = t39 * p.i4y;
-    let t52 = t40 * p.i4z;
-    let t53 = p.g * p.m4 - p.l4 * t46 * p.m4;
-    let t54 = c_q4 * t36 + (t32 * t34 - t35 * t41);
-    let t55 = p.i4x * t54;
-    let t56 = p.l4 * (t23 * c_q4) * t50 - p.l4 * (t21 * c_q4) * t53
-        - (c_q3 * (t23 * s_q4) + s_q3 * (t21 * s_q4))
-            * ((t17 * t37 + c_q3 * (s_q3 * t47 - t48 - (t48 + t27 * s_q4))
-                - (s_q3 * (t49 + c_q3 * t47 + (t49 + t25 * s_q4)) - t13 * t38)) * p.i4y
-                + (t52 * t54 - t40 * t55))
-        - (t21 * t30 + t23 * t31)
-            * (t51 * t54 - t39 * t55
-                - (t25 * t30 - t17 * t34 + (t27 * t31 + t13 * t35)) * p.i4z);
+    let t21 = dq1 * dq1;
+    let t22 = T::lit(1.0) / (t3 * t3);
+    let t23 = s_q1 * s_q3;
+    let t24 = c_q1 * c_q3;
+    let t25 = t9 * p.l1;
+    let t26 = s_q1 * s_q2;
+    let t27 = t26 * s_q3;
+    let t28 = t27 * c_q3 * p.l1;
+    let t29 = c_q3 * c_q3;
+    let t30 = t8 * t29 * p.l1;
+    let t31 = t9 * t29 * p.l1;
+    let t32 = t6 * c_q2 * c_q3 * p.l1;
+    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
+        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
+        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
+        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
+        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
+    let t34 = T::lit(1.0) / t19;
+    let t35 = c_q1 * c_q2;
+    let t36 = t6 * p.l1;
+    let t37 = t27 * c_q2 * p.l1;
+    let t38 = c_q2 * c_q2;
+    let t39 = t5 * t38 * p.l1;
+    let t40 = t9 * c_q2 * c_q3 * p.l1;
+    let t41 = t6 * t38 * p.l1;
+    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
+        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
+        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
+        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
+        - t41 * t16 * t22 * t10;
+    let t43 = s_q2 * s_q3;
+    let t44 = c_q2 * c_q3;
+    let t45 = c_q4 * c_q4;
+    let t46 = p.m4 * (p.l4 * p.l4);
+    let t47 = t46 + p.i4z - p.i4y;
+    let t48 = s_q4 * c_q4;
+    let t49 = t43 * p.m2 * t0 * t21 * t22;
+    let t50 = t44 * p.m2 * t0 * t21 * t22;
+    let t51 = t1 * p.l1 * p.m2;
+    let t52 = t2 * p.l1 * p.m2;
+    let t53 = ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+        + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
+        + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10 + ddq1 * t13 * t15
+        + ddq1 * t18 * t20 + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
+        + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
+        + t0 * t34 * t21 * t22 * t20 * t42 * t10
+        + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+        + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+        + t45 * ddq1 * t18 * t47
+        + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+        + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
+        + T::lit(2.0) * (t49 * t33 * t10);
+    let t54 = T::lit(2.0) * (t50 * t33 * t10)
+        + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
+        + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
+        + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
+        - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
+        - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t29 + t56,
-                c_q4 * p.l4 * (p.l4 * t47 * p.m4) + (p.l4 * t32 * t50 + p.l4 * t41 * t53)
-                    + (t40 * t51 - t39 * t52
-                        + p.i4x
-                            * (c_q4 * t47 - t33 * t36
-                                + (t34 * t37 + t32 * t44 - (t35 * t38 + t41 * t46)))),
+                t53 + t54,
+                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t48 * t21 * t18 * t47,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 85 additions, 214 multiplications, 1 divisions, 4 sin_cos calls (304 operations). Built from the structured form (319 with the expanded form, 317 with the expanded M, h, g form).
+/// Cost: 63 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded M, h, g form (319 with the expanded form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -554,120 +543,103 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
+    let t0 = p.l1 * p.l1;
+    let t1 = T::lit(1.0) / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = dq1 * c_q1;
-    let t12 = c_q2 * t9;
-    let t13 = c_q3 * t10;
-    let t14 = T::lit(2.0) * (t10 * (p.l3 * t13))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t11)) + T::lit(2.0) * (t9 * (p.l2 * t12)));
-    let t15 = dq1 * s_q1;
-    let t16 = s_q2 * t9;
-    let t17 = s_q3 * t10;
-    let t18 = T::lit(2.0) * (t10 * (p.l3 * t17))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * t15)) + T::lit(2.0) * (t9 * (p.l2 * t16)));
-    let t19 = t6 * ((-T::lit(2.0)) * (t1 * t14) + (-T::lit(2.0)) * (t5 * t18));
-    let t20 = t6 * (T::lit(2.0) * (t2 * t14) + T::lit(2.0) * (t4 * t18));
-    let t21 = s_q3 * t8;
-    let t22 = p.l3 * t21;
-    let t23 = c_q3 * t8;
-    let t24 = p.l3 * t23;
-    let t25 = s_q3 * t20 - t10 * t13;
-    let t26 = p.l3 * t25;
-    let t27 = t10 * t17 + c_q3 * t20;
-    let t28 = p.l3 * t27;
-    let t29 = p.l2 * (s_q2 * t7) + T::lit(2.0) * t22;
-    let t30 = (-T::lit(2.0)) * t24 - p.l2 * (c_q2 * t7);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = T::lit(1.0) / t4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = p.l1 * t1 * t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.l2 * p.l2;
+    let t12 = p.m2 * t11 + p.i2;
+    let t13 = T::lit(1.0) / p.l3;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = p.l1 * t13 * t5 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
+    let t21 = s_q2 * s_q3;
+    let t22 = T::lit(1.0) / (t4 * t4);
+    let t23 = c_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t31 = s_q3 * c_q4;
-    let t32 = c_q3 * c_q4;
-    let t33 = s_q3 * s_q4;
-    let t34 = dq4 * s_q4;
-    let t35 = t13 * c_q4 + s_q3 * t34;
-    let t36 = t17 * c_q4 - c_q3 * t34;
-    let t37 = dq4 * c_q4;
-    let t38 = s_q3 * t37 - t13 * s_q4;
-    let t39 = c_q3 * t37 + t17 * s_q4;
-    let t40 = c_q3 * t38 - s_q3 * t39;
-    let t41 = t17 * t31 + t13 * t32;
-    let t42 = p.l4 * (t23 * c_q4);
-    let t43 = p.l4 * t33;
-    let t44 = p.l4 * (t21 * c_q4);
-    let t45 = c_q3 * s_q4;
-    let t46 = p.l4 * t45;
-    let t47 = c_q4 * p.l4;
-    let t48 = c_q3 * (t23 * s_q4) + s_q3 * (t21 * s_q4);
-    let t49 = t21 * t31 + t23 * t32;
-    let t50 = t13 * t34;
-    let t51 = dq4 * t37;
-    let t52 = t17 * t34;
-    let t53 = dq4 * t34;
-    let t54 = t13 * t37;
-    let t55 = t17 * t37;
-    let t56 = t40 * p.i4y;
-    let t57 = t41 * p.i4z;
-    let t58 = p.l4 * (t27 * c_q4 - t50 + (s_q3 * t51 - t50)) * p.m4;
-    let t59 = c_q4 * t37 + (t33 * t35 - t36 * t45);
-    let t60 = p.i4x * t59;
-    let t61 = p.l4 * (t25 * c_q4 - t52 - (t52 + c_q3 * t51)) * p.m4 - p.g * p.m4;
+    let t24 = c_q4 * c_q4;
+    let t25 = p.m4 * (p.l4 * p.l4);
+    let t26 = t25 + p.i4z - p.i4y;
+    let t27 = dq1 * t0;
+    let t28 = s_q1 * s_q3;
+    let t29 = c_q1 * c_q3;
+    let t30 = t15 * p.l1;
+    let t31 = s_q1 * s_q2;
+    let t32 = t31 * s_q3;
+    let t33 = t32 * c_q3 * p.l1;
+    let t34 = c_q3 * c_q3;
+    let t35 = t14 * t34 * p.l1;
+    let t36 = t15 * t34 * p.l1;
+    let t37 = t7 * c_q2 * c_q3 * p.l1;
+    let t38 = t28 * p.l1 * t13 * t5 * t16 + t29 * p.l1 * t13 * t5 * t16
+        + t30 * t1 * t22 * t8 + t37 * t1 * t22 * t8 + t33 * t13 * t22 * t16
+        + t35 * t13 * t22 * t16 + t36 * t13 * t22 * t16 - t28 - t29
+        - t30 * t13 * t22 * t16 - t33 * t1 * t22 * t8 - t35 * t1 * t22 * t8
+        - t36 * t1 * t22 * t8 - t37 * t13 * t22 * t16;
+    let t39 = T::lit(1.0) / t19;
+    let t40 = c_q1 * c_q2;
+    let t41 = t7 * p.l1;
+    let t42 = t32 * c_q2 * p.l1;
+    let t43 = c_q2 * c_q2;
+    let t44 = t6 * t43 * p.l1;
+    let t45 = t15 * c_q2 * c_q3 * p.l1;
+    let t46 = t7 * t43 * p.l1;
+    let t47 = t31 + t40 + t41 * t13 * t22 * t16 + t42 * t1 * t22 * t8
+        + t44 * t1 * t22 * t8 + t46 * t1 * t22 * t8 + t45 * t13 * t22 * t16
+        - t31 * p.l1 * t1 * t5 * t8 - t40 * p.l1 * t1 * t5 * t8 - t41 * t1 * t22 * t8
+        - t45 * t1 * t22 * t8 - t42 * t13 * t22 * t16 - t44 * t13 * t22 * t16
+        - t46 * t13 * t22 * t16;
+    let t48 = t21 * dq1 * p.m2 * t0 * t22;
+    let t49 = t23 * dq1 * p.m2 * t0 * t22;
+    let t50 = s_q4 * c_q4;
+    let t51 = t2 * dq1 * p.l1 * p.m2;
+    let t52 = t3 * dq1 * p.l1 * p.m2;
+    let t53 = t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+        + t27 * t39 * t22 * t20 * t47 * t16 + T::lit(2.0) * (t48 * t8 * t47)
+        + T::lit(2.0) * (t49 * t8 * t47) + T::lit(2.0) * (t48 * t38 * t16)
+        + T::lit(2.0) * (t49 * t38 * t16) + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+        + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+        + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+        + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+        - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+        - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-                        + (t8 * (t8 * p.i3) + (t22 * (t22 * p.m3) + t24 * (t24 * p.m3)))
-                        + (t7 * (t7 * p.i2) + (t29 * (t29 * p.m2) + t30 * (t30 * p.m2)))
-                        + (t49 * (t49 * p.i4z)
-                            + (t48 * (t48 * p.i4y)
-                                + (t42 * (t42 * p.m4) + t44 * (t44 * p.m4)))),
+                    p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
+                        + T::lit(4.0) * (t21 * p.m2 * t0 * t22 * t8 * t16)
+                        + T::lit(4.0) * (t23 * p.m2 * t0 * t22 * t8 * t16)
+                        + t24 * t18 * t26,
                     T::lit(0.0),
                 ],
-                [
-                    T::lit(0.0),
-                    p.i4x
-                        + (t47 * (t47 * p.m4)
-                            + (t43 * (t43 * p.m4) + t46 * (t46 * p.m4))),
-                ],
+                [T::lit(0.0), t25 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1
-                        + (t0 * (p.l1 * (dq1 * t15) * p.m1 - p.m1 * p.g)
-                            - t3 * (p.l1 * (dq1 * t11) * p.m1))
-                        - (t8 * (t20 * p.i3)
-                            + (t22 * (t26 * p.m3) + t24 * (t28 * p.m3 - p.g * p.m3)))
-                        - (t7 * (t19 * p.i2)
-                            + (t29
-                                * ((p.l2 * (s_q2 * t19 - t9 * t12) + T::lit(2.0) * t26)
-                                    * p.m2)
-                                + t30
-                                    * (((-T::lit(2.0)) * t28 - p.l2 * (t9 * t16 + c_q2 * t19))
-                                        * p.m2 + p.g * p.m2)))
-                        + (t49
-                            * (t56 * t59 - t40 * t60
-                                - (t25 * t31 - t17 * t35 + (t13 * t36 + t27 * t32)) * p.i4z)
-                            + (t48
-                                * ((t17 * t38
-                                    - c_q3 * (t54 + s_q3 * t53 + (t54 + t27 * s_q4))
-                                    - (s_q3 * (t55 - c_q3 * t53 + (t55 + t25 * s_q4))
-                                        - t13 * t39)) * p.i4y + (t57 * t59 - t41 * t60))
-                                - (t42 * t58 + t44 * t61))),
-                    tau4 - (t41 * t56 - t40 * t57)
-                        + (t47 * (p.l4 * t53 * p.m4) + (t46 * t61 - t43 * t58)),
+                    tau1 - dq1 * t53
+                        - p.g
+                            * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t5 * t8
+                                + c_q3 * p.l1 * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
+                                + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t13 * t5 * t16),
+                    tau4 - t50 * (dq1 * dq1) * t18 * t26
+                        - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -675,7 +647,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 80 additions, 211 multiplications, 1 divisions, 4 sin_cos calls (296 operations). Built from the structured form (313 with the expanded form).
+/// Cost: 59 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (313 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -688,127 +660,104 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
+    let t0 = p.l1 * p.l1;
+    let t1 = T::lit(1.0) / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = c_q2 * t9;
-    let t12 = c_q3 * t10;
-    let t13 = T::lit(2.0) * (t10 * (p.l3 * t12))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * c_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t11)));
-    let t14 = s_q2 * t9;
-    let t15 = s_q3 * t10;
-    let t16 = T::lit(2.0) * (t10 * (p.l3 * t15))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * s_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t14)));
-    let t17 = t6 * ((-T::lit(2.0)) * (t1 * t13) + (-T::lit(2.0)) * (t5 * t16));
-    let t18 = t6 * (T::lit(2.0) * (t2 * t13) + T::lit(2.0) * (t4 * t16));
-    let t19 = s_q3 * t8;
-    let t20 = p.l3 * t19;
-    let t21 = c_q3 * t8;
-    let t22 = p.l3 * t21;
-    let t23 = s_q3 * t18 - t10 * t12;
-    let t24 = p.l3 * t23;
-    let t25 = t10 * t15 + c_q3 * t18;
-    let t26 = p.l3 * t25;
-    let t27 = p.l2 * (s_q2 * t7) + T::lit(2.0) * t20;
-    let t28 = (-T::lit(2.0)) * t22 - p.l2 * (c_q2 * t7);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = T::lit(1.0) / t4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = p.l1 * t1 * t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.l2 * p.l2;
+    let t12 = p.m2 * t11 + p.i2;
+    let t13 = T::lit(1.0) / p.l3;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = p.l1 * t13 * t5 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
+    let t21 = s_q2 * s_q3;
+    let t22 = T::lit(1.0) / (t4 * t4);
+    let t23 = c_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t29 = s_q3 * c_q4;
-    let t30 = c_q3 * c_q4;
-    let t31 = s_q3 * s_q4;
-    let t32 = dq4 * s_q4;
-    let t33 = t12 * c_q4 + s_q3 * t32;
-    let t34 = t15 * c_q4 - c_q3 * t32;
-    let t35 = dq4 * c_q4;
-    let t36 = s_q3 * t35 - t12 * s_q4;
-    let t37 = c_q3 * t35 + t15 * s_q4;
-    let t38 = c_q3 * t36 - s_q3 * t37;
-    let t39 = t15 * t29 + t12 * t30;
-    let t40 = p.l4 * (t21 * c_q4);
-    let t41 = p.l4 * t31;
-    let t42 = p.l4 * (t19 * c_q4);
-    let t43 = c_q3 * s_q4;
-    let t44 = p.l4 * t43;
-    let t45 = c_q4 * p.l4;
-    let t46 = c_q3 * (t21 * s_q4) + s_q3 * (t19 * s_q4);
-    let t47 = t19 * t29 + t21 * t30;
-    let t48 = t12 * t32;
-    let t49 = dq4 * t35;
-    let t50 = t15 * t32;
-    let t51 = dq4 * t32;
-    let t52 = t12 * t35;
-    let t53 = t15 * t35;
-    let t54 = t38 * p.i4y;
-    let t55 = t39 * p.i4z;
-    let t56 = p.l4 * (t25 * c_q4 - t48 + (s_q3 * t49 - t48)) * p.m4;
-    let t57 = p.l4 * (t23 * c_q4 - t50 - (t50 + c_q3 * t49)) * p.m4;
-    let t58 = p.g * p.m4;
-    let t59 = c_q4 * t35 + (t31 * t33 - t34 * t43);
-    let t60 = p.i4x * t59;
+    let t24 = c_q4 * c_q4;
+    let t25 = p.m4 * (p.l4 * p.l4);
+    let t26 = t25 + p.i4z - p.i4y;
+    let t27 = dq1 * t0;
+    let t28 = s_q1 * s_q3;
+    let t29 = c_q1 * c_q3;
+    let t30 = t15 * p.l1;
+    let t31 = s_q1 * s_q2;
+    let t32 = t31 * s_q3;
+    let t33 = t32 * c_q3 * p.l1;
+    let t34 = c_q3 * c_q3;
+    let t35 = t14 * t34 * p.l1;
+    let t36 = t15 * t34 * p.l1;
+    let t37 = t7 * c_q2 * c_q3 * p.l1;
+    let t38 = t28 * p.l1 * t13 * t5 * t16 + t29 * p.l1 * t13 * t5 * t16
+        + t30 * t1 * t22 * t8 + t37 * t1 * t22 * t8 + t33 * t13 * t22 * t16
+        + t35 * t13 * t22 * t16 + t36 * t13 * t22 * t16 - t28 - t29
+        - t30 * t13 * t22 * t16 - t33 * t1 * t22 * t8 - t35 * t1 * t22 * t8
+        - t36 * t1 * t22 * t8 - t37 * t13 * t22 * t16;
+    let t39 = T::lit(1.0) / t19;
+    let t40 = c_q1 * c_q2;
+    let t41 = t7 * p.l1;
+    let t42 = t32 * c_q2 * p.l1;
+    let t43 = c_q2 * c_q2;
+    let t44 = t6 * t43 * p.l1;
+    let t45 = t15 * c_q2 * c_q3 * p.l1;
+    let t46 = t7 * t43 * p.l1;
+    let t47 = t31 + t40 + t41 * t13 * t22 * t16 + t42 * t1 * t22 * t8
+        + t44 * t1 * t22 * t8 + t46 * t1 * t22 * t8 + t45 * t13 * t22 * t16
+        - t31 * p.l1 * t1 * t5 * t8 - t40 * p.l1 * t1 * t5 * t8 - t41 * t1 * t22 * t8
+        - t45 * t1 * t22 * t8 - t42 * t13 * t22 * t16 - t44 * t13 * t22 * t16
+        - t46 * t13 * t22 * t16;
+    let t48 = t21 * dq1 * p.m2 * t0 * t22;
+    let t49 = t23 * dq1 * p.m2 * t0 * t22;
+    let t50 = s_q4 * c_q4;
+    let t51 = t2 * dq1 * p.l1 * p.m2;
+    let t52 = t3 * dq1 * p.l1 * p.m2;
+    let t53 = t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+        + t27 * t39 * t22 * t20 * t47 * t16 + T::lit(2.0) * (t48 * t8 * t47)
+        + T::lit(2.0) * (t49 * t8 * t47) + T::lit(2.0) * (t48 * t38 * t16)
+        + T::lit(2.0) * (t49 * t38 * t16) + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+        + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+        + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+        + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+        - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+        - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.i1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-                        + (t8 * (t8 * p.i3) + (t20 * (t20 * p.m3) + t22 * (t22 * p.m3)))
-                        + (t7 * (t7 * p.i2) + (t27 * (t27 * p.m2) + t28 * (t28 * p.m2)))
-                        + (t47 * (t47 * p.i4z)
-                            + (t46 * (t46 * p.i4y)
-                                + (t40 * (t40 * p.m4) + t42 * (t42 * p.m4)))),
+                    p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
+                        + T::lit(4.0) * (t21 * p.m2 * t0 * t22 * t8 * t16)
+                        + T::lit(4.0) * (t23 * p.m2 * t0 * t22 * t8 * t16)
+                        + t24 * t18 * t26,
                     T::lit(0.0),
                 ],
-                [
-                    T::lit(0.0),
-                    p.i4x
-                        + (t45 * (t45 * p.m4)
-                            + (t41 * (t41 * p.m4) + t44 * (t44 * p.m4))),
-                ],
+                [T::lit(0.0), t25 + p.i4x],
             ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([[dq1 * t53, t50 * (dq1 * dq1) * t18 * t26]]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    t8 * (t18 * p.i3) + (t20 * (t24 * p.m3) + t22 * (t26 * p.m3))
-                        + (t7 * (t17 * p.i2)
-                            + (t27
-                                * ((p.l2 * (s_q2 * t17 - t9 * t11) + T::lit(2.0) * t24)
-                                    * p.m2)
-                                + t28
-                                    * (((-T::lit(2.0)) * t26 - p.l2 * (t9 * t14 + c_q2 * t17))
-                                        * p.m2)))
-                        + (t40 * t56 + t42 * t57
-                            - t46
-                                * ((t15 * t36
-                                    - c_q3 * (t52 + s_q3 * t51 + (t52 + t25 * s_q4))
-                                    - (s_q3 * (t53 - c_q3 * t51 + (t53 + t23 * s_q4))
-                                        - t12 * t37)) * p.i4y + (t55 * t59 - t39 * t60))
-                            - t47
-                                * (t54 * t59 - t38 * t60
-                                    - (t23 * t29 - t15 * t33 + (t12 * t34 + t25 * t30))
-                                        * p.i4z)),
-                    t39 * t54 - t38 * t55
-                        + (t41 * t56 - t44 * t57 - t45 * (p.l4 * t51 * p.m4)),
-                ],
-            ]),
-        ),
-        nalgebra::SVector::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    t0 * (p.m1 * p.g) - t22 * (p.g * p.m3) + t28 * (p.g * p.m2)
-                        - t42 * t58,
-                    t44 * t58,
+                    p.g
+                        * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t5 * t8
+                            + c_q3 * p.l1 * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
+                            + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t13 * t5 * t16),
+                    s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -816,7 +765,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 7 additions, 47 multiplications, 1 divisions, 4 sin_cos calls (59 operations). Built from the structured form (65 with the expanded form).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -824,40 +773,33 @@ pub fn coupling_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = s_q3 * t8;
-    let t10 = p.l3 * t9;
-    let t11 = c_q3 * t8;
-    let t12 = p.l3 * t11;
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t2 = s_q3 * p.l1 * t0 * t1;
+    let t3 = c_q3 * p.l1 * t0 * t1;
+    let t4 = T::lit(1.0) / p.l3;
+    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -t3,
-                t0,
+                -(s_q1 * p.l1),
+                c_q1 * p.l1,
                 T::lit(1.0),
-                t10,
-                -t12,
-                -t8,
-                p.l2 * (s_q2 * t7) + T::lit(2.0) * t10,
-                (-T::lit(2.0)) * t12 - p.l2 * (c_q2 * t7),
-                -t7,
-                -(p.l4 * (t11 * c_q4)),
-                -(p.l4 * (t9 * c_q4)),
+                -t2,
+                t3,
+                p.l1 * t4 * t0 * t1,
+                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
+                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
+                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
+                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 T::lit(0.0),
                 T::lit(0.0),
-                -(c_q3 * (t11 * s_q4) + s_q3 * (t9 * s_q4)),
-                -(t9 * (s_q3 * c_q4) + t11 * (c_q3 * c_q4)),
+                s_q4 * p.l1 * t4 * t0 * t1,
+                c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
                 T::lit(0.0),
@@ -869,8 +811,8 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l4 * (s_q3 * s_q4)),
-                p.l4 * (c_q3 * s_q4),
+                -(s_q3 * s_q4 * p.l4),
+                s_q4 * c_q3 * p.l4,
                 -(c_q4 * p.l4),
                 T::lit(1.0),
                 T::lit(0.0),
@@ -881,7 +823,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form (125 with the structured form).
+/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -916,7 +858,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -974,7 +916,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form (29 with the structured form).
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -2207,7 +2149,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -2232,7 +2174,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 14 additions, 69 multiplications, 1 divisions, 3 sin_cos calls (87 operations). Built from the structured form (104 with the expanded form).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -2245,39 +2187,39 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
+    let t0 = T::lit(1.0) / p.l3;
+    let t1 = p.l1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t8 = dq1 * (t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5)));
-    let t9 = dq1 * t7;
-    let t10 = c_q3 * t9;
-    let t11 = s_q3 * t9;
-    let t12 = t6
-        * (T::lit(2.0)
-            * (t2
-                * (T::lit(2.0) * (t9 * (p.l3 * t10))
-                    + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * c_q1)))
-                        + T::lit(2.0) * (t8 * (p.l2 * (c_q2 * t8))))))
-            + T::lit(2.0)
-                * (t4
-                    * (T::lit(2.0) * (t9 * (p.l3 * t11))
-                        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * s_q1)))
-                            + T::lit(2.0) * (t8 * (p.l2 * (s_q2 * t8))))))) + t7 * ddq1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = T::lit(1.0) / t2;
+    let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t5 = s_q2 * c_q1;
+    let t6 = s_q1 * c_q2 - t5;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = T::lit(1.0) / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = T::lit(1.0) / (t2 * t2);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t5 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+        - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t6 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t7 * (t12 * p.i3)
-                    + (p.l3 * (s_q3 * t7) * (p.l3 * (s_q3 * t12 - t9 * t10) * p.m3)
-                        + p.l3 * (c_q3 * t7)
-                            * (p.l3 * (t9 * t11 + c_q3 * t12) * p.m3 - p.g * p.m3))),
+                -(t1 * t3
+                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
+                        + t1 * (dq1 * dq1) * t3 * t4 * t20) * t6),
                 T::lit(0.0),
             ],
         ]),
@@ -2285,7 +2227,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 22 additions, 89 multiplications, 1 divisions, 3 sin_cos calls (115 operations). Built from the structured form (269 with the expanded form).
+/// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -2298,43 +2240,80 @@ pub fn contribution_coupler<T: crate::Real>(
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = c_q3 * p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * p.l2;
-    let t3 = p.l1 * s_q1;
-    let t4 = p.l2 * s_q2;
-    let t5 = p.l3 * s_q3;
-    let t6 = T::lit(1.0) / ((-T::lit(4.0)) * (t1 * t4) + T::lit(4.0) * (t2 * t5));
-    let t7 = t6 * (T::lit(4.0) * (t1 * t3) + (-T::lit(4.0)) * (t0 * t5));
-    let t8 = t6 * ((-T::lit(4.0)) * (t2 * t3) + T::lit(4.0) * (t0 * t4));
-    let t9 = dq1 * t7;
-    let t10 = dq1 * t8;
-    let t11 = c_q2 * t9;
-    let t12 = c_q3 * t10;
-    let t13 = T::lit(2.0) * (t10 * (p.l3 * t12))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * c_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t11)));
-    let t14 = s_q2 * t9;
-    let t15 = s_q3 * t10;
-    let t16 = T::lit(2.0) * (t10 * (p.l3 * t15))
-        + ((-T::lit(2.0)) * (dq1 * (p.l1 * (dq1 * s_q1)))
-            + T::lit(2.0) * (t9 * (p.l2 * t14)));
-    let t17 = t6 * ((-T::lit(2.0)) * (t1 * t13) + (-T::lit(2.0)) * (t5 * t16))
-        + t7 * ddq1;
-    let t18 = t6 * (T::lit(2.0) * (t2 * t13) + T::lit(2.0) * (t4 * t16)) + t8 * ddq1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = s_q2 * c_q3;
+    let t1 = s_q3 * c_q2;
+    let t2 = t1 - t0;
+    let t3 = T::lit(1.0) / t2;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t4 = s_q1 * c_q3;
+    let t5 = s_q3 * c_q1;
+    let t6 = t5 - t4;
+    let t7 = s_q1 * c_q2;
+    let t8 = s_q2 * c_q1;
+    let t9 = t7 - t8;
+    let t10 = T::lit(1.0) / p.l2;
+    let t11 = p.l1 * t10 * t3 * t6;
+    let t12 = t11 * t11;
+    let t13 = p.l2 * p.l2;
+    let t14 = p.m2 * t13 + p.i2;
+    let t15 = T::lit(1.0) / p.l3;
+    let t16 = p.l1 * t15 * t3 * t9;
+    let t17 = t16 * t16;
+    let t18 = p.l1 * p.l1;
+    let t19 = dq1 * dq1;
+    let t20 = T::lit(1.0) / (t2 * t2);
+    let t21 = s_q1 * s_q3;
+    let t22 = c_q1 * c_q3;
+    let t23 = t8 * p.l1;
+    let t24 = s_q1 * s_q2;
+    let t25 = t24 * s_q3;
+    let t26 = t25 * c_q3 * p.l1;
+    let t27 = c_q3 * c_q3;
+    let t28 = t7 * t27 * p.l1;
+    let t29 = t8 * t27 * p.l1;
+    let t30 = t5 * c_q2 * c_q3 * p.l1;
+    let t31 = t21 * p.l1 * t15 * t3 * t9 + t22 * p.l1 * t15 * t3 * t9
+        + t23 * t10 * t20 * t6 + t30 * t10 * t20 * t6 + t26 * t15 * t20 * t9
+        + t28 * t15 * t20 * t9 + t29 * t15 * t20 * t9 - t21 - t22 - t23 * t15 * t20 * t9
+        - t26 * t10 * t20 * t6 - t28 * t10 * t20 * t6 - t29 * t10 * t20 * t6
+        - t30 * t15 * t20 * t9;
+    let t32 = c_q1 * c_q2;
+    let t33 = t5 * p.l1;
+    let t34 = t25 * c_q2 * p.l1;
+    let t35 = c_q2 * c_q2;
+    let t36 = t4 * t35 * p.l1;
+    let t37 = t8 * c_q2 * c_q3 * p.l1;
+    let t38 = t5 * t35 * p.l1;
+    let t39 = t24 + t32 + t33 * t15 * t20 * t9 + t34 * t10 * t20 * t6
+        + t36 * t10 * t20 * t6 + t38 * t10 * t20 * t6 + t37 * t15 * t20 * t9
+        - t24 * p.l1 * t10 * t3 * t6 - t32 * p.l1 * t10 * t3 * t6 - t33 * t10 * t20 * t6
+        - t37 * t10 * t20 * t6 - t34 * t15 * t20 * t9 - t36 * t15 * t20 * t9
+        - t38 * t15 * t20 * t9;
+    let t40 = s_q2 * s_q3;
+    let t41 = c_q2 * c_q3;
+    let t42 = t40 * p.m2 * t18 * t19 * t20;
+    let t43 = t41 * p.m2 * t18 * t19 * t20;
+    let t44 = t0 * p.l1 * p.m2;
+    let t45 = t1 * p.l1 * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t7 * (t17 * p.i2)
-                    + ((p.l2 * (s_q2 * t7) + T::lit(2.0) * (p.l3 * (s_q3 * t8)))
-                        * ((p.l2 * (s_q2 * t17 - t9 * t11)
-                            + T::lit(2.0) * (p.l3 * (s_q3 * t18 - t10 * t12))) * p.m2)
-                        + ((-T::lit(2.0)) * (p.l3 * (c_q3 * t8)) - p.l2 * (c_q2 * t7))
-                            * (((-T::lit(2.0)) * (p.l3 * (t10 * t15 + c_q3 * t18))
-                                - p.l2 * (t9 * t14 + c_q2 * t17)) * p.m2 + p.g * p.m2))),
+                T::lit(2.0) * (t45 * p.l3 * t19 * t17 * t3 * t6)
+                    + T::lit(2.0) * (t44 * p.l2 * t19 * t12 * t3 * t9)
+                    - c_q2 * p.l1 * p.m2 * p.g * t3 * t6
+                    - T::lit(2.0) * (c_q3 * p.l1 * p.m2 * p.g * t3 * t9)
+                    - ddq1 * t12 * t14
+                    - T::lit(4.0) * (ddq1 * p.m2 * (p.l3 * p.l3) * t17)
+                    - t18 * (T::lit(1.0) / t13) * t19 * t20 * t31 * t6 * t14
+                    - T::lit(4.0) * (p.m2 * t18 * t19 * t20 * t39 * t9)
+                    - T::lit(4.0) * (t40 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - T::lit(4.0) * (t41 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - T::lit(2.0) * (t42 * t6 * t39) - T::lit(2.0) * (t43 * t6 * t39)
+                    - T::lit(2.0) * (t42 * t31 * t9) - T::lit(2.0) * (t43 * t31 * t9)
+                    - T::lit(2.0) * (t44 * p.l3 * t19 * t17 * t3 * t6)
+                    - T::lit(2.0) * (t45 * p.l2 * t19 * t12 * t3 * t9),
                 T::lit(0.0),
             ],
         ]),
@@ -2342,7 +2321,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form (213 with the structured form).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -2503,14 +2482,14 @@ pub fn solve_closure<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("mass_matrix", 68, 4),
-    ("bias", 239, 4),
+    ("bias", 262, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
-    ("generalized_forces", 284, 4),
-    ("inverse_dynamics", 284, 4),
-    ("mass_matrix_and_rhs", 304, 4),
-    ("mass_matrix_bias_gravity", 296, 4),
-    ("coupling_matrix", 59, 4),
+    ("generalized_forces", 330, 4),
+    ("inverse_dynamics", 330, 4),
+    ("mass_matrix_and_rhs", 317, 4),
+    ("mass_matrix_bias_gravity", 313, 4),
+    ("coupling_matrix", 65, 4),
     ("kinetic_energy", 79, 4),
     ("potential_energy", 22, 4),
     ("constraint_residual", 21, 3),
@@ -2521,7 +2500,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("base_regressor", 340, 4),
     ("base_parameters", 15, 0),
     ("contribution_link1", 10, 1),
-    ("contribution_link3", 87, 3),
-    ("contribution_coupler", 115, 3),
+    ("contribution_link3", 104, 3),
+    ("contribution_coupler", 269, 3),
     ("contribution_leg", 149, 4),
 ];
