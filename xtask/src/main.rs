@@ -347,7 +347,12 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         println!("wrote {}", rel(root, &index_path));
     }
     for p in &orphans {
-        fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
+        // A leftover temporary of an interrupted run has the name this run's own write of that file used, so
+        // the write may already have renamed it away.
+        match fs::remove_file(p) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            other => other.with_context(|| format!("cannot remove {}", p.display()))?,
+        }
         println!("removed {}", rel(root, p));
     }
     let written = stale.len() + usize::from(index_stale);
