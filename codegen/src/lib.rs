@@ -56,6 +56,8 @@ pub mod report;
 pub mod simplify;
 #[cfg(feature = "cas")]
 pub mod structured;
+#[cfg(feature = "cas")]
+pub mod structured_loops;
 pub mod syntax;
 pub mod urdf;
 
@@ -120,14 +122,16 @@ pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
 #[cfg(feature = "cas")]
 /// The most coordinates a body's pose may depend on for the closed forms to be expanded. Expanded forms
 /// multiply every product out, so they grow exponentially along a chain: a body six joints down a spatial chain
-/// already has tens of thousands of terms. Models with loops are always expanded (their closure needs it).
+/// already has tens of thousands of terms. A model with loops is expanded under the same limit and only when its
+/// symbolic closure can name its intermediates (at most `closure::SYMBOLIC_LIMIT` dependent coordinates).
 pub const EXPANSION_LIMIT: usize = 4;
 
 #[cfg(feature = "cas")]
 /// Why the closed forms of `model` are not expanded, or `None` when they are.
 pub fn not_expanded(model: &Model) -> Option<String> {
-    if !model.dependent_coordinates().is_empty() {
-        return None;
+    let nd = model.dependent_coordinates().len();
+    if nd > closure::SYMBOLIC_LIMIT {
+        return Some(format!("the model has {nd} dependent coordinates, more than the {} of the symbolic closure; its loops are closed at run time", closure::SYMBOLIC_LIMIT));
     }
     model.bodies.iter().find_map(|b| {
         let mut coords = std::collections::BTreeSet::new();
@@ -163,9 +167,34 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let mut structured = structured::structured(model);
-    if let Some(s) = structured.as_mut() {
-        derivative::extend(model, s);
+    // A loop model that is expanded keeps its closed forms: the structured loop form is cheaper for a few of the
+    // four-bars' functions, but in f32 its bias of `exo_four_bar_full` is off by 6e-4 (tests/tests/precision.rs),
+    // where the closed forms, whose cancellations are symbolic, stay within 2e-5.
+    let mut structured = match (&derivation, model.constraints.is_empty()) {
+        (Some(_), false) => None,
+        _ => structured::structured(model),
+    };
+    // A loop model that is not expanded still needs Φ and Φ_d (constraint functions) and its checks.
+    let checked = match (&derivation, model.constraints.is_empty()) {
+        (None, false) => Some(closure::checked(model)?),
+        _ => None,
+    };
+    if let Some(s) = &mut structured {
+        s.closure = checked.clone();
+        // The derivatives of a loop model must follow its constraints, which the forward mode over independent
+        // leaves does not do; loop models in the structured form have no linearisation or regressor yet.
+        if model.constraints.is_empty() {
+            derivative::extend(model, s);
+        }
+    } else if derivation.is_none() && !model.constraints.is_empty() {
+        return Err(ModelError::new(
+            format!(
+                "the constraints do not fall into loops of at most {} dependent coordinates with as many equations each",
+                structured_loops::LOOP_LIMIT
+            ),
+            model.constraints.first().map(|c| c.span.clone()),
+        )
+        .hint("two equations are in one loop when they share a dependent coordinate; split a larger loop by choosing more independent coordinates"));
     }
     lap("structured", &mut timings);
     let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
@@ -181,10 +210,11 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         model,
         derivation.as_ref(),
         structured.as_ref(),
+        checked.as_ref(),
         why.as_deref().unwrap_or(""),
         &functions,
     );
-    let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure));
+    let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure).or(checked.as_ref()));
     lap("rendering", &mut timings);
     Ok(Generated {
         name: model.name.clone(),

@@ -133,6 +133,9 @@ macro_rules! check_derivatives {
 macro_rules! derivative_test {
     // The human's linearisation is too large to emit (its equations file says so).
     (human { $($facts:tt)* }) => {};
+    // The four-bar cut open for the loop test has a coupler that carries no inertia about its own angle's
+    // axis, so its mass matrix is singular and it has no forward dynamics; `loop_projection.rs` uses its M, h, g.
+    (exo_four_bar_open { $($facts:tt)* }) => {};
     ($m:ident { loops: false, $($facts:tt)* }) => {
         #[test]
         #[allow(non_snake_case)]

@@ -4,9 +4,11 @@
 //! scopes ten thousand deep, and LLVM overflows its stack when it writes debug information for them (a debug
 //! build of a controller that calls `linearisation_terms` of a 12-link chain crashed rustc). Here the bindings
 //! are cut into runs of [`BLOCK`], and each run becomes
-//! `let [t0, t1, ..] = { let t0 = ..; let t1 = ..; ..; [t0, t1, ..] };`, which binds the same names to the same
-//! values with scopes at most a few hundred deep. Every binding of an emitted body is a scalar of the function's
-//! type `T`, so one array holds a run. Short bodies are left as they are.
+//! `let [t0, t1, ..] = { let t0 = ..; let t1 = ..; ..; [t0, t1, ..] };`, which binds the names that later
+//! statements read to the same values, with scopes at most a few hundred deep. Every binding of an emitted body is
+//! a scalar of the function's type `T`, so one array holds a run. Short bodies are left as they are.
+
+use std::collections::BTreeSet;
 
 use proc_macro2::{Delimiter, TokenStream, TokenTree};
 use quote::quote;
@@ -17,19 +19,44 @@ const UNCHANGED_UP_TO: usize = 256;
 /// The number of bindings in one block.
 const BLOCK: usize = 128;
 
-/// The statements of `lets`, regrouped into blocks when there are many (see the module documentation).
-pub fn bounded(lets: TokenStream) -> TokenStream {
+/// The statements of `lets`, regrouped into blocks when there are many (see the module documentation). A block
+/// hands on only the names that later statements or the `outputs` read.
+pub fn bounded(lets: TokenStream, outputs: &[TokenStream]) -> TokenStream {
     let statements = split_statements(lets);
     if statements.len() <= UNCHANGED_UP_TO {
         return statements.into_iter().flat_map(|(_, s)| s).collect();
     }
+    let runs: Vec<&[(Vec<TokenTree>, TokenStream)]> = statements.chunks(BLOCK).collect();
+    // The names read after each run, found from the end.
+    let mut read_later: BTreeSet<String> = BTreeSet::new();
+    outputs.iter().for_each(|o| o.clone().into_iter().for_each(|t| collect_idents(&t, &mut read_later)));
+    let mut exported: Vec<Vec<TokenTree>> = vec![Vec::new(); runs.len()];
+    for (k, run) in runs.iter().enumerate().rev() {
+        exported[k] =
+            run.iter().flat_map(|(names, _)| names).filter(|n| read_later.contains(&n.to_string())).cloned().collect();
+        run.iter().for_each(|(_, s)| s.clone().into_iter().for_each(|t| collect_idents(&t, &mut read_later)));
+    }
     let mut out = TokenStream::new();
-    for run in statements.chunks(BLOCK) {
-        let names: Vec<&TokenTree> = run.iter().flat_map(|(names, _)| names).collect();
+    for (run, names) in runs.iter().zip(&exported) {
         let body: TokenStream = run.iter().flat_map(|(_, s)| s.clone()).collect();
-        out.extend(quote!(let [#(#names),*] = { #body [#(#names),*] };));
+        if names.is_empty() {
+            out.extend(body);
+        } else {
+            out.extend(quote!(let [#(#names),*] = { #body [#(#names),*] };));
+        }
     }
     out
+}
+
+/// Every identifier in a token tree.
+fn collect_idents(tree: &TokenTree, out: &mut BTreeSet<String>) {
+    match tree {
+        TokenTree::Ident(i) => {
+            out.insert(i.to_string());
+        }
+        TokenTree::Group(g) => g.stream().into_iter().for_each(|t| collect_idents(&t, out)),
+        _ => {}
+    }
 }
 
 /// The `let` statements of a body, each with the names its pattern binds (`_` binds none).
@@ -68,18 +95,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn short_bodies_are_unchanged_and_long_ones_are_blocks_of_the_same_bindings() {
+    fn short_bodies_are_unchanged_and_long_ones_are_blocks_handing_on_what_is_read_later() {
         let short = quote!(let t0 = x * y; let (s_q1, _) = crate::sin_cos(t0););
-        assert_eq!(bounded(short.clone()).to_string(), short.to_string());
+        assert_eq!(bounded(short.clone(), &[]).to_string(), short.to_string());
         let mut long = TokenStream::new();
         for k in 0..300 {
             let t = quote::format_ident!("t{k}");
             long.extend(quote!(let #t = x + 1.0;));
         }
         long.extend(quote!(let (s_a, c_a) = crate::sin_cos(t0); let [s_b, _] = pair;));
-        let text = bounded(long).to_string();
-        assert_eq!(text.matches("let [").count() - 1, 3, "three blocks (128, 128, 46 bindings) and the array pattern");
-        assert!(text.contains("[t256 , t257"), "{text}");
-        assert!(text.ends_with("t299 , s_a , c_a , s_b] } ;"), "{text}");
+        // t5 is read by the outputs, t0 and t200 by the last block; nothing else leaves its block.
+        long.extend(quote!(let t300 = t200 + s_a;));
+        let text = bounded(long, &[quote!(t5 + t300 * c_a + s_b)]).to_string();
+        let blocks: Vec<&str> = text.split("let [").skip(1).collect();
+        assert_eq!(
+            blocks.len(),
+            4,
+            "three blocks (128, 128, 47 bindings) and the array pattern inside the last: {text}"
+        );
+        assert!(blocks[0].starts_with("t0 , t5] = {"), "{}", blocks[0]);
+        assert!(blocks[1].starts_with("t200] = {"), "{}", blocks[1]);
+        assert!(text.ends_with("[c_a , s_b , t300] } ;"), "{text}");
     }
 }

@@ -192,11 +192,11 @@ pub fn generalized_forces<T: crate::Real>(
     let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = s_q2 * dq1;
-    let t3 = c_q2 * dq1;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
     let t4 = T::fmuladd(-dq2, t2, c_q2 * ddq1);
     let t5 = p.m2
-        * T::fmuladd(-t2, p.l2 * dq2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
+        * T::fmuladd(-t2, dq2 * p.l2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;
@@ -256,11 +256,11 @@ pub fn inverse_dynamics<T: crate::Real>(
     let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = s_q2 * dq1;
-    let t3 = c_q2 * dq1;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
     let t4 = T::fmuladd(-dq2, t2, c_q2 * ddq1);
     let t5 = p.m2
-        * T::fmuladd(-t2, p.l2 * dq2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
+        * T::fmuladd(-t2, dq2 * p.l2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;
@@ -682,12 +682,12 @@ pub fn regressor<T: crate::Real>(
     let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = s_q2 * dq1;
-    let t3 = c_q2 * dq1;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
     let t4 = dq2 * t3;
     let t5 = dq2 * t2;
     let t6 = T::fmuladd(c_q2, ddq1, -t5);
-    let t7 = T::fmuladd(-t2, p.l2 * dq2, T::fmuladd(p.l2, t6, T::fmuladd(ddq1, t0, t1)));
+    let t7 = T::fmuladd(-t2, dq2 * p.l2, T::fmuladd(p.l2, t6, T::fmuladd(ddq1, t0, t1)));
     let t8 = s_q2 * t4;
     let t9 = c_q2 * t5;
     let t10 = t2 * t3;
@@ -742,13 +742,13 @@ pub fn base_regressor<T: crate::Real>(
     let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = s_q2 * dq1;
-    let t3 = c_q2 * dq1;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
     let t4 = dq2 * t3;
     let t5 = dq2 * t2;
     let t6 = T::fmuladd(
         -t2,
-        p.l2 * dq2,
+        dq2 * p.l2,
         T::fmuladd(p.l2, T::fmuladd(c_q2, ddq1, -t5), T::fmuladd(ddq1, t0, t1)),
     );
     let t7 = c_q2 * t5;

@@ -241,16 +241,16 @@ pub fn bias<T: crate::Real>(
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
-    let t3 = s_q2 * dq1;
-    let t4 = c_q2 * dq1;
+    let t3 = dq1 * s_q2;
+    let t4 = dq1 * c_q2;
     let t5 = dq2 * t4;
     let t6 = dq2 * t3;
     let t7 = dq1 * (dq1 * t0);
     let t8 = dq2 * p.ixx2;
     let t9 = p.iyy2 * t3;
     let t10 = p.izz2 * t4;
-    let t11 = T::fmuladd(s_q3, t3, c_q3 * dq2);
-    let t12 = T::fmuladd(-s_q3, dq2, c_q3 * t3);
+    let t11 = T::fmuladd(s_q3, t3, dq2 * c_q3);
+    let t12 = T::fmuladd(-dq2, s_q3, c_q3 * t3);
     let t13 = dq3 + t4;
     let t14 = t1 * t4;
     let t15 = dq2 * t1;
@@ -270,7 +270,7 @@ pub fn bias<T: crate::Real>(
     let t29 = p.iyy4 * t21;
     let t30 = p.izz4 * t22;
     let t31 = s_q2 * t7;
-    let t32 = p.m2 * T::fmuladd(p.l2, t6, t3 * (p.l2 * dq2));
+    let t32 = p.m2 * T::fmuladd(p.l2, t6, t3 * (dq2 * p.l2));
     let t33 = T::fmuladd(s_q3, t5, dq3 * t12);
     let t34 = T::fmuladd(-dq3, t11, c_q3 * t5);
     let t35 = T::fmuladd(t1, t6, t3 * t15);
@@ -454,19 +454,19 @@ pub fn generalized_forces<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = s_q2 * dq1;
-    let t5 = c_q2 * dq1;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
     let t6 = T::fmuladd(dq2, t5, s_q2 * ddq1);
     let t7 = T::fmuladd(-dq2, t4, c_q2 * ddq1);
     let t8 = T::fmuladd(ddq1, t0, t3);
     let t9 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t7, t8));
+    let t11 = p.m2 * T::fmuladd(-t4, dq2 * p.l2, T::fmuladd(p.l2, t7, t8));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = T::fmuladd(s_q3, t4, c_q3 * dq2);
-    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
+    let t15 = T::fmuladd(s_q3, t4, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t4);
     let t17 = dq3 + t5;
     let t18 = T::fmuladd(dq3, t16, T::fmuladd(s_q3, t6, c_q3 * ddq2));
     let t19 = T::fmuladd(-dq3, t15, T::fmuladd(-s_q3, ddq2, c_q3 * t6));
@@ -599,19 +599,19 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = s_q2 * dq1;
-    let t5 = c_q2 * dq1;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
     let t6 = T::fmuladd(dq2, t5, s_q2 * ddq1);
     let t7 = T::fmuladd(-dq2, t4, c_q2 * ddq1);
     let t8 = T::fmuladd(ddq1, t0, t3);
     let t9 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t10 = s_q2 * t9;
-    let t11 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t7, t8));
+    let t11 = p.m2 * T::fmuladd(-t4, dq2 * p.l2, T::fmuladd(p.l2, t7, t8));
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = T::fmuladd(s_q3, t4, c_q3 * dq2);
-    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
+    let t15 = T::fmuladd(s_q3, t4, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t4);
     let t17 = dq3 + t5;
     let t18 = T::fmuladd(dq3, t16, T::fmuladd(s_q3, t6, c_q3 * ddq2));
     let t19 = T::fmuladd(-dq3, t15, T::fmuladd(-s_q3, ddq2, c_q3 * t6));
@@ -744,8 +744,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = s_q2 * dq1;
-    let t5 = c_q2 * dq1;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
     let t8 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
@@ -753,8 +753,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t4;
     let t12 = p.izz2 * t5;
-    let t13 = T::fmuladd(s_q3, t4, c_q3 * dq2);
-    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
+    let t13 = T::fmuladd(s_q3, t4, dq2 * c_q3);
+    let t14 = T::fmuladd(-dq2, s_q3, c_q3 * t4);
     let t15 = dq3 + t5;
     let t16 = t1 * t5;
     let t17 = dq2 * t1;
@@ -782,7 +782,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         T::fmuladd(dq4, t25, T::fmuladd(-s_q4, t7, c_q4 * t35)),
         T::fmuladd(-t26, t33, t25 * t31),
     );
-    let t38 = p.m2 * T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(-p.l2, t7, t3));
+    let t38 = p.m2 * T::fmuladd(-t4, dq2 * p.l2, T::fmuladd(-p.l2, t7, t3));
     let t39 = T::fmuladd(-t4, t17, T::fmuladd(-t1, t7, t3));
     let t40 = T::fmuladd(t4, t16, t9);
     let t41 = T::fmuladd(c_q3, t39, s_q3 * t18);
@@ -990,16 +990,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
     let t4 = c_q1 * p.g;
-    let t5 = s_q2 * dq1;
-    let t6 = c_q2 * dq1;
+    let t5 = dq1 * s_q2;
+    let t6 = dq1 * c_q2;
     let t7 = dq2 * t6;
     let t8 = dq2 * t5;
     let t9 = dq1 * (dq1 * t0);
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = T::fmuladd(s_q3, t5, c_q3 * dq2);
-    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t5);
+    let t13 = T::fmuladd(s_q3, t5, dq2 * c_q3);
+    let t14 = T::fmuladd(-dq2, s_q3, c_q3 * t5);
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -1019,7 +1019,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t31 = p.iyy4 * t23;
     let t32 = p.izz4 * t24;
     let t33 = s_q2 * t9;
-    let t34 = p.m2 * T::fmuladd(p.l2, t8, t5 * (p.l2 * dq2));
+    let t34 = p.m2 * T::fmuladd(p.l2, t8, t5 * (dq2 * p.l2));
     let t35 = T::fmuladd(s_q3, t7, dq3 * t14);
     let t36 = T::fmuladd(-dq3, t13, c_q3 * t7);
     let t37 = T::fmuladd(t1, t8, t5 * t17);
@@ -1507,27 +1507,27 @@ pub fn kinetic_energy<T: crate::Real>(
     let t7 = T::fmuladd(-s_q1, s_q3, t2 * c_q3);
     let t8 = s_q2 * s_q3;
     let t9 = s_q2 * c_q3;
-    let t10 = c_q1 * dq1;
+    let t10 = dq1 * c_q1;
     let t11 = p.l1 * t10;
-    let t12 = s_q1 * dq1;
+    let t12 = dq1 * s_q1;
     let t13 = p.l1 * t12;
     let t14 = T::fmuladd(c_q1, t10, s_q1 * t12);
-    let t15 = s_q2 * dq2;
+    let t15 = dq2 * s_q2;
     let t16 = T::fmuladd(-s_q1, t15, c_q2 * t10);
     let t17 = p.l2 * t16;
     let t18 = t11 + t11 + t17;
     let t19 = T::fmuladd(c_q1, t15, c_q2 * t12);
     let t20 = p.l2 * t19;
     let t21 = t13 + t13 + t20;
-    let t22 = c_q2 * dq2;
+    let t22 = dq2 * c_q2;
     let t23 = p.l2 * t22;
     let t24 = T::fmuladd(s_q1, t22, s_q2 * t10);
     let t25 = T::fmuladd(-s_q2, t12, c_q1 * t22);
     let t26 = T::fmuladd(c_q2, t22, T::fmuladd(-t1, t16, t3 * t19));
     let t27 = T::fmuladd(-s_q1, t25, c_q1 * t24);
     let t28 = T::fmuladd(t2, t10, t0 * t12);
-    let t29 = c_q3 * dq3;
-    let t30 = s_q3 * dq3;
+    let t29 = dq3 * c_q3;
+    let t30 = dq3 * s_q3;
     let t31 = T::fmuladd(-s_q3, t12, c_q1 * t29) + T::fmuladd(-t0, t30, c_q3 * t16);
     let t32 = p.l3 * t31;
     let t33 = t17 + t18 + t32;
@@ -1543,8 +1543,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t43 = T::fmuladd(c_q2, t37, T::fmuladd(-t1, t31, t3 * t34));
     let t44 = T::fmuladd(-t8, t15, T::fmuladd(-t6, t25, t4 * t24));
     let t45 = T::fmuladd(t9, t42, T::fmuladd(t7, t41, t5 * t40));
-    let t46 = c_q4 * dq4;
-    let t47 = s_q4 * dq4;
+    let t46 = dq4 * c_q4;
+    let t47 = dq4 * s_q4;
     let t48 = T::fmuladd(t1, t46, s_q4 * t24) - T::fmuladd(-t5, t47, c_q4 * t31);
     let t49 = T::fmuladd(-p.l4, t48, t32 + t33);
     let t50 = T::fmuladd(t7, t47, c_q4 * t34) + T::fmuladd(t3, t46, s_q4 * t25);
@@ -1578,6 +1578,39 @@ pub fn kinetic_energy<T: crate::Real>(
             T::fmuladd(-t3, s_q4, t7 * c_q4) * t41,
         ),
     );
+    let t57 = T::fmuladd(
+        T::lit(0.5),
+        p.m4 * T::fmuladd(t53, t53, T::fmuladd(t51, t51, t49 * t49)),
+        T::fmuladd(
+            T::lit(0.5),
+            T::fmuladd(
+                t45,
+                t45 * p.izz3,
+                T::fmuladd(t44, t44 * p.iyy3, t43 * (t43 * p.ixx3)),
+            ),
+            T::fmuladd(
+                T::lit(0.5),
+                p.m3 * T::fmuladd(t39, t39, T::fmuladd(t36, t36, t33 * t33)),
+                T::fmuladd(
+                    T::lit(0.5),
+                    T::fmuladd(
+                        t28,
+                        t28 * p.izz2,
+                        T::fmuladd(t27, t27 * p.iyy2, t26 * (t26 * p.ixx2)),
+                    ),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        p.m2 * T::fmuladd(t23, t23, T::fmuladd(t21, t21, t18 * t18)),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            t14 * (t14 * p.izz1),
+                            T::lit(0.5) * (p.m1 * T::fmuladd(t13, t13, t11 * t11)),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     T::fmuladd(
         T::lit(0.5),
         T::fmuladd(
@@ -1585,39 +1618,7 @@ pub fn kinetic_energy<T: crate::Real>(
             t56 * p.izz4,
             T::fmuladd(t55, t55 * p.iyy4, t54 * (t54 * p.ixx4)),
         ),
-        T::fmuladd(
-            T::lit(0.5),
-            p.m4 * T::fmuladd(t53, t53, T::fmuladd(t51, t51, t49 * t49)),
-            T::fmuladd(
-                T::lit(0.5),
-                T::fmuladd(
-                    t45,
-                    t45 * p.izz3,
-                    T::fmuladd(t44, t44 * p.iyy3, t43 * (t43 * p.ixx3)),
-                ),
-                T::fmuladd(
-                    T::lit(0.5),
-                    p.m3 * T::fmuladd(t39, t39, T::fmuladd(t36, t36, t33 * t33)),
-                    T::fmuladd(
-                        T::lit(0.5),
-                        T::fmuladd(
-                            t28,
-                            t28 * p.izz2,
-                            T::fmuladd(t27, t27 * p.iyy2, t26 * (t26 * p.ixx2)),
-                        ),
-                        T::fmuladd(
-                            T::lit(0.5),
-                            p.m2 * T::fmuladd(t23, t23, T::fmuladd(t21, t21, t18 * t18)),
-                            T::fmuladd(
-                                T::lit(0.5),
-                                t14 * (t14 * p.izz1),
-                                T::lit(0.5) * (p.m1 * T::fmuladd(t13, t13, t11 * t11)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
+        t57,
     )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
@@ -1667,613 +1668,897 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let _ = tau;
-    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1,
-        q2,
-        q3,
-        q4,
-    ]);
-    let t0 = s_q2 * s_q3;
-    let t1 = s_q2 * c_q3;
-    let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
-    let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
-    let t4 = s_q2 * dq2;
-    let t5 = c_q2 * dq2;
-    let t6 = t0 * p.l3;
-    let t7 = t3 * p.l4;
-    let t8 = p.l1 + p.l1;
-    let t9 = p.l2 + p.l2;
-    let t10 = p.l3 + p.l3;
-    let t11 = s_q1 * p.g;
-    let t12 = c_q1 * p.g;
-    let t13 = s_q2 * dq1;
-    let t14 = c_q2 * dq1;
-    let t15 = T::fmuladd(dq2, t14, s_q2 * ddq1);
-    let t16 = T::fmuladd(-dq2, t13, c_q2 * ddq1);
-    let t17 = dq1 * t8;
-    let t18 = T::fmuladd(ddq1, t8, t11);
-    let t19 = T::fmuladd(dq1, t17, t12);
-    let t20 = c_q2 * t19;
-    let t21 = s_q2 * t19;
-    let t22 = p.l2 * t14;
-    let t23 = p.l2 * dq2;
-    let t24 = dq2 * p.ixx2;
-    let t25 = p.iyy2 * t13;
-    let t26 = p.izz2 * t14;
-    let t27 = t14 * t24;
-    let t28 = t13 * t24;
-    let t29 = T::fmuladd(s_q3, t13, c_q3 * dq2);
-    let t30 = T::fmuladd(-s_q3, dq2, c_q3 * t13);
-    let t31 = dq3 + t14;
-    let t32 = T::fmuladd(dq3, t30, T::fmuladd(s_q3, t15, c_q3 * ddq2));
-    let t33 = T::fmuladd(-dq3, t29, T::fmuladd(-s_q3, ddq2, c_q3 * t15));
-    let t34 = ddq3 + t16;
-    let t35 = t9 * t14;
-    let t36 = dq2 * t9;
-    let t37 = t14 * t35;
-    let t38 = t13 * t35;
-    let t39 = T::fmuladd(-t13, t36, T::fmuladd(t9, t16, t18));
-    let t40 = t20 + T::fmuladd(dq2, t36, t37);
-    let t41 = t38 + T::fmuladd(ddq2, t9, t21);
-    let t42 = T::fmuladd(s_q3, t40, c_q3 * t39);
-    let t43 = T::fmuladd(-s_q3, t39, c_q3 * t40);
-    let t44 = p.l3 * t31;
-    let t45 = p.l3 * t29;
-    let t46 = t30 * t45;
-    let t47 = t29 * t45;
-    let t48 = p.m3 * (T::fmuladd(p.l3, t34, t42) - t46);
-    let t49 = p.ixx3 * t29;
-    let t50 = p.iyy3 * t30;
-    let t51 = p.izz3 * t31;
-    let t52 = t30 * t51;
-    let t53 = t29 * t51;
-    let t54 = T::fmuladd(s_q4, t31, c_q4 * t30);
-    let t55 = T::fmuladd(-s_q4, t30, c_q4 * t31);
-    let t56 = dq4 + t29;
-    let t57 = T::fmuladd(dq4, t55, T::fmuladd(s_q4, t34, c_q4 * t33));
-    let t58 = T::fmuladd(-dq4, t54, T::fmuladd(-s_q4, t33, c_q4 * t34));
-    let t59 = ddq4 + t32;
-    let t60 = t10 * t31;
-    let t61 = t10 * t29;
-    let t62 = t30 * t61;
-    let t63 = t29 * t61;
-    let t64 = t43 + T::fmuladd(t31, t60, t63);
-    let t65 = T::fmuladd(t30, t60, T::fmuladd(t10, t32, t41));
-    let t66 = T::fmuladd(-s_q4, t65, c_q4 * t64);
-    let t67 = T::fmuladd(c_q4, t65, s_q4 * t64);
-    let t68 = p.l4 * t55;
-    let t69 = p.l4 * t56;
-    let t70 = t55 * t68;
-    let t71 = t54 * t68;
-    let t72 = p.m4
-        * T::fmuladd(-t54, t69, T::fmuladd(p.l4, t58, T::fmuladd(t10, t34, t42) - t62));
-    let t73 = p.m4 * (t66 + T::fmuladd(t56, t69, t70));
-    let t74 = p.m4 * (t71 + T::fmuladd(p.l4, t59, t67));
-    let t75 = p.ixx4 * t56;
-    let t76 = p.iyy4 * t54;
-    let t77 = p.izz4 * t55;
-    let t78 = t55 * t75;
-    let t79 = t54 * t75;
-    let t80 = T::fmuladd(p.iyy4, t57, T::fmuladd(-t56, t77, t78));
-    let t81 = T::fmuladd(p.l4, t72, T::fmuladd(p.izz4, t58, T::fmuladd(t56, t76, -t79)));
-    let t82 = c_q4 * t73;
-    let t83 = s_q4 * t74;
-    let t84 = s_q4 * t73;
-    let t85 = c_q4 * t74;
-    let t86 = c_q4 * t80;
-    let t87 = s_q4 * t81;
-    let t88 = s_q4 * t80;
-    let t89 = c_q4 * t81;
-    let t90 = t48 + t72;
-    let t91 = T::fmuladd(p.m3, t43 + T::fmuladd(t31, t44, t47), t82 + t83);
-    let t92 = T::fmuladd(
-        p.l3,
-        p.m3 * T::fmuladd(t30, t44, T::fmuladd(p.l3, t32, t41)),
-        T::fmuladd(p.ixx3, t32, T::fmuladd(-t31, t50, t52)),
-    )
-        + T::fmuladd(
-            -t10,
-            t84 - t85,
+    let [s_q2, s_q3, s_q4, c_q2, c_q3, c_q4, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10,
+    t11, t12, t13, t14, t15, t16, t17, t18, t20, t21, t22, t23, t24, t25, t26, t27, t28,
+    t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t42, t43, t44, t45, t46, t47, t48,
+    t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t60, t61, t62, t63, t66, t67, t68,
+    t69, t70, t71, t72, t75, t76, t77, t78, t79, t82, t83, t84, t85, t86, t87, t88, t89,
+    t90, t91, t92, t93, t94, t95, t96, t100, t103, t108, t109, t110, t111, t112, t113,
+    t114, t115, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+            q1,
+            q2,
+            q3,
+            q4,
+        ]);
+        let t0 = s_q2 * s_q3;
+        let t1 = s_q2 * c_q3;
+        let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
+        let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
+        let t4 = dq2 * s_q2;
+        let t5 = dq2 * c_q2;
+        let t6 = t0 * p.l3;
+        let t7 = t3 * p.l4;
+        let t8 = p.l1 + p.l1;
+        let t9 = p.l2 + p.l2;
+        let t10 = p.l3 + p.l3;
+        let t11 = s_q1 * p.g;
+        let t12 = c_q1 * p.g;
+        let t13 = dq1 * s_q2;
+        let t14 = dq1 * c_q2;
+        let t15 = T::fmuladd(dq2, t14, s_q2 * ddq1);
+        let t16 = T::fmuladd(-dq2, t13, c_q2 * ddq1);
+        let t17 = dq1 * t8;
+        let t18 = T::fmuladd(ddq1, t8, t11);
+        let t19 = T::fmuladd(dq1, t17, t12);
+        let t20 = c_q2 * t19;
+        let t21 = s_q2 * t19;
+        let t22 = p.l2 * t14;
+        let t23 = dq2 * p.l2;
+        let t24 = dq2 * p.ixx2;
+        let t25 = p.iyy2 * t13;
+        let t26 = p.izz2 * t14;
+        let t27 = t14 * t24;
+        let t28 = t13 * t24;
+        let t29 = T::fmuladd(s_q3, t13, dq2 * c_q3);
+        let t30 = T::fmuladd(-dq2, s_q3, c_q3 * t13);
+        let t31 = dq3 + t14;
+        let t32 = T::fmuladd(dq3, t30, T::fmuladd(s_q3, t15, c_q3 * ddq2));
+        let t33 = T::fmuladd(-dq3, t29, T::fmuladd(-s_q3, ddq2, c_q3 * t15));
+        let t34 = ddq3 + t16;
+        let t35 = t9 * t14;
+        let t36 = dq2 * t9;
+        let t37 = t14 * t35;
+        let t38 = t13 * t35;
+        let t39 = T::fmuladd(-t13, t36, T::fmuladd(t9, t16, t18));
+        let t40 = t20 + T::fmuladd(dq2, t36, t37);
+        let t41 = t38 + T::fmuladd(ddq2, t9, t21);
+        let t42 = T::fmuladd(s_q3, t40, c_q3 * t39);
+        let t43 = T::fmuladd(-s_q3, t39, c_q3 * t40);
+        let t44 = p.l3 * t31;
+        let t45 = p.l3 * t29;
+        let t46 = t30 * t45;
+        let t47 = t29 * t45;
+        let t48 = p.m3 * (T::fmuladd(p.l3, t34, t42) - t46);
+        let t49 = p.ixx3 * t29;
+        let t50 = p.iyy3 * t30;
+        let t51 = p.izz3 * t31;
+        let t52 = t30 * t51;
+        let t53 = t29 * t51;
+        let t54 = T::fmuladd(s_q4, t31, c_q4 * t30);
+        let t55 = T::fmuladd(-s_q4, t30, c_q4 * t31);
+        let t56 = dq4 + t29;
+        let t57 = T::fmuladd(dq4, t55, T::fmuladd(s_q4, t34, c_q4 * t33));
+        let t58 = T::fmuladd(-dq4, t54, T::fmuladd(-s_q4, t33, c_q4 * t34));
+        let t59 = ddq4 + t32;
+        let t60 = t10 * t31;
+        let t61 = t10 * t29;
+        let t62 = t30 * t61;
+        let t63 = t29 * t61;
+        let t64 = t43 + T::fmuladd(t31, t60, t63);
+        let t65 = T::fmuladd(t30, t60, T::fmuladd(t10, t32, t41));
+        let t66 = T::fmuladd(-s_q4, t65, c_q4 * t64);
+        let t67 = T::fmuladd(c_q4, t65, s_q4 * t64);
+        let t68 = p.l4 * t55;
+        let t69 = p.l4 * t56;
+        let t70 = t55 * t68;
+        let t71 = t54 * t68;
+        let t72 = p.m4
+            * T::fmuladd(
+                -t54,
+                t69,
+                T::fmuladd(p.l4, t58, T::fmuladd(t10, t34, t42) - t62),
+            );
+        let t73 = p.m4 * (t66 + T::fmuladd(t56, t69, t70));
+        let t74 = p.m4 * (t71 + T::fmuladd(p.l4, t59, t67));
+        let t75 = p.ixx4 * t56;
+        let t76 = p.iyy4 * t54;
+        let t77 = p.izz4 * t55;
+        let t78 = t55 * t75;
+        let t79 = t54 * t75;
+        let t80 = T::fmuladd(p.iyy4, t57, T::fmuladd(-t56, t77, t78));
+        let t81 = T::fmuladd(
+            p.l4,
+            t72,
+            T::fmuladd(p.izz4, t58, T::fmuladd(t56, t76, -t79)),
+        );
+        let t82 = c_q4 * t73;
+        let t83 = s_q4 * t74;
+        let t84 = s_q4 * t73;
+        let t85 = c_q4 * t74;
+        let t86 = c_q4 * t80;
+        let t87 = s_q4 * t81;
+        let t88 = s_q4 * t80;
+        let t89 = c_q4 * t81;
+        let t90 = t48 + t72;
+        let t91 = T::fmuladd(p.m3, t43 + T::fmuladd(t31, t44, t47), t82 + t83);
+        let t92 = T::fmuladd(
+            p.l3,
+            p.m3 * T::fmuladd(t30, t44, T::fmuladd(p.l3, t32, t41)),
+            T::fmuladd(p.ixx3, t32, T::fmuladd(-t31, t50, t52)),
+        )
+            + T::fmuladd(
+                -t10,
+                t84 - t85,
+                T::fmuladd(
+                    p.l4,
+                    t74,
+                    T::fmuladd(p.ixx4, t59, T::fmuladd(-t55, t76, t54 * t77)),
+                ),
+            );
+        let t93 = T::fmuladd(p.iyy3, t33, T::fmuladd(t31, t49, -t53)) + (t86 - t87);
+        let t94 = s_q3 * t92;
+        let t95 = c_q3 * t93;
+        let t96 = p.m2 * (p.l2 * p.l2);
+        let t97 = p.m3 * (p.l3 * p.l3);
+        let t98 = p.l4 * p.m4;
+        let t99 = p.m4 * (p.l4 * p.l4);
+        let t100 = p.ixx4 + t99;
+        let t101 = p.izz4 + t99;
+        let t102 = c_q4 * t98;
+        let t103 = s_q4 * t98;
+        let t104 = c_q4 * t101;
+        let t105 = t10 * t102;
+        let t106 = T::lit(2.0) * t105;
+        let t107 = p.m4 * (t10 * t10);
+        let t108 = p.m3 + p.m4;
+        let t109 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t10, t102));
+        let t110 = p.ixx3 + t97 + (t100 + t106 + t107);
+        let t111 = c_q3 * t109;
+        let t112 = s_q3 * t110;
+        let t113 = t9 * t111;
+        let t114 = T::lit(2.0) * t113;
+        let t115 = t108 * (t9 * t9);
+        let t116 = t100 + t105;
+        let t117 = s_q3 * t103;
+        let t118 = T::fmuladd(t9, t102, c_q3 * t116);
+        let t119 = T::fmuladd(
+            -t8,
+            t117,
+            T::fmuladd(-c_q2, t9 * t117, s_q2 * (s_q3 * t116)),
+        );
+        let t120 = p.iyy3
+            + (t106
+                + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t101))
+                    - (t105 + t105)));
+        let t121 = c_q3 * t120;
+        let t122 = s_q4 * p.iyy4;
+        let t123 = T::fmuladd(-t10, t103, T::fmuladd(-s_q4, t104, c_q4 * t122));
+        let t124 = c_q3 * t123;
+        let t125 = T::fmuladd(-t9, t103, t124);
+        let t126 = p.izz3 + t97 + (t107 + (t106 + T::fmuladd(s_q4, t122, c_q4 * t104)));
+        [
+            s_q2,
+            s_q3,
+            s_q4,
+            c_q2,
+            c_q3,
+            c_q4,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t7,
+            t8,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t15,
+            t16,
+            t17,
+            t18,
+            t20,
+            t21,
+            t22,
+            t23,
+            t24,
+            t25,
+            t26,
+            t27,
+            t28,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t35,
+            t36,
+            t37,
+            t38,
+            t42,
+            t43,
+            t44,
+            t45,
+            t46,
+            t47,
+            t48,
+            t49,
+            t50,
+            t51,
+            t52,
+            t53,
+            t54,
+            t55,
+            t56,
+            t57,
+            t58,
+            t60,
+            t61,
+            t62,
+            t63,
+            t66,
+            t67,
+            t68,
+            t69,
+            t70,
+            t71,
+            t72,
+            t75,
+            t76,
+            t77,
+            t78,
+            t79,
+            t82,
+            t83,
+            t84,
+            t85,
+            t86,
+            t87,
+            t88,
+            t89,
+            t90,
+            t91,
+            t92,
+            t93,
+            t94,
+            t95,
+            t96,
+            t100,
+            t103,
+            t108,
+            t109,
+            t110,
+            t111,
+            t112,
+            t113,
+            t114,
+            t115,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t128, t129, t130, t132, t133, t137, t141, t143, t144, t145, t146, t147, t148,
+    t149, t150, t151, t152, t153, t156, t162, t165, t168, t169, t171, t174, t187, t189,
+    t190, t191, t192, t193, t194, t195, t197, t198, t199, t200, t201, t203, t207, t211,
+    t215, t217, t218, t219, t220, t221, t222, t226, t227, t229, t231, t232, t233, t234,
+    t235, t237, t238, t239, t240, t241, t242, t246, t247, t248, t249, t250, t251, t252,
+    t253, t254] = {
+        let t127 = s_q3 * t123;
+        let t128 = T::fmuladd(
+            -c_q2,
+            t127,
+            s_q2 * T::fmuladd(t9, s_q3 * t109, T::fmuladd(-s_q3, t121, c_q3 * t112)),
+        );
+        let t129 = T::fmuladd(t8, t111, T::fmuladd(c_q2, t113 + t126, s_q2 * t124));
+        let t130 = -t127;
+        let t131 = c_q2 * t11;
+        let t132 = s_q2 * t11;
+        let t133 = p.m2 * t12;
+        let t134 = T::fmuladd(-s_q3, t131, c_q3 * t12);
+        let t135 = T::fmuladd(c_q3, t131, s_q3 * t12);
+        let t136 = p.m3 * t134;
+        let t137 = p.m3 * t132;
+        let t138 = p.m4 * t134;
+        let t139 = p.m4 * T::fmuladd(-c_q4, t135, s_q4 * t132);
+        let t140 = p.m4 * T::fmuladd(c_q4, t132, s_q4 * t135);
+        let t141 = p.l4 * t140;
+        let t142 = p.l4 * t138;
+        let t143 = T::fmuladd(c_q4, t140, s_q4 * t139);
+        let t144 = s_q4 * t142;
+        let t145 = T::fmuladd(p.l3, t137, T::fmuladd(t10, t143, t141));
+        let t146 = T::fmuladd(p.l3, t136, T::fmuladd(t10, t138, c_q4 * t142));
+        let t147 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(-p.m3, t135, T::fmuladd(-s_q4, t140, c_q4 * t139)),
+            c_q3 * (t136 + t138),
+        );
+        let t148 = p.l2 * t13;
+        let t149 = p.m2 * T::fmuladd(t14, t23, p.l2 * t15);
+        let t150 = p.iyy2 * t14;
+        let t151 = p.izz2 * t13;
+        let t152 = s_q3 * t14;
+        let t153 = c_q3 * t14;
+        let t154 = T::fmuladd(dq3, t153, s_q3 * t16);
+        let t155 = T::fmuladd(-dq3, t152, c_q3 * t16);
+        let t156 = t9 * t13;
+        let t157 = T::fmuladd(t14, t36, t9 * t15);
+        let t158 = t21 + T::fmuladd(t14, t156, t38);
+        let t159 = t20 + T::fmuladd(-t13, t156, t37);
+        let t160 = T::fmuladd(s_q3, t158, c_q3 * t157);
+        let t161 = T::fmuladd(-c_q3, t158, s_q3 * t157);
+        let t162 = p.l3 * t13;
+        let t163 = p.l3 * t152;
+        let t164 = p.m3
+            * (T::fmuladd(t30, t163, t45 * t153) + T::fmuladd(p.l3, t15, t160));
+        let t165 = p.m3
+            * (T::fmuladd(-t30, t162, t44 * t153) + T::fmuladd(p.l3, t154, t159));
+        let t166 = p.ixx3 * t152;
+        let t167 = p.iyy3 * t153;
+        let t168 = p.izz3 * t13;
+        let t169 = s_q4 * t13;
+        let t170 = T::fmuladd(c_q4, t153, -t169);
+        let t171 = c_q4 * t13;
+        let t172 = T::fmuladd(s_q4, t153, t171);
+        let t173 = T::fmuladd(dq4, t170, T::fmuladd(c_q4, t15, s_q4 * t155));
+        let t174 = t10 * t13;
+        let t175 = t10 * t152;
+        let t176 = t161
+            + (T::fmuladd(t29, t175, t61 * t152) - T::fmuladd(t31, t174, t13 * t60));
+        let t177 = T::fmuladd(-t30, t174, t60 * t153) + T::fmuladd(t10, t154, t159);
+        let t178 = p.l4 * t172;
+        let t179 = p.l4 * t152;
+        let t180 = p.m4
+            * (T::fmuladd(t54, t179, t69 * t170)
+                + T::fmuladd(
+                    p.l4,
+                    t173,
+                    T::fmuladd(t30, t175, t61 * t153) + T::fmuladd(t10, t15, t160),
+                ));
+        let t181 = p.m4
+            * (T::fmuladd(-s_q4, t177, c_q4 * t176)
+                + (T::fmuladd(t56, t179, t69 * t152)
+                    - T::fmuladd(t55, t178, t68 * t172)));
+        let t182 = p.m4
+            * (T::fmuladd(-t54, t178, t68 * t170)
+                + T::fmuladd(p.l4, t154, T::fmuladd(c_q4, t177, s_q4 * t176)));
+        let t183 = p.ixx4 * t152;
+        let t184 = p.iyy4 * t170;
+        let t185 = p.izz4 * t172;
+        let t186 = T::fmuladd(
+            p.iyy4,
+            T::fmuladd(-dq4, t172, T::fmuladd(-s_q4, t15, c_q4 * t155)),
+            T::fmuladd(-t75, t172, t55 * t183) - T::fmuladd(-t56, t185, t77 * t152),
+        );
+        let t187 = T::fmuladd(
+            p.l4,
+            t182,
             T::fmuladd(
-                p.l4,
-                t74,
-                T::fmuladd(p.ixx4, t59, T::fmuladd(-t55, t76, t54 * t77)),
+                p.ixx4,
+                t154,
+                T::fmuladd(-t54, t185, t77 * t170) - T::fmuladd(-t76, t172, t55 * t184),
             ),
         );
-    let t93 = T::fmuladd(p.iyy3, t33, T::fmuladd(t31, t49, -t53)) + (t86 - t87);
-    let t94 = s_q3 * t92;
-    let t95 = c_q3 * t93;
-    let t96 = p.m2 * (p.l2 * p.l2);
-    let t97 = p.m3 * (p.l3 * p.l3);
-    let t98 = p.l4 * p.m4;
-    let t99 = p.m4 * (p.l4 * p.l4);
-    let t100 = p.ixx4 + t99;
-    let t101 = p.izz4 + t99;
-    let t102 = c_q4 * t98;
-    let t103 = s_q4 * t98;
-    let t104 = c_q4 * t101;
-    let t105 = t10 * t102;
-    let t106 = T::lit(2.0) * t105;
-    let t107 = p.m4 * (t10 * t10);
-    let t108 = p.m3 + p.m4;
-    let t109 = T::fmuladd(p.l3, p.m3, T::fmuladd(p.m4, t10, t102));
-    let t110 = p.ixx3 + t97 + (t100 + t106 + t107);
-    let t111 = c_q3 * t109;
-    let t112 = s_q3 * t110;
-    let t113 = t9 * t111;
-    let t114 = T::lit(2.0) * t113;
-    let t115 = t108 * (t9 * t9);
-    let t116 = t100 + t105;
-    let t117 = s_q3 * t103;
-    let t118 = T::fmuladd(t9, t102, c_q3 * t116);
-    let t119 = T::fmuladd(-t8, t117, T::fmuladd(-c_q2, t9 * t117, s_q2 * (s_q3 * t116)));
-    let t120 = p.iyy3
-        + (t106
-            + (T::fmuladd(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t101)) - (t105 + t105)));
-    let t121 = c_q3 * t120;
-    let t122 = s_q4 * p.iyy4;
-    let t123 = T::fmuladd(-t10, t103, T::fmuladd(-s_q4, t104, c_q4 * t122));
-    let t124 = c_q3 * t123;
-    let t125 = T::fmuladd(-t9, t103, t124);
-    let t126 = p.izz3 + t97 + (t107 + (t106 + T::fmuladd(s_q4, t122, c_q4 * t104)));
-    let t127 = s_q3 * t123;
-    let t128 = T::fmuladd(
-        -c_q2,
-        t127,
-        s_q2 * T::fmuladd(t9, s_q3 * t109, T::fmuladd(-s_q3, t121, c_q3 * t112)),
-    );
-    let t129 = T::fmuladd(t8, t111, T::fmuladd(c_q2, t113 + t126, s_q2 * t124));
-    let t130 = -t127;
-    let t131 = c_q2 * t11;
-    let t132 = s_q2 * t11;
-    let t133 = p.m2 * t12;
-    let t134 = T::fmuladd(-s_q3, t131, c_q3 * t12);
-    let t135 = T::fmuladd(c_q3, t131, s_q3 * t12);
-    let t136 = p.m3 * t134;
-    let t137 = p.m3 * t132;
-    let t138 = p.m4 * t134;
-    let t139 = p.m4 * T::fmuladd(-c_q4, t135, s_q4 * t132);
-    let t140 = p.m4 * T::fmuladd(c_q4, t132, s_q4 * t135);
-    let t141 = p.l4 * t140;
-    let t142 = p.l4 * t138;
-    let t143 = T::fmuladd(c_q4, t140, s_q4 * t139);
-    let t144 = s_q4 * t142;
-    let t145 = T::fmuladd(p.l3, t137, T::fmuladd(t10, t143, t141));
-    let t146 = T::fmuladd(p.l3, t136, T::fmuladd(t10, t138, c_q4 * t142));
-    let t147 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(-p.m3, t135, T::fmuladd(-s_q4, t140, c_q4 * t139)),
-        c_q3 * (t136 + t138),
-    );
-    let t148 = p.l2 * t13;
-    let t149 = p.m2 * T::fmuladd(t14, t23, p.l2 * t15);
-    let t150 = p.iyy2 * t14;
-    let t151 = p.izz2 * t13;
-    let t152 = s_q3 * t14;
-    let t153 = c_q3 * t14;
-    let t154 = T::fmuladd(dq3, t153, s_q3 * t16);
-    let t155 = T::fmuladd(-dq3, t152, c_q3 * t16);
-    let t156 = t9 * t13;
-    let t157 = T::fmuladd(t14, t36, t9 * t15);
-    let t158 = t21 + T::fmuladd(t14, t156, t38);
-    let t159 = t20 + T::fmuladd(-t13, t156, t37);
-    let t160 = T::fmuladd(s_q3, t158, c_q3 * t157);
-    let t161 = T::fmuladd(-c_q3, t158, s_q3 * t157);
-    let t162 = p.l3 * t13;
-    let t163 = p.l3 * t152;
-    let t164 = p.m3 * (T::fmuladd(t30, t163, t45 * t153) + T::fmuladd(p.l3, t15, t160));
-    let t165 = p.m3
-        * (T::fmuladd(-t30, t162, t44 * t153) + T::fmuladd(p.l3, t154, t159));
-    let t166 = p.ixx3 * t152;
-    let t167 = p.iyy3 * t153;
-    let t168 = p.izz3 * t13;
-    let t169 = s_q4 * t13;
-    let t170 = T::fmuladd(c_q4, t153, -t169);
-    let t171 = c_q4 * t13;
-    let t172 = T::fmuladd(s_q4, t153, t171);
-    let t173 = T::fmuladd(dq4, t170, T::fmuladd(c_q4, t15, s_q4 * t155));
-    let t174 = t10 * t13;
-    let t175 = t10 * t152;
-    let t176 = t161
-        + (T::fmuladd(t29, t175, t61 * t152) - T::fmuladd(t31, t174, t13 * t60));
-    let t177 = T::fmuladd(-t30, t174, t60 * t153) + T::fmuladd(t10, t154, t159);
-    let t178 = p.l4 * t172;
-    let t179 = p.l4 * t152;
-    let t180 = p.m4
-        * (T::fmuladd(t54, t179, t69 * t170)
-            + T::fmuladd(
-                p.l4,
+        let t188 = T::fmuladd(
+            -p.l4,
+            t180,
+            T::fmuladd(
+                -p.izz4,
                 t173,
-                T::fmuladd(t30, t175, t61 * t153) + T::fmuladd(t10, t15, t160),
-            ));
-    let t181 = p.m4
-        * (T::fmuladd(-s_q4, t177, c_q4 * t176)
-            + (T::fmuladd(t56, t179, t69 * t152) - T::fmuladd(t55, t178, t68 * t172)));
-    let t182 = p.m4
-        * (T::fmuladd(-t54, t178, t68 * t170)
-            + T::fmuladd(p.l4, t154, T::fmuladd(c_q4, t177, s_q4 * t176)));
-    let t183 = p.ixx4 * t152;
-    let t184 = p.iyy4 * t170;
-    let t185 = p.izz4 * t172;
-    let t186 = T::fmuladd(
-        p.iyy4,
-        T::fmuladd(-dq4, t172, T::fmuladd(-s_q4, t15, c_q4 * t155)),
-        T::fmuladd(-t75, t172, t55 * t183) - T::fmuladd(-t56, t185, t77 * t152),
-    );
-    let t187 = T::fmuladd(
-        p.l4,
-        t182,
-        T::fmuladd(
-            p.ixx4,
-            t154,
-            T::fmuladd(-t54, t185, t77 * t170) - T::fmuladd(-t76, t172, t55 * t184),
-        ),
-    );
-    let t188 = T::fmuladd(
-        -p.l4,
-        t180,
-        T::fmuladd(
-            -p.izz4,
-            t173,
-            T::fmuladd(t56, t184, t76 * t152) - T::fmuladd(t54, t183, t75 * t170),
-        ),
-    );
-    let t189 = T::fmuladd(-c_q4, t182, s_q4 * t181);
-    let t190 = T::fmuladd(
-        p.l3,
-        t165,
-        T::fmuladd(
-            p.ixx3,
-            t154,
-            T::fmuladd(-t30, t168, t51 * t153) - T::fmuladd(-t13, t50, t31 * t167),
-        ),
-    ) + T::fmuladd(-t10, t189, t187);
-    let t191 = T::fmuladd(
-        p.iyy3,
-        t155,
-        T::fmuladd(-t13, t49, t31 * t166) - T::fmuladd(-t29, t168, t51 * t152),
-    ) + T::fmuladd(-s_q4, t188, c_q4 * t186);
-    let t192 = T::fmuladd(
-        -p.l3,
-        t164,
-        T::fmuladd(
-            -p.izz3,
-            t15,
-            T::fmuladd(t29, t167, t50 * t152) - T::fmuladd(t30, t166, t49 * t153),
-        ),
-    ) + T::fmuladd(-t10, t180, T::fmuladd(c_q4, t188, s_q4 * t186));
-    let t193 = T::fmuladd(
-        s_q3,
-        T::fmuladd(
-            p.m3,
-            t161
-                + (T::fmuladd(t29, t163, t45 * t152) - T::fmuladd(t31, t162, t13 * t44)),
-            T::fmuladd(s_q4, t182, c_q4 * t181),
-        ),
-        c_q3 * (t164 + t180),
-    );
-    let t194 = p.l3 * t30;
-    let t195 = p.m3 * (t43 - T::fmuladd(t30, t194, -t47));
-    let t196 = p.m3 * T::fmuladd(-t29, t44, p.l3 * t33);
-    let t197 = p.ixx3 * t30;
-    let t198 = p.iyy3 * t29;
-    let t199 = c_q4 * t29;
-    let t200 = s_q4 * t29;
-    let t201 = T::fmuladd(dq4, t199, s_q4 * t32);
-    let t202 = t10 * t30;
-    let t203 = T::fmuladd(t29, t202, t62) - t42;
-    let t204 = T::fmuladd(-t29, t60, t10 * t33);
-    let t205 = p.l4 * t200;
-    let t206 = p.l4 * t30;
-    let t207 = p.m4
-        * (T::fmuladd(p.l4, t201, t43 - T::fmuladd(t30, t202, -t63))
-            - T::fmuladd(-t69, t199, t54 * t206));
-    let t208 = p.m4
-        * (T::fmuladd(-s_q4, t204, c_q4 * t203)
-            + (T::fmuladd(t55, t205, t68 * t200) + T::fmuladd(t56, t206, t30 * t69)));
-    let t209 = p.m4
-        * (T::fmuladd(-t68, t199, t54 * t205)
-            + T::fmuladd(p.l4, t33, T::fmuladd(c_q4, t204, s_q4 * t203)));
-    let t210 = p.ixx4 * t30;
-    let t211 = p.iyy4 * t199;
-    let t212 = p.izz4 * t200;
-    let t213 = T::fmuladd(
-        p.iyy4,
-        T::fmuladd(-c_q4, t32, dq4 * t200),
-        T::fmuladd(t55, t210, t75 * t200) - T::fmuladd(t56, t212, t30 * t77),
-    );
-    let t214 = T::fmuladd(
-        p.l4,
-        t209,
-        T::fmuladd(
-            p.ixx4,
-            t33,
-            T::fmuladd(-t77, t199, t54 * t212) - T::fmuladd(-t55, t211, t76 * t200),
-        ),
-    );
-    let t215 = T::fmuladd(
-        p.l4,
-        t207,
-        T::fmuladd(
-            p.izz4,
-            t201,
-            T::fmuladd(-t56, t211, t30 * t76) - T::fmuladd(-t75, t199, t54 * t210),
-        ),
-    );
-    let t216 = T::fmuladd(-c_q4, t209, s_q4 * t208);
-    let t217 = T::fmuladd(
-        p.l3,
-        t196,
-        T::fmuladd(p.ixx3, t33, T::fmuladd(t31, t198, -t53)),
-    ) + T::fmuladd(-t10, t216, t214);
-    let t218 = T::fmuladd(-p.iyy3, t32, T::fmuladd(t31, t197, -t52))
-        + T::fmuladd(-s_q4, t215, c_q4 * t213);
-    let t219 = T::fmuladd(
-        p.l3,
-        t195,
-        T::fmuladd(-t29, t198, t30 * t50) - T::fmuladd(-t29, t49, t30 * t197),
-    ) + T::fmuladd(t10, t207, T::fmuladd(c_q4, t215, s_q4 * t213));
-    let t220 = T::fmuladd(-s_q3, t90, c_q3 * (t195 + t207))
-        - T::fmuladd(
+                T::fmuladd(t56, t184, t76 * t152) - T::fmuladd(t54, t183, t75 * t170),
+            ),
+        );
+        let t189 = T::fmuladd(-c_q4, t182, s_q4 * t181);
+        let t190 = T::fmuladd(
+            p.l3,
+            t165,
+            T::fmuladd(
+                p.ixx3,
+                t154,
+                T::fmuladd(-t30, t168, t51 * t153) - T::fmuladd(-t13, t50, t31 * t167),
+            ),
+        ) + T::fmuladd(-t10, t189, t187);
+        let t191 = T::fmuladd(
+            p.iyy3,
+            t155,
+            T::fmuladd(-t13, t49, t31 * t166) - T::fmuladd(-t29, t168, t51 * t152),
+        ) + T::fmuladd(-s_q4, t188, c_q4 * t186);
+        let t192 = T::fmuladd(
+            -p.l3,
+            t164,
+            T::fmuladd(
+                -p.izz3,
+                t15,
+                T::fmuladd(t29, t167, t50 * t152) - T::fmuladd(t30, t166, t49 * t153),
+            ),
+        ) + T::fmuladd(-t10, t180, T::fmuladd(c_q4, t188, s_q4 * t186));
+        let t193 = T::fmuladd(
             s_q3,
             T::fmuladd(
                 p.m3,
-                T::fmuladd(t29, t194, t46) - t42,
-                T::fmuladd(s_q4, t209, c_q4 * t208),
+                t161
+                    + (T::fmuladd(t29, t163, t45 * t152)
+                        - T::fmuladd(t31, t162, t13 * t44)),
+                T::fmuladd(s_q4, t182, c_q4 * t181),
             ),
-            c_q3 * t91,
+            c_q3 * (t164 + t180),
         );
-    let t221 = p.l4 * t54;
-    let t222 = p.m4 * T::fmuladd(t55, t69, p.l4 * t57);
-    let t223 = p.m4 * (t67 + T::fmuladd(t55, t221, t71));
-    let t224 = p.m4 * (t66 + T::fmuladd(-t54, t221, t70));
-    let t225 = p.iyy4 * t55;
-    let t226 = p.izz4 * t54;
-    let t227 = T::fmuladd(p.iyy4, t58, T::fmuladd(t56, t226, -t79));
-    let t228 = T::fmuladd(
-        p.l4,
-        t224,
-        T::fmuladd(-t54, t226, t55 * t77) - T::fmuladd(-t54, t76, t55 * t225),
-    );
-    let t229 = T::fmuladd(
-        -p.l4,
-        t222,
-        T::fmuladd(-p.izz4, t57, T::fmuladd(t56, t225, -t78)),
-    );
-    let t230 = T::fmuladd(-s_q4, t223, t82) - T::fmuladd(c_q4, t224, -t83);
-    let t231 = T::fmuladd(c_q4, t227, -t88) - T::fmuladd(s_q4, t229, t89);
-    let t232 = T::fmuladd(-t10, t230, t228);
-    let t233 = T::fmuladd(
-        -t10,
-        t222,
-        T::fmuladd(s_q4, t227, t86) + T::fmuladd(c_q4, t229, -t87),
-    );
-    let t234 = T::fmuladd(
-        s_q3,
-        T::fmuladd(s_q4, t224, t85) - T::fmuladd(c_q4, t223, t84),
-        c_q3 * t222,
-    );
-    let t235 = t17 + t17;
-    let t236 = s_q2 * t235;
-    let t237 = p.m2 * T::fmuladd(s_q2, t23, p.l2 * t4);
-    let t238 = s_q2 * p.iyy2;
-    let t239 = c_q2 * p.izz2;
-    let t240 = T::fmuladd(t1, dq3, s_q3 * t5);
-    let t241 = T::fmuladd(-t0, dq3, c_q3 * t5);
-    let t242 = c_q2 * t9;
-    let t243 = T::fmuladd(s_q2, t36, t4 * t9);
-    let t244 = T::fmuladd(c_q2, t235, T::fmuladd(t14, t242, c_q2 * t35));
-    let t245 = t236 + T::fmuladd(t13, t242, s_q2 * t35);
-    let t246 = T::fmuladd(-c_q3, t243, s_q3 * t244);
-    let t247 = T::fmuladd(c_q3, t244, s_q3 * t243);
-    let t248 = c_q2 * p.l3;
-    let t249 = p.m3 * (T::fmuladd(-p.l3, t4, t246) - T::fmuladd(t6, t30, t1 * t45));
-    let t250 = p.m3 * (T::fmuladd(t30, t248, t1 * t44) + T::fmuladd(p.l3, t240, t245));
-    let t251 = t0 * p.ixx3;
-    let t252 = t1 * p.iyy3;
-    let t253 = c_q2 * p.izz3;
-    let t254 = T::fmuladd(t2, dq4, T::fmuladd(s_q4, t241, c_q4 * t4));
-    let t255 = c_q2 * t10;
-    let t256 = t0 * t10;
-    let t257 = t247
-        + (T::fmuladd(t31, t255, c_q2 * t60) + T::fmuladd(t29, t256, t0 * t61));
-    let t258 = T::fmuladd(t30, t255, t1 * t60) + T::fmuladd(t10, t240, t245);
-    let t259 = t0 * p.l4;
-    let t260 = p.m4
-        * (T::fmuladd(
+        let t194 = T::fmuladd(
+            s_q2,
+            T::fmuladd(p.iyy2, t16, T::fmuladd(dq2, t151, -t28))
+                + T::fmuladd(c_q3, t191, s_q3 * t190),
+            c_q2 * (T::fmuladd(p.iyy2, t15, T::fmuladd(-dq2, t26, t27)) + (t94 + t95)),
+        )
+            + T::fmuladd(
+                -s_q2,
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(-t13, t23, T::fmuladd(p.l2, t16, t18)),
+                    T::fmuladd(p.izz2, t16, T::fmuladd(dq2, t25, -t28)),
+                )
+                    + T::fmuladd(
+                        t9,
+                        T::fmuladd(-s_q3, t91, c_q3 * t90),
+                        T::fmuladd(
+                            p.l3,
+                            t48,
+                            T::fmuladd(p.izz3, t34, T::fmuladd(-t30, t49, t29 * t50)),
+                        ) + T::fmuladd(t10, t72, t88 + t89),
+                    ),
+                c_q2
+                    * (T::fmuladd(
+                        -p.l2,
+                        t149,
+                        T::fmuladd(-p.izz2, t15, T::fmuladd(dq2, t150, -t27)),
+                    ) + T::fmuladd(-t9, t193, t192)),
+            );
+        let t195 = p.l3 * t30;
+        let t196 = p.m3 * (t43 - T::fmuladd(t30, t195, -t47));
+        let t197 = p.m3 * T::fmuladd(-t29, t44, p.l3 * t33);
+        let t198 = p.ixx3 * t30;
+        let t199 = p.iyy3 * t29;
+        let t200 = c_q4 * t29;
+        let t201 = s_q4 * t29;
+        let t202 = T::fmuladd(dq4, t200, s_q4 * t32);
+        let t203 = t10 * t30;
+        let t204 = T::fmuladd(t29, t203, t62) - t42;
+        let t205 = T::fmuladd(-t29, t60, t10 * t33);
+        let t206 = p.l4 * t201;
+        let t207 = p.l4 * t30;
+        let t208 = p.m4
+            * (T::fmuladd(p.l4, t202, t43 - T::fmuladd(t30, t203, -t63))
+                - T::fmuladd(-t69, t200, t54 * t207));
+        let t209 = p.m4
+            * (T::fmuladd(-s_q4, t205, c_q4 * t204)
+                + (T::fmuladd(t55, t206, t68 * t201)
+                    + T::fmuladd(t56, t207, t30 * t69)));
+        let t210 = p.m4
+            * (T::fmuladd(-t68, t200, t54 * t206)
+                + T::fmuladd(p.l4, t33, T::fmuladd(c_q4, t205, s_q4 * t204)));
+        let t211 = p.ixx4 * t30;
+        let t212 = p.iyy4 * t200;
+        let t213 = p.izz4 * t201;
+        let t214 = T::fmuladd(
+            p.iyy4,
+            T::fmuladd(-c_q4, t32, dq4 * t201),
+            T::fmuladd(t55, t211, t75 * t201) - T::fmuladd(t56, t213, t30 * t77),
+        );
+        let t215 = T::fmuladd(
+            p.l4,
+            t210,
+            T::fmuladd(
+                p.ixx4,
+                t33,
+                T::fmuladd(-t77, t200, t54 * t213) - T::fmuladd(-t55, t212, t76 * t201),
+            ),
+        );
+        let t216 = T::fmuladd(
+            p.l4,
+            t208,
+            T::fmuladd(
+                p.izz4,
+                t202,
+                T::fmuladd(-t56, t212, t30 * t76) - T::fmuladd(-t75, t200, t54 * t211),
+            ),
+        );
+        let t217 = T::fmuladd(-c_q4, t210, s_q4 * t209);
+        let t218 = T::fmuladd(
+            p.l3,
+            t197,
+            T::fmuladd(p.ixx3, t33, T::fmuladd(t31, t199, -t53)),
+        ) + T::fmuladd(-t10, t217, t215);
+        let t219 = T::fmuladd(-p.iyy3, t32, T::fmuladd(t31, t198, -t52))
+            + T::fmuladd(-s_q4, t216, c_q4 * t214);
+        let t220 = T::fmuladd(
+            p.l3,
+            t196,
+            T::fmuladd(-t29, t199, t30 * t50) - T::fmuladd(-t29, t49, t30 * t198),
+        ) + T::fmuladd(t10, t208, T::fmuladd(c_q4, t216, s_q4 * t214));
+        let t221 = T::fmuladd(-s_q3, t90, c_q3 * (t196 + t208))
+            - T::fmuladd(
+                s_q3,
+                T::fmuladd(
+                    p.m3,
+                    T::fmuladd(t29, t195, t46) - t42,
+                    T::fmuladd(s_q4, t210, c_q4 * t209),
+                ),
+                c_q3 * t91,
+            );
+        let t222 = p.l4 * t54;
+        let t223 = p.m4 * T::fmuladd(t55, t69, p.l4 * t57);
+        let t224 = p.m4 * (t67 + T::fmuladd(t55, t222, t71));
+        let t225 = p.m4 * (t66 + T::fmuladd(-t54, t222, t70));
+        let t226 = p.iyy4 * t55;
+        let t227 = p.izz4 * t54;
+        let t228 = T::fmuladd(p.iyy4, t58, T::fmuladd(t56, t227, -t79));
+        let t229 = T::fmuladd(
+            p.l4,
+            t225,
+            T::fmuladd(-t54, t227, t55 * t77) - T::fmuladd(-t54, t76, t55 * t226),
+        );
+        let t230 = T::fmuladd(
             -p.l4,
-            t254,
-            T::fmuladd(-t4, t10, t246) - T::fmuladd(t30, t256, t1 * t61),
-        ) - T::fmuladd(t54, t259, t2 * t69));
-    let t261 = p.m4
-        * (T::fmuladd(-s_q4, t258, c_q4 * t257)
-            + (T::fmuladd(t7, t55, t3 * t68) + T::fmuladd(t56, t259, t0 * t69)));
-    let t262 = p.m4
-        * (T::fmuladd(t7, t54, t2 * t68)
-            + T::fmuladd(p.l4, t240, T::fmuladd(c_q4, t258, s_q4 * t257)));
-    let t263 = t0 * p.ixx4;
-    let t264 = t2 * p.iyy4;
-    let t265 = t3 * p.izz4;
-    let t266 = T::fmuladd(
-        p.iyy4,
-        T::fmuladd(t3, dq4, T::fmuladd(-s_q4, t4, c_q4 * t241)),
-        T::fmuladd(t55, t263, t3 * t75) - T::fmuladd(t56, t265, t0 * t77),
-    );
-    let t267 = T::fmuladd(
-        p.l4,
-        t262,
-        T::fmuladd(
-            p.ixx4,
+            t223,
+            T::fmuladd(-p.izz4, t57, T::fmuladd(t56, t226, -t78)),
+        );
+        let t231 = T::fmuladd(-s_q4, t224, t82) - T::fmuladd(c_q4, t225, -t83);
+        let t232 = T::fmuladd(c_q4, t228, -t88) - T::fmuladd(s_q4, t230, t89);
+        let t233 = T::fmuladd(-t10, t231, t229);
+        let t234 = T::fmuladd(
+            -t10,
+            t223,
+            T::fmuladd(s_q4, t228, t86) + T::fmuladd(c_q4, t230, -t87),
+        );
+        let t235 = T::fmuladd(
+            s_q3,
+            T::fmuladd(s_q4, t225, t85) - T::fmuladd(c_q4, t224, t84),
+            c_q3 * t223,
+        );
+        let t236 = t17 + t17;
+        let t237 = s_q2 * t236;
+        let t238 = p.m2 * T::fmuladd(s_q2, t23, p.l2 * t4);
+        let t239 = s_q2 * p.iyy2;
+        let t240 = c_q2 * p.izz2;
+        let t241 = T::fmuladd(dq3, t1, s_q3 * t5);
+        let t242 = T::fmuladd(-dq3, t0, c_q3 * t5);
+        let t243 = c_q2 * t9;
+        let t244 = T::fmuladd(s_q2, t36, t4 * t9);
+        let t245 = T::fmuladd(c_q2, t236, T::fmuladd(t14, t243, c_q2 * t35));
+        let t246 = t237 + T::fmuladd(t13, t243, s_q2 * t35);
+        let t247 = T::fmuladd(-c_q3, t244, s_q3 * t245);
+        let t248 = T::fmuladd(c_q3, t245, s_q3 * t244);
+        let t249 = c_q2 * p.l3;
+        let t250 = p.m3 * (T::fmuladd(-p.l3, t4, t247) - T::fmuladd(t6, t30, t1 * t45));
+        let t251 = p.m3
+            * (T::fmuladd(t30, t249, t1 * t44) + T::fmuladd(p.l3, t241, t246));
+        let t252 = t0 * p.ixx3;
+        let t253 = t1 * p.iyy3;
+        let t254 = c_q2 * p.izz3;
+        [
+            t128,
+            t129,
+            t130,
+            t132,
+            t133,
+            t137,
+            t141,
+            t143,
+            t144,
+            t145,
+            t146,
+            t147,
+            t148,
+            t149,
+            t150,
+            t151,
+            t152,
+            t153,
+            t156,
+            t162,
+            t165,
+            t168,
+            t169,
+            t171,
+            t174,
+            t187,
+            t189,
+            t190,
+            t191,
+            t192,
+            t193,
+            t194,
+            t195,
+            t197,
+            t198,
+            t199,
+            t200,
+            t201,
+            t203,
+            t207,
+            t211,
+            t215,
+            t217,
+            t218,
+            t219,
+            t220,
+            t221,
+            t222,
+            t226,
+            t227,
+            t229,
+            t231,
+            t232,
+            t233,
+            t234,
+            t235,
+            t237,
+            t238,
+            t239,
             t240,
-            T::fmuladd(t54, t265, t2 * t77) - T::fmuladd(t55, t264, t3 * t76),
-        ),
-    );
-    let t268 = T::fmuladd(
-        p.l4,
-        t260,
-        T::fmuladd(
-            -p.izz4,
+            t241,
+            t242,
+            t246,
+            t247,
+            t248,
+            t249,
+            t250,
+            t251,
+            t252,
+            t253,
             t254,
-            T::fmuladd(t56, t264, t0 * t76) - T::fmuladd(t54, t263, t2 * t75),
-        ),
-    );
-    let t269 = T::fmuladd(-c_q4, t262, s_q4 * t261);
-    let t270 = T::fmuladd(
-        p.l3,
-        t250,
-        T::fmuladd(
-            p.ixx3,
-            t240,
-            T::fmuladd(t30, t253, t1 * t51) - T::fmuladd(t31, t252, c_q2 * t50),
-        ),
-    ) + T::fmuladd(-t10, t269, t267);
-    let t271 = T::fmuladd(
-        p.iyy3,
-        t241,
-        T::fmuladd(t31, t251, c_q2 * t49) - T::fmuladd(t29, t253, t0 * t51),
-    ) + T::fmuladd(-s_q4, t268, c_q4 * t266);
-    let t272 = T::fmuladd(
-        p.l3,
-        t249,
-        T::fmuladd(
-            -t4,
-            p.izz3,
-            T::fmuladd(t29, t252, t0 * t50) - T::fmuladd(t30, t251, t1 * t49),
-        ),
-    ) + T::fmuladd(t10, t260, T::fmuladd(c_q4, t268, s_q4 * t266));
-    let t273 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(
-            p.m3,
-            t247 + (T::fmuladd(t31, t248, c_q2 * t44) + T::fmuladd(t6, t29, t0 * t45)),
-            T::fmuladd(s_q4, t262, c_q4 * t261),
-        ),
-        c_q3 * (t249 + t260),
-    );
-    let t274 = p.m2 * (t148 + t148);
-    let t275 = T::fmuladd(-s_q3, dq3, t152);
-    let t276 = T::fmuladd(-c_q3, dq3, t153);
-    let t277 = t36 + t36;
-    let t278 = t156 + t156;
-    let t279 = T::fmuladd(-c_q3, t278, s_q3 * t277);
-    let t280 = T::fmuladd(c_q3, t277, s_q3 * t278);
-    let t281 = c_q3 * p.l3;
-    let t282 = p.m3 * (t279 - t162 - T::fmuladd(-s_q3, t45, t30 * t281));
-    let t283 = p.m3 * T::fmuladd(-s_q3, t44, p.l3 * t275);
-    let t284 = c_q3 * p.ixx3;
-    let t285 = s_q3 * p.iyy3;
-    let t286 = s_q3 * c_q4;
-    let t287 = s_q3 * s_q4;
-    let t288 = T::fmuladd(dq4, t286, -T::fmuladd(s_q4, t276, t171));
-    let t289 = c_q3 * t10;
-    let t290 = t280 + T::fmuladd(t29, t289, c_q3 * t61);
-    let t291 = T::fmuladd(-s_q3, t60, t10 * t275);
-    let t292 = p.l4 * t287;
-    let t293 = c_q3 * p.l4;
-    let t294 = p.m4
-        * (T::fmuladd(p.l4, t288, t279 - t174 - T::fmuladd(-s_q3, t61, t30 * t289))
-            - T::fmuladd(-t69, t286, t54 * t293));
-    let t295 = p.m4
-        * (T::fmuladd(-s_q4, t291, c_q4 * t290)
-            + (T::fmuladd(t55, t292, t68 * t287) + T::fmuladd(t56, t293, c_q3 * t69)));
-    let t296 = p.m4
-        * (T::fmuladd(-t68, t286, t54 * t292)
-            + T::fmuladd(p.l4, t275, T::fmuladd(c_q4, t291, s_q4 * t290)));
-    let t297 = c_q3 * p.ixx4;
-    let t298 = p.iyy4 * t286;
-    let t299 = p.izz4 * t287;
-    let t300 = T::fmuladd(
-        p.iyy4,
-        T::fmuladd(dq4, t287, T::fmuladd(c_q4, t276, -t169)),
-        T::fmuladd(t55, t297, t75 * t287) - T::fmuladd(t56, t299, c_q3 * t77),
-    );
-    let t301 = T::fmuladd(
-        p.l4,
-        t296,
-        T::fmuladd(
-            p.ixx4,
+        ]
+    };
+    let [t268, t270, t271, t272, t273, t274, t275, t284, t302, t304, t305, t306, t307,
+    t308, t309, t319, t321, t322, t323, t324, t325, t330, t331, t332, t333, t334] = {
+        let t255 = T::fmuladd(dq4, t2, T::fmuladd(s_q4, t242, c_q4 * t4));
+        let t256 = c_q2 * t10;
+        let t257 = t0 * t10;
+        let t258 = t248
+            + (T::fmuladd(t31, t256, c_q2 * t60) + T::fmuladd(t29, t257, t0 * t61));
+        let t259 = T::fmuladd(t30, t256, t1 * t60) + T::fmuladd(t10, t241, t246);
+        let t260 = t0 * p.l4;
+        let t261 = p.m4
+            * (T::fmuladd(
+                -p.l4,
+                t255,
+                T::fmuladd(-t4, t10, t247) - T::fmuladd(t30, t257, t1 * t61),
+            ) - T::fmuladd(t54, t260, t2 * t69));
+        let t262 = p.m4
+            * (T::fmuladd(-s_q4, t259, c_q4 * t258)
+                + (T::fmuladd(t7, t55, t3 * t68) + T::fmuladd(t56, t260, t0 * t69)));
+        let t263 = p.m4
+            * (T::fmuladd(t7, t54, t2 * t68)
+                + T::fmuladd(p.l4, t241, T::fmuladd(c_q4, t259, s_q4 * t258)));
+        let t264 = t0 * p.ixx4;
+        let t265 = t2 * p.iyy4;
+        let t266 = t3 * p.izz4;
+        let t267 = T::fmuladd(
+            p.iyy4,
+            T::fmuladd(dq4, t3, T::fmuladd(-s_q4, t4, c_q4 * t242)),
+            T::fmuladd(t55, t264, t3 * t75) - T::fmuladd(t56, t266, t0 * t77),
+        );
+        let t268 = T::fmuladd(
+            p.l4,
+            t263,
+            T::fmuladd(
+                p.ixx4,
+                t241,
+                T::fmuladd(t54, t266, t2 * t77) - T::fmuladd(t55, t265, t3 * t76),
+            ),
+        );
+        let t269 = T::fmuladd(
+            p.l4,
+            t261,
+            T::fmuladd(
+                -p.izz4,
+                t255,
+                T::fmuladd(t56, t265, t0 * t76) - T::fmuladd(t54, t264, t2 * t75),
+            ),
+        );
+        let t270 = T::fmuladd(-c_q4, t263, s_q4 * t262);
+        let t271 = T::fmuladd(
+            p.l3,
+            t251,
+            T::fmuladd(
+                p.ixx3,
+                t241,
+                T::fmuladd(t30, t254, t1 * t51) - T::fmuladd(t31, t253, c_q2 * t50),
+            ),
+        ) + T::fmuladd(-t10, t270, t268);
+        let t272 = T::fmuladd(
+            p.iyy3,
+            t242,
+            T::fmuladd(t31, t252, c_q2 * t49) - T::fmuladd(t29, t254, t0 * t51),
+        ) + T::fmuladd(-s_q4, t269, c_q4 * t267);
+        let t273 = T::fmuladd(
+            p.l3,
+            t250,
+            T::fmuladd(
+                -t4,
+                p.izz3,
+                T::fmuladd(t29, t253, t0 * t50) - T::fmuladd(t30, t252, t1 * t49),
+            ),
+        ) + T::fmuladd(t10, t261, T::fmuladd(c_q4, t269, s_q4 * t267));
+        let t274 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(
+                p.m3,
+                t248
+                    + (T::fmuladd(t31, t249, c_q2 * t44)
+                        + T::fmuladd(t6, t29, t0 * t45)),
+                T::fmuladd(s_q4, t263, c_q4 * t262),
+            ),
+            c_q3 * (t250 + t261),
+        );
+        let t275 = p.m2 * (t148 + t148);
+        let t276 = T::fmuladd(-dq3, s_q3, t152);
+        let t277 = T::fmuladd(-dq3, c_q3, t153);
+        let t278 = t36 + t36;
+        let t279 = t156 + t156;
+        let t280 = T::fmuladd(-c_q3, t279, s_q3 * t278);
+        let t281 = T::fmuladd(c_q3, t278, s_q3 * t279);
+        let t282 = c_q3 * p.l3;
+        let t283 = p.m3 * (t280 - t162 - T::fmuladd(-s_q3, t45, t30 * t282));
+        let t284 = p.m3 * T::fmuladd(-s_q3, t44, p.l3 * t276);
+        let t285 = c_q3 * p.ixx3;
+        let t286 = s_q3 * p.iyy3;
+        let t287 = s_q3 * c_q4;
+        let t288 = s_q3 * s_q4;
+        let t289 = T::fmuladd(dq4, t287, -T::fmuladd(s_q4, t277, t171));
+        let t290 = c_q3 * t10;
+        let t291 = t281 + T::fmuladd(t29, t290, c_q3 * t61);
+        let t292 = T::fmuladd(-s_q3, t60, t10 * t276);
+        let t293 = p.l4 * t288;
+        let t294 = c_q3 * p.l4;
+        let t295 = p.m4
+            * (T::fmuladd(p.l4, t289, t280 - t174 - T::fmuladd(-s_q3, t61, t30 * t290))
+                - T::fmuladd(-t69, t287, t54 * t294));
+        let t296 = p.m4
+            * (T::fmuladd(-s_q4, t292, c_q4 * t291)
+                + (T::fmuladd(t55, t293, t68 * t288)
+                    + T::fmuladd(t56, t294, c_q3 * t69)));
+        let t297 = p.m4
+            * (T::fmuladd(-t68, t287, t54 * t293)
+                + T::fmuladd(p.l4, t276, T::fmuladd(c_q4, t292, s_q4 * t291)));
+        let t298 = c_q3 * p.ixx4;
+        let t299 = p.iyy4 * t287;
+        let t300 = p.izz4 * t288;
+        let t301 = T::fmuladd(
+            p.iyy4,
+            T::fmuladd(dq4, t288, T::fmuladd(c_q4, t277, -t169)),
+            T::fmuladd(t55, t298, t75 * t288) - T::fmuladd(t56, t300, c_q3 * t77),
+        );
+        let t302 = T::fmuladd(
+            p.l4,
+            t297,
+            T::fmuladd(
+                p.ixx4,
+                t276,
+                T::fmuladd(-t77, t287, t54 * t300) - T::fmuladd(-t55, t299, t76 * t288),
+            ),
+        );
+        let t303 = T::fmuladd(
+            p.l4,
+            t295,
+            T::fmuladd(
+                p.izz4,
+                t289,
+                T::fmuladd(-t56, t299, c_q3 * t76) - T::fmuladd(-t75, t287, t54 * t298),
+            ),
+        );
+        let t304 = T::fmuladd(-c_q4, t297, s_q4 * t296);
+        let t305 = T::fmuladd(
+            p.l3,
+            t284,
+            T::fmuladd(p.ixx3, t276, T::fmuladd(-s_q3, t51, t31 * t286)),
+        ) + T::fmuladd(-t10, t304, t302);
+        let t306 = T::fmuladd(p.iyy3, t277, T::fmuladd(-c_q3, t51, t31 * t285))
+            + T::fmuladd(-s_q4, t303, c_q4 * t301);
+        let t307 = T::fmuladd(
+            p.l3,
+            t283,
+            T::fmuladd(-t29, t286, c_q3 * t50) - T::fmuladd(-s_q3, t49, t30 * t285)
+                - t168,
+        ) + T::fmuladd(t10, t295, T::fmuladd(c_q4, t303, s_q4 * t301));
+        let t308 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(
+                p.m3,
+                t281 + T::fmuladd(t29, t282, c_q3 * t45),
+                T::fmuladd(s_q4, t297, c_q4 * t296),
+            ),
+            c_q3 * (t283 + t295),
+        );
+        let t309 = p.m3 * (t195 + t195);
+        let t310 = T::fmuladd(-dq4, s_q4, t201);
+        let t311 = t60 + t60;
+        let t312 = t203 + t203;
+        let t313 = c_q4 * p.l4;
+        let t314 = p.m4 * T::fmuladd(-s_q4, t69, p.l4 * t310);
+        let t315 = p.m4
+            * (T::fmuladd(-s_q4, t312, c_q4 * t311) + T::fmuladd(t55, t313, c_q4 * t68));
+        let t316 = p.m4
+            * (T::fmuladd(t54, t313, s_q4 * t68)
+                + (t207 + T::fmuladd(c_q4, t312, s_q4 * t311)));
+        let t317 = c_q4 * p.izz4;
+        let t318 = T::fmuladd(
+            p.iyy4,
+            T::fmuladd(dq4, c_q4, -t200),
+            T::fmuladd(-t56, t317, c_q4 * t75),
+        );
+        let t319 = T::fmuladd(
+            p.l4,
+            t316,
+            t211
+                + (T::fmuladd(t54, t317, s_q4 * t77) - T::fmuladd(t55, t122, c_q4 * t76)),
+        );
+        let t320 = T::fmuladd(
+            p.l4,
+            t314,
+            T::fmuladd(p.izz4, t310, T::fmuladd(-s_q4, t75, t56 * t122)),
+        );
+        let t321 = T::fmuladd(-c_q4, t316, s_q4 * t315);
+        let t322 = T::fmuladd(t10, t314, T::fmuladd(c_q4, t320, s_q4 * t318));
+        let t323 = T::fmuladd(p.l3, t309, t198 + T::fmuladd(p.izz3, t30, -t50))
+            + T::fmuladd(-t10, t321, t319);
+        let t324 = T::fmuladd(-p.izz3, t29, t49) - t199
+            + T::fmuladd(-s_q4, t320, c_q4 * t318);
+        let t325 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(p.m3, t44 + t44, T::fmuladd(s_q4, t316, c_q4 * t315)),
+            c_q3 * t314,
+        );
+        let t326 = p.m4 * (t222 + t222);
+        let t327 = p.m4 * (t69 + t69);
+        let t328 = t226 + T::fmuladd(p.ixx4, t55, -t77);
+        let t329 = T::fmuladd(-p.l4, t326, T::fmuladd(-p.ixx4, t54, t76) - t227);
+        let t330 = s_q4 * t327;
+        let t331 = T::fmuladd(-s_q4, t329, c_q4 * t328);
+        let t332 = t10 * t330;
+        let t333 = T::fmuladd(-t10, t326, T::fmuladd(c_q4, t329, s_q4 * t328));
+        let t334 = T::fmuladd(s_q3, c_q4 * t327, c_q3 * t326);
+        [
+            t268,
+            t270,
+            t271,
+            t272,
+            t273,
+            t274,
             t275,
-            T::fmuladd(-t77, t286, t54 * t299) - T::fmuladd(-t55, t298, t76 * t287),
-        ),
-    );
-    let t302 = T::fmuladd(
-        p.l4,
-        t294,
-        T::fmuladd(
-            p.izz4,
-            t288,
-            T::fmuladd(-t56, t298, c_q3 * t76) - T::fmuladd(-t75, t286, t54 * t297),
-        ),
-    );
-    let t303 = T::fmuladd(-c_q4, t296, s_q4 * t295);
-    let t304 = T::fmuladd(
-        p.l3,
-        t283,
-        T::fmuladd(p.ixx3, t275, T::fmuladd(-s_q3, t51, t31 * t285)),
-    ) + T::fmuladd(-t10, t303, t301);
-    let t305 = T::fmuladd(p.iyy3, t276, T::fmuladd(-c_q3, t51, t31 * t284))
-        + T::fmuladd(-s_q4, t302, c_q4 * t300);
-    let t306 = T::fmuladd(
-        p.l3,
-        t282,
-        T::fmuladd(-t29, t285, c_q3 * t50) - T::fmuladd(-s_q3, t49, t30 * t284) - t168,
-    ) + T::fmuladd(t10, t294, T::fmuladd(c_q4, t302, s_q4 * t300));
-    let t307 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(
-            p.m3,
-            t280 + T::fmuladd(t29, t281, c_q3 * t45),
-            T::fmuladd(s_q4, t296, c_q4 * t295),
-        ),
-        c_q3 * (t282 + t294),
-    );
-    let t308 = p.m3 * (t194 + t194);
-    let t309 = T::fmuladd(-s_q4, dq4, t200);
-    let t310 = t60 + t60;
-    let t311 = t202 + t202;
-    let t312 = c_q4 * p.l4;
-    let t313 = p.m4 * T::fmuladd(-s_q4, t69, p.l4 * t309);
-    let t314 = p.m4
-        * (T::fmuladd(-s_q4, t311, c_q4 * t310) + T::fmuladd(t55, t312, c_q4 * t68));
-    let t315 = p.m4
-        * (T::fmuladd(t54, t312, s_q4 * t68)
-            + (t206 + T::fmuladd(c_q4, t311, s_q4 * t310)));
-    let t316 = c_q4 * p.izz4;
-    let t317 = T::fmuladd(
-        p.iyy4,
-        T::fmuladd(c_q4, dq4, -t199),
-        T::fmuladd(-t56, t316, c_q4 * t75),
-    );
-    let t318 = T::fmuladd(
-        p.l4,
-        t315,
-        t210 + (T::fmuladd(t54, t316, s_q4 * t77) - T::fmuladd(t55, t122, c_q4 * t76)),
-    );
-    let t319 = T::fmuladd(
-        p.l4,
-        t313,
-        T::fmuladd(p.izz4, t309, T::fmuladd(-s_q4, t75, t56 * t122)),
-    );
-    let t320 = T::fmuladd(-c_q4, t315, s_q4 * t314);
-    let t321 = T::fmuladd(t10, t313, T::fmuladd(c_q4, t319, s_q4 * t317));
-    let t322 = T::fmuladd(p.l3, t308, t197 + T::fmuladd(p.izz3, t30, -t50))
-        + T::fmuladd(-t10, t320, t318);
-    let t323 = T::fmuladd(-p.izz3, t29, t49) - t198
-        + T::fmuladd(-s_q4, t319, c_q4 * t317);
-    let t324 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(p.m3, t44 + t44, T::fmuladd(s_q4, t315, c_q4 * t314)),
-        c_q3 * t313,
-    );
-    let t325 = p.m4 * (t221 + t221);
-    let t326 = p.m4 * (t69 + t69);
-    let t327 = t225 + T::fmuladd(p.ixx4, t55, -t77);
-    let t328 = T::fmuladd(-p.l4, t325, T::fmuladd(-p.ixx4, t54, t76) - t226);
-    let t329 = s_q4 * t326;
-    let t330 = T::fmuladd(-s_q4, t328, c_q4 * t327);
-    let t331 = t10 * t329;
-    let t332 = T::fmuladd(-t10, t325, T::fmuladd(c_q4, t328, s_q4 * t327));
-    let t333 = T::fmuladd(s_q3, c_q4 * t326, c_q3 * t325);
+            t284,
+            t302,
+            t304,
+            t305,
+            t306,
+            t307,
+            t308,
+            t309,
+            t319,
+            t321,
+            t322,
+            t323,
+            t324,
+            t325,
+            t330,
+            t331,
+            t332,
+            t333,
+            t334,
+        ]
+    };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -2355,41 +2640,7 @@ pub fn linearisation_terms<T: crate::Real>(
                     t141,
                 ],
                 [
-                    -T::fmuladd(
-                        -t8,
-                        t149 + t193,
-                        T::fmuladd(
-                            s_q2,
-                            T::fmuladd(p.iyy2, t16, T::fmuladd(dq2, t151, -t28))
-                                + T::fmuladd(c_q3, t191, s_q3 * t190),
-                            c_q2
-                                * (T::fmuladd(p.iyy2, t15, T::fmuladd(-dq2, t26, t27))
-                                    + (t94 + t95)),
-                        )
-                            + T::fmuladd(
-                                -s_q2,
-                                T::fmuladd(
-                                    p.l2,
-                                    p.m2 * T::fmuladd(-t13, t23, T::fmuladd(p.l2, t16, t18)),
-                                    T::fmuladd(p.izz2, t16, T::fmuladd(dq2, t25, -t28)),
-                                )
-                                    + T::fmuladd(
-                                        t9,
-                                        T::fmuladd(-s_q3, t91, c_q3 * t90),
-                                        T::fmuladd(
-                                            p.l3,
-                                            t48,
-                                            T::fmuladd(p.izz3, t34, T::fmuladd(-t30, t49, t29 * t50)),
-                                        ) + T::fmuladd(t10, t72, t88 + t89),
-                                    ),
-                                c_q2
-                                    * (T::fmuladd(
-                                        -p.l2,
-                                        t149,
-                                        T::fmuladd(-p.izz2, t15, T::fmuladd(dq2, t150, -t27)),
-                                    ) + T::fmuladd(-t9, t193, t192)),
-                            ),
-                    ),
+                    -T::fmuladd(-t8, t149 + t193, t194),
                     -(T::fmuladd(
                         p.l2,
                         p.m2 * (t20 + T::fmuladd(-t13, t148, t14 * t22)),
@@ -2407,36 +2658,36 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     -T::fmuladd(
                         t8,
-                        t220,
+                        t221,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t9, t220, t219),
+                            T::fmuladd(t9, t221, t220),
                             s_q2
-                                * (T::fmuladd(s_q3, t217, c_q3 * t92)
-                                    + T::fmuladd(-s_q3, t93, c_q3 * t218)),
+                                * (T::fmuladd(s_q3, t218, c_q3 * t92)
+                                    + T::fmuladd(-s_q3, t93, c_q3 * t219)),
                         ),
                     ),
                     -T::fmuladd(
                         -t9,
-                        t216 - t196,
-                        T::fmuladd(c_q3, t217, -t94) - T::fmuladd(s_q3, t218, t95),
+                        t217 - t197,
+                        T::fmuladd(c_q3, t218, -t94) - T::fmuladd(s_q3, t219, t95),
                     ),
-                    -t219,
-                    -t214,
+                    -t220,
+                    -t215,
                 ],
                 [
                     -T::fmuladd(
                         -t8,
-                        t234,
+                        t235,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-t9, t234, t233),
-                            s_q2 * T::fmuladd(c_q3, t231, s_q3 * t232),
+                            T::fmuladd(-t9, t235, t234),
+                            s_q2 * T::fmuladd(c_q3, t232, s_q3 * t233),
                         ),
                     ),
-                    -T::fmuladd(-t9, t230, T::fmuladd(-s_q3, t231, c_q3 * t232)),
-                    -t233,
-                    -t228,
+                    -T::fmuladd(-t9, t231, T::fmuladd(-s_q3, t232, c_q3 * t233)),
+                    -t234,
+                    -t229,
                 ],
             ]),
         ),
@@ -2445,79 +2696,79 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     -T::fmuladd(
                         t8,
-                        t273 - t237,
+                        t274 - t238,
                         T::fmuladd(
                             c_q2,
                             T::fmuladd(
                                 -p.l2,
-                                t237,
-                                T::fmuladd(-t4, p.izz2, T::fmuladd(-s_q2, t24, dq2 * t238)),
-                            ) + T::fmuladd(t9, t273, t272),
+                                t238,
+                                T::fmuladd(-t4, p.izz2, T::fmuladd(-s_q2, t24, dq2 * t239)),
+                            ) + T::fmuladd(t9, t274, t273),
                             s_q2
                                 * (T::fmuladd(
                                     t5,
                                     p.iyy2,
-                                    T::fmuladd(-dq2, t239, c_q2 * t24),
-                                ) + T::fmuladd(c_q3, t271, s_q3 * t270)),
+                                    T::fmuladd(-dq2, t240, c_q2 * t24),
+                                ) + T::fmuladd(c_q3, t272, s_q3 * t271)),
                         ),
                     ),
                     -(T::fmuladd(
                         p.l2,
-                        p.m2 * (t236 + T::fmuladd(c_q2 * p.l2, t13, s_q2 * t22)),
-                        T::fmuladd(t13, t239, s_q2 * t26)
-                            - T::fmuladd(t14, t238, c_q2 * t25),
+                        p.m2 * (t237 + T::fmuladd(c_q2 * p.l2, t13, s_q2 * t22)),
+                        T::fmuladd(t13, t240, s_q2 * t26)
+                            - T::fmuladd(t14, t239, c_q2 * t25),
                     )
                         + T::fmuladd(
                             -t9,
-                            t269 - t250,
-                            T::fmuladd(-s_q3, t271, c_q3 * t270),
+                            t270 - t251,
+                            T::fmuladd(-s_q3, t272, c_q3 * t271),
                         )),
-                    -t272,
-                    -t267,
+                    -t273,
+                    -t268,
                 ],
                 [
                     -T::fmuladd(
                         t8,
-                        t307 - t274,
+                        t308 - t275,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-p.l2, t274, T::fmuladd(-p.ixx2, t13, t25) - t151)
-                                + T::fmuladd(t9, t307, t306),
+                            T::fmuladd(-p.l2, t275, T::fmuladd(-p.ixx2, t13, t25) - t151)
+                                + T::fmuladd(t9, t308, t307),
                             s_q2
                                 * (t150 + T::fmuladd(p.ixx2, t14, -t26)
-                                    + T::fmuladd(c_q3, t305, s_q3 * t304)),
+                                    + T::fmuladd(c_q3, t306, s_q3 * t305)),
                         ),
                     ),
-                    -T::fmuladd(-t9, t303 - t283, T::fmuladd(-s_q3, t305, c_q3 * t304)),
-                    -t306,
-                    -t301,
+                    -T::fmuladd(-t9, t304 - t284, T::fmuladd(-s_q3, t306, c_q3 * t305)),
+                    -t307,
+                    -t302,
                 ],
                 [
                     -T::fmuladd(
                         t8,
-                        t324,
+                        t325,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t9, t324, t321),
-                            s_q2 * T::fmuladd(c_q3, t323, s_q3 * t322),
+                            T::fmuladd(t9, t325, t322),
+                            s_q2 * T::fmuladd(c_q3, t324, s_q3 * t323),
                         ),
                     ),
-                    -T::fmuladd(-t9, t320 - t308, T::fmuladd(-s_q3, t323, c_q3 * t322)),
-                    -t321,
-                    -t318,
+                    -T::fmuladd(-t9, t321 - t309, T::fmuladd(-s_q3, t324, c_q3 * t323)),
+                    -t322,
+                    -t319,
                 ],
                 [
                     -T::fmuladd(
                         -t8,
-                        t333,
+                        t334,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-t9, t333, t332),
-                            s_q2 * T::fmuladd(-s_q3, t331, c_q3 * t330),
+                            T::fmuladd(-t9, t334, t333),
+                            s_q2 * T::fmuladd(-s_q3, t332, c_q3 * t331),
                         ),
                     ),
-                    T::fmuladd(t9, t329, T::fmuladd(s_q3, t330, c_q3 * t331)),
-                    -t332,
+                    T::fmuladd(t9, t330, T::fmuladd(s_q3, t331, c_q3 * t332)),
+                    -t333,
                     T::lit(0.0),
                 ],
             ]),
@@ -2615,8 +2866,8 @@ pub fn regressor<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = s_q2 * dq1;
-    let t5 = c_q2 * dq1;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
     let t8 = T::fmuladd(s_q2, ddq1, t6);
@@ -2624,9 +2875,9 @@ pub fn regressor<T: crate::Real>(
     let t10 = T::fmuladd(ddq1, t0, t3);
     let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
-    let t14 = T::fmuladd(s_q3, t4, c_q3 * dq2);
-    let t15 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
+    let t13 = T::fmuladd(-t4, dq2 * p.l2, T::fmuladd(p.l2, t9, t10));
+    let t14 = T::fmuladd(s_q3, t4, dq2 * c_q3);
+    let t15 = T::fmuladd(-dq2, s_q3, c_q3 * t4);
     let t16 = dq3 + t5;
     let t17 = T::fmuladd(dq3, t15, T::fmuladd(s_q3, t8, c_q3 * ddq2));
     let t18 = T::fmuladd(-dq3, t14, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
@@ -2813,8 +3064,8 @@ pub fn base_regressor<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = s_q2 * dq1;
-    let t5 = c_q2 * dq1;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
     let t8 = T::fmuladd(s_q2, ddq1, t6);
@@ -2822,9 +3073,9 @@ pub fn base_regressor<T: crate::Real>(
     let t10 = T::fmuladd(ddq1, t0, t3);
     let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = T::fmuladd(-t4, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
-    let t14 = T::fmuladd(s_q3, t4, c_q3 * dq2);
-    let t15 = T::fmuladd(-s_q3, dq2, c_q3 * t4);
+    let t13 = T::fmuladd(-t4, dq2 * p.l2, T::fmuladd(p.l2, t9, t10));
+    let t14 = T::fmuladd(s_q3, t4, dq2 * c_q3);
+    let t15 = T::fmuladd(-dq2, s_q3, c_q3 * t4);
     let t16 = dq3 + t5;
     let t17 = T::fmuladd(dq3, t15, T::fmuladd(s_q3, t8, c_q3 * ddq2));
     let t18 = T::fmuladd(-dq3, t14, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
@@ -3105,23 +3356,23 @@ pub fn contribution_link3<T: crate::Real>(
     let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
-    let t14 = c_q1 * dq1;
-    let t15 = s_q1 * dq1;
+    let t14 = dq1 * c_q1;
+    let t15 = dq1 * s_q1;
     let t16 = T::fmuladd(-dq1, t15, c_q1 * ddq1);
     let t17 = p.l1 * t16;
-    let t18 = T::fmuladd(s_q1, ddq1, dq1 * t14);
+    let t18 = T::fmuladd(dq1, t14, s_q1 * ddq1);
     let t19 = p.l1 * t18;
-    let t20 = s_q2 * dq2;
+    let t20 = dq2 * s_q2;
     let t21 = T::fmuladd(-s_q1, t20, c_q2 * t14);
     let t22 = T::fmuladd(c_q1, t20, c_q2 * t15);
-    let t23 = c_q2 * dq2;
+    let t23 = dq2 * c_q2;
     let t24 = T::fmuladd(s_q1, t23, s_q2 * t14);
     let t25 = T::fmuladd(-s_q2, t15, c_q1 * t23);
     let t26 = t3 * p.l2;
     let t27 = t5 * p.l2;
     let t28 = c_q2 * p.l2;
     let t29 = t14 * t20;
-    let t30 = T::fmuladd(s_q2, ddq2, dq2 * t23);
+    let t30 = T::fmuladd(dq2, t23, s_q2 * ddq2);
     let t31 = T::fmuladd(c_q2, t16, -t29) - T::fmuladd(s_q1, t30, t29);
     let t32 = p.l2 * t31;
     let t33 = t15 * t20;
@@ -3131,8 +3382,8 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = p.l2 * t36;
     let t38 = t14 * t23;
     let t39 = t15 * t23;
-    let t40 = c_q3 * dq3;
-    let t41 = s_q3 * dq3;
+    let t40 = dq3 * c_q3;
+    let t41 = dq3 * s_q3;
     let t42 = T::fmuladd(-s_q3, t15, c_q1 * t40) + T::fmuladd(-t2, t41, c_q3 * t21);
     let t43 = T::fmuladd(t4, t41, c_q3 * t22) + T::fmuladd(s_q1, t40, s_q3 * t14);
     let t44 = T::fmuladd(-s_q2, t41, c_q3 * t23);
@@ -3148,7 +3399,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t54 = T::fmuladd(-dq3, t41, c_q3 * ddq3);
     let t55 = t15 * t40;
     let t56 = t21 * t41;
-    let t57 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t57 = T::fmuladd(dq3, t40, s_q3 * ddq3);
     let t58 = T::fmuladd(c_q1, t54, -t55) - T::fmuladd(s_q3, t18, t55)
         + (T::fmuladd(c_q3, t31, -t56) - T::fmuladd(t2, t57, t56));
     let t59 = t22 * t41;
@@ -3311,23 +3562,23 @@ pub fn contribution_link4<T: crate::Real>(
     let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
     let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
     let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
-    let t26 = c_q1 * dq1;
-    let t27 = s_q1 * dq1;
+    let t26 = dq1 * c_q1;
+    let t27 = dq1 * s_q1;
     let t28 = T::fmuladd(-dq1, t27, c_q1 * ddq1);
     let t29 = p.l1 * t28;
-    let t30 = T::fmuladd(s_q1, ddq1, dq1 * t26);
+    let t30 = T::fmuladd(dq1, t26, s_q1 * ddq1);
     let t31 = p.l1 * t30;
-    let t32 = s_q2 * dq2;
+    let t32 = dq2 * s_q2;
     let t33 = T::fmuladd(-s_q1, t32, c_q2 * t26);
     let t34 = T::fmuladd(c_q1, t32, c_q2 * t27);
-    let t35 = c_q2 * dq2;
+    let t35 = dq2 * c_q2;
     let t36 = T::fmuladd(s_q1, t35, s_q2 * t26);
     let t37 = T::fmuladd(-s_q2, t27, c_q1 * t35);
     let t38 = t3 * p.l2;
     let t39 = t5 * p.l2;
     let t40 = c_q2 * p.l2;
     let t41 = t26 * t32;
-    let t42 = T::fmuladd(s_q2, ddq2, dq2 * t35);
+    let t42 = T::fmuladd(dq2, t35, s_q2 * ddq2);
     let t43 = T::fmuladd(c_q2, t28, -t41) - T::fmuladd(s_q1, t42, t41);
     let t44 = p.l2 * t43;
     let t45 = t27 * t32;
@@ -3339,8 +3590,8 @@ pub fn contribution_link4<T: crate::Real>(
     let t51 = T::fmuladd(s_q2, t28, t50) + T::fmuladd(s_q1, t48, t50);
     let t52 = t27 * t35;
     let t53 = T::fmuladd(c_q1, t48, -t52) - T::fmuladd(s_q2, t30, t52);
-    let t54 = c_q3 * dq3;
-    let t55 = s_q3 * dq3;
+    let t54 = dq3 * c_q3;
+    let t55 = dq3 * s_q3;
     let t56 = T::fmuladd(-s_q3, t27, c_q1 * t54) + T::fmuladd(-t2, t55, c_q3 * t33);
     let t57 = T::fmuladd(t4, t55, c_q3 * t34) + T::fmuladd(s_q1, t54, s_q3 * t26);
     let t58 = T::fmuladd(-s_q2, t55, c_q3 * t35);
@@ -3359,7 +3610,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t71 = T::fmuladd(-dq3, t55, c_q3 * ddq3);
     let t72 = t27 * t54;
     let t73 = t33 * t55;
-    let t74 = T::fmuladd(s_q3, ddq3, dq3 * t54);
+    let t74 = T::fmuladd(dq3, t54, s_q3 * ddq3);
     let t75 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(s_q3, t30, t72)
         + (T::fmuladd(c_q3, t43, -t73) - T::fmuladd(t2, t74, t73));
     let t76 = p.l3 * t75;
@@ -3376,8 +3627,8 @@ pub fn contribution_link4<T: crate::Real>(
     let t86 = t33 * t54;
     let t87 = t26 * t55;
     let t88 = t34 * t54;
-    let t89 = c_q4 * dq4;
-    let t90 = s_q4 * dq4;
+    let t89 = dq4 * c_q4;
+    let t90 = dq4 * s_q4;
     let t91 = T::fmuladd(t3, t89, s_q4 * t36) - T::fmuladd(-t9, t90, c_q4 * t56);
     let t92 = T::fmuladd(t11, t90, c_q4 * t57) + T::fmuladd(t5, t89, s_q4 * t37);
     let t93 = T::fmuladd(-t13, t90, c_q4 * t58) + T::fmuladd(-s_q4, t32, c_q2 * t89);
@@ -3395,7 +3646,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t105 = t36 * t89;
     let t106 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
     let t107 = t56 * t90;
-    let t108 = T::fmuladd(s_q4, ddq4, dq4 * t89);
+    let t108 = T::fmuladd(dq4, t89, s_q4 * ddq4);
     let t109 = T::fmuladd(s_q4, t51, t105) + T::fmuladd(t3, t106, t105)
         - (T::fmuladd(c_q4, t75, -t107) - T::fmuladd(t9, t108, t107));
     let t110 = t57 * t90;

@@ -405,16 +405,16 @@ pub fn bias<T: crate::Real>(
     let t2 = p.l3 + p.l3;
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
-    let t5 = s_q2 * dq1;
-    let t6 = c_q2 * dq1;
+    let t5 = dq1 * s_q2;
+    let t6 = dq1 * c_q2;
     let t7 = dq2 * t6;
     let t8 = dq2 * t5;
     let t9 = dq1 * (dq1 * t0);
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = T::fmuladd(s_q3, t5, c_q3 * dq2);
-    let t14 = T::fmuladd(-s_q3, dq2, c_q3 * t5);
+    let t13 = T::fmuladd(s_q3, t5, dq2 * c_q3);
+    let t14 = T::fmuladd(-dq2, s_q3, c_q3 * t5);
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -454,7 +454,7 @@ pub fn bias<T: crate::Real>(
     let t51 = p.iyy6 * t43;
     let t52 = p.izz6 * t44;
     let t53 = s_q2 * t9;
-    let t54 = p.m2 * T::fmuladd(p.l2, t8, t5 * (p.l2 * dq2));
+    let t54 = p.m2 * T::fmuladd(p.l2, t8, t5 * (dq2 * p.l2));
     let t55 = T::fmuladd(s_q3, t7, dq3 * t14);
     let t56 = T::fmuladd(-dq3, t13, c_q3 * t7);
     let t57 = T::fmuladd(t1, t8, t5 * t17);
@@ -796,19 +796,19 @@ pub fn generalized_forces<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = c_q2 * dq1;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
     let t8 = T::fmuladd(dq2, t7, s_q2 * ddq1);
     let t9 = T::fmuladd(-dq2, t6, c_q2 * ddq1);
     let t10 = T::fmuladd(ddq1, t0, t5);
     let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
+    let t13 = p.m2 * T::fmuladd(-t6, dq2 * p.l2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = T::fmuladd(s_q3, t6, c_q3 * dq2);
-    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
+    let t17 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t19 = dq3 + t7;
     let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, c_q3 * ddq2));
     let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
@@ -1027,19 +1027,19 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = c_q2 * dq1;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
     let t8 = T::fmuladd(dq2, t7, s_q2 * ddq1);
     let t9 = T::fmuladd(-dq2, t6, c_q2 * ddq1);
     let t10 = T::fmuladd(ddq1, t0, t5);
     let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
+    let t13 = p.m2 * T::fmuladd(-t6, dq2 * p.l2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = T::fmuladd(s_q3, t6, c_q3 * dq2);
-    let t18 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
+    let t17 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t19 = dq3 + t7;
     let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, c_q3 * ddq2));
     let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-s_q3, ddq2, c_q3 * t8));
@@ -1258,8 +1258,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = c_q2 * dq1;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
     let t10 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
@@ -1267,8 +1267,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t6;
     let t14 = p.izz2 * t7;
-    let t15 = T::fmuladd(s_q3, t6, c_q3 * dq2);
-    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
+    let t15 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t17 = dq3 + t7;
     let t18 = t1 * t7;
     let t19 = dq2 * t1;
@@ -1320,7 +1320,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         T::fmuladd(dq6, t47, T::fmuladd(-s_q6, t59, c_q6 * t61)),
         T::fmuladd(-t48, t55, t47 * t53),
     );
-    let t64 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(-p.l2, t9, t5));
+    let t64 = p.m2 * T::fmuladd(-t6, dq2 * p.l2, T::fmuladd(-p.l2, t9, t5));
     let t65 = T::fmuladd(-t6, t19, T::fmuladd(-t1, t9, t5));
     let t66 = T::fmuladd(t6, t18, t11);
     let t67 = T::fmuladd(c_q3, t65, s_q3 * t20);
@@ -1697,16 +1697,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
     let t6 = c_q1 * p.g;
-    let t7 = s_q2 * dq1;
-    let t8 = c_q2 * dq1;
+    let t7 = dq1 * s_q2;
+    let t8 = dq1 * c_q2;
     let t9 = dq2 * t8;
     let t10 = dq2 * t7;
     let t11 = dq1 * (dq1 * t0);
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = T::fmuladd(s_q3, t7, c_q3 * dq2);
-    let t16 = T::fmuladd(-s_q3, dq2, c_q3 * t7);
+    let t15 = T::fmuladd(s_q3, t7, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t7);
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -1746,7 +1746,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
     let t55 = s_q2 * t11;
-    let t56 = p.m2 * T::fmuladd(p.l2, t10, t7 * (p.l2 * dq2));
+    let t56 = p.m2 * T::fmuladd(p.l2, t10, t7 * (dq2 * p.l2));
     let t57 = T::fmuladd(s_q3, t9, dq3 * t16);
     let t58 = T::fmuladd(-dq3, t15, c_q3 * t9);
     let t59 = T::fmuladd(t1, t10, t7 * t19);
@@ -2666,27 +2666,27 @@ pub fn kinetic_energy<T: crate::Real>(
     let t19 = T::fmuladd(-t6, s_q5, t12 * c_q5);
     let t20 = T::fmuladd(t14, s_q5, t8 * c_q5);
     let t21 = T::fmuladd(-t8, s_q5, t14 * c_q5);
-    let t22 = c_q1 * dq1;
+    let t22 = dq1 * c_q1;
     let t23 = p.l1 * t22;
-    let t24 = s_q1 * dq1;
+    let t24 = dq1 * s_q1;
     let t25 = p.l1 * t24;
     let t26 = T::fmuladd(c_q1, t22, s_q1 * t24);
-    let t27 = s_q2 * dq2;
+    let t27 = dq2 * s_q2;
     let t28 = T::fmuladd(-s_q1, t27, c_q2 * t22);
     let t29 = p.l2 * t28;
     let t30 = t23 + t23 + t29;
     let t31 = T::fmuladd(c_q1, t27, c_q2 * t24);
     let t32 = p.l2 * t31;
     let t33 = t25 + t25 + t32;
-    let t34 = c_q2 * dq2;
+    let t34 = dq2 * c_q2;
     let t35 = p.l2 * t34;
     let t36 = T::fmuladd(s_q1, t34, s_q2 * t22);
     let t37 = T::fmuladd(-s_q2, t24, c_q1 * t34);
     let t38 = T::fmuladd(c_q2, t34, T::fmuladd(-t1, t28, t3 * t31));
     let t39 = T::fmuladd(-s_q1, t37, c_q1 * t36);
     let t40 = T::fmuladd(t2, t22, t0 * t24);
-    let t41 = c_q3 * dq3;
-    let t42 = s_q3 * dq3;
+    let t41 = dq3 * c_q3;
+    let t42 = dq3 * s_q3;
     let t43 = T::fmuladd(-s_q3, t24, c_q1 * t41) + T::fmuladd(-t0, t42, c_q3 * t28);
     let t44 = p.l3 * t43;
     let t45 = t29 + t30 + t44;
@@ -2702,8 +2702,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t55 = T::fmuladd(c_q2, t49, T::fmuladd(-t1, t43, t3 * t46));
     let t56 = T::fmuladd(-t8, t27, T::fmuladd(-t6, t37, t4 * t36));
     let t57 = T::fmuladd(t9, t54, T::fmuladd(t7, t53, t5 * t52));
-    let t58 = c_q4 * dq4;
-    let t59 = s_q4 * dq4;
+    let t58 = dq4 * c_q4;
+    let t59 = dq4 * s_q4;
     let t60 = T::fmuladd(t1, t58, s_q4 * t36) - T::fmuladd(-t5, t59, c_q4 * t43);
     let t61 = p.l4 * t60;
     let t62 = t44 + t45 - t61;
@@ -2719,8 +2719,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t72 = T::fmuladd(t15, t66, T::fmuladd(t13, t63, t11 * t60));
     let t73 = T::fmuladd(-t8, t71, T::fmuladd(-t6, t70, t4 * t69));
     let t74 = T::fmuladd(t14, t54, T::fmuladd(-t10, t52, t12 * t53));
-    let t75 = s_q5 * dq5;
-    let t76 = c_q5 * dq5;
+    let t75 = dq5 * s_q5;
+    let t76 = dq5 * c_q5;
     let t77 = T::fmuladd(-t10, t75, c_q5 * t60) - T::fmuladd(-s_q5, t52, t4 * t76);
     let t78 = p.l5 * t77;
     let t79 = t62 - t61 - t78;
@@ -2736,8 +2736,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t89 = T::fmuladd(t15, t83, T::fmuladd(t13, t80, t11 * t77));
     let t90 = T::fmuladd(-t20, t71, T::fmuladd(-t18, t70, t16 * t69));
     let t91 = T::fmuladd(t21, t88, T::fmuladd(t19, t87, t17 * t86));
-    let t92 = s_q6 * dq6;
-    let t93 = c_q6 * dq6;
+    let t92 = dq6 * s_q6;
+    let t93 = dq6 * c_q6;
     let t94 = T::fmuladd(-t17, t92, c_q6 * t77) + T::fmuladd(t11, t93, s_q6 * t69);
     let t95 = T::fmuladd(-p.l6, t94, t79 - t78);
     let t96 = T::fmuladd(t19, t92, c_q6 * t80) + T::fmuladd(t13, t93, s_q6 * t70);
@@ -2771,6 +2771,39 @@ pub fn kinetic_energy<T: crate::Real>(
             T::fmuladd(t11, s_q6, t17 * c_q6) * t86,
         ),
     );
+    let t103 = T::fmuladd(
+        T::lit(0.5),
+        p.m4 * T::fmuladd(t68, t68, T::fmuladd(t65, t65, t62 * t62)),
+        T::fmuladd(
+            T::lit(0.5),
+            T::fmuladd(
+                t57,
+                t57 * p.izz3,
+                T::fmuladd(t56, t56 * p.iyy3, t55 * (t55 * p.ixx3)),
+            ),
+            T::fmuladd(
+                T::lit(0.5),
+                p.m3 * T::fmuladd(t51, t51, T::fmuladd(t48, t48, t45 * t45)),
+                T::fmuladd(
+                    T::lit(0.5),
+                    T::fmuladd(
+                        t40,
+                        t40 * p.izz2,
+                        T::fmuladd(t39, t39 * p.iyy2, t38 * (t38 * p.ixx2)),
+                    ),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        p.m2 * T::fmuladd(t35, t35, T::fmuladd(t33, t33, t30 * t30)),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            t26 * (t26 * p.izz1),
+                            T::lit(0.5) * (p.m1 * T::fmuladd(t25, t25, t23 * t23)),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     T::fmuladd(
         T::lit(0.5),
         T::fmuladd(
@@ -2798,41 +2831,7 @@ pub fn kinetic_energy<T: crate::Real>(
                             t74 * p.izz4,
                             T::fmuladd(t73, t73 * p.iyy4, t72 * (t72 * p.ixx4)),
                         ),
-                        T::fmuladd(
-                            T::lit(0.5),
-                            p.m4 * T::fmuladd(t68, t68, T::fmuladd(t65, t65, t62 * t62)),
-                            T::fmuladd(
-                                T::lit(0.5),
-                                T::fmuladd(
-                                    t57,
-                                    t57 * p.izz3,
-                                    T::fmuladd(t56, t56 * p.iyy3, t55 * (t55 * p.ixx3)),
-                                ),
-                                T::fmuladd(
-                                    T::lit(0.5),
-                                    p.m3
-                                        * T::fmuladd(t51, t51, T::fmuladd(t48, t48, t45 * t45)),
-                                    T::fmuladd(
-                                        T::lit(0.5),
-                                        T::fmuladd(
-                                            t40,
-                                            t40 * p.izz2,
-                                            T::fmuladd(t39, t39 * p.iyy2, t38 * (t38 * p.ixx2)),
-                                        ),
-                                        T::fmuladd(
-                                            T::lit(0.5),
-                                            p.m2
-                                                * T::fmuladd(t35, t35, T::fmuladd(t33, t33, t30 * t30)),
-                                            T::fmuladd(
-                                                T::lit(0.5),
-                                                t26 * (t26 * p.izz1),
-                                                T::lit(0.5) * (p.m1 * T::fmuladd(t25, t25, t23 * t23)),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
+                        t103,
                     ),
                 ),
             ),
@@ -2907,1750 +2906,2375 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let _ = tau;
-    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
-        q1,
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-    ]);
-    let t0 = s_q2 * s_q3;
-    let t1 = s_q2 * c_q3;
-    let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
-    let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
-    let t4 = T::fmuladd(t2, s_q5, t0 * c_q5);
-    let t5 = T::fmuladd(-t0, s_q5, t2 * c_q5);
-    let t6 = T::fmuladd(t3, s_q6, t5 * c_q6);
-    let t7 = T::fmuladd(-t5, s_q6, t3 * c_q6);
-    let t8 = s_q2 * dq2;
-    let t9 = c_q2 * dq2;
-    let t10 = t0 * p.l3;
-    let t11 = t3 * p.l4;
-    let t12 = t4 * p.l5;
-    let t13 = t7 * p.l6;
-    let t14 = p.l1 + p.l1;
-    let t15 = p.l2 + p.l2;
-    let t16 = p.l3 + p.l3;
-    let t17 = p.l4 + p.l4;
-    let t18 = p.l5 + p.l5;
-    let t19 = s_q1 * p.g;
-    let t20 = c_q1 * p.g;
-    let t21 = s_q2 * dq1;
-    let t22 = c_q2 * dq1;
-    let t23 = T::fmuladd(dq2, t22, s_q2 * ddq1);
-    let t24 = T::fmuladd(-dq2, t21, c_q2 * ddq1);
-    let t25 = dq1 * t14;
-    let t26 = T::fmuladd(ddq1, t14, t19);
-    let t27 = T::fmuladd(dq1, t25, t20);
-    let t28 = c_q2 * t27;
-    let t29 = s_q2 * t27;
-    let t30 = p.l2 * t22;
-    let t31 = p.l2 * dq2;
-    let t32 = dq2 * p.ixx2;
-    let t33 = p.iyy2 * t21;
-    let t34 = p.izz2 * t22;
-    let t35 = t22 * t32;
-    let t36 = t21 * t32;
-    let t37 = T::fmuladd(s_q3, t21, c_q3 * dq2);
-    let t38 = T::fmuladd(-s_q3, dq2, c_q3 * t21);
-    let t39 = dq3 + t22;
-    let t40 = T::fmuladd(dq3, t38, T::fmuladd(s_q3, t23, c_q3 * ddq2));
-    let t41 = T::fmuladd(-dq3, t37, T::fmuladd(-s_q3, ddq2, c_q3 * t23));
-    let t42 = ddq3 + t24;
-    let t43 = t15 * t22;
-    let t44 = dq2 * t15;
-    let t45 = t22 * t43;
-    let t46 = t21 * t43;
-    let t47 = T::fmuladd(-t21, t44, T::fmuladd(t15, t24, t26));
-    let t48 = t28 + T::fmuladd(dq2, t44, t45);
-    let t49 = t46 + T::fmuladd(ddq2, t15, t29);
-    let t50 = T::fmuladd(s_q3, t48, c_q3 * t47);
-    let t51 = T::fmuladd(-s_q3, t47, c_q3 * t48);
-    let t52 = p.l3 * t39;
-    let t53 = p.l3 * t37;
-    let t54 = t38 * t53;
-    let t55 = t37 * t53;
-    let t56 = p.m3 * (T::fmuladd(p.l3, t42, t50) - t54);
-    let t57 = p.ixx3 * t37;
-    let t58 = p.iyy3 * t38;
-    let t59 = p.izz3 * t39;
-    let t60 = t38 * t59;
-    let t61 = t37 * t59;
-    let t62 = T::fmuladd(s_q4, t39, c_q4 * t38);
-    let t63 = T::fmuladd(-s_q4, t38, c_q4 * t39);
-    let t64 = dq4 + t37;
-    let t65 = T::fmuladd(dq4, t63, T::fmuladd(s_q4, t42, c_q4 * t41));
-    let t66 = T::fmuladd(-dq4, t62, T::fmuladd(-s_q4, t41, c_q4 * t42));
-    let t67 = ddq4 + t40;
-    let t68 = t16 * t39;
-    let t69 = t16 * t37;
-    let t70 = t38 * t69;
-    let t71 = t37 * t69;
-    let t72 = T::fmuladd(t16, t42, t50) - t70;
-    let t73 = t51 + T::fmuladd(t39, t68, t71);
-    let t74 = T::fmuladd(t38, t68, T::fmuladd(t16, t40, t49));
-    let t75 = T::fmuladd(-s_q4, t74, c_q4 * t73);
-    let t76 = T::fmuladd(c_q4, t74, s_q4 * t73);
-    let t77 = p.l4 * t63;
-    let t78 = p.l4 * t64;
-    let t79 = t63 * t77;
-    let t80 = t62 * t77;
-    let t81 = p.m4 * T::fmuladd(-t62, t78, T::fmuladd(p.l4, t66, t72));
-    let t82 = p.m4 * (t80 + T::fmuladd(p.l4, t67, t76));
-    let t83 = p.ixx4 * t64;
-    let t84 = p.iyy4 * t62;
-    let t85 = p.izz4 * t63;
-    let t86 = t63 * t83;
-    let t87 = t62 * t83;
-    let t88 = T::fmuladd(s_q5, t62, c_q5 * t64);
-    let t89 = T::fmuladd(-s_q5, t64, c_q5 * t62);
-    let t90 = dq5 + t63;
-    let t91 = T::fmuladd(dq5, t89, T::fmuladd(s_q5, t65, c_q5 * t67));
-    let t92 = T::fmuladd(-dq5, t88, T::fmuladd(-s_q5, t67, c_q5 * t65));
-    let t93 = ddq5 + t66;
-    let t94 = t17 * t63;
-    let t95 = t17 * t64;
-    let t96 = t63 * t94;
-    let t97 = t62 * t94;
-    let t98 = T::fmuladd(-t62, t95, T::fmuladd(t17, t66, t72));
-    let t99 = t75 + T::fmuladd(t64, t95, t96);
-    let t100 = t97 + T::fmuladd(t17, t67, t76);
-    let t101 = T::fmuladd(s_q5, t99, c_q5 * t98);
-    let t102 = T::fmuladd(-s_q5, t98, c_q5 * t99);
-    let t103 = p.l5 * t90;
-    let t104 = p.l5 * t88;
-    let t105 = t89 * t104;
-    let t106 = t88 * t104;
-    let t107 = p.m5 * (T::fmuladd(p.l5, t93, t101) - t105);
-    let t108 = p.m5 * T::fmuladd(t89, t103, T::fmuladd(p.l5, t91, t100));
-    let t109 = p.ixx5 * t88;
-    let t110 = p.iyy5 * t89;
-    let t111 = p.izz5 * t90;
-    let t112 = t89 * t111;
-    let t113 = t88 * t111;
-    let t114 = T::fmuladd(s_q6, t90, c_q6 * t89);
-    let t115 = T::fmuladd(-s_q6, t89, c_q6 * t90);
-    let t116 = dq6 + t88;
-    let t117 = T::fmuladd(dq6, t115, T::fmuladd(s_q6, t93, c_q6 * t92));
-    let t118 = T::fmuladd(-dq6, t114, T::fmuladd(-s_q6, t92, c_q6 * t93));
-    let t119 = ddq6 + t91;
-    let t120 = t18 * t90;
-    let t121 = t18 * t88;
-    let t122 = t89 * t121;
-    let t123 = t88 * t121;
-    let t124 = t102 + T::fmuladd(t90, t120, t123);
-    let t125 = T::fmuladd(t89, t120, T::fmuladd(t18, t91, t100));
-    let t126 = T::fmuladd(-s_q6, t125, c_q6 * t124);
-    let t127 = T::fmuladd(c_q6, t125, s_q6 * t124);
-    let t128 = p.l6 * t115;
-    let t129 = p.l6 * t116;
-    let t130 = t115 * t128;
-    let t131 = t114 * t128;
-    let t132 = p.m6
-        * T::fmuladd(
-            -t114,
-            t129,
-            T::fmuladd(p.l6, t118, T::fmuladd(t18, t93, t101) - t122),
-        );
-    let t133 = p.m6 * (t126 + T::fmuladd(t116, t129, t130));
-    let t134 = p.m6 * (t131 + T::fmuladd(p.l6, t119, t127));
-    let t135 = p.ixx6 * t116;
-    let t136 = p.iyy6 * t114;
-    let t137 = p.izz6 * t115;
-    let t138 = t115 * t135;
-    let t139 = t114 * t135;
-    let t140 = T::fmuladd(p.iyy6, t117, T::fmuladd(-t116, t137, t138));
-    let t141 = T::fmuladd(
-        p.l6,
-        t132,
-        T::fmuladd(p.izz6, t118, T::fmuladd(t116, t136, -t139)),
-    );
-    let t142 = c_q6 * t133;
-    let t143 = s_q6 * t134;
-    let t144 = s_q6 * t133;
-    let t145 = c_q6 * t134;
-    let t146 = t144 - t145;
-    let t147 = c_q6 * t140;
-    let t148 = s_q6 * t141;
-    let t149 = s_q6 * t140;
-    let t150 = c_q6 * t141;
-    let t151 = t107 + t132;
-    let t152 = T::fmuladd(p.m5, t102 + T::fmuladd(t90, t103, t106), t142 + t143);
-    let t153 = t146 - t108;
-    let t154 = T::fmuladd(
-        p.l5,
-        t108,
-        T::fmuladd(p.ixx5, t91, T::fmuladd(-t90, t110, t112)),
-    )
-        + T::fmuladd(
-            -t18,
-            t146,
-            T::fmuladd(
-                p.l6,
-                t134,
-                T::fmuladd(p.ixx6, t119, T::fmuladd(-t115, t136, t114 * t137)),
-            ),
-        );
-    let t155 = T::fmuladd(p.iyy5, t92, T::fmuladd(t90, t109, -t113)) + (t147 - t148);
-    let t156 = c_q5 * t151;
-    let t157 = s_q5 * t152;
-    let t158 = t156 - t157;
-    let t159 = s_q5 * t151;
-    let t160 = c_q5 * t152;
-    let t161 = c_q5 * t154;
-    let t162 = s_q5 * t155;
-    let t163 = s_q5 * t154;
-    let t164 = c_q5 * t155;
-    let t165 = t81 + t158;
-    let t166 = T::fmuladd(p.m4, t75 + T::fmuladd(t64, t78, t79), t159 + t160);
-    let t167 = t153 - t82;
-    let t168 = T::fmuladd(p.iyy4, t65, T::fmuladd(-t64, t85, t86)) + (t163 + t164);
-    let t169 = T::fmuladd(p.l4, t81, T::fmuladd(p.izz4, t66, T::fmuladd(t64, t84, -t87)))
-        + T::fmuladd(
-            t17,
-            t158,
-            T::fmuladd(
-                p.l5,
-                t107,
-                T::fmuladd(p.izz5, t93, T::fmuladd(-t89, t109, t88 * t110)),
-            ) + T::fmuladd(t18, t132, t149 + t150),
-        );
-    let t170 = c_q4 * t166;
-    let t171 = s_q4 * t167;
-    let t172 = s_q4 * t166;
-    let t173 = c_q4 * t167;
-    let t174 = c_q4 * t168;
-    let t175 = s_q4 * t169;
-    let t176 = s_q4 * t168;
-    let t177 = c_q4 * t169;
-    let t178 = t56 + t165;
-    let t179 = T::fmuladd(p.m3, t51 + T::fmuladd(t39, t52, t55), t170 - t171);
-    let t180 = T::fmuladd(
-        p.l3,
-        p.m3 * T::fmuladd(t38, t52, T::fmuladd(p.l3, t40, t49)),
-        T::fmuladd(p.ixx3, t40, T::fmuladd(-t39, t58, t60)),
-    )
-        + T::fmuladd(
-            -t16,
-            t172 + t173,
-            T::fmuladd(
-                p.l4,
-                t82,
-                T::fmuladd(p.ixx4, t67, T::fmuladd(-t63, t84, t62 * t85)),
-            ) + T::fmuladd(-t17, t153, t161 - t162),
-        );
-    let t181 = T::fmuladd(p.iyy3, t41, T::fmuladd(t39, t57, -t61)) + (t174 - t175);
-    let t182 = s_q3 * t180;
-    let t183 = c_q3 * t181;
-    let t184 = p.m2 * (p.l2 * p.l2);
-    let t185 = p.m3 * (p.l3 * p.l3);
-    let t186 = p.m4 * (p.l4 * p.l4);
-    let t187 = p.m5 * (p.l5 * p.l5);
-    let t188 = p.l6 * p.m6;
-    let t189 = p.m6 * (p.l6 * p.l6);
-    let t190 = p.ixx6 + t189;
-    let t191 = p.izz6 + t189;
-    let t192 = c_q6 * t188;
-    let t193 = s_q6 * t188;
-    let t194 = c_q6 * t191;
-    let t195 = t18 * t192;
-    let t196 = T::lit(2.0) * t195;
-    let t197 = p.m6 * (t18 * t18);
-    let t198 = p.m5 + p.m6;
-    let t199 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t18, t192));
-    let t200 = p.ixx5 + t187 + (t190 + t196 + t197);
-    let t201 = s_q5 * t199;
-    let t202 = c_q5 * t199;
-    let t203 = s_q5 * t200;
-    let t204 = t17 * t202;
-    let t205 = T::lit(2.0) * t204;
-    let t206 = t198 * (t17 * t17);
-    let t207 = p.m4 + t198;
-    let t208 = T::fmuladd(p.l4, p.m4, T::fmuladd(t17, t198, t202));
-    let t209 = T::fmuladd(-c_q4, t208, s_q4 * t193);
-    let t210 = T::fmuladd(c_q4, t193, s_q4 * t208);
-    let t211 = t16 * t209;
-    let t212 = (-T::lit(2.0)) * t211;
-    let t213 = t207 * (t16 * t16);
-    let t214 = p.m3 + t207;
-    let t215 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t16, t207, t209));
-    let t216 = T::fmuladd(c_q3, t215, s_q3 * t201);
-    let t217 = t15 * t216;
-    let t218 = (-T::lit(2.0)) * t217;
-    let t219 = t214 * (t15 * t15);
-    let t220 = s_q3 * t210;
-    let t221 = s_q4 * t201;
-    let t222 = T::fmuladd(-s_q3, c_q4 * t201, c_q3 * t202);
-    let t223 = t190 + t195;
-    let t224 = s_q5 * t193;
-    let t225 = c_q5 * t193;
-    let t226 = s_q5 * t223;
-    let t227 = t17 * t224;
-    let t228 = T::fmuladd(t17, t192, c_q5 * t223);
-    let t229 = T::fmuladd(-c_q4, t192, s_q4 * t225);
-    let t230 = T::fmuladd(s_q4, t227, c_q4 * t226);
-    let t231 = T::fmuladd(-t16, t229, t228);
-    let t232 = T::fmuladd(-t16, t224, T::fmuladd(-c_q4, t227, s_q4 * t226));
-    let t233 = T::fmuladd(s_q3, T::fmuladd(s_q4, t192, c_q4 * t225), c_q3 * t224);
-    let t234 = T::fmuladd(-t15, t229, T::fmuladd(-s_q3, t230, c_q3 * t231));
-    let t235 = T::fmuladd(
-        -t14,
-        t233,
-        T::fmuladd(
-            c_q2,
-            T::fmuladd(-t15, t233, t232),
-            s_q2 * T::fmuladd(c_q3, t230, s_q3 * t231),
-        ),
-    );
-    let t236 = p.iyy5
-        + (t196
-            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t191)) - (t195 + t195)));
-    let t237 = p.ixx4 + t186
-        + (t206 + (t205 + T::fmuladd(s_q5, s_q5 * t236, c_q5 * (c_q5 * t200))));
-    let t238 = p.ixx3 + t185 + (t213 + (t212 + t237));
-    let t239 = c_q5 * t236;
-    let t240 = T::fmuladd(t17, t201, T::fmuladd(-s_q5, t239, c_q5 * t203));
-    let t241 = s_q6 * p.iyy6;
-    let t242 = T::fmuladd(-t18, t193, T::fmuladd(-s_q6, t194, c_q6 * t241));
-    let t243 = s_q5 * t242;
-    let t244 = T::fmuladd(s_q4, t243, c_q4 * t240);
-    let t245 = T::fmuladd(t16, t201, t244);
-    let t246 = c_q3 * t245;
-    let t247 = T::fmuladd(s_q3, t238, t246);
-    let t248 = s_q3 * t245;
-    let t249 = p.iyy4 + (t205 + (T::fmuladd(c_q5, t239, s_q5 * t203) - (t204 + t204)));
-    let t250 = c_q5 * t242;
-    let t251 = T::fmuladd(-t17, t193, t250);
-    let t252 = s_q4 * t251;
-    let t253 = c_q4 * t251;
-    let t254 = p.izz5 + t187 + (t197 + (t196 + T::fmuladd(s_q6, t241, c_q6 * t194)));
-    let t255 = p.izz4 + t186 + (t206 + (t205 + t254));
-    let t256 = p.iyy3
-        + (t212
-            + (t211 + t211
-                + T::fmuladd(
-                    -s_q4,
-                    T::fmuladd(-s_q4, t255, t253),
-                    c_q4 * T::fmuladd(c_q4, t249, -t252),
-                )));
-    let t257 = T::fmuladd(c_q3, t256, t248);
-    let t258 = T::fmuladd(-c_q4, t243, s_q4 * t240);
-    let t259 = T::fmuladd(s_q4, t249, t253);
-    let t260 = T::fmuladd(c_q4, t255, t252);
-    let t261 = T::fmuladd(-t16, t210, T::fmuladd(-s_q4, t260, c_q4 * t259));
-    let t262 = T::fmuladd(c_q3, t261, s_q3 * t258);
-    let t263 = T::fmuladd(-t15, t210, t262);
-    let t264 = p.izz3 + t185 + (t213 + (t212 + T::fmuladd(c_q4, t260, s_q4 * t259)));
-    let t265 = T::fmuladd(-s_q3, t261, c_q3 * t258);
-    let t266 = T::fmuladd(
-        c_q2,
-        t265,
-        s_q2
-            * T::fmuladd(
-                t15,
-                T::fmuladd(-s_q3, t215, c_q3 * t201),
-                T::fmuladd(-s_q3, t257, c_q3 * t247),
-            ),
-    );
-    let t267 = T::fmuladd(-t14, t216, T::fmuladd(c_q2, t264 - t217, s_q2 * t262));
-    let t268 = t237 - t211;
-    let t269 = T::fmuladd(
-        -t14,
-        t220,
-        T::fmuladd(
-            c_q2,
-            T::fmuladd(-t15, t220, t258),
-            s_q2 * T::fmuladd(c_q3, t244, s_q3 * t268),
-        ),
-    );
-    let t270 = t204 + t254;
-    let t271 = T::fmuladd(-s_q4, t270, c_q4 * t250);
-    let t272 = T::fmuladd(t16, t221, t243);
-    let t273 = T::fmuladd(t16, t202, T::fmuladd(c_q4, t270, s_q4 * t250));
-    let t274 = T::fmuladd(
-        t14,
-        t222,
-        T::fmuladd(
-            c_q2,
-            T::fmuladd(t15, t222, t273),
-            s_q2 * T::fmuladd(-s_q3, t272, c_q3 * t271),
-        ),
-    );
-    let t275 = T::fmuladd(-t15, t209, T::fmuladd(-s_q3, t244, c_q3 * t268));
-    let t276 = -T::fmuladd(t15, t221, T::fmuladd(s_q3, t271, c_q3 * t272));
-    let t277 = -t243;
-    let t278 = c_q2 * t19;
-    let t279 = s_q2 * t19;
-    let t280 = p.m2 * t20;
-    let t281 = T::fmuladd(-s_q3, t278, c_q3 * t20);
-    let t282 = T::fmuladd(c_q3, t278, s_q3 * t20);
-    let t283 = p.m3 * t281;
-    let t284 = p.m3 * t279;
-    let t285 = T::fmuladd(-c_q4, t282, s_q4 * t279);
-    let t286 = T::fmuladd(c_q4, t279, s_q4 * t282);
-    let t287 = p.m4 * t281;
-    let t288 = p.m4 * t286;
-    let t289 = T::fmuladd(s_q5, t285, c_q5 * t281);
-    let t290 = T::fmuladd(-s_q5, t281, c_q5 * t285);
-    let t291 = p.m5 * t289;
-    let t292 = p.m5 * t286;
-    let t293 = p.m6 * t289;
-    let t294 = p.m6 * T::fmuladd(s_q6, t286, c_q6 * t290);
-    let t295 = p.m6 * T::fmuladd(-c_q6, t286, s_q6 * t290);
-    let t296 = p.l6 * t295;
-    let t297 = p.l6 * t293;
-    let t298 = T::fmuladd(-c_q6, t295, s_q6 * t294);
-    let t299 = s_q6 * t297;
-    let t300 = t291 + t293;
-    let t301 = T::fmuladd(p.m5, t290, T::fmuladd(s_q6, t295, c_q6 * t294));
-    let t302 = t292 + t298;
-    let t303 = T::fmuladd(-p.l5, t292, T::fmuladd(-t18, t298, t296));
-    let t304 = T::fmuladd(p.l5, t291, T::fmuladd(t18, t293, c_q6 * t297));
-    let t305 = T::fmuladd(-s_q5, t301, c_q5 * t300);
-    let t306 = T::fmuladd(-c_q5, t299, s_q5 * t303);
-    let t307 = t287 + t305;
-    let t308 = T::fmuladd(p.m4, t285, T::fmuladd(c_q5, t301, s_q5 * t300));
-    let t309 = t288 + t302;
-    let t310 = T::fmuladd(
-        -p.l4,
-        t288,
-        T::fmuladd(-t17, t302, T::fmuladd(s_q5, t299, c_q5 * t303)),
-    );
-    let t311 = T::fmuladd(p.l4, t287, T::fmuladd(t17, t305, t304));
-    let t312 = T::fmuladd(c_q4, t309, s_q4 * t308);
-    let t313 = T::fmuladd(-s_q4, t311, c_q4 * t306);
-    let t314 = T::fmuladd(-p.l3, t284, T::fmuladd(-t16, t312, t310));
-    let t315 = T::fmuladd(
-        p.l3,
-        t283,
-        T::fmuladd(t16, t307, T::fmuladd(c_q4, t311, s_q4 * t306)),
-    );
-    let t316 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(-p.m3, t282, T::fmuladd(-s_q4, t309, c_q4 * t308)),
-        c_q3 * (t283 + t307),
-    );
-    let t317 = p.l2 * t21;
-    let t318 = p.m2 * T::fmuladd(t22, t31, p.l2 * t23);
-    let t319 = p.iyy2 * t22;
-    let t320 = p.izz2 * t21;
-    let t321 = s_q3 * t22;
-    let t322 = c_q3 * t22;
-    let t323 = T::fmuladd(dq3, t322, s_q3 * t24);
-    let t324 = T::fmuladd(-dq3, t321, c_q3 * t24);
-    let t325 = t15 * t21;
-    let t326 = T::fmuladd(t22, t44, t15 * t23);
-    let t327 = t29 + T::fmuladd(t22, t325, t46);
-    let t328 = t28 + T::fmuladd(-t21, t325, t45);
-    let t329 = T::fmuladd(s_q3, t327, c_q3 * t326);
-    let t330 = T::fmuladd(-c_q3, t327, s_q3 * t326);
-    let t331 = p.l3 * t21;
-    let t332 = p.l3 * t321;
-    let t333 = p.m3 * (T::fmuladd(t38, t332, t53 * t322) + T::fmuladd(p.l3, t23, t329));
-    let t334 = p.m3
-        * (T::fmuladd(-t38, t331, t52 * t322) + T::fmuladd(p.l3, t323, t328));
-    let t335 = p.ixx3 * t321;
-    let t336 = p.iyy3 * t322;
-    let t337 = p.izz3 * t21;
-    let t338 = s_q4 * t21;
-    let t339 = T::fmuladd(c_q4, t322, -t338);
-    let t340 = c_q4 * t21;
-    let t341 = T::fmuladd(s_q4, t322, t340);
-    let t342 = T::fmuladd(-dq4, t341, T::fmuladd(-s_q4, t23, c_q4 * t324));
-    let t343 = T::fmuladd(dq4, t339, T::fmuladd(c_q4, t23, s_q4 * t324));
-    let t344 = t16 * t21;
-    let t345 = t16 * t321;
-    let t346 = T::fmuladd(t38, t345, t69 * t322) + T::fmuladd(t16, t23, t329);
-    let t347 = t330
-        + (T::fmuladd(t37, t345, t69 * t321) - T::fmuladd(t39, t344, t21 * t68));
-    let t348 = T::fmuladd(-t38, t344, t68 * t322) + T::fmuladd(t16, t323, t328);
-    let t349 = T::fmuladd(-s_q4, t348, c_q4 * t347);
-    let t350 = T::fmuladd(c_q4, t348, s_q4 * t347);
-    let t351 = p.l4 * t341;
-    let t352 = p.l4 * t321;
-    let t353 = p.m4 * (T::fmuladd(t62, t352, t78 * t339) + T::fmuladd(p.l4, t343, t346));
-    let t354 = p.m4
-        * (T::fmuladd(-t62, t351, t77 * t339) + T::fmuladd(p.l4, t323, t350));
-    let t355 = p.ixx4 * t321;
-    let t356 = p.iyy4 * t339;
-    let t357 = p.izz4 * t341;
-    let t358 = T::fmuladd(s_q5, t339, c_q5 * t321);
-    let t359 = T::fmuladd(-s_q5, t321, c_q5 * t339);
-    let t360 = T::fmuladd(dq5, t359, T::fmuladd(s_q5, t342, c_q5 * t323));
-    let t361 = T::fmuladd(-dq5, t358, T::fmuladd(-s_q5, t323, c_q5 * t342));
-    let t362 = t17 * t341;
-    let t363 = t17 * t321;
-    let t364 = T::fmuladd(t62, t363, t95 * t339) + T::fmuladd(t17, t343, t346);
-    let t365 = t349
-        + (T::fmuladd(t64, t363, t95 * t321) - T::fmuladd(t63, t362, t94 * t341));
-    let t366 = T::fmuladd(-t62, t362, t94 * t339) + T::fmuladd(t17, t323, t350);
-    let t367 = T::fmuladd(-c_q5, t364, s_q5 * t365);
-    let t368 = T::fmuladd(c_q5, t365, s_q5 * t364);
-    let t369 = p.l5 * t341;
-    let t370 = p.l5 * t358;
-    let t371 = p.m5
-        * (T::fmuladd(-p.l5, t343, t367) - T::fmuladd(t89, t370, t104 * t359));
-    let t372 = p.m5
-        * (T::fmuladd(-t89, t369, t103 * t359) + T::fmuladd(p.l5, t360, t366));
-    let t373 = p.ixx5 * t358;
-    let t374 = p.iyy5 * t359;
-    let t375 = p.izz5 * t341;
-    let t376 = T::fmuladd(-s_q6, t341, c_q6 * t359);
-    let t377 = T::fmuladd(c_q6, t341, s_q6 * t359);
-    let t378 = T::fmuladd(dq6, t376, T::fmuladd(c_q6, t343, s_q6 * t361));
-    let t379 = t18 * t341;
-    let t380 = t18 * t358;
-    let t381 = t368
-        + (T::fmuladd(t88, t380, t121 * t358) - T::fmuladd(t90, t379, t120 * t341));
-    let t382 = T::fmuladd(-t89, t379, t120 * t359) + T::fmuladd(t18, t360, t366);
-    let t383 = p.l6 * t377;
-    let t384 = p.l6 * t358;
-    let t385 = p.m6
-        * (T::fmuladd(
-            -p.l6,
-            t378,
-            T::fmuladd(-t18, t343, t367) - T::fmuladd(t89, t380, t121 * t359),
-        ) - T::fmuladd(t114, t384, t129 * t376));
-    let t386 = p.m6
-        * (T::fmuladd(-s_q6, t382, c_q6 * t381)
-            + (T::fmuladd(t116, t384, t129 * t358)
-                - T::fmuladd(t115, t383, t128 * t377)));
-    let t387 = p.m6
-        * (T::fmuladd(-t114, t383, t128 * t376)
-            + T::fmuladd(p.l6, t360, T::fmuladd(c_q6, t382, s_q6 * t381)));
-    let t388 = p.ixx6 * t358;
-    let t389 = p.iyy6 * t376;
-    let t390 = p.izz6 * t377;
-    let t391 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(-dq6, t377, T::fmuladd(-s_q6, t343, c_q6 * t361)),
-        T::fmuladd(-t135, t377, t115 * t388) - T::fmuladd(-t116, t390, t137 * t358),
-    );
-    let t392 = T::fmuladd(
-        p.l6,
-        t387,
-        T::fmuladd(
-            p.ixx6,
-            t360,
-            T::fmuladd(-t114, t390, t137 * t376) - T::fmuladd(-t136, t377, t115 * t389),
-        ),
-    );
-    let t393 = T::fmuladd(
-        p.l6,
-        t385,
-        T::fmuladd(
-            -p.izz6,
-            t378,
-            T::fmuladd(t116, t389, t136 * t358) - T::fmuladd(t114, t388, t135 * t376),
-        ),
-    );
-    let t394 = T::fmuladd(-c_q6, t387, s_q6 * t386);
-    let t395 = t371 + t385;
-    let t396 = T::fmuladd(
-        p.m5,
-        t368 + (T::fmuladd(t88, t370, t104 * t358) - T::fmuladd(t90, t369, t103 * t341)),
-        T::fmuladd(s_q6, t387, c_q6 * t386),
-    );
-    let t397 = t394 - t372;
-    let t398 = T::fmuladd(
-        p.l5,
-        t372,
-        T::fmuladd(
-            p.ixx5,
-            t360,
-            T::fmuladd(-t89, t375, t111 * t359) - T::fmuladd(-t110, t341, t90 * t374),
-        ),
-    ) + T::fmuladd(-t18, t394, t392);
-    let t399 = T::fmuladd(
-        p.iyy5,
-        t361,
-        T::fmuladd(-t109, t341, t90 * t373) - T::fmuladd(-t88, t375, t111 * t358),
-    ) + T::fmuladd(-s_q6, t393, c_q6 * t391);
-    let t400 = T::fmuladd(
-        p.l5,
-        t371,
-        T::fmuladd(
-            -p.izz5,
-            t343,
-            T::fmuladd(t88, t374, t110 * t358) - T::fmuladd(t89, t373, t109 * t359),
-        ),
-    ) + T::fmuladd(t18, t385, T::fmuladd(c_q6, t393, s_q6 * t391));
-    let t401 = T::fmuladd(-s_q5, t396, c_q5 * t395);
-    let t402 = t401 - t353;
-    let t403 = T::fmuladd(
-        p.m4,
-        t349 + (T::fmuladd(t64, t352, t78 * t321) - T::fmuladd(t63, t351, t77 * t341)),
-        T::fmuladd(c_q5, t396, s_q5 * t395),
-    );
-    let t404 = t397 - t354;
-    let t405 = T::fmuladd(
-        p.l4,
-        t354,
-        T::fmuladd(
-            p.ixx4,
-            t323,
-            T::fmuladd(-t62, t357, t85 * t339) - T::fmuladd(-t84, t341, t63 * t356),
-        ),
-    ) + T::fmuladd(-t17, t397, T::fmuladd(-s_q5, t399, c_q5 * t398));
-    let t406 = T::fmuladd(
-        p.iyy4,
-        t342,
-        T::fmuladd(-t83, t341, t63 * t355) - T::fmuladd(-t64, t357, t85 * t321),
-    ) + T::fmuladd(c_q5, t399, s_q5 * t398);
-    let t407 = T::fmuladd(
-        -p.l4,
-        t353,
-        T::fmuladd(
-            -p.izz4,
-            t343,
-            T::fmuladd(t64, t356, t84 * t321) - T::fmuladd(t62, t355, t83 * t339),
-        ),
-    ) + T::fmuladd(t17, t401, t400);
-    let t408 = T::fmuladd(c_q4, t404, s_q4 * t403);
-    let t409 = T::fmuladd(
-        p.l3,
-        t334,
-        T::fmuladd(
-            p.ixx3,
-            t323,
-            T::fmuladd(-t38, t337, t59 * t322) - T::fmuladd(-t21, t58, t39 * t336),
-        ),
-    ) + T::fmuladd(-t16, t408, t405);
-    let t410 = T::fmuladd(
-        p.iyy3,
-        t324,
-        T::fmuladd(-t21, t57, t39 * t335) - T::fmuladd(-t37, t337, t59 * t321),
-    ) + T::fmuladd(-s_q4, t407, c_q4 * t406);
-    let t411 = T::fmuladd(
-        -p.l3,
-        t333,
-        T::fmuladd(
-            -p.izz3,
-            t23,
-            T::fmuladd(t37, t336, t58 * t321) - T::fmuladd(t38, t335, t57 * t322),
-        ),
-    ) + T::fmuladd(t16, t402, T::fmuladd(c_q4, t407, s_q4 * t406));
-    let t412 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(
-            p.m3,
-            t330
-                + (T::fmuladd(t37, t332, t53 * t321) - T::fmuladd(t39, t331, t21 * t52)),
-            T::fmuladd(-s_q4, t404, c_q4 * t403),
-        ),
-        c_q3 * (t402 - t333),
-    );
-    let t413 = p.l3 * t38;
-    let t414 = p.m3 * (t51 - T::fmuladd(t38, t413, -t55));
-    let t415 = p.m3 * T::fmuladd(-t37, t52, p.l3 * t41);
-    let t416 = p.ixx3 * t38;
-    let t417 = p.iyy3 * t37;
-    let t418 = c_q4 * t37;
-    let t419 = s_q4 * t37;
-    let t420 = T::fmuladd(-c_q4, t40, dq4 * t419);
-    let t421 = T::fmuladd(dq4, t418, s_q4 * t40);
-    let t422 = t16 * t38;
-    let t423 = t51 - T::fmuladd(t38, t422, -t71);
-    let t424 = T::fmuladd(t37, t422, t70) - t50;
-    let t425 = T::fmuladd(-t37, t68, t16 * t41);
-    let t426 = T::fmuladd(-s_q4, t425, c_q4 * t424);
-    let t427 = T::fmuladd(c_q4, t425, s_q4 * t424);
-    let t428 = p.l4 * t419;
-    let t429 = p.l4 * t38;
-    let t430 = p.m4
-        * (T::fmuladd(p.l4, t421, t423) - T::fmuladd(-t78, t418, t62 * t429));
-    let t431 = p.m4 * (T::fmuladd(-t77, t418, t62 * t428) + T::fmuladd(p.l4, t41, t427));
-    let t432 = p.ixx4 * t38;
-    let t433 = p.iyy4 * t418;
-    let t434 = p.izz4 * t419;
-    let t435 = c_q5 * t38;
-    let t436 = T::fmuladd(-s_q5, t418, t435);
-    let t437 = s_q5 * t38;
-    let t438 = T::fmuladd(c_q5, t418, t437);
-    let t439 = T::fmuladd(-dq5, t438, T::fmuladd(s_q5, t420, c_q5 * t41));
-    let t440 = T::fmuladd(-dq5, t436, T::fmuladd(-s_q5, t41, c_q5 * t420));
-    let t441 = t17 * t419;
-    let t442 = t17 * t38;
-    let t443 = T::fmuladd(t17, t421, t423) - T::fmuladd(-t95, t418, t62 * t442);
-    let t444 = t426
-        + (T::fmuladd(t63, t441, t94 * t419) + T::fmuladd(t64, t442, t38 * t95));
-    let t445 = T::fmuladd(-t94, t418, t62 * t441) + T::fmuladd(t17, t41, t427);
-    let t446 = T::fmuladd(s_q5, t444, c_q5 * t443);
-    let t447 = T::fmuladd(-s_q5, t443, c_q5 * t444);
-    let t448 = p.l5 * t419;
-    let t449 = p.l5 * t436;
-    let t450 = p.m5
-        * (T::fmuladd(p.l5, t421, t446) - T::fmuladd(-t104, t438, t89 * t449));
-    let t451 = p.m5
-        * (T::fmuladd(-t103, t438, t89 * t448) + T::fmuladd(p.l5, t439, t445));
-    let t452 = p.ixx5 * t436;
-    let t453 = p.iyy5 * t438;
-    let t454 = p.izz5 * t419;
-    let t455 = T::fmuladd(-c_q6, t438, s_q6 * t419);
-    let t456 = T::fmuladd(c_q6, t419, s_q6 * t438);
-    let t457 = T::fmuladd(-dq6, t455, T::fmuladd(-s_q6, t440, c_q6 * t421));
-    let t458 = t18 * t419;
-    let t459 = t18 * t436;
-    let t460 = t447
-        + (T::fmuladd(t90, t458, t120 * t419) + T::fmuladd(t88, t459, t121 * t436));
-    let t461 = T::fmuladd(-t120, t438, t89 * t458) + T::fmuladd(t18, t439, t445);
-    let t462 = p.l6 * t456;
-    let t463 = p.l6 * t436;
-    let t464 = p.m6
-        * (T::fmuladd(
-            p.l6,
-            t457,
-            T::fmuladd(t18, t421, t446) - T::fmuladd(-t121, t438, t89 * t459),
-        ) - T::fmuladd(t114, t463, t129 * t455));
-    let t465 = p.m6
-        * (T::fmuladd(-s_q6, t461, c_q6 * t460)
-            + (T::fmuladd(t115, t462, t128 * t456)
-                + T::fmuladd(t116, t463, t129 * t436)));
-    let t466 = p.m6
-        * (T::fmuladd(t114, t462, t128 * t455)
-            + T::fmuladd(p.l6, t439, T::fmuladd(c_q6, t461, s_q6 * t460)));
-    let t467 = p.ixx6 * t436;
-    let t468 = p.iyy6 * t455;
-    let t469 = p.izz6 * t456;
-    let t470 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(dq6, t456, T::fmuladd(s_q6, t421, c_q6 * t440)),
-        T::fmuladd(t115, t467, t135 * t456) - T::fmuladd(t116, t469, t137 * t436),
-    );
-    let t471 = T::fmuladd(
-        p.l6,
-        t466,
-        T::fmuladd(
-            p.ixx6,
-            t439,
-            T::fmuladd(t114, t469, t137 * t455) - T::fmuladd(t115, t468, t136 * t456),
-        ),
-    );
-    let t472 = T::fmuladd(
-        p.l6,
-        t464,
-        T::fmuladd(
-            p.izz6,
-            t457,
-            T::fmuladd(t116, t468, t136 * t436) - T::fmuladd(t114, t467, t135 * t455),
-        ),
-    );
-    let t473 = T::fmuladd(-c_q6, t466, s_q6 * t465);
-    let t474 = t450 + t464;
-    let t475 = T::fmuladd(
-        p.m5,
-        t447 + (T::fmuladd(t90, t448, t103 * t419) + T::fmuladd(t88, t449, t104 * t436)),
-        T::fmuladd(s_q6, t466, c_q6 * t465),
-    );
-    let t476 = t473 - t451;
-    let t477 = T::fmuladd(
-        p.l5,
-        t451,
-        T::fmuladd(
-            p.ixx5,
-            t439,
-            T::fmuladd(-t111, t438, t89 * t454) - T::fmuladd(-t90, t453, t110 * t419),
-        ),
-    ) + T::fmuladd(-t18, t473, t471);
-    let t478 = T::fmuladd(
-        p.iyy5,
-        t440,
-        T::fmuladd(t90, t452, t109 * t419) - T::fmuladd(t88, t454, t111 * t436),
-    ) + T::fmuladd(-s_q6, t472, c_q6 * t470);
-    let t479 = T::fmuladd(
-        p.l5,
-        t450,
-        T::fmuladd(
-            p.izz5,
-            t421,
-            T::fmuladd(-t88, t453, t110 * t436) - T::fmuladd(-t109, t438, t89 * t452),
-        ),
-    ) + T::fmuladd(t18, t464, T::fmuladd(c_q6, t472, s_q6 * t470));
-    let t480 = T::fmuladd(-s_q5, t475, c_q5 * t474);
-    let t481 = t430 + t480;
-    let t482 = T::fmuladd(
-        p.m4,
-        t426 + (T::fmuladd(t63, t428, t77 * t419) + T::fmuladd(t64, t429, t38 * t78)),
-        T::fmuladd(c_q5, t475, s_q5 * t474),
-    );
-    let t483 = t476 - t431;
-    let t484 = T::fmuladd(
-        p.l4,
-        t431,
-        T::fmuladd(
-            p.ixx4,
-            t41,
-            T::fmuladd(-t85, t418, t62 * t434) - T::fmuladd(-t63, t433, t84 * t419),
-        ),
-    ) + T::fmuladd(-t17, t476, T::fmuladd(-s_q5, t478, c_q5 * t477));
-    let t485 = T::fmuladd(
-        p.iyy4,
-        t420,
-        T::fmuladd(t63, t432, t83 * t419) - T::fmuladd(t64, t434, t38 * t85),
-    ) + T::fmuladd(c_q5, t478, s_q5 * t477);
-    let t486 = T::fmuladd(
-        p.l4,
-        t430,
-        T::fmuladd(
-            p.izz4,
-            t421,
-            T::fmuladd(-t64, t433, t38 * t84) - T::fmuladd(-t83, t418, t62 * t432),
-        ),
-    ) + T::fmuladd(t17, t480, t479);
-    let t487 = T::fmuladd(c_q4, t483, s_q4 * t482);
-    let t488 = T::fmuladd(
-        p.l3,
-        t415,
-        T::fmuladd(p.ixx3, t41, T::fmuladd(t39, t417, -t61)),
-    ) + T::fmuladd(-t16, t487, t484);
-    let t489 = T::fmuladd(-p.iyy3, t40, T::fmuladd(t39, t416, -t60))
-        + T::fmuladd(-s_q4, t486, c_q4 * t485);
-    let t490 = T::fmuladd(
-        p.l3,
-        t414,
-        T::fmuladd(-t37, t417, t38 * t58) - T::fmuladd(-t37, t57, t38 * t416),
-    ) + T::fmuladd(t16, t481, T::fmuladd(c_q4, t486, s_q4 * t485));
-    let t491 = T::fmuladd(-s_q3, t178, c_q3 * (t414 + t481))
-        - T::fmuladd(
+    let [s_q2, s_q3, s_q4, s_q5, s_q6, c_q2, c_q3, c_q4, c_q5, c_q6, t0, t1, t2, t3, t4,
+    t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22,
+    t23, t24, t25, t26, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
+    t41, t42, t43, t44, t45, t46, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59,
+    t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t75, t76, t77, t78, t79,
+    t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96,
+    t97, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113,
+    t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_q1,
+            s_q2,
             s_q3,
+            s_q4,
+            s_q5,
+            s_q6,
+            ],
+            [c_q1,
+            c_q2,
+            c_q3,
+            c_q4,
+            c_q5,
+            c_q6,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6]);
+        let t0 = s_q2 * s_q3;
+        let t1 = s_q2 * c_q3;
+        let t2 = T::fmuladd(c_q2, s_q4, t1 * c_q4);
+        let t3 = T::fmuladd(-t1, s_q4, c_q2 * c_q4);
+        let t4 = T::fmuladd(t2, s_q5, t0 * c_q5);
+        let t5 = T::fmuladd(-t0, s_q5, t2 * c_q5);
+        let t6 = T::fmuladd(t3, s_q6, t5 * c_q6);
+        let t7 = T::fmuladd(-t5, s_q6, t3 * c_q6);
+        let t8 = dq2 * s_q2;
+        let t9 = dq2 * c_q2;
+        let t10 = t0 * p.l3;
+        let t11 = t3 * p.l4;
+        let t12 = t4 * p.l5;
+        let t13 = t7 * p.l6;
+        let t14 = p.l1 + p.l1;
+        let t15 = p.l2 + p.l2;
+        let t16 = p.l3 + p.l3;
+        let t17 = p.l4 + p.l4;
+        let t18 = p.l5 + p.l5;
+        let t19 = s_q1 * p.g;
+        let t20 = c_q1 * p.g;
+        let t21 = dq1 * s_q2;
+        let t22 = dq1 * c_q2;
+        let t23 = T::fmuladd(dq2, t22, s_q2 * ddq1);
+        let t24 = T::fmuladd(-dq2, t21, c_q2 * ddq1);
+        let t25 = dq1 * t14;
+        let t26 = T::fmuladd(ddq1, t14, t19);
+        let t27 = T::fmuladd(dq1, t25, t20);
+        let t28 = c_q2 * t27;
+        let t29 = s_q2 * t27;
+        let t30 = p.l2 * t22;
+        let t31 = dq2 * p.l2;
+        let t32 = dq2 * p.ixx2;
+        let t33 = p.iyy2 * t21;
+        let t34 = p.izz2 * t22;
+        let t35 = t22 * t32;
+        let t36 = t21 * t32;
+        let t37 = T::fmuladd(s_q3, t21, dq2 * c_q3);
+        let t38 = T::fmuladd(-dq2, s_q3, c_q3 * t21);
+        let t39 = dq3 + t22;
+        let t40 = T::fmuladd(dq3, t38, T::fmuladd(s_q3, t23, c_q3 * ddq2));
+        let t41 = T::fmuladd(-dq3, t37, T::fmuladd(-s_q3, ddq2, c_q3 * t23));
+        let t42 = ddq3 + t24;
+        let t43 = t15 * t22;
+        let t44 = dq2 * t15;
+        let t45 = t22 * t43;
+        let t46 = t21 * t43;
+        let t47 = T::fmuladd(-t21, t44, T::fmuladd(t15, t24, t26));
+        let t48 = t28 + T::fmuladd(dq2, t44, t45);
+        let t49 = t46 + T::fmuladd(ddq2, t15, t29);
+        let t50 = T::fmuladd(s_q3, t48, c_q3 * t47);
+        let t51 = T::fmuladd(-s_q3, t47, c_q3 * t48);
+        let t52 = p.l3 * t39;
+        let t53 = p.l3 * t37;
+        let t54 = t38 * t53;
+        let t55 = t37 * t53;
+        let t56 = p.m3 * (T::fmuladd(p.l3, t42, t50) - t54);
+        let t57 = p.ixx3 * t37;
+        let t58 = p.iyy3 * t38;
+        let t59 = p.izz3 * t39;
+        let t60 = t38 * t59;
+        let t61 = t37 * t59;
+        let t62 = T::fmuladd(s_q4, t39, c_q4 * t38);
+        let t63 = T::fmuladd(-s_q4, t38, c_q4 * t39);
+        let t64 = dq4 + t37;
+        let t65 = T::fmuladd(dq4, t63, T::fmuladd(s_q4, t42, c_q4 * t41));
+        let t66 = T::fmuladd(-dq4, t62, T::fmuladd(-s_q4, t41, c_q4 * t42));
+        let t67 = ddq4 + t40;
+        let t68 = t16 * t39;
+        let t69 = t16 * t37;
+        let t70 = t38 * t69;
+        let t71 = t37 * t69;
+        let t72 = T::fmuladd(t16, t42, t50) - t70;
+        let t73 = t51 + T::fmuladd(t39, t68, t71);
+        let t74 = T::fmuladd(t38, t68, T::fmuladd(t16, t40, t49));
+        let t75 = T::fmuladd(-s_q4, t74, c_q4 * t73);
+        let t76 = T::fmuladd(c_q4, t74, s_q4 * t73);
+        let t77 = p.l4 * t63;
+        let t78 = p.l4 * t64;
+        let t79 = t63 * t77;
+        let t80 = t62 * t77;
+        let t81 = p.m4 * T::fmuladd(-t62, t78, T::fmuladd(p.l4, t66, t72));
+        let t82 = p.m4 * (t80 + T::fmuladd(p.l4, t67, t76));
+        let t83 = p.ixx4 * t64;
+        let t84 = p.iyy4 * t62;
+        let t85 = p.izz4 * t63;
+        let t86 = t63 * t83;
+        let t87 = t62 * t83;
+        let t88 = T::fmuladd(s_q5, t62, c_q5 * t64);
+        let t89 = T::fmuladd(-s_q5, t64, c_q5 * t62);
+        let t90 = dq5 + t63;
+        let t91 = T::fmuladd(dq5, t89, T::fmuladd(s_q5, t65, c_q5 * t67));
+        let t92 = T::fmuladd(-dq5, t88, T::fmuladd(-s_q5, t67, c_q5 * t65));
+        let t93 = ddq5 + t66;
+        let t94 = t17 * t63;
+        let t95 = t17 * t64;
+        let t96 = t63 * t94;
+        let t97 = t62 * t94;
+        let t98 = T::fmuladd(-t62, t95, T::fmuladd(t17, t66, t72));
+        let t99 = t75 + T::fmuladd(t64, t95, t96);
+        let t100 = t97 + T::fmuladd(t17, t67, t76);
+        let t101 = T::fmuladd(s_q5, t99, c_q5 * t98);
+        let t102 = T::fmuladd(-s_q5, t98, c_q5 * t99);
+        let t103 = p.l5 * t90;
+        let t104 = p.l5 * t88;
+        let t105 = t89 * t104;
+        let t106 = t88 * t104;
+        let t107 = p.m5 * (T::fmuladd(p.l5, t93, t101) - t105);
+        let t108 = p.m5 * T::fmuladd(t89, t103, T::fmuladd(p.l5, t91, t100));
+        let t109 = p.ixx5 * t88;
+        let t110 = p.iyy5 * t89;
+        let t111 = p.izz5 * t90;
+        let t112 = t89 * t111;
+        let t113 = t88 * t111;
+        let t114 = T::fmuladd(s_q6, t90, c_q6 * t89);
+        let t115 = T::fmuladd(-s_q6, t89, c_q6 * t90);
+        let t116 = dq6 + t88;
+        let t117 = T::fmuladd(dq6, t115, T::fmuladd(s_q6, t93, c_q6 * t92));
+        let t118 = T::fmuladd(-dq6, t114, T::fmuladd(-s_q6, t92, c_q6 * t93));
+        let t119 = ddq6 + t91;
+        let t120 = t18 * t90;
+        let t121 = t18 * t88;
+        let t122 = t89 * t121;
+        let t123 = t88 * t121;
+        let t124 = t102 + T::fmuladd(t90, t120, t123);
+        let t125 = T::fmuladd(t89, t120, T::fmuladd(t18, t91, t100));
+        let t126 = T::fmuladd(-s_q6, t125, c_q6 * t124);
+        [
+            s_q2,
+            s_q3,
+            s_q4,
+            s_q5,
+            s_q6,
+            c_q2,
+            c_q3,
+            c_q4,
+            c_q5,
+            c_q6,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t7,
+            t8,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t15,
+            t16,
+            t17,
+            t18,
+            t19,
+            t20,
+            t21,
+            t22,
+            t23,
+            t24,
+            t25,
+            t26,
+            t28,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t35,
+            t36,
+            t37,
+            t38,
+            t39,
+            t40,
+            t41,
+            t42,
+            t43,
+            t44,
+            t45,
+            t46,
+            t49,
+            t50,
+            t51,
+            t52,
+            t53,
+            t54,
+            t55,
+            t56,
+            t57,
+            t58,
+            t59,
+            t60,
+            t61,
+            t62,
+            t63,
+            t64,
+            t65,
+            t66,
+            t67,
+            t68,
+            t69,
+            t70,
+            t71,
+            t75,
+            t76,
+            t77,
+            t78,
+            t79,
+            t80,
+            t81,
+            t82,
+            t83,
+            t84,
+            t85,
+            t86,
+            t87,
+            t88,
+            t89,
+            t90,
+            t91,
+            t92,
+            t93,
+            t94,
+            t95,
+            t96,
+            t97,
+            t101,
+            t102,
+            t103,
+            t104,
+            t105,
+            t106,
+            t107,
+            t108,
+            t109,
+            t110,
+            t111,
+            t112,
+            t113,
+            t114,
+            t115,
+            t116,
+            t117,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t131, t135, t136, t137, t138, t139, t142, t143, t144,
+    t145, t147, t148, t149, t150, t156, t157, t159, t160, t161, t162, t163, t164, t165,
+    t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183,
+    t184, t185, t186, t190, t201, t202, t204, t205, t206, t209, t210, t211, t212, t213,
+    t214, t215, t216, t217, t218, t219, t220, t221, t222, t228, t232, t234, t235, t237,
+    t238, t240, t241, t243, t244, t246, t247, t248, t249, t250, t252, t253, t254] = {
+        let t127 = T::fmuladd(c_q6, t125, s_q6 * t124);
+        let t128 = p.l6 * t115;
+        let t129 = p.l6 * t116;
+        let t130 = t115 * t128;
+        let t131 = t114 * t128;
+        let t132 = p.m6
+            * T::fmuladd(
+                -t114,
+                t129,
+                T::fmuladd(p.l6, t118, T::fmuladd(t18, t93, t101) - t122),
+            );
+        let t133 = p.m6 * (t126 + T::fmuladd(t116, t129, t130));
+        let t134 = p.m6 * (t131 + T::fmuladd(p.l6, t119, t127));
+        let t135 = p.ixx6 * t116;
+        let t136 = p.iyy6 * t114;
+        let t137 = p.izz6 * t115;
+        let t138 = t115 * t135;
+        let t139 = t114 * t135;
+        let t140 = T::fmuladd(p.iyy6, t117, T::fmuladd(-t116, t137, t138));
+        let t141 = T::fmuladd(
+            p.l6,
+            t132,
+            T::fmuladd(p.izz6, t118, T::fmuladd(t116, t136, -t139)),
+        );
+        let t142 = c_q6 * t133;
+        let t143 = s_q6 * t134;
+        let t144 = s_q6 * t133;
+        let t145 = c_q6 * t134;
+        let t146 = t144 - t145;
+        let t147 = c_q6 * t140;
+        let t148 = s_q6 * t141;
+        let t149 = s_q6 * t140;
+        let t150 = c_q6 * t141;
+        let t151 = t107 + t132;
+        let t152 = T::fmuladd(p.m5, t102 + T::fmuladd(t90, t103, t106), t142 + t143);
+        let t153 = t146 - t108;
+        let t154 = T::fmuladd(
+            p.l5,
+            t108,
+            T::fmuladd(p.ixx5, t91, T::fmuladd(-t90, t110, t112)),
+        )
+            + T::fmuladd(
+                -t18,
+                t146,
+                T::fmuladd(
+                    p.l6,
+                    t134,
+                    T::fmuladd(p.ixx6, t119, T::fmuladd(-t115, t136, t114 * t137)),
+                ),
+            );
+        let t155 = T::fmuladd(p.iyy5, t92, T::fmuladd(t90, t109, -t113)) + (t147 - t148);
+        let t156 = c_q5 * t151;
+        let t157 = s_q5 * t152;
+        let t158 = t156 - t157;
+        let t159 = s_q5 * t151;
+        let t160 = c_q5 * t152;
+        let t161 = c_q5 * t154;
+        let t162 = s_q5 * t155;
+        let t163 = s_q5 * t154;
+        let t164 = c_q5 * t155;
+        let t165 = t81 + t158;
+        let t166 = T::fmuladd(p.m4, t75 + T::fmuladd(t64, t78, t79), t159 + t160);
+        let t167 = t153 - t82;
+        let t168 = T::fmuladd(p.iyy4, t65, T::fmuladd(-t64, t85, t86)) + (t163 + t164);
+        let t169 = T::fmuladd(
+            p.l4,
+            t81,
+            T::fmuladd(p.izz4, t66, T::fmuladd(t64, t84, -t87)),
+        )
+            + T::fmuladd(
+                t17,
+                t158,
+                T::fmuladd(
+                    p.l5,
+                    t107,
+                    T::fmuladd(p.izz5, t93, T::fmuladd(-t89, t109, t88 * t110)),
+                ) + T::fmuladd(t18, t132, t149 + t150),
+            );
+        let t170 = c_q4 * t166;
+        let t171 = s_q4 * t167;
+        let t172 = s_q4 * t166;
+        let t173 = c_q4 * t167;
+        let t174 = c_q4 * t168;
+        let t175 = s_q4 * t169;
+        let t176 = s_q4 * t168;
+        let t177 = c_q4 * t169;
+        let t178 = t56 + t165;
+        let t179 = T::fmuladd(p.m3, t51 + T::fmuladd(t39, t52, t55), t170 - t171);
+        let t180 = T::fmuladd(
+            p.l3,
+            p.m3 * T::fmuladd(t38, t52, T::fmuladd(p.l3, t40, t49)),
+            T::fmuladd(p.ixx3, t40, T::fmuladd(-t39, t58, t60)),
+        )
+            + T::fmuladd(
+                -t16,
+                t172 + t173,
+                T::fmuladd(
+                    p.l4,
+                    t82,
+                    T::fmuladd(p.ixx4, t67, T::fmuladd(-t63, t84, t62 * t85)),
+                ) + T::fmuladd(-t17, t153, t161 - t162),
+            );
+        let t181 = T::fmuladd(p.iyy3, t41, T::fmuladd(t39, t57, -t61)) + (t174 - t175);
+        let t182 = s_q3 * t180;
+        let t183 = c_q3 * t181;
+        let t184 = p.m2 * (p.l2 * p.l2);
+        let t185 = p.m3 * (p.l3 * p.l3);
+        let t186 = p.m4 * (p.l4 * p.l4);
+        let t187 = p.m5 * (p.l5 * p.l5);
+        let t188 = p.l6 * p.m6;
+        let t189 = p.m6 * (p.l6 * p.l6);
+        let t190 = p.ixx6 + t189;
+        let t191 = p.izz6 + t189;
+        let t192 = c_q6 * t188;
+        let t193 = s_q6 * t188;
+        let t194 = c_q6 * t191;
+        let t195 = t18 * t192;
+        let t196 = T::lit(2.0) * t195;
+        let t197 = p.m6 * (t18 * t18);
+        let t198 = p.m5 + p.m6;
+        let t199 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t18, t192));
+        let t200 = p.ixx5 + t187 + (t190 + t196 + t197);
+        let t201 = s_q5 * t199;
+        let t202 = c_q5 * t199;
+        let t203 = s_q5 * t200;
+        let t204 = t17 * t202;
+        let t205 = T::lit(2.0) * t204;
+        let t206 = t198 * (t17 * t17);
+        let t207 = p.m4 + t198;
+        let t208 = T::fmuladd(p.l4, p.m4, T::fmuladd(t17, t198, t202));
+        let t209 = T::fmuladd(-c_q4, t208, s_q4 * t193);
+        let t210 = T::fmuladd(c_q4, t193, s_q4 * t208);
+        let t211 = t16 * t209;
+        let t212 = (-T::lit(2.0)) * t211;
+        let t213 = t207 * (t16 * t16);
+        let t214 = p.m3 + t207;
+        let t215 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t16, t207, t209));
+        let t216 = T::fmuladd(c_q3, t215, s_q3 * t201);
+        let t217 = t15 * t216;
+        let t218 = (-T::lit(2.0)) * t217;
+        let t219 = t214 * (t15 * t15);
+        let t220 = s_q3 * t210;
+        let t221 = s_q4 * t201;
+        let t222 = T::fmuladd(-s_q3, c_q4 * t201, c_q3 * t202);
+        let t223 = t190 + t195;
+        let t224 = s_q5 * t193;
+        let t225 = c_q5 * t193;
+        let t226 = s_q5 * t223;
+        let t227 = t17 * t224;
+        let t228 = T::fmuladd(t17, t192, c_q5 * t223);
+        let t229 = T::fmuladd(-c_q4, t192, s_q4 * t225);
+        let t230 = T::fmuladd(s_q4, t227, c_q4 * t226);
+        let t231 = T::fmuladd(-t16, t229, t228);
+        let t232 = T::fmuladd(-t16, t224, T::fmuladd(-c_q4, t227, s_q4 * t226));
+        let t233 = T::fmuladd(s_q3, T::fmuladd(s_q4, t192, c_q4 * t225), c_q3 * t224);
+        let t234 = T::fmuladd(-t15, t229, T::fmuladd(-s_q3, t230, c_q3 * t231));
+        let t235 = T::fmuladd(
+            -t14,
+            t233,
+            T::fmuladd(
+                c_q2,
+                T::fmuladd(-t15, t233, t232),
+                s_q2 * T::fmuladd(c_q3, t230, s_q3 * t231),
+            ),
+        );
+        let t236 = p.iyy5
+            + (t196
+                + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t191))
+                    - (t195 + t195)));
+        let t237 = p.ixx4 + t186
+            + (t206 + (t205 + T::fmuladd(s_q5, s_q5 * t236, c_q5 * (c_q5 * t200))));
+        let t238 = p.ixx3 + t185 + (t213 + (t212 + t237));
+        let t239 = c_q5 * t236;
+        let t240 = T::fmuladd(t17, t201, T::fmuladd(-s_q5, t239, c_q5 * t203));
+        let t241 = s_q6 * p.iyy6;
+        let t242 = T::fmuladd(-t18, t193, T::fmuladd(-s_q6, t194, c_q6 * t241));
+        let t243 = s_q5 * t242;
+        let t244 = T::fmuladd(s_q4, t243, c_q4 * t240);
+        let t245 = T::fmuladd(t16, t201, t244);
+        let t246 = c_q3 * t245;
+        let t247 = T::fmuladd(s_q3, t238, t246);
+        let t248 = s_q3 * t245;
+        let t249 = p.iyy4
+            + (t205 + (T::fmuladd(c_q5, t239, s_q5 * t203) - (t204 + t204)));
+        let t250 = c_q5 * t242;
+        let t251 = T::fmuladd(-t17, t193, t250);
+        let t252 = s_q4 * t251;
+        let t253 = c_q4 * t251;
+        let t254 = p.izz5 + t187 + (t197 + (t196 + T::fmuladd(s_q6, t241, c_q6 * t194)));
+        [
+            t127,
+            t128,
+            t129,
+            t130,
+            t131,
+            t135,
+            t136,
+            t137,
+            t138,
+            t139,
+            t142,
+            t143,
+            t144,
+            t145,
+            t147,
+            t148,
+            t149,
+            t150,
+            t156,
+            t157,
+            t159,
+            t160,
+            t161,
+            t162,
+            t163,
+            t164,
+            t165,
+            t170,
+            t171,
+            t172,
+            t173,
+            t174,
+            t175,
+            t176,
+            t177,
+            t178,
+            t179,
+            t180,
+            t181,
+            t182,
+            t183,
+            t184,
+            t185,
+            t186,
+            t190,
+            t201,
+            t202,
+            t204,
+            t205,
+            t206,
+            t209,
+            t210,
+            t211,
+            t212,
+            t213,
+            t214,
+            t215,
+            t216,
+            t217,
+            t218,
+            t219,
+            t220,
+            t221,
+            t222,
+            t228,
+            t232,
+            t234,
+            t235,
+            t237,
+            t238,
+            t240,
+            t241,
+            t243,
+            t244,
+            t246,
+            t247,
+            t248,
+            t249,
+            t250,
+            t252,
+            t253,
+            t254,
+        ]
+    };
+    let [t256, t257, t258, t263, t264, t265, t266, t267, t269, t273, t274, t275, t276,
+    t277, t279, t280, t284, t296, t304, t310, t312, t313, t314, t315, t316, t317, t318,
+    t319, t320, t321, t322, t323, t324, t325, t330, t331, t332, t333, t334, t335, t336,
+    t337, t338, t339, t340, t341, t342, t343, t344, t349, t351, t352, t353, t354, t355,
+    t356, t357, t358, t359, t360, t361, t367, t368, t369, t370, t371, t372, t373, t374,
+    t375, t376, t377, t378, t380, t381, t382] = {
+        let t255 = p.izz4 + t186 + (t206 + (t205 + t254));
+        let t256 = p.iyy3
+            + (t212
+                + (t211 + t211
+                    + T::fmuladd(
+                        -s_q4,
+                        T::fmuladd(-s_q4, t255, t253),
+                        c_q4 * T::fmuladd(c_q4, t249, -t252),
+                    )));
+        let t257 = T::fmuladd(c_q3, t256, t248);
+        let t258 = T::fmuladd(-c_q4, t243, s_q4 * t240);
+        let t259 = T::fmuladd(s_q4, t249, t253);
+        let t260 = T::fmuladd(c_q4, t255, t252);
+        let t261 = T::fmuladd(-t16, t210, T::fmuladd(-s_q4, t260, c_q4 * t259));
+        let t262 = T::fmuladd(c_q3, t261, s_q3 * t258);
+        let t263 = T::fmuladd(-t15, t210, t262);
+        let t264 = p.izz3 + t185 + (t213 + (t212 + T::fmuladd(c_q4, t260, s_q4 * t259)));
+        let t265 = T::fmuladd(-s_q3, t261, c_q3 * t258);
+        let t266 = T::fmuladd(
+            c_q2,
+            t265,
+            s_q2
+                * T::fmuladd(
+                    t15,
+                    T::fmuladd(-s_q3, t215, c_q3 * t201),
+                    T::fmuladd(-s_q3, t257, c_q3 * t247),
+                ),
+        );
+        let t267 = T::fmuladd(-t14, t216, T::fmuladd(c_q2, t264 - t217, s_q2 * t262));
+        let t268 = t237 - t211;
+        let t269 = T::fmuladd(
+            -t14,
+            t220,
+            T::fmuladd(
+                c_q2,
+                T::fmuladd(-t15, t220, t258),
+                s_q2 * T::fmuladd(c_q3, t244, s_q3 * t268),
+            ),
+        );
+        let t270 = t204 + t254;
+        let t271 = T::fmuladd(-s_q4, t270, c_q4 * t250);
+        let t272 = T::fmuladd(t16, t221, t243);
+        let t273 = T::fmuladd(t16, t202, T::fmuladd(c_q4, t270, s_q4 * t250));
+        let t274 = T::fmuladd(
+            t14,
+            t222,
+            T::fmuladd(
+                c_q2,
+                T::fmuladd(t15, t222, t273),
+                s_q2 * T::fmuladd(-s_q3, t272, c_q3 * t271),
+            ),
+        );
+        let t275 = T::fmuladd(-t15, t209, T::fmuladd(-s_q3, t244, c_q3 * t268));
+        let t276 = -T::fmuladd(t15, t221, T::fmuladd(s_q3, t271, c_q3 * t272));
+        let t277 = -t243;
+        let t278 = c_q2 * t19;
+        let t279 = s_q2 * t19;
+        let t280 = p.m2 * t20;
+        let t281 = T::fmuladd(-s_q3, t278, c_q3 * t20);
+        let t282 = T::fmuladd(c_q3, t278, s_q3 * t20);
+        let t283 = p.m3 * t281;
+        let t284 = p.m3 * t279;
+        let t285 = T::fmuladd(-c_q4, t282, s_q4 * t279);
+        let t286 = T::fmuladd(c_q4, t279, s_q4 * t282);
+        let t287 = p.m4 * t281;
+        let t288 = p.m4 * t286;
+        let t289 = T::fmuladd(s_q5, t285, c_q5 * t281);
+        let t290 = T::fmuladd(-s_q5, t281, c_q5 * t285);
+        let t291 = p.m5 * t289;
+        let t292 = p.m5 * t286;
+        let t293 = p.m6 * t289;
+        let t294 = p.m6 * T::fmuladd(s_q6, t286, c_q6 * t290);
+        let t295 = p.m6 * T::fmuladd(-c_q6, t286, s_q6 * t290);
+        let t296 = p.l6 * t295;
+        let t297 = p.l6 * t293;
+        let t298 = T::fmuladd(-c_q6, t295, s_q6 * t294);
+        let t299 = s_q6 * t297;
+        let t300 = t291 + t293;
+        let t301 = T::fmuladd(p.m5, t290, T::fmuladd(s_q6, t295, c_q6 * t294));
+        let t302 = t292 + t298;
+        let t303 = T::fmuladd(-p.l5, t292, T::fmuladd(-t18, t298, t296));
+        let t304 = T::fmuladd(p.l5, t291, T::fmuladd(t18, t293, c_q6 * t297));
+        let t305 = T::fmuladd(-s_q5, t301, c_q5 * t300);
+        let t306 = T::fmuladd(-c_q5, t299, s_q5 * t303);
+        let t307 = t287 + t305;
+        let t308 = T::fmuladd(p.m4, t285, T::fmuladd(c_q5, t301, s_q5 * t300));
+        let t309 = t288 + t302;
+        let t310 = T::fmuladd(
+            -p.l4,
+            t288,
+            T::fmuladd(-t17, t302, T::fmuladd(s_q5, t299, c_q5 * t303)),
+        );
+        let t311 = T::fmuladd(p.l4, t287, T::fmuladd(t17, t305, t304));
+        let t312 = T::fmuladd(c_q4, t309, s_q4 * t308);
+        let t313 = T::fmuladd(-s_q4, t311, c_q4 * t306);
+        let t314 = T::fmuladd(-p.l3, t284, T::fmuladd(-t16, t312, t310));
+        let t315 = T::fmuladd(
+            p.l3,
+            t283,
+            T::fmuladd(t16, t307, T::fmuladd(c_q4, t311, s_q4 * t306)),
+        );
+        let t316 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(-p.m3, t282, T::fmuladd(-s_q4, t309, c_q4 * t308)),
+            c_q3 * (t283 + t307),
+        );
+        let t317 = p.l2 * t21;
+        let t318 = p.m2 * T::fmuladd(t22, t31, p.l2 * t23);
+        let t319 = p.iyy2 * t22;
+        let t320 = p.izz2 * t21;
+        let t321 = s_q3 * t22;
+        let t322 = c_q3 * t22;
+        let t323 = T::fmuladd(dq3, t322, s_q3 * t24);
+        let t324 = T::fmuladd(-dq3, t321, c_q3 * t24);
+        let t325 = t15 * t21;
+        let t326 = T::fmuladd(t22, t44, t15 * t23);
+        let t327 = t29 + T::fmuladd(t22, t325, t46);
+        let t328 = t28 + T::fmuladd(-t21, t325, t45);
+        let t329 = T::fmuladd(s_q3, t327, c_q3 * t326);
+        let t330 = T::fmuladd(-c_q3, t327, s_q3 * t326);
+        let t331 = p.l3 * t21;
+        let t332 = p.l3 * t321;
+        let t333 = p.m3
+            * (T::fmuladd(t38, t332, t53 * t322) + T::fmuladd(p.l3, t23, t329));
+        let t334 = p.m3
+            * (T::fmuladd(-t38, t331, t52 * t322) + T::fmuladd(p.l3, t323, t328));
+        let t335 = p.ixx3 * t321;
+        let t336 = p.iyy3 * t322;
+        let t337 = p.izz3 * t21;
+        let t338 = s_q4 * t21;
+        let t339 = T::fmuladd(c_q4, t322, -t338);
+        let t340 = c_q4 * t21;
+        let t341 = T::fmuladd(s_q4, t322, t340);
+        let t342 = T::fmuladd(-dq4, t341, T::fmuladd(-s_q4, t23, c_q4 * t324));
+        let t343 = T::fmuladd(dq4, t339, T::fmuladd(c_q4, t23, s_q4 * t324));
+        let t344 = t16 * t21;
+        let t345 = t16 * t321;
+        let t346 = T::fmuladd(t38, t345, t69 * t322) + T::fmuladd(t16, t23, t329);
+        let t347 = t330
+            + (T::fmuladd(t37, t345, t69 * t321) - T::fmuladd(t39, t344, t21 * t68));
+        let t348 = T::fmuladd(-t38, t344, t68 * t322) + T::fmuladd(t16, t323, t328);
+        let t349 = T::fmuladd(-s_q4, t348, c_q4 * t347);
+        let t350 = T::fmuladd(c_q4, t348, s_q4 * t347);
+        let t351 = p.l4 * t341;
+        let t352 = p.l4 * t321;
+        let t353 = p.m4
+            * (T::fmuladd(t62, t352, t78 * t339) + T::fmuladd(p.l4, t343, t346));
+        let t354 = p.m4
+            * (T::fmuladd(-t62, t351, t77 * t339) + T::fmuladd(p.l4, t323, t350));
+        let t355 = p.ixx4 * t321;
+        let t356 = p.iyy4 * t339;
+        let t357 = p.izz4 * t341;
+        let t358 = T::fmuladd(s_q5, t339, c_q5 * t321);
+        let t359 = T::fmuladd(-s_q5, t321, c_q5 * t339);
+        let t360 = T::fmuladd(dq5, t359, T::fmuladd(s_q5, t342, c_q5 * t323));
+        let t361 = T::fmuladd(-dq5, t358, T::fmuladd(-s_q5, t323, c_q5 * t342));
+        let t362 = t17 * t341;
+        let t363 = t17 * t321;
+        let t364 = T::fmuladd(t62, t363, t95 * t339) + T::fmuladd(t17, t343, t346);
+        let t365 = t349
+            + (T::fmuladd(t64, t363, t95 * t321) - T::fmuladd(t63, t362, t94 * t341));
+        let t366 = T::fmuladd(-t62, t362, t94 * t339) + T::fmuladd(t17, t323, t350);
+        let t367 = T::fmuladd(-c_q5, t364, s_q5 * t365);
+        let t368 = T::fmuladd(c_q5, t365, s_q5 * t364);
+        let t369 = p.l5 * t341;
+        let t370 = p.l5 * t358;
+        let t371 = p.m5
+            * (T::fmuladd(-p.l5, t343, t367) - T::fmuladd(t89, t370, t104 * t359));
+        let t372 = p.m5
+            * (T::fmuladd(-t89, t369, t103 * t359) + T::fmuladd(p.l5, t360, t366));
+        let t373 = p.ixx5 * t358;
+        let t374 = p.iyy5 * t359;
+        let t375 = p.izz5 * t341;
+        let t376 = T::fmuladd(-s_q6, t341, c_q6 * t359);
+        let t377 = T::fmuladd(c_q6, t341, s_q6 * t359);
+        let t378 = T::fmuladd(dq6, t376, T::fmuladd(c_q6, t343, s_q6 * t361));
+        let t379 = t18 * t341;
+        let t380 = t18 * t358;
+        let t381 = t368
+            + (T::fmuladd(t88, t380, t121 * t358) - T::fmuladd(t90, t379, t120 * t341));
+        let t382 = T::fmuladd(-t89, t379, t120 * t359) + T::fmuladd(t18, t360, t366);
+        [
+            t256,
+            t257,
+            t258,
+            t263,
+            t264,
+            t265,
+            t266,
+            t267,
+            t269,
+            t273,
+            t274,
+            t275,
+            t276,
+            t277,
+            t279,
+            t280,
+            t284,
+            t296,
+            t304,
+            t310,
+            t312,
+            t313,
+            t314,
+            t315,
+            t316,
+            t317,
+            t318,
+            t319,
+            t320,
+            t321,
+            t322,
+            t323,
+            t324,
+            t325,
+            t330,
+            t331,
+            t332,
+            t333,
+            t334,
+            t335,
+            t336,
+            t337,
+            t338,
+            t339,
+            t340,
+            t341,
+            t342,
+            t343,
+            t344,
+            t349,
+            t351,
+            t352,
+            t353,
+            t354,
+            t355,
+            t356,
+            t357,
+            t358,
+            t359,
+            t360,
+            t361,
+            t367,
+            t368,
+            t369,
+            t370,
+            t371,
+            t372,
+            t373,
+            t374,
+            t375,
+            t376,
+            t377,
+            t378,
+            t380,
+            t381,
+            t382,
+        ]
+    };
+    let [t392, t400, t405, t408, t409, t410, t411, t412, t413, t414, t416, t417, t418,
+    t419, t420, t423, t430, t433, t436, t438, t443, t472, t480, t485, t488, t489, t490,
+    t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501, t502, t505, t506,
+    t507, t508, t509, t510] = {
+        let t383 = p.l6 * t377;
+        let t384 = p.l6 * t358;
+        let t385 = p.m6
+            * (T::fmuladd(
+                -p.l6,
+                t378,
+                T::fmuladd(-t18, t343, t367) - T::fmuladd(t89, t380, t121 * t359),
+            ) - T::fmuladd(t114, t384, t129 * t376));
+        let t386 = p.m6
+            * (T::fmuladd(-s_q6, t382, c_q6 * t381)
+                + (T::fmuladd(t116, t384, t129 * t358)
+                    - T::fmuladd(t115, t383, t128 * t377)));
+        let t387 = p.m6
+            * (T::fmuladd(-t114, t383, t128 * t376)
+                + T::fmuladd(p.l6, t360, T::fmuladd(c_q6, t382, s_q6 * t381)));
+        let t388 = p.ixx6 * t358;
+        let t389 = p.iyy6 * t376;
+        let t390 = p.izz6 * t377;
+        let t391 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(-dq6, t377, T::fmuladd(-s_q6, t343, c_q6 * t361)),
+            T::fmuladd(-t135, t377, t115 * t388) - T::fmuladd(-t116, t390, t137 * t358),
+        );
+        let t392 = T::fmuladd(
+            p.l6,
+            t387,
+            T::fmuladd(
+                p.ixx6,
+                t360,
+                T::fmuladd(-t114, t390, t137 * t376)
+                    - T::fmuladd(-t136, t377, t115 * t389),
+            ),
+        );
+        let t393 = T::fmuladd(
+            p.l6,
+            t385,
+            T::fmuladd(
+                -p.izz6,
+                t378,
+                T::fmuladd(t116, t389, t136 * t358) - T::fmuladd(t114, t388, t135 * t376),
+            ),
+        );
+        let t394 = T::fmuladd(-c_q6, t387, s_q6 * t386);
+        let t395 = t371 + t385;
+        let t396 = T::fmuladd(
+            p.m5,
+            t368
+                + (T::fmuladd(t88, t370, t104 * t358)
+                    - T::fmuladd(t90, t369, t103 * t341)),
+            T::fmuladd(s_q6, t387, c_q6 * t386),
+        );
+        let t397 = t394 - t372;
+        let t398 = T::fmuladd(
+            p.l5,
+            t372,
+            T::fmuladd(
+                p.ixx5,
+                t360,
+                T::fmuladd(-t89, t375, t111 * t359) - T::fmuladd(-t110, t341, t90 * t374),
+            ),
+        ) + T::fmuladd(-t18, t394, t392);
+        let t399 = T::fmuladd(
+            p.iyy5,
+            t361,
+            T::fmuladd(-t109, t341, t90 * t373) - T::fmuladd(-t88, t375, t111 * t358),
+        ) + T::fmuladd(-s_q6, t393, c_q6 * t391);
+        let t400 = T::fmuladd(
+            p.l5,
+            t371,
+            T::fmuladd(
+                -p.izz5,
+                t343,
+                T::fmuladd(t88, t374, t110 * t358) - T::fmuladd(t89, t373, t109 * t359),
+            ),
+        ) + T::fmuladd(t18, t385, T::fmuladd(c_q6, t393, s_q6 * t391));
+        let t401 = T::fmuladd(-s_q5, t396, c_q5 * t395);
+        let t402 = t401 - t353;
+        let t403 = T::fmuladd(
+            p.m4,
+            t349
+                + (T::fmuladd(t64, t352, t78 * t321)
+                    - T::fmuladd(t63, t351, t77 * t341)),
+            T::fmuladd(c_q5, t396, s_q5 * t395),
+        );
+        let t404 = t397 - t354;
+        let t405 = T::fmuladd(
+            p.l4,
+            t354,
+            T::fmuladd(
+                p.ixx4,
+                t323,
+                T::fmuladd(-t62, t357, t85 * t339) - T::fmuladd(-t84, t341, t63 * t356),
+            ),
+        ) + T::fmuladd(-t17, t397, T::fmuladd(-s_q5, t399, c_q5 * t398));
+        let t406 = T::fmuladd(
+            p.iyy4,
+            t342,
+            T::fmuladd(-t83, t341, t63 * t355) - T::fmuladd(-t64, t357, t85 * t321),
+        ) + T::fmuladd(c_q5, t399, s_q5 * t398);
+        let t407 = T::fmuladd(
+            -p.l4,
+            t353,
+            T::fmuladd(
+                -p.izz4,
+                t343,
+                T::fmuladd(t64, t356, t84 * t321) - T::fmuladd(t62, t355, t83 * t339),
+            ),
+        ) + T::fmuladd(t17, t401, t400);
+        let t408 = T::fmuladd(c_q4, t404, s_q4 * t403);
+        let t409 = T::fmuladd(
+            p.l3,
+            t334,
+            T::fmuladd(
+                p.ixx3,
+                t323,
+                T::fmuladd(-t38, t337, t59 * t322) - T::fmuladd(-t21, t58, t39 * t336),
+            ),
+        ) + T::fmuladd(-t16, t408, t405);
+        let t410 = T::fmuladd(
+            p.iyy3,
+            t324,
+            T::fmuladd(-t21, t57, t39 * t335) - T::fmuladd(-t37, t337, t59 * t321),
+        ) + T::fmuladd(-s_q4, t407, c_q4 * t406);
+        let t411 = T::fmuladd(
+            -p.l3,
+            t333,
+            T::fmuladd(
+                -p.izz3,
+                t23,
+                T::fmuladd(t37, t336, t58 * t321) - T::fmuladd(t38, t335, t57 * t322),
+            ),
+        ) + T::fmuladd(t16, t402, T::fmuladd(c_q4, t407, s_q4 * t406));
+        let t412 = T::fmuladd(
+            -s_q3,
             T::fmuladd(
                 p.m3,
-                T::fmuladd(t37, t413, t54) - t50,
-                T::fmuladd(-s_q4, t483, c_q4 * t482),
+                t330
+                    + (T::fmuladd(t37, t332, t53 * t321)
+                        - T::fmuladd(t39, t331, t21 * t52)),
+                T::fmuladd(-s_q4, t404, c_q4 * t403),
             ),
-            c_q3 * t179,
+            c_q3 * (t402 - t333),
         );
-    let t492 = p.l4 * t62;
-    let t493 = p.m4 * T::fmuladd(t63, t78, p.l4 * t65);
-    let t494 = p.m4 * (t75 + T::fmuladd(-t62, t492, t79));
-    let t495 = p.iyy4 * t63;
-    let t496 = p.izz4 * t62;
-    let t497 = s_q5 * t63;
-    let t498 = c_q5 * t63;
-    let t499 = T::fmuladd(dq5, t498, s_q5 * t66);
-    let t500 = T::fmuladd(-dq5, t497, c_q5 * t66);
-    let t501 = t17 * t62;
-    let t502 = T::fmuladd(t63, t95, t17 * t65);
-    let t503 = t76 + T::fmuladd(t63, t501, t97);
-    let t504 = t75 + T::fmuladd(-t62, t501, t96);
-    let t505 = T::fmuladd(s_q5, t503, c_q5 * t502);
-    let t506 = T::fmuladd(-c_q5, t503, s_q5 * t502);
-    let t507 = p.l5 * t62;
-    let t508 = p.l5 * t497;
-    let t509 = p.m5 * (T::fmuladd(t89, t508, t104 * t498) + T::fmuladd(p.l5, t65, t505));
-    let t510 = p.m5
-        * (T::fmuladd(-t89, t507, t103 * t498) + T::fmuladd(p.l5, t499, t504));
-    let t511 = p.ixx5 * t497;
-    let t512 = p.iyy5 * t498;
-    let t513 = p.izz5 * t62;
-    let t514 = s_q6 * t62;
-    let t515 = T::fmuladd(c_q6, t498, -t514);
-    let t516 = c_q6 * t62;
-    let t517 = T::fmuladd(s_q6, t498, t516);
-    let t518 = T::fmuladd(dq6, t515, T::fmuladd(c_q6, t65, s_q6 * t500));
-    let t519 = t18 * t62;
-    let t520 = t18 * t497;
-    let t521 = t506
-        + (T::fmuladd(t88, t520, t121 * t497) - T::fmuladd(t90, t519, t62 * t120));
-    let t522 = T::fmuladd(-t89, t519, t120 * t498) + T::fmuladd(t18, t499, t504);
-    let t523 = p.l6 * t517;
-    let t524 = p.l6 * t497;
-    let t525 = p.m6
-        * (T::fmuladd(t114, t524, t129 * t515)
+        let t413 = T::fmuladd(
+            s_q2,
+            T::fmuladd(p.iyy2, t24, T::fmuladd(dq2, t320, -t36))
+                + T::fmuladd(c_q3, t410, s_q3 * t409),
+            c_q2 * (T::fmuladd(p.iyy2, t23, T::fmuladd(-dq2, t34, t35)) + (t182 + t183)),
+        )
             + T::fmuladd(
+                -s_q2,
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(-t21, t31, T::fmuladd(p.l2, t24, t26)),
+                    T::fmuladd(p.izz2, t24, T::fmuladd(dq2, t33, -t36)),
+                )
+                    + T::fmuladd(
+                        t15,
+                        T::fmuladd(-s_q3, t179, c_q3 * t178),
+                        T::fmuladd(
+                            p.l3,
+                            t56,
+                            T::fmuladd(p.izz3, t42, T::fmuladd(-t38, t57, t37 * t58)),
+                        ) + T::fmuladd(t16, t165, t176 + t177),
+                    ),
+                c_q2
+                    * (T::fmuladd(
+                        -p.l2,
+                        t318,
+                        T::fmuladd(-p.izz2, t23, T::fmuladd(dq2, t319, -t35)),
+                    ) + T::fmuladd(t15, t412, t411)),
+            );
+        let t414 = p.l3 * t38;
+        let t415 = p.m3 * (t51 - T::fmuladd(t38, t414, -t55));
+        let t416 = p.m3 * T::fmuladd(-t37, t52, p.l3 * t41);
+        let t417 = p.ixx3 * t38;
+        let t418 = p.iyy3 * t37;
+        let t419 = c_q4 * t37;
+        let t420 = s_q4 * t37;
+        let t421 = T::fmuladd(-c_q4, t40, dq4 * t420);
+        let t422 = T::fmuladd(dq4, t419, s_q4 * t40);
+        let t423 = t16 * t38;
+        let t424 = t51 - T::fmuladd(t38, t423, -t71);
+        let t425 = T::fmuladd(t37, t423, t70) - t50;
+        let t426 = T::fmuladd(-t37, t68, t16 * t41);
+        let t427 = T::fmuladd(-s_q4, t426, c_q4 * t425);
+        let t428 = T::fmuladd(c_q4, t426, s_q4 * t425);
+        let t429 = p.l4 * t420;
+        let t430 = p.l4 * t38;
+        let t431 = p.m4
+            * (T::fmuladd(p.l4, t422, t424) - T::fmuladd(-t78, t419, t62 * t430));
+        let t432 = p.m4
+            * (T::fmuladd(-t77, t419, t62 * t429) + T::fmuladd(p.l4, t41, t428));
+        let t433 = p.ixx4 * t38;
+        let t434 = p.iyy4 * t419;
+        let t435 = p.izz4 * t420;
+        let t436 = c_q5 * t38;
+        let t437 = T::fmuladd(-s_q5, t419, t436);
+        let t438 = s_q5 * t38;
+        let t439 = T::fmuladd(c_q5, t419, t438);
+        let t440 = T::fmuladd(-dq5, t439, T::fmuladd(s_q5, t421, c_q5 * t41));
+        let t441 = T::fmuladd(-dq5, t437, T::fmuladd(-s_q5, t41, c_q5 * t421));
+        let t442 = t17 * t420;
+        let t443 = t17 * t38;
+        let t444 = T::fmuladd(t17, t422, t424) - T::fmuladd(-t95, t419, t62 * t443);
+        let t445 = t427
+            + (T::fmuladd(t63, t442, t94 * t420) + T::fmuladd(t64, t443, t38 * t95));
+        let t446 = T::fmuladd(-t94, t419, t62 * t442) + T::fmuladd(t17, t41, t428);
+        let t447 = T::fmuladd(s_q5, t445, c_q5 * t444);
+        let t448 = T::fmuladd(-s_q5, t444, c_q5 * t445);
+        let t449 = p.l5 * t420;
+        let t450 = p.l5 * t437;
+        let t451 = p.m5
+            * (T::fmuladd(p.l5, t422, t447) - T::fmuladd(-t104, t439, t89 * t450));
+        let t452 = p.m5
+            * (T::fmuladd(-t103, t439, t89 * t449) + T::fmuladd(p.l5, t440, t446));
+        let t453 = p.ixx5 * t437;
+        let t454 = p.iyy5 * t439;
+        let t455 = p.izz5 * t420;
+        let t456 = T::fmuladd(-c_q6, t439, s_q6 * t420);
+        let t457 = T::fmuladd(c_q6, t420, s_q6 * t439);
+        let t458 = T::fmuladd(-dq6, t456, T::fmuladd(-s_q6, t441, c_q6 * t422));
+        let t459 = t18 * t420;
+        let t460 = t18 * t437;
+        let t461 = t448
+            + (T::fmuladd(t90, t459, t120 * t420) + T::fmuladd(t88, t460, t121 * t437));
+        let t462 = T::fmuladd(-t120, t439, t89 * t459) + T::fmuladd(t18, t440, t446);
+        let t463 = p.l6 * t457;
+        let t464 = p.l6 * t437;
+        let t465 = p.m6
+            * (T::fmuladd(
                 p.l6,
-                t518,
-                T::fmuladd(t89, t520, t121 * t498) + T::fmuladd(t18, t65, t505),
-            ));
-    let t526 = p.m6
-        * (T::fmuladd(-s_q6, t522, c_q6 * t521)
-            + (T::fmuladd(t116, t524, t129 * t497)
-                - T::fmuladd(t115, t523, t128 * t517)));
-    let t527 = p.m6
-        * (T::fmuladd(-t114, t523, t128 * t515)
-            + T::fmuladd(p.l6, t499, T::fmuladd(c_q6, t522, s_q6 * t521)));
-    let t528 = p.ixx6 * t497;
-    let t529 = p.iyy6 * t515;
-    let t530 = p.izz6 * t517;
-    let t531 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(-dq6, t517, T::fmuladd(-s_q6, t65, c_q6 * t500)),
-        T::fmuladd(-t135, t517, t115 * t528) - T::fmuladd(-t116, t530, t137 * t497),
-    );
-    let t532 = T::fmuladd(
-        p.l6,
-        t527,
-        T::fmuladd(
-            p.ixx6,
+                t458,
+                T::fmuladd(t18, t422, t447) - T::fmuladd(-t121, t439, t89 * t460),
+            ) - T::fmuladd(t114, t464, t129 * t456));
+        let t466 = p.m6
+            * (T::fmuladd(-s_q6, t462, c_q6 * t461)
+                + (T::fmuladd(t115, t463, t128 * t457)
+                    + T::fmuladd(t116, t464, t129 * t437)));
+        let t467 = p.m6
+            * (T::fmuladd(t114, t463, t128 * t456)
+                + T::fmuladd(p.l6, t440, T::fmuladd(c_q6, t462, s_q6 * t461)));
+        let t468 = p.ixx6 * t437;
+        let t469 = p.iyy6 * t456;
+        let t470 = p.izz6 * t457;
+        let t471 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, t457, T::fmuladd(s_q6, t422, c_q6 * t441)),
+            T::fmuladd(t115, t468, t135 * t457) - T::fmuladd(t116, t470, t137 * t437),
+        );
+        let t472 = T::fmuladd(
+            p.l6,
+            t467,
+            T::fmuladd(
+                p.ixx6,
+                t440,
+                T::fmuladd(t114, t470, t137 * t456) - T::fmuladd(t115, t469, t136 * t457),
+            ),
+        );
+        let t473 = T::fmuladd(
+            p.l6,
+            t465,
+            T::fmuladd(
+                p.izz6,
+                t458,
+                T::fmuladd(t116, t469, t136 * t437) - T::fmuladd(t114, t468, t135 * t456),
+            ),
+        );
+        let t474 = T::fmuladd(-c_q6, t467, s_q6 * t466);
+        let t475 = t451 + t465;
+        let t476 = T::fmuladd(
+            p.m5,
+            t448
+                + (T::fmuladd(t90, t449, t103 * t420)
+                    + T::fmuladd(t88, t450, t104 * t437)),
+            T::fmuladd(s_q6, t467, c_q6 * t466),
+        );
+        let t477 = t474 - t452;
+        let t478 = T::fmuladd(
+            p.l5,
+            t452,
+            T::fmuladd(
+                p.ixx5,
+                t440,
+                T::fmuladd(-t111, t439, t89 * t455) - T::fmuladd(-t90, t454, t110 * t420),
+            ),
+        ) + T::fmuladd(-t18, t474, t472);
+        let t479 = T::fmuladd(
+            p.iyy5,
+            t441,
+            T::fmuladd(t90, t453, t109 * t420) - T::fmuladd(t88, t455, t111 * t437),
+        ) + T::fmuladd(-s_q6, t473, c_q6 * t471);
+        let t480 = T::fmuladd(
+            p.l5,
+            t451,
+            T::fmuladd(
+                p.izz5,
+                t422,
+                T::fmuladd(-t88, t454, t110 * t437) - T::fmuladd(-t109, t439, t89 * t453),
+            ),
+        ) + T::fmuladd(t18, t465, T::fmuladd(c_q6, t473, s_q6 * t471));
+        let t481 = T::fmuladd(-s_q5, t476, c_q5 * t475);
+        let t482 = t431 + t481;
+        let t483 = T::fmuladd(
+            p.m4,
+            t427
+                + (T::fmuladd(t63, t429, t77 * t420) + T::fmuladd(t64, t430, t38 * t78)),
+            T::fmuladd(c_q5, t476, s_q5 * t475),
+        );
+        let t484 = t477 - t432;
+        let t485 = T::fmuladd(
+            p.l4,
+            t432,
+            T::fmuladd(
+                p.ixx4,
+                t41,
+                T::fmuladd(-t85, t419, t62 * t435) - T::fmuladd(-t63, t434, t84 * t420),
+            ),
+        ) + T::fmuladd(-t17, t477, T::fmuladd(-s_q5, t479, c_q5 * t478));
+        let t486 = T::fmuladd(
+            p.iyy4,
+            t421,
+            T::fmuladd(t63, t433, t83 * t420) - T::fmuladd(t64, t435, t38 * t85),
+        ) + T::fmuladd(c_q5, t479, s_q5 * t478);
+        let t487 = T::fmuladd(
+            p.l4,
+            t431,
+            T::fmuladd(
+                p.izz4,
+                t422,
+                T::fmuladd(-t64, t434, t38 * t84) - T::fmuladd(-t83, t419, t62 * t433),
+            ),
+        ) + T::fmuladd(t17, t481, t480);
+        let t488 = T::fmuladd(c_q4, t484, s_q4 * t483);
+        let t489 = T::fmuladd(
+            p.l3,
+            t416,
+            T::fmuladd(p.ixx3, t41, T::fmuladd(t39, t418, -t61)),
+        ) + T::fmuladd(-t16, t488, t485);
+        let t490 = T::fmuladd(-p.iyy3, t40, T::fmuladd(t39, t417, -t60))
+            + T::fmuladd(-s_q4, t487, c_q4 * t486);
+        let t491 = T::fmuladd(
+            p.l3,
+            t415,
+            T::fmuladd(-t37, t418, t38 * t58) - T::fmuladd(-t37, t57, t38 * t417),
+        ) + T::fmuladd(t16, t482, T::fmuladd(c_q4, t487, s_q4 * t486));
+        let t492 = T::fmuladd(-s_q3, t178, c_q3 * (t415 + t482))
+            - T::fmuladd(
+                s_q3,
+                T::fmuladd(
+                    p.m3,
+                    T::fmuladd(t37, t414, t54) - t50,
+                    T::fmuladd(-s_q4, t484, c_q4 * t483),
+                ),
+                c_q3 * t179,
+            );
+        let t493 = p.l4 * t62;
+        let t494 = p.m4 * T::fmuladd(t63, t78, p.l4 * t65);
+        let t495 = p.m4 * (t75 + T::fmuladd(-t62, t493, t79));
+        let t496 = p.iyy4 * t63;
+        let t497 = p.izz4 * t62;
+        let t498 = s_q5 * t63;
+        let t499 = c_q5 * t63;
+        let t500 = T::fmuladd(dq5, t499, s_q5 * t66);
+        let t501 = T::fmuladd(-dq5, t498, c_q5 * t66);
+        let t502 = t17 * t62;
+        let t503 = T::fmuladd(t63, t95, t17 * t65);
+        let t504 = t76 + T::fmuladd(t63, t502, t97);
+        let t505 = t75 + T::fmuladd(-t62, t502, t96);
+        let t506 = T::fmuladd(s_q5, t504, c_q5 * t503);
+        let t507 = T::fmuladd(-c_q5, t504, s_q5 * t503);
+        let t508 = p.l5 * t62;
+        let t509 = p.l5 * t498;
+        let t510 = p.m5
+            * (T::fmuladd(t89, t509, t104 * t499) + T::fmuladd(p.l5, t65, t506));
+        [
+            t392,
+            t400,
+            t405,
+            t408,
+            t409,
+            t410,
+            t411,
+            t412,
+            t413,
+            t414,
+            t416,
+            t417,
+            t418,
+            t419,
+            t420,
+            t423,
+            t430,
+            t433,
+            t436,
+            t438,
+            t443,
+            t472,
+            t480,
+            t485,
+            t488,
+            t489,
+            t490,
+            t491,
+            t492,
+            t493,
+            t494,
+            t495,
+            t496,
+            t497,
+            t498,
             t499,
-            T::fmuladd(-t114, t530, t137 * t515) - T::fmuladd(-t136, t517, t115 * t529),
-        ),
-    );
-    let t533 = T::fmuladd(
-        -p.l6,
-        t525,
-        T::fmuladd(
-            -p.izz6,
-            t518,
-            T::fmuladd(t116, t529, t136 * t497) - T::fmuladd(t114, t528, t135 * t515),
-        ),
-    );
-    let t534 = T::fmuladd(-c_q6, t527, s_q6 * t526);
-    let t535 = t509 + t525;
-    let t536 = T::fmuladd(
-        p.m5,
-        t506 + (T::fmuladd(t88, t508, t104 * t497) - T::fmuladd(t90, t507, t62 * t103)),
-        T::fmuladd(s_q6, t527, c_q6 * t526),
-    );
-    let t537 = t534 - t510;
-    let t538 = T::fmuladd(
-        p.l5,
-        t510,
-        T::fmuladd(
-            p.ixx5,
-            t499,
-            T::fmuladd(-t89, t513, t111 * t498) - T::fmuladd(-t62, t110, t90 * t512),
-        ),
-    ) + T::fmuladd(-t18, t534, t532);
-    let t539 = T::fmuladd(
-        p.iyy5,
-        t500,
-        T::fmuladd(-t62, t109, t90 * t511) - T::fmuladd(-t88, t513, t111 * t497),
-    ) + T::fmuladd(-s_q6, t533, c_q6 * t531);
-    let t540 = T::fmuladd(
-        -p.l5,
-        t509,
-        T::fmuladd(
-            -p.izz5,
-            t65,
-            T::fmuladd(t88, t512, t110 * t497) - T::fmuladd(t89, t511, t109 * t498),
-        ),
-    ) + T::fmuladd(-t18, t525, T::fmuladd(c_q6, t533, s_q6 * t531));
-    let t541 = T::fmuladd(s_q5, t536, c_q5 * t535);
-    let t542 = t493 + t541;
-    let t543 = T::fmuladd(
-        -p.m4,
-        t76 + T::fmuladd(t63, t492, t80),
-        T::fmuladd(-s_q5, t535, c_q5 * t536),
-    );
-    let t544 = t537 - t494;
-    let t545 = T::fmuladd(
-        p.l4,
-        t494,
-        T::fmuladd(-t62, t496, t63 * t85) - T::fmuladd(-t62, t84, t63 * t495),
-    ) + T::fmuladd(-t17, t537, T::fmuladd(-s_q5, t539, c_q5 * t538));
-    let t546 = T::fmuladd(p.iyy4, t66, T::fmuladd(t64, t496, -t87))
-        + T::fmuladd(c_q5, t539, s_q5 * t538);
-    let t547 = T::fmuladd(
-        -p.l4,
-        t493,
-        T::fmuladd(-p.izz4, t65, T::fmuladd(t64, t495, -t86)),
-    ) + T::fmuladd(-t17, t541, t540);
-    let t548 = T::fmuladd(s_q4, t543, t170) + T::fmuladd(c_q4, t544, -t171);
-    let t549 = T::fmuladd(c_q4, t546, -t176) - T::fmuladd(s_q4, t547, t177);
-    let t550 = T::fmuladd(-t16, t548, t545);
-    let t551 = T::fmuladd(
-        -t16,
-        t542,
-        T::fmuladd(s_q4, t546, t174) + T::fmuladd(c_q4, t547, -t175),
-    );
-    let t552 = T::fmuladd(
-        s_q3,
-        T::fmuladd(c_q4, t543, -t172) - T::fmuladd(s_q4, t544, t173),
-        c_q3 * t542,
-    );
-    let t553 = p.l5 * t89;
-    let t554 = p.m5 * (t102 - T::fmuladd(t89, t553, -t106));
-    let t555 = p.m5 * T::fmuladd(-t88, t103, p.l5 * t92);
-    let t556 = p.ixx5 * t89;
-    let t557 = p.iyy5 * t88;
-    let t558 = c_q6 * t88;
-    let t559 = s_q6 * t88;
-    let t560 = T::fmuladd(dq6, t558, s_q6 * t91);
-    let t561 = t18 * t89;
-    let t562 = T::fmuladd(t88, t561, t122) - t101;
-    let t563 = T::fmuladd(-t88, t120, t18 * t92);
-    let t564 = p.l6 * t559;
-    let t565 = p.l6 * t89;
-    let t566 = p.m6
-        * (T::fmuladd(p.l6, t560, t102 - T::fmuladd(t89, t561, -t123))
-            - T::fmuladd(-t129, t558, t114 * t565));
-    let t567 = p.m6
-        * (T::fmuladd(-s_q6, t563, c_q6 * t562)
-            + (T::fmuladd(t115, t564, t128 * t559)
-                + T::fmuladd(t116, t565, t89 * t129)));
-    let t568 = p.m6
-        * (T::fmuladd(-t128, t558, t114 * t564)
-            + T::fmuladd(p.l6, t92, T::fmuladd(c_q6, t563, s_q6 * t562)));
-    let t569 = p.ixx6 * t89;
-    let t570 = p.iyy6 * t558;
-    let t571 = p.izz6 * t559;
-    let t572 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(-c_q6, t91, dq6 * t559),
-        T::fmuladd(t115, t569, t135 * t559) - T::fmuladd(t116, t571, t89 * t137),
-    );
-    let t573 = T::fmuladd(
-        p.l6,
-        t568,
-        T::fmuladd(
-            p.ixx6,
-            t92,
-            T::fmuladd(-t137, t558, t114 * t571) - T::fmuladd(-t115, t570, t136 * t559),
-        ),
-    );
-    let t574 = T::fmuladd(
-        p.l6,
-        t566,
-        T::fmuladd(
-            p.izz6,
-            t560,
-            T::fmuladd(-t116, t570, t89 * t136) - T::fmuladd(-t135, t558, t114 * t569),
-        ),
-    );
-    let t575 = T::fmuladd(-c_q6, t568, s_q6 * t567);
-    let t576 = t554 + t566;
-    let t577 = T::fmuladd(
-        p.m5,
-        T::fmuladd(t88, t553, t105) - t101,
-        T::fmuladd(s_q6, t568, c_q6 * t567),
-    );
-    let t578 = t575 - t555;
-    let t579 = T::fmuladd(
-        p.l5,
-        t555,
-        T::fmuladd(p.ixx5, t92, T::fmuladd(t90, t557, -t113)),
-    ) + T::fmuladd(-t18, t575, t573);
-    let t580 = T::fmuladd(-p.iyy5, t91, T::fmuladd(t90, t556, -t112))
-        + T::fmuladd(-s_q6, t574, c_q6 * t572);
-    let t581 = T::fmuladd(
-        p.l5,
-        t554,
-        T::fmuladd(-t88, t557, t89 * t110) - T::fmuladd(-t88, t109, t89 * t556),
-    ) + T::fmuladd(t18, t566, T::fmuladd(c_q6, t574, s_q6 * t572));
-    let t582 = T::fmuladd(c_q5, t576, -t159) - T::fmuladd(s_q5, t577, t160);
-    let t583 = T::fmuladd(s_q5, t576, t156) + T::fmuladd(c_q5, t577, -t157);
-    let t584 = T::fmuladd(s_q5, t579, t161) + T::fmuladd(c_q5, t580, -t162);
-    let t585 = T::fmuladd(
-        -t17,
-        t578,
-        T::fmuladd(c_q5, t579, -t163) - T::fmuladd(s_q5, t580, t164),
-    );
-    let t586 = T::fmuladd(t17, t582, t581);
-    let t587 = T::fmuladd(c_q4, t578, s_q4 * t583);
-    let t588 = T::fmuladd(-s_q4, t586, c_q4 * t584);
-    let t589 = T::fmuladd(-t16, t587, t585);
-    let t590 = T::fmuladd(t16, t582, T::fmuladd(c_q4, t586, s_q4 * t584));
-    let t591 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t578, c_q4 * t583), c_q3 * t582);
-    let t592 = p.l6 * t114;
-    let t593 = p.m6 * T::fmuladd(t115, t129, p.l6 * t117);
-    let t594 = p.m6 * (t127 + T::fmuladd(t115, t592, t131));
-    let t595 = p.m6 * (t126 + T::fmuladd(-t114, t592, t130));
-    let t596 = p.iyy6 * t115;
-    let t597 = p.izz6 * t114;
-    let t598 = T::fmuladd(p.iyy6, t118, T::fmuladd(t116, t597, -t139));
-    let t599 = T::fmuladd(
-        p.l6,
-        t595,
-        T::fmuladd(-t114, t597, t115 * t137) - T::fmuladd(-t114, t136, t115 * t596),
-    );
-    let t600 = T::fmuladd(
-        -p.l6,
-        t593,
-        T::fmuladd(-p.izz6, t117, T::fmuladd(t116, t596, -t138)),
-    );
-    let t601 = T::fmuladd(s_q6, t595, t145) - T::fmuladd(c_q6, t594, t144);
-    let t602 = T::fmuladd(-s_q6, t594, t142) - T::fmuladd(c_q6, t595, -t143);
-    let t603 = T::fmuladd(c_q6, t598, -t149) - T::fmuladd(s_q6, t600, t150);
-    let t604 = T::fmuladd(-t18, t602, t599);
-    let t605 = T::fmuladd(
-        -t18,
-        t593,
-        T::fmuladd(s_q6, t598, t147) + T::fmuladd(c_q6, t600, -t148),
-    );
-    let t606 = T::fmuladd(s_q5, t601, c_q5 * t593);
-    let t607 = T::fmuladd(-s_q5, t593, c_q5 * t601);
-    let t608 = T::fmuladd(c_q5, t603, s_q5 * t604);
-    let t609 = T::fmuladd(-t17, t602, T::fmuladd(-s_q5, t603, c_q5 * t604));
-    let t610 = T::fmuladd(-t17, t606, t605);
-    let t611 = T::fmuladd(c_q4, t602, s_q4 * t607);
-    let t612 = T::fmuladd(-s_q4, t610, c_q4 * t608);
-    let t613 = T::fmuladd(-t16, t611, t609);
-    let t614 = T::fmuladd(-t16, t606, T::fmuladd(c_q4, t610, s_q4 * t608));
-    let t615 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t602, c_q4 * t607), c_q3 * t606);
-    let t616 = t25 + t25;
-    let t617 = s_q2 * t616;
-    let t618 = p.m2 * T::fmuladd(s_q2, t31, p.l2 * t8);
-    let t619 = s_q2 * p.iyy2;
-    let t620 = c_q2 * p.izz2;
-    let t621 = T::fmuladd(t1, dq3, s_q3 * t9);
-    let t622 = T::fmuladd(-t0, dq3, c_q3 * t9);
-    let t623 = c_q2 * t15;
-    let t624 = T::fmuladd(s_q2, t44, t8 * t15);
-    let t625 = T::fmuladd(c_q2, t616, T::fmuladd(t22, t623, c_q2 * t43));
-    let t626 = t617 + T::fmuladd(t21, t623, s_q2 * t43);
-    let t627 = T::fmuladd(-c_q3, t624, s_q3 * t625);
-    let t628 = T::fmuladd(c_q3, t625, s_q3 * t624);
-    let t629 = c_q2 * p.l3;
-    let t630 = p.m3 * (T::fmuladd(-p.l3, t8, t627) - T::fmuladd(t10, t38, t1 * t53));
-    let t631 = p.m3 * (T::fmuladd(t38, t629, t1 * t52) + T::fmuladd(p.l3, t621, t626));
-    let t632 = t0 * p.ixx3;
-    let t633 = t1 * p.iyy3;
-    let t634 = c_q2 * p.izz3;
-    let t635 = T::fmuladd(t3, dq4, T::fmuladd(-s_q4, t8, c_q4 * t622));
-    let t636 = T::fmuladd(t2, dq4, T::fmuladd(s_q4, t622, c_q4 * t8));
-    let t637 = c_q2 * t16;
-    let t638 = t0 * t16;
-    let t639 = T::fmuladd(-t8, t16, t627) - T::fmuladd(t38, t638, t1 * t69);
-    let t640 = t628
-        + (T::fmuladd(t39, t637, c_q2 * t68) + T::fmuladd(t37, t638, t0 * t69));
-    let t641 = T::fmuladd(t38, t637, t1 * t68) + T::fmuladd(t16, t621, t626);
-    let t642 = T::fmuladd(-s_q4, t641, c_q4 * t640);
-    let t643 = T::fmuladd(c_q4, t641, s_q4 * t640);
-    let t644 = t0 * p.l4;
-    let t645 = p.m4 * (T::fmuladd(-p.l4, t636, t639) - T::fmuladd(t62, t644, t2 * t78));
-    let t646 = p.m4 * (T::fmuladd(t11, t62, t2 * t77) + T::fmuladd(p.l4, t621, t643));
-    let t647 = t0 * p.ixx4;
-    let t648 = t2 * p.iyy4;
-    let t649 = t3 * p.izz4;
-    let t650 = T::fmuladd(t5, dq5, T::fmuladd(s_q5, t635, c_q5 * t621));
-    let t651 = T::fmuladd(-t4, dq5, T::fmuladd(-s_q5, t621, c_q5 * t635));
-    let t652 = t3 * t17;
-    let t653 = t0 * t17;
-    let t654 = T::fmuladd(-t17, t636, t639) - T::fmuladd(t62, t653, t2 * t95);
-    let t655 = t642
-        + (T::fmuladd(t63, t652, t3 * t94) + T::fmuladd(t64, t653, t0 * t95));
-    let t656 = T::fmuladd(t62, t652, t2 * t94) + T::fmuladd(t17, t621, t643);
-    let t657 = T::fmuladd(s_q5, t655, c_q5 * t654);
-    let t658 = T::fmuladd(-s_q5, t654, c_q5 * t655);
-    let t659 = t3 * p.l5;
-    let t660 = p.m5 * (T::fmuladd(-p.l5, t636, t657) - T::fmuladd(t12, t89, t5 * t104));
-    let t661 = p.m5 * (T::fmuladd(t89, t659, t5 * t103) + T::fmuladd(p.l5, t650, t656));
-    let t662 = t4 * p.ixx5;
-    let t663 = t5 * p.iyy5;
-    let t664 = t3 * p.izz5;
-    let t665 = T::fmuladd(t6, dq6, T::fmuladd(c_q6, t636, s_q6 * t651));
-    let t666 = t3 * t18;
-    let t667 = t4 * t18;
-    let t668 = t658
-        + (T::fmuladd(t90, t666, t3 * t120) + T::fmuladd(t88, t667, t4 * t121));
-    let t669 = T::fmuladd(t89, t666, t5 * t120) + T::fmuladd(t18, t650, t656);
-    let t670 = t4 * p.l6;
-    let t671 = p.m6
-        * (T::fmuladd(
+            t500,
+            t501,
+            t502,
+            t505,
+            t506,
+            t507,
+            t508,
+            t509,
+            t510,
+        ]
+    };
+    let [t514, t515, t517, t520, t533, t541, t546, t549, t550, t551, t552, t553, t554,
+    t557, t558, t559, t560, t562, t566, t570, t574, t582, t586, t588, t589, t590, t591,
+    t592, t593, t597, t598, t600, t606, t610, t612, t613, t614, t615, t616, t618, t619,
+    t620, t621, t622, t623, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636,
+    t637, t638] = {
+        let t511 = p.m5
+            * (T::fmuladd(-t89, t508, t103 * t499) + T::fmuladd(p.l5, t500, t505));
+        let t512 = p.ixx5 * t498;
+        let t513 = p.iyy5 * t499;
+        let t514 = p.izz5 * t62;
+        let t515 = s_q6 * t62;
+        let t516 = T::fmuladd(c_q6, t499, -t515);
+        let t517 = c_q6 * t62;
+        let t518 = T::fmuladd(s_q6, t499, t517);
+        let t519 = T::fmuladd(dq6, t516, T::fmuladd(c_q6, t65, s_q6 * t501));
+        let t520 = t18 * t62;
+        let t521 = t18 * t498;
+        let t522 = t507
+            + (T::fmuladd(t88, t521, t121 * t498) - T::fmuladd(t90, t520, t62 * t120));
+        let t523 = T::fmuladd(-t89, t520, t120 * t499) + T::fmuladd(t18, t500, t505);
+        let t524 = p.l6 * t518;
+        let t525 = p.l6 * t498;
+        let t526 = p.m6
+            * (T::fmuladd(t114, t525, t129 * t516)
+                + T::fmuladd(
+                    p.l6,
+                    t519,
+                    T::fmuladd(t89, t521, t121 * t499) + T::fmuladd(t18, t65, t506),
+                ));
+        let t527 = p.m6
+            * (T::fmuladd(-s_q6, t523, c_q6 * t522)
+                + (T::fmuladd(t116, t525, t129 * t498)
+                    - T::fmuladd(t115, t524, t128 * t518)));
+        let t528 = p.m6
+            * (T::fmuladd(-t114, t524, t128 * t516)
+                + T::fmuladd(p.l6, t500, T::fmuladd(c_q6, t523, s_q6 * t522)));
+        let t529 = p.ixx6 * t498;
+        let t530 = p.iyy6 * t516;
+        let t531 = p.izz6 * t518;
+        let t532 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(-dq6, t518, T::fmuladd(-s_q6, t65, c_q6 * t501)),
+            T::fmuladd(-t135, t518, t115 * t529) - T::fmuladd(-t116, t531, t137 * t498),
+        );
+        let t533 = T::fmuladd(
+            p.l6,
+            t528,
+            T::fmuladd(
+                p.ixx6,
+                t500,
+                T::fmuladd(-t114, t531, t137 * t516)
+                    - T::fmuladd(-t136, t518, t115 * t530),
+            ),
+        );
+        let t534 = T::fmuladd(
             -p.l6,
-            t665,
-            T::fmuladd(-t18, t636, t657) - T::fmuladd(t89, t667, t5 * t121),
-        ) - T::fmuladd(t114, t670, t6 * t129));
-    let t672 = p.m6
-        * (T::fmuladd(-s_q6, t669, c_q6 * t668)
-            + (T::fmuladd(t13, t115, t7 * t128) + T::fmuladd(t116, t670, t4 * t129)));
-    let t673 = p.m6
-        * (T::fmuladd(t13, t114, t6 * t128)
-            + T::fmuladd(p.l6, t650, T::fmuladd(c_q6, t669, s_q6 * t668)));
-    let t674 = t4 * p.ixx6;
-    let t675 = t6 * p.iyy6;
-    let t676 = t7 * p.izz6;
-    let t677 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(t7, dq6, T::fmuladd(-s_q6, t636, c_q6 * t651)),
-        T::fmuladd(t115, t674, t7 * t135) - T::fmuladd(t116, t676, t4 * t137),
-    );
-    let t678 = T::fmuladd(
-        p.l6,
-        t673,
-        T::fmuladd(
-            p.ixx6,
-            t650,
-            T::fmuladd(t114, t676, t6 * t137) - T::fmuladd(t115, t675, t7 * t136),
-        ),
-    );
-    let t679 = T::fmuladd(
-        p.l6,
-        t671,
-        T::fmuladd(
-            -p.izz6,
-            t665,
-            T::fmuladd(t116, t675, t4 * t136) - T::fmuladd(t114, t674, t6 * t135),
-        ),
-    );
-    let t680 = T::fmuladd(-c_q6, t673, s_q6 * t672);
-    let t681 = t660 + t671;
-    let t682 = T::fmuladd(
-        p.m5,
-        t658 + (T::fmuladd(t90, t659, t3 * t103) + T::fmuladd(t12, t88, t4 * t104)),
-        T::fmuladd(s_q6, t673, c_q6 * t672),
-    );
-    let t683 = t680 - t661;
-    let t684 = T::fmuladd(
-        p.l5,
-        t661,
-        T::fmuladd(
-            p.ixx5,
-            t650,
-            T::fmuladd(t89, t664, t5 * t111) - T::fmuladd(t90, t663, t3 * t110),
-        ),
-    ) + T::fmuladd(-t18, t680, t678);
-    let t685 = T::fmuladd(
-        p.iyy5,
-        t651,
-        T::fmuladd(t90, t662, t3 * t109) - T::fmuladd(t88, t664, t4 * t111),
-    ) + T::fmuladd(-s_q6, t679, c_q6 * t677);
-    let t686 = T::fmuladd(
-        p.l5,
-        t660,
-        T::fmuladd(
-            -p.izz5,
-            t636,
-            T::fmuladd(t88, t663, t4 * t110) - T::fmuladd(t89, t662, t5 * t109),
-        ),
-    ) + T::fmuladd(t18, t671, T::fmuladd(c_q6, t679, s_q6 * t677));
-    let t687 = T::fmuladd(-s_q5, t682, c_q5 * t681);
-    let t688 = t645 + t687;
-    let t689 = T::fmuladd(
-        p.m4,
-        t642 + (T::fmuladd(t11, t63, t3 * t77) + T::fmuladd(t64, t644, t0 * t78)),
-        T::fmuladd(c_q5, t682, s_q5 * t681),
-    );
-    let t690 = t683 - t646;
-    let t691 = T::fmuladd(
-        p.l4,
-        t646,
-        T::fmuladd(
-            p.ixx4,
-            t621,
-            T::fmuladd(t62, t649, t2 * t85) - T::fmuladd(t63, t648, t3 * t84),
-        ),
-    ) + T::fmuladd(-t17, t683, T::fmuladd(-s_q5, t685, c_q5 * t684));
-    let t692 = T::fmuladd(
-        p.iyy4,
-        t635,
-        T::fmuladd(t63, t647, t3 * t83) - T::fmuladd(t64, t649, t0 * t85),
-    ) + T::fmuladd(c_q5, t685, s_q5 * t684);
-    let t693 = T::fmuladd(
-        p.l4,
-        t645,
-        T::fmuladd(
-            -p.izz4,
-            t636,
-            T::fmuladd(t64, t648, t0 * t84) - T::fmuladd(t62, t647, t2 * t83),
-        ),
-    ) + T::fmuladd(t17, t687, t686);
-    let t694 = T::fmuladd(c_q4, t690, s_q4 * t689);
-    let t695 = T::fmuladd(
-        p.l3,
-        t631,
-        T::fmuladd(
-            p.ixx3,
-            t621,
-            T::fmuladd(t38, t634, t1 * t59) - T::fmuladd(t39, t633, c_q2 * t58),
-        ),
-    ) + T::fmuladd(-t16, t694, t691);
-    let t696 = T::fmuladd(
-        p.iyy3,
-        t622,
-        T::fmuladd(t39, t632, c_q2 * t57) - T::fmuladd(t37, t634, t0 * t59),
-    ) + T::fmuladd(-s_q4, t693, c_q4 * t692);
-    let t697 = T::fmuladd(
-        p.l3,
-        t630,
-        T::fmuladd(
-            -t8,
-            p.izz3,
-            T::fmuladd(t37, t633, t0 * t58) - T::fmuladd(t38, t632, t1 * t57),
-        ),
-    ) + T::fmuladd(t16, t688, T::fmuladd(c_q4, t693, s_q4 * t692));
-    let t698 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(
-            p.m3,
-            t628 + (T::fmuladd(t39, t629, c_q2 * t52) + T::fmuladd(t10, t37, t0 * t53)),
-            T::fmuladd(-s_q4, t690, c_q4 * t689),
-        ),
-        c_q3 * (t630 + t688),
-    );
-    let t699 = p.m2 * (t317 + t317);
-    let t700 = T::fmuladd(-s_q3, dq3, t321);
-    let t701 = T::fmuladd(-c_q3, dq3, t322);
-    let t702 = t44 + t44;
-    let t703 = t325 + t325;
-    let t704 = T::fmuladd(-c_q3, t703, s_q3 * t702);
-    let t705 = T::fmuladd(c_q3, t702, s_q3 * t703);
-    let t706 = c_q3 * p.l3;
-    let t707 = p.m3 * (t704 - t331 - T::fmuladd(-s_q3, t53, t38 * t706));
-    let t708 = p.m3 * T::fmuladd(-s_q3, t52, p.l3 * t700);
-    let t709 = c_q3 * p.ixx3;
-    let t710 = s_q3 * p.iyy3;
-    let t711 = s_q3 * c_q4;
-    let t712 = s_q3 * s_q4;
-    let t713 = T::fmuladd(dq4, t712, T::fmuladd(c_q4, t701, -t338));
-    let t714 = T::fmuladd(dq4, t711, -T::fmuladd(s_q4, t701, t340));
-    let t715 = c_q3 * t16;
-    let t716 = t704 - t344 - T::fmuladd(-s_q3, t69, t38 * t715);
-    let t717 = t705 + T::fmuladd(t37, t715, c_q3 * t69);
-    let t718 = T::fmuladd(-s_q3, t68, t16 * t700);
-    let t719 = T::fmuladd(-s_q4, t718, c_q4 * t717);
-    let t720 = T::fmuladd(c_q4, t718, s_q4 * t717);
-    let t721 = p.l4 * t712;
-    let t722 = c_q3 * p.l4;
-    let t723 = p.m4
-        * (T::fmuladd(p.l4, t714, t716) - T::fmuladd(-t78, t711, t62 * t722));
-    let t724 = p.m4
-        * (T::fmuladd(-t77, t711, t62 * t721) + T::fmuladd(p.l4, t700, t720));
-    let t725 = c_q3 * p.ixx4;
-    let t726 = p.iyy4 * t711;
-    let t727 = p.izz4 * t712;
-    let t728 = T::fmuladd(-s_q5, t711, c_q3 * c_q5);
-    let t729 = T::fmuladd(c_q5, t711, c_q3 * s_q5);
-    let t730 = T::fmuladd(-dq5, t729, T::fmuladd(s_q5, t713, c_q5 * t700));
-    let t731 = T::fmuladd(-dq5, t728, T::fmuladd(-s_q5, t700, c_q5 * t713));
-    let t732 = t17 * t712;
-    let t733 = c_q3 * t17;
-    let t734 = T::fmuladd(t17, t714, t716) - T::fmuladd(-t95, t711, t62 * t733);
-    let t735 = t719
-        + (T::fmuladd(t63, t732, t94 * t712) + T::fmuladd(t64, t733, c_q3 * t95));
-    let t736 = T::fmuladd(-t94, t711, t62 * t732) + T::fmuladd(t17, t700, t720);
-    let t737 = T::fmuladd(s_q5, t735, c_q5 * t734);
-    let t738 = T::fmuladd(-s_q5, t734, c_q5 * t735);
-    let t739 = p.l5 * t712;
-    let t740 = p.l5 * t728;
-    let t741 = p.m5
-        * (T::fmuladd(p.l5, t714, t737) - T::fmuladd(-t104, t729, t89 * t740));
-    let t742 = p.m5
-        * (T::fmuladd(-t103, t729, t89 * t739) + T::fmuladd(p.l5, t730, t736));
-    let t743 = p.ixx5 * t728;
-    let t744 = p.iyy5 * t729;
-    let t745 = p.izz5 * t712;
-    let t746 = T::fmuladd(-c_q6, t729, s_q6 * t712);
-    let t747 = T::fmuladd(c_q6, t712, s_q6 * t729);
-    let t748 = T::fmuladd(-dq6, t746, T::fmuladd(-s_q6, t731, c_q6 * t714));
-    let t749 = t18 * t712;
-    let t750 = t18 * t728;
-    let t751 = t738
-        + (T::fmuladd(t90, t749, t120 * t712) + T::fmuladd(t88, t750, t121 * t728));
-    let t752 = T::fmuladd(-t120, t729, t89 * t749) + T::fmuladd(t18, t730, t736);
-    let t753 = p.l6 * t747;
-    let t754 = p.l6 * t728;
-    let t755 = p.m6
-        * (T::fmuladd(
+            t526,
+            T::fmuladd(
+                -p.izz6,
+                t519,
+                T::fmuladd(t116, t530, t136 * t498) - T::fmuladd(t114, t529, t135 * t516),
+            ),
+        );
+        let t535 = T::fmuladd(-c_q6, t528, s_q6 * t527);
+        let t536 = t510 + t526;
+        let t537 = T::fmuladd(
+            p.m5,
+            t507
+                + (T::fmuladd(t88, t509, t104 * t498)
+                    - T::fmuladd(t90, t508, t62 * t103)),
+            T::fmuladd(s_q6, t528, c_q6 * t527),
+        );
+        let t538 = t535 - t511;
+        let t539 = T::fmuladd(
+            p.l5,
+            t511,
+            T::fmuladd(
+                p.ixx5,
+                t500,
+                T::fmuladd(-t89, t514, t111 * t499) - T::fmuladd(-t62, t110, t90 * t513),
+            ),
+        ) + T::fmuladd(-t18, t535, t533);
+        let t540 = T::fmuladd(
+            p.iyy5,
+            t501,
+            T::fmuladd(-t62, t109, t90 * t512) - T::fmuladd(-t88, t514, t111 * t498),
+        ) + T::fmuladd(-s_q6, t534, c_q6 * t532);
+        let t541 = T::fmuladd(
+            -p.l5,
+            t510,
+            T::fmuladd(
+                -p.izz5,
+                t65,
+                T::fmuladd(t88, t513, t110 * t498) - T::fmuladd(t89, t512, t109 * t499),
+            ),
+        ) + T::fmuladd(-t18, t526, T::fmuladd(c_q6, t534, s_q6 * t532));
+        let t542 = T::fmuladd(s_q5, t537, c_q5 * t536);
+        let t543 = t494 + t542;
+        let t544 = T::fmuladd(
+            -p.m4,
+            t76 + T::fmuladd(t63, t493, t80),
+            T::fmuladd(-s_q5, t536, c_q5 * t537),
+        );
+        let t545 = t538 - t495;
+        let t546 = T::fmuladd(
+            p.l4,
+            t495,
+            T::fmuladd(-t62, t497, t63 * t85) - T::fmuladd(-t62, t84, t63 * t496),
+        ) + T::fmuladd(-t17, t538, T::fmuladd(-s_q5, t540, c_q5 * t539));
+        let t547 = T::fmuladd(p.iyy4, t66, T::fmuladd(t64, t497, -t87))
+            + T::fmuladd(c_q5, t540, s_q5 * t539);
+        let t548 = T::fmuladd(
+            -p.l4,
+            t494,
+            T::fmuladd(-p.izz4, t65, T::fmuladd(t64, t496, -t86)),
+        ) + T::fmuladd(-t17, t542, t541);
+        let t549 = T::fmuladd(s_q4, t544, t170) + T::fmuladd(c_q4, t545, -t171);
+        let t550 = T::fmuladd(c_q4, t547, -t176) - T::fmuladd(s_q4, t548, t177);
+        let t551 = T::fmuladd(-t16, t549, t546);
+        let t552 = T::fmuladd(
+            -t16,
+            t543,
+            T::fmuladd(s_q4, t547, t174) + T::fmuladd(c_q4, t548, -t175),
+        );
+        let t553 = T::fmuladd(
+            s_q3,
+            T::fmuladd(c_q4, t544, -t172) - T::fmuladd(s_q4, t545, t173),
+            c_q3 * t543,
+        );
+        let t554 = p.l5 * t89;
+        let t555 = p.m5 * (t102 - T::fmuladd(t89, t554, -t106));
+        let t556 = p.m5 * T::fmuladd(-t88, t103, p.l5 * t92);
+        let t557 = p.ixx5 * t89;
+        let t558 = p.iyy5 * t88;
+        let t559 = c_q6 * t88;
+        let t560 = s_q6 * t88;
+        let t561 = T::fmuladd(dq6, t559, s_q6 * t91);
+        let t562 = t18 * t89;
+        let t563 = T::fmuladd(t88, t562, t122) - t101;
+        let t564 = T::fmuladd(-t88, t120, t18 * t92);
+        let t565 = p.l6 * t560;
+        let t566 = p.l6 * t89;
+        let t567 = p.m6
+            * (T::fmuladd(p.l6, t561, t102 - T::fmuladd(t89, t562, -t123))
+                - T::fmuladd(-t129, t559, t114 * t566));
+        let t568 = p.m6
+            * (T::fmuladd(-s_q6, t564, c_q6 * t563)
+                + (T::fmuladd(t115, t565, t128 * t560)
+                    + T::fmuladd(t116, t566, t89 * t129)));
+        let t569 = p.m6
+            * (T::fmuladd(-t128, t559, t114 * t565)
+                + T::fmuladd(p.l6, t92, T::fmuladd(c_q6, t564, s_q6 * t563)));
+        let t570 = p.ixx6 * t89;
+        let t571 = p.iyy6 * t559;
+        let t572 = p.izz6 * t560;
+        let t573 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(-c_q6, t91, dq6 * t560),
+            T::fmuladd(t115, t570, t135 * t560) - T::fmuladd(t116, t572, t89 * t137),
+        );
+        let t574 = T::fmuladd(
             p.l6,
-            t748,
-            T::fmuladd(t18, t714, t737) - T::fmuladd(-t121, t729, t89 * t750),
-        ) - T::fmuladd(t114, t754, t129 * t746));
-    let t756 = p.m6
-        * (T::fmuladd(-s_q6, t752, c_q6 * t751)
-            + (T::fmuladd(t115, t753, t128 * t747)
-                + T::fmuladd(t116, t754, t129 * t728)));
-    let t757 = p.m6
-        * (T::fmuladd(t114, t753, t128 * t746)
-            + T::fmuladd(p.l6, t730, T::fmuladd(c_q6, t752, s_q6 * t751)));
-    let t758 = p.ixx6 * t728;
-    let t759 = p.iyy6 * t746;
-    let t760 = p.izz6 * t747;
-    let t761 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(dq6, t747, T::fmuladd(s_q6, t714, c_q6 * t731)),
-        T::fmuladd(t115, t758, t135 * t747) - T::fmuladd(t116, t760, t137 * t728),
-    );
-    let t762 = T::fmuladd(
-        p.l6,
-        t757,
-        T::fmuladd(
-            p.ixx6,
-            t730,
-            T::fmuladd(t114, t760, t137 * t746) - T::fmuladd(t115, t759, t136 * t747),
-        ),
-    );
-    let t763 = T::fmuladd(
-        p.l6,
-        t755,
-        T::fmuladd(
-            p.izz6,
-            t748,
-            T::fmuladd(t116, t759, t136 * t728) - T::fmuladd(t114, t758, t135 * t746),
-        ),
-    );
-    let t764 = T::fmuladd(-c_q6, t757, s_q6 * t756);
-    let t765 = t741 + t755;
-    let t766 = T::fmuladd(
-        p.m5,
-        t738 + (T::fmuladd(t90, t739, t103 * t712) + T::fmuladd(t88, t740, t104 * t728)),
-        T::fmuladd(s_q6, t757, c_q6 * t756),
-    );
-    let t767 = t764 - t742;
-    let t768 = T::fmuladd(
-        p.l5,
-        t742,
-        T::fmuladd(
-            p.ixx5,
-            t730,
-            T::fmuladd(-t111, t729, t89 * t745) - T::fmuladd(-t90, t744, t110 * t712),
-        ),
-    ) + T::fmuladd(-t18, t764, t762);
-    let t769 = T::fmuladd(
-        p.iyy5,
-        t731,
-        T::fmuladd(t90, t743, t109 * t712) - T::fmuladd(t88, t745, t111 * t728),
-    ) + T::fmuladd(-s_q6, t763, c_q6 * t761);
-    let t770 = T::fmuladd(
-        p.l5,
-        t741,
-        T::fmuladd(
-            p.izz5,
-            t714,
-            T::fmuladd(-t88, t744, t110 * t728) - T::fmuladd(-t109, t729, t89 * t743),
-        ),
-    ) + T::fmuladd(t18, t755, T::fmuladd(c_q6, t763, s_q6 * t761));
-    let t771 = T::fmuladd(-s_q5, t766, c_q5 * t765);
-    let t772 = t723 + t771;
-    let t773 = T::fmuladd(
-        p.m4,
-        t719 + (T::fmuladd(t63, t721, t77 * t712) + T::fmuladd(t64, t722, c_q3 * t78)),
-        T::fmuladd(c_q5, t766, s_q5 * t765),
-    );
-    let t774 = t767 - t724;
-    let t775 = T::fmuladd(
-        p.l4,
-        t724,
-        T::fmuladd(
-            p.ixx4,
+            t569,
+            T::fmuladd(
+                p.ixx6,
+                t92,
+                T::fmuladd(-t137, t559, t114 * t572)
+                    - T::fmuladd(-t115, t571, t136 * t560),
+            ),
+        );
+        let t575 = T::fmuladd(
+            p.l6,
+            t567,
+            T::fmuladd(
+                p.izz6,
+                t561,
+                T::fmuladd(-t116, t571, t89 * t136)
+                    - T::fmuladd(-t135, t559, t114 * t570),
+            ),
+        );
+        let t576 = T::fmuladd(-c_q6, t569, s_q6 * t568);
+        let t577 = t555 + t567;
+        let t578 = T::fmuladd(
+            p.m5,
+            T::fmuladd(t88, t554, t105) - t101,
+            T::fmuladd(s_q6, t569, c_q6 * t568),
+        );
+        let t579 = t576 - t556;
+        let t580 = T::fmuladd(
+            p.l5,
+            t556,
+            T::fmuladd(p.ixx5, t92, T::fmuladd(t90, t558, -t113)),
+        ) + T::fmuladd(-t18, t576, t574);
+        let t581 = T::fmuladd(-p.iyy5, t91, T::fmuladd(t90, t557, -t112))
+            + T::fmuladd(-s_q6, t575, c_q6 * t573);
+        let t582 = T::fmuladd(
+            p.l5,
+            t555,
+            T::fmuladd(-t88, t558, t89 * t110) - T::fmuladd(-t88, t109, t89 * t557),
+        ) + T::fmuladd(t18, t567, T::fmuladd(c_q6, t575, s_q6 * t573));
+        let t583 = T::fmuladd(c_q5, t577, -t159) - T::fmuladd(s_q5, t578, t160);
+        let t584 = T::fmuladd(s_q5, t577, t156) + T::fmuladd(c_q5, t578, -t157);
+        let t585 = T::fmuladd(s_q5, t580, t161) + T::fmuladd(c_q5, t581, -t162);
+        let t586 = T::fmuladd(
+            -t17,
+            t579,
+            T::fmuladd(c_q5, t580, -t163) - T::fmuladd(s_q5, t581, t164),
+        );
+        let t587 = T::fmuladd(t17, t583, t582);
+        let t588 = T::fmuladd(c_q4, t579, s_q4 * t584);
+        let t589 = T::fmuladd(-s_q4, t587, c_q4 * t585);
+        let t590 = T::fmuladd(-t16, t588, t586);
+        let t591 = T::fmuladd(t16, t583, T::fmuladd(c_q4, t587, s_q4 * t585));
+        let t592 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t579, c_q4 * t584), c_q3 * t583);
+        let t593 = p.l6 * t114;
+        let t594 = p.m6 * T::fmuladd(t115, t129, p.l6 * t117);
+        let t595 = p.m6 * (t127 + T::fmuladd(t115, t593, t131));
+        let t596 = p.m6 * (t126 + T::fmuladd(-t114, t593, t130));
+        let t597 = p.iyy6 * t115;
+        let t598 = p.izz6 * t114;
+        let t599 = T::fmuladd(p.iyy6, t118, T::fmuladd(t116, t598, -t139));
+        let t600 = T::fmuladd(
+            p.l6,
+            t596,
+            T::fmuladd(-t114, t598, t115 * t137) - T::fmuladd(-t114, t136, t115 * t597),
+        );
+        let t601 = T::fmuladd(
+            -p.l6,
+            t594,
+            T::fmuladd(-p.izz6, t117, T::fmuladd(t116, t597, -t138)),
+        );
+        let t602 = T::fmuladd(s_q6, t596, t145) - T::fmuladd(c_q6, t595, t144);
+        let t603 = T::fmuladd(-s_q6, t595, t142) - T::fmuladd(c_q6, t596, -t143);
+        let t604 = T::fmuladd(c_q6, t599, -t149) - T::fmuladd(s_q6, t601, t150);
+        let t605 = T::fmuladd(-t18, t603, t600);
+        let t606 = T::fmuladd(
+            -t18,
+            t594,
+            T::fmuladd(s_q6, t599, t147) + T::fmuladd(c_q6, t601, -t148),
+        );
+        let t607 = T::fmuladd(s_q5, t602, c_q5 * t594);
+        let t608 = T::fmuladd(-s_q5, t594, c_q5 * t602);
+        let t609 = T::fmuladd(c_q5, t604, s_q5 * t605);
+        let t610 = T::fmuladd(-t17, t603, T::fmuladd(-s_q5, t604, c_q5 * t605));
+        let t611 = T::fmuladd(-t17, t607, t606);
+        let t612 = T::fmuladd(c_q4, t603, s_q4 * t608);
+        let t613 = T::fmuladd(-s_q4, t611, c_q4 * t609);
+        let t614 = T::fmuladd(-t16, t612, t610);
+        let t615 = T::fmuladd(-t16, t607, T::fmuladd(c_q4, t611, s_q4 * t609));
+        let t616 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t603, c_q4 * t608), c_q3 * t607);
+        let t617 = t25 + t25;
+        let t618 = s_q2 * t617;
+        let t619 = p.m2 * T::fmuladd(s_q2, t31, p.l2 * t8);
+        let t620 = s_q2 * p.iyy2;
+        let t621 = c_q2 * p.izz2;
+        let t622 = T::fmuladd(dq3, t1, s_q3 * t9);
+        let t623 = T::fmuladd(-dq3, t0, c_q3 * t9);
+        let t624 = c_q2 * t15;
+        let t625 = T::fmuladd(s_q2, t44, t8 * t15);
+        let t626 = T::fmuladd(c_q2, t617, T::fmuladd(t22, t624, c_q2 * t43));
+        let t627 = t618 + T::fmuladd(t21, t624, s_q2 * t43);
+        let t628 = T::fmuladd(-c_q3, t625, s_q3 * t626);
+        let t629 = T::fmuladd(c_q3, t626, s_q3 * t625);
+        let t630 = c_q2 * p.l3;
+        let t631 = p.m3 * (T::fmuladd(-p.l3, t8, t628) - T::fmuladd(t10, t38, t1 * t53));
+        let t632 = p.m3
+            * (T::fmuladd(t38, t630, t1 * t52) + T::fmuladd(p.l3, t622, t627));
+        let t633 = t0 * p.ixx3;
+        let t634 = t1 * p.iyy3;
+        let t635 = c_q2 * p.izz3;
+        let t636 = T::fmuladd(dq4, t3, T::fmuladd(-s_q4, t8, c_q4 * t623));
+        let t637 = T::fmuladd(dq4, t2, T::fmuladd(s_q4, t623, c_q4 * t8));
+        let t638 = c_q2 * t16;
+        [
+            t514,
+            t515,
+            t517,
+            t520,
+            t533,
+            t541,
+            t546,
+            t549,
+            t550,
+            t551,
+            t552,
+            t553,
+            t554,
+            t557,
+            t558,
+            t559,
+            t560,
+            t562,
+            t566,
+            t570,
+            t574,
+            t582,
+            t586,
+            t588,
+            t589,
+            t590,
+            t591,
+            t592,
+            t593,
+            t597,
+            t598,
+            t600,
+            t606,
+            t610,
+            t612,
+            t613,
+            t614,
+            t615,
+            t616,
+            t618,
+            t619,
+            t620,
+            t621,
+            t622,
+            t623,
+            t627,
+            t628,
+            t629,
+            t630,
+            t631,
+            t632,
+            t633,
+            t634,
+            t635,
+            t636,
+            t637,
+            t638,
+        ]
+    };
+    let [t679, t687, t692, t695, t696, t697, t698, t699, t700, t701, t702, t706, t707,
+    t708, t709, t710, t711, t712, t713, t714, t715, t720, t722, t723, t724, t725, t726,
+    t727, t728, t729, t730, t731, t732, t739, t740, t741, t742, t743, t744, t745, t746,
+    t756, t757, t758, t762, t763, t764, t765, t766] = {
+        let t639 = t0 * t16;
+        let t640 = T::fmuladd(-t8, t16, t628) - T::fmuladd(t38, t639, t1 * t69);
+        let t641 = t629
+            + (T::fmuladd(t39, t638, c_q2 * t68) + T::fmuladd(t37, t639, t0 * t69));
+        let t642 = T::fmuladd(t38, t638, t1 * t68) + T::fmuladd(t16, t622, t627);
+        let t643 = T::fmuladd(-s_q4, t642, c_q4 * t641);
+        let t644 = T::fmuladd(c_q4, t642, s_q4 * t641);
+        let t645 = t0 * p.l4;
+        let t646 = p.m4
+            * (T::fmuladd(-p.l4, t637, t640) - T::fmuladd(t62, t645, t2 * t78));
+        let t647 = p.m4
+            * (T::fmuladd(t11, t62, t2 * t77) + T::fmuladd(p.l4, t622, t644));
+        let t648 = t0 * p.ixx4;
+        let t649 = t2 * p.iyy4;
+        let t650 = t3 * p.izz4;
+        let t651 = T::fmuladd(dq5, t5, T::fmuladd(s_q5, t636, c_q5 * t622));
+        let t652 = T::fmuladd(-dq5, t4, T::fmuladd(-s_q5, t622, c_q5 * t636));
+        let t653 = t3 * t17;
+        let t654 = t0 * t17;
+        let t655 = T::fmuladd(-t17, t637, t640) - T::fmuladd(t62, t654, t2 * t95);
+        let t656 = t643
+            + (T::fmuladd(t63, t653, t3 * t94) + T::fmuladd(t64, t654, t0 * t95));
+        let t657 = T::fmuladd(t62, t653, t2 * t94) + T::fmuladd(t17, t622, t644);
+        let t658 = T::fmuladd(s_q5, t656, c_q5 * t655);
+        let t659 = T::fmuladd(-s_q5, t655, c_q5 * t656);
+        let t660 = t3 * p.l5;
+        let t661 = p.m5
+            * (T::fmuladd(-p.l5, t637, t658) - T::fmuladd(t12, t89, t5 * t104));
+        let t662 = p.m5
+            * (T::fmuladd(t89, t660, t5 * t103) + T::fmuladd(p.l5, t651, t657));
+        let t663 = t4 * p.ixx5;
+        let t664 = t5 * p.iyy5;
+        let t665 = t3 * p.izz5;
+        let t666 = T::fmuladd(dq6, t6, T::fmuladd(c_q6, t637, s_q6 * t652));
+        let t667 = t3 * t18;
+        let t668 = t4 * t18;
+        let t669 = t659
+            + (T::fmuladd(t90, t667, t3 * t120) + T::fmuladd(t88, t668, t4 * t121));
+        let t670 = T::fmuladd(t89, t667, t5 * t120) + T::fmuladd(t18, t651, t657);
+        let t671 = t4 * p.l6;
+        let t672 = p.m6
+            * (T::fmuladd(
+                -p.l6,
+                t666,
+                T::fmuladd(-t18, t637, t658) - T::fmuladd(t89, t668, t5 * t121),
+            ) - T::fmuladd(t114, t671, t6 * t129));
+        let t673 = p.m6
+            * (T::fmuladd(-s_q6, t670, c_q6 * t669)
+                + (T::fmuladd(t13, t115, t7 * t128)
+                    + T::fmuladd(t116, t671, t4 * t129)));
+        let t674 = p.m6
+            * (T::fmuladd(t13, t114, t6 * t128)
+                + T::fmuladd(p.l6, t651, T::fmuladd(c_q6, t670, s_q6 * t669)));
+        let t675 = t4 * p.ixx6;
+        let t676 = t6 * p.iyy6;
+        let t677 = t7 * p.izz6;
+        let t678 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, t7, T::fmuladd(-s_q6, t637, c_q6 * t652)),
+            T::fmuladd(t115, t675, t7 * t135) - T::fmuladd(t116, t677, t4 * t137),
+        );
+        let t679 = T::fmuladd(
+            p.l6,
+            t674,
+            T::fmuladd(
+                p.ixx6,
+                t651,
+                T::fmuladd(t114, t677, t6 * t137) - T::fmuladd(t115, t676, t7 * t136),
+            ),
+        );
+        let t680 = T::fmuladd(
+            p.l6,
+            t672,
+            T::fmuladd(
+                -p.izz6,
+                t666,
+                T::fmuladd(t116, t676, t4 * t136) - T::fmuladd(t114, t675, t6 * t135),
+            ),
+        );
+        let t681 = T::fmuladd(-c_q6, t674, s_q6 * t673);
+        let t682 = t661 + t672;
+        let t683 = T::fmuladd(
+            p.m5,
+            t659 + (T::fmuladd(t90, t660, t3 * t103) + T::fmuladd(t12, t88, t4 * t104)),
+            T::fmuladd(s_q6, t674, c_q6 * t673),
+        );
+        let t684 = t681 - t662;
+        let t685 = T::fmuladd(
+            p.l5,
+            t662,
+            T::fmuladd(
+                p.ixx5,
+                t651,
+                T::fmuladd(t89, t665, t5 * t111) - T::fmuladd(t90, t664, t3 * t110),
+            ),
+        ) + T::fmuladd(-t18, t681, t679);
+        let t686 = T::fmuladd(
+            p.iyy5,
+            t652,
+            T::fmuladd(t90, t663, t3 * t109) - T::fmuladd(t88, t665, t4 * t111),
+        ) + T::fmuladd(-s_q6, t680, c_q6 * t678);
+        let t687 = T::fmuladd(
+            p.l5,
+            t661,
+            T::fmuladd(
+                -p.izz5,
+                t637,
+                T::fmuladd(t88, t664, t4 * t110) - T::fmuladd(t89, t663, t5 * t109),
+            ),
+        ) + T::fmuladd(t18, t672, T::fmuladd(c_q6, t680, s_q6 * t678));
+        let t688 = T::fmuladd(-s_q5, t683, c_q5 * t682);
+        let t689 = t646 + t688;
+        let t690 = T::fmuladd(
+            p.m4,
+            t643 + (T::fmuladd(t11, t63, t3 * t77) + T::fmuladd(t64, t645, t0 * t78)),
+            T::fmuladd(c_q5, t683, s_q5 * t682),
+        );
+        let t691 = t684 - t647;
+        let t692 = T::fmuladd(
+            p.l4,
+            t647,
+            T::fmuladd(
+                p.ixx4,
+                t622,
+                T::fmuladd(t62, t650, t2 * t85) - T::fmuladd(t63, t649, t3 * t84),
+            ),
+        ) + T::fmuladd(-t17, t684, T::fmuladd(-s_q5, t686, c_q5 * t685));
+        let t693 = T::fmuladd(
+            p.iyy4,
+            t636,
+            T::fmuladd(t63, t648, t3 * t83) - T::fmuladd(t64, t650, t0 * t85),
+        ) + T::fmuladd(c_q5, t686, s_q5 * t685);
+        let t694 = T::fmuladd(
+            p.l4,
+            t646,
+            T::fmuladd(
+                -p.izz4,
+                t637,
+                T::fmuladd(t64, t649, t0 * t84) - T::fmuladd(t62, t648, t2 * t83),
+            ),
+        ) + T::fmuladd(t17, t688, t687);
+        let t695 = T::fmuladd(c_q4, t691, s_q4 * t690);
+        let t696 = T::fmuladd(
+            p.l3,
+            t632,
+            T::fmuladd(
+                p.ixx3,
+                t622,
+                T::fmuladd(t38, t635, t1 * t59) - T::fmuladd(t39, t634, c_q2 * t58),
+            ),
+        ) + T::fmuladd(-t16, t695, t692);
+        let t697 = T::fmuladd(
+            p.iyy3,
+            t623,
+            T::fmuladd(t39, t633, c_q2 * t57) - T::fmuladd(t37, t635, t0 * t59),
+        ) + T::fmuladd(-s_q4, t694, c_q4 * t693);
+        let t698 = T::fmuladd(
+            p.l3,
+            t631,
+            T::fmuladd(
+                -t8,
+                p.izz3,
+                T::fmuladd(t37, t634, t0 * t58) - T::fmuladd(t38, t633, t1 * t57),
+            ),
+        ) + T::fmuladd(t16, t689, T::fmuladd(c_q4, t694, s_q4 * t693));
+        let t699 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(
+                p.m3,
+                t629
+                    + (T::fmuladd(t39, t630, c_q2 * t52)
+                        + T::fmuladd(t10, t37, t0 * t53)),
+                T::fmuladd(-s_q4, t691, c_q4 * t690),
+            ),
+            c_q3 * (t631 + t689),
+        );
+        let t700 = p.m2 * (t317 + t317);
+        let t701 = T::fmuladd(-dq3, s_q3, t321);
+        let t702 = T::fmuladd(-dq3, c_q3, t322);
+        let t703 = t44 + t44;
+        let t704 = t325 + t325;
+        let t705 = T::fmuladd(-c_q3, t704, s_q3 * t703);
+        let t706 = T::fmuladd(c_q3, t703, s_q3 * t704);
+        let t707 = c_q3 * p.l3;
+        let t708 = p.m3 * (t705 - t331 - T::fmuladd(-s_q3, t53, t38 * t707));
+        let t709 = p.m3 * T::fmuladd(-s_q3, t52, p.l3 * t701);
+        let t710 = c_q3 * p.ixx3;
+        let t711 = s_q3 * p.iyy3;
+        let t712 = s_q3 * c_q4;
+        let t713 = s_q3 * s_q4;
+        let t714 = T::fmuladd(dq4, t713, T::fmuladd(c_q4, t702, -t338));
+        let t715 = T::fmuladd(dq4, t712, -T::fmuladd(s_q4, t702, t340));
+        let t716 = c_q3 * t16;
+        let t717 = t705 - t344 - T::fmuladd(-s_q3, t69, t38 * t716);
+        let t718 = t706 + T::fmuladd(t37, t716, c_q3 * t69);
+        let t719 = T::fmuladd(-s_q3, t68, t16 * t701);
+        let t720 = T::fmuladd(-s_q4, t719, c_q4 * t718);
+        let t721 = T::fmuladd(c_q4, t719, s_q4 * t718);
+        let t722 = p.l4 * t713;
+        let t723 = c_q3 * p.l4;
+        let t724 = p.m4
+            * (T::fmuladd(p.l4, t715, t717) - T::fmuladd(-t78, t712, t62 * t723));
+        let t725 = p.m4
+            * (T::fmuladd(-t77, t712, t62 * t722) + T::fmuladd(p.l4, t701, t721));
+        let t726 = c_q3 * p.ixx4;
+        let t727 = p.iyy4 * t712;
+        let t728 = p.izz4 * t713;
+        let t729 = T::fmuladd(-s_q5, t712, c_q3 * c_q5);
+        let t730 = T::fmuladd(c_q5, t712, c_q3 * s_q5);
+        let t731 = T::fmuladd(-dq5, t730, T::fmuladd(s_q5, t714, c_q5 * t701));
+        let t732 = T::fmuladd(-dq5, t729, T::fmuladd(-s_q5, t701, c_q5 * t714));
+        let t733 = t17 * t713;
+        let t734 = c_q3 * t17;
+        let t735 = T::fmuladd(t17, t715, t717) - T::fmuladd(-t95, t712, t62 * t734);
+        let t736 = t720
+            + (T::fmuladd(t63, t733, t94 * t713) + T::fmuladd(t64, t734, c_q3 * t95));
+        let t737 = T::fmuladd(-t94, t712, t62 * t733) + T::fmuladd(t17, t701, t721);
+        let t738 = T::fmuladd(s_q5, t736, c_q5 * t735);
+        let t739 = T::fmuladd(-s_q5, t735, c_q5 * t736);
+        let t740 = p.l5 * t713;
+        let t741 = p.l5 * t729;
+        let t742 = p.m5
+            * (T::fmuladd(p.l5, t715, t738) - T::fmuladd(-t104, t730, t89 * t741));
+        let t743 = p.m5
+            * (T::fmuladd(-t103, t730, t89 * t740) + T::fmuladd(p.l5, t731, t737));
+        let t744 = p.ixx5 * t729;
+        let t745 = p.iyy5 * t730;
+        let t746 = p.izz5 * t713;
+        let t747 = T::fmuladd(-c_q6, t730, s_q6 * t713);
+        let t748 = T::fmuladd(c_q6, t713, s_q6 * t730);
+        let t749 = T::fmuladd(-dq6, t747, T::fmuladd(-s_q6, t732, c_q6 * t715));
+        let t750 = t18 * t713;
+        let t751 = t18 * t729;
+        let t752 = t739
+            + (T::fmuladd(t90, t750, t120 * t713) + T::fmuladd(t88, t751, t121 * t729));
+        let t753 = T::fmuladd(-t120, t730, t89 * t750) + T::fmuladd(t18, t731, t737);
+        let t754 = p.l6 * t748;
+        let t755 = p.l6 * t729;
+        let t756 = p.m6
+            * (T::fmuladd(
+                p.l6,
+                t749,
+                T::fmuladd(t18, t715, t738) - T::fmuladd(-t121, t730, t89 * t751),
+            ) - T::fmuladd(t114, t755, t129 * t747));
+        let t757 = p.m6
+            * (T::fmuladd(-s_q6, t753, c_q6 * t752)
+                + (T::fmuladd(t115, t754, t128 * t748)
+                    + T::fmuladd(t116, t755, t129 * t729)));
+        let t758 = p.m6
+            * (T::fmuladd(t114, t754, t128 * t747)
+                + T::fmuladd(p.l6, t731, T::fmuladd(c_q6, t753, s_q6 * t752)));
+        let t759 = p.ixx6 * t729;
+        let t760 = p.iyy6 * t747;
+        let t761 = p.izz6 * t748;
+        let t762 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, t748, T::fmuladd(s_q6, t715, c_q6 * t732)),
+            T::fmuladd(t115, t759, t135 * t748) - T::fmuladd(t116, t761, t137 * t729),
+        );
+        let t763 = T::fmuladd(
+            p.l6,
+            t758,
+            T::fmuladd(
+                p.ixx6,
+                t731,
+                T::fmuladd(t114, t761, t137 * t747) - T::fmuladd(t115, t760, t136 * t748),
+            ),
+        );
+        let t764 = T::fmuladd(
+            p.l6,
+            t756,
+            T::fmuladd(
+                p.izz6,
+                t749,
+                T::fmuladd(t116, t760, t136 * t729) - T::fmuladd(t114, t759, t135 * t747),
+            ),
+        );
+        let t765 = T::fmuladd(-c_q6, t758, s_q6 * t757);
+        let t766 = t742 + t756;
+        [
+            t679,
+            t687,
+            t692,
+            t695,
+            t696,
+            t697,
+            t698,
+            t699,
             t700,
-            T::fmuladd(-t85, t711, t62 * t727) - T::fmuladd(-t63, t726, t84 * t712),
-        ),
-    ) + T::fmuladd(-t17, t767, T::fmuladd(-s_q5, t769, c_q5 * t768));
-    let t776 = T::fmuladd(
-        p.iyy4,
-        t713,
-        T::fmuladd(t63, t725, t83 * t712) - T::fmuladd(t64, t727, c_q3 * t85),
-    ) + T::fmuladd(c_q5, t769, s_q5 * t768);
-    let t777 = T::fmuladd(
-        p.l4,
-        t723,
-        T::fmuladd(
-            p.izz4,
+            t701,
+            t702,
+            t706,
+            t707,
+            t708,
+            t709,
+            t710,
+            t711,
+            t712,
+            t713,
             t714,
-            T::fmuladd(-t64, t726, c_q3 * t84) - T::fmuladd(-t83, t711, t62 * t725),
-        ),
-    ) + T::fmuladd(t17, t771, t770);
-    let t778 = T::fmuladd(c_q4, t774, s_q4 * t773);
-    let t779 = T::fmuladd(
-        p.l3,
-        t708,
-        T::fmuladd(p.ixx3, t700, T::fmuladd(-s_q3, t59, t39 * t710)),
-    ) + T::fmuladd(-t16, t778, t775);
-    let t780 = T::fmuladd(p.iyy3, t701, T::fmuladd(-c_q3, t59, t39 * t709))
-        + T::fmuladd(-s_q4, t777, c_q4 * t776);
-    let t781 = T::fmuladd(
-        p.l3,
-        t707,
-        T::fmuladd(-t37, t710, c_q3 * t58) - T::fmuladd(-s_q3, t57, t38 * t709) - t337,
-    ) + T::fmuladd(t16, t772, T::fmuladd(c_q4, t777, s_q4 * t776));
-    let t782 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(
-            p.m3,
-            t705 + T::fmuladd(t37, t706, c_q3 * t53),
-            T::fmuladd(-s_q4, t774, c_q4 * t773),
-        ),
-        c_q3 * (t707 + t772),
-    );
-    let t783 = p.m3 * (t413 + t413);
-    let t784 = T::fmuladd(c_q4, dq4, -t418);
-    let t785 = T::fmuladd(-s_q4, dq4, t419);
-    let t786 = t68 + t68;
-    let t787 = t422 + t422;
-    let t788 = T::fmuladd(-s_q4, t787, c_q4 * t786);
-    let t789 = T::fmuladd(c_q4, t787, s_q4 * t786);
-    let t790 = c_q4 * p.l4;
-    let t791 = p.m4 * T::fmuladd(-s_q4, t78, p.l4 * t785);
-    let t792 = p.m4 * (T::fmuladd(t62, t790, s_q4 * t77) + (t429 + t789));
-    let t793 = s_q4 * p.iyy4;
-    let t794 = c_q4 * p.izz4;
-    let t795 = s_q4 * s_q5;
-    let t796 = s_q4 * c_q5;
-    let t797 = T::fmuladd(dq5, t796, T::fmuladd(s_q5, t784, t435));
-    let t798 = T::fmuladd(-dq5, t795, T::fmuladd(c_q5, t784, -t437));
-    let t799 = c_q4 * t17;
-    let t800 = T::fmuladd(-s_q4, t95, t17 * t785);
-    let t801 = t788 + T::fmuladd(t63, t799, c_q4 * t94);
-    let t802 = T::fmuladd(t62, t799, s_q4 * t94) + (t442 + t789);
-    let t803 = T::fmuladd(s_q5, t801, c_q5 * t800);
-    let t804 = T::fmuladd(-s_q5, t800, c_q5 * t801);
-    let t805 = c_q4 * p.l5;
-    let t806 = p.l5 * t795;
-    let t807 = p.m5
-        * (T::fmuladd(p.l5, t785, t803) - T::fmuladd(t89, t806, t104 * t796));
-    let t808 = p.m5
-        * (T::fmuladd(t89, t805, t103 * t796) + T::fmuladd(p.l5, t797, t802));
-    let t809 = p.ixx5 * t795;
-    let t810 = p.iyy5 * t796;
-    let t811 = c_q4 * p.izz5;
-    let t812 = T::fmuladd(c_q4, s_q6, c_q6 * t796);
-    let t813 = T::fmuladd(-s_q6, t796, c_q4 * c_q6);
-    let t814 = T::fmuladd(-dq6, t812, T::fmuladd(-s_q6, t798, c_q6 * t785));
-    let t815 = c_q4 * t18;
-    let t816 = t18 * t795;
-    let t817 = t804
-        + (T::fmuladd(t90, t815, c_q4 * t120) + T::fmuladd(t88, t816, t121 * t795));
-    let t818 = T::fmuladd(t89, t815, t120 * t796) + T::fmuladd(t18, t797, t802);
-    let t819 = p.l6 * t813;
-    let t820 = p.l6 * t795;
-    let t821 = p.m6
-        * (T::fmuladd(
+            t715,
+            t720,
+            t722,
+            t723,
+            t724,
+            t725,
+            t726,
+            t727,
+            t728,
+            t729,
+            t730,
+            t731,
+            t732,
+            t739,
+            t740,
+            t741,
+            t742,
+            t743,
+            t744,
+            t745,
+            t746,
+            t756,
+            t757,
+            t758,
+            t762,
+            t763,
+            t764,
+            t765,
+            t766,
+        ]
+    };
+    let [t771, t776, t779, t780, t781, t782, t783, t784, t829, t837, t842, t845, t846,
+    t847, t848, t849, t877, t882, t885, t887, t888, t889, t890, t891, t892, t893, t894,
+    ] = {
+        let t767 = T::fmuladd(
+            p.m5,
+            t739
+                + (T::fmuladd(t90, t740, t103 * t713)
+                    + T::fmuladd(t88, t741, t104 * t729)),
+            T::fmuladd(s_q6, t758, c_q6 * t757),
+        );
+        let t768 = t765 - t743;
+        let t769 = T::fmuladd(
+            p.l5,
+            t743,
+            T::fmuladd(
+                p.ixx5,
+                t731,
+                T::fmuladd(-t111, t730, t89 * t746) - T::fmuladd(-t90, t745, t110 * t713),
+            ),
+        ) + T::fmuladd(-t18, t765, t763);
+        let t770 = T::fmuladd(
+            p.iyy5,
+            t732,
+            T::fmuladd(t90, t744, t109 * t713) - T::fmuladd(t88, t746, t111 * t729),
+        ) + T::fmuladd(-s_q6, t764, c_q6 * t762);
+        let t771 = T::fmuladd(
+            p.l5,
+            t742,
+            T::fmuladd(
+                p.izz5,
+                t715,
+                T::fmuladd(-t88, t745, t110 * t729) - T::fmuladd(-t109, t730, t89 * t744),
+            ),
+        ) + T::fmuladd(t18, t756, T::fmuladd(c_q6, t764, s_q6 * t762));
+        let t772 = T::fmuladd(-s_q5, t767, c_q5 * t766);
+        let t773 = t724 + t772;
+        let t774 = T::fmuladd(
+            p.m4,
+            t720
+                + (T::fmuladd(t63, t722, t77 * t713)
+                    + T::fmuladd(t64, t723, c_q3 * t78)),
+            T::fmuladd(c_q5, t767, s_q5 * t766),
+        );
+        let t775 = t768 - t725;
+        let t776 = T::fmuladd(
+            p.l4,
+            t725,
+            T::fmuladd(
+                p.ixx4,
+                t701,
+                T::fmuladd(-t85, t712, t62 * t728) - T::fmuladd(-t63, t727, t84 * t713),
+            ),
+        ) + T::fmuladd(-t17, t768, T::fmuladd(-s_q5, t770, c_q5 * t769));
+        let t777 = T::fmuladd(
+            p.iyy4,
+            t714,
+            T::fmuladd(t63, t726, t83 * t713) - T::fmuladd(t64, t728, c_q3 * t85),
+        ) + T::fmuladd(c_q5, t770, s_q5 * t769);
+        let t778 = T::fmuladd(
+            p.l4,
+            t724,
+            T::fmuladd(
+                p.izz4,
+                t715,
+                T::fmuladd(-t64, t727, c_q3 * t84) - T::fmuladd(-t83, t712, t62 * t726),
+            ),
+        ) + T::fmuladd(t17, t772, t771);
+        let t779 = T::fmuladd(c_q4, t775, s_q4 * t774);
+        let t780 = T::fmuladd(
+            p.l3,
+            t709,
+            T::fmuladd(p.ixx3, t701, T::fmuladd(-s_q3, t59, t39 * t711)),
+        ) + T::fmuladd(-t16, t779, t776);
+        let t781 = T::fmuladd(p.iyy3, t702, T::fmuladd(-c_q3, t59, t39 * t710))
+            + T::fmuladd(-s_q4, t778, c_q4 * t777);
+        let t782 = T::fmuladd(
+            p.l3,
+            t708,
+            T::fmuladd(-t37, t711, c_q3 * t58) - T::fmuladd(-s_q3, t57, t38 * t710)
+                - t337,
+        ) + T::fmuladd(t16, t773, T::fmuladd(c_q4, t778, s_q4 * t777));
+        let t783 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(
+                p.m3,
+                t706 + T::fmuladd(t37, t707, c_q3 * t53),
+                T::fmuladd(-s_q4, t775, c_q4 * t774),
+            ),
+            c_q3 * (t708 + t773),
+        );
+        let t784 = p.m3 * (t414 + t414);
+        let t785 = T::fmuladd(dq4, c_q4, -t419);
+        let t786 = T::fmuladd(-dq4, s_q4, t420);
+        let t787 = t68 + t68;
+        let t788 = t423 + t423;
+        let t789 = T::fmuladd(-s_q4, t788, c_q4 * t787);
+        let t790 = T::fmuladd(c_q4, t788, s_q4 * t787);
+        let t791 = c_q4 * p.l4;
+        let t792 = p.m4 * T::fmuladd(-s_q4, t78, p.l4 * t786);
+        let t793 = p.m4 * (T::fmuladd(t62, t791, s_q4 * t77) + (t430 + t790));
+        let t794 = s_q4 * p.iyy4;
+        let t795 = c_q4 * p.izz4;
+        let t796 = s_q4 * s_q5;
+        let t797 = s_q4 * c_q5;
+        let t798 = T::fmuladd(dq5, t797, T::fmuladd(s_q5, t785, t436));
+        let t799 = T::fmuladd(-dq5, t796, T::fmuladd(c_q5, t785, -t438));
+        let t800 = c_q4 * t17;
+        let t801 = T::fmuladd(-s_q4, t95, t17 * t786);
+        let t802 = t789 + T::fmuladd(t63, t800, c_q4 * t94);
+        let t803 = T::fmuladd(t62, t800, s_q4 * t94) + (t443 + t790);
+        let t804 = T::fmuladd(s_q5, t802, c_q5 * t801);
+        let t805 = T::fmuladd(-s_q5, t801, c_q5 * t802);
+        let t806 = c_q4 * p.l5;
+        let t807 = p.l5 * t796;
+        let t808 = p.m5
+            * (T::fmuladd(p.l5, t786, t804) - T::fmuladd(t89, t807, t104 * t797));
+        let t809 = p.m5
+            * (T::fmuladd(t89, t806, t103 * t797) + T::fmuladd(p.l5, t798, t803));
+        let t810 = p.ixx5 * t796;
+        let t811 = p.iyy5 * t797;
+        let t812 = c_q4 * p.izz5;
+        let t813 = T::fmuladd(c_q4, s_q6, c_q6 * t797);
+        let t814 = T::fmuladd(-s_q6, t797, c_q4 * c_q6);
+        let t815 = T::fmuladd(-dq6, t813, T::fmuladd(-s_q6, t799, c_q6 * t786));
+        let t816 = c_q4 * t18;
+        let t817 = t18 * t796;
+        let t818 = t805
+            + (T::fmuladd(t90, t816, c_q4 * t120) + T::fmuladd(t88, t817, t121 * t796));
+        let t819 = T::fmuladd(t89, t816, t120 * t797) + T::fmuladd(t18, t798, t803);
+        let t820 = p.l6 * t814;
+        let t821 = p.l6 * t796;
+        let t822 = p.m6
+            * (T::fmuladd(
+                p.l6,
+                t815,
+                T::fmuladd(t18, t786, t804) - T::fmuladd(t89, t817, t121 * t797),
+            ) - T::fmuladd(t114, t821, t129 * t813));
+        let t823 = p.m6
+            * (T::fmuladd(-s_q6, t819, c_q6 * t818)
+                + (T::fmuladd(t115, t820, t128 * t814)
+                    + T::fmuladd(t116, t821, t129 * t796)));
+        let t824 = p.m6
+            * (T::fmuladd(t114, t820, t128 * t813)
+                + T::fmuladd(p.l6, t798, T::fmuladd(c_q6, t819, s_q6 * t818)));
+        let t825 = p.ixx6 * t796;
+        let t826 = p.iyy6 * t813;
+        let t827 = p.izz6 * t814;
+        let t828 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, t814, T::fmuladd(s_q6, t786, c_q6 * t799)),
+            T::fmuladd(t115, t825, t135 * t814) - T::fmuladd(t116, t827, t137 * t796),
+        );
+        let t829 = T::fmuladd(
             p.l6,
-            t814,
-            T::fmuladd(t18, t785, t803) - T::fmuladd(t89, t816, t121 * t796),
-        ) - T::fmuladd(t114, t820, t129 * t812));
-    let t822 = p.m6
-        * (T::fmuladd(-s_q6, t818, c_q6 * t817)
-            + (T::fmuladd(t115, t819, t128 * t813)
-                + T::fmuladd(t116, t820, t129 * t795)));
-    let t823 = p.m6
-        * (T::fmuladd(t114, t819, t128 * t812)
-            + T::fmuladd(p.l6, t797, T::fmuladd(c_q6, t818, s_q6 * t817)));
-    let t824 = p.ixx6 * t795;
-    let t825 = p.iyy6 * t812;
-    let t826 = p.izz6 * t813;
-    let t827 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(dq6, t813, T::fmuladd(s_q6, t785, c_q6 * t798)),
-        T::fmuladd(t115, t824, t135 * t813) - T::fmuladd(t116, t826, t137 * t795),
-    );
-    let t828 = T::fmuladd(
-        p.l6,
-        t823,
-        T::fmuladd(
-            p.ixx6,
-            t797,
-            T::fmuladd(t114, t826, t137 * t812) - T::fmuladd(t115, t825, t136 * t813),
-        ),
-    );
-    let t829 = T::fmuladd(
-        p.l6,
-        t821,
-        T::fmuladd(
-            p.izz6,
-            t814,
-            T::fmuladd(t116, t825, t136 * t795) - T::fmuladd(t114, t824, t135 * t812),
-        ),
-    );
-    let t830 = T::fmuladd(-c_q6, t823, s_q6 * t822);
-    let t831 = t807 + t821;
-    let t832 = T::fmuladd(
-        p.m5,
-        t804 + (T::fmuladd(t90, t805, c_q4 * t103) + T::fmuladd(t88, t806, t104 * t795)),
-        T::fmuladd(s_q6, t823, c_q6 * t822),
-    );
-    let t833 = t830 - t808;
-    let t834 = T::fmuladd(
-        p.l5,
-        t808,
-        T::fmuladd(
-            p.ixx5,
-            t797,
-            T::fmuladd(t89, t811, t111 * t796) - T::fmuladd(t90, t810, c_q4 * t110),
-        ),
-    ) + T::fmuladd(-t18, t830, t828);
-    let t835 = T::fmuladd(
-        p.iyy5,
-        t798,
-        T::fmuladd(t90, t809, c_q4 * t109) - T::fmuladd(t88, t811, t111 * t795),
-    ) + T::fmuladd(-s_q6, t829, c_q6 * t827);
-    let t836 = T::fmuladd(
-        p.l5,
-        t807,
-        T::fmuladd(
-            p.izz5,
-            t785,
-            T::fmuladd(t88, t810, t110 * t795) - T::fmuladd(t89, t809, t109 * t796),
-        ),
-    ) + T::fmuladd(t18, t821, T::fmuladd(c_q6, t829, s_q6 * t827));
-    let t837 = T::fmuladd(-s_q5, t832, c_q5 * t831);
-    let t838 = t791 + t837;
-    let t839 = T::fmuladd(
-        p.m4,
-        t788 + T::fmuladd(t63, t790, c_q4 * t77),
-        T::fmuladd(c_q5, t832, s_q5 * t831),
-    );
-    let t840 = t833 - t792;
-    let t841 = T::fmuladd(
-        p.l4,
-        t792,
-        t432 + (T::fmuladd(t62, t794, s_q4 * t85) - T::fmuladd(t63, t793, c_q4 * t84)),
-    ) + T::fmuladd(-t17, t833, T::fmuladd(-s_q5, t835, c_q5 * t834));
-    let t842 = T::fmuladd(p.iyy4, t784, T::fmuladd(-t64, t794, c_q4 * t83))
-        + T::fmuladd(c_q5, t835, s_q5 * t834);
-    let t843 = T::fmuladd(
-        p.l4,
-        t791,
-        T::fmuladd(p.izz4, t785, T::fmuladd(-s_q4, t83, t64 * t793)),
-    ) + T::fmuladd(t17, t837, t836);
-    let t844 = T::fmuladd(c_q4, t840, s_q4 * t839);
-    let t845 = T::fmuladd(t16, t838, T::fmuladd(c_q4, t843, s_q4 * t842));
-    let t846 = T::fmuladd(p.l3, t783, t416 + T::fmuladd(p.izz3, t38, -t58))
-        + T::fmuladd(-t16, t844, t841);
-    let t847 = T::fmuladd(-p.izz3, t37, t57) - t417
-        + T::fmuladd(-s_q4, t843, c_q4 * t842);
-    let t848 = T::fmuladd(
-        -s_q3,
-        T::fmuladd(p.m3, t52 + t52, T::fmuladd(-s_q4, t840, c_q4 * t839)),
-        c_q3 * t838,
-    );
-    let t849 = p.m4 * (t492 + t492);
-    let t850 = T::fmuladd(-s_q5, dq5, t497);
-    let t851 = T::fmuladd(-c_q5, dq5, t498);
-    let t852 = t95 + t95;
-    let t853 = t501 + t501;
-    let t854 = T::fmuladd(-c_q5, t853, s_q5 * t852);
-    let t855 = T::fmuladd(c_q5, t852, s_q5 * t853);
-    let t856 = c_q5 * p.l5;
-    let t857 = p.m5 * (t854 - t507 - T::fmuladd(-s_q5, t104, t89 * t856));
-    let t858 = p.m5 * T::fmuladd(-s_q5, t103, p.l5 * t850);
-    let t859 = c_q5 * p.ixx5;
-    let t860 = s_q5 * p.iyy5;
-    let t861 = s_q5 * c_q6;
-    let t862 = s_q5 * s_q6;
-    let t863 = T::fmuladd(dq6, t861, -T::fmuladd(s_q6, t851, t516));
-    let t864 = c_q5 * t18;
-    let t865 = t855 + T::fmuladd(t88, t864, c_q5 * t121);
-    let t866 = T::fmuladd(-s_q5, t120, t18 * t850);
-    let t867 = p.l6 * t862;
-    let t868 = c_q5 * p.l6;
-    let t869 = p.m6
-        * (T::fmuladd(p.l6, t863, t854 - t519 - T::fmuladd(-s_q5, t121, t89 * t864))
-            - T::fmuladd(-t129, t861, t114 * t868));
-    let t870 = p.m6
-        * (T::fmuladd(-s_q6, t866, c_q6 * t865)
-            + (T::fmuladd(t115, t867, t128 * t862)
-                + T::fmuladd(t116, t868, c_q5 * t129)));
-    let t871 = p.m6
-        * (T::fmuladd(-t128, t861, t114 * t867)
-            + T::fmuladd(p.l6, t850, T::fmuladd(c_q6, t866, s_q6 * t865)));
-    let t872 = c_q5 * p.ixx6;
-    let t873 = p.iyy6 * t861;
-    let t874 = p.izz6 * t862;
-    let t875 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(dq6, t862, T::fmuladd(c_q6, t851, -t514)),
-        T::fmuladd(t115, t872, t135 * t862) - T::fmuladd(t116, t874, c_q5 * t137),
-    );
-    let t876 = T::fmuladd(
-        p.l6,
-        t871,
-        T::fmuladd(
-            p.ixx6,
-            t850,
-            T::fmuladd(-t137, t861, t114 * t874) - T::fmuladd(-t115, t873, t136 * t862),
-        ),
-    );
-    let t877 = T::fmuladd(
-        p.l6,
-        t869,
-        T::fmuladd(
-            p.izz6,
-            t863,
-            T::fmuladd(-t116, t873, c_q5 * t136) - T::fmuladd(-t135, t861, t114 * t872),
-        ),
-    );
-    let t878 = T::fmuladd(-c_q6, t871, s_q6 * t870);
-    let t879 = t857 + t869;
-    let t880 = T::fmuladd(
-        p.m5,
-        t855 + T::fmuladd(t88, t856, c_q5 * t104),
-        T::fmuladd(s_q6, t871, c_q6 * t870),
-    );
-    let t881 = t878 - t858;
-    let t882 = T::fmuladd(
-        p.l5,
-        t858,
-        T::fmuladd(p.ixx5, t850, T::fmuladd(-s_q5, t111, t90 * t860)),
-    ) + T::fmuladd(-t18, t878, t876);
-    let t883 = T::fmuladd(p.iyy5, t851, T::fmuladd(-c_q5, t111, t90 * t859))
-        + T::fmuladd(-s_q6, t877, c_q6 * t875);
-    let t884 = T::fmuladd(
-        p.l5,
-        t857,
-        T::fmuladd(-t88, t860, c_q5 * t110) - T::fmuladd(-s_q5, t109, t89 * t859) - t513,
-    ) + T::fmuladd(t18, t869, T::fmuladd(c_q6, t877, s_q6 * t875));
-    let t885 = T::fmuladd(-s_q5, t880, c_q5 * t879);
-    let t886 = T::fmuladd(-t17, t881, T::fmuladd(-s_q5, t883, c_q5 * t882));
-    let t887 = t885 - t849;
-    let t888 = T::fmuladd(p.m4, t78 + t78, T::fmuladd(c_q5, t880, s_q5 * t879));
-    let t889 = t495 + T::fmuladd(p.ixx4, t63, -t85)
-        + T::fmuladd(c_q5, t883, s_q5 * t882);
-    let t890 = T::fmuladd(-p.l4, t849, T::fmuladd(-p.ixx4, t62, t84) - t496)
-        + T::fmuladd(t17, t885, t884);
-    let t891 = T::fmuladd(c_q4, t881, s_q4 * t888);
-    let t892 = T::fmuladd(-s_q4, t890, c_q4 * t889);
-    let t893 = T::fmuladd(-t16, t891, t886);
-    let t894 = T::fmuladd(t16, t887, T::fmuladd(c_q4, t890, s_q4 * t889));
-    let t895 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t881, c_q4 * t888), c_q3 * t887);
-    let t896 = p.m5 * (t553 + t553);
-    let t897 = T::fmuladd(-s_q6, dq6, t559);
-    let t898 = t120 + t120;
-    let t899 = t561 + t561;
-    let t900 = c_q6 * p.l6;
-    let t901 = p.m6 * T::fmuladd(-s_q6, t129, p.l6 * t897);
-    let t902 = p.m6
-        * (T::fmuladd(-s_q6, t899, c_q6 * t898) + T::fmuladd(t115, t900, c_q6 * t128));
-    let t903 = p.m6
-        * (T::fmuladd(t114, t900, s_q6 * t128)
-            + (t565 + T::fmuladd(c_q6, t899, s_q6 * t898)));
-    let t904 = c_q6 * p.izz6;
-    let t905 = T::fmuladd(
-        p.iyy6,
-        T::fmuladd(c_q6, dq6, -t558),
-        T::fmuladd(-t116, t904, c_q6 * t135),
-    );
-    let t906 = T::fmuladd(
-        p.l6,
-        t903,
-        t569
-            + (T::fmuladd(t114, t904, s_q6 * t137) - T::fmuladd(t115, t241, c_q6 * t136)),
-    );
-    let t907 = T::fmuladd(
-        p.l6,
-        t901,
-        T::fmuladd(p.izz6, t897, T::fmuladd(-s_q6, t135, t116 * t241)),
-    );
-    let t908 = T::fmuladd(-c_q6, t903, s_q6 * t902);
-    let t909 = T::fmuladd(t18, t901, T::fmuladd(c_q6, t907, s_q6 * t905));
-    let t910 = T::fmuladd(p.m5, t103 + t103, T::fmuladd(s_q6, t903, c_q6 * t902));
-    let t911 = t908 - t896;
-    let t912 = T::fmuladd(p.l5, t896, t556 + T::fmuladd(p.izz5, t89, -t110))
-        + T::fmuladd(-t18, t908, t906);
-    let t913 = T::fmuladd(-p.izz5, t88, t109) - t557
-        + T::fmuladd(-s_q6, t907, c_q6 * t905);
-    let t914 = T::fmuladd(-s_q5, t910, c_q5 * t901);
-    let t915 = T::fmuladd(c_q5, t910, s_q5 * t901);
-    let t916 = T::fmuladd(c_q5, t913, s_q5 * t912);
-    let t917 = T::fmuladd(-t17, t911, T::fmuladd(-s_q5, t913, c_q5 * t912));
-    let t918 = T::fmuladd(t17, t914, t909);
-    let t919 = T::fmuladd(c_q4, t911, s_q4 * t915);
-    let t920 = T::fmuladd(-s_q4, t918, c_q4 * t916);
-    let t921 = T::fmuladd(-t16, t919, t917);
-    let t922 = T::fmuladd(t16, t914, T::fmuladd(c_q4, t918, s_q4 * t916));
-    let t923 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t911, c_q4 * t915), c_q3 * t914);
-    let t924 = p.m6 * (t592 + t592);
-    let t925 = p.m6 * (t129 + t129);
-    let t926 = t596 + T::fmuladd(p.ixx6, t115, -t137);
-    let t927 = T::fmuladd(-p.l6, t924, T::fmuladd(-p.ixx6, t114, t136) - t597);
-    let t928 = c_q6 * t925;
-    let t929 = s_q6 * t925;
-    let t930 = T::fmuladd(-s_q6, t927, c_q6 * t926);
-    let t931 = t18 * t929;
-    let t932 = T::fmuladd(-t18, t924, T::fmuladd(c_q6, t927, s_q6 * t926));
-    let t933 = T::fmuladd(s_q5, t928, c_q5 * t924);
-    let t934 = T::fmuladd(-s_q5, t924, c_q5 * t928);
-    let t935 = T::fmuladd(-s_q5, t931, c_q5 * t930);
-    let t936 = T::fmuladd(t17, t929, T::fmuladd(s_q5, t930, c_q5 * t931));
-    let t937 = T::fmuladd(-t17, t933, t932);
-    let t938 = T::fmuladd(c_q4, t929, s_q4 * t934);
-    let t939 = T::fmuladd(-s_q4, t937, c_q4 * t935);
-    let t940 = T::fmuladd(t16, t938, t936);
-    let t941 = T::fmuladd(-t16, t933, T::fmuladd(c_q4, t937, s_q4 * t935));
-    let t942 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t929, c_q4 * t934), c_q3 * t933);
+            t824,
+            T::fmuladd(
+                p.ixx6,
+                t798,
+                T::fmuladd(t114, t827, t137 * t813) - T::fmuladd(t115, t826, t136 * t814),
+            ),
+        );
+        let t830 = T::fmuladd(
+            p.l6,
+            t822,
+            T::fmuladd(
+                p.izz6,
+                t815,
+                T::fmuladd(t116, t826, t136 * t796) - T::fmuladd(t114, t825, t135 * t813),
+            ),
+        );
+        let t831 = T::fmuladd(-c_q6, t824, s_q6 * t823);
+        let t832 = t808 + t822;
+        let t833 = T::fmuladd(
+            p.m5,
+            t805
+                + (T::fmuladd(t90, t806, c_q4 * t103)
+                    + T::fmuladd(t88, t807, t104 * t796)),
+            T::fmuladd(s_q6, t824, c_q6 * t823),
+        );
+        let t834 = t831 - t809;
+        let t835 = T::fmuladd(
+            p.l5,
+            t809,
+            T::fmuladd(
+                p.ixx5,
+                t798,
+                T::fmuladd(t89, t812, t111 * t797) - T::fmuladd(t90, t811, c_q4 * t110),
+            ),
+        ) + T::fmuladd(-t18, t831, t829);
+        let t836 = T::fmuladd(
+            p.iyy5,
+            t799,
+            T::fmuladd(t90, t810, c_q4 * t109) - T::fmuladd(t88, t812, t111 * t796),
+        ) + T::fmuladd(-s_q6, t830, c_q6 * t828);
+        let t837 = T::fmuladd(
+            p.l5,
+            t808,
+            T::fmuladd(
+                p.izz5,
+                t786,
+                T::fmuladd(t88, t811, t110 * t796) - T::fmuladd(t89, t810, t109 * t797),
+            ),
+        ) + T::fmuladd(t18, t822, T::fmuladd(c_q6, t830, s_q6 * t828));
+        let t838 = T::fmuladd(-s_q5, t833, c_q5 * t832);
+        let t839 = t792 + t838;
+        let t840 = T::fmuladd(
+            p.m4,
+            t789 + T::fmuladd(t63, t791, c_q4 * t77),
+            T::fmuladd(c_q5, t833, s_q5 * t832),
+        );
+        let t841 = t834 - t793;
+        let t842 = T::fmuladd(
+            p.l4,
+            t793,
+            t433
+                + (T::fmuladd(t62, t795, s_q4 * t85) - T::fmuladd(t63, t794, c_q4 * t84)),
+        ) + T::fmuladd(-t17, t834, T::fmuladd(-s_q5, t836, c_q5 * t835));
+        let t843 = T::fmuladd(p.iyy4, t785, T::fmuladd(-t64, t795, c_q4 * t83))
+            + T::fmuladd(c_q5, t836, s_q5 * t835);
+        let t844 = T::fmuladd(
+            p.l4,
+            t792,
+            T::fmuladd(p.izz4, t786, T::fmuladd(-s_q4, t83, t64 * t794)),
+        ) + T::fmuladd(t17, t838, t837);
+        let t845 = T::fmuladd(c_q4, t841, s_q4 * t840);
+        let t846 = T::fmuladd(t16, t839, T::fmuladd(c_q4, t844, s_q4 * t843));
+        let t847 = T::fmuladd(p.l3, t784, t417 + T::fmuladd(p.izz3, t38, -t58))
+            + T::fmuladd(-t16, t845, t842);
+        let t848 = T::fmuladd(-p.izz3, t37, t57) - t418
+            + T::fmuladd(-s_q4, t844, c_q4 * t843);
+        let t849 = T::fmuladd(
+            -s_q3,
+            T::fmuladd(p.m3, t52 + t52, T::fmuladd(-s_q4, t841, c_q4 * t840)),
+            c_q3 * t839,
+        );
+        let t850 = p.m4 * (t493 + t493);
+        let t851 = T::fmuladd(-dq5, s_q5, t498);
+        let t852 = T::fmuladd(-dq5, c_q5, t499);
+        let t853 = t95 + t95;
+        let t854 = t502 + t502;
+        let t855 = T::fmuladd(-c_q5, t854, s_q5 * t853);
+        let t856 = T::fmuladd(c_q5, t853, s_q5 * t854);
+        let t857 = c_q5 * p.l5;
+        let t858 = p.m5 * (t855 - t508 - T::fmuladd(-s_q5, t104, t89 * t857));
+        let t859 = p.m5 * T::fmuladd(-s_q5, t103, p.l5 * t851);
+        let t860 = c_q5 * p.ixx5;
+        let t861 = s_q5 * p.iyy5;
+        let t862 = s_q5 * c_q6;
+        let t863 = s_q5 * s_q6;
+        let t864 = T::fmuladd(dq6, t862, -T::fmuladd(s_q6, t852, t517));
+        let t865 = c_q5 * t18;
+        let t866 = t856 + T::fmuladd(t88, t865, c_q5 * t121);
+        let t867 = T::fmuladd(-s_q5, t120, t18 * t851);
+        let t868 = p.l6 * t863;
+        let t869 = c_q5 * p.l6;
+        let t870 = p.m6
+            * (T::fmuladd(p.l6, t864, t855 - t520 - T::fmuladd(-s_q5, t121, t89 * t865))
+                - T::fmuladd(-t129, t862, t114 * t869));
+        let t871 = p.m6
+            * (T::fmuladd(-s_q6, t867, c_q6 * t866)
+                + (T::fmuladd(t115, t868, t128 * t863)
+                    + T::fmuladd(t116, t869, c_q5 * t129)));
+        let t872 = p.m6
+            * (T::fmuladd(-t128, t862, t114 * t868)
+                + T::fmuladd(p.l6, t851, T::fmuladd(c_q6, t867, s_q6 * t866)));
+        let t873 = c_q5 * p.ixx6;
+        let t874 = p.iyy6 * t862;
+        let t875 = p.izz6 * t863;
+        let t876 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, t863, T::fmuladd(c_q6, t852, -t515)),
+            T::fmuladd(t115, t873, t135 * t863) - T::fmuladd(t116, t875, c_q5 * t137),
+        );
+        let t877 = T::fmuladd(
+            p.l6,
+            t872,
+            T::fmuladd(
+                p.ixx6,
+                t851,
+                T::fmuladd(-t137, t862, t114 * t875)
+                    - T::fmuladd(-t115, t874, t136 * t863),
+            ),
+        );
+        let t878 = T::fmuladd(
+            p.l6,
+            t870,
+            T::fmuladd(
+                p.izz6,
+                t864,
+                T::fmuladd(-t116, t874, c_q5 * t136)
+                    - T::fmuladd(-t135, t862, t114 * t873),
+            ),
+        );
+        let t879 = T::fmuladd(-c_q6, t872, s_q6 * t871);
+        let t880 = t858 + t870;
+        let t881 = T::fmuladd(
+            p.m5,
+            t856 + T::fmuladd(t88, t857, c_q5 * t104),
+            T::fmuladd(s_q6, t872, c_q6 * t871),
+        );
+        let t882 = t879 - t859;
+        let t883 = T::fmuladd(
+            p.l5,
+            t859,
+            T::fmuladd(p.ixx5, t851, T::fmuladd(-s_q5, t111, t90 * t861)),
+        ) + T::fmuladd(-t18, t879, t877);
+        let t884 = T::fmuladd(p.iyy5, t852, T::fmuladd(-c_q5, t111, t90 * t860))
+            + T::fmuladd(-s_q6, t878, c_q6 * t876);
+        let t885 = T::fmuladd(
+            p.l5,
+            t858,
+            T::fmuladd(-t88, t861, c_q5 * t110) - T::fmuladd(-s_q5, t109, t89 * t860)
+                - t514,
+        ) + T::fmuladd(t18, t870, T::fmuladd(c_q6, t878, s_q6 * t876));
+        let t886 = T::fmuladd(-s_q5, t881, c_q5 * t880);
+        let t887 = T::fmuladd(-t17, t882, T::fmuladd(-s_q5, t884, c_q5 * t883));
+        let t888 = t886 - t850;
+        let t889 = T::fmuladd(p.m4, t78 + t78, T::fmuladd(c_q5, t881, s_q5 * t880));
+        let t890 = t496 + T::fmuladd(p.ixx4, t63, -t85)
+            + T::fmuladd(c_q5, t884, s_q5 * t883);
+        let t891 = T::fmuladd(-p.l4, t850, T::fmuladd(-p.ixx4, t62, t84) - t497)
+            + T::fmuladd(t17, t886, t885);
+        let t892 = T::fmuladd(c_q4, t882, s_q4 * t889);
+        let t893 = T::fmuladd(-s_q4, t891, c_q4 * t890);
+        let t894 = T::fmuladd(-t16, t892, t887);
+        [
+            t771,
+            t776,
+            t779,
+            t780,
+            t781,
+            t782,
+            t783,
+            t784,
+            t829,
+            t837,
+            t842,
+            t845,
+            t846,
+            t847,
+            t848,
+            t849,
+            t877,
+            t882,
+            t885,
+            t887,
+            t888,
+            t889,
+            t890,
+            t891,
+            t892,
+            t893,
+            t894,
+        ]
+    };
+    let [t895, t896, t907, t910, t918, t920, t921, t922, t923, t924, t933, t937, t939,
+    t940, t941, t942, t943] = {
+        let t895 = T::fmuladd(t16, t888, T::fmuladd(c_q4, t891, s_q4 * t890));
+        let t896 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t882, c_q4 * t889), c_q3 * t888);
+        let t897 = p.m5 * (t554 + t554);
+        let t898 = T::fmuladd(-dq6, s_q6, t560);
+        let t899 = t120 + t120;
+        let t900 = t562 + t562;
+        let t901 = c_q6 * p.l6;
+        let t902 = p.m6 * T::fmuladd(-s_q6, t129, p.l6 * t898);
+        let t903 = p.m6
+            * (T::fmuladd(-s_q6, t900, c_q6 * t899)
+                + T::fmuladd(t115, t901, c_q6 * t128));
+        let t904 = p.m6
+            * (T::fmuladd(t114, t901, s_q6 * t128)
+                + (t566 + T::fmuladd(c_q6, t900, s_q6 * t899)));
+        let t905 = c_q6 * p.izz6;
+        let t906 = T::fmuladd(
+            p.iyy6,
+            T::fmuladd(dq6, c_q6, -t559),
+            T::fmuladd(-t116, t905, c_q6 * t135),
+        );
+        let t907 = T::fmuladd(
+            p.l6,
+            t904,
+            t570
+                + (T::fmuladd(t114, t905, s_q6 * t137)
+                    - T::fmuladd(t115, t241, c_q6 * t136)),
+        );
+        let t908 = T::fmuladd(
+            p.l6,
+            t902,
+            T::fmuladd(p.izz6, t898, T::fmuladd(-s_q6, t135, t116 * t241)),
+        );
+        let t909 = T::fmuladd(-c_q6, t904, s_q6 * t903);
+        let t910 = T::fmuladd(t18, t902, T::fmuladd(c_q6, t908, s_q6 * t906));
+        let t911 = T::fmuladd(p.m5, t103 + t103, T::fmuladd(s_q6, t904, c_q6 * t903));
+        let t912 = t909 - t897;
+        let t913 = T::fmuladd(p.l5, t897, t557 + T::fmuladd(p.izz5, t89, -t110))
+            + T::fmuladd(-t18, t909, t907);
+        let t914 = T::fmuladd(-p.izz5, t88, t109) - t558
+            + T::fmuladd(-s_q6, t908, c_q6 * t906);
+        let t915 = T::fmuladd(-s_q5, t911, c_q5 * t902);
+        let t916 = T::fmuladd(c_q5, t911, s_q5 * t902);
+        let t917 = T::fmuladd(c_q5, t914, s_q5 * t913);
+        let t918 = T::fmuladd(-t17, t912, T::fmuladd(-s_q5, t914, c_q5 * t913));
+        let t919 = T::fmuladd(t17, t915, t910);
+        let t920 = T::fmuladd(c_q4, t912, s_q4 * t916);
+        let t921 = T::fmuladd(-s_q4, t919, c_q4 * t917);
+        let t922 = T::fmuladd(-t16, t920, t918);
+        let t923 = T::fmuladd(t16, t915, T::fmuladd(c_q4, t919, s_q4 * t917));
+        let t924 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t912, c_q4 * t916), c_q3 * t915);
+        let t925 = p.m6 * (t593 + t593);
+        let t926 = p.m6 * (t129 + t129);
+        let t927 = t597 + T::fmuladd(p.ixx6, t115, -t137);
+        let t928 = T::fmuladd(-p.l6, t925, T::fmuladd(-p.ixx6, t114, t136) - t598);
+        let t929 = c_q6 * t926;
+        let t930 = s_q6 * t926;
+        let t931 = T::fmuladd(-s_q6, t928, c_q6 * t927);
+        let t932 = t18 * t930;
+        let t933 = T::fmuladd(-t18, t925, T::fmuladd(c_q6, t928, s_q6 * t927));
+        let t934 = T::fmuladd(s_q5, t929, c_q5 * t925);
+        let t935 = T::fmuladd(-s_q5, t925, c_q5 * t929);
+        let t936 = T::fmuladd(-s_q5, t932, c_q5 * t931);
+        let t937 = T::fmuladd(t17, t930, T::fmuladd(s_q5, t931, c_q5 * t932));
+        let t938 = T::fmuladd(-t17, t934, t933);
+        let t939 = T::fmuladd(c_q4, t930, s_q4 * t935);
+        let t940 = T::fmuladd(-s_q4, t938, c_q4 * t936);
+        let t941 = T::fmuladd(t16, t939, t937);
+        let t942 = T::fmuladd(-t16, t934, T::fmuladd(c_q4, t938, s_q4 * t936));
+        let t943 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t930, c_q4 * t935), c_q3 * t934);
+        [
+            t895,
+            t896,
+            t907,
+            t910,
+            t918,
+            t920,
+            t921,
+            t922,
+            t923,
+            t924,
+            t933,
+            t937,
+            t939,
+            t940,
+            t941,
+            t942,
+            t943,
+        ]
+    };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -4744,41 +5368,7 @@ pub fn linearisation_terms<T: crate::Real>(
                     -t296,
                 ],
                 [
-                    -T::fmuladd(
-                        t14,
-                        t412 - t318,
-                        T::fmuladd(
-                            s_q2,
-                            T::fmuladd(p.iyy2, t24, T::fmuladd(dq2, t320, -t36))
-                                + T::fmuladd(c_q3, t410, s_q3 * t409),
-                            c_q2
-                                * (T::fmuladd(p.iyy2, t23, T::fmuladd(-dq2, t34, t35))
-                                    + (t182 + t183)),
-                        )
-                            + T::fmuladd(
-                                -s_q2,
-                                T::fmuladd(
-                                    p.l2,
-                                    p.m2 * T::fmuladd(-t21, t31, T::fmuladd(p.l2, t24, t26)),
-                                    T::fmuladd(p.izz2, t24, T::fmuladd(dq2, t33, -t36)),
-                                )
-                                    + T::fmuladd(
-                                        t15,
-                                        T::fmuladd(-s_q3, t179, c_q3 * t178),
-                                        T::fmuladd(
-                                            p.l3,
-                                            t56,
-                                            T::fmuladd(p.izz3, t42, T::fmuladd(-t38, t57, t37 * t58)),
-                                        ) + T::fmuladd(t16, t165, t176 + t177),
-                                    ),
-                                c_q2
-                                    * (T::fmuladd(
-                                        -p.l2,
-                                        t318,
-                                        T::fmuladd(-p.izz2, t23, T::fmuladd(dq2, t319, -t35)),
-                                    ) + T::fmuladd(t15, t412, t411)),
-                            ),
-                    ),
+                    -T::fmuladd(t14, t412 - t318, t413),
                     -(T::fmuladd(
                         p.l2,
                         p.m2 * (t28 + T::fmuladd(-t21, t317, t22 * t30)),
@@ -4798,72 +5388,72 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     -T::fmuladd(
                         t14,
-                        t491,
+                        t492,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t15, t491, t490),
+                            T::fmuladd(t15, t492, t491),
                             s_q2
-                                * (T::fmuladd(s_q3, t488, c_q3 * t180)
-                                    + T::fmuladd(-s_q3, t181, c_q3 * t489)),
+                                * (T::fmuladd(s_q3, t489, c_q3 * t180)
+                                    + T::fmuladd(-s_q3, t181, c_q3 * t490)),
                         ),
                     ),
                     -T::fmuladd(
                         -t15,
-                        t487 - t415,
-                        T::fmuladd(c_q3, t488, -t182) - T::fmuladd(s_q3, t489, t183),
+                        t488 - t416,
+                        T::fmuladd(c_q3, t489, -t182) - T::fmuladd(s_q3, t490, t183),
                     ),
-                    -t490,
-                    -t484,
-                    -t479,
-                    -t471,
+                    -t491,
+                    -t485,
+                    -t480,
+                    -t472,
                 ],
                 [
                     -T::fmuladd(
                         -t14,
-                        t552,
+                        t553,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-t15, t552, t551),
-                            s_q2 * T::fmuladd(c_q3, t549, s_q3 * t550),
+                            T::fmuladd(-t15, t553, t552),
+                            s_q2 * T::fmuladd(c_q3, t550, s_q3 * t551),
                         ),
                     ),
-                    -T::fmuladd(-t15, t548, T::fmuladd(-s_q3, t549, c_q3 * t550)),
-                    -t551,
-                    -t545,
-                    -t540,
-                    -t532,
+                    -T::fmuladd(-t15, t549, T::fmuladd(-s_q3, t550, c_q3 * t551)),
+                    -t552,
+                    -t546,
+                    -t541,
+                    -t533,
                 ],
                 [
                     -T::fmuladd(
                         t14,
-                        t591,
+                        t592,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t15, t591, t590),
-                            s_q2 * T::fmuladd(c_q3, t588, s_q3 * t589),
+                            T::fmuladd(t15, t592, t591),
+                            s_q2 * T::fmuladd(c_q3, t589, s_q3 * t590),
                         ),
                     ),
-                    -T::fmuladd(-t15, t587, T::fmuladd(-s_q3, t588, c_q3 * t589)),
-                    -t590,
-                    -t585,
-                    -t581,
-                    -t573,
+                    -T::fmuladd(-t15, t588, T::fmuladd(-s_q3, t589, c_q3 * t590)),
+                    -t591,
+                    -t586,
+                    -t582,
+                    -t574,
                 ],
                 [
                     -T::fmuladd(
                         -t14,
-                        t615,
+                        t616,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-t15, t615, t614),
-                            s_q2 * T::fmuladd(c_q3, t612, s_q3 * t613),
+                            T::fmuladd(-t15, t616, t615),
+                            s_q2 * T::fmuladd(c_q3, t613, s_q3 * t614),
                         ),
                     ),
-                    -T::fmuladd(-t15, t611, T::fmuladd(-s_q3, t612, c_q3 * t613)),
-                    -t614,
-                    -t609,
-                    -t605,
-                    -t599,
+                    -T::fmuladd(-t15, t612, T::fmuladd(-s_q3, t613, c_q3 * t614)),
+                    -t615,
+                    -t610,
+                    -t606,
+                    -t600,
                 ],
             ]),
         ),
@@ -4872,119 +5462,119 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     -T::fmuladd(
                         t14,
-                        t698 - t618,
+                        t699 - t619,
                         T::fmuladd(
                             c_q2,
                             T::fmuladd(
                                 -p.l2,
-                                t618,
-                                T::fmuladd(-t8, p.izz2, T::fmuladd(-s_q2, t32, dq2 * t619)),
-                            ) + T::fmuladd(t15, t698, t697),
+                                t619,
+                                T::fmuladd(-t8, p.izz2, T::fmuladd(-s_q2, t32, dq2 * t620)),
+                            ) + T::fmuladd(t15, t699, t698),
                             s_q2
                                 * (T::fmuladd(
                                     t9,
                                     p.iyy2,
-                                    T::fmuladd(-dq2, t620, c_q2 * t32),
-                                ) + T::fmuladd(c_q3, t696, s_q3 * t695)),
+                                    T::fmuladd(-dq2, t621, c_q2 * t32),
+                                ) + T::fmuladd(c_q3, t697, s_q3 * t696)),
                         ),
                     ),
                     -(T::fmuladd(
                         p.l2,
-                        p.m2 * (t617 + T::fmuladd(c_q2 * p.l2, t21, s_q2 * t30)),
-                        T::fmuladd(t21, t620, s_q2 * t34)
-                            - T::fmuladd(t22, t619, c_q2 * t33),
+                        p.m2 * (t618 + T::fmuladd(c_q2 * p.l2, t21, s_q2 * t30)),
+                        T::fmuladd(t21, t621, s_q2 * t34)
+                            - T::fmuladd(t22, t620, c_q2 * t33),
                     )
                         + T::fmuladd(
                             -t15,
-                            t694 - t631,
-                            T::fmuladd(-s_q3, t696, c_q3 * t695),
+                            t695 - t632,
+                            T::fmuladd(-s_q3, t697, c_q3 * t696),
                         )),
-                    -t697,
-                    -t691,
-                    -t686,
-                    -t678,
+                    -t698,
+                    -t692,
+                    -t687,
+                    -t679,
                 ],
                 [
                     -T::fmuladd(
                         t14,
-                        t782 - t699,
+                        t783 - t700,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-p.l2, t699, T::fmuladd(-p.ixx2, t21, t33) - t320)
-                                + T::fmuladd(t15, t782, t781),
+                            T::fmuladd(-p.l2, t700, T::fmuladd(-p.ixx2, t21, t33) - t320)
+                                + T::fmuladd(t15, t783, t782),
                             s_q2
                                 * (t319 + T::fmuladd(p.ixx2, t22, -t34)
-                                    + T::fmuladd(c_q3, t780, s_q3 * t779)),
+                                    + T::fmuladd(c_q3, t781, s_q3 * t780)),
                         ),
                     ),
-                    -T::fmuladd(-t15, t778 - t708, T::fmuladd(-s_q3, t780, c_q3 * t779)),
-                    -t781,
-                    -t775,
-                    -t770,
-                    -t762,
+                    -T::fmuladd(-t15, t779 - t709, T::fmuladd(-s_q3, t781, c_q3 * t780)),
+                    -t782,
+                    -t776,
+                    -t771,
+                    -t763,
                 ],
                 [
                     -T::fmuladd(
                         t14,
-                        t848,
+                        t849,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t15, t848, t845),
-                            s_q2 * T::fmuladd(c_q3, t847, s_q3 * t846),
+                            T::fmuladd(t15, t849, t846),
+                            s_q2 * T::fmuladd(c_q3, t848, s_q3 * t847),
                         ),
                     ),
-                    -T::fmuladd(-t15, t844 - t783, T::fmuladd(-s_q3, t847, c_q3 * t846)),
-                    -t845,
-                    -t841,
-                    -t836,
-                    -t828,
+                    -T::fmuladd(-t15, t845 - t784, T::fmuladd(-s_q3, t848, c_q3 * t847)),
+                    -t846,
+                    -t842,
+                    -t837,
+                    -t829,
                 ],
                 [
                     -T::fmuladd(
                         t14,
-                        t895,
+                        t896,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t15, t895, t894),
-                            s_q2 * T::fmuladd(c_q3, t892, s_q3 * t893),
+                            T::fmuladd(t15, t896, t895),
+                            s_q2 * T::fmuladd(c_q3, t893, s_q3 * t894),
                         ),
                     ),
-                    -T::fmuladd(-t15, t891, T::fmuladd(-s_q3, t892, c_q3 * t893)),
-                    -t894,
-                    -t886,
-                    -t884,
-                    -t876,
+                    -T::fmuladd(-t15, t892, T::fmuladd(-s_q3, t893, c_q3 * t894)),
+                    -t895,
+                    -t887,
+                    -t885,
+                    -t877,
                 ],
                 [
                     -T::fmuladd(
                         t14,
-                        t923,
+                        t924,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(t15, t923, t922),
-                            s_q2 * T::fmuladd(c_q3, t920, s_q3 * t921),
+                            T::fmuladd(t15, t924, t923),
+                            s_q2 * T::fmuladd(c_q3, t921, s_q3 * t922),
                         ),
                     ),
-                    -T::fmuladd(-t15, t919, T::fmuladd(-s_q3, t920, c_q3 * t921)),
-                    -t922,
-                    -t917,
-                    -t909,
-                    -t906,
+                    -T::fmuladd(-t15, t920, T::fmuladd(-s_q3, t921, c_q3 * t922)),
+                    -t923,
+                    -t918,
+                    -t910,
+                    -t907,
                 ],
                 [
                     -T::fmuladd(
                         -t14,
-                        t942,
+                        t943,
                         T::fmuladd(
                             c_q2,
-                            T::fmuladd(-t15, t942, t941),
-                            s_q2 * T::fmuladd(-s_q3, t940, c_q3 * t939),
+                            T::fmuladd(-t15, t943, t942),
+                            s_q2 * T::fmuladd(-s_q3, t941, c_q3 * t940),
                         ),
                     ),
-                    T::fmuladd(t15, t938, T::fmuladd(s_q3, t939, c_q3 * t940)),
-                    -t941,
-                    t936,
-                    -t932,
+                    T::fmuladd(t15, t939, T::fmuladd(s_q3, t940, c_q3 * t941)),
+                    -t942,
+                    t937,
+                    -t933,
                     T::lit(0.0),
                 ],
             ]),
@@ -5102,8 +5692,8 @@ pub fn regressor<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = c_q2 * dq1;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
     let t10 = T::fmuladd(s_q2, ddq1, t8);
@@ -5111,9 +5701,9 @@ pub fn regressor<T: crate::Real>(
     let t12 = T::fmuladd(ddq1, t0, t5);
     let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
-    let t16 = T::fmuladd(s_q3, t6, c_q3 * dq2);
-    let t17 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
+    let t15 = T::fmuladd(-t6, dq2 * p.l2, T::fmuladd(p.l2, t11, t12));
+    let t16 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t17 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t18 = dq3 + t7;
     let t19 = T::fmuladd(dq3, t17, T::fmuladd(s_q3, t10, c_q3 * ddq2));
     let t20 = T::fmuladd(-dq3, t16, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
@@ -5561,8 +6151,8 @@ pub fn base_regressor<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = c_q2 * dq1;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
     let t10 = T::fmuladd(s_q2, ddq1, t8);
@@ -5570,9 +6160,9 @@ pub fn base_regressor<T: crate::Real>(
     let t12 = T::fmuladd(ddq1, t0, t5);
     let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
-    let t16 = T::fmuladd(s_q3, t6, c_q3 * dq2);
-    let t17 = T::fmuladd(-s_q3, dq2, c_q3 * t6);
+    let t15 = T::fmuladd(-t6, dq2 * p.l2, T::fmuladd(p.l2, t11, t12));
+    let t16 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t17 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t18 = dq3 + t7;
     let t19 = T::fmuladd(dq3, t17, T::fmuladd(s_q3, t10, c_q3 * ddq2));
     let t20 = T::fmuladd(-dq3, t16, T::fmuladd(-s_q3, ddq2, c_q3 * t10));
@@ -5941,10 +6531,10 @@ pub fn contribution_link1<T: crate::Real>(
     let [[ddq1, _, _, _, _, _]] = qdd.data.0;
     let [[tau1, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
+    let t0 = dq1 * c_q1;
+    let t1 = dq1 * s_q1;
     let t2 = T::fmuladd(-dq1, t1, c_q1 * ddq1);
-    let t3 = T::fmuladd(s_q1, ddq1, dq1 * t0);
+    let t3 = T::fmuladd(dq1, t0, s_q1 * ddq1);
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -5990,23 +6580,23 @@ pub fn contribution_link2<T: crate::Real>(
     let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
     let t5 = c_q1 * s_q2;
-    let t6 = c_q1 * dq1;
-    let t7 = s_q1 * dq1;
+    let t6 = dq1 * c_q1;
+    let t7 = dq1 * s_q1;
     let t8 = T::fmuladd(-dq1, t7, c_q1 * ddq1);
     let t9 = p.l1 * t8;
-    let t10 = T::fmuladd(s_q1, ddq1, dq1 * t6);
+    let t10 = T::fmuladd(dq1, t6, s_q1 * ddq1);
     let t11 = p.l1 * t10;
-    let t12 = s_q2 * dq2;
+    let t12 = dq2 * s_q2;
     let t13 = T::fmuladd(-s_q1, t12, c_q2 * t6);
     let t14 = T::fmuladd(c_q1, t12, c_q2 * t7);
-    let t15 = c_q2 * dq2;
+    let t15 = dq2 * c_q2;
     let t16 = T::fmuladd(s_q1, t15, s_q2 * t6);
     let t17 = T::fmuladd(-s_q2, t7, c_q1 * t15);
     let t18 = T::fmuladd(c_q2, t15, T::fmuladd(-t3, t13, t5 * t14));
     let t19 = T::fmuladd(-s_q1, t17, c_q1 * t16);
     let t20 = T::fmuladd(t4, t6, t2 * t7);
     let t21 = t6 * t12;
-    let t22 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t22 = T::fmuladd(dq2, t15, s_q2 * ddq2);
     let t23 = T::fmuladd(c_q2, t8, -t21) - T::fmuladd(s_q1, t22, t21);
     let t24 = t7 * t12;
     let t25 = T::fmuladd(c_q2, t10, -t24) + T::fmuladd(c_q1, t22, -t24);
@@ -6018,42 +6608,41 @@ pub fn contribution_link2<T: crate::Real>(
     let t31 = t19 * p.iyy2;
     let t32 = t20 * p.izz2;
     let t33 = T::fmuladd(p.g, p.m2, p.m2 * T::fmuladd(p.l2, t25, t11 + t11));
+    let t34 = T::fmuladd(
+        T::fmuladd(c_q1, t4, s_q1 * t2),
+        tau3
+            + T::fmuladd(
+                T::fmuladd(t2, t10, t7 * t13) + T::fmuladd(-t6, t14, t4 * t8),
+                p.izz2,
+                T::fmuladd(-t19, t30, t18 * t31),
+            ),
+        T::fmuladd(
+            T::fmuladd(s_q1, t3, c_q1 * t5),
+            T::fmuladd(
+                T::fmuladd(
+                    -t7,
+                    t16,
+                    c_q1 * (T::fmuladd(s_q2, t8, t27) + T::fmuladd(s_q1, t26, t27)),
+                )
+                    - T::fmuladd(
+                        s_q1,
+                        T::fmuladd(c_q1, t26, -t28) - T::fmuladd(s_q2, t10, t28),
+                        t6 * t17,
+                    ),
+                p.iyy2,
+                T::fmuladd(-t18, t32, t20 * t30),
+            ),
+            T::fmuladd(
+                T::fmuladd(t2, p.l2, t0 + t0),
+                t33,
+                T::fmuladd(t4, p.l2, t1 + t1) * t29,
+            ),
+        ),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -T::fmuladd(
-                    T::fmuladd(c_q1, t4, s_q1 * t2),
-                    tau3
-                        + T::fmuladd(
-                            T::fmuladd(t2, t10, t7 * t13)
-                                + T::fmuladd(-t6, t14, t4 * t8),
-                            p.izz2,
-                            T::fmuladd(-t19, t30, t18 * t31),
-                        ),
-                    T::fmuladd(
-                        T::fmuladd(s_q1, t3, c_q1 * t5),
-                        T::fmuladd(
-                            T::fmuladd(
-                                -t7,
-                                t16,
-                                c_q1
-                                    * (T::fmuladd(s_q2, t8, t27) + T::fmuladd(s_q1, t26, t27)),
-                            )
-                                - T::fmuladd(
-                                    s_q1,
-                                    T::fmuladd(c_q1, t26, -t28) - T::fmuladd(s_q2, t10, t28),
-                                    t6 * t17,
-                                ),
-                            p.iyy2,
-                            T::fmuladd(-t18, t32, t20 * t30),
-                        ),
-                        T::fmuladd(
-                            T::fmuladd(t2, p.l2, t0 + t0),
-                            t33,
-                            T::fmuladd(t4, p.l2, t1 + t1) * t29,
-                        ),
-                    ),
-                ),
+                -t34,
                 tau2
                     - T::fmuladd(
                         T::fmuladd(-t12, t15, c_q2 * t26)
@@ -6105,23 +6694,23 @@ pub fn contribution_link3<T: crate::Real>(
     let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
     let t12 = s_q2 * s_q3;
     let t13 = s_q2 * c_q3;
-    let t14 = c_q1 * dq1;
-    let t15 = s_q1 * dq1;
+    let t14 = dq1 * c_q1;
+    let t15 = dq1 * s_q1;
     let t16 = T::fmuladd(-dq1, t15, c_q1 * ddq1);
     let t17 = p.l1 * t16;
-    let t18 = T::fmuladd(s_q1, ddq1, dq1 * t14);
+    let t18 = T::fmuladd(dq1, t14, s_q1 * ddq1);
     let t19 = p.l1 * t18;
-    let t20 = s_q2 * dq2;
+    let t20 = dq2 * s_q2;
     let t21 = T::fmuladd(-s_q1, t20, c_q2 * t14);
     let t22 = T::fmuladd(c_q1, t20, c_q2 * t15);
-    let t23 = c_q2 * dq2;
+    let t23 = dq2 * c_q2;
     let t24 = T::fmuladd(s_q1, t23, s_q2 * t14);
     let t25 = T::fmuladd(-s_q2, t15, c_q1 * t23);
     let t26 = t3 * p.l2;
     let t27 = t5 * p.l2;
     let t28 = c_q2 * p.l2;
     let t29 = t14 * t20;
-    let t30 = T::fmuladd(s_q2, ddq2, dq2 * t23);
+    let t30 = T::fmuladd(dq2, t23, s_q2 * ddq2);
     let t31 = T::fmuladd(c_q2, t16, -t29) - T::fmuladd(s_q1, t30, t29);
     let t32 = p.l2 * t31;
     let t33 = t15 * t20;
@@ -6131,8 +6720,8 @@ pub fn contribution_link3<T: crate::Real>(
     let t37 = p.l2 * t36;
     let t38 = t14 * t23;
     let t39 = t15 * t23;
-    let t40 = c_q3 * dq3;
-    let t41 = s_q3 * dq3;
+    let t40 = dq3 * c_q3;
+    let t41 = dq3 * s_q3;
     let t42 = T::fmuladd(-s_q3, t15, c_q1 * t40) + T::fmuladd(-t2, t41, c_q3 * t21);
     let t43 = T::fmuladd(t4, t41, c_q3 * t22) + T::fmuladd(s_q1, t40, s_q3 * t14);
     let t44 = T::fmuladd(-s_q2, t41, c_q3 * t23);
@@ -6148,7 +6737,7 @@ pub fn contribution_link3<T: crate::Real>(
     let t54 = T::fmuladd(-dq3, t41, c_q3 * ddq3);
     let t55 = t15 * t40;
     let t56 = t21 * t41;
-    let t57 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t57 = T::fmuladd(dq3, t40, s_q3 * ddq3);
     let t58 = T::fmuladd(c_q1, t54, -t55) - T::fmuladd(s_q3, t18, t55)
         + (T::fmuladd(c_q3, t31, -t56) - T::fmuladd(t2, t57, t56));
     let t59 = t22 * t41;
@@ -6313,23 +6902,23 @@ pub fn contribution_link4<T: crate::Real>(
     let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
     let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
     let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
-    let t26 = c_q1 * dq1;
-    let t27 = s_q1 * dq1;
+    let t26 = dq1 * c_q1;
+    let t27 = dq1 * s_q1;
     let t28 = T::fmuladd(-dq1, t27, c_q1 * ddq1);
     let t29 = p.l1 * t28;
-    let t30 = T::fmuladd(s_q1, ddq1, dq1 * t26);
+    let t30 = T::fmuladd(dq1, t26, s_q1 * ddq1);
     let t31 = p.l1 * t30;
-    let t32 = s_q2 * dq2;
+    let t32 = dq2 * s_q2;
     let t33 = T::fmuladd(-s_q1, t32, c_q2 * t26);
     let t34 = T::fmuladd(c_q1, t32, c_q2 * t27);
-    let t35 = c_q2 * dq2;
+    let t35 = dq2 * c_q2;
     let t36 = T::fmuladd(s_q1, t35, s_q2 * t26);
     let t37 = T::fmuladd(-s_q2, t27, c_q1 * t35);
     let t38 = t3 * p.l2;
     let t39 = t5 * p.l2;
     let t40 = c_q2 * p.l2;
     let t41 = t26 * t32;
-    let t42 = T::fmuladd(s_q2, ddq2, dq2 * t35);
+    let t42 = T::fmuladd(dq2, t35, s_q2 * ddq2);
     let t43 = T::fmuladd(c_q2, t28, -t41) - T::fmuladd(s_q1, t42, t41);
     let t44 = p.l2 * t43;
     let t45 = t27 * t32;
@@ -6341,8 +6930,8 @@ pub fn contribution_link4<T: crate::Real>(
     let t51 = T::fmuladd(s_q2, t28, t50) + T::fmuladd(s_q1, t48, t50);
     let t52 = t27 * t35;
     let t53 = T::fmuladd(c_q1, t48, -t52) - T::fmuladd(s_q2, t30, t52);
-    let t54 = c_q3 * dq3;
-    let t55 = s_q3 * dq3;
+    let t54 = dq3 * c_q3;
+    let t55 = dq3 * s_q3;
     let t56 = T::fmuladd(-s_q3, t27, c_q1 * t54) + T::fmuladd(-t2, t55, c_q3 * t33);
     let t57 = T::fmuladd(t4, t55, c_q3 * t34) + T::fmuladd(s_q1, t54, s_q3 * t26);
     let t58 = T::fmuladd(-s_q2, t55, c_q3 * t35);
@@ -6361,7 +6950,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t71 = T::fmuladd(-dq3, t55, c_q3 * ddq3);
     let t72 = t27 * t54;
     let t73 = t33 * t55;
-    let t74 = T::fmuladd(s_q3, ddq3, dq3 * t54);
+    let t74 = T::fmuladd(dq3, t54, s_q3 * ddq3);
     let t75 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(s_q3, t30, t72)
         + (T::fmuladd(c_q3, t43, -t73) - T::fmuladd(t2, t74, t73));
     let t76 = p.l3 * t75;
@@ -6378,8 +6967,8 @@ pub fn contribution_link4<T: crate::Real>(
     let t86 = t33 * t54;
     let t87 = t26 * t55;
     let t88 = t34 * t54;
-    let t89 = c_q4 * dq4;
-    let t90 = s_q4 * dq4;
+    let t89 = dq4 * c_q4;
+    let t90 = dq4 * s_q4;
     let t91 = T::fmuladd(t3, t89, s_q4 * t36) - T::fmuladd(-t9, t90, c_q4 * t56);
     let t92 = T::fmuladd(t11, t90, c_q4 * t57) + T::fmuladd(t5, t89, s_q4 * t37);
     let t93 = T::fmuladd(-t13, t90, c_q4 * t58) + T::fmuladd(-s_q4, t32, c_q2 * t89);
@@ -6397,7 +6986,7 @@ pub fn contribution_link4<T: crate::Real>(
     let t105 = t36 * t89;
     let t106 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
     let t107 = t56 * t90;
-    let t108 = T::fmuladd(s_q4, ddq4, dq4 * t89);
+    let t108 = T::fmuladd(dq4, t89, s_q4 * ddq4);
     let t109 = T::fmuladd(s_q4, t51, t105) + T::fmuladd(t3, t106, t105)
         - (T::fmuladd(c_q4, t75, -t107) - T::fmuladd(t9, t108, t107));
     let t110 = t57 * t90;
@@ -6622,23 +7211,23 @@ pub fn contribution_link5<T: crate::Real>(
     let t33 = T::fmuladd(t22, c_q5, -t32);
     let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
     let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
-    let t36 = c_q1 * dq1;
-    let t37 = s_q1 * dq1;
+    let t36 = dq1 * c_q1;
+    let t37 = dq1 * s_q1;
     let t38 = T::fmuladd(-dq1, t37, c_q1 * ddq1);
     let t39 = p.l1 * t38;
-    let t40 = T::fmuladd(s_q1, ddq1, dq1 * t36);
+    let t40 = T::fmuladd(dq1, t36, s_q1 * ddq1);
     let t41 = p.l1 * t40;
-    let t42 = s_q2 * dq2;
+    let t42 = dq2 * s_q2;
     let t43 = T::fmuladd(-s_q1, t42, c_q2 * t36);
     let t44 = T::fmuladd(c_q1, t42, c_q2 * t37);
-    let t45 = c_q2 * dq2;
+    let t45 = dq2 * c_q2;
     let t46 = T::fmuladd(s_q1, t45, s_q2 * t36);
     let t47 = T::fmuladd(-s_q2, t37, c_q1 * t45);
     let t48 = t3 * p.l2;
     let t49 = t5 * p.l2;
     let t50 = c_q2 * p.l2;
     let t51 = t36 * t42;
-    let t52 = T::fmuladd(s_q2, ddq2, dq2 * t45);
+    let t52 = T::fmuladd(dq2, t45, s_q2 * ddq2);
     let t53 = T::fmuladd(c_q2, t38, -t51) - T::fmuladd(s_q1, t52, t51);
     let t54 = p.l2 * t53;
     let t55 = t37 * t42;
@@ -6650,8 +7239,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t61 = T::fmuladd(s_q2, t38, t60) + T::fmuladd(s_q1, t58, t60);
     let t62 = t37 * t45;
     let t63 = T::fmuladd(c_q1, t58, -t62) - T::fmuladd(s_q2, t40, t62);
-    let t64 = c_q3 * dq3;
-    let t65 = s_q3 * dq3;
+    let t64 = dq3 * c_q3;
+    let t65 = dq3 * s_q3;
     let t66 = T::fmuladd(-s_q3, t37, c_q1 * t64) + T::fmuladd(-t2, t65, c_q3 * t43);
     let t67 = T::fmuladd(t4, t65, c_q3 * t44) + T::fmuladd(s_q1, t64, s_q3 * t36);
     let t68 = T::fmuladd(-s_q2, t65, c_q3 * t45);
@@ -6673,7 +7262,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t84 = T::fmuladd(-dq3, t65, c_q3 * ddq3);
     let t85 = t37 * t64;
     let t86 = t43 * t65;
-    let t87 = T::fmuladd(s_q3, ddq3, dq3 * t64);
+    let t87 = T::fmuladd(dq3, t64, s_q3 * ddq3);
     let t88 = T::fmuladd(c_q1, t84, -t85) - T::fmuladd(s_q3, t40, t85)
         + (T::fmuladd(c_q3, t53, -t86) - T::fmuladd(t2, t87, t86));
     let t89 = p.l3 * t88;
@@ -6695,8 +7284,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t103 = t44 * t64;
     let t104 = T::fmuladd(c_q3, t38, -t102) - T::fmuladd(s_q1, t87, t102)
         + (T::fmuladd(t4, t84, -t103) - T::fmuladd(s_q3, t56, t103));
-    let t105 = c_q4 * dq4;
-    let t106 = s_q4 * dq4;
+    let t105 = dq4 * c_q4;
+    let t106 = dq4 * s_q4;
     let t107 = T::fmuladd(t3, t105, s_q4 * t46) - T::fmuladd(-t9, t106, c_q4 * t66);
     let t108 = T::fmuladd(t11, t106, c_q4 * t67) + T::fmuladd(t5, t105, s_q4 * t47);
     let t109 = T::fmuladd(-t13, t106, c_q4 * t68) + T::fmuladd(-s_q4, t42, c_q2 * t105);
@@ -6725,7 +7314,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t132 = t46 * t105;
     let t133 = T::fmuladd(-dq4, t106, c_q4 * ddq4);
     let t134 = t66 * t106;
-    let t135 = T::fmuladd(s_q4, ddq4, dq4 * t105);
+    let t135 = T::fmuladd(dq4, t105, s_q4 * ddq4);
     let t136 = T::fmuladd(s_q4, t61, t132) + T::fmuladd(t3, t133, t132)
         - (T::fmuladd(c_q4, t88, -t134) - T::fmuladd(t9, t135, t134));
     let t137 = p.l4 * t136;
@@ -6745,8 +7334,8 @@ pub fn contribution_link5<T: crate::Real>(
     let t149 = t47 * t106;
     let t150 = t42 * t106;
     let t151 = t68 * t105;
-    let t152 = s_q5 * dq5;
-    let t153 = c_q5 * dq5;
+    let t152 = dq5 * s_q5;
+    let t153 = dq5 * c_q5;
     let t154 = T::fmuladd(-t18, t152, c_q5 * t107) - T::fmuladd(-s_q5, t69, t8 * t153);
     let t155 = T::fmuladd(t22, t152, c_q5 * t108) + T::fmuladd(t10, t153, s_q5 * t70);
     let t156 = T::fmuladd(-t24, t152, c_q5 * t109) - T::fmuladd(t12, t153, s_q5 * t71);
@@ -6768,7 +7357,7 @@ pub fn contribution_link5<T: crate::Real>(
     let t172 = T::fmuladd(t13, s_q5, c_q5 * t129);
     let t173 = t25 * c_q5;
     let t174 = t107 * t152;
-    let t175 = T::fmuladd(s_q5, ddq5, dq5 * t153);
+    let t175 = T::fmuladd(dq5, t153, s_q5 * ddq5);
     let t176 = T::fmuladd(-dq5, t152, c_q5 * ddq5);
     let t177 = t69 * t153;
     let t178 = T::fmuladd(c_q5, t136, -t174) - T::fmuladd(t18, t175, t174)
@@ -6816,6 +7405,30 @@ pub fn contribution_link5<T: crate::Real>(
         T::fmuladd(-t160, t195, t162 * t193),
     );
     let t197 = T::fmuladd(
+        T::fmuladd(
+            t35,
+            T::fmuladd(c_q5, t98, -t185) - T::fmuladd(t12, t175, t185)
+                + (T::fmuladd(s_q5, t144, t186) + T::fmuladd(t24, t176, t186)),
+            t156 * t159,
+        )
+            + (T::fmuladd(
+                t29,
+                T::fmuladd(s_q5, t136, t187) + T::fmuladd(t18, t176, t187)
+                    - (T::fmuladd(c_q5, t101, -t188) + T::fmuladd(t8, t175, -t188)),
+                t154 * t157,
+            )
+                + T::fmuladd(
+                    -t155,
+                    t158,
+                    t33
+                        * (T::fmuladd(c_q5, t104, -t189) - T::fmuladd(t10, t175, t189)
+                            + (T::fmuladd(t22, t176, -t190)
+                                - T::fmuladd(s_q5, t140, t190))),
+                )),
+        p.izz5,
+        T::fmuladd(-t161, t193, t160 * t194),
+    );
+    let t198 = T::fmuladd(
         p.g,
         p.m5,
         p.m5
@@ -6825,33 +7438,8 @@ pub fn contribution_link5<T: crate::Real>(
                 t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141),
             ),
     );
-    let t198 = tau5
-        - T::fmuladd(
-            T::fmuladd(
-                t35,
-                T::fmuladd(c_q5, t98, -t185) - T::fmuladd(t12, t175, t185)
-                    + (T::fmuladd(s_q5, t144, t186) + T::fmuladd(t24, t176, t186)),
-                t156 * t159,
-            )
-                + (T::fmuladd(
-                    t29,
-                    T::fmuladd(s_q5, t136, t187) + T::fmuladd(t18, t176, t187)
-                        - (T::fmuladd(c_q5, t101, -t188) + T::fmuladd(t8, t175, -t188)),
-                    t154 * t157,
-                )
-                    + T::fmuladd(
-                        -t155,
-                        t158,
-                        t33
-                            * (T::fmuladd(c_q5, t104, -t189)
-                                - T::fmuladd(t10, t175, t189)
-                                + (T::fmuladd(t22, t176, -t190)
-                                    - T::fmuladd(s_q5, t140, t190))),
-                    )),
-            p.izz5,
-            T::fmuladd(-t161, t193, t160 * t194),
-        );
-    let t199 = tau6
+    let t199 = tau5 - t197;
+    let t200 = tau6
         + T::fmuladd(
             T::fmuladd(-t112, t156, t25 * t184)
                 + (T::fmuladd(t19, t178, t110 * t154)
@@ -6859,6 +7447,32 @@ pub fn contribution_link5<T: crate::Real>(
             p.ixx5,
             T::fmuladd(-t162, t194, t161 * t195),
         );
+    let t201 = T::fmuladd(
+        -T::fmuladd(
+            -t34,
+            T::fmuladd(s_q4, t78, s_q2 * c_q4),
+            T::fmuladd(
+                -t31,
+                T::fmuladd(-s_q4, t75, t4 * c_q4),
+                t27 * T::fmuladd(-s_q4, t72, t2 * c_q4),
+            ),
+        ),
+        t196,
+        T::fmuladd(
+            -T::fmuladd(t25, t171, T::fmuladd(t23, t168, t19 * t164)),
+            t200,
+            T::fmuladd(
+                -T::fmuladd(p.l5, t171, t128 + (t79 + (t50 + t50 + t79) + t128)),
+                t192,
+                T::fmuladd(
+                    -T::fmuladd(p.l5, t168, t123 + (t76 + (t49 + t49 + t76) + t123)),
+                    t198,
+                    T::fmuladd(p.l5, t164, t116 + (t73 + (t48 + t48 + t73) + t116))
+                        * t191,
+                ),
+            ),
+        ),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -6868,20 +7482,20 @@ pub fn contribution_link5<T: crate::Real>(
                         T::fmuladd(-s_q5, t120, t26),
                         t29 * T::fmuladd(s_q5, t113, -t30),
                     ),
-                    t198,
+                    t199,
                     -T::fmuladd(
                         T::fmuladd(t19, t31, t23 * t27),
                         t196,
                         T::fmuladd(
                             T::fmuladd(t23, t167, t19 * t163),
-                            t199,
+                            t200,
                             T::fmuladd(
                                 T::fmuladd(
                                     p.l5,
                                     t167,
                                     t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121),
                                 ),
-                                t197,
+                                t198,
                                 T::fmuladd(
                                     -p.l5,
                                     t163,
@@ -6901,44 +7515,8 @@ pub fn contribution_link5<T: crate::Real>(
                             t29 * T::fmuladd(c_q5, t82, s_q5 * t115),
                         ),
                     ),
-                    t198,
-                    T::fmuladd(
-                        -T::fmuladd(
-                            -t34,
-                            T::fmuladd(s_q4, t78, s_q2 * c_q4),
-                            T::fmuladd(
-                                -t31,
-                                T::fmuladd(-s_q4, t75, t4 * c_q4),
-                                t27 * T::fmuladd(-s_q4, t72, t2 * c_q4),
-                            ),
-                        ),
-                        t196,
-                        T::fmuladd(
-                            -T::fmuladd(t25, t171, T::fmuladd(t23, t168, t19 * t164)),
-                            t199,
-                            T::fmuladd(
-                                -T::fmuladd(
-                                    p.l5,
-                                    t171,
-                                    t128 + (t79 + (t50 + t50 + t79) + t128),
-                                ),
-                                t192,
-                                T::fmuladd(
-                                    -T::fmuladd(
-                                        p.l5,
-                                        t168,
-                                        t123 + (t76 + (t49 + t49 + t76) + t123),
-                                    ),
-                                    t197,
-                                    T::fmuladd(
-                                        p.l5,
-                                        t164,
-                                        t116 + (t73 + (t48 + t48 + t73) + t116),
-                                    ) * t191,
-                                ),
-                            ),
-                        ),
-                    ),
+                    t199,
+                    t201,
                 ),
                 T::fmuladd(
                     T::fmuladd(
@@ -6950,7 +7528,7 @@ pub fn contribution_link5<T: crate::Real>(
                             t33 * T::fmuladd(-s_q5, t124, t11 * c_q5),
                         ),
                     ),
-                    t198,
+                    t199,
                     T::fmuladd(
                         -T::fmuladd(
                             t34,
@@ -6960,13 +7538,13 @@ pub fn contribution_link5<T: crate::Real>(
                         t196,
                         T::fmuladd(
                             -T::fmuladd(-t25, t172, T::fmuladd(t23, t169, t19 * t165)),
-                            t199,
+                            t200,
                             T::fmuladd(
                                 T::fmuladd(p.l5, t172, t130 + (t80 + t80 + t130)),
                                 t192,
                                 -T::fmuladd(
                                     T::fmuladd(p.l5, t169, t125 + (t77 + t77 + t125)),
-                                    t197,
+                                    t198,
                                     T::fmuladd(-p.l5, t165, t118 + (t74 + t74 + t118)) * t191,
                                 ),
                             ),
@@ -6978,23 +7556,23 @@ pub fn contribution_link5<T: crate::Real>(
                     t196,
                     T::fmuladd(
                         -T::fmuladd(t25, t173, T::fmuladd(t23, t170, t19 * t166)),
-                        t199,
+                        t200,
                         T::fmuladd(
                             -T::fmuladd(p.l5, t173, t131 + t131),
                             t192,
                             T::fmuladd(
                                 -T::fmuladd(p.l5, t170, t126 + t126),
-                                t197,
+                                t198,
                                 T::fmuladd(p.l5, t166, t119 + t119) * t191,
                             ),
                         ),
                     ),
                 ),
-                t198
+                t199
                     + T::fmuladd(
                         t34 * p.l5,
                         t192,
-                        -T::fmuladd(t31 * p.l5, t197, t27 * p.l5 * t191),
+                        -T::fmuladd(t31 * p.l5, t198, t27 * p.l5 * t191),
                     ),
                 T::lit(0.0),
             ],
@@ -7016,372 +7594,695 @@ pub fn contribution_link6<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let [[_, _, _, _, _, tau6]] = tau.data.0;
-    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
-        q1,
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-    ]);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * p.l1;
-    let t2 = s_q1 * c_q2;
-    let t3 = s_q1 * s_q2;
-    let t4 = c_q1 * c_q2;
-    let t5 = c_q1 * s_q2;
-    let t6 = t2 * p.l2;
-    let t7 = t4 * p.l2;
-    let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
-    let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
-    let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
-    let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
-    let t12 = s_q2 * s_q3;
-    let t13 = s_q2 * c_q3;
-    let t14 = t9 * p.l3;
-    let t15 = t11 * p.l3;
-    let t16 = t9 * c_q4;
-    let t17 = t3 * s_q4;
-    let t18 = t17 - t16;
-    let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
-    let t20 = t11 * c_q4;
-    let t21 = t5 * s_q4;
-    let t22 = t20 - t21;
-    let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
-    let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
-    let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
-    let t26 = t8 * c_q5;
-    let t27 = T::fmuladd(t18, s_q5, t26);
-    let t28 = t8 * s_q5;
-    let t29 = T::fmuladd(t18, c_q5, -t28);
-    let t30 = t10 * c_q5;
-    let t31 = T::fmuladd(t22, s_q5, t30);
-    let t32 = t10 * s_q5;
-    let t33 = T::fmuladd(t22, c_q5, -t32);
-    let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
-    let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
-    let t36 = t19 * s_q6;
-    let t37 = T::fmuladd(t29, c_q6, t36);
-    let t38 = t19 * c_q6;
-    let t39 = T::fmuladd(-t29, s_q6, t38);
-    let t40 = t23 * s_q6;
-    let t41 = T::fmuladd(t33, c_q6, -t40);
-    let t42 = t23 * c_q6;
-    let t43 = T::fmuladd(t33, s_q6, t42);
-    let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
-    let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
-    let t46 = c_q1 * dq1;
-    let t47 = s_q1 * dq1;
-    let t48 = T::fmuladd(-dq1, t47, c_q1 * ddq1);
-    let t49 = p.l1 * t48;
-    let t50 = T::fmuladd(s_q1, ddq1, dq1 * t46);
-    let t51 = p.l1 * t50;
-    let t52 = s_q2 * dq2;
-    let t53 = T::fmuladd(-s_q1, t52, c_q2 * t46);
-    let t54 = T::fmuladd(c_q1, t52, c_q2 * t47);
-    let t55 = c_q2 * dq2;
-    let t56 = T::fmuladd(s_q1, t55, s_q2 * t46);
-    let t57 = T::fmuladd(-s_q2, t47, c_q1 * t55);
-    let t58 = t3 * p.l2;
-    let t59 = t5 * p.l2;
-    let t60 = c_q2 * p.l2;
-    let t61 = t46 * t52;
-    let t62 = T::fmuladd(s_q2, ddq2, dq2 * t55);
-    let t63 = T::fmuladd(c_q2, t48, -t61) - T::fmuladd(s_q1, t62, t61);
-    let t64 = p.l2 * t63;
-    let t65 = t47 * t52;
-    let t66 = T::fmuladd(c_q2, t50, -t65) + T::fmuladd(c_q1, t62, -t65);
-    let t67 = p.l2 * t66;
-    let t68 = T::fmuladd(-dq2, t52, c_q2 * ddq2);
-    let t69 = p.l2 * t68;
-    let t70 = t46 * t55;
-    let t71 = T::fmuladd(s_q2, t48, t70) + T::fmuladd(s_q1, t68, t70);
-    let t72 = t47 * t55;
-    let t73 = T::fmuladd(c_q1, t68, -t72) - T::fmuladd(s_q2, t50, t72);
-    let t74 = c_q3 * dq3;
-    let t75 = s_q3 * dq3;
-    let t76 = T::fmuladd(-s_q3, t47, c_q1 * t74) + T::fmuladd(-t2, t75, c_q3 * t53);
-    let t77 = T::fmuladd(t4, t75, c_q3 * t54) + T::fmuladd(s_q1, t74, s_q3 * t46);
-    let t78 = T::fmuladd(-s_q2, t75, c_q3 * t55);
-    let t79 = T::fmuladd(c_q1, t75, c_q3 * t47) + T::fmuladd(t2, t74, s_q3 * t53);
-    let t80 = T::fmuladd(-s_q1, t75, c_q3 * t46) + T::fmuladd(-s_q3, t54, t4 * t74);
-    let t81 = T::fmuladd(s_q2, t74, s_q3 * t55);
-    let t82 = t3 * c_q3;
-    let t83 = p.l3 * t82;
-    let t84 = t8 * p.l3;
-    let t85 = t5 * c_q3;
-    let t86 = p.l3 * t85;
-    let t87 = t10 * p.l3;
-    let t88 = c_q2 * c_q3;
-    let t89 = p.l3 * t88;
-    let t90 = t12 * p.l3;
-    let t91 = c_q2 * s_q3;
-    let t92 = t3 * s_q3;
-    let t93 = t5 * s_q3;
-    let t94 = T::fmuladd(-dq3, t75, c_q3 * ddq3);
-    let t95 = t47 * t74;
-    let t96 = t53 * t75;
-    let t97 = T::fmuladd(s_q3, ddq3, dq3 * t74);
-    let t98 = T::fmuladd(c_q1, t94, -t95) - T::fmuladd(s_q3, t50, t95)
-        + (T::fmuladd(c_q3, t63, -t96) - T::fmuladd(t2, t97, t96));
-    let t99 = p.l3 * t98;
-    let t100 = t54 * t75;
-    let t101 = t46 * t74;
-    let t102 = T::fmuladd(c_q3, t66, -t100) + T::fmuladd(t4, t97, -t100)
-        + (T::fmuladd(s_q3, t48, t101) + T::fmuladd(s_q1, t94, t101));
-    let t103 = p.l3 * t102;
-    let t104 = t55 * t75;
-    let t105 = T::fmuladd(c_q3, t68, -t104) - T::fmuladd(s_q2, t97, t104);
-    let t106 = p.l3 * t105;
-    let t107 = t55 * t74;
-    let t108 = T::fmuladd(s_q3, t68, t107) + T::fmuladd(s_q2, t94, t107);
-    let t109 = t47 * t75;
-    let t110 = t53 * t74;
-    let t111 = T::fmuladd(c_q3, t50, -t109) + T::fmuladd(c_q1, t97, -t109)
-        + (T::fmuladd(s_q3, t63, t110) + T::fmuladd(t2, t94, t110));
-    let t112 = t46 * t75;
-    let t113 = t54 * t74;
-    let t114 = T::fmuladd(c_q3, t48, -t112) - T::fmuladd(s_q1, t97, t112)
-        + (T::fmuladd(t4, t94, -t113) - T::fmuladd(s_q3, t66, t113));
-    let t115 = c_q4 * dq4;
-    let t116 = s_q4 * dq4;
-    let t117 = T::fmuladd(t3, t115, s_q4 * t56) - T::fmuladd(-t9, t116, c_q4 * t76);
-    let t118 = T::fmuladd(t11, t116, c_q4 * t77) + T::fmuladd(t5, t115, s_q4 * t57);
-    let t119 = T::fmuladd(-t13, t116, c_q4 * t78) + T::fmuladd(-s_q4, t52, c_q2 * t115);
-    let t120 = T::fmuladd(t9, t115, s_q4 * t76) + T::fmuladd(-t3, t116, c_q4 * t56);
-    let t121 = T::fmuladd(-s_q4, t77, t11 * t115) + T::fmuladd(-t5, t116, c_q4 * t57);
-    let t122 = T::fmuladd(c_q2, t116, c_q4 * t52) + T::fmuladd(t13, t115, s_q4 * t78);
-    let t123 = t21 - t20;
-    let t124 = p.l4 * t123;
-    let t125 = T::fmuladd(c_q4, t82, t2 * s_q4);
-    let t126 = p.l4 * t125;
-    let t127 = t8 * c_q4;
-    let t128 = p.l4 * t127;
-    let t129 = t19 * p.l4;
-    let t130 = t16 - t17;
-    let t131 = p.l4 * t130;
-    let t132 = T::fmuladd(t4, s_q4, c_q4 * t85);
-    let t133 = p.l4 * t132;
-    let t134 = t10 * c_q4;
-    let t135 = p.l4 * t134;
-    let t136 = t23 * p.l4;
-    let t137 = T::fmuladd(-s_q2, s_q4, c_q4 * t88);
-    let t138 = p.l4 * t137;
-    let t139 = t12 * c_q4;
-    let t140 = p.l4 * t139;
-    let t141 = t25 * p.l4;
-    let t142 = T::fmuladd(-s_q4, t82, t2 * c_q4);
-    let t143 = T::fmuladd(-s_q4, t85, t4 * c_q4);
-    let t144 = T::fmuladd(s_q4, t88, s_q2 * c_q4);
-    let t145 = t8 * s_q4;
-    let t146 = t10 * s_q4;
-    let t147 = t12 * s_q4;
-    let t148 = t56 * t115;
-    let t149 = T::fmuladd(-dq4, t116, c_q4 * ddq4);
-    let t150 = t76 * t116;
-    let t151 = T::fmuladd(s_q4, ddq4, dq4 * t115);
-    let t152 = T::fmuladd(s_q4, t71, t148) + T::fmuladd(t3, t149, t148)
-        - (T::fmuladd(c_q4, t98, -t150) - T::fmuladd(t9, t151, t150));
-    let t153 = p.l4 * t152;
-    let t154 = t77 * t116;
-    let t155 = t57 * t115;
-    let t156 = T::fmuladd(c_q4, t102, -t154) + T::fmuladd(t11, t151, -t154)
-        + (T::fmuladd(s_q4, t73, t155) + T::fmuladd(t5, t149, t155));
-    let t157 = p.l4 * t156;
-    let t158 = t78 * t116;
-    let t159 = t52 * t115;
-    let t160 = T::fmuladd(c_q4, t105, -t158) - T::fmuladd(t13, t151, t158)
-        + (T::fmuladd(c_q2, t149, -t159) - T::fmuladd(s_q4, t62, t159));
-    let t161 = p.l4 * t160;
-    let t162 = t76 * t115;
-    let t163 = t56 * t116;
-    let t164 = T::fmuladd(s_q4, t98, t162) + T::fmuladd(t9, t149, t162)
-        + (T::fmuladd(c_q4, t71, -t163) - T::fmuladd(t3, t151, t163));
-    let t165 = t77 * t115;
-    let t166 = t57 * t116;
-    let t167 = T::fmuladd(t11, t149, -t165) - T::fmuladd(s_q4, t102, t165)
-        + (T::fmuladd(c_q4, t73, -t166) - T::fmuladd(t5, t151, t166));
-    let t168 = t52 * t116;
-    let t169 = t78 * t115;
-    let t170 = T::fmuladd(c_q4, t62, -t168) + T::fmuladd(c_q2, t151, -t168)
-        + (T::fmuladd(s_q4, t105, t169) + T::fmuladd(t13, t149, t169));
-    let t171 = s_q5 * dq5;
-    let t172 = c_q5 * dq5;
-    let t173 = T::fmuladd(-t18, t171, c_q5 * t117) - T::fmuladd(-s_q5, t79, t8 * t172);
-    let t174 = T::fmuladd(t22, t171, c_q5 * t118) + T::fmuladd(t10, t172, s_q5 * t80);
-    let t175 = T::fmuladd(-t24, t171, c_q5 * t119) - T::fmuladd(t12, t172, s_q5 * t81);
-    let t176 = T::fmuladd(t18, t172, s_q5 * t117) - T::fmuladd(t8, t171, c_q5 * t79);
-    let t177 = T::fmuladd(-t10, t171, c_q5 * t80) + T::fmuladd(-s_q5, t118, t22 * t172);
-    let t178 = T::fmuladd(-t12, t171, c_q5 * t81) + T::fmuladd(t24, t172, s_q5 * t119);
-    let t179 = T::fmuladd(c_q5, t123, t32);
-    let t180 = p.l5 * t179;
-    let t181 = T::fmuladd(-s_q5, t92, c_q5 * t125);
-    let t182 = p.l5 * t181;
-    let t183 = T::fmuladd(-c_q5, t127, t9 * s_q5);
-    let t184 = p.l5 * t183;
-    let t185 = t19 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t27 * p.l5;
-    let t188 = T::fmuladd(c_q5, t130, t28);
-    let t189 = p.l5 * t188;
-    let t190 = T::fmuladd(-s_q5, t93, c_q5 * t132);
-    let t191 = p.l5 * t190;
-    let t192 = T::fmuladd(t11, s_q5, c_q5 * t134);
-    let t193 = p.l5 * t192;
-    let t194 = t23 * c_q5;
-    let t195 = p.l5 * t194;
-    let t196 = t31 * p.l5;
-    let t197 = T::fmuladd(-s_q5, t91, c_q5 * t137);
-    let t198 = p.l5 * t197;
-    let t199 = T::fmuladd(t13, s_q5, c_q5 * t139);
-    let t200 = p.l5 * t199;
-    let t201 = t25 * c_q5;
-    let t202 = p.l5 * t201;
-    let t203 = t34 * p.l5;
-    let t204 = t117 * t171;
-    let t205 = T::fmuladd(s_q5, ddq5, dq5 * t172);
-    let t206 = T::fmuladd(-dq5, t171, c_q5 * ddq5);
-    let t207 = t79 * t172;
-    let t208 = T::fmuladd(c_q5, t152, -t204) - T::fmuladd(t18, t205, t204)
-        - (T::fmuladd(t8, t206, -t207) - T::fmuladd(s_q5, t111, t207));
-    let t209 = p.l5 * t208;
-    let t210 = t118 * t171;
-    let t211 = t80 * t172;
-    let t212 = T::fmuladd(c_q5, t156, -t210) + T::fmuladd(t22, t205, -t210)
-        + (T::fmuladd(s_q5, t114, t211) + T::fmuladd(t10, t206, t211));
-    let t213 = p.l5 * t212;
-    let t214 = t119 * t171;
-    let t215 = t81 * t172;
-    let t216 = T::fmuladd(c_q5, t160, -t214) - T::fmuladd(t24, t205, t214)
-        - (T::fmuladd(s_q5, t108, t215) + T::fmuladd(t12, t206, t215));
-    let t217 = p.l5 * t216;
-    let t218 = t81 * t171;
-    let t219 = t119 * t172;
-    let t220 = t117 * t172;
-    let t221 = t79 * t171;
-    let t222 = t80 * t171;
-    let t223 = t118 * t172;
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = T::fmuladd(-t29, t224, c_q6 * t173) + T::fmuladd(t19, t225, s_q6 * t120);
-    let t227 = T::fmuladd(t33, t224, c_q6 * t174) + T::fmuladd(t23, t225, s_q6 * t121);
-    let t228 = T::fmuladd(-t35, t224, c_q6 * t175) + T::fmuladd(-s_q6, t122, t25 * t225);
-    let t229 = T::fmuladd(-t19, t224, c_q6 * t120) - T::fmuladd(t29, t225, s_q6 * t173);
-    let t230 = T::fmuladd(-s_q6, t174, t33 * t225) + T::fmuladd(-t23, t224, c_q6 * t121);
-    let t231 = T::fmuladd(t25, t224, c_q6 * t122) + T::fmuladd(t35, t225, s_q6 * t175);
-    let t232 = T::fmuladd(t45, t228, T::fmuladd(t43, t227, t39 * t226));
-    let t233 = T::fmuladd(-t34, t231, T::fmuladd(-t31, t230, t27 * t229));
-    let t234 = T::fmuladd(t44, t178, T::fmuladd(t41, t177, t37 * t176));
-    let t235 = T::fmuladd(c_q6, t179, t40);
-    let t236 = T::fmuladd(s_q6, t142, c_q6 * t181);
-    let t237 = T::fmuladd(s_q6, t145, c_q6 * t183);
-    let t238 = T::fmuladd(s_q6, t130, c_q6 * t185);
-    let t239 = T::fmuladd(c_q6, t188, -t36);
-    let t240 = T::fmuladd(s_q6, t143, c_q6 * t190);
-    let t241 = T::fmuladd(-s_q6, t146, c_q6 * t192);
-    let t242 = T::fmuladd(t22, s_q6, c_q6 * t194);
-    let t243 = T::fmuladd(-s_q6, t144, c_q6 * t197);
-    let t244 = T::fmuladd(-c_q6, t199, s_q6 * t147);
-    let t245 = T::fmuladd(-t24, s_q6, c_q6 * t201);
-    let t246 = t173 * t224;
-    let t247 = T::fmuladd(s_q6, ddq6, dq6 * t225);
-    let t248 = t120 * t225;
-    let t249 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
-    let t250 = T::fmuladd(c_q6, t208, -t246) - T::fmuladd(t29, t247, t246)
-        + (T::fmuladd(s_q6, t164, t248) + T::fmuladd(t19, t249, t248));
-    let t251 = t174 * t224;
-    let t252 = t121 * t225;
-    let t253 = T::fmuladd(c_q6, t212, -t251) + T::fmuladd(t33, t247, -t251)
-        + (T::fmuladd(s_q6, t167, t252) + T::fmuladd(t23, t249, t252));
-    let t254 = t175 * t224;
-    let t255 = t122 * t225;
-    let t256 = T::fmuladd(c_q6, t216, -t254) - T::fmuladd(t35, t247, t254)
-        + (T::fmuladd(t25, t249, -t255) - T::fmuladd(s_q6, t170, t255));
-    let t257 = t120 * t224;
-    let t258 = t173 * t225;
-    let t259 = t174 * t225;
-    let t260 = t121 * t224;
-    let t261 = t122 * t224;
-    let t262 = t175 * t225;
-    let t263 = p.m6
-        * T::fmuladd(
-            -p.l6,
-            t250,
-            t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209,
-        );
-    let t264 = p.m6
-        * T::fmuladd(
-            p.l6,
-            t256,
-            t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217),
-        );
-    let t265 = t232 * p.ixx6;
-    let t266 = t233 * p.iyy6;
-    let t267 = t234 * p.izz6;
-    let t268 = T::fmuladd(
-        T::fmuladd(
+    let [s_q2, s_q4, s_q5, s_q6, c_q2, c_q4, c_q5, c_q6, t0, t1, t2, t3, t4, t5, t6, t7,
+    t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t22, t23, t24, t25, t26,
+    t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43,
+    t44, t45, t49, t51, t52, t56, t57, t58, t59, t60, t62, t64, t67, t69, t71, t73, t76,
+    t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93,
+    t98, t99, t102, t103, t105, t106, t108, t111, t114, t115, t116, t117, t118, t119,
+    t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_q1,
+            s_q2,
+            s_q3,
+            s_q4,
+            s_q5,
+            s_q6,
+            ],
+            [c_q1,
+            c_q2,
+            c_q3,
+            c_q4,
+            c_q5,
+            c_q6,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6]);
+        let t0 = s_q1 * p.l1;
+        let t1 = c_q1 * p.l1;
+        let t2 = s_q1 * c_q2;
+        let t3 = s_q1 * s_q2;
+        let t4 = c_q1 * c_q2;
+        let t5 = c_q1 * s_q2;
+        let t6 = t2 * p.l2;
+        let t7 = t4 * p.l2;
+        let t8 = T::fmuladd(-t2, s_q3, c_q1 * c_q3);
+        let t9 = T::fmuladd(t2, c_q3, c_q1 * s_q3);
+        let t10 = T::fmuladd(t4, s_q3, s_q1 * c_q3);
+        let t11 = T::fmuladd(-s_q1, s_q3, t4 * c_q3);
+        let t12 = s_q2 * s_q3;
+        let t13 = s_q2 * c_q3;
+        let t14 = t9 * p.l3;
+        let t15 = t11 * p.l3;
+        let t16 = t9 * c_q4;
+        let t17 = t3 * s_q4;
+        let t18 = t17 - t16;
+        let t19 = T::fmuladd(t3, c_q4, t9 * s_q4);
+        let t20 = t11 * c_q4;
+        let t21 = t5 * s_q4;
+        let t22 = t20 - t21;
+        let t23 = T::fmuladd(t5, c_q4, t11 * s_q4);
+        let t24 = T::fmuladd(c_q2, s_q4, t13 * c_q4);
+        let t25 = T::fmuladd(-t13, s_q4, c_q2 * c_q4);
+        let t26 = t8 * c_q5;
+        let t27 = T::fmuladd(t18, s_q5, t26);
+        let t28 = t8 * s_q5;
+        let t29 = T::fmuladd(t18, c_q5, -t28);
+        let t30 = t10 * c_q5;
+        let t31 = T::fmuladd(t22, s_q5, t30);
+        let t32 = t10 * s_q5;
+        let t33 = T::fmuladd(t22, c_q5, -t32);
+        let t34 = T::fmuladd(t24, s_q5, t12 * c_q5);
+        let t35 = T::fmuladd(-t12, s_q5, t24 * c_q5);
+        let t36 = t19 * s_q6;
+        let t37 = T::fmuladd(t29, c_q6, t36);
+        let t38 = t19 * c_q6;
+        let t39 = T::fmuladd(-t29, s_q6, t38);
+        let t40 = t23 * s_q6;
+        let t41 = T::fmuladd(t33, c_q6, -t40);
+        let t42 = t23 * c_q6;
+        let t43 = T::fmuladd(t33, s_q6, t42);
+        let t44 = T::fmuladd(t25, s_q6, t35 * c_q6);
+        let t45 = T::fmuladd(-t35, s_q6, t25 * c_q6);
+        let t46 = dq1 * c_q1;
+        let t47 = dq1 * s_q1;
+        let t48 = T::fmuladd(-dq1, t47, c_q1 * ddq1);
+        let t49 = p.l1 * t48;
+        let t50 = T::fmuladd(dq1, t46, s_q1 * ddq1);
+        let t51 = p.l1 * t50;
+        let t52 = dq2 * s_q2;
+        let t53 = T::fmuladd(-s_q1, t52, c_q2 * t46);
+        let t54 = T::fmuladd(c_q1, t52, c_q2 * t47);
+        let t55 = dq2 * c_q2;
+        let t56 = T::fmuladd(s_q1, t55, s_q2 * t46);
+        let t57 = T::fmuladd(-s_q2, t47, c_q1 * t55);
+        let t58 = t3 * p.l2;
+        let t59 = t5 * p.l2;
+        let t60 = c_q2 * p.l2;
+        let t61 = t46 * t52;
+        let t62 = T::fmuladd(dq2, t55, s_q2 * ddq2);
+        let t63 = T::fmuladd(c_q2, t48, -t61) - T::fmuladd(s_q1, t62, t61);
+        let t64 = p.l2 * t63;
+        let t65 = t47 * t52;
+        let t66 = T::fmuladd(c_q2, t50, -t65) + T::fmuladd(c_q1, t62, -t65);
+        let t67 = p.l2 * t66;
+        let t68 = T::fmuladd(-dq2, t52, c_q2 * ddq2);
+        let t69 = p.l2 * t68;
+        let t70 = t46 * t55;
+        let t71 = T::fmuladd(s_q2, t48, t70) + T::fmuladd(s_q1, t68, t70);
+        let t72 = t47 * t55;
+        let t73 = T::fmuladd(c_q1, t68, -t72) - T::fmuladd(s_q2, t50, t72);
+        let t74 = dq3 * c_q3;
+        let t75 = dq3 * s_q3;
+        let t76 = T::fmuladd(-s_q3, t47, c_q1 * t74) + T::fmuladd(-t2, t75, c_q3 * t53);
+        let t77 = T::fmuladd(t4, t75, c_q3 * t54) + T::fmuladd(s_q1, t74, s_q3 * t46);
+        let t78 = T::fmuladd(-s_q2, t75, c_q3 * t55);
+        let t79 = T::fmuladd(c_q1, t75, c_q3 * t47) + T::fmuladd(t2, t74, s_q3 * t53);
+        let t80 = T::fmuladd(-s_q1, t75, c_q3 * t46) + T::fmuladd(-s_q3, t54, t4 * t74);
+        let t81 = T::fmuladd(s_q2, t74, s_q3 * t55);
+        let t82 = t3 * c_q3;
+        let t83 = p.l3 * t82;
+        let t84 = t8 * p.l3;
+        let t85 = t5 * c_q3;
+        let t86 = p.l3 * t85;
+        let t87 = t10 * p.l3;
+        let t88 = c_q2 * c_q3;
+        let t89 = p.l3 * t88;
+        let t90 = t12 * p.l3;
+        let t91 = c_q2 * s_q3;
+        let t92 = t3 * s_q3;
+        let t93 = t5 * s_q3;
+        let t94 = T::fmuladd(-dq3, t75, c_q3 * ddq3);
+        let t95 = t47 * t74;
+        let t96 = t53 * t75;
+        let t97 = T::fmuladd(dq3, t74, s_q3 * ddq3);
+        let t98 = T::fmuladd(c_q1, t94, -t95) - T::fmuladd(s_q3, t50, t95)
+            + (T::fmuladd(c_q3, t63, -t96) - T::fmuladd(t2, t97, t96));
+        let t99 = p.l3 * t98;
+        let t100 = t54 * t75;
+        let t101 = t46 * t74;
+        let t102 = T::fmuladd(c_q3, t66, -t100) + T::fmuladd(t4, t97, -t100)
+            + (T::fmuladd(s_q3, t48, t101) + T::fmuladd(s_q1, t94, t101));
+        let t103 = p.l3 * t102;
+        let t104 = t55 * t75;
+        let t105 = T::fmuladd(c_q3, t68, -t104) - T::fmuladd(s_q2, t97, t104);
+        let t106 = p.l3 * t105;
+        let t107 = t55 * t74;
+        let t108 = T::fmuladd(s_q3, t68, t107) + T::fmuladd(s_q2, t94, t107);
+        let t109 = t47 * t75;
+        let t110 = t53 * t74;
+        let t111 = T::fmuladd(c_q3, t50, -t109) + T::fmuladd(c_q1, t97, -t109)
+            + (T::fmuladd(s_q3, t63, t110) + T::fmuladd(t2, t94, t110));
+        let t112 = t46 * t75;
+        let t113 = t54 * t74;
+        let t114 = T::fmuladd(c_q3, t48, -t112) - T::fmuladd(s_q1, t97, t112)
+            + (T::fmuladd(t4, t94, -t113) - T::fmuladd(s_q3, t66, t113));
+        let t115 = dq4 * c_q4;
+        let t116 = dq4 * s_q4;
+        let t117 = T::fmuladd(t3, t115, s_q4 * t56) - T::fmuladd(-t9, t116, c_q4 * t76);
+        let t118 = T::fmuladd(t11, t116, c_q4 * t77) + T::fmuladd(t5, t115, s_q4 * t57);
+        let t119 = T::fmuladd(-t13, t116, c_q4 * t78)
+            + T::fmuladd(-s_q4, t52, c_q2 * t115);
+        let t120 = T::fmuladd(t9, t115, s_q4 * t76) + T::fmuladd(-t3, t116, c_q4 * t56);
+        let t121 = T::fmuladd(-s_q4, t77, t11 * t115)
+            + T::fmuladd(-t5, t116, c_q4 * t57);
+        let t122 = T::fmuladd(c_q2, t116, c_q4 * t52)
+            + T::fmuladd(t13, t115, s_q4 * t78);
+        let t123 = t21 - t20;
+        let t124 = p.l4 * t123;
+        let t125 = T::fmuladd(c_q4, t82, t2 * s_q4);
+        let t126 = p.l4 * t125;
+        [
+            s_q2,
+            s_q4,
+            s_q5,
+            s_q6,
+            c_q2,
+            c_q4,
+            c_q5,
+            c_q6,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t7,
+            t8,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t15,
+            t16,
+            t17,
+            t18,
+            t19,
+            t22,
+            t23,
+            t24,
+            t25,
+            t26,
             t27,
-            T::fmuladd(c_q6, t164, -t257) - T::fmuladd(t19, t247, t257)
-                - (T::fmuladd(s_q6, t208, t258) + T::fmuladd(t29, t249, t258)),
-            t176 * t229,
-        )
-            - T::fmuladd(
-                t31,
-                T::fmuladd(t33, t249, -t259) - T::fmuladd(s_q6, t212, t259)
-                    + (T::fmuladd(c_q6, t167, -t260) - T::fmuladd(t23, t247, t260)),
-                t177 * t230,
-            )
-            - T::fmuladd(
-                t34,
-                T::fmuladd(c_q6, t170, -t261) + T::fmuladd(t25, t247, -t261)
-                    + (T::fmuladd(s_q6, t216, t262) + T::fmuladd(t35, t249, t262)),
-                t178 * t231,
-            ),
-        p.iyy6,
-        T::fmuladd(-t232, t267, t234 * t265),
-    );
-    let t269 = T::fmuladd(
-        T::fmuladd(
+            t28,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t35,
+            t36,
+            t37,
+            t38,
+            t39,
+            t40,
+            t41,
+            t42,
+            t43,
             t44,
-            T::fmuladd(c_q5, t108, -t218) - T::fmuladd(t12, t205, t218)
-                + (T::fmuladd(s_q5, t160, t219) + T::fmuladd(t24, t206, t219)),
-            t178 * t228,
-        )
-            + (T::fmuladd(
-                t37,
-                T::fmuladd(s_q5, t152, t220) + T::fmuladd(t18, t206, t220)
-                    - (T::fmuladd(c_q5, t111, -t221) + T::fmuladd(t8, t205, -t221)),
-                t176 * t226,
-            )
-                + T::fmuladd(
-                    -t177,
-                    t227,
-                    t41
-                        * (T::fmuladd(c_q5, t114, -t222) - T::fmuladd(t10, t205, t222)
-                            + (T::fmuladd(t22, t206, -t223)
-                                - T::fmuladd(s_q5, t156, t223))),
-                )),
-        p.izz6,
-        T::fmuladd(-t233, t265, t232 * t266),
-    );
-    let t270 = T::fmuladd(
-        p.g,
-        p.m6,
-        p.m6
+            t45,
+            t49,
+            t51,
+            t52,
+            t56,
+            t57,
+            t58,
+            t59,
+            t60,
+            t62,
+            t64,
+            t67,
+            t69,
+            t71,
+            t73,
+            t76,
+            t77,
+            t78,
+            t79,
+            t80,
+            t81,
+            t82,
+            t83,
+            t84,
+            t85,
+            t86,
+            t87,
+            t88,
+            t89,
+            t90,
+            t91,
+            t92,
+            t93,
+            t98,
+            t99,
+            t102,
+            t103,
+            t105,
+            t106,
+            t108,
+            t111,
+            t114,
+            t115,
+            t116,
+            t117,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139,
+    t140, t141, t142, t143, t144, t145, t146, t147, t152, t153, t156, t157, t160, t161,
+    t164, t167, t170, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183,
+    t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
+    t198, t199, t200, t201, t202, t203, t205, t206, t208, t209, t212, t213, t216, t217,
+    t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231,
+    t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245,
+    t247, t249, t250, t253, t254] = {
+        let t127 = t8 * c_q4;
+        let t128 = p.l4 * t127;
+        let t129 = t19 * p.l4;
+        let t130 = t16 - t17;
+        let t131 = p.l4 * t130;
+        let t132 = T::fmuladd(t4, s_q4, c_q4 * t85);
+        let t133 = p.l4 * t132;
+        let t134 = t10 * c_q4;
+        let t135 = p.l4 * t134;
+        let t136 = t23 * p.l4;
+        let t137 = T::fmuladd(-s_q2, s_q4, c_q4 * t88);
+        let t138 = p.l4 * t137;
+        let t139 = t12 * c_q4;
+        let t140 = p.l4 * t139;
+        let t141 = t25 * p.l4;
+        let t142 = T::fmuladd(-s_q4, t82, t2 * c_q4);
+        let t143 = T::fmuladd(-s_q4, t85, t4 * c_q4);
+        let t144 = T::fmuladd(s_q4, t88, s_q2 * c_q4);
+        let t145 = t8 * s_q4;
+        let t146 = t10 * s_q4;
+        let t147 = t12 * s_q4;
+        let t148 = t56 * t115;
+        let t149 = T::fmuladd(-dq4, t116, c_q4 * ddq4);
+        let t150 = t76 * t116;
+        let t151 = T::fmuladd(dq4, t115, s_q4 * ddq4);
+        let t152 = T::fmuladd(s_q4, t71, t148) + T::fmuladd(t3, t149, t148)
+            - (T::fmuladd(c_q4, t98, -t150) - T::fmuladd(t9, t151, t150));
+        let t153 = p.l4 * t152;
+        let t154 = t77 * t116;
+        let t155 = t57 * t115;
+        let t156 = T::fmuladd(c_q4, t102, -t154) + T::fmuladd(t11, t151, -t154)
+            + (T::fmuladd(s_q4, t73, t155) + T::fmuladd(t5, t149, t155));
+        let t157 = p.l4 * t156;
+        let t158 = t78 * t116;
+        let t159 = t52 * t115;
+        let t160 = T::fmuladd(c_q4, t105, -t158) - T::fmuladd(t13, t151, t158)
+            + (T::fmuladd(c_q2, t149, -t159) - T::fmuladd(s_q4, t62, t159));
+        let t161 = p.l4 * t160;
+        let t162 = t76 * t115;
+        let t163 = t56 * t116;
+        let t164 = T::fmuladd(s_q4, t98, t162) + T::fmuladd(t9, t149, t162)
+            + (T::fmuladd(c_q4, t71, -t163) - T::fmuladd(t3, t151, t163));
+        let t165 = t77 * t115;
+        let t166 = t57 * t116;
+        let t167 = T::fmuladd(t11, t149, -t165) - T::fmuladd(s_q4, t102, t165)
+            + (T::fmuladd(c_q4, t73, -t166) - T::fmuladd(t5, t151, t166));
+        let t168 = t52 * t116;
+        let t169 = t78 * t115;
+        let t170 = T::fmuladd(c_q4, t62, -t168) + T::fmuladd(c_q2, t151, -t168)
+            + (T::fmuladd(s_q4, t105, t169) + T::fmuladd(t13, t149, t169));
+        let t171 = dq5 * s_q5;
+        let t172 = dq5 * c_q5;
+        let t173 = T::fmuladd(-t18, t171, c_q5 * t117)
+            - T::fmuladd(-s_q5, t79, t8 * t172);
+        let t174 = T::fmuladd(t22, t171, c_q5 * t118)
+            + T::fmuladd(t10, t172, s_q5 * t80);
+        let t175 = T::fmuladd(-t24, t171, c_q5 * t119)
+            - T::fmuladd(t12, t172, s_q5 * t81);
+        let t176 = T::fmuladd(t18, t172, s_q5 * t117) - T::fmuladd(t8, t171, c_q5 * t79);
+        let t177 = T::fmuladd(-t10, t171, c_q5 * t80)
+            + T::fmuladd(-s_q5, t118, t22 * t172);
+        let t178 = T::fmuladd(-t12, t171, c_q5 * t81)
+            + T::fmuladd(t24, t172, s_q5 * t119);
+        let t179 = T::fmuladd(c_q5, t123, t32);
+        let t180 = p.l5 * t179;
+        let t181 = T::fmuladd(-s_q5, t92, c_q5 * t125);
+        let t182 = p.l5 * t181;
+        let t183 = T::fmuladd(-c_q5, t127, t9 * s_q5);
+        let t184 = p.l5 * t183;
+        let t185 = t19 * c_q5;
+        let t186 = p.l5 * t185;
+        let t187 = t27 * p.l5;
+        let t188 = T::fmuladd(c_q5, t130, t28);
+        let t189 = p.l5 * t188;
+        let t190 = T::fmuladd(-s_q5, t93, c_q5 * t132);
+        let t191 = p.l5 * t190;
+        let t192 = T::fmuladd(t11, s_q5, c_q5 * t134);
+        let t193 = p.l5 * t192;
+        let t194 = t23 * c_q5;
+        let t195 = p.l5 * t194;
+        let t196 = t31 * p.l5;
+        let t197 = T::fmuladd(-s_q5, t91, c_q5 * t137);
+        let t198 = p.l5 * t197;
+        let t199 = T::fmuladd(t13, s_q5, c_q5 * t139);
+        let t200 = p.l5 * t199;
+        let t201 = t25 * c_q5;
+        let t202 = p.l5 * t201;
+        let t203 = t34 * p.l5;
+        let t204 = t117 * t171;
+        let t205 = T::fmuladd(dq5, t172, s_q5 * ddq5);
+        let t206 = T::fmuladd(-dq5, t171, c_q5 * ddq5);
+        let t207 = t79 * t172;
+        let t208 = T::fmuladd(c_q5, t152, -t204) - T::fmuladd(t18, t205, t204)
+            - (T::fmuladd(t8, t206, -t207) - T::fmuladd(s_q5, t111, t207));
+        let t209 = p.l5 * t208;
+        let t210 = t118 * t171;
+        let t211 = t80 * t172;
+        let t212 = T::fmuladd(c_q5, t156, -t210) + T::fmuladd(t22, t205, -t210)
+            + (T::fmuladd(s_q5, t114, t211) + T::fmuladd(t10, t206, t211));
+        let t213 = p.l5 * t212;
+        let t214 = t119 * t171;
+        let t215 = t81 * t172;
+        let t216 = T::fmuladd(c_q5, t160, -t214) - T::fmuladd(t24, t205, t214)
+            - (T::fmuladd(s_q5, t108, t215) + T::fmuladd(t12, t206, t215));
+        let t217 = p.l5 * t216;
+        let t218 = t81 * t171;
+        let t219 = t119 * t172;
+        let t220 = t117 * t172;
+        let t221 = t79 * t171;
+        let t222 = t80 * t171;
+        let t223 = t118 * t172;
+        let t224 = dq6 * s_q6;
+        let t225 = dq6 * c_q6;
+        let t226 = T::fmuladd(-t29, t224, c_q6 * t173)
+            + T::fmuladd(t19, t225, s_q6 * t120);
+        let t227 = T::fmuladd(t33, t224, c_q6 * t174)
+            + T::fmuladd(t23, t225, s_q6 * t121);
+        let t228 = T::fmuladd(-t35, t224, c_q6 * t175)
+            + T::fmuladd(-s_q6, t122, t25 * t225);
+        let t229 = T::fmuladd(-t19, t224, c_q6 * t120)
+            - T::fmuladd(t29, t225, s_q6 * t173);
+        let t230 = T::fmuladd(-s_q6, t174, t33 * t225)
+            + T::fmuladd(-t23, t224, c_q6 * t121);
+        let t231 = T::fmuladd(t25, t224, c_q6 * t122)
+            + T::fmuladd(t35, t225, s_q6 * t175);
+        let t232 = T::fmuladd(t45, t228, T::fmuladd(t43, t227, t39 * t226));
+        let t233 = T::fmuladd(-t34, t231, T::fmuladd(-t31, t230, t27 * t229));
+        let t234 = T::fmuladd(t44, t178, T::fmuladd(t41, t177, t37 * t176));
+        let t235 = T::fmuladd(c_q6, t179, t40);
+        let t236 = T::fmuladd(s_q6, t142, c_q6 * t181);
+        let t237 = T::fmuladd(s_q6, t145, c_q6 * t183);
+        let t238 = T::fmuladd(s_q6, t130, c_q6 * t185);
+        let t239 = T::fmuladd(c_q6, t188, -t36);
+        let t240 = T::fmuladd(s_q6, t143, c_q6 * t190);
+        let t241 = T::fmuladd(-s_q6, t146, c_q6 * t192);
+        let t242 = T::fmuladd(t22, s_q6, c_q6 * t194);
+        let t243 = T::fmuladd(-s_q6, t144, c_q6 * t197);
+        let t244 = T::fmuladd(-c_q6, t199, s_q6 * t147);
+        let t245 = T::fmuladd(-t24, s_q6, c_q6 * t201);
+        let t246 = t173 * t224;
+        let t247 = T::fmuladd(dq6, t225, s_q6 * ddq6);
+        let t248 = t120 * t225;
+        let t249 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
+        let t250 = T::fmuladd(c_q6, t208, -t246) - T::fmuladd(t29, t247, t246)
+            + (T::fmuladd(s_q6, t164, t248) + T::fmuladd(t19, t249, t248));
+        let t251 = t174 * t224;
+        let t252 = t121 * t225;
+        let t253 = T::fmuladd(c_q6, t212, -t251) + T::fmuladd(t33, t247, -t251)
+            + (T::fmuladd(s_q6, t167, t252) + T::fmuladd(t23, t249, t252));
+        let t254 = t175 * t224;
+        [
+            t127,
+            t128,
+            t129,
+            t130,
+            t131,
+            t132,
+            t133,
+            t134,
+            t135,
+            t136,
+            t137,
+            t138,
+            t139,
+            t140,
+            t141,
+            t142,
+            t143,
+            t144,
+            t145,
+            t146,
+            t147,
+            t152,
+            t153,
+            t156,
+            t157,
+            t160,
+            t161,
+            t164,
+            t167,
+            t170,
+            t173,
+            t174,
+            t175,
+            t176,
+            t177,
+            t178,
+            t179,
+            t180,
+            t181,
+            t182,
+            t183,
+            t184,
+            t185,
+            t186,
+            t187,
+            t188,
+            t189,
+            t190,
+            t191,
+            t192,
+            t193,
+            t194,
+            t195,
+            t196,
+            t197,
+            t198,
+            t199,
+            t200,
+            t201,
+            t202,
+            t203,
+            t205,
+            t206,
+            t208,
+            t209,
+            t212,
+            t213,
+            t216,
+            t217,
+            t218,
+            t219,
+            t220,
+            t221,
+            t222,
+            t223,
+            t224,
+            t225,
+            t226,
+            t227,
+            t228,
+            t229,
+            t230,
+            t231,
+            t232,
+            t233,
+            t234,
+            t235,
+            t236,
+            t237,
+            t238,
+            t239,
+            t240,
+            t241,
+            t242,
+            t243,
+            t244,
+            t245,
+            t247,
+            t249,
+            t250,
+            t253,
+            t254,
+        ]
+    };
+    let [t263, t264, t268, t269, t270, t271, t272, t273] = {
+        let t255 = t122 * t225;
+        let t256 = T::fmuladd(c_q6, t216, -t254) - T::fmuladd(t35, t247, t254)
+            + (T::fmuladd(t25, t249, -t255) - T::fmuladd(s_q6, t170, t255));
+        let t257 = t120 * t224;
+        let t258 = t173 * t225;
+        let t259 = t174 * t225;
+        let t260 = t121 * t224;
+        let t261 = t122 * t224;
+        let t262 = t175 * t225;
+        let t263 = p.m6
+            * T::fmuladd(
+                -p.l6,
+                t250,
+                t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209,
+            );
+        let t264 = p.m6
             * T::fmuladd(
                 p.l6,
-                t253,
-                t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213),
-            ),
-    );
-    let t271 = tau6
-        - T::fmuladd(
-            T::fmuladd(-t228, t231, t45 * t256)
-                + (T::fmuladd(t39, t250, t226 * t229)
-                    + T::fmuladd(t43, t253, t227 * t230)),
-            p.ixx6,
-            T::fmuladd(-t234, t266, t233 * t267),
+                t256,
+                t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217),
+            );
+        let t265 = t232 * p.ixx6;
+        let t266 = t233 * p.iyy6;
+        let t267 = t234 * p.izz6;
+        let t268 = T::fmuladd(
+            T::fmuladd(
+                t27,
+                T::fmuladd(c_q6, t164, -t257) - T::fmuladd(t19, t247, t257)
+                    - (T::fmuladd(s_q6, t208, t258) + T::fmuladd(t29, t249, t258)),
+                t176 * t229,
+            )
+                - T::fmuladd(
+                    t31,
+                    T::fmuladd(t33, t249, -t259) - T::fmuladd(s_q6, t212, t259)
+                        + (T::fmuladd(c_q6, t167, -t260) - T::fmuladd(t23, t247, t260)),
+                    t177 * t230,
+                )
+                - T::fmuladd(
+                    t34,
+                    T::fmuladd(c_q6, t170, -t261) + T::fmuladd(t25, t247, -t261)
+                        + (T::fmuladd(s_q6, t216, t262) + T::fmuladd(t35, t249, t262)),
+                    t178 * t231,
+                ),
+            p.iyy6,
+            T::fmuladd(-t232, t267, t234 * t265),
         );
+        let t269 = T::fmuladd(
+            T::fmuladd(
+                t44,
+                T::fmuladd(c_q5, t108, -t218) - T::fmuladd(t12, t205, t218)
+                    + (T::fmuladd(s_q5, t160, t219) + T::fmuladd(t24, t206, t219)),
+                t178 * t228,
+            )
+                + (T::fmuladd(
+                    t37,
+                    T::fmuladd(s_q5, t152, t220) + T::fmuladd(t18, t206, t220)
+                        - (T::fmuladd(c_q5, t111, -t221) + T::fmuladd(t8, t205, -t221)),
+                    t176 * t226,
+                )
+                    + T::fmuladd(
+                        -t177,
+                        t227,
+                        t41
+                            * (T::fmuladd(c_q5, t114, -t222)
+                                - T::fmuladd(t10, t205, t222)
+                                + (T::fmuladd(t22, t206, -t223)
+                                    - T::fmuladd(s_q5, t156, t223))),
+                    )),
+            p.izz6,
+            T::fmuladd(-t233, t265, t232 * t266),
+        );
+        let t270 = T::fmuladd(
+            p.g,
+            p.m6,
+            p.m6
+                * T::fmuladd(
+                    p.l6,
+                    t253,
+                    t213
+                        + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157)
+                            + t213),
+                ),
+        );
+        let t271 = tau6
+            - T::fmuladd(
+                T::fmuladd(-t228, t231, t45 * t256)
+                    + (T::fmuladd(t39, t250, t226 * t229)
+                        + T::fmuladd(t43, t253, t227 * t230)),
+                p.ixx6,
+                T::fmuladd(-t234, t266, t233 * t267),
+            );
+        let t272 = T::fmuladd(
+            -T::fmuladd(
+                -t34,
+                T::fmuladd(s_q6, t197, c_q6 * t144),
+                T::fmuladd(
+                    -t31,
+                    T::fmuladd(-s_q6, t190, c_q6 * t143),
+                    t27 * T::fmuladd(-s_q6, t181, c_q6 * t142),
+                ),
+            ),
+            t268,
+            T::fmuladd(
+                T::fmuladd(t45, t243, T::fmuladd(t43, t240, t39 * t236)),
+                t271,
+                T::fmuladd(
+                    -T::fmuladd(
+                        p.l6,
+                        t243,
+                        t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198),
+                    ),
+                    t264,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            p.l6,
+                            t240,
+                            t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191),
+                        ),
+                        t270,
+                        T::fmuladd(
+                            p.l6,
+                            t236,
+                            t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182),
+                        ) * t263,
+                    ),
+                ),
+            ),
+        );
+        let t273 = T::fmuladd(
+            -T::fmuladd(
+                t34,
+                T::fmuladd(s_q6, t199, c_q6 * t147),
+                T::fmuladd(
+                    t31,
+                    T::fmuladd(c_q6, t146, s_q6 * t192),
+                    t27 * T::fmuladd(-s_q6, t183, c_q6 * t145),
+                ),
+            ),
+            t268,
+            T::fmuladd(
+                T::fmuladd(t45, t244, T::fmuladd(t43, t241, t39 * t237)),
+                t271,
+                -T::fmuladd(
+                    T::fmuladd(p.l6, t244, -(t200 + (t140 + (t90 + t90 + t140) + t200))),
+                    t264,
+                    T::fmuladd(
+                        T::fmuladd(
+                            p.l6,
+                            t241,
+                            t193 + (t135 + (t87 + t87 + t135) + t193),
+                        ),
+                        t270,
+                        T::fmuladd(-p.l6, t237, t128 + (t84 + t84 + t128) - t184 - t184)
+                            * t263,
+                    ),
+                ),
+            ),
+        );
+        [t263, t264, t268, t269, t270, t271, t272, t273]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -7431,43 +8332,7 @@ pub fn contribution_link6<T: crate::Real>(
                         ),
                     ),
                     t269,
-                    T::fmuladd(
-                        -T::fmuladd(
-                            -t34,
-                            T::fmuladd(s_q6, t197, c_q6 * t144),
-                            T::fmuladd(
-                                -t31,
-                                T::fmuladd(-s_q6, t190, c_q6 * t143),
-                                t27 * T::fmuladd(-s_q6, t181, c_q6 * t142),
-                            ),
-                        ),
-                        t268,
-                        T::fmuladd(
-                            T::fmuladd(t45, t243, T::fmuladd(t43, t240, t39 * t236)),
-                            t271,
-                            T::fmuladd(
-                                -T::fmuladd(
-                                    p.l6,
-                                    t243,
-                                    t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198),
-                                ),
-                                t264,
-                                T::fmuladd(
-                                    -T::fmuladd(
-                                        p.l6,
-                                        t240,
-                                        t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191),
-                                    ),
-                                    t270,
-                                    T::fmuladd(
-                                        p.l6,
-                                        t236,
-                                        t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182),
-                                    ) * t263,
-                                ),
-                            ),
-                        ),
-                    ),
+                    t272,
                 ),
                 T::fmuladd(
                     -T::fmuladd(
@@ -7480,43 +8345,7 @@ pub fn contribution_link6<T: crate::Real>(
                         ),
                     ),
                     t269,
-                    T::fmuladd(
-                        -T::fmuladd(
-                            t34,
-                            T::fmuladd(s_q6, t199, c_q6 * t147),
-                            T::fmuladd(
-                                t31,
-                                T::fmuladd(c_q6, t146, s_q6 * t192),
-                                t27 * T::fmuladd(-s_q6, t183, c_q6 * t145),
-                            ),
-                        ),
-                        t268,
-                        T::fmuladd(
-                            T::fmuladd(t45, t244, T::fmuladd(t43, t241, t39 * t237)),
-                            t271,
-                            -T::fmuladd(
-                                T::fmuladd(
-                                    p.l6,
-                                    t244,
-                                    -(t200 + (t140 + (t90 + t90 + t140) + t200)),
-                                ),
-                                t264,
-                                T::fmuladd(
-                                    T::fmuladd(
-                                        p.l6,
-                                        t241,
-                                        t193 + (t135 + (t87 + t87 + t135) + t193),
-                                    ),
-                                    t270,
-                                    T::fmuladd(
-                                        -p.l6,
-                                        t237,
-                                        t128 + (t84 + t84 + t128) - t184 - t184,
-                                    ) * t263,
-                                ),
-                            ),
-                        ),
-                    ),
+                    t273,
                 ),
                 T::fmuladd(
                     -T::fmuladd(

@@ -1377,8 +1377,644 @@ pub fn linearisation_terms<T: crate::Real>(
     let t152 = t151 * t0;
     let t153 = t145 * t12;
     let t154 = t153 * t0;
-    let t155 = t12 * dq1;
-    let t156 = t59 * t9;
+    let t155 = T::fmuladd(
+        T::lit(2.0),
+        t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7,
+        T::fmuladd(
+            T::lit(2.0),
+            t17 * t53 * t9 * t21 * t62,
+            T::fmuladd(
+                t77 * t20 * t1 * t53 * t76 * t36 * t62,
+                t7,
+                T::fmuladd(
+                    t75 * t21 * t57,
+                    t7,
+                    T::fmuladd(
+                        t72 * t21 * t14,
+                        t7,
+                        T::fmuladd(
+                            t68 * t21 * t62,
+                            t7,
+                            T::fmuladd(
+                                t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
+                                t7,
+                                T::fmuladd(
+                                    t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
+                                    t7,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
+                                        T::fmuladd(
+                                            t65 * t55,
+                                            t57,
+                                            T::fmuladd(
+                                                t61 * t21 * t62,
+                                                t7,
+                                                T::fmuladd(
+                                                    T::lit(4.0),
+                                                    t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(2.0),
+                                                        t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7,
+                                                        T::fmuladd(
+                                                            s_q3 * p.l3 * p.g * t9,
+                                                            t37,
+                                                            T::fmuladd(
+                                                                s_q2 * p.m2 * p.l2 * p.g,
+                                                                t52,
+                                                                s_q1 * p.m1 * p.l1 * p.g,
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t156 = T::fmuladd(
+        T::lit(2.0),
+        t94 * t9 * t21 * t62,
+        T::fmuladd(
+            t92 * t93 * t53 * t76 * t57 * t49,
+            t7,
+            T::fmuladd(
+                t91 * t50 * t53 * t76 * t62 * t49,
+                t7,
+                T::fmuladd(
+                    t89 * t50 * t53 * t76 * t62 * t49,
+                    t7,
+                    T::fmuladd(
+                        t88 * t50 * t53 * t76 * t62 * t49,
+                        t7,
+                        T::fmuladd(
+                            t92 * t20 * t50 * t53 * t76 * t36 * t14,
+                            t7,
+                            T::fmuladd(
+                                t90 * t20 * t1 * t53 * t76 * t36 * t62,
+                                t7,
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                        T::fmuladd(
+                                            t82 * t21 * t57,
+                                            t7,
+                                            T::fmuladd(
+                                                t81 * t21 * t14,
+                                                t7,
+                                                T::fmuladd(
+                                                    T::lit(2.0),
+                                                    t78 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(2.0),
+                                                        t79 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                        T::fmuladd(
+                                                            t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
+                                                            t7,
+                                                            T::fmuladd(
+                                                                t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
+                                                                t7,
+                                                                T::lit(2.0)
+                                                                    * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t157 = T::fmuladd(
+        t96 * t80 * t21,
+        t62,
+        T::fmuladd(
+            t94 * t80 * t21,
+            t62,
+            T::fmuladd(
+                t104 * t50 * t53 * t52 * t67 * t57,
+                t7,
+                T::fmuladd(
+                    T::lit(3.0),
+                    t102 * t1 * t53 * t52 * t67 * t62 * t7,
+                    T::fmuladd(
+                        T::lit(3.0),
+                        t101 * t1 * t53 * t52 * t67 * t62 * t7,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            t100 * t50 * t53 * t52 * t67 * t14 * t7,
+                            T::fmuladd(
+                                T::lit(3.0),
+                                t98 * t1 * t53 * t52 * t67 * t62 * t7,
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                        T::fmuladd(
+                                            T::lit(4.0),
+                                            t99 * t20 * t53 * t9 * t67 * t24 * t62,
+                                            T::fmuladd(
+                                                T::lit(2.0),
+                                                t19 * t53 * t80 * t67 * t62,
+                                                T::fmuladd(
+                                                    T::lit(2.0),
+                                                    t69 * t76 * t62 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(4.0),
+                                                        t60 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                        T::fmuladd(
+                                                            T::lit(2.0),
+                                                            t97 * t9 * t21 * t62,
+                                                            T::fmuladd(
+                                                                T::lit(2.0),
+                                                                t96 * t9 * t21 * t62,
+                                                                T::lit(2.0) * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t158 = T::fmuladd(
+        T::lit(2.0),
+        t114 * t9 * t21 * t57,
+        T::fmuladd(
+            T::lit(2.0),
+            t113 * t9 * t21 * t14,
+            T::fmuladd(
+                t112 * t93 * t53 * t76 * t14 * t49,
+                t7,
+                T::fmuladd(
+                    t111 * t93 * t53 * t76 * t57 * t49,
+                    t7,
+                    T::fmuladd(
+                        t110 * t93 * t53 * t76 * t14 * t49,
+                        t7,
+                        T::fmuladd(
+                            t109 * t93 * t53 * t76 * t14 * t49,
+                            t7,
+                            T::fmuladd(
+                                t112 * t20 * t50 * t53 * t76 * t57 * t36,
+                                t7,
+                                T::fmuladd(
+                                    t111 * t20 * t50 * t53 * t76 * t36 * t14,
+                                    t7,
+                                    T::fmuladd(
+                                        t110 * t20 * t50 * t53 * t76 * t57 * t36,
+                                        t7,
+                                        T::fmuladd(
+                                            t109 * t20 * t50 * t53 * t76 * t57 * t36,
+                                            t7,
+                                            T::fmuladd(
+                                                T::lit(2.0),
+                                                t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                T::fmuladd(
+                                                    T::lit(2.0),
+                                                    t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(2.0),
+                                                        t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7,
+                                                        T::fmuladd(
+                                                            T::lit(2.0),
+                                                            t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                            T::fmuladd(
+                                                                t103 * p.l1 * t1 * t53 * t80 * t21,
+                                                                t57,
+                                                                t97 * t80 * t21 * t62,
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t159 = T::fmuladd(
+        T::lit(4.0),
+        t35 * t53 * t80 * t67 * t62,
+        T::fmuladd(
+            T::lit(2.0),
+            t73 * p.l1 * t1 * t53 * t80 * t67 * t14,
+            T::fmuladd(
+                T::lit(2.0),
+                t119 * p.l1 * t53 * t80 * t67 * t62,
+                T::fmuladd(
+                    T::lit(2.0),
+                    t70 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                    T::fmuladd(
+                        T::lit(2.0),
+                        t31 * t53 * t80 * t67 * t62,
+                        T::fmuladd(
+                            T::lit(4.0),
+                            t124 * t1 * t53 * t52 * t76 * t62 * t7,
+                            T::fmuladd(
+                                T::lit(2.0),
+                                t82 * t76 * t14 * t7,
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t120 * t1 * t53 * t52 * t76 * t62 * t7,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t81 * t76 * t57 * t7,
+                                        T::fmuladd(
+                                            T::lit(2.0),
+                                            t117 * t1 * t53 * t52 * t76 * t62 * t7,
+                                            T::fmuladd(
+                                                T::lit(4.0),
+                                                t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                T::fmuladd(
+                                                    T::lit(4.0),
+                                                    t123 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                    T::fmuladd(
+                                                        T::lit(4.0),
+                                                        t122 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                        T::fmuladd(
+                                                            T::lit(4.0),
+                                                            t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                            T::fmuladd(
+                                                                T::lit(2.0),
+                                                                t116 * t9 * t21 * t14,
+                                                                T::lit(2.0) * (t115 * t9 * t21 * t14),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t160 = T::fmuladd(
+        T::lit(4.0),
+        t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+        T::fmuladd(
+            T::lit(8.0),
+            t134 * t20 * t53 * t9 * t76 * t24 * t62,
+            T::fmuladd(
+                T::lit(4.0),
+                t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                T::fmuladd(
+                    T::lit(8.0),
+                    t130 * t20 * t53 * t9 * t76 * t24 * t62,
+                    T::fmuladd(
+                        t116 * t80 * t21,
+                        t14,
+                        T::fmuladd(
+                            t115 * t80 * t21,
+                            t14,
+                            T::fmuladd(
+                                t114 * t80 * t21,
+                                t57,
+                                T::fmuladd(
+                                    t113 * t80 * t21,
+                                    t14,
+                                    T::fmuladd(
+                                        T::lit(3.0),
+                                        t128 * t50 * t53 * t52 * t67 * t14 * t7,
+                                        T::fmuladd(
+                                            T::lit(3.0),
+                                            t127 * t50 * t53 * t52 * t67 * t14 * t7,
+                                            T::fmuladd(
+                                                T::lit(3.0),
+                                                t126 * t50 * t53 * t52 * t67 * t57 * t7,
+                                                T::fmuladd(
+                                                    T::lit(3.0),
+                                                    t125 * t50 * t53 * t52 * t67 * t14 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(4.0),
+                                                        t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                        T::fmuladd(
+                                                            T::lit(4.0),
+                                                            t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                            T::fmuladd(
+                                                                T::lit(4.0),
+                                                                t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
+                                                                T::lit(4.0) * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t161 = T::fmuladd(
+        T::lit(4.0),
+        t143 * p.l1 * t1 * t53 * t80 * t67 * t14,
+        T::fmuladd(
+            T::lit(2.0),
+            t141 * p.l1 * t1 * t53 * t80 * t67 * t57,
+            T::fmuladd(
+                T::lit(2.0),
+                t139 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                T::fmuladd(
+                    T::lit(4.0),
+                    t137 * p.l1 * t53 * t80 * t67 * t62,
+                    T::fmuladd(
+                        T::lit(2.0),
+                        t135 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            t131 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                            T::fmuladd(
+                                T::lit(4.0),
+                                t144 * t50 * t53 * t52 * t76 * t14 * t7,
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t142 * t50 * t53 * t52 * t76 * t57 * t7,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t140 * t50 * t53 * t52 * t76 * t57 * t7,
+                                        T::fmuladd(
+                                            T::lit(4.0),
+                                            t138 * t1 * t53 * t52 * t76 * t62 * t7,
+                                            T::fmuladd(
+                                                T::lit(2.0),
+                                                t136 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                T::fmuladd(
+                                                    T::lit(2.0),
+                                                    t132 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(8.0),
+                                                        t146 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                        T::fmuladd(
+                                                            T::lit(8.0),
+                                                            t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                            T::fmuladd(
+                                                                T::lit(4.0),
+                                                                t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                T::lit(4.0) * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t162 = T::fmuladd(
+        -s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3,
+        t49,
+        T::fmuladd(
+            -T::lit(2.0),
+            ddq1 * t0 * t50 * t21 * t11 * t49 * t7,
+            T::fmuladd(
+                -c_q3 * p.l1 * p.g * t3 * t37,
+                t49,
+                T::fmuladd(
+                    -c_q2 * p.l1 * p.m2 * p.g * t3,
+                    t36,
+                    T::fmuladd(
+                        T::lit(4.0),
+                        t153 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                        T::fmuladd(
+                            T::lit(4.0),
+                            t151 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                            T::fmuladd(
+                                T::lit(4.0),
+                                t149 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                T::fmuladd(
+                                    T::lit(4.0),
+                                    t147 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                    T::fmuladd(
+                                        T::lit(4.0),
+                                        t154 * t50 * t53 * t52 * t76 * t57 * t7,
+                                        T::fmuladd(
+                                            T::lit(4.0),
+                                            t152 * t50 * t53 * t52 * t76 * t14 * t7,
+                                            T::fmuladd(
+                                                T::lit(4.0),
+                                                t150 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                T::fmuladd(
+                                                    T::lit(4.0),
+                                                    t148 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                    T::fmuladd(
+                                                        T::lit(8.0),
+                                                        t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                        T::fmuladd(
+                                                            T::lit(8.0),
+                                                            t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                            T::fmuladd(
+                                                                T::lit(8.0),
+                                                                t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                T::lit(8.0) * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t163 = T::fmuladd(
+        -t91 * t20 * t1 * t53 * t76 * t36 * t62,
+        t7,
+        T::fmuladd(
+            -t89 * t20 * t1 * t53 * t76 * t36 * t62,
+            t7,
+            T::fmuladd(
+                -t88 * t20 * t1 * t53 * t76 * t36 * t62,
+                t7,
+                T::fmuladd(
+                    -T::lit(2.0),
+                    t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                            T::fmuladd(
+                                -t18 * t53 * t80 * t21,
+                                t62,
+                                T::fmuladd(
+                                    -t79 * t1 * t53 * t52 * t67 * t62,
+                                    t7,
+                                    T::fmuladd(
+                                        -T::lit(2.0),
+                                        t78 * t20 * t53 * t9 * t67 * t24 * t62,
+                                        T::fmuladd(
+                                            -t77 * t50 * t53 * t76 * t62 * t49,
+                                            t7,
+                                            T::fmuladd(
+                                                -T::lit(2.0),
+                                                t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                T::fmuladd(
+                                                    -t69 * t21 * t62,
+                                                    t7,
+                                                    T::fmuladd(
+                                                        -T::lit(2.0),
+                                                        t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
+                                                        T::fmuladd(
+                                                            -t64 * t21 * t62,
+                                                            t7,
+                                                            T::fmuladd(-t56, t9, -(t53 * t55 * t11)),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t164 = T::fmuladd(
+        -T::lit(2.0),
+        t121 * p.l1 * t53 * t80 * t67 * t62,
+        T::fmuladd(
+            -T::lit(2.0),
+            t123 * t1 * t53 * t52 * t76 * t62 * t7,
+            T::fmuladd(
+                -T::lit(2.0),
+                t122 * t1 * t53 * t52 * t76 * t62 * t7,
+                T::fmuladd(
+                    -T::lit(8.0),
+                    t124 * t20 * t53 * t9 * t76 * t24 * t62,
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        t120 * t20 * t53 * t9 * t76 * t24 * t62,
+                        T::fmuladd(
+                            -T::lit(4.0),
+                            t117 * t20 * t53 * t9 * t76 * t24 * t62,
+                            T::fmuladd(
+                                -t95 * t80 * t21,
+                                t62,
+                                T::fmuladd(
+                                    -T::lit(3.0),
+                                    t99 * t1 * t53 * t52 * t67 * t62 * t7,
+                                    T::fmuladd(
+                                        -T::lit(4.0),
+                                        t102 * t20 * t53 * t9 * t67 * t24 * t62,
+                                        T::fmuladd(
+                                            -T::lit(4.0),
+                                            t101 * t20 * t53 * t9 * t67 * t24 * t62,
+                                            T::fmuladd(
+                                                -T::lit(4.0),
+                                                t98 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                T::fmuladd(
+                                                    -T::lit(2.0),
+                                                    t5 * p.l1 * t53 * t80 * t67 * t62,
+                                                    T::fmuladd(
+                                                        -T::lit(2.0),
+                                                        t68 * t76 * t62 * t7,
+                                                        T::fmuladd(
+                                                            -T::lit(4.0),
+                                                            t63 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                            T::fmuladd(
+                                                                -T::lit(2.0),
+                                                                t95 * t9 * t21 * t62,
+                                                                -(t90 * t50 * t53 * t76 * t62 * t49 * t7),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t165 = T::fmuladd(
+        -T::lit(4.0),
+        t145 * p.l1 * t53 * t80 * t67 * t62,
+        T::fmuladd(
+            -T::lit(4.0),
+            t133 * p.l1 * t53 * t80 * t67 * t62,
+            T::fmuladd(
+                -T::lit(4.0),
+                t129 * p.l1 * t53 * t80 * t67 * t62,
+                T::fmuladd(
+                    -T::lit(4.0),
+                    t146 * t1 * t53 * t52 * t76 * t62 * t7,
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        t134 * t1 * t53 * t52 * t76 * t62 * t7,
+                        T::fmuladd(
+                            -T::lit(4.0),
+                            t130 * t1 * t53 * t52 * t76 * t62 * t7,
+                            T::fmuladd(
+                                -T::lit(8.0),
+                                t138 * t20 * t53 * t9 * t76 * t24 * t62,
+                                -(T::lit(2.0) * (t33 * t53 * t80 * t67 * t62)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t166 = t12 * dq1;
+    let t167 = t59 * t9;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -1396,675 +2032,8 @@ pub fn linearisation_terms<T: crate::Real>(
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    T::fmuladd(
-                        -T::lit(4.0),
-                        t145 * p.l1 * t53 * t80 * t67 * t62,
-                        T::fmuladd(
-                            -T::lit(4.0),
-                            t133 * p.l1 * t53 * t80 * t67 * t62,
-                            T::fmuladd(
-                                -T::lit(4.0),
-                                t129 * p.l1 * t53 * t80 * t67 * t62,
-                                T::fmuladd(
-                                    -T::lit(4.0),
-                                    t146 * t1 * t53 * t52 * t76 * t62 * t7,
-                                    T::fmuladd(
-                                        -T::lit(4.0),
-                                        t134 * t1 * t53 * t52 * t76 * t62 * t7,
-                                        T::fmuladd(
-                                            -T::lit(4.0),
-                                            t130 * t1 * t53 * t52 * t76 * t62 * t7,
-                                            T::fmuladd(
-                                                -T::lit(8.0),
-                                                t138 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                T::fmuladd(
-                                                    -T::lit(2.0),
-                                                    t33 * t53 * t80 * t67 * t62,
-                                                    T::fmuladd(
-                                                        -T::lit(2.0),
-                                                        t121 * p.l1 * t53 * t80 * t67 * t62,
-                                                        T::fmuladd(
-                                                            -T::lit(2.0),
-                                                            t123 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                            T::fmuladd(
-                                                                -T::lit(2.0),
-                                                                t122 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                                T::fmuladd(
-                                                                    -T::lit(8.0),
-                                                                    t124 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                    T::fmuladd(
-                                                                        -T::lit(4.0),
-                                                                        t120 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                        T::fmuladd(
-                                                                            -T::lit(4.0),
-                                                                            t117 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                            T::fmuladd(
-                                                                                -t95 * t80 * t21,
-                                                                                t62,
-                                                                                T::fmuladd(
-                                                                                    -T::lit(3.0),
-                                                                                    t99 * t1 * t53 * t52 * t67 * t62 * t7,
-                                                                                    T::fmuladd(
-                                                                                        -T::lit(4.0),
-                                                                                        t102 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                        T::fmuladd(
-                                                                                            -T::lit(4.0),
-                                                                                            t101 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                            T::fmuladd(
-                                                                                                -T::lit(4.0),
-                                                                                                t98 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                                T::fmuladd(
-                                                                                                    -T::lit(2.0),
-                                                                                                    t5 * p.l1 * t53 * t80 * t67 * t62,
-                                                                                                    T::fmuladd(
-                                                                                                        -T::lit(2.0),
-                                                                                                        t68 * t76 * t62 * t7,
-                                                                                                        T::fmuladd(
-                                                                                                            -T::lit(4.0),
-                                                                                                            t63 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                            T::fmuladd(
-                                                                                                                -T::lit(2.0),
-                                                                                                                t95 * t9 * t21 * t62,
-                                                                                                                T::fmuladd(
-                                                                                                                    -t90 * t50 * t53 * t76 * t62 * t49,
-                                                                                                                    t7,
-                                                                                                                    T::fmuladd(
-                                                                                                                        -t91 * t20 * t1 * t53 * t76 * t36 * t62,
-                                                                                                                        t7,
-                                                                                                                        T::fmuladd(
-                                                                                                                            -t89 * t20 * t1 * t53 * t76 * t36 * t62,
-                                                                                                                            t7,
-                                                                                                                            T::fmuladd(
-                                                                                                                                -t88 * t20 * t1 * t53 * t76 * t36 * t62,
-                                                                                                                                t7,
-                                                                                                                                T::fmuladd(
-                                                                                                                                    -T::lit(2.0),
-                                                                                                                                    t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
-                                                                                                                                    T::fmuladd(
-                                                                                                                                        -T::lit(2.0),
-                                                                                                                                        t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
-                                                                                                                                        T::fmuladd(
-                                                                                                                                            -T::lit(2.0),
-                                                                                                                                            t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
-                                                                                                                                            T::fmuladd(
-                                                                                                                                                -t18 * t53 * t80 * t21,
-                                                                                                                                                t62,
-                                                                                                                                                T::fmuladd(
-                                                                                                                                                    -t79 * t1 * t53 * t52 * t67 * t62,
-                                                                                                                                                    t7,
-                                                                                                                                                    T::fmuladd(
-                                                                                                                                                        -T::lit(2.0),
-                                                                                                                                                        t78 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                                                                                        T::fmuladd(
-                                                                                                                                                            -t77 * t50 * t53 * t76 * t62 * t49,
-                                                                                                                                                            t7,
-                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                -T::lit(2.0),
-                                                                                                                                                                t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
-                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                    -t69 * t21 * t62,
-                                                                                                                                                                    t7,
-                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                        -T::lit(2.0),
-                                                                                                                                                                        t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
-                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                            -t64 * t21 * t62,
-                                                                                                                                                                            t7,
-                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                -t56,
-                                                                                                                                                                                t9,
-                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                    -t53 * t55,
-                                                                                                                                                                                    t11,
-                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                        -s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3,
-                                                                                                                                                                                        t49,
-                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                            -T::lit(2.0),
-                                                                                                                                                                                            ddq1 * t0 * t50 * t21 * t11 * t49 * t7,
-                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                -c_q3 * p.l1 * p.g * t3 * t37,
-                                                                                                                                                                                                t49,
-                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                    -c_q2 * p.l1 * p.m2 * p.g * t3,
-                                                                                                                                                                                                    t36,
-                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                        t153 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                            t151 * p.l1 * t1 * t53 * t80 * t67 * t14,
-                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                t149 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                    t147 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                        t154 * t50 * t53 * t52 * t76 * t57 * t7,
-                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                            t152 * t50 * t53 * t52 * t76 * t14 * t7,
-                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                t150 * t50 * t53 * t52 * t76 * t57 * t7,
-                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                    t148 * t50 * t53 * t52 * t76 * t57 * t7,
-                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                        T::lit(8.0),
-                                                                                                                                                                                                                                        t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                            T::lit(8.0),
-                                                                                                                                                                                                                                            t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
-                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                T::lit(8.0),
-                                                                                                                                                                                                                                                t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                    T::lit(8.0),
-                                                                                                                                                                                                                                                    t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                        t143 * p.l1 * t1 * t53 * t80 * t67 * t14,
-                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                            t141 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                t139 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                                                    t137 * p.l1 * t53 * t80 * t67 * t62,
-                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                        t135 * p.l1 * t1 * t53 * t80 * t67 * t14,
-                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                            t131 * p.l1 * t1 * t53 * t80 * t67 * t14,
-                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                                                                t144 * t50 * t53 * t52 * t76 * t14 * t7,
-                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                    t142 * t50 * t53 * t52 * t76 * t57 * t7,
-                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                        t140 * t50 * t53 * t52 * t76 * t57 * t7,
-                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                                                                                            t138 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                t136 * t50 * t53 * t52 * t76 * t14 * t7,
-                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                    t132 * t50 * t53 * t52 * t76 * t14 * t7,
-                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                        T::lit(8.0),
-                                                                                                                                                                                                                                                                                                        t146 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                            T::lit(8.0),
-                                                                                                                                                                                                                                                                                                            t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
-                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                    t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                        t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                            T::lit(8.0),
-                                                                                                                                                                                                                                                                                                                            t134 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                    T::lit(8.0),
-                                                                                                                                                                                                                                                                                                                                    t130 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                        t116 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                        t14,
-                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                            t115 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                            t14,
-                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                t114 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                t57,
-                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                    t113 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                    t14,
-                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                        T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                        t128 * t50 * t53 * t52 * t67 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                            T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                            t127 * t50 * t53 * t52 * t67 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                                t126 * t50 * t53 * t52 * t67 * t57 * t7,
-                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                    T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                                    t125 * t50 * t53 * t52 * t67 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                        t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                            t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                    t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                        t35 * t53 * t80 * t67 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                            t73 * p.l1 * t1 * t53 * t80 * t67 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                t119 * p.l1 * t53 * t80 * t67 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                    t70 * p.l1 * t1 * t53 * t80 * t67 * t57,
-                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                        t31 * t53 * t80 * t67 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                            t124 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                t82 * t76 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                    t120 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                        t81 * t76 * t57 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                            t117 * t1 * t53 * t52 * t76 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                    t123 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                        t122 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                            t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                t116 * t9 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                    t115 * t9 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                        t114 * t9 * t21 * t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                            t113 * t9 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                t112 * t93 * t53 * t76 * t14 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t111 * t93 * t53 * t76 * t57 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t110 * t93 * t53 * t76 * t14 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t109 * t93 * t53 * t76 * t14 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t112 * t20 * t50 * t53 * t76 * t57 * t36,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t111 * t20 * t50 * t53 * t76 * t36 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t110 * t20 * t50 * t53 * t76 * t57 * t36,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t109 * t20 * t50 * t53 * t76 * t57 * t36,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t103 * p.l1 * t1 * t53 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t97 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t96 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t94 * t80 * t21,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t104 * t50 * t53 * t52 * t67 * t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t102 * t1 * t53 * t52 * t67 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t101 * t1 * t53 * t52 * t67 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t100 * t50 * t53 * t52 * t67 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(3.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t98 * t1 * t53 * t52 * t67 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t99 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t19 * t53 * t80 * t67 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t69 * t76 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t60 * t20 * t53 * t9 * t76 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t97 * t9 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t96 * t9 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t85 * p.l1 * t1 * t53 * t9 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t94 * t9 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t92 * t93 * t53 * t76 * t57 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t91 * t50 * t53 * t76 * t62 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t89 * t50 * t53 * t76 * t62 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t88 * t50 * t53 * t76 * t62 * t49,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t92 * t20 * t50 * t53 * t76 * t36 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t90 * t20 * t1 * t53 * t76 * t36 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t82 * t21 * t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t81 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t78 * t1 * t53 * t52 * t67 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t79 * t20 * t53 * t9 * t67 * t24 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t17 * t53 * t9 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t77 * t20 * t1 * t53 * t76 * t36 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t75 * t21 * t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t72 * t21 * t14,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t68 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t65 * t55,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t57,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t61 * t21 * t62,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            s_q3 * p.l3 * p.g * t9,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t37,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                s_q2 * p.m2 * p.l2 * p.g,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t52,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                s_q1 * p.m1 * p.l1 * p.g,
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                                ),
-                                                                                                                                                                                                                            ),
-                                                                                                                                                                                                                        ),
-                                                                                                                                                                                                                    ),
-                                                                                                                                                                                                                ),
-                                                                                                                                                                                                            ),
-                                                                                                                                                                                                        ),
-                                                                                                                                                                                                    ),
-                                                                                                                                                                                                ),
-                                                                                                                                                                                            ),
-                                                                                                                                                                                        ),
-                                                                                                                                                                                    ),
-                                                                                                                                                                                ),
-                                                                                                                                                                            ),
-                                                                                                                                                                        ),
-                                                                                                                                                                    ),
-                                                                                                                                                                ),
-                                                                                                                                                            ),
-                                                                                                                                                        ),
-                                                                                                                                                    ),
-                                                                                                                                                ),
-                                                                                                                                            ),
-                                                                                                                                        ),
-                                                                                                                                    ),
-                                                                                                                                ),
-                                                                                                                            ),
-                                                                                                                        ),
-                                                                                                                    ),
-                                                                                                                ),
-                                                                                                            ),
-                                                                                                        ),
-                                                                                                    ),
-                                                                                                ),
-                                                                                            ),
-                                                                                        ),
-                                                                                    ),
-                                                                                ),
-                                                                            ),
-                                                                        ),
-                                                                    ),
-                                                                ),
-                                                            ),
-                                                        ),
-                                                    ),
-                                                ),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
+                    t155 + t156 + t157 + t158 + t159 + t160 + t161 + t162 + t163 + t164
+                        + t165,
                     s_q4 * p.l1 * t1 * t3
                         * T::fmuladd(
                             T::lit(2.0),
@@ -2079,7 +2048,7 @@ pub fn linearisation_terms<T: crate::Real>(
                             t58 * p.l1 * t1 * t53 * t3 * t14 * t49,
                             T::fmuladd(
                                 T::lit(4.0),
-                                t155 * dq4 * p.l1 * t1 * t3 * t14 * t7,
+                                t166 * dq4 * p.l1 * t1 * t3 * t14 * t7,
                                 T::fmuladd(
                                     T::lit(2.0),
                                     t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7,
@@ -2106,12 +2075,12 @@ pub fn linearisation_terms<T: crate::Real>(
                                 T::fmuladd(
                                     t58 * dq4 * p.l1 * t1 * t3 * t14,
                                     t7,
-                                    t155 * p.l1 * t1 * t3 * t57 * t49,
+                                    t166 * p.l1 * t1 * t3 * t57 * t49,
                                 ),
                             ) * t7),
-                    T::lit(2.0) * (t156 * t57),
+                    T::lit(2.0) * (t167 * t57),
                 ],
-                [T::lit(2.0) * (t156 * t14), T::lit(0.0)],
+                [T::lit(2.0) * (t167 * t14), T::lit(0.0)],
             ]),
         ),
     )
@@ -2575,57 +2544,58 @@ pub fn contribution_link3<T: crate::Real>(
     let t17 = t10 * t16 * p.l1;
     let t18 = t5 * c_q2 * c_q3 * p.l1;
     let t19 = t11 * t16 * p.l1;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                -(t1 * t3
-                    * T::fmuladd(
-                        t1 * (dq1 * dq1) * t3 * t4,
+    let t20 = T::fmuladd(
+        -t19 * t0 * t14,
+        t6,
+        T::fmuladd(
+            -t17 * t0 * t14,
+            t6,
+            T::fmuladd(
+                -t15 * t0 * t14,
+                t6,
+                T::fmuladd(
+                    -t18 * t9 * t14,
+                    t12,
+                    T::fmuladd(
+                        -t13 * t9 * t14,
+                        t12,
                         T::fmuladd(
-                            -t19 * t0 * t14,
-                            t6,
+                            -t8 * p.l1 * t9 * t3,
+                            t12,
                             T::fmuladd(
-                                -t17 * t0 * t14,
-                                t6,
+                                -t7 * p.l1 * t9 * t3,
+                                t12,
                                 T::fmuladd(
-                                    -t15 * t0 * t14,
+                                    t18 * t0 * t14,
                                     t6,
                                     T::fmuladd(
-                                        -t18 * t9 * t14,
+                                        t19 * t9 * t14,
                                         t12,
                                         T::fmuladd(
-                                            -t13 * t9 * t14,
+                                            t17 * t9 * t14,
                                             t12,
                                             T::fmuladd(
-                                                -t8 * p.l1 * t9 * t3,
+                                                t15 * t9 * t14,
                                                 t12,
-                                                T::fmuladd(
-                                                    -t7 * p.l1 * t9 * t3,
-                                                    t12,
-                                                    T::fmuladd(
-                                                        t18 * t0 * t14,
-                                                        t6,
-                                                        T::fmuladd(
-                                                            t19 * t9 * t14,
-                                                            t12,
-                                                            T::fmuladd(
-                                                                t17 * t9 * t14,
-                                                                t12,
-                                                                T::fmuladd(
-                                                                    t15 * t9 * t14,
-                                                                    t12,
-                                                                    T::fmuladd(t13 * t0 * t14, t6, t7 + t8),
-                                                                ),
-                                                            ),
-                                                        ),
-                                                    ),
-                                                ),
+                                                T::fmuladd(t13 * t0 * t14, t6, t7 + t8),
                                             ),
                                         ),
                                     ),
                                 ),
                             ),
                         ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                -(t1 * t3
+                    * T::fmuladd(
+                        t1 * (dq1 * dq1) * t3 * t4,
+                        t20,
                         T::fmuladd(
                             ddq1 * p.l1 * t0 * t3 * t4,
                             t6,

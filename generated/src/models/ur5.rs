@@ -739,8 +739,8 @@ pub fn bias<T: crate::Real>(
         wrist_2_joint,
         wrist_3_joint,
     ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
@@ -1576,8 +1576,8 @@ pub fn generalized_forces<T: crate::Real>(
         wrist_2_joint,
         wrist_3_joint,
     ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
@@ -2094,6 +2094,42 @@ pub fn generalized_forces<T: crate::Real>(
             -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
         ) + T::fmuladd(-t16, t32, t15 * t33),
     ) + T::fmuladd(-T::lit(0.39225), t144, t143);
+    let t148 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.2125),
+            p.m_upper_arm_link
+                * T::fmuladd(
+                    T::lit(0.2125),
+                    t5,
+                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                ),
+            T::lit(0.11336)
+                * (p.m_upper_arm_link
+                    * (T::fmuladd(-dshoulder_lift_joint, t8, T::lit(0.2125) * t9)
+                        + T::fmuladd(T::lit(0.11336), t5, t6))),
+        )
+            + (T::fmuladd(
+                -ddshoulder_lift_joint,
+                p.ixy_upper_arm_link,
+                T::fmuladd(p.iyy_upper_arm_link, t5, p.iyz_upper_arm_link * t4),
+            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+            + T::fmuladd(
+                T::lit(0.425),
+                t31 + t140,
+                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+            ),
+        s_shoulder_lift_joint
+            * (T::fmuladd(
+                -T::lit(0.11336),
+                t11,
+                T::fmuladd(
+                    -ddshoulder_lift_joint,
+                    p.ixz_upper_arm_link,
+                    T::fmuladd(p.iyz_upper_arm_link, t5, p.izz_upper_arm_link * t4),
+                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2101,54 +2137,7 @@ pub fn generalized_forces<T: crate::Real>(
                     T::lit(0.0000037249),
                     p.m_shoulder_link * ddshoulder_pan_joint,
                     ddshoulder_pan_joint * p.iyy_shoulder_link,
-                )
-                    + T::fmuladd(
-                        c_shoulder_lift_joint,
-                        T::fmuladd(
-                            T::lit(0.2125),
-                            p.m_upper_arm_link
-                                * T::fmuladd(
-                                    T::lit(0.2125),
-                                    t5,
-                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
-                                ),
-                            T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * (T::fmuladd(
-                                        -dshoulder_lift_joint,
-                                        t8,
-                                        T::lit(0.2125) * t9,
-                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
-                        )
-                            + (T::fmuladd(
-                                -ddshoulder_lift_joint,
-                                p.ixy_upper_arm_link,
-                                T::fmuladd(
-                                    p.iyy_upper_arm_link,
-                                    t5,
-                                    p.iyz_upper_arm_link * t4,
-                                ),
-                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
-                            + T::fmuladd(
-                                T::lit(0.425),
-                                t31 + t140,
-                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
-                            ),
-                        s_shoulder_lift_joint
-                            * (T::fmuladd(
-                                -T::lit(0.11336),
-                                t11,
-                                T::fmuladd(
-                                    -ddshoulder_lift_joint,
-                                    p.ixz_upper_arm_link,
-                                    T::fmuladd(
-                                        p.iyz_upper_arm_link,
-                                        t5,
-                                        p.izz_upper_arm_link * t4,
-                                    ),
-                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
-                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
-                    ),
+                ) + t148,
                 T::fmuladd(
                     -T::lit(0.2125),
                     t11,
@@ -2217,8 +2206,8 @@ pub fn inverse_dynamics<T: crate::Real>(
         wrist_2_joint,
         wrist_3_joint,
     ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
@@ -2735,6 +2724,42 @@ pub fn inverse_dynamics<T: crate::Real>(
             -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
         ) + T::fmuladd(-t16, t32, t15 * t33),
     ) + T::fmuladd(-T::lit(0.39225), t144, t143);
+    let t148 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.2125),
+            p.m_upper_arm_link
+                * T::fmuladd(
+                    T::lit(0.2125),
+                    t5,
+                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                ),
+            T::lit(0.11336)
+                * (p.m_upper_arm_link
+                    * (T::fmuladd(-dshoulder_lift_joint, t8, T::lit(0.2125) * t9)
+                        + T::fmuladd(T::lit(0.11336), t5, t6))),
+        )
+            + (T::fmuladd(
+                -ddshoulder_lift_joint,
+                p.ixy_upper_arm_link,
+                T::fmuladd(p.iyy_upper_arm_link, t5, p.iyz_upper_arm_link * t4),
+            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+            + T::fmuladd(
+                T::lit(0.425),
+                t31 + t140,
+                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+            ),
+        s_shoulder_lift_joint
+            * (T::fmuladd(
+                -T::lit(0.11336),
+                t11,
+                T::fmuladd(
+                    -ddshoulder_lift_joint,
+                    p.ixz_upper_arm_link,
+                    T::fmuladd(p.iyz_upper_arm_link, t5, p.izz_upper_arm_link * t4),
+                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2742,54 +2767,7 @@ pub fn inverse_dynamics<T: crate::Real>(
                     T::lit(0.0000037249),
                     p.m_shoulder_link * ddshoulder_pan_joint,
                     ddshoulder_pan_joint * p.iyy_shoulder_link,
-                )
-                    + T::fmuladd(
-                        c_shoulder_lift_joint,
-                        T::fmuladd(
-                            T::lit(0.2125),
-                            p.m_upper_arm_link
-                                * T::fmuladd(
-                                    T::lit(0.2125),
-                                    t5,
-                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
-                                ),
-                            T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * (T::fmuladd(
-                                        -dshoulder_lift_joint,
-                                        t8,
-                                        T::lit(0.2125) * t9,
-                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
-                        )
-                            + (T::fmuladd(
-                                -ddshoulder_lift_joint,
-                                p.ixy_upper_arm_link,
-                                T::fmuladd(
-                                    p.iyy_upper_arm_link,
-                                    t5,
-                                    p.iyz_upper_arm_link * t4,
-                                ),
-                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
-                            + T::fmuladd(
-                                T::lit(0.425),
-                                t31 + t140,
-                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
-                            ),
-                        s_shoulder_lift_joint
-                            * (T::fmuladd(
-                                -T::lit(0.11336),
-                                t11,
-                                T::fmuladd(
-                                    -ddshoulder_lift_joint,
-                                    p.ixz_upper_arm_link,
-                                    T::fmuladd(
-                                        p.iyz_upper_arm_link,
-                                        t5,
-                                        p.izz_upper_arm_link * t4,
-                                    ),
-                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
-                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
-                    ),
+                ) + t148,
                 T::fmuladd(
                     -T::lit(0.2125),
                     t11,
@@ -2838,834 +2816,1013 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[tau_shoulder_pan_joint, tau_shoulder_lift_joint, tau_elbow_joint,
     tau_wrist_1_joint, tau_wrist_2_joint, tau_wrist_3_joint]] = tau.data.0;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint,
-        s_wrist_1_joint,
-        s_wrist_2_joint,
-        s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint,
-        c_wrist_1_joint,
-        c_wrist_2_joint,
-        c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint,
-        elbow_joint,
-        wrist_1_joint,
-        wrist_2_joint,
-        wrist_3_joint,
-    ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
-    let t2 = dshoulder_lift_joint * t1;
-    let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * p.g;
-    let t5 = c_shoulder_lift_joint * p.g;
-    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
-    let t7 = t1 * t1;
-    let t8 = t0 * t1;
-    let t9 = T::fmuladd(
-        -dshoulder_lift_joint,
-        p.ixz_upper_arm_link,
-        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
-    );
-    let t10 = T::fmuladd(
-        -dshoulder_lift_joint,
-        p.ixy_upper_arm_link,
-        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
-    );
-    let t11 = T::fmuladd(
-        dshoulder_lift_joint,
-        p.ixx_upper_arm_link,
-        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
-    );
-    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
-    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
-    let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = (-T::lit(0.425)) * t3;
-    let t16 = t4
-        + T::fmuladd(
-            T::lit(0.425),
-            dshoulder_lift_joint * dshoulder_lift_joint,
-            T::lit(0.425) * t7,
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t1, t2, t3, t4, t6, t7, t9, t10, t11, t12, t13,
+    t14, t20, t21, t22, t23, t24, t25, t29, t30, t31, t32, t33, t34, t38, t39, t40, t62,
+    t63, t65, t66, t67, t69, t70, t71, t77, t81, t82, t87, t88, t93, t94, t95, t119,
+    t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint,
+            elbow_joint,
+            wrist_1_joint,
+            wrist_2_joint,
+            wrist_3_joint,
+        ]);
+        let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t2 = dshoulder_lift_joint * t1;
+        let t3 = dshoulder_lift_joint * t0;
+        let t4 = s_shoulder_lift_joint * p.g;
+        let t5 = c_shoulder_lift_joint * p.g;
+        let t6 = T::fmuladd(
+            -T::lit(0.11336),
+            t0,
+            (-T::lit(0.2125)) * dshoulder_lift_joint,
         );
-    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
-    let t18 = t13 * t13;
-    let t19 = t12 * t13;
-    let t20 = T::fmuladd(
-        -p.ixz_forearm_link,
-        t14,
-        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
-    );
-    let t21 = T::fmuladd(
-        -p.ixy_forearm_link,
-        t14,
-        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
-    );
-    let t22 = T::fmuladd(
-        p.ixx_forearm_link,
-        t14,
-        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
-    );
-    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
-    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
-    let t25 = dwrist_1_joint + t14;
-    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
-    let t27 = t23 * t25;
-    let t28 = t23 * t23;
-    let t29 = T::fmuladd(
-        p.ixy_wrist_1_link,
-        t25,
-        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
-    );
-    let t30 = T::fmuladd(
-        -p.iyz_wrist_1_link,
-        t25,
-        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
-    );
-    let t31 = T::fmuladd(
-        p.iyy_wrist_1_link,
-        t25,
-        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
-    );
-    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
-    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
-    let t34 = dwrist_2_joint - t24;
-    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
-    let t36 = t32 * t34;
-    let t37 = t32 * t32;
-    let t38 = T::fmuladd(
-        -p.ixy_wrist_2_link,
-        t34,
-        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
-    );
-    let t39 = T::fmuladd(
-        -p.iyz_wrist_2_link,
-        t34,
-        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
-    );
-    let t40 = T::fmuladd(
-        p.iyy_wrist_2_link,
-        t34,
-        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
-    );
-    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
-    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
-    let t43 = dwrist_3_joint + t33;
-    let t44 = t41 * t43;
-    let t45 = t42 * t43;
-    let t46 = t41 * t41;
-    let t47 = t42 * t42;
-    let t48 = T::fmuladd(
-        p.ixz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
-    );
-    let t49 = T::fmuladd(
-        p.iyz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
-    );
-    let t50 = T::fmuladd(
-        p.izz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
-    );
-    let t51 = T::fmuladd(
-        p.ixz_ft_sensor,
-        t43,
-        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
-    );
-    let t52 = T::fmuladd(
-        p.iyz_ft_sensor,
-        t43,
-        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
-    );
-    let t53 = T::fmuladd(
-        p.izz_ft_sensor,
-        t43,
-        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
-    );
-    let t54 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t42,
-        T::lit(0.7071067811865476) * t41,
-    );
-    let t55 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t42,
-        T::lit(0.7071067811865476) * t41,
-    );
-    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
-    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
-    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
-    let t59 = T::fmuladd(
-        p.ixz_tool,
-        t43,
-        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
-    );
-    let t60 = T::fmuladd(
-        p.iyz_tool,
-        t43,
-        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
-    );
-    let t61 = T::fmuladd(
-        p.izz_tool,
-        t43,
-        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
-    );
-    let t62 = T::fmuladd(
-        delbow_joint,
-        t13,
-        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
-    );
-    let t63 = T::fmuladd(
-        delbow_joint,
-        t12,
-        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
-    );
-    let t64 = t15 + t15;
-    let t65 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
-            + T::fmuladd(-T::lit(0.24225), t63, t64));
-    let t66 = T::fmuladd(
-        dwrist_1_joint,
-        t24,
-        T::fmuladd(-s_wrist_1_joint, t63, c_wrist_1_joint * t62),
-    );
-    let t67 = T::fmuladd(
-        dwrist_1_joint,
-        t23,
-        T::fmuladd(c_wrist_1_joint, t63, s_wrist_1_joint * t62),
-    );
-    let t68 = T::fmuladd(
-        -T::lit(0.39225),
-        t12 * t14,
-        T::fmuladd(-T::lit(0.39225), t63, t64),
-    );
-    let t69 = p.m_wrist_1_link
-        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
-            + T::fmuladd(-T::lit(0.01634), t66, t68));
-    let t70 = T::fmuladd(c_wrist_2_joint, t66, dwrist_2_joint * t33);
-    let t71 = T::fmuladd(s_wrist_2_joint, t66, dwrist_2_joint * t32);
-    let t72 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t68;
-    let t73 = T::fmuladd(
-        -dwrist_3_joint,
-        t42,
-        T::fmuladd(-s_wrist_3_joint, t67, c_wrist_3_joint * t70),
-    );
-    let t74 = T::fmuladd(
-        dwrist_3_joint,
-        t41,
-        T::fmuladd(c_wrist_3_joint, t67, s_wrist_3_joint * t70),
-    );
-    let t75 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t74,
-        T::lit(0.7071067811865476) * t73,
-    );
-    let t76 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t74,
-        T::lit(0.7071067811865476) * t73,
-    );
-    let t77 = p.m_upper_arm_link
-        * (T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2)
-            + T::fmuladd(-T::lit(0.11336), t2, t5));
-    let t78 = T::fmuladd(-T::lit(0.425), t8, t5);
-    let t79 = T::fmuladd(s_elbow_joint, t78, c_elbow_joint * t16);
-    let t80 = T::fmuladd(-s_elbow_joint, t16, c_elbow_joint * t78);
-    let t81 = p.m_forearm_link
-        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
-            + T::fmuladd(-T::lit(0.0265), t63, t79));
-    let t82 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
-            + T::fmuladd(-T::lit(0.0265), t62, t80));
-    let t83 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t79;
-    let t84 = T::fmuladd(-T::lit(0.39225), t19, t80);
-    let t85 = T::fmuladd(s_wrist_1_joint, t84, c_wrist_1_joint * t83);
-    let t86 = T::fmuladd(-s_wrist_1_joint, t83, c_wrist_1_joint * t84);
-    let t87 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
-            + T::fmuladd(-T::lit(0.10735), t67, t85));
-    let t88 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
-            + T::fmuladd(-T::lit(0.10735), t66, t86));
-    let t89 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t67, t85));
-    let t90 = T::fmuladd(
-        T::lit(0.10915),
-        t24 * t25,
-        T::fmuladd(-T::lit(0.10915), t66, t86),
-    );
-    let t91 = T::fmuladd(c_wrist_2_joint, t89, s_wrist_2_joint * t72);
-    let t92 = T::fmuladd(-s_wrist_2_joint, t89, c_wrist_2_joint * t72);
-    let t93 = p.m_wrist_2_link
-        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
-            + (T::fmuladd(-T::lit(0.01634), t67, (-T::lit(0.09285)) * t71) + t91));
-    let t94 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
-            + T::fmuladd(-T::lit(0.09285), t70, t92));
-    let t95 = p.m_wrist_2_link
-        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
-            + T::fmuladd(T::lit(0.01634), t70, -t90));
-    let t96 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t71, t91));
-    let t97 = T::fmuladd(
-        T::lit(0.09465),
-        t33 * t34,
-        T::fmuladd(-T::lit(0.09465), t70, t92),
-    );
-    let t98 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t90;
-    let t99 = T::fmuladd(-s_wrist_3_joint, t98, c_wrist_3_joint * t96);
-    let t100 = T::fmuladd(c_wrist_3_joint, t98, s_wrist_3_joint * t96);
-    let t101 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t74, t99));
-    let t102 = p.m_wrist_3_link
-        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t73, -t100));
-    let t103 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t74, t99));
-    let t104 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t73, -t100));
-    let t105 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t97;
-    let t106 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t74, t103));
-    let t107 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t73, t104));
-    let t108 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t74, t103));
-    let t109 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t73, t104));
-    let t110 = p.m_tool
-        * (T::fmuladd(-T::lit(0.003), t71, (-T::lit(0.06)) * t76)
+        let t7 = t1 * t1;
+        let t8 = t0 * t1;
+        let t9 = T::fmuladd(
+            -dshoulder_lift_joint,
+            p.ixz_upper_arm_link,
+            T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+        );
+        let t10 = T::fmuladd(
+            -dshoulder_lift_joint,
+            p.ixy_upper_arm_link,
+            T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+        );
+        let t11 = T::fmuladd(
+            dshoulder_lift_joint,
+            p.ixx_upper_arm_link,
+            -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+        );
+        let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+        let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
+        let t14 = dshoulder_lift_joint + delbow_joint;
+        let t15 = (-T::lit(0.425)) * t3;
+        let t16 = t4
             + T::fmuladd(
-                T::lit(0.7071067811865476),
-                t109,
-                T::lit(0.7071067811865476) * t108,
-            ) - T::fmuladd(t43, t57, t55 * t58));
-    let t111 = p.m_tool
-        * (T::fmuladd(-t54, t58, t43 * t56)
-            + (T::fmuladd(-T::lit(0.06), t75, (-T::lit(0.004)) * t71)
+                T::lit(0.425),
+                dshoulder_lift_joint * dshoulder_lift_joint,
+                T::lit(0.425) * t7,
+            );
+        let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
+        let t18 = t13 * t13;
+        let t19 = t12 * t13;
+        let t20 = T::fmuladd(
+            -p.ixz_forearm_link,
+            t14,
+            T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+        );
+        let t21 = T::fmuladd(
+            -p.ixy_forearm_link,
+            t14,
+            T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+        );
+        let t22 = T::fmuladd(
+            p.ixx_forearm_link,
+            t14,
+            -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+        );
+        let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+        let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
+        let t25 = dwrist_1_joint + t14;
+        let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
+        let t27 = t23 * t25;
+        let t28 = t23 * t23;
+        let t29 = T::fmuladd(
+            p.ixy_wrist_1_link,
+            t25,
+            T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+        );
+        let t30 = T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t25,
+            T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+        );
+        let t31 = T::fmuladd(
+            p.iyy_wrist_1_link,
+            t25,
+            T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+        );
+        let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+        let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
+        let t34 = dwrist_2_joint - t24;
+        let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
+        let t36 = t32 * t34;
+        let t37 = t32 * t32;
+        let t38 = T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t34,
+            T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+        );
+        let t39 = T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t34,
+            T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+        );
+        let t40 = T::fmuladd(
+            p.iyy_wrist_2_link,
+            t34,
+            -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+        );
+        let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+        let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
+        let t43 = dwrist_3_joint + t33;
+        let t44 = t41 * t43;
+        let t45 = t42 * t43;
+        let t46 = t41 * t41;
+        let t47 = t42 * t42;
+        let t48 = T::fmuladd(
+            p.ixz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+        );
+        let t49 = T::fmuladd(
+            p.iyz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+        );
+        let t50 = T::fmuladd(
+            p.izz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+        );
+        let t51 = T::fmuladd(
+            p.ixz_ft_sensor,
+            t43,
+            T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+        );
+        let t52 = T::fmuladd(
+            p.iyz_ft_sensor,
+            t43,
+            T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+        );
+        let t53 = T::fmuladd(
+            p.izz_ft_sensor,
+            t43,
+            T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+        );
+        let t54 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t42,
+            T::lit(0.7071067811865476) * t41,
+        );
+        let t55 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t42,
+            T::lit(0.7071067811865476) * t41,
+        );
+        let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+        let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+        let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+        let t59 = T::fmuladd(
+            p.ixz_tool,
+            t43,
+            T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+        );
+        let t60 = T::fmuladd(
+            p.iyz_tool,
+            t43,
+            T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+        );
+        let t61 = T::fmuladd(
+            p.izz_tool,
+            t43,
+            T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+        );
+        let t62 = T::fmuladd(
+            delbow_joint,
+            t13,
+            T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+        );
+        let t63 = T::fmuladd(
+            delbow_joint,
+            t12,
+            T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+        );
+        let t64 = t15 + t15;
+        let t65 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+                + T::fmuladd(-T::lit(0.24225), t63, t64));
+        let t66 = T::fmuladd(
+            dwrist_1_joint,
+            t24,
+            T::fmuladd(-s_wrist_1_joint, t63, c_wrist_1_joint * t62),
+        );
+        let t67 = T::fmuladd(
+            dwrist_1_joint,
+            t23,
+            T::fmuladd(c_wrist_1_joint, t63, s_wrist_1_joint * t62),
+        );
+        let t68 = T::fmuladd(
+            -T::lit(0.39225),
+            t12 * t14,
+            T::fmuladd(-T::lit(0.39225), t63, t64),
+        );
+        let t69 = p.m_wrist_1_link
+            * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+                + T::fmuladd(-T::lit(0.01634), t66, t68));
+        let t70 = T::fmuladd(c_wrist_2_joint, t66, dwrist_2_joint * t33);
+        let t71 = T::fmuladd(s_wrist_2_joint, t66, dwrist_2_joint * t32);
+        let t72 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28)
+            + t68;
+        let t73 = T::fmuladd(
+            -dwrist_3_joint,
+            t42,
+            T::fmuladd(-s_wrist_3_joint, t67, c_wrist_3_joint * t70),
+        );
+        let t74 = T::fmuladd(
+            dwrist_3_joint,
+            t41,
+            T::fmuladd(c_wrist_3_joint, t67, s_wrist_3_joint * t70),
+        );
+        let t75 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t74,
+            T::lit(0.7071067811865476) * t73,
+        );
+        let t76 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t74,
+            T::lit(0.7071067811865476) * t73,
+        );
+        let t77 = p.m_upper_arm_link
+            * (T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2)
+                + T::fmuladd(-T::lit(0.11336), t2, t5));
+        let t78 = T::fmuladd(-T::lit(0.425), t8, t5);
+        let t79 = T::fmuladd(s_elbow_joint, t78, c_elbow_joint * t16);
+        let t80 = T::fmuladd(-s_elbow_joint, t16, c_elbow_joint * t78);
+        let t81 = p.m_forearm_link
+            * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+                + T::fmuladd(-T::lit(0.0265), t63, t79));
+        let t82 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+                + T::fmuladd(-T::lit(0.0265), t62, t80));
+        let t83 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t79;
+        let t84 = T::fmuladd(-T::lit(0.39225), t19, t80);
+        let t85 = T::fmuladd(s_wrist_1_joint, t84, c_wrist_1_joint * t83);
+        let t86 = T::fmuladd(-s_wrist_1_joint, t83, c_wrist_1_joint * t84);
+        let t87 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+                + T::fmuladd(-T::lit(0.10735), t67, t85));
+        let t88 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+                + T::fmuladd(-T::lit(0.10735), t66, t86));
+        let t89 = T::fmuladd(
+            T::lit(0.10915),
+            t27,
+            T::fmuladd(-T::lit(0.10915), t67, t85),
+        );
+        let t90 = T::fmuladd(
+            T::lit(0.10915),
+            t24 * t25,
+            T::fmuladd(-T::lit(0.10915), t66, t86),
+        );
+        let t91 = T::fmuladd(c_wrist_2_joint, t89, s_wrist_2_joint * t72);
+        let t92 = T::fmuladd(-s_wrist_2_joint, t89, c_wrist_2_joint * t72);
+        let t93 = p.m_wrist_2_link
+            * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+                + (T::fmuladd(-T::lit(0.01634), t67, (-T::lit(0.09285)) * t71) + t91));
+        let t94 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+                + T::fmuladd(-T::lit(0.09285), t70, t92));
+        let t95 = p.m_wrist_2_link
+            * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+                + T::fmuladd(T::lit(0.01634), t70, -t90));
+        let t96 = T::fmuladd(
+            T::lit(0.09465),
+            t36,
+            T::fmuladd(-T::lit(0.09465), t71, t91),
+        );
+        let t97 = T::fmuladd(
+            T::lit(0.09465),
+            t33 * t34,
+            T::fmuladd(-T::lit(0.09465), t70, t92),
+        );
+        let t98 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37)
+            - t90;
+        let t99 = T::fmuladd(-s_wrist_3_joint, t98, c_wrist_3_joint * t96);
+        let t100 = T::fmuladd(c_wrist_3_joint, t98, s_wrist_3_joint * t96);
+        let t101 = p.m_wrist_3_link
+            * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t74, t99));
+        let t102 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t45,
+                T::fmuladd(-T::lit(0.081141), t73, -t100),
+            );
+        let t103 = T::fmuladd(
+            T::lit(0.0823),
+            t44,
+            T::fmuladd(-T::lit(0.0823), t74, t99),
+        );
+        let t104 = T::fmuladd(
+            -T::lit(0.0823),
+            t45,
+            T::fmuladd(-T::lit(0.0823), t73, -t100),
+        );
+        let t105 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t97;
+        let t106 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t74, t103));
+        let t107 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t73, t104));
+        let t108 = T::fmuladd(
+            T::lit(0.0375),
+            t44,
+            T::fmuladd(-T::lit(0.0375), t74, t103),
+        );
+        let t109 = T::fmuladd(
+            -T::lit(0.0375),
+            t45,
+            T::fmuladd(-T::lit(0.0375), t73, t104),
+        );
+        let t110 = p.m_tool
+            * (T::fmuladd(-T::lit(0.003), t71, (-T::lit(0.06)) * t76)
+                + T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t109,
+                    T::lit(0.7071067811865476) * t108,
+                ) - T::fmuladd(t43, t57, t55 * t58));
+        let t111 = p.m_tool
+            * (T::fmuladd(-t54, t58, t43 * t56)
+                + (T::fmuladd(-T::lit(0.06), t75, (-T::lit(0.004)) * t71)
+                    + T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t108,
+                        T::lit(0.7071067811865476) * t109,
+                    )));
+        let t112 = p.m_tool
+            * (T::fmuladd(t55, t56, t54 * t57)
+                + (T::fmuladd(T::lit(0.004), t76, (-T::lit(0.003)) * t75)
+                    + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46)
+                        + t105)));
+        let t113 = T::fmuladd(
+            -p.ixz_tool,
+            t71,
+            T::fmuladd(-p.ixy_tool, t76, p.ixx_tool * t75),
+        ) - T::fmuladd(t43, t60, t55 * t61)
+            + T::fmuladd(-T::lit(0.06), t111, (-T::lit(0.003)) * t112);
+        let t114 = T::fmuladd(-t54, t61, t43 * t59)
+            + T::fmuladd(
+                -p.iyz_tool,
+                t71,
+                T::fmuladd(-p.iyy_tool, t76, p.ixy_tool * t75),
+            ) + T::fmuladd(-T::lit(0.004), t112, T::lit(0.06) * t110);
+        let t115 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t111,
+            T::lit(0.7071067811865476) * t110,
+        );
+        let t116 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t111,
+            T::lit(0.7071067811865476) * t110,
+        );
+        let t117 = t106 + t115;
+        let t118 = t107 + t116;
+        let t119 = t101 + t117;
+        let t120 = t102 + t118;
+        let t121 = T::fmuladd(
+            p.m_wrist_3_link,
+            T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t97,
+            T::fmuladd(
+                p.m_ft_sensor,
+                T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t105,
+                t112,
+            ),
+        );
+        let t122 = T::fmuladd(
+            -T::lit(0.081141),
+            t102,
+            T::fmuladd(
+                -p.ixz_wrist_3_link,
+                t71,
+                T::fmuladd(-p.ixy_wrist_3_link, t74, p.ixx_wrist_3_link * t73),
+            ) - T::fmuladd(t43, t49, t42 * t50),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t118,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t107,
+                    T::fmuladd(
+                        -p.ixz_ft_sensor,
+                        t71,
+                        T::fmuladd(-p.ixy_ft_sensor, t74, p.ixx_ft_sensor * t73),
+                    ) - T::fmuladd(t43, t52, t42 * t53),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t116,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t114,
+                            T::lit(0.7071067811865476) * t113,
+                        ),
+                    ),
+            );
+        let t123 = T::fmuladd(
+            T::lit(0.081141),
+            t101,
+            T::fmuladd(-t41, t50, t43 * t48)
+                + T::fmuladd(
+                    -p.iyz_wrist_3_link,
+                    t71,
+                    T::fmuladd(-p.iyy_wrist_3_link, t74, p.ixy_wrist_3_link * t73),
+                ),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t117,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t106,
+                    T::fmuladd(-t41, t53, t43 * t51)
+                        + T::fmuladd(
+                            -p.iyz_ft_sensor,
+                            t71,
+                            T::fmuladd(-p.iyy_ft_sensor, t74, p.ixy_ft_sensor * t73),
+                        ),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t115,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t114,
+                            T::lit(0.7071067811865476) * t113,
+                        ),
+                    ),
+            );
+        let t124 = T::fmuladd(t42, t48, t41 * t49)
+            + T::fmuladd(
+                -p.izz_wrist_3_link,
+                t71,
+                T::fmuladd(-p.iyz_wrist_3_link, t74, p.ixz_wrist_3_link * t73),
+            )
+            + (T::fmuladd(t42, t51, t41 * t52)
+                + T::fmuladd(
+                    -p.izz_ft_sensor,
+                    t71,
+                    T::fmuladd(-p.iyz_ft_sensor, t74, p.ixz_ft_sensor * t73),
+                )
+                + (T::fmuladd(t55, t59, t54 * t60)
+                    + T::fmuladd(
+                        -p.izz_tool,
+                        t71,
+                        T::fmuladd(-p.iyz_tool, t76, p.ixz_tool * t75),
+                    ) + T::fmuladd(T::lit(0.003), t110, T::lit(0.004) * t111)));
+        let t125 = T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119);
+        let t126 = t93 + t125;
+        [
+            s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t6,
+            t7,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t20,
+            t21,
+            t22,
+            t23,
+            t24,
+            t25,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t38,
+            t39,
+            t40,
+            t62,
+            t63,
+            t65,
+            t66,
+            t67,
+            t69,
+            t70,
+            t71,
+            t77,
+            t81,
+            t82,
+            t87,
+            t88,
+            t93,
+            t94,
+            t95,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t131, t133, t134, t135, t138, t139, t140, t141, t142, t173, t174, t175, t177,
+    t182, t183, t184, t185, t196, t197, t198, t205, t206, t218, t219, t225, t226, t227,
+    t232, t235, t237, t238, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250,
+    t251, t252, t253, t254] = {
+        let t127 = t94 + t121;
+        let t128 = t95 - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+        let t129 = T::fmuladd(-t34, t39, t33 * t40)
+            + T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t67,
+                T::fmuladd(-p.ixz_wrist_2_link, t71, p.ixx_wrist_2_link * t70),
+            ) + T::fmuladd(-T::lit(0.09285), t94, T::lit(0.01634) * t95)
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t121,
+                T::fmuladd(-s_wrist_3_joint, t123, c_wrist_3_joint * t122),
+            );
+        let t130 = T::fmuladd(
+            T::lit(0.09285),
+            t93,
+            T::fmuladd(-t32, t40, t34 * t38)
+                + T::fmuladd(
+                    -p.iyz_wrist_2_link,
+                    t67,
+                    T::fmuladd(-p.izz_wrist_2_link, t71, p.ixz_wrist_2_link * t70),
+                ),
+        ) + T::fmuladd(T::lit(0.09465), t125, t124);
+        let t131 = T::fmuladd(
+            -T::lit(0.01634),
+            t93,
+            T::fmuladd(-t33, t38, t32 * t39)
+                + T::fmuladd(
+                    p.iyy_wrist_2_link,
+                    t67,
+                    T::fmuladd(-p.ixy_wrist_2_link, t70, p.iyz_wrist_2_link * t71),
+                ),
+        ) - T::fmuladd(c_wrist_3_joint, t123, s_wrist_3_joint * t122);
+        let t132 = T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126);
+        let t133 = t87 + t132;
+        let t134 = t88 - t128;
+        let t135 = t69 + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+        let t136 = T::fmuladd(-t25, t30, t24 * t31)
+            + T::fmuladd(p.ixz_wrist_1_link, t67, p.ixx_wrist_1_link * t66)
+            + T::fmuladd(-T::lit(0.10735), t88, (-T::lit(0.01634)) * t69)
+            + T::fmuladd(
+                T::lit(0.10915),
+                t128,
+                T::fmuladd(-s_wrist_2_joint, t130, c_wrist_2_joint * t129),
+            );
+        let t137 = T::fmuladd(
+            T::lit(0.10735),
+            t87,
+            T::fmuladd(-t23, t31, t25 * t29)
+                - T::fmuladd(p.izz_wrist_1_link, t67, p.ixz_wrist_1_link * t66),
+        ) + T::fmuladd(T::lit(0.10915), t132, -t131);
+        let t138 = T::fmuladd(
+            T::lit(0.01634),
+            t87,
+            T::fmuladd(-t24, t29, t23 * t30)
+                + T::fmuladd(p.iyz_wrist_1_link, t67, p.ixy_wrist_1_link * t66),
+        ) + T::fmuladd(c_wrist_2_joint, t130, s_wrist_2_joint * t129);
+        let t139 = T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133);
+        let t140 = T::fmuladd(
+            -T::lit(0.0265),
+            t82,
+            T::fmuladd(-t14, t21, t13 * t22)
+                + T::fmuladd(-p.iyz_forearm_link, t63, p.izz_forearm_link * t62),
+        ) + T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+        let t141 = T::fmuladd(-t12, t22, t14 * t20)
+            + T::fmuladd(-p.iyy_forearm_link, t63, p.iyz_forearm_link * t62)
+            + T::fmuladd(T::lit(0.0265), t81, T::lit(0.24225) * t65)
+            + T::fmuladd(
+                T::lit(0.39225),
+                t135,
+                T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136),
+            );
+        let t142 = T::fmuladd(
+            -T::lit(0.24225),
+            t82,
+            T::fmuladd(-t13, t20, t12 * t21)
+                + T::fmuladd(-p.ixz_forearm_link, t62, p.ixy_forearm_link * t63),
+        ) + T::fmuladd(-T::lit(0.39225), t139, t138);
+        let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
+        let t144 = T::lit(0.000289) * p.m_ft_sensor;
+        let t145 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+        let t146 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+        let t147 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+        let t148 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+        let t149 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+        let t150 = T::lit(0.7071067811865476) * p.m_tool;
+        let t151 = T::lit(0.7071067811865476) * p.m_tool;
+        let t152 = T::fmuladd(T::lit(0.003), t151, T::lit(0.004) * t150);
+        let t153 = T::fmuladd(-T::lit(0.003), t150, T::lit(0.004) * t151);
+        let t154 = T::lit(0.7071067811865476) * t146;
+        let t155 = T::lit(0.7071067811865476) * t146;
+        let t156 = T::fmuladd(T::lit(0.7071067811865476), t145, t155);
+        let t157 = T::fmuladd(T::lit(0.7071067811865476), t148, t154);
+        let t158 = T::lit(0.00225) * p.m_tool;
+        let t159 = T::lit(0.0045) * p.m_tool;
+        let t160 = T::lit(0.00140625) * p.m_tool;
+        let t161 = p.m_ft_sensor + p.m_tool;
+        let t162 = T::fmuladd(
+            T::lit(0.017),
+            p.m_ft_sensor,
+            T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+        );
+        let t163 = T::lit(0.0823) * t162;
+        let t164 = T::lit(0.1646) * t162;
+        let t165 = T::lit(0.00677329) * t161;
+        let t166 = p.m_wrist_3_link + t161;
+        let t167 = T::fmuladd(
+            T::lit(0.081141),
+            p.m_wrist_3_link,
+            T::fmuladd(T::lit(0.0823), t161, t162),
+        );
+        let t168 = p.ixx_wrist_3_link + t143
+            + (p.ixx_ft_sensor + t144
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    T::fmuladd(-T::lit(0.7071067811865476), t148, t155),
+                    T::lit(0.7071067811865476)
+                        * T::fmuladd(T::lit(0.7071067811865476), t145, -t154),
+                ) + t159 + t160) + t164 + t165);
+        let t169 = p.ixy_wrist_3_link
+            + (p.ixy_ft_sensor
                 + T::fmuladd(
                     -T::lit(0.7071067811865476),
-                    t108,
-                    T::lit(0.7071067811865476) * t109,
-                )));
-    let t112 = p.m_tool
-        * (T::fmuladd(t55, t56, t54 * t57)
-            + (T::fmuladd(T::lit(0.004), t76, (-T::lit(0.003)) * t75)
-                + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t105)));
-    let t113 = T::fmuladd(
-        -p.ixz_tool,
-        t71,
-        T::fmuladd(-p.ixy_tool, t76, p.ixx_tool * t75),
-    ) - T::fmuladd(t43, t60, t55 * t61)
-        + T::fmuladd(-T::lit(0.06), t111, (-T::lit(0.003)) * t112);
-    let t114 = T::fmuladd(-t54, t61, t43 * t59)
-        + T::fmuladd(-p.iyz_tool, t71, T::fmuladd(-p.iyy_tool, t76, p.ixy_tool * t75))
-        + T::fmuladd(-T::lit(0.004), t112, T::lit(0.06) * t110);
-    let t115 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t111,
-        T::lit(0.7071067811865476) * t110,
-    );
-    let t116 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t111,
-        T::lit(0.7071067811865476) * t110,
-    );
-    let t117 = t106 + t115;
-    let t118 = t107 + t116;
-    let t119 = t101 + t117;
-    let t120 = t102 + t118;
-    let t121 = T::fmuladd(
-        p.m_wrist_3_link,
-        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t97,
-        T::fmuladd(
-            p.m_ft_sensor,
-            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t105,
-            t112,
-        ),
-    );
-    let t122 = T::fmuladd(
-        -T::lit(0.081141),
-        t102,
-        T::fmuladd(
-            -p.ixz_wrist_3_link,
-            t71,
-            T::fmuladd(-p.ixy_wrist_3_link, t74, p.ixx_wrist_3_link * t73),
-        ) - T::fmuladd(t43, t49, t42 * t50),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t118,
-            T::fmuladd(
-                -T::lit(0.017),
-                t107,
-                T::fmuladd(
-                    -p.ixz_ft_sensor,
-                    t71,
-                    T::fmuladd(-p.ixy_ft_sensor, t74, p.ixx_ft_sensor * t73),
-                ) - T::fmuladd(t43, t52, t42 * t53),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t116,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t114,
-                        T::lit(0.7071067811865476) * t113,
-                    ),
-                ),
-        );
-    let t123 = T::fmuladd(
-        T::lit(0.081141),
-        t101,
-        T::fmuladd(-t41, t50, t43 * t48)
+                    t157,
+                    T::lit(0.7071067811865476) * t156,
+                ));
+        let t170 = p.ixz_wrist_3_link
             + T::fmuladd(
-                -p.iyz_wrist_3_link,
-                t71,
-                T::fmuladd(-p.iyy_wrist_3_link, t74, p.ixy_wrist_3_link * t73),
-            ),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t117,
-            T::fmuladd(
-                T::lit(0.017),
-                t106,
-                T::fmuladd(-t41, t53, t43 * t51)
+                -T::lit(0.0823),
+                t152,
+                p.ixz_ft_sensor
                     + T::fmuladd(
-                        -p.iyz_ft_sensor,
-                        t71,
-                        T::fmuladd(-p.iyy_ft_sensor, t74, p.ixy_ft_sensor * t73),
+                        -T::lit(0.0375),
+                        t152,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t149,
+                            T::lit(0.7071067811865476) * t147,
+                        ),
                     ),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t115,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t114,
-                        T::lit(0.7071067811865476) * t113,
+            );
+        let t171 = p.iyy_wrist_3_link + t143
+            + (t165
+                + (p.iyy_ft_sensor + t144
+                    + (t160
+                        + (T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t157,
+                            T::lit(0.7071067811865476) * t156,
+                        ) + t159)) + t164));
+        let t172 = p.iyz_wrist_3_link
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t153,
+                p.iyz_ft_sensor
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t153,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t149,
+                            T::lit(0.7071067811865476) * t147,
+                        ),
                     ),
-                ),
+            );
+        let t173 = p.izz_wrist_3_link
+            + (t164
+                + (p.izz_ft_sensor
+                    + (t159
+                        + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                            - (t158 + t158))) - (t163 + t163)));
+        let t174 = c_wrist_3_joint * t152;
+        let t175 = s_wrist_3_joint * t153;
+        let t176 = t174 - t175;
+        let t177 = T::fmuladd(c_wrist_3_joint, t153, s_wrist_3_joint * t152);
+        let t178 = s_wrist_3_joint * t169;
+        let t179 = c_wrist_3_joint * t169;
+        let t180 = T::fmuladd(s_wrist_3_joint, t168, t179);
+        let t181 = T::fmuladd(c_wrist_3_joint, t171, t178);
+        let t182 = T::fmuladd(-s_wrist_3_joint, t172, c_wrist_3_joint * t170);
+        let t183 = T::fmuladd(c_wrist_3_joint, t172, s_wrist_3_joint * t170);
+        let t184 = -t183;
+        let t185 = (-T::lit(0.09465)) * t177;
+        let t186 = (-T::lit(0.1893)) * t177;
+        let t187 = T::lit(0.0089586225) * t166;
+        let t188 = p.m_wrist_2_link + t166;
+        let t189 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t167);
+        let t190 = T::fmuladd(
+            T::lit(0.09285),
+            p.m_wrist_2_link,
+            T::fmuladd(T::lit(0.09465), t166, -t177),
         );
-    let t124 = T::fmuladd(t42, t48, t41 * t49)
-        + T::fmuladd(
-            -p.izz_wrist_3_link,
-            t71,
-            T::fmuladd(-p.iyz_wrist_3_link, t74, p.ixz_wrist_3_link * t73),
-        )
-        + (T::fmuladd(t42, t51, t41 * t52)
-            + T::fmuladd(
-                -p.izz_ft_sensor,
-                t71,
-                T::fmuladd(-p.iyz_ft_sensor, t74, p.ixz_ft_sensor * t73),
-            )
-            + (T::fmuladd(t55, t59, t54 * t60)
-                + T::fmuladd(
-                    -p.izz_tool,
-                    t71,
-                    T::fmuladd(-p.iyz_tool, t76, p.ixz_tool * t75),
-                ) + T::fmuladd(T::lit(0.003), t110, T::lit(0.004) * t111)));
-    let t125 = T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119);
-    let t126 = t93 + t125;
-    let t127 = t94 + t121;
-    let t128 = t95 - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
-    let t129 = T::fmuladd(-t34, t39, t33 * t40)
-        + T::fmuladd(
-            -p.ixy_wrist_2_link,
-            t67,
-            T::fmuladd(-p.ixz_wrist_2_link, t71, p.ixx_wrist_2_link * t70),
-        ) + T::fmuladd(-T::lit(0.09285), t94, T::lit(0.01634) * t95)
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t121,
-            T::fmuladd(-s_wrist_3_joint, t123, c_wrist_3_joint * t122),
-        );
-    let t130 = T::fmuladd(
-        T::lit(0.09285),
-        t93,
-        T::fmuladd(-t32, t40, t34 * t38)
-            + T::fmuladd(
-                -p.iyz_wrist_2_link,
-                t67,
-                T::fmuladd(-p.izz_wrist_2_link, t71, p.ixz_wrist_2_link * t70),
-            ),
-    ) + T::fmuladd(T::lit(0.09465), t125, t124);
-    let t131 = T::fmuladd(
-        -T::lit(0.01634),
-        t93,
-        T::fmuladd(-t33, t38, t32 * t39)
-            + T::fmuladd(
-                p.iyy_wrist_2_link,
-                t67,
-                T::fmuladd(-p.ixy_wrist_2_link, t70, p.iyz_wrist_2_link * t71),
-            ),
-    ) - T::fmuladd(c_wrist_3_joint, t123, s_wrist_3_joint * t122);
-    let t132 = T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126);
-    let t133 = t87 + t132;
-    let t134 = t88 - t128;
-    let t135 = t69 + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
-    let t136 = T::fmuladd(-t25, t30, t24 * t31)
-        + T::fmuladd(p.ixz_wrist_1_link, t67, p.ixx_wrist_1_link * t66)
-        + T::fmuladd(-T::lit(0.10735), t88, (-T::lit(0.01634)) * t69)
-        + T::fmuladd(
-            T::lit(0.10915),
-            t128,
-            T::fmuladd(-s_wrist_2_joint, t130, c_wrist_2_joint * t129),
-        );
-    let t137 = T::fmuladd(
-        T::lit(0.10735),
-        t87,
-        T::fmuladd(-t23, t31, t25 * t29)
-            - T::fmuladd(p.izz_wrist_1_link, t67, p.ixz_wrist_1_link * t66),
-    ) + T::fmuladd(T::lit(0.10915), t132, -t131);
-    let t138 = T::fmuladd(
-        T::lit(0.01634),
-        t87,
-        T::fmuladd(-t24, t29, t23 * t30)
-            + T::fmuladd(p.iyz_wrist_1_link, t67, p.ixy_wrist_1_link * t66),
-    ) + T::fmuladd(c_wrist_2_joint, t130, s_wrist_2_joint * t129);
-    let t139 = T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133);
-    let t140 = T::fmuladd(
-        -T::lit(0.0265),
-        t82,
-        T::fmuladd(-t14, t21, t13 * t22)
-            + T::fmuladd(-p.iyz_forearm_link, t63, p.izz_forearm_link * t62),
-    ) + T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
-    let t141 = T::fmuladd(-t12, t22, t14 * t20)
-        + T::fmuladd(-p.iyy_forearm_link, t63, p.iyz_forearm_link * t62)
-        + T::fmuladd(T::lit(0.0265), t81, T::lit(0.24225) * t65)
-        + T::fmuladd(
-            T::lit(0.39225),
-            t135,
-            T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136),
-        );
-    let t142 = T::fmuladd(
-        -T::lit(0.24225),
-        t82,
-        T::fmuladd(-t13, t20, t12 * t21)
-            + T::fmuladd(-p.ixz_forearm_link, t62, p.ixy_forearm_link * t63),
-    ) + T::fmuladd(-T::lit(0.39225), t139, t138);
-    let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
-    let t144 = T::lit(0.000289) * p.m_ft_sensor;
-    let t145 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
-    let t146 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
-    let t147 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
-    let t148 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
-    let t149 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
-    let t150 = T::lit(0.7071067811865476) * p.m_tool;
-    let t151 = T::lit(0.7071067811865476) * p.m_tool;
-    let t152 = T::fmuladd(T::lit(0.003), t151, T::lit(0.004) * t150);
-    let t153 = T::fmuladd(-T::lit(0.003), t150, T::lit(0.004) * t151);
-    let t154 = T::lit(0.7071067811865476) * t146;
-    let t155 = T::lit(0.7071067811865476) * t146;
-    let t156 = T::fmuladd(T::lit(0.7071067811865476), t145, t155);
-    let t157 = T::fmuladd(T::lit(0.7071067811865476), t148, t154);
-    let t158 = T::lit(0.00225) * p.m_tool;
-    let t159 = T::lit(0.0045) * p.m_tool;
-    let t160 = T::lit(0.00140625) * p.m_tool;
-    let t161 = p.m_ft_sensor + p.m_tool;
-    let t162 = T::fmuladd(
-        T::lit(0.017),
-        p.m_ft_sensor,
-        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
-    );
-    let t163 = T::lit(0.0823) * t162;
-    let t164 = T::lit(0.1646) * t162;
-    let t165 = T::lit(0.00677329) * t161;
-    let t166 = p.m_wrist_3_link + t161;
-    let t167 = T::fmuladd(
-        T::lit(0.081141),
-        p.m_wrist_3_link,
-        T::fmuladd(T::lit(0.0823), t161, t162),
-    );
-    let t168 = p.ixx_wrist_3_link + t143
-        + (p.ixx_ft_sensor + t144
+        let t191 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
             + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                T::fmuladd(-T::lit(0.7071067811865476), t148, t155),
-                T::lit(0.7071067811865476)
-                    * T::fmuladd(T::lit(0.7071067811865476), t145, -t154),
-            ) + t159 + t160) + t164 + t165);
-    let t169 = p.ixy_wrist_3_link
-        + (p.ixy_ft_sensor
+                -s_wrist_3_joint,
+                T::fmuladd(-s_wrist_3_joint, t171, t179),
+                c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t168, -t178),
+            ) + t186 + t187);
+        let t192 = p.ixz_wrist_2_link + t182;
+        let t193 = T::fmuladd(
+            -T::lit(0.09465),
+            t176,
+            T::fmuladd(-c_wrist_3_joint, t180, s_wrist_3_joint * t181),
+        ) - p.ixy_wrist_2_link;
+        let t194 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
+            + (t187 + (t173 + t186));
+        let t195 = T::fmuladd(
+            -T::lit(0.001517169),
+            p.m_wrist_2_link,
+            -p.iyz_wrist_2_link,
+        ) + T::fmuladd(-T::lit(0.09465), t167, -t183);
+        let t196 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+            + (t186
+                + (T::fmuladd(c_wrist_3_joint, t181, s_wrist_3_joint * t180)
+                    - (t185 + t185)));
+        let t197 = T::fmuladd(-s_wrist_2_joint, t189, c_wrist_2_joint * t176);
+        let t198 = T::fmuladd(c_wrist_2_joint, t189, s_wrist_2_joint * t176);
+        let t199 = s_wrist_2_joint * t192;
+        let t200 = c_wrist_2_joint * t192;
+        let t201 = T::fmuladd(s_wrist_2_joint, t191, t200);
+        let t202 = T::fmuladd(c_wrist_2_joint, t194, t199);
+        let t203 = c_wrist_2_joint * t193;
+        let t204 = s_wrist_2_joint * t195;
+        let t205 = t203 - t204;
+        let t206 = T::fmuladd(c_wrist_2_joint, t195, s_wrist_2_joint * t193);
+        let t207 = T::lit(0.10915) * t198;
+        let t208 = T::lit(0.2183) * t198;
+        let t209 = T::lit(0.0119137225) * t188;
+        let t210 = p.m_wrist_1_link + t188;
+        let t211 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t190);
+        let t212 = T::fmuladd(
+            T::lit(0.10735),
+            p.m_wrist_1_link,
+            T::fmuladd(T::lit(0.10915), t188, t198),
+        );
+        let t213 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+            + (T::fmuladd(
+                -s_wrist_2_joint,
+                T::fmuladd(-s_wrist_2_joint, t194, t200),
+                c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t191, -t199),
+            ) + t208 + t209);
+        let t214 = t204 - t203 - p.ixz_wrist_1_link;
+        let t215 = p.ixy_wrist_1_link
             + T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t157,
-                T::lit(0.7071067811865476) * t156,
-            ));
-    let t170 = p.ixz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t152,
-            p.ixz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t152,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t149,
-                        T::lit(0.7071067811865476) * t147,
-                    ),
-                ),
+                -T::lit(0.10915),
+                t197,
+                T::fmuladd(-s_wrist_2_joint, t202, c_wrist_2_joint * t201),
+            );
+        let t216 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
+            + (t209 + (t196 + t208));
+        let t217 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+            + T::fmuladd(T::lit(0.10915), t190, -t206);
+        let t218 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+            + (t208
+                + (T::fmuladd(c_wrist_2_joint, t202, s_wrist_2_joint * t201)
+                    - (t207 + t207)));
+        let t219 = T::fmuladd(-s_wrist_1_joint, t211, c_wrist_1_joint * t197);
+        let t220 = T::fmuladd(c_wrist_1_joint, t211, s_wrist_1_joint * t197);
+        let t221 = s_wrist_1_joint * t214;
+        let t222 = c_wrist_1_joint * t214;
+        let t223 = T::fmuladd(s_wrist_1_joint, t213, t222);
+        let t224 = T::fmuladd(c_wrist_1_joint, t216, t221);
+        let t225 = T::fmuladd(-s_wrist_1_joint, t217, c_wrist_1_joint * t215);
+        let t226 = T::fmuladd(c_wrist_1_joint, t217, s_wrist_1_joint * t215);
+        let t227 = (-T::lit(0.39225)) * t219;
+        let t228 = (-T::lit(0.7845)) * t219;
+        let t229 = T::lit(0.1538600625) * t210;
+        let t230 = p.m_forearm_link + t210;
+        let t231 = T::fmuladd(
+            -T::lit(0.24225),
+            p.m_forearm_link,
+            T::fmuladd(-T::lit(0.39225), t210, t219),
         );
-    let t171 = p.iyy_wrist_3_link + t143
-        + (t165
-            + (p.iyy_ft_sensor + t144
-                + (t160
-                    + (T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t157,
-                        T::lit(0.7071067811865476) * t156,
-                    ) + t159)) + t164));
-    let t172 = p.iyz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t153,
-            p.iyz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t153,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t149,
-                        T::lit(0.7071067811865476) * t147,
-                    ),
-                ),
-        );
-    let t173 = p.izz_wrist_3_link
-        + (t164
-            + (p.izz_ft_sensor
-                + (t159
-                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
-                        - (t158 + t158))) - (t163 + t163)));
-    let t174 = c_wrist_3_joint * t152;
-    let t175 = s_wrist_3_joint * t153;
-    let t176 = t174 - t175;
-    let t177 = T::fmuladd(c_wrist_3_joint, t153, s_wrist_3_joint * t152);
-    let t178 = s_wrist_3_joint * t169;
-    let t179 = c_wrist_3_joint * t169;
-    let t180 = T::fmuladd(s_wrist_3_joint, t168, t179);
-    let t181 = T::fmuladd(c_wrist_3_joint, t171, t178);
-    let t182 = T::fmuladd(-s_wrist_3_joint, t172, c_wrist_3_joint * t170);
-    let t183 = T::fmuladd(c_wrist_3_joint, t172, s_wrist_3_joint * t170);
-    let t184 = -t183;
-    let t185 = (-T::lit(0.09465)) * t177;
-    let t186 = (-T::lit(0.1893)) * t177;
-    let t187 = T::lit(0.0089586225) * t166;
-    let t188 = p.m_wrist_2_link + t166;
-    let t189 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t167);
-    let t190 = T::fmuladd(
-        T::lit(0.09285),
-        p.m_wrist_2_link,
-        T::fmuladd(T::lit(0.09465), t166, -t177),
-    );
-    let t191 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
-        + (T::fmuladd(
-            -s_wrist_3_joint,
-            T::fmuladd(-s_wrist_3_joint, t171, t179),
-            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t168, -t178),
-        ) + t186 + t187);
-    let t192 = p.ixz_wrist_2_link + t182;
-    let t193 = T::fmuladd(
-        -T::lit(0.09465),
-        t176,
-        T::fmuladd(-c_wrist_3_joint, t180, s_wrist_3_joint * t181),
-    ) - p.ixy_wrist_2_link;
-    let t194 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
-        + (t187 + (t173 + t186));
-    let t195 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
-        + T::fmuladd(-T::lit(0.09465), t167, -t183);
-    let t196 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
-        + (t186
-            + (T::fmuladd(c_wrist_3_joint, t181, s_wrist_3_joint * t180)
-                - (t185 + t185)));
-    let t197 = T::fmuladd(-s_wrist_2_joint, t189, c_wrist_2_joint * t176);
-    let t198 = T::fmuladd(c_wrist_2_joint, t189, s_wrist_2_joint * t176);
-    let t199 = s_wrist_2_joint * t192;
-    let t200 = c_wrist_2_joint * t192;
-    let t201 = T::fmuladd(s_wrist_2_joint, t191, t200);
-    let t202 = T::fmuladd(c_wrist_2_joint, t194, t199);
-    let t203 = c_wrist_2_joint * t193;
-    let t204 = s_wrist_2_joint * t195;
-    let t205 = t203 - t204;
-    let t206 = T::fmuladd(c_wrist_2_joint, t195, s_wrist_2_joint * t193);
-    let t207 = T::lit(0.10915) * t198;
-    let t208 = T::lit(0.2183) * t198;
-    let t209 = T::lit(0.0119137225) * t188;
-    let t210 = p.m_wrist_1_link + t188;
-    let t211 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t190);
-    let t212 = T::fmuladd(
-        T::lit(0.10735),
-        p.m_wrist_1_link,
-        T::fmuladd(T::lit(0.10915), t188, t198),
-    );
-    let t213 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
-        + (T::fmuladd(
-            -s_wrist_2_joint,
-            T::fmuladd(-s_wrist_2_joint, t194, t200),
-            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t191, -t199),
-        ) + t208 + t209);
-    let t214 = t204 - t203 - p.ixz_wrist_1_link;
-    let t215 = p.ixy_wrist_1_link
-        + T::fmuladd(
-            -T::lit(0.10915),
-            t197,
-            T::fmuladd(-s_wrist_2_joint, t202, c_wrist_2_joint * t201),
-        );
-    let t216 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
-        + (t209 + (t196 + t208));
-    let t217 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
-        + T::fmuladd(T::lit(0.10915), t190, -t206);
-    let t218 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
-        + (t208
-            + (T::fmuladd(c_wrist_2_joint, t202, s_wrist_2_joint * t201)
-                - (t207 + t207)));
-    let t219 = T::fmuladd(-s_wrist_1_joint, t211, c_wrist_1_joint * t197);
-    let t220 = T::fmuladd(c_wrist_1_joint, t211, s_wrist_1_joint * t197);
-    let t221 = s_wrist_1_joint * t214;
-    let t222 = c_wrist_1_joint * t214;
-    let t223 = T::fmuladd(s_wrist_1_joint, t213, t222);
-    let t224 = T::fmuladd(c_wrist_1_joint, t216, t221);
-    let t225 = T::fmuladd(-s_wrist_1_joint, t217, c_wrist_1_joint * t215);
-    let t226 = T::fmuladd(c_wrist_1_joint, t217, s_wrist_1_joint * t215);
-    let t227 = (-T::lit(0.39225)) * t219;
-    let t228 = (-T::lit(0.7845)) * t219;
-    let t229 = T::lit(0.1538600625) * t210;
-    let t230 = p.m_forearm_link + t210;
-    let t231 = T::fmuladd(
-        -T::lit(0.24225),
-        p.m_forearm_link,
-        T::fmuladd(-T::lit(0.39225), t210, t219),
-    );
-    let t232 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
-        + (T::fmuladd(
-            -s_wrist_1_joint,
-            T::fmuladd(-s_wrist_1_joint, t216, t222),
-            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t213, -t221),
-        ) - (t227 + t227) + t228);
-    let t233 = p.iyz_forearm_link
-        + T::fmuladd(
-            T::lit(0.39225),
-            t220,
-            T::fmuladd(-s_wrist_1_joint, t224, c_wrist_1_joint * t223),
-        );
-    let t234 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
-        + T::fmuladd(T::lit(0.39225), t212, t225);
-    let t235 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
-        + (T::fmuladd(c_wrist_1_joint, t224, s_wrist_1_joint * t223) + t228 + t229);
-    let t236 = t226 - p.ixy_forearm_link;
-    let t237 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
-        + (t229 + (t218 + t228));
-    let t238 = s_elbow_joint * t220;
-    let t239 = T::fmuladd(c_elbow_joint, t231, -t238);
-    let t240 = T::fmuladd(c_elbow_joint, t220, s_elbow_joint * t231);
-    let t241 = s_elbow_joint * t233;
-    let t242 = c_elbow_joint * t233;
-    let t243 = T::fmuladd(s_elbow_joint, t232, t242);
-    let t244 = T::fmuladd(c_elbow_joint, t235, t241);
-    let t245 = T::fmuladd(-s_elbow_joint, t236, c_elbow_joint * t234);
-    let t246 = T::fmuladd(c_elbow_joint, t236, s_elbow_joint * t234);
-    let t247 = (-T::lit(0.425)) * t239;
-    let t248 = (-T::lit(0.85)) * t239;
-    let t249 = T::lit(0.180625) * t230;
-    let t250 = p.iyz_upper_arm_link
-        + T::fmuladd(
-            T::lit(0.425),
+        let t232 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+            + (T::fmuladd(
+                -s_wrist_1_joint,
+                T::fmuladd(-s_wrist_1_joint, t216, t222),
+                c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t213, -t221),
+            ) - (t227 + t227) + t228);
+        let t233 = p.iyz_forearm_link
+            + T::fmuladd(
+                T::lit(0.39225),
+                t220,
+                T::fmuladd(-s_wrist_1_joint, t224, c_wrist_1_joint * t223),
+            );
+        let t234 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+            + T::fmuladd(T::lit(0.39225), t212, t225);
+        let t235 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+            + (T::fmuladd(c_wrist_1_joint, t224, s_wrist_1_joint * t223) + t228 + t229);
+        let t236 = t226 - p.ixy_forearm_link;
+        let t237 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
+            + (t229 + (t218 + t228));
+        let t238 = s_elbow_joint * t220;
+        let t239 = T::fmuladd(c_elbow_joint, t231, -t238);
+        let t240 = T::fmuladd(c_elbow_joint, t220, s_elbow_joint * t231);
+        let t241 = s_elbow_joint * t233;
+        let t242 = c_elbow_joint * t233;
+        let t243 = T::fmuladd(s_elbow_joint, t232, t242);
+        let t244 = T::fmuladd(c_elbow_joint, t235, t241);
+        let t245 = T::fmuladd(-s_elbow_joint, t236, c_elbow_joint * t234);
+        let t246 = T::fmuladd(c_elbow_joint, t236, s_elbow_joint * t234);
+        let t247 = (-T::lit(0.425)) * t239;
+        let t248 = (-T::lit(0.85)) * t239;
+        let t249 = T::lit(0.180625) * t230;
+        let t250 = p.iyz_upper_arm_link
+            + T::fmuladd(
+                T::lit(0.425),
+                t240,
+                T::fmuladd(-s_elbow_joint, t244, c_elbow_joint * t243),
+            );
+        let t251 = T::fmuladd(
+            c_shoulder_lift_joint,
             t240,
-            T::fmuladd(-s_elbow_joint, t244, c_elbow_joint * t243),
+            s_shoulder_lift_joint
+                * T::fmuladd(
+                    -T::lit(0.2125),
+                    p.m_upper_arm_link,
+                    T::fmuladd(-T::lit(0.425), t230, t239),
+                ),
         );
-    let t251 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t240,
-        s_shoulder_lift_joint
-            * T::fmuladd(
-                -T::lit(0.2125),
-                p.m_upper_arm_link,
-                T::fmuladd(-T::lit(0.425), t230, t239),
-            ),
-    );
-    let t252 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t246 - p.ixy_upper_arm_link,
-        s_shoulder_lift_joint
-            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
-                + T::fmuladd(
-                    T::lit(0.425),
-                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t212),
-                    t245,
-                )),
-    );
-    let t253 = T::lit(0.089159) * t251;
-    let t254 = t237 + t247;
-    let t255 = T::fmuladd(c_shoulder_lift_joint, t246, s_shoulder_lift_joint * t245);
-    let t256 = t218 + t227;
-    let t257 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t219, -t238), t256);
-    let t258 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t226, s_elbow_joint * t225),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t226, c_elbow_joint * t225),
-    );
-    let t259 = T::fmuladd(-T::lit(0.10915), t198, -t196);
-    let t260 = s_wrist_1_joint * t198;
-    let t261 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t205);
-    let t262 = T::fmuladd(
-        T::lit(0.39225),
-        t197,
-        T::fmuladd(c_wrist_1_joint, t259, s_wrist_1_joint * t205),
-    );
-    let t263 = T::fmuladd(T::lit(0.39225), t260, t206);
-    let t264 = T::fmuladd(
-        T::lit(0.425),
-        T::fmuladd(c_elbow_joint, t260, s_elbow_joint * (c_wrist_1_joint * t198)),
-        t263,
-    );
-    let t265 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
-            T::lit(0.425),
+        let t252 = T::fmuladd(
+            c_shoulder_lift_joint,
+            t246 - p.ixy_upper_arm_link,
+            s_shoulder_lift_joint
+                * (T::fmuladd(
+                    T::lit(0.024089),
+                    p.m_upper_arm_link,
+                    -p.ixz_upper_arm_link,
+                )
+                    + T::fmuladd(
+                        T::lit(0.425),
+                        T::fmuladd(T::lit(0.0265), p.m_forearm_link, t212),
+                        t245,
+                    )),
+        );
+        let t253 = T::lit(0.089159) * t251;
+        let t254 = t237 + t247;
+        [
+            t131,
+            t133,
+            t134,
+            t135,
+            t138,
+            t139,
+            t140,
+            t141,
+            t142,
+            t173,
+            t174,
+            t175,
+            t177,
+            t182,
+            t183,
+            t184,
+            t185,
+            t196,
             t197,
-            T::fmuladd(c_elbow_joint, t262, s_elbow_joint * t261),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t262, c_elbow_joint * t261),
-    );
-    let t266 = t175 - t174;
-    let t267 = t173 + t185;
-    let t268 = c_wrist_2_joint * t177;
-    let t269 = s_wrist_2_joint * t177;
-    let t270 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t182);
-    let t271 = T::fmuladd(
-        T::lit(0.10915),
-        t266,
-        T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t182),
-    );
-    let t272 = T::fmuladd(-T::lit(0.10915), t268, t183);
-    let t273 = T::fmuladd(c_wrist_1_joint, t266, s_wrist_1_joint * t268);
-    let t274 = T::fmuladd(-s_wrist_1_joint, t272, c_wrist_1_joint * t271);
-    let t275 = T::fmuladd(
-        -T::lit(0.39225),
-        t269,
-        T::fmuladd(c_wrist_1_joint, t272, s_wrist_1_joint * t271),
-    );
-    let t276 = T::fmuladd(T::lit(0.39225), t273, t270);
-    let t277 = T::fmuladd(
-        -T::lit(0.425),
-        T::fmuladd(
-            -c_elbow_joint,
-            t273,
-            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t268, s_wrist_1_joint * t266),
-        ),
-        t276,
-    );
-    let t278 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
+            t198,
+            t205,
+            t206,
+            t218,
+            t219,
+            t225,
+            t226,
+            t227,
+            t232,
+            t235,
+            t237,
+            t238,
+            t241,
+            t242,
+            t243,
+            t244,
+            t245,
+            t246,
+            t247,
+            t248,
+            t249,
+            t250,
+            t251,
+            t252,
+            t253,
+            t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t263, t264, t265, t270, t276, t277, t278] = {
+        let t255 = T::fmuladd(c_shoulder_lift_joint, t246, s_shoulder_lift_joint * t245);
+        let t256 = t218 + t227;
+        let t257 = T::fmuladd(
             -T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t219, -t238),
+            t256,
+        );
+        let t258 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t226, s_elbow_joint * t225),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t226, c_elbow_joint * t225),
+        );
+        let t259 = T::fmuladd(-T::lit(0.10915), t198, -t196);
+        let t260 = s_wrist_1_joint * t198;
+        let t261 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t205);
+        let t262 = T::fmuladd(
+            T::lit(0.39225),
+            t197,
+            T::fmuladd(c_wrist_1_joint, t259, s_wrist_1_joint * t205),
+        );
+        let t263 = T::fmuladd(T::lit(0.39225), t260, t206);
+        let t264 = T::fmuladd(
+            T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t260, s_elbow_joint * (c_wrist_1_joint * t198)),
+            t263,
+        );
+        let t265 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                T::lit(0.425),
+                t197,
+                T::fmuladd(c_elbow_joint, t262, s_elbow_joint * t261),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t262, c_elbow_joint * t261),
+        );
+        let t266 = t175 - t174;
+        let t267 = t173 + t185;
+        let t268 = c_wrist_2_joint * t177;
+        let t269 = s_wrist_2_joint * t177;
+        let t270 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t182);
+        let t271 = T::fmuladd(
+            T::lit(0.10915),
+            t266,
+            T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t182),
+        );
+        let t272 = T::fmuladd(-T::lit(0.10915), t268, t183);
+        let t273 = T::fmuladd(c_wrist_1_joint, t266, s_wrist_1_joint * t268);
+        let t274 = T::fmuladd(-s_wrist_1_joint, t272, c_wrist_1_joint * t271);
+        let t275 = T::fmuladd(
+            -T::lit(0.39225),
             t269,
-            T::fmuladd(c_elbow_joint, t275, s_elbow_joint * t274),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t275, c_elbow_joint * t274),
-    );
+            T::fmuladd(c_wrist_1_joint, t272, s_wrist_1_joint * t271),
+        );
+        let t276 = T::fmuladd(T::lit(0.39225), t273, t270);
+        let t277 = T::fmuladd(
+            -T::lit(0.425),
+            T::fmuladd(
+                -c_elbow_joint,
+                t273,
+                s_elbow_joint
+                    * T::fmuladd(-c_wrist_1_joint, t268, s_wrist_1_joint * t266),
+            ),
+            t276,
+        );
+        let t278 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                -T::lit(0.425),
+                t269,
+                T::fmuladd(c_elbow_joint, t275, s_elbow_joint * t274),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t275, c_elbow_joint * t274),
+        );
+        [t255, t256, t257, t258, t263, t264, t265, t270, t276, t277, t278]
+    };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -3830,956 +3987,1178 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint,
-        s_wrist_1_joint,
-        s_wrist_2_joint,
-        s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint,
-        c_wrist_1_joint,
-        c_wrist_2_joint,
-        c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint,
-        elbow_joint,
-        wrist_1_joint,
-        wrist_2_joint,
-        wrist_3_joint,
-    ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
-    let t2 = dshoulder_lift_joint * t1;
-    let t3 = dshoulder_lift_joint * t0;
-    let t4 = s_shoulder_lift_joint * p.g;
-    let t5 = c_shoulder_lift_joint * p.g;
-    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
-    let t7 = t1 * t1;
-    let t8 = t0 * t1;
-    let t9 = T::fmuladd(
-        -dshoulder_lift_joint,
-        p.ixz_upper_arm_link,
-        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
-    );
-    let t10 = T::fmuladd(
-        -dshoulder_lift_joint,
-        p.ixy_upper_arm_link,
-        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
-    );
-    let t11 = T::fmuladd(
-        dshoulder_lift_joint,
-        p.ixx_upper_arm_link,
-        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
-    );
-    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
-    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
-    let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = T::fmuladd(
-        T::lit(0.425),
-        dshoulder_lift_joint * dshoulder_lift_joint,
-        T::lit(0.425) * t7,
-    );
-    let t16 = (-T::lit(0.425)) * t3;
-    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
-    let t18 = t13 * t13;
-    let t19 = t12 * t13;
-    let t20 = T::fmuladd(
-        -p.ixz_forearm_link,
-        t14,
-        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
-    );
-    let t21 = T::fmuladd(
-        -p.ixy_forearm_link,
-        t14,
-        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
-    );
-    let t22 = T::fmuladd(
-        p.ixx_forearm_link,
-        t14,
-        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
-    );
-    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
-    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
-    let t25 = dwrist_1_joint + t14;
-    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
-    let t27 = t23 * t25;
-    let t28 = t23 * t23;
-    let t29 = T::fmuladd(
-        p.ixy_wrist_1_link,
-        t25,
-        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
-    );
-    let t30 = T::fmuladd(
-        -p.iyz_wrist_1_link,
-        t25,
-        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
-    );
-    let t31 = T::fmuladd(
-        p.iyy_wrist_1_link,
-        t25,
-        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
-    );
-    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
-    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
-    let t34 = dwrist_2_joint - t24;
-    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
-    let t36 = t32 * t34;
-    let t37 = t32 * t32;
-    let t38 = T::fmuladd(
-        -p.ixy_wrist_2_link,
-        t34,
-        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
-    );
-    let t39 = T::fmuladd(
-        -p.iyz_wrist_2_link,
-        t34,
-        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
-    );
-    let t40 = T::fmuladd(
-        p.iyy_wrist_2_link,
-        t34,
-        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
-    );
-    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
-    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
-    let t43 = dwrist_3_joint + t33;
-    let t44 = t41 * t43;
-    let t45 = t42 * t43;
-    let t46 = t41 * t41;
-    let t47 = t42 * t42;
-    let t48 = T::fmuladd(
-        p.ixz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
-    );
-    let t49 = T::fmuladd(
-        p.iyz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
-    );
-    let t50 = T::fmuladd(
-        p.izz_wrist_3_link,
-        t43,
-        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
-    );
-    let t51 = T::fmuladd(
-        p.ixz_ft_sensor,
-        t43,
-        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
-    );
-    let t52 = T::fmuladd(
-        p.iyz_ft_sensor,
-        t43,
-        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
-    );
-    let t53 = T::fmuladd(
-        p.izz_ft_sensor,
-        t43,
-        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
-    );
-    let t54 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t42,
-        T::lit(0.7071067811865476) * t41,
-    );
-    let t55 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t42,
-        T::lit(0.7071067811865476) * t41,
-    );
-    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
-    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
-    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
-    let t59 = T::fmuladd(
-        p.ixz_tool,
-        t43,
-        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
-    );
-    let t60 = T::fmuladd(
-        p.iyz_tool,
-        t43,
-        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
-    );
-    let t61 = T::fmuladd(
-        p.izz_tool,
-        t43,
-        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
-    );
-    let t62 = p.m_upper_arm_link
-        * T::fmuladd(
-            -T::lit(0.11336),
-            t2,
-            T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2),
-        );
-    let t63 = T::fmuladd(
-        delbow_joint,
-        t13,
-        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
-    );
-    let t64 = T::fmuladd(
-        delbow_joint,
-        t12,
-        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
-    );
-    let t65 = t16 + t16;
-    let t66 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t8, c_elbow_joint * t15);
-    let t67 = T::fmuladd(-s_elbow_joint, t15, (-T::lit(0.425)) * (c_elbow_joint * t8));
-    let t68 = p.m_forearm_link
-        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
-            + T::fmuladd(-T::lit(0.0265), t64, t66));
-    let t69 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
-            + T::fmuladd(-T::lit(0.0265), t63, t67));
-    let t70 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
-            + T::fmuladd(-T::lit(0.24225), t64, t65));
-    let t71 = T::fmuladd(
-        dwrist_1_joint,
-        t24,
-        T::fmuladd(-s_wrist_1_joint, t64, c_wrist_1_joint * t63),
-    );
-    let t72 = T::fmuladd(
-        dwrist_1_joint,
-        t23,
-        T::fmuladd(c_wrist_1_joint, t64, s_wrist_1_joint * t63),
-    );
-    let t73 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t66;
-    let t74 = T::fmuladd(-T::lit(0.39225), t19, t67);
-    let t75 = T::fmuladd(
-        -T::lit(0.39225),
-        t12 * t14,
-        T::fmuladd(-T::lit(0.39225), t64, t65),
-    );
-    let t76 = T::fmuladd(s_wrist_1_joint, t74, c_wrist_1_joint * t73);
-    let t77 = T::fmuladd(-s_wrist_1_joint, t73, c_wrist_1_joint * t74);
-    let t78 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
-            + T::fmuladd(-T::lit(0.10735), t72, t76));
-    let t79 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
-            + T::fmuladd(-T::lit(0.10735), t71, t77));
-    let t80 = p.m_wrist_1_link
-        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
-            + T::fmuladd(-T::lit(0.01634), t71, t75));
-    let t81 = T::fmuladd(c_wrist_2_joint, t71, dwrist_2_joint * t33);
-    let t82 = T::fmuladd(s_wrist_2_joint, t71, dwrist_2_joint * t32);
-    let t83 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t72, t76));
-    let t84 = T::fmuladd(
-        T::lit(0.10915),
-        t24 * t25,
-        T::fmuladd(-T::lit(0.10915), t71, t77),
-    );
-    let t85 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t75;
-    let t86 = T::fmuladd(s_wrist_2_joint, t85, c_wrist_2_joint * t83);
-    let t87 = T::fmuladd(-s_wrist_2_joint, t83, c_wrist_2_joint * t85);
-    let t88 = p.m_wrist_2_link
-        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
-            + (t86 + T::fmuladd(-T::lit(0.01634), t72, (-T::lit(0.09285)) * t82)));
-    let t89 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
-            + T::fmuladd(-T::lit(0.09285), t81, t87));
-    let t90 = p.m_wrist_2_link
-        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
-            + T::fmuladd(T::lit(0.01634), t81, -t84));
-    let t91 = T::fmuladd(
-        -dwrist_3_joint,
-        t42,
-        T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t81),
-    );
-    let t92 = T::fmuladd(
-        dwrist_3_joint,
-        t41,
-        T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t81),
-    );
-    let t93 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t82, t86));
-    let t94 = T::fmuladd(
-        T::lit(0.09465),
-        t33 * t34,
-        T::fmuladd(-T::lit(0.09465), t81, t87),
-    );
-    let t95 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t84;
-    let t96 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t93);
-    let t97 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t93);
-    let t98 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t92, t96));
-    let t99 = p.m_wrist_3_link
-        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t91, -t97));
-    let t100 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t92, t96));
-    let t101 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t91, -t97));
-    let t102 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t94;
-    let t103 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t92, t100));
-    let t104 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t91, t101));
-    let t105 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t92,
-        T::lit(0.7071067811865476) * t91,
-    );
-    let t106 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t92,
-        T::lit(0.7071067811865476) * t91,
-    );
-    let t107 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t92, t100));
-    let t108 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t91, t101));
-    let t109 = p.m_tool
-        * (T::fmuladd(
-            T::lit(0.7071067811865476),
-            t108,
-            T::lit(0.7071067811865476) * t107,
-        ) + T::fmuladd(-T::lit(0.003), t82, (-T::lit(0.06)) * t106)
-            - T::fmuladd(t43, t57, t55 * t58));
-    let t110 = p.m_tool
-        * (T::fmuladd(-t54, t58, t43 * t56)
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t107,
-                T::lit(0.7071067811865476) * t108,
-            ) + T::fmuladd(-T::lit(0.06), t105, (-T::lit(0.004)) * t82)));
-    let t111 = p.m_tool
-        * (T::fmuladd(t55, t56, t54 * t57)
-            + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t102
-                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
-    let t112 = T::fmuladd(-T::lit(0.06), t110, (-T::lit(0.003)) * t111)
-        + (T::fmuladd(-p.ixz_tool, t82, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
-            - T::fmuladd(t43, t60, t55 * t61));
-    let t113 = T::fmuladd(-T::lit(0.004), t111, T::lit(0.06) * t109)
-        + (T::fmuladd(-t54, t61, t43 * t59)
-            + T::fmuladd(
-                -p.iyz_tool,
-                t82,
-                T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105),
-            ));
-    let t114 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t110,
-        T::lit(0.7071067811865476) * t109,
-    );
-    let t115 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t110,
-        T::lit(0.7071067811865476) * t109,
-    );
-    let t116 = t103 + t114;
-    let t117 = t104 + t115;
-    let t118 = t98 + t116;
-    let t119 = t99 + t117;
-    let t120 = T::fmuladd(
-        p.m_wrist_3_link,
-        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t94,
-        T::fmuladd(
-            p.m_ft_sensor,
-            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t102,
-            t111,
-        ),
-    );
-    let t121 = T::fmuladd(
-        -T::lit(0.081141),
-        t99,
-        T::fmuladd(
-            -p.ixz_wrist_3_link,
-            t82,
-            T::fmuladd(-p.ixy_wrist_3_link, t92, p.ixx_wrist_3_link * t91),
-        ) - T::fmuladd(t43, t49, t42 * t50),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t117,
-            T::fmuladd(
-                -T::lit(0.017),
-                t104,
-                T::fmuladd(
-                    -p.ixz_ft_sensor,
-                    t82,
-                    T::fmuladd(-p.ixy_ft_sensor, t92, p.ixx_ft_sensor * t91),
-                ) - T::fmuladd(t43, t52, t42 * t53),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t115,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t113,
-                        T::lit(0.7071067811865476) * t112,
-                    ),
-                ),
-        );
-    let t122 = T::fmuladd(
-        T::lit(0.081141),
-        t98,
-        T::fmuladd(-t41, t50, t43 * t48)
-            + T::fmuladd(
-                -p.iyz_wrist_3_link,
-                t82,
-                T::fmuladd(-p.iyy_wrist_3_link, t92, p.ixy_wrist_3_link * t91),
-            ),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t116,
-            T::fmuladd(
-                T::lit(0.017),
-                t103,
-                T::fmuladd(-t41, t53, t43 * t51)
-                    + T::fmuladd(
-                        -p.iyz_ft_sensor,
-                        t82,
-                        T::fmuladd(-p.iyy_ft_sensor, t92, p.ixy_ft_sensor * t91),
-                    ),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t114,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t113,
-                        T::lit(0.7071067811865476) * t112,
-                    ),
-                ),
-        );
-    let t123 = T::fmuladd(t42, t48, t41 * t49)
-        + T::fmuladd(
-            -p.izz_wrist_3_link,
-            t82,
-            T::fmuladd(-p.iyz_wrist_3_link, t92, p.ixz_wrist_3_link * t91),
-        )
-        + (T::fmuladd(t42, t51, t41 * t52)
-            + T::fmuladd(
-                -p.izz_ft_sensor,
-                t82,
-                T::fmuladd(-p.iyz_ft_sensor, t92, p.ixz_ft_sensor * t91),
-            )
-            + (T::fmuladd(T::lit(0.003), t109, T::lit(0.004) * t110)
-                + (T::fmuladd(t55, t59, t54 * t60)
-                    + T::fmuladd(
-                        -p.izz_tool,
-                        t82,
-                        T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
-                    ))));
-    let t124 = T::fmuladd(-s_wrist_3_joint, t119, c_wrist_3_joint * t118);
-    let t125 = t88 + t124;
-    let t126 = t89 + t120;
-    let t127 = t90 - T::fmuladd(c_wrist_3_joint, t119, s_wrist_3_joint * t118);
-    let t128 = T::fmuladd(-T::lit(0.09285), t89, T::lit(0.01634) * t90)
-        + (T::fmuladd(-t34, t39, t33 * t40)
-            + T::fmuladd(
-                -p.ixy_wrist_2_link,
-                t72,
-                T::fmuladd(-p.ixz_wrist_2_link, t82, p.ixx_wrist_2_link * t81),
-            ))
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t120,
-            T::fmuladd(-s_wrist_3_joint, t122, c_wrist_3_joint * t121),
-        );
-    let t129 = T::fmuladd(
-        T::lit(0.09285),
-        t88,
-        T::fmuladd(-t32, t40, t34 * t38)
-            + T::fmuladd(
-                -p.iyz_wrist_2_link,
-                t72,
-                T::fmuladd(-p.izz_wrist_2_link, t82, p.ixz_wrist_2_link * t81),
-            ),
-    ) + T::fmuladd(T::lit(0.09465), t124, t123);
-    let t130 = T::fmuladd(
-        -T::lit(0.01634),
-        t88,
-        T::fmuladd(-t33, t38, t32 * t39)
-            + T::fmuladd(
-                p.iyy_wrist_2_link,
-                t72,
-                T::fmuladd(-p.ixy_wrist_2_link, t81, p.iyz_wrist_2_link * t82),
-            ),
-    ) - T::fmuladd(c_wrist_3_joint, t122, s_wrist_3_joint * t121);
-    let t131 = T::fmuladd(-s_wrist_2_joint, t126, c_wrist_2_joint * t125);
-    let t132 = t78 + t131;
-    let t133 = t79 - t127;
-    let t134 = t80 + T::fmuladd(c_wrist_2_joint, t126, s_wrist_2_joint * t125);
-    let t135 = T::fmuladd(-T::lit(0.10735), t79, (-T::lit(0.01634)) * t80)
-        + (T::fmuladd(-t25, t30, t24 * t31)
-            + T::fmuladd(p.ixz_wrist_1_link, t72, p.ixx_wrist_1_link * t71))
-        + T::fmuladd(
-            T::lit(0.10915),
-            t127,
-            T::fmuladd(-s_wrist_2_joint, t129, c_wrist_2_joint * t128),
-        );
-    let t136 = T::fmuladd(
-        T::lit(0.10735),
-        t78,
-        T::fmuladd(-t23, t31, t25 * t29)
-            - T::fmuladd(p.izz_wrist_1_link, t72, p.ixz_wrist_1_link * t71),
-    ) + T::fmuladd(T::lit(0.10915), t131, -t130);
-    let t137 = T::fmuladd(
-        T::lit(0.01634),
-        t78,
-        T::fmuladd(-t24, t29, t23 * t30)
-            + T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t71),
-    ) + T::fmuladd(c_wrist_2_joint, t129, s_wrist_2_joint * t128);
-    let t138 = T::fmuladd(c_wrist_1_joint, t133, s_wrist_1_joint * t132);
-    let t139 = T::fmuladd(
-        -T::lit(0.0265),
-        t69,
-        T::fmuladd(-t14, t21, t13 * t22)
-            + T::fmuladd(-p.iyz_forearm_link, t64, p.izz_forearm_link * t63),
-    ) + T::fmuladd(-s_wrist_1_joint, t136, c_wrist_1_joint * t135);
-    let t140 = T::fmuladd(T::lit(0.24225), t70, T::lit(0.0265) * t68)
-        + (T::fmuladd(-t12, t22, t14 * t20)
-            + T::fmuladd(-p.iyy_forearm_link, t64, p.iyz_forearm_link * t63))
-        + T::fmuladd(
-            T::lit(0.39225),
-            t134,
-            T::fmuladd(c_wrist_1_joint, t136, s_wrist_1_joint * t135),
-        );
-    let t141 = T::fmuladd(
-        -T::lit(0.24225),
-        t69,
-        T::fmuladd(-t13, t20, t12 * t21)
-            + T::fmuladd(-p.ixz_forearm_link, t63, p.ixy_forearm_link * t64),
-    ) + T::fmuladd(-T::lit(0.39225), t138, t137);
-    let t142 = T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4);
-    let t143 = T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5);
-    let t144 = p.m_forearm_link * t143;
-    let t145 = T::fmuladd(s_wrist_1_joint, t143, c_wrist_1_joint * t142);
-    let t146 = T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t143);
-    let t147 = p.m_wrist_1_link * t145;
-    let t148 = c_wrist_2_joint * t145;
-    let t149 = s_wrist_2_joint * t145;
-    let t150 = p.m_wrist_2_link * t148;
-    let t151 = p.m_wrist_2_link * t149;
-    let t152 = p.m_wrist_2_link * t146;
-    let t153 = T::fmuladd(s_wrist_3_joint, t146, c_wrist_3_joint * t148);
-    let t154 = T::fmuladd(-s_wrist_3_joint, t148, c_wrist_3_joint * t146);
-    let t155 = p.m_wrist_3_link * t153;
-    let t156 = p.m_wrist_3_link * t154;
-    let t157 = p.m_ft_sensor * t153;
-    let t158 = p.m_ft_sensor * t154;
-    let t159 = p.m_tool
-        * T::fmuladd(
-            T::lit(0.7071067811865476),
-            t154,
-            T::lit(0.7071067811865476) * t153,
-        );
-    let t160 = p.m_tool
-        * T::fmuladd(
-            -T::lit(0.7071067811865476),
-            t153,
-            T::lit(0.7071067811865476) * t154,
-        );
-    let t161 = p.m_tool * t149;
-    let t162 = T::fmuladd(-T::lit(0.06), t160, T::lit(0.003) * t161);
-    let t163 = T::fmuladd(T::lit(0.004), t161, T::lit(0.06) * t159);
-    let t164 = T::fmuladd(T::lit(0.003), t159, T::lit(0.004) * t160);
-    let t165 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t160,
-        T::lit(0.7071067811865476) * t159,
-    );
-    let t166 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t160,
-        T::lit(0.7071067811865476) * t159,
-    );
-    let t167 = t157 + t165;
-    let t168 = t158 + t166;
-    let t169 = t155 + t167;
-    let t170 = t156 + t168;
-    let t171 = T::fmuladd(p.m_wrist_3_link, t149, T::fmuladd(p.m_ft_sensor, t149, t161));
-    let t172 = T::fmuladd(
-        -T::lit(0.081141),
-        t156,
-        T::fmuladd(
-            -T::lit(0.0823),
-            t168,
-            T::fmuladd(
-                -T::lit(0.017),
-                t158,
-                T::fmuladd(
-                    -T::lit(0.0375),
-                    t166,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t163,
-                        T::lit(0.7071067811865476) * t162,
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t173 = T::fmuladd(
-        T::lit(0.081141),
-        t155,
-        T::fmuladd(
-            T::lit(0.0823),
-            t167,
-            T::fmuladd(
-                T::lit(0.017),
-                t157,
-                T::fmuladd(
-                    T::lit(0.0375),
-                    t165,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t163,
-                        T::lit(0.7071067811865476) * t162,
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t174 = T::fmuladd(-s_wrist_3_joint, t170, c_wrist_3_joint * t169);
-    let t175 = t147
-        + T::fmuladd(s_wrist_2_joint, t151 + t171, c_wrist_2_joint * (t150 + t174));
-    let t176 = T::fmuladd(
-        p.m_wrist_1_link,
-        t146,
-        t152 + T::fmuladd(c_wrist_3_joint, t170, s_wrist_3_joint * t169),
-    );
-    let t177 = T::fmuladd(
-        T::lit(0.01634),
-        t147,
-        T::fmuladd(
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t1, t2, t3, t4, t5, t6, t7, t9, t10, t11, t12,
+    t13, t14, t20, t21, t22, t23, t24, t25, t29, t30, t31, t32, t33, t34, t38, t39, t40,
+    t62, t63, t64, t68, t69, t70, t71, t72, t78, t79, t80, t81, t82, t88, t89, t90, t118,
+    t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
             c_wrist_2_joint,
-            T::fmuladd(T::lit(0.09285), t150, T::fmuladd(T::lit(0.09465), t174, t164)),
-            s_wrist_2_joint
-                * (T::fmuladd(T::lit(0.09285), t151, (-T::lit(0.01634)) * t152)
-                    + T::fmuladd(
-                        T::lit(0.09465),
-                        t171,
-                        T::fmuladd(-s_wrist_3_joint, t173, c_wrist_3_joint * t172),
-                    )),
-        ),
-    );
-    let t178 = T::fmuladd(c_wrist_1_joint, t176, s_wrist_1_joint * t175);
-    let t179 = T::fmuladd(
-        -T::lit(0.24225),
-        t144,
-        T::fmuladd(-T::lit(0.39225), t178, t177),
-    );
-    let t180 = T::lit(0.006583861881) * p.m_wrist_3_link;
-    let t181 = T::lit(0.000289) * p.m_ft_sensor;
-    let t182 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
-    let t183 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
-    let t184 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
-    let t185 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
-    let t186 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
-    let t187 = T::lit(0.7071067811865476) * p.m_tool;
-    let t188 = T::lit(0.7071067811865476) * p.m_tool;
-    let t189 = T::fmuladd(T::lit(0.003), t188, T::lit(0.004) * t187);
-    let t190 = T::fmuladd(-T::lit(0.003), t187, T::lit(0.004) * t188);
-    let t191 = T::lit(0.7071067811865476) * t183;
-    let t192 = T::lit(0.7071067811865476) * t183;
-    let t193 = T::fmuladd(T::lit(0.7071067811865476), t182, t192);
-    let t194 = T::fmuladd(T::lit(0.7071067811865476), t185, t191);
-    let t195 = T::lit(0.00225) * p.m_tool;
-    let t196 = T::lit(0.0045) * p.m_tool;
-    let t197 = T::lit(0.00140625) * p.m_tool;
-    let t198 = p.m_ft_sensor + p.m_tool;
-    let t199 = T::fmuladd(
-        T::lit(0.017),
-        p.m_ft_sensor,
-        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
-    );
-    let t200 = T::lit(0.0823) * t199;
-    let t201 = T::lit(0.1646) * t199;
-    let t202 = T::lit(0.00677329) * t198;
-    let t203 = p.m_wrist_3_link + t198;
-    let t204 = T::fmuladd(
-        T::lit(0.081141),
-        p.m_wrist_3_link,
-        T::fmuladd(T::lit(0.0823), t198, t199),
-    );
-    let t205 = p.ixx_wrist_3_link + t180
-        + (p.ixx_ft_sensor + t181
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                T::fmuladd(-T::lit(0.7071067811865476), t185, t192),
-                T::lit(0.7071067811865476)
-                    * T::fmuladd(T::lit(0.7071067811865476), t182, -t191),
-            ) + t196 + t197) + t201 + t202);
-    let t206 = p.ixy_wrist_3_link
-        + (p.ixy_ft_sensor
-            + T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t194,
-                T::lit(0.7071067811865476) * t193,
-            ));
-    let t207 = p.ixz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t189,
-            p.ixz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t189,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t186,
-                        T::lit(0.7071067811865476) * t184,
-                    ),
-                ),
+            c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint,
+            elbow_joint,
+            wrist_1_joint,
+            wrist_2_joint,
+            wrist_3_joint,
+        ]);
+        let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t2 = dshoulder_lift_joint * t1;
+        let t3 = dshoulder_lift_joint * t0;
+        let t4 = s_shoulder_lift_joint * p.g;
+        let t5 = c_shoulder_lift_joint * p.g;
+        let t6 = T::fmuladd(
+            -T::lit(0.11336),
+            t0,
+            (-T::lit(0.2125)) * dshoulder_lift_joint,
         );
-    let t208 = p.iyy_wrist_3_link + t180
-        + (t202
-            + (p.iyy_ft_sensor + t181
-                + (t197
-                    + (T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t194,
-                        T::lit(0.7071067811865476) * t193,
-                    ) + t196)) + t201));
-    let t209 = p.iyz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t190,
-            p.iyz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t190,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t186,
-                        T::lit(0.7071067811865476) * t184,
-                    ),
-                ),
+        let t7 = t1 * t1;
+        let t8 = t0 * t1;
+        let t9 = T::fmuladd(
+            -dshoulder_lift_joint,
+            p.ixz_upper_arm_link,
+            T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
         );
-    let t210 = p.izz_wrist_3_link
-        + (t201
-            + (p.izz_ft_sensor
-                + (t196
-                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
-                        - (t195 + t195))) - (t200 + t200)));
-    let t211 = c_wrist_3_joint * t189;
-    let t212 = s_wrist_3_joint * t190;
-    let t213 = t211 - t212;
-    let t214 = T::fmuladd(c_wrist_3_joint, t190, s_wrist_3_joint * t189);
-    let t215 = s_wrist_3_joint * t206;
-    let t216 = c_wrist_3_joint * t206;
-    let t217 = T::fmuladd(s_wrist_3_joint, t205, t216);
-    let t218 = T::fmuladd(c_wrist_3_joint, t208, t215);
-    let t219 = T::fmuladd(-s_wrist_3_joint, t209, c_wrist_3_joint * t207);
-    let t220 = T::fmuladd(c_wrist_3_joint, t209, s_wrist_3_joint * t207);
-    let t221 = -t220;
-    let t222 = (-T::lit(0.09465)) * t214;
-    let t223 = (-T::lit(0.1893)) * t214;
-    let t224 = T::lit(0.0089586225) * t203;
-    let t225 = p.m_wrist_2_link + t203;
-    let t226 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t204);
-    let t227 = T::fmuladd(
-        T::lit(0.09285),
-        p.m_wrist_2_link,
-        T::fmuladd(T::lit(0.09465), t203, -t214),
-    );
-    let t228 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
-        + (T::fmuladd(
-            -s_wrist_3_joint,
-            T::fmuladd(-s_wrist_3_joint, t208, t216),
-            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t205, -t215),
-        ) + t223 + t224);
-    let t229 = p.ixz_wrist_2_link + t219;
-    let t230 = T::fmuladd(
-        -T::lit(0.09465),
-        t213,
-        T::fmuladd(-c_wrist_3_joint, t217, s_wrist_3_joint * t218),
-    ) - p.ixy_wrist_2_link;
-    let t231 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
-        + (t224 + (t210 + t223));
-    let t232 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
-        + T::fmuladd(-T::lit(0.09465), t204, -t220);
-    let t233 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
-        + (t223
-            + (T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217)
-                - (t222 + t222)));
-    let t234 = T::fmuladd(-s_wrist_2_joint, t226, c_wrist_2_joint * t213);
-    let t235 = T::fmuladd(c_wrist_2_joint, t226, s_wrist_2_joint * t213);
-    let t236 = s_wrist_2_joint * t229;
-    let t237 = c_wrist_2_joint * t229;
-    let t238 = T::fmuladd(s_wrist_2_joint, t228, t237);
-    let t239 = T::fmuladd(c_wrist_2_joint, t231, t236);
-    let t240 = c_wrist_2_joint * t230;
-    let t241 = s_wrist_2_joint * t232;
-    let t242 = t240 - t241;
-    let t243 = T::fmuladd(c_wrist_2_joint, t232, s_wrist_2_joint * t230);
-    let t244 = T::lit(0.10915) * t235;
-    let t245 = T::lit(0.2183) * t235;
-    let t246 = T::lit(0.0119137225) * t225;
-    let t247 = p.m_wrist_1_link + t225;
-    let t248 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t227);
-    let t249 = T::fmuladd(
-        T::lit(0.10735),
-        p.m_wrist_1_link,
-        T::fmuladd(T::lit(0.10915), t225, t235),
-    );
-    let t250 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
-        + (T::fmuladd(
-            -s_wrist_2_joint,
-            T::fmuladd(-s_wrist_2_joint, t231, t237),
-            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t228, -t236),
-        ) + t245 + t246);
-    let t251 = t241 - t240 - p.ixz_wrist_1_link;
-    let t252 = p.ixy_wrist_1_link
-        + T::fmuladd(
-            -T::lit(0.10915),
-            t234,
-            T::fmuladd(-s_wrist_2_joint, t239, c_wrist_2_joint * t238),
+        let t10 = T::fmuladd(
+            -dshoulder_lift_joint,
+            p.ixy_upper_arm_link,
+            T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
         );
-    let t253 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
-        + (t246 + (t233 + t245));
-    let t254 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
-        + T::fmuladd(T::lit(0.10915), t227, -t243);
-    let t255 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
-        + (t245
-            + (T::fmuladd(c_wrist_2_joint, t239, s_wrist_2_joint * t238)
-                - (t244 + t244)));
-    let t256 = T::fmuladd(-s_wrist_1_joint, t248, c_wrist_1_joint * t234);
-    let t257 = T::fmuladd(c_wrist_1_joint, t248, s_wrist_1_joint * t234);
-    let t258 = s_wrist_1_joint * t251;
-    let t259 = c_wrist_1_joint * t251;
-    let t260 = T::fmuladd(s_wrist_1_joint, t250, t259);
-    let t261 = T::fmuladd(c_wrist_1_joint, t253, t258);
-    let t262 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t252);
-    let t263 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t252);
-    let t264 = (-T::lit(0.39225)) * t256;
-    let t265 = (-T::lit(0.7845)) * t256;
-    let t266 = T::lit(0.1538600625) * t247;
-    let t267 = p.m_forearm_link + t247;
-    let t268 = T::fmuladd(
-        -T::lit(0.24225),
-        p.m_forearm_link,
-        T::fmuladd(-T::lit(0.39225), t247, t256),
-    );
-    let t269 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
-        + (T::fmuladd(
-            -s_wrist_1_joint,
-            T::fmuladd(-s_wrist_1_joint, t253, t259),
-            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t250, -t258),
-        ) - (t264 + t264) + t265);
-    let t270 = p.iyz_forearm_link
-        + T::fmuladd(
-            T::lit(0.39225),
-            t257,
-            T::fmuladd(-s_wrist_1_joint, t261, c_wrist_1_joint * t260),
+        let t11 = T::fmuladd(
+            dshoulder_lift_joint,
+            p.ixx_upper_arm_link,
+            -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
         );
-    let t271 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
-        + T::fmuladd(T::lit(0.39225), t249, t262);
-    let t272 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
-        + (T::fmuladd(c_wrist_1_joint, t261, s_wrist_1_joint * t260) + t265 + t266);
-    let t273 = t263 - p.ixy_forearm_link;
-    let t274 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
-        + (t266 + (t255 + t265));
-    let t275 = s_elbow_joint * t257;
-    let t276 = T::fmuladd(c_elbow_joint, t268, -t275);
-    let t277 = T::fmuladd(c_elbow_joint, t257, s_elbow_joint * t268);
-    let t278 = s_elbow_joint * t270;
-    let t279 = c_elbow_joint * t270;
-    let t280 = T::fmuladd(s_elbow_joint, t269, t279);
-    let t281 = T::fmuladd(c_elbow_joint, t272, t278);
-    let t282 = T::fmuladd(-s_elbow_joint, t273, c_elbow_joint * t271);
-    let t283 = T::fmuladd(c_elbow_joint, t273, s_elbow_joint * t271);
-    let t284 = (-T::lit(0.425)) * t276;
-    let t285 = (-T::lit(0.85)) * t276;
-    let t286 = T::lit(0.180625) * t267;
-    let t287 = p.iyz_upper_arm_link
-        + T::fmuladd(
+        let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+        let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
+        let t14 = dshoulder_lift_joint + delbow_joint;
+        let t15 = T::fmuladd(
             T::lit(0.425),
-            t277,
-            T::fmuladd(-s_elbow_joint, t281, c_elbow_joint * t280),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t7,
         );
-    let t288 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t277,
-        s_shoulder_lift_joint
+        let t16 = (-T::lit(0.425)) * t3;
+        let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
+        let t18 = t13 * t13;
+        let t19 = t12 * t13;
+        let t20 = T::fmuladd(
+            -p.ixz_forearm_link,
+            t14,
+            T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+        );
+        let t21 = T::fmuladd(
+            -p.ixy_forearm_link,
+            t14,
+            T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+        );
+        let t22 = T::fmuladd(
+            p.ixx_forearm_link,
+            t14,
+            -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+        );
+        let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+        let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
+        let t25 = dwrist_1_joint + t14;
+        let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
+        let t27 = t23 * t25;
+        let t28 = t23 * t23;
+        let t29 = T::fmuladd(
+            p.ixy_wrist_1_link,
+            t25,
+            T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+        );
+        let t30 = T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t25,
+            T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+        );
+        let t31 = T::fmuladd(
+            p.iyy_wrist_1_link,
+            t25,
+            T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+        );
+        let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+        let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
+        let t34 = dwrist_2_joint - t24;
+        let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
+        let t36 = t32 * t34;
+        let t37 = t32 * t32;
+        let t38 = T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t34,
+            T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+        );
+        let t39 = T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t34,
+            T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+        );
+        let t40 = T::fmuladd(
+            p.iyy_wrist_2_link,
+            t34,
+            -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+        );
+        let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+        let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
+        let t43 = dwrist_3_joint + t33;
+        let t44 = t41 * t43;
+        let t45 = t42 * t43;
+        let t46 = t41 * t41;
+        let t47 = t42 * t42;
+        let t48 = T::fmuladd(
+            p.ixz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+        );
+        let t49 = T::fmuladd(
+            p.iyz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+        );
+        let t50 = T::fmuladd(
+            p.izz_wrist_3_link,
+            t43,
+            T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+        );
+        let t51 = T::fmuladd(
+            p.ixz_ft_sensor,
+            t43,
+            T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+        );
+        let t52 = T::fmuladd(
+            p.iyz_ft_sensor,
+            t43,
+            T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+        );
+        let t53 = T::fmuladd(
+            p.izz_ft_sensor,
+            t43,
+            T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+        );
+        let t54 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t42,
+            T::lit(0.7071067811865476) * t41,
+        );
+        let t55 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t42,
+            T::lit(0.7071067811865476) * t41,
+        );
+        let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+        let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+        let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+        let t59 = T::fmuladd(
+            p.ixz_tool,
+            t43,
+            T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+        );
+        let t60 = T::fmuladd(
+            p.iyz_tool,
+            t43,
+            T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+        );
+        let t61 = T::fmuladd(
+            p.izz_tool,
+            t43,
+            T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+        );
+        let t62 = p.m_upper_arm_link
             * T::fmuladd(
-                -T::lit(0.2125),
-                p.m_upper_arm_link,
-                T::fmuladd(-T::lit(0.425), t267, t276),
-            ),
-    );
-    let t289 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t283 - p.ixy_upper_arm_link,
-        s_shoulder_lift_joint
-            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                -T::lit(0.11336),
+                t2,
+                T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2),
+            );
+        let t63 = T::fmuladd(
+            delbow_joint,
+            t13,
+            T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+        );
+        let t64 = T::fmuladd(
+            delbow_joint,
+            t12,
+            T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+        );
+        let t65 = t16 + t16;
+        let t66 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t8, c_elbow_joint * t15);
+        let t67 = T::fmuladd(
+            -s_elbow_joint,
+            t15,
+            (-T::lit(0.425)) * (c_elbow_joint * t8),
+        );
+        let t68 = p.m_forearm_link
+            * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+                + T::fmuladd(-T::lit(0.0265), t64, t66));
+        let t69 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+                + T::fmuladd(-T::lit(0.0265), t63, t67));
+        let t70 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+                + T::fmuladd(-T::lit(0.24225), t64, t65));
+        let t71 = T::fmuladd(
+            dwrist_1_joint,
+            t24,
+            T::fmuladd(-s_wrist_1_joint, t64, c_wrist_1_joint * t63),
+        );
+        let t72 = T::fmuladd(
+            dwrist_1_joint,
+            t23,
+            T::fmuladd(c_wrist_1_joint, t64, s_wrist_1_joint * t63),
+        );
+        let t73 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t66;
+        let t74 = T::fmuladd(-T::lit(0.39225), t19, t67);
+        let t75 = T::fmuladd(
+            -T::lit(0.39225),
+            t12 * t14,
+            T::fmuladd(-T::lit(0.39225), t64, t65),
+        );
+        let t76 = T::fmuladd(s_wrist_1_joint, t74, c_wrist_1_joint * t73);
+        let t77 = T::fmuladd(-s_wrist_1_joint, t73, c_wrist_1_joint * t74);
+        let t78 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+                + T::fmuladd(-T::lit(0.10735), t72, t76));
+        let t79 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+                + T::fmuladd(-T::lit(0.10735), t71, t77));
+        let t80 = p.m_wrist_1_link
+            * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+                + T::fmuladd(-T::lit(0.01634), t71, t75));
+        let t81 = T::fmuladd(c_wrist_2_joint, t71, dwrist_2_joint * t33);
+        let t82 = T::fmuladd(s_wrist_2_joint, t71, dwrist_2_joint * t32);
+        let t83 = T::fmuladd(
+            T::lit(0.10915),
+            t27,
+            T::fmuladd(-T::lit(0.10915), t72, t76),
+        );
+        let t84 = T::fmuladd(
+            T::lit(0.10915),
+            t24 * t25,
+            T::fmuladd(-T::lit(0.10915), t71, t77),
+        );
+        let t85 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28)
+            + t75;
+        let t86 = T::fmuladd(s_wrist_2_joint, t85, c_wrist_2_joint * t83);
+        let t87 = T::fmuladd(-s_wrist_2_joint, t83, c_wrist_2_joint * t85);
+        let t88 = p.m_wrist_2_link
+            * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+                + (t86 + T::fmuladd(-T::lit(0.01634), t72, (-T::lit(0.09285)) * t82)));
+        let t89 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+                + T::fmuladd(-T::lit(0.09285), t81, t87));
+        let t90 = p.m_wrist_2_link
+            * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+                + T::fmuladd(T::lit(0.01634), t81, -t84));
+        let t91 = T::fmuladd(
+            -dwrist_3_joint,
+            t42,
+            T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t81),
+        );
+        let t92 = T::fmuladd(
+            dwrist_3_joint,
+            t41,
+            T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t81),
+        );
+        let t93 = T::fmuladd(
+            T::lit(0.09465),
+            t36,
+            T::fmuladd(-T::lit(0.09465), t82, t86),
+        );
+        let t94 = T::fmuladd(
+            T::lit(0.09465),
+            t33 * t34,
+            T::fmuladd(-T::lit(0.09465), t81, t87),
+        );
+        let t95 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37)
+            - t84;
+        let t96 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t93);
+        let t97 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t93);
+        let t98 = p.m_wrist_3_link
+            * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t92, t96));
+        let t99 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t45,
+                T::fmuladd(-T::lit(0.081141), t91, -t97),
+            );
+        let t100 = T::fmuladd(
+            T::lit(0.0823),
+            t44,
+            T::fmuladd(-T::lit(0.0823), t92, t96),
+        );
+        let t101 = T::fmuladd(
+            -T::lit(0.0823),
+            t45,
+            T::fmuladd(-T::lit(0.0823), t91, -t97),
+        );
+        let t102 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t94;
+        let t103 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t92, t100));
+        let t104 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t91, t101));
+        let t105 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t92,
+            T::lit(0.7071067811865476) * t91,
+        );
+        let t106 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t92,
+            T::lit(0.7071067811865476) * t91,
+        );
+        let t107 = T::fmuladd(
+            T::lit(0.0375),
+            t44,
+            T::fmuladd(-T::lit(0.0375), t92, t100),
+        );
+        let t108 = T::fmuladd(
+            -T::lit(0.0375),
+            t45,
+            T::fmuladd(-T::lit(0.0375), t91, t101),
+        );
+        let t109 = p.m_tool
+            * (T::fmuladd(
+                T::lit(0.7071067811865476),
+                t108,
+                T::lit(0.7071067811865476) * t107,
+            ) + T::fmuladd(-T::lit(0.003), t82, (-T::lit(0.06)) * t106)
+                - T::fmuladd(t43, t57, t55 * t58));
+        let t110 = p.m_tool
+            * (T::fmuladd(-t54, t58, t43 * t56)
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t107,
+                    T::lit(0.7071067811865476) * t108,
+                ) + T::fmuladd(-T::lit(0.06), t105, (-T::lit(0.004)) * t82)));
+        let t111 = p.m_tool
+            * (T::fmuladd(t55, t56, t54 * t57)
+                + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t102
+                    + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+        let t112 = T::fmuladd(-T::lit(0.06), t110, (-T::lit(0.003)) * t111)
+            + (T::fmuladd(
+                -p.ixz_tool,
+                t82,
+                T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105),
+            ) - T::fmuladd(t43, t60, t55 * t61));
+        let t113 = T::fmuladd(-T::lit(0.004), t111, T::lit(0.06) * t109)
+            + (T::fmuladd(-t54, t61, t43 * t59)
                 + T::fmuladd(
-                    T::lit(0.425),
-                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t249),
-                    t282,
-                )),
-    );
-    let t290 = T::lit(0.089159) * t288;
-    let t291 = t274 + t284;
-    let t292 = T::fmuladd(c_shoulder_lift_joint, t283, s_shoulder_lift_joint * t282);
-    let t293 = t255 + t264;
-    let t294 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t256, -t275), t293);
-    let t295 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t263, s_elbow_joint * t262),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t263, c_elbow_joint * t262),
-    );
-    let t296 = T::fmuladd(-T::lit(0.10915), t235, -t233);
-    let t297 = s_wrist_1_joint * t235;
-    let t298 = T::fmuladd(-s_wrist_1_joint, t296, c_wrist_1_joint * t242);
-    let t299 = T::fmuladd(
-        T::lit(0.39225),
-        t234,
-        T::fmuladd(c_wrist_1_joint, t296, s_wrist_1_joint * t242),
-    );
-    let t300 = T::fmuladd(T::lit(0.39225), t297, t243);
-    let t301 = T::fmuladd(
-        T::lit(0.425),
-        T::fmuladd(c_elbow_joint, t297, s_elbow_joint * (c_wrist_1_joint * t235)),
-        t300,
-    );
-    let t302 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
-            T::lit(0.425),
+                    -p.iyz_tool,
+                    t82,
+                    T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105),
+                ));
+        let t114 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t110,
+            T::lit(0.7071067811865476) * t109,
+        );
+        let t115 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t110,
+            T::lit(0.7071067811865476) * t109,
+        );
+        let t116 = t103 + t114;
+        let t117 = t104 + t115;
+        let t118 = t98 + t116;
+        let t119 = t99 + t117;
+        let t120 = T::fmuladd(
+            p.m_wrist_3_link,
+            T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t94,
+            T::fmuladd(
+                p.m_ft_sensor,
+                T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t102,
+                t111,
+            ),
+        );
+        let t121 = T::fmuladd(
+            -T::lit(0.081141),
+            t99,
+            T::fmuladd(
+                -p.ixz_wrist_3_link,
+                t82,
+                T::fmuladd(-p.ixy_wrist_3_link, t92, p.ixx_wrist_3_link * t91),
+            ) - T::fmuladd(t43, t49, t42 * t50),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t117,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t104,
+                    T::fmuladd(
+                        -p.ixz_ft_sensor,
+                        t82,
+                        T::fmuladd(-p.ixy_ft_sensor, t92, p.ixx_ft_sensor * t91),
+                    ) - T::fmuladd(t43, t52, t42 * t53),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t115,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t113,
+                            T::lit(0.7071067811865476) * t112,
+                        ),
+                    ),
+            );
+        let t122 = T::fmuladd(
+            T::lit(0.081141),
+            t98,
+            T::fmuladd(-t41, t50, t43 * t48)
+                + T::fmuladd(
+                    -p.iyz_wrist_3_link,
+                    t82,
+                    T::fmuladd(-p.iyy_wrist_3_link, t92, p.ixy_wrist_3_link * t91),
+                ),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t116,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t103,
+                    T::fmuladd(-t41, t53, t43 * t51)
+                        + T::fmuladd(
+                            -p.iyz_ft_sensor,
+                            t82,
+                            T::fmuladd(-p.iyy_ft_sensor, t92, p.ixy_ft_sensor * t91),
+                        ),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t114,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t113,
+                            T::lit(0.7071067811865476) * t112,
+                        ),
+                    ),
+            );
+        let t123 = T::fmuladd(t42, t48, t41 * t49)
+            + T::fmuladd(
+                -p.izz_wrist_3_link,
+                t82,
+                T::fmuladd(-p.iyz_wrist_3_link, t92, p.ixz_wrist_3_link * t91),
+            )
+            + (T::fmuladd(t42, t51, t41 * t52)
+                + T::fmuladd(
+                    -p.izz_ft_sensor,
+                    t82,
+                    T::fmuladd(-p.iyz_ft_sensor, t92, p.ixz_ft_sensor * t91),
+                )
+                + (T::fmuladd(T::lit(0.003), t109, T::lit(0.004) * t110)
+                    + (T::fmuladd(t55, t59, t54 * t60)
+                        + T::fmuladd(
+                            -p.izz_tool,
+                            t82,
+                            T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                        ))));
+        let t124 = T::fmuladd(-s_wrist_3_joint, t119, c_wrist_3_joint * t118);
+        let t125 = t88 + t124;
+        let t126 = t89 + t120;
+        [
+            s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t7,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t20,
+            t21,
+            t22,
+            t23,
+            t24,
+            t25,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t38,
+            t39,
+            t40,
+            t62,
+            t63,
+            t64,
+            t68,
+            t69,
+            t70,
+            t71,
+            t72,
+            t78,
+            t79,
+            t80,
+            t81,
+            t82,
+            t88,
+            t89,
+            t90,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t130, t132, t133, t134, t137, t138, t139, t140, t141, t142, t144, t150, t164,
+    t172, t173, t175, t176, t177, t178, t179, t210, t211, t212, t214, t219, t220, t221,
+    t222, t233, t234, t235, t238, t239, t242, t243, t244, t245, t247, t248, t249, t250,
+    t251, t252, t253, t254] = {
+        let t127 = t90 - T::fmuladd(c_wrist_3_joint, t119, s_wrist_3_joint * t118);
+        let t128 = T::fmuladd(-T::lit(0.09285), t89, T::lit(0.01634) * t90)
+            + (T::fmuladd(-t34, t39, t33 * t40)
+                + T::fmuladd(
+                    -p.ixy_wrist_2_link,
+                    t72,
+                    T::fmuladd(-p.ixz_wrist_2_link, t82, p.ixx_wrist_2_link * t81),
+                ))
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t120,
+                T::fmuladd(-s_wrist_3_joint, t122, c_wrist_3_joint * t121),
+            );
+        let t129 = T::fmuladd(
+            T::lit(0.09285),
+            t88,
+            T::fmuladd(-t32, t40, t34 * t38)
+                + T::fmuladd(
+                    -p.iyz_wrist_2_link,
+                    t72,
+                    T::fmuladd(-p.izz_wrist_2_link, t82, p.ixz_wrist_2_link * t81),
+                ),
+        ) + T::fmuladd(T::lit(0.09465), t124, t123);
+        let t130 = T::fmuladd(
+            -T::lit(0.01634),
+            t88,
+            T::fmuladd(-t33, t38, t32 * t39)
+                + T::fmuladd(
+                    p.iyy_wrist_2_link,
+                    t72,
+                    T::fmuladd(-p.ixy_wrist_2_link, t81, p.iyz_wrist_2_link * t82),
+                ),
+        ) - T::fmuladd(c_wrist_3_joint, t122, s_wrist_3_joint * t121);
+        let t131 = T::fmuladd(-s_wrist_2_joint, t126, c_wrist_2_joint * t125);
+        let t132 = t78 + t131;
+        let t133 = t79 - t127;
+        let t134 = t80 + T::fmuladd(c_wrist_2_joint, t126, s_wrist_2_joint * t125);
+        let t135 = T::fmuladd(-T::lit(0.10735), t79, (-T::lit(0.01634)) * t80)
+            + (T::fmuladd(-t25, t30, t24 * t31)
+                + T::fmuladd(p.ixz_wrist_1_link, t72, p.ixx_wrist_1_link * t71))
+            + T::fmuladd(
+                T::lit(0.10915),
+                t127,
+                T::fmuladd(-s_wrist_2_joint, t129, c_wrist_2_joint * t128),
+            );
+        let t136 = T::fmuladd(
+            T::lit(0.10735),
+            t78,
+            T::fmuladd(-t23, t31, t25 * t29)
+                - T::fmuladd(p.izz_wrist_1_link, t72, p.ixz_wrist_1_link * t71),
+        ) + T::fmuladd(T::lit(0.10915), t131, -t130);
+        let t137 = T::fmuladd(
+            T::lit(0.01634),
+            t78,
+            T::fmuladd(-t24, t29, t23 * t30)
+                + T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t71),
+        ) + T::fmuladd(c_wrist_2_joint, t129, s_wrist_2_joint * t128);
+        let t138 = T::fmuladd(c_wrist_1_joint, t133, s_wrist_1_joint * t132);
+        let t139 = T::fmuladd(
+            -T::lit(0.0265),
+            t69,
+            T::fmuladd(-t14, t21, t13 * t22)
+                + T::fmuladd(-p.iyz_forearm_link, t64, p.izz_forearm_link * t63),
+        ) + T::fmuladd(-s_wrist_1_joint, t136, c_wrist_1_joint * t135);
+        let t140 = T::fmuladd(T::lit(0.24225), t70, T::lit(0.0265) * t68)
+            + (T::fmuladd(-t12, t22, t14 * t20)
+                + T::fmuladd(-p.iyy_forearm_link, t64, p.iyz_forearm_link * t63))
+            + T::fmuladd(
+                T::lit(0.39225),
+                t134,
+                T::fmuladd(c_wrist_1_joint, t136, s_wrist_1_joint * t135),
+            );
+        let t141 = T::fmuladd(
+            -T::lit(0.24225),
+            t69,
+            T::fmuladd(-t13, t20, t12 * t21)
+                + T::fmuladd(-p.ixz_forearm_link, t63, p.ixy_forearm_link * t64),
+        ) + T::fmuladd(-T::lit(0.39225), t138, t137);
+        let t142 = T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4);
+        let t143 = T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5);
+        let t144 = p.m_forearm_link * t143;
+        let t145 = T::fmuladd(s_wrist_1_joint, t143, c_wrist_1_joint * t142);
+        let t146 = T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t143);
+        let t147 = p.m_wrist_1_link * t145;
+        let t148 = c_wrist_2_joint * t145;
+        let t149 = s_wrist_2_joint * t145;
+        let t150 = p.m_wrist_2_link * t148;
+        let t151 = p.m_wrist_2_link * t149;
+        let t152 = p.m_wrist_2_link * t146;
+        let t153 = T::fmuladd(s_wrist_3_joint, t146, c_wrist_3_joint * t148);
+        let t154 = T::fmuladd(-s_wrist_3_joint, t148, c_wrist_3_joint * t146);
+        let t155 = p.m_wrist_3_link * t153;
+        let t156 = p.m_wrist_3_link * t154;
+        let t157 = p.m_ft_sensor * t153;
+        let t158 = p.m_ft_sensor * t154;
+        let t159 = p.m_tool
+            * T::fmuladd(
+                T::lit(0.7071067811865476),
+                t154,
+                T::lit(0.7071067811865476) * t153,
+            );
+        let t160 = p.m_tool
+            * T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t153,
+                T::lit(0.7071067811865476) * t154,
+            );
+        let t161 = p.m_tool * t149;
+        let t162 = T::fmuladd(-T::lit(0.06), t160, T::lit(0.003) * t161);
+        let t163 = T::fmuladd(T::lit(0.004), t161, T::lit(0.06) * t159);
+        let t164 = T::fmuladd(T::lit(0.003), t159, T::lit(0.004) * t160);
+        let t165 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t160,
+            T::lit(0.7071067811865476) * t159,
+        );
+        let t166 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t160,
+            T::lit(0.7071067811865476) * t159,
+        );
+        let t167 = t157 + t165;
+        let t168 = t158 + t166;
+        let t169 = t155 + t167;
+        let t170 = t156 + t168;
+        let t171 = T::fmuladd(
+            p.m_wrist_3_link,
+            t149,
+            T::fmuladd(p.m_ft_sensor, t149, t161),
+        );
+        let t172 = T::fmuladd(
+            -T::lit(0.081141),
+            t156,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t168,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t158,
+                    T::fmuladd(
+                        -T::lit(0.0375),
+                        t166,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t163,
+                            T::lit(0.7071067811865476) * t162,
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t173 = T::fmuladd(
+            T::lit(0.081141),
+            t155,
+            T::fmuladd(
+                T::lit(0.0823),
+                t167,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t157,
+                    T::fmuladd(
+                        T::lit(0.0375),
+                        t165,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t163,
+                            T::lit(0.7071067811865476) * t162,
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t174 = T::fmuladd(-s_wrist_3_joint, t170, c_wrist_3_joint * t169);
+        let t175 = t147
+            + T::fmuladd(s_wrist_2_joint, t151 + t171, c_wrist_2_joint * (t150 + t174));
+        let t176 = T::fmuladd(
+            p.m_wrist_1_link,
+            t146,
+            t152 + T::fmuladd(c_wrist_3_joint, t170, s_wrist_3_joint * t169),
+        );
+        let t177 = T::fmuladd(
+            T::lit(0.01634),
+            t147,
+            T::fmuladd(
+                c_wrist_2_joint,
+                T::fmuladd(
+                    T::lit(0.09285),
+                    t150,
+                    T::fmuladd(T::lit(0.09465), t174, t164),
+                ),
+                s_wrist_2_joint
+                    * (T::fmuladd(T::lit(0.09285), t151, (-T::lit(0.01634)) * t152)
+                        + T::fmuladd(
+                            T::lit(0.09465),
+                            t171,
+                            T::fmuladd(-s_wrist_3_joint, t173, c_wrist_3_joint * t172),
+                        )),
+            ),
+        );
+        let t178 = T::fmuladd(c_wrist_1_joint, t176, s_wrist_1_joint * t175);
+        let t179 = T::fmuladd(
+            -T::lit(0.24225),
+            t144,
+            T::fmuladd(-T::lit(0.39225), t178, t177),
+        );
+        let t180 = T::lit(0.006583861881) * p.m_wrist_3_link;
+        let t181 = T::lit(0.000289) * p.m_ft_sensor;
+        let t182 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+        let t183 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+        let t184 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+        let t185 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+        let t186 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+        let t187 = T::lit(0.7071067811865476) * p.m_tool;
+        let t188 = T::lit(0.7071067811865476) * p.m_tool;
+        let t189 = T::fmuladd(T::lit(0.003), t188, T::lit(0.004) * t187);
+        let t190 = T::fmuladd(-T::lit(0.003), t187, T::lit(0.004) * t188);
+        let t191 = T::lit(0.7071067811865476) * t183;
+        let t192 = T::lit(0.7071067811865476) * t183;
+        let t193 = T::fmuladd(T::lit(0.7071067811865476), t182, t192);
+        let t194 = T::fmuladd(T::lit(0.7071067811865476), t185, t191);
+        let t195 = T::lit(0.00225) * p.m_tool;
+        let t196 = T::lit(0.0045) * p.m_tool;
+        let t197 = T::lit(0.00140625) * p.m_tool;
+        let t198 = p.m_ft_sensor + p.m_tool;
+        let t199 = T::fmuladd(
+            T::lit(0.017),
+            p.m_ft_sensor,
+            T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+        );
+        let t200 = T::lit(0.0823) * t199;
+        let t201 = T::lit(0.1646) * t199;
+        let t202 = T::lit(0.00677329) * t198;
+        let t203 = p.m_wrist_3_link + t198;
+        let t204 = T::fmuladd(
+            T::lit(0.081141),
+            p.m_wrist_3_link,
+            T::fmuladd(T::lit(0.0823), t198, t199),
+        );
+        let t205 = p.ixx_wrist_3_link + t180
+            + (p.ixx_ft_sensor + t181
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    T::fmuladd(-T::lit(0.7071067811865476), t185, t192),
+                    T::lit(0.7071067811865476)
+                        * T::fmuladd(T::lit(0.7071067811865476), t182, -t191),
+                ) + t196 + t197) + t201 + t202);
+        let t206 = p.ixy_wrist_3_link
+            + (p.ixy_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t194,
+                    T::lit(0.7071067811865476) * t193,
+                ));
+        let t207 = p.ixz_wrist_3_link
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t189,
+                p.ixz_ft_sensor
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t189,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t186,
+                            T::lit(0.7071067811865476) * t184,
+                        ),
+                    ),
+            );
+        let t208 = p.iyy_wrist_3_link + t180
+            + (t202
+                + (p.iyy_ft_sensor + t181
+                    + (t197
+                        + (T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t194,
+                            T::lit(0.7071067811865476) * t193,
+                        ) + t196)) + t201));
+        let t209 = p.iyz_wrist_3_link
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t190,
+                p.iyz_ft_sensor
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t190,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t186,
+                            T::lit(0.7071067811865476) * t184,
+                        ),
+                    ),
+            );
+        let t210 = p.izz_wrist_3_link
+            + (t201
+                + (p.izz_ft_sensor
+                    + (t196
+                        + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                            - (t195 + t195))) - (t200 + t200)));
+        let t211 = c_wrist_3_joint * t189;
+        let t212 = s_wrist_3_joint * t190;
+        let t213 = t211 - t212;
+        let t214 = T::fmuladd(c_wrist_3_joint, t190, s_wrist_3_joint * t189);
+        let t215 = s_wrist_3_joint * t206;
+        let t216 = c_wrist_3_joint * t206;
+        let t217 = T::fmuladd(s_wrist_3_joint, t205, t216);
+        let t218 = T::fmuladd(c_wrist_3_joint, t208, t215);
+        let t219 = T::fmuladd(-s_wrist_3_joint, t209, c_wrist_3_joint * t207);
+        let t220 = T::fmuladd(c_wrist_3_joint, t209, s_wrist_3_joint * t207);
+        let t221 = -t220;
+        let t222 = (-T::lit(0.09465)) * t214;
+        let t223 = (-T::lit(0.1893)) * t214;
+        let t224 = T::lit(0.0089586225) * t203;
+        let t225 = p.m_wrist_2_link + t203;
+        let t226 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t204);
+        let t227 = T::fmuladd(
+            T::lit(0.09285),
+            p.m_wrist_2_link,
+            T::fmuladd(T::lit(0.09465), t203, -t214),
+        );
+        let t228 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+            + (T::fmuladd(
+                -s_wrist_3_joint,
+                T::fmuladd(-s_wrist_3_joint, t208, t216),
+                c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t205, -t215),
+            ) + t223 + t224);
+        let t229 = p.ixz_wrist_2_link + t219;
+        let t230 = T::fmuladd(
+            -T::lit(0.09465),
+            t213,
+            T::fmuladd(-c_wrist_3_joint, t217, s_wrist_3_joint * t218),
+        ) - p.ixy_wrist_2_link;
+        let t231 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
+            + (t224 + (t210 + t223));
+        let t232 = T::fmuladd(
+            -T::lit(0.001517169),
+            p.m_wrist_2_link,
+            -p.iyz_wrist_2_link,
+        ) + T::fmuladd(-T::lit(0.09465), t204, -t220);
+        let t233 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+            + (t223
+                + (T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217)
+                    - (t222 + t222)));
+        let t234 = T::fmuladd(-s_wrist_2_joint, t226, c_wrist_2_joint * t213);
+        let t235 = T::fmuladd(c_wrist_2_joint, t226, s_wrist_2_joint * t213);
+        let t236 = s_wrist_2_joint * t229;
+        let t237 = c_wrist_2_joint * t229;
+        let t238 = T::fmuladd(s_wrist_2_joint, t228, t237);
+        let t239 = T::fmuladd(c_wrist_2_joint, t231, t236);
+        let t240 = c_wrist_2_joint * t230;
+        let t241 = s_wrist_2_joint * t232;
+        let t242 = t240 - t241;
+        let t243 = T::fmuladd(c_wrist_2_joint, t232, s_wrist_2_joint * t230);
+        let t244 = T::lit(0.10915) * t235;
+        let t245 = T::lit(0.2183) * t235;
+        let t246 = T::lit(0.0119137225) * t225;
+        let t247 = p.m_wrist_1_link + t225;
+        let t248 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t227);
+        let t249 = T::fmuladd(
+            T::lit(0.10735),
+            p.m_wrist_1_link,
+            T::fmuladd(T::lit(0.10915), t225, t235),
+        );
+        let t250 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+            + (T::fmuladd(
+                -s_wrist_2_joint,
+                T::fmuladd(-s_wrist_2_joint, t231, t237),
+                c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t228, -t236),
+            ) + t245 + t246);
+        let t251 = t241 - t240 - p.ixz_wrist_1_link;
+        let t252 = p.ixy_wrist_1_link
+            + T::fmuladd(
+                -T::lit(0.10915),
+                t234,
+                T::fmuladd(-s_wrist_2_joint, t239, c_wrist_2_joint * t238),
+            );
+        let t253 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
+            + (t246 + (t233 + t245));
+        let t254 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+            + T::fmuladd(T::lit(0.10915), t227, -t243);
+        [
+            t130,
+            t132,
+            t133,
+            t134,
+            t137,
+            t138,
+            t139,
+            t140,
+            t141,
+            t142,
+            t144,
+            t150,
+            t164,
+            t172,
+            t173,
+            t175,
+            t176,
+            t177,
+            t178,
+            t179,
+            t210,
+            t211,
+            t212,
+            t214,
+            t219,
+            t220,
+            t221,
+            t222,
+            t233,
             t234,
-            T::fmuladd(c_elbow_joint, t299, s_elbow_joint * t298),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t299, c_elbow_joint * t298),
-    );
-    let t303 = t212 - t211;
-    let t304 = t210 + t222;
-    let t305 = c_wrist_2_joint * t214;
-    let t306 = s_wrist_2_joint * t214;
-    let t307 = T::fmuladd(c_wrist_2_joint, t304, s_wrist_2_joint * t219);
-    let t308 = T::fmuladd(
-        T::lit(0.10915),
-        t303,
-        T::fmuladd(-s_wrist_2_joint, t304, c_wrist_2_joint * t219),
-    );
-    let t309 = T::fmuladd(-T::lit(0.10915), t305, t220);
-    let t310 = T::fmuladd(c_wrist_1_joint, t303, s_wrist_1_joint * t305);
-    let t311 = T::fmuladd(-s_wrist_1_joint, t309, c_wrist_1_joint * t308);
-    let t312 = T::fmuladd(
-        -T::lit(0.39225),
-        t306,
-        T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t308),
-    );
-    let t313 = T::fmuladd(T::lit(0.39225), t310, t307);
-    let t314 = T::fmuladd(
-        -T::lit(0.425),
-        T::fmuladd(
-            -c_elbow_joint,
-            t310,
-            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t305, s_wrist_1_joint * t303),
-        ),
-        t313,
-    );
-    let t315 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
+            t235,
+            t238,
+            t239,
+            t242,
+            t243,
+            t244,
+            t245,
+            t247,
+            t248,
+            t249,
+            t250,
+            t251,
+            t252,
+            t253,
+            t254,
+        ]
+    };
+    let [t255, t269, t272, t274, t278, t279, t280, t281, t284, t285, t286, t287, t288,
+    t289, t290, t291, t292, t293, t294, t295, t300, t301, t302, t307, t313, t314, t315,
+    ] = {
+        let t255 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+            + (t245
+                + (T::fmuladd(c_wrist_2_joint, t239, s_wrist_2_joint * t238)
+                    - (t244 + t244)));
+        let t256 = T::fmuladd(-s_wrist_1_joint, t248, c_wrist_1_joint * t234);
+        let t257 = T::fmuladd(c_wrist_1_joint, t248, s_wrist_1_joint * t234);
+        let t258 = s_wrist_1_joint * t251;
+        let t259 = c_wrist_1_joint * t251;
+        let t260 = T::fmuladd(s_wrist_1_joint, t250, t259);
+        let t261 = T::fmuladd(c_wrist_1_joint, t253, t258);
+        let t262 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t252);
+        let t263 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t252);
+        let t264 = (-T::lit(0.39225)) * t256;
+        let t265 = (-T::lit(0.7845)) * t256;
+        let t266 = T::lit(0.1538600625) * t247;
+        let t267 = p.m_forearm_link + t247;
+        let t268 = T::fmuladd(
+            -T::lit(0.24225),
+            p.m_forearm_link,
+            T::fmuladd(-T::lit(0.39225), t247, t256),
+        );
+        let t269 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+            + (T::fmuladd(
+                -s_wrist_1_joint,
+                T::fmuladd(-s_wrist_1_joint, t253, t259),
+                c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t250, -t258),
+            ) - (t264 + t264) + t265);
+        let t270 = p.iyz_forearm_link
+            + T::fmuladd(
+                T::lit(0.39225),
+                t257,
+                T::fmuladd(-s_wrist_1_joint, t261, c_wrist_1_joint * t260),
+            );
+        let t271 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+            + T::fmuladd(T::lit(0.39225), t249, t262);
+        let t272 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+            + (T::fmuladd(c_wrist_1_joint, t261, s_wrist_1_joint * t260) + t265 + t266);
+        let t273 = t263 - p.ixy_forearm_link;
+        let t274 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
+            + (t266 + (t255 + t265));
+        let t275 = s_elbow_joint * t257;
+        let t276 = T::fmuladd(c_elbow_joint, t268, -t275);
+        let t277 = T::fmuladd(c_elbow_joint, t257, s_elbow_joint * t268);
+        let t278 = s_elbow_joint * t270;
+        let t279 = c_elbow_joint * t270;
+        let t280 = T::fmuladd(s_elbow_joint, t269, t279);
+        let t281 = T::fmuladd(c_elbow_joint, t272, t278);
+        let t282 = T::fmuladd(-s_elbow_joint, t273, c_elbow_joint * t271);
+        let t283 = T::fmuladd(c_elbow_joint, t273, s_elbow_joint * t271);
+        let t284 = (-T::lit(0.425)) * t276;
+        let t285 = (-T::lit(0.85)) * t276;
+        let t286 = T::lit(0.180625) * t267;
+        let t287 = p.iyz_upper_arm_link
+            + T::fmuladd(
+                T::lit(0.425),
+                t277,
+                T::fmuladd(-s_elbow_joint, t281, c_elbow_joint * t280),
+            );
+        let t288 = T::fmuladd(
+            c_shoulder_lift_joint,
+            t277,
+            s_shoulder_lift_joint
+                * T::fmuladd(
+                    -T::lit(0.2125),
+                    p.m_upper_arm_link,
+                    T::fmuladd(-T::lit(0.425), t267, t276),
+                ),
+        );
+        let t289 = T::fmuladd(
+            c_shoulder_lift_joint,
+            t283 - p.ixy_upper_arm_link,
+            s_shoulder_lift_joint
+                * (T::fmuladd(
+                    T::lit(0.024089),
+                    p.m_upper_arm_link,
+                    -p.ixz_upper_arm_link,
+                )
+                    + T::fmuladd(
+                        T::lit(0.425),
+                        T::fmuladd(T::lit(0.0265), p.m_forearm_link, t249),
+                        t282,
+                    )),
+        );
+        let t290 = T::lit(0.089159) * t288;
+        let t291 = t274 + t284;
+        let t292 = T::fmuladd(c_shoulder_lift_joint, t283, s_shoulder_lift_joint * t282);
+        let t293 = t255 + t264;
+        let t294 = T::fmuladd(
             -T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t256, -t275),
+            t293,
+        );
+        let t295 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t263, s_elbow_joint * t262),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t263, c_elbow_joint * t262),
+        );
+        let t296 = T::fmuladd(-T::lit(0.10915), t235, -t233);
+        let t297 = s_wrist_1_joint * t235;
+        let t298 = T::fmuladd(-s_wrist_1_joint, t296, c_wrist_1_joint * t242);
+        let t299 = T::fmuladd(
+            T::lit(0.39225),
+            t234,
+            T::fmuladd(c_wrist_1_joint, t296, s_wrist_1_joint * t242),
+        );
+        let t300 = T::fmuladd(T::lit(0.39225), t297, t243);
+        let t301 = T::fmuladd(
+            T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t297, s_elbow_joint * (c_wrist_1_joint * t235)),
+            t300,
+        );
+        let t302 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                T::lit(0.425),
+                t234,
+                T::fmuladd(c_elbow_joint, t299, s_elbow_joint * t298),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t299, c_elbow_joint * t298),
+        );
+        let t303 = t212 - t211;
+        let t304 = t210 + t222;
+        let t305 = c_wrist_2_joint * t214;
+        let t306 = s_wrist_2_joint * t214;
+        let t307 = T::fmuladd(c_wrist_2_joint, t304, s_wrist_2_joint * t219);
+        let t308 = T::fmuladd(
+            T::lit(0.10915),
+            t303,
+            T::fmuladd(-s_wrist_2_joint, t304, c_wrist_2_joint * t219),
+        );
+        let t309 = T::fmuladd(-T::lit(0.10915), t305, t220);
+        let t310 = T::fmuladd(c_wrist_1_joint, t303, s_wrist_1_joint * t305);
+        let t311 = T::fmuladd(-s_wrist_1_joint, t309, c_wrist_1_joint * t308);
+        let t312 = T::fmuladd(
+            -T::lit(0.39225),
             t306,
-            T::fmuladd(c_elbow_joint, t312, s_elbow_joint * t311),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t312, c_elbow_joint * t311),
-    );
+            T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t308),
+        );
+        let t313 = T::fmuladd(T::lit(0.39225), t310, t307);
+        let t314 = T::fmuladd(
+            -T::lit(0.425),
+            T::fmuladd(
+                -c_elbow_joint,
+                t310,
+                s_elbow_joint
+                    * T::fmuladd(-c_wrist_1_joint, t305, s_wrist_1_joint * t303),
+            ),
+            t313,
+        );
+        let t315 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                -T::lit(0.425),
+                t306,
+                T::fmuladd(c_elbow_joint, t312, s_elbow_joint * t311),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t312, c_elbow_joint * t311),
+        );
+        [
+            t255,
+            t269,
+            t272,
+            t274,
+            t278,
+            t279,
+            t280,
+            t281,
+            t284,
+            t285,
+            t286,
+            t287,
+            t288,
+            t289,
+            t290,
+            t291,
+            t292,
+            t293,
+            t294,
+            t295,
+            t300,
+            t301,
+            t302,
+            t307,
+            t313,
+            t314,
+            t315,
+        ]
+    };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -5683,23 +6062,23 @@ pub fn kinetic_energy<T: crate::Real>(
     let t25 = T::fmuladd(t13, c_wrist_3_joint, t18 * s_wrist_3_joint);
     let t26 = T::fmuladd(t15, s_wrist_3_joint, t20 * c_wrist_3_joint);
     let t27 = T::fmuladd(-t20, s_wrist_3_joint, t15 * c_wrist_3_joint);
-    let t28 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t29 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t28 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t29 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t30 = T::fmuladd(c_shoulder_pan_joint, t28, s_shoulder_pan_joint * t29);
-    let t31 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t31 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t32 = T::fmuladd(c_shoulder_pan_joint, t31, c_shoulder_lift_joint * t29);
     let t33 = T::fmuladd(T::lit(0.11336), t28, T::lit(0.2125) * t32);
     let t34 = T::fmuladd(-s_shoulder_pan_joint, t31, c_shoulder_lift_joint * t28);
     let t35 = T::fmuladd(T::lit(0.11336), t29, (-T::lit(0.2125)) * t34);
-    let t36 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t36 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t37 = T::fmuladd(-s_shoulder_lift_joint, t29, c_shoulder_pan_joint * t36);
     let t38 = T::fmuladd(s_shoulder_pan_joint, t36, s_shoulder_lift_joint * t28);
     let t39 = T::fmuladd(-s_shoulder_pan_joint, t37, c_shoulder_pan_joint * t38);
     let t40 = T::fmuladd(t2, t29, t0 * t28);
     let t41 = T::fmuladd(c_shoulder_lift_joint, t36, T::fmuladd(-t3, t34, t1 * t32));
     let t42 = T::lit(0.425) * t32;
-    let t43 = s_elbow_joint * delbow_joint;
-    let t44 = c_elbow_joint * delbow_joint;
+    let t43 = delbow_joint * s_elbow_joint;
+    let t44 = delbow_joint * c_elbow_joint;
     let t45 = T::fmuladd(t0, t43, c_elbow_joint * t32)
         + T::fmuladd(t1, t44, s_elbow_joint * t37);
     let t46 = t42 + T::fmuladd(T::lit(0.0265), t28, T::lit(0.24225) * t45);
@@ -5721,8 +6100,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t57 = T::fmuladd(t6, t29, t4 * t28);
     let t58 = T::fmuladd(t9, t51, T::fmuladd(-t7, t48, t5 * t45));
     let t59 = T::fmuladd(T::lit(0.39225), t45, t42);
-    let t60 = c_wrist_1_joint * dwrist_1_joint;
-    let t61 = s_wrist_1_joint * dwrist_1_joint;
+    let t60 = dwrist_1_joint * c_wrist_1_joint;
+    let t61 = dwrist_1_joint * s_wrist_1_joint;
     let t62 = T::fmuladd(-s_wrist_1_joint, t45, t4 * t60)
         + T::fmuladd(-t5, t61, c_wrist_1_joint * t53);
     let t63 = t59 + T::fmuladd(T::lit(0.10735), t28, T::lit(0.01634) * t62);
@@ -5744,8 +6123,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t74 = T::fmuladd(t12, t29, t10 * t28);
     let t75 = T::fmuladd(t15, t72, T::fmuladd(-t13, t71, t11 * t70));
     let t76 = T::fmuladd(T::lit(0.10915), t28, t59);
-    let t77 = s_wrist_2_joint * dwrist_2_joint;
-    let t78 = c_wrist_2_joint * dwrist_2_joint;
+    let t77 = dwrist_2_joint * s_wrist_2_joint;
+    let t78 = dwrist_2_joint * c_wrist_2_joint;
     let t79 = T::fmuladd(-s_shoulder_pan_joint, t77, c_wrist_2_joint * t28)
         - T::fmuladd(-s_wrist_2_joint, t70, t10 * t78);
     let t80 = t76 + T::fmuladd(T::lit(0.09285), t62, T::lit(0.01634) * t79);
@@ -5769,8 +6148,8 @@ pub fn kinetic_energy<T: crate::Real>(
     let t95 = T::fmuladd(-T::lit(0.081141), t82, t94);
     let t96 = T::fmuladd(T::lit(0.09465), t68, t67);
     let t97 = T::fmuladd(-T::lit(0.081141), t84, t96);
-    let t98 = s_wrist_3_joint * dwrist_3_joint;
-    let t99 = c_wrist_3_joint * dwrist_3_joint;
+    let t98 = dwrist_3_joint * s_wrist_3_joint;
+    let t99 = dwrist_3_joint * c_wrist_3_joint;
     let t100 = T::fmuladd(-t16, t98, c_wrist_3_joint * t86)
         - T::fmuladd(t11, t99, s_wrist_3_joint * t62);
     let t101 = T::fmuladd(t16, t99, s_wrist_3_joint * t86)
@@ -5872,6 +6251,182 @@ pub fn kinetic_energy<T: crate::Real>(
                 * t115,
         ),
     );
+    let t127 = T::fmuladd(
+        T::lit(0.5),
+        p.m_forearm_link * T::fmuladd(t52, t52, T::fmuladd(t49, t49, t46 * t46)),
+        T::fmuladd(
+            T::lit(0.5),
+            T::fmuladd(
+                t41,
+                T::fmuladd(
+                    t41,
+                    p.ixx_upper_arm_link,
+                    -T::fmuladd(t40, p.ixy_upper_arm_link, t39 * p.ixz_upper_arm_link),
+                ),
+                T::fmuladd(
+                    t40,
+                    T::fmuladd(
+                        -t41,
+                        p.ixy_upper_arm_link,
+                        T::fmuladd(t40, p.iyy_upper_arm_link, t39 * p.iyz_upper_arm_link),
+                    ),
+                    t39
+                        * T::fmuladd(
+                            -t41,
+                            p.ixz_upper_arm_link,
+                            T::fmuladd(
+                                t40,
+                                p.iyz_upper_arm_link,
+                                t39 * p.izz_upper_arm_link,
+                            ),
+                        ),
+                ),
+            ),
+            T::fmuladd(
+                T::lit(0.5),
+                p.m_upper_arm_link
+                    * T::fmuladd(
+                        T::lit(0.04515625),
+                        t36 * t36,
+                        T::fmuladd(t35, t35, t33 * t33),
+                    ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    t30 * (t30 * p.iyy_shoulder_link),
+                    T::lit(0.5)
+                        * (p.m_shoulder_link
+                            * T::fmuladd(
+                                T::lit(0.0000037249),
+                                t29 * t29,
+                                T::lit(0.0000037249) * (t28 * t28),
+                            )),
+                ),
+            ),
+        ),
+    );
+    let t128 = T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t75,
+            T::fmuladd(
+                t75,
+                p.iyy_wrist_1_link,
+                T::fmuladd(-t74, p.iyz_wrist_1_link, t73 * p.ixy_wrist_1_link),
+            ),
+            T::fmuladd(
+                t74,
+                T::fmuladd(
+                    -t75,
+                    p.iyz_wrist_1_link,
+                    T::fmuladd(-t73, p.ixz_wrist_1_link, t74 * p.izz_wrist_1_link),
+                ),
+                t73
+                    * T::fmuladd(
+                        t75,
+                        p.ixy_wrist_1_link,
+                        T::fmuladd(-t74, p.ixz_wrist_1_link, t73 * p.ixx_wrist_1_link),
+                    ),
+            ),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m_wrist_1_link * T::fmuladd(t69, t69, T::fmuladd(t66, t66, t63 * t63)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t58,
+                    T::fmuladd(
+                        t58,
+                        p.ixx_forearm_link,
+                        -T::fmuladd(t57, p.ixy_forearm_link, t56 * p.ixz_forearm_link),
+                    ),
+                    T::fmuladd(
+                        t57,
+                        T::fmuladd(
+                            -t58,
+                            p.ixy_forearm_link,
+                            T::fmuladd(t57, p.iyy_forearm_link, t56 * p.iyz_forearm_link),
+                        ),
+                        t56
+                            * T::fmuladd(
+                                -t58,
+                                p.ixz_forearm_link,
+                                T::fmuladd(
+                                    t57,
+                                    p.iyz_forearm_link,
+                                    t56 * p.izz_forearm_link,
+                                ),
+                            ),
+                    ),
+                ),
+                t127,
+            ),
+        ),
+    );
+    let t129 = T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t108,
+            T::fmuladd(
+                t108,
+                p.izz_wrist_3_link,
+                T::fmuladd(t107, p.iyz_wrist_3_link, t106 * p.ixz_wrist_3_link),
+            ),
+            T::fmuladd(
+                t107,
+                T::fmuladd(
+                    t108,
+                    p.iyz_wrist_3_link,
+                    T::fmuladd(t107, p.iyy_wrist_3_link, t106 * p.ixy_wrist_3_link),
+                ),
+                t106
+                    * T::fmuladd(
+                        t108,
+                        p.ixz_wrist_3_link,
+                        T::fmuladd(t107, p.ixy_wrist_3_link, t106 * p.ixx_wrist_3_link),
+                    ),
+            ),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m_wrist_3_link * T::fmuladd(t97, t97, T::fmuladd(t95, t95, t93 * t93)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t91,
+                    T::fmuladd(
+                        t91,
+                        p.iyy_wrist_2_link,
+                        -T::fmuladd(t90, p.iyz_wrist_2_link, t89 * p.ixy_wrist_2_link),
+                    ),
+                    T::fmuladd(
+                        t90,
+                        T::fmuladd(
+                            -t91,
+                            p.iyz_wrist_2_link,
+                            T::fmuladd(t90, p.izz_wrist_2_link, t89 * p.ixz_wrist_2_link),
+                        ),
+                        t89
+                            * T::fmuladd(
+                                -t91,
+                                p.ixy_wrist_2_link,
+                                T::fmuladd(
+                                    t90,
+                                    p.ixz_wrist_2_link,
+                                    t89 * p.ixx_wrist_2_link,
+                                ),
+                            ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m_wrist_2_link
+                        * T::fmuladd(t85, t85, T::fmuladd(t83, t83, t80 * t80)),
+                    t128,
+                ),
+            ),
+        ),
+    );
     T::fmuladd(
         T::lit(0.5),
         T::fmuladd(
@@ -5927,231 +6482,7 @@ pub fn kinetic_energy<T: crate::Real>(
                     T::lit(0.5),
                     p.m_ft_sensor
                         * T::fmuladd(t114, t114, T::fmuladd(t112, t112, t110 * t110)),
-                    T::fmuladd(
-                        T::lit(0.5),
-                        T::fmuladd(
-                            t108,
-                            T::fmuladd(
-                                t108,
-                                p.izz_wrist_3_link,
-                                T::fmuladd(
-                                    t107,
-                                    p.iyz_wrist_3_link,
-                                    t106 * p.ixz_wrist_3_link,
-                                ),
-                            ),
-                            T::fmuladd(
-                                t107,
-                                T::fmuladd(
-                                    t108,
-                                    p.iyz_wrist_3_link,
-                                    T::fmuladd(
-                                        t107,
-                                        p.iyy_wrist_3_link,
-                                        t106 * p.ixy_wrist_3_link,
-                                    ),
-                                ),
-                                t106
-                                    * T::fmuladd(
-                                        t108,
-                                        p.ixz_wrist_3_link,
-                                        T::fmuladd(
-                                            t107,
-                                            p.ixy_wrist_3_link,
-                                            t106 * p.ixx_wrist_3_link,
-                                        ),
-                                    ),
-                            ),
-                        ),
-                        T::fmuladd(
-                            T::lit(0.5),
-                            p.m_wrist_3_link
-                                * T::fmuladd(t97, t97, T::fmuladd(t95, t95, t93 * t93)),
-                            T::fmuladd(
-                                T::lit(0.5),
-                                T::fmuladd(
-                                    t91,
-                                    T::fmuladd(
-                                        t91,
-                                        p.iyy_wrist_2_link,
-                                        -T::fmuladd(
-                                            t90,
-                                            p.iyz_wrist_2_link,
-                                            t89 * p.ixy_wrist_2_link,
-                                        ),
-                                    ),
-                                    T::fmuladd(
-                                        t90,
-                                        T::fmuladd(
-                                            -t91,
-                                            p.iyz_wrist_2_link,
-                                            T::fmuladd(
-                                                t90,
-                                                p.izz_wrist_2_link,
-                                                t89 * p.ixz_wrist_2_link,
-                                            ),
-                                        ),
-                                        t89
-                                            * T::fmuladd(
-                                                -t91,
-                                                p.ixy_wrist_2_link,
-                                                T::fmuladd(
-                                                    t90,
-                                                    p.ixz_wrist_2_link,
-                                                    t89 * p.ixx_wrist_2_link,
-                                                ),
-                                            ),
-                                    ),
-                                ),
-                                T::fmuladd(
-                                    T::lit(0.5),
-                                    p.m_wrist_2_link
-                                        * T::fmuladd(t85, t85, T::fmuladd(t83, t83, t80 * t80)),
-                                    T::fmuladd(
-                                        T::lit(0.5),
-                                        T::fmuladd(
-                                            t75,
-                                            T::fmuladd(
-                                                t75,
-                                                p.iyy_wrist_1_link,
-                                                T::fmuladd(
-                                                    -t74,
-                                                    p.iyz_wrist_1_link,
-                                                    t73 * p.ixy_wrist_1_link,
-                                                ),
-                                            ),
-                                            T::fmuladd(
-                                                t74,
-                                                T::fmuladd(
-                                                    -t75,
-                                                    p.iyz_wrist_1_link,
-                                                    T::fmuladd(
-                                                        -t73,
-                                                        p.ixz_wrist_1_link,
-                                                        t74 * p.izz_wrist_1_link,
-                                                    ),
-                                                ),
-                                                t73
-                                                    * T::fmuladd(
-                                                        t75,
-                                                        p.ixy_wrist_1_link,
-                                                        T::fmuladd(
-                                                            -t74,
-                                                            p.ixz_wrist_1_link,
-                                                            t73 * p.ixx_wrist_1_link,
-                                                        ),
-                                                    ),
-                                            ),
-                                        ),
-                                        T::fmuladd(
-                                            T::lit(0.5),
-                                            p.m_wrist_1_link
-                                                * T::fmuladd(t69, t69, T::fmuladd(t66, t66, t63 * t63)),
-                                            T::fmuladd(
-                                                T::lit(0.5),
-                                                T::fmuladd(
-                                                    t58,
-                                                    T::fmuladd(
-                                                        t58,
-                                                        p.ixx_forearm_link,
-                                                        -T::fmuladd(
-                                                            t57,
-                                                            p.ixy_forearm_link,
-                                                            t56 * p.ixz_forearm_link,
-                                                        ),
-                                                    ),
-                                                    T::fmuladd(
-                                                        t57,
-                                                        T::fmuladd(
-                                                            -t58,
-                                                            p.ixy_forearm_link,
-                                                            T::fmuladd(
-                                                                t57,
-                                                                p.iyy_forearm_link,
-                                                                t56 * p.iyz_forearm_link,
-                                                            ),
-                                                        ),
-                                                        t56
-                                                            * T::fmuladd(
-                                                                -t58,
-                                                                p.ixz_forearm_link,
-                                                                T::fmuladd(
-                                                                    t57,
-                                                                    p.iyz_forearm_link,
-                                                                    t56 * p.izz_forearm_link,
-                                                                ),
-                                                            ),
-                                                    ),
-                                                ),
-                                                T::fmuladd(
-                                                    T::lit(0.5),
-                                                    p.m_forearm_link
-                                                        * T::fmuladd(t52, t52, T::fmuladd(t49, t49, t46 * t46)),
-                                                    T::fmuladd(
-                                                        T::lit(0.5),
-                                                        T::fmuladd(
-                                                            t41,
-                                                            T::fmuladd(
-                                                                t41,
-                                                                p.ixx_upper_arm_link,
-                                                                -T::fmuladd(
-                                                                    t40,
-                                                                    p.ixy_upper_arm_link,
-                                                                    t39 * p.ixz_upper_arm_link,
-                                                                ),
-                                                            ),
-                                                            T::fmuladd(
-                                                                t40,
-                                                                T::fmuladd(
-                                                                    -t41,
-                                                                    p.ixy_upper_arm_link,
-                                                                    T::fmuladd(
-                                                                        t40,
-                                                                        p.iyy_upper_arm_link,
-                                                                        t39 * p.iyz_upper_arm_link,
-                                                                    ),
-                                                                ),
-                                                                t39
-                                                                    * T::fmuladd(
-                                                                        -t41,
-                                                                        p.ixz_upper_arm_link,
-                                                                        T::fmuladd(
-                                                                            t40,
-                                                                            p.iyz_upper_arm_link,
-                                                                            t39 * p.izz_upper_arm_link,
-                                                                        ),
-                                                                    ),
-                                                            ),
-                                                        ),
-                                                        T::fmuladd(
-                                                            T::lit(0.5),
-                                                            p.m_upper_arm_link
-                                                                * T::fmuladd(
-                                                                    T::lit(0.04515625),
-                                                                    t36 * t36,
-                                                                    T::fmuladd(t35, t35, t33 * t33),
-                                                                ),
-                                                            T::fmuladd(
-                                                                T::lit(0.5),
-                                                                t30 * (t30 * p.iyy_shoulder_link),
-                                                                T::lit(0.5)
-                                                                    * (p.m_shoulder_link
-                                                                        * T::fmuladd(
-                                                                            T::lit(0.0000037249),
-                                                                            t29 * t29,
-                                                                            T::lit(0.0000037249) * (t28 * t28),
-                                                                        )),
-                                                            ),
-                                                        ),
-                                                    ),
-                                                ),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
+                    t129,
                 ),
             ),
         ),
@@ -6282,3582 +6613,4589 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint,
-        s_wrist_1_joint,
-        s_wrist_2_joint,
-        s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint,
-        c_wrist_1_joint,
-        c_wrist_2_joint,
-        c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint,
-        elbow_joint,
-        wrist_1_joint,
-        wrist_2_joint,
-        wrist_3_joint,
-    ]);
-    let t0 = T::fmuladd(
-        c_shoulder_lift_joint,
-        s_elbow_joint,
-        s_shoulder_lift_joint * c_elbow_joint,
-    );
-    let t1 = T::fmuladd(
-        -s_shoulder_lift_joint,
-        s_elbow_joint,
-        c_shoulder_lift_joint * c_elbow_joint,
-    );
-    let t2 = T::fmuladd(t1, s_wrist_1_joint, t0 * c_wrist_1_joint);
-    let t3 = T::fmuladd(-t0, s_wrist_1_joint, t1 * c_wrist_1_joint);
-    let t4 = t2 * c_wrist_2_joint;
-    let t5 = t2 * s_wrist_2_joint;
-    let t6 = T::fmuladd(t3, s_wrist_3_joint, t4 * c_wrist_3_joint);
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t9 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t10 = c_shoulder_lift_joint * dshoulder_pan_joint;
-    let t11 = dshoulder_lift_joint * t10;
-    let t12 = dshoulder_lift_joint * t9;
-    let t13 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t11);
-    let t14 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t12);
-    let t15 = s_shoulder_lift_joint * p.g;
-    let t16 = c_shoulder_lift_joint * p.g;
-    let t17 = (-T::lit(0.11336)) * t13;
-    let t18 = (-T::lit(0.2125)) * dshoulder_lift_joint;
-    let t19 = (-T::lit(0.11336)) * t9;
-    let t20 = t18 + t19;
-    let t21 = t10 * t10;
-    let t22 = T::lit(0.11336) * t11;
-    let t23 = t9 * t10;
-    let t24 = p.iyz_upper_arm_link * t10;
-    let t25 = dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t26 = T::fmuladd(p.izz_upper_arm_link, t9, t24) - t25;
-    let t27 = p.iyz_upper_arm_link * t9;
-    let t28 = dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t29 = T::fmuladd(p.iyy_upper_arm_link, t10, t27) - t28;
-    let t30 = T::fmuladd(
-        dshoulder_lift_joint,
-        p.ixx_upper_arm_link,
-        -T::fmuladd(p.ixy_upper_arm_link, t10, p.ixz_upper_arm_link * t9),
-    );
-    let t31 = p.iyz_upper_arm_link * t14;
-    let t32 = p.iyz_upper_arm_link * t13;
-    let t33 = t10 * t30;
-    let t34 = t9 * t30;
-    let t35 = T::fmuladd(s_elbow_joint, t10, c_elbow_joint * t9);
-    let t36 = T::fmuladd(-s_elbow_joint, t9, c_elbow_joint * t10);
-    let t37 = dshoulder_lift_joint + delbow_joint;
-    let t38 = T::fmuladd(
-        delbow_joint,
-        t36,
-        T::fmuladd(s_elbow_joint, t14, c_elbow_joint * t13),
-    );
-    let t39 = T::fmuladd(
-        -delbow_joint,
-        t35,
-        T::fmuladd(-s_elbow_joint, t13, c_elbow_joint * t14),
-    );
-    let t40 = ddshoulder_lift_joint + ddelbow_joint;
-    let t41 = t15
-        + T::fmuladd(
-            T::lit(0.425),
-            dshoulder_lift_joint * dshoulder_lift_joint,
-            T::lit(0.425) * t21,
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11,
+    t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28,
+    t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t44, t45, t46, t47, t48,
+    t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
+    t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t79, t81, t82, t83, t84, t85, t86,
+    t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102,
+    t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116,
+    t117, t118, t119, t121, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint,
+            elbow_joint,
+            wrist_1_joint,
+            wrist_2_joint,
+            wrist_3_joint,
+        ]);
+        let t0 = T::fmuladd(
+            c_shoulder_lift_joint,
+            s_elbow_joint,
+            s_shoulder_lift_joint * c_elbow_joint,
         );
-    let t42 = T::fmuladd(
-        -T::lit(0.425),
-        t23,
-        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t16),
-    );
-    let t43 = T::fmuladd(-T::lit(0.425), t12, T::lit(0.425) * t14);
-    let t44 = T::fmuladd(s_elbow_joint, t42, c_elbow_joint * t41);
-    let t45 = T::fmuladd(-s_elbow_joint, t41, c_elbow_joint * t42);
-    let t46 = (-T::lit(0.0265)) * t38;
-    let t47 = T::lit(0.0265) * t36;
-    let t48 = (-T::lit(0.24225)) * t37;
-    let t49 = (-T::lit(0.0265)) * t35;
-    let t50 = t48 + t49;
-    let t51 = t36 * t36;
-    let t52 = t36 * t37;
-    let t53 = T::lit(0.0265) * t52;
-    let t54 = t35 * t36;
-    let t55 = p.m_forearm_link
-        * (T::fmuladd(-t37, t50, T::lit(0.24225) * t51)
-            + T::fmuladd(T::lit(0.0265), t39, t44));
-    let t56 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.24225), t54, t53)
-            + (t45 + T::fmuladd(-T::lit(0.24225), t40, t46)));
-    let t57 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.0265), t51, t35 * t50)
-            + T::fmuladd(T::lit(0.24225), t39, t43));
-    let t58 = p.iyz_forearm_link * t36;
-    let t59 = p.ixz_forearm_link * t37;
-    let t60 = T::fmuladd(p.izz_forearm_link, t35, t58) - t59;
-    let t61 = p.iyz_forearm_link * t35;
-    let t62 = p.ixy_forearm_link * t37;
-    let t63 = T::fmuladd(p.iyy_forearm_link, t36, t61) - t62;
-    let t64 = T::fmuladd(
-        p.ixx_forearm_link,
-        t37,
-        -T::fmuladd(p.ixy_forearm_link, t36, p.ixz_forearm_link * t35),
-    );
-    let t65 = p.iyz_forearm_link * t39;
-    let t66 = p.iyz_forearm_link * t38;
-    let t67 = t36 * t64;
-    let t68 = t35 * t64;
-    let t69 = T::fmuladd(s_wrist_1_joint, t36, c_wrist_1_joint * t35);
-    let t70 = T::fmuladd(-s_wrist_1_joint, t35, c_wrist_1_joint * t36);
-    let t71 = dwrist_1_joint + t37;
-    let t72 = T::fmuladd(
-        dwrist_1_joint,
-        t70,
-        T::fmuladd(s_wrist_1_joint, t39, c_wrist_1_joint * t38),
-    );
-    let t73 = T::fmuladd(
-        -dwrist_1_joint,
-        t69,
-        T::fmuladd(-s_wrist_1_joint, t38, c_wrist_1_joint * t39),
-    );
-    let t74 = ddwrist_1_joint + t40;
-    let t75 = t35 * t37;
-    let t76 = t44 + T::fmuladd(T::lit(0.39225), t37 * t37, T::lit(0.39225) * t51);
-    let t77 = T::fmuladd(-T::lit(0.39225), t54, T::fmuladd(-T::lit(0.39225), t40, t45));
-    let t78 = T::fmuladd(-T::lit(0.39225), t75, T::fmuladd(T::lit(0.39225), t39, t43));
-    let t79 = T::fmuladd(s_wrist_1_joint, t77, c_wrist_1_joint * t76);
-    let t80 = T::fmuladd(-s_wrist_1_joint, t76, c_wrist_1_joint * t77);
-    let t81 = (-T::lit(0.10735)) * t72;
-    let t82 = (-T::lit(0.01634)) * t72;
-    let t83 = T::lit(0.01634) * t71;
-    let t84 = T::fmuladd(T::lit(0.10735), t70, t83);
-    let t85 = T::lit(0.10735) * t69;
-    let t86 = (-T::lit(0.10735)) * t69;
-    let t87 = (-T::lit(0.01634)) * t69;
-    let t88 = t69 * t70;
-    let t89 = t69 * t71;
-    let t90 = t69 * t69;
-    let t91 = t80 + t81;
-    let t92 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.10735), t89, (-T::lit(0.01634)) * t88)
-            + (t79 + T::fmuladd(T::lit(0.01634), t74, T::lit(0.10735) * t73)));
-    let t93 = p.m_wrist_1_link * (T::fmuladd(T::lit(0.01634), t90, t71 * t84) + t91);
-    let t94 = p.m_wrist_1_link
-        * (T::fmuladd(-t70, t84, (-T::lit(0.10735)) * t90) + (t78 + t82));
-    let t95 = p.ixz_wrist_1_link * t70;
-    let t96 = p.ixy_wrist_1_link * t71;
-    let t97 = t96 + T::fmuladd(p.ixx_wrist_1_link, t69, -t95);
-    let t98 = p.ixz_wrist_1_link * t69;
-    let t99 = p.iyz_wrist_1_link * t71;
-    let t100 = T::fmuladd(p.izz_wrist_1_link, t70, -t98) - t99;
-    let t101 = T::fmuladd(
-        p.iyy_wrist_1_link,
-        t71,
-        T::fmuladd(-p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
-    );
-    let t102 = p.ixz_wrist_1_link * t73;
-    let t103 = p.ixz_wrist_1_link * t72;
-    let t104 = t70 * t101;
-    let t105 = t69 * t101;
-    let t106 = T::fmuladd(s_wrist_2_joint, t71, c_wrist_2_joint * t69);
-    let t107 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t71);
-    let t108 = dwrist_2_joint - t70;
-    let t109 = T::fmuladd(
-        dwrist_2_joint,
-        t107,
-        T::fmuladd(s_wrist_2_joint, t74, c_wrist_2_joint * t72),
-    );
-    let t110 = T::fmuladd(
-        -dwrist_2_joint,
-        t106,
-        T::fmuladd(-s_wrist_2_joint, t72, c_wrist_2_joint * t74),
-    );
-    let t111 = ddwrist_2_joint - t73;
-    let t112 = (-T::lit(0.10915)) * t72;
-    let t113 = T::lit(0.10915) * t70;
-    let t114 = T::lit(0.10915) * t69;
-    let t115 = (-T::lit(0.10915)) * t69;
-    let t116 = (-T::lit(0.10915)) * t89;
-    let t117 = t70 * t71;
-    let t118 = T::lit(0.10915) * t117;
-    let t119 = t70 * t70;
-    let t120 = T::fmuladd(T::lit(0.10915), t89, T::fmuladd(T::lit(0.10915), t73, t79));
-    let t121 = t118 + (t80 + t112);
-    let t122 = t78 + T::fmuladd(-T::lit(0.10915), t119, (-T::lit(0.10915)) * t90);
-    let t123 = T::fmuladd(s_wrist_2_joint, t122, c_wrist_2_joint * t120);
-    let t124 = T::fmuladd(-s_wrist_2_joint, t120, c_wrist_2_joint * t122);
-    let t125 = (-T::lit(0.01634)) * t108;
-    let t126 = T::fmuladd(T::lit(0.09285), t107, t125);
-    let t127 = t106 * t107;
-    let t128 = t106 * t108;
-    let t129 = t106 * t106;
-    let t130 = T::fmuladd(-T::lit(0.09285), t109, t124);
-    let t131 = p.m_wrist_2_link
-        * (T::fmuladd(T::lit(0.09285), t128, T::lit(0.01634) * t127)
-            + (t123 + T::fmuladd(-T::lit(0.01634), t111, T::lit(0.09285) * t110)));
-    let t132 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.01634), t129, t108 * t126) + t130);
-    let t133 = p.m_wrist_2_link
-        * (T::fmuladd(-t107, t126, (-T::lit(0.09285)) * t129)
-            + T::fmuladd(T::lit(0.01634), t109, -t121));
-    let t134 = p.ixz_wrist_2_link * t107;
-    let t135 = p.ixy_wrist_2_link * t108;
-    let t136 = T::fmuladd(p.ixx_wrist_2_link, t106, t134) - t135;
-    let t137 = p.ixz_wrist_2_link * t106;
-    let t138 = p.iyz_wrist_2_link * t108;
-    let t139 = T::fmuladd(p.izz_wrist_2_link, t107, t137) - t138;
-    let t140 = T::fmuladd(
-        p.iyy_wrist_2_link,
-        t108,
-        -T::fmuladd(p.iyz_wrist_2_link, t107, p.ixy_wrist_2_link * t106),
-    );
-    let t141 = p.ixz_wrist_2_link * t110;
-    let t142 = p.ixz_wrist_2_link * t109;
-    let t143 = t107 * t140;
-    let t144 = t106 * t140;
-    let t145 = T::fmuladd(-s_wrist_3_joint, t108, c_wrist_3_joint * t106);
-    let t146 = T::fmuladd(c_wrist_3_joint, t108, s_wrist_3_joint * t106);
-    let t147 = dwrist_3_joint + t107;
-    let t148 = T::fmuladd(
-        -dwrist_3_joint,
-        t146,
-        T::fmuladd(-s_wrist_3_joint, t111, c_wrist_3_joint * t109),
-    );
-    let t149 = T::fmuladd(
-        dwrist_3_joint,
-        t145,
-        T::fmuladd(c_wrist_3_joint, t111, s_wrist_3_joint * t109),
-    );
-    let t150 = ddwrist_3_joint + t110;
-    let t151 = t107 * t108;
-    let t152 = t107 * t107;
-    let t153 = T::fmuladd(
-        T::lit(0.09465),
-        t128,
-        T::fmuladd(T::lit(0.09465), t110, t123),
-    );
-    let t154 = T::fmuladd(
-        T::lit(0.09465),
-        t151,
-        T::fmuladd(-T::lit(0.09465), t109, t124),
-    );
-    let t155 = T::fmuladd(-T::lit(0.09465), t152, (-T::lit(0.09465)) * t129) - t121;
-    let t156 = T::fmuladd(-s_wrist_3_joint, t155, c_wrist_3_joint * t153);
-    let t157 = T::fmuladd(c_wrist_3_joint, t155, s_wrist_3_joint * t153);
-    let t158 = t145 * t147;
-    let t159 = t146 * t147;
-    let t160 = t145 * t145;
-    let t161 = t146 * t146;
-    let t162 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t158, T::fmuladd(-T::lit(0.081141), t149, t156));
-    let t163 = p.m_wrist_3_link
-        * T::fmuladd(
-            -T::lit(0.081141),
-            t159,
-            T::fmuladd(-T::lit(0.081141), t148, -t157),
+        let t1 = T::fmuladd(
+            -s_shoulder_lift_joint,
+            s_elbow_joint,
+            c_shoulder_lift_joint * c_elbow_joint,
         );
-    let t164 = p.ixy_wrist_3_link * t146;
-    let t165 = p.ixz_wrist_3_link * t147;
-    let t166 = t165 + T::fmuladd(p.ixx_wrist_3_link, t145, -t164);
-    let t167 = p.ixy_wrist_3_link * t145;
-    let t168 = p.iyz_wrist_3_link * t147;
-    let t169 = t168 + T::fmuladd(-p.iyy_wrist_3_link, t146, t167);
-    let t170 = T::fmuladd(
-        p.izz_wrist_3_link,
-        t147,
-        T::fmuladd(-p.iyz_wrist_3_link, t146, p.ixz_wrist_3_link * t145),
-    );
-    let t171 = p.ixy_wrist_3_link * t149;
-    let t172 = p.ixy_wrist_3_link * t148;
-    let t173 = t146 * t170;
-    let t174 = t145 * t170;
-    let t175 = T::fmuladd(T::lit(0.0823), t158, T::fmuladd(-T::lit(0.0823), t149, t156));
-    let t176 = T::fmuladd(
-        -T::lit(0.0823),
-        t159,
-        T::fmuladd(-T::lit(0.0823), t148, -t157),
-    );
-    let t177 = t154 + T::fmuladd(-T::lit(0.0823), t161, (-T::lit(0.0823)) * t160);
-    let t178 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t158, T::fmuladd(-T::lit(0.017), t149, t175));
-    let t179 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t159, T::fmuladd(-T::lit(0.017), t148, t176));
-    let t180 = p.ixy_ft_sensor * t146;
-    let t181 = p.ixz_ft_sensor * t147;
-    let t182 = t181 + T::fmuladd(p.ixx_ft_sensor, t145, -t180);
-    let t183 = p.ixy_ft_sensor * t145;
-    let t184 = p.iyz_ft_sensor * t147;
-    let t185 = t184 + T::fmuladd(-p.iyy_ft_sensor, t146, t183);
-    let t186 = T::fmuladd(
-        p.izz_ft_sensor,
-        t147,
-        T::fmuladd(-p.iyz_ft_sensor, t146, p.ixz_ft_sensor * t145),
-    );
-    let t187 = p.ixy_ft_sensor * t149;
-    let t188 = p.ixy_ft_sensor * t148;
-    let t189 = t146 * t186;
-    let t190 = t145 * t186;
-    let t191 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t146,
-        T::lit(0.7071067811865476) * t145,
-    );
-    let t192 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t146,
-        T::lit(0.7071067811865476) * t145,
-    );
-    let t193 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t149,
-        T::lit(0.7071067811865476) * t148,
-    );
-    let t194 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t149,
-        T::lit(0.7071067811865476) * t148,
-    );
-    let t195 = T::fmuladd(T::lit(0.0375), t158, T::fmuladd(-T::lit(0.0375), t149, t175));
-    let t196 = T::fmuladd(
-        -T::lit(0.0375),
-        t159,
-        T::fmuladd(-T::lit(0.0375), t148, t176),
-    );
-    let t197 = T::lit(0.7071067811865476) * t196;
-    let t198 = T::lit(0.7071067811865476) * t196;
-    let t199 = (-T::lit(0.06)) * t193;
-    let t200 = T::lit(0.003) * t147;
-    let t201 = T::fmuladd(-T::lit(0.06), t192, t200);
-    let t202 = T::lit(0.004) * t147;
-    let t203 = (-T::lit(0.06)) * t191;
-    let t204 = t202 + t203;
-    let t205 = T::fmuladd(T::lit(0.004), t192, (-T::lit(0.003)) * t191);
-    let t206 = t192 * t205;
-    let t207 = t191 * t205;
-    let t208 = p.m_tool
-        * (T::fmuladd(T::lit(0.7071067811865476), t195, t197)
-            + T::fmuladd(T::lit(0.003), t150, (-T::lit(0.06)) * t194)
-            - T::fmuladd(t147, t204, t206));
-    let t209 = p.m_tool
-        * (T::fmuladd(t147, t201, -t207)
-            + (T::fmuladd(-T::lit(0.7071067811865476), t195, t198)
-                + T::fmuladd(T::lit(0.004), t150, t199)));
-    let t210 = p.m_tool
-        * (T::fmuladd(t192, t201, t191 * t204)
-            + (t177 + T::fmuladd(-T::lit(0.0375), t161, (-T::lit(0.0375)) * t160)
-                + T::fmuladd(T::lit(0.004), t194, (-T::lit(0.003)) * t193)));
-    let t211 = p.ixy_tool * t192;
-    let t212 = p.ixz_tool * t147;
-    let t213 = t212 + T::fmuladd(p.ixx_tool, t191, -t211);
-    let t214 = p.ixy_tool * t191;
-    let t215 = p.iyz_tool * t147;
-    let t216 = t215 + T::fmuladd(-p.iyy_tool, t192, t214);
-    let t217 = T::fmuladd(
-        p.izz_tool,
-        t147,
-        T::fmuladd(-p.iyz_tool, t192, p.ixz_tool * t191),
-    );
-    let t218 = p.ixy_tool * t194;
-    let t219 = p.ixy_tool * t193;
-    let t220 = t192 * t217;
-    let t221 = t191 * t217;
-    let t222 = T::fmuladd(-T::lit(0.06), t209, (-T::lit(0.003)) * t210)
-        + (T::fmuladd(p.ixz_tool, t150, T::fmuladd(p.ixx_tool, t193, -t218))
-            - T::fmuladd(t147, t216, t220));
-    let t223 = T::fmuladd(-T::lit(0.004), t210, T::lit(0.06) * t208)
-        + (T::fmuladd(p.iyz_tool, t150, T::fmuladd(-p.iyy_tool, t194, t219))
-            + T::fmuladd(t147, t213, -t221));
-    let t224 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t209,
-        T::lit(0.7071067811865476) * t208,
-    );
-    let t225 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t209,
-        T::lit(0.7071067811865476) * t208,
-    );
-    let t226 = t178 + t224;
-    let t227 = t179 + t225;
-    let t228 = t162 + t226;
-    let t229 = t163 + t227;
-    let t230 = T::fmuladd(
-        p.m_wrist_3_link,
-        t154 + T::fmuladd(-T::lit(0.081141), t161, (-T::lit(0.081141)) * t160),
-        T::fmuladd(
-            p.m_ft_sensor,
-            t177 + T::fmuladd(-T::lit(0.017), t161, (-T::lit(0.017)) * t160),
-            t210,
-        ),
-    );
-    let t231 = T::fmuladd(
-        -T::lit(0.081141),
-        t163,
-        T::fmuladd(p.ixz_wrist_3_link, t150, T::fmuladd(p.ixx_wrist_3_link, t148, -t171))
-            - T::fmuladd(t147, t169, t173),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t227,
-            T::fmuladd(
-                -T::lit(0.017),
-                t179,
-                T::fmuladd(
-                    p.ixz_ft_sensor,
-                    t150,
-                    T::fmuladd(p.ixx_ft_sensor, t148, -t187),
-                ) - T::fmuladd(t147, t185, t189),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t225,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t223,
-                        T::lit(0.7071067811865476) * t222,
-                    ),
-                ),
+        let t2 = T::fmuladd(t1, s_wrist_1_joint, t0 * c_wrist_1_joint);
+        let t3 = T::fmuladd(-t0, s_wrist_1_joint, t1 * c_wrist_1_joint);
+        let t4 = t2 * c_wrist_2_joint;
+        let t5 = t2 * s_wrist_2_joint;
+        let t6 = T::fmuladd(t3, s_wrist_3_joint, t4 * c_wrist_3_joint);
+        let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
+        let t8 = dshoulder_lift_joint * c_shoulder_lift_joint;
+        let t9 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t10 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t11 = dshoulder_lift_joint * t10;
+        let t12 = dshoulder_lift_joint * t9;
+        let t13 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t11);
+        let t14 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t12);
+        let t15 = s_shoulder_lift_joint * p.g;
+        let t16 = c_shoulder_lift_joint * p.g;
+        let t17 = (-T::lit(0.11336)) * t13;
+        let t18 = (-T::lit(0.2125)) * dshoulder_lift_joint;
+        let t19 = (-T::lit(0.11336)) * t9;
+        let t20 = t18 + t19;
+        let t21 = t10 * t10;
+        let t22 = T::lit(0.11336) * t11;
+        let t23 = t9 * t10;
+        let t24 = p.iyz_upper_arm_link * t10;
+        let t25 = dshoulder_lift_joint * p.ixz_upper_arm_link;
+        let t26 = T::fmuladd(p.izz_upper_arm_link, t9, t24) - t25;
+        let t27 = p.iyz_upper_arm_link * t9;
+        let t28 = dshoulder_lift_joint * p.ixy_upper_arm_link;
+        let t29 = T::fmuladd(p.iyy_upper_arm_link, t10, t27) - t28;
+        let t30 = T::fmuladd(
+            dshoulder_lift_joint,
+            p.ixx_upper_arm_link,
+            -T::fmuladd(p.ixy_upper_arm_link, t10, p.ixz_upper_arm_link * t9),
         );
-    let t232 = T::fmuladd(
-        T::lit(0.081141),
-        t162,
-        T::fmuladd(p.iyz_wrist_3_link, t150, T::fmuladd(-p.iyy_wrist_3_link, t149, t172))
-            + T::fmuladd(t147, t166, -t174),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t226,
-            T::fmuladd(
-                T::lit(0.017),
-                t178,
-                T::fmuladd(
-                    p.iyz_ft_sensor,
-                    t150,
-                    T::fmuladd(-p.iyy_ft_sensor, t149, t188),
-                ) + T::fmuladd(t147, t182, -t190),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t224,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t223,
-                        T::lit(0.7071067811865476) * t222,
-                    ),
-                ),
+        let t31 = p.iyz_upper_arm_link * t14;
+        let t32 = p.iyz_upper_arm_link * t13;
+        let t33 = t10 * t30;
+        let t34 = t9 * t30;
+        let t35 = T::fmuladd(s_elbow_joint, t10, c_elbow_joint * t9);
+        let t36 = T::fmuladd(-s_elbow_joint, t9, c_elbow_joint * t10);
+        let t37 = dshoulder_lift_joint + delbow_joint;
+        let t38 = T::fmuladd(
+            delbow_joint,
+            t36,
+            T::fmuladd(s_elbow_joint, t14, c_elbow_joint * t13),
         );
-    let t233 = c_wrist_3_joint * t228;
-    let t234 = s_wrist_3_joint * t229;
-    let t235 = t233 - t234;
-    let t236 = s_wrist_3_joint * t228;
-    let t237 = c_wrist_3_joint * t229;
-    let t238 = c_wrist_3_joint * t231;
-    let t239 = s_wrist_3_joint * t232;
-    let t240 = s_wrist_3_joint * t231;
-    let t241 = c_wrist_3_joint * t232;
-    let t242 = t131 + t235;
-    let t243 = t132 + t230;
-    let t244 = t133 - (t236 + t237);
-    let t245 = T::fmuladd(-T::lit(0.09285), t132, T::lit(0.01634) * t133)
-        + (T::fmuladd(
-            -p.ixy_wrist_2_link,
-            t111,
-            T::fmuladd(p.ixx_wrist_2_link, t109, t141),
-        ) + T::fmuladd(-t108, t139, t143))
-        + T::fmuladd(-T::lit(0.09465), t230, t238 - t239);
-    let t246 = T::fmuladd(
-        T::lit(0.09285),
-        t131,
-        T::fmuladd(-p.iyz_wrist_2_link, t111, T::fmuladd(p.izz_wrist_2_link, t110, t142))
-            + T::fmuladd(t108, t136, -t144),
-    )
-        + T::fmuladd(
-            T::lit(0.09465),
-            t235,
-            T::fmuladd(
-                p.izz_wrist_3_link,
-                t150,
-                T::fmuladd(-p.iyz_wrist_3_link, t149, p.ixz_wrist_3_link * t148),
-            ) + T::fmuladd(t146, t166, t145 * t169)
-                + (T::fmuladd(
-                    p.izz_ft_sensor,
-                    t150,
-                    T::fmuladd(-p.iyz_ft_sensor, t149, p.ixz_ft_sensor * t148),
-                ) + T::fmuladd(t146, t182, t145 * t185)
-                    + (T::fmuladd(T::lit(0.003), t208, T::lit(0.004) * t209)
-                        + (T::fmuladd(
-                            p.izz_tool,
-                            t150,
-                            T::fmuladd(-p.iyz_tool, t194, p.ixz_tool * t193),
-                        ) + T::fmuladd(t192, t213, t191 * t216)))),
+        let t39 = T::fmuladd(
+            -delbow_joint,
+            t35,
+            T::fmuladd(-s_elbow_joint, t13, c_elbow_joint * t14),
         );
-    let t247 = c_wrist_2_joint * t242;
-    let t248 = s_wrist_2_joint * t243;
-    let t249 = t247 - t248;
-    let t250 = s_wrist_2_joint * t242;
-    let t251 = c_wrist_2_joint * t243;
-    let t252 = c_wrist_2_joint * t245;
-    let t253 = s_wrist_2_joint * t246;
-    let t254 = t92 + t249;
-    let t255 = t93 - t244;
-    let t256 = t94 + (t250 + t251);
-    let t257 = T::fmuladd(-T::lit(0.10735), t93, (-T::lit(0.01634)) * t94)
-        + (T::fmuladd(
-            p.ixy_wrist_1_link,
-            t74,
-            T::fmuladd(p.ixx_wrist_1_link, t72, -t102),
-        ) + T::fmuladd(-t71, t100, t104))
-        + T::fmuladd(T::lit(0.10915), t244, t252 - t253);
-    let t258 = T::fmuladd(
-        T::lit(0.10735),
-        t92,
-        T::fmuladd(-p.iyz_wrist_1_link, t74, T::fmuladd(p.izz_wrist_1_link, t73, -t103))
-            + T::fmuladd(t71, t97, -t105),
-    )
-        + T::fmuladd(
-            T::lit(0.10915),
-            t249,
-            -(T::fmuladd(
-                -T::lit(0.01634),
-                t131,
-                T::fmuladd(
-                    p.iyy_wrist_2_link,
-                    t111,
-                    -T::fmuladd(p.iyz_wrist_2_link, t110, p.ixy_wrist_2_link * t109),
-                ) + T::fmuladd(-t107, t136, t106 * t139),
-            ) - (t240 + t241)),
-        );
-    let t259 = c_wrist_1_joint * t254;
-    let t260 = s_wrist_1_joint * t255;
-    let t261 = s_wrist_1_joint * t254;
-    let t262 = c_wrist_1_joint * t255;
-    let t263 = c_wrist_1_joint * t257;
-    let t264 = s_wrist_1_joint * t258;
-    let t265 = s_wrist_1_joint * t257;
-    let t266 = c_wrist_1_joint * t258;
-    let t267 = T::fmuladd(
-        -T::lit(0.0265),
-        t56,
-        T::fmuladd(-p.ixz_forearm_link, t40, T::fmuladd(p.izz_forearm_link, t38, t65))
-            + T::fmuladd(-t37, t63, t67),
-    ) + (t263 - t264);
-    let t268 = T::fmuladd(T::lit(0.24225), t57, T::lit(0.0265) * t55)
-        + (T::fmuladd(-p.ixy_forearm_link, t40, T::fmuladd(p.iyy_forearm_link, t39, t66))
-            + T::fmuladd(t37, t60, -t68))
-        + T::fmuladd(T::lit(0.39225), t256, t265 + t266);
-    let t269 = c_elbow_joint * t267;
-    let t270 = s_elbow_joint * t268;
-    let t271 = s_elbow_joint * t267;
-    let t272 = c_elbow_joint * t268;
-    let t273 = T::lit(0.006583861881) * p.m_wrist_3_link;
-    let t274 = T::lit(0.000289) * p.m_ft_sensor;
-    let t275 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
-    let t276 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
-    let t277 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
-    let t278 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
-    let t279 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
-    let t280 = T::lit(0.7071067811865476) * p.m_tool;
-    let t281 = T::lit(0.7071067811865476) * p.m_tool;
-    let t282 = T::fmuladd(T::lit(0.003), t281, T::lit(0.004) * t280);
-    let t283 = T::fmuladd(-T::lit(0.003), t280, T::lit(0.004) * t281);
-    let t284 = T::lit(0.7071067811865476) * t276;
-    let t285 = T::lit(0.7071067811865476) * t276;
-    let t286 = T::fmuladd(T::lit(0.7071067811865476), t275, t285);
-    let t287 = T::fmuladd(T::lit(0.7071067811865476), t278, t284);
-    let t288 = T::lit(0.00225) * p.m_tool;
-    let t289 = T::lit(0.0045) * p.m_tool;
-    let t290 = T::lit(0.00140625) * p.m_tool;
-    let t291 = p.m_ft_sensor + p.m_tool;
-    let t292 = T::fmuladd(
-        T::lit(0.017),
-        p.m_ft_sensor,
-        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
-    );
-    let t293 = T::lit(0.0823) * t292;
-    let t294 = T::lit(0.1646) * t292;
-    let t295 = T::lit(0.00677329) * t291;
-    let t296 = p.m_wrist_3_link + t291;
-    let t297 = T::fmuladd(
-        T::lit(0.081141),
-        p.m_wrist_3_link,
-        T::fmuladd(T::lit(0.0823), t291, t292),
-    );
-    let t298 = p.ixx_wrist_3_link + t273
-        + (p.ixx_ft_sensor + t274
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                T::fmuladd(-T::lit(0.7071067811865476), t278, t285),
-                T::lit(0.7071067811865476)
-                    * T::fmuladd(T::lit(0.7071067811865476), t275, -t284),
-            ) + t289 + t290) + t294 + t295);
-    let t299 = p.ixy_wrist_3_link
-        + (p.ixy_ft_sensor
+        let t40 = ddshoulder_lift_joint + ddelbow_joint;
+        let t41 = t15
             + T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t287,
-                T::lit(0.7071067811865476) * t286,
-            ));
-    let t300 = p.ixz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t282,
-            p.ixz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t282,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t279,
-                        T::lit(0.7071067811865476) * t277,
-                    ),
-                ),
+                T::lit(0.425),
+                dshoulder_lift_joint * dshoulder_lift_joint,
+                T::lit(0.425) * t21,
+            );
+        let t42 = T::fmuladd(
+            -T::lit(0.425),
+            t23,
+            T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t16),
         );
-    let t301 = p.iyy_wrist_3_link + t273
-        + (t295
-            + (p.iyy_ft_sensor + t274
-                + (t290
-                    + (T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t287,
-                        T::lit(0.7071067811865476) * t286,
-                    ) + t289)) + t294));
-    let t302 = p.iyz_wrist_3_link
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t283,
-            p.iyz_ft_sensor
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t283,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t279,
-                        T::lit(0.7071067811865476) * t277,
-                    ),
-                ),
+        let t43 = T::fmuladd(-T::lit(0.425), t12, T::lit(0.425) * t14);
+        let t44 = T::fmuladd(s_elbow_joint, t42, c_elbow_joint * t41);
+        let t45 = T::fmuladd(-s_elbow_joint, t41, c_elbow_joint * t42);
+        let t46 = (-T::lit(0.0265)) * t38;
+        let t47 = T::lit(0.0265) * t36;
+        let t48 = (-T::lit(0.24225)) * t37;
+        let t49 = (-T::lit(0.0265)) * t35;
+        let t50 = t48 + t49;
+        let t51 = t36 * t36;
+        let t52 = t36 * t37;
+        let t53 = T::lit(0.0265) * t52;
+        let t54 = t35 * t36;
+        let t55 = p.m_forearm_link
+            * (T::fmuladd(-t37, t50, T::lit(0.24225) * t51)
+                + T::fmuladd(T::lit(0.0265), t39, t44));
+        let t56 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.24225), t54, t53)
+                + (t45 + T::fmuladd(-T::lit(0.24225), t40, t46)));
+        let t57 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.0265), t51, t35 * t50)
+                + T::fmuladd(T::lit(0.24225), t39, t43));
+        let t58 = p.iyz_forearm_link * t36;
+        let t59 = p.ixz_forearm_link * t37;
+        let t60 = T::fmuladd(p.izz_forearm_link, t35, t58) - t59;
+        let t61 = p.iyz_forearm_link * t35;
+        let t62 = p.ixy_forearm_link * t37;
+        let t63 = T::fmuladd(p.iyy_forearm_link, t36, t61) - t62;
+        let t64 = T::fmuladd(
+            p.ixx_forearm_link,
+            t37,
+            -T::fmuladd(p.ixy_forearm_link, t36, p.ixz_forearm_link * t35),
         );
-    let t303 = p.izz_wrist_3_link
-        + (t294
-            + (p.izz_ft_sensor
-                + (t289
-                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
-                        - (t288 + t288))) - (t293 + t293)));
-    let t304 = c_wrist_3_joint * t282;
-    let t305 = s_wrist_3_joint * t283;
-    let t306 = t304 - t305;
-    let t307 = T::fmuladd(c_wrist_3_joint, t283, s_wrist_3_joint * t282);
-    let t308 = s_wrist_3_joint * t299;
-    let t309 = c_wrist_3_joint * t299;
-    let t310 = T::fmuladd(s_wrist_3_joint, t298, t309);
-    let t311 = T::fmuladd(c_wrist_3_joint, t301, t308);
-    let t312 = T::fmuladd(-s_wrist_3_joint, t302, c_wrist_3_joint * t300);
-    let t313 = T::fmuladd(c_wrist_3_joint, t302, s_wrist_3_joint * t300);
-    let t314 = -t313;
-    let t315 = (-T::lit(0.09465)) * t307;
-    let t316 = (-T::lit(0.1893)) * t307;
-    let t317 = T::lit(0.0089586225) * t296;
-    let t318 = p.m_wrist_2_link + t296;
-    let t319 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t297);
-    let t320 = T::fmuladd(
-        T::lit(0.09285),
-        p.m_wrist_2_link,
-        T::fmuladd(T::lit(0.09465), t296, -t307),
-    );
-    let t321 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
-        + (T::fmuladd(
-            -s_wrist_3_joint,
-            T::fmuladd(-s_wrist_3_joint, t301, t309),
-            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t298, -t308),
-        ) + t316 + t317);
-    let t322 = p.ixz_wrist_2_link + t312;
-    let t323 = T::fmuladd(
-        -T::lit(0.09465),
-        t306,
-        T::fmuladd(-c_wrist_3_joint, t310, s_wrist_3_joint * t311),
-    ) - p.ixy_wrist_2_link;
-    let t324 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
-        + (t317 + (t303 + t316));
-    let t325 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
-        + T::fmuladd(-T::lit(0.09465), t297, -t313);
-    let t326 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
-        + (t316
-            + (T::fmuladd(c_wrist_3_joint, t311, s_wrist_3_joint * t310)
-                - (t315 + t315)));
-    let t327 = T::fmuladd(-s_wrist_2_joint, t319, c_wrist_2_joint * t306);
-    let t328 = T::fmuladd(c_wrist_2_joint, t319, s_wrist_2_joint * t306);
-    let t329 = s_wrist_2_joint * t322;
-    let t330 = c_wrist_2_joint * t322;
-    let t331 = T::fmuladd(s_wrist_2_joint, t321, t330);
-    let t332 = T::fmuladd(c_wrist_2_joint, t324, t329);
-    let t333 = c_wrist_2_joint * t323;
-    let t334 = s_wrist_2_joint * t325;
-    let t335 = t333 - t334;
-    let t336 = T::fmuladd(c_wrist_2_joint, t325, s_wrist_2_joint * t323);
-    let t337 = T::lit(0.10915) * t328;
-    let t338 = T::lit(0.2183) * t328;
-    let t339 = T::lit(0.0119137225) * t318;
-    let t340 = p.m_wrist_1_link + t318;
-    let t341 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t320);
-    let t342 = T::fmuladd(
-        T::lit(0.10735),
-        p.m_wrist_1_link,
-        T::fmuladd(T::lit(0.10915), t318, t328),
-    );
-    let t343 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
-        + (T::fmuladd(
-            -s_wrist_2_joint,
-            T::fmuladd(-s_wrist_2_joint, t324, t330),
-            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t321, -t329),
-        ) + t338 + t339);
-    let t344 = t334 - t333 - p.ixz_wrist_1_link;
-    let t345 = p.ixy_wrist_1_link
-        + T::fmuladd(
-            -T::lit(0.10915),
-            t327,
-            T::fmuladd(-s_wrist_2_joint, t332, c_wrist_2_joint * t331),
+        let t65 = p.iyz_forearm_link * t39;
+        let t66 = p.iyz_forearm_link * t38;
+        let t67 = t36 * t64;
+        let t68 = t35 * t64;
+        let t69 = T::fmuladd(s_wrist_1_joint, t36, c_wrist_1_joint * t35);
+        let t70 = T::fmuladd(-s_wrist_1_joint, t35, c_wrist_1_joint * t36);
+        let t71 = dwrist_1_joint + t37;
+        let t72 = T::fmuladd(
+            dwrist_1_joint,
+            t70,
+            T::fmuladd(s_wrist_1_joint, t39, c_wrist_1_joint * t38),
         );
-    let t346 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
-        + (t339 + (t326 + t338));
-    let t347 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
-        + T::fmuladd(T::lit(0.10915), t320, -t336);
-    let t348 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
-        + (t338
-            + (T::fmuladd(c_wrist_2_joint, t332, s_wrist_2_joint * t331)
-                - (t337 + t337)));
-    let t349 = T::fmuladd(-s_wrist_1_joint, t341, c_wrist_1_joint * t327);
-    let t350 = T::fmuladd(c_wrist_1_joint, t341, s_wrist_1_joint * t327);
-    let t351 = s_wrist_1_joint * t344;
-    let t352 = c_wrist_1_joint * t344;
-    let t353 = T::fmuladd(s_wrist_1_joint, t343, t352);
-    let t354 = T::fmuladd(c_wrist_1_joint, t346, t351);
-    let t355 = T::fmuladd(-s_wrist_1_joint, t347, c_wrist_1_joint * t345);
-    let t356 = T::fmuladd(c_wrist_1_joint, t347, s_wrist_1_joint * t345);
-    let t357 = (-T::lit(0.39225)) * t349;
-    let t358 = (-T::lit(0.7845)) * t349;
-    let t359 = T::lit(0.1538600625) * t340;
-    let t360 = p.m_forearm_link + t340;
-    let t361 = T::fmuladd(
-        -T::lit(0.24225),
-        p.m_forearm_link,
-        T::fmuladd(-T::lit(0.39225), t340, t349),
-    );
-    let t362 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
-        + (T::fmuladd(
-            -s_wrist_1_joint,
-            T::fmuladd(-s_wrist_1_joint, t346, t352),
-            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t343, -t351),
-        ) - (t357 + t357) + t358);
-    let t363 = p.iyz_forearm_link
-        + T::fmuladd(
-            T::lit(0.39225),
-            t350,
-            T::fmuladd(-s_wrist_1_joint, t354, c_wrist_1_joint * t353),
+        let t73 = T::fmuladd(
+            -dwrist_1_joint,
+            t69,
+            T::fmuladd(-s_wrist_1_joint, t38, c_wrist_1_joint * t39),
         );
-    let t364 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
-        + T::fmuladd(T::lit(0.39225), t342, t355);
-    let t365 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
-        + (T::fmuladd(c_wrist_1_joint, t354, s_wrist_1_joint * t353) + t358 + t359);
-    let t366 = t356 - p.ixy_forearm_link;
-    let t367 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
-        + (t359 + (t348 + t358));
-    let t368 = s_elbow_joint * t350;
-    let t369 = T::fmuladd(c_elbow_joint, t361, -t368);
-    let t370 = T::fmuladd(c_elbow_joint, t350, s_elbow_joint * t361);
-    let t371 = s_elbow_joint * t363;
-    let t372 = c_elbow_joint * t363;
-    let t373 = T::fmuladd(s_elbow_joint, t362, t372);
-    let t374 = T::fmuladd(c_elbow_joint, t365, t371);
-    let t375 = T::fmuladd(-s_elbow_joint, t366, c_elbow_joint * t364);
-    let t376 = T::fmuladd(c_elbow_joint, t366, s_elbow_joint * t364);
-    let t377 = (-T::lit(0.425)) * t369;
-    let t378 = (-T::lit(0.85)) * t369;
-    let t379 = T::lit(0.180625) * t360;
-    let t380 = p.iyz_upper_arm_link
-        + T::fmuladd(
-            T::lit(0.425),
-            t370,
-            T::fmuladd(-s_elbow_joint, t374, c_elbow_joint * t373),
+        let t74 = ddwrist_1_joint + t40;
+        let t75 = t35 * t37;
+        let t76 = t44 + T::fmuladd(T::lit(0.39225), t37 * t37, T::lit(0.39225) * t51);
+        let t77 = T::fmuladd(
+            -T::lit(0.39225),
+            t54,
+            T::fmuladd(-T::lit(0.39225), t40, t45),
         );
-    let t381 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t370,
-        s_shoulder_lift_joint
+        let t78 = T::fmuladd(
+            -T::lit(0.39225),
+            t75,
+            T::fmuladd(T::lit(0.39225), t39, t43),
+        );
+        let t79 = T::fmuladd(s_wrist_1_joint, t77, c_wrist_1_joint * t76);
+        let t80 = T::fmuladd(-s_wrist_1_joint, t76, c_wrist_1_joint * t77);
+        let t81 = (-T::lit(0.10735)) * t72;
+        let t82 = (-T::lit(0.01634)) * t72;
+        let t83 = T::lit(0.01634) * t71;
+        let t84 = T::fmuladd(T::lit(0.10735), t70, t83);
+        let t85 = T::lit(0.10735) * t69;
+        let t86 = (-T::lit(0.10735)) * t69;
+        let t87 = (-T::lit(0.01634)) * t69;
+        let t88 = t69 * t70;
+        let t89 = t69 * t71;
+        let t90 = t69 * t69;
+        let t91 = t80 + t81;
+        let t92 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.10735), t89, (-T::lit(0.01634)) * t88)
+                + (t79 + T::fmuladd(T::lit(0.01634), t74, T::lit(0.10735) * t73)));
+        let t93 = p.m_wrist_1_link * (T::fmuladd(T::lit(0.01634), t90, t71 * t84) + t91);
+        let t94 = p.m_wrist_1_link
+            * (T::fmuladd(-t70, t84, (-T::lit(0.10735)) * t90) + (t78 + t82));
+        let t95 = p.ixz_wrist_1_link * t70;
+        let t96 = p.ixy_wrist_1_link * t71;
+        let t97 = t96 + T::fmuladd(p.ixx_wrist_1_link, t69, -t95);
+        let t98 = p.ixz_wrist_1_link * t69;
+        let t99 = p.iyz_wrist_1_link * t71;
+        let t100 = T::fmuladd(p.izz_wrist_1_link, t70, -t98) - t99;
+        let t101 = T::fmuladd(
+            p.iyy_wrist_1_link,
+            t71,
+            T::fmuladd(-p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
+        );
+        let t102 = p.ixz_wrist_1_link * t73;
+        let t103 = p.ixz_wrist_1_link * t72;
+        let t104 = t70 * t101;
+        let t105 = t69 * t101;
+        let t106 = T::fmuladd(s_wrist_2_joint, t71, c_wrist_2_joint * t69);
+        let t107 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t71);
+        let t108 = dwrist_2_joint - t70;
+        let t109 = T::fmuladd(
+            dwrist_2_joint,
+            t107,
+            T::fmuladd(s_wrist_2_joint, t74, c_wrist_2_joint * t72),
+        );
+        let t110 = T::fmuladd(
+            -dwrist_2_joint,
+            t106,
+            T::fmuladd(-s_wrist_2_joint, t72, c_wrist_2_joint * t74),
+        );
+        let t111 = ddwrist_2_joint - t73;
+        let t112 = (-T::lit(0.10915)) * t72;
+        let t113 = T::lit(0.10915) * t70;
+        let t114 = T::lit(0.10915) * t69;
+        let t115 = (-T::lit(0.10915)) * t69;
+        let t116 = (-T::lit(0.10915)) * t89;
+        let t117 = t70 * t71;
+        let t118 = T::lit(0.10915) * t117;
+        let t119 = t70 * t70;
+        let t120 = T::fmuladd(
+            T::lit(0.10915),
+            t89,
+            T::fmuladd(T::lit(0.10915), t73, t79),
+        );
+        let t121 = t118 + (t80 + t112);
+        let t122 = t78 + T::fmuladd(-T::lit(0.10915), t119, (-T::lit(0.10915)) * t90);
+        let t123 = T::fmuladd(s_wrist_2_joint, t122, c_wrist_2_joint * t120);
+        let t124 = T::fmuladd(-s_wrist_2_joint, t120, c_wrist_2_joint * t122);
+        let t125 = (-T::lit(0.01634)) * t108;
+        let t126 = T::fmuladd(T::lit(0.09285), t107, t125);
+        [
+            s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            t0,
+            t1,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t7,
+            t8,
+            t9,
+            t10,
+            t11,
+            t12,
+            t13,
+            t14,
+            t15,
+            t16,
+            t17,
+            t18,
+            t19,
+            t20,
+            t21,
+            t22,
+            t23,
+            t24,
+            t25,
+            t26,
+            t27,
+            t28,
+            t29,
+            t30,
+            t31,
+            t32,
+            t33,
+            t34,
+            t35,
+            t36,
+            t37,
+            t38,
+            t39,
+            t40,
+            t44,
+            t45,
+            t46,
+            t47,
+            t48,
+            t49,
+            t50,
+            t51,
+            t52,
+            t53,
+            t54,
+            t55,
+            t56,
+            t57,
+            t58,
+            t59,
+            t60,
+            t61,
+            t62,
+            t63,
+            t64,
+            t65,
+            t66,
+            t67,
+            t68,
+            t69,
+            t70,
+            t71,
+            t72,
+            t73,
+            t74,
+            t75,
+            t79,
+            t81,
+            t82,
+            t83,
+            t84,
+            t85,
+            t86,
+            t87,
+            t88,
+            t89,
+            t90,
+            t91,
+            t92,
+            t93,
+            t94,
+            t95,
+            t96,
+            t97,
+            t98,
+            t99,
+            t100,
+            t101,
+            t102,
+            t103,
+            t104,
+            t105,
+            t106,
+            t107,
+            t108,
+            t109,
+            t110,
+            t111,
+            t112,
+            t113,
+            t114,
+            t115,
+            t116,
+            t117,
+            t118,
+            t119,
+            t121,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t131, t134, t135, t136, t137, t138, t139, t140, t141,
+    t142, t143, t144, t145, t146, t147, t148, t149, t151, t152, t154, t156, t158, t163,
+    t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t174, t179, t180, t181,
+    t182, t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t197,
+    t198, t199, t200, t201, t202, t203, t204, t205, t206, t207, t211, t212, t213, t214,
+    t215, t216, t217, t218, t219, t220, t221, t233, t234, t236, t237, t238, t239, t240,
+    t241, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t106 * t107;
+        let t128 = t106 * t108;
+        let t129 = t106 * t106;
+        let t130 = T::fmuladd(-T::lit(0.09285), t109, t124);
+        let t131 = p.m_wrist_2_link
+            * (T::fmuladd(T::lit(0.09285), t128, T::lit(0.01634) * t127)
+                + (t123 + T::fmuladd(-T::lit(0.01634), t111, T::lit(0.09285) * t110)));
+        let t132 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.01634), t129, t108 * t126) + t130);
+        let t133 = p.m_wrist_2_link
+            * (T::fmuladd(-t107, t126, (-T::lit(0.09285)) * t129)
+                + T::fmuladd(T::lit(0.01634), t109, -t121));
+        let t134 = p.ixz_wrist_2_link * t107;
+        let t135 = p.ixy_wrist_2_link * t108;
+        let t136 = T::fmuladd(p.ixx_wrist_2_link, t106, t134) - t135;
+        let t137 = p.ixz_wrist_2_link * t106;
+        let t138 = p.iyz_wrist_2_link * t108;
+        let t139 = T::fmuladd(p.izz_wrist_2_link, t107, t137) - t138;
+        let t140 = T::fmuladd(
+            p.iyy_wrist_2_link,
+            t108,
+            -T::fmuladd(p.iyz_wrist_2_link, t107, p.ixy_wrist_2_link * t106),
+        );
+        let t141 = p.ixz_wrist_2_link * t110;
+        let t142 = p.ixz_wrist_2_link * t109;
+        let t143 = t107 * t140;
+        let t144 = t106 * t140;
+        let t145 = T::fmuladd(-s_wrist_3_joint, t108, c_wrist_3_joint * t106);
+        let t146 = T::fmuladd(c_wrist_3_joint, t108, s_wrist_3_joint * t106);
+        let t147 = dwrist_3_joint + t107;
+        let t148 = T::fmuladd(
+            -dwrist_3_joint,
+            t146,
+            T::fmuladd(-s_wrist_3_joint, t111, c_wrist_3_joint * t109),
+        );
+        let t149 = T::fmuladd(
+            dwrist_3_joint,
+            t145,
+            T::fmuladd(c_wrist_3_joint, t111, s_wrist_3_joint * t109),
+        );
+        let t150 = ddwrist_3_joint + t110;
+        let t151 = t107 * t108;
+        let t152 = t107 * t107;
+        let t153 = T::fmuladd(
+            T::lit(0.09465),
+            t128,
+            T::fmuladd(T::lit(0.09465), t110, t123),
+        );
+        let t154 = T::fmuladd(
+            T::lit(0.09465),
+            t151,
+            T::fmuladd(-T::lit(0.09465), t109, t124),
+        );
+        let t155 = T::fmuladd(-T::lit(0.09465), t152, (-T::lit(0.09465)) * t129) - t121;
+        let t156 = T::fmuladd(-s_wrist_3_joint, t155, c_wrist_3_joint * t153);
+        let t157 = T::fmuladd(c_wrist_3_joint, t155, s_wrist_3_joint * t153);
+        let t158 = t145 * t147;
+        let t159 = t146 * t147;
+        let t160 = t145 * t145;
+        let t161 = t146 * t146;
+        let t162 = p.m_wrist_3_link
             * T::fmuladd(
-                -T::lit(0.2125),
-                p.m_upper_arm_link,
-                T::fmuladd(-T::lit(0.425), t360, t369),
+                T::lit(0.081141),
+                t158,
+                T::fmuladd(-T::lit(0.081141), t149, t156),
+            );
+        let t163 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t159,
+                T::fmuladd(-T::lit(0.081141), t148, -t157),
+            );
+        let t164 = p.ixy_wrist_3_link * t146;
+        let t165 = p.ixz_wrist_3_link * t147;
+        let t166 = t165 + T::fmuladd(p.ixx_wrist_3_link, t145, -t164);
+        let t167 = p.ixy_wrist_3_link * t145;
+        let t168 = p.iyz_wrist_3_link * t147;
+        let t169 = t168 + T::fmuladd(-p.iyy_wrist_3_link, t146, t167);
+        let t170 = T::fmuladd(
+            p.izz_wrist_3_link,
+            t147,
+            T::fmuladd(-p.iyz_wrist_3_link, t146, p.ixz_wrist_3_link * t145),
+        );
+        let t171 = p.ixy_wrist_3_link * t149;
+        let t172 = p.ixy_wrist_3_link * t148;
+        let t173 = t146 * t170;
+        let t174 = t145 * t170;
+        let t175 = T::fmuladd(
+            T::lit(0.0823),
+            t158,
+            T::fmuladd(-T::lit(0.0823), t149, t156),
+        );
+        let t176 = T::fmuladd(
+            -T::lit(0.0823),
+            t159,
+            T::fmuladd(-T::lit(0.0823), t148, -t157),
+        );
+        let t177 = t154 + T::fmuladd(-T::lit(0.0823), t161, (-T::lit(0.0823)) * t160);
+        let t178 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t158, T::fmuladd(-T::lit(0.017), t149, t175));
+        let t179 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t159, T::fmuladd(-T::lit(0.017), t148, t176));
+        let t180 = p.ixy_ft_sensor * t146;
+        let t181 = p.ixz_ft_sensor * t147;
+        let t182 = t181 + T::fmuladd(p.ixx_ft_sensor, t145, -t180);
+        let t183 = p.ixy_ft_sensor * t145;
+        let t184 = p.iyz_ft_sensor * t147;
+        let t185 = t184 + T::fmuladd(-p.iyy_ft_sensor, t146, t183);
+        let t186 = T::fmuladd(
+            p.izz_ft_sensor,
+            t147,
+            T::fmuladd(-p.iyz_ft_sensor, t146, p.ixz_ft_sensor * t145),
+        );
+        let t187 = p.ixy_ft_sensor * t149;
+        let t188 = p.ixy_ft_sensor * t148;
+        let t189 = t146 * t186;
+        let t190 = t145 * t186;
+        let t191 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t146,
+            T::lit(0.7071067811865476) * t145,
+        );
+        let t192 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t146,
+            T::lit(0.7071067811865476) * t145,
+        );
+        let t193 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t149,
+            T::lit(0.7071067811865476) * t148,
+        );
+        let t194 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t149,
+            T::lit(0.7071067811865476) * t148,
+        );
+        let t195 = T::fmuladd(
+            T::lit(0.0375),
+            t158,
+            T::fmuladd(-T::lit(0.0375), t149, t175),
+        );
+        let t196 = T::fmuladd(
+            -T::lit(0.0375),
+            t159,
+            T::fmuladd(-T::lit(0.0375), t148, t176),
+        );
+        let t197 = T::lit(0.7071067811865476) * t196;
+        let t198 = T::lit(0.7071067811865476) * t196;
+        let t199 = (-T::lit(0.06)) * t193;
+        let t200 = T::lit(0.003) * t147;
+        let t201 = T::fmuladd(-T::lit(0.06), t192, t200);
+        let t202 = T::lit(0.004) * t147;
+        let t203 = (-T::lit(0.06)) * t191;
+        let t204 = t202 + t203;
+        let t205 = T::fmuladd(T::lit(0.004), t192, (-T::lit(0.003)) * t191);
+        let t206 = t192 * t205;
+        let t207 = t191 * t205;
+        let t208 = p.m_tool
+            * (T::fmuladd(T::lit(0.7071067811865476), t195, t197)
+                + T::fmuladd(T::lit(0.003), t150, (-T::lit(0.06)) * t194)
+                - T::fmuladd(t147, t204, t206));
+        let t209 = p.m_tool
+            * (T::fmuladd(t147, t201, -t207)
+                + (T::fmuladd(-T::lit(0.7071067811865476), t195, t198)
+                    + T::fmuladd(T::lit(0.004), t150, t199)));
+        let t210 = p.m_tool
+            * (T::fmuladd(t192, t201, t191 * t204)
+                + (t177 + T::fmuladd(-T::lit(0.0375), t161, (-T::lit(0.0375)) * t160)
+                    + T::fmuladd(T::lit(0.004), t194, (-T::lit(0.003)) * t193)));
+        let t211 = p.ixy_tool * t192;
+        let t212 = p.ixz_tool * t147;
+        let t213 = t212 + T::fmuladd(p.ixx_tool, t191, -t211);
+        let t214 = p.ixy_tool * t191;
+        let t215 = p.iyz_tool * t147;
+        let t216 = t215 + T::fmuladd(-p.iyy_tool, t192, t214);
+        let t217 = T::fmuladd(
+            p.izz_tool,
+            t147,
+            T::fmuladd(-p.iyz_tool, t192, p.ixz_tool * t191),
+        );
+        let t218 = p.ixy_tool * t194;
+        let t219 = p.ixy_tool * t193;
+        let t220 = t192 * t217;
+        let t221 = t191 * t217;
+        let t222 = T::fmuladd(-T::lit(0.06), t209, (-T::lit(0.003)) * t210)
+            + (T::fmuladd(p.ixz_tool, t150, T::fmuladd(p.ixx_tool, t193, -t218))
+                - T::fmuladd(t147, t216, t220));
+        let t223 = T::fmuladd(-T::lit(0.004), t210, T::lit(0.06) * t208)
+            + (T::fmuladd(p.iyz_tool, t150, T::fmuladd(-p.iyy_tool, t194, t219))
+                + T::fmuladd(t147, t213, -t221));
+        let t224 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t209,
+            T::lit(0.7071067811865476) * t208,
+        );
+        let t225 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t209,
+            T::lit(0.7071067811865476) * t208,
+        );
+        let t226 = t178 + t224;
+        let t227 = t179 + t225;
+        let t228 = t162 + t226;
+        let t229 = t163 + t227;
+        let t230 = T::fmuladd(
+            p.m_wrist_3_link,
+            t154 + T::fmuladd(-T::lit(0.081141), t161, (-T::lit(0.081141)) * t160),
+            T::fmuladd(
+                p.m_ft_sensor,
+                t177 + T::fmuladd(-T::lit(0.017), t161, (-T::lit(0.017)) * t160),
+                t210,
             ),
-    );
-    let t382 = T::fmuladd(
-        c_shoulder_lift_joint,
-        t376 - p.ixy_upper_arm_link,
-        s_shoulder_lift_joint
-            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+        );
+        let t231 = T::fmuladd(
+            -T::lit(0.081141),
+            t163,
+            T::fmuladd(
+                p.ixz_wrist_3_link,
+                t150,
+                T::fmuladd(p.ixx_wrist_3_link, t148, -t171),
+            ) - T::fmuladd(t147, t169, t173),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t227,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t179,
+                    T::fmuladd(
+                        p.ixz_ft_sensor,
+                        t150,
+                        T::fmuladd(p.ixx_ft_sensor, t148, -t187),
+                    ) - T::fmuladd(t147, t185, t189),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t225,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t223,
+                            T::lit(0.7071067811865476) * t222,
+                        ),
+                    ),
+            );
+        let t232 = T::fmuladd(
+            T::lit(0.081141),
+            t162,
+            T::fmuladd(
+                p.iyz_wrist_3_link,
+                t150,
+                T::fmuladd(-p.iyy_wrist_3_link, t149, t172),
+            ) + T::fmuladd(t147, t166, -t174),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t226,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t178,
+                    T::fmuladd(
+                        p.iyz_ft_sensor,
+                        t150,
+                        T::fmuladd(-p.iyy_ft_sensor, t149, t188),
+                    ) + T::fmuladd(t147, t182, -t190),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t224,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t223,
+                            T::lit(0.7071067811865476) * t222,
+                        ),
+                    ),
+            );
+        let t233 = c_wrist_3_joint * t228;
+        let t234 = s_wrist_3_joint * t229;
+        let t235 = t233 - t234;
+        let t236 = s_wrist_3_joint * t228;
+        let t237 = c_wrist_3_joint * t229;
+        let t238 = c_wrist_3_joint * t231;
+        let t239 = s_wrist_3_joint * t232;
+        let t240 = s_wrist_3_joint * t231;
+        let t241 = c_wrist_3_joint * t232;
+        let t242 = t131 + t235;
+        let t243 = t132 + t230;
+        let t244 = t133 - (t236 + t237);
+        let t245 = T::fmuladd(-T::lit(0.09285), t132, T::lit(0.01634) * t133)
+            + (T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t111,
+                T::fmuladd(p.ixx_wrist_2_link, t109, t141),
+            ) + T::fmuladd(-t108, t139, t143))
+            + T::fmuladd(-T::lit(0.09465), t230, t238 - t239);
+        let t246 = T::fmuladd(
+            T::lit(0.09285),
+            t131,
+            T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t111,
+                T::fmuladd(p.izz_wrist_2_link, t110, t142),
+            ) + T::fmuladd(t108, t136, -t144),
+        )
+            + T::fmuladd(
+                T::lit(0.09465),
+                t235,
+                T::fmuladd(
+                    p.izz_wrist_3_link,
+                    t150,
+                    T::fmuladd(-p.iyz_wrist_3_link, t149, p.ixz_wrist_3_link * t148),
+                ) + T::fmuladd(t146, t166, t145 * t169)
+                    + (T::fmuladd(
+                        p.izz_ft_sensor,
+                        t150,
+                        T::fmuladd(-p.iyz_ft_sensor, t149, p.ixz_ft_sensor * t148),
+                    ) + T::fmuladd(t146, t182, t145 * t185)
+                        + (T::fmuladd(T::lit(0.003), t208, T::lit(0.004) * t209)
+                            + (T::fmuladd(
+                                p.izz_tool,
+                                t150,
+                                T::fmuladd(-p.iyz_tool, t194, p.ixz_tool * t193),
+                            ) + T::fmuladd(t192, t213, t191 * t216)))),
+            );
+        let t247 = c_wrist_2_joint * t242;
+        let t248 = s_wrist_2_joint * t243;
+        let t249 = t247 - t248;
+        let t250 = s_wrist_2_joint * t242;
+        let t251 = c_wrist_2_joint * t243;
+        let t252 = c_wrist_2_joint * t245;
+        let t253 = s_wrist_2_joint * t246;
+        let t254 = t92 + t249;
+        [
+            t127,
+            t128,
+            t129,
+            t130,
+            t131,
+            t134,
+            t135,
+            t136,
+            t137,
+            t138,
+            t139,
+            t140,
+            t141,
+            t142,
+            t143,
+            t144,
+            t145,
+            t146,
+            t147,
+            t148,
+            t149,
+            t151,
+            t152,
+            t154,
+            t156,
+            t158,
+            t163,
+            t164,
+            t165,
+            t166,
+            t167,
+            t168,
+            t169,
+            t170,
+            t171,
+            t172,
+            t173,
+            t174,
+            t179,
+            t180,
+            t181,
+            t182,
+            t183,
+            t184,
+            t185,
+            t186,
+            t187,
+            t188,
+            t189,
+            t190,
+            t191,
+            t192,
+            t193,
+            t194,
+            t197,
+            t198,
+            t199,
+            t200,
+            t201,
+            t202,
+            t203,
+            t204,
+            t205,
+            t206,
+            t207,
+            t211,
+            t212,
+            t213,
+            t214,
+            t215,
+            t216,
+            t217,
+            t218,
+            t219,
+            t220,
+            t221,
+            t233,
+            t234,
+            t236,
+            t237,
+            t238,
+            t239,
+            t240,
+            t241,
+            t244,
+            t245,
+            t246,
+            t247,
+            t248,
+            t249,
+            t250,
+            t251,
+            t252,
+            t253,
+            t254,
+        ]
+    };
+    let [t256, t259, t260, t261, t262, t263, t264, t265, t266, t269, t270, t271, t272,
+    t303, t304, t305, t307, t312, t313, t314, t315, t326, t327, t328, t335, t336, t348,
+    t349, t355, t356, t357, t362, t365, t367, t368, t371, t372, t373, t374, t375, t376,
+    t377, t378, t379, t380, t381, t382] = {
+        let t255 = t93 - t244;
+        let t256 = t94 + (t250 + t251);
+        let t257 = T::fmuladd(-T::lit(0.10735), t93, (-T::lit(0.01634)) * t94)
+            + (T::fmuladd(
+                p.ixy_wrist_1_link,
+                t74,
+                T::fmuladd(p.ixx_wrist_1_link, t72, -t102),
+            ) + T::fmuladd(-t71, t100, t104))
+            + T::fmuladd(T::lit(0.10915), t244, t252 - t253);
+        let t258 = T::fmuladd(
+            T::lit(0.10735),
+            t92,
+            T::fmuladd(
+                -p.iyz_wrist_1_link,
+                t74,
+                T::fmuladd(p.izz_wrist_1_link, t73, -t103),
+            ) + T::fmuladd(t71, t97, -t105),
+        )
+            + T::fmuladd(
+                T::lit(0.10915),
+                t249,
+                -(T::fmuladd(
+                    -T::lit(0.01634),
+                    t131,
+                    T::fmuladd(
+                        p.iyy_wrist_2_link,
+                        t111,
+                        -T::fmuladd(p.iyz_wrist_2_link, t110, p.ixy_wrist_2_link * t109),
+                    ) + T::fmuladd(-t107, t136, t106 * t139),
+                ) - (t240 + t241)),
+            );
+        let t259 = c_wrist_1_joint * t254;
+        let t260 = s_wrist_1_joint * t255;
+        let t261 = s_wrist_1_joint * t254;
+        let t262 = c_wrist_1_joint * t255;
+        let t263 = c_wrist_1_joint * t257;
+        let t264 = s_wrist_1_joint * t258;
+        let t265 = s_wrist_1_joint * t257;
+        let t266 = c_wrist_1_joint * t258;
+        let t267 = T::fmuladd(
+            -T::lit(0.0265),
+            t56,
+            T::fmuladd(
+                -p.ixz_forearm_link,
+                t40,
+                T::fmuladd(p.izz_forearm_link, t38, t65),
+            ) + T::fmuladd(-t37, t63, t67),
+        ) + (t263 - t264);
+        let t268 = T::fmuladd(T::lit(0.24225), t57, T::lit(0.0265) * t55)
+            + (T::fmuladd(
+                -p.ixy_forearm_link,
+                t40,
+                T::fmuladd(p.iyy_forearm_link, t39, t66),
+            ) + T::fmuladd(t37, t60, -t68))
+            + T::fmuladd(T::lit(0.39225), t256, t265 + t266);
+        let t269 = c_elbow_joint * t267;
+        let t270 = s_elbow_joint * t268;
+        let t271 = s_elbow_joint * t267;
+        let t272 = c_elbow_joint * t268;
+        let t273 = T::lit(0.006583861881) * p.m_wrist_3_link;
+        let t274 = T::lit(0.000289) * p.m_ft_sensor;
+        let t275 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+        let t276 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+        let t277 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+        let t278 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+        let t279 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+        let t280 = T::lit(0.7071067811865476) * p.m_tool;
+        let t281 = T::lit(0.7071067811865476) * p.m_tool;
+        let t282 = T::fmuladd(T::lit(0.003), t281, T::lit(0.004) * t280);
+        let t283 = T::fmuladd(-T::lit(0.003), t280, T::lit(0.004) * t281);
+        let t284 = T::lit(0.7071067811865476) * t276;
+        let t285 = T::lit(0.7071067811865476) * t276;
+        let t286 = T::fmuladd(T::lit(0.7071067811865476), t275, t285);
+        let t287 = T::fmuladd(T::lit(0.7071067811865476), t278, t284);
+        let t288 = T::lit(0.00225) * p.m_tool;
+        let t289 = T::lit(0.0045) * p.m_tool;
+        let t290 = T::lit(0.00140625) * p.m_tool;
+        let t291 = p.m_ft_sensor + p.m_tool;
+        let t292 = T::fmuladd(
+            T::lit(0.017),
+            p.m_ft_sensor,
+            T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+        );
+        let t293 = T::lit(0.0823) * t292;
+        let t294 = T::lit(0.1646) * t292;
+        let t295 = T::lit(0.00677329) * t291;
+        let t296 = p.m_wrist_3_link + t291;
+        let t297 = T::fmuladd(
+            T::lit(0.081141),
+            p.m_wrist_3_link,
+            T::fmuladd(T::lit(0.0823), t291, t292),
+        );
+        let t298 = p.ixx_wrist_3_link + t273
+            + (p.ixx_ft_sensor + t274
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    T::fmuladd(-T::lit(0.7071067811865476), t278, t285),
+                    T::lit(0.7071067811865476)
+                        * T::fmuladd(T::lit(0.7071067811865476), t275, -t284),
+                ) + t289 + t290) + t294 + t295);
+        let t299 = p.ixy_wrist_3_link
+            + (p.ixy_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t287,
+                    T::lit(0.7071067811865476) * t286,
+                ));
+        let t300 = p.ixz_wrist_3_link
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t282,
+                p.ixz_ft_sensor
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t282,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t279,
+                            T::lit(0.7071067811865476) * t277,
+                        ),
+                    ),
+            );
+        let t301 = p.iyy_wrist_3_link + t273
+            + (t295
+                + (p.iyy_ft_sensor + t274
+                    + (t290
+                        + (T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t287,
+                            T::lit(0.7071067811865476) * t286,
+                        ) + t289)) + t294));
+        let t302 = p.iyz_wrist_3_link
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t283,
+                p.iyz_ft_sensor
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t283,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t279,
+                            T::lit(0.7071067811865476) * t277,
+                        ),
+                    ),
+            );
+        let t303 = p.izz_wrist_3_link
+            + (t294
+                + (p.izz_ft_sensor
+                    + (t289
+                        + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                            - (t288 + t288))) - (t293 + t293)));
+        let t304 = c_wrist_3_joint * t282;
+        let t305 = s_wrist_3_joint * t283;
+        let t306 = t304 - t305;
+        let t307 = T::fmuladd(c_wrist_3_joint, t283, s_wrist_3_joint * t282);
+        let t308 = s_wrist_3_joint * t299;
+        let t309 = c_wrist_3_joint * t299;
+        let t310 = T::fmuladd(s_wrist_3_joint, t298, t309);
+        let t311 = T::fmuladd(c_wrist_3_joint, t301, t308);
+        let t312 = T::fmuladd(-s_wrist_3_joint, t302, c_wrist_3_joint * t300);
+        let t313 = T::fmuladd(c_wrist_3_joint, t302, s_wrist_3_joint * t300);
+        let t314 = -t313;
+        let t315 = (-T::lit(0.09465)) * t307;
+        let t316 = (-T::lit(0.1893)) * t307;
+        let t317 = T::lit(0.0089586225) * t296;
+        let t318 = p.m_wrist_2_link + t296;
+        let t319 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t297);
+        let t320 = T::fmuladd(
+            T::lit(0.09285),
+            p.m_wrist_2_link,
+            T::fmuladd(T::lit(0.09465), t296, -t307),
+        );
+        let t321 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+            + (T::fmuladd(
+                -s_wrist_3_joint,
+                T::fmuladd(-s_wrist_3_joint, t301, t309),
+                c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t298, -t308),
+            ) + t316 + t317);
+        let t322 = p.ixz_wrist_2_link + t312;
+        let t323 = T::fmuladd(
+            -T::lit(0.09465),
+            t306,
+            T::fmuladd(-c_wrist_3_joint, t310, s_wrist_3_joint * t311),
+        ) - p.ixy_wrist_2_link;
+        let t324 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
+            + (t317 + (t303 + t316));
+        let t325 = T::fmuladd(
+            -T::lit(0.001517169),
+            p.m_wrist_2_link,
+            -p.iyz_wrist_2_link,
+        ) + T::fmuladd(-T::lit(0.09465), t297, -t313);
+        let t326 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+            + (t316
+                + (T::fmuladd(c_wrist_3_joint, t311, s_wrist_3_joint * t310)
+                    - (t315 + t315)));
+        let t327 = T::fmuladd(-s_wrist_2_joint, t319, c_wrist_2_joint * t306);
+        let t328 = T::fmuladd(c_wrist_2_joint, t319, s_wrist_2_joint * t306);
+        let t329 = s_wrist_2_joint * t322;
+        let t330 = c_wrist_2_joint * t322;
+        let t331 = T::fmuladd(s_wrist_2_joint, t321, t330);
+        let t332 = T::fmuladd(c_wrist_2_joint, t324, t329);
+        let t333 = c_wrist_2_joint * t323;
+        let t334 = s_wrist_2_joint * t325;
+        let t335 = t333 - t334;
+        let t336 = T::fmuladd(c_wrist_2_joint, t325, s_wrist_2_joint * t323);
+        let t337 = T::lit(0.10915) * t328;
+        let t338 = T::lit(0.2183) * t328;
+        let t339 = T::lit(0.0119137225) * t318;
+        let t340 = p.m_wrist_1_link + t318;
+        let t341 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t320);
+        let t342 = T::fmuladd(
+            T::lit(0.10735),
+            p.m_wrist_1_link,
+            T::fmuladd(T::lit(0.10915), t318, t328),
+        );
+        let t343 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+            + (T::fmuladd(
+                -s_wrist_2_joint,
+                T::fmuladd(-s_wrist_2_joint, t324, t330),
+                c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t321, -t329),
+            ) + t338 + t339);
+        let t344 = t334 - t333 - p.ixz_wrist_1_link;
+        let t345 = p.ixy_wrist_1_link
+            + T::fmuladd(
+                -T::lit(0.10915),
+                t327,
+                T::fmuladd(-s_wrist_2_joint, t332, c_wrist_2_joint * t331),
+            );
+        let t346 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
+            + (t339 + (t326 + t338));
+        let t347 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+            + T::fmuladd(T::lit(0.10915), t320, -t336);
+        let t348 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+            + (t338
+                + (T::fmuladd(c_wrist_2_joint, t332, s_wrist_2_joint * t331)
+                    - (t337 + t337)));
+        let t349 = T::fmuladd(-s_wrist_1_joint, t341, c_wrist_1_joint * t327);
+        let t350 = T::fmuladd(c_wrist_1_joint, t341, s_wrist_1_joint * t327);
+        let t351 = s_wrist_1_joint * t344;
+        let t352 = c_wrist_1_joint * t344;
+        let t353 = T::fmuladd(s_wrist_1_joint, t343, t352);
+        let t354 = T::fmuladd(c_wrist_1_joint, t346, t351);
+        let t355 = T::fmuladd(-s_wrist_1_joint, t347, c_wrist_1_joint * t345);
+        let t356 = T::fmuladd(c_wrist_1_joint, t347, s_wrist_1_joint * t345);
+        let t357 = (-T::lit(0.39225)) * t349;
+        let t358 = (-T::lit(0.7845)) * t349;
+        let t359 = T::lit(0.1538600625) * t340;
+        let t360 = p.m_forearm_link + t340;
+        let t361 = T::fmuladd(
+            -T::lit(0.24225),
+            p.m_forearm_link,
+            T::fmuladd(-T::lit(0.39225), t340, t349),
+        );
+        let t362 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+            + (T::fmuladd(
+                -s_wrist_1_joint,
+                T::fmuladd(-s_wrist_1_joint, t346, t352),
+                c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t343, -t351),
+            ) - (t357 + t357) + t358);
+        let t363 = p.iyz_forearm_link
+            + T::fmuladd(
+                T::lit(0.39225),
+                t350,
+                T::fmuladd(-s_wrist_1_joint, t354, c_wrist_1_joint * t353),
+            );
+        let t364 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+            + T::fmuladd(T::lit(0.39225), t342, t355);
+        let t365 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+            + (T::fmuladd(c_wrist_1_joint, t354, s_wrist_1_joint * t353) + t358 + t359);
+        let t366 = t356 - p.ixy_forearm_link;
+        let t367 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
+            + (t359 + (t348 + t358));
+        let t368 = s_elbow_joint * t350;
+        let t369 = T::fmuladd(c_elbow_joint, t361, -t368);
+        let t370 = T::fmuladd(c_elbow_joint, t350, s_elbow_joint * t361);
+        let t371 = s_elbow_joint * t363;
+        let t372 = c_elbow_joint * t363;
+        let t373 = T::fmuladd(s_elbow_joint, t362, t372);
+        let t374 = T::fmuladd(c_elbow_joint, t365, t371);
+        let t375 = T::fmuladd(-s_elbow_joint, t366, c_elbow_joint * t364);
+        let t376 = T::fmuladd(c_elbow_joint, t366, s_elbow_joint * t364);
+        let t377 = (-T::lit(0.425)) * t369;
+        let t378 = (-T::lit(0.85)) * t369;
+        let t379 = T::lit(0.180625) * t360;
+        let t380 = p.iyz_upper_arm_link
+            + T::fmuladd(
+                T::lit(0.425),
+                t370,
+                T::fmuladd(-s_elbow_joint, t374, c_elbow_joint * t373),
+            );
+        let t381 = T::fmuladd(
+            c_shoulder_lift_joint,
+            t370,
+            s_shoulder_lift_joint
+                * T::fmuladd(
+                    -T::lit(0.2125),
+                    p.m_upper_arm_link,
+                    T::fmuladd(-T::lit(0.425), t360, t369),
+                ),
+        );
+        let t382 = T::fmuladd(
+            c_shoulder_lift_joint,
+            t376 - p.ixy_upper_arm_link,
+            s_shoulder_lift_joint
+                * (T::fmuladd(
+                    T::lit(0.024089),
+                    p.m_upper_arm_link,
+                    -p.ixz_upper_arm_link,
+                )
+                    + T::fmuladd(
+                        T::lit(0.425),
+                        T::fmuladd(T::lit(0.0265), p.m_forearm_link, t342),
+                        t375,
+                    )),
+        );
+        [
+            t256,
+            t259,
+            t260,
+            t261,
+            t262,
+            t263,
+            t264,
+            t265,
+            t266,
+            t269,
+            t270,
+            t271,
+            t272,
+            t303,
+            t304,
+            t305,
+            t307,
+            t312,
+            t313,
+            t314,
+            t315,
+            t326,
+            t327,
+            t328,
+            t335,
+            t336,
+            t348,
+            t349,
+            t355,
+            t356,
+            t357,
+            t362,
+            t365,
+            t367,
+            t368,
+            t371,
+            t372,
+            t373,
+            t374,
+            t375,
+            t376,
+            t377,
+            t378,
+            t379,
+            t380,
+            t381,
+            t382,
+        ]
+    };
+    let [t383, t384, t385, t386, t387, t388, t393, t394, t395, t400, t406, t407, t408,
+    t409, t411, t412, t413, t414, t420, t421, t422, t424, t426, t427, t428, t429, t430,
+    t431, t432, t434, t435, t436, t437, t438, t439, t440, t446, t447, t448, t450, t451,
+    t452, t453, t454, t455, t456, t458, t459, t460, t461, t462, t464, t465, t466, t472,
+    t473, t474, t477, t480, t481, t482, t483, t484, t485, t487, t489, t491, t492, t493,
+    t494, t495, t496, t497, t498, t499, t500, t501, t502, t503, t505, t507, t509, t510,
+    ] = {
+        let t383 = T::lit(0.089159) * t381;
+        let t384 = t367 + t377;
+        let t385 = T::fmuladd(c_shoulder_lift_joint, t376, s_shoulder_lift_joint * t375);
+        let t386 = t348 + t357;
+        let t387 = T::fmuladd(
+            -T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t349, -t368),
+            t386,
+        );
+        let t388 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t356, s_elbow_joint * t355),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t356, c_elbow_joint * t355),
+        );
+        let t389 = T::fmuladd(-T::lit(0.10915), t328, -t326);
+        let t390 = s_wrist_1_joint * t328;
+        let t391 = T::fmuladd(-s_wrist_1_joint, t389, c_wrist_1_joint * t335);
+        let t392 = T::fmuladd(
+            T::lit(0.39225),
+            t327,
+            T::fmuladd(c_wrist_1_joint, t389, s_wrist_1_joint * t335),
+        );
+        let t393 = T::fmuladd(T::lit(0.39225), t390, t336);
+        let t394 = T::fmuladd(
+            T::lit(0.425),
+            T::fmuladd(c_elbow_joint, t390, s_elbow_joint * (c_wrist_1_joint * t328)),
+            t393,
+        );
+        let t395 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                T::lit(0.425),
+                t327,
+                T::fmuladd(c_elbow_joint, t392, s_elbow_joint * t391),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t392, c_elbow_joint * t391),
+        );
+        let t396 = t305 - t304;
+        let t397 = t303 + t315;
+        let t398 = c_wrist_2_joint * t307;
+        let t399 = s_wrist_2_joint * t307;
+        let t400 = T::fmuladd(c_wrist_2_joint, t397, s_wrist_2_joint * t312);
+        let t401 = T::fmuladd(
+            T::lit(0.10915),
+            t396,
+            T::fmuladd(-s_wrist_2_joint, t397, c_wrist_2_joint * t312),
+        );
+        let t402 = T::fmuladd(-T::lit(0.10915), t398, t313);
+        let t403 = T::fmuladd(c_wrist_1_joint, t396, s_wrist_1_joint * t398);
+        let t404 = T::fmuladd(-s_wrist_1_joint, t402, c_wrist_1_joint * t401);
+        let t405 = T::fmuladd(
+            -T::lit(0.39225),
+            t399,
+            T::fmuladd(c_wrist_1_joint, t402, s_wrist_1_joint * t401),
+        );
+        let t406 = T::fmuladd(T::lit(0.39225), t403, t400);
+        let t407 = T::fmuladd(
+            -T::lit(0.425),
+            T::fmuladd(
+                -c_elbow_joint,
+                t403,
+                s_elbow_joint
+                    * T::fmuladd(-c_wrist_1_joint, t398, s_wrist_1_joint * t396),
+            ),
+            t406,
+        );
+        let t408 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                -T::lit(0.425),
+                t399,
+                T::fmuladd(c_elbow_joint, t405, s_elbow_joint * t404),
+            ),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t405, c_elbow_joint * t404),
+        );
+        let t409 = t23 + t23;
+        let t410 = T::fmuladd(-t9, t9, t21);
+        let t411 = p.m_upper_arm_link
+            * (T::fmuladd(-T::lit(0.2125), t410, (-T::lit(0.11336)) * t12)
+                + T::fmuladd(-T::lit(0.11336), t14, -t15));
+        let t412 = T::fmuladd(p.izz_upper_arm_link, t10, -t27);
+        let t413 = T::fmuladd(-p.iyy_upper_arm_link, t9, t24);
+        let t414 = T::fmuladd(-p.ixy_upper_arm_link, t9, p.ixz_upper_arm_link * t10);
+        let t415 = T::fmuladd(-T::lit(0.425), t409, t16);
+        let t416 = T::fmuladd(-T::lit(0.425), t410, -t15);
+        let t417 = T::fmuladd(-T::lit(0.425), t11, (-T::lit(0.425)) * t13);
+        let t418 = T::fmuladd(s_elbow_joint, t416, c_elbow_joint * t415);
+        let t419 = T::fmuladd(-s_elbow_joint, t415, c_elbow_joint * t416);
+        let t420 = (-T::lit(0.0265)) * t39;
+        let t421 = (-T::lit(0.24225)) * t38;
+        let t422 = (-T::lit(0.0265)) * t36;
+        let t423 = t54 + t54;
+        let t424 = T::fmuladd(-T::lit(0.24225), t423, t53);
+        let t425 = T::fmuladd(-t35, t35, t51);
+        let t426 = T::fmuladd(-T::lit(0.24225), t425, (-T::lit(0.0265)) * t75);
+        let t427 = T::fmuladd(
+            T::lit(0.0265),
+            t423,
+            T::fmuladd(-T::lit(0.0265), t54, t36 * t50),
+        );
+        let t428 = p.m_forearm_link * (t424 + (t46 + t418));
+        let t429 = p.m_forearm_link * (t426 + (t419 + t420));
+        let t430 = p.m_forearm_link * (t427 + (t417 + t421));
+        let t431 = T::fmuladd(p.izz_forearm_link, t36, -t61);
+        let t432 = T::fmuladd(-p.iyy_forearm_link, t35, t58);
+        let t433 = T::fmuladd(-p.ixy_forearm_link, t35, p.ixz_forearm_link * t36);
+        let t434 = T::fmuladd(p.izz_forearm_link, t39, -t66)
+            - T::fmuladd(t37, t432, T::fmuladd(t36, t433, t68));
+        let t435 = T::fmuladd(-p.iyy_forearm_link, t38, t65)
+            + T::fmuladd(t37, t431, -T::fmuladd(-t35, t433, t67));
+        let t436 = T::fmuladd(t35, t432, t36 * t63) - T::fmuladd(-t35, t60, t36 * t431)
+            - T::fmuladd(-p.ixy_forearm_link, t38, p.ixz_forearm_link * t39);
+        let t437 = (-T::lit(0.39225)) * t38;
+        let t438 = (-T::lit(0.39225)) * t423;
+        let t439 = (-T::lit(0.39225)) * t425;
+        let t440 = (-T::lit(0.39225)) * t52;
+        let t441 = t418 + t438;
+        let t442 = t419 + t439;
+        let t443 = t440 + (t417 + t437);
+        let t444 = T::fmuladd(s_wrist_1_joint, t442, c_wrist_1_joint * t441);
+        let t445 = T::fmuladd(-s_wrist_1_joint, t441, c_wrist_1_joint * t442);
+        let t446 = (-T::lit(0.10735)) * t73;
+        let t447 = (-T::lit(0.01634)) * t73;
+        let t448 = T::fmuladd(T::lit(0.10735), t117, (-T::lit(0.01634)) * (t119 - t90));
+        let t449 = t88 + t88;
+        let t450 = T::fmuladd(T::lit(0.01634), t449, (-T::lit(0.10735)) * t89);
+        let t451 = T::fmuladd(
+            -T::lit(0.10735),
+            t449,
+            -T::fmuladd(-t69, t84, (-T::lit(0.10735)) * t88),
+        );
+        let t452 = p.m_wrist_1_link * (t448 + (t81 + t444));
+        let t453 = p.m_wrist_1_link * (t450 + (t445 + t446));
+        let t454 = p.m_wrist_1_link * (t451 + (t443 + t447));
+        let t455 = T::fmuladd(p.ixx_wrist_1_link, t70, t98);
+        let t456 = T::fmuladd(p.izz_wrist_1_link, t69, t95);
+        let t457 = T::fmuladd(p.iyz_wrist_1_link, t69, p.ixy_wrist_1_link * t70);
+        let t458 = T::fmuladd(p.ixx_wrist_1_link, t73, t103)
+            + T::fmuladd(t71, t456, T::fmuladd(t70, t457, -t105));
+        let t459 = T::fmuladd(t71, t455, -T::fmuladd(t69, t457, t104))
+            - T::fmuladd(p.izz_wrist_1_link, t72, t102);
+        let t460 = T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t73)
+            + (T::fmuladd(-t69, t456, t70 * t100) - T::fmuladd(-t69, t97, t70 * t455));
+        let t461 = c_wrist_2_joint * t70;
+        let t462 = s_wrist_2_joint * t70;
+        let t463 = T::fmuladd(-dwrist_2_joint, t462, c_wrist_2_joint * t73);
+        let t464 = T::fmuladd(dwrist_2_joint, t461, s_wrist_2_joint * t73);
+        let t465 = (-T::lit(0.10915)) * t73;
+        let t466 = T::fmuladd(T::lit(0.10915), t449, (-T::lit(0.10915)) * t449);
+        let t467 = t118 + (t112 + t444);
+        let t468 = t116 + (t445 + t465);
+        let t469 = t443 + t466;
+        let t470 = T::fmuladd(s_wrist_2_joint, t469, c_wrist_2_joint * t467);
+        let t471 = T::fmuladd(-s_wrist_2_joint, t467, c_wrist_2_joint * t469);
+        let t472 = T::fmuladd(-T::lit(0.09285), t464, t82);
+        let t473 = (-T::lit(0.09285)) * t463;
+        let t474 = T::lit(0.01634) * t463;
+        let t475 = T::fmuladd(-T::lit(0.09285), t462, t87);
+        let t476 = T::fmuladd(t69, t106, t108 * t461);
+        let t477 = T::fmuladd(
+            T::lit(0.09285),
+            t476,
+            T::lit(0.01634) * T::fmuladd(-t106, t462, t107 * t461),
+        );
+        let t478 = t106 * t461;
+        let t479 = t478 + t478;
+        let t480 = T::fmuladd(
+            -T::lit(0.01634),
+            t479,
+            T::fmuladd(t108, t475, t69 * t126),
+        );
+        let t481 = T::fmuladd(
+            -T::lit(0.09285),
+            t479,
+            -T::fmuladd(-t126, t462, t107 * t475),
+        );
+        let t482 = p.m_wrist_2_link * (t477 + (t470 + t472));
+        let t483 = p.m_wrist_2_link * (t480 + (t471 + t473));
+        let t484 = p.m_wrist_2_link * (t481 + (t474 - t468));
+        let t485 = p.ixy_wrist_2_link * t69;
+        let t486 = T::fmuladd(-p.ixz_wrist_2_link, t462, p.ixx_wrist_2_link * t461)
+            - t485;
+        let t487 = p.iyz_wrist_2_link * t69;
+        let t488 = T::fmuladd(-p.izz_wrist_2_link, t462, p.ixz_wrist_2_link * t461)
+            - t487;
+        let t489 = p.iyy_wrist_2_link * t69;
+        let t490 = t489
+            - T::fmuladd(-p.iyz_wrist_2_link, t462, p.ixy_wrist_2_link * t461);
+        let t491 = T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t72,
+            T::fmuladd(-p.ixz_wrist_2_link, t464, p.ixx_wrist_2_link * t463),
+        ) + (T::fmuladd(-t140, t462, t107 * t490) - T::fmuladd(t108, t488, t69 * t139));
+        let t492 = T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t72,
+            T::fmuladd(-p.izz_wrist_2_link, t464, p.ixz_wrist_2_link * t463),
+        ) + (T::fmuladd(t108, t486, t69 * t136) - T::fmuladd(t106, t490, t140 * t461));
+        let t493 = T::fmuladd(
+            p.iyy_wrist_2_link,
+            t72,
+            -T::fmuladd(-p.iyz_wrist_2_link, t464, p.ixy_wrist_2_link * t463),
+        ) + (T::fmuladd(t106, t488, t139 * t461) - T::fmuladd(-t136, t462, t107 * t486));
+        let t494 = s_wrist_3_joint * t69;
+        let t495 = T::fmuladd(c_wrist_3_joint, t461, -t494);
+        let t496 = c_wrist_3_joint * t69;
+        let t497 = T::fmuladd(s_wrist_3_joint, t461, t496);
+        let t498 = T::fmuladd(
+            -dwrist_3_joint,
+            t497,
+            T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t463),
+        );
+        let t499 = T::fmuladd(
+            dwrist_3_joint,
+            t495,
+            T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t463),
+        );
+        let t500 = (-T::lit(0.09465)) * t464;
+        let t501 = (-T::lit(0.09465)) * t463;
+        let t502 = T::lit(0.09465) * t476;
+        let t503 = T::lit(0.09465) * T::fmuladd(-t108, t462, t69 * t107);
+        let t504 = t107 * t462;
+        let t505 = T::fmuladd(T::lit(0.09465), t504 + t504, (-T::lit(0.09465)) * t479);
+        let t506 = t502 + (t470 + t500);
+        let t507 = t503 + (t471 + t501);
+        let t508 = t505 - t468;
+        let t509 = T::fmuladd(-s_wrist_3_joint, t508, c_wrist_3_joint * t506);
+        let t510 = T::fmuladd(c_wrist_3_joint, t508, s_wrist_3_joint * t506);
+        [
+            t383,
+            t384,
+            t385,
+            t386,
+            t387,
+            t388,
+            t393,
+            t394,
+            t395,
+            t400,
+            t406,
+            t407,
+            t408,
+            t409,
+            t411,
+            t412,
+            t413,
+            t414,
+            t420,
+            t421,
+            t422,
+            t424,
+            t426,
+            t427,
+            t428,
+            t429,
+            t430,
+            t431,
+            t432,
+            t434,
+            t435,
+            t436,
+            t437,
+            t438,
+            t439,
+            t440,
+            t446,
+            t447,
+            t448,
+            t450,
+            t451,
+            t452,
+            t453,
+            t454,
+            t455,
+            t456,
+            t458,
+            t459,
+            t460,
+            t461,
+            t462,
+            t464,
+            t465,
+            t466,
+            t472,
+            t473,
+            t474,
+            t477,
+            t480,
+            t481,
+            t482,
+            t483,
+            t484,
+            t485,
+            t487,
+            t489,
+            t491,
+            t492,
+            t493,
+            t494,
+            t495,
+            t496,
+            t497,
+            t498,
+            t499,
+            t500,
+            t501,
+            t502,
+            t503,
+            t505,
+            t507,
+            t509,
+            t510,
+        ]
+    };
+    let [t511, t512, t514, t516, t521, t527, t528, t529, t530, t531, t532, t533, t534,
+    t538, t539, t540, t541, t542, t548, t549, t550, t555, t556, t557, t558, t559, t562,
+    t563, t564, t568, t569, t570, t577, t578, t579, t591, t598, t600, t601, t605, t606,
+    t607, t608, t609, t610, t611, t612, t613, t619, t620, t621, t627, t628, t629, t631,
+    t635, t636, t637, t638] = {
+        let t511 = (-T::lit(0.081141)) * t499;
+        let t512 = (-T::lit(0.081141)) * t498;
+        let t513 = T::fmuladd(-t145, t462, t147 * t495);
+        let t514 = T::lit(0.081141) * t513;
+        let t515 = T::fmuladd(-t146, t462, t147 * t497);
+        let t516 = (-T::lit(0.081141)) * t515;
+        let t517 = t145 * t495;
+        let t518 = t517 + t517;
+        let t519 = t146 * t497;
+        let t520 = t519 + t519;
+        let t521 = T::fmuladd(-T::lit(0.081141), t520, (-T::lit(0.081141)) * t518);
+        let t522 = p.m_wrist_3_link * (t514 + (t509 + t511));
+        let t523 = p.m_wrist_3_link * (t516 + (t512 - t510));
+        let t524 = T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t462,
+            T::fmuladd(-p.ixy_wrist_3_link, t497, p.ixx_wrist_3_link * t495),
+        );
+        let t525 = T::fmuladd(
+            -p.iyz_wrist_3_link,
+            t462,
+            T::fmuladd(-p.iyy_wrist_3_link, t497, p.ixy_wrist_3_link * t495),
+        );
+        let t526 = T::fmuladd(
+            -p.izz_wrist_3_link,
+            t462,
+            T::fmuladd(-p.iyz_wrist_3_link, t497, p.ixz_wrist_3_link * t495),
+        );
+        let t527 = T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t464,
+            T::fmuladd(-p.ixy_wrist_3_link, t499, p.ixx_wrist_3_link * t498),
+        ) - (T::fmuladd(t146, t526, t170 * t497) + T::fmuladd(-t169, t462, t147 * t525));
+        let t528 = T::fmuladd(
+            -p.iyz_wrist_3_link,
+            t464,
+            T::fmuladd(-p.iyy_wrist_3_link, t499, p.ixy_wrist_3_link * t498),
+        ) + (T::fmuladd(-t166, t462, t147 * t524) - T::fmuladd(t145, t526, t170 * t495));
+        let t529 = T::fmuladd(
+            -p.izz_wrist_3_link,
+            t464,
+            T::fmuladd(-p.iyz_wrist_3_link, t499, p.ixz_wrist_3_link * t498),
+        ) + (T::fmuladd(t145, t525, t169 * t495) + T::fmuladd(t146, t524, t166 * t497));
+        let t530 = (-T::lit(0.0823)) * t499;
+        let t531 = (-T::lit(0.0823)) * t498;
+        let t532 = T::lit(0.0823) * t513;
+        let t533 = (-T::lit(0.0823)) * t515;
+        let t534 = T::fmuladd(-T::lit(0.0823), t520, (-T::lit(0.0823)) * t518);
+        let t535 = t532 + (t509 + t530);
+        let t536 = t533 + (t531 - t510);
+        let t537 = t507 + t534;
+        let t538 = (-T::lit(0.017)) * t499;
+        let t539 = (-T::lit(0.017)) * t498;
+        let t540 = T::lit(0.017) * t513;
+        let t541 = (-T::lit(0.017)) * t515;
+        let t542 = T::fmuladd(-T::lit(0.017), t520, (-T::lit(0.017)) * t518);
+        let t543 = p.m_ft_sensor * (t540 + (t535 + t538));
+        let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
+        let t545 = T::fmuladd(
+            -p.ixz_ft_sensor,
+            t462,
+            T::fmuladd(-p.ixy_ft_sensor, t497, p.ixx_ft_sensor * t495),
+        );
+        let t546 = T::fmuladd(
+            -p.iyz_ft_sensor,
+            t462,
+            T::fmuladd(-p.iyy_ft_sensor, t497, p.ixy_ft_sensor * t495),
+        );
+        let t547 = T::fmuladd(
+            -p.izz_ft_sensor,
+            t462,
+            T::fmuladd(-p.iyz_ft_sensor, t497, p.ixz_ft_sensor * t495),
+        );
+        let t548 = T::fmuladd(
+            -p.ixz_ft_sensor,
+            t464,
+            T::fmuladd(-p.ixy_ft_sensor, t499, p.ixx_ft_sensor * t498),
+        ) - (T::fmuladd(t146, t547, t186 * t497) + T::fmuladd(-t185, t462, t147 * t546));
+        let t549 = T::fmuladd(
+            -p.iyz_ft_sensor,
+            t464,
+            T::fmuladd(-p.iyy_ft_sensor, t499, p.ixy_ft_sensor * t498),
+        ) + (T::fmuladd(-t182, t462, t147 * t545) - T::fmuladd(t145, t547, t186 * t495));
+        let t550 = T::fmuladd(
+            -p.izz_ft_sensor,
+            t464,
+            T::fmuladd(-p.iyz_ft_sensor, t499, p.ixz_ft_sensor * t498),
+        ) + (T::fmuladd(t145, t546, t185 * t495) + T::fmuladd(t146, t545, t182 * t497));
+        let t551 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t497,
+            T::lit(0.7071067811865476) * t495,
+        );
+        let t552 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t497,
+            T::lit(0.7071067811865476) * t495,
+        );
+        let t553 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t499,
+            T::lit(0.7071067811865476) * t498,
+        );
+        let t554 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t499,
+            T::lit(0.7071067811865476) * t498,
+        );
+        let t555 = (-T::lit(0.0375)) * t499;
+        let t556 = (-T::lit(0.0375)) * t498;
+        let t557 = T::lit(0.0375) * t513;
+        let t558 = (-T::lit(0.0375)) * t515;
+        let t559 = T::fmuladd(-T::lit(0.0375), t520, (-T::lit(0.0375)) * t518);
+        let t560 = t557 + (t535 + t555);
+        let t561 = t558 + (t536 + t556);
+        let t562 = T::fmuladd(-T::lit(0.003), t464, (-T::lit(0.06)) * t554);
+        let t563 = T::fmuladd(-T::lit(0.06), t553, (-T::lit(0.004)) * t464);
+        let t564 = T::fmuladd(T::lit(0.004), t554, (-T::lit(0.003)) * t553);
+        let t565 = T::fmuladd(-T::lit(0.003), t462, (-T::lit(0.06)) * t552);
+        let t566 = T::fmuladd(-T::lit(0.06), t551, (-T::lit(0.004)) * t462);
+        let t567 = T::fmuladd(T::lit(0.004), t552, (-T::lit(0.003)) * t551);
+        let t568 = T::fmuladd(t192, t567, t205 * t552)
+            + T::fmuladd(-t204, t462, t147 * t566);
+        let t569 = T::fmuladd(-t201, t462, t147 * t565)
+            - T::fmuladd(t191, t567, t205 * t551);
+        let t570 = T::fmuladd(t191, t566, t204 * t551)
+            + T::fmuladd(t192, t565, t201 * t552);
+        let t571 = p.m_tool
+            * (T::fmuladd(
+                T::lit(0.7071067811865476),
+                t561,
+                T::lit(0.7071067811865476) * t560,
+            ) + t562 - t568);
+        let t572 = p.m_tool
+            * (t569
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t560,
+                    T::lit(0.7071067811865476) * t561,
+                ) + t563));
+        let t573 = p.m_tool * (t570 + (t537 + t559 + t564));
+        let t574 = T::fmuladd(
+            -p.ixz_tool,
+            t462,
+            T::fmuladd(-p.ixy_tool, t552, p.ixx_tool * t551),
+        );
+        let t575 = T::fmuladd(
+            -p.iyz_tool,
+            t462,
+            T::fmuladd(-p.iyy_tool, t552, p.ixy_tool * t551),
+        );
+        let t576 = T::fmuladd(
+            -p.izz_tool,
+            t462,
+            T::fmuladd(-p.iyz_tool, t552, p.ixz_tool * t551),
+        );
+        let t577 = T::fmuladd(
+            -p.ixz_tool,
+            t464,
+            T::fmuladd(-p.ixy_tool, t554, p.ixx_tool * t553),
+        ) - (T::fmuladd(t192, t576, t217 * t552) + T::fmuladd(-t216, t462, t147 * t575));
+        let t578 = T::fmuladd(
+            -p.iyz_tool,
+            t464,
+            T::fmuladd(-p.iyy_tool, t554, p.ixy_tool * t553),
+        ) + (T::fmuladd(-t213, t462, t147 * t574) - T::fmuladd(t191, t576, t217 * t551));
+        let t579 = T::fmuladd(
+            -p.izz_tool,
+            t464,
+            T::fmuladd(-p.iyz_tool, t554, p.ixz_tool * t553),
+        ) + (T::fmuladd(t191, t575, t216 * t551) + T::fmuladd(t192, t574, t213 * t552));
+        let t580 = T::fmuladd(-T::lit(0.06), t572, (-T::lit(0.003)) * t573) + t577;
+        let t581 = T::fmuladd(-T::lit(0.004), t573, T::lit(0.06) * t571) + t578;
+        let t582 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t572,
+            T::lit(0.7071067811865476) * t571,
+        );
+        let t583 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t572,
+            T::lit(0.7071067811865476) * t571,
+        );
+        let t584 = t543 + t582;
+        let t585 = t544 + t583;
+        let t586 = t522 + t584;
+        let t587 = t523 + t585;
+        let t588 = T::fmuladd(
+            p.m_wrist_3_link,
+            t507 + t521,
+            T::fmuladd(p.m_ft_sensor, t537 + t542, t573),
+        );
+        let t589 = T::fmuladd(-T::lit(0.081141), t523, t527)
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t585,
+                T::fmuladd(-T::lit(0.017), t544, t548)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t583,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t581,
+                            T::lit(0.7071067811865476) * t580,
+                        ),
+                    ),
+            );
+        let t590 = T::fmuladd(T::lit(0.081141), t522, t528)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t584,
+                T::fmuladd(T::lit(0.017), t543, t549)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t582,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t581,
+                            T::lit(0.7071067811865476) * t580,
+                        ),
+                    ),
+            );
+        let t591 = t529
+            + (t550 + (T::fmuladd(T::lit(0.003), t571, T::lit(0.004) * t572) + t579));
+        let t592 = T::fmuladd(-s_wrist_3_joint, t587, c_wrist_3_joint * t586);
+        let t593 = t482 + t592;
+        let t594 = t483 + t588;
+        let t595 = t484 - T::fmuladd(c_wrist_3_joint, t587, s_wrist_3_joint * t586);
+        let t596 = T::fmuladd(-T::lit(0.09285), t483, T::lit(0.01634) * t484) + t491
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t588,
+                T::fmuladd(-s_wrist_3_joint, t590, c_wrist_3_joint * t589),
+            );
+        let t597 = T::fmuladd(T::lit(0.09285), t482, t492)
+            + T::fmuladd(T::lit(0.09465), t592, t591);
+        let t598 = T::fmuladd(-T::lit(0.01634), t482, t493)
+            - T::fmuladd(c_wrist_3_joint, t590, s_wrist_3_joint * t589);
+        let t599 = T::fmuladd(-s_wrist_2_joint, t594, c_wrist_2_joint * t593);
+        let t600 = t452 + t599;
+        let t601 = t453 - t595;
+        let t602 = t454 + T::fmuladd(c_wrist_2_joint, t594, s_wrist_2_joint * t593);
+        let t603 = T::fmuladd(-T::lit(0.10735), t453, (-T::lit(0.01634)) * t454) + t458
+            + T::fmuladd(
+                T::lit(0.10915),
+                t595,
+                T::fmuladd(-s_wrist_2_joint, t597, c_wrist_2_joint * t596),
+            );
+        let t604 = T::fmuladd(T::lit(0.10735), t452, t459)
+            + T::fmuladd(T::lit(0.10915), t599, -t598);
+        let t605 = T::fmuladd(T::lit(0.01634), t452, t460)
+            + T::fmuladd(c_wrist_2_joint, t597, s_wrist_2_joint * t596);
+        let t606 = T::fmuladd(c_wrist_1_joint, t601, s_wrist_1_joint * t600);
+        let t607 = T::fmuladd(-T::lit(0.0265), t429, t434)
+            + T::fmuladd(-s_wrist_1_joint, t604, c_wrist_1_joint * t603);
+        let t608 = T::fmuladd(T::lit(0.24225), t430, T::lit(0.0265) * t428) + t435
+            + T::fmuladd(
+                T::lit(0.39225),
+                t602,
+                T::fmuladd(c_wrist_1_joint, t604, s_wrist_1_joint * t603),
+            );
+        let t609 = T::fmuladd(-T::lit(0.24225), t429, t436)
+            + T::fmuladd(-T::lit(0.39225), t606, t605);
+        let t610 = T::fmuladd(
+            -s_shoulder_lift_joint,
+            T::fmuladd(
+                T::lit(0.2125),
+                p.m_upper_arm_link
+                    * T::fmuladd(
+                        T::lit(0.2125),
+                        t14,
+                        T::fmuladd(-T::lit(0.11336), t21, t9 * t20),
+                    ),
+                T::lit(0.11336)
+                    * (p.m_upper_arm_link
+                        * (T::fmuladd(-dshoulder_lift_joint, t20, T::lit(0.2125) * t21)
+                            + T::fmuladd(T::lit(0.11336), t14, t15))),
+            )
+                + (T::fmuladd(
+                    -ddshoulder_lift_joint,
+                    p.ixy_upper_arm_link,
+                    T::fmuladd(p.iyy_upper_arm_link, t14, t32),
+                ) + T::fmuladd(dshoulder_lift_joint, t26, -t34))
+                + T::fmuladd(T::lit(0.425), t57 + t256, t271 + t272),
+            c_shoulder_lift_joint
+                * (T::fmuladd(
+                    T::lit(0.2125),
+                    p.m_upper_arm_link
+                        * T::fmuladd(
+                            -T::lit(0.2125),
+                            t13,
+                            T::fmuladd(
+                                T::lit(0.11336),
+                                t409,
+                                T::fmuladd(-T::lit(0.11336), t23, t10 * t20),
+                            ),
+                        ),
+                    T::lit(0.11336)
+                        * (p.m_upper_arm_link
+                            * (T::fmuladd(-T::lit(0.2125), t409, t22) + (t16 + t17))),
+                )
+                    + (T::fmuladd(-p.iyy_upper_arm_link, t13, t31)
+                        + T::fmuladd(
+                            dshoulder_lift_joint,
+                            t412,
+                            -T::fmuladd(-t9, t414, t33),
+                        ))
+                    + T::fmuladd(
+                        T::lit(0.425),
+                        t430 + t602,
+                        T::fmuladd(c_elbow_joint, t608, s_elbow_joint * t607),
+                    )),
+        );
+        let t611 = p.m_forearm_link * (t424 + (t45 + t46));
+        let t612 = p.m_forearm_link * (t426 + (t420 - t44));
+        let t613 = p.m_forearm_link * (t421 + t427);
+        let t614 = t45 + t438;
+        let t615 = t439 - t44;
+        let t616 = t437 + t440;
+        let t617 = T::fmuladd(s_wrist_1_joint, t615, c_wrist_1_joint * t614);
+        let t618 = T::fmuladd(-s_wrist_1_joint, t614, c_wrist_1_joint * t615);
+        let t619 = p.m_wrist_1_link * (t448 + (t81 + t617));
+        let t620 = p.m_wrist_1_link * (t450 + (t446 + t618));
+        let t621 = p.m_wrist_1_link * (t451 + (t447 + t616));
+        let t622 = t118 + (t112 + t617);
+        let t623 = t116 + (t465 + t618);
+        let t624 = t466 + t616;
+        let t625 = T::fmuladd(s_wrist_2_joint, t624, c_wrist_2_joint * t622);
+        let t626 = T::fmuladd(-s_wrist_2_joint, t622, c_wrist_2_joint * t624);
+        let t627 = p.m_wrist_2_link * (t477 + (t472 + t625));
+        let t628 = p.m_wrist_2_link * (t480 + (t473 + t626));
+        let t629 = p.m_wrist_2_link * (t481 + (t474 - t623));
+        let t630 = t502 + (t500 + t625);
+        let t631 = t503 + (t501 + t626);
+        let t632 = t505 - t623;
+        let t633 = T::fmuladd(-s_wrist_3_joint, t632, c_wrist_3_joint * t630);
+        let t634 = T::fmuladd(c_wrist_3_joint, t632, s_wrist_3_joint * t630);
+        let t635 = p.m_wrist_3_link * (t514 + (t511 + t633));
+        let t636 = p.m_wrist_3_link * (t516 + (t512 - t634));
+        let t637 = t532 + (t530 + t633);
+        let t638 = t533 + (t531 - t634);
+        [
+            t511,
+            t512,
+            t514,
+            t516,
+            t521,
+            t527,
+            t528,
+            t529,
+            t530,
+            t531,
+            t532,
+            t533,
+            t534,
+            t538,
+            t539,
+            t540,
+            t541,
+            t542,
+            t548,
+            t549,
+            t550,
+            t555,
+            t556,
+            t557,
+            t558,
+            t559,
+            t562,
+            t563,
+            t564,
+            t568,
+            t569,
+            t570,
+            t577,
+            t578,
+            t579,
+            t591,
+            t598,
+            t600,
+            t601,
+            t605,
+            t606,
+            t607,
+            t608,
+            t609,
+            t610,
+            t611,
+            t612,
+            t613,
+            t619,
+            t620,
+            t621,
+            t627,
+            t628,
+            t629,
+            t631,
+            t635,
+            t636,
+            t637,
+            t638,
+        ]
+    };
+    let [t658, t665, t667, t668, t669, t672, t673, t674, t675, t676, t714, t721, t723,
+    t724, t725, t728, t729, t730, t731, t732, t734, t735, t736, t737, t738, t739, t740,
+    t741, t742, t743, t745, t748, t749, t751, t753, t754, t755, t756, t757, t758, t759,
+    t760, t761, t762, t763, t764, t765, t766] = {
+        let t639 = t534 + t631;
+        let t640 = p.m_ft_sensor * (t540 + (t538 + t637));
+        let t641 = p.m_ft_sensor * (t541 + (t539 + t638));
+        let t642 = t557 + (t555 + t637);
+        let t643 = t558 + (t556 + t638);
+        let t644 = p.m_tool
+            * (t562
+                + T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t643,
+                    T::lit(0.7071067811865476) * t642,
+                ) - t568);
+        let t645 = p.m_tool
+            * (t569
+                + (t563
+                    + T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t642,
+                        T::lit(0.7071067811865476) * t643,
+                    )));
+        let t646 = p.m_tool * (t570 + (t564 + (t559 + t639)));
+        let t647 = t577 + T::fmuladd(-T::lit(0.06), t645, (-T::lit(0.003)) * t646);
+        let t648 = t578 + T::fmuladd(-T::lit(0.004), t646, T::lit(0.06) * t644);
+        let t649 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t645,
+            T::lit(0.7071067811865476) * t644,
+        );
+        let t650 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t645,
+            T::lit(0.7071067811865476) * t644,
+        );
+        let t651 = t640 + t649;
+        let t652 = t641 + t650;
+        let t653 = t635 + t651;
+        let t654 = t636 + t652;
+        let t655 = T::fmuladd(
+            p.m_wrist_3_link,
+            t521 + t631,
+            T::fmuladd(p.m_ft_sensor, t542 + t639, t646),
+        );
+        let t656 = T::fmuladd(-T::lit(0.081141), t636, t527)
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t652,
+                T::fmuladd(-T::lit(0.017), t641, t548)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t650,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t648,
+                            T::lit(0.7071067811865476) * t647,
+                        ),
+                    ),
+            );
+        let t657 = T::fmuladd(T::lit(0.081141), t635, t528)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t651,
+                T::fmuladd(T::lit(0.017), t640, t549)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t649,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t648,
+                            T::lit(0.7071067811865476) * t647,
+                        ),
+                    ),
+            );
+        let t658 = t529
+            + (t550 + (t579 + T::fmuladd(T::lit(0.003), t644, T::lit(0.004) * t645)));
+        let t659 = T::fmuladd(-s_wrist_3_joint, t654, c_wrist_3_joint * t653);
+        let t660 = t627 + t659;
+        let t661 = t628 + t655;
+        let t662 = t629 - T::fmuladd(c_wrist_3_joint, t654, s_wrist_3_joint * t653);
+        let t663 = t491 + T::fmuladd(-T::lit(0.09285), t628, T::lit(0.01634) * t629)
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t655,
+                T::fmuladd(-s_wrist_3_joint, t657, c_wrist_3_joint * t656),
+            );
+        let t664 = T::fmuladd(T::lit(0.09285), t627, t492)
+            + T::fmuladd(T::lit(0.09465), t659, t658);
+        let t665 = T::fmuladd(-T::lit(0.01634), t627, t493)
+            - T::fmuladd(c_wrist_3_joint, t657, s_wrist_3_joint * t656);
+        let t666 = T::fmuladd(-s_wrist_2_joint, t661, c_wrist_2_joint * t660);
+        let t667 = t619 + t666;
+        let t668 = t620 - t662;
+        let t669 = t621 + T::fmuladd(c_wrist_2_joint, t661, s_wrist_2_joint * t660);
+        let t670 = t458 + T::fmuladd(-T::lit(0.10735), t620, (-T::lit(0.01634)) * t621)
+            + T::fmuladd(
+                T::lit(0.10915),
+                t662,
+                T::fmuladd(-s_wrist_2_joint, t664, c_wrist_2_joint * t663),
+            );
+        let t671 = T::fmuladd(T::lit(0.10735), t619, t459)
+            + T::fmuladd(T::lit(0.10915), t666, -t665);
+        let t672 = T::fmuladd(T::lit(0.01634), t619, t460)
+            + T::fmuladd(c_wrist_2_joint, t664, s_wrist_2_joint * t663);
+        let t673 = T::fmuladd(c_wrist_1_joint, t668, s_wrist_1_joint * t667);
+        let t674 = T::fmuladd(-T::lit(0.0265), t612, t434)
+            + T::fmuladd(-s_wrist_1_joint, t671, c_wrist_1_joint * t670);
+        let t675 = t435 + T::fmuladd(T::lit(0.24225), t613, T::lit(0.0265) * t611)
+            + T::fmuladd(
+                T::lit(0.39225),
+                t669,
+                T::fmuladd(c_wrist_1_joint, t671, s_wrist_1_joint * t670),
+            );
+        let t676 = T::fmuladd(-T::lit(0.24225), t612, t436)
+            + T::fmuladd(-T::lit(0.39225), t673, t672);
+        let t677 = p.m_wrist_1_link * (t91 + t448);
+        let t678 = p.m_wrist_1_link * (t450 + (t446 - t79));
+        let t679 = p.m_wrist_1_link * (t447 + t451);
+        let t680 = t116 + (t465 - t79);
+        let t681 = T::fmuladd(s_wrist_2_joint, t466, c_wrist_2_joint * t121);
+        let t682 = T::fmuladd(-s_wrist_2_joint, t121, c_wrist_2_joint * t466);
+        let t683 = p.m_wrist_2_link * (t477 + (t472 + t681));
+        let t684 = p.m_wrist_2_link * (t480 + (t473 + t682));
+        let t685 = p.m_wrist_2_link * (t481 + (t474 - t680));
+        let t686 = t502 + (t500 + t681);
+        let t687 = t503 + (t501 + t682);
+        let t688 = t505 - t680;
+        let t689 = T::fmuladd(-s_wrist_3_joint, t688, c_wrist_3_joint * t686);
+        let t690 = T::fmuladd(c_wrist_3_joint, t688, s_wrist_3_joint * t686);
+        let t691 = p.m_wrist_3_link * (t514 + (t511 + t689));
+        let t692 = p.m_wrist_3_link * (t516 + (t512 - t690));
+        let t693 = t532 + (t530 + t689);
+        let t694 = t533 + (t531 - t690);
+        let t695 = t534 + t687;
+        let t696 = p.m_ft_sensor * (t540 + (t538 + t693));
+        let t697 = p.m_ft_sensor * (t541 + (t539 + t694));
+        let t698 = t557 + (t555 + t693);
+        let t699 = t558 + (t556 + t694);
+        let t700 = p.m_tool
+            * (t562
+                + T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t699,
+                    T::lit(0.7071067811865476) * t698,
+                ) - t568);
+        let t701 = p.m_tool
+            * (t569
+                + (t563
+                    + T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t698,
+                        T::lit(0.7071067811865476) * t699,
+                    )));
+        let t702 = p.m_tool * (t570 + (t564 + (t559 + t695)));
+        let t703 = t577 + T::fmuladd(-T::lit(0.06), t701, (-T::lit(0.003)) * t702);
+        let t704 = t578 + T::fmuladd(-T::lit(0.004), t702, T::lit(0.06) * t700);
+        let t705 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t701,
+            T::lit(0.7071067811865476) * t700,
+        );
+        let t706 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t701,
+            T::lit(0.7071067811865476) * t700,
+        );
+        let t707 = t696 + t705;
+        let t708 = t697 + t706;
+        let t709 = t691 + t707;
+        let t710 = t692 + t708;
+        let t711 = T::fmuladd(
+            p.m_wrist_3_link,
+            t521 + t687,
+            T::fmuladd(p.m_ft_sensor, t542 + t695, t702),
+        );
+        let t712 = T::fmuladd(-T::lit(0.081141), t692, t527)
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t708,
+                T::fmuladd(-T::lit(0.017), t697, t548)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t706,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t704,
+                            T::lit(0.7071067811865476) * t703,
+                        ),
+                    ),
+            );
+        let t713 = T::fmuladd(T::lit(0.081141), t691, t528)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t707,
+                T::fmuladd(T::lit(0.017), t696, t549)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t705,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t704,
+                            T::lit(0.7071067811865476) * t703,
+                        ),
+                    ),
+            );
+        let t714 = t529
+            + (t550 + (t579 + T::fmuladd(T::lit(0.003), t700, T::lit(0.004) * t701)));
+        let t715 = T::fmuladd(-s_wrist_3_joint, t710, c_wrist_3_joint * t709);
+        let t716 = t683 + t715;
+        let t717 = t684 + t711;
+        let t718 = t685 - T::fmuladd(c_wrist_3_joint, t710, s_wrist_3_joint * t709);
+        let t719 = t491 + T::fmuladd(-T::lit(0.09285), t684, T::lit(0.01634) * t685)
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t711,
+                T::fmuladd(-s_wrist_3_joint, t713, c_wrist_3_joint * t712),
+            );
+        let t720 = T::fmuladd(T::lit(0.09285), t683, t492)
+            + T::fmuladd(T::lit(0.09465), t715, t714);
+        let t721 = T::fmuladd(-T::lit(0.01634), t683, t493)
+            - T::fmuladd(c_wrist_3_joint, t713, s_wrist_3_joint * t712);
+        let t722 = T::fmuladd(-s_wrist_2_joint, t717, c_wrist_2_joint * t716);
+        let t723 = t677 + t722;
+        let t724 = t678 - t718;
+        let t725 = t679 + T::fmuladd(c_wrist_2_joint, t717, s_wrist_2_joint * t716);
+        let t726 = t458 + T::fmuladd(-T::lit(0.10735), t678, (-T::lit(0.01634)) * t679)
+            + T::fmuladd(
+                T::lit(0.10915),
+                t718,
+                T::fmuladd(-s_wrist_2_joint, t720, c_wrist_2_joint * t719),
+            );
+        let t727 = T::fmuladd(T::lit(0.10735), t677, t459)
+            + T::fmuladd(T::lit(0.10915), t722, -t721);
+        let t728 = T::fmuladd(T::lit(0.01634), t677, t460)
+            + T::fmuladd(c_wrist_2_joint, t720, s_wrist_2_joint * t719);
+        let t729 = T::fmuladd(s_wrist_1_joint, t723, t259)
+            + T::fmuladd(c_wrist_1_joint, t724, -t260);
+        let t730 = T::fmuladd(c_wrist_1_joint, t726, -t265)
+            - T::fmuladd(s_wrist_1_joint, t727, t266);
+        let t731 = T::fmuladd(
+            T::lit(0.39225),
+            t725,
+            T::fmuladd(s_wrist_1_joint, t726, t263)
+                + T::fmuladd(c_wrist_1_joint, t727, -t264),
+        );
+        let t732 = T::fmuladd(-T::lit(0.39225), t729, t728);
+        let t733 = t127 + t127;
+        let t734 = p.m_wrist_2_link
+            * (t130
+                + T::fmuladd(T::lit(0.09285), t151, T::lit(0.01634) * (t152 - t129)));
+        let t735 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.01634), t733, (-T::lit(0.09285)) * t128)
+                + T::fmuladd(-T::lit(0.09285), t110, -t123));
+        let t736 = p.m_wrist_2_link
+            * T::fmuladd(
+                T::lit(0.01634),
+                t110,
+                T::fmuladd(
+                    -T::lit(0.09285),
+                    t733,
+                    -T::fmuladd(-t106, t126, (-T::lit(0.09285)) * t127),
+                ),
+            );
+        let t737 = T::fmuladd(p.ixx_wrist_2_link, t107, -t137);
+        let t738 = T::fmuladd(-p.izz_wrist_2_link, t106, t134);
+        let t739 = T::fmuladd(-p.iyz_wrist_2_link, t106, p.ixy_wrist_2_link * t107);
+        let t740 = c_wrist_3_joint * t107;
+        let t741 = s_wrist_3_joint * t107;
+        let t742 = T::fmuladd(-dwrist_3_joint, t741, c_wrist_3_joint * t110);
+        let t743 = T::fmuladd(dwrist_3_joint, t740, s_wrist_3_joint * t110);
+        let t744 = T::fmuladd(T::lit(0.09465), t733, (-T::lit(0.09465)) * t733);
+        let t745 = T::fmuladd(
+            -T::lit(0.09465),
+            t128,
+            T::fmuladd(-T::lit(0.09465), t110, -t123),
+        );
+        let t746 = T::fmuladd(-s_wrist_3_joint, t744, c_wrist_3_joint * t154);
+        let t747 = T::fmuladd(c_wrist_3_joint, t744, s_wrist_3_joint * t154);
+        let t748 = T::fmuladd(-t106, t145, t147 * t740);
+        let t749 = T::fmuladd(-t106, t146, t147 * t741);
+        let t750 = t145 * t740;
+        let t751 = t750 + t750;
+        let t752 = t146 * t741;
+        let t753 = t752 + t752;
+        let t754 = p.m_wrist_3_link
+            * T::fmuladd(
+                T::lit(0.081141),
+                t748,
+                T::fmuladd(-T::lit(0.081141), t743, t746),
+            );
+        let t755 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t749,
+                T::fmuladd(-T::lit(0.081141), t742, -t747),
+            );
+        let t756 = p.ixz_wrist_3_link * t106;
+        let t757 = T::fmuladd(-p.ixy_wrist_3_link, t741, p.ixx_wrist_3_link * t740)
+            - t756;
+        let t758 = p.iyz_wrist_3_link * t106;
+        let t759 = T::fmuladd(-p.iyy_wrist_3_link, t741, p.ixy_wrist_3_link * t740)
+            - t758;
+        let t760 = p.izz_wrist_3_link * t106;
+        let t761 = T::fmuladd(-p.iyz_wrist_3_link, t741, p.ixz_wrist_3_link * t740)
+            - t760;
+        let t762 = T::fmuladd(
+            T::lit(0.0823),
+            t748,
+            T::fmuladd(-T::lit(0.0823), t743, t746),
+        );
+        let t763 = T::fmuladd(
+            -T::lit(0.0823),
+            t749,
+            T::fmuladd(-T::lit(0.0823), t742, -t747),
+        );
+        let t764 = t745 + T::fmuladd(-T::lit(0.0823), t753, (-T::lit(0.0823)) * t751);
+        let t765 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t748, T::fmuladd(-T::lit(0.017), t743, t762));
+        let t766 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t749, T::fmuladd(-T::lit(0.017), t742, t763));
+        [
+            t658,
+            t665,
+            t667,
+            t668,
+            t669,
+            t672,
+            t673,
+            t674,
+            t675,
+            t676,
+            t714,
+            t721,
+            t723,
+            t724,
+            t725,
+            t728,
+            t729,
+            t730,
+            t731,
+            t732,
+            t734,
+            t735,
+            t736,
+            t737,
+            t738,
+            t739,
+            t740,
+            t741,
+            t742,
+            t743,
+            t745,
+            t748,
+            t749,
+            t751,
+            t753,
+            t754,
+            t755,
+            t756,
+            t757,
+            t758,
+            t759,
+            t760,
+            t761,
+            t762,
+            t763,
+            t764,
+            t765,
+            t766,
+        ]
+    };
+    let [t767, t769, t771, t779, t781, t787, t789, t791, t804, t808, t811, t812, t813,
+    t814, t817, t818, t819, t820, t824, t825, t830, t831, t834, t839, t840, t853, t855,
+    t856, t859, t860, t861, t864, t865, t866, t867, t869, t871, t872, t873, t874, t875,
+    t876, t878, t883, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = p.ixz_ft_sensor * t106;
+        let t768 = T::fmuladd(-p.ixy_ft_sensor, t741, p.ixx_ft_sensor * t740) - t767;
+        let t769 = p.iyz_ft_sensor * t106;
+        let t770 = T::fmuladd(-p.iyy_ft_sensor, t741, p.ixy_ft_sensor * t740) - t769;
+        let t771 = p.izz_ft_sensor * t106;
+        let t772 = T::fmuladd(-p.iyz_ft_sensor, t741, p.ixz_ft_sensor * t740) - t771;
+        let t773 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t741,
+            T::lit(0.7071067811865476) * t740,
+        );
+        let t774 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t741,
+            T::lit(0.7071067811865476) * t740,
+        );
+        let t775 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t743,
+            T::lit(0.7071067811865476) * t742,
+        );
+        let t776 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t743,
+            T::lit(0.7071067811865476) * t742,
+        );
+        let t777 = T::fmuladd(
+            T::lit(0.0375),
+            t748,
+            T::fmuladd(-T::lit(0.0375), t743, t762),
+        );
+        let t778 = T::fmuladd(
+            -T::lit(0.0375),
+            t749,
+            T::fmuladd(-T::lit(0.0375), t742, t763),
+        );
+        let t779 = (-T::lit(0.003)) * t106;
+        let t780 = T::fmuladd(-T::lit(0.06), t774, t779);
+        let t781 = (-T::lit(0.004)) * t106;
+        let t782 = T::fmuladd(-T::lit(0.06), t773, t781);
+        let t783 = T::fmuladd(T::lit(0.004), t774, (-T::lit(0.003)) * t773);
+        let t784 = p.m_tool
+            * (T::fmuladd(
+                T::lit(0.7071067811865476),
+                t778,
+                T::lit(0.7071067811865476) * t777,
+            ) + T::fmuladd(-T::lit(0.003), t109, (-T::lit(0.06)) * t776)
+                - (T::fmuladd(t192, t783, t205 * t774)
+                    + T::fmuladd(-t106, t204, t147 * t782)));
+        let t785 = p.m_tool
+            * (T::fmuladd(-t106, t201, t147 * t780) - T::fmuladd(t191, t783, t205 * t773)
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t777,
+                    T::lit(0.7071067811865476) * t778,
+                ) + T::fmuladd(-T::lit(0.06), t775, (-T::lit(0.004)) * t109)));
+        let t786 = p.m_tool
+            * (T::fmuladd(t191, t782, t204 * t773) + T::fmuladd(t192, t780, t201 * t774)
+                + (t764 + T::fmuladd(-T::lit(0.0375), t753, (-T::lit(0.0375)) * t751)
+                    + T::fmuladd(T::lit(0.004), t776, (-T::lit(0.003)) * t775)));
+        let t787 = p.ixz_tool * t106;
+        let t788 = T::fmuladd(-p.ixy_tool, t774, p.ixx_tool * t773) - t787;
+        let t789 = p.iyz_tool * t106;
+        let t790 = T::fmuladd(-p.iyy_tool, t774, p.ixy_tool * t773) - t789;
+        let t791 = p.izz_tool * t106;
+        let t792 = T::fmuladd(-p.iyz_tool, t774, p.ixz_tool * t773) - t791;
+        let t793 = T::fmuladd(-T::lit(0.06), t785, (-T::lit(0.003)) * t786)
+            + (T::fmuladd(
+                -p.ixz_tool,
+                t109,
+                T::fmuladd(-p.ixy_tool, t776, p.ixx_tool * t775),
+            )
+                - (T::fmuladd(t192, t792, t217 * t774)
+                    + T::fmuladd(-t106, t216, t147 * t790)));
+        let t794 = T::fmuladd(-T::lit(0.004), t786, T::lit(0.06) * t784)
+            + (T::fmuladd(
+                -p.iyz_tool,
+                t109,
+                T::fmuladd(-p.iyy_tool, t776, p.ixy_tool * t775),
+            )
+                + (T::fmuladd(-t106, t213, t147 * t788)
+                    - T::fmuladd(t191, t792, t217 * t773)));
+        let t795 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t785,
+            T::lit(0.7071067811865476) * t784,
+        );
+        let t796 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t785,
+            T::lit(0.7071067811865476) * t784,
+        );
+        let t797 = t765 + t795;
+        let t798 = t766 + t796;
+        let t799 = t754 + t797;
+        let t800 = t755 + t798;
+        let t801 = T::fmuladd(
+            p.m_wrist_3_link,
+            t745 + T::fmuladd(-T::lit(0.081141), t753, (-T::lit(0.081141)) * t751),
+            T::fmuladd(
+                p.m_ft_sensor,
+                t764 + T::fmuladd(-T::lit(0.017), t753, (-T::lit(0.017)) * t751),
+                t786,
+            ),
+        );
+        let t802 = T::fmuladd(
+            -T::lit(0.081141),
+            t755,
+            T::fmuladd(
+                -p.ixz_wrist_3_link,
+                t109,
+                T::fmuladd(-p.ixy_wrist_3_link, t743, p.ixx_wrist_3_link * t742),
+            )
+                - (T::fmuladd(t146, t761, t170 * t741)
+                    + T::fmuladd(-t106, t169, t147 * t759)),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t798,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t766,
+                    T::fmuladd(
+                        -p.ixz_ft_sensor,
+                        t109,
+                        T::fmuladd(-p.ixy_ft_sensor, t743, p.ixx_ft_sensor * t742),
+                    )
+                        - (T::fmuladd(t146, t772, t186 * t741)
+                            + T::fmuladd(-t106, t185, t147 * t770)),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t796,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t794,
+                            T::lit(0.7071067811865476) * t793,
+                        ),
+                    ),
+            );
+        let t803 = T::fmuladd(
+            T::lit(0.081141),
+            t754,
+            T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t109,
+                T::fmuladd(-p.iyy_wrist_3_link, t743, p.ixy_wrist_3_link * t742),
+            )
+                + (T::fmuladd(-t106, t166, t147 * t757)
+                    - T::fmuladd(t145, t761, t170 * t740)),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t797,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t765,
+                    T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t109,
+                        T::fmuladd(-p.iyy_ft_sensor, t743, p.ixy_ft_sensor * t742),
+                    )
+                        + (T::fmuladd(-t106, t182, t147 * t768)
+                            - T::fmuladd(t145, t772, t186 * t740)),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t795,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t794,
+                            T::lit(0.7071067811865476) * t793,
+                        ),
+                    ),
+            );
+        let t804 = T::fmuladd(
+            -p.izz_wrist_3_link,
+            t109,
+            T::fmuladd(-p.iyz_wrist_3_link, t743, p.ixz_wrist_3_link * t742),
+        ) + (T::fmuladd(t145, t759, t169 * t740) + T::fmuladd(t146, t757, t166 * t741))
+            + (T::fmuladd(
+                -p.izz_ft_sensor,
+                t109,
+                T::fmuladd(-p.iyz_ft_sensor, t743, p.ixz_ft_sensor * t742),
+            )
+                + (T::fmuladd(t145, t770, t185 * t740)
+                    + T::fmuladd(t146, t768, t182 * t741))
+                + (T::fmuladd(T::lit(0.003), t784, T::lit(0.004) * t785)
+                    + (T::fmuladd(
+                        -p.izz_tool,
+                        t109,
+                        T::fmuladd(-p.iyz_tool, t776, p.ixz_tool * t775),
+                    )
+                        + (T::fmuladd(t191, t790, t216 * t773)
+                            + T::fmuladd(t192, t788, t213 * t774)))));
+        let t805 = T::fmuladd(-s_wrist_3_joint, t800, c_wrist_3_joint * t799);
+        let t806 = t734 + t805;
+        let t807 = t735 + t801;
+        let t808 = t736 - T::fmuladd(c_wrist_3_joint, t800, s_wrist_3_joint * t799);
+        let t809 = T::fmuladd(-T::lit(0.09285), t735, T::lit(0.01634) * t736)
+            + (T::fmuladd(p.ixx_wrist_2_link, t110, -t142)
+                - T::fmuladd(t108, t738, T::fmuladd(t107, t739, t144)))
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t801,
+                T::fmuladd(-s_wrist_3_joint, t803, c_wrist_3_joint * t802),
+            );
+        let t810 = T::fmuladd(
+            T::lit(0.09285),
+            t734,
+            T::fmuladd(-p.izz_wrist_2_link, t109, t141)
+                + T::fmuladd(t108, t737, -T::fmuladd(-t106, t739, t143)),
+        ) + T::fmuladd(T::lit(0.09465), t805, t804);
+        let t811 = T::fmuladd(
+            -T::lit(0.01634),
+            t734,
+            T::fmuladd(t106, t738, t107 * t139) - T::fmuladd(-t106, t136, t107 * t737)
+                - T::fmuladd(-p.iyz_wrist_2_link, t109, p.ixy_wrist_2_link * t110),
+        ) - T::fmuladd(c_wrist_3_joint, t803, s_wrist_3_joint * t802);
+        let t812 = T::fmuladd(c_wrist_2_joint, t806, -t250)
+            - T::fmuladd(s_wrist_2_joint, t807, t251);
+        let t813 = T::fmuladd(s_wrist_2_joint, t806, t247)
+            + T::fmuladd(c_wrist_2_joint, t807, -t248);
+        let t814 = T::fmuladd(s_wrist_2_joint, t809, t252)
+            + T::fmuladd(c_wrist_2_joint, t810, -t253);
+        let t815 = T::fmuladd(
+            T::lit(0.10915),
+            t808,
+            T::fmuladd(-s_wrist_2_joint, t245, c_wrist_2_joint * t809)
+                - T::fmuladd(s_wrist_2_joint, t810, c_wrist_2_joint * t246),
+        );
+        let t816 = T::fmuladd(T::lit(0.10915), t812, -t811);
+        let t817 = T::fmuladd(-c_wrist_1_joint, t808, s_wrist_1_joint * t812);
+        let t818 = T::fmuladd(-s_wrist_1_joint, t816, c_wrist_1_joint * t815);
+        let t819 = T::fmuladd(
+            T::lit(0.39225),
+            t813,
+            T::fmuladd(c_wrist_1_joint, t816, s_wrist_1_joint * t815),
+        );
+        let t820 = T::fmuladd(-T::lit(0.39225), t817, t814);
+        let t821 = t145 * t146;
+        let t822 = t821 + t821;
+        let t823 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t158,
+                T::fmuladd(T::lit(0.081141), t149, -t156),
+            );
+        let t824 = T::fmuladd(p.ixx_wrist_3_link, t146, t167);
+        let t825 = T::fmuladd(p.iyy_wrist_3_link, t145, t164);
+        let t826 = T::fmuladd(p.iyz_wrist_3_link, t145, p.ixz_wrist_3_link * t146);
+        let t827 = T::fmuladd(-T::lit(0.0823), t822, T::lit(0.0823) * t822);
+        let t828 = T::fmuladd(
+            -T::lit(0.0823),
+            t158,
+            T::fmuladd(T::lit(0.0823), t149, -t156),
+        );
+        let t829 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t158, T::fmuladd(T::lit(0.017), t149, t828));
+        let t830 = T::fmuladd(p.ixx_ft_sensor, t146, t183);
+        let t831 = T::fmuladd(p.iyy_ft_sensor, t145, t180);
+        let t832 = T::fmuladd(p.iyz_ft_sensor, t145, p.ixz_ft_sensor * t146);
+        let t833 = T::fmuladd(
+            -T::lit(0.0375),
+            t158,
+            T::fmuladd(T::lit(0.0375), t149, t828),
+        );
+        let t834 = T::fmuladd(T::lit(0.004), t191, T::lit(0.003) * t192);
+        let t835 = t191 * t192;
+        let t836 = p.m_tool
+            * (t199 + T::fmuladd(T::lit(0.7071067811865476), t833, t198)
+                - T::fmuladd(T::lit(0.06), t147 * t192, T::fmuladd(t192, t834, t207)));
+        let t837 = p.m_tool
+            * (T::fmuladd(-T::lit(0.06), t147 * t191, -T::fmuladd(t191, t834, -t206))
+                + T::fmuladd(
+                    T::lit(0.06),
+                    t194,
+                    T::fmuladd(T::lit(0.7071067811865476), t833, -t197),
+                ));
+        let t838 = p.m_tool
+            * (T::fmuladd(-t192, t204, T::lit(0.06) * t835)
+                + T::fmuladd(-T::lit(0.06), t835, t191 * t201)
+                + (t827 + T::fmuladd(-T::lit(0.0375), t822, T::lit(0.0375) * t822)
+                    + T::fmuladd(T::lit(0.004), t193, T::lit(0.003) * t194)));
+        let t839 = T::fmuladd(p.ixx_tool, t192, t214);
+        let t840 = T::fmuladd(p.iyy_tool, t191, t211);
+        let t841 = T::fmuladd(p.iyz_tool, t191, p.ixz_tool * t192);
+        let t842 = T::fmuladd(-T::lit(0.06), t837, (-T::lit(0.003)) * t838)
+            - (T::fmuladd(p.ixx_tool, t194, t219)
+                + T::fmuladd(-t147, t840, T::fmuladd(-t192, t841, t221)));
+        let t843 = T::fmuladd(-T::lit(0.004), t838, T::lit(0.06) * t836)
+            + (T::fmuladd(-t147, t839, T::fmuladd(t191, t841, t220))
+                - T::fmuladd(p.iyy_tool, t193, t218));
+        let t844 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t837,
+            T::lit(0.7071067811865476) * t836,
+        );
+        let t845 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t837,
+            T::lit(0.7071067811865476) * t836,
+        );
+        let t846 = t179 + t844;
+        let t847 = t829 + t845;
+        let t848 = t163 + t846;
+        let t849 = t823 + t847;
+        let t850 = T::fmuladd(
+            p.m_wrist_3_link,
+            T::fmuladd(-T::lit(0.081141), t822, T::lit(0.081141) * t822),
+            T::fmuladd(
+                p.m_ft_sensor,
+                t827 + T::fmuladd(-T::lit(0.017), t822, T::lit(0.017) * t822),
+                t838,
+            ),
+        );
+        let t851 = T::fmuladd(
+            -T::lit(0.081141),
+            t823,
+            -(T::fmuladd(p.ixx_wrist_3_link, t149, t172)
+                + T::fmuladd(-t147, t825, T::fmuladd(-t146, t826, t174))),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t847,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t829,
+                    -(T::fmuladd(p.ixx_ft_sensor, t149, t188)
+                        + T::fmuladd(-t147, t831, T::fmuladd(-t146, t832, t190))),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t845,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t843,
+                            T::lit(0.7071067811865476) * t842,
+                        ),
+                    ),
+            );
+        let t852 = T::fmuladd(
+            T::lit(0.081141),
+            t163,
+            T::fmuladd(-t147, t824, T::fmuladd(t145, t826, t173))
+                - T::fmuladd(p.iyy_wrist_3_link, t148, t171),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t846,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t179,
+                    T::fmuladd(-t147, t830, T::fmuladd(t145, t832, t189))
+                        - T::fmuladd(p.iyy_ft_sensor, t148, t187),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t844,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t843,
+                            T::lit(0.7071067811865476) * t842,
+                        ),
+                    ),
+            );
+        let t853 = T::fmuladd(-t146, t824, t145 * t166)
+            - T::fmuladd(t145, t825, t146 * t169)
+            - T::fmuladd(p.iyz_wrist_3_link, t148, p.ixz_wrist_3_link * t149)
+            + (T::fmuladd(-t146, t830, t145 * t182) - T::fmuladd(t145, t831, t146 * t185)
+                - T::fmuladd(p.iyz_ft_sensor, t148, p.ixz_ft_sensor * t149)
+                + (T::fmuladd(T::lit(0.003), t836, T::lit(0.004) * t837)
+                    + (T::fmuladd(-t192, t839, t191 * t213)
+                        - T::fmuladd(t191, t840, t192 * t216)
+                        - T::fmuladd(p.iyz_tool, t193, p.ixz_tool * t194))));
+        let t854 = T::fmuladd(c_wrist_3_joint, t848, -t236)
+            - T::fmuladd(s_wrist_3_joint, t849, t237);
+        let t855 = T::fmuladd(s_wrist_3_joint, t848, t233)
+            + T::fmuladd(c_wrist_3_joint, t849, -t234);
+        let t856 = T::fmuladd(s_wrist_3_joint, t851, t238)
+            + T::fmuladd(c_wrist_3_joint, t852, -t239);
+        let t857 = T::fmuladd(
+            -T::lit(0.09465),
+            t850,
+            T::fmuladd(c_wrist_3_joint, t851, -t240)
+                - T::fmuladd(s_wrist_3_joint, t852, t241),
+        );
+        let t858 = T::fmuladd(T::lit(0.09465), t854, t853);
+        let t859 = T::fmuladd(-s_wrist_2_joint, t850, c_wrist_2_joint * t854);
+        let t860 = T::fmuladd(c_wrist_2_joint, t850, s_wrist_2_joint * t854);
+        let t861 = T::fmuladd(c_wrist_2_joint, t858, s_wrist_2_joint * t857);
+        let t862 = T::fmuladd(
+            -T::lit(0.10915),
+            t855,
+            T::fmuladd(-s_wrist_2_joint, t858, c_wrist_2_joint * t857),
+        );
+        let t863 = T::fmuladd(T::lit(0.10915), t859, t856);
+        let t864 = T::fmuladd(c_wrist_1_joint, t855, s_wrist_1_joint * t859);
+        let t865 = T::fmuladd(-s_wrist_1_joint, t863, c_wrist_1_joint * t862);
+        let t866 = T::fmuladd(
+            T::lit(0.39225),
+            t860,
+            T::fmuladd(c_wrist_1_joint, t863, s_wrist_1_joint * t862),
+        );
+        let t867 = T::fmuladd(-T::lit(0.39225), t864, t861);
+        let t868 = c_shoulder_lift_joint * t10;
+        let t869 = t868 + t868;
+        let t870 = T::fmuladd(c_shoulder_lift_joint, t9, s_shoulder_lift_joint * t10);
+        let t871 = p.m_upper_arm_link
+            * T::fmuladd(
+                -T::lit(0.11336),
+                t8,
+                T::fmuladd(-T::lit(0.2125), t870, T::lit(0.11336) * t8),
+            );
+        let t872 = T::fmuladd(
+            c_shoulder_lift_joint,
+            p.iyz_upper_arm_link,
+            s_shoulder_lift_joint * p.izz_upper_arm_link,
+        );
+        let t873 = T::fmuladd(
+            c_shoulder_lift_joint,
+            p.iyy_upper_arm_link,
+            s_shoulder_lift_joint * p.iyz_upper_arm_link,
+        );
+        let t874 = T::fmuladd(
+            c_shoulder_lift_joint,
+            p.ixy_upper_arm_link,
+            s_shoulder_lift_joint * p.ixz_upper_arm_link,
+        );
+        let t875 = T::fmuladd(
+            delbow_joint,
+            t1,
+            T::fmuladd(-s_elbow_joint, t7, c_elbow_joint * t8),
+        );
+        let t876 = T::fmuladd(
+            delbow_joint,
+            t0,
+            T::fmuladd(s_elbow_joint, t8, c_elbow_joint * t7),
+        );
+        let t877 = (-T::lit(0.425)) * t7;
+        let t878 = t877 + t877;
+        let t879 = T::fmuladd(
+            -T::lit(0.425),
+            s_elbow_joint * t870,
+            T::lit(0.425) * (c_elbow_joint * t869),
+        );
+        let t880 = T::fmuladd(
+            -T::lit(0.425),
+            s_elbow_joint * t869,
+            (-T::lit(0.425)) * (c_elbow_joint * t870),
+        );
+        let t881 = t1 * t36;
+        let t882 = t881 + t881;
+        let t883 = t0 * t37;
+        let t884 = T::fmuladd(t1, t35, t0 * t36);
+        let t885 = p.m_forearm_link
+            * (T::fmuladd(T::lit(0.0265), t883, T::lit(0.24225) * t882)
+                + T::fmuladd(-T::lit(0.0265), t876, t879));
+        let t886 = p.m_forearm_link
+            * (T::fmuladd(-T::lit(0.24225), t884, T::lit(0.0265) * (t1 * t37))
+                + T::fmuladd(-T::lit(0.0265), t875, t880));
+        let t887 = p.m_forearm_link
+            * (T::fmuladd(
+                -T::lit(0.0265),
+                t882,
+                T::fmuladd(-T::lit(0.0265), t0 * t35, t0 * t50),
+            ) + T::fmuladd(-T::lit(0.24225), t876, t878));
+        let t888 = T::fmuladd(t1, p.iyz_forearm_link, t0 * p.izz_forearm_link);
+        let t889 = T::fmuladd(t1, p.iyy_forearm_link, t0 * p.iyz_forearm_link);
+        let t890 = T::fmuladd(t1, p.ixy_forearm_link, t0 * p.ixz_forearm_link);
+        let t891 = T::fmuladd(
+            dwrist_1_joint,
+            t3,
+            T::fmuladd(-s_wrist_1_joint, t876, c_wrist_1_joint * t875),
+        );
+        let t892 = T::fmuladd(
+            dwrist_1_joint,
+            t2,
+            T::fmuladd(c_wrist_1_joint, t876, s_wrist_1_joint * t875),
+        );
+        let t893 = T::fmuladd(T::lit(0.39225), t882, t879);
+        let t894 = T::fmuladd(-T::lit(0.39225), t884, t880);
+        [
+            t767,
+            t769,
+            t771,
+            t779,
+            t781,
+            t787,
+            t789,
+            t791,
+            t804,
+            t808,
+            t811,
+            t812,
+            t813,
+            t814,
+            t817,
+            t818,
+            t819,
+            t820,
+            t824,
+            t825,
+            t830,
+            t831,
+            t834,
+            t839,
+            t840,
+            t853,
+            t855,
+            t856,
+            t859,
+            t860,
+            t861,
+            t864,
+            t865,
+            t866,
+            t867,
+            t869,
+            t871,
+            t872,
+            t873,
+            t874,
+            t875,
+            t876,
+            t878,
+            t883,
+            t885,
+            t886,
+            t887,
+            t888,
+            t889,
+            t890,
+            t891,
+            t892,
+            t893,
+            t894,
+        ]
+    };
+    let [t980, t987, t989, t990, t994, t995, t998, t999, t1000, t1001, t1007, t1008,
+    t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1017, t1018, t1019, t1020, t1021,
+    t1022] = {
+        let t895 = T::fmuladd(
+            -T::lit(0.39225),
+            t883,
+            T::fmuladd(-T::lit(0.39225), t876, t878),
+        );
+        let t896 = T::fmuladd(s_wrist_1_joint, t894, c_wrist_1_joint * t893);
+        let t897 = T::fmuladd(-s_wrist_1_joint, t893, c_wrist_1_joint * t894);
+        let t898 = t2 * t71;
+        let t899 = t3 * t71;
+        let t900 = t2 * t69;
+        let t901 = t900 + t900;
+        let t902 = t3 * t70;
+        let t903 = p.m_wrist_1_link
+            * (T::fmuladd(
+                T::lit(0.10735),
+                t898,
+                (-T::lit(0.01634)) * T::fmuladd(t3, t69, t2 * t70),
+            ) + T::fmuladd(-T::lit(0.10735), t892, t896));
+        let t904 = p.m_wrist_1_link
+            * (T::fmuladd(T::lit(0.01634), t901, T::lit(0.10735) * t899)
+                + T::fmuladd(-T::lit(0.10735), t891, t897));
+        let t905 = p.m_wrist_1_link
+            * (T::fmuladd(
+                -T::lit(0.10735),
+                t901,
+                -T::fmuladd(T::lit(0.10735), t902, t3 * t84),
+            ) + T::fmuladd(-T::lit(0.01634), t891, t895));
+        let t906 = T::fmuladd(-t3, p.ixz_wrist_1_link, t2 * p.ixx_wrist_1_link);
+        let t907 = T::fmuladd(-t2, p.ixz_wrist_1_link, t3 * p.izz_wrist_1_link);
+        let t908 = T::fmuladd(-t3, p.iyz_wrist_1_link, t2 * p.ixy_wrist_1_link);
+        let t909 = T::fmuladd(-dwrist_2_joint, t5, c_wrist_2_joint * t891);
+        let t910 = T::fmuladd(dwrist_2_joint, t4, s_wrist_2_joint * t891);
+        let t911 = T::fmuladd(
+            T::lit(0.10915),
+            t898,
+            T::fmuladd(-T::lit(0.10915), t892, t896),
+        );
+        let t912 = T::fmuladd(
+            T::lit(0.10915),
+            t899,
+            T::fmuladd(-T::lit(0.10915), t891, t897),
+        );
+        let t913 = t895
+            + T::fmuladd(-T::lit(0.10915), t902 + t902, (-T::lit(0.10915)) * t901);
+        let t914 = T::fmuladd(s_wrist_2_joint, t913, c_wrist_2_joint * t911);
+        let t915 = T::fmuladd(-s_wrist_2_joint, t911, c_wrist_2_joint * t913);
+        let t916 = T::fmuladd(T::lit(0.01634), t3, (-T::lit(0.09285)) * t5);
+        let t917 = T::fmuladd(-t3, t106, t4 * t108);
+        let t918 = t4 * t106;
+        let t919 = t918 + t918;
+        let t920 = p.m_wrist_2_link
+            * (T::fmuladd(
+                T::lit(0.09285),
+                t917,
+                T::lit(0.01634) * T::fmuladd(-t5, t106, t4 * t107),
+            ) + (t914 + T::fmuladd(-T::lit(0.01634), t892, (-T::lit(0.09285)) * t910)));
+        let t921 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.01634), t919, T::fmuladd(-t3, t126, t108 * t916))
+                + T::fmuladd(-T::lit(0.09285), t909, t915));
+        let t922 = p.m_wrist_2_link
+            * (T::fmuladd(-T::lit(0.09285), t919, -T::fmuladd(-t5, t126, t107 * t916))
+                + T::fmuladd(T::lit(0.01634), t909, -t912));
+        let t923 = T::fmuladd(
+            t3,
+            p.ixy_wrist_2_link,
+            T::fmuladd(-t5, p.ixz_wrist_2_link, t4 * p.ixx_wrist_2_link),
+        );
+        let t924 = T::fmuladd(
+            t3,
+            p.iyz_wrist_2_link,
+            T::fmuladd(-t5, p.izz_wrist_2_link, t4 * p.ixz_wrist_2_link),
+        );
+        let t925 = T::fmuladd(
+            t3,
+            p.iyy_wrist_2_link,
+            T::fmuladd(-t5, p.iyz_wrist_2_link, t4 * p.ixy_wrist_2_link),
+        );
+        let t926 = T::fmuladd(-t3, c_wrist_3_joint, t4 * s_wrist_3_joint);
+        let t927 = T::fmuladd(
+            -dwrist_3_joint,
+            t926,
+            T::fmuladd(-s_wrist_3_joint, t892, c_wrist_3_joint * t909),
+        );
+        let t928 = T::fmuladd(
+            dwrist_3_joint,
+            t6,
+            T::fmuladd(c_wrist_3_joint, t892, s_wrist_3_joint * t909),
+        );
+        let t929 = t5 * t107;
+        let t930 = T::fmuladd(
+            T::lit(0.09465),
+            t917,
+            T::fmuladd(-T::lit(0.09465), t910, t914),
+        );
+        let t931 = T::fmuladd(
+            -T::lit(0.09465),
+            T::fmuladd(t3, t107, t5 * t108),
+            T::fmuladd(-T::lit(0.09465), t909, t915),
+        );
+        let t932 = T::fmuladd(T::lit(0.09465), t929 + t929, (-T::lit(0.09465)) * t919)
+            - t912;
+        let t933 = T::fmuladd(-s_wrist_3_joint, t932, c_wrist_3_joint * t930);
+        let t934 = T::fmuladd(c_wrist_3_joint, t932, s_wrist_3_joint * t930);
+        let t935 = T::fmuladd(-t5, t145, t6 * t147);
+        let t936 = T::fmuladd(-t5, t146, t147 * t926);
+        let t937 = t6 * t145;
+        let t938 = t937 + t937;
+        let t939 = t146 * t926;
+        let t940 = t939 + t939;
+        let t941 = p.m_wrist_3_link
+            * T::fmuladd(
+                T::lit(0.081141),
+                t935,
+                T::fmuladd(-T::lit(0.081141), t928, t933),
+            );
+        let t942 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t936,
+                T::fmuladd(-T::lit(0.081141), t927, -t934),
+            );
+        let t943 = T::fmuladd(
+            -t5,
+            p.ixz_wrist_3_link,
+            T::fmuladd(-p.ixy_wrist_3_link, t926, t6 * p.ixx_wrist_3_link),
+        );
+        let t944 = T::fmuladd(
+            -t5,
+            p.iyz_wrist_3_link,
+            T::fmuladd(-p.iyy_wrist_3_link, t926, t6 * p.ixy_wrist_3_link),
+        );
+        let t945 = T::fmuladd(
+            -t5,
+            p.izz_wrist_3_link,
+            T::fmuladd(-p.iyz_wrist_3_link, t926, t6 * p.ixz_wrist_3_link),
+        );
+        let t946 = T::fmuladd(
+            T::lit(0.0823),
+            t935,
+            T::fmuladd(-T::lit(0.0823), t928, t933),
+        );
+        let t947 = T::fmuladd(
+            -T::lit(0.0823),
+            t936,
+            T::fmuladd(-T::lit(0.0823), t927, -t934),
+        );
+        let t948 = t931 + T::fmuladd(-T::lit(0.0823), t940, (-T::lit(0.0823)) * t938);
+        let t949 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t935, T::fmuladd(-T::lit(0.017), t928, t946));
+        let t950 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t936, T::fmuladd(-T::lit(0.017), t927, t947));
+        let t951 = T::fmuladd(
+            -t5,
+            p.ixz_ft_sensor,
+            T::fmuladd(-p.ixy_ft_sensor, t926, t6 * p.ixx_ft_sensor),
+        );
+        let t952 = T::fmuladd(
+            -t5,
+            p.iyz_ft_sensor,
+            T::fmuladd(-p.iyy_ft_sensor, t926, t6 * p.ixy_ft_sensor),
+        );
+        let t953 = T::fmuladd(
+            -t5,
+            p.izz_ft_sensor,
+            T::fmuladd(-p.iyz_ft_sensor, t926, t6 * p.ixz_ft_sensor),
+        );
+        let t954 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t926,
+            t6 * T::lit(0.7071067811865476),
+        );
+        let t955 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t926,
+            t6 * T::lit(0.7071067811865476),
+        );
+        let t956 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t928,
+            T::lit(0.7071067811865476) * t927,
+        );
+        let t957 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t928,
+            T::lit(0.7071067811865476) * t927,
+        );
+        let t958 = T::fmuladd(
+            T::lit(0.0375),
+            t935,
+            T::fmuladd(-T::lit(0.0375), t928, t946),
+        );
+        let t959 = T::fmuladd(
+            -T::lit(0.0375),
+            t936,
+            T::fmuladd(-T::lit(0.0375), t927, t947),
+        );
+        let t960 = T::fmuladd(-T::lit(0.003), t5, (-T::lit(0.06)) * t955);
+        let t961 = T::fmuladd(-T::lit(0.06), t954, (-T::lit(0.004)) * t5);
+        let t962 = T::fmuladd(T::lit(0.004), t955, (-T::lit(0.003)) * t954);
+        let t963 = p.m_tool
+            * (T::fmuladd(
+                T::lit(0.7071067811865476),
+                t959,
+                T::lit(0.7071067811865476) * t958,
+            ) + T::fmuladd(-T::lit(0.003), t910, (-T::lit(0.06)) * t957)
+                - (T::fmuladd(t192, t962, t205 * t955)
+                    + T::fmuladd(-t5, t204, t147 * t961)));
+        let t964 = p.m_tool
+            * (T::fmuladd(-t5, t201, t147 * t960) - T::fmuladd(t191, t962, t205 * t954)
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t958,
+                    T::lit(0.7071067811865476) * t959,
+                ) + T::fmuladd(-T::lit(0.06), t956, (-T::lit(0.004)) * t910)));
+        let t965 = p.m_tool
+            * (T::fmuladd(t191, t961, t204 * t954) + T::fmuladd(t192, t960, t201 * t955)
+                + (t948 + T::fmuladd(-T::lit(0.0375), t940, (-T::lit(0.0375)) * t938)
+                    + T::fmuladd(T::lit(0.004), t957, (-T::lit(0.003)) * t956)));
+        let t966 = T::fmuladd(
+            -t5,
+            p.ixz_tool,
+            T::fmuladd(-p.ixy_tool, t955, p.ixx_tool * t954),
+        );
+        let t967 = T::fmuladd(
+            -t5,
+            p.iyz_tool,
+            T::fmuladd(-p.iyy_tool, t955, p.ixy_tool * t954),
+        );
+        let t968 = T::fmuladd(
+            -t5,
+            p.izz_tool,
+            T::fmuladd(-p.iyz_tool, t955, p.ixz_tool * t954),
+        );
+        let t969 = T::fmuladd(-T::lit(0.06), t964, (-T::lit(0.003)) * t965)
+            + (T::fmuladd(
+                -p.ixz_tool,
+                t910,
+                T::fmuladd(-p.ixy_tool, t957, p.ixx_tool * t956),
+            )
+                - (T::fmuladd(t192, t968, t217 * t955)
+                    + T::fmuladd(-t5, t216, t147 * t967)));
+        let t970 = T::fmuladd(-T::lit(0.004), t965, T::lit(0.06) * t963)
+            + (T::fmuladd(
+                -p.iyz_tool,
+                t910,
+                T::fmuladd(-p.iyy_tool, t957, p.ixy_tool * t956),
+            )
+                + (T::fmuladd(-t5, t213, t147 * t966)
+                    - T::fmuladd(t191, t968, t217 * t954)));
+        let t971 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t964,
+            T::lit(0.7071067811865476) * t963,
+        );
+        let t972 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t964,
+            T::lit(0.7071067811865476) * t963,
+        );
+        let t973 = t949 + t971;
+        let t974 = t950 + t972;
+        let t975 = t941 + t973;
+        let t976 = t942 + t974;
+        let t977 = T::fmuladd(
+            p.m_wrist_3_link,
+            t931 + T::fmuladd(-T::lit(0.081141), t940, (-T::lit(0.081141)) * t938),
+            T::fmuladd(
+                p.m_ft_sensor,
+                t948 + T::fmuladd(-T::lit(0.017), t940, (-T::lit(0.017)) * t938),
+                t965,
+            ),
+        );
+        let t978 = T::fmuladd(
+            -T::lit(0.081141),
+            t942,
+            T::fmuladd(
+                -p.ixz_wrist_3_link,
+                t910,
+                T::fmuladd(-p.ixy_wrist_3_link, t928, p.ixx_wrist_3_link * t927),
+            )
+                - (T::fmuladd(t146, t945, t170 * t926)
+                    + T::fmuladd(-t5, t169, t147 * t944)),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t974,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t950,
+                    T::fmuladd(
+                        -p.ixz_ft_sensor,
+                        t910,
+                        T::fmuladd(-p.ixy_ft_sensor, t928, p.ixx_ft_sensor * t927),
+                    )
+                        - (T::fmuladd(t146, t953, t186 * t926)
+                            + T::fmuladd(-t5, t185, t147 * t952)),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t972,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t970,
+                            T::lit(0.7071067811865476) * t969,
+                        ),
+                    ),
+            );
+        let t979 = T::fmuladd(
+            T::lit(0.081141),
+            t941,
+            T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t910,
+                T::fmuladd(-p.iyy_wrist_3_link, t928, p.ixy_wrist_3_link * t927),
+            ) + (T::fmuladd(-t5, t166, t147 * t943) - T::fmuladd(t145, t945, t6 * t170)),
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t973,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t949,
+                    T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t910,
+                        T::fmuladd(-p.iyy_ft_sensor, t928, p.ixy_ft_sensor * t927),
+                    )
+                        + (T::fmuladd(-t5, t182, t147 * t951)
+                            - T::fmuladd(t145, t953, t6 * t186)),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t971,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t970,
+                            T::lit(0.7071067811865476) * t969,
+                        ),
+                    ),
+            );
+        let t980 = T::fmuladd(
+            -p.izz_wrist_3_link,
+            t910,
+            T::fmuladd(-p.iyz_wrist_3_link, t928, p.ixz_wrist_3_link * t927),
+        ) + (T::fmuladd(t145, t944, t6 * t169) + T::fmuladd(t146, t943, t166 * t926))
+            + (T::fmuladd(
+                -p.izz_ft_sensor,
+                t910,
+                T::fmuladd(-p.iyz_ft_sensor, t928, p.ixz_ft_sensor * t927),
+            ) + (T::fmuladd(t145, t952, t6 * t185) + T::fmuladd(t146, t951, t182 * t926))
+                + (T::fmuladd(T::lit(0.003), t963, T::lit(0.004) * t964)
+                    + (T::fmuladd(
+                        -p.izz_tool,
+                        t910,
+                        T::fmuladd(-p.iyz_tool, t957, p.ixz_tool * t956),
+                    )
+                        + (T::fmuladd(t191, t967, t216 * t954)
+                            + T::fmuladd(t192, t966, t213 * t955)))));
+        let t981 = T::fmuladd(-s_wrist_3_joint, t976, c_wrist_3_joint * t975);
+        let t982 = t920 + t981;
+        let t983 = t921 + t977;
+        let t984 = t922 - T::fmuladd(c_wrist_3_joint, t976, s_wrist_3_joint * t975);
+        let t985 = T::fmuladd(-T::lit(0.09285), t921, T::lit(0.01634) * t922)
+            + (T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t892,
+                T::fmuladd(-p.ixz_wrist_2_link, t910, p.ixx_wrist_2_link * t909),
+            ) - (T::fmuladd(t107, t925, t5 * t140) + T::fmuladd(-t3, t139, t108 * t924)))
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t977,
+                T::fmuladd(-s_wrist_3_joint, t979, c_wrist_3_joint * t978),
+            );
+        let t986 = T::fmuladd(
+            T::lit(0.09285),
+            t920,
+            T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t892,
+                T::fmuladd(-p.izz_wrist_2_link, t910, p.ixz_wrist_2_link * t909),
+            ) + (T::fmuladd(-t3, t136, t108 * t923) - T::fmuladd(-t106, t925, t4 * t140)),
+        ) + T::fmuladd(T::lit(0.09465), t981, t980);
+        let t987 = T::fmuladd(
+            -T::lit(0.01634),
+            t920,
+            T::fmuladd(
+                p.iyy_wrist_2_link,
+                t892,
+                -T::fmuladd(-p.iyz_wrist_2_link, t910, p.ixy_wrist_2_link * t909),
+            ) + (T::fmuladd(t106, t924, t4 * t139) - T::fmuladd(-t5, t136, t107 * t923)),
+        ) - T::fmuladd(c_wrist_3_joint, t979, s_wrist_3_joint * t978);
+        let t988 = T::fmuladd(-s_wrist_2_joint, t983, c_wrist_2_joint * t982);
+        let t989 = t903 + t988;
+        let t990 = t904 - t984;
+        let t991 = t905 + T::fmuladd(c_wrist_2_joint, t983, s_wrist_2_joint * t982);
+        let t992 = T::fmuladd(-T::lit(0.10735), t904, (-T::lit(0.01634)) * t905)
+            + (T::fmuladd(p.ixz_wrist_1_link, t892, p.ixx_wrist_1_link * t891)
+                + T::fmuladd(-t71, t907, T::fmuladd(t70, t908, t3 * t101)))
+            + T::fmuladd(
+                T::lit(0.10915),
+                t984,
+                T::fmuladd(-s_wrist_2_joint, t986, c_wrist_2_joint * t985),
+            );
+        let t993 = T::fmuladd(
+            T::lit(0.10735),
+            t903,
+            T::fmuladd(t71, t906, -T::fmuladd(t69, t908, t2 * t101))
+                - T::fmuladd(p.izz_wrist_1_link, t892, p.ixz_wrist_1_link * t891),
+        ) + T::fmuladd(T::lit(0.10915), t988, -t987);
+        let t994 = T::fmuladd(
+            T::lit(0.01634),
+            t903,
+            T::fmuladd(p.iyz_wrist_1_link, t892, p.ixy_wrist_1_link * t891)
+                + (T::fmuladd(t69, t907, t2 * t100) - T::fmuladd(t70, t906, t3 * t97)),
+        ) + T::fmuladd(c_wrist_2_joint, t986, s_wrist_2_joint * t985);
+        let t995 = T::fmuladd(c_wrist_1_joint, t990, s_wrist_1_joint * t989);
+        let t996 = T::fmuladd(
+            -T::lit(0.0265),
+            t886,
+            T::fmuladd(-p.iyz_forearm_link, t876, p.izz_forearm_link * t875)
+                + T::fmuladd(-t37, t889, T::fmuladd(-t36, t890, t1 * t64)),
+        ) + T::fmuladd(-s_wrist_1_joint, t993, c_wrist_1_joint * t992);
+        let t997 = T::fmuladd(T::lit(0.24225), t887, T::lit(0.0265) * t885)
+            + (T::fmuladd(-p.iyy_forearm_link, t876, p.iyz_forearm_link * t875)
+                + T::fmuladd(t37, t888, -T::fmuladd(-t35, t890, t0 * t64)))
+            + T::fmuladd(
+                T::lit(0.39225),
+                t991,
+                T::fmuladd(c_wrist_1_joint, t993, s_wrist_1_joint * t992),
+            );
+        let t998 = T::fmuladd(
+            -T::lit(0.24225),
+            t886,
+            T::fmuladd(t35, t889, t0 * t63) - T::fmuladd(t36, t888, t1 * t60)
+                - T::fmuladd(-p.ixy_forearm_link, t876, p.ixz_forearm_link * t875),
+        ) + T::fmuladd(-T::lit(0.39225), t995, t994);
+        let t999 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(
+                T::lit(0.2125),
+                p.m_upper_arm_link
+                    * T::fmuladd(
+                        -T::lit(0.2125),
+                        t7,
+                        T::fmuladd(
+                            -T::lit(0.11336),
+                            t869,
+                            T::fmuladd(
+                                -T::lit(0.11336),
+                                s_shoulder_lift_joint * t9,
+                                s_shoulder_lift_joint * t20,
+                            ),
+                        ),
+                    ),
+                T::lit(0.11336)
+                    * (p.m_upper_arm_link
+                        * T::fmuladd(
+                            -T::lit(0.11336),
+                            t7,
+                            T::fmuladd(T::lit(0.11336), t7, T::lit(0.2125) * t869),
+                        )),
+            )
+                + (T::fmuladd(-t7, p.iyy_upper_arm_link, t8 * p.iyz_upper_arm_link)
+                    + T::fmuladd(
+                        dshoulder_lift_joint,
+                        t872,
+                        -T::fmuladd(-t9, t874, s_shoulder_lift_joint * t30),
+                    ))
                 + T::fmuladd(
                     T::lit(0.425),
-                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t342),
-                    t375,
-                )),
-    );
-    let t383 = T::lit(0.089159) * t381;
-    let t384 = t367 + t377;
-    let t385 = T::fmuladd(c_shoulder_lift_joint, t376, s_shoulder_lift_joint * t375);
-    let t386 = t348 + t357;
-    let t387 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t349, -t368), t386);
-    let t388 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t356, s_elbow_joint * t355),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t356, c_elbow_joint * t355),
-    );
-    let t389 = T::fmuladd(-T::lit(0.10915), t328, -t326);
-    let t390 = s_wrist_1_joint * t328;
-    let t391 = T::fmuladd(-s_wrist_1_joint, t389, c_wrist_1_joint * t335);
-    let t392 = T::fmuladd(
-        T::lit(0.39225),
-        t327,
-        T::fmuladd(c_wrist_1_joint, t389, s_wrist_1_joint * t335),
-    );
-    let t393 = T::fmuladd(T::lit(0.39225), t390, t336);
-    let t394 = T::fmuladd(
-        T::lit(0.425),
-        T::fmuladd(c_elbow_joint, t390, s_elbow_joint * (c_wrist_1_joint * t328)),
-        t393,
-    );
-    let t395 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
-            T::lit(0.425),
-            t327,
-            T::fmuladd(c_elbow_joint, t392, s_elbow_joint * t391),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t392, c_elbow_joint * t391),
-    );
-    let t396 = t305 - t304;
-    let t397 = t303 + t315;
-    let t398 = c_wrist_2_joint * t307;
-    let t399 = s_wrist_2_joint * t307;
-    let t400 = T::fmuladd(c_wrist_2_joint, t397, s_wrist_2_joint * t312);
-    let t401 = T::fmuladd(
-        T::lit(0.10915),
-        t396,
-        T::fmuladd(-s_wrist_2_joint, t397, c_wrist_2_joint * t312),
-    );
-    let t402 = T::fmuladd(-T::lit(0.10915), t398, t313);
-    let t403 = T::fmuladd(c_wrist_1_joint, t396, s_wrist_1_joint * t398);
-    let t404 = T::fmuladd(-s_wrist_1_joint, t402, c_wrist_1_joint * t401);
-    let t405 = T::fmuladd(
-        -T::lit(0.39225),
-        t399,
-        T::fmuladd(c_wrist_1_joint, t402, s_wrist_1_joint * t401),
-    );
-    let t406 = T::fmuladd(T::lit(0.39225), t403, t400);
-    let t407 = T::fmuladd(
-        -T::lit(0.425),
-        T::fmuladd(
-            -c_elbow_joint,
-            t403,
-            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t398, s_wrist_1_joint * t396),
-        ),
-        t406,
-    );
-    let t408 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(
+                    t887 + t991,
+                    T::fmuladd(c_elbow_joint, t997, s_elbow_joint * t996),
+                ),
+            s_shoulder_lift_joint
+                * (T::fmuladd(
+                    -T::lit(0.11336),
+                    t871,
+                    T::fmuladd(-t7, p.iyz_upper_arm_link, t8 * p.izz_upper_arm_link)
+                        + T::fmuladd(
+                            -dshoulder_lift_joint,
+                            t873,
+                            T::fmuladd(-t10, t874, c_shoulder_lift_joint * t30),
+                        ),
+                ) + T::fmuladd(-s_elbow_joint, t997, c_elbow_joint * t996)),
+        );
+        let t1000 = (-T::lit(0.2125)) * t9;
+        let t1001 = p.m_upper_arm_link
+            * T::fmuladd(-T::lit(0.11336), t10, T::lit(0.11336) * t10);
+        let t1002 = (-T::lit(0.425)) * t9;
+        let t1003 = dshoulder_lift_joint + dshoulder_lift_joint;
+        let t1004 = t1002 + t1002;
+        let t1005 = T::lit(0.425) * (c_elbow_joint * t1003);
+        let t1006 = s_elbow_joint * t1003;
+        let t1007 = (-T::lit(0.24225)) * t35;
+        let t1008 = t48 + t50;
+        let t1009 = p.m_forearm_link * (t49 + t1005 - t1008);
+        let t1010 = p.m_forearm_link * (t47 + T::fmuladd(-T::lit(0.425), t1006, t422));
+        let t1011 = p.m_forearm_link * (t1007 + (t1004 + t1007));
+        let t1012 = t431 + T::fmuladd(p.ixx_forearm_link, t36, -(t63 - t62));
+        let t1013 = t432 + T::fmuladd(-p.ixx_forearm_link, t35, t60 - t59);
+        let t1014 = (-T::lit(0.39225)) * t35;
+        let t1015 = t37 + t37;
+        let t1016 = T::fmuladd(T::lit(0.39225), t1015, t1005);
+        let t1017 = t1014 + (t1004 + t1014);
+        let t1018 = T::fmuladd(
             -T::lit(0.425),
-            t399,
-            T::fmuladd(c_elbow_joint, t405, s_elbow_joint * t404),
-        ),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t405, c_elbow_joint * t404),
-    );
-    let t409 = t23 + t23;
-    let t410 = T::fmuladd(-t9, t9, t21);
-    let t411 = p.m_upper_arm_link
-        * (T::fmuladd(-T::lit(0.2125), t410, (-T::lit(0.11336)) * t12)
-            + T::fmuladd(-T::lit(0.11336), t14, -t15));
-    let t412 = T::fmuladd(p.izz_upper_arm_link, t10, -t27);
-    let t413 = T::fmuladd(-p.iyy_upper_arm_link, t9, t24);
-    let t414 = T::fmuladd(-p.ixy_upper_arm_link, t9, p.ixz_upper_arm_link * t10);
-    let t415 = T::fmuladd(-T::lit(0.425), t409, t16);
-    let t416 = T::fmuladd(-T::lit(0.425), t410, -t15);
-    let t417 = T::fmuladd(-T::lit(0.425), t11, (-T::lit(0.425)) * t13);
-    let t418 = T::fmuladd(s_elbow_joint, t416, c_elbow_joint * t415);
-    let t419 = T::fmuladd(-s_elbow_joint, t415, c_elbow_joint * t416);
-    let t420 = (-T::lit(0.0265)) * t39;
-    let t421 = (-T::lit(0.24225)) * t38;
-    let t422 = (-T::lit(0.0265)) * t36;
-    let t423 = t54 + t54;
-    let t424 = T::fmuladd(-T::lit(0.24225), t423, t53);
-    let t425 = T::fmuladd(-t35, t35, t51);
-    let t426 = T::fmuladd(-T::lit(0.24225), t425, (-T::lit(0.0265)) * t75);
-    let t427 = T::fmuladd(
-        T::lit(0.0265),
-        t423,
-        T::fmuladd(-T::lit(0.0265), t54, t36 * t50),
-    );
-    let t428 = p.m_forearm_link * (t424 + (t46 + t418));
-    let t429 = p.m_forearm_link * (t426 + (t419 + t420));
-    let t430 = p.m_forearm_link * (t427 + (t417 + t421));
-    let t431 = T::fmuladd(p.izz_forearm_link, t36, -t61);
-    let t432 = T::fmuladd(-p.iyy_forearm_link, t35, t58);
-    let t433 = T::fmuladd(-p.ixy_forearm_link, t35, p.ixz_forearm_link * t36);
-    let t434 = T::fmuladd(p.izz_forearm_link, t39, -t66)
-        - T::fmuladd(t37, t432, T::fmuladd(t36, t433, t68));
-    let t435 = T::fmuladd(-p.iyy_forearm_link, t38, t65)
-        + T::fmuladd(t37, t431, -T::fmuladd(-t35, t433, t67));
-    let t436 = T::fmuladd(t35, t432, t36 * t63) - T::fmuladd(-t35, t60, t36 * t431)
-        - T::fmuladd(-p.ixy_forearm_link, t38, p.ixz_forearm_link * t39);
-    let t437 = (-T::lit(0.39225)) * t38;
-    let t438 = (-T::lit(0.39225)) * t423;
-    let t439 = (-T::lit(0.39225)) * t425;
-    let t440 = (-T::lit(0.39225)) * t52;
-    let t441 = t418 + t438;
-    let t442 = t419 + t439;
-    let t443 = t440 + (t417 + t437);
-    let t444 = T::fmuladd(s_wrist_1_joint, t442, c_wrist_1_joint * t441);
-    let t445 = T::fmuladd(-s_wrist_1_joint, t441, c_wrist_1_joint * t442);
-    let t446 = (-T::lit(0.10735)) * t73;
-    let t447 = (-T::lit(0.01634)) * t73;
-    let t448 = T::fmuladd(T::lit(0.10735), t117, (-T::lit(0.01634)) * (t119 - t90));
-    let t449 = t88 + t88;
-    let t450 = T::fmuladd(T::lit(0.01634), t449, (-T::lit(0.10735)) * t89);
-    let t451 = T::fmuladd(
-        -T::lit(0.10735),
-        t449,
-        -T::fmuladd(-t69, t84, (-T::lit(0.10735)) * t88),
-    );
-    let t452 = p.m_wrist_1_link * (t448 + (t81 + t444));
-    let t453 = p.m_wrist_1_link * (t450 + (t445 + t446));
-    let t454 = p.m_wrist_1_link * (t451 + (t443 + t447));
-    let t455 = T::fmuladd(p.ixx_wrist_1_link, t70, t98);
-    let t456 = T::fmuladd(p.izz_wrist_1_link, t69, t95);
-    let t457 = T::fmuladd(p.iyz_wrist_1_link, t69, p.ixy_wrist_1_link * t70);
-    let t458 = T::fmuladd(p.ixx_wrist_1_link, t73, t103)
-        + T::fmuladd(t71, t456, T::fmuladd(t70, t457, -t105));
-    let t459 = T::fmuladd(t71, t455, -T::fmuladd(t69, t457, t104))
-        - T::fmuladd(p.izz_wrist_1_link, t72, t102);
-    let t460 = T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t73)
-        + (T::fmuladd(-t69, t456, t70 * t100) - T::fmuladd(-t69, t97, t70 * t455));
-    let t461 = c_wrist_2_joint * t70;
-    let t462 = s_wrist_2_joint * t70;
-    let t463 = T::fmuladd(-dwrist_2_joint, t462, c_wrist_2_joint * t73);
-    let t464 = T::fmuladd(dwrist_2_joint, t461, s_wrist_2_joint * t73);
-    let t465 = (-T::lit(0.10915)) * t73;
-    let t466 = T::fmuladd(T::lit(0.10915), t449, (-T::lit(0.10915)) * t449);
-    let t467 = t118 + (t112 + t444);
-    let t468 = t116 + (t445 + t465);
-    let t469 = t443 + t466;
-    let t470 = T::fmuladd(s_wrist_2_joint, t469, c_wrist_2_joint * t467);
-    let t471 = T::fmuladd(-s_wrist_2_joint, t467, c_wrist_2_joint * t469);
-    let t472 = T::fmuladd(-T::lit(0.09285), t464, t82);
-    let t473 = (-T::lit(0.09285)) * t463;
-    let t474 = T::lit(0.01634) * t463;
-    let t475 = T::fmuladd(-T::lit(0.09285), t462, t87);
-    let t476 = T::fmuladd(t69, t106, t108 * t461);
-    let t477 = T::fmuladd(
-        T::lit(0.09285),
-        t476,
-        T::lit(0.01634) * T::fmuladd(-t106, t462, t107 * t461),
-    );
-    let t478 = t106 * t461;
-    let t479 = t478 + t478;
-    let t480 = T::fmuladd(-T::lit(0.01634), t479, T::fmuladd(t108, t475, t69 * t126));
-    let t481 = T::fmuladd(-T::lit(0.09285), t479, -T::fmuladd(-t126, t462, t107 * t475));
-    let t482 = p.m_wrist_2_link * (t477 + (t470 + t472));
-    let t483 = p.m_wrist_2_link * (t480 + (t471 + t473));
-    let t484 = p.m_wrist_2_link * (t481 + (t474 - t468));
-    let t485 = p.ixy_wrist_2_link * t69;
-    let t486 = T::fmuladd(-p.ixz_wrist_2_link, t462, p.ixx_wrist_2_link * t461) - t485;
-    let t487 = p.iyz_wrist_2_link * t69;
-    let t488 = T::fmuladd(-p.izz_wrist_2_link, t462, p.ixz_wrist_2_link * t461) - t487;
-    let t489 = p.iyy_wrist_2_link * t69;
-    let t490 = t489 - T::fmuladd(-p.iyz_wrist_2_link, t462, p.ixy_wrist_2_link * t461);
-    let t491 = T::fmuladd(
-        -p.ixy_wrist_2_link,
-        t72,
-        T::fmuladd(-p.ixz_wrist_2_link, t464, p.ixx_wrist_2_link * t463),
-    ) + (T::fmuladd(-t140, t462, t107 * t490) - T::fmuladd(t108, t488, t69 * t139));
-    let t492 = T::fmuladd(
-        -p.iyz_wrist_2_link,
-        t72,
-        T::fmuladd(-p.izz_wrist_2_link, t464, p.ixz_wrist_2_link * t463),
-    ) + (T::fmuladd(t108, t486, t69 * t136) - T::fmuladd(t106, t490, t140 * t461));
-    let t493 = T::fmuladd(
-        p.iyy_wrist_2_link,
-        t72,
-        -T::fmuladd(-p.iyz_wrist_2_link, t464, p.ixy_wrist_2_link * t463),
-    ) + (T::fmuladd(t106, t488, t139 * t461) - T::fmuladd(-t136, t462, t107 * t486));
-    let t494 = s_wrist_3_joint * t69;
-    let t495 = T::fmuladd(c_wrist_3_joint, t461, -t494);
-    let t496 = c_wrist_3_joint * t69;
-    let t497 = T::fmuladd(s_wrist_3_joint, t461, t496);
-    let t498 = T::fmuladd(
-        -dwrist_3_joint,
-        t497,
-        T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t463),
-    );
-    let t499 = T::fmuladd(
-        dwrist_3_joint,
-        t495,
-        T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t463),
-    );
-    let t500 = (-T::lit(0.09465)) * t464;
-    let t501 = (-T::lit(0.09465)) * t463;
-    let t502 = T::lit(0.09465) * t476;
-    let t503 = T::lit(0.09465) * T::fmuladd(-t108, t462, t69 * t107);
-    let t504 = t107 * t462;
-    let t505 = T::fmuladd(T::lit(0.09465), t504 + t504, (-T::lit(0.09465)) * t479);
-    let t506 = t502 + (t470 + t500);
-    let t507 = t503 + (t471 + t501);
-    let t508 = t505 - t468;
-    let t509 = T::fmuladd(-s_wrist_3_joint, t508, c_wrist_3_joint * t506);
-    let t510 = T::fmuladd(c_wrist_3_joint, t508, s_wrist_3_joint * t506);
-    let t511 = (-T::lit(0.081141)) * t499;
-    let t512 = (-T::lit(0.081141)) * t498;
-    let t513 = T::fmuladd(-t145, t462, t147 * t495);
-    let t514 = T::lit(0.081141) * t513;
-    let t515 = T::fmuladd(-t146, t462, t147 * t497);
-    let t516 = (-T::lit(0.081141)) * t515;
-    let t517 = t145 * t495;
-    let t518 = t517 + t517;
-    let t519 = t146 * t497;
-    let t520 = t519 + t519;
-    let t521 = T::fmuladd(-T::lit(0.081141), t520, (-T::lit(0.081141)) * t518);
-    let t522 = p.m_wrist_3_link * (t514 + (t509 + t511));
-    let t523 = p.m_wrist_3_link * (t516 + (t512 - t510));
-    let t524 = T::fmuladd(
-        -p.ixz_wrist_3_link,
-        t462,
-        T::fmuladd(-p.ixy_wrist_3_link, t497, p.ixx_wrist_3_link * t495),
-    );
-    let t525 = T::fmuladd(
-        -p.iyz_wrist_3_link,
-        t462,
-        T::fmuladd(-p.iyy_wrist_3_link, t497, p.ixy_wrist_3_link * t495),
-    );
-    let t526 = T::fmuladd(
-        -p.izz_wrist_3_link,
-        t462,
-        T::fmuladd(-p.iyz_wrist_3_link, t497, p.ixz_wrist_3_link * t495),
-    );
-    let t527 = T::fmuladd(
-        -p.ixz_wrist_3_link,
-        t464,
-        T::fmuladd(-p.ixy_wrist_3_link, t499, p.ixx_wrist_3_link * t498),
-    ) - (T::fmuladd(t146, t526, t170 * t497) + T::fmuladd(-t169, t462, t147 * t525));
-    let t528 = T::fmuladd(
-        -p.iyz_wrist_3_link,
-        t464,
-        T::fmuladd(-p.iyy_wrist_3_link, t499, p.ixy_wrist_3_link * t498),
-    ) + (T::fmuladd(-t166, t462, t147 * t524) - T::fmuladd(t145, t526, t170 * t495));
-    let t529 = T::fmuladd(
-        -p.izz_wrist_3_link,
-        t464,
-        T::fmuladd(-p.iyz_wrist_3_link, t499, p.ixz_wrist_3_link * t498),
-    ) + (T::fmuladd(t145, t525, t169 * t495) + T::fmuladd(t146, t524, t166 * t497));
-    let t530 = (-T::lit(0.0823)) * t499;
-    let t531 = (-T::lit(0.0823)) * t498;
-    let t532 = T::lit(0.0823) * t513;
-    let t533 = (-T::lit(0.0823)) * t515;
-    let t534 = T::fmuladd(-T::lit(0.0823), t520, (-T::lit(0.0823)) * t518);
-    let t535 = t532 + (t509 + t530);
-    let t536 = t533 + (t531 - t510);
-    let t537 = t507 + t534;
-    let t538 = (-T::lit(0.017)) * t499;
-    let t539 = (-T::lit(0.017)) * t498;
-    let t540 = T::lit(0.017) * t513;
-    let t541 = (-T::lit(0.017)) * t515;
-    let t542 = T::fmuladd(-T::lit(0.017), t520, (-T::lit(0.017)) * t518);
-    let t543 = p.m_ft_sensor * (t540 + (t535 + t538));
-    let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
-    let t545 = T::fmuladd(
-        -p.ixz_ft_sensor,
-        t462,
-        T::fmuladd(-p.ixy_ft_sensor, t497, p.ixx_ft_sensor * t495),
-    );
-    let t546 = T::fmuladd(
-        -p.iyz_ft_sensor,
-        t462,
-        T::fmuladd(-p.iyy_ft_sensor, t497, p.ixy_ft_sensor * t495),
-    );
-    let t547 = T::fmuladd(
-        -p.izz_ft_sensor,
-        t462,
-        T::fmuladd(-p.iyz_ft_sensor, t497, p.ixz_ft_sensor * t495),
-    );
-    let t548 = T::fmuladd(
-        -p.ixz_ft_sensor,
-        t464,
-        T::fmuladd(-p.ixy_ft_sensor, t499, p.ixx_ft_sensor * t498),
-    ) - (T::fmuladd(t146, t547, t186 * t497) + T::fmuladd(-t185, t462, t147 * t546));
-    let t549 = T::fmuladd(
-        -p.iyz_ft_sensor,
-        t464,
-        T::fmuladd(-p.iyy_ft_sensor, t499, p.ixy_ft_sensor * t498),
-    ) + (T::fmuladd(-t182, t462, t147 * t545) - T::fmuladd(t145, t547, t186 * t495));
-    let t550 = T::fmuladd(
-        -p.izz_ft_sensor,
-        t464,
-        T::fmuladd(-p.iyz_ft_sensor, t499, p.ixz_ft_sensor * t498),
-    ) + (T::fmuladd(t145, t546, t185 * t495) + T::fmuladd(t146, t545, t182 * t497));
-    let t551 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t497,
-        T::lit(0.7071067811865476) * t495,
-    );
-    let t552 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t497,
-        T::lit(0.7071067811865476) * t495,
-    );
-    let t553 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t499,
-        T::lit(0.7071067811865476) * t498,
-    );
-    let t554 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t499,
-        T::lit(0.7071067811865476) * t498,
-    );
-    let t555 = (-T::lit(0.0375)) * t499;
-    let t556 = (-T::lit(0.0375)) * t498;
-    let t557 = T::lit(0.0375) * t513;
-    let t558 = (-T::lit(0.0375)) * t515;
-    let t559 = T::fmuladd(-T::lit(0.0375), t520, (-T::lit(0.0375)) * t518);
-    let t560 = t557 + (t535 + t555);
-    let t561 = t558 + (t536 + t556);
-    let t562 = T::fmuladd(-T::lit(0.003), t464, (-T::lit(0.06)) * t554);
-    let t563 = T::fmuladd(-T::lit(0.06), t553, (-T::lit(0.004)) * t464);
-    let t564 = T::fmuladd(T::lit(0.004), t554, (-T::lit(0.003)) * t553);
-    let t565 = T::fmuladd(-T::lit(0.003), t462, (-T::lit(0.06)) * t552);
-    let t566 = T::fmuladd(-T::lit(0.06), t551, (-T::lit(0.004)) * t462);
-    let t567 = T::fmuladd(T::lit(0.004), t552, (-T::lit(0.003)) * t551);
-    let t568 = T::fmuladd(t192, t567, t205 * t552)
-        + T::fmuladd(-t204, t462, t147 * t566);
-    let t569 = T::fmuladd(-t201, t462, t147 * t565)
-        - T::fmuladd(t191, t567, t205 * t551);
-    let t570 = T::fmuladd(t191, t566, t204 * t551) + T::fmuladd(t192, t565, t201 * t552);
-    let t571 = p.m_tool
-        * (T::fmuladd(
+            s_wrist_1_joint * t1006,
+            c_wrist_1_joint * t1016,
+        );
+        let t1019 = T::fmuladd(
+            -s_wrist_1_joint,
+            t1016,
+            (-T::lit(0.425)) * (c_wrist_1_joint * t1006),
+        );
+        let t1020 = (-T::lit(0.10735)) * t70;
+        let t1021 = (-T::lit(0.01634)) * t70;
+        let t1022 = t83 + t84;
+        [
+            t980,
+            t987,
+            t989,
+            t990,
+            t994,
+            t995,
+            t998,
+            t999,
+            t1000,
+            t1001,
+            t1007,
+            t1008,
+            t1009,
+            t1010,
+            t1011,
+            t1012,
+            t1013,
+            t1014,
+            t1015,
+            t1017,
+            t1018,
+            t1019,
+            t1020,
+            t1021,
+            t1022,
+        ]
+    };
+    let [t1023, t1024, t1025, t1026, t1027, t1030, t1035, t1036, t1037, t1039, t1043,
+    t1045, t1046, t1047, t1048, t1052, t1053, t1054, t1059, t1060, t1061, t1062, t1063,
+    t1069, t1070, t1072, t1074, t1079, t1085, t1086, t1087, t1088, t1089, t1090, t1091,
+    t1092, t1096, t1097, t1098, t1099, t1100, t1106, t1107, t1108, t1113, t1114, t1115,
+    t1116, t1117, t1120, t1121, t1122, t1126, t1127, t1128, t1135, t1136, t1137, t1144,
+    t1145, t1146, t1147, t1148, t1149, t1150] = {
+        let t1023 = p.m_wrist_1_link * (t85 + (t86 + t1018));
+        let t1024 = p.m_wrist_1_link * (t1022 + (t1019 + t1020));
+        let t1025 = p.m_wrist_1_link * (t1021 + (t1017 + t1021));
+        let t1026 = t455 + T::fmuladd(p.iyy_wrist_1_link, t70, -(t100 - t99));
+        let t1027 = T::fmuladd(-p.iyy_wrist_1_link, t69, t96 + t97) - t456;
+        let t1028 = T::fmuladd(dwrist_2_joint, c_wrist_2_joint, t461);
+        let t1029 = T::fmuladd(dwrist_2_joint, s_wrist_2_joint, t462);
+        let t1030 = (-T::lit(0.10915)) * t70;
+        let t1031 = t114 + (t115 + t1018);
+        let t1032 = t113 + (t1019 + t1030);
+        let t1033 = T::fmuladd(s_wrist_2_joint, t1017, c_wrist_2_joint * t1031);
+        let t1034 = T::fmuladd(-s_wrist_2_joint, t1031, c_wrist_2_joint * t1017);
+        let t1035 = T::fmuladd(-T::lit(0.09285), t1029, t87);
+        let t1036 = (-T::lit(0.09285)) * t1028;
+        let t1037 = T::lit(0.01634) * t1028;
+        let t1038 = s_wrist_2_joint * t108;
+        let t1039 = T::fmuladd(
+            T::lit(0.09285),
+            t1038,
+            T::lit(0.01634) * T::fmuladd(c_wrist_2_joint, t106, s_wrist_2_joint * t107),
+        );
+        let t1040 = c_wrist_2_joint * t108;
+        let t1041 = s_wrist_2_joint * t106;
+        let t1042 = t1041 + t1041;
+        let t1043 = T::fmuladd(-T::lit(0.01634), t1042, T::lit(0.09285) * t1040);
+        let t1044 = c_wrist_2_joint * t107;
+        let t1045 = T::fmuladd(
+            -T::lit(0.09285),
+            t1042,
+            -T::fmuladd(T::lit(0.09285), t1044, c_wrist_2_joint * t126),
+        );
+        let t1046 = p.m_wrist_2_link * (t1039 + (t1033 + t1035));
+        let t1047 = p.m_wrist_2_link * (t1043 + (t1034 + t1036));
+        let t1048 = p.m_wrist_2_link * (t1045 + (t1037 - t1032));
+        let t1049 = T::fmuladd(
+            c_wrist_2_joint,
+            p.ixz_wrist_2_link,
+            s_wrist_2_joint * p.ixx_wrist_2_link,
+        );
+        let t1050 = T::fmuladd(
+            c_wrist_2_joint,
+            p.izz_wrist_2_link,
+            s_wrist_2_joint * p.ixz_wrist_2_link,
+        );
+        let t1051 = T::fmuladd(
+            c_wrist_2_joint,
+            p.iyz_wrist_2_link,
+            s_wrist_2_joint * p.ixy_wrist_2_link,
+        );
+        let t1052 = T::fmuladd(-p.ixz_wrist_2_link, t1029, p.ixx_wrist_2_link * t1028)
+            - t485
+            + T::fmuladd(-t108, t1050, T::fmuladd(-t107, t1051, c_wrist_2_joint * t140));
+        let t1053 = T::fmuladd(-p.izz_wrist_2_link, t1029, p.ixz_wrist_2_link * t1028)
+            - t487
+            + T::fmuladd(t108, t1049, -T::fmuladd(-t106, t1051, s_wrist_2_joint * t140));
+        let t1054 = t489
+            - T::fmuladd(-p.iyz_wrist_2_link, t1029, p.ixy_wrist_2_link * t1028)
+            + (T::fmuladd(t106, t1050, s_wrist_2_joint * t139)
+                - T::fmuladd(t107, t1049, c_wrist_2_joint * t136));
+        let t1055 = s_wrist_2_joint * c_wrist_3_joint;
+        let t1056 = s_wrist_2_joint * s_wrist_3_joint;
+        let t1057 = T::fmuladd(
+            -dwrist_3_joint,
+            t1056,
+            T::fmuladd(c_wrist_3_joint, t1028, -t494),
+        );
+        let t1058 = T::fmuladd(
+            dwrist_3_joint,
+            t1055,
+            T::fmuladd(s_wrist_3_joint, t1028, t496),
+        );
+        let t1059 = (-T::lit(0.09465)) * t1029;
+        let t1060 = (-T::lit(0.09465)) * t1028;
+        let t1061 = T::lit(0.09465) * t1038;
+        let t1062 = T::lit(0.09465) * t1040;
+        let t1063 = T::fmuladd(
+            -T::lit(0.09465),
+            t1044 + t1044,
+            (-T::lit(0.09465)) * t1042,
+        );
+        let t1064 = t1061 + (t1033 + t1059);
+        let t1065 = t1062 + (t1034 + t1060);
+        let t1066 = t1063 - t1032;
+        let t1067 = T::fmuladd(-s_wrist_3_joint, t1066, c_wrist_3_joint * t1064);
+        let t1068 = T::fmuladd(c_wrist_3_joint, t1066, s_wrist_3_joint * t1064);
+        let t1069 = (-T::lit(0.081141)) * t1058;
+        let t1070 = (-T::lit(0.081141)) * t1057;
+        let t1071 = T::fmuladd(c_wrist_2_joint, t145, t147 * t1055);
+        let t1072 = T::lit(0.081141) * t1071;
+        let t1073 = T::fmuladd(c_wrist_2_joint, t146, t147 * t1056);
+        let t1074 = (-T::lit(0.081141)) * t1073;
+        let t1075 = t145 * t1055;
+        let t1076 = t1075 + t1075;
+        let t1077 = t146 * t1056;
+        let t1078 = t1077 + t1077;
+        let t1079 = T::fmuladd(-T::lit(0.081141), t1078, (-T::lit(0.081141)) * t1076);
+        let t1080 = p.m_wrist_3_link * (t1072 + (t1067 + t1069));
+        let t1081 = p.m_wrist_3_link * (t1074 + (t1070 - t1068));
+        let t1082 = T::fmuladd(
+            c_wrist_2_joint,
+            p.ixz_wrist_3_link,
+            T::fmuladd(-p.ixy_wrist_3_link, t1056, p.ixx_wrist_3_link * t1055),
+        );
+        let t1083 = T::fmuladd(
+            c_wrist_2_joint,
+            p.iyz_wrist_3_link,
+            T::fmuladd(-p.iyy_wrist_3_link, t1056, p.ixy_wrist_3_link * t1055),
+        );
+        let t1084 = T::fmuladd(
+            c_wrist_2_joint,
+            p.izz_wrist_3_link,
+            T::fmuladd(-p.iyz_wrist_3_link, t1056, p.ixz_wrist_3_link * t1055),
+        );
+        let t1085 = T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t1029,
+            T::fmuladd(-p.ixy_wrist_3_link, t1058, p.ixx_wrist_3_link * t1057),
+        )
+            - (T::fmuladd(t146, t1084, t170 * t1056)
+                + T::fmuladd(t147, t1083, c_wrist_2_joint * t169));
+        let t1086 = T::fmuladd(
+            -p.iyz_wrist_3_link,
+            t1029,
+            T::fmuladd(-p.iyy_wrist_3_link, t1058, p.ixy_wrist_3_link * t1057),
+        )
+            + (T::fmuladd(t147, t1082, c_wrist_2_joint * t166)
+                - T::fmuladd(t145, t1084, t170 * t1055));
+        let t1087 = T::fmuladd(
+            -p.izz_wrist_3_link,
+            t1029,
+            T::fmuladd(-p.iyz_wrist_3_link, t1058, p.ixz_wrist_3_link * t1057),
+        )
+            + (T::fmuladd(t145, t1083, t169 * t1055)
+                + T::fmuladd(t146, t1082, t166 * t1056));
+        let t1088 = (-T::lit(0.0823)) * t1058;
+        let t1089 = (-T::lit(0.0823)) * t1057;
+        let t1090 = T::lit(0.0823) * t1071;
+        let t1091 = (-T::lit(0.0823)) * t1073;
+        let t1092 = T::fmuladd(-T::lit(0.0823), t1078, (-T::lit(0.0823)) * t1076);
+        let t1093 = t1090 + (t1067 + t1088);
+        let t1094 = t1091 + (t1089 - t1068);
+        let t1095 = t1065 + t1092;
+        let t1096 = (-T::lit(0.017)) * t1058;
+        let t1097 = (-T::lit(0.017)) * t1057;
+        let t1098 = T::lit(0.017) * t1071;
+        let t1099 = (-T::lit(0.017)) * t1073;
+        let t1100 = T::fmuladd(-T::lit(0.017), t1078, (-T::lit(0.017)) * t1076);
+        let t1101 = p.m_ft_sensor * (t1098 + (t1093 + t1096));
+        let t1102 = p.m_ft_sensor * (t1099 + (t1094 + t1097));
+        let t1103 = T::fmuladd(
+            c_wrist_2_joint,
+            p.ixz_ft_sensor,
+            T::fmuladd(-p.ixy_ft_sensor, t1056, p.ixx_ft_sensor * t1055),
+        );
+        let t1104 = T::fmuladd(
+            c_wrist_2_joint,
+            p.iyz_ft_sensor,
+            T::fmuladd(-p.iyy_ft_sensor, t1056, p.ixy_ft_sensor * t1055),
+        );
+        let t1105 = T::fmuladd(
+            c_wrist_2_joint,
+            p.izz_ft_sensor,
+            T::fmuladd(-p.iyz_ft_sensor, t1056, p.ixz_ft_sensor * t1055),
+        );
+        let t1106 = T::fmuladd(
+            -p.ixz_ft_sensor,
+            t1029,
+            T::fmuladd(-p.ixy_ft_sensor, t1058, p.ixx_ft_sensor * t1057),
+        )
+            - (T::fmuladd(t146, t1105, t186 * t1056)
+                + T::fmuladd(t147, t1104, c_wrist_2_joint * t185));
+        let t1107 = T::fmuladd(
+            -p.iyz_ft_sensor,
+            t1029,
+            T::fmuladd(-p.iyy_ft_sensor, t1058, p.ixy_ft_sensor * t1057),
+        )
+            + (T::fmuladd(t147, t1103, c_wrist_2_joint * t182)
+                - T::fmuladd(t145, t1105, t186 * t1055));
+        let t1108 = T::fmuladd(
+            -p.izz_ft_sensor,
+            t1029,
+            T::fmuladd(-p.iyz_ft_sensor, t1058, p.ixz_ft_sensor * t1057),
+        )
+            + (T::fmuladd(t145, t1104, t185 * t1055)
+                + T::fmuladd(t146, t1103, t182 * t1056));
+        let t1109 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1056,
+            T::lit(0.7071067811865476) * t1055,
+        );
+        let t1110 = T::fmuladd(
             T::lit(0.7071067811865476),
-            t561,
-            T::lit(0.7071067811865476) * t560,
-        ) + t562 - t568);
-    let t572 = p.m_tool
-        * (t569
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t560,
-                T::lit(0.7071067811865476) * t561,
-            ) + t563));
-    let t573 = p.m_tool * (t570 + (t537 + t559 + t564));
-    let t574 = T::fmuladd(
-        -p.ixz_tool,
-        t462,
-        T::fmuladd(-p.ixy_tool, t552, p.ixx_tool * t551),
-    );
-    let t575 = T::fmuladd(
-        -p.iyz_tool,
-        t462,
-        T::fmuladd(-p.iyy_tool, t552, p.ixy_tool * t551),
-    );
-    let t576 = T::fmuladd(
-        -p.izz_tool,
-        t462,
-        T::fmuladd(-p.iyz_tool, t552, p.ixz_tool * t551),
-    );
-    let t577 = T::fmuladd(
-        -p.ixz_tool,
-        t464,
-        T::fmuladd(-p.ixy_tool, t554, p.ixx_tool * t553),
-    ) - (T::fmuladd(t192, t576, t217 * t552) + T::fmuladd(-t216, t462, t147 * t575));
-    let t578 = T::fmuladd(
-        -p.iyz_tool,
-        t464,
-        T::fmuladd(-p.iyy_tool, t554, p.ixy_tool * t553),
-    ) + (T::fmuladd(-t213, t462, t147 * t574) - T::fmuladd(t191, t576, t217 * t551));
-    let t579 = T::fmuladd(
-        -p.izz_tool,
-        t464,
-        T::fmuladd(-p.iyz_tool, t554, p.ixz_tool * t553),
-    ) + (T::fmuladd(t191, t575, t216 * t551) + T::fmuladd(t192, t574, t213 * t552));
-    let t580 = T::fmuladd(-T::lit(0.06), t572, (-T::lit(0.003)) * t573) + t577;
-    let t581 = T::fmuladd(-T::lit(0.004), t573, T::lit(0.06) * t571) + t578;
-    let t582 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t572,
-        T::lit(0.7071067811865476) * t571,
-    );
-    let t583 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t572,
-        T::lit(0.7071067811865476) * t571,
-    );
-    let t584 = t543 + t582;
-    let t585 = t544 + t583;
-    let t586 = t522 + t584;
-    let t587 = t523 + t585;
-    let t588 = T::fmuladd(
-        p.m_wrist_3_link,
-        t507 + t521,
-        T::fmuladd(p.m_ft_sensor, t537 + t542, t573),
-    );
-    let t589 = T::fmuladd(-T::lit(0.081141), t523, t527)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t585,
-            T::fmuladd(-T::lit(0.017), t544, t548)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t583,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t581,
-                        T::lit(0.7071067811865476) * t580,
-                    ),
-                ),
+            t1056,
+            T::lit(0.7071067811865476) * t1055,
         );
-    let t590 = T::fmuladd(T::lit(0.081141), t522, t528)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t584,
-            T::fmuladd(T::lit(0.017), t543, t549)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t582,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t581,
-                        T::lit(0.7071067811865476) * t580,
-                    ),
-                ),
+        let t1111 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1058,
+            T::lit(0.7071067811865476) * t1057,
         );
-    let t591 = t529
-        + (t550 + (T::fmuladd(T::lit(0.003), t571, T::lit(0.004) * t572) + t579));
-    let t592 = T::fmuladd(-s_wrist_3_joint, t587, c_wrist_3_joint * t586);
-    let t593 = t482 + t592;
-    let t594 = t483 + t588;
-    let t595 = t484 - T::fmuladd(c_wrist_3_joint, t587, s_wrist_3_joint * t586);
-    let t596 = T::fmuladd(-T::lit(0.09285), t483, T::lit(0.01634) * t484) + t491
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t588,
-            T::fmuladd(-s_wrist_3_joint, t590, c_wrist_3_joint * t589),
+        let t1112 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1058,
+            T::lit(0.7071067811865476) * t1057,
         );
-    let t597 = T::fmuladd(T::lit(0.09285), t482, t492)
-        + T::fmuladd(T::lit(0.09465), t592, t591);
-    let t598 = T::fmuladd(-T::lit(0.01634), t482, t493)
-        - T::fmuladd(c_wrist_3_joint, t590, s_wrist_3_joint * t589);
-    let t599 = T::fmuladd(-s_wrist_2_joint, t594, c_wrist_2_joint * t593);
-    let t600 = t452 + t599;
-    let t601 = t453 - t595;
-    let t602 = t454 + T::fmuladd(c_wrist_2_joint, t594, s_wrist_2_joint * t593);
-    let t603 = T::fmuladd(-T::lit(0.10735), t453, (-T::lit(0.01634)) * t454) + t458
-        + T::fmuladd(
-            T::lit(0.10915),
-            t595,
-            T::fmuladd(-s_wrist_2_joint, t597, c_wrist_2_joint * t596),
-        );
-    let t604 = T::fmuladd(T::lit(0.10735), t452, t459)
-        + T::fmuladd(T::lit(0.10915), t599, -t598);
-    let t605 = T::fmuladd(T::lit(0.01634), t452, t460)
-        + T::fmuladd(c_wrist_2_joint, t597, s_wrist_2_joint * t596);
-    let t606 = T::fmuladd(c_wrist_1_joint, t601, s_wrist_1_joint * t600);
-    let t607 = T::fmuladd(-T::lit(0.0265), t429, t434)
-        + T::fmuladd(-s_wrist_1_joint, t604, c_wrist_1_joint * t603);
-    let t608 = T::fmuladd(T::lit(0.24225), t430, T::lit(0.0265) * t428) + t435
-        + T::fmuladd(
-            T::lit(0.39225),
-            t602,
-            T::fmuladd(c_wrist_1_joint, t604, s_wrist_1_joint * t603),
-        );
-    let t609 = T::fmuladd(-T::lit(0.24225), t429, t436)
-        + T::fmuladd(-T::lit(0.39225), t606, t605);
-    let t610 = p.m_forearm_link * (t424 + (t45 + t46));
-    let t611 = p.m_forearm_link * (t426 + (t420 - t44));
-    let t612 = p.m_forearm_link * (t421 + t427);
-    let t613 = t45 + t438;
-    let t614 = t439 - t44;
-    let t615 = t437 + t440;
-    let t616 = T::fmuladd(s_wrist_1_joint, t614, c_wrist_1_joint * t613);
-    let t617 = T::fmuladd(-s_wrist_1_joint, t613, c_wrist_1_joint * t614);
-    let t618 = p.m_wrist_1_link * (t448 + (t81 + t616));
-    let t619 = p.m_wrist_1_link * (t450 + (t446 + t617));
-    let t620 = p.m_wrist_1_link * (t451 + (t447 + t615));
-    let t621 = t118 + (t112 + t616);
-    let t622 = t116 + (t465 + t617);
-    let t623 = t466 + t615;
-    let t624 = T::fmuladd(s_wrist_2_joint, t623, c_wrist_2_joint * t621);
-    let t625 = T::fmuladd(-s_wrist_2_joint, t621, c_wrist_2_joint * t623);
-    let t626 = p.m_wrist_2_link * (t477 + (t472 + t624));
-    let t627 = p.m_wrist_2_link * (t480 + (t473 + t625));
-    let t628 = p.m_wrist_2_link * (t481 + (t474 - t622));
-    let t629 = t502 + (t500 + t624);
-    let t630 = t503 + (t501 + t625);
-    let t631 = t505 - t622;
-    let t632 = T::fmuladd(-s_wrist_3_joint, t631, c_wrist_3_joint * t629);
-    let t633 = T::fmuladd(c_wrist_3_joint, t631, s_wrist_3_joint * t629);
-    let t634 = p.m_wrist_3_link * (t514 + (t511 + t632));
-    let t635 = p.m_wrist_3_link * (t516 + (t512 - t633));
-    let t636 = t532 + (t530 + t632);
-    let t637 = t533 + (t531 - t633);
-    let t638 = t534 + t630;
-    let t639 = p.m_ft_sensor * (t540 + (t538 + t636));
-    let t640 = p.m_ft_sensor * (t541 + (t539 + t637));
-    let t641 = t557 + (t555 + t636);
-    let t642 = t558 + (t556 + t637);
-    let t643 = p.m_tool
-        * (t562
-            + T::fmuladd(
+        let t1113 = (-T::lit(0.0375)) * t1058;
+        let t1114 = (-T::lit(0.0375)) * t1057;
+        let t1115 = T::lit(0.0375) * t1071;
+        let t1116 = (-T::lit(0.0375)) * t1073;
+        let t1117 = T::fmuladd(-T::lit(0.0375), t1078, (-T::lit(0.0375)) * t1076);
+        let t1118 = t1115 + (t1093 + t1113);
+        let t1119 = t1116 + (t1094 + t1114);
+        let t1120 = T::fmuladd(-T::lit(0.003), t1029, (-T::lit(0.06)) * t1112);
+        let t1121 = T::fmuladd(-T::lit(0.06), t1111, (-T::lit(0.004)) * t1029);
+        let t1122 = T::fmuladd(T::lit(0.004), t1112, (-T::lit(0.003)) * t1111);
+        let t1123 = T::fmuladd(T::lit(0.003), c_wrist_2_joint, (-T::lit(0.06)) * t1110);
+        let t1124 = T::fmuladd(-T::lit(0.06), t1109, T::lit(0.004) * c_wrist_2_joint);
+        let t1125 = T::fmuladd(T::lit(0.004), t1110, (-T::lit(0.003)) * t1109);
+        let t1126 = T::fmuladd(t192, t1125, t205 * t1110)
+            + T::fmuladd(t147, t1124, c_wrist_2_joint * t204);
+        let t1127 = T::fmuladd(t147, t1123, c_wrist_2_joint * t201)
+            - T::fmuladd(t191, t1125, t205 * t1109);
+        let t1128 = T::fmuladd(t191, t1124, t204 * t1109)
+            + T::fmuladd(t192, t1123, t201 * t1110);
+        let t1129 = p.m_tool
+            * (T::fmuladd(
                 T::lit(0.7071067811865476),
-                t642,
-                T::lit(0.7071067811865476) * t641,
-            ) - t568);
-    let t644 = p.m_tool
-        * (t569
-            + (t563
-                + T::fmuladd(
+                t1119,
+                T::lit(0.7071067811865476) * t1118,
+            ) + t1120 - t1126);
+        let t1130 = p.m_tool
+            * (t1127
+                + (T::fmuladd(
                     -T::lit(0.7071067811865476),
-                    t641,
-                    T::lit(0.7071067811865476) * t642,
-                )));
-    let t645 = p.m_tool * (t570 + (t564 + (t559 + t638)));
-    let t646 = t577 + T::fmuladd(-T::lit(0.06), t644, (-T::lit(0.003)) * t645);
-    let t647 = t578 + T::fmuladd(-T::lit(0.004), t645, T::lit(0.06) * t643);
-    let t648 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t644,
-        T::lit(0.7071067811865476) * t643,
-    );
-    let t649 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t644,
-        T::lit(0.7071067811865476) * t643,
-    );
-    let t650 = t639 + t648;
-    let t651 = t640 + t649;
-    let t652 = t634 + t650;
-    let t653 = t635 + t651;
-    let t654 = T::fmuladd(
-        p.m_wrist_3_link,
-        t521 + t630,
-        T::fmuladd(p.m_ft_sensor, t542 + t638, t645),
-    );
-    let t655 = T::fmuladd(-T::lit(0.081141), t635, t527)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t651,
-            T::fmuladd(-T::lit(0.017), t640, t548)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t649,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t647,
-                        T::lit(0.7071067811865476) * t646,
-                    ),
-                ),
+                    t1118,
+                    T::lit(0.7071067811865476) * t1119,
+                ) + t1121));
+        let t1131 = p.m_tool * (t1128 + (t1095 + t1117 + t1122));
+        let t1132 = T::fmuladd(
+            c_wrist_2_joint,
+            p.ixz_tool,
+            T::fmuladd(-p.ixy_tool, t1110, p.ixx_tool * t1109),
         );
-    let t656 = T::fmuladd(T::lit(0.081141), t634, t528)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t650,
-            T::fmuladd(T::lit(0.017), t639, t549)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t648,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t647,
-                        T::lit(0.7071067811865476) * t646,
-                    ),
-                ),
+        let t1133 = T::fmuladd(
+            c_wrist_2_joint,
+            p.iyz_tool,
+            T::fmuladd(-p.iyy_tool, t1110, p.ixy_tool * t1109),
         );
-    let t657 = t529
-        + (t550 + (t579 + T::fmuladd(T::lit(0.003), t643, T::lit(0.004) * t644)));
-    let t658 = T::fmuladd(-s_wrist_3_joint, t653, c_wrist_3_joint * t652);
-    let t659 = t626 + t658;
-    let t660 = t627 + t654;
-    let t661 = t628 - T::fmuladd(c_wrist_3_joint, t653, s_wrist_3_joint * t652);
-    let t662 = t491 + T::fmuladd(-T::lit(0.09285), t627, T::lit(0.01634) * t628)
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t654,
-            T::fmuladd(-s_wrist_3_joint, t656, c_wrist_3_joint * t655),
+        let t1134 = T::fmuladd(
+            c_wrist_2_joint,
+            p.izz_tool,
+            T::fmuladd(-p.iyz_tool, t1110, p.ixz_tool * t1109),
         );
-    let t663 = T::fmuladd(T::lit(0.09285), t626, t492)
-        + T::fmuladd(T::lit(0.09465), t658, t657);
-    let t664 = T::fmuladd(-T::lit(0.01634), t626, t493)
-        - T::fmuladd(c_wrist_3_joint, t656, s_wrist_3_joint * t655);
-    let t665 = T::fmuladd(-s_wrist_2_joint, t660, c_wrist_2_joint * t659);
-    let t666 = t618 + t665;
-    let t667 = t619 - t661;
-    let t668 = t620 + T::fmuladd(c_wrist_2_joint, t660, s_wrist_2_joint * t659);
-    let t669 = t458 + T::fmuladd(-T::lit(0.10735), t619, (-T::lit(0.01634)) * t620)
-        + T::fmuladd(
-            T::lit(0.10915),
-            t661,
-            T::fmuladd(-s_wrist_2_joint, t663, c_wrist_2_joint * t662),
+        let t1135 = T::fmuladd(
+            -p.ixz_tool,
+            t1029,
+            T::fmuladd(-p.ixy_tool, t1112, p.ixx_tool * t1111),
+        )
+            - (T::fmuladd(t192, t1134, t217 * t1110)
+                + T::fmuladd(t147, t1133, c_wrist_2_joint * t216));
+        let t1136 = T::fmuladd(
+            -p.iyz_tool,
+            t1029,
+            T::fmuladd(-p.iyy_tool, t1112, p.ixy_tool * t1111),
+        )
+            + (T::fmuladd(t147, t1132, c_wrist_2_joint * t213)
+                - T::fmuladd(t191, t1134, t217 * t1109));
+        let t1137 = T::fmuladd(
+            -p.izz_tool,
+            t1029,
+            T::fmuladd(-p.iyz_tool, t1112, p.ixz_tool * t1111),
+        )
+            + (T::fmuladd(t191, t1133, t216 * t1109)
+                + T::fmuladd(t192, t1132, t213 * t1110));
+        let t1138 = T::fmuladd(-T::lit(0.06), t1130, (-T::lit(0.003)) * t1131) + t1135;
+        let t1139 = T::fmuladd(-T::lit(0.004), t1131, T::lit(0.06) * t1129) + t1136;
+        let t1140 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1130,
+            T::lit(0.7071067811865476) * t1129,
         );
-    let t670 = T::fmuladd(T::lit(0.10735), t618, t459)
-        + T::fmuladd(T::lit(0.10915), t665, -t664);
-    let t671 = T::fmuladd(T::lit(0.01634), t618, t460)
-        + T::fmuladd(c_wrist_2_joint, t663, s_wrist_2_joint * t662);
-    let t672 = T::fmuladd(c_wrist_1_joint, t667, s_wrist_1_joint * t666);
-    let t673 = T::fmuladd(-T::lit(0.0265), t611, t434)
-        + T::fmuladd(-s_wrist_1_joint, t670, c_wrist_1_joint * t669);
-    let t674 = t435 + T::fmuladd(T::lit(0.24225), t612, T::lit(0.0265) * t610)
-        + T::fmuladd(
-            T::lit(0.39225),
-            t668,
-            T::fmuladd(c_wrist_1_joint, t670, s_wrist_1_joint * t669),
+        let t1141 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1130,
+            T::lit(0.7071067811865476) * t1129,
         );
-    let t675 = T::fmuladd(-T::lit(0.24225), t611, t436)
-        + T::fmuladd(-T::lit(0.39225), t672, t671);
-    let t676 = p.m_wrist_1_link * (t91 + t448);
-    let t677 = p.m_wrist_1_link * (t450 + (t446 - t79));
-    let t678 = p.m_wrist_1_link * (t447 + t451);
-    let t679 = t116 + (t465 - t79);
-    let t680 = T::fmuladd(s_wrist_2_joint, t466, c_wrist_2_joint * t121);
-    let t681 = T::fmuladd(-s_wrist_2_joint, t121, c_wrist_2_joint * t466);
-    let t682 = p.m_wrist_2_link * (t477 + (t472 + t680));
-    let t683 = p.m_wrist_2_link * (t480 + (t473 + t681));
-    let t684 = p.m_wrist_2_link * (t481 + (t474 - t679));
-    let t685 = t502 + (t500 + t680);
-    let t686 = t503 + (t501 + t681);
-    let t687 = t505 - t679;
-    let t688 = T::fmuladd(-s_wrist_3_joint, t687, c_wrist_3_joint * t685);
-    let t689 = T::fmuladd(c_wrist_3_joint, t687, s_wrist_3_joint * t685);
-    let t690 = p.m_wrist_3_link * (t514 + (t511 + t688));
-    let t691 = p.m_wrist_3_link * (t516 + (t512 - t689));
-    let t692 = t532 + (t530 + t688);
-    let t693 = t533 + (t531 - t689);
-    let t694 = t534 + t686;
-    let t695 = p.m_ft_sensor * (t540 + (t538 + t692));
-    let t696 = p.m_ft_sensor * (t541 + (t539 + t693));
-    let t697 = t557 + (t555 + t692);
-    let t698 = t558 + (t556 + t693);
-    let t699 = p.m_tool
-        * (t562
+        let t1142 = t1101 + t1140;
+        let t1143 = t1102 + t1141;
+        let t1144 = t1080 + t1142;
+        let t1145 = t1081 + t1143;
+        let t1146 = T::fmuladd(
+            p.m_wrist_3_link,
+            t1065 + t1079,
+            T::fmuladd(p.m_ft_sensor, t1095 + t1100, t1131),
+        );
+        let t1147 = T::fmuladd(-T::lit(0.081141), t1081, t1085)
             + T::fmuladd(
-                T::lit(0.7071067811865476),
-                t698,
-                T::lit(0.7071067811865476) * t697,
-            ) - t568);
-    let t700 = p.m_tool
-        * (t569
-            + (t563
-                + T::fmuladd(
-                    -T::lit(0.7071067811865476),
-                    t697,
-                    T::lit(0.7071067811865476) * t698,
-                )));
-    let t701 = p.m_tool * (t570 + (t564 + (t559 + t694)));
-    let t702 = t577 + T::fmuladd(-T::lit(0.06), t700, (-T::lit(0.003)) * t701);
-    let t703 = t578 + T::fmuladd(-T::lit(0.004), t701, T::lit(0.06) * t699);
-    let t704 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t700,
-        T::lit(0.7071067811865476) * t699,
-    );
-    let t705 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t700,
-        T::lit(0.7071067811865476) * t699,
-    );
-    let t706 = t695 + t704;
-    let t707 = t696 + t705;
-    let t708 = t690 + t706;
-    let t709 = t691 + t707;
-    let t710 = T::fmuladd(
-        p.m_wrist_3_link,
-        t521 + t686,
-        T::fmuladd(p.m_ft_sensor, t542 + t694, t701),
-    );
-    let t711 = T::fmuladd(-T::lit(0.081141), t691, t527)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t707,
-            T::fmuladd(-T::lit(0.017), t696, t548)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t705,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t703,
-                        T::lit(0.7071067811865476) * t702,
+                -T::lit(0.0823),
+                t1143,
+                T::fmuladd(-T::lit(0.017), t1102, t1106)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t1141,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t1139,
+                            T::lit(0.7071067811865476) * t1138,
+                        ),
                     ),
-                ),
-        );
-    let t712 = T::fmuladd(T::lit(0.081141), t690, t528)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t706,
-            T::fmuladd(T::lit(0.017), t695, t549)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t704,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t703,
-                        T::lit(0.7071067811865476) * t702,
+            );
+        let t1148 = T::fmuladd(T::lit(0.081141), t1080, t1086)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t1142,
+                T::fmuladd(T::lit(0.017), t1101, t1107)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t1140,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t1139,
+                            T::lit(0.7071067811865476) * t1138,
+                        ),
                     ),
-                ),
-        );
-    let t713 = t529
-        + (t550 + (t579 + T::fmuladd(T::lit(0.003), t699, T::lit(0.004) * t700)));
-    let t714 = T::fmuladd(-s_wrist_3_joint, t709, c_wrist_3_joint * t708);
-    let t715 = t682 + t714;
-    let t716 = t683 + t710;
-    let t717 = t684 - T::fmuladd(c_wrist_3_joint, t709, s_wrist_3_joint * t708);
-    let t718 = t491 + T::fmuladd(-T::lit(0.09285), t683, T::lit(0.01634) * t684)
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t710,
-            T::fmuladd(-s_wrist_3_joint, t712, c_wrist_3_joint * t711),
-        );
-    let t719 = T::fmuladd(T::lit(0.09285), t682, t492)
-        + T::fmuladd(T::lit(0.09465), t714, t713);
-    let t720 = T::fmuladd(-T::lit(0.01634), t682, t493)
-        - T::fmuladd(c_wrist_3_joint, t712, s_wrist_3_joint * t711);
-    let t721 = T::fmuladd(-s_wrist_2_joint, t716, c_wrist_2_joint * t715);
-    let t722 = t676 + t721;
-    let t723 = t677 - t717;
-    let t724 = t678 + T::fmuladd(c_wrist_2_joint, t716, s_wrist_2_joint * t715);
-    let t725 = t458 + T::fmuladd(-T::lit(0.10735), t677, (-T::lit(0.01634)) * t678)
-        + T::fmuladd(
-            T::lit(0.10915),
-            t717,
-            T::fmuladd(-s_wrist_2_joint, t719, c_wrist_2_joint * t718),
-        );
-    let t726 = T::fmuladd(T::lit(0.10735), t676, t459)
-        + T::fmuladd(T::lit(0.10915), t721, -t720);
-    let t727 = T::fmuladd(T::lit(0.01634), t676, t460)
-        + T::fmuladd(c_wrist_2_joint, t719, s_wrist_2_joint * t718);
-    let t728 = T::fmuladd(s_wrist_1_joint, t722, t259)
-        + T::fmuladd(c_wrist_1_joint, t723, -t260);
-    let t729 = T::fmuladd(c_wrist_1_joint, t725, -t265)
-        - T::fmuladd(s_wrist_1_joint, t726, t266);
-    let t730 = T::fmuladd(
-        T::lit(0.39225),
-        t724,
-        T::fmuladd(s_wrist_1_joint, t725, t263)
-            + T::fmuladd(c_wrist_1_joint, t726, -t264),
-    );
-    let t731 = T::fmuladd(-T::lit(0.39225), t728, t727);
-    let t732 = t127 + t127;
-    let t733 = p.m_wrist_2_link
-        * (t130 + T::fmuladd(T::lit(0.09285), t151, T::lit(0.01634) * (t152 - t129)));
-    let t734 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.01634), t732, (-T::lit(0.09285)) * t128)
-            + T::fmuladd(-T::lit(0.09285), t110, -t123));
-    let t735 = p.m_wrist_2_link
-        * T::fmuladd(
+            );
+        let t1149 = t1087
+            + (t1108
+                + (T::fmuladd(T::lit(0.003), t1129, T::lit(0.004) * t1130) + t1137));
+        let t1150 = T::fmuladd(-s_wrist_3_joint, t1145, c_wrist_3_joint * t1144);
+        [
+            t1023,
+            t1024,
+            t1025,
+            t1026,
+            t1027,
+            t1030,
+            t1035,
+            t1036,
+            t1037,
+            t1039,
+            t1043,
+            t1045,
+            t1046,
+            t1047,
+            t1048,
+            t1052,
+            t1053,
+            t1054,
+            t1059,
+            t1060,
+            t1061,
+            t1062,
+            t1063,
+            t1069,
+            t1070,
+            t1072,
+            t1074,
+            t1079,
+            t1085,
+            t1086,
+            t1087,
+            t1088,
+            t1089,
+            t1090,
+            t1091,
+            t1092,
+            t1096,
+            t1097,
+            t1098,
+            t1099,
+            t1100,
+            t1106,
+            t1107,
+            t1108,
+            t1113,
+            t1114,
+            t1115,
+            t1116,
+            t1117,
+            t1120,
+            t1121,
+            t1122,
+            t1126,
+            t1127,
+            t1128,
+            t1135,
+            t1136,
+            t1137,
+            t1144,
+            t1145,
+            t1146,
+            t1147,
+            t1148,
+            t1149,
+            t1150,
+        ]
+    };
+    let [t1156, t1158, t1159, t1160, t1163, t1164, t1165, t1166, t1167, t1168, t1169,
+    t1170, t1212, t1219, t1221, t1222, t1223, t1226, t1227, t1228, t1229, t1230, t1231,
+    t1232, t1233, t1269, t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278] = {
+        let t1151 = t1046 + t1150;
+        let t1152 = t1047 + t1146;
+        let t1153 = t1048 - T::fmuladd(c_wrist_3_joint, t1145, s_wrist_3_joint * t1144);
+        let t1154 = T::fmuladd(-T::lit(0.09285), t1047, T::lit(0.01634) * t1048) + t1052
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t1146,
+                T::fmuladd(-s_wrist_3_joint, t1148, c_wrist_3_joint * t1147),
+            );
+        let t1155 = T::fmuladd(T::lit(0.09285), t1046, t1053)
+            + T::fmuladd(T::lit(0.09465), t1150, t1149);
+        let t1156 = T::fmuladd(-T::lit(0.01634), t1046, t1054)
+            - T::fmuladd(c_wrist_3_joint, t1148, s_wrist_3_joint * t1147);
+        let t1157 = T::fmuladd(-s_wrist_2_joint, t1152, c_wrist_2_joint * t1151);
+        let t1158 = t1023 + t1157;
+        let t1159 = t1024 - t1153;
+        let t1160 = t1025 + T::fmuladd(c_wrist_2_joint, t1152, s_wrist_2_joint * t1151);
+        let t1161 = T::fmuladd(-T::lit(0.10735), t1024, (-T::lit(0.01634)) * t1025)
+            + t1026
+            + T::fmuladd(
+                T::lit(0.10915),
+                t1153,
+                T::fmuladd(-s_wrist_2_joint, t1155, c_wrist_2_joint * t1154),
+            );
+        let t1162 = T::fmuladd(T::lit(0.10735), t1023, t1027)
+            + T::fmuladd(T::lit(0.10915), t1157, -t1156);
+        let t1163 = T::fmuladd(
             T::lit(0.01634),
-            t110,
+            t1023,
+            T::fmuladd(c_wrist_2_joint, t1155, s_wrist_2_joint * t1154),
+        );
+        let t1164 = T::fmuladd(c_wrist_1_joint, t1159, s_wrist_1_joint * t1158);
+        let t1165 = T::fmuladd(-T::lit(0.0265), t1010, t1012)
+            + T::fmuladd(-s_wrist_1_joint, t1162, c_wrist_1_joint * t1161);
+        let t1166 = T::fmuladd(T::lit(0.24225), t1011, T::lit(0.0265) * t1009) + t1013
+            + T::fmuladd(
+                T::lit(0.39225),
+                t1160,
+                T::fmuladd(c_wrist_1_joint, t1162, s_wrist_1_joint * t1161),
+            );
+        let t1167 = T::fmuladd(
+            -T::lit(0.24225),
+            t1010,
+            T::fmuladd(-T::lit(0.39225), t1164, t1163),
+        );
+        let t1168 = p.m_forearm_link * (t49 - t1008);
+        let t1169 = p.m_forearm_link * (t47 + t422);
+        let t1170 = p.m_forearm_link * (t1007 + t1007);
+        let t1171 = t1014 + t1014;
+        let t1172 = T::lit(0.39225) * (c_wrist_1_joint * t1015);
+        let t1173 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1015);
+        let t1174 = p.m_wrist_1_link * (t85 + (t86 + t1172));
+        let t1175 = p.m_wrist_1_link * (t1022 + (t1020 + t1173));
+        let t1176 = p.m_wrist_1_link * (t1021 + (t1021 + t1171));
+        let t1177 = t114 + (t115 + t1172);
+        let t1178 = t113 + (t1030 + t1173);
+        let t1179 = T::fmuladd(s_wrist_2_joint, t1171, c_wrist_2_joint * t1177);
+        let t1180 = T::fmuladd(-s_wrist_2_joint, t1177, c_wrist_2_joint * t1171);
+        let t1181 = p.m_wrist_2_link * (t1039 + (t1035 + t1179));
+        let t1182 = p.m_wrist_2_link * (t1043 + (t1036 + t1180));
+        let t1183 = p.m_wrist_2_link * (t1045 + (t1037 - t1178));
+        let t1184 = t1061 + (t1059 + t1179);
+        let t1185 = t1062 + (t1060 + t1180);
+        let t1186 = t1063 - t1178;
+        let t1187 = T::fmuladd(-s_wrist_3_joint, t1186, c_wrist_3_joint * t1184);
+        let t1188 = T::fmuladd(c_wrist_3_joint, t1186, s_wrist_3_joint * t1184);
+        let t1189 = p.m_wrist_3_link * (t1072 + (t1069 + t1187));
+        let t1190 = p.m_wrist_3_link * (t1074 + (t1070 - t1188));
+        let t1191 = t1090 + (t1088 + t1187);
+        let t1192 = t1091 + (t1089 - t1188);
+        let t1193 = t1092 + t1185;
+        let t1194 = p.m_ft_sensor * (t1098 + (t1096 + t1191));
+        let t1195 = p.m_ft_sensor * (t1099 + (t1097 + t1192));
+        let t1196 = t1115 + (t1113 + t1191);
+        let t1197 = t1116 + (t1114 + t1192);
+        let t1198 = p.m_tool
+            * (t1120
+                + T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t1197,
+                    T::lit(0.7071067811865476) * t1196,
+                ) - t1126);
+        let t1199 = p.m_tool
+            * (t1127
+                + (t1121
+                    + T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1196,
+                        T::lit(0.7071067811865476) * t1197,
+                    )));
+        let t1200 = p.m_tool * (t1128 + (t1122 + (t1117 + t1193)));
+        let t1201 = t1135 + T::fmuladd(-T::lit(0.06), t1199, (-T::lit(0.003)) * t1200);
+        let t1202 = t1136 + T::fmuladd(-T::lit(0.004), t1200, T::lit(0.06) * t1198);
+        let t1203 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1199,
+            T::lit(0.7071067811865476) * t1198,
+        );
+        let t1204 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1199,
+            T::lit(0.7071067811865476) * t1198,
+        );
+        let t1205 = t1194 + t1203;
+        let t1206 = t1195 + t1204;
+        let t1207 = t1189 + t1205;
+        let t1208 = t1190 + t1206;
+        let t1209 = T::fmuladd(
+            p.m_wrist_3_link,
+            t1079 + t1185,
+            T::fmuladd(p.m_ft_sensor, t1100 + t1193, t1200),
+        );
+        let t1210 = T::fmuladd(-T::lit(0.081141), t1190, t1085)
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t1206,
+                T::fmuladd(-T::lit(0.017), t1195, t1106)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t1204,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t1202,
+                            T::lit(0.7071067811865476) * t1201,
+                        ),
+                    ),
+            );
+        let t1211 = T::fmuladd(T::lit(0.081141), t1189, t1086)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t1205,
+                T::fmuladd(T::lit(0.017), t1194, t1107)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t1203,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t1202,
+                            T::lit(0.7071067811865476) * t1201,
+                        ),
+                    ),
+            );
+        let t1212 = t1087
+            + (t1108
+                + (t1137 + T::fmuladd(T::lit(0.003), t1198, T::lit(0.004) * t1199)));
+        let t1213 = T::fmuladd(-s_wrist_3_joint, t1208, c_wrist_3_joint * t1207);
+        let t1214 = t1181 + t1213;
+        let t1215 = t1182 + t1209;
+        let t1216 = t1183 - T::fmuladd(c_wrist_3_joint, t1208, s_wrist_3_joint * t1207);
+        let t1217 = t1052 + T::fmuladd(-T::lit(0.09285), t1182, T::lit(0.01634) * t1183)
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t1209,
+                T::fmuladd(-s_wrist_3_joint, t1211, c_wrist_3_joint * t1210),
+            );
+        let t1218 = T::fmuladd(T::lit(0.09285), t1181, t1053)
+            + T::fmuladd(T::lit(0.09465), t1213, t1212);
+        let t1219 = T::fmuladd(-T::lit(0.01634), t1181, t1054)
+            - T::fmuladd(c_wrist_3_joint, t1211, s_wrist_3_joint * t1210);
+        let t1220 = T::fmuladd(-s_wrist_2_joint, t1215, c_wrist_2_joint * t1214);
+        let t1221 = t1174 + t1220;
+        let t1222 = t1175 - t1216;
+        let t1223 = t1176 + T::fmuladd(c_wrist_2_joint, t1215, s_wrist_2_joint * t1214);
+        let t1224 = t1026
+            + T::fmuladd(-T::lit(0.10735), t1175, (-T::lit(0.01634)) * t1176)
+            + T::fmuladd(
+                T::lit(0.10915),
+                t1216,
+                T::fmuladd(-s_wrist_2_joint, t1218, c_wrist_2_joint * t1217),
+            );
+        let t1225 = T::fmuladd(T::lit(0.10735), t1174, t1027)
+            + T::fmuladd(T::lit(0.10915), t1220, -t1219);
+        let t1226 = T::fmuladd(
+            T::lit(0.01634),
+            t1174,
+            T::fmuladd(c_wrist_2_joint, t1218, s_wrist_2_joint * t1217),
+        );
+        let t1227 = T::fmuladd(c_wrist_1_joint, t1222, s_wrist_1_joint * t1221);
+        let t1228 = T::fmuladd(-T::lit(0.0265), t1169, t1012)
+            + T::fmuladd(-s_wrist_1_joint, t1225, c_wrist_1_joint * t1224);
+        let t1229 = t1013 + T::fmuladd(T::lit(0.24225), t1170, T::lit(0.0265) * t1168)
+            + T::fmuladd(
+                T::lit(0.39225),
+                t1223,
+                T::fmuladd(c_wrist_1_joint, t1225, s_wrist_1_joint * t1224),
+            );
+        let t1230 = T::fmuladd(
+            -T::lit(0.24225),
+            t1169,
+            T::fmuladd(-T::lit(0.39225), t1227, t1226),
+        );
+        let t1231 = p.m_wrist_1_link * (t85 + t86);
+        let t1232 = p.m_wrist_1_link * (t1020 + t1022);
+        let t1233 = p.m_wrist_1_link * (t1021 + t1021);
+        let t1234 = t114 + t115;
+        let t1235 = t113 + t1030;
+        let t1236 = c_wrist_2_joint * t1234;
+        let t1237 = s_wrist_2_joint * t1234;
+        let t1238 = p.m_wrist_2_link * (t1039 + (t1035 + t1236));
+        let t1239 = p.m_wrist_2_link * (t1043 + (t1036 - t1237));
+        let t1240 = p.m_wrist_2_link * (t1045 + (t1037 - t1235));
+        let t1241 = t1061 + (t1059 + t1236);
+        let t1242 = t1062 + (t1060 - t1237);
+        let t1243 = t1063 - t1235;
+        let t1244 = T::fmuladd(-s_wrist_3_joint, t1243, c_wrist_3_joint * t1241);
+        let t1245 = T::fmuladd(c_wrist_3_joint, t1243, s_wrist_3_joint * t1241);
+        let t1246 = p.m_wrist_3_link * (t1072 + (t1069 + t1244));
+        let t1247 = p.m_wrist_3_link * (t1074 + (t1070 - t1245));
+        let t1248 = t1090 + (t1088 + t1244);
+        let t1249 = t1091 + (t1089 - t1245);
+        let t1250 = t1092 + t1242;
+        let t1251 = p.m_ft_sensor * (t1098 + (t1096 + t1248));
+        let t1252 = p.m_ft_sensor * (t1099 + (t1097 + t1249));
+        let t1253 = t1115 + (t1113 + t1248);
+        let t1254 = t1116 + (t1114 + t1249);
+        let t1255 = p.m_tool
+            * (t1120
+                + T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t1254,
+                    T::lit(0.7071067811865476) * t1253,
+                ) - t1126);
+        let t1256 = p.m_tool
+            * (t1127
+                + (t1121
+                    + T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t1253,
+                        T::lit(0.7071067811865476) * t1254,
+                    )));
+        let t1257 = p.m_tool * (t1128 + (t1122 + (t1117 + t1250)));
+        let t1258 = t1135 + T::fmuladd(-T::lit(0.06), t1256, (-T::lit(0.003)) * t1257);
+        let t1259 = t1136 + T::fmuladd(-T::lit(0.004), t1257, T::lit(0.06) * t1255);
+        let t1260 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1256,
+            T::lit(0.7071067811865476) * t1255,
+        );
+        let t1261 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1256,
+            T::lit(0.7071067811865476) * t1255,
+        );
+        let t1262 = t1251 + t1260;
+        let t1263 = t1252 + t1261;
+        let t1264 = t1246 + t1262;
+        let t1265 = t1247 + t1263;
+        let t1266 = T::fmuladd(
+            p.m_wrist_3_link,
+            t1079 + t1242,
+            T::fmuladd(p.m_ft_sensor, t1100 + t1250, t1257),
+        );
+        let t1267 = T::fmuladd(-T::lit(0.081141), t1247, t1085)
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t1263,
+                T::fmuladd(-T::lit(0.017), t1252, t1106)
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t1261,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t1259,
+                            T::lit(0.7071067811865476) * t1258,
+                        ),
+                    ),
+            );
+        let t1268 = T::fmuladd(T::lit(0.081141), t1246, t1086)
+            + T::fmuladd(
+                T::lit(0.0823),
+                t1262,
+                T::fmuladd(T::lit(0.017), t1251, t1107)
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t1260,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t1259,
+                            T::lit(0.7071067811865476) * t1258,
+                        ),
+                    ),
+            );
+        let t1269 = t1087
+            + (t1108
+                + (t1137 + T::fmuladd(T::lit(0.003), t1255, T::lit(0.004) * t1256)));
+        let t1270 = T::fmuladd(-s_wrist_3_joint, t1265, c_wrist_3_joint * t1264);
+        let t1271 = t1238 + t1270;
+        let t1272 = t1239 + t1266;
+        let t1273 = t1240 - T::fmuladd(c_wrist_3_joint, t1265, s_wrist_3_joint * t1264);
+        let t1274 = t1052 + T::fmuladd(-T::lit(0.09285), t1239, T::lit(0.01634) * t1240)
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t1266,
+                T::fmuladd(-s_wrist_3_joint, t1268, c_wrist_3_joint * t1267),
+            );
+        let t1275 = T::fmuladd(T::lit(0.09285), t1238, t1053)
+            + T::fmuladd(T::lit(0.09465), t1270, t1269);
+        let t1276 = T::fmuladd(-T::lit(0.01634), t1238, t1054)
+            - T::fmuladd(c_wrist_3_joint, t1268, s_wrist_3_joint * t1267);
+        let t1277 = T::fmuladd(-s_wrist_2_joint, t1272, c_wrist_2_joint * t1271);
+        let t1278 = t1231 + t1277;
+        [
+            t1156,
+            t1158,
+            t1159,
+            t1160,
+            t1163,
+            t1164,
+            t1165,
+            t1166,
+            t1167,
+            t1168,
+            t1169,
+            t1170,
+            t1212,
+            t1219,
+            t1221,
+            t1222,
+            t1223,
+            t1226,
+            t1227,
+            t1228,
+            t1229,
+            t1230,
+            t1231,
+            t1232,
+            t1233,
+            t1269,
+            t1271,
+            t1272,
+            t1273,
+            t1274,
+            t1275,
+            t1276,
+            t1277,
+            t1278,
+        ]
+    };
+    let [t1279, t1280, t1283, t1284, t1285, t1286, t1287, t1341, t1345, t1348, t1349,
+    t1350, t1351, t1354, t1355, t1356, t1357, t1369, t1381, t1382, t1385, t1386, t1387,
+    t1390, t1391, t1392, t1393] = {
+        let t1279 = t1232 - t1273;
+        let t1280 = t1233 + T::fmuladd(c_wrist_2_joint, t1272, s_wrist_2_joint * t1271);
+        let t1281 = t1026
+            + T::fmuladd(-T::lit(0.10735), t1232, (-T::lit(0.01634)) * t1233)
+            + T::fmuladd(
+                T::lit(0.10915),
+                t1273,
+                T::fmuladd(-s_wrist_2_joint, t1275, c_wrist_2_joint * t1274),
+            );
+        let t1282 = T::fmuladd(T::lit(0.10735), t1231, t1027)
+            + T::fmuladd(T::lit(0.10915), t1277, -t1276);
+        let t1283 = T::fmuladd(
+            T::lit(0.01634),
+            t1231,
+            T::fmuladd(c_wrist_2_joint, t1275, s_wrist_2_joint * t1274),
+        );
+        let t1284 = T::fmuladd(c_wrist_1_joint, t1279, s_wrist_1_joint * t1278);
+        let t1285 = T::fmuladd(-s_wrist_1_joint, t1282, c_wrist_1_joint * t1281);
+        let t1286 = T::fmuladd(
+            T::lit(0.39225),
+            t1280,
+            T::fmuladd(c_wrist_1_joint, t1282, s_wrist_1_joint * t1281),
+        );
+        let t1287 = T::fmuladd(-T::lit(0.39225), t1284, t1283);
+        let t1288 = T::lit(0.01634) * t107;
+        let t1289 = p.m_wrist_2_link
+            * T::fmuladd(-T::lit(0.09285), t106, T::lit(0.09285) * t106);
+        let t1290 = p.m_wrist_2_link * T::fmuladd(-T::lit(0.09285), t107, t125 + t126);
+        let t1291 = p.m_wrist_2_link * (t1288 + t1288);
+        let t1292 = T::fmuladd(-dwrist_3_joint, c_wrist_3_joint, t740);
+        let t1293 = T::fmuladd(-dwrist_3_joint, s_wrist_3_joint, t741);
+        let t1294 = T::fmuladd(-T::lit(0.09465), t106, T::lit(0.09465) * t106);
+        let t1295 = T::fmuladd(-T::lit(0.09465), t107, T::lit(0.09465) * t107);
+        let t1296 = c_wrist_3_joint * t1294;
+        let t1297 = s_wrist_3_joint * t1294;
+        let t1298 = s_wrist_3_joint * t147;
+        let t1299 = c_wrist_3_joint * t147;
+        let t1300 = s_wrist_3_joint * t145;
+        let t1301 = t1300 + t1300;
+        let t1302 = c_wrist_3_joint * t146;
+        let t1303 = t1302 + t1302;
+        let t1304 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t1298,
+                T::fmuladd(-T::lit(0.081141), t1293, t1296),
+            );
+        let t1305 = p.m_wrist_3_link
+            * T::fmuladd(
+                -T::lit(0.081141),
+                t1299,
+                T::fmuladd(-T::lit(0.081141), t1292, -t1297),
+            );
+        let t1306 = T::fmuladd(
+            c_wrist_3_joint,
+            p.ixy_wrist_3_link,
+            s_wrist_3_joint * p.ixx_wrist_3_link,
+        );
+        let t1307 = T::fmuladd(
+            c_wrist_3_joint,
+            p.iyy_wrist_3_link,
+            s_wrist_3_joint * p.ixy_wrist_3_link,
+        );
+        let t1308 = T::fmuladd(
+            c_wrist_3_joint,
+            p.iyz_wrist_3_link,
+            s_wrist_3_joint * p.ixz_wrist_3_link,
+        );
+        let t1309 = T::fmuladd(
+            -T::lit(0.0823),
+            t1298,
+            T::fmuladd(-T::lit(0.0823), t1293, t1296),
+        );
+        let t1310 = T::fmuladd(
+            -T::lit(0.0823),
+            t1299,
+            T::fmuladd(-T::lit(0.0823), t1292, -t1297),
+        );
+        let t1311 = t1295 + T::fmuladd(-T::lit(0.0823), t1303, T::lit(0.0823) * t1301);
+        let t1312 = p.m_ft_sensor
+            * T::fmuladd(
+                -T::lit(0.017),
+                t1298,
+                T::fmuladd(-T::lit(0.017), t1293, t1309),
+            );
+        let t1313 = p.m_ft_sensor
+            * T::fmuladd(
+                -T::lit(0.017),
+                t1299,
+                T::fmuladd(-T::lit(0.017), t1292, t1310),
+            );
+        let t1314 = T::fmuladd(
+            c_wrist_3_joint,
+            p.ixy_ft_sensor,
+            s_wrist_3_joint * p.ixx_ft_sensor,
+        );
+        let t1315 = T::fmuladd(
+            c_wrist_3_joint,
+            p.iyy_ft_sensor,
+            s_wrist_3_joint * p.ixy_ft_sensor,
+        );
+        let t1316 = T::fmuladd(
+            c_wrist_3_joint,
+            p.iyz_ft_sensor,
+            s_wrist_3_joint * p.ixz_ft_sensor,
+        );
+        let t1317 = T::fmuladd(
+            c_wrist_3_joint,
+            T::lit(0.7071067811865476),
+            s_wrist_3_joint * T::lit(0.7071067811865476),
+        );
+        let t1318 = T::fmuladd(
+            -s_wrist_3_joint,
+            T::lit(0.7071067811865476),
+            c_wrist_3_joint * T::lit(0.7071067811865476),
+        );
+        let t1319 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1293,
+            T::lit(0.7071067811865476) * t1292,
+        );
+        let t1320 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1293,
+            T::lit(0.7071067811865476) * t1292,
+        );
+        let t1321 = T::fmuladd(
+            -T::lit(0.0375),
+            t1298,
+            T::fmuladd(-T::lit(0.0375), t1293, t1309),
+        );
+        let t1322 = T::fmuladd(
+            -T::lit(0.0375),
+            t1299,
+            T::fmuladd(-T::lit(0.0375), t1292, t1310),
+        );
+        let t1323 = T::fmuladd(T::lit(0.004), t1318, T::lit(0.003) * t1317);
+        let t1324 = p.m_tool
+            * (T::fmuladd(
+                T::lit(0.7071067811865476),
+                t1322,
+                T::lit(0.7071067811865476) * t1321,
+            ) + T::fmuladd(-T::lit(0.06), t1320, t779)
+                - T::fmuladd(
+                    T::lit(0.06),
+                    t147 * t1317,
+                    T::fmuladd(t192, t1323, t205 * t1318),
+                ));
+        let t1325 = p.m_tool
+            * (T::fmuladd(
+                -T::lit(0.06),
+                t147 * t1318,
+                -T::fmuladd(-t205, t1317, t191 * t1323),
+            )
+                + (T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t1321,
+                    T::lit(0.7071067811865476) * t1322,
+                ) + T::fmuladd(-T::lit(0.06), t1319, t781)));
+        let t1326 = p.m_tool
+            * (T::fmuladd(-t204, t1317, T::lit(0.06) * (t191 * t1317))
+                + T::fmuladd(-T::lit(0.06), t192 * t1318, t201 * t1318)
+                + (t1311 + T::fmuladd(-T::lit(0.0375), t1303, T::lit(0.0375) * t1301)
+                    + T::fmuladd(T::lit(0.004), t1320, (-T::lit(0.003)) * t1319)));
+        let t1327 = T::fmuladd(p.ixy_tool, t1318, p.ixx_tool * t1317);
+        let t1328 = T::fmuladd(p.iyy_tool, t1318, p.ixy_tool * t1317);
+        let t1329 = T::fmuladd(p.iyz_tool, t1318, p.ixz_tool * t1317);
+        let t1330 = T::fmuladd(-T::lit(0.06), t1325, (-T::lit(0.003)) * t1326)
+            + (T::fmuladd(-p.ixy_tool, t1320, p.ixx_tool * t1319) - t787
+                - T::fmuladd(-t147, t1328, T::fmuladd(-t192, t1329, t217 * t1318)));
+        let t1331 = T::fmuladd(-T::lit(0.004), t1326, T::lit(0.06) * t1324)
+            + (T::fmuladd(-p.iyy_tool, t1320, p.ixy_tool * t1319) - t789
+                + T::fmuladd(-t147, t1327, T::fmuladd(t191, t1329, t217 * t1317)));
+        let t1332 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1325,
+            T::lit(0.7071067811865476) * t1324,
+        );
+        let t1333 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1325,
+            T::lit(0.7071067811865476) * t1324,
+        );
+        let t1334 = t1312 + t1332;
+        let t1335 = t1313 + t1333;
+        let t1336 = t1304 + t1334;
+        let t1337 = t1305 + t1335;
+        let t1338 = T::fmuladd(
+            p.m_wrist_3_link,
+            t1295 + T::fmuladd(-T::lit(0.081141), t1303, T::lit(0.081141) * t1301),
             T::fmuladd(
-                -T::lit(0.09285),
-                t732,
-                -T::fmuladd(-t106, t126, (-T::lit(0.09285)) * t127),
+                p.m_ft_sensor,
+                t1311 + T::fmuladd(-T::lit(0.017), t1303, T::lit(0.017) * t1301),
+                t1326,
             ),
         );
-    let t736 = T::fmuladd(p.ixx_wrist_2_link, t107, -t137);
-    let t737 = T::fmuladd(-p.izz_wrist_2_link, t106, t134);
-    let t738 = T::fmuladd(-p.iyz_wrist_2_link, t106, p.ixy_wrist_2_link * t107);
-    let t739 = c_wrist_3_joint * t107;
-    let t740 = s_wrist_3_joint * t107;
-    let t741 = T::fmuladd(-dwrist_3_joint, t740, c_wrist_3_joint * t110);
-    let t742 = T::fmuladd(dwrist_3_joint, t739, s_wrist_3_joint * t110);
-    let t743 = T::fmuladd(T::lit(0.09465), t732, (-T::lit(0.09465)) * t732);
-    let t744 = T::fmuladd(
-        -T::lit(0.09465),
-        t128,
-        T::fmuladd(-T::lit(0.09465), t110, -t123),
-    );
-    let t745 = T::fmuladd(-s_wrist_3_joint, t743, c_wrist_3_joint * t154);
-    let t746 = T::fmuladd(c_wrist_3_joint, t743, s_wrist_3_joint * t154);
-    let t747 = T::fmuladd(-t106, t145, t147 * t739);
-    let t748 = T::fmuladd(-t106, t146, t147 * t740);
-    let t749 = t145 * t739;
-    let t750 = t749 + t749;
-    let t751 = t146 * t740;
-    let t752 = t751 + t751;
-    let t753 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t747, T::fmuladd(-T::lit(0.081141), t742, t745));
-    let t754 = p.m_wrist_3_link
-        * T::fmuladd(
+        let t1339 = T::fmuladd(
             -T::lit(0.081141),
-            t748,
-            T::fmuladd(-T::lit(0.081141), t741, -t746),
-        );
-    let t755 = p.ixz_wrist_3_link * t106;
-    let t756 = T::fmuladd(-p.ixy_wrist_3_link, t740, p.ixx_wrist_3_link * t739) - t755;
-    let t757 = p.iyz_wrist_3_link * t106;
-    let t758 = T::fmuladd(-p.iyy_wrist_3_link, t740, p.ixy_wrist_3_link * t739) - t757;
-    let t759 = p.izz_wrist_3_link * t106;
-    let t760 = T::fmuladd(-p.iyz_wrist_3_link, t740, p.ixz_wrist_3_link * t739) - t759;
-    let t761 = T::fmuladd(T::lit(0.0823), t747, T::fmuladd(-T::lit(0.0823), t742, t745));
-    let t762 = T::fmuladd(
-        -T::lit(0.0823),
-        t748,
-        T::fmuladd(-T::lit(0.0823), t741, -t746),
-    );
-    let t763 = t744 + T::fmuladd(-T::lit(0.0823), t752, (-T::lit(0.0823)) * t750);
-    let t764 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t747, T::fmuladd(-T::lit(0.017), t742, t761));
-    let t765 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t748, T::fmuladd(-T::lit(0.017), t741, t762));
-    let t766 = p.ixz_ft_sensor * t106;
-    let t767 = T::fmuladd(-p.ixy_ft_sensor, t740, p.ixx_ft_sensor * t739) - t766;
-    let t768 = p.iyz_ft_sensor * t106;
-    let t769 = T::fmuladd(-p.iyy_ft_sensor, t740, p.ixy_ft_sensor * t739) - t768;
-    let t770 = p.izz_ft_sensor * t106;
-    let t771 = T::fmuladd(-p.iyz_ft_sensor, t740, p.ixz_ft_sensor * t739) - t770;
-    let t772 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t740,
-        T::lit(0.7071067811865476) * t739,
-    );
-    let t773 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t740,
-        T::lit(0.7071067811865476) * t739,
-    );
-    let t774 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t742,
-        T::lit(0.7071067811865476) * t741,
-    );
-    let t775 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t742,
-        T::lit(0.7071067811865476) * t741,
-    );
-    let t776 = T::fmuladd(T::lit(0.0375), t747, T::fmuladd(-T::lit(0.0375), t742, t761));
-    let t777 = T::fmuladd(
-        -T::lit(0.0375),
-        t748,
-        T::fmuladd(-T::lit(0.0375), t741, t762),
-    );
-    let t778 = (-T::lit(0.003)) * t106;
-    let t779 = T::fmuladd(-T::lit(0.06), t773, t778);
-    let t780 = (-T::lit(0.004)) * t106;
-    let t781 = T::fmuladd(-T::lit(0.06), t772, t780);
-    let t782 = T::fmuladd(T::lit(0.004), t773, (-T::lit(0.003)) * t772);
-    let t783 = p.m_tool
-        * (T::fmuladd(
-            T::lit(0.7071067811865476),
-            t777,
-            T::lit(0.7071067811865476) * t776,
-        ) + T::fmuladd(-T::lit(0.003), t109, (-T::lit(0.06)) * t775)
-            - (T::fmuladd(t192, t782, t205 * t773)
-                + T::fmuladd(-t106, t204, t147 * t781)));
-    let t784 = p.m_tool
-        * (T::fmuladd(-t106, t201, t147 * t779) - T::fmuladd(t191, t782, t205 * t772)
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t776,
-                T::lit(0.7071067811865476) * t777,
-            ) + T::fmuladd(-T::lit(0.06), t774, (-T::lit(0.004)) * t109)));
-    let t785 = p.m_tool
-        * (T::fmuladd(t191, t781, t204 * t772) + T::fmuladd(t192, t779, t201 * t773)
-            + (t763 + T::fmuladd(-T::lit(0.0375), t752, (-T::lit(0.0375)) * t750)
-                + T::fmuladd(T::lit(0.004), t775, (-T::lit(0.003)) * t774)));
-    let t786 = p.ixz_tool * t106;
-    let t787 = T::fmuladd(-p.ixy_tool, t773, p.ixx_tool * t772) - t786;
-    let t788 = p.iyz_tool * t106;
-    let t789 = T::fmuladd(-p.iyy_tool, t773, p.ixy_tool * t772) - t788;
-    let t790 = p.izz_tool * t106;
-    let t791 = T::fmuladd(-p.iyz_tool, t773, p.ixz_tool * t772) - t790;
-    let t792 = T::fmuladd(-T::lit(0.06), t784, (-T::lit(0.003)) * t785)
-        + (T::fmuladd(
-            -p.ixz_tool,
-            t109,
-            T::fmuladd(-p.ixy_tool, t775, p.ixx_tool * t774),
+            t1305,
+            T::fmuladd(-p.ixy_wrist_3_link, t1293, p.ixx_wrist_3_link * t1292) - t756
+                - T::fmuladd(
+                    -t147,
+                    t1307,
+                    T::fmuladd(-t146, t1308, c_wrist_3_joint * t170),
+                ),
         )
-            - (T::fmuladd(t192, t791, t217 * t773)
-                + T::fmuladd(-t106, t216, t147 * t789)));
-    let t793 = T::fmuladd(-T::lit(0.004), t785, T::lit(0.06) * t783)
-        + (T::fmuladd(
-            -p.iyz_tool,
-            t109,
-            T::fmuladd(-p.iyy_tool, t775, p.ixy_tool * t774),
-        )
-            + (T::fmuladd(-t106, t213, t147 * t787)
-                - T::fmuladd(t191, t791, t217 * t772)));
-    let t794 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t784,
-        T::lit(0.7071067811865476) * t783,
-    );
-    let t795 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t784,
-        T::lit(0.7071067811865476) * t783,
-    );
-    let t796 = t764 + t794;
-    let t797 = t765 + t795;
-    let t798 = t753 + t796;
-    let t799 = t754 + t797;
-    let t800 = T::fmuladd(
-        p.m_wrist_3_link,
-        t744 + T::fmuladd(-T::lit(0.081141), t752, (-T::lit(0.081141)) * t750),
-        T::fmuladd(
-            p.m_ft_sensor,
-            t763 + T::fmuladd(-T::lit(0.017), t752, (-T::lit(0.017)) * t750),
-            t785,
-        ),
-    );
-    let t801 = T::fmuladd(
-        -T::lit(0.081141),
-        t754,
-        T::fmuladd(
-            -p.ixz_wrist_3_link,
-            t109,
-            T::fmuladd(-p.ixy_wrist_3_link, t742, p.ixx_wrist_3_link * t741),
-        ) - (T::fmuladd(t146, t760, t170 * t740) + T::fmuladd(-t106, t169, t147 * t758)),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t797,
-            T::fmuladd(
-                -T::lit(0.017),
-                t765,
-                T::fmuladd(
-                    -p.ixz_ft_sensor,
-                    t109,
-                    T::fmuladd(-p.ixy_ft_sensor, t742, p.ixx_ft_sensor * t741),
-                )
-                    - (T::fmuladd(t146, t771, t186 * t740)
-                        + T::fmuladd(-t106, t185, t147 * t769)),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t795,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t793,
-                        T::lit(0.7071067811865476) * t792,
-                    ),
-                ),
-        );
-    let t802 = T::fmuladd(
-        T::lit(0.081141),
-        t753,
-        T::fmuladd(
-            -p.iyz_wrist_3_link,
-            t109,
-            T::fmuladd(-p.iyy_wrist_3_link, t742, p.ixy_wrist_3_link * t741),
-        ) + (T::fmuladd(-t106, t166, t147 * t756) - T::fmuladd(t145, t760, t170 * t739)),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t796,
-            T::fmuladd(
-                T::lit(0.017),
-                t764,
-                T::fmuladd(
-                    -p.iyz_ft_sensor,
-                    t109,
-                    T::fmuladd(-p.iyy_ft_sensor, t742, p.ixy_ft_sensor * t741),
-                )
-                    + (T::fmuladd(-t106, t182, t147 * t767)
-                        - T::fmuladd(t145, t771, t186 * t739)),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t794,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t793,
-                        T::lit(0.7071067811865476) * t792,
-                    ),
-                ),
-        );
-    let t803 = T::fmuladd(
-        -p.izz_wrist_3_link,
-        t109,
-        T::fmuladd(-p.iyz_wrist_3_link, t742, p.ixz_wrist_3_link * t741),
-    ) + (T::fmuladd(t145, t758, t169 * t739) + T::fmuladd(t146, t756, t166 * t740))
-        + (T::fmuladd(
-            -p.izz_ft_sensor,
-            t109,
-            T::fmuladd(-p.iyz_ft_sensor, t742, p.ixz_ft_sensor * t741),
-        ) + (T::fmuladd(t145, t769, t185 * t739) + T::fmuladd(t146, t767, t182 * t740))
-            + (T::fmuladd(T::lit(0.003), t783, T::lit(0.004) * t784)
-                + (T::fmuladd(
-                    -p.izz_tool,
-                    t109,
-                    T::fmuladd(-p.iyz_tool, t775, p.ixz_tool * t774),
-                )
-                    + (T::fmuladd(t191, t789, t216 * t772)
-                        + T::fmuladd(t192, t787, t213 * t773)))));
-    let t804 = T::fmuladd(-s_wrist_3_joint, t799, c_wrist_3_joint * t798);
-    let t805 = t733 + t804;
-    let t806 = t734 + t800;
-    let t807 = t735 - T::fmuladd(c_wrist_3_joint, t799, s_wrist_3_joint * t798);
-    let t808 = T::fmuladd(-T::lit(0.09285), t734, T::lit(0.01634) * t735)
-        + (T::fmuladd(p.ixx_wrist_2_link, t110, -t142)
-            - T::fmuladd(t108, t737, T::fmuladd(t107, t738, t144)))
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t800,
-            T::fmuladd(-s_wrist_3_joint, t802, c_wrist_3_joint * t801),
-        );
-    let t809 = T::fmuladd(
-        T::lit(0.09285),
-        t733,
-        T::fmuladd(-p.izz_wrist_2_link, t109, t141)
-            + T::fmuladd(t108, t736, -T::fmuladd(-t106, t738, t143)),
-    ) + T::fmuladd(T::lit(0.09465), t804, t803);
-    let t810 = T::fmuladd(
-        -T::lit(0.01634),
-        t733,
-        T::fmuladd(t106, t737, t107 * t139) - T::fmuladd(-t106, t136, t107 * t736)
-            - T::fmuladd(-p.iyz_wrist_2_link, t109, p.ixy_wrist_2_link * t110),
-    ) - T::fmuladd(c_wrist_3_joint, t802, s_wrist_3_joint * t801);
-    let t811 = T::fmuladd(c_wrist_2_joint, t805, -t250)
-        - T::fmuladd(s_wrist_2_joint, t806, t251);
-    let t812 = T::fmuladd(s_wrist_2_joint, t805, t247)
-        + T::fmuladd(c_wrist_2_joint, t806, -t248);
-    let t813 = T::fmuladd(s_wrist_2_joint, t808, t252)
-        + T::fmuladd(c_wrist_2_joint, t809, -t253);
-    let t814 = T::fmuladd(
-        T::lit(0.10915),
-        t807,
-        T::fmuladd(-s_wrist_2_joint, t245, c_wrist_2_joint * t808)
-            - T::fmuladd(s_wrist_2_joint, t809, c_wrist_2_joint * t246),
-    );
-    let t815 = T::fmuladd(T::lit(0.10915), t811, -t810);
-    let t816 = T::fmuladd(-c_wrist_1_joint, t807, s_wrist_1_joint * t811);
-    let t817 = T::fmuladd(-s_wrist_1_joint, t815, c_wrist_1_joint * t814);
-    let t818 = T::fmuladd(
-        T::lit(0.39225),
-        t812,
-        T::fmuladd(c_wrist_1_joint, t815, s_wrist_1_joint * t814),
-    );
-    let t819 = T::fmuladd(-T::lit(0.39225), t816, t813);
-    let t820 = t145 * t146;
-    let t821 = t820 + t820;
-    let t822 = p.m_wrist_3_link
-        * T::fmuladd(-T::lit(0.081141), t158, T::fmuladd(T::lit(0.081141), t149, -t156));
-    let t823 = T::fmuladd(p.ixx_wrist_3_link, t146, t167);
-    let t824 = T::fmuladd(p.iyy_wrist_3_link, t145, t164);
-    let t825 = T::fmuladd(p.iyz_wrist_3_link, t145, p.ixz_wrist_3_link * t146);
-    let t826 = T::fmuladd(-T::lit(0.0823), t821, T::lit(0.0823) * t821);
-    let t827 = T::fmuladd(
-        -T::lit(0.0823),
-        t158,
-        T::fmuladd(T::lit(0.0823), t149, -t156),
-    );
-    let t828 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t158, T::fmuladd(T::lit(0.017), t149, t827));
-    let t829 = T::fmuladd(p.ixx_ft_sensor, t146, t183);
-    let t830 = T::fmuladd(p.iyy_ft_sensor, t145, t180);
-    let t831 = T::fmuladd(p.iyz_ft_sensor, t145, p.ixz_ft_sensor * t146);
-    let t832 = T::fmuladd(-T::lit(0.0375), t158, T::fmuladd(T::lit(0.0375), t149, t827));
-    let t833 = T::fmuladd(T::lit(0.004), t191, T::lit(0.003) * t192);
-    let t834 = t191 * t192;
-    let t835 = p.m_tool
-        * (t199 + T::fmuladd(T::lit(0.7071067811865476), t832, t198)
-            - T::fmuladd(T::lit(0.06), t147 * t192, T::fmuladd(t192, t833, t207)));
-    let t836 = p.m_tool
-        * (T::fmuladd(-T::lit(0.06), t147 * t191, -T::fmuladd(t191, t833, -t206))
             + T::fmuladd(
-                T::lit(0.06),
-                t194,
-                T::fmuladd(T::lit(0.7071067811865476), t832, -t197),
-            ));
-    let t837 = p.m_tool
-        * (T::fmuladd(-t192, t204, T::lit(0.06) * t834)
-            + T::fmuladd(-T::lit(0.06), t834, t191 * t201)
-            + (t826 + T::fmuladd(-T::lit(0.0375), t821, T::lit(0.0375) * t821)
-                + T::fmuladd(T::lit(0.004), t193, T::lit(0.003) * t194)));
-    let t838 = T::fmuladd(p.ixx_tool, t192, t214);
-    let t839 = T::fmuladd(p.iyy_tool, t191, t211);
-    let t840 = T::fmuladd(p.iyz_tool, t191, p.ixz_tool * t192);
-    let t841 = T::fmuladd(-T::lit(0.06), t836, (-T::lit(0.003)) * t837)
-        - (T::fmuladd(p.ixx_tool, t194, t219)
-            + T::fmuladd(-t147, t839, T::fmuladd(-t192, t840, t221)));
-    let t842 = T::fmuladd(-T::lit(0.004), t837, T::lit(0.06) * t835)
-        + (T::fmuladd(-t147, t838, T::fmuladd(t191, t840, t220))
-            - T::fmuladd(p.iyy_tool, t193, t218));
-    let t843 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t836,
-        T::lit(0.7071067811865476) * t835,
-    );
-    let t844 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t836,
-        T::lit(0.7071067811865476) * t835,
-    );
-    let t845 = t179 + t843;
-    let t846 = t828 + t844;
-    let t847 = t163 + t845;
-    let t848 = t822 + t846;
-    let t849 = T::fmuladd(
-        p.m_wrist_3_link,
-        T::fmuladd(-T::lit(0.081141), t821, T::lit(0.081141) * t821),
-        T::fmuladd(
-            p.m_ft_sensor,
-            t826 + T::fmuladd(-T::lit(0.017), t821, T::lit(0.017) * t821),
-            t837,
-        ),
-    );
-    let t850 = T::fmuladd(
-        -T::lit(0.081141),
-        t822,
-        -(T::fmuladd(p.ixx_wrist_3_link, t149, t172)
-            + T::fmuladd(-t147, t824, T::fmuladd(-t146, t825, t174))),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t846,
-            T::fmuladd(
-                -T::lit(0.017),
-                t828,
-                -(T::fmuladd(p.ixx_ft_sensor, t149, t188)
-                    + T::fmuladd(-t147, t830, T::fmuladd(-t146, t831, t190))),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t844,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t842,
-                        T::lit(0.7071067811865476) * t841,
-                    ),
-                ),
-        );
-    let t851 = T::fmuladd(
-        T::lit(0.081141),
-        t163,
-        T::fmuladd(-t147, t823, T::fmuladd(t145, t825, t173))
-            - T::fmuladd(p.iyy_wrist_3_link, t148, t171),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t845,
-            T::fmuladd(
-                T::lit(0.017),
-                t179,
-                T::fmuladd(-t147, t829, T::fmuladd(t145, t831, t189))
-                    - T::fmuladd(p.iyy_ft_sensor, t148, t187),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t843,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t842,
-                        T::lit(0.7071067811865476) * t841,
-                    ),
-                ),
-        );
-    let t852 = T::fmuladd(-t146, t823, t145 * t166) - T::fmuladd(t145, t824, t146 * t169)
-        - T::fmuladd(p.iyz_wrist_3_link, t148, p.ixz_wrist_3_link * t149)
-        + (T::fmuladd(-t146, t829, t145 * t182) - T::fmuladd(t145, t830, t146 * t185)
-            - T::fmuladd(p.iyz_ft_sensor, t148, p.ixz_ft_sensor * t149)
-            + (T::fmuladd(T::lit(0.003), t835, T::lit(0.004) * t836)
-                + (T::fmuladd(-t192, t838, t191 * t213)
-                    - T::fmuladd(t191, t839, t192 * t216)
-                    - T::fmuladd(p.iyz_tool, t193, p.ixz_tool * t194))));
-    let t853 = T::fmuladd(c_wrist_3_joint, t847, -t236)
-        - T::fmuladd(s_wrist_3_joint, t848, t237);
-    let t854 = T::fmuladd(s_wrist_3_joint, t847, t233)
-        + T::fmuladd(c_wrist_3_joint, t848, -t234);
-    let t855 = T::fmuladd(s_wrist_3_joint, t850, t238)
-        + T::fmuladd(c_wrist_3_joint, t851, -t239);
-    let t856 = T::fmuladd(
-        -T::lit(0.09465),
-        t849,
-        T::fmuladd(c_wrist_3_joint, t850, -t240)
-            - T::fmuladd(s_wrist_3_joint, t851, t241),
-    );
-    let t857 = T::fmuladd(T::lit(0.09465), t853, t852);
-    let t858 = T::fmuladd(-s_wrist_2_joint, t849, c_wrist_2_joint * t853);
-    let t859 = T::fmuladd(c_wrist_2_joint, t849, s_wrist_2_joint * t853);
-    let t860 = T::fmuladd(c_wrist_2_joint, t857, s_wrist_2_joint * t856);
-    let t861 = T::fmuladd(
-        -T::lit(0.10915),
-        t854,
-        T::fmuladd(-s_wrist_2_joint, t857, c_wrist_2_joint * t856),
-    );
-    let t862 = T::fmuladd(T::lit(0.10915), t858, t855);
-    let t863 = T::fmuladd(c_wrist_1_joint, t854, s_wrist_1_joint * t858);
-    let t864 = T::fmuladd(-s_wrist_1_joint, t862, c_wrist_1_joint * t861);
-    let t865 = T::fmuladd(
-        T::lit(0.39225),
-        t859,
-        T::fmuladd(c_wrist_1_joint, t862, s_wrist_1_joint * t861),
-    );
-    let t866 = T::fmuladd(-T::lit(0.39225), t863, t860);
-    let t867 = c_shoulder_lift_joint * t10;
-    let t868 = t867 + t867;
-    let t869 = T::fmuladd(c_shoulder_lift_joint, t9, s_shoulder_lift_joint * t10);
-    let t870 = p.m_upper_arm_link
-        * T::fmuladd(
-            -T::lit(0.11336),
-            t8,
-            T::fmuladd(-T::lit(0.2125), t869, T::lit(0.11336) * t8),
-        );
-    let t871 = T::fmuladd(
-        c_shoulder_lift_joint,
-        p.iyz_upper_arm_link,
-        s_shoulder_lift_joint * p.izz_upper_arm_link,
-    );
-    let t872 = T::fmuladd(
-        c_shoulder_lift_joint,
-        p.iyy_upper_arm_link,
-        s_shoulder_lift_joint * p.iyz_upper_arm_link,
-    );
-    let t873 = T::fmuladd(
-        c_shoulder_lift_joint,
-        p.ixy_upper_arm_link,
-        s_shoulder_lift_joint * p.ixz_upper_arm_link,
-    );
-    let t874 = T::fmuladd(
-        t1,
-        delbow_joint,
-        T::fmuladd(-s_elbow_joint, t7, c_elbow_joint * t8),
-    );
-    let t875 = T::fmuladd(
-        t0,
-        delbow_joint,
-        T::fmuladd(s_elbow_joint, t8, c_elbow_joint * t7),
-    );
-    let t876 = (-T::lit(0.425)) * t7;
-    let t877 = t876 + t876;
-    let t878 = T::fmuladd(
-        -T::lit(0.425),
-        s_elbow_joint * t869,
-        T::lit(0.425) * (c_elbow_joint * t868),
-    );
-    let t879 = T::fmuladd(
-        -T::lit(0.425),
-        s_elbow_joint * t868,
-        (-T::lit(0.425)) * (c_elbow_joint * t869),
-    );
-    let t880 = t1 * t36;
-    let t881 = t880 + t880;
-    let t882 = t0 * t37;
-    let t883 = T::fmuladd(t1, t35, t0 * t36);
-    let t884 = p.m_forearm_link
-        * (T::fmuladd(T::lit(0.0265), t882, T::lit(0.24225) * t881)
-            + T::fmuladd(-T::lit(0.0265), t875, t878));
-    let t885 = p.m_forearm_link
-        * (T::fmuladd(-T::lit(0.24225), t883, T::lit(0.0265) * (t1 * t37))
-            + T::fmuladd(-T::lit(0.0265), t874, t879));
-    let t886 = p.m_forearm_link
-        * (T::fmuladd(
-            -T::lit(0.0265),
-            t881,
-            T::fmuladd(-T::lit(0.0265), t0 * t35, t0 * t50),
-        ) + T::fmuladd(-T::lit(0.24225), t875, t877));
-    let t887 = T::fmuladd(t1, p.iyz_forearm_link, t0 * p.izz_forearm_link);
-    let t888 = T::fmuladd(t1, p.iyy_forearm_link, t0 * p.iyz_forearm_link);
-    let t889 = T::fmuladd(t1, p.ixy_forearm_link, t0 * p.ixz_forearm_link);
-    let t890 = T::fmuladd(
-        t3,
-        dwrist_1_joint,
-        T::fmuladd(-s_wrist_1_joint, t875, c_wrist_1_joint * t874),
-    );
-    let t891 = T::fmuladd(
-        t2,
-        dwrist_1_joint,
-        T::fmuladd(c_wrist_1_joint, t875, s_wrist_1_joint * t874),
-    );
-    let t892 = T::fmuladd(T::lit(0.39225), t881, t878);
-    let t893 = T::fmuladd(-T::lit(0.39225), t883, t879);
-    let t894 = T::fmuladd(
-        -T::lit(0.39225),
-        t882,
-        T::fmuladd(-T::lit(0.39225), t875, t877),
-    );
-    let t895 = T::fmuladd(s_wrist_1_joint, t893, c_wrist_1_joint * t892);
-    let t896 = T::fmuladd(-s_wrist_1_joint, t892, c_wrist_1_joint * t893);
-    let t897 = t2 * t71;
-    let t898 = t3 * t71;
-    let t899 = t2 * t69;
-    let t900 = t899 + t899;
-    let t901 = t3 * t70;
-    let t902 = p.m_wrist_1_link
-        * (T::fmuladd(
-            T::lit(0.10735),
-            t897,
-            (-T::lit(0.01634)) * T::fmuladd(t3, t69, t2 * t70),
-        ) + T::fmuladd(-T::lit(0.10735), t891, t895));
-    let t903 = p.m_wrist_1_link
-        * (T::fmuladd(T::lit(0.01634), t900, T::lit(0.10735) * t898)
-            + T::fmuladd(-T::lit(0.10735), t890, t896));
-    let t904 = p.m_wrist_1_link
-        * (T::fmuladd(
-            -T::lit(0.10735),
-            t900,
-            -T::fmuladd(T::lit(0.10735), t901, t3 * t84),
-        ) + T::fmuladd(-T::lit(0.01634), t890, t894));
-    let t905 = T::fmuladd(-t3, p.ixz_wrist_1_link, t2 * p.ixx_wrist_1_link);
-    let t906 = T::fmuladd(-t2, p.ixz_wrist_1_link, t3 * p.izz_wrist_1_link);
-    let t907 = T::fmuladd(-t3, p.iyz_wrist_1_link, t2 * p.ixy_wrist_1_link);
-    let t908 = T::fmuladd(-t5, dwrist_2_joint, c_wrist_2_joint * t890);
-    let t909 = T::fmuladd(t4, dwrist_2_joint, s_wrist_2_joint * t890);
-    let t910 = T::fmuladd(
-        T::lit(0.10915),
-        t897,
-        T::fmuladd(-T::lit(0.10915), t891, t895),
-    );
-    let t911 = T::fmuladd(
-        T::lit(0.10915),
-        t898,
-        T::fmuladd(-T::lit(0.10915), t890, t896),
-    );
-    let t912 = t894
-        + T::fmuladd(-T::lit(0.10915), t901 + t901, (-T::lit(0.10915)) * t900);
-    let t913 = T::fmuladd(s_wrist_2_joint, t912, c_wrist_2_joint * t910);
-    let t914 = T::fmuladd(-s_wrist_2_joint, t910, c_wrist_2_joint * t912);
-    let t915 = T::fmuladd(T::lit(0.01634), t3, (-T::lit(0.09285)) * t5);
-    let t916 = T::fmuladd(-t3, t106, t4 * t108);
-    let t917 = t4 * t106;
-    let t918 = t917 + t917;
-    let t919 = p.m_wrist_2_link
-        * (T::fmuladd(
-            T::lit(0.09285),
-            t916,
-            T::lit(0.01634) * T::fmuladd(-t5, t106, t4 * t107),
-        ) + (t913 + T::fmuladd(-T::lit(0.01634), t891, (-T::lit(0.09285)) * t909)));
-    let t920 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.01634), t918, T::fmuladd(-t3, t126, t108 * t915))
-            + T::fmuladd(-T::lit(0.09285), t908, t914));
-    let t921 = p.m_wrist_2_link
-        * (T::fmuladd(-T::lit(0.09285), t918, -T::fmuladd(-t5, t126, t107 * t915))
-            + T::fmuladd(T::lit(0.01634), t908, -t911));
-    let t922 = T::fmuladd(
-        t3,
-        p.ixy_wrist_2_link,
-        T::fmuladd(-t5, p.ixz_wrist_2_link, t4 * p.ixx_wrist_2_link),
-    );
-    let t923 = T::fmuladd(
-        t3,
-        p.iyz_wrist_2_link,
-        T::fmuladd(-t5, p.izz_wrist_2_link, t4 * p.ixz_wrist_2_link),
-    );
-    let t924 = T::fmuladd(
-        t3,
-        p.iyy_wrist_2_link,
-        T::fmuladd(-t5, p.iyz_wrist_2_link, t4 * p.ixy_wrist_2_link),
-    );
-    let t925 = T::fmuladd(-t3, c_wrist_3_joint, t4 * s_wrist_3_joint);
-    let t926 = T::fmuladd(
-        -dwrist_3_joint,
-        t925,
-        T::fmuladd(-s_wrist_3_joint, t891, c_wrist_3_joint * t908),
-    );
-    let t927 = T::fmuladd(
-        t6,
-        dwrist_3_joint,
-        T::fmuladd(c_wrist_3_joint, t891, s_wrist_3_joint * t908),
-    );
-    let t928 = t5 * t107;
-    let t929 = T::fmuladd(
-        T::lit(0.09465),
-        t916,
-        T::fmuladd(-T::lit(0.09465), t909, t913),
-    );
-    let t930 = T::fmuladd(
-        -T::lit(0.09465),
-        T::fmuladd(t3, t107, t5 * t108),
-        T::fmuladd(-T::lit(0.09465), t908, t914),
-    );
-    let t931 = T::fmuladd(T::lit(0.09465), t928 + t928, (-T::lit(0.09465)) * t918)
-        - t911;
-    let t932 = T::fmuladd(-s_wrist_3_joint, t931, c_wrist_3_joint * t929);
-    let t933 = T::fmuladd(c_wrist_3_joint, t931, s_wrist_3_joint * t929);
-    let t934 = T::fmuladd(-t5, t145, t6 * t147);
-    let t935 = T::fmuladd(-t5, t146, t147 * t925);
-    let t936 = t6 * t145;
-    let t937 = t936 + t936;
-    let t938 = t146 * t925;
-    let t939 = t938 + t938;
-    let t940 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t934, T::fmuladd(-T::lit(0.081141), t927, t932));
-    let t941 = p.m_wrist_3_link
-        * T::fmuladd(
-            -T::lit(0.081141),
-            t935,
-            T::fmuladd(-T::lit(0.081141), t926, -t933),
-        );
-    let t942 = T::fmuladd(
-        -t5,
-        p.ixz_wrist_3_link,
-        T::fmuladd(-p.ixy_wrist_3_link, t925, t6 * p.ixx_wrist_3_link),
-    );
-    let t943 = T::fmuladd(
-        -t5,
-        p.iyz_wrist_3_link,
-        T::fmuladd(-p.iyy_wrist_3_link, t925, t6 * p.ixy_wrist_3_link),
-    );
-    let t944 = T::fmuladd(
-        -t5,
-        p.izz_wrist_3_link,
-        T::fmuladd(-p.iyz_wrist_3_link, t925, t6 * p.ixz_wrist_3_link),
-    );
-    let t945 = T::fmuladd(T::lit(0.0823), t934, T::fmuladd(-T::lit(0.0823), t927, t932));
-    let t946 = T::fmuladd(
-        -T::lit(0.0823),
-        t935,
-        T::fmuladd(-T::lit(0.0823), t926, -t933),
-    );
-    let t947 = t930 + T::fmuladd(-T::lit(0.0823), t939, (-T::lit(0.0823)) * t937);
-    let t948 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t934, T::fmuladd(-T::lit(0.017), t927, t945));
-    let t949 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t935, T::fmuladd(-T::lit(0.017), t926, t946));
-    let t950 = T::fmuladd(
-        -t5,
-        p.ixz_ft_sensor,
-        T::fmuladd(-p.ixy_ft_sensor, t925, t6 * p.ixx_ft_sensor),
-    );
-    let t951 = T::fmuladd(
-        -t5,
-        p.iyz_ft_sensor,
-        T::fmuladd(-p.iyy_ft_sensor, t925, t6 * p.ixy_ft_sensor),
-    );
-    let t952 = T::fmuladd(
-        -t5,
-        p.izz_ft_sensor,
-        T::fmuladd(-p.iyz_ft_sensor, t925, t6 * p.ixz_ft_sensor),
-    );
-    let t953 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t925,
-        t6 * T::lit(0.7071067811865476),
-    );
-    let t954 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t925,
-        t6 * T::lit(0.7071067811865476),
-    );
-    let t955 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t927,
-        T::lit(0.7071067811865476) * t926,
-    );
-    let t956 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t927,
-        T::lit(0.7071067811865476) * t926,
-    );
-    let t957 = T::fmuladd(T::lit(0.0375), t934, T::fmuladd(-T::lit(0.0375), t927, t945));
-    let t958 = T::fmuladd(
-        -T::lit(0.0375),
-        t935,
-        T::fmuladd(-T::lit(0.0375), t926, t946),
-    );
-    let t959 = T::fmuladd(-T::lit(0.003), t5, (-T::lit(0.06)) * t954);
-    let t960 = T::fmuladd(-T::lit(0.06), t953, (-T::lit(0.004)) * t5);
-    let t961 = T::fmuladd(T::lit(0.004), t954, (-T::lit(0.003)) * t953);
-    let t962 = p.m_tool
-        * (T::fmuladd(
-            T::lit(0.7071067811865476),
-            t958,
-            T::lit(0.7071067811865476) * t957,
-        ) + T::fmuladd(-T::lit(0.003), t909, (-T::lit(0.06)) * t956)
-            - (T::fmuladd(t192, t961, t205 * t954)
-                + T::fmuladd(-t5, t204, t147 * t960)));
-    let t963 = p.m_tool
-        * (T::fmuladd(-t5, t201, t147 * t959) - T::fmuladd(t191, t961, t205 * t953)
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t957,
-                T::lit(0.7071067811865476) * t958,
-            ) + T::fmuladd(-T::lit(0.06), t955, (-T::lit(0.004)) * t909)));
-    let t964 = p.m_tool
-        * (T::fmuladd(t191, t960, t204 * t953) + T::fmuladd(t192, t959, t201 * t954)
-            + (t947 + T::fmuladd(-T::lit(0.0375), t939, (-T::lit(0.0375)) * t937)
-                + T::fmuladd(T::lit(0.004), t956, (-T::lit(0.003)) * t955)));
-    let t965 = T::fmuladd(
-        -t5,
-        p.ixz_tool,
-        T::fmuladd(-p.ixy_tool, t954, p.ixx_tool * t953),
-    );
-    let t966 = T::fmuladd(
-        -t5,
-        p.iyz_tool,
-        T::fmuladd(-p.iyy_tool, t954, p.ixy_tool * t953),
-    );
-    let t967 = T::fmuladd(
-        -t5,
-        p.izz_tool,
-        T::fmuladd(-p.iyz_tool, t954, p.ixz_tool * t953),
-    );
-    let t968 = T::fmuladd(-T::lit(0.06), t963, (-T::lit(0.003)) * t964)
-        + (T::fmuladd(
-            -p.ixz_tool,
-            t909,
-            T::fmuladd(-p.ixy_tool, t956, p.ixx_tool * t955),
-        ) - (T::fmuladd(t192, t967, t217 * t954) + T::fmuladd(-t5, t216, t147 * t966)));
-    let t969 = T::fmuladd(-T::lit(0.004), t964, T::lit(0.06) * t962)
-        + (T::fmuladd(
-            -p.iyz_tool,
-            t909,
-            T::fmuladd(-p.iyy_tool, t956, p.ixy_tool * t955),
-        ) + (T::fmuladd(-t5, t213, t147 * t965) - T::fmuladd(t191, t967, t217 * t953)));
-    let t970 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t963,
-        T::lit(0.7071067811865476) * t962,
-    );
-    let t971 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t963,
-        T::lit(0.7071067811865476) * t962,
-    );
-    let t972 = t948 + t970;
-    let t973 = t949 + t971;
-    let t974 = t940 + t972;
-    let t975 = t941 + t973;
-    let t976 = T::fmuladd(
-        p.m_wrist_3_link,
-        t930 + T::fmuladd(-T::lit(0.081141), t939, (-T::lit(0.081141)) * t937),
-        T::fmuladd(
-            p.m_ft_sensor,
-            t947 + T::fmuladd(-T::lit(0.017), t939, (-T::lit(0.017)) * t937),
-            t964,
-        ),
-    );
-    let t977 = T::fmuladd(
-        -T::lit(0.081141),
-        t941,
-        T::fmuladd(
-            -p.ixz_wrist_3_link,
-            t909,
-            T::fmuladd(-p.ixy_wrist_3_link, t927, p.ixx_wrist_3_link * t926),
-        ) - (T::fmuladd(t146, t944, t170 * t925) + T::fmuladd(-t5, t169, t147 * t943)),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t973,
-            T::fmuladd(
-                -T::lit(0.017),
-                t949,
+                -T::lit(0.0823),
+                t1335,
                 T::fmuladd(
-                    -p.ixz_ft_sensor,
-                    t909,
-                    T::fmuladd(-p.ixy_ft_sensor, t927, p.ixx_ft_sensor * t926),
+                    -T::lit(0.017),
+                    t1313,
+                    T::fmuladd(-p.ixy_ft_sensor, t1293, p.ixx_ft_sensor * t1292) - t767
+                        - T::fmuladd(
+                            -t147,
+                            t1315,
+                            T::fmuladd(-t146, t1316, c_wrist_3_joint * t186),
+                        ),
                 )
-                    - (T::fmuladd(t146, t952, t186 * t925)
-                        + T::fmuladd(-t5, t185, t147 * t951)),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t971,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t969,
-                        T::lit(0.7071067811865476) * t968,
-                    ),
-                ),
-        );
-    let t978 = T::fmuladd(
-        T::lit(0.081141),
-        t940,
-        T::fmuladd(
-            -p.iyz_wrist_3_link,
-            t909,
-            T::fmuladd(-p.iyy_wrist_3_link, t927, p.ixy_wrist_3_link * t926),
-        ) + (T::fmuladd(-t5, t166, t147 * t942) - T::fmuladd(t145, t944, t6 * t170)),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t972,
-            T::fmuladd(
-                T::lit(0.017),
-                t948,
-                T::fmuladd(
-                    -p.iyz_ft_sensor,
-                    t909,
-                    T::fmuladd(-p.iyy_ft_sensor, t927, p.ixy_ft_sensor * t926),
-                )
-                    + (T::fmuladd(-t5, t182, t147 * t950)
-                        - T::fmuladd(t145, t952, t6 * t186)),
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t970,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t969,
-                        T::lit(0.7071067811865476) * t968,
-                    ),
-                ),
-        );
-    let t979 = T::fmuladd(
-        -p.izz_wrist_3_link,
-        t909,
-        T::fmuladd(-p.iyz_wrist_3_link, t927, p.ixz_wrist_3_link * t926),
-    ) + (T::fmuladd(t145, t943, t6 * t169) + T::fmuladd(t146, t942, t166 * t925))
-        + (T::fmuladd(
-            -p.izz_ft_sensor,
-            t909,
-            T::fmuladd(-p.iyz_ft_sensor, t927, p.ixz_ft_sensor * t926),
-        ) + (T::fmuladd(t145, t951, t6 * t185) + T::fmuladd(t146, t950, t182 * t925))
-            + (T::fmuladd(T::lit(0.003), t962, T::lit(0.004) * t963)
-                + (T::fmuladd(
-                    -p.izz_tool,
-                    t909,
-                    T::fmuladd(-p.iyz_tool, t956, p.ixz_tool * t955),
-                )
-                    + (T::fmuladd(t191, t966, t216 * t953)
-                        + T::fmuladd(t192, t965, t213 * t954)))));
-    let t980 = T::fmuladd(-s_wrist_3_joint, t975, c_wrist_3_joint * t974);
-    let t981 = t919 + t980;
-    let t982 = t920 + t976;
-    let t983 = t921 - T::fmuladd(c_wrist_3_joint, t975, s_wrist_3_joint * t974);
-    let t984 = T::fmuladd(-T::lit(0.09285), t920, T::lit(0.01634) * t921)
-        + (T::fmuladd(
-            -p.ixy_wrist_2_link,
-            t891,
-            T::fmuladd(-p.ixz_wrist_2_link, t909, p.ixx_wrist_2_link * t908),
-        ) - (T::fmuladd(t107, t924, t5 * t140) + T::fmuladd(-t3, t139, t108 * t923)))
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t976,
-            T::fmuladd(-s_wrist_3_joint, t978, c_wrist_3_joint * t977),
-        );
-    let t985 = T::fmuladd(
-        T::lit(0.09285),
-        t919,
-        T::fmuladd(
-            -p.iyz_wrist_2_link,
-            t891,
-            T::fmuladd(-p.izz_wrist_2_link, t909, p.ixz_wrist_2_link * t908),
-        ) + (T::fmuladd(-t3, t136, t108 * t922) - T::fmuladd(-t106, t924, t4 * t140)),
-    ) + T::fmuladd(T::lit(0.09465), t980, t979);
-    let t986 = T::fmuladd(
-        -T::lit(0.01634),
-        t919,
-        T::fmuladd(
-            p.iyy_wrist_2_link,
-            t891,
-            -T::fmuladd(-p.iyz_wrist_2_link, t909, p.ixy_wrist_2_link * t908),
-        ) + (T::fmuladd(t106, t923, t4 * t139) - T::fmuladd(-t5, t136, t107 * t922)),
-    ) - T::fmuladd(c_wrist_3_joint, t978, s_wrist_3_joint * t977);
-    let t987 = T::fmuladd(-s_wrist_2_joint, t982, c_wrist_2_joint * t981);
-    let t988 = t902 + t987;
-    let t989 = t903 - t983;
-    let t990 = t904 + T::fmuladd(c_wrist_2_joint, t982, s_wrist_2_joint * t981);
-    let t991 = T::fmuladd(-T::lit(0.10735), t903, (-T::lit(0.01634)) * t904)
-        + (T::fmuladd(p.ixz_wrist_1_link, t891, p.ixx_wrist_1_link * t890)
-            + T::fmuladd(-t71, t906, T::fmuladd(t70, t907, t3 * t101)))
-        + T::fmuladd(
-            T::lit(0.10915),
-            t983,
-            T::fmuladd(-s_wrist_2_joint, t985, c_wrist_2_joint * t984),
-        );
-    let t992 = T::fmuladd(
-        T::lit(0.10735),
-        t902,
-        T::fmuladd(t71, t905, -T::fmuladd(t69, t907, t2 * t101))
-            - T::fmuladd(p.izz_wrist_1_link, t891, p.ixz_wrist_1_link * t890),
-    ) + T::fmuladd(T::lit(0.10915), t987, -t986);
-    let t993 = T::fmuladd(
-        T::lit(0.01634),
-        t902,
-        T::fmuladd(p.iyz_wrist_1_link, t891, p.ixy_wrist_1_link * t890)
-            + (T::fmuladd(t69, t906, t2 * t100) - T::fmuladd(t70, t905, t3 * t97)),
-    ) + T::fmuladd(c_wrist_2_joint, t985, s_wrist_2_joint * t984);
-    let t994 = T::fmuladd(c_wrist_1_joint, t989, s_wrist_1_joint * t988);
-    let t995 = T::fmuladd(
-        -T::lit(0.0265),
-        t885,
-        T::fmuladd(-p.iyz_forearm_link, t875, p.izz_forearm_link * t874)
-            + T::fmuladd(-t37, t888, T::fmuladd(-t36, t889, t1 * t64)),
-    ) + T::fmuladd(-s_wrist_1_joint, t992, c_wrist_1_joint * t991);
-    let t996 = T::fmuladd(T::lit(0.24225), t886, T::lit(0.0265) * t884)
-        + (T::fmuladd(-p.iyy_forearm_link, t875, p.iyz_forearm_link * t874)
-            + T::fmuladd(t37, t887, -T::fmuladd(-t35, t889, t0 * t64)))
-        + T::fmuladd(
-            T::lit(0.39225),
-            t990,
-            T::fmuladd(c_wrist_1_joint, t992, s_wrist_1_joint * t991),
-        );
-    let t997 = T::fmuladd(
-        -T::lit(0.24225),
-        t885,
-        T::fmuladd(t35, t888, t0 * t63) - T::fmuladd(t36, t887, t1 * t60)
-            - T::fmuladd(-p.ixy_forearm_link, t875, p.ixz_forearm_link * t874),
-    ) + T::fmuladd(-T::lit(0.39225), t994, t993);
-    let t998 = (-T::lit(0.2125)) * t9;
-    let t999 = p.m_upper_arm_link
-        * T::fmuladd(-T::lit(0.11336), t10, T::lit(0.11336) * t10);
-    let t1000 = (-T::lit(0.425)) * t9;
-    let t1001 = dshoulder_lift_joint + dshoulder_lift_joint;
-    let t1002 = t1000 + t1000;
-    let t1003 = T::lit(0.425) * (c_elbow_joint * t1001);
-    let t1004 = s_elbow_joint * t1001;
-    let t1005 = (-T::lit(0.24225)) * t35;
-    let t1006 = t48 + t50;
-    let t1007 = p.m_forearm_link * (t49 + t1003 - t1006);
-    let t1008 = p.m_forearm_link * (t47 + T::fmuladd(-T::lit(0.425), t1004, t422));
-    let t1009 = p.m_forearm_link * (t1005 + (t1002 + t1005));
-    let t1010 = t431 + T::fmuladd(p.ixx_forearm_link, t36, -(t63 - t62));
-    let t1011 = t432 + T::fmuladd(-p.ixx_forearm_link, t35, t60 - t59);
-    let t1012 = (-T::lit(0.39225)) * t35;
-    let t1013 = t37 + t37;
-    let t1014 = T::fmuladd(T::lit(0.39225), t1013, t1003);
-    let t1015 = t1012 + (t1002 + t1012);
-    let t1016 = T::fmuladd(
-        -T::lit(0.425),
-        s_wrist_1_joint * t1004,
-        c_wrist_1_joint * t1014,
-    );
-    let t1017 = T::fmuladd(
-        -s_wrist_1_joint,
-        t1014,
-        (-T::lit(0.425)) * (c_wrist_1_joint * t1004),
-    );
-    let t1018 = (-T::lit(0.10735)) * t70;
-    let t1019 = (-T::lit(0.01634)) * t70;
-    let t1020 = t83 + t84;
-    let t1021 = p.m_wrist_1_link * (t85 + (t86 + t1016));
-    let t1022 = p.m_wrist_1_link * (t1020 + (t1017 + t1018));
-    let t1023 = p.m_wrist_1_link * (t1019 + (t1015 + t1019));
-    let t1024 = t455 + T::fmuladd(p.iyy_wrist_1_link, t70, -(t100 - t99));
-    let t1025 = T::fmuladd(-p.iyy_wrist_1_link, t69, t96 + t97) - t456;
-    let t1026 = T::fmuladd(c_wrist_2_joint, dwrist_2_joint, t461);
-    let t1027 = T::fmuladd(s_wrist_2_joint, dwrist_2_joint, t462);
-    let t1028 = (-T::lit(0.10915)) * t70;
-    let t1029 = t114 + (t115 + t1016);
-    let t1030 = t113 + (t1017 + t1028);
-    let t1031 = T::fmuladd(s_wrist_2_joint, t1015, c_wrist_2_joint * t1029);
-    let t1032 = T::fmuladd(-s_wrist_2_joint, t1029, c_wrist_2_joint * t1015);
-    let t1033 = T::fmuladd(-T::lit(0.09285), t1027, t87);
-    let t1034 = (-T::lit(0.09285)) * t1026;
-    let t1035 = T::lit(0.01634) * t1026;
-    let t1036 = s_wrist_2_joint * t108;
-    let t1037 = T::fmuladd(
-        T::lit(0.09285),
-        t1036,
-        T::lit(0.01634) * T::fmuladd(c_wrist_2_joint, t106, s_wrist_2_joint * t107),
-    );
-    let t1038 = c_wrist_2_joint * t108;
-    let t1039 = s_wrist_2_joint * t106;
-    let t1040 = t1039 + t1039;
-    let t1041 = T::fmuladd(-T::lit(0.01634), t1040, T::lit(0.09285) * t1038);
-    let t1042 = c_wrist_2_joint * t107;
-    let t1043 = T::fmuladd(
-        -T::lit(0.09285),
-        t1040,
-        -T::fmuladd(T::lit(0.09285), t1042, c_wrist_2_joint * t126),
-    );
-    let t1044 = p.m_wrist_2_link * (t1037 + (t1031 + t1033));
-    let t1045 = p.m_wrist_2_link * (t1041 + (t1032 + t1034));
-    let t1046 = p.m_wrist_2_link * (t1043 + (t1035 - t1030));
-    let t1047 = T::fmuladd(
-        c_wrist_2_joint,
-        p.ixz_wrist_2_link,
-        s_wrist_2_joint * p.ixx_wrist_2_link,
-    );
-    let t1048 = T::fmuladd(
-        c_wrist_2_joint,
-        p.izz_wrist_2_link,
-        s_wrist_2_joint * p.ixz_wrist_2_link,
-    );
-    let t1049 = T::fmuladd(
-        c_wrist_2_joint,
-        p.iyz_wrist_2_link,
-        s_wrist_2_joint * p.ixy_wrist_2_link,
-    );
-    let t1050 = T::fmuladd(-p.ixz_wrist_2_link, t1027, p.ixx_wrist_2_link * t1026) - t485
-        + T::fmuladd(-t108, t1048, T::fmuladd(-t107, t1049, c_wrist_2_joint * t140));
-    let t1051 = T::fmuladd(-p.izz_wrist_2_link, t1027, p.ixz_wrist_2_link * t1026) - t487
-        + T::fmuladd(t108, t1047, -T::fmuladd(-t106, t1049, s_wrist_2_joint * t140));
-    let t1052 = t489 - T::fmuladd(-p.iyz_wrist_2_link, t1027, p.ixy_wrist_2_link * t1026)
-        + (T::fmuladd(t106, t1048, s_wrist_2_joint * t139)
-            - T::fmuladd(t107, t1047, c_wrist_2_joint * t136));
-    let t1053 = s_wrist_2_joint * c_wrist_3_joint;
-    let t1054 = s_wrist_2_joint * s_wrist_3_joint;
-    let t1055 = T::fmuladd(
-        -dwrist_3_joint,
-        t1054,
-        T::fmuladd(c_wrist_3_joint, t1026, -t494),
-    );
-    let t1056 = T::fmuladd(
-        dwrist_3_joint,
-        t1053,
-        T::fmuladd(s_wrist_3_joint, t1026, t496),
-    );
-    let t1057 = (-T::lit(0.09465)) * t1027;
-    let t1058 = (-T::lit(0.09465)) * t1026;
-    let t1059 = T::lit(0.09465) * t1036;
-    let t1060 = T::lit(0.09465) * t1038;
-    let t1061 = T::fmuladd(-T::lit(0.09465), t1042 + t1042, (-T::lit(0.09465)) * t1040);
-    let t1062 = t1059 + (t1031 + t1057);
-    let t1063 = t1060 + (t1032 + t1058);
-    let t1064 = t1061 - t1030;
-    let t1065 = T::fmuladd(-s_wrist_3_joint, t1064, c_wrist_3_joint * t1062);
-    let t1066 = T::fmuladd(c_wrist_3_joint, t1064, s_wrist_3_joint * t1062);
-    let t1067 = (-T::lit(0.081141)) * t1056;
-    let t1068 = (-T::lit(0.081141)) * t1055;
-    let t1069 = T::fmuladd(c_wrist_2_joint, t145, t147 * t1053);
-    let t1070 = T::lit(0.081141) * t1069;
-    let t1071 = T::fmuladd(c_wrist_2_joint, t146, t147 * t1054);
-    let t1072 = (-T::lit(0.081141)) * t1071;
-    let t1073 = t145 * t1053;
-    let t1074 = t1073 + t1073;
-    let t1075 = t146 * t1054;
-    let t1076 = t1075 + t1075;
-    let t1077 = T::fmuladd(-T::lit(0.081141), t1076, (-T::lit(0.081141)) * t1074);
-    let t1078 = p.m_wrist_3_link * (t1070 + (t1065 + t1067));
-    let t1079 = p.m_wrist_3_link * (t1072 + (t1068 - t1066));
-    let t1080 = T::fmuladd(
-        c_wrist_2_joint,
-        p.ixz_wrist_3_link,
-        T::fmuladd(-p.ixy_wrist_3_link, t1054, p.ixx_wrist_3_link * t1053),
-    );
-    let t1081 = T::fmuladd(
-        c_wrist_2_joint,
-        p.iyz_wrist_3_link,
-        T::fmuladd(-p.iyy_wrist_3_link, t1054, p.ixy_wrist_3_link * t1053),
-    );
-    let t1082 = T::fmuladd(
-        c_wrist_2_joint,
-        p.izz_wrist_3_link,
-        T::fmuladd(-p.iyz_wrist_3_link, t1054, p.ixz_wrist_3_link * t1053),
-    );
-    let t1083 = T::fmuladd(
-        -p.ixz_wrist_3_link,
-        t1027,
-        T::fmuladd(-p.ixy_wrist_3_link, t1056, p.ixx_wrist_3_link * t1055),
-    )
-        - (T::fmuladd(t146, t1082, t170 * t1054)
-            + T::fmuladd(t147, t1081, c_wrist_2_joint * t169));
-    let t1084 = T::fmuladd(
-        -p.iyz_wrist_3_link,
-        t1027,
-        T::fmuladd(-p.iyy_wrist_3_link, t1056, p.ixy_wrist_3_link * t1055),
-    )
-        + (T::fmuladd(t147, t1080, c_wrist_2_joint * t166)
-            - T::fmuladd(t145, t1082, t170 * t1053));
-    let t1085 = T::fmuladd(
-        -p.izz_wrist_3_link,
-        t1027,
-        T::fmuladd(-p.iyz_wrist_3_link, t1056, p.ixz_wrist_3_link * t1055),
-    ) + (T::fmuladd(t145, t1081, t169 * t1053) + T::fmuladd(t146, t1080, t166 * t1054));
-    let t1086 = (-T::lit(0.0823)) * t1056;
-    let t1087 = (-T::lit(0.0823)) * t1055;
-    let t1088 = T::lit(0.0823) * t1069;
-    let t1089 = (-T::lit(0.0823)) * t1071;
-    let t1090 = T::fmuladd(-T::lit(0.0823), t1076, (-T::lit(0.0823)) * t1074);
-    let t1091 = t1088 + (t1065 + t1086);
-    let t1092 = t1089 + (t1087 - t1066);
-    let t1093 = t1063 + t1090;
-    let t1094 = (-T::lit(0.017)) * t1056;
-    let t1095 = (-T::lit(0.017)) * t1055;
-    let t1096 = T::lit(0.017) * t1069;
-    let t1097 = (-T::lit(0.017)) * t1071;
-    let t1098 = T::fmuladd(-T::lit(0.017), t1076, (-T::lit(0.017)) * t1074);
-    let t1099 = p.m_ft_sensor * (t1096 + (t1091 + t1094));
-    let t1100 = p.m_ft_sensor * (t1097 + (t1092 + t1095));
-    let t1101 = T::fmuladd(
-        c_wrist_2_joint,
-        p.ixz_ft_sensor,
-        T::fmuladd(-p.ixy_ft_sensor, t1054, p.ixx_ft_sensor * t1053),
-    );
-    let t1102 = T::fmuladd(
-        c_wrist_2_joint,
-        p.iyz_ft_sensor,
-        T::fmuladd(-p.iyy_ft_sensor, t1054, p.ixy_ft_sensor * t1053),
-    );
-    let t1103 = T::fmuladd(
-        c_wrist_2_joint,
-        p.izz_ft_sensor,
-        T::fmuladd(-p.iyz_ft_sensor, t1054, p.ixz_ft_sensor * t1053),
-    );
-    let t1104 = T::fmuladd(
-        -p.ixz_ft_sensor,
-        t1027,
-        T::fmuladd(-p.ixy_ft_sensor, t1056, p.ixx_ft_sensor * t1055),
-    )
-        - (T::fmuladd(t146, t1103, t186 * t1054)
-            + T::fmuladd(t147, t1102, c_wrist_2_joint * t185));
-    let t1105 = T::fmuladd(
-        -p.iyz_ft_sensor,
-        t1027,
-        T::fmuladd(-p.iyy_ft_sensor, t1056, p.ixy_ft_sensor * t1055),
-    )
-        + (T::fmuladd(t147, t1101, c_wrist_2_joint * t182)
-            - T::fmuladd(t145, t1103, t186 * t1053));
-    let t1106 = T::fmuladd(
-        -p.izz_ft_sensor,
-        t1027,
-        T::fmuladd(-p.iyz_ft_sensor, t1056, p.ixz_ft_sensor * t1055),
-    ) + (T::fmuladd(t145, t1102, t185 * t1053) + T::fmuladd(t146, t1101, t182 * t1054));
-    let t1107 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1054,
-        T::lit(0.7071067811865476) * t1053,
-    );
-    let t1108 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1054,
-        T::lit(0.7071067811865476) * t1053,
-    );
-    let t1109 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1056,
-        T::lit(0.7071067811865476) * t1055,
-    );
-    let t1110 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1056,
-        T::lit(0.7071067811865476) * t1055,
-    );
-    let t1111 = (-T::lit(0.0375)) * t1056;
-    let t1112 = (-T::lit(0.0375)) * t1055;
-    let t1113 = T::lit(0.0375) * t1069;
-    let t1114 = (-T::lit(0.0375)) * t1071;
-    let t1115 = T::fmuladd(-T::lit(0.0375), t1076, (-T::lit(0.0375)) * t1074);
-    let t1116 = t1113 + (t1091 + t1111);
-    let t1117 = t1114 + (t1092 + t1112);
-    let t1118 = T::fmuladd(-T::lit(0.003), t1027, (-T::lit(0.06)) * t1110);
-    let t1119 = T::fmuladd(-T::lit(0.06), t1109, (-T::lit(0.004)) * t1027);
-    let t1120 = T::fmuladd(T::lit(0.004), t1110, (-T::lit(0.003)) * t1109);
-    let t1121 = T::fmuladd(T::lit(0.003), c_wrist_2_joint, (-T::lit(0.06)) * t1108);
-    let t1122 = T::fmuladd(-T::lit(0.06), t1107, T::lit(0.004) * c_wrist_2_joint);
-    let t1123 = T::fmuladd(T::lit(0.004), t1108, (-T::lit(0.003)) * t1107);
-    let t1124 = T::fmuladd(t192, t1123, t205 * t1108)
-        + T::fmuladd(t147, t1122, c_wrist_2_joint * t204);
-    let t1125 = T::fmuladd(t147, t1121, c_wrist_2_joint * t201)
-        - T::fmuladd(t191, t1123, t205 * t1107);
-    let t1126 = T::fmuladd(t191, t1122, t204 * t1107)
-        + T::fmuladd(t192, t1121, t201 * t1108);
-    let t1127 = p.m_tool
-        * (T::fmuladd(
-            T::lit(0.7071067811865476),
-            t1117,
-            T::lit(0.7071067811865476) * t1116,
-        ) + t1118 - t1124);
-    let t1128 = p.m_tool
-        * (t1125
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t1116,
-                T::lit(0.7071067811865476) * t1117,
-            ) + t1119));
-    let t1129 = p.m_tool * (t1126 + (t1093 + t1115 + t1120));
-    let t1130 = T::fmuladd(
-        c_wrist_2_joint,
-        p.ixz_tool,
-        T::fmuladd(-p.ixy_tool, t1108, p.ixx_tool * t1107),
-    );
-    let t1131 = T::fmuladd(
-        c_wrist_2_joint,
-        p.iyz_tool,
-        T::fmuladd(-p.iyy_tool, t1108, p.ixy_tool * t1107),
-    );
-    let t1132 = T::fmuladd(
-        c_wrist_2_joint,
-        p.izz_tool,
-        T::fmuladd(-p.iyz_tool, t1108, p.ixz_tool * t1107),
-    );
-    let t1133 = T::fmuladd(
-        -p.ixz_tool,
-        t1027,
-        T::fmuladd(-p.ixy_tool, t1110, p.ixx_tool * t1109),
-    )
-        - (T::fmuladd(t192, t1132, t217 * t1108)
-            + T::fmuladd(t147, t1131, c_wrist_2_joint * t216));
-    let t1134 = T::fmuladd(
-        -p.iyz_tool,
-        t1027,
-        T::fmuladd(-p.iyy_tool, t1110, p.ixy_tool * t1109),
-    )
-        + (T::fmuladd(t147, t1130, c_wrist_2_joint * t213)
-            - T::fmuladd(t191, t1132, t217 * t1107));
-    let t1135 = T::fmuladd(
-        -p.izz_tool,
-        t1027,
-        T::fmuladd(-p.iyz_tool, t1110, p.ixz_tool * t1109),
-    ) + (T::fmuladd(t191, t1131, t216 * t1107) + T::fmuladd(t192, t1130, t213 * t1108));
-    let t1136 = T::fmuladd(-T::lit(0.06), t1128, (-T::lit(0.003)) * t1129) + t1133;
-    let t1137 = T::fmuladd(-T::lit(0.004), t1129, T::lit(0.06) * t1127) + t1134;
-    let t1138 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1128,
-        T::lit(0.7071067811865476) * t1127,
-    );
-    let t1139 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1128,
-        T::lit(0.7071067811865476) * t1127,
-    );
-    let t1140 = t1099 + t1138;
-    let t1141 = t1100 + t1139;
-    let t1142 = t1078 + t1140;
-    let t1143 = t1079 + t1141;
-    let t1144 = T::fmuladd(
-        p.m_wrist_3_link,
-        t1063 + t1077,
-        T::fmuladd(p.m_ft_sensor, t1093 + t1098, t1129),
-    );
-    let t1145 = T::fmuladd(-T::lit(0.081141), t1079, t1083)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t1141,
-            T::fmuladd(-T::lit(0.017), t1100, t1104)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t1139,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t1137,
-                        T::lit(0.7071067811865476) * t1136,
-                    ),
-                ),
-        );
-    let t1146 = T::fmuladd(T::lit(0.081141), t1078, t1084)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t1140,
-            T::fmuladd(T::lit(0.017), t1099, t1105)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t1138,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t1137,
-                        T::lit(0.7071067811865476) * t1136,
-                    ),
-                ),
-        );
-    let t1147 = t1085
-        + (t1106 + (T::fmuladd(T::lit(0.003), t1127, T::lit(0.004) * t1128) + t1135));
-    let t1148 = T::fmuladd(-s_wrist_3_joint, t1143, c_wrist_3_joint * t1142);
-    let t1149 = t1044 + t1148;
-    let t1150 = t1045 + t1144;
-    let t1151 = t1046 - T::fmuladd(c_wrist_3_joint, t1143, s_wrist_3_joint * t1142);
-    let t1152 = T::fmuladd(-T::lit(0.09285), t1045, T::lit(0.01634) * t1046) + t1050
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t1144,
-            T::fmuladd(-s_wrist_3_joint, t1146, c_wrist_3_joint * t1145),
-        );
-    let t1153 = T::fmuladd(T::lit(0.09285), t1044, t1051)
-        + T::fmuladd(T::lit(0.09465), t1148, t1147);
-    let t1154 = T::fmuladd(-T::lit(0.01634), t1044, t1052)
-        - T::fmuladd(c_wrist_3_joint, t1146, s_wrist_3_joint * t1145);
-    let t1155 = T::fmuladd(-s_wrist_2_joint, t1150, c_wrist_2_joint * t1149);
-    let t1156 = t1021 + t1155;
-    let t1157 = t1022 - t1151;
-    let t1158 = t1023 + T::fmuladd(c_wrist_2_joint, t1150, s_wrist_2_joint * t1149);
-    let t1159 = T::fmuladd(-T::lit(0.10735), t1022, (-T::lit(0.01634)) * t1023) + t1024
-        + T::fmuladd(
-            T::lit(0.10915),
-            t1151,
-            T::fmuladd(-s_wrist_2_joint, t1153, c_wrist_2_joint * t1152),
-        );
-    let t1160 = T::fmuladd(T::lit(0.10735), t1021, t1025)
-        + T::fmuladd(T::lit(0.10915), t1155, -t1154);
-    let t1161 = T::fmuladd(
-        T::lit(0.01634),
-        t1021,
-        T::fmuladd(c_wrist_2_joint, t1153, s_wrist_2_joint * t1152),
-    );
-    let t1162 = T::fmuladd(c_wrist_1_joint, t1157, s_wrist_1_joint * t1156);
-    let t1163 = T::fmuladd(-T::lit(0.0265), t1008, t1010)
-        + T::fmuladd(-s_wrist_1_joint, t1160, c_wrist_1_joint * t1159);
-    let t1164 = T::fmuladd(T::lit(0.24225), t1009, T::lit(0.0265) * t1007) + t1011
-        + T::fmuladd(
-            T::lit(0.39225),
-            t1158,
-            T::fmuladd(c_wrist_1_joint, t1160, s_wrist_1_joint * t1159),
-        );
-    let t1165 = T::fmuladd(
-        -T::lit(0.24225),
-        t1008,
-        T::fmuladd(-T::lit(0.39225), t1162, t1161),
-    );
-    let t1166 = p.m_forearm_link * (t49 - t1006);
-    let t1167 = p.m_forearm_link * (t47 + t422);
-    let t1168 = p.m_forearm_link * (t1005 + t1005);
-    let t1169 = t1012 + t1012;
-    let t1170 = T::lit(0.39225) * (c_wrist_1_joint * t1013);
-    let t1171 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1013);
-    let t1172 = p.m_wrist_1_link * (t85 + (t86 + t1170));
-    let t1173 = p.m_wrist_1_link * (t1020 + (t1018 + t1171));
-    let t1174 = p.m_wrist_1_link * (t1019 + (t1019 + t1169));
-    let t1175 = t114 + (t115 + t1170);
-    let t1176 = t113 + (t1028 + t1171);
-    let t1177 = T::fmuladd(s_wrist_2_joint, t1169, c_wrist_2_joint * t1175);
-    let t1178 = T::fmuladd(-s_wrist_2_joint, t1175, c_wrist_2_joint * t1169);
-    let t1179 = p.m_wrist_2_link * (t1037 + (t1033 + t1177));
-    let t1180 = p.m_wrist_2_link * (t1041 + (t1034 + t1178));
-    let t1181 = p.m_wrist_2_link * (t1043 + (t1035 - t1176));
-    let t1182 = t1059 + (t1057 + t1177);
-    let t1183 = t1060 + (t1058 + t1178);
-    let t1184 = t1061 - t1176;
-    let t1185 = T::fmuladd(-s_wrist_3_joint, t1184, c_wrist_3_joint * t1182);
-    let t1186 = T::fmuladd(c_wrist_3_joint, t1184, s_wrist_3_joint * t1182);
-    let t1187 = p.m_wrist_3_link * (t1070 + (t1067 + t1185));
-    let t1188 = p.m_wrist_3_link * (t1072 + (t1068 - t1186));
-    let t1189 = t1088 + (t1086 + t1185);
-    let t1190 = t1089 + (t1087 - t1186);
-    let t1191 = t1090 + t1183;
-    let t1192 = p.m_ft_sensor * (t1096 + (t1094 + t1189));
-    let t1193 = p.m_ft_sensor * (t1097 + (t1095 + t1190));
-    let t1194 = t1113 + (t1111 + t1189);
-    let t1195 = t1114 + (t1112 + t1190);
-    let t1196 = p.m_tool
-        * (t1118
-            + T::fmuladd(
-                T::lit(0.7071067811865476),
-                t1195,
-                T::lit(0.7071067811865476) * t1194,
-            ) - t1124);
-    let t1197 = p.m_tool
-        * (t1125
-            + (t1119
-                + T::fmuladd(
-                    -T::lit(0.7071067811865476),
-                    t1194,
-                    T::lit(0.7071067811865476) * t1195,
-                )));
-    let t1198 = p.m_tool * (t1126 + (t1120 + (t1115 + t1191)));
-    let t1199 = t1133 + T::fmuladd(-T::lit(0.06), t1197, (-T::lit(0.003)) * t1198);
-    let t1200 = t1134 + T::fmuladd(-T::lit(0.004), t1198, T::lit(0.06) * t1196);
-    let t1201 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1197,
-        T::lit(0.7071067811865476) * t1196,
-    );
-    let t1202 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1197,
-        T::lit(0.7071067811865476) * t1196,
-    );
-    let t1203 = t1192 + t1201;
-    let t1204 = t1193 + t1202;
-    let t1205 = t1187 + t1203;
-    let t1206 = t1188 + t1204;
-    let t1207 = T::fmuladd(
-        p.m_wrist_3_link,
-        t1077 + t1183,
-        T::fmuladd(p.m_ft_sensor, t1098 + t1191, t1198),
-    );
-    let t1208 = T::fmuladd(-T::lit(0.081141), t1188, t1083)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t1204,
-            T::fmuladd(-T::lit(0.017), t1193, t1104)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t1202,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t1200,
-                        T::lit(0.7071067811865476) * t1199,
-                    ),
-                ),
-        );
-    let t1209 = T::fmuladd(T::lit(0.081141), t1187, t1084)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t1203,
-            T::fmuladd(T::lit(0.017), t1192, t1105)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t1201,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t1200,
-                        T::lit(0.7071067811865476) * t1199,
-                    ),
-                ),
-        );
-    let t1210 = t1085
-        + (t1106 + (t1135 + T::fmuladd(T::lit(0.003), t1196, T::lit(0.004) * t1197)));
-    let t1211 = T::fmuladd(-s_wrist_3_joint, t1206, c_wrist_3_joint * t1205);
-    let t1212 = t1179 + t1211;
-    let t1213 = t1180 + t1207;
-    let t1214 = t1181 - T::fmuladd(c_wrist_3_joint, t1206, s_wrist_3_joint * t1205);
-    let t1215 = t1050 + T::fmuladd(-T::lit(0.09285), t1180, T::lit(0.01634) * t1181)
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t1207,
-            T::fmuladd(-s_wrist_3_joint, t1209, c_wrist_3_joint * t1208),
-        );
-    let t1216 = T::fmuladd(T::lit(0.09285), t1179, t1051)
-        + T::fmuladd(T::lit(0.09465), t1211, t1210);
-    let t1217 = T::fmuladd(-T::lit(0.01634), t1179, t1052)
-        - T::fmuladd(c_wrist_3_joint, t1209, s_wrist_3_joint * t1208);
-    let t1218 = T::fmuladd(-s_wrist_2_joint, t1213, c_wrist_2_joint * t1212);
-    let t1219 = t1172 + t1218;
-    let t1220 = t1173 - t1214;
-    let t1221 = t1174 + T::fmuladd(c_wrist_2_joint, t1213, s_wrist_2_joint * t1212);
-    let t1222 = t1024 + T::fmuladd(-T::lit(0.10735), t1173, (-T::lit(0.01634)) * t1174)
-        + T::fmuladd(
-            T::lit(0.10915),
-            t1214,
-            T::fmuladd(-s_wrist_2_joint, t1216, c_wrist_2_joint * t1215),
-        );
-    let t1223 = T::fmuladd(T::lit(0.10735), t1172, t1025)
-        + T::fmuladd(T::lit(0.10915), t1218, -t1217);
-    let t1224 = T::fmuladd(
-        T::lit(0.01634),
-        t1172,
-        T::fmuladd(c_wrist_2_joint, t1216, s_wrist_2_joint * t1215),
-    );
-    let t1225 = T::fmuladd(c_wrist_1_joint, t1220, s_wrist_1_joint * t1219);
-    let t1226 = T::fmuladd(-T::lit(0.0265), t1167, t1010)
-        + T::fmuladd(-s_wrist_1_joint, t1223, c_wrist_1_joint * t1222);
-    let t1227 = t1011 + T::fmuladd(T::lit(0.24225), t1168, T::lit(0.0265) * t1166)
-        + T::fmuladd(
-            T::lit(0.39225),
-            t1221,
-            T::fmuladd(c_wrist_1_joint, t1223, s_wrist_1_joint * t1222),
-        );
-    let t1228 = T::fmuladd(
-        -T::lit(0.24225),
-        t1167,
-        T::fmuladd(-T::lit(0.39225), t1225, t1224),
-    );
-    let t1229 = p.m_wrist_1_link * (t85 + t86);
-    let t1230 = p.m_wrist_1_link * (t1018 + t1020);
-    let t1231 = p.m_wrist_1_link * (t1019 + t1019);
-    let t1232 = t114 + t115;
-    let t1233 = t113 + t1028;
-    let t1234 = c_wrist_2_joint * t1232;
-    let t1235 = s_wrist_2_joint * t1232;
-    let t1236 = p.m_wrist_2_link * (t1037 + (t1033 + t1234));
-    let t1237 = p.m_wrist_2_link * (t1041 + (t1034 - t1235));
-    let t1238 = p.m_wrist_2_link * (t1043 + (t1035 - t1233));
-    let t1239 = t1059 + (t1057 + t1234);
-    let t1240 = t1060 + (t1058 - t1235);
-    let t1241 = t1061 - t1233;
-    let t1242 = T::fmuladd(-s_wrist_3_joint, t1241, c_wrist_3_joint * t1239);
-    let t1243 = T::fmuladd(c_wrist_3_joint, t1241, s_wrist_3_joint * t1239);
-    let t1244 = p.m_wrist_3_link * (t1070 + (t1067 + t1242));
-    let t1245 = p.m_wrist_3_link * (t1072 + (t1068 - t1243));
-    let t1246 = t1088 + (t1086 + t1242);
-    let t1247 = t1089 + (t1087 - t1243);
-    let t1248 = t1090 + t1240;
-    let t1249 = p.m_ft_sensor * (t1096 + (t1094 + t1246));
-    let t1250 = p.m_ft_sensor * (t1097 + (t1095 + t1247));
-    let t1251 = t1113 + (t1111 + t1246);
-    let t1252 = t1114 + (t1112 + t1247);
-    let t1253 = p.m_tool
-        * (t1118
-            + T::fmuladd(
-                T::lit(0.7071067811865476),
-                t1252,
-                T::lit(0.7071067811865476) * t1251,
-            ) - t1124);
-    let t1254 = p.m_tool
-        * (t1125
-            + (t1119
-                + T::fmuladd(
-                    -T::lit(0.7071067811865476),
-                    t1251,
-                    T::lit(0.7071067811865476) * t1252,
-                )));
-    let t1255 = p.m_tool * (t1126 + (t1120 + (t1115 + t1248)));
-    let t1256 = t1133 + T::fmuladd(-T::lit(0.06), t1254, (-T::lit(0.003)) * t1255);
-    let t1257 = t1134 + T::fmuladd(-T::lit(0.004), t1255, T::lit(0.06) * t1253);
-    let t1258 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1254,
-        T::lit(0.7071067811865476) * t1253,
-    );
-    let t1259 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1254,
-        T::lit(0.7071067811865476) * t1253,
-    );
-    let t1260 = t1249 + t1258;
-    let t1261 = t1250 + t1259;
-    let t1262 = t1244 + t1260;
-    let t1263 = t1245 + t1261;
-    let t1264 = T::fmuladd(
-        p.m_wrist_3_link,
-        t1077 + t1240,
-        T::fmuladd(p.m_ft_sensor, t1098 + t1248, t1255),
-    );
-    let t1265 = T::fmuladd(-T::lit(0.081141), t1245, t1083)
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t1261,
-            T::fmuladd(-T::lit(0.017), t1250, t1104)
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t1259,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t1257,
-                        T::lit(0.7071067811865476) * t1256,
-                    ),
-                ),
-        );
-    let t1266 = T::fmuladd(T::lit(0.081141), t1244, t1084)
-        + T::fmuladd(
-            T::lit(0.0823),
-            t1260,
-            T::fmuladd(T::lit(0.017), t1249, t1105)
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t1258,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t1257,
-                        T::lit(0.7071067811865476) * t1256,
-                    ),
-                ),
-        );
-    let t1267 = t1085
-        + (t1106 + (t1135 + T::fmuladd(T::lit(0.003), t1253, T::lit(0.004) * t1254)));
-    let t1268 = T::fmuladd(-s_wrist_3_joint, t1263, c_wrist_3_joint * t1262);
-    let t1269 = t1236 + t1268;
-    let t1270 = t1237 + t1264;
-    let t1271 = t1238 - T::fmuladd(c_wrist_3_joint, t1263, s_wrist_3_joint * t1262);
-    let t1272 = t1050 + T::fmuladd(-T::lit(0.09285), t1237, T::lit(0.01634) * t1238)
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t1264,
-            T::fmuladd(-s_wrist_3_joint, t1266, c_wrist_3_joint * t1265),
-        );
-    let t1273 = T::fmuladd(T::lit(0.09285), t1236, t1051)
-        + T::fmuladd(T::lit(0.09465), t1268, t1267);
-    let t1274 = T::fmuladd(-T::lit(0.01634), t1236, t1052)
-        - T::fmuladd(c_wrist_3_joint, t1266, s_wrist_3_joint * t1265);
-    let t1275 = T::fmuladd(-s_wrist_2_joint, t1270, c_wrist_2_joint * t1269);
-    let t1276 = t1229 + t1275;
-    let t1277 = t1230 - t1271;
-    let t1278 = t1231 + T::fmuladd(c_wrist_2_joint, t1270, s_wrist_2_joint * t1269);
-    let t1279 = t1024 + T::fmuladd(-T::lit(0.10735), t1230, (-T::lit(0.01634)) * t1231)
-        + T::fmuladd(
-            T::lit(0.10915),
-            t1271,
-            T::fmuladd(-s_wrist_2_joint, t1273, c_wrist_2_joint * t1272),
-        );
-    let t1280 = T::fmuladd(T::lit(0.10735), t1229, t1025)
-        + T::fmuladd(T::lit(0.10915), t1275, -t1274);
-    let t1281 = T::fmuladd(
-        T::lit(0.01634),
-        t1229,
-        T::fmuladd(c_wrist_2_joint, t1273, s_wrist_2_joint * t1272),
-    );
-    let t1282 = T::fmuladd(c_wrist_1_joint, t1277, s_wrist_1_joint * t1276);
-    let t1283 = T::fmuladd(-s_wrist_1_joint, t1280, c_wrist_1_joint * t1279);
-    let t1284 = T::fmuladd(
-        T::lit(0.39225),
-        t1278,
-        T::fmuladd(c_wrist_1_joint, t1280, s_wrist_1_joint * t1279),
-    );
-    let t1285 = T::fmuladd(-T::lit(0.39225), t1282, t1281);
-    let t1286 = T::lit(0.01634) * t107;
-    let t1287 = p.m_wrist_2_link
-        * T::fmuladd(-T::lit(0.09285), t106, T::lit(0.09285) * t106);
-    let t1288 = p.m_wrist_2_link * T::fmuladd(-T::lit(0.09285), t107, t125 + t126);
-    let t1289 = p.m_wrist_2_link * (t1286 + t1286);
-    let t1290 = T::fmuladd(-c_wrist_3_joint, dwrist_3_joint, t739);
-    let t1291 = T::fmuladd(-s_wrist_3_joint, dwrist_3_joint, t740);
-    let t1292 = T::fmuladd(-T::lit(0.09465), t106, T::lit(0.09465) * t106);
-    let t1293 = T::fmuladd(-T::lit(0.09465), t107, T::lit(0.09465) * t107);
-    let t1294 = c_wrist_3_joint * t1292;
-    let t1295 = s_wrist_3_joint * t1292;
-    let t1296 = s_wrist_3_joint * t147;
-    let t1297 = c_wrist_3_joint * t147;
-    let t1298 = s_wrist_3_joint * t145;
-    let t1299 = t1298 + t1298;
-    let t1300 = c_wrist_3_joint * t146;
-    let t1301 = t1300 + t1300;
-    let t1302 = p.m_wrist_3_link
-        * T::fmuladd(
-            -T::lit(0.081141),
-            t1296,
-            T::fmuladd(-T::lit(0.081141), t1291, t1294),
-        );
-    let t1303 = p.m_wrist_3_link
-        * T::fmuladd(
-            -T::lit(0.081141),
-            t1297,
-            T::fmuladd(-T::lit(0.081141), t1290, -t1295),
-        );
-    let t1304 = T::fmuladd(
-        c_wrist_3_joint,
-        p.ixy_wrist_3_link,
-        s_wrist_3_joint * p.ixx_wrist_3_link,
-    );
-    let t1305 = T::fmuladd(
-        c_wrist_3_joint,
-        p.iyy_wrist_3_link,
-        s_wrist_3_joint * p.ixy_wrist_3_link,
-    );
-    let t1306 = T::fmuladd(
-        c_wrist_3_joint,
-        p.iyz_wrist_3_link,
-        s_wrist_3_joint * p.ixz_wrist_3_link,
-    );
-    let t1307 = T::fmuladd(
-        -T::lit(0.0823),
-        t1296,
-        T::fmuladd(-T::lit(0.0823), t1291, t1294),
-    );
-    let t1308 = T::fmuladd(
-        -T::lit(0.0823),
-        t1297,
-        T::fmuladd(-T::lit(0.0823), t1290, -t1295),
-    );
-    let t1309 = t1293 + T::fmuladd(-T::lit(0.0823), t1301, T::lit(0.0823) * t1299);
-    let t1310 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t1296, T::fmuladd(-T::lit(0.017), t1291, t1307));
-    let t1311 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t1297, T::fmuladd(-T::lit(0.017), t1290, t1308));
-    let t1312 = T::fmuladd(
-        c_wrist_3_joint,
-        p.ixy_ft_sensor,
-        s_wrist_3_joint * p.ixx_ft_sensor,
-    );
-    let t1313 = T::fmuladd(
-        c_wrist_3_joint,
-        p.iyy_ft_sensor,
-        s_wrist_3_joint * p.ixy_ft_sensor,
-    );
-    let t1314 = T::fmuladd(
-        c_wrist_3_joint,
-        p.iyz_ft_sensor,
-        s_wrist_3_joint * p.ixz_ft_sensor,
-    );
-    let t1315 = T::fmuladd(
-        c_wrist_3_joint,
-        T::lit(0.7071067811865476),
-        s_wrist_3_joint * T::lit(0.7071067811865476),
-    );
-    let t1316 = T::fmuladd(
-        -s_wrist_3_joint,
-        T::lit(0.7071067811865476),
-        c_wrist_3_joint * T::lit(0.7071067811865476),
-    );
-    let t1317 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1291,
-        T::lit(0.7071067811865476) * t1290,
-    );
-    let t1318 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1291,
-        T::lit(0.7071067811865476) * t1290,
-    );
-    let t1319 = T::fmuladd(
-        -T::lit(0.0375),
-        t1296,
-        T::fmuladd(-T::lit(0.0375), t1291, t1307),
-    );
-    let t1320 = T::fmuladd(
-        -T::lit(0.0375),
-        t1297,
-        T::fmuladd(-T::lit(0.0375), t1290, t1308),
-    );
-    let t1321 = T::fmuladd(T::lit(0.004), t1316, T::lit(0.003) * t1315);
-    let t1322 = p.m_tool
-        * (T::fmuladd(
-            T::lit(0.7071067811865476),
-            t1320,
-            T::lit(0.7071067811865476) * t1319,
-        ) + T::fmuladd(-T::lit(0.06), t1318, t778)
-            - T::fmuladd(
-                T::lit(0.06),
-                t147 * t1315,
-                T::fmuladd(t192, t1321, t205 * t1316),
-            ));
-    let t1323 = p.m_tool
-        * (T::fmuladd(
-            -T::lit(0.06),
-            t147 * t1316,
-            -T::fmuladd(-t205, t1315, t191 * t1321),
-        )
-            + (T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t1319,
-                T::lit(0.7071067811865476) * t1320,
-            ) + T::fmuladd(-T::lit(0.06), t1317, t780)));
-    let t1324 = p.m_tool
-        * (T::fmuladd(-t204, t1315, T::lit(0.06) * (t191 * t1315))
-            + T::fmuladd(-T::lit(0.06), t192 * t1316, t201 * t1316)
-            + (t1309 + T::fmuladd(-T::lit(0.0375), t1301, T::lit(0.0375) * t1299)
-                + T::fmuladd(T::lit(0.004), t1318, (-T::lit(0.003)) * t1317)));
-    let t1325 = T::fmuladd(p.ixy_tool, t1316, p.ixx_tool * t1315);
-    let t1326 = T::fmuladd(p.iyy_tool, t1316, p.ixy_tool * t1315);
-    let t1327 = T::fmuladd(p.iyz_tool, t1316, p.ixz_tool * t1315);
-    let t1328 = T::fmuladd(-T::lit(0.06), t1323, (-T::lit(0.003)) * t1324)
-        + (T::fmuladd(-p.ixy_tool, t1318, p.ixx_tool * t1317) - t786
-            - T::fmuladd(-t147, t1326, T::fmuladd(-t192, t1327, t217 * t1316)));
-    let t1329 = T::fmuladd(-T::lit(0.004), t1324, T::lit(0.06) * t1322)
-        + (T::fmuladd(-p.iyy_tool, t1318, p.ixy_tool * t1317) - t788
-            + T::fmuladd(-t147, t1325, T::fmuladd(t191, t1327, t217 * t1315)));
-    let t1330 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1323,
-        T::lit(0.7071067811865476) * t1322,
-    );
-    let t1331 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1323,
-        T::lit(0.7071067811865476) * t1322,
-    );
-    let t1332 = t1310 + t1330;
-    let t1333 = t1311 + t1331;
-    let t1334 = t1302 + t1332;
-    let t1335 = t1303 + t1333;
-    let t1336 = T::fmuladd(
-        p.m_wrist_3_link,
-        t1293 + T::fmuladd(-T::lit(0.081141), t1301, T::lit(0.081141) * t1299),
-        T::fmuladd(
-            p.m_ft_sensor,
-            t1309 + T::fmuladd(-T::lit(0.017), t1301, T::lit(0.017) * t1299),
-            t1324,
-        ),
-    );
-    let t1337 = T::fmuladd(
-        -T::lit(0.081141),
-        t1303,
-        T::fmuladd(-p.ixy_wrist_3_link, t1291, p.ixx_wrist_3_link * t1290) - t755
-            - T::fmuladd(-t147, t1305, T::fmuladd(-t146, t1306, c_wrist_3_joint * t170)),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t1333,
-            T::fmuladd(
-                -T::lit(0.017),
-                t1311,
-                T::fmuladd(-p.ixy_ft_sensor, t1291, p.ixx_ft_sensor * t1290) - t766
-                    - T::fmuladd(
-                        -t147,
-                        t1313,
-                        T::fmuladd(-t146, t1314, c_wrist_3_joint * t186),
-                    ),
-            )
-                + T::fmuladd(
-                    -T::lit(0.0375),
-                    t1331,
-                    T::fmuladd(
-                        -T::lit(0.7071067811865476),
-                        t1329,
-                        T::lit(0.7071067811865476) * t1328,
-                    ),
-                ),
-        );
-    let t1338 = T::fmuladd(
-        T::lit(0.081141),
-        t1302,
-        T::fmuladd(-p.iyy_wrist_3_link, t1291, p.ixy_wrist_3_link * t1290) - t757
-            + T::fmuladd(-t147, t1304, T::fmuladd(t145, t1306, s_wrist_3_joint * t170)),
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t1332,
-            T::fmuladd(
-                T::lit(0.017),
-                t1310,
-                T::fmuladd(-p.iyy_ft_sensor, t1291, p.ixy_ft_sensor * t1290) - t768
                     + T::fmuladd(
-                        -t147,
-                        t1312,
-                        T::fmuladd(t145, t1314, s_wrist_3_joint * t186),
+                        -T::lit(0.0375),
+                        t1333,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t1331,
+                            T::lit(0.7071067811865476) * t1330,
+                        ),
                     ),
-            )
+            );
+        let t1340 = T::fmuladd(
+            T::lit(0.081141),
+            t1304,
+            T::fmuladd(-p.iyy_wrist_3_link, t1293, p.ixy_wrist_3_link * t1292) - t758
                 + T::fmuladd(
-                    T::lit(0.0375),
-                    t1330,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t1329,
-                        T::lit(0.7071067811865476) * t1328,
-                    ),
+                    -t147,
+                    t1306,
+                    T::fmuladd(t145, t1308, s_wrist_3_joint * t170),
                 ),
-        );
-    let t1339 = T::fmuladd(-p.iyz_wrist_3_link, t1291, p.ixz_wrist_3_link * t1290) - t759
-        + (T::fmuladd(-t146, t1304, c_wrist_3_joint * t166)
-            - T::fmuladd(t145, t1305, s_wrist_3_joint * t169))
-        + (T::fmuladd(-p.iyz_ft_sensor, t1291, p.ixz_ft_sensor * t1290) - t770
-            + (T::fmuladd(-t146, t1312, c_wrist_3_joint * t182)
-                - T::fmuladd(t145, t1313, s_wrist_3_joint * t185))
-            + (T::fmuladd(T::lit(0.003), t1322, T::lit(0.004) * t1323)
-                + (T::fmuladd(-p.iyz_tool, t1318, p.ixz_tool * t1317) - t790
-                    + (T::fmuladd(-t192, t1325, t213 * t1316)
-                        - T::fmuladd(t191, t1326, t216 * t1315)))));
-    let t1340 = T::fmuladd(-s_wrist_3_joint, t1335, c_wrist_3_joint * t1334);
-    let t1341 = t1287 + t1340;
-    let t1342 = t1288 + t1336;
-    let t1343 = t1289 - T::fmuladd(c_wrist_3_joint, t1335, s_wrist_3_joint * t1334);
-    let t1344 = T::fmuladd(-T::lit(0.09285), t1288, T::lit(0.01634) * t1289)
-        + (t736 + T::fmuladd(p.iyy_wrist_2_link, t107, -(t139 - t138)))
-        + T::fmuladd(
-            -T::lit(0.09465),
-            t1336,
-            T::fmuladd(-s_wrist_3_joint, t1338, c_wrist_3_joint * t1337),
-        );
-    let t1345 = T::fmuladd(
-        T::lit(0.09285),
-        t1287,
-        t737 + T::fmuladd(-p.iyy_wrist_2_link, t106, t136 - t135),
-    ) + T::fmuladd(T::lit(0.09465), t1340, t1339);
-    let t1346 = T::fmuladd(
-        -T::lit(0.01634),
-        t1287,
-        -T::fmuladd(c_wrist_3_joint, t1338, s_wrist_3_joint * t1337),
-    );
-    let t1347 = T::fmuladd(-s_wrist_2_joint, t1342, c_wrist_2_joint * t1341);
-    let t1348 = T::fmuladd(c_wrist_2_joint, t1342, s_wrist_2_joint * t1341);
-    let t1349 = T::fmuladd(c_wrist_2_joint, t1345, s_wrist_2_joint * t1344);
-    let t1350 = T::fmuladd(
-        T::lit(0.10915),
-        t1343,
-        T::fmuladd(-s_wrist_2_joint, t1345, c_wrist_2_joint * t1344),
-    );
-    let t1351 = T::fmuladd(T::lit(0.10915), t1347, -t1346);
-    let t1352 = T::fmuladd(-c_wrist_1_joint, t1343, s_wrist_1_joint * t1347);
-    let t1353 = T::fmuladd(-s_wrist_1_joint, t1351, c_wrist_1_joint * t1350);
-    let t1354 = T::fmuladd(
-        T::lit(0.39225),
-        t1348,
-        T::fmuladd(c_wrist_1_joint, t1351, s_wrist_1_joint * t1350),
-    );
-    let t1355 = T::fmuladd(-T::lit(0.39225), t1352, t1349);
-    let t1356 = p.m_wrist_3_link
-        * T::fmuladd(-T::lit(0.081141), t145, T::lit(0.081141) * t145);
-    let t1357 = p.m_wrist_3_link
-        * T::fmuladd(T::lit(0.081141), t146, (-T::lit(0.081141)) * t146);
-    let t1358 = T::fmuladd(-T::lit(0.0823), t145, T::lit(0.0823) * t145);
-    let t1359 = T::fmuladd(T::lit(0.0823), t146, (-T::lit(0.0823)) * t146);
-    let t1360 = p.m_ft_sensor
-        * T::fmuladd(T::lit(0.017), t145, T::fmuladd(-T::lit(0.017), t145, t1358));
-    let t1361 = p.m_ft_sensor
-        * T::fmuladd(-T::lit(0.017), t146, T::fmuladd(T::lit(0.017), t146, t1359));
-    let t1362 = T::fmuladd(
-        T::lit(0.0375),
-        t145,
-        T::fmuladd(-T::lit(0.0375), t145, t1358),
-    );
-    let t1363 = T::fmuladd(
-        -T::lit(0.0375),
-        t146,
-        T::fmuladd(T::lit(0.0375), t146, t1359),
-    );
-    let t1364 = p.m_tool
-        * (t203
+        )
             + T::fmuladd(
-                T::lit(0.7071067811865476),
-                t1363,
-                T::lit(0.7071067811865476) * t1362,
-            ) - (t202 + t204));
-    let t1365 = p.m_tool
-        * (t200 + t201
-            + T::fmuladd(
-                T::lit(0.06),
-                t192,
+                T::lit(0.0823),
+                t1334,
                 T::fmuladd(
-                    -T::lit(0.7071067811865476),
-                    t1362,
-                    T::lit(0.7071067811865476) * t1363,
-                ),
-            ));
-    let t1366 = p.m_tool * (t833 + t833);
-    let t1367 = T::fmuladd(T::lit(0.003), t1364, T::lit(0.004) * t1365);
-    let t1368 = T::fmuladd(-T::lit(0.06), t1365, (-T::lit(0.003)) * t1366)
-        - (t838 + T::fmuladd(p.izz_tool, t192, t215 + t216));
-    let t1369 = T::fmuladd(-T::lit(0.004), t1366, T::lit(0.06) * t1364)
-        + (T::fmuladd(-p.izz_tool, t191, t212 + t213) - t839);
-    let t1370 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t1365,
-        T::lit(0.7071067811865476) * t1364,
-    );
-    let t1371 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t1365,
-        T::lit(0.7071067811865476) * t1364,
-    );
-    let t1372 = t1360 + t1370;
-    let t1373 = t1361 + t1371;
-    let t1374 = t1356 + t1372;
-    let t1375 = t1357 + t1373;
-    let t1376 = T::fmuladd(
-        -T::lit(0.081141),
-        t1357,
-        -(t823 + T::fmuladd(p.izz_wrist_3_link, t146, t168 + t169)),
-    )
-        + T::fmuladd(
-            -T::lit(0.0823),
-            t1373,
-            T::fmuladd(
-                -T::lit(0.017),
-                t1361,
-                -(t829 + T::fmuladd(p.izz_ft_sensor, t146, t184 + t185)),
-            )
+                    T::lit(0.017),
+                    t1312,
+                    T::fmuladd(-p.iyy_ft_sensor, t1293, p.ixy_ft_sensor * t1292) - t769
+                        + T::fmuladd(
+                            -t147,
+                            t1314,
+                            T::fmuladd(t145, t1316, s_wrist_3_joint * t186),
+                        ),
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t1332,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t1331,
+                            T::lit(0.7071067811865476) * t1330,
+                        ),
+                    ),
+            );
+        let t1341 = T::fmuladd(-p.iyz_wrist_3_link, t1293, p.ixz_wrist_3_link * t1292)
+            - t760
+            + (T::fmuladd(-t146, t1306, c_wrist_3_joint * t166)
+                - T::fmuladd(t145, t1307, s_wrist_3_joint * t169))
+            + (T::fmuladd(-p.iyz_ft_sensor, t1293, p.ixz_ft_sensor * t1292) - t771
+                + (T::fmuladd(-t146, t1314, c_wrist_3_joint * t182)
+                    - T::fmuladd(t145, t1315, s_wrist_3_joint * t185))
+                + (T::fmuladd(T::lit(0.003), t1324, T::lit(0.004) * t1325)
+                    + (T::fmuladd(-p.iyz_tool, t1320, p.ixz_tool * t1319) - t791
+                        + (T::fmuladd(-t192, t1327, t213 * t1318)
+                            - T::fmuladd(t191, t1328, t216 * t1317)))));
+        let t1342 = T::fmuladd(-s_wrist_3_joint, t1337, c_wrist_3_joint * t1336);
+        let t1343 = t1289 + t1342;
+        let t1344 = t1290 + t1338;
+        let t1345 = t1291 - T::fmuladd(c_wrist_3_joint, t1337, s_wrist_3_joint * t1336);
+        let t1346 = T::fmuladd(-T::lit(0.09285), t1290, T::lit(0.01634) * t1291)
+            + (t737 + T::fmuladd(p.iyy_wrist_2_link, t107, -(t139 - t138)))
+            + T::fmuladd(
+                -T::lit(0.09465),
+                t1338,
+                T::fmuladd(-s_wrist_3_joint, t1340, c_wrist_3_joint * t1339),
+            );
+        let t1347 = T::fmuladd(
+            T::lit(0.09285),
+            t1289,
+            t738 + T::fmuladd(-p.iyy_wrist_2_link, t106, t136 - t135),
+        ) + T::fmuladd(T::lit(0.09465), t1342, t1341);
+        let t1348 = T::fmuladd(
+            -T::lit(0.01634),
+            t1289,
+            -T::fmuladd(c_wrist_3_joint, t1340, s_wrist_3_joint * t1339),
+        );
+        let t1349 = T::fmuladd(-s_wrist_2_joint, t1344, c_wrist_2_joint * t1343);
+        let t1350 = T::fmuladd(c_wrist_2_joint, t1344, s_wrist_2_joint * t1343);
+        let t1351 = T::fmuladd(c_wrist_2_joint, t1347, s_wrist_2_joint * t1346);
+        let t1352 = T::fmuladd(
+            T::lit(0.10915),
+            t1345,
+            T::fmuladd(-s_wrist_2_joint, t1347, c_wrist_2_joint * t1346),
+        );
+        let t1353 = T::fmuladd(T::lit(0.10915), t1349, -t1348);
+        let t1354 = T::fmuladd(-c_wrist_1_joint, t1345, s_wrist_1_joint * t1349);
+        let t1355 = T::fmuladd(-s_wrist_1_joint, t1353, c_wrist_1_joint * t1352);
+        let t1356 = T::fmuladd(
+            T::lit(0.39225),
+            t1350,
+            T::fmuladd(c_wrist_1_joint, t1353, s_wrist_1_joint * t1352),
+        );
+        let t1357 = T::fmuladd(-T::lit(0.39225), t1354, t1351);
+        let t1358 = p.m_wrist_3_link
+            * T::fmuladd(-T::lit(0.081141), t145, T::lit(0.081141) * t145);
+        let t1359 = p.m_wrist_3_link
+            * T::fmuladd(T::lit(0.081141), t146, (-T::lit(0.081141)) * t146);
+        let t1360 = T::fmuladd(-T::lit(0.0823), t145, T::lit(0.0823) * t145);
+        let t1361 = T::fmuladd(T::lit(0.0823), t146, (-T::lit(0.0823)) * t146);
+        let t1362 = p.m_ft_sensor
+            * T::fmuladd(T::lit(0.017), t145, T::fmuladd(-T::lit(0.017), t145, t1360));
+        let t1363 = p.m_ft_sensor
+            * T::fmuladd(-T::lit(0.017), t146, T::fmuladd(T::lit(0.017), t146, t1361));
+        let t1364 = T::fmuladd(
+            T::lit(0.0375),
+            t145,
+            T::fmuladd(-T::lit(0.0375), t145, t1360),
+        );
+        let t1365 = T::fmuladd(
+            -T::lit(0.0375),
+            t146,
+            T::fmuladd(T::lit(0.0375), t146, t1361),
+        );
+        let t1366 = p.m_tool
+            * (t203
                 + T::fmuladd(
-                    -T::lit(0.0375),
-                    t1371,
+                    T::lit(0.7071067811865476),
+                    t1365,
+                    T::lit(0.7071067811865476) * t1364,
+                ) - (t202 + t204));
+        let t1367 = p.m_tool
+            * (t200 + t201
+                + T::fmuladd(
+                    T::lit(0.06),
+                    t192,
                     T::fmuladd(
                         -T::lit(0.7071067811865476),
-                        t1369,
-                        T::lit(0.7071067811865476) * t1368,
+                        t1364,
+                        T::lit(0.7071067811865476) * t1365,
                     ),
-                ),
+                ));
+        let t1368 = p.m_tool * (t834 + t834);
+        let t1369 = T::fmuladd(T::lit(0.003), t1366, T::lit(0.004) * t1367);
+        let t1370 = T::fmuladd(-T::lit(0.06), t1367, (-T::lit(0.003)) * t1368)
+            - (t839 + T::fmuladd(p.izz_tool, t192, t215 + t216));
+        let t1371 = T::fmuladd(-T::lit(0.004), t1368, T::lit(0.06) * t1366)
+            + (T::fmuladd(-p.izz_tool, t191, t212 + t213) - t840);
+        let t1372 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t1367,
+            T::lit(0.7071067811865476) * t1366,
         );
-    let t1377 = T::fmuladd(
-        T::lit(0.081141),
-        t1356,
-        T::fmuladd(-p.izz_wrist_3_link, t145, t165 + t166) - t824,
-    )
-        + T::fmuladd(
-            T::lit(0.0823),
-            t1372,
-            T::fmuladd(
-                T::lit(0.017),
-                t1360,
-                T::fmuladd(-p.izz_ft_sensor, t145, t181 + t182) - t830,
-            )
-                + T::fmuladd(
-                    T::lit(0.0375),
-                    t1370,
-                    T::fmuladd(
-                        T::lit(0.7071067811865476),
-                        t1369,
-                        T::lit(0.7071067811865476) * t1368,
+        let t1373 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t1367,
+            T::lit(0.7071067811865476) * t1366,
+        );
+        let t1374 = t1362 + t1372;
+        let t1375 = t1363 + t1373;
+        let t1376 = t1358 + t1374;
+        let t1377 = t1359 + t1375;
+        let t1378 = T::fmuladd(
+            -T::lit(0.081141),
+            t1359,
+            -(t824 + T::fmuladd(p.izz_wrist_3_link, t146, t168 + t169)),
+        )
+            + T::fmuladd(
+                -T::lit(0.0823),
+                t1375,
+                T::fmuladd(
+                    -T::lit(0.017),
+                    t1363,
+                    -(t830 + T::fmuladd(p.izz_ft_sensor, t146, t184 + t185)),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0375),
+                        t1373,
+                        T::fmuladd(
+                            -T::lit(0.7071067811865476),
+                            t1371,
+                            T::lit(0.7071067811865476) * t1370,
+                        ),
                     ),
-                ),
+            );
+        let t1379 = T::fmuladd(
+            T::lit(0.081141),
+            t1358,
+            T::fmuladd(-p.izz_wrist_3_link, t145, t165 + t166) - t825,
+        )
+            + T::fmuladd(
+                T::lit(0.0823),
+                t1374,
+                T::fmuladd(
+                    T::lit(0.017),
+                    t1362,
+                    T::fmuladd(-p.izz_ft_sensor, t145, t181 + t182) - t831,
+                )
+                    + T::fmuladd(
+                        T::lit(0.0375),
+                        t1372,
+                        T::fmuladd(
+                            T::lit(0.7071067811865476),
+                            t1371,
+                            T::lit(0.7071067811865476) * t1370,
+                        ),
+                    ),
+            );
+        let t1380 = T::fmuladd(-s_wrist_3_joint, t1377, c_wrist_3_joint * t1376);
+        let t1381 = T::fmuladd(c_wrist_3_joint, t1377, s_wrist_3_joint * t1376);
+        let t1382 = T::fmuladd(c_wrist_3_joint, t1379, s_wrist_3_joint * t1378);
+        let t1383 = T::fmuladd(
+            -T::lit(0.09465),
+            t1368,
+            T::fmuladd(-s_wrist_3_joint, t1379, c_wrist_3_joint * t1378),
         );
-    let t1378 = T::fmuladd(-s_wrist_3_joint, t1375, c_wrist_3_joint * t1374);
-    let t1379 = T::fmuladd(c_wrist_3_joint, t1375, s_wrist_3_joint * t1374);
-    let t1380 = T::fmuladd(c_wrist_3_joint, t1377, s_wrist_3_joint * t1376);
-    let t1381 = T::fmuladd(
-        -T::lit(0.09465),
-        t1366,
-        T::fmuladd(-s_wrist_3_joint, t1377, c_wrist_3_joint * t1376),
-    );
-    let t1382 = T::fmuladd(T::lit(0.09465), t1378, t1367);
-    let t1383 = T::fmuladd(-s_wrist_2_joint, t1366, c_wrist_2_joint * t1378);
-    let t1384 = T::fmuladd(c_wrist_2_joint, t1366, s_wrist_2_joint * t1378);
-    let t1385 = T::fmuladd(c_wrist_2_joint, t1382, s_wrist_2_joint * t1381);
-    let t1386 = T::fmuladd(
-        -T::lit(0.10915),
-        t1379,
-        T::fmuladd(-s_wrist_2_joint, t1382, c_wrist_2_joint * t1381),
-    );
-    let t1387 = T::fmuladd(T::lit(0.10915), t1383, t1380);
-    let t1388 = T::fmuladd(c_wrist_1_joint, t1379, s_wrist_1_joint * t1383);
-    let t1389 = T::fmuladd(-s_wrist_1_joint, t1387, c_wrist_1_joint * t1386);
-    let t1390 = T::fmuladd(
-        T::lit(0.39225),
-        t1384,
-        T::fmuladd(c_wrist_1_joint, t1387, s_wrist_1_joint * t1386),
-    );
-    let t1391 = T::fmuladd(-T::lit(0.39225), t1388, t1385);
+        let t1384 = T::fmuladd(T::lit(0.09465), t1380, t1369);
+        let t1385 = T::fmuladd(-s_wrist_2_joint, t1368, c_wrist_2_joint * t1380);
+        let t1386 = T::fmuladd(c_wrist_2_joint, t1368, s_wrist_2_joint * t1380);
+        let t1387 = T::fmuladd(c_wrist_2_joint, t1384, s_wrist_2_joint * t1383);
+        let t1388 = T::fmuladd(
+            -T::lit(0.10915),
+            t1381,
+            T::fmuladd(-s_wrist_2_joint, t1384, c_wrist_2_joint * t1383),
+        );
+        let t1389 = T::fmuladd(T::lit(0.10915), t1385, t1382);
+        let t1390 = T::fmuladd(c_wrist_1_joint, t1381, s_wrist_1_joint * t1385);
+        let t1391 = T::fmuladd(-s_wrist_1_joint, t1389, c_wrist_1_joint * t1388);
+        let t1392 = T::fmuladd(
+            T::lit(0.39225),
+            t1386,
+            T::fmuladd(c_wrist_1_joint, t1389, s_wrist_1_joint * t1388),
+        );
+        let t1393 = T::fmuladd(-T::lit(0.39225), t1390, t1387);
+        [
+            t1279,
+            t1280,
+            t1283,
+            t1284,
+            t1285,
+            t1286,
+            t1287,
+            t1341,
+            t1345,
+            t1348,
+            t1349,
+            t1350,
+            t1351,
+            t1354,
+            t1355,
+            t1356,
+            t1357,
+            t1369,
+            t1381,
+            t1382,
+            t1385,
+            t1386,
+            t1387,
+            t1390,
+            t1391,
+            t1392,
+            t1393,
+        ]
+    };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -9961,60 +11299,7 @@ pub fn linearisation_terms<T: crate::Real>(
                                     T::fmuladd(p.izz_upper_arm_link, t13, t31),
                                 ) + T::fmuladd(-dshoulder_lift_joint, t29, t33),
                             ) + (t269 - t270)),
-                    )
-                        + T::fmuladd(
-                            -s_shoulder_lift_joint,
-                            T::fmuladd(
-                                T::lit(0.2125),
-                                p.m_upper_arm_link
-                                    * T::fmuladd(
-                                        T::lit(0.2125),
-                                        t14,
-                                        T::fmuladd(-T::lit(0.11336), t21, t9 * t20),
-                                    ),
-                                T::lit(0.11336)
-                                    * (p.m_upper_arm_link
-                                        * (T::fmuladd(
-                                            -dshoulder_lift_joint,
-                                            t20,
-                                            T::lit(0.2125) * t21,
-                                        ) + T::fmuladd(T::lit(0.11336), t14, t15))),
-                            )
-                                + (T::fmuladd(
-                                    -ddshoulder_lift_joint,
-                                    p.ixy_upper_arm_link,
-                                    T::fmuladd(p.iyy_upper_arm_link, t14, t32),
-                                ) + T::fmuladd(dshoulder_lift_joint, t26, -t34))
-                                + T::fmuladd(T::lit(0.425), t57 + t256, t271 + t272),
-                            c_shoulder_lift_joint
-                                * (T::fmuladd(
-                                    T::lit(0.2125),
-                                    p.m_upper_arm_link
-                                        * T::fmuladd(
-                                            -T::lit(0.2125),
-                                            t13,
-                                            T::fmuladd(
-                                                T::lit(0.11336),
-                                                t409,
-                                                T::fmuladd(-T::lit(0.11336), t23, t10 * t20),
-                                            ),
-                                        ),
-                                    T::lit(0.11336)
-                                        * (p.m_upper_arm_link
-                                            * (T::fmuladd(-T::lit(0.2125), t409, t22) + (t16 + t17))),
-                                )
-                                    + (T::fmuladd(-p.iyy_upper_arm_link, t13, t31)
-                                        + T::fmuladd(
-                                            dshoulder_lift_joint,
-                                            t412,
-                                            -T::fmuladd(-t9, t414, t33),
-                                        ))
-                                    + T::fmuladd(
-                                        T::lit(0.425),
-                                        t430 + t602,
-                                        T::fmuladd(c_elbow_joint, t608, s_elbow_joint * t607),
-                                    )),
-                        )),
+                    ) + t610),
                     -(T::fmuladd(
                         -T::lit(0.2125),
                         t411,
@@ -10051,184 +11336,128 @@ pub fn linearisation_terms<T: crate::Real>(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t612 + t668,
-                            T::fmuladd(s_elbow_joint, t673, t269)
-                                + T::fmuladd(c_elbow_joint, t674, -t270),
+                            t613 + t669,
+                            T::fmuladd(s_elbow_joint, t674, t269)
+                                + T::fmuladd(c_elbow_joint, t675, -t270),
                         ),
                         s_shoulder_lift_joint
-                            * (T::fmuladd(c_elbow_joint, t673, -t271)
-                                - T::fmuladd(s_elbow_joint, t674, t272)),
+                            * (T::fmuladd(c_elbow_joint, t674, -t271)
+                                - T::fmuladd(s_elbow_joint, t675, t272)),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             s_elbow_joint,
-                            t610
+                            t611
                                 + T::fmuladd(
                                     -s_wrist_1_joint,
-                                    t667,
-                                    c_wrist_1_joint * t666,
+                                    t668,
+                                    c_wrist_1_joint * t667,
                                 ),
                             c_elbow_joint * (t55 + (t259 - t260)),
                         )
                             + T::fmuladd(
                                 -s_elbow_joint,
                                 t56 + (t261 + t262),
-                                c_elbow_joint * (t611 + t672),
+                                c_elbow_joint * (t612 + t673),
                             ),
-                        t675,
+                        t676,
                     ),
-                    -t675,
-                    -t671,
-                    -t664,
-                    -t657,
+                    -t676,
+                    -t672,
+                    -t665,
+                    -t658,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t724,
-                            T::fmuladd(c_elbow_joint, t730, s_elbow_joint * t729),
+                            t725,
+                            T::fmuladd(c_elbow_joint, t731, s_elbow_joint * t730),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t730, c_elbow_joint * t729),
+                            * T::fmuladd(-s_elbow_joint, t731, c_elbow_joint * t730),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t728,
+                            t729,
                             s_elbow_joint
-                                * (T::fmuladd(c_wrist_1_joint, t722, -t261)
-                                    - T::fmuladd(s_wrist_1_joint, t723, t262)),
+                                * (T::fmuladd(c_wrist_1_joint, t723, -t261)
+                                    - T::fmuladd(s_wrist_1_joint, t724, t262)),
                         ),
-                        t731,
+                        t732,
                     ),
-                    -t731,
-                    -t727,
-                    -t720,
-                    -t713,
+                    -t732,
+                    -t728,
+                    -t721,
+                    -t714,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t812,
-                            T::fmuladd(c_elbow_joint, t818, s_elbow_joint * t817),
+                            t813,
+                            T::fmuladd(c_elbow_joint, t819, s_elbow_joint * t818),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t818, c_elbow_joint * t817),
+                            * T::fmuladd(-s_elbow_joint, t819, c_elbow_joint * t818),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t816,
+                            t817,
                             s_elbow_joint
-                                * T::fmuladd(s_wrist_1_joint, t807, c_wrist_1_joint * t811),
+                                * T::fmuladd(s_wrist_1_joint, t808, c_wrist_1_joint * t812),
                         ),
-                        t819,
+                        t820,
                     ),
-                    -t819,
-                    -t813,
-                    -t810,
-                    -t803,
+                    -t820,
+                    -t814,
+                    -t811,
+                    -t804,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t859,
-                            T::fmuladd(c_elbow_joint, t865, s_elbow_joint * t864),
+                            t860,
+                            T::fmuladd(c_elbow_joint, t866, s_elbow_joint * t865),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t865, c_elbow_joint * t864),
+                            * T::fmuladd(-s_elbow_joint, t866, c_elbow_joint * t865),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t863,
+                            t864,
                             s_elbow_joint
-                                * T::fmuladd(-s_wrist_1_joint, t854, c_wrist_1_joint * t858),
+                                * T::fmuladd(-s_wrist_1_joint, t855, c_wrist_1_joint * t859),
                         ),
-                        t866,
+                        t867,
                     ),
-                    -t866,
-                    -t860,
-                    t855,
-                    -t852,
+                    -t867,
+                    -t861,
+                    t856,
+                    -t853,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -T::fmuladd(
-                        c_shoulder_lift_joint,
-                        T::fmuladd(
-                            T::lit(0.2125),
-                            p.m_upper_arm_link
-                                * T::fmuladd(
-                                    -T::lit(0.2125),
-                                    t7,
-                                    T::fmuladd(
-                                        -T::lit(0.11336),
-                                        t868,
-                                        T::fmuladd(
-                                            -T::lit(0.11336),
-                                            s_shoulder_lift_joint * t9,
-                                            s_shoulder_lift_joint * t20,
-                                        ),
-                                    ),
-                                ),
-                            T::lit(0.11336)
-                                * (p.m_upper_arm_link
-                                    * T::fmuladd(
-                                        -T::lit(0.11336),
-                                        t7,
-                                        T::fmuladd(T::lit(0.11336), t7, T::lit(0.2125) * t868),
-                                    )),
-                        )
-                            + (T::fmuladd(
-                                -t7,
-                                p.iyy_upper_arm_link,
-                                t8 * p.iyz_upper_arm_link,
-                            )
-                                + T::fmuladd(
-                                    dshoulder_lift_joint,
-                                    t871,
-                                    -T::fmuladd(-t9, t873, s_shoulder_lift_joint * t30),
-                                ))
-                            + T::fmuladd(
-                                T::lit(0.425),
-                                t886 + t990,
-                                T::fmuladd(c_elbow_joint, t996, s_elbow_joint * t995),
-                            ),
-                        s_shoulder_lift_joint
-                            * (T::fmuladd(
-                                -T::lit(0.11336),
-                                t870,
-                                T::fmuladd(
-                                    -t7,
-                                    p.iyz_upper_arm_link,
-                                    t8 * p.izz_upper_arm_link,
-                                )
-                                    + T::fmuladd(
-                                        -dshoulder_lift_joint,
-                                        t872,
-                                        T::fmuladd(-t10, t873, c_shoulder_lift_joint * t30),
-                                    ),
-                            ) + T::fmuladd(-s_elbow_joint, t996, c_elbow_joint * t995)),
-                    ),
+                    -t999,
                     -(T::fmuladd(
                         -T::lit(0.2125),
-                        t870,
-                        T::fmuladd(t9, t872, s_shoulder_lift_joint * t29)
-                            - T::fmuladd(t10, t871, c_shoulder_lift_joint * t26)
+                        t871,
+                        T::fmuladd(t9, t873, s_shoulder_lift_joint * t29)
+                            - T::fmuladd(t10, t872, c_shoulder_lift_joint * t26)
                             - T::fmuladd(
                                 -t7,
                                 p.ixy_upper_arm_link,
@@ -10239,186 +11468,186 @@ pub fn linearisation_terms<T: crate::Real>(
                             -T::lit(0.425),
                             T::fmuladd(
                                 c_elbow_joint,
-                                t885 + t994,
+                                t886 + t995,
                                 s_elbow_joint
-                                    * (t884
+                                    * (t885
                                         + T::fmuladd(
                                             -s_wrist_1_joint,
-                                            t989,
-                                            c_wrist_1_joint * t988,
+                                            t990,
+                                            c_wrist_1_joint * t989,
                                         )),
                             ),
-                            t997,
+                            t998,
                         )),
-                    -t997,
-                    -t993,
-                    -t986,
-                    -t979,
+                    -t998,
+                    -t994,
+                    -t987,
+                    -t980,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.2125),
-                            p.m_upper_arm_link * (t998 + t998),
+                            p.m_upper_arm_link * (t1000 + t1000),
                             T::lit(0.11336) * (p.m_upper_arm_link * (t19 - (t18 + t20))),
                         ) + (t413 + T::fmuladd(-p.ixx_upper_arm_link, t9, t26 - t25))
                             + T::fmuladd(
                                 T::lit(0.425),
-                                t1009 + t1158,
-                                T::fmuladd(c_elbow_joint, t1164, s_elbow_joint * t1163),
+                                t1011 + t1160,
+                                T::fmuladd(c_elbow_joint, t1166, s_elbow_joint * t1165),
                             ),
                         s_shoulder_lift_joint
                             * (T::fmuladd(
                                 -T::lit(0.11336),
-                                t999,
+                                t1001,
                                 t412 + T::fmuladd(p.ixx_upper_arm_link, t10, -(t29 - t28)),
-                            ) + T::fmuladd(-s_elbow_joint, t1164, c_elbow_joint * t1163)),
+                            ) + T::fmuladd(-s_elbow_joint, t1166, c_elbow_joint * t1165)),
                     ),
                     -T::fmuladd(
                         -T::lit(0.2125),
-                        t999,
+                        t1001,
                         T::fmuladd(
                             -T::lit(0.425),
                             T::fmuladd(
                                 c_elbow_joint,
-                                t1008 + t1162,
+                                t1010 + t1164,
                                 s_elbow_joint
-                                    * (t1007
+                                    * (t1009
                                         + T::fmuladd(
                                             -s_wrist_1_joint,
-                                            t1157,
-                                            c_wrist_1_joint * t1156,
+                                            t1159,
+                                            c_wrist_1_joint * t1158,
                                         )),
                             ),
-                            t1165,
+                            t1167,
                         ),
                     ),
-                    -t1165,
-                    -t1161,
-                    -t1154,
-                    -t1147,
+                    -t1167,
+                    -t1163,
+                    -t1156,
+                    -t1149,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t1168 + t1221,
-                            T::fmuladd(c_elbow_joint, t1227, s_elbow_joint * t1226),
+                            t1170 + t1223,
+                            T::fmuladd(c_elbow_joint, t1229, s_elbow_joint * t1228),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t1227, c_elbow_joint * t1226),
+                            * T::fmuladd(-s_elbow_joint, t1229, c_elbow_joint * t1228),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t1167 + t1225,
+                            t1169 + t1227,
                             s_elbow_joint
-                                * (t1166
+                                * (t1168
                                     + T::fmuladd(
                                         -s_wrist_1_joint,
-                                        t1220,
-                                        c_wrist_1_joint * t1219,
+                                        t1222,
+                                        c_wrist_1_joint * t1221,
                                     )),
                         ),
-                        t1228,
+                        t1230,
                     ),
-                    -t1228,
-                    -t1224,
-                    -t1217,
-                    -t1210,
+                    -t1230,
+                    -t1226,
+                    -t1219,
+                    -t1212,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t1278,
-                            T::fmuladd(c_elbow_joint, t1284, s_elbow_joint * t1283),
+                            t1280,
+                            T::fmuladd(c_elbow_joint, t1286, s_elbow_joint * t1285),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t1284, c_elbow_joint * t1283),
+                            * T::fmuladd(-s_elbow_joint, t1286, c_elbow_joint * t1285),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t1282,
+                            t1284,
                             s_elbow_joint
                                 * T::fmuladd(
                                     -s_wrist_1_joint,
-                                    t1277,
-                                    c_wrist_1_joint * t1276,
+                                    t1279,
+                                    c_wrist_1_joint * t1278,
                                 ),
                         ),
-                        t1285,
+                        t1287,
                     ),
-                    -t1285,
-                    -t1281,
-                    -t1274,
-                    -t1267,
+                    -t1287,
+                    -t1283,
+                    -t1276,
+                    -t1269,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t1348,
-                            T::fmuladd(c_elbow_joint, t1354, s_elbow_joint * t1353),
+                            t1350,
+                            T::fmuladd(c_elbow_joint, t1356, s_elbow_joint * t1355),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t1354, c_elbow_joint * t1353),
+                            * T::fmuladd(-s_elbow_joint, t1356, c_elbow_joint * t1355),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t1352,
+                            t1354,
                             s_elbow_joint
                                 * T::fmuladd(
                                     s_wrist_1_joint,
-                                    t1343,
-                                    c_wrist_1_joint * t1347,
+                                    t1345,
+                                    c_wrist_1_joint * t1349,
                                 ),
                         ),
-                        t1355,
+                        t1357,
                     ),
-                    -t1355,
-                    -t1349,
-                    -t1346,
-                    -t1339,
+                    -t1357,
+                    -t1351,
+                    -t1348,
+                    -t1341,
                 ],
                 [
                     -T::fmuladd(
                         c_shoulder_lift_joint,
                         T::fmuladd(
                             T::lit(0.425),
-                            t1384,
-                            T::fmuladd(c_elbow_joint, t1390, s_elbow_joint * t1389),
+                            t1386,
+                            T::fmuladd(c_elbow_joint, t1392, s_elbow_joint * t1391),
                         ),
                         s_shoulder_lift_joint
-                            * T::fmuladd(-s_elbow_joint, t1390, c_elbow_joint * t1389),
+                            * T::fmuladd(-s_elbow_joint, t1392, c_elbow_joint * t1391),
                     ),
                     -T::fmuladd(
                         -T::lit(0.425),
                         T::fmuladd(
                             c_elbow_joint,
-                            t1388,
+                            t1390,
                             s_elbow_joint
                                 * T::fmuladd(
                                     -s_wrist_1_joint,
-                                    t1379,
-                                    c_wrist_1_joint * t1383,
+                                    t1381,
+                                    c_wrist_1_joint * t1385,
                                 ),
                         ),
-                        t1391,
+                        t1393,
                     ),
-                    -t1391,
-                    -t1385,
-                    t1380,
-                    -t1367,
+                    -t1393,
+                    -t1387,
+                    t1382,
+                    -t1369,
                 ],
             ]),
         ),
@@ -10588,646 +11817,959 @@ pub fn regressor<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint,
-        s_wrist_1_joint,
-        s_wrist_2_joint,
-        s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint,
-        c_wrist_1_joint,
-        c_wrist_2_joint,
-        c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint,
-        elbow_joint,
-        wrist_1_joint,
-        wrist_2_joint,
-        wrist_3_joint,
-    ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
-    let t2 = dshoulder_lift_joint * t1;
-    let t3 = dshoulder_lift_joint * t0;
-    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
-    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
-    let t6 = s_shoulder_lift_joint * p.g;
-    let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
-    let t9 = t1 * t1;
-    let t10 = t0 * t1;
-    let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
-        + (t7
-            + T::fmuladd(
-                -T::lit(0.11336),
-                t4,
-                (-T::lit(0.2125)) * ddshoulder_lift_joint,
-            ));
-    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
-    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
-    let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = T::fmuladd(
-        delbow_joint,
-        t13,
-        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
-    );
-    let t16 = T::fmuladd(
-        -delbow_joint,
-        t12,
-        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
-    );
-    let t17 = ddshoulder_lift_joint + ddelbow_joint;
-    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
-    let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
-    let t20 = T::fmuladd(
-        -T::lit(0.425),
-        t10,
-        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
-    );
-    let t21 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
-    let t22 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19);
-    let t23 = T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20);
-    let t24 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
-    let t25 = t13 * t13;
-    let t26 = t13 * t14;
-    let t27 = t12 * t13;
-    let t28 = T::fmuladd(-t14, t24, T::lit(0.24225) * t25)
-        + T::fmuladd(T::lit(0.0265), t16, t22);
-    let t29 = T::fmuladd(-T::lit(0.24225), t27, T::lit(0.0265) * t26)
-        + (t23 + T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17));
-    let t30 = T::fmuladd(-T::lit(0.0265), t25, t12 * t24)
-        + T::fmuladd(T::lit(0.24225), t16, t21);
-    let t31 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
-    let t32 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
-    let t33 = dwrist_1_joint + t14;
-    let t34 = T::fmuladd(
-        dwrist_1_joint,
-        t32,
-        T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
-    );
-    let t35 = T::fmuladd(
-        -dwrist_1_joint,
-        t31,
-        T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
-    );
-    let t36 = ddwrist_1_joint + t17;
-    let t37 = t14 * t14;
-    let t38 = t12 * t14;
-    let t39 = t22 + T::fmuladd(T::lit(0.39225), t37, T::lit(0.39225) * t25);
-    let t40 = T::fmuladd(-T::lit(0.39225), t27, T::fmuladd(-T::lit(0.39225), t17, t23));
-    let t41 = T::fmuladd(-T::lit(0.39225), t38, T::fmuladd(T::lit(0.39225), t16, t21));
-    let t42 = T::fmuladd(s_wrist_1_joint, t40, c_wrist_1_joint * t39);
-    let t43 = T::fmuladd(-s_wrist_1_joint, t39, c_wrist_1_joint * t40);
-    let t44 = T::fmuladd(T::lit(0.01634), t33, T::lit(0.10735) * t32);
-    let t45 = t31 * t32;
-    let t46 = t31 * t33;
-    let t47 = t31 * t31;
-    let t48 = T::fmuladd(T::lit(0.10735), t46, (-T::lit(0.01634)) * t45)
-        + (t42 + T::fmuladd(T::lit(0.01634), t36, T::lit(0.10735) * t35));
-    let t49 = T::fmuladd(T::lit(0.01634), t47, t33 * t44)
-        + T::fmuladd(-T::lit(0.10735), t34, t43);
-    let t50 = T::fmuladd(-t32, t44, (-T::lit(0.10735)) * t47)
-        + T::fmuladd(-T::lit(0.01634), t34, t41);
-    let t51 = T::fmuladd(s_wrist_2_joint, t33, c_wrist_2_joint * t31);
-    let t52 = T::fmuladd(-s_wrist_2_joint, t31, c_wrist_2_joint * t33);
-    let t53 = dwrist_2_joint - t32;
-    let t54 = T::fmuladd(
-        dwrist_2_joint,
-        t52,
-        T::fmuladd(s_wrist_2_joint, t36, c_wrist_2_joint * t34),
-    );
-    let t55 = T::fmuladd(
-        -dwrist_2_joint,
-        t51,
-        T::fmuladd(-s_wrist_2_joint, t34, c_wrist_2_joint * t36),
-    );
-    let t56 = ddwrist_2_joint - t35;
-    let t57 = t32 * t33;
-    let t58 = t32 * t32;
-    let t59 = T::fmuladd(T::lit(0.10915), t46, T::fmuladd(T::lit(0.10915), t35, t42));
-    let t60 = T::fmuladd(T::lit(0.10915), t57, T::fmuladd(-T::lit(0.10915), t34, t43));
-    let t61 = t41 + T::fmuladd(-T::lit(0.10915), t58, (-T::lit(0.10915)) * t47);
-    let t62 = T::fmuladd(s_wrist_2_joint, t61, c_wrist_2_joint * t59);
-    let t63 = T::fmuladd(-s_wrist_2_joint, t59, c_wrist_2_joint * t61);
-    let t64 = T::fmuladd(-T::lit(0.01634), t53, T::lit(0.09285) * t52);
-    let t65 = t51 * t52;
-    let t66 = t51 * t53;
-    let t67 = t51 * t51;
-    let t68 = T::fmuladd(T::lit(0.09285), t66, T::lit(0.01634) * t65)
-        + (t62 + T::fmuladd(-T::lit(0.01634), t56, T::lit(0.09285) * t55));
-    let t69 = T::fmuladd(-T::lit(0.01634), t67, t53 * t64)
-        + T::fmuladd(-T::lit(0.09285), t54, t63);
-    let t70 = T::fmuladd(-t52, t64, (-T::lit(0.09285)) * t67)
-        + T::fmuladd(T::lit(0.01634), t54, -t60);
-    let t71 = T::fmuladd(-s_wrist_3_joint, t53, c_wrist_3_joint * t51);
-    let t72 = T::fmuladd(c_wrist_3_joint, t53, s_wrist_3_joint * t51);
-    let t73 = dwrist_3_joint + t52;
-    let t74 = T::fmuladd(
-        -dwrist_3_joint,
-        t72,
-        T::fmuladd(-s_wrist_3_joint, t56, c_wrist_3_joint * t54),
-    );
-    let t75 = T::fmuladd(
-        dwrist_3_joint,
-        t71,
-        T::fmuladd(c_wrist_3_joint, t56, s_wrist_3_joint * t54),
-    );
-    let t76 = ddwrist_3_joint + t55;
-    let t77 = t52 * t53;
-    let t78 = t52 * t52;
-    let t79 = T::fmuladd(T::lit(0.09465), t66, T::fmuladd(T::lit(0.09465), t55, t62));
-    let t80 = T::fmuladd(T::lit(0.09465), t77, T::fmuladd(-T::lit(0.09465), t54, t63));
-    let t81 = T::fmuladd(-T::lit(0.09465), t78, (-T::lit(0.09465)) * t67) - t60;
-    let t82 = T::fmuladd(-s_wrist_3_joint, t81, c_wrist_3_joint * t79);
-    let t83 = T::fmuladd(c_wrist_3_joint, t81, s_wrist_3_joint * t79);
-    let t84 = t71 * t73;
-    let t85 = t72 * t73;
-    let t86 = t71 * t71;
-    let t87 = t72 * t72;
-    let t88 = T::fmuladd(T::lit(0.081141), t84, T::fmuladd(-T::lit(0.081141), t75, t82));
-    let t89 = T::fmuladd(
-        -T::lit(0.081141),
-        t85,
-        T::fmuladd(-T::lit(0.081141), t74, -t83),
-    );
-    let t90 = t80 + T::fmuladd(-T::lit(0.081141), t87, (-T::lit(0.081141)) * t86);
-    let t91 = T::fmuladd(T::lit(0.0823), t84, T::fmuladd(-T::lit(0.0823), t75, t82));
-    let t92 = T::fmuladd(-T::lit(0.0823), t85, T::fmuladd(-T::lit(0.0823), t74, -t83));
-    let t93 = t80 + T::fmuladd(-T::lit(0.0823), t87, (-T::lit(0.0823)) * t86);
-    let t94 = T::fmuladd(T::lit(0.017), t84, T::fmuladd(-T::lit(0.017), t75, t91));
-    let t95 = T::fmuladd(-T::lit(0.017), t85, T::fmuladd(-T::lit(0.017), t74, t92));
-    let t96 = t93 + T::fmuladd(-T::lit(0.017), t87, (-T::lit(0.017)) * t86);
-    let t97 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t72,
-        T::lit(0.7071067811865476) * t71,
-    );
-    let t98 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t72,
-        T::lit(0.7071067811865476) * t71,
-    );
-    let t99 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t75,
-        T::lit(0.7071067811865476) * t74,
-    );
-    let t100 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t75,
-        T::lit(0.7071067811865476) * t74,
-    );
-    let t101 = T::fmuladd(T::lit(0.0375), t84, T::fmuladd(-T::lit(0.0375), t75, t91));
-    let t102 = T::fmuladd(-T::lit(0.0375), t85, T::fmuladd(-T::lit(0.0375), t74, t92));
-    let t103 = T::fmuladd(T::lit(0.003), t73, (-T::lit(0.06)) * t98);
-    let t104 = T::fmuladd(-T::lit(0.06), t97, T::lit(0.004) * t73);
-    let t105 = T::fmuladd(T::lit(0.004), t98, (-T::lit(0.003)) * t97);
-    let t106 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t102,
-        T::lit(0.7071067811865476) * t101,
-    ) + T::fmuladd(T::lit(0.003), t76, (-T::lit(0.06)) * t100)
-        - T::fmuladd(t73, t104, t98 * t105);
-    let t107 = T::fmuladd(-t97, t105, t73 * t103)
-        + (T::fmuladd(
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t2, t3, t4, t5, t6, t8, t9, t10, t11, t15, t16,
+    t17, t18, t25, t26, t27, t28, t29, t30, t33, t34, t35, t36, t37, t38, t45, t46, t47,
+    t48, t49, t50, t53, t54, t55, t56, t57, t58, t65, t66, t67, t68, t69, t70, t73, t74,
+    t75, t76, t77, t78, t84, t85, t86, t87, t88, t89, t90, t94, t95, t96, t97, t98, t99,
+    t100, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118,
+    t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint,
+            elbow_joint,
+            wrist_1_joint,
+            wrist_2_joint,
+            wrist_3_joint,
+        ]);
+        let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t2 = dshoulder_lift_joint * t1;
+        let t3 = dshoulder_lift_joint * t0;
+        let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+        let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
+        let t6 = s_shoulder_lift_joint * p.g;
+        let t7 = c_shoulder_lift_joint * p.g;
+        let t8 = T::fmuladd(
+            -T::lit(0.11336),
+            t0,
+            (-T::lit(0.2125)) * dshoulder_lift_joint,
+        );
+        let t9 = t1 * t1;
+        let t10 = t0 * t1;
+        let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
+            + (t7
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                ));
+        let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+        let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
+        let t14 = dshoulder_lift_joint + delbow_joint;
+        let t15 = T::fmuladd(
+            delbow_joint,
+            t13,
+            T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+        );
+        let t16 = T::fmuladd(
+            -delbow_joint,
+            t12,
+            T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+        );
+        let t17 = ddshoulder_lift_joint + ddelbow_joint;
+        let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+        let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
+        let t20 = T::fmuladd(
+            -T::lit(0.425),
+            t10,
+            T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+        );
+        let t21 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+        let t22 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19);
+        let t23 = T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20);
+        let t24 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
+        let t25 = t13 * t13;
+        let t26 = t13 * t14;
+        let t27 = t12 * t13;
+        let t28 = T::fmuladd(-t14, t24, T::lit(0.24225) * t25)
+            + T::fmuladd(T::lit(0.0265), t16, t22);
+        let t29 = T::fmuladd(-T::lit(0.24225), t27, T::lit(0.0265) * t26)
+            + (t23 + T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17));
+        let t30 = T::fmuladd(-T::lit(0.0265), t25, t12 * t24)
+            + T::fmuladd(T::lit(0.24225), t16, t21);
+        let t31 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+        let t32 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
+        let t33 = dwrist_1_joint + t14;
+        let t34 = T::fmuladd(
+            dwrist_1_joint,
+            t32,
+            T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
+        );
+        let t35 = T::fmuladd(
+            -dwrist_1_joint,
+            t31,
+            T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
+        );
+        let t36 = ddwrist_1_joint + t17;
+        let t37 = t14 * t14;
+        let t38 = t12 * t14;
+        let t39 = t22 + T::fmuladd(T::lit(0.39225), t37, T::lit(0.39225) * t25);
+        let t40 = T::fmuladd(
+            -T::lit(0.39225),
+            t27,
+            T::fmuladd(-T::lit(0.39225), t17, t23),
+        );
+        let t41 = T::fmuladd(
+            -T::lit(0.39225),
+            t38,
+            T::fmuladd(T::lit(0.39225), t16, t21),
+        );
+        let t42 = T::fmuladd(s_wrist_1_joint, t40, c_wrist_1_joint * t39);
+        let t43 = T::fmuladd(-s_wrist_1_joint, t39, c_wrist_1_joint * t40);
+        let t44 = T::fmuladd(T::lit(0.01634), t33, T::lit(0.10735) * t32);
+        let t45 = t31 * t32;
+        let t46 = t31 * t33;
+        let t47 = t31 * t31;
+        let t48 = T::fmuladd(T::lit(0.10735), t46, (-T::lit(0.01634)) * t45)
+            + (t42 + T::fmuladd(T::lit(0.01634), t36, T::lit(0.10735) * t35));
+        let t49 = T::fmuladd(T::lit(0.01634), t47, t33 * t44)
+            + T::fmuladd(-T::lit(0.10735), t34, t43);
+        let t50 = T::fmuladd(-t32, t44, (-T::lit(0.10735)) * t47)
+            + T::fmuladd(-T::lit(0.01634), t34, t41);
+        let t51 = T::fmuladd(s_wrist_2_joint, t33, c_wrist_2_joint * t31);
+        let t52 = T::fmuladd(-s_wrist_2_joint, t31, c_wrist_2_joint * t33);
+        let t53 = dwrist_2_joint - t32;
+        let t54 = T::fmuladd(
+            dwrist_2_joint,
+            t52,
+            T::fmuladd(s_wrist_2_joint, t36, c_wrist_2_joint * t34),
+        );
+        let t55 = T::fmuladd(
+            -dwrist_2_joint,
+            t51,
+            T::fmuladd(-s_wrist_2_joint, t34, c_wrist_2_joint * t36),
+        );
+        let t56 = ddwrist_2_joint - t35;
+        let t57 = t32 * t33;
+        let t58 = t32 * t32;
+        let t59 = T::fmuladd(
+            T::lit(0.10915),
+            t46,
+            T::fmuladd(T::lit(0.10915), t35, t42),
+        );
+        let t60 = T::fmuladd(
+            T::lit(0.10915),
+            t57,
+            T::fmuladd(-T::lit(0.10915), t34, t43),
+        );
+        let t61 = t41 + T::fmuladd(-T::lit(0.10915), t58, (-T::lit(0.10915)) * t47);
+        let t62 = T::fmuladd(s_wrist_2_joint, t61, c_wrist_2_joint * t59);
+        let t63 = T::fmuladd(-s_wrist_2_joint, t59, c_wrist_2_joint * t61);
+        let t64 = T::fmuladd(-T::lit(0.01634), t53, T::lit(0.09285) * t52);
+        let t65 = t51 * t52;
+        let t66 = t51 * t53;
+        let t67 = t51 * t51;
+        let t68 = T::fmuladd(T::lit(0.09285), t66, T::lit(0.01634) * t65)
+            + (t62 + T::fmuladd(-T::lit(0.01634), t56, T::lit(0.09285) * t55));
+        let t69 = T::fmuladd(-T::lit(0.01634), t67, t53 * t64)
+            + T::fmuladd(-T::lit(0.09285), t54, t63);
+        let t70 = T::fmuladd(-t52, t64, (-T::lit(0.09285)) * t67)
+            + T::fmuladd(T::lit(0.01634), t54, -t60);
+        let t71 = T::fmuladd(-s_wrist_3_joint, t53, c_wrist_3_joint * t51);
+        let t72 = T::fmuladd(c_wrist_3_joint, t53, s_wrist_3_joint * t51);
+        let t73 = dwrist_3_joint + t52;
+        let t74 = T::fmuladd(
+            -dwrist_3_joint,
+            t72,
+            T::fmuladd(-s_wrist_3_joint, t56, c_wrist_3_joint * t54),
+        );
+        let t75 = T::fmuladd(
+            dwrist_3_joint,
+            t71,
+            T::fmuladd(c_wrist_3_joint, t56, s_wrist_3_joint * t54),
+        );
+        let t76 = ddwrist_3_joint + t55;
+        let t77 = t52 * t53;
+        let t78 = t52 * t52;
+        let t79 = T::fmuladd(
+            T::lit(0.09465),
+            t66,
+            T::fmuladd(T::lit(0.09465), t55, t62),
+        );
+        let t80 = T::fmuladd(
+            T::lit(0.09465),
+            t77,
+            T::fmuladd(-T::lit(0.09465), t54, t63),
+        );
+        let t81 = T::fmuladd(-T::lit(0.09465), t78, (-T::lit(0.09465)) * t67) - t60;
+        let t82 = T::fmuladd(-s_wrist_3_joint, t81, c_wrist_3_joint * t79);
+        let t83 = T::fmuladd(c_wrist_3_joint, t81, s_wrist_3_joint * t79);
+        let t84 = t71 * t73;
+        let t85 = t72 * t73;
+        let t86 = t71 * t71;
+        let t87 = t72 * t72;
+        let t88 = T::fmuladd(
+            T::lit(0.081141),
+            t84,
+            T::fmuladd(-T::lit(0.081141), t75, t82),
+        );
+        let t89 = T::fmuladd(
+            -T::lit(0.081141),
+            t85,
+            T::fmuladd(-T::lit(0.081141), t74, -t83),
+        );
+        let t90 = t80 + T::fmuladd(-T::lit(0.081141), t87, (-T::lit(0.081141)) * t86);
+        let t91 = T::fmuladd(T::lit(0.0823), t84, T::fmuladd(-T::lit(0.0823), t75, t82));
+        let t92 = T::fmuladd(
+            -T::lit(0.0823),
+            t85,
+            T::fmuladd(-T::lit(0.0823), t74, -t83),
+        );
+        let t93 = t80 + T::fmuladd(-T::lit(0.0823), t87, (-T::lit(0.0823)) * t86);
+        let t94 = T::fmuladd(T::lit(0.017), t84, T::fmuladd(-T::lit(0.017), t75, t91));
+        let t95 = T::fmuladd(-T::lit(0.017), t85, T::fmuladd(-T::lit(0.017), t74, t92));
+        let t96 = t93 + T::fmuladd(-T::lit(0.017), t87, (-T::lit(0.017)) * t86);
+        let t97 = T::fmuladd(
             -T::lit(0.7071067811865476),
-            t101,
-            T::lit(0.7071067811865476) * t102,
-        ) + T::fmuladd(-T::lit(0.06), t99, T::lit(0.004) * t76));
-    let t108 = T::fmuladd(t98, t103, t97 * t104)
-        + (t93 + T::fmuladd(-T::lit(0.0375), t87, (-T::lit(0.0375)) * t86)
-            + T::fmuladd(T::lit(0.004), t100, (-T::lit(0.003)) * t99));
-    let t109 = t0 * t0;
-    let t110 = -t27;
-    let t111 = t12 * t12;
-    let t112 = t58 - t47;
-    let t113 = -t45;
-    let t114 = t71 * t72;
-    let t115 = -t114;
-    let t116 = t73 * t98;
-    let t117 = t73 * t97;
-    let t118 = t97 * t98;
-    let t119 = s_shoulder_lift_joint * t2;
-    let t120 = c_shoulder_lift_joint * t3;
-    let t121 = T::fmuladd(T::lit(0.24225), t30, T::lit(0.0265) * t28);
-    let t122 = (-T::lit(0.24225)) * t29;
-    let t123 = c_elbow_joint * t29;
-    let t124 = c_elbow_joint * t26;
-    let t125 = s_elbow_joint * t38;
-    let t126 = s_elbow_joint * t26;
-    let t127 = c_elbow_joint * t38;
-    let t128 = t37 - t25;
-    let t129 = t27 - t17;
-    let t130 = -(t16 + t38);
-    let t131 = t111 - t37;
-    let t132 = t17 + t27;
-    let t133 = t26 - t15;
-    let t134 = t111 - t25;
-    let t135 = t16 - t38;
-    let t136 = t15 + t26;
-    let t137 = T::fmuladd(-T::lit(0.10735), t49, (-T::lit(0.01634)) * t50);
-    let t138 = T::lit(0.01634) * t48;
-    let t139 = c_wrist_1_joint * t48;
-    let t140 = s_wrist_1_joint * t48;
-    let t141 = T::fmuladd(c_wrist_1_joint, t49, t140);
-    let t142 = T::fmuladd(-T::lit(0.10735), t140, c_wrist_1_joint * t137);
-    let t143 = T::fmuladd(
-        T::lit(0.39225),
-        t50,
-        T::fmuladd(T::lit(0.10735), t139, s_wrist_1_joint * t137),
-    );
-    let t144 = T::fmuladd(-T::lit(0.39225), t141, t138);
-    let t145 = s_wrist_1_joint * t46;
-    let t146 = T::fmuladd(c_wrist_1_joint, t34, -t145);
-    let t147 = c_wrist_1_joint * t46;
-    let t148 = T::fmuladd(s_wrist_1_joint, t34, t147);
-    let t149 = t33 * t33;
-    let t150 = t149 - t47;
-    let t151 = t36 + t45;
-    let t152 = t34 - t57;
-    let t153 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t151);
-    let t154 = T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t151);
-    let t155 = t46 - t35;
-    let t156 = t34 + t57;
-    let t157 = T::fmuladd(s_wrist_1_joint, t156, c_wrist_1_joint * t155);
-    let t158 = T::fmuladd(-c_wrist_1_joint, t156, s_wrist_1_joint * t155);
-    let t159 = c_wrist_1_joint * t57;
-    let t160 = t145 + t159;
-    let t161 = s_wrist_1_joint * t57;
-    let t162 = t161 - t147;
-    let t163 = t149 - t58;
-    let t164 = t45 - t36;
-    let t165 = -(t35 + t46);
-    let t166 = T::fmuladd(-s_wrist_1_joint, t164, c_wrist_1_joint * t163);
-    let t167 = T::fmuladd(c_wrist_1_joint, t164, s_wrist_1_joint * t163);
-    let t168 = T::fmuladd(s_wrist_1_joint, t35, t159);
-    let t169 = T::fmuladd(c_wrist_1_joint, t35, -t161);
-    let t170 = T::fmuladd(-T::lit(0.09285), t69, T::lit(0.01634) * t70);
-    let t171 = c_wrist_2_joint * t68;
-    let t172 = T::fmuladd(-s_wrist_2_joint, t69, t171);
-    let t173 = s_wrist_2_joint * t68;
-    let t174 = T::fmuladd(c_wrist_2_joint, t69, t173);
-    let t175 = T::fmuladd(T::lit(0.09285), t171, s_wrist_2_joint * t170);
-    let t176 = T::fmuladd(
-        T::lit(0.10915),
-        t70,
-        T::fmuladd(-T::lit(0.09285), t173, c_wrist_2_joint * t170),
-    );
-    let t177 = T::fmuladd(T::lit(0.01634), t68, T::lit(0.10915) * t172);
-    let t178 = T::fmuladd(-c_wrist_1_joint, t70, s_wrist_1_joint * t172);
-    let t179 = T::fmuladd(-s_wrist_1_joint, t177, c_wrist_1_joint * t176);
-    let t180 = T::fmuladd(
-        T::lit(0.39225),
-        t174,
-        T::fmuladd(c_wrist_1_joint, t177, s_wrist_1_joint * t176),
-    );
-    let t181 = T::fmuladd(-T::lit(0.39225), t178, t175);
-    let t182 = s_wrist_2_joint * t66;
-    let t183 = T::fmuladd(c_wrist_2_joint, t54, -t182);
-    let t184 = c_wrist_2_joint * t66;
-    let t185 = T::fmuladd(s_wrist_2_joint, t54, t184);
-    let t186 = s_wrist_1_joint * t65;
-    let t187 = T::fmuladd(c_wrist_1_joint, t183, -t186);
-    let t188 = c_wrist_1_joint * t65;
-    let t189 = T::fmuladd(s_wrist_1_joint, t183, t188);
-    let t190 = t53 * t53;
-    let t191 = t67 - t190;
-    let t192 = t56 + t65;
-    let t193 = t77 - t54;
-    let t194 = T::fmuladd(s_wrist_2_joint, t191, c_wrist_2_joint * t192);
-    let t195 = T::fmuladd(-s_wrist_2_joint, t192, c_wrist_2_joint * t191);
-    let t196 = T::fmuladd(-c_wrist_1_joint, t194, s_wrist_1_joint * t193);
-    let t197 = T::fmuladd(c_wrist_1_joint, t193, s_wrist_1_joint * t194);
-    let t198 = t67 - t78;
-    let t199 = t55 - t66;
-    let t200 = t54 + t77;
-    let t201 = T::fmuladd(-s_wrist_2_joint, t200, c_wrist_2_joint * t199);
-    let t202 = T::fmuladd(c_wrist_2_joint, t200, s_wrist_2_joint * t199);
-    let t203 = T::fmuladd(s_wrist_1_joint, t198, c_wrist_1_joint * t201);
-    let t204 = T::fmuladd(-c_wrist_1_joint, t198, s_wrist_1_joint * t201);
-    let t205 = c_wrist_2_joint * t77;
-    let t206 = t182 + t205;
-    let t207 = s_wrist_2_joint * t77;
-    let t208 = t207 - t184;
-    let t209 = T::fmuladd(s_wrist_1_joint, t56, c_wrist_1_joint * t206);
-    let t210 = T::fmuladd(-c_wrist_1_joint, t56, s_wrist_1_joint * t206);
-    let t211 = t190 - t78;
-    let t212 = t65 - t56;
-    let t213 = t55 + t66;
-    let t214 = T::fmuladd(-s_wrist_2_joint, t212, c_wrist_2_joint * t211);
-    let t215 = T::fmuladd(c_wrist_2_joint, t212, s_wrist_2_joint * t211);
-    let t216 = T::fmuladd(-s_wrist_1_joint, t213, c_wrist_1_joint * t214);
-    let t217 = T::fmuladd(c_wrist_1_joint, t213, s_wrist_1_joint * t214);
-    let t218 = T::fmuladd(s_wrist_2_joint, t55, t205);
-    let t219 = T::fmuladd(c_wrist_2_joint, t55, -t207);
-    let t220 = T::fmuladd(-c_wrist_1_joint, t218, t186);
-    let t221 = T::fmuladd(s_wrist_1_joint, t218, t188);
-    let t222 = c_wrist_3_joint * t88;
-    let t223 = s_wrist_3_joint * t89;
-    let t224 = t222 - t223;
-    let t225 = s_wrist_3_joint * t88;
-    let t226 = c_wrist_3_joint * t89;
-    let t227 = t225 + t226;
-    let t228 = T::fmuladd(T::lit(0.081141), t222, (-T::lit(0.081141)) * t223);
-    let t229 = T::fmuladd(
-        -T::lit(0.09465),
-        t90,
-        T::fmuladd(-T::lit(0.081141), t225, (-T::lit(0.081141)) * t226),
-    );
-    let t230 = c_wrist_2_joint * t224;
-    let t231 = T::fmuladd(-s_wrist_2_joint, t90, t230);
-    let t232 = s_wrist_2_joint * t224;
-    let t233 = T::fmuladd(c_wrist_2_joint, t90, t232);
-    let t234 = T::fmuladd(T::lit(0.09465), t230, s_wrist_2_joint * t229);
-    let t235 = T::fmuladd(
-        -T::lit(0.10915),
-        t227,
-        T::fmuladd(-T::lit(0.09465), t232, c_wrist_2_joint * t229),
-    );
-    let t236 = T::fmuladd(T::lit(0.10915), t231, t228);
-    let t237 = T::fmuladd(c_wrist_1_joint, t227, s_wrist_1_joint * t231);
-    let t238 = T::fmuladd(-s_wrist_1_joint, t236, c_wrist_1_joint * t235);
-    let t239 = T::fmuladd(
-        T::lit(0.39225),
-        t233,
-        T::fmuladd(c_wrist_1_joint, t236, s_wrist_1_joint * t235),
-    );
-    let t240 = T::fmuladd(-T::lit(0.39225), t237, t234);
-    let t241 = s_wrist_3_joint * t84;
-    let t242 = T::fmuladd(c_wrist_3_joint, t74, -t241);
-    let t243 = c_wrist_3_joint * t84;
-    let t244 = T::fmuladd(s_wrist_3_joint, t74, t243);
-    let t245 = -t244;
-    let t246 = s_wrist_2_joint * t114;
-    let t247 = T::fmuladd(c_wrist_2_joint, t242, -t246);
-    let t248 = c_wrist_2_joint * t114;
-    let t249 = T::fmuladd(s_wrist_2_joint, t242, t248);
-    let t250 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t247);
-    let t251 = T::fmuladd(c_wrist_1_joint, t244, s_wrist_1_joint * t247);
-    let t252 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t251, s_elbow_joint * t250),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t251, c_elbow_joint * t250),
-    );
-    let t253 = t86 - t87;
-    let t254 = t75 + t84;
-    let t255 = t74 - t85;
-    let t256 = T::fmuladd(s_wrist_3_joint, t255, c_wrist_3_joint * t254);
-    let t257 = T::fmuladd(-s_wrist_3_joint, t254, c_wrist_3_joint * t255);
-    let t258 = -t257;
-    let t259 = T::fmuladd(s_wrist_2_joint, t253, c_wrist_2_joint * t256);
-    let t260 = T::fmuladd(-s_wrist_2_joint, t256, c_wrist_2_joint * t253);
-    let t261 = T::fmuladd(s_wrist_1_joint, t257, c_wrist_1_joint * t259);
-    let t262 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t257);
-    let t263 = T::fmuladd(
-        -s_shoulder_lift_joint,
-        T::fmuladd(s_elbow_joint, t262, c_elbow_joint * t261),
-        c_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t261, c_elbow_joint * t262),
-    );
-    let t264 = t73 * t73;
-    let t265 = t264 - t86;
-    let t266 = t76 - t114;
-    let t267 = t74 + t85;
-    let t268 = T::fmuladd(-s_wrist_3_joint, t265, c_wrist_3_joint * t266);
-    let t269 = T::fmuladd(c_wrist_3_joint, t265, s_wrist_3_joint * t266);
-    let t270 = -t269;
-    let t271 = T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t268);
-    let t272 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t268);
-    let t273 = T::fmuladd(-s_wrist_1_joint, t269, c_wrist_1_joint * t271);
-    let t274 = T::fmuladd(c_wrist_1_joint, t269, s_wrist_1_joint * t271);
-    let t275 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t274, s_elbow_joint * t273),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t274, c_elbow_joint * t273),
-    );
-    let t276 = c_wrist_3_joint * t85;
-    let t277 = T::fmuladd(s_wrist_3_joint, t75, t276);
-    let t278 = s_wrist_3_joint * t85;
-    let t279 = T::fmuladd(-c_wrist_3_joint, t75, t278);
-    let t280 = -t279;
-    let t281 = T::fmuladd(c_wrist_2_joint, t277, t246);
-    let t282 = T::fmuladd(s_wrist_2_joint, t277, -t248);
-    let t283 = T::fmuladd(-s_wrist_1_joint, t279, c_wrist_1_joint * t281);
-    let t284 = T::fmuladd(c_wrist_1_joint, t279, s_wrist_1_joint * t281);
-    let t285 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t284, s_elbow_joint * t283),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t284, c_elbow_joint * t283),
-    );
-    let t286 = t264 - t87;
-    let t287 = t76 + t114;
-    let t288 = t84 - t75;
-    let t289 = T::fmuladd(s_wrist_3_joint, t287, c_wrist_3_joint * t286);
-    let t290 = T::fmuladd(-s_wrist_3_joint, t286, c_wrist_3_joint * t287);
-    let t291 = -t290;
-    let t292 = T::fmuladd(s_wrist_2_joint, t288, c_wrist_2_joint * t289);
-    let t293 = T::fmuladd(-s_wrist_2_joint, t289, c_wrist_2_joint * t288);
-    let t294 = T::fmuladd(s_wrist_1_joint, t290, c_wrist_1_joint * t292);
-    let t295 = T::fmuladd(-s_wrist_1_joint, t292, c_wrist_1_joint * t290);
-    let t296 = T::fmuladd(
-        -s_shoulder_lift_joint,
-        T::fmuladd(s_elbow_joint, t295, c_elbow_joint * t294),
-        c_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t294, c_elbow_joint * t295),
-    );
-    let t297 = t241 - t276;
-    let t298 = t243 + t278;
-    let t299 = s_wrist_2_joint * t76;
-    let t300 = T::fmuladd(c_wrist_2_joint, t297, -t299);
-    let t301 = c_wrist_2_joint * t76;
-    let t302 = T::fmuladd(s_wrist_2_joint, t297, t301);
-    let t303 = T::fmuladd(s_wrist_1_joint, t298, c_wrist_1_joint * t300);
-    let t304 = T::fmuladd(-c_wrist_1_joint, t298, s_wrist_1_joint * t300);
-    let t305 = T::fmuladd(
-        c_shoulder_lift_joint,
-        T::fmuladd(c_elbow_joint, t304, s_elbow_joint * t303),
-        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t304, c_elbow_joint * t303),
-    );
-    let t306 = T::fmuladd(-T::lit(0.0823), t95, (-T::lit(0.017)) * t95);
-    let t307 = T::fmuladd(T::lit(0.0823), t94, T::lit(0.017) * t94);
-    let t308 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t94);
-    let t309 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t94);
-    let t310 = T::fmuladd(c_wrist_3_joint, t307, s_wrist_3_joint * t306);
-    let t311 = T::fmuladd(
-        -T::lit(0.09465),
-        t96,
-        T::fmuladd(-s_wrist_3_joint, t307, c_wrist_3_joint * t306),
-    );
-    let t312 = c_wrist_2_joint * t308;
-    let t313 = T::fmuladd(-s_wrist_2_joint, t96, t312);
-    let t314 = s_wrist_2_joint * t308;
-    let t315 = T::fmuladd(c_wrist_2_joint, t96, t314);
-    let t316 = T::fmuladd(T::lit(0.09465), t312, s_wrist_2_joint * t311);
-    let t317 = T::fmuladd(
-        -T::lit(0.10915),
-        t309,
-        T::fmuladd(-T::lit(0.09465), t314, c_wrist_2_joint * t311),
-    );
-    let t318 = T::fmuladd(T::lit(0.10915), t313, t310);
-    let t319 = T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t313);
-    let t320 = T::fmuladd(-s_wrist_1_joint, t318, c_wrist_1_joint * t317);
-    let t321 = T::fmuladd(
-        T::lit(0.39225),
-        t315,
-        T::fmuladd(c_wrist_1_joint, t318, s_wrist_1_joint * t317),
-    );
-    let t322 = T::fmuladd(-T::lit(0.39225), t319, t316);
-    let t323 = T::fmuladd(-T::lit(0.06), t107, (-T::lit(0.003)) * t108);
-    let t324 = T::fmuladd(-T::lit(0.004), t108, T::lit(0.06) * t106);
-    let t325 = T::fmuladd(T::lit(0.003), t106, T::lit(0.004) * t107);
-    let t326 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t107,
-        T::lit(0.7071067811865476) * t106,
-    );
-    let t327 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t107,
-        T::lit(0.7071067811865476) * t106,
-    );
-    let t328 = T::fmuladd(
-        -T::lit(0.0823),
-        t327,
-        T::fmuladd(
+            t72,
+            T::lit(0.7071067811865476) * t71,
+        );
+        let t98 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t72,
+            T::lit(0.7071067811865476) * t71,
+        );
+        let t99 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t75,
+            T::lit(0.7071067811865476) * t74,
+        );
+        let t100 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t75,
+            T::lit(0.7071067811865476) * t74,
+        );
+        let t101 = T::fmuladd(
+            T::lit(0.0375),
+            t84,
+            T::fmuladd(-T::lit(0.0375), t75, t91),
+        );
+        let t102 = T::fmuladd(
             -T::lit(0.0375),
+            t85,
+            T::fmuladd(-T::lit(0.0375), t74, t92),
+        );
+        let t103 = T::fmuladd(T::lit(0.003), t73, (-T::lit(0.06)) * t98);
+        let t104 = T::fmuladd(-T::lit(0.06), t97, T::lit(0.004) * t73);
+        let t105 = T::fmuladd(T::lit(0.004), t98, (-T::lit(0.003)) * t97);
+        let t106 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t102,
+            T::lit(0.7071067811865476) * t101,
+        ) + T::fmuladd(T::lit(0.003), t76, (-T::lit(0.06)) * t100)
+            - T::fmuladd(t73, t104, t98 * t105);
+        let t107 = T::fmuladd(-t97, t105, t73 * t103)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t101,
+                T::lit(0.7071067811865476) * t102,
+            ) + T::fmuladd(-T::lit(0.06), t99, T::lit(0.004) * t76));
+        let t108 = T::fmuladd(t98, t103, t97 * t104)
+            + (t93 + T::fmuladd(-T::lit(0.0375), t87, (-T::lit(0.0375)) * t86)
+                + T::fmuladd(T::lit(0.004), t100, (-T::lit(0.003)) * t99));
+        let t109 = t0 * t0;
+        let t110 = -t27;
+        let t111 = t12 * t12;
+        let t112 = t58 - t47;
+        let t113 = -t45;
+        let t114 = t71 * t72;
+        let t115 = -t114;
+        let t116 = t73 * t98;
+        let t117 = t73 * t97;
+        let t118 = t97 * t98;
+        let t119 = s_shoulder_lift_joint * t2;
+        let t120 = c_shoulder_lift_joint * t3;
+        let t121 = T::fmuladd(T::lit(0.24225), t30, T::lit(0.0265) * t28);
+        let t122 = (-T::lit(0.24225)) * t29;
+        let t123 = c_elbow_joint * t29;
+        let t124 = c_elbow_joint * t26;
+        let t125 = s_elbow_joint * t38;
+        let t126 = s_elbow_joint * t26;
+        [
+            s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            t0,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t8,
+            t9,
+            t10,
+            t11,
+            t15,
+            t16,
+            t17,
+            t18,
+            t25,
+            t26,
+            t27,
+            t28,
+            t29,
+            t30,
+            t33,
+            t34,
+            t35,
+            t36,
+            t37,
+            t38,
+            t45,
+            t46,
+            t47,
+            t48,
+            t49,
+            t50,
+            t53,
+            t54,
+            t55,
+            t56,
+            t57,
+            t58,
+            t65,
+            t66,
+            t67,
+            t68,
+            t69,
+            t70,
+            t73,
+            t74,
+            t75,
+            t76,
+            t77,
+            t78,
+            t84,
+            t85,
+            t86,
+            t87,
+            t88,
+            t89,
+            t90,
+            t94,
+            t95,
+            t96,
+            t97,
+            t98,
+            t99,
+            t100,
+            t106,
+            t107,
+            t108,
+            t109,
+            t110,
+            t111,
+            t112,
+            t113,
+            t114,
+            t115,
+            t116,
+            t117,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t138, t139, t141,
+    t142, t143, t144, t146, t148, t152, t153, t154, t157, t158, t160, t162, t165, t166,
+    t167, t168, t169, t172, t174, t175, t178, t179, t180, t181, t185, t187, t189, t193,
+    t195, t196, t197, t198, t202, t203, t204, t208, t209, t210, t213, t215, t216, t217,
+    t219, t220, t221, t227, t228, t231, t233, t234, t237, t238, t239, t240, t241, t243,
+    t245, t246, t248, t249, t252, t253, t254] = {
+        let t127 = c_elbow_joint * t38;
+        let t128 = t37 - t25;
+        let t129 = t27 - t17;
+        let t130 = -(t16 + t38);
+        let t131 = t111 - t37;
+        let t132 = t17 + t27;
+        let t133 = t26 - t15;
+        let t134 = t111 - t25;
+        let t135 = t16 - t38;
+        let t136 = t15 + t26;
+        let t137 = T::fmuladd(-T::lit(0.10735), t49, (-T::lit(0.01634)) * t50);
+        let t138 = T::lit(0.01634) * t48;
+        let t139 = c_wrist_1_joint * t48;
+        let t140 = s_wrist_1_joint * t48;
+        let t141 = T::fmuladd(c_wrist_1_joint, t49, t140);
+        let t142 = T::fmuladd(-T::lit(0.10735), t140, c_wrist_1_joint * t137);
+        let t143 = T::fmuladd(
+            T::lit(0.39225),
+            t50,
+            T::fmuladd(T::lit(0.10735), t139, s_wrist_1_joint * t137),
+        );
+        let t144 = T::fmuladd(-T::lit(0.39225), t141, t138);
+        let t145 = s_wrist_1_joint * t46;
+        let t146 = T::fmuladd(c_wrist_1_joint, t34, -t145);
+        let t147 = c_wrist_1_joint * t46;
+        let t148 = T::fmuladd(s_wrist_1_joint, t34, t147);
+        let t149 = t33 * t33;
+        let t150 = t149 - t47;
+        let t151 = t36 + t45;
+        let t152 = t34 - t57;
+        let t153 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t151);
+        let t154 = T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t151);
+        let t155 = t46 - t35;
+        let t156 = t34 + t57;
+        let t157 = T::fmuladd(s_wrist_1_joint, t156, c_wrist_1_joint * t155);
+        let t158 = T::fmuladd(-c_wrist_1_joint, t156, s_wrist_1_joint * t155);
+        let t159 = c_wrist_1_joint * t57;
+        let t160 = t145 + t159;
+        let t161 = s_wrist_1_joint * t57;
+        let t162 = t161 - t147;
+        let t163 = t149 - t58;
+        let t164 = t45 - t36;
+        let t165 = -(t35 + t46);
+        let t166 = T::fmuladd(-s_wrist_1_joint, t164, c_wrist_1_joint * t163);
+        let t167 = T::fmuladd(c_wrist_1_joint, t164, s_wrist_1_joint * t163);
+        let t168 = T::fmuladd(s_wrist_1_joint, t35, t159);
+        let t169 = T::fmuladd(c_wrist_1_joint, t35, -t161);
+        let t170 = T::fmuladd(-T::lit(0.09285), t69, T::lit(0.01634) * t70);
+        let t171 = c_wrist_2_joint * t68;
+        let t172 = T::fmuladd(-s_wrist_2_joint, t69, t171);
+        let t173 = s_wrist_2_joint * t68;
+        let t174 = T::fmuladd(c_wrist_2_joint, t69, t173);
+        let t175 = T::fmuladd(T::lit(0.09285), t171, s_wrist_2_joint * t170);
+        let t176 = T::fmuladd(
+            T::lit(0.10915),
+            t70,
+            T::fmuladd(-T::lit(0.09285), t173, c_wrist_2_joint * t170),
+        );
+        let t177 = T::fmuladd(T::lit(0.01634), t68, T::lit(0.10915) * t172);
+        let t178 = T::fmuladd(-c_wrist_1_joint, t70, s_wrist_1_joint * t172);
+        let t179 = T::fmuladd(-s_wrist_1_joint, t177, c_wrist_1_joint * t176);
+        let t180 = T::fmuladd(
+            T::lit(0.39225),
+            t174,
+            T::fmuladd(c_wrist_1_joint, t177, s_wrist_1_joint * t176),
+        );
+        let t181 = T::fmuladd(-T::lit(0.39225), t178, t175);
+        let t182 = s_wrist_2_joint * t66;
+        let t183 = T::fmuladd(c_wrist_2_joint, t54, -t182);
+        let t184 = c_wrist_2_joint * t66;
+        let t185 = T::fmuladd(s_wrist_2_joint, t54, t184);
+        let t186 = s_wrist_1_joint * t65;
+        let t187 = T::fmuladd(c_wrist_1_joint, t183, -t186);
+        let t188 = c_wrist_1_joint * t65;
+        let t189 = T::fmuladd(s_wrist_1_joint, t183, t188);
+        let t190 = t53 * t53;
+        let t191 = t67 - t190;
+        let t192 = t56 + t65;
+        let t193 = t77 - t54;
+        let t194 = T::fmuladd(s_wrist_2_joint, t191, c_wrist_2_joint * t192);
+        let t195 = T::fmuladd(-s_wrist_2_joint, t192, c_wrist_2_joint * t191);
+        let t196 = T::fmuladd(-c_wrist_1_joint, t194, s_wrist_1_joint * t193);
+        let t197 = T::fmuladd(c_wrist_1_joint, t193, s_wrist_1_joint * t194);
+        let t198 = t67 - t78;
+        let t199 = t55 - t66;
+        let t200 = t54 + t77;
+        let t201 = T::fmuladd(-s_wrist_2_joint, t200, c_wrist_2_joint * t199);
+        let t202 = T::fmuladd(c_wrist_2_joint, t200, s_wrist_2_joint * t199);
+        let t203 = T::fmuladd(s_wrist_1_joint, t198, c_wrist_1_joint * t201);
+        let t204 = T::fmuladd(-c_wrist_1_joint, t198, s_wrist_1_joint * t201);
+        let t205 = c_wrist_2_joint * t77;
+        let t206 = t182 + t205;
+        let t207 = s_wrist_2_joint * t77;
+        let t208 = t207 - t184;
+        let t209 = T::fmuladd(s_wrist_1_joint, t56, c_wrist_1_joint * t206);
+        let t210 = T::fmuladd(-c_wrist_1_joint, t56, s_wrist_1_joint * t206);
+        let t211 = t190 - t78;
+        let t212 = t65 - t56;
+        let t213 = t55 + t66;
+        let t214 = T::fmuladd(-s_wrist_2_joint, t212, c_wrist_2_joint * t211);
+        let t215 = T::fmuladd(c_wrist_2_joint, t212, s_wrist_2_joint * t211);
+        let t216 = T::fmuladd(-s_wrist_1_joint, t213, c_wrist_1_joint * t214);
+        let t217 = T::fmuladd(c_wrist_1_joint, t213, s_wrist_1_joint * t214);
+        let t218 = T::fmuladd(s_wrist_2_joint, t55, t205);
+        let t219 = T::fmuladd(c_wrist_2_joint, t55, -t207);
+        let t220 = T::fmuladd(-c_wrist_1_joint, t218, t186);
+        let t221 = T::fmuladd(s_wrist_1_joint, t218, t188);
+        let t222 = c_wrist_3_joint * t88;
+        let t223 = s_wrist_3_joint * t89;
+        let t224 = t222 - t223;
+        let t225 = s_wrist_3_joint * t88;
+        let t226 = c_wrist_3_joint * t89;
+        let t227 = t225 + t226;
+        let t228 = T::fmuladd(T::lit(0.081141), t222, (-T::lit(0.081141)) * t223);
+        let t229 = T::fmuladd(
+            -T::lit(0.09465),
+            t90,
+            T::fmuladd(-T::lit(0.081141), t225, (-T::lit(0.081141)) * t226),
+        );
+        let t230 = c_wrist_2_joint * t224;
+        let t231 = T::fmuladd(-s_wrist_2_joint, t90, t230);
+        let t232 = s_wrist_2_joint * t224;
+        let t233 = T::fmuladd(c_wrist_2_joint, t90, t232);
+        let t234 = T::fmuladd(T::lit(0.09465), t230, s_wrist_2_joint * t229);
+        let t235 = T::fmuladd(
+            -T::lit(0.10915),
+            t227,
+            T::fmuladd(-T::lit(0.09465), t232, c_wrist_2_joint * t229),
+        );
+        let t236 = T::fmuladd(T::lit(0.10915), t231, t228);
+        let t237 = T::fmuladd(c_wrist_1_joint, t227, s_wrist_1_joint * t231);
+        let t238 = T::fmuladd(-s_wrist_1_joint, t236, c_wrist_1_joint * t235);
+        let t239 = T::fmuladd(
+            T::lit(0.39225),
+            t233,
+            T::fmuladd(c_wrist_1_joint, t236, s_wrist_1_joint * t235),
+        );
+        let t240 = T::fmuladd(-T::lit(0.39225), t237, t234);
+        let t241 = s_wrist_3_joint * t84;
+        let t242 = T::fmuladd(c_wrist_3_joint, t74, -t241);
+        let t243 = c_wrist_3_joint * t84;
+        let t244 = T::fmuladd(s_wrist_3_joint, t74, t243);
+        let t245 = -t244;
+        let t246 = s_wrist_2_joint * t114;
+        let t247 = T::fmuladd(c_wrist_2_joint, t242, -t246);
+        let t248 = c_wrist_2_joint * t114;
+        let t249 = T::fmuladd(s_wrist_2_joint, t242, t248);
+        let t250 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t247);
+        let t251 = T::fmuladd(c_wrist_1_joint, t244, s_wrist_1_joint * t247);
+        let t252 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t251, s_elbow_joint * t250),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t251, c_elbow_joint * t250),
+        );
+        let t253 = t86 - t87;
+        let t254 = t75 + t84;
+        [
+            t127,
+            t128,
+            t129,
+            t130,
+            t131,
+            t132,
+            t133,
+            t134,
+            t135,
+            t136,
+            t138,
+            t139,
+            t141,
+            t142,
+            t143,
+            t144,
+            t146,
+            t148,
+            t152,
+            t153,
+            t154,
+            t157,
+            t158,
+            t160,
+            t162,
+            t165,
+            t166,
+            t167,
+            t168,
+            t169,
+            t172,
+            t174,
+            t175,
+            t178,
+            t179,
+            t180,
+            t181,
+            t185,
+            t187,
+            t189,
+            t193,
+            t195,
+            t196,
+            t197,
+            t198,
+            t202,
+            t203,
+            t204,
+            t208,
+            t209,
+            t210,
+            t213,
+            t215,
+            t216,
+            t217,
+            t219,
+            t220,
+            t221,
+            t227,
+            t228,
+            t231,
+            t233,
+            t234,
+            t237,
+            t238,
+            t239,
+            t240,
+            t241,
+            t243,
+            t245,
+            t246,
+            t248,
+            t249,
+            t252,
+            t253,
+            t254,
+        ]
+    };
+    let [t258, t260, t263, t264, t267, t270, t272, t275, t280, t282, t285, t288, t291,
+    t293, t296, t298, t299, t301, t302, t305, t309, t310, t313, t315, t316, t319, t320,
+    t321, t322, t325, t331, t332, t335, t336, t337, t340, t341, t342, t343, t344, t346,
+    t349, t350, t352, t353, t354, t355, t357, t358, t364, t366, t367, t368, t371, t375,
+    t377, t378, t379, t380, t381, t382] = {
+        let t255 = t74 - t85;
+        let t256 = T::fmuladd(s_wrist_3_joint, t255, c_wrist_3_joint * t254);
+        let t257 = T::fmuladd(-s_wrist_3_joint, t254, c_wrist_3_joint * t255);
+        let t258 = -t257;
+        let t259 = T::fmuladd(s_wrist_2_joint, t253, c_wrist_2_joint * t256);
+        let t260 = T::fmuladd(-s_wrist_2_joint, t256, c_wrist_2_joint * t253);
+        let t261 = T::fmuladd(s_wrist_1_joint, t257, c_wrist_1_joint * t259);
+        let t262 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t257);
+        let t263 = T::fmuladd(
+            -s_shoulder_lift_joint,
+            T::fmuladd(s_elbow_joint, t262, c_elbow_joint * t261),
+            c_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t261, c_elbow_joint * t262),
+        );
+        let t264 = t73 * t73;
+        let t265 = t264 - t86;
+        let t266 = t76 - t114;
+        let t267 = t74 + t85;
+        let t268 = T::fmuladd(-s_wrist_3_joint, t265, c_wrist_3_joint * t266);
+        let t269 = T::fmuladd(c_wrist_3_joint, t265, s_wrist_3_joint * t266);
+        let t270 = -t269;
+        let t271 = T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t268);
+        let t272 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t268);
+        let t273 = T::fmuladd(-s_wrist_1_joint, t269, c_wrist_1_joint * t271);
+        let t274 = T::fmuladd(c_wrist_1_joint, t269, s_wrist_1_joint * t271);
+        let t275 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t274, s_elbow_joint * t273),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t274, c_elbow_joint * t273),
+        );
+        let t276 = c_wrist_3_joint * t85;
+        let t277 = T::fmuladd(s_wrist_3_joint, t75, t276);
+        let t278 = s_wrist_3_joint * t85;
+        let t279 = T::fmuladd(-c_wrist_3_joint, t75, t278);
+        let t280 = -t279;
+        let t281 = T::fmuladd(c_wrist_2_joint, t277, t246);
+        let t282 = T::fmuladd(s_wrist_2_joint, t277, -t248);
+        let t283 = T::fmuladd(-s_wrist_1_joint, t279, c_wrist_1_joint * t281);
+        let t284 = T::fmuladd(c_wrist_1_joint, t279, s_wrist_1_joint * t281);
+        let t285 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t284, s_elbow_joint * t283),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t284, c_elbow_joint * t283),
+        );
+        let t286 = t264 - t87;
+        let t287 = t76 + t114;
+        let t288 = t84 - t75;
+        let t289 = T::fmuladd(s_wrist_3_joint, t287, c_wrist_3_joint * t286);
+        let t290 = T::fmuladd(-s_wrist_3_joint, t286, c_wrist_3_joint * t287);
+        let t291 = -t290;
+        let t292 = T::fmuladd(s_wrist_2_joint, t288, c_wrist_2_joint * t289);
+        let t293 = T::fmuladd(-s_wrist_2_joint, t289, c_wrist_2_joint * t288);
+        let t294 = T::fmuladd(s_wrist_1_joint, t290, c_wrist_1_joint * t292);
+        let t295 = T::fmuladd(-s_wrist_1_joint, t292, c_wrist_1_joint * t290);
+        let t296 = T::fmuladd(
+            -s_shoulder_lift_joint,
+            T::fmuladd(s_elbow_joint, t295, c_elbow_joint * t294),
+            c_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t294, c_elbow_joint * t295),
+        );
+        let t297 = t241 - t276;
+        let t298 = t243 + t278;
+        let t299 = s_wrist_2_joint * t76;
+        let t300 = T::fmuladd(c_wrist_2_joint, t297, -t299);
+        let t301 = c_wrist_2_joint * t76;
+        let t302 = T::fmuladd(s_wrist_2_joint, t297, t301);
+        let t303 = T::fmuladd(s_wrist_1_joint, t298, c_wrist_1_joint * t300);
+        let t304 = T::fmuladd(-c_wrist_1_joint, t298, s_wrist_1_joint * t300);
+        let t305 = T::fmuladd(
+            c_shoulder_lift_joint,
+            T::fmuladd(c_elbow_joint, t304, s_elbow_joint * t303),
+            s_shoulder_lift_joint
+                * T::fmuladd(-s_elbow_joint, t304, c_elbow_joint * t303),
+        );
+        let t306 = T::fmuladd(-T::lit(0.0823), t95, (-T::lit(0.017)) * t95);
+        let t307 = T::fmuladd(T::lit(0.0823), t94, T::lit(0.017) * t94);
+        let t308 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t94);
+        let t309 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t94);
+        let t310 = T::fmuladd(c_wrist_3_joint, t307, s_wrist_3_joint * t306);
+        let t311 = T::fmuladd(
+            -T::lit(0.09465),
+            t96,
+            T::fmuladd(-s_wrist_3_joint, t307, c_wrist_3_joint * t306),
+        );
+        let t312 = c_wrist_2_joint * t308;
+        let t313 = T::fmuladd(-s_wrist_2_joint, t96, t312);
+        let t314 = s_wrist_2_joint * t308;
+        let t315 = T::fmuladd(c_wrist_2_joint, t96, t314);
+        let t316 = T::fmuladd(T::lit(0.09465), t312, s_wrist_2_joint * t311);
+        let t317 = T::fmuladd(
+            -T::lit(0.10915),
+            t309,
+            T::fmuladd(-T::lit(0.09465), t314, c_wrist_2_joint * t311),
+        );
+        let t318 = T::fmuladd(T::lit(0.10915), t313, t310);
+        let t319 = T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t313);
+        let t320 = T::fmuladd(-s_wrist_1_joint, t318, c_wrist_1_joint * t317);
+        let t321 = T::fmuladd(
+            T::lit(0.39225),
+            t315,
+            T::fmuladd(c_wrist_1_joint, t318, s_wrist_1_joint * t317),
+        );
+        let t322 = T::fmuladd(-T::lit(0.39225), t319, t316);
+        let t323 = T::fmuladd(-T::lit(0.06), t107, (-T::lit(0.003)) * t108);
+        let t324 = T::fmuladd(-T::lit(0.004), t108, T::lit(0.06) * t106);
+        let t325 = T::fmuladd(T::lit(0.003), t106, T::lit(0.004) * t107);
+        let t326 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t107,
+            T::lit(0.7071067811865476) * t106,
+        );
+        let t327 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t107,
+            T::lit(0.7071067811865476) * t106,
+        );
+        let t328 = T::fmuladd(
+            -T::lit(0.0823),
             t327,
             T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t324,
-                T::lit(0.7071067811865476) * t323,
+                -T::lit(0.0375),
+                t327,
+                T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t324,
+                    T::lit(0.7071067811865476) * t323,
+                ),
             ),
-        ),
-    );
-    let t329 = T::fmuladd(
-        T::lit(0.0823),
-        t326,
-        T::fmuladd(
-            T::lit(0.0375),
+        );
+        let t329 = T::fmuladd(
+            T::lit(0.0823),
             t326,
             T::fmuladd(
-                T::lit(0.7071067811865476),
-                t324,
-                T::lit(0.7071067811865476) * t323,
+                T::lit(0.0375),
+                t326,
+                T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t324,
+                    T::lit(0.7071067811865476) * t323,
+                ),
             ),
-        ),
-    );
-    let t330 = T::fmuladd(-s_wrist_3_joint, t327, c_wrist_3_joint * t326);
-    let t331 = T::fmuladd(c_wrist_3_joint, t327, s_wrist_3_joint * t326);
-    let t332 = T::fmuladd(c_wrist_3_joint, t329, s_wrist_3_joint * t328);
-    let t333 = T::fmuladd(
-        -T::lit(0.09465),
-        t108,
-        T::fmuladd(-s_wrist_3_joint, t329, c_wrist_3_joint * t328),
-    );
-    let t334 = T::fmuladd(T::lit(0.09465), t330, t325);
-    let t335 = T::fmuladd(-s_wrist_2_joint, t108, c_wrist_2_joint * t330);
-    let t336 = T::fmuladd(c_wrist_2_joint, t108, s_wrist_2_joint * t330);
-    let t337 = T::fmuladd(c_wrist_2_joint, t334, s_wrist_2_joint * t333);
-    let t338 = T::fmuladd(
-        -T::lit(0.10915),
-        t331,
-        T::fmuladd(-s_wrist_2_joint, t334, c_wrist_2_joint * t333),
-    );
-    let t339 = T::fmuladd(T::lit(0.10915), t335, t332);
-    let t340 = T::fmuladd(c_wrist_1_joint, t331, s_wrist_1_joint * t335);
-    let t341 = T::fmuladd(-s_wrist_1_joint, t339, c_wrist_1_joint * t338);
-    let t342 = T::fmuladd(
-        T::lit(0.39225),
-        t336,
-        T::fmuladd(c_wrist_1_joint, t339, s_wrist_1_joint * t338),
-    );
-    let t343 = T::fmuladd(-T::lit(0.39225), t340, t337);
-    let t344 = T::lit(0.7071067811865476) * t117;
-    let t345 = T::fmuladd(T::lit(0.7071067811865476), t99, -t344);
-    let t346 = T::lit(0.7071067811865476) * t117;
-    let t347 = T::fmuladd(T::lit(0.7071067811865476), t99, t346);
-    let t348 = T::fmuladd(-s_wrist_3_joint, t347, c_wrist_3_joint * t345);
-    let t349 = T::fmuladd(c_wrist_3_joint, t347, s_wrist_3_joint * t345);
-    let t350 = s_wrist_2_joint * t118;
-    let t351 = T::fmuladd(c_wrist_2_joint, t348, -t350);
-    let t352 = c_wrist_2_joint * t118;
-    let t353 = T::fmuladd(s_wrist_2_joint, t348, t352);
-    let t354 = T::fmuladd(-s_wrist_1_joint, t349, c_wrist_1_joint * t351);
-    let t355 = T::fmuladd(c_wrist_1_joint, t349, s_wrist_1_joint * t351);
-    let t356 = t97 * t97;
-    let t357 = t98 * t98;
-    let t358 = t356 - t357;
-    let t359 = t100 + t117;
-    let t360 = t99 - t116;
-    let t361 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t360,
-        T::lit(0.7071067811865476) * t359,
-    );
-    let t362 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t359,
-        T::lit(0.7071067811865476) * t360,
-    );
-    let t363 = T::fmuladd(s_wrist_3_joint, t362, c_wrist_3_joint * t361);
-    let t364 = T::fmuladd(-s_wrist_3_joint, t361, c_wrist_3_joint * t362);
-    let t365 = T::fmuladd(s_wrist_2_joint, t358, c_wrist_2_joint * t363);
-    let t366 = T::fmuladd(-s_wrist_2_joint, t363, c_wrist_2_joint * t358);
-    let t367 = T::fmuladd(s_wrist_1_joint, t364, c_wrist_1_joint * t365);
-    let t368 = T::fmuladd(-s_wrist_1_joint, t365, c_wrist_1_joint * t364);
-    let t369 = t264 - t356;
-    let t370 = t76 - t118;
-    let t371 = t99 + t116;
-    let t372 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t369,
-        T::lit(0.7071067811865476) * t370,
-    );
-    let t373 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t369,
-        T::lit(0.7071067811865476) * t370,
-    );
-    let t374 = T::fmuladd(-s_wrist_3_joint, t373, c_wrist_3_joint * t372);
-    let t375 = T::fmuladd(c_wrist_3_joint, t373, s_wrist_3_joint * t372);
-    let t376 = T::fmuladd(-s_wrist_2_joint, t371, c_wrist_2_joint * t374);
-    let t377 = T::fmuladd(c_wrist_2_joint, t371, s_wrist_2_joint * t374);
-    let t378 = T::fmuladd(-s_wrist_1_joint, t375, c_wrist_1_joint * t376);
-    let t379 = T::fmuladd(c_wrist_1_joint, t375, s_wrist_1_joint * t376);
-    let t380 = T::lit(0.7071067811865476) * t116;
-    let t381 = T::fmuladd(T::lit(0.7071067811865476), t100, t380);
-    let t382 = T::lit(0.7071067811865476) * t116;
-    let t383 = T::fmuladd(-T::lit(0.7071067811865476), t100, t382);
-    let t384 = T::fmuladd(-s_wrist_3_joint, t383, c_wrist_3_joint * t381);
-    let t385 = T::fmuladd(c_wrist_3_joint, t383, s_wrist_3_joint * t381);
-    let t386 = T::fmuladd(c_wrist_2_joint, t384, t350);
-    let t387 = T::fmuladd(s_wrist_2_joint, t384, -t352);
-    let t388 = T::fmuladd(-s_wrist_1_joint, t385, c_wrist_1_joint * t386);
-    let t389 = T::fmuladd(c_wrist_1_joint, t385, s_wrist_1_joint * t386);
-    let t390 = t264 - t357;
-    let t391 = t76 + t118;
-    let t392 = t117 - t100;
-    let t393 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t391,
-        T::lit(0.7071067811865476) * t390,
-    );
-    let t394 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t390,
-        T::lit(0.7071067811865476) * t391,
-    );
-    let t395 = T::fmuladd(s_wrist_3_joint, t394, c_wrist_3_joint * t393);
-    let t396 = T::fmuladd(-s_wrist_3_joint, t393, c_wrist_3_joint * t394);
-    let t397 = T::fmuladd(s_wrist_2_joint, t392, c_wrist_2_joint * t395);
-    let t398 = T::fmuladd(-s_wrist_2_joint, t395, c_wrist_2_joint * t392);
-    let t399 = T::fmuladd(s_wrist_1_joint, t396, c_wrist_1_joint * t397);
-    let t400 = T::fmuladd(-s_wrist_1_joint, t397, c_wrist_1_joint * t396);
-    let t401 = t344 - t380;
-    let t402 = t346 + t382;
-    let t403 = T::fmuladd(s_wrist_3_joint, t402, c_wrist_3_joint * t401);
-    let t404 = T::fmuladd(-c_wrist_3_joint, t402, s_wrist_3_joint * t401);
-    let t405 = T::fmuladd(c_wrist_2_joint, t403, -t299);
-    let t406 = T::fmuladd(s_wrist_2_joint, t403, t301);
-    let t407 = T::fmuladd(-s_wrist_1_joint, t404, c_wrist_1_joint * t405);
-    let t408 = T::fmuladd(c_wrist_1_joint, t404, s_wrist_1_joint * t405);
+        );
+        let t330 = T::fmuladd(-s_wrist_3_joint, t327, c_wrist_3_joint * t326);
+        let t331 = T::fmuladd(c_wrist_3_joint, t327, s_wrist_3_joint * t326);
+        let t332 = T::fmuladd(c_wrist_3_joint, t329, s_wrist_3_joint * t328);
+        let t333 = T::fmuladd(
+            -T::lit(0.09465),
+            t108,
+            T::fmuladd(-s_wrist_3_joint, t329, c_wrist_3_joint * t328),
+        );
+        let t334 = T::fmuladd(T::lit(0.09465), t330, t325);
+        let t335 = T::fmuladd(-s_wrist_2_joint, t108, c_wrist_2_joint * t330);
+        let t336 = T::fmuladd(c_wrist_2_joint, t108, s_wrist_2_joint * t330);
+        let t337 = T::fmuladd(c_wrist_2_joint, t334, s_wrist_2_joint * t333);
+        let t338 = T::fmuladd(
+            -T::lit(0.10915),
+            t331,
+            T::fmuladd(-s_wrist_2_joint, t334, c_wrist_2_joint * t333),
+        );
+        let t339 = T::fmuladd(T::lit(0.10915), t335, t332);
+        let t340 = T::fmuladd(c_wrist_1_joint, t331, s_wrist_1_joint * t335);
+        let t341 = T::fmuladd(-s_wrist_1_joint, t339, c_wrist_1_joint * t338);
+        let t342 = T::fmuladd(
+            T::lit(0.39225),
+            t336,
+            T::fmuladd(c_wrist_1_joint, t339, s_wrist_1_joint * t338),
+        );
+        let t343 = T::fmuladd(-T::lit(0.39225), t340, t337);
+        let t344 = T::lit(0.7071067811865476) * t117;
+        let t345 = T::fmuladd(T::lit(0.7071067811865476), t99, -t344);
+        let t346 = T::lit(0.7071067811865476) * t117;
+        let t347 = T::fmuladd(T::lit(0.7071067811865476), t99, t346);
+        let t348 = T::fmuladd(-s_wrist_3_joint, t347, c_wrist_3_joint * t345);
+        let t349 = T::fmuladd(c_wrist_3_joint, t347, s_wrist_3_joint * t345);
+        let t350 = s_wrist_2_joint * t118;
+        let t351 = T::fmuladd(c_wrist_2_joint, t348, -t350);
+        let t352 = c_wrist_2_joint * t118;
+        let t353 = T::fmuladd(s_wrist_2_joint, t348, t352);
+        let t354 = T::fmuladd(-s_wrist_1_joint, t349, c_wrist_1_joint * t351);
+        let t355 = T::fmuladd(c_wrist_1_joint, t349, s_wrist_1_joint * t351);
+        let t356 = t97 * t97;
+        let t357 = t98 * t98;
+        let t358 = t356 - t357;
+        let t359 = t100 + t117;
+        let t360 = t99 - t116;
+        let t361 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t360,
+            T::lit(0.7071067811865476) * t359,
+        );
+        let t362 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t359,
+            T::lit(0.7071067811865476) * t360,
+        );
+        let t363 = T::fmuladd(s_wrist_3_joint, t362, c_wrist_3_joint * t361);
+        let t364 = T::fmuladd(-s_wrist_3_joint, t361, c_wrist_3_joint * t362);
+        let t365 = T::fmuladd(s_wrist_2_joint, t358, c_wrist_2_joint * t363);
+        let t366 = T::fmuladd(-s_wrist_2_joint, t363, c_wrist_2_joint * t358);
+        let t367 = T::fmuladd(s_wrist_1_joint, t364, c_wrist_1_joint * t365);
+        let t368 = T::fmuladd(-s_wrist_1_joint, t365, c_wrist_1_joint * t364);
+        let t369 = t264 - t356;
+        let t370 = t76 - t118;
+        let t371 = t99 + t116;
+        let t372 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t369,
+            T::lit(0.7071067811865476) * t370,
+        );
+        let t373 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t369,
+            T::lit(0.7071067811865476) * t370,
+        );
+        let t374 = T::fmuladd(-s_wrist_3_joint, t373, c_wrist_3_joint * t372);
+        let t375 = T::fmuladd(c_wrist_3_joint, t373, s_wrist_3_joint * t372);
+        let t376 = T::fmuladd(-s_wrist_2_joint, t371, c_wrist_2_joint * t374);
+        let t377 = T::fmuladd(c_wrist_2_joint, t371, s_wrist_2_joint * t374);
+        let t378 = T::fmuladd(-s_wrist_1_joint, t375, c_wrist_1_joint * t376);
+        let t379 = T::fmuladd(c_wrist_1_joint, t375, s_wrist_1_joint * t376);
+        let t380 = T::lit(0.7071067811865476) * t116;
+        let t381 = T::fmuladd(T::lit(0.7071067811865476), t100, t380);
+        let t382 = T::lit(0.7071067811865476) * t116;
+        [
+            t258,
+            t260,
+            t263,
+            t264,
+            t267,
+            t270,
+            t272,
+            t275,
+            t280,
+            t282,
+            t285,
+            t288,
+            t291,
+            t293,
+            t296,
+            t298,
+            t299,
+            t301,
+            t302,
+            t305,
+            t309,
+            t310,
+            t313,
+            t315,
+            t316,
+            t319,
+            t320,
+            t321,
+            t322,
+            t325,
+            t331,
+            t332,
+            t335,
+            t336,
+            t337,
+            t340,
+            t341,
+            t342,
+            t343,
+            t344,
+            t346,
+            t349,
+            t350,
+            t352,
+            t353,
+            t354,
+            t355,
+            t357,
+            t358,
+            t364,
+            t366,
+            t367,
+            t368,
+            t371,
+            t375,
+            t377,
+            t378,
+            t379,
+            t380,
+            t381,
+            t382,
+        ]
+    };
+    let [t385, t387, t388, t389, t392, t396, t398, t399, t400, t404, t406, t407, t408] = {
+        let t383 = T::fmuladd(-T::lit(0.7071067811865476), t100, t382);
+        let t384 = T::fmuladd(-s_wrist_3_joint, t383, c_wrist_3_joint * t381);
+        let t385 = T::fmuladd(c_wrist_3_joint, t383, s_wrist_3_joint * t381);
+        let t386 = T::fmuladd(c_wrist_2_joint, t384, t350);
+        let t387 = T::fmuladd(s_wrist_2_joint, t384, -t352);
+        let t388 = T::fmuladd(-s_wrist_1_joint, t385, c_wrist_1_joint * t386);
+        let t389 = T::fmuladd(c_wrist_1_joint, t385, s_wrist_1_joint * t386);
+        let t390 = t264 - t357;
+        let t391 = t76 + t118;
+        let t392 = t117 - t100;
+        let t393 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t391,
+            T::lit(0.7071067811865476) * t390,
+        );
+        let t394 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t390,
+            T::lit(0.7071067811865476) * t391,
+        );
+        let t395 = T::fmuladd(s_wrist_3_joint, t394, c_wrist_3_joint * t393);
+        let t396 = T::fmuladd(-s_wrist_3_joint, t393, c_wrist_3_joint * t394);
+        let t397 = T::fmuladd(s_wrist_2_joint, t392, c_wrist_2_joint * t395);
+        let t398 = T::fmuladd(-s_wrist_2_joint, t395, c_wrist_2_joint * t392);
+        let t399 = T::fmuladd(s_wrist_1_joint, t396, c_wrist_1_joint * t397);
+        let t400 = T::fmuladd(-s_wrist_1_joint, t397, c_wrist_1_joint * t396);
+        let t401 = t344 - t380;
+        let t402 = t346 + t382;
+        let t403 = T::fmuladd(s_wrist_3_joint, t402, c_wrist_3_joint * t401);
+        let t404 = T::fmuladd(-c_wrist_3_joint, t402, s_wrist_3_joint * t401);
+        let t405 = T::fmuladd(c_wrist_2_joint, t403, -t299);
+        let t406 = T::fmuladd(s_wrist_2_joint, t403, t301);
+        let t407 = T::fmuladd(-s_wrist_1_joint, t404, c_wrist_1_joint * t405);
+        let t408 = T::fmuladd(c_wrist_1_joint, t404, s_wrist_1_joint * t405);
+        [t385, t387, t388, t389, t392, t396, t398, t399, t400, t404, t406, t407, t408]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -11894,511 +13436,721 @@ pub fn base_regressor<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint,
-        s_wrist_1_joint,
-        s_wrist_2_joint,
-        s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint,
-        c_wrist_1_joint,
-        c_wrist_2_joint,
-        c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint,
-        elbow_joint,
-        wrist_1_joint,
-        wrist_2_joint,
-        wrist_3_joint,
-    ]);
-    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
-    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
-    let t2 = dshoulder_lift_joint * t1;
-    let t3 = dshoulder_lift_joint * t0;
-    let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
-    let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
-    let t6 = s_shoulder_lift_joint * p.g;
-    let t7 = c_shoulder_lift_joint * p.g;
-    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
-    let t9 = t1 * t1;
-    let t10 = t0 * t1;
-    let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
-        + (t7
-            + T::fmuladd(
-                -T::lit(0.11336),
-                t4,
-                (-T::lit(0.2125)) * ddshoulder_lift_joint,
-            ));
-    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
-    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
-    let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = T::fmuladd(
-        delbow_joint,
-        t13,
-        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
-    );
-    let t16 = T::fmuladd(
-        -delbow_joint,
-        t12,
-        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
-    );
-    let t17 = ddshoulder_lift_joint + ddelbow_joint;
-    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
-    let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
-    let t20 = T::fmuladd(
-        -T::lit(0.425),
-        t10,
-        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
-    );
-    let t21 = t13 * t13;
-    let t22 = t13 * t14;
-    let t23 = t12 * t13;
-    let t24 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
-    let t25 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
-    let t26 = dwrist_1_joint + t14;
-    let t27 = T::fmuladd(
-        dwrist_1_joint,
-        t25,
-        T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
-    );
-    let t28 = T::fmuladd(
-        -dwrist_1_joint,
-        t24,
-        T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
-    );
-    let t29 = ddwrist_1_joint + t17;
-    let t30 = t14 * t14;
-    let t31 = t12 * t14;
-    let t32 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19)
-        + T::fmuladd(T::lit(0.39225), t30, T::lit(0.39225) * t21);
-    let t33 = T::fmuladd(
-        -T::lit(0.39225),
-        t23,
-        T::fmuladd(
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t2, t3, t4, t5, t6, t8, t9, t10, t11, t16, t17,
+    t18, t23, t27, t28, t29, t31, t38, t39, t42, t43, t46, t47, t48, t49, t50, t51, t58,
+    t59, t60, t61, t62, t63, t66, t67, t68, t69, t70, t71, t74, t75, t76, t77, t81, t82,
+    t83, t84, t85, t86, t87, t93, t94, t95, t96, t98, t99, t100, t101, t102, t103, t104,
+    t105, t106, t107, t108, t109, t110, t111, t112, t113, t115, t116, t118, t119, t120,
+    t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint,
+            elbow_joint,
+            wrist_1_joint,
+            wrist_2_joint,
+            wrist_3_joint,
+        ]);
+        let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t2 = dshoulder_lift_joint * t1;
+        let t3 = dshoulder_lift_joint * t0;
+        let t4 = T::fmuladd(s_shoulder_lift_joint, ddshoulder_pan_joint, t2);
+        let t5 = T::fmuladd(c_shoulder_lift_joint, ddshoulder_pan_joint, -t3);
+        let t6 = s_shoulder_lift_joint * p.g;
+        let t7 = c_shoulder_lift_joint * p.g;
+        let t8 = T::fmuladd(
+            -T::lit(0.11336),
+            t0,
+            (-T::lit(0.2125)) * dshoulder_lift_joint,
+        );
+        let t9 = t1 * t1;
+        let t10 = t0 * t1;
+        let t11 = T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
+            + (t7
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                ));
+        let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+        let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
+        let t14 = dshoulder_lift_joint + delbow_joint;
+        let t15 = T::fmuladd(
+            delbow_joint,
+            t13,
+            T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+        );
+        let t16 = T::fmuladd(
+            -delbow_joint,
+            t12,
+            T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+        );
+        let t17 = ddshoulder_lift_joint + ddelbow_joint;
+        let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+        let t19 = t6 + T::fmuladd(T::lit(0.425), t18, T::lit(0.425) * t9);
+        let t20 = T::fmuladd(
+            -T::lit(0.425),
+            t10,
+            T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+        );
+        let t21 = t13 * t13;
+        let t22 = t13 * t14;
+        let t23 = t12 * t13;
+        let t24 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+        let t25 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
+        let t26 = dwrist_1_joint + t14;
+        let t27 = T::fmuladd(
+            dwrist_1_joint,
+            t25,
+            T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15),
+        );
+        let t28 = T::fmuladd(
+            -dwrist_1_joint,
+            t24,
+            T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16),
+        );
+        let t29 = ddwrist_1_joint + t17;
+        let t30 = t14 * t14;
+        let t31 = t12 * t14;
+        let t32 = T::fmuladd(s_elbow_joint, t20, c_elbow_joint * t19)
+            + T::fmuladd(T::lit(0.39225), t30, T::lit(0.39225) * t21);
+        let t33 = T::fmuladd(
             -T::lit(0.39225),
-            t17,
-            T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20),
-        ),
-    );
-    let t34 = T::fmuladd(
-        -T::lit(0.39225),
-        t31,
-        T::fmuladd(
-            T::lit(0.39225),
-            t16,
-            T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5),
-        ),
-    );
-    let t35 = T::fmuladd(s_wrist_1_joint, t33, c_wrist_1_joint * t32);
-    let t36 = T::fmuladd(-s_wrist_1_joint, t32, c_wrist_1_joint * t33);
-    let t37 = T::fmuladd(T::lit(0.01634), t26, T::lit(0.10735) * t25);
-    let t38 = t24 * t25;
-    let t39 = t24 * t26;
-    let t40 = t24 * t24;
-    let t41 = T::fmuladd(T::lit(0.10735), t39, (-T::lit(0.01634)) * t38)
-        + (t35 + T::fmuladd(T::lit(0.01634), t29, T::lit(0.10735) * t28));
-    let t42 = T::fmuladd(T::lit(0.01634), t40, t26 * t37)
-        + T::fmuladd(-T::lit(0.10735), t27, t36);
-    let t43 = T::fmuladd(-t25, t37, (-T::lit(0.10735)) * t40)
-        + T::fmuladd(-T::lit(0.01634), t27, t34);
-    let t44 = T::fmuladd(s_wrist_2_joint, t26, c_wrist_2_joint * t24);
-    let t45 = T::fmuladd(-s_wrist_2_joint, t24, c_wrist_2_joint * t26);
-    let t46 = dwrist_2_joint - t25;
-    let t47 = T::fmuladd(
-        dwrist_2_joint,
-        t45,
-        T::fmuladd(s_wrist_2_joint, t29, c_wrist_2_joint * t27),
-    );
-    let t48 = T::fmuladd(
-        -dwrist_2_joint,
-        t44,
-        T::fmuladd(-s_wrist_2_joint, t27, c_wrist_2_joint * t29),
-    );
-    let t49 = ddwrist_2_joint - t28;
-    let t50 = t25 * t26;
-    let t51 = t25 * t25;
-    let t52 = T::fmuladd(T::lit(0.10915), t39, T::fmuladd(T::lit(0.10915), t28, t35));
-    let t53 = T::fmuladd(T::lit(0.10915), t50, T::fmuladd(-T::lit(0.10915), t27, t36));
-    let t54 = t34 + T::fmuladd(-T::lit(0.10915), t51, (-T::lit(0.10915)) * t40);
-    let t55 = T::fmuladd(s_wrist_2_joint, t54, c_wrist_2_joint * t52);
-    let t56 = T::fmuladd(-s_wrist_2_joint, t52, c_wrist_2_joint * t54);
-    let t57 = T::fmuladd(-T::lit(0.01634), t46, T::lit(0.09285) * t45);
-    let t58 = t44 * t45;
-    let t59 = t44 * t46;
-    let t60 = t44 * t44;
-    let t61 = T::fmuladd(T::lit(0.09285), t59, T::lit(0.01634) * t58)
-        + (t55 + T::fmuladd(-T::lit(0.01634), t49, T::lit(0.09285) * t48));
-    let t62 = T::fmuladd(-T::lit(0.01634), t60, t46 * t57)
-        + T::fmuladd(-T::lit(0.09285), t47, t56);
-    let t63 = T::fmuladd(-t45, t57, (-T::lit(0.09285)) * t60)
-        + T::fmuladd(T::lit(0.01634), t47, -t53);
-    let t64 = T::fmuladd(-s_wrist_3_joint, t46, c_wrist_3_joint * t44);
-    let t65 = T::fmuladd(c_wrist_3_joint, t46, s_wrist_3_joint * t44);
-    let t66 = dwrist_3_joint + t45;
-    let t67 = T::fmuladd(
-        -dwrist_3_joint,
-        t65,
-        T::fmuladd(-s_wrist_3_joint, t49, c_wrist_3_joint * t47),
-    );
-    let t68 = T::fmuladd(
-        dwrist_3_joint,
-        t64,
-        T::fmuladd(c_wrist_3_joint, t49, s_wrist_3_joint * t47),
-    );
-    let t69 = ddwrist_3_joint + t48;
-    let t70 = t45 * t46;
-    let t71 = t45 * t45;
-    let t72 = T::fmuladd(T::lit(0.09465), t59, T::fmuladd(T::lit(0.09465), t48, t55));
-    let t73 = T::fmuladd(-T::lit(0.09465), t71, (-T::lit(0.09465)) * t60) - t53;
-    let t74 = t64 * t66;
-    let t75 = t65 * t66;
-    let t76 = t64 * t64;
-    let t77 = t65 * t65;
-    let t78 = T::fmuladd(
-        T::lit(0.0823),
-        t74,
-        T::fmuladd(
+            t23,
+            T::fmuladd(
+                -T::lit(0.39225),
+                t17,
+                T::fmuladd(-s_elbow_joint, t19, c_elbow_joint * t20),
+            ),
+        );
+        let t34 = T::fmuladd(
+            -T::lit(0.39225),
+            t31,
+            T::fmuladd(
+                T::lit(0.39225),
+                t16,
+                T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5),
+            ),
+        );
+        let t35 = T::fmuladd(s_wrist_1_joint, t33, c_wrist_1_joint * t32);
+        let t36 = T::fmuladd(-s_wrist_1_joint, t32, c_wrist_1_joint * t33);
+        let t37 = T::fmuladd(T::lit(0.01634), t26, T::lit(0.10735) * t25);
+        let t38 = t24 * t25;
+        let t39 = t24 * t26;
+        let t40 = t24 * t24;
+        let t41 = T::fmuladd(T::lit(0.10735), t39, (-T::lit(0.01634)) * t38)
+            + (t35 + T::fmuladd(T::lit(0.01634), t29, T::lit(0.10735) * t28));
+        let t42 = T::fmuladd(T::lit(0.01634), t40, t26 * t37)
+            + T::fmuladd(-T::lit(0.10735), t27, t36);
+        let t43 = T::fmuladd(-t25, t37, (-T::lit(0.10735)) * t40)
+            + T::fmuladd(-T::lit(0.01634), t27, t34);
+        let t44 = T::fmuladd(s_wrist_2_joint, t26, c_wrist_2_joint * t24);
+        let t45 = T::fmuladd(-s_wrist_2_joint, t24, c_wrist_2_joint * t26);
+        let t46 = dwrist_2_joint - t25;
+        let t47 = T::fmuladd(
+            dwrist_2_joint,
+            t45,
+            T::fmuladd(s_wrist_2_joint, t29, c_wrist_2_joint * t27),
+        );
+        let t48 = T::fmuladd(
+            -dwrist_2_joint,
+            t44,
+            T::fmuladd(-s_wrist_2_joint, t27, c_wrist_2_joint * t29),
+        );
+        let t49 = ddwrist_2_joint - t28;
+        let t50 = t25 * t26;
+        let t51 = t25 * t25;
+        let t52 = T::fmuladd(
+            T::lit(0.10915),
+            t39,
+            T::fmuladd(T::lit(0.10915), t28, t35),
+        );
+        let t53 = T::fmuladd(
+            T::lit(0.10915),
+            t50,
+            T::fmuladd(-T::lit(0.10915), t27, t36),
+        );
+        let t54 = t34 + T::fmuladd(-T::lit(0.10915), t51, (-T::lit(0.10915)) * t40);
+        let t55 = T::fmuladd(s_wrist_2_joint, t54, c_wrist_2_joint * t52);
+        let t56 = T::fmuladd(-s_wrist_2_joint, t52, c_wrist_2_joint * t54);
+        let t57 = T::fmuladd(-T::lit(0.01634), t46, T::lit(0.09285) * t45);
+        let t58 = t44 * t45;
+        let t59 = t44 * t46;
+        let t60 = t44 * t44;
+        let t61 = T::fmuladd(T::lit(0.09285), t59, T::lit(0.01634) * t58)
+            + (t55 + T::fmuladd(-T::lit(0.01634), t49, T::lit(0.09285) * t48));
+        let t62 = T::fmuladd(-T::lit(0.01634), t60, t46 * t57)
+            + T::fmuladd(-T::lit(0.09285), t47, t56);
+        let t63 = T::fmuladd(-t45, t57, (-T::lit(0.09285)) * t60)
+            + T::fmuladd(T::lit(0.01634), t47, -t53);
+        let t64 = T::fmuladd(-s_wrist_3_joint, t46, c_wrist_3_joint * t44);
+        let t65 = T::fmuladd(c_wrist_3_joint, t46, s_wrist_3_joint * t44);
+        let t66 = dwrist_3_joint + t45;
+        let t67 = T::fmuladd(
+            -dwrist_3_joint,
+            t65,
+            T::fmuladd(-s_wrist_3_joint, t49, c_wrist_3_joint * t47),
+        );
+        let t68 = T::fmuladd(
+            dwrist_3_joint,
+            t64,
+            T::fmuladd(c_wrist_3_joint, t49, s_wrist_3_joint * t47),
+        );
+        let t69 = ddwrist_3_joint + t48;
+        let t70 = t45 * t46;
+        let t71 = t45 * t45;
+        let t72 = T::fmuladd(
+            T::lit(0.09465),
+            t59,
+            T::fmuladd(T::lit(0.09465), t48, t55),
+        );
+        let t73 = T::fmuladd(-T::lit(0.09465), t71, (-T::lit(0.09465)) * t60) - t53;
+        let t74 = t64 * t66;
+        let t75 = t65 * t66;
+        let t76 = t64 * t64;
+        let t77 = t65 * t65;
+        let t78 = T::fmuladd(
+            T::lit(0.0823),
+            t74,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t68,
+                T::fmuladd(-s_wrist_3_joint, t73, c_wrist_3_joint * t72),
+            ),
+        );
+        let t79 = T::fmuladd(
             -T::lit(0.0823),
+            t75,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t67,
+                -T::fmuladd(c_wrist_3_joint, t73, s_wrist_3_joint * t72),
+            ),
+        );
+        let t80 = T::fmuladd(
+            T::lit(0.09465),
+            t70,
+            T::fmuladd(-T::lit(0.09465), t47, t56),
+        ) + T::fmuladd(-T::lit(0.0823), t77, (-T::lit(0.0823)) * t76);
+        let t81 = T::fmuladd(T::lit(0.017), t74, T::fmuladd(-T::lit(0.017), t68, t78));
+        let t82 = T::fmuladd(-T::lit(0.017), t75, T::fmuladd(-T::lit(0.017), t67, t79));
+        let t83 = t80 + T::fmuladd(-T::lit(0.017), t77, (-T::lit(0.017)) * t76);
+        let t84 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t65,
+            T::lit(0.7071067811865476) * t64,
+        );
+        let t85 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t65,
+            T::lit(0.7071067811865476) * t64,
+        );
+        let t86 = T::fmuladd(
+            -T::lit(0.7071067811865476),
             t68,
-            T::fmuladd(-s_wrist_3_joint, t73, c_wrist_3_joint * t72),
-        ),
-    );
-    let t79 = T::fmuladd(
-        -T::lit(0.0823),
-        t75,
-        T::fmuladd(
-            -T::lit(0.0823),
-            t67,
-            -T::fmuladd(c_wrist_3_joint, t73, s_wrist_3_joint * t72),
-        ),
-    );
-    let t80 = T::fmuladd(T::lit(0.09465), t70, T::fmuladd(-T::lit(0.09465), t47, t56))
-        + T::fmuladd(-T::lit(0.0823), t77, (-T::lit(0.0823)) * t76);
-    let t81 = T::fmuladd(T::lit(0.017), t74, T::fmuladd(-T::lit(0.017), t68, t78));
-    let t82 = T::fmuladd(-T::lit(0.017), t75, T::fmuladd(-T::lit(0.017), t67, t79));
-    let t83 = t80 + T::fmuladd(-T::lit(0.017), t77, (-T::lit(0.017)) * t76);
-    let t84 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t65,
-        T::lit(0.7071067811865476) * t64,
-    );
-    let t85 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t65,
-        T::lit(0.7071067811865476) * t64,
-    );
-    let t86 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t68,
-        T::lit(0.7071067811865476) * t67,
-    );
-    let t87 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t68,
-        T::lit(0.7071067811865476) * t67,
-    );
-    let t88 = T::fmuladd(T::lit(0.0375), t74, T::fmuladd(-T::lit(0.0375), t68, t78));
-    let t89 = T::fmuladd(-T::lit(0.0375), t75, T::fmuladd(-T::lit(0.0375), t67, t79));
-    let t90 = T::fmuladd(T::lit(0.003), t66, (-T::lit(0.06)) * t85);
-    let t91 = T::fmuladd(-T::lit(0.06), t84, T::lit(0.004) * t66);
-    let t92 = T::fmuladd(T::lit(0.004), t85, (-T::lit(0.003)) * t84);
-    let t93 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t89,
-        T::lit(0.7071067811865476) * t88,
-    ) + T::fmuladd(T::lit(0.003), t69, (-T::lit(0.06)) * t87)
-        - T::fmuladd(t66, t91, t85 * t92);
-    let t94 = T::fmuladd(-t84, t92, t66 * t90)
-        + (T::fmuladd(-T::lit(0.7071067811865476), t88, T::lit(0.7071067811865476) * t89)
-            + T::fmuladd(-T::lit(0.06), t86, T::lit(0.004) * t69));
-    let t95 = T::fmuladd(t85, t90, t84 * t91)
-        + (t80 + T::fmuladd(-T::lit(0.0375), t77, (-T::lit(0.0375)) * t76)
-            + T::fmuladd(T::lit(0.004), t87, (-T::lit(0.003)) * t86));
-    let t96 = t0 * t0;
-    let t97 = t12 * t12;
-    let t98 = t51 - t40;
-    let t99 = t66 * t85;
-    let t100 = t66 * t84;
-    let t101 = t84 * t85;
-    let t102 = c_shoulder_lift_joint * t3;
-    let t103 = c_elbow_joint * t22;
-    let t104 = s_elbow_joint * t22;
-    let t105 = t30 - t21;
-    let t106 = t23 - t17;
-    let t107 = -(t16 + t31);
-    let t108 = t97 - t30;
-    let t109 = t17 + t23;
-    let t110 = t22 - t15;
-    let t111 = t97 - t21;
-    let t112 = t16 - t31;
-    let t113 = t15 + t22;
-    let t114 = T::fmuladd(-T::lit(0.10735), t42, (-T::lit(0.01634)) * t43);
-    let t115 = T::lit(0.01634) * t41;
-    let t116 = c_wrist_1_joint * t41;
-    let t117 = s_wrist_1_joint * t41;
-    let t118 = T::fmuladd(c_wrist_1_joint, t42, t117);
-    let t119 = T::fmuladd(-T::lit(0.10735), t117, c_wrist_1_joint * t114);
-    let t120 = T::fmuladd(
-        T::lit(0.39225),
-        t43,
-        T::fmuladd(T::lit(0.10735), t116, s_wrist_1_joint * t114),
-    );
-    let t121 = T::fmuladd(-T::lit(0.39225), t118, t115);
-    let t122 = t26 * t26;
-    let t123 = t122 - t40;
-    let t124 = t29 + t38;
-    let t125 = t27 - t50;
-    let t126 = T::fmuladd(-s_wrist_1_joint, t123, c_wrist_1_joint * t124);
-    let t127 = T::fmuladd(c_wrist_1_joint, t123, s_wrist_1_joint * t124);
-    let t128 = t39 - t28;
-    let t129 = t27 + t50;
-    let t130 = T::fmuladd(s_wrist_1_joint, t129, c_wrist_1_joint * t128);
-    let t131 = T::fmuladd(-c_wrist_1_joint, t129, s_wrist_1_joint * t128);
-    let t132 = c_wrist_1_joint * t50;
-    let t133 = T::fmuladd(s_wrist_1_joint, t39, t132);
-    let t134 = s_wrist_1_joint * t50;
-    let t135 = T::fmuladd(-c_wrist_1_joint, t39, t134);
-    let t136 = t122 - t51;
-    let t137 = t38 - t29;
-    let t138 = -(t28 + t39);
-    let t139 = T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
-    let t140 = T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136);
-    let t141 = T::fmuladd(s_wrist_1_joint, t28, t132);
-    let t142 = T::fmuladd(c_wrist_1_joint, t28, -t134);
-    let t143 = T::fmuladd(-T::lit(0.09285), t62, T::lit(0.01634) * t63);
-    let t144 = c_wrist_2_joint * t61;
-    let t145 = T::fmuladd(-s_wrist_2_joint, t62, t144);
-    let t146 = s_wrist_2_joint * t61;
-    let t147 = T::fmuladd(c_wrist_2_joint, t62, t146);
-    let t148 = T::fmuladd(T::lit(0.09285), t144, s_wrist_2_joint * t143);
-    let t149 = T::fmuladd(
-        T::lit(0.10915),
-        t63,
-        T::fmuladd(-T::lit(0.09285), t146, c_wrist_2_joint * t143),
-    );
-    let t150 = T::fmuladd(T::lit(0.01634), t61, T::lit(0.10915) * t145);
-    let t151 = T::fmuladd(-c_wrist_1_joint, t63, s_wrist_1_joint * t145);
-    let t152 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t149);
-    let t153 = T::fmuladd(
-        T::lit(0.39225),
-        t147,
-        T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t149),
-    );
-    let t154 = T::fmuladd(-T::lit(0.39225), t151, t148);
-    let t155 = t46 * t46;
-    let t156 = t60 - t155;
-    let t157 = t49 + t58;
-    let t158 = t70 - t47;
-    let t159 = T::fmuladd(s_wrist_2_joint, t156, c_wrist_2_joint * t157);
-    let t160 = T::fmuladd(-s_wrist_2_joint, t157, c_wrist_2_joint * t156);
-    let t161 = T::fmuladd(-c_wrist_1_joint, t159, s_wrist_1_joint * t158);
-    let t162 = T::fmuladd(c_wrist_1_joint, t158, s_wrist_1_joint * t159);
-    let t163 = t60 - t71;
-    let t164 = t48 - t59;
-    let t165 = t47 + t70;
-    let t166 = T::fmuladd(-s_wrist_2_joint, t165, c_wrist_2_joint * t164);
-    let t167 = T::fmuladd(c_wrist_2_joint, t165, s_wrist_2_joint * t164);
-    let t168 = T::fmuladd(s_wrist_1_joint, t163, c_wrist_1_joint * t166);
-    let t169 = T::fmuladd(-c_wrist_1_joint, t163, s_wrist_1_joint * t166);
-    let t170 = c_wrist_2_joint * t70;
-    let t171 = T::fmuladd(s_wrist_2_joint, t59, t170);
-    let t172 = s_wrist_2_joint * t70;
-    let t173 = T::fmuladd(-c_wrist_2_joint, t59, t172);
-    let t174 = T::fmuladd(s_wrist_1_joint, t49, c_wrist_1_joint * t171);
-    let t175 = T::fmuladd(-c_wrist_1_joint, t49, s_wrist_1_joint * t171);
-    let t176 = t155 - t71;
-    let t177 = t58 - t49;
-    let t178 = t48 + t59;
-    let t179 = T::fmuladd(-s_wrist_2_joint, t177, c_wrist_2_joint * t176);
-    let t180 = T::fmuladd(c_wrist_2_joint, t177, s_wrist_2_joint * t176);
-    let t181 = T::fmuladd(-s_wrist_1_joint, t178, c_wrist_1_joint * t179);
-    let t182 = T::fmuladd(c_wrist_1_joint, t178, s_wrist_1_joint * t179);
-    let t183 = T::fmuladd(s_wrist_2_joint, t48, t170);
-    let t184 = T::fmuladd(c_wrist_2_joint, t48, -t172);
-    let t185 = T::fmuladd(-c_wrist_1_joint, t183, s_wrist_1_joint * t58);
-    let t186 = T::fmuladd(s_wrist_1_joint, t183, c_wrist_1_joint * t58);
-    let t187 = t76 - t77;
-    let t188 = t68 + t74;
-    let t189 = t67 - t75;
-    let t190 = T::fmuladd(s_wrist_3_joint, t189, c_wrist_3_joint * t188);
-    let t191 = T::fmuladd(-s_wrist_3_joint, t188, c_wrist_3_joint * t189);
-    let t192 = T::fmuladd(s_wrist_2_joint, t187, c_wrist_2_joint * t190);
-    let t193 = T::fmuladd(-s_wrist_2_joint, t190, c_wrist_2_joint * t187);
-    let t194 = T::fmuladd(s_wrist_1_joint, t191, c_wrist_1_joint * t192);
-    let t195 = T::fmuladd(-s_wrist_1_joint, t192, c_wrist_1_joint * t191);
-    let t196 = t66 * t66;
-    let t197 = T::fmuladd(-T::lit(0.0823), t82, (-T::lit(0.017)) * t82);
-    let t198 = T::fmuladd(T::lit(0.0823), t81, T::lit(0.017) * t81);
-    let t199 = T::fmuladd(-s_wrist_3_joint, t82, c_wrist_3_joint * t81);
-    let t200 = T::fmuladd(c_wrist_3_joint, t82, s_wrist_3_joint * t81);
-    let t201 = T::fmuladd(c_wrist_3_joint, t198, s_wrist_3_joint * t197);
-    let t202 = T::fmuladd(
-        -T::lit(0.09465),
-        t83,
-        T::fmuladd(-s_wrist_3_joint, t198, c_wrist_3_joint * t197),
-    );
-    let t203 = c_wrist_2_joint * t199;
-    let t204 = T::fmuladd(-s_wrist_2_joint, t83, t203);
-    let t205 = s_wrist_2_joint * t199;
-    let t206 = T::fmuladd(c_wrist_2_joint, t83, t205);
-    let t207 = T::fmuladd(T::lit(0.09465), t203, s_wrist_2_joint * t202);
-    let t208 = T::fmuladd(
-        -T::lit(0.10915),
-        t200,
-        T::fmuladd(-T::lit(0.09465), t205, c_wrist_2_joint * t202),
-    );
-    let t209 = T::fmuladd(T::lit(0.10915), t204, t201);
-    let t210 = T::fmuladd(c_wrist_1_joint, t200, s_wrist_1_joint * t204);
-    let t211 = T::fmuladd(-s_wrist_1_joint, t209, c_wrist_1_joint * t208);
-    let t212 = T::fmuladd(
-        T::lit(0.39225),
-        t206,
-        T::fmuladd(c_wrist_1_joint, t209, s_wrist_1_joint * t208),
-    );
-    let t213 = T::fmuladd(-T::lit(0.39225), t210, t207);
-    let t214 = T::fmuladd(-T::lit(0.06), t94, (-T::lit(0.003)) * t95);
-    let t215 = T::fmuladd(-T::lit(0.004), t95, T::lit(0.06) * t93);
-    let t216 = T::fmuladd(T::lit(0.003), t93, T::lit(0.004) * t94);
-    let t217 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t94,
-        T::lit(0.7071067811865476) * t93,
-    );
-    let t218 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t94,
-        T::lit(0.7071067811865476) * t93,
-    );
-    let t219 = T::fmuladd(
-        -T::lit(0.0823),
-        t218,
-        T::fmuladd(
+            T::lit(0.7071067811865476) * t67,
+        );
+        let t87 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t68,
+            T::lit(0.7071067811865476) * t67,
+        );
+        let t88 = T::fmuladd(T::lit(0.0375), t74, T::fmuladd(-T::lit(0.0375), t68, t78));
+        let t89 = T::fmuladd(
             -T::lit(0.0375),
+            t75,
+            T::fmuladd(-T::lit(0.0375), t67, t79),
+        );
+        let t90 = T::fmuladd(T::lit(0.003), t66, (-T::lit(0.06)) * t85);
+        let t91 = T::fmuladd(-T::lit(0.06), t84, T::lit(0.004) * t66);
+        let t92 = T::fmuladd(T::lit(0.004), t85, (-T::lit(0.003)) * t84);
+        let t93 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t89,
+            T::lit(0.7071067811865476) * t88,
+        ) + T::fmuladd(T::lit(0.003), t69, (-T::lit(0.06)) * t87)
+            - T::fmuladd(t66, t91, t85 * t92);
+        let t94 = T::fmuladd(-t84, t92, t66 * t90)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t88,
+                T::lit(0.7071067811865476) * t89,
+            ) + T::fmuladd(-T::lit(0.06), t86, T::lit(0.004) * t69));
+        let t95 = T::fmuladd(t85, t90, t84 * t91)
+            + (t80 + T::fmuladd(-T::lit(0.0375), t77, (-T::lit(0.0375)) * t76)
+                + T::fmuladd(T::lit(0.004), t87, (-T::lit(0.003)) * t86));
+        let t96 = t0 * t0;
+        let t97 = t12 * t12;
+        let t98 = t51 - t40;
+        let t99 = t66 * t85;
+        let t100 = t66 * t84;
+        let t101 = t84 * t85;
+        let t102 = c_shoulder_lift_joint * t3;
+        let t103 = c_elbow_joint * t22;
+        let t104 = s_elbow_joint * t22;
+        let t105 = t30 - t21;
+        let t106 = t23 - t17;
+        let t107 = -(t16 + t31);
+        let t108 = t97 - t30;
+        let t109 = t17 + t23;
+        let t110 = t22 - t15;
+        let t111 = t97 - t21;
+        let t112 = t16 - t31;
+        let t113 = t15 + t22;
+        let t114 = T::fmuladd(-T::lit(0.10735), t42, (-T::lit(0.01634)) * t43);
+        let t115 = T::lit(0.01634) * t41;
+        let t116 = c_wrist_1_joint * t41;
+        let t117 = s_wrist_1_joint * t41;
+        let t118 = T::fmuladd(c_wrist_1_joint, t42, t117);
+        let t119 = T::fmuladd(-T::lit(0.10735), t117, c_wrist_1_joint * t114);
+        let t120 = T::fmuladd(
+            T::lit(0.39225),
+            t43,
+            T::fmuladd(T::lit(0.10735), t116, s_wrist_1_joint * t114),
+        );
+        let t121 = T::fmuladd(-T::lit(0.39225), t118, t115);
+        let t122 = t26 * t26;
+        let t123 = t122 - t40;
+        let t124 = t29 + t38;
+        let t125 = t27 - t50;
+        let t126 = T::fmuladd(-s_wrist_1_joint, t123, c_wrist_1_joint * t124);
+        [
+            s_shoulder_lift_joint,
+            s_elbow_joint,
+            s_wrist_1_joint,
+            s_wrist_2_joint,
+            s_wrist_3_joint,
+            c_shoulder_lift_joint,
+            c_elbow_joint,
+            c_wrist_1_joint,
+            c_wrist_2_joint,
+            c_wrist_3_joint,
+            t0,
+            t2,
+            t3,
+            t4,
+            t5,
+            t6,
+            t8,
+            t9,
+            t10,
+            t11,
+            t16,
+            t17,
+            t18,
+            t23,
+            t27,
+            t28,
+            t29,
+            t31,
+            t38,
+            t39,
+            t42,
+            t43,
+            t46,
+            t47,
+            t48,
+            t49,
+            t50,
+            t51,
+            t58,
+            t59,
+            t60,
+            t61,
+            t62,
+            t63,
+            t66,
+            t67,
+            t68,
+            t69,
+            t70,
+            t71,
+            t74,
+            t75,
+            t76,
+            t77,
+            t81,
+            t82,
+            t83,
+            t84,
+            t85,
+            t86,
+            t87,
+            t93,
+            t94,
+            t95,
+            t96,
+            t98,
+            t99,
+            t100,
+            t101,
+            t102,
+            t103,
+            t104,
+            t105,
+            t106,
+            t107,
+            t108,
+            t109,
+            t110,
+            t111,
+            t112,
+            t113,
+            t115,
+            t116,
+            t118,
+            t119,
+            t120,
+            t121,
+            t122,
+            t123,
+            t124,
+            t125,
+            t126,
+        ]
+    };
+    let [t127, t130, t131, t133, t135, t138, t139, t140, t141, t142, t145, t147, t148,
+    t151, t152, t153, t154, t158, t160, t161, t162, t163, t167, t168, t169, t173, t174,
+    t175, t178, t180, t181, t182, t184, t185, t186, t187, t191, t193, t194, t195, t196,
+    t200, t201, t204, t206, t207, t210, t211, t212, t213, t216, t222, t223, t226, t227,
+    t228, t231, t232, t233, t234, t236, t237, t243, t245, t246, t247, t250, t253, t254,
+    ] = {
+        let t127 = T::fmuladd(c_wrist_1_joint, t123, s_wrist_1_joint * t124);
+        let t128 = t39 - t28;
+        let t129 = t27 + t50;
+        let t130 = T::fmuladd(s_wrist_1_joint, t129, c_wrist_1_joint * t128);
+        let t131 = T::fmuladd(-c_wrist_1_joint, t129, s_wrist_1_joint * t128);
+        let t132 = c_wrist_1_joint * t50;
+        let t133 = T::fmuladd(s_wrist_1_joint, t39, t132);
+        let t134 = s_wrist_1_joint * t50;
+        let t135 = T::fmuladd(-c_wrist_1_joint, t39, t134);
+        let t136 = t122 - t51;
+        let t137 = t38 - t29;
+        let t138 = -(t28 + t39);
+        let t139 = T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+        let t140 = T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136);
+        let t141 = T::fmuladd(s_wrist_1_joint, t28, t132);
+        let t142 = T::fmuladd(c_wrist_1_joint, t28, -t134);
+        let t143 = T::fmuladd(-T::lit(0.09285), t62, T::lit(0.01634) * t63);
+        let t144 = c_wrist_2_joint * t61;
+        let t145 = T::fmuladd(-s_wrist_2_joint, t62, t144);
+        let t146 = s_wrist_2_joint * t61;
+        let t147 = T::fmuladd(c_wrist_2_joint, t62, t146);
+        let t148 = T::fmuladd(T::lit(0.09285), t144, s_wrist_2_joint * t143);
+        let t149 = T::fmuladd(
+            T::lit(0.10915),
+            t63,
+            T::fmuladd(-T::lit(0.09285), t146, c_wrist_2_joint * t143),
+        );
+        let t150 = T::fmuladd(T::lit(0.01634), t61, T::lit(0.10915) * t145);
+        let t151 = T::fmuladd(-c_wrist_1_joint, t63, s_wrist_1_joint * t145);
+        let t152 = T::fmuladd(-s_wrist_1_joint, t150, c_wrist_1_joint * t149);
+        let t153 = T::fmuladd(
+            T::lit(0.39225),
+            t147,
+            T::fmuladd(c_wrist_1_joint, t150, s_wrist_1_joint * t149),
+        );
+        let t154 = T::fmuladd(-T::lit(0.39225), t151, t148);
+        let t155 = t46 * t46;
+        let t156 = t60 - t155;
+        let t157 = t49 + t58;
+        let t158 = t70 - t47;
+        let t159 = T::fmuladd(s_wrist_2_joint, t156, c_wrist_2_joint * t157);
+        let t160 = T::fmuladd(-s_wrist_2_joint, t157, c_wrist_2_joint * t156);
+        let t161 = T::fmuladd(-c_wrist_1_joint, t159, s_wrist_1_joint * t158);
+        let t162 = T::fmuladd(c_wrist_1_joint, t158, s_wrist_1_joint * t159);
+        let t163 = t60 - t71;
+        let t164 = t48 - t59;
+        let t165 = t47 + t70;
+        let t166 = T::fmuladd(-s_wrist_2_joint, t165, c_wrist_2_joint * t164);
+        let t167 = T::fmuladd(c_wrist_2_joint, t165, s_wrist_2_joint * t164);
+        let t168 = T::fmuladd(s_wrist_1_joint, t163, c_wrist_1_joint * t166);
+        let t169 = T::fmuladd(-c_wrist_1_joint, t163, s_wrist_1_joint * t166);
+        let t170 = c_wrist_2_joint * t70;
+        let t171 = T::fmuladd(s_wrist_2_joint, t59, t170);
+        let t172 = s_wrist_2_joint * t70;
+        let t173 = T::fmuladd(-c_wrist_2_joint, t59, t172);
+        let t174 = T::fmuladd(s_wrist_1_joint, t49, c_wrist_1_joint * t171);
+        let t175 = T::fmuladd(-c_wrist_1_joint, t49, s_wrist_1_joint * t171);
+        let t176 = t155 - t71;
+        let t177 = t58 - t49;
+        let t178 = t48 + t59;
+        let t179 = T::fmuladd(-s_wrist_2_joint, t177, c_wrist_2_joint * t176);
+        let t180 = T::fmuladd(c_wrist_2_joint, t177, s_wrist_2_joint * t176);
+        let t181 = T::fmuladd(-s_wrist_1_joint, t178, c_wrist_1_joint * t179);
+        let t182 = T::fmuladd(c_wrist_1_joint, t178, s_wrist_1_joint * t179);
+        let t183 = T::fmuladd(s_wrist_2_joint, t48, t170);
+        let t184 = T::fmuladd(c_wrist_2_joint, t48, -t172);
+        let t185 = T::fmuladd(-c_wrist_1_joint, t183, s_wrist_1_joint * t58);
+        let t186 = T::fmuladd(s_wrist_1_joint, t183, c_wrist_1_joint * t58);
+        let t187 = t76 - t77;
+        let t188 = t68 + t74;
+        let t189 = t67 - t75;
+        let t190 = T::fmuladd(s_wrist_3_joint, t189, c_wrist_3_joint * t188);
+        let t191 = T::fmuladd(-s_wrist_3_joint, t188, c_wrist_3_joint * t189);
+        let t192 = T::fmuladd(s_wrist_2_joint, t187, c_wrist_2_joint * t190);
+        let t193 = T::fmuladd(-s_wrist_2_joint, t190, c_wrist_2_joint * t187);
+        let t194 = T::fmuladd(s_wrist_1_joint, t191, c_wrist_1_joint * t192);
+        let t195 = T::fmuladd(-s_wrist_1_joint, t192, c_wrist_1_joint * t191);
+        let t196 = t66 * t66;
+        let t197 = T::fmuladd(-T::lit(0.0823), t82, (-T::lit(0.017)) * t82);
+        let t198 = T::fmuladd(T::lit(0.0823), t81, T::lit(0.017) * t81);
+        let t199 = T::fmuladd(-s_wrist_3_joint, t82, c_wrist_3_joint * t81);
+        let t200 = T::fmuladd(c_wrist_3_joint, t82, s_wrist_3_joint * t81);
+        let t201 = T::fmuladd(c_wrist_3_joint, t198, s_wrist_3_joint * t197);
+        let t202 = T::fmuladd(
+            -T::lit(0.09465),
+            t83,
+            T::fmuladd(-s_wrist_3_joint, t198, c_wrist_3_joint * t197),
+        );
+        let t203 = c_wrist_2_joint * t199;
+        let t204 = T::fmuladd(-s_wrist_2_joint, t83, t203);
+        let t205 = s_wrist_2_joint * t199;
+        let t206 = T::fmuladd(c_wrist_2_joint, t83, t205);
+        let t207 = T::fmuladd(T::lit(0.09465), t203, s_wrist_2_joint * t202);
+        let t208 = T::fmuladd(
+            -T::lit(0.10915),
+            t200,
+            T::fmuladd(-T::lit(0.09465), t205, c_wrist_2_joint * t202),
+        );
+        let t209 = T::fmuladd(T::lit(0.10915), t204, t201);
+        let t210 = T::fmuladd(c_wrist_1_joint, t200, s_wrist_1_joint * t204);
+        let t211 = T::fmuladd(-s_wrist_1_joint, t209, c_wrist_1_joint * t208);
+        let t212 = T::fmuladd(
+            T::lit(0.39225),
+            t206,
+            T::fmuladd(c_wrist_1_joint, t209, s_wrist_1_joint * t208),
+        );
+        let t213 = T::fmuladd(-T::lit(0.39225), t210, t207);
+        let t214 = T::fmuladd(-T::lit(0.06), t94, (-T::lit(0.003)) * t95);
+        let t215 = T::fmuladd(-T::lit(0.004), t95, T::lit(0.06) * t93);
+        let t216 = T::fmuladd(T::lit(0.003), t93, T::lit(0.004) * t94);
+        let t217 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t94,
+            T::lit(0.7071067811865476) * t93,
+        );
+        let t218 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t94,
+            T::lit(0.7071067811865476) * t93,
+        );
+        let t219 = T::fmuladd(
+            -T::lit(0.0823),
             t218,
             T::fmuladd(
-                -T::lit(0.7071067811865476),
-                t215,
-                T::lit(0.7071067811865476) * t214,
+                -T::lit(0.0375),
+                t218,
+                T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t215,
+                    T::lit(0.7071067811865476) * t214,
+                ),
             ),
-        ),
-    );
-    let t220 = T::fmuladd(
-        T::lit(0.0823),
-        t217,
-        T::fmuladd(
-            T::lit(0.0375),
+        );
+        let t220 = T::fmuladd(
+            T::lit(0.0823),
             t217,
             T::fmuladd(
-                T::lit(0.7071067811865476),
-                t215,
-                T::lit(0.7071067811865476) * t214,
+                T::lit(0.0375),
+                t217,
+                T::fmuladd(
+                    T::lit(0.7071067811865476),
+                    t215,
+                    T::lit(0.7071067811865476) * t214,
+                ),
             ),
-        ),
-    );
-    let t221 = T::fmuladd(-s_wrist_3_joint, t218, c_wrist_3_joint * t217);
-    let t222 = T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217);
-    let t223 = T::fmuladd(c_wrist_3_joint, t220, s_wrist_3_joint * t219);
-    let t224 = T::fmuladd(
-        -T::lit(0.09465),
-        t95,
-        T::fmuladd(-s_wrist_3_joint, t220, c_wrist_3_joint * t219),
-    );
-    let t225 = T::fmuladd(T::lit(0.09465), t221, t216);
-    let t226 = T::fmuladd(-s_wrist_2_joint, t95, c_wrist_2_joint * t221);
-    let t227 = T::fmuladd(c_wrist_2_joint, t95, s_wrist_2_joint * t221);
-    let t228 = T::fmuladd(c_wrist_2_joint, t225, s_wrist_2_joint * t224);
-    let t229 = T::fmuladd(
-        -T::lit(0.10915),
-        t222,
-        T::fmuladd(-s_wrist_2_joint, t225, c_wrist_2_joint * t224),
-    );
-    let t230 = T::fmuladd(T::lit(0.10915), t226, t223);
-    let t231 = T::fmuladd(c_wrist_1_joint, t222, s_wrist_1_joint * t226);
-    let t232 = T::fmuladd(-s_wrist_1_joint, t230, c_wrist_1_joint * t229);
-    let t233 = T::fmuladd(
-        T::lit(0.39225),
-        t227,
-        T::fmuladd(c_wrist_1_joint, t230, s_wrist_1_joint * t229),
-    );
-    let t234 = T::fmuladd(-T::lit(0.39225), t231, t228);
-    let t235 = t84 * t84;
-    let t236 = t85 * t85;
-    let t237 = t235 - t236;
-    let t238 = t87 + t100;
-    let t239 = t86 - t99;
-    let t240 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t239,
-        T::lit(0.7071067811865476) * t238,
-    );
-    let t241 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t238,
-        T::lit(0.7071067811865476) * t239,
-    );
-    let t242 = T::fmuladd(s_wrist_3_joint, t241, c_wrist_3_joint * t240);
-    let t243 = T::fmuladd(-s_wrist_3_joint, t240, c_wrist_3_joint * t241);
-    let t244 = T::fmuladd(s_wrist_2_joint, t237, c_wrist_2_joint * t242);
-    let t245 = T::fmuladd(-s_wrist_2_joint, t242, c_wrist_2_joint * t237);
-    let t246 = T::fmuladd(s_wrist_1_joint, t243, c_wrist_1_joint * t244);
-    let t247 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t243);
-    let t248 = t196 - t235;
-    let t249 = t69 - t101;
-    let t250 = t86 + t99;
-    let t251 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t248,
-        T::lit(0.7071067811865476) * t249,
-    );
-    let t252 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t248,
-        T::lit(0.7071067811865476) * t249,
-    );
-    let t253 = T::fmuladd(-s_wrist_3_joint, t252, c_wrist_3_joint * t251);
-    let t254 = T::fmuladd(c_wrist_3_joint, t252, s_wrist_3_joint * t251);
-    let t255 = T::fmuladd(-s_wrist_2_joint, t250, c_wrist_2_joint * t253);
-    let t256 = T::fmuladd(c_wrist_2_joint, t250, s_wrist_2_joint * t253);
-    let t257 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t255);
-    let t258 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t255);
-    let t259 = t196 - t236;
-    let t260 = t69 + t101;
-    let t261 = t100 - t87;
-    let t262 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t260,
-        T::lit(0.7071067811865476) * t259,
-    );
-    let t263 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t259,
-        T::lit(0.7071067811865476) * t260,
-    );
-    let t264 = T::fmuladd(s_wrist_3_joint, t263, c_wrist_3_joint * t262);
-    let t265 = T::fmuladd(-s_wrist_3_joint, t262, c_wrist_3_joint * t263);
-    let t266 = T::fmuladd(s_wrist_2_joint, t261, c_wrist_2_joint * t264);
-    let t267 = T::fmuladd(-s_wrist_2_joint, t264, c_wrist_2_joint * t261);
-    let t268 = T::fmuladd(s_wrist_1_joint, t265, c_wrist_1_joint * t266);
-    let t269 = T::fmuladd(-s_wrist_1_joint, t266, c_wrist_1_joint * t265);
-    let t270 = T::fmuladd(
-        -T::lit(0.7071067811865476),
-        t99,
-        T::lit(0.7071067811865476) * t100,
-    );
-    let t271 = T::fmuladd(
-        T::lit(0.7071067811865476),
-        t99,
-        T::lit(0.7071067811865476) * t100,
-    );
-    let t272 = T::fmuladd(s_wrist_3_joint, t271, c_wrist_3_joint * t270);
-    let t273 = T::fmuladd(-c_wrist_3_joint, t271, s_wrist_3_joint * t270);
-    let t274 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t272);
-    let t275 = T::fmuladd(s_wrist_2_joint, t272, c_wrist_2_joint * t69);
-    let t276 = T::fmuladd(-s_wrist_1_joint, t273, c_wrist_1_joint * t274);
-    let t277 = T::fmuladd(c_wrist_1_joint, t273, s_wrist_1_joint * t274);
+        );
+        let t221 = T::fmuladd(-s_wrist_3_joint, t218, c_wrist_3_joint * t217);
+        let t222 = T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217);
+        let t223 = T::fmuladd(c_wrist_3_joint, t220, s_wrist_3_joint * t219);
+        let t224 = T::fmuladd(
+            -T::lit(0.09465),
+            t95,
+            T::fmuladd(-s_wrist_3_joint, t220, c_wrist_3_joint * t219),
+        );
+        let t225 = T::fmuladd(T::lit(0.09465), t221, t216);
+        let t226 = T::fmuladd(-s_wrist_2_joint, t95, c_wrist_2_joint * t221);
+        let t227 = T::fmuladd(c_wrist_2_joint, t95, s_wrist_2_joint * t221);
+        let t228 = T::fmuladd(c_wrist_2_joint, t225, s_wrist_2_joint * t224);
+        let t229 = T::fmuladd(
+            -T::lit(0.10915),
+            t222,
+            T::fmuladd(-s_wrist_2_joint, t225, c_wrist_2_joint * t224),
+        );
+        let t230 = T::fmuladd(T::lit(0.10915), t226, t223);
+        let t231 = T::fmuladd(c_wrist_1_joint, t222, s_wrist_1_joint * t226);
+        let t232 = T::fmuladd(-s_wrist_1_joint, t230, c_wrist_1_joint * t229);
+        let t233 = T::fmuladd(
+            T::lit(0.39225),
+            t227,
+            T::fmuladd(c_wrist_1_joint, t230, s_wrist_1_joint * t229),
+        );
+        let t234 = T::fmuladd(-T::lit(0.39225), t231, t228);
+        let t235 = t84 * t84;
+        let t236 = t85 * t85;
+        let t237 = t235 - t236;
+        let t238 = t87 + t100;
+        let t239 = t86 - t99;
+        let t240 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t239,
+            T::lit(0.7071067811865476) * t238,
+        );
+        let t241 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t238,
+            T::lit(0.7071067811865476) * t239,
+        );
+        let t242 = T::fmuladd(s_wrist_3_joint, t241, c_wrist_3_joint * t240);
+        let t243 = T::fmuladd(-s_wrist_3_joint, t240, c_wrist_3_joint * t241);
+        let t244 = T::fmuladd(s_wrist_2_joint, t237, c_wrist_2_joint * t242);
+        let t245 = T::fmuladd(-s_wrist_2_joint, t242, c_wrist_2_joint * t237);
+        let t246 = T::fmuladd(s_wrist_1_joint, t243, c_wrist_1_joint * t244);
+        let t247 = T::fmuladd(-s_wrist_1_joint, t244, c_wrist_1_joint * t243);
+        let t248 = t196 - t235;
+        let t249 = t69 - t101;
+        let t250 = t86 + t99;
+        let t251 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t248,
+            T::lit(0.7071067811865476) * t249,
+        );
+        let t252 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t248,
+            T::lit(0.7071067811865476) * t249,
+        );
+        let t253 = T::fmuladd(-s_wrist_3_joint, t252, c_wrist_3_joint * t251);
+        let t254 = T::fmuladd(c_wrist_3_joint, t252, s_wrist_3_joint * t251);
+        [
+            t127,
+            t130,
+            t131,
+            t133,
+            t135,
+            t138,
+            t139,
+            t140,
+            t141,
+            t142,
+            t145,
+            t147,
+            t148,
+            t151,
+            t152,
+            t153,
+            t154,
+            t158,
+            t160,
+            t161,
+            t162,
+            t163,
+            t167,
+            t168,
+            t169,
+            t173,
+            t174,
+            t175,
+            t178,
+            t180,
+            t181,
+            t182,
+            t184,
+            t185,
+            t186,
+            t187,
+            t191,
+            t193,
+            t194,
+            t195,
+            t196,
+            t200,
+            t201,
+            t204,
+            t206,
+            t207,
+            t210,
+            t211,
+            t212,
+            t213,
+            t216,
+            t222,
+            t223,
+            t226,
+            t227,
+            t228,
+            t231,
+            t232,
+            t233,
+            t234,
+            t236,
+            t237,
+            t243,
+            t245,
+            t246,
+            t247,
+            t250,
+            t253,
+            t254,
+        ]
+    };
+    let [t256, t257, t258, t261, t265, t267, t268, t269, t273, t275, t276, t277] = {
+        let t255 = T::fmuladd(-s_wrist_2_joint, t250, c_wrist_2_joint * t253);
+        let t256 = T::fmuladd(c_wrist_2_joint, t250, s_wrist_2_joint * t253);
+        let t257 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t255);
+        let t258 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t255);
+        let t259 = t196 - t236;
+        let t260 = t69 + t101;
+        let t261 = t100 - t87;
+        let t262 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t260,
+            T::lit(0.7071067811865476) * t259,
+        );
+        let t263 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t259,
+            T::lit(0.7071067811865476) * t260,
+        );
+        let t264 = T::fmuladd(s_wrist_3_joint, t263, c_wrist_3_joint * t262);
+        let t265 = T::fmuladd(-s_wrist_3_joint, t262, c_wrist_3_joint * t263);
+        let t266 = T::fmuladd(s_wrist_2_joint, t261, c_wrist_2_joint * t264);
+        let t267 = T::fmuladd(-s_wrist_2_joint, t264, c_wrist_2_joint * t261);
+        let t268 = T::fmuladd(s_wrist_1_joint, t265, c_wrist_1_joint * t266);
+        let t269 = T::fmuladd(-s_wrist_1_joint, t266, c_wrist_1_joint * t265);
+        let t270 = T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t99,
+            T::lit(0.7071067811865476) * t100,
+        );
+        let t271 = T::fmuladd(
+            T::lit(0.7071067811865476),
+            t99,
+            T::lit(0.7071067811865476) * t100,
+        );
+        let t272 = T::fmuladd(s_wrist_3_joint, t271, c_wrist_3_joint * t270);
+        let t273 = T::fmuladd(-c_wrist_3_joint, t271, s_wrist_3_joint * t270);
+        let t274 = T::fmuladd(-s_wrist_2_joint, t69, c_wrist_2_joint * t272);
+        let t275 = T::fmuladd(s_wrist_2_joint, t272, c_wrist_2_joint * t69);
+        let t276 = T::fmuladd(-s_wrist_1_joint, t273, c_wrist_1_joint * t274);
+        let t277 = T::fmuladd(c_wrist_1_joint, t273, s_wrist_1_joint * t274);
+        [t256, t257, t258, t261, t265, t267, t268, t269, t273, t275, t276, t277]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -13067,17 +14819,17 @@ pub fn contribution_shoulder_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t0 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t1 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t2 = T::fmuladd(
         -dshoulder_pan_joint,
         t1,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t3 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t0,
+        dshoulder_pan_joint,
+        t0,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
@@ -13131,22 +14883,22 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t4 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t5 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t4 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t5 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t6 = T::fmuladd(
         -dshoulder_pan_joint,
         t5,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t7 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t4,
+        dshoulder_pan_joint,
+        t4,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t8 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t8 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t9 = T::fmuladd(c_shoulder_pan_joint, t8, c_shoulder_lift_joint * t5);
     let t10 = T::fmuladd(-s_shoulder_pan_joint, t8, c_shoulder_lift_joint * t4);
-    let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t11 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t12 = T::fmuladd(-s_shoulder_lift_joint, t5, c_shoulder_pan_joint * t11);
     let t13 = T::fmuladd(s_shoulder_pan_joint, t11, s_shoulder_lift_joint * t4);
     let t14 = T::fmuladd(-s_shoulder_pan_joint, t12, c_shoulder_pan_joint * t13);
@@ -13154,9 +14906,9 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let t16 = T::fmuladd(c_shoulder_lift_joint, t11, T::fmuladd(-t3, t10, t1 * t9));
     let t17 = t5 * t8;
     let t18 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t11,
+        dshoulder_lift_joint,
+        t11,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t19 = T::fmuladd(c_shoulder_lift_joint, t7, -t17)
         + T::fmuladd(c_shoulder_pan_joint, t18, -t17);
@@ -13312,29 +15064,29 @@ pub fn contribution_forearm_link<T: crate::Real>(
         s_elbow_joint,
         c_shoulder_lift_joint * c_elbow_joint,
     );
-    let t9 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t10 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t9 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t10 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t11 = T::fmuladd(
         -dshoulder_pan_joint,
         t10,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t12 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t9,
+        dshoulder_pan_joint,
+        t9,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t13 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t13 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t14 = T::fmuladd(c_shoulder_pan_joint, t13, c_shoulder_lift_joint * t10);
     let t15 = T::fmuladd(-s_shoulder_pan_joint, t13, c_shoulder_lift_joint * t9);
-    let t16 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t16 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t17 = T::fmuladd(-s_shoulder_lift_joint, t10, c_shoulder_pan_joint * t16);
     let t18 = T::fmuladd(s_shoulder_pan_joint, t16, s_shoulder_lift_joint * t9);
     let t19 = t10 * t13;
     let t20 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t16,
+        dshoulder_lift_joint,
+        t16,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t21 = T::fmuladd(c_shoulder_lift_joint, t12, -t19)
         + T::fmuladd(c_shoulder_pan_joint, t20, -t19);
@@ -13352,8 +15104,8 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let t27 = t10 * t16;
     let t28 = T::fmuladd(c_shoulder_pan_joint, t24, -t27)
         - T::fmuladd(s_shoulder_lift_joint, t12, t27);
-    let t29 = s_elbow_joint * delbow_joint;
-    let t30 = c_elbow_joint * delbow_joint;
+    let t29 = delbow_joint * s_elbow_joint;
+    let t30 = delbow_joint * c_elbow_joint;
     let t31 = T::fmuladd(t0, t29, c_elbow_joint * t14)
         + T::fmuladd(t1, t30, s_elbow_joint * t17);
     let t32 = T::fmuladd(-t2, t29, c_elbow_joint * t15)
@@ -13368,7 +15120,7 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let t37 = T::fmuladd(t6, t10, t4 * t9);
     let t38 = T::fmuladd(t8, t33, T::fmuladd(-t7, t32, t5 * t31));
     let t39 = t14 * t29;
-    let t40 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t30);
+    let t40 = T::fmuladd(delbow_joint, t30, s_elbow_joint * ddelbow_joint);
     let t41 = t17 * t30;
     let t42 = T::fmuladd(-delbow_joint, t29, c_elbow_joint * ddelbow_joint);
     let t43 = T::fmuladd(c_elbow_joint, t21, -t39) + T::fmuladd(t0, t40, -t39)
@@ -13576,29 +15328,29 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t13 = T::fmuladd(t7, c_wrist_1_joint, t6 * s_wrist_1_joint);
     let t14 = T::fmuladd(t9, s_wrist_1_joint, t8 * c_wrist_1_joint);
     let t15 = T::fmuladd(-t8, s_wrist_1_joint, t9 * c_wrist_1_joint);
-    let t16 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t17 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t16 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t17 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t18 = T::fmuladd(
         -dshoulder_pan_joint,
         t17,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t19 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t16,
+        dshoulder_pan_joint,
+        t16,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t20 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t20 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t21 = T::fmuladd(c_shoulder_pan_joint, t20, c_shoulder_lift_joint * t17);
     let t22 = T::fmuladd(-s_shoulder_pan_joint, t20, c_shoulder_lift_joint * t16);
-    let t23 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t23 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t24 = T::fmuladd(-s_shoulder_lift_joint, t17, c_shoulder_pan_joint * t23);
     let t25 = T::fmuladd(s_shoulder_pan_joint, t23, s_shoulder_lift_joint * t16);
     let t26 = t17 * t20;
     let t27 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t23,
+        dshoulder_lift_joint,
+        t23,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t28 = T::fmuladd(c_shoulder_lift_joint, t19, -t26)
         + T::fmuladd(c_shoulder_pan_joint, t27, -t26);
@@ -13616,8 +15368,8 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t34 = t17 * t23;
     let t35 = T::fmuladd(c_shoulder_pan_joint, t31, -t34)
         - T::fmuladd(s_shoulder_lift_joint, t19, t34);
-    let t36 = s_elbow_joint * delbow_joint;
-    let t37 = c_elbow_joint * delbow_joint;
+    let t36 = delbow_joint * s_elbow_joint;
+    let t37 = delbow_joint * c_elbow_joint;
     let t38 = T::fmuladd(t0, t36, c_elbow_joint * t21)
         + T::fmuladd(t1, t37, s_elbow_joint * t24);
     let t39 = T::fmuladd(-t2, t36, c_elbow_joint * t22)
@@ -13631,7 +15383,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t43 = T::fmuladd(c_shoulder_lift_joint, t36, c_elbow_joint * t20)
         + T::fmuladd(s_shoulder_lift_joint, t37, s_elbow_joint * t23);
     let t44 = t21 * t36;
-    let t45 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t37);
+    let t45 = T::fmuladd(delbow_joint, t37, s_elbow_joint * ddelbow_joint);
     let t46 = t24 * t37;
     let t47 = T::fmuladd(-delbow_joint, t36, c_elbow_joint * ddelbow_joint);
     let t48 = T::fmuladd(c_elbow_joint, t28, -t44) + T::fmuladd(t0, t45, -t44)
@@ -13654,8 +15406,8 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t59 = t24 * t36;
     let t60 = T::fmuladd(t0, t47, -t58) - T::fmuladd(s_elbow_joint, t28, t58)
         + (T::fmuladd(c_elbow_joint, t35, -t59) - T::fmuladd(t1, t45, t59));
-    let t61 = c_wrist_1_joint * dwrist_1_joint;
-    let t62 = s_wrist_1_joint * dwrist_1_joint;
+    let t61 = dwrist_1_joint * c_wrist_1_joint;
+    let t62 = dwrist_1_joint * s_wrist_1_joint;
     let t63 = T::fmuladd(-s_wrist_1_joint, t38, t4 * t61)
         + T::fmuladd(-t5, t62, c_wrist_1_joint * t41);
     let t64 = T::fmuladd(t6, t61, s_wrist_1_joint * t39)
@@ -13678,7 +15430,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t77 = T::fmuladd(-dwrist_1_joint, t62, c_wrist_1_joint * ddwrist_1_joint);
     let t78 = t38 * t61;
     let t79 = t41 * t62;
-    let t80 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t61);
+    let t80 = T::fmuladd(dwrist_1_joint, t61, s_wrist_1_joint * ddwrist_1_joint);
     let t81 = T::fmuladd(t4, t77, -t78) - T::fmuladd(s_wrist_1_joint, t48, t78)
         + (T::fmuladd(c_wrist_1_joint, t60, -t79) - T::fmuladd(t5, t80, t79));
     let t82 = t39 * t61;
@@ -13911,29 +15663,29 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t23 = T::fmuladd(c_shoulder_pan_joint, c_wrist_2_joint, t12 * s_wrist_2_joint);
     let t24 = t14 * c_wrist_2_joint;
     let t25 = t14 * s_wrist_2_joint;
-    let t26 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t27 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t26 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t27 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t28 = T::fmuladd(
         -dshoulder_pan_joint,
         t27,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t29 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t26,
+        dshoulder_pan_joint,
+        t26,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t30 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t30 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t31 = T::fmuladd(c_shoulder_pan_joint, t30, c_shoulder_lift_joint * t27);
     let t32 = T::fmuladd(-s_shoulder_pan_joint, t30, c_shoulder_lift_joint * t26);
-    let t33 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t33 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t34 = T::fmuladd(-s_shoulder_lift_joint, t27, c_shoulder_pan_joint * t33);
     let t35 = T::fmuladd(s_shoulder_pan_joint, t33, s_shoulder_lift_joint * t26);
     let t36 = t27 * t30;
     let t37 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t33,
+        dshoulder_lift_joint,
+        t33,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t38 = T::fmuladd(c_shoulder_lift_joint, t29, -t36)
         + T::fmuladd(c_shoulder_pan_joint, t37, -t36);
@@ -13951,8 +15703,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t44 = t27 * t33;
     let t45 = T::fmuladd(c_shoulder_pan_joint, t41, -t44)
         - T::fmuladd(s_shoulder_lift_joint, t29, t44);
-    let t46 = s_elbow_joint * delbow_joint;
-    let t47 = c_elbow_joint * delbow_joint;
+    let t46 = delbow_joint * s_elbow_joint;
+    let t47 = delbow_joint * c_elbow_joint;
     let t48 = T::fmuladd(t0, t46, c_elbow_joint * t31)
         + T::fmuladd(t1, t47, s_elbow_joint * t34);
     let t49 = T::fmuladd(-t2, t46, c_elbow_joint * t32)
@@ -13966,7 +15718,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t53 = T::fmuladd(c_shoulder_lift_joint, t46, c_elbow_joint * t30)
         + T::fmuladd(s_shoulder_lift_joint, t47, s_elbow_joint * t33);
     let t54 = t31 * t46;
-    let t55 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t47);
+    let t55 = T::fmuladd(delbow_joint, t47, s_elbow_joint * ddelbow_joint);
     let t56 = t34 * t47;
     let t57 = T::fmuladd(-delbow_joint, t46, c_elbow_joint * ddelbow_joint);
     let t58 = T::fmuladd(c_elbow_joint, t38, -t54) + T::fmuladd(t0, t55, -t54)
@@ -13989,8 +15741,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t69 = t34 * t46;
     let t70 = T::fmuladd(t0, t57, -t68) - T::fmuladd(s_elbow_joint, t38, t68)
         + (T::fmuladd(c_elbow_joint, t45, -t69) - T::fmuladd(t1, t55, t69));
-    let t71 = c_wrist_1_joint * dwrist_1_joint;
-    let t72 = s_wrist_1_joint * dwrist_1_joint;
+    let t71 = dwrist_1_joint * c_wrist_1_joint;
+    let t72 = dwrist_1_joint * s_wrist_1_joint;
     let t73 = T::fmuladd(-s_wrist_1_joint, t48, t4 * t71)
         + T::fmuladd(-t5, t72, c_wrist_1_joint * t51);
     let t74 = T::fmuladd(t6, t71, s_wrist_1_joint * t49)
@@ -14009,7 +15761,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t82 = T::fmuladd(-dwrist_1_joint, t72, c_wrist_1_joint * ddwrist_1_joint);
     let t83 = t48 * t71;
     let t84 = t51 * t72;
-    let t85 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t71);
+    let t85 = T::fmuladd(dwrist_1_joint, t71, s_wrist_1_joint * ddwrist_1_joint);
     let t86 = T::fmuladd(t4, t82, -t83) - T::fmuladd(s_wrist_1_joint, t58, t83)
         + (T::fmuladd(c_wrist_1_joint, t70, -t84) - T::fmuladd(t5, t85, t84));
     let t87 = t49 * t71;
@@ -14038,8 +15790,8 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t103 = t52 * t71;
     let t104 = T::fmuladd(c_wrist_1_joint, t61, -t102) - T::fmuladd(t6, t85, t102)
         - (T::fmuladd(s_wrist_1_joint, t67, t103) + T::fmuladd(t7, t82, t103));
-    let t105 = s_wrist_2_joint * dwrist_2_joint;
-    let t106 = c_wrist_2_joint * dwrist_2_joint;
+    let t105 = dwrist_2_joint * s_wrist_2_joint;
+    let t106 = dwrist_2_joint * c_wrist_2_joint;
     let t107 = T::fmuladd(-s_shoulder_pan_joint, t105, c_wrist_2_joint * t26)
         - T::fmuladd(-s_wrist_2_joint, t76, t10 * t106);
     let t108 = T::fmuladd(t12, t106, s_wrist_2_joint * t77)
@@ -14061,7 +15813,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t121 = t15 * s_wrist_2_joint;
     let t122 = T::fmuladd(T::lit(0.09285), t14, (-T::lit(0.01634)) * t121);
     let t123 = t26 * t105;
-    let t124 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t106);
+    let t124 = T::fmuladd(dwrist_2_joint, t106, s_wrist_2_joint * ddwrist_2_joint);
     let t125 = T::fmuladd(-dwrist_2_joint, t105, c_wrist_2_joint * ddwrist_2_joint);
     let t126 = t76 * t106;
     let t127 = T::fmuladd(c_wrist_2_joint, t28, -t123)
@@ -14302,29 +16054,29 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t31 = T::fmuladd(t22, s_wrist_3_joint, t30);
     let t32 = T::fmuladd(t15, s_wrist_3_joint, t24 * c_wrist_3_joint);
     let t33 = T::fmuladd(-t24, s_wrist_3_joint, t15 * c_wrist_3_joint);
-    let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t34 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t35 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t36 = T::fmuladd(
         -dshoulder_pan_joint,
         t35,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t37 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t34,
+        dshoulder_pan_joint,
+        t34,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t38 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t39 = T::fmuladd(c_shoulder_pan_joint, t38, c_shoulder_lift_joint * t35);
     let t40 = T::fmuladd(-s_shoulder_pan_joint, t38, c_shoulder_lift_joint * t34);
-    let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t41 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t42 = T::fmuladd(-s_shoulder_lift_joint, t35, c_shoulder_pan_joint * t41);
     let t43 = T::fmuladd(s_shoulder_pan_joint, t41, s_shoulder_lift_joint * t34);
     let t44 = t35 * t38;
     let t45 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t41,
+        dshoulder_lift_joint,
+        t41,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t46 = T::fmuladd(c_shoulder_lift_joint, t37, -t44)
         + T::fmuladd(c_shoulder_pan_joint, t45, -t44);
@@ -14342,8 +16094,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t52 = t35 * t41;
     let t53 = T::fmuladd(c_shoulder_pan_joint, t49, -t52)
         - T::fmuladd(s_shoulder_lift_joint, t37, t52);
-    let t54 = s_elbow_joint * delbow_joint;
-    let t55 = c_elbow_joint * delbow_joint;
+    let t54 = delbow_joint * s_elbow_joint;
+    let t55 = delbow_joint * c_elbow_joint;
     let t56 = T::fmuladd(t0, t54, c_elbow_joint * t39)
         + T::fmuladd(t1, t55, s_elbow_joint * t42);
     let t57 = T::fmuladd(-t2, t54, c_elbow_joint * t40)
@@ -14357,7 +16109,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t61 = T::fmuladd(c_shoulder_lift_joint, t54, c_elbow_joint * t38)
         + T::fmuladd(s_shoulder_lift_joint, t55, s_elbow_joint * t41);
     let t62 = t39 * t54;
-    let t63 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t55);
+    let t63 = T::fmuladd(delbow_joint, t55, s_elbow_joint * ddelbow_joint);
     let t64 = t42 * t55;
     let t65 = T::fmuladd(-delbow_joint, t54, c_elbow_joint * ddelbow_joint);
     let t66 = T::fmuladd(c_elbow_joint, t46, -t62) + T::fmuladd(t0, t63, -t62)
@@ -14380,8 +16132,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t77 = t42 * t54;
     let t78 = T::fmuladd(t0, t65, -t76) - T::fmuladd(s_elbow_joint, t46, t76)
         + (T::fmuladd(c_elbow_joint, t53, -t77) - T::fmuladd(t1, t63, t77));
-    let t79 = c_wrist_1_joint * dwrist_1_joint;
-    let t80 = s_wrist_1_joint * dwrist_1_joint;
+    let t79 = dwrist_1_joint * c_wrist_1_joint;
+    let t80 = dwrist_1_joint * s_wrist_1_joint;
     let t81 = T::fmuladd(-s_wrist_1_joint, t56, t4 * t79)
         + T::fmuladd(-t5, t80, c_wrist_1_joint * t59);
     let t82 = T::fmuladd(t6, t79, s_wrist_1_joint * t57)
@@ -14400,7 +16152,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t90 = T::fmuladd(-dwrist_1_joint, t80, c_wrist_1_joint * ddwrist_1_joint);
     let t91 = t56 * t79;
     let t92 = t59 * t80;
-    let t93 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t79);
+    let t93 = T::fmuladd(dwrist_1_joint, t79, s_wrist_1_joint * ddwrist_1_joint);
     let t94 = T::fmuladd(t4, t90, -t91) - T::fmuladd(s_wrist_1_joint, t66, t91)
         + (T::fmuladd(c_wrist_1_joint, t78, -t92) - T::fmuladd(t5, t93, t92));
     let t95 = t57 * t79;
@@ -14429,8 +16181,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t111 = t60 * t79;
     let t112 = T::fmuladd(c_wrist_1_joint, t69, -t110) - T::fmuladd(t6, t93, t110)
         - (T::fmuladd(s_wrist_1_joint, t75, t111) + T::fmuladd(t7, t90, t111));
-    let t113 = s_wrist_2_joint * dwrist_2_joint;
-    let t114 = c_wrist_2_joint * dwrist_2_joint;
+    let t113 = dwrist_2_joint * s_wrist_2_joint;
+    let t114 = dwrist_2_joint * c_wrist_2_joint;
     let t115 = T::fmuladd(-s_shoulder_pan_joint, t113, c_wrist_2_joint * t34)
         - T::fmuladd(-s_wrist_2_joint, t84, t10 * t114);
     let t116 = T::fmuladd(t12, t114, s_wrist_2_joint * t85)
@@ -14450,7 +16202,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t127 = t13 * c_wrist_2_joint;
     let t128 = t15 * c_wrist_2_joint;
     let t129 = t34 * t113;
-    let t130 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t114);
+    let t130 = T::fmuladd(dwrist_2_joint, t114, s_wrist_2_joint * ddwrist_2_joint);
     let t131 = T::fmuladd(-dwrist_2_joint, t113, c_wrist_2_joint * ddwrist_2_joint);
     let t132 = t84 * t114;
     let t133 = T::fmuladd(c_wrist_2_joint, t36, -t129)
@@ -14475,8 +16227,8 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
             - T::fmuladd(s_wrist_2_joint, t37, t143));
     let t145 = t86 * t113;
     let t146 = T::fmuladd(c_wrist_2_joint, t106, -t145) - T::fmuladd(t14, t130, t145);
-    let t147 = s_wrist_3_joint * dwrist_3_joint;
-    let t148 = c_wrist_3_joint * dwrist_3_joint;
+    let t147 = dwrist_3_joint * s_wrist_3_joint;
+    let t148 = dwrist_3_joint * c_wrist_3_joint;
     let t149 = T::fmuladd(-t16, t147, c_wrist_3_joint * t118)
         - T::fmuladd(t11, t148, s_wrist_3_joint * t81);
     let t150 = T::fmuladd(t16, t148, s_wrist_3_joint * t118)
@@ -14499,7 +16251,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t162 = T::lit(0.09465) * t14;
     let t163 = (-T::lit(0.081141)) * t124;
     let t164 = t83 * t147;
-    let t165 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t148);
+    let t165 = T::fmuladd(dwrist_3_joint, t148, s_wrist_3_joint * ddwrist_3_joint);
     let t166 = t120 * t148;
     let t167 = T::fmuladd(-dwrist_3_joint, t147, c_wrist_3_joint * ddwrist_3_joint);
     let t168 = t119 * t148;
@@ -14841,29 +16593,29 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t31 = T::fmuladd(t22, s_wrist_3_joint, t30);
     let t32 = T::fmuladd(t15, s_wrist_3_joint, t24 * c_wrist_3_joint);
     let t33 = T::fmuladd(-t24, s_wrist_3_joint, t15 * c_wrist_3_joint);
-    let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t34 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t35 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t36 = T::fmuladd(
         -dshoulder_pan_joint,
         t35,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t37 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t34,
+        dshoulder_pan_joint,
+        t34,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t38 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t39 = T::fmuladd(c_shoulder_pan_joint, t38, c_shoulder_lift_joint * t35);
     let t40 = T::fmuladd(-s_shoulder_pan_joint, t38, c_shoulder_lift_joint * t34);
-    let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t41 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t42 = T::fmuladd(-s_shoulder_lift_joint, t35, c_shoulder_pan_joint * t41);
     let t43 = T::fmuladd(s_shoulder_pan_joint, t41, s_shoulder_lift_joint * t34);
     let t44 = t35 * t38;
     let t45 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t41,
+        dshoulder_lift_joint,
+        t41,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t46 = T::fmuladd(c_shoulder_lift_joint, t37, -t44)
         + T::fmuladd(c_shoulder_pan_joint, t45, -t44);
@@ -14881,8 +16633,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t52 = t35 * t41;
     let t53 = T::fmuladd(c_shoulder_pan_joint, t49, -t52)
         - T::fmuladd(s_shoulder_lift_joint, t37, t52);
-    let t54 = s_elbow_joint * delbow_joint;
-    let t55 = c_elbow_joint * delbow_joint;
+    let t54 = delbow_joint * s_elbow_joint;
+    let t55 = delbow_joint * c_elbow_joint;
     let t56 = T::fmuladd(t0, t54, c_elbow_joint * t39)
         + T::fmuladd(t1, t55, s_elbow_joint * t42);
     let t57 = T::fmuladd(-t2, t54, c_elbow_joint * t40)
@@ -14896,7 +16648,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t61 = T::fmuladd(c_shoulder_lift_joint, t54, c_elbow_joint * t38)
         + T::fmuladd(s_shoulder_lift_joint, t55, s_elbow_joint * t41);
     let t62 = t39 * t54;
-    let t63 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t55);
+    let t63 = T::fmuladd(delbow_joint, t55, s_elbow_joint * ddelbow_joint);
     let t64 = t42 * t55;
     let t65 = T::fmuladd(-delbow_joint, t54, c_elbow_joint * ddelbow_joint);
     let t66 = T::fmuladd(c_elbow_joint, t46, -t62) + T::fmuladd(t0, t63, -t62)
@@ -14919,8 +16671,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t77 = t42 * t54;
     let t78 = T::fmuladd(t0, t65, -t76) - T::fmuladd(s_elbow_joint, t46, t76)
         + (T::fmuladd(c_elbow_joint, t53, -t77) - T::fmuladd(t1, t63, t77));
-    let t79 = c_wrist_1_joint * dwrist_1_joint;
-    let t80 = s_wrist_1_joint * dwrist_1_joint;
+    let t79 = dwrist_1_joint * c_wrist_1_joint;
+    let t80 = dwrist_1_joint * s_wrist_1_joint;
     let t81 = T::fmuladd(-s_wrist_1_joint, t56, t4 * t79)
         + T::fmuladd(-t5, t80, c_wrist_1_joint * t59);
     let t82 = T::fmuladd(t6, t79, s_wrist_1_joint * t57)
@@ -14939,7 +16691,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t90 = T::fmuladd(-dwrist_1_joint, t80, c_wrist_1_joint * ddwrist_1_joint);
     let t91 = t56 * t79;
     let t92 = t59 * t80;
-    let t93 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t79);
+    let t93 = T::fmuladd(dwrist_1_joint, t79, s_wrist_1_joint * ddwrist_1_joint);
     let t94 = T::fmuladd(t4, t90, -t91) - T::fmuladd(s_wrist_1_joint, t66, t91)
         + (T::fmuladd(c_wrist_1_joint, t78, -t92) - T::fmuladd(t5, t93, t92));
     let t95 = t57 * t79;
@@ -14968,8 +16720,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t111 = t60 * t79;
     let t112 = T::fmuladd(c_wrist_1_joint, t69, -t110) - T::fmuladd(t6, t93, t110)
         - (T::fmuladd(s_wrist_1_joint, t75, t111) + T::fmuladd(t7, t90, t111));
-    let t113 = s_wrist_2_joint * dwrist_2_joint;
-    let t114 = c_wrist_2_joint * dwrist_2_joint;
+    let t113 = dwrist_2_joint * s_wrist_2_joint;
+    let t114 = dwrist_2_joint * c_wrist_2_joint;
     let t115 = T::fmuladd(-s_shoulder_pan_joint, t113, c_wrist_2_joint * t34)
         - T::fmuladd(-s_wrist_2_joint, t84, t10 * t114);
     let t116 = T::fmuladd(t12, t114, s_wrist_2_joint * t85)
@@ -14989,7 +16741,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t127 = t13 * c_wrist_2_joint;
     let t128 = t15 * c_wrist_2_joint;
     let t129 = t34 * t113;
-    let t130 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t114);
+    let t130 = T::fmuladd(dwrist_2_joint, t114, s_wrist_2_joint * ddwrist_2_joint);
     let t131 = T::fmuladd(-dwrist_2_joint, t113, c_wrist_2_joint * ddwrist_2_joint);
     let t132 = t84 * t114;
     let t133 = T::fmuladd(c_wrist_2_joint, t36, -t129)
@@ -15014,8 +16766,8 @@ pub fn contribution_ft_sensor<T: crate::Real>(
             - T::fmuladd(s_wrist_2_joint, t37, t143));
     let t145 = t86 * t113;
     let t146 = T::fmuladd(c_wrist_2_joint, t106, -t145) - T::fmuladd(t14, t130, t145);
-    let t147 = s_wrist_3_joint * dwrist_3_joint;
-    let t148 = c_wrist_3_joint * dwrist_3_joint;
+    let t147 = dwrist_3_joint * s_wrist_3_joint;
+    let t148 = dwrist_3_joint * c_wrist_3_joint;
     let t149 = T::fmuladd(-t16, t147, c_wrist_3_joint * t118)
         - T::fmuladd(t11, t148, s_wrist_3_joint * t81);
     let t150 = T::fmuladd(t16, t148, s_wrist_3_joint * t118)
@@ -15035,7 +16787,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t159 = T::lit(0.09465) * t12;
     let t160 = T::lit(0.09465) * t14;
     let t161 = t83 * t147;
-    let t162 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t148);
+    let t162 = T::fmuladd(dwrist_3_joint, t148, s_wrist_3_joint * ddwrist_3_joint);
     let t163 = t120 * t148;
     let t164 = T::fmuladd(-dwrist_3_joint, t147, c_wrist_3_joint * ddwrist_3_joint);
     let t165 = t119 * t148;
@@ -15438,29 +17190,29 @@ pub fn contribution_tool<T: crate::Real>(
         T::lit(0.7071067811865476),
         t33 * T::lit(0.7071067811865476),
     );
-    let t40 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t41 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t40 = dshoulder_pan_joint * c_shoulder_pan_joint;
+    let t41 = dshoulder_pan_joint * s_shoulder_pan_joint;
     let t42 = T::fmuladd(
         -dshoulder_pan_joint,
         t41,
         c_shoulder_pan_joint * ddshoulder_pan_joint,
     );
     let t43 = T::fmuladd(
-        s_shoulder_pan_joint,
-        ddshoulder_pan_joint,
-        dshoulder_pan_joint * t40,
+        dshoulder_pan_joint,
+        t40,
+        s_shoulder_pan_joint * ddshoulder_pan_joint,
     );
-    let t44 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t44 = dshoulder_lift_joint * s_shoulder_lift_joint;
     let t45 = T::fmuladd(c_shoulder_pan_joint, t44, c_shoulder_lift_joint * t41);
     let t46 = T::fmuladd(-s_shoulder_pan_joint, t44, c_shoulder_lift_joint * t40);
-    let t47 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t47 = dshoulder_lift_joint * c_shoulder_lift_joint;
     let t48 = T::fmuladd(-s_shoulder_lift_joint, t41, c_shoulder_pan_joint * t47);
     let t49 = T::fmuladd(s_shoulder_pan_joint, t47, s_shoulder_lift_joint * t40);
     let t50 = t41 * t44;
     let t51 = T::fmuladd(
-        s_shoulder_lift_joint,
-        ddshoulder_lift_joint,
-        dshoulder_lift_joint * t47,
+        dshoulder_lift_joint,
+        t47,
+        s_shoulder_lift_joint * ddshoulder_lift_joint,
     );
     let t52 = T::fmuladd(c_shoulder_lift_joint, t43, -t50)
         + T::fmuladd(c_shoulder_pan_joint, t51, -t50);
@@ -15478,8 +17230,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t58 = t41 * t47;
     let t59 = T::fmuladd(c_shoulder_pan_joint, t55, -t58)
         - T::fmuladd(s_shoulder_lift_joint, t43, t58);
-    let t60 = s_elbow_joint * delbow_joint;
-    let t61 = c_elbow_joint * delbow_joint;
+    let t60 = delbow_joint * s_elbow_joint;
+    let t61 = delbow_joint * c_elbow_joint;
     let t62 = T::fmuladd(t0, t60, c_elbow_joint * t45)
         + T::fmuladd(t1, t61, s_elbow_joint * t48);
     let t63 = T::fmuladd(-t2, t60, c_elbow_joint * t46)
@@ -15493,7 +17245,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t67 = T::fmuladd(c_shoulder_lift_joint, t60, c_elbow_joint * t44)
         + T::fmuladd(s_shoulder_lift_joint, t61, s_elbow_joint * t47);
     let t68 = t45 * t60;
-    let t69 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t61);
+    let t69 = T::fmuladd(delbow_joint, t61, s_elbow_joint * ddelbow_joint);
     let t70 = t48 * t61;
     let t71 = T::fmuladd(-delbow_joint, t60, c_elbow_joint * ddelbow_joint);
     let t72 = T::fmuladd(c_elbow_joint, t52, -t68) + T::fmuladd(t0, t69, -t68)
@@ -15516,8 +17268,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t83 = t48 * t60;
     let t84 = T::fmuladd(t0, t71, -t82) - T::fmuladd(s_elbow_joint, t52, t82)
         + (T::fmuladd(c_elbow_joint, t59, -t83) - T::fmuladd(t1, t69, t83));
-    let t85 = c_wrist_1_joint * dwrist_1_joint;
-    let t86 = s_wrist_1_joint * dwrist_1_joint;
+    let t85 = dwrist_1_joint * c_wrist_1_joint;
+    let t86 = dwrist_1_joint * s_wrist_1_joint;
     let t87 = T::fmuladd(-s_wrist_1_joint, t62, t4 * t85)
         + T::fmuladd(-t5, t86, c_wrist_1_joint * t65);
     let t88 = T::fmuladd(t6, t85, s_wrist_1_joint * t63)
@@ -15536,7 +17288,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t96 = T::fmuladd(-dwrist_1_joint, t86, c_wrist_1_joint * ddwrist_1_joint);
     let t97 = t62 * t85;
     let t98 = t65 * t86;
-    let t99 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t85);
+    let t99 = T::fmuladd(dwrist_1_joint, t85, s_wrist_1_joint * ddwrist_1_joint);
     let t100 = T::fmuladd(t4, t96, -t97) - T::fmuladd(s_wrist_1_joint, t72, t97)
         + (T::fmuladd(c_wrist_1_joint, t84, -t98) - T::fmuladd(t5, t99, t98));
     let t101 = t63 * t85;
@@ -15565,8 +17317,8 @@ pub fn contribution_tool<T: crate::Real>(
     let t117 = t66 * t85;
     let t118 = T::fmuladd(c_wrist_1_joint, t75, -t116) - T::fmuladd(t6, t99, t116)
         - (T::fmuladd(s_wrist_1_joint, t81, t117) + T::fmuladd(t7, t96, t117));
-    let t119 = s_wrist_2_joint * dwrist_2_joint;
-    let t120 = c_wrist_2_joint * dwrist_2_joint;
+    let t119 = dwrist_2_joint * s_wrist_2_joint;
+    let t120 = dwrist_2_joint * c_wrist_2_joint;
     let t121 = T::fmuladd(-s_shoulder_pan_joint, t119, c_wrist_2_joint * t40)
         - T::fmuladd(-s_wrist_2_joint, t90, t10 * t120);
     let t122 = T::fmuladd(t12, t120, s_wrist_2_joint * t91)
@@ -15586,7 +17338,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t133 = t13 * c_wrist_2_joint;
     let t134 = t15 * c_wrist_2_joint;
     let t135 = t40 * t119;
-    let t136 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t120);
+    let t136 = T::fmuladd(dwrist_2_joint, t120, s_wrist_2_joint * ddwrist_2_joint);
     let t137 = T::fmuladd(-dwrist_2_joint, t119, c_wrist_2_joint * ddwrist_2_joint);
     let t138 = t90 * t120;
     let t139 = T::fmuladd(c_wrist_2_joint, t42, -t135)
@@ -15611,8 +17363,8 @@ pub fn contribution_tool<T: crate::Real>(
             - T::fmuladd(s_wrist_2_joint, t43, t149));
     let t151 = t92 * t119;
     let t152 = T::fmuladd(c_wrist_2_joint, t112, -t151) - T::fmuladd(t14, t136, t151);
-    let t153 = s_wrist_3_joint * dwrist_3_joint;
-    let t154 = c_wrist_3_joint * dwrist_3_joint;
+    let t153 = dwrist_3_joint * s_wrist_3_joint;
+    let t154 = dwrist_3_joint * c_wrist_3_joint;
     let t155 = T::fmuladd(-t16, t153, c_wrist_3_joint * t124)
         - T::fmuladd(t11, t154, s_wrist_3_joint * t87);
     let t156 = T::fmuladd(t16, t154, s_wrist_3_joint * t124)
@@ -15643,7 +17395,7 @@ pub fn contribution_tool<T: crate::Real>(
     let t176 = t19 * c_wrist_3_joint;
     let t177 = t23 * c_wrist_3_joint;
     let t178 = t89 * t153;
-    let t179 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t154);
+    let t179 = T::fmuladd(dwrist_3_joint, t154, s_wrist_3_joint * ddwrist_3_joint);
     let t180 = t126 * t154;
     let t181 = T::fmuladd(-dwrist_3_joint, t153, c_wrist_3_joint * ddwrist_3_joint);
     let t182 = T::fmuladd(c_wrist_3_joint, t109, -t178) + T::fmuladd(t15, t179, -t178)
@@ -15915,6 +17667,61 @@ pub fn contribution_tool<T: crate::Real>(
     let t245 = T::fmuladd(t25, t224, T::fmuladd(-t19, t214, t23 * t219)) * t241;
     let t246 = T::fmuladd(-t38, t130, T::fmuladd(t36, t129, t34 * t127)) * t242;
     let t247 = T::fmuladd(t39, t223, T::fmuladd(t37, t218, t35 * t213)) * t243;
+    let t248 = T::fmuladd(
+        T::fmuladd(t25, t226, T::fmuladd(t19, t216, t23 * t221)),
+        t241,
+        -T::fmuladd(
+            T::fmuladd(-T::lit(0.0375), t24, (-T::lit(0.0823)) * t24)
+                + T::fmuladd(
+                    -T::lit(0.06),
+                    t24,
+                    T::fmuladd(
+                        -T::lit(0.003),
+                        t226,
+                        T::lit(0.004)
+                            * T::fmuladd(
+                                -T::lit(0.7071067811865476),
+                                t175,
+                                T::lit(0.7071067811865476) * t168,
+                            ),
+                    ),
+                ),
+            t244,
+            T::fmuladd(
+                T::fmuladd(-T::lit(0.0375), t22, (-T::lit(0.0823)) * t22)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t22,
+                        T::fmuladd(
+                            -T::lit(0.003),
+                            t221,
+                            T::lit(0.004)
+                                * T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t177,
+                                    T::lit(0.7071067811865476) * t169,
+                                ),
+                        ),
+                    ),
+                t237,
+                (T::fmuladd(-T::lit(0.0375), t16, (-T::lit(0.0823)) * t16)
+                    + T::fmuladd(
+                        -T::lit(0.06),
+                        t16,
+                        T::fmuladd(
+                            T::lit(0.003),
+                            t216,
+                            T::lit(0.004)
+                                * T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t170,
+                                    T::lit(0.7071067811865476) * t176,
+                                ),
+                        ),
+                    )) * t236,
+            ),
+        ),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -16019,61 +17826,7 @@ pub fn contribution_tool<T: crate::Real>(
                 T::fmuladd(
                     T::fmuladd(t24, t38, T::fmuladd(t22, t36, t16 * t34)),
                     t242,
-                    T::fmuladd(
-                        T::fmuladd(t25, t226, T::fmuladd(t19, t216, t23 * t221)),
-                        t241,
-                        -T::fmuladd(
-                            T::fmuladd(-T::lit(0.0375), t24, (-T::lit(0.0823)) * t24)
-                                + T::fmuladd(
-                                    -T::lit(0.06),
-                                    t24,
-                                    T::fmuladd(
-                                        -T::lit(0.003),
-                                        t226,
-                                        T::lit(0.004)
-                                            * T::fmuladd(
-                                                -T::lit(0.7071067811865476),
-                                                t175,
-                                                T::lit(0.7071067811865476) * t168,
-                                            ),
-                                    ),
-                                ),
-                            t244,
-                            T::fmuladd(
-                                T::fmuladd(-T::lit(0.0375), t22, (-T::lit(0.0823)) * t22)
-                                    + T::fmuladd(
-                                        -T::lit(0.06),
-                                        t22,
-                                        T::fmuladd(
-                                            -T::lit(0.003),
-                                            t221,
-                                            T::lit(0.004)
-                                                * T::fmuladd(
-                                                    -T::lit(0.7071067811865476),
-                                                    t177,
-                                                    T::lit(0.7071067811865476) * t169,
-                                                ),
-                                        ),
-                                    ),
-                                t237,
-                                (T::fmuladd(-T::lit(0.0375), t16, (-T::lit(0.0823)) * t16)
-                                    + T::fmuladd(
-                                        -T::lit(0.06),
-                                        t16,
-                                        T::fmuladd(
-                                            T::lit(0.003),
-                                            t216,
-                                            T::lit(0.004)
-                                                * T::fmuladd(
-                                                    -T::lit(0.7071067811865476),
-                                                    t170,
-                                                    T::lit(0.7071067811865476) * t176,
-                                                ),
-                                        ),
-                                    )) * t236,
-                            ),
-                        ),
-                    ),
+                    t248,
                 ),
                 -(t243
                     + T::fmuladd(
