@@ -185,6 +185,37 @@ fn paired_sets(old: &Model, new: &Model) -> Vec<(String, Vec<f64>, Vec<f64>)> {
         .collect()
 }
 
+/// One line per parameter whose value changed in some shared parameter set (a design change made in the numbers
+/// rather than in the declarations), with the sets and the old and new values.
+fn value_changes(
+    old: &Model,
+    new: &Model,
+    renamed: &[(String, String)],
+    sets: &[(String, Vec<f64>, Vec<f64>)],
+) -> Vec<Block> {
+    let mut out = Vec::new();
+    for (j, p) in new.parameters.iter().enumerate() {
+        let old_name = renamed.iter().find(|(n, _)| n == &p.name).map_or(p.name.as_str(), |(_, o)| o.as_str());
+        let Some(i) = old.parameters.iter().position(|q| q.name == old_name) else { continue };
+        let changes: Vec<String> = sets
+            .iter()
+            .filter(|(_, a, b)| a.get(i) != b.get(j))
+            .filter_map(|(set, a, b)| {
+                let (x, y) = (*a.get(i)?, *b.get(j)?);
+                let rel = if x != 0.0 { format!(" ({:+.3} %)", 100.0 * (y - x) / x.abs()) } else { String::new() };
+                Some(format!("{set} {x} -> {y}{rel}"))
+            })
+            .collect();
+        if !changes.is_empty() {
+            out.push(Block::Line(
+                0,
+                vec![text("parameter values: "), code(p.name.clone()), text(format!(" in {}", changes.join(", ")))],
+            ));
+        }
+    }
+    out
+}
+
 /// Parameter values for models that share no parameter set: each parameter a value in [0.5, 1.5] drawn from its
 /// name (its old name, if it was renamed), so that both models get the same value for the same parameter.
 fn random_set(old: &Model, new: &Model, renamed: &[(String, String)]) -> (String, Vec<f64>, Vec<f64>) {
@@ -337,6 +368,7 @@ pub fn compare(
     let pb: Vec<String> = params(new).into_iter().filter(|p| !renamed_new.contains(p)).collect();
     change_line(&mut head, "parameters", &pa, &pb);
     change_line(&mut head, "bodies", &bodies_of(old), &bodies_of(new));
+    head.extend(value_changes(old, new, &renamed, &sets));
     report.blocks.extend(head);
 
     let body_blocks = body_section(old, new, &declared, &sizes, da.as_ref().zip(db.as_ref()), &space, &aux_b);
@@ -362,8 +394,12 @@ fn numeric_of<'a>(
     match (s, d) {
         (Some(s), Some(d)) => Ok(Numeric::structured(m, s, d.closure.clone())),
         (Some(s), None) => {
-            let c =
-                if m.constraints.is_empty() { Closure::default() } else { crate::closure::closure(m).map_err(wrap)? };
+            // A loop model past the symbolic closure's limit has its loops closed at run time, as `generate` does.
+            let c = match (m.constraints.is_empty(), not_expanded(m).is_some()) {
+                (true, _) => Closure::default(),
+                (false, true) => crate::closure::checked(m).map_err(wrap)?,
+                (false, false) => crate::closure::closure(m).map_err(wrap)?,
+            };
             Ok(Numeric::structured(m, s, c))
         }
         (None, Some(d)) => Ok(Numeric::expanded(m, d)),

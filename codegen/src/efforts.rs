@@ -61,6 +61,9 @@ fn pad3<A: Algebra>(al: &mut A, v: &[Expr]) -> [A::Value; 3] {
     std::array::from_fn(|i| al.constant(v.get(i).unwrap_or(&Expr::zero())))
 }
 
+/// A body's applied force (frame 0) and moment (body frame).
+pub type Applied<V> = ([V; 3], [V; 3]);
+
 /// The applied force (frame 0) and moment (body frame) on every body, as 3-vectors, in expressions.
 pub fn applied(model: &Model) -> Vec<([Expr; 3], [Expr; 3])> {
     let rotations: Vec<[[Expr; 3]; 3]> = model.bodies.iter().map(|b| b.rotation.clone()).collect();
@@ -69,13 +72,9 @@ pub fn applied(model: &Model) -> Vec<([Expr; 3], [Expr; 3])> {
 
 /// The applied force (frame 0) and moment (body frame) on every body, in the algebra `al`, with each body's
 /// rotation from its frame to frame 0 given as values of it.
-pub fn applied_in<A: Algebra>(
-    al: &mut A,
-    model: &Model,
-    rotations: &[[[A::Value; 3]; 3]],
-) -> Vec<([A::Value; 3], [A::Value; 3])> {
+pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[[[A::Value; 3]; 3]]) -> Vec<Applied<A::Value>> {
     let zero = al.constant(&Expr::zero());
-    let mut out: Vec<([A::Value; 3], [A::Value; 3])> = model
+    let mut out: Vec<Applied<A::Value>> = model
         .bodies
         .iter()
         .map(|_| (std::array::from_fn(|_| zero.clone()), std::array::from_fn(|_| zero.clone())))
@@ -100,9 +99,9 @@ pub fn applied_in<A: Algebra>(
         let axis = pad3(al, &t.axis);
         // Adds `sign · tau · v` to the force (`0`) or the moment (`1`) of body `b`.
         let mut apply = |al: &mut A, b: usize, moment: bool, v: &[A::Value; 3], negative: bool| {
-            for i in 0..3 {
-                let x = al.mul(&tau, &v[i]);
-                let slot = if moment { &mut out[b].1[i] } else { &mut out[b].0[i] };
+            let slots = if moment { &mut out[b].1 } else { &mut out[b].0 };
+            for (slot, vi) in slots.iter_mut().zip(v) {
+                let x = al.mul(&tau, vi);
                 *slot = if negative { al.sub(slot, &x) } else { al.add(slot, &x) };
             }
         };

@@ -180,9 +180,9 @@ impl Basis {
         let k = self.q.len();
         let mut rest = sample.to_vec();
         let mut y = vec![0.0; k];
-        for i in 0..k {
-            y[i] = self.q[i].iter().zip(&rest).map(|(a, b)| a * b).sum();
-            rest.iter_mut().zip(&self.q[i]).for_each(|(x, v)| *x -= y[i] * v);
+        for (yi, qi) in y.iter_mut().zip(&self.q) {
+            *yi = qi.iter().zip(&rest).map(|(a, b)| a * b).sum();
+            rest.iter_mut().zip(qi).for_each(|(x, v)| *x -= *yi * v);
         }
         let scale = sample.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
         if rest.iter().map(|v| v * v).sum::<f64>().sqrt() > 1e-9 * scale {

@@ -257,3 +257,34 @@ fn the_readme_examples_are_what_diff_prints() {
             .expect("both derive");
     assert_eq!(blocks[1], moved);
 }
+
+#[test]
+fn a_longer_thigh_of_the_whole_exoskeleton_is_compared_numerically_with_its_loops_closed() {
+    // etmicae has four dependent coordinates, past the symbolic closure, so its loops are closed at run time and
+    // it is compared numerically. Each subject's thigh (`lt`, hip to knee) becomes 2 cm longer.
+    let text = text_of("etmicae");
+    let mut new_text = String::new();
+    let mut rest = text.as_str();
+    while let Some(at) = rest.find(" lt = ") {
+        let (head, tail) = rest.split_at(at + " lt = ".len());
+        let end = tail.find(',').expect("a value in a set");
+        let value: f64 = tail[..end].parse().expect("a number");
+        new_text.push_str(head);
+        new_text.push_str(&format!("{}", value + 0.02));
+        rest = &tail[end..];
+    }
+    new_text.push_str(rest);
+    assert_ne!(new_text, text, "the sets give lt");
+    let new = parse("etmicae.toml", &new_text);
+    let outcome =
+        codegen::diff::compare(&model("etmicae"), "old", &new, "new", codegen::diff::Format::Plain).expect("compares");
+    let report = &outcome.report;
+    assert!(outcome.changed, "{report}");
+    assert!(report.lines().any(|l| l.starts_with("parameter values: lt in subject_")), "{report}");
+    assert_eq!(section(report, "bodies whose declaration changed"), vec!["none"], "{report}");
+    // The shanks hang below the knees, so they and everything below them move; the thighs themselves do not.
+    let moved = section(report, "bodies whose share C_kᵀ f_k changed only through them").join("\n");
+    assert!(moved.contains("shank_r") && moved.contains("shank_l") && !moved.contains("thigh"), "{report}");
+    assert!(report.lines().any(|l| l.starts_with("M[qr4, qr4]: moves by up to")), "{report}");
+    assert!(!section(report, "torque impact").is_empty(), "{report}");
+}
