@@ -153,14 +153,15 @@ pub fn equations_file(
                 );
             }
             let _ = writeln!(o, "\nThe bodies' orientations and positions are as declared in `{}`.\n", model.file);
-            let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md). The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are forward-mode derivatives of the structured and recursive programs.\n");
+            let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md).\n");
             if let Some(d) = structured.and_then(|s| s.derived.as_ref()) {
+                let _ = writeln!(o, "The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are forward-mode derivatives of the structured and recursive programs.\n");
                 if let Some(why) = &d.skipped {
                     let _ = writeln!(o, "{why}.\n");
                 }
                 numeric_regressor_section(&mut o, model, &d.regressor);
             } else {
-                let _ = writeln!(o, "For a model with loops in this form they are not generated yet: their derivatives must follow the constraints.\n");
+                let _ = writeln!(o, "The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are not generated for a model with loops in this form yet: their derivatives must follow the constraints.\n");
             }
         }
     }
