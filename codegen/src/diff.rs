@@ -819,6 +819,8 @@ fn torque_impact(report: &mut Report, old: &Model, na: &Numeric, nb: &Numeric, s
         (0..n).map(|i| old.velocity_coordinate(i).name.clone()).collect()
     };
     let mut rows = Vec::new();
+    // For each row: its input and the relative change of its peak, to shorten a long table.
+    let mut keys: Vec<(usize, f64)> = Vec::new();
     for (set, pa, pb) in sets {
         let (a, b) = match (numeric::inputs_along(na, pa, &motion), numeric::inputs_along(nb, pb, &motion)) {
             (Ok(a), Ok(b)) => (a, b),
@@ -849,6 +851,8 @@ fn torque_impact(report: &mut Report, old: &Model, na: &Numeric, nb: &Numeric, s
                     }
                 }
             };
+            let moved = if pa == pb { 0.0 } else { (pb - pa).abs() / pa.abs().max(f64::MIN_POSITIVE) };
+            keys.push((i, moved));
             rows.push(vec![
                 set.clone(),
                 name.clone(),
@@ -867,6 +871,26 @@ fn torque_impact(report: &mut Report, old: &Model, na: &Numeric, nb: &Numeric, s
         }
         return;
     }
+    if rows.len() > TORQUE_ROWS {
+        // One row per input: the parameter set in which its peak changes most, so that the report stays short.
+        let mut best: Vec<Option<usize>> = vec![None; names.len()];
+        for (r, &(i, moved)) in keys.iter().enumerate() {
+            if best[i].is_none_or(|b| moved > keys[b].1) {
+                best[i] = Some(r);
+            }
+        }
+        let total = rows.len();
+        let what = if nu == n { "input" } else { "coordinate" };
+        rows = best.into_iter().flatten().map(|r| rows[r].clone()).collect();
+        report.blocks.push(Block::Line(
+            1,
+            vec![text(format!(
+                "{} {what}s × {} parameter sets: for each {what}, the set in which its peak changes most ({total} rows in all)",
+                names.len(),
+                sets.len()
+            ))],
+        ));
+    }
     let header = ["parameter set", "input", "peak before", "peak after", "change", "RMS before", "RMS after", "change"];
     let header: Vec<String> = header.iter().map(|h| h.to_string()).collect();
     let header = if nu == n {
@@ -876,6 +900,9 @@ fn torque_impact(report: &mut Report, old: &Model, na: &Numeric, nb: &Numeric, s
     };
     report.blocks.push(Block::Table { header, rows, left: 2 });
 }
+
+/// A torque table longer than this shows one row per input.
+const TORQUE_ROWS: usize = 24;
 
 /// Writes `what: added …; removed …` when the two name lists differ.
 fn change_line(o: &mut Vec<Block>, what: &str, old: &[String], new: &[String]) {
