@@ -14,26 +14,6 @@ use crate::model::Model;
 use crate::program::{Leaf, Node, Program};
 use crate::structured::{Structured, Terms};
 
-/// The nodes reachable from `roots` (through the arguments of sines and cosines), in increasing order.
-fn reachable(p: &Program, roots: &[usize]) -> Vec<usize> {
-    let mut live = vec![false; p.nodes.len()];
-    let mut stack: Vec<usize> = roots.to_vec();
-    while let Some(n) = stack.pop() {
-        if live[n] {
-            continue;
-        }
-        live[n] = true;
-        match &p.nodes[n] {
-            Node::Add(ops) => stack.extend(ops.iter().map(|(_, i)| *i)),
-            Node::Mul(a, b) => stack.extend([*a, *b]),
-            Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => stack.push(*a),
-            Node::Leaf(Leaf::Sin(k) | Leaf::Cos(k)) => stack.push(p.angles[*k]),
-            Node::Leaf(Leaf::Sym(_)) | Node::Num(_) => {}
-        }
-    }
-    (0..p.nodes.len()).filter(|&i| live[i]).collect()
-}
-
 /// `a + b`, with `x + (−x)` folded to zero (which the product rule produces where two terms cancel).
 fn plus(p: &mut Program, a: usize, b: usize) -> usize {
     let negation_of = |p: &Program, x: usize, y: usize| matches!(&p.nodes[x], Node::Scale(r, i) if *i == y && *r == Rational::int(-1));
@@ -61,7 +41,7 @@ pub struct Tangents {
 impl Tangents {
     /// Prepares the differentiation of `outputs` (nodes of `p`).
     pub fn new(p: &Program, outputs: &[usize]) -> Tangents {
-        Tangents { order: reachable(p, outputs), outputs: outputs.to_vec() }
+        Tangents { order: p.reachable(outputs), outputs: outputs.to_vec() }
     }
 
     /// The derivatives of the outputs along the direction in which symbol `s` has derivative `seed(p, s)`

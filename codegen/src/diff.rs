@@ -265,24 +265,8 @@ fn equal(a: &Expr, b: &Expr) -> bool {
     if a.clone().canonical_order() == b.clone().canonical_order() {
         return true;
     }
-    (0..3u64).all(|point| {
-        let value = |s: Sym| {
-            let (kind, i) = match s {
-                Sym::Param(i) => (0u64, i),
-                Sym::Coord(i) => (1, i),
-                Sym::Vel(i) => (2, i),
-                Sym::Acc(i) => (3, i),
-                Sym::Input(i) => (4, i),
-                Sym::Aux(i) => (5, i),
-            };
-            let mut h = 0x5eed_d1ffu64 ^ (point << 40) ^ (kind << 56) ^ i as u64;
-            let x = crate::closure::next(&mut h);
-            if kind == 0 {
-                0.5 + x
-            } else {
-                4.0 * x - 2.0
-            }
-        };
+    crate::structured::sample_points(0x5eed_d1ff, 3).iter().all(|point| {
+        let value = crate::structured::value_at(point);
         let (x, y) = (a.eval(&value), b.eval(&value));
         (x - y).abs() <= 1e-12 * (1.0 + x.abs().max(y.abs()))
     })

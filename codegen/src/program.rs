@@ -362,7 +362,7 @@ impl Program {
     }
 
     /// The nodes reachable from `roots`, in increasing order.
-    fn reachable(&self, roots: &[usize]) -> Vec<usize> {
+    pub(crate) fn reachable(&self, roots: &[usize]) -> Vec<usize> {
         let mut live = vec![false; self.nodes.len()];
         let mut stack: Vec<usize> = roots.to_vec();
         while let Some(n) = stack.pop() {

@@ -225,7 +225,7 @@ fn rebuild(
 }
 
 /// One step of splitmix64: a bijective mix of 64 bits (no dependency, same numbers on every machine).
-fn splitmix64(x: u64) -> u64 {
+pub(crate) fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
@@ -235,18 +235,18 @@ fn splitmix64(x: u64) -> u64 {
 /// A random sample point: every symbol's value is a hash of the seed, the point's index and the symbol, so that
 /// every symbol, however many the model declares, takes its own value.
 #[derive(Clone, Copy, Debug)]
-struct Point {
+pub(crate) struct Point {
     seed: u64,
     index: u64,
 }
 
 /// `count` random sample points drawn from `seed`.
-fn sample_points(seed: u64, count: usize) -> Vec<Point> {
+pub(crate) fn sample_points(seed: u64, count: usize) -> Vec<Point> {
     (0..count as u64).map(|index| Point { seed, index }).collect()
 }
 
 /// The value of each symbol at `point`: parameters in [0.5, 1.5], everything else in [−2, 2].
-fn value_at(point: &Point) -> impl Fn(Sym) -> f64 + '_ {
+pub(crate) fn value_at(point: &Point) -> impl Fn(Sym) -> f64 + '_ {
     move |s| {
         let (kind, i) = match s {
             Sym::Param(i) => (0u64, i),

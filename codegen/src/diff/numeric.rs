@@ -12,7 +12,7 @@ use crate::closure::{close_numerically, solve, Closure};
 use crate::expr::{Expr, Sym};
 use crate::model::{JointKind, Model};
 use crate::program::{Leaf, Node, Program};
-use crate::structured::Structured;
+use crate::structured::{splitmix64, Structured};
 use crate::Derivation;
 
 /// How many states the entries are compared at, per parameter set.
@@ -300,17 +300,9 @@ fn value(params: &[f64], lane: &Lane, aux: &[f64], s: Sym) -> f64 {
     }
 }
 
-/// One step of splitmix64, for the fixed states (the same on every machine).
-fn mix(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
 /// A number in [−1, 1] from a state index, a kind and a coordinate index.
 fn unit(state: usize, kind: u64, i: usize) -> f64 {
-    let h = mix(mix(mix(0xd1ff_0001 ^ state as u64) ^ (kind << 56)) ^ i as u64);
+    let h = splitmix64(splitmix64(splitmix64(0xd1ff_0001 ^ state as u64) ^ (kind << 56)) ^ i as u64);
     2.0 * ((h >> 11) as f64) / ((1u64 << 53) as f64) - 1.0
 }
 
