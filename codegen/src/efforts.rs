@@ -65,14 +65,14 @@ fn pad3<A: Algebra>(al: &mut A, v: &[Expr]) -> [A::Value; 3] {
 pub type Applied<V> = ([V; 3], [V; 3]);
 
 /// The applied force (frame 0) and moment (body frame) on every body, as 3-vectors, in expressions.
-pub fn applied(model: &Model) -> Vec<([Expr; 3], [Expr; 3])> {
-    let rotations: Vec<[[Expr; 3]; 3]> = model.bodies.iter().map(|b| b.rotation.clone()).collect();
+pub fn applied(model: &Model) -> Vec<Applied<Expr>> {
+    let rotations: Vec<&[[Expr; 3]; 3]> = model.bodies.iter().map(|b| &b.rotation).collect();
     applied_in(&mut Exprs, model, &rotations)
 }
 
 /// The applied force (frame 0) and moment (body frame) on every body, in the algebra `al`, with each body's
 /// rotation from its frame to frame 0 given as values of it.
-pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[[[A::Value; 3]; 3]]) -> Vec<Applied<A::Value>> {
+pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[&[[A::Value; 3]; 3]]) -> Vec<Applied<A::Value>> {
     let zero = al.constant(&Expr::zero());
     let mut out: Vec<Applied<A::Value>> = model
         .bodies
@@ -86,7 +86,7 @@ pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[[[A::Value
     }
     for f in &model.forces {
         let force = pad3(al, &f.force);
-        let local = rotate(al, &rotations[f.body], &force, true);
+        let local = rotate(al, rotations[f.body], &force, true);
         let point = pad3(al, &f.point);
         let moment = cross(al, &point, &local);
         for i in 0..3 {
@@ -107,7 +107,7 @@ pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[[[A::Value
         };
         if let Some(jf) = &t.force {
             // A prismatic joint's force: tau * axis at the joint origin, reversed on the parent at the same point.
-            let world = rotate(al, &rotations[t.body], &axis, false);
+            let world = rotate(al, rotations[t.body], &axis, false);
             let point = pad3(al, &jf.point);
             let moment = cross(al, &point, &axis);
             apply(al, t.body, false, &world, false);
@@ -122,12 +122,12 @@ pub fn applied_in<A: Algebra>(al: &mut A, model: &Model, rotations: &[[[A::Value
         }
         let world = match t.frame {
             AxisFrame::World => axis,
-            AxisFrame::Body => rotate(al, &rotations[t.body], &axis, false),
+            AxisFrame::Body => rotate(al, rotations[t.body], &axis, false),
         };
-        let local = rotate(al, &rotations[t.body], &world, true);
+        let local = rotate(al, rotations[t.body], &world, true);
         apply(al, t.body, true, &local, false);
         if let Some(r) = t.reaction {
-            let local = rotate(al, &rotations[r], &world, true);
+            let local = rotate(al, rotations[r], &world, true);
             apply(al, r, true, &local, true);
         }
     }

@@ -454,7 +454,7 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mut kinetic = Vec::new();
     let mut potential = Vec::new();
     let poses = pose_nodes(&mut p, model);
-    let rotations: Vec<[[usize; 3]; 3]> = poses.iter().map(|x| x.rotation).collect();
+    let rotations: Vec<&[[usize; 3]; 3]> = poses.iter().map(|x| &x.rotation).collect();
     let applied = applied_in(&mut Nodes(&mut p), model, &rotations);
     for (k, body) in model.bodies.iter().enumerate() {
         let dim = body.motion.dim();
