@@ -1,6 +1,6 @@
 """Ours against Pinocchio's analytical derivatives and regressor, side by side in one run.
 
-For chain_12 and the URDF robots ur5 and panda (the human has no linearisation) it times, at the benchmark state of our `benchmarks`
+For chain_12 and the URDF robots ur5, panda and human it times, at the benchmark state of our `benchmarks`
 binary (q_i = sin(0.7 i + 0.3), qd_i = cos(1.1 i), qdd_i = cos(0.3 i), tau_i = sin(1.3 i), i from 1, in our
 coordinate order):
 
@@ -31,8 +31,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import peers  # noqa: E402  (the compiler flags, the wheel's layout and the run helper)
 import urdf_pinocchio as up  # noqa: E402  (the chain builder, the model description and the C++ timer)
 
-# The human has no `linearisation_terms` (past the operation limit; its equations file says so).
-MODELS = ["chain_12", "ur5", "panda"]
+# The human's `linearisation_terms` is forward mode at run time (dual numbers), past the operation limit of the
+# straight-line programs; it is checked like the others.
+MODELS = ["chain_12", "ur5", "panda", "human"]
 TOLERANCE = 1e-9
 
 

@@ -163,8 +163,6 @@ fn json_rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -
 fn derivatives(model: &str, batches: usize) -> bool {
     let mut found = false;
     macro_rules! derivatives_of {
-        // The human has no `linearisation_terms` (too large to emit; its equations file says so).
-        (human $($facts:tt)*) => {};
         // Pinocchio's derivatives are for trees.
         ($m:ident { loops: true, $($facts:tt)* }) => {};
         ($m:ident $($facts:tt)*) => {

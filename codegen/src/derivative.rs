@@ -209,8 +209,9 @@ pub struct Derived {
     /// The linearisation by the structured form (for a model without a recursive form) or by the recursive form.
     pub linearisation: Option<Linearisation>,
     pub tree_linearisation: Option<Linearisation>,
-    /// Why the linearisation is not emitted, when it is too large.
-    pub skipped: Option<String>,
+    /// Why `linearisation_terms` is not a straight-line program but forward mode at run time (dual numbers
+    /// through `generalized_forces`, `emit::forward_mode`), when its program is too long.
+    pub runtime: Option<String>,
     /// The regressor and the base parameters, or why the model has none.
     pub regressor: Result<crate::identification::ProgramRegressor, String>,
 }
@@ -220,33 +221,35 @@ pub struct Derived {
 /// and never won: its derivative programs are 2.5 to 4 times larger, e.g. 78,209 against 19,194 operations for
 /// `linearisation_terms` of `chain_12`, and 191,973 against 59,874 for `human`.)
 ///
-/// A linearisation of more than [`OPERATION_LIMIT`] operations is dropped, and `skipped` says why.
+/// A linearisation of more than [`OPERATION_LIMIT`] operations is dropped, and `runtime` says why: the model's
+/// `linearisation_terms` is then evaluated by forward mode at run time.
 pub fn extend(model: &Model, s: &mut Structured) {
     let ratios = loop_ratios(&mut s.graph, model, &s.dependent_rates);
     let (mut linearisation, mut tree_linearisation) = match &s.tree {
         Some(t) => (None, Some(linearise(&mut s.graph, model, t, &ratios))),
         None => (Some(linearise(&mut s.graph, model, &s.sums, &ratios)), None),
     };
-    let mut skipped = None;
+    let mut runtime = None;
     if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
         let cost = s.graph.with_outputs(l.outputs()).cost().total();
         if cost > OPERATION_LIMIT {
-            skipped = Some(format!(
-                "`linearisation_terms` and `forward_dynamics_jacobians` are not generated for this model: the forward-mode derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted (one straight-line function that long makes the release build of `generated` slow and memory-hungry: the human's doubled its peak memory, to 2.69 GB)",
-                if tree_linearisation.is_some() { "recursive" } else { "structured" }
+            runtime = Some(format!(
+                "`linearisation_terms` is not a straight-line program for this model: the forward-mode derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted. It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
+                if tree_linearisation.is_some() { "recursive" } else { "structured" },
+                crate::emit::forward_mode::WIDTH,
             ));
             (linearisation, tree_linearisation) = (None, None);
         }
     }
     let regressor = crate::identification::regressor(&mut s.graph, model, &s.sums, s.tree.as_ref(), s.closure.as_ref());
-    s.derived = Some(Derived { linearisation, tree_linearisation, skipped, regressor });
+    s.derived = Some(Derived { linearisation, tree_linearisation, runtime, regressor });
 }
 
-/// The most operations an emitted `linearisation_terms` may take. `etmicae`'s takes 30,285; the human's would
-/// take 59,864, and emitting it doubled the peak memory of the release build of `generated` (2.69 GB against
-/// 1.36 GB) and added about a second to the human's generation, so it stays out until a cheaper derivative
-/// algorithm exists (docs/performance.md).
-pub const OPERATION_LIMIT: usize = 35_000;
+/// The most operations a straight-line `linearisation_terms` may take; above it the function is forward mode at
+/// run time. `chain_12`'s takes 19,194 and stays straight-line; `etmicae`'s would take 30,285 (13,335 of the
+/// 31,282 lines of its module) and the human's 59,864, which doubled the peak memory of the release build of
+/// `generated` (2.69 GB against 1.36 GB).
+pub const OPERATION_LIMIT: usize = 25_000;
 
 #[cfg(test)]
 mod tests {

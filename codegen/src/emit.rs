@@ -49,6 +49,7 @@ impl Names<'_> {
 use quote::ToTokens;
 
 mod composed;
+pub mod forward_mode;
 mod fused;
 mod loops;
 mod scopes;
@@ -452,8 +453,9 @@ pub enum Form {
     Recursive,
     /// B τ − h − g assembled from the closed forms of h, g and B in one program (`mass_matrix_and_rhs`).
     ExpandedParts,
-    /// A call of `mass_matrix_bias_gravity`, then B τ − h − g from its outputs (`mass_matrix_and_rhs`).
-    Composed,
+    /// Calls of the module's other functions (named here), e.g. `mass_matrix_and_rhs` as a call of
+    /// `mass_matrix_bias_gravity` and B τ − h − g from its outputs (`emit::composed`).
+    Composed(&'static str),
 }
 
 impl Form {
@@ -463,7 +465,7 @@ impl Form {
             Form::Structured => "structured",
             Form::Recursive => "recursive",
             Form::ExpandedParts => "expanded M, h, g",
-            Form::Composed => "`mass_matrix_bias_gravity`",
+            Form::Composed(on) => on,
         }
     }
 }
@@ -551,6 +553,10 @@ pub fn module(
         let id = format_ident!("{}", p.name);
         quote!(#id: T::lit(self.#id),)
     });
+    let maps = model.parameters.iter().map(|p| {
+        let id = format_ident!("{}", p.name);
+        quote!(#id: f(self.#id),)
+    });
     items.borrow_mut().extend(quote! {
         /// The model's parameters, one field per declared parameter; `T` is `f64` or `f32`.
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -558,8 +564,16 @@ pub fn module(
 
         impl Params<f64> {
             /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-            pub fn cast<T: crate::Real>(&self) -> Params<T> {
+            pub fn cast<T: crate::Number>(&self) -> Params<T> {
                 Params { #(#casts)* }
+            }
+        }
+
+        impl<T: Copy> Params<T> {
+            /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+            /// a function in dual numbers.
+            pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+                Params { #(#maps)* }
             }
         }
     });
@@ -608,7 +622,7 @@ pub fn module(
             #[doc = ""]
             #[doc = #cost_text]
             #[inline]
-            pub fn #id<T: crate::Real>(#args) -> #ret { #body }
+            pub fn #id<T: crate::Number>(#args) -> #ret { #body }
         });
         functions.borrow_mut().push(Function { name: name.to_string(), cost, form, alternatives });
     };
@@ -662,23 +676,23 @@ pub fn module(
         }
         c
     };
-    let emit_either = |name: &str,
-                       doc: &str,
-                       args: TokenStream,
-                       ret: TokenStream,
-                       outputs: Option<Vec<Expr>>,
-                       nodes: Option<Vec<usize>>,
-                       tree_nodes: Option<Vec<usize>>,
-                       wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        emit_choice(name, doc, args, ret, candidates(outputs, nodes, tree_nodes), wrap);
-    };
+    let emit_either =
+        |name: &str,
+         doc: &str,
+         args: TokenStream,
+         ret: TokenStream,
+         outputs: Option<Vec<Expr>>,
+         nodes: Option<Vec<usize>>,
+         tree_nodes: Option<Vec<usize>>,
+         wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream|
+         -> Option<Cost> { emit_choice(name, doc, args, ret, candidates(outputs, nodes, tree_nodes), wrap) };
     let emit = |name: &str,
                 doc: &str,
                 args: TokenStream,
                 ret: TokenStream,
                 outputs: Vec<Expr>,
                 wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        emit_either(name, doc, args, ret, Some(outputs), None, None, wrap);
+        let _ = emit_either(name, doc, args, ret, Some(outputs), None, None, wrap);
     };
     let eqs = expanded.map(|d| &d.equations);
     let st = |f: &dyn Fn(&Structured) -> Vec<usize>| structured.map(f);
@@ -696,7 +710,7 @@ pub fn module(
     };
     let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
 
-    emit_either(
+    let mass_matrix_cost = emit_either(
         "mass_matrix",
         "The mass matrix M(q), symmetric positive definite.",
         q_arg.clone(),
@@ -706,17 +720,7 @@ pub fn module(
         tr(&|t| t.mass_matrix.clone()),
         &matrix(n, n),
     );
-    emit_either(
-        "bias",
-        "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.",
-        quote!(#q_arg, #qd_arg),
-        quote!(nalgebra::SVector<T, DOF>),
-        eqs.map(|e| e.bias.clone()),
-        st(&|s| s.sums.bias.clone()),
-        tr(&|t| t.bias.clone()),
-        &matrix(n, 1),
-    );
-    emit_either(
+    let gravity_cost = emit_either(
         "gravity",
         "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.",
         q_arg.clone(),
@@ -726,7 +730,7 @@ pub fn module(
         tr(&|t| t.gravity.clone()),
         &matrix(n, 1),
     );
-    emit_either(
+    let input_matrix_cost = emit_either(
         "input_matrix",
         "The input matrix B(q), mapping `tau` to generalised forces.",
         q_arg.clone(),
@@ -740,7 +744,7 @@ pub fn module(
     // M q̈ + h + g, in one program so that shared terms are computed once.
     let lhs: Option<Vec<Expr>> = eqs.map(|e| e.generalized_forces.clone());
     let qdd_arg = quote!(qdd: &nalgebra::SVector<T, DOF>);
-    emit_either(
+    let forces_cost = emit_either(
         "generalized_forces",
         "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
         quote!(#q_arg, #qd_arg, #qdd_arg),
@@ -750,6 +754,44 @@ pub fn module(
         tr(&|t| t.generalized_forces.clone()),
         &matrix(n, 1),
     );
+    // h alone: its own program, or generalized_forces(q, q̇, 0) − gravity(q) where that costs at most a fifth
+    // more (`composed::within_slack`), so that the module holds one program for both.
+    let bias_doc = "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.";
+    let bias_args = quote!(#q_arg, #qd_arg);
+    let bias_candidates =
+        candidates(eqs.map(|e| e.bias.clone()), st(&|s| s.sums.bias.clone()), tr(&|t| t.bias.clone()));
+    let bias_costs: Vec<Cost> = bias_candidates.iter().map(|(_, p)| p.cost()).collect();
+    let bias_composed = match (forces_cost, gravity_cost, bias_costs.iter().min_by_key(|c| c.total())) {
+        (Some(f), Some(g), Some(best)) => {
+            let cost = f + g + Cost { adds: n, ..Cost::default() };
+            composed::within_slack(cost, *best).then_some(cost)
+        }
+        _ => None,
+    };
+    if let Some(cost) = bias_composed {
+        let alternatives: Vec<(Form, Cost)> = bias_candidates.iter().map(|(f, _)| *f).zip(bias_costs).collect();
+        let built = "Built on `generalized_forces` and `gravity`".to_string();
+        let on = Form::Composed("`generalized_forces` − `gravity`");
+        push_function(
+            "bias",
+            bias_doc,
+            &bias_args,
+            quote!(nalgebra::SVector<T, DOF>),
+            composed::bias(),
+            (cost, on, built),
+            alternatives,
+        );
+    } else {
+        emit_ranked(
+            "bias",
+            bias_doc,
+            bias_args,
+            quote!(nalgebra::SVector<T, DOF>),
+            bias_candidates,
+            bias_costs,
+            &matrix(n, 1),
+        );
+    }
     let identity_b = match (eqs, structured) {
         (Some(e), _) => is_identity(&e.input_matrix),
         (None, Some(s)) => s.input_is_identity(n),
@@ -863,7 +905,7 @@ pub fn module(
             &rhs_args,
             rhs_ret,
             body,
-            (cost, Form::Composed, built),
+            (cost, Form::Composed("`mass_matrix_bias_gravity`"), built),
             alternatives,
         );
     } else {
@@ -921,6 +963,7 @@ pub fn module(
         &|o: Vec<TokenStream>| o[0].clone(),
     );
     let mut closing = TokenStream::new();
+    let mut rates_cost = None;
     if nc > 0 {
         emit(
             "constraint_residual",
@@ -939,7 +982,7 @@ pub fn module(
             &matrix(nc, nc),
         );
         let rates: Option<Vec<Expr>> = expanded.map(|_| dependent.iter().map(|&j| closure.rates[j].clone()).collect());
-        emit_either(
+        rates_cost = emit_either(
             "dependent_velocities",
             "The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.",
             quote!(#q_arg_c, #qd_arg_c),
@@ -964,14 +1007,25 @@ pub fn module(
         derived.and_then(|d| d.linearisation.as_ref()).map(|l| l.outputs()),
         derived.and_then(|d| d.tree_linearisation.as_ref()).map(|l| l.outputs()),
     );
+    let lin_doc = "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.";
+    let lin_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>, tau: &nalgebra::SVector<T, NU>);
+    let lin_ret =
+        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>));
+    let runtime = derived.is_some_and(|d| d.runtime.is_some());
+    let has_linearisation = !lin_candidates.is_empty() || runtime;
     if !lin_candidates.is_empty() {
-        emit_choice("linearisation_terms", "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.",
-        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>, tau: &nalgebra::SVector<T, NU>),
-        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>)), lin_candidates,
-        &move |o: Vec<TokenStream>| {
+        emit_choice("linearisation_terms", lin_doc, lin_args, lin_ret, lin_candidates, &move |o: Vec<TokenStream>| {
             let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));
             quote!((nalgebra::SMatrix::from_data(#a), nalgebra::SMatrix::from_data(#b), nalgebra::SMatrix::from_data(#c)))
         });
+    } else if let (true, Some(m), Some(b), Some(f)) = (runtime, mass_matrix_cost, input_matrix_cost, forces_cost) {
+        let (body, cost) = forward_mode::linearisation_terms(model, m, b, f, rates_cost);
+        let built =
+            format!("Forward mode at run time, {} directions a pass, counted lane by lane", forward_mode::WIDTH);
+        let on = Form::Composed("dual numbers through `input_matrix` and `generalized_forces`");
+        push_function("linearisation_terms", lin_doc, &lin_args, lin_ret, body, (cost, on, built), Vec::new());
+    }
+    if has_linearisation {
         items.borrow_mut().extend(quote! {
             /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
             /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
@@ -1012,7 +1066,7 @@ pub fn module(
             /// The inertial parameters θ, in order.
             pub const THETA: [&str; NTHETA] = [#(#theta_names),*];
             /// The inertial parameters θ of a parameter set.
-            pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+            pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
                 let _ = p;
                 nalgebra::SVector::from_data(nalgebra::ArrayStorage([[#(p.#theta_fields),*]]))
             }
@@ -1022,7 +1076,7 @@ pub fn module(
             (0..n).flat_map(|i| cols.iter().map(move |&j| y[i * nt + j])).collect()
         };
         let all: Vec<usize> = (0..nt).collect();
-        emit_choice(
+        let regressor_cost = emit_choice(
             "regressor",
             "The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.",
             quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>),
@@ -1068,18 +1122,46 @@ pub fn module(
                 /// The base parameters, as combinations of θ (coefficients in the other parameters).
                 pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
             });
-            emit_choice(
-                "base_regressor",
-                "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.",
-                quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>),
-                quote!(nalgebra::SMatrix<T, DOF, NBASE>),
-                candidates(
-                    symbolic.map(|reg| (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect()),
-                    numeric.and_then(|r| r.structured.as_ref()).map(|y| pick(y, &kept)),
-                    numeric.and_then(|r| r.recursive.as_ref()).map(|y| pick(y, &kept)),
-                ),
-                &matrix(n, nb_base),
+            // Y_b is Y's columns `kept`: the base regressor is a call of `regressor` where that costs at most a
+            // fifth more than a program of its own.
+            let base_doc = "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.";
+            let base_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
+            let base_ret = quote!(nalgebra::SMatrix<T, DOF, NBASE>);
+            let base_candidates = candidates(
+                symbolic.map(|reg| (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect()),
+                numeric.and_then(|r| r.structured.as_ref()).map(|y| pick(y, &kept)),
+                numeric.and_then(|r| r.recursive.as_ref()).map(|y| pick(y, &kept)),
             );
+            let base_costs: Vec<Cost> = base_candidates.iter().map(|(_, p)| p.cost()).collect();
+            let best_base = base_costs.iter().min_by_key(|c| c.total()).copied();
+            match (regressor_cost, best_base) {
+                (Some(y), Some(best)) if composed::within_slack(y, best) => {
+                    let alternatives: Vec<(Form, Cost)> =
+                        base_candidates.iter().map(|(f, _)| *f).zip(base_costs).collect();
+                    let built = "Built on `regressor`".to_string();
+                    let body = composed::base_regressor(nt, &kept);
+                    push_function(
+                        "base_regressor",
+                        base_doc,
+                        &base_args,
+                        base_ret,
+                        body,
+                        (y, Form::Composed("`regressor`"), built),
+                        alternatives,
+                    );
+                }
+                _ => {
+                    emit_ranked(
+                        "base_regressor",
+                        base_doc,
+                        base_args,
+                        base_ret,
+                        base_candidates,
+                        base_costs,
+                        &matrix(n, nb_base),
+                    );
+                }
+            }
             emit(
                 "base_parameters",
                 "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
@@ -1122,7 +1204,7 @@ pub fn module(
 
         /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
         /// bodies sum to Q, which is zero on a solution of the equations of motion.
-        pub fn body_contribution<T: crate::Real>(
+        pub fn body_contribution<T: crate::Number>(
             body: Body,
             #q_arg,
             #qd_arg,

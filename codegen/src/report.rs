@@ -162,7 +162,7 @@ pub fn equations_file(
                 if !model.constraints.is_empty() {
                     let _ = writeln!(o, "The derivatives with respect to q follow the constraints: each independent coordinate's direction moves the dependent coordinates by the velocity ratios G = ∂q̇_d/∂q̇_i of the run-time closure, so ∂Q/∂q is the derivative along the constraint manifold. The regressor is that of the projected equations, which stay linear in θ.\n");
                 }
-                if let Some(why) = &d.skipped {
+                if let Some(why) = &d.runtime {
                     let _ = writeln!(o, "{why}.\n");
                 }
                 numeric_regressor_section(&mut o, model, &d.regressor);

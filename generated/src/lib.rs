@@ -16,11 +16,12 @@
 //! This crate is `no_std`, allocates nothing and cannot panic. Non-finite inputs (NaN, ±∞) propagate through
 //! every function as IEEE arithmetic does, except `forward_dynamics` and `forward_dynamics_jacobians`, which
 //! report them as [`DynamicsError::NonFinite`], and `solve_closure`, which reports
-//! [`ClosureError::NonFinite`] in a [`LoopError`] that names the loop. Every function is generic over [`Real`] (`f64` and `f32`).
+//! [`ClosureError::NonFinite`] in a [`LoopError`] that names the loop. Every function is generic over [`Real`] (`f64` and `f32`); the straight-line ones over [`Number`], which the
+//! dual numbers of [`Dual`] also have, so that they differentiate themselves in forward mode.
 //!
 //! # Rounding, and the `std` feature
 //!
-//! The emitted code writes every product that feeds a sum as [`Real::fmuladd`]`(a, b, c)`. With the `std`
+//! The emitted code writes every product that feeds a sum as [`Number::fmuladd`]`(a, b, c)`. With the `std`
 //! feature on a target that has the FMA instruction (x86-64 built with `-C target-feature=+fma` or a
 //! `-C target-cpu` that has it, such as `native` on any x86-64 from 2013 on; aarch64), that is one fused
 //! multiply-add, rounded once, as C compilers contract `a*b + c` by default; otherwise it is `a * b + c`,
@@ -30,13 +31,13 @@
 //! is possible where a sum cancels. Embedded `no_std` users get the unfused path and
 //! never a software fma (which is slow). `sin_cos` is the same polynomial on both paths, within two units in
 //! the last place of libm's. The sines and cosines of a function's coordinates are evaluated together in one
-//! loop that the compiler vectorises ([`Real::sincos_array`]), with the same results as one at a time.
+//! loop that the compiler vectorises ([`Number::sincos_array`]), with the same results as one at a time.
 //!
 //! Everything under `src/models/` and `equations/` is written by `cargo xtask gen`; this file is not.
 #![no_std]
 
 // With the `std` feature, `f64::mul_add` is available, which the emitted multiply-adds use where the target has
-// the FMA instruction (see [`Real::fmuladd`]); nothing else of std is used.
+// the FMA instruction (see [`Number::fmuladd`]); nothing else of std is used.
 #[cfg(feature = "std")]
 extern crate std;
 
@@ -46,6 +47,9 @@ pub use nalgebra;
 #[rustfmt::skip]
 pub mod models;
 pub use models::*;
+
+mod dual;
+pub use dual::Dual;
 
 /// Why `forward_dynamics` could not return accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -444,8 +448,18 @@ fn sincos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     (s, c)
 }
 
-/// The floating-point types the generated functions work in: `f64`, and `f32` for single-precision FPUs.
-pub trait Real: nalgebra::RealField + Copy {
+/// The arithmetic the straight-line functions of the models need: the field operations, literals, the fused
+/// multiply-add and the sine and cosine. `f64`, `f32` and the dual numbers [`Dual`] have it, so that every
+/// straight-line function also gives its own forward-mode derivatives.
+pub trait Number:
+    nalgebra::Scalar
+    + Copy
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Div<Output = Self>
+    + core::ops::Neg<Output = Self>
+{
     /// A literal of the emitted code, rounded to this type.
     fn lit(x: f64) -> Self;
     /// The sine and cosine of an angle, in one call.
@@ -458,7 +472,16 @@ pub trait Real: nalgebra::RealField + Copy {
     fn fmuladd(a: Self, b: Self, c: Self) -> Self;
 }
 
-impl Real for f64 {
+/// The floating-point types the generated functions work in: `f64`, and `f32` for single-precision FPUs. The
+/// functions that factor, solve or iterate (`forward_dynamics`, `solve_closure`, …) need this; the
+/// straight-line ones need only [`Number`].
+pub trait Real: Number + nalgebra::RealField {}
+
+impl Real for f64 {}
+
+impl Real for f32 {}
+
+impl Number for f64 {
     #[inline]
     fn lit(x: f64) -> f64 {
         x
@@ -480,7 +503,7 @@ impl Real for f64 {
     }
 }
 
-impl Real for f32 {
+impl Number for f32 {
     #[inline]
     fn lit(x: f64) -> f32 {
         x as f32
@@ -509,13 +532,13 @@ impl Real for f32 {
 
 /// The sine and cosine of an angle, in one call.
 #[inline]
-pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
+pub(crate) fn sin_cos<T: Number>(x: T) -> (T, T) {
     x.sincos()
 }
 
 /// The sines and cosines of several angles, in one call: `(sines, cosines)`.
 #[inline]
-pub(crate) fn sin_cos_array<T: Real, const N: usize>(x: [T; N]) -> ([T; N], [T; N]) {
+pub(crate) fn sin_cos_array<T: Number, const N: usize>(x: [T; N]) -> ([T; N], [T; N]) {
     T::sincos_array(x)
 }
 
@@ -574,7 +597,7 @@ mod tests {
         }
         check([0.5, 1.0e7, -2.0, f64::NAN]);
         check([f64::INFINITY, 0.0, -0.0]);
-        let f32_batch = super::Real::sincos_array([0.5_f32, -3.0]);
+        let f32_batch = super::Number::sincos_array([0.5_f32, -3.0]);
         assert_eq!(f32_batch, ([libm::sinf(0.5), libm::sinf(-3.0)], [libm::cosf(0.5), libm::cosf(-3.0)]));
     }
 
@@ -582,10 +605,10 @@ mod tests {
     /// sum rounded twice in general.
     #[test]
     fn fmuladd_is_a_product_plus_a_sum() {
-        assert_eq!(<f64 as super::Real>::fmuladd(3.0, 0.5, -1.0), 0.5);
-        assert_eq!(<f32 as super::Real>::fmuladd(3.0, 0.5, -1.0), 0.5);
+        assert_eq!(<f64 as super::Number>::fmuladd(3.0, 0.5, -1.0), 0.5);
+        assert_eq!(<f32 as super::Number>::fmuladd(3.0, 0.5, -1.0), 0.5);
         let (a, b, c) = (0.1_f64, 0.7_f64, -0.07_f64);
-        let fused = <f64 as super::Real>::fmuladd(a, b, c);
+        let fused = <f64 as super::Number>::fmuladd(a, b, c);
         assert!((fused - (a * b + c)).abs() <= f64::EPSILON * 0.07);
     }
 
@@ -594,7 +617,7 @@ mod tests {
     #[test]
     fn fmuladd_fuses_exactly_when_configured() {
         let e = 1.0 / (1_u64 << 30) as f64;
-        let r = <f64 as super::Real>::fmuladd(1.0 + e, 1.0 - e, -1.0);
+        let r = <f64 as super::Number>::fmuladd(1.0 + e, 1.0 - e, -1.0);
         if cfg!(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64"))) {
             assert_eq!(r, -(e * e));
         } else {

@@ -193,11 +193,10 @@ macro_rules! check_loop_derivatives {
     }};
 }
 
-/// One test per model: open models at random states, loop models along their constraint manifold; except
-/// `human`, whose `linearisation_terms` would exceed `codegen::derivative::OPERATION_LIMIT` and is not generated.
+/// One test per model: open models at random states, loop models along their constraint manifold. (The models
+/// whose straight-line linearisation would exceed `codegen::derivative::OPERATION_LIMIT`, `human` and the two
+/// `etmicae`, evaluate theirs by dual numbers at run time; the same finite differences check them.)
 macro_rules! derivative_test {
-    // The human's linearisation is too large to emit (its equations file says so).
-    (human { $($facts:tt)* }) => {};
     // The four-bar cut open for the loop test has a coupler that carries no inertia about its own angle's
     // axis, so its mass matrix is singular and it has no forward dynamics; `loop_projection.rs` uses its M, h, g.
     (exo_four_bar_open { $($facts:tt)* }) => {};

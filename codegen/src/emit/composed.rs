@@ -70,3 +70,43 @@ pub fn mass_matrix_and_rhs(model: &Model, b: &[Rational]) -> Composed {
     };
     Composed { body, assembly }
 }
+
+/// Whether a composition of the module's other functions that costs `composed` operations is emitted instead of
+/// a program of its own whose best form costs `own`: when it costs at most a fifth more. The module then holds one
+/// program for two functions (a long program is slow to compile and hard to read), for a small cost in time. This
+/// serves functions a controller calls rarely on its own (`bias`, `base_regressor`); `mass_matrix_and_rhs`, on
+/// the path of `forward_dynamics`, is composed only where that is cheaper outright.
+pub fn within_slack(composed: Cost, own: Cost) -> bool {
+    5 * composed.total() <= 6 * own.total()
+}
+
+/// The body of `bias` as h = generalized_forces(q, q̇, 0) − gravity(q). Its locals are `t<N>`, which validation
+/// keeps free.
+pub fn bias() -> TokenStream {
+    quote! {
+        let t0 = nalgebra::SVector::from_element(T::lit(0.0));
+        let t1 = generalized_forces(p, q, qd, &t0);
+        let t2 = gravity(p, q);
+        t1.zip_map(&t2, |t3, t4| t3 - t4)
+    }
+}
+
+/// The body of `base_regressor` as the columns `kept` (θ indices, in base order) of the `nt` columns of
+/// `regressor`.
+pub fn base_regressor(nt: usize, kept: &[usize]) -> TokenStream {
+    let column = |j: usize| format_ident!("t{}", 1 + j);
+    let pattern = (0..nt).map(|j| {
+        if kept.contains(&j) {
+            let c = column(j);
+            quote!(#c)
+        } else {
+            quote!(_)
+        }
+    });
+    let picked = kept.iter().map(|&j| column(j));
+    quote! {
+        let t0 = regressor(p, q, qd, qdd);
+        let [#(#pattern),*] = t0.data.0;
+        nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([#(#picked),*]))
+    }
+}

@@ -52,7 +52,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             m2: T::lit(self.m2),
@@ -65,6 +65,25 @@ impl Params<f64> {
             izz1: T::lit(self.izz1),
             izz2: T::lit(self.izz2),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            m2: f(self.m2),
+            l1: f(self.l1),
+            l2: f(self.l2),
+            ixx1: f(self.ixx1),
+            ixx2: f(self.ixx2),
+            iyy1: f(self.iyy1),
+            iyy2: f(self.iyy2),
+            izz1: f(self.izz1),
+            izz2: f(self.izz2),
+            g: f(self.g),
         }
     }
 }
@@ -88,7 +107,7 @@ pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 ///
 /// Cost: 8 additions, 12 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (50 with the structured form, 23 with the recursive form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -116,35 +135,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 6 additions, 14 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (133 with the structured form, 43 with the recursive form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, q2]] = q.data.0;
-    let [[dq1, dq2]] = qd.data.0;
-    let fma = T::fmuladd;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
-    let t1 = p.m2 * (p.l2 * p.l2);
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                T::lit(2.0) * (s_q2 * dq1 * dq2 * fma(c_q2, p.iyy2 - t1 - p.izz2, -t0)),
-                s_q2 * (dq1 * dq1) * fma(c_q2, t1 + p.izz2 - p.iyy2, t0),
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (15 with the structured form, 14 with the recursive form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -164,7 +159,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form, 0 with the recursive form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -179,7 +174,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 22 additions, 41 multiplications, 0 divisions, 2 sin_cos calls (65 operations). Built from the recursive form (67 with the expanded form, 172 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -230,11 +225,35 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 6 additions, 14 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (133 with the structured form, 43 with the recursive form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, q2]] = q.data.0;
+    let [[dq1, dq2]] = qd.data.0;
+    let fma = T::fmuladd;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
+    let t1 = p.m2 * (p.l2 * p.l2);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(2.0) * (s_q2 * dq1 * dq2 * fma(c_q2, p.iyy2 - t1 - p.izz2, -t0)),
+                s_q2 * (dq1 * dq1) * fma(c_q2, t1 + p.izz2 - p.iyy2, t0),
+            ],
+        ]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 22 additions, 41 multiplications, 0 divisions, 2 sin_cos calls (65 operations). Built from the recursive form (67 with the expanded form, 172 with the structured form).
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -289,7 +308,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 14 additions, 33 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (166 with the structured form, 74 with the recursive form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -349,7 +368,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 18 additions, 33 multiplications, 0 divisions, 2 sin_cos calls (53 operations). Built from the expanded M, h, g form (63 with the expanded form, 172 with the structured form, 74 with the recursive form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -410,7 +429,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 1 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (23 with the structured form).
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -443,7 +462,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the expanded form (72 with the structured form).
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -474,7 +493,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 with the structured form).
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -487,7 +506,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 22 additions, 67 multiplications, 0 divisions, 2 sin_cos calls (91 operations). Built from the expanded form (169 with the recursive form).
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -615,7 +634,7 @@ pub const THETA: [&str; NTHETA] = [
     "izz2",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -627,7 +646,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 14 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built from the recursive form (59 with the expanded form).
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -683,51 +702,23 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 13 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (43 operations). Built from the recursive form (56 with the expanded form).
+/// Cost: 14 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built on `regressor` (56 with the expanded form, 43 with the recursive form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2]] = q.data.0;
-    let [[dq1, dq2]] = qd.data.0;
-    let [[ddq1, ddq2]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
-    let t0 = p.l1 + p.l1;
-    let t1 = s_q1 * p.g;
-    let t2 = dq1 * s_q2;
-    let t3 = dq1 * c_q2;
-    let t4 = dq2 * t3;
-    let t5 = dq2 * t2;
-    let t6 = fma(-t2, dq2 * p.l2, fma(p.l2, fma(c_q2, ddq1, -t5), fma(ddq1, t0, t1)));
-    let t7 = c_q2 * t5;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(p.l1, ddq1, t1), zero],
-            [
-                fma(t0, t6, c_q2 * (p.l2 * t6)),
-                p.l2
-                    * fma(
-                        t2,
-                        p.l2 * t3,
-                        fma(p.l2, ddq2, s_q2 * fma(dq1, dq1 * t0, c_q1 * p.g)),
-                    ),
-            ],
-            [fma(s_q2, t4, -t7), ddq2],
-            [fma(s_q2, fma(s_q2, ddq1, t4), t7), -(t2 * t3)],
-            [ddq1, zero],
-        ]),
-    )
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, _, t4, _, t6, t7, _] = t0.data.0;
+    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t4, t6, t7]))
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 2 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (2 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([[p.m1, p.m2, p.ixx2, p.iyy2 - p.izz2, p.izz2 + p.izz1]]),
     )
@@ -736,7 +727,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 with the structured form).
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -767,7 +758,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 16 additions, 46 multiplications, 0 divisions, 2 sin_cos calls (64 operations). Built from the expanded form (157 with the structured form).
 #[inline]
-pub fn contribution_link2<T: crate::Real>(
+pub fn contribution_link2<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -835,7 +826,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -896,10 +887,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("mass_matrix", 21, 1),
-    ("bias", 21, 1),
     ("gravity", 14, 2),
     ("input_matrix", 0, 0),
     ("generalized_forces", 65, 2),
+    ("bias", 21, 1),
     ("inverse_dynamics", 65, 2),
     ("mass_matrix_bias_gravity", 49, 2),
     ("mass_matrix_and_rhs", 53, 2),
@@ -908,7 +899,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("potential_energy", 10, 2),
     ("linearisation_terms", 91, 2),
     ("regressor", 45, 2),
-    ("base_regressor", 43, 2),
+    ("base_regressor", 45, 2),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 64, 2),

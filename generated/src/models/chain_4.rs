@@ -72,7 +72,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             m2: T::lit(self.m2),
@@ -95,6 +95,35 @@ impl Params<f64> {
             izz3: T::lit(self.izz3),
             izz4: T::lit(self.izz4),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            m2: f(self.m2),
+            m3: f(self.m3),
+            m4: f(self.m4),
+            l1: f(self.l1),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            l4: f(self.l4),
+            ixx1: f(self.ixx1),
+            ixx2: f(self.ixx2),
+            ixx3: f(self.ixx3),
+            ixx4: f(self.ixx4),
+            iyy1: f(self.iyy1),
+            iyy2: f(self.iyy2),
+            iyy3: f(self.iyy3),
+            iyy4: f(self.iyy4),
+            izz1: f(self.izz1),
+            izz2: f(self.izz2),
+            izz3: f(self.izz3),
+            izz4: f(self.izz4),
+            g: f(self.g),
         }
     }
 }
@@ -128,7 +157,7 @@ pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 ///
 /// Cost: 60 additions, 75 multiplications, 0 divisions, 3 sin_cos calls (138 operations). Built from the recursive form (283 with the expanded form, 358 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -215,112 +244,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 89 additions, 140 multiplications, 0 divisions, 3 sin_cos calls (232 operations). Built from the recursive form (1088 with the expanded form, 743 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let fma = T::fmuladd;
-    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
-    let t0 = p.l1 + p.l1;
-    let t1 = p.l2 + p.l2;
-    let t2 = p.l3 + p.l3;
-    let t3 = dq1 * s_q2;
-    let t4 = dq1 * c_q2;
-    let t5 = dq2 * t4;
-    let t6 = dq2 * t3;
-    let t7 = dq1 * (dq1 * t0);
-    let t8 = dq2 * p.ixx2;
-    let t9 = p.iyy2 * t3;
-    let t10 = p.izz2 * t4;
-    let t11 = fma(s_q3, t3, dq2 * c_q3);
-    let t12 = fma(-dq2, s_q3, c_q3 * t3);
-    let t13 = dq3 + t4;
-    let t14 = t1 * t4;
-    let t15 = dq2 * t1;
-    let t16 = p.l3 * t13;
-    let t17 = p.l3 * t11;
-    let t18 = p.ixx3 * t11;
-    let t19 = p.iyy3 * t12;
-    let t20 = p.izz3 * t13;
-    let t21 = fma(s_q4, t13, c_q4 * t12);
-    let t22 = fma(-s_q4, t12, c_q4 * t13);
-    let t23 = dq4 + t11;
-    let t24 = t2 * t13;
-    let t25 = t2 * t11;
-    let t26 = p.l4 * t22;
-    let t27 = p.l4 * t23;
-    let t28 = p.ixx4 * t23;
-    let t29 = p.iyy4 * t21;
-    let t30 = p.izz4 * t22;
-    let t31 = s_q2 * t7;
-    let t32 = p.m2 * fma(p.l2, t6, t3 * (dq2 * p.l2));
-    let t33 = fma(s_q3, t5, dq3 * t12);
-    let t34 = fma(-dq3, t11, c_q3 * t5);
-    let t35 = fma(t1, t6, t3 * t15);
-    let t36 = fma(c_q2, t7, fma(dq2, t15, t4 * t14));
-    let t37 = fma(t3, t14, t31);
-    let t38 = fma(-c_q3, t35, s_q3 * t36);
-    let t39 = fma(c_q3, t36, s_q3 * t35);
-    let t40 = p.m3 * fma(-t12, t17, fma(-p.l3, t6, t38));
-    let t41 = p.m3 * fma(t12, t16, fma(p.l3, t33, t37));
-    let t42 = fma(dq4, t21, fma(c_q4, t6, s_q4 * t34));
-    let t43 = fma(t11, t25, t13 * t24) + t39;
-    let t44 = fma(t12, t24, fma(t2, t33, t37));
-    let t45 = p.m4 * fma(-t21, t27, fma(-p.l4, t42, fma(-t12, t25, fma(-t2, t6, t38))));
-    let t46 = p.m4 * (fma(t23, t27, t22 * t26) + fma(-s_q4, t44, c_q4 * t43));
-    let t47 = p.m4 * fma(t21, t26, fma(p.l4, t33, fma(c_q4, t44, s_q4 * t43)));
-    let t48 = fma(
-        p.iyy4,
-        fma(dq4, t22, fma(-s_q4, t6, c_q4 * t34)),
-        fma(-t23, t30, t22 * t28),
-    );
-    let t49 = fma(p.l4, t47, fma(p.ixx4, t33, fma(-t22, t29, t21 * t30)));
-    let t50 = fma(p.l4, t45, fma(-p.izz4, t42, fma(-t21, t28, t23 * t29)));
-    let t51 = fma(-c_q4, t47, s_q4 * t46);
-    let t52 = fma(p.l3, t41, fma(p.ixx3, t33, fma(-t13, t19, t12 * t20)))
-        + fma(-t2, t51, t49);
-    let t53 = fma(p.iyy3, t34, fma(-t11, t20, t13 * t18)) + fma(-s_q4, t50, c_q4 * t48);
-    let t54 = fma(p.l3, t40, fma(-p.izz3, t6, fma(-t12, t18, t11 * t19)))
-        + fma(t2, t45, fma(c_q4, t50, s_q4 * t48));
-    let t55 = fma(
-        -s_q3,
-        fma(p.m3, fma(t11, t17, t13 * t16) + t39, fma(s_q4, t47, c_q4 * t46)),
-        c_q3 * (t40 + t45),
-    );
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                fma(
-                    t0,
-                    t55 - t32,
-                    fma(
-                        c_q2,
-                        fma(-p.l2, t32, fma(-p.izz2, t6, fma(-t3, t8, dq2 * t9)))
-                            + fma(t1, t55, t54),
-                        s_q2
-                            * (fma(p.iyy2, t5, fma(-dq2, t10, t4 * t8))
-                                + fma(c_q3, t53, s_q3 * t52)),
-                    ),
-                ),
-                fma(p.l2, p.m2 * fma(t3, p.l2 * t4, t31), fma(-t4, t9, t3 * t10))
-                    + fma(-t1, t51 - t41, fma(-s_q3, t53, c_q3 * t52)),
-                t54, t49,
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 17 additions, 29 multiplications, 0 divisions, 4 sin_cos calls (50 operations). Built from the recursive form (85 with the expanded form, 70 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -360,7 +288,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form, 0 with the recursive form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -380,7 +308,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 794 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -489,11 +417,112 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 89 additions, 140 multiplications, 0 divisions, 3 sin_cos calls (232 operations). Built from the recursive form (1088 with the expanded form, 743 with the structured form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = dq1 * s_q2;
+    let t4 = dq1 * c_q2;
+    let t5 = dq2 * t4;
+    let t6 = dq2 * t3;
+    let t7 = dq1 * (dq1 * t0);
+    let t8 = dq2 * p.ixx2;
+    let t9 = p.iyy2 * t3;
+    let t10 = p.izz2 * t4;
+    let t11 = fma(s_q3, t3, dq2 * c_q3);
+    let t12 = fma(-dq2, s_q3, c_q3 * t3);
+    let t13 = dq3 + t4;
+    let t14 = t1 * t4;
+    let t15 = dq2 * t1;
+    let t16 = p.l3 * t13;
+    let t17 = p.l3 * t11;
+    let t18 = p.ixx3 * t11;
+    let t19 = p.iyy3 * t12;
+    let t20 = p.izz3 * t13;
+    let t21 = fma(s_q4, t13, c_q4 * t12);
+    let t22 = fma(-s_q4, t12, c_q4 * t13);
+    let t23 = dq4 + t11;
+    let t24 = t2 * t13;
+    let t25 = t2 * t11;
+    let t26 = p.l4 * t22;
+    let t27 = p.l4 * t23;
+    let t28 = p.ixx4 * t23;
+    let t29 = p.iyy4 * t21;
+    let t30 = p.izz4 * t22;
+    let t31 = s_q2 * t7;
+    let t32 = p.m2 * fma(p.l2, t6, t3 * (dq2 * p.l2));
+    let t33 = fma(s_q3, t5, dq3 * t12);
+    let t34 = fma(-dq3, t11, c_q3 * t5);
+    let t35 = fma(t1, t6, t3 * t15);
+    let t36 = fma(c_q2, t7, fma(dq2, t15, t4 * t14));
+    let t37 = fma(t3, t14, t31);
+    let t38 = fma(-c_q3, t35, s_q3 * t36);
+    let t39 = fma(c_q3, t36, s_q3 * t35);
+    let t40 = p.m3 * fma(-t12, t17, fma(-p.l3, t6, t38));
+    let t41 = p.m3 * fma(t12, t16, fma(p.l3, t33, t37));
+    let t42 = fma(dq4, t21, fma(c_q4, t6, s_q4 * t34));
+    let t43 = fma(t11, t25, t13 * t24) + t39;
+    let t44 = fma(t12, t24, fma(t2, t33, t37));
+    let t45 = p.m4 * fma(-t21, t27, fma(-p.l4, t42, fma(-t12, t25, fma(-t2, t6, t38))));
+    let t46 = p.m4 * (fma(t23, t27, t22 * t26) + fma(-s_q4, t44, c_q4 * t43));
+    let t47 = p.m4 * fma(t21, t26, fma(p.l4, t33, fma(c_q4, t44, s_q4 * t43)));
+    let t48 = fma(
+        p.iyy4,
+        fma(dq4, t22, fma(-s_q4, t6, c_q4 * t34)),
+        fma(-t23, t30, t22 * t28),
+    );
+    let t49 = fma(p.l4, t47, fma(p.ixx4, t33, fma(-t22, t29, t21 * t30)));
+    let t50 = fma(p.l4, t45, fma(-p.izz4, t42, fma(-t21, t28, t23 * t29)));
+    let t51 = fma(-c_q4, t47, s_q4 * t46);
+    let t52 = fma(p.l3, t41, fma(p.ixx3, t33, fma(-t13, t19, t12 * t20)))
+        + fma(-t2, t51, t49);
+    let t53 = fma(p.iyy3, t34, fma(-t11, t20, t13 * t18)) + fma(-s_q4, t50, c_q4 * t48);
+    let t54 = fma(p.l3, t40, fma(-p.izz3, t6, fma(-t12, t18, t11 * t19)))
+        + fma(t2, t45, fma(c_q4, t50, s_q4 * t48));
+    let t55 = fma(
+        -s_q3,
+        fma(p.m3, fma(t11, t17, t13 * t16) + t39, fma(s_q4, t47, c_q4 * t46)),
+        c_q3 * (t40 + t45),
+    );
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                fma(
+                    t0,
+                    t55 - t32,
+                    fma(
+                        c_q2,
+                        fma(-p.l2, t32, fma(-p.izz2, t6, fma(-t3, t8, dq2 * t9)))
+                            + fma(t1, t55, t54),
+                        s_q2
+                            * (fma(p.iyy2, t5, fma(-dq2, t10, t4 * t8))
+                                + fma(c_q3, t53, s_q3 * t52)),
+                    ),
+                ),
+                fma(p.l2, p.m2 * fma(t3, p.l2 * t4, t31), fma(-t4, t9, t3 * t10))
+                    + fma(-t1, t51 - t41, fma(-s_q3, t53, c_q3 * t52)),
+                t54, t49,
+            ],
+        ]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 794 with the structured form).
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -606,7 +635,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 153 additions, 233 multiplications, 0 divisions, 4 sin_cos calls (390 operations). Built from the recursive form (1386 with the expanded form, 934 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -805,7 +834,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 934 with the structured form, 1394 with the expanded M, h, g form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1000,7 +1029,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (187 with the structured form).
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -1149,7 +1178,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 99 additions, 167 multiplications, 0 divisions, 4 sin_cos calls (270 operations). Built from the structured form (387 with the expanded form).
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1268,7 +1297,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 11 additions, 18 multiplications, 0 divisions, 4 sin_cos calls (33 operations). Built from the structured form (41 with the expanded form).
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -1294,7 +1323,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 650 additions, 891 multiplications, 0 divisions, 4 sin_cos calls (1545 operations). Built from the recursive form (4440 with the expanded form).
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2073,7 +2102,7 @@ pub const THETA: [&str; NTHETA] = [
     "izz4",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -2088,7 +2117,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 100 additions, 165 multiplications, 0 divisions, 4 sin_cos calls (269 operations). Built from the recursive form (1835 with the expanded form).
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2246,147 +2275,25 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 91 additions, 155 multiplications, 0 divisions, 4 sin_cos calls (250 operations). Built from the recursive form (1714 with the expanded form).
+/// Cost: 100 additions, 165 multiplications, 0 divisions, 4 sin_cos calls (269 operations). Built on `regressor` (1714 with the expanded form, 250 with the recursive form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1, q2, q3, q4,
-    ]);
-    let t0 = p.l1 + p.l1;
-    let t1 = p.l2 + p.l2;
-    let t2 = p.l3 + p.l3;
-    let t3 = s_q1 * p.g;
-    let t4 = dq1 * s_q2;
-    let t5 = dq1 * c_q2;
-    let t6 = dq2 * t5;
-    let t7 = dq2 * t4;
-    let t8 = fma(s_q2, ddq1, t6);
-    let t9 = fma(c_q2, ddq1, -t7);
-    let t10 = fma(ddq1, t0, t3);
-    let t11 = fma(dq1, dq1 * t0, c_q1 * p.g);
-    let t12 = s_q2 * t11;
-    let t13 = fma(-t4, dq2 * p.l2, fma(p.l2, t9, t10));
-    let t14 = fma(s_q3, t4, dq2 * c_q3);
-    let t15 = fma(-dq2, s_q3, c_q3 * t4);
-    let t16 = dq3 + t5;
-    let t17 = fma(dq3, t15, fma(s_q3, t8, c_q3 * ddq2));
-    let t18 = fma(-dq3, t14, fma(-s_q3, ddq2, c_q3 * t8));
-    let t19 = ddq3 + t9;
-    let t20 = t1 * t5;
-    let t21 = dq2 * t1;
-    let t22 = fma(-t4, t21, fma(t1, t9, t10));
-    let t23 = fma(c_q2, t11, fma(dq2, t21, t5 * t20));
-    let t24 = fma(t4, t20, fma(ddq2, t1, t12));
-    let t25 = fma(s_q3, t23, c_q3 * t22);
-    let t26 = fma(-s_q3, t22, c_q3 * t23);
-    let t27 = p.l3 * t16;
-    let t28 = p.l3 * t14;
-    let t29 = fma(-t15, t28, fma(p.l3, t19, t25));
-    let t30 = fma(t15, t27, fma(p.l3, t17, t24));
-    let t31 = fma(s_q4, t16, c_q4 * t15);
-    let t32 = fma(-s_q4, t15, c_q4 * t16);
-    let t33 = dq4 + t14;
-    let t34 = fma(dq4, t32, fma(s_q4, t19, c_q4 * t18));
-    let t35 = ddq4 + t17;
-    let t36 = t2 * t16;
-    let t37 = t2 * t14;
-    let t38 = t26 + fma(t14, t37, t16 * t36);
-    let t39 = fma(t15, t36, fma(t2, t17, t24));
-    let t40 = p.l4 * t32;
-    let t41 = p.l4 * t33;
-    let t42 = fma(
-        -t31, t41,
-        fma(
-            p.l4,
-            fma(-dq4, t31, fma(-s_q4, t18, c_q4 * t19)),
-            fma(-t15, t37, fma(t2, t19, t25)),
-        ),
-    );
-    let t43 = fma(-s_q4, t39, c_q4 * t38) + fma(t33, t41, t32 * t40);
-    let t44 = fma(t31, t40, fma(p.l4, t35, fma(c_q4, t39, s_q4 * t38)));
-    let t45 = p.l3 * t30;
-    let t46 = p.l3 * t29;
-    let t47 = fma(-s_q3, t26 + fma(t14, t28, t16 * t27), c_q3 * t29);
-    let t48 = p.l4 * t44;
-    let t49 = p.l4 * t42;
-    let t50 = fma(-c_q4, t44, s_q4 * t43);
-    let t51 = s_q4 * t49;
-    let t52 = fma(-t2, t50, t48);
-    let t53 = fma(t2, t42, c_q4 * t49);
-    let t54 = fma(-s_q3, fma(s_q4, t44, c_q4 * t43), c_q3 * t42);
-    let t55 = c_q2 * t7;
-    let t56 = t14 * t16;
-    let t57 = t14 * t15;
-    let t58 = s_q3 * t56;
-    let t59 = c_q3 * t56;
-    let t60 = t32 * t33;
-    let t61 = t31 * t33;
-    let t62 = s_q4 * t61;
-    let t63 = fma(c_q4, t60, t62);
-    let t64 = c_q4 * t61;
-    let t65 = fma(s_q4, t60, -t64);
-    let t66 = t15 * t16;
-    let t67 = t31 * t32;
-    let t68 = fma(c_q4, t34, -t62);
-    let t69 = fma(s_q4, t34, t64);
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, _, t6, t7, t8, _, t10, _, t12, t13, _, t15, _] = t0.data.0;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(p.l1, ddq1, t3), zero, zero, zero],
-            [
-                fma(t0, t13, c_q2 * (p.l2 * t13)),
-                p.l2 * fma(t4, p.l2 * t5, fma(p.l2, ddq2, t12)),
-                zero, zero,
-            ],
-            [
-                fma(t0, t47, fma(c_q2, fma(t1, t47, t46), s_q2 * (s_q3 * t45))),
-                fma(t1, t30, c_q3 * t45),
-                t46, zero,
-            ],
-            [
-                fma(
-                    t0, t54,
-                    fma(c_q2, fma(t1, t54, t53), s_q2 * fma(-c_q3, t51, s_q3 * t52)),
-                ),
-                fma(-t1, t50, fma(s_q3, t51, c_q3 * t52)),
-                t53, t48,
-            ],
-            [fma(s_q2, t6, -t55), ddq2, zero, zero],
-            [
-                fma(-c_q2, t57, s_q2 * fma(s_q3, t17, t59)),
-                fma(c_q3, t17, -t58),
-                -t57, zero,
-            ],
-            [
-                fma(c_q2, t65, s_q2 * fma(c_q3, t63, s_q3 * t35)),
-                fma(-s_q3, t63, c_q3 * t35),
-                t65, t35,
-            ],
-            [fma(s_q2, t8, t55), -(t4 * t5), zero, zero],
-            [
-                fma(c_q2, t69, s_q2 * fma(-s_q3, t67, c_q3 * t68)),
-                -fma(s_q3, t68, c_q3 * t67),
-                t69, -t67,
-            ],
-            [ddq1, zero, zero, zero],
-            [fma(c_q2, t19, s_q2 * fma(s_q3, t66, -t59)), fma(c_q3, t66, t58), t19, zero],
-        ]),
+        nalgebra::ArrayStorage([t1, t2, t3, t4, t6, t7, t8, t10, t12, t13, t15]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 10 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2406,7 +2313,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 with the structured form).
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2437,7 +2344,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 17 additions, 47 multiplications, 0 divisions, 2 sin_cos calls (66 operations). Built from the expanded form (158 with the structured form).
 #[inline]
-pub fn contribution_link2<T: crate::Real>(
+pub fn contribution_link2<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2504,7 +2411,7 @@ pub fn contribution_link2<T: crate::Real>(
 ///
 /// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form (351 with the expanded form).
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2674,7 +2581,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 254 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (582 operations). Built from the structured form (1555 with the expanded form).
 #[inline]
-pub fn contribution_link4<T: crate::Real>(
+pub fn contribution_link4<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2956,7 +2863,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -3046,10 +2953,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 138, 3),
-    ("bias", 232, 3),
     ("gravity", 50, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 263, 4),
+    ("bias", 232, 3),
     ("inverse_dynamics", 263, 4),
     ("mass_matrix_bias_gravity", 390, 4),
     ("mass_matrix_and_rhs", 377, 4),
@@ -3058,7 +2965,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("potential_energy", 33, 4),
     ("linearisation_terms", 1545, 4),
     ("regressor", 269, 4),
-    ("base_regressor", 250, 4),
+    ("base_regressor", 269, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 66, 2),

@@ -92,7 +92,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             m2: T::lit(self.m2),
@@ -125,6 +125,45 @@ impl Params<f64> {
             izz5: T::lit(self.izz5),
             izz6: T::lit(self.izz6),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            m2: f(self.m2),
+            m3: f(self.m3),
+            m4: f(self.m4),
+            m5: f(self.m5),
+            m6: f(self.m6),
+            l1: f(self.l1),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            l4: f(self.l4),
+            l5: f(self.l5),
+            l6: f(self.l6),
+            ixx1: f(self.ixx1),
+            ixx2: f(self.ixx2),
+            ixx3: f(self.ixx3),
+            ixx4: f(self.ixx4),
+            ixx5: f(self.ixx5),
+            ixx6: f(self.ixx6),
+            iyy1: f(self.iyy1),
+            iyy2: f(self.iyy2),
+            iyy3: f(self.iyy3),
+            iyy4: f(self.iyy4),
+            iyy5: f(self.iyy5),
+            iyy6: f(self.iyy6),
+            izz1: f(self.izz1),
+            izz2: f(self.izz2),
+            izz3: f(self.izz3),
+            izz4: f(self.izz4),
+            izz5: f(self.izz5),
+            izz6: f(self.izz6),
+            g: f(self.g),
         }
     }
 }
@@ -168,7 +207,7 @@ pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 ///
 /// Cost: 148 additions, 183 multiplications, 0 divisions, 5 sin_cos calls (336 operations). Built from the recursive form (1076 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -341,173 +380,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 173 additions, 254 multiplications, 0 divisions, 5 sin_cos calls (432 operations). Built from the recursive form (1609 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, q2, q3, q4, q5, q6]] = q.data.0;
-    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let fma = T::fmuladd;
-    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
-        q2, q3, q4, q5, q6,
-    ]);
-    let t0 = p.l1 + p.l1;
-    let t1 = p.l2 + p.l2;
-    let t2 = p.l3 + p.l3;
-    let t3 = p.l4 + p.l4;
-    let t4 = p.l5 + p.l5;
-    let t5 = dq1 * s_q2;
-    let t6 = dq1 * c_q2;
-    let t7 = dq2 * t6;
-    let t8 = dq2 * t5;
-    let t9 = dq1 * (dq1 * t0);
-    let t10 = dq2 * p.ixx2;
-    let t11 = p.iyy2 * t5;
-    let t12 = p.izz2 * t6;
-    let t13 = fma(s_q3, t5, dq2 * c_q3);
-    let t14 = fma(-dq2, s_q3, c_q3 * t5);
-    let t15 = dq3 + t6;
-    let t16 = t1 * t6;
-    let t17 = dq2 * t1;
-    let t18 = p.l3 * t15;
-    let t19 = p.l3 * t13;
-    let t20 = p.ixx3 * t13;
-    let t21 = p.iyy3 * t14;
-    let t22 = p.izz3 * t15;
-    let t23 = fma(s_q4, t15, c_q4 * t14);
-    let t24 = fma(-s_q4, t14, c_q4 * t15);
-    let t25 = dq4 + t13;
-    let t26 = t2 * t15;
-    let t27 = t2 * t13;
-    let t28 = p.l4 * t24;
-    let t29 = p.l4 * t25;
-    let t30 = p.ixx4 * t25;
-    let t31 = p.iyy4 * t23;
-    let t32 = p.izz4 * t24;
-    let t33 = fma(s_q5, t23, c_q5 * t25);
-    let t34 = fma(-s_q5, t25, c_q5 * t23);
-    let t35 = dq5 + t24;
-    let t36 = t3 * t24;
-    let t37 = t3 * t25;
-    let t38 = p.l5 * t35;
-    let t39 = p.l5 * t33;
-    let t40 = p.ixx5 * t33;
-    let t41 = p.iyy5 * t34;
-    let t42 = p.izz5 * t35;
-    let t43 = fma(s_q6, t35, c_q6 * t34);
-    let t44 = fma(-s_q6, t34, c_q6 * t35);
-    let t45 = dq6 + t33;
-    let t46 = t4 * t35;
-    let t47 = t4 * t33;
-    let t48 = p.l6 * t44;
-    let t49 = p.l6 * t45;
-    let t50 = p.ixx6 * t45;
-    let t51 = p.iyy6 * t43;
-    let t52 = p.izz6 * t44;
-    let t53 = s_q2 * t9;
-    let t54 = p.m2 * fma(p.l2, t8, t5 * (dq2 * p.l2));
-    let t55 = fma(s_q3, t7, dq3 * t14);
-    let t56 = fma(-dq3, t13, c_q3 * t7);
-    let t57 = fma(t1, t8, t5 * t17);
-    let t58 = fma(c_q2, t9, fma(dq2, t17, t6 * t16));
-    let t59 = fma(t5, t16, t53);
-    let t60 = fma(-c_q3, t57, s_q3 * t58);
-    let t61 = fma(c_q3, t58, s_q3 * t57);
-    let t62 = p.m3 * fma(-t14, t19, fma(-p.l3, t8, t60));
-    let t63 = p.m3 * fma(t14, t18, fma(p.l3, t55, t59));
-    let t64 = fma(dq4, t24, fma(-s_q4, t8, c_q4 * t56));
-    let t65 = fma(dq4, t23, fma(c_q4, t8, s_q4 * t56));
-    let t66 = fma(-t14, t27, fma(-t2, t8, t60));
-    let t67 = fma(t13, t27, t15 * t26) + t61;
-    let t68 = fma(t14, t26, fma(t2, t55, t59));
-    let t69 = fma(-s_q4, t68, c_q4 * t67);
-    let t70 = fma(c_q4, t68, s_q4 * t67);
-    let t71 = p.m4 * fma(-t23, t29, fma(-p.l4, t65, t66));
-    let t72 = p.m4 * fma(t23, t28, fma(p.l4, t55, t70));
-    let t73 = fma(dq5, t34, fma(s_q5, t64, c_q5 * t55));
-    let t74 = fma(-dq5, t33, fma(-s_q5, t55, c_q5 * t64));
-    let t75 = fma(-t23, t37, fma(-t3, t65, t66));
-    let t76 = fma(t25, t37, t24 * t36) + t69;
-    let t77 = fma(t23, t36, fma(t3, t55, t70));
-    let t78 = fma(s_q5, t76, c_q5 * t75);
-    let t79 = fma(-s_q5, t75, c_q5 * t76);
-    let t80 = p.m5 * fma(-t34, t39, fma(-p.l5, t65, t78));
-    let t81 = p.m5 * fma(t34, t38, fma(p.l5, t73, t77));
-    let t82 = fma(dq6, t43, fma(c_q6, t65, s_q6 * t74));
-    let t83 = fma(t33, t47, t35 * t46) + t79;
-    let t84 = fma(t34, t46, fma(t4, t73, t77));
-    let t85 = p.m6 * fma(-t43, t49, fma(-p.l6, t82, fma(-t34, t47, fma(-t4, t65, t78))));
-    let t86 = p.m6 * (fma(t45, t49, t44 * t48) + fma(-s_q6, t84, c_q6 * t83));
-    let t87 = p.m6 * fma(t43, t48, fma(p.l6, t73, fma(c_q6, t84, s_q6 * t83)));
-    let t88 = fma(
-        p.iyy6,
-        fma(dq6, t44, fma(-s_q6, t65, c_q6 * t74)),
-        fma(-t45, t52, t44 * t50),
-    );
-    let t89 = fma(p.l6, t87, fma(p.ixx6, t73, fma(-t44, t51, t43 * t52)));
-    let t90 = fma(p.l6, t85, fma(-p.izz6, t82, fma(-t43, t50, t45 * t51)));
-    let t91 = fma(-c_q6, t87, s_q6 * t86);
-    let t92 = t80 + t85;
-    let t93 = fma(p.m5, fma(t33, t39, t35 * t38) + t79, fma(s_q6, t87, c_q6 * t86));
-    let t94 = t91 - t81;
-    let t95 = fma(p.l5, t81, fma(p.ixx5, t73, fma(-t35, t41, t34 * t42)))
-        + fma(-t4, t91, t89);
-    let t96 = fma(p.iyy5, t74, fma(-t33, t42, t35 * t40)) + fma(-s_q6, t90, c_q6 * t88);
-    let t97 = fma(p.l5, t80, fma(-p.izz5, t65, fma(-t34, t40, t33 * t41)))
-        + fma(t4, t85, fma(c_q6, t90, s_q6 * t88));
-    let t98 = fma(-s_q5, t93, c_q5 * t92);
-    let t99 = t71 + t98;
-    let t100 = fma(p.m4, fma(t25, t29, t24 * t28) + t69, fma(c_q5, t93, s_q5 * t92));
-    let t101 = t94 - t72;
-    let t102 = fma(p.l4, t72, fma(p.ixx4, t55, fma(-t24, t31, t23 * t32)))
-        + fma(-t3, t94, fma(-s_q5, t96, c_q5 * t95));
-    let t103 = fma(p.iyy4, t64, fma(-t25, t32, t24 * t30)) + fma(c_q5, t96, s_q5 * t95);
-    let t104 = fma(p.l4, t71, fma(-p.izz4, t65, fma(-t23, t30, t25 * t31)))
-        + fma(t3, t98, t97);
-    let t105 = fma(c_q4, t101, s_q4 * t100);
-    let t106 = fma(p.l3, t63, fma(p.ixx3, t55, fma(-t15, t21, t14 * t22)))
-        + fma(-t2, t105, t102);
-    let t107 = fma(p.iyy3, t56, fma(-t13, t22, t15 * t20))
-        + fma(-s_q4, t104, c_q4 * t103);
-    let t108 = fma(p.l3, t62, fma(-p.izz3, t8, fma(-t14, t20, t13 * t21)))
-        + fma(t2, t99, fma(c_q4, t104, s_q4 * t103));
-    let t109 = fma(
-        -s_q3,
-        fma(p.m3, fma(t13, t19, t15 * t18) + t61, fma(-s_q4, t101, c_q4 * t100)),
-        c_q3 * (t62 + t99),
-    );
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                fma(
-                    t0,
-                    t109 - t54,
-                    fma(
-                        c_q2,
-                        fma(-p.l2, t54, fma(-p.izz2, t8, fma(-t5, t10, dq2 * t11)))
-                            + fma(t1, t109, t108),
-                        s_q2
-                            * (fma(p.iyy2, t7, fma(-dq2, t12, t6 * t10))
-                                + fma(c_q3, t107, s_q3 * t106)),
-                    ),
-                ),
-                fma(p.l2, p.m2 * fma(t5, p.l2 * t6, t53), fma(-t6, t11, t5 * t12))
-                    + fma(-t1, t105 - t63, fma(-s_q3, t107, c_q3 * t106)),
-                t108, t102, t97, t89,
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 35 additions, 53 multiplications, 0 divisions, 6 sin_cos calls (94 operations). Built from the recursive form (169 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -559,7 +436,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form (0 with the recursive form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -581,7 +458,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1672 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -752,11 +629,173 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 173 additions, 254 multiplications, 0 divisions, 5 sin_cos calls (432 operations). Built from the recursive form (1609 with the structured form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let fma = T::fmuladd;
+    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q2, q3, q4, q5, q6,
+    ]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = dq1 * s_q2;
+    let t6 = dq1 * c_q2;
+    let t7 = dq2 * t6;
+    let t8 = dq2 * t5;
+    let t9 = dq1 * (dq1 * t0);
+    let t10 = dq2 * p.ixx2;
+    let t11 = p.iyy2 * t5;
+    let t12 = p.izz2 * t6;
+    let t13 = fma(s_q3, t5, dq2 * c_q3);
+    let t14 = fma(-dq2, s_q3, c_q3 * t5);
+    let t15 = dq3 + t6;
+    let t16 = t1 * t6;
+    let t17 = dq2 * t1;
+    let t18 = p.l3 * t15;
+    let t19 = p.l3 * t13;
+    let t20 = p.ixx3 * t13;
+    let t21 = p.iyy3 * t14;
+    let t22 = p.izz3 * t15;
+    let t23 = fma(s_q4, t15, c_q4 * t14);
+    let t24 = fma(-s_q4, t14, c_q4 * t15);
+    let t25 = dq4 + t13;
+    let t26 = t2 * t15;
+    let t27 = t2 * t13;
+    let t28 = p.l4 * t24;
+    let t29 = p.l4 * t25;
+    let t30 = p.ixx4 * t25;
+    let t31 = p.iyy4 * t23;
+    let t32 = p.izz4 * t24;
+    let t33 = fma(s_q5, t23, c_q5 * t25);
+    let t34 = fma(-s_q5, t25, c_q5 * t23);
+    let t35 = dq5 + t24;
+    let t36 = t3 * t24;
+    let t37 = t3 * t25;
+    let t38 = p.l5 * t35;
+    let t39 = p.l5 * t33;
+    let t40 = p.ixx5 * t33;
+    let t41 = p.iyy5 * t34;
+    let t42 = p.izz5 * t35;
+    let t43 = fma(s_q6, t35, c_q6 * t34);
+    let t44 = fma(-s_q6, t34, c_q6 * t35);
+    let t45 = dq6 + t33;
+    let t46 = t4 * t35;
+    let t47 = t4 * t33;
+    let t48 = p.l6 * t44;
+    let t49 = p.l6 * t45;
+    let t50 = p.ixx6 * t45;
+    let t51 = p.iyy6 * t43;
+    let t52 = p.izz6 * t44;
+    let t53 = s_q2 * t9;
+    let t54 = p.m2 * fma(p.l2, t8, t5 * (dq2 * p.l2));
+    let t55 = fma(s_q3, t7, dq3 * t14);
+    let t56 = fma(-dq3, t13, c_q3 * t7);
+    let t57 = fma(t1, t8, t5 * t17);
+    let t58 = fma(c_q2, t9, fma(dq2, t17, t6 * t16));
+    let t59 = fma(t5, t16, t53);
+    let t60 = fma(-c_q3, t57, s_q3 * t58);
+    let t61 = fma(c_q3, t58, s_q3 * t57);
+    let t62 = p.m3 * fma(-t14, t19, fma(-p.l3, t8, t60));
+    let t63 = p.m3 * fma(t14, t18, fma(p.l3, t55, t59));
+    let t64 = fma(dq4, t24, fma(-s_q4, t8, c_q4 * t56));
+    let t65 = fma(dq4, t23, fma(c_q4, t8, s_q4 * t56));
+    let t66 = fma(-t14, t27, fma(-t2, t8, t60));
+    let t67 = fma(t13, t27, t15 * t26) + t61;
+    let t68 = fma(t14, t26, fma(t2, t55, t59));
+    let t69 = fma(-s_q4, t68, c_q4 * t67);
+    let t70 = fma(c_q4, t68, s_q4 * t67);
+    let t71 = p.m4 * fma(-t23, t29, fma(-p.l4, t65, t66));
+    let t72 = p.m4 * fma(t23, t28, fma(p.l4, t55, t70));
+    let t73 = fma(dq5, t34, fma(s_q5, t64, c_q5 * t55));
+    let t74 = fma(-dq5, t33, fma(-s_q5, t55, c_q5 * t64));
+    let t75 = fma(-t23, t37, fma(-t3, t65, t66));
+    let t76 = fma(t25, t37, t24 * t36) + t69;
+    let t77 = fma(t23, t36, fma(t3, t55, t70));
+    let t78 = fma(s_q5, t76, c_q5 * t75);
+    let t79 = fma(-s_q5, t75, c_q5 * t76);
+    let t80 = p.m5 * fma(-t34, t39, fma(-p.l5, t65, t78));
+    let t81 = p.m5 * fma(t34, t38, fma(p.l5, t73, t77));
+    let t82 = fma(dq6, t43, fma(c_q6, t65, s_q6 * t74));
+    let t83 = fma(t33, t47, t35 * t46) + t79;
+    let t84 = fma(t34, t46, fma(t4, t73, t77));
+    let t85 = p.m6 * fma(-t43, t49, fma(-p.l6, t82, fma(-t34, t47, fma(-t4, t65, t78))));
+    let t86 = p.m6 * (fma(t45, t49, t44 * t48) + fma(-s_q6, t84, c_q6 * t83));
+    let t87 = p.m6 * fma(t43, t48, fma(p.l6, t73, fma(c_q6, t84, s_q6 * t83)));
+    let t88 = fma(
+        p.iyy6,
+        fma(dq6, t44, fma(-s_q6, t65, c_q6 * t74)),
+        fma(-t45, t52, t44 * t50),
+    );
+    let t89 = fma(p.l6, t87, fma(p.ixx6, t73, fma(-t44, t51, t43 * t52)));
+    let t90 = fma(p.l6, t85, fma(-p.izz6, t82, fma(-t43, t50, t45 * t51)));
+    let t91 = fma(-c_q6, t87, s_q6 * t86);
+    let t92 = t80 + t85;
+    let t93 = fma(p.m5, fma(t33, t39, t35 * t38) + t79, fma(s_q6, t87, c_q6 * t86));
+    let t94 = t91 - t81;
+    let t95 = fma(p.l5, t81, fma(p.ixx5, t73, fma(-t35, t41, t34 * t42)))
+        + fma(-t4, t91, t89);
+    let t96 = fma(p.iyy5, t74, fma(-t33, t42, t35 * t40)) + fma(-s_q6, t90, c_q6 * t88);
+    let t97 = fma(p.l5, t80, fma(-p.izz5, t65, fma(-t34, t40, t33 * t41)))
+        + fma(t4, t85, fma(c_q6, t90, s_q6 * t88));
+    let t98 = fma(-s_q5, t93, c_q5 * t92);
+    let t99 = t71 + t98;
+    let t100 = fma(p.m4, fma(t25, t29, t24 * t28) + t69, fma(c_q5, t93, s_q5 * t92));
+    let t101 = t94 - t72;
+    let t102 = fma(p.l4, t72, fma(p.ixx4, t55, fma(-t24, t31, t23 * t32)))
+        + fma(-t3, t94, fma(-s_q5, t96, c_q5 * t95));
+    let t103 = fma(p.iyy4, t64, fma(-t25, t32, t24 * t30)) + fma(c_q5, t96, s_q5 * t95);
+    let t104 = fma(p.l4, t71, fma(-p.izz4, t65, fma(-t23, t30, t25 * t31)))
+        + fma(t3, t98, t97);
+    let t105 = fma(c_q4, t101, s_q4 * t100);
+    let t106 = fma(p.l3, t63, fma(p.ixx3, t55, fma(-t15, t21, t14 * t22)))
+        + fma(-t2, t105, t102);
+    let t107 = fma(p.iyy3, t56, fma(-t13, t22, t15 * t20))
+        + fma(-s_q4, t104, c_q4 * t103);
+    let t108 = fma(p.l3, t62, fma(-p.izz3, t8, fma(-t14, t20, t13 * t21)))
+        + fma(t2, t99, fma(c_q4, t104, s_q4 * t103));
+    let t109 = fma(
+        -s_q3,
+        fma(p.m3, fma(t13, t19, t15 * t18) + t61, fma(-s_q4, t101, c_q4 * t100)),
+        c_q3 * (t62 + t99),
+    );
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                fma(
+                    t0,
+                    t109 - t54,
+                    fma(
+                        c_q2,
+                        fma(-p.l2, t54, fma(-p.izz2, t8, fma(-t5, t10, dq2 * t11)))
+                            + fma(t1, t109, t108),
+                        s_q2
+                            * (fma(p.iyy2, t7, fma(-dq2, t12, t6 * t10))
+                                + fma(c_q3, t107, s_q3 * t106)),
+                    ),
+                ),
+                fma(p.l2, p.m2 * fma(t5, p.l2 * t6, t53), fma(-t6, t11, t5 * t12))
+                    + fma(-t1, t105 - t63, fma(-s_q3, t107, c_q3 * t106)),
+                t108, t102, t97, t89,
+            ],
+        ]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1672 with the structured form).
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -931,7 +970,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 329 additions, 467 multiplications, 0 divisions, 6 sin_cos calls (802 operations). Built from the recursive form (2190 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1279,7 +1318,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 326 additions, 441 multiplications, 0 divisions, 6 sin_cos calls (773 operations). Built from the recursive form (2176 with the structured form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1621,7 +1660,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 214 additions, 317 multiplications, 0 divisions, 6 sin_cos calls (537 operations). Built from the structured form.
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -1913,7 +1952,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 183 additions, 291 multiplications, 0 divisions, 6 sin_cos calls (480 operations). Built from the structured form.
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2098,7 +2137,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 21 additions, 32 multiplications, 0 divisions, 6 sin_cos calls (59 operations). Built from the structured form.
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -2139,7 +2178,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 1784 additions, 2379 multiplications, 0 divisions, 6 sin_cos calls (4169 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -3969,7 +4008,7 @@ pub const THETA: [&str; NTHETA] = [
     "izz6",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -3985,7 +4024,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 234 additions, 387 multiplications, 0 divisions, 6 sin_cos calls (627 operations). Built from the recursive form.
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4322,273 +4361,20 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 211 additions, 354 multiplications, 0 divisions, 6 sin_cos calls (571 operations). Built from the recursive form.
+/// Cost: 234 additions, 387 multiplications, 0 divisions, 6 sin_cos calls (627 operations). Built on `regressor` (571 with the recursive form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
-        q1, q2, q3, q4, q5, q6,
-    ]);
-    let t0 = p.l1 + p.l1;
-    let t1 = p.l2 + p.l2;
-    let t2 = p.l3 + p.l3;
-    let t3 = p.l4 + p.l4;
-    let t4 = p.l5 + p.l5;
-    let t5 = s_q1 * p.g;
-    let t6 = dq1 * s_q2;
-    let t7 = dq1 * c_q2;
-    let t8 = dq2 * t7;
-    let t9 = dq2 * t6;
-    let t10 = fma(s_q2, ddq1, t8);
-    let t11 = fma(c_q2, ddq1, -t9);
-    let t12 = fma(ddq1, t0, t5);
-    let t13 = fma(dq1, dq1 * t0, c_q1 * p.g);
-    let t14 = s_q2 * t13;
-    let t15 = fma(-t6, dq2 * p.l2, fma(p.l2, t11, t12));
-    let t16 = fma(s_q3, t6, dq2 * c_q3);
-    let t17 = fma(-dq2, s_q3, c_q3 * t6);
-    let t18 = dq3 + t7;
-    let t19 = fma(dq3, t17, fma(s_q3, t10, c_q3 * ddq2));
-    let t20 = fma(-dq3, t16, fma(-s_q3, ddq2, c_q3 * t10));
-    let t21 = ddq3 + t11;
-    let t22 = t1 * t7;
-    let t23 = dq2 * t1;
-    let t24 = fma(-t6, t23, fma(t1, t11, t12));
-    let t25 = fma(c_q2, t13, fma(dq2, t23, t7 * t22));
-    let t26 = fma(t6, t22, fma(ddq2, t1, t14));
-    let t27 = fma(s_q3, t25, c_q3 * t24);
-    let t28 = fma(-s_q3, t24, c_q3 * t25);
-    let t29 = p.l3 * t18;
-    let t30 = p.l3 * t16;
-    let t31 = fma(-t17, t30, fma(p.l3, t21, t27));
-    let t32 = fma(t17, t29, fma(p.l3, t19, t26));
-    let t33 = fma(s_q4, t18, c_q4 * t17);
-    let t34 = fma(-s_q4, t17, c_q4 * t18);
-    let t35 = dq4 + t16;
-    let t36 = fma(dq4, t34, fma(s_q4, t21, c_q4 * t20));
-    let t37 = fma(-dq4, t33, fma(-s_q4, t20, c_q4 * t21));
-    let t38 = ddq4 + t19;
-    let t39 = t2 * t18;
-    let t40 = t2 * t16;
-    let t41 = fma(-t17, t40, fma(t2, t21, t27));
-    let t42 = t28 + fma(t16, t40, t18 * t39);
-    let t43 = fma(t17, t39, fma(t2, t19, t26));
-    let t44 = fma(-s_q4, t43, c_q4 * t42);
-    let t45 = fma(c_q4, t43, s_q4 * t42);
-    let t46 = p.l4 * t34;
-    let t47 = p.l4 * t35;
-    let t48 = fma(-t33, t47, fma(p.l4, t37, t41));
-    let t49 = t44 + fma(t35, t47, t34 * t46);
-    let t50 = fma(t33, t46, fma(p.l4, t38, t45));
-    let t51 = fma(s_q5, t33, c_q5 * t35);
-    let t52 = fma(-s_q5, t35, c_q5 * t33);
-    let t53 = dq5 + t34;
-    let t54 = fma(dq5, t52, fma(s_q5, t36, c_q5 * t38));
-    let t55 = fma(-dq5, t51, fma(-s_q5, t38, c_q5 * t36));
-    let t56 = ddq5 + t37;
-    let t57 = t3 * t34;
-    let t58 = t3 * t35;
-    let t59 = fma(-t33, t58, fma(t3, t37, t41));
-    let t60 = t44 + fma(t35, t58, t34 * t57);
-    let t61 = fma(t33, t57, fma(t3, t38, t45));
-    let t62 = fma(s_q5, t60, c_q5 * t59);
-    let t63 = fma(-s_q5, t59, c_q5 * t60);
-    let t64 = p.l5 * t53;
-    let t65 = p.l5 * t51;
-    let t66 = fma(-t52, t65, fma(p.l5, t56, t62));
-    let t67 = t63 + fma(t51, t65, t53 * t64);
-    let t68 = fma(t52, t64, fma(p.l5, t54, t61));
-    let t69 = fma(s_q6, t53, c_q6 * t52);
-    let t70 = fma(-s_q6, t52, c_q6 * t53);
-    let t71 = dq6 + t51;
-    let t72 = fma(dq6, t70, fma(s_q6, t56, c_q6 * t55));
-    let t73 = fma(-dq6, t69, fma(-s_q6, t55, c_q6 * t56));
-    let t74 = ddq6 + t54;
-    let t75 = t4 * t53;
-    let t76 = t4 * t51;
-    let t77 = t63 + fma(t51, t76, t53 * t75);
-    let t78 = fma(t52, t75, fma(t4, t54, t61));
-    let t79 = p.l6 * t70;
-    let t80 = p.l6 * t71;
-    let t81 = fma(-t69, t80, fma(p.l6, t73, fma(-t52, t76, fma(t4, t56, t62))));
-    let t82 = fma(-s_q6, t78, c_q6 * t77) + fma(t71, t80, t70 * t79);
-    let t83 = fma(t69, t79, fma(p.l6, t74, fma(c_q6, t78, s_q6 * t77)));
-    let t84 = p.l3 * t32;
-    let t85 = p.l3 * t31;
-    let t86 = fma(-s_q3, t28 + fma(t16, t30, t18 * t29), c_q3 * t31);
-    let t87 = p.l4 * t50;
-    let t88 = p.l4 * t48;
-    let t89 = fma(-c_q4, t50, s_q4 * t49);
-    let t90 = s_q4 * t88;
-    let t91 = fma(-t2, t89, t87);
-    let t92 = fma(t2, t48, c_q4 * t88);
-    let t93 = fma(-s_q3, fma(s_q4, t50, c_q4 * t49), c_q3 * t48);
-    let t94 = p.l5 * t68;
-    let t95 = p.l5 * t66;
-    let t96 = fma(-s_q5, t67, c_q5 * t66);
-    let t97 = fma(c_q5, t67, s_q5 * t66);
-    let t98 = s_q5 * t94;
-    let t99 = fma(t3, t68, c_q5 * t94);
-    let t100 = fma(t3, t96, t95);
-    let t101 = fma(-c_q4, t68, s_q4 * t97);
-    let t102 = fma(-s_q4, t100, c_q4 * t98);
-    let t103 = fma(-t2, t101, t99);
-    let t104 = fma(t2, t96, fma(c_q4, t100, s_q4 * t98));
-    let t105 = fma(-s_q3, fma(s_q4, t68, c_q4 * t97), c_q3 * t96);
-    let t106 = p.l6 * t83;
-    let t107 = p.l6 * t81;
-    let t108 = fma(s_q6, t83, c_q6 * t82);
-    let t109 = fma(-c_q6, t83, s_q6 * t82);
-    let t110 = s_q6 * t107;
-    let t111 = fma(-t4, t109, t106);
-    let t112 = fma(t4, t81, c_q6 * t107);
-    let t113 = fma(-s_q5, t108, c_q5 * t81);
-    let t114 = fma(c_q5, t108, s_q5 * t81);
-    let t115 = fma(-c_q5, t110, s_q5 * t111);
-    let t116 = fma(-t3, t109, fma(s_q5, t110, c_q5 * t111));
-    let t117 = fma(t3, t113, t112);
-    let t118 = fma(c_q4, t109, s_q4 * t114);
-    let t119 = fma(-s_q4, t117, c_q4 * t115);
-    let t120 = fma(-t2, t118, t116);
-    let t121 = fma(t2, t113, fma(c_q4, t117, s_q4 * t115));
-    let t122 = fma(-s_q3, fma(-s_q4, t109, c_q4 * t114), c_q3 * t113);
-    let t123 = s_q2 * t8;
-    let t124 = t16 * t18;
-    let t125 = t16 * t17;
-    let t126 = t34 * t35;
-    let t127 = t33 * t35;
-    let t128 = c_q4 * t126;
-    let t129 = fma(s_q4, t127, t128);
-    let t130 = s_q4 * t126;
-    let t131 = fma(-c_q4, t127, t130);
-    let t132 = t51 * t52;
-    let t133 = t70 * t71;
-    let t134 = t69 * t71;
-    let t135 = c_q6 * t133;
-    let t136 = s_q6 * t134;
-    let t137 = t135 + t136;
-    let t138 = s_q6 * t133;
-    let t139 = c_q6 * t134;
-    let t140 = t138 - t139;
-    let t141 = fma(-s_q5, t137, c_q5 * t74);
-    let t142 = fma(c_q5, t137, s_q5 * t74);
-    let t143 = fma(-s_q4, t140, c_q4 * t142);
-    let t144 = fma(c_q4, t140, s_q4 * t142);
-    let t145 = t17 * t18;
-    let t146 = c_q3 * t145;
-    let t147 = s_q3 * t145;
-    let t148 = t33 * t34;
-    let t149 = t52 * t53;
-    let t150 = fma(s_q5, t55, c_q5 * t149);
-    let t151 = fma(-s_q5, t149, c_q5 * t55);
-    let t152 = fma(-s_q4, t132, c_q4 * t151);
-    let t153 = fma(s_q4, t151, c_q4 * t132);
-    let t154 = t69 * t70;
-    let t155 = fma(c_q6, t72, -t136);
-    let t156 = fma(s_q6, t72, t139);
-    let t157 = c_q5 * t154;
-    let t158 = fma(s_q5, t155, t157);
-    let t159 = s_q5 * t154;
-    let t160 = fma(c_q5, t155, -t159);
-    let t161 = fma(-s_q4, t156, c_q4 * t160);
-    let t162 = fma(c_q4, t156, s_q4 * t160);
-    let t163 = fma(s_q4, t37, t128);
-    let t164 = fma(c_q4, t37, -t130);
-    let t165 = fma(s_q6, t73, t135);
-    let t166 = fma(c_q6, t73, -t138);
-    let t167 = fma(s_q5, t165, t157);
-    let t168 = fma(-c_q5, t165, t159);
-    let t169 = fma(-s_q4, t166, c_q4 * t168);
-    let t170 = fma(c_q4, t166, s_q4 * t168);
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, t5, t6, _, t8, _, t10, _, t12, _, _, t15, _, t17, t18, t19, t20,
+    t21, t22, _, t24] = t0.data.0;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * fma(p.l1, ddq1, t5), zero, zero, zero, zero, zero],
-            [
-                fma(t0, t15, c_q2 * (p.l2 * t15)),
-                p.l2 * fma(t6, p.l2 * t7, fma(p.l2, ddq2, t14)),
-                zero, zero, zero, zero,
-            ],
-            [
-                fma(t0, t86, fma(c_q2, fma(t1, t86, t85), s_q2 * (s_q3 * t84))),
-                fma(t1, t32, c_q3 * t84),
-                t85, zero, zero, zero,
-            ],
-            [
-                fma(
-                    t0, t93,
-                    fma(c_q2, fma(t1, t93, t92), s_q2 * fma(-c_q3, t90, s_q3 * t91)),
-                ),
-                fma(-t1, t89, fma(s_q3, t90, c_q3 * t91)),
-                t92, t87, zero, zero,
-            ],
-            [
-                fma(
-                    t0, t105,
-                    fma(c_q2, fma(t1, t105, t104), s_q2 * fma(c_q3, t102, s_q3 * t103)),
-                ),
-                fma(-t1, t101, fma(-s_q3, t102, c_q3 * t103)),
-                t104, t99, t95, zero,
-            ],
-            [
-                fma(
-                    t0, t122,
-                    fma(c_q2, fma(t1, t122, t121), s_q2 * fma(c_q3, t119, s_q3 * t120)),
-                ),
-                fma(-t1, t118, fma(-s_q3, t119, c_q3 * t120)),
-                t121, t116, t112, t106,
-            ],
-            [fma(-c_q2, t9, t123), ddq2, zero, zero, zero, zero],
-            [
-                fma(c_q2, t131, s_q2 * fma(c_q3, t129, s_q3 * t38)),
-                fma(-s_q3, t129, c_q3 * t38),
-                t131, t38, zero, zero,
-            ],
-            [
-                fma(c_q2, t144, s_q2 * fma(c_q3, t143, s_q3 * t141)),
-                fma(-s_q3, t143, c_q3 * t141),
-                t144, t141, t140, t74,
-            ],
-            [
-                fma(s_q2, fma(c_q3, t20, -t147), c_q2 * t125),
-                -fma(s_q3, t20, t146),
-                t125, zero, zero, zero,
-            ],
-            [
-                fma(c_q2, t153, s_q2 * fma(-s_q3, t150, c_q3 * t152)),
-                -fma(s_q3, t152, c_q3 * t150),
-                t153, -t150, t132, zero,
-            ],
-            [
-                fma(c_q2, t162, s_q2 * fma(-s_q3, t158, c_q3 * t161)),
-                -fma(s_q3, t161, c_q3 * t158),
-                t162, -t158, t156, -t154,
-            ],
-            [ddq1, zero, zero, zero, zero, zero],
-            [fma(c_q2, t11, -t123), t6 * t7, zero, zero, zero, zero],
-            [
-                fma(c_q2, t21, s_q2 * fma(-c_q3, t124, t147)),
-                fma(s_q3, t124, t146),
-                t21, zero, zero, zero,
-            ],
-            [
-                fma(c_q2, t164, s_q2 * fma(-c_q3, t163, s_q3 * t148)),
-                fma(s_q3, t163, c_q3 * t148),
-                t164, t148, zero, zero,
-            ],
-            [
-                fma(c_q2, t170, s_q2 * fma(c_q3, t169, s_q3 * t167)),
-                fma(-s_q3, t169, c_q3 * t167),
-                t170, t167, t166, t154,
-            ],
+            t1, t2, t3, t4, t5, t6, t8, t10, t12, t15, t17, t18, t19, t20, t21, t22, t24,
         ]),
     )
 }
@@ -4596,7 +4382,7 @@ pub fn base_regressor<T: crate::Real>(
 ///
 /// Cost: 17 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (17 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -4620,7 +4406,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4657,7 +4443,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 60 additions, 96 multiplications, 0 divisions, 2 sin_cos calls (158 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link2<T: crate::Real>(
+pub fn contribution_link2<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4749,7 +4535,7 @@ pub fn contribution_link2<T: crate::Real>(
 ///
 /// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4919,7 +4705,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 255 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (583 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link4<T: crate::Real>(
+pub fn contribution_link4<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -5194,7 +4980,7 @@ pub fn contribution_link4<T: crate::Real>(
 ///
 /// Cost: 378 additions, 465 multiplications, 0 divisions, 5 sin_cos calls (848 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link5<T: crate::Real>(
+pub fn contribution_link5<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -5588,7 +5374,7 @@ pub fn contribution_link5<T: crate::Real>(
 ///
 /// Cost: 512 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1145 operations). Built from the structured form.
 #[inline]
-pub fn contribution_link6<T: crate::Real>(
+pub fn contribution_link6<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -6177,7 +5963,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -6307,10 +6093,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("mass_matrix", 336, 5),
-    ("bias", 432, 5),
     ("gravity", 94, 6),
     ("input_matrix", 0, 0),
     ("generalized_forces", 465, 6),
+    ("bias", 432, 5),
     ("inverse_dynamics", 465, 6),
     ("mass_matrix_bias_gravity", 802, 6),
     ("mass_matrix_and_rhs", 773, 6),
@@ -6319,7 +6105,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("potential_energy", 59, 6),
     ("linearisation_terms", 4169, 6),
     ("regressor", 627, 6),
-    ("base_regressor", 571, 6),
+    ("base_regressor", 627, 6),
     ("base_parameters", 17, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),

@@ -62,7 +62,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             i1: T::lit(self.i1),
@@ -80,6 +80,30 @@ impl Params<f64> {
             i4y: T::lit(self.i4y),
             i4z: T::lit(self.i4z),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            i1: f(self.i1),
+            m3: f(self.m3),
+            i3: f(self.i3),
+            l1: f(self.l1),
+            m2: f(self.m2),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            dx: f(self.dx),
+            dy: f(self.dy),
+            m4: f(self.m4),
+            l4: f(self.l4),
+            i4x: f(self.i4x),
+            i4y: f(self.i4y),
+            i4z: f(self.i4z),
+            g: f(self.g),
         }
     }
 }
@@ -150,7 +174,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form.
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -182,108 +206,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form.
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let fma = T::fmuladd;
-    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
-        q2, q3, q1, q4,
-    ]);
-    let t0 = T::lit(1.0) / p.l3;
-    let t1 = fma(-s_q2, c_q3, s_q3 * c_q2);
-    let t2 = T::lit(1.0) / t1;
-    let t3 = dq1 * p.l1 * t0 * t2;
-    let t4 = s_q2 * c_q1;
-    let t5 = fma(s_q1, c_q2, -t4);
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = T::lit(1.0) / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = T::lit(1.0) / (t1 * t1);
-    let t14 = t6 * s_q3 * c_q2 * p.l1;
-    let t15 = c_q2 * c_q2;
-    let t16 = t9 * t15 * p.l1;
-    let t17 = t4 * c_q2 * c_q3 * p.l1;
-    let t18 = t10 * t15 * p.l1;
-    let t19 = fma(
-        -t18 * t0 * t13,
-        t5,
-        fma(
-            -t16 * t0 * t13,
-            t5,
-            fma(
-                -t14 * t0 * t13,
-                t5,
-                fma(
-                    -t17 * t8 * t13,
-                    t11,
-                    fma(
-                        -t12 * t8 * t13,
-                        t11,
-                        fma(
-                            -t7 * p.l1 * t8 * t2,
-                            t11,
-                            fma(
-                                -t6 * p.l1 * t8 * t2,
-                                t11,
-                                fma(
-                                    t17 * t0 * t13,
-                                    t5,
-                                    fma(
-                                        t18 * t8 * t13,
-                                        t11,
-                                        fma(
-                                            t16 * t8 * t13,
-                                            t11,
-                                            fma(t14 * t8 * t13, t11, fma(t12 * t0 * t13, t5, t6 + t7)),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t20 = p.m4 * (p.l4 * p.l4);
-    let t21 = t20 + p.i4z - p.i4y;
-    let t22 = s_q4 * c_q4;
-    let t23 = p.l1 * t0 * t2 * t5;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                t3 * t5
-                    * fma(
-                        T::lit(2.0),
-                        t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5,
-                        fma(
-                            c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21,
-                            t19,
-                            t3 * (fma(p.m3, p.l3 * p.l3, p.i3) + p.i4y) * t19,
-                        ),
-                    ),
-                t22 * (dq1 * dq1) * (t23 * t23) * t21,
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -320,7 +247,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -335,7 +262,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -463,11 +390,108 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form.
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2, q3, q1, q4,
+    ]);
+    let t0 = T::lit(1.0) / p.l3;
+    let t1 = fma(-s_q2, c_q3, s_q3 * c_q2);
+    let t2 = T::lit(1.0) / t1;
+    let t3 = dq1 * p.l1 * t0 * t2;
+    let t4 = s_q2 * c_q1;
+    let t5 = fma(s_q1, c_q2, -t4);
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = T::lit(1.0) / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = T::lit(1.0) / (t1 * t1);
+    let t14 = t6 * s_q3 * c_q2 * p.l1;
+    let t15 = c_q2 * c_q2;
+    let t16 = t9 * t15 * p.l1;
+    let t17 = t4 * c_q2 * c_q3 * p.l1;
+    let t18 = t10 * t15 * p.l1;
+    let t19 = fma(
+        -t18 * t0 * t13,
+        t5,
+        fma(
+            -t16 * t0 * t13,
+            t5,
+            fma(
+                -t14 * t0 * t13,
+                t5,
+                fma(
+                    -t17 * t8 * t13,
+                    t11,
+                    fma(
+                        -t12 * t8 * t13,
+                        t11,
+                        fma(
+                            -t7 * p.l1 * t8 * t2,
+                            t11,
+                            fma(
+                                -t6 * p.l1 * t8 * t2,
+                                t11,
+                                fma(
+                                    t17 * t0 * t13,
+                                    t5,
+                                    fma(
+                                        t18 * t8 * t13,
+                                        t11,
+                                        fma(
+                                            t16 * t8 * t13,
+                                            t11,
+                                            fma(t14 * t8 * t13, t11, fma(t12 * t0 * t13, t5, t6 + t7)),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t20 = p.m4 * (p.l4 * p.l4);
+    let t21 = t20 + p.i4z - p.i4y;
+    let t22 = s_q4 * c_q4;
+    let t23 = p.l1 * t0 * t2 * t5;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                t3 * t5
+                    * fma(
+                        T::lit(2.0),
+                        t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5,
+                        fma(
+                            c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21,
+                            t19,
+                            t3 * (fma(p.m3, p.l3 * p.l3, p.i3) + p.i4y) * t19,
+                        ),
+                    ),
+                t22 * (dq1 * dq1) * (t23 * t23) * t21,
+            ],
+        ]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -599,7 +623,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form.
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -729,7 +753,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -859,7 +883,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -905,7 +929,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -936,7 +960,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -960,7 +984,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations). Built from the expanded form.
 #[inline]
-pub fn constraint_residual<T: crate::Real>(
+pub fn constraint_residual<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, NC> {
@@ -988,7 +1012,7 @@ pub fn constraint_residual<T: crate::Real>(
 ///
 /// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn constraint_jacobian<T: crate::Real>(
+pub fn constraint_jacobian<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NC, NC> {
@@ -1005,7 +1029,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 ///
 /// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
-pub fn dependent_velocities<T: crate::Real>(
+pub fn dependent_velocities<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1029,7 +1053,7 @@ pub fn dependent_velocities<T: crate::Real>(
 ///
 /// Cost: 218 additions, 1413 multiplications, 8 divisions, 4 sin_cos calls (1643 operations). Built from the expanded form.
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2020,7 +2044,7 @@ pub const THETA: [&str; NTHETA] = [
     "i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -2032,7 +2056,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations). Built from the expanded form.
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2191,140 +2215,23 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations). Built from the expanded form.
+/// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations). Built on `regressor` (175 with the expanded form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let [[ddq1, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1, q2, q3, q4,
-    ]);
-    let t0 = ddq1 * p.l1;
-    let t1 = fma(-s_q2, c_q3, s_q3 * c_q2);
-    let t2 = T::lit(1.0) / t1;
-    let t3 = s_q2 * c_q1;
-    let t4 = fma(s_q1, c_q2, -t3);
-    let t5 = dq1 * dq1;
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = T::lit(1.0) / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = T::lit(1.0) / (t1 * t1);
-    let t14 = T::lit(1.0) / p.l3;
-    let t15 = t6 * s_q3 * c_q2 * p.l1;
-    let t16 = c_q2 * c_q2;
-    let t17 = t9 * t16 * p.l1;
-    let t18 = t3 * c_q2 * c_q3 * p.l1;
-    let t19 = t10 * t16 * p.l1;
-    let t20 = fma(
-        -t19 * t14 * t13,
-        t4,
-        fma(
-            -t17 * t14 * t13,
-            t4,
-            fma(
-                -t15 * t14 * t13,
-                t4,
-                fma(
-                    -t18 * t8 * t13,
-                    t11,
-                    fma(
-                        -t12 * t8 * t13,
-                        t11,
-                        fma(
-                            -t7 * p.l1 * t8 * t2,
-                            t11,
-                            fma(
-                                -t6 * p.l1 * t8 * t2,
-                                t11,
-                                fma(
-                                    t18 * t14 * t13,
-                                    t4,
-                                    fma(
-                                        t19 * t8 * t13,
-                                        t11,
-                                        fma(
-                                            t17 * t8 * t13,
-                                            t11,
-                                            fma(t15 * t8 * t13, t11, fma(t12 * t14 * t13, t4, t6 + t7)),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t21 = p.l1 * t14;
-    let t22 = t21 * t2;
-    let t23 = t0 * t14 * t2 * t4;
-    let t24 = t21 * t5 * t2 * t20;
-    let t25 = c_q4 * p.l1 * p.l4 * t14;
-    let t26 = c_q4 * c_q4;
-    let t27 = s_q4 * c_q4;
-    let t28 = t22 * t4;
-    let t29 = t28 * t28;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(c_q1, p.g, t0), zero],
-            [ddq1, zero],
-            [
-                p.l1 * t2 * fma(p.l1 * t5 * t2, t20, fma(t0 * t2, t4, c_q3 * p.g)) * t4,
-                zero,
-            ],
-            [t22 * (t23 + t24) * t4, zero],
-            [
-                t25 * t2
-                    * fma(
-                        -T::lit(2.0),
-                        s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4,
-                        fma(
-                            t25 * t5 * t2,
-                            t20,
-                            fma(c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2, t4, s_q3 * p.g),
-                        ),
-                    ) * t4,
-                p.l4 * fma(t27 * p.l4 * t5, t29, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
-            ],
-            [zero, ddq4],
-            [
-                t22
-                    * fma(
-                        -t26 * p.l1 * t14 * t5 * t2,
-                        t20,
-                        fma(
-                            -t26 * ddq1 * p.l1 * t14 * t2,
-                            t4,
-                            fma(
-                                T::lit(2.0),
-                                t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4,
-                                t23 + t24,
-                            ),
-                        ),
-                    ) * t4,
-                -(t27 * t5 * t29),
-            ],
-        ]),
-    )
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, _, t6, t7, t8, _] = t0.data.0;
+    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t3, t4, t6, t7, t8]))
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     let fma = T::fmuladd;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -2343,7 +2250,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2374,7 +2281,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2467,7 +2374,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_coupler<T: crate::Real>(
+pub fn contribution_coupler<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2500,7 +2407,7 @@ pub fn contribution_coupler<T: crate::Real>(
 ///
 /// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_leg<T: crate::Real>(
+pub fn contribution_leg<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2630,7 +2537,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -2730,10 +2637,10 @@ pub fn solve_closure<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("mass_matrix", 34, 4),
-    ("bias", 125, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 171, 4),
+    ("bias", 125, 4),
     ("inverse_dynamics", 171, 4),
     ("mass_matrix_bias_gravity", 161, 4),
     ("mass_matrix_and_rhs", 165, 4),
@@ -2745,7 +2652,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("dependent_velocities", 22, 3),
     ("linearisation_terms", 1643, 4),
     ("regressor", 200, 4),
-    ("base_regressor", 175, 4),
+    ("base_regressor", 200, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 104, 3),

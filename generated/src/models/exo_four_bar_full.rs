@@ -64,7 +64,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             i1: T::lit(self.i1),
@@ -83,6 +83,31 @@ impl Params<f64> {
             i4y: T::lit(self.i4y),
             i4z: T::lit(self.i4z),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            i1: f(self.i1),
+            m3: f(self.m3),
+            i3: f(self.i3),
+            l1: f(self.l1),
+            m2: f(self.m2),
+            i2: f(self.i2),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            dx: f(self.dx),
+            dy: f(self.dy),
+            m4: f(self.m4),
+            l4: f(self.l4),
+            i4x: f(self.i4x),
+            i4y: f(self.i4y),
+            i4z: f(self.i4z),
+            g: f(self.g),
         }
     }
 }
@@ -156,7 +181,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form.
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -207,206 +232,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form.
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let fma = T::fmuladd;
-    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
-        q2, q3, q1, q4,
-    ]);
-    let t0 = p.l1 * p.l1;
-    let t1 = dq1 * t0;
-    let t2 = p.l2 * p.l2;
-    let t3 = s_q2 * c_q3;
-    let t4 = s_q3 * c_q2;
-    let t5 = t4 - t3;
-    let t6 = T::lit(1.0) / (t5 * t5);
-    let t7 = s_q1 * s_q3;
-    let t8 = c_q1 * c_q3;
-    let t9 = T::lit(1.0) / p.l3;
-    let t10 = T::lit(1.0) / t5;
-    let t11 = s_q1 * c_q2;
-    let t12 = s_q2 * c_q1;
-    let t13 = t11 - t12;
-    let t14 = t12 * p.l1;
-    let t15 = T::lit(1.0) / p.l2;
-    let t16 = s_q1 * c_q3;
-    let t17 = s_q3 * c_q1;
-    let t18 = t17 - t16;
-    let t19 = s_q1 * s_q2;
-    let t20 = t19 * s_q3;
-    let t21 = t20 * c_q3 * p.l1;
-    let t22 = c_q3 * c_q3;
-    let t23 = t11 * t22 * p.l1;
-    let t24 = t12 * t22 * p.l1;
-    let t25 = t17 * c_q2 * c_q3 * p.l1;
-    let t26 = fma(
-        -t25 * t9 * t6,
-        t13,
-        fma(
-            -t24 * t15 * t6,
-            t18,
-            fma(
-                -t23 * t15 * t6,
-                t18,
-                fma(
-                    -t21 * t15 * t6,
-                    t18,
-                    fma(
-                        -t14 * t9 * t6,
-                        t13,
-                        fma(
-                            t24 * t9 * t6,
-                            t13,
-                            fma(
-                                t23 * t9 * t6,
-                                t13,
-                                fma(
-                                    t21 * t9 * t6,
-                                    t13,
-                                    fma(
-                                        t25 * t15 * t6,
-                                        t18,
-                                        fma(
-                                            t14 * t15 * t6,
-                                            t18,
-                                            fma(t8 * p.l1 * t9 * t10, t13, t7 * p.l1 * t9 * t10 * t13),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ) - t7 - t8,
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t27 = p.l3 * p.l3;
-    let t28 = T::lit(1.0) / t27;
-    let t29 = c_q1 * c_q2;
-    let t30 = t17 * p.l1;
-    let t31 = t20 * c_q2 * p.l1;
-    let t32 = c_q2 * c_q2;
-    let t33 = t16 * t32 * p.l1;
-    let t34 = t12 * c_q2 * c_q3 * p.l1;
-    let t35 = t17 * t32 * p.l1;
-    let t36 = fma(
-        -t35 * t9 * t6,
-        t13,
-        fma(
-            -t33 * t9 * t6,
-            t13,
-            fma(
-                -t31 * t9 * t6,
-                t13,
-                fma(
-                    -t34 * t15 * t6,
-                    t18,
-                    fma(
-                        -t30 * t15 * t6,
-                        t18,
-                        fma(
-                            -t29 * p.l1 * t15 * t10,
-                            t18,
-                            fma(
-                                -t19 * p.l1 * t15 * t10,
-                                t18,
-                                fma(
-                                    t34 * t9 * t6,
-                                    t13,
-                                    fma(
-                                        t35 * t15 * t6,
-                                        t18,
-                                        fma(
-                                            t33 * t15 * t6,
-                                            t18,
-                                            fma(t31 * t15 * t6, t18, fma(t30 * t9 * t6, t13, t19 + t29)),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t37 = s_q2 * s_q3 * dq1 * p.m2 * t0 * t6;
-    let t38 = c_q2 * c_q3 * dq1 * p.m2 * t0 * t6;
-    let t39 = p.m4 * (p.l4 * p.l4);
-    let t40 = t39 + p.i4z - p.i4y;
-    let t41 = s_q4 * c_q4;
-    let t42 = p.l1 * t9 * t10 * t13;
-    let t43 = t42 * t42;
-    let t44 = t3 * dq1 * p.l1 * p.m2;
-    let t45 = t4 * dq1 * p.l1 * p.m2;
-    let t46 = p.l1 * t15 * t10 * t18;
-    let t47 = t46 * t46;
-    let t48 = fma(
-        -T::lit(2.0),
-        t44 * p.l2 * t47 * t10 * t13,
-        fma(
-            -T::lit(2.0),
-            t45 * p.l3 * t43 * t10 * t18,
-            fma(
-                T::lit(2.0),
-                t45 * p.l2 * t47 * t10 * t13,
-                fma(
-                    T::lit(2.0),
-                    t44 * p.l3 * t43 * t10 * t18,
-                    fma(
-                        T::lit(2.0),
-                        t41 * dq4 * t43 * (p.i4y - t39 - p.i4z),
-                        fma(
-                            c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36,
-                            t13,
-                            fma(
-                                T::lit(2.0),
-                                t38 * t26 * t13,
-                                fma(
-                                    T::lit(2.0),
-                                    t37 * t26 * t13,
-                                    fma(
-                                        T::lit(2.0),
-                                        t38 * t18 * t36,
-                                        fma(
-                                            T::lit(2.0),
-                                            t37 * t18 * t36,
-                                            fma(
-                                                t1 * t28 * t6
-                                                    * (fma(T::lit(4.0), p.m2 * t27, fma(p.m3, t27, p.i3))
-                                                        + p.i4y) * t36,
-                                                t13,
-                                                t1 * (T::lit(1.0) / t2) * t6 * t26 * t18
-                                                    * fma(p.m2, t2, p.i2),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
-    );
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([[dq1 * t48, t41 * (dq1 * dq1) * t43 * t40]]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -443,7 +273,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -458,7 +288,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -699,11 +529,206 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form.
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2, q3, q1, q4,
+    ]);
+    let t0 = p.l1 * p.l1;
+    let t1 = dq1 * t0;
+    let t2 = p.l2 * p.l2;
+    let t3 = s_q2 * c_q3;
+    let t4 = s_q3 * c_q2;
+    let t5 = t4 - t3;
+    let t6 = T::lit(1.0) / (t5 * t5);
+    let t7 = s_q1 * s_q3;
+    let t8 = c_q1 * c_q3;
+    let t9 = T::lit(1.0) / p.l3;
+    let t10 = T::lit(1.0) / t5;
+    let t11 = s_q1 * c_q2;
+    let t12 = s_q2 * c_q1;
+    let t13 = t11 - t12;
+    let t14 = t12 * p.l1;
+    let t15 = T::lit(1.0) / p.l2;
+    let t16 = s_q1 * c_q3;
+    let t17 = s_q3 * c_q1;
+    let t18 = t17 - t16;
+    let t19 = s_q1 * s_q2;
+    let t20 = t19 * s_q3;
+    let t21 = t20 * c_q3 * p.l1;
+    let t22 = c_q3 * c_q3;
+    let t23 = t11 * t22 * p.l1;
+    let t24 = t12 * t22 * p.l1;
+    let t25 = t17 * c_q2 * c_q3 * p.l1;
+    let t26 = fma(
+        -t25 * t9 * t6,
+        t13,
+        fma(
+            -t24 * t15 * t6,
+            t18,
+            fma(
+                -t23 * t15 * t6,
+                t18,
+                fma(
+                    -t21 * t15 * t6,
+                    t18,
+                    fma(
+                        -t14 * t9 * t6,
+                        t13,
+                        fma(
+                            t24 * t9 * t6,
+                            t13,
+                            fma(
+                                t23 * t9 * t6,
+                                t13,
+                                fma(
+                                    t21 * t9 * t6,
+                                    t13,
+                                    fma(
+                                        t25 * t15 * t6,
+                                        t18,
+                                        fma(
+                                            t14 * t15 * t6,
+                                            t18,
+                                            fma(t8 * p.l1 * t9 * t10, t13, t7 * p.l1 * t9 * t10 * t13),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ) - t7 - t8,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t27 = p.l3 * p.l3;
+    let t28 = T::lit(1.0) / t27;
+    let t29 = c_q1 * c_q2;
+    let t30 = t17 * p.l1;
+    let t31 = t20 * c_q2 * p.l1;
+    let t32 = c_q2 * c_q2;
+    let t33 = t16 * t32 * p.l1;
+    let t34 = t12 * c_q2 * c_q3 * p.l1;
+    let t35 = t17 * t32 * p.l1;
+    let t36 = fma(
+        -t35 * t9 * t6,
+        t13,
+        fma(
+            -t33 * t9 * t6,
+            t13,
+            fma(
+                -t31 * t9 * t6,
+                t13,
+                fma(
+                    -t34 * t15 * t6,
+                    t18,
+                    fma(
+                        -t30 * t15 * t6,
+                        t18,
+                        fma(
+                            -t29 * p.l1 * t15 * t10,
+                            t18,
+                            fma(
+                                -t19 * p.l1 * t15 * t10,
+                                t18,
+                                fma(
+                                    t34 * t9 * t6,
+                                    t13,
+                                    fma(
+                                        t35 * t15 * t6,
+                                        t18,
+                                        fma(
+                                            t33 * t15 * t6,
+                                            t18,
+                                            fma(t31 * t15 * t6, t18, fma(t30 * t9 * t6, t13, t19 + t29)),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t37 = s_q2 * s_q3 * dq1 * p.m2 * t0 * t6;
+    let t38 = c_q2 * c_q3 * dq1 * p.m2 * t0 * t6;
+    let t39 = p.m4 * (p.l4 * p.l4);
+    let t40 = t39 + p.i4z - p.i4y;
+    let t41 = s_q4 * c_q4;
+    let t42 = p.l1 * t9 * t10 * t13;
+    let t43 = t42 * t42;
+    let t44 = t3 * dq1 * p.l1 * p.m2;
+    let t45 = t4 * dq1 * p.l1 * p.m2;
+    let t46 = p.l1 * t15 * t10 * t18;
+    let t47 = t46 * t46;
+    let t48 = fma(
+        -T::lit(2.0),
+        t44 * p.l2 * t47 * t10 * t13,
+        fma(
+            -T::lit(2.0),
+            t45 * p.l3 * t43 * t10 * t18,
+            fma(
+                T::lit(2.0),
+                t45 * p.l2 * t47 * t10 * t13,
+                fma(
+                    T::lit(2.0),
+                    t44 * p.l3 * t43 * t10 * t18,
+                    fma(
+                        T::lit(2.0),
+                        t41 * dq4 * t43 * (p.i4y - t39 - p.i4z),
+                        fma(
+                            c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36,
+                            t13,
+                            fma(
+                                T::lit(2.0),
+                                t38 * t26 * t13,
+                                fma(
+                                    T::lit(2.0),
+                                    t37 * t26 * t13,
+                                    fma(
+                                        T::lit(2.0),
+                                        t38 * t18 * t36,
+                                        fma(
+                                            T::lit(2.0),
+                                            t37 * t18 * t36,
+                                            fma(
+                                                t1 * t28 * t6
+                                                    * (fma(T::lit(4.0), p.m2 * t27, fma(p.m3, t27, p.i3))
+                                                        + p.i4y) * t36,
+                                                t13,
+                                                t1 * (T::lit(1.0) / t2) * t6 * t26 * t18
+                                                    * fma(p.m2, t2, p.i2),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([[dq1 * t48, t41 * (dq1 * dq1) * t43 * t40]]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -948,7 +973,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 59 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (313 operations). Built from the expanded form.
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1194,7 +1219,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 63 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded M, h, g form (319 with the expanded form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1442,7 +1467,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -1488,7 +1513,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form.
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1538,7 +1563,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -1562,7 +1587,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations). Built from the expanded form.
 #[inline]
-pub fn constraint_residual<T: crate::Real>(
+pub fn constraint_residual<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, NC> {
@@ -1590,7 +1615,7 @@ pub fn constraint_residual<T: crate::Real>(
 ///
 /// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn constraint_jacobian<T: crate::Real>(
+pub fn constraint_jacobian<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NC, NC> {
@@ -1607,7 +1632,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 ///
 /// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
-pub fn dependent_velocities<T: crate::Real>(
+pub fn dependent_velocities<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1631,7 +1656,7 @@ pub fn dependent_velocities<T: crate::Real>(
 ///
 /// Cost: 593 additions, 3444 multiplications, 9 divisions, 4 sin_cos calls (4050 operations). Built from the expanded form.
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4068,7 +4093,7 @@ pub const THETA: [&str; NTHETA] = [
     "i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -4080,7 +4105,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations). Built from the expanded form.
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4369,271 +4394,25 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations). Built from the expanded form.
+/// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations). Built on `regressor` (340 with the expanded form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let [[ddq1, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1, q2, q3, q4,
-    ]);
-    let t0 = ddq1 * p.l1;
-    let t1 = s_q2 * c_q3;
-    let t2 = s_q3 * c_q2;
-    let t3 = t2 - t1;
-    let t4 = T::lit(1.0) / t3;
-    let t5 = s_q1 * c_q2;
-    let t6 = s_q2 * c_q1;
-    let t7 = t5 - t6;
-    let t8 = dq1 * dq1;
-    let t9 = s_q1 * s_q2;
-    let t10 = c_q1 * c_q2;
-    let t11 = T::lit(1.0) / p.l2;
-    let t12 = s_q1 * c_q3;
-    let t13 = s_q3 * c_q1;
-    let t14 = t13 - t12;
-    let t15 = t13 * p.l1;
-    let t16 = T::lit(1.0) / (t3 * t3);
-    let t17 = T::lit(1.0) / p.l3;
-    let t18 = t9 * s_q3;
-    let t19 = t18 * c_q2 * p.l1;
-    let t20 = c_q2 * c_q2;
-    let t21 = t12 * t20 * p.l1;
-    let t22 = t6 * c_q2 * c_q3 * p.l1;
-    let t23 = t13 * t20 * p.l1;
-    let t24 = fma(
-        -t23 * t17 * t16,
-        t7,
-        fma(
-            -t21 * t17 * t16,
-            t7,
-            fma(
-                -t19 * t17 * t16,
-                t7,
-                fma(
-                    -t22 * t11 * t16,
-                    t14,
-                    fma(
-                        -t15 * t11 * t16,
-                        t14,
-                        fma(
-                            -t10 * p.l1 * t11 * t4,
-                            t14,
-                            fma(
-                                -t9 * p.l1 * t11 * t4,
-                                t14,
-                                fma(
-                                    t22 * t17 * t16,
-                                    t7,
-                                    fma(
-                                        t23 * t11 * t16,
-                                        t14,
-                                        fma(
-                                            t21 * t11 * t16,
-                                            t14,
-                                            fma(
-                                                t19 * t11 * t16,
-                                                t14,
-                                                fma(t15 * t17 * t16, t7, t9 + t10),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t25 = p.l1 * t17;
-    let t26 = t25 * t4;
-    let t27 = t0 * t17 * t4 * t7;
-    let t28 = t25 * t8 * t4 * t24;
-    let t29 = p.l1 * t11 * t4 * t14;
-    let t30 = t29 * t29;
-    let t31 = t26 * t7;
-    let t32 = t31 * t31;
-    let t33 = p.l1 * p.l1;
-    let t34 = t33 * t8 * t16;
-    let t35 = s_q1 * s_q3;
-    let t36 = c_q1 * c_q3;
-    let t37 = t6 * p.l1;
-    let t38 = t18 * c_q3 * p.l1;
-    let t39 = c_q3 * c_q3;
-    let t40 = t5 * t39 * p.l1;
-    let t41 = t6 * t39 * p.l1;
-    let t42 = t13 * c_q2 * c_q3 * p.l1;
-    let t43 = fma(
-        -t42 * t17 * t16,
-        t7,
-        fma(
-            -t41 * t11 * t16,
-            t14,
-            fma(
-                -t40 * t11 * t16,
-                t14,
-                fma(
-                    -t38 * t11 * t16,
-                    t14,
-                    fma(
-                        -t37 * t17 * t16,
-                        t7,
-                        fma(
-                            t41 * t17 * t16,
-                            t7,
-                            fma(
-                                t40 * t17 * t16,
-                                t7,
-                                fma(
-                                    t38 * t17 * t16,
-                                    t7,
-                                    fma(
-                                        t42 * t11 * t16,
-                                        t14,
-                                        fma(
-                                            t37 * t11 * t16,
-                                            t14,
-                                            fma(t36 * p.l1 * t17 * t4, t7, t35 * p.l1 * t17 * t4 * t7),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ) - t35 - t36,
-                    ),
-                ),
-            ),
-        ),
-    );
-    let t44 = s_q2 * s_q3;
-    let t45 = c_q2 * c_q3;
-    let t46 = t44 * t33 * t8 * t16;
-    let t47 = t45 * t33 * t8 * t16;
-    let t48 = t1 * p.l1;
-    let t49 = t2 * p.l1;
-    let t50 = c_q4 * p.l1 * p.l4 * t17;
-    let t51 = c_q4 * c_q4;
-    let t52 = s_q4 * c_q4;
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, t5, _, t7, t8, t9, _] = t0.data.0;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(c_q1, p.g, t0), zero],
-            [ddq1, zero],
-            [
-                p.l1 * t4 * fma(p.l1 * t8 * t4, t24, fma(t0 * t4, t7, c_q3 * p.g)) * t7,
-                zero,
-            ],
-            [t26 * (t27 + t28) * t7, zero],
-            [
-                fma(
-                    -T::lit(2.0),
-                    t48 * p.l2 * t8 * t30 * t4 * t7,
-                    fma(
-                        -T::lit(2.0),
-                        t49 * p.l3 * t8 * t32 * t4 * t14,
-                        fma(
-                            T::lit(2.0),
-                            t49 * p.l2 * t8 * t30 * t4 * t7,
-                            fma(
-                                T::lit(2.0),
-                                t48 * p.l3 * t8 * t32 * t4 * t14,
-                                fma(
-                                    T::lit(2.0),
-                                    t47 * t43 * t7,
-                                    fma(
-                                        T::lit(2.0),
-                                        t46 * t43 * t7,
-                                        fma(
-                                            T::lit(2.0),
-                                            t47 * t14 * t24,
-                                            fma(
-                                                T::lit(2.0),
-                                                t46 * t14 * t24,
-                                                fma(
-                                                    T::lit(4.0),
-                                                    t45 * ddq1 * t33 * t16 * t14 * t7,
-                                                    fma(
-                                                        T::lit(4.0),
-                                                        t44 * ddq1 * t33 * t16 * t14 * t7,
-                                                        fma(
-                                                            T::lit(4.0),
-                                                            t34 * t24 * t7,
-                                                            fma(
-                                                                t34 * t43,
-                                                                t14,
-                                                                fma(
-                                                                    T::lit(4.0),
-                                                                    ddq1 * (p.l3 * p.l3) * t32,
-                                                                    fma(
-                                                                        ddq1 * (p.l2 * p.l2),
-                                                                        t30,
-                                                                        fma(
-                                                                            T::lit(2.0),
-                                                                            c_q3 * p.l1 * p.g * t4 * t7,
-                                                                            c_q2 * p.l1 * p.g * t4 * t14,
-                                                                        ),
-                                                                    ),
-                                                                ),
-                                                            ),
-                                                        ),
-                                                    ),
-                                                ),
-                                            ),
-                                        ),
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-                zero,
-            ],
-            [
-                t50 * t4
-                    * fma(
-                        -T::lit(2.0),
-                        s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7,
-                        fma(
-                            t50 * t8 * t4,
-                            t24,
-                            fma(c_q4 * ddq1 * p.l1 * p.l4 * t17 * t4, t7, s_q3 * p.g),
-                        ),
-                    ) * t7,
-                p.l4 * fma(t52 * p.l4 * t8, t32, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
-            ],
-            [zero, ddq4],
-            [
-                t26
-                    * fma(
-                        -t51 * p.l1 * t17 * t8 * t4,
-                        t24,
-                        fma(
-                            -t51 * ddq1 * p.l1 * t17 * t4,
-                            t7,
-                            fma(
-                                T::lit(2.0),
-                                t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7,
-                                t27 + t28,
-                            ),
-                        ),
-                    ) * t7,
-                -(t52 * t8 * t32),
-            ],
-        ]),
+        nalgebra::ArrayStorage([t1, t2, t3, t4, t5, t7, t8, t9]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 7 additions, 7 multiplications, 1 divisions, 0 sin_cos calls (15 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     let fma = T::fmuladd;
     let t0 = T::lit(1.0) / (p.l2 * p.l2);
     let t1 = p.i2 * t0;
@@ -4655,7 +4434,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4686,7 +4465,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4779,7 +4558,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_coupler<T: crate::Real>(
+pub fn contribution_coupler<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4996,7 +4775,7 @@ pub fn contribution_coupler<T: crate::Real>(
 ///
 /// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
-pub fn contribution_leg<T: crate::Real>(
+pub fn contribution_leg<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -5126,7 +4905,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -5226,10 +5005,10 @@ pub fn solve_closure<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("mass_matrix", 68, 4),
-    ("bias", 262, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 330, 4),
+    ("bias", 262, 4),
     ("inverse_dynamics", 330, 4),
     ("mass_matrix_bias_gravity", 313, 4),
     ("mass_matrix_and_rhs", 317, 4),
@@ -5241,7 +5020,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("dependent_velocities", 22, 3),
     ("linearisation_terms", 4050, 4),
     ("regressor", 364, 4),
-    ("base_regressor", 340, 4),
+    ("base_regressor", 364, 4),
     ("base_parameters", 15, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 104, 3),

@@ -64,7 +64,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             i1: T::lit(self.i1),
@@ -83,6 +83,31 @@ impl Params<f64> {
             i4y: T::lit(self.i4y),
             i4z: T::lit(self.i4z),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            i1: f(self.i1),
+            m3: f(self.m3),
+            i3: f(self.i3),
+            l1: f(self.l1),
+            m2: f(self.m2),
+            i2: f(self.i2),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            dx: f(self.dx),
+            dy: f(self.dy),
+            m4: f(self.m4),
+            l4: f(self.l4),
+            i4x: f(self.i4x),
+            i4y: f(self.i4y),
+            i4z: f(self.i4z),
+            g: f(self.g),
         }
     }
 }
@@ -156,7 +181,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 10 additions, 18 multiplications, 0 divisions, 3 sin_cos calls (31 operations). Built from the expanded form (77 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -184,51 +209,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 7 additions, 26 multiplications, 0 divisions, 3 sin_cos calls (36 operations). Built from the expanded form (149 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, q2, q3, q4]] = q.data.0;
-    let [[_, dq2, dq3, dq4]] = qd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
-    let t0 = dq3 * dq3;
-    let t1 = s_q2 * c_q3;
-    let t2 = s_q3 * c_q2;
-    let t3 = dq2 * dq2;
-    let t4 = s_q4 * c_q4;
-    let t5 = p.m4 * (p.l4 * p.l4);
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                zero,
-                T::lit(2.0) * (p.m2 * p.l2 * p.l3 * t0 * (t1 - t2)),
-                T::lit(2.0)
-                    * fma(
-                        -t1 * p.m2 * p.l2 * p.l3,
-                        t3,
-                        fma(
-                            t4 * dq3 * dq4,
-                            p.i4y - t5 - p.i4z,
-                            t2 * p.m2 * p.l2 * p.l3 * t3,
-                        ),
-                    ),
-                t4 * t0 * (t5 + p.i4z - p.i4y),
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 2 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (23 operations). Built from the expanded form (24 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -257,7 +242,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -275,7 +260,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 27 additions, 82 multiplications, 0 divisions, 4 sin_cos calls (113 operations). Built from the expanded form (212 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -366,11 +351,51 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 7 additions, 26 multiplications, 0 divisions, 3 sin_cos calls (36 operations). Built from the expanded form (149 with the structured form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, q2, q3, q4]] = q.data.0;
+    let [[_, dq2, dq3, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q2, s_q3, s_q4], [c_q2, c_q3, c_q4]) = crate::sin_cos_array([q2, q3, q4]);
+    let t0 = dq3 * dq3;
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = dq2 * dq2;
+    let t4 = s_q4 * c_q4;
+    let t5 = p.m4 * (p.l4 * p.l4);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                zero,
+                T::lit(2.0) * (p.m2 * p.l2 * p.l3 * t0 * (t1 - t2)),
+                T::lit(2.0)
+                    * fma(
+                        -t1 * p.m2 * p.l2 * p.l3,
+                        t3,
+                        fma(
+                            t4 * dq3 * dq4,
+                            p.i4y - t5 - p.i4z,
+                            t2 * p.m2 * p.l2 * p.l3 * t3,
+                        ),
+                    ),
+                t4 * t0 * (t5 + p.i4z - p.i4y),
+            ],
+        ]),
+    )
+}
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
 /// Cost: 17 additions, 57 multiplications, 0 divisions, 4 sin_cos calls (78 operations). Built from the expanded form (217 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -453,7 +478,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 22 additions, 57 multiplications, 0 divisions, 4 sin_cos calls (83 operations). Built from the expanded M, h, g form (88 with the expanded form, 231 with the structured form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -531,7 +556,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 0 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (21 operations). Built from the expanded form (27 with the structured form).
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -578,7 +603,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 14 additions, 36 multiplications, 0 divisions, 3 sin_cos calls (53 operations). Built from the expanded form (99 with the structured form).
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -621,7 +646,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -645,7 +670,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 35 additions, 112 multiplications, 0 divisions, 4 sin_cos calls (151 operations). Built from the expanded form (611 with the structured form).
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -821,7 +846,7 @@ pub const THETA: [&str; NTHETA] = [
     "i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -833,7 +858,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 19 additions, 62 multiplications, 0 divisions, 4 sin_cos calls (85 operations). Built from the expanded form (178 with the structured form).
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -934,99 +959,25 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 18 additions, 60 multiplications, 0 divisions, 4 sin_cos calls (82 operations). Built from the expanded form (169 with the structured form).
+/// Cost: 19 additions, 62 multiplications, 0 divisions, 4 sin_cos calls (85 operations). Built on `regressor` (82 with the expanded form, 169 with the structured form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[_, dq2, dq3, dq4]] = qd.data.0;
-    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([_, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1, q2, q3, q4,
-    ]);
-    let t0 = s_q2 * s_q3;
-    let t1 = c_q2 * c_q3;
-    let t2 = s_q2 * c_q3;
-    let t3 = dq3 * dq3;
-    let t4 = s_q3 * c_q2;
-    let t5 = ddq3 * p.l3;
-    let t6 = c_q3 * p.g;
-    let t7 = dq2 * dq2;
-    let t8 = s_q4 * c_q4;
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, t5, t6, t7, t8, t9, _] = t0.data.0;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero, zero, zero],
-            [ddq1, zero, zero, zero],
-            [zero, zero, p.l3 * (t5 + t6), zero],
-            [zero, zero, ddq3, zero],
-            [
-                zero,
-                p.l2
-                    * fma(
-                        -T::lit(2.0),
-                        t4 * p.l3 * t3,
-                        fma(
-                            T::lit(2.0),
-                            t2 * p.l3 * t3,
-                            fma(
-                                T::lit(2.0),
-                                t1 * ddq3 * p.l3,
-                                fma(
-                                    T::lit(2.0),
-                                    t0 * ddq3 * p.l3,
-                                    fma(c_q2, p.g, ddq2 * p.l2),
-                                ),
-                            ),
-                        ),
-                    ),
-                T::lit(2.0)
-                    * (p.l3
-                        * fma(
-                            -t2 * p.l2,
-                            t7,
-                            fma(
-                                t4 * p.l2,
-                                t7,
-                                fma(
-                                    t1 * ddq2,
-                                    p.l2,
-                                    fma(t0 * ddq2, p.l2, fma(T::lit(2.0), t5, t6)),
-                                ),
-                            ),
-                        )),
-                zero,
-            ],
-            [zero, ddq2, zero, zero],
-            [
-                zero, zero,
-                c_q4 * p.l4
-                    * fma(
-                        -T::lit(2.0),
-                        s_q4 * dq3 * dq4 * p.l4,
-                        fma(c_q4 * ddq3, p.l4, s_q3 * p.g),
-                    ),
-                p.l4 * fma(t8 * p.l4, t3, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
-            ],
-            [zero, zero, zero, ddq4],
-            [
-                zero, zero,
-                fma(-c_q4 * c_q4, ddq3, fma(T::lit(2.0), t8 * dq3 * dq4, ddq3)),
-                -(t8 * t3),
-            ],
-        ]),
+        nalgebra::ArrayStorage([t1, t2, t3, t4, t5, t6, t7, t8, t9]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 2 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (2 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.m1, p.i1, p.m3, p.i3 + p.i4z, p.m2, p.i2, p.m4, p.i4x, p.i4y - p.i4z],
@@ -1037,7 +988,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1068,7 +1019,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 with the structured form).
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1096,7 +1047,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 10 additions, 32 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the structured form (59 with the expanded form).
 #[inline]
-pub fn contribution_coupler<T: crate::Real>(
+pub fn contribution_coupler<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1140,7 +1091,7 @@ pub fn contribution_coupler<T: crate::Real>(
 ///
 /// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 with the structured form).
 #[inline]
-pub fn contribution_leg<T: crate::Real>(
+pub fn contribution_leg<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1196,7 +1147,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -1286,10 +1237,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("mass_matrix", 31, 3),
-    ("bias", 36, 3),
     ("gravity", 23, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 113, 4),
+    ("bias", 36, 3),
     ("mass_matrix_bias_gravity", 78, 4),
     ("mass_matrix_and_rhs", 83, 4),
     ("coupling_matrix", 21, 4),
@@ -1297,7 +1248,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("potential_energy", 22, 4),
     ("linearisation_terms", 151, 4),
     ("regressor", 85, 4),
-    ("base_regressor", 82, 4),
+    ("base_regressor", 85, 4),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

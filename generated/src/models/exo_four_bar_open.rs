@@ -64,7 +64,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             i1: T::lit(self.i1),
@@ -83,6 +83,31 @@ impl Params<f64> {
             i4y: T::lit(self.i4y),
             i4z: T::lit(self.i4z),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            i1: f(self.i1),
+            m3: f(self.m3),
+            i3: f(self.i3),
+            l1: f(self.l1),
+            m2: f(self.m2),
+            i2: f(self.i2),
+            l2: f(self.l2),
+            l3: f(self.l3),
+            dx: f(self.dx),
+            dy: f(self.dy),
+            m4: f(self.m4),
+            l4: f(self.l4),
+            i4x: f(self.i4x),
+            i4y: f(self.i4y),
+            i4z: f(self.i4z),
+            g: f(self.g),
         }
     }
 }
@@ -156,7 +181,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 7 additions, 8 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (55 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -182,36 +207,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, _, _, q4]] = q.data.0;
-    let [[_, _, dq3, dq4]] = qd.data.0;
-    let zero = T::lit(0.0);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t0 = s_q4 * c_q4;
-    let t1 = p.m4 * (p.l4 * p.l4);
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                zero, zero,
-                T::lit(2.0) * (t0 * dq3 * dq4 * (p.i4y - t1 - p.i4z)),
-                t0 * (dq3 * dq3) * (t1 + p.i4z - p.i4y),
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 2 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (23 operations). Built from the expanded form (24 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -240,7 +240,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -258,7 +258,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 17 additions, 39 multiplications, 0 divisions, 4 sin_cos calls (60 operations). Built from the expanded form (189 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -305,11 +305,36 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, _, _, q4]] = q.data.0;
+    let [[_, _, dq3, dq4]] = qd.data.0;
+    let zero = T::lit(0.0);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = s_q4 * c_q4;
+    let t1 = p.m4 * (p.l4 * p.l4);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                zero, zero,
+                T::lit(2.0) * (t0 * dq3 * dq4 * (p.i4y - t1 - p.i4z)),
+                t0 * (dq3 * dq3) * (t1 + p.i4z - p.i4y),
+            ],
+        ]),
+    )
+}
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
 /// Cost: 11 additions, 33 multiplications, 0 divisions, 4 sin_cos calls (48 operations). Built from the expanded form (174 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -371,7 +396,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 15 additions, 33 multiplications, 0 divisions, 4 sin_cos calls (52 operations). Built from the expanded M, h, g form (53 with the expanded form, 193 with the structured form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -429,7 +454,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 0 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (21 operations). Built from the expanded form (27 with the structured form).
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -476,7 +501,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 10 additions, 18 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the expanded form (84 with the structured form).
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -506,7 +531,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form (24 with the structured form).
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -530,7 +555,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 16 additions, 50 multiplications, 0 divisions, 4 sin_cos calls (70 operations). Built from the expanded form (518 with the structured form).
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -642,7 +667,7 @@ pub const THETA: [&str; NTHETA] = [
     "i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -654,7 +679,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 9 additions, 36 multiplications, 0 divisions, 4 sin_cos calls (49 operations). Built from the expanded form (157 with the structured form).
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -712,56 +737,25 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 8 additions, 34 multiplications, 0 divisions, 4 sin_cos calls (46 operations). Built from the expanded form (148 with the structured form).
+/// Cost: 9 additions, 36 multiplications, 0 divisions, 4 sin_cos calls (49 operations). Built on `regressor` (46 with the expanded form, 148 with the structured form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q2, q3, q4]] = q.data.0;
-    let [[_, _, dq3, dq4]] = qd.data.0;
-    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([_, _, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
-        q1, q2, q3, q4,
-    ]);
-    let t0 = s_q4 * c_q4;
-    let t1 = dq3 * dq3;
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, t3, t4, t5, t6, t7, t8, t9, _] = t0.data.0;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero, zero, zero],
-            [ddq1, zero, zero, zero],
-            [zero, zero, p.l3 * fma(c_q3, p.g, ddq3 * p.l3), zero],
-            [zero, zero, ddq3, zero],
-            [zero, c_q2 * p.l2 * p.g, T::lit(2.0) * (c_q3 * p.l3 * p.g), zero],
-            [zero, ddq2, zero, zero],
-            [
-                zero, zero,
-                c_q4 * p.l4
-                    * fma(
-                        -T::lit(2.0),
-                        s_q4 * dq3 * dq4 * p.l4,
-                        fma(c_q4 * ddq3, p.l4, s_q3 * p.g),
-                    ),
-                p.l4 * fma(t0 * p.l4, t1, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
-            ],
-            [zero, zero, zero, ddq4],
-            [
-                zero, zero,
-                fma(-c_q4 * c_q4, ddq3, fma(T::lit(2.0), t0 * dq3 * dq4, ddq3)),
-                -(t0 * t1),
-            ],
-        ]),
+        nalgebra::ArrayStorage([t1, t2, t3, t4, t5, t6, t7, t8, t9]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 2 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (2 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.m1, p.i1, p.m3, p.i3 + p.i4z, p.m2, p.i2, p.m4, p.i4x, p.i4y - p.i4z],
@@ -772,7 +766,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -803,7 +797,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 with the structured form).
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -831,7 +825,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 1 additions, 7 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the structured form (11 with the expanded form).
 #[inline]
-pub fn contribution_coupler<T: crate::Real>(
+pub fn contribution_coupler<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -861,7 +855,7 @@ pub fn contribution_coupler<T: crate::Real>(
 ///
 /// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 with the structured form).
 #[inline]
-pub fn contribution_leg<T: crate::Real>(
+pub fn contribution_leg<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -917,7 +911,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -1007,10 +1001,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("mass_matrix", 16, 1),
-    ("bias", 15, 1),
     ("gravity", 23, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 60, 4),
+    ("bias", 15, 1),
     ("mass_matrix_bias_gravity", 48, 4),
     ("mass_matrix_and_rhs", 52, 4),
     ("coupling_matrix", 21, 4),
@@ -1018,7 +1012,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("potential_energy", 22, 4),
     ("linearisation_terms", 70, 4),
     ("regressor", 49, 4),
-    ("base_regressor", 46, 4),
+    ("base_regressor", 49, 4),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

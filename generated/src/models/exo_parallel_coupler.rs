@@ -54,7 +54,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m1: T::lit(self.m1),
             i1: T::lit(self.i1),
@@ -68,6 +68,26 @@ impl Params<f64> {
             i4y: T::lit(self.i4y),
             i4z: T::lit(self.i4z),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m1: f(self.m1),
+            i1: f(self.i1),
+            m3: f(self.m3),
+            i3: f(self.i3),
+            l1: f(self.l1),
+            m2: f(self.m2),
+            m4: f(self.m4),
+            l4: f(self.l4),
+            i4x: f(self.i4x),
+            i4y: f(self.i4y),
+            i4z: f(self.i4z),
+            g: f(self.g),
         }
     }
 }
@@ -126,7 +146,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -150,34 +170,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t0 = s_q4 * c_q4;
-    let t1 = p.m4 * (p.l4 * p.l4);
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                T::lit(2.0) * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
-                t0 * (dq1 * dq1) * (t1 + p.i4z - p.i4y),
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 3 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (16 operations). Built from the expanded form (20 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -202,7 +199,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -217,7 +214,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -261,11 +258,34 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let [[_, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = s_q4 * c_q4;
+    let t1 = p.m4 * (p.l4 * p.l4);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(2.0) * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                t0 * (dq1 * dq1) * (t1 + p.i4z - p.i4y),
+            ],
+        ]),
+    )
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 with the structured form).
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -313,7 +333,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 13 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (41 operations). Built from the expanded form (170 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -372,7 +392,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 17 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built from the expanded M, h, g form (46 with the expanded form, 183 with the structured form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -428,7 +448,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 0 additions, 13 multiplications, 0 divisions, 2 sin_cos calls (15 operations). Built from the expanded form (21 with the structured form).
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -463,7 +483,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 with the structured form).
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -490,7 +510,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 3 additions, 7 multiplications, 0 divisions, 2 sin_cos calls (12 operations). Built from the expanded form (16 with the structured form).
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -508,7 +528,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (501 with the structured form).
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -607,7 +627,7 @@ pub const THETA: [&str; NTHETA] = [
     "i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -619,7 +639,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 8 additions, 31 multiplications, 0 divisions, 2 sin_cos calls (41 operations). Built from the expanded form (137 with the structured form).
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -666,45 +686,23 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations). Built from the expanded form (126 with the structured form).
+/// Cost: 8 additions, 31 multiplications, 0 divisions, 2 sin_cos calls (41 operations). Built on `regressor` (35 with the expanded form, 126 with the structured form).
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let [[q1, q4]] = q.data.0;
-    let [[dq1, dq4]] = qd.data.0;
-    let [[ddq1, ddq4]] = qdd.data.0;
-    let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
-    let t0 = s_q4 * c_q4;
-    let t1 = dq1 * dq1;
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero],
-            [ddq1, zero],
-            [
-                c_q4 * p.l4
-                    * fma(
-                        -T::lit(2.0),
-                        s_q4 * dq1 * dq4 * p.l4,
-                        fma(c_q4 * ddq1, p.l4, s_q1 * p.g),
-                    ),
-                p.l4 * fma(t0 * p.l4, t1, fma(s_q4 * c_q1, p.g, ddq4 * p.l4)),
-            ],
-            [zero, ddq4],
-            [fma(-c_q4 * c_q4, ddq1, fma(T::lit(2.0), t0 * dq1 * dq4, ddq1)), -(t0 * t1)],
-        ]),
-    )
+    let t0 = regressor(p, q, qd, qdd);
+    let [t1, t2, _, _, _, t6, t7, t8, _] = t0.data.0;
+    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t6, t7, t8]))
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
 /// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     let fma = T::fmuladd;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -721,7 +719,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
-pub fn contribution_link1<T: crate::Real>(
+pub fn contribution_link1<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -752,7 +750,7 @@ pub fn contribution_link1<T: crate::Real>(
 ///
 /// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 with the structured form).
 #[inline]
-pub fn contribution_link3<T: crate::Real>(
+pub fn contribution_link3<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -776,7 +774,7 @@ pub fn contribution_link3<T: crate::Real>(
 ///
 /// Cost: 0 additions, 4 multiplications, 0 divisions, 1 sin_cos calls (5 operations). Built from the expanded form (5 with the structured form).
 #[inline]
-pub fn contribution_coupler<T: crate::Real>(
+pub fn contribution_coupler<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -797,7 +795,7 @@ pub fn contribution_coupler<T: crate::Real>(
 ///
 /// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 with the structured form).
 #[inline]
-pub fn contribution_leg<T: crate::Real>(
+pub fn contribution_leg<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -851,7 +849,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -914,10 +912,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 16, 1),
-    ("bias", 15, 1),
     ("gravity", 16, 2),
     ("input_matrix", 0, 0),
     ("generalized_forces", 49, 2),
+    ("bias", 15, 1),
     ("inverse_dynamics", 49, 2),
     ("mass_matrix_bias_gravity", 41, 2),
     ("mass_matrix_and_rhs", 45, 2),
@@ -926,7 +924,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("potential_energy", 12, 2),
     ("linearisation_terms", 63, 2),
     ("regressor", 41, 2),
-    ("base_regressor", 35, 2),
+    ("base_regressor", 41, 2),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

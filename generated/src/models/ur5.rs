@@ -174,7 +174,7 @@ pub struct Params<T = f64> {
 }
 impl Params<f64> {
     /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
-    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+    pub fn cast<T: crate::Number>(&self) -> Params<T> {
         Params {
             m_shoulder_link: T::lit(self.m_shoulder_link),
             ixx_shoulder_link: T::lit(self.ixx_shoulder_link),
@@ -233,6 +233,71 @@ impl Params<f64> {
             iyz_tool: T::lit(self.iyz_tool),
             izz_tool: T::lit(self.izz_tool),
             g: T::lit(self.g),
+        }
+    }
+}
+impl<T: Copy> Params<T> {
+    /// The same parameters with `f` applied to each, e.g. `p.map(generated::Dual::constant)` to evaluate
+    /// a function in dual numbers.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> Params<U> {
+        Params {
+            m_shoulder_link: f(self.m_shoulder_link),
+            ixx_shoulder_link: f(self.ixx_shoulder_link),
+            ixy_shoulder_link: f(self.ixy_shoulder_link),
+            ixz_shoulder_link: f(self.ixz_shoulder_link),
+            iyy_shoulder_link: f(self.iyy_shoulder_link),
+            iyz_shoulder_link: f(self.iyz_shoulder_link),
+            izz_shoulder_link: f(self.izz_shoulder_link),
+            m_upper_arm_link: f(self.m_upper_arm_link),
+            ixx_upper_arm_link: f(self.ixx_upper_arm_link),
+            ixy_upper_arm_link: f(self.ixy_upper_arm_link),
+            ixz_upper_arm_link: f(self.ixz_upper_arm_link),
+            iyy_upper_arm_link: f(self.iyy_upper_arm_link),
+            iyz_upper_arm_link: f(self.iyz_upper_arm_link),
+            izz_upper_arm_link: f(self.izz_upper_arm_link),
+            m_forearm_link: f(self.m_forearm_link),
+            ixx_forearm_link: f(self.ixx_forearm_link),
+            ixy_forearm_link: f(self.ixy_forearm_link),
+            ixz_forearm_link: f(self.ixz_forearm_link),
+            iyy_forearm_link: f(self.iyy_forearm_link),
+            iyz_forearm_link: f(self.iyz_forearm_link),
+            izz_forearm_link: f(self.izz_forearm_link),
+            m_wrist_1_link: f(self.m_wrist_1_link),
+            ixx_wrist_1_link: f(self.ixx_wrist_1_link),
+            ixy_wrist_1_link: f(self.ixy_wrist_1_link),
+            ixz_wrist_1_link: f(self.ixz_wrist_1_link),
+            iyy_wrist_1_link: f(self.iyy_wrist_1_link),
+            iyz_wrist_1_link: f(self.iyz_wrist_1_link),
+            izz_wrist_1_link: f(self.izz_wrist_1_link),
+            m_wrist_2_link: f(self.m_wrist_2_link),
+            ixx_wrist_2_link: f(self.ixx_wrist_2_link),
+            ixy_wrist_2_link: f(self.ixy_wrist_2_link),
+            ixz_wrist_2_link: f(self.ixz_wrist_2_link),
+            iyy_wrist_2_link: f(self.iyy_wrist_2_link),
+            iyz_wrist_2_link: f(self.iyz_wrist_2_link),
+            izz_wrist_2_link: f(self.izz_wrist_2_link),
+            m_wrist_3_link: f(self.m_wrist_3_link),
+            ixx_wrist_3_link: f(self.ixx_wrist_3_link),
+            ixy_wrist_3_link: f(self.ixy_wrist_3_link),
+            ixz_wrist_3_link: f(self.ixz_wrist_3_link),
+            iyy_wrist_3_link: f(self.iyy_wrist_3_link),
+            iyz_wrist_3_link: f(self.iyz_wrist_3_link),
+            izz_wrist_3_link: f(self.izz_wrist_3_link),
+            m_ft_sensor: f(self.m_ft_sensor),
+            ixx_ft_sensor: f(self.ixx_ft_sensor),
+            ixy_ft_sensor: f(self.ixy_ft_sensor),
+            ixz_ft_sensor: f(self.ixz_ft_sensor),
+            iyy_ft_sensor: f(self.iyy_ft_sensor),
+            iyz_ft_sensor: f(self.iyz_ft_sensor),
+            izz_ft_sensor: f(self.izz_ft_sensor),
+            m_tool: f(self.m_tool),
+            ixx_tool: f(self.ixx_tool),
+            ixy_tool: f(self.ixy_tool),
+            ixz_tool: f(self.ixz_tool),
+            iyy_tool: f(self.iyy_tool),
+            iyz_tool: f(self.iyz_tool),
+            izz_tool: f(self.izz_tool),
+            g: f(self.g),
         }
     }
 }
@@ -302,7 +367,7 @@ pub const PARAMETER_SETS: [(&str, Params); 1] = [("urdf", URDF)];
 ///
 /// Cost: 239 additions, 242 multiplications, 0 divisions, 5 sin_cos calls (486 operations). Built from the recursive form (1496 with the structured form).
 #[inline]
-pub fn mass_matrix<T: crate::Real>(
+pub fn mass_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
@@ -614,438 +679,11 @@ pub fn mass_matrix<T: crate::Real>(
         ]),
     )
 }
-/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
-///
-/// Cost: 344 additions, 459 multiplications, 0 divisions, 5 sin_cos calls (808 operations). Built from the recursive form (1959 with the structured form).
-#[inline]
-pub fn bias<T: crate::Real>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-) -> nalgebra::SVector<T, DOF> {
-    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
-    wrist_3_joint]] = q.data.0;
-    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
-    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let fma = T::fmuladd;
-    let (
-        [s_shoulder_lift_joint,
-        s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
-        ],
-        [c_shoulder_lift_joint,
-        c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
-        ],
-    ) = crate::sin_cos_array([
-        shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint,
-    ]);
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
-    let t2 = dshoulder_lift_joint * t1;
-    let t3 = dshoulder_lift_joint * t0;
-    let t4 = fma(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
-    let t5 = t1 * t1;
-    let t6 = t0 * t1;
-    let t7 = fma(
-        -dshoulder_lift_joint, p.ixz_upper_arm_link,
-        fma(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
-    );
-    let t8 = fma(
-        -dshoulder_lift_joint, p.ixy_upper_arm_link,
-        fma(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
-    );
-    let t9 = fma(
-        dshoulder_lift_joint, p.ixx_upper_arm_link,
-        -fma(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
-    );
-    let t10 = fma(s_elbow_joint, t1, c_elbow_joint * t0);
-    let t11 = fma(-s_elbow_joint, t0, c_elbow_joint * t1);
-    let t12 = dshoulder_lift_joint + delbow_joint;
-    let t13 = fma(
-        T::lit(0.425),
-        dshoulder_lift_joint * dshoulder_lift_joint,
-        T::lit(0.425) * t5,
-    );
-    let t14 = (-T::lit(0.425)) * t3;
-    let t15 = fma(-T::lit(0.0265), t10, (-T::lit(0.24225)) * t12);
-    let t16 = t11 * t11;
-    let t17 = t10 * t11;
-    let t18 = fma(
-        -p.ixz_forearm_link, t12,
-        fma(p.iyz_forearm_link, t11, p.izz_forearm_link * t10),
-    );
-    let t19 = fma(
-        -p.ixy_forearm_link, t12,
-        fma(p.iyy_forearm_link, t11, p.iyz_forearm_link * t10),
-    );
-    let t20 = fma(
-        p.ixx_forearm_link, t12,
-        -fma(p.ixy_forearm_link, t11, p.ixz_forearm_link * t10),
-    );
-    let t21 = fma(s_wrist_1_joint, t11, c_wrist_1_joint * t10);
-    let t22 = fma(-s_wrist_1_joint, t10, c_wrist_1_joint * t11);
-    let t23 = dwrist_1_joint + t12;
-    let t24 = fma(T::lit(0.01634), t23, T::lit(0.10735) * t22);
-    let t25 = t21 * t23;
-    let t26 = t21 * t21;
-    let t27 = fma(
-        p.ixy_wrist_1_link, t23,
-        fma(-p.ixz_wrist_1_link, t22, p.ixx_wrist_1_link * t21),
-    );
-    let t28 = fma(
-        -p.iyz_wrist_1_link, t23,
-        fma(-p.ixz_wrist_1_link, t21, p.izz_wrist_1_link * t22),
-    );
-    let t29 = fma(
-        p.iyy_wrist_1_link, t23,
-        fma(-p.iyz_wrist_1_link, t22, p.ixy_wrist_1_link * t21),
-    );
-    let t30 = fma(s_wrist_2_joint, t23, c_wrist_2_joint * t21);
-    let t31 = fma(-s_wrist_2_joint, t21, c_wrist_2_joint * t23);
-    let t32 = dwrist_2_joint - t22;
-    let t33 = fma(-T::lit(0.01634), t32, T::lit(0.09285) * t31);
-    let t34 = t30 * t32;
-    let t35 = t30 * t30;
-    let t36 = fma(
-        -p.ixy_wrist_2_link, t32,
-        fma(p.ixz_wrist_2_link, t31, p.ixx_wrist_2_link * t30),
-    );
-    let t37 = fma(
-        -p.iyz_wrist_2_link, t32,
-        fma(p.izz_wrist_2_link, t31, p.ixz_wrist_2_link * t30),
-    );
-    let t38 = fma(
-        p.iyy_wrist_2_link, t32,
-        -fma(p.iyz_wrist_2_link, t31, p.ixy_wrist_2_link * t30),
-    );
-    let t39 = fma(-s_wrist_3_joint, t32, c_wrist_3_joint * t30);
-    let t40 = fma(c_wrist_3_joint, t32, s_wrist_3_joint * t30);
-    let t41 = dwrist_3_joint + t31;
-    let t42 = t39 * t41;
-    let t43 = t40 * t41;
-    let t44 = t39 * t39;
-    let t45 = t40 * t40;
-    let t46 = fma(
-        p.ixz_wrist_3_link, t41,
-        fma(-p.ixy_wrist_3_link, t40, p.ixx_wrist_3_link * t39),
-    );
-    let t47 = fma(
-        p.iyz_wrist_3_link, t41,
-        fma(-p.iyy_wrist_3_link, t40, p.ixy_wrist_3_link * t39),
-    );
-    let t48 = fma(
-        p.izz_wrist_3_link, t41,
-        fma(-p.iyz_wrist_3_link, t40, p.ixz_wrist_3_link * t39),
-    );
-    let t49 = fma(
-        p.ixz_ft_sensor, t41,
-        fma(-p.ixy_ft_sensor, t40, p.ixx_ft_sensor * t39),
-    );
-    let t50 = fma(
-        p.iyz_ft_sensor, t41,
-        fma(-p.iyy_ft_sensor, t40, p.ixy_ft_sensor * t39),
-    );
-    let t51 = fma(
-        p.izz_ft_sensor, t41,
-        fma(-p.iyz_ft_sensor, t40, p.ixz_ft_sensor * t39),
-    );
-    let t52 = fma(-T::lit(0.7071067811865476), t40, T::lit(0.7071067811865476) * t39);
-    let t53 = fma(T::lit(0.7071067811865476), t40, T::lit(0.7071067811865476) * t39);
-    let t54 = fma(T::lit(0.003), t41, (-T::lit(0.06)) * t53);
-    let t55 = fma(-T::lit(0.06), t52, T::lit(0.004) * t41);
-    let t56 = fma(T::lit(0.004), t53, (-T::lit(0.003)) * t52);
-    let t57 = fma(p.ixz_tool, t41, fma(-p.ixy_tool, t53, p.ixx_tool * t52));
-    let t58 = fma(p.iyz_tool, t41, fma(-p.iyy_tool, t53, p.ixy_tool * t52));
-    let t59 = fma(p.izz_tool, t41, fma(-p.iyz_tool, t53, p.ixz_tool * t52));
-    let t60 = p.m_upper_arm_link
-        * fma(-T::lit(0.11336), t2, fma(-T::lit(0.2125), t6, T::lit(0.11336) * t2));
-    let t61 = fma(delbow_joint, t11, fma(-s_elbow_joint, t3, c_elbow_joint * t2));
-    let t62 = fma(delbow_joint, t10, fma(c_elbow_joint, t3, s_elbow_joint * t2));
-    let t63 = t14 + t14;
-    let t64 = fma(-T::lit(0.425), s_elbow_joint * t6, c_elbow_joint * t13);
-    let t65 = fma(-s_elbow_joint, t13, (-T::lit(0.425)) * (c_elbow_joint * t6));
-    let t66 = p.m_forearm_link
-        * (fma(-t12, t15, T::lit(0.24225) * t16) + fma(-T::lit(0.0265), t62, t64));
-    let t67 = p.m_forearm_link
-        * (fma(-T::lit(0.24225), t17, T::lit(0.0265) * (t11 * t12))
-            + fma(-T::lit(0.0265), t61, t65));
-    let t68 = p.m_forearm_link
-        * (fma(-T::lit(0.0265), t16, t10 * t15) + fma(-T::lit(0.24225), t62, t63));
-    let t69 = fma(
-        dwrist_1_joint, t22,
-        fma(-s_wrist_1_joint, t62, c_wrist_1_joint * t61),
-    );
-    let t70 = fma(dwrist_1_joint, t21, fma(c_wrist_1_joint, t62, s_wrist_1_joint * t61));
-    let t71 = fma(T::lit(0.39225), t12 * t12, T::lit(0.39225) * t16) + t64;
-    let t72 = fma(-T::lit(0.39225), t17, t65);
-    let t73 = fma(-T::lit(0.39225), t10 * t12, fma(-T::lit(0.39225), t62, t63));
-    let t74 = fma(s_wrist_1_joint, t72, c_wrist_1_joint * t71);
-    let t75 = fma(-s_wrist_1_joint, t71, c_wrist_1_joint * t72);
-    let t76 = p.m_wrist_1_link
-        * (fma(T::lit(0.10735), t25, (-T::lit(0.01634)) * (t21 * t22))
-            + fma(-T::lit(0.10735), t70, t74));
-    let t77 = p.m_wrist_1_link
-        * (fma(T::lit(0.01634), t26, t23 * t24) + fma(-T::lit(0.10735), t69, t75));
-    let t78 = p.m_wrist_1_link
-        * (fma(-t22, t24, (-T::lit(0.10735)) * t26) + fma(-T::lit(0.01634), t69, t73));
-    let t79 = fma(c_wrist_2_joint, t69, dwrist_2_joint * t31);
-    let t80 = fma(s_wrist_2_joint, t69, dwrist_2_joint * t30);
-    let t81 = fma(T::lit(0.10915), t25, fma(-T::lit(0.10915), t70, t74));
-    let t82 = fma(T::lit(0.10915), t22 * t23, fma(-T::lit(0.10915), t69, t75));
-    let t83 = fma(-T::lit(0.10915), t22 * t22, (-T::lit(0.10915)) * t26) + t73;
-    let t84 = fma(s_wrist_2_joint, t83, c_wrist_2_joint * t81);
-    let t85 = fma(-s_wrist_2_joint, t81, c_wrist_2_joint * t83);
-    let t86 = p.m_wrist_2_link
-        * (fma(T::lit(0.09285), t34, T::lit(0.01634) * (t30 * t31))
-            + (t84 + fma(-T::lit(0.01634), t70, (-T::lit(0.09285)) * t80)));
-    let t87 = p.m_wrist_2_link
-        * (fma(-T::lit(0.01634), t35, t32 * t33) + fma(-T::lit(0.09285), t79, t85));
-    let t88 = p.m_wrist_2_link
-        * (fma(-t31, t33, (-T::lit(0.09285)) * t35) + fma(T::lit(0.01634), t79, -t82));
-    let t89 = fma(
-        -dwrist_3_joint, t40,
-        fma(-s_wrist_3_joint, t70, c_wrist_3_joint * t79),
-    );
-    let t90 = fma(dwrist_3_joint, t39, fma(c_wrist_3_joint, t70, s_wrist_3_joint * t79));
-    let t91 = fma(T::lit(0.09465), t34, fma(-T::lit(0.09465), t80, t84));
-    let t92 = fma(T::lit(0.09465), t31 * t32, fma(-T::lit(0.09465), t79, t85));
-    let t93 = fma(-T::lit(0.09465), t31 * t31, (-T::lit(0.09465)) * t35) - t82;
-    let t94 = fma(-s_wrist_3_joint, t93, c_wrist_3_joint * t91);
-    let t95 = fma(c_wrist_3_joint, t93, s_wrist_3_joint * t91);
-    let t96 = p.m_wrist_3_link
-        * fma(T::lit(0.081141), t42, fma(-T::lit(0.081141), t90, t94));
-    let t97 = p.m_wrist_3_link
-        * fma(-T::lit(0.081141), t43, fma(-T::lit(0.081141), t89, -t95));
-    let t98 = fma(T::lit(0.0823), t42, fma(-T::lit(0.0823), t90, t94));
-    let t99 = fma(-T::lit(0.0823), t43, fma(-T::lit(0.0823), t89, -t95));
-    let t100 = fma(-T::lit(0.0823), t45, (-T::lit(0.0823)) * t44) + t92;
-    let t101 = p.m_ft_sensor * fma(T::lit(0.017), t42, fma(-T::lit(0.017), t90, t98));
-    let t102 = p.m_ft_sensor * fma(-T::lit(0.017), t43, fma(-T::lit(0.017), t89, t99));
-    let t103 = fma(-T::lit(0.7071067811865476), t90, T::lit(0.7071067811865476) * t89);
-    let t104 = fma(T::lit(0.7071067811865476), t90, T::lit(0.7071067811865476) * t89);
-    let t105 = fma(T::lit(0.0375), t42, fma(-T::lit(0.0375), t90, t98));
-    let t106 = fma(-T::lit(0.0375), t43, fma(-T::lit(0.0375), t89, t99));
-    let t107 = p.m_tool
-        * (fma(T::lit(0.7071067811865476), t106, T::lit(0.7071067811865476) * t105)
-            + fma(-T::lit(0.003), t80, (-T::lit(0.06)) * t104)
-            - fma(t41, t55, t53 * t56));
-    let t108 = p.m_tool
-        * (fma(-t52, t56, t41 * t54)
-            + (fma(-T::lit(0.7071067811865476), t105, T::lit(0.7071067811865476) * t106)
-                + fma(-T::lit(0.06), t103, (-T::lit(0.004)) * t80)));
-    let t109 = p.m_tool
-        * (fma(t53, t54, t52 * t55)
-            + (fma(-T::lit(0.0375), t45, (-T::lit(0.0375)) * t44) + t100
-                + fma(T::lit(0.004), t104, (-T::lit(0.003)) * t103)));
-    let t110 = fma(-T::lit(0.06), t108, (-T::lit(0.003)) * t109)
-        + (fma(-p.ixz_tool, t80, fma(-p.ixy_tool, t104, p.ixx_tool * t103))
-            - fma(t41, t58, t53 * t59));
-    let t111 = fma(-T::lit(0.004), t109, T::lit(0.06) * t107)
-        + (fma(-t52, t59, t41 * t57)
-            + fma(-p.iyz_tool, t80, fma(-p.iyy_tool, t104, p.ixy_tool * t103)));
-    let t112 = fma(-T::lit(0.7071067811865476), t108, T::lit(0.7071067811865476) * t107);
-    let t113 = fma(T::lit(0.7071067811865476), t108, T::lit(0.7071067811865476) * t107);
-    let t114 = t101 + t112;
-    let t115 = t102 + t113;
-    let t116 = t96 + t114;
-    let t117 = t97 + t115;
-    let t118 = fma(
-        p.m_wrist_3_link,
-        fma(-T::lit(0.081141), t45, (-T::lit(0.081141)) * t44) + t92,
-        fma(p.m_ft_sensor, fma(-T::lit(0.017), t45, (-T::lit(0.017)) * t44) + t100, t109),
-    );
-    let t119 = fma(
-        -T::lit(0.081141), t97,
-        fma(
-            -p.ixz_wrist_3_link, t80,
-            fma(-p.ixy_wrist_3_link, t90, p.ixx_wrist_3_link * t89),
-        ) - fma(t41, t47, t40 * t48),
-    )
-        + fma(
-            -T::lit(0.0823), t115,
-            fma(
-                -T::lit(0.017), t102,
-                fma(
-                    -p.ixz_ft_sensor, t80,
-                    fma(-p.ixy_ft_sensor, t90, p.ixx_ft_sensor * t89),
-                ) - fma(t41, t50, t40 * t51),
-            )
-                + fma(
-                    -T::lit(0.0375), t113,
-                    fma(
-                        -T::lit(0.7071067811865476),
-                        t111,
-                        T::lit(0.7071067811865476) * t110,
-                    ),
-                ),
-        );
-    let t120 = fma(
-        T::lit(0.081141), t96,
-        fma(-t39, t48, t41 * t46)
-            + fma(
-                -p.iyz_wrist_3_link, t80,
-                fma(-p.iyy_wrist_3_link, t90, p.ixy_wrist_3_link * t89),
-            ),
-    )
-        + fma(
-            T::lit(0.0823), t114,
-            fma(
-                T::lit(0.017), t101,
-                fma(-t39, t51, t41 * t49)
-                    + fma(
-                        -p.iyz_ft_sensor, t80,
-                        fma(-p.iyy_ft_sensor, t90, p.ixy_ft_sensor * t89),
-                    ),
-            )
-                + fma(
-                    T::lit(0.0375), t112,
-                    fma(
-                        T::lit(0.7071067811865476),
-                        t111,
-                        T::lit(0.7071067811865476) * t110,
-                    ),
-                ),
-        );
-    let t121 = fma(t40, t46, t39 * t47)
-        + fma(
-            -p.izz_wrist_3_link, t80,
-            fma(-p.iyz_wrist_3_link, t90, p.ixz_wrist_3_link * t89),
-        )
-        + (fma(t40, t49, t39 * t50)
-            + fma(
-                -p.izz_ft_sensor, t80,
-                fma(-p.iyz_ft_sensor, t90, p.ixz_ft_sensor * t89),
-            )
-            + (fma(T::lit(0.003), t107, T::lit(0.004) * t108)
-                + (fma(t53, t57, t52 * t58)
-                    + fma(
-                        -p.izz_tool, t80,
-                        fma(-p.iyz_tool, t104, p.ixz_tool * t103),
-                    ))));
-    let t122 = fma(-s_wrist_3_joint, t117, c_wrist_3_joint * t116);
-    let t123 = t86 + t122;
-    let t124 = t87 + t118;
-    let t125 = t88 - fma(c_wrist_3_joint, t117, s_wrist_3_joint * t116);
-    let t126 = fma(-T::lit(0.09285), t87, T::lit(0.01634) * t88)
-        + (fma(-t32, t37, t31 * t38)
-            + fma(
-                -p.ixy_wrist_2_link, t70,
-                fma(-p.ixz_wrist_2_link, t80, p.ixx_wrist_2_link * t79),
-            ))
-        + fma(
-            -T::lit(0.09465), t118,
-            fma(-s_wrist_3_joint, t120, c_wrist_3_joint * t119),
-        );
-    let t127 = fma(
-        T::lit(0.09285), t86,
-        fma(-t30, t38, t32 * t36)
-            + fma(
-                -p.iyz_wrist_2_link, t70,
-                fma(-p.izz_wrist_2_link, t80, p.ixz_wrist_2_link * t79),
-            ),
-    ) + fma(T::lit(0.09465), t122, t121);
-    let t128 = fma(
-        -T::lit(0.01634), t86,
-        fma(-t31, t36, t30 * t37)
-            + fma(
-                p.iyy_wrist_2_link, t70,
-                fma(-p.ixy_wrist_2_link, t79, p.iyz_wrist_2_link * t80),
-            ),
-    ) - fma(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
-    let t129 = fma(-s_wrist_2_joint, t124, c_wrist_2_joint * t123);
-    let t130 = t76 + t129;
-    let t131 = t77 - t125;
-    let t132 = t78 + fma(c_wrist_2_joint, t124, s_wrist_2_joint * t123);
-    let t133 = fma(-T::lit(0.10735), t77, (-T::lit(0.01634)) * t78)
-        + (fma(-t23, t28, t22 * t29)
-            + fma(p.ixz_wrist_1_link, t70, p.ixx_wrist_1_link * t69))
-        + fma(
-            T::lit(0.10915), t125,
-            fma(-s_wrist_2_joint, t127, c_wrist_2_joint * t126),
-        );
-    let t134 = fma(
-        T::lit(0.10735), t76,
-        fma(-t21, t29, t23 * t27)
-            - fma(p.izz_wrist_1_link, t70, p.ixz_wrist_1_link * t69),
-    ) + fma(T::lit(0.10915), t129, -t128);
-    let t135 = fma(
-        T::lit(0.01634), t76,
-        fma(-t22, t27, t21 * t28)
-            + fma(p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
-    ) + fma(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
-    let t136 = fma(c_wrist_1_joint, t131, s_wrist_1_joint * t130);
-    let t137 = fma(
-        -T::lit(0.0265), t67,
-        fma(-t12, t19, t11 * t20)
-            + fma(-p.iyz_forearm_link, t62, p.izz_forearm_link * t61),
-    ) + fma(-s_wrist_1_joint, t134, c_wrist_1_joint * t133);
-    let t138 = fma(T::lit(0.24225), t68, T::lit(0.0265) * t66)
-        + (fma(-t10, t20, t12 * t18)
-            + fma(-p.iyy_forearm_link, t62, p.iyz_forearm_link * t61))
-        + fma(T::lit(0.39225), t132, fma(c_wrist_1_joint, t134, s_wrist_1_joint * t133));
-    let t139 = fma(
-        -T::lit(0.24225), t67,
-        fma(-t11, t18, t10 * t19)
-            + fma(-p.ixz_forearm_link, t61, p.ixy_forearm_link * t62),
-    ) + fma(-T::lit(0.39225), t136, t135);
-    nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([
-            [
-                fma(
-                    c_shoulder_lift_joint,
-                    fma(
-                        T::lit(0.2125),
-                        p.m_upper_arm_link
-                            * fma(
-                                -T::lit(0.2125), t3,
-                                fma(-T::lit(0.11336), t5, t0 * t4),
-                            ),
-                        T::lit(0.11336)
-                            * (p.m_upper_arm_link
-                                * fma(
-                                    -T::lit(0.11336), t3,
-                                    fma(-dshoulder_lift_joint, t4, T::lit(0.2125) * t5),
-                                )),
-                    )
-                        + (fma(-t0, t9, dshoulder_lift_joint * t7)
-                            + fma(-p.iyy_upper_arm_link, t3, p.iyz_upper_arm_link * t2))
-                        + fma(
-                            T::lit(0.425),
-                            t68 + t132,
-                            fma(c_elbow_joint, t138, s_elbow_joint * t137),
-                        ),
-                    s_shoulder_lift_joint
-                        * (fma(
-                            -T::lit(0.11336), t60,
-                            fma(-dshoulder_lift_joint, t8, t1 * t9)
-                                + fma(-p.iyz_upper_arm_link, t3, p.izz_upper_arm_link * t2),
-                        ) + fma(-s_elbow_joint, t138, c_elbow_joint * t137)),
-                ),
-                fma(
-                    -T::lit(0.2125), t60,
-                    fma(-t1, t7, t0 * t8)
-                        + fma(-p.ixz_upper_arm_link, t2, p.ixy_upper_arm_link * t3),
-                )
-                    + fma(
-                        -T::lit(0.425),
-                        fma(
-                            c_elbow_joint,
-                            t67 + t136,
-                            s_elbow_joint
-                                * (t66
-                                    + fma(-s_wrist_1_joint, t131, c_wrist_1_joint * t130)),
-                        ),
-                        t139,
-                    ),
-                t139, t135, t128, t121,
-            ],
-        ]),
-    )
-}
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
 /// Cost: 37 additions, 59 multiplications, 0 divisions, 5 sin_cos calls (101 operations). Built from the recursive form (160 with the structured form).
 #[inline]
-pub fn gravity<T: crate::Real>(
+pub fn gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
@@ -1137,7 +775,7 @@ pub fn gravity<T: crate::Real>(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form (0 with the recursive form).
 #[inline]
-pub fn input_matrix<T: crate::Real>(
+pub fn input_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, NU> {
@@ -1159,7 +797,7 @@ pub fn input_matrix<T: crate::Real>(
 ///
 /// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2065 with the structured form).
 #[inline]
-pub fn generalized_forces<T: crate::Real>(
+pub fn generalized_forces<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -1605,11 +1243,25 @@ pub fn generalized_forces<T: crate::Real>(
         ]),
     )
 }
+/// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
+///
+/// Cost: 415 additions, 541 multiplications, 0 divisions, 10 sin_cos calls (966 operations). Built on `generalized_forces` and `gravity` (1959 with the structured form, 808 with the recursive form).
+#[inline]
+pub fn bias<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
+    let t0 = nalgebra::SVector::from_element(T::lit(0.0));
+    let t1 = generalized_forces(p, q, qd, &t0);
+    let t2 = gravity(p, q);
+    t1.zip_map(&t2, |t3, t4| t3 - t4)
+}
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
 /// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2065 with the structured form).
 #[inline]
-pub fn inverse_dynamics<T: crate::Real>(
+pub fn inverse_dynamics<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2059,7 +1711,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 ///
 /// Cost: 594 additions, 727 multiplications, 0 divisions, 5 sin_cos calls (1326 operations). Built from the recursive form (2995 with the structured form).
 #[inline]
-pub fn mass_matrix_bias_gravity<T: crate::Real>(
+pub fn mass_matrix_bias_gravity<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -2922,7 +2574,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ///
 /// Cost: 593 additions, 702 multiplications, 0 divisions, 5 sin_cos calls (1300 operations). Built from the recursive form (2967 with the structured form).
 #[inline]
-pub fn mass_matrix_and_rhs<T: crate::Real>(
+pub fn mass_matrix_and_rhs<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -3762,7 +3414,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 ///
 /// Cost: 221 additions, 297 multiplications, 0 divisions, 6 sin_cos calls (524 operations). Built from the structured form.
 #[inline]
-pub fn coupling_matrix<T: crate::Real>(
+pub fn coupling_matrix<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
@@ -4140,7 +3792,7 @@ pub fn coupling_matrix<T: crate::Real>(
 ///
 /// Cost: 270 additions, 424 multiplications, 0 divisions, 6 sin_cos calls (700 operations). Built from the structured form.
 #[inline]
-pub fn kinetic_energy<T: crate::Real>(
+pub fn kinetic_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -4519,7 +4171,7 @@ pub fn kinetic_energy<T: crate::Real>(
 ///
 /// Cost: 30 additions, 49 multiplications, 0 divisions, 5 sin_cos calls (84 operations). Built from the structured form.
 #[inline]
-pub fn potential_energy<T: crate::Real>(
+pub fn potential_energy<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
@@ -4607,7 +4259,7 @@ pub fn potential_energy<T: crate::Real>(
 ///
 /// Cost: 2853 additions, 3121 multiplications, 0 divisions, 5 sin_cos calls (5979 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_terms<T: crate::Real>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -8261,7 +7913,7 @@ pub const THETA: [&str; NTHETA] = [
     "izz_tool",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+pub fn theta<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -8288,7 +7940,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 ///
 /// Cost: 547 additions, 843 multiplications, 0 divisions, 5 sin_cos calls (1395 operations). Built from the recursive form.
 #[inline]
-pub fn regressor<T: crate::Real>(
+pub fn regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -9363,7 +9015,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ///
 /// Cost: 411 additions, 627 multiplications, 0 divisions, 5 sin_cos calls (1043 operations). Built from the recursive form.
 #[inline]
-pub fn base_regressor<T: crate::Real>(
+pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -10149,7 +9801,7 @@ pub fn base_regressor<T: crate::Real>(
 ///
 /// Cost: 87 additions, 90 multiplications, 0 divisions, 0 sin_cos calls (177 operations). Built from the expanded form.
 #[inline]
-pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+pub fn base_parameters<T: crate::Number>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     let fma = T::fmuladd;
     let t0 = T::lit(500000000000000.0) * p.ixx_wrist_1_link;
     let t1 = T::lit(500000000000000.0) * p.ixx_wrist_2_link;
@@ -10325,7 +9977,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 ///
 /// Cost: 8 additions, 16 multiplications, 0 divisions, 1 sin_cos calls (25 operations). Built from the structured form.
 #[inline]
-pub fn contribution_shoulder_link<T: crate::Real>(
+pub fn contribution_shoulder_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -10369,7 +10021,7 @@ pub fn contribution_shoulder_link<T: crate::Real>(
 ///
 /// Cost: 68 additions, 108 multiplications, 0 divisions, 2 sin_cos calls (178 operations). Built from the structured form.
 #[inline]
-pub fn contribution_upper_arm_link<T: crate::Real>(
+pub fn contribution_upper_arm_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -10500,7 +10152,7 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
 ///
 /// Cost: 139 additions, 192 multiplications, 0 divisions, 3 sin_cos calls (334 operations). Built from the structured form.
 #[inline]
-pub fn contribution_forearm_link<T: crate::Real>(
+pub fn contribution_forearm_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -10702,7 +10354,7 @@ pub fn contribution_forearm_link<T: crate::Real>(
 ///
 /// Cost: 229 additions, 289 multiplications, 0 divisions, 4 sin_cos calls (522 operations). Built from the structured form.
 #[inline]
-pub fn contribution_wrist_1_link<T: crate::Real>(
+pub fn contribution_wrist_1_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -10971,7 +10623,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
 ///
 /// Cost: 311 additions, 386 multiplications, 0 divisions, 5 sin_cos calls (702 operations). Built from the structured form.
 #[inline]
-pub fn contribution_wrist_2_link<T: crate::Real>(
+pub fn contribution_wrist_2_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -11289,7 +10941,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
 ///
 /// Cost: 402 additions, 496 multiplications, 0 divisions, 6 sin_cos calls (904 operations). Built from the structured form.
 #[inline]
-pub fn contribution_wrist_3_link<T: crate::Real>(
+pub fn contribution_wrist_3_link<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -11754,7 +11406,7 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
 ///
 /// Cost: 418 additions, 507 multiplications, 0 divisions, 6 sin_cos calls (931 operations). Built from the structured form.
 #[inline]
-pub fn contribution_ft_sensor<T: crate::Real>(
+pub fn contribution_ft_sensor<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -12247,7 +11899,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
 ///
 /// Cost: 495 additions, 616 multiplications, 0 divisions, 6 sin_cos calls (1117 operations). Built from the structured form.
 #[inline]
-pub fn contribution_tool<T: crate::Real>(
+pub fn contribution_tool<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
@@ -12802,7 +12454,7 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution<T: crate::Real>(
+pub fn body_contribution<T: crate::Number>(
     body: Body,
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -12934,10 +12586,10 @@ pub fn forward_dynamics<T: crate::Real>(
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 486, 5),
-    ("bias", 808, 5),
     ("gravity", 101, 5),
     ("input_matrix", 0, 0),
     ("generalized_forces", 859, 5),
+    ("bias", 966, 10),
     ("inverse_dynamics", 859, 5),
     ("mass_matrix_bias_gravity", 1326, 5),
     ("mass_matrix_and_rhs", 1300, 5),
