@@ -27,13 +27,23 @@
 //!
 //! Per tick the controller evaluates the model once, at the measured state: one warm-started `solve_closure`
 //! and one `mass_matrix_bias_gravity` (the time printed as model evaluation; the plant's own evaluations are not
-//! counted). The torque is held for the tick (a zero-order hold), and the hold, not the model, limits the
-//! tracking: with the law's torque at the sample held, the matched run's error is about 3e-4 rad and scales
-//! with Δt²; neither the integrator's tolerance (1e-11 or 1e-13 give the same) nor the closure's (|Φ| ≤ 1e-12)
-//! shows in it. [`Controller::torques`] compensates the hold to second order: it holds the mean of the torque
-//! over the coming tick, extrapolated from the last three samples, and evaluates the law at the velocity the
-//! continuous law would have, which differs from the sampled one by a known Δt² term. What remains is the
-//! start-up transient of the fast passive toes (first ~10 ms) and terms of order Δt³.
+//! counted). Only the first tick evaluates it eight times more, to predict the start (below); those count in the
+//! printed mean. The torque is held for the tick (a zero-order hold), and the hold, not the model, limits the
+//! tracking: holding the law's torque at the sample, the matched run's error is 3.0e-4 rad and scales with Δt
+//! (1.5e-4 and 7.5e-5 rad at 0.5 and 0.25 ms); neither the integrator's tolerance (1e-11 or 1e-13 give the same)
+//! nor the closure's (|Φ| ≤ 1e-12) shows in it. [`Controller::torques`] compensates the hold so that the
+//! sampled loop passes through the positions of the continuous law at every sample: it holds a weighted sum of
+//! the law's torques at the last four samples, evaluates the law at the measured velocity shifted by a known Δt²
+//! term, and at the first two ticks, which have no history, uses the law's torques predicted by the model. The
+//! matched run's worst error is then 6.6e-8 rad, at the first sample (t = 1 ms; the price of bringing the
+//! state, which starts on the continuous law's trajectory, onto the sampled one), at most 1.5e-8 rad in the rest
+//! of the start-up, while the passive toes, started at rest, speed up to the motion of the feet, and 6.4e-9 rad
+//! after it; all of it scales with Δt³ (8.5e-9 and 1.1e-9 rad over the whole run at 0.5 and 0.25 ms). Before,
+//! the hold was compensated to second order only: holding the mean over the coming tick of the quadratic
+//! through the last three torques, with the first tick's history extrapolated backwards at constant
+//! acceleration, left 1.5e-6 rad over the whole run (in the first 11 ms) and 8.5e-7 rad after the start-up,
+//! scaling with Δt²; the weights of item 2 of [`Controller::torques`] on three torques and the predicted start
+//! left 3.2e-7 rad (at 39 ms) and 1.1e-7 rad.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -152,21 +162,38 @@ impl Closure {
     }
 }
 
+/// The law evaluated at one state: the torques, the accelerations it asks for (passive joints included) and the
+/// mass matrix there.
+struct Law {
+    tau: SVector<f64, NU>,
+    acc: V,
+    m: SMatrix<f64, DOF, DOF>,
+}
+
 /// The controller of the module doc. Per tick it evaluates the model once, at the measured state: one
-/// warm-started `solve_closure` and one `mass_matrix_bias_gravity`.
+/// warm-started `solve_closure` and one `mass_matrix_bias_gravity` (nine times at the first tick, see
+/// [`Controller::torques`]).
 struct Controller {
     closure: Closure,
     actuated: Vec<(usize, usize)>,
     passive: Vec<usize>,
-    /// The law's torques at the last three samples, newest first, for the hold (see [`Controller::torques`]).
+    /// The law's torques at the last three samples, newest first, for the hold (see [`Controller::torques`]);
+    /// with the one at the sample under way they make four.
     history: [SVector<f64, NU>; 3],
-    /// Whether the history has been primed (at the first tick).
-    primed: bool,
+    /// The number of ticks so far: the first two enter the hold's regime.
+    tick: usize,
+    /// The law's torque at t = 2 Δt, predicted at the first tick.
+    predicted: SVector<f64, NU>,
     /// Whether the law compensates the zero-order hold (see [`Controller::torques`]).
     compensate_hold: bool,
-    /// M⁻¹ B τ̇ at the last sample: the slope of the acceleration that the hold takes away.
+    /// s = M⁻¹ B τ̇ at the coming sample: the slope of the acceleration that the hold takes away.
     slope: V,
-    /// Seconds spent in the generated functions (`solve_closure` and `mass_matrix_bias_gravity`), per tick.
+    /// Seconds spent in the generated functions (`solve_closure` and `mass_matrix_bias_gravity`) in the tick
+    /// under way.
+    spent: f64,
+    /// The number of model evaluations so far.
+    evaluations: usize,
+    /// Seconds spent in the generated functions, per tick.
     model: Vec<f64>,
     /// Seconds spent in the whole law, per tick.
     law: Vec<f64>,
@@ -189,9 +216,12 @@ impl Controller {
             actuated,
             passive,
             history: [SVector::zeros(); 3],
-            primed: false,
+            tick: 0,
+            predicted: SVector::zeros(),
             compensate_hold,
             slope: V::zeros(),
+            spent: 0.0,
+            evaluations: 0,
             model: Vec::new(),
             law: Vec::new(),
         }
@@ -201,58 +231,139 @@ impl Controller {
     ///
     /// The law (a PD on the errors measured at the sample with the reference acceleration as feedforward, and
     /// the partial feedback linearisation) gives the torque τ_k that the continuous law would apply at this
-    /// sample. Holding a torque for Δt = 1 ms has two effects of order Δt², which `compensate_hold` removes:
+    /// sample. With the torque τ̄ held for Δt = 1 ms, the sampled loop departs from the continuous one by δ, with
+    /// δ̈ = M⁻¹ B (τ̄ − τ(t)) within a tick (τ(t) the continuous law's torque). With `compensate_hold`, τ̄ and the
+    /// state at which the law is evaluated are chosen so that δ = 0 at every sample up to terms of order Δt³,
+    /// so the positions pass through those of the continuous law, which tracks the pattern exactly:
     ///
-    /// 1. A tick's velocity change follows the mean of the torque over the tick, not its value at the start.
-    ///    The torque held is the mean over the coming tick of the quadratic through τ at the last three
-    ///    samples, (23 τ_k − 16 τ_{k−1} + 5 τ_{k−2}) / 12 (the Adams–Bashforth weights).
-    /// 2. Within a tick the held torque's accelerations lack the slope s = M⁻¹ B τ̇ of the continuous law's, so
-    ///    the velocity within the tick departs from the continuous law's by −s (t² / 2 − t Δt / 2): the two
-    ///    agree in the mean over the tick only if the sampled velocity is the continuous law's minus
-    ///    s Δt² / 12. Positions then pass through the reference at every sample, and the velocity-dependent
-    ///    forces (the passive joints' damping, Coriolis terms) see the right mean velocity. So the law is
-    ///    evaluated at q̇ + s Δt² / 12 (s from the last sample's M and torques); pulling the measured q̇ to
-    ///    q̇_ref instead holds a position error of about (2/ω) s Δt² / 12 (2e-6 rad here).
+    /// 1. δ̇ cannot vanish at the samples as well: τ̄ is constant where τ(t) has a slope, so within a tick the
+    ///    velocity departs from the continuous law's by a parabola, and the positions agree at both ends of the
+    ///    tick only if the sampled velocity is the continuous law's minus s Δt² / 12, with s = M⁻¹ B τ̇ (the next
+    ///    term is of order Δt⁴). So the law is evaluated at q̇ + s Δt² / 12, with s extrapolated to this sample
+    ///    from the last torques (the cubic through four once there are four) and the last sample's M; pulling
+    ///    the measured q̇ to q̇_ref instead holds a position error of about (2/ω) s Δt² / 12.
+    /// 2. The torque that keeps δ = 0 at the next sample with that offset is not the mean of τ(t) over the tick.
+    ///    Taking M⁻¹ B as constant over a tick, δ = 0 at every sample needs (τ̄_k + τ̄_{k+1}) / 2 = the second
+    ///    difference (E − 2 + E⁻¹) / Δt² of the continuous positions, with the shift E = exp(Δt d/dt), so
+    ///    τ̄ = 2 (E − 1)² / ((E + 1) (Δt d/dt)²) τ = τ + τ̇ Δt / 2 + τ̈ Δt² / 12 + O(Δt⁴). The mean over the
+    ///    tick has τ̈ Δt² / 6 instead and leaves an error of order Δt² (8.5e-7 rad here). There is no Δt³ term,
+    ///    so with τ̇ and τ̈ from the cubic through the last four samples, τ̄ = (25 τ_k − 23 τ_{k−1} +
+    ///    13 τ_{k−2} − 3 τ_{k−3}) / 12 is right to order Δt⁴; at the third tick, from the quadratic through
+    ///    three, τ̄ = (11 τ_k − 7 τ_{k−1} + 2 τ_{k−2}) / 6 (right to order Δt³; used throughout, it leaves
+    ///    3.2e-7 rad).
+    /// 3. The first two ticks have no history, and the state at t = 0 is the continuous law's own, without the
+    ///    offset of item 1. The first tick predicts the law's torques at Δt and 2 Δt with the model
+    ///    ([`Controller::predict`]), and the first two held torques bring the state onto the offset by t = 2 Δt:
+    ///    τ̄_0 = τ_0 + 3/8 τ̇ Δt + τ̈ Δt² / 12 with the law at the measured q̇; then, since the velocity at
+    ///    t = Δt is the continuous law's minus s Δt² / 8, the law at q̇ + s Δt² / 8 and τ̄_1 = τ_1 +
+    ///    13/24 τ̇ Δt + τ̈ Δt² / 24 (δ is s Δt³ / 48 at t = Δt, 6.6e-8 rad here, and 5e-9 rad at t = 2 Δt).
+    ///
+    /// Without `compensate_hold`, τ̄ = τ_k with the law at the measured state.
     fn torques(&mut self, x: &State, t: f64, crank_ratio: f64) -> Result<SVector<f64, NU>, String> {
-        if !self.primed {
-            // The first tick has no history: the law is evaluated at the states predicted one to three ticks
-            // back, with the accelerations of the law at the measured state (four extra evaluations in the run,
-            // not counted in the timing).
-            let (_, acc) = self.law_at(x, t, crank_ratio, false)?;
-            let (qi, qd) = split(x);
-            for back in [3.0, 2.0, 1.0] {
-                let s = back * DT;
-                let (qb, vb) = (qi - qd * s + acc * (s * s / 2.0), qd - acc * s);
-                let mut xb = State::zeros();
-                for k in 0..DOF {
-                    xb[k] = qb[k];
-                    xb[DOF + k] = vb[k];
-                }
-                let (tb, _) = self.law_at(&xb, t - s, crank_ratio, false)?;
-                self.history = [tb, self.history[0], self.history[1]];
-            }
-            self.model.clear();
-            self.primed = true;
-        }
         let clock = Instant::now();
-        let (tau, _) = self.law_at(x, t, crank_ratio, self.compensate_hold)?;
+        self.spent = 0.0;
+        let h = DT;
+        let (tau, held) = if !self.compensate_hold {
+            let now = self.law_at(x, t, crank_ratio, 0.0)?;
+            (now.tau, now.tau)
+        } else if self.tick == 0 {
+            // The state is the continuous law's own: no velocity offset yet.
+            let now = self.law_at(x, t, crank_ratio, 0.0)?;
+            let (one, two) = self.predict(x, t, crank_ratio, &now)?;
+            let rate = (one * 4.0 - now.tau * 3.0 - two) / (2.0 * h);
+            let curvature = (now.tau - one * 2.0 + two) / (h * h);
+            self.predicted = two;
+            self.slope = self.acceleration_of(&now.m, &(rate + curvature * h))?;
+            (now.tau, now.tau + rate * (3.0 * h / 8.0) + curvature * (h * h / 12.0))
+        } else if self.tick == 1 {
+            let now = self.law_at(x, t, crank_ratio, 1.0 / 8.0)?;
+            let (last, next) = (self.history[0], self.predicted);
+            let rate = (next - last) / (2.0 * h);
+            let curvature = (last - now.tau * 2.0 + next) / (h * h);
+            self.slope = self.acceleration_of(&now.m, &(rate + curvature * h))?;
+            (now.tau, now.tau + rate * (13.0 * h / 24.0) + curvature * (h * h / 24.0))
+        } else {
+            let now = self.law_at(x, t, crank_ratio, 1.0 / 12.0)?;
+            let [last, before, oldest] = self.history;
+            // The cubic through the last four samples from the fourth tick on; at the third, the quadratic.
+            let (rate, held) = if self.tick >= 3 {
+                (
+                    (now.tau * 26.0 - last * 57.0 + before * 42.0 - oldest * 11.0) / (6.0 * h),
+                    (now.tau * 25.0 - last * 23.0 + before * 13.0 - oldest * 3.0) / 12.0,
+                )
+            } else {
+                (
+                    (now.tau * 5.0 - last * 8.0 + before * 3.0) / (2.0 * h),
+                    (now.tau * 11.0 - last * 7.0 + before * 2.0) / 6.0,
+                )
+            };
+            self.slope = self.acceleration_of(&now.m, &rate)?;
+            (now.tau, held)
+        };
         self.history = [tau, self.history[0], self.history[1]];
-        let [now, last, before] = self.history;
-        let held = if self.compensate_hold { (now * 23.0 - last * 16.0 + before * 5.0) / 12.0 } else { now };
+        self.tick += 1;
+        self.model.push(self.spent);
         self.law.push(clock.elapsed().as_secs_f64());
         Ok(held)
     }
 
-    /// The law at the state x and time t: the torques and the accelerations (passive joints included). With
-    /// `hold`, at the velocity q̇ + s Δt² / 12 of the continuous law (see [`Controller::torques`]).
-    fn law_at(&mut self, x: &State, t: f64, crank_ratio: f64, hold: bool) -> Result<(SVector<f64, NU>, V), String> {
+    /// The law's torques at the next two samples, t + Δt and t + 2 Δt, predicted from the state x at t by
+    /// integrating the controller's own model under the continuous law, one step of the classical Runge–Kutta
+    /// method a tick (two to eight steps a tick give the same tracking to four digits); `now` is the law at x.
+    fn predict(
+        &mut self,
+        x: &State,
+        t: f64,
+        crank_ratio: f64,
+        now: &Law,
+    ) -> Result<(SVector<f64, NU>, SVector<f64, NU>), String> {
+        let h = DT;
+        let derivative = |x: &State, acc: &V| {
+            let mut d = State::zeros();
+            for k in 0..DOF {
+                d[k] = x[DOF + k];
+                d[DOF + k] = acc[k];
+            }
+            d
+        };
+        let (mut y, mut acc, mut at) = (*x, now.acc, t);
+        let mut torques = [SVector::zeros(); 2];
+        for torque in &mut torques {
+            let k1 = derivative(&y, &acc);
+            let y2 = y + k1 * (h / 2.0);
+            let k2 = derivative(&y2, &self.law_at(&y2, at + h / 2.0, crank_ratio, 0.0)?.acc);
+            let y3 = y + k2 * (h / 2.0);
+            let k3 = derivative(&y3, &self.law_at(&y3, at + h / 2.0, crank_ratio, 0.0)?.acc);
+            let y4 = y + k3 * h;
+            let k4 = derivative(&y4, &self.law_at(&y4, at + h, crank_ratio, 0.0)?.acc);
+            y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            at += h;
+            let end = self.law_at(&y, at, crank_ratio, 0.0)?;
+            acc = end.acc;
+            *torque = end.tau;
+        }
+        Ok((torques[0], torques[1]))
+    }
+
+    /// The accelerations M⁻¹ B τ̇ that a rate of the torques gives.
+    fn acceleration_of(&self, m: &SMatrix<f64, DOF, DOF>, rate: &SVector<f64, NU>) -> Result<V, String> {
+        let mut force = V::zeros();
+        for &(a, j) in &self.actuated {
+            force[a] = rate[j];
+        }
+        Ok(m.cholesky().ok_or("M is not positive definite")?.solve(&force))
+    }
+
+    /// The law at the state x and time t, evaluated at the velocity q̇ + c s Δt² (`offset` = c; see
+    /// [`Controller::torques`]).
+    fn law_at(&mut self, x: &State, t: f64, crank_ratio: f64, offset: f64) -> Result<Law, String> {
         let (qi, measured) = split(x);
-        // The velocity of the continuous law that the measured one stands for (see `torques`).
-        let qd = if hold { measured + self.slope * (DT * DT / 12.0) } else { measured };
+        let qd = measured + self.slope * (offset * DT * DT);
         let evaluation = Instant::now();
         let q = self.closure.close(&qi)?;
         let (m, bias, g) = model::mass_matrix_bias_gravity(&self.closure.p, &q, &qd);
-        self.model.push(evaluation.elapsed().as_secs_f64());
+        self.spent += evaluation.elapsed().as_secs_f64();
+        self.evaluations += 1;
         let n = bias + g - passive_moments(&qi, &qd);
         let (r, rd, rdd) = reference(t, crank_ratio);
         let mut want = V::zeros();
@@ -278,15 +389,7 @@ impl Controller {
         for &(a, j) in &self.actuated {
             tau[j] = full[a];
         }
-        // The slope M⁻¹ B τ̇ of the hold's acceleration error at the next sample, with τ̇ there from the quadratic
-        // through the torques of this sample and the last two.
-        let rate = (tau * 5.0 - self.history[0] * 8.0 + self.history[1] * 3.0) / (2.0 * DT);
-        let mut force = V::zeros();
-        for &(a, j) in &self.actuated {
-            force[a] = rate[j];
-        }
-        self.slope = m.cholesky().ok_or("M is not positive definite")?.solve(&force);
-        Ok((tau, acc))
+        Ok(Law { tau, acc, m })
     }
 }
 
@@ -312,6 +415,10 @@ struct Run {
     /// The median and mean seconds per tick of the whole law, and of its model evaluation.
     control_time: (f64, f64),
     model_time: (f64, f64),
+    /// The controller's model evaluations (each one `solve_closure` and one `mass_matrix_bias_gravity`) and
+    /// its ticks.
+    evaluations: usize,
+    ticks: usize,
 }
 
 /// The median and the mean of a list of durations.
@@ -371,6 +478,8 @@ fn run(label: &str, plant: Params, model_params: Params, compensate_hold: bool) 
         passive_excursion: 0.0,
         control_time: (0.0, 0.0),
         model_time: (0.0, 0.0),
+        evaluations: 0,
+        ticks: 0,
     };
     for step in 0..steps {
         let t = step as f64 * DT;
@@ -419,6 +528,8 @@ fn run(label: &str, plant: Params, model_params: Params, compensate_hold: bool) 
     }
     out.model_time = median_and_mean(&controller.model);
     out.control_time = median_and_mean(&controller.law);
+    out.evaluations = controller.evaluations;
+    out.ticks = controller.law.len();
     Ok(out)
 }
 
@@ -509,7 +620,9 @@ fn main() -> Result<(), String> {
         );
         let _ = writeln!(
             report,
-            "  per 1 ms control step: model evaluation (one solve_closure, one mass_matrix_bias_gravity) {:.2} us median, {:.2} us mean; the whole law {:.2} us median, {:.2} us mean",
+            "  per 1 ms control step: model evaluation ({} evaluations of one solve_closure and one mass_matrix_bias_gravity in {} steps) {:.2} us median, {:.2} us mean; the whole law {:.2} us median, {:.2} us mean",
+            r.evaluations,
+            r.ticks,
             r.model_time.0 * 1e6,
             r.model_time.1 * 1e6,
             r.control_time.0 * 1e6,
