@@ -117,6 +117,29 @@ fn timings(batches: usize, fastest: bool) {
                     }),
                     ops(c, "mass_matrix_and_rhs"),
                 ),
+                // The derivatives and the identification functions (forward mode at run time where the equations
+                // file says so; counted lane by lane there).
+                (
+                    "linearisation_terms",
+                    ns_per_call(batches, fastest, || {
+                        m::linearisation_terms(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd), black_box(&tau))
+                    }),
+                    ops(c, "linearisation_terms"),
+                ),
+                (
+                    "regressor",
+                    ns_per_call(batches, fastest, || {
+                        m::regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))
+                    }),
+                    ops(c, "regressor"),
+                ),
+                (
+                    "base_regressor",
+                    ns_per_call(batches, fastest, || {
+                        m::base_regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))
+                    }),
+                    ops(c, "base_regressor"),
+                ),
             ];
             for (f, ns, (n, trig)) in rows {
                 println!("{name}\t{f}\t{ns:.1}\t{n}\t{trig}");

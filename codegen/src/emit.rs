@@ -764,7 +764,7 @@ pub fn module(
     let bias_composed = match (forces_cost, gravity_cost, bias_costs.iter().min_by_key(|c| c.total())) {
         (Some(f), Some(g), Some(best)) => {
             let cost = f + g + Cost { adds: n, ..Cost::default() };
-            composed::within_slack(cost, *best).then_some(cost)
+            composed::within_slack(cost, 0, *best).then_some(cost)
         }
         _ => None,
     };
@@ -1122,8 +1122,8 @@ pub fn module(
                 /// The base parameters, as combinations of θ (coefficients in the other parameters).
                 pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
             });
-            // Y_b is Y's columns `kept`: the base regressor is a call of `regressor` where that costs at most a
-            // fifth more than a program of its own.
+            // Y_b is Y's columns `kept`: the base regressor is a call of `regressor` where that, with the copy of
+            // Y's entries, costs at most a fifth more than a program of its own.
             let base_doc = "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.";
             let base_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
             let base_ret = quote!(nalgebra::SMatrix<T, DOF, NBASE>);
@@ -1135,7 +1135,7 @@ pub fn module(
             let base_costs: Vec<Cost> = base_candidates.iter().map(|(_, p)| p.cost()).collect();
             let best_base = base_costs.iter().min_by_key(|c| c.total()).copied();
             match (regressor_cost, best_base) {
-                (Some(y), Some(best)) if composed::within_slack(y, best) => {
+                (Some(y), Some(best)) if composed::within_slack(y, n * nt, best) => {
                     let alternatives: Vec<(Form, Cost)> =
                         base_candidates.iter().map(|(f, _)| *f).zip(base_costs).collect();
                     let built = "Built on `regressor`".to_string();

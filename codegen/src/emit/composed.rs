@@ -71,13 +71,15 @@ pub fn mass_matrix_and_rhs(model: &Model, b: &[Rational]) -> Composed {
     Composed { body, assembly }
 }
 
-/// Whether a composition of the module's other functions that costs `composed` operations is emitted instead of
-/// a program of its own whose best form costs `own`: when it costs at most a fifth more. The module then holds one
-/// program for two functions (a long program is slow to compile and hard to read), for a small cost in time. This
-/// serves functions a controller calls rarely on its own (`bias`, `base_regressor`); `mass_matrix_and_rhs`, on
-/// the path of `forward_dynamics`, is composed only where that is cheaper outright.
-pub fn within_slack(composed: Cost, own: Cost) -> bool {
-    5 * composed.total() <= 6 * own.total()
+/// Whether a composition of the module's other functions that costs `composed` operations and copies `moved`
+/// entries of their results is emitted instead of a program of its own whose best form costs `own`: when the two
+/// together are at most a fifth more (a copied entry counted as an operation: a large matrix copied is not free,
+/// measured on the human's base regressor). The module then holds one program for two functions (a long program is
+/// slow to compile and hard to read), for a small cost in time. This serves functions a controller calls rarely on
+/// its own (`bias`, `base_regressor`); `mass_matrix_and_rhs`, on the path of `forward_dynamics`, is composed only
+/// where that is cheaper outright.
+pub fn within_slack(composed: Cost, moved: usize, own: Cost) -> bool {
+    5 * (composed.total() + moved) <= 6 * own.total()
 }
 
 /// The body of `bias` as h = generalized_forces(q, q̇, 0) − gravity(q). Its locals are `t<N>`, which validation

@@ -15423,7 +15423,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 924 additions, 1581 multiplications, 0 divisions, 12 sin_cos calls (2517 operations). Built on `regressor` (2215 with the recursive form).
+/// Cost: 813 additions, 1390 multiplications, 0 divisions, 12 sin_cos calls (2215 operations). Built from the recursive form.
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -15431,14 +15431,985 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, _, t14, t15, _, t17, t18,
-    t19, t20, _, t22, _, t24, _, _, t27, t28, _, _, t31, t32, t33, t34, _, t36, t37, _,
-    t39, _, t41, t42, t43, _, t45, _, t47, t48] = t0.data.0;
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3,
+    c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6,
+    t7, t8, t9, t10, t11, t12, t13, t14, t15, t20, t21, t22, t23, t24, t25, t26, t27,
+    t34, t35, t36, t37, t38, t39, t40, t41, t42, t54, t55, t56, t57, t58, t59, t60, t62,
+    t72, t73, t74, t75, t76, t77, t79, t80, t90, t91, t92, t93, t94, t95, t96, t97, t98,
+    t108, t109, t110, t111, t112, t113, t114, t115, t116, t119, t122, t123, t124, t125,
+    t126] = {
+        let (
+            [s_q1,
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12,
+            ],
+            [c_q1,
+            c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]);
+        let t0 = p.l1 + p.l1;
+        let t1 = p.l2 + p.l2;
+        let t2 = p.l3 + p.l3;
+        let t3 = p.l4 + p.l4;
+        let t4 = p.l5 + p.l5;
+        let t5 = p.l6 + p.l6;
+        let t6 = p.l7 + p.l7;
+        let t7 = p.l8 + p.l8;
+        let t8 = p.l9 + p.l9;
+        let t9 = p.l10 + p.l10;
+        let t10 = p.l11 + p.l11;
+        let t11 = s_q1 * p.g;
+        let t12 = dq1 * s_q2;
+        let t13 = dq1 * c_q2;
+        let t14 = dq2 * t13;
+        let t15 = dq2 * t12;
+        let t16 = fma(s_q2, ddq1, t14);
+        let t17 = fma(c_q2, ddq1, -t15);
+        let t18 = fma(ddq1, t0, t11);
+        let t19 = fma(dq1, dq1 * t0, c_q1 * p.g);
+        let t20 = s_q2 * t19;
+        let t21 = fma(-t12, dq2 * p.l2, fma(p.l2, t17, t18));
+        let t22 = fma(s_q3, t12, dq2 * c_q3);
+        let t23 = fma(-dq2, s_q3, c_q3 * t12);
+        let t24 = dq3 + t13;
+        let t25 = fma(dq3, t23, fma(s_q3, t16, c_q3 * ddq2));
+        let t26 = fma(-dq3, t22, fma(-s_q3, ddq2, c_q3 * t16));
+        let t27 = ddq3 + t17;
+        let t28 = t1 * t13;
+        let t29 = dq2 * t1;
+        let t30 = fma(-t12, t29, fma(t1, t17, t18));
+        let t31 = fma(c_q2, t19, fma(dq2, t29, t13 * t28));
+        let t32 = fma(t12, t28, fma(ddq2, t1, t20));
+        let t33 = fma(s_q3, t31, c_q3 * t30);
+        let t34 = fma(-s_q3, t30, c_q3 * t31);
+        let t35 = p.l3 * t24;
+        let t36 = p.l3 * t22;
+        let t37 = fma(-t23, t36, fma(p.l3, t27, t33));
+        let t38 = fma(t23, t35, fma(p.l3, t25, t32));
+        let t39 = fma(s_q4, t24, c_q4 * t23);
+        let t40 = fma(-s_q4, t23, c_q4 * t24);
+        let t41 = dq4 + t22;
+        let t42 = fma(dq4, t40, fma(s_q4, t27, c_q4 * t26));
+        let t43 = fma(-dq4, t39, fma(-s_q4, t26, c_q4 * t27));
+        let t44 = ddq4 + t25;
+        let t45 = t2 * t24;
+        let t46 = t2 * t22;
+        let t47 = fma(-t23, t46, fma(t2, t27, t33));
+        let t48 = t34 + fma(t22, t46, t24 * t45);
+        let t49 = fma(t23, t45, fma(t2, t25, t32));
+        let t50 = fma(-s_q4, t49, c_q4 * t48);
+        let t51 = fma(c_q4, t49, s_q4 * t48);
+        let t52 = p.l4 * t40;
+        let t53 = p.l4 * t41;
+        let t54 = fma(-t39, t53, fma(p.l4, t43, t47));
+        let t55 = t50 + fma(t41, t53, t40 * t52);
+        let t56 = fma(t39, t52, fma(p.l4, t44, t51));
+        let t57 = fma(s_q5, t39, c_q5 * t41);
+        let t58 = fma(-s_q5, t41, c_q5 * t39);
+        let t59 = dq5 + t40;
+        let t60 = fma(dq5, t58, fma(s_q5, t42, c_q5 * t44));
+        let t61 = fma(-dq5, t57, fma(-s_q5, t44, c_q5 * t42));
+        let t62 = ddq5 + t43;
+        let t63 = t3 * t40;
+        let t64 = t3 * t41;
+        let t65 = fma(-t39, t64, fma(t3, t43, t47));
+        let t66 = t50 + fma(t41, t64, t40 * t63);
+        let t67 = fma(t39, t63, fma(t3, t44, t51));
+        let t68 = fma(s_q5, t66, c_q5 * t65);
+        let t69 = fma(-s_q5, t65, c_q5 * t66);
+        let t70 = p.l5 * t59;
+        let t71 = p.l5 * t57;
+        let t72 = fma(-t58, t71, fma(p.l5, t62, t68));
+        let t73 = t69 + fma(t57, t71, t59 * t70);
+        let t74 = fma(t58, t70, fma(p.l5, t60, t67));
+        let t75 = fma(s_q6, t59, c_q6 * t58);
+        let t76 = fma(-s_q6, t58, c_q6 * t59);
+        let t77 = dq6 + t57;
+        let t78 = fma(dq6, t76, fma(s_q6, t62, c_q6 * t61));
+        let t79 = fma(-dq6, t75, fma(-s_q6, t61, c_q6 * t62));
+        let t80 = ddq6 + t60;
+        let t81 = t4 * t59;
+        let t82 = t4 * t57;
+        let t83 = fma(-t58, t82, fma(t4, t62, t68));
+        let t84 = t69 + fma(t57, t82, t59 * t81);
+        let t85 = fma(t58, t81, fma(t4, t60, t67));
+        let t86 = fma(-s_q6, t85, c_q6 * t84);
+        let t87 = fma(c_q6, t85, s_q6 * t84);
+        let t88 = p.l6 * t76;
+        let t89 = p.l6 * t77;
+        let t90 = fma(-t75, t89, fma(p.l6, t79, t83));
+        let t91 = t86 + fma(t77, t89, t76 * t88);
+        let t92 = fma(t75, t88, fma(p.l6, t80, t87));
+        let t93 = fma(s_q7, t75, c_q7 * t77);
+        let t94 = fma(-s_q7, t77, c_q7 * t75);
+        let t95 = dq7 + t76;
+        let t96 = fma(dq7, t94, fma(s_q7, t78, c_q7 * t80));
+        let t97 = fma(-dq7, t93, fma(-s_q7, t80, c_q7 * t78));
+        let t98 = ddq7 + t79;
+        let t99 = t5 * t76;
+        let t100 = t5 * t77;
+        let t101 = fma(-t75, t100, fma(t5, t79, t83));
+        let t102 = t86 + fma(t77, t100, t76 * t99);
+        let t103 = fma(t75, t99, fma(t5, t80, t87));
+        let t104 = fma(s_q7, t102, c_q7 * t101);
+        let t105 = fma(-s_q7, t101, c_q7 * t102);
+        let t106 = p.l7 * t95;
+        let t107 = p.l7 * t93;
+        let t108 = fma(-t94, t107, fma(p.l7, t98, t104));
+        let t109 = t105 + fma(t93, t107, t95 * t106);
+        let t110 = fma(t94, t106, fma(p.l7, t96, t103));
+        let t111 = fma(s_q8, t95, c_q8 * t94);
+        let t112 = fma(-s_q8, t94, c_q8 * t95);
+        let t113 = dq8 + t93;
+        let t114 = fma(dq8, t112, fma(s_q8, t98, c_q8 * t97));
+        let t115 = fma(-dq8, t111, fma(-s_q8, t97, c_q8 * t98));
+        let t116 = ddq8 + t96;
+        let t117 = t6 * t95;
+        let t118 = t6 * t93;
+        let t119 = fma(-t94, t118, fma(t6, t98, t104));
+        let t120 = t105 + fma(t93, t118, t95 * t117);
+        let t121 = fma(t94, t117, fma(t6, t96, t103));
+        let t122 = fma(-s_q8, t121, c_q8 * t120);
+        let t123 = fma(c_q8, t121, s_q8 * t120);
+        let t124 = p.l8 * t112;
+        let t125 = p.l8 * t113;
+        let t126 = fma(-t111, t125, fma(p.l8, t115, t119));
+        [
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3, c_q4,
+            c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6, t7, t8,
+            t9, t10, t11, t12, t13, t14, t15, t20, t21, t22, t23, t24, t25, t26, t27, t34, t35, t36,
+            t37, t38, t39, t40, t41, t42, t54, t55, t56, t57, t58, t59, t60, t62, t72, t73, t74,
+            t75, t76, t77, t79, t80, t90, t91, t92, t93, t94, t95, t96, t97, t98, t108, t109, t110,
+            t111, t112, t113, t114, t115, t116, t119, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t131, t133, t134, t144, t145, t146, t147, t148, t149,
+    t150, t152, t162, t163, t164, t165, t166, t167, t170, t180, t181, t182, t183, t184,
+    t185, t186, t187, t188, t195, t196, t197, t198, t199, t200, t201, t203, t204, t205,
+    t206, t207, t209, t213, t215, t216, t217, t218, t219, t220, t226, t230, t232, t233,
+    t234, t235, t236, t238, t242, t245, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t122 + fma(t113, t125, t112 * t124);
+        let t128 = fma(t111, t124, fma(p.l8, t116, t123));
+        let t129 = fma(s_q9, t111, c_q9 * t113);
+        let t130 = fma(-s_q9, t113, c_q9 * t111);
+        let t131 = dq9 + t112;
+        let t132 = fma(dq9, t130, fma(s_q9, t114, c_q9 * t116));
+        let t133 = fma(-dq9, t129, fma(-s_q9, t116, c_q9 * t114));
+        let t134 = ddq9 + t115;
+        let t135 = t7 * t112;
+        let t136 = t7 * t113;
+        let t137 = fma(-t111, t136, fma(t7, t115, t119));
+        let t138 = t122 + fma(t113, t136, t112 * t135);
+        let t139 = fma(t111, t135, fma(t7, t116, t123));
+        let t140 = fma(s_q9, t138, c_q9 * t137);
+        let t141 = fma(-s_q9, t137, c_q9 * t138);
+        let t142 = p.l9 * t131;
+        let t143 = p.l9 * t129;
+        let t144 = fma(-t130, t143, fma(p.l9, t134, t140));
+        let t145 = t141 + fma(t129, t143, t131 * t142);
+        let t146 = fma(t130, t142, fma(p.l9, t132, t139));
+        let t147 = fma(s_q10, t131, c_q10 * t130);
+        let t148 = fma(-s_q10, t130, c_q10 * t131);
+        let t149 = dq10 + t129;
+        let t150 = fma(dq10, t148, fma(s_q10, t134, c_q10 * t133));
+        let t151 = fma(-dq10, t147, fma(-s_q10, t133, c_q10 * t134));
+        let t152 = ddq10 + t132;
+        let t153 = t8 * t131;
+        let t154 = t8 * t129;
+        let t155 = fma(-t130, t154, fma(t8, t134, t140));
+        let t156 = t141 + fma(t129, t154, t131 * t153);
+        let t157 = fma(t130, t153, fma(t8, t132, t139));
+        let t158 = fma(-s_q10, t157, c_q10 * t156);
+        let t159 = fma(c_q10, t157, s_q10 * t156);
+        let t160 = p.l10 * t148;
+        let t161 = p.l10 * t149;
+        let t162 = fma(-t147, t161, fma(p.l10, t151, t155));
+        let t163 = t158 + fma(t149, t161, t148 * t160);
+        let t164 = fma(t147, t160, fma(p.l10, t152, t159));
+        let t165 = fma(s_q11, t147, c_q11 * t149);
+        let t166 = fma(-s_q11, t149, c_q11 * t147);
+        let t167 = dq11 + t148;
+        let t168 = fma(dq11, t166, fma(s_q11, t150, c_q11 * t152));
+        let t169 = fma(-dq11, t165, fma(-s_q11, t152, c_q11 * t150));
+        let t170 = ddq11 + t151;
+        let t171 = t9 * t148;
+        let t172 = t9 * t149;
+        let t173 = fma(-t147, t172, fma(t9, t151, t155));
+        let t174 = t158 + fma(t149, t172, t148 * t171);
+        let t175 = fma(t147, t171, fma(t9, t152, t159));
+        let t176 = fma(s_q11, t174, c_q11 * t173);
+        let t177 = fma(-s_q11, t173, c_q11 * t174);
+        let t178 = p.l11 * t167;
+        let t179 = p.l11 * t165;
+        let t180 = fma(-t166, t179, fma(p.l11, t170, t176));
+        let t181 = t177 + fma(t165, t179, t167 * t178);
+        let t182 = fma(t166, t178, fma(p.l11, t168, t175));
+        let t183 = fma(s_q12, t167, c_q12 * t166);
+        let t184 = fma(-s_q12, t166, c_q12 * t167);
+        let t185 = dq12 + t165;
+        let t186 = fma(dq12, t184, fma(s_q12, t170, c_q12 * t169));
+        let t187 = fma(-dq12, t183, fma(-s_q12, t169, c_q12 * t170));
+        let t188 = ddq12 + t168;
+        let t189 = t10 * t167;
+        let t190 = t10 * t165;
+        let t191 = t177 + fma(t165, t190, t167 * t189);
+        let t192 = fma(t166, t189, fma(t10, t168, t175));
+        let t193 = p.l12 * t184;
+        let t194 = p.l12 * t185;
+        let t195 = fma(
+            -t183, t194,
+            fma(p.l12, t187, fma(-t166, t190, fma(t10, t170, t176))),
+        );
+        let t196 = fma(-s_q12, t192, c_q12 * t191) + fma(t185, t194, t184 * t193);
+        let t197 = fma(t183, t193, fma(p.l12, t188, fma(c_q12, t192, s_q12 * t191)));
+        let t198 = p.l3 * t38;
+        let t199 = p.l3 * t37;
+        let t200 = fma(-s_q3, t34 + fma(t22, t36, t24 * t35), c_q3 * t37);
+        let t201 = p.l4 * t56;
+        let t202 = p.l4 * t54;
+        let t203 = fma(-c_q4, t56, s_q4 * t55);
+        let t204 = s_q4 * t202;
+        let t205 = fma(-t2, t203, t201);
+        let t206 = fma(t2, t54, c_q4 * t202);
+        let t207 = fma(-s_q3, fma(s_q4, t56, c_q4 * t55), c_q3 * t54);
+        let t208 = p.l5 * t74;
+        let t209 = p.l5 * t72;
+        let t210 = fma(-s_q5, t73, c_q5 * t72);
+        let t211 = fma(c_q5, t73, s_q5 * t72);
+        let t212 = s_q5 * t208;
+        let t213 = fma(t3, t74, c_q5 * t208);
+        let t214 = fma(t3, t210, t209);
+        let t215 = fma(-c_q4, t74, s_q4 * t211);
+        let t216 = fma(-s_q4, t214, c_q4 * t212);
+        let t217 = fma(-t2, t215, t213);
+        let t218 = fma(t2, t210, fma(c_q4, t214, s_q4 * t212));
+        let t219 = fma(-s_q3, fma(s_q4, t74, c_q4 * t211), c_q3 * t210);
+        let t220 = p.l6 * t92;
+        let t221 = p.l6 * t90;
+        let t222 = fma(s_q6, t92, c_q6 * t91);
+        let t223 = fma(-c_q6, t92, s_q6 * t91);
+        let t224 = s_q6 * t221;
+        let t225 = fma(-t4, t223, t220);
+        let t226 = fma(t4, t90, c_q6 * t221);
+        let t227 = fma(-s_q5, t222, c_q5 * t90);
+        let t228 = fma(c_q5, t222, s_q5 * t90);
+        let t229 = fma(-c_q5, t224, s_q5 * t225);
+        let t230 = fma(-t3, t223, fma(s_q5, t224, c_q5 * t225));
+        let t231 = fma(t3, t227, t226);
+        let t232 = fma(c_q4, t223, s_q4 * t228);
+        let t233 = fma(-s_q4, t231, c_q4 * t229);
+        let t234 = fma(-t2, t232, t230);
+        let t235 = fma(t2, t227, fma(c_q4, t231, s_q4 * t229));
+        let t236 = fma(-s_q3, fma(-s_q4, t223, c_q4 * t228), c_q3 * t227);
+        let t237 = p.l7 * t110;
+        let t238 = p.l7 * t108;
+        let t239 = fma(-s_q7, t109, c_q7 * t108);
+        let t240 = fma(c_q7, t109, s_q7 * t108);
+        let t241 = s_q7 * t237;
+        let t242 = fma(t5, t110, c_q7 * t237);
+        let t243 = fma(t5, t239, t238);
+        let t244 = fma(s_q6, t110, c_q6 * t240);
+        let t245 = fma(-c_q6, t110, s_q6 * t240);
+        let t246 = fma(-s_q6, t243, c_q6 * t241);
+        let t247 = fma(-t4, t245, t242);
+        let t248 = fma(t4, t239, fma(c_q6, t243, s_q6 * t241));
+        let t249 = fma(-s_q5, t244, c_q5 * t239);
+        let t250 = fma(c_q5, t244, s_q5 * t239);
+        let t251 = fma(c_q5, t246, s_q5 * t247);
+        let t252 = fma(-t3, t245, fma(-s_q5, t246, c_q5 * t247));
+        let t253 = fma(t3, t249, t248);
+        let t254 = fma(c_q4, t245, s_q4 * t250);
+        [
+            t127, t128, t129, t130, t131, t133, t134, t144, t145, t146, t147, t148, t149, t150,
+            t152, t162, t163, t164, t165, t166, t167, t170, t180, t181, t182, t183, t184, t185,
+            t186, t187, t188, t195, t196, t197, t198, t199, t200, t201, t203, t204, t205, t206,
+            t207, t209, t213, t215, t216, t217, t218, t219, t220, t226, t230, t232, t233, t234,
+            t235, t236, t238, t242, t245, t248, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t259, t265, t269, t275, t279, t281, t282, t283, t284,
+    t285, t287, t291, t297, t301, t307, t311, t313, t314, t315, t316, t317, t318, t324,
+    t328, t334, t338, t344, t348, t350, t351, t352, t353, t354, t356, t360, t366, t370,
+    t373, t376, t377, t378, t379, t380, t381, t382] = {
+        let t255 = fma(-s_q4, t253, c_q4 * t251);
+        let t256 = fma(-t2, t254, t252);
+        let t257 = fma(t2, t249, fma(c_q4, t253, s_q4 * t251));
+        let t258 = fma(-s_q3, fma(-s_q4, t245, c_q4 * t250), c_q3 * t249);
+        let t259 = p.l8 * t128;
+        let t260 = p.l8 * t126;
+        let t261 = fma(s_q8, t128, c_q8 * t127);
+        let t262 = fma(-c_q8, t128, s_q8 * t127);
+        let t263 = s_q8 * t260;
+        let t264 = fma(-t6, t262, t259);
+        let t265 = fma(t6, t126, c_q8 * t260);
+        let t266 = fma(-s_q7, t261, c_q7 * t126);
+        let t267 = fma(c_q7, t261, s_q7 * t126);
+        let t268 = fma(-c_q7, t263, s_q7 * t264);
+        let t269 = fma(-t5, t262, fma(s_q7, t263, c_q7 * t264));
+        let t270 = fma(t5, t266, t265);
+        let t271 = fma(-s_q6, t262, c_q6 * t267);
+        let t272 = fma(c_q6, t262, s_q6 * t267);
+        let t273 = fma(-s_q6, t270, c_q6 * t268);
+        let t274 = fma(-t4, t272, t269);
+        let t275 = fma(t4, t266, fma(c_q6, t270, s_q6 * t268));
+        let t276 = fma(-s_q5, t271, c_q5 * t266);
+        let t277 = fma(c_q5, t271, s_q5 * t266);
+        let t278 = fma(c_q5, t273, s_q5 * t274);
+        let t279 = fma(-t3, t272, fma(-s_q5, t273, c_q5 * t274));
+        let t280 = fma(t3, t276, t275);
+        let t281 = fma(c_q4, t272, s_q4 * t277);
+        let t282 = fma(-s_q4, t280, c_q4 * t278);
+        let t283 = fma(-t2, t281, t279);
+        let t284 = fma(t2, t276, fma(c_q4, t280, s_q4 * t278));
+        let t285 = fma(-s_q3, fma(-s_q4, t272, c_q4 * t277), c_q3 * t276);
+        let t286 = p.l9 * t146;
+        let t287 = p.l9 * t144;
+        let t288 = fma(-s_q9, t145, c_q9 * t144);
+        let t289 = fma(c_q9, t145, s_q9 * t144);
+        let t290 = s_q9 * t286;
+        let t291 = fma(t7, t146, c_q9 * t286);
+        let t292 = fma(t7, t288, t287);
+        let t293 = fma(s_q8, t146, c_q8 * t289);
+        let t294 = fma(-c_q8, t146, s_q8 * t289);
+        let t295 = fma(-s_q8, t292, c_q8 * t290);
+        let t296 = fma(-t6, t294, t291);
+        let t297 = fma(t6, t288, fma(c_q8, t292, s_q8 * t290));
+        let t298 = fma(-s_q7, t293, c_q7 * t288);
+        let t299 = fma(c_q7, t293, s_q7 * t288);
+        let t300 = fma(c_q7, t295, s_q7 * t296);
+        let t301 = fma(-t5, t294, fma(-s_q7, t295, c_q7 * t296));
+        let t302 = fma(t5, t298, t297);
+        let t303 = fma(-s_q6, t294, c_q6 * t299);
+        let t304 = fma(c_q6, t294, s_q6 * t299);
+        let t305 = fma(-s_q6, t302, c_q6 * t300);
+        let t306 = fma(-t4, t304, t301);
+        let t307 = fma(t4, t298, fma(c_q6, t302, s_q6 * t300));
+        let t308 = fma(-s_q5, t303, c_q5 * t298);
+        let t309 = fma(c_q5, t303, s_q5 * t298);
+        let t310 = fma(c_q5, t305, s_q5 * t306);
+        let t311 = fma(-t3, t304, fma(-s_q5, t305, c_q5 * t306));
+        let t312 = fma(t3, t308, t307);
+        let t313 = fma(c_q4, t304, s_q4 * t309);
+        let t314 = fma(-s_q4, t312, c_q4 * t310);
+        let t315 = fma(-t2, t313, t311);
+        let t316 = fma(t2, t308, fma(c_q4, t312, s_q4 * t310));
+        let t317 = fma(-s_q3, fma(-s_q4, t304, c_q4 * t309), c_q3 * t308);
+        let t318 = p.l10 * t164;
+        let t319 = p.l10 * t162;
+        let t320 = fma(s_q10, t164, c_q10 * t163);
+        let t321 = fma(-c_q10, t164, s_q10 * t163);
+        let t322 = s_q10 * t319;
+        let t323 = fma(-t8, t321, t318);
+        let t324 = fma(t8, t162, c_q10 * t319);
+        let t325 = fma(-s_q9, t320, c_q9 * t162);
+        let t326 = fma(c_q9, t320, s_q9 * t162);
+        let t327 = fma(-c_q9, t322, s_q9 * t323);
+        let t328 = fma(-t7, t321, fma(s_q9, t322, c_q9 * t323));
+        let t329 = fma(t7, t325, t324);
+        let t330 = fma(-s_q8, t321, c_q8 * t326);
+        let t331 = fma(c_q8, t321, s_q8 * t326);
+        let t332 = fma(-s_q8, t329, c_q8 * t327);
+        let t333 = fma(-t6, t331, t328);
+        let t334 = fma(t6, t325, fma(c_q8, t329, s_q8 * t327));
+        let t335 = fma(-s_q7, t330, c_q7 * t325);
+        let t336 = fma(c_q7, t330, s_q7 * t325);
+        let t337 = fma(c_q7, t332, s_q7 * t333);
+        let t338 = fma(-t5, t331, fma(-s_q7, t332, c_q7 * t333));
+        let t339 = fma(t5, t335, t334);
+        let t340 = fma(-s_q6, t331, c_q6 * t336);
+        let t341 = fma(c_q6, t331, s_q6 * t336);
+        let t342 = fma(-s_q6, t339, c_q6 * t337);
+        let t343 = fma(-t4, t341, t338);
+        let t344 = fma(t4, t335, fma(c_q6, t339, s_q6 * t337));
+        let t345 = fma(-s_q5, t340, c_q5 * t335);
+        let t346 = fma(c_q5, t340, s_q5 * t335);
+        let t347 = fma(c_q5, t342, s_q5 * t343);
+        let t348 = fma(-t3, t341, fma(-s_q5, t342, c_q5 * t343));
+        let t349 = fma(t3, t345, t344);
+        let t350 = fma(c_q4, t341, s_q4 * t346);
+        let t351 = fma(-s_q4, t349, c_q4 * t347);
+        let t352 = fma(-t2, t350, t348);
+        let t353 = fma(t2, t345, fma(c_q4, t349, s_q4 * t347));
+        let t354 = fma(-s_q3, fma(-s_q4, t341, c_q4 * t346), c_q3 * t345);
+        let t355 = p.l11 * t182;
+        let t356 = p.l11 * t180;
+        let t357 = fma(-s_q11, t181, c_q11 * t180);
+        let t358 = fma(c_q11, t181, s_q11 * t180);
+        let t359 = s_q11 * t355;
+        let t360 = fma(t9, t182, c_q11 * t355);
+        let t361 = fma(t9, t357, t356);
+        let t362 = fma(s_q10, t182, c_q10 * t358);
+        let t363 = fma(-c_q10, t182, s_q10 * t358);
+        let t364 = fma(-s_q10, t361, c_q10 * t359);
+        let t365 = fma(-t8, t363, t360);
+        let t366 = fma(t8, t357, fma(c_q10, t361, s_q10 * t359));
+        let t367 = fma(-s_q9, t362, c_q9 * t357);
+        let t368 = fma(c_q9, t362, s_q9 * t357);
+        let t369 = fma(c_q9, t364, s_q9 * t365);
+        let t370 = fma(-t7, t363, fma(-s_q9, t364, c_q9 * t365));
+        let t371 = fma(t7, t367, t366);
+        let t372 = fma(-s_q8, t363, c_q8 * t368);
+        let t373 = fma(c_q8, t363, s_q8 * t368);
+        let t374 = fma(-s_q8, t371, c_q8 * t369);
+        let t375 = fma(-t6, t373, t370);
+        let t376 = fma(t6, t367, fma(c_q8, t371, s_q8 * t369));
+        let t377 = fma(-s_q7, t372, c_q7 * t367);
+        let t378 = fma(c_q7, t372, s_q7 * t367);
+        let t379 = fma(c_q7, t374, s_q7 * t375);
+        let t380 = fma(-t5, t373, fma(-s_q7, t374, c_q7 * t375));
+        let t381 = fma(t5, t377, t376);
+        let t382 = fma(-s_q6, t373, c_q6 * t378);
+        [
+            t255, t256, t257, t258, t259, t265, t269, t275, t279, t281, t282, t283, t284, t285,
+            t287, t291, t297, t301, t307, t311, t313, t314, t315, t316, t317, t318, t324, t328,
+            t334, t338, t344, t348, t350, t351, t352, t353, t354, t356, t360, t366, t370, t373,
+            t376, t377, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t386, t390, t392, t393, t394, t395, t396, t397, t403, t407, t413, t417, t423,
+    t427, t433, t437, t439, t440, t441, t442, t443, t445, t446, t447, t448, t449, t451,
+    t452, t453, t454, t456, t457, t460, t462, t463, t464, t466, t467, t469, t470, t471,
+    t472, t474, t476, t477, t478, t480, t481, t484, t486, t487, t488, t491, t492, t494,
+    t495, t496, t497, t500, t502, t503, t504, t507, t508, t509, t510] = {
+        let t383 = fma(c_q6, t373, s_q6 * t378);
+        let t384 = fma(-s_q6, t381, c_q6 * t379);
+        let t385 = fma(-t4, t383, t380);
+        let t386 = fma(t4, t377, fma(c_q6, t381, s_q6 * t379));
+        let t387 = fma(-s_q5, t382, c_q5 * t377);
+        let t388 = fma(c_q5, t382, s_q5 * t377);
+        let t389 = fma(c_q5, t384, s_q5 * t385);
+        let t390 = fma(-t3, t383, fma(-s_q5, t384, c_q5 * t385));
+        let t391 = fma(t3, t387, t386);
+        let t392 = fma(c_q4, t383, s_q4 * t388);
+        let t393 = fma(-s_q4, t391, c_q4 * t389);
+        let t394 = fma(-t2, t392, t390);
+        let t395 = fma(t2, t387, fma(c_q4, t391, s_q4 * t389));
+        let t396 = fma(-s_q3, fma(-s_q4, t383, c_q4 * t388), c_q3 * t387);
+        let t397 = p.l12 * t197;
+        let t398 = p.l12 * t195;
+        let t399 = fma(s_q12, t197, c_q12 * t196);
+        let t400 = fma(-c_q12, t197, s_q12 * t196);
+        let t401 = s_q12 * t398;
+        let t402 = fma(-t10, t400, t397);
+        let t403 = fma(t10, t195, c_q12 * t398);
+        let t404 = fma(-s_q11, t399, c_q11 * t195);
+        let t405 = fma(c_q11, t399, s_q11 * t195);
+        let t406 = fma(-c_q11, t401, s_q11 * t402);
+        let t407 = fma(-t9, t400, fma(s_q11, t401, c_q11 * t402));
+        let t408 = fma(t9, t404, t403);
+        let t409 = fma(-s_q10, t400, c_q10 * t405);
+        let t410 = fma(c_q10, t400, s_q10 * t405);
+        let t411 = fma(-s_q10, t408, c_q10 * t406);
+        let t412 = fma(-t8, t410, t407);
+        let t413 = fma(t8, t404, fma(c_q10, t408, s_q10 * t406));
+        let t414 = fma(-s_q9, t409, c_q9 * t404);
+        let t415 = fma(c_q9, t409, s_q9 * t404);
+        let t416 = fma(c_q9, t411, s_q9 * t412);
+        let t417 = fma(-t7, t410, fma(-s_q9, t411, c_q9 * t412));
+        let t418 = fma(t7, t414, t413);
+        let t419 = fma(-s_q8, t410, c_q8 * t415);
+        let t420 = fma(c_q8, t410, s_q8 * t415);
+        let t421 = fma(-s_q8, t418, c_q8 * t416);
+        let t422 = fma(-t6, t420, t417);
+        let t423 = fma(t6, t414, fma(c_q8, t418, s_q8 * t416));
+        let t424 = fma(-s_q7, t419, c_q7 * t414);
+        let t425 = fma(c_q7, t419, s_q7 * t414);
+        let t426 = fma(c_q7, t421, s_q7 * t422);
+        let t427 = fma(-t5, t420, fma(-s_q7, t421, c_q7 * t422));
+        let t428 = fma(t5, t424, t423);
+        let t429 = fma(-s_q6, t420, c_q6 * t425);
+        let t430 = fma(c_q6, t420, s_q6 * t425);
+        let t431 = fma(-s_q6, t428, c_q6 * t426);
+        let t432 = fma(-t4, t430, t427);
+        let t433 = fma(t4, t424, fma(c_q6, t428, s_q6 * t426));
+        let t434 = fma(-s_q5, t429, c_q5 * t424);
+        let t435 = fma(c_q5, t429, s_q5 * t424);
+        let t436 = fma(c_q5, t431, s_q5 * t432);
+        let t437 = fma(-t3, t430, fma(-s_q5, t431, c_q5 * t432));
+        let t438 = fma(t3, t434, t433);
+        let t439 = fma(c_q4, t430, s_q4 * t435);
+        let t440 = fma(-s_q4, t438, c_q4 * t436);
+        let t441 = fma(-t2, t439, t437);
+        let t442 = fma(t2, t434, fma(c_q4, t438, s_q4 * t436));
+        let t443 = fma(-s_q3, fma(-s_q4, t430, c_q4 * t435), c_q3 * t434);
+        let t444 = t22 * t24;
+        let t445 = t22 * t23;
+        let t446 = s_q3 * t444;
+        let t447 = c_q3 * t444;
+        let t448 = c_q2 * t445;
+        let t449 = t39 * t41;
+        let t450 = t57 * t59;
+        let t451 = t57 * t58;
+        let t452 = s_q5 * t450;
+        let t453 = fma(c_q5, t60, -t452);
+        let t454 = c_q5 * t450;
+        let t455 = fma(s_q5, t60, t454);
+        let t456 = fma(s_q4, t451, c_q4 * t455);
+        let t457 = fma(-c_q4, t451, s_q4 * t455);
+        let t458 = t76 * t77;
+        let t459 = t75 * t77;
+        let t460 = c_q6 * t458;
+        let t461 = fma(s_q6, t459, t460);
+        let t462 = s_q6 * t458;
+        let t463 = fma(-c_q6, t459, t462);
+        let t464 = fma(-s_q5, t461, c_q5 * t80);
+        let t465 = fma(c_q5, t461, s_q5 * t80);
+        let t466 = fma(-s_q4, t463, c_q4 * t465);
+        let t467 = fma(c_q4, t463, s_q4 * t465);
+        let t468 = t93 * t95;
+        let t469 = t93 * t94;
+        let t470 = s_q7 * t468;
+        let t471 = fma(c_q7, t96, -t470);
+        let t472 = c_q7 * t468;
+        let t473 = fma(s_q7, t96, t472);
+        let t474 = s_q6 * t469;
+        let t475 = fma(c_q6, t473, t474);
+        let t476 = c_q6 * t469;
+        let t477 = fma(s_q6, t473, -t476);
+        let t478 = fma(-s_q5, t475, c_q5 * t471);
+        let t479 = fma(c_q5, t475, s_q5 * t471);
+        let t480 = fma(-s_q4, t477, c_q4 * t479);
+        let t481 = fma(c_q4, t477, s_q4 * t479);
+        let t482 = t112 * t113;
+        let t483 = t111 * t113;
+        let t484 = s_q8 * t483;
+        let t485 = fma(c_q8, t482, t484);
+        let t486 = c_q8 * t483;
+        let t487 = fma(s_q8, t482, -t486);
+        let t488 = fma(-s_q7, t485, c_q7 * t116);
+        let t489 = fma(c_q7, t485, s_q7 * t116);
+        let t490 = fma(-s_q6, t487, c_q6 * t489);
+        let t491 = fma(c_q6, t487, s_q6 * t489);
+        let t492 = fma(-s_q5, t490, c_q5 * t488);
+        let t493 = fma(c_q5, t490, s_q5 * t488);
+        let t494 = fma(-s_q4, t491, c_q4 * t493);
+        let t495 = fma(c_q4, t491, s_q4 * t493);
+        let t496 = t129 * t131;
+        let t497 = t129 * t130;
+        let t498 = t148 * t149;
+        let t499 = t147 * t149;
+        let t500 = s_q10 * t499;
+        let t501 = fma(c_q10, t498, t500);
+        let t502 = c_q10 * t499;
+        let t503 = fma(s_q10, t498, -t502);
+        let t504 = fma(-s_q9, t501, c_q9 * t152);
+        let t505 = fma(c_q9, t501, s_q9 * t152);
+        let t506 = fma(-s_q8, t503, c_q8 * t505);
+        let t507 = fma(c_q8, t503, s_q8 * t505);
+        let t508 = fma(-s_q7, t506, c_q7 * t504);
+        let t509 = fma(c_q7, t506, s_q7 * t504);
+        let t510 = fma(-s_q6, t507, c_q6 * t509);
+        [
+            t386, t390, t392, t393, t394, t395, t396, t397, t403, t407, t413, t417, t423, t427,
+            t433, t437, t439, t440, t441, t442, t443, t445, t446, t447, t448, t449, t451, t452,
+            t453, t454, t456, t457, t460, t462, t463, t464, t466, t467, t469, t470, t471, t472,
+            t474, t476, t477, t478, t480, t481, t484, t486, t487, t488, t491, t492, t494, t495,
+            t496, t497, t500, t502, t503, t504, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t512, t514, t515, t516, t519, t522, t524, t525, t528, t529, t532, t533,
+    t536, t537, t539, t540, t542, t543, t544, t545, t546, t548, t551, t555, t556, t558,
+    t559, t560, t562, t563, t566, t567, t569, t570, t572, t573, t574, t577, t578, t581,
+    t582, t584, t585, t586, t588, t589, t592, t593, t596, t597, t599, t600, t601, t602,
+    t604, t605, t606, t607, t610, t611, t614, t615, t618, t619, t621, t622, t623, t625,
+    t626, t628, t629, t631, t632, t633, t636, t637, t638] = {
+        let t511 = fma(c_q6, t507, s_q6 * t509);
+        let t512 = fma(-s_q5, t510, c_q5 * t508);
+        let t513 = fma(c_q5, t510, s_q5 * t508);
+        let t514 = fma(-s_q4, t511, c_q4 * t513);
+        let t515 = fma(c_q4, t511, s_q4 * t513);
+        let t516 = t165 * t167;
+        let t517 = t184 * t185;
+        let t518 = t183 * t185;
+        let t519 = c_q12 * t517;
+        let t520 = s_q12 * t518;
+        let t521 = t519 + t520;
+        let t522 = s_q12 * t517;
+        let t523 = c_q12 * t518;
+        let t524 = t522 - t523;
+        let t525 = fma(-s_q11, t521, c_q11 * t188);
+        let t526 = fma(c_q11, t521, s_q11 * t188);
+        let t527 = fma(-s_q10, t524, c_q10 * t526);
+        let t528 = fma(c_q10, t524, s_q10 * t526);
+        let t529 = fma(-s_q9, t527, c_q9 * t525);
+        let t530 = fma(c_q9, t527, s_q9 * t525);
+        let t531 = fma(-s_q8, t528, c_q8 * t530);
+        let t532 = fma(c_q8, t528, s_q8 * t530);
+        let t533 = fma(-s_q7, t531, c_q7 * t529);
+        let t534 = fma(c_q7, t531, s_q7 * t529);
+        let t535 = fma(-s_q6, t532, c_q6 * t534);
+        let t536 = fma(c_q6, t532, s_q6 * t534);
+        let t537 = fma(-s_q5, t535, c_q5 * t533);
+        let t538 = fma(c_q5, t535, s_q5 * t533);
+        let t539 = fma(-s_q4, t536, c_q4 * t538);
+        let t540 = fma(c_q4, t536, s_q4 * t538);
+        let t541 = t23 * t24;
+        let t542 = c_q3 * t541;
+        let t543 = s_q3 * t541;
+        let t544 = t39 * t40;
+        let t545 = fma(-s_q4, t449, c_q4 * t42);
+        let t546 = fma(s_q4, t42, c_q4 * t449);
+        let t547 = t58 * t59;
+        let t548 = t75 * t76;
+        let t549 = t94 * t95;
+        let t550 = c_q7 * t549;
+        let t551 = fma(s_q7, t97, t550);
+        let t552 = s_q7 * t549;
+        let t553 = fma(c_q7, t97, -t552);
+        let t554 = fma(c_q6, t553, -t474);
+        let t555 = fma(s_q6, t553, t476);
+        let t556 = fma(s_q5, t554, c_q5 * t551);
+        let t557 = fma(-s_q5, t551, c_q5 * t554);
+        let t558 = fma(-s_q4, t555, c_q4 * t557);
+        let t559 = fma(c_q4, t555, s_q4 * t557);
+        let t560 = t111 * t112;
+        let t561 = fma(c_q8, t114, -t484);
+        let t562 = fma(s_q8, t114, t486);
+        let t563 = fma(s_q7, t561, c_q7 * t560);
+        let t564 = fma(-s_q7, t560, c_q7 * t561);
+        let t565 = fma(-s_q6, t562, c_q6 * t564);
+        let t566 = fma(c_q6, t562, s_q6 * t564);
+        let t567 = fma(s_q5, t565, c_q5 * t563);
+        let t568 = fma(-s_q5, t563, c_q5 * t565);
+        let t569 = fma(-s_q4, t566, c_q4 * t568);
+        let t570 = fma(c_q4, t566, s_q4 * t568);
+        let t571 = t130 * t131;
+        let t572 = c_q9 * t571;
+        let t573 = fma(s_q9, t133, t572);
+        let t574 = s_q9 * t571;
+        let t575 = fma(c_q9, t133, -t574);
+        let t576 = fma(-s_q8, t497, c_q8 * t575);
+        let t577 = fma(s_q8, t575, c_q8 * t497);
+        let t578 = fma(s_q7, t576, c_q7 * t573);
+        let t579 = fma(-s_q7, t573, c_q7 * t576);
+        let t580 = fma(-s_q6, t577, c_q6 * t579);
+        let t581 = fma(c_q6, t577, s_q6 * t579);
+        let t582 = fma(s_q5, t580, c_q5 * t578);
+        let t583 = fma(-s_q5, t578, c_q5 * t580);
+        let t584 = fma(-s_q4, t581, c_q4 * t583);
+        let t585 = fma(c_q4, t581, s_q4 * t583);
+        let t586 = t147 * t148;
+        let t587 = fma(c_q10, t150, -t500);
+        let t588 = fma(s_q10, t150, t502);
+        let t589 = fma(s_q9, t587, c_q9 * t586);
+        let t590 = fma(-s_q9, t586, c_q9 * t587);
+        let t591 = fma(-s_q8, t588, c_q8 * t590);
+        let t592 = fma(c_q8, t588, s_q8 * t590);
+        let t593 = fma(s_q7, t591, c_q7 * t589);
+        let t594 = fma(-s_q7, t589, c_q7 * t591);
+        let t595 = fma(-s_q6, t592, c_q6 * t594);
+        let t596 = fma(c_q6, t592, s_q6 * t594);
+        let t597 = fma(s_q5, t595, c_q5 * t593);
+        let t598 = fma(-s_q5, t593, c_q5 * t595);
+        let t599 = fma(-s_q4, t596, c_q4 * t598);
+        let t600 = fma(c_q4, t596, s_q4 * t598);
+        let t601 = t166 * t167;
+        let t602 = t183 * t184;
+        let t603 = fma(c_q12, t186, -t520);
+        let t604 = fma(s_q12, t186, t523);
+        let t605 = c_q11 * t602;
+        let t606 = fma(s_q11, t603, t605);
+        let t607 = s_q11 * t602;
+        let t608 = fma(c_q11, t603, -t607);
+        let t609 = fma(-s_q10, t604, c_q10 * t608);
+        let t610 = fma(c_q10, t604, s_q10 * t608);
+        let t611 = fma(s_q9, t609, c_q9 * t606);
+        let t612 = fma(-s_q9, t606, c_q9 * t609);
+        let t613 = fma(-s_q8, t610, c_q8 * t612);
+        let t614 = fma(c_q8, t610, s_q8 * t612);
+        let t615 = fma(s_q7, t613, c_q7 * t611);
+        let t616 = fma(-s_q7, t611, c_q7 * t613);
+        let t617 = fma(-s_q6, t614, c_q6 * t616);
+        let t618 = fma(c_q6, t614, s_q6 * t616);
+        let t619 = fma(s_q5, t617, c_q5 * t615);
+        let t620 = fma(-s_q5, t615, c_q5 * t617);
+        let t621 = fma(-s_q4, t618, c_q4 * t620);
+        let t622 = fma(c_q4, t618, s_q4 * t620);
+        let t623 = fma(c_q5, t547, t452);
+        let t624 = fma(s_q5, t547, -t454);
+        let t625 = fma(-s_q4, t62, c_q4 * t624);
+        let t626 = fma(c_q4, t62, s_q4 * t624);
+        let t627 = fma(s_q6, t79, t460);
+        let t628 = fma(c_q6, t79, -t462);
+        let t629 = fma(s_q5, t627, c_q5 * t548);
+        let t630 = fma(-c_q5, t627, s_q5 * t548);
+        let t631 = fma(-s_q4, t628, c_q4 * t630);
+        let t632 = fma(c_q4, t628, s_q4 * t630);
+        let t633 = t470 + t550;
+        let t634 = t552 - t472;
+        let t635 = fma(-s_q6, t98, c_q6 * t634);
+        let t636 = fma(c_q6, t98, s_q6 * t634);
+        let t637 = fma(-s_q5, t635, c_q5 * t633);
+        let t638 = fma(c_q5, t635, s_q5 * t633);
+        [
+            t511, t512, t514, t515, t516, t519, t522, t524, t525, t528, t529, t532, t533, t536,
+            t537, t539, t540, t542, t543, t544, t545, t546, t548, t551, t555, t556, t558, t559,
+            t560, t562, t563, t566, t567, t569, t570, t572, t573, t574, t577, t578, t581, t582,
+            t584, t585, t586, t588, t589, t592, t593, t596, t597, t599, t600, t601, t602, t604,
+            t605, t606, t607, t610, t611, t614, t615, t618, t619, t621, t622, t623, t625, t626,
+            t628, t629, t631, t632, t633, t636, t637, t638,
+        ]
+    };
+    let [t639, t640, t641, t644, t645, t648, t649, t651, t652, t653, t656, t657, t660,
+    t661, t664, t665, t667, t668, t670, t671, t674, t675, t678, t679, t682, t683, t685,
+    t686] = {
+        let t639 = fma(-s_q4, t636, c_q4 * t638);
+        let t640 = fma(c_q4, t636, s_q4 * t638);
+        let t641 = fma(s_q9, t496, t572);
+        let t642 = fma(-c_q9, t496, t574);
+        let t643 = fma(-s_q8, t134, c_q8 * t642);
+        let t644 = fma(c_q8, t134, s_q8 * t642);
+        let t645 = fma(-s_q7, t643, c_q7 * t641);
+        let t646 = fma(c_q7, t643, s_q7 * t641);
+        let t647 = fma(-s_q6, t644, c_q6 * t646);
+        let t648 = fma(c_q6, t644, s_q6 * t646);
+        let t649 = fma(-s_q5, t647, c_q5 * t645);
+        let t650 = fma(c_q5, t647, s_q5 * t645);
+        let t651 = fma(-s_q4, t648, c_q4 * t650);
+        let t652 = fma(c_q4, t648, s_q4 * t650);
+        let t653 = fma(c_q11, t601, s_q11 * t516);
+        let t654 = fma(-c_q11, t516, s_q11 * t601);
+        let t655 = fma(-s_q10, t170, c_q10 * t654);
+        let t656 = fma(c_q10, t170, s_q10 * t654);
+        let t657 = fma(-s_q9, t655, c_q9 * t653);
+        let t658 = fma(c_q9, t655, s_q9 * t653);
+        let t659 = fma(-s_q8, t656, c_q8 * t658);
+        let t660 = fma(c_q8, t656, s_q8 * t658);
+        let t661 = fma(-s_q7, t659, c_q7 * t657);
+        let t662 = fma(c_q7, t659, s_q7 * t657);
+        let t663 = fma(-s_q6, t660, c_q6 * t662);
+        let t664 = fma(c_q6, t660, s_q6 * t662);
+        let t665 = fma(-s_q5, t663, c_q5 * t661);
+        let t666 = fma(c_q5, t663, s_q5 * t661);
+        let t667 = fma(-s_q4, t664, c_q4 * t666);
+        let t668 = fma(c_q4, t664, s_q4 * t666);
+        let t669 = fma(s_q12, t187, t519);
+        let t670 = fma(c_q12, t187, -t522);
+        let t671 = fma(s_q11, t669, t605);
+        let t672 = fma(-c_q11, t669, t607);
+        let t673 = fma(-s_q10, t670, c_q10 * t672);
+        let t674 = fma(c_q10, t670, s_q10 * t672);
+        let t675 = fma(-s_q9, t673, c_q9 * t671);
+        let t676 = fma(c_q9, t673, s_q9 * t671);
+        let t677 = fma(-s_q8, t674, c_q8 * t676);
+        let t678 = fma(c_q8, t674, s_q8 * t676);
+        let t679 = fma(-s_q7, t677, c_q7 * t675);
+        let t680 = fma(c_q7, t677, s_q7 * t675);
+        let t681 = fma(-s_q6, t678, c_q6 * t680);
+        let t682 = fma(c_q6, t678, s_q6 * t680);
+        let t683 = fma(-s_q5, t681, c_q5 * t679);
+        let t684 = fma(c_q5, t681, s_q5 * t679);
+        let t685 = fma(-s_q4, t682, c_q4 * t684);
+        let t686 = fma(c_q4, t682, s_q4 * t684);
+        [
+            t639, t640, t641, t644, t645, t648, t649, t651, t652, t653, t656, t657, t660, t661,
+            t664, t665, t667, t668, t670, t671, t674, t675, t678, t679, t682, t683, t685, t686,
+        ]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t14, t15, t17, t18, t19, t20, t22,
-            t24, t27, t28, t31, t32, t33, t34, t36, t37, t39, t41, t42, t43, t45, t47, t48,
+            [
+                p.l1 * fma(p.l1, ddq1, t11),
+                zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(t0, t21, c_q2 * (p.l2 * t21)),
+                p.l2 * fma(t12, p.l2 * t13, fma(p.l2, ddq2, t20)),
+                zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(t0, t200, fma(c_q2, fma(t1, t200, t199), s_q2 * (s_q3 * t198))),
+                fma(t1, t38, c_q3 * t198),
+                t199, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t207,
+                    fma(c_q2, fma(t1, t207, t206), s_q2 * fma(-c_q3, t204, s_q3 * t205)),
+                ),
+                fma(-t1, t203, fma(s_q3, t204, c_q3 * t205)),
+                t206, t201, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t219,
+                    fma(c_q2, fma(t1, t219, t218), s_q2 * fma(c_q3, t216, s_q3 * t217)),
+                ),
+                fma(-t1, t215, fma(-s_q3, t216, c_q3 * t217)),
+                t218, t213, t209, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t236,
+                    fma(c_q2, fma(t1, t236, t235), s_q2 * fma(c_q3, t233, s_q3 * t234)),
+                ),
+                fma(-t1, t232, fma(-s_q3, t233, c_q3 * t234)),
+                t235, t230, t226, t220, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t258,
+                    fma(c_q2, fma(t1, t258, t257), s_q2 * fma(c_q3, t255, s_q3 * t256)),
+                ),
+                fma(-t1, t254, fma(-s_q3, t255, c_q3 * t256)),
+                t257, t252, t248, t242, t238, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t285,
+                    fma(c_q2, fma(t1, t285, t284), s_q2 * fma(c_q3, t282, s_q3 * t283)),
+                ),
+                fma(-t1, t281, fma(-s_q3, t282, c_q3 * t283)),
+                t284, t279, t275, t269, t265, t259, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t317,
+                    fma(c_q2, fma(t1, t317, t316), s_q2 * fma(c_q3, t314, s_q3 * t315)),
+                ),
+                fma(-t1, t313, fma(-s_q3, t314, c_q3 * t315)),
+                t316, t311, t307, t301, t297, t291, t287, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t354,
+                    fma(c_q2, fma(t1, t354, t353), s_q2 * fma(c_q3, t351, s_q3 * t352)),
+                ),
+                fma(-t1, t350, fma(-s_q3, t351, c_q3 * t352)),
+                t353, t348, t344, t338, t334, t328, t324, t318, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t396,
+                    fma(c_q2, fma(t1, t396, t395), s_q2 * fma(c_q3, t393, s_q3 * t394)),
+                ),
+                fma(-t1, t392, fma(-s_q3, t393, c_q3 * t394)),
+                t395, t390, t386, t380, t376, t370, t366, t360, t356, zero,
+            ],
+            [
+                fma(
+                    t0, t443,
+                    fma(c_q2, fma(t1, t443, t442), s_q2 * fma(c_q3, t440, s_q3 * t441)),
+                ),
+                fma(-t1, t439, fma(-s_q3, t440, c_q3 * t441)),
+                t442, t437, t433, t427, t423, t417, t413, t407, t403, t397,
+            ],
+            [
+                fma(-c_q2, t15, s_q2 * t14),
+                ddq2, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(s_q2, fma(s_q3, t25, t447), -t448),
+                fma(c_q3, t25, -t446),
+                -t445, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t457, s_q2 * fma(c_q3, t456, s_q3 * t453)),
+                fma(-s_q3, t456, c_q3 * t453),
+                t457, t453, -t451, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t467, s_q2 * fma(c_q3, t466, s_q3 * t464)),
+                fma(-s_q3, t466, c_q3 * t464),
+                t467, t464, t463, t80, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t481, s_q2 * fma(c_q3, t480, s_q3 * t478)),
+                fma(-s_q3, t480, c_q3 * t478),
+                t481, t478, t477, t471, -t469, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t495, s_q2 * fma(c_q3, t494, s_q3 * t492)),
+                fma(-s_q3, t494, c_q3 * t492),
+                t495, t492, t491, t488, t487, t116, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t515, s_q2 * fma(c_q3, t514, s_q3 * t512)),
+                fma(-s_q3, t514, c_q3 * t512),
+                t515, t512, t511, t508, t507, t504, t503, t152, zero, zero,
+            ],
+            [
+                fma(c_q2, t540, s_q2 * fma(c_q3, t539, s_q3 * t537)),
+                fma(-s_q3, t539, c_q3 * t537),
+                t540, t537, t536, t533, t532, t529, t528, t525, t524, t188,
+            ],
+            [
+                fma(s_q2, fma(c_q3, t26, -t543), t448),
+                -fma(s_q3, t26, t542),
+                t445, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t546, s_q2 * fma(-s_q3, t544, c_q3 * t545)),
+                -fma(s_q3, t545, c_q3 * t544),
+                t546, -t544, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t559, s_q2 * fma(-s_q3, t556, c_q3 * t558)),
+                -fma(s_q3, t558, c_q3 * t556),
+                t559, -t556, t555, -t551, t469, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t570, s_q2 * fma(-s_q3, t567, c_q3 * t569)),
+                -fma(s_q3, t569, c_q3 * t567),
+                t570, -t567, t566, -t563, t562, -t560, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t585, s_q2 * fma(-s_q3, t582, c_q3 * t584)),
+                -fma(s_q3, t584, c_q3 * t582),
+                t585, -t582, t581, -t578, t577, -t573, t497, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t600, s_q2 * fma(-s_q3, t597, c_q3 * t599)),
+                -fma(s_q3, t599, c_q3 * t597),
+                t600, -t597, t596, -t593, t592, -t589, t588, -t586, zero, zero,
+            ],
+            [
+                fma(c_q2, t622, s_q2 * fma(-s_q3, t619, c_q3 * t621)),
+                -fma(s_q3, t621, c_q3 * t619),
+                t622, -t619, t618, -t615, t614, -t611, t610, -t606, t604, -t602,
+            ],
+            [ddq1, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero],
+            [
+                fma(c_q2, t27, s_q2 * (t543 - t447)),
+                t446 + t542,
+                t27, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t626, s_q2 * fma(c_q3, t625, s_q3 * t623)),
+                fma(-s_q3, t625, c_q3 * t623),
+                t626, t623, t62, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t632, s_q2 * fma(c_q3, t631, s_q3 * t629)),
+                fma(-s_q3, t631, c_q3 * t629),
+                t632, t629, t628, t548, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t640, s_q2 * fma(c_q3, t639, s_q3 * t637)),
+                fma(-s_q3, t639, c_q3 * t637),
+                t640, t637, t636, t633, t98, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t652, s_q2 * fma(c_q3, t651, s_q3 * t649)),
+                fma(-s_q3, t651, c_q3 * t649),
+                t652, t649, t648, t645, t644, t641, t134, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t668, s_q2 * fma(c_q3, t667, s_q3 * t665)),
+                fma(-s_q3, t667, c_q3 * t665),
+                t668, t665, t664, t661, t660, t657, t656, t653, t170, zero,
+            ],
+            [
+                fma(c_q2, t686, s_q2 * fma(c_q3, t685, s_q3 * t683)),
+                fma(-s_q3, t685, c_q3 * t683),
+                t686, t683, t682, t679, t678, t675, t674, t671, t670, t602,
+            ],
         ]),
     )
 }
@@ -24706,7 +25677,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
     ("potential_energy", 137, 12),
     ("linearisation_terms", 19194, 12),
     ("regressor", 2517, 12),
-    ("base_regressor", 2517, 12),
+    ("base_regressor", 2215, 12),
     ("base_parameters", 42, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),

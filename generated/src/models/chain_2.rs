@@ -702,7 +702,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 14 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built on `regressor` (56 with the expanded form, 43 with the recursive form).
+/// Cost: 13 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (43 operations). Built from the recursive form (56 with the expanded form).
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -710,9 +710,37 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, _, t4, _, t6, t7, _] = t0.data.0;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t4, t6, t7]))
+    let [[q1, q2]] = q.data.0;
+    let [[dq1, dq2]] = qd.data.0;
+    let [[ddq1, ddq2]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
+    let t0 = p.l1 + p.l1;
+    let t1 = s_q1 * p.g;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
+    let t4 = dq2 * t3;
+    let t5 = dq2 * t2;
+    let t6 = fma(-t2, dq2 * p.l2, fma(p.l2, fma(c_q2, ddq1, -t5), fma(ddq1, t0, t1)));
+    let t7 = c_q2 * t5;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(p.l1, ddq1, t1), zero],
+            [
+                fma(t0, t6, c_q2 * (p.l2 * t6)),
+                p.l2
+                    * fma(
+                        t2,
+                        p.l2 * t3,
+                        fma(p.l2, ddq2, s_q2 * fma(dq1, dq1 * t0, c_q1 * p.g)),
+                    ),
+            ],
+            [fma(s_q2, t4, -t7), ddq2],
+            [fma(s_q2, fma(s_q2, ddq1, t4), t7), -(t2 * t3)],
+            [ddq1, zero],
+        ]),
+    )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
@@ -899,7 +927,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("potential_energy", 10, 2),
     ("linearisation_terms", 91, 2),
     ("regressor", 45, 2),
-    ("base_regressor", 45, 2),
+    ("base_regressor", 43, 2),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 64, 2),

@@ -2275,7 +2275,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 100 additions, 165 multiplications, 0 divisions, 4 sin_cos calls (269 operations). Built on `regressor` (1714 with the expanded form, 250 with the recursive form).
+/// Cost: 91 additions, 155 multiplications, 0 divisions, 4 sin_cos calls (250 operations). Built from the recursive form (1714 with the expanded form).
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -2283,10 +2283,132 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, _, t6, t7, t8, _, t10, _, t12, t13, _, t15, _] = t0.data.0;
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1, q2, q3, q4,
+    ]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = dq2 * t5;
+    let t7 = dq2 * t4;
+    let t8 = fma(s_q2, ddq1, t6);
+    let t9 = fma(c_q2, ddq1, -t7);
+    let t10 = fma(ddq1, t0, t3);
+    let t11 = fma(dq1, dq1 * t0, c_q1 * p.g);
+    let t12 = s_q2 * t11;
+    let t13 = fma(-t4, dq2 * p.l2, fma(p.l2, t9, t10));
+    let t14 = fma(s_q3, t4, dq2 * c_q3);
+    let t15 = fma(-dq2, s_q3, c_q3 * t4);
+    let t16 = dq3 + t5;
+    let t17 = fma(dq3, t15, fma(s_q3, t8, c_q3 * ddq2));
+    let t18 = fma(-dq3, t14, fma(-s_q3, ddq2, c_q3 * t8));
+    let t19 = ddq3 + t9;
+    let t20 = t1 * t5;
+    let t21 = dq2 * t1;
+    let t22 = fma(-t4, t21, fma(t1, t9, t10));
+    let t23 = fma(c_q2, t11, fma(dq2, t21, t5 * t20));
+    let t24 = fma(t4, t20, fma(ddq2, t1, t12));
+    let t25 = fma(s_q3, t23, c_q3 * t22);
+    let t26 = fma(-s_q3, t22, c_q3 * t23);
+    let t27 = p.l3 * t16;
+    let t28 = p.l3 * t14;
+    let t29 = fma(-t15, t28, fma(p.l3, t19, t25));
+    let t30 = fma(t15, t27, fma(p.l3, t17, t24));
+    let t31 = fma(s_q4, t16, c_q4 * t15);
+    let t32 = fma(-s_q4, t15, c_q4 * t16);
+    let t33 = dq4 + t14;
+    let t34 = fma(dq4, t32, fma(s_q4, t19, c_q4 * t18));
+    let t35 = ddq4 + t17;
+    let t36 = t2 * t16;
+    let t37 = t2 * t14;
+    let t38 = t26 + fma(t14, t37, t16 * t36);
+    let t39 = fma(t15, t36, fma(t2, t17, t24));
+    let t40 = p.l4 * t32;
+    let t41 = p.l4 * t33;
+    let t42 = fma(
+        -t31, t41,
+        fma(
+            p.l4,
+            fma(-dq4, t31, fma(-s_q4, t18, c_q4 * t19)),
+            fma(-t15, t37, fma(t2, t19, t25)),
+        ),
+    );
+    let t43 = fma(-s_q4, t39, c_q4 * t38) + fma(t33, t41, t32 * t40);
+    let t44 = fma(t31, t40, fma(p.l4, t35, fma(c_q4, t39, s_q4 * t38)));
+    let t45 = p.l3 * t30;
+    let t46 = p.l3 * t29;
+    let t47 = fma(-s_q3, t26 + fma(t14, t28, t16 * t27), c_q3 * t29);
+    let t48 = p.l4 * t44;
+    let t49 = p.l4 * t42;
+    let t50 = fma(-c_q4, t44, s_q4 * t43);
+    let t51 = s_q4 * t49;
+    let t52 = fma(-t2, t50, t48);
+    let t53 = fma(t2, t42, c_q4 * t49);
+    let t54 = fma(-s_q3, fma(s_q4, t44, c_q4 * t43), c_q3 * t42);
+    let t55 = c_q2 * t7;
+    let t56 = t14 * t16;
+    let t57 = t14 * t15;
+    let t58 = s_q3 * t56;
+    let t59 = c_q3 * t56;
+    let t60 = t32 * t33;
+    let t61 = t31 * t33;
+    let t62 = s_q4 * t61;
+    let t63 = fma(c_q4, t60, t62);
+    let t64 = c_q4 * t61;
+    let t65 = fma(s_q4, t60, -t64);
+    let t66 = t15 * t16;
+    let t67 = t31 * t32;
+    let t68 = fma(c_q4, t34, -t62);
+    let t69 = fma(s_q4, t34, t64);
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([t1, t2, t3, t4, t6, t7, t8, t10, t12, t13, t15]),
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(p.l1, ddq1, t3), zero, zero, zero],
+            [
+                fma(t0, t13, c_q2 * (p.l2 * t13)),
+                p.l2 * fma(t4, p.l2 * t5, fma(p.l2, ddq2, t12)),
+                zero, zero,
+            ],
+            [
+                fma(t0, t47, fma(c_q2, fma(t1, t47, t46), s_q2 * (s_q3 * t45))),
+                fma(t1, t30, c_q3 * t45),
+                t46, zero,
+            ],
+            [
+                fma(
+                    t0, t54,
+                    fma(c_q2, fma(t1, t54, t53), s_q2 * fma(-c_q3, t51, s_q3 * t52)),
+                ),
+                fma(-t1, t50, fma(s_q3, t51, c_q3 * t52)),
+                t53, t48,
+            ],
+            [fma(s_q2, t6, -t55), ddq2, zero, zero],
+            [
+                fma(-c_q2, t57, s_q2 * fma(s_q3, t17, t59)),
+                fma(c_q3, t17, -t58),
+                -t57, zero,
+            ],
+            [
+                fma(c_q2, t65, s_q2 * fma(c_q3, t63, s_q3 * t35)),
+                fma(-s_q3, t63, c_q3 * t35),
+                t65, t35,
+            ],
+            [fma(s_q2, t8, t55), -(t4 * t5), zero, zero],
+            [
+                fma(c_q2, t69, s_q2 * fma(-s_q3, t67, c_q3 * t68)),
+                -fma(s_q3, t68, c_q3 * t67),
+                t69, -t67,
+            ],
+            [ddq1, zero, zero, zero],
+            [fma(c_q2, t19, s_q2 * fma(s_q3, t66, -t59)), fma(c_q3, t66, t58), t19, zero],
+        ]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
@@ -2965,7 +3087,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("potential_energy", 33, 4),
     ("linearisation_terms", 1545, 4),
     ("regressor", 269, 4),
-    ("base_regressor", 269, 4),
+    ("base_regressor", 250, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 66, 2),

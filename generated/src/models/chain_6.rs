@@ -4361,7 +4361,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 234 additions, 387 multiplications, 0 divisions, 6 sin_cos calls (627 operations). Built on `regressor` (571 with the recursive form).
+/// Cost: 211 additions, 354 multiplications, 0 divisions, 6 sin_cos calls (571 operations). Built from the recursive form.
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -4369,12 +4369,265 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, t5, t6, _, t8, _, t10, _, t12, _, _, t15, _, t17, t18, t19, t20,
-    t21, t22, _, t24] = t0.data.0;
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1, q2, q3, q4, q5, q6,
+    ]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = fma(s_q2, ddq1, t8);
+    let t11 = fma(c_q2, ddq1, -t9);
+    let t12 = fma(ddq1, t0, t5);
+    let t13 = fma(dq1, dq1 * t0, c_q1 * p.g);
+    let t14 = s_q2 * t13;
+    let t15 = fma(-t6, dq2 * p.l2, fma(p.l2, t11, t12));
+    let t16 = fma(s_q3, t6, dq2 * c_q3);
+    let t17 = fma(-dq2, s_q3, c_q3 * t6);
+    let t18 = dq3 + t7;
+    let t19 = fma(dq3, t17, fma(s_q3, t10, c_q3 * ddq2));
+    let t20 = fma(-dq3, t16, fma(-s_q3, ddq2, c_q3 * t10));
+    let t21 = ddq3 + t11;
+    let t22 = t1 * t7;
+    let t23 = dq2 * t1;
+    let t24 = fma(-t6, t23, fma(t1, t11, t12));
+    let t25 = fma(c_q2, t13, fma(dq2, t23, t7 * t22));
+    let t26 = fma(t6, t22, fma(ddq2, t1, t14));
+    let t27 = fma(s_q3, t25, c_q3 * t24);
+    let t28 = fma(-s_q3, t24, c_q3 * t25);
+    let t29 = p.l3 * t18;
+    let t30 = p.l3 * t16;
+    let t31 = fma(-t17, t30, fma(p.l3, t21, t27));
+    let t32 = fma(t17, t29, fma(p.l3, t19, t26));
+    let t33 = fma(s_q4, t18, c_q4 * t17);
+    let t34 = fma(-s_q4, t17, c_q4 * t18);
+    let t35 = dq4 + t16;
+    let t36 = fma(dq4, t34, fma(s_q4, t21, c_q4 * t20));
+    let t37 = fma(-dq4, t33, fma(-s_q4, t20, c_q4 * t21));
+    let t38 = ddq4 + t19;
+    let t39 = t2 * t18;
+    let t40 = t2 * t16;
+    let t41 = fma(-t17, t40, fma(t2, t21, t27));
+    let t42 = t28 + fma(t16, t40, t18 * t39);
+    let t43 = fma(t17, t39, fma(t2, t19, t26));
+    let t44 = fma(-s_q4, t43, c_q4 * t42);
+    let t45 = fma(c_q4, t43, s_q4 * t42);
+    let t46 = p.l4 * t34;
+    let t47 = p.l4 * t35;
+    let t48 = fma(-t33, t47, fma(p.l4, t37, t41));
+    let t49 = t44 + fma(t35, t47, t34 * t46);
+    let t50 = fma(t33, t46, fma(p.l4, t38, t45));
+    let t51 = fma(s_q5, t33, c_q5 * t35);
+    let t52 = fma(-s_q5, t35, c_q5 * t33);
+    let t53 = dq5 + t34;
+    let t54 = fma(dq5, t52, fma(s_q5, t36, c_q5 * t38));
+    let t55 = fma(-dq5, t51, fma(-s_q5, t38, c_q5 * t36));
+    let t56 = ddq5 + t37;
+    let t57 = t3 * t34;
+    let t58 = t3 * t35;
+    let t59 = fma(-t33, t58, fma(t3, t37, t41));
+    let t60 = t44 + fma(t35, t58, t34 * t57);
+    let t61 = fma(t33, t57, fma(t3, t38, t45));
+    let t62 = fma(s_q5, t60, c_q5 * t59);
+    let t63 = fma(-s_q5, t59, c_q5 * t60);
+    let t64 = p.l5 * t53;
+    let t65 = p.l5 * t51;
+    let t66 = fma(-t52, t65, fma(p.l5, t56, t62));
+    let t67 = t63 + fma(t51, t65, t53 * t64);
+    let t68 = fma(t52, t64, fma(p.l5, t54, t61));
+    let t69 = fma(s_q6, t53, c_q6 * t52);
+    let t70 = fma(-s_q6, t52, c_q6 * t53);
+    let t71 = dq6 + t51;
+    let t72 = fma(dq6, t70, fma(s_q6, t56, c_q6 * t55));
+    let t73 = fma(-dq6, t69, fma(-s_q6, t55, c_q6 * t56));
+    let t74 = ddq6 + t54;
+    let t75 = t4 * t53;
+    let t76 = t4 * t51;
+    let t77 = t63 + fma(t51, t76, t53 * t75);
+    let t78 = fma(t52, t75, fma(t4, t54, t61));
+    let t79 = p.l6 * t70;
+    let t80 = p.l6 * t71;
+    let t81 = fma(-t69, t80, fma(p.l6, t73, fma(-t52, t76, fma(t4, t56, t62))));
+    let t82 = fma(-s_q6, t78, c_q6 * t77) + fma(t71, t80, t70 * t79);
+    let t83 = fma(t69, t79, fma(p.l6, t74, fma(c_q6, t78, s_q6 * t77)));
+    let t84 = p.l3 * t32;
+    let t85 = p.l3 * t31;
+    let t86 = fma(-s_q3, t28 + fma(t16, t30, t18 * t29), c_q3 * t31);
+    let t87 = p.l4 * t50;
+    let t88 = p.l4 * t48;
+    let t89 = fma(-c_q4, t50, s_q4 * t49);
+    let t90 = s_q4 * t88;
+    let t91 = fma(-t2, t89, t87);
+    let t92 = fma(t2, t48, c_q4 * t88);
+    let t93 = fma(-s_q3, fma(s_q4, t50, c_q4 * t49), c_q3 * t48);
+    let t94 = p.l5 * t68;
+    let t95 = p.l5 * t66;
+    let t96 = fma(-s_q5, t67, c_q5 * t66);
+    let t97 = fma(c_q5, t67, s_q5 * t66);
+    let t98 = s_q5 * t94;
+    let t99 = fma(t3, t68, c_q5 * t94);
+    let t100 = fma(t3, t96, t95);
+    let t101 = fma(-c_q4, t68, s_q4 * t97);
+    let t102 = fma(-s_q4, t100, c_q4 * t98);
+    let t103 = fma(-t2, t101, t99);
+    let t104 = fma(t2, t96, fma(c_q4, t100, s_q4 * t98));
+    let t105 = fma(-s_q3, fma(s_q4, t68, c_q4 * t97), c_q3 * t96);
+    let t106 = p.l6 * t83;
+    let t107 = p.l6 * t81;
+    let t108 = fma(s_q6, t83, c_q6 * t82);
+    let t109 = fma(-c_q6, t83, s_q6 * t82);
+    let t110 = s_q6 * t107;
+    let t111 = fma(-t4, t109, t106);
+    let t112 = fma(t4, t81, c_q6 * t107);
+    let t113 = fma(-s_q5, t108, c_q5 * t81);
+    let t114 = fma(c_q5, t108, s_q5 * t81);
+    let t115 = fma(-c_q5, t110, s_q5 * t111);
+    let t116 = fma(-t3, t109, fma(s_q5, t110, c_q5 * t111));
+    let t117 = fma(t3, t113, t112);
+    let t118 = fma(c_q4, t109, s_q4 * t114);
+    let t119 = fma(-s_q4, t117, c_q4 * t115);
+    let t120 = fma(-t2, t118, t116);
+    let t121 = fma(t2, t113, fma(c_q4, t117, s_q4 * t115));
+    let t122 = fma(-s_q3, fma(-s_q4, t109, c_q4 * t114), c_q3 * t113);
+    let t123 = s_q2 * t8;
+    let t124 = t16 * t18;
+    let t125 = t16 * t17;
+    let t126 = t34 * t35;
+    let t127 = t33 * t35;
+    let t128 = c_q4 * t126;
+    let t129 = fma(s_q4, t127, t128);
+    let t130 = s_q4 * t126;
+    let t131 = fma(-c_q4, t127, t130);
+    let t132 = t51 * t52;
+    let t133 = t70 * t71;
+    let t134 = t69 * t71;
+    let t135 = c_q6 * t133;
+    let t136 = s_q6 * t134;
+    let t137 = t135 + t136;
+    let t138 = s_q6 * t133;
+    let t139 = c_q6 * t134;
+    let t140 = t138 - t139;
+    let t141 = fma(-s_q5, t137, c_q5 * t74);
+    let t142 = fma(c_q5, t137, s_q5 * t74);
+    let t143 = fma(-s_q4, t140, c_q4 * t142);
+    let t144 = fma(c_q4, t140, s_q4 * t142);
+    let t145 = t17 * t18;
+    let t146 = c_q3 * t145;
+    let t147 = s_q3 * t145;
+    let t148 = t33 * t34;
+    let t149 = t52 * t53;
+    let t150 = fma(s_q5, t55, c_q5 * t149);
+    let t151 = fma(-s_q5, t149, c_q5 * t55);
+    let t152 = fma(-s_q4, t132, c_q4 * t151);
+    let t153 = fma(s_q4, t151, c_q4 * t132);
+    let t154 = t69 * t70;
+    let t155 = fma(c_q6, t72, -t136);
+    let t156 = fma(s_q6, t72, t139);
+    let t157 = c_q5 * t154;
+    let t158 = fma(s_q5, t155, t157);
+    let t159 = s_q5 * t154;
+    let t160 = fma(c_q5, t155, -t159);
+    let t161 = fma(-s_q4, t156, c_q4 * t160);
+    let t162 = fma(c_q4, t156, s_q4 * t160);
+    let t163 = fma(s_q4, t37, t128);
+    let t164 = fma(c_q4, t37, -t130);
+    let t165 = fma(s_q6, t73, t135);
+    let t166 = fma(c_q6, t73, -t138);
+    let t167 = fma(s_q5, t165, t157);
+    let t168 = fma(-c_q5, t165, t159);
+    let t169 = fma(-s_q4, t166, c_q4 * t168);
+    let t170 = fma(c_q4, t166, s_q4 * t168);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            t1, t2, t3, t4, t5, t6, t8, t10, t12, t15, t17, t18, t19, t20, t21, t22, t24,
+            [p.l1 * fma(p.l1, ddq1, t5), zero, zero, zero, zero, zero],
+            [
+                fma(t0, t15, c_q2 * (p.l2 * t15)),
+                p.l2 * fma(t6, p.l2 * t7, fma(p.l2, ddq2, t14)),
+                zero, zero, zero, zero,
+            ],
+            [
+                fma(t0, t86, fma(c_q2, fma(t1, t86, t85), s_q2 * (s_q3 * t84))),
+                fma(t1, t32, c_q3 * t84),
+                t85, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t93,
+                    fma(c_q2, fma(t1, t93, t92), s_q2 * fma(-c_q3, t90, s_q3 * t91)),
+                ),
+                fma(-t1, t89, fma(s_q3, t90, c_q3 * t91)),
+                t92, t87, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t105,
+                    fma(c_q2, fma(t1, t105, t104), s_q2 * fma(c_q3, t102, s_q3 * t103)),
+                ),
+                fma(-t1, t101, fma(-s_q3, t102, c_q3 * t103)),
+                t104, t99, t95, zero,
+            ],
+            [
+                fma(
+                    t0, t122,
+                    fma(c_q2, fma(t1, t122, t121), s_q2 * fma(c_q3, t119, s_q3 * t120)),
+                ),
+                fma(-t1, t118, fma(-s_q3, t119, c_q3 * t120)),
+                t121, t116, t112, t106,
+            ],
+            [fma(-c_q2, t9, t123), ddq2, zero, zero, zero, zero],
+            [
+                fma(c_q2, t131, s_q2 * fma(c_q3, t129, s_q3 * t38)),
+                fma(-s_q3, t129, c_q3 * t38),
+                t131, t38, zero, zero,
+            ],
+            [
+                fma(c_q2, t144, s_q2 * fma(c_q3, t143, s_q3 * t141)),
+                fma(-s_q3, t143, c_q3 * t141),
+                t144, t141, t140, t74,
+            ],
+            [
+                fma(s_q2, fma(c_q3, t20, -t147), c_q2 * t125),
+                -fma(s_q3, t20, t146),
+                t125, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t153, s_q2 * fma(-s_q3, t150, c_q3 * t152)),
+                -fma(s_q3, t152, c_q3 * t150),
+                t153, -t150, t132, zero,
+            ],
+            [
+                fma(c_q2, t162, s_q2 * fma(-s_q3, t158, c_q3 * t161)),
+                -fma(s_q3, t161, c_q3 * t158),
+                t162, -t158, t156, -t154,
+            ],
+            [ddq1, zero, zero, zero, zero, zero],
+            [fma(c_q2, t11, -t123), t6 * t7, zero, zero, zero, zero],
+            [
+                fma(c_q2, t21, s_q2 * fma(-c_q3, t124, t147)),
+                fma(s_q3, t124, t146),
+                t21, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t164, s_q2 * fma(-c_q3, t163, s_q3 * t148)),
+                fma(s_q3, t163, c_q3 * t148),
+                t164, t148, zero, zero,
+            ],
+            [
+                fma(c_q2, t170, s_q2 * fma(c_q3, t169, s_q3 * t167)),
+                fma(-s_q3, t169, c_q3 * t167),
+                t170, t167, t166, t154,
+            ],
         ]),
     )
 }
@@ -6105,7 +6358,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("potential_energy", 59, 6),
     ("linearisation_terms", 4169, 6),
     ("regressor", 627, 6),
-    ("base_regressor", 627, 6),
+    ("base_regressor", 571, 6),
     ("base_parameters", 17, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),

@@ -7414,7 +7414,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 416 additions, 697 multiplications, 0 divisions, 8 sin_cos calls (1121 operations). Built on `regressor` (1008 with the recursive form).
+/// Cost: 371 additions, 629 multiplications, 0 divisions, 8 sin_cos calls (1008 operations). Built from the recursive form.
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -7422,13 +7422,486 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, t5, t6, t7, t8, _, _, t11, t12, _, t14, t15, t16, _, t18, t19,
-    t20, t21, _, _, t24, t25, _, _, t28, t29, t30, t31, _] = t0.data.0;
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7,
+    c_q8, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t15, t16, t17, t18, t19, t20,
+    t21, t33, t34, t35, t36, t37, t38, t39, t49, t50, t51, t52, t53, t54, t56, t57, t67,
+    t68, t69, t70, t71, t72, t74, t75, t85, t86, t87, t88, t89, t90, t91, t93, t103,
+    t104, t105, t106, t107, t108, t109, t110, t117, t118, t119, t120, t121, t122, t123,
+    t124, t125, t126] = {
+        let (
+            [s_q1,
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8,
+            ],
+            [c_q1,
+            c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
+        let t0 = p.l1 + p.l1;
+        let t1 = p.l2 + p.l2;
+        let t2 = p.l3 + p.l3;
+        let t3 = p.l4 + p.l4;
+        let t4 = p.l5 + p.l5;
+        let t5 = p.l6 + p.l6;
+        let t6 = p.l7 + p.l7;
+        let t7 = s_q1 * p.g;
+        let t8 = dq1 * s_q2;
+        let t9 = dq1 * c_q2;
+        let t10 = dq2 * t8;
+        let t11 = fma(dq2, t9, s_q2 * ddq1);
+        let t12 = fma(c_q2, ddq1, -t10);
+        let t13 = fma(ddq1, t0, t7);
+        let t14 = fma(dq1, dq1 * t0, c_q1 * p.g);
+        let t15 = s_q2 * t14;
+        let t16 = fma(-t8, dq2 * p.l2, fma(p.l2, t12, t13));
+        let t17 = fma(s_q3, t8, dq2 * c_q3);
+        let t18 = fma(-dq2, s_q3, c_q3 * t8);
+        let t19 = dq3 + t9;
+        let t20 = fma(dq3, t18, fma(s_q3, t11, c_q3 * ddq2));
+        let t21 = fma(-dq3, t17, fma(-s_q3, ddq2, c_q3 * t11));
+        let t22 = ddq3 + t12;
+        let t23 = t1 * t9;
+        let t24 = dq2 * t1;
+        let t25 = fma(-t8, t24, fma(t1, t12, t13));
+        let t26 = fma(c_q2, t14, fma(dq2, t24, t9 * t23));
+        let t27 = fma(t8, t23, fma(ddq2, t1, t15));
+        let t28 = fma(s_q3, t26, c_q3 * t25);
+        let t29 = fma(-s_q3, t25, c_q3 * t26);
+        let t30 = p.l3 * t19;
+        let t31 = p.l3 * t17;
+        let t32 = fma(-t18, t31, fma(p.l3, t22, t28));
+        let t33 = fma(t18, t30, fma(p.l3, t20, t27));
+        let t34 = fma(s_q4, t19, c_q4 * t18);
+        let t35 = fma(-s_q4, t18, c_q4 * t19);
+        let t36 = dq4 + t17;
+        let t37 = fma(dq4, t35, fma(s_q4, t22, c_q4 * t21));
+        let t38 = fma(-dq4, t34, fma(-s_q4, t21, c_q4 * t22));
+        let t39 = ddq4 + t20;
+        let t40 = t2 * t19;
+        let t41 = t2 * t17;
+        let t42 = fma(-t18, t41, fma(t2, t22, t28));
+        let t43 = t29 + fma(t17, t41, t19 * t40);
+        let t44 = fma(t18, t40, fma(t2, t20, t27));
+        let t45 = fma(-s_q4, t44, c_q4 * t43);
+        let t46 = fma(c_q4, t44, s_q4 * t43);
+        let t47 = p.l4 * t35;
+        let t48 = p.l4 * t36;
+        let t49 = fma(-t34, t48, fma(p.l4, t38, t42));
+        let t50 = t45 + fma(t36, t48, t35 * t47);
+        let t51 = fma(t34, t47, fma(p.l4, t39, t46));
+        let t52 = fma(s_q5, t34, c_q5 * t36);
+        let t53 = fma(-s_q5, t36, c_q5 * t34);
+        let t54 = dq5 + t35;
+        let t55 = fma(dq5, t53, fma(s_q5, t37, c_q5 * t39));
+        let t56 = fma(-dq5, t52, fma(-s_q5, t39, c_q5 * t37));
+        let t57 = ddq5 + t38;
+        let t58 = t3 * t35;
+        let t59 = t3 * t36;
+        let t60 = fma(-t34, t59, fma(t3, t38, t42));
+        let t61 = t45 + fma(t36, t59, t35 * t58);
+        let t62 = fma(t34, t58, fma(t3, t39, t46));
+        let t63 = fma(s_q5, t61, c_q5 * t60);
+        let t64 = fma(-s_q5, t60, c_q5 * t61);
+        let t65 = p.l5 * t54;
+        let t66 = p.l5 * t52;
+        let t67 = fma(-t53, t66, fma(p.l5, t57, t63));
+        let t68 = t64 + fma(t52, t66, t54 * t65);
+        let t69 = fma(t53, t65, fma(p.l5, t55, t62));
+        let t70 = fma(s_q6, t54, c_q6 * t53);
+        let t71 = fma(-s_q6, t53, c_q6 * t54);
+        let t72 = dq6 + t52;
+        let t73 = fma(dq6, t71, fma(s_q6, t57, c_q6 * t56));
+        let t74 = fma(-dq6, t70, fma(-s_q6, t56, c_q6 * t57));
+        let t75 = ddq6 + t55;
+        let t76 = t4 * t54;
+        let t77 = t4 * t52;
+        let t78 = fma(-t53, t77, fma(t4, t57, t63));
+        let t79 = t64 + fma(t52, t77, t54 * t76);
+        let t80 = fma(t53, t76, fma(t4, t55, t62));
+        let t81 = fma(-s_q6, t80, c_q6 * t79);
+        let t82 = fma(c_q6, t80, s_q6 * t79);
+        let t83 = p.l6 * t71;
+        let t84 = p.l6 * t72;
+        let t85 = fma(-t70, t84, fma(p.l6, t74, t78));
+        let t86 = t81 + fma(t72, t84, t71 * t83);
+        let t87 = fma(t70, t83, fma(p.l6, t75, t82));
+        let t88 = fma(s_q7, t70, c_q7 * t72);
+        let t89 = fma(-s_q7, t72, c_q7 * t70);
+        let t90 = dq7 + t71;
+        let t91 = fma(dq7, t89, fma(s_q7, t73, c_q7 * t75));
+        let t92 = fma(-dq7, t88, fma(-s_q7, t75, c_q7 * t73));
+        let t93 = ddq7 + t74;
+        let t94 = t5 * t71;
+        let t95 = t5 * t72;
+        let t96 = fma(-t70, t95, fma(t5, t74, t78));
+        let t97 = t81 + fma(t72, t95, t71 * t94);
+        let t98 = fma(t70, t94, fma(t5, t75, t82));
+        let t99 = fma(s_q7, t97, c_q7 * t96);
+        let t100 = fma(-s_q7, t96, c_q7 * t97);
+        let t101 = p.l7 * t90;
+        let t102 = p.l7 * t88;
+        let t103 = fma(-t89, t102, fma(p.l7, t93, t99));
+        let t104 = t100 + fma(t88, t102, t90 * t101);
+        let t105 = fma(t89, t101, fma(p.l7, t91, t98));
+        let t106 = fma(s_q8, t90, c_q8 * t89);
+        let t107 = fma(-s_q8, t89, c_q8 * t90);
+        let t108 = dq8 + t88;
+        let t109 = fma(dq8, t107, fma(s_q8, t93, c_q8 * t92));
+        let t110 = ddq8 + t91;
+        let t111 = t6 * t90;
+        let t112 = t6 * t88;
+        let t113 = t100 + fma(t88, t112, t90 * t111);
+        let t114 = fma(t89, t111, fma(t6, t91, t98));
+        let t115 = p.l8 * t107;
+        let t116 = p.l8 * t108;
+        let t117 = fma(
+            -t106, t116,
+            fma(
+                p.l8,
+                fma(-dq8, t106, fma(-s_q8, t92, c_q8 * t93)),
+                fma(-t89, t112, fma(t6, t93, t99)),
+            ),
+        );
+        let t118 = fma(-s_q8, t114, c_q8 * t113) + fma(t108, t116, t107 * t115);
+        let t119 = fma(t106, t115, fma(p.l8, t110, fma(c_q8, t114, s_q8 * t113)));
+        let t120 = p.l3 * t33;
+        let t121 = p.l3 * t32;
+        let t122 = fma(-s_q3, t29 + fma(t17, t31, t19 * t30), c_q3 * t32);
+        let t123 = p.l4 * t51;
+        let t124 = p.l4 * t49;
+        let t125 = fma(-c_q4, t51, s_q4 * t50);
+        let t126 = s_q4 * t124;
+        [
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, t0,
+            t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t15, t16, t17, t18, t19, t20, t21, t33,
+            t34, t35, t36, t37, t38, t39, t49, t50, t51, t52, t53, t54, t56, t57, t67, t68, t69,
+            t70, t71, t72, t74, t75, t85, t86, t87, t88, t89, t90, t91, t93, t103, t104, t105, t106,
+            t107, t108, t109, t110, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t127, t128, t129, t131, t135, t137, t138, t139, t140, t141, t142, t148, t152,
+    t154, t155, t156, t157, t158, t160, t164, t170, t174, t176, t177, t178, t179, t180,
+    t181, t187, t191, t197, t201, t203, t204, t205, t206, t207, t208, t209, t210, t213,
+    t214, t215, t216, t217, t218, t219, t220, t223, t225, t226, t227, t229, t230, t232,
+    t233, t234, t235, t238, t239, t241, t242, t245, t247, t248, t249, t252, t253, t254,
+    ] = {
+        let t127 = fma(-t2, t125, t123);
+        let t128 = fma(t2, t49, c_q4 * t124);
+        let t129 = fma(-s_q3, fma(s_q4, t51, c_q4 * t50), c_q3 * t49);
+        let t130 = p.l5 * t69;
+        let t131 = p.l5 * t67;
+        let t132 = fma(-s_q5, t68, c_q5 * t67);
+        let t133 = fma(c_q5, t68, s_q5 * t67);
+        let t134 = s_q5 * t130;
+        let t135 = fma(t3, t69, c_q5 * t130);
+        let t136 = fma(t3, t132, t131);
+        let t137 = fma(-c_q4, t69, s_q4 * t133);
+        let t138 = fma(-s_q4, t136, c_q4 * t134);
+        let t139 = fma(-t2, t137, t135);
+        let t140 = fma(t2, t132, fma(c_q4, t136, s_q4 * t134));
+        let t141 = fma(-s_q3, fma(s_q4, t69, c_q4 * t133), c_q3 * t132);
+        let t142 = p.l6 * t87;
+        let t143 = p.l6 * t85;
+        let t144 = fma(s_q6, t87, c_q6 * t86);
+        let t145 = fma(-c_q6, t87, s_q6 * t86);
+        let t146 = s_q6 * t143;
+        let t147 = fma(-t4, t145, t142);
+        let t148 = fma(t4, t85, c_q6 * t143);
+        let t149 = fma(-s_q5, t144, c_q5 * t85);
+        let t150 = fma(c_q5, t144, s_q5 * t85);
+        let t151 = fma(-c_q5, t146, s_q5 * t147);
+        let t152 = fma(-t3, t145, fma(s_q5, t146, c_q5 * t147));
+        let t153 = fma(t3, t149, t148);
+        let t154 = fma(c_q4, t145, s_q4 * t150);
+        let t155 = fma(-s_q4, t153, c_q4 * t151);
+        let t156 = fma(-t2, t154, t152);
+        let t157 = fma(t2, t149, fma(c_q4, t153, s_q4 * t151));
+        let t158 = fma(-s_q3, fma(-s_q4, t145, c_q4 * t150), c_q3 * t149);
+        let t159 = p.l7 * t105;
+        let t160 = p.l7 * t103;
+        let t161 = fma(-s_q7, t104, c_q7 * t103);
+        let t162 = fma(c_q7, t104, s_q7 * t103);
+        let t163 = s_q7 * t159;
+        let t164 = fma(t5, t105, c_q7 * t159);
+        let t165 = fma(t5, t161, t160);
+        let t166 = fma(s_q6, t105, c_q6 * t162);
+        let t167 = fma(-c_q6, t105, s_q6 * t162);
+        let t168 = fma(-s_q6, t165, c_q6 * t163);
+        let t169 = fma(-t4, t167, t164);
+        let t170 = fma(t4, t161, fma(c_q6, t165, s_q6 * t163));
+        let t171 = fma(-s_q5, t166, c_q5 * t161);
+        let t172 = fma(c_q5, t166, s_q5 * t161);
+        let t173 = fma(c_q5, t168, s_q5 * t169);
+        let t174 = fma(-t3, t167, fma(-s_q5, t168, c_q5 * t169));
+        let t175 = fma(t3, t171, t170);
+        let t176 = fma(c_q4, t167, s_q4 * t172);
+        let t177 = fma(-s_q4, t175, c_q4 * t173);
+        let t178 = fma(-t2, t176, t174);
+        let t179 = fma(t2, t171, fma(c_q4, t175, s_q4 * t173));
+        let t180 = fma(-s_q3, fma(-s_q4, t167, c_q4 * t172), c_q3 * t171);
+        let t181 = p.l8 * t119;
+        let t182 = p.l8 * t117;
+        let t183 = fma(s_q8, t119, c_q8 * t118);
+        let t184 = fma(-c_q8, t119, s_q8 * t118);
+        let t185 = s_q8 * t182;
+        let t186 = fma(-t6, t184, t181);
+        let t187 = fma(t6, t117, c_q8 * t182);
+        let t188 = fma(-s_q7, t183, c_q7 * t117);
+        let t189 = fma(c_q7, t183, s_q7 * t117);
+        let t190 = fma(-c_q7, t185, s_q7 * t186);
+        let t191 = fma(-t5, t184, fma(s_q7, t185, c_q7 * t186));
+        let t192 = fma(t5, t188, t187);
+        let t193 = fma(-s_q6, t184, c_q6 * t189);
+        let t194 = fma(c_q6, t184, s_q6 * t189);
+        let t195 = fma(-s_q6, t192, c_q6 * t190);
+        let t196 = fma(-t4, t194, t191);
+        let t197 = fma(t4, t188, fma(c_q6, t192, s_q6 * t190));
+        let t198 = fma(-s_q5, t193, c_q5 * t188);
+        let t199 = fma(c_q5, t193, s_q5 * t188);
+        let t200 = fma(c_q5, t195, s_q5 * t196);
+        let t201 = fma(-t3, t194, fma(-s_q5, t195, c_q5 * t196));
+        let t202 = fma(t3, t198, t197);
+        let t203 = fma(c_q4, t194, s_q4 * t199);
+        let t204 = fma(-s_q4, t202, c_q4 * t200);
+        let t205 = fma(-t2, t203, t201);
+        let t206 = fma(t2, t198, fma(c_q4, t202, s_q4 * t200));
+        let t207 = fma(-s_q3, fma(-s_q4, t194, c_q4 * t199), c_q3 * t198);
+        let t208 = t17 * t19;
+        let t209 = t17 * t18;
+        let t210 = c_q2 * t209;
+        let t211 = t35 * t36;
+        let t212 = t34 * t36;
+        let t213 = c_q4 * t211;
+        let t214 = s_q4 * t212;
+        let t215 = t213 + t214;
+        let t216 = s_q4 * t211;
+        let t217 = c_q4 * t212;
+        let t218 = t216 - t217;
+        let t219 = t52 * t54;
+        let t220 = t52 * t53;
+        let t221 = t71 * t72;
+        let t222 = t70 * t72;
+        let t223 = c_q6 * t221;
+        let t224 = fma(s_q6, t222, t223);
+        let t225 = s_q6 * t221;
+        let t226 = fma(-c_q6, t222, t225);
+        let t227 = fma(-s_q5, t224, c_q5 * t75);
+        let t228 = fma(c_q5, t224, s_q5 * t75);
+        let t229 = fma(-s_q4, t226, c_q4 * t228);
+        let t230 = fma(c_q4, t226, s_q4 * t228);
+        let t231 = t88 * t90;
+        let t232 = t88 * t89;
+        let t233 = s_q7 * t231;
+        let t234 = fma(c_q7, t91, -t233);
+        let t235 = c_q7 * t231;
+        let t236 = fma(s_q7, t91, t235);
+        let t237 = fma(s_q6, t232, c_q6 * t236);
+        let t238 = fma(-c_q6, t232, s_q6 * t236);
+        let t239 = fma(-s_q5, t237, c_q5 * t234);
+        let t240 = fma(c_q5, t237, s_q5 * t234);
+        let t241 = fma(-s_q4, t238, c_q4 * t240);
+        let t242 = fma(c_q4, t238, s_q4 * t240);
+        let t243 = t107 * t108;
+        let t244 = t106 * t108;
+        let t245 = s_q8 * t244;
+        let t246 = fma(c_q8, t243, t245);
+        let t247 = c_q8 * t244;
+        let t248 = fma(s_q8, t243, -t247);
+        let t249 = fma(-s_q7, t246, c_q7 * t110);
+        let t250 = fma(c_q7, t246, s_q7 * t110);
+        let t251 = fma(-s_q6, t248, c_q6 * t250);
+        let t252 = fma(c_q6, t248, s_q6 * t250);
+        let t253 = fma(-s_q5, t251, c_q5 * t249);
+        let t254 = fma(c_q5, t251, s_q5 * t249);
+        [
+            t127, t128, t129, t131, t135, t137, t138, t139, t140, t141, t142, t148, t152, t154,
+            t155, t156, t157, t158, t160, t164, t170, t174, t176, t177, t178, t179, t180, t181,
+            t187, t191, t197, t201, t203, t204, t205, t206, t207, t208, t209, t210, t213, t214,
+            t215, t216, t217, t218, t219, t220, t223, t225, t226, t227, t229, t230, t232, t233,
+            t234, t235, t238, t239, t241, t242, t245, t247, t248, t249, t252, t253, t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t259, t260, t261, t262, t265, t268, t269, t270, t272,
+    t274, t275, t278, t279, t281, t282, t283, t284, t285, t287, t288, t290, t291, t293,
+    t294, t295, t298, t299, t301, t302] = {
+        let t255 = fma(-s_q4, t252, c_q4 * t254);
+        let t256 = fma(c_q4, t252, s_q4 * t254);
+        let t257 = t18 * t19;
+        let t258 = t34 * t35;
+        let t259 = fma(c_q4, t37, -t214);
+        let t260 = fma(s_q4, t37, t217);
+        let t261 = c_q3 * t258;
+        let t262 = s_q3 * t258;
+        let t263 = t53 * t54;
+        let t264 = c_q5 * t263;
+        let t265 = fma(s_q5, t56, t264);
+        let t266 = s_q5 * t263;
+        let t267 = fma(c_q5, t56, -t266);
+        let t268 = fma(-s_q4, t220, c_q4 * t267);
+        let t269 = fma(s_q4, t267, c_q4 * t220);
+        let t270 = t70 * t71;
+        let t271 = t89 * t90;
+        let t272 = t106 * t107;
+        let t273 = fma(c_q8, t109, -t245);
+        let t274 = fma(s_q8, t109, t247);
+        let t275 = fma(s_q7, t273, c_q7 * t272);
+        let t276 = fma(-s_q7, t272, c_q7 * t273);
+        let t277 = fma(-s_q6, t274, c_q6 * t276);
+        let t278 = fma(c_q6, t274, s_q6 * t276);
+        let t279 = fma(s_q5, t277, c_q5 * t275);
+        let t280 = fma(-s_q5, t275, c_q5 * t277);
+        let t281 = fma(-s_q4, t278, c_q4 * t280);
+        let t282 = fma(c_q4, t278, s_q4 * t280);
+        let t283 = fma(s_q4, t38, t213);
+        let t284 = fma(c_q4, t38, -t216);
+        let t285 = fma(s_q5, t219, t264);
+        let t286 = fma(-c_q5, t219, t266);
+        let t287 = fma(-s_q4, t57, c_q4 * t286);
+        let t288 = fma(c_q4, t57, s_q4 * t286);
+        let t289 = fma(s_q6, t74, t223);
+        let t290 = fma(c_q6, t74, -t225);
+        let t291 = fma(s_q5, t289, c_q5 * t270);
+        let t292 = fma(-c_q5, t289, s_q5 * t270);
+        let t293 = fma(-s_q4, t290, c_q4 * t292);
+        let t294 = fma(c_q4, t290, s_q4 * t292);
+        let t295 = fma(c_q7, t271, t233);
+        let t296 = fma(s_q7, t271, -t235);
+        let t297 = fma(-s_q6, t93, c_q6 * t296);
+        let t298 = fma(c_q6, t93, s_q6 * t296);
+        let t299 = fma(-s_q5, t297, c_q5 * t295);
+        let t300 = fma(c_q5, t297, s_q5 * t295);
+        let t301 = fma(-s_q4, t298, c_q4 * t300);
+        let t302 = fma(c_q4, t298, s_q4 * t300);
+        [
+            t255, t256, t257, t258, t259, t260, t261, t262, t265, t268, t269, t270, t272, t274,
+            t275, t278, t279, t281, t282, t283, t284, t285, t287, t288, t290, t291, t293, t294,
+            t295, t298, t299, t301, t302,
+        ]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            t1, t2, t3, t4, t5, t6, t7, t8, t11, t12, t14, t15, t16, t18, t19, t20, t21, t24, t25,
-            t28, t29, t30, t31,
+            [p.l1 * fma(p.l1, ddq1, t7), zero, zero, zero, zero, zero, zero, zero],
+            [
+                fma(t0, t16, c_q2 * (p.l2 * t16)),
+                p.l2 * fma(t8, p.l2 * t9, fma(p.l2, ddq2, t15)),
+                zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(t0, t122, fma(c_q2, fma(t1, t122, t121), s_q2 * (s_q3 * t120))),
+                fma(t1, t33, c_q3 * t120),
+                t121, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t129,
+                    fma(c_q2, fma(t1, t129, t128), s_q2 * fma(-c_q3, t126, s_q3 * t127)),
+                ),
+                fma(-t1, t125, fma(s_q3, t126, c_q3 * t127)),
+                t128, t123, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t141,
+                    fma(c_q2, fma(t1, t141, t140), s_q2 * fma(c_q3, t138, s_q3 * t139)),
+                ),
+                fma(-t1, t137, fma(-s_q3, t138, c_q3 * t139)),
+                t140, t135, t131, zero, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t158,
+                    fma(c_q2, fma(t1, t158, t157), s_q2 * fma(c_q3, t155, s_q3 * t156)),
+                ),
+                fma(-t1, t154, fma(-s_q3, t155, c_q3 * t156)),
+                t157, t152, t148, t142, zero, zero,
+            ],
+            [
+                fma(
+                    t0, t180,
+                    fma(c_q2, fma(t1, t180, t179), s_q2 * fma(c_q3, t177, s_q3 * t178)),
+                ),
+                fma(-t1, t176, fma(-s_q3, t177, c_q3 * t178)),
+                t179, t174, t170, t164, t160, zero,
+            ],
+            [
+                fma(
+                    t0, t207,
+                    fma(c_q2, fma(t1, t207, t206), s_q2 * fma(c_q3, t204, s_q3 * t205)),
+                ),
+                fma(-t1, t203, fma(-s_q3, t204, c_q3 * t205)),
+                t206, t201, t197, t191, t187, t181,
+            ],
+            [
+                fma(s_q2, fma(c_q3, t208, s_q3 * t20), -t210),
+                fma(-s_q3, t208, c_q3 * t20),
+                -t209, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t218, s_q2 * fma(c_q3, t215, s_q3 * t39)),
+                fma(-s_q3, t215, c_q3 * t39),
+                t218, t39, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t230, s_q2 * fma(c_q3, t229, s_q3 * t227)),
+                fma(-s_q3, t229, c_q3 * t227),
+                t230, t227, t226, t75, zero, zero,
+            ],
+            [
+                fma(c_q2, t242, s_q2 * fma(c_q3, t241, s_q3 * t239)),
+                fma(-s_q3, t241, c_q3 * t239),
+                t242, t239, t238, t234, -t232, zero,
+            ],
+            [
+                fma(c_q2, t256, s_q2 * fma(c_q3, t255, s_q3 * t253)),
+                fma(-s_q3, t255, c_q3 * t253),
+                t256, t253, t252, t249, t248, t110,
+            ],
+            [fma(s_q2, t11, c_q2 * t10), -(t8 * t9), zero, zero, zero, zero, zero, zero],
+            [
+                fma(s_q2, fma(-s_q3, t257, c_q3 * t21), t210),
+                -fma(s_q3, t21, c_q3 * t257),
+                t209, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t260, s_q2 * fma(c_q3, t259, -t262)),
+                -fma(s_q3, t259, t261),
+                t260, -t258, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t269, s_q2 * fma(-s_q3, t265, c_q3 * t268)),
+                -fma(s_q3, t268, c_q3 * t265),
+                t269, -t265, t220, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t282, s_q2 * fma(-s_q3, t279, c_q3 * t281)),
+                -fma(s_q3, t281, c_q3 * t279),
+                t282, -t279, t278, -t275, t274, -t272,
+            ],
+            [ddq1, zero, zero, zero, zero, zero, zero, zero],
+            [
+                fma(c_q2, t284, s_q2 * fma(-c_q3, t283, t262)),
+                fma(s_q3, t283, t261),
+                t284, t258, zero, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t288, s_q2 * fma(c_q3, t287, s_q3 * t285)),
+                fma(-s_q3, t287, c_q3 * t285),
+                t288, t285, t57, zero, zero, zero,
+            ],
+            [
+                fma(c_q2, t294, s_q2 * fma(c_q3, t293, s_q3 * t291)),
+                fma(-s_q3, t293, c_q3 * t291),
+                t294, t291, t290, t270, zero, zero,
+            ],
+            [
+                fma(c_q2, t302, s_q2 * fma(c_q3, t301, s_q3 * t299)),
+                fma(-s_q3, t301, c_q3 * t299),
+                t302, t299, t298, t295, t93, zero,
+            ],
         ]),
     )
 }
@@ -10865,7 +11338,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("potential_energy", 85, 8),
     ("linearisation_terms", 7986, 8),
     ("regressor", 1121, 8),
-    ("base_regressor", 1121, 8),
+    ("base_regressor", 1008, 8),
     ("base_parameters", 26, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),

@@ -2215,7 +2215,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations). Built on `regressor` (175 with the expanded form).
+/// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations). Built from the expanded form.
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -2223,9 +2223,126 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, _, t6, t7, t8, _] = t0.data.0;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t3, t4, t6, t7, t8]))
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1, q2, q3, q4,
+    ]);
+    let t0 = ddq1 * p.l1;
+    let t1 = fma(-s_q2, c_q3, s_q3 * c_q2);
+    let t2 = T::lit(1.0) / t1;
+    let t3 = s_q2 * c_q1;
+    let t4 = fma(s_q1, c_q2, -t3);
+    let t5 = dq1 * dq1;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = T::lit(1.0) / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = T::lit(1.0) / (t1 * t1);
+    let t14 = T::lit(1.0) / p.l3;
+    let t15 = t6 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t9 * t16 * p.l1;
+    let t18 = t3 * c_q2 * c_q3 * p.l1;
+    let t19 = t10 * t16 * p.l1;
+    let t20 = fma(
+        -t19 * t14 * t13,
+        t4,
+        fma(
+            -t17 * t14 * t13,
+            t4,
+            fma(
+                -t15 * t14 * t13,
+                t4,
+                fma(
+                    -t18 * t8 * t13,
+                    t11,
+                    fma(
+                        -t12 * t8 * t13,
+                        t11,
+                        fma(
+                            -t7 * p.l1 * t8 * t2,
+                            t11,
+                            fma(
+                                -t6 * p.l1 * t8 * t2,
+                                t11,
+                                fma(
+                                    t18 * t14 * t13,
+                                    t4,
+                                    fma(
+                                        t19 * t8 * t13,
+                                        t11,
+                                        fma(
+                                            t17 * t8 * t13,
+                                            t11,
+                                            fma(t15 * t8 * t13, t11, fma(t12 * t14 * t13, t4, t6 + t7)),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t21 = p.l1 * t14;
+    let t22 = t21 * t2;
+    let t23 = t0 * t14 * t2 * t4;
+    let t24 = t21 * t5 * t2 * t20;
+    let t25 = c_q4 * p.l1 * p.l4 * t14;
+    let t26 = c_q4 * c_q4;
+    let t27 = s_q4 * c_q4;
+    let t28 = t22 * t4;
+    let t29 = t28 * t28;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(c_q1, p.g, t0), zero],
+            [ddq1, zero],
+            [
+                p.l1 * t2 * fma(p.l1 * t5 * t2, t20, fma(t0 * t2, t4, c_q3 * p.g)) * t4,
+                zero,
+            ],
+            [t22 * (t23 + t24) * t4, zero],
+            [
+                t25 * t2
+                    * fma(
+                        -T::lit(2.0),
+                        s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4,
+                        fma(
+                            t25 * t5 * t2,
+                            t20,
+                            fma(c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2, t4, s_q3 * p.g),
+                        ),
+                    ) * t4,
+                p.l4 * fma(t27 * p.l4 * t5, t29, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
+            ],
+            [zero, ddq4],
+            [
+                t22
+                    * fma(
+                        -t26 * p.l1 * t14 * t5 * t2,
+                        t20,
+                        fma(
+                            -t26 * ddq1 * p.l1 * t14 * t2,
+                            t4,
+                            fma(
+                                T::lit(2.0),
+                                t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4,
+                                t23 + t24,
+                            ),
+                        ),
+                    ) * t4,
+                -(t27 * t5 * t29),
+            ],
+        ]),
+    )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
@@ -2652,7 +2769,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("dependent_velocities", 22, 3),
     ("linearisation_terms", 1643, 4),
     ("regressor", 200, 4),
-    ("base_regressor", 200, 4),
+    ("base_regressor", 175, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 104, 3),

@@ -959,7 +959,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 19 additions, 62 multiplications, 0 divisions, 4 sin_cos calls (85 operations). Built on `regressor` (82 with the expanded form, 169 with the structured form).
+/// Cost: 18 additions, 60 multiplications, 0 divisions, 4 sin_cos calls (82 operations). Built from the expanded form (169 with the structured form).
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -967,10 +967,84 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, t5, t6, t7, t8, t9, _] = t0.data.0;
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[_, dq2, dq3, dq4]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([_, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1, q2, q3, q4,
+    ]);
+    let t0 = s_q2 * s_q3;
+    let t1 = c_q2 * c_q3;
+    let t2 = s_q2 * c_q3;
+    let t3 = dq3 * dq3;
+    let t4 = s_q3 * c_q2;
+    let t5 = ddq3 * p.l3;
+    let t6 = c_q3 * p.g;
+    let t7 = dq2 * dq2;
+    let t8 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([t1, t2, t3, t4, t5, t6, t7, t8, t9]),
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero, zero, zero],
+            [ddq1, zero, zero, zero],
+            [zero, zero, p.l3 * (t5 + t6), zero],
+            [zero, zero, ddq3, zero],
+            [
+                zero,
+                p.l2
+                    * fma(
+                        -T::lit(2.0),
+                        t4 * p.l3 * t3,
+                        fma(
+                            T::lit(2.0),
+                            t2 * p.l3 * t3,
+                            fma(
+                                T::lit(2.0),
+                                t1 * ddq3 * p.l3,
+                                fma(
+                                    T::lit(2.0),
+                                    t0 * ddq3 * p.l3,
+                                    fma(c_q2, p.g, ddq2 * p.l2),
+                                ),
+                            ),
+                        ),
+                    ),
+                T::lit(2.0)
+                    * (p.l3
+                        * fma(
+                            -t2 * p.l2,
+                            t7,
+                            fma(
+                                t4 * p.l2,
+                                t7,
+                                fma(
+                                    t1 * ddq2,
+                                    p.l2,
+                                    fma(t0 * ddq2, p.l2, fma(T::lit(2.0), t5, t6)),
+                                ),
+                            ),
+                        )),
+                zero,
+            ],
+            [zero, ddq2, zero, zero],
+            [
+                zero, zero,
+                c_q4 * p.l4
+                    * fma(
+                        -T::lit(2.0),
+                        s_q4 * dq3 * dq4 * p.l4,
+                        fma(c_q4 * ddq3, p.l4, s_q3 * p.g),
+                    ),
+                p.l4 * fma(t8 * p.l4, t3, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
+            ],
+            [zero, zero, zero, ddq4],
+            [
+                zero, zero,
+                fma(-c_q4 * c_q4, ddq3, fma(T::lit(2.0), t8 * dq3 * dq4, ddq3)),
+                -(t8 * t3),
+            ],
+        ]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
@@ -1248,7 +1322,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("potential_energy", 22, 4),
     ("linearisation_terms", 151, 4),
     ("regressor", 85, 4),
-    ("base_regressor", 85, 4),
+    ("base_regressor", 82, 4),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

@@ -737,7 +737,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 9 additions, 36 multiplications, 0 divisions, 4 sin_cos calls (49 operations). Built on `regressor` (46 with the expanded form, 148 with the structured form).
+/// Cost: 8 additions, 34 multiplications, 0 divisions, 4 sin_cos calls (46 operations). Built from the expanded form (148 with the structured form).
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -745,10 +745,41 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, t3, t4, t5, t6, t7, t8, t9, _] = t0.data.0;
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[_, _, dq3, dq4]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([_, _, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1, q2, q3, q4,
+    ]);
+    let t0 = s_q4 * c_q4;
+    let t1 = dq3 * dq3;
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([t1, t2, t3, t4, t5, t6, t7, t8, t9]),
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero, zero, zero],
+            [ddq1, zero, zero, zero],
+            [zero, zero, p.l3 * fma(c_q3, p.g, ddq3 * p.l3), zero],
+            [zero, zero, ddq3, zero],
+            [zero, c_q2 * p.l2 * p.g, T::lit(2.0) * (c_q3 * p.l3 * p.g), zero],
+            [zero, ddq2, zero, zero],
+            [
+                zero, zero,
+                c_q4 * p.l4
+                    * fma(
+                        -T::lit(2.0),
+                        s_q4 * dq3 * dq4 * p.l4,
+                        fma(c_q4 * ddq3, p.l4, s_q3 * p.g),
+                    ),
+                p.l4 * fma(t0 * p.l4, t1, fma(s_q4 * c_q3, p.g, ddq4 * p.l4)),
+            ],
+            [zero, zero, zero, ddq4],
+            [
+                zero, zero,
+                fma(-c_q4 * c_q4, ddq3, fma(T::lit(2.0), t0 * dq3 * dq4, ddq3)),
+                -(t0 * t1),
+            ],
+        ]),
     )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
@@ -1012,7 +1043,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("potential_energy", 22, 4),
     ("linearisation_terms", 70, 4),
     ("regressor", 49, 4),
-    ("base_regressor", 49, 4),
+    ("base_regressor", 46, 4),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

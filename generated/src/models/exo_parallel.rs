@@ -643,7 +643,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 8 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (38 operations). Built on `regressor` (35 with the expanded form, 126 with the structured form).
+/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations). Built from the expanded form (126 with the structured form).
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -651,9 +651,31 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [t1, t2, _, _, t5, t6, t7, _] = t0.data.0;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([t1, t2, t5, t6, t7]))
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
+    let t0 = s_q4 * c_q4;
+    let t1 = dq1 * dq1;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * fma(c_q1, p.g, ddq1 * p.l1), zero],
+            [ddq1, zero],
+            [
+                c_q4 * p.l4
+                    * fma(
+                        -T::lit(2.0),
+                        s_q4 * dq1 * dq4 * p.l4,
+                        fma(c_q4 * ddq1, p.l4, s_q1 * p.g),
+                    ),
+                p.l4 * fma(t0 * p.l4, t1, fma(s_q4 * c_q1, p.g, ddq4 * p.l4)),
+            ],
+            [zero, ddq4],
+            [fma(-c_q4 * c_q4, ddq1, fma(T::lit(2.0), t0 * dq1 * dq4, ddq1)), -(t0 * t1)],
+        ]),
+    )
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
@@ -851,7 +873,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("potential_energy", 10, 2),
     ("linearisation_terms", 61, 2),
     ("regressor", 38, 2),
-    ("base_regressor", 38, 2),
+    ("base_regressor", 35, 2),
     ("base_parameters", 4, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link3", 9, 1),

@@ -16453,7 +16453,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
 ];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 832 additions, 1286 multiplications, 0 divisions, 6 sin_cos calls (2124 operations). Built on `regressor` (1827 with the recursive form).
+/// Cost: 721 additions, 1100 multiplications, 0 divisions, 6 sin_cos calls (1827 operations). Built from the recursive form.
 #[inline]
 pub fn base_regressor<T: crate::Number>(
     p: &Params<T>,
@@ -16461,16 +16461,1184 @@ pub fn base_regressor<T: crate::Number>(
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SMatrix<T, DOF, NBASE> {
-    let t0 = regressor(p, q, qd, qdd);
-    let [_, _, _, _, _, _, t7, t8, _, t10, t11, _, t13, t14, t15, t16, t17, t18, t19,
-    t20, t21, t22, t23, t24, t25, _, t27, t28, t29, _, t31, t32, _, t34, t35, t36, t37,
-    t38, t39, t40, t41, t42, t43, _, t45, _, _, _, _, t50, _, _, _, _, _, _, t57, _, _,
-    _, _, _, _, t64, _, t66, t67, _, t69, t70] = t0.data.0;
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
+    s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
+    c_panda_joint6, c_panda_joint7, t1, t2, t3, t4, t5, t11, t12, t13, t14, t15, t16,
+    t17, t18, t19, t20, t21, t22, t31, t32, t33, t34, t35, t37, t38, t39, t40, t41, t42,
+    t43, t52, t53, t54, t55, t56, t57, t58, t59, t60, t62, t63, t64, t73, t74, t75, t76,
+    t77, t78, t79, t80, t81, t87, t88, t89, t92, t93, t94, t95, t96, t97, t98, t99, t108,
+    t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t121, t122, t123, t124,
+    t125, t126] = {
+        let (
+            [s_panda_joint2,
+            s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6, s_panda_joint7,
+            ],
+            [c_panda_joint2,
+            c_panda_joint3, c_panda_joint4, c_panda_joint5, c_panda_joint6, c_panda_joint7,
+            ],
+        ) = crate::sin_cos_array([
+            panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7,
+        ]);
+        let t0 = dpanda_joint1 * s_panda_joint2;
+        let t1 = dpanda_joint1 * c_panda_joint2;
+        let t2 = dpanda_joint2 * t1;
+        let t3 = dpanda_joint2 * t0;
+        let t4 = fma(s_panda_joint2, ddpanda_joint1, t2);
+        let t5 = fma(-c_panda_joint2, ddpanda_joint1, t3);
+        let t6 = s_panda_joint2 * p.g;
+        let t7 = c_panda_joint2 * p.g;
+        let t8 = fma(T::lit(0.02872), dpanda_joint2, (-T::lit(0.003495)) * t1);
+        let t9 = fma(T::lit(0.003495), t0, (-T::lit(0.003141)) * dpanda_joint2);
+        let t10 = fma(-T::lit(0.003141), t1, T::lit(0.02872) * t0);
+        let t11 = fma(T::lit(0.02872), ddpanda_joint2, T::lit(0.003495) * t5) - t6
+            - fma(dpanda_joint2, t9, t1 * t10);
+        let t12 = fma(t0, t10, dpanda_joint2 * t8)
+            + (fma(T::lit(0.003495), t4, (-T::lit(0.003141)) * ddpanda_joint2) - t7);
+        let t13 = fma(T::lit(0.003141), t5, T::lit(0.02872) * t4)
+            + fma(-t0, t9, t1 * t8);
+        let t14 = fma(-c_panda_joint3, t0, dpanda_joint2 * s_panda_joint3);
+        let t15 = fma(dpanda_joint2, c_panda_joint3, s_panda_joint3 * t0);
+        let t16 = dpanda_joint3 + t1;
+        let t17 = fma(
+            dpanda_joint3, t15,
+            fma(-c_panda_joint3, t4, s_panda_joint3 * ddpanda_joint2),
+        );
+        let t18 = fma(
+            -dpanda_joint3, t14,
+            fma(c_panda_joint3, ddpanda_joint2, s_panda_joint3 * t4),
+        );
+        let t19 = ddpanda_joint3 - t5;
+        let t20 = t0 * t1;
+        let t21 = dpanda_joint2 * dpanda_joint2;
+        let t22 = t0 * t0;
+        let t23 = fma(-T::lit(0.316), t20, fma(T::lit(0.316), ddpanda_joint2, -t6));
+        let t24 = fma(T::lit(0.316), t22, T::lit(0.316) * t21) - t7;
+        let t25 = fma(T::lit(0.316), t2, T::lit(0.316) * t4);
+        let t26 = fma(s_panda_joint3, t25, c_panda_joint3 * t23);
+        let t27 = fma(-s_panda_joint3, t23, c_panda_joint3 * t25);
+        let t28 = fma(-T::lit(0.039252), t16, (-T::lit(0.066502)) * t15);
+        let t29 = fma(T::lit(0.066502), t14, T::lit(0.027518) * t16);
+        let t30 = fma(-T::lit(0.027518), t15, T::lit(0.039252) * t14);
+        let t31 = fma(-t16, t29, t15 * t30)
+            + (t26 + fma(-T::lit(0.039252), t19, (-T::lit(0.066502)) * t18));
+        let t32 = fma(-t14, t30, t16 * t28)
+            + (t27 + fma(T::lit(0.066502), t17, T::lit(0.027518) * t19));
+        let t33 = fma(-t15, t28, t14 * t29)
+            + (fma(-T::lit(0.027518), t18, T::lit(0.039252) * t17) - t24);
+        let t34 = fma(s_panda_joint4, t16, c_panda_joint4 * t14);
+        let t35 = fma(-s_panda_joint4, t14, c_panda_joint4 * t16);
+        let t36 = dpanda_joint4 - t15;
+        let t37 = fma(
+            dpanda_joint4, t35,
+            fma(s_panda_joint4, t19, c_panda_joint4 * t17),
+        );
+        let t38 = fma(
+            -dpanda_joint4, t34,
+            fma(-s_panda_joint4, t17, c_panda_joint4 * t19),
+        );
+        let t39 = ddpanda_joint4 - t18;
+        let t40 = t15 * t15;
+        let t41 = t16 * t16;
+        let t42 = t14 * t15;
+        let t43 = t14 * t16;
+        let t44 = t26 + fma(-T::lit(0.0825), t41, (-T::lit(0.0825)) * t40);
+        let t45 = fma(T::lit(0.0825), t42, fma(T::lit(0.0825), t19, t27));
+        let t46 = fma(T::lit(0.0825), t43, fma(-T::lit(0.0825), t18, -t24));
+        let t47 = fma(s_panda_joint4, t46, c_panda_joint4 * t44);
+        let t48 = fma(-s_panda_joint4, t44, c_panda_joint4 * t46);
+        let t49 = fma(-T::lit(0.104419), t36, T::lit(0.027454) * t35);
+        let t50 = fma(-T::lit(0.027454), t34, (-T::lit(0.05317)) * t36);
+        let t51 = fma(T::lit(0.05317), t35, T::lit(0.104419) * t34);
+        let t52 = fma(-t36, t50, t35 * t51)
+            + (t47 + fma(-T::lit(0.104419), t39, T::lit(0.027454) * t38));
+        let t53 = fma(-t34, t51, t36 * t49)
+            + (t48 + fma(-T::lit(0.027454), t37, (-T::lit(0.05317)) * t39));
+        let t54 = fma(-t35, t49, t34 * t50)
+            + (fma(T::lit(0.05317), t38, T::lit(0.104419) * t37) - t45);
+        let t55 = fma(-s_panda_joint5, t36, c_panda_joint5 * t34);
+        let t56 = fma(c_panda_joint5, t36, s_panda_joint5 * t34);
+        let t57 = dpanda_joint5 + t35;
+        let t58 = fma(
+            -dpanda_joint5, t56,
+            fma(-s_panda_joint5, t39, c_panda_joint5 * t37),
+        );
+        let t59 = fma(
+            dpanda_joint5, t55,
+            fma(c_panda_joint5, t39, s_panda_joint5 * t37),
+        );
+        let t60 = ddpanda_joint5 + t38;
+        let t61 = fma(T::lit(0.0825), t35, T::lit(0.384) * t34);
+        let t62 = t36 * t36;
+        let t63 = t34 * t36;
+        let t64 = t35 * t36;
+        let t65 = fma(T::lit(0.0825), t62, t35 * t61) + fma(-T::lit(0.384), t39, t47);
+        let t66 = fma(-t34, t61, (-T::lit(0.384)) * t62)
+            + fma(-T::lit(0.0825), t39, t48);
+        let t67 = fma(T::lit(0.384), t64, (-T::lit(0.0825)) * t63)
+            + (fma(T::lit(0.0825), t38, T::lit(0.384) * t37) - t45);
+        let t68 = fma(-s_panda_joint5, t67, c_panda_joint5 * t65);
+        let t69 = fma(c_panda_joint5, t67, s_panda_joint5 * t65);
+        let t70 = fma(-T::lit(0.041065), t57, T::lit(0.038437) * t56);
+        let t71 = fma(T::lit(0.038437), t55, (-T::lit(0.011953)) * t57);
+        let t72 = fma(-T::lit(0.011953), t56, T::lit(0.041065) * t55);
+        let t73 = t68 + fma(-T::lit(0.041065), t60, T::lit(0.038437) * t59)
+            - fma(t57, t71, t56 * t72);
+        let t74 = fma(-t55, t72, t57 * t70)
+            + (fma(T::lit(0.038437), t58, (-T::lit(0.011953)) * t60) - t69);
+        let t75 = fma(t56, t70, t55 * t71)
+            + (t66 + fma(-T::lit(0.011953), t59, T::lit(0.041065) * t58));
+        let t76 = fma(s_panda_joint6, t57, c_panda_joint6 * t55);
+        let t77 = fma(-s_panda_joint6, t55, c_panda_joint6 * t57);
+        let t78 = dpanda_joint6 + t56;
+        let t79 = fma(
+            dpanda_joint6, t77,
+            fma(s_panda_joint6, t60, c_panda_joint6 * t58),
+        );
+        let t80 = fma(
+            -dpanda_joint6, t76,
+            fma(-s_panda_joint6, t58, c_panda_joint6 * t60),
+        );
+        let t81 = ddpanda_joint6 + t59;
+        let t82 = fma(s_panda_joint6, t66, c_panda_joint6 * t68);
+        let t83 = fma(-s_panda_joint6, t68, c_panda_joint6 * t66);
+        let t84 = fma(T::lit(0.014117), t78, (-T::lit(0.010517)) * t77);
+        let t85 = fma(T::lit(0.010517), t76, T::lit(0.060149) * t78);
+        let t86 = fma(-T::lit(0.060149), t77, (-T::lit(0.014117)) * t76);
+        let t87 = fma(-t78, t85, t77 * t86)
+            + (t82 + fma(T::lit(0.014117), t81, (-T::lit(0.010517)) * t80));
+        let t88 = fma(-t76, t86, t78 * t84)
+            + (t83 + fma(T::lit(0.010517), t79, T::lit(0.060149) * t81));
+        let t89 = fma(-t77, t84, t76 * t85)
+            + (t69 + fma(-T::lit(0.060149), t80, (-T::lit(0.014117)) * t79));
+        let t90 = fma(s_panda_joint7, t78, c_panda_joint7 * t76);
+        let t91 = fma(-s_panda_joint7, t76, c_panda_joint7 * t78);
+        let t92 = dpanda_joint7 - t77;
+        let t93 = fma(
+            dpanda_joint7, t91,
+            fma(s_panda_joint7, t81, c_panda_joint7 * t79),
+        );
+        let t94 = fma(
+            -dpanda_joint7, t90,
+            fma(-s_panda_joint7, t79, c_panda_joint7 * t81),
+        );
+        let t95 = ddpanda_joint7 - t80;
+        let t96 = t77 * t77;
+        let t97 = t78 * t78;
+        let t98 = t76 * t77;
+        let t99 = t76 * t78;
+        let t100 = t82 + fma(-T::lit(0.088), t97, (-T::lit(0.088)) * t96);
+        let t101 = fma(T::lit(0.088), t98, fma(T::lit(0.088), t81, t83));
+        let t102 = fma(T::lit(0.088), t99, fma(-T::lit(0.088), t80, t69));
+        let t103 = fma(s_panda_joint7, t102, c_panda_joint7 * t100);
+        let t104 = fma(-s_panda_joint7, t100, c_panda_joint7 * t102);
+        let t105 = fma(T::lit(0.004252), t92, T::lit(0.061597) * t91);
+        let t106 = fma(-T::lit(0.061597), t90, T::lit(0.010517) * t92);
+        let t107 = fma(-T::lit(0.010517), t91, (-T::lit(0.004252)) * t90);
+        let t108 = fma(-t92, t106, t91 * t107)
+            + (t103 + fma(T::lit(0.004252), t95, T::lit(0.061597) * t94));
+        let t109 = fma(-t90, t107, t92 * t105)
+            + (t104 + fma(-T::lit(0.061597), t93, T::lit(0.010517) * t95));
+        let t110 = fma(-t91, t105, t90 * t106)
+            + (fma(-T::lit(0.010517), t94, (-T::lit(0.004252)) * t93) - t101);
+        let t111 = fma(
+            -T::lit(0.7071067811865476),
+            t91,
+            T::lit(0.7071067811865476) * t90,
+        );
+        let t112 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t90,
+            T::lit(0.7071067811865476) * t91,
+        );
+        let t113 = fma(
+            -T::lit(0.7071067811865476),
+            t94,
+            T::lit(0.7071067811865476) * t93,
+        );
+        let t114 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t93,
+            T::lit(0.7071067811865476) * t94,
+        );
+        let t115 = t90 * t92;
+        let t116 = t91 * t92;
+        let t117 = t90 * t90;
+        let t118 = t91 * t91;
+        let t119 = fma(T::lit(0.107), t115, fma(T::lit(0.107), t94, t103));
+        let t120 = fma(T::lit(0.107), t116, fma(-T::lit(0.107), t93, t104));
+        let t121 = fma(-T::lit(0.107), t118, (-T::lit(0.107)) * t117) - t101;
+        let t122 = fma(
+            -T::lit(0.7071067811865476),
+            t120,
+            T::lit(0.7071067811865476) * t119,
+        );
+        let t123 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t119,
+            T::lit(0.7071067811865476) * t120,
+        );
+        let t124 = t92 * t111;
+        let t125 = t92 * t112;
+        let t126 = t111 * t111;
+        [
+            s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
+            s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
+            c_panda_joint6, c_panda_joint7, t1, t2, t3, t4, t5, t11, t12, t13, t14, t15, t16, t17,
+            t18, t19, t20, t21, t22, t31, t32, t33, t34, t35, t37, t38, t39, t40, t41, t42, t43,
+            t52, t53, t54, t55, t56, t57, t58, t59, t60, t62, t63, t64, t73, t74, t75, t76, t77,
+            t78, t79, t80, t81, t87, t88, t89, t92, t93, t94, t95, t96, t97, t98, t99, t108, t109,
+            t110, t111, t112, t113, t114, t115, t116, t117, t118, t121, t122, t123, t124, t125,
+            t126,
+        ]
+    };
+    let [t127, t128, t129, t130, t142, t145, t146, t147, t151, t152, t153, t154, t156,
+    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t172, t173, t174,
+    t175, t176, t177, t178, t179, t180, t181, t182, t185, t186, t187, t188, t189, t191,
+    t193, t196, t199, t200, t203, t204, t205, t208, t209, t210, t211, t212, t215, t217,
+    t220, t221, t222, t223, t224, t227, t231, t232, t233, t237, t239, t240, t241, t244,
+    t246, t247, t248, t250, t251, t252, t253, t254] = {
+        let t127 = t112 * t112;
+        let t128 = fma(T::lit(0.04), t124, fma(T::lit(0.04), t114, t122));
+        let t129 = fma(T::lit(0.04), t125, fma(-T::lit(0.04), t113, t123));
+        let t130 = t121 + fma(-T::lit(0.04), t127, (-T::lit(0.04)) * t126);
+        let t131 = T::lit(0.0584) * t114;
+        let t132 = T::lit(0.0584) * t112;
+        let t133 = fma(-panda_finger_joint1, t92, t132);
+        let t134 = panda_finger_joint1 * t111;
+        let t135 = T::lit(0.0584) * t124;
+        let t136 = (-T::lit(0.0584)) * t126;
+        let t137 = fma(-T::lit(0.0584), t113, t123);
+        let t138 = T::lit(0.025) * t114;
+        let t139 = (-T::lit(0.025)) * t113;
+        let t140 = T::lit(0.025) * t112;
+        let t141 = fma(-T::lit(0.01), t92, t140);
+        let t142 = t111 * t112;
+        let t143 = T::lit(0.025) * t124;
+        let t144 = (-T::lit(0.025)) * t126;
+        let t145 = fma(T::lit(0.01), t142, t143)
+            + (fma(
+                -T::lit(2.0),
+                dpanda_finger_joint1 * t92,
+                fma(t112, t134, t135) + (t122 + fma(-panda_finger_joint1, t95, t131)),
+            ) + fma(-T::lit(0.01), t95, t138));
+        let t146 = fma(-T::lit(0.01), t126, t92 * t141)
+            + (ddpanda_finger_joint1 + (fma(-t111, t134, t92 * t133) + t137) + t139);
+        let t147 = fma(-t112, t141, t144)
+            + fma(
+                T::lit(0.01), t113,
+                fma(
+                    T::lit(2.0),
+                    dpanda_finger_joint1 * t111,
+                    fma(-t112, t133, t136) + fma(panda_finger_joint1, t113, t121),
+                ),
+            );
+        let t148 = fma(panda_finger_joint2, t92, t132);
+        let t149 = panda_finger_joint2 * t111;
+        let t150 = fma(T::lit(0.01), t92, t140);
+        let t151 = fma(-T::lit(0.01), t142, t143)
+            + (fma(
+                T::lit(2.0),
+                dpanda_finger_joint2 * t92,
+                fma(-t112, t149, t135) + (t122 + fma(panda_finger_joint2, t95, t131)),
+            ) + fma(T::lit(0.01), t95, t138));
+        let t152 = fma(t92, t150, T::lit(0.01) * t126)
+            + (t139 + (t137 + fma(t111, t149, t92 * t148) - ddpanda_finger_joint2));
+        let t153 = fma(-t112, t150, t144)
+            + fma(
+                -T::lit(0.01), t113,
+                fma(
+                    -T::lit(2.0),
+                    dpanda_finger_joint2 * t111,
+                    fma(-t112, t148, t136) + fma(-panda_finger_joint2, t113, t121),
+                ),
+            );
+        let t154 = t1 * t1;
+        let t155 = t15 * t16;
+        let t156 = t34 * t35;
+        let t157 = t56 * t57;
+        let t158 = t55 * t57;
+        let t159 = t55 * t56;
+        let t160 = t77 * t78;
+        let t161 = t76 * t76;
+        let t162 = t92 * t92;
+        let t163 = t113 + t125;
+        let t164 = t95 - t142;
+        let t165 = fma(T::lit(0.066502), t32, T::lit(0.039252) * t33);
+        let t166 = fma(-T::lit(0.027518), t33, (-T::lit(0.066502)) * t31);
+        let t167 = fma(-T::lit(0.039252), t31, T::lit(0.027518) * t32);
+        let t168 = s_panda_joint3 * t43;
+        let t169 = c_panda_joint3 * t43;
+        let t170 = c_panda_joint2 * t42;
+        let t171 = t14 * t14;
+        let t172 = t171 - t40;
+        let t173 = t18 - t43;
+        let t174 = t17 + t155;
+        let t175 = t41 - t171;
+        let t176 = t19 + t42;
+        let t177 = t17 - t155;
+        let t178 = c_panda_joint3 * t155;
+        let t179 = s_panda_joint3 * t155;
+        let t180 = t40 - t41;
+        let t181 = t19 - t42;
+        let t182 = t18 + t43;
+        let t183 = fma(-T::lit(0.027454), t53, T::lit(0.104419) * t54);
+        let t184 = fma(T::lit(0.05317), t54, T::lit(0.027454) * t52);
+        let t185 = fma(-T::lit(0.104419), t52, (-T::lit(0.05317)) * t53);
+        let t186 = fma(-s_panda_joint4, t53, c_panda_joint4 * t52);
+        let t187 = fma(-s_panda_joint4, t184, c_panda_joint4 * t183);
+        let t188 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t53, s_panda_joint4 * t52),
+            -t185,
+        );
+        let t189 = fma(
+            -T::lit(0.0825), t54,
+            fma(c_panda_joint4, t184, s_panda_joint4 * t183),
+        );
+        let t190 = s_panda_joint4 * t63;
+        let t191 = fma(c_panda_joint4, t37, -t190);
+        let t192 = c_panda_joint4 * t63;
+        let t193 = fma(s_panda_joint4, t37, t192);
+        let t194 = t34 * t34;
+        let t195 = t35 * t35;
+        let t196 = t194 - t195;
+        let t197 = t38 - t63;
+        let t198 = t37 + t64;
+        let t199 = fma(-s_panda_joint4, t198, c_panda_joint4 * t197);
+        let t200 = fma(c_panda_joint4, t198, s_panda_joint4 * t197);
+        let t201 = t62 - t194;
+        let t202 = t39 + t156;
+        let t203 = t37 - t64;
+        let t204 = fma(-s_panda_joint4, t201, c_panda_joint4 * t202);
+        let t205 = fma(c_panda_joint4, t201, s_panda_joint4 * t202);
+        let t206 = t195 - t62;
+        let t207 = t39 - t156;
+        let t208 = t38 + t63;
+        let t209 = fma(-s_panda_joint4, t207, c_panda_joint4 * t206);
+        let t210 = fma(c_panda_joint4, t207, s_panda_joint4 * t206);
+        let t211 = fma(c_panda_joint4, t64, t190);
+        let t212 = fma(s_panda_joint4, t64, -t192);
+        let t213 = fma(T::lit(0.038437), t74, T::lit(0.041065) * t75);
+        let t214 = fma(T::lit(0.011953), t75, (-T::lit(0.038437)) * t73);
+        let t215 = fma(-T::lit(0.041065), t73, (-T::lit(0.011953)) * t74);
+        let t216 = fma(-s_panda_joint5, t74, c_panda_joint5 * t73);
+        let t217 = fma(c_panda_joint5, t74, s_panda_joint5 * t73);
+        let t218 = fma(
+            -T::lit(0.384), t217,
+            fma(-s_panda_joint5, t214, c_panda_joint5 * t213),
+        );
+        let t219 = fma(-T::lit(0.0825), t217, t215);
+        let t220 = fma(-T::lit(0.384), t216, (-T::lit(0.0825)) * t75)
+            - fma(c_panda_joint5, t214, s_panda_joint5 * t213);
+        let t221 = fma(-s_panda_joint4, t75, c_panda_joint4 * t216);
+        let t222 = fma(-s_panda_joint4, t219, c_panda_joint4 * t218);
+        let t223 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t75, s_panda_joint4 * t216),
+            -t220,
+        );
+        let t224 = fma(
+            T::lit(0.0825), t217,
+            fma(c_panda_joint4, t219, s_panda_joint4 * t218),
+        );
+        let t225 = t55 * t55;
+        let t226 = t56 * t56;
+        let t227 = t225 - t226;
+        let t228 = t59 + t158;
+        let t229 = t58 - t157;
+        let t230 = fma(s_panda_joint5, t229, c_panda_joint5 * t228);
+        let t231 = fma(-s_panda_joint5, t228, c_panda_joint5 * t229);
+        let t232 = fma(s_panda_joint4, t227, c_panda_joint4 * t230);
+        let t233 = fma(-s_panda_joint4, t230, c_panda_joint4 * t227);
+        let t234 = t57 * t57;
+        let t235 = t234 - t225;
+        let t236 = t60 - t159;
+        let t237 = t58 + t157;
+        let t238 = fma(-s_panda_joint5, t235, c_panda_joint5 * t236);
+        let t239 = fma(c_panda_joint5, t235, s_panda_joint5 * t236);
+        let t240 = fma(-s_panda_joint4, t237, c_panda_joint4 * t238);
+        let t241 = fma(c_panda_joint4, t237, s_panda_joint4 * t238);
+        let t242 = t234 - t226;
+        let t243 = t60 + t159;
+        let t244 = t158 - t59;
+        let t245 = fma(s_panda_joint5, t243, c_panda_joint5 * t242);
+        let t246 = fma(-s_panda_joint5, t242, c_panda_joint5 * t243);
+        let t247 = fma(s_panda_joint4, t244, c_panda_joint4 * t245);
+        let t248 = fma(-s_panda_joint4, t245, c_panda_joint4 * t244);
+        let t249 = fma(-c_panda_joint5, t157, s_panda_joint5 * t158);
+        let t250 = fma(s_panda_joint5, t157, c_panda_joint5 * t158);
+        let t251 = fma(-s_panda_joint4, t60, c_panda_joint4 * t249);
+        let t252 = fma(c_panda_joint4, t60, s_panda_joint4 * t249);
+        let t253 = fma(T::lit(0.010517), t88, (-T::lit(0.014117)) * t89);
+        let t254 = fma(-T::lit(0.060149), t89, (-T::lit(0.010517)) * t87);
+        [
+            t127, t128, t129, t130, t142, t145, t146, t147, t151, t152, t153, t154, t156, t160,
+            t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t172, t173, t174, t175,
+            t176, t177, t178, t179, t180, t181, t182, t185, t186, t187, t188, t189, t191, t193,
+            t196, t199, t200, t203, t204, t205, t208, t209, t210, t211, t212, t215, t217, t220,
+            t221, t222, t223, t224, t227, t231, t232, t233, t237, t239, t240, t241, t244, t246,
+            t247, t248, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t255, t259, t261, t264, t265, t266, t267, t268, t272, t276, t277, t278, t279,
+    t283, t285, t286, t287, t290, t292, t294, t295, t296, t300, t302, t303, t304, t307,
+    t309, t311, t312, t313, t315, t317, t318, t319, t322, t327, t331, t333, t336, t337,
+    t338, t339, t340, t341, t345, t347, t349, t350, t351, t363, t367, t369, t372, t373,
+    t374, t375, t376, t377, t381, t382] = {
+        let t255 = fma(T::lit(0.014117), t87, T::lit(0.060149) * t88);
+        let t256 = fma(-s_panda_joint6, t88, c_panda_joint6 * t87);
+        let t257 = fma(c_panda_joint6, t88, s_panda_joint6 * t87);
+        let t258 = fma(-s_panda_joint6, t254, c_panda_joint6 * t253);
+        let t259 = fma(c_panda_joint6, t254, s_panda_joint6 * t253);
+        let t260 = fma(s_panda_joint5, t89, c_panda_joint5 * t256);
+        let t261 = fma(-c_panda_joint5, t89, s_panda_joint5 * t256);
+        let t262 = fma(
+            -T::lit(0.384), t261,
+            fma(s_panda_joint5, t255, c_panda_joint5 * t258),
+        );
+        let t263 = fma(-T::lit(0.0825), t261, t259);
+        let t264 = fma(-T::lit(0.384), t260, (-T::lit(0.0825)) * t257)
+            - fma(-c_panda_joint5, t255, s_panda_joint5 * t258);
+        let t265 = fma(-s_panda_joint4, t257, c_panda_joint4 * t260);
+        let t266 = fma(-s_panda_joint4, t263, c_panda_joint4 * t262);
+        let t267 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t257, s_panda_joint4 * t260),
+            -t264,
+        );
+        let t268 = fma(
+            T::lit(0.0825), t261,
+            fma(c_panda_joint4, t263, s_panda_joint4 * t262),
+        );
+        let t269 = s_panda_joint6 * t99;
+        let t270 = fma(c_panda_joint6, t79, -t269);
+        let t271 = c_panda_joint6 * t99;
+        let t272 = fma(s_panda_joint6, t79, t271);
+        let t273 = s_panda_joint5 * t98;
+        let t274 = fma(c_panda_joint5, t270, -t273);
+        let t275 = c_panda_joint5 * t98;
+        let t276 = fma(s_panda_joint5, t270, t275);
+        let t277 = fma(-s_panda_joint4, t272, c_panda_joint4 * t274);
+        let t278 = fma(c_panda_joint4, t272, s_panda_joint4 * t274);
+        let t279 = t161 - t96;
+        let t280 = t80 - t99;
+        let t281 = t79 + t160;
+        let t282 = fma(-s_panda_joint6, t281, c_panda_joint6 * t280);
+        let t283 = fma(c_panda_joint6, t281, s_panda_joint6 * t280);
+        let t284 = fma(s_panda_joint5, t279, c_panda_joint5 * t282);
+        let t285 = fma(-c_panda_joint5, t279, s_panda_joint5 * t282);
+        let t286 = fma(-s_panda_joint4, t283, c_panda_joint4 * t284);
+        let t287 = fma(c_panda_joint4, t283, s_panda_joint4 * t284);
+        let t288 = t97 - t161;
+        let t289 = t81 + t98;
+        let t290 = t79 - t160;
+        let t291 = fma(-s_panda_joint6, t288, c_panda_joint6 * t289);
+        let t292 = fma(c_panda_joint6, t288, s_panda_joint6 * t289);
+        let t293 = fma(s_panda_joint5, t290, c_panda_joint5 * t291);
+        let t294 = fma(-c_panda_joint5, t290, s_panda_joint5 * t291);
+        let t295 = fma(-s_panda_joint4, t292, c_panda_joint4 * t293);
+        let t296 = fma(c_panda_joint4, t292, s_panda_joint4 * t293);
+        let t297 = c_panda_joint6 * t160;
+        let t298 = fma(s_panda_joint6, t80, t297);
+        let t299 = s_panda_joint6 * t160;
+        let t300 = fma(c_panda_joint6, t80, -t299);
+        let t301 = fma(-c_panda_joint5, t298, t273);
+        let t302 = fma(s_panda_joint5, t298, t275);
+        let t303 = fma(-s_panda_joint4, t300, c_panda_joint4 * t301);
+        let t304 = fma(c_panda_joint4, t300, s_panda_joint4 * t301);
+        let t305 = t96 - t97;
+        let t306 = t81 - t98;
+        let t307 = t80 + t99;
+        let t308 = fma(-s_panda_joint6, t306, c_panda_joint6 * t305);
+        let t309 = fma(c_panda_joint6, t306, s_panda_joint6 * t305);
+        let t310 = fma(s_panda_joint5, t307, c_panda_joint5 * t308);
+        let t311 = fma(-c_panda_joint5, t307, s_panda_joint5 * t308);
+        let t312 = fma(-s_panda_joint4, t309, c_panda_joint4 * t310);
+        let t313 = fma(c_panda_joint4, t309, s_panda_joint4 * t310);
+        let t314 = t269 + t297;
+        let t315 = t299 - t271;
+        let t316 = fma(s_panda_joint5, t81, c_panda_joint5 * t314);
+        let t317 = fma(-c_panda_joint5, t81, s_panda_joint5 * t314);
+        let t318 = fma(-s_panda_joint4, t315, c_panda_joint4 * t316);
+        let t319 = fma(c_panda_joint4, t315, s_panda_joint4 * t316);
+        let t320 = fma(-T::lit(0.061597), t109, (-T::lit(0.004252)) * t110);
+        let t321 = fma(-T::lit(0.010517), t110, T::lit(0.061597) * t108);
+        let t322 = fma(T::lit(0.004252), t108, T::lit(0.010517) * t109);
+        let t323 = fma(-s_panda_joint7, t109, c_panda_joint7 * t108);
+        let t324 = fma(c_panda_joint7, t109, s_panda_joint7 * t108);
+        let t325 = fma(-s_panda_joint7, t321, c_panda_joint7 * t320);
+        let t326 = fma(-T::lit(0.088), t324, -t322);
+        let t327 = fma(
+            -T::lit(0.088), t110,
+            fma(c_panda_joint7, t321, s_panda_joint7 * t320),
+        );
+        let t328 = fma(s_panda_joint6, t110, c_panda_joint6 * t323);
+        let t329 = fma(-c_panda_joint6, t110, s_panda_joint6 * t323);
+        let t330 = fma(-s_panda_joint6, t326, c_panda_joint6 * t325);
+        let t331 = fma(c_panda_joint6, t326, s_panda_joint6 * t325);
+        let t332 = fma(s_panda_joint5, t324, c_panda_joint5 * t328);
+        let t333 = fma(-c_panda_joint5, t324, s_panda_joint5 * t328);
+        let t334 = fma(
+            -T::lit(0.384), t333,
+            fma(s_panda_joint5, t327, c_panda_joint5 * t330),
+        );
+        let t335 = fma(-T::lit(0.0825), t333, t331);
+        let t336 = fma(-T::lit(0.384), t332, (-T::lit(0.0825)) * t329)
+            - fma(-c_panda_joint5, t327, s_panda_joint5 * t330);
+        let t337 = fma(-s_panda_joint4, t329, c_panda_joint4 * t332);
+        let t338 = fma(-s_panda_joint4, t335, c_panda_joint4 * t334);
+        let t339 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t329, s_panda_joint4 * t332),
+            -t336,
+        );
+        let t340 = fma(
+            T::lit(0.0825), t333,
+            fma(c_panda_joint4, t335, s_panda_joint4 * t334),
+        );
+        let t341 = t117 - t118;
+        let t342 = t94 - t115;
+        let t343 = t93 + t116;
+        let t344 = fma(-s_panda_joint7, t343, c_panda_joint7 * t342);
+        let t345 = fma(c_panda_joint7, t343, s_panda_joint7 * t342);
+        let t346 = fma(s_panda_joint6, t341, c_panda_joint6 * t344);
+        let t347 = fma(-c_panda_joint6, t341, s_panda_joint6 * t344);
+        let t348 = fma(s_panda_joint5, t345, c_panda_joint5 * t346);
+        let t349 = fma(-c_panda_joint5, t345, s_panda_joint5 * t346);
+        let t350 = fma(-s_panda_joint4, t347, c_panda_joint4 * t348);
+        let t351 = fma(c_panda_joint4, t347, s_panda_joint4 * t348);
+        let t352 = T::lit(0.7071067811865476) * t128;
+        let t353 = (-T::lit(0.7071067811865476)) * t129;
+        let t354 = t352 - t353;
+        let t355 = (-T::lit(0.7071067811865476)) * t128;
+        let t356 = T::lit(0.7071067811865476) * t129;
+        let t357 = t355 + t356;
+        let t358 = fma(
+            -T::lit(0.107), t357,
+            fma(-T::lit(0.04), t355, (-T::lit(0.04)) * t356),
+        );
+        let t359 = fma(
+            T::lit(0.107), t354,
+            fma(T::lit(0.04), t352, (-T::lit(0.04)) * t353),
+        );
+        let t360 = fma(-s_panda_joint7, t357, c_panda_joint7 * t354);
+        let t361 = fma(c_panda_joint7, t357, s_panda_joint7 * t354);
+        let t362 = fma(-s_panda_joint7, t359, c_panda_joint7 * t358);
+        let t363 = fma(
+            -T::lit(0.088), t130,
+            fma(c_panda_joint7, t359, s_panda_joint7 * t358),
+        );
+        let t364 = fma(s_panda_joint6, t130, c_panda_joint6 * t360);
+        let t365 = fma(-c_panda_joint6, t130, s_panda_joint6 * t360);
+        let t366 = fma(T::lit(0.088), s_panda_joint6 * t361, c_panda_joint6 * t362);
+        let t367 = fma(-T::lit(0.088), c_panda_joint6 * t361, s_panda_joint6 * t362);
+        let t368 = fma(s_panda_joint5, t361, c_panda_joint5 * t364);
+        let t369 = fma(-c_panda_joint5, t361, s_panda_joint5 * t364);
+        let t370 = fma(
+            -T::lit(0.384), t369,
+            fma(s_panda_joint5, t363, c_panda_joint5 * t366),
+        );
+        let t371 = fma(-T::lit(0.0825), t369, t367);
+        let t372 = fma(-T::lit(0.384), t368, (-T::lit(0.0825)) * t365)
+            - fma(-c_panda_joint5, t363, s_panda_joint5 * t366);
+        let t373 = fma(-s_panda_joint4, t365, c_panda_joint4 * t368);
+        let t374 = fma(-s_panda_joint4, t371, c_panda_joint4 * t370);
+        let t375 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t365, s_panda_joint4 * t368),
+            -t372,
+        );
+        let t376 = fma(
+            T::lit(0.0825), t369,
+            fma(c_panda_joint4, t371, s_panda_joint4 * t370),
+        );
+        let t377 = t126 - t127;
+        let t378 = t114 - t124;
+        let t379 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t163,
+            T::lit(0.7071067811865476) * t378,
+        );
+        let t380 = fma(
+            T::lit(0.7071067811865476),
+            t163,
+            (-T::lit(0.7071067811865476)) * t378,
+        );
+        let t381 = fma(-s_panda_joint7, t380, c_panda_joint7 * t379);
+        let t382 = fma(c_panda_joint7, t380, s_panda_joint7 * t379);
+        [
+            t255, t259, t261, t264, t265, t266, t267, t268, t272, t276, t277, t278, t279, t283,
+            t285, t286, t287, t290, t292, t294, t295, t296, t300, t302, t303, t304, t307, t309,
+            t311, t312, t313, t315, t317, t318, t319, t322, t327, t331, t333, t336, t337, t338,
+            t339, t340, t341, t345, t347, t349, t350, t351, t363, t367, t369, t372, t373, t374,
+            t375, t376, t377, t381, t382,
+        ]
+    };
+    let [t384, t386, t387, t388, t391, t395, t397, t399, t400, t401, t403, t407, t409,
+    t411, t412, t413, t417, t419, t421, t422, t423, t426, t435, t439, t441, t444, t445,
+    t446, t447, t448, t451, t460, t464, t466, t469, t470, t471, t472, t473] = {
+        let t383 = fma(s_panda_joint6, t377, c_panda_joint6 * t381);
+        let t384 = fma(-c_panda_joint6, t377, s_panda_joint6 * t381);
+        let t385 = fma(s_panda_joint5, t382, c_panda_joint5 * t383);
+        let t386 = fma(-c_panda_joint5, t382, s_panda_joint5 * t383);
+        let t387 = fma(-s_panda_joint4, t384, c_panda_joint4 * t385);
+        let t388 = fma(c_panda_joint4, t384, s_panda_joint4 * t385);
+        let t389 = t162 - t126;
+        let t390 = t95 + t142;
+        let t391 = t113 - t125;
+        let t392 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t389,
+            T::lit(0.7071067811865476) * t390,
+        );
+        let t393 = fma(
+            T::lit(0.7071067811865476),
+            t389,
+            (-T::lit(0.7071067811865476)) * t390,
+        );
+        let t394 = fma(-s_panda_joint7, t393, c_panda_joint7 * t392);
+        let t395 = fma(c_panda_joint7, t393, s_panda_joint7 * t392);
+        let t396 = fma(s_panda_joint6, t391, c_panda_joint6 * t394);
+        let t397 = fma(-c_panda_joint6, t391, s_panda_joint6 * t394);
+        let t398 = fma(s_panda_joint5, t395, c_panda_joint5 * t396);
+        let t399 = fma(-c_panda_joint5, t395, s_panda_joint5 * t396);
+        let t400 = fma(-s_panda_joint4, t397, c_panda_joint4 * t398);
+        let t401 = fma(c_panda_joint4, t397, s_panda_joint4 * t398);
+        let t402 = t127 - t162;
+        let t403 = t114 + t124;
+        let t404 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t164,
+            T::lit(0.7071067811865476) * t402,
+        );
+        let t405 = fma(
+            T::lit(0.7071067811865476),
+            t164,
+            (-T::lit(0.7071067811865476)) * t402,
+        );
+        let t406 = fma(-s_panda_joint7, t405, c_panda_joint7 * t404);
+        let t407 = fma(c_panda_joint7, t405, s_panda_joint7 * t404);
+        let t408 = fma(s_panda_joint6, t403, c_panda_joint6 * t406);
+        let t409 = fma(-c_panda_joint6, t403, s_panda_joint6 * t406);
+        let t410 = fma(s_panda_joint5, t407, c_panda_joint5 * t408);
+        let t411 = fma(-c_panda_joint5, t407, s_panda_joint5 * t408);
+        let t412 = fma(-s_panda_joint4, t409, c_panda_joint4 * t410);
+        let t413 = fma(c_panda_joint4, t409, s_panda_joint4 * t410);
+        let t414 = fma(
+            T::lit(0.7071067811865476),
+            t125,
+            (-T::lit(0.7071067811865476)) * t124,
+        );
+        let t415 = fma(
+            -T::lit(0.7071067811865476),
+            t124,
+            (-T::lit(0.7071067811865476)) * t125,
+        );
+        let t416 = fma(-s_panda_joint7, t415, c_panda_joint7 * t414);
+        let t417 = fma(c_panda_joint7, t415, s_panda_joint7 * t414);
+        let t418 = fma(c_panda_joint6, t416, s_panda_joint6 * t95);
+        let t419 = fma(-c_panda_joint6, t95, s_panda_joint6 * t416);
+        let t420 = fma(s_panda_joint5, t417, c_panda_joint5 * t418);
+        let t421 = fma(-c_panda_joint5, t417, s_panda_joint5 * t418);
+        let t422 = fma(-s_panda_joint4, t419, c_panda_joint4 * t420);
+        let t423 = fma(c_panda_joint4, t419, s_panda_joint4 * t420);
+        let t424 = fma(-T::lit(0.025), t146, T::lit(0.01) * t147)
+            + fma(-T::lit(0.0584), t146, panda_finger_joint1 * t147);
+        let t425 = fma(T::lit(0.0584), t145, T::lit(0.025) * t145);
+        let t426 = fma(-panda_finger_joint1, t145, (-T::lit(0.01)) * t145);
+        let t427 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t146,
+            T::lit(0.7071067811865476) * t145,
+        );
+        let t428 = fma(
+            T::lit(0.7071067811865476),
+            t146,
+            (-T::lit(0.7071067811865476)) * t145,
+        );
+        let t429 = fma(
+            -T::lit(0.107), t428,
+            fma(-(-T::lit(0.7071067811865476)), t425, T::lit(0.7071067811865476) * t424),
+        );
+        let t430 = fma(
+            T::lit(0.107), t427,
+            fma(T::lit(0.7071067811865476), t425, (-T::lit(0.7071067811865476)) * t424),
+        );
+        let t431 = fma(-s_panda_joint7, t428, c_panda_joint7 * t427);
+        let t432 = fma(c_panda_joint7, t428, s_panda_joint7 * t427);
+        let t433 = fma(-s_panda_joint7, t430, c_panda_joint7 * t429);
+        let t434 = fma(-T::lit(0.088), t432, -t426);
+        let t435 = fma(
+            -T::lit(0.088), t147,
+            fma(c_panda_joint7, t430, s_panda_joint7 * t429),
+        );
+        let t436 = fma(s_panda_joint6, t147, c_panda_joint6 * t431);
+        let t437 = fma(-c_panda_joint6, t147, s_panda_joint6 * t431);
+        let t438 = fma(-s_panda_joint6, t434, c_panda_joint6 * t433);
+        let t439 = fma(c_panda_joint6, t434, s_panda_joint6 * t433);
+        let t440 = fma(s_panda_joint5, t432, c_panda_joint5 * t436);
+        let t441 = fma(-c_panda_joint5, t432, s_panda_joint5 * t436);
+        let t442 = fma(
+            -T::lit(0.384), t441,
+            fma(s_panda_joint5, t435, c_panda_joint5 * t438),
+        );
+        let t443 = fma(-T::lit(0.0825), t441, t439);
+        let t444 = fma(-T::lit(0.384), t440, (-T::lit(0.0825)) * t437)
+            - fma(-c_panda_joint5, t435, s_panda_joint5 * t438);
+        let t445 = fma(-s_panda_joint4, t437, c_panda_joint4 * t440);
+        let t446 = fma(-s_panda_joint4, t443, c_panda_joint4 * t442);
+        let t447 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t437, s_panda_joint4 * t440),
+            -t444,
+        );
+        let t448 = fma(
+            T::lit(0.0825), t441,
+            fma(c_panda_joint4, t443, s_panda_joint4 * t442),
+        );
+        let t449 = fma(-T::lit(0.025), t152, (-T::lit(0.01)) * t153)
+            + fma(-panda_finger_joint2, t153, (-T::lit(0.0584)) * t152);
+        let t450 = fma(T::lit(0.0584), t151, T::lit(0.025) * t151);
+        let t451 = fma(panda_finger_joint2, t151, T::lit(0.01) * t151);
+        let t452 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t152,
+            T::lit(0.7071067811865476) * t151,
+        );
+        let t453 = fma(
+            T::lit(0.7071067811865476),
+            t152,
+            (-T::lit(0.7071067811865476)) * t151,
+        );
+        let t454 = fma(
+            -T::lit(0.107), t453,
+            fma(-(-T::lit(0.7071067811865476)), t450, T::lit(0.7071067811865476) * t449),
+        );
+        let t455 = fma(
+            T::lit(0.107), t452,
+            fma(T::lit(0.7071067811865476), t450, (-T::lit(0.7071067811865476)) * t449),
+        );
+        let t456 = fma(-s_panda_joint7, t453, c_panda_joint7 * t452);
+        let t457 = fma(c_panda_joint7, t453, s_panda_joint7 * t452);
+        let t458 = fma(-s_panda_joint7, t455, c_panda_joint7 * t454);
+        let t459 = fma(-T::lit(0.088), t457, -t451);
+        let t460 = fma(
+            -T::lit(0.088), t153,
+            fma(c_panda_joint7, t455, s_panda_joint7 * t454),
+        );
+        let t461 = fma(s_panda_joint6, t153, c_panda_joint6 * t456);
+        let t462 = fma(-c_panda_joint6, t153, s_panda_joint6 * t456);
+        let t463 = fma(-s_panda_joint6, t459, c_panda_joint6 * t458);
+        let t464 = fma(c_panda_joint6, t459, s_panda_joint6 * t458);
+        let t465 = fma(s_panda_joint5, t457, c_panda_joint5 * t461);
+        let t466 = fma(-c_panda_joint5, t457, s_panda_joint5 * t461);
+        let t467 = fma(
+            -T::lit(0.384), t466,
+            fma(s_panda_joint5, t460, c_panda_joint5 * t463),
+        );
+        let t468 = fma(-T::lit(0.0825), t466, t464);
+        let t469 = fma(-T::lit(0.384), t465, (-T::lit(0.0825)) * t462)
+            - fma(-c_panda_joint5, t460, s_panda_joint5 * t463);
+        let t470 = fma(-s_panda_joint4, t462, c_panda_joint4 * t465);
+        let t471 = fma(-s_panda_joint4, t468, c_panda_joint4 * t467);
+        let t472 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t462, s_panda_joint4 * t465),
+            -t469,
+        );
+        let t473 = fma(
+            T::lit(0.0825), t466,
+            fma(c_panda_joint4, t468, s_panda_joint4 * t467),
+        );
+        [
+            t384, t386, t387, t388, t391, t395, t397, t399, t400, t401, t403, t407, t409, t411,
+            t412, t413, t417, t419, t421, t422, t423, t426, t435, t439, t441, t444, t445, t446,
+            t447, t448, t451, t460, t464, t466, t469, t470, t471, t472, t473,
+        ]
+    };
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            t7, t8, t10, t11, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t27,
-            t28, t29, t31, t32, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t45, t50, t57,
-            t64, t66, t67, t69, t70,
+            [ddpanda_joint1, zero, zero, zero, zero, zero, zero, zero, zero],
+            [
+                -fma(
+                    c_panda_joint2,
+                    fma(T::lit(0.003141), t13, T::lit(0.003495) * t11),
+                    s_panda_joint2
+                        * fma(-T::lit(0.003495), t12, (-T::lit(0.02872)) * t13),
+                ),
+                fma(T::lit(0.02872), t11, (-T::lit(0.003141)) * t12),
+                zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(-c_panda_joint2, t2 + t4, s_panda_joint2 * (t3 + t5)),
+                t22 - t154,
+                zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(c_panda_joint2, t21 - t22, s_panda_joint2 * (ddpanda_joint2 + t20)),
+                t2 - t4,
+                zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -s_panda_joint2,
+                    t21 - t154,
+                    c_panda_joint2 * (ddpanda_joint2 - t20),
+                ),
+                t5 - t3,
+                zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(-s_panda_joint2, t2, c_panda_joint2 * t3),
+                ddpanda_joint2, zero, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t167,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t32, s_panda_joint3 * t31),
+                            fma(-s_panda_joint3, t166, c_panda_joint3 * t165),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t32, c_panda_joint3 * t31),
+                    fma(c_panda_joint3, t166, s_panda_joint3 * t165),
+                ),
+                t167, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(s_panda_joint2, fma(c_panda_joint3, t17, -t168), t170),
+                fma(s_panda_joint3, t17, t169),
+                -t42, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t172,
+                    s_panda_joint2 * fma(-s_panda_joint3, t174, c_panda_joint3 * t173),
+                ),
+                fma(c_panda_joint3, t174, s_panda_joint3 * t173),
+                t172, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t177,
+                    s_panda_joint2 * fma(-s_panda_joint3, t175, c_panda_joint3 * t176),
+                ),
+                fma(c_panda_joint3, t175, s_panda_joint3 * t176),
+                t177, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                fma(s_panda_joint2, fma(s_panda_joint3, t18, t178), t170),
+                fma(c_panda_joint3, t18, -t179),
+                t42, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t182,
+                    s_panda_joint2 * fma(-s_panda_joint3, t181, c_panda_joint3 * t180),
+                ),
+                fma(c_panda_joint3, t181, s_panda_joint3 * t180),
+                t182, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(-c_panda_joint2, t19, s_panda_joint2 * (t168 + t178)),
+                t179 - t169,
+                t19, zero, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t189,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(-c_panda_joint3, t54, s_panda_joint3 * t186),
+                            fma(-s_panda_joint3, t188, c_panda_joint3 * t187),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(s_panda_joint3, t54, c_panda_joint3 * t186),
+                    fma(c_panda_joint3, t188, s_panda_joint3 * t187),
+                ),
+                t189, t185, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t193,
+                    s_panda_joint2 * fma(-s_panda_joint3, t156, c_panda_joint3 * t191),
+                ),
+                fma(c_panda_joint3, t156, s_panda_joint3 * t191),
+                t193, -t156, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t200,
+                    s_panda_joint2 * fma(s_panda_joint3, t196, c_panda_joint3 * t199),
+                ),
+                fma(-c_panda_joint3, t196, s_panda_joint3 * t199),
+                t200, t196, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t205,
+                    s_panda_joint2 * fma(s_panda_joint3, t203, c_panda_joint3 * t204),
+                ),
+                fma(-c_panda_joint3, t203, s_panda_joint3 * t204),
+                t205, t203, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t210,
+                    s_panda_joint2 * fma(s_panda_joint3, t208, c_panda_joint3 * t209),
+                ),
+                fma(-c_panda_joint3, t208, s_panda_joint3 * t209),
+                t210, t208, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t212,
+                    s_panda_joint2 * fma(s_panda_joint3, t39, c_panda_joint3 * t211),
+                ),
+                fma(-c_panda_joint3, t39, s_panda_joint3 * t211),
+                t212, t39, zero, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t224,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t217, s_panda_joint3 * t221),
+                            fma(-s_panda_joint3, t223, c_panda_joint3 * t222),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t217, c_panda_joint3 * t221),
+                    fma(c_panda_joint3, t223, s_panda_joint3 * t222),
+                ),
+                t224, t220, t215, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    c_panda_joint2, t233,
+                    s_panda_joint2 * fma(s_panda_joint3, t231, c_panda_joint3 * t232),
+                ),
+                fma(-s_panda_joint3, t232, c_panda_joint3 * t231),
+                t233, -t231, t227, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t241,
+                    s_panda_joint2 * fma(-s_panda_joint3, t239, c_panda_joint3 * t240),
+                ),
+                fma(c_panda_joint3, t239, s_panda_joint3 * t240),
+                t241, -t239, t237, zero, zero, zero, zero,
+            ],
+            [
+                fma(
+                    c_panda_joint2, t248,
+                    s_panda_joint2 * fma(s_panda_joint3, t246, c_panda_joint3 * t247),
+                ),
+                fma(-s_panda_joint3, t247, c_panda_joint3 * t246),
+                t248, -t246, t244, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t252,
+                    s_panda_joint2 * fma(s_panda_joint3, t250, c_panda_joint3 * t251),
+                ),
+                fma(-c_panda_joint3, t250, s_panda_joint3 * t251),
+                t252, t250, t60, zero, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t268,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t261, s_panda_joint3 * t265),
+                            fma(-s_panda_joint3, t267, c_panda_joint3 * t266),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t261, c_panda_joint3 * t265),
+                    fma(c_panda_joint3, t267, s_panda_joint3 * t266),
+                ),
+                t268, t264, t259, t255, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t278,
+                    s_panda_joint2 * fma(-s_panda_joint3, t276, c_panda_joint3 * t277),
+                ),
+                fma(c_panda_joint3, t276, s_panda_joint3 * t277),
+                t278, -t276, t272, -t98, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t287,
+                    s_panda_joint2 * fma(-s_panda_joint3, t285, c_panda_joint3 * t286),
+                ),
+                fma(c_panda_joint3, t285, s_panda_joint3 * t286),
+                t287, -t285, t283, t279, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t296,
+                    s_panda_joint2 * fma(-s_panda_joint3, t294, c_panda_joint3 * t295),
+                ),
+                fma(c_panda_joint3, t294, s_panda_joint3 * t295),
+                t296, -t294, t292, t290, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t304,
+                    s_panda_joint2 * fma(s_panda_joint3, t302, c_panda_joint3 * t303),
+                ),
+                fma(-c_panda_joint3, t302, s_panda_joint3 * t303),
+                t304, t302, t300, t98, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t313,
+                    s_panda_joint2 * fma(-s_panda_joint3, t311, c_panda_joint3 * t312),
+                ),
+                fma(c_panda_joint3, t311, s_panda_joint3 * t312),
+                t313, -t311, t309, t307, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t319,
+                    s_panda_joint2 * fma(-s_panda_joint3, t317, c_panda_joint3 * t318),
+                ),
+                fma(c_panda_joint3, t317, s_panda_joint3 * t318),
+                t319, -t317, t315, t81, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t340,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t333, s_panda_joint3 * t337),
+                            fma(-s_panda_joint3, t339, c_panda_joint3 * t338),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t333, c_panda_joint3 * t337),
+                    fma(c_panda_joint3, t339, s_panda_joint3 * t338),
+                ),
+                t340, t336, t331, t327, t322, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t351,
+                    s_panda_joint2 * fma(-s_panda_joint3, t349, c_panda_joint3 * t350),
+                ),
+                fma(c_panda_joint3, t349, s_panda_joint3 * t350),
+                t351, -t349, t347, t345, t341, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t376,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t369, s_panda_joint3 * t373),
+                            fma(-s_panda_joint3, t375, c_panda_joint3 * t374),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t369, c_panda_joint3 * t373),
+                    fma(c_panda_joint3, t375, s_panda_joint3 * t374),
+                ),
+                t376, t372, t367, t363, zero, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t448,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t441, s_panda_joint3 * t445),
+                            fma(-s_panda_joint3, t447, c_panda_joint3 * t446),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t441, c_panda_joint3 * t445),
+                    fma(c_panda_joint3, t447, s_panda_joint3 * t446),
+                ),
+                t448, t444, t439, t435, t426, t146, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t473,
+                    s_panda_joint2
+                        * fma(
+                            -T::lit(0.316),
+                            fma(c_panda_joint3, t466, s_panda_joint3 * t470),
+                            fma(-s_panda_joint3, t472, c_panda_joint3 * t471),
+                        ),
+                ),
+                fma(
+                    T::lit(0.316),
+                    fma(-s_panda_joint3, t466, c_panda_joint3 * t470),
+                    fma(c_panda_joint3, t472, s_panda_joint3 * t471),
+                ),
+                t473, t469, t464, t460, t451, zero, -t152,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t388,
+                    s_panda_joint2 * fma(-s_panda_joint3, t386, c_panda_joint3 * t387),
+                ),
+                fma(c_panda_joint3, t386, s_panda_joint3 * t387),
+                t388, -t386, t384, t382, t377, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t401,
+                    s_panda_joint2 * fma(-s_panda_joint3, t399, c_panda_joint3 * t400),
+                ),
+                fma(c_panda_joint3, t399, s_panda_joint3 * t400),
+                t401, -t399, t397, t395, t391, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t413,
+                    s_panda_joint2 * fma(-s_panda_joint3, t411, c_panda_joint3 * t412),
+                ),
+                fma(c_panda_joint3, t411, s_panda_joint3 * t412),
+                t413, -t411, t409, t407, t403, zero, zero,
+            ],
+            [
+                -fma(
+                    -c_panda_joint2, t423,
+                    s_panda_joint2 * fma(-s_panda_joint3, t421, c_panda_joint3 * t422),
+                ),
+                fma(c_panda_joint3, t421, s_panda_joint3 * t422),
+                t423, -t421, t419, t417, t95, zero, zero,
+            ],
         ]),
     )
 }
@@ -22552,7 +23720,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("potential_energy", 125, 6),
     ("linearisation_terms", 14611, 6),
     ("regressor", 2124, 6),
-    ("base_regressor", 2124, 6),
+    ("base_regressor", 1827, 6),
     ("base_parameters", 82, 0),
     ("contribution_panda_link1", 35, 1),
     ("contribution_panda_link2", 194, 2),
