@@ -169,7 +169,7 @@ pub fn equations_file(
             }
         }
     }
-    let _ = writeln!(o, "## Cost of the generated functions\n\nEach function is built from every form that applies (expanded closed forms, structured body-by-body sums, recursive composite-body sums) and emitted from the one with the fewest operations; the last column gives the counts of the forms not chosen.\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other forms |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "## Cost of the generated functions\n\nEach function is built from every form that applies (expanded closed forms, structured body-by-body sums, recursive composite-body sums) and emitted from the one with the fewest operations; the last column gives the counts of the forms not chosen. A form in backquotes is a call of the functions it names: `mass_matrix_and_rhs` where that is cheaper, `bias` and `base_regressor` where it costs at most a fifth more (the module then holds one program instead of two), and `linearisation_terms` by dual numbers where its own program would pass {} operations (counted lane by lane).\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other forms |\n|---|---|---|---|---|---|---|---|", crate::derivative::OPERATION_LIMIT);
     for f in functions {
         let c = f.cost;
         let others: Vec<String> =
