@@ -122,7 +122,13 @@ fn timings(batches: usize, fastest: bool) {
                 (
                     "linearisation_terms",
                     ns_per_call(batches, fastest, || {
-                        m::linearisation_terms(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd), black_box(&tau))
+                        m::linearisation_terms(
+                            black_box(&p),
+                            black_box(&q),
+                            black_box(&qd),
+                            black_box(&qdd),
+                            black_box(&tau),
+                        )
                     }),
                     ops(c, "linearisation_terms"),
                 ),

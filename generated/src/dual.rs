@@ -5,6 +5,10 @@
 //! rule is applied operation by operation, exactly (no step size), with the rounding of the arithmetic itself.
 //! The models whose straight-line `linearisation_terms` would be too long to emit ([`jacobians`]) use this at
 //! run time, and a controller can use it on any function, e.g. to differentiate `kinetic_energy`.
+//!
+//! A dual of width `N` is `N + 1` values, and a function run in duals needs that many times the stack of its
+//! temporaries: in a debug build (which does not share stack slots between them) the human's energies in duals
+//! of all 37 directions overflow a 2 MiB thread stack. Use a few directions at a time, as [`jacobians`] does.
 
 use crate::Number;
 use nalgebra::{SMatrix, SVector};
