@@ -42,6 +42,44 @@ pub trait Plant {
     }
 }
 
+/// The methods of [`Plant`] that read the current pose `self.q` and the parameters `self.p` of a plant of
+/// `generated::$module` the same way whether its pose is closed by a loop or not.
+macro_rules! plant_methods {
+    ($module:ident) => {
+        fn model(&self) -> &'static str {
+            stringify!($module)
+        }
+        fn set(&self) -> &'static str {
+            self.set
+        }
+        fn coordinates(&self) -> &'static [&'static str] {
+            &generated::$module::COORDINATES
+        }
+        fn full_q(&self) -> Vec<f64> {
+            self.q.iter().copied().collect()
+        }
+        fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64> {
+            generated::$module::inverse_dynamics(&self.p, &self.q, qd, qdd)
+        }
+        fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String> {
+            generated::$module::forward_dynamics(&self.p, &self.q, qd, &Vector2::zeros()).map_err(|e| e.to_string())
+        }
+        fn energies(&self, qd: &Vector2<f64>) -> (f64, f64) {
+            use generated::$module as m;
+            (m::kinetic_energy(&self.p, &self.q, qd), m::potential_energy(&self.p, &self.q))
+        }
+        fn gravity(&self) -> Vector2<f64> {
+            generated::$module::gravity(&self.p, &self.q)
+        }
+        fn mass_matrix(&self) -> Matrix2<f64> {
+            generated::$module::mass_matrix(&self.p, &self.q)
+        }
+        fn set_gravity(&mut self, g: f64) {
+            self.p.g = g;
+        }
+    };
+}
+
 /// A plant of an open-chain model, whose pose is (q1, q4) itself: a module named after the model, with the
 /// plant type `OpenPlant` in it.
 macro_rules! open_plant {
@@ -69,16 +107,6 @@ macro_rules! open_plant {
             }
 
             impl Plant for OpenPlant {
-                fn model(&self) -> &'static str {
-                    stringify!($module)
-                }
-                fn set(&self) -> &'static str {
-                    self.set
-                }
-                fn coordinates(&self) -> &'static [&'static str] {
-                    use generated::$module as m;
-                    &m::COORDINATES
-                }
                 fn set_pose(&mut self, qi: &Vector2<f64>) -> Result<(), String> {
                     self.q = *qi;
                     Ok(())
@@ -86,32 +114,7 @@ macro_rules! open_plant {
                 fn reset(&mut self) {
                     self.q = SVector::zeros();
                 }
-                fn full_q(&self) -> Vec<f64> {
-                    self.q.iter().copied().collect()
-                }
-                fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64> {
-                    use generated::$module as m;
-                    m::inverse_dynamics(&self.p, &self.q, qd, qdd)
-                }
-                fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String> {
-                    use generated::$module as m;
-                    m::forward_dynamics(&self.p, &self.q, qd, &Vector2::zeros()).map_err(|e| e.to_string())
-                }
-                fn energies(&self, qd: &Vector2<f64>) -> (f64, f64) {
-                    use generated::$module as m;
-                    (m::kinetic_energy(&self.p, &self.q, qd), m::potential_energy(&self.p, &self.q))
-                }
-                fn gravity(&self) -> Vector2<f64> {
-                    use generated::$module as m;
-                    m::gravity(&self.p, &self.q)
-                }
-                fn mass_matrix(&self) -> Matrix2<f64> {
-                    use generated::$module as m;
-                    m::mass_matrix(&self.p, &self.q)
-                }
-                fn set_gravity(&mut self, g: f64) {
-                    self.p.g = g;
-                }
+                plant_methods!($module);
             }
         }
     };
@@ -148,16 +151,7 @@ macro_rules! loop_plant {
             }
 
             impl Plant for LoopPlant {
-                fn model(&self) -> &'static str {
-                    stringify!($module)
-                }
-                fn set(&self) -> &'static str {
-                    self.set
-                }
-                fn coordinates(&self) -> &'static [&'static str] {
-                    use generated::$module as m;
-                    &m::COORDINATES
-                }
+                plant_methods!($module);
                 fn set_pose(&mut self, qi: &Vector2<f64>) -> Result<(), String> {
                     use generated::$module as m;
                     self.q = m::solve_closure(&self.p, qi, &self.q).map_err(|e| {
@@ -173,32 +167,6 @@ macro_rules! loop_plant {
                 }
                 fn reset(&mut self) {
                     self.q = self.home;
-                }
-                fn full_q(&self) -> Vec<f64> {
-                    self.q.iter().copied().collect()
-                }
-                fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64> {
-                    use generated::$module as m;
-                    m::inverse_dynamics(&self.p, &self.q, qd, qdd)
-                }
-                fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String> {
-                    use generated::$module as m;
-                    m::forward_dynamics(&self.p, &self.q, qd, &Vector2::zeros()).map_err(|e| e.to_string())
-                }
-                fn energies(&self, qd: &Vector2<f64>) -> (f64, f64) {
-                    use generated::$module as m;
-                    (m::kinetic_energy(&self.p, &self.q, qd), m::potential_energy(&self.p, &self.q))
-                }
-                fn gravity(&self) -> Vector2<f64> {
-                    use generated::$module as m;
-                    m::gravity(&self.p, &self.q)
-                }
-                fn mass_matrix(&self) -> Matrix2<f64> {
-                    use generated::$module as m;
-                    m::mass_matrix(&self.p, &self.q)
-                }
-                fn set_gravity(&mut self, g: f64) {
-                    self.p.g = g;
                 }
                 fn ground_link(&self) -> Option<(f64, f64)> {
                     Some((self.p.dx, self.p.dy))
