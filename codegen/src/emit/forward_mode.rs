@@ -15,7 +15,7 @@ use crate::model::Model;
 use crate::program::Cost;
 
 /// The number of directions of one pass: the duals of a pass carry this many derivatives each.
-pub const WIDTH: usize = 8;
+pub const WIDTH: usize = 4;
 
 /// What `c`'s operations cost in duals of [`WIDTH`] directions, lane by lane: a sum adds every lane; a product
 /// is one product for the value and a product and a multiply-add per lane; a quotient one division and the

@@ -8142,7 +8142,7 @@ pub fn dependent_velocities<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 145942 additions, 175054 multiplications, 38 divisions, 174 sin_cos calls (321208 operations). Forward mode at run time, 8 directions a pass, counted lane by lane.
+/// Cost: 134070 additions, 162295 multiplications, 44 divisions, 228 sin_cos calls (296637 operations). Forward mode at run time, 4 directions a pass, counted lane by lane.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -8155,9 +8155,9 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
-    let t0: Params<crate::Dual<T, 8>> = p.map(crate::Dual::constant);
-    let t1: nalgebra::SVector<crate::Dual<T, 8>, DOF> = qdd.map(crate::Dual::constant);
-    let t2: nalgebra::SVector<crate::Dual<T, 8>, NU> = tau.map(crate::Dual::constant);
+    let t0: Params<crate::Dual<T, 4>> = p.map(crate::Dual::constant);
+    let t1: nalgebra::SVector<crate::Dual<T, 4>, DOF> = qdd.map(crate::Dual::constant);
+    let t2: nalgebra::SVector<crate::Dual<T, 4>, NU> = tau.map(crate::Dual::constant);
     let t3 = crate::dual::follow(
         &[0, 3, 4, 5, 6, 7, 8, 9, 12, 13, 14, 15, 16, 17],
         &[1, 2, 10, 11],
@@ -14623,7 +14623,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 35] = [
     ("constraint_residual", 42, 6),
     ("constraint_jacobian", 20, 4),
     ("dependent_velocities", 58, 6),
-    ("linearisation_terms", 321208, 174),
+    ("linearisation_terms", 296637, 228),
     ("regressor", 3990, 18),
     ("base_regressor", 3990, 18),
     ("base_parameters", 17, 0),

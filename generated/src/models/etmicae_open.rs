@@ -7707,7 +7707,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 175212 additions, 204751 multiplications, 0 divisions, 108 sin_cos calls (380071 operations). Forward mode at run time, 8 directions a pass, counted lane by lane.
+/// Cost: 165720 additions, 195115 multiplications, 0 divisions, 180 sin_cos calls (361015 operations). Forward mode at run time, 4 directions a pass, counted lane by lane.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -7720,9 +7720,9 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
-    let t0: Params<crate::Dual<T, 8>> = p.map(crate::Dual::constant);
-    let t1: nalgebra::SVector<crate::Dual<T, 8>, DOF> = qdd.map(crate::Dual::constant);
-    let t2: nalgebra::SVector<crate::Dual<T, 8>, NU> = tau.map(crate::Dual::constant);
+    let t0: Params<crate::Dual<T, 4>> = p.map(crate::Dual::constant);
+    let t1: nalgebra::SVector<crate::Dual<T, 4>, DOF> = qdd.map(crate::Dual::constant);
+    let t2: nalgebra::SVector<crate::Dual<T, 4>, NU> = tau.map(crate::Dual::constant);
     let t3 = crate::dual::follow(
         &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17],
         &[],
@@ -13626,7 +13626,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 32] = [
     ("coupling_matrix", 1382, 18),
     ("kinetic_energy", 1101, 18),
     ("potential_energy", 157, 18),
-    ("linearisation_terms", 380071, 108),
+    ("linearisation_terms", 361015, 180),
     ("regressor", 3744, 18),
     ("base_regressor", 3744, 18),
     ("base_parameters", 6, 0),
