@@ -663,6 +663,27 @@ pub fn module(
         let costs: Vec<Cost> = candidates.iter().map(|(_, p)| p.cost()).collect();
         emit_ranked(name, doc, args, ret, candidates, costs, wrap)
     };
+    // Emits `composed` (its body, its count and the form that names the functions it calls) where there is one,
+    // else the cheapest of `candidates`; the candidates' counts are the alternatives the doc comment lists.
+    let emit_composed_or_ranked = |name: &str,
+                                   doc: &str,
+                                   args: TokenStream,
+                                   ret: TokenStream,
+                                   candidates: Vec<(Form, Program)>,
+                                   costs: Vec<Cost>,
+                                   composed: Option<(TokenStream, Cost, Form)>,
+                                   wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        match composed {
+            Some((body, cost, form)) => {
+                let alternatives: Vec<(Form, Cost)> = candidates.iter().map(|(f, _)| *f).zip(costs).collect();
+                let built = format!("Built on {}", form.label());
+                push_function(name, doc, &args, ret, body, (cost, form, built), alternatives);
+            }
+            None => {
+                let _ = emit_ranked(name, doc, args, ret, candidates, costs, wrap);
+            }
+        }
+    };
     let candidates = |outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, tree_nodes: Option<Vec<usize>>| {
         let mut c: Vec<(Form, Program)> = Vec::new();
         if let Some(o) = outputs {
@@ -764,34 +785,21 @@ pub fn module(
     let bias_composed = match (forces_cost, gravity_cost, bias_costs.iter().min_by_key(|c| c.total())) {
         (Some(f), Some(g), Some(best)) => {
             let cost = f + g + Cost { adds: n, ..Cost::default() };
-            composed::within_slack(cost, 0, *best).then_some(cost)
+            composed::within_slack(cost, 0, *best)
+                .then(|| (composed::bias(), cost, Form::Composed("`generalized_forces` − `gravity`")))
         }
         _ => None,
     };
-    if let Some(cost) = bias_composed {
-        let alternatives: Vec<(Form, Cost)> = bias_candidates.iter().map(|(f, _)| *f).zip(bias_costs).collect();
-        let built = "Built on `generalized_forces` and `gravity`".to_string();
-        let on = Form::Composed("`generalized_forces` − `gravity`");
-        push_function(
-            "bias",
-            bias_doc,
-            &bias_args,
-            quote!(nalgebra::SVector<T, DOF>),
-            composed::bias(),
-            (cost, on, built),
-            alternatives,
-        );
-    } else {
-        emit_ranked(
-            "bias",
-            bias_doc,
-            bias_args,
-            quote!(nalgebra::SVector<T, DOF>),
-            bias_candidates,
-            bias_costs,
-            &matrix(n, 1),
-        );
-    }
+    emit_composed_or_ranked(
+        "bias",
+        bias_doc,
+        bias_args,
+        quote!(nalgebra::SVector<T, DOF>),
+        bias_candidates,
+        bias_costs,
+        bias_composed,
+        &matrix(n, 1),
+    );
     let identity_b = match (eqs, structured) {
         (Some(e), _) => is_identity(&e.input_matrix),
         (None, Some(s)) => s.input_is_identity(n),
@@ -888,34 +896,26 @@ pub fn module(
     let composed = match (&constant_b, mbg_cost) {
         (Some(b), Some(mbg)) => {
             let c = composed::mass_matrix_and_rhs(model, b);
-            Some((c.body, mbg + c.assembly))
+            Some((c.body, mbg + c.assembly, Form::Composed("`mass_matrix_bias_gravity`")))
         }
         _ => None,
     }
-    .filter(|(_, cost)| rhs_best.is_none_or(|r| cost.total() < r));
-    let rhs_doc = "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.";
-    let rhs_args = quote!(#q_arg, #qd_arg, #tau_arg);
-    let rhs_ret = quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>));
-    if let Some((body, cost)) = composed {
-        let alternatives: Vec<(Form, Cost)> = rhs_candidates.iter().map(|(f, _)| *f).zip(rhs_costs).collect();
-        let built = "Built on `mass_matrix_bias_gravity`".to_string();
-        push_function(
-            "mass_matrix_and_rhs",
-            rhs_doc,
-            &rhs_args,
-            rhs_ret,
-            body,
-            (cost, Form::Composed("`mass_matrix_bias_gravity`"), built),
-            alternatives,
-        );
-    } else {
-        let wrap = move |o: Vec<TokenStream>| {
-            let m = storage(&o[..nn], n, n);
-            let r = storage(&o[nn..], n, 1);
-            quote!((nalgebra::SMatrix::from_data(#m), nalgebra::SVector::from_data(#r)))
-        };
-        emit_ranked("mass_matrix_and_rhs", rhs_doc, rhs_args, rhs_ret, rhs_candidates, rhs_costs, &wrap);
-    }
+    .filter(|(_, cost, _)| rhs_best.is_none_or(|r| cost.total() < r));
+    let rhs_wrap = move |o: Vec<TokenStream>| {
+        let m = storage(&o[..nn], n, n);
+        let r = storage(&o[nn..], n, 1);
+        quote!((nalgebra::SMatrix::from_data(#m), nalgebra::SVector::from_data(#r)))
+    };
+    emit_composed_or_ranked(
+        "mass_matrix_and_rhs",
+        "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
+        quote!(#q_arg, #qd_arg, #tau_arg),
+        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)),
+        rhs_candidates,
+        rhs_costs,
+        composed,
+        &rhs_wrap,
+    );
     let cholesky = cholesky_solve(n);
     let forward = quote! {
         /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.
@@ -1126,7 +1126,6 @@ pub fn module(
             // Y's entries, costs at most a fifth more than a program of its own.
             let base_doc = "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.";
             let base_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
-            let base_ret = quote!(nalgebra::SMatrix<T, DOF, NBASE>);
             let base_candidates = candidates(
                 symbolic.map(|reg| (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect()),
                 numeric.and_then(|r| r.structured.as_ref()).map(|y| pick(y, &kept)),
@@ -1134,34 +1133,22 @@ pub fn module(
             );
             let base_costs: Vec<Cost> = base_candidates.iter().map(|(_, p)| p.cost()).collect();
             let best_base = base_costs.iter().min_by_key(|c| c.total()).copied();
-            match (regressor_cost, best_base) {
+            let base_composed = match (regressor_cost, best_base) {
                 (Some(y), Some(best)) if composed::within_slack(y, n * nt, best) => {
-                    let alternatives: Vec<(Form, Cost)> =
-                        base_candidates.iter().map(|(f, _)| *f).zip(base_costs).collect();
-                    let built = "Built on `regressor`".to_string();
-                    let body = composed::base_regressor(nt, &kept);
-                    push_function(
-                        "base_regressor",
-                        base_doc,
-                        &base_args,
-                        base_ret,
-                        body,
-                        (y, Form::Composed("`regressor`"), built),
-                        alternatives,
-                    );
+                    Some((composed::base_regressor(nt, &kept), y, Form::Composed("`regressor`")))
                 }
-                _ => {
-                    emit_ranked(
-                        "base_regressor",
-                        base_doc,
-                        base_args,
-                        base_ret,
-                        base_candidates,
-                        base_costs,
-                        &matrix(n, nb_base),
-                    );
-                }
-            }
+                _ => None,
+            };
+            emit_composed_or_ranked(
+                "base_regressor",
+                base_doc,
+                base_args,
+                quote!(nalgebra::SMatrix<T, DOF, NBASE>),
+                base_candidates,
+                base_costs,
+                base_composed,
+                &matrix(n, nb_base),
+            );
             emit(
                 "base_parameters",
                 "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",

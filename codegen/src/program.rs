@@ -58,6 +58,15 @@ impl std::ops::Add for Cost {
     }
 }
 
+/// The count of a piece of code run `k` times.
+impl std::ops::Mul<usize> for Cost {
+    type Output = Cost;
+
+    fn mul(self, k: usize) -> Cost {
+        Cost { adds: self.adds * k, muls: self.muls * k, divs: self.divs * k, trig: self.trig * k }
+    }
+}
+
 /// The hash-consing index from a node to its place. It is only looked up and inserted into, never iterated, so
 /// its order cannot reach any output; a hash map with a fixed-seed hasher finds a node with one hash and one
 /// comparison where an ordered map compared it with a dozen others (a tenth of a large model's generation).

@@ -1,9 +1,11 @@
-//! `mass_matrix_and_rhs` composed from `mass_matrix_bias_gravity`, where that costs fewer operations.
+//! Functions emitted as calls of the module's other functions, so that the module holds a program once instead
+//! of twice.
 //!
-//! The right-hand side B τ − h − g needs the same sums as h and g. When the input matrix B is constant, calling
-//! `mass_matrix_bias_gravity` and assembling B τ − h − g from its outputs adds a few additions per row, and for a
-//! large structured model that can be cheaper than a program of its own (etmicae: 5,355 against 5,365
-//! operations). The module then holds that program once instead of twice.
+//! `mass_matrix_and_rhs` is a call of `mass_matrix_bias_gravity` where B is constant and that costs fewer
+//! operations: B τ − h − g needs the same sums as h and g, and assembling it from the call's outputs adds a few
+//! additions per row (etmicae: 5,355 against 5,365 operations). `bias` (as `generalized_forces` − `gravity`) and
+//! `base_regressor` (as columns of `regressor`) are calls where that costs at most a fifth more
+//! ([`within_slack`]).
 
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};

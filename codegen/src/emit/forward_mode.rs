@@ -67,14 +67,6 @@ pub fn linearisation_terms(
     };
     let passes = (2 * n).div_ceil(WIDTH);
     let per_pass = in_duals(input_matrix + generalized_forces + Cost { adds: n * nu, muls: n * nu, divs: 0, trig: 0 });
-    let mut cost = mass_matrix;
-    for _ in 0..passes {
-        cost = cost + per_pass;
-    }
-    if let Some(rates) = dependent_velocities {
-        for _ in 0..n {
-            cost = cost + rates;
-        }
-    }
-    (body, cost)
+    let rates = dependent_velocities.map_or(Cost::default(), |r| r * n);
+    (body, mass_matrix + per_pass * passes + rates)
 }

@@ -4028,7 +4028,7 @@ pub fn generalized_forces<T: crate::Number>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 1802 additions, 2688 multiplications, 4 divisions, 36 sin_cos calls (4530 operations). Built on `generalized_forces` and `gravity` (3932 with the structured form).
+/// Cost: 1802 additions, 2688 multiplications, 4 divisions, 36 sin_cos calls (4530 operations). Built on `generalized_forces` − `gravity` (3932 with the structured form).
 #[inline]
 pub fn bias<T: crate::Number>(
     p: &Params<T>,

@@ -3835,7 +3835,7 @@ pub fn generalized_forces<T: crate::Number>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 1738 additions, 2458 multiplications, 0 divisions, 36 sin_cos calls (4232 operations). Built on `generalized_forces` and `gravity` (3648 with the structured form).
+/// Cost: 1738 additions, 2458 multiplications, 0 divisions, 36 sin_cos calls (4232 operations). Built on `generalized_forces` − `gravity` (3648 with the structured form).
 #[inline]
 pub fn bias<T: crate::Number>(
     p: &Params<T>,

@@ -1774,7 +1774,7 @@ pub fn generalized_forces<T: crate::Number>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 608 additions, 768 multiplications, 0 divisions, 12 sin_cos calls (1388 operations). Built on `generalized_forces` and `gravity` (3623 with the structured form, 1175 with the recursive form).
+/// Cost: 608 additions, 768 multiplications, 0 divisions, 12 sin_cos calls (1388 operations). Built on `generalized_forces` − `gravity` (3623 with the structured form, 1175 with the recursive form).
 #[inline]
 pub fn bias<T: crate::Number>(
     p: &Params<T>,

@@ -1245,7 +1245,7 @@ pub fn generalized_forces<T: crate::Number>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 415 additions, 541 multiplications, 0 divisions, 10 sin_cos calls (966 operations). Built on `generalized_forces` and `gravity` (1959 with the structured form, 808 with the recursive form).
+/// Cost: 415 additions, 541 multiplications, 0 divisions, 10 sin_cos calls (966 operations). Built on `generalized_forces` − `gravity` (1959 with the structured form, 808 with the recursive form).
 #[inline]
 pub fn bias<T: crate::Number>(
     p: &Params<T>,
