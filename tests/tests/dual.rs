@@ -4,19 +4,9 @@
 //! once: a dual's width multiplies the stack frame of the function it runs through, and the human's energies in
 //! duals of all 37 directions overflow a test thread's 2 MiB stack in a debug build.
 
-use dynamics_tests::SplitMix64;
+use dynamics_tests::{assert_matrix_close, SplitMix64};
 use generated::{Dual, Number};
-use nalgebra::SVector;
-
-/// Random coordinates and rates in ±1.2 and ±2.
-fn state<const NQ: usize, const DOF: usize>(rng: &mut SplitMix64) -> (SVector<f64, NQ>, SVector<f64, DOF>) {
-    (SVector::from_fn(|_, _| rng.uniform(-1.2, 1.2)), SVector::from_fn(|_, _| rng.uniform(-2.0, 2.0)))
-}
-
-fn assert_close<const N: usize>(what: &str, got: &SVector<f64, N>, expected: &SVector<f64, N>) {
-    let scale = 1.0 + expected.amax();
-    assert!((got - expected).amax() <= 1e-12 * scale, "{what}: dual\n{got}\nexpected\n{expected}");
-}
+use nalgebra::{SVector, Vector2};
 
 macro_rules! energy_test {
     ($m:ident { loops: $loops:tt, $($facts:tt)* }) => {
@@ -27,16 +17,18 @@ macro_rules! energy_test {
             for (set, p) in m::PARAMETER_SETS {
                 let d = p.map(Dual::<f64, 2>::constant);
                 for _ in 0..5 {
-                    let (q, qd) = state::<{ m::NQ }, { m::DOF }>(&mut rng);
-                    let (u, w) = state::<{ m::DOF }, { m::DOF }>(&mut rng);
+                    let q: SVector<f64, { m::NQ }> = rng.vector(-1.2, 1.2);
+                    let qd: SVector<f64, { m::DOF }> = rng.vector(-2.0, 2.0);
+                    let u: SVector<f64, { m::DOF }> = rng.vector(-1.2, 1.2);
+                    let w: SVector<f64, { m::DOF }> = rng.vector(-2.0, 2.0);
                     let along = |x: &SVector<f64, { m::DOF }>, i: usize| Dual { re: x[i], eps: [u[i], w[i]] };
                     // ∂T/∂q̇ along u and w.
                     let qd_dual = SVector::from_fn(|i, _| along(&qd, i));
                     let t = m::kinetic_energy(&d, &q.map(Dual::constant), &qd_dual);
                     assert!((t.re - m::kinetic_energy(&p, &q, &qd)).abs() <= 1e-13 * (1.0 + t.re.abs()));
                     let mqd = m::mass_matrix(&p, &q) * qd;
-                    let expected = nalgebra::Vector2::new(mqd.dot(&u), mqd.dot(&w));
-                    assert_close(&format!("{set}: dT/dqd"), &nalgebra::Vector2::from(t.eps), &expected);
+                    let expected = Vector2::new(mqd.dot(&u), mqd.dot(&w));
+                    assert_matrix_close(&Vector2::from(t.eps), &expected, 1e-12, &format!("{set}: dT/dqd"));
                     if !$loops {
                         // ∂V/∂q along u and w (an open model's coordinates are its independent ones).
                         let q_dual = SVector::<Dual<f64, 2>, { m::NQ }>::from_fn(|i, _| {
@@ -46,8 +38,8 @@ macro_rules! energy_test {
                         });
                         let v = m::potential_energy(&d, &q_dual);
                         let g = m::gravity(&p, &q);
-                        let expected = nalgebra::Vector2::new(g.dot(&u), g.dot(&w));
-                        assert_close(&format!("{set}: dV/dq"), &nalgebra::Vector2::from(v.eps), &expected);
+                        let expected = Vector2::new(g.dot(&u), g.dot(&w));
+                        assert_matrix_close(&Vector2::from(v.eps), &expected, 1e-12, &format!("{set}: dV/dq"));
                     }
                 }
             }
