@@ -209,6 +209,8 @@ pub struct Derived {
     /// The linearisation by the structured form (for a model without a recursive form) or by the recursive form.
     pub linearisation: Option<Linearisation>,
     pub tree_linearisation: Option<Linearisation>,
+    /// How the recursive form's linearisation was built (the recursion or the forward mode, with both counts).
+    pub method: Option<String>,
     /// Why `linearisation_terms` is not a straight-line program but forward mode at run time (dual numbers
     /// through `generalized_forces`, `emit::forward_mode`), when its program is too long.
     pub runtime: Option<String>,
@@ -225,24 +227,45 @@ pub struct Derived {
 /// `linearisation_terms` is then evaluated by forward mode at run time.
 pub fn extend(model: &Model, s: &mut Structured) {
     let ratios = loop_ratios(&mut s.graph, model, &s.dependent_rates);
-    let (mut linearisation, mut tree_linearisation) = match &s.tree {
-        Some(t) => (None, Some(linearise(&mut s.graph, model, t, &ratios))),
-        None => (Some(linearise(&mut s.graph, model, &s.sums, &ratios)), None),
+    let (mut linearisation, mut tree_linearisation, method) = match &s.tree {
+        Some(t) => {
+            let (l, method) = cheaper_tree_linearisation(&mut s.graph, model, t);
+            (None, Some(l), method)
+        }
+        None => (Some(linearise(&mut s.graph, model, &s.sums, &ratios)), None, None),
     };
     let mut runtime = None;
     if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
         let cost = s.graph.with_outputs(l.outputs()).cost().total();
-        if cost > OPERATION_LIMIT {
+        if cost > OPERATION_LIMIT.max(OPERATIONS_PER_DOF * model.dof()) {
             runtime = Some(format!(
-                "`linearisation_terms` is not a straight-line program for this model: the forward-mode derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted. It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
+                "`linearisation_terms` is not a straight-line program for this model: the derivatives of its {} form take {cost} operations, more than the {} up to which they are emitted (the larger of {OPERATION_LIMIT} and {OPERATIONS_PER_DOF} per degree of freedom). It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
                 if tree_linearisation.is_some() { "recursive" } else { "structured" },
+                OPERATION_LIMIT.max(OPERATIONS_PER_DOF * model.dof()),
                 crate::emit::forward_mode::WIDTH,
             ));
             (linearisation, tree_linearisation) = (None, None);
         }
     }
     let regressor = crate::identification::regressor(&mut s.graph, model, &s.sums, s.tree.as_ref(), s.closure.as_ref());
-    s.derived = Some(Derived { linearisation, tree_linearisation, runtime, regressor });
+    s.derived = Some(Derived { linearisation, tree_linearisation, method, runtime, regressor });
+}
+
+/// The linearisation of a model with a recursive form: Carpentier and Mansard's recursion
+/// (`crate::tree_derivatives`) or the forward mode of the recursive program, whichever takes fewer operations.
+/// The second value says which was kept, with both counts, for the equations file.
+fn cheaper_tree_linearisation(p: &mut Program, model: &Model, tree: &Terms) -> (Linearisation, Option<String>) {
+    let forward = linearise(p, model, tree, &[]);
+    let Some(recursion) = crate::tree_derivatives::linearise(p, model) else { return (forward, None) };
+    let cost = |p: &Program, l: &Linearisation| p.with_outputs(l.outputs()).cost().total();
+    let (by_recursion, by_forward) = (cost(p, &recursion), cost(p, &forward));
+    if by_recursion <= by_forward {
+        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program");
+        (recursion, Some(why))
+    } else {
+        let why = format!("The linearisation of the recursive form is the forward mode of the recursive program: {by_forward} operations, against {by_recursion} for Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`)");
+        (forward, Some(why))
+    }
 }
 
 /// The most operations a straight-line `linearisation_terms` may take; above it the function is forward mode at
@@ -250,6 +273,11 @@ pub fn extend(model: &Model, s: &mut Structured) {
 /// 31,282 lines of its module) and the human's 59,864, which doubled the peak memory of the release build of
 /// `generated` (2.69 GB against 1.36 GB).
 pub const OPERATION_LIMIT: usize = 25_000;
+
+/// A straight-line `linearisation_terms` may also take this many operations per degree of freedom: a large tree
+/// whose derivatives are that cheap for its size (the human's 32,952 for 37 degrees of freedom by the recursion
+/// of `crate::tree_derivatives`) keeps them, while `etmicae`'s 30,285 for 14 stay forward mode at run time.
+pub const OPERATIONS_PER_DOF: usize = 1_000;
 
 #[cfg(test)]
 mod tests {

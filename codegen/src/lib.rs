@@ -59,6 +59,8 @@ pub mod structured;
 #[cfg(feature = "cas")]
 pub mod structured_loops;
 pub mod syntax;
+#[cfg(feature = "cas")]
+pub mod tree_derivatives;
 pub mod urdf;
 
 #[cfg(feature = "cas")]

@@ -63,21 +63,21 @@ struct Composite {
 }
 
 /// The nodes of one joint.
-struct JointNodes {
-    kind: JointKind,
-    parent: Option<usize>,
+pub(crate) struct JointNodes {
+    pub(crate) kind: JointKind,
+    pub(crate) parent: Option<usize>,
     /// The rate index of the joint's coordinate; `None` for a fixed joint.
-    rate: Option<usize>,
-    axis: Vec3,
+    pub(crate) rate: Option<usize>,
+    pub(crate) axis: Vec3,
     /// The rotation from the joint frame to the parent's.
-    turn: Mat3,
+    pub(crate) turn: Mat3,
     /// The joint origin from the parent's joint origin, in the parent's frame (travel included).
-    offset: Vec3,
-    com: Vec3,
+    pub(crate) offset: Vec3,
+    pub(crate) com: Vec3,
 }
 
 /// The joints' nodes, or `None` when some body is not in tree form or the rates do not drive one joint each.
-fn joint_nodes(p: &mut Program, model: &Model) -> Option<Vec<JointNodes>> {
+pub(crate) fn joint_nodes(p: &mut Program, model: &Model) -> Option<Vec<JointNodes>> {
     let n = model.dof();
     let joints: Vec<&Joint> = model.bodies.iter().map(|b| b.joint.as_ref()).collect::<Option<_>>()?;
     let independent = model.independent();

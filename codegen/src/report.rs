@@ -158,9 +158,12 @@ pub fn equations_file(
             }
             let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md).\n");
             if let Some(d) = structured.and_then(|s| s.derived.as_ref()) {
-                let _ = writeln!(o, "The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are forward-mode derivatives of the structured and recursive programs.\n");
+                let _ = writeln!(o, "The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are derivatives of the structured and recursive programs.\n");
                 if !model.constraints.is_empty() {
                     let _ = writeln!(o, "The derivatives with respect to q follow the constraints: each independent coordinate's direction moves the dependent coordinates by the velocity ratios G = ∂q̇_d/∂q̇_i of the run-time closure, so ∂Q/∂q is the derivative along the constraint manifold. The regressor is that of the projected equations, which stay linear in θ.\n");
+                }
+                if let Some(method) = &d.method {
+                    let _ = writeln!(o, "{method}.\n");
                 }
                 if let Some(why) = &d.runtime {
                     let _ = writeln!(o, "{why}.\n");

@@ -41,6 +41,11 @@ impl Emitter<'_> {
 
     /// `n` as a function argument: a negative literal needs no parentheses there.
     fn arg(&self, n: usize) -> TokenStream {
+        self.negative_literal(n).unwrap_or_else(|| self.at(n, 1))
+    }
+
+    /// `−T::lit(x)` without parentheses when `n` is a negative number (or the sine or cosine of a constant angle).
+    fn negative_literal(&self, n: usize) -> Option<TokenStream> {
         let value = match &self.program.nodes[n] {
             _ if self.bound[n].is_some() => None,
             Node::Num(r) => Some(r.to_f64()),
@@ -48,13 +53,10 @@ impl Emitter<'_> {
             Node::Leaf(Leaf::Cos(k)) => self.constant_angles[*k].map(|(_, c)| c),
             _ => None,
         };
-        match value {
-            Some(v) if v.is_sign_negative() => {
-                let lit = Literal::f64_unsuffixed(-v);
-                quote!(-T::lit(#lit))
-            }
-            _ => self.at(n, 1),
-        }
+        value.filter(|v| v.is_sign_negative()).map(|v| {
+            let lit = Literal::f64_unsuffixed(-v);
+            quote!(-T::lit(#lit))
+        })
     }
 
     /// A sum, its operands in the program's order with the first added one moved to the front (as the plain
@@ -79,9 +81,13 @@ impl Emitter<'_> {
                 return self.accumulate(acc, if second.0 { 2 } else { p }, &ops);
             }
         }
+        // A leading negative literal is a unary minus (precedence 2), so it needs no parentheses as the
+        // accumulator of a multiply-add or the left operand of a sum.
         let (acc, prec) = if first.0 {
             let t = self.at(first.1, 3);
             (quote!(-#t), 2)
+        } else if let Some(t) = self.negative_literal(first.1) {
+            (t, 2)
         } else {
             self.expr(first.1)
         };

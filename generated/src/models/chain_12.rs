@@ -6319,7 +6319,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 8211 additions, 10971 multiplications, 0 divisions, 12 sin_cos calls (19194 operations). Built from the recursive form.
+/// Cost: 5166 additions, 6222 multiplications, 0 divisions, 12 sin_cos calls (11400 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -6339,16 +6339,14 @@ pub fn linearisation_terms<T: crate::Number>(
         .0;
     let _ = tau;
     let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3,
-    c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6,
-    t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23,
-    t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
-    t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t52, t53, t54, t55, t56, t57, t58,
-    t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t73, t74, t75, t76, t77,
-    t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94,
-    t95, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111,
-    t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t124, t125, t126] = {
+    let [s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13,
+    t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30,
+    t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47,
+    t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64,
+    t65, t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
+    t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
+    t100, t103, t104, t105, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124,
+    t125, t126] = {
         let (
             [s_q1,
             s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12,
@@ -6357,7747 +6355,5505 @@ pub fn linearisation_terms<T: crate::Number>(
             c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12,
             ],
         ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]);
-        let t0 = s_q2 * s_q3;
-        let t1 = s_q2 * c_q3;
-        let t2 = fma(c_q2, s_q4, t1 * c_q4);
-        let t3 = fma(-t1, s_q4, c_q2 * c_q4);
-        let t4 = fma(t2, s_q5, t0 * c_q5);
-        let t5 = fma(-t0, s_q5, t2 * c_q5);
-        let t6 = fma(t3, s_q6, t5 * c_q6);
-        let t7 = fma(-t5, s_q6, t3 * c_q6);
-        let t8 = fma(t6, s_q7, t4 * c_q7);
-        let t9 = fma(-t4, s_q7, t6 * c_q7);
-        let t10 = fma(t7, s_q8, t9 * c_q8);
-        let t11 = fma(-t9, s_q8, t7 * c_q8);
-        let t12 = fma(t10, s_q9, t8 * c_q9);
-        let t13 = fma(-t8, s_q9, t10 * c_q9);
-        let t14 = fma(t11, s_q10, t13 * c_q10);
-        let t15 = fma(-t13, s_q10, t11 * c_q10);
-        let t16 = fma(t14, s_q11, t12 * c_q11);
-        let t17 = fma(-t12, s_q11, t14 * c_q11);
-        let t18 = fma(t15, s_q12, t17 * c_q12);
-        let t19 = fma(-t17, s_q12, t15 * c_q12);
-        let t20 = dq2 * s_q2;
-        let t21 = dq2 * c_q2;
-        let t22 = t0 * p.l3;
-        let t23 = t3 * p.l4;
-        let t24 = t4 * p.l5;
-        let t25 = t7 * p.l6;
-        let t26 = t8 * p.l7;
-        let t27 = t11 * p.l8;
-        let t28 = t12 * p.l9;
-        let t29 = t15 * p.l10;
-        let t30 = t16 * p.l11;
-        let t31 = t19 * p.l12;
-        let t32 = p.l1 + p.l1;
-        let t33 = p.l2 + p.l2;
-        let t34 = p.l3 + p.l3;
-        let t35 = p.l4 + p.l4;
-        let t36 = p.l5 + p.l5;
-        let t37 = p.l6 + p.l6;
-        let t38 = p.l7 + p.l7;
-        let t39 = p.l8 + p.l8;
-        let t40 = p.l9 + p.l9;
-        let t41 = p.l10 + p.l10;
-        let t42 = p.l11 + p.l11;
-        let t43 = s_q1 * p.g;
-        let t44 = c_q1 * p.g;
-        let t45 = dq1 * s_q2;
-        let t46 = dq1 * c_q2;
-        let t47 = fma(dq2, t46, s_q2 * ddq1);
-        let t48 = fma(-dq2, t45, c_q2 * ddq1);
-        let t49 = dq1 * t32;
-        let t50 = fma(ddq1, t32, t43);
-        let t51 = fma(dq1, t49, t44);
-        let t52 = c_q2 * t51;
-        let t53 = s_q2 * t51;
-        let t54 = p.l2 * t46;
-        let t55 = dq2 * p.l2;
-        let t56 = dq2 * p.ixx2;
-        let t57 = p.iyy2 * t45;
-        let t58 = p.izz2 * t46;
-        let t59 = t46 * t56;
-        let t60 = t45 * t56;
-        let t61 = fma(s_q3, t45, dq2 * c_q3);
-        let t62 = fma(-dq2, s_q3, c_q3 * t45);
-        let t63 = dq3 + t46;
-        let t64 = fma(dq3, t62, fma(s_q3, t47, c_q3 * ddq2));
-        let t65 = fma(-dq3, t61, fma(-s_q3, ddq2, c_q3 * t47));
-        let t66 = ddq3 + t48;
-        let t67 = t33 * t46;
-        let t68 = dq2 * t33;
-        let t69 = t46 * t67;
-        let t70 = t45 * t67;
-        let t71 = fma(-t45, t68, fma(t33, t48, t50));
-        let t72 = t52 + fma(dq2, t68, t69);
-        let t73 = t70 + fma(ddq2, t33, t53);
-        let t74 = fma(s_q3, t72, c_q3 * t71);
-        let t75 = fma(-s_q3, t71, c_q3 * t72);
-        let t76 = p.l3 * t63;
-        let t77 = p.l3 * t61;
-        let t78 = t62 * t77;
-        let t79 = t61 * t77;
-        let t80 = p.m3 * (fma(p.l3, t66, t74) - t78);
-        let t81 = p.ixx3 * t61;
-        let t82 = p.iyy3 * t62;
-        let t83 = p.izz3 * t63;
-        let t84 = t62 * t83;
-        let t85 = t61 * t83;
-        let t86 = fma(s_q4, t63, c_q4 * t62);
-        let t87 = fma(-s_q4, t62, c_q4 * t63);
-        let t88 = dq4 + t61;
-        let t89 = fma(dq4, t87, fma(s_q4, t66, c_q4 * t65));
-        let t90 = fma(-dq4, t86, fma(-s_q4, t65, c_q4 * t66));
-        let t91 = ddq4 + t64;
-        let t92 = t34 * t63;
-        let t93 = t34 * t61;
-        let t94 = t62 * t93;
-        let t95 = t61 * t93;
-        let t96 = fma(t34, t66, t74) - t94;
-        let t97 = t75 + fma(t63, t92, t95);
-        let t98 = fma(t62, t92, fma(t34, t64, t73));
-        let t99 = fma(-s_q4, t98, c_q4 * t97);
-        let t100 = fma(c_q4, t98, s_q4 * t97);
-        let t101 = p.l4 * t87;
-        let t102 = p.l4 * t88;
-        let t103 = t87 * t101;
-        let t104 = t86 * t101;
-        let t105 = p.m4 * fma(-t86, t102, fma(p.l4, t90, t96));
-        let t106 = p.m4 * (t104 + fma(p.l4, t91, t100));
-        let t107 = p.ixx4 * t88;
-        let t108 = p.iyy4 * t86;
-        let t109 = p.izz4 * t87;
-        let t110 = t87 * t107;
-        let t111 = t86 * t107;
-        let t112 = fma(s_q5, t86, c_q5 * t88);
-        let t113 = fma(-s_q5, t88, c_q5 * t86);
-        let t114 = dq5 + t87;
-        let t115 = fma(dq5, t113, fma(s_q5, t89, c_q5 * t91));
-        let t116 = fma(-dq5, t112, fma(-s_q5, t91, c_q5 * t89));
-        let t117 = ddq5 + t90;
-        let t118 = t35 * t87;
-        let t119 = t35 * t88;
-        let t120 = t87 * t118;
-        let t121 = t86 * t118;
-        let t122 = fma(-t86, t119, fma(t35, t90, t96));
-        let t123 = t99 + fma(t88, t119, t120);
-        let t124 = t121 + fma(t35, t91, t100);
-        let t125 = fma(s_q5, t123, c_q5 * t122);
-        let t126 = fma(-s_q5, t122, c_q5 * t123);
+        let t0 = s_q1 * p.l1;
+        let t1 = c_q1 * p.l1;
+        let t2 = s_q1 * c_q2;
+        let t3 = s_q1 * s_q2;
+        let t4 = c_q1 * c_q2;
+        let t5 = c_q1 * s_q2;
+        let t6 = s_q2 * p.l2;
+        let t7 = fma(-t2, s_q3, c_q1 * c_q3);
+        let t8 = fma(t2, c_q3, c_q1 * s_q3);
+        let t9 = fma(t4, s_q3, s_q1 * c_q3);
+        let t10 = fma(-s_q1, s_q3, t4 * c_q3);
+        let t11 = s_q2 * s_q3;
+        let t12 = s_q2 * c_q3;
+        let t13 = fma(-t8, c_q4, t3 * s_q4);
+        let t14 = fma(t3, c_q4, t8 * s_q4);
+        let t15 = fma(-t5, s_q4, t10 * c_q4);
+        let t16 = fma(t5, c_q4, t10 * s_q4);
+        let t17 = fma(c_q2, s_q4, t12 * c_q4);
+        let t18 = fma(-t12, s_q4, c_q2 * c_q4);
+        let t19 = fma(t13, s_q5, t7 * c_q5);
+        let t20 = fma(-t7, s_q5, t13 * c_q5);
+        let t21 = fma(t15, s_q5, t9 * c_q5);
+        let t22 = fma(-t9, s_q5, t15 * c_q5);
+        let t23 = fma(t17, s_q5, t11 * c_q5);
+        let t24 = fma(-t11, s_q5, t17 * c_q5);
+        let t25 = fma(t14, s_q6, t20 * c_q6);
+        let t26 = fma(-t20, s_q6, t14 * c_q6);
+        let t27 = fma(-t16, s_q6, t22 * c_q6);
+        let t28 = fma(t16, c_q6, t22 * s_q6);
+        let t29 = fma(t18, s_q6, t24 * c_q6);
+        let t30 = fma(-t24, s_q6, t18 * c_q6);
+        let t31 = fma(t25, s_q7, t19 * c_q7);
+        let t32 = fma(-t19, s_q7, t25 * c_q7);
+        let t33 = fma(t27, s_q7, t21 * c_q7);
+        let t34 = fma(-t21, s_q7, t27 * c_q7);
+        let t35 = fma(t29, s_q7, t23 * c_q7);
+        let t36 = fma(-t23, s_q7, t29 * c_q7);
+        let t37 = fma(t26, s_q8, t32 * c_q8);
+        let t38 = fma(-t32, s_q8, t26 * c_q8);
+        let t39 = fma(-t28, s_q8, t34 * c_q8);
+        let t40 = fma(t28, c_q8, t34 * s_q8);
+        let t41 = fma(t30, s_q8, t36 * c_q8);
+        let t42 = fma(-t36, s_q8, t30 * c_q8);
+        let t43 = fma(t37, s_q9, t31 * c_q9);
+        let t44 = fma(-t31, s_q9, t37 * c_q9);
+        let t45 = fma(t39, s_q9, t33 * c_q9);
+        let t46 = fma(-t33, s_q9, t39 * c_q9);
+        let t47 = fma(t41, s_q9, t35 * c_q9);
+        let t48 = fma(-t35, s_q9, t41 * c_q9);
+        let t49 = fma(t38, s_q10, t44 * c_q10);
+        let t50 = fma(-t44, s_q10, t38 * c_q10);
+        let t51 = fma(-t40, s_q10, t46 * c_q10);
+        let t52 = fma(t40, c_q10, t46 * s_q10);
+        let t53 = fma(t42, s_q10, t48 * c_q10);
+        let t54 = fma(-t48, s_q10, t42 * c_q10);
+        let t55 = fma(t49, s_q11, t43 * c_q11);
+        let t56 = fma(-t43, s_q11, t49 * c_q11);
+        let t57 = fma(t51, s_q11, t45 * c_q11);
+        let t58 = fma(-t45, s_q11, t51 * c_q11);
+        let t59 = fma(t53, s_q11, t47 * c_q11);
+        let t60 = fma(-t47, s_q11, t53 * c_q11);
+        let t61 = fma(t50, s_q12, t56 * c_q12);
+        let t62 = fma(-t56, s_q12, t50 * c_q12);
+        let t63 = fma(-t52, s_q12, t58 * c_q12);
+        let t64 = fma(t52, c_q12, t58 * s_q12);
+        let t65 = fma(t54, s_q12, t60 * c_q12);
+        let t66 = fma(-t60, s_q12, t54 * c_q12);
+        let t67 = dq1 * c_q1;
+        let t68 = dq1 * s_q1;
+        let t69 = fma(-dq1, t68, c_q1 * ddq1);
+        let t70 = fma(dq1, t67, s_q1 * ddq1);
+        let t71 = p.l1 + p.l1;
+        let t72 = p.l2 + p.l2;
+        let t73 = p.l3 + p.l3;
+        let t74 = p.l4 + p.l4;
+        let t75 = p.l5 + p.l5;
+        let t76 = p.l6 + p.l6;
+        let t77 = p.l7 + p.l7;
+        let t78 = p.l8 + p.l8;
+        let t79 = p.l9 + p.l9;
+        let t80 = p.l10 + p.l10;
+        let t81 = p.l11 + p.l11;
+        let t82 = c_q1 * p.g;
+        let t83 = p.m11 + p.m12;
+        let t84 = p.m10 + t83;
+        let t85 = p.m9 + t84;
+        let t86 = p.m8 + t85;
+        let t87 = p.m7 + t86;
+        let t88 = p.m6 + t87;
+        let t89 = p.m5 + t88;
+        let t90 = p.m4 + t89;
+        let t91 = p.m3 + t90;
+        let t92 = s_q1 * t71;
+        let t93 = c_q1 * t71;
+        let t94 = fma(c_q1, t93, s_q1 * t92);
+        let t95 = dq2 * c_q1;
+        let t96 = dq2 * s_q1;
+        let t97 = dq2 * t94;
+        let t98 = ddq2 * t94;
+        let t99 = fma(-dq2, t68, c_q1 * ddq2);
+        let t100 = fma(dq2, t67, s_q1 * ddq2);
+        let t101 = fma(t2, p.l2, t92);
+        let t102 = fma(t4, p.l2, t93);
+        let t103 = p.m2 * t101;
+        let t104 = p.m2 * t102;
+        let t105 = t6 * p.m2;
+        let t106 = c_q1 * p.ixx2;
+        let t107 = t2 * p.iyy2;
+        let t108 = t3 * p.izz2;
+        let t109 = t4 * p.iyy2;
+        let t110 = t5 * p.izz2;
+        let t111 = t101 * t101;
+        let t112 = t102 * t102;
+        let t113 = t6 * t6;
+        let t114 = t113 + (t111 + t112);
+        let t115 = fma(p.m2, t114 - t111, fma(t3, t108, fma(t2, t107, c_q1 * t106)));
+        let t116 = fma(p.m2, t101 * t102, fma(-t5, t108, fma(-t4, t107, s_q1 * t106)));
+        let t117 = fma(p.m2, t6 * t101, fma(-s_q2, t107, c_q2 * t108));
+        let t118 = fma(
+            p.m2,
+            t114 - t112,
+            fma(t5, t110, fma(t4, t109, s_q1 * (s_q1 * p.ixx2))),
+        );
+        let t119 = fma(-p.m2, t6 * t102, fma(-c_q2, t110, s_q2 * t109));
+        let t120 = fma(
+            p.m2,
+            t114 - t113,
+            fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)),
+        );
+        let t121 = t96 * t116;
+        let t122 = dq1 * t117;
+        let t123 = t95 * t116;
+        let t124 = dq1 * t119;
+        let t125 = t95 * t117;
+        let t126 = t96 * t119;
         [
-            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3, c_q4,
-            c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6, t7, t8,
-            t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26,
-            t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43,
-            t44, t45, t46, t47, t48, t49, t50, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
-            t62, t63, t64, t65, t66, t67, t68, t69, t70, t73, t74, t75, t76, t77, t78, t79, t80,
-            t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t99, t100,
-            t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114,
-            t115, t116, t117, t118, t119, t120, t121, t124, t125, t126,
+            s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13, t14,
+            t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
+            t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48,
+            t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
+            t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
+            t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100,
+            t103, t104, t105, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125,
+            t126,
         ]
     };
-    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139,
-    t140, t141, t142, t143, t144, t145, t146, t147, t151, t152, t153, t154, t155, t156,
-    t157, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170,
-    t171, t172, t173, t177, t178, t179, t180, t181, t182, t183, t184, t185, t186, t187,
-    t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t203, t204,
-    t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t217, t218,
-    t219, t220, t221, t222, t223, t224, t225, t229, t230, t231, t232, t233, t234, t235,
-    t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247, t248, t249,
-    t250, t251, t252, t253, t254] = {
-        let t127 = p.l5 * t114;
-        let t128 = p.l5 * t112;
-        let t129 = t113 * t128;
-        let t130 = t112 * t128;
-        let t131 = p.m5 * (fma(p.l5, t117, t125) - t129);
-        let t132 = p.m5 * fma(t113, t127, fma(p.l5, t115, t124));
-        let t133 = p.ixx5 * t112;
-        let t134 = p.iyy5 * t113;
-        let t135 = p.izz5 * t114;
-        let t136 = t113 * t135;
-        let t137 = t112 * t135;
-        let t138 = fma(s_q6, t114, c_q6 * t113);
-        let t139 = fma(-s_q6, t113, c_q6 * t114);
-        let t140 = dq6 + t112;
-        let t141 = fma(dq6, t139, fma(s_q6, t117, c_q6 * t116));
-        let t142 = fma(-dq6, t138, fma(-s_q6, t116, c_q6 * t117));
-        let t143 = ddq6 + t115;
-        let t144 = t36 * t114;
-        let t145 = t36 * t112;
-        let t146 = t113 * t145;
-        let t147 = t112 * t145;
-        let t148 = fma(t36, t117, t125) - t146;
-        let t149 = t126 + fma(t114, t144, t147);
-        let t150 = fma(t113, t144, fma(t36, t115, t124));
-        let t151 = fma(-s_q6, t150, c_q6 * t149);
-        let t152 = fma(c_q6, t150, s_q6 * t149);
-        let t153 = p.l6 * t139;
-        let t154 = p.l6 * t140;
-        let t155 = t139 * t153;
-        let t156 = t138 * t153;
-        let t157 = p.m6 * fma(-t138, t154, fma(p.l6, t142, t148));
-        let t158 = p.m6 * (t156 + fma(p.l6, t143, t152));
-        let t159 = p.ixx6 * t140;
-        let t160 = p.iyy6 * t138;
-        let t161 = p.izz6 * t139;
-        let t162 = t139 * t159;
-        let t163 = t138 * t159;
-        let t164 = fma(s_q7, t138, c_q7 * t140);
-        let t165 = fma(-s_q7, t140, c_q7 * t138);
-        let t166 = dq7 + t139;
-        let t167 = fma(dq7, t165, fma(s_q7, t141, c_q7 * t143));
-        let t168 = fma(-dq7, t164, fma(-s_q7, t143, c_q7 * t141));
-        let t169 = ddq7 + t142;
-        let t170 = t37 * t139;
-        let t171 = t37 * t140;
-        let t172 = t139 * t170;
-        let t173 = t138 * t170;
-        let t174 = fma(-t138, t171, fma(t37, t142, t148));
-        let t175 = t151 + fma(t140, t171, t172);
-        let t176 = t173 + fma(t37, t143, t152);
-        let t177 = fma(s_q7, t175, c_q7 * t174);
-        let t178 = fma(-s_q7, t174, c_q7 * t175);
-        let t179 = p.l7 * t166;
-        let t180 = p.l7 * t164;
-        let t181 = t165 * t180;
-        let t182 = t164 * t180;
-        let t183 = p.m7 * (fma(p.l7, t169, t177) - t181);
-        let t184 = p.m7 * fma(t165, t179, fma(p.l7, t167, t176));
-        let t185 = p.ixx7 * t164;
-        let t186 = p.iyy7 * t165;
-        let t187 = p.izz7 * t166;
-        let t188 = t165 * t187;
-        let t189 = t164 * t187;
-        let t190 = fma(s_q8, t166, c_q8 * t165);
-        let t191 = fma(-s_q8, t165, c_q8 * t166);
-        let t192 = dq8 + t164;
-        let t193 = fma(dq8, t191, fma(s_q8, t169, c_q8 * t168));
-        let t194 = fma(-dq8, t190, fma(-s_q8, t168, c_q8 * t169));
-        let t195 = ddq8 + t167;
-        let t196 = t38 * t166;
-        let t197 = t38 * t164;
-        let t198 = t165 * t197;
-        let t199 = t164 * t197;
-        let t200 = fma(t38, t169, t177) - t198;
-        let t201 = t178 + fma(t166, t196, t199);
-        let t202 = fma(t165, t196, fma(t38, t167, t176));
-        let t203 = fma(-s_q8, t202, c_q8 * t201);
-        let t204 = fma(c_q8, t202, s_q8 * t201);
-        let t205 = p.l8 * t191;
-        let t206 = p.l8 * t192;
-        let t207 = t191 * t205;
-        let t208 = t190 * t205;
-        let t209 = p.m8 * fma(-t190, t206, fma(p.l8, t194, t200));
-        let t210 = p.m8 * (t208 + fma(p.l8, t195, t204));
-        let t211 = p.ixx8 * t192;
-        let t212 = p.iyy8 * t190;
-        let t213 = p.izz8 * t191;
-        let t214 = t191 * t211;
-        let t215 = t190 * t211;
-        let t216 = fma(s_q9, t190, c_q9 * t192);
-        let t217 = fma(-s_q9, t192, c_q9 * t190);
-        let t218 = dq9 + t191;
-        let t219 = fma(dq9, t217, fma(s_q9, t193, c_q9 * t195));
-        let t220 = fma(-dq9, t216, fma(-s_q9, t195, c_q9 * t193));
-        let t221 = ddq9 + t194;
-        let t222 = t39 * t191;
-        let t223 = t39 * t192;
-        let t224 = t191 * t222;
-        let t225 = t190 * t222;
-        let t226 = fma(-t190, t223, fma(t39, t194, t200));
-        let t227 = t203 + fma(t192, t223, t224);
-        let t228 = t225 + fma(t39, t195, t204);
-        let t229 = fma(s_q9, t227, c_q9 * t226);
-        let t230 = fma(-s_q9, t226, c_q9 * t227);
-        let t231 = p.l9 * t218;
-        let t232 = p.l9 * t216;
-        let t233 = t217 * t232;
-        let t234 = t216 * t232;
-        let t235 = p.m9 * (fma(p.l9, t221, t229) - t233);
-        let t236 = p.m9 * fma(t217, t231, fma(p.l9, t219, t228));
-        let t237 = p.ixx9 * t216;
-        let t238 = p.iyy9 * t217;
-        let t239 = p.izz9 * t218;
-        let t240 = t217 * t239;
-        let t241 = t216 * t239;
-        let t242 = fma(s_q10, t218, c_q10 * t217);
-        let t243 = fma(-s_q10, t217, c_q10 * t218);
-        let t244 = dq10 + t216;
-        let t245 = fma(dq10, t243, fma(s_q10, t221, c_q10 * t220));
-        let t246 = fma(-dq10, t242, fma(-s_q10, t220, c_q10 * t221));
-        let t247 = ddq10 + t219;
-        let t248 = t40 * t218;
-        let t249 = t40 * t216;
-        let t250 = t217 * t249;
-        let t251 = t216 * t249;
-        let t252 = fma(t40, t221, t229) - t250;
-        let t253 = t230 + fma(t218, t248, t251);
-        let t254 = fma(t217, t248, fma(t40, t219, t228));
+    let [t127, t128, t129, t130, t131, t132, t133, t136, t138, t139, t140, t141, t145,
+    t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
+    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t175, t176,
+    t177, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200,
+    t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t214, t216, t217,
+    t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231,
+    t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245,
+    t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = fma(dq1, t120, t125 + t126);
+        let t128 = t97 * t104;
+        let t129 = t97 * t103;
+        let t130 = fma(-t96, t105, dq1 * t104);
+        let t131 = fma(t95, t105, dq1 * t103);
+        let t132 = t122 + fma(t95, t115, t121) - t128;
+        let t133 = t124 + fma(t96, t118, t123) - t129;
+        let t134 = t96 * t117;
+        let t135 = dq1 * t116;
+        let t136 = t134 - t135;
+        let t137 = t95 * t119;
+        let t138 = t135 - t137;
+        let t139 = t137 - t134;
+        let t140 = t97 * t105;
+        let t141 = (-T::lit(2.0)) * t140;
+        let t142 = s_q2 * t72;
+        let t143 = fma(t2, t72, t92);
+        let t144 = fma(t4, t72, t93);
+        let t145 = fma(t5, t142, c_q2 * t144);
+        let t146 = fma(c_q2, t143, t3 * t142);
+        let t147 = fma(-t5, t143, t3 * t144);
+        let t148 = fma(dq1, t5, c_q2 * t96);
+        let t149 = fma(-c_q2, t95, dq1 * t3);
+        let t150 = fma(t3, t96, t5 * t95);
+        let t151 = fma(-t95, t146, t96 * t145);
+        let t152 = fma(t5, t97, fma(dq1, t146, t96 * t147));
+        let t153 = fma(t3, t97, -fma(t95, t147, dq1 * t145));
+        let t154 = fma(t5, ddq1, c_q2 * t100) - fma(dq1, t149, t96 * t150);
+        let t155 = fma(-c_q2, t99, t3 * ddq1) + fma(t95, t150, dq1 * t148);
+        let t156 = fma(-t96, t148, t95 * t149) - fma(t3, t100, t5 * t99);
+        let t157 = fma(ddq1, t146, t100 * t147) + fma(t5, t98, c_q2 * p.g)
+            + fma(-t97, t149, fma(-dq1, t153, t96 * t151));
+        let t158 = fma(t3, t98, -fma(t99, t147, ddq1 * t145))
+            + fma(t97, t148, fma(-t95, t151, dq1 * t152));
+        let t159 = fma(-t3, p.g, fma(-t99, t146, t100 * t145))
+            + fma(-t96, t152, t95 * t153);
+        let t160 = dq3 * t145;
+        let t161 = dq3 * t146;
+        let t162 = fma(dq3, t3, t95);
+        let t163 = fma(-dq3, t5, t96);
+        let t164 = fma(dq3, c_q2, dq1);
+        let t165 = fma(dq3, t147, t97);
+        let t166 = fma(dq3, t148, fma(t3, ddq3, t99));
+        let t167 = fma(dq3, t149, fma(-t5, ddq3, t100));
+        let t168 = fma(-dq3, t150, fma(c_q2, ddq3, ddq1));
+        let t169 = fma(-ddq3, t145, dq3 * t152);
+        let t170 = fma(dq3, t153, fma(-ddq3, t146, p.g));
+        let t171 = fma(dq3, t151, fma(ddq3, t147, t98));
+        let t172 = fma(t8, p.l3, t143);
+        let t173 = fma(t10, p.l3, t144);
+        let t174 = fma(t12, p.l3, t142);
+        let t175 = p.m3 * t172;
+        let t176 = p.m3 * t173;
+        let t177 = p.m3 * t174;
+        let t178 = t7 * p.ixx3;
+        let t179 = t8 * p.iyy3;
+        let t180 = t3 * p.izz3;
+        let t181 = t9 * p.ixx3;
+        let t182 = t10 * p.iyy3;
+        let t183 = t5 * p.izz3;
+        let t184 = t172 * t172;
+        let t185 = t173 * t173;
+        let t186 = t174 * t174;
+        let t187 = t186 + (t184 + t185);
+        let t188 = fma(p.m3, t187 - t184, fma(t3, t180, fma(t8, t179, t7 * t178)));
+        let t189 = fma(p.m3, t172 * t173, fma(-t5, t180, fma(-t10, t179, t9 * t178)));
+        let t190 = fma(p.m3, t172 * t174, fma(c_q2, t180, fma(-t12, t179, t11 * t178)));
+        let t191 = fma(p.m3, t187 - t185, fma(t5, t183, fma(t10, t182, t9 * t181)));
+        let t192 = fma(-p.m3, t173 * t174, fma(-c_q2, t183, fma(t12, t182, t11 * t181)));
+        let t193 = fma(
+            p.m3,
+            t187 - t186,
+            fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
+        );
+        let t194 = t163 * t189;
+        let t195 = t164 * t190;
+        let t196 = t162 * t189;
+        let t197 = t164 * t192;
+        let t198 = t162 * t190;
+        let t199 = t163 * t192;
+        let t200 = t165 * t176;
+        let t201 = t161 * t177;
+        let t202 = t160 * t177;
+        let t203 = t165 * t175;
+        let t204 = t161 * t175;
+        let t205 = t160 * t176;
+        let t206 = t195 + fma(t162, t188, t194) - (t200 + t201);
+        let t207 = t197 + fma(t163, t191, t196) + (t202 - t203);
+        let t208 = fma(t164, t193, t198 + t199) - (t204 + t205);
+        let t209 = fma(-p.m3, t160, fma(-t163, t177, t164 * t176));
+        let t210 = fma(-p.m3, t161, fma(t162, t177, t164 * t175));
+        let t211 = fma(p.m3, t165, -fma(t163, t175, t162 * t176));
+        let t212 = t163 * t190;
+        let t213 = t164 * t189;
+        let t214 = t212 - t213;
+        let t215 = t162 * t192;
+        let t216 = t213 - t215;
+        let t217 = t215 - t212;
+        let t218 = t160 * t175;
+        let t219 = t161 * t176;
+        let t220 = t165 * t177;
+        let t221 = T::lit(2.0) * (t219 - t218 - t220);
+        let t222 = fma(t8, t73, t143);
+        let t223 = fma(t10, t73, t144);
+        let t224 = fma(t12, t73, t142);
+        let t225 = fma(-t11, t223, t9 * t224);
+        let t226 = fma(t11, t222, t7 * t224);
+        let t227 = fma(t7, t223, t9 * t222);
+        let t228 = fma(-t9, t164, t11 * t163);
+        let t229 = fma(-t11, t162, t7 * t164);
+        let t230 = fma(-t7, t163, t9 * t162);
+        let t231 = fma(t164, t226, t163 * t227) - fma(t9, t165, t11 * t161);
+        let t232 = fma(-t162, t227, t164 * t225) + fma(t11, t160, t7 * t165);
+        let t233 = fma(-t9, t160, t7 * t161) - fma(t163, t225, t162 * t226);
+        let t234 = fma(-t9, t168, t11 * t167) + fma(-t164, t229, t163 * t230);
+        let t235 = fma(-t11, t166, t7 * t168) + fma(-t162, t230, t164 * t228);
+        let t236 = fma(-t7, t167, t9 * t166) + fma(-t163, t228, t162 * t229);
+        let t237 = fma(t168, t226, t167 * t227) + fma(-t9, t171, t11 * t170)
+            + (fma(-t164, t232, t163 * t233) - fma(t165, t229, t161 * t230));
+        let t238 = fma(-t166, t227, t168 * t225) + fma(-t11, t169, t7 * t171)
+            + (fma(-t162, t233, t164 * t231) + fma(t160, t230, t165 * t228));
+        let t239 = fma(-t7, t170, t9 * t169) - fma(t167, t225, t166 * t226)
+            + (fma(-t163, t231, t162 * t232) + fma(-t160, t229, t161 * t228));
+        let t240 = fma(dq4, t7, t162);
+        let t241 = fma(dq4, t9, t163);
+        let t242 = fma(dq4, t11, t164);
+        let t243 = fma(dq4, t225, -t160);
+        let t244 = fma(dq4, t226, t161);
+        let t245 = fma(dq4, t227, t165);
+        let t246 = fma(dq4, t228, fma(t7, ddq4, t166));
+        let t247 = fma(dq4, t229, fma(t9, ddq4, t167));
+        let t248 = fma(dq4, t230, fma(t11, ddq4, t168));
+        let t249 = fma(dq4, t231, fma(ddq4, t225, t169));
+        let t250 = fma(dq4, t232, fma(-ddq4, t226, t170));
+        let t251 = fma(dq4, t233, fma(ddq4, t227, t171));
+        let t252 = fma(-t13, p.l4, t222);
+        let t253 = fma(t15, p.l4, t223);
+        let t254 = fma(t17, p.l4, t224);
         [
-            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140,
-            t141, t142, t143, t144, t145, t146, t147, t151, t152, t153, t154, t155, t156, t157,
-            t158, t159, t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171,
-            t172, t173, t177, t178, t179, t180, t181, t182, t183, t184, t185, t186, t187, t188,
-            t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t203, t204, t205,
-            t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t217, t218, t219,
-            t220, t221, t222, t223, t224, t225, t229, t230, t231, t232, t233, t234, t235, t236,
-            t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250,
-            t251, t252, t253, t254,
+            t127, t128, t129, t130, t131, t132, t133, t136, t138, t139, t140, t141, t145, t146,
+            t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160,
+            t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t175, t176, t177,
+            t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201,
+            t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t214, t216, t217, t218,
+            t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232,
+            t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246,
+            t247, t248, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t255, t256, t257, t258, t259, t260, t263, t264, t265, t266, t267, t268, t269,
-    t270, t271, t272, t274, t275, t276, t277, t281, t282, t283, t284, t285, t286, t289,
-    t290, t291, t292, t293, t294, t295, t296, t297, t298, t300, t301, t302, t303, t306,
-    t307, t308, t309, t310, t311, t315, t316, t317, t318, t319, t322, t323, t324, t325,
-    t327, t328, t329, t330, t336, t337, t339, t340, t341, t342, t343, t344, t350, t351,
-    t352, t353, t355, t356, t357, t358, t361, t364, t365, t367, t368, t369, t370, t371,
-    t372, t373, t376, t377, t378, t379, t380, t381, t382] = {
-        let t255 = fma(-s_q10, t254, c_q10 * t253);
-        let t256 = fma(c_q10, t254, s_q10 * t253);
-        let t257 = p.l10 * t243;
-        let t258 = p.l10 * t244;
-        let t259 = t243 * t257;
-        let t260 = t242 * t257;
-        let t261 = p.m10 * fma(-t242, t258, fma(p.l10, t246, t252));
-        let t262 = p.m10 * (t260 + fma(p.l10, t247, t256));
-        let t263 = p.ixx10 * t244;
-        let t264 = p.iyy10 * t242;
-        let t265 = p.izz10 * t243;
-        let t266 = t243 * t263;
-        let t267 = t242 * t263;
-        let t268 = fma(s_q11, t242, c_q11 * t244);
-        let t269 = fma(-s_q11, t244, c_q11 * t242);
-        let t270 = dq11 + t243;
-        let t271 = fma(dq11, t269, fma(s_q11, t245, c_q11 * t247));
-        let t272 = fma(-dq11, t268, fma(-s_q11, t247, c_q11 * t245));
-        let t273 = ddq11 + t246;
-        let t274 = t41 * t243;
-        let t275 = t41 * t244;
-        let t276 = t243 * t274;
-        let t277 = t242 * t274;
-        let t278 = fma(-t242, t275, fma(t41, t246, t252));
-        let t279 = t255 + fma(t244, t275, t276);
-        let t280 = t277 + fma(t41, t247, t256);
-        let t281 = fma(s_q11, t279, c_q11 * t278);
-        let t282 = fma(-s_q11, t278, c_q11 * t279);
-        let t283 = p.l11 * t270;
-        let t284 = p.l11 * t268;
-        let t285 = t269 * t284;
-        let t286 = t268 * t284;
-        let t287 = p.m11 * (fma(p.l11, t273, t281) - t285);
-        let t288 = p.m11 * fma(t269, t283, fma(p.l11, t271, t280));
-        let t289 = p.ixx11 * t268;
-        let t290 = p.iyy11 * t269;
-        let t291 = p.izz11 * t270;
-        let t292 = t269 * t291;
-        let t293 = t268 * t291;
-        let t294 = fma(s_q12, t270, c_q12 * t269);
-        let t295 = fma(-s_q12, t269, c_q12 * t270);
-        let t296 = dq12 + t268;
-        let t297 = fma(dq12, t295, fma(s_q12, t273, c_q12 * t272));
-        let t298 = fma(-dq12, t294, fma(-s_q12, t272, c_q12 * t273));
-        let t299 = ddq12 + t271;
-        let t300 = t42 * t270;
-        let t301 = t42 * t268;
-        let t302 = t269 * t301;
-        let t303 = t268 * t301;
-        let t304 = t282 + fma(t270, t300, t303);
-        let t305 = fma(t269, t300, fma(t42, t271, t280));
-        let t306 = fma(-s_q12, t305, c_q12 * t304);
-        let t307 = fma(c_q12, t305, s_q12 * t304);
-        let t308 = p.l12 * t295;
-        let t309 = p.l12 * t296;
-        let t310 = t295 * t308;
-        let t311 = t294 * t308;
-        let t312 = p.m12
-            * fma(-t294, t309, fma(p.l12, t298, fma(t42, t273, t281) - t302));
-        let t313 = p.m12 * (t306 + fma(t296, t309, t310));
-        let t314 = p.m12 * (t311 + fma(p.l12, t299, t307));
-        let t315 = p.ixx12 * t296;
-        let t316 = p.iyy12 * t294;
-        let t317 = p.izz12 * t295;
-        let t318 = t295 * t315;
-        let t319 = t294 * t315;
-        let t320 = fma(p.iyy12, t297, fma(-t296, t317, t318));
-        let t321 = fma(p.l12, t312, fma(p.izz12, t298, fma(t296, t316, -t319)));
-        let t322 = c_q12 * t313;
-        let t323 = s_q12 * t314;
-        let t324 = s_q12 * t313;
-        let t325 = c_q12 * t314;
-        let t326 = t324 - t325;
-        let t327 = c_q12 * t320;
-        let t328 = s_q12 * t321;
-        let t329 = s_q12 * t320;
-        let t330 = c_q12 * t321;
-        let t331 = t287 + t312;
-        let t332 = fma(p.m11, t282 + fma(t270, t283, t286), t322 + t323);
-        let t333 = t326 - t288;
-        let t334 = fma(p.l11, t288, fma(p.ixx11, t271, fma(-t270, t290, t292)))
-            + fma(
-                -t42, t326,
-                fma(p.l12, t314, fma(p.ixx12, t299, fma(-t295, t316, t294 * t317))),
-            );
-        let t335 = fma(p.iyy11, t272, fma(t270, t289, -t293)) + (t327 - t328);
-        let t336 = c_q11 * t331;
-        let t337 = s_q11 * t332;
-        let t338 = t336 - t337;
-        let t339 = s_q11 * t331;
-        let t340 = c_q11 * t332;
-        let t341 = c_q11 * t334;
-        let t342 = s_q11 * t335;
-        let t343 = s_q11 * t334;
-        let t344 = c_q11 * t335;
-        let t345 = t261 + t338;
-        let t346 = fma(p.m10, t255 + fma(t244, t258, t259), t339 + t340);
-        let t347 = t333 - t262;
-        let t348 = fma(p.iyy10, t245, fma(-t244, t265, t266)) + (t343 + t344);
-        let t349 = fma(p.l10, t261, fma(p.izz10, t246, fma(t244, t264, -t267)))
-            + fma(
-                t41, t338,
-                fma(p.l11, t287, fma(p.izz11, t273, fma(-t269, t289, t268 * t290)))
-                    + fma(t42, t312, t329 + t330),
-            );
-        let t350 = c_q10 * t346;
-        let t351 = s_q10 * t347;
-        let t352 = s_q10 * t346;
-        let t353 = c_q10 * t347;
-        let t354 = t352 + t353;
-        let t355 = c_q10 * t348;
-        let t356 = s_q10 * t349;
-        let t357 = s_q10 * t348;
-        let t358 = c_q10 * t349;
-        let t359 = t235 + t345;
-        let t360 = fma(p.m9, t230 + fma(t218, t231, t234), t350 - t351);
-        let t361 = t354 - t236;
-        let t362 = fma(p.l9, t236, fma(p.ixx9, t219, fma(-t218, t238, t240)))
-            + fma(
-                -t40, t354,
-                fma(p.l10, t262, fma(p.ixx10, t247, fma(-t243, t264, t242 * t265)))
-                    + fma(-t41, t333, t341 - t342),
-            );
-        let t363 = fma(p.iyy9, t220, fma(t218, t237, -t241)) + (t355 - t356);
-        let t364 = c_q9 * t359;
-        let t365 = s_q9 * t360;
-        let t366 = t364 - t365;
-        let t367 = s_q9 * t359;
-        let t368 = c_q9 * t360;
-        let t369 = c_q9 * t362;
-        let t370 = s_q9 * t363;
-        let t371 = s_q9 * t362;
-        let t372 = c_q9 * t363;
-        let t373 = t209 + t366;
-        let t374 = fma(p.m8, t203 + fma(t192, t206, t207), t367 + t368);
-        let t375 = t361 - t210;
-        let t376 = fma(p.iyy8, t193, fma(-t192, t213, t214)) + (t371 + t372);
-        let t377 = fma(p.l8, t209, fma(p.izz8, t194, fma(t192, t212, -t215)))
-            + fma(
-                t39, t366,
-                fma(p.l9, t235, fma(p.izz9, t221, fma(-t217, t237, t216 * t238)))
-                    + fma(t40, t345, t357 + t358),
-            );
-        let t378 = c_q8 * t374;
-        let t379 = s_q8 * t375;
-        let t380 = s_q8 * t374;
-        let t381 = c_q8 * t375;
-        let t382 = t380 + t381;
-        [
-            t255, t256, t257, t258, t259, t260, t263, t264, t265, t266, t267, t268, t269, t270,
-            t271, t272, t274, t275, t276, t277, t281, t282, t283, t284, t285, t286, t289, t290,
-            t291, t292, t293, t294, t295, t296, t297, t298, t300, t301, t302, t303, t306, t307,
-            t308, t309, t310, t311, t315, t316, t317, t318, t319, t322, t323, t324, t325, t327,
-            t328, t329, t330, t336, t337, t339, t340, t341, t342, t343, t344, t350, t351, t352,
-            t353, t355, t356, t357, t358, t361, t364, t365, t367, t368, t369, t370, t371, t372,
-            t373, t376, t377, t378, t379, t380, t381, t382,
-        ]
-    };
-    let [t383, t384, t385, t386, t392, t393, t395, t396, t397, t398, t399, t400, t406,
-    t407, t408, t409, t411, t412, t413, t414, t420, t421, t423, t424, t425, t426, t427,
-    t428, t429, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445,
-    t446, t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t460, t461,
-    t462, t463, t464, t465, t466, t467, t470, t471, t472, t473, t474, t475, t476, t479,
-    t480, t481, t482, t483, t486, t487, t488, t489, t490, t493, t494, t495, t496, t497,
-    t498, t499, t502, t503, t504, t505, t506, t507, t509, t510] = {
-        let t383 = c_q8 * t376;
-        let t384 = s_q8 * t377;
-        let t385 = s_q8 * t376;
-        let t386 = c_q8 * t377;
-        let t387 = t183 + t373;
-        let t388 = fma(p.m7, t178 + fma(t166, t179, t182), t378 - t379);
-        let t389 = t382 - t184;
-        let t390 = fma(p.l7, t184, fma(p.ixx7, t167, fma(-t166, t186, t188)))
-            + fma(
-                -t38, t382,
-                fma(p.l8, t210, fma(p.ixx8, t195, fma(-t191, t212, t190 * t213)))
-                    + fma(-t39, t361, t369 - t370),
-            );
-        let t391 = fma(p.iyy7, t168, fma(t166, t185, -t189)) + (t383 - t384);
-        let t392 = c_q7 * t387;
-        let t393 = s_q7 * t388;
-        let t394 = t392 - t393;
-        let t395 = s_q7 * t387;
-        let t396 = c_q7 * t388;
-        let t397 = c_q7 * t390;
-        let t398 = s_q7 * t391;
-        let t399 = s_q7 * t390;
-        let t400 = c_q7 * t391;
-        let t401 = t157 + t394;
-        let t402 = fma(p.m6, t151 + fma(t140, t154, t155), t395 + t396);
-        let t403 = t389 - t158;
-        let t404 = fma(p.iyy6, t141, fma(-t140, t161, t162)) + (t399 + t400);
-        let t405 = fma(p.l6, t157, fma(p.izz6, t142, fma(t140, t160, -t163)))
-            + fma(
-                t37, t394,
-                fma(p.l7, t183, fma(p.izz7, t169, fma(-t165, t185, t164 * t186)))
-                    + fma(t38, t373, t385 + t386),
-            );
-        let t406 = c_q6 * t402;
-        let t407 = s_q6 * t403;
-        let t408 = s_q6 * t402;
-        let t409 = c_q6 * t403;
-        let t410 = t408 + t409;
-        let t411 = c_q6 * t404;
-        let t412 = s_q6 * t405;
-        let t413 = s_q6 * t404;
-        let t414 = c_q6 * t405;
-        let t415 = t131 + t401;
-        let t416 = fma(p.m5, t126 + fma(t114, t127, t130), t406 - t407);
-        let t417 = t410 - t132;
-        let t418 = fma(p.l5, t132, fma(p.ixx5, t115, fma(-t114, t134, t136)))
-            + fma(
-                -t36, t410,
-                fma(p.l6, t158, fma(p.ixx6, t143, fma(-t139, t160, t138 * t161)))
-                    + fma(-t37, t389, t397 - t398),
-            );
-        let t419 = fma(p.iyy5, t116, fma(t114, t133, -t137)) + (t411 - t412);
-        let t420 = c_q5 * t415;
-        let t421 = s_q5 * t416;
-        let t422 = t420 - t421;
-        let t423 = s_q5 * t415;
-        let t424 = c_q5 * t416;
-        let t425 = c_q5 * t418;
-        let t426 = s_q5 * t419;
-        let t427 = s_q5 * t418;
-        let t428 = c_q5 * t419;
-        let t429 = t105 + t422;
-        let t430 = fma(p.m4, t99 + fma(t88, t102, t103), t423 + t424);
-        let t431 = t417 - t106;
-        let t432 = fma(p.iyy4, t89, fma(-t88, t109, t110)) + (t427 + t428);
-        let t433 = fma(p.l4, t105, fma(p.izz4, t90, fma(t88, t108, -t111)))
-            + fma(
-                t35, t422,
-                fma(p.l5, t131, fma(p.izz5, t117, fma(-t113, t133, t112 * t134)))
-                    + fma(t36, t401, t413 + t414),
-            );
-        let t434 = c_q4 * t430;
-        let t435 = s_q4 * t431;
-        let t436 = s_q4 * t430;
-        let t437 = c_q4 * t431;
-        let t438 = c_q4 * t432;
-        let t439 = s_q4 * t433;
-        let t440 = s_q4 * t432;
-        let t441 = c_q4 * t433;
-        let t442 = t80 + t429;
-        let t443 = fma(p.m3, t75 + fma(t63, t76, t79), t434 - t435);
-        let t444 = fma(
-            p.l3,
-            p.m3 * fma(t62, t76, fma(p.l3, t64, t73)),
-            fma(p.ixx3, t64, fma(-t63, t82, t84)),
-        )
-            + fma(
-                -t34,
-                t436 + t437,
-                fma(p.l4, t106, fma(p.ixx4, t91, fma(-t87, t108, t86 * t109)))
-                    + fma(-t35, t417, t425 - t426),
-            );
-        let t445 = fma(p.iyy3, t65, fma(t63, t81, -t85)) + (t438 - t439);
-        let t446 = s_q3 * t444;
-        let t447 = c_q3 * t445;
-        let t448 = p.m2 * (p.l2 * p.l2);
-        let t449 = p.m3 * (p.l3 * p.l3);
-        let t450 = p.m4 * (p.l4 * p.l4);
-        let t451 = p.m5 * (p.l5 * p.l5);
-        let t452 = p.m6 * (p.l6 * p.l6);
-        let t453 = p.m7 * (p.l7 * p.l7);
-        let t454 = p.m8 * (p.l8 * p.l8);
-        let t455 = p.m9 * (p.l9 * p.l9);
-        let t456 = p.m10 * (p.l10 * p.l10);
-        let t457 = p.m11 * (p.l11 * p.l11);
-        let t458 = p.l12 * p.m12;
-        let t459 = p.m12 * (p.l12 * p.l12);
-        let t460 = p.ixx12 + t459;
-        let t461 = p.izz12 + t459;
-        let t462 = c_q12 * t458;
-        let t463 = s_q12 * t458;
-        let t464 = c_q12 * t461;
-        let t465 = t42 * t462;
-        let t466 = T::lit(2.0) * t465;
-        let t467 = p.m12 * (t42 * t42);
-        let t468 = p.m11 + p.m12;
-        let t469 = fma(p.l11, p.m11, fma(p.m12, t42, t462));
-        let t470 = p.ixx11 + t457 + (t460 + t466 + t467);
-        let t471 = s_q11 * t469;
-        let t472 = c_q11 * t469;
-        let t473 = s_q11 * t470;
-        let t474 = t41 * t472;
-        let t475 = T::lit(2.0) * t474;
-        let t476 = t468 * (t41 * t41);
-        let t477 = p.m10 + t468;
-        let t478 = fma(p.l10, p.m10, fma(t41, t468, t472));
-        let t479 = fma(-c_q10, t478, s_q10 * t463);
-        let t480 = fma(c_q10, t463, s_q10 * t478);
-        let t481 = t40 * t479;
-        let t482 = (-T::lit(2.0)) * t481;
-        let t483 = t477 * (t40 * t40);
-        let t484 = p.m9 + t477;
-        let t485 = fma(-p.l9, p.m9, fma(-t40, t477, t479));
-        let t486 = fma(-s_q9, t485, c_q9 * t471);
-        let t487 = fma(c_q9, t485, s_q9 * t471);
-        let t488 = t39 * t487;
-        let t489 = (-T::lit(2.0)) * t488;
-        let t490 = t484 * (t39 * t39);
-        let t491 = p.m8 + t484;
-        let t492 = fma(-p.l8, p.m8, fma(-t39, t484, t487));
-        let t493 = fma(s_q8, t480, c_q8 * t492);
-        let t494 = s_q8 * t492;
-        let t495 = c_q8 * t480;
-        let t496 = t494 - t495;
-        let t497 = t38 * t493;
-        let t498 = (-T::lit(2.0)) * t497;
-        let t499 = t491 * (t38 * t38);
-        let t500 = p.m7 + t491;
-        let t501 = fma(-p.l7, p.m7, fma(-t38, t491, t493));
-        let t502 = fma(-s_q7, t501, c_q7 * t486);
-        let t503 = fma(c_q7, t501, s_q7 * t486);
-        let t504 = t37 * t503;
-        let t505 = (-T::lit(2.0)) * t504;
-        let t506 = t500 * (t37 * t37);
-        let t507 = p.m6 + t500;
-        let t508 = fma(-p.l6, p.m6, fma(-t37, t500, t503));
-        let t509 = fma(-s_q6, t496, c_q6 * t508);
-        let t510 = fma(c_q6, t496, s_q6 * t508);
-        [
-            t383, t384, t385, t386, t392, t393, t395, t396, t397, t398, t399, t400, t406, t407,
-            t408, t409, t411, t412, t413, t414, t420, t421, t423, t424, t425, t426, t427, t428,
-            t429, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445, t446,
-            t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t460, t461, t462,
-            t463, t464, t465, t466, t467, t470, t471, t472, t473, t474, t475, t476, t479, t480,
-            t481, t482, t483, t486, t487, t488, t489, t490, t493, t494, t495, t496, t497, t498,
-            t499, t502, t503, t504, t505, t506, t507, t509, t510,
-        ]
-    };
-    let [t511, t512, t513, t516, t517, t518, t519, t520, t523, t524, t525, t526, t527,
-    t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t539, t540, t542, t543,
-    t545, t546, t548, t551, t552, t554, t555, t557, t558, t561, t562, t564, t565, t566,
-    t569, t570, t573, t574, t576, t577, t579, t580, t583, t584, t587, t588, t590, t591,
-    t597, t602, t606, t612, t616, t622, t626, t631, t633, t634, t636, t637, t638] = {
-        let t511 = t36 * t509;
-        let t512 = (-T::lit(2.0)) * t511;
-        let t513 = t507 * (t36 * t36);
-        let t514 = p.m5 + t507;
-        let t515 = fma(-p.l5, p.m5, fma(-t36, t507, t509));
-        let t516 = fma(-s_q5, t515, c_q5 * t502);
-        let t517 = fma(c_q5, t515, s_q5 * t502);
-        let t518 = t35 * t517;
-        let t519 = (-T::lit(2.0)) * t518;
-        let t520 = t514 * (t35 * t35);
-        let t521 = p.m4 + t514;
-        let t522 = fma(-p.l4, p.m4, fma(-t35, t514, t517));
-        let t523 = fma(-s_q4, t510, c_q4 * t522);
-        let t524 = fma(c_q4, t510, s_q4 * t522);
-        let t525 = t34 * t523;
-        let t526 = (-T::lit(2.0)) * t525;
-        let t527 = t521 * (t34 * t34);
-        let t528 = p.m3 + t521;
-        let t529 = fma(-p.l3, p.m3, fma(-t34, t521, t523));
-        let t530 = fma(c_q3, t529, s_q3 * t516);
-        let t531 = t33 * t530;
-        let t532 = (-T::lit(2.0)) * t531;
-        let t533 = t528 * (t33 * t33);
-        let t534 = s_q3 * t524;
-        let t535 = s_q4 * t516;
-        let t536 = fma(s_q3, c_q4 * t516, c_q3 * t517);
-        let t537 = s_q5 * t510;
-        let t538 = c_q5 * t510;
-        let t539 = fma(-s_q4, t538, c_q4 * t509);
-        let t540 = fma(s_q3, fma(s_q4, t509, c_q4 * t538), c_q3 * t537);
-        let t541 = c_q6 * t502;
-        let t542 = s_q6 * t502;
-        let t543 = fma(s_q5, t541, c_q5 * t503);
-        let t544 = fma(-s_q5, t503, c_q5 * t541);
-        let t545 = fma(c_q4, t542, s_q4 * t544);
-        let t546 = fma(s_q3, fma(-s_q4, t542, c_q4 * t544), c_q3 * t543);
-        let t547 = t495 - t494;
-        let t548 = s_q7 * t547;
-        let t549 = c_q7 * t547;
-        let t550 = fma(-s_q6, t493, c_q6 * t549);
-        let t551 = fma(c_q6, t493, s_q6 * t549);
-        let t552 = fma(s_q5, t550, c_q5 * t548);
-        let t553 = fma(-s_q5, t548, c_q5 * t550);
-        let t554 = fma(c_q4, t551, s_q4 * t553);
-        let t555 = fma(s_q3, fma(-s_q4, t551, c_q4 * t553), c_q3 * t552);
-        let t556 = c_q8 * t486;
-        let t557 = s_q8 * t486;
-        let t558 = fma(s_q7, t556, c_q7 * t487);
-        let t559 = fma(-s_q7, t487, c_q7 * t556);
-        let t560 = fma(-s_q6, t557, c_q6 * t559);
-        let t561 = fma(c_q6, t557, s_q6 * t559);
-        let t562 = fma(s_q5, t560, c_q5 * t558);
-        let t563 = fma(-s_q5, t558, c_q5 * t560);
-        let t564 = fma(c_q4, t561, s_q4 * t563);
-        let t565 = fma(s_q3, fma(-s_q4, t561, c_q4 * t563), c_q3 * t562);
-        let t566 = s_q9 * t480;
-        let t567 = c_q9 * t480;
-        let t568 = fma(-s_q8, t479, c_q8 * t567);
-        let t569 = fma(c_q8, t479, s_q8 * t567);
-        let t570 = fma(s_q7, t568, c_q7 * t566);
-        let t571 = fma(-s_q7, t566, c_q7 * t568);
-        let t572 = fma(-s_q6, t569, c_q6 * t571);
-        let t573 = fma(c_q6, t569, s_q6 * t571);
-        let t574 = fma(s_q5, t572, c_q5 * t570);
-        let t575 = fma(-s_q5, t570, c_q5 * t572);
-        let t576 = fma(c_q4, t573, s_q4 * t575);
-        let t577 = fma(s_q3, fma(-s_q4, t573, c_q4 * t575), c_q3 * t574);
-        let t578 = c_q10 * t471;
-        let t579 = s_q10 * t471;
-        let t580 = fma(-s_q9, t578, c_q9 * t472);
-        let t581 = fma(c_q9, t578, s_q9 * t472);
-        let t582 = fma(-s_q8, t579, c_q8 * t581);
-        let t583 = fma(c_q8, t579, s_q8 * t581);
-        let t584 = fma(-s_q7, t582, c_q7 * t580);
-        let t585 = fma(c_q7, t582, s_q7 * t580);
-        let t586 = fma(-s_q6, t583, c_q6 * t585);
-        let t587 = fma(c_q6, t583, s_q6 * t585);
-        let t588 = fma(-s_q5, t586, c_q5 * t584);
-        let t589 = fma(c_q5, t586, s_q5 * t584);
-        let t590 = fma(c_q4, t587, s_q4 * t589);
-        let t591 = fma(-s_q3, fma(-s_q4, t587, c_q4 * t589), c_q3 * t588);
-        let t592 = t460 + t465;
-        let t593 = s_q11 * t463;
-        let t594 = c_q11 * t463;
-        let t595 = s_q11 * t592;
-        let t596 = t41 * t593;
-        let t597 = fma(t41, t462, c_q11 * t592);
-        let t598 = fma(s_q10, t462, c_q10 * t594);
-        let t599 = fma(-c_q10, t462, s_q10 * t594);
-        let t600 = fma(s_q10, t596, c_q10 * t595);
-        let t601 = fma(-t40, t599, t597);
-        let t602 = fma(-t40, t593, fma(-c_q10, t596, s_q10 * t595));
-        let t603 = fma(s_q9, t598, c_q9 * t593);
-        let t604 = fma(-s_q9, t593, c_q9 * t598);
-        let t605 = fma(c_q9, t600, s_q9 * t601);
-        let t606 = fma(-t39, t599, fma(-s_q9, t600, c_q9 * t601));
-        let t607 = fma(-t39, t603, t602);
-        let t608 = fma(-s_q8, t599, c_q8 * t604);
-        let t609 = fma(c_q8, t599, s_q8 * t604);
-        let t610 = fma(-s_q8, t607, c_q8 * t605);
-        let t611 = fma(-t38, t609, t606);
-        let t612 = fma(-t38, t603, fma(c_q8, t607, s_q8 * t605));
-        let t613 = fma(s_q7, t608, c_q7 * t603);
-        let t614 = fma(-s_q7, t603, c_q7 * t608);
-        let t615 = fma(c_q7, t610, s_q7 * t611);
-        let t616 = fma(-t37, t609, fma(-s_q7, t610, c_q7 * t611));
-        let t617 = fma(-t37, t613, t612);
-        let t618 = fma(-s_q6, t609, c_q6 * t614);
-        let t619 = fma(c_q6, t609, s_q6 * t614);
-        let t620 = fma(-s_q6, t617, c_q6 * t615);
-        let t621 = fma(-t36, t619, t616);
-        let t622 = fma(-t36, t613, fma(c_q6, t617, s_q6 * t615));
-        let t623 = fma(s_q5, t618, c_q5 * t613);
-        let t624 = fma(-s_q5, t613, c_q5 * t618);
-        let t625 = fma(c_q5, t620, s_q5 * t621);
-        let t626 = fma(-t35, t619, fma(-s_q5, t620, c_q5 * t621));
-        let t627 = fma(-t35, t623, t622);
-        let t628 = fma(c_q4, t619, s_q4 * t624);
-        let t629 = fma(-s_q4, t627, c_q4 * t625);
-        let t630 = fma(-t34, t628, t626);
-        let t631 = fma(-t34, t623, fma(c_q4, t627, s_q4 * t625));
-        let t632 = fma(s_q3, fma(-s_q4, t619, c_q4 * t624), c_q3 * t623);
-        let t633 = fma(-t33, t628, fma(-s_q3, t629, c_q3 * t630));
-        let t634 = fma(
-            -t32, t632,
-            fma(c_q2, fma(-t33, t632, t631), s_q2 * fma(c_q3, t629, s_q3 * t630)),
-        );
-        let t635 = p.iyy11
-            + (t466
-                + (fma(c_q12, c_q12 * p.iyy12, s_q12 * (s_q12 * t461)) - (t465 + t465)));
-        let t636 = p.ixx10 + t456
-            + (t476 + (t475 + fma(s_q11, s_q11 * t635, c_q11 * (c_q11 * t470))));
-        let t637 = p.ixx9 + t455 + (t483 + (t482 + t636));
-        let t638 = c_q11 * t635;
-        [
-            t511, t512, t513, t516, t517, t518, t519, t520, t523, t524, t525, t526, t527, t528,
-            t529, t530, t531, t532, t533, t534, t535, t536, t537, t539, t540, t542, t543, t545,
-            t546, t548, t551, t552, t554, t555, t557, t558, t561, t562, t564, t565, t566, t569,
-            t570, t573, t574, t576, t577, t579, t580, t583, t584, t587, t588, t590, t591, t597,
-            t602, t606, t612, t616, t622, t626, t631, t633, t634, t636, t637, t638,
-        ]
-    };
-    let [t640, t642, t643, t648, t652, t655, t660, t664, t670, t674, t677, t682, t686,
-    t696, t699, t700, t704, t708, t709, t711, t712, t713, t719, t721, t722, t723, t728,
-    t729, t730, t731, t732, t733, t734, t735, t737, t738, t739, t741, t742, t745, t746,
-    t747, t751, t752, t754, t756, t757, t758, t760, t761, t762, t763, t764, t765, t766,
-    ] = {
-        let t639 = fma(t41, t471, fma(-s_q11, t638, c_q11 * t473));
-        let t640 = s_q12 * p.iyy12;
-        let t641 = fma(-t42, t463, fma(-s_q12, t464, c_q12 * t640));
-        let t642 = s_q11 * t641;
-        let t643 = fma(s_q10, t642, c_q10 * t639);
-        let t644 = fma(t40, t471, t643);
-        let t645 = s_q9 * t644;
-        let t646 = c_q9 * t644;
-        let t647 = p.iyy10 + (t475 + (fma(c_q11, t638, s_q11 * t473) - (t474 + t474)));
-        let t648 = c_q11 * t641;
-        let t649 = fma(-t41, t463, t648);
-        let t650 = s_q10 * t649;
-        let t651 = c_q10 * t649;
-        let t652 = p.izz11 + t457 + (t467 + (t466 + fma(s_q12, t640, c_q12 * t464)));
-        let t653 = p.izz10 + t456 + (t476 + (t475 + t652));
-        let t654 = p.iyy9
-            + (t482
-                + (t481 + t481
-                    + fma(
-                        -s_q10,
-                        fma(-s_q10, t653, t651),
-                        c_q10 * fma(c_q10, t647, -t650),
-                    )));
-        let t655 = p.ixx8 + t454
-            + (t490
-                + (t489
-                    + fma(
-                        -s_q9,
-                        fma(-s_q9, t654, t646),
-                        c_q9 * fma(c_q9, t637, -t645),
-                    )));
-        let t656 = p.ixx7 + t453 + (t499 + (t498 + t655));
-        let t657 = fma(s_q9, t637, t646);
-        let t658 = fma(c_q9, t654, t645);
-        let t659 = fma(t39, t486, fma(-s_q9, t658, c_q9 * t657));
-        let t660 = fma(-c_q10, t642, s_q10 * t639);
-        let t661 = fma(s_q10, t647, t651);
-        let t662 = fma(c_q10, t653, t650);
-        let t663 = fma(-t40, t480, fma(-s_q10, t662, c_q10 * t661));
-        let t664 = fma(-s_q9, t663, c_q9 * t660);
-        let t665 = fma(-s_q8, t664, c_q8 * t659);
-        let t666 = fma(t38, t486, t665);
-        let t667 = s_q7 * t666;
-        let t668 = c_q7 * t666;
-        let t669 = p.iyy8 + (t489 + (t488 + t488 + fma(c_q9, t658, s_q9 * t657)));
-        let t670 = fma(c_q9, t663, s_q9 * t660);
-        let t671 = fma(-t39, t480, t670);
-        let t672 = s_q8 * t671;
-        let t673 = c_q8 * t671;
-        let t674 = p.izz9 + t455 + (t483 + (t482 + fma(c_q10, t662, s_q10 * t661)));
-        let t675 = p.izz8 + t454 + (t490 + (t489 + t674));
-        let t676 = p.iyy7
-            + (t498
-                + (t497 + t497
-                    + fma(
-                        -s_q8,
-                        fma(-s_q8, t675, t673),
-                        c_q8 * fma(c_q8, t669, -t672),
-                    )));
-        let t677 = p.ixx6 + t452
-            + (t506
-                + (t505
-                    + fma(
-                        -s_q7,
-                        fma(-s_q7, t676, t668),
-                        c_q7 * fma(c_q7, t656, -t667),
-                    )));
-        let t678 = p.ixx5 + t451 + (t513 + (t512 + t677));
-        let t679 = fma(s_q7, t656, t668);
-        let t680 = fma(c_q7, t676, t667);
-        let t681 = fma(t37, t502, fma(-s_q7, t680, c_q7 * t679));
-        let t682 = fma(c_q8, t664, s_q8 * t659);
-        let t683 = fma(s_q8, t669, t673);
-        let t684 = fma(c_q8, t675, t672);
-        let t685 = fma(t38, t496, fma(-s_q8, t684, c_q8 * t683));
-        let t686 = fma(-s_q7, t685, c_q7 * t682);
-        let t687 = fma(-s_q6, t686, c_q6 * t681);
-        let t688 = fma(t36, t502, t687);
-        let t689 = s_q5 * t688;
-        let t690 = c_q5 * t688;
-        let t691 = p.iyy6 + (t505 + (t504 + t504 + fma(c_q7, t680, s_q7 * t679)));
-        let t692 = fma(c_q7, t685, s_q7 * t682);
-        let t693 = fma(t37, t496, t692);
-        let t694 = s_q6 * t693;
-        let t695 = c_q6 * t693;
-        let t696 = p.izz7 + t453 + (t499 + (t498 + fma(c_q8, t684, s_q8 * t683)));
-        let t697 = p.izz6 + t452 + (t506 + (t505 + t696));
-        let t698 = p.iyy5
-            + (t512
-                + (t511 + t511
-                    + fma(
-                        -s_q6,
-                        fma(-s_q6, t697, t695),
-                        c_q6 * fma(c_q6, t691, -t694),
-                    )));
-        let t699 = p.ixx4 + t450
-            + (t520
-                + (t519
-                    + fma(
-                        -s_q5,
-                        fma(-s_q5, t698, t690),
-                        c_q5 * fma(c_q5, t678, -t689),
-                    )));
-        let t700 = p.ixx3 + t449 + (t527 + (t526 + t699));
-        let t701 = fma(s_q5, t678, t690);
-        let t702 = fma(c_q5, t698, t689);
-        let t703 = fma(t35, t516, fma(-s_q5, t702, c_q5 * t701));
-        let t704 = fma(c_q6, t686, s_q6 * t681);
-        let t705 = fma(s_q6, t691, t695);
-        let t706 = fma(c_q6, t697, t694);
-        let t707 = fma(t36, t510, fma(-s_q6, t706, c_q6 * t705));
-        let t708 = fma(-s_q5, t707, c_q5 * t704);
-        let t709 = fma(-s_q4, t708, c_q4 * t703);
-        let t710 = fma(t34, t516, t709);
-        let t711 = c_q3 * t710;
-        let t712 = fma(s_q3, t700, t711);
-        let t713 = s_q3 * t710;
-        let t714 = p.iyy4 + (t519 + (t518 + t518 + fma(c_q5, t702, s_q5 * t701)));
-        let t715 = fma(c_q5, t707, s_q5 * t704);
-        let t716 = fma(t35, t510, t715);
-        let t717 = s_q4 * t716;
-        let t718 = c_q4 * t716;
-        let t719 = p.izz5 + t451 + (t513 + (t512 + fma(c_q6, t706, s_q6 * t705)));
-        let t720 = p.izz4 + t450 + (t520 + (t519 + t719));
-        let t721 = p.iyy3
-            + (t526
-                + (t525 + t525
-                    + fma(
-                        -s_q4,
-                        fma(-s_q4, t720, t718),
-                        c_q4 * fma(c_q4, t714, -t717),
-                    )));
-        let t722 = fma(c_q3, t721, t713);
-        let t723 = fma(c_q4, t708, s_q4 * t703);
-        let t724 = fma(s_q4, t714, t718);
-        let t725 = fma(c_q4, t720, t717);
-        let t726 = fma(t34, t524, fma(-s_q4, t725, c_q4 * t724));
-        let t727 = fma(c_q3, t726, s_q3 * t723);
-        let t728 = fma(t33, t524, t727);
-        let t729 = p.izz3 + t449 + (t527 + (t526 + fma(c_q4, t725, s_q4 * t724)));
-        let t730 = fma(-s_q3, t726, c_q3 * t723);
-        let t731 = fma(
-            c_q2, t730,
-            s_q2 * fma(t33, fma(-s_q3, t529, c_q3 * t516), fma(-s_q3, t722, c_q3 * t712)),
-        );
-        let t732 = fma(-t32, t530, fma(c_q2, t729 - t531, s_q2 * t727));
-        let t733 = t699 - t525;
-        let t734 = fma(
-            t32, t534,
-            fma(c_q2, fma(t33, t534, t723), s_q2 * fma(c_q3, t709, s_q3 * t733)),
-        );
-        let t735 = fma(-t34, t535, t708);
-        let t736 = t719 - t518;
-        let t737 = fma(-s_q4, t736, c_q4 * t715);
-        let t738 = fma(-t34, t517, fma(c_q4, t736, s_q4 * t715));
-        let t739 = fma(
-            -t32, t536,
-            fma(c_q2, fma(-t33, t536, t738), s_q2 * fma(c_q3, t737, s_q3 * t735)),
-        );
-        let t740 = t677 - t511;
-        let t741 = fma(-t35, t509, fma(-s_q5, t687, c_q5 * t740));
-        let t742 = fma(-t34, t539, t741);
-        let t743 = fma(c_q5, t687, s_q5 * t740);
-        let t744 = fma(t35, t537, t704);
-        let t745 = fma(-s_q4, t744, c_q4 * t743);
-        let t746 = fma(t34, t537, fma(c_q4, t744, s_q4 * t743));
-        let t747 = fma(
-            t32, t540,
-            fma(c_q2, fma(t33, t540, t746), s_q2 * fma(c_q3, t745, s_q3 * t742)),
-        );
-        let t748 = fma(-t36, t542, t686);
-        let t749 = t696 - t504;
-        let t750 = fma(-s_q6, t749, c_q6 * t692);
-        let t751 = fma(-t35, t542, fma(-s_q5, t750, c_q5 * t748));
-        let t752 = fma(-t34, t545, t751);
-        let t753 = fma(c_q5, t750, s_q5 * t748);
-        let t754 = fma(-t36, t503, fma(c_q6, t749, s_q6 * t692));
-        let t755 = fma(-t35, t543, t754);
-        let t756 = fma(-s_q4, t755, c_q4 * t753);
-        let t757 = fma(-t34, t543, fma(c_q4, t755, s_q4 * t753));
-        let t758 = fma(
-            -t32, t546,
-            fma(c_q2, fma(-t33, t546, t757), s_q2 * fma(c_q3, t756, s_q3 * t752)),
-        );
-        let t759 = t655 - t497;
-        let t760 = fma(-t37, t493, fma(-s_q7, t665, c_q7 * t759));
-        let t761 = fma(-t36, t551, t760);
-        let t762 = fma(c_q7, t665, s_q7 * t759);
-        let t763 = fma(-t37, t548, t682);
-        let t764 = fma(-s_q6, t763, c_q6 * t762);
-        let t765 = fma(-t35, t551, fma(-s_q5, t764, c_q5 * t761));
-        let t766 = fma(-t34, t554, t765);
-        [
-            t640, t642, t643, t648, t652, t655, t660, t664, t670, t674, t677, t682, t686, t696,
-            t699, t700, t704, t708, t709, t711, t712, t713, t719, t721, t722, t723, t728, t729,
-            t730, t731, t732, t733, t734, t735, t737, t738, t739, t741, t742, t745, t746, t747,
-            t751, t752, t754, t756, t757, t758, t760, t761, t762, t763, t764, t765, t766,
-        ]
-    };
-    let [t768, t771, t772, t776, t779, t782, t785, t788, t789, t791, t796, t799, t802,
-    t805, t808, t809, t814, t820, t826, t831, t832, t833, t834, t835, t836, t837, t838,
-    t839, t840, t841, t842, t843, t844, t846, t847, t849, t850, t851, t852, t854, t855,
-    t857, t858, t859, t860, t862, t863, t865, t866, t867, t868, t870, t871, t873, t874,
-    t875, t876, t878, t879, t882, t884, t887, t888, t890, t891, t892, t893, t894] = {
-        let t767 = fma(c_q5, t764, s_q5 * t761);
-        let t768 = fma(-t36, t548, fma(c_q6, t763, s_q6 * t762));
-        let t769 = fma(-t35, t552, t768);
-        let t770 = fma(-s_q4, t769, c_q4 * t767);
-        let t771 = fma(-t34, t552, fma(c_q4, t769, s_q4 * t767));
-        let t772 = fma(
-            -t32, t555,
-            fma(c_q2, fma(-t33, t555, t771), s_q2 * fma(c_q3, t770, s_q3 * t766)),
-        );
-        let t773 = fma(-t38, t557, t664);
-        let t774 = t674 - t488;
-        let t775 = fma(-s_q8, t774, c_q8 * t670);
-        let t776 = fma(-t37, t557, fma(-s_q7, t775, c_q7 * t773));
-        let t777 = fma(-t36, t561, t776);
-        let t778 = fma(c_q7, t775, s_q7 * t773);
-        let t779 = fma(-t38, t487, fma(c_q8, t774, s_q8 * t670));
-        let t780 = fma(-t37, t558, t779);
-        let t781 = fma(-s_q6, t780, c_q6 * t778);
-        let t782 = fma(-t35, t561, fma(-s_q5, t781, c_q5 * t777));
-        let t783 = fma(-t34, t564, t782);
-        let t784 = fma(c_q5, t781, s_q5 * t777);
-        let t785 = fma(-t36, t558, fma(c_q6, t780, s_q6 * t778));
-        let t786 = fma(-t35, t562, t785);
-        let t787 = fma(-s_q4, t786, c_q4 * t784);
-        let t788 = fma(-t34, t562, fma(c_q4, t786, s_q4 * t784));
-        let t789 = fma(
-            -t32, t565,
-            fma(c_q2, fma(-t33, t565, t788), s_q2 * fma(c_q3, t787, s_q3 * t783)),
-        );
-        let t790 = t636 - t481;
-        let t791 = fma(-t39, t479, fma(-s_q9, t643, c_q9 * t790));
-        let t792 = fma(-t38, t569, t791);
-        let t793 = fma(c_q9, t643, s_q9 * t790);
-        let t794 = fma(-t39, t566, t660);
-        let t795 = fma(-s_q8, t794, c_q8 * t793);
-        let t796 = fma(-t37, t569, fma(-s_q7, t795, c_q7 * t792));
-        let t797 = fma(-t36, t573, t796);
-        let t798 = fma(c_q7, t795, s_q7 * t792);
-        let t799 = fma(-t38, t566, fma(c_q8, t794, s_q8 * t793));
-        let t800 = fma(-t37, t570, t799);
-        let t801 = fma(-s_q6, t800, c_q6 * t798);
-        let t802 = fma(-t35, t573, fma(-s_q5, t801, c_q5 * t797));
-        let t803 = fma(-t34, t576, t802);
-        let t804 = fma(c_q5, t801, s_q5 * t797);
-        let t805 = fma(-t36, t570, fma(c_q6, t800, s_q6 * t798));
-        let t806 = fma(-t35, t574, t805);
-        let t807 = fma(-s_q4, t806, c_q4 * t804);
-        let t808 = fma(-t34, t574, fma(c_q4, t806, s_q4 * t804));
-        let t809 = fma(
-            -t32, t577,
-            fma(c_q2, fma(-t33, t577, t808), s_q2 * fma(c_q3, t807, s_q3 * t803)),
-        );
-        let t810 = t474 + t652;
-        let t811 = fma(-s_q10, t810, c_q10 * t648);
-        let t812 = fma(t40, t579, t642);
-        let t813 = fma(-s_q9, t812, c_q9 * t811);
-        let t814 = fma(t40, t472, fma(c_q10, t810, s_q10 * t648));
-        let t815 = fma(t39, t580, t814);
-        let t816 = fma(-s_q8, t815, c_q8 * t813);
-        let t817 = fma(t39, t579, fma(s_q9, t811, c_q9 * t812));
-        let t818 = fma(t38, t583, t817);
-        let t819 = fma(-s_q7, t818, c_q7 * t816);
-        let t820 = fma(t38, t580, fma(c_q8, t815, s_q8 * t813));
-        let t821 = fma(t37, t584, t820);
-        let t822 = fma(-s_q6, t821, c_q6 * t819);
-        let t823 = fma(t37, t583, fma(s_q7, t816, c_q7 * t818));
-        let t824 = fma(t36, t587, t823);
-        let t825 = fma(-s_q5, t824, c_q5 * t822);
-        let t826 = fma(t36, t584, fma(c_q6, t821, s_q6 * t819));
-        let t827 = fma(t35, t588, t826);
-        let t828 = fma(-s_q4, t827, c_q4 * t825);
-        let t829 = fma(t35, t587, fma(s_q5, t822, c_q5 * t824));
-        let t830 = fma(t34, t590, t829);
-        let t831 = fma(t34, t588, fma(c_q4, t827, s_q4 * t825));
-        let t832 = fma(
-            t32, t591,
-            fma(c_q2, fma(t33, t591, t831), s_q2 * fma(-s_q3, t830, c_q3 * t828)),
-        );
-        let t833 = fma(-t33, t523, fma(-s_q3, t709, c_q3 * t733));
-        let t834 = fma(-t33, t535, fma(-s_q3, t737, c_q3 * t735));
-        let t835 = fma(-t33, t539, fma(-s_q3, t745, c_q3 * t742));
-        let t836 = fma(-t33, t545, fma(-s_q3, t756, c_q3 * t752));
-        let t837 = fma(-t33, t554, fma(-s_q3, t770, c_q3 * t766));
-        let t838 = fma(-t33, t564, fma(-s_q3, t787, c_q3 * t783));
-        let t839 = fma(-t33, t576, fma(-s_q3, t807, c_q3 * t803));
-        let t840 = -fma(t33, t590, fma(s_q3, t828, c_q3 * t830));
-        let t841 = -t829;
-        let t842 = -t823;
-        let t843 = -t817;
-        let t844 = -t642;
-        let t845 = c_q2 * t43;
-        let t846 = s_q2 * t43;
-        let t847 = p.m2 * t44;
-        let t848 = fma(-s_q3, t845, c_q3 * t44);
-        let t849 = fma(c_q3, t845, s_q3 * t44);
-        let t850 = p.m3 * t848;
-        let t851 = p.m3 * t846;
-        let t852 = fma(-c_q4, t849, s_q4 * t846);
-        let t853 = fma(c_q4, t846, s_q4 * t849);
-        let t854 = p.m4 * t848;
-        let t855 = p.m4 * t853;
-        let t856 = fma(s_q5, t852, c_q5 * t848);
-        let t857 = fma(-s_q5, t848, c_q5 * t852);
-        let t858 = p.m5 * t856;
-        let t859 = p.m5 * t853;
-        let t860 = fma(s_q6, t853, c_q6 * t857);
-        let t861 = fma(-c_q6, t853, s_q6 * t857);
-        let t862 = p.m6 * t856;
-        let t863 = p.m6 * t861;
-        let t864 = fma(s_q7, t860, c_q7 * t856);
-        let t865 = fma(-s_q7, t856, c_q7 * t860);
-        let t866 = p.m7 * t864;
-        let t867 = p.m7 * t861;
-        let t868 = fma(-s_q8, t861, c_q8 * t865);
-        let t869 = fma(c_q8, t861, s_q8 * t865);
-        let t870 = p.m8 * t864;
-        let t871 = p.m8 * t869;
-        let t872 = fma(s_q9, t868, c_q9 * t864);
-        let t873 = fma(-s_q9, t864, c_q9 * t868);
-        let t874 = p.m9 * t872;
-        let t875 = p.m9 * t869;
-        let t876 = fma(-s_q10, t869, c_q10 * t873);
-        let t877 = fma(c_q10, t869, s_q10 * t873);
-        let t878 = p.m10 * t872;
-        let t879 = p.m10 * t877;
-        let t880 = fma(s_q11, t876, c_q11 * t872);
-        let t881 = fma(-s_q11, t872, c_q11 * t876);
-        let t882 = p.m11 * t880;
-        let t883 = p.m11 * t877;
-        let t884 = p.m12 * t880;
-        let t885 = p.m12 * fma(-s_q12, t877, c_q12 * t881);
-        let t886 = p.m12 * fma(c_q12, t877, s_q12 * t881);
-        let t887 = p.l12 * t886;
-        let t888 = p.l12 * t884;
-        let t889 = fma(-c_q12, t886, s_q12 * t885);
-        let t890 = s_q12 * t888;
-        let t891 = t882 + t884;
-        let t892 = fma(p.m11, t881, fma(s_q12, t886, c_q12 * t885));
-        let t893 = t889 - t883;
-        let t894 = fma(p.l11, t883, fma(-t42, t889, t887));
-        [
-            t768, t771, t772, t776, t779, t782, t785, t788, t789, t791, t796, t799, t802, t805,
-            t808, t809, t814, t820, t826, t831, t832, t833, t834, t835, t836, t837, t838, t839,
-            t840, t841, t842, t843, t844, t846, t847, t849, t850, t851, t852, t854, t855, t857,
-            t858, t859, t860, t862, t863, t865, t866, t867, t868, t870, t871, t873, t874, t875,
-            t876, t878, t879, t882, t884, t887, t888, t890, t891, t892, t893, t894,
-        ]
-    };
-    let [t895, t901, t909, t915, t923, t929, t937, t943, t945, t946, t947, t948, t949,
-    t950, t951, t952, t953, t954, t955, t956, t957, t958, t963, t964, t965, t966, t967,
-    t968, t969, t970, t971, t972, t973, t974, t975, t976, t977, t982, t984, t985, t986,
-    t987, t988, t989, t990, t991, t992, t993, t994, t1001, t1002, t1003, t1004, t1005,
-    t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1015, t1018, t1019, t1020, t1021,
-    t1022] = {
-        let t895 = fma(p.l11, t882, fma(t42, t884, c_q12 * t888));
-        let t896 = fma(-s_q11, t892, c_q11 * t891);
-        let t897 = fma(-c_q11, t890, s_q11 * t894);
-        let t898 = t878 + t896;
-        let t899 = fma(p.m10, t876, fma(c_q11, t892, s_q11 * t891));
-        let t900 = t893 - t879;
-        let t901 = fma(p.l10, t879, fma(-t41, t893, fma(s_q11, t890, c_q11 * t894)));
-        let t902 = fma(p.l10, t878, fma(t41, t896, t895));
-        let t903 = fma(c_q10, t900, s_q10 * t899);
-        let t904 = fma(-s_q10, t902, c_q10 * t897);
-        let t905 = t874 + t898;
-        let t906 = fma(p.m9, t873, fma(-s_q10, t900, c_q10 * t899));
-        let t907 = t903 - t875;
-        let t908 = fma(p.l9, t875, fma(-t40, t903, t901));
-        let t909 = fma(p.l9, t874, fma(t40, t898, fma(c_q10, t902, s_q10 * t897)));
-        let t910 = fma(-s_q9, t906, c_q9 * t905);
-        let t911 = fma(c_q9, t904, s_q9 * t908);
-        let t912 = t870 + t910;
-        let t913 = fma(p.m8, t868, fma(c_q9, t906, s_q9 * t905));
-        let t914 = t907 - t871;
-        let t915 = fma(p.l8, t871, fma(-t39, t907, fma(-s_q9, t904, c_q9 * t908)));
-        let t916 = fma(p.l8, t870, fma(t39, t910, t909));
-        let t917 = fma(c_q8, t914, s_q8 * t913);
-        let t918 = fma(-s_q8, t916, c_q8 * t911);
-        let t919 = t866 + t912;
-        let t920 = fma(p.m7, t865, fma(-s_q8, t914, c_q8 * t913));
-        let t921 = t917 - t867;
-        let t922 = fma(p.l7, t867, fma(-t38, t917, t915));
-        let t923 = fma(p.l7, t866, fma(t38, t912, fma(c_q8, t916, s_q8 * t911)));
-        let t924 = fma(-s_q7, t920, c_q7 * t919);
-        let t925 = fma(c_q7, t918, s_q7 * t922);
-        let t926 = t862 + t924;
-        let t927 = fma(p.m6, t860, fma(c_q7, t920, s_q7 * t919));
-        let t928 = t921 - t863;
-        let t929 = fma(p.l6, t863, fma(-t37, t921, fma(-s_q7, t918, c_q7 * t922)));
-        let t930 = fma(p.l6, t862, fma(t37, t924, t923));
-        let t931 = fma(c_q6, t928, s_q6 * t927);
-        let t932 = fma(-s_q6, t930, c_q6 * t925);
-        let t933 = t858 + t926;
-        let t934 = fma(p.m5, t857, fma(-s_q6, t928, c_q6 * t927));
-        let t935 = t859 + t931;
-        let t936 = fma(-p.l5, t859, fma(-t36, t931, t929));
-        let t937 = fma(p.l5, t858, fma(t36, t926, fma(c_q6, t930, s_q6 * t925)));
-        let t938 = fma(-s_q5, t934, c_q5 * t933);
-        let t939 = fma(c_q5, t932, s_q5 * t936);
-        let t940 = t854 + t938;
-        let t941 = fma(p.m4, t852, fma(c_q5, t934, s_q5 * t933));
-        let t942 = t855 + t935;
-        let t943 = fma(-p.l4, t855, fma(-t35, t935, fma(-s_q5, t932, c_q5 * t936)));
-        let t944 = fma(p.l4, t854, fma(t35, t938, t937));
-        let t945 = fma(c_q4, t942, s_q4 * t941);
-        let t946 = fma(-s_q4, t944, c_q4 * t939);
-        let t947 = fma(-p.l3, t851, fma(-t34, t945, t943));
-        let t948 = fma(p.l3, t850, fma(t34, t940, fma(c_q4, t944, s_q4 * t939)));
-        let t949 = fma(
-            -s_q3,
-            fma(-p.m3, t849, fma(-s_q4, t942, c_q4 * t941)),
-            c_q3 * (t850 + t940),
-        );
-        let t950 = p.l2 * t45;
-        let t951 = p.m2 * fma(t46, t55, p.l2 * t47);
-        let t952 = p.iyy2 * t46;
-        let t953 = p.izz2 * t45;
-        let t954 = s_q3 * t46;
-        let t955 = c_q3 * t46;
-        let t956 = fma(dq3, t955, s_q3 * t48);
-        let t957 = fma(-dq3, t954, c_q3 * t48);
-        let t958 = t33 * t45;
-        let t959 = fma(t46, t68, t33 * t47);
-        let t960 = t53 + fma(t46, t958, t70);
-        let t961 = t52 + fma(-t45, t958, t69);
-        let t962 = fma(s_q3, t960, c_q3 * t959);
-        let t963 = fma(-c_q3, t960, s_q3 * t959);
-        let t964 = p.l3 * t45;
-        let t965 = p.l3 * t954;
-        let t966 = p.m3 * (fma(t62, t965, t77 * t955) + fma(p.l3, t47, t962));
-        let t967 = p.m3 * (fma(-t62, t964, t76 * t955) + fma(p.l3, t956, t961));
-        let t968 = p.ixx3 * t954;
-        let t969 = p.iyy3 * t955;
-        let t970 = p.izz3 * t45;
-        let t971 = s_q4 * t45;
-        let t972 = fma(c_q4, t955, -t971);
-        let t973 = c_q4 * t45;
-        let t974 = fma(s_q4, t955, t973);
-        let t975 = fma(-dq4, t974, fma(-s_q4, t47, c_q4 * t957));
-        let t976 = fma(dq4, t972, fma(c_q4, t47, s_q4 * t957));
-        let t977 = t34 * t45;
-        let t978 = t34 * t954;
-        let t979 = fma(t62, t978, t93 * t955) + fma(t34, t47, t962);
-        let t980 = t963 + (fma(t61, t978, t93 * t954) - fma(t63, t977, t45 * t92));
-        let t981 = fma(-t62, t977, t92 * t955) + fma(t34, t956, t961);
-        let t982 = fma(-s_q4, t981, c_q4 * t980);
-        let t983 = fma(c_q4, t981, s_q4 * t980);
-        let t984 = p.l4 * t974;
-        let t985 = p.l4 * t954;
-        let t986 = p.m4 * (fma(t86, t985, t102 * t972) + fma(p.l4, t976, t979));
-        let t987 = p.m4 * (fma(-t86, t984, t101 * t972) + fma(p.l4, t956, t983));
-        let t988 = p.ixx4 * t954;
-        let t989 = p.iyy4 * t972;
-        let t990 = p.izz4 * t974;
-        let t991 = fma(s_q5, t972, c_q5 * t954);
-        let t992 = fma(-s_q5, t954, c_q5 * t972);
-        let t993 = fma(dq5, t992, fma(s_q5, t975, c_q5 * t956));
-        let t994 = fma(-dq5, t991, fma(-s_q5, t956, c_q5 * t975));
-        let t995 = t35 * t974;
-        let t996 = t35 * t954;
-        let t997 = fma(t86, t996, t119 * t972) + fma(t35, t976, t979);
-        let t998 = t982 + (fma(t88, t996, t119 * t954) - fma(t87, t995, t118 * t974));
-        let t999 = fma(-t86, t995, t118 * t972) + fma(t35, t956, t983);
-        let t1000 = fma(-c_q5, t997, s_q5 * t998);
-        let t1001 = fma(c_q5, t998, s_q5 * t997);
-        let t1002 = p.l5 * t974;
-        let t1003 = p.l5 * t991;
-        let t1004 = p.m5 * (fma(-p.l5, t976, t1000) - fma(t113, t1003, t128 * t992));
-        let t1005 = p.m5 * (fma(-t113, t1002, t127 * t992) + fma(p.l5, t993, t999));
-        let t1006 = p.ixx5 * t991;
-        let t1007 = p.iyy5 * t992;
-        let t1008 = p.izz5 * t974;
-        let t1009 = fma(-s_q6, t974, c_q6 * t992);
-        let t1010 = fma(c_q6, t974, s_q6 * t992);
-        let t1011 = fma(-dq6, t1010, fma(-s_q6, t976, c_q6 * t994));
-        let t1012 = fma(dq6, t1009, fma(c_q6, t976, s_q6 * t994));
-        let t1013 = t36 * t974;
-        let t1014 = t36 * t991;
-        let t1015 = fma(-t36, t976, t1000) - fma(t113, t1014, t145 * t992);
-        let t1016 = t1001
-            + (fma(t112, t1014, t145 * t991) - fma(t114, t1013, t144 * t974));
-        let t1017 = fma(-t113, t1013, t144 * t992) + fma(t36, t993, t999);
-        let t1018 = fma(-s_q6, t1017, c_q6 * t1016);
-        let t1019 = fma(c_q6, t1017, s_q6 * t1016);
-        let t1020 = p.l6 * t1010;
-        let t1021 = p.l6 * t991;
-        let t1022 = p.m6 * (fma(-p.l6, t1012, t1015) - fma(t138, t1021, t154 * t1009));
-        [
-            t895, t901, t909, t915, t923, t929, t937, t943, t945, t946, t947, t948, t949, t950,
-            t951, t952, t953, t954, t955, t956, t957, t958, t963, t964, t965, t966, t967, t968,
-            t969, t970, t971, t972, t973, t974, t975, t976, t977, t982, t984, t985, t986, t987,
-            t988, t989, t990, t991, t992, t993, t994, t1001, t1002, t1003, t1004, t1005, t1006,
-            t1007, t1008, t1009, t1010, t1011, t1012, t1015, t1018, t1019, t1020, t1021, t1022,
-        ]
-    };
-    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1037, t1038, t1039,
-    t1040, t1041, t1042, t1043, t1044, t1045, t1046, t1047, t1048, t1054, t1056, t1057,
-    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1073, t1074, t1075,
-    t1076, t1077, t1078, t1079, t1080, t1133, t1141, t1143, t1144, t1145, t1146, t1147,
-    t1148, t1149, t1150] = {
-        let t1023 = p.m6 * (fma(-t138, t1020, t153 * t1009) + fma(p.l6, t993, t1019));
-        let t1024 = p.ixx6 * t991;
-        let t1025 = p.iyy6 * t1009;
-        let t1026 = p.izz6 * t1010;
-        let t1027 = fma(s_q7, t1009, c_q7 * t991);
-        let t1028 = fma(-s_q7, t991, c_q7 * t1009);
-        let t1029 = fma(dq7, t1028, fma(s_q7, t1011, c_q7 * t993));
-        let t1030 = fma(-dq7, t1027, fma(-s_q7, t993, c_q7 * t1011));
-        let t1031 = t37 * t1010;
-        let t1032 = t37 * t991;
-        let t1033 = fma(-t37, t1012, t1015) - fma(t138, t1032, t171 * t1009);
-        let t1034 = t1018
-            + (fma(t140, t1032, t171 * t991) - fma(t139, t1031, t170 * t1010));
-        let t1035 = fma(-t138, t1031, t170 * t1009) + fma(t37, t993, t1019);
-        let t1036 = fma(s_q7, t1034, c_q7 * t1033);
-        let t1037 = fma(-s_q7, t1033, c_q7 * t1034);
-        let t1038 = p.l7 * t1010;
-        let t1039 = p.l7 * t1027;
-        let t1040 = p.m7 * (fma(-p.l7, t1012, t1036) - fma(t165, t1039, t180 * t1028));
-        let t1041 = p.m7 * (fma(-t165, t1038, t179 * t1028) + fma(p.l7, t1029, t1035));
-        let t1042 = p.ixx7 * t1027;
-        let t1043 = p.iyy7 * t1028;
-        let t1044 = p.izz7 * t1010;
-        let t1045 = fma(-s_q8, t1010, c_q8 * t1028);
-        let t1046 = fma(c_q8, t1010, s_q8 * t1028);
-        let t1047 = fma(-dq8, t1046, fma(-s_q8, t1012, c_q8 * t1030));
-        let t1048 = fma(dq8, t1045, fma(c_q8, t1012, s_q8 * t1030));
-        let t1049 = t38 * t1010;
-        let t1050 = t38 * t1027;
-        let t1051 = fma(-t38, t1012, t1036) - fma(t165, t1050, t197 * t1028);
-        let t1052 = t1037
-            + (fma(t164, t1050, t197 * t1027) - fma(t166, t1049, t196 * t1010));
-        let t1053 = fma(-t165, t1049, t196 * t1028) + fma(t38, t1029, t1035);
-        let t1054 = fma(-s_q8, t1053, c_q8 * t1052);
-        let t1055 = fma(c_q8, t1053, s_q8 * t1052);
-        let t1056 = p.l8 * t1046;
-        let t1057 = p.l8 * t1027;
-        let t1058 = p.m8 * (fma(-p.l8, t1048, t1051) - fma(t190, t1057, t206 * t1045));
-        let t1059 = p.m8 * (fma(-t190, t1056, t205 * t1045) + fma(p.l8, t1029, t1055));
-        let t1060 = p.ixx8 * t1027;
-        let t1061 = p.iyy8 * t1045;
-        let t1062 = p.izz8 * t1046;
-        let t1063 = fma(s_q9, t1045, c_q9 * t1027);
-        let t1064 = fma(-s_q9, t1027, c_q9 * t1045);
-        let t1065 = fma(dq9, t1064, fma(s_q9, t1047, c_q9 * t1029));
-        let t1066 = fma(-dq9, t1063, fma(-s_q9, t1029, c_q9 * t1047));
-        let t1067 = t39 * t1046;
-        let t1068 = t39 * t1027;
-        let t1069 = fma(-t39, t1048, t1051) - fma(t190, t1068, t223 * t1045);
-        let t1070 = t1054
-            + (fma(t192, t1068, t223 * t1027) - fma(t191, t1067, t222 * t1046));
-        let t1071 = fma(-t190, t1067, t222 * t1045) + fma(t39, t1029, t1055);
-        let t1072 = fma(s_q9, t1070, c_q9 * t1069);
-        let t1073 = fma(-s_q9, t1069, c_q9 * t1070);
-        let t1074 = p.l9 * t1046;
-        let t1075 = p.l9 * t1063;
-        let t1076 = p.m9 * (fma(-p.l9, t1048, t1072) - fma(t217, t1075, t232 * t1064));
-        let t1077 = p.m9 * (fma(-t217, t1074, t231 * t1064) + fma(p.l9, t1065, t1071));
-        let t1078 = p.ixx9 * t1063;
-        let t1079 = p.iyy9 * t1064;
-        let t1080 = p.izz9 * t1046;
-        let t1081 = fma(-s_q10, t1046, c_q10 * t1064);
-        let t1082 = fma(c_q10, t1046, s_q10 * t1064);
-        let t1083 = fma(-dq10, t1082, fma(-s_q10, t1048, c_q10 * t1066));
-        let t1084 = fma(dq10, t1081, fma(c_q10, t1048, s_q10 * t1066));
-        let t1085 = t40 * t1046;
-        let t1086 = t40 * t1063;
-        let t1087 = fma(-t40, t1048, t1072) - fma(t217, t1086, t249 * t1064);
-        let t1088 = t1073
-            + (fma(t216, t1086, t249 * t1063) - fma(t218, t1085, t248 * t1046));
-        let t1089 = fma(-t217, t1085, t248 * t1064) + fma(t40, t1065, t1071);
-        let t1090 = fma(-s_q10, t1089, c_q10 * t1088);
-        let t1091 = fma(c_q10, t1089, s_q10 * t1088);
-        let t1092 = p.l10 * t1082;
-        let t1093 = p.l10 * t1063;
-        let t1094 = p.m10 * (fma(-p.l10, t1084, t1087) - fma(t242, t1093, t258 * t1081));
-        let t1095 = p.m10 * (fma(-t242, t1092, t257 * t1081) + fma(p.l10, t1065, t1091));
-        let t1096 = p.ixx10 * t1063;
-        let t1097 = p.iyy10 * t1081;
-        let t1098 = p.izz10 * t1082;
-        let t1099 = fma(s_q11, t1081, c_q11 * t1063);
-        let t1100 = fma(-s_q11, t1063, c_q11 * t1081);
-        let t1101 = fma(dq11, t1100, fma(s_q11, t1083, c_q11 * t1065));
-        let t1102 = fma(-dq11, t1099, fma(-s_q11, t1065, c_q11 * t1083));
-        let t1103 = t41 * t1082;
-        let t1104 = t41 * t1063;
-        let t1105 = fma(-t41, t1084, t1087) - fma(t242, t1104, t275 * t1081);
-        let t1106 = t1090
-            + (fma(t244, t1104, t275 * t1063) - fma(t243, t1103, t274 * t1082));
-        let t1107 = fma(-t242, t1103, t274 * t1081) + fma(t41, t1065, t1091);
-        let t1108 = fma(s_q11, t1106, c_q11 * t1105);
-        let t1109 = fma(-s_q11, t1105, c_q11 * t1106);
-        let t1110 = p.l11 * t1082;
-        let t1111 = p.l11 * t1099;
-        let t1112 = p.m11 * (fma(-p.l11, t1084, t1108) - fma(t269, t1111, t284 * t1100));
-        let t1113 = p.m11 * (fma(-t269, t1110, t283 * t1100) + fma(p.l11, t1101, t1107));
-        let t1114 = p.ixx11 * t1099;
-        let t1115 = p.iyy11 * t1100;
-        let t1116 = p.izz11 * t1082;
-        let t1117 = fma(-s_q12, t1082, c_q12 * t1100);
-        let t1118 = fma(c_q12, t1082, s_q12 * t1100);
-        let t1119 = fma(dq12, t1117, fma(c_q12, t1084, s_q12 * t1102));
-        let t1120 = t42 * t1082;
-        let t1121 = t42 * t1099;
-        let t1122 = t1109
-            + (fma(t268, t1121, t301 * t1099) - fma(t270, t1120, t300 * t1082));
-        let t1123 = fma(-t269, t1120, t300 * t1100) + fma(t42, t1101, t1107);
-        let t1124 = p.l12 * t1118;
-        let t1125 = p.l12 * t1099;
-        let t1126 = p.m12
-            * (fma(
-                -p.l12, t1119,
-                fma(-t42, t1084, t1108) - fma(t269, t1121, t301 * t1100),
-            ) - fma(t294, t1125, t309 * t1117));
-        let t1127 = p.m12
-            * (fma(-s_q12, t1123, c_q12 * t1122)
-                + (fma(t296, t1125, t309 * t1099) - fma(t295, t1124, t308 * t1118)));
-        let t1128 = p.m12
-            * (fma(-t294, t1124, t308 * t1117)
-                + fma(p.l12, t1101, fma(c_q12, t1123, s_q12 * t1122)));
-        let t1129 = p.ixx12 * t1099;
-        let t1130 = p.iyy12 * t1117;
-        let t1131 = p.izz12 * t1118;
-        let t1132 = fma(
-            p.iyy12,
-            fma(-dq12, t1118, fma(-s_q12, t1084, c_q12 * t1102)),
-            fma(-t315, t1118, t295 * t1129) - fma(-t296, t1131, t317 * t1099),
-        );
-        let t1133 = fma(
-            p.l12, t1128,
-            fma(
-                p.ixx12, t1101,
-                fma(-t294, t1131, t317 * t1117) - fma(-t316, t1118, t295 * t1130),
-            ),
-        );
-        let t1134 = fma(
-            p.l12, t1126,
-            fma(
-                -p.izz12, t1119,
-                fma(t296, t1130, t316 * t1099) - fma(t294, t1129, t315 * t1117),
-            ),
-        );
-        let t1135 = fma(-c_q12, t1128, s_q12 * t1127);
-        let t1136 = t1112 + t1126;
-        let t1137 = fma(
-            p.m11,
-            t1109 + (fma(t268, t1111, t284 * t1099) - fma(t270, t1110, t283 * t1082)),
-            fma(s_q12, t1128, c_q12 * t1127),
-        );
-        let t1138 = t1135 - t1113;
-        let t1139 = fma(
-            p.l11, t1113,
-            fma(
-                p.ixx11, t1101,
-                fma(-t269, t1116, t291 * t1100) - fma(-t290, t1082, t270 * t1115),
-            ),
-        ) + fma(-t42, t1135, t1133);
-        let t1140 = fma(
-            p.iyy11, t1102,
-            fma(-t289, t1082, t270 * t1114) - fma(-t268, t1116, t291 * t1099),
-        ) + fma(-s_q12, t1134, c_q12 * t1132);
-        let t1141 = fma(
-            p.l11, t1112,
-            fma(
-                -p.izz11, t1084,
-                fma(t268, t1115, t290 * t1099) - fma(t269, t1114, t289 * t1100),
-            ),
-        ) + fma(t42, t1126, fma(c_q12, t1134, s_q12 * t1132));
-        let t1142 = fma(-s_q11, t1137, c_q11 * t1136);
-        let t1143 = t1094 + t1142;
-        let t1144 = fma(
-            p.m10,
-            t1090 + (fma(t244, t1093, t258 * t1063) - fma(t243, t1092, t257 * t1082)),
-            fma(c_q11, t1137, s_q11 * t1136),
-        );
-        let t1145 = t1138 - t1095;
-        let t1146 = fma(
-            p.l10, t1095,
-            fma(
-                p.ixx10, t1065,
-                fma(-t242, t1098, t265 * t1081) - fma(-t264, t1082, t243 * t1097),
-            ),
-        ) + fma(-t41, t1138, fma(-s_q11, t1140, c_q11 * t1139));
-        let t1147 = fma(
-            p.iyy10, t1083,
-            fma(-t263, t1082, t243 * t1096) - fma(-t244, t1098, t265 * t1063),
-        ) + fma(c_q11, t1140, s_q11 * t1139);
-        let t1148 = fma(
-            p.l10, t1094,
-            fma(
-                -p.izz10, t1084,
-                fma(t244, t1097, t264 * t1063) - fma(t242, t1096, t263 * t1081),
-            ),
-        ) + fma(t41, t1142, t1141);
-        let t1149 = fma(c_q10, t1145, s_q10 * t1144);
-        let t1150 = t1076 + t1143;
-        [
-            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1037, t1038, t1039, t1040,
-            t1041, t1042, t1043, t1044, t1045, t1046, t1047, t1048, t1054, t1056, t1057, t1058,
-            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1073, t1074, t1075, t1076,
-            t1077, t1078, t1079, t1080, t1133, t1141, t1143, t1144, t1145, t1146, t1147, t1148,
-            t1149, t1150,
-        ]
-    };
-    let [t1155, t1160, t1169, t1174, t1183, t1188, t1191, t1192, t1193, t1194, t1195,
-    t1196, t1197, t1198, t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1210,
-    t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222, t1223,
-    t1224, t1226, t1231, t1232, t1233, t1234, t1235, t1236, t1237, t1238, t1239, t1240,
-    t1241, t1242, t1248, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258,
-    t1259, t1260, t1265, t1266, t1267, t1268, t1269, t1270, t1271, t1272, t1273, t1274,
-    t1275, t1276, t1277, t1278] = {
-        let t1151 = fma(
-            p.m9,
-            t1073 + (fma(t216, t1075, t232 * t1063) - fma(t218, t1074, t231 * t1046)),
-            fma(-s_q10, t1145, c_q10 * t1144),
-        );
-        let t1152 = t1149 - t1077;
-        let t1153 = fma(
-            p.l9, t1077,
-            fma(
-                p.ixx9, t1065,
-                fma(-t217, t1080, t239 * t1064) - fma(-t238, t1046, t218 * t1079),
-            ),
-        ) + fma(-t40, t1149, t1146);
-        let t1154 = fma(
-            p.iyy9, t1066,
-            fma(-t237, t1046, t218 * t1078) - fma(-t216, t1080, t239 * t1063),
-        ) + fma(-s_q10, t1148, c_q10 * t1147);
-        let t1155 = fma(
-            p.l9, t1076,
-            fma(
-                -p.izz9, t1048,
-                fma(t216, t1079, t238 * t1063) - fma(t217, t1078, t237 * t1064),
-            ),
-        ) + fma(t40, t1143, fma(c_q10, t1148, s_q10 * t1147));
-        let t1156 = fma(-s_q9, t1151, c_q9 * t1150);
-        let t1157 = t1058 + t1156;
-        let t1158 = fma(
-            p.m8,
-            t1054 + (fma(t192, t1057, t206 * t1027) - fma(t191, t1056, t205 * t1046)),
-            fma(c_q9, t1151, s_q9 * t1150),
-        );
-        let t1159 = t1152 - t1059;
-        let t1160 = fma(
-            p.l8, t1059,
-            fma(
-                p.ixx8, t1029,
-                fma(-t190, t1062, t213 * t1045) - fma(-t212, t1046, t191 * t1061),
-            ),
-        ) + fma(-t39, t1152, fma(-s_q9, t1154, c_q9 * t1153));
-        let t1161 = fma(
-            p.iyy8, t1047,
-            fma(-t211, t1046, t191 * t1060) - fma(-t192, t1062, t213 * t1027),
-        ) + fma(c_q9, t1154, s_q9 * t1153);
-        let t1162 = fma(
-            p.l8, t1058,
-            fma(
-                -p.izz8, t1048,
-                fma(t192, t1061, t212 * t1027) - fma(t190, t1060, t211 * t1045),
-            ),
-        ) + fma(t39, t1156, t1155);
-        let t1163 = fma(c_q8, t1159, s_q8 * t1158);
-        let t1164 = t1040 + t1157;
-        let t1165 = fma(
-            p.m7,
-            t1037 + (fma(t164, t1039, t180 * t1027) - fma(t166, t1038, t179 * t1010)),
-            fma(-s_q8, t1159, c_q8 * t1158),
-        );
-        let t1166 = t1163 - t1041;
-        let t1167 = fma(
-            p.l7, t1041,
-            fma(
-                p.ixx7, t1029,
-                fma(-t165, t1044, t187 * t1028) - fma(-t186, t1010, t166 * t1043),
-            ),
-        ) + fma(-t38, t1163, t1160);
-        let t1168 = fma(
-            p.iyy7, t1030,
-            fma(-t185, t1010, t166 * t1042) - fma(-t164, t1044, t187 * t1027),
-        ) + fma(-s_q8, t1162, c_q8 * t1161);
-        let t1169 = fma(
-            p.l7, t1040,
-            fma(
-                -p.izz7, t1012,
-                fma(t164, t1043, t186 * t1027) - fma(t165, t1042, t185 * t1028),
-            ),
-        ) + fma(t38, t1157, fma(c_q8, t1162, s_q8 * t1161));
-        let t1170 = fma(-s_q7, t1165, c_q7 * t1164);
-        let t1171 = t1022 + t1170;
-        let t1172 = fma(
-            p.m6,
-            t1018 + (fma(t140, t1021, t154 * t991) - fma(t139, t1020, t153 * t1010)),
-            fma(c_q7, t1165, s_q7 * t1164),
-        );
-        let t1173 = t1166 - t1023;
-        let t1174 = fma(
-            p.l6, t1023,
-            fma(
-                p.ixx6, t993,
-                fma(-t138, t1026, t161 * t1009) - fma(-t160, t1010, t139 * t1025),
-            ),
-        ) + fma(-t37, t1166, fma(-s_q7, t1168, c_q7 * t1167));
-        let t1175 = fma(
-            p.iyy6, t1011,
-            fma(-t159, t1010, t139 * t1024) - fma(-t140, t1026, t161 * t991),
-        ) + fma(c_q7, t1168, s_q7 * t1167);
-        let t1176 = fma(
-            p.l6, t1022,
-            fma(
-                -p.izz6, t1012,
-                fma(t140, t1025, t160 * t991) - fma(t138, t1024, t159 * t1009),
-            ),
-        ) + fma(t37, t1170, t1169);
-        let t1177 = fma(c_q6, t1173, s_q6 * t1172);
-        let t1178 = t1004 + t1171;
-        let t1179 = fma(
-            p.m5,
-            t1001 + (fma(t112, t1003, t128 * t991) - fma(t114, t1002, t127 * t974)),
-            fma(-s_q6, t1173, c_q6 * t1172),
-        );
-        let t1180 = t1177 - t1005;
-        let t1181 = fma(
-            p.l5, t1005,
-            fma(
-                p.ixx5, t993,
-                fma(-t113, t1008, t135 * t992) - fma(-t134, t974, t114 * t1007),
-            ),
-        ) + fma(-t36, t1177, t1174);
-        let t1182 = fma(
-            p.iyy5, t994,
-            fma(-t133, t974, t114 * t1006) - fma(-t112, t1008, t135 * t991),
-        ) + fma(-s_q6, t1176, c_q6 * t1175);
-        let t1183 = fma(
-            p.l5, t1004,
-            fma(
-                -p.izz5, t976,
-                fma(t112, t1007, t134 * t991) - fma(t113, t1006, t133 * t992),
-            ),
-        ) + fma(t36, t1171, fma(c_q6, t1176, s_q6 * t1175));
-        let t1184 = fma(-s_q5, t1179, c_q5 * t1178);
-        let t1185 = t1184 - t986;
-        let t1186 = fma(
+    let [t255, t256, t257, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277,
+    t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291,
+    t294, t296, t297, t298, t299, t300, t301, t303, t304, t305, t306, t307, t308, t309,
+    t310, t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323,
+    t324, t325, t326, t327, t328, t329, t330, t331, t335, t336, t337, t348, t349, t350,
+    t351, t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364,
+    t365, t366, t367, t368, t369, t370, t371, t374, t376, t377, t378, t379, t380, t381,
+    t382] = {
+        let t255 = p.m4 * t252;
+        let t256 = p.m4 * t253;
+        let t257 = p.m4 * t254;
+        let t258 = t7 * p.ixx4;
+        let t259 = t13 * p.iyy4;
+        let t260 = t14 * p.izz4;
+        let t261 = t9 * p.ixx4;
+        let t262 = t15 * p.iyy4;
+        let t263 = t16 * p.izz4;
+        let t264 = t252 * t252;
+        let t265 = t253 * t253;
+        let t266 = t254 * t254;
+        let t267 = t266 + (t264 + t265);
+        let t268 = fma(p.m4, t267 - t264, fma(t14, t260, fma(t13, t259, t7 * t258)));
+        let t269 = fma(p.m4, t252 * t253, fma(-t16, t260, fma(t15, t259, t9 * t258)));
+        let t270 = fma(p.m4, t252 * t254, fma(t18, t260, fma(t17, t259, t11 * t258)));
+        let t271 = fma(p.m4, t267 - t265, fma(t16, t263, fma(t15, t262, t9 * t261)));
+        let t272 = fma(-p.m4, t253 * t254, fma(-t18, t263, fma(t17, t262, t11 * t261)));
+        let t273 = fma(
             p.m4,
-            t982 + (fma(t88, t985, t102 * t954) - fma(t87, t984, t101 * t974)),
-            fma(c_q5, t1179, s_q5 * t1178),
+            t267 - t266,
+            fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t1187 = t1180 - t987;
-        let t1188 = fma(
-            p.l4, t987,
-            fma(
-                p.ixx4, t956,
-                fma(-t86, t990, t109 * t972) - fma(-t108, t974, t87 * t989),
-            ),
-        ) + fma(-t35, t1180, fma(-s_q5, t1182, c_q5 * t1181));
-        let t1189 = fma(
-            p.iyy4, t975,
-            fma(-t107, t974, t87 * t988) - fma(-t88, t990, t109 * t954),
-        ) + fma(c_q5, t1182, s_q5 * t1181);
-        let t1190 = fma(
-            -p.l4, t986,
-            fma(-p.izz4, t976, fma(t88, t989, t108 * t954) - fma(t86, t988, t107 * t972)),
-        ) + fma(t35, t1184, t1183);
-        let t1191 = fma(c_q4, t1187, s_q4 * t1186);
-        let t1192 = fma(
-            p.l3, t967,
-            fma(p.ixx3, t956, fma(-t62, t970, t83 * t955) - fma(-t45, t82, t63 * t969)),
-        ) + fma(-t34, t1191, t1188);
-        let t1193 = fma(
-            p.iyy3, t957,
-            fma(-t45, t81, t63 * t968) - fma(-t61, t970, t83 * t954),
-        ) + fma(-s_q4, t1190, c_q4 * t1189);
-        let t1194 = fma(
-            -p.l3, t966,
-            fma(-p.izz3, t47, fma(t61, t969, t82 * t954) - fma(t62, t968, t81 * t955)),
-        ) + fma(t34, t1185, fma(c_q4, t1190, s_q4 * t1189));
-        let t1195 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t963 + (fma(t61, t965, t77 * t954) - fma(t63, t964, t45 * t76)),
-                fma(-s_q4, t1187, c_q4 * t1186),
-            ),
-            c_q3 * (t1185 - t966),
+        let t274 = t241 * t269;
+        let t275 = t242 * t270;
+        let t276 = t240 * t269;
+        let t277 = t242 * t272;
+        let t278 = t240 * t270;
+        let t279 = t241 * t272;
+        let t280 = t245 * t256;
+        let t281 = t244 * t257;
+        let t282 = t243 * t257;
+        let t283 = t245 * t255;
+        let t284 = t244 * t255;
+        let t285 = t243 * t256;
+        let t286 = t275 + fma(t240, t268, t274) - (t280 + t281);
+        let t287 = t277 + fma(t241, t271, t276) - (t282 + t283);
+        let t288 = fma(t242, t273, t278 + t279) + (t285 - t284);
+        let t289 = fma(p.m4, t243, fma(-t241, t257, t242 * t256));
+        let t290 = fma(-p.m4, t244, fma(t240, t257, t242 * t255));
+        let t291 = fma(p.m4, t245, -fma(t241, t255, t240 * t256));
+        let t292 = t241 * t270;
+        let t293 = t242 * t269;
+        let t294 = t292 - t293;
+        let t295 = t240 * t272;
+        let t296 = t293 - t295;
+        let t297 = t295 - t292;
+        let t298 = t243 * t255;
+        let t299 = t244 * t256;
+        let t300 = t245 * t257;
+        let t301 = T::lit(2.0) * (t298 + t299 - t300);
+        let t302 = fma(-t13, t74, t222);
+        let t303 = fma(t15, t74, t223);
+        let t304 = fma(t17, t74, t224);
+        let t305 = fma(t16, t304, t18 * t303);
+        let t306 = fma(t18, t302, t14 * t304);
+        let t307 = fma(-t16, t302, t14 * t303);
+        let t308 = fma(t16, t242, t18 * t241);
+        let t309 = fma(-t18, t240, t14 * t242);
+        let t310 = fma(t14, t241, t16 * t240);
+        let t311 = fma(t242, t306, t241 * t307) + fma(-t18, t244, t16 * t245);
+        let t312 = fma(-t18, t243, t14 * t245) - fma(t240, t307, t242 * t305);
+        let t313 = fma(-t240, t306, t241 * t305) + fma(-t16, t243, t14 * t244);
+        let t314 = fma(t16, t248, t18 * t247) - fma(t242, t309, t241 * t310);
+        let t315 = fma(-t18, t246, t14 * t248) + fma(t240, t310, t242 * t308);
+        let t316 = fma(-t241, t308, t240 * t309) - fma(t14, t247, t16 * t246);
+        let t317 = fma(t248, t306, t247 * t307) + fma(t16, t251, t18 * t250)
+            + (fma(-t242, t312, t241 * t313) + fma(-t245, t309, t244 * t310));
+        let t318 = fma(-t18, t249, t14 * t251) - fma(t246, t307, t248 * t305)
+            + (fma(-t240, t313, t242 * t311) + fma(t243, t310, t245 * t308));
+        let t319 = fma(-t246, t306, t247 * t305) - fma(t14, t250, t16 * t249)
+            + (fma(-t241, t311, t240 * t312) + fma(t244, t308, t243 * t309));
+        let t320 = fma(dq5, t14, t240);
+        let t321 = fma(-dq5, t16, t241);
+        let t322 = fma(dq5, t18, t242);
+        let t323 = fma(-dq5, t305, t243);
+        let t324 = fma(dq5, t306, t244);
+        let t325 = fma(dq5, t307, t245);
+        let t326 = fma(dq5, t308, fma(t14, ddq5, t246));
+        let t327 = fma(dq5, t309, fma(-t16, ddq5, t247));
+        let t328 = fma(-dq5, t310, fma(t18, ddq5, t248));
+        let t329 = fma(dq5, t311, fma(-ddq5, t305, t249));
+        let t330 = fma(dq5, t312, fma(-ddq5, t306, t250));
+        let t331 = fma(dq5, t313, fma(ddq5, t307, t251));
+        let t332 = fma(-t20, p.l5, t302);
+        let t333 = fma(t22, p.l5, t303);
+        let t334 = fma(t24, p.l5, t304);
+        let t335 = p.m5 * t332;
+        let t336 = p.m5 * t333;
+        let t337 = p.m5 * t334;
+        let t338 = t19 * p.ixx5;
+        let t339 = t20 * p.iyy5;
+        let t340 = t14 * p.izz5;
+        let t341 = t21 * p.ixx5;
+        let t342 = t22 * p.iyy5;
+        let t343 = t16 * p.izz5;
+        let t344 = t332 * t332;
+        let t345 = t333 * t333;
+        let t346 = t334 * t334;
+        let t347 = t346 + (t344 + t345);
+        let t348 = fma(p.m5, t347 - t344, fma(t14, t340, fma(t20, t339, t19 * t338)));
+        let t349 = fma(p.m5, t332 * t333, fma(-t16, t340, fma(t22, t339, t21 * t338)));
+        let t350 = fma(p.m5, t332 * t334, fma(t18, t340, fma(t24, t339, t23 * t338)));
+        let t351 = fma(p.m5, t347 - t345, fma(t16, t343, fma(t22, t342, t21 * t341)));
+        let t352 = fma(-p.m5, t333 * t334, fma(-t18, t343, fma(t24, t342, t23 * t341)));
+        let t353 = fma(
+            p.m5,
+            t347 - t346,
+            fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t1196 = fma(
-            s_q2,
-            fma(p.iyy2, t48, fma(dq2, t953, -t60)) + fma(c_q3, t1193, s_q3 * t1192),
-            c_q2 * (fma(p.iyy2, t47, fma(-dq2, t58, t59)) + (t446 + t447)),
-        )
-            + fma(
-                -s_q2,
-                fma(
-                    p.l2,
-                    p.m2 * fma(-t45, t55, fma(p.l2, t48, t50)),
-                    fma(p.izz2, t48, fma(dq2, t57, -t60)),
-                )
-                    + fma(
-                        t33,
-                        fma(-s_q3, t443, c_q3 * t442),
-                        fma(p.l3, t80, fma(p.izz3, t66, fma(-t62, t81, t61 * t82)))
-                            + fma(t34, t429, t440 + t441),
-                    ),
-                c_q2
-                    * (fma(-p.l2, t951, fma(-p.izz2, t47, fma(dq2, t952, -t59)))
-                        + fma(t33, t1195, t1194)),
-            );
-        let t1197 = p.l3 * t62;
-        let t1198 = p.m3 * (t75 - fma(t62, t1197, -t79));
-        let t1199 = p.m3 * fma(-t61, t76, p.l3 * t65);
-        let t1200 = p.ixx3 * t62;
-        let t1201 = p.iyy3 * t61;
-        let t1202 = c_q4 * t61;
-        let t1203 = s_q4 * t61;
-        let t1204 = fma(-c_q4, t64, dq4 * t1203);
-        let t1205 = fma(dq4, t1202, s_q4 * t64);
-        let t1206 = t34 * t62;
-        let t1207 = t75 - fma(t62, t1206, -t95);
-        let t1208 = fma(t61, t1206, t94) - t74;
-        let t1209 = fma(-t61, t92, t34 * t65);
-        let t1210 = fma(-s_q4, t1209, c_q4 * t1208);
-        let t1211 = fma(c_q4, t1209, s_q4 * t1208);
-        let t1212 = p.l4 * t1203;
-        let t1213 = p.l4 * t62;
-        let t1214 = p.m4 * (fma(p.l4, t1205, t1207) - fma(-t102, t1202, t86 * t1213));
-        let t1215 = p.m4 * (fma(-t101, t1202, t86 * t1212) + fma(p.l4, t65, t1211));
-        let t1216 = p.ixx4 * t62;
-        let t1217 = p.iyy4 * t1202;
-        let t1218 = p.izz4 * t1203;
-        let t1219 = c_q5 * t62;
-        let t1220 = fma(-s_q5, t1202, t1219);
-        let t1221 = s_q5 * t62;
-        let t1222 = fma(c_q5, t1202, t1221);
-        let t1223 = fma(-dq5, t1222, fma(s_q5, t1204, c_q5 * t65));
-        let t1224 = fma(-dq5, t1220, fma(-s_q5, t65, c_q5 * t1204));
-        let t1225 = t35 * t1203;
-        let t1226 = t35 * t62;
-        let t1227 = fma(t35, t1205, t1207) - fma(-t119, t1202, t86 * t1226);
-        let t1228 = t1210
-            + (fma(t87, t1225, t118 * t1203) + fma(t88, t1226, t62 * t119));
-        let t1229 = fma(-t118, t1202, t86 * t1225) + fma(t35, t65, t1211);
-        let t1230 = fma(s_q5, t1228, c_q5 * t1227);
-        let t1231 = fma(-s_q5, t1227, c_q5 * t1228);
-        let t1232 = p.l5 * t1203;
-        let t1233 = p.l5 * t1220;
-        let t1234 = p.m5 * (fma(p.l5, t1205, t1230) - fma(-t128, t1222, t113 * t1233));
-        let t1235 = p.m5 * (fma(-t127, t1222, t113 * t1232) + fma(p.l5, t1223, t1229));
-        let t1236 = p.ixx5 * t1220;
-        let t1237 = p.iyy5 * t1222;
-        let t1238 = p.izz5 * t1203;
-        let t1239 = fma(-c_q6, t1222, s_q6 * t1203);
-        let t1240 = fma(c_q6, t1203, s_q6 * t1222);
-        let t1241 = fma(dq6, t1240, fma(s_q6, t1205, c_q6 * t1224));
-        let t1242 = fma(-dq6, t1239, fma(-s_q6, t1224, c_q6 * t1205));
-        let t1243 = t36 * t1203;
-        let t1244 = t36 * t1220;
-        let t1245 = fma(t36, t1205, t1230) - fma(-t145, t1222, t113 * t1244);
-        let t1246 = t1231
-            + (fma(t114, t1243, t144 * t1203) + fma(t112, t1244, t145 * t1220));
-        let t1247 = fma(-t144, t1222, t113 * t1243) + fma(t36, t1223, t1229);
-        let t1248 = fma(-s_q6, t1247, c_q6 * t1246);
-        let t1249 = fma(c_q6, t1247, s_q6 * t1246);
-        let t1250 = p.l6 * t1240;
-        let t1251 = p.l6 * t1220;
-        let t1252 = p.m6 * (fma(p.l6, t1242, t1245) - fma(t138, t1251, t154 * t1239));
-        let t1253 = p.m6 * (fma(t138, t1250, t153 * t1239) + fma(p.l6, t1223, t1249));
-        let t1254 = p.ixx6 * t1220;
-        let t1255 = p.iyy6 * t1239;
-        let t1256 = p.izz6 * t1240;
-        let t1257 = fma(s_q7, t1239, c_q7 * t1220);
-        let t1258 = fma(-s_q7, t1220, c_q7 * t1239);
-        let t1259 = fma(dq7, t1258, fma(s_q7, t1241, c_q7 * t1223));
-        let t1260 = fma(-dq7, t1257, fma(-s_q7, t1223, c_q7 * t1241));
-        let t1261 = t37 * t1240;
-        let t1262 = t37 * t1220;
-        let t1263 = fma(t37, t1242, t1245) - fma(t138, t1262, t171 * t1239);
-        let t1264 = t1248
-            + (fma(t139, t1261, t170 * t1240) + fma(t140, t1262, t171 * t1220));
-        let t1265 = fma(t138, t1261, t170 * t1239) + fma(t37, t1223, t1249);
-        let t1266 = fma(s_q7, t1264, c_q7 * t1263);
-        let t1267 = fma(-s_q7, t1263, c_q7 * t1264);
-        let t1268 = p.l7 * t1240;
-        let t1269 = p.l7 * t1257;
-        let t1270 = p.m7 * (fma(p.l7, t1242, t1266) - fma(t165, t1269, t180 * t1258));
-        let t1271 = p.m7 * (fma(t165, t1268, t179 * t1258) + fma(p.l7, t1259, t1265));
-        let t1272 = p.ixx7 * t1257;
-        let t1273 = p.iyy7 * t1258;
-        let t1274 = p.izz7 * t1240;
-        let t1275 = fma(s_q8, t1240, c_q8 * t1258);
-        let t1276 = fma(-s_q8, t1258, c_q8 * t1240);
-        let t1277 = fma(dq8, t1276, fma(s_q8, t1242, c_q8 * t1260));
-        let t1278 = fma(-dq8, t1275, fma(-s_q8, t1260, c_q8 * t1242));
+        let t354 = t321 * t349;
+        let t355 = t322 * t350;
+        let t356 = t320 * t349;
+        let t357 = t322 * t352;
+        let t358 = t320 * t350;
+        let t359 = t321 * t352;
+        let t360 = t325 * t336;
+        let t361 = t324 * t337;
+        let t362 = t323 * t337;
+        let t363 = t325 * t335;
+        let t364 = t324 * t335;
+        let t365 = t323 * t336;
+        let t366 = t355 + fma(t320, t348, t354) - (t360 + t361);
+        let t367 = t357 + fma(t321, t351, t356) - (t362 + t363);
+        let t368 = fma(t322, t353, t358 + t359) + (t365 - t364);
+        let t369 = fma(p.m5, t323, fma(-t321, t337, t322 * t336));
+        let t370 = fma(-p.m5, t324, fma(t320, t337, t322 * t335));
+        let t371 = fma(p.m5, t325, -fma(t321, t335, t320 * t336));
+        let t372 = t321 * t350;
+        let t373 = t322 * t349;
+        let t374 = t372 - t373;
+        let t375 = t320 * t352;
+        let t376 = t373 - t375;
+        let t377 = t375 - t372;
+        let t378 = t323 * t335;
+        let t379 = t324 * t336;
+        let t380 = t325 * t337;
+        let t381 = T::lit(2.0) * (t378 + t379 - t380);
+        let t382 = fma(-t20, t75, t302);
         [
-            t1155, t1160, t1169, t1174, t1183, t1188, t1191, t1192, t1193, t1194, t1195, t1196,
-            t1197, t1198, t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1210, t1212,
-            t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222, t1223, t1224,
-            t1226, t1231, t1232, t1233, t1234, t1235, t1236, t1237, t1238, t1239, t1240, t1241,
-            t1242, t1248, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258, t1259,
-            t1260, t1265, t1266, t1267, t1268, t1269, t1270, t1271, t1272, t1273, t1274, t1275,
-            t1276, t1277, t1278,
+            t255, t256, t257, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277, t278,
+            t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t294,
+            t296, t297, t298, t299, t300, t301, t303, t304, t305, t306, t307, t308, t309, t310,
+            t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324,
+            t325, t326, t327, t328, t329, t330, t331, t335, t336, t337, t348, t349, t350, t351,
+            t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365,
+            t366, t367, t368, t369, t370, t371, t374, t376, t377, t378, t379, t380, t381, t382,
         ]
     };
-    let [t1363, t1371, t1376, t1385, t1390, t1399, t1401, t1402, t1403, t1404, t1405,
-    t1406] = {
-        let t1279 = t38 * t1240;
-        let t1280 = t38 * t1257;
-        let t1281 = fma(t38, t1242, t1266) - fma(t165, t1280, t197 * t1258);
-        let t1282 = t1267
-            + (fma(t166, t1279, t196 * t1240) + fma(t164, t1280, t197 * t1257));
-        let t1283 = fma(t165, t1279, t196 * t1258) + fma(t38, t1259, t1265);
-        let t1284 = fma(-s_q8, t1283, c_q8 * t1282);
-        let t1285 = fma(c_q8, t1283, s_q8 * t1282);
-        let t1286 = p.l8 * t1276;
-        let t1287 = p.l8 * t1257;
-        let t1288 = p.m8 * (fma(p.l8, t1278, t1281) - fma(t190, t1287, t206 * t1275));
-        let t1289 = p.m8 * (fma(t190, t1286, t205 * t1275) + fma(p.l8, t1259, t1285));
-        let t1290 = p.ixx8 * t1257;
-        let t1291 = p.iyy8 * t1275;
-        let t1292 = p.izz8 * t1276;
-        let t1293 = fma(s_q9, t1275, c_q9 * t1257);
-        let t1294 = fma(-s_q9, t1257, c_q9 * t1275);
-        let t1295 = fma(dq9, t1294, fma(s_q9, t1277, c_q9 * t1259));
-        let t1296 = fma(-dq9, t1293, fma(-s_q9, t1259, c_q9 * t1277));
-        let t1297 = t39 * t1276;
-        let t1298 = t39 * t1257;
-        let t1299 = fma(t39, t1278, t1281) - fma(t190, t1298, t223 * t1275);
-        let t1300 = t1284
-            + (fma(t191, t1297, t222 * t1276) + fma(t192, t1298, t223 * t1257));
-        let t1301 = fma(t190, t1297, t222 * t1275) + fma(t39, t1259, t1285);
-        let t1302 = fma(s_q9, t1300, c_q9 * t1299);
-        let t1303 = fma(-s_q9, t1299, c_q9 * t1300);
-        let t1304 = p.l9 * t1276;
-        let t1305 = p.l9 * t1293;
-        let t1306 = p.m9 * (fma(p.l9, t1278, t1302) - fma(t217, t1305, t232 * t1294));
-        let t1307 = p.m9 * (fma(t217, t1304, t231 * t1294) + fma(p.l9, t1295, t1301));
-        let t1308 = p.ixx9 * t1293;
-        let t1309 = p.iyy9 * t1294;
-        let t1310 = p.izz9 * t1276;
-        let t1311 = fma(s_q10, t1276, c_q10 * t1294);
-        let t1312 = fma(-s_q10, t1294, c_q10 * t1276);
-        let t1313 = fma(dq10, t1312, fma(s_q10, t1278, c_q10 * t1296));
-        let t1314 = fma(-dq10, t1311, fma(-s_q10, t1296, c_q10 * t1278));
-        let t1315 = t40 * t1276;
-        let t1316 = t40 * t1293;
-        let t1317 = fma(t40, t1278, t1302) - fma(t217, t1316, t249 * t1294);
-        let t1318 = t1303
-            + (fma(t218, t1315, t248 * t1276) + fma(t216, t1316, t249 * t1293));
-        let t1319 = fma(t217, t1315, t248 * t1294) + fma(t40, t1295, t1301);
-        let t1320 = fma(-s_q10, t1319, c_q10 * t1318);
-        let t1321 = fma(c_q10, t1319, s_q10 * t1318);
-        let t1322 = p.l10 * t1312;
-        let t1323 = p.l10 * t1293;
-        let t1324 = p.m10 * (fma(p.l10, t1314, t1317) - fma(t242, t1323, t258 * t1311));
-        let t1325 = p.m10 * (fma(t242, t1322, t257 * t1311) + fma(p.l10, t1295, t1321));
-        let t1326 = p.ixx10 * t1293;
-        let t1327 = p.iyy10 * t1311;
-        let t1328 = p.izz10 * t1312;
-        let t1329 = fma(s_q11, t1311, c_q11 * t1293);
-        let t1330 = fma(-s_q11, t1293, c_q11 * t1311);
-        let t1331 = fma(dq11, t1330, fma(s_q11, t1313, c_q11 * t1295));
-        let t1332 = fma(-dq11, t1329, fma(-s_q11, t1295, c_q11 * t1313));
-        let t1333 = t41 * t1312;
-        let t1334 = t41 * t1293;
-        let t1335 = fma(t41, t1314, t1317) - fma(t242, t1334, t275 * t1311);
-        let t1336 = t1320
-            + (fma(t243, t1333, t274 * t1312) + fma(t244, t1334, t275 * t1293));
-        let t1337 = fma(t242, t1333, t274 * t1311) + fma(t41, t1295, t1321);
-        let t1338 = fma(s_q11, t1336, c_q11 * t1335);
-        let t1339 = fma(-s_q11, t1335, c_q11 * t1336);
-        let t1340 = p.l11 * t1312;
-        let t1341 = p.l11 * t1329;
-        let t1342 = p.m11 * (fma(p.l11, t1314, t1338) - fma(t269, t1341, t284 * t1330));
-        let t1343 = p.m11 * (fma(t269, t1340, t283 * t1330) + fma(p.l11, t1331, t1337));
-        let t1344 = p.ixx11 * t1329;
-        let t1345 = p.iyy11 * t1330;
-        let t1346 = p.izz11 * t1312;
-        let t1347 = fma(s_q12, t1312, c_q12 * t1330);
-        let t1348 = fma(-s_q12, t1330, c_q12 * t1312);
-        let t1349 = fma(-dq12, t1347, fma(-s_q12, t1332, c_q12 * t1314));
-        let t1350 = t42 * t1312;
-        let t1351 = t42 * t1329;
-        let t1352 = t1339
-            + (fma(t270, t1350, t300 * t1312) + fma(t268, t1351, t301 * t1329));
-        let t1353 = fma(t269, t1350, t300 * t1330) + fma(t42, t1331, t1337);
-        let t1354 = p.l12 * t1348;
-        let t1355 = p.l12 * t1329;
-        let t1356 = p.m12
-            * (fma(p.l12, t1349, fma(t42, t1314, t1338) - fma(t269, t1351, t301 * t1330))
-                - fma(t294, t1355, t309 * t1347));
-        let t1357 = p.m12
-            * (fma(-s_q12, t1353, c_q12 * t1352)
-                + (fma(t295, t1354, t308 * t1348) + fma(t296, t1355, t309 * t1329)));
-        let t1358 = p.m12
-            * (fma(t294, t1354, t308 * t1347)
-                + fma(p.l12, t1331, fma(c_q12, t1353, s_q12 * t1352)));
-        let t1359 = p.ixx12 * t1329;
-        let t1360 = p.iyy12 * t1347;
-        let t1361 = p.izz12 * t1348;
-        let t1362 = fma(
-            p.iyy12,
-            fma(dq12, t1348, fma(s_q12, t1314, c_q12 * t1332)),
-            fma(t295, t1359, t315 * t1348) - fma(t296, t1361, t317 * t1329),
+    let [t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397,
+    t398, t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411,
+    t415, t416, t417, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438,
+    t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t454,
+    t456, t457, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469,
+    t470, t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483,
+    t484, t485, t486, t487, t488, t489, t490, t491, t493, t494, t495, t496, t497, t501,
+    t502, t503, t505, t506, t507, t508, t509, t510] = {
+        let t383 = fma(t22, t75, t303);
+        let t384 = fma(t24, t75, t304);
+        let t385 = fma(-t23, t383, t21 * t384);
+        let t386 = fma(t23, t382, t19 * t384);
+        let t387 = fma(t19, t383, t21 * t382);
+        let t388 = fma(-t21, t322, t23 * t321);
+        let t389 = fma(-t23, t320, t19 * t322);
+        let t390 = fma(-t19, t321, t21 * t320);
+        let t391 = fma(t322, t386, t321 * t387) - fma(t21, t325, t23 * t324);
+        let t392 = fma(-t320, t387, t322 * t385) + fma(-t23, t323, t19 * t325);
+        let t393 = fma(t19, t324, t21 * t323) - fma(t321, t385, t320 * t386);
+        let t394 = fma(-t21, t328, t23 * t327) + fma(-t322, t389, t321 * t390);
+        let t395 = fma(-t23, t326, t19 * t328) + fma(-t320, t390, t322 * t388);
+        let t396 = fma(-t19, t327, t21 * t326) + fma(-t321, t388, t320 * t389);
+        let t397 = fma(t328, t386, t327 * t387) + fma(-t21, t331, t23 * t330)
+            + (fma(-t322, t392, t321 * t393) - fma(t325, t389, t324 * t390));
+        let t398 = fma(-t326, t387, t328 * t385) + fma(-t23, t329, t19 * t331)
+            + (fma(-t320, t393, t322 * t391) + fma(-t323, t390, t325 * t388));
+        let t399 = fma(-t19, t330, t21 * t329) - fma(t327, t385, t326 * t386)
+            + (fma(-t321, t391, t320 * t392) + fma(t324, t388, t323 * t389));
+        let t400 = fma(dq6, t19, t320);
+        let t401 = fma(dq6, t21, t321);
+        let t402 = fma(dq6, t23, t322);
+        let t403 = fma(dq6, t385, t323);
+        let t404 = fma(dq6, t386, t324);
+        let t405 = fma(dq6, t387, t325);
+        let t406 = fma(dq6, t388, fma(t19, ddq6, t326));
+        let t407 = fma(dq6, t389, fma(t21, ddq6, t327));
+        let t408 = fma(dq6, t390, fma(t23, ddq6, t328));
+        let t409 = fma(dq6, t391, fma(ddq6, t385, t329));
+        let t410 = fma(dq6, t392, fma(-ddq6, t386, t330));
+        let t411 = fma(dq6, t393, fma(ddq6, t387, t331));
+        let t412 = fma(-t25, p.l6, t382);
+        let t413 = fma(t27, p.l6, t383);
+        let t414 = fma(t29, p.l6, t384);
+        let t415 = p.m6 * t412;
+        let t416 = p.m6 * t413;
+        let t417 = p.m6 * t414;
+        let t418 = t19 * p.ixx6;
+        let t419 = t25 * p.iyy6;
+        let t420 = t26 * p.izz6;
+        let t421 = t21 * p.ixx6;
+        let t422 = t27 * p.iyy6;
+        let t423 = t28 * p.izz6;
+        let t424 = t412 * t412;
+        let t425 = t413 * t413;
+        let t426 = t414 * t414;
+        let t427 = t426 + (t424 + t425);
+        let t428 = fma(p.m6, t427 - t424, fma(t26, t420, fma(t25, t419, t19 * t418)));
+        let t429 = fma(p.m6, t412 * t413, fma(-t28, t420, fma(t27, t419, t21 * t418)));
+        let t430 = fma(p.m6, t412 * t414, fma(t30, t420, fma(t29, t419, t23 * t418)));
+        let t431 = fma(p.m6, t427 - t425, fma(t28, t423, fma(t27, t422, t21 * t421)));
+        let t432 = fma(-p.m6, t413 * t414, fma(-t30, t423, fma(t29, t422, t23 * t421)));
+        let t433 = fma(
+            p.m6,
+            t427 - t426,
+            fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t1363 = fma(
-            p.l12, t1358,
-            fma(
-                p.ixx12, t1331,
-                fma(t294, t1361, t317 * t1347) - fma(t295, t1360, t316 * t1348),
-            ),
+        let t434 = t401 * t429;
+        let t435 = t402 * t430;
+        let t436 = t400 * t429;
+        let t437 = t402 * t432;
+        let t438 = t400 * t430;
+        let t439 = t401 * t432;
+        let t440 = t405 * t416;
+        let t441 = t404 * t417;
+        let t442 = t403 * t417;
+        let t443 = t405 * t415;
+        let t444 = t404 * t415;
+        let t445 = t403 * t416;
+        let t446 = t435 + fma(t400, t428, t434) - (t440 + t441);
+        let t447 = t437 + fma(t401, t431, t436) - (t442 + t443);
+        let t448 = fma(t402, t433, t438 + t439) + (t445 - t444);
+        let t449 = fma(p.m6, t403, fma(-t401, t417, t402 * t416));
+        let t450 = fma(-p.m6, t404, fma(t400, t417, t402 * t415));
+        let t451 = fma(p.m6, t405, -fma(t401, t415, t400 * t416));
+        let t452 = t401 * t430;
+        let t453 = t402 * t429;
+        let t454 = t452 - t453;
+        let t455 = t400 * t432;
+        let t456 = t453 - t455;
+        let t457 = t455 - t452;
+        let t458 = t403 * t415;
+        let t459 = t404 * t416;
+        let t460 = t405 * t417;
+        let t461 = T::lit(2.0) * (t458 + t459 - t460);
+        let t462 = fma(-t25, t76, t382);
+        let t463 = fma(t27, t76, t383);
+        let t464 = fma(t29, t76, t384);
+        let t465 = fma(t28, t464, t30 * t463);
+        let t466 = fma(t30, t462, t26 * t464);
+        let t467 = fma(-t28, t462, t26 * t463);
+        let t468 = fma(t28, t402, t30 * t401);
+        let t469 = fma(-t30, t400, t26 * t402);
+        let t470 = fma(t26, t401, t28 * t400);
+        let t471 = fma(t402, t466, t401 * t467) + fma(-t30, t404, t28 * t405);
+        let t472 = fma(-t30, t403, t26 * t405) - fma(t400, t467, t402 * t465);
+        let t473 = fma(-t400, t466, t401 * t465) + fma(-t28, t403, t26 * t404);
+        let t474 = fma(t28, t408, t30 * t407) - fma(t402, t469, t401 * t470);
+        let t475 = fma(-t30, t406, t26 * t408) + fma(t400, t470, t402 * t468);
+        let t476 = fma(-t401, t468, t400 * t469) - fma(t26, t407, t28 * t406);
+        let t477 = fma(t408, t466, t407 * t467) + fma(t28, t411, t30 * t410)
+            + (fma(-t402, t472, t401 * t473) + fma(-t405, t469, t404 * t470));
+        let t478 = fma(-t30, t409, t26 * t411) - fma(t406, t467, t408 * t465)
+            + (fma(-t400, t473, t402 * t471) + fma(t403, t470, t405 * t468));
+        let t479 = fma(-t406, t466, t407 * t465) - fma(t26, t410, t28 * t409)
+            + (fma(-t401, t471, t400 * t472) + fma(t404, t468, t403 * t469));
+        let t480 = fma(dq7, t26, t400);
+        let t481 = fma(-dq7, t28, t401);
+        let t482 = fma(dq7, t30, t402);
+        let t483 = fma(-dq7, t465, t403);
+        let t484 = fma(dq7, t466, t404);
+        let t485 = fma(dq7, t467, t405);
+        let t486 = fma(dq7, t468, fma(t26, ddq7, t406));
+        let t487 = fma(dq7, t469, fma(-t28, ddq7, t407));
+        let t488 = fma(-dq7, t470, fma(t30, ddq7, t408));
+        let t489 = fma(dq7, t471, fma(-ddq7, t465, t409));
+        let t490 = fma(dq7, t472, fma(-ddq7, t466, t410));
+        let t491 = fma(dq7, t473, fma(ddq7, t467, t411));
+        let t492 = fma(-t32, p.l7, t462);
+        let t493 = fma(t34, p.l7, t463);
+        let t494 = fma(t36, p.l7, t464);
+        let t495 = p.m7 * t492;
+        let t496 = p.m7 * t493;
+        let t497 = p.m7 * t494;
+        let t498 = t31 * p.ixx7;
+        let t499 = t32 * p.iyy7;
+        let t500 = t26 * p.izz7;
+        let t501 = t33 * p.ixx7;
+        let t502 = t34 * p.iyy7;
+        let t503 = t28 * p.izz7;
+        let t504 = t492 * t492;
+        let t505 = t493 * t493;
+        let t506 = t494 * t494;
+        let t507 = t506 + (t504 + t505);
+        let t508 = fma(p.m7, t507 - t504, fma(t26, t500, fma(t32, t499, t31 * t498)));
+        let t509 = fma(p.m7, t492 * t493, fma(-t28, t500, fma(t34, t499, t33 * t498)));
+        let t510 = fma(p.m7, t492 * t494, fma(t30, t500, fma(t36, t499, t35 * t498)));
+        [
+            t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
+            t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t415,
+            t416, t417, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439,
+            t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t454, t456,
+            t457, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470,
+            t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484,
+            t485, t486, t487, t488, t489, t490, t491, t493, t494, t495, t496, t497, t501, t502,
+            t503, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523,
+    t524, t525, t526, t527, t528, t529, t530, t531, t534, t536, t537, t538, t539, t540,
+    t541, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557,
+    t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571,
+    t575, t576, t577, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598,
+    t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t614,
+    t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
+    t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(p.m7, t507 - t505, fma(t28, t503, fma(t34, t502, t33 * t501)));
+        let t512 = fma(-p.m7, t493 * t494, fma(-t30, t503, fma(t36, t502, t35 * t501)));
+        let t513 = fma(
+            p.m7,
+            t507 - t506,
+            fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        let t1364 = fma(
-            p.l12, t1356,
-            fma(
-                p.izz12, t1349,
-                fma(t296, t1360, t316 * t1329) - fma(t294, t1359, t315 * t1347),
-            ),
+        let t514 = t481 * t509;
+        let t515 = t482 * t510;
+        let t516 = t480 * t509;
+        let t517 = t482 * t512;
+        let t518 = t480 * t510;
+        let t519 = t481 * t512;
+        let t520 = t485 * t496;
+        let t521 = t484 * t497;
+        let t522 = t483 * t497;
+        let t523 = t485 * t495;
+        let t524 = t484 * t495;
+        let t525 = t483 * t496;
+        let t526 = t515 + fma(t480, t508, t514) - (t520 + t521);
+        let t527 = t517 + fma(t481, t511, t516) - (t522 + t523);
+        let t528 = fma(t482, t513, t518 + t519) + (t525 - t524);
+        let t529 = fma(p.m7, t483, fma(-t481, t497, t482 * t496));
+        let t530 = fma(-p.m7, t484, fma(t480, t497, t482 * t495));
+        let t531 = fma(p.m7, t485, -fma(t481, t495, t480 * t496));
+        let t532 = t481 * t510;
+        let t533 = t482 * t509;
+        let t534 = t532 - t533;
+        let t535 = t480 * t512;
+        let t536 = t533 - t535;
+        let t537 = t535 - t532;
+        let t538 = t483 * t495;
+        let t539 = t484 * t496;
+        let t540 = t485 * t497;
+        let t541 = T::lit(2.0) * (t538 + t539 - t540);
+        let t542 = fma(-t32, t77, t462);
+        let t543 = fma(t34, t77, t463);
+        let t544 = fma(t36, t77, t464);
+        let t545 = fma(-t35, t543, t33 * t544);
+        let t546 = fma(t35, t542, t31 * t544);
+        let t547 = fma(t31, t543, t33 * t542);
+        let t548 = fma(-t33, t482, t35 * t481);
+        let t549 = fma(-t35, t480, t31 * t482);
+        let t550 = fma(-t31, t481, t33 * t480);
+        let t551 = fma(t482, t546, t481 * t547) - fma(t33, t485, t35 * t484);
+        let t552 = fma(-t480, t547, t482 * t545) + fma(-t35, t483, t31 * t485);
+        let t553 = fma(t31, t484, t33 * t483) - fma(t481, t545, t480 * t546);
+        let t554 = fma(-t33, t488, t35 * t487) + fma(-t482, t549, t481 * t550);
+        let t555 = fma(-t35, t486, t31 * t488) + fma(-t480, t550, t482 * t548);
+        let t556 = fma(-t31, t487, t33 * t486) + fma(-t481, t548, t480 * t549);
+        let t557 = fma(t488, t546, t487 * t547) + fma(-t33, t491, t35 * t490)
+            + (fma(-t482, t552, t481 * t553) - fma(t485, t549, t484 * t550));
+        let t558 = fma(-t486, t547, t488 * t545) + fma(-t35, t489, t31 * t491)
+            + (fma(-t480, t553, t482 * t551) + fma(-t483, t550, t485 * t548));
+        let t559 = fma(-t31, t490, t33 * t489) - fma(t487, t545, t486 * t546)
+            + (fma(-t481, t551, t480 * t552) + fma(t484, t548, t483 * t549));
+        let t560 = fma(dq8, t31, t480);
+        let t561 = fma(dq8, t33, t481);
+        let t562 = fma(dq8, t35, t482);
+        let t563 = fma(dq8, t545, t483);
+        let t564 = fma(dq8, t546, t484);
+        let t565 = fma(dq8, t547, t485);
+        let t566 = fma(dq8, t548, fma(t31, ddq8, t486));
+        let t567 = fma(dq8, t549, fma(t33, ddq8, t487));
+        let t568 = fma(dq8, t550, fma(t35, ddq8, t488));
+        let t569 = fma(dq8, t551, fma(ddq8, t545, t489));
+        let t570 = fma(dq8, t552, fma(-ddq8, t546, t490));
+        let t571 = fma(dq8, t553, fma(ddq8, t547, t491));
+        let t572 = fma(-t37, p.l8, t542);
+        let t573 = fma(t39, p.l8, t543);
+        let t574 = fma(t41, p.l8, t544);
+        let t575 = p.m8 * t572;
+        let t576 = p.m8 * t573;
+        let t577 = p.m8 * t574;
+        let t578 = t31 * p.ixx8;
+        let t579 = t37 * p.iyy8;
+        let t580 = t38 * p.izz8;
+        let t581 = t33 * p.ixx8;
+        let t582 = t39 * p.iyy8;
+        let t583 = t40 * p.izz8;
+        let t584 = t572 * t572;
+        let t585 = t573 * t573;
+        let t586 = t574 * t574;
+        let t587 = t586 + (t584 + t585);
+        let t588 = fma(p.m8, t587 - t584, fma(t38, t580, fma(t37, t579, t31 * t578)));
+        let t589 = fma(p.m8, t572 * t573, fma(-t40, t580, fma(t39, t579, t33 * t578)));
+        let t590 = fma(p.m8, t572 * t574, fma(t42, t580, fma(t41, t579, t35 * t578)));
+        let t591 = fma(p.m8, t587 - t585, fma(t40, t583, fma(t39, t582, t33 * t581)));
+        let t592 = fma(-p.m8, t573 * t574, fma(-t42, t583, fma(t41, t582, t35 * t581)));
+        let t593 = fma(
+            p.m8,
+            t587 - t586,
+            fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        let t1365 = fma(-c_q12, t1358, s_q12 * t1357);
-        let t1366 = t1342 + t1356;
-        let t1367 = fma(
-            p.m11,
-            t1339 + (fma(t270, t1340, t283 * t1312) + fma(t268, t1341, t284 * t1329)),
-            fma(s_q12, t1358, c_q12 * t1357),
+        let t594 = t561 * t589;
+        let t595 = t562 * t590;
+        let t596 = t560 * t589;
+        let t597 = t562 * t592;
+        let t598 = t560 * t590;
+        let t599 = t561 * t592;
+        let t600 = t565 * t576;
+        let t601 = t564 * t577;
+        let t602 = t563 * t577;
+        let t603 = t565 * t575;
+        let t604 = t564 * t575;
+        let t605 = t563 * t576;
+        let t606 = t595 + fma(t560, t588, t594) - (t600 + t601);
+        let t607 = t597 + fma(t561, t591, t596) - (t602 + t603);
+        let t608 = fma(t562, t593, t598 + t599) + (t605 - t604);
+        let t609 = fma(p.m8, t563, fma(-t561, t577, t562 * t576));
+        let t610 = fma(-p.m8, t564, fma(t560, t577, t562 * t575));
+        let t611 = fma(p.m8, t565, -fma(t561, t575, t560 * t576));
+        let t612 = t561 * t590;
+        let t613 = t562 * t589;
+        let t614 = t612 - t613;
+        let t615 = t560 * t592;
+        let t616 = t613 - t615;
+        let t617 = t615 - t612;
+        let t618 = t563 * t575;
+        let t619 = t564 * t576;
+        let t620 = t565 * t577;
+        let t621 = T::lit(2.0) * (t618 + t619 - t620);
+        let t622 = fma(-t37, t78, t542);
+        let t623 = fma(t39, t78, t543);
+        let t624 = fma(t41, t78, t544);
+        let t625 = fma(t40, t624, t42 * t623);
+        let t626 = fma(t42, t622, t38 * t624);
+        let t627 = fma(-t40, t622, t38 * t623);
+        let t628 = fma(t40, t562, t42 * t561);
+        let t629 = fma(-t42, t560, t38 * t562);
+        let t630 = fma(t38, t561, t40 * t560);
+        let t631 = fma(t562, t626, t561 * t627) + fma(-t42, t564, t40 * t565);
+        let t632 = fma(-t42, t563, t38 * t565) - fma(t560, t627, t562 * t625);
+        let t633 = fma(-t560, t626, t561 * t625) + fma(-t40, t563, t38 * t564);
+        let t634 = fma(t40, t568, t42 * t567) - fma(t562, t629, t561 * t630);
+        let t635 = fma(-t42, t566, t38 * t568) + fma(t560, t630, t562 * t628);
+        let t636 = fma(-t561, t628, t560 * t629) - fma(t38, t567, t40 * t566);
+        let t637 = fma(t568, t626, t567 * t627) + fma(t40, t571, t42 * t570)
+            + (fma(-t562, t632, t561 * t633) + fma(-t565, t629, t564 * t630));
+        let t638 = fma(-t42, t569, t38 * t571) - fma(t566, t627, t568 * t625)
+            + (fma(-t560, t633, t562 * t631) + fma(t563, t630, t565 * t628));
+        [
+            t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524,
+            t525, t526, t527, t528, t529, t530, t531, t534, t536, t537, t538, t539, t540, t541,
+            t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
+            t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t575,
+            t576, t577, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598, t599,
+            t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t614, t616,
+            t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
+            t631, t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
+    t655, t656, t657, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678,
+    t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t694,
+    t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709,
+    t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723,
+    t724, t725, t726, t727, t728, t729, t730, t731, t735, t736, t737, t748, t749, t750,
+    t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
+    t765, t766] = {
+        let t639 = fma(-t566, t626, t567 * t625) - fma(t38, t570, t40 * t569)
+            + (fma(-t561, t631, t560 * t632) + fma(t564, t628, t563 * t629));
+        let t640 = fma(dq9, t38, t560);
+        let t641 = fma(-dq9, t40, t561);
+        let t642 = fma(dq9, t42, t562);
+        let t643 = fma(-dq9, t625, t563);
+        let t644 = fma(dq9, t626, t564);
+        let t645 = fma(dq9, t627, t565);
+        let t646 = fma(dq9, t628, fma(t38, ddq9, t566));
+        let t647 = fma(dq9, t629, fma(-t40, ddq9, t567));
+        let t648 = fma(-dq9, t630, fma(t42, ddq9, t568));
+        let t649 = fma(dq9, t631, fma(-ddq9, t625, t569));
+        let t650 = fma(dq9, t632, fma(-ddq9, t626, t570));
+        let t651 = fma(dq9, t633, fma(ddq9, t627, t571));
+        let t652 = fma(-t44, p.l9, t622);
+        let t653 = fma(t46, p.l9, t623);
+        let t654 = fma(t48, p.l9, t624);
+        let t655 = p.m9 * t652;
+        let t656 = p.m9 * t653;
+        let t657 = p.m9 * t654;
+        let t658 = t43 * p.ixx9;
+        let t659 = t44 * p.iyy9;
+        let t660 = t38 * p.izz9;
+        let t661 = t45 * p.ixx9;
+        let t662 = t46 * p.iyy9;
+        let t663 = t40 * p.izz9;
+        let t664 = t652 * t652;
+        let t665 = t653 * t653;
+        let t666 = t654 * t654;
+        let t667 = t666 + (t664 + t665);
+        let t668 = fma(p.m9, t667 - t664, fma(t38, t660, fma(t44, t659, t43 * t658)));
+        let t669 = fma(p.m9, t652 * t653, fma(-t40, t660, fma(t46, t659, t45 * t658)));
+        let t670 = fma(p.m9, t652 * t654, fma(t42, t660, fma(t48, t659, t47 * t658)));
+        let t671 = fma(p.m9, t667 - t665, fma(t40, t663, fma(t46, t662, t45 * t661)));
+        let t672 = fma(-p.m9, t653 * t654, fma(-t42, t663, fma(t48, t662, t47 * t661)));
+        let t673 = fma(
+            p.m9,
+            t667 - t666,
+            fma(t42, t42 * p.izz9, fma(t48, t48 * p.iyy9, t47 * (t47 * p.ixx9))),
         );
-        let t1368 = t1365 - t1343;
-        let t1369 = fma(
-            p.l11, t1343,
-            fma(
-                p.ixx11, t1331,
-                fma(t269, t1346, t291 * t1330) - fma(t270, t1345, t290 * t1312),
-            ),
-        ) + fma(-t42, t1365, t1363);
-        let t1370 = fma(
-            p.iyy11, t1332,
-            fma(t270, t1344, t289 * t1312) - fma(t268, t1346, t291 * t1329),
-        ) + fma(-s_q12, t1364, c_q12 * t1362);
-        let t1371 = fma(
-            p.l11, t1342,
-            fma(
-                p.izz11, t1314,
-                fma(t268, t1345, t290 * t1329) - fma(t269, t1344, t289 * t1330),
-            ),
-        ) + fma(t42, t1356, fma(c_q12, t1364, s_q12 * t1362));
-        let t1372 = fma(-s_q11, t1367, c_q11 * t1366);
-        let t1373 = t1324 + t1372;
-        let t1374 = fma(
+        let t674 = t641 * t669;
+        let t675 = t642 * t670;
+        let t676 = t640 * t669;
+        let t677 = t642 * t672;
+        let t678 = t640 * t670;
+        let t679 = t641 * t672;
+        let t680 = t645 * t656;
+        let t681 = t644 * t657;
+        let t682 = t643 * t657;
+        let t683 = t645 * t655;
+        let t684 = t644 * t655;
+        let t685 = t643 * t656;
+        let t686 = t675 + fma(t640, t668, t674) - (t680 + t681);
+        let t687 = t677 + fma(t641, t671, t676) - (t682 + t683);
+        let t688 = fma(t642, t673, t678 + t679) + (t685 - t684);
+        let t689 = fma(p.m9, t643, fma(-t641, t657, t642 * t656));
+        let t690 = fma(-p.m9, t644, fma(t640, t657, t642 * t655));
+        let t691 = fma(p.m9, t645, -fma(t641, t655, t640 * t656));
+        let t692 = t641 * t670;
+        let t693 = t642 * t669;
+        let t694 = t692 - t693;
+        let t695 = t640 * t672;
+        let t696 = t693 - t695;
+        let t697 = t695 - t692;
+        let t698 = t643 * t655;
+        let t699 = t644 * t656;
+        let t700 = t645 * t657;
+        let t701 = T::lit(2.0) * (t698 + t699 - t700);
+        let t702 = fma(-t44, t79, t622);
+        let t703 = fma(t46, t79, t623);
+        let t704 = fma(t48, t79, t624);
+        let t705 = fma(-t47, t703, t45 * t704);
+        let t706 = fma(t47, t702, t43 * t704);
+        let t707 = fma(t43, t703, t45 * t702);
+        let t708 = fma(-t45, t642, t47 * t641);
+        let t709 = fma(-t47, t640, t43 * t642);
+        let t710 = fma(-t43, t641, t45 * t640);
+        let t711 = fma(t642, t706, t641 * t707) - fma(t45, t645, t47 * t644);
+        let t712 = fma(-t640, t707, t642 * t705) + fma(-t47, t643, t43 * t645);
+        let t713 = fma(t43, t644, t45 * t643) - fma(t641, t705, t640 * t706);
+        let t714 = fma(-t45, t648, t47 * t647) + fma(-t642, t709, t641 * t710);
+        let t715 = fma(-t47, t646, t43 * t648) + fma(-t640, t710, t642 * t708);
+        let t716 = fma(-t43, t647, t45 * t646) + fma(-t641, t708, t640 * t709);
+        let t717 = fma(t648, t706, t647 * t707) + fma(-t45, t651, t47 * t650)
+            + (fma(-t642, t712, t641 * t713) - fma(t645, t709, t644 * t710));
+        let t718 = fma(-t646, t707, t648 * t705) + fma(-t47, t649, t43 * t651)
+            + (fma(-t640, t713, t642 * t711) + fma(-t643, t710, t645 * t708));
+        let t719 = fma(-t43, t650, t45 * t649) - fma(t647, t705, t646 * t706)
+            + (fma(-t641, t711, t640 * t712) + fma(t644, t708, t643 * t709));
+        let t720 = fma(dq10, t43, t640);
+        let t721 = fma(dq10, t45, t641);
+        let t722 = fma(dq10, t47, t642);
+        let t723 = fma(dq10, t705, t643);
+        let t724 = fma(dq10, t706, t644);
+        let t725 = fma(dq10, t707, t645);
+        let t726 = fma(dq10, t708, fma(t43, ddq10, t646));
+        let t727 = fma(dq10, t709, fma(t45, ddq10, t647));
+        let t728 = fma(dq10, t710, fma(t47, ddq10, t648));
+        let t729 = fma(dq10, t711, fma(ddq10, t705, t649));
+        let t730 = fma(dq10, t712, fma(-ddq10, t706, t650));
+        let t731 = fma(dq10, t713, fma(ddq10, t707, t651));
+        let t732 = fma(-t49, p.l10, t702);
+        let t733 = fma(t51, p.l10, t703);
+        let t734 = fma(t53, p.l10, t704);
+        let t735 = p.m10 * t732;
+        let t736 = p.m10 * t733;
+        let t737 = p.m10 * t734;
+        let t738 = t43 * p.ixx10;
+        let t739 = t49 * p.iyy10;
+        let t740 = t50 * p.izz10;
+        let t741 = t45 * p.ixx10;
+        let t742 = t51 * p.iyy10;
+        let t743 = t52 * p.izz10;
+        let t744 = t732 * t732;
+        let t745 = t733 * t733;
+        let t746 = t734 * t734;
+        let t747 = t746 + (t744 + t745);
+        let t748 = fma(p.m10, t747 - t744, fma(t50, t740, fma(t49, t739, t43 * t738)));
+        let t749 = fma(p.m10, t732 * t733, fma(-t52, t740, fma(t51, t739, t45 * t738)));
+        let t750 = fma(p.m10, t732 * t734, fma(t54, t740, fma(t53, t739, t47 * t738)));
+        let t751 = fma(p.m10, t747 - t745, fma(t52, t743, fma(t51, t742, t45 * t741)));
+        let t752 = fma(-p.m10, t733 * t734, fma(-t54, t743, fma(t53, t742, t47 * t741)));
+        let t753 = fma(
             p.m10,
-            t1320 + (fma(t243, t1322, t257 * t1312) + fma(t244, t1323, t258 * t1293)),
-            fma(c_q11, t1367, s_q11 * t1366),
+            t747 - t746,
+            fma(t54, t54 * p.izz10, fma(t53, t53 * p.iyy10, t47 * (t47 * p.ixx10))),
         );
-        let t1375 = t1368 - t1325;
-        let t1376 = fma(
-            p.l10, t1325,
-            fma(
-                p.ixx10, t1295,
-                fma(t242, t1328, t265 * t1311) - fma(t243, t1327, t264 * t1312),
-            ),
-        ) + fma(-t41, t1368, fma(-s_q11, t1370, c_q11 * t1369));
-        let t1377 = fma(
-            p.iyy10, t1313,
-            fma(t243, t1326, t263 * t1312) - fma(t244, t1328, t265 * t1293),
-        ) + fma(c_q11, t1370, s_q11 * t1369);
-        let t1378 = fma(
-            p.l10, t1324,
-            fma(
-                p.izz10, t1314,
-                fma(t244, t1327, t264 * t1293) - fma(t242, t1326, t263 * t1311),
-            ),
-        ) + fma(t41, t1372, t1371);
-        let t1379 = fma(c_q10, t1375, s_q10 * t1374);
-        let t1380 = t1306 + t1373;
+        let t754 = t721 * t749;
+        let t755 = t722 * t750;
+        let t756 = t720 * t749;
+        let t757 = t722 * t752;
+        let t758 = t720 * t750;
+        let t759 = t721 * t752;
+        let t760 = t725 * t736;
+        let t761 = t724 * t737;
+        let t762 = t723 * t737;
+        let t763 = t725 * t735;
+        let t764 = t724 * t735;
+        let t765 = t723 * t736;
+        let t766 = t755 + fma(t720, t748, t754) - (t760 + t761);
+        [
+            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t655,
+            t656, t657, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679,
+            t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t694, t696,
+            t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710,
+            t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723, t724,
+            t725, t726, t727, t728, t729, t730, t731, t735, t736, t737, t748, t749, t750, t751,
+            t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765,
+            t766,
+        ]
+    };
+    let [t767, t768, t769, t770, t771, t774, t776, t777, t778, t779, t780, t781, t785,
+    t786, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
+    t800, t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t815, t816,
+    t817, t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840,
+    t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t854, t856, t857,
+    t858, t859, t860, t861, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874,
+    t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
+    t889, t890, t891, t892, t893, t894] = {
+        let t767 = t757 + fma(t721, t751, t756) - (t762 + t763);
+        let t768 = fma(t722, t753, t758 + t759) + (t765 - t764);
+        let t769 = fma(p.m10, t723, fma(-t721, t737, t722 * t736));
+        let t770 = fma(-p.m10, t724, fma(t720, t737, t722 * t735));
+        let t771 = fma(p.m10, t725, -fma(t721, t735, t720 * t736));
+        let t772 = t721 * t750;
+        let t773 = t722 * t749;
+        let t774 = t772 - t773;
+        let t775 = t720 * t752;
+        let t776 = t773 - t775;
+        let t777 = t775 - t772;
+        let t778 = t723 * t735;
+        let t779 = t724 * t736;
+        let t780 = t725 * t737;
+        let t781 = T::lit(2.0) * (t778 + t779 - t780);
+        let t782 = fma(-t49, t80, t702);
+        let t783 = fma(t51, t80, t703);
+        let t784 = fma(t53, t80, t704);
+        let t785 = fma(t52, t784, t54 * t783);
+        let t786 = fma(t54, t782, t50 * t784);
+        let t787 = fma(-t52, t782, t50 * t783);
+        let t788 = fma(t52, t722, t54 * t721);
+        let t789 = fma(-t54, t720, t50 * t722);
+        let t790 = fma(t50, t721, t52 * t720);
+        let t791 = fma(t722, t786, t721 * t787) + fma(-t54, t724, t52 * t725);
+        let t792 = fma(-t54, t723, t50 * t725) - fma(t720, t787, t722 * t785);
+        let t793 = fma(-t720, t786, t721 * t785) + fma(-t52, t723, t50 * t724);
+        let t794 = fma(t52, t728, t54 * t727) - fma(t722, t789, t721 * t790);
+        let t795 = fma(-t54, t726, t50 * t728) + fma(t720, t790, t722 * t788);
+        let t796 = fma(-t721, t788, t720 * t789) - fma(t50, t727, t52 * t726);
+        let t797 = fma(t728, t786, t727 * t787) + fma(t52, t731, t54 * t730)
+            + (fma(-t722, t792, t721 * t793) + fma(-t725, t789, t724 * t790));
+        let t798 = fma(-t54, t729, t50 * t731) - fma(t726, t787, t728 * t785)
+            + (fma(-t720, t793, t722 * t791) + fma(t723, t790, t725 * t788));
+        let t799 = fma(-t726, t786, t727 * t785) - fma(t50, t730, t52 * t729)
+            + (fma(-t721, t791, t720 * t792) + fma(t724, t788, t723 * t789));
+        let t800 = fma(dq11, t50, t720);
+        let t801 = fma(-dq11, t52, t721);
+        let t802 = fma(dq11, t54, t722);
+        let t803 = fma(-dq11, t785, t723);
+        let t804 = fma(dq11, t786, t724);
+        let t805 = fma(dq11, t787, t725);
+        let t806 = fma(dq11, t788, fma(t50, ddq11, t726));
+        let t807 = fma(dq11, t789, fma(-t52, ddq11, t727));
+        let t808 = fma(-dq11, t790, fma(t54, ddq11, t728));
+        let t809 = fma(dq11, t791, fma(-ddq11, t785, t729));
+        let t810 = fma(dq11, t792, fma(-ddq11, t786, t730));
+        let t811 = fma(dq11, t793, fma(ddq11, t787, t731));
+        let t812 = fma(-t56, p.l11, t782);
+        let t813 = fma(t58, p.l11, t783);
+        let t814 = fma(t60, p.l11, t784);
+        let t815 = p.m11 * t812;
+        let t816 = p.m11 * t813;
+        let t817 = p.m11 * t814;
+        let t818 = t55 * p.ixx11;
+        let t819 = t56 * p.iyy11;
+        let t820 = t50 * p.izz11;
+        let t821 = t57 * p.ixx11;
+        let t822 = t58 * p.iyy11;
+        let t823 = t52 * p.izz11;
+        let t824 = t812 * t812;
+        let t825 = t813 * t813;
+        let t826 = t814 * t814;
+        let t827 = t826 + (t824 + t825);
+        let t828 = fma(p.m11, t827 - t824, fma(t50, t820, fma(t56, t819, t55 * t818)));
+        let t829 = fma(p.m11, t812 * t813, fma(-t52, t820, fma(t58, t819, t57 * t818)));
+        let t830 = fma(p.m11, t812 * t814, fma(t54, t820, fma(t60, t819, t59 * t818)));
+        let t831 = fma(p.m11, t827 - t825, fma(t52, t823, fma(t58, t822, t57 * t821)));
+        let t832 = fma(-p.m11, t813 * t814, fma(-t54, t823, fma(t60, t822, t59 * t821)));
+        let t833 = fma(
+            p.m11,
+            t827 - t826,
+            fma(t54, t54 * p.izz11, fma(t60, t60 * p.iyy11, t59 * (t59 * p.ixx11))),
+        );
+        let t834 = t801 * t829;
+        let t835 = t802 * t830;
+        let t836 = t800 * t829;
+        let t837 = t802 * t832;
+        let t838 = t800 * t830;
+        let t839 = t801 * t832;
+        let t840 = t805 * t816;
+        let t841 = t804 * t817;
+        let t842 = t803 * t817;
+        let t843 = t805 * t815;
+        let t844 = t804 * t815;
+        let t845 = t803 * t816;
+        let t846 = t835 + fma(t800, t828, t834) - (t840 + t841);
+        let t847 = t837 + fma(t801, t831, t836) - (t842 + t843);
+        let t848 = fma(t802, t833, t838 + t839) + (t845 - t844);
+        let t849 = fma(p.m11, t803, fma(-t801, t817, t802 * t816));
+        let t850 = fma(-p.m11, t804, fma(t800, t817, t802 * t815));
+        let t851 = fma(p.m11, t805, -fma(t801, t815, t800 * t816));
+        let t852 = t801 * t830;
+        let t853 = t802 * t829;
+        let t854 = t852 - t853;
+        let t855 = t800 * t832;
+        let t856 = t853 - t855;
+        let t857 = t855 - t852;
+        let t858 = t803 * t815;
+        let t859 = t804 * t816;
+        let t860 = t805 * t817;
+        let t861 = T::lit(2.0) * (t858 + t859 - t860);
+        let t862 = fma(-t56, t81, t782);
+        let t863 = fma(t58, t81, t783);
+        let t864 = fma(t60, t81, t784);
+        let t865 = fma(-t59, t863, t57 * t864);
+        let t866 = fma(t59, t862, t55 * t864);
+        let t867 = fma(t55, t863, t57 * t862);
+        let t868 = fma(-t57, t802, t59 * t801);
+        let t869 = fma(-t59, t800, t55 * t802);
+        let t870 = fma(-t55, t801, t57 * t800);
+        let t871 = fma(t802, t866, t801 * t867) - fma(t57, t805, t59 * t804);
+        let t872 = fma(-t800, t867, t802 * t865) + fma(-t59, t803, t55 * t805);
+        let t873 = fma(t55, t804, t57 * t803) - fma(t801, t865, t800 * t866);
+        let t874 = fma(-t57, t808, t59 * t807) + fma(-t802, t869, t801 * t870);
+        let t875 = fma(-t59, t806, t55 * t808) + fma(-t800, t870, t802 * t868);
+        let t876 = fma(-t55, t807, t57 * t806) + fma(-t801, t868, t800 * t869);
+        let t877 = fma(t808, t866, t807 * t867) + fma(-t57, t811, t59 * t810)
+            + (fma(-t802, t872, t801 * t873) - fma(t805, t869, t804 * t870));
+        let t878 = fma(-t806, t867, t808 * t865) + fma(-t59, t809, t55 * t811)
+            + (fma(-t800, t873, t802 * t871) + fma(-t803, t870, t805 * t868));
+        let t879 = fma(-t55, t810, t57 * t809) - fma(t807, t865, t806 * t866)
+            + (fma(-t801, t871, t800 * t872) + fma(t804, t868, t803 * t869));
+        let t880 = fma(dq12, t55, t800);
+        let t881 = fma(dq12, t57, t801);
+        let t882 = fma(dq12, t59, t802);
+        let t883 = fma(dq12, t865, t803);
+        let t884 = fma(dq12, t866, t804);
+        let t885 = fma(dq12, t867, t805);
+        let t886 = fma(dq12, t868, fma(t55, ddq12, t806));
+        let t887 = fma(dq12, t869, fma(t57, ddq12, t807));
+        let t888 = fma(dq12, t870, fma(t59, ddq12, t808));
+        let t889 = fma(dq12, t871, fma(ddq12, t865, t809));
+        let t890 = fma(dq12, t872, fma(-ddq12, t866, t810));
+        let t891 = fma(dq12, t873, fma(ddq12, t867, t811));
+        let t892 = fma(-t61, p.l12, t862);
+        let t893 = fma(t63, p.l12, t863);
+        let t894 = fma(t65, p.l12, t864);
+        [
+            t767, t768, t769, t770, t771, t774, t776, t777, t778, t779, t780, t781, t785, t786,
+            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
+            t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t815, t816, t817,
+            t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840, t841,
+            t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t854, t856, t857, t858,
+            t859, t860, t861, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874, t875,
+            t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888, t889,
+            t890, t891, t892, t893, t894,
+        ]
+    };
+    let [t895, t896, t897, t908, t909, t910, t911, t912, t913, t926, t927, t928, t929,
+    t930, t931, t932, t933, t934, t935, t936, t937, t948, t949, t950, t951, t952, t953,
+    t954, t955, t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967,
+    t968, t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981,
+    t982, t983, t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995,
+    t996, t997, t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007,
+    t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019,
+    t1020, t1021, t1022] = {
+        let t895 = p.m12 * t892;
+        let t896 = p.m12 * t893;
+        let t897 = p.m12 * t894;
+        let t898 = t55 * p.ixx12;
+        let t899 = t61 * p.iyy12;
+        let t900 = t62 * p.izz12;
+        let t901 = t57 * p.ixx12;
+        let t902 = t63 * p.iyy12;
+        let t903 = t64 * p.izz12;
+        let t904 = t892 * t892;
+        let t905 = t893 * t893;
+        let t906 = t894 * t894;
+        let t907 = t906 + (t904 + t905);
+        let t908 = fma(p.m12, t907 - t904, fma(t62, t900, fma(t61, t899, t55 * t898)));
+        let t909 = fma(p.m12, t892 * t893, fma(-t64, t900, fma(t63, t899, t57 * t898)));
+        let t910 = fma(p.m12, t892 * t894, fma(t66, t900, fma(t65, t899, t59 * t898)));
+        let t911 = fma(p.m12, t907 - t905, fma(t64, t903, fma(t63, t902, t57 * t901)));
+        let t912 = fma(-p.m12, t893 * t894, fma(-t66, t903, fma(t65, t902, t59 * t901)));
+        let t913 = fma(
+            p.m12,
+            t907 - t906,
+            fma(t66, t66 * p.izz12, fma(t65, t65 * p.iyy12, t59 * (t59 * p.ixx12))),
+        );
+        let t914 = t881 * t909;
+        let t915 = t882 * t910;
+        let t916 = t880 * t909;
+        let t917 = t882 * t912;
+        let t918 = t880 * t910;
+        let t919 = t881 * t912;
+        let t920 = t885 * t896;
+        let t921 = t884 * t897;
+        let t922 = t883 * t897;
+        let t923 = t885 * t895;
+        let t924 = t884 * t895;
+        let t925 = t883 * t896;
+        let t926 = t915 + fma(t880, t908, t914) - (t920 + t921);
+        let t927 = t917 + fma(t881, t911, t916) - (t922 + t923);
+        let t928 = fma(t882, t913, t918 + t919) + (t925 - t924);
+        let t929 = fma(p.m12, t883, fma(-t881, t897, t882 * t896));
+        let t930 = fma(-p.m12, t884, fma(t880, t897, t882 * t895));
+        let t931 = fma(p.m12, t885, -fma(t881, t895, t880 * t896));
+        let t932 = fma(t888, t910, fma(t887, t909, t886 * t908))
+            + fma(-t891, t896, t890 * t897)
+            + (fma(-t882, t927, t881 * t928) - fma(t885, t930, t884 * t931));
+        let t933 = fma(t888, t912, fma(t887, t911, t886 * t909))
+            - fma(t891, t895, t889 * t897)
+            + (fma(-t880, t928, t882 * t926) + fma(-t883, t931, t885 * t929));
+        let t934 = fma(t888, t913, fma(t887, t912, t886 * t910))
+            + fma(t889, t896, t890 * t895)
+            + (fma(-t881, t926, t880 * t927) + fma(t884, t929, t883 * t930));
+        let t935 = fma(p.m12, t889, fma(-t887, t897, t888 * t896))
+            + fma(-t882, t930, t881 * t931);
+        let t936 = fma(p.m12, t890, fma(t886, t897, t888 * t895))
+            + fma(-t880, t931, t882 * t929);
+        let t937 = fma(p.m12, t891, -fma(t887, t895, t886 * t896))
+            + fma(-t881, t929, t880 * t930);
+        let t938 = t881 * t910;
+        let t939 = t882 * t909;
+        let t940 = t938 - t939;
+        let t941 = t880 * t912;
+        let t942 = t939 - t941;
+        let t943 = t941 - t938;
+        let t944 = t883 * t895;
+        let t945 = t884 * t896;
+        let t946 = t885 * t897;
+        let t947 = T::lit(2.0) * (t944 + t945 - t946);
+        let t948 = t947 + (t940 + t940 - (t944 + t944));
+        let t949 = fma(t882, t908, -t918) + fma(-t882, t911, t919) + (t924 + t925);
+        let t950 = fma(-t881, t908, t916) + fma(t881, t913, -t917) - (t923 - t922);
+        let t951 = t947 + (t942 + t942 - (t945 + t945));
+        let t952 = fma(t880, t911, -t914) + fma(-t880, t913, t915) - (t921 - t920);
+        let t953 = t947 + (t943 + t943 + (t946 + t946));
+        let t954 = t861 + (t854 + t854 - (t858 + t858)) + t948;
+        let t955 = fma(t802, t828, -t838) + fma(-t802, t831, t839) + (t844 + t845)
+            + t949;
+        let t956 = fma(-t801, t828, t836) + fma(t801, t833, -t837) - (t843 - t842)
+            + t950;
+        let t957 = t861 + (t856 + t856 - (t859 + t859)) + t951;
+        let t958 = fma(t800, t831, -t834) + fma(-t800, t833, t835) - (t841 - t840)
+            + t952;
+        let t959 = t861 + (t857 + t857 + (t860 + t860)) + t953;
+        let t960 = t828 + t908;
+        let t961 = t829 + t909;
+        let t962 = t830 + t910;
+        let t963 = t831 + t911;
+        let t964 = t832 + t912;
+        let t965 = t833 + t913;
+        let t966 = t815 + t895;
+        let t967 = t816 + t896;
+        let t968 = t817 + t897;
+        let t969 = fma(t808, t830, fma(t807, t829, t806 * t828))
+            + fma(-t811, t816, t810 * t817)
+            + (fma(-t802, t847, t801 * t848) - fma(t805, t850, t804 * t851)) + t932;
+        let t970 = fma(t808, t832, fma(t807, t831, t806 * t829))
+            - fma(t811, t815, t809 * t817)
+            + (fma(-t800, t848, t802 * t846) + fma(-t803, t851, t805 * t849)) + t933;
+        let t971 = fma(t808, t833, fma(t807, t832, t806 * t830))
+            + fma(t809, t816, t810 * t815)
+            + (fma(-t801, t846, t800 * t847) + fma(t804, t849, t803 * t850)) + t934;
+        let t972 = fma(p.m11, t809, fma(-t807, t817, t808 * t816))
+            + fma(-t802, t850, t801 * t851) + t935;
+        let t973 = fma(p.m11, t810, fma(t806, t817, t808 * t815))
+            + fma(-t800, t851, t802 * t849) + t936;
+        let t974 = fma(p.m11, t811, -fma(t807, t815, t806 * t816))
+            + fma(-t801, t849, t800 * t850) + t937;
+        let t975 = t846 + t926;
+        let t976 = t847 + t927;
+        let t977 = t848 + t928;
+        let t978 = t849 + t929;
+        let t979 = t850 + t930;
+        let t980 = t851 + t931;
+        let t981 = t781 + (t774 + t774 - (t778 + t778)) + t954;
+        let t982 = fma(t722, t748, -t758) + fma(-t722, t751, t759) + (t764 + t765)
+            + t955;
+        let t983 = fma(-t721, t748, t756) + fma(t721, t753, -t757) - (t763 - t762)
+            + t956;
+        let t984 = t781 + (t776 + t776 - (t779 + t779)) + t957;
+        let t985 = fma(t720, t751, -t754) + fma(-t720, t753, t755) - (t761 - t760)
+            + t958;
+        let t986 = t781 + (t777 + t777 + (t780 + t780)) + t959;
+        let t987 = t748 + t960;
+        let t988 = t749 + t961;
+        let t989 = t750 + t962;
+        let t990 = t751 + t963;
+        let t991 = t752 + t964;
+        let t992 = t753 + t965;
+        let t993 = t735 + t966;
+        let t994 = t736 + t967;
+        let t995 = t737 + t968;
+        let t996 = fma(t728, t750, fma(t727, t749, t726 * t748))
+            + fma(-t731, t736, t730 * t737)
+            + (fma(-t722, t767, t721 * t768) - fma(t725, t770, t724 * t771)) + t969;
+        let t997 = fma(t728, t752, fma(t727, t751, t726 * t749))
+            - fma(t731, t735, t729 * t737)
+            + (fma(-t720, t768, t722 * t766) + fma(-t723, t771, t725 * t769)) + t970;
+        let t998 = fma(t728, t753, fma(t727, t752, t726 * t750))
+            + fma(t729, t736, t730 * t735)
+            + (fma(-t721, t766, t720 * t767) + fma(t724, t769, t723 * t770)) + t971;
+        let t999 = fma(p.m10, t729, fma(-t727, t737, t728 * t736))
+            + fma(-t722, t770, t721 * t771) + t972;
+        let t1000 = fma(p.m10, t730, fma(t726, t737, t728 * t735))
+            + fma(-t720, t771, t722 * t769) + t973;
+        let t1001 = fma(p.m10, t731, -fma(t727, t735, t726 * t736))
+            + fma(-t721, t769, t720 * t770) + t974;
+        let t1002 = t766 + t975;
+        let t1003 = t767 + t976;
+        let t1004 = t768 + t977;
+        let t1005 = t769 + t978;
+        let t1006 = t770 + t979;
+        let t1007 = t771 + t980;
+        let t1008 = t701 + (t694 + t694 - (t698 + t698)) + t981;
+        let t1009 = fma(t642, t668, -t678) + fma(-t642, t671, t679) + (t684 + t685)
+            + t982;
+        let t1010 = fma(-t641, t668, t676) + fma(t641, t673, -t677) - (t683 - t682)
+            + t983;
+        let t1011 = t701 + (t696 + t696 - (t699 + t699)) + t984;
+        let t1012 = fma(t640, t671, -t674) + fma(-t640, t673, t675) - (t681 - t680)
+            + t985;
+        let t1013 = t701 + (t697 + t697 + (t700 + t700)) + t986;
+        let t1014 = t668 + t987;
+        let t1015 = t669 + t988;
+        let t1016 = t670 + t989;
+        let t1017 = t671 + t990;
+        let t1018 = t672 + t991;
+        let t1019 = t673 + t992;
+        let t1020 = t655 + t993;
+        let t1021 = t656 + t994;
+        let t1022 = t657 + t995;
+        [
+            t895, t896, t897, t908, t909, t910, t911, t912, t913, t926, t927, t928, t929, t930,
+            t931, t932, t933, t934, t935, t936, t937, t948, t949, t950, t951, t952, t953, t954,
+            t955, t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968,
+            t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982,
+            t983, t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996,
+            t997, t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009,
+            t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021,
+            t1022,
+        ]
+    };
+    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
+    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
+    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
+    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
+    t1070, t1071, t1072, t1073, t1074, t1075, t1076, t1077, t1078, t1079, t1080, t1081,
+    t1082, t1083, t1084, t1085, t1086, t1087, t1088, t1089, t1090, t1091, t1092, t1093,
+    t1094, t1095, t1096, t1097, t1098, t1099, t1100, t1101, t1102, t1103, t1104, t1105,
+    t1106, t1107, t1108, t1109, t1110, t1111, t1112, t1113, t1114, t1115, t1116, t1117,
+    t1118, t1119, t1120, t1121, t1122, t1123, t1124, t1125, t1126, t1127, t1128, t1129,
+    t1130, t1131, t1132, t1133, t1134, t1135, t1136, t1137, t1138, t1139, t1140, t1141,
+    t1142, t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150] = {
+        let t1023 = fma(t648, t670, fma(t647, t669, t646 * t668))
+            + fma(-t651, t656, t650 * t657)
+            + (fma(-t642, t687, t641 * t688) - fma(t645, t690, t644 * t691)) + t996;
+        let t1024 = fma(t648, t672, fma(t647, t671, t646 * t669))
+            - fma(t651, t655, t649 * t657)
+            + (fma(-t640, t688, t642 * t686) + fma(-t643, t691, t645 * t689)) + t997;
+        let t1025 = fma(t648, t673, fma(t647, t672, t646 * t670))
+            + fma(t649, t656, t650 * t655)
+            + (fma(-t641, t686, t640 * t687) + fma(t644, t689, t643 * t690)) + t998;
+        let t1026 = fma(p.m9, t649, fma(-t647, t657, t648 * t656))
+            + fma(-t642, t690, t641 * t691) + t999;
+        let t1027 = fma(p.m9, t650, fma(t646, t657, t648 * t655))
+            + fma(-t640, t691, t642 * t689) + t1000;
+        let t1028 = fma(p.m9, t651, -fma(t647, t655, t646 * t656))
+            + fma(-t641, t689, t640 * t690) + t1001;
+        let t1029 = t686 + t1002;
+        let t1030 = t687 + t1003;
+        let t1031 = t688 + t1004;
+        let t1032 = t689 + t1005;
+        let t1033 = t690 + t1006;
+        let t1034 = t691 + t1007;
+        let t1035 = t621 + (t614 + t614 - (t618 + t618)) + t1008;
+        let t1036 = fma(t562, t588, -t598) + fma(-t562, t591, t599) + (t604 + t605)
+            + t1009;
+        let t1037 = fma(-t561, t588, t596) + fma(t561, t593, -t597) - (t603 - t602)
+            + t1010;
+        let t1038 = t621 + (t616 + t616 - (t619 + t619)) + t1011;
+        let t1039 = fma(t560, t591, -t594) + fma(-t560, t593, t595) - (t601 - t600)
+            + t1012;
+        let t1040 = t621 + (t617 + t617 + (t620 + t620)) + t1013;
+        let t1041 = t588 + t1014;
+        let t1042 = t589 + t1015;
+        let t1043 = t590 + t1016;
+        let t1044 = t591 + t1017;
+        let t1045 = t592 + t1018;
+        let t1046 = t593 + t1019;
+        let t1047 = t575 + t1020;
+        let t1048 = t576 + t1021;
+        let t1049 = t577 + t1022;
+        let t1050 = fma(t568, t590, fma(t567, t589, t566 * t588))
+            + fma(-t571, t576, t570 * t577)
+            + (fma(-t562, t607, t561 * t608) - fma(t565, t610, t564 * t611)) + t1023;
+        let t1051 = fma(t568, t592, fma(t567, t591, t566 * t589))
+            - fma(t571, t575, t569 * t577)
+            + (fma(-t560, t608, t562 * t606) + fma(-t563, t611, t565 * t609)) + t1024;
+        let t1052 = fma(t568, t593, fma(t567, t592, t566 * t590))
+            + fma(t569, t576, t570 * t575)
+            + (fma(-t561, t606, t560 * t607) + fma(t564, t609, t563 * t610)) + t1025;
+        let t1053 = fma(p.m8, t569, fma(-t567, t577, t568 * t576))
+            + fma(-t562, t610, t561 * t611) + t1026;
+        let t1054 = fma(p.m8, t570, fma(t566, t577, t568 * t575))
+            + fma(-t560, t611, t562 * t609) + t1027;
+        let t1055 = fma(p.m8, t571, -fma(t567, t575, t566 * t576))
+            + fma(-t561, t609, t560 * t610) + t1028;
+        let t1056 = t606 + t1029;
+        let t1057 = t607 + t1030;
+        let t1058 = t608 + t1031;
+        let t1059 = t609 + t1032;
+        let t1060 = t610 + t1033;
+        let t1061 = t611 + t1034;
+        let t1062 = t541 + (t534 + t534 - (t538 + t538)) + t1035;
+        let t1063 = fma(t482, t508, -t518) + fma(-t482, t511, t519) + (t524 + t525)
+            + t1036;
+        let t1064 = fma(-t481, t508, t516) + fma(t481, t513, -t517) - (t523 - t522)
+            + t1037;
+        let t1065 = t541 + (t536 + t536 - (t539 + t539)) + t1038;
+        let t1066 = fma(t480, t511, -t514) + fma(-t480, t513, t515) - (t521 - t520)
+            + t1039;
+        let t1067 = t541 + (t537 + t537 + (t540 + t540)) + t1040;
+        let t1068 = t508 + t1041;
+        let t1069 = t509 + t1042;
+        let t1070 = t510 + t1043;
+        let t1071 = t511 + t1044;
+        let t1072 = t512 + t1045;
+        let t1073 = t513 + t1046;
+        let t1074 = t495 + t1047;
+        let t1075 = t496 + t1048;
+        let t1076 = t497 + t1049;
+        let t1077 = fma(t488, t510, fma(t487, t509, t486 * t508))
+            + fma(-t491, t496, t490 * t497)
+            + (fma(-t482, t527, t481 * t528) - fma(t485, t530, t484 * t531)) + t1050;
+        let t1078 = fma(t488, t512, fma(t487, t511, t486 * t509))
+            - fma(t491, t495, t489 * t497)
+            + (fma(-t480, t528, t482 * t526) + fma(-t483, t531, t485 * t529)) + t1051;
+        let t1079 = fma(t488, t513, fma(t487, t512, t486 * t510))
+            + fma(t489, t496, t490 * t495)
+            + (fma(-t481, t526, t480 * t527) + fma(t484, t529, t483 * t530)) + t1052;
+        let t1080 = fma(p.m7, t489, fma(-t487, t497, t488 * t496))
+            + fma(-t482, t530, t481 * t531) + t1053;
+        let t1081 = fma(p.m7, t490, fma(t486, t497, t488 * t495))
+            + fma(-t480, t531, t482 * t529) + t1054;
+        let t1082 = fma(p.m7, t491, -fma(t487, t495, t486 * t496))
+            + fma(-t481, t529, t480 * t530) + t1055;
+        let t1083 = t526 + t1056;
+        let t1084 = t527 + t1057;
+        let t1085 = t528 + t1058;
+        let t1086 = t529 + t1059;
+        let t1087 = t530 + t1060;
+        let t1088 = t531 + t1061;
+        let t1089 = t461 + (t454 + t454 - (t458 + t458)) + t1062;
+        let t1090 = fma(t402, t428, -t438) + fma(-t402, t431, t439) + (t444 + t445)
+            + t1063;
+        let t1091 = fma(-t401, t428, t436) + fma(t401, t433, -t437) - (t443 - t442)
+            + t1064;
+        let t1092 = t461 + (t456 + t456 - (t459 + t459)) + t1065;
+        let t1093 = fma(t400, t431, -t434) + fma(-t400, t433, t435) - (t441 - t440)
+            + t1066;
+        let t1094 = t461 + (t457 + t457 + (t460 + t460)) + t1067;
+        let t1095 = t428 + t1068;
+        let t1096 = t429 + t1069;
+        let t1097 = t430 + t1070;
+        let t1098 = t431 + t1071;
+        let t1099 = t432 + t1072;
+        let t1100 = t433 + t1073;
+        let t1101 = t415 + t1074;
+        let t1102 = t416 + t1075;
+        let t1103 = t417 + t1076;
+        let t1104 = fma(t408, t430, fma(t407, t429, t406 * t428))
+            + fma(-t411, t416, t410 * t417)
+            + (fma(-t402, t447, t401 * t448) - fma(t405, t450, t404 * t451)) + t1077;
+        let t1105 = fma(t408, t432, fma(t407, t431, t406 * t429))
+            - fma(t411, t415, t409 * t417)
+            + (fma(-t400, t448, t402 * t446) + fma(-t403, t451, t405 * t449)) + t1078;
+        let t1106 = fma(t408, t433, fma(t407, t432, t406 * t430))
+            + fma(t409, t416, t410 * t415)
+            + (fma(-t401, t446, t400 * t447) + fma(t404, t449, t403 * t450)) + t1079;
+        let t1107 = fma(p.m6, t409, fma(-t407, t417, t408 * t416))
+            + fma(-t402, t450, t401 * t451) + t1080;
+        let t1108 = fma(p.m6, t410, fma(t406, t417, t408 * t415))
+            + fma(-t400, t451, t402 * t449) + t1081;
+        let t1109 = fma(p.m6, t411, -fma(t407, t415, t406 * t416))
+            + fma(-t401, t449, t400 * t450) + t1082;
+        let t1110 = t446 + t1083;
+        let t1111 = t447 + t1084;
+        let t1112 = t448 + t1085;
+        let t1113 = t449 + t1086;
+        let t1114 = t450 + t1087;
+        let t1115 = t451 + t1088;
+        let t1116 = t381 + (t374 + t374 - (t378 + t378)) + t1089;
+        let t1117 = fma(t322, t348, -t358) + fma(-t322, t351, t359) + (t364 + t365)
+            + t1090;
+        let t1118 = fma(-t321, t348, t356) + fma(t321, t353, -t357) - (t363 - t362)
+            + t1091;
+        let t1119 = t381 + (t376 + t376 - (t379 + t379)) + t1092;
+        let t1120 = fma(t320, t351, -t354) + fma(-t320, t353, t355) - (t361 - t360)
+            + t1093;
+        let t1121 = t381 + (t377 + t377 + (t380 + t380)) + t1094;
+        let t1122 = t348 + t1095;
+        let t1123 = t349 + t1096;
+        let t1124 = t350 + t1097;
+        let t1125 = t351 + t1098;
+        let t1126 = t352 + t1099;
+        let t1127 = t353 + t1100;
+        let t1128 = t335 + t1101;
+        let t1129 = t336 + t1102;
+        let t1130 = t337 + t1103;
+        let t1131 = fma(t328, t350, fma(t327, t349, t326 * t348))
+            + fma(-t331, t336, t330 * t337)
+            + (fma(-t322, t367, t321 * t368) - fma(t325, t370, t324 * t371)) + t1104;
+        let t1132 = fma(t328, t352, fma(t327, t351, t326 * t349))
+            - fma(t331, t335, t329 * t337)
+            + (fma(-t320, t368, t322 * t366) + fma(-t323, t371, t325 * t369)) + t1105;
+        let t1133 = fma(t328, t353, fma(t327, t352, t326 * t350))
+            + fma(t329, t336, t330 * t335)
+            + (fma(-t321, t366, t320 * t367) + fma(t324, t369, t323 * t370)) + t1106;
+        let t1134 = fma(p.m5, t329, fma(-t327, t337, t328 * t336))
+            + fma(-t322, t370, t321 * t371) + t1107;
+        let t1135 = fma(p.m5, t330, fma(t326, t337, t328 * t335))
+            + fma(-t320, t371, t322 * t369) + t1108;
+        let t1136 = fma(p.m5, t331, -fma(t327, t335, t326 * t336))
+            + fma(-t321, t369, t320 * t370) + t1109;
+        let t1137 = t366 + t1110;
+        let t1138 = t367 + t1111;
+        let t1139 = t368 + t1112;
+        let t1140 = t369 + t1113;
+        let t1141 = t370 + t1114;
+        let t1142 = t371 + t1115;
+        let t1143 = t301 + (t294 + t294 - (t298 + t298)) + t1116;
+        let t1144 = fma(t242, t268, -t278) + fma(-t242, t271, t279) + (t284 + t285)
+            + t1117;
+        let t1145 = fma(-t241, t268, t276) + fma(t241, t273, -t277) - (t283 - t282)
+            + t1118;
+        let t1146 = t301 + (t296 + t296 - (t299 + t299)) + t1119;
+        let t1147 = fma(t240, t271, -t274) + fma(-t240, t273, t275) - (t281 - t280)
+            + t1120;
+        let t1148 = t301 + (t297 + t297 + (t300 + t300)) + t1121;
+        let t1149 = t268 + t1122;
+        let t1150 = t269 + t1123;
+        [
+            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
+            t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
+            t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057, t1058,
+            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069, t1070,
+            t1071, t1072, t1073, t1074, t1075, t1076, t1077, t1078, t1079, t1080, t1081, t1082,
+            t1083, t1084, t1085, t1086, t1087, t1088, t1089, t1090, t1091, t1092, t1093, t1094,
+            t1095, t1096, t1097, t1098, t1099, t1100, t1101, t1102, t1103, t1104, t1105, t1106,
+            t1107, t1108, t1109, t1110, t1111, t1112, t1113, t1114, t1115, t1116, t1117, t1118,
+            t1119, t1120, t1121, t1122, t1123, t1124, t1125, t1126, t1127, t1128, t1129, t1130,
+            t1131, t1132, t1133, t1134, t1135, t1136, t1137, t1138, t1139, t1140, t1141, t1142,
+            t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150,
+        ]
+    };
+    let [t1155, t1156, t1157, t1161, t1162, t1163, t1167, t1168, t1169, t1170, t1171,
+    t1172, t1173, t1174, t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183,
+    t1184, t1185, t1186, t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195,
+    t1198, t1199, t1201, t1202, t1204, t1205, t1206, t1208, t1209, t1210, t1211, t1212,
+    t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222, t1223, t1224,
+    t1225, t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233, t1234, t1235, t1236,
+    t1243, t1244, t1245, t1246, t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254,
+    t1255, t1256, t1257, t1258, t1259, t1266, t1267, t1268, t1269, t1270, t1271, t1272,
+    t1273, t1274, t1275, t1276, t1277, t1278] = {
+        let t1151 = t270 + t1124;
+        let t1152 = t271 + t1125;
+        let t1153 = t272 + t1126;
+        let t1154 = t273 + t1127;
+        let t1155 = t255 + t1128;
+        let t1156 = t256 + t1129;
+        let t1157 = t257 + t1130;
+        let t1158 = fma(t248, t270, fma(t247, t269, t246 * t268))
+            + fma(-t251, t256, t250 * t257)
+            + (fma(-t242, t287, t241 * t288) - fma(t245, t290, t244 * t291)) + t1131;
+        let t1159 = fma(t248, t272, fma(t247, t271, t246 * t269))
+            - fma(t251, t255, t249 * t257)
+            + (fma(-t240, t288, t242 * t286) + fma(-t243, t291, t245 * t289)) + t1132;
+        let t1160 = fma(t248, t273, fma(t247, t272, t246 * t270))
+            + fma(t249, t256, t250 * t255)
+            + (fma(-t241, t286, t240 * t287) + fma(t244, t289, t243 * t290)) + t1133;
+        let t1161 = fma(p.m4, t249, fma(-t247, t257, t248 * t256))
+            + fma(-t242, t290, t241 * t291) + t1134;
+        let t1162 = fma(p.m4, t250, fma(t246, t257, t248 * t255))
+            + fma(-t240, t291, t242 * t289) + t1135;
+        let t1163 = fma(p.m4, t251, -fma(t247, t255, t246 * t256))
+            + fma(-t241, t289, t240 * t290) + t1136;
+        let t1164 = t286 + t1137;
+        let t1165 = t287 + t1138;
+        let t1166 = t288 + t1139;
+        let t1167 = t289 + t1140;
+        let t1168 = t290 + t1141;
+        let t1169 = t291 + t1142;
+        let t1170 = t221 + (t214 + t214 + (t218 + t218)) + t1143;
+        let t1171 = fma(t164, t188, -t198) + fma(-t164, t191, t199) - (t205 - t204)
+            + t1144;
+        let t1172 = fma(-t163, t188, t196) + fma(t163, t193, -t197) - (t202 + t203)
+            + t1145;
+        let t1173 = t221 + (t216 + t216 - (t219 + t219)) + t1146;
+        let t1174 = fma(t162, t191, -t194) + fma(-t162, t193, t195) - (t201 - t200)
+            + t1147;
+        let t1175 = t221 + (t217 + t217 + (t220 + t220)) + t1148;
+        let t1176 = t188 + t1149;
+        let t1177 = t189 + t1150;
+        let t1178 = t190 + t1151;
+        let t1179 = t191 + t1152;
+        let t1180 = t192 + t1153;
+        let t1181 = t193 + t1154;
+        let t1182 = t175 + t1155;
+        let t1183 = t176 + t1156;
+        let t1184 = t177 + t1157;
+        let t1185 = fma(t168, t190, fma(t167, t189, t166 * t188))
+            + fma(-t171, t176, t170 * t177)
+            + (fma(-t164, t207, t163 * t208) - fma(t165, t210, t161 * t211)) + t1158;
+        let t1186 = fma(t168, t192, fma(t167, t191, t166 * t189))
+            - fma(t171, t175, t169 * t177)
+            + (fma(-t162, t208, t164 * t206) + fma(t160, t211, t165 * t209)) + t1159;
+        let t1187 = fma(t168, t193, fma(t167, t192, t166 * t190))
+            + fma(t169, t176, t170 * t175)
+            + (fma(-t163, t206, t162 * t207) + fma(-t160, t210, t161 * t209)) + t1160;
+        let t1188 = fma(p.m3, t169, fma(-t167, t177, t168 * t176))
+            + fma(-t164, t210, t163 * t211) + t1161;
+        let t1189 = fma(p.m3, t170, fma(t166, t177, t168 * t175))
+            + fma(-t162, t211, t164 * t209) + t1162;
+        let t1190 = fma(p.m3, t171, -fma(t167, t175, t166 * t176))
+            + fma(-t163, t209, t162 * t210) + t1163;
+        let t1191 = t206 + t1164;
+        let t1192 = t207 + t1165;
+        let t1193 = t208 + t1166;
+        let t1194 = t209 + t1167;
+        let t1195 = t210 + t1168;
+        let t1196 = t211 + t1169;
+        let t1197 = fma(dq1, t115, -t125) + fma(-dq1, t118, t126) + t1171;
+        let t1198 = fma(-t96, t115, t123) + fma(t96, t120, -t124) - t129 + t1172;
+        let t1199 = t128 + (fma(t95, t118, -t121) + fma(-t95, t120, t122)) + t1174;
+        let t1200 = t116 + t1177;
+        let t1201 = t117 + t1178;
+        let t1202 = t119 + t1180;
+        let t1203 = t103 + t1182;
+        let t1204 = t104 + t1183;
+        let t1205 = t132 + t1191;
+        let t1206 = t133 + t1192;
+        let t1207 = t127 + t1193;
+        let t1208 = fma(s_q1, t1202, c_q1 * t1201);
+        let t1209 = fma(-t94, t1204, fma(s_q1, t1200, c_q1 * (t115 + t1176)));
+        let t1210 = fma(-t94, t1203, fma(s_q1, t118 + t1179, c_q1 * t1200));
+        let t1211 = fma(p.m2 + t91, t94, -fma(s_q1, t1203, c_q1 * t1204));
+        let t1212 = fma(s_q1, t1199, c_q1 * t1198);
+        let t1213 = fma(-c_q1, t1206, s_q1 * t1205);
+        let t1214 = fma(
+            T::lit(2.0),
+            t94 * (t131 + t1195),
+            fma(-s_q1, t1207, fma(s_q1, t1197, c_q1 * (t141 + (t136 + t136) + t1170))),
+        );
+        let t1215 = fma(
+            -T::lit(2.0),
+            t94 * (t130 + t1194),
+            fma(c_q1, t1207, fma(s_q1, t141 + (t138 + t138) + t1173, c_q1 * t1197)),
+        );
+        let t1216 = fma(c_q2, t1178, fma(-t5, t1177, t3 * t1176))
+            - fma(t146, t1184, t147 * t1183);
+        let t1217 = fma(c_q2, t1180, fma(-t5, t1179, t3 * t1177))
+            + fma(-t147, t1182, t145 * t1184);
+        let t1218 = fma(c_q2, t1181, fma(-t5, t1180, t3 * t1178))
+            - fma(t145, t1183, t146 * t1182);
+        let t1219 = fma(-t91, t145, fma(c_q2, t1183, t5 * t1184));
+        let t1220 = fma(-t91, t146, fma(t3, t1184, c_q2 * t1182));
+        let t1221 = fma(t91, t147, fma(-t3, t1183, t5 * t1182));
+        let t1222 = fma(c_q2, t1172, fma(-t5, t1171, t3 * t1170));
+        let t1223 = fma(c_q2, t1174, fma(-t5, t1173, t3 * t1171));
+        let t1224 = fma(c_q2, t1175, fma(-t5, t1174, t3 * t1172));
+        let t1225 = fma(t5, t1193, c_q2 * t1192);
+        let t1226 = fma(-c_q2, t1191, t3 * t1193);
+        let t1227 = fma(t3, t1192, t5 * t1191);
+        let t1228 = fma(T::lit(2.0), fma(t146, t1196, t147 * t1195), t1222 + t1225);
+        let t1229 = fma(-T::lit(2.0), fma(t147, t1194, t145 * t1196), t1223 + t1226);
+        let t1230 = fma(T::lit(2.0), fma(-t146, t1194, t145 * t1195), t1224 - t1227);
+        let t1231 = fma(t11, t1151, fma(t9, t1150, t7 * t1149))
+            - fma(t226, t1157, t227 * t1156);
+        let t1232 = fma(t11, t1153, fma(t9, t1152, t7 * t1150))
+            - fma(t227, t1155, t225 * t1157);
+        let t1233 = fma(t11, t1154, fma(t9, t1153, t7 * t1151))
+            + fma(-t226, t1155, t225 * t1156);
+        let t1234 = fma(t90, t225, fma(-t9, t1157, t11 * t1156));
+        let t1235 = fma(-t90, t226, fma(t7, t1157, t11 * t1155));
+        let t1236 = fma(t90, t227, -fma(t9, t1155, t7 * t1156));
+        let t1237 = fma(t11, t1145, fma(t9, t1144, t7 * t1143));
+        let t1238 = fma(t11, t1147, fma(t9, t1146, t7 * t1144));
+        let t1239 = fma(t11, t1148, fma(t9, t1147, t7 * t1145));
+        let t1240 = fma(-t9, t1166, t11 * t1165);
+        let t1241 = fma(-t11, t1164, t7 * t1166);
+        let t1242 = fma(-t7, t1165, t9 * t1164);
+        let t1243 = fma(T::lit(2.0), fma(t226, t1169, t227 * t1168), t1237 + t1240);
+        let t1244 = fma(T::lit(2.0), fma(-t227, t1167, t225 * t1169), t1238 + t1241);
+        let t1245 = fma(-T::lit(2.0), fma(t225, t1168, t226 * t1167), t1239 + t1242);
+        let t1246 = fma(t230, t1145, fma(t229, t1144, t228 * t1143))
+            - fma(-t229, t1166, t230 * t1165)
+            + (fma(-t11, t1159, t9 * t1160) - fma(t227, t1162, t226 * t1163)
+                + (fma(t236, t1151, fma(t235, t1150, t234 * t1149))
+                    + fma(-t239, t1156, t238 * t1157)));
+        let t1247 = fma(t230, t1147, fma(t229, t1146, t228 * t1144))
+            - fma(-t230, t1164, t228 * t1166)
+            + (fma(-t7, t1160, t11 * t1158) + fma(-t225, t1163, t227 * t1161)
+                + (fma(t236, t1153, fma(t235, t1152, t234 * t1150))
+                    - fma(t239, t1155, t237 * t1157)));
+        let t1248 = fma(t230, t1148, fma(t229, t1147, t228 * t1145))
+            - fma(-t228, t1165, t229 * t1164)
+            + (fma(-t9, t1158, t7 * t1159) + fma(t226, t1161, t225 * t1162)
+                + (fma(t236, t1154, fma(t235, t1153, t234 * t1151))
+                    + fma(t237, t1156, t238 * t1155)));
+        let t1249 = fma(
+            T::lit(2.0),
+            fma(-t229, t1167, t228 * t1168),
+            fma(-t9, t1161, t7 * t1162) + fma(t90, t239, -fma(t235, t1155, t234 * t1156)),
+        );
+        let t1250 = fma(
+            T::lit(2.0),
+            fma(t230, t1151, fma(t229, t1150, t228 * t1149))
+                + fma(-t233, t1156, t232 * t1157),
+            t1237 - t1240,
+        );
+        let t1251 = fma(
+            T::lit(2.0),
+            fma(t230, t1153, fma(t229, t1152, t228 * t1150))
+                - fma(t233, t1155, t231 * t1157),
+            t1238 - t1241,
+        );
+        let t1252 = fma(
+            T::lit(2.0),
+            fma(t230, t1154, fma(t229, t1153, t228 * t1151))
+                + fma(t231, t1156, t232 * t1155),
+            t1239 - t1242,
+        );
+        let t1253 = fma(
+            T::lit(2.0),
+            fma(t90, t233, -fma(t229, t1155, t228 * t1156)),
+            T::lit(2.0) * fma(-t9, t1167, t7 * t1168),
+        );
+        let t1254 = fma(t18, t1124, fma(-t16, t1123, t14 * t1122))
+            - fma(t306, t1130, t307 * t1129);
+        let t1255 = fma(t18, t1126, fma(-t16, t1125, t14 * t1123))
+            + fma(-t307, t1128, t305 * t1130);
+        let t1256 = fma(t18, t1127, fma(-t16, t1126, t14 * t1124))
+            - fma(t305, t1129, t306 * t1128);
+        let t1257 = fma(-t89, t305, fma(t18, t1129, t16 * t1130));
+        let t1258 = fma(-t89, t306, fma(t14, t1130, t18 * t1128));
+        let t1259 = fma(t89, t307, fma(-t14, t1129, t16 * t1128));
+        let t1260 = fma(t18, t1118, fma(-t16, t1117, t14 * t1116));
+        let t1261 = fma(t18, t1120, fma(-t16, t1119, t14 * t1117));
+        let t1262 = fma(t18, t1121, fma(-t16, t1120, t14 * t1118));
+        let t1263 = fma(t16, t1139, t18 * t1138);
+        let t1264 = fma(-t18, t1137, t14 * t1139);
+        let t1265 = fma(t14, t1138, t16 * t1137);
+        let t1266 = fma(T::lit(2.0), fma(t306, t1142, t307 * t1141), t1260 + t1263);
+        let t1267 = fma(-T::lit(2.0), fma(t307, t1140, t305 * t1142), t1261 + t1264);
+        let t1268 = fma(T::lit(2.0), fma(-t306, t1140, t305 * t1141), t1262 - t1265);
+        let t1269 = fma(-t310, t1118, fma(t309, t1117, t308 * t1116))
+            + fma(t309, t1139, t310 * t1138)
+            + (fma(t316, t1124, fma(t315, t1123, t314 * t1122))
+                + fma(-t319, t1129, t318 * t1130)
+                - (fma(t18, t1132, t16 * t1133) + fma(t307, t1135, t306 * t1136)));
+        let t1270 = fma(-t310, t1120, fma(t309, t1119, t308 * t1117))
+            - fma(t310, t1137, t308 * t1139)
+            + (fma(-t14, t1133, t18 * t1131) + fma(t305, t1136, t307 * t1134)
+                + (fma(t316, t1126, fma(t315, t1125, t314 * t1123))
+                    - fma(t319, t1128, t317 * t1130)));
+        let t1271 = fma(-t310, t1121, fma(t309, t1120, t308 * t1118))
+            - fma(-t308, t1138, t309 * t1137)
+            + (fma(t16, t1131, t14 * t1132) + fma(-t305, t1135, t306 * t1134)
+                + (fma(t316, t1127, fma(t315, t1126, t314 * t1124))
+                    + fma(t317, t1129, t318 * t1128)));
+        let t1272 = fma(
+            T::lit(2.0),
+            fma(t310, t1141, t309 * t1142),
+            fma(t89, t317, fma(-t315, t1130, t316 * t1129))
+                - fma(t18, t1135, t16 * t1136),
+        );
+        let t1273 = fma(
+            -T::lit(2.0),
+            fma(t308, t1142, t310 * t1140),
+            fma(-t14, t1136, t18 * t1134)
+                + fma(t89, t318, fma(t314, t1130, t316 * t1128)),
+        );
+        let t1274 = fma(
+            T::lit(2.0),
+            fma(-t309, t1140, t308 * t1141),
+            fma(t16, t1134, t14 * t1135)
+                + fma(t89, t319, -fma(t315, t1128, t314 * t1129)),
+        );
+        let t1275 = fma(
+            T::lit(2.0),
+            fma(-t310, t1124, fma(t309, t1123, t308 * t1122))
+                + fma(-t313, t1129, t312 * t1130),
+            t1260 - t1263,
+        );
+        let t1276 = fma(
+            T::lit(2.0),
+            fma(-t310, t1126, fma(t309, t1125, t308 * t1123))
+                - fma(t313, t1128, t311 * t1130),
+            t1261 - t1264,
+        );
+        let t1277 = fma(
+            T::lit(2.0),
+            fma(-t310, t1127, fma(t309, t1126, t308 * t1124))
+                + fma(t311, t1129, t312 * t1128),
+            t1262 + t1265,
+        );
+        let t1278 = fma(
+            T::lit(2.0),
+            fma(t89, t311, -fma(t310, t1129, t309 * t1130)),
+            (-T::lit(2.0)) * fma(t18, t1141, t16 * t1142),
+        );
+        [
+            t1155, t1156, t1157, t1161, t1162, t1163, t1167, t1168, t1169, t1170, t1171, t1172,
+            t1173, t1174, t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184,
+            t1185, t1186, t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195, t1198,
+            t1199, t1201, t1202, t1204, t1205, t1206, t1208, t1209, t1210, t1211, t1212, t1213,
+            t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222, t1223, t1224, t1225,
+            t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233, t1234, t1235, t1236, t1243,
+            t1244, t1245, t1246, t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254, t1255,
+            t1256, t1257, t1258, t1259, t1266, t1267, t1268, t1269, t1270, t1271, t1272, t1273,
+            t1274, t1275, t1276, t1277, t1278,
+        ]
+    };
+    let [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1293, t1294, t1295,
+    t1296, t1297, t1298, t1299, t1300, t1301, t1302, t1303, t1304, t1305, t1306, t1307,
+    t1308, t1309, t1310, t1311, t1312, t1313, t1320, t1321, t1322, t1323, t1324, t1325,
+    t1326, t1327, t1328, t1329, t1330, t1331, t1332, t1333, t1334, t1335, t1336, t1337,
+    t1338, t1339, t1340, t1347, t1348, t1349, t1350, t1351, t1352, t1353, t1354, t1355,
+    t1356, t1357, t1358, t1359, t1360, t1361, t1362, t1363, t1364, t1365, t1366, t1367,
+    t1374, t1375, t1376, t1377, t1378, t1379, t1380, t1381, t1382, t1383, t1384, t1385,
+    t1386, t1387, t1388, t1389, t1390, t1391, t1392, t1393, t1394, t1395, t1396, t1397,
+    t1398, t1399, t1400, t1401, t1402, t1403, t1404, t1405, t1406] = {
+        let t1279 = fma(
+            T::lit(2.0),
+            fma(t89, t312, fma(-t310, t1128, t308 * t1130)),
+            T::lit(2.0) * fma(-t14, t1142, t18 * t1140),
+        );
+        let t1280 = fma(
+            T::lit(2.0),
+            fma(t89, t313, -fma(t309, t1128, t308 * t1129)),
+            T::lit(2.0) * fma(t16, t1140, t14 * t1141),
+        );
+        let t1281 = fma(t23, t1097, fma(t21, t1096, t19 * t1095))
+            - fma(t386, t1103, t387 * t1102);
+        let t1282 = fma(t23, t1099, fma(t21, t1098, t19 * t1096))
+            - fma(t387, t1101, t385 * t1103);
+        let t1283 = fma(t23, t1100, fma(t21, t1099, t19 * t1097))
+            + fma(-t386, t1101, t385 * t1102);
+        let t1284 = fma(t88, t385, fma(-t21, t1103, t23 * t1102));
+        let t1285 = fma(-t88, t386, fma(t19, t1103, t23 * t1101));
+        let t1286 = fma(t88, t387, -fma(t21, t1101, t19 * t1102));
+        let t1287 = fma(t23, t1091, fma(t21, t1090, t19 * t1089));
+        let t1288 = fma(t23, t1093, fma(t21, t1092, t19 * t1090));
+        let t1289 = fma(t23, t1094, fma(t21, t1093, t19 * t1091));
+        let t1290 = fma(-t21, t1112, t23 * t1111);
+        let t1291 = fma(-t23, t1110, t19 * t1112);
+        let t1292 = fma(-t19, t1111, t21 * t1110);
+        let t1293 = fma(T::lit(2.0), fma(t386, t1115, t387 * t1114), t1287 + t1290);
+        let t1294 = fma(T::lit(2.0), fma(-t387, t1113, t385 * t1115), t1288 + t1291);
+        let t1295 = fma(-T::lit(2.0), fma(t385, t1114, t386 * t1113), t1289 + t1292);
+        let t1296 = fma(t390, t1091, fma(t389, t1090, t388 * t1089))
+            - fma(-t389, t1112, t390 * t1111)
+            + (fma(-t23, t1105, t21 * t1106) - fma(t387, t1108, t386 * t1109)
+                + (fma(t396, t1097, fma(t395, t1096, t394 * t1095))
+                    + fma(-t399, t1102, t398 * t1103)));
+        let t1297 = fma(t390, t1093, fma(t389, t1092, t388 * t1090))
+            - fma(-t390, t1110, t388 * t1112)
+            + (fma(-t19, t1106, t23 * t1104) + fma(-t385, t1109, t387 * t1107)
+                + (fma(t396, t1099, fma(t395, t1098, t394 * t1096))
+                    - fma(t399, t1101, t397 * t1103)));
+        let t1298 = fma(t390, t1094, fma(t389, t1093, t388 * t1091))
+            - fma(-t388, t1111, t389 * t1110)
+            + (fma(-t21, t1104, t19 * t1105) + fma(t386, t1107, t385 * t1108)
+                + (fma(t396, t1100, fma(t395, t1099, t394 * t1097))
+                    + fma(t397, t1102, t398 * t1101)));
+        let t1299 = fma(
+            T::lit(2.0),
+            fma(-t390, t1114, t389 * t1115),
+            fma(-t23, t1108, t21 * t1109)
+                + fma(t88, t397, fma(-t395, t1103, t396 * t1102)),
+        );
+        let t1300 = fma(
+            T::lit(2.0),
+            fma(-t388, t1115, t390 * t1113),
+            fma(-t19, t1109, t23 * t1107)
+                + fma(t88, t398, fma(t394, t1103, t396 * t1101)),
+        );
+        let t1301 = fma(
+            T::lit(2.0),
+            fma(-t389, t1113, t388 * t1114),
+            fma(-t21, t1107, t19 * t1108)
+                + fma(t88, t399, -fma(t395, t1101, t394 * t1102)),
+        );
+        let t1302 = fma(
+            T::lit(2.0),
+            fma(t390, t1097, fma(t389, t1096, t388 * t1095))
+                + fma(-t393, t1102, t392 * t1103),
+            t1287 - t1290,
+        );
+        let t1303 = fma(
+            T::lit(2.0),
+            fma(t390, t1099, fma(t389, t1098, t388 * t1096))
+                - fma(t393, t1101, t391 * t1103),
+            t1288 - t1291,
+        );
+        let t1304 = fma(
+            T::lit(2.0),
+            fma(t390, t1100, fma(t389, t1099, t388 * t1097))
+                + fma(t391, t1102, t392 * t1101),
+            t1289 - t1292,
+        );
+        let t1305 = fma(
+            T::lit(2.0),
+            fma(t88, t391, fma(-t389, t1103, t390 * t1102)),
+            T::lit(2.0) * fma(-t23, t1114, t21 * t1115),
+        );
+        let t1306 = fma(
+            T::lit(2.0),
+            fma(t88, t392, fma(t388, t1103, t390 * t1101)),
+            T::lit(2.0) * fma(-t19, t1115, t23 * t1113),
+        );
+        let t1307 = fma(
+            T::lit(2.0),
+            fma(t88, t393, -fma(t389, t1101, t388 * t1102)),
+            T::lit(2.0) * fma(-t21, t1113, t19 * t1114),
+        );
+        let t1308 = fma(t30, t1070, fma(-t28, t1069, t26 * t1068))
+            - fma(t466, t1076, t467 * t1075);
+        let t1309 = fma(t30, t1072, fma(-t28, t1071, t26 * t1069))
+            + fma(-t467, t1074, t465 * t1076);
+        let t1310 = fma(t30, t1073, fma(-t28, t1072, t26 * t1070))
+            - fma(t465, t1075, t466 * t1074);
+        let t1311 = fma(-t87, t465, fma(t30, t1075, t28 * t1076));
+        let t1312 = fma(-t87, t466, fma(t26, t1076, t30 * t1074));
+        let t1313 = fma(t87, t467, fma(-t26, t1075, t28 * t1074));
+        let t1314 = fma(t30, t1064, fma(-t28, t1063, t26 * t1062));
+        let t1315 = fma(t30, t1066, fma(-t28, t1065, t26 * t1063));
+        let t1316 = fma(t30, t1067, fma(-t28, t1066, t26 * t1064));
+        let t1317 = fma(t28, t1085, t30 * t1084);
+        let t1318 = fma(-t30, t1083, t26 * t1085);
+        let t1319 = fma(t26, t1084, t28 * t1083);
+        let t1320 = fma(T::lit(2.0), fma(t466, t1088, t467 * t1087), t1314 + t1317);
+        let t1321 = fma(-T::lit(2.0), fma(t467, t1086, t465 * t1088), t1315 + t1318);
+        let t1322 = fma(T::lit(2.0), fma(-t466, t1086, t465 * t1087), t1316 - t1319);
+        let t1323 = fma(-t470, t1064, fma(t469, t1063, t468 * t1062))
+            + fma(t469, t1085, t470 * t1084)
+            + (fma(t476, t1070, fma(t475, t1069, t474 * t1068))
+                + fma(-t479, t1075, t478 * t1076)
+                - (fma(t30, t1078, t28 * t1079) + fma(t467, t1081, t466 * t1082)));
+        let t1324 = fma(-t470, t1066, fma(t469, t1065, t468 * t1063))
+            - fma(t470, t1083, t468 * t1085)
+            + (fma(-t26, t1079, t30 * t1077) + fma(t465, t1082, t467 * t1080)
+                + (fma(t476, t1072, fma(t475, t1071, t474 * t1069))
+                    - fma(t479, t1074, t477 * t1076)));
+        let t1325 = fma(-t470, t1067, fma(t469, t1066, t468 * t1064))
+            - fma(-t468, t1084, t469 * t1083)
+            + (fma(t28, t1077, t26 * t1078) + fma(-t465, t1081, t466 * t1080)
+                + (fma(t476, t1073, fma(t475, t1072, t474 * t1070))
+                    + fma(t477, t1075, t478 * t1074)));
+        let t1326 = fma(
+            T::lit(2.0),
+            fma(t470, t1087, t469 * t1088),
+            fma(t87, t477, fma(-t475, t1076, t476 * t1075))
+                - fma(t30, t1081, t28 * t1082),
+        );
+        let t1327 = fma(
+            -T::lit(2.0),
+            fma(t468, t1088, t470 * t1086),
+            fma(-t26, t1082, t30 * t1080)
+                + fma(t87, t478, fma(t474, t1076, t476 * t1074)),
+        );
+        let t1328 = fma(
+            T::lit(2.0),
+            fma(-t469, t1086, t468 * t1087),
+            fma(t28, t1080, t26 * t1081)
+                + fma(t87, t479, -fma(t475, t1074, t474 * t1075)),
+        );
+        let t1329 = fma(
+            T::lit(2.0),
+            fma(-t470, t1070, fma(t469, t1069, t468 * t1068))
+                + fma(-t473, t1075, t472 * t1076),
+            t1314 - t1317,
+        );
+        let t1330 = fma(
+            T::lit(2.0),
+            fma(-t470, t1072, fma(t469, t1071, t468 * t1069))
+                - fma(t473, t1074, t471 * t1076),
+            t1315 - t1318,
+        );
+        let t1331 = fma(
+            T::lit(2.0),
+            fma(-t470, t1073, fma(t469, t1072, t468 * t1070))
+                + fma(t471, t1075, t472 * t1074),
+            t1316 + t1319,
+        );
+        let t1332 = fma(
+            T::lit(2.0),
+            fma(t87, t471, -fma(t470, t1075, t469 * t1076)),
+            (-T::lit(2.0)) * fma(t30, t1087, t28 * t1088),
+        );
+        let t1333 = fma(
+            T::lit(2.0),
+            fma(t87, t472, fma(-t470, t1074, t468 * t1076)),
+            T::lit(2.0) * fma(-t26, t1088, t30 * t1086),
+        );
+        let t1334 = fma(
+            T::lit(2.0),
+            fma(t87, t473, -fma(t469, t1074, t468 * t1075)),
+            T::lit(2.0) * fma(t28, t1086, t26 * t1087),
+        );
+        let t1335 = fma(t35, t1043, fma(t33, t1042, t31 * t1041))
+            - fma(t546, t1049, t547 * t1048);
+        let t1336 = fma(t35, t1045, fma(t33, t1044, t31 * t1042))
+            - fma(t547, t1047, t545 * t1049);
+        let t1337 = fma(t35, t1046, fma(t33, t1045, t31 * t1043))
+            + fma(-t546, t1047, t545 * t1048);
+        let t1338 = fma(t86, t545, fma(-t33, t1049, t35 * t1048));
+        let t1339 = fma(-t86, t546, fma(t31, t1049, t35 * t1047));
+        let t1340 = fma(t86, t547, -fma(t33, t1047, t31 * t1048));
+        let t1341 = fma(t35, t1037, fma(t33, t1036, t31 * t1035));
+        let t1342 = fma(t35, t1039, fma(t33, t1038, t31 * t1036));
+        let t1343 = fma(t35, t1040, fma(t33, t1039, t31 * t1037));
+        let t1344 = fma(-t33, t1058, t35 * t1057);
+        let t1345 = fma(-t35, t1056, t31 * t1058);
+        let t1346 = fma(-t31, t1057, t33 * t1056);
+        let t1347 = fma(T::lit(2.0), fma(t546, t1061, t547 * t1060), t1341 + t1344);
+        let t1348 = fma(T::lit(2.0), fma(-t547, t1059, t545 * t1061), t1342 + t1345);
+        let t1349 = fma(-T::lit(2.0), fma(t545, t1060, t546 * t1059), t1343 + t1346);
+        let t1350 = fma(t550, t1037, fma(t549, t1036, t548 * t1035))
+            - fma(-t549, t1058, t550 * t1057)
+            + (fma(-t35, t1051, t33 * t1052) - fma(t547, t1054, t546 * t1055)
+                + (fma(t556, t1043, fma(t555, t1042, t554 * t1041))
+                    + fma(-t559, t1048, t558 * t1049)));
+        let t1351 = fma(t550, t1039, fma(t549, t1038, t548 * t1036))
+            - fma(-t550, t1056, t548 * t1058)
+            + (fma(-t31, t1052, t35 * t1050) + fma(-t545, t1055, t547 * t1053)
+                + (fma(t556, t1045, fma(t555, t1044, t554 * t1042))
+                    - fma(t559, t1047, t557 * t1049)));
+        let t1352 = fma(t550, t1040, fma(t549, t1039, t548 * t1037))
+            - fma(-t548, t1057, t549 * t1056)
+            + (fma(-t33, t1050, t31 * t1051) + fma(t546, t1053, t545 * t1054)
+                + (fma(t556, t1046, fma(t555, t1045, t554 * t1043))
+                    + fma(t557, t1048, t558 * t1047)));
+        let t1353 = fma(
+            T::lit(2.0),
+            fma(-t550, t1060, t549 * t1061),
+            fma(-t35, t1054, t33 * t1055)
+                + fma(t86, t557, fma(-t555, t1049, t556 * t1048)),
+        );
+        let t1354 = fma(
+            T::lit(2.0),
+            fma(-t548, t1061, t550 * t1059),
+            fma(-t31, t1055, t35 * t1053)
+                + fma(t86, t558, fma(t554, t1049, t556 * t1047)),
+        );
+        let t1355 = fma(
+            T::lit(2.0),
+            fma(-t549, t1059, t548 * t1060),
+            fma(-t33, t1053, t31 * t1054)
+                + fma(t86, t559, -fma(t555, t1047, t554 * t1048)),
+        );
+        let t1356 = fma(
+            T::lit(2.0),
+            fma(t550, t1043, fma(t549, t1042, t548 * t1041))
+                + fma(-t553, t1048, t552 * t1049),
+            t1341 - t1344,
+        );
+        let t1357 = fma(
+            T::lit(2.0),
+            fma(t550, t1045, fma(t549, t1044, t548 * t1042))
+                - fma(t553, t1047, t551 * t1049),
+            t1342 - t1345,
+        );
+        let t1358 = fma(
+            T::lit(2.0),
+            fma(t550, t1046, fma(t549, t1045, t548 * t1043))
+                + fma(t551, t1048, t552 * t1047),
+            t1343 - t1346,
+        );
+        let t1359 = fma(
+            T::lit(2.0),
+            fma(t86, t551, fma(-t549, t1049, t550 * t1048)),
+            T::lit(2.0) * fma(-t35, t1060, t33 * t1061),
+        );
+        let t1360 = fma(
+            T::lit(2.0),
+            fma(t86, t552, fma(t548, t1049, t550 * t1047)),
+            T::lit(2.0) * fma(-t31, t1061, t35 * t1059),
+        );
+        let t1361 = fma(
+            T::lit(2.0),
+            fma(t86, t553, -fma(t549, t1047, t548 * t1048)),
+            T::lit(2.0) * fma(-t33, t1059, t31 * t1060),
+        );
+        let t1362 = fma(t42, t1016, fma(-t40, t1015, t38 * t1014))
+            - fma(t626, t1022, t627 * t1021);
+        let t1363 = fma(t42, t1018, fma(-t40, t1017, t38 * t1015))
+            + fma(-t627, t1020, t625 * t1022);
+        let t1364 = fma(t42, t1019, fma(-t40, t1018, t38 * t1016))
+            - fma(t625, t1021, t626 * t1020);
+        let t1365 = fma(-t85, t625, fma(t42, t1021, t40 * t1022));
+        let t1366 = fma(-t85, t626, fma(t38, t1022, t42 * t1020));
+        let t1367 = fma(t85, t627, fma(-t38, t1021, t40 * t1020));
+        let t1368 = fma(t42, t1010, fma(-t40, t1009, t38 * t1008));
+        let t1369 = fma(t42, t1012, fma(-t40, t1011, t38 * t1009));
+        let t1370 = fma(t42, t1013, fma(-t40, t1012, t38 * t1010));
+        let t1371 = fma(t40, t1031, t42 * t1030);
+        let t1372 = fma(-t42, t1029, t38 * t1031);
+        let t1373 = fma(t38, t1030, t40 * t1029);
+        let t1374 = fma(T::lit(2.0), fma(t626, t1034, t627 * t1033), t1368 + t1371);
+        let t1375 = fma(-T::lit(2.0), fma(t627, t1032, t625 * t1034), t1369 + t1372);
+        let t1376 = fma(T::lit(2.0), fma(-t626, t1032, t625 * t1033), t1370 - t1373);
+        let t1377 = fma(-t630, t1010, fma(t629, t1009, t628 * t1008))
+            + fma(t629, t1031, t630 * t1030)
+            + (fma(t636, t1016, fma(t635, t1015, t634 * t1014))
+                + fma(-t639, t1021, t638 * t1022)
+                - (fma(t42, t1024, t40 * t1025) + fma(t627, t1027, t626 * t1028)));
+        let t1378 = fma(-t630, t1012, fma(t629, t1011, t628 * t1009))
+            - fma(t630, t1029, t628 * t1031)
+            + (fma(-t38, t1025, t42 * t1023) + fma(t625, t1028, t627 * t1026)
+                + (fma(t636, t1018, fma(t635, t1017, t634 * t1015))
+                    - fma(t639, t1020, t637 * t1022)));
+        let t1379 = fma(-t630, t1013, fma(t629, t1012, t628 * t1010))
+            - fma(-t628, t1030, t629 * t1029)
+            + (fma(t40, t1023, t38 * t1024) + fma(-t625, t1027, t626 * t1026)
+                + (fma(t636, t1019, fma(t635, t1018, t634 * t1016))
+                    + fma(t637, t1021, t638 * t1020)));
+        let t1380 = fma(
+            T::lit(2.0),
+            fma(t630, t1033, t629 * t1034),
+            fma(t85, t637, fma(-t635, t1022, t636 * t1021))
+                - fma(t42, t1027, t40 * t1028),
+        );
         let t1381 = fma(
-            p.m9,
-            t1303 + (fma(t218, t1304, t231 * t1276) + fma(t216, t1305, t232 * t1293)),
-            fma(-s_q10, t1375, c_q10 * t1374),
+            -T::lit(2.0),
+            fma(t628, t1034, t630 * t1032),
+            fma(-t38, t1028, t42 * t1026)
+                + fma(t85, t638, fma(t634, t1022, t636 * t1020)),
         );
-        let t1382 = t1379 - t1307;
+        let t1382 = fma(
+            T::lit(2.0),
+            fma(-t629, t1032, t628 * t1033),
+            fma(t40, t1026, t38 * t1027)
+                + fma(t85, t639, -fma(t635, t1020, t634 * t1021)),
+        );
         let t1383 = fma(
-            p.l9, t1307,
-            fma(
-                p.ixx9, t1295,
-                fma(t217, t1310, t239 * t1294) - fma(t218, t1309, t238 * t1276),
-            ),
-        ) + fma(-t40, t1379, t1376);
+            T::lit(2.0),
+            fma(-t630, t1016, fma(t629, t1015, t628 * t1014))
+                + fma(-t633, t1021, t632 * t1022),
+            t1368 - t1371,
+        );
         let t1384 = fma(
-            p.iyy9, t1296,
-            fma(t218, t1308, t237 * t1276) - fma(t216, t1310, t239 * t1293),
-        ) + fma(-s_q10, t1378, c_q10 * t1377);
+            T::lit(2.0),
+            fma(-t630, t1018, fma(t629, t1017, t628 * t1015))
+                - fma(t633, t1020, t631 * t1022),
+            t1369 - t1372,
+        );
         let t1385 = fma(
-            p.l9, t1306,
-            fma(
-                p.izz9, t1278,
-                fma(t216, t1309, t238 * t1293) - fma(t217, t1308, t237 * t1294),
-            ),
-        ) + fma(t40, t1373, fma(c_q10, t1378, s_q10 * t1377));
-        let t1386 = fma(-s_q9, t1381, c_q9 * t1380);
-        let t1387 = t1288 + t1386;
+            T::lit(2.0),
+            fma(-t630, t1019, fma(t629, t1018, t628 * t1016))
+                + fma(t631, t1021, t632 * t1020),
+            t1370 + t1373,
+        );
+        let t1386 = fma(
+            T::lit(2.0),
+            fma(t85, t631, -fma(t630, t1021, t629 * t1022)),
+            (-T::lit(2.0)) * fma(t42, t1033, t40 * t1034),
+        );
+        let t1387 = fma(
+            T::lit(2.0),
+            fma(t85, t632, fma(-t630, t1020, t628 * t1022)),
+            T::lit(2.0) * fma(-t38, t1034, t42 * t1032),
+        );
         let t1388 = fma(
-            p.m8,
-            t1284 + (fma(t191, t1286, t205 * t1276) + fma(t192, t1287, t206 * t1257)),
-            fma(c_q9, t1381, s_q9 * t1380),
+            T::lit(2.0),
+            fma(t85, t633, -fma(t629, t1020, t628 * t1021)),
+            T::lit(2.0) * fma(t40, t1032, t38 * t1033),
         );
-        let t1389 = t1382 - t1289;
-        let t1390 = fma(
-            p.l8, t1289,
-            fma(
-                p.ixx8, t1259,
-                fma(t190, t1292, t213 * t1275) - fma(t191, t1291, t212 * t1276),
-            ),
-        ) + fma(-t39, t1382, fma(-s_q9, t1384, c_q9 * t1383));
-        let t1391 = fma(
-            p.iyy8, t1277,
-            fma(t191, t1290, t211 * t1276) - fma(t192, t1292, t213 * t1257),
-        ) + fma(c_q9, t1384, s_q9 * t1383);
-        let t1392 = fma(
-            p.l8, t1288,
-            fma(
-                p.izz8, t1278,
-                fma(t192, t1291, t212 * t1257) - fma(t190, t1290, t211 * t1275),
-            ),
-        ) + fma(t39, t1386, t1385);
-        let t1393 = fma(c_q8, t1389, s_q8 * t1388);
-        let t1394 = t1270 + t1387;
-        let t1395 = fma(
-            p.m7,
-            t1267 + (fma(t166, t1268, t179 * t1240) + fma(t164, t1269, t180 * t1257)),
-            fma(-s_q8, t1389, c_q8 * t1388),
-        );
-        let t1396 = t1393 - t1271;
-        let t1397 = fma(
-            p.l7, t1271,
-            fma(
-                p.ixx7, t1259,
-                fma(t165, t1274, t187 * t1258) - fma(t166, t1273, t186 * t1240),
-            ),
-        ) + fma(-t38, t1393, t1390);
-        let t1398 = fma(
-            p.iyy7, t1260,
-            fma(t166, t1272, t185 * t1240) - fma(t164, t1274, t187 * t1257),
-        ) + fma(-s_q8, t1392, c_q8 * t1391);
-        let t1399 = fma(
-            p.l7, t1270,
-            fma(
-                p.izz7, t1242,
-                fma(t164, t1273, t186 * t1257) - fma(t165, t1272, t185 * t1258),
-            ),
-        ) + fma(t38, t1387, fma(c_q8, t1392, s_q8 * t1391));
-        let t1400 = fma(-s_q7, t1395, c_q7 * t1394);
-        let t1401 = t1252 + t1400;
-        let t1402 = fma(
-            p.m6,
-            t1248 + (fma(t139, t1250, t153 * t1240) + fma(t140, t1251, t154 * t1220)),
-            fma(c_q7, t1395, s_q7 * t1394),
-        );
-        let t1403 = t1396 - t1253;
-        let t1404 = fma(
-            p.l6, t1253,
-            fma(
-                p.ixx6, t1223,
-                fma(t138, t1256, t161 * t1239) - fma(t139, t1255, t160 * t1240),
-            ),
-        ) + fma(-t37, t1396, fma(-s_q7, t1398, c_q7 * t1397));
-        let t1405 = fma(
-            p.iyy6, t1241,
-            fma(t139, t1254, t159 * t1240) - fma(t140, t1256, t161 * t1220),
-        ) + fma(c_q7, t1398, s_q7 * t1397);
-        let t1406 = fma(
-            p.l6, t1252,
-            fma(
-                p.izz6, t1242,
-                fma(t140, t1255, t160 * t1220) - fma(t138, t1254, t159 * t1239),
-            ),
-        ) + fma(t37, t1400, t1399);
+        let t1389 = fma(t47, t989, fma(t45, t988, t43 * t987))
+            - fma(t706, t995, t707 * t994);
+        let t1390 = fma(t47, t991, fma(t45, t990, t43 * t988))
+            - fma(t707, t993, t705 * t995);
+        let t1391 = fma(t47, t992, fma(t45, t991, t43 * t989))
+            + fma(-t706, t993, t705 * t994);
+        let t1392 = fma(t84, t705, fma(-t45, t995, t47 * t994));
+        let t1393 = fma(-t84, t706, fma(t43, t995, t47 * t993));
+        let t1394 = fma(t84, t707, -fma(t45, t993, t43 * t994));
+        let t1395 = fma(t47, t983, fma(t45, t982, t43 * t981));
+        let t1396 = fma(t47, t985, fma(t45, t984, t43 * t982));
+        let t1397 = fma(t47, t986, fma(t45, t985, t43 * t983));
+        let t1398 = fma(-t45, t1004, t47 * t1003);
+        let t1399 = fma(-t47, t1002, t43 * t1004);
+        let t1400 = fma(-t43, t1003, t45 * t1002);
+        let t1401 = fma(T::lit(2.0), fma(t706, t1007, t707 * t1006), t1395 + t1398);
+        let t1402 = fma(T::lit(2.0), fma(-t707, t1005, t705 * t1007), t1396 + t1399);
+        let t1403 = fma(-T::lit(2.0), fma(t705, t1006, t706 * t1005), t1397 + t1400);
+        let t1404 = fma(t710, t983, fma(t709, t982, t708 * t981))
+            - fma(-t709, t1004, t710 * t1003)
+            + (fma(-t47, t997, t45 * t998) - fma(t707, t1000, t706 * t1001)
+                + (fma(t716, t989, fma(t715, t988, t714 * t987))
+                    + fma(-t719, t994, t718 * t995)));
+        let t1405 = fma(t710, t985, fma(t709, t984, t708 * t982))
+            - fma(-t710, t1002, t708 * t1004)
+            + (fma(-t43, t998, t47 * t996) + fma(-t705, t1001, t707 * t999)
+                + (fma(t716, t991, fma(t715, t990, t714 * t988))
+                    - fma(t719, t993, t717 * t995)));
+        let t1406 = fma(t710, t986, fma(t709, t985, t708 * t983))
+            - fma(-t708, t1003, t709 * t1002)
+            + (fma(-t45, t996, t43 * t997) + fma(t706, t999, t705 * t1000)
+                + (fma(t716, t992, fma(t715, t991, t714 * t989))
+                    + fma(t717, t994, t718 * t993)));
         [
-            t1363, t1371, t1376, t1385, t1390, t1399, t1401, t1402, t1403, t1404, t1405, t1406,
+            t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1293, t1294, t1295, t1296,
+            t1297, t1298, t1299, t1300, t1301, t1302, t1303, t1304, t1305, t1306, t1307, t1308,
+            t1309, t1310, t1311, t1312, t1313, t1320, t1321, t1322, t1323, t1324, t1325, t1326,
+            t1327, t1328, t1329, t1330, t1331, t1332, t1333, t1334, t1335, t1336, t1337, t1338,
+            t1339, t1340, t1347, t1348, t1349, t1350, t1351, t1352, t1353, t1354, t1355, t1356,
+            t1357, t1358, t1359, t1360, t1361, t1362, t1363, t1364, t1365, t1366, t1367, t1374,
+            t1375, t1376, t1377, t1378, t1379, t1380, t1381, t1382, t1383, t1384, t1385, t1386,
+            t1387, t1388, t1389, t1390, t1391, t1392, t1393, t1394, t1395, t1396, t1397, t1398,
+            t1399, t1400, t1401, t1402, t1403, t1404, t1405, t1406,
         ]
     };
-    let [t1413, t1418, t1421, t1422, t1423, t1424, t1425, t1426, t1427, t1428, t1429,
-    t1430, t1431, t1432, t1433, t1434, t1435, t1440, t1441, t1442, t1443, t1444, t1445,
-    t1446, t1447, t1448, t1449, t1450, t1451, t1452, t1453, t1454, t1459, t1461, t1462,
-    t1463, t1464, t1465, t1466, t1467, t1468, t1469, t1470, t1471, t1478, t1479, t1480,
-    t1481, t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489, t1495, t1497, t1498,
-    t1499, t1500, t1501, t1502, t1503, t1504, t1505, t1506, t1507, t1514, t1515, t1516,
-    t1517, t1518, t1519, t1520, t1521, t1522, t1523, t1524, t1525, t1528, t1531, t1532,
-    t1533, t1534] = {
-        let t1407 = fma(c_q6, t1403, s_q6 * t1402);
-        let t1408 = t1234 + t1401;
+    let [t1407, t1408, t1409, t1410, t1411, t1412, t1413, t1414, t1415, t1416, t1417,
+    t1418, t1419, t1420, t1421, t1428, t1429, t1430, t1431, t1432, t1433, t1434, t1435,
+    t1436, t1437, t1438, t1439, t1440, t1441, t1442, t1443, t1444, t1445, t1446, t1447,
+    t1448, t1455, t1456, t1457, t1458, t1459, t1460, t1461, t1462, t1463, t1464, t1465,
+    t1466, t1467, t1468, t1469, t1470, t1471, t1472, t1473, t1474, t1475, t1476, t1477,
+    t1478, t1479, t1480, t1481, t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489,
+    t1490, t1491, t1492, t1493, t1494, t1495, t1496, t1497, t1498, t1499, t1500, t1501,
+    t1502, t1503, t1504, t1505, t1506, t1507, t1508, t1509, t1510, t1511, t1512, t1513,
+    t1514, t1515, t1516, t1517, t1518, t1519, t1520, t1521, t1522, t1523, t1524, t1525,
+    ] = {
+        let t1407 = fma(
+            T::lit(2.0),
+            fma(-t710, t1006, t709 * t1007),
+            fma(-t47, t1000, t45 * t1001) + fma(t84, t717, fma(-t715, t995, t716 * t994)),
+        );
+        let t1408 = fma(
+            T::lit(2.0),
+            fma(-t708, t1007, t710 * t1005),
+            fma(-t43, t1001, t47 * t999) + fma(t84, t718, fma(t714, t995, t716 * t993)),
+        );
         let t1409 = fma(
-            p.m5,
-            t1231 + (fma(t114, t1232, t127 * t1203) + fma(t112, t1233, t128 * t1220)),
-            fma(-s_q6, t1403, c_q6 * t1402),
+            T::lit(2.0),
+            fma(-t709, t1005, t708 * t1006),
+            fma(-t45, t999, t43 * t1000) + fma(t84, t719, -fma(t715, t993, t714 * t994)),
         );
-        let t1410 = t1407 - t1235;
+        let t1410 = fma(
+            T::lit(2.0),
+            fma(t710, t989, fma(t709, t988, t708 * t987))
+                + fma(-t713, t994, t712 * t995),
+            t1395 - t1398,
+        );
         let t1411 = fma(
-            p.l5, t1235,
-            fma(
-                p.ixx5, t1223,
-                fma(-t135, t1222, t113 * t1238) - fma(-t114, t1237, t134 * t1203),
-            ),
-        ) + fma(-t36, t1407, t1404);
+            T::lit(2.0),
+            fma(t710, t991, fma(t709, t990, t708 * t988)) - fma(t713, t993, t711 * t995),
+            t1396 - t1399,
+        );
         let t1412 = fma(
-            p.iyy5, t1224,
-            fma(t114, t1236, t133 * t1203) - fma(t112, t1238, t135 * t1220),
-        ) + fma(-s_q6, t1406, c_q6 * t1405);
+            T::lit(2.0),
+            fma(t710, t992, fma(t709, t991, t708 * t989)) + fma(t711, t994, t712 * t993),
+            t1397 - t1400,
+        );
         let t1413 = fma(
-            p.l5, t1234,
-            fma(
-                p.izz5, t1205,
-                fma(-t112, t1237, t134 * t1220) - fma(-t133, t1222, t113 * t1236),
-            ),
-        ) + fma(t36, t1401, fma(c_q6, t1406, s_q6 * t1405));
-        let t1414 = fma(-s_q5, t1409, c_q5 * t1408);
-        let t1415 = t1214 + t1414;
-        let t1416 = fma(
-            p.m4,
-            t1210 + (fma(t87, t1212, t101 * t1203) + fma(t88, t1213, t62 * t102)),
-            fma(c_q5, t1409, s_q5 * t1408),
+            T::lit(2.0),
+            fma(t84, t711, fma(-t709, t995, t710 * t994)),
+            T::lit(2.0) * fma(-t47, t1006, t45 * t1007),
         );
-        let t1417 = t1410 - t1215;
-        let t1418 = fma(
-            p.l4, t1215,
+        let t1414 = fma(
+            T::lit(2.0),
+            fma(t84, t712, fma(t708, t995, t710 * t993)),
+            T::lit(2.0) * fma(-t43, t1007, t47 * t1005),
+        );
+        let t1415 = fma(
+            T::lit(2.0),
+            fma(t84, t713, -fma(t709, t993, t708 * t994)),
+            T::lit(2.0) * fma(-t45, t1005, t43 * t1006),
+        );
+        let t1416 = fma(t54, t962, fma(-t52, t961, t50 * t960))
+            - fma(t786, t968, t787 * t967);
+        let t1417 = fma(t54, t964, fma(-t52, t963, t50 * t961))
+            + fma(-t787, t966, t785 * t968);
+        let t1418 = fma(t54, t965, fma(-t52, t964, t50 * t962))
+            - fma(t785, t967, t786 * t966);
+        let t1419 = fma(-t83, t785, fma(t54, t967, t52 * t968));
+        let t1420 = fma(-t83, t786, fma(t50, t968, t54 * t966));
+        let t1421 = fma(t83, t787, fma(-t50, t967, t52 * t966));
+        let t1422 = fma(t54, t956, fma(-t52, t955, t50 * t954));
+        let t1423 = fma(t54, t958, fma(-t52, t957, t50 * t955));
+        let t1424 = fma(t54, t959, fma(-t52, t958, t50 * t956));
+        let t1425 = fma(t52, t977, t54 * t976);
+        let t1426 = fma(-t54, t975, t50 * t977);
+        let t1427 = fma(t50, t976, t52 * t975);
+        let t1428 = fma(T::lit(2.0), fma(t786, t980, t787 * t979), t1422 + t1425);
+        let t1429 = fma(-T::lit(2.0), fma(t787, t978, t785 * t980), t1423 + t1426);
+        let t1430 = fma(T::lit(2.0), fma(-t786, t978, t785 * t979), t1424 - t1427);
+        let t1431 = fma(-t790, t956, fma(t789, t955, t788 * t954))
+            + fma(t789, t977, t790 * t976)
+            + (fma(t796, t962, fma(t795, t961, t794 * t960))
+                + fma(-t799, t967, t798 * t968)
+                - (fma(t54, t970, t52 * t971) + fma(t787, t973, t786 * t974)));
+        let t1432 = fma(-t790, t958, fma(t789, t957, t788 * t955))
+            - fma(t790, t975, t788 * t977)
+            + (fma(-t50, t971, t54 * t969) + fma(t785, t974, t787 * t972)
+                + (fma(t796, t964, fma(t795, t963, t794 * t961))
+                    - fma(t799, t966, t797 * t968)));
+        let t1433 = fma(-t790, t959, fma(t789, t958, t788 * t956))
+            - fma(-t788, t976, t789 * t975)
+            + (fma(t52, t969, t50 * t970) + fma(-t785, t973, t786 * t972)
+                + (fma(t796, t965, fma(t795, t964, t794 * t962))
+                    + fma(t797, t967, t798 * t966)));
+        let t1434 = fma(
+            T::lit(2.0),
+            fma(t790, t979, t789 * t980),
+            fma(t83, t797, fma(-t795, t968, t796 * t967)) - fma(t54, t973, t52 * t974),
+        );
+        let t1435 = fma(
+            -T::lit(2.0),
+            fma(t788, t980, t790 * t978),
+            fma(-t50, t974, t54 * t972) + fma(t83, t798, fma(t794, t968, t796 * t966)),
+        );
+        let t1436 = fma(
+            T::lit(2.0),
+            fma(-t789, t978, t788 * t979),
+            fma(t52, t972, t50 * t973) + fma(t83, t799, -fma(t795, t966, t794 * t967)),
+        );
+        let t1437 = fma(
+            T::lit(2.0),
+            fma(-t790, t962, fma(t789, t961, t788 * t960))
+                + fma(-t793, t967, t792 * t968),
+            t1422 - t1425,
+        );
+        let t1438 = fma(
+            T::lit(2.0),
+            fma(-t790, t964, fma(t789, t963, t788 * t961))
+                - fma(t793, t966, t791 * t968),
+            t1423 - t1426,
+        );
+        let t1439 = fma(
+            T::lit(2.0),
+            fma(-t790, t965, fma(t789, t964, t788 * t962))
+                + fma(t791, t967, t792 * t966),
+            t1424 + t1427,
+        );
+        let t1440 = fma(
+            T::lit(2.0),
+            fma(t83, t791, -fma(t790, t967, t789 * t968)),
+            (-T::lit(2.0)) * fma(t54, t979, t52 * t980),
+        );
+        let t1441 = fma(
+            T::lit(2.0),
+            fma(t83, t792, fma(-t790, t966, t788 * t968)),
+            T::lit(2.0) * fma(-t50, t980, t54 * t978),
+        );
+        let t1442 = fma(
+            T::lit(2.0),
+            fma(t83, t793, -fma(t789, t966, t788 * t967)),
+            T::lit(2.0) * fma(t52, t978, t50 * t979),
+        );
+        let t1443 = fma(t59, t910, fma(t57, t909, t55 * t908))
+            - fma(t866, t897, t867 * t896);
+        let t1444 = fma(t59, t912, fma(t57, t911, t55 * t909))
+            - fma(t867, t895, t865 * t897);
+        let t1445 = fma(t59, t913, fma(t57, t912, t55 * t910))
+            + fma(-t866, t895, t865 * t896);
+        let t1446 = fma(p.m12, t865, fma(-t57, t897, t59 * t896));
+        let t1447 = fma(-p.m12, t866, fma(t55, t897, t59 * t895));
+        let t1448 = fma(p.m12, t867, -fma(t57, t895, t55 * t896));
+        let t1449 = fma(t59, t950, fma(t57, t949, t55 * t948));
+        let t1450 = fma(t59, t952, fma(t57, t951, t55 * t949));
+        let t1451 = fma(t59, t953, fma(t57, t952, t55 * t950));
+        let t1452 = fma(-t57, t928, t59 * t927);
+        let t1453 = fma(-t59, t926, t55 * t928);
+        let t1454 = fma(-t55, t927, t57 * t926);
+        let t1455 = fma(T::lit(2.0), fma(t866, t931, t867 * t930), t1449 + t1452);
+        let t1456 = fma(T::lit(2.0), fma(-t867, t929, t865 * t931), t1450 + t1453);
+        let t1457 = fma(-T::lit(2.0), fma(t865, t930, t866 * t929), t1451 + t1454);
+        let t1458 = fma(t870, t950, fma(t869, t949, t868 * t948))
+            - fma(-t869, t928, t870 * t927)
+            + (fma(-t59, t933, t57 * t934) - fma(t867, t936, t866 * t937)
+                + (fma(t876, t910, fma(t875, t909, t874 * t908))
+                    + fma(-t879, t896, t878 * t897)));
+        let t1459 = fma(t870, t952, fma(t869, t951, t868 * t949))
+            - fma(-t870, t926, t868 * t928)
+            + (fma(-t55, t934, t59 * t932) + fma(-t865, t937, t867 * t935)
+                + (fma(t876, t912, fma(t875, t911, t874 * t909))
+                    - fma(t879, t895, t877 * t897)));
+        let t1460 = fma(t870, t953, fma(t869, t952, t868 * t950))
+            - fma(-t868, t927, t869 * t926)
+            + (fma(-t57, t932, t55 * t933) + fma(t866, t935, t865 * t936)
+                + (fma(t876, t913, fma(t875, t912, t874 * t910))
+                    + fma(t877, t896, t878 * t895)));
+        let t1461 = fma(
+            T::lit(2.0),
+            fma(-t870, t930, t869 * t931),
+            fma(-t59, t936, t57 * t937) + fma(p.m12, t877, fma(-t875, t897, t876 * t896)),
+        );
+        let t1462 = fma(
+            T::lit(2.0),
+            fma(-t868, t931, t870 * t929),
+            fma(-t55, t937, t59 * t935) + fma(p.m12, t878, fma(t874, t897, t876 * t895)),
+        );
+        let t1463 = fma(
+            T::lit(2.0),
+            fma(-t869, t929, t868 * t930),
+            fma(-t57, t935, t55 * t936) + fma(p.m12, t879, -fma(t875, t895, t874 * t896)),
+        );
+        let t1464 = fma(
+            T::lit(2.0),
+            fma(t870, t910, fma(t869, t909, t868 * t908))
+                + fma(-t873, t896, t872 * t897),
+            t1449 - t1452,
+        );
+        let t1465 = fma(
+            T::lit(2.0),
+            fma(t870, t912, fma(t869, t911, t868 * t909)) - fma(t873, t895, t871 * t897),
+            t1450 - t1453,
+        );
+        let t1466 = fma(
+            T::lit(2.0),
+            fma(t870, t913, fma(t869, t912, t868 * t910)) + fma(t871, t896, t872 * t895),
+            t1451 - t1454,
+        );
+        let t1467 = fma(
+            T::lit(2.0),
+            fma(p.m12, t871, fma(-t869, t897, t870 * t896)),
+            T::lit(2.0) * fma(-t59, t930, t57 * t931),
+        );
+        let t1468 = fma(
+            T::lit(2.0),
+            fma(p.m12, t872, fma(t868, t897, t870 * t895)),
+            T::lit(2.0) * fma(-t55, t931, t59 * t929),
+        );
+        let t1469 = fma(
+            T::lit(2.0),
+            fma(p.m12, t873, -fma(t869, t895, t868 * t896)),
+            T::lit(2.0) * fma(-t57, t929, t55 * t930),
+        );
+        let t1470 = fma(t94, t1221, fma(s_q1, t1217, c_q1 * t1216));
+        let t1471 = fma(
+            s_q1,
+            fma(-t150, t1174, fma(t149, t1173, t148 * t1171))
+                - fma(t150, t1191, t148 * t1193)
+                + (fma(-t3, t1187, c_q2 * t1185) + fma(t145, t1190, t147 * t1188)
+                    + (fma(t156, t1180, fma(t155, t1179, t154 * t1177))
+                        - fma(t159, t1182, t157 * t1184))),
+            c_q1
+                * (fma(-t150, t1172, fma(t149, t1171, t148 * t1170))
+                    + fma(t149, t1193, t150 * t1192)
+                    + (fma(t156, t1178, fma(t155, t1177, t154 * t1176))
+                        + fma(-t159, t1183, t158 * t1184)
+                        - (fma(c_q2, t1186, t5 * t1187)
+                            + fma(t147, t1189, t146 * t1190)))),
+        );
+        let t1472 = fma(
+            t147, t1236,
             fma(
-                p.ixx4, t65,
-                fma(-t109, t1202, t86 * t1218) - fma(-t87, t1217, t108 * t1203),
+                -t146, t1235,
+                fma(-t145, t1234, fma(c_q2, t1233, fma(-t5, t1232, t3 * t1231))),
             ),
-        ) + fma(-t35, t1410, fma(-s_q5, t1412, c_q5 * t1411));
-        let t1419 = fma(
-            p.iyy4, t1204,
-            fma(t87, t1216, t107 * t1203) - fma(t88, t1218, t62 * t109),
-        ) + fma(c_q5, t1412, s_q5 * t1411);
-        let t1420 = fma(
-            p.l4, t1214,
+        );
+        let t1473 = fma(t94, t1236, fma(s_q1, t1232, c_q1 * t1231));
+        let t1474 = fma(
+            t227, t1259,
             fma(
-                p.izz4, t1205,
-                fma(-t88, t1217, t62 * t108) - fma(-t107, t1202, t86 * t1216),
+                -t226, t1258,
+                fma(t225, t1257, fma(t11, t1256, fma(t9, t1255, t7 * t1254))),
             ),
-        ) + fma(t35, t1414, t1413);
-        let t1421 = fma(c_q4, t1417, s_q4 * t1416);
-        let t1422 = fma(p.l3, t1199, fma(p.ixx3, t65, fma(t63, t1201, -t85)))
-            + fma(-t34, t1421, t1418);
-        let t1423 = fma(-p.iyy3, t64, fma(t63, t1200, -t84))
-            + fma(-s_q4, t1420, c_q4 * t1419);
-        let t1424 = fma(
-            p.l3, t1198,
-            fma(-t61, t1201, t62 * t82) - fma(-t61, t81, t62 * t1200),
-        ) + fma(t34, t1415, fma(c_q4, t1420, s_q4 * t1419));
-        let t1425 = fma(-s_q3, t442, c_q3 * (t1198 + t1415))
-            - fma(
-                s_q3,
-                fma(p.m3, fma(t61, t1197, t78) - t74, fma(-s_q4, t1417, c_q4 * t1416)),
-                c_q3 * t443,
-            );
-        let t1426 = p.l4 * t86;
-        let t1427 = p.m4 * fma(t87, t102, p.l4 * t89);
-        let t1428 = p.m4 * (t99 + fma(-t86, t1426, t103));
-        let t1429 = p.iyy4 * t87;
-        let t1430 = p.izz4 * t86;
-        let t1431 = s_q5 * t87;
-        let t1432 = c_q5 * t87;
-        let t1433 = fma(dq5, t1432, s_q5 * t90);
-        let t1434 = fma(-dq5, t1431, c_q5 * t90);
-        let t1435 = t35 * t86;
-        let t1436 = fma(t87, t119, t35 * t89);
-        let t1437 = t100 + fma(t87, t1435, t121);
-        let t1438 = t99 + fma(-t86, t1435, t120);
-        let t1439 = fma(s_q5, t1437, c_q5 * t1436);
-        let t1440 = fma(-c_q5, t1437, s_q5 * t1436);
-        let t1441 = p.l5 * t86;
-        let t1442 = p.l5 * t1431;
-        let t1443 = p.m5 * (fma(t113, t1442, t128 * t1432) + fma(p.l5, t89, t1439));
-        let t1444 = p.m5 * (fma(-t113, t1441, t127 * t1432) + fma(p.l5, t1433, t1438));
-        let t1445 = p.ixx5 * t1431;
-        let t1446 = p.iyy5 * t1432;
-        let t1447 = p.izz5 * t86;
-        let t1448 = s_q6 * t86;
-        let t1449 = fma(c_q6, t1432, -t1448);
-        let t1450 = c_q6 * t86;
-        let t1451 = fma(s_q6, t1432, t1450);
-        let t1452 = fma(-dq6, t1451, fma(-s_q6, t89, c_q6 * t1434));
-        let t1453 = fma(dq6, t1449, fma(c_q6, t89, s_q6 * t1434));
-        let t1454 = t36 * t86;
-        let t1455 = t36 * t1431;
-        let t1456 = fma(t113, t1455, t145 * t1432) + fma(t36, t89, t1439);
-        let t1457 = t1440
-            + (fma(t112, t1455, t145 * t1431) - fma(t114, t1454, t86 * t144));
-        let t1458 = fma(-t113, t1454, t144 * t1432) + fma(t36, t1433, t1438);
-        let t1459 = fma(-s_q6, t1458, c_q6 * t1457);
-        let t1460 = fma(c_q6, t1458, s_q6 * t1457);
-        let t1461 = p.l6 * t1451;
-        let t1462 = p.l6 * t1431;
-        let t1463 = p.m6 * (fma(t138, t1462, t154 * t1449) + fma(p.l6, t1453, t1456));
-        let t1464 = p.m6 * (fma(-t138, t1461, t153 * t1449) + fma(p.l6, t1433, t1460));
-        let t1465 = p.ixx6 * t1431;
-        let t1466 = p.iyy6 * t1449;
-        let t1467 = p.izz6 * t1451;
-        let t1468 = fma(s_q7, t1449, c_q7 * t1431);
-        let t1469 = fma(-s_q7, t1431, c_q7 * t1449);
-        let t1470 = fma(dq7, t1469, fma(s_q7, t1452, c_q7 * t1433));
-        let t1471 = fma(-dq7, t1468, fma(-s_q7, t1433, c_q7 * t1452));
-        let t1472 = t37 * t1451;
-        let t1473 = t37 * t1431;
-        let t1474 = fma(t138, t1473, t171 * t1449) + fma(t37, t1453, t1456);
-        let t1475 = t1459
-            + (fma(t140, t1473, t171 * t1431) - fma(t139, t1472, t170 * t1451));
-        let t1476 = fma(-t138, t1472, t170 * t1449) + fma(t37, t1433, t1460);
-        let t1477 = fma(-c_q7, t1474, s_q7 * t1475);
-        let t1478 = fma(c_q7, t1475, s_q7 * t1474);
-        let t1479 = p.l7 * t1451;
-        let t1480 = p.l7 * t1468;
-        let t1481 = p.m7 * (fma(-p.l7, t1453, t1477) - fma(t165, t1480, t180 * t1469));
-        let t1482 = p.m7 * (fma(-t165, t1479, t179 * t1469) + fma(p.l7, t1470, t1476));
-        let t1483 = p.ixx7 * t1468;
-        let t1484 = p.iyy7 * t1469;
-        let t1485 = p.izz7 * t1451;
-        let t1486 = fma(-s_q8, t1451, c_q8 * t1469);
-        let t1487 = fma(c_q8, t1451, s_q8 * t1469);
-        let t1488 = fma(-dq8, t1487, fma(-s_q8, t1453, c_q8 * t1471));
-        let t1489 = fma(dq8, t1486, fma(c_q8, t1453, s_q8 * t1471));
-        let t1490 = t38 * t1451;
-        let t1491 = t38 * t1468;
-        let t1492 = fma(-t38, t1453, t1477) - fma(t165, t1491, t197 * t1469);
-        let t1493 = t1478
-            + (fma(t164, t1491, t197 * t1468) - fma(t166, t1490, t196 * t1451));
-        let t1494 = fma(-t165, t1490, t196 * t1469) + fma(t38, t1470, t1476);
-        let t1495 = fma(-s_q8, t1494, c_q8 * t1493);
-        let t1496 = fma(c_q8, t1494, s_q8 * t1493);
-        let t1497 = p.l8 * t1487;
-        let t1498 = p.l8 * t1468;
-        let t1499 = p.m8 * (fma(-p.l8, t1489, t1492) - fma(t190, t1498, t206 * t1486));
-        let t1500 = p.m8 * (fma(-t190, t1497, t205 * t1486) + fma(p.l8, t1470, t1496));
-        let t1501 = p.ixx8 * t1468;
-        let t1502 = p.iyy8 * t1486;
-        let t1503 = p.izz8 * t1487;
-        let t1504 = fma(s_q9, t1486, c_q9 * t1468);
-        let t1505 = fma(-s_q9, t1468, c_q9 * t1486);
-        let t1506 = fma(dq9, t1505, fma(s_q9, t1488, c_q9 * t1470));
-        let t1507 = fma(-dq9, t1504, fma(-s_q9, t1470, c_q9 * t1488));
-        let t1508 = t39 * t1487;
-        let t1509 = t39 * t1468;
-        let t1510 = fma(-t39, t1489, t1492) - fma(t190, t1509, t223 * t1486);
-        let t1511 = t1495
-            + (fma(t192, t1509, t223 * t1468) - fma(t191, t1508, t222 * t1487));
-        let t1512 = fma(-t190, t1508, t222 * t1486) + fma(t39, t1470, t1496);
-        let t1513 = fma(s_q9, t1511, c_q9 * t1510);
-        let t1514 = fma(-s_q9, t1510, c_q9 * t1511);
-        let t1515 = p.l9 * t1487;
-        let t1516 = p.l9 * t1504;
-        let t1517 = p.m9 * (fma(-p.l9, t1489, t1513) - fma(t217, t1516, t232 * t1505));
-        let t1518 = p.m9 * (fma(-t217, t1515, t231 * t1505) + fma(p.l9, t1506, t1512));
-        let t1519 = p.ixx9 * t1504;
-        let t1520 = p.iyy9 * t1505;
-        let t1521 = p.izz9 * t1487;
-        let t1522 = fma(-s_q10, t1487, c_q10 * t1505);
-        let t1523 = fma(c_q10, t1487, s_q10 * t1505);
-        let t1524 = fma(-dq10, t1523, fma(-s_q10, t1489, c_q10 * t1507));
-        let t1525 = fma(dq10, t1522, fma(c_q10, t1489, s_q10 * t1507));
-        let t1526 = t40 * t1487;
-        let t1527 = t40 * t1504;
-        let t1528 = fma(-t40, t1489, t1513) - fma(t217, t1527, t249 * t1505);
-        let t1529 = t1514
-            + (fma(t216, t1527, t249 * t1504) - fma(t218, t1526, t248 * t1487));
-        let t1530 = fma(-t217, t1526, t248 * t1505) + fma(t40, t1506, t1512);
-        let t1531 = fma(-s_q10, t1530, c_q10 * t1529);
-        let t1532 = fma(c_q10, t1530, s_q10 * t1529);
-        let t1533 = p.l10 * t1523;
-        let t1534 = p.l10 * t1504;
+        );
+        let t1475 = fma(
+            t147, t1259,
+            fma(
+                -t146, t1258,
+                fma(-t145, t1257, fma(c_q2, t1256, fma(-t5, t1255, t3 * t1254))),
+            ),
+        );
+        let t1476 = fma(t94, t1259, fma(s_q1, t1255, c_q1 * t1254));
+        let t1477 = fma(
+            t307, t1286,
+            fma(
+                -t306, t1285,
+                fma(-t305, t1284, fma(t18, t1283, fma(-t16, t1282, t14 * t1281))),
+            ),
+        );
+        let t1478 = fma(
+            t227, t1286,
+            fma(
+                -t226, t1285,
+                fma(t225, t1284, fma(t11, t1283, fma(t9, t1282, t7 * t1281))),
+            ),
+        );
+        let t1479 = fma(
+            t147, t1286,
+            fma(
+                -t146, t1285,
+                fma(-t145, t1284, fma(c_q2, t1283, fma(-t5, t1282, t3 * t1281))),
+            ),
+        );
+        let t1480 = fma(t94, t1286, fma(s_q1, t1282, c_q1 * t1281));
+        let t1481 = fma(
+            t387, t1313,
+            fma(
+                -t386, t1312,
+                fma(t385, t1311, fma(t23, t1310, fma(t21, t1309, t19 * t1308))),
+            ),
+        );
+        let t1482 = fma(
+            t307, t1313,
+            fma(
+                -t306, t1312,
+                fma(-t305, t1311, fma(t18, t1310, fma(-t16, t1309, t14 * t1308))),
+            ),
+        );
+        let t1483 = fma(
+            t227, t1313,
+            fma(
+                -t226, t1312,
+                fma(t225, t1311, fma(t11, t1310, fma(t9, t1309, t7 * t1308))),
+            ),
+        );
+        let t1484 = fma(
+            t147, t1313,
+            fma(
+                -t146, t1312,
+                fma(-t145, t1311, fma(c_q2, t1310, fma(-t5, t1309, t3 * t1308))),
+            ),
+        );
+        let t1485 = fma(t94, t1313, fma(s_q1, t1309, c_q1 * t1308));
+        let t1486 = fma(
+            t467, t1340,
+            fma(
+                -t466, t1339,
+                fma(-t465, t1338, fma(t30, t1337, fma(-t28, t1336, t26 * t1335))),
+            ),
+        );
+        let t1487 = fma(
+            t387, t1340,
+            fma(
+                -t386, t1339,
+                fma(t385, t1338, fma(t23, t1337, fma(t21, t1336, t19 * t1335))),
+            ),
+        );
+        let t1488 = fma(
+            t307, t1340,
+            fma(
+                -t306, t1339,
+                fma(-t305, t1338, fma(t18, t1337, fma(-t16, t1336, t14 * t1335))),
+            ),
+        );
+        let t1489 = fma(
+            t227, t1340,
+            fma(
+                -t226, t1339,
+                fma(t225, t1338, fma(t11, t1337, fma(t9, t1336, t7 * t1335))),
+            ),
+        );
+        let t1490 = fma(
+            t147, t1340,
+            fma(
+                -t146, t1339,
+                fma(-t145, t1338, fma(c_q2, t1337, fma(-t5, t1336, t3 * t1335))),
+            ),
+        );
+        let t1491 = fma(t94, t1340, fma(s_q1, t1336, c_q1 * t1335));
+        let t1492 = fma(
+            t547, t1367,
+            fma(
+                -t546, t1366,
+                fma(t545, t1365, fma(t35, t1364, fma(t33, t1363, t31 * t1362))),
+            ),
+        );
+        let t1493 = fma(
+            t467, t1367,
+            fma(
+                -t466, t1366,
+                fma(-t465, t1365, fma(t30, t1364, fma(-t28, t1363, t26 * t1362))),
+            ),
+        );
+        let t1494 = fma(
+            t387, t1367,
+            fma(
+                -t386, t1366,
+                fma(t385, t1365, fma(t23, t1364, fma(t21, t1363, t19 * t1362))),
+            ),
+        );
+        let t1495 = fma(
+            t307, t1367,
+            fma(
+                -t306, t1366,
+                fma(-t305, t1365, fma(t18, t1364, fma(-t16, t1363, t14 * t1362))),
+            ),
+        );
+        let t1496 = fma(
+            t227, t1367,
+            fma(
+                -t226, t1366,
+                fma(t225, t1365, fma(t11, t1364, fma(t9, t1363, t7 * t1362))),
+            ),
+        );
+        let t1497 = fma(
+            t147, t1367,
+            fma(
+                -t146, t1366,
+                fma(-t145, t1365, fma(c_q2, t1364, fma(-t5, t1363, t3 * t1362))),
+            ),
+        );
+        let t1498 = fma(t94, t1367, fma(s_q1, t1363, c_q1 * t1362));
+        let t1499 = fma(
+            t627, t1394,
+            fma(
+                -t626, t1393,
+                fma(-t625, t1392, fma(t42, t1391, fma(-t40, t1390, t38 * t1389))),
+            ),
+        );
+        let t1500 = fma(
+            t547, t1394,
+            fma(
+                -t546, t1393,
+                fma(t545, t1392, fma(t35, t1391, fma(t33, t1390, t31 * t1389))),
+            ),
+        );
+        let t1501 = fma(
+            t467, t1394,
+            fma(
+                -t466, t1393,
+                fma(-t465, t1392, fma(t30, t1391, fma(-t28, t1390, t26 * t1389))),
+            ),
+        );
+        let t1502 = fma(
+            t387, t1394,
+            fma(
+                -t386, t1393,
+                fma(t385, t1392, fma(t23, t1391, fma(t21, t1390, t19 * t1389))),
+            ),
+        );
+        let t1503 = fma(
+            t307, t1394,
+            fma(
+                -t306, t1393,
+                fma(-t305, t1392, fma(t18, t1391, fma(-t16, t1390, t14 * t1389))),
+            ),
+        );
+        let t1504 = fma(
+            t227, t1394,
+            fma(
+                -t226, t1393,
+                fma(t225, t1392, fma(t11, t1391, fma(t9, t1390, t7 * t1389))),
+            ),
+        );
+        let t1505 = fma(
+            t147, t1394,
+            fma(
+                -t146, t1393,
+                fma(-t145, t1392, fma(c_q2, t1391, fma(-t5, t1390, t3 * t1389))),
+            ),
+        );
+        let t1506 = fma(t94, t1394, fma(s_q1, t1390, c_q1 * t1389));
+        let t1507 = fma(
+            t707, t1421,
+            fma(
+                -t706, t1420,
+                fma(t705, t1419, fma(t47, t1418, fma(t45, t1417, t43 * t1416))),
+            ),
+        );
+        let t1508 = fma(
+            t627, t1421,
+            fma(
+                -t626, t1420,
+                fma(-t625, t1419, fma(t42, t1418, fma(-t40, t1417, t38 * t1416))),
+            ),
+        );
+        let t1509 = fma(
+            t547, t1421,
+            fma(
+                -t546, t1420,
+                fma(t545, t1419, fma(t35, t1418, fma(t33, t1417, t31 * t1416))),
+            ),
+        );
+        let t1510 = fma(
+            t467, t1421,
+            fma(
+                -t466, t1420,
+                fma(-t465, t1419, fma(t30, t1418, fma(-t28, t1417, t26 * t1416))),
+            ),
+        );
+        let t1511 = fma(
+            t387, t1421,
+            fma(
+                -t386, t1420,
+                fma(t385, t1419, fma(t23, t1418, fma(t21, t1417, t19 * t1416))),
+            ),
+        );
+        let t1512 = fma(
+            t307, t1421,
+            fma(
+                -t306, t1420,
+                fma(-t305, t1419, fma(t18, t1418, fma(-t16, t1417, t14 * t1416))),
+            ),
+        );
+        let t1513 = fma(
+            t227, t1421,
+            fma(
+                -t226, t1420,
+                fma(t225, t1419, fma(t11, t1418, fma(t9, t1417, t7 * t1416))),
+            ),
+        );
+        let t1514 = fma(
+            t147, t1421,
+            fma(
+                -t146, t1420,
+                fma(-t145, t1419, fma(c_q2, t1418, fma(-t5, t1417, t3 * t1416))),
+            ),
+        );
+        let t1515 = fma(t94, t1421, fma(s_q1, t1417, c_q1 * t1416));
+        let t1516 = fma(
+            t787, t1448,
+            fma(
+                -t786, t1447,
+                fma(-t785, t1446, fma(t54, t1445, fma(-t52, t1444, t50 * t1443))),
+            ),
+        );
+        let t1517 = fma(
+            t707, t1448,
+            fma(
+                -t706, t1447,
+                fma(t705, t1446, fma(t47, t1445, fma(t45, t1444, t43 * t1443))),
+            ),
+        );
+        let t1518 = fma(
+            t627, t1448,
+            fma(
+                -t626, t1447,
+                fma(-t625, t1446, fma(t42, t1445, fma(-t40, t1444, t38 * t1443))),
+            ),
+        );
+        let t1519 = fma(
+            t547, t1448,
+            fma(
+                -t546, t1447,
+                fma(t545, t1446, fma(t35, t1445, fma(t33, t1444, t31 * t1443))),
+            ),
+        );
+        let t1520 = fma(
+            t467, t1448,
+            fma(
+                -t466, t1447,
+                fma(-t465, t1446, fma(t30, t1445, fma(-t28, t1444, t26 * t1443))),
+            ),
+        );
+        let t1521 = fma(
+            t387, t1448,
+            fma(
+                -t386, t1447,
+                fma(t385, t1446, fma(t23, t1445, fma(t21, t1444, t19 * t1443))),
+            ),
+        );
+        let t1522 = fma(
+            t307, t1448,
+            fma(
+                -t306, t1447,
+                fma(-t305, t1446, fma(t18, t1445, fma(-t16, t1444, t14 * t1443))),
+            ),
+        );
+        let t1523 = fma(
+            t227, t1448,
+            fma(
+                -t226, t1447,
+                fma(t225, t1446, fma(t11, t1445, fma(t9, t1444, t7 * t1443))),
+            ),
+        );
+        let t1524 = fma(
+            t147, t1448,
+            fma(
+                -t146, t1447,
+                fma(-t145, t1446, fma(c_q2, t1445, fma(-t5, t1444, t3 * t1443))),
+            ),
+        );
+        let t1525 = fma(t94, t1448, fma(s_q1, t1444, c_q1 * t1443));
         [
-            t1413, t1418, t1421, t1422, t1423, t1424, t1425, t1426, t1427, t1428, t1429, t1430,
-            t1431, t1432, t1433, t1434, t1435, t1440, t1441, t1442, t1443, t1444, t1445, t1446,
-            t1447, t1448, t1449, t1450, t1451, t1452, t1453, t1454, t1459, t1461, t1462, t1463,
-            t1464, t1465, t1466, t1467, t1468, t1469, t1470, t1471, t1478, t1479, t1480, t1481,
-            t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489, t1495, t1497, t1498, t1499,
-            t1500, t1501, t1502, t1503, t1504, t1505, t1506, t1507, t1514, t1515, t1516, t1517,
-            t1518, t1519, t1520, t1521, t1522, t1523, t1524, t1525, t1528, t1531, t1532, t1533,
-            t1534,
-        ]
-    };
-    let [t1574, t1582, t1587, t1596, t1601, t1610, t1615, t1624, t1629, t1632, t1633,
-    t1634, t1635, t1636, t1637, t1638, t1639, t1640, t1641, t1642, t1643, t1644, t1645,
-    t1646, t1647, t1650, t1651, t1652, t1653, t1654, t1655, t1656, t1657, t1658, t1659,
-    t1660, t1661, t1662] = {
-        let t1535 = p.m10 * (fma(-p.l10, t1525, t1528) - fma(t242, t1534, t258 * t1522));
-        let t1536 = p.m10 * (fma(-t242, t1533, t257 * t1522) + fma(p.l10, t1506, t1532));
-        let t1537 = p.ixx10 * t1504;
-        let t1538 = p.iyy10 * t1522;
-        let t1539 = p.izz10 * t1523;
-        let t1540 = fma(s_q11, t1522, c_q11 * t1504);
-        let t1541 = fma(-s_q11, t1504, c_q11 * t1522);
-        let t1542 = fma(dq11, t1541, fma(s_q11, t1524, c_q11 * t1506));
-        let t1543 = fma(-dq11, t1540, fma(-s_q11, t1506, c_q11 * t1524));
-        let t1544 = t41 * t1523;
-        let t1545 = t41 * t1504;
-        let t1546 = fma(-t41, t1525, t1528) - fma(t242, t1545, t275 * t1522);
-        let t1547 = t1531
-            + (fma(t244, t1545, t275 * t1504) - fma(t243, t1544, t274 * t1523));
-        let t1548 = fma(-t242, t1544, t274 * t1522) + fma(t41, t1506, t1532);
-        let t1549 = fma(s_q11, t1547, c_q11 * t1546);
-        let t1550 = fma(-s_q11, t1546, c_q11 * t1547);
-        let t1551 = p.l11 * t1523;
-        let t1552 = p.l11 * t1540;
-        let t1553 = p.m11 * (fma(-p.l11, t1525, t1549) - fma(t269, t1552, t284 * t1541));
-        let t1554 = p.m11 * (fma(-t269, t1551, t283 * t1541) + fma(p.l11, t1542, t1548));
-        let t1555 = p.ixx11 * t1540;
-        let t1556 = p.iyy11 * t1541;
-        let t1557 = p.izz11 * t1523;
-        let t1558 = fma(-s_q12, t1523, c_q12 * t1541);
-        let t1559 = fma(c_q12, t1523, s_q12 * t1541);
-        let t1560 = fma(dq12, t1558, fma(c_q12, t1525, s_q12 * t1543));
-        let t1561 = t42 * t1523;
-        let t1562 = t42 * t1540;
-        let t1563 = t1550
-            + (fma(t268, t1562, t301 * t1540) - fma(t270, t1561, t300 * t1523));
-        let t1564 = fma(-t269, t1561, t300 * t1541) + fma(t42, t1542, t1548);
-        let t1565 = p.l12 * t1559;
-        let t1566 = p.l12 * t1540;
-        let t1567 = p.m12
-            * (fma(
-                -p.l12, t1560,
-                fma(-t42, t1525, t1549) - fma(t269, t1562, t301 * t1541),
-            ) - fma(t294, t1566, t309 * t1558));
-        let t1568 = p.m12
-            * (fma(-s_q12, t1564, c_q12 * t1563)
-                + (fma(t296, t1566, t309 * t1540) - fma(t295, t1565, t308 * t1559)));
-        let t1569 = p.m12
-            * (fma(-t294, t1565, t308 * t1558)
-                + fma(p.l12, t1542, fma(c_q12, t1564, s_q12 * t1563)));
-        let t1570 = p.ixx12 * t1540;
-        let t1571 = p.iyy12 * t1558;
-        let t1572 = p.izz12 * t1559;
-        let t1573 = fma(
-            p.iyy12,
-            fma(-dq12, t1559, fma(-s_q12, t1525, c_q12 * t1543)),
-            fma(-t315, t1559, t295 * t1570) - fma(-t296, t1572, t317 * t1540),
-        );
-        let t1574 = fma(
-            p.l12, t1569,
-            fma(
-                p.ixx12, t1542,
-                fma(-t294, t1572, t317 * t1558) - fma(-t316, t1559, t295 * t1571),
-            ),
-        );
-        let t1575 = fma(
-            p.l12, t1567,
-            fma(
-                -p.izz12, t1560,
-                fma(t296, t1571, t316 * t1540) - fma(t294, t1570, t315 * t1558),
-            ),
-        );
-        let t1576 = fma(-c_q12, t1569, s_q12 * t1568);
-        let t1577 = t1553 + t1567;
-        let t1578 = fma(
-            p.m11,
-            t1550 + (fma(t268, t1552, t284 * t1540) - fma(t270, t1551, t283 * t1523)),
-            fma(s_q12, t1569, c_q12 * t1568),
-        );
-        let t1579 = t1576 - t1554;
-        let t1580 = fma(
-            p.l11, t1554,
-            fma(
-                p.ixx11, t1542,
-                fma(-t269, t1557, t291 * t1541) - fma(-t290, t1523, t270 * t1556),
-            ),
-        ) + fma(-t42, t1576, t1574);
-        let t1581 = fma(
-            p.iyy11, t1543,
-            fma(-t289, t1523, t270 * t1555) - fma(-t268, t1557, t291 * t1540),
-        ) + fma(-s_q12, t1575, c_q12 * t1573);
-        let t1582 = fma(
-            p.l11, t1553,
-            fma(
-                -p.izz11, t1525,
-                fma(t268, t1556, t290 * t1540) - fma(t269, t1555, t289 * t1541),
-            ),
-        ) + fma(t42, t1567, fma(c_q12, t1575, s_q12 * t1573));
-        let t1583 = fma(-s_q11, t1578, c_q11 * t1577);
-        let t1584 = t1535 + t1583;
-        let t1585 = fma(
-            p.m10,
-            t1531 + (fma(t244, t1534, t258 * t1504) - fma(t243, t1533, t257 * t1523)),
-            fma(c_q11, t1578, s_q11 * t1577),
-        );
-        let t1586 = t1579 - t1536;
-        let t1587 = fma(
-            p.l10, t1536,
-            fma(
-                p.ixx10, t1506,
-                fma(-t242, t1539, t265 * t1522) - fma(-t264, t1523, t243 * t1538),
-            ),
-        ) + fma(-t41, t1579, fma(-s_q11, t1581, c_q11 * t1580));
-        let t1588 = fma(
-            p.iyy10, t1524,
-            fma(-t263, t1523, t243 * t1537) - fma(-t244, t1539, t265 * t1504),
-        ) + fma(c_q11, t1581, s_q11 * t1580);
-        let t1589 = fma(
-            p.l10, t1535,
-            fma(
-                -p.izz10, t1525,
-                fma(t244, t1538, t264 * t1504) - fma(t242, t1537, t263 * t1522),
-            ),
-        ) + fma(t41, t1583, t1582);
-        let t1590 = fma(c_q10, t1586, s_q10 * t1585);
-        let t1591 = t1517 + t1584;
-        let t1592 = fma(
-            p.m9,
-            t1514 + (fma(t216, t1516, t232 * t1504) - fma(t218, t1515, t231 * t1487)),
-            fma(-s_q10, t1586, c_q10 * t1585),
-        );
-        let t1593 = t1590 - t1518;
-        let t1594 = fma(
-            p.l9, t1518,
-            fma(
-                p.ixx9, t1506,
-                fma(-t217, t1521, t239 * t1505) - fma(-t238, t1487, t218 * t1520),
-            ),
-        ) + fma(-t40, t1590, t1587);
-        let t1595 = fma(
-            p.iyy9, t1507,
-            fma(-t237, t1487, t218 * t1519) - fma(-t216, t1521, t239 * t1504),
-        ) + fma(-s_q10, t1589, c_q10 * t1588);
-        let t1596 = fma(
-            p.l9, t1517,
-            fma(
-                -p.izz9, t1489,
-                fma(t216, t1520, t238 * t1504) - fma(t217, t1519, t237 * t1505),
-            ),
-        ) + fma(t40, t1584, fma(c_q10, t1589, s_q10 * t1588));
-        let t1597 = fma(-s_q9, t1592, c_q9 * t1591);
-        let t1598 = t1499 + t1597;
-        let t1599 = fma(
-            p.m8,
-            t1495 + (fma(t192, t1498, t206 * t1468) - fma(t191, t1497, t205 * t1487)),
-            fma(c_q9, t1592, s_q9 * t1591),
-        );
-        let t1600 = t1593 - t1500;
-        let t1601 = fma(
-            p.l8, t1500,
-            fma(
-                p.ixx8, t1470,
-                fma(-t190, t1503, t213 * t1486) - fma(-t212, t1487, t191 * t1502),
-            ),
-        ) + fma(-t39, t1593, fma(-s_q9, t1595, c_q9 * t1594));
-        let t1602 = fma(
-            p.iyy8, t1488,
-            fma(-t211, t1487, t191 * t1501) - fma(-t192, t1503, t213 * t1468),
-        ) + fma(c_q9, t1595, s_q9 * t1594);
-        let t1603 = fma(
-            p.l8, t1499,
-            fma(
-                -p.izz8, t1489,
-                fma(t192, t1502, t212 * t1468) - fma(t190, t1501, t211 * t1486),
-            ),
-        ) + fma(t39, t1597, t1596);
-        let t1604 = fma(c_q8, t1600, s_q8 * t1599);
-        let t1605 = t1481 + t1598;
-        let t1606 = fma(
-            p.m7,
-            t1478 + (fma(t164, t1480, t180 * t1468) - fma(t166, t1479, t179 * t1451)),
-            fma(-s_q8, t1600, c_q8 * t1599),
-        );
-        let t1607 = t1604 - t1482;
-        let t1608 = fma(
-            p.l7, t1482,
-            fma(
-                p.ixx7, t1470,
-                fma(-t165, t1485, t187 * t1469) - fma(-t186, t1451, t166 * t1484),
-            ),
-        ) + fma(-t38, t1604, t1601);
-        let t1609 = fma(
-            p.iyy7, t1471,
-            fma(-t185, t1451, t166 * t1483) - fma(-t164, t1485, t187 * t1468),
-        ) + fma(-s_q8, t1603, c_q8 * t1602);
-        let t1610 = fma(
-            p.l7, t1481,
-            fma(
-                -p.izz7, t1453,
-                fma(t164, t1484, t186 * t1468) - fma(t165, t1483, t185 * t1469),
-            ),
-        ) + fma(t38, t1598, fma(c_q8, t1603, s_q8 * t1602));
-        let t1611 = fma(-s_q7, t1606, c_q7 * t1605);
-        let t1612 = t1611 - t1463;
-        let t1613 = fma(
-            p.m6,
-            t1459 + (fma(t140, t1462, t154 * t1431) - fma(t139, t1461, t153 * t1451)),
-            fma(c_q7, t1606, s_q7 * t1605),
-        );
-        let t1614 = t1607 - t1464;
-        let t1615 = fma(
-            p.l6, t1464,
-            fma(
-                p.ixx6, t1433,
-                fma(-t138, t1467, t161 * t1449) - fma(-t160, t1451, t139 * t1466),
-            ),
-        ) + fma(-t37, t1607, fma(-s_q7, t1609, c_q7 * t1608));
-        let t1616 = fma(
-            p.iyy6, t1452,
-            fma(-t159, t1451, t139 * t1465) - fma(-t140, t1467, t161 * t1431),
-        ) + fma(c_q7, t1609, s_q7 * t1608);
-        let t1617 = fma(
-            -p.l6, t1463,
-            fma(
-                -p.izz6, t1453,
-                fma(t140, t1466, t160 * t1431) - fma(t138, t1465, t159 * t1449),
-            ),
-        ) + fma(t37, t1611, t1610);
-        let t1618 = fma(c_q6, t1614, s_q6 * t1613);
-        let t1619 = t1612 - t1443;
-        let t1620 = fma(
-            p.m5,
-            t1440 + (fma(t112, t1442, t128 * t1431) - fma(t114, t1441, t86 * t127)),
-            fma(-s_q6, t1614, c_q6 * t1613),
-        );
-        let t1621 = t1618 - t1444;
-        let t1622 = fma(
-            p.l5, t1444,
-            fma(
-                p.ixx5, t1433,
-                fma(-t113, t1447, t135 * t1432) - fma(-t86, t134, t114 * t1446),
-            ),
-        ) + fma(-t36, t1618, t1615);
-        let t1623 = fma(
-            p.iyy5, t1434,
-            fma(-t86, t133, t114 * t1445) - fma(-t112, t1447, t135 * t1431),
-        ) + fma(-s_q6, t1617, c_q6 * t1616);
-        let t1624 = fma(
-            -p.l5, t1443,
-            fma(
-                -p.izz5, t89,
-                fma(t112, t1446, t134 * t1431) - fma(t113, t1445, t133 * t1432),
-            ),
-        ) + fma(t36, t1612, fma(c_q6, t1617, s_q6 * t1616));
-        let t1625 = fma(-s_q5, t1620, c_q5 * t1619);
-        let t1626 = t1625 - t1427;
-        let t1627 = fma(
-            -p.m4,
-            t100 + fma(t87, t1426, t104),
-            fma(c_q5, t1620, s_q5 * t1619),
-        );
-        let t1628 = t1621 - t1428;
-        let t1629 = fma(
-            p.l4, t1428,
-            fma(-t86, t1430, t87 * t109) - fma(-t86, t108, t87 * t1429),
-        ) + fma(-t35, t1621, fma(-s_q5, t1623, c_q5 * t1622));
-        let t1630 = fma(p.iyy4, t90, fma(t88, t1430, -t111))
-            + fma(c_q5, t1623, s_q5 * t1622);
-        let t1631 = fma(-p.l4, t1427, fma(-p.izz4, t89, fma(t88, t1429, -t110)))
-            + fma(t35, t1625, t1624);
-        let t1632 = fma(s_q4, t1627, t434) + fma(c_q4, t1628, -t435);
-        let t1633 = fma(c_q4, t1630, -t440) - fma(s_q4, t1631, t441);
-        let t1634 = fma(-t34, t1632, t1629);
-        let t1635 = fma(t34, t1626, fma(s_q4, t1630, t438) + fma(c_q4, t1631, -t439));
-        let t1636 = fma(
-            -s_q3,
-            fma(c_q4, t1627, -t436) - fma(s_q4, t1628, t437),
-            c_q3 * t1626,
-        );
-        let t1637 = p.l5 * t113;
-        let t1638 = p.m5 * (t126 - fma(t113, t1637, -t130));
-        let t1639 = p.m5 * fma(-t112, t127, p.l5 * t116);
-        let t1640 = p.ixx5 * t113;
-        let t1641 = p.iyy5 * t112;
-        let t1642 = c_q6 * t112;
-        let t1643 = s_q6 * t112;
-        let t1644 = fma(-c_q6, t115, dq6 * t1643);
-        let t1645 = fma(dq6, t1642, s_q6 * t115);
-        let t1646 = t36 * t113;
-        let t1647 = t126 - fma(t113, t1646, -t147);
-        let t1648 = fma(t112, t1646, t146) - t125;
-        let t1649 = fma(-t112, t144, t36 * t116);
-        let t1650 = fma(-s_q6, t1649, c_q6 * t1648);
-        let t1651 = fma(c_q6, t1649, s_q6 * t1648);
-        let t1652 = p.l6 * t1643;
-        let t1653 = p.l6 * t113;
-        let t1654 = p.m6 * (fma(p.l6, t1645, t1647) - fma(-t154, t1642, t138 * t1653));
-        let t1655 = p.m6 * (fma(-t153, t1642, t138 * t1652) + fma(p.l6, t116, t1651));
-        let t1656 = p.ixx6 * t113;
-        let t1657 = p.iyy6 * t1642;
-        let t1658 = p.izz6 * t1643;
-        let t1659 = c_q7 * t113;
-        let t1660 = fma(-s_q7, t1642, t1659);
-        let t1661 = s_q7 * t113;
-        let t1662 = fma(c_q7, t1642, t1661);
-        [
-            t1574, t1582, t1587, t1596, t1601, t1610, t1615, t1624, t1629, t1632, t1633, t1634,
-            t1635, t1636, t1637, t1638, t1639, t1640, t1641, t1642, t1643, t1644, t1645, t1646,
-            t1647, t1650, t1651, t1652, t1653, t1654, t1655, t1656, t1657, t1658, t1659, t1660,
-            t1661, t1662,
-        ]
-    };
-    let [t1663, t1664, t1666, t1671, t1672, t1673, t1674, t1675, t1676, t1677, t1678,
-    t1679, t1680, t1681, t1682, t1688, t1690, t1691, t1692, t1693, t1694, t1695, t1696,
-    t1767, t1775, t1780, t1784, t1785, t1786, t1787, t1788, t1789, t1790] = {
-        let t1663 = fma(-dq7, t1662, fma(s_q7, t1644, c_q7 * t116));
-        let t1664 = fma(-dq7, t1660, fma(-s_q7, t116, c_q7 * t1644));
-        let t1665 = t37 * t1643;
-        let t1666 = t37 * t113;
-        let t1667 = fma(t37, t1645, t1647) - fma(-t171, t1642, t138 * t1666);
-        let t1668 = t1650
-            + (fma(t139, t1665, t170 * t1643) + fma(t140, t1666, t113 * t171));
-        let t1669 = fma(-t170, t1642, t138 * t1665) + fma(t37, t116, t1651);
-        let t1670 = fma(s_q7, t1668, c_q7 * t1667);
-        let t1671 = fma(-s_q7, t1667, c_q7 * t1668);
-        let t1672 = p.l7 * t1643;
-        let t1673 = p.l7 * t1660;
-        let t1674 = p.m7 * (fma(p.l7, t1645, t1670) - fma(-t180, t1662, t165 * t1673));
-        let t1675 = p.m7 * (fma(-t179, t1662, t165 * t1672) + fma(p.l7, t1663, t1669));
-        let t1676 = p.ixx7 * t1660;
-        let t1677 = p.iyy7 * t1662;
-        let t1678 = p.izz7 * t1643;
-        let t1679 = fma(-c_q8, t1662, s_q8 * t1643);
-        let t1680 = fma(c_q8, t1643, s_q8 * t1662);
-        let t1681 = fma(dq8, t1680, fma(s_q8, t1645, c_q8 * t1664));
-        let t1682 = fma(-dq8, t1679, fma(-s_q8, t1664, c_q8 * t1645));
-        let t1683 = t38 * t1643;
-        let t1684 = t38 * t1660;
-        let t1685 = fma(t38, t1645, t1670) - fma(-t197, t1662, t165 * t1684);
-        let t1686 = t1671
-            + (fma(t166, t1683, t196 * t1643) + fma(t164, t1684, t197 * t1660));
-        let t1687 = fma(-t196, t1662, t165 * t1683) + fma(t38, t1663, t1669);
-        let t1688 = fma(-s_q8, t1687, c_q8 * t1686);
-        let t1689 = fma(c_q8, t1687, s_q8 * t1686);
-        let t1690 = p.l8 * t1680;
-        let t1691 = p.l8 * t1660;
-        let t1692 = p.m8 * (fma(p.l8, t1682, t1685) - fma(t190, t1691, t206 * t1679));
-        let t1693 = p.m8 * (fma(t190, t1690, t205 * t1679) + fma(p.l8, t1663, t1689));
-        let t1694 = p.ixx8 * t1660;
-        let t1695 = p.iyy8 * t1679;
-        let t1696 = p.izz8 * t1680;
-        let t1697 = fma(s_q9, t1679, c_q9 * t1660);
-        let t1698 = fma(-s_q9, t1660, c_q9 * t1679);
-        let t1699 = fma(dq9, t1698, fma(s_q9, t1681, c_q9 * t1663));
-        let t1700 = fma(-dq9, t1697, fma(-s_q9, t1663, c_q9 * t1681));
-        let t1701 = t39 * t1680;
-        let t1702 = t39 * t1660;
-        let t1703 = fma(t39, t1682, t1685) - fma(t190, t1702, t223 * t1679);
-        let t1704 = t1688
-            + (fma(t191, t1701, t222 * t1680) + fma(t192, t1702, t223 * t1660));
-        let t1705 = fma(t190, t1701, t222 * t1679) + fma(t39, t1663, t1689);
-        let t1706 = fma(s_q9, t1704, c_q9 * t1703);
-        let t1707 = fma(-s_q9, t1703, c_q9 * t1704);
-        let t1708 = p.l9 * t1680;
-        let t1709 = p.l9 * t1697;
-        let t1710 = p.m9 * (fma(p.l9, t1682, t1706) - fma(t217, t1709, t232 * t1698));
-        let t1711 = p.m9 * (fma(t217, t1708, t231 * t1698) + fma(p.l9, t1699, t1705));
-        let t1712 = p.ixx9 * t1697;
-        let t1713 = p.iyy9 * t1698;
-        let t1714 = p.izz9 * t1680;
-        let t1715 = fma(s_q10, t1680, c_q10 * t1698);
-        let t1716 = fma(-s_q10, t1698, c_q10 * t1680);
-        let t1717 = fma(dq10, t1716, fma(s_q10, t1682, c_q10 * t1700));
-        let t1718 = fma(-dq10, t1715, fma(-s_q10, t1700, c_q10 * t1682));
-        let t1719 = t40 * t1680;
-        let t1720 = t40 * t1697;
-        let t1721 = fma(t40, t1682, t1706) - fma(t217, t1720, t249 * t1698);
-        let t1722 = t1707
-            + (fma(t218, t1719, t248 * t1680) + fma(t216, t1720, t249 * t1697));
-        let t1723 = fma(t217, t1719, t248 * t1698) + fma(t40, t1699, t1705);
-        let t1724 = fma(-s_q10, t1723, c_q10 * t1722);
-        let t1725 = fma(c_q10, t1723, s_q10 * t1722);
-        let t1726 = p.l10 * t1716;
-        let t1727 = p.l10 * t1697;
-        let t1728 = p.m10 * (fma(p.l10, t1718, t1721) - fma(t242, t1727, t258 * t1715));
-        let t1729 = p.m10 * (fma(t242, t1726, t257 * t1715) + fma(p.l10, t1699, t1725));
-        let t1730 = p.ixx10 * t1697;
-        let t1731 = p.iyy10 * t1715;
-        let t1732 = p.izz10 * t1716;
-        let t1733 = fma(s_q11, t1715, c_q11 * t1697);
-        let t1734 = fma(-s_q11, t1697, c_q11 * t1715);
-        let t1735 = fma(dq11, t1734, fma(s_q11, t1717, c_q11 * t1699));
-        let t1736 = fma(-dq11, t1733, fma(-s_q11, t1699, c_q11 * t1717));
-        let t1737 = t41 * t1716;
-        let t1738 = t41 * t1697;
-        let t1739 = fma(t41, t1718, t1721) - fma(t242, t1738, t275 * t1715);
-        let t1740 = t1724
-            + (fma(t243, t1737, t274 * t1716) + fma(t244, t1738, t275 * t1697));
-        let t1741 = fma(t242, t1737, t274 * t1715) + fma(t41, t1699, t1725);
-        let t1742 = fma(s_q11, t1740, c_q11 * t1739);
-        let t1743 = fma(-s_q11, t1739, c_q11 * t1740);
-        let t1744 = p.l11 * t1716;
-        let t1745 = p.l11 * t1733;
-        let t1746 = p.m11 * (fma(p.l11, t1718, t1742) - fma(t269, t1745, t284 * t1734));
-        let t1747 = p.m11 * (fma(t269, t1744, t283 * t1734) + fma(p.l11, t1735, t1741));
-        let t1748 = p.ixx11 * t1733;
-        let t1749 = p.iyy11 * t1734;
-        let t1750 = p.izz11 * t1716;
-        let t1751 = fma(s_q12, t1716, c_q12 * t1734);
-        let t1752 = fma(-s_q12, t1734, c_q12 * t1716);
-        let t1753 = fma(-dq12, t1751, fma(-s_q12, t1736, c_q12 * t1718));
-        let t1754 = t42 * t1716;
-        let t1755 = t42 * t1733;
-        let t1756 = t1743
-            + (fma(t270, t1754, t300 * t1716) + fma(t268, t1755, t301 * t1733));
-        let t1757 = fma(t269, t1754, t300 * t1734) + fma(t42, t1735, t1741);
-        let t1758 = p.l12 * t1752;
-        let t1759 = p.l12 * t1733;
-        let t1760 = p.m12
-            * (fma(p.l12, t1753, fma(t42, t1718, t1742) - fma(t269, t1755, t301 * t1734))
-                - fma(t294, t1759, t309 * t1751));
-        let t1761 = p.m12
-            * (fma(-s_q12, t1757, c_q12 * t1756)
-                + (fma(t295, t1758, t308 * t1752) + fma(t296, t1759, t309 * t1733)));
-        let t1762 = p.m12
-            * (fma(t294, t1758, t308 * t1751)
-                + fma(p.l12, t1735, fma(c_q12, t1757, s_q12 * t1756)));
-        let t1763 = p.ixx12 * t1733;
-        let t1764 = p.iyy12 * t1751;
-        let t1765 = p.izz12 * t1752;
-        let t1766 = fma(
-            p.iyy12,
-            fma(dq12, t1752, fma(s_q12, t1718, c_q12 * t1736)),
-            fma(t295, t1763, t315 * t1752) - fma(t296, t1765, t317 * t1733),
-        );
-        let t1767 = fma(
-            p.l12, t1762,
-            fma(
-                p.ixx12, t1735,
-                fma(t294, t1765, t317 * t1751) - fma(t295, t1764, t316 * t1752),
-            ),
-        );
-        let t1768 = fma(
-            p.l12, t1760,
-            fma(
-                p.izz12, t1753,
-                fma(t296, t1764, t316 * t1733) - fma(t294, t1763, t315 * t1751),
-            ),
-        );
-        let t1769 = fma(-c_q12, t1762, s_q12 * t1761);
-        let t1770 = t1746 + t1760;
-        let t1771 = fma(
-            p.m11,
-            t1743 + (fma(t270, t1744, t283 * t1716) + fma(t268, t1745, t284 * t1733)),
-            fma(s_q12, t1762, c_q12 * t1761),
-        );
-        let t1772 = t1769 - t1747;
-        let t1773 = fma(
-            p.l11, t1747,
-            fma(
-                p.ixx11, t1735,
-                fma(t269, t1750, t291 * t1734) - fma(t270, t1749, t290 * t1716),
-            ),
-        ) + fma(-t42, t1769, t1767);
-        let t1774 = fma(
-            p.iyy11, t1736,
-            fma(t270, t1748, t289 * t1716) - fma(t268, t1750, t291 * t1733),
-        ) + fma(-s_q12, t1768, c_q12 * t1766);
-        let t1775 = fma(
-            p.l11, t1746,
-            fma(
-                p.izz11, t1718,
-                fma(t268, t1749, t290 * t1733) - fma(t269, t1748, t289 * t1734),
-            ),
-        ) + fma(t42, t1760, fma(c_q12, t1768, s_q12 * t1766));
-        let t1776 = fma(-s_q11, t1771, c_q11 * t1770);
-        let t1777 = t1728 + t1776;
-        let t1778 = fma(
-            p.m10,
-            t1724 + (fma(t243, t1726, t257 * t1716) + fma(t244, t1727, t258 * t1697)),
-            fma(c_q11, t1771, s_q11 * t1770),
-        );
-        let t1779 = t1772 - t1729;
-        let t1780 = fma(
-            p.l10, t1729,
-            fma(
-                p.ixx10, t1699,
-                fma(t242, t1732, t265 * t1715) - fma(t243, t1731, t264 * t1716),
-            ),
-        ) + fma(-t41, t1772, fma(-s_q11, t1774, c_q11 * t1773));
-        let t1781 = fma(
-            p.iyy10, t1717,
-            fma(t243, t1730, t263 * t1716) - fma(t244, t1732, t265 * t1697),
-        ) + fma(c_q11, t1774, s_q11 * t1773);
-        let t1782 = fma(
-            p.l10, t1728,
-            fma(
-                p.izz10, t1718,
-                fma(t244, t1731, t264 * t1697) - fma(t242, t1730, t263 * t1715),
-            ),
-        ) + fma(t41, t1776, t1775);
-        let t1783 = fma(c_q10, t1779, s_q10 * t1778);
-        let t1784 = t1710 + t1777;
-        let t1785 = fma(
-            p.m9,
-            t1707 + (fma(t218, t1708, t231 * t1680) + fma(t216, t1709, t232 * t1697)),
-            fma(-s_q10, t1779, c_q10 * t1778),
-        );
-        let t1786 = t1783 - t1711;
-        let t1787 = fma(
-            p.l9, t1711,
-            fma(
-                p.ixx9, t1699,
-                fma(t217, t1714, t239 * t1698) - fma(t218, t1713, t238 * t1680),
-            ),
-        ) + fma(-t40, t1783, t1780);
-        let t1788 = fma(
-            p.iyy9, t1700,
-            fma(t218, t1712, t237 * t1680) - fma(t216, t1714, t239 * t1697),
-        ) + fma(-s_q10, t1782, c_q10 * t1781);
-        let t1789 = fma(
-            p.l9, t1710,
-            fma(
-                p.izz9, t1682,
-                fma(t216, t1713, t238 * t1697) - fma(t217, t1712, t237 * t1698),
-            ),
-        ) + fma(t40, t1777, fma(c_q10, t1782, s_q10 * t1781));
-        let t1790 = fma(-s_q9, t1785, c_q9 * t1784);
-        [
-            t1663, t1664, t1666, t1671, t1672, t1673, t1674, t1675, t1676, t1677, t1678, t1679,
-            t1680, t1681, t1682, t1688, t1690, t1691, t1692, t1693, t1694, t1695, t1696, t1767,
-            t1775, t1780, t1784, t1785, t1786, t1787, t1788, t1789, t1790,
-        ]
-    };
-    let [t1794, t1803, t1808, t1817, t1821, t1823, t1824, t1825, t1826, t1827, t1828,
-    t1829, t1830, t1831, t1832, t1833, t1834, t1835, t1836, t1837, t1842, t1843, t1844,
-    t1845, t1846, t1847, t1848, t1849, t1850, t1851, t1852, t1853, t1854, t1855, t1856,
-    t1861, t1863, t1864, t1865, t1866, t1867, t1868, t1869, t1870, t1871, t1872, t1873,
-    t1880, t1881, t1882, t1883, t1884, t1885, t1886, t1887, t1888, t1889, t1890, t1891,
-    t1897, t1899, t1900, t1901, t1902, t1903, t1904, t1905, t1906, t1907, t1908, t1909,
-    t1914, t1915, t1916, t1917, t1918] = {
-        let t1791 = t1692 + t1790;
-        let t1792 = fma(
-            p.m8,
-            t1688 + (fma(t191, t1690, t205 * t1680) + fma(t192, t1691, t206 * t1660)),
-            fma(c_q9, t1785, s_q9 * t1784),
-        );
-        let t1793 = t1786 - t1693;
-        let t1794 = fma(
-            p.l8, t1693,
-            fma(
-                p.ixx8, t1663,
-                fma(t190, t1696, t213 * t1679) - fma(t191, t1695, t212 * t1680),
-            ),
-        ) + fma(-t39, t1786, fma(-s_q9, t1788, c_q9 * t1787));
-        let t1795 = fma(
-            p.iyy8, t1681,
-            fma(t191, t1694, t211 * t1680) - fma(t192, t1696, t213 * t1660),
-        ) + fma(c_q9, t1788, s_q9 * t1787);
-        let t1796 = fma(
-            p.l8, t1692,
-            fma(
-                p.izz8, t1682,
-                fma(t192, t1695, t212 * t1660) - fma(t190, t1694, t211 * t1679),
-            ),
-        ) + fma(t39, t1790, t1789);
-        let t1797 = fma(c_q8, t1793, s_q8 * t1792);
-        let t1798 = t1674 + t1791;
-        let t1799 = fma(
-            p.m7,
-            t1671 + (fma(t166, t1672, t179 * t1643) + fma(t164, t1673, t180 * t1660)),
-            fma(-s_q8, t1793, c_q8 * t1792),
-        );
-        let t1800 = t1797 - t1675;
-        let t1801 = fma(
-            p.l7, t1675,
-            fma(
-                p.ixx7, t1663,
-                fma(-t187, t1662, t165 * t1678) - fma(-t166, t1677, t186 * t1643),
-            ),
-        ) + fma(-t38, t1797, t1794);
-        let t1802 = fma(
-            p.iyy7, t1664,
-            fma(t166, t1676, t185 * t1643) - fma(t164, t1678, t187 * t1660),
-        ) + fma(-s_q8, t1796, c_q8 * t1795);
-        let t1803 = fma(
-            p.l7, t1674,
-            fma(
-                p.izz7, t1645,
-                fma(-t164, t1677, t186 * t1660) - fma(-t185, t1662, t165 * t1676),
-            ),
-        ) + fma(t38, t1791, fma(c_q8, t1796, s_q8 * t1795));
-        let t1804 = fma(-s_q7, t1799, c_q7 * t1798);
-        let t1805 = t1654 + t1804;
-        let t1806 = fma(
-            p.m6,
-            t1650 + (fma(t139, t1652, t153 * t1643) + fma(t140, t1653, t113 * t154)),
-            fma(c_q7, t1799, s_q7 * t1798),
-        );
-        let t1807 = t1800 - t1655;
-        let t1808 = fma(
-            p.l6, t1655,
-            fma(
-                p.ixx6, t116,
-                fma(-t161, t1642, t138 * t1658) - fma(-t139, t1657, t160 * t1643),
-            ),
-        ) + fma(-t37, t1800, fma(-s_q7, t1802, c_q7 * t1801));
-        let t1809 = fma(
-            p.iyy6, t1644,
-            fma(t139, t1656, t159 * t1643) - fma(t140, t1658, t113 * t161),
-        ) + fma(c_q7, t1802, s_q7 * t1801);
-        let t1810 = fma(
-            p.l6, t1654,
-            fma(
-                p.izz6, t1645,
-                fma(-t140, t1657, t113 * t160) - fma(-t159, t1642, t138 * t1656),
-            ),
-        ) + fma(t37, t1804, t1803);
-        let t1811 = fma(c_q6, t1807, s_q6 * t1806);
-        let t1812 = t1638 + t1805;
-        let t1813 = fma(
-            p.m5,
-            fma(t112, t1637, t129) - t125,
-            fma(-s_q6, t1807, c_q6 * t1806),
-        );
-        let t1814 = t1811 - t1639;
-        let t1815 = fma(p.l5, t1639, fma(p.ixx5, t116, fma(t114, t1641, -t137)))
-            + fma(-t36, t1811, t1808);
-        let t1816 = fma(-p.iyy5, t115, fma(t114, t1640, -t136))
-            + fma(-s_q6, t1810, c_q6 * t1809);
-        let t1817 = fma(
-            p.l5, t1638,
-            fma(-t112, t1641, t113 * t134) - fma(-t112, t133, t113 * t1640),
-        ) + fma(t36, t1805, fma(c_q6, t1810, s_q6 * t1809));
-        let t1818 = fma(c_q5, t1812, -t423) - fma(s_q5, t1813, t424);
-        let t1819 = fma(s_q5, t1812, t420) + fma(c_q5, t1813, -t421);
-        let t1820 = fma(s_q5, t1815, t425) + fma(c_q5, t1816, -t426);
-        let t1821 = fma(-t35, t1814, fma(c_q5, t1815, -t427) - fma(s_q5, t1816, t428));
-        let t1822 = fma(t35, t1818, t1817);
-        let t1823 = fma(c_q4, t1814, s_q4 * t1819);
-        let t1824 = fma(-s_q4, t1822, c_q4 * t1820);
-        let t1825 = fma(-t34, t1823, t1821);
-        let t1826 = fma(t34, t1818, fma(c_q4, t1822, s_q4 * t1820));
-        let t1827 = fma(-s_q3, fma(-s_q4, t1814, c_q4 * t1819), c_q3 * t1818);
-        let t1828 = p.l6 * t138;
-        let t1829 = p.m6 * fma(t139, t154, p.l6 * t141);
-        let t1830 = p.m6 * (t151 + fma(-t138, t1828, t155));
-        let t1831 = p.iyy6 * t139;
-        let t1832 = p.izz6 * t138;
-        let t1833 = s_q7 * t139;
-        let t1834 = c_q7 * t139;
-        let t1835 = fma(dq7, t1834, s_q7 * t142);
-        let t1836 = fma(-dq7, t1833, c_q7 * t142);
-        let t1837 = t37 * t138;
-        let t1838 = fma(t139, t171, t37 * t141);
-        let t1839 = t152 + fma(t139, t1837, t173);
-        let t1840 = t151 + fma(-t138, t1837, t172);
-        let t1841 = fma(s_q7, t1839, c_q7 * t1838);
-        let t1842 = fma(-c_q7, t1839, s_q7 * t1838);
-        let t1843 = p.l7 * t138;
-        let t1844 = p.l7 * t1833;
-        let t1845 = p.m7 * (fma(t165, t1844, t180 * t1834) + fma(p.l7, t141, t1841));
-        let t1846 = p.m7 * (fma(-t165, t1843, t179 * t1834) + fma(p.l7, t1835, t1840));
-        let t1847 = p.ixx7 * t1833;
-        let t1848 = p.iyy7 * t1834;
-        let t1849 = p.izz7 * t138;
-        let t1850 = s_q8 * t138;
-        let t1851 = fma(c_q8, t1834, -t1850);
-        let t1852 = c_q8 * t138;
-        let t1853 = fma(s_q8, t1834, t1852);
-        let t1854 = fma(-dq8, t1853, fma(-s_q8, t141, c_q8 * t1836));
-        let t1855 = fma(dq8, t1851, fma(c_q8, t141, s_q8 * t1836));
-        let t1856 = t38 * t138;
-        let t1857 = t38 * t1833;
-        let t1858 = fma(t165, t1857, t197 * t1834) + fma(t38, t141, t1841);
-        let t1859 = t1842
-            + (fma(t164, t1857, t197 * t1833) - fma(t166, t1856, t138 * t196));
-        let t1860 = fma(-t165, t1856, t196 * t1834) + fma(t38, t1835, t1840);
-        let t1861 = fma(-s_q8, t1860, c_q8 * t1859);
-        let t1862 = fma(c_q8, t1860, s_q8 * t1859);
-        let t1863 = p.l8 * t1853;
-        let t1864 = p.l8 * t1833;
-        let t1865 = p.m8 * (fma(t190, t1864, t206 * t1851) + fma(p.l8, t1855, t1858));
-        let t1866 = p.m8 * (fma(-t190, t1863, t205 * t1851) + fma(p.l8, t1835, t1862));
-        let t1867 = p.ixx8 * t1833;
-        let t1868 = p.iyy8 * t1851;
-        let t1869 = p.izz8 * t1853;
-        let t1870 = fma(s_q9, t1851, c_q9 * t1833);
-        let t1871 = fma(-s_q9, t1833, c_q9 * t1851);
-        let t1872 = fma(dq9, t1871, fma(s_q9, t1854, c_q9 * t1835));
-        let t1873 = fma(-dq9, t1870, fma(-s_q9, t1835, c_q9 * t1854));
-        let t1874 = t39 * t1853;
-        let t1875 = t39 * t1833;
-        let t1876 = fma(t190, t1875, t223 * t1851) + fma(t39, t1855, t1858);
-        let t1877 = t1861
-            + (fma(t192, t1875, t223 * t1833) - fma(t191, t1874, t222 * t1853));
-        let t1878 = fma(-t190, t1874, t222 * t1851) + fma(t39, t1835, t1862);
-        let t1879 = fma(-c_q9, t1876, s_q9 * t1877);
-        let t1880 = fma(c_q9, t1877, s_q9 * t1876);
-        let t1881 = p.l9 * t1853;
-        let t1882 = p.l9 * t1870;
-        let t1883 = p.m9 * (fma(-p.l9, t1855, t1879) - fma(t217, t1882, t232 * t1871));
-        let t1884 = p.m9 * (fma(-t217, t1881, t231 * t1871) + fma(p.l9, t1872, t1878));
-        let t1885 = p.ixx9 * t1870;
-        let t1886 = p.iyy9 * t1871;
-        let t1887 = p.izz9 * t1853;
-        let t1888 = fma(-s_q10, t1853, c_q10 * t1871);
-        let t1889 = fma(c_q10, t1853, s_q10 * t1871);
-        let t1890 = fma(-dq10, t1889, fma(-s_q10, t1855, c_q10 * t1873));
-        let t1891 = fma(dq10, t1888, fma(c_q10, t1855, s_q10 * t1873));
-        let t1892 = t40 * t1853;
-        let t1893 = t40 * t1870;
-        let t1894 = fma(-t40, t1855, t1879) - fma(t217, t1893, t249 * t1871);
-        let t1895 = t1880
-            + (fma(t216, t1893, t249 * t1870) - fma(t218, t1892, t248 * t1853));
-        let t1896 = fma(-t217, t1892, t248 * t1871) + fma(t40, t1872, t1878);
-        let t1897 = fma(-s_q10, t1896, c_q10 * t1895);
-        let t1898 = fma(c_q10, t1896, s_q10 * t1895);
-        let t1899 = p.l10 * t1889;
-        let t1900 = p.l10 * t1870;
-        let t1901 = p.m10 * (fma(-p.l10, t1891, t1894) - fma(t242, t1900, t258 * t1888));
-        let t1902 = p.m10 * (fma(-t242, t1899, t257 * t1888) + fma(p.l10, t1872, t1898));
-        let t1903 = p.ixx10 * t1870;
-        let t1904 = p.iyy10 * t1888;
-        let t1905 = p.izz10 * t1889;
-        let t1906 = fma(s_q11, t1888, c_q11 * t1870);
-        let t1907 = fma(-s_q11, t1870, c_q11 * t1888);
-        let t1908 = fma(dq11, t1907, fma(s_q11, t1890, c_q11 * t1872));
-        let t1909 = fma(-dq11, t1906, fma(-s_q11, t1872, c_q11 * t1890));
-        let t1910 = t41 * t1889;
-        let t1911 = t41 * t1870;
-        let t1912 = fma(-t41, t1891, t1894) - fma(t242, t1911, t275 * t1888);
-        let t1913 = t1897
-            + (fma(t244, t1911, t275 * t1870) - fma(t243, t1910, t274 * t1889));
-        let t1914 = fma(-t242, t1910, t274 * t1888) + fma(t41, t1872, t1898);
-        let t1915 = fma(s_q11, t1913, c_q11 * t1912);
-        let t1916 = fma(-s_q11, t1912, c_q11 * t1913);
-        let t1917 = p.l11 * t1889;
-        let t1918 = p.l11 * t1906;
-        [
-            t1794, t1803, t1808, t1817, t1821, t1823, t1824, t1825, t1826, t1827, t1828, t1829,
-            t1830, t1831, t1832, t1833, t1834, t1835, t1836, t1837, t1842, t1843, t1844, t1845,
-            t1846, t1847, t1848, t1849, t1850, t1851, t1852, t1853, t1854, t1855, t1856, t1861,
-            t1863, t1864, t1865, t1866, t1867, t1868, t1869, t1870, t1871, t1872, t1873, t1880,
-            t1881, t1882, t1883, t1884, t1885, t1886, t1887, t1888, t1889, t1890, t1891, t1897,
-            t1899, t1900, t1901, t1902, t1903, t1904, t1905, t1906, t1907, t1908, t1909, t1914,
-            t1915, t1916, t1917, t1918,
-        ]
-    };
-    let [t1940, t1948, t1953, t1962, t1967, t1976, t1981, t1988, t1992, t1994, t1995,
-    t1996, t1997, t1998, t1999, t2000, t2001, t2002, t2003, t2004, t2005, t2006, t2007,
-    t2008, t2012, t2014, t2015, t2016, t2017, t2018, t2019, t2020, t2021, t2022, t2023,
-    t2024, t2025, t2026, t2028, t2031, t2032, t2033, t2034, t2035, t2036, t2037, t2038,
-    t2039, t2040, t2041, t2042, t2043, t2044, t2045, t2046] = {
-        let t1919 = p.m11 * (fma(-p.l11, t1891, t1915) - fma(t269, t1918, t284 * t1907));
-        let t1920 = p.m11 * (fma(-t269, t1917, t283 * t1907) + fma(p.l11, t1908, t1914));
-        let t1921 = p.ixx11 * t1906;
-        let t1922 = p.iyy11 * t1907;
-        let t1923 = p.izz11 * t1889;
-        let t1924 = fma(-s_q12, t1889, c_q12 * t1907);
-        let t1925 = fma(c_q12, t1889, s_q12 * t1907);
-        let t1926 = fma(dq12, t1924, fma(c_q12, t1891, s_q12 * t1909));
-        let t1927 = t42 * t1889;
-        let t1928 = t42 * t1906;
-        let t1929 = t1916
-            + (fma(t268, t1928, t301 * t1906) - fma(t270, t1927, t300 * t1889));
-        let t1930 = fma(-t269, t1927, t300 * t1907) + fma(t42, t1908, t1914);
-        let t1931 = p.l12 * t1925;
-        let t1932 = p.l12 * t1906;
-        let t1933 = p.m12
-            * (fma(
-                -p.l12, t1926,
-                fma(-t42, t1891, t1915) - fma(t269, t1928, t301 * t1907),
-            ) - fma(t294, t1932, t309 * t1924));
-        let t1934 = p.m12
-            * (fma(-s_q12, t1930, c_q12 * t1929)
-                + (fma(t296, t1932, t309 * t1906) - fma(t295, t1931, t308 * t1925)));
-        let t1935 = p.m12
-            * (fma(-t294, t1931, t308 * t1924)
-                + fma(p.l12, t1908, fma(c_q12, t1930, s_q12 * t1929)));
-        let t1936 = p.ixx12 * t1906;
-        let t1937 = p.iyy12 * t1924;
-        let t1938 = p.izz12 * t1925;
-        let t1939 = fma(
-            p.iyy12,
-            fma(-dq12, t1925, fma(-s_q12, t1891, c_q12 * t1909)),
-            fma(-t315, t1925, t295 * t1936) - fma(-t296, t1938, t317 * t1906),
-        );
-        let t1940 = fma(
-            p.l12, t1935,
-            fma(
-                p.ixx12, t1908,
-                fma(-t294, t1938, t317 * t1924) - fma(-t316, t1925, t295 * t1937),
-            ),
-        );
-        let t1941 = fma(
-            p.l12, t1933,
-            fma(
-                -p.izz12, t1926,
-                fma(t296, t1937, t316 * t1906) - fma(t294, t1936, t315 * t1924),
-            ),
-        );
-        let t1942 = fma(-c_q12, t1935, s_q12 * t1934);
-        let t1943 = t1919 + t1933;
-        let t1944 = fma(
-            p.m11,
-            t1916 + (fma(t268, t1918, t284 * t1906) - fma(t270, t1917, t283 * t1889)),
-            fma(s_q12, t1935, c_q12 * t1934),
-        );
-        let t1945 = t1942 - t1920;
-        let t1946 = fma(
-            p.l11, t1920,
-            fma(
-                p.ixx11, t1908,
-                fma(-t269, t1923, t291 * t1907) - fma(-t290, t1889, t270 * t1922),
-            ),
-        ) + fma(-t42, t1942, t1940);
-        let t1947 = fma(
-            p.iyy11, t1909,
-            fma(-t289, t1889, t270 * t1921) - fma(-t268, t1923, t291 * t1906),
-        ) + fma(-s_q12, t1941, c_q12 * t1939);
-        let t1948 = fma(
-            p.l11, t1919,
-            fma(
-                -p.izz11, t1891,
-                fma(t268, t1922, t290 * t1906) - fma(t269, t1921, t289 * t1907),
-            ),
-        ) + fma(t42, t1933, fma(c_q12, t1941, s_q12 * t1939));
-        let t1949 = fma(-s_q11, t1944, c_q11 * t1943);
-        let t1950 = t1901 + t1949;
-        let t1951 = fma(
-            p.m10,
-            t1897 + (fma(t244, t1900, t258 * t1870) - fma(t243, t1899, t257 * t1889)),
-            fma(c_q11, t1944, s_q11 * t1943),
-        );
-        let t1952 = t1945 - t1902;
-        let t1953 = fma(
-            p.l10, t1902,
-            fma(
-                p.ixx10, t1872,
-                fma(-t242, t1905, t265 * t1888) - fma(-t264, t1889, t243 * t1904),
-            ),
-        ) + fma(-t41, t1945, fma(-s_q11, t1947, c_q11 * t1946));
-        let t1954 = fma(
-            p.iyy10, t1890,
-            fma(-t263, t1889, t243 * t1903) - fma(-t244, t1905, t265 * t1870),
-        ) + fma(c_q11, t1947, s_q11 * t1946);
-        let t1955 = fma(
-            p.l10, t1901,
-            fma(
-                -p.izz10, t1891,
-                fma(t244, t1904, t264 * t1870) - fma(t242, t1903, t263 * t1888),
-            ),
-        ) + fma(t41, t1949, t1948);
-        let t1956 = fma(c_q10, t1952, s_q10 * t1951);
-        let t1957 = t1883 + t1950;
-        let t1958 = fma(
-            p.m9,
-            t1880 + (fma(t216, t1882, t232 * t1870) - fma(t218, t1881, t231 * t1853)),
-            fma(-s_q10, t1952, c_q10 * t1951),
-        );
-        let t1959 = t1956 - t1884;
-        let t1960 = fma(
-            p.l9, t1884,
-            fma(
-                p.ixx9, t1872,
-                fma(-t217, t1887, t239 * t1871) - fma(-t238, t1853, t218 * t1886),
-            ),
-        ) + fma(-t40, t1956, t1953);
-        let t1961 = fma(
-            p.iyy9, t1873,
-            fma(-t237, t1853, t218 * t1885) - fma(-t216, t1887, t239 * t1870),
-        ) + fma(-s_q10, t1955, c_q10 * t1954);
-        let t1962 = fma(
-            p.l9, t1883,
-            fma(
-                -p.izz9, t1855,
-                fma(t216, t1886, t238 * t1870) - fma(t217, t1885, t237 * t1871),
-            ),
-        ) + fma(t40, t1950, fma(c_q10, t1955, s_q10 * t1954));
-        let t1963 = fma(-s_q9, t1958, c_q9 * t1957);
-        let t1964 = t1963 - t1865;
-        let t1965 = fma(
-            p.m8,
-            t1861 + (fma(t192, t1864, t206 * t1833) - fma(t191, t1863, t205 * t1853)),
-            fma(c_q9, t1958, s_q9 * t1957),
-        );
-        let t1966 = t1959 - t1866;
-        let t1967 = fma(
-            p.l8, t1866,
-            fma(
-                p.ixx8, t1835,
-                fma(-t190, t1869, t213 * t1851) - fma(-t212, t1853, t191 * t1868),
-            ),
-        ) + fma(-t39, t1959, fma(-s_q9, t1961, c_q9 * t1960));
-        let t1968 = fma(
-            p.iyy8, t1854,
-            fma(-t211, t1853, t191 * t1867) - fma(-t192, t1869, t213 * t1833),
-        ) + fma(c_q9, t1961, s_q9 * t1960);
-        let t1969 = fma(
-            -p.l8, t1865,
-            fma(
-                -p.izz8, t1855,
-                fma(t192, t1868, t212 * t1833) - fma(t190, t1867, t211 * t1851),
-            ),
-        ) + fma(t39, t1963, t1962);
-        let t1970 = fma(c_q8, t1966, s_q8 * t1965);
-        let t1971 = t1964 - t1845;
-        let t1972 = fma(
-            p.m7,
-            t1842 + (fma(t164, t1844, t180 * t1833) - fma(t166, t1843, t138 * t179)),
-            fma(-s_q8, t1966, c_q8 * t1965),
-        );
-        let t1973 = t1970 - t1846;
-        let t1974 = fma(
-            p.l7, t1846,
-            fma(
-                p.ixx7, t1835,
-                fma(-t165, t1849, t187 * t1834) - fma(-t138, t186, t166 * t1848),
-            ),
-        ) + fma(-t38, t1970, t1967);
-        let t1975 = fma(
-            p.iyy7, t1836,
-            fma(-t138, t185, t166 * t1847) - fma(-t164, t1849, t187 * t1833),
-        ) + fma(-s_q8, t1969, c_q8 * t1968);
-        let t1976 = fma(
-            -p.l7, t1845,
-            fma(
-                -p.izz7, t141,
-                fma(t164, t1848, t186 * t1833) - fma(t165, t1847, t185 * t1834),
-            ),
-        ) + fma(t38, t1964, fma(c_q8, t1969, s_q8 * t1968));
-        let t1977 = fma(-s_q7, t1972, c_q7 * t1971);
-        let t1978 = t1977 - t1829;
-        let t1979 = fma(
-            -p.m6,
-            t152 + fma(t139, t1828, t156),
-            fma(c_q7, t1972, s_q7 * t1971),
-        );
-        let t1980 = t1973 - t1830;
-        let t1981 = fma(
-            p.l6, t1830,
-            fma(-t138, t1832, t139 * t161) - fma(-t138, t160, t139 * t1831),
-        ) + fma(-t37, t1973, fma(-s_q7, t1975, c_q7 * t1974));
-        let t1982 = fma(p.iyy6, t142, fma(t140, t1832, -t163))
-            + fma(c_q7, t1975, s_q7 * t1974);
-        let t1983 = fma(-p.l6, t1829, fma(-p.izz6, t141, fma(t140, t1831, -t162)))
-            + fma(t37, t1977, t1976);
-        let t1984 = fma(c_q6, t1979, -t408) - fma(s_q6, t1980, t409);
-        let t1985 = fma(s_q6, t1979, t406) + fma(c_q6, t1980, -t407);
-        let t1986 = fma(c_q6, t1982, -t413) - fma(s_q6, t1983, t414);
-        let t1987 = fma(-t36, t1985, t1981);
-        let t1988 = fma(t36, t1978, fma(s_q6, t1982, t411) + fma(c_q6, t1983, -t412));
-        let t1989 = fma(-s_q5, t1984, c_q5 * t1978);
-        let t1990 = fma(c_q5, t1984, s_q5 * t1978);
-        let t1991 = fma(c_q5, t1986, s_q5 * t1987);
-        let t1992 = fma(-t35, t1985, fma(-s_q5, t1986, c_q5 * t1987));
-        let t1993 = fma(t35, t1989, t1988);
-        let t1994 = fma(c_q4, t1985, s_q4 * t1990);
-        let t1995 = fma(-s_q4, t1993, c_q4 * t1991);
-        let t1996 = fma(-t34, t1994, t1992);
-        let t1997 = fma(t34, t1989, fma(c_q4, t1993, s_q4 * t1991));
-        let t1998 = fma(-s_q3, fma(-s_q4, t1985, c_q4 * t1990), c_q3 * t1989);
-        let t1999 = p.l7 * t165;
-        let t2000 = p.m7 * (t178 - fma(t165, t1999, -t182));
-        let t2001 = p.m7 * fma(-t164, t179, p.l7 * t168);
-        let t2002 = p.ixx7 * t165;
-        let t2003 = p.iyy7 * t164;
-        let t2004 = c_q8 * t164;
-        let t2005 = s_q8 * t164;
-        let t2006 = fma(-c_q8, t167, dq8 * t2005);
-        let t2007 = fma(dq8, t2004, s_q8 * t167);
-        let t2008 = t38 * t165;
-        let t2009 = t178 - fma(t165, t2008, -t199);
-        let t2010 = fma(t164, t2008, t198) - t177;
-        let t2011 = fma(-t164, t196, t38 * t168);
-        let t2012 = fma(-s_q8, t2011, c_q8 * t2010);
-        let t2013 = fma(c_q8, t2011, s_q8 * t2010);
-        let t2014 = p.l8 * t2005;
-        let t2015 = p.l8 * t165;
-        let t2016 = p.m8 * (fma(p.l8, t2007, t2009) - fma(-t206, t2004, t190 * t2015));
-        let t2017 = p.m8 * (fma(-t205, t2004, t190 * t2014) + fma(p.l8, t168, t2013));
-        let t2018 = p.ixx8 * t165;
-        let t2019 = p.iyy8 * t2004;
-        let t2020 = p.izz8 * t2005;
-        let t2021 = c_q9 * t165;
-        let t2022 = fma(-s_q9, t2004, t2021);
-        let t2023 = s_q9 * t165;
-        let t2024 = fma(c_q9, t2004, t2023);
-        let t2025 = fma(-dq9, t2024, fma(s_q9, t2006, c_q9 * t168));
-        let t2026 = fma(-dq9, t2022, fma(-s_q9, t168, c_q9 * t2006));
-        let t2027 = t39 * t2005;
-        let t2028 = t39 * t165;
-        let t2029 = fma(t39, t2007, t2009) - fma(-t223, t2004, t190 * t2028);
-        let t2030 = t2012
-            + (fma(t191, t2027, t222 * t2005) + fma(t192, t2028, t165 * t223));
-        let t2031 = fma(-t222, t2004, t190 * t2027) + fma(t39, t168, t2013);
-        let t2032 = fma(s_q9, t2030, c_q9 * t2029);
-        let t2033 = fma(-s_q9, t2029, c_q9 * t2030);
-        let t2034 = p.l9 * t2005;
-        let t2035 = p.l9 * t2022;
-        let t2036 = p.m9 * (fma(p.l9, t2007, t2032) - fma(-t232, t2024, t217 * t2035));
-        let t2037 = p.m9 * (fma(-t231, t2024, t217 * t2034) + fma(p.l9, t2025, t2031));
-        let t2038 = p.ixx9 * t2022;
-        let t2039 = p.iyy9 * t2024;
-        let t2040 = p.izz9 * t2005;
-        let t2041 = fma(-c_q10, t2024, s_q10 * t2005);
-        let t2042 = fma(c_q10, t2005, s_q10 * t2024);
-        let t2043 = fma(dq10, t2042, fma(s_q10, t2007, c_q10 * t2026));
-        let t2044 = fma(-dq10, t2041, fma(-s_q10, t2026, c_q10 * t2007));
-        let t2045 = t40 * t2005;
-        let t2046 = t40 * t2022;
-        [
-            t1940, t1948, t1953, t1962, t1967, t1976, t1981, t1988, t1992, t1994, t1995, t1996,
-            t1997, t1998, t1999, t2000, t2001, t2002, t2003, t2004, t2005, t2006, t2007, t2008,
-            t2012, t2014, t2015, t2016, t2017, t2018, t2019, t2020, t2021, t2022, t2023, t2024,
-            t2025, t2026, t2028, t2031, t2032, t2033, t2034, t2035, t2036, t2037, t2038, t2039,
-            t2040, t2041, t2042, t2043, t2044, t2045, t2046,
-        ]
-    };
-    let [t2093, t2101, t2106, t2115, t2120, t2129, t2133, t2139, t2143, t2145, t2146,
-    t2147, t2148, t2149, t2150, t2151, t2152, t2153, t2154, t2155, t2156, t2157, t2158,
-    t2159, t2162, t2163, t2164, t2165, t2166, t2167, t2168, t2169, t2170, t2171, t2172,
-    t2173, t2174] = {
-        let t2047 = fma(t40, t2007, t2032) - fma(-t249, t2024, t217 * t2046);
-        let t2048 = t2033
-            + (fma(t218, t2045, t248 * t2005) + fma(t216, t2046, t249 * t2022));
-        let t2049 = fma(-t248, t2024, t217 * t2045) + fma(t40, t2025, t2031);
-        let t2050 = fma(-s_q10, t2049, c_q10 * t2048);
-        let t2051 = fma(c_q10, t2049, s_q10 * t2048);
-        let t2052 = p.l10 * t2042;
-        let t2053 = p.l10 * t2022;
-        let t2054 = p.m10 * (fma(p.l10, t2044, t2047) - fma(t242, t2053, t258 * t2041));
-        let t2055 = p.m10 * (fma(t242, t2052, t257 * t2041) + fma(p.l10, t2025, t2051));
-        let t2056 = p.ixx10 * t2022;
-        let t2057 = p.iyy10 * t2041;
-        let t2058 = p.izz10 * t2042;
-        let t2059 = fma(s_q11, t2041, c_q11 * t2022);
-        let t2060 = fma(-s_q11, t2022, c_q11 * t2041);
-        let t2061 = fma(dq11, t2060, fma(s_q11, t2043, c_q11 * t2025));
-        let t2062 = fma(-dq11, t2059, fma(-s_q11, t2025, c_q11 * t2043));
-        let t2063 = t41 * t2042;
-        let t2064 = t41 * t2022;
-        let t2065 = fma(t41, t2044, t2047) - fma(t242, t2064, t275 * t2041);
-        let t2066 = t2050
-            + (fma(t243, t2063, t274 * t2042) + fma(t244, t2064, t275 * t2022));
-        let t2067 = fma(t242, t2063, t274 * t2041) + fma(t41, t2025, t2051);
-        let t2068 = fma(s_q11, t2066, c_q11 * t2065);
-        let t2069 = fma(-s_q11, t2065, c_q11 * t2066);
-        let t2070 = p.l11 * t2042;
-        let t2071 = p.l11 * t2059;
-        let t2072 = p.m11 * (fma(p.l11, t2044, t2068) - fma(t269, t2071, t284 * t2060));
-        let t2073 = p.m11 * (fma(t269, t2070, t283 * t2060) + fma(p.l11, t2061, t2067));
-        let t2074 = p.ixx11 * t2059;
-        let t2075 = p.iyy11 * t2060;
-        let t2076 = p.izz11 * t2042;
-        let t2077 = fma(s_q12, t2042, c_q12 * t2060);
-        let t2078 = fma(-s_q12, t2060, c_q12 * t2042);
-        let t2079 = fma(-dq12, t2077, fma(-s_q12, t2062, c_q12 * t2044));
-        let t2080 = t42 * t2042;
-        let t2081 = t42 * t2059;
-        let t2082 = t2069
-            + (fma(t270, t2080, t300 * t2042) + fma(t268, t2081, t301 * t2059));
-        let t2083 = fma(t269, t2080, t300 * t2060) + fma(t42, t2061, t2067);
-        let t2084 = p.l12 * t2078;
-        let t2085 = p.l12 * t2059;
-        let t2086 = p.m12
-            * (fma(p.l12, t2079, fma(t42, t2044, t2068) - fma(t269, t2081, t301 * t2060))
-                - fma(t294, t2085, t309 * t2077));
-        let t2087 = p.m12
-            * (fma(-s_q12, t2083, c_q12 * t2082)
-                + (fma(t295, t2084, t308 * t2078) + fma(t296, t2085, t309 * t2059)));
-        let t2088 = p.m12
-            * (fma(t294, t2084, t308 * t2077)
-                + fma(p.l12, t2061, fma(c_q12, t2083, s_q12 * t2082)));
-        let t2089 = p.ixx12 * t2059;
-        let t2090 = p.iyy12 * t2077;
-        let t2091 = p.izz12 * t2078;
-        let t2092 = fma(
-            p.iyy12,
-            fma(dq12, t2078, fma(s_q12, t2044, c_q12 * t2062)),
-            fma(t295, t2089, t315 * t2078) - fma(t296, t2091, t317 * t2059),
-        );
-        let t2093 = fma(
-            p.l12, t2088,
-            fma(
-                p.ixx12, t2061,
-                fma(t294, t2091, t317 * t2077) - fma(t295, t2090, t316 * t2078),
-            ),
-        );
-        let t2094 = fma(
-            p.l12, t2086,
-            fma(
-                p.izz12, t2079,
-                fma(t296, t2090, t316 * t2059) - fma(t294, t2089, t315 * t2077),
-            ),
-        );
-        let t2095 = fma(-c_q12, t2088, s_q12 * t2087);
-        let t2096 = t2072 + t2086;
-        let t2097 = fma(
-            p.m11,
-            t2069 + (fma(t270, t2070, t283 * t2042) + fma(t268, t2071, t284 * t2059)),
-            fma(s_q12, t2088, c_q12 * t2087),
-        );
-        let t2098 = t2095 - t2073;
-        let t2099 = fma(
-            p.l11, t2073,
-            fma(
-                p.ixx11, t2061,
-                fma(t269, t2076, t291 * t2060) - fma(t270, t2075, t290 * t2042),
-            ),
-        ) + fma(-t42, t2095, t2093);
-        let t2100 = fma(
-            p.iyy11, t2062,
-            fma(t270, t2074, t289 * t2042) - fma(t268, t2076, t291 * t2059),
-        ) + fma(-s_q12, t2094, c_q12 * t2092);
-        let t2101 = fma(
-            p.l11, t2072,
-            fma(
-                p.izz11, t2044,
-                fma(t268, t2075, t290 * t2059) - fma(t269, t2074, t289 * t2060),
-            ),
-        ) + fma(t42, t2086, fma(c_q12, t2094, s_q12 * t2092));
-        let t2102 = fma(-s_q11, t2097, c_q11 * t2096);
-        let t2103 = t2054 + t2102;
-        let t2104 = fma(
-            p.m10,
-            t2050 + (fma(t243, t2052, t257 * t2042) + fma(t244, t2053, t258 * t2022)),
-            fma(c_q11, t2097, s_q11 * t2096),
-        );
-        let t2105 = t2098 - t2055;
-        let t2106 = fma(
-            p.l10, t2055,
-            fma(
-                p.ixx10, t2025,
-                fma(t242, t2058, t265 * t2041) - fma(t243, t2057, t264 * t2042),
-            ),
-        ) + fma(-t41, t2098, fma(-s_q11, t2100, c_q11 * t2099));
-        let t2107 = fma(
-            p.iyy10, t2043,
-            fma(t243, t2056, t263 * t2042) - fma(t244, t2058, t265 * t2022),
-        ) + fma(c_q11, t2100, s_q11 * t2099);
-        let t2108 = fma(
-            p.l10, t2054,
-            fma(
-                p.izz10, t2044,
-                fma(t244, t2057, t264 * t2022) - fma(t242, t2056, t263 * t2041),
-            ),
-        ) + fma(t41, t2102, t2101);
-        let t2109 = fma(c_q10, t2105, s_q10 * t2104);
-        let t2110 = t2036 + t2103;
-        let t2111 = fma(
-            p.m9,
-            t2033 + (fma(t218, t2034, t231 * t2005) + fma(t216, t2035, t232 * t2022)),
-            fma(-s_q10, t2105, c_q10 * t2104),
-        );
-        let t2112 = t2109 - t2037;
-        let t2113 = fma(
-            p.l9, t2037,
-            fma(
-                p.ixx9, t2025,
-                fma(-t239, t2024, t217 * t2040) - fma(-t218, t2039, t238 * t2005),
-            ),
-        ) + fma(-t40, t2109, t2106);
-        let t2114 = fma(
-            p.iyy9, t2026,
-            fma(t218, t2038, t237 * t2005) - fma(t216, t2040, t239 * t2022),
-        ) + fma(-s_q10, t2108, c_q10 * t2107);
-        let t2115 = fma(
-            p.l9, t2036,
-            fma(
-                p.izz9, t2007,
-                fma(-t216, t2039, t238 * t2022) - fma(-t237, t2024, t217 * t2038),
-            ),
-        ) + fma(t40, t2103, fma(c_q10, t2108, s_q10 * t2107));
-        let t2116 = fma(-s_q9, t2111, c_q9 * t2110);
-        let t2117 = t2016 + t2116;
-        let t2118 = fma(
-            p.m8,
-            t2012 + (fma(t191, t2014, t205 * t2005) + fma(t192, t2015, t165 * t206)),
-            fma(c_q9, t2111, s_q9 * t2110),
-        );
-        let t2119 = t2112 - t2017;
-        let t2120 = fma(
-            p.l8, t2017,
-            fma(
-                p.ixx8, t168,
-                fma(-t213, t2004, t190 * t2020) - fma(-t191, t2019, t212 * t2005),
-            ),
-        ) + fma(-t39, t2112, fma(-s_q9, t2114, c_q9 * t2113));
-        let t2121 = fma(
-            p.iyy8, t2006,
-            fma(t191, t2018, t211 * t2005) - fma(t192, t2020, t165 * t213),
-        ) + fma(c_q9, t2114, s_q9 * t2113);
-        let t2122 = fma(
-            p.l8, t2016,
-            fma(
-                p.izz8, t2007,
-                fma(-t192, t2019, t165 * t212) - fma(-t211, t2004, t190 * t2018),
-            ),
-        ) + fma(t39, t2116, t2115);
-        let t2123 = fma(c_q8, t2119, s_q8 * t2118);
-        let t2124 = t2000 + t2117;
-        let t2125 = fma(
-            p.m7,
-            fma(t164, t1999, t181) - t177,
-            fma(-s_q8, t2119, c_q8 * t2118),
-        );
-        let t2126 = t2123 - t2001;
-        let t2127 = fma(p.l7, t2001, fma(p.ixx7, t168, fma(t166, t2003, -t189)))
-            + fma(-t38, t2123, t2120);
-        let t2128 = fma(-p.iyy7, t167, fma(t166, t2002, -t188))
-            + fma(-s_q8, t2122, c_q8 * t2121);
-        let t2129 = fma(
-            p.l7, t2000,
-            fma(-t164, t2003, t165 * t186) - fma(-t164, t185, t165 * t2002),
-        ) + fma(t38, t2117, fma(c_q8, t2122, s_q8 * t2121));
-        let t2130 = fma(c_q7, t2124, -t395) - fma(s_q7, t2125, t396);
-        let t2131 = fma(s_q7, t2124, t392) + fma(c_q7, t2125, -t393);
-        let t2132 = fma(s_q7, t2127, t397) + fma(c_q7, t2128, -t398);
-        let t2133 = fma(-t37, t2126, fma(c_q7, t2127, -t399) - fma(s_q7, t2128, t400));
-        let t2134 = fma(t37, t2130, t2129);
-        let t2135 = fma(-s_q6, t2126, c_q6 * t2131);
-        let t2136 = fma(c_q6, t2126, s_q6 * t2131);
-        let t2137 = fma(-s_q6, t2134, c_q6 * t2132);
-        let t2138 = fma(-t36, t2136, t2133);
-        let t2139 = fma(t36, t2130, fma(c_q6, t2134, s_q6 * t2132));
-        let t2140 = fma(-s_q5, t2135, c_q5 * t2130);
-        let t2141 = fma(c_q5, t2135, s_q5 * t2130);
-        let t2142 = fma(c_q5, t2137, s_q5 * t2138);
-        let t2143 = fma(-t35, t2136, fma(-s_q5, t2137, c_q5 * t2138));
-        let t2144 = fma(t35, t2140, t2139);
-        let t2145 = fma(c_q4, t2136, s_q4 * t2141);
-        let t2146 = fma(-s_q4, t2144, c_q4 * t2142);
-        let t2147 = fma(-t34, t2145, t2143);
-        let t2148 = fma(t34, t2140, fma(c_q4, t2144, s_q4 * t2142));
-        let t2149 = fma(-s_q3, fma(-s_q4, t2136, c_q4 * t2141), c_q3 * t2140);
-        let t2150 = p.l8 * t190;
-        let t2151 = p.m8 * fma(t191, t206, p.l8 * t193);
-        let t2152 = p.m8 * (t203 + fma(-t190, t2150, t207));
-        let t2153 = p.iyy8 * t191;
-        let t2154 = p.izz8 * t190;
-        let t2155 = s_q9 * t191;
-        let t2156 = c_q9 * t191;
-        let t2157 = fma(dq9, t2156, s_q9 * t194);
-        let t2158 = fma(-dq9, t2155, c_q9 * t194);
-        let t2159 = t39 * t190;
-        let t2160 = fma(t191, t223, t39 * t193);
-        let t2161 = t204 + fma(t191, t2159, t225);
-        let t2162 = t203 + fma(-t190, t2159, t224);
-        let t2163 = fma(s_q9, t2161, c_q9 * t2160);
-        let t2164 = fma(-c_q9, t2161, s_q9 * t2160);
-        let t2165 = p.l9 * t190;
-        let t2166 = p.l9 * t2155;
-        let t2167 = p.m9 * (fma(t217, t2166, t232 * t2156) + fma(p.l9, t193, t2163));
-        let t2168 = p.m9 * (fma(-t217, t2165, t231 * t2156) + fma(p.l9, t2157, t2162));
-        let t2169 = p.ixx9 * t2155;
-        let t2170 = p.iyy9 * t2156;
-        let t2171 = p.izz9 * t190;
-        let t2172 = s_q10 * t190;
-        let t2173 = fma(c_q10, t2156, -t2172);
-        let t2174 = c_q10 * t190;
-        [
-            t2093, t2101, t2106, t2115, t2120, t2129, t2133, t2139, t2143, t2145, t2146, t2147,
-            t2148, t2149, t2150, t2151, t2152, t2153, t2154, t2155, t2156, t2157, t2158, t2159,
-            t2162, t2163, t2164, t2165, t2166, t2167, t2168, t2169, t2170, t2171, t2172, t2173,
-            t2174,
-        ]
-    };
-    let [t2178, t2226, t2234, t2239, t2248, t2253, t2260, t2264, t2270, t2274, t2276,
-    t2277, t2278, t2279, t2280, t2281, t2282, t2283, t2284, t2285, t2286, t2287, t2288,
-    t2289, t2290, t2291, t2294, t2295, t2296, t2297, t2298, t2299, t2300, t2301, t2302,
-    ] = {
-        let t2175 = fma(s_q10, t2156, t2174);
-        let t2176 = fma(-dq10, t2175, fma(-s_q10, t193, c_q10 * t2158));
-        let t2177 = fma(dq10, t2173, fma(c_q10, t193, s_q10 * t2158));
-        let t2178 = t40 * t190;
-        let t2179 = t40 * t2155;
-        let t2180 = fma(t217, t2179, t249 * t2156) + fma(t40, t193, t2163);
-        let t2181 = t2164
-            + (fma(t216, t2179, t249 * t2155) - fma(t218, t2178, t190 * t248));
-        let t2182 = fma(-t217, t2178, t248 * t2156) + fma(t40, t2157, t2162);
-        let t2183 = fma(-s_q10, t2182, c_q10 * t2181);
-        let t2184 = fma(c_q10, t2182, s_q10 * t2181);
-        let t2185 = p.l10 * t2175;
-        let t2186 = p.l10 * t2155;
-        let t2187 = p.m10 * (fma(t242, t2186, t258 * t2173) + fma(p.l10, t2177, t2180));
-        let t2188 = p.m10 * (fma(-t242, t2185, t257 * t2173) + fma(p.l10, t2157, t2184));
-        let t2189 = p.ixx10 * t2155;
-        let t2190 = p.iyy10 * t2173;
-        let t2191 = p.izz10 * t2175;
-        let t2192 = fma(s_q11, t2173, c_q11 * t2155);
-        let t2193 = fma(-s_q11, t2155, c_q11 * t2173);
-        let t2194 = fma(dq11, t2193, fma(s_q11, t2176, c_q11 * t2157));
-        let t2195 = fma(-dq11, t2192, fma(-s_q11, t2157, c_q11 * t2176));
-        let t2196 = t41 * t2175;
-        let t2197 = t41 * t2155;
-        let t2198 = fma(t242, t2197, t275 * t2173) + fma(t41, t2177, t2180);
-        let t2199 = t2183
-            + (fma(t244, t2197, t275 * t2155) - fma(t243, t2196, t274 * t2175));
-        let t2200 = fma(-t242, t2196, t274 * t2173) + fma(t41, t2157, t2184);
-        let t2201 = fma(-c_q11, t2198, s_q11 * t2199);
-        let t2202 = fma(c_q11, t2199, s_q11 * t2198);
-        let t2203 = p.l11 * t2175;
-        let t2204 = p.l11 * t2192;
-        let t2205 = p.m11 * (fma(-p.l11, t2177, t2201) - fma(t269, t2204, t284 * t2193));
-        let t2206 = p.m11 * (fma(-t269, t2203, t283 * t2193) + fma(p.l11, t2194, t2200));
-        let t2207 = p.ixx11 * t2192;
-        let t2208 = p.iyy11 * t2193;
-        let t2209 = p.izz11 * t2175;
-        let t2210 = fma(-s_q12, t2175, c_q12 * t2193);
-        let t2211 = fma(c_q12, t2175, s_q12 * t2193);
-        let t2212 = fma(dq12, t2210, fma(c_q12, t2177, s_q12 * t2195));
-        let t2213 = t42 * t2175;
-        let t2214 = t42 * t2192;
-        let t2215 = t2202
-            + (fma(t268, t2214, t301 * t2192) - fma(t270, t2213, t300 * t2175));
-        let t2216 = fma(-t269, t2213, t300 * t2193) + fma(t42, t2194, t2200);
-        let t2217 = p.l12 * t2211;
-        let t2218 = p.l12 * t2192;
-        let t2219 = p.m12
-            * (fma(
-                -p.l12, t2212,
-                fma(-t42, t2177, t2201) - fma(t269, t2214, t301 * t2193),
-            ) - fma(t294, t2218, t309 * t2210));
-        let t2220 = p.m12
-            * (fma(-s_q12, t2216, c_q12 * t2215)
-                + (fma(t296, t2218, t309 * t2192) - fma(t295, t2217, t308 * t2211)));
-        let t2221 = p.m12
-            * (fma(-t294, t2217, t308 * t2210)
-                + fma(p.l12, t2194, fma(c_q12, t2216, s_q12 * t2215)));
-        let t2222 = p.ixx12 * t2192;
-        let t2223 = p.iyy12 * t2210;
-        let t2224 = p.izz12 * t2211;
-        let t2225 = fma(
-            p.iyy12,
-            fma(-dq12, t2211, fma(-s_q12, t2177, c_q12 * t2195)),
-            fma(-t315, t2211, t295 * t2222) - fma(-t296, t2224, t317 * t2192),
-        );
-        let t2226 = fma(
-            p.l12, t2221,
-            fma(
-                p.ixx12, t2194,
-                fma(-t294, t2224, t317 * t2210) - fma(-t316, t2211, t295 * t2223),
-            ),
-        );
-        let t2227 = fma(
-            p.l12, t2219,
-            fma(
-                -p.izz12, t2212,
-                fma(t296, t2223, t316 * t2192) - fma(t294, t2222, t315 * t2210),
-            ),
-        );
-        let t2228 = fma(-c_q12, t2221, s_q12 * t2220);
-        let t2229 = t2205 + t2219;
-        let t2230 = fma(
-            p.m11,
-            t2202 + (fma(t268, t2204, t284 * t2192) - fma(t270, t2203, t283 * t2175)),
-            fma(s_q12, t2221, c_q12 * t2220),
-        );
-        let t2231 = t2228 - t2206;
-        let t2232 = fma(
-            p.l11, t2206,
-            fma(
-                p.ixx11, t2194,
-                fma(-t269, t2209, t291 * t2193) - fma(-t290, t2175, t270 * t2208),
-            ),
-        ) + fma(-t42, t2228, t2226);
-        let t2233 = fma(
-            p.iyy11, t2195,
-            fma(-t289, t2175, t270 * t2207) - fma(-t268, t2209, t291 * t2192),
-        ) + fma(-s_q12, t2227, c_q12 * t2225);
-        let t2234 = fma(
-            p.l11, t2205,
-            fma(
-                -p.izz11, t2177,
-                fma(t268, t2208, t290 * t2192) - fma(t269, t2207, t289 * t2193),
-            ),
-        ) + fma(t42, t2219, fma(c_q12, t2227, s_q12 * t2225));
-        let t2235 = fma(-s_q11, t2230, c_q11 * t2229);
-        let t2236 = t2235 - t2187;
-        let t2237 = fma(
-            p.m10,
-            t2183 + (fma(t244, t2186, t258 * t2155) - fma(t243, t2185, t257 * t2175)),
-            fma(c_q11, t2230, s_q11 * t2229),
-        );
-        let t2238 = t2231 - t2188;
-        let t2239 = fma(
-            p.l10, t2188,
-            fma(
-                p.ixx10, t2157,
-                fma(-t242, t2191, t265 * t2173) - fma(-t264, t2175, t243 * t2190),
-            ),
-        ) + fma(-t41, t2231, fma(-s_q11, t2233, c_q11 * t2232));
-        let t2240 = fma(
-            p.iyy10, t2176,
-            fma(-t263, t2175, t243 * t2189) - fma(-t244, t2191, t265 * t2155),
-        ) + fma(c_q11, t2233, s_q11 * t2232);
-        let t2241 = fma(
-            -p.l10, t2187,
-            fma(
-                -p.izz10, t2177,
-                fma(t244, t2190, t264 * t2155) - fma(t242, t2189, t263 * t2173),
-            ),
-        ) + fma(t41, t2235, t2234);
-        let t2242 = fma(c_q10, t2238, s_q10 * t2237);
-        let t2243 = t2236 - t2167;
-        let t2244 = fma(
-            p.m9,
-            t2164 + (fma(t216, t2166, t232 * t2155) - fma(t218, t2165, t190 * t231)),
-            fma(-s_q10, t2238, c_q10 * t2237),
-        );
-        let t2245 = t2242 - t2168;
-        let t2246 = fma(
-            p.l9, t2168,
-            fma(
-                p.ixx9, t2157,
-                fma(-t217, t2171, t239 * t2156) - fma(-t190, t238, t218 * t2170),
-            ),
-        ) + fma(-t40, t2242, t2239);
-        let t2247 = fma(
-            p.iyy9, t2158,
-            fma(-t190, t237, t218 * t2169) - fma(-t216, t2171, t239 * t2155),
-        ) + fma(-s_q10, t2241, c_q10 * t2240);
-        let t2248 = fma(
-            -p.l9, t2167,
-            fma(
-                -p.izz9, t193,
-                fma(t216, t2170, t238 * t2155) - fma(t217, t2169, t237 * t2156),
-            ),
-        ) + fma(t40, t2236, fma(c_q10, t2241, s_q10 * t2240));
-        let t2249 = fma(-s_q9, t2244, c_q9 * t2243);
-        let t2250 = t2249 - t2151;
-        let t2251 = fma(
-            -p.m8,
-            t204 + fma(t191, t2150, t208),
-            fma(c_q9, t2244, s_q9 * t2243),
-        );
-        let t2252 = t2245 - t2152;
-        let t2253 = fma(
-            p.l8, t2152,
-            fma(-t190, t2154, t191 * t213) - fma(-t190, t212, t191 * t2153),
-        ) + fma(-t39, t2245, fma(-s_q9, t2247, c_q9 * t2246));
-        let t2254 = fma(p.iyy8, t194, fma(t192, t2154, -t215))
-            + fma(c_q9, t2247, s_q9 * t2246);
-        let t2255 = fma(-p.l8, t2151, fma(-p.izz8, t193, fma(t192, t2153, -t214)))
-            + fma(t39, t2249, t2248);
-        let t2256 = fma(c_q8, t2251, -t380) - fma(s_q8, t2252, t381);
-        let t2257 = fma(s_q8, t2251, t378) + fma(c_q8, t2252, -t379);
-        let t2258 = fma(c_q8, t2254, -t385) - fma(s_q8, t2255, t386);
-        let t2259 = fma(-t38, t2257, t2253);
-        let t2260 = fma(t38, t2250, fma(s_q8, t2254, t383) + fma(c_q8, t2255, -t384));
-        let t2261 = fma(-s_q7, t2256, c_q7 * t2250);
-        let t2262 = fma(c_q7, t2256, s_q7 * t2250);
-        let t2263 = fma(c_q7, t2258, s_q7 * t2259);
-        let t2264 = fma(-t37, t2257, fma(-s_q7, t2258, c_q7 * t2259));
-        let t2265 = fma(t37, t2261, t2260);
-        let t2266 = fma(-s_q6, t2257, c_q6 * t2262);
-        let t2267 = fma(c_q6, t2257, s_q6 * t2262);
-        let t2268 = fma(-s_q6, t2265, c_q6 * t2263);
-        let t2269 = fma(-t36, t2267, t2264);
-        let t2270 = fma(t36, t2261, fma(c_q6, t2265, s_q6 * t2263));
-        let t2271 = fma(-s_q5, t2266, c_q5 * t2261);
-        let t2272 = fma(c_q5, t2266, s_q5 * t2261);
-        let t2273 = fma(c_q5, t2268, s_q5 * t2269);
-        let t2274 = fma(-t35, t2267, fma(-s_q5, t2268, c_q5 * t2269));
-        let t2275 = fma(t35, t2271, t2270);
-        let t2276 = fma(c_q4, t2267, s_q4 * t2272);
-        let t2277 = fma(-s_q4, t2275, c_q4 * t2273);
-        let t2278 = fma(-t34, t2276, t2274);
-        let t2279 = fma(t34, t2271, fma(c_q4, t2275, s_q4 * t2273));
-        let t2280 = fma(-s_q3, fma(-s_q4, t2267, c_q4 * t2272), c_q3 * t2271);
-        let t2281 = p.l9 * t217;
-        let t2282 = p.m9 * (t230 - fma(t217, t2281, -t234));
-        let t2283 = p.m9 * fma(-t216, t231, p.l9 * t220);
-        let t2284 = p.ixx9 * t217;
-        let t2285 = p.iyy9 * t216;
-        let t2286 = c_q10 * t216;
-        let t2287 = s_q10 * t216;
-        let t2288 = fma(-c_q10, t219, dq10 * t2287);
-        let t2289 = fma(dq10, t2286, s_q10 * t219);
-        let t2290 = t40 * t217;
-        let t2291 = t230 - fma(t217, t2290, -t251);
-        let t2292 = fma(t216, t2290, t250) - t229;
-        let t2293 = fma(-t216, t248, t40 * t220);
-        let t2294 = fma(-s_q10, t2293, c_q10 * t2292);
-        let t2295 = fma(c_q10, t2293, s_q10 * t2292);
-        let t2296 = p.l10 * t2287;
-        let t2297 = p.l10 * t217;
-        let t2298 = p.m10 * (fma(p.l10, t2289, t2291) - fma(-t258, t2286, t242 * t2297));
-        let t2299 = p.m10 * (fma(-t257, t2286, t242 * t2296) + fma(p.l10, t220, t2295));
-        let t2300 = p.ixx10 * t217;
-        let t2301 = p.iyy10 * t2286;
-        let t2302 = p.izz10 * t2287;
-        [
-            t2178, t2226, t2234, t2239, t2248, t2253, t2260, t2264, t2270, t2274, t2276, t2277,
-            t2278, t2279, t2280, t2281, t2282, t2283, t2284, t2285, t2286, t2287, t2288, t2289,
-            t2290, t2291, t2294, t2295, t2296, t2297, t2298, t2299, t2300, t2301, t2302,
-        ]
-    };
-    let [t2303, t2305, t2310, t2339, t2347, t2352, t2361, t2365, t2371, t2375, t2381,
-    t2385, t2387, t2388, t2389, t2390, t2391, t2392, t2393, t2394, t2395, t2396, t2397,
-    t2398, t2399, t2400, t2401, t2406, t2407, t2408, t2409, t2410, t2411, t2412, t2413,
-    t2414, t2415, t2416, t2417, t2418, t2419, t2425, t2426, t2427, t2428, t2429, t2430,
-    ] = {
-        let t2303 = c_q11 * t217;
-        let t2304 = fma(-s_q11, t2286, t2303);
-        let t2305 = s_q11 * t217;
-        let t2306 = fma(c_q11, t2286, t2305);
-        let t2307 = fma(-dq11, t2306, fma(s_q11, t2288, c_q11 * t220));
-        let t2308 = fma(-dq11, t2304, fma(-s_q11, t220, c_q11 * t2288));
-        let t2309 = t41 * t2287;
-        let t2310 = t41 * t217;
-        let t2311 = fma(t41, t2289, t2291) - fma(-t275, t2286, t242 * t2310);
-        let t2312 = t2294
-            + (fma(t243, t2309, t274 * t2287) + fma(t244, t2310, t217 * t275));
-        let t2313 = fma(-t274, t2286, t242 * t2309) + fma(t41, t220, t2295);
-        let t2314 = fma(s_q11, t2312, c_q11 * t2311);
-        let t2315 = fma(-s_q11, t2311, c_q11 * t2312);
-        let t2316 = p.l11 * t2287;
-        let t2317 = p.l11 * t2304;
-        let t2318 = p.m11 * (fma(p.l11, t2289, t2314) - fma(-t284, t2306, t269 * t2317));
-        let t2319 = p.m11 * (fma(-t283, t2306, t269 * t2316) + fma(p.l11, t2307, t2313));
-        let t2320 = p.ixx11 * t2304;
-        let t2321 = p.iyy11 * t2306;
-        let t2322 = p.izz11 * t2287;
-        let t2323 = fma(-c_q12, t2306, s_q12 * t2287);
-        let t2324 = fma(c_q12, t2287, s_q12 * t2306);
-        let t2325 = fma(-dq12, t2323, fma(-s_q12, t2308, c_q12 * t2289));
-        let t2326 = t42 * t2287;
-        let t2327 = t42 * t2304;
-        let t2328 = t2315
-            + (fma(t270, t2326, t300 * t2287) + fma(t268, t2327, t301 * t2304));
-        let t2329 = fma(-t300, t2306, t269 * t2326) + fma(t42, t2307, t2313);
-        let t2330 = p.l12 * t2324;
-        let t2331 = p.l12 * t2304;
-        let t2332 = p.m12
-            * (fma(
-                p.l12, t2325,
-                fma(t42, t2289, t2314) - fma(-t301, t2306, t269 * t2327),
-            ) - fma(t294, t2331, t309 * t2323));
-        let t2333 = p.m12
-            * (fma(-s_q12, t2329, c_q12 * t2328)
-                + (fma(t295, t2330, t308 * t2324) + fma(t296, t2331, t309 * t2304)));
-        let t2334 = p.m12
-            * (fma(t294, t2330, t308 * t2323)
-                + fma(p.l12, t2307, fma(c_q12, t2329, s_q12 * t2328)));
-        let t2335 = p.ixx12 * t2304;
-        let t2336 = p.iyy12 * t2323;
-        let t2337 = p.izz12 * t2324;
-        let t2338 = fma(
-            p.iyy12,
-            fma(dq12, t2324, fma(s_q12, t2289, c_q12 * t2308)),
-            fma(t295, t2335, t315 * t2324) - fma(t296, t2337, t317 * t2304),
-        );
-        let t2339 = fma(
-            p.l12, t2334,
-            fma(
-                p.ixx12, t2307,
-                fma(t294, t2337, t317 * t2323) - fma(t295, t2336, t316 * t2324),
-            ),
-        );
-        let t2340 = fma(
-            p.l12, t2332,
-            fma(
-                p.izz12, t2325,
-                fma(t296, t2336, t316 * t2304) - fma(t294, t2335, t315 * t2323),
-            ),
-        );
-        let t2341 = fma(-c_q12, t2334, s_q12 * t2333);
-        let t2342 = t2318 + t2332;
-        let t2343 = fma(
-            p.m11,
-            t2315 + (fma(t270, t2316, t283 * t2287) + fma(t268, t2317, t284 * t2304)),
-            fma(s_q12, t2334, c_q12 * t2333),
-        );
-        let t2344 = t2341 - t2319;
-        let t2345 = fma(
-            p.l11, t2319,
-            fma(
-                p.ixx11, t2307,
-                fma(-t291, t2306, t269 * t2322) - fma(-t270, t2321, t290 * t2287),
-            ),
-        ) + fma(-t42, t2341, t2339);
-        let t2346 = fma(
-            p.iyy11, t2308,
-            fma(t270, t2320, t289 * t2287) - fma(t268, t2322, t291 * t2304),
-        ) + fma(-s_q12, t2340, c_q12 * t2338);
-        let t2347 = fma(
-            p.l11, t2318,
-            fma(
-                p.izz11, t2289,
-                fma(-t268, t2321, t290 * t2304) - fma(-t289, t2306, t269 * t2320),
-            ),
-        ) + fma(t42, t2332, fma(c_q12, t2340, s_q12 * t2338));
-        let t2348 = fma(-s_q11, t2343, c_q11 * t2342);
-        let t2349 = t2298 + t2348;
-        let t2350 = fma(
-            p.m10,
-            t2294 + (fma(t243, t2296, t257 * t2287) + fma(t244, t2297, t217 * t258)),
-            fma(c_q11, t2343, s_q11 * t2342),
-        );
-        let t2351 = t2344 - t2299;
-        let t2352 = fma(
-            p.l10, t2299,
-            fma(
-                p.ixx10, t220,
-                fma(-t265, t2286, t242 * t2302) - fma(-t243, t2301, t264 * t2287),
-            ),
-        ) + fma(-t41, t2344, fma(-s_q11, t2346, c_q11 * t2345));
-        let t2353 = fma(
-            p.iyy10, t2288,
-            fma(t243, t2300, t263 * t2287) - fma(t244, t2302, t217 * t265),
-        ) + fma(c_q11, t2346, s_q11 * t2345);
-        let t2354 = fma(
-            p.l10, t2298,
-            fma(
-                p.izz10, t2289,
-                fma(-t244, t2301, t217 * t264) - fma(-t263, t2286, t242 * t2300),
-            ),
-        ) + fma(t41, t2348, t2347);
-        let t2355 = fma(c_q10, t2351, s_q10 * t2350);
-        let t2356 = t2282 + t2349;
-        let t2357 = fma(
-            p.m9,
-            fma(t216, t2281, t233) - t229,
-            fma(-s_q10, t2351, c_q10 * t2350),
-        );
-        let t2358 = t2355 - t2283;
-        let t2359 = fma(p.l9, t2283, fma(p.ixx9, t220, fma(t218, t2285, -t241)))
-            + fma(-t40, t2355, t2352);
-        let t2360 = fma(-p.iyy9, t219, fma(t218, t2284, -t240))
-            + fma(-s_q10, t2354, c_q10 * t2353);
-        let t2361 = fma(
-            p.l9, t2282,
-            fma(-t216, t2285, t217 * t238) - fma(-t216, t237, t217 * t2284),
-        ) + fma(t40, t2349, fma(c_q10, t2354, s_q10 * t2353));
-        let t2362 = fma(c_q9, t2356, -t367) - fma(s_q9, t2357, t368);
-        let t2363 = fma(s_q9, t2356, t364) + fma(c_q9, t2357, -t365);
-        let t2364 = fma(s_q9, t2359, t369) + fma(c_q9, t2360, -t370);
-        let t2365 = fma(-t39, t2358, fma(c_q9, t2359, -t371) - fma(s_q9, t2360, t372));
-        let t2366 = fma(t39, t2362, t2361);
-        let t2367 = fma(-s_q8, t2358, c_q8 * t2363);
-        let t2368 = fma(c_q8, t2358, s_q8 * t2363);
-        let t2369 = fma(-s_q8, t2366, c_q8 * t2364);
-        let t2370 = fma(-t38, t2368, t2365);
-        let t2371 = fma(t38, t2362, fma(c_q8, t2366, s_q8 * t2364));
-        let t2372 = fma(-s_q7, t2367, c_q7 * t2362);
-        let t2373 = fma(c_q7, t2367, s_q7 * t2362);
-        let t2374 = fma(c_q7, t2369, s_q7 * t2370);
-        let t2375 = fma(-t37, t2368, fma(-s_q7, t2369, c_q7 * t2370));
-        let t2376 = fma(t37, t2372, t2371);
-        let t2377 = fma(-s_q6, t2368, c_q6 * t2373);
-        let t2378 = fma(c_q6, t2368, s_q6 * t2373);
-        let t2379 = fma(-s_q6, t2376, c_q6 * t2374);
-        let t2380 = fma(-t36, t2378, t2375);
-        let t2381 = fma(t36, t2372, fma(c_q6, t2376, s_q6 * t2374));
-        let t2382 = fma(-s_q5, t2377, c_q5 * t2372);
-        let t2383 = fma(c_q5, t2377, s_q5 * t2372);
-        let t2384 = fma(c_q5, t2379, s_q5 * t2380);
-        let t2385 = fma(-t35, t2378, fma(-s_q5, t2379, c_q5 * t2380));
-        let t2386 = fma(t35, t2382, t2381);
-        let t2387 = fma(c_q4, t2378, s_q4 * t2383);
-        let t2388 = fma(-s_q4, t2386, c_q4 * t2384);
-        let t2389 = fma(-t34, t2387, t2385);
-        let t2390 = fma(t34, t2382, fma(c_q4, t2386, s_q4 * t2384));
-        let t2391 = fma(-s_q3, fma(-s_q4, t2378, c_q4 * t2383), c_q3 * t2382);
-        let t2392 = p.l10 * t242;
-        let t2393 = p.m10 * fma(t243, t258, p.l10 * t245);
-        let t2394 = p.m10 * (t255 + fma(-t242, t2392, t259));
-        let t2395 = p.iyy10 * t243;
-        let t2396 = p.izz10 * t242;
-        let t2397 = s_q11 * t243;
-        let t2398 = c_q11 * t243;
-        let t2399 = fma(dq11, t2398, s_q11 * t246);
-        let t2400 = fma(-dq11, t2397, c_q11 * t246);
-        let t2401 = t41 * t242;
-        let t2402 = fma(t243, t275, t41 * t245);
-        let t2403 = t256 + fma(t243, t2401, t277);
-        let t2404 = t255 + fma(-t242, t2401, t276);
-        let t2405 = fma(s_q11, t2403, c_q11 * t2402);
-        let t2406 = fma(-c_q11, t2403, s_q11 * t2402);
-        let t2407 = p.l11 * t242;
-        let t2408 = p.l11 * t2397;
-        let t2409 = p.m11 * (fma(t269, t2408, t284 * t2398) + fma(p.l11, t245, t2405));
-        let t2410 = p.m11 * (fma(-t269, t2407, t283 * t2398) + fma(p.l11, t2399, t2404));
-        let t2411 = p.ixx11 * t2397;
-        let t2412 = p.iyy11 * t2398;
-        let t2413 = p.izz11 * t242;
-        let t2414 = s_q12 * t242;
-        let t2415 = fma(c_q12, t2398, -t2414);
-        let t2416 = c_q12 * t242;
-        let t2417 = fma(s_q12, t2398, t2416);
-        let t2418 = fma(dq12, t2415, fma(c_q12, t245, s_q12 * t2400));
-        let t2419 = t42 * t242;
-        let t2420 = t42 * t2397;
-        let t2421 = t2406
-            + (fma(t268, t2420, t301 * t2397) - fma(t270, t2419, t242 * t300));
-        let t2422 = fma(-t269, t2419, t300 * t2398) + fma(t42, t2399, t2404);
-        let t2423 = p.l12 * t2417;
-        let t2424 = p.l12 * t2397;
-        let t2425 = p.m12
-            * (fma(t294, t2424, t309 * t2415)
-                + fma(
-                    p.l12, t2418,
-                    fma(t269, t2420, t301 * t2398) + fma(t42, t245, t2405),
-                ));
-        let t2426 = p.m12
-            * (fma(-s_q12, t2422, c_q12 * t2421)
-                + (fma(t296, t2424, t309 * t2397) - fma(t295, t2423, t308 * t2417)));
-        let t2427 = p.m12
-            * (fma(-t294, t2423, t308 * t2415)
-                + fma(p.l12, t2399, fma(c_q12, t2422, s_q12 * t2421)));
-        let t2428 = p.ixx12 * t2397;
-        let t2429 = p.iyy12 * t2415;
-        let t2430 = p.izz12 * t2417;
-        [
-            t2303, t2305, t2310, t2339, t2347, t2352, t2361, t2365, t2371, t2375, t2381, t2385,
-            t2387, t2388, t2389, t2390, t2391, t2392, t2393, t2394, t2395, t2396, t2397, t2398,
-            t2399, t2400, t2401, t2406, t2407, t2408, t2409, t2410, t2411, t2412, t2413, t2414,
-            t2415, t2416, t2417, t2418, t2419, t2425, t2426, t2427, t2428, t2429, t2430,
-        ]
-    };
-    let [t2432, t2440, t2445, t2452, t2456, t2462, t2466, t2472, t2476, t2478, t2479,
-    t2480, t2481, t2482, t2483, t2486, t2487, t2488, t2489, t2491, t2495, t2499, t2503,
-    t2511, t2515, t2521, t2525, t2531, t2535, t2541, t2545, t2547, t2548, t2549, t2550,
-    t2551, t2552, t2553, t2554, t2555, t2556, t2557, t2558] = {
-        let t2431 = fma(
-            p.iyy12,
-            fma(-dq12, t2417, fma(-s_q12, t245, c_q12 * t2400)),
-            fma(-t315, t2417, t295 * t2428) - fma(-t296, t2430, t317 * t2397),
-        );
-        let t2432 = fma(
-            p.l12, t2427,
-            fma(
-                p.ixx12, t2399,
-                fma(-t294, t2430, t317 * t2415) - fma(-t316, t2417, t295 * t2429),
-            ),
-        );
-        let t2433 = fma(
-            -p.l12, t2425,
-            fma(
-                -p.izz12, t2418,
-                fma(t296, t2429, t316 * t2397) - fma(t294, t2428, t315 * t2415),
-            ),
-        );
-        let t2434 = fma(-c_q12, t2427, s_q12 * t2426);
-        let t2435 = t2409 + t2425;
-        let t2436 = fma(
-            p.m11,
-            t2406 + (fma(t268, t2408, t284 * t2397) - fma(t270, t2407, t242 * t283)),
-            fma(s_q12, t2427, c_q12 * t2426),
-        );
-        let t2437 = t2434 - t2410;
-        let t2438 = fma(
-            p.l11, t2410,
-            fma(
-                p.ixx11, t2399,
-                fma(-t269, t2413, t291 * t2398) - fma(-t242, t290, t270 * t2412),
-            ),
-        ) + fma(-t42, t2434, t2432);
-        let t2439 = fma(
-            p.iyy11, t2400,
-            fma(-t242, t289, t270 * t2411) - fma(-t268, t2413, t291 * t2397),
-        ) + fma(-s_q12, t2433, c_q12 * t2431);
-        let t2440 = fma(
-            -p.l11, t2409,
-            fma(
-                -p.izz11, t245,
-                fma(t268, t2412, t290 * t2397) - fma(t269, t2411, t289 * t2398),
-            ),
-        ) + fma(-t42, t2425, fma(c_q12, t2433, s_q12 * t2431));
-        let t2441 = fma(s_q11, t2436, c_q11 * t2435);
-        let t2442 = t2393 + t2441;
-        let t2443 = fma(
-            -p.m10,
-            t256 + fma(t243, t2392, t260),
-            fma(-s_q11, t2435, c_q11 * t2436),
-        );
-        let t2444 = t2437 - t2394;
-        let t2445 = fma(
-            p.l10, t2394,
-            fma(-t242, t2396, t243 * t265) - fma(-t242, t264, t243 * t2395),
-        ) + fma(-t41, t2437, fma(-s_q11, t2439, c_q11 * t2438));
-        let t2446 = fma(p.iyy10, t246, fma(t244, t2396, -t267))
-            + fma(c_q11, t2439, s_q11 * t2438);
-        let t2447 = fma(-p.l10, t2393, fma(-p.izz10, t245, fma(t244, t2395, -t266)))
-            + fma(-t41, t2441, t2440);
-        let t2448 = fma(c_q10, t2443, -t352) - fma(s_q10, t2444, t353);
-        let t2449 = fma(s_q10, t2443, t350) + fma(c_q10, t2444, -t351);
-        let t2450 = fma(c_q10, t2446, -t357) - fma(s_q10, t2447, t358);
-        let t2451 = fma(-t40, t2449, t2445);
-        let t2452 = fma(-t40, t2442, fma(s_q10, t2446, t355) + fma(c_q10, t2447, -t356));
-        let t2453 = fma(s_q9, t2448, c_q9 * t2442);
-        let t2454 = fma(-s_q9, t2442, c_q9 * t2448);
-        let t2455 = fma(c_q9, t2450, s_q9 * t2451);
-        let t2456 = fma(-t39, t2449, fma(-s_q9, t2450, c_q9 * t2451));
-        let t2457 = fma(-t39, t2453, t2452);
-        let t2458 = fma(-s_q8, t2449, c_q8 * t2454);
-        let t2459 = fma(c_q8, t2449, s_q8 * t2454);
-        let t2460 = fma(-s_q8, t2457, c_q8 * t2455);
-        let t2461 = fma(-t38, t2459, t2456);
-        let t2462 = fma(-t38, t2453, fma(c_q8, t2457, s_q8 * t2455));
-        let t2463 = fma(s_q7, t2458, c_q7 * t2453);
-        let t2464 = fma(-s_q7, t2453, c_q7 * t2458);
-        let t2465 = fma(c_q7, t2460, s_q7 * t2461);
-        let t2466 = fma(-t37, t2459, fma(-s_q7, t2460, c_q7 * t2461));
-        let t2467 = fma(-t37, t2463, t2462);
-        let t2468 = fma(-s_q6, t2459, c_q6 * t2464);
-        let t2469 = fma(c_q6, t2459, s_q6 * t2464);
-        let t2470 = fma(-s_q6, t2467, c_q6 * t2465);
-        let t2471 = fma(-t36, t2469, t2466);
-        let t2472 = fma(-t36, t2463, fma(c_q6, t2467, s_q6 * t2465));
-        let t2473 = fma(s_q5, t2468, c_q5 * t2463);
-        let t2474 = fma(-s_q5, t2463, c_q5 * t2468);
-        let t2475 = fma(c_q5, t2470, s_q5 * t2471);
-        let t2476 = fma(-t35, t2469, fma(-s_q5, t2470, c_q5 * t2471));
-        let t2477 = fma(-t35, t2473, t2472);
-        let t2478 = fma(c_q4, t2469, s_q4 * t2474);
-        let t2479 = fma(-s_q4, t2477, c_q4 * t2475);
-        let t2480 = fma(-t34, t2478, t2476);
-        let t2481 = fma(-t34, t2473, fma(c_q4, t2477, s_q4 * t2475));
-        let t2482 = fma(s_q3, fma(-s_q4, t2469, c_q4 * t2474), c_q3 * t2473);
-        let t2483 = p.l11 * t269;
-        let t2484 = p.m11 * (t282 - fma(t269, t2483, -t286));
-        let t2485 = p.m11 * fma(-t268, t283, p.l11 * t272);
-        let t2486 = p.ixx11 * t269;
-        let t2487 = p.iyy11 * t268;
-        let t2488 = c_q12 * t268;
-        let t2489 = s_q12 * t268;
-        let t2490 = fma(dq12, t2488, s_q12 * t271);
-        let t2491 = t42 * t269;
-        let t2492 = fma(t268, t2491, t302) - t281;
-        let t2493 = fma(-t268, t300, t42 * t272);
-        let t2494 = p.l12 * t2489;
-        let t2495 = p.l12 * t269;
-        let t2496 = p.m12
-            * (fma(p.l12, t2490, t282 - fma(t269, t2491, -t303))
-                - fma(-t309, t2488, t294 * t2495));
-        let t2497 = p.m12
-            * (fma(-s_q12, t2493, c_q12 * t2492)
-                + (fma(t295, t2494, t308 * t2489) + fma(t296, t2495, t269 * t309)));
-        let t2498 = p.m12
-            * (fma(-t308, t2488, t294 * t2494)
-                + fma(p.l12, t272, fma(c_q12, t2493, s_q12 * t2492)));
-        let t2499 = p.ixx12 * t269;
-        let t2500 = p.iyy12 * t2488;
-        let t2501 = p.izz12 * t2489;
-        let t2502 = fma(
-            p.iyy12,
-            fma(-c_q12, t271, dq12 * t2489),
-            fma(t295, t2499, t315 * t2489) - fma(t296, t2501, t269 * t317),
-        );
-        let t2503 = fma(
-            p.l12, t2498,
-            fma(
-                p.ixx12, t272,
-                fma(-t317, t2488, t294 * t2501) - fma(-t295, t2500, t316 * t2489),
-            ),
-        );
-        let t2504 = fma(
-            p.l12, t2496,
-            fma(
-                p.izz12, t2490,
-                fma(-t296, t2500, t269 * t316) - fma(-t315, t2488, t294 * t2499),
-            ),
-        );
-        let t2505 = fma(-c_q12, t2498, s_q12 * t2497);
-        let t2506 = t2484 + t2496;
-        let t2507 = fma(
-            p.m11,
-            fma(t268, t2483, t285) - t281,
-            fma(s_q12, t2498, c_q12 * t2497),
-        );
-        let t2508 = t2505 - t2485;
-        let t2509 = fma(p.l11, t2485, fma(p.ixx11, t272, fma(t270, t2487, -t293)))
-            + fma(-t42, t2505, t2503);
-        let t2510 = fma(-p.iyy11, t271, fma(t270, t2486, -t292))
-            + fma(-s_q12, t2504, c_q12 * t2502);
-        let t2511 = fma(
-            p.l11, t2484,
-            fma(-t268, t2487, t269 * t290) - fma(-t268, t289, t269 * t2486),
-        ) + fma(t42, t2496, fma(c_q12, t2504, s_q12 * t2502));
-        let t2512 = fma(c_q11, t2506, -t339) - fma(s_q11, t2507, t340);
-        let t2513 = fma(s_q11, t2506, t336) + fma(c_q11, t2507, -t337);
-        let t2514 = fma(s_q11, t2509, t341) + fma(c_q11, t2510, -t342);
-        let t2515 = fma(-t41, t2508, fma(c_q11, t2509, -t343) - fma(s_q11, t2510, t344));
-        let t2516 = fma(t41, t2512, t2511);
-        let t2517 = fma(-s_q10, t2508, c_q10 * t2513);
-        let t2518 = fma(c_q10, t2508, s_q10 * t2513);
-        let t2519 = fma(-s_q10, t2516, c_q10 * t2514);
-        let t2520 = fma(-t40, t2518, t2515);
-        let t2521 = fma(t40, t2512, fma(c_q10, t2516, s_q10 * t2514));
-        let t2522 = fma(-s_q9, t2517, c_q9 * t2512);
-        let t2523 = fma(c_q9, t2517, s_q9 * t2512);
-        let t2524 = fma(c_q9, t2519, s_q9 * t2520);
-        let t2525 = fma(-t39, t2518, fma(-s_q9, t2519, c_q9 * t2520));
-        let t2526 = fma(t39, t2522, t2521);
-        let t2527 = fma(-s_q8, t2518, c_q8 * t2523);
-        let t2528 = fma(c_q8, t2518, s_q8 * t2523);
-        let t2529 = fma(-s_q8, t2526, c_q8 * t2524);
-        let t2530 = fma(-t38, t2528, t2525);
-        let t2531 = fma(t38, t2522, fma(c_q8, t2526, s_q8 * t2524));
-        let t2532 = fma(-s_q7, t2527, c_q7 * t2522);
-        let t2533 = fma(c_q7, t2527, s_q7 * t2522);
-        let t2534 = fma(c_q7, t2529, s_q7 * t2530);
-        let t2535 = fma(-t37, t2528, fma(-s_q7, t2529, c_q7 * t2530));
-        let t2536 = fma(t37, t2532, t2531);
-        let t2537 = fma(-s_q6, t2528, c_q6 * t2533);
-        let t2538 = fma(c_q6, t2528, s_q6 * t2533);
-        let t2539 = fma(-s_q6, t2536, c_q6 * t2534);
-        let t2540 = fma(-t36, t2538, t2535);
-        let t2541 = fma(t36, t2532, fma(c_q6, t2536, s_q6 * t2534));
-        let t2542 = fma(-s_q5, t2537, c_q5 * t2532);
-        let t2543 = fma(c_q5, t2537, s_q5 * t2532);
-        let t2544 = fma(c_q5, t2539, s_q5 * t2540);
-        let t2545 = fma(-t35, t2538, fma(-s_q5, t2539, c_q5 * t2540));
-        let t2546 = fma(t35, t2542, t2541);
-        let t2547 = fma(c_q4, t2538, s_q4 * t2543);
-        let t2548 = fma(-s_q4, t2546, c_q4 * t2544);
-        let t2549 = fma(-t34, t2547, t2545);
-        let t2550 = fma(t34, t2542, fma(c_q4, t2546, s_q4 * t2544));
-        let t2551 = fma(-s_q3, fma(-s_q4, t2538, c_q4 * t2543), c_q3 * t2542);
-        let t2552 = p.l12 * t294;
-        let t2553 = p.m12 * fma(t295, t309, p.l12 * t297);
-        let t2554 = p.m12 * (t307 + fma(t295, t2552, t311));
-        let t2555 = p.m12 * (t306 + fma(-t294, t2552, t310));
-        let t2556 = p.iyy12 * t295;
-        let t2557 = p.izz12 * t294;
-        let t2558 = fma(p.iyy12, t298, fma(t296, t2557, -t319));
-        [
-            t2432, t2440, t2445, t2452, t2456, t2462, t2466, t2472, t2476, t2478, t2479, t2480,
-            t2481, t2482, t2483, t2486, t2487, t2488, t2489, t2491, t2495, t2499, t2503, t2511,
-            t2515, t2521, t2525, t2531, t2535, t2541, t2545, t2547, t2548, t2549, t2550, t2551,
-            t2552, t2553, t2554, t2555, t2556, t2557, t2558,
-        ]
-    };
-    let [t2559, t2565, t2569, t2575, t2579, t2585, t2589, t2595, t2599, t2601, t2602,
-    t2603, t2604, t2605, t2607, t2608, t2609, t2610, t2611, t2612, t2618, t2619, t2620,
-    t2621, t2622, t2623, t2624, t2625, t2626, t2632, t2634, t2635, t2636, t2637, t2638,
-    t2639, t2640, t2641, t2648, t2649, t2650, t2651, t2652, t2653, t2654, t2655, t2656,
-    t2662, t2664, t2665, t2666, t2667, t2668, t2669, t2670, t2671, t2676, t2677, t2678,
-    t2679, t2680, t2681, t2682, t2683, t2684, t2685, t2686] = {
-        let t2559 = fma(
-            p.l12, t2555,
-            fma(-t294, t2557, t295 * t317) - fma(-t294, t316, t295 * t2556),
-        );
-        let t2560 = fma(-p.l12, t2553, fma(-p.izz12, t297, fma(t296, t2556, -t318)));
-        let t2561 = fma(s_q12, t2555, t325) - fma(c_q12, t2554, t324);
-        let t2562 = fma(-s_q12, t2554, t322) - fma(c_q12, t2555, -t323);
-        let t2563 = fma(c_q12, t2558, -t329) - fma(s_q12, t2560, t330);
-        let t2564 = fma(-t42, t2562, t2559);
-        let t2565 = fma(-t42, t2553, fma(s_q12, t2558, t327) + fma(c_q12, t2560, -t328));
-        let t2566 = fma(s_q11, t2561, c_q11 * t2553);
-        let t2567 = fma(-s_q11, t2553, c_q11 * t2561);
-        let t2568 = fma(c_q11, t2563, s_q11 * t2564);
-        let t2569 = fma(-t41, t2562, fma(-s_q11, t2563, c_q11 * t2564));
-        let t2570 = fma(-t41, t2566, t2565);
-        let t2571 = fma(-s_q10, t2562, c_q10 * t2567);
-        let t2572 = fma(c_q10, t2562, s_q10 * t2567);
-        let t2573 = fma(-s_q10, t2570, c_q10 * t2568);
-        let t2574 = fma(-t40, t2572, t2569);
-        let t2575 = fma(-t40, t2566, fma(c_q10, t2570, s_q10 * t2568));
-        let t2576 = fma(s_q9, t2571, c_q9 * t2566);
-        let t2577 = fma(-s_q9, t2566, c_q9 * t2571);
-        let t2578 = fma(c_q9, t2573, s_q9 * t2574);
-        let t2579 = fma(-t39, t2572, fma(-s_q9, t2573, c_q9 * t2574));
-        let t2580 = fma(-t39, t2576, t2575);
-        let t2581 = fma(-s_q8, t2572, c_q8 * t2577);
-        let t2582 = fma(c_q8, t2572, s_q8 * t2577);
-        let t2583 = fma(-s_q8, t2580, c_q8 * t2578);
-        let t2584 = fma(-t38, t2582, t2579);
-        let t2585 = fma(-t38, t2576, fma(c_q8, t2580, s_q8 * t2578));
-        let t2586 = fma(s_q7, t2581, c_q7 * t2576);
-        let t2587 = fma(-s_q7, t2576, c_q7 * t2581);
-        let t2588 = fma(c_q7, t2583, s_q7 * t2584);
-        let t2589 = fma(-t37, t2582, fma(-s_q7, t2583, c_q7 * t2584));
-        let t2590 = fma(-t37, t2586, t2585);
-        let t2591 = fma(-s_q6, t2582, c_q6 * t2587);
-        let t2592 = fma(c_q6, t2582, s_q6 * t2587);
-        let t2593 = fma(-s_q6, t2590, c_q6 * t2588);
-        let t2594 = fma(-t36, t2592, t2589);
-        let t2595 = fma(-t36, t2586, fma(c_q6, t2590, s_q6 * t2588));
-        let t2596 = fma(s_q5, t2591, c_q5 * t2586);
-        let t2597 = fma(-s_q5, t2586, c_q5 * t2591);
-        let t2598 = fma(c_q5, t2593, s_q5 * t2594);
-        let t2599 = fma(-t35, t2592, fma(-s_q5, t2593, c_q5 * t2594));
-        let t2600 = fma(-t35, t2596, t2595);
-        let t2601 = fma(c_q4, t2592, s_q4 * t2597);
-        let t2602 = fma(-s_q4, t2600, c_q4 * t2598);
-        let t2603 = fma(-t34, t2601, t2599);
-        let t2604 = fma(-t34, t2596, fma(c_q4, t2600, s_q4 * t2598));
-        let t2605 = fma(s_q3, fma(-s_q4, t2592, c_q4 * t2597), c_q3 * t2596);
-        let t2606 = t49 + t49;
-        let t2607 = s_q2 * t2606;
-        let t2608 = p.m2 * fma(s_q2, t55, p.l2 * t20);
-        let t2609 = s_q2 * p.iyy2;
-        let t2610 = c_q2 * p.izz2;
-        let t2611 = fma(dq3, t1, s_q3 * t21);
-        let t2612 = fma(-dq3, t0, c_q3 * t21);
-        let t2613 = c_q2 * t33;
-        let t2614 = fma(s_q2, t68, t20 * t33);
-        let t2615 = fma(c_q2, t2606, fma(t46, t2613, c_q2 * t67));
-        let t2616 = t2607 + fma(t45, t2613, s_q2 * t67);
-        let t2617 = fma(-c_q3, t2614, s_q3 * t2615);
-        let t2618 = fma(c_q3, t2615, s_q3 * t2614);
-        let t2619 = c_q2 * p.l3;
-        let t2620 = p.m3 * (fma(-p.l3, t20, t2617) - fma(t22, t62, t1 * t77));
-        let t2621 = p.m3 * (fma(t62, t2619, t1 * t76) + fma(p.l3, t2611, t2616));
-        let t2622 = t0 * p.ixx3;
-        let t2623 = t1 * p.iyy3;
-        let t2624 = c_q2 * p.izz3;
-        let t2625 = fma(dq4, t3, fma(-s_q4, t20, c_q4 * t2612));
-        let t2626 = fma(dq4, t2, fma(s_q4, t2612, c_q4 * t20));
-        let t2627 = c_q2 * t34;
-        let t2628 = t0 * t34;
-        let t2629 = fma(-t20, t34, t2617) - fma(t62, t2628, t1 * t93);
-        let t2630 = t2618 + (fma(t63, t2627, c_q2 * t92) + fma(t61, t2628, t0 * t93));
-        let t2631 = fma(t62, t2627, t1 * t92) + fma(t34, t2611, t2616);
-        let t2632 = fma(-s_q4, t2631, c_q4 * t2630);
-        let t2633 = fma(c_q4, t2631, s_q4 * t2630);
-        let t2634 = t0 * p.l4;
-        let t2635 = p.m4 * (fma(-p.l4, t2626, t2629) - fma(t86, t2634, t2 * t102));
-        let t2636 = p.m4 * (fma(t23, t86, t2 * t101) + fma(p.l4, t2611, t2633));
-        let t2637 = t0 * p.ixx4;
-        let t2638 = t2 * p.iyy4;
-        let t2639 = t3 * p.izz4;
-        let t2640 = fma(dq5, t5, fma(s_q5, t2625, c_q5 * t2611));
-        let t2641 = fma(-dq5, t4, fma(-s_q5, t2611, c_q5 * t2625));
-        let t2642 = t3 * t35;
-        let t2643 = t0 * t35;
-        let t2644 = fma(-t35, t2626, t2629) - fma(t86, t2643, t2 * t119);
-        let t2645 = t2632 + (fma(t87, t2642, t3 * t118) + fma(t88, t2643, t0 * t119));
-        let t2646 = fma(t86, t2642, t2 * t118) + fma(t35, t2611, t2633);
-        let t2647 = fma(s_q5, t2645, c_q5 * t2644);
-        let t2648 = fma(-s_q5, t2644, c_q5 * t2645);
-        let t2649 = t3 * p.l5;
-        let t2650 = p.m5 * (fma(-p.l5, t2626, t2647) - fma(t24, t113, t5 * t128));
-        let t2651 = p.m5 * (fma(t113, t2649, t5 * t127) + fma(p.l5, t2640, t2646));
-        let t2652 = t4 * p.ixx5;
-        let t2653 = t5 * p.iyy5;
-        let t2654 = t3 * p.izz5;
-        let t2655 = fma(dq6, t7, fma(-s_q6, t2626, c_q6 * t2641));
-        let t2656 = fma(dq6, t6, fma(c_q6, t2626, s_q6 * t2641));
-        let t2657 = t3 * t36;
-        let t2658 = t4 * t36;
-        let t2659 = fma(-t36, t2626, t2647) - fma(t113, t2658, t5 * t145);
-        let t2660 = t2648 + (fma(t114, t2657, t3 * t144) + fma(t112, t2658, t4 * t145));
-        let t2661 = fma(t113, t2657, t5 * t144) + fma(t36, t2640, t2646);
-        let t2662 = fma(-s_q6, t2661, c_q6 * t2660);
-        let t2663 = fma(c_q6, t2661, s_q6 * t2660);
-        let t2664 = t4 * p.l6;
-        let t2665 = p.m6 * (fma(-p.l6, t2656, t2659) - fma(t138, t2664, t6 * t154));
-        let t2666 = p.m6 * (fma(t25, t138, t6 * t153) + fma(p.l6, t2640, t2663));
-        let t2667 = t4 * p.ixx6;
-        let t2668 = t6 * p.iyy6;
-        let t2669 = t7 * p.izz6;
-        let t2670 = fma(dq7, t9, fma(s_q7, t2655, c_q7 * t2640));
-        let t2671 = fma(-dq7, t8, fma(-s_q7, t2640, c_q7 * t2655));
-        let t2672 = t7 * t37;
-        let t2673 = t4 * t37;
-        let t2674 = fma(-t37, t2656, t2659) - fma(t138, t2673, t6 * t171);
-        let t2675 = t2662 + (fma(t139, t2672, t7 * t170) + fma(t140, t2673, t4 * t171));
-        let t2676 = fma(t138, t2672, t6 * t170) + fma(t37, t2640, t2663);
-        let t2677 = fma(s_q7, t2675, c_q7 * t2674);
-        let t2678 = fma(-s_q7, t2674, c_q7 * t2675);
-        let t2679 = t7 * p.l7;
-        let t2680 = p.m7 * (fma(-p.l7, t2656, t2677) - fma(t26, t165, t9 * t180));
-        let t2681 = p.m7 * (fma(t165, t2679, t9 * t179) + fma(p.l7, t2670, t2676));
-        let t2682 = t8 * p.ixx7;
-        let t2683 = t9 * p.iyy7;
-        let t2684 = t7 * p.izz7;
-        let t2685 = fma(dq8, t11, fma(-s_q8, t2656, c_q8 * t2671));
-        let t2686 = fma(dq8, t10, fma(c_q8, t2656, s_q8 * t2671));
-        [
-            t2559, t2565, t2569, t2575, t2579, t2585, t2589, t2595, t2599, t2601, t2602, t2603,
-            t2604, t2605, t2607, t2608, t2609, t2610, t2611, t2612, t2618, t2619, t2620, t2621,
-            t2622, t2623, t2624, t2625, t2626, t2632, t2634, t2635, t2636, t2637, t2638, t2639,
-            t2640, t2641, t2648, t2649, t2650, t2651, t2652, t2653, t2654, t2655, t2656, t2662,
-            t2664, t2665, t2666, t2667, t2668, t2669, t2670, t2671, t2676, t2677, t2678, t2679,
-            t2680, t2681, t2682, t2683, t2684, t2685, t2686,
-        ]
-    };
-    let [t2758, t2766, t2771, t2780, t2785, t2794, t2799, t2808, t2809, t2810, t2811,
-    t2812, t2813, t2814] = {
-        let t2687 = t7 * t38;
-        let t2688 = t8 * t38;
-        let t2689 = fma(-t38, t2656, t2677) - fma(t165, t2688, t9 * t197);
-        let t2690 = t2678 + (fma(t166, t2687, t7 * t196) + fma(t164, t2688, t8 * t197));
-        let t2691 = fma(t165, t2687, t9 * t196) + fma(t38, t2670, t2676);
-        let t2692 = fma(-s_q8, t2691, c_q8 * t2690);
-        let t2693 = fma(c_q8, t2691, s_q8 * t2690);
-        let t2694 = t8 * p.l8;
-        let t2695 = p.m8 * (fma(-p.l8, t2686, t2689) - fma(t190, t2694, t10 * t206));
-        let t2696 = p.m8 * (fma(t27, t190, t10 * t205) + fma(p.l8, t2670, t2693));
-        let t2697 = t8 * p.ixx8;
-        let t2698 = t10 * p.iyy8;
-        let t2699 = t11 * p.izz8;
-        let t2700 = fma(dq9, t13, fma(s_q9, t2685, c_q9 * t2670));
-        let t2701 = fma(-dq9, t12, fma(-s_q9, t2670, c_q9 * t2685));
-        let t2702 = t11 * t39;
-        let t2703 = t8 * t39;
-        let t2704 = fma(-t39, t2686, t2689) - fma(t190, t2703, t10 * t223);
-        let t2705 = t2692 + (fma(t191, t2702, t11 * t222) + fma(t192, t2703, t8 * t223));
-        let t2706 = fma(t190, t2702, t10 * t222) + fma(t39, t2670, t2693);
-        let t2707 = fma(s_q9, t2705, c_q9 * t2704);
-        let t2708 = fma(-s_q9, t2704, c_q9 * t2705);
-        let t2709 = t11 * p.l9;
-        let t2710 = p.m9 * (fma(-p.l9, t2686, t2707) - fma(t28, t217, t13 * t232));
-        let t2711 = p.m9 * (fma(t217, t2709, t13 * t231) + fma(p.l9, t2700, t2706));
-        let t2712 = t12 * p.ixx9;
-        let t2713 = t13 * p.iyy9;
-        let t2714 = t11 * p.izz9;
-        let t2715 = fma(dq10, t15, fma(-s_q10, t2686, c_q10 * t2701));
-        let t2716 = fma(dq10, t14, fma(c_q10, t2686, s_q10 * t2701));
-        let t2717 = t11 * t40;
-        let t2718 = t12 * t40;
-        let t2719 = fma(-t40, t2686, t2707) - fma(t217, t2718, t13 * t249);
-        let t2720 = t2708
-            + (fma(t218, t2717, t11 * t248) + fma(t216, t2718, t12 * t249));
-        let t2721 = fma(t217, t2717, t13 * t248) + fma(t40, t2700, t2706);
-        let t2722 = fma(-s_q10, t2721, c_q10 * t2720);
-        let t2723 = fma(c_q10, t2721, s_q10 * t2720);
-        let t2724 = t12 * p.l10;
-        let t2725 = p.m10 * (fma(-p.l10, t2716, t2719) - fma(t242, t2724, t14 * t258));
-        let t2726 = p.m10 * (fma(t29, t242, t14 * t257) + fma(p.l10, t2700, t2723));
-        let t2727 = t12 * p.ixx10;
-        let t2728 = t14 * p.iyy10;
-        let t2729 = t15 * p.izz10;
-        let t2730 = fma(dq11, t17, fma(s_q11, t2715, c_q11 * t2700));
-        let t2731 = fma(-dq11, t16, fma(-s_q11, t2700, c_q11 * t2715));
-        let t2732 = t15 * t41;
-        let t2733 = t12 * t41;
-        let t2734 = fma(-t41, t2716, t2719) - fma(t242, t2733, t14 * t275);
-        let t2735 = t2722
-            + (fma(t243, t2732, t15 * t274) + fma(t244, t2733, t12 * t275));
-        let t2736 = fma(t242, t2732, t14 * t274) + fma(t41, t2700, t2723);
-        let t2737 = fma(s_q11, t2735, c_q11 * t2734);
-        let t2738 = fma(-s_q11, t2734, c_q11 * t2735);
-        let t2739 = t15 * p.l11;
-        let t2740 = p.m11 * (fma(-p.l11, t2716, t2737) - fma(t30, t269, t17 * t284));
-        let t2741 = p.m11 * (fma(t269, t2739, t17 * t283) + fma(p.l11, t2730, t2736));
-        let t2742 = t16 * p.ixx11;
-        let t2743 = t17 * p.iyy11;
-        let t2744 = t15 * p.izz11;
-        let t2745 = fma(dq12, t18, fma(c_q12, t2716, s_q12 * t2731));
-        let t2746 = t15 * t42;
-        let t2747 = t16 * t42;
-        let t2748 = t2738
-            + (fma(t270, t2746, t15 * t300) + fma(t268, t2747, t16 * t301));
-        let t2749 = fma(t269, t2746, t17 * t300) + fma(t42, t2730, t2736);
-        let t2750 = t16 * p.l12;
-        let t2751 = p.m12
-            * (fma(-p.l12, t2745, fma(-t42, t2716, t2737) - fma(t269, t2747, t17 * t301))
-                - fma(t294, t2750, t18 * t309));
-        let t2752 = p.m12
-            * (fma(-s_q12, t2749, c_q12 * t2748)
-                + (fma(t31, t295, t19 * t308) + fma(t296, t2750, t16 * t309)));
-        let t2753 = p.m12
-            * (fma(t31, t294, t18 * t308)
-                + fma(p.l12, t2730, fma(c_q12, t2749, s_q12 * t2748)));
-        let t2754 = t16 * p.ixx12;
-        let t2755 = t18 * p.iyy12;
-        let t2756 = t19 * p.izz12;
-        let t2757 = fma(
-            p.iyy12,
-            fma(dq12, t19, fma(-s_q12, t2716, c_q12 * t2731)),
-            fma(t295, t2754, t19 * t315) - fma(t296, t2756, t16 * t317),
-        );
-        let t2758 = fma(
-            p.l12, t2753,
-            fma(
-                p.ixx12, t2730,
-                fma(t294, t2756, t18 * t317) - fma(t295, t2755, t19 * t316),
-            ),
-        );
-        let t2759 = fma(
-            p.l12, t2751,
-            fma(
-                -p.izz12, t2745,
-                fma(t296, t2755, t16 * t316) - fma(t294, t2754, t18 * t315),
-            ),
-        );
-        let t2760 = fma(-c_q12, t2753, s_q12 * t2752);
-        let t2761 = t2740 + t2751;
-        let t2762 = fma(
-            p.m11,
-            t2738 + (fma(t270, t2739, t15 * t283) + fma(t30, t268, t16 * t284)),
-            fma(s_q12, t2753, c_q12 * t2752),
-        );
-        let t2763 = t2760 - t2741;
-        let t2764 = fma(
-            p.l11, t2741,
-            fma(
-                p.ixx11, t2730,
-                fma(t269, t2744, t17 * t291) - fma(t270, t2743, t15 * t290),
-            ),
-        ) + fma(-t42, t2760, t2758);
-        let t2765 = fma(
-            p.iyy11, t2731,
-            fma(t270, t2742, t15 * t289) - fma(t268, t2744, t16 * t291),
-        ) + fma(-s_q12, t2759, c_q12 * t2757);
-        let t2766 = fma(
-            p.l11, t2740,
-            fma(
-                -p.izz11, t2716,
-                fma(t268, t2743, t16 * t290) - fma(t269, t2742, t17 * t289),
-            ),
-        ) + fma(t42, t2751, fma(c_q12, t2759, s_q12 * t2757));
-        let t2767 = fma(-s_q11, t2762, c_q11 * t2761);
-        let t2768 = t2725 + t2767;
-        let t2769 = fma(
-            p.m10,
-            t2722 + (fma(t29, t243, t15 * t257) + fma(t244, t2724, t12 * t258)),
-            fma(c_q11, t2762, s_q11 * t2761),
-        );
-        let t2770 = t2763 - t2726;
-        let t2771 = fma(
-            p.l10, t2726,
-            fma(
-                p.ixx10, t2700,
-                fma(t242, t2729, t14 * t265) - fma(t243, t2728, t15 * t264),
-            ),
-        ) + fma(-t41, t2763, fma(-s_q11, t2765, c_q11 * t2764));
-        let t2772 = fma(
-            p.iyy10, t2715,
-            fma(t243, t2727, t15 * t263) - fma(t244, t2729, t12 * t265),
-        ) + fma(c_q11, t2765, s_q11 * t2764);
-        let t2773 = fma(
-            p.l10, t2725,
-            fma(
-                -p.izz10, t2716,
-                fma(t244, t2728, t12 * t264) - fma(t242, t2727, t14 * t263),
-            ),
-        ) + fma(t41, t2767, t2766);
-        let t2774 = fma(c_q10, t2770, s_q10 * t2769);
-        let t2775 = t2710 + t2768;
-        let t2776 = fma(
-            p.m9,
-            t2708 + (fma(t218, t2709, t11 * t231) + fma(t28, t216, t12 * t232)),
-            fma(-s_q10, t2770, c_q10 * t2769),
-        );
-        let t2777 = t2774 - t2711;
-        let t2778 = fma(
-            p.l9, t2711,
-            fma(
-                p.ixx9, t2700,
-                fma(t217, t2714, t13 * t239) - fma(t218, t2713, t11 * t238),
-            ),
-        ) + fma(-t40, t2774, t2771);
-        let t2779 = fma(
-            p.iyy9, t2701,
-            fma(t218, t2712, t11 * t237) - fma(t216, t2714, t12 * t239),
-        ) + fma(-s_q10, t2773, c_q10 * t2772);
-        let t2780 = fma(
-            p.l9, t2710,
-            fma(
-                -p.izz9, t2686,
-                fma(t216, t2713, t12 * t238) - fma(t217, t2712, t13 * t237),
-            ),
-        ) + fma(t40, t2768, fma(c_q10, t2773, s_q10 * t2772));
-        let t2781 = fma(-s_q9, t2776, c_q9 * t2775);
-        let t2782 = t2695 + t2781;
-        let t2783 = fma(
-            p.m8,
-            t2692 + (fma(t27, t191, t11 * t205) + fma(t192, t2694, t8 * t206)),
-            fma(c_q9, t2776, s_q9 * t2775),
-        );
-        let t2784 = t2777 - t2696;
-        let t2785 = fma(
-            p.l8, t2696,
-            fma(
-                p.ixx8, t2670,
-                fma(t190, t2699, t10 * t213) - fma(t191, t2698, t11 * t212),
-            ),
-        ) + fma(-t39, t2777, fma(-s_q9, t2779, c_q9 * t2778));
-        let t2786 = fma(
-            p.iyy8, t2685,
-            fma(t191, t2697, t11 * t211) - fma(t192, t2699, t8 * t213),
-        ) + fma(c_q9, t2779, s_q9 * t2778);
-        let t2787 = fma(
-            p.l8, t2695,
-            fma(
-                -p.izz8, t2686,
-                fma(t192, t2698, t8 * t212) - fma(t190, t2697, t10 * t211),
-            ),
-        ) + fma(t39, t2781, t2780);
-        let t2788 = fma(c_q8, t2784, s_q8 * t2783);
-        let t2789 = t2680 + t2782;
-        let t2790 = fma(
-            p.m7,
-            t2678 + (fma(t166, t2679, t7 * t179) + fma(t26, t164, t8 * t180)),
-            fma(-s_q8, t2784, c_q8 * t2783),
-        );
-        let t2791 = t2788 - t2681;
-        let t2792 = fma(
-            p.l7, t2681,
-            fma(p.ixx7, t2670, fma(t165, t2684, t9 * t187) - fma(t166, t2683, t7 * t186)),
-        ) + fma(-t38, t2788, t2785);
-        let t2793 = fma(
-            p.iyy7, t2671,
-            fma(t166, t2682, t7 * t185) - fma(t164, t2684, t8 * t187),
-        ) + fma(-s_q8, t2787, c_q8 * t2786);
-        let t2794 = fma(
-            p.l7, t2680,
-            fma(
-                -p.izz7, t2656,
-                fma(t164, t2683, t8 * t186) - fma(t165, t2682, t9 * t185),
-            ),
-        ) + fma(t38, t2782, fma(c_q8, t2787, s_q8 * t2786));
-        let t2795 = fma(-s_q7, t2790, c_q7 * t2789);
-        let t2796 = t2665 + t2795;
-        let t2797 = fma(
-            p.m6,
-            t2662 + (fma(t25, t139, t7 * t153) + fma(t140, t2664, t4 * t154)),
-            fma(c_q7, t2790, s_q7 * t2789),
-        );
-        let t2798 = t2791 - t2666;
-        let t2799 = fma(
-            p.l6, t2666,
-            fma(p.ixx6, t2640, fma(t138, t2669, t6 * t161) - fma(t139, t2668, t7 * t160)),
-        ) + fma(-t37, t2791, fma(-s_q7, t2793, c_q7 * t2792));
-        let t2800 = fma(
-            p.iyy6, t2655,
-            fma(t139, t2667, t7 * t159) - fma(t140, t2669, t4 * t161),
-        ) + fma(c_q7, t2793, s_q7 * t2792);
-        let t2801 = fma(
-            p.l6, t2665,
-            fma(
-                -p.izz6, t2656,
-                fma(t140, t2668, t4 * t160) - fma(t138, t2667, t6 * t159),
-            ),
-        ) + fma(t37, t2795, t2794);
-        let t2802 = fma(c_q6, t2798, s_q6 * t2797);
-        let t2803 = t2650 + t2796;
-        let t2804 = fma(
-            p.m5,
-            t2648 + (fma(t114, t2649, t3 * t127) + fma(t24, t112, t4 * t128)),
-            fma(-s_q6, t2798, c_q6 * t2797),
-        );
-        let t2805 = t2802 - t2651;
-        let t2806 = fma(
-            p.l5, t2651,
-            fma(p.ixx5, t2640, fma(t113, t2654, t5 * t135) - fma(t114, t2653, t3 * t134)),
-        ) + fma(-t36, t2802, t2799);
-        let t2807 = fma(
-            p.iyy5, t2641,
-            fma(t114, t2652, t3 * t133) - fma(t112, t2654, t4 * t135),
-        ) + fma(-s_q6, t2801, c_q6 * t2800);
-        let t2808 = fma(
-            p.l5, t2650,
-            fma(
-                -p.izz5, t2626,
-                fma(t112, t2653, t4 * t134) - fma(t113, t2652, t5 * t133),
-            ),
-        ) + fma(t36, t2796, fma(c_q6, t2801, s_q6 * t2800));
-        let t2809 = fma(-s_q5, t2804, c_q5 * t2803);
-        let t2810 = t2635 + t2809;
-        let t2811 = fma(
-            p.m4,
-            t2632 + (fma(t23, t87, t3 * t101) + fma(t88, t2634, t0 * t102)),
-            fma(c_q5, t2804, s_q5 * t2803),
-        );
-        let t2812 = t2805 - t2636;
-        let t2813 = fma(
-            p.l4, t2636,
-            fma(p.ixx4, t2611, fma(t86, t2639, t2 * t109) - fma(t87, t2638, t3 * t108)),
-        ) + fma(-t35, t2805, fma(-s_q5, t2807, c_q5 * t2806));
-        let t2814 = fma(
-            p.iyy4, t2625,
-            fma(t87, t2637, t3 * t107) - fma(t88, t2639, t0 * t109),
-        ) + fma(c_q5, t2807, s_q5 * t2806);
-        [
-            t2758, t2766, t2771, t2780, t2785, t2794, t2799, t2808, t2809, t2810, t2811, t2812,
-            t2813, t2814,
-        ]
-    };
-    let [t2816, t2817, t2818, t2819, t2820, t2821, t2822, t2823, t2827, t2828, t2829,
-    t2830, t2831, t2832, t2833, t2834, t2835, t2836, t2841, t2843, t2844, t2845, t2846,
-    t2847, t2848, t2849, t2850, t2851, t2852, t2853, t2860, t2861, t2862, t2863, t2864,
-    t2865, t2866, t2867, t2868, t2869, t2870, t2871, t2877, t2879, t2880, t2881, t2882,
-    t2883, t2884, t2885, t2886, t2887, t2888, t2889, t2896, t2897, t2898, t2899, t2900,
-    t2901, t2902, t2903, t2904, t2905, t2906, t2907, t2913, t2915, t2916, t2917, t2918,
-    t2919, t2920, t2921, t2922, t2923, t2924, t2925, t2930, t2931, t2932, t2933, t2934,
-    t2935, t2936, t2937, t2938, t2939, t2940, t2941, t2942] = {
-        let t2815 = fma(
-            p.l4, t2635,
-            fma(-p.izz4, t2626, fma(t88, t2638, t0 * t108) - fma(t86, t2637, t2 * t107)),
-        ) + fma(t35, t2809, t2808);
-        let t2816 = fma(c_q4, t2812, s_q4 * t2811);
-        let t2817 = fma(
-            p.l3, t2621,
-            fma(p.ixx3, t2611, fma(t62, t2624, t1 * t83) - fma(t63, t2623, c_q2 * t82)),
-        ) + fma(-t34, t2816, t2813);
-        let t2818 = fma(
-            p.iyy3, t2612,
-            fma(t63, t2622, c_q2 * t81) - fma(t61, t2624, t0 * t83),
-        ) + fma(-s_q4, t2815, c_q4 * t2814);
-        let t2819 = fma(
-            p.l3, t2620,
-            fma(-t20, p.izz3, fma(t61, t2623, t0 * t82) - fma(t62, t2622, t1 * t81)),
-        ) + fma(t34, t2810, fma(c_q4, t2815, s_q4 * t2814));
-        let t2820 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t2618 + (fma(t63, t2619, c_q2 * t76) + fma(t22, t61, t0 * t77)),
-                fma(-s_q4, t2812, c_q4 * t2811),
-            ),
-            c_q3 * (t2620 + t2810),
-        );
-        let t2821 = p.m2 * (t950 + t950);
-        let t2822 = fma(-dq3, s_q3, t954);
-        let t2823 = fma(-dq3, c_q3, t955);
-        let t2824 = t68 + t68;
-        let t2825 = t958 + t958;
-        let t2826 = fma(-c_q3, t2825, s_q3 * t2824);
-        let t2827 = fma(c_q3, t2824, s_q3 * t2825);
-        let t2828 = c_q3 * p.l3;
-        let t2829 = p.m3 * (t2826 - t964 - fma(-s_q3, t77, t62 * t2828));
-        let t2830 = p.m3 * fma(-s_q3, t76, p.l3 * t2822);
-        let t2831 = c_q3 * p.ixx3;
-        let t2832 = s_q3 * p.iyy3;
-        let t2833 = s_q3 * c_q4;
-        let t2834 = s_q3 * s_q4;
-        let t2835 = fma(dq4, t2834, fma(c_q4, t2823, -t971));
-        let t2836 = fma(dq4, t2833, -fma(s_q4, t2823, t973));
-        let t2837 = c_q3 * t34;
-        let t2838 = t2826 - t977 - fma(-s_q3, t93, t62 * t2837);
-        let t2839 = t2827 + fma(t61, t2837, c_q3 * t93);
-        let t2840 = fma(-s_q3, t92, t34 * t2822);
-        let t2841 = fma(-s_q4, t2840, c_q4 * t2839);
-        let t2842 = fma(c_q4, t2840, s_q4 * t2839);
-        let t2843 = p.l4 * t2834;
-        let t2844 = c_q3 * p.l4;
-        let t2845 = p.m4 * (fma(p.l4, t2836, t2838) - fma(-t102, t2833, t86 * t2844));
-        let t2846 = p.m4 * (fma(-t101, t2833, t86 * t2843) + fma(p.l4, t2822, t2842));
-        let t2847 = c_q3 * p.ixx4;
-        let t2848 = p.iyy4 * t2833;
-        let t2849 = p.izz4 * t2834;
-        let t2850 = fma(-s_q5, t2833, c_q3 * c_q5);
-        let t2851 = fma(c_q5, t2833, c_q3 * s_q5);
-        let t2852 = fma(-dq5, t2851, fma(s_q5, t2835, c_q5 * t2822));
-        let t2853 = fma(-dq5, t2850, fma(-s_q5, t2822, c_q5 * t2835));
-        let t2854 = t35 * t2834;
-        let t2855 = c_q3 * t35;
-        let t2856 = fma(t35, t2836, t2838) - fma(-t119, t2833, t86 * t2855);
-        let t2857 = t2841
-            + (fma(t87, t2854, t118 * t2834) + fma(t88, t2855, c_q3 * t119));
-        let t2858 = fma(-t118, t2833, t86 * t2854) + fma(t35, t2822, t2842);
-        let t2859 = fma(s_q5, t2857, c_q5 * t2856);
-        let t2860 = fma(-s_q5, t2856, c_q5 * t2857);
-        let t2861 = p.l5 * t2834;
-        let t2862 = p.l5 * t2850;
-        let t2863 = p.m5 * (fma(p.l5, t2836, t2859) - fma(-t128, t2851, t113 * t2862));
-        let t2864 = p.m5 * (fma(-t127, t2851, t113 * t2861) + fma(p.l5, t2852, t2858));
-        let t2865 = p.ixx5 * t2850;
-        let t2866 = p.iyy5 * t2851;
-        let t2867 = p.izz5 * t2834;
-        let t2868 = fma(-c_q6, t2851, s_q6 * t2834);
-        let t2869 = fma(c_q6, t2834, s_q6 * t2851);
-        let t2870 = fma(dq6, t2869, fma(s_q6, t2836, c_q6 * t2853));
-        let t2871 = fma(-dq6, t2868, fma(-s_q6, t2853, c_q6 * t2836));
-        let t2872 = t36 * t2834;
-        let t2873 = t36 * t2850;
-        let t2874 = fma(t36, t2836, t2859) - fma(-t145, t2851, t113 * t2873);
-        let t2875 = t2860
-            + (fma(t114, t2872, t144 * t2834) + fma(t112, t2873, t145 * t2850));
-        let t2876 = fma(-t144, t2851, t113 * t2872) + fma(t36, t2852, t2858);
-        let t2877 = fma(-s_q6, t2876, c_q6 * t2875);
-        let t2878 = fma(c_q6, t2876, s_q6 * t2875);
-        let t2879 = p.l6 * t2869;
-        let t2880 = p.l6 * t2850;
-        let t2881 = p.m6 * (fma(p.l6, t2871, t2874) - fma(t138, t2880, t154 * t2868));
-        let t2882 = p.m6 * (fma(t138, t2879, t153 * t2868) + fma(p.l6, t2852, t2878));
-        let t2883 = p.ixx6 * t2850;
-        let t2884 = p.iyy6 * t2868;
-        let t2885 = p.izz6 * t2869;
-        let t2886 = fma(s_q7, t2868, c_q7 * t2850);
-        let t2887 = fma(-s_q7, t2850, c_q7 * t2868);
-        let t2888 = fma(dq7, t2887, fma(s_q7, t2870, c_q7 * t2852));
-        let t2889 = fma(-dq7, t2886, fma(-s_q7, t2852, c_q7 * t2870));
-        let t2890 = t37 * t2869;
-        let t2891 = t37 * t2850;
-        let t2892 = fma(t37, t2871, t2874) - fma(t138, t2891, t171 * t2868);
-        let t2893 = t2877
-            + (fma(t139, t2890, t170 * t2869) + fma(t140, t2891, t171 * t2850));
-        let t2894 = fma(t138, t2890, t170 * t2868) + fma(t37, t2852, t2878);
-        let t2895 = fma(s_q7, t2893, c_q7 * t2892);
-        let t2896 = fma(-s_q7, t2892, c_q7 * t2893);
-        let t2897 = p.l7 * t2869;
-        let t2898 = p.l7 * t2886;
-        let t2899 = p.m7 * (fma(p.l7, t2871, t2895) - fma(t165, t2898, t180 * t2887));
-        let t2900 = p.m7 * (fma(t165, t2897, t179 * t2887) + fma(p.l7, t2888, t2894));
-        let t2901 = p.ixx7 * t2886;
-        let t2902 = p.iyy7 * t2887;
-        let t2903 = p.izz7 * t2869;
-        let t2904 = fma(s_q8, t2869, c_q8 * t2887);
-        let t2905 = fma(-s_q8, t2887, c_q8 * t2869);
-        let t2906 = fma(dq8, t2905, fma(s_q8, t2871, c_q8 * t2889));
-        let t2907 = fma(-dq8, t2904, fma(-s_q8, t2889, c_q8 * t2871));
-        let t2908 = t38 * t2869;
-        let t2909 = t38 * t2886;
-        let t2910 = fma(t38, t2871, t2895) - fma(t165, t2909, t197 * t2887);
-        let t2911 = t2896
-            + (fma(t166, t2908, t196 * t2869) + fma(t164, t2909, t197 * t2886));
-        let t2912 = fma(t165, t2908, t196 * t2887) + fma(t38, t2888, t2894);
-        let t2913 = fma(-s_q8, t2912, c_q8 * t2911);
-        let t2914 = fma(c_q8, t2912, s_q8 * t2911);
-        let t2915 = p.l8 * t2905;
-        let t2916 = p.l8 * t2886;
-        let t2917 = p.m8 * (fma(p.l8, t2907, t2910) - fma(t190, t2916, t206 * t2904));
-        let t2918 = p.m8 * (fma(t190, t2915, t205 * t2904) + fma(p.l8, t2888, t2914));
-        let t2919 = p.ixx8 * t2886;
-        let t2920 = p.iyy8 * t2904;
-        let t2921 = p.izz8 * t2905;
-        let t2922 = fma(s_q9, t2904, c_q9 * t2886);
-        let t2923 = fma(-s_q9, t2886, c_q9 * t2904);
-        let t2924 = fma(dq9, t2923, fma(s_q9, t2906, c_q9 * t2888));
-        let t2925 = fma(-dq9, t2922, fma(-s_q9, t2888, c_q9 * t2906));
-        let t2926 = t39 * t2905;
-        let t2927 = t39 * t2886;
-        let t2928 = fma(t39, t2907, t2910) - fma(t190, t2927, t223 * t2904);
-        let t2929 = t2913
-            + (fma(t191, t2926, t222 * t2905) + fma(t192, t2927, t223 * t2886));
-        let t2930 = fma(t190, t2926, t222 * t2904) + fma(t39, t2888, t2914);
-        let t2931 = fma(s_q9, t2929, c_q9 * t2928);
-        let t2932 = fma(-s_q9, t2928, c_q9 * t2929);
-        let t2933 = p.l9 * t2905;
-        let t2934 = p.l9 * t2922;
-        let t2935 = p.m9 * (fma(p.l9, t2907, t2931) - fma(t217, t2934, t232 * t2923));
-        let t2936 = p.m9 * (fma(t217, t2933, t231 * t2923) + fma(p.l9, t2924, t2930));
-        let t2937 = p.ixx9 * t2922;
-        let t2938 = p.iyy9 * t2923;
-        let t2939 = p.izz9 * t2905;
-        let t2940 = fma(s_q10, t2905, c_q10 * t2923);
-        let t2941 = fma(-s_q10, t2923, c_q10 * t2905);
-        let t2942 = fma(dq10, t2941, fma(s_q10, t2907, c_q10 * t2925));
-        [
-            t2816, t2817, t2818, t2819, t2820, t2821, t2822, t2823, t2827, t2828, t2829, t2830,
-            t2831, t2832, t2833, t2834, t2835, t2836, t2841, t2843, t2844, t2845, t2846, t2847,
-            t2848, t2849, t2850, t2851, t2852, t2853, t2860, t2861, t2862, t2863, t2864, t2865,
-            t2866, t2867, t2868, t2869, t2870, t2871, t2877, t2879, t2880, t2881, t2882, t2883,
-            t2884, t2885, t2886, t2887, t2888, t2889, t2896, t2897, t2898, t2899, t2900, t2901,
-            t2902, t2903, t2904, t2905, t2906, t2907, t2913, t2915, t2916, t2917, t2918, t2919,
-            t2920, t2921, t2922, t2923, t2924, t2925, t2930, t2931, t2932, t2933, t2934, t2935,
-            t2936, t2937, t2938, t2939, t2940, t2941, t2942,
-        ]
-    };
-    let [t2992, t3000, t3005, t3014, t3019, t3028, t3033, t3042, t3047, t3050, t3051,
-    t3052, t3053, t3054, t3055, t3056, t3057, t3060, t3061, t3062, t3063, t3064, t3065,
-    t3066, t3067, t3068, t3069, t3070] = {
-        let t2943 = fma(-dq10, t2940, fma(-s_q10, t2925, c_q10 * t2907));
-        let t2944 = t40 * t2905;
-        let t2945 = t40 * t2922;
-        let t2946 = fma(t40, t2907, t2931) - fma(t217, t2945, t249 * t2923);
-        let t2947 = t2932
-            + (fma(t218, t2944, t248 * t2905) + fma(t216, t2945, t249 * t2922));
-        let t2948 = fma(t217, t2944, t248 * t2923) + fma(t40, t2924, t2930);
-        let t2949 = fma(-s_q10, t2948, c_q10 * t2947);
-        let t2950 = fma(c_q10, t2948, s_q10 * t2947);
-        let t2951 = p.l10 * t2941;
-        let t2952 = p.l10 * t2922;
-        let t2953 = p.m10 * (fma(p.l10, t2943, t2946) - fma(t242, t2952, t258 * t2940));
-        let t2954 = p.m10 * (fma(t242, t2951, t257 * t2940) + fma(p.l10, t2924, t2950));
-        let t2955 = p.ixx10 * t2922;
-        let t2956 = p.iyy10 * t2940;
-        let t2957 = p.izz10 * t2941;
-        let t2958 = fma(s_q11, t2940, c_q11 * t2922);
-        let t2959 = fma(-s_q11, t2922, c_q11 * t2940);
-        let t2960 = fma(dq11, t2959, fma(s_q11, t2942, c_q11 * t2924));
-        let t2961 = fma(-dq11, t2958, fma(-s_q11, t2924, c_q11 * t2942));
-        let t2962 = t41 * t2941;
-        let t2963 = t41 * t2922;
-        let t2964 = fma(t41, t2943, t2946) - fma(t242, t2963, t275 * t2940);
-        let t2965 = t2949
-            + (fma(t243, t2962, t274 * t2941) + fma(t244, t2963, t275 * t2922));
-        let t2966 = fma(t242, t2962, t274 * t2940) + fma(t41, t2924, t2950);
-        let t2967 = fma(s_q11, t2965, c_q11 * t2964);
-        let t2968 = fma(-s_q11, t2964, c_q11 * t2965);
-        let t2969 = p.l11 * t2941;
-        let t2970 = p.l11 * t2958;
-        let t2971 = p.m11 * (fma(p.l11, t2943, t2967) - fma(t269, t2970, t284 * t2959));
-        let t2972 = p.m11 * (fma(t269, t2969, t283 * t2959) + fma(p.l11, t2960, t2966));
-        let t2973 = p.ixx11 * t2958;
-        let t2974 = p.iyy11 * t2959;
-        let t2975 = p.izz11 * t2941;
-        let t2976 = fma(s_q12, t2941, c_q12 * t2959);
-        let t2977 = fma(-s_q12, t2959, c_q12 * t2941);
-        let t2978 = fma(-dq12, t2976, fma(-s_q12, t2961, c_q12 * t2943));
-        let t2979 = t42 * t2941;
-        let t2980 = t42 * t2958;
-        let t2981 = t2968
-            + (fma(t270, t2979, t300 * t2941) + fma(t268, t2980, t301 * t2958));
-        let t2982 = fma(t269, t2979, t300 * t2959) + fma(t42, t2960, t2966);
-        let t2983 = p.l12 * t2977;
-        let t2984 = p.l12 * t2958;
-        let t2985 = p.m12
-            * (fma(p.l12, t2978, fma(t42, t2943, t2967) - fma(t269, t2980, t301 * t2959))
-                - fma(t294, t2984, t309 * t2976));
-        let t2986 = p.m12
-            * (fma(-s_q12, t2982, c_q12 * t2981)
-                + (fma(t295, t2983, t308 * t2977) + fma(t296, t2984, t309 * t2958)));
-        let t2987 = p.m12
-            * (fma(t294, t2983, t308 * t2976)
-                + fma(p.l12, t2960, fma(c_q12, t2982, s_q12 * t2981)));
-        let t2988 = p.ixx12 * t2958;
-        let t2989 = p.iyy12 * t2976;
-        let t2990 = p.izz12 * t2977;
-        let t2991 = fma(
-            p.iyy12,
-            fma(dq12, t2977, fma(s_q12, t2943, c_q12 * t2961)),
-            fma(t295, t2988, t315 * t2977) - fma(t296, t2990, t317 * t2958),
-        );
-        let t2992 = fma(
-            p.l12, t2987,
-            fma(
-                p.ixx12, t2960,
-                fma(t294, t2990, t317 * t2976) - fma(t295, t2989, t316 * t2977),
-            ),
-        );
-        let t2993 = fma(
-            p.l12, t2985,
-            fma(
-                p.izz12, t2978,
-                fma(t296, t2989, t316 * t2958) - fma(t294, t2988, t315 * t2976),
-            ),
-        );
-        let t2994 = fma(-c_q12, t2987, s_q12 * t2986);
-        let t2995 = t2971 + t2985;
-        let t2996 = fma(
-            p.m11,
-            t2968 + (fma(t270, t2969, t283 * t2941) + fma(t268, t2970, t284 * t2958)),
-            fma(s_q12, t2987, c_q12 * t2986),
-        );
-        let t2997 = t2994 - t2972;
-        let t2998 = fma(
-            p.l11, t2972,
-            fma(
-                p.ixx11, t2960,
-                fma(t269, t2975, t291 * t2959) - fma(t270, t2974, t290 * t2941),
-            ),
-        ) + fma(-t42, t2994, t2992);
-        let t2999 = fma(
-            p.iyy11, t2961,
-            fma(t270, t2973, t289 * t2941) - fma(t268, t2975, t291 * t2958),
-        ) + fma(-s_q12, t2993, c_q12 * t2991);
-        let t3000 = fma(
-            p.l11, t2971,
-            fma(
-                p.izz11, t2943,
-                fma(t268, t2974, t290 * t2958) - fma(t269, t2973, t289 * t2959),
-            ),
-        ) + fma(t42, t2985, fma(c_q12, t2993, s_q12 * t2991));
-        let t3001 = fma(-s_q11, t2996, c_q11 * t2995);
-        let t3002 = t2953 + t3001;
-        let t3003 = fma(
-            p.m10,
-            t2949 + (fma(t243, t2951, t257 * t2941) + fma(t244, t2952, t258 * t2922)),
-            fma(c_q11, t2996, s_q11 * t2995),
-        );
-        let t3004 = t2997 - t2954;
-        let t3005 = fma(
-            p.l10, t2954,
-            fma(
-                p.ixx10, t2924,
-                fma(t242, t2957, t265 * t2940) - fma(t243, t2956, t264 * t2941),
-            ),
-        ) + fma(-t41, t2997, fma(-s_q11, t2999, c_q11 * t2998));
-        let t3006 = fma(
-            p.iyy10, t2942,
-            fma(t243, t2955, t263 * t2941) - fma(t244, t2957, t265 * t2922),
-        ) + fma(c_q11, t2999, s_q11 * t2998);
-        let t3007 = fma(
-            p.l10, t2953,
-            fma(
-                p.izz10, t2943,
-                fma(t244, t2956, t264 * t2922) - fma(t242, t2955, t263 * t2940),
-            ),
-        ) + fma(t41, t3001, t3000);
-        let t3008 = fma(c_q10, t3004, s_q10 * t3003);
-        let t3009 = t2935 + t3002;
-        let t3010 = fma(
-            p.m9,
-            t2932 + (fma(t218, t2933, t231 * t2905) + fma(t216, t2934, t232 * t2922)),
-            fma(-s_q10, t3004, c_q10 * t3003),
-        );
-        let t3011 = t3008 - t2936;
-        let t3012 = fma(
-            p.l9, t2936,
-            fma(
-                p.ixx9, t2924,
-                fma(t217, t2939, t239 * t2923) - fma(t218, t2938, t238 * t2905),
-            ),
-        ) + fma(-t40, t3008, t3005);
-        let t3013 = fma(
-            p.iyy9, t2925,
-            fma(t218, t2937, t237 * t2905) - fma(t216, t2939, t239 * t2922),
-        ) + fma(-s_q10, t3007, c_q10 * t3006);
-        let t3014 = fma(
-            p.l9, t2935,
-            fma(
-                p.izz9, t2907,
-                fma(t216, t2938, t238 * t2922) - fma(t217, t2937, t237 * t2923),
-            ),
-        ) + fma(t40, t3002, fma(c_q10, t3007, s_q10 * t3006));
-        let t3015 = fma(-s_q9, t3010, c_q9 * t3009);
-        let t3016 = t2917 + t3015;
-        let t3017 = fma(
-            p.m8,
-            t2913 + (fma(t191, t2915, t205 * t2905) + fma(t192, t2916, t206 * t2886)),
-            fma(c_q9, t3010, s_q9 * t3009),
-        );
-        let t3018 = t3011 - t2918;
-        let t3019 = fma(
-            p.l8, t2918,
-            fma(
-                p.ixx8, t2888,
-                fma(t190, t2921, t213 * t2904) - fma(t191, t2920, t212 * t2905),
-            ),
-        ) + fma(-t39, t3011, fma(-s_q9, t3013, c_q9 * t3012));
-        let t3020 = fma(
-            p.iyy8, t2906,
-            fma(t191, t2919, t211 * t2905) - fma(t192, t2921, t213 * t2886),
-        ) + fma(c_q9, t3013, s_q9 * t3012);
-        let t3021 = fma(
-            p.l8, t2917,
-            fma(
-                p.izz8, t2907,
-                fma(t192, t2920, t212 * t2886) - fma(t190, t2919, t211 * t2904),
-            ),
-        ) + fma(t39, t3015, t3014);
-        let t3022 = fma(c_q8, t3018, s_q8 * t3017);
-        let t3023 = t2899 + t3016;
-        let t3024 = fma(
-            p.m7,
-            t2896 + (fma(t166, t2897, t179 * t2869) + fma(t164, t2898, t180 * t2886)),
-            fma(-s_q8, t3018, c_q8 * t3017),
-        );
-        let t3025 = t3022 - t2900;
-        let t3026 = fma(
-            p.l7, t2900,
-            fma(
-                p.ixx7, t2888,
-                fma(t165, t2903, t187 * t2887) - fma(t166, t2902, t186 * t2869),
-            ),
-        ) + fma(-t38, t3022, t3019);
-        let t3027 = fma(
-            p.iyy7, t2889,
-            fma(t166, t2901, t185 * t2869) - fma(t164, t2903, t187 * t2886),
-        ) + fma(-s_q8, t3021, c_q8 * t3020);
-        let t3028 = fma(
-            p.l7, t2899,
-            fma(
-                p.izz7, t2871,
-                fma(t164, t2902, t186 * t2886) - fma(t165, t2901, t185 * t2887),
-            ),
-        ) + fma(t38, t3016, fma(c_q8, t3021, s_q8 * t3020));
-        let t3029 = fma(-s_q7, t3024, c_q7 * t3023);
-        let t3030 = t2881 + t3029;
-        let t3031 = fma(
-            p.m6,
-            t2877 + (fma(t139, t2879, t153 * t2869) + fma(t140, t2880, t154 * t2850)),
-            fma(c_q7, t3024, s_q7 * t3023),
-        );
-        let t3032 = t3025 - t2882;
-        let t3033 = fma(
-            p.l6, t2882,
-            fma(
-                p.ixx6, t2852,
-                fma(t138, t2885, t161 * t2868) - fma(t139, t2884, t160 * t2869),
-            ),
-        ) + fma(-t37, t3025, fma(-s_q7, t3027, c_q7 * t3026));
-        let t3034 = fma(
-            p.iyy6, t2870,
-            fma(t139, t2883, t159 * t2869) - fma(t140, t2885, t161 * t2850),
-        ) + fma(c_q7, t3027, s_q7 * t3026);
-        let t3035 = fma(
-            p.l6, t2881,
-            fma(
-                p.izz6, t2871,
-                fma(t140, t2884, t160 * t2850) - fma(t138, t2883, t159 * t2868),
-            ),
-        ) + fma(t37, t3029, t3028);
-        let t3036 = fma(c_q6, t3032, s_q6 * t3031);
-        let t3037 = t2863 + t3030;
-        let t3038 = fma(
-            p.m5,
-            t2860 + (fma(t114, t2861, t127 * t2834) + fma(t112, t2862, t128 * t2850)),
-            fma(-s_q6, t3032, c_q6 * t3031),
-        );
-        let t3039 = t3036 - t2864;
-        let t3040 = fma(
-            p.l5, t2864,
-            fma(
-                p.ixx5, t2852,
-                fma(-t135, t2851, t113 * t2867) - fma(-t114, t2866, t134 * t2834),
-            ),
-        ) + fma(-t36, t3036, t3033);
-        let t3041 = fma(
-            p.iyy5, t2853,
-            fma(t114, t2865, t133 * t2834) - fma(t112, t2867, t135 * t2850),
-        ) + fma(-s_q6, t3035, c_q6 * t3034);
-        let t3042 = fma(
-            p.l5, t2863,
-            fma(
-                p.izz5, t2836,
-                fma(-t112, t2866, t134 * t2850) - fma(-t133, t2851, t113 * t2865),
-            ),
-        ) + fma(t36, t3030, fma(c_q6, t3035, s_q6 * t3034));
-        let t3043 = fma(-s_q5, t3038, c_q5 * t3037);
-        let t3044 = t2845 + t3043;
-        let t3045 = fma(
-            p.m4,
-            t2841 + (fma(t87, t2843, t101 * t2834) + fma(t88, t2844, c_q3 * t102)),
-            fma(c_q5, t3038, s_q5 * t3037),
-        );
-        let t3046 = t3039 - t2846;
-        let t3047 = fma(
-            p.l4, t2846,
-            fma(
-                p.ixx4, t2822,
-                fma(-t109, t2833, t86 * t2849) - fma(-t87, t2848, t108 * t2834),
-            ),
-        ) + fma(-t35, t3039, fma(-s_q5, t3041, c_q5 * t3040));
-        let t3048 = fma(
-            p.iyy4, t2835,
-            fma(t87, t2847, t107 * t2834) - fma(t88, t2849, c_q3 * t109),
-        ) + fma(c_q5, t3041, s_q5 * t3040);
-        let t3049 = fma(
-            p.l4, t2845,
-            fma(
-                p.izz4, t2836,
-                fma(-t88, t2848, c_q3 * t108) - fma(-t107, t2833, t86 * t2847),
-            ),
-        ) + fma(t35, t3043, t3042);
-        let t3050 = fma(c_q4, t3046, s_q4 * t3045);
-        let t3051 = fma(p.l3, t2830, fma(p.ixx3, t2822, fma(-s_q3, t83, t63 * t2832)))
-            + fma(-t34, t3050, t3047);
-        let t3052 = fma(p.iyy3, t2823, fma(-c_q3, t83, t63 * t2831))
-            + fma(-s_q4, t3049, c_q4 * t3048);
-        let t3053 = fma(
-            p.l3, t2829,
-            fma(-t61, t2832, c_q3 * t82) - fma(-s_q3, t81, t62 * t2831) - t970,
-        ) + fma(t34, t3044, fma(c_q4, t3049, s_q4 * t3048));
-        let t3054 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t2827 + fma(t61, t2828, c_q3 * t77),
-                fma(-s_q4, t3046, c_q4 * t3045),
-            ),
-            c_q3 * (t2829 + t3044),
-        );
-        let t3055 = p.m3 * (t1197 + t1197);
-        let t3056 = fma(dq4, c_q4, -t1202);
-        let t3057 = fma(-dq4, s_q4, t1203);
-        let t3058 = t92 + t92;
-        let t3059 = t1206 + t1206;
-        let t3060 = fma(-s_q4, t3059, c_q4 * t3058);
-        let t3061 = fma(c_q4, t3059, s_q4 * t3058);
-        let t3062 = c_q4 * p.l4;
-        let t3063 = p.m4 * fma(-s_q4, t102, p.l4 * t3057);
-        let t3064 = p.m4 * (fma(t86, t3062, s_q4 * t101) + (t1213 + t3061));
-        let t3065 = s_q4 * p.iyy4;
-        let t3066 = c_q4 * p.izz4;
-        let t3067 = s_q4 * s_q5;
-        let t3068 = s_q4 * c_q5;
-        let t3069 = fma(dq5, t3068, fma(s_q5, t3056, t1219));
-        let t3070 = fma(-dq5, t3067, fma(c_q5, t3056, -t1221));
-        [
-            t2992, t3000, t3005, t3014, t3019, t3028, t3033, t3042, t3047, t3050, t3051, t3052,
-            t3053, t3054, t3055, t3056, t3057, t3060, t3061, t3062, t3063, t3064, t3065, t3066,
-            t3067, t3068, t3069, t3070,
-        ]
-    };
-    let [t3076, t3077, t3078, t3079, t3080, t3081, t3082, t3083, t3084, t3085, t3086,
-    t3087, t3093, t3095, t3096, t3097, t3098, t3099, t3100, t3101, t3102, t3103, t3104,
-    t3105, t3112, t3113, t3114, t3115, t3116, t3117, t3118, t3119, t3120, t3121, t3122,
-    t3123, t3129, t3131, t3132, t3133, t3134, t3135, t3136, t3137, t3138, t3139, t3140,
-    t3141, t3148, t3149, t3150, t3151, t3152, t3153, t3154, t3155, t3156, t3157, t3158,
-    t3159, t3165, t3167, t3168, t3169, t3170, t3171, t3172, t3173, t3174, t3175, t3176,
-    t3177, t3183, t3184, t3185, t3186, t3187, t3188, t3189, t3190, t3191, t3192, t3193,
-    t3194, t3196, t3197, t3198] = {
-        let t3071 = c_q4 * t35;
-        let t3072 = fma(-s_q4, t119, t35 * t3057);
-        let t3073 = t3060 + fma(t87, t3071, c_q4 * t118);
-        let t3074 = fma(t86, t3071, s_q4 * t118) + (t1226 + t3061);
-        let t3075 = fma(s_q5, t3073, c_q5 * t3072);
-        let t3076 = fma(-s_q5, t3072, c_q5 * t3073);
-        let t3077 = c_q4 * p.l5;
-        let t3078 = p.l5 * t3067;
-        let t3079 = p.m5 * (fma(p.l5, t3057, t3075) - fma(t113, t3078, t128 * t3068));
-        let t3080 = p.m5 * (fma(t113, t3077, t127 * t3068) + fma(p.l5, t3069, t3074));
-        let t3081 = p.ixx5 * t3067;
-        let t3082 = p.iyy5 * t3068;
-        let t3083 = c_q4 * p.izz5;
-        let t3084 = fma(c_q4, s_q6, c_q6 * t3068);
-        let t3085 = fma(-s_q6, t3068, c_q4 * c_q6);
-        let t3086 = fma(dq6, t3085, fma(s_q6, t3057, c_q6 * t3070));
-        let t3087 = fma(-dq6, t3084, fma(-s_q6, t3070, c_q6 * t3057));
-        let t3088 = c_q4 * t36;
-        let t3089 = t36 * t3067;
-        let t3090 = fma(t36, t3057, t3075) - fma(t113, t3089, t145 * t3068);
-        let t3091 = t3076
-            + (fma(t114, t3088, c_q4 * t144) + fma(t112, t3089, t145 * t3067));
-        let t3092 = fma(t113, t3088, t144 * t3068) + fma(t36, t3069, t3074);
-        let t3093 = fma(-s_q6, t3092, c_q6 * t3091);
-        let t3094 = fma(c_q6, t3092, s_q6 * t3091);
-        let t3095 = p.l6 * t3085;
-        let t3096 = p.l6 * t3067;
-        let t3097 = p.m6 * (fma(p.l6, t3087, t3090) - fma(t138, t3096, t154 * t3084));
-        let t3098 = p.m6 * (fma(t138, t3095, t153 * t3084) + fma(p.l6, t3069, t3094));
-        let t3099 = p.ixx6 * t3067;
-        let t3100 = p.iyy6 * t3084;
-        let t3101 = p.izz6 * t3085;
-        let t3102 = fma(s_q7, t3084, c_q7 * t3067);
-        let t3103 = fma(-s_q7, t3067, c_q7 * t3084);
-        let t3104 = fma(dq7, t3103, fma(s_q7, t3086, c_q7 * t3069));
-        let t3105 = fma(-dq7, t3102, fma(-s_q7, t3069, c_q7 * t3086));
-        let t3106 = t37 * t3085;
-        let t3107 = t37 * t3067;
-        let t3108 = fma(t37, t3087, t3090) - fma(t138, t3107, t171 * t3084);
-        let t3109 = t3093
-            + (fma(t139, t3106, t170 * t3085) + fma(t140, t3107, t171 * t3067));
-        let t3110 = fma(t138, t3106, t170 * t3084) + fma(t37, t3069, t3094);
-        let t3111 = fma(s_q7, t3109, c_q7 * t3108);
-        let t3112 = fma(-s_q7, t3108, c_q7 * t3109);
-        let t3113 = p.l7 * t3085;
-        let t3114 = p.l7 * t3102;
-        let t3115 = p.m7 * (fma(p.l7, t3087, t3111) - fma(t165, t3114, t180 * t3103));
-        let t3116 = p.m7 * (fma(t165, t3113, t179 * t3103) + fma(p.l7, t3104, t3110));
-        let t3117 = p.ixx7 * t3102;
-        let t3118 = p.iyy7 * t3103;
-        let t3119 = p.izz7 * t3085;
-        let t3120 = fma(s_q8, t3085, c_q8 * t3103);
-        let t3121 = fma(-s_q8, t3103, c_q8 * t3085);
-        let t3122 = fma(dq8, t3121, fma(s_q8, t3087, c_q8 * t3105));
-        let t3123 = fma(-dq8, t3120, fma(-s_q8, t3105, c_q8 * t3087));
-        let t3124 = t38 * t3085;
-        let t3125 = t38 * t3102;
-        let t3126 = fma(t38, t3087, t3111) - fma(t165, t3125, t197 * t3103);
-        let t3127 = t3112
-            + (fma(t166, t3124, t196 * t3085) + fma(t164, t3125, t197 * t3102));
-        let t3128 = fma(t165, t3124, t196 * t3103) + fma(t38, t3104, t3110);
-        let t3129 = fma(-s_q8, t3128, c_q8 * t3127);
-        let t3130 = fma(c_q8, t3128, s_q8 * t3127);
-        let t3131 = p.l8 * t3121;
-        let t3132 = p.l8 * t3102;
-        let t3133 = p.m8 * (fma(p.l8, t3123, t3126) - fma(t190, t3132, t206 * t3120));
-        let t3134 = p.m8 * (fma(t190, t3131, t205 * t3120) + fma(p.l8, t3104, t3130));
-        let t3135 = p.ixx8 * t3102;
-        let t3136 = p.iyy8 * t3120;
-        let t3137 = p.izz8 * t3121;
-        let t3138 = fma(s_q9, t3120, c_q9 * t3102);
-        let t3139 = fma(-s_q9, t3102, c_q9 * t3120);
-        let t3140 = fma(dq9, t3139, fma(s_q9, t3122, c_q9 * t3104));
-        let t3141 = fma(-dq9, t3138, fma(-s_q9, t3104, c_q9 * t3122));
-        let t3142 = t39 * t3121;
-        let t3143 = t39 * t3102;
-        let t3144 = fma(t39, t3123, t3126) - fma(t190, t3143, t223 * t3120);
-        let t3145 = t3129
-            + (fma(t191, t3142, t222 * t3121) + fma(t192, t3143, t223 * t3102));
-        let t3146 = fma(t190, t3142, t222 * t3120) + fma(t39, t3104, t3130);
-        let t3147 = fma(s_q9, t3145, c_q9 * t3144);
-        let t3148 = fma(-s_q9, t3144, c_q9 * t3145);
-        let t3149 = p.l9 * t3121;
-        let t3150 = p.l9 * t3138;
-        let t3151 = p.m9 * (fma(p.l9, t3123, t3147) - fma(t217, t3150, t232 * t3139));
-        let t3152 = p.m9 * (fma(t217, t3149, t231 * t3139) + fma(p.l9, t3140, t3146));
-        let t3153 = p.ixx9 * t3138;
-        let t3154 = p.iyy9 * t3139;
-        let t3155 = p.izz9 * t3121;
-        let t3156 = fma(s_q10, t3121, c_q10 * t3139);
-        let t3157 = fma(-s_q10, t3139, c_q10 * t3121);
-        let t3158 = fma(dq10, t3157, fma(s_q10, t3123, c_q10 * t3141));
-        let t3159 = fma(-dq10, t3156, fma(-s_q10, t3141, c_q10 * t3123));
-        let t3160 = t40 * t3121;
-        let t3161 = t40 * t3138;
-        let t3162 = fma(t40, t3123, t3147) - fma(t217, t3161, t249 * t3139);
-        let t3163 = t3148
-            + (fma(t218, t3160, t248 * t3121) + fma(t216, t3161, t249 * t3138));
-        let t3164 = fma(t217, t3160, t248 * t3139) + fma(t40, t3140, t3146);
-        let t3165 = fma(-s_q10, t3164, c_q10 * t3163);
-        let t3166 = fma(c_q10, t3164, s_q10 * t3163);
-        let t3167 = p.l10 * t3157;
-        let t3168 = p.l10 * t3138;
-        let t3169 = p.m10 * (fma(p.l10, t3159, t3162) - fma(t242, t3168, t258 * t3156));
-        let t3170 = p.m10 * (fma(t242, t3167, t257 * t3156) + fma(p.l10, t3140, t3166));
-        let t3171 = p.ixx10 * t3138;
-        let t3172 = p.iyy10 * t3156;
-        let t3173 = p.izz10 * t3157;
-        let t3174 = fma(s_q11, t3156, c_q11 * t3138);
-        let t3175 = fma(-s_q11, t3138, c_q11 * t3156);
-        let t3176 = fma(dq11, t3175, fma(s_q11, t3158, c_q11 * t3140));
-        let t3177 = fma(-dq11, t3174, fma(-s_q11, t3140, c_q11 * t3158));
-        let t3178 = t41 * t3157;
-        let t3179 = t41 * t3138;
-        let t3180 = fma(t41, t3159, t3162) - fma(t242, t3179, t275 * t3156);
-        let t3181 = t3165
-            + (fma(t243, t3178, t274 * t3157) + fma(t244, t3179, t275 * t3138));
-        let t3182 = fma(t242, t3178, t274 * t3156) + fma(t41, t3140, t3166);
-        let t3183 = fma(s_q11, t3181, c_q11 * t3180);
-        let t3184 = fma(-s_q11, t3180, c_q11 * t3181);
-        let t3185 = p.l11 * t3157;
-        let t3186 = p.l11 * t3174;
-        let t3187 = p.m11 * (fma(p.l11, t3159, t3183) - fma(t269, t3186, t284 * t3175));
-        let t3188 = p.m11 * (fma(t269, t3185, t283 * t3175) + fma(p.l11, t3176, t3182));
-        let t3189 = p.ixx11 * t3174;
-        let t3190 = p.iyy11 * t3175;
-        let t3191 = p.izz11 * t3157;
-        let t3192 = fma(s_q12, t3157, c_q12 * t3175);
-        let t3193 = fma(-s_q12, t3175, c_q12 * t3157);
-        let t3194 = fma(-dq12, t3192, fma(-s_q12, t3177, c_q12 * t3159));
-        let t3195 = t42 * t3157;
-        let t3196 = t42 * t3174;
-        let t3197 = t3184
-            + (fma(t270, t3195, t300 * t3157) + fma(t268, t3196, t301 * t3174));
-        let t3198 = fma(t269, t3195, t300 * t3175) + fma(t42, t3176, t3182);
-        [
-            t3076, t3077, t3078, t3079, t3080, t3081, t3082, t3083, t3084, t3085, t3086, t3087,
-            t3093, t3095, t3096, t3097, t3098, t3099, t3100, t3101, t3102, t3103, t3104, t3105,
-            t3112, t3113, t3114, t3115, t3116, t3117, t3118, t3119, t3120, t3121, t3122, t3123,
-            t3129, t3131, t3132, t3133, t3134, t3135, t3136, t3137, t3138, t3139, t3140, t3141,
-            t3148, t3149, t3150, t3151, t3152, t3153, t3154, t3155, t3156, t3157, t3158, t3159,
-            t3165, t3167, t3168, t3169, t3170, t3171, t3172, t3173, t3174, t3175, t3176, t3177,
-            t3183, t3184, t3185, t3186, t3187, t3188, t3189, t3190, t3191, t3192, t3193, t3194,
-            t3196, t3197, t3198,
-        ]
-    };
-    let [t3208, t3216, t3221, t3230, t3235, t3244, t3249, t3258, t3263, t3266, t3267,
-    t3268, t3269, t3270, t3271, t3272, t3273, t3277, t3278, t3279, t3280, t3281, t3282,
-    t3283, t3284, t3285, t3286, t3291, t3293, t3294, t3295, t3296, t3297, t3298, t3299,
-    t3300, t3301, t3302, t3303, t3310, t3311, t3312, t3313, t3314, t3315, t3316, t3317,
-    t3318, t3319, t3320, t3321, t3324, t3325, t3326] = {
-        let t3199 = p.l12 * t3193;
-        let t3200 = p.l12 * t3174;
-        let t3201 = p.m12
-            * (fma(p.l12, t3194, fma(t42, t3159, t3183) - fma(t269, t3196, t301 * t3175))
-                - fma(t294, t3200, t309 * t3192));
-        let t3202 = p.m12
-            * (fma(-s_q12, t3198, c_q12 * t3197)
-                + (fma(t295, t3199, t308 * t3193) + fma(t296, t3200, t309 * t3174)));
-        let t3203 = p.m12
-            * (fma(t294, t3199, t308 * t3192)
-                + fma(p.l12, t3176, fma(c_q12, t3198, s_q12 * t3197)));
-        let t3204 = p.ixx12 * t3174;
-        let t3205 = p.iyy12 * t3192;
-        let t3206 = p.izz12 * t3193;
-        let t3207 = fma(
-            p.iyy12,
-            fma(dq12, t3193, fma(s_q12, t3159, c_q12 * t3177)),
-            fma(t295, t3204, t315 * t3193) - fma(t296, t3206, t317 * t3174),
-        );
-        let t3208 = fma(
-            p.l12, t3203,
-            fma(
-                p.ixx12, t3176,
-                fma(t294, t3206, t317 * t3192) - fma(t295, t3205, t316 * t3193),
-            ),
-        );
-        let t3209 = fma(
-            p.l12, t3201,
-            fma(
-                p.izz12, t3194,
-                fma(t296, t3205, t316 * t3174) - fma(t294, t3204, t315 * t3192),
-            ),
-        );
-        let t3210 = fma(-c_q12, t3203, s_q12 * t3202);
-        let t3211 = t3187 + t3201;
-        let t3212 = fma(
-            p.m11,
-            t3184 + (fma(t270, t3185, t283 * t3157) + fma(t268, t3186, t284 * t3174)),
-            fma(s_q12, t3203, c_q12 * t3202),
-        );
-        let t3213 = t3210 - t3188;
-        let t3214 = fma(
-            p.l11, t3188,
-            fma(
-                p.ixx11, t3176,
-                fma(t269, t3191, t291 * t3175) - fma(t270, t3190, t290 * t3157),
-            ),
-        ) + fma(-t42, t3210, t3208);
-        let t3215 = fma(
-            p.iyy11, t3177,
-            fma(t270, t3189, t289 * t3157) - fma(t268, t3191, t291 * t3174),
-        ) + fma(-s_q12, t3209, c_q12 * t3207);
-        let t3216 = fma(
-            p.l11, t3187,
-            fma(
-                p.izz11, t3159,
-                fma(t268, t3190, t290 * t3174) - fma(t269, t3189, t289 * t3175),
-            ),
-        ) + fma(t42, t3201, fma(c_q12, t3209, s_q12 * t3207));
-        let t3217 = fma(-s_q11, t3212, c_q11 * t3211);
-        let t3218 = t3169 + t3217;
-        let t3219 = fma(
-            p.m10,
-            t3165 + (fma(t243, t3167, t257 * t3157) + fma(t244, t3168, t258 * t3138)),
-            fma(c_q11, t3212, s_q11 * t3211),
-        );
-        let t3220 = t3213 - t3170;
-        let t3221 = fma(
-            p.l10, t3170,
-            fma(
-                p.ixx10, t3140,
-                fma(t242, t3173, t265 * t3156) - fma(t243, t3172, t264 * t3157),
-            ),
-        ) + fma(-t41, t3213, fma(-s_q11, t3215, c_q11 * t3214));
-        let t3222 = fma(
-            p.iyy10, t3158,
-            fma(t243, t3171, t263 * t3157) - fma(t244, t3173, t265 * t3138),
-        ) + fma(c_q11, t3215, s_q11 * t3214);
-        let t3223 = fma(
-            p.l10, t3169,
-            fma(
-                p.izz10, t3159,
-                fma(t244, t3172, t264 * t3138) - fma(t242, t3171, t263 * t3156),
-            ),
-        ) + fma(t41, t3217, t3216);
-        let t3224 = fma(c_q10, t3220, s_q10 * t3219);
-        let t3225 = t3151 + t3218;
-        let t3226 = fma(
-            p.m9,
-            t3148 + (fma(t218, t3149, t231 * t3121) + fma(t216, t3150, t232 * t3138)),
-            fma(-s_q10, t3220, c_q10 * t3219),
-        );
-        let t3227 = t3224 - t3152;
-        let t3228 = fma(
-            p.l9, t3152,
-            fma(
-                p.ixx9, t3140,
-                fma(t217, t3155, t239 * t3139) - fma(t218, t3154, t238 * t3121),
-            ),
-        ) + fma(-t40, t3224, t3221);
-        let t3229 = fma(
-            p.iyy9, t3141,
-            fma(t218, t3153, t237 * t3121) - fma(t216, t3155, t239 * t3138),
-        ) + fma(-s_q10, t3223, c_q10 * t3222);
-        let t3230 = fma(
-            p.l9, t3151,
-            fma(
-                p.izz9, t3123,
-                fma(t216, t3154, t238 * t3138) - fma(t217, t3153, t237 * t3139),
-            ),
-        ) + fma(t40, t3218, fma(c_q10, t3223, s_q10 * t3222));
-        let t3231 = fma(-s_q9, t3226, c_q9 * t3225);
-        let t3232 = t3133 + t3231;
-        let t3233 = fma(
-            p.m8,
-            t3129 + (fma(t191, t3131, t205 * t3121) + fma(t192, t3132, t206 * t3102)),
-            fma(c_q9, t3226, s_q9 * t3225),
-        );
-        let t3234 = t3227 - t3134;
-        let t3235 = fma(
-            p.l8, t3134,
-            fma(
-                p.ixx8, t3104,
-                fma(t190, t3137, t213 * t3120) - fma(t191, t3136, t212 * t3121),
-            ),
-        ) + fma(-t39, t3227, fma(-s_q9, t3229, c_q9 * t3228));
-        let t3236 = fma(
-            p.iyy8, t3122,
-            fma(t191, t3135, t211 * t3121) - fma(t192, t3137, t213 * t3102),
-        ) + fma(c_q9, t3229, s_q9 * t3228);
-        let t3237 = fma(
-            p.l8, t3133,
-            fma(
-                p.izz8, t3123,
-                fma(t192, t3136, t212 * t3102) - fma(t190, t3135, t211 * t3120),
-            ),
-        ) + fma(t39, t3231, t3230);
-        let t3238 = fma(c_q8, t3234, s_q8 * t3233);
-        let t3239 = t3115 + t3232;
-        let t3240 = fma(
-            p.m7,
-            t3112 + (fma(t166, t3113, t179 * t3085) + fma(t164, t3114, t180 * t3102)),
-            fma(-s_q8, t3234, c_q8 * t3233),
-        );
-        let t3241 = t3238 - t3116;
-        let t3242 = fma(
-            p.l7, t3116,
-            fma(
-                p.ixx7, t3104,
-                fma(t165, t3119, t187 * t3103) - fma(t166, t3118, t186 * t3085),
-            ),
-        ) + fma(-t38, t3238, t3235);
-        let t3243 = fma(
-            p.iyy7, t3105,
-            fma(t166, t3117, t185 * t3085) - fma(t164, t3119, t187 * t3102),
-        ) + fma(-s_q8, t3237, c_q8 * t3236);
-        let t3244 = fma(
-            p.l7, t3115,
-            fma(
-                p.izz7, t3087,
-                fma(t164, t3118, t186 * t3102) - fma(t165, t3117, t185 * t3103),
-            ),
-        ) + fma(t38, t3232, fma(c_q8, t3237, s_q8 * t3236));
-        let t3245 = fma(-s_q7, t3240, c_q7 * t3239);
-        let t3246 = t3097 + t3245;
-        let t3247 = fma(
-            p.m6,
-            t3093 + (fma(t139, t3095, t153 * t3085) + fma(t140, t3096, t154 * t3067)),
-            fma(c_q7, t3240, s_q7 * t3239),
-        );
-        let t3248 = t3241 - t3098;
-        let t3249 = fma(
-            p.l6, t3098,
-            fma(
-                p.ixx6, t3069,
-                fma(t138, t3101, t161 * t3084) - fma(t139, t3100, t160 * t3085),
-            ),
-        ) + fma(-t37, t3241, fma(-s_q7, t3243, c_q7 * t3242));
-        let t3250 = fma(
-            p.iyy6, t3086,
-            fma(t139, t3099, t159 * t3085) - fma(t140, t3101, t161 * t3067),
-        ) + fma(c_q7, t3243, s_q7 * t3242);
-        let t3251 = fma(
-            p.l6, t3097,
-            fma(
-                p.izz6, t3087,
-                fma(t140, t3100, t160 * t3067) - fma(t138, t3099, t159 * t3084),
-            ),
-        ) + fma(t37, t3245, t3244);
-        let t3252 = fma(c_q6, t3248, s_q6 * t3247);
-        let t3253 = t3079 + t3246;
-        let t3254 = fma(
-            p.m5,
-            t3076 + (fma(t114, t3077, c_q4 * t127) + fma(t112, t3078, t128 * t3067)),
-            fma(-s_q6, t3248, c_q6 * t3247),
-        );
-        let t3255 = t3252 - t3080;
-        let t3256 = fma(
-            p.l5, t3080,
-            fma(
-                p.ixx5, t3069,
-                fma(t113, t3083, t135 * t3068) - fma(t114, t3082, c_q4 * t134),
-            ),
-        ) + fma(-t36, t3252, t3249);
-        let t3257 = fma(
-            p.iyy5, t3070,
-            fma(t114, t3081, c_q4 * t133) - fma(t112, t3083, t135 * t3067),
-        ) + fma(-s_q6, t3251, c_q6 * t3250);
-        let t3258 = fma(
-            p.l5, t3079,
-            fma(
-                p.izz5, t3057,
-                fma(t112, t3082, t134 * t3067) - fma(t113, t3081, t133 * t3068),
-            ),
-        ) + fma(t36, t3246, fma(c_q6, t3251, s_q6 * t3250));
-        let t3259 = fma(-s_q5, t3254, c_q5 * t3253);
-        let t3260 = t3063 + t3259;
-        let t3261 = fma(
-            p.m4,
-            t3060 + fma(t87, t3062, c_q4 * t101),
-            fma(c_q5, t3254, s_q5 * t3253),
-        );
-        let t3262 = t3255 - t3064;
-        let t3263 = fma(
-            p.l4, t3064,
-            t1216 + (fma(t86, t3066, s_q4 * t109) - fma(t87, t3065, c_q4 * t108)),
-        ) + fma(-t35, t3255, fma(-s_q5, t3257, c_q5 * t3256));
-        let t3264 = fma(p.iyy4, t3056, fma(-t88, t3066, c_q4 * t107))
-            + fma(c_q5, t3257, s_q5 * t3256);
-        let t3265 = fma(p.l4, t3063, fma(p.izz4, t3057, fma(-s_q4, t107, t88 * t3065)))
-            + fma(t35, t3259, t3258);
-        let t3266 = fma(c_q4, t3262, s_q4 * t3261);
-        let t3267 = fma(t34, t3260, fma(c_q4, t3265, s_q4 * t3264));
-        let t3268 = fma(p.l3, t3055, t1200 + fma(p.izz3, t62, -t82))
-            + fma(-t34, t3266, t3263);
-        let t3269 = fma(-p.izz3, t61, t81) - t1201 + fma(-s_q4, t3265, c_q4 * t3264);
-        let t3270 = fma(
-            -s_q3,
-            fma(p.m3, t76 + t76, fma(-s_q4, t3262, c_q4 * t3261)),
-            c_q3 * t3260,
-        );
-        let t3271 = p.m4 * (t1426 + t1426);
-        let t3272 = fma(-dq5, s_q5, t1431);
-        let t3273 = fma(-dq5, c_q5, t1432);
-        let t3274 = t119 + t119;
-        let t3275 = t1435 + t1435;
-        let t3276 = fma(-c_q5, t3275, s_q5 * t3274);
-        let t3277 = fma(c_q5, t3274, s_q5 * t3275);
-        let t3278 = c_q5 * p.l5;
-        let t3279 = p.m5 * (t3276 - t1441 - fma(-s_q5, t128, t113 * t3278));
-        let t3280 = p.m5 * fma(-s_q5, t127, p.l5 * t3272);
-        let t3281 = c_q5 * p.ixx5;
-        let t3282 = s_q5 * p.iyy5;
-        let t3283 = s_q5 * c_q6;
-        let t3284 = s_q5 * s_q6;
-        let t3285 = fma(dq6, t3284, fma(c_q6, t3273, -t1448));
-        let t3286 = fma(dq6, t3283, -fma(s_q6, t3273, t1450));
-        let t3287 = c_q5 * t36;
-        let t3288 = t3276 - t1454 - fma(-s_q5, t145, t113 * t3287);
-        let t3289 = t3277 + fma(t112, t3287, c_q5 * t145);
-        let t3290 = fma(-s_q5, t144, t36 * t3272);
-        let t3291 = fma(-s_q6, t3290, c_q6 * t3289);
-        let t3292 = fma(c_q6, t3290, s_q6 * t3289);
-        let t3293 = p.l6 * t3284;
-        let t3294 = c_q5 * p.l6;
-        let t3295 = p.m6 * (fma(p.l6, t3286, t3288) - fma(-t154, t3283, t138 * t3294));
-        let t3296 = p.m6 * (fma(-t153, t3283, t138 * t3293) + fma(p.l6, t3272, t3292));
-        let t3297 = c_q5 * p.ixx6;
-        let t3298 = p.iyy6 * t3283;
-        let t3299 = p.izz6 * t3284;
-        let t3300 = fma(-s_q7, t3283, c_q5 * c_q7);
-        let t3301 = fma(c_q7, t3283, c_q5 * s_q7);
-        let t3302 = fma(-dq7, t3301, fma(s_q7, t3285, c_q7 * t3272));
-        let t3303 = fma(-dq7, t3300, fma(-s_q7, t3272, c_q7 * t3285));
-        let t3304 = t37 * t3284;
-        let t3305 = c_q5 * t37;
-        let t3306 = fma(t37, t3286, t3288) - fma(-t171, t3283, t138 * t3305);
-        let t3307 = t3291
-            + (fma(t139, t3304, t170 * t3284) + fma(t140, t3305, c_q5 * t171));
-        let t3308 = fma(-t170, t3283, t138 * t3304) + fma(t37, t3272, t3292);
-        let t3309 = fma(s_q7, t3307, c_q7 * t3306);
-        let t3310 = fma(-s_q7, t3306, c_q7 * t3307);
-        let t3311 = p.l7 * t3284;
-        let t3312 = p.l7 * t3300;
-        let t3313 = p.m7 * (fma(p.l7, t3286, t3309) - fma(-t180, t3301, t165 * t3312));
-        let t3314 = p.m7 * (fma(-t179, t3301, t165 * t3311) + fma(p.l7, t3302, t3308));
-        let t3315 = p.ixx7 * t3300;
-        let t3316 = p.iyy7 * t3301;
-        let t3317 = p.izz7 * t3284;
-        let t3318 = fma(-c_q8, t3301, s_q8 * t3284);
-        let t3319 = fma(c_q8, t3284, s_q8 * t3301);
-        let t3320 = fma(dq8, t3319, fma(s_q8, t3286, c_q8 * t3303));
-        let t3321 = fma(-dq8, t3318, fma(-s_q8, t3303, c_q8 * t3286));
-        let t3322 = t38 * t3284;
-        let t3323 = t38 * t3300;
-        let t3324 = fma(t38, t3286, t3309) - fma(-t197, t3301, t165 * t3323);
-        let t3325 = t3310
-            + (fma(t166, t3322, t196 * t3284) + fma(t164, t3323, t197 * t3300));
-        let t3326 = fma(-t196, t3301, t165 * t3322) + fma(t38, t3302, t3308);
-        [
-            t3208, t3216, t3221, t3230, t3235, t3244, t3249, t3258, t3263, t3266, t3267, t3268,
-            t3269, t3270, t3271, t3272, t3273, t3277, t3278, t3279, t3280, t3281, t3282, t3283,
-            t3284, t3285, t3286, t3291, t3293, t3294, t3295, t3296, t3297, t3298, t3299, t3300,
-            t3301, t3302, t3303, t3310, t3311, t3312, t3313, t3314, t3315, t3316, t3317, t3318,
-            t3319, t3320, t3321, t3324, t3325, t3326,
-        ]
-    };
-    let [t3406, t3414, t3419, t3428, t3433, t3442, t3444, t3447, t3448, t3449, t3451,
-    t3452, t3453, t3454] = {
-        let t3327 = fma(-s_q8, t3326, c_q8 * t3325);
-        let t3328 = fma(c_q8, t3326, s_q8 * t3325);
-        let t3329 = p.l8 * t3319;
-        let t3330 = p.l8 * t3300;
-        let t3331 = p.m8 * (fma(p.l8, t3321, t3324) - fma(t190, t3330, t206 * t3318));
-        let t3332 = p.m8 * (fma(t190, t3329, t205 * t3318) + fma(p.l8, t3302, t3328));
-        let t3333 = p.ixx8 * t3300;
-        let t3334 = p.iyy8 * t3318;
-        let t3335 = p.izz8 * t3319;
-        let t3336 = fma(s_q9, t3318, c_q9 * t3300);
-        let t3337 = fma(-s_q9, t3300, c_q9 * t3318);
-        let t3338 = fma(dq9, t3337, fma(s_q9, t3320, c_q9 * t3302));
-        let t3339 = fma(-dq9, t3336, fma(-s_q9, t3302, c_q9 * t3320));
-        let t3340 = t39 * t3319;
-        let t3341 = t39 * t3300;
-        let t3342 = fma(t39, t3321, t3324) - fma(t190, t3341, t223 * t3318);
-        let t3343 = t3327
-            + (fma(t191, t3340, t222 * t3319) + fma(t192, t3341, t223 * t3300));
-        let t3344 = fma(t190, t3340, t222 * t3318) + fma(t39, t3302, t3328);
-        let t3345 = fma(s_q9, t3343, c_q9 * t3342);
-        let t3346 = fma(-s_q9, t3342, c_q9 * t3343);
-        let t3347 = p.l9 * t3319;
-        let t3348 = p.l9 * t3336;
-        let t3349 = p.m9 * (fma(p.l9, t3321, t3345) - fma(t217, t3348, t232 * t3337));
-        let t3350 = p.m9 * (fma(t217, t3347, t231 * t3337) + fma(p.l9, t3338, t3344));
-        let t3351 = p.ixx9 * t3336;
-        let t3352 = p.iyy9 * t3337;
-        let t3353 = p.izz9 * t3319;
-        let t3354 = fma(s_q10, t3319, c_q10 * t3337);
-        let t3355 = fma(-s_q10, t3337, c_q10 * t3319);
-        let t3356 = fma(dq10, t3355, fma(s_q10, t3321, c_q10 * t3339));
-        let t3357 = fma(-dq10, t3354, fma(-s_q10, t3339, c_q10 * t3321));
-        let t3358 = t40 * t3319;
-        let t3359 = t40 * t3336;
-        let t3360 = fma(t40, t3321, t3345) - fma(t217, t3359, t249 * t3337);
-        let t3361 = t3346
-            + (fma(t218, t3358, t248 * t3319) + fma(t216, t3359, t249 * t3336));
-        let t3362 = fma(t217, t3358, t248 * t3337) + fma(t40, t3338, t3344);
-        let t3363 = fma(-s_q10, t3362, c_q10 * t3361);
-        let t3364 = fma(c_q10, t3362, s_q10 * t3361);
-        let t3365 = p.l10 * t3355;
-        let t3366 = p.l10 * t3336;
-        let t3367 = p.m10 * (fma(p.l10, t3357, t3360) - fma(t242, t3366, t258 * t3354));
-        let t3368 = p.m10 * (fma(t242, t3365, t257 * t3354) + fma(p.l10, t3338, t3364));
-        let t3369 = p.ixx10 * t3336;
-        let t3370 = p.iyy10 * t3354;
-        let t3371 = p.izz10 * t3355;
-        let t3372 = fma(s_q11, t3354, c_q11 * t3336);
-        let t3373 = fma(-s_q11, t3336, c_q11 * t3354);
-        let t3374 = fma(dq11, t3373, fma(s_q11, t3356, c_q11 * t3338));
-        let t3375 = fma(-dq11, t3372, fma(-s_q11, t3338, c_q11 * t3356));
-        let t3376 = t41 * t3355;
-        let t3377 = t41 * t3336;
-        let t3378 = fma(t41, t3357, t3360) - fma(t242, t3377, t275 * t3354);
-        let t3379 = t3363
-            + (fma(t243, t3376, t274 * t3355) + fma(t244, t3377, t275 * t3336));
-        let t3380 = fma(t242, t3376, t274 * t3354) + fma(t41, t3338, t3364);
-        let t3381 = fma(s_q11, t3379, c_q11 * t3378);
-        let t3382 = fma(-s_q11, t3378, c_q11 * t3379);
-        let t3383 = p.l11 * t3355;
-        let t3384 = p.l11 * t3372;
-        let t3385 = p.m11 * (fma(p.l11, t3357, t3381) - fma(t269, t3384, t284 * t3373));
-        let t3386 = p.m11 * (fma(t269, t3383, t283 * t3373) + fma(p.l11, t3374, t3380));
-        let t3387 = p.ixx11 * t3372;
-        let t3388 = p.iyy11 * t3373;
-        let t3389 = p.izz11 * t3355;
-        let t3390 = fma(s_q12, t3355, c_q12 * t3373);
-        let t3391 = fma(-s_q12, t3373, c_q12 * t3355);
-        let t3392 = fma(-dq12, t3390, fma(-s_q12, t3375, c_q12 * t3357));
-        let t3393 = t42 * t3355;
-        let t3394 = t42 * t3372;
-        let t3395 = t3382
-            + (fma(t270, t3393, t300 * t3355) + fma(t268, t3394, t301 * t3372));
-        let t3396 = fma(t269, t3393, t300 * t3373) + fma(t42, t3374, t3380);
-        let t3397 = p.l12 * t3391;
-        let t3398 = p.l12 * t3372;
-        let t3399 = p.m12
-            * (fma(p.l12, t3392, fma(t42, t3357, t3381) - fma(t269, t3394, t301 * t3373))
-                - fma(t294, t3398, t309 * t3390));
-        let t3400 = p.m12
-            * (fma(-s_q12, t3396, c_q12 * t3395)
-                + (fma(t295, t3397, t308 * t3391) + fma(t296, t3398, t309 * t3372)));
-        let t3401 = p.m12
-            * (fma(t294, t3397, t308 * t3390)
-                + fma(p.l12, t3374, fma(c_q12, t3396, s_q12 * t3395)));
-        let t3402 = p.ixx12 * t3372;
-        let t3403 = p.iyy12 * t3390;
-        let t3404 = p.izz12 * t3391;
-        let t3405 = fma(
-            p.iyy12,
-            fma(dq12, t3391, fma(s_q12, t3357, c_q12 * t3375)),
-            fma(t295, t3402, t315 * t3391) - fma(t296, t3404, t317 * t3372),
-        );
-        let t3406 = fma(
-            p.l12, t3401,
-            fma(
-                p.ixx12, t3374,
-                fma(t294, t3404, t317 * t3390) - fma(t295, t3403, t316 * t3391),
-            ),
-        );
-        let t3407 = fma(
-            p.l12, t3399,
-            fma(
-                p.izz12, t3392,
-                fma(t296, t3403, t316 * t3372) - fma(t294, t3402, t315 * t3390),
-            ),
-        );
-        let t3408 = fma(-c_q12, t3401, s_q12 * t3400);
-        let t3409 = t3385 + t3399;
-        let t3410 = fma(
-            p.m11,
-            t3382 + (fma(t270, t3383, t283 * t3355) + fma(t268, t3384, t284 * t3372)),
-            fma(s_q12, t3401, c_q12 * t3400),
-        );
-        let t3411 = t3408 - t3386;
-        let t3412 = fma(
-            p.l11, t3386,
-            fma(
-                p.ixx11, t3374,
-                fma(t269, t3389, t291 * t3373) - fma(t270, t3388, t290 * t3355),
-            ),
-        ) + fma(-t42, t3408, t3406);
-        let t3413 = fma(
-            p.iyy11, t3375,
-            fma(t270, t3387, t289 * t3355) - fma(t268, t3389, t291 * t3372),
-        ) + fma(-s_q12, t3407, c_q12 * t3405);
-        let t3414 = fma(
-            p.l11, t3385,
-            fma(
-                p.izz11, t3357,
-                fma(t268, t3388, t290 * t3372) - fma(t269, t3387, t289 * t3373),
-            ),
-        ) + fma(t42, t3399, fma(c_q12, t3407, s_q12 * t3405));
-        let t3415 = fma(-s_q11, t3410, c_q11 * t3409);
-        let t3416 = t3367 + t3415;
-        let t3417 = fma(
-            p.m10,
-            t3363 + (fma(t243, t3365, t257 * t3355) + fma(t244, t3366, t258 * t3336)),
-            fma(c_q11, t3410, s_q11 * t3409),
-        );
-        let t3418 = t3411 - t3368;
-        let t3419 = fma(
-            p.l10, t3368,
-            fma(
-                p.ixx10, t3338,
-                fma(t242, t3371, t265 * t3354) - fma(t243, t3370, t264 * t3355),
-            ),
-        ) + fma(-t41, t3411, fma(-s_q11, t3413, c_q11 * t3412));
-        let t3420 = fma(
-            p.iyy10, t3356,
-            fma(t243, t3369, t263 * t3355) - fma(t244, t3371, t265 * t3336),
-        ) + fma(c_q11, t3413, s_q11 * t3412);
-        let t3421 = fma(
-            p.l10, t3367,
-            fma(
-                p.izz10, t3357,
-                fma(t244, t3370, t264 * t3336) - fma(t242, t3369, t263 * t3354),
-            ),
-        ) + fma(t41, t3415, t3414);
-        let t3422 = fma(c_q10, t3418, s_q10 * t3417);
-        let t3423 = t3349 + t3416;
-        let t3424 = fma(
-            p.m9,
-            t3346 + (fma(t218, t3347, t231 * t3319) + fma(t216, t3348, t232 * t3336)),
-            fma(-s_q10, t3418, c_q10 * t3417),
-        );
-        let t3425 = t3422 - t3350;
-        let t3426 = fma(
-            p.l9, t3350,
-            fma(
-                p.ixx9, t3338,
-                fma(t217, t3353, t239 * t3337) - fma(t218, t3352, t238 * t3319),
-            ),
-        ) + fma(-t40, t3422, t3419);
-        let t3427 = fma(
-            p.iyy9, t3339,
-            fma(t218, t3351, t237 * t3319) - fma(t216, t3353, t239 * t3336),
-        ) + fma(-s_q10, t3421, c_q10 * t3420);
-        let t3428 = fma(
-            p.l9, t3349,
-            fma(
-                p.izz9, t3321,
-                fma(t216, t3352, t238 * t3336) - fma(t217, t3351, t237 * t3337),
-            ),
-        ) + fma(t40, t3416, fma(c_q10, t3421, s_q10 * t3420));
-        let t3429 = fma(-s_q9, t3424, c_q9 * t3423);
-        let t3430 = t3331 + t3429;
-        let t3431 = fma(
-            p.m8,
-            t3327 + (fma(t191, t3329, t205 * t3319) + fma(t192, t3330, t206 * t3300)),
-            fma(c_q9, t3424, s_q9 * t3423),
-        );
-        let t3432 = t3425 - t3332;
-        let t3433 = fma(
-            p.l8, t3332,
-            fma(
-                p.ixx8, t3302,
-                fma(t190, t3335, t213 * t3318) - fma(t191, t3334, t212 * t3319),
-            ),
-        ) + fma(-t39, t3425, fma(-s_q9, t3427, c_q9 * t3426));
-        let t3434 = fma(
-            p.iyy8, t3320,
-            fma(t191, t3333, t211 * t3319) - fma(t192, t3335, t213 * t3300),
-        ) + fma(c_q9, t3427, s_q9 * t3426);
-        let t3435 = fma(
-            p.l8, t3331,
-            fma(
-                p.izz8, t3321,
-                fma(t192, t3334, t212 * t3300) - fma(t190, t3333, t211 * t3318),
-            ),
-        ) + fma(t39, t3429, t3428);
-        let t3436 = fma(c_q8, t3432, s_q8 * t3431);
-        let t3437 = t3313 + t3430;
-        let t3438 = fma(
-            p.m7,
-            t3310 + (fma(t166, t3311, t179 * t3284) + fma(t164, t3312, t180 * t3300)),
-            fma(-s_q8, t3432, c_q8 * t3431),
-        );
-        let t3439 = t3436 - t3314;
-        let t3440 = fma(
-            p.l7, t3314,
-            fma(
-                p.ixx7, t3302,
-                fma(-t187, t3301, t165 * t3317) - fma(-t166, t3316, t186 * t3284),
-            ),
-        ) + fma(-t38, t3436, t3433);
-        let t3441 = fma(
-            p.iyy7, t3303,
-            fma(t166, t3315, t185 * t3284) - fma(t164, t3317, t187 * t3300),
-        ) + fma(-s_q8, t3435, c_q8 * t3434);
-        let t3442 = fma(
-            p.l7, t3313,
-            fma(
-                p.izz7, t3286,
-                fma(-t164, t3316, t186 * t3300) - fma(-t185, t3301, t165 * t3315),
-            ),
-        ) + fma(t38, t3430, fma(c_q8, t3435, s_q8 * t3434));
-        let t3443 = fma(-s_q7, t3438, c_q7 * t3437);
-        let t3444 = t3295 + t3443;
-        let t3445 = fma(
-            p.m6,
-            t3291 + (fma(t139, t3293, t153 * t3284) + fma(t140, t3294, c_q5 * t154)),
-            fma(c_q7, t3438, s_q7 * t3437),
-        );
-        let t3446 = t3439 - t3296;
-        let t3447 = fma(
-            p.l6, t3296,
-            fma(
-                p.ixx6, t3272,
-                fma(-t161, t3283, t138 * t3299) - fma(-t139, t3298, t160 * t3284),
-            ),
-        ) + fma(-t37, t3439, fma(-s_q7, t3441, c_q7 * t3440));
-        let t3448 = fma(
-            p.iyy6, t3285,
-            fma(t139, t3297, t159 * t3284) - fma(t140, t3299, c_q5 * t161),
-        ) + fma(c_q7, t3441, s_q7 * t3440);
-        let t3449 = fma(
-            p.l6, t3295,
-            fma(
-                p.izz6, t3286,
-                fma(-t140, t3298, c_q5 * t160) - fma(-t159, t3283, t138 * t3297),
-            ),
-        ) + fma(t37, t3443, t3442);
-        let t3450 = fma(c_q6, t3446, s_q6 * t3445);
-        let t3451 = t3279 + t3444;
-        let t3452 = fma(
-            p.m5,
-            t3277 + fma(t112, t3278, c_q5 * t128),
-            fma(-s_q6, t3446, c_q6 * t3445),
-        );
-        let t3453 = t3450 - t3280;
-        let t3454 = fma(p.l5, t3280, fma(p.ixx5, t3272, fma(-s_q5, t135, t114 * t3282)))
-            + fma(-t36, t3450, t3447);
-        [
-            t3406, t3414, t3419, t3428, t3433, t3442, t3444, t3447, t3448, t3449, t3451, t3452,
-            t3453, t3454,
-        ]
-    };
-    let [t3456, t3458, t3463, t3464, t3465, t3466, t3467, t3468, t3469, t3470, t3473,
-    t3475, t3476, t3477, t3478, t3479, t3480, t3481, t3482, t3483, t3489, t3490, t3491,
-    t3492, t3493, t3494, t3495, t3496, t3497, t3498, t3499, t3500, t3506, t3508, t3509,
-    t3510, t3511, t3512, t3513, t3514, t3515, t3516, t3517, t3518, t3525, t3526, t3527,
-    t3528, t3529, t3530, t3531, t3532, t3533, t3534, t3535, t3536, t3542, t3544, t3545,
-    t3546, t3547, t3548, t3549, t3550, t3551, t3552, t3553, t3554, t3561, t3562, t3563,
-    t3564, t3565, t3566, t3567, t3568, t3569, t3570, t3571, t3578, t3579, t3580, t3581,
-    t3582] = {
-        let t3455 = fma(p.iyy5, t3273, fma(-c_q5, t135, t114 * t3281))
-            + fma(-s_q6, t3449, c_q6 * t3448);
-        let t3456 = fma(
-            p.l5, t3279,
-            fma(-t112, t3282, c_q5 * t134) - fma(-s_q5, t133, t113 * t3281) - t1447,
-        ) + fma(t36, t3444, fma(c_q6, t3449, s_q6 * t3448));
-        let t3457 = fma(-s_q5, t3452, c_q5 * t3451);
-        let t3458 = fma(-t35, t3453, fma(-s_q5, t3455, c_q5 * t3454));
-        let t3459 = t3457 - t3271;
-        let t3460 = fma(p.m4, t102 + t102, fma(c_q5, t3452, s_q5 * t3451));
-        let t3461 = t1429 + fma(p.ixx4, t87, -t109) + fma(c_q5, t3455, s_q5 * t3454);
-        let t3462 = fma(-p.l4, t3271, fma(-p.ixx4, t86, t108) - t1430)
-            + fma(t35, t3457, t3456);
-        let t3463 = fma(c_q4, t3453, s_q4 * t3460);
-        let t3464 = fma(-s_q4, t3462, c_q4 * t3461);
-        let t3465 = fma(-t34, t3463, t3458);
-        let t3466 = fma(t34, t3459, fma(c_q4, t3462, s_q4 * t3461));
-        let t3467 = fma(-s_q3, fma(-s_q4, t3453, c_q4 * t3460), c_q3 * t3459);
-        let t3468 = p.m5 * (t1637 + t1637);
-        let t3469 = fma(dq6, c_q6, -t1642);
-        let t3470 = fma(-dq6, s_q6, t1643);
-        let t3471 = t144 + t144;
-        let t3472 = t1646 + t1646;
-        let t3473 = fma(-s_q6, t3472, c_q6 * t3471);
-        let t3474 = fma(c_q6, t3472, s_q6 * t3471);
-        let t3475 = c_q6 * p.l6;
-        let t3476 = p.m6 * fma(-s_q6, t154, p.l6 * t3470);
-        let t3477 = p.m6 * (fma(t138, t3475, s_q6 * t153) + (t1653 + t3474));
-        let t3478 = s_q6 * p.iyy6;
-        let t3479 = c_q6 * p.izz6;
-        let t3480 = s_q6 * s_q7;
-        let t3481 = s_q6 * c_q7;
-        let t3482 = fma(dq7, t3481, fma(s_q7, t3469, t1659));
-        let t3483 = fma(-dq7, t3480, fma(c_q7, t3469, -t1661));
-        let t3484 = c_q6 * t37;
-        let t3485 = fma(-s_q6, t171, t37 * t3470);
-        let t3486 = t3473 + fma(t139, t3484, c_q6 * t170);
-        let t3487 = fma(t138, t3484, s_q6 * t170) + (t1666 + t3474);
-        let t3488 = fma(s_q7, t3486, c_q7 * t3485);
-        let t3489 = fma(-s_q7, t3485, c_q7 * t3486);
-        let t3490 = c_q6 * p.l7;
-        let t3491 = p.l7 * t3480;
-        let t3492 = p.m7 * (fma(p.l7, t3470, t3488) - fma(t165, t3491, t180 * t3481));
-        let t3493 = p.m7 * (fma(t165, t3490, t179 * t3481) + fma(p.l7, t3482, t3487));
-        let t3494 = p.ixx7 * t3480;
-        let t3495 = p.iyy7 * t3481;
-        let t3496 = c_q6 * p.izz7;
-        let t3497 = fma(c_q6, s_q8, c_q8 * t3481);
-        let t3498 = fma(-s_q8, t3481, c_q6 * c_q8);
-        let t3499 = fma(dq8, t3498, fma(s_q8, t3470, c_q8 * t3483));
-        let t3500 = fma(-dq8, t3497, fma(-s_q8, t3483, c_q8 * t3470));
-        let t3501 = c_q6 * t38;
-        let t3502 = t38 * t3480;
-        let t3503 = fma(t38, t3470, t3488) - fma(t165, t3502, t197 * t3481);
-        let t3504 = t3489
-            + (fma(t166, t3501, c_q6 * t196) + fma(t164, t3502, t197 * t3480));
-        let t3505 = fma(t165, t3501, t196 * t3481) + fma(t38, t3482, t3487);
-        let t3506 = fma(-s_q8, t3505, c_q8 * t3504);
-        let t3507 = fma(c_q8, t3505, s_q8 * t3504);
-        let t3508 = p.l8 * t3498;
-        let t3509 = p.l8 * t3480;
-        let t3510 = p.m8 * (fma(p.l8, t3500, t3503) - fma(t190, t3509, t206 * t3497));
-        let t3511 = p.m8 * (fma(t190, t3508, t205 * t3497) + fma(p.l8, t3482, t3507));
-        let t3512 = p.ixx8 * t3480;
-        let t3513 = p.iyy8 * t3497;
-        let t3514 = p.izz8 * t3498;
-        let t3515 = fma(s_q9, t3497, c_q9 * t3480);
-        let t3516 = fma(-s_q9, t3480, c_q9 * t3497);
-        let t3517 = fma(dq9, t3516, fma(s_q9, t3499, c_q9 * t3482));
-        let t3518 = fma(-dq9, t3515, fma(-s_q9, t3482, c_q9 * t3499));
-        let t3519 = t39 * t3498;
-        let t3520 = t39 * t3480;
-        let t3521 = fma(t39, t3500, t3503) - fma(t190, t3520, t223 * t3497);
-        let t3522 = t3506
-            + (fma(t191, t3519, t222 * t3498) + fma(t192, t3520, t223 * t3480));
-        let t3523 = fma(t190, t3519, t222 * t3497) + fma(t39, t3482, t3507);
-        let t3524 = fma(s_q9, t3522, c_q9 * t3521);
-        let t3525 = fma(-s_q9, t3521, c_q9 * t3522);
-        let t3526 = p.l9 * t3498;
-        let t3527 = p.l9 * t3515;
-        let t3528 = p.m9 * (fma(p.l9, t3500, t3524) - fma(t217, t3527, t232 * t3516));
-        let t3529 = p.m9 * (fma(t217, t3526, t231 * t3516) + fma(p.l9, t3517, t3523));
-        let t3530 = p.ixx9 * t3515;
-        let t3531 = p.iyy9 * t3516;
-        let t3532 = p.izz9 * t3498;
-        let t3533 = fma(s_q10, t3498, c_q10 * t3516);
-        let t3534 = fma(-s_q10, t3516, c_q10 * t3498);
-        let t3535 = fma(dq10, t3534, fma(s_q10, t3500, c_q10 * t3518));
-        let t3536 = fma(-dq10, t3533, fma(-s_q10, t3518, c_q10 * t3500));
-        let t3537 = t40 * t3498;
-        let t3538 = t40 * t3515;
-        let t3539 = fma(t40, t3500, t3524) - fma(t217, t3538, t249 * t3516);
-        let t3540 = t3525
-            + (fma(t218, t3537, t248 * t3498) + fma(t216, t3538, t249 * t3515));
-        let t3541 = fma(t217, t3537, t248 * t3516) + fma(t40, t3517, t3523);
-        let t3542 = fma(-s_q10, t3541, c_q10 * t3540);
-        let t3543 = fma(c_q10, t3541, s_q10 * t3540);
-        let t3544 = p.l10 * t3534;
-        let t3545 = p.l10 * t3515;
-        let t3546 = p.m10 * (fma(p.l10, t3536, t3539) - fma(t242, t3545, t258 * t3533));
-        let t3547 = p.m10 * (fma(t242, t3544, t257 * t3533) + fma(p.l10, t3517, t3543));
-        let t3548 = p.ixx10 * t3515;
-        let t3549 = p.iyy10 * t3533;
-        let t3550 = p.izz10 * t3534;
-        let t3551 = fma(s_q11, t3533, c_q11 * t3515);
-        let t3552 = fma(-s_q11, t3515, c_q11 * t3533);
-        let t3553 = fma(dq11, t3552, fma(s_q11, t3535, c_q11 * t3517));
-        let t3554 = fma(-dq11, t3551, fma(-s_q11, t3517, c_q11 * t3535));
-        let t3555 = t41 * t3534;
-        let t3556 = t41 * t3515;
-        let t3557 = fma(t41, t3536, t3539) - fma(t242, t3556, t275 * t3533);
-        let t3558 = t3542
-            + (fma(t243, t3555, t274 * t3534) + fma(t244, t3556, t275 * t3515));
-        let t3559 = fma(t242, t3555, t274 * t3533) + fma(t41, t3517, t3543);
-        let t3560 = fma(s_q11, t3558, c_q11 * t3557);
-        let t3561 = fma(-s_q11, t3557, c_q11 * t3558);
-        let t3562 = p.l11 * t3534;
-        let t3563 = p.l11 * t3551;
-        let t3564 = p.m11 * (fma(p.l11, t3536, t3560) - fma(t269, t3563, t284 * t3552));
-        let t3565 = p.m11 * (fma(t269, t3562, t283 * t3552) + fma(p.l11, t3553, t3559));
-        let t3566 = p.ixx11 * t3551;
-        let t3567 = p.iyy11 * t3552;
-        let t3568 = p.izz11 * t3534;
-        let t3569 = fma(s_q12, t3534, c_q12 * t3552);
-        let t3570 = fma(-s_q12, t3552, c_q12 * t3534);
-        let t3571 = fma(-dq12, t3569, fma(-s_q12, t3554, c_q12 * t3536));
-        let t3572 = t42 * t3534;
-        let t3573 = t42 * t3551;
-        let t3574 = t3561
-            + (fma(t270, t3572, t300 * t3534) + fma(t268, t3573, t301 * t3551));
-        let t3575 = fma(t269, t3572, t300 * t3552) + fma(t42, t3553, t3559);
-        let t3576 = p.l12 * t3570;
-        let t3577 = p.l12 * t3551;
-        let t3578 = p.m12
-            * (fma(p.l12, t3571, fma(t42, t3536, t3560) - fma(t269, t3573, t301 * t3552))
-                - fma(t294, t3577, t309 * t3569));
-        let t3579 = p.m12
-            * (fma(-s_q12, t3575, c_q12 * t3574)
-                + (fma(t295, t3576, t308 * t3570) + fma(t296, t3577, t309 * t3551)));
-        let t3580 = p.m12
-            * (fma(t294, t3576, t308 * t3569)
-                + fma(p.l12, t3553, fma(c_q12, t3575, s_q12 * t3574)));
-        let t3581 = p.ixx12 * t3551;
-        let t3582 = p.iyy12 * t3569;
-        [
-            t3456, t3458, t3463, t3464, t3465, t3466, t3467, t3468, t3469, t3470, t3473, t3475,
-            t3476, t3477, t3478, t3479, t3480, t3481, t3482, t3483, t3489, t3490, t3491, t3492,
-            t3493, t3494, t3495, t3496, t3497, t3498, t3499, t3500, t3506, t3508, t3509, t3510,
-            t3511, t3512, t3513, t3514, t3515, t3516, t3517, t3518, t3525, t3526, t3527, t3528,
-            t3529, t3530, t3531, t3532, t3533, t3534, t3535, t3536, t3542, t3544, t3545, t3546,
-            t3547, t3548, t3549, t3550, t3551, t3552, t3553, t3554, t3561, t3562, t3563, t3564,
-            t3565, t3566, t3567, t3568, t3569, t3570, t3571, t3578, t3579, t3580, t3581, t3582,
-        ]
-    };
-    let [t3585, t3593, t3598, t3607, t3612, t3621, t3626, t3630, t3638, t3640, t3641,
-    t3642, t3643, t3644, t3645, t3646, t3647, t3651, t3652, t3653, t3654, t3655, t3656,
-    t3657, t3658, t3659, t3660, t3665, t3667, t3668, t3669, t3670, t3671, t3672, t3673,
-    t3674, t3675, t3676, t3677, t3684, t3685, t3686, t3687, t3688, t3689, t3690, t3691,
-    t3692, t3693, t3694, t3695, t3698, t3701, t3702, t3703, t3704, t3705, t3706, t3707,
-    t3708, t3709, t3710] = {
-        let t3583 = p.izz12 * t3570;
-        let t3584 = fma(
-            p.iyy12,
-            fma(dq12, t3570, fma(s_q12, t3536, c_q12 * t3554)),
-            fma(t295, t3581, t315 * t3570) - fma(t296, t3583, t317 * t3551),
-        );
-        let t3585 = fma(
-            p.l12, t3580,
-            fma(
-                p.ixx12, t3553,
-                fma(t294, t3583, t317 * t3569) - fma(t295, t3582, t316 * t3570),
-            ),
-        );
-        let t3586 = fma(
-            p.l12, t3578,
-            fma(
-                p.izz12, t3571,
-                fma(t296, t3582, t316 * t3551) - fma(t294, t3581, t315 * t3569),
-            ),
-        );
-        let t3587 = fma(-c_q12, t3580, s_q12 * t3579);
-        let t3588 = t3564 + t3578;
-        let t3589 = fma(
-            p.m11,
-            t3561 + (fma(t270, t3562, t283 * t3534) + fma(t268, t3563, t284 * t3551)),
-            fma(s_q12, t3580, c_q12 * t3579),
-        );
-        let t3590 = t3587 - t3565;
-        let t3591 = fma(
-            p.l11, t3565,
-            fma(
-                p.ixx11, t3553,
-                fma(t269, t3568, t291 * t3552) - fma(t270, t3567, t290 * t3534),
-            ),
-        ) + fma(-t42, t3587, t3585);
-        let t3592 = fma(
-            p.iyy11, t3554,
-            fma(t270, t3566, t289 * t3534) - fma(t268, t3568, t291 * t3551),
-        ) + fma(-s_q12, t3586, c_q12 * t3584);
-        let t3593 = fma(
-            p.l11, t3564,
-            fma(
-                p.izz11, t3536,
-                fma(t268, t3567, t290 * t3551) - fma(t269, t3566, t289 * t3552),
-            ),
-        ) + fma(t42, t3578, fma(c_q12, t3586, s_q12 * t3584));
-        let t3594 = fma(-s_q11, t3589, c_q11 * t3588);
-        let t3595 = t3546 + t3594;
-        let t3596 = fma(
-            p.m10,
-            t3542 + (fma(t243, t3544, t257 * t3534) + fma(t244, t3545, t258 * t3515)),
-            fma(c_q11, t3589, s_q11 * t3588),
-        );
-        let t3597 = t3590 - t3547;
-        let t3598 = fma(
-            p.l10, t3547,
-            fma(
-                p.ixx10, t3517,
-                fma(t242, t3550, t265 * t3533) - fma(t243, t3549, t264 * t3534),
-            ),
-        ) + fma(-t41, t3590, fma(-s_q11, t3592, c_q11 * t3591));
-        let t3599 = fma(
-            p.iyy10, t3535,
-            fma(t243, t3548, t263 * t3534) - fma(t244, t3550, t265 * t3515),
-        ) + fma(c_q11, t3592, s_q11 * t3591);
-        let t3600 = fma(
-            p.l10, t3546,
-            fma(
-                p.izz10, t3536,
-                fma(t244, t3549, t264 * t3515) - fma(t242, t3548, t263 * t3533),
-            ),
-        ) + fma(t41, t3594, t3593);
-        let t3601 = fma(c_q10, t3597, s_q10 * t3596);
-        let t3602 = t3528 + t3595;
-        let t3603 = fma(
-            p.m9,
-            t3525 + (fma(t218, t3526, t231 * t3498) + fma(t216, t3527, t232 * t3515)),
-            fma(-s_q10, t3597, c_q10 * t3596),
-        );
-        let t3604 = t3601 - t3529;
-        let t3605 = fma(
-            p.l9, t3529,
-            fma(
-                p.ixx9, t3517,
-                fma(t217, t3532, t239 * t3516) - fma(t218, t3531, t238 * t3498),
-            ),
-        ) + fma(-t40, t3601, t3598);
-        let t3606 = fma(
-            p.iyy9, t3518,
-            fma(t218, t3530, t237 * t3498) - fma(t216, t3532, t239 * t3515),
-        ) + fma(-s_q10, t3600, c_q10 * t3599);
-        let t3607 = fma(
-            p.l9, t3528,
-            fma(
-                p.izz9, t3500,
-                fma(t216, t3531, t238 * t3515) - fma(t217, t3530, t237 * t3516),
-            ),
-        ) + fma(t40, t3595, fma(c_q10, t3600, s_q10 * t3599));
-        let t3608 = fma(-s_q9, t3603, c_q9 * t3602);
-        let t3609 = t3510 + t3608;
-        let t3610 = fma(
-            p.m8,
-            t3506 + (fma(t191, t3508, t205 * t3498) + fma(t192, t3509, t206 * t3480)),
-            fma(c_q9, t3603, s_q9 * t3602),
-        );
-        let t3611 = t3604 - t3511;
-        let t3612 = fma(
-            p.l8, t3511,
-            fma(
-                p.ixx8, t3482,
-                fma(t190, t3514, t213 * t3497) - fma(t191, t3513, t212 * t3498),
-            ),
-        ) + fma(-t39, t3604, fma(-s_q9, t3606, c_q9 * t3605));
-        let t3613 = fma(
-            p.iyy8, t3499,
-            fma(t191, t3512, t211 * t3498) - fma(t192, t3514, t213 * t3480),
-        ) + fma(c_q9, t3606, s_q9 * t3605);
-        let t3614 = fma(
-            p.l8, t3510,
-            fma(
-                p.izz8, t3500,
-                fma(t192, t3513, t212 * t3480) - fma(t190, t3512, t211 * t3497),
-            ),
-        ) + fma(t39, t3608, t3607);
-        let t3615 = fma(c_q8, t3611, s_q8 * t3610);
-        let t3616 = t3492 + t3609;
-        let t3617 = fma(
-            p.m7,
-            t3489 + (fma(t166, t3490, c_q6 * t179) + fma(t164, t3491, t180 * t3480)),
-            fma(-s_q8, t3611, c_q8 * t3610),
-        );
-        let t3618 = t3615 - t3493;
-        let t3619 = fma(
-            p.l7, t3493,
-            fma(
-                p.ixx7, t3482,
-                fma(t165, t3496, t187 * t3481) - fma(t166, t3495, c_q6 * t186),
-            ),
-        ) + fma(-t38, t3615, t3612);
-        let t3620 = fma(
-            p.iyy7, t3483,
-            fma(t166, t3494, c_q6 * t185) - fma(t164, t3496, t187 * t3480),
-        ) + fma(-s_q8, t3614, c_q8 * t3613);
-        let t3621 = fma(
-            p.l7, t3492,
-            fma(
-                p.izz7, t3470,
-                fma(t164, t3495, t186 * t3480) - fma(t165, t3494, t185 * t3481),
-            ),
-        ) + fma(t38, t3609, fma(c_q8, t3614, s_q8 * t3613));
-        let t3622 = fma(-s_q7, t3617, c_q7 * t3616);
-        let t3623 = t3476 + t3622;
-        let t3624 = fma(
-            p.m6,
-            t3473 + fma(t139, t3475, c_q6 * t153),
-            fma(c_q7, t3617, s_q7 * t3616),
-        );
-        let t3625 = t3618 - t3477;
-        let t3626 = fma(
-            p.l6, t3477,
-            t1656 + (fma(t138, t3479, s_q6 * t161) - fma(t139, t3478, c_q6 * t160)),
-        ) + fma(-t37, t3618, fma(-s_q7, t3620, c_q7 * t3619));
-        let t3627 = fma(p.iyy6, t3469, fma(-t140, t3479, c_q6 * t159))
-            + fma(c_q7, t3620, s_q7 * t3619);
-        let t3628 = fma(p.l6, t3476, fma(p.izz6, t3470, fma(-s_q6, t159, t140 * t3478)))
-            + fma(t37, t3622, t3621);
-        let t3629 = fma(c_q6, t3625, s_q6 * t3624);
-        let t3630 = fma(t36, t3623, fma(c_q6, t3628, s_q6 * t3627));
-        let t3631 = fma(p.m5, t127 + t127, fma(-s_q6, t3625, c_q6 * t3624));
-        let t3632 = t3629 - t3468;
-        let t3633 = fma(p.l5, t3468, t1640 + fma(p.izz5, t113, -t134))
-            + fma(-t36, t3629, t3626);
-        let t3634 = fma(-p.izz5, t112, t133) - t1641 + fma(-s_q6, t3628, c_q6 * t3627);
-        let t3635 = fma(-s_q5, t3631, c_q5 * t3623);
-        let t3636 = fma(c_q5, t3631, s_q5 * t3623);
-        let t3637 = fma(c_q5, t3634, s_q5 * t3633);
-        let t3638 = fma(-t35, t3632, fma(-s_q5, t3634, c_q5 * t3633));
-        let t3639 = fma(t35, t3635, t3630);
-        let t3640 = fma(c_q4, t3632, s_q4 * t3636);
-        let t3641 = fma(-s_q4, t3639, c_q4 * t3637);
-        let t3642 = fma(-t34, t3640, t3638);
-        let t3643 = fma(t34, t3635, fma(c_q4, t3639, s_q4 * t3637));
-        let t3644 = fma(-s_q3, fma(-s_q4, t3632, c_q4 * t3636), c_q3 * t3635);
-        let t3645 = p.m6 * (t1828 + t1828);
-        let t3646 = fma(-dq7, s_q7, t1833);
-        let t3647 = fma(-dq7, c_q7, t1834);
-        let t3648 = t171 + t171;
-        let t3649 = t1837 + t1837;
-        let t3650 = fma(-c_q7, t3649, s_q7 * t3648);
-        let t3651 = fma(c_q7, t3648, s_q7 * t3649);
-        let t3652 = c_q7 * p.l7;
-        let t3653 = p.m7 * (t3650 - t1843 - fma(-s_q7, t180, t165 * t3652));
-        let t3654 = p.m7 * fma(-s_q7, t179, p.l7 * t3646);
-        let t3655 = c_q7 * p.ixx7;
-        let t3656 = s_q7 * p.iyy7;
-        let t3657 = s_q7 * c_q8;
-        let t3658 = s_q7 * s_q8;
-        let t3659 = fma(dq8, t3658, fma(c_q8, t3647, -t1850));
-        let t3660 = fma(dq8, t3657, -fma(s_q8, t3647, t1852));
-        let t3661 = c_q7 * t38;
-        let t3662 = t3650 - t1856 - fma(-s_q7, t197, t165 * t3661);
-        let t3663 = t3651 + fma(t164, t3661, c_q7 * t197);
-        let t3664 = fma(-s_q7, t196, t38 * t3646);
-        let t3665 = fma(-s_q8, t3664, c_q8 * t3663);
-        let t3666 = fma(c_q8, t3664, s_q8 * t3663);
-        let t3667 = p.l8 * t3658;
-        let t3668 = c_q7 * p.l8;
-        let t3669 = p.m8 * (fma(p.l8, t3660, t3662) - fma(-t206, t3657, t190 * t3668));
-        let t3670 = p.m8 * (fma(-t205, t3657, t190 * t3667) + fma(p.l8, t3646, t3666));
-        let t3671 = c_q7 * p.ixx8;
-        let t3672 = p.iyy8 * t3657;
-        let t3673 = p.izz8 * t3658;
-        let t3674 = fma(-s_q9, t3657, c_q7 * c_q9);
-        let t3675 = fma(c_q9, t3657, c_q7 * s_q9);
-        let t3676 = fma(-dq9, t3675, fma(s_q9, t3659, c_q9 * t3646));
-        let t3677 = fma(-dq9, t3674, fma(-s_q9, t3646, c_q9 * t3659));
-        let t3678 = t39 * t3658;
-        let t3679 = c_q7 * t39;
-        let t3680 = fma(t39, t3660, t3662) - fma(-t223, t3657, t190 * t3679);
-        let t3681 = t3665
-            + (fma(t191, t3678, t222 * t3658) + fma(t192, t3679, c_q7 * t223));
-        let t3682 = fma(-t222, t3657, t190 * t3678) + fma(t39, t3646, t3666);
-        let t3683 = fma(s_q9, t3681, c_q9 * t3680);
-        let t3684 = fma(-s_q9, t3680, c_q9 * t3681);
-        let t3685 = p.l9 * t3658;
-        let t3686 = p.l9 * t3674;
-        let t3687 = p.m9 * (fma(p.l9, t3660, t3683) - fma(-t232, t3675, t217 * t3686));
-        let t3688 = p.m9 * (fma(-t231, t3675, t217 * t3685) + fma(p.l9, t3676, t3682));
-        let t3689 = p.ixx9 * t3674;
-        let t3690 = p.iyy9 * t3675;
-        let t3691 = p.izz9 * t3658;
-        let t3692 = fma(-c_q10, t3675, s_q10 * t3658);
-        let t3693 = fma(c_q10, t3658, s_q10 * t3675);
-        let t3694 = fma(dq10, t3693, fma(s_q10, t3660, c_q10 * t3677));
-        let t3695 = fma(-dq10, t3692, fma(-s_q10, t3677, c_q10 * t3660));
-        let t3696 = t40 * t3658;
-        let t3697 = t40 * t3674;
-        let t3698 = fma(t40, t3660, t3683) - fma(-t249, t3675, t217 * t3697);
-        let t3699 = t3684
-            + (fma(t218, t3696, t248 * t3658) + fma(t216, t3697, t249 * t3674));
-        let t3700 = fma(-t248, t3675, t217 * t3696) + fma(t40, t3676, t3682);
-        let t3701 = fma(-s_q10, t3700, c_q10 * t3699);
-        let t3702 = fma(c_q10, t3700, s_q10 * t3699);
-        let t3703 = p.l10 * t3693;
-        let t3704 = p.l10 * t3674;
-        let t3705 = p.m10 * (fma(p.l10, t3695, t3698) - fma(t242, t3704, t258 * t3692));
-        let t3706 = p.m10 * (fma(t242, t3703, t257 * t3692) + fma(p.l10, t3676, t3702));
-        let t3707 = p.ixx10 * t3674;
-        let t3708 = p.iyy10 * t3692;
-        let t3709 = p.izz10 * t3693;
-        let t3710 = fma(s_q11, t3692, c_q11 * t3674);
-        [
-            t3585, t3593, t3598, t3607, t3612, t3621, t3626, t3630, t3638, t3640, t3641, t3642,
-            t3643, t3644, t3645, t3646, t3647, t3651, t3652, t3653, t3654, t3655, t3656, t3657,
-            t3658, t3659, t3660, t3665, t3667, t3668, t3669, t3670, t3671, t3672, t3673, t3674,
-            t3675, t3676, t3677, t3684, t3685, t3686, t3687, t3688, t3689, t3690, t3691, t3692,
-            t3693, t3694, t3695, t3698, t3701, t3702, t3703, t3704, t3705, t3706, t3707, t3708,
-            t3709, t3710,
-        ]
-    };
-    let [t3744, t3752, t3757, t3766, t3771, t3780, t3782, t3791, t3795, t3797, t3798,
-    t3799, t3800, t3801, t3802, t3803, t3804, t3807, t3809, t3810, t3811, t3812, t3813,
-    t3814, t3815, t3816, t3817, t3821, t3823, t3824, t3825, t3826, t3827, t3828, t3829,
-    t3830, t3831, t3832, t3833, t3834, t3835, t3837, t3838] = {
-        let t3711 = fma(-s_q11, t3674, c_q11 * t3692);
-        let t3712 = fma(dq11, t3711, fma(s_q11, t3694, c_q11 * t3676));
-        let t3713 = fma(-dq11, t3710, fma(-s_q11, t3676, c_q11 * t3694));
-        let t3714 = t41 * t3693;
-        let t3715 = t41 * t3674;
-        let t3716 = fma(t41, t3695, t3698) - fma(t242, t3715, t275 * t3692);
-        let t3717 = t3701
-            + (fma(t243, t3714, t274 * t3693) + fma(t244, t3715, t275 * t3674));
-        let t3718 = fma(t242, t3714, t274 * t3692) + fma(t41, t3676, t3702);
-        let t3719 = fma(s_q11, t3717, c_q11 * t3716);
-        let t3720 = fma(-s_q11, t3716, c_q11 * t3717);
-        let t3721 = p.l11 * t3693;
-        let t3722 = p.l11 * t3710;
-        let t3723 = p.m11 * (fma(p.l11, t3695, t3719) - fma(t269, t3722, t284 * t3711));
-        let t3724 = p.m11 * (fma(t269, t3721, t283 * t3711) + fma(p.l11, t3712, t3718));
-        let t3725 = p.ixx11 * t3710;
-        let t3726 = p.iyy11 * t3711;
-        let t3727 = p.izz11 * t3693;
-        let t3728 = fma(s_q12, t3693, c_q12 * t3711);
-        let t3729 = fma(-s_q12, t3711, c_q12 * t3693);
-        let t3730 = fma(-dq12, t3728, fma(-s_q12, t3713, c_q12 * t3695));
-        let t3731 = t42 * t3693;
-        let t3732 = t42 * t3710;
-        let t3733 = t3720
-            + (fma(t270, t3731, t300 * t3693) + fma(t268, t3732, t301 * t3710));
-        let t3734 = fma(t269, t3731, t300 * t3711) + fma(t42, t3712, t3718);
-        let t3735 = p.l12 * t3729;
-        let t3736 = p.l12 * t3710;
-        let t3737 = p.m12
-            * (fma(p.l12, t3730, fma(t42, t3695, t3719) - fma(t269, t3732, t301 * t3711))
-                - fma(t294, t3736, t309 * t3728));
-        let t3738 = p.m12
-            * (fma(-s_q12, t3734, c_q12 * t3733)
-                + (fma(t295, t3735, t308 * t3729) + fma(t296, t3736, t309 * t3710)));
-        let t3739 = p.m12
-            * (fma(t294, t3735, t308 * t3728)
-                + fma(p.l12, t3712, fma(c_q12, t3734, s_q12 * t3733)));
-        let t3740 = p.ixx12 * t3710;
-        let t3741 = p.iyy12 * t3728;
-        let t3742 = p.izz12 * t3729;
-        let t3743 = fma(
-            p.iyy12,
-            fma(dq12, t3729, fma(s_q12, t3695, c_q12 * t3713)),
-            fma(t295, t3740, t315 * t3729) - fma(t296, t3742, t317 * t3710),
-        );
-        let t3744 = fma(
-            p.l12, t3739,
-            fma(
-                p.ixx12, t3712,
-                fma(t294, t3742, t317 * t3728) - fma(t295, t3741, t316 * t3729),
-            ),
-        );
-        let t3745 = fma(
-            p.l12, t3737,
-            fma(
-                p.izz12, t3730,
-                fma(t296, t3741, t316 * t3710) - fma(t294, t3740, t315 * t3728),
-            ),
-        );
-        let t3746 = fma(-c_q12, t3739, s_q12 * t3738);
-        let t3747 = t3723 + t3737;
-        let t3748 = fma(
-            p.m11,
-            t3720 + (fma(t270, t3721, t283 * t3693) + fma(t268, t3722, t284 * t3710)),
-            fma(s_q12, t3739, c_q12 * t3738),
-        );
-        let t3749 = t3746 - t3724;
-        let t3750 = fma(
-            p.l11, t3724,
-            fma(
-                p.ixx11, t3712,
-                fma(t269, t3727, t291 * t3711) - fma(t270, t3726, t290 * t3693),
-            ),
-        ) + fma(-t42, t3746, t3744);
-        let t3751 = fma(
-            p.iyy11, t3713,
-            fma(t270, t3725, t289 * t3693) - fma(t268, t3727, t291 * t3710),
-        ) + fma(-s_q12, t3745, c_q12 * t3743);
-        let t3752 = fma(
-            p.l11, t3723,
-            fma(
-                p.izz11, t3695,
-                fma(t268, t3726, t290 * t3710) - fma(t269, t3725, t289 * t3711),
-            ),
-        ) + fma(t42, t3737, fma(c_q12, t3745, s_q12 * t3743));
-        let t3753 = fma(-s_q11, t3748, c_q11 * t3747);
-        let t3754 = t3705 + t3753;
-        let t3755 = fma(
-            p.m10,
-            t3701 + (fma(t243, t3703, t257 * t3693) + fma(t244, t3704, t258 * t3674)),
-            fma(c_q11, t3748, s_q11 * t3747),
-        );
-        let t3756 = t3749 - t3706;
-        let t3757 = fma(
-            p.l10, t3706,
-            fma(
-                p.ixx10, t3676,
-                fma(t242, t3709, t265 * t3692) - fma(t243, t3708, t264 * t3693),
-            ),
-        ) + fma(-t41, t3749, fma(-s_q11, t3751, c_q11 * t3750));
-        let t3758 = fma(
-            p.iyy10, t3694,
-            fma(t243, t3707, t263 * t3693) - fma(t244, t3709, t265 * t3674),
-        ) + fma(c_q11, t3751, s_q11 * t3750);
-        let t3759 = fma(
-            p.l10, t3705,
-            fma(
-                p.izz10, t3695,
-                fma(t244, t3708, t264 * t3674) - fma(t242, t3707, t263 * t3692),
-            ),
-        ) + fma(t41, t3753, t3752);
-        let t3760 = fma(c_q10, t3756, s_q10 * t3755);
-        let t3761 = t3687 + t3754;
-        let t3762 = fma(
-            p.m9,
-            t3684 + (fma(t218, t3685, t231 * t3658) + fma(t216, t3686, t232 * t3674)),
-            fma(-s_q10, t3756, c_q10 * t3755),
-        );
-        let t3763 = t3760 - t3688;
-        let t3764 = fma(
-            p.l9, t3688,
-            fma(
-                p.ixx9, t3676,
-                fma(-t239, t3675, t217 * t3691) - fma(-t218, t3690, t238 * t3658),
-            ),
-        ) + fma(-t40, t3760, t3757);
-        let t3765 = fma(
-            p.iyy9, t3677,
-            fma(t218, t3689, t237 * t3658) - fma(t216, t3691, t239 * t3674),
-        ) + fma(-s_q10, t3759, c_q10 * t3758);
-        let t3766 = fma(
-            p.l9, t3687,
-            fma(
-                p.izz9, t3660,
-                fma(-t216, t3690, t238 * t3674) - fma(-t237, t3675, t217 * t3689),
-            ),
-        ) + fma(t40, t3754, fma(c_q10, t3759, s_q10 * t3758));
-        let t3767 = fma(-s_q9, t3762, c_q9 * t3761);
-        let t3768 = t3669 + t3767;
-        let t3769 = fma(
-            p.m8,
-            t3665 + (fma(t191, t3667, t205 * t3658) + fma(t192, t3668, c_q7 * t206)),
-            fma(c_q9, t3762, s_q9 * t3761),
-        );
-        let t3770 = t3763 - t3670;
-        let t3771 = fma(
-            p.l8, t3670,
-            fma(
-                p.ixx8, t3646,
-                fma(-t213, t3657, t190 * t3673) - fma(-t191, t3672, t212 * t3658),
-            ),
-        ) + fma(-t39, t3763, fma(-s_q9, t3765, c_q9 * t3764));
-        let t3772 = fma(
-            p.iyy8, t3659,
-            fma(t191, t3671, t211 * t3658) - fma(t192, t3673, c_q7 * t213),
-        ) + fma(c_q9, t3765, s_q9 * t3764);
-        let t3773 = fma(
-            p.l8, t3669,
-            fma(
-                p.izz8, t3660,
-                fma(-t192, t3672, c_q7 * t212) - fma(-t211, t3657, t190 * t3671),
-            ),
-        ) + fma(t39, t3767, t3766);
-        let t3774 = fma(c_q8, t3770, s_q8 * t3769);
-        let t3775 = t3653 + t3768;
-        let t3776 = fma(
-            p.m7,
-            t3651 + fma(t164, t3652, c_q7 * t180),
-            fma(-s_q8, t3770, c_q8 * t3769),
-        );
-        let t3777 = t3774 - t3654;
-        let t3778 = fma(p.l7, t3654, fma(p.ixx7, t3646, fma(-s_q7, t187, t166 * t3656)))
-            + fma(-t38, t3774, t3771);
-        let t3779 = fma(p.iyy7, t3647, fma(-c_q7, t187, t166 * t3655))
-            + fma(-s_q8, t3773, c_q8 * t3772);
-        let t3780 = fma(
-            p.l7, t3653,
-            fma(-t164, t3656, c_q7 * t186) - fma(-s_q7, t185, t165 * t3655) - t1849,
-        ) + fma(t38, t3768, fma(c_q8, t3773, s_q8 * t3772));
-        let t3781 = fma(-s_q7, t3776, c_q7 * t3775);
-        let t3782 = fma(-t37, t3777, fma(-s_q7, t3779, c_q7 * t3778));
-        let t3783 = t3781 - t3645;
-        let t3784 = fma(p.m6, t154 + t154, fma(c_q7, t3776, s_q7 * t3775));
-        let t3785 = t1831 + fma(p.ixx6, t139, -t161) + fma(c_q7, t3779, s_q7 * t3778);
-        let t3786 = fma(-p.l6, t3645, fma(-p.ixx6, t138, t160) - t1832)
-            + fma(t37, t3781, t3780);
-        let t3787 = fma(-s_q6, t3777, c_q6 * t3784);
-        let t3788 = fma(c_q6, t3777, s_q6 * t3784);
-        let t3789 = fma(-s_q6, t3786, c_q6 * t3785);
-        let t3790 = fma(-t36, t3788, t3782);
-        let t3791 = fma(t36, t3783, fma(c_q6, t3786, s_q6 * t3785));
-        let t3792 = fma(-s_q5, t3787, c_q5 * t3783);
-        let t3793 = fma(c_q5, t3787, s_q5 * t3783);
-        let t3794 = fma(c_q5, t3789, s_q5 * t3790);
-        let t3795 = fma(-t35, t3788, fma(-s_q5, t3789, c_q5 * t3790));
-        let t3796 = fma(t35, t3792, t3791);
-        let t3797 = fma(c_q4, t3788, s_q4 * t3793);
-        let t3798 = fma(-s_q4, t3796, c_q4 * t3794);
-        let t3799 = fma(-t34, t3797, t3795);
-        let t3800 = fma(t34, t3792, fma(c_q4, t3796, s_q4 * t3794));
-        let t3801 = fma(-s_q3, fma(-s_q4, t3788, c_q4 * t3793), c_q3 * t3792);
-        let t3802 = p.m7 * (t1999 + t1999);
-        let t3803 = fma(dq8, c_q8, -t2004);
-        let t3804 = fma(-dq8, s_q8, t2005);
-        let t3805 = t196 + t196;
-        let t3806 = t2008 + t2008;
-        let t3807 = fma(-s_q8, t3806, c_q8 * t3805);
-        let t3808 = fma(c_q8, t3806, s_q8 * t3805);
-        let t3809 = c_q8 * p.l8;
-        let t3810 = p.m8 * fma(-s_q8, t206, p.l8 * t3804);
-        let t3811 = p.m8 * (fma(t190, t3809, s_q8 * t205) + (t2015 + t3808));
-        let t3812 = s_q8 * p.iyy8;
-        let t3813 = c_q8 * p.izz8;
-        let t3814 = s_q8 * s_q9;
-        let t3815 = s_q8 * c_q9;
-        let t3816 = fma(dq9, t3815, fma(s_q9, t3803, t2021));
-        let t3817 = fma(-dq9, t3814, fma(c_q9, t3803, -t2023));
-        let t3818 = c_q8 * t39;
-        let t3819 = fma(-s_q8, t223, t39 * t3804);
-        let t3820 = t3807 + fma(t191, t3818, c_q8 * t222);
-        let t3821 = fma(t190, t3818, s_q8 * t222) + (t2028 + t3808);
-        let t3822 = fma(s_q9, t3820, c_q9 * t3819);
-        let t3823 = fma(-s_q9, t3819, c_q9 * t3820);
-        let t3824 = c_q8 * p.l9;
-        let t3825 = p.l9 * t3814;
-        let t3826 = p.m9 * (fma(p.l9, t3804, t3822) - fma(t217, t3825, t232 * t3815));
-        let t3827 = p.m9 * (fma(t217, t3824, t231 * t3815) + fma(p.l9, t3816, t3821));
-        let t3828 = p.ixx9 * t3814;
-        let t3829 = p.iyy9 * t3815;
-        let t3830 = c_q8 * p.izz9;
-        let t3831 = fma(c_q8, s_q10, c_q10 * t3815);
-        let t3832 = fma(-s_q10, t3815, c_q8 * c_q10);
-        let t3833 = fma(dq10, t3832, fma(s_q10, t3804, c_q10 * t3817));
-        let t3834 = fma(-dq10, t3831, fma(-s_q10, t3817, c_q10 * t3804));
-        let t3835 = c_q8 * t40;
-        let t3836 = t40 * t3814;
-        let t3837 = fma(t40, t3804, t3822) - fma(t217, t3836, t249 * t3815);
-        let t3838 = t3823
-            + (fma(t218, t3835, c_q8 * t248) + fma(t216, t3836, t249 * t3814));
-        [
-            t3744, t3752, t3757, t3766, t3771, t3780, t3782, t3791, t3795, t3797, t3798, t3799,
-            t3800, t3801, t3802, t3803, t3804, t3807, t3809, t3810, t3811, t3812, t3813, t3814,
-            t3815, t3816, t3817, t3821, t3823, t3824, t3825, t3826, t3827, t3828, t3829, t3830,
-            t3831, t3832, t3833, t3834, t3835, t3837, t3838,
-        ]
-    };
-    let [t3883, t3891, t3896, t3905, t3910, t3914, t3922, t3928, t3932, t3934, t3935,
-    t3936, t3937, t3938, t3939, t3940, t3941, t3945, t3946, t3947, t3948, t3949, t3950,
-    t3951, t3952, t3953, t3954, t3956, t3959, t3960, t3961, t3962, t3963, t3964, t3965,
-    t3966] = {
-        let t3839 = fma(t217, t3835, t248 * t3815) + fma(t40, t3816, t3821);
-        let t3840 = fma(-s_q10, t3839, c_q10 * t3838);
-        let t3841 = fma(c_q10, t3839, s_q10 * t3838);
-        let t3842 = p.l10 * t3832;
-        let t3843 = p.l10 * t3814;
-        let t3844 = p.m10 * (fma(p.l10, t3834, t3837) - fma(t242, t3843, t258 * t3831));
-        let t3845 = p.m10 * (fma(t242, t3842, t257 * t3831) + fma(p.l10, t3816, t3841));
-        let t3846 = p.ixx10 * t3814;
-        let t3847 = p.iyy10 * t3831;
-        let t3848 = p.izz10 * t3832;
-        let t3849 = fma(s_q11, t3831, c_q11 * t3814);
-        let t3850 = fma(-s_q11, t3814, c_q11 * t3831);
-        let t3851 = fma(dq11, t3850, fma(s_q11, t3833, c_q11 * t3816));
-        let t3852 = fma(-dq11, t3849, fma(-s_q11, t3816, c_q11 * t3833));
-        let t3853 = t41 * t3832;
-        let t3854 = t41 * t3814;
-        let t3855 = fma(t41, t3834, t3837) - fma(t242, t3854, t275 * t3831);
-        let t3856 = t3840
-            + (fma(t243, t3853, t274 * t3832) + fma(t244, t3854, t275 * t3814));
-        let t3857 = fma(t242, t3853, t274 * t3831) + fma(t41, t3816, t3841);
-        let t3858 = fma(s_q11, t3856, c_q11 * t3855);
-        let t3859 = fma(-s_q11, t3855, c_q11 * t3856);
-        let t3860 = p.l11 * t3832;
-        let t3861 = p.l11 * t3849;
-        let t3862 = p.m11 * (fma(p.l11, t3834, t3858) - fma(t269, t3861, t284 * t3850));
-        let t3863 = p.m11 * (fma(t269, t3860, t283 * t3850) + fma(p.l11, t3851, t3857));
-        let t3864 = p.ixx11 * t3849;
-        let t3865 = p.iyy11 * t3850;
-        let t3866 = p.izz11 * t3832;
-        let t3867 = fma(s_q12, t3832, c_q12 * t3850);
-        let t3868 = fma(-s_q12, t3850, c_q12 * t3832);
-        let t3869 = fma(-dq12, t3867, fma(-s_q12, t3852, c_q12 * t3834));
-        let t3870 = t42 * t3832;
-        let t3871 = t42 * t3849;
-        let t3872 = t3859
-            + (fma(t270, t3870, t300 * t3832) + fma(t268, t3871, t301 * t3849));
-        let t3873 = fma(t269, t3870, t300 * t3850) + fma(t42, t3851, t3857);
-        let t3874 = p.l12 * t3868;
-        let t3875 = p.l12 * t3849;
-        let t3876 = p.m12
-            * (fma(p.l12, t3869, fma(t42, t3834, t3858) - fma(t269, t3871, t301 * t3850))
-                - fma(t294, t3875, t309 * t3867));
-        let t3877 = p.m12
-            * (fma(-s_q12, t3873, c_q12 * t3872)
-                + (fma(t295, t3874, t308 * t3868) + fma(t296, t3875, t309 * t3849)));
-        let t3878 = p.m12
-            * (fma(t294, t3874, t308 * t3867)
-                + fma(p.l12, t3851, fma(c_q12, t3873, s_q12 * t3872)));
-        let t3879 = p.ixx12 * t3849;
-        let t3880 = p.iyy12 * t3867;
-        let t3881 = p.izz12 * t3868;
-        let t3882 = fma(
-            p.iyy12,
-            fma(dq12, t3868, fma(s_q12, t3834, c_q12 * t3852)),
-            fma(t295, t3879, t315 * t3868) - fma(t296, t3881, t317 * t3849),
-        );
-        let t3883 = fma(
-            p.l12, t3878,
-            fma(
-                p.ixx12, t3851,
-                fma(t294, t3881, t317 * t3867) - fma(t295, t3880, t316 * t3868),
-            ),
-        );
-        let t3884 = fma(
-            p.l12, t3876,
-            fma(
-                p.izz12, t3869,
-                fma(t296, t3880, t316 * t3849) - fma(t294, t3879, t315 * t3867),
-            ),
-        );
-        let t3885 = fma(-c_q12, t3878, s_q12 * t3877);
-        let t3886 = t3862 + t3876;
-        let t3887 = fma(
-            p.m11,
-            t3859 + (fma(t270, t3860, t283 * t3832) + fma(t268, t3861, t284 * t3849)),
-            fma(s_q12, t3878, c_q12 * t3877),
-        );
-        let t3888 = t3885 - t3863;
-        let t3889 = fma(
-            p.l11, t3863,
-            fma(
-                p.ixx11, t3851,
-                fma(t269, t3866, t291 * t3850) - fma(t270, t3865, t290 * t3832),
-            ),
-        ) + fma(-t42, t3885, t3883);
-        let t3890 = fma(
-            p.iyy11, t3852,
-            fma(t270, t3864, t289 * t3832) - fma(t268, t3866, t291 * t3849),
-        ) + fma(-s_q12, t3884, c_q12 * t3882);
-        let t3891 = fma(
-            p.l11, t3862,
-            fma(
-                p.izz11, t3834,
-                fma(t268, t3865, t290 * t3849) - fma(t269, t3864, t289 * t3850),
-            ),
-        ) + fma(t42, t3876, fma(c_q12, t3884, s_q12 * t3882));
-        let t3892 = fma(-s_q11, t3887, c_q11 * t3886);
-        let t3893 = t3844 + t3892;
-        let t3894 = fma(
-            p.m10,
-            t3840 + (fma(t243, t3842, t257 * t3832) + fma(t244, t3843, t258 * t3814)),
-            fma(c_q11, t3887, s_q11 * t3886),
-        );
-        let t3895 = t3888 - t3845;
-        let t3896 = fma(
-            p.l10, t3845,
-            fma(
-                p.ixx10, t3816,
-                fma(t242, t3848, t265 * t3831) - fma(t243, t3847, t264 * t3832),
-            ),
-        ) + fma(-t41, t3888, fma(-s_q11, t3890, c_q11 * t3889));
-        let t3897 = fma(
-            p.iyy10, t3833,
-            fma(t243, t3846, t263 * t3832) - fma(t244, t3848, t265 * t3814),
-        ) + fma(c_q11, t3890, s_q11 * t3889);
-        let t3898 = fma(
-            p.l10, t3844,
-            fma(
-                p.izz10, t3834,
-                fma(t244, t3847, t264 * t3814) - fma(t242, t3846, t263 * t3831),
-            ),
-        ) + fma(t41, t3892, t3891);
-        let t3899 = fma(c_q10, t3895, s_q10 * t3894);
-        let t3900 = t3826 + t3893;
-        let t3901 = fma(
-            p.m9,
-            t3823 + (fma(t218, t3824, c_q8 * t231) + fma(t216, t3825, t232 * t3814)),
-            fma(-s_q10, t3895, c_q10 * t3894),
-        );
-        let t3902 = t3899 - t3827;
-        let t3903 = fma(
-            p.l9, t3827,
-            fma(
-                p.ixx9, t3816,
-                fma(t217, t3830, t239 * t3815) - fma(t218, t3829, c_q8 * t238),
-            ),
-        ) + fma(-t40, t3899, t3896);
-        let t3904 = fma(
-            p.iyy9, t3817,
-            fma(t218, t3828, c_q8 * t237) - fma(t216, t3830, t239 * t3814),
-        ) + fma(-s_q10, t3898, c_q10 * t3897);
-        let t3905 = fma(
-            p.l9, t3826,
-            fma(
-                p.izz9, t3804,
-                fma(t216, t3829, t238 * t3814) - fma(t217, t3828, t237 * t3815),
-            ),
-        ) + fma(t40, t3893, fma(c_q10, t3898, s_q10 * t3897));
-        let t3906 = fma(-s_q9, t3901, c_q9 * t3900);
-        let t3907 = t3810 + t3906;
-        let t3908 = fma(
-            p.m8,
-            t3807 + fma(t191, t3809, c_q8 * t205),
-            fma(c_q9, t3901, s_q9 * t3900),
-        );
-        let t3909 = t3902 - t3811;
-        let t3910 = fma(
-            p.l8, t3811,
-            t2018 + (fma(t190, t3813, s_q8 * t213) - fma(t191, t3812, c_q8 * t212)),
-        ) + fma(-t39, t3902, fma(-s_q9, t3904, c_q9 * t3903));
-        let t3911 = fma(p.iyy8, t3803, fma(-t192, t3813, c_q8 * t211))
-            + fma(c_q9, t3904, s_q9 * t3903);
-        let t3912 = fma(p.l8, t3810, fma(p.izz8, t3804, fma(-s_q8, t211, t192 * t3812)))
-            + fma(t39, t3906, t3905);
-        let t3913 = fma(c_q8, t3909, s_q8 * t3908);
-        let t3914 = fma(t38, t3907, fma(c_q8, t3912, s_q8 * t3911));
-        let t3915 = fma(p.m7, t179 + t179, fma(-s_q8, t3909, c_q8 * t3908));
-        let t3916 = t3913 - t3802;
-        let t3917 = fma(p.l7, t3802, t2002 + fma(p.izz7, t165, -t186))
-            + fma(-t38, t3913, t3910);
-        let t3918 = fma(-p.izz7, t164, t185) - t2003 + fma(-s_q8, t3912, c_q8 * t3911);
-        let t3919 = fma(-s_q7, t3915, c_q7 * t3907);
-        let t3920 = fma(c_q7, t3915, s_q7 * t3907);
-        let t3921 = fma(c_q7, t3918, s_q7 * t3917);
-        let t3922 = fma(-t37, t3916, fma(-s_q7, t3918, c_q7 * t3917));
-        let t3923 = fma(t37, t3919, t3914);
-        let t3924 = fma(-s_q6, t3916, c_q6 * t3920);
-        let t3925 = fma(c_q6, t3916, s_q6 * t3920);
-        let t3926 = fma(-s_q6, t3923, c_q6 * t3921);
-        let t3927 = fma(-t36, t3925, t3922);
-        let t3928 = fma(t36, t3919, fma(c_q6, t3923, s_q6 * t3921));
-        let t3929 = fma(-s_q5, t3924, c_q5 * t3919);
-        let t3930 = fma(c_q5, t3924, s_q5 * t3919);
-        let t3931 = fma(c_q5, t3926, s_q5 * t3927);
-        let t3932 = fma(-t35, t3925, fma(-s_q5, t3926, c_q5 * t3927));
-        let t3933 = fma(t35, t3929, t3928);
-        let t3934 = fma(c_q4, t3925, s_q4 * t3930);
-        let t3935 = fma(-s_q4, t3933, c_q4 * t3931);
-        let t3936 = fma(-t34, t3934, t3932);
-        let t3937 = fma(t34, t3929, fma(c_q4, t3933, s_q4 * t3931));
-        let t3938 = fma(-s_q3, fma(-s_q4, t3925, c_q4 * t3930), c_q3 * t3929);
-        let t3939 = p.m8 * (t2150 + t2150);
-        let t3940 = fma(-dq9, s_q9, t2155);
-        let t3941 = fma(-dq9, c_q9, t2156);
-        let t3942 = t223 + t223;
-        let t3943 = t2159 + t2159;
-        let t3944 = fma(-c_q9, t3943, s_q9 * t3942);
-        let t3945 = fma(c_q9, t3942, s_q9 * t3943);
-        let t3946 = c_q9 * p.l9;
-        let t3947 = p.m9 * (t3944 - t2165 - fma(-s_q9, t232, t217 * t3946));
-        let t3948 = p.m9 * fma(-s_q9, t231, p.l9 * t3940);
-        let t3949 = c_q9 * p.ixx9;
-        let t3950 = s_q9 * p.iyy9;
-        let t3951 = s_q9 * c_q10;
-        let t3952 = s_q9 * s_q10;
-        let t3953 = fma(dq10, t3952, fma(c_q10, t3941, -t2172));
-        let t3954 = fma(dq10, t3951, -fma(s_q10, t3941, t2174));
-        let t3955 = c_q9 * t40;
-        let t3956 = t3944 - t2178 - fma(-s_q9, t249, t217 * t3955);
-        let t3957 = t3945 + fma(t216, t3955, c_q9 * t249);
-        let t3958 = fma(-s_q9, t248, t40 * t3940);
-        let t3959 = fma(-s_q10, t3958, c_q10 * t3957);
-        let t3960 = fma(c_q10, t3958, s_q10 * t3957);
-        let t3961 = p.l10 * t3952;
-        let t3962 = c_q9 * p.l10;
-        let t3963 = p.m10 * (fma(p.l10, t3954, t3956) - fma(-t258, t3951, t242 * t3962));
-        let t3964 = p.m10 * (fma(-t257, t3951, t242 * t3961) + fma(p.l10, t3940, t3960));
-        let t3965 = c_q9 * p.ixx10;
-        let t3966 = p.iyy10 * t3951;
-        [
-            t3883, t3891, t3896, t3905, t3910, t3914, t3922, t3928, t3932, t3934, t3935, t3936,
-            t3937, t3938, t3939, t3940, t3941, t3945, t3946, t3947, t3948, t3949, t3950, t3951,
-            t3952, t3953, t3954, t3956, t3959, t3960, t3961, t3962, t3963, t3964, t3965, t3966,
-        ]
-    };
-    let [t4002, t4010, t4015, t4024, t4026, t4035, t4039, t4045, t4049, t4051, t4052,
-    t4053, t4054, t4055, t4056, t4057, t4058, t4061, t4063, t4064, t4065, t4066, t4067,
-    t4068, t4069, t4070, t4071, t4077, t4078, t4079, t4080, t4081, t4082, t4083, t4084,
-    t4085, t4086, t4087, t4090, t4091, t4092, t4093, t4094] = {
-        let t3967 = p.izz10 * t3952;
-        let t3968 = fma(-s_q11, t3951, c_q9 * c_q11);
-        let t3969 = fma(c_q11, t3951, c_q9 * s_q11);
-        let t3970 = fma(-dq11, t3969, fma(s_q11, t3953, c_q11 * t3940));
-        let t3971 = fma(-dq11, t3968, fma(-s_q11, t3940, c_q11 * t3953));
-        let t3972 = t41 * t3952;
-        let t3973 = c_q9 * t41;
-        let t3974 = fma(t41, t3954, t3956) - fma(-t275, t3951, t242 * t3973);
-        let t3975 = t3959
-            + (fma(t243, t3972, t274 * t3952) + fma(t244, t3973, c_q9 * t275));
-        let t3976 = fma(-t274, t3951, t242 * t3972) + fma(t41, t3940, t3960);
-        let t3977 = fma(s_q11, t3975, c_q11 * t3974);
-        let t3978 = fma(-s_q11, t3974, c_q11 * t3975);
-        let t3979 = p.l11 * t3952;
-        let t3980 = p.l11 * t3968;
-        let t3981 = p.m11 * (fma(p.l11, t3954, t3977) - fma(-t284, t3969, t269 * t3980));
-        let t3982 = p.m11 * (fma(-t283, t3969, t269 * t3979) + fma(p.l11, t3970, t3976));
-        let t3983 = p.ixx11 * t3968;
-        let t3984 = p.iyy11 * t3969;
-        let t3985 = p.izz11 * t3952;
-        let t3986 = fma(-c_q12, t3969, s_q12 * t3952);
-        let t3987 = fma(c_q12, t3952, s_q12 * t3969);
-        let t3988 = fma(-dq12, t3986, fma(-s_q12, t3971, c_q12 * t3954));
-        let t3989 = t42 * t3952;
-        let t3990 = t42 * t3968;
-        let t3991 = t3978
-            + (fma(t270, t3989, t300 * t3952) + fma(t268, t3990, t301 * t3968));
-        let t3992 = fma(-t300, t3969, t269 * t3989) + fma(t42, t3970, t3976);
-        let t3993 = p.l12 * t3987;
-        let t3994 = p.l12 * t3968;
-        let t3995 = p.m12
-            * (fma(
-                p.l12, t3988,
-                fma(t42, t3954, t3977) - fma(-t301, t3969, t269 * t3990),
-            ) - fma(t294, t3994, t309 * t3986));
-        let t3996 = p.m12
-            * (fma(-s_q12, t3992, c_q12 * t3991)
-                + (fma(t295, t3993, t308 * t3987) + fma(t296, t3994, t309 * t3968)));
-        let t3997 = p.m12
-            * (fma(t294, t3993, t308 * t3986)
-                + fma(p.l12, t3970, fma(c_q12, t3992, s_q12 * t3991)));
-        let t3998 = p.ixx12 * t3968;
-        let t3999 = p.iyy12 * t3986;
-        let t4000 = p.izz12 * t3987;
-        let t4001 = fma(
-            p.iyy12,
-            fma(dq12, t3987, fma(s_q12, t3954, c_q12 * t3971)),
-            fma(t295, t3998, t315 * t3987) - fma(t296, t4000, t317 * t3968),
-        );
-        let t4002 = fma(
-            p.l12, t3997,
-            fma(
-                p.ixx12, t3970,
-                fma(t294, t4000, t317 * t3986) - fma(t295, t3999, t316 * t3987),
-            ),
-        );
-        let t4003 = fma(
-            p.l12, t3995,
-            fma(
-                p.izz12, t3988,
-                fma(t296, t3999, t316 * t3968) - fma(t294, t3998, t315 * t3986),
-            ),
-        );
-        let t4004 = fma(-c_q12, t3997, s_q12 * t3996);
-        let t4005 = t3981 + t3995;
-        let t4006 = fma(
-            p.m11,
-            t3978 + (fma(t270, t3979, t283 * t3952) + fma(t268, t3980, t284 * t3968)),
-            fma(s_q12, t3997, c_q12 * t3996),
-        );
-        let t4007 = t4004 - t3982;
-        let t4008 = fma(
-            p.l11, t3982,
-            fma(
-                p.ixx11, t3970,
-                fma(-t291, t3969, t269 * t3985) - fma(-t270, t3984, t290 * t3952),
-            ),
-        ) + fma(-t42, t4004, t4002);
-        let t4009 = fma(
-            p.iyy11, t3971,
-            fma(t270, t3983, t289 * t3952) - fma(t268, t3985, t291 * t3968),
-        ) + fma(-s_q12, t4003, c_q12 * t4001);
-        let t4010 = fma(
-            p.l11, t3981,
-            fma(
-                p.izz11, t3954,
-                fma(-t268, t3984, t290 * t3968) - fma(-t289, t3969, t269 * t3983),
-            ),
-        ) + fma(t42, t3995, fma(c_q12, t4003, s_q12 * t4001));
-        let t4011 = fma(-s_q11, t4006, c_q11 * t4005);
-        let t4012 = t3963 + t4011;
-        let t4013 = fma(
-            p.m10,
-            t3959 + (fma(t243, t3961, t257 * t3952) + fma(t244, t3962, c_q9 * t258)),
-            fma(c_q11, t4006, s_q11 * t4005),
-        );
-        let t4014 = t4007 - t3964;
-        let t4015 = fma(
-            p.l10, t3964,
-            fma(
-                p.ixx10, t3940,
-                fma(-t265, t3951, t242 * t3967) - fma(-t243, t3966, t264 * t3952),
-            ),
-        ) + fma(-t41, t4007, fma(-s_q11, t4009, c_q11 * t4008));
-        let t4016 = fma(
-            p.iyy10, t3953,
-            fma(t243, t3965, t263 * t3952) - fma(t244, t3967, c_q9 * t265),
-        ) + fma(c_q11, t4009, s_q11 * t4008);
-        let t4017 = fma(
-            p.l10, t3963,
-            fma(
-                p.izz10, t3954,
-                fma(-t244, t3966, c_q9 * t264) - fma(-t263, t3951, t242 * t3965),
-            ),
-        ) + fma(t41, t4011, t4010);
-        let t4018 = fma(c_q10, t4014, s_q10 * t4013);
-        let t4019 = t3947 + t4012;
-        let t4020 = fma(
-            p.m9,
-            t3945 + fma(t216, t3946, c_q9 * t232),
-            fma(-s_q10, t4014, c_q10 * t4013),
-        );
-        let t4021 = t4018 - t3948;
-        let t4022 = fma(p.l9, t3948, fma(p.ixx9, t3940, fma(-s_q9, t239, t218 * t3950)))
-            + fma(-t40, t4018, t4015);
-        let t4023 = fma(p.iyy9, t3941, fma(-c_q9, t239, t218 * t3949))
-            + fma(-s_q10, t4017, c_q10 * t4016);
-        let t4024 = fma(
-            p.l9, t3947,
-            fma(-t216, t3950, c_q9 * t238) - fma(-s_q9, t237, t217 * t3949) - t2171,
-        ) + fma(t40, t4012, fma(c_q10, t4017, s_q10 * t4016));
-        let t4025 = fma(-s_q9, t4020, c_q9 * t4019);
-        let t4026 = fma(-t39, t4021, fma(-s_q9, t4023, c_q9 * t4022));
-        let t4027 = t4025 - t3939;
-        let t4028 = fma(p.m8, t206 + t206, fma(c_q9, t4020, s_q9 * t4019));
-        let t4029 = t2153 + fma(p.ixx8, t191, -t213) + fma(c_q9, t4023, s_q9 * t4022);
-        let t4030 = fma(-p.l8, t3939, fma(-p.ixx8, t190, t212) - t2154)
-            + fma(t39, t4025, t4024);
-        let t4031 = fma(-s_q8, t4021, c_q8 * t4028);
-        let t4032 = fma(c_q8, t4021, s_q8 * t4028);
-        let t4033 = fma(-s_q8, t4030, c_q8 * t4029);
-        let t4034 = fma(-t38, t4032, t4026);
-        let t4035 = fma(t38, t4027, fma(c_q8, t4030, s_q8 * t4029));
-        let t4036 = fma(-s_q7, t4031, c_q7 * t4027);
-        let t4037 = fma(c_q7, t4031, s_q7 * t4027);
-        let t4038 = fma(c_q7, t4033, s_q7 * t4034);
-        let t4039 = fma(-t37, t4032, fma(-s_q7, t4033, c_q7 * t4034));
-        let t4040 = fma(t37, t4036, t4035);
-        let t4041 = fma(-s_q6, t4032, c_q6 * t4037);
-        let t4042 = fma(c_q6, t4032, s_q6 * t4037);
-        let t4043 = fma(-s_q6, t4040, c_q6 * t4038);
-        let t4044 = fma(-t36, t4042, t4039);
-        let t4045 = fma(t36, t4036, fma(c_q6, t4040, s_q6 * t4038));
-        let t4046 = fma(-s_q5, t4041, c_q5 * t4036);
-        let t4047 = fma(c_q5, t4041, s_q5 * t4036);
-        let t4048 = fma(c_q5, t4043, s_q5 * t4044);
-        let t4049 = fma(-t35, t4042, fma(-s_q5, t4043, c_q5 * t4044));
-        let t4050 = fma(t35, t4046, t4045);
-        let t4051 = fma(c_q4, t4042, s_q4 * t4047);
-        let t4052 = fma(-s_q4, t4050, c_q4 * t4048);
-        let t4053 = fma(-t34, t4051, t4049);
-        let t4054 = fma(t34, t4046, fma(c_q4, t4050, s_q4 * t4048));
-        let t4055 = fma(-s_q3, fma(-s_q4, t4042, c_q4 * t4047), c_q3 * t4046);
-        let t4056 = p.m9 * (t2281 + t2281);
-        let t4057 = fma(dq10, c_q10, -t2286);
-        let t4058 = fma(-dq10, s_q10, t2287);
-        let t4059 = t248 + t248;
-        let t4060 = t2290 + t2290;
-        let t4061 = fma(-s_q10, t4060, c_q10 * t4059);
-        let t4062 = fma(c_q10, t4060, s_q10 * t4059);
-        let t4063 = c_q10 * p.l10;
-        let t4064 = p.m10 * fma(-s_q10, t258, p.l10 * t4058);
-        let t4065 = p.m10 * (fma(t242, t4063, s_q10 * t257) + (t2297 + t4062));
-        let t4066 = s_q10 * p.iyy10;
-        let t4067 = c_q10 * p.izz10;
-        let t4068 = s_q10 * s_q11;
-        let t4069 = s_q10 * c_q11;
-        let t4070 = fma(dq11, t4069, fma(s_q11, t4057, t2303));
-        let t4071 = fma(-dq11, t4068, fma(c_q11, t4057, -t2305));
-        let t4072 = c_q10 * t41;
-        let t4073 = fma(-s_q10, t275, t41 * t4058);
-        let t4074 = t4061 + fma(t243, t4072, c_q10 * t274);
-        let t4075 = fma(t242, t4072, s_q10 * t274) + (t2310 + t4062);
-        let t4076 = fma(s_q11, t4074, c_q11 * t4073);
-        let t4077 = fma(-s_q11, t4073, c_q11 * t4074);
-        let t4078 = c_q10 * p.l11;
-        let t4079 = p.l11 * t4068;
-        let t4080 = p.m11 * (fma(p.l11, t4058, t4076) - fma(t269, t4079, t284 * t4069));
-        let t4081 = p.m11 * (fma(t269, t4078, t283 * t4069) + fma(p.l11, t4070, t4075));
-        let t4082 = p.ixx11 * t4068;
-        let t4083 = p.iyy11 * t4069;
-        let t4084 = c_q10 * p.izz11;
-        let t4085 = fma(c_q10, s_q12, c_q12 * t4069);
-        let t4086 = fma(-s_q12, t4069, c_q10 * c_q12);
-        let t4087 = fma(-dq12, t4085, fma(-s_q12, t4071, c_q12 * t4058));
-        let t4088 = c_q10 * t42;
-        let t4089 = t42 * t4068;
-        let t4090 = t4077
-            + (fma(t270, t4088, c_q10 * t300) + fma(t268, t4089, t301 * t4068));
-        let t4091 = fma(t269, t4088, t300 * t4069) + fma(t42, t4070, t4075);
-        let t4092 = p.l12 * t4086;
-        let t4093 = p.l12 * t4068;
-        let t4094 = p.m12
-            * (fma(p.l12, t4087, fma(t42, t4058, t4076) - fma(t269, t4089, t301 * t4069))
-                - fma(t294, t4093, t309 * t4085));
-        [
-            t4002, t4010, t4015, t4024, t4026, t4035, t4039, t4045, t4049, t4051, t4052, t4053,
-            t4054, t4055, t4056, t4057, t4058, t4061, t4063, t4064, t4065, t4066, t4067, t4068,
-            t4069, t4070, t4071, t4077, t4078, t4079, t4080, t4081, t4082, t4083, t4084, t4085,
-            t4086, t4087, t4090, t4091, t4092, t4093, t4094,
-        ]
-    };
-    let [t4101, t4109, t4114, t4118, t4126, t4132, t4136, t4142, t4146, t4148, t4149,
-    t4150, t4151, t4152, t4180, t4188, t4190, t4199, t4203, t4209, t4213, t4216, t4217,
-    t4218, t4219, t4220, t4221, t4222] = {
-        let t4095 = p.m12
-            * (fma(-s_q12, t4091, c_q12 * t4090)
-                + (fma(t295, t4092, t308 * t4086) + fma(t296, t4093, t309 * t4068)));
-        let t4096 = p.m12
-            * (fma(t294, t4092, t308 * t4085)
-                + fma(p.l12, t4070, fma(c_q12, t4091, s_q12 * t4090)));
-        let t4097 = p.ixx12 * t4068;
-        let t4098 = p.iyy12 * t4085;
-        let t4099 = p.izz12 * t4086;
-        let t4100 = fma(
-            p.iyy12,
-            fma(dq12, t4086, fma(s_q12, t4058, c_q12 * t4071)),
-            fma(t295, t4097, t315 * t4086) - fma(t296, t4099, t317 * t4068),
-        );
-        let t4101 = fma(
-            p.l12, t4096,
-            fma(
-                p.ixx12, t4070,
-                fma(t294, t4099, t317 * t4085) - fma(t295, t4098, t316 * t4086),
-            ),
-        );
-        let t4102 = fma(
-            p.l12, t4094,
-            fma(
-                p.izz12, t4087,
-                fma(t296, t4098, t316 * t4068) - fma(t294, t4097, t315 * t4085),
-            ),
-        );
-        let t4103 = fma(-c_q12, t4096, s_q12 * t4095);
-        let t4104 = t4080 + t4094;
-        let t4105 = fma(
-            p.m11,
-            t4077 + (fma(t270, t4078, c_q10 * t283) + fma(t268, t4079, t284 * t4068)),
-            fma(s_q12, t4096, c_q12 * t4095),
-        );
-        let t4106 = t4103 - t4081;
-        let t4107 = fma(
-            p.l11, t4081,
-            fma(
-                p.ixx11, t4070,
-                fma(t269, t4084, t291 * t4069) - fma(t270, t4083, c_q10 * t290),
-            ),
-        ) + fma(-t42, t4103, t4101);
-        let t4108 = fma(
-            p.iyy11, t4071,
-            fma(t270, t4082, c_q10 * t289) - fma(t268, t4084, t291 * t4068),
-        ) + fma(-s_q12, t4102, c_q12 * t4100);
-        let t4109 = fma(
-            p.l11, t4080,
-            fma(
-                p.izz11, t4058,
-                fma(t268, t4083, t290 * t4068) - fma(t269, t4082, t289 * t4069),
-            ),
-        ) + fma(t42, t4094, fma(c_q12, t4102, s_q12 * t4100));
-        let t4110 = fma(-s_q11, t4105, c_q11 * t4104);
-        let t4111 = t4064 + t4110;
-        let t4112 = fma(
-            p.m10,
-            t4061 + fma(t243, t4063, c_q10 * t257),
-            fma(c_q11, t4105, s_q11 * t4104),
-        );
-        let t4113 = t4106 - t4065;
-        let t4114 = fma(
-            p.l10, t4065,
-            t2300 + (fma(t242, t4067, s_q10 * t265) - fma(t243, t4066, c_q10 * t264)),
-        ) + fma(-t41, t4106, fma(-s_q11, t4108, c_q11 * t4107));
-        let t4115 = fma(p.iyy10, t4057, fma(-t244, t4067, c_q10 * t263))
-            + fma(c_q11, t4108, s_q11 * t4107);
-        let t4116 = fma(
-            p.l10, t4064,
-            fma(p.izz10, t4058, fma(-s_q10, t263, t244 * t4066)),
-        ) + fma(t41, t4110, t4109);
-        let t4117 = fma(c_q10, t4113, s_q10 * t4112);
-        let t4118 = fma(t40, t4111, fma(c_q10, t4116, s_q10 * t4115));
-        let t4119 = fma(p.m9, t231 + t231, fma(-s_q10, t4113, c_q10 * t4112));
-        let t4120 = t4117 - t4056;
-        let t4121 = fma(p.l9, t4056, t2284 + fma(p.izz9, t217, -t238))
-            + fma(-t40, t4117, t4114);
-        let t4122 = fma(-p.izz9, t216, t237) - t2285 + fma(-s_q10, t4116, c_q10 * t4115);
-        let t4123 = fma(-s_q9, t4119, c_q9 * t4111);
-        let t4124 = fma(c_q9, t4119, s_q9 * t4111);
-        let t4125 = fma(c_q9, t4122, s_q9 * t4121);
-        let t4126 = fma(-t39, t4120, fma(-s_q9, t4122, c_q9 * t4121));
-        let t4127 = fma(t39, t4123, t4118);
-        let t4128 = fma(-s_q8, t4120, c_q8 * t4124);
-        let t4129 = fma(c_q8, t4120, s_q8 * t4124);
-        let t4130 = fma(-s_q8, t4127, c_q8 * t4125);
-        let t4131 = fma(-t38, t4129, t4126);
-        let t4132 = fma(t38, t4123, fma(c_q8, t4127, s_q8 * t4125));
-        let t4133 = fma(-s_q7, t4128, c_q7 * t4123);
-        let t4134 = fma(c_q7, t4128, s_q7 * t4123);
-        let t4135 = fma(c_q7, t4130, s_q7 * t4131);
-        let t4136 = fma(-t37, t4129, fma(-s_q7, t4130, c_q7 * t4131));
-        let t4137 = fma(t37, t4133, t4132);
-        let t4138 = fma(-s_q6, t4129, c_q6 * t4134);
-        let t4139 = fma(c_q6, t4129, s_q6 * t4134);
-        let t4140 = fma(-s_q6, t4137, c_q6 * t4135);
-        let t4141 = fma(-t36, t4139, t4136);
-        let t4142 = fma(t36, t4133, fma(c_q6, t4137, s_q6 * t4135));
-        let t4143 = fma(-s_q5, t4138, c_q5 * t4133);
-        let t4144 = fma(c_q5, t4138, s_q5 * t4133);
-        let t4145 = fma(c_q5, t4140, s_q5 * t4141);
-        let t4146 = fma(-t35, t4139, fma(-s_q5, t4140, c_q5 * t4141));
-        let t4147 = fma(t35, t4143, t4142);
-        let t4148 = fma(c_q4, t4139, s_q4 * t4144);
-        let t4149 = fma(-s_q4, t4147, c_q4 * t4145);
-        let t4150 = fma(-t34, t4148, t4146);
-        let t4151 = fma(t34, t4143, fma(c_q4, t4147, s_q4 * t4145));
-        let t4152 = fma(-s_q3, fma(-s_q4, t4139, c_q4 * t4144), c_q3 * t4143);
-        let t4153 = p.m10 * (t2392 + t2392);
-        let t4154 = fma(-dq11, s_q11, t2397);
-        let t4155 = fma(-dq11, c_q11, t2398);
-        let t4156 = t275 + t275;
-        let t4157 = t2401 + t2401;
-        let t4158 = fma(-c_q11, t4157, s_q11 * t4156);
-        let t4159 = fma(c_q11, t4156, s_q11 * t4157);
-        let t4160 = c_q11 * p.l11;
-        let t4161 = p.m11 * (t4158 - t2407 - fma(-s_q11, t284, t269 * t4160));
-        let t4162 = p.m11 * fma(-s_q11, t283, p.l11 * t4154);
-        let t4163 = c_q11 * p.ixx11;
-        let t4164 = s_q11 * p.iyy11;
-        let t4165 = s_q11 * c_q12;
-        let t4166 = s_q11 * s_q12;
-        let t4167 = fma(dq12, t4165, -fma(s_q12, t4155, t2416));
-        let t4168 = c_q11 * t42;
-        let t4169 = t4159 + fma(t268, t4168, c_q11 * t301);
-        let t4170 = fma(-s_q11, t300, t42 * t4154);
-        let t4171 = p.l12 * t4166;
-        let t4172 = c_q11 * p.l12;
-        let t4173 = p.m12
-            * (fma(p.l12, t4167, t4158 - t2419 - fma(-s_q11, t301, t269 * t4168))
-                - fma(-t309, t4165, t294 * t4172));
-        let t4174 = p.m12
-            * (fma(-s_q12, t4170, c_q12 * t4169)
-                + (fma(t295, t4171, t308 * t4166) + fma(t296, t4172, c_q11 * t309)));
-        let t4175 = p.m12
-            * (fma(-t308, t4165, t294 * t4171)
-                + fma(p.l12, t4154, fma(c_q12, t4170, s_q12 * t4169)));
-        let t4176 = c_q11 * p.ixx12;
-        let t4177 = p.iyy12 * t4165;
-        let t4178 = p.izz12 * t4166;
-        let t4179 = fma(
-            p.iyy12,
-            fma(dq12, t4166, fma(c_q12, t4155, -t2414)),
-            fma(t295, t4176, t315 * t4166) - fma(t296, t4178, c_q11 * t317),
-        );
-        let t4180 = fma(
-            p.l12, t4175,
-            fma(
-                p.ixx12, t4154,
-                fma(-t317, t4165, t294 * t4178) - fma(-t295, t4177, t316 * t4166),
-            ),
-        );
-        let t4181 = fma(
-            p.l12, t4173,
-            fma(
-                p.izz12, t4167,
-                fma(-t296, t4177, c_q11 * t316) - fma(-t315, t4165, t294 * t4176),
-            ),
-        );
-        let t4182 = fma(-c_q12, t4175, s_q12 * t4174);
-        let t4183 = t4161 + t4173;
-        let t4184 = fma(
-            p.m11,
-            t4159 + fma(t268, t4160, c_q11 * t284),
-            fma(s_q12, t4175, c_q12 * t4174),
-        );
-        let t4185 = t4182 - t4162;
-        let t4186 = fma(
-            p.l11, t4162,
-            fma(p.ixx11, t4154, fma(-s_q11, t291, t270 * t4164)),
-        ) + fma(-t42, t4182, t4180);
-        let t4187 = fma(p.iyy11, t4155, fma(-c_q11, t291, t270 * t4163))
-            + fma(-s_q12, t4181, c_q12 * t4179);
-        let t4188 = fma(
-            p.l11, t4161,
-            fma(-t268, t4164, c_q11 * t290) - fma(-s_q11, t289, t269 * t4163) - t2413,
-        ) + fma(t42, t4173, fma(c_q12, t4181, s_q12 * t4179));
-        let t4189 = fma(-s_q11, t4184, c_q11 * t4183);
-        let t4190 = fma(-t41, t4185, fma(-s_q11, t4187, c_q11 * t4186));
-        let t4191 = t4189 - t4153;
-        let t4192 = fma(p.m10, t258 + t258, fma(c_q11, t4184, s_q11 * t4183));
-        let t4193 = t2395 + fma(p.ixx10, t243, -t265) + fma(c_q11, t4187, s_q11 * t4186);
-        let t4194 = fma(-p.l10, t4153, fma(-p.ixx10, t242, t264) - t2396)
-            + fma(t41, t4189, t4188);
-        let t4195 = fma(-s_q10, t4185, c_q10 * t4192);
-        let t4196 = fma(c_q10, t4185, s_q10 * t4192);
-        let t4197 = fma(-s_q10, t4194, c_q10 * t4193);
-        let t4198 = fma(-t40, t4196, t4190);
-        let t4199 = fma(t40, t4191, fma(c_q10, t4194, s_q10 * t4193));
-        let t4200 = fma(-s_q9, t4195, c_q9 * t4191);
-        let t4201 = fma(c_q9, t4195, s_q9 * t4191);
-        let t4202 = fma(c_q9, t4197, s_q9 * t4198);
-        let t4203 = fma(-t39, t4196, fma(-s_q9, t4197, c_q9 * t4198));
-        let t4204 = fma(t39, t4200, t4199);
-        let t4205 = fma(-s_q8, t4196, c_q8 * t4201);
-        let t4206 = fma(c_q8, t4196, s_q8 * t4201);
-        let t4207 = fma(-s_q8, t4204, c_q8 * t4202);
-        let t4208 = fma(-t38, t4206, t4203);
-        let t4209 = fma(t38, t4200, fma(c_q8, t4204, s_q8 * t4202));
-        let t4210 = fma(-s_q7, t4205, c_q7 * t4200);
-        let t4211 = fma(c_q7, t4205, s_q7 * t4200);
-        let t4212 = fma(c_q7, t4207, s_q7 * t4208);
-        let t4213 = fma(-t37, t4206, fma(-s_q7, t4207, c_q7 * t4208));
-        let t4214 = fma(t37, t4210, t4209);
-        let t4215 = fma(-s_q6, t4206, c_q6 * t4211);
-        let t4216 = fma(c_q6, t4206, s_q6 * t4211);
-        let t4217 = fma(-s_q6, t4214, c_q6 * t4212);
-        let t4218 = fma(-t36, t4216, t4213);
-        let t4219 = fma(t36, t4210, fma(c_q6, t4214, s_q6 * t4212));
-        let t4220 = fma(-s_q5, t4215, c_q5 * t4210);
-        let t4221 = fma(c_q5, t4215, s_q5 * t4210);
-        let t4222 = fma(c_q5, t4217, s_q5 * t4218);
-        [
-            t4101, t4109, t4114, t4118, t4126, t4132, t4136, t4142, t4146, t4148, t4149, t4150,
-            t4151, t4152, t4180, t4188, t4190, t4199, t4203, t4209, t4213, t4216, t4217, t4218,
-            t4219, t4220, t4221, t4222,
-        ]
-    };
-    let [t4223, t4225, t4226, t4227, t4228, t4229, t4240, t4243, t4251, t4257, t4261,
-    t4267, t4271, t4277, t4281, t4283, t4284, t4285, t4286, t4287, t4296, t4300, t4306,
-    t4310, t4316, t4320, t4326, t4330, t4332, t4333, t4334, t4335, t4336] = {
-        let t4223 = fma(-t35, t4216, fma(-s_q5, t4217, c_q5 * t4218));
-        let t4224 = fma(t35, t4220, t4219);
-        let t4225 = fma(c_q4, t4216, s_q4 * t4221);
-        let t4226 = fma(-s_q4, t4224, c_q4 * t4222);
-        let t4227 = fma(-t34, t4225, t4223);
-        let t4228 = fma(t34, t4220, fma(c_q4, t4224, s_q4 * t4222));
-        let t4229 = fma(-s_q3, fma(-s_q4, t4216, c_q4 * t4221), c_q3 * t4220);
-        let t4230 = p.m11 * (t2483 + t2483);
-        let t4231 = fma(-dq12, s_q12, t2489);
-        let t4232 = t300 + t300;
-        let t4233 = t2491 + t2491;
-        let t4234 = c_q12 * p.l12;
-        let t4235 = p.m12 * fma(-s_q12, t309, p.l12 * t4231);
-        let t4236 = p.m12
-            * (fma(-s_q12, t4233, c_q12 * t4232) + fma(t295, t4234, c_q12 * t308));
-        let t4237 = p.m12
-            * (fma(t294, t4234, s_q12 * t308)
-                + (t2495 + fma(c_q12, t4233, s_q12 * t4232)));
-        let t4238 = c_q12 * p.izz12;
-        let t4239 = fma(
-            p.iyy12,
-            fma(dq12, c_q12, -t2488),
-            fma(-t296, t4238, c_q12 * t315),
-        );
-        let t4240 = fma(
-            p.l12, t4237,
-            t2499 + (fma(t294, t4238, s_q12 * t317) - fma(t295, t640, c_q12 * t316)),
-        );
-        let t4241 = fma(
-            p.l12, t4235,
-            fma(p.izz12, t4231, fma(-s_q12, t315, t296 * t640)),
-        );
-        let t4242 = fma(-c_q12, t4237, s_q12 * t4236);
-        let t4243 = fma(t42, t4235, fma(c_q12, t4241, s_q12 * t4239));
-        let t4244 = fma(p.m11, t283 + t283, fma(s_q12, t4237, c_q12 * t4236));
-        let t4245 = t4242 - t4230;
-        let t4246 = fma(p.l11, t4230, t2486 + fma(p.izz11, t269, -t290))
-            + fma(-t42, t4242, t4240);
-        let t4247 = fma(-p.izz11, t268, t289) - t2487
-            + fma(-s_q12, t4241, c_q12 * t4239);
-        let t4248 = fma(-s_q11, t4244, c_q11 * t4235);
-        let t4249 = fma(c_q11, t4244, s_q11 * t4235);
-        let t4250 = fma(c_q11, t4247, s_q11 * t4246);
-        let t4251 = fma(-t41, t4245, fma(-s_q11, t4247, c_q11 * t4246));
-        let t4252 = fma(t41, t4248, t4243);
-        let t4253 = fma(-s_q10, t4245, c_q10 * t4249);
-        let t4254 = fma(c_q10, t4245, s_q10 * t4249);
-        let t4255 = fma(-s_q10, t4252, c_q10 * t4250);
-        let t4256 = fma(-t40, t4254, t4251);
-        let t4257 = fma(t40, t4248, fma(c_q10, t4252, s_q10 * t4250));
-        let t4258 = fma(-s_q9, t4253, c_q9 * t4248);
-        let t4259 = fma(c_q9, t4253, s_q9 * t4248);
-        let t4260 = fma(c_q9, t4255, s_q9 * t4256);
-        let t4261 = fma(-t39, t4254, fma(-s_q9, t4255, c_q9 * t4256));
-        let t4262 = fma(t39, t4258, t4257);
-        let t4263 = fma(-s_q8, t4254, c_q8 * t4259);
-        let t4264 = fma(c_q8, t4254, s_q8 * t4259);
-        let t4265 = fma(-s_q8, t4262, c_q8 * t4260);
-        let t4266 = fma(-t38, t4264, t4261);
-        let t4267 = fma(t38, t4258, fma(c_q8, t4262, s_q8 * t4260));
-        let t4268 = fma(-s_q7, t4263, c_q7 * t4258);
-        let t4269 = fma(c_q7, t4263, s_q7 * t4258);
-        let t4270 = fma(c_q7, t4265, s_q7 * t4266);
-        let t4271 = fma(-t37, t4264, fma(-s_q7, t4265, c_q7 * t4266));
-        let t4272 = fma(t37, t4268, t4267);
-        let t4273 = fma(-s_q6, t4264, c_q6 * t4269);
-        let t4274 = fma(c_q6, t4264, s_q6 * t4269);
-        let t4275 = fma(-s_q6, t4272, c_q6 * t4270);
-        let t4276 = fma(-t36, t4274, t4271);
-        let t4277 = fma(t36, t4268, fma(c_q6, t4272, s_q6 * t4270));
-        let t4278 = fma(-s_q5, t4273, c_q5 * t4268);
-        let t4279 = fma(c_q5, t4273, s_q5 * t4268);
-        let t4280 = fma(c_q5, t4275, s_q5 * t4276);
-        let t4281 = fma(-t35, t4274, fma(-s_q5, t4275, c_q5 * t4276));
-        let t4282 = fma(t35, t4278, t4277);
-        let t4283 = fma(c_q4, t4274, s_q4 * t4279);
-        let t4284 = fma(-s_q4, t4282, c_q4 * t4280);
-        let t4285 = fma(-t34, t4283, t4281);
-        let t4286 = fma(t34, t4278, fma(c_q4, t4282, s_q4 * t4280));
-        let t4287 = fma(-s_q3, fma(-s_q4, t4274, c_q4 * t4279), c_q3 * t4278);
-        let t4288 = p.m12 * (t2552 + t2552);
-        let t4289 = p.m12 * (t309 + t309);
-        let t4290 = t2556 + fma(p.ixx12, t295, -t317);
-        let t4291 = fma(-p.l12, t4288, fma(-p.ixx12, t294, t316) - t2557);
-        let t4292 = c_q12 * t4289;
-        let t4293 = s_q12 * t4289;
-        let t4294 = fma(-s_q12, t4291, c_q12 * t4290);
-        let t4295 = t42 * t4293;
-        let t4296 = fma(-t42, t4288, fma(c_q12, t4291, s_q12 * t4290));
-        let t4297 = fma(s_q11, t4292, c_q11 * t4288);
-        let t4298 = fma(-s_q11, t4288, c_q11 * t4292);
-        let t4299 = fma(-s_q11, t4295, c_q11 * t4294);
-        let t4300 = fma(t41, t4293, fma(s_q11, t4294, c_q11 * t4295));
-        let t4301 = fma(-t41, t4297, t4296);
-        let t4302 = fma(-s_q10, t4293, c_q10 * t4298);
-        let t4303 = fma(c_q10, t4293, s_q10 * t4298);
-        let t4304 = fma(-s_q10, t4301, c_q10 * t4299);
-        let t4305 = fma(t40, t4303, t4300);
-        let t4306 = fma(-t40, t4297, fma(c_q10, t4301, s_q10 * t4299));
-        let t4307 = fma(s_q9, t4302, c_q9 * t4297);
-        let t4308 = fma(-s_q9, t4297, c_q9 * t4302);
-        let t4309 = fma(-s_q9, t4305, c_q9 * t4304);
-        let t4310 = fma(t39, t4303, fma(s_q9, t4304, c_q9 * t4305));
-        let t4311 = fma(-t39, t4307, t4306);
-        let t4312 = fma(-s_q8, t4303, c_q8 * t4308);
-        let t4313 = fma(c_q8, t4303, s_q8 * t4308);
-        let t4314 = fma(-s_q8, t4311, c_q8 * t4309);
-        let t4315 = fma(t38, t4313, t4310);
-        let t4316 = fma(-t38, t4307, fma(c_q8, t4311, s_q8 * t4309));
-        let t4317 = fma(s_q7, t4312, c_q7 * t4307);
-        let t4318 = fma(-s_q7, t4307, c_q7 * t4312);
-        let t4319 = fma(-s_q7, t4315, c_q7 * t4314);
-        let t4320 = fma(t37, t4313, fma(s_q7, t4314, c_q7 * t4315));
-        let t4321 = fma(-t37, t4317, t4316);
-        let t4322 = fma(-s_q6, t4313, c_q6 * t4318);
-        let t4323 = fma(c_q6, t4313, s_q6 * t4318);
-        let t4324 = fma(-s_q6, t4321, c_q6 * t4319);
-        let t4325 = fma(t36, t4323, t4320);
-        let t4326 = fma(-t36, t4317, fma(c_q6, t4321, s_q6 * t4319));
-        let t4327 = fma(s_q5, t4322, c_q5 * t4317);
-        let t4328 = fma(-s_q5, t4317, c_q5 * t4322);
-        let t4329 = fma(-s_q5, t4325, c_q5 * t4324);
-        let t4330 = fma(t35, t4323, fma(s_q5, t4324, c_q5 * t4325));
-        let t4331 = fma(-t35, t4327, t4326);
-        let t4332 = fma(c_q4, t4323, s_q4 * t4328);
-        let t4333 = fma(-s_q4, t4331, c_q4 * t4329);
-        let t4334 = fma(t34, t4332, t4330);
-        let t4335 = fma(-t34, t4327, fma(c_q4, t4331, s_q4 * t4329));
-        let t4336 = fma(s_q3, fma(-s_q4, t4323, c_q4 * t4328), c_q3 * t4327);
-        [
-            t4223, t4225, t4226, t4227, t4228, t4229, t4240, t4243, t4251, t4257, t4261, t4267,
-            t4271, t4277, t4281, t4283, t4284, t4285, t4286, t4287, t4296, t4300, t4306, t4310,
-            t4316, t4320, t4326, t4330, t4332, t4333, t4334, t4335, t4336,
+            t1407, t1408, t1409, t1410, t1411, t1412, t1413, t1414, t1415, t1416, t1417, t1418,
+            t1419, t1420, t1421, t1428, t1429, t1430, t1431, t1432, t1433, t1434, t1435, t1436,
+            t1437, t1438, t1439, t1440, t1441, t1442, t1443, t1444, t1445, t1446, t1447, t1448,
+            t1455, t1456, t1457, t1458, t1459, t1460, t1461, t1462, t1463, t1464, t1465, t1466,
+            t1467, t1468, t1469, t1470, t1471, t1472, t1473, t1474, t1475, t1476, t1477, t1478,
+            t1479, t1480, t1481, t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489, t1490,
+            t1491, t1492, t1493, t1494, t1495, t1496, t1497, t1498, t1499, t1500, t1501, t1502,
+            t1503, t1504, t1505, t1506, t1507, t1508, t1509, t1510, t1511, t1512, t1513, t1514,
+            t1515, t1516, t1517, t1518, t1519, t1520, t1521, t1522, t1523, t1524, t1525,
         ]
     };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    fma(p.m1, p.l1 * p.l1, p.izz1)
-                        + fma(
-                            p.m2 + t528,
-                            t32 * t32,
+                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t120 + t1181),
+                    t1208, t1218, t1233, t1256, t1283, t1310, t1337, t1364, t1391, t1418, t1445,
+                ],
+                [
+                    t1208,
+                    fma(t94, t1211, fma(s_q1, t1210, c_q1 * t1209)),
+                    t1470, t1473, t1476, t1480, t1485, t1491, t1498, t1506, t1515, t1525,
+                ],
+                [
+                    t1218, t1470,
+                    fma(
+                        t147, t1221,
+                        fma(
+                            -t146, t1220,
                             fma(
-                                -T::lit(2.0),
-                                t32
-                                    * fma(
-                                        -s_q2, t524,
-                                        c_q2 * fma(-p.l2, p.m2, fma(-t33, t528, t530)),
-                                    ),
+                                -t145, t1219,
+                                fma(c_q2, t1218, fma(-t5, t1217, t3 * t1216)),
+                            ),
+                        ),
+                    ),
+                    t1472, t1475, t1479, t1484, t1490, t1497, t1505, t1514, t1524,
+                ],
+                [
+                    t1233, t1473, t1472,
+                    fma(
+                        t227, t1236,
+                        fma(
+                            -t226, t1235,
+                            fma(t225, t1234, fma(t11, t1233, fma(t9, t1232, t7 * t1231))),
+                        ),
+                    ),
+                    t1474, t1478, t1483, t1489, t1496, t1504, t1513, t1523,
+                ],
+                [
+                    t1256, t1476, t1475, t1474,
+                    fma(
+                        t307, t1259,
+                        fma(
+                            -t306, t1258,
+                            fma(
+                                -t305, t1257,
+                                fma(t18, t1256, fma(-t16, t1255, t14 * t1254)),
+                            ),
+                        ),
+                    ),
+                    t1477, t1482, t1488, t1495, t1503, t1512, t1522,
+                ],
+                [
+                    t1283, t1480, t1479, t1478, t1477,
+                    fma(
+                        t387, t1286,
+                        fma(
+                            -t386, t1285,
+                            fma(
+                                t385, t1284,
+                                fma(t23, t1283, fma(t21, t1282, t19 * t1281)),
+                            ),
+                        ),
+                    ),
+                    t1481, t1487, t1494, t1502, t1511, t1521,
+                ],
+                [
+                    t1310, t1485, t1484, t1483, t1482, t1481,
+                    fma(
+                        t467, t1313,
+                        fma(
+                            -t466, t1312,
+                            fma(
+                                -t465, t1311,
+                                fma(t30, t1310, fma(-t28, t1309, t26 * t1308)),
+                            ),
+                        ),
+                    ),
+                    t1486, t1493, t1501, t1510, t1520,
+                ],
+                [
+                    t1337, t1491, t1490, t1489, t1488, t1487, t1486,
+                    fma(
+                        t547, t1340,
+                        fma(
+                            -t546, t1339,
+                            fma(
+                                t545, t1338,
+                                fma(t35, t1337, fma(t33, t1336, t31 * t1335)),
+                            ),
+                        ),
+                    ),
+                    t1492, t1500, t1509, t1519,
+                ],
+                [
+                    t1364, t1498, t1497, t1496, t1495, t1494, t1493, t1492,
+                    fma(
+                        t627, t1367,
+                        fma(
+                            -t626, t1366,
+                            fma(
+                                -t625, t1365,
+                                fma(t42, t1364, fma(-t40, t1363, t38 * t1362)),
+                            ),
+                        ),
+                    ),
+                    t1499, t1508, t1518,
+                ],
+                [
+                    t1391, t1506, t1505, t1504, t1503, t1502, t1501, t1500, t1499,
+                    fma(
+                        t707, t1394,
+                        fma(
+                            -t706, t1393,
+                            fma(
+                                t705, t1392,
+                                fma(t47, t1391, fma(t45, t1390, t43 * t1389)),
+                            ),
+                        ),
+                    ),
+                    t1507, t1517,
+                ],
+                [
+                    t1418, t1515, t1514, t1513, t1512, t1511, t1510, t1509, t1508, t1507,
+                    fma(
+                        t787, t1421,
+                        fma(
+                            -t786, t1420,
+                            fma(
+                                -t785, t1419,
+                                fma(t54, t1418, fma(-t52, t1417, t50 * t1416)),
+                            ),
+                        ),
+                    ),
+                    t1516,
+                ],
+                [
+                    t1445, t1525, t1524, t1523, t1522, t1521, t1520, t1519, t1518, t1517, t1516,
+                    fma(
+                        t867, t1448,
+                        fma(
+                            -t866, t1447,
+                            fma(
+                                t865, t1446,
+                                fma(t59, t1445, fma(t57, t1444, t55 * t1443)),
+                            ),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.g * fma(t1, p.m1, t1204)),
+                    p.g * (s_q1 * (t105 + t1184)),
+                    -(p.g * t1219),
+                    -(p.g * t1234),
+                    -(p.g * t1257),
+                    -(p.g * t1284),
+                    -(p.g * t1311),
+                    -(p.g * t1338),
+                    -(p.g * t1365),
+                    -(p.g * t1392),
+                    -(p.g * t1419),
+                    -(p.g * t1446),
+                ],
+                [
+                    -(fma(-t68, t1198, t67 * t1199) - fma(t68, t1206, t67 * t1205)
+                        + (fma(
+                            -s_q1,
+                            fma(ddq1, t117, fma(t100, t116, t99 * t115))
+                                + fma(-t98, t104, p.g * t105)
+                                + fma(-t97, t131, fma(-dq1, t133, t96 * t127)) + t1185,
+                            c_q1
+                                * (fma(
+                                    -t98, t103,
+                                    fma(ddq1, t119, fma(t100, t118, t99 * t116)),
+                                ) + fma(t97, t130, fma(-t95, t127, dq1 * t132)) + t1186),
+                        ) + fma(-t70, t1201, t69 * t1202))),
+                    -(fma(-t82, t1211, fma(-t70, t1209, t69 * t1210))
+                        + fma(-t68, t1214, t67 * t1215)),
+                    -(fma(-t82, t1221, fma(-t70, t1216, t69 * t1217))
+                        + fma(-t68, t1228, t67 * t1229)),
+                    -(fma(-t82, t1236, fma(-t70, t1231, t69 * t1232))
+                        + fma(-t68, t1243, t67 * t1244)),
+                    -(fma(-t82, t1259, fma(-t70, t1254, t69 * t1255))
+                        + fma(-t68, t1266, t67 * t1267)),
+                    -(fma(-t82, t1286, fma(-t70, t1281, t69 * t1282))
+                        + fma(-t68, t1293, t67 * t1294)),
+                    -(fma(-t82, t1313, fma(-t70, t1308, t69 * t1309))
+                        + fma(-t68, t1320, t67 * t1321)),
+                    -(fma(-t82, t1340, fma(-t70, t1335, t69 * t1336))
+                        + fma(-t68, t1347, t67 * t1348)),
+                    -(fma(-t82, t1367, fma(-t70, t1362, t69 * t1363))
+                        + fma(-t68, t1374, t67 * t1375)),
+                    -(fma(-t82, t1394, fma(-t70, t1389, t69 * t1390))
+                        + fma(-t68, t1401, t67 * t1402)),
+                    -(fma(-t82, t1421, fma(-t70, t1416, t69 * t1417))
+                        + fma(-t68, t1428, t67 * t1429)),
+                    -(fma(-t82, t1448, fma(-t70, t1443, t69 * t1444))
+                        + fma(-t68, t1455, t67 * t1456)),
+                ],
+                [
+                    -(fma(-t150, t1175, fma(t149, t1174, t148 * t1172))
+                        - fma(-t148, t1192, t149 * t1191)
+                        + (fma(t5, t1185, t3 * t1186) + fma(-t145, t1189, t146 * t1188)
+                            + (fma(t156, t1181, fma(t155, t1180, t154 * t1178))
+                                + fma(t157, t1183, t158 * t1182)))),
+                    -fma(
+                        t94,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t149, t1194, t148 * t1195),
+                            fma(t5, t1188, t3 * t1189)
+                                + fma(t91, t159, -fma(t155, t1182, t154 * t1183)),
+                        ),
+                        t1471,
+                    ),
+                    -(fma(
+                        t159, t1221,
+                        fma(
+                            t158, t1220,
+                            fma(
+                                t157, t1219,
+                                fma(t156, t1218, fma(t155, t1217, t154 * t1216)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1230, fma(t149, t1229, t148 * t1228))),
+                    -(fma(
+                        t159, t1236,
+                        fma(
+                            t158, t1235,
+                            fma(
+                                t157, t1234,
+                                fma(t156, t1233, fma(t155, t1232, t154 * t1231)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1245, fma(t149, t1244, t148 * t1243))),
+                    -(fma(
+                        t159, t1259,
+                        fma(
+                            t158, t1258,
+                            fma(
+                                t157, t1257,
+                                fma(t156, t1256, fma(t155, t1255, t154 * t1254)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1268, fma(t149, t1267, t148 * t1266))),
+                    -(fma(
+                        t159, t1286,
+                        fma(
+                            t158, t1285,
+                            fma(
+                                t157, t1284,
+                                fma(t156, t1283, fma(t155, t1282, t154 * t1281)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1295, fma(t149, t1294, t148 * t1293))),
+                    -(fma(
+                        t159, t1313,
+                        fma(
+                            t158, t1312,
+                            fma(
+                                t157, t1311,
+                                fma(t156, t1310, fma(t155, t1309, t154 * t1308)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1322, fma(t149, t1321, t148 * t1320))),
+                    -(fma(
+                        t159, t1340,
+                        fma(
+                            t158, t1339,
+                            fma(
+                                t157, t1338,
+                                fma(t156, t1337, fma(t155, t1336, t154 * t1335)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1349, fma(t149, t1348, t148 * t1347))),
+                    -(fma(
+                        t159, t1367,
+                        fma(
+                            t158, t1366,
+                            fma(
+                                t157, t1365,
+                                fma(t156, t1364, fma(t155, t1363, t154 * t1362)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1376, fma(t149, t1375, t148 * t1374))),
+                    -(fma(
+                        t159, t1394,
+                        fma(
+                            t158, t1393,
+                            fma(
+                                t157, t1392,
+                                fma(t156, t1391, fma(t155, t1390, t154 * t1389)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1403, fma(t149, t1402, t148 * t1401))),
+                    -(fma(
+                        t159, t1421,
+                        fma(
+                            t158, t1420,
+                            fma(
+                                t157, t1419,
+                                fma(t156, t1418, fma(t155, t1417, t154 * t1416)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1430, fma(t149, t1429, t148 * t1428))),
+                    -(fma(
+                        t159, t1448,
+                        fma(
+                            t158, t1447,
+                            fma(
+                                t157, t1446,
+                                fma(t156, t1445, fma(t155, t1444, t154 * t1443)),
+                            ),
+                        ),
+                    ) + fma(-t150, t1457, fma(t149, t1456, t148 * t1455))),
+                ],
+                [
+                    -t1248,
+                    -fma(t94, t1249, fma(s_q1, t1247, c_q1 * t1246)),
+                    -fma(
+                        t147, t1249,
+                        fma(
+                            -t146,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t228, t1169, t230 * t1167),
+                                fma(-t7, t1163, t11 * t1161)
+                                    + fma(t90, t238, fma(t234, t1157, t236 * t1155)),
+                            ),
+                            fma(
+                                -t145,
                                 fma(
-                                    c_q2,
+                                    T::lit(2.0),
+                                    fma(-t230, t1168, t229 * t1169),
+                                    fma(-t11, t1162, t9 * t1163)
+                                        + fma(t90, t237, fma(-t235, t1157, t236 * t1156)),
+                                ),
+                                fma(c_q2, t1248, fma(-t5, t1247, t3 * t1246)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t239, t1236,
+                        fma(
+                            t238, t1235,
+                            fma(
+                                t237, t1234,
+                                fma(t236, t1233, fma(t235, t1232, t234 * t1231)),
+                            ),
+                        ),
+                    ) + fma(t230, t1245, fma(t229, t1244, t228 * t1243))),
+                    -(fma(
+                        t239, t1259,
+                        fma(
+                            t238, t1258,
+                            fma(
+                                t237, t1257,
+                                fma(t236, t1256, fma(t235, t1255, t234 * t1254)),
+                            ),
+                        ),
+                    ) + fma(t230, t1268, fma(t229, t1267, t228 * t1266))),
+                    -(fma(
+                        t239, t1286,
+                        fma(
+                            t238, t1285,
+                            fma(
+                                t237, t1284,
+                                fma(t236, t1283, fma(t235, t1282, t234 * t1281)),
+                            ),
+                        ),
+                    ) + fma(t230, t1295, fma(t229, t1294, t228 * t1293))),
+                    -(fma(
+                        t239, t1313,
+                        fma(
+                            t238, t1312,
+                            fma(
+                                t237, t1311,
+                                fma(t236, t1310, fma(t235, t1309, t234 * t1308)),
+                            ),
+                        ),
+                    ) + fma(t230, t1322, fma(t229, t1321, t228 * t1320))),
+                    -(fma(
+                        t239, t1340,
+                        fma(
+                            t238, t1339,
+                            fma(
+                                t237, t1338,
+                                fma(t236, t1337, fma(t235, t1336, t234 * t1335)),
+                            ),
+                        ),
+                    ) + fma(t230, t1349, fma(t229, t1348, t228 * t1347))),
+                    -(fma(
+                        t239, t1367,
+                        fma(
+                            t238, t1366,
+                            fma(
+                                t237, t1365,
+                                fma(t236, t1364, fma(t235, t1363, t234 * t1362)),
+                            ),
+                        ),
+                    ) + fma(t230, t1376, fma(t229, t1375, t228 * t1374))),
+                    -(fma(
+                        t239, t1394,
+                        fma(
+                            t238, t1393,
+                            fma(
+                                t237, t1392,
+                                fma(t236, t1391, fma(t235, t1390, t234 * t1389)),
+                            ),
+                        ),
+                    ) + fma(t230, t1403, fma(t229, t1402, t228 * t1401))),
+                    -(fma(
+                        t239, t1421,
+                        fma(
+                            t238, t1420,
+                            fma(
+                                t237, t1419,
+                                fma(t236, t1418, fma(t235, t1417, t234 * t1416)),
+                            ),
+                        ),
+                    ) + fma(t230, t1430, fma(t229, t1429, t228 * t1428))),
+                    -(fma(
+                        t239, t1448,
+                        fma(
+                            t238, t1447,
+                            fma(
+                                t237, t1446,
+                                fma(t236, t1445, fma(t235, t1444, t234 * t1443)),
+                            ),
+                        ),
+                    ) + fma(t230, t1457, fma(t229, t1456, t228 * t1455))),
+                ],
+                [
+                    -t1271,
+                    -fma(t94, t1274, fma(s_q1, t1270, c_q1 * t1269)),
+                    -fma(
+                        t147, t1274,
+                        fma(
+                            -t146, t1273,
+                            fma(
+                                -t145, t1272,
+                                fma(c_q2, t1271, fma(-t5, t1270, t3 * t1269)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1274,
+                        fma(
+                            -t226, t1273,
+                            fma(t225, t1272, fma(t11, t1271, fma(t9, t1270, t7 * t1269))),
+                        ),
+                    ),
+                    -(fma(
+                        t319, t1259,
+                        fma(
+                            t318, t1258,
+                            fma(
+                                t317, t1257,
+                                fma(t316, t1256, fma(t315, t1255, t314 * t1254)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1268, fma(t309, t1267, t308 * t1266))),
+                    -(fma(
+                        t319, t1286,
+                        fma(
+                            t318, t1285,
+                            fma(
+                                t317, t1284,
+                                fma(t316, t1283, fma(t315, t1282, t314 * t1281)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1295, fma(t309, t1294, t308 * t1293))),
+                    -(fma(
+                        t319, t1313,
+                        fma(
+                            t318, t1312,
+                            fma(
+                                t317, t1311,
+                                fma(t316, t1310, fma(t315, t1309, t314 * t1308)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1322, fma(t309, t1321, t308 * t1320))),
+                    -(fma(
+                        t319, t1340,
+                        fma(
+                            t318, t1339,
+                            fma(
+                                t317, t1338,
+                                fma(t316, t1337, fma(t315, t1336, t314 * t1335)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1349, fma(t309, t1348, t308 * t1347))),
+                    -(fma(
+                        t319, t1367,
+                        fma(
+                            t318, t1366,
+                            fma(
+                                t317, t1365,
+                                fma(t316, t1364, fma(t315, t1363, t314 * t1362)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1376, fma(t309, t1375, t308 * t1374))),
+                    -(fma(
+                        t319, t1394,
+                        fma(
+                            t318, t1393,
+                            fma(
+                                t317, t1392,
+                                fma(t316, t1391, fma(t315, t1390, t314 * t1389)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1403, fma(t309, t1402, t308 * t1401))),
+                    -(fma(
+                        t319, t1421,
+                        fma(
+                            t318, t1420,
+                            fma(
+                                t317, t1419,
+                                fma(t316, t1418, fma(t315, t1417, t314 * t1416)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1430, fma(t309, t1429, t308 * t1428))),
+                    -(fma(
+                        t319, t1448,
+                        fma(
+                            t318, t1447,
+                            fma(
+                                t317, t1446,
+                                fma(t316, t1445, fma(t315, t1444, t314 * t1443)),
+                            ),
+                        ),
+                    ) + fma(-t310, t1457, fma(t309, t1456, t308 * t1455))),
+                ],
+                [
+                    -t1298,
+                    -fma(t94, t1301, fma(s_q1, t1297, c_q1 * t1296)),
+                    -fma(
+                        t147, t1301,
+                        fma(
+                            -t146, t1300,
+                            fma(
+                                -t145, t1299,
+                                fma(c_q2, t1298, fma(-t5, t1297, t3 * t1296)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1301,
+                        fma(
+                            -t226, t1300,
+                            fma(t225, t1299, fma(t11, t1298, fma(t9, t1297, t7 * t1296))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1301,
+                        fma(
+                            -t306, t1300,
+                            fma(
+                                -t305, t1299,
+                                fma(t18, t1298, fma(-t16, t1297, t14 * t1296)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t399, t1286,
+                        fma(
+                            t398, t1285,
+                            fma(
+                                t397, t1284,
+                                fma(t396, t1283, fma(t395, t1282, t394 * t1281)),
+                            ),
+                        ),
+                    ) + fma(t390, t1295, fma(t389, t1294, t388 * t1293))),
+                    -(fma(
+                        t399, t1313,
+                        fma(
+                            t398, t1312,
+                            fma(
+                                t397, t1311,
+                                fma(t396, t1310, fma(t395, t1309, t394 * t1308)),
+                            ),
+                        ),
+                    ) + fma(t390, t1322, fma(t389, t1321, t388 * t1320))),
+                    -(fma(
+                        t399, t1340,
+                        fma(
+                            t398, t1339,
+                            fma(
+                                t397, t1338,
+                                fma(t396, t1337, fma(t395, t1336, t394 * t1335)),
+                            ),
+                        ),
+                    ) + fma(t390, t1349, fma(t389, t1348, t388 * t1347))),
+                    -(fma(
+                        t399, t1367,
+                        fma(
+                            t398, t1366,
+                            fma(
+                                t397, t1365,
+                                fma(t396, t1364, fma(t395, t1363, t394 * t1362)),
+                            ),
+                        ),
+                    ) + fma(t390, t1376, fma(t389, t1375, t388 * t1374))),
+                    -(fma(
+                        t399, t1394,
+                        fma(
+                            t398, t1393,
+                            fma(
+                                t397, t1392,
+                                fma(t396, t1391, fma(t395, t1390, t394 * t1389)),
+                            ),
+                        ),
+                    ) + fma(t390, t1403, fma(t389, t1402, t388 * t1401))),
+                    -(fma(
+                        t399, t1421,
+                        fma(
+                            t398, t1420,
+                            fma(
+                                t397, t1419,
+                                fma(t396, t1418, fma(t395, t1417, t394 * t1416)),
+                            ),
+                        ),
+                    ) + fma(t390, t1430, fma(t389, t1429, t388 * t1428))),
+                    -(fma(
+                        t399, t1448,
+                        fma(
+                            t398, t1447,
+                            fma(
+                                t397, t1446,
+                                fma(t396, t1445, fma(t395, t1444, t394 * t1443)),
+                            ),
+                        ),
+                    ) + fma(t390, t1457, fma(t389, t1456, t388 * t1455))),
+                ],
+                [
+                    -t1325,
+                    -fma(t94, t1328, fma(s_q1, t1324, c_q1 * t1323)),
+                    -fma(
+                        t147, t1328,
+                        fma(
+                            -t146, t1327,
+                            fma(
+                                -t145, t1326,
+                                fma(c_q2, t1325, fma(-t5, t1324, t3 * t1323)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1328,
+                        fma(
+                            -t226, t1327,
+                            fma(t225, t1326, fma(t11, t1325, fma(t9, t1324, t7 * t1323))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1328,
+                        fma(
+                            -t306, t1327,
+                            fma(
+                                -t305, t1326,
+                                fma(t18, t1325, fma(-t16, t1324, t14 * t1323)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1328,
+                        fma(
+                            -t386, t1327,
+                            fma(
+                                t385, t1326,
+                                fma(t23, t1325, fma(t21, t1324, t19 * t1323)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t479, t1313,
+                        fma(
+                            t478, t1312,
+                            fma(
+                                t477, t1311,
+                                fma(t476, t1310, fma(t475, t1309, t474 * t1308)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1322, fma(t469, t1321, t468 * t1320))),
+                    -(fma(
+                        t479, t1340,
+                        fma(
+                            t478, t1339,
+                            fma(
+                                t477, t1338,
+                                fma(t476, t1337, fma(t475, t1336, t474 * t1335)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1349, fma(t469, t1348, t468 * t1347))),
+                    -(fma(
+                        t479, t1367,
+                        fma(
+                            t478, t1366,
+                            fma(
+                                t477, t1365,
+                                fma(t476, t1364, fma(t475, t1363, t474 * t1362)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1376, fma(t469, t1375, t468 * t1374))),
+                    -(fma(
+                        t479, t1394,
+                        fma(
+                            t478, t1393,
+                            fma(
+                                t477, t1392,
+                                fma(t476, t1391, fma(t475, t1390, t474 * t1389)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1403, fma(t469, t1402, t468 * t1401))),
+                    -(fma(
+                        t479, t1421,
+                        fma(
+                            t478, t1420,
+                            fma(
+                                t477, t1419,
+                                fma(t476, t1418, fma(t475, t1417, t474 * t1416)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1430, fma(t469, t1429, t468 * t1428))),
+                    -(fma(
+                        t479, t1448,
+                        fma(
+                            t478, t1447,
+                            fma(
+                                t477, t1446,
+                                fma(t476, t1445, fma(t475, t1444, t474 * t1443)),
+                            ),
+                        ),
+                    ) + fma(-t470, t1457, fma(t469, t1456, t468 * t1455))),
+                ],
+                [
+                    -t1352,
+                    -fma(t94, t1355, fma(s_q1, t1351, c_q1 * t1350)),
+                    -fma(
+                        t147, t1355,
+                        fma(
+                            -t146, t1354,
+                            fma(
+                                -t145, t1353,
+                                fma(c_q2, t1352, fma(-t5, t1351, t3 * t1350)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1355,
+                        fma(
+                            -t226, t1354,
+                            fma(t225, t1353, fma(t11, t1352, fma(t9, t1351, t7 * t1350))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1355,
+                        fma(
+                            -t306, t1354,
+                            fma(
+                                -t305, t1353,
+                                fma(t18, t1352, fma(-t16, t1351, t14 * t1350)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1355,
+                        fma(
+                            -t386, t1354,
+                            fma(
+                                t385, t1353,
+                                fma(t23, t1352, fma(t21, t1351, t19 * t1350)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1355,
+                        fma(
+                            -t466, t1354,
+                            fma(
+                                -t465, t1353,
+                                fma(t30, t1352, fma(-t28, t1351, t26 * t1350)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t559, t1340,
+                        fma(
+                            t558, t1339,
+                            fma(
+                                t557, t1338,
+                                fma(t556, t1337, fma(t555, t1336, t554 * t1335)),
+                            ),
+                        ),
+                    ) + fma(t550, t1349, fma(t549, t1348, t548 * t1347))),
+                    -(fma(
+                        t559, t1367,
+                        fma(
+                            t558, t1366,
+                            fma(
+                                t557, t1365,
+                                fma(t556, t1364, fma(t555, t1363, t554 * t1362)),
+                            ),
+                        ),
+                    ) + fma(t550, t1376, fma(t549, t1375, t548 * t1374))),
+                    -(fma(
+                        t559, t1394,
+                        fma(
+                            t558, t1393,
+                            fma(
+                                t557, t1392,
+                                fma(t556, t1391, fma(t555, t1390, t554 * t1389)),
+                            ),
+                        ),
+                    ) + fma(t550, t1403, fma(t549, t1402, t548 * t1401))),
+                    -(fma(
+                        t559, t1421,
+                        fma(
+                            t558, t1420,
+                            fma(
+                                t557, t1419,
+                                fma(t556, t1418, fma(t555, t1417, t554 * t1416)),
+                            ),
+                        ),
+                    ) + fma(t550, t1430, fma(t549, t1429, t548 * t1428))),
+                    -(fma(
+                        t559, t1448,
+                        fma(
+                            t558, t1447,
+                            fma(
+                                t557, t1446,
+                                fma(t556, t1445, fma(t555, t1444, t554 * t1443)),
+                            ),
+                        ),
+                    ) + fma(t550, t1457, fma(t549, t1456, t548 * t1455))),
+                ],
+                [
+                    -t1379,
+                    -fma(t94, t1382, fma(s_q1, t1378, c_q1 * t1377)),
+                    -fma(
+                        t147, t1382,
+                        fma(
+                            -t146, t1381,
+                            fma(
+                                -t145, t1380,
+                                fma(c_q2, t1379, fma(-t5, t1378, t3 * t1377)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1382,
+                        fma(
+                            -t226, t1381,
+                            fma(t225, t1380, fma(t11, t1379, fma(t9, t1378, t7 * t1377))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1382,
+                        fma(
+                            -t306, t1381,
+                            fma(
+                                -t305, t1380,
+                                fma(t18, t1379, fma(-t16, t1378, t14 * t1377)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1382,
+                        fma(
+                            -t386, t1381,
+                            fma(
+                                t385, t1380,
+                                fma(t23, t1379, fma(t21, t1378, t19 * t1377)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1382,
+                        fma(
+                            -t466, t1381,
+                            fma(
+                                -t465, t1380,
+                                fma(t30, t1379, fma(-t28, t1378, t26 * t1377)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1382,
+                        fma(
+                            -t546, t1381,
+                            fma(
+                                t545, t1380,
+                                fma(t35, t1379, fma(t33, t1378, t31 * t1377)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t639, t1367,
+                        fma(
+                            t638, t1366,
+                            fma(
+                                t637, t1365,
+                                fma(t636, t1364, fma(t635, t1363, t634 * t1362)),
+                            ),
+                        ),
+                    ) + fma(-t630, t1376, fma(t629, t1375, t628 * t1374))),
+                    -(fma(
+                        t639, t1394,
+                        fma(
+                            t638, t1393,
+                            fma(
+                                t637, t1392,
+                                fma(t636, t1391, fma(t635, t1390, t634 * t1389)),
+                            ),
+                        ),
+                    ) + fma(-t630, t1403, fma(t629, t1402, t628 * t1401))),
+                    -(fma(
+                        t639, t1421,
+                        fma(
+                            t638, t1420,
+                            fma(
+                                t637, t1419,
+                                fma(t636, t1418, fma(t635, t1417, t634 * t1416)),
+                            ),
+                        ),
+                    ) + fma(-t630, t1430, fma(t629, t1429, t628 * t1428))),
+                    -(fma(
+                        t639, t1448,
+                        fma(
+                            t638, t1447,
+                            fma(
+                                t637, t1446,
+                                fma(t636, t1445, fma(t635, t1444, t634 * t1443)),
+                            ),
+                        ),
+                    ) + fma(-t630, t1457, fma(t629, t1456, t628 * t1455))),
+                ],
+                [
+                    -t1406,
+                    -fma(t94, t1409, fma(s_q1, t1405, c_q1 * t1404)),
+                    -fma(
+                        t147, t1409,
+                        fma(
+                            -t146, t1408,
+                            fma(
+                                -t145, t1407,
+                                fma(c_q2, t1406, fma(-t5, t1405, t3 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1409,
+                        fma(
+                            -t226, t1408,
+                            fma(t225, t1407, fma(t11, t1406, fma(t9, t1405, t7 * t1404))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1409,
+                        fma(
+                            -t306, t1408,
+                            fma(
+                                -t305, t1407,
+                                fma(t18, t1406, fma(-t16, t1405, t14 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1409,
+                        fma(
+                            -t386, t1408,
+                            fma(
+                                t385, t1407,
+                                fma(t23, t1406, fma(t21, t1405, t19 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1409,
+                        fma(
+                            -t466, t1408,
+                            fma(
+                                -t465, t1407,
+                                fma(t30, t1406, fma(-t28, t1405, t26 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1409,
+                        fma(
+                            -t546, t1408,
+                            fma(
+                                t545, t1407,
+                                fma(t35, t1406, fma(t33, t1405, t31 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1409,
+                        fma(
+                            -t626, t1408,
+                            fma(
+                                -t625, t1407,
+                                fma(t42, t1406, fma(-t40, t1405, t38 * t1404)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t719, t1394,
+                        fma(
+                            t718, t1393,
+                            fma(
+                                t717, t1392,
+                                fma(t716, t1391, fma(t715, t1390, t714 * t1389)),
+                            ),
+                        ),
+                    ) + fma(t710, t1403, fma(t709, t1402, t708 * t1401))),
+                    -(fma(
+                        t719, t1421,
+                        fma(
+                            t718, t1420,
+                            fma(
+                                t717, t1419,
+                                fma(t716, t1418, fma(t715, t1417, t714 * t1416)),
+                            ),
+                        ),
+                    ) + fma(t710, t1430, fma(t709, t1429, t708 * t1428))),
+                    -(fma(
+                        t719, t1448,
+                        fma(
+                            t718, t1447,
+                            fma(
+                                t717, t1446,
+                                fma(t716, t1445, fma(t715, t1444, t714 * t1443)),
+                            ),
+                        ),
+                    ) + fma(t710, t1457, fma(t709, t1456, t708 * t1455))),
+                ],
+                [
+                    -t1433,
+                    -fma(t94, t1436, fma(s_q1, t1432, c_q1 * t1431)),
+                    -fma(
+                        t147, t1436,
+                        fma(
+                            -t146, t1435,
+                            fma(
+                                -t145, t1434,
+                                fma(c_q2, t1433, fma(-t5, t1432, t3 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1436,
+                        fma(
+                            -t226, t1435,
+                            fma(t225, t1434, fma(t11, t1433, fma(t9, t1432, t7 * t1431))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1436,
+                        fma(
+                            -t306, t1435,
+                            fma(
+                                -t305, t1434,
+                                fma(t18, t1433, fma(-t16, t1432, t14 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1436,
+                        fma(
+                            -t386, t1435,
+                            fma(
+                                t385, t1434,
+                                fma(t23, t1433, fma(t21, t1432, t19 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1436,
+                        fma(
+                            -t466, t1435,
+                            fma(
+                                -t465, t1434,
+                                fma(t30, t1433, fma(-t28, t1432, t26 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1436,
+                        fma(
+                            -t546, t1435,
+                            fma(
+                                t545, t1434,
+                                fma(t35, t1433, fma(t33, t1432, t31 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1436,
+                        fma(
+                            -t626, t1435,
+                            fma(
+                                -t625, t1434,
+                                fma(t42, t1433, fma(-t40, t1432, t38 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t707, t1436,
+                        fma(
+                            -t706, t1435,
+                            fma(
+                                t705, t1434,
+                                fma(t47, t1433, fma(t45, t1432, t43 * t1431)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t799, t1421,
+                        fma(
+                            t798, t1420,
+                            fma(
+                                t797, t1419,
+                                fma(t796, t1418, fma(t795, t1417, t794 * t1416)),
+                            ),
+                        ),
+                    ) + fma(-t790, t1430, fma(t789, t1429, t788 * t1428))),
+                    -(fma(
+                        t799, t1448,
+                        fma(
+                            t798, t1447,
+                            fma(
+                                t797, t1446,
+                                fma(t796, t1445, fma(t795, t1444, t794 * t1443)),
+                            ),
+                        ),
+                    ) + fma(-t790, t1457, fma(t789, t1456, t788 * t1455))),
+                ],
+                [
+                    -t1460,
+                    -fma(t94, t1463, fma(s_q1, t1459, c_q1 * t1458)),
+                    -fma(
+                        t147, t1463,
+                        fma(
+                            -t146, t1462,
+                            fma(
+                                -t145, t1461,
+                                fma(c_q2, t1460, fma(-t5, t1459, t3 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t227, t1463,
+                        fma(
+                            -t226, t1462,
+                            fma(t225, t1461, fma(t11, t1460, fma(t9, t1459, t7 * t1458))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1463,
+                        fma(
+                            -t306, t1462,
+                            fma(
+                                -t305, t1461,
+                                fma(t18, t1460, fma(-t16, t1459, t14 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1463,
+                        fma(
+                            -t386, t1462,
+                            fma(
+                                t385, t1461,
+                                fma(t23, t1460, fma(t21, t1459, t19 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1463,
+                        fma(
+                            -t466, t1462,
+                            fma(
+                                -t465, t1461,
+                                fma(t30, t1460, fma(-t28, t1459, t26 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1463,
+                        fma(
+                            -t546, t1462,
+                            fma(
+                                t545, t1461,
+                                fma(t35, t1460, fma(t33, t1459, t31 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1463,
+                        fma(
+                            -t626, t1462,
+                            fma(
+                                -t625, t1461,
+                                fma(t42, t1460, fma(-t40, t1459, t38 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t707, t1463,
+                        fma(
+                            -t706, t1462,
+                            fma(
+                                t705, t1461,
+                                fma(t47, t1460, fma(t45, t1459, t43 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t787, t1463,
+                        fma(
+                            -t786, t1462,
+                            fma(
+                                -t785, t1461,
+                                fma(t54, t1460, fma(-t52, t1459, t50 * t1458)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t879, t1448,
+                        fma(
+                            t878, t1447,
+                            fma(
+                                t877, t1446,
+                                fma(t876, t1445, fma(t875, t1444, t874 * t1443)),
+                            ),
+                        ),
+                    ) + fma(t870, t1457, fma(t869, t1456, t868 * t1455))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t141 + (t139 + t139 + (t140 + t140)) + t1175),
+                    -(t1212 + t1213),
+                    -t1230, -t1245, -t1268, -t1295, -t1322, -t1349, -t1376, -t1403, -t1430, -t1457,
+                ],
+                [
+                    -fma(T::lit(2.0), fma(-t68, t1201, t67 * t1202), t1212 - t1213),
+                    -(fma(s_q1, t1215, c_q1 * t1214)
+                        + fma(T::lit(2.0), t67 * t1210, (-T::lit(2.0)) * (t68 * t1209))),
+                    -(fma(s_q1, t1229, c_q1 * t1228)
+                        + fma(T::lit(2.0), t67 * t1217, (-T::lit(2.0)) * (t68 * t1216))),
+                    -(fma(s_q1, t1244, c_q1 * t1243)
+                        + fma(T::lit(2.0), t67 * t1232, (-T::lit(2.0)) * (t68 * t1231))),
+                    -(fma(s_q1, t1267, c_q1 * t1266)
+                        + fma(T::lit(2.0), t67 * t1255, (-T::lit(2.0)) * (t68 * t1254))),
+                    -(fma(s_q1, t1294, c_q1 * t1293)
+                        + fma(T::lit(2.0), t67 * t1282, (-T::lit(2.0)) * (t68 * t1281))),
+                    -(fma(s_q1, t1321, c_q1 * t1320)
+                        + fma(T::lit(2.0), t67 * t1309, (-T::lit(2.0)) * (t68 * t1308))),
+                    -(fma(s_q1, t1348, c_q1 * t1347)
+                        + fma(T::lit(2.0), t67 * t1336, (-T::lit(2.0)) * (t68 * t1335))),
+                    -(fma(s_q1, t1375, c_q1 * t1374)
+                        + fma(T::lit(2.0), t67 * t1363, (-T::lit(2.0)) * (t68 * t1362))),
+                    -(fma(s_q1, t1402, c_q1 * t1401)
+                        + fma(T::lit(2.0), t67 * t1390, (-T::lit(2.0)) * (t68 * t1389))),
+                    -(fma(s_q1, t1429, c_q1 * t1428)
+                        + fma(T::lit(2.0), t67 * t1417, (-T::lit(2.0)) * (t68 * t1416))),
+                    -(fma(s_q1, t1456, c_q1 * t1455)
+                        + fma(T::lit(2.0), t67 * t1444, (-T::lit(2.0)) * (t68 * t1443))),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t150, t1181, fma(t149, t1180, t148 * t1178))
+                            + fma(t152, t1183, t153 * t1182),
+                        t1224 + t1227,
+                    ),
+                    -fma(
+                        t94,
+                        fma(
+                            T::lit(2.0),
+                            fma(t91, t151, -fma(t149, t1182, t148 * t1183)),
+                            T::lit(2.0) * fma(t5, t1194, t3 * t1195),
+                        ),
+                        fma(
+                            s_q1,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t150, t1180, fma(t149, t1179, t148 * t1177))
+                                    - fma(t151, t1182, t152 * t1184),
+                                t1223 - t1226,
+                            ),
+                            c_q1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t150, t1178, fma(t149, t1177, t148 * t1176))
+                                        + fma(-t151, t1183, t153 * t1184),
+                                    t1222 - t1225,
+                                ),
+                        ),
+                    ),
+                    -(fma(c_q2, t1230, fma(-t5, t1229, t3 * t1228))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1221,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1220,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1219,
                                     fma(
-                                        c_q2,
-                                        p.izz2 + t448 + (t533 + (t532 + t729)),
-                                        s_q2 * t728,
+                                        -T::lit(2.0),
+                                        t150 * t1218,
+                                        fma(T::lit(2.0), t149 * t1217, T::lit(2.0) * (t148 * t1216)),
                                     ),
-                                    s_q2
-                                        * fma(
-                                            c_q2, t728,
-                                            s_q2
-                                                * (p.iyy2
-                                                    + (t532 + (t531 + t531 + fma(c_q3, t722, s_q3 * t712)))),
-                                        ),
                                 ),
                             ),
-                        ),
-                    t731, t732, t734, t739, t747, t758, t772, t789, t809, t832, t634,
-                ],
-                [
-                    t731,
-                    p.ixx2 + t448
-                        + (t533
-                            + (t532
-                                + fma(
-                                    -s_q3,
-                                    fma(-s_q3, t721, t711),
-                                    c_q3 * fma(c_q3, t700, -t713),
-                                ))),
-                    t730, t833, t834, t835, t836, t837, t838, t839, t840, t633,
-                ],
-                [t732, t730, t729, t723, t738, t746, t757, t771, t788, t808, t831, t631],
-                [t734, t833, t723, t699, t708, t741, t751, t765, t782, t802, t841, t626],
-                [t739, t834, t738, t708, t719, t704, t754, t768, t785, t805, t826, t622],
-                [t747, t835, t746, t741, t704, t677, t686, t760, t776, t796, t842, t616],
-                [t758, t836, t757, t751, t754, t686, t696, t682, t779, t799, t820, t612],
-                [t772, t837, t771, t765, t768, t760, t682, t655, t664, t791, t843, t606],
-                [t789, t838, t788, t782, t785, t776, t779, t664, t674, t660, t814, t602],
-                [t809, t839, t808, t802, t805, t796, t799, t791, t660, t636, t844, t597],
-                [t832, t840, t831, t841, t826, t842, t820, t843, t814, t844, t652, zero],
-                [t634, t633, t631, t626, t622, t616, t612, t606, t602, t597, zero, t460],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        p.l1,
-                        p.m1 * t44,
-                        fma(
-                            t32,
-                            t847 + t949,
+                        )),
+                    -(fma(c_q2, t1245, fma(-t5, t1244, t3 * t1243))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1236,
                             fma(
-                                c_q2,
-                                fma(p.l2, t847, fma(t33, t949, t948)),
-                                s_q2 * fma(c_q3, t946, s_q3 * t947),
+                                T::lit(2.0),
+                                t153 * t1235,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1234,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1233,
+                                        fma(T::lit(2.0), t149 * t1232, T::lit(2.0) * (t148 * t1231)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1268, fma(-t5, t1267, t3 * t1266))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1259,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1258,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1257,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1256,
+                                        fma(T::lit(2.0), t149 * t1255, T::lit(2.0) * (t148 * t1254)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1295, fma(-t5, t1294, t3 * t1293))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1286,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1285,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1284,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1283,
+                                        fma(T::lit(2.0), t149 * t1282, T::lit(2.0) * (t148 * t1281)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1322, fma(-t5, t1321, t3 * t1320))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1313,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1312,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1311,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1310,
+                                        fma(T::lit(2.0), t149 * t1309, T::lit(2.0) * (t148 * t1308)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1349, fma(-t5, t1348, t3 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1338,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1337,
+                                        fma(T::lit(2.0), t149 * t1336, T::lit(2.0) * (t148 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1376, fma(-t5, t1375, t3 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1365,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1364,
+                                        fma(T::lit(2.0), t149 * t1363, T::lit(2.0) * (t148 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1403, fma(-t5, t1402, t3 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1392,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1391,
+                                        fma(T::lit(2.0), t149 * t1390, T::lit(2.0) * (t148 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1430, fma(-t5, t1429, t3 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1419,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1418,
+                                        fma(T::lit(2.0), t149 * t1417, T::lit(2.0) * (t148 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t1457, fma(-t5, t1456, t3 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t151 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t153 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t152 * t1446,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t150 * t1445,
+                                        fma(T::lit(2.0), t149 * t1444, T::lit(2.0) * (t148 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t1252,
+                    -fma(t94, t1253, fma(s_q1, t1251, c_q1 * t1250)),
+                    -fma(
+                        t147, t1253,
+                        fma(
+                            -t146,
+                            fma(
+                                T::lit(2.0),
+                                fma(t90, t232, fma(t228, t1157, t230 * t1155)),
+                                T::lit(2.0) * fma(-t7, t1169, t11 * t1167),
+                            ),
+                            fma(
+                                -t145,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(t90, t231, fma(-t229, t1157, t230 * t1156)),
+                                    T::lit(2.0) * fma(-t11, t1168, t9 * t1169),
+                                ),
+                                fma(c_q2, t1252, fma(-t5, t1251, t3 * t1250)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t11, t1245, fma(t9, t1244, t7 * t1243))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1236,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1235,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1234,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1233,
+                                        fma(T::lit(2.0), t229 * t1232, T::lit(2.0) * (t228 * t1231)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1268, fma(t9, t1267, t7 * t1266))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1259,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1258,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1257,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1256,
+                                        fma(T::lit(2.0), t229 * t1255, T::lit(2.0) * (t228 * t1254)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1295, fma(t9, t1294, t7 * t1293))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1286,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1285,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1284,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1283,
+                                        fma(T::lit(2.0), t229 * t1282, T::lit(2.0) * (t228 * t1281)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1322, fma(t9, t1321, t7 * t1320))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1313,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1312,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1311,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1310,
+                                        fma(T::lit(2.0), t229 * t1309, T::lit(2.0) * (t228 * t1308)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1349, fma(t9, t1348, t7 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1338,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1337,
+                                        fma(T::lit(2.0), t229 * t1336, T::lit(2.0) * (t228 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1376, fma(t9, t1375, t7 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1365,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1364,
+                                        fma(T::lit(2.0), t229 * t1363, T::lit(2.0) * (t228 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1403, fma(t9, t1402, t7 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1392,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1391,
+                                        fma(T::lit(2.0), t229 * t1390, T::lit(2.0) * (t228 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1430, fma(t9, t1429, t7 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1419,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1418,
+                                        fma(T::lit(2.0), t229 * t1417, T::lit(2.0) * (t228 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t1457, fma(t9, t1456, t7 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t233 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t232 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t231 * t1446,
+                                    fma(
+                                        T::lit(2.0),
+                                        t230 * t1445,
+                                        fma(T::lit(2.0), t229 * t1444, T::lit(2.0) * (t228 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t1277,
+                    -fma(t94, t1280, fma(s_q1, t1276, c_q1 * t1275)),
+                    -fma(
+                        t147, t1280,
+                        fma(
+                            -t146, t1279,
+                            fma(
+                                -t145, t1278,
+                                fma(c_q2, t1277, fma(-t5, t1276, t3 * t1275)),
                             ),
                         ),
                     ),
                     -fma(
-                        -p.l2,
-                        p.m2 * t846,
-                        fma(-t33, t851 + t945, fma(-s_q3, t946, c_q3 * t947)),
-                    ),
-                    -t948, -t943, -t937, -t929, -t923, -t915, -t909, -t901, -t895, -t887,
-                ],
-                [
-                    -fma(t32, t1195 - t951, t1196),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t52 + fma(-t45, t950, t46 * t54)),
-                        fma(-t45, t953, t46 * t58) - fma(-t45, t57, t46 * t952),
-                    ) + fma(-t33, t1191 - t967, fma(-s_q3, t1193, c_q3 * t1192))),
-                    -t1194, -t1188, -t1183, -t1174, -t1169, -t1160, -t1155, -t1146, -t1141, -t1133,
-                ],
-                [
-                    -fma(
-                        t32, t1425,
+                        t227, t1280,
                         fma(
-                            c_q2,
-                            fma(t33, t1425, t1424),
-                            s_q2
-                                * (fma(s_q3, t1422, c_q3 * t444)
-                                    + fma(-s_q3, t445, c_q3 * t1423)),
+                            -t226, t1279,
+                            fma(t225, t1278, fma(t11, t1277, fma(t9, t1276, t7 * t1275))),
                         ),
                     ),
-                    -fma(
-                        -t33,
-                        t1421 - t1199,
-                        fma(c_q3, t1422, -t446) - fma(s_q3, t1423, t447),
-                    ),
-                    -t1424, -t1418, -t1413, -t1404, -t1399, -t1390, -t1385, -t1376, -t1371, -t1363,
-                ],
-                [
-                    -fma(
-                        t32, t1636,
-                        fma(
-                            c_q2,
-                            fma(t33, t1636, t1635),
-                            s_q2 * fma(c_q3, t1633, s_q3 * t1634),
-                        ),
-                    ),
-                    -fma(-t33, t1632, fma(-s_q3, t1633, c_q3 * t1634)),
-                    -t1635, -t1629, -t1624, -t1615, -t1610, -t1601, -t1596, -t1587, -t1582, -t1574,
-                ],
-                [
-                    -fma(
-                        t32, t1827,
-                        fma(
-                            c_q2,
-                            fma(t33, t1827, t1826),
-                            s_q2 * fma(c_q3, t1824, s_q3 * t1825),
-                        ),
-                    ),
-                    -fma(-t33, t1823, fma(-s_q3, t1824, c_q3 * t1825)),
-                    -t1826, -t1821, -t1817, -t1808, -t1803, -t1794, -t1789, -t1780, -t1775, -t1767,
-                ],
-                [
-                    -fma(
-                        t32, t1998,
-                        fma(
-                            c_q2,
-                            fma(t33, t1998, t1997),
-                            s_q2 * fma(c_q3, t1995, s_q3 * t1996),
-                        ),
-                    ),
-                    -fma(-t33, t1994, fma(-s_q3, t1995, c_q3 * t1996)),
-                    -t1997, -t1992, -t1988, -t1981, -t1976, -t1967, -t1962, -t1953, -t1948, -t1940,
-                ],
-                [
-                    -fma(
-                        t32, t2149,
-                        fma(
-                            c_q2,
-                            fma(t33, t2149, t2148),
-                            s_q2 * fma(c_q3, t2146, s_q3 * t2147),
-                        ),
-                    ),
-                    -fma(-t33, t2145, fma(-s_q3, t2146, c_q3 * t2147)),
-                    -t2148, -t2143, -t2139, -t2133, -t2129, -t2120, -t2115, -t2106, -t2101, -t2093,
-                ],
-                [
-                    -fma(
-                        t32, t2280,
-                        fma(
-                            c_q2,
-                            fma(t33, t2280, t2279),
-                            s_q2 * fma(c_q3, t2277, s_q3 * t2278),
-                        ),
-                    ),
-                    -fma(-t33, t2276, fma(-s_q3, t2277, c_q3 * t2278)),
-                    -t2279, -t2274, -t2270, -t2264, -t2260, -t2253, -t2248, -t2239, -t2234, -t2226,
-                ],
-                [
-                    -fma(
-                        t32, t2391,
-                        fma(
-                            c_q2,
-                            fma(t33, t2391, t2390),
-                            s_q2 * fma(c_q3, t2388, s_q3 * t2389),
-                        ),
-                    ),
-                    -fma(-t33, t2387, fma(-s_q3, t2388, c_q3 * t2389)),
-                    -t2390, -t2385, -t2381, -t2375, -t2371, -t2365, -t2361, -t2352, -t2347, -t2339,
-                ],
-                [
-                    -fma(
-                        -t32, t2482,
-                        fma(
-                            c_q2,
-                            fma(-t33, t2482, t2481),
-                            s_q2 * fma(c_q3, t2479, s_q3 * t2480),
-                        ),
-                    ),
-                    -fma(-t33, t2478, fma(-s_q3, t2479, c_q3 * t2480)),
-                    -t2481, -t2476, -t2472, -t2466, -t2462, -t2456, -t2452, -t2445, -t2440, -t2432,
-                ],
-                [
-                    -fma(
-                        t32, t2551,
-                        fma(
-                            c_q2,
-                            fma(t33, t2551, t2550),
-                            s_q2 * fma(c_q3, t2548, s_q3 * t2549),
-                        ),
-                    ),
-                    -fma(-t33, t2547, fma(-s_q3, t2548, c_q3 * t2549)),
-                    -t2550, -t2545, -t2541, -t2535, -t2531, -t2525, -t2521, -t2515, -t2511, -t2503,
-                ],
-                [
-                    -fma(
-                        -t32, t2605,
-                        fma(
-                            c_q2,
-                            fma(-t33, t2605, t2604),
-                            s_q2 * fma(c_q3, t2602, s_q3 * t2603),
-                        ),
-                    ),
-                    -fma(-t33, t2601, fma(-s_q3, t2602, c_q3 * t2603)),
-                    -t2604, -t2599, -t2595, -t2589, -t2585, -t2579, -t2575, -t2569, -t2565, -t2559,
-                ],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        t32,
-                        t2820 - t2608,
-                        fma(
-                            c_q2,
+                    -(fma(t18, t1268, fma(-t16, t1267, t14 * t1266))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1259,
                             fma(
-                                -p.l2, t2608,
-                                fma(-t20, p.izz2, fma(-s_q2, t56, dq2 * t2609)),
-                            ) + fma(t33, t2820, t2819),
-                            s_q2
-                                * (fma(t21, p.iyy2, fma(-dq2, t2610, c_q2 * t56))
-                                    + fma(c_q3, t2818, s_q3 * t2817)),
-                        ),
-                    ),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t2607 + fma(c_q2 * p.l2, t45, s_q2 * t54)),
-                        fma(t45, t2610, s_q2 * t58) - fma(t46, t2609, c_q2 * t57),
-                    ) + fma(-t33, t2816 - t2621, fma(-s_q3, t2818, c_q3 * t2817))),
-                    -t2819, -t2813, -t2808, -t2799, -t2794, -t2785, -t2780, -t2771, -t2766, -t2758,
+                                T::lit(2.0),
+                                t312 * t1258,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1257,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1256,
+                                        fma(T::lit(2.0), t309 * t1255, T::lit(2.0) * (t308 * t1254)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1295, fma(-t16, t1294, t14 * t1293))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1286,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1285,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1284,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1283,
+                                        fma(T::lit(2.0), t309 * t1282, T::lit(2.0) * (t308 * t1281)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1322, fma(-t16, t1321, t14 * t1320))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1313,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1312,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1311,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1310,
+                                        fma(T::lit(2.0), t309 * t1309, T::lit(2.0) * (t308 * t1308)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1349, fma(-t16, t1348, t14 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1338,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1337,
+                                        fma(T::lit(2.0), t309 * t1336, T::lit(2.0) * (t308 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1376, fma(-t16, t1375, t14 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1365,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1364,
+                                        fma(T::lit(2.0), t309 * t1363, T::lit(2.0) * (t308 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1403, fma(-t16, t1402, t14 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1392,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1391,
+                                        fma(T::lit(2.0), t309 * t1390, T::lit(2.0) * (t308 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1430, fma(-t16, t1429, t14 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1419,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1418,
+                                        fma(T::lit(2.0), t309 * t1417, T::lit(2.0) * (t308 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t1457, fma(-t16, t1456, t14 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t313 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t312 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t311 * t1446,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t310 * t1445,
+                                        fma(T::lit(2.0), t309 * t1444, T::lit(2.0) * (t308 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1304,
+                    -fma(t94, t1307, fma(s_q1, t1303, c_q1 * t1302)),
                     -fma(
-                        t32,
-                        t3054 - t2821,
+                        t147, t1307,
                         fma(
-                            c_q2,
-                            fma(-p.l2, t2821, fma(-p.ixx2, t45, t57) - t953)
-                                + fma(t33, t3054, t3053),
-                            s_q2
-                                * (t952 + fma(p.ixx2, t46, -t58)
-                                    + fma(c_q3, t3052, s_q3 * t3051)),
+                            -t146, t1306,
+                            fma(
+                                -t145, t1305,
+                                fma(c_q2, t1304, fma(-t5, t1303, t3 * t1302)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3050 - t2830, fma(-s_q3, t3052, c_q3 * t3051)),
-                    -t3053, -t3047, -t3042, -t3033, -t3028, -t3019, -t3014, -t3005, -t3000, -t2992,
+                    -fma(
+                        t227, t1307,
+                        fma(
+                            -t226, t1306,
+                            fma(t225, t1305, fma(t11, t1304, fma(t9, t1303, t7 * t1302))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1307,
+                        fma(
+                            -t306, t1306,
+                            fma(
+                                -t305, t1305,
+                                fma(t18, t1304, fma(-t16, t1303, t14 * t1302)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t23, t1295, fma(t21, t1294, t19 * t1293))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1286,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1285,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1284,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1283,
+                                        fma(T::lit(2.0), t389 * t1282, T::lit(2.0) * (t388 * t1281)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1322, fma(t21, t1321, t19 * t1320))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1313,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1312,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1311,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1310,
+                                        fma(T::lit(2.0), t389 * t1309, T::lit(2.0) * (t388 * t1308)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1349, fma(t21, t1348, t19 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1338,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1337,
+                                        fma(T::lit(2.0), t389 * t1336, T::lit(2.0) * (t388 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1376, fma(t21, t1375, t19 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1365,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1364,
+                                        fma(T::lit(2.0), t389 * t1363, T::lit(2.0) * (t388 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1403, fma(t21, t1402, t19 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1392,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1391,
+                                        fma(T::lit(2.0), t389 * t1390, T::lit(2.0) * (t388 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1430, fma(t21, t1429, t19 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1419,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1418,
+                                        fma(T::lit(2.0), t389 * t1417, T::lit(2.0) * (t388 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t1457, fma(t21, t1456, t19 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t393 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t392 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t391 * t1446,
+                                    fma(
+                                        T::lit(2.0),
+                                        t390 * t1445,
+                                        fma(T::lit(2.0), t389 * t1444, T::lit(2.0) * (t388 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1331,
+                    -fma(t94, t1334, fma(s_q1, t1330, c_q1 * t1329)),
                     -fma(
-                        t32, t3270,
+                        t147, t1334,
                         fma(
-                            c_q2,
-                            fma(t33, t3270, t3267),
-                            s_q2 * fma(c_q3, t3269, s_q3 * t3268),
+                            -t146, t1333,
+                            fma(
+                                -t145, t1332,
+                                fma(c_q2, t1331, fma(-t5, t1330, t3 * t1329)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3266 - t3055, fma(-s_q3, t3269, c_q3 * t3268)),
-                    -t3267, -t3263, -t3258, -t3249, -t3244, -t3235, -t3230, -t3221, -t3216, -t3208,
+                    -fma(
+                        t227, t1334,
+                        fma(
+                            -t226, t1333,
+                            fma(t225, t1332, fma(t11, t1331, fma(t9, t1330, t7 * t1329))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1334,
+                        fma(
+                            -t306, t1333,
+                            fma(
+                                -t305, t1332,
+                                fma(t18, t1331, fma(-t16, t1330, t14 * t1329)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1334,
+                        fma(
+                            -t386, t1333,
+                            fma(
+                                t385, t1332,
+                                fma(t23, t1331, fma(t21, t1330, t19 * t1329)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t30, t1322, fma(-t28, t1321, t26 * t1320))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1313,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1312,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1311,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1310,
+                                        fma(T::lit(2.0), t469 * t1309, T::lit(2.0) * (t468 * t1308)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t1349, fma(-t28, t1348, t26 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1338,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1337,
+                                        fma(T::lit(2.0), t469 * t1336, T::lit(2.0) * (t468 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t1376, fma(-t28, t1375, t26 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1365,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1364,
+                                        fma(T::lit(2.0), t469 * t1363, T::lit(2.0) * (t468 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t1403, fma(-t28, t1402, t26 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1392,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1391,
+                                        fma(T::lit(2.0), t469 * t1390, T::lit(2.0) * (t468 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t1430, fma(-t28, t1429, t26 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1419,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1418,
+                                        fma(T::lit(2.0), t469 * t1417, T::lit(2.0) * (t468 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t1457, fma(-t28, t1456, t26 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t473 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t1446,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t470 * t1445,
+                                        fma(T::lit(2.0), t469 * t1444, T::lit(2.0) * (t468 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1358,
+                    -fma(t94, t1361, fma(s_q1, t1357, c_q1 * t1356)),
                     -fma(
-                        t32, t3467,
+                        t147, t1361,
                         fma(
-                            c_q2,
-                            fma(t33, t3467, t3466),
-                            s_q2 * fma(c_q3, t3464, s_q3 * t3465),
+                            -t146, t1360,
+                            fma(
+                                -t145, t1359,
+                                fma(c_q2, t1358, fma(-t5, t1357, t3 * t1356)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3463, fma(-s_q3, t3464, c_q3 * t3465)),
-                    -t3466, -t3458, -t3456, -t3447, -t3442, -t3433, -t3428, -t3419, -t3414, -t3406,
+                    -fma(
+                        t227, t1361,
+                        fma(
+                            -t226, t1360,
+                            fma(t225, t1359, fma(t11, t1358, fma(t9, t1357, t7 * t1356))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1361,
+                        fma(
+                            -t306, t1360,
+                            fma(
+                                -t305, t1359,
+                                fma(t18, t1358, fma(-t16, t1357, t14 * t1356)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1361,
+                        fma(
+                            -t386, t1360,
+                            fma(
+                                t385, t1359,
+                                fma(t23, t1358, fma(t21, t1357, t19 * t1356)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1361,
+                        fma(
+                            -t466, t1360,
+                            fma(
+                                -t465, t1359,
+                                fma(t30, t1358, fma(-t28, t1357, t26 * t1356)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t35, t1349, fma(t33, t1348, t31 * t1347))
+                        + fma(
+                            T::lit(2.0),
+                            t553 * t1340,
+                            fma(
+                                T::lit(2.0),
+                                t552 * t1339,
+                                fma(
+                                    T::lit(2.0),
+                                    t551 * t1338,
+                                    fma(
+                                        T::lit(2.0),
+                                        t550 * t1337,
+                                        fma(T::lit(2.0), t549 * t1336, T::lit(2.0) * (t548 * t1335)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t35, t1376, fma(t33, t1375, t31 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t553 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t552 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t551 * t1365,
+                                    fma(
+                                        T::lit(2.0),
+                                        t550 * t1364,
+                                        fma(T::lit(2.0), t549 * t1363, T::lit(2.0) * (t548 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t35, t1403, fma(t33, t1402, t31 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t553 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t552 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t551 * t1392,
+                                    fma(
+                                        T::lit(2.0),
+                                        t550 * t1391,
+                                        fma(T::lit(2.0), t549 * t1390, T::lit(2.0) * (t548 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t35, t1430, fma(t33, t1429, t31 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t553 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t552 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t551 * t1419,
+                                    fma(
+                                        T::lit(2.0),
+                                        t550 * t1418,
+                                        fma(T::lit(2.0), t549 * t1417, T::lit(2.0) * (t548 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t35, t1457, fma(t33, t1456, t31 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t553 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t552 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t551 * t1446,
+                                    fma(
+                                        T::lit(2.0),
+                                        t550 * t1445,
+                                        fma(T::lit(2.0), t549 * t1444, T::lit(2.0) * (t548 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1385,
+                    -fma(t94, t1388, fma(s_q1, t1384, c_q1 * t1383)),
                     -fma(
-                        t32, t3644,
+                        t147, t1388,
                         fma(
-                            c_q2,
-                            fma(t33, t3644, t3643),
-                            s_q2 * fma(c_q3, t3641, s_q3 * t3642),
+                            -t146, t1387,
+                            fma(
+                                -t145, t1386,
+                                fma(c_q2, t1385, fma(-t5, t1384, t3 * t1383)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3640, fma(-s_q3, t3641, c_q3 * t3642)),
-                    -t3643, -t3638, -t3630, -t3626, -t3621, -t3612, -t3607, -t3598, -t3593, -t3585,
+                    -fma(
+                        t227, t1388,
+                        fma(
+                            -t226, t1387,
+                            fma(t225, t1386, fma(t11, t1385, fma(t9, t1384, t7 * t1383))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1388,
+                        fma(
+                            -t306, t1387,
+                            fma(
+                                -t305, t1386,
+                                fma(t18, t1385, fma(-t16, t1384, t14 * t1383)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1388,
+                        fma(
+                            -t386, t1387,
+                            fma(
+                                t385, t1386,
+                                fma(t23, t1385, fma(t21, t1384, t19 * t1383)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1388,
+                        fma(
+                            -t466, t1387,
+                            fma(
+                                -t465, t1386,
+                                fma(t30, t1385, fma(-t28, t1384, t26 * t1383)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1388,
+                        fma(
+                            -t546, t1387,
+                            fma(
+                                t545, t1386,
+                                fma(t35, t1385, fma(t33, t1384, t31 * t1383)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t42, t1376, fma(-t40, t1375, t38 * t1374))
+                        + fma(
+                            T::lit(2.0),
+                            t633 * t1367,
+                            fma(
+                                T::lit(2.0),
+                                t632 * t1366,
+                                fma(
+                                    T::lit(2.0),
+                                    t631 * t1365,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t630 * t1364,
+                                        fma(T::lit(2.0), t629 * t1363, T::lit(2.0) * (t628 * t1362)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t42, t1403, fma(-t40, t1402, t38 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t633 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t632 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t631 * t1392,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t630 * t1391,
+                                        fma(T::lit(2.0), t629 * t1390, T::lit(2.0) * (t628 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t42, t1430, fma(-t40, t1429, t38 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t633 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t632 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t631 * t1419,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t630 * t1418,
+                                        fma(T::lit(2.0), t629 * t1417, T::lit(2.0) * (t628 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t42, t1457, fma(-t40, t1456, t38 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t633 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t632 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t631 * t1446,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t630 * t1445,
+                                        fma(T::lit(2.0), t629 * t1444, T::lit(2.0) * (t628 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1412,
+                    -fma(t94, t1415, fma(s_q1, t1411, c_q1 * t1410)),
                     -fma(
-                        t32, t3801,
+                        t147, t1415,
                         fma(
-                            c_q2,
-                            fma(t33, t3801, t3800),
-                            s_q2 * fma(c_q3, t3798, s_q3 * t3799),
+                            -t146, t1414,
+                            fma(
+                                -t145, t1413,
+                                fma(c_q2, t1412, fma(-t5, t1411, t3 * t1410)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3797, fma(-s_q3, t3798, c_q3 * t3799)),
-                    -t3800, -t3795, -t3791, -t3782, -t3780, -t3771, -t3766, -t3757, -t3752, -t3744,
+                    -fma(
+                        t227, t1415,
+                        fma(
+                            -t226, t1414,
+                            fma(t225, t1413, fma(t11, t1412, fma(t9, t1411, t7 * t1410))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1415,
+                        fma(
+                            -t306, t1414,
+                            fma(
+                                -t305, t1413,
+                                fma(t18, t1412, fma(-t16, t1411, t14 * t1410)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1415,
+                        fma(
+                            -t386, t1414,
+                            fma(
+                                t385, t1413,
+                                fma(t23, t1412, fma(t21, t1411, t19 * t1410)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1415,
+                        fma(
+                            -t466, t1414,
+                            fma(
+                                -t465, t1413,
+                                fma(t30, t1412, fma(-t28, t1411, t26 * t1410)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1415,
+                        fma(
+                            -t546, t1414,
+                            fma(
+                                t545, t1413,
+                                fma(t35, t1412, fma(t33, t1411, t31 * t1410)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1415,
+                        fma(
+                            -t626, t1414,
+                            fma(
+                                -t625, t1413,
+                                fma(t42, t1412, fma(-t40, t1411, t38 * t1410)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t47, t1403, fma(t45, t1402, t43 * t1401))
+                        + fma(
+                            T::lit(2.0),
+                            t713 * t1394,
+                            fma(
+                                T::lit(2.0),
+                                t712 * t1393,
+                                fma(
+                                    T::lit(2.0),
+                                    t711 * t1392,
+                                    fma(
+                                        T::lit(2.0),
+                                        t710 * t1391,
+                                        fma(T::lit(2.0), t709 * t1390, T::lit(2.0) * (t708 * t1389)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t47, t1430, fma(t45, t1429, t43 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t713 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t712 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t711 * t1419,
+                                    fma(
+                                        T::lit(2.0),
+                                        t710 * t1418,
+                                        fma(T::lit(2.0), t709 * t1417, T::lit(2.0) * (t708 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t47, t1457, fma(t45, t1456, t43 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t713 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t712 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t711 * t1446,
+                                    fma(
+                                        T::lit(2.0),
+                                        t710 * t1445,
+                                        fma(T::lit(2.0), t709 * t1444, T::lit(2.0) * (t708 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1439,
+                    -fma(t94, t1442, fma(s_q1, t1438, c_q1 * t1437)),
                     -fma(
-                        t32, t3938,
+                        t147, t1442,
                         fma(
-                            c_q2,
-                            fma(t33, t3938, t3937),
-                            s_q2 * fma(c_q3, t3935, s_q3 * t3936),
+                            -t146, t1441,
+                            fma(
+                                -t145, t1440,
+                                fma(c_q2, t1439, fma(-t5, t1438, t3 * t1437)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t3934, fma(-s_q3, t3935, c_q3 * t3936)),
-                    -t3937, -t3932, -t3928, -t3922, -t3914, -t3910, -t3905, -t3896, -t3891, -t3883,
+                    -fma(
+                        t227, t1442,
+                        fma(
+                            -t226, t1441,
+                            fma(t225, t1440, fma(t11, t1439, fma(t9, t1438, t7 * t1437))),
+                        ),
+                    ),
+                    -fma(
+                        t307, t1442,
+                        fma(
+                            -t306, t1441,
+                            fma(
+                                -t305, t1440,
+                                fma(t18, t1439, fma(-t16, t1438, t14 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t387, t1442,
+                        fma(
+                            -t386, t1441,
+                            fma(
+                                t385, t1440,
+                                fma(t23, t1439, fma(t21, t1438, t19 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t467, t1442,
+                        fma(
+                            -t466, t1441,
+                            fma(
+                                -t465, t1440,
+                                fma(t30, t1439, fma(-t28, t1438, t26 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t547, t1442,
+                        fma(
+                            -t546, t1441,
+                            fma(
+                                t545, t1440,
+                                fma(t35, t1439, fma(t33, t1438, t31 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1442,
+                        fma(
+                            -t626, t1441,
+                            fma(
+                                -t625, t1440,
+                                fma(t42, t1439, fma(-t40, t1438, t38 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t707, t1442,
+                        fma(
+                            -t706, t1441,
+                            fma(
+                                t705, t1440,
+                                fma(t47, t1439, fma(t45, t1438, t43 * t1437)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t54, t1430, fma(-t52, t1429, t50 * t1428))
+                        + fma(
+                            T::lit(2.0),
+                            t793 * t1421,
+                            fma(
+                                T::lit(2.0),
+                                t792 * t1420,
+                                fma(
+                                    T::lit(2.0),
+                                    t791 * t1419,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t790 * t1418,
+                                        fma(T::lit(2.0), t789 * t1417, T::lit(2.0) * (t788 * t1416)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t54, t1457, fma(-t52, t1456, t50 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t793 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t792 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t791 * t1446,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t790 * t1445,
+                                        fma(T::lit(2.0), t789 * t1444, T::lit(2.0) * (t788 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t1466,
+                    -fma(t94, t1469, fma(s_q1, t1465, c_q1 * t1464)),
                     -fma(
-                        t32, t4055,
+                        t147, t1469,
                         fma(
-                            c_q2,
-                            fma(t33, t4055, t4054),
-                            s_q2 * fma(c_q3, t4052, s_q3 * t4053),
+                            -t146, t1468,
+                            fma(
+                                -t145, t1467,
+                                fma(c_q2, t1466, fma(-t5, t1465, t3 * t1464)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t4051, fma(-s_q3, t4052, c_q3 * t4053)),
-                    -t4054, -t4049, -t4045, -t4039, -t4035, -t4026, -t4024, -t4015, -t4010, -t4002,
-                ],
-                [
                     -fma(
-                        t32, t4152,
+                        t227, t1469,
                         fma(
-                            c_q2,
-                            fma(t33, t4152, t4151),
-                            s_q2 * fma(c_q3, t4149, s_q3 * t4150),
+                            -t226, t1468,
+                            fma(t225, t1467, fma(t11, t1466, fma(t9, t1465, t7 * t1464))),
                         ),
                     ),
-                    -fma(-t33, t4148, fma(-s_q3, t4149, c_q3 * t4150)),
-                    -t4151, -t4146, -t4142, -t4136, -t4132, -t4126, -t4118, -t4114, -t4109, -t4101,
-                ],
-                [
                     -fma(
-                        t32, t4229,
+                        t307, t1469,
                         fma(
-                            c_q2,
-                            fma(t33, t4229, t4228),
-                            s_q2 * fma(c_q3, t4226, s_q3 * t4227),
+                            -t306, t1468,
+                            fma(
+                                -t305, t1467,
+                                fma(t18, t1466, fma(-t16, t1465, t14 * t1464)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t4225, fma(-s_q3, t4226, c_q3 * t4227)),
-                    -t4228, -t4223, -t4219, -t4213, -t4209, -t4203, -t4199, -t4190, -t4188, -t4180,
-                ],
-                [
                     -fma(
-                        t32, t4287,
+                        t387, t1469,
                         fma(
-                            c_q2,
-                            fma(t33, t4287, t4286),
-                            s_q2 * fma(c_q3, t4284, s_q3 * t4285),
+                            -t386, t1468,
+                            fma(
+                                t385, t1467,
+                                fma(t23, t1466, fma(t21, t1465, t19 * t1464)),
+                            ),
                         ),
                     ),
-                    -fma(-t33, t4283, fma(-s_q3, t4284, c_q3 * t4285)),
-                    -t4286, -t4281, -t4277, -t4271, -t4267, -t4261, -t4257, -t4251, -t4243, -t4240,
-                ],
-                [
                     -fma(
-                        -t32, t4336,
+                        t467, t1469,
                         fma(
-                            c_q2,
-                            fma(-t33, t4336, t4335),
-                            s_q2 * fma(-s_q3, t4334, c_q3 * t4333),
+                            -t466, t1468,
+                            fma(
+                                -t465, t1467,
+                                fma(t30, t1466, fma(-t28, t1465, t26 * t1464)),
+                            ),
                         ),
                     ),
-                    fma(t33, t4332, fma(s_q3, t4333, c_q3 * t4334)),
-                    -t4335, t4330, -t4326, t4320, -t4316, t4310, -t4306, t4300, -t4296, zero,
+                    -fma(
+                        t547, t1469,
+                        fma(
+                            -t546, t1468,
+                            fma(
+                                t545, t1467,
+                                fma(t35, t1466, fma(t33, t1465, t31 * t1464)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t627, t1469,
+                        fma(
+                            -t626, t1468,
+                            fma(
+                                -t625, t1467,
+                                fma(t42, t1466, fma(-t40, t1465, t38 * t1464)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t707, t1469,
+                        fma(
+                            -t706, t1468,
+                            fma(
+                                t705, t1467,
+                                fma(t47, t1466, fma(t45, t1465, t43 * t1464)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t787, t1469,
+                        fma(
+                            -t786, t1468,
+                            fma(
+                                -t785, t1467,
+                                fma(t54, t1466, fma(-t52, t1465, t50 * t1464)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t59, t1457, fma(t57, t1456, t55 * t1455))
+                        + fma(
+                            T::lit(2.0),
+                            t873 * t1448,
+                            fma(
+                                T::lit(2.0),
+                                t872 * t1447,
+                                fma(
+                                    T::lit(2.0),
+                                    t871 * t1446,
+                                    fma(
+                                        T::lit(2.0),
+                                        t870 * t1445,
+                                        fma(T::lit(2.0), t869 * t1444, T::lit(2.0) * (t868 * t1443)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
             ]),
         ),
@@ -25675,7 +23431,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
     ("coupling_matrix", 2619, 12),
     ("kinetic_energy", 1110, 12),
     ("potential_energy", 137, 12),
-    ("linearisation_terms", 19194, 12),
+    ("linearisation_terms", 11400, 12),
     ("regressor", 2517, 12),
     ("base_regressor", 2215, 12),
     ("base_parameters", 42, 0),

@@ -2176,7 +2176,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 1784 additions, 2379 multiplications, 0 divisions, 6 sin_cos calls (4169 operations). Built from the recursive form.
+/// Cost: 1737 additions, 2058 multiplications, 0 divisions, 6 sin_cos calls (3801 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -2194,15 +2194,13 @@ pub fn linearisation_terms<T: crate::Number>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let _ = tau;
     let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let [s_q2, s_q3, s_q4, s_q5, s_q6, c_q2, c_q3, c_q4, c_q5, c_q6, t0, t1, t2, t3, t4,
-    t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22,
-    t23, t24, t25, t26, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
-    t41, t42, t43, t44, t45, t46, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59,
-    t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t75, t76, t77, t78, t79,
-    t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96,
-    t97, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113,
-    t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+    let [s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16,
+    t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
+    t34, t37, t38, t39, t40, t41, t42, t43, t46, t47, t48, t49, t50, t51, t52, t55, t56,
+    t57, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
+    t83, t84, t85, t88, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101,
+    t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115,
+    t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
             [s_q1,
             s_q2, s_q3, s_q4, s_q5, s_q6,
@@ -2211,1744 +2209,1557 @@ pub fn linearisation_terms<T: crate::Number>(
             c_q2, c_q3, c_q4, c_q5, c_q6,
             ],
         ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6]);
-        let t0 = s_q2 * s_q3;
-        let t1 = s_q2 * c_q3;
-        let t2 = fma(c_q2, s_q4, t1 * c_q4);
-        let t3 = fma(-t1, s_q4, c_q2 * c_q4);
-        let t4 = fma(t2, s_q5, t0 * c_q5);
-        let t5 = fma(-t0, s_q5, t2 * c_q5);
-        let t6 = fma(t3, s_q6, t5 * c_q6);
-        let t7 = fma(-t5, s_q6, t3 * c_q6);
-        let t8 = dq2 * s_q2;
-        let t9 = dq2 * c_q2;
-        let t10 = t0 * p.l3;
-        let t11 = t3 * p.l4;
-        let t12 = t4 * p.l5;
-        let t13 = t7 * p.l6;
-        let t14 = p.l1 + p.l1;
-        let t15 = p.l2 + p.l2;
-        let t16 = p.l3 + p.l3;
-        let t17 = p.l4 + p.l4;
-        let t18 = p.l5 + p.l5;
-        let t19 = s_q1 * p.g;
-        let t20 = c_q1 * p.g;
-        let t21 = dq1 * s_q2;
-        let t22 = dq1 * c_q2;
-        let t23 = fma(dq2, t22, s_q2 * ddq1);
-        let t24 = fma(-dq2, t21, c_q2 * ddq1);
-        let t25 = dq1 * t14;
-        let t26 = fma(ddq1, t14, t19);
-        let t27 = fma(dq1, t25, t20);
-        let t28 = c_q2 * t27;
-        let t29 = s_q2 * t27;
-        let t30 = p.l2 * t22;
-        let t31 = dq2 * p.l2;
-        let t32 = dq2 * p.ixx2;
-        let t33 = p.iyy2 * t21;
-        let t34 = p.izz2 * t22;
-        let t35 = t22 * t32;
-        let t36 = t21 * t32;
-        let t37 = fma(s_q3, t21, dq2 * c_q3);
-        let t38 = fma(-dq2, s_q3, c_q3 * t21);
-        let t39 = dq3 + t22;
-        let t40 = fma(dq3, t38, fma(s_q3, t23, c_q3 * ddq2));
-        let t41 = fma(-dq3, t37, fma(-s_q3, ddq2, c_q3 * t23));
-        let t42 = ddq3 + t24;
-        let t43 = t15 * t22;
-        let t44 = dq2 * t15;
-        let t45 = t22 * t43;
-        let t46 = t21 * t43;
-        let t47 = fma(-t21, t44, fma(t15, t24, t26));
-        let t48 = t28 + fma(dq2, t44, t45);
-        let t49 = t46 + fma(ddq2, t15, t29);
-        let t50 = fma(s_q3, t48, c_q3 * t47);
-        let t51 = fma(-s_q3, t47, c_q3 * t48);
-        let t52 = p.l3 * t39;
-        let t53 = p.l3 * t37;
-        let t54 = t38 * t53;
-        let t55 = t37 * t53;
-        let t56 = p.m3 * (fma(p.l3, t42, t50) - t54);
-        let t57 = p.ixx3 * t37;
-        let t58 = p.iyy3 * t38;
-        let t59 = p.izz3 * t39;
-        let t60 = t38 * t59;
-        let t61 = t37 * t59;
-        let t62 = fma(s_q4, t39, c_q4 * t38);
-        let t63 = fma(-s_q4, t38, c_q4 * t39);
-        let t64 = dq4 + t37;
-        let t65 = fma(dq4, t63, fma(s_q4, t42, c_q4 * t41));
-        let t66 = fma(-dq4, t62, fma(-s_q4, t41, c_q4 * t42));
-        let t67 = ddq4 + t40;
-        let t68 = t16 * t39;
-        let t69 = t16 * t37;
-        let t70 = t38 * t69;
-        let t71 = t37 * t69;
-        let t72 = fma(t16, t42, t50) - t70;
-        let t73 = t51 + fma(t39, t68, t71);
-        let t74 = fma(t38, t68, fma(t16, t40, t49));
-        let t75 = fma(-s_q4, t74, c_q4 * t73);
-        let t76 = fma(c_q4, t74, s_q4 * t73);
-        let t77 = p.l4 * t63;
-        let t78 = p.l4 * t64;
-        let t79 = t63 * t77;
-        let t80 = t62 * t77;
-        let t81 = p.m4 * fma(-t62, t78, fma(p.l4, t66, t72));
-        let t82 = p.m4 * (t80 + fma(p.l4, t67, t76));
-        let t83 = p.ixx4 * t64;
-        let t84 = p.iyy4 * t62;
-        let t85 = p.izz4 * t63;
-        let t86 = t63 * t83;
-        let t87 = t62 * t83;
-        let t88 = fma(s_q5, t62, c_q5 * t64);
-        let t89 = fma(-s_q5, t64, c_q5 * t62);
-        let t90 = dq5 + t63;
-        let t91 = fma(dq5, t89, fma(s_q5, t65, c_q5 * t67));
-        let t92 = fma(-dq5, t88, fma(-s_q5, t67, c_q5 * t65));
-        let t93 = ddq5 + t66;
-        let t94 = t17 * t63;
-        let t95 = t17 * t64;
-        let t96 = t63 * t94;
-        let t97 = t62 * t94;
-        let t98 = fma(-t62, t95, fma(t17, t66, t72));
-        let t99 = t75 + fma(t64, t95, t96);
-        let t100 = t97 + fma(t17, t67, t76);
-        let t101 = fma(s_q5, t99, c_q5 * t98);
-        let t102 = fma(-s_q5, t98, c_q5 * t99);
-        let t103 = p.l5 * t90;
-        let t104 = p.l5 * t88;
-        let t105 = t89 * t104;
-        let t106 = t88 * t104;
-        let t107 = p.m5 * (fma(p.l5, t93, t101) - t105);
-        let t108 = p.m5 * fma(t89, t103, fma(p.l5, t91, t100));
-        let t109 = p.ixx5 * t88;
-        let t110 = p.iyy5 * t89;
-        let t111 = p.izz5 * t90;
-        let t112 = t89 * t111;
-        let t113 = t88 * t111;
-        let t114 = fma(s_q6, t90, c_q6 * t89);
-        let t115 = fma(-s_q6, t89, c_q6 * t90);
-        let t116 = dq6 + t88;
-        let t117 = fma(dq6, t115, fma(s_q6, t93, c_q6 * t92));
-        let t118 = fma(-dq6, t114, fma(-s_q6, t92, c_q6 * t93));
-        let t119 = ddq6 + t91;
-        let t120 = t18 * t90;
-        let t121 = t18 * t88;
-        let t122 = t89 * t121;
-        let t123 = t88 * t121;
-        let t124 = t102 + fma(t90, t120, t123);
-        let t125 = fma(t89, t120, fma(t18, t91, t100));
-        let t126 = fma(-s_q6, t125, c_q6 * t124);
+        let t0 = s_q1 * p.l1;
+        let t1 = c_q1 * p.l1;
+        let t2 = s_q1 * c_q2;
+        let t3 = s_q1 * s_q2;
+        let t4 = c_q1 * c_q2;
+        let t5 = c_q1 * s_q2;
+        let t6 = s_q2 * p.l2;
+        let t7 = fma(-t2, s_q3, c_q1 * c_q3);
+        let t8 = fma(t2, c_q3, c_q1 * s_q3);
+        let t9 = fma(t4, s_q3, s_q1 * c_q3);
+        let t10 = fma(-s_q1, s_q3, t4 * c_q3);
+        let t11 = s_q2 * s_q3;
+        let t12 = s_q2 * c_q3;
+        let t13 = fma(-t8, c_q4, t3 * s_q4);
+        let t14 = fma(t3, c_q4, t8 * s_q4);
+        let t15 = fma(-t5, s_q4, t10 * c_q4);
+        let t16 = fma(t5, c_q4, t10 * s_q4);
+        let t17 = fma(c_q2, s_q4, t12 * c_q4);
+        let t18 = fma(-t12, s_q4, c_q2 * c_q4);
+        let t19 = fma(t13, s_q5, t7 * c_q5);
+        let t20 = fma(-t7, s_q5, t13 * c_q5);
+        let t21 = fma(t15, s_q5, t9 * c_q5);
+        let t22 = fma(-t9, s_q5, t15 * c_q5);
+        let t23 = fma(t17, s_q5, t11 * c_q5);
+        let t24 = fma(-t11, s_q5, t17 * c_q5);
+        let t25 = fma(t14, s_q6, t20 * c_q6);
+        let t26 = fma(-t20, s_q6, t14 * c_q6);
+        let t27 = fma(-t16, s_q6, t22 * c_q6);
+        let t28 = fma(t16, c_q6, t22 * s_q6);
+        let t29 = fma(t18, s_q6, t24 * c_q6);
+        let t30 = fma(-t24, s_q6, t18 * c_q6);
+        let t31 = dq1 * c_q1;
+        let t32 = dq1 * s_q1;
+        let t33 = fma(-dq1, t32, c_q1 * ddq1);
+        let t34 = fma(dq1, t31, s_q1 * ddq1);
+        let t35 = p.l1 + p.l1;
+        let t36 = p.l2 + p.l2;
+        let t37 = p.l3 + p.l3;
+        let t38 = p.l4 + p.l4;
+        let t39 = p.l5 + p.l5;
+        let t40 = c_q1 * p.g;
+        let t41 = p.m5 + p.m6;
+        let t42 = p.m4 + t41;
+        let t43 = p.m3 + t42;
+        let t44 = s_q1 * t35;
+        let t45 = c_q1 * t35;
+        let t46 = fma(c_q1, t45, s_q1 * t44);
+        let t47 = dq2 * c_q1;
+        let t48 = dq2 * s_q1;
+        let t49 = dq2 * t46;
+        let t50 = ddq2 * t46;
+        let t51 = fma(-dq2, t32, c_q1 * ddq2);
+        let t52 = fma(dq2, t31, s_q1 * ddq2);
+        let t53 = fma(t2, p.l2, t44);
+        let t54 = fma(t4, p.l2, t45);
+        let t55 = p.m2 * t53;
+        let t56 = p.m2 * t54;
+        let t57 = t6 * p.m2;
+        let t58 = c_q1 * p.ixx2;
+        let t59 = t2 * p.iyy2;
+        let t60 = t3 * p.izz2;
+        let t61 = t4 * p.iyy2;
+        let t62 = t5 * p.izz2;
+        let t63 = t53 * t53;
+        let t64 = t54 * t54;
+        let t65 = t6 * t6;
+        let t66 = t65 + (t63 + t64);
+        let t67 = fma(p.m2, t66 - t63, fma(t3, t60, fma(t2, t59, c_q1 * t58)));
+        let t68 = fma(p.m2, t53 * t54, fma(-t5, t60, fma(-t4, t59, s_q1 * t58)));
+        let t69 = fma(p.m2, t6 * t53, fma(-s_q2, t59, c_q2 * t60));
+        let t70 = fma(
+            p.m2,
+            t66 - t64,
+            fma(t5, t62, fma(t4, t61, s_q1 * (s_q1 * p.ixx2))),
+        );
+        let t71 = fma(-p.m2, t6 * t54, fma(-c_q2, t62, s_q2 * t61));
+        let t72 = fma(p.m2, t66 - t65, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
+        let t73 = t48 * t68;
+        let t74 = dq1 * t69;
+        let t75 = t47 * t68;
+        let t76 = dq1 * t71;
+        let t77 = t47 * t69;
+        let t78 = t48 * t71;
+        let t79 = fma(dq1, t72, t77 + t78);
+        let t80 = t49 * t56;
+        let t81 = t49 * t55;
+        let t82 = fma(-t48, t57, dq1 * t56);
+        let t83 = fma(t47, t57, dq1 * t55);
+        let t84 = t74 + fma(t47, t67, t73) - t80;
+        let t85 = t76 + fma(t48, t70, t75) - t81;
+        let t86 = t48 * t69;
+        let t87 = dq1 * t68;
+        let t88 = t86 - t87;
+        let t89 = t47 * t71;
+        let t90 = t87 - t89;
+        let t91 = t89 - t86;
+        let t92 = t49 * t57;
+        let t93 = (-T::lit(2.0)) * t92;
+        let t94 = s_q2 * t36;
+        let t95 = fma(t2, t36, t44);
+        let t96 = fma(t4, t36, t45);
+        let t97 = fma(t5, t94, c_q2 * t96);
+        let t98 = fma(c_q2, t95, t3 * t94);
+        let t99 = fma(-t5, t95, t3 * t96);
+        let t100 = fma(dq1, t5, c_q2 * t48);
+        let t101 = fma(-c_q2, t47, dq1 * t3);
+        let t102 = fma(t3, t48, t5 * t47);
+        let t103 = fma(-t47, t98, t48 * t97);
+        let t104 = fma(t5, t49, fma(dq1, t98, t48 * t99));
+        let t105 = fma(t3, t49, -fma(t47, t99, dq1 * t97));
+        let t106 = fma(t5, ddq1, c_q2 * t52) - fma(dq1, t101, t48 * t102);
+        let t107 = fma(-c_q2, t51, t3 * ddq1) + fma(t47, t102, dq1 * t100);
+        let t108 = fma(-t48, t100, t47 * t101) - fma(t3, t52, t5 * t51);
+        let t109 = fma(ddq1, t98, t52 * t99) + fma(t5, t50, c_q2 * p.g)
+            + fma(-t49, t101, fma(-dq1, t105, t48 * t103));
+        let t110 = fma(t3, t50, -fma(t51, t99, ddq1 * t97))
+            + fma(t49, t100, fma(-t47, t103, dq1 * t104));
+        let t111 = fma(-t3, p.g, fma(-t51, t98, t52 * t97))
+            + fma(-t48, t104, t47 * t105);
+        let t112 = dq3 * t97;
+        let t113 = dq3 * t98;
+        let t114 = fma(dq3, t3, t47);
+        let t115 = fma(-dq3, t5, t48);
+        let t116 = fma(dq3, c_q2, dq1);
+        let t117 = fma(dq3, t99, t49);
+        let t118 = fma(dq3, t100, fma(t3, ddq3, t51));
+        let t119 = fma(dq3, t101, fma(-t5, ddq3, t52));
+        let t120 = fma(-dq3, t102, fma(c_q2, ddq3, ddq1));
+        let t121 = fma(-ddq3, t97, dq3 * t104);
+        let t122 = fma(dq3, t105, fma(-ddq3, t98, p.g));
+        let t123 = fma(dq3, t103, fma(ddq3, t99, t50));
+        let t124 = fma(t8, p.l3, t95);
+        let t125 = fma(t10, p.l3, t96);
+        let t126 = fma(t12, p.l3, t94);
         [
-            s_q2, s_q3, s_q4, s_q5, s_q6, c_q2, c_q3, c_q4, c_q5, c_q6, t0, t1, t2, t3, t4, t5, t6,
-            t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24,
-            t25, t26, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42,
-            t43, t44, t45, t46, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
-            t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t75, t76, t77, t78, t79, t80, t81,
-            t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t101,
-            t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115,
-            t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
+            s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17,
+            t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34,
+            t37, t38, t39, t40, t41, t42, t43, t46, t47, t48, t49, t50, t51, t52, t55, t56, t57,
+            t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
+            t84, t85, t88, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103,
+            t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
+            t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t127, t128, t129, t130, t131, t135, t136, t137, t138, t139, t142, t143, t144,
-    t145, t147, t148, t149, t150, t156, t157, t159, t160, t161, t162, t163, t164, t165,
-    t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183,
-    t184, t185, t186, t190, t201, t202, t204, t205, t206, t209, t210, t211, t212, t213,
-    t214, t215, t216, t217, t218, t219, t220, t221, t222, t228, t232, t234, t235, t237,
-    t238, t240, t241, t243, t244, t246, t247, t248, t249, t250, t252, t253, t254] = {
-        let t127 = fma(c_q6, t125, s_q6 * t124);
-        let t128 = p.l6 * t115;
-        let t129 = p.l6 * t116;
-        let t130 = t115 * t128;
-        let t131 = t114 * t128;
-        let t132 = p.m6 * fma(-t114, t129, fma(p.l6, t118, fma(t18, t93, t101) - t122));
-        let t133 = p.m6 * (t126 + fma(t116, t129, t130));
-        let t134 = p.m6 * (t131 + fma(p.l6, t119, t127));
-        let t135 = p.ixx6 * t116;
-        let t136 = p.iyy6 * t114;
-        let t137 = p.izz6 * t115;
-        let t138 = t115 * t135;
-        let t139 = t114 * t135;
-        let t140 = fma(p.iyy6, t117, fma(-t116, t137, t138));
-        let t141 = fma(p.l6, t132, fma(p.izz6, t118, fma(t116, t136, -t139)));
-        let t142 = c_q6 * t133;
-        let t143 = s_q6 * t134;
-        let t144 = s_q6 * t133;
-        let t145 = c_q6 * t134;
-        let t146 = t144 - t145;
-        let t147 = c_q6 * t140;
-        let t148 = s_q6 * t141;
-        let t149 = s_q6 * t140;
-        let t150 = c_q6 * t141;
-        let t151 = t107 + t132;
-        let t152 = fma(p.m5, t102 + fma(t90, t103, t106), t142 + t143);
-        let t153 = t146 - t108;
-        let t154 = fma(p.l5, t108, fma(p.ixx5, t91, fma(-t90, t110, t112)))
-            + fma(
-                -t18, t146,
-                fma(p.l6, t134, fma(p.ixx6, t119, fma(-t115, t136, t114 * t137))),
-            );
-        let t155 = fma(p.iyy5, t92, fma(t90, t109, -t113)) + (t147 - t148);
-        let t156 = c_q5 * t151;
-        let t157 = s_q5 * t152;
-        let t158 = t156 - t157;
-        let t159 = s_q5 * t151;
-        let t160 = c_q5 * t152;
-        let t161 = c_q5 * t154;
-        let t162 = s_q5 * t155;
-        let t163 = s_q5 * t154;
-        let t164 = c_q5 * t155;
-        let t165 = t81 + t158;
-        let t166 = fma(p.m4, t75 + fma(t64, t78, t79), t159 + t160);
-        let t167 = t153 - t82;
-        let t168 = fma(p.iyy4, t65, fma(-t64, t85, t86)) + (t163 + t164);
-        let t169 = fma(p.l4, t81, fma(p.izz4, t66, fma(t64, t84, -t87)))
-            + fma(
-                t17, t158,
-                fma(p.l5, t107, fma(p.izz5, t93, fma(-t89, t109, t88 * t110)))
-                    + fma(t18, t132, t149 + t150),
-            );
-        let t170 = c_q4 * t166;
-        let t171 = s_q4 * t167;
-        let t172 = s_q4 * t166;
-        let t173 = c_q4 * t167;
-        let t174 = c_q4 * t168;
-        let t175 = s_q4 * t169;
-        let t176 = s_q4 * t168;
-        let t177 = c_q4 * t169;
-        let t178 = t56 + t165;
-        let t179 = fma(p.m3, t51 + fma(t39, t52, t55), t170 - t171);
-        let t180 = fma(
-            p.l3,
-            p.m3 * fma(t38, t52, fma(p.l3, t40, t49)),
-            fma(p.ixx3, t40, fma(-t39, t58, t60)),
-        )
-            + fma(
-                -t16,
-                t172 + t173,
-                fma(p.l4, t82, fma(p.ixx4, t67, fma(-t63, t84, t62 * t85)))
-                    + fma(-t17, t153, t161 - t162),
-            );
-        let t181 = fma(p.iyy3, t41, fma(t39, t57, -t61)) + (t174 - t175);
-        let t182 = s_q3 * t180;
-        let t183 = c_q3 * t181;
-        let t184 = p.m2 * (p.l2 * p.l2);
-        let t185 = p.m3 * (p.l3 * p.l3);
-        let t186 = p.m4 * (p.l4 * p.l4);
-        let t187 = p.m5 * (p.l5 * p.l5);
-        let t188 = p.l6 * p.m6;
-        let t189 = p.m6 * (p.l6 * p.l6);
-        let t190 = p.ixx6 + t189;
-        let t191 = p.izz6 + t189;
-        let t192 = c_q6 * t188;
-        let t193 = s_q6 * t188;
-        let t194 = c_q6 * t191;
-        let t195 = t18 * t192;
-        let t196 = T::lit(2.0) * t195;
-        let t197 = p.m6 * (t18 * t18);
-        let t198 = p.m5 + p.m6;
-        let t199 = fma(p.l5, p.m5, fma(p.m6, t18, t192));
-        let t200 = p.ixx5 + t187 + (t190 + t196 + t197);
-        let t201 = s_q5 * t199;
-        let t202 = c_q5 * t199;
-        let t203 = s_q5 * t200;
-        let t204 = t17 * t202;
-        let t205 = T::lit(2.0) * t204;
-        let t206 = t198 * (t17 * t17);
-        let t207 = p.m4 + t198;
-        let t208 = fma(p.l4, p.m4, fma(t17, t198, t202));
-        let t209 = fma(-c_q4, t208, s_q4 * t193);
-        let t210 = fma(c_q4, t193, s_q4 * t208);
-        let t211 = t16 * t209;
-        let t212 = (-T::lit(2.0)) * t211;
-        let t213 = t207 * (t16 * t16);
-        let t214 = p.m3 + t207;
-        let t215 = fma(-p.l3, p.m3, fma(-t16, t207, t209));
-        let t216 = fma(c_q3, t215, s_q3 * t201);
-        let t217 = t15 * t216;
-        let t218 = (-T::lit(2.0)) * t217;
-        let t219 = t214 * (t15 * t15);
-        let t220 = s_q3 * t210;
-        let t221 = s_q4 * t201;
-        let t222 = fma(-s_q3, c_q4 * t201, c_q3 * t202);
-        let t223 = t190 + t195;
-        let t224 = s_q5 * t193;
-        let t225 = c_q5 * t193;
-        let t226 = s_q5 * t223;
-        let t227 = t17 * t224;
-        let t228 = fma(t17, t192, c_q5 * t223);
-        let t229 = fma(-c_q4, t192, s_q4 * t225);
-        let t230 = fma(s_q4, t227, c_q4 * t226);
-        let t231 = fma(-t16, t229, t228);
-        let t232 = fma(-t16, t224, fma(-c_q4, t227, s_q4 * t226));
-        let t233 = fma(s_q3, fma(s_q4, t192, c_q4 * t225), c_q3 * t224);
-        let t234 = fma(-t15, t229, fma(-s_q3, t230, c_q3 * t231));
-        let t235 = fma(
-            -t14, t233,
-            fma(c_q2, fma(-t15, t233, t232), s_q2 * fma(c_q3, t230, s_q3 * t231)),
+    let [t127, t128, t129, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149,
+    t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163,
+    t166, t168, t169, t170, t171, t172, t173, t175, t176, t177, t178, t179, t180, t181,
+    t182, t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195,
+    t196, t197, t198, t199, t200, t201, t202, t203, t207, t208, t209, t220, t221, t222,
+    t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236,
+    t237, t238, t239, t240, t241, t242, t243, t246, t248, t249, t250, t251, t252, t253,
+    t254] = {
+        let t127 = p.m3 * t124;
+        let t128 = p.m3 * t125;
+        let t129 = p.m3 * t126;
+        let t130 = t7 * p.ixx3;
+        let t131 = t8 * p.iyy3;
+        let t132 = t3 * p.izz3;
+        let t133 = t9 * p.ixx3;
+        let t134 = t10 * p.iyy3;
+        let t135 = t5 * p.izz3;
+        let t136 = t124 * t124;
+        let t137 = t125 * t125;
+        let t138 = t126 * t126;
+        let t139 = t138 + (t136 + t137);
+        let t140 = fma(p.m3, t139 - t136, fma(t3, t132, fma(t8, t131, t7 * t130)));
+        let t141 = fma(p.m3, t124 * t125, fma(-t5, t132, fma(-t10, t131, t9 * t130)));
+        let t142 = fma(p.m3, t124 * t126, fma(c_q2, t132, fma(-t12, t131, t11 * t130)));
+        let t143 = fma(p.m3, t139 - t137, fma(t5, t135, fma(t10, t134, t9 * t133)));
+        let t144 = fma(-p.m3, t125 * t126, fma(-c_q2, t135, fma(t12, t134, t11 * t133)));
+        let t145 = fma(
+            p.m3,
+            t139 - t138,
+            fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t236 = p.iyy5
-            + (t196 + (fma(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t191)) - (t195 + t195)));
-        let t237 = p.ixx4 + t186
-            + (t206 + (t205 + fma(s_q5, s_q5 * t236, c_q5 * (c_q5 * t200))));
-        let t238 = p.ixx3 + t185 + (t213 + (t212 + t237));
-        let t239 = c_q5 * t236;
-        let t240 = fma(t17, t201, fma(-s_q5, t239, c_q5 * t203));
-        let t241 = s_q6 * p.iyy6;
-        let t242 = fma(-t18, t193, fma(-s_q6, t194, c_q6 * t241));
-        let t243 = s_q5 * t242;
-        let t244 = fma(s_q4, t243, c_q4 * t240);
-        let t245 = fma(t16, t201, t244);
-        let t246 = c_q3 * t245;
-        let t247 = fma(s_q3, t238, t246);
-        let t248 = s_q3 * t245;
-        let t249 = p.iyy4 + (t205 + (fma(c_q5, t239, s_q5 * t203) - (t204 + t204)));
-        let t250 = c_q5 * t242;
-        let t251 = fma(-t17, t193, t250);
-        let t252 = s_q4 * t251;
-        let t253 = c_q4 * t251;
-        let t254 = p.izz5 + t187 + (t197 + (t196 + fma(s_q6, t241, c_q6 * t194)));
-        [
-            t127, t128, t129, t130, t131, t135, t136, t137, t138, t139, t142, t143, t144, t145,
-            t147, t148, t149, t150, t156, t157, t159, t160, t161, t162, t163, t164, t165, t170,
-            t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183, t184,
-            t185, t186, t190, t201, t202, t204, t205, t206, t209, t210, t211, t212, t213, t214,
-            t215, t216, t217, t218, t219, t220, t221, t222, t228, t232, t234, t235, t237, t238,
-            t240, t241, t243, t244, t246, t247, t248, t249, t250, t252, t253, t254,
-        ]
-    };
-    let [t256, t257, t258, t263, t264, t265, t266, t267, t269, t273, t274, t275, t276,
-    t277, t279, t280, t284, t296, t304, t310, t312, t313, t314, t315, t316, t317, t318,
-    t319, t320, t321, t322, t323, t324, t325, t330, t331, t332, t333, t334, t335, t336,
-    t337, t338, t339, t340, t341, t342, t343, t344, t349, t351, t352, t353, t354, t355,
-    t356, t357, t358, t359, t360, t361, t367, t368, t369, t370, t371, t372, t373, t374,
-    t375, t376, t377, t378, t380, t381, t382] = {
-        let t255 = p.izz4 + t186 + (t206 + (t205 + t254));
-        let t256 = p.iyy3
-            + (t212
-                + (t211 + t211
-                    + fma(
-                        -s_q4,
-                        fma(-s_q4, t255, t253),
-                        c_q4 * fma(c_q4, t249, -t252),
-                    )));
-        let t257 = fma(c_q3, t256, t248);
-        let t258 = fma(-c_q4, t243, s_q4 * t240);
-        let t259 = fma(s_q4, t249, t253);
-        let t260 = fma(c_q4, t255, t252);
-        let t261 = fma(-t16, t210, fma(-s_q4, t260, c_q4 * t259));
-        let t262 = fma(c_q3, t261, s_q3 * t258);
-        let t263 = fma(-t15, t210, t262);
-        let t264 = p.izz3 + t185 + (t213 + (t212 + fma(c_q4, t260, s_q4 * t259)));
-        let t265 = fma(-s_q3, t261, c_q3 * t258);
-        let t266 = fma(
-            c_q2, t265,
-            s_q2 * fma(t15, fma(-s_q3, t215, c_q3 * t201), fma(-s_q3, t257, c_q3 * t247)),
-        );
-        let t267 = fma(-t14, t216, fma(c_q2, t264 - t217, s_q2 * t262));
-        let t268 = t237 - t211;
-        let t269 = fma(
-            -t14, t220,
-            fma(c_q2, fma(-t15, t220, t258), s_q2 * fma(c_q3, t244, s_q3 * t268)),
-        );
-        let t270 = t204 + t254;
-        let t271 = fma(-s_q4, t270, c_q4 * t250);
-        let t272 = fma(t16, t221, t243);
-        let t273 = fma(t16, t202, fma(c_q4, t270, s_q4 * t250));
-        let t274 = fma(
-            t14, t222,
-            fma(c_q2, fma(t15, t222, t273), s_q2 * fma(-s_q3, t272, c_q3 * t271)),
-        );
-        let t275 = fma(-t15, t209, fma(-s_q3, t244, c_q3 * t268));
-        let t276 = -fma(t15, t221, fma(s_q3, t271, c_q3 * t272));
-        let t277 = -t243;
-        let t278 = c_q2 * t19;
-        let t279 = s_q2 * t19;
-        let t280 = p.m2 * t20;
-        let t281 = fma(-s_q3, t278, c_q3 * t20);
-        let t282 = fma(c_q3, t278, s_q3 * t20);
-        let t283 = p.m3 * t281;
-        let t284 = p.m3 * t279;
-        let t285 = fma(-c_q4, t282, s_q4 * t279);
-        let t286 = fma(c_q4, t279, s_q4 * t282);
-        let t287 = p.m4 * t281;
-        let t288 = p.m4 * t286;
-        let t289 = fma(s_q5, t285, c_q5 * t281);
-        let t290 = fma(-s_q5, t281, c_q5 * t285);
-        let t291 = p.m5 * t289;
-        let t292 = p.m5 * t286;
-        let t293 = p.m6 * t289;
-        let t294 = p.m6 * fma(s_q6, t286, c_q6 * t290);
-        let t295 = p.m6 * fma(-c_q6, t286, s_q6 * t290);
-        let t296 = p.l6 * t295;
-        let t297 = p.l6 * t293;
-        let t298 = fma(-c_q6, t295, s_q6 * t294);
-        let t299 = s_q6 * t297;
-        let t300 = t291 + t293;
-        let t301 = fma(p.m5, t290, fma(s_q6, t295, c_q6 * t294));
-        let t302 = t292 + t298;
-        let t303 = fma(-p.l5, t292, fma(-t18, t298, t296));
-        let t304 = fma(p.l5, t291, fma(t18, t293, c_q6 * t297));
-        let t305 = fma(-s_q5, t301, c_q5 * t300);
-        let t306 = fma(-c_q5, t299, s_q5 * t303);
-        let t307 = t287 + t305;
-        let t308 = fma(p.m4, t285, fma(c_q5, t301, s_q5 * t300));
-        let t309 = t288 + t302;
-        let t310 = fma(-p.l4, t288, fma(-t17, t302, fma(s_q5, t299, c_q5 * t303)));
-        let t311 = fma(p.l4, t287, fma(t17, t305, t304));
-        let t312 = fma(c_q4, t309, s_q4 * t308);
-        let t313 = fma(-s_q4, t311, c_q4 * t306);
-        let t314 = fma(-p.l3, t284, fma(-t16, t312, t310));
-        let t315 = fma(p.l3, t283, fma(t16, t307, fma(c_q4, t311, s_q4 * t306)));
-        let t316 = fma(
-            -s_q3,
-            fma(-p.m3, t282, fma(-s_q4, t309, c_q4 * t308)),
-            c_q3 * (t283 + t307),
-        );
-        let t317 = p.l2 * t21;
-        let t318 = p.m2 * fma(t22, t31, p.l2 * t23);
-        let t319 = p.iyy2 * t22;
-        let t320 = p.izz2 * t21;
-        let t321 = s_q3 * t22;
-        let t322 = c_q3 * t22;
-        let t323 = fma(dq3, t322, s_q3 * t24);
-        let t324 = fma(-dq3, t321, c_q3 * t24);
-        let t325 = t15 * t21;
-        let t326 = fma(t22, t44, t15 * t23);
-        let t327 = t29 + fma(t22, t325, t46);
-        let t328 = t28 + fma(-t21, t325, t45);
-        let t329 = fma(s_q3, t327, c_q3 * t326);
-        let t330 = fma(-c_q3, t327, s_q3 * t326);
-        let t331 = p.l3 * t21;
-        let t332 = p.l3 * t321;
-        let t333 = p.m3 * (fma(t38, t332, t53 * t322) + fma(p.l3, t23, t329));
-        let t334 = p.m3 * (fma(-t38, t331, t52 * t322) + fma(p.l3, t323, t328));
-        let t335 = p.ixx3 * t321;
-        let t336 = p.iyy3 * t322;
-        let t337 = p.izz3 * t21;
-        let t338 = s_q4 * t21;
-        let t339 = fma(c_q4, t322, -t338);
-        let t340 = c_q4 * t21;
-        let t341 = fma(s_q4, t322, t340);
-        let t342 = fma(-dq4, t341, fma(-s_q4, t23, c_q4 * t324));
-        let t343 = fma(dq4, t339, fma(c_q4, t23, s_q4 * t324));
-        let t344 = t16 * t21;
-        let t345 = t16 * t321;
-        let t346 = fma(t38, t345, t69 * t322) + fma(t16, t23, t329);
-        let t347 = t330 + (fma(t37, t345, t69 * t321) - fma(t39, t344, t21 * t68));
-        let t348 = fma(-t38, t344, t68 * t322) + fma(t16, t323, t328);
-        let t349 = fma(-s_q4, t348, c_q4 * t347);
-        let t350 = fma(c_q4, t348, s_q4 * t347);
-        let t351 = p.l4 * t341;
-        let t352 = p.l4 * t321;
-        let t353 = p.m4 * (fma(t62, t352, t78 * t339) + fma(p.l4, t343, t346));
-        let t354 = p.m4 * (fma(-t62, t351, t77 * t339) + fma(p.l4, t323, t350));
-        let t355 = p.ixx4 * t321;
-        let t356 = p.iyy4 * t339;
-        let t357 = p.izz4 * t341;
-        let t358 = fma(s_q5, t339, c_q5 * t321);
-        let t359 = fma(-s_q5, t321, c_q5 * t339);
-        let t360 = fma(dq5, t359, fma(s_q5, t342, c_q5 * t323));
-        let t361 = fma(-dq5, t358, fma(-s_q5, t323, c_q5 * t342));
-        let t362 = t17 * t341;
-        let t363 = t17 * t321;
-        let t364 = fma(t62, t363, t95 * t339) + fma(t17, t343, t346);
-        let t365 = t349 + (fma(t64, t363, t95 * t321) - fma(t63, t362, t94 * t341));
-        let t366 = fma(-t62, t362, t94 * t339) + fma(t17, t323, t350);
-        let t367 = fma(-c_q5, t364, s_q5 * t365);
-        let t368 = fma(c_q5, t365, s_q5 * t364);
-        let t369 = p.l5 * t341;
-        let t370 = p.l5 * t358;
-        let t371 = p.m5 * (fma(-p.l5, t343, t367) - fma(t89, t370, t104 * t359));
-        let t372 = p.m5 * (fma(-t89, t369, t103 * t359) + fma(p.l5, t360, t366));
-        let t373 = p.ixx5 * t358;
-        let t374 = p.iyy5 * t359;
-        let t375 = p.izz5 * t341;
-        let t376 = fma(-s_q6, t341, c_q6 * t359);
-        let t377 = fma(c_q6, t341, s_q6 * t359);
-        let t378 = fma(dq6, t376, fma(c_q6, t343, s_q6 * t361));
-        let t379 = t18 * t341;
-        let t380 = t18 * t358;
-        let t381 = t368 + (fma(t88, t380, t121 * t358) - fma(t90, t379, t120 * t341));
-        let t382 = fma(-t89, t379, t120 * t359) + fma(t18, t360, t366);
-        [
-            t256, t257, t258, t263, t264, t265, t266, t267, t269, t273, t274, t275, t276, t277,
-            t279, t280, t284, t296, t304, t310, t312, t313, t314, t315, t316, t317, t318, t319,
-            t320, t321, t322, t323, t324, t325, t330, t331, t332, t333, t334, t335, t336, t337,
-            t338, t339, t340, t341, t342, t343, t344, t349, t351, t352, t353, t354, t355, t356,
-            t357, t358, t359, t360, t361, t367, t368, t369, t370, t371, t372, t373, t374, t375,
-            t376, t377, t378, t380, t381, t382,
-        ]
-    };
-    let [t392, t400, t405, t408, t409, t410, t411, t412, t413, t414, t416, t417, t418,
-    t419, t420, t423, t430, t433, t436, t438, t443, t472, t480, t485, t488, t489, t490,
-    t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501, t502, t505, t506,
-    t507, t508, t509, t510] = {
-        let t383 = p.l6 * t377;
-        let t384 = p.l6 * t358;
-        let t385 = p.m6
-            * (fma(-p.l6, t378, fma(-t18, t343, t367) - fma(t89, t380, t121 * t359))
-                - fma(t114, t384, t129 * t376));
-        let t386 = p.m6
-            * (fma(-s_q6, t382, c_q6 * t381)
-                + (fma(t116, t384, t129 * t358) - fma(t115, t383, t128 * t377)));
-        let t387 = p.m6
-            * (fma(-t114, t383, t128 * t376)
-                + fma(p.l6, t360, fma(c_q6, t382, s_q6 * t381)));
-        let t388 = p.ixx6 * t358;
-        let t389 = p.iyy6 * t376;
-        let t390 = p.izz6 * t377;
-        let t391 = fma(
-            p.iyy6,
-            fma(-dq6, t377, fma(-s_q6, t343, c_q6 * t361)),
-            fma(-t135, t377, t115 * t388) - fma(-t116, t390, t137 * t358),
-        );
-        let t392 = fma(
-            p.l6, t387,
-            fma(
-                p.ixx6, t360,
-                fma(-t114, t390, t137 * t376) - fma(-t136, t377, t115 * t389),
-            ),
-        );
-        let t393 = fma(
-            p.l6, t385,
-            fma(
-                -p.izz6, t378,
-                fma(t116, t389, t136 * t358) - fma(t114, t388, t135 * t376),
-            ),
-        );
-        let t394 = fma(-c_q6, t387, s_q6 * t386);
-        let t395 = t371 + t385;
-        let t396 = fma(
-            p.m5,
-            t368 + (fma(t88, t370, t104 * t358) - fma(t90, t369, t103 * t341)),
-            fma(s_q6, t387, c_q6 * t386),
-        );
-        let t397 = t394 - t372;
-        let t398 = fma(
-            p.l5, t372,
-            fma(
-                p.ixx5, t360,
-                fma(-t89, t375, t111 * t359) - fma(-t110, t341, t90 * t374),
-            ),
-        ) + fma(-t18, t394, t392);
-        let t399 = fma(
-            p.iyy5, t361,
-            fma(-t109, t341, t90 * t373) - fma(-t88, t375, t111 * t358),
-        ) + fma(-s_q6, t393, c_q6 * t391);
-        let t400 = fma(
-            p.l5, t371,
-            fma(-p.izz5, t343, fma(t88, t374, t110 * t358) - fma(t89, t373, t109 * t359)),
-        ) + fma(t18, t385, fma(c_q6, t393, s_q6 * t391));
-        let t401 = fma(-s_q5, t396, c_q5 * t395);
-        let t402 = t401 - t353;
-        let t403 = fma(
+        let t146 = t115 * t141;
+        let t147 = t116 * t142;
+        let t148 = t114 * t141;
+        let t149 = t116 * t144;
+        let t150 = t114 * t142;
+        let t151 = t115 * t144;
+        let t152 = t117 * t128;
+        let t153 = t113 * t129;
+        let t154 = t112 * t129;
+        let t155 = t117 * t127;
+        let t156 = t113 * t127;
+        let t157 = t112 * t128;
+        let t158 = t147 + fma(t114, t140, t146) - (t152 + t153);
+        let t159 = t149 + fma(t115, t143, t148) + (t154 - t155);
+        let t160 = fma(t116, t145, t150 + t151) - (t156 + t157);
+        let t161 = fma(-p.m3, t112, fma(-t115, t129, t116 * t128));
+        let t162 = fma(-p.m3, t113, fma(t114, t129, t116 * t127));
+        let t163 = fma(p.m3, t117, -fma(t115, t127, t114 * t128));
+        let t164 = t115 * t142;
+        let t165 = t116 * t141;
+        let t166 = t164 - t165;
+        let t167 = t114 * t144;
+        let t168 = t165 - t167;
+        let t169 = t167 - t164;
+        let t170 = t112 * t127;
+        let t171 = t113 * t128;
+        let t172 = t117 * t129;
+        let t173 = T::lit(2.0) * (t171 - t170 - t172);
+        let t174 = fma(t8, t37, t95);
+        let t175 = fma(t10, t37, t96);
+        let t176 = fma(t12, t37, t94);
+        let t177 = fma(-t11, t175, t9 * t176);
+        let t178 = fma(t11, t174, t7 * t176);
+        let t179 = fma(t7, t175, t9 * t174);
+        let t180 = fma(-t9, t116, t11 * t115);
+        let t181 = fma(-t11, t114, t7 * t116);
+        let t182 = fma(-t7, t115, t9 * t114);
+        let t183 = fma(t116, t178, t115 * t179) - fma(t9, t117, t11 * t113);
+        let t184 = fma(-t114, t179, t116 * t177) + fma(t11, t112, t7 * t117);
+        let t185 = fma(-t9, t112, t7 * t113) - fma(t115, t177, t114 * t178);
+        let t186 = fma(-t9, t120, t11 * t119) + fma(-t116, t181, t115 * t182);
+        let t187 = fma(-t11, t118, t7 * t120) + fma(-t114, t182, t116 * t180);
+        let t188 = fma(-t7, t119, t9 * t118) + fma(-t115, t180, t114 * t181);
+        let t189 = fma(t120, t178, t119 * t179) + fma(-t9, t123, t11 * t122)
+            + (fma(-t116, t184, t115 * t185) - fma(t117, t181, t113 * t182));
+        let t190 = fma(-t118, t179, t120 * t177) + fma(-t11, t121, t7 * t123)
+            + (fma(-t114, t185, t116 * t183) + fma(t112, t182, t117 * t180));
+        let t191 = fma(-t7, t122, t9 * t121) - fma(t119, t177, t118 * t178)
+            + (fma(-t115, t183, t114 * t184) + fma(-t112, t181, t113 * t180));
+        let t192 = fma(dq4, t7, t114);
+        let t193 = fma(dq4, t9, t115);
+        let t194 = fma(dq4, t11, t116);
+        let t195 = fma(dq4, t177, -t112);
+        let t196 = fma(dq4, t178, t113);
+        let t197 = fma(dq4, t179, t117);
+        let t198 = fma(dq4, t180, fma(t7, ddq4, t118));
+        let t199 = fma(dq4, t181, fma(t9, ddq4, t119));
+        let t200 = fma(dq4, t182, fma(t11, ddq4, t120));
+        let t201 = fma(dq4, t183, fma(ddq4, t177, t121));
+        let t202 = fma(dq4, t184, fma(-ddq4, t178, t122));
+        let t203 = fma(dq4, t185, fma(ddq4, t179, t123));
+        let t204 = fma(-t13, p.l4, t174);
+        let t205 = fma(t15, p.l4, t175);
+        let t206 = fma(t17, p.l4, t176);
+        let t207 = p.m4 * t204;
+        let t208 = p.m4 * t205;
+        let t209 = p.m4 * t206;
+        let t210 = t7 * p.ixx4;
+        let t211 = t13 * p.iyy4;
+        let t212 = t14 * p.izz4;
+        let t213 = t9 * p.ixx4;
+        let t214 = t15 * p.iyy4;
+        let t215 = t16 * p.izz4;
+        let t216 = t204 * t204;
+        let t217 = t205 * t205;
+        let t218 = t206 * t206;
+        let t219 = t218 + (t216 + t217);
+        let t220 = fma(p.m4, t219 - t216, fma(t14, t212, fma(t13, t211, t7 * t210)));
+        let t221 = fma(p.m4, t204 * t205, fma(-t16, t212, fma(t15, t211, t9 * t210)));
+        let t222 = fma(p.m4, t204 * t206, fma(t18, t212, fma(t17, t211, t11 * t210)));
+        let t223 = fma(p.m4, t219 - t217, fma(t16, t215, fma(t15, t214, t9 * t213)));
+        let t224 = fma(-p.m4, t205 * t206, fma(-t18, t215, fma(t17, t214, t11 * t213)));
+        let t225 = fma(
             p.m4,
-            t349 + (fma(t64, t352, t78 * t321) - fma(t63, t351, t77 * t341)),
-            fma(c_q5, t396, s_q5 * t395),
+            t219 - t218,
+            fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t404 = t397 - t354;
-        let t405 = fma(
-            p.l4, t354,
-            fma(p.ixx4, t323, fma(-t62, t357, t85 * t339) - fma(-t84, t341, t63 * t356)),
-        ) + fma(-t17, t397, fma(-s_q5, t399, c_q5 * t398));
-        let t406 = fma(
-            p.iyy4, t342,
-            fma(-t83, t341, t63 * t355) - fma(-t64, t357, t85 * t321),
-        ) + fma(c_q5, t399, s_q5 * t398);
-        let t407 = fma(
-            -p.l4, t353,
-            fma(-p.izz4, t343, fma(t64, t356, t84 * t321) - fma(t62, t355, t83 * t339)),
-        ) + fma(t17, t401, t400);
-        let t408 = fma(c_q4, t404, s_q4 * t403);
-        let t409 = fma(
-            p.l3, t334,
-            fma(p.ixx3, t323, fma(-t38, t337, t59 * t322) - fma(-t21, t58, t39 * t336)),
-        ) + fma(-t16, t408, t405);
-        let t410 = fma(
-            p.iyy3, t324,
-            fma(-t21, t57, t39 * t335) - fma(-t37, t337, t59 * t321),
-        ) + fma(-s_q4, t407, c_q4 * t406);
-        let t411 = fma(
-            -p.l3, t333,
-            fma(-p.izz3, t23, fma(t37, t336, t58 * t321) - fma(t38, t335, t57 * t322)),
-        ) + fma(t16, t402, fma(c_q4, t407, s_q4 * t406));
-        let t412 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t330 + (fma(t37, t332, t53 * t321) - fma(t39, t331, t21 * t52)),
-                fma(-s_q4, t404, c_q4 * t403),
-            ),
-            c_q3 * (t402 - t333),
-        );
-        let t413 = fma(
-            s_q2,
-            fma(p.iyy2, t24, fma(dq2, t320, -t36)) + fma(c_q3, t410, s_q3 * t409),
-            c_q2 * (fma(p.iyy2, t23, fma(-dq2, t34, t35)) + (t182 + t183)),
-        )
-            + fma(
-                -s_q2,
-                fma(
-                    p.l2,
-                    p.m2 * fma(-t21, t31, fma(p.l2, t24, t26)),
-                    fma(p.izz2, t24, fma(dq2, t33, -t36)),
-                )
-                    + fma(
-                        t15,
-                        fma(-s_q3, t179, c_q3 * t178),
-                        fma(p.l3, t56, fma(p.izz3, t42, fma(-t38, t57, t37 * t58)))
-                            + fma(t16, t165, t176 + t177),
-                    ),
-                c_q2
-                    * (fma(-p.l2, t318, fma(-p.izz2, t23, fma(dq2, t319, -t35)))
-                        + fma(t15, t412, t411)),
-            );
-        let t414 = p.l3 * t38;
-        let t415 = p.m3 * (t51 - fma(t38, t414, -t55));
-        let t416 = p.m3 * fma(-t37, t52, p.l3 * t41);
-        let t417 = p.ixx3 * t38;
-        let t418 = p.iyy3 * t37;
-        let t419 = c_q4 * t37;
-        let t420 = s_q4 * t37;
-        let t421 = fma(-c_q4, t40, dq4 * t420);
-        let t422 = fma(dq4, t419, s_q4 * t40);
-        let t423 = t16 * t38;
-        let t424 = t51 - fma(t38, t423, -t71);
-        let t425 = fma(t37, t423, t70) - t50;
-        let t426 = fma(-t37, t68, t16 * t41);
-        let t427 = fma(-s_q4, t426, c_q4 * t425);
-        let t428 = fma(c_q4, t426, s_q4 * t425);
-        let t429 = p.l4 * t420;
-        let t430 = p.l4 * t38;
-        let t431 = p.m4 * (fma(p.l4, t422, t424) - fma(-t78, t419, t62 * t430));
-        let t432 = p.m4 * (fma(-t77, t419, t62 * t429) + fma(p.l4, t41, t428));
-        let t433 = p.ixx4 * t38;
-        let t434 = p.iyy4 * t419;
-        let t435 = p.izz4 * t420;
-        let t436 = c_q5 * t38;
-        let t437 = fma(-s_q5, t419, t436);
-        let t438 = s_q5 * t38;
-        let t439 = fma(c_q5, t419, t438);
-        let t440 = fma(-dq5, t439, fma(s_q5, t421, c_q5 * t41));
-        let t441 = fma(-dq5, t437, fma(-s_q5, t41, c_q5 * t421));
-        let t442 = t17 * t420;
-        let t443 = t17 * t38;
-        let t444 = fma(t17, t422, t424) - fma(-t95, t419, t62 * t443);
-        let t445 = t427 + (fma(t63, t442, t94 * t420) + fma(t64, t443, t38 * t95));
-        let t446 = fma(-t94, t419, t62 * t442) + fma(t17, t41, t428);
-        let t447 = fma(s_q5, t445, c_q5 * t444);
-        let t448 = fma(-s_q5, t444, c_q5 * t445);
-        let t449 = p.l5 * t420;
-        let t450 = p.l5 * t437;
-        let t451 = p.m5 * (fma(p.l5, t422, t447) - fma(-t104, t439, t89 * t450));
-        let t452 = p.m5 * (fma(-t103, t439, t89 * t449) + fma(p.l5, t440, t446));
-        let t453 = p.ixx5 * t437;
-        let t454 = p.iyy5 * t439;
-        let t455 = p.izz5 * t420;
-        let t456 = fma(-c_q6, t439, s_q6 * t420);
-        let t457 = fma(c_q6, t420, s_q6 * t439);
-        let t458 = fma(-dq6, t456, fma(-s_q6, t441, c_q6 * t422));
-        let t459 = t18 * t420;
-        let t460 = t18 * t437;
-        let t461 = t448 + (fma(t90, t459, t120 * t420) + fma(t88, t460, t121 * t437));
-        let t462 = fma(-t120, t439, t89 * t459) + fma(t18, t440, t446);
-        let t463 = p.l6 * t457;
-        let t464 = p.l6 * t437;
-        let t465 = p.m6
-            * (fma(p.l6, t458, fma(t18, t422, t447) - fma(-t121, t439, t89 * t460))
-                - fma(t114, t464, t129 * t456));
-        let t466 = p.m6
-            * (fma(-s_q6, t462, c_q6 * t461)
-                + (fma(t115, t463, t128 * t457) + fma(t116, t464, t129 * t437)));
-        let t467 = p.m6
-            * (fma(t114, t463, t128 * t456)
-                + fma(p.l6, t440, fma(c_q6, t462, s_q6 * t461)));
-        let t468 = p.ixx6 * t437;
-        let t469 = p.iyy6 * t456;
-        let t470 = p.izz6 * t457;
-        let t471 = fma(
-            p.iyy6,
-            fma(dq6, t457, fma(s_q6, t422, c_q6 * t441)),
-            fma(t115, t468, t135 * t457) - fma(t116, t470, t137 * t437),
-        );
-        let t472 = fma(
-            p.l6, t467,
-            fma(
-                p.ixx6, t440,
-                fma(t114, t470, t137 * t456) - fma(t115, t469, t136 * t457),
-            ),
-        );
-        let t473 = fma(
-            p.l6, t465,
-            fma(
-                p.izz6, t458,
-                fma(t116, t469, t136 * t437) - fma(t114, t468, t135 * t456),
-            ),
-        );
-        let t474 = fma(-c_q6, t467, s_q6 * t466);
-        let t475 = t451 + t465;
-        let t476 = fma(
-            p.m5,
-            t448 + (fma(t90, t449, t103 * t420) + fma(t88, t450, t104 * t437)),
-            fma(s_q6, t467, c_q6 * t466),
-        );
-        let t477 = t474 - t452;
-        let t478 = fma(
-            p.l5, t452,
-            fma(
-                p.ixx5, t440,
-                fma(-t111, t439, t89 * t455) - fma(-t90, t454, t110 * t420),
-            ),
-        ) + fma(-t18, t474, t472);
-        let t479 = fma(
-            p.iyy5, t441,
-            fma(t90, t453, t109 * t420) - fma(t88, t455, t111 * t437),
-        ) + fma(-s_q6, t473, c_q6 * t471);
-        let t480 = fma(
-            p.l5, t451,
-            fma(
-                p.izz5, t422,
-                fma(-t88, t454, t110 * t437) - fma(-t109, t439, t89 * t453),
-            ),
-        ) + fma(t18, t465, fma(c_q6, t473, s_q6 * t471));
-        let t481 = fma(-s_q5, t476, c_q5 * t475);
-        let t482 = t431 + t481;
-        let t483 = fma(
-            p.m4,
-            t427 + (fma(t63, t429, t77 * t420) + fma(t64, t430, t38 * t78)),
-            fma(c_q5, t476, s_q5 * t475),
-        );
-        let t484 = t477 - t432;
-        let t485 = fma(
-            p.l4, t432,
-            fma(p.ixx4, t41, fma(-t85, t419, t62 * t435) - fma(-t63, t434, t84 * t420)),
-        ) + fma(-t17, t477, fma(-s_q5, t479, c_q5 * t478));
-        let t486 = fma(
-            p.iyy4, t421,
-            fma(t63, t433, t83 * t420) - fma(t64, t435, t38 * t85),
-        ) + fma(c_q5, t479, s_q5 * t478);
-        let t487 = fma(
-            p.l4, t431,
-            fma(p.izz4, t422, fma(-t64, t434, t38 * t84) - fma(-t83, t419, t62 * t433)),
-        ) + fma(t17, t481, t480);
-        let t488 = fma(c_q4, t484, s_q4 * t483);
-        let t489 = fma(p.l3, t416, fma(p.ixx3, t41, fma(t39, t418, -t61)))
-            + fma(-t16, t488, t485);
-        let t490 = fma(-p.iyy3, t40, fma(t39, t417, -t60))
-            + fma(-s_q4, t487, c_q4 * t486);
-        let t491 = fma(
-            p.l3, t415,
-            fma(-t37, t418, t38 * t58) - fma(-t37, t57, t38 * t417),
-        ) + fma(t16, t482, fma(c_q4, t487, s_q4 * t486));
-        let t492 = fma(-s_q3, t178, c_q3 * (t415 + t482))
-            - fma(
-                s_q3,
-                fma(p.m3, fma(t37, t414, t54) - t50, fma(-s_q4, t484, c_q4 * t483)),
-                c_q3 * t179,
-            );
-        let t493 = p.l4 * t62;
-        let t494 = p.m4 * fma(t63, t78, p.l4 * t65);
-        let t495 = p.m4 * (t75 + fma(-t62, t493, t79));
-        let t496 = p.iyy4 * t63;
-        let t497 = p.izz4 * t62;
-        let t498 = s_q5 * t63;
-        let t499 = c_q5 * t63;
-        let t500 = fma(dq5, t499, s_q5 * t66);
-        let t501 = fma(-dq5, t498, c_q5 * t66);
-        let t502 = t17 * t62;
-        let t503 = fma(t63, t95, t17 * t65);
-        let t504 = t76 + fma(t63, t502, t97);
-        let t505 = t75 + fma(-t62, t502, t96);
-        let t506 = fma(s_q5, t504, c_q5 * t503);
-        let t507 = fma(-c_q5, t504, s_q5 * t503);
-        let t508 = p.l5 * t62;
-        let t509 = p.l5 * t498;
-        let t510 = p.m5 * (fma(t89, t509, t104 * t499) + fma(p.l5, t65, t506));
+        let t226 = t193 * t221;
+        let t227 = t194 * t222;
+        let t228 = t192 * t221;
+        let t229 = t194 * t224;
+        let t230 = t192 * t222;
+        let t231 = t193 * t224;
+        let t232 = t197 * t208;
+        let t233 = t196 * t209;
+        let t234 = t195 * t209;
+        let t235 = t197 * t207;
+        let t236 = t196 * t207;
+        let t237 = t195 * t208;
+        let t238 = t227 + fma(t192, t220, t226) - (t232 + t233);
+        let t239 = t229 + fma(t193, t223, t228) - (t234 + t235);
+        let t240 = fma(t194, t225, t230 + t231) + (t237 - t236);
+        let t241 = fma(p.m4, t195, fma(-t193, t209, t194 * t208));
+        let t242 = fma(-p.m4, t196, fma(t192, t209, t194 * t207));
+        let t243 = fma(p.m4, t197, -fma(t193, t207, t192 * t208));
+        let t244 = t193 * t222;
+        let t245 = t194 * t221;
+        let t246 = t244 - t245;
+        let t247 = t192 * t224;
+        let t248 = t245 - t247;
+        let t249 = t247 - t244;
+        let t250 = t195 * t207;
+        let t251 = t196 * t208;
+        let t252 = t197 * t209;
+        let t253 = T::lit(2.0) * (t250 + t251 - t252);
+        let t254 = fma(-t13, t38, t174);
         [
-            t392, t400, t405, t408, t409, t410, t411, t412, t413, t414, t416, t417, t418, t419,
-            t420, t423, t430, t433, t436, t438, t443, t472, t480, t485, t488, t489, t490, t491,
-            t492, t493, t494, t495, t496, t497, t498, t499, t500, t501, t502, t505, t506, t507,
-            t508, t509, t510,
+            t127, t128, t129, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149, t150,
+            t151, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163, t166,
+            t168, t169, t170, t171, t172, t173, t175, t176, t177, t178, t179, t180, t181, t182,
+            t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196,
+            t197, t198, t199, t200, t201, t202, t203, t207, t208, t209, t220, t221, t222, t223,
+            t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236, t237,
+            t238, t239, t240, t241, t242, t243, t246, t248, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t514, t515, t517, t520, t533, t541, t546, t549, t550, t551, t552, t553, t554,
-    t557, t558, t559, t560, t562, t566, t570, t574, t582, t586, t588, t589, t590, t591,
-    t592, t593, t597, t598, t600, t606, t610, t612, t613, t614, t615, t616, t618, t619,
-    t620, t621, t622, t623, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636,
-    t637, t638] = {
-        let t511 = p.m5 * (fma(-t89, t508, t103 * t499) + fma(p.l5, t500, t505));
-        let t512 = p.ixx5 * t498;
-        let t513 = p.iyy5 * t499;
-        let t514 = p.izz5 * t62;
-        let t515 = s_q6 * t62;
-        let t516 = fma(c_q6, t499, -t515);
-        let t517 = c_q6 * t62;
-        let t518 = fma(s_q6, t499, t517);
-        let t519 = fma(dq6, t516, fma(c_q6, t65, s_q6 * t501));
-        let t520 = t18 * t62;
-        let t521 = t18 * t498;
-        let t522 = t507 + (fma(t88, t521, t121 * t498) - fma(t90, t520, t62 * t120));
-        let t523 = fma(-t89, t520, t120 * t499) + fma(t18, t500, t505);
-        let t524 = p.l6 * t518;
-        let t525 = p.l6 * t498;
-        let t526 = p.m6
-            * (fma(t114, t525, t129 * t516)
-                + fma(p.l6, t519, fma(t89, t521, t121 * t499) + fma(t18, t65, t506)));
-        let t527 = p.m6
-            * (fma(-s_q6, t523, c_q6 * t522)
-                + (fma(t116, t525, t129 * t498) - fma(t115, t524, t128 * t518)));
-        let t528 = p.m6
-            * (fma(-t114, t524, t128 * t516)
-                + fma(p.l6, t500, fma(c_q6, t523, s_q6 * t522)));
-        let t529 = p.ixx6 * t498;
-        let t530 = p.iyy6 * t516;
-        let t531 = p.izz6 * t518;
-        let t532 = fma(
-            p.iyy6,
-            fma(-dq6, t518, fma(-s_q6, t65, c_q6 * t501)),
-            fma(-t135, t518, t115 * t529) - fma(-t116, t531, t137 * t498),
-        );
-        let t533 = fma(
-            p.l6, t528,
-            fma(
-                p.ixx6, t500,
-                fma(-t114, t531, t137 * t516) - fma(-t136, t518, t115 * t530),
-            ),
-        );
-        let t534 = fma(
-            -p.l6, t526,
-            fma(
-                -p.izz6, t519,
-                fma(t116, t530, t136 * t498) - fma(t114, t529, t135 * t516),
-            ),
-        );
-        let t535 = fma(-c_q6, t528, s_q6 * t527);
-        let t536 = t510 + t526;
-        let t537 = fma(
+    let [t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269,
+    t270, t271, t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283,
+    t287, t288, t289, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310,
+    t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t326,
+    t328, t329, t330, t331, t332, t333, t337, t338, t339, t340, t341, t342, t343, t344,
+    t345, t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358,
+    t359, t360, t361, t362, t363, t365, t366, t367, t368, t369, t373, t374, t375, t377,
+    t378, t379, t380, t381, t382] = {
+        let t255 = fma(t15, t38, t175);
+        let t256 = fma(t17, t38, t176);
+        let t257 = fma(t16, t256, t18 * t255);
+        let t258 = fma(t18, t254, t14 * t256);
+        let t259 = fma(-t16, t254, t14 * t255);
+        let t260 = fma(t16, t194, t18 * t193);
+        let t261 = fma(-t18, t192, t14 * t194);
+        let t262 = fma(t14, t193, t16 * t192);
+        let t263 = fma(t194, t258, t193 * t259) + fma(-t18, t196, t16 * t197);
+        let t264 = fma(-t18, t195, t14 * t197) - fma(t192, t259, t194 * t257);
+        let t265 = fma(-t192, t258, t193 * t257) + fma(-t16, t195, t14 * t196);
+        let t266 = fma(t16, t200, t18 * t199) - fma(t194, t261, t193 * t262);
+        let t267 = fma(-t18, t198, t14 * t200) + fma(t192, t262, t194 * t260);
+        let t268 = fma(-t193, t260, t192 * t261) - fma(t14, t199, t16 * t198);
+        let t269 = fma(t200, t258, t199 * t259) + fma(t16, t203, t18 * t202)
+            + (fma(-t194, t264, t193 * t265) + fma(-t197, t261, t196 * t262));
+        let t270 = fma(-t18, t201, t14 * t203) - fma(t198, t259, t200 * t257)
+            + (fma(-t192, t265, t194 * t263) + fma(t195, t262, t197 * t260));
+        let t271 = fma(-t198, t258, t199 * t257) - fma(t14, t202, t16 * t201)
+            + (fma(-t193, t263, t192 * t264) + fma(t196, t260, t195 * t261));
+        let t272 = fma(dq5, t14, t192);
+        let t273 = fma(-dq5, t16, t193);
+        let t274 = fma(dq5, t18, t194);
+        let t275 = fma(-dq5, t257, t195);
+        let t276 = fma(dq5, t258, t196);
+        let t277 = fma(dq5, t259, t197);
+        let t278 = fma(dq5, t260, fma(t14, ddq5, t198));
+        let t279 = fma(dq5, t261, fma(-t16, ddq5, t199));
+        let t280 = fma(-dq5, t262, fma(t18, ddq5, t200));
+        let t281 = fma(dq5, t263, fma(-ddq5, t257, t201));
+        let t282 = fma(dq5, t264, fma(-ddq5, t258, t202));
+        let t283 = fma(dq5, t265, fma(ddq5, t259, t203));
+        let t284 = fma(-t20, p.l5, t254);
+        let t285 = fma(t22, p.l5, t255);
+        let t286 = fma(t24, p.l5, t256);
+        let t287 = p.m5 * t284;
+        let t288 = p.m5 * t285;
+        let t289 = p.m5 * t286;
+        let t290 = t19 * p.ixx5;
+        let t291 = t20 * p.iyy5;
+        let t292 = t14 * p.izz5;
+        let t293 = t21 * p.ixx5;
+        let t294 = t22 * p.iyy5;
+        let t295 = t16 * p.izz5;
+        let t296 = t284 * t284;
+        let t297 = t285 * t285;
+        let t298 = t286 * t286;
+        let t299 = t298 + (t296 + t297);
+        let t300 = fma(p.m5, t299 - t296, fma(t14, t292, fma(t20, t291, t19 * t290)));
+        let t301 = fma(p.m5, t284 * t285, fma(-t16, t292, fma(t22, t291, t21 * t290)));
+        let t302 = fma(p.m5, t284 * t286, fma(t18, t292, fma(t24, t291, t23 * t290)));
+        let t303 = fma(p.m5, t299 - t297, fma(t16, t295, fma(t22, t294, t21 * t293)));
+        let t304 = fma(-p.m5, t285 * t286, fma(-t18, t295, fma(t24, t294, t23 * t293)));
+        let t305 = fma(
             p.m5,
-            t507 + (fma(t88, t509, t104 * t498) - fma(t90, t508, t62 * t103)),
-            fma(s_q6, t528, c_q6 * t527),
+            t299 - t298,
+            fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t538 = t535 - t511;
-        let t539 = fma(
-            p.l5, t511,
-            fma(p.ixx5, t500, fma(-t89, t514, t111 * t499) - fma(-t62, t110, t90 * t513)),
-        ) + fma(-t18, t535, t533);
-        let t540 = fma(
-            p.iyy5, t501,
-            fma(-t62, t109, t90 * t512) - fma(-t88, t514, t111 * t498),
-        ) + fma(-s_q6, t534, c_q6 * t532);
-        let t541 = fma(
-            -p.l5, t510,
-            fma(-p.izz5, t65, fma(t88, t513, t110 * t498) - fma(t89, t512, t109 * t499)),
-        ) + fma(-t18, t526, fma(c_q6, t534, s_q6 * t532));
-        let t542 = fma(s_q5, t537, c_q5 * t536);
-        let t543 = t494 + t542;
-        let t544 = fma(-p.m4, t76 + fma(t63, t493, t80), fma(-s_q5, t536, c_q5 * t537));
-        let t545 = t538 - t495;
-        let t546 = fma(
-            p.l4, t495,
-            fma(-t62, t497, t63 * t85) - fma(-t62, t84, t63 * t496),
-        ) + fma(-t17, t538, fma(-s_q5, t540, c_q5 * t539));
-        let t547 = fma(p.iyy4, t66, fma(t64, t497, -t87)) + fma(c_q5, t540, s_q5 * t539);
-        let t548 = fma(-p.l4, t494, fma(-p.izz4, t65, fma(t64, t496, -t86)))
-            + fma(-t17, t542, t541);
-        let t549 = fma(s_q4, t544, t170) + fma(c_q4, t545, -t171);
-        let t550 = fma(c_q4, t547, -t176) - fma(s_q4, t548, t177);
-        let t551 = fma(-t16, t549, t546);
-        let t552 = fma(-t16, t543, fma(s_q4, t547, t174) + fma(c_q4, t548, -t175));
-        let t553 = fma(
-            s_q3,
-            fma(c_q4, t544, -t172) - fma(s_q4, t545, t173),
-            c_q3 * t543,
+        let t306 = t273 * t301;
+        let t307 = t274 * t302;
+        let t308 = t272 * t301;
+        let t309 = t274 * t304;
+        let t310 = t272 * t302;
+        let t311 = t273 * t304;
+        let t312 = t277 * t288;
+        let t313 = t276 * t289;
+        let t314 = t275 * t289;
+        let t315 = t277 * t287;
+        let t316 = t276 * t287;
+        let t317 = t275 * t288;
+        let t318 = t307 + fma(t272, t300, t306) - (t312 + t313);
+        let t319 = t309 + fma(t273, t303, t308) - (t314 + t315);
+        let t320 = fma(t274, t305, t310 + t311) + (t317 - t316);
+        let t321 = fma(p.m5, t275, fma(-t273, t289, t274 * t288));
+        let t322 = fma(-p.m5, t276, fma(t272, t289, t274 * t287));
+        let t323 = fma(p.m5, t277, -fma(t273, t287, t272 * t288));
+        let t324 = t273 * t302;
+        let t325 = t274 * t301;
+        let t326 = t324 - t325;
+        let t327 = t272 * t304;
+        let t328 = t325 - t327;
+        let t329 = t327 - t324;
+        let t330 = t275 * t287;
+        let t331 = t276 * t288;
+        let t332 = t277 * t289;
+        let t333 = T::lit(2.0) * (t330 + t331 - t332);
+        let t334 = fma(-t20, t39, t254);
+        let t335 = fma(t22, t39, t255);
+        let t336 = fma(t24, t39, t256);
+        let t337 = fma(-t23, t335, t21 * t336);
+        let t338 = fma(t23, t334, t19 * t336);
+        let t339 = fma(t19, t335, t21 * t334);
+        let t340 = fma(-t21, t274, t23 * t273);
+        let t341 = fma(-t23, t272, t19 * t274);
+        let t342 = fma(-t19, t273, t21 * t272);
+        let t343 = fma(t274, t338, t273 * t339) - fma(t21, t277, t23 * t276);
+        let t344 = fma(-t272, t339, t274 * t337) + fma(-t23, t275, t19 * t277);
+        let t345 = fma(t19, t276, t21 * t275) - fma(t273, t337, t272 * t338);
+        let t346 = fma(-t21, t280, t23 * t279) + fma(-t274, t341, t273 * t342);
+        let t347 = fma(-t23, t278, t19 * t280) + fma(-t272, t342, t274 * t340);
+        let t348 = fma(-t19, t279, t21 * t278) + fma(-t273, t340, t272 * t341);
+        let t349 = fma(t280, t338, t279 * t339) + fma(-t21, t283, t23 * t282)
+            + (fma(-t274, t344, t273 * t345) - fma(t277, t341, t276 * t342));
+        let t350 = fma(-t278, t339, t280 * t337) + fma(-t23, t281, t19 * t283)
+            + (fma(-t272, t345, t274 * t343) + fma(-t275, t342, t277 * t340));
+        let t351 = fma(-t19, t282, t21 * t281) - fma(t279, t337, t278 * t338)
+            + (fma(-t273, t343, t272 * t344) + fma(t276, t340, t275 * t341));
+        let t352 = fma(dq6, t19, t272);
+        let t353 = fma(dq6, t21, t273);
+        let t354 = fma(dq6, t23, t274);
+        let t355 = fma(dq6, t337, t275);
+        let t356 = fma(dq6, t338, t276);
+        let t357 = fma(dq6, t339, t277);
+        let t358 = fma(dq6, t340, fma(t19, ddq6, t278));
+        let t359 = fma(dq6, t341, fma(t21, ddq6, t279));
+        let t360 = fma(dq6, t342, fma(t23, ddq6, t280));
+        let t361 = fma(dq6, t343, fma(ddq6, t337, t281));
+        let t362 = fma(dq6, t344, fma(-ddq6, t338, t282));
+        let t363 = fma(dq6, t345, fma(ddq6, t339, t283));
+        let t364 = fma(-t25, p.l6, t334);
+        let t365 = fma(t27, p.l6, t335);
+        let t366 = fma(t29, p.l6, t336);
+        let t367 = p.m6 * t364;
+        let t368 = p.m6 * t365;
+        let t369 = p.m6 * t366;
+        let t370 = t19 * p.ixx6;
+        let t371 = t25 * p.iyy6;
+        let t372 = t26 * p.izz6;
+        let t373 = t21 * p.ixx6;
+        let t374 = t27 * p.iyy6;
+        let t375 = t28 * p.izz6;
+        let t376 = t364 * t364;
+        let t377 = t365 * t365;
+        let t378 = t366 * t366;
+        let t379 = t378 + (t376 + t377);
+        let t380 = fma(p.m6, t379 - t376, fma(t26, t372, fma(t25, t371, t19 * t370)));
+        let t381 = fma(p.m6, t364 * t365, fma(-t28, t372, fma(t27, t371, t21 * t370)));
+        let t382 = fma(p.m6, t364 * t366, fma(t30, t372, fma(t29, t371, t23 * t370)));
+        [
+            t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270,
+            t271, t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t287,
+            t288, t289, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
+            t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t326, t328,
+            t329, t330, t331, t332, t333, t337, t338, t339, t340, t341, t342, t343, t344, t345,
+            t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359,
+            t360, t361, t362, t363, t365, t366, t367, t368, t369, t373, t374, t375, t377, t378,
+            t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t384, t385, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407,
+    t408, t409, t420, t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431,
+    t432, t433, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445,
+    t446, t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459,
+    t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473,
+    t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484, t485, t486, t487,
+    t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501,
+    t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = fma(p.m6, t379 - t377, fma(t28, t375, fma(t27, t374, t21 * t373)));
+        let t384 = fma(-p.m6, t365 * t366, fma(-t30, t375, fma(t29, t374, t23 * t373)));
+        let t385 = fma(
+            p.m6,
+            t379 - t378,
+            fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t554 = p.l5 * t89;
-        let t555 = p.m5 * (t102 - fma(t89, t554, -t106));
-        let t556 = p.m5 * fma(-t88, t103, p.l5 * t92);
-        let t557 = p.ixx5 * t89;
-        let t558 = p.iyy5 * t88;
-        let t559 = c_q6 * t88;
-        let t560 = s_q6 * t88;
-        let t561 = fma(dq6, t559, s_q6 * t91);
-        let t562 = t18 * t89;
-        let t563 = fma(t88, t562, t122) - t101;
-        let t564 = fma(-t88, t120, t18 * t92);
-        let t565 = p.l6 * t560;
-        let t566 = p.l6 * t89;
-        let t567 = p.m6
-            * (fma(p.l6, t561, t102 - fma(t89, t562, -t123))
-                - fma(-t129, t559, t114 * t566));
-        let t568 = p.m6
-            * (fma(-s_q6, t564, c_q6 * t563)
-                + (fma(t115, t565, t128 * t560) + fma(t116, t566, t89 * t129)));
-        let t569 = p.m6
-            * (fma(-t128, t559, t114 * t565)
-                + fma(p.l6, t92, fma(c_q6, t564, s_q6 * t563)));
-        let t570 = p.ixx6 * t89;
-        let t571 = p.iyy6 * t559;
-        let t572 = p.izz6 * t560;
-        let t573 = fma(
-            p.iyy6,
-            fma(-c_q6, t91, dq6 * t560),
-            fma(t115, t570, t135 * t560) - fma(t116, t572, t89 * t137),
+        let t386 = t353 * t381;
+        let t387 = t354 * t382;
+        let t388 = t352 * t381;
+        let t389 = t354 * t384;
+        let t390 = t352 * t382;
+        let t391 = t353 * t384;
+        let t392 = t357 * t368;
+        let t393 = t356 * t369;
+        let t394 = t355 * t369;
+        let t395 = t357 * t367;
+        let t396 = t356 * t367;
+        let t397 = t355 * t368;
+        let t398 = t387 + fma(t352, t380, t386) - (t392 + t393);
+        let t399 = t389 + fma(t353, t383, t388) - (t394 + t395);
+        let t400 = fma(t354, t385, t390 + t391) + (t397 - t396);
+        let t401 = fma(p.m6, t355, fma(-t353, t369, t354 * t368));
+        let t402 = fma(-p.m6, t356, fma(t352, t369, t354 * t367));
+        let t403 = fma(p.m6, t357, -fma(t353, t367, t352 * t368));
+        let t404 = fma(t360, t382, fma(t359, t381, t358 * t380))
+            + fma(-t363, t368, t362 * t369)
+            + (fma(-t354, t399, t353 * t400) - fma(t357, t402, t356 * t403));
+        let t405 = fma(t360, t384, fma(t359, t383, t358 * t381))
+            - fma(t363, t367, t361 * t369)
+            + (fma(-t352, t400, t354 * t398) + fma(-t355, t403, t357 * t401));
+        let t406 = fma(t360, t385, fma(t359, t384, t358 * t382))
+            + fma(t361, t368, t362 * t367)
+            + (fma(-t353, t398, t352 * t399) + fma(t356, t401, t355 * t402));
+        let t407 = fma(p.m6, t361, fma(-t359, t369, t360 * t368))
+            + fma(-t354, t402, t353 * t403);
+        let t408 = fma(p.m6, t362, fma(t358, t369, t360 * t367))
+            + fma(-t352, t403, t354 * t401);
+        let t409 = fma(p.m6, t363, -fma(t359, t367, t358 * t368))
+            + fma(-t353, t401, t352 * t402);
+        let t410 = t353 * t382;
+        let t411 = t354 * t381;
+        let t412 = t410 - t411;
+        let t413 = t352 * t384;
+        let t414 = t411 - t413;
+        let t415 = t413 - t410;
+        let t416 = t355 * t367;
+        let t417 = t356 * t368;
+        let t418 = t357 * t369;
+        let t419 = T::lit(2.0) * (t416 + t417 - t418);
+        let t420 = t419 + (t412 + t412 - (t416 + t416));
+        let t421 = fma(t354, t380, -t390) + fma(-t354, t383, t391) + (t396 + t397);
+        let t422 = fma(-t353, t380, t388) + fma(t353, t385, -t389) - (t395 - t394);
+        let t423 = t419 + (t414 + t414 - (t417 + t417));
+        let t424 = fma(t352, t383, -t386) + fma(-t352, t385, t387) - (t393 - t392);
+        let t425 = t419 + (t415 + t415 + (t418 + t418));
+        let t426 = t333 + (t326 + t326 - (t330 + t330)) + t420;
+        let t427 = fma(t274, t300, -t310) + fma(-t274, t303, t311) + (t316 + t317)
+            + t421;
+        let t428 = fma(-t273, t300, t308) + fma(t273, t305, -t309) - (t315 - t314)
+            + t422;
+        let t429 = t333 + (t328 + t328 - (t331 + t331)) + t423;
+        let t430 = fma(t272, t303, -t306) + fma(-t272, t305, t307) - (t313 - t312)
+            + t424;
+        let t431 = t333 + (t329 + t329 + (t332 + t332)) + t425;
+        let t432 = t300 + t380;
+        let t433 = t301 + t381;
+        let t434 = t302 + t382;
+        let t435 = t303 + t383;
+        let t436 = t304 + t384;
+        let t437 = t305 + t385;
+        let t438 = t287 + t367;
+        let t439 = t288 + t368;
+        let t440 = t289 + t369;
+        let t441 = fma(t280, t302, fma(t279, t301, t278 * t300))
+            + fma(-t283, t288, t282 * t289)
+            + (fma(-t274, t319, t273 * t320) - fma(t277, t322, t276 * t323)) + t404;
+        let t442 = fma(t280, t304, fma(t279, t303, t278 * t301))
+            - fma(t283, t287, t281 * t289)
+            + (fma(-t272, t320, t274 * t318) + fma(-t275, t323, t277 * t321)) + t405;
+        let t443 = fma(t280, t305, fma(t279, t304, t278 * t302))
+            + fma(t281, t288, t282 * t287)
+            + (fma(-t273, t318, t272 * t319) + fma(t276, t321, t275 * t322)) + t406;
+        let t444 = fma(p.m5, t281, fma(-t279, t289, t280 * t288))
+            + fma(-t274, t322, t273 * t323) + t407;
+        let t445 = fma(p.m5, t282, fma(t278, t289, t280 * t287))
+            + fma(-t272, t323, t274 * t321) + t408;
+        let t446 = fma(p.m5, t283, -fma(t279, t287, t278 * t288))
+            + fma(-t273, t321, t272 * t322) + t409;
+        let t447 = t318 + t398;
+        let t448 = t319 + t399;
+        let t449 = t320 + t400;
+        let t450 = t321 + t401;
+        let t451 = t322 + t402;
+        let t452 = t323 + t403;
+        let t453 = t253 + (t246 + t246 - (t250 + t250)) + t426;
+        let t454 = fma(t194, t220, -t230) + fma(-t194, t223, t231) + (t236 + t237)
+            + t427;
+        let t455 = fma(-t193, t220, t228) + fma(t193, t225, -t229) - (t235 - t234)
+            + t428;
+        let t456 = t253 + (t248 + t248 - (t251 + t251)) + t429;
+        let t457 = fma(t192, t223, -t226) + fma(-t192, t225, t227) - (t233 - t232)
+            + t430;
+        let t458 = t253 + (t249 + t249 + (t252 + t252)) + t431;
+        let t459 = t220 + t432;
+        let t460 = t221 + t433;
+        let t461 = t222 + t434;
+        let t462 = t223 + t435;
+        let t463 = t224 + t436;
+        let t464 = t225 + t437;
+        let t465 = t207 + t438;
+        let t466 = t208 + t439;
+        let t467 = t209 + t440;
+        let t468 = fma(t200, t222, fma(t199, t221, t198 * t220))
+            + fma(-t203, t208, t202 * t209)
+            + (fma(-t194, t239, t193 * t240) - fma(t197, t242, t196 * t243)) + t441;
+        let t469 = fma(t200, t224, fma(t199, t223, t198 * t221))
+            - fma(t203, t207, t201 * t209)
+            + (fma(-t192, t240, t194 * t238) + fma(-t195, t243, t197 * t241)) + t442;
+        let t470 = fma(t200, t225, fma(t199, t224, t198 * t222))
+            + fma(t201, t208, t202 * t207)
+            + (fma(-t193, t238, t192 * t239) + fma(t196, t241, t195 * t242)) + t443;
+        let t471 = fma(p.m4, t201, fma(-t199, t209, t200 * t208))
+            + fma(-t194, t242, t193 * t243) + t444;
+        let t472 = fma(p.m4, t202, fma(t198, t209, t200 * t207))
+            + fma(-t192, t243, t194 * t241) + t445;
+        let t473 = fma(p.m4, t203, -fma(t199, t207, t198 * t208))
+            + fma(-t193, t241, t192 * t242) + t446;
+        let t474 = t238 + t447;
+        let t475 = t239 + t448;
+        let t476 = t240 + t449;
+        let t477 = t241 + t450;
+        let t478 = t242 + t451;
+        let t479 = t243 + t452;
+        let t480 = t173 + (t166 + t166 + (t170 + t170)) + t453;
+        let t481 = fma(t116, t140, -t150) + fma(-t116, t143, t151) - (t157 - t156)
+            + t454;
+        let t482 = fma(-t115, t140, t148) + fma(t115, t145, -t149) - (t154 + t155)
+            + t455;
+        let t483 = t173 + (t168 + t168 - (t171 + t171)) + t456;
+        let t484 = fma(t114, t143, -t146) + fma(-t114, t145, t147) - (t153 - t152)
+            + t457;
+        let t485 = t173 + (t169 + t169 + (t172 + t172)) + t458;
+        let t486 = t140 + t459;
+        let t487 = t141 + t460;
+        let t488 = t142 + t461;
+        let t489 = t143 + t462;
+        let t490 = t144 + t463;
+        let t491 = t145 + t464;
+        let t492 = t127 + t465;
+        let t493 = t128 + t466;
+        let t494 = t129 + t467;
+        let t495 = fma(t120, t142, fma(t119, t141, t118 * t140))
+            + fma(-t123, t128, t122 * t129)
+            + (fma(-t116, t159, t115 * t160) - fma(t117, t162, t113 * t163)) + t468;
+        let t496 = fma(t120, t144, fma(t119, t143, t118 * t141))
+            - fma(t123, t127, t121 * t129)
+            + (fma(-t114, t160, t116 * t158) + fma(t112, t163, t117 * t161)) + t469;
+        let t497 = fma(t120, t145, fma(t119, t144, t118 * t142))
+            + fma(t121, t128, t122 * t127)
+            + (fma(-t115, t158, t114 * t159) + fma(-t112, t162, t113 * t161)) + t470;
+        let t498 = fma(p.m3, t121, fma(-t119, t129, t120 * t128))
+            + fma(-t116, t162, t115 * t163) + t471;
+        let t499 = fma(p.m3, t122, fma(t118, t129, t120 * t127))
+            + fma(-t114, t163, t116 * t161) + t472;
+        let t500 = fma(p.m3, t123, -fma(t119, t127, t118 * t128))
+            + fma(-t115, t161, t114 * t162) + t473;
+        let t501 = t158 + t474;
+        let t502 = t159 + t475;
+        let t503 = t160 + t476;
+        let t504 = t161 + t477;
+        let t505 = t162 + t478;
+        let t506 = t163 + t479;
+        let t507 = fma(dq1, t67, -t77) + fma(-dq1, t70, t78) + t481;
+        let t508 = fma(-t48, t67, t75) + fma(t48, t72, -t76) - t81 + t482;
+        let t509 = t80 + (fma(t47, t70, -t73) + fma(-t47, t72, t74)) + t484;
+        let t510 = t68 + t487;
+        [
+            t383, t384, t385, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407, t408,
+            t409, t420, t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431, t432,
+            t433, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445, t446,
+            t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460,
+            t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473, t474,
+            t475, t476, t477, t478, t479, t480, t481, t482, t483, t484, t485, t486, t487, t488,
+            t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501, t502,
+            t503, t504, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t512, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525,
+    t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539,
+    t540, t541, t542, t543, t544, t545, t546, t553, t554, t555, t556, t557, t558, t559,
+    t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t576, t577, t578, t579,
+    t580, t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593,
+    t594, t595, t596, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613,
+    t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627,
+    t628] = {
+        let t511 = t69 + t488;
+        let t512 = t71 + t490;
+        let t513 = t55 + t492;
+        let t514 = t56 + t493;
+        let t515 = t84 + t501;
+        let t516 = t85 + t502;
+        let t517 = t79 + t503;
+        let t518 = fma(s_q1, t512, c_q1 * t511);
+        let t519 = fma(-t46, t514, fma(s_q1, t510, c_q1 * (t67 + t486)));
+        let t520 = fma(-t46, t513, fma(s_q1, t70 + t489, c_q1 * t510));
+        let t521 = fma(p.m2 + t43, t46, -fma(s_q1, t513, c_q1 * t514));
+        let t522 = fma(s_q1, t509, c_q1 * t508);
+        let t523 = fma(-c_q1, t516, s_q1 * t515);
+        let t524 = fma(
+            T::lit(2.0),
+            t46 * (t83 + t505),
+            fma(-s_q1, t517, fma(s_q1, t507, c_q1 * (t93 + (t88 + t88) + t480))),
         );
-        let t574 = fma(
-            p.l6, t569,
-            fma(
-                p.ixx6, t92,
-                fma(-t137, t559, t114 * t572) - fma(-t115, t571, t136 * t560),
-            ),
+        let t525 = fma(
+            -T::lit(2.0),
+            t46 * (t82 + t504),
+            fma(c_q1, t517, fma(s_q1, t93 + (t90 + t90) + t483, c_q1 * t507)),
         );
-        let t575 = fma(
-            p.l6, t567,
-            fma(
-                p.izz6, t561,
-                fma(-t116, t571, t89 * t136) - fma(-t135, t559, t114 * t570),
-            ),
+        let t526 = fma(c_q2, t488, fma(-t5, t487, t3 * t486))
+            - fma(t98, t494, t99 * t493);
+        let t527 = fma(c_q2, t490, fma(-t5, t489, t3 * t487))
+            + fma(-t99, t492, t97 * t494);
+        let t528 = fma(c_q2, t491, fma(-t5, t490, t3 * t488))
+            - fma(t97, t493, t98 * t492);
+        let t529 = fma(-t43, t97, fma(c_q2, t493, t5 * t494));
+        let t530 = fma(-t43, t98, fma(t3, t494, c_q2 * t492));
+        let t531 = fma(t43, t99, fma(-t3, t493, t5 * t492));
+        let t532 = fma(c_q2, t482, fma(-t5, t481, t3 * t480));
+        let t533 = fma(c_q2, t484, fma(-t5, t483, t3 * t481));
+        let t534 = fma(c_q2, t485, fma(-t5, t484, t3 * t482));
+        let t535 = fma(t5, t503, c_q2 * t502);
+        let t536 = fma(-c_q2, t501, t3 * t503);
+        let t537 = fma(t3, t502, t5 * t501);
+        let t538 = fma(T::lit(2.0), fma(t98, t506, t99 * t505), t532 + t535);
+        let t539 = fma(-T::lit(2.0), fma(t99, t504, t97 * t506), t533 + t536);
+        let t540 = fma(T::lit(2.0), fma(-t98, t504, t97 * t505), t534 - t537);
+        let t541 = fma(t11, t461, fma(t9, t460, t7 * t459))
+            - fma(t178, t467, t179 * t466);
+        let t542 = fma(t11, t463, fma(t9, t462, t7 * t460))
+            - fma(t179, t465, t177 * t467);
+        let t543 = fma(t11, t464, fma(t9, t463, t7 * t461))
+            + fma(-t178, t465, t177 * t466);
+        let t544 = fma(t42, t177, fma(-t9, t467, t11 * t466));
+        let t545 = fma(-t42, t178, fma(t7, t467, t11 * t465));
+        let t546 = fma(t42, t179, -fma(t9, t465, t7 * t466));
+        let t547 = fma(t11, t455, fma(t9, t454, t7 * t453));
+        let t548 = fma(t11, t457, fma(t9, t456, t7 * t454));
+        let t549 = fma(t11, t458, fma(t9, t457, t7 * t455));
+        let t550 = fma(-t9, t476, t11 * t475);
+        let t551 = fma(-t11, t474, t7 * t476);
+        let t552 = fma(-t7, t475, t9 * t474);
+        let t553 = fma(T::lit(2.0), fma(t178, t479, t179 * t478), t547 + t550);
+        let t554 = fma(T::lit(2.0), fma(-t179, t477, t177 * t479), t548 + t551);
+        let t555 = fma(-T::lit(2.0), fma(t177, t478, t178 * t477), t549 + t552);
+        let t556 = fma(t182, t455, fma(t181, t454, t180 * t453))
+            - fma(-t181, t476, t182 * t475)
+            + (fma(-t11, t469, t9 * t470) - fma(t179, t472, t178 * t473)
+                + (fma(t188, t461, fma(t187, t460, t186 * t459))
+                    + fma(-t191, t466, t190 * t467)));
+        let t557 = fma(t182, t457, fma(t181, t456, t180 * t454))
+            - fma(-t182, t474, t180 * t476)
+            + (fma(-t7, t470, t11 * t468) + fma(-t177, t473, t179 * t471)
+                + (fma(t188, t463, fma(t187, t462, t186 * t460))
+                    - fma(t191, t465, t189 * t467)));
+        let t558 = fma(t182, t458, fma(t181, t457, t180 * t455))
+            - fma(-t180, t475, t181 * t474)
+            + (fma(-t9, t468, t7 * t469) + fma(t178, t471, t177 * t472)
+                + (fma(t188, t464, fma(t187, t463, t186 * t461))
+                    + fma(t189, t466, t190 * t465)));
+        let t559 = fma(
+            T::lit(2.0),
+            fma(-t181, t477, t180 * t478),
+            fma(-t9, t471, t7 * t472) + fma(t42, t191, -fma(t187, t465, t186 * t466)),
         );
-        let t576 = fma(-c_q6, t569, s_q6 * t568);
-        let t577 = t555 + t567;
-        let t578 = fma(p.m5, fma(t88, t554, t105) - t101, fma(s_q6, t569, c_q6 * t568));
-        let t579 = t576 - t556;
-        let t580 = fma(p.l5, t556, fma(p.ixx5, t92, fma(t90, t558, -t113)))
-            + fma(-t18, t576, t574);
-        let t581 = fma(-p.iyy5, t91, fma(t90, t557, -t112))
-            + fma(-s_q6, t575, c_q6 * t573);
+        let t560 = fma(
+            T::lit(2.0),
+            fma(t182, t461, fma(t181, t460, t180 * t459))
+                + fma(-t185, t466, t184 * t467),
+            t547 - t550,
+        );
+        let t561 = fma(
+            T::lit(2.0),
+            fma(t182, t463, fma(t181, t462, t180 * t460)) - fma(t185, t465, t183 * t467),
+            t548 - t551,
+        );
+        let t562 = fma(
+            T::lit(2.0),
+            fma(t182, t464, fma(t181, t463, t180 * t461)) + fma(t183, t466, t184 * t465),
+            t549 - t552,
+        );
+        let t563 = fma(
+            T::lit(2.0),
+            fma(t42, t185, -fma(t181, t465, t180 * t466)),
+            T::lit(2.0) * fma(-t9, t477, t7 * t478),
+        );
+        let t564 = fma(t18, t434, fma(-t16, t433, t14 * t432))
+            - fma(t258, t440, t259 * t439);
+        let t565 = fma(t18, t436, fma(-t16, t435, t14 * t433))
+            + fma(-t259, t438, t257 * t440);
+        let t566 = fma(t18, t437, fma(-t16, t436, t14 * t434))
+            - fma(t257, t439, t258 * t438);
+        let t567 = fma(-t41, t257, fma(t18, t439, t16 * t440));
+        let t568 = fma(-t41, t258, fma(t14, t440, t18 * t438));
+        let t569 = fma(t41, t259, fma(-t14, t439, t16 * t438));
+        let t570 = fma(t18, t428, fma(-t16, t427, t14 * t426));
+        let t571 = fma(t18, t430, fma(-t16, t429, t14 * t427));
+        let t572 = fma(t18, t431, fma(-t16, t430, t14 * t428));
+        let t573 = fma(t16, t449, t18 * t448);
+        let t574 = fma(-t18, t447, t14 * t449);
+        let t575 = fma(t14, t448, t16 * t447);
+        let t576 = fma(T::lit(2.0), fma(t258, t452, t259 * t451), t570 + t573);
+        let t577 = fma(-T::lit(2.0), fma(t259, t450, t257 * t452), t571 + t574);
+        let t578 = fma(T::lit(2.0), fma(-t258, t450, t257 * t451), t572 - t575);
+        let t579 = fma(-t262, t428, fma(t261, t427, t260 * t426))
+            + fma(t261, t449, t262 * t448)
+            + (fma(t268, t434, fma(t267, t433, t266 * t432))
+                + fma(-t271, t439, t270 * t440)
+                - (fma(t18, t442, t16 * t443) + fma(t259, t445, t258 * t446)));
+        let t580 = fma(-t262, t430, fma(t261, t429, t260 * t427))
+            - fma(t262, t447, t260 * t449)
+            + (fma(-t14, t443, t18 * t441) + fma(t257, t446, t259 * t444)
+                + (fma(t268, t436, fma(t267, t435, t266 * t433))
+                    - fma(t271, t438, t269 * t440)));
+        let t581 = fma(-t262, t431, fma(t261, t430, t260 * t428))
+            - fma(-t260, t448, t261 * t447)
+            + (fma(t16, t441, t14 * t442) + fma(-t257, t445, t258 * t444)
+                + (fma(t268, t437, fma(t267, t436, t266 * t434))
+                    + fma(t269, t439, t270 * t438)));
         let t582 = fma(
-            p.l5, t555,
-            fma(-t88, t558, t89 * t110) - fma(-t88, t109, t89 * t557),
-        ) + fma(t18, t567, fma(c_q6, t575, s_q6 * t573));
-        let t583 = fma(c_q5, t577, -t159) - fma(s_q5, t578, t160);
-        let t584 = fma(s_q5, t577, t156) + fma(c_q5, t578, -t157);
-        let t585 = fma(s_q5, t580, t161) + fma(c_q5, t581, -t162);
-        let t586 = fma(-t17, t579, fma(c_q5, t580, -t163) - fma(s_q5, t581, t164));
-        let t587 = fma(t17, t583, t582);
-        let t588 = fma(c_q4, t579, s_q4 * t584);
-        let t589 = fma(-s_q4, t587, c_q4 * t585);
-        let t590 = fma(-t16, t588, t586);
-        let t591 = fma(t16, t583, fma(c_q4, t587, s_q4 * t585));
-        let t592 = fma(-s_q3, fma(-s_q4, t579, c_q4 * t584), c_q3 * t583);
-        let t593 = p.l6 * t114;
-        let t594 = p.m6 * fma(t115, t129, p.l6 * t117);
-        let t595 = p.m6 * (t127 + fma(t115, t593, t131));
-        let t596 = p.m6 * (t126 + fma(-t114, t593, t130));
-        let t597 = p.iyy6 * t115;
-        let t598 = p.izz6 * t114;
-        let t599 = fma(p.iyy6, t118, fma(t116, t598, -t139));
-        let t600 = fma(
-            p.l6, t596,
-            fma(-t114, t598, t115 * t137) - fma(-t114, t136, t115 * t597),
+            T::lit(2.0),
+            fma(t262, t451, t261 * t452),
+            fma(t41, t269, fma(-t267, t440, t268 * t439)) - fma(t18, t445, t16 * t446),
         );
-        let t601 = fma(-p.l6, t594, fma(-p.izz6, t117, fma(t116, t597, -t138)));
-        let t602 = fma(s_q6, t596, t145) - fma(c_q6, t595, t144);
-        let t603 = fma(-s_q6, t595, t142) - fma(c_q6, t596, -t143);
-        let t604 = fma(c_q6, t599, -t149) - fma(s_q6, t601, t150);
-        let t605 = fma(-t18, t603, t600);
-        let t606 = fma(-t18, t594, fma(s_q6, t599, t147) + fma(c_q6, t601, -t148));
-        let t607 = fma(s_q5, t602, c_q5 * t594);
-        let t608 = fma(-s_q5, t594, c_q5 * t602);
-        let t609 = fma(c_q5, t604, s_q5 * t605);
-        let t610 = fma(-t17, t603, fma(-s_q5, t604, c_q5 * t605));
-        let t611 = fma(-t17, t607, t606);
-        let t612 = fma(c_q4, t603, s_q4 * t608);
-        let t613 = fma(-s_q4, t611, c_q4 * t609);
-        let t614 = fma(-t16, t612, t610);
-        let t615 = fma(-t16, t607, fma(c_q4, t611, s_q4 * t609));
-        let t616 = fma(s_q3, fma(-s_q4, t603, c_q4 * t608), c_q3 * t607);
-        let t617 = t25 + t25;
-        let t618 = s_q2 * t617;
-        let t619 = p.m2 * fma(s_q2, t31, p.l2 * t8);
-        let t620 = s_q2 * p.iyy2;
-        let t621 = c_q2 * p.izz2;
-        let t622 = fma(dq3, t1, s_q3 * t9);
-        let t623 = fma(-dq3, t0, c_q3 * t9);
-        let t624 = c_q2 * t15;
-        let t625 = fma(s_q2, t44, t8 * t15);
-        let t626 = fma(c_q2, t617, fma(t22, t624, c_q2 * t43));
-        let t627 = t618 + fma(t21, t624, s_q2 * t43);
-        let t628 = fma(-c_q3, t625, s_q3 * t626);
-        let t629 = fma(c_q3, t626, s_q3 * t625);
-        let t630 = c_q2 * p.l3;
-        let t631 = p.m3 * (fma(-p.l3, t8, t628) - fma(t10, t38, t1 * t53));
-        let t632 = p.m3 * (fma(t38, t630, t1 * t52) + fma(p.l3, t622, t627));
-        let t633 = t0 * p.ixx3;
-        let t634 = t1 * p.iyy3;
-        let t635 = c_q2 * p.izz3;
-        let t636 = fma(dq4, t3, fma(-s_q4, t8, c_q4 * t623));
-        let t637 = fma(dq4, t2, fma(s_q4, t623, c_q4 * t8));
-        let t638 = c_q2 * t16;
+        let t583 = fma(
+            -T::lit(2.0),
+            fma(t260, t452, t262 * t450),
+            fma(-t14, t446, t18 * t444) + fma(t41, t270, fma(t266, t440, t268 * t438)),
+        );
+        let t584 = fma(
+            T::lit(2.0),
+            fma(-t261, t450, t260 * t451),
+            fma(t16, t444, t14 * t445) + fma(t41, t271, -fma(t267, t438, t266 * t439)),
+        );
+        let t585 = fma(
+            T::lit(2.0),
+            fma(-t262, t434, fma(t261, t433, t260 * t432))
+                + fma(-t265, t439, t264 * t440),
+            t570 - t573,
+        );
+        let t586 = fma(
+            T::lit(2.0),
+            fma(-t262, t436, fma(t261, t435, t260 * t433))
+                - fma(t265, t438, t263 * t440),
+            t571 - t574,
+        );
+        let t587 = fma(
+            T::lit(2.0),
+            fma(-t262, t437, fma(t261, t436, t260 * t434))
+                + fma(t263, t439, t264 * t438),
+            t572 + t575,
+        );
+        let t588 = fma(
+            T::lit(2.0),
+            fma(t41, t263, -fma(t262, t439, t261 * t440)),
+            (-T::lit(2.0)) * fma(t18, t451, t16 * t452),
+        );
+        let t589 = fma(
+            T::lit(2.0),
+            fma(t41, t264, fma(-t262, t438, t260 * t440)),
+            T::lit(2.0) * fma(-t14, t452, t18 * t450),
+        );
+        let t590 = fma(
+            T::lit(2.0),
+            fma(t41, t265, -fma(t261, t438, t260 * t439)),
+            T::lit(2.0) * fma(t16, t450, t14 * t451),
+        );
+        let t591 = fma(t23, t382, fma(t21, t381, t19 * t380))
+            - fma(t338, t369, t339 * t368);
+        let t592 = fma(t23, t384, fma(t21, t383, t19 * t381))
+            - fma(t339, t367, t337 * t369);
+        let t593 = fma(t23, t385, fma(t21, t384, t19 * t382))
+            + fma(-t338, t367, t337 * t368);
+        let t594 = fma(p.m6, t337, fma(-t21, t369, t23 * t368));
+        let t595 = fma(-p.m6, t338, fma(t19, t369, t23 * t367));
+        let t596 = fma(p.m6, t339, -fma(t21, t367, t19 * t368));
+        let t597 = fma(t23, t422, fma(t21, t421, t19 * t420));
+        let t598 = fma(t23, t424, fma(t21, t423, t19 * t421));
+        let t599 = fma(t23, t425, fma(t21, t424, t19 * t422));
+        let t600 = fma(-t21, t400, t23 * t399);
+        let t601 = fma(-t23, t398, t19 * t400);
+        let t602 = fma(-t19, t399, t21 * t398);
+        let t603 = fma(T::lit(2.0), fma(t338, t403, t339 * t402), t597 + t600);
+        let t604 = fma(T::lit(2.0), fma(-t339, t401, t337 * t403), t598 + t601);
+        let t605 = fma(-T::lit(2.0), fma(t337, t402, t338 * t401), t599 + t602);
+        let t606 = fma(t342, t422, fma(t341, t421, t340 * t420))
+            - fma(-t341, t400, t342 * t399)
+            + (fma(-t23, t405, t21 * t406) - fma(t339, t408, t338 * t409)
+                + (fma(t348, t382, fma(t347, t381, t346 * t380))
+                    + fma(-t351, t368, t350 * t369)));
+        let t607 = fma(t342, t424, fma(t341, t423, t340 * t421))
+            - fma(-t342, t398, t340 * t400)
+            + (fma(-t19, t406, t23 * t404) + fma(-t337, t409, t339 * t407)
+                + (fma(t348, t384, fma(t347, t383, t346 * t381))
+                    - fma(t351, t367, t349 * t369)));
+        let t608 = fma(t342, t425, fma(t341, t424, t340 * t422))
+            - fma(-t340, t399, t341 * t398)
+            + (fma(-t21, t404, t19 * t405) + fma(t338, t407, t337 * t408)
+                + (fma(t348, t385, fma(t347, t384, t346 * t382))
+                    + fma(t349, t368, t350 * t367)));
+        let t609 = fma(
+            T::lit(2.0),
+            fma(-t342, t402, t341 * t403),
+            fma(-t23, t408, t21 * t409) + fma(p.m6, t349, fma(-t347, t369, t348 * t368)),
+        );
+        let t610 = fma(
+            T::lit(2.0),
+            fma(-t340, t403, t342 * t401),
+            fma(-t19, t409, t23 * t407) + fma(p.m6, t350, fma(t346, t369, t348 * t367)),
+        );
+        let t611 = fma(
+            T::lit(2.0),
+            fma(-t341, t401, t340 * t402),
+            fma(-t21, t407, t19 * t408) + fma(p.m6, t351, -fma(t347, t367, t346 * t368)),
+        );
+        let t612 = fma(
+            T::lit(2.0),
+            fma(t342, t382, fma(t341, t381, t340 * t380))
+                + fma(-t345, t368, t344 * t369),
+            t597 - t600,
+        );
+        let t613 = fma(
+            T::lit(2.0),
+            fma(t342, t384, fma(t341, t383, t340 * t381)) - fma(t345, t367, t343 * t369),
+            t598 - t601,
+        );
+        let t614 = fma(
+            T::lit(2.0),
+            fma(t342, t385, fma(t341, t384, t340 * t382)) + fma(t343, t368, t344 * t367),
+            t599 - t602,
+        );
+        let t615 = fma(
+            T::lit(2.0),
+            fma(p.m6, t343, fma(-t341, t369, t342 * t368)),
+            T::lit(2.0) * fma(-t23, t402, t21 * t403),
+        );
+        let t616 = fma(
+            T::lit(2.0),
+            fma(p.m6, t344, fma(t340, t369, t342 * t367)),
+            T::lit(2.0) * fma(-t19, t403, t23 * t401),
+        );
+        let t617 = fma(
+            T::lit(2.0),
+            fma(p.m6, t345, -fma(t341, t367, t340 * t368)),
+            T::lit(2.0) * fma(-t21, t401, t19 * t402),
+        );
+        let t618 = fma(t46, t531, fma(s_q1, t527, c_q1 * t526));
+        let t619 = fma(
+            s_q1,
+            fma(-t102, t484, fma(t101, t483, t100 * t481)) - fma(t102, t501, t100 * t503)
+                + (fma(-t3, t497, c_q2 * t495) + fma(t97, t500, t99 * t498)
+                    + (fma(t108, t490, fma(t107, t489, t106 * t487))
+                        - fma(t111, t492, t109 * t494))),
+            c_q1
+                * (fma(-t102, t482, fma(t101, t481, t100 * t480))
+                    + fma(t101, t503, t102 * t502)
+                    + (fma(t108, t488, fma(t107, t487, t106 * t486))
+                        + fma(-t111, t493, t110 * t494)
+                        - (fma(c_q2, t496, t5 * t497) + fma(t99, t499, t98 * t500)))),
+        );
+        let t620 = fma(
+            t99, t546,
+            fma(-t98, t545, fma(-t97, t544, fma(c_q2, t543, fma(-t5, t542, t3 * t541)))),
+        );
+        let t621 = fma(t46, t546, fma(s_q1, t542, c_q1 * t541));
+        let t622 = fma(
+            t179, t569,
+            fma(-t178, t568, fma(t177, t567, fma(t11, t566, fma(t9, t565, t7 * t564)))),
+        );
+        let t623 = fma(
+            t99, t569,
+            fma(-t98, t568, fma(-t97, t567, fma(c_q2, t566, fma(-t5, t565, t3 * t564)))),
+        );
+        let t624 = fma(t46, t569, fma(s_q1, t565, c_q1 * t564));
+        let t625 = fma(
+            t259, t596,
+            fma(
+                -t258, t595,
+                fma(-t257, t594, fma(t18, t593, fma(-t16, t592, t14 * t591))),
+            ),
+        );
+        let t626 = fma(
+            t179, t596,
+            fma(-t178, t595, fma(t177, t594, fma(t11, t593, fma(t9, t592, t7 * t591)))),
+        );
+        let t627 = fma(
+            t99, t596,
+            fma(-t98, t595, fma(-t97, t594, fma(c_q2, t593, fma(-t5, t592, t3 * t591)))),
+        );
+        let t628 = fma(t46, t596, fma(s_q1, t592, c_q1 * t591));
         [
-            t514, t515, t517, t520, t533, t541, t546, t549, t550, t551, t552, t553, t554, t557,
-            t558, t559, t560, t562, t566, t570, t574, t582, t586, t588, t589, t590, t591, t592,
-            t593, t597, t598, t600, t606, t610, t612, t613, t614, t615, t616, t618, t619, t620,
-            t621, t622, t623, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637,
-            t638,
-        ]
-    };
-    let [t679, t687, t692, t695, t696, t697, t698, t699, t700, t701, t702, t706, t707,
-    t708, t709, t710, t711, t712, t713, t714, t715, t720, t722, t723, t724, t725, t726,
-    t727, t728, t729, t730, t731, t732, t739, t740, t741, t742, t743, t744, t745, t746,
-    t756, t757, t758, t762, t763, t764, t765, t766] = {
-        let t639 = t0 * t16;
-        let t640 = fma(-t8, t16, t628) - fma(t38, t639, t1 * t69);
-        let t641 = t629 + (fma(t39, t638, c_q2 * t68) + fma(t37, t639, t0 * t69));
-        let t642 = fma(t38, t638, t1 * t68) + fma(t16, t622, t627);
-        let t643 = fma(-s_q4, t642, c_q4 * t641);
-        let t644 = fma(c_q4, t642, s_q4 * t641);
-        let t645 = t0 * p.l4;
-        let t646 = p.m4 * (fma(-p.l4, t637, t640) - fma(t62, t645, t2 * t78));
-        let t647 = p.m4 * (fma(t11, t62, t2 * t77) + fma(p.l4, t622, t644));
-        let t648 = t0 * p.ixx4;
-        let t649 = t2 * p.iyy4;
-        let t650 = t3 * p.izz4;
-        let t651 = fma(dq5, t5, fma(s_q5, t636, c_q5 * t622));
-        let t652 = fma(-dq5, t4, fma(-s_q5, t622, c_q5 * t636));
-        let t653 = t3 * t17;
-        let t654 = t0 * t17;
-        let t655 = fma(-t17, t637, t640) - fma(t62, t654, t2 * t95);
-        let t656 = t643 + (fma(t63, t653, t3 * t94) + fma(t64, t654, t0 * t95));
-        let t657 = fma(t62, t653, t2 * t94) + fma(t17, t622, t644);
-        let t658 = fma(s_q5, t656, c_q5 * t655);
-        let t659 = fma(-s_q5, t655, c_q5 * t656);
-        let t660 = t3 * p.l5;
-        let t661 = p.m5 * (fma(-p.l5, t637, t658) - fma(t12, t89, t5 * t104));
-        let t662 = p.m5 * (fma(t89, t660, t5 * t103) + fma(p.l5, t651, t657));
-        let t663 = t4 * p.ixx5;
-        let t664 = t5 * p.iyy5;
-        let t665 = t3 * p.izz5;
-        let t666 = fma(dq6, t6, fma(c_q6, t637, s_q6 * t652));
-        let t667 = t3 * t18;
-        let t668 = t4 * t18;
-        let t669 = t659 + (fma(t90, t667, t3 * t120) + fma(t88, t668, t4 * t121));
-        let t670 = fma(t89, t667, t5 * t120) + fma(t18, t651, t657);
-        let t671 = t4 * p.l6;
-        let t672 = p.m6
-            * (fma(-p.l6, t666, fma(-t18, t637, t658) - fma(t89, t668, t5 * t121))
-                - fma(t114, t671, t6 * t129));
-        let t673 = p.m6
-            * (fma(-s_q6, t670, c_q6 * t669)
-                + (fma(t13, t115, t7 * t128) + fma(t116, t671, t4 * t129)));
-        let t674 = p.m6
-            * (fma(t13, t114, t6 * t128)
-                + fma(p.l6, t651, fma(c_q6, t670, s_q6 * t669)));
-        let t675 = t4 * p.ixx6;
-        let t676 = t6 * p.iyy6;
-        let t677 = t7 * p.izz6;
-        let t678 = fma(
-            p.iyy6,
-            fma(dq6, t7, fma(-s_q6, t637, c_q6 * t652)),
-            fma(t115, t675, t7 * t135) - fma(t116, t677, t4 * t137),
-        );
-        let t679 = fma(
-            p.l6, t674,
-            fma(p.ixx6, t651, fma(t114, t677, t6 * t137) - fma(t115, t676, t7 * t136)),
-        );
-        let t680 = fma(
-            p.l6, t672,
-            fma(-p.izz6, t666, fma(t116, t676, t4 * t136) - fma(t114, t675, t6 * t135)),
-        );
-        let t681 = fma(-c_q6, t674, s_q6 * t673);
-        let t682 = t661 + t672;
-        let t683 = fma(
-            p.m5,
-            t659 + (fma(t90, t660, t3 * t103) + fma(t12, t88, t4 * t104)),
-            fma(s_q6, t674, c_q6 * t673),
-        );
-        let t684 = t681 - t662;
-        let t685 = fma(
-            p.l5, t662,
-            fma(p.ixx5, t651, fma(t89, t665, t5 * t111) - fma(t90, t664, t3 * t110)),
-        ) + fma(-t18, t681, t679);
-        let t686 = fma(
-            p.iyy5, t652,
-            fma(t90, t663, t3 * t109) - fma(t88, t665, t4 * t111),
-        ) + fma(-s_q6, t680, c_q6 * t678);
-        let t687 = fma(
-            p.l5, t661,
-            fma(-p.izz5, t637, fma(t88, t664, t4 * t110) - fma(t89, t663, t5 * t109)),
-        ) + fma(t18, t672, fma(c_q6, t680, s_q6 * t678));
-        let t688 = fma(-s_q5, t683, c_q5 * t682);
-        let t689 = t646 + t688;
-        let t690 = fma(
-            p.m4,
-            t643 + (fma(t11, t63, t3 * t77) + fma(t64, t645, t0 * t78)),
-            fma(c_q5, t683, s_q5 * t682),
-        );
-        let t691 = t684 - t647;
-        let t692 = fma(
-            p.l4, t647,
-            fma(p.ixx4, t622, fma(t62, t650, t2 * t85) - fma(t63, t649, t3 * t84)),
-        ) + fma(-t17, t684, fma(-s_q5, t686, c_q5 * t685));
-        let t693 = fma(p.iyy4, t636, fma(t63, t648, t3 * t83) - fma(t64, t650, t0 * t85))
-            + fma(c_q5, t686, s_q5 * t685);
-        let t694 = fma(
-            p.l4, t646,
-            fma(-p.izz4, t637, fma(t64, t649, t0 * t84) - fma(t62, t648, t2 * t83)),
-        ) + fma(t17, t688, t687);
-        let t695 = fma(c_q4, t691, s_q4 * t690);
-        let t696 = fma(
-            p.l3, t632,
-            fma(p.ixx3, t622, fma(t38, t635, t1 * t59) - fma(t39, t634, c_q2 * t58)),
-        ) + fma(-t16, t695, t692);
-        let t697 = fma(
-            p.iyy3, t623,
-            fma(t39, t633, c_q2 * t57) - fma(t37, t635, t0 * t59),
-        ) + fma(-s_q4, t694, c_q4 * t693);
-        let t698 = fma(
-            p.l3, t631,
-            fma(-t8, p.izz3, fma(t37, t634, t0 * t58) - fma(t38, t633, t1 * t57)),
-        ) + fma(t16, t689, fma(c_q4, t694, s_q4 * t693));
-        let t699 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t629 + (fma(t39, t630, c_q2 * t52) + fma(t10, t37, t0 * t53)),
-                fma(-s_q4, t691, c_q4 * t690),
-            ),
-            c_q3 * (t631 + t689),
-        );
-        let t700 = p.m2 * (t317 + t317);
-        let t701 = fma(-dq3, s_q3, t321);
-        let t702 = fma(-dq3, c_q3, t322);
-        let t703 = t44 + t44;
-        let t704 = t325 + t325;
-        let t705 = fma(-c_q3, t704, s_q3 * t703);
-        let t706 = fma(c_q3, t703, s_q3 * t704);
-        let t707 = c_q3 * p.l3;
-        let t708 = p.m3 * (t705 - t331 - fma(-s_q3, t53, t38 * t707));
-        let t709 = p.m3 * fma(-s_q3, t52, p.l3 * t701);
-        let t710 = c_q3 * p.ixx3;
-        let t711 = s_q3 * p.iyy3;
-        let t712 = s_q3 * c_q4;
-        let t713 = s_q3 * s_q4;
-        let t714 = fma(dq4, t713, fma(c_q4, t702, -t338));
-        let t715 = fma(dq4, t712, -fma(s_q4, t702, t340));
-        let t716 = c_q3 * t16;
-        let t717 = t705 - t344 - fma(-s_q3, t69, t38 * t716);
-        let t718 = t706 + fma(t37, t716, c_q3 * t69);
-        let t719 = fma(-s_q3, t68, t16 * t701);
-        let t720 = fma(-s_q4, t719, c_q4 * t718);
-        let t721 = fma(c_q4, t719, s_q4 * t718);
-        let t722 = p.l4 * t713;
-        let t723 = c_q3 * p.l4;
-        let t724 = p.m4 * (fma(p.l4, t715, t717) - fma(-t78, t712, t62 * t723));
-        let t725 = p.m4 * (fma(-t77, t712, t62 * t722) + fma(p.l4, t701, t721));
-        let t726 = c_q3 * p.ixx4;
-        let t727 = p.iyy4 * t712;
-        let t728 = p.izz4 * t713;
-        let t729 = fma(-s_q5, t712, c_q3 * c_q5);
-        let t730 = fma(c_q5, t712, c_q3 * s_q5);
-        let t731 = fma(-dq5, t730, fma(s_q5, t714, c_q5 * t701));
-        let t732 = fma(-dq5, t729, fma(-s_q5, t701, c_q5 * t714));
-        let t733 = t17 * t713;
-        let t734 = c_q3 * t17;
-        let t735 = fma(t17, t715, t717) - fma(-t95, t712, t62 * t734);
-        let t736 = t720 + (fma(t63, t733, t94 * t713) + fma(t64, t734, c_q3 * t95));
-        let t737 = fma(-t94, t712, t62 * t733) + fma(t17, t701, t721);
-        let t738 = fma(s_q5, t736, c_q5 * t735);
-        let t739 = fma(-s_q5, t735, c_q5 * t736);
-        let t740 = p.l5 * t713;
-        let t741 = p.l5 * t729;
-        let t742 = p.m5 * (fma(p.l5, t715, t738) - fma(-t104, t730, t89 * t741));
-        let t743 = p.m5 * (fma(-t103, t730, t89 * t740) + fma(p.l5, t731, t737));
-        let t744 = p.ixx5 * t729;
-        let t745 = p.iyy5 * t730;
-        let t746 = p.izz5 * t713;
-        let t747 = fma(-c_q6, t730, s_q6 * t713);
-        let t748 = fma(c_q6, t713, s_q6 * t730);
-        let t749 = fma(-dq6, t747, fma(-s_q6, t732, c_q6 * t715));
-        let t750 = t18 * t713;
-        let t751 = t18 * t729;
-        let t752 = t739 + (fma(t90, t750, t120 * t713) + fma(t88, t751, t121 * t729));
-        let t753 = fma(-t120, t730, t89 * t750) + fma(t18, t731, t737);
-        let t754 = p.l6 * t748;
-        let t755 = p.l6 * t729;
-        let t756 = p.m6
-            * (fma(p.l6, t749, fma(t18, t715, t738) - fma(-t121, t730, t89 * t751))
-                - fma(t114, t755, t129 * t747));
-        let t757 = p.m6
-            * (fma(-s_q6, t753, c_q6 * t752)
-                + (fma(t115, t754, t128 * t748) + fma(t116, t755, t129 * t729)));
-        let t758 = p.m6
-            * (fma(t114, t754, t128 * t747)
-                + fma(p.l6, t731, fma(c_q6, t753, s_q6 * t752)));
-        let t759 = p.ixx6 * t729;
-        let t760 = p.iyy6 * t747;
-        let t761 = p.izz6 * t748;
-        let t762 = fma(
-            p.iyy6,
-            fma(dq6, t748, fma(s_q6, t715, c_q6 * t732)),
-            fma(t115, t759, t135 * t748) - fma(t116, t761, t137 * t729),
-        );
-        let t763 = fma(
-            p.l6, t758,
-            fma(
-                p.ixx6, t731,
-                fma(t114, t761, t137 * t747) - fma(t115, t760, t136 * t748),
-            ),
-        );
-        let t764 = fma(
-            p.l6, t756,
-            fma(
-                p.izz6, t749,
-                fma(t116, t760, t136 * t729) - fma(t114, t759, t135 * t747),
-            ),
-        );
-        let t765 = fma(-c_q6, t758, s_q6 * t757);
-        let t766 = t742 + t756;
-        [
-            t679, t687, t692, t695, t696, t697, t698, t699, t700, t701, t702, t706, t707, t708,
-            t709, t710, t711, t712, t713, t714, t715, t720, t722, t723, t724, t725, t726, t727,
-            t728, t729, t730, t731, t732, t739, t740, t741, t742, t743, t744, t745, t746, t756,
-            t757, t758, t762, t763, t764, t765, t766,
-        ]
-    };
-    let [t771, t776, t779, t780, t781, t782, t783, t784, t829, t837, t842, t845, t846,
-    t847, t848, t849, t877, t882, t885, t887, t888, t889, t890, t891, t892, t893, t894,
-    ] = {
-        let t767 = fma(
-            p.m5,
-            t739 + (fma(t90, t740, t103 * t713) + fma(t88, t741, t104 * t729)),
-            fma(s_q6, t758, c_q6 * t757),
-        );
-        let t768 = t765 - t743;
-        let t769 = fma(
-            p.l5, t743,
-            fma(
-                p.ixx5, t731,
-                fma(-t111, t730, t89 * t746) - fma(-t90, t745, t110 * t713),
-            ),
-        ) + fma(-t18, t765, t763);
-        let t770 = fma(
-            p.iyy5, t732,
-            fma(t90, t744, t109 * t713) - fma(t88, t746, t111 * t729),
-        ) + fma(-s_q6, t764, c_q6 * t762);
-        let t771 = fma(
-            p.l5, t742,
-            fma(
-                p.izz5, t715,
-                fma(-t88, t745, t110 * t729) - fma(-t109, t730, t89 * t744),
-            ),
-        ) + fma(t18, t756, fma(c_q6, t764, s_q6 * t762));
-        let t772 = fma(-s_q5, t767, c_q5 * t766);
-        let t773 = t724 + t772;
-        let t774 = fma(
-            p.m4,
-            t720 + (fma(t63, t722, t77 * t713) + fma(t64, t723, c_q3 * t78)),
-            fma(c_q5, t767, s_q5 * t766),
-        );
-        let t775 = t768 - t725;
-        let t776 = fma(
-            p.l4, t725,
-            fma(p.ixx4, t701, fma(-t85, t712, t62 * t728) - fma(-t63, t727, t84 * t713)),
-        ) + fma(-t17, t768, fma(-s_q5, t770, c_q5 * t769));
-        let t777 = fma(
-            p.iyy4, t714,
-            fma(t63, t726, t83 * t713) - fma(t64, t728, c_q3 * t85),
-        ) + fma(c_q5, t770, s_q5 * t769);
-        let t778 = fma(
-            p.l4, t724,
-            fma(p.izz4, t715, fma(-t64, t727, c_q3 * t84) - fma(-t83, t712, t62 * t726)),
-        ) + fma(t17, t772, t771);
-        let t779 = fma(c_q4, t775, s_q4 * t774);
-        let t780 = fma(p.l3, t709, fma(p.ixx3, t701, fma(-s_q3, t59, t39 * t711)))
-            + fma(-t16, t779, t776);
-        let t781 = fma(p.iyy3, t702, fma(-c_q3, t59, t39 * t710))
-            + fma(-s_q4, t778, c_q4 * t777);
-        let t782 = fma(
-            p.l3, t708,
-            fma(-t37, t711, c_q3 * t58) - fma(-s_q3, t57, t38 * t710) - t337,
-        ) + fma(t16, t773, fma(c_q4, t778, s_q4 * t777));
-        let t783 = fma(
-            -s_q3,
-            fma(p.m3, t706 + fma(t37, t707, c_q3 * t53), fma(-s_q4, t775, c_q4 * t774)),
-            c_q3 * (t708 + t773),
-        );
-        let t784 = p.m3 * (t414 + t414);
-        let t785 = fma(dq4, c_q4, -t419);
-        let t786 = fma(-dq4, s_q4, t420);
-        let t787 = t68 + t68;
-        let t788 = t423 + t423;
-        let t789 = fma(-s_q4, t788, c_q4 * t787);
-        let t790 = fma(c_q4, t788, s_q4 * t787);
-        let t791 = c_q4 * p.l4;
-        let t792 = p.m4 * fma(-s_q4, t78, p.l4 * t786);
-        let t793 = p.m4 * (fma(t62, t791, s_q4 * t77) + (t430 + t790));
-        let t794 = s_q4 * p.iyy4;
-        let t795 = c_q4 * p.izz4;
-        let t796 = s_q4 * s_q5;
-        let t797 = s_q4 * c_q5;
-        let t798 = fma(dq5, t797, fma(s_q5, t785, t436));
-        let t799 = fma(-dq5, t796, fma(c_q5, t785, -t438));
-        let t800 = c_q4 * t17;
-        let t801 = fma(-s_q4, t95, t17 * t786);
-        let t802 = t789 + fma(t63, t800, c_q4 * t94);
-        let t803 = fma(t62, t800, s_q4 * t94) + (t443 + t790);
-        let t804 = fma(s_q5, t802, c_q5 * t801);
-        let t805 = fma(-s_q5, t801, c_q5 * t802);
-        let t806 = c_q4 * p.l5;
-        let t807 = p.l5 * t796;
-        let t808 = p.m5 * (fma(p.l5, t786, t804) - fma(t89, t807, t104 * t797));
-        let t809 = p.m5 * (fma(t89, t806, t103 * t797) + fma(p.l5, t798, t803));
-        let t810 = p.ixx5 * t796;
-        let t811 = p.iyy5 * t797;
-        let t812 = c_q4 * p.izz5;
-        let t813 = fma(c_q4, s_q6, c_q6 * t797);
-        let t814 = fma(-s_q6, t797, c_q4 * c_q6);
-        let t815 = fma(-dq6, t813, fma(-s_q6, t799, c_q6 * t786));
-        let t816 = c_q4 * t18;
-        let t817 = t18 * t796;
-        let t818 = t805 + (fma(t90, t816, c_q4 * t120) + fma(t88, t817, t121 * t796));
-        let t819 = fma(t89, t816, t120 * t797) + fma(t18, t798, t803);
-        let t820 = p.l6 * t814;
-        let t821 = p.l6 * t796;
-        let t822 = p.m6
-            * (fma(p.l6, t815, fma(t18, t786, t804) - fma(t89, t817, t121 * t797))
-                - fma(t114, t821, t129 * t813));
-        let t823 = p.m6
-            * (fma(-s_q6, t819, c_q6 * t818)
-                + (fma(t115, t820, t128 * t814) + fma(t116, t821, t129 * t796)));
-        let t824 = p.m6
-            * (fma(t114, t820, t128 * t813)
-                + fma(p.l6, t798, fma(c_q6, t819, s_q6 * t818)));
-        let t825 = p.ixx6 * t796;
-        let t826 = p.iyy6 * t813;
-        let t827 = p.izz6 * t814;
-        let t828 = fma(
-            p.iyy6,
-            fma(dq6, t814, fma(s_q6, t786, c_q6 * t799)),
-            fma(t115, t825, t135 * t814) - fma(t116, t827, t137 * t796),
-        );
-        let t829 = fma(
-            p.l6, t824,
-            fma(
-                p.ixx6, t798,
-                fma(t114, t827, t137 * t813) - fma(t115, t826, t136 * t814),
-            ),
-        );
-        let t830 = fma(
-            p.l6, t822,
-            fma(
-                p.izz6, t815,
-                fma(t116, t826, t136 * t796) - fma(t114, t825, t135 * t813),
-            ),
-        );
-        let t831 = fma(-c_q6, t824, s_q6 * t823);
-        let t832 = t808 + t822;
-        let t833 = fma(
-            p.m5,
-            t805 + (fma(t90, t806, c_q4 * t103) + fma(t88, t807, t104 * t796)),
-            fma(s_q6, t824, c_q6 * t823),
-        );
-        let t834 = t831 - t809;
-        let t835 = fma(
-            p.l5, t809,
-            fma(p.ixx5, t798, fma(t89, t812, t111 * t797) - fma(t90, t811, c_q4 * t110)),
-        ) + fma(-t18, t831, t829);
-        let t836 = fma(
-            p.iyy5, t799,
-            fma(t90, t810, c_q4 * t109) - fma(t88, t812, t111 * t796),
-        ) + fma(-s_q6, t830, c_q6 * t828);
-        let t837 = fma(
-            p.l5, t808,
-            fma(p.izz5, t786, fma(t88, t811, t110 * t796) - fma(t89, t810, t109 * t797)),
-        ) + fma(t18, t822, fma(c_q6, t830, s_q6 * t828));
-        let t838 = fma(-s_q5, t833, c_q5 * t832);
-        let t839 = t792 + t838;
-        let t840 = fma(
-            p.m4,
-            t789 + fma(t63, t791, c_q4 * t77),
-            fma(c_q5, t833, s_q5 * t832),
-        );
-        let t841 = t834 - t793;
-        let t842 = fma(
-            p.l4, t793,
-            t433 + (fma(t62, t795, s_q4 * t85) - fma(t63, t794, c_q4 * t84)),
-        ) + fma(-t17, t834, fma(-s_q5, t836, c_q5 * t835));
-        let t843 = fma(p.iyy4, t785, fma(-t64, t795, c_q4 * t83))
-            + fma(c_q5, t836, s_q5 * t835);
-        let t844 = fma(p.l4, t792, fma(p.izz4, t786, fma(-s_q4, t83, t64 * t794)))
-            + fma(t17, t838, t837);
-        let t845 = fma(c_q4, t841, s_q4 * t840);
-        let t846 = fma(t16, t839, fma(c_q4, t844, s_q4 * t843));
-        let t847 = fma(p.l3, t784, t417 + fma(p.izz3, t38, -t58))
-            + fma(-t16, t845, t842);
-        let t848 = fma(-p.izz3, t37, t57) - t418 + fma(-s_q4, t844, c_q4 * t843);
-        let t849 = fma(
-            -s_q3,
-            fma(p.m3, t52 + t52, fma(-s_q4, t841, c_q4 * t840)),
-            c_q3 * t839,
-        );
-        let t850 = p.m4 * (t493 + t493);
-        let t851 = fma(-dq5, s_q5, t498);
-        let t852 = fma(-dq5, c_q5, t499);
-        let t853 = t95 + t95;
-        let t854 = t502 + t502;
-        let t855 = fma(-c_q5, t854, s_q5 * t853);
-        let t856 = fma(c_q5, t853, s_q5 * t854);
-        let t857 = c_q5 * p.l5;
-        let t858 = p.m5 * (t855 - t508 - fma(-s_q5, t104, t89 * t857));
-        let t859 = p.m5 * fma(-s_q5, t103, p.l5 * t851);
-        let t860 = c_q5 * p.ixx5;
-        let t861 = s_q5 * p.iyy5;
-        let t862 = s_q5 * c_q6;
-        let t863 = s_q5 * s_q6;
-        let t864 = fma(dq6, t862, -fma(s_q6, t852, t517));
-        let t865 = c_q5 * t18;
-        let t866 = t856 + fma(t88, t865, c_q5 * t121);
-        let t867 = fma(-s_q5, t120, t18 * t851);
-        let t868 = p.l6 * t863;
-        let t869 = c_q5 * p.l6;
-        let t870 = p.m6
-            * (fma(p.l6, t864, t855 - t520 - fma(-s_q5, t121, t89 * t865))
-                - fma(-t129, t862, t114 * t869));
-        let t871 = p.m6
-            * (fma(-s_q6, t867, c_q6 * t866)
-                + (fma(t115, t868, t128 * t863) + fma(t116, t869, c_q5 * t129)));
-        let t872 = p.m6
-            * (fma(-t128, t862, t114 * t868)
-                + fma(p.l6, t851, fma(c_q6, t867, s_q6 * t866)));
-        let t873 = c_q5 * p.ixx6;
-        let t874 = p.iyy6 * t862;
-        let t875 = p.izz6 * t863;
-        let t876 = fma(
-            p.iyy6,
-            fma(dq6, t863, fma(c_q6, t852, -t515)),
-            fma(t115, t873, t135 * t863) - fma(t116, t875, c_q5 * t137),
-        );
-        let t877 = fma(
-            p.l6, t872,
-            fma(
-                p.ixx6, t851,
-                fma(-t137, t862, t114 * t875) - fma(-t115, t874, t136 * t863),
-            ),
-        );
-        let t878 = fma(
-            p.l6, t870,
-            fma(
-                p.izz6, t864,
-                fma(-t116, t874, c_q5 * t136) - fma(-t135, t862, t114 * t873),
-            ),
-        );
-        let t879 = fma(-c_q6, t872, s_q6 * t871);
-        let t880 = t858 + t870;
-        let t881 = fma(
-            p.m5,
-            t856 + fma(t88, t857, c_q5 * t104),
-            fma(s_q6, t872, c_q6 * t871),
-        );
-        let t882 = t879 - t859;
-        let t883 = fma(p.l5, t859, fma(p.ixx5, t851, fma(-s_q5, t111, t90 * t861)))
-            + fma(-t18, t879, t877);
-        let t884 = fma(p.iyy5, t852, fma(-c_q5, t111, t90 * t860))
-            + fma(-s_q6, t878, c_q6 * t876);
-        let t885 = fma(
-            p.l5, t858,
-            fma(-t88, t861, c_q5 * t110) - fma(-s_q5, t109, t89 * t860) - t514,
-        ) + fma(t18, t870, fma(c_q6, t878, s_q6 * t876));
-        let t886 = fma(-s_q5, t881, c_q5 * t880);
-        let t887 = fma(-t17, t882, fma(-s_q5, t884, c_q5 * t883));
-        let t888 = t886 - t850;
-        let t889 = fma(p.m4, t78 + t78, fma(c_q5, t881, s_q5 * t880));
-        let t890 = t496 + fma(p.ixx4, t63, -t85) + fma(c_q5, t884, s_q5 * t883);
-        let t891 = fma(-p.l4, t850, fma(-p.ixx4, t62, t84) - t497)
-            + fma(t17, t886, t885);
-        let t892 = fma(c_q4, t882, s_q4 * t889);
-        let t893 = fma(-s_q4, t891, c_q4 * t890);
-        let t894 = fma(-t16, t892, t887);
-        [
-            t771, t776, t779, t780, t781, t782, t783, t784, t829, t837, t842, t845, t846, t847,
-            t848, t849, t877, t882, t885, t887, t888, t889, t890, t891, t892, t893, t894,
-        ]
-    };
-    let [t895, t896, t907, t910, t918, t920, t921, t922, t923, t924, t933, t937, t939,
-    t940, t941, t942, t943] = {
-        let t895 = fma(t16, t888, fma(c_q4, t891, s_q4 * t890));
-        let t896 = fma(-s_q3, fma(-s_q4, t882, c_q4 * t889), c_q3 * t888);
-        let t897 = p.m5 * (t554 + t554);
-        let t898 = fma(-dq6, s_q6, t560);
-        let t899 = t120 + t120;
-        let t900 = t562 + t562;
-        let t901 = c_q6 * p.l6;
-        let t902 = p.m6 * fma(-s_q6, t129, p.l6 * t898);
-        let t903 = p.m6 * (fma(-s_q6, t900, c_q6 * t899) + fma(t115, t901, c_q6 * t128));
-        let t904 = p.m6
-            * (fma(t114, t901, s_q6 * t128) + (t566 + fma(c_q6, t900, s_q6 * t899)));
-        let t905 = c_q6 * p.izz6;
-        let t906 = fma(p.iyy6, fma(dq6, c_q6, -t559), fma(-t116, t905, c_q6 * t135));
-        let t907 = fma(
-            p.l6, t904,
-            t570 + (fma(t114, t905, s_q6 * t137) - fma(t115, t241, c_q6 * t136)),
-        );
-        let t908 = fma(p.l6, t902, fma(p.izz6, t898, fma(-s_q6, t135, t116 * t241)));
-        let t909 = fma(-c_q6, t904, s_q6 * t903);
-        let t910 = fma(t18, t902, fma(c_q6, t908, s_q6 * t906));
-        let t911 = fma(p.m5, t103 + t103, fma(s_q6, t904, c_q6 * t903));
-        let t912 = t909 - t897;
-        let t913 = fma(p.l5, t897, t557 + fma(p.izz5, t89, -t110))
-            + fma(-t18, t909, t907);
-        let t914 = fma(-p.izz5, t88, t109) - t558 + fma(-s_q6, t908, c_q6 * t906);
-        let t915 = fma(-s_q5, t911, c_q5 * t902);
-        let t916 = fma(c_q5, t911, s_q5 * t902);
-        let t917 = fma(c_q5, t914, s_q5 * t913);
-        let t918 = fma(-t17, t912, fma(-s_q5, t914, c_q5 * t913));
-        let t919 = fma(t17, t915, t910);
-        let t920 = fma(c_q4, t912, s_q4 * t916);
-        let t921 = fma(-s_q4, t919, c_q4 * t917);
-        let t922 = fma(-t16, t920, t918);
-        let t923 = fma(t16, t915, fma(c_q4, t919, s_q4 * t917));
-        let t924 = fma(-s_q3, fma(-s_q4, t912, c_q4 * t916), c_q3 * t915);
-        let t925 = p.m6 * (t593 + t593);
-        let t926 = p.m6 * (t129 + t129);
-        let t927 = t597 + fma(p.ixx6, t115, -t137);
-        let t928 = fma(-p.l6, t925, fma(-p.ixx6, t114, t136) - t598);
-        let t929 = c_q6 * t926;
-        let t930 = s_q6 * t926;
-        let t931 = fma(-s_q6, t928, c_q6 * t927);
-        let t932 = t18 * t930;
-        let t933 = fma(-t18, t925, fma(c_q6, t928, s_q6 * t927));
-        let t934 = fma(s_q5, t929, c_q5 * t925);
-        let t935 = fma(-s_q5, t925, c_q5 * t929);
-        let t936 = fma(-s_q5, t932, c_q5 * t931);
-        let t937 = fma(t17, t930, fma(s_q5, t931, c_q5 * t932));
-        let t938 = fma(-t17, t934, t933);
-        let t939 = fma(c_q4, t930, s_q4 * t935);
-        let t940 = fma(-s_q4, t938, c_q4 * t936);
-        let t941 = fma(t16, t939, t937);
-        let t942 = fma(-t16, t934, fma(c_q4, t938, s_q4 * t936));
-        let t943 = fma(s_q3, fma(-s_q4, t930, c_q4 * t935), c_q3 * t934);
-        [
-            t895, t896, t907, t910, t918, t920, t921, t922, t923, t924, t933, t937, t939, t940,
-            t941, t942, t943,
+            t511, t512, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525, t526,
+            t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540,
+            t541, t542, t543, t544, t545, t546, t553, t554, t555, t556, t557, t558, t559, t560,
+            t561, t562, t563, t564, t565, t566, t567, t568, t569, t576, t577, t578, t579, t580,
+            t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594,
+            t595, t596, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614,
+            t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628,
         ]
     };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    fma(p.m1, p.l1 * p.l1, p.izz1)
-                        + fma(
-                            p.m2 + t214,
-                            t14 * t14,
+                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t72 + t491),
+                    t518, t528, t543, t566, t593,
+                ],
+                [
+                    t518,
+                    fma(t46, t521, fma(s_q1, t520, c_q1 * t519)),
+                    t618, t621, t624, t628,
+                ],
+                [
+                    t528, t618,
+                    fma(
+                        t99, t531,
+                        fma(
+                            -t98, t530,
+                            fma(-t97, t529, fma(c_q2, t528, fma(-t5, t527, t3 * t526))),
+                        ),
+                    ),
+                    t620, t623, t627,
+                ],
+                [
+                    t543, t621, t620,
+                    fma(
+                        t179, t546,
+                        fma(
+                            -t178, t545,
+                            fma(t177, t544, fma(t11, t543, fma(t9, t542, t7 * t541))),
+                        ),
+                    ),
+                    t622, t626,
+                ],
+                [
+                    t566, t624, t623, t622,
+                    fma(
+                        t259, t569,
+                        fma(
+                            -t258, t568,
+                            fma(-t257, t567, fma(t18, t566, fma(-t16, t565, t14 * t564))),
+                        ),
+                    ),
+                    t625,
+                ],
+                [
+                    t593, t628, t627, t626, t625,
+                    fma(
+                        t339, t596,
+                        fma(
+                            -t338, t595,
+                            fma(t337, t594, fma(t23, t593, fma(t21, t592, t19 * t591))),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.g * fma(t1, p.m1, t514)),
+                    p.g * (s_q1 * (t57 + t494)),
+                    -(p.g * t529),
+                    -(p.g * t544),
+                    -(p.g * t567),
+                    -(p.g * t594),
+                ],
+                [
+                    -(fma(-t32, t508, t31 * t509) - fma(t32, t516, t31 * t515)
+                        + (fma(
+                            -s_q1,
+                            fma(ddq1, t69, fma(t52, t68, t51 * t67))
+                                + fma(-t50, t56, p.g * t57)
+                                + fma(-t49, t83, fma(-dq1, t85, t48 * t79)) + t495,
+                            c_q1
+                                * (fma(-t50, t55, fma(ddq1, t71, fma(t52, t70, t51 * t68)))
+                                    + fma(t49, t82, fma(-t47, t79, dq1 * t84)) + t496),
+                        ) + fma(-t34, t511, t33 * t512))),
+                    -(fma(-t40, t521, fma(-t34, t519, t33 * t520))
+                        + fma(-t32, t524, t31 * t525)),
+                    -(fma(-t40, t531, fma(-t34, t526, t33 * t527))
+                        + fma(-t32, t538, t31 * t539)),
+                    -(fma(-t40, t546, fma(-t34, t541, t33 * t542))
+                        + fma(-t32, t553, t31 * t554)),
+                    -(fma(-t40, t569, fma(-t34, t564, t33 * t565))
+                        + fma(-t32, t576, t31 * t577)),
+                    -(fma(-t40, t596, fma(-t34, t591, t33 * t592))
+                        + fma(-t32, t603, t31 * t604)),
+                ],
+                [
+                    -(fma(-t102, t485, fma(t101, t484, t100 * t482))
+                        - fma(-t100, t502, t101 * t501)
+                        + (fma(t5, t495, t3 * t496) + fma(-t97, t499, t98 * t498)
+                            + (fma(t108, t491, fma(t107, t490, t106 * t488))
+                                + fma(t109, t493, t110 * t492)))),
+                    -fma(
+                        t46,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t101, t504, t100 * t505),
+                            fma(t5, t498, t3 * t499)
+                                + fma(t43, t111, -fma(t107, t492, t106 * t493)),
+                        ),
+                        t619,
+                    ),
+                    -(fma(
+                        t111, t531,
+                        fma(
+                            t110, t530,
                             fma(
-                                -T::lit(2.0),
-                                t14
-                                    * fma(
-                                        s_q2, t210,
-                                        c_q2 * fma(-p.l2, p.m2, fma(-t15, t214, t216)),
-                                    ),
+                                t109, t529,
+                                fma(t108, t528, fma(t107, t527, t106 * t526)),
+                            ),
+                        ),
+                    ) + fma(-t102, t540, fma(t101, t539, t100 * t538))),
+                    -(fma(
+                        t111, t546,
+                        fma(
+                            t110, t545,
+                            fma(
+                                t109, t544,
+                                fma(t108, t543, fma(t107, t542, t106 * t541)),
+                            ),
+                        ),
+                    ) + fma(-t102, t555, fma(t101, t554, t100 * t553))),
+                    -(fma(
+                        t111, t569,
+                        fma(
+                            t110, t568,
+                            fma(
+                                t109, t567,
+                                fma(t108, t566, fma(t107, t565, t106 * t564)),
+                            ),
+                        ),
+                    ) + fma(-t102, t578, fma(t101, t577, t100 * t576))),
+                    -(fma(
+                        t111, t596,
+                        fma(
+                            t110, t595,
+                            fma(
+                                t109, t594,
+                                fma(t108, t593, fma(t107, t592, t106 * t591)),
+                            ),
+                        ),
+                    ) + fma(-t102, t605, fma(t101, t604, t100 * t603))),
+                ],
+                [
+                    -t558,
+                    -fma(t46, t559, fma(s_q1, t557, c_q1 * t556)),
+                    -fma(
+                        t99, t559,
+                        fma(
+                            -t98,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t180, t479, t182 * t477),
+                                fma(-t7, t473, t11 * t471)
+                                    + fma(t42, t190, fma(t186, t467, t188 * t465)),
+                            ),
+                            fma(
+                                -t97,
                                 fma(
-                                    c_q2,
+                                    T::lit(2.0),
+                                    fma(-t182, t478, t181 * t479),
+                                    fma(-t11, t472, t9 * t473)
+                                        + fma(t42, t189, fma(-t187, t467, t188 * t466)),
+                                ),
+                                fma(c_q2, t558, fma(-t5, t557, t3 * t556)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t191, t546,
+                        fma(
+                            t190, t545,
+                            fma(
+                                t189, t544,
+                                fma(t188, t543, fma(t187, t542, t186 * t541)),
+                            ),
+                        ),
+                    ) + fma(t182, t555, fma(t181, t554, t180 * t553))),
+                    -(fma(
+                        t191, t569,
+                        fma(
+                            t190, t568,
+                            fma(
+                                t189, t567,
+                                fma(t188, t566, fma(t187, t565, t186 * t564)),
+                            ),
+                        ),
+                    ) + fma(t182, t578, fma(t181, t577, t180 * t576))),
+                    -(fma(
+                        t191, t596,
+                        fma(
+                            t190, t595,
+                            fma(
+                                t189, t594,
+                                fma(t188, t593, fma(t187, t592, t186 * t591)),
+                            ),
+                        ),
+                    ) + fma(t182, t605, fma(t181, t604, t180 * t603))),
+                ],
+                [
+                    -t581,
+                    -fma(t46, t584, fma(s_q1, t580, c_q1 * t579)),
+                    -fma(
+                        t99, t584,
+                        fma(
+                            -t98, t583,
+                            fma(-t97, t582, fma(c_q2, t581, fma(-t5, t580, t3 * t579))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t584,
+                        fma(
+                            -t178, t583,
+                            fma(t177, t582, fma(t11, t581, fma(t9, t580, t7 * t579))),
+                        ),
+                    ),
+                    -(fma(
+                        t271, t569,
+                        fma(
+                            t270, t568,
+                            fma(
+                                t269, t567,
+                                fma(t268, t566, fma(t267, t565, t266 * t564)),
+                            ),
+                        ),
+                    ) + fma(-t262, t578, fma(t261, t577, t260 * t576))),
+                    -(fma(
+                        t271, t596,
+                        fma(
+                            t270, t595,
+                            fma(
+                                t269, t594,
+                                fma(t268, t593, fma(t267, t592, t266 * t591)),
+                            ),
+                        ),
+                    ) + fma(-t262, t605, fma(t261, t604, t260 * t603))),
+                ],
+                [
+                    -t608,
+                    -fma(t46, t611, fma(s_q1, t607, c_q1 * t606)),
+                    -fma(
+                        t99, t611,
+                        fma(
+                            -t98, t610,
+                            fma(-t97, t609, fma(c_q2, t608, fma(-t5, t607, t3 * t606))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t611,
+                        fma(
+                            -t178, t610,
+                            fma(t177, t609, fma(t11, t608, fma(t9, t607, t7 * t606))),
+                        ),
+                    ),
+                    -fma(
+                        t259, t611,
+                        fma(
+                            -t258, t610,
+                            fma(-t257, t609, fma(t18, t608, fma(-t16, t607, t14 * t606))),
+                        ),
+                    ),
+                    -(fma(
+                        t351, t596,
+                        fma(
+                            t350, t595,
+                            fma(
+                                t349, t594,
+                                fma(t348, t593, fma(t347, t592, t346 * t591)),
+                            ),
+                        ),
+                    ) + fma(t342, t605, fma(t341, t604, t340 * t603))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t93 + (t91 + t91 + (t92 + t92)) + t485),
+                    -(t522 + t523),
+                    -t540, -t555, -t578, -t605,
+                ],
+                [
+                    -fma(T::lit(2.0), fma(-t32, t511, t31 * t512), t522 - t523),
+                    -(fma(s_q1, t525, c_q1 * t524)
+                        + fma(T::lit(2.0), t31 * t520, (-T::lit(2.0)) * (t32 * t519))),
+                    -(fma(s_q1, t539, c_q1 * t538)
+                        + fma(T::lit(2.0), t31 * t527, (-T::lit(2.0)) * (t32 * t526))),
+                    -(fma(s_q1, t554, c_q1 * t553)
+                        + fma(T::lit(2.0), t31 * t542, (-T::lit(2.0)) * (t32 * t541))),
+                    -(fma(s_q1, t577, c_q1 * t576)
+                        + fma(T::lit(2.0), t31 * t565, (-T::lit(2.0)) * (t32 * t564))),
+                    -(fma(s_q1, t604, c_q1 * t603)
+                        + fma(T::lit(2.0), t31 * t592, (-T::lit(2.0)) * (t32 * t591))),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t102, t491, fma(t101, t490, t100 * t488))
+                            + fma(t104, t493, t105 * t492),
+                        t534 + t537,
+                    ),
+                    -fma(
+                        t46,
+                        fma(
+                            T::lit(2.0),
+                            fma(t43, t103, -fma(t101, t492, t100 * t493)),
+                            T::lit(2.0) * fma(t5, t504, t3 * t505),
+                        ),
+                        fma(
+                            s_q1,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t102, t490, fma(t101, t489, t100 * t487))
+                                    - fma(t103, t492, t104 * t494),
+                                t533 - t536,
+                            ),
+                            c_q1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t102, t488, fma(t101, t487, t100 * t486))
+                                        + fma(-t103, t493, t105 * t494),
+                                    t532 - t535,
+                                ),
+                        ),
+                    ),
+                    -(fma(c_q2, t540, fma(-t5, t539, t3 * t538))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t531,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t530,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t529,
                                     fma(
-                                        c_q2,
-                                        p.izz2 + t184 + (t219 + (t218 + t264)),
-                                        s_q2 * t263,
+                                        -T::lit(2.0),
+                                        t102 * t528,
+                                        fma(T::lit(2.0), t101 * t527, T::lit(2.0) * (t100 * t526)),
                                     ),
-                                    s_q2
-                                        * fma(
-                                            c_q2, t263,
-                                            s_q2
-                                                * (p.iyy2
-                                                    + (t218 + (t217 + t217 + fma(c_q3, t257, s_q3 * t247)))),
-                                        ),
                                 ),
                             ),
-                        ),
-                    t266, t267, t269, t274, t235,
-                ],
-                [
-                    t266,
-                    p.ixx2 + t184
-                        + (t219
-                            + (t218
-                                + fma(
-                                    -s_q3,
-                                    fma(-s_q3, t256, t246),
-                                    c_q3 * fma(c_q3, t238, -t248),
-                                ))),
-                    t265, t275, t276, t234,
-                ],
-                [t267, t265, t264, t258, t273, t232],
-                [t269, t275, t258, t237, t277, t228],
-                [t274, t276, t273, t277, t254, zero],
-                [t235, t234, t232, t228, zero, t190],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        p.l1,
-                        p.m1 * t20,
-                        fma(
-                            t14,
-                            t280 + t316,
+                        )),
+                    -(fma(c_q2, t555, fma(-t5, t554, t3 * t553))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t546,
                             fma(
-                                c_q2,
-                                fma(p.l2, t280, fma(t15, t316, t315)),
-                                s_q2 * fma(c_q3, t313, s_q3 * t314),
+                                T::lit(2.0),
+                                t105 * t545,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t544,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t543,
+                                        fma(T::lit(2.0), t101 * t542, T::lit(2.0) * (t100 * t541)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t578, fma(-t5, t577, t3 * t576))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t569,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t568,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t567,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t566,
+                                        fma(T::lit(2.0), t101 * t565, T::lit(2.0) * (t100 * t564)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t605, fma(-t5, t604, t3 * t603))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t596,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t595,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t594,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t593,
+                                        fma(T::lit(2.0), t101 * t592, T::lit(2.0) * (t100 * t591)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t562,
+                    -fma(t46, t563, fma(s_q1, t561, c_q1 * t560)),
+                    -fma(
+                        t99, t563,
+                        fma(
+                            -t98,
+                            fma(
+                                T::lit(2.0),
+                                fma(t42, t184, fma(t180, t467, t182 * t465)),
+                                T::lit(2.0) * fma(-t7, t479, t11 * t477),
+                            ),
+                            fma(
+                                -t97,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(t42, t183, fma(-t181, t467, t182 * t466)),
+                                    T::lit(2.0) * fma(-t11, t478, t9 * t479),
+                                ),
+                                fma(c_q2, t562, fma(-t5, t561, t3 * t560)),
                             ),
                         ),
                     ),
-                    -fma(
-                        -p.l2,
-                        p.m2 * t279,
-                        fma(-t15, t284 + t312, fma(-s_q3, t313, c_q3 * t314)),
-                    ),
-                    -t315, -t310, -t304, -t296,
-                ],
-                [
-                    -fma(t14, t412 - t318, t413),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t28 + fma(-t21, t317, t22 * t30)),
-                        fma(-t21, t320, t22 * t34) - fma(-t21, t33, t22 * t319),
-                    ) + fma(-t15, t408 - t334, fma(-s_q3, t410, c_q3 * t409))),
-                    -t411, -t405, -t400, -t392,
-                ],
-                [
-                    -fma(
-                        t14, t492,
-                        fma(
-                            c_q2,
-                            fma(t15, t492, t491),
-                            s_q2
-                                * (fma(s_q3, t489, c_q3 * t180)
-                                    + fma(-s_q3, t181, c_q3 * t490)),
-                        ),
-                    ),
-                    -fma(
-                        -t15,
-                        t488 - t416,
-                        fma(c_q3, t489, -t182) - fma(s_q3, t490, t183),
-                    ),
-                    -t491, -t485, -t480, -t472,
-                ],
-                [
-                    -fma(
-                        -t14, t553,
-                        fma(
-                            c_q2,
-                            fma(-t15, t553, t552),
-                            s_q2 * fma(c_q3, t550, s_q3 * t551),
-                        ),
-                    ),
-                    -fma(-t15, t549, fma(-s_q3, t550, c_q3 * t551)),
-                    -t552, -t546, -t541, -t533,
-                ],
-                [
-                    -fma(
-                        t14, t592,
-                        fma(
-                            c_q2,
-                            fma(t15, t592, t591),
-                            s_q2 * fma(c_q3, t589, s_q3 * t590),
-                        ),
-                    ),
-                    -fma(-t15, t588, fma(-s_q3, t589, c_q3 * t590)),
-                    -t591, -t586, -t582, -t574,
-                ],
-                [
-                    -fma(
-                        -t14, t616,
-                        fma(
-                            c_q2,
-                            fma(-t15, t616, t615),
-                            s_q2 * fma(c_q3, t613, s_q3 * t614),
-                        ),
-                    ),
-                    -fma(-t15, t612, fma(-s_q3, t613, c_q3 * t614)),
-                    -t615, -t610, -t606, -t600,
-                ],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        t14,
-                        t699 - t619,
-                        fma(
-                            c_q2,
+                    -(fma(t11, t555, fma(t9, t554, t7 * t553))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t546,
                             fma(
-                                -p.l2, t619,
-                                fma(-t8, p.izz2, fma(-s_q2, t32, dq2 * t620)),
-                            ) + fma(t15, t699, t698),
-                            s_q2
-                                * (fma(t9, p.iyy2, fma(-dq2, t621, c_q2 * t32))
-                                    + fma(c_q3, t697, s_q3 * t696)),
-                        ),
-                    ),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t618 + fma(c_q2 * p.l2, t21, s_q2 * t30)),
-                        fma(t21, t621, s_q2 * t34) - fma(t22, t620, c_q2 * t33),
-                    ) + fma(-t15, t695 - t632, fma(-s_q3, t697, c_q3 * t696))),
-                    -t698, -t692, -t687, -t679,
+                                T::lit(2.0),
+                                t184 * t545,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t544,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t543,
+                                        fma(T::lit(2.0), t181 * t542, T::lit(2.0) * (t180 * t541)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t578, fma(t9, t577, t7 * t576))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t569,
+                            fma(
+                                T::lit(2.0),
+                                t184 * t568,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t567,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t566,
+                                        fma(T::lit(2.0), t181 * t565, T::lit(2.0) * (t180 * t564)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t605, fma(t9, t604, t7 * t603))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t596,
+                            fma(
+                                T::lit(2.0),
+                                t184 * t595,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t594,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t593,
+                                        fma(T::lit(2.0), t181 * t592, T::lit(2.0) * (t180 * t591)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t587,
+                    -fma(t46, t590, fma(s_q1, t586, c_q1 * t585)),
                     -fma(
-                        t14,
-                        t783 - t700,
+                        t99, t590,
                         fma(
-                            c_q2,
-                            fma(-p.l2, t700, fma(-p.ixx2, t21, t33) - t320)
-                                + fma(t15, t783, t782),
-                            s_q2
-                                * (t319 + fma(p.ixx2, t22, -t34)
-                                    + fma(c_q3, t781, s_q3 * t780)),
+                            -t98, t589,
+                            fma(-t97, t588, fma(c_q2, t587, fma(-t5, t586, t3 * t585))),
                         ),
                     ),
-                    -fma(-t15, t779 - t709, fma(-s_q3, t781, c_q3 * t780)),
-                    -t782, -t776, -t771, -t763,
+                    -fma(
+                        t179, t590,
+                        fma(
+                            -t178, t589,
+                            fma(t177, t588, fma(t11, t587, fma(t9, t586, t7 * t585))),
+                        ),
+                    ),
+                    -(fma(t18, t578, fma(-t16, t577, t14 * t576))
+                        + fma(
+                            T::lit(2.0),
+                            t265 * t569,
+                            fma(
+                                T::lit(2.0),
+                                t264 * t568,
+                                fma(
+                                    T::lit(2.0),
+                                    t263 * t567,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t262 * t566,
+                                        fma(T::lit(2.0), t261 * t565, T::lit(2.0) * (t260 * t564)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t605, fma(-t16, t604, t14 * t603))
+                        + fma(
+                            T::lit(2.0),
+                            t265 * t596,
+                            fma(
+                                T::lit(2.0),
+                                t264 * t595,
+                                fma(
+                                    T::lit(2.0),
+                                    t263 * t594,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t262 * t593,
+                                        fma(T::lit(2.0), t261 * t592, T::lit(2.0) * (t260 * t591)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t614,
+                    -fma(t46, t617, fma(s_q1, t613, c_q1 * t612)),
                     -fma(
-                        t14, t849,
+                        t99, t617,
                         fma(
-                            c_q2,
-                            fma(t15, t849, t846),
-                            s_q2 * fma(c_q3, t848, s_q3 * t847),
+                            -t98, t616,
+                            fma(-t97, t615, fma(c_q2, t614, fma(-t5, t613, t3 * t612))),
                         ),
                     ),
-                    -fma(-t15, t845 - t784, fma(-s_q3, t848, c_q3 * t847)),
-                    -t846, -t842, -t837, -t829,
-                ],
-                [
                     -fma(
-                        t14, t896,
+                        t179, t617,
                         fma(
-                            c_q2,
-                            fma(t15, t896, t895),
-                            s_q2 * fma(c_q3, t893, s_q3 * t894),
+                            -t178, t616,
+                            fma(t177, t615, fma(t11, t614, fma(t9, t613, t7 * t612))),
                         ),
                     ),
-                    -fma(-t15, t892, fma(-s_q3, t893, c_q3 * t894)),
-                    -t895, -t887, -t885, -t877,
-                ],
-                [
                     -fma(
-                        t14, t924,
+                        t259, t617,
                         fma(
-                            c_q2,
-                            fma(t15, t924, t923),
-                            s_q2 * fma(c_q3, t921, s_q3 * t922),
+                            -t258, t616,
+                            fma(-t257, t615, fma(t18, t614, fma(-t16, t613, t14 * t612))),
                         ),
                     ),
-                    -fma(-t15, t920, fma(-s_q3, t921, c_q3 * t922)),
-                    -t923, -t918, -t910, -t907,
-                ],
-                [
-                    -fma(
-                        -t14, t943,
-                        fma(
-                            c_q2,
-                            fma(-t15, t943, t942),
-                            s_q2 * fma(-s_q3, t941, c_q3 * t940),
-                        ),
-                    ),
-                    fma(t15, t939, fma(s_q3, t940, c_q3 * t941)),
-                    -t942, t937, -t933, zero,
+                    -(fma(t23, t605, fma(t21, t604, t19 * t603))
+                        + fma(
+                            T::lit(2.0),
+                            t345 * t596,
+                            fma(
+                                T::lit(2.0),
+                                t344 * t595,
+                                fma(
+                                    T::lit(2.0),
+                                    t343 * t594,
+                                    fma(
+                                        T::lit(2.0),
+                                        t342 * t593,
+                                        fma(T::lit(2.0), t341 * t592, T::lit(2.0) * (t340 * t591)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
             ]),
         ),
@@ -6356,7 +6167,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("coupling_matrix", 537, 6),
     ("kinetic_energy", 480, 6),
     ("potential_energy", 59, 6),
-    ("linearisation_terms", 4169, 6),
+    ("linearisation_terms", 3801, 6),
     ("regressor", 627, 6),
     ("base_regressor", 571, 6),
     ("base_parameters", 17, 0),

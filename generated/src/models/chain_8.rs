@@ -3436,7 +3436,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 3423 additions, 4555 multiplications, 0 divisions, 8 sin_cos calls (7986 operations). Built from the recursive form.
+/// Cost: 2756 additions, 3278 multiplications, 0 divisions, 8 sin_cos calls (6042 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -3454,16 +3454,13 @@ pub fn linearisation_terms<T: crate::Number>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let _ = tau;
     let fma = T::fmuladd;
-    let zero = T::lit(0.0);
-    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7,
-    c_q8, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17,
-    t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34,
-    t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52,
-    t53, t54, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71,
-    t72, t73, t74, t75, t76, t77, t78, t79, t83, t84, t85, t86, t87, t88, t89, t90, t91,
-    t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t108,
-    t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122,
-    t123, t124, t125, t126] = {
+    let [s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16,
+    t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
+    t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t49, t50, t51, t52,
+    t53, t54, t55, t56, t57, t58, t59, t62, t63, t64, t65, t66, t67, t68, t71, t72, t73,
+    t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
+    t100, t101, t104, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116,
+    t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
             [s_q1,
             s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8,
@@ -3472,3262 +3469,2575 @@ pub fn linearisation_terms<T: crate::Number>(
             c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8,
             ],
         ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
-        let t0 = s_q2 * s_q3;
-        let t1 = s_q2 * c_q3;
-        let t2 = fma(c_q2, s_q4, t1 * c_q4);
-        let t3 = fma(-t1, s_q4, c_q2 * c_q4);
-        let t4 = fma(t2, s_q5, t0 * c_q5);
-        let t5 = fma(-t0, s_q5, t2 * c_q5);
-        let t6 = fma(t3, s_q6, t5 * c_q6);
-        let t7 = fma(-t5, s_q6, t3 * c_q6);
-        let t8 = fma(t6, s_q7, t4 * c_q7);
-        let t9 = fma(-t4, s_q7, t6 * c_q7);
-        let t10 = fma(t7, s_q8, t9 * c_q8);
-        let t11 = fma(-t9, s_q8, t7 * c_q8);
-        let t12 = dq2 * s_q2;
-        let t13 = dq2 * c_q2;
-        let t14 = t0 * p.l3;
-        let t15 = t3 * p.l4;
-        let t16 = t4 * p.l5;
-        let t17 = t7 * p.l6;
-        let t18 = t8 * p.l7;
-        let t19 = t11 * p.l8;
-        let t20 = p.l1 + p.l1;
-        let t21 = p.l2 + p.l2;
-        let t22 = p.l3 + p.l3;
-        let t23 = p.l4 + p.l4;
-        let t24 = p.l5 + p.l5;
-        let t25 = p.l6 + p.l6;
-        let t26 = p.l7 + p.l7;
-        let t27 = s_q1 * p.g;
-        let t28 = c_q1 * p.g;
-        let t29 = dq1 * s_q2;
-        let t30 = dq1 * c_q2;
-        let t31 = fma(dq2, t30, s_q2 * ddq1);
-        let t32 = fma(-dq2, t29, c_q2 * ddq1);
-        let t33 = dq1 * t20;
-        let t34 = fma(ddq1, t20, t27);
-        let t35 = fma(dq1, t33, t28);
-        let t36 = c_q2 * t35;
-        let t37 = s_q2 * t35;
-        let t38 = p.l2 * t30;
-        let t39 = dq2 * p.l2;
-        let t40 = dq2 * p.ixx2;
-        let t41 = p.iyy2 * t29;
-        let t42 = p.izz2 * t30;
-        let t43 = t30 * t40;
-        let t44 = t29 * t40;
-        let t45 = fma(s_q3, t29, dq2 * c_q3);
-        let t46 = fma(-dq2, s_q3, c_q3 * t29);
-        let t47 = dq3 + t30;
-        let t48 = fma(dq3, t46, fma(s_q3, t31, c_q3 * ddq2));
-        let t49 = fma(-dq3, t45, fma(-s_q3, ddq2, c_q3 * t31));
-        let t50 = ddq3 + t32;
-        let t51 = t21 * t30;
-        let t52 = dq2 * t21;
-        let t53 = t30 * t51;
-        let t54 = t29 * t51;
-        let t55 = fma(-t29, t52, fma(t21, t32, t34));
-        let t56 = t36 + fma(dq2, t52, t53);
-        let t57 = t54 + fma(ddq2, t21, t37);
-        let t58 = fma(s_q3, t56, c_q3 * t55);
-        let t59 = fma(-s_q3, t55, c_q3 * t56);
-        let t60 = p.l3 * t47;
-        let t61 = p.l3 * t45;
-        let t62 = t46 * t61;
-        let t63 = t45 * t61;
-        let t64 = p.m3 * (fma(p.l3, t50, t58) - t62);
-        let t65 = p.ixx3 * t45;
-        let t66 = p.iyy3 * t46;
-        let t67 = p.izz3 * t47;
-        let t68 = t46 * t67;
-        let t69 = t45 * t67;
-        let t70 = fma(s_q4, t47, c_q4 * t46);
-        let t71 = fma(-s_q4, t46, c_q4 * t47);
-        let t72 = dq4 + t45;
-        let t73 = fma(dq4, t71, fma(s_q4, t50, c_q4 * t49));
-        let t74 = fma(-dq4, t70, fma(-s_q4, t49, c_q4 * t50));
-        let t75 = ddq4 + t48;
-        let t76 = t22 * t47;
-        let t77 = t22 * t45;
-        let t78 = t46 * t77;
-        let t79 = t45 * t77;
-        let t80 = fma(t22, t50, t58) - t78;
-        let t81 = t59 + fma(t47, t76, t79);
-        let t82 = fma(t46, t76, fma(t22, t48, t57));
-        let t83 = fma(-s_q4, t82, c_q4 * t81);
-        let t84 = fma(c_q4, t82, s_q4 * t81);
-        let t85 = p.l4 * t71;
-        let t86 = p.l4 * t72;
-        let t87 = t71 * t85;
-        let t88 = t70 * t85;
-        let t89 = p.m4 * fma(-t70, t86, fma(p.l4, t74, t80));
-        let t90 = p.m4 * (t88 + fma(p.l4, t75, t84));
-        let t91 = p.ixx4 * t72;
-        let t92 = p.iyy4 * t70;
-        let t93 = p.izz4 * t71;
-        let t94 = t71 * t91;
-        let t95 = t70 * t91;
-        let t96 = fma(s_q5, t70, c_q5 * t72);
-        let t97 = fma(-s_q5, t72, c_q5 * t70);
-        let t98 = dq5 + t71;
-        let t99 = fma(dq5, t97, fma(s_q5, t73, c_q5 * t75));
-        let t100 = fma(-dq5, t96, fma(-s_q5, t75, c_q5 * t73));
-        let t101 = ddq5 + t74;
-        let t102 = t23 * t71;
-        let t103 = t23 * t72;
-        let t104 = t71 * t102;
-        let t105 = t70 * t102;
-        let t106 = fma(-t70, t103, fma(t23, t74, t80));
-        let t107 = t83 + fma(t72, t103, t104);
-        let t108 = t105 + fma(t23, t75, t84);
-        let t109 = fma(s_q5, t107, c_q5 * t106);
-        let t110 = fma(-s_q5, t106, c_q5 * t107);
-        let t111 = p.l5 * t98;
-        let t112 = p.l5 * t96;
-        let t113 = t97 * t112;
-        let t114 = t96 * t112;
-        let t115 = p.m5 * (fma(p.l5, t101, t109) - t113);
-        let t116 = p.m5 * fma(t97, t111, fma(p.l5, t99, t108));
-        let t117 = p.ixx5 * t96;
-        let t118 = p.iyy5 * t97;
-        let t119 = p.izz5 * t98;
-        let t120 = t97 * t119;
-        let t121 = t96 * t119;
-        let t122 = fma(s_q6, t98, c_q6 * t97);
-        let t123 = fma(-s_q6, t97, c_q6 * t98);
-        let t124 = dq6 + t96;
-        let t125 = fma(dq6, t123, fma(s_q6, t101, c_q6 * t100));
-        let t126 = fma(-dq6, t122, fma(-s_q6, t100, c_q6 * t101));
+        let t0 = s_q1 * p.l1;
+        let t1 = c_q1 * p.l1;
+        let t2 = s_q1 * c_q2;
+        let t3 = s_q1 * s_q2;
+        let t4 = c_q1 * c_q2;
+        let t5 = c_q1 * s_q2;
+        let t6 = s_q2 * p.l2;
+        let t7 = fma(-t2, s_q3, c_q1 * c_q3);
+        let t8 = fma(t2, c_q3, c_q1 * s_q3);
+        let t9 = fma(t4, s_q3, s_q1 * c_q3);
+        let t10 = fma(-s_q1, s_q3, t4 * c_q3);
+        let t11 = s_q2 * s_q3;
+        let t12 = s_q2 * c_q3;
+        let t13 = fma(-t8, c_q4, t3 * s_q4);
+        let t14 = fma(t3, c_q4, t8 * s_q4);
+        let t15 = fma(-t5, s_q4, t10 * c_q4);
+        let t16 = fma(t5, c_q4, t10 * s_q4);
+        let t17 = fma(c_q2, s_q4, t12 * c_q4);
+        let t18 = fma(-t12, s_q4, c_q2 * c_q4);
+        let t19 = fma(t13, s_q5, t7 * c_q5);
+        let t20 = fma(-t7, s_q5, t13 * c_q5);
+        let t21 = fma(t15, s_q5, t9 * c_q5);
+        let t22 = fma(-t9, s_q5, t15 * c_q5);
+        let t23 = fma(t17, s_q5, t11 * c_q5);
+        let t24 = fma(-t11, s_q5, t17 * c_q5);
+        let t25 = fma(t14, s_q6, t20 * c_q6);
+        let t26 = fma(-t20, s_q6, t14 * c_q6);
+        let t27 = fma(-t16, s_q6, t22 * c_q6);
+        let t28 = fma(t16, c_q6, t22 * s_q6);
+        let t29 = fma(t18, s_q6, t24 * c_q6);
+        let t30 = fma(-t24, s_q6, t18 * c_q6);
+        let t31 = fma(t25, s_q7, t19 * c_q7);
+        let t32 = fma(-t19, s_q7, t25 * c_q7);
+        let t33 = fma(t27, s_q7, t21 * c_q7);
+        let t34 = fma(-t21, s_q7, t27 * c_q7);
+        let t35 = fma(t29, s_q7, t23 * c_q7);
+        let t36 = fma(-t23, s_q7, t29 * c_q7);
+        let t37 = fma(t26, s_q8, t32 * c_q8);
+        let t38 = fma(-t32, s_q8, t26 * c_q8);
+        let t39 = fma(-t28, s_q8, t34 * c_q8);
+        let t40 = fma(t28, c_q8, t34 * s_q8);
+        let t41 = fma(t30, s_q8, t36 * c_q8);
+        let t42 = fma(-t36, s_q8, t30 * c_q8);
+        let t43 = dq1 * c_q1;
+        let t44 = dq1 * s_q1;
+        let t45 = fma(-dq1, t44, c_q1 * ddq1);
+        let t46 = fma(dq1, t43, s_q1 * ddq1);
+        let t47 = p.l1 + p.l1;
+        let t48 = p.l2 + p.l2;
+        let t49 = p.l3 + p.l3;
+        let t50 = p.l4 + p.l4;
+        let t51 = p.l5 + p.l5;
+        let t52 = p.l6 + p.l6;
+        let t53 = p.l7 + p.l7;
+        let t54 = c_q1 * p.g;
+        let t55 = p.m7 + p.m8;
+        let t56 = p.m6 + t55;
+        let t57 = p.m5 + t56;
+        let t58 = p.m4 + t57;
+        let t59 = p.m3 + t58;
+        let t60 = s_q1 * t47;
+        let t61 = c_q1 * t47;
+        let t62 = fma(c_q1, t61, s_q1 * t60);
+        let t63 = dq2 * c_q1;
+        let t64 = dq2 * s_q1;
+        let t65 = dq2 * t62;
+        let t66 = ddq2 * t62;
+        let t67 = fma(-dq2, t44, c_q1 * ddq2);
+        let t68 = fma(dq2, t43, s_q1 * ddq2);
+        let t69 = fma(t2, p.l2, t60);
+        let t70 = fma(t4, p.l2, t61);
+        let t71 = p.m2 * t69;
+        let t72 = p.m2 * t70;
+        let t73 = t6 * p.m2;
+        let t74 = c_q1 * p.ixx2;
+        let t75 = t2 * p.iyy2;
+        let t76 = t3 * p.izz2;
+        let t77 = t4 * p.iyy2;
+        let t78 = t5 * p.izz2;
+        let t79 = t69 * t69;
+        let t80 = t70 * t70;
+        let t81 = t6 * t6;
+        let t82 = t81 + (t79 + t80);
+        let t83 = fma(p.m2, t82 - t79, fma(t3, t76, fma(t2, t75, c_q1 * t74)));
+        let t84 = fma(p.m2, t69 * t70, fma(-t5, t76, fma(-t4, t75, s_q1 * t74)));
+        let t85 = fma(p.m2, t6 * t69, fma(-s_q2, t75, c_q2 * t76));
+        let t86 = fma(
+            p.m2,
+            t82 - t80,
+            fma(t5, t78, fma(t4, t77, s_q1 * (s_q1 * p.ixx2))),
+        );
+        let t87 = fma(-p.m2, t6 * t70, fma(-c_q2, t78, s_q2 * t77));
+        let t88 = fma(p.m2, t82 - t81, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
+        let t89 = t64 * t84;
+        let t90 = dq1 * t85;
+        let t91 = t63 * t84;
+        let t92 = dq1 * t87;
+        let t93 = t63 * t85;
+        let t94 = t64 * t87;
+        let t95 = fma(dq1, t88, t93 + t94);
+        let t96 = t65 * t72;
+        let t97 = t65 * t71;
+        let t98 = fma(-t64, t73, dq1 * t72);
+        let t99 = fma(t63, t73, dq1 * t71);
+        let t100 = t90 + fma(t63, t83, t89) - t96;
+        let t101 = t92 + fma(t64, t86, t91) - t97;
+        let t102 = t64 * t85;
+        let t103 = dq1 * t84;
+        let t104 = t102 - t103;
+        let t105 = t63 * t87;
+        let t106 = t103 - t105;
+        let t107 = t105 - t102;
+        let t108 = t65 * t73;
+        let t109 = (-T::lit(2.0)) * t108;
+        let t110 = s_q2 * t48;
+        let t111 = fma(t2, t48, t60);
+        let t112 = fma(t4, t48, t61);
+        let t113 = fma(t5, t110, c_q2 * t112);
+        let t114 = fma(c_q2, t111, t3 * t110);
+        let t115 = fma(-t5, t111, t3 * t112);
+        let t116 = fma(dq1, t5, c_q2 * t64);
+        let t117 = fma(-c_q2, t63, dq1 * t3);
+        let t118 = fma(t3, t64, t5 * t63);
+        let t119 = fma(-t63, t114, t64 * t113);
+        let t120 = fma(t5, t65, fma(dq1, t114, t64 * t115));
+        let t121 = fma(t3, t65, -fma(t63, t115, dq1 * t113));
+        let t122 = fma(t5, ddq1, c_q2 * t68) - fma(dq1, t117, t64 * t118);
+        let t123 = fma(-c_q2, t67, t3 * ddq1) + fma(t63, t118, dq1 * t116);
+        let t124 = fma(-t64, t116, t63 * t117) - fma(t3, t68, t5 * t67);
+        let t125 = fma(ddq1, t114, t68 * t115) + fma(t5, t66, c_q2 * p.g)
+            + fma(-t65, t117, fma(-dq1, t121, t64 * t119));
+        let t126 = fma(t3, t66, -fma(t67, t115, ddq1 * t113))
+            + fma(t65, t116, fma(-t63, t119, dq1 * t120));
         [
-            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, t0,
-            t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19,
-            t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t36, t37,
-            t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54,
-            t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73,
-            t74, t75, t76, t77, t78, t79, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93,
-            t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t108, t109, t110,
-            t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124,
-            t125, t126,
+            s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17,
+            t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34,
+            t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t49, t50, t51, t52, t53,
+            t54, t55, t56, t57, t58, t59, t62, t63, t64, t65, t66, t67, t68, t71, t72, t73, t83,
+            t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100,
+            t101, t104, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
+            t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t128, t129, t130, t131, t135, t136, t137, t138, t139, t140, t143, t144, t145,
-    t146, t147, t148, t149, t150, t151, t152, t154, t155, t156, t157, t161, t162, t163,
-    t164, t165, t166, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t180,
-    t181, t182, t183, t186, t187, t188, t189, t190, t191, t195, t196, t197, t198, t199,
-    t202, t203, t204, t205, t207, t208, t209, t210, t216, t217, t219, t220, t221, t222,
-    t223, t224, t225, t230, t231, t232, t233, t235, t236, t237, t238, t241, t244, t245,
-    t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = ddq6 + t99;
-        let t128 = t24 * t98;
-        let t129 = t24 * t96;
-        let t130 = t97 * t129;
-        let t131 = t96 * t129;
-        let t132 = fma(t24, t101, t109) - t130;
-        let t133 = t110 + fma(t98, t128, t131);
-        let t134 = fma(t97, t128, fma(t24, t99, t108));
-        let t135 = fma(-s_q6, t134, c_q6 * t133);
-        let t136 = fma(c_q6, t134, s_q6 * t133);
-        let t137 = p.l6 * t123;
-        let t138 = p.l6 * t124;
-        let t139 = t123 * t137;
-        let t140 = t122 * t137;
-        let t141 = p.m6 * fma(-t122, t138, fma(p.l6, t126, t132));
-        let t142 = p.m6 * (t140 + fma(p.l6, t127, t136));
-        let t143 = p.ixx6 * t124;
-        let t144 = p.iyy6 * t122;
-        let t145 = p.izz6 * t123;
-        let t146 = t123 * t143;
-        let t147 = t122 * t143;
-        let t148 = fma(s_q7, t122, c_q7 * t124);
-        let t149 = fma(-s_q7, t124, c_q7 * t122);
-        let t150 = dq7 + t123;
-        let t151 = fma(dq7, t149, fma(s_q7, t125, c_q7 * t127));
-        let t152 = fma(-dq7, t148, fma(-s_q7, t127, c_q7 * t125));
-        let t153 = ddq7 + t126;
-        let t154 = t25 * t123;
-        let t155 = t25 * t124;
-        let t156 = t123 * t154;
-        let t157 = t122 * t154;
-        let t158 = fma(-t122, t155, fma(t25, t126, t132));
-        let t159 = t135 + fma(t124, t155, t156);
-        let t160 = t157 + fma(t25, t127, t136);
-        let t161 = fma(s_q7, t159, c_q7 * t158);
-        let t162 = fma(-s_q7, t158, c_q7 * t159);
-        let t163 = p.l7 * t150;
-        let t164 = p.l7 * t148;
-        let t165 = t149 * t164;
-        let t166 = t148 * t164;
-        let t167 = p.m7 * (fma(p.l7, t153, t161) - t165);
-        let t168 = p.m7 * fma(t149, t163, fma(p.l7, t151, t160));
-        let t169 = p.ixx7 * t148;
-        let t170 = p.iyy7 * t149;
-        let t171 = p.izz7 * t150;
-        let t172 = t149 * t171;
-        let t173 = t148 * t171;
-        let t174 = fma(s_q8, t150, c_q8 * t149);
-        let t175 = fma(-s_q8, t149, c_q8 * t150);
-        let t176 = dq8 + t148;
-        let t177 = fma(dq8, t175, fma(s_q8, t153, c_q8 * t152));
-        let t178 = fma(-dq8, t174, fma(-s_q8, t152, c_q8 * t153));
-        let t179 = ddq8 + t151;
-        let t180 = t26 * t150;
-        let t181 = t26 * t148;
-        let t182 = t149 * t181;
-        let t183 = t148 * t181;
-        let t184 = t162 + fma(t150, t180, t183);
-        let t185 = fma(t149, t180, fma(t26, t151, t160));
-        let t186 = fma(-s_q8, t185, c_q8 * t184);
-        let t187 = fma(c_q8, t185, s_q8 * t184);
-        let t188 = p.l8 * t175;
-        let t189 = p.l8 * t176;
-        let t190 = t175 * t188;
-        let t191 = t174 * t188;
-        let t192 = p.m8 * fma(-t174, t189, fma(p.l8, t178, fma(t26, t153, t161) - t182));
-        let t193 = p.m8 * (t186 + fma(t176, t189, t190));
-        let t194 = p.m8 * (t191 + fma(p.l8, t179, t187));
-        let t195 = p.ixx8 * t176;
-        let t196 = p.iyy8 * t174;
-        let t197 = p.izz8 * t175;
-        let t198 = t175 * t195;
-        let t199 = t174 * t195;
-        let t200 = fma(p.iyy8, t177, fma(-t176, t197, t198));
-        let t201 = fma(p.l8, t192, fma(p.izz8, t178, fma(t176, t196, -t199)));
-        let t202 = c_q8 * t193;
-        let t203 = s_q8 * t194;
-        let t204 = s_q8 * t193;
-        let t205 = c_q8 * t194;
-        let t206 = t204 - t205;
-        let t207 = c_q8 * t200;
-        let t208 = s_q8 * t201;
-        let t209 = s_q8 * t200;
-        let t210 = c_q8 * t201;
-        let t211 = t167 + t192;
-        let t212 = fma(p.m7, t162 + fma(t150, t163, t166), t202 + t203);
-        let t213 = t206 - t168;
-        let t214 = fma(p.l7, t168, fma(p.ixx7, t151, fma(-t150, t170, t172)))
-            + fma(
-                -t26, t206,
-                fma(p.l8, t194, fma(p.ixx8, t179, fma(-t175, t196, t174 * t197))),
-            );
-        let t215 = fma(p.iyy7, t152, fma(t150, t169, -t173)) + (t207 - t208);
-        let t216 = c_q7 * t211;
-        let t217 = s_q7 * t212;
-        let t218 = t216 - t217;
-        let t219 = s_q7 * t211;
-        let t220 = c_q7 * t212;
-        let t221 = c_q7 * t214;
-        let t222 = s_q7 * t215;
-        let t223 = s_q7 * t214;
-        let t224 = c_q7 * t215;
-        let t225 = t141 + t218;
-        let t226 = fma(p.m6, t135 + fma(t124, t138, t139), t219 + t220);
-        let t227 = t213 - t142;
-        let t228 = fma(p.iyy6, t125, fma(-t124, t145, t146)) + (t223 + t224);
-        let t229 = fma(p.l6, t141, fma(p.izz6, t126, fma(t124, t144, -t147)))
-            + fma(
-                t25, t218,
-                fma(p.l7, t167, fma(p.izz7, t153, fma(-t149, t169, t148 * t170)))
-                    + fma(t26, t192, t209 + t210),
-            );
-        let t230 = c_q6 * t226;
-        let t231 = s_q6 * t227;
-        let t232 = s_q6 * t226;
-        let t233 = c_q6 * t227;
-        let t234 = t232 + t233;
-        let t235 = c_q6 * t228;
-        let t236 = s_q6 * t229;
-        let t237 = s_q6 * t228;
-        let t238 = c_q6 * t229;
-        let t239 = t115 + t225;
-        let t240 = fma(p.m5, t110 + fma(t98, t111, t114), t230 - t231);
-        let t241 = t234 - t116;
-        let t242 = fma(p.l5, t116, fma(p.ixx5, t99, fma(-t98, t118, t120)))
-            + fma(
-                -t24, t234,
-                fma(p.l6, t142, fma(p.ixx6, t127, fma(-t123, t144, t122 * t145)))
-                    + fma(-t25, t213, t221 - t222),
-            );
-        let t243 = fma(p.iyy5, t100, fma(t98, t117, -t121)) + (t235 - t236);
-        let t244 = c_q5 * t239;
-        let t245 = s_q5 * t240;
-        let t246 = t244 - t245;
-        let t247 = s_q5 * t239;
-        let t248 = c_q5 * t240;
-        let t249 = c_q5 * t242;
-        let t250 = s_q5 * t243;
-        let t251 = s_q5 * t242;
-        let t252 = c_q5 * t243;
-        let t253 = t89 + t246;
-        let t254 = fma(p.m4, t83 + fma(t72, t86, t87), t247 + t248);
-        [
-            t128, t129, t130, t131, t135, t136, t137, t138, t139, t140, t143, t144, t145, t146,
-            t147, t148, t149, t150, t151, t152, t154, t155, t156, t157, t161, t162, t163, t164,
-            t165, t166, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t180, t181,
-            t182, t183, t186, t187, t188, t189, t190, t191, t195, t196, t197, t198, t199, t202,
-            t203, t204, t205, t207, t208, t209, t210, t216, t217, t219, t220, t221, t222, t223,
-            t224, t225, t230, t231, t232, t233, t235, t236, t237, t238, t241, t244, t245, t246,
-            t247, t248, t249, t250, t251, t252, t253, t254,
-        ]
-    };
-    let [t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270,
-    t271, t272, t273, t274, t275, t280, t292, t294, t299, t300, t301, t302, t303, t306,
-    t307, t308, t309, t310, t313, t316, t317, t318, t319, t320, t321, t322, t323, t324,
-    t325, t326, t327, t328, t329, t331, t332, t334, t335, t337, t338, t344, t349, t353,
-    t358, t360, t361, t363, t364, t366, t367, t369, t370, t372, t373, t374, t375, t377,
-    t378, t379, t380, t381, t382] = {
-        let t255 = t241 - t90;
-        let t256 = fma(p.iyy4, t73, fma(-t72, t93, t94)) + (t251 + t252);
-        let t257 = fma(p.l4, t89, fma(p.izz4, t74, fma(t72, t92, -t95)))
-            + fma(
-                t23, t246,
-                fma(p.l5, t115, fma(p.izz5, t101, fma(-t97, t117, t96 * t118)))
-                    + fma(t24, t225, t237 + t238),
-            );
-        let t258 = c_q4 * t254;
-        let t259 = s_q4 * t255;
-        let t260 = s_q4 * t254;
-        let t261 = c_q4 * t255;
-        let t262 = c_q4 * t256;
-        let t263 = s_q4 * t257;
-        let t264 = s_q4 * t256;
-        let t265 = c_q4 * t257;
-        let t266 = t64 + t253;
-        let t267 = fma(p.m3, t59 + fma(t47, t60, t63), t258 - t259);
-        let t268 = fma(
-            p.l3,
-            p.m3 * fma(t46, t60, fma(p.l3, t48, t57)),
-            fma(p.ixx3, t48, fma(-t47, t66, t68)),
-        )
-            + fma(
-                -t22,
-                t260 + t261,
-                fma(p.l4, t90, fma(p.ixx4, t75, fma(-t71, t92, t70 * t93)))
-                    + fma(-t23, t241, t249 - t250),
-            );
-        let t269 = fma(p.iyy3, t49, fma(t47, t65, -t69)) + (t262 - t263);
-        let t270 = s_q3 * t268;
-        let t271 = c_q3 * t269;
-        let t272 = p.m2 * (p.l2 * p.l2);
-        let t273 = p.m3 * (p.l3 * p.l3);
-        let t274 = p.m4 * (p.l4 * p.l4);
-        let t275 = p.m5 * (p.l5 * p.l5);
-        let t276 = p.m6 * (p.l6 * p.l6);
-        let t277 = p.m7 * (p.l7 * p.l7);
-        let t278 = p.l8 * p.m8;
-        let t279 = p.m8 * (p.l8 * p.l8);
-        let t280 = p.ixx8 + t279;
-        let t281 = p.izz8 + t279;
-        let t282 = c_q8 * t278;
-        let t283 = s_q8 * t278;
-        let t284 = c_q8 * t281;
-        let t285 = t26 * t282;
-        let t286 = T::lit(2.0) * t285;
-        let t287 = p.m8 * (t26 * t26);
-        let t288 = p.m7 + p.m8;
-        let t289 = fma(p.l7, p.m7, fma(p.m8, t26, t282));
-        let t290 = p.ixx7 + t277 + (t280 + t286 + t287);
-        let t291 = s_q7 * t289;
-        let t292 = c_q7 * t289;
-        let t293 = s_q7 * t290;
-        let t294 = t25 * t292;
-        let t295 = T::lit(2.0) * t294;
-        let t296 = t288 * (t25 * t25);
-        let t297 = p.m6 + t288;
-        let t298 = fma(p.l6, p.m6, fma(t25, t288, t292));
-        let t299 = fma(-c_q6, t298, s_q6 * t283);
-        let t300 = fma(c_q6, t283, s_q6 * t298);
-        let t301 = t24 * t299;
-        let t302 = (-T::lit(2.0)) * t301;
-        let t303 = t297 * (t24 * t24);
-        let t304 = p.m5 + t297;
-        let t305 = fma(-p.l5, p.m5, fma(-t24, t297, t299));
-        let t306 = fma(-s_q5, t305, c_q5 * t291);
-        let t307 = fma(c_q5, t305, s_q5 * t291);
-        let t308 = t23 * t307;
-        let t309 = (-T::lit(2.0)) * t308;
-        let t310 = t304 * (t23 * t23);
-        let t311 = p.m4 + t304;
-        let t312 = fma(-p.l4, p.m4, fma(-t23, t304, t307));
-        let t313 = fma(s_q4, t300, c_q4 * t312);
-        let t314 = s_q4 * t312;
-        let t315 = c_q4 * t300;
-        let t316 = t314 - t315;
-        let t317 = t22 * t313;
-        let t318 = (-T::lit(2.0)) * t317;
-        let t319 = t311 * (t22 * t22);
-        let t320 = p.m3 + t311;
-        let t321 = fma(-p.l3, p.m3, fma(-t22, t311, t313));
-        let t322 = fma(c_q3, t321, s_q3 * t306);
-        let t323 = t21 * t322;
-        let t324 = (-T::lit(2.0)) * t323;
-        let t325 = t320 * (t21 * t21);
-        let t326 = s_q3 * (t315 - t314);
-        let t327 = s_q4 * t306;
-        let t328 = fma(s_q3, c_q4 * t306, c_q3 * t307);
-        let t329 = s_q5 * t300;
-        let t330 = c_q5 * t300;
-        let t331 = fma(c_q4, t299, s_q4 * t330);
-        let t332 = fma(s_q3, fma(-s_q4, t299, c_q4 * t330), c_q3 * t329);
-        let t333 = c_q6 * t291;
-        let t334 = s_q6 * t291;
-        let t335 = fma(-s_q5, t333, c_q5 * t292);
-        let t336 = fma(c_q5, t333, s_q5 * t292);
-        let t337 = fma(c_q4, t334, s_q4 * t336);
-        let t338 = fma(-s_q3, fma(-s_q4, t334, c_q4 * t336), c_q3 * t335);
-        let t339 = t280 + t285;
-        let t340 = s_q7 * t283;
-        let t341 = c_q7 * t283;
-        let t342 = s_q7 * t339;
-        let t343 = t25 * t340;
-        let t344 = fma(t25, t282, c_q7 * t339);
-        let t345 = fma(s_q6, t282, c_q6 * t341);
-        let t346 = fma(-c_q6, t282, s_q6 * t341);
-        let t347 = fma(s_q6, t343, c_q6 * t342);
-        let t348 = fma(-t24, t346, t344);
-        let t349 = fma(-t24, t340, fma(-c_q6, t343, s_q6 * t342));
-        let t350 = fma(s_q5, t345, c_q5 * t340);
-        let t351 = fma(-s_q5, t340, c_q5 * t345);
-        let t352 = fma(c_q5, t347, s_q5 * t348);
-        let t353 = fma(-t23, t346, fma(-s_q5, t347, c_q5 * t348));
-        let t354 = fma(-t23, t350, t349);
-        let t355 = fma(c_q4, t346, s_q4 * t351);
-        let t356 = fma(-s_q4, t354, c_q4 * t352);
-        let t357 = fma(-t22, t355, t353);
-        let t358 = fma(-t22, t350, fma(c_q4, t354, s_q4 * t352));
-        let t359 = fma(s_q3, fma(-s_q4, t346, c_q4 * t351), c_q3 * t350);
-        let t360 = fma(-t21, t355, fma(-s_q3, t356, c_q3 * t357));
-        let t361 = fma(
-            -t20, t359,
-            fma(c_q2, fma(-t21, t359, t358), s_q2 * fma(c_q3, t356, s_q3 * t357)),
+    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139,
+    t143, t144, t145, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166,
+    t167, t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t182,
+    t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
+    t198, t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211,
+    t212, t213, t214, t215, t216, t217, t218, t219, t223, t224, t225, t236, t237, t238,
+    t239, t240, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252,
+    t253, t254] = {
+        let t127 = fma(-t3, p.g, fma(-t67, t114, t68 * t113))
+            + fma(-t64, t120, t63 * t121);
+        let t128 = dq3 * t113;
+        let t129 = dq3 * t114;
+        let t130 = fma(dq3, t3, t63);
+        let t131 = fma(-dq3, t5, t64);
+        let t132 = fma(dq3, c_q2, dq1);
+        let t133 = fma(dq3, t115, t65);
+        let t134 = fma(dq3, t116, fma(t3, ddq3, t67));
+        let t135 = fma(dq3, t117, fma(-t5, ddq3, t68));
+        let t136 = fma(-dq3, t118, fma(c_q2, ddq3, ddq1));
+        let t137 = fma(-ddq3, t113, dq3 * t120);
+        let t138 = fma(dq3, t121, fma(-ddq3, t114, p.g));
+        let t139 = fma(dq3, t119, fma(ddq3, t115, t66));
+        let t140 = fma(t8, p.l3, t111);
+        let t141 = fma(t10, p.l3, t112);
+        let t142 = fma(t12, p.l3, t110);
+        let t143 = p.m3 * t140;
+        let t144 = p.m3 * t141;
+        let t145 = p.m3 * t142;
+        let t146 = t7 * p.ixx3;
+        let t147 = t8 * p.iyy3;
+        let t148 = t3 * p.izz3;
+        let t149 = t9 * p.ixx3;
+        let t150 = t10 * p.iyy3;
+        let t151 = t5 * p.izz3;
+        let t152 = t140 * t140;
+        let t153 = t141 * t141;
+        let t154 = t142 * t142;
+        let t155 = t154 + (t152 + t153);
+        let t156 = fma(p.m3, t155 - t152, fma(t3, t148, fma(t8, t147, t7 * t146)));
+        let t157 = fma(p.m3, t140 * t141, fma(-t5, t148, fma(-t10, t147, t9 * t146)));
+        let t158 = fma(p.m3, t140 * t142, fma(c_q2, t148, fma(-t12, t147, t11 * t146)));
+        let t159 = fma(p.m3, t155 - t153, fma(t5, t151, fma(t10, t150, t9 * t149)));
+        let t160 = fma(-p.m3, t141 * t142, fma(-c_q2, t151, fma(t12, t150, t11 * t149)));
+        let t161 = fma(
+            p.m3,
+            t155 - t154,
+            fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t362 = p.iyy7
-            + (t286 + (fma(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t281)) - (t285 + t285)));
-        let t363 = p.ixx6 + t276
-            + (t296 + (t295 + fma(s_q7, s_q7 * t362, c_q7 * (c_q7 * t290))));
-        let t364 = p.ixx5 + t275 + (t303 + (t302 + t363));
-        let t365 = c_q7 * t362;
-        let t366 = fma(t25, t291, fma(-s_q7, t365, c_q7 * t293));
-        let t367 = s_q8 * p.iyy8;
-        let t368 = fma(-t26, t283, fma(-s_q8, t284, c_q8 * t367));
-        let t369 = s_q7 * t368;
-        let t370 = fma(s_q6, t369, c_q6 * t366);
-        let t371 = fma(t24, t291, t370);
-        let t372 = s_q5 * t371;
-        let t373 = c_q5 * t371;
-        let t374 = p.iyy6 + (t295 + (fma(c_q7, t365, s_q7 * t293) - (t294 + t294)));
-        let t375 = c_q7 * t368;
-        let t376 = fma(-t25, t283, t375);
-        let t377 = s_q6 * t376;
-        let t378 = c_q6 * t376;
-        let t379 = p.izz7 + t277 + (t287 + (t286 + fma(s_q8, t367, c_q8 * t284)));
-        let t380 = p.izz6 + t276 + (t296 + (t295 + t379));
-        let t381 = p.iyy5
-            + (t302
-                + (t301 + t301
-                    + fma(
-                        -s_q6,
-                        fma(-s_q6, t380, t378),
-                        c_q6 * fma(c_q6, t374, -t377),
-                    )));
-        let t382 = p.ixx4 + t274
-            + (t310
-                + (t309
-                    + fma(
-                        -s_q5,
-                        fma(-s_q5, t381, t373),
-                        c_q5 * fma(c_q5, t364, -t372),
-                    )));
-        [
-            t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
-            t272, t273, t274, t275, t280, t292, t294, t299, t300, t301, t302, t303, t306, t307,
-            t308, t309, t310, t313, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325,
-            t326, t327, t328, t329, t331, t332, t334, t335, t337, t338, t344, t349, t353, t358,
-            t360, t361, t363, t364, t366, t367, t369, t370, t372, t373, t374, t375, t377, t378,
-            t379, t380, t381, t382,
-        ]
-    };
-    let [t383, t387, t391, t394, t395, t396, t402, t404, t405, t406, t411, t412, t413,
-    t414, t415, t417, t421, t422, t424, t429, t430, t435, t440, t441, t442, t443, t444,
-    t445, t446, t447, t449, t450, t454, t474, t482, t488, t496, t502, t504, t505, t506,
-    t507, t508, t509, t510] = {
-        let t383 = p.ixx3 + t273 + (t319 + (t318 + t382));
-        let t384 = fma(s_q5, t364, t373);
-        let t385 = fma(c_q5, t381, t372);
-        let t386 = fma(t23, t306, fma(-s_q5, t385, c_q5 * t384));
-        let t387 = fma(-c_q6, t369, s_q6 * t366);
-        let t388 = fma(s_q6, t374, t378);
-        let t389 = fma(c_q6, t380, t377);
-        let t390 = fma(-t24, t300, fma(-s_q6, t389, c_q6 * t388));
-        let t391 = fma(-s_q5, t390, c_q5 * t387);
-        let t392 = fma(-s_q4, t391, c_q4 * t386);
-        let t393 = fma(t22, t306, t392);
-        let t394 = c_q3 * t393;
-        let t395 = fma(s_q3, t383, t394);
-        let t396 = s_q3 * t393;
-        let t397 = p.iyy4 + (t309 + (t308 + t308 + fma(c_q5, t385, s_q5 * t384)));
-        let t398 = fma(c_q5, t390, s_q5 * t387);
-        let t399 = fma(-t23, t300, t398);
-        let t400 = s_q4 * t399;
-        let t401 = c_q4 * t399;
-        let t402 = p.izz5 + t275 + (t303 + (t302 + fma(c_q6, t389, s_q6 * t388)));
-        let t403 = p.izz4 + t274 + (t310 + (t309 + t402));
-        let t404 = p.iyy3
-            + (t318
-                + (t317 + t317
-                    + fma(
-                        -s_q4,
-                        fma(-s_q4, t403, t401),
-                        c_q4 * fma(c_q4, t397, -t400),
-                    )));
-        let t405 = fma(c_q3, t404, t396);
-        let t406 = fma(c_q4, t391, s_q4 * t386);
-        let t407 = fma(s_q4, t397, t401);
-        let t408 = fma(c_q4, t403, t400);
-        let t409 = fma(t22, t316, fma(-s_q4, t408, c_q4 * t407));
-        let t410 = fma(c_q3, t409, s_q3 * t406);
-        let t411 = fma(t21, t316, t410);
-        let t412 = p.izz3 + t273 + (t319 + (t318 + fma(c_q4, t408, s_q4 * t407)));
-        let t413 = fma(-s_q3, t409, c_q3 * t406);
-        let t414 = fma(
-            c_q2, t413,
-            s_q2 * fma(t21, fma(-s_q3, t321, c_q3 * t306), fma(-s_q3, t405, c_q3 * t395)),
-        );
-        let t415 = fma(-t20, t322, fma(c_q2, t412 - t323, s_q2 * t410));
-        let t416 = t382 - t317;
-        let t417 = fma(
-            -t20, t326,
-            fma(c_q2, fma(-t21, t326, t406), s_q2 * fma(c_q3, t392, s_q3 * t416)),
-        );
-        let t418 = fma(-t22, t327, t391);
-        let t419 = t402 - t308;
-        let t420 = fma(-s_q4, t419, c_q4 * t398);
-        let t421 = fma(-t22, t307, fma(c_q4, t419, s_q4 * t398));
-        let t422 = fma(
-            -t20, t328,
-            fma(c_q2, fma(-t21, t328, t421), s_q2 * fma(c_q3, t420, s_q3 * t418)),
-        );
-        let t423 = t363 - t301;
-        let t424 = fma(-t23, t299, fma(-s_q5, t370, c_q5 * t423));
-        let t425 = fma(-t22, t331, t424);
-        let t426 = fma(c_q5, t370, s_q5 * t423);
-        let t427 = fma(-t23, t329, t387);
-        let t428 = fma(-s_q4, t427, c_q4 * t426);
-        let t429 = fma(-t22, t329, fma(c_q4, t427, s_q4 * t426));
-        let t430 = fma(
-            -t20, t332,
-            fma(c_q2, fma(-t21, t332, t429), s_q2 * fma(c_q3, t428, s_q3 * t425)),
-        );
-        let t431 = t294 + t379;
-        let t432 = fma(-s_q6, t431, c_q6 * t375);
-        let t433 = fma(t24, t334, t369);
-        let t434 = fma(-s_q5, t433, c_q5 * t432);
-        let t435 = fma(t24, t292, fma(c_q6, t431, s_q6 * t375));
-        let t436 = fma(t23, t335, t435);
-        let t437 = fma(-s_q4, t436, c_q4 * t434);
-        let t438 = fma(t23, t334, fma(s_q5, t432, c_q5 * t433));
-        let t439 = fma(t22, t337, t438);
-        let t440 = fma(t22, t335, fma(c_q4, t436, s_q4 * t434));
-        let t441 = fma(
-            t20, t338,
-            fma(c_q2, fma(t21, t338, t440), s_q2 * fma(-s_q3, t439, c_q3 * t437)),
-        );
-        let t442 = fma(-t21, t313, fma(-s_q3, t392, c_q3 * t416));
-        let t443 = fma(-t21, t327, fma(-s_q3, t420, c_q3 * t418));
-        let t444 = fma(-t21, t331, fma(-s_q3, t428, c_q3 * t425));
-        let t445 = -fma(t21, t337, fma(s_q3, t437, c_q3 * t439));
-        let t446 = -t438;
-        let t447 = -t369;
-        let t448 = c_q2 * t27;
-        let t449 = s_q2 * t27;
-        let t450 = p.m2 * t28;
-        let t451 = fma(-s_q3, t448, c_q3 * t28);
-        let t452 = fma(c_q3, t448, s_q3 * t28);
-        let t453 = p.m3 * t451;
-        let t454 = p.m3 * t449;
-        let t455 = fma(-c_q4, t452, s_q4 * t449);
-        let t456 = fma(c_q4, t449, s_q4 * t452);
-        let t457 = p.m4 * t451;
-        let t458 = p.m4 * t456;
-        let t459 = fma(s_q5, t455, c_q5 * t451);
-        let t460 = fma(-s_q5, t451, c_q5 * t455);
-        let t461 = p.m5 * t459;
-        let t462 = p.m5 * t456;
-        let t463 = fma(s_q6, t456, c_q6 * t460);
-        let t464 = fma(-c_q6, t456, s_q6 * t460);
-        let t465 = p.m6 * t459;
-        let t466 = p.m6 * t464;
-        let t467 = fma(s_q7, t463, c_q7 * t459);
-        let t468 = fma(-s_q7, t459, c_q7 * t463);
-        let t469 = p.m7 * t467;
-        let t470 = p.m7 * t464;
-        let t471 = p.m8 * t467;
-        let t472 = p.m8 * fma(-s_q8, t464, c_q8 * t468);
-        let t473 = p.m8 * fma(c_q8, t464, s_q8 * t468);
-        let t474 = p.l8 * t473;
-        let t475 = p.l8 * t471;
-        let t476 = fma(-c_q8, t473, s_q8 * t472);
-        let t477 = s_q8 * t475;
-        let t478 = t469 + t471;
-        let t479 = fma(p.m7, t468, fma(s_q8, t473, c_q8 * t472));
-        let t480 = t476 - t470;
-        let t481 = fma(p.l7, t470, fma(-t26, t476, t474));
-        let t482 = fma(p.l7, t469, fma(t26, t471, c_q8 * t475));
-        let t483 = fma(-s_q7, t479, c_q7 * t478);
-        let t484 = fma(-c_q7, t477, s_q7 * t481);
-        let t485 = t465 + t483;
-        let t486 = fma(p.m6, t463, fma(c_q7, t479, s_q7 * t478));
-        let t487 = t480 - t466;
-        let t488 = fma(p.l6, t466, fma(-t25, t480, fma(s_q7, t477, c_q7 * t481)));
-        let t489 = fma(p.l6, t465, fma(t25, t483, t482));
-        let t490 = fma(c_q6, t487, s_q6 * t486);
-        let t491 = fma(-s_q6, t489, c_q6 * t484);
-        let t492 = t461 + t485;
-        let t493 = fma(p.m5, t460, fma(-s_q6, t487, c_q6 * t486));
-        let t494 = t462 + t490;
-        let t495 = fma(-p.l5, t462, fma(-t24, t490, t488));
-        let t496 = fma(p.l5, t461, fma(t24, t485, fma(c_q6, t489, s_q6 * t484)));
-        let t497 = fma(-s_q5, t493, c_q5 * t492);
-        let t498 = fma(c_q5, t491, s_q5 * t495);
-        let t499 = t457 + t497;
-        let t500 = fma(p.m4, t455, fma(c_q5, t493, s_q5 * t492));
-        let t501 = t458 + t494;
-        let t502 = fma(-p.l4, t458, fma(-t23, t494, fma(-s_q5, t491, c_q5 * t495)));
-        let t503 = fma(p.l4, t457, fma(t23, t497, t496));
-        let t504 = fma(c_q4, t501, s_q4 * t500);
-        let t505 = fma(-s_q4, t503, c_q4 * t498);
-        let t506 = fma(-p.l3, t454, fma(-t22, t504, t502));
-        let t507 = fma(p.l3, t453, fma(t22, t499, fma(c_q4, t503, s_q4 * t498)));
-        let t508 = fma(
-            -s_q3,
-            fma(-p.m3, t452, fma(-s_q4, t501, c_q4 * t500)),
-            c_q3 * (t453 + t499),
-        );
-        let t509 = p.l2 * t29;
-        let t510 = p.m2 * fma(t30, t39, p.l2 * t31);
-        [
-            t383, t387, t391, t394, t395, t396, t402, t404, t405, t406, t411, t412, t413, t414,
-            t415, t417, t421, t422, t424, t429, t430, t435, t440, t441, t442, t443, t444, t445,
-            t446, t447, t449, t450, t454, t474, t482, t488, t496, t502, t504, t505, t506, t507,
-            t508, t509, t510,
-        ]
-    };
-    let [t511, t512, t513, t514, t515, t516, t517, t522, t523, t524, t525, t526, t527,
-    t528, t529, t530, t531, t532, t533, t534, t535, t536, t541, t543, t544, t545, t546,
-    t547, t548, t549, t550, t551, t552, t553, t563, t564, t565, t566, t567, t620, t628,
-    t630, t633, t634, t635, t636, t637, t638] = {
-        let t511 = p.iyy2 * t30;
-        let t512 = p.izz2 * t29;
-        let t513 = s_q3 * t30;
-        let t514 = c_q3 * t30;
-        let t515 = fma(dq3, t514, s_q3 * t32);
-        let t516 = fma(-dq3, t513, c_q3 * t32);
-        let t517 = t21 * t29;
-        let t518 = fma(t30, t52, t21 * t31);
-        let t519 = t37 + fma(t30, t517, t54);
-        let t520 = t36 + fma(-t29, t517, t53);
-        let t521 = fma(s_q3, t519, c_q3 * t518);
-        let t522 = fma(-c_q3, t519, s_q3 * t518);
-        let t523 = p.l3 * t29;
-        let t524 = p.l3 * t513;
-        let t525 = p.m3 * (fma(t46, t524, t61 * t514) + fma(p.l3, t31, t521));
-        let t526 = p.m3 * (fma(-t46, t523, t60 * t514) + fma(p.l3, t515, t520));
-        let t527 = p.ixx3 * t513;
-        let t528 = p.iyy3 * t514;
-        let t529 = p.izz3 * t29;
-        let t530 = s_q4 * t29;
-        let t531 = fma(c_q4, t514, -t530);
-        let t532 = c_q4 * t29;
-        let t533 = fma(s_q4, t514, t532);
-        let t534 = fma(-dq4, t533, fma(-s_q4, t31, c_q4 * t516));
-        let t535 = fma(dq4, t531, fma(c_q4, t31, s_q4 * t516));
-        let t536 = t22 * t29;
-        let t537 = t22 * t513;
-        let t538 = fma(t46, t537, t77 * t514) + fma(t22, t31, t521);
-        let t539 = t522 + (fma(t45, t537, t77 * t513) - fma(t47, t536, t29 * t76));
-        let t540 = fma(-t46, t536, t76 * t514) + fma(t22, t515, t520);
-        let t541 = fma(-s_q4, t540, c_q4 * t539);
-        let t542 = fma(c_q4, t540, s_q4 * t539);
-        let t543 = p.l4 * t533;
-        let t544 = p.l4 * t513;
-        let t545 = p.m4 * (fma(t70, t544, t86 * t531) + fma(p.l4, t535, t538));
-        let t546 = p.m4 * (fma(-t70, t543, t85 * t531) + fma(p.l4, t515, t542));
-        let t547 = p.ixx4 * t513;
-        let t548 = p.iyy4 * t531;
-        let t549 = p.izz4 * t533;
-        let t550 = fma(s_q5, t531, c_q5 * t513);
-        let t551 = fma(-s_q5, t513, c_q5 * t531);
-        let t552 = fma(dq5, t551, fma(s_q5, t534, c_q5 * t515));
-        let t553 = fma(-dq5, t550, fma(-s_q5, t515, c_q5 * t534));
-        let t554 = t23 * t533;
-        let t555 = t23 * t513;
-        let t556 = fma(t70, t555, t103 * t531) + fma(t23, t535, t538);
-        let t557 = t541 + (fma(t72, t555, t103 * t513) - fma(t71, t554, t102 * t533));
-        let t558 = fma(-t70, t554, t102 * t531) + fma(t23, t515, t542);
-        let t559 = fma(-c_q5, t556, s_q5 * t557);
-        let t560 = fma(c_q5, t557, s_q5 * t556);
-        let t561 = p.l5 * t533;
-        let t562 = p.l5 * t550;
-        let t563 = p.m5 * (fma(-p.l5, t535, t559) - fma(t97, t562, t112 * t551));
-        let t564 = p.m5 * (fma(-t97, t561, t111 * t551) + fma(p.l5, t552, t558));
-        let t565 = p.ixx5 * t550;
-        let t566 = p.iyy5 * t551;
-        let t567 = p.izz5 * t533;
-        let t568 = fma(-s_q6, t533, c_q6 * t551);
-        let t569 = fma(c_q6, t533, s_q6 * t551);
-        let t570 = fma(-dq6, t569, fma(-s_q6, t535, c_q6 * t553));
-        let t571 = fma(dq6, t568, fma(c_q6, t535, s_q6 * t553));
-        let t572 = t24 * t533;
-        let t573 = t24 * t550;
-        let t574 = fma(-t24, t535, t559) - fma(t97, t573, t129 * t551);
-        let t575 = t560 + (fma(t96, t573, t129 * t550) - fma(t98, t572, t128 * t533));
-        let t576 = fma(-t97, t572, t128 * t551) + fma(t24, t552, t558);
-        let t577 = fma(-s_q6, t576, c_q6 * t575);
-        let t578 = fma(c_q6, t576, s_q6 * t575);
-        let t579 = p.l6 * t569;
-        let t580 = p.l6 * t550;
-        let t581 = p.m6 * (fma(-p.l6, t571, t574) - fma(t122, t580, t138 * t568));
-        let t582 = p.m6 * (fma(-t122, t579, t137 * t568) + fma(p.l6, t552, t578));
-        let t583 = p.ixx6 * t550;
-        let t584 = p.iyy6 * t568;
-        let t585 = p.izz6 * t569;
-        let t586 = fma(s_q7, t568, c_q7 * t550);
-        let t587 = fma(-s_q7, t550, c_q7 * t568);
-        let t588 = fma(dq7, t587, fma(s_q7, t570, c_q7 * t552));
-        let t589 = fma(-dq7, t586, fma(-s_q7, t552, c_q7 * t570));
-        let t590 = t25 * t569;
-        let t591 = t25 * t550;
-        let t592 = fma(-t25, t571, t574) - fma(t122, t591, t155 * t568);
-        let t593 = t577 + (fma(t124, t591, t155 * t550) - fma(t123, t590, t154 * t569));
-        let t594 = fma(-t122, t590, t154 * t568) + fma(t25, t552, t578);
-        let t595 = fma(s_q7, t593, c_q7 * t592);
-        let t596 = fma(-s_q7, t592, c_q7 * t593);
-        let t597 = p.l7 * t569;
-        let t598 = p.l7 * t586;
-        let t599 = p.m7 * (fma(-p.l7, t571, t595) - fma(t149, t598, t164 * t587));
-        let t600 = p.m7 * (fma(-t149, t597, t163 * t587) + fma(p.l7, t588, t594));
-        let t601 = p.ixx7 * t586;
-        let t602 = p.iyy7 * t587;
-        let t603 = p.izz7 * t569;
-        let t604 = fma(-s_q8, t569, c_q8 * t587);
-        let t605 = fma(c_q8, t569, s_q8 * t587);
-        let t606 = fma(dq8, t604, fma(c_q8, t571, s_q8 * t589));
-        let t607 = t26 * t569;
-        let t608 = t26 * t586;
-        let t609 = t596 + (fma(t148, t608, t181 * t586) - fma(t150, t607, t180 * t569));
-        let t610 = fma(-t149, t607, t180 * t587) + fma(t26, t588, t594);
-        let t611 = p.l8 * t605;
-        let t612 = p.l8 * t586;
-        let t613 = p.m8
-            * (fma(-p.l8, t606, fma(-t26, t571, t595) - fma(t149, t608, t181 * t587))
-                - fma(t174, t612, t189 * t604));
-        let t614 = p.m8
-            * (fma(-s_q8, t610, c_q8 * t609)
-                + (fma(t176, t612, t189 * t586) - fma(t175, t611, t188 * t605)));
-        let t615 = p.m8
-            * (fma(-t174, t611, t188 * t604)
-                + fma(p.l8, t588, fma(c_q8, t610, s_q8 * t609)));
-        let t616 = p.ixx8 * t586;
-        let t617 = p.iyy8 * t604;
-        let t618 = p.izz8 * t605;
-        let t619 = fma(
-            p.iyy8,
-            fma(-dq8, t605, fma(-s_q8, t571, c_q8 * t589)),
-            fma(-t195, t605, t175 * t616) - fma(-t176, t618, t197 * t586),
-        );
-        let t620 = fma(
-            p.l8, t615,
-            fma(
-                p.ixx8, t588,
-                fma(-t174, t618, t197 * t604) - fma(-t196, t605, t175 * t617),
-            ),
-        );
-        let t621 = fma(
-            p.l8, t613,
-            fma(
-                -p.izz8, t606,
-                fma(t176, t617, t196 * t586) - fma(t174, t616, t195 * t604),
-            ),
-        );
-        let t622 = fma(-c_q8, t615, s_q8 * t614);
-        let t623 = t599 + t613;
-        let t624 = fma(
-            p.m7,
-            t596 + (fma(t148, t598, t164 * t586) - fma(t150, t597, t163 * t569)),
-            fma(s_q8, t615, c_q8 * t614),
-        );
-        let t625 = t622 - t600;
-        let t626 = fma(
-            p.l7, t600,
-            fma(
-                p.ixx7, t588,
-                fma(-t149, t603, t171 * t587) - fma(-t170, t569, t150 * t602),
-            ),
-        ) + fma(-t26, t622, t620);
-        let t627 = fma(
-            p.iyy7, t589,
-            fma(-t169, t569, t150 * t601) - fma(-t148, t603, t171 * t586),
-        ) + fma(-s_q8, t621, c_q8 * t619);
-        let t628 = fma(
-            p.l7, t599,
-            fma(
-                -p.izz7, t571,
-                fma(t148, t602, t170 * t586) - fma(t149, t601, t169 * t587),
-            ),
-        ) + fma(t26, t613, fma(c_q8, t621, s_q8 * t619));
-        let t629 = fma(-s_q7, t624, c_q7 * t623);
-        let t630 = t581 + t629;
-        let t631 = fma(
-            p.m6,
-            t577 + (fma(t124, t580, t138 * t550) - fma(t123, t579, t137 * t569)),
-            fma(c_q7, t624, s_q7 * t623),
-        );
-        let t632 = t625 - t582;
-        let t633 = fma(
-            p.l6, t582,
-            fma(
-                p.ixx6, t552,
-                fma(-t122, t585, t145 * t568) - fma(-t144, t569, t123 * t584),
-            ),
-        ) + fma(-t25, t625, fma(-s_q7, t627, c_q7 * t626));
-        let t634 = fma(
-            p.iyy6, t570,
-            fma(-t143, t569, t123 * t583) - fma(-t124, t585, t145 * t550),
-        ) + fma(c_q7, t627, s_q7 * t626);
-        let t635 = fma(
-            p.l6, t581,
-            fma(
-                -p.izz6, t571,
-                fma(t124, t584, t144 * t550) - fma(t122, t583, t143 * t568),
-            ),
-        ) + fma(t25, t629, t628);
-        let t636 = fma(c_q6, t632, s_q6 * t631);
-        let t637 = t563 + t630;
-        let t638 = fma(
-            p.m5,
-            t560 + (fma(t96, t562, t112 * t550) - fma(t98, t561, t111 * t533)),
-            fma(-s_q6, t632, c_q6 * t631),
-        );
-        [
-            t511, t512, t513, t514, t515, t516, t517, t522, t523, t524, t525, t526, t527, t528,
-            t529, t530, t531, t532, t533, t534, t535, t536, t541, t543, t544, t545, t546, t547,
-            t548, t549, t550, t551, t552, t553, t563, t564, t565, t566, t567, t620, t628, t630,
-            t633, t634, t635, t636, t637, t638,
-        ]
-    };
-    let [t642, t647, t650, t651, t652, t653, t654, t655, t656, t657, t658, t659, t660,
-    t661, t662, t663, t664, t665, t669, t671, t672, t673, t674, t675, t676, t677, t678,
-    t679, t680, t681, t682, t683, t685, t690, t691, t692, t693, t694, t695, t696, t697,
-    t750, t758, t760, t761, t762, t763, t764, t765, t766] = {
-        let t639 = t636 - t564;
-        let t640 = fma(
-            p.l5, t564,
-            fma(
-                p.ixx5, t552,
-                fma(-t97, t567, t119 * t551) - fma(-t118, t533, t98 * t566),
-            ),
-        ) + fma(-t24, t636, t633);
-        let t641 = fma(
-            p.iyy5, t553,
-            fma(-t117, t533, t98 * t565) - fma(-t96, t567, t119 * t550),
-        ) + fma(-s_q6, t635, c_q6 * t634);
-        let t642 = fma(
-            p.l5, t563,
-            fma(-p.izz5, t535, fma(t96, t566, t118 * t550) - fma(t97, t565, t117 * t551)),
-        ) + fma(t24, t630, fma(c_q6, t635, s_q6 * t634));
-        let t643 = fma(-s_q5, t638, c_q5 * t637);
-        let t644 = t643 - t545;
-        let t645 = fma(
+        let t162 = t131 * t157;
+        let t163 = t132 * t158;
+        let t164 = t130 * t157;
+        let t165 = t132 * t160;
+        let t166 = t130 * t158;
+        let t167 = t131 * t160;
+        let t168 = t133 * t144;
+        let t169 = t129 * t145;
+        let t170 = t128 * t145;
+        let t171 = t133 * t143;
+        let t172 = t129 * t143;
+        let t173 = t128 * t144;
+        let t174 = t163 + fma(t130, t156, t162) - (t168 + t169);
+        let t175 = t165 + fma(t131, t159, t164) + (t170 - t171);
+        let t176 = fma(t132, t161, t166 + t167) - (t172 + t173);
+        let t177 = fma(-p.m3, t128, fma(-t131, t145, t132 * t144));
+        let t178 = fma(-p.m3, t129, fma(t130, t145, t132 * t143));
+        let t179 = fma(p.m3, t133, -fma(t131, t143, t130 * t144));
+        let t180 = t131 * t158;
+        let t181 = t132 * t157;
+        let t182 = t180 - t181;
+        let t183 = t130 * t160;
+        let t184 = t181 - t183;
+        let t185 = t183 - t180;
+        let t186 = t128 * t143;
+        let t187 = t129 * t144;
+        let t188 = t133 * t145;
+        let t189 = T::lit(2.0) * (t187 - t186 - t188);
+        let t190 = fma(t8, t49, t111);
+        let t191 = fma(t10, t49, t112);
+        let t192 = fma(t12, t49, t110);
+        let t193 = fma(-t11, t191, t9 * t192);
+        let t194 = fma(t11, t190, t7 * t192);
+        let t195 = fma(t7, t191, t9 * t190);
+        let t196 = fma(-t9, t132, t11 * t131);
+        let t197 = fma(-t11, t130, t7 * t132);
+        let t198 = fma(-t7, t131, t9 * t130);
+        let t199 = fma(t132, t194, t131 * t195) - fma(t9, t133, t11 * t129);
+        let t200 = fma(-t130, t195, t132 * t193) + fma(t11, t128, t7 * t133);
+        let t201 = fma(-t9, t128, t7 * t129) - fma(t131, t193, t130 * t194);
+        let t202 = fma(-t9, t136, t11 * t135) + fma(-t132, t197, t131 * t198);
+        let t203 = fma(-t11, t134, t7 * t136) + fma(-t130, t198, t132 * t196);
+        let t204 = fma(-t7, t135, t9 * t134) + fma(-t131, t196, t130 * t197);
+        let t205 = fma(t136, t194, t135 * t195) + fma(-t9, t139, t11 * t138)
+            + (fma(-t132, t200, t131 * t201) - fma(t133, t197, t129 * t198));
+        let t206 = fma(-t134, t195, t136 * t193) + fma(-t11, t137, t7 * t139)
+            + (fma(-t130, t201, t132 * t199) + fma(t128, t198, t133 * t196));
+        let t207 = fma(-t7, t138, t9 * t137) - fma(t135, t193, t134 * t194)
+            + (fma(-t131, t199, t130 * t200) + fma(-t128, t197, t129 * t196));
+        let t208 = fma(dq4, t7, t130);
+        let t209 = fma(dq4, t9, t131);
+        let t210 = fma(dq4, t11, t132);
+        let t211 = fma(dq4, t193, -t128);
+        let t212 = fma(dq4, t194, t129);
+        let t213 = fma(dq4, t195, t133);
+        let t214 = fma(dq4, t196, fma(t7, ddq4, t134));
+        let t215 = fma(dq4, t197, fma(t9, ddq4, t135));
+        let t216 = fma(dq4, t198, fma(t11, ddq4, t136));
+        let t217 = fma(dq4, t199, fma(ddq4, t193, t137));
+        let t218 = fma(dq4, t200, fma(-ddq4, t194, t138));
+        let t219 = fma(dq4, t201, fma(ddq4, t195, t139));
+        let t220 = fma(-t13, p.l4, t190);
+        let t221 = fma(t15, p.l4, t191);
+        let t222 = fma(t17, p.l4, t192);
+        let t223 = p.m4 * t220;
+        let t224 = p.m4 * t221;
+        let t225 = p.m4 * t222;
+        let t226 = t7 * p.ixx4;
+        let t227 = t13 * p.iyy4;
+        let t228 = t14 * p.izz4;
+        let t229 = t9 * p.ixx4;
+        let t230 = t15 * p.iyy4;
+        let t231 = t16 * p.izz4;
+        let t232 = t220 * t220;
+        let t233 = t221 * t221;
+        let t234 = t222 * t222;
+        let t235 = t234 + (t232 + t233);
+        let t236 = fma(p.m4, t235 - t232, fma(t14, t228, fma(t13, t227, t7 * t226)));
+        let t237 = fma(p.m4, t220 * t221, fma(-t16, t228, fma(t15, t227, t9 * t226)));
+        let t238 = fma(p.m4, t220 * t222, fma(t18, t228, fma(t17, t227, t11 * t226)));
+        let t239 = fma(p.m4, t235 - t233, fma(t16, t231, fma(t15, t230, t9 * t229)));
+        let t240 = fma(-p.m4, t221 * t222, fma(-t18, t231, fma(t17, t230, t11 * t229)));
+        let t241 = fma(
             p.m4,
-            t541 + (fma(t72, t544, t86 * t513) - fma(t71, t543, t85 * t533)),
-            fma(c_q5, t638, s_q5 * t637),
+            t235 - t234,
+            fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t646 = t639 - t546;
-        let t647 = fma(
-            p.l4, t546,
-            fma(p.ixx4, t515, fma(-t70, t549, t93 * t531) - fma(-t92, t533, t71 * t548)),
-        ) + fma(-t23, t639, fma(-s_q5, t641, c_q5 * t640));
-        let t648 = fma(
-            p.iyy4, t534,
-            fma(-t91, t533, t71 * t547) - fma(-t72, t549, t93 * t513),
-        ) + fma(c_q5, t641, s_q5 * t640);
-        let t649 = fma(
-            -p.l4, t545,
-            fma(-p.izz4, t535, fma(t72, t548, t92 * t513) - fma(t70, t547, t91 * t531)),
-        ) + fma(t23, t643, t642);
-        let t650 = fma(c_q4, t646, s_q4 * t645);
-        let t651 = fma(
-            p.l3, t526,
-            fma(p.ixx3, t515, fma(-t46, t529, t67 * t514) - fma(-t29, t66, t47 * t528)),
-        ) + fma(-t22, t650, t647);
-        let t652 = fma(
-            p.iyy3, t516,
-            fma(-t29, t65, t47 * t527) - fma(-t45, t529, t67 * t513),
-        ) + fma(-s_q4, t649, c_q4 * t648);
-        let t653 = fma(
-            -p.l3, t525,
-            fma(-p.izz3, t31, fma(t45, t528, t66 * t513) - fma(t46, t527, t65 * t514)),
-        ) + fma(t22, t644, fma(c_q4, t649, s_q4 * t648));
-        let t654 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t522 + (fma(t45, t524, t61 * t513) - fma(t47, t523, t29 * t60)),
-                fma(-s_q4, t646, c_q4 * t645),
-            ),
-            c_q3 * (t644 - t525),
+        let t242 = t209 * t237;
+        let t243 = t210 * t238;
+        let t244 = t208 * t237;
+        let t245 = t210 * t240;
+        let t246 = t208 * t238;
+        let t247 = t209 * t240;
+        let t248 = t213 * t224;
+        let t249 = t212 * t225;
+        let t250 = t211 * t225;
+        let t251 = t213 * t223;
+        let t252 = t212 * t223;
+        let t253 = t211 * t224;
+        let t254 = t243 + fma(t208, t236, t242) - (t248 + t249);
+        [
+            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t143,
+            t144, t145, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167,
+            t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t182, t184,
+            t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
+            t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212,
+            t213, t214, t215, t216, t217, t218, t219, t223, t224, t225, t236, t237, t238, t239,
+            t240, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253,
+            t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t259, t262, t264, t265, t266, t267, t268, t269, t273,
+    t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287,
+    t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t303, t304,
+    t305, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328,
+    t329, t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t342, t344, t345,
+    t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359,
+    t360, t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373,
+    t374, t375, t376, t377, t378, t379, t380, t381, t382] = {
+        let t255 = t245 + fma(t209, t239, t244) - (t250 + t251);
+        let t256 = fma(t210, t241, t246 + t247) + (t253 - t252);
+        let t257 = fma(p.m4, t211, fma(-t209, t225, t210 * t224));
+        let t258 = fma(-p.m4, t212, fma(t208, t225, t210 * t223));
+        let t259 = fma(p.m4, t213, -fma(t209, t223, t208 * t224));
+        let t260 = t209 * t238;
+        let t261 = t210 * t237;
+        let t262 = t260 - t261;
+        let t263 = t208 * t240;
+        let t264 = t261 - t263;
+        let t265 = t263 - t260;
+        let t266 = t211 * t223;
+        let t267 = t212 * t224;
+        let t268 = t213 * t225;
+        let t269 = T::lit(2.0) * (t266 + t267 - t268);
+        let t270 = fma(-t13, t50, t190);
+        let t271 = fma(t15, t50, t191);
+        let t272 = fma(t17, t50, t192);
+        let t273 = fma(t16, t272, t18 * t271);
+        let t274 = fma(t18, t270, t14 * t272);
+        let t275 = fma(-t16, t270, t14 * t271);
+        let t276 = fma(t16, t210, t18 * t209);
+        let t277 = fma(-t18, t208, t14 * t210);
+        let t278 = fma(t14, t209, t16 * t208);
+        let t279 = fma(t210, t274, t209 * t275) + fma(-t18, t212, t16 * t213);
+        let t280 = fma(-t18, t211, t14 * t213) - fma(t208, t275, t210 * t273);
+        let t281 = fma(-t208, t274, t209 * t273) + fma(-t16, t211, t14 * t212);
+        let t282 = fma(t16, t216, t18 * t215) - fma(t210, t277, t209 * t278);
+        let t283 = fma(-t18, t214, t14 * t216) + fma(t208, t278, t210 * t276);
+        let t284 = fma(-t209, t276, t208 * t277) - fma(t14, t215, t16 * t214);
+        let t285 = fma(t216, t274, t215 * t275) + fma(t16, t219, t18 * t218)
+            + (fma(-t210, t280, t209 * t281) + fma(-t213, t277, t212 * t278));
+        let t286 = fma(-t18, t217, t14 * t219) - fma(t214, t275, t216 * t273)
+            + (fma(-t208, t281, t210 * t279) + fma(t211, t278, t213 * t276));
+        let t287 = fma(-t214, t274, t215 * t273) - fma(t14, t218, t16 * t217)
+            + (fma(-t209, t279, t208 * t280) + fma(t212, t276, t211 * t277));
+        let t288 = fma(dq5, t14, t208);
+        let t289 = fma(-dq5, t16, t209);
+        let t290 = fma(dq5, t18, t210);
+        let t291 = fma(-dq5, t273, t211);
+        let t292 = fma(dq5, t274, t212);
+        let t293 = fma(dq5, t275, t213);
+        let t294 = fma(dq5, t276, fma(t14, ddq5, t214));
+        let t295 = fma(dq5, t277, fma(-t16, ddq5, t215));
+        let t296 = fma(-dq5, t278, fma(t18, ddq5, t216));
+        let t297 = fma(dq5, t279, fma(-ddq5, t273, t217));
+        let t298 = fma(dq5, t280, fma(-ddq5, t274, t218));
+        let t299 = fma(dq5, t281, fma(ddq5, t275, t219));
+        let t300 = fma(-t20, p.l5, t270);
+        let t301 = fma(t22, p.l5, t271);
+        let t302 = fma(t24, p.l5, t272);
+        let t303 = p.m5 * t300;
+        let t304 = p.m5 * t301;
+        let t305 = p.m5 * t302;
+        let t306 = t19 * p.ixx5;
+        let t307 = t20 * p.iyy5;
+        let t308 = t14 * p.izz5;
+        let t309 = t21 * p.ixx5;
+        let t310 = t22 * p.iyy5;
+        let t311 = t16 * p.izz5;
+        let t312 = t300 * t300;
+        let t313 = t301 * t301;
+        let t314 = t302 * t302;
+        let t315 = t314 + (t312 + t313);
+        let t316 = fma(p.m5, t315 - t312, fma(t14, t308, fma(t20, t307, t19 * t306)));
+        let t317 = fma(p.m5, t300 * t301, fma(-t16, t308, fma(t22, t307, t21 * t306)));
+        let t318 = fma(p.m5, t300 * t302, fma(t18, t308, fma(t24, t307, t23 * t306)));
+        let t319 = fma(p.m5, t315 - t313, fma(t16, t311, fma(t22, t310, t21 * t309)));
+        let t320 = fma(-p.m5, t301 * t302, fma(-t18, t311, fma(t24, t310, t23 * t309)));
+        let t321 = fma(
+            p.m5,
+            t315 - t314,
+            fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t655 = fma(
-            s_q2,
-            fma(p.iyy2, t32, fma(dq2, t512, -t44)) + fma(c_q3, t652, s_q3 * t651),
-            c_q2 * (fma(p.iyy2, t31, fma(-dq2, t42, t43)) + (t270 + t271)),
-        )
-            + fma(
-                -s_q2,
-                fma(
-                    p.l2,
-                    p.m2 * fma(-t29, t39, fma(p.l2, t32, t34)),
-                    fma(p.izz2, t32, fma(dq2, t41, -t44)),
-                )
-                    + fma(
-                        t21,
-                        fma(-s_q3, t267, c_q3 * t266),
-                        fma(p.l3, t64, fma(p.izz3, t50, fma(-t46, t65, t45 * t66)))
-                            + fma(t22, t253, t264 + t265),
-                    ),
-                c_q2
-                    * (fma(-p.l2, t510, fma(-p.izz2, t31, fma(dq2, t511, -t43)))
-                        + fma(t21, t654, t653)),
-            );
-        let t656 = p.l3 * t46;
-        let t657 = p.m3 * (t59 - fma(t46, t656, -t63));
-        let t658 = p.m3 * fma(-t45, t60, p.l3 * t49);
-        let t659 = p.ixx3 * t46;
-        let t660 = p.iyy3 * t45;
-        let t661 = c_q4 * t45;
-        let t662 = s_q4 * t45;
-        let t663 = fma(-c_q4, t48, dq4 * t662);
-        let t664 = fma(dq4, t661, s_q4 * t48);
-        let t665 = t22 * t46;
-        let t666 = t59 - fma(t46, t665, -t79);
-        let t667 = fma(t45, t665, t78) - t58;
-        let t668 = fma(-t45, t76, t22 * t49);
-        let t669 = fma(-s_q4, t668, c_q4 * t667);
-        let t670 = fma(c_q4, t668, s_q4 * t667);
-        let t671 = p.l4 * t662;
-        let t672 = p.l4 * t46;
-        let t673 = p.m4 * (fma(p.l4, t664, t666) - fma(-t86, t661, t70 * t672));
-        let t674 = p.m4 * (fma(-t85, t661, t70 * t671) + fma(p.l4, t49, t670));
-        let t675 = p.ixx4 * t46;
-        let t676 = p.iyy4 * t661;
-        let t677 = p.izz4 * t662;
-        let t678 = c_q5 * t46;
-        let t679 = fma(-s_q5, t661, t678);
-        let t680 = s_q5 * t46;
-        let t681 = fma(c_q5, t661, t680);
-        let t682 = fma(-dq5, t681, fma(s_q5, t663, c_q5 * t49));
-        let t683 = fma(-dq5, t679, fma(-s_q5, t49, c_q5 * t663));
-        let t684 = t23 * t662;
-        let t685 = t23 * t46;
-        let t686 = fma(t23, t664, t666) - fma(-t103, t661, t70 * t685);
-        let t687 = t669 + (fma(t71, t684, t102 * t662) + fma(t72, t685, t46 * t103));
-        let t688 = fma(-t102, t661, t70 * t684) + fma(t23, t49, t670);
-        let t689 = fma(s_q5, t687, c_q5 * t686);
-        let t690 = fma(-s_q5, t686, c_q5 * t687);
-        let t691 = p.l5 * t662;
-        let t692 = p.l5 * t679;
-        let t693 = p.m5 * (fma(p.l5, t664, t689) - fma(-t112, t681, t97 * t692));
-        let t694 = p.m5 * (fma(-t111, t681, t97 * t691) + fma(p.l5, t682, t688));
-        let t695 = p.ixx5 * t679;
-        let t696 = p.iyy5 * t681;
-        let t697 = p.izz5 * t662;
-        let t698 = fma(-c_q6, t681, s_q6 * t662);
-        let t699 = fma(c_q6, t662, s_q6 * t681);
-        let t700 = fma(dq6, t699, fma(s_q6, t664, c_q6 * t683));
-        let t701 = fma(-dq6, t698, fma(-s_q6, t683, c_q6 * t664));
-        let t702 = t24 * t662;
-        let t703 = t24 * t679;
-        let t704 = fma(t24, t664, t689) - fma(-t129, t681, t97 * t703);
-        let t705 = t690 + (fma(t98, t702, t128 * t662) + fma(t96, t703, t129 * t679));
-        let t706 = fma(-t128, t681, t97 * t702) + fma(t24, t682, t688);
-        let t707 = fma(-s_q6, t706, c_q6 * t705);
-        let t708 = fma(c_q6, t706, s_q6 * t705);
-        let t709 = p.l6 * t699;
-        let t710 = p.l6 * t679;
-        let t711 = p.m6 * (fma(p.l6, t701, t704) - fma(t122, t710, t138 * t698));
-        let t712 = p.m6 * (fma(t122, t709, t137 * t698) + fma(p.l6, t682, t708));
-        let t713 = p.ixx6 * t679;
-        let t714 = p.iyy6 * t698;
-        let t715 = p.izz6 * t699;
-        let t716 = fma(s_q7, t698, c_q7 * t679);
-        let t717 = fma(-s_q7, t679, c_q7 * t698);
-        let t718 = fma(dq7, t717, fma(s_q7, t700, c_q7 * t682));
-        let t719 = fma(-dq7, t716, fma(-s_q7, t682, c_q7 * t700));
-        let t720 = t25 * t699;
-        let t721 = t25 * t679;
-        let t722 = fma(t25, t701, t704) - fma(t122, t721, t155 * t698);
-        let t723 = t707 + (fma(t123, t720, t154 * t699) + fma(t124, t721, t155 * t679));
-        let t724 = fma(t122, t720, t154 * t698) + fma(t25, t682, t708);
-        let t725 = fma(s_q7, t723, c_q7 * t722);
-        let t726 = fma(-s_q7, t722, c_q7 * t723);
-        let t727 = p.l7 * t699;
-        let t728 = p.l7 * t716;
-        let t729 = p.m7 * (fma(p.l7, t701, t725) - fma(t149, t728, t164 * t717));
-        let t730 = p.m7 * (fma(t149, t727, t163 * t717) + fma(p.l7, t718, t724));
-        let t731 = p.ixx7 * t716;
-        let t732 = p.iyy7 * t717;
-        let t733 = p.izz7 * t699;
-        let t734 = fma(s_q8, t699, c_q8 * t717);
-        let t735 = fma(-s_q8, t717, c_q8 * t699);
-        let t736 = fma(-dq8, t734, fma(-s_q8, t719, c_q8 * t701));
-        let t737 = t26 * t699;
-        let t738 = t26 * t716;
-        let t739 = t726 + (fma(t150, t737, t180 * t699) + fma(t148, t738, t181 * t716));
-        let t740 = fma(t149, t737, t180 * t717) + fma(t26, t718, t724);
-        let t741 = p.l8 * t735;
-        let t742 = p.l8 * t716;
-        let t743 = p.m8
-            * (fma(p.l8, t736, fma(t26, t701, t725) - fma(t149, t738, t181 * t717))
-                - fma(t174, t742, t189 * t734));
-        let t744 = p.m8
-            * (fma(-s_q8, t740, c_q8 * t739)
-                + (fma(t175, t741, t188 * t735) + fma(t176, t742, t189 * t716)));
-        let t745 = p.m8
-            * (fma(t174, t741, t188 * t734)
-                + fma(p.l8, t718, fma(c_q8, t740, s_q8 * t739)));
-        let t746 = p.ixx8 * t716;
-        let t747 = p.iyy8 * t734;
-        let t748 = p.izz8 * t735;
-        let t749 = fma(
-            p.iyy8,
-            fma(dq8, t735, fma(s_q8, t701, c_q8 * t719)),
-            fma(t175, t746, t195 * t735) - fma(t176, t748, t197 * t716),
+        let t322 = t289 * t317;
+        let t323 = t290 * t318;
+        let t324 = t288 * t317;
+        let t325 = t290 * t320;
+        let t326 = t288 * t318;
+        let t327 = t289 * t320;
+        let t328 = t293 * t304;
+        let t329 = t292 * t305;
+        let t330 = t291 * t305;
+        let t331 = t293 * t303;
+        let t332 = t292 * t303;
+        let t333 = t291 * t304;
+        let t334 = t323 + fma(t288, t316, t322) - (t328 + t329);
+        let t335 = t325 + fma(t289, t319, t324) - (t330 + t331);
+        let t336 = fma(t290, t321, t326 + t327) + (t333 - t332);
+        let t337 = fma(p.m5, t291, fma(-t289, t305, t290 * t304));
+        let t338 = fma(-p.m5, t292, fma(t288, t305, t290 * t303));
+        let t339 = fma(p.m5, t293, -fma(t289, t303, t288 * t304));
+        let t340 = t289 * t318;
+        let t341 = t290 * t317;
+        let t342 = t340 - t341;
+        let t343 = t288 * t320;
+        let t344 = t341 - t343;
+        let t345 = t343 - t340;
+        let t346 = t291 * t303;
+        let t347 = t292 * t304;
+        let t348 = t293 * t305;
+        let t349 = T::lit(2.0) * (t346 + t347 - t348);
+        let t350 = fma(-t20, t51, t270);
+        let t351 = fma(t22, t51, t271);
+        let t352 = fma(t24, t51, t272);
+        let t353 = fma(-t23, t351, t21 * t352);
+        let t354 = fma(t23, t350, t19 * t352);
+        let t355 = fma(t19, t351, t21 * t350);
+        let t356 = fma(-t21, t290, t23 * t289);
+        let t357 = fma(-t23, t288, t19 * t290);
+        let t358 = fma(-t19, t289, t21 * t288);
+        let t359 = fma(t290, t354, t289 * t355) - fma(t21, t293, t23 * t292);
+        let t360 = fma(-t288, t355, t290 * t353) + fma(-t23, t291, t19 * t293);
+        let t361 = fma(t19, t292, t21 * t291) - fma(t289, t353, t288 * t354);
+        let t362 = fma(-t21, t296, t23 * t295) + fma(-t290, t357, t289 * t358);
+        let t363 = fma(-t23, t294, t19 * t296) + fma(-t288, t358, t290 * t356);
+        let t364 = fma(-t19, t295, t21 * t294) + fma(-t289, t356, t288 * t357);
+        let t365 = fma(t296, t354, t295 * t355) + fma(-t21, t299, t23 * t298)
+            + (fma(-t290, t360, t289 * t361) - fma(t293, t357, t292 * t358));
+        let t366 = fma(-t294, t355, t296 * t353) + fma(-t23, t297, t19 * t299)
+            + (fma(-t288, t361, t290 * t359) + fma(-t291, t358, t293 * t356));
+        let t367 = fma(-t19, t298, t21 * t297) - fma(t295, t353, t294 * t354)
+            + (fma(-t289, t359, t288 * t360) + fma(t292, t356, t291 * t357));
+        let t368 = fma(dq6, t19, t288);
+        let t369 = fma(dq6, t21, t289);
+        let t370 = fma(dq6, t23, t290);
+        let t371 = fma(dq6, t353, t291);
+        let t372 = fma(dq6, t354, t292);
+        let t373 = fma(dq6, t355, t293);
+        let t374 = fma(dq6, t356, fma(t19, ddq6, t294));
+        let t375 = fma(dq6, t357, fma(t21, ddq6, t295));
+        let t376 = fma(dq6, t358, fma(t23, ddq6, t296));
+        let t377 = fma(dq6, t359, fma(ddq6, t353, t297));
+        let t378 = fma(dq6, t360, fma(-ddq6, t354, t298));
+        let t379 = fma(dq6, t361, fma(ddq6, t355, t299));
+        let t380 = fma(-t25, p.l6, t350);
+        let t381 = fma(t27, p.l6, t351);
+        let t382 = fma(t29, p.l6, t352);
+        [
+            t255, t256, t257, t258, t259, t262, t264, t265, t266, t267, t268, t269, t273, t274,
+            t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288,
+            t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t303, t304, t305,
+            t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329,
+            t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t342, t344, t345, t346,
+            t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359, t360,
+            t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374,
+            t375, t376, t377, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t384, t385, t396, t397, t398, t399, t400, t401, t402, t403, t404, t405,
+    t406, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419,
+    t422, t424, t425, t426, t427, t428, t429, t431, t432, t433, t434, t435, t436, t437,
+    t438, t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451,
+    t452, t453, t454, t455, t456, t457, t458, t459, t463, t464, t465, t476, t477, t478,
+    t479, t480, t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492,
+    t493, t494, t495, t496, t497, t498, t499, t502, t504, t505, t506, t507, t508, t509,
+    t510] = {
+        let t383 = p.m6 * t380;
+        let t384 = p.m6 * t381;
+        let t385 = p.m6 * t382;
+        let t386 = t19 * p.ixx6;
+        let t387 = t25 * p.iyy6;
+        let t388 = t26 * p.izz6;
+        let t389 = t21 * p.ixx6;
+        let t390 = t27 * p.iyy6;
+        let t391 = t28 * p.izz6;
+        let t392 = t380 * t380;
+        let t393 = t381 * t381;
+        let t394 = t382 * t382;
+        let t395 = t394 + (t392 + t393);
+        let t396 = fma(p.m6, t395 - t392, fma(t26, t388, fma(t25, t387, t19 * t386)));
+        let t397 = fma(p.m6, t380 * t381, fma(-t28, t388, fma(t27, t387, t21 * t386)));
+        let t398 = fma(p.m6, t380 * t382, fma(t30, t388, fma(t29, t387, t23 * t386)));
+        let t399 = fma(p.m6, t395 - t393, fma(t28, t391, fma(t27, t390, t21 * t389)));
+        let t400 = fma(-p.m6, t381 * t382, fma(-t30, t391, fma(t29, t390, t23 * t389)));
+        let t401 = fma(
+            p.m6,
+            t395 - t394,
+            fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t750 = fma(
-            p.l8, t745,
-            fma(
-                p.ixx8, t718,
-                fma(t174, t748, t197 * t734) - fma(t175, t747, t196 * t735),
-            ),
+        let t402 = t369 * t397;
+        let t403 = t370 * t398;
+        let t404 = t368 * t397;
+        let t405 = t370 * t400;
+        let t406 = t368 * t398;
+        let t407 = t369 * t400;
+        let t408 = t373 * t384;
+        let t409 = t372 * t385;
+        let t410 = t371 * t385;
+        let t411 = t373 * t383;
+        let t412 = t372 * t383;
+        let t413 = t371 * t384;
+        let t414 = t403 + fma(t368, t396, t402) - (t408 + t409);
+        let t415 = t405 + fma(t369, t399, t404) - (t410 + t411);
+        let t416 = fma(t370, t401, t406 + t407) + (t413 - t412);
+        let t417 = fma(p.m6, t371, fma(-t369, t385, t370 * t384));
+        let t418 = fma(-p.m6, t372, fma(t368, t385, t370 * t383));
+        let t419 = fma(p.m6, t373, -fma(t369, t383, t368 * t384));
+        let t420 = t369 * t398;
+        let t421 = t370 * t397;
+        let t422 = t420 - t421;
+        let t423 = t368 * t400;
+        let t424 = t421 - t423;
+        let t425 = t423 - t420;
+        let t426 = t371 * t383;
+        let t427 = t372 * t384;
+        let t428 = t373 * t385;
+        let t429 = T::lit(2.0) * (t426 + t427 - t428);
+        let t430 = fma(-t25, t52, t350);
+        let t431 = fma(t27, t52, t351);
+        let t432 = fma(t29, t52, t352);
+        let t433 = fma(t28, t432, t30 * t431);
+        let t434 = fma(t30, t430, t26 * t432);
+        let t435 = fma(-t28, t430, t26 * t431);
+        let t436 = fma(t28, t370, t30 * t369);
+        let t437 = fma(-t30, t368, t26 * t370);
+        let t438 = fma(t26, t369, t28 * t368);
+        let t439 = fma(t370, t434, t369 * t435) + fma(-t30, t372, t28 * t373);
+        let t440 = fma(-t30, t371, t26 * t373) - fma(t368, t435, t370 * t433);
+        let t441 = fma(-t368, t434, t369 * t433) + fma(-t28, t371, t26 * t372);
+        let t442 = fma(t28, t376, t30 * t375) - fma(t370, t437, t369 * t438);
+        let t443 = fma(-t30, t374, t26 * t376) + fma(t368, t438, t370 * t436);
+        let t444 = fma(-t369, t436, t368 * t437) - fma(t26, t375, t28 * t374);
+        let t445 = fma(t376, t434, t375 * t435) + fma(t28, t379, t30 * t378)
+            + (fma(-t370, t440, t369 * t441) + fma(-t373, t437, t372 * t438));
+        let t446 = fma(-t30, t377, t26 * t379) - fma(t374, t435, t376 * t433)
+            + (fma(-t368, t441, t370 * t439) + fma(t371, t438, t373 * t436));
+        let t447 = fma(-t374, t434, t375 * t433) - fma(t26, t378, t28 * t377)
+            + (fma(-t369, t439, t368 * t440) + fma(t372, t436, t371 * t437));
+        let t448 = fma(dq7, t26, t368);
+        let t449 = fma(-dq7, t28, t369);
+        let t450 = fma(dq7, t30, t370);
+        let t451 = fma(-dq7, t433, t371);
+        let t452 = fma(dq7, t434, t372);
+        let t453 = fma(dq7, t435, t373);
+        let t454 = fma(dq7, t436, fma(t26, ddq7, t374));
+        let t455 = fma(dq7, t437, fma(-t28, ddq7, t375));
+        let t456 = fma(-dq7, t438, fma(t30, ddq7, t376));
+        let t457 = fma(dq7, t439, fma(-ddq7, t433, t377));
+        let t458 = fma(dq7, t440, fma(-ddq7, t434, t378));
+        let t459 = fma(dq7, t441, fma(ddq7, t435, t379));
+        let t460 = fma(-t32, p.l7, t430);
+        let t461 = fma(t34, p.l7, t431);
+        let t462 = fma(t36, p.l7, t432);
+        let t463 = p.m7 * t460;
+        let t464 = p.m7 * t461;
+        let t465 = p.m7 * t462;
+        let t466 = t31 * p.ixx7;
+        let t467 = t32 * p.iyy7;
+        let t468 = t26 * p.izz7;
+        let t469 = t33 * p.ixx7;
+        let t470 = t34 * p.iyy7;
+        let t471 = t28 * p.izz7;
+        let t472 = t460 * t460;
+        let t473 = t461 * t461;
+        let t474 = t462 * t462;
+        let t475 = t474 + (t472 + t473);
+        let t476 = fma(p.m7, t475 - t472, fma(t26, t468, fma(t32, t467, t31 * t466)));
+        let t477 = fma(p.m7, t460 * t461, fma(-t28, t468, fma(t34, t467, t33 * t466)));
+        let t478 = fma(p.m7, t460 * t462, fma(t30, t468, fma(t36, t467, t35 * t466)));
+        let t479 = fma(p.m7, t475 - t473, fma(t28, t471, fma(t34, t470, t33 * t469)));
+        let t480 = fma(-p.m7, t461 * t462, fma(-t30, t471, fma(t36, t470, t35 * t469)));
+        let t481 = fma(
+            p.m7,
+            t475 - t474,
+            fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        let t751 = fma(
-            p.l8, t743,
-            fma(
-                p.izz8, t736,
-                fma(t176, t747, t196 * t716) - fma(t174, t746, t195 * t734),
-            ),
+        let t482 = t449 * t477;
+        let t483 = t450 * t478;
+        let t484 = t448 * t477;
+        let t485 = t450 * t480;
+        let t486 = t448 * t478;
+        let t487 = t449 * t480;
+        let t488 = t453 * t464;
+        let t489 = t452 * t465;
+        let t490 = t451 * t465;
+        let t491 = t453 * t463;
+        let t492 = t452 * t463;
+        let t493 = t451 * t464;
+        let t494 = t483 + fma(t448, t476, t482) - (t488 + t489);
+        let t495 = t485 + fma(t449, t479, t484) - (t490 + t491);
+        let t496 = fma(t450, t481, t486 + t487) + (t493 - t492);
+        let t497 = fma(p.m7, t451, fma(-t449, t465, t450 * t464));
+        let t498 = fma(-p.m7, t452, fma(t448, t465, t450 * t463));
+        let t499 = fma(p.m7, t453, -fma(t449, t463, t448 * t464));
+        let t500 = t449 * t478;
+        let t501 = t450 * t477;
+        let t502 = t500 - t501;
+        let t503 = t448 * t480;
+        let t504 = t501 - t503;
+        let t505 = t503 - t500;
+        let t506 = t451 * t463;
+        let t507 = t452 * t464;
+        let t508 = t453 * t465;
+        let t509 = T::lit(2.0) * (t506 + t507 - t508);
+        let t510 = fma(-t32, t53, t430);
+        [
+            t383, t384, t385, t396, t397, t398, t399, t400, t401, t402, t403, t404, t405, t406,
+            t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t422,
+            t424, t425, t426, t427, t428, t429, t431, t432, t433, t434, t435, t436, t437, t438,
+            t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452,
+            t453, t454, t455, t456, t457, t458, t459, t463, t464, t465, t476, t477, t478, t479,
+            t480, t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493,
+            t494, t495, t496, t497, t498, t499, t502, t504, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525,
+    t526, t527, t543, t544, t545, t556, t557, t558, t559, t560, t561, t574, t575, t576,
+    t577, t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598, t599, t600,
+    t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614,
+    t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628,
+    t629, t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(t34, t53, t431);
+        let t512 = fma(t36, t53, t432);
+        let t513 = fma(-t35, t511, t33 * t512);
+        let t514 = fma(t35, t510, t31 * t512);
+        let t515 = fma(t31, t511, t33 * t510);
+        let t516 = fma(-t33, t450, t35 * t449);
+        let t517 = fma(-t35, t448, t31 * t450);
+        let t518 = fma(-t31, t449, t33 * t448);
+        let t519 = fma(t450, t514, t449 * t515) - fma(t33, t453, t35 * t452);
+        let t520 = fma(-t448, t515, t450 * t513) + fma(-t35, t451, t31 * t453);
+        let t521 = fma(t31, t452, t33 * t451) - fma(t449, t513, t448 * t514);
+        let t522 = fma(-t33, t456, t35 * t455) + fma(-t450, t517, t449 * t518);
+        let t523 = fma(-t35, t454, t31 * t456) + fma(-t448, t518, t450 * t516);
+        let t524 = fma(-t31, t455, t33 * t454) + fma(-t449, t516, t448 * t517);
+        let t525 = fma(t456, t514, t455 * t515) + fma(-t33, t459, t35 * t458)
+            + (fma(-t450, t520, t449 * t521) - fma(t453, t517, t452 * t518));
+        let t526 = fma(-t454, t515, t456 * t513) + fma(-t35, t457, t31 * t459)
+            + (fma(-t448, t521, t450 * t519) + fma(-t451, t518, t453 * t516));
+        let t527 = fma(-t31, t458, t33 * t457) - fma(t455, t513, t454 * t514)
+            + (fma(-t449, t519, t448 * t520) + fma(t452, t516, t451 * t517));
+        let t528 = fma(dq8, t31, t448);
+        let t529 = fma(dq8, t33, t449);
+        let t530 = fma(dq8, t35, t450);
+        let t531 = fma(dq8, t513, t451);
+        let t532 = fma(dq8, t514, t452);
+        let t533 = fma(dq8, t515, t453);
+        let t534 = fma(dq8, t516, fma(t31, ddq8, t454));
+        let t535 = fma(dq8, t517, fma(t33, ddq8, t455));
+        let t536 = fma(dq8, t518, fma(t35, ddq8, t456));
+        let t537 = fma(dq8, t519, fma(ddq8, t513, t457));
+        let t538 = fma(dq8, t520, fma(-ddq8, t514, t458));
+        let t539 = fma(dq8, t521, fma(ddq8, t515, t459));
+        let t540 = fma(-t37, p.l8, t510);
+        let t541 = fma(t39, p.l8, t511);
+        let t542 = fma(t41, p.l8, t512);
+        let t543 = p.m8 * t540;
+        let t544 = p.m8 * t541;
+        let t545 = p.m8 * t542;
+        let t546 = t31 * p.ixx8;
+        let t547 = t37 * p.iyy8;
+        let t548 = t38 * p.izz8;
+        let t549 = t33 * p.ixx8;
+        let t550 = t39 * p.iyy8;
+        let t551 = t40 * p.izz8;
+        let t552 = t540 * t540;
+        let t553 = t541 * t541;
+        let t554 = t542 * t542;
+        let t555 = t554 + (t552 + t553);
+        let t556 = fma(p.m8, t555 - t552, fma(t38, t548, fma(t37, t547, t31 * t546)));
+        let t557 = fma(p.m8, t540 * t541, fma(-t40, t548, fma(t39, t547, t33 * t546)));
+        let t558 = fma(p.m8, t540 * t542, fma(t42, t548, fma(t41, t547, t35 * t546)));
+        let t559 = fma(p.m8, t555 - t553, fma(t40, t551, fma(t39, t550, t33 * t549)));
+        let t560 = fma(-p.m8, t541 * t542, fma(-t42, t551, fma(t41, t550, t35 * t549)));
+        let t561 = fma(
+            p.m8,
+            t555 - t554,
+            fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        let t752 = fma(-c_q8, t745, s_q8 * t744);
-        let t753 = t729 + t743;
+        let t562 = t529 * t557;
+        let t563 = t530 * t558;
+        let t564 = t528 * t557;
+        let t565 = t530 * t560;
+        let t566 = t528 * t558;
+        let t567 = t529 * t560;
+        let t568 = t533 * t544;
+        let t569 = t532 * t545;
+        let t570 = t531 * t545;
+        let t571 = t533 * t543;
+        let t572 = t532 * t543;
+        let t573 = t531 * t544;
+        let t574 = t563 + fma(t528, t556, t562) - (t568 + t569);
+        let t575 = t565 + fma(t529, t559, t564) - (t570 + t571);
+        let t576 = fma(t530, t561, t566 + t567) + (t573 - t572);
+        let t577 = fma(p.m8, t531, fma(-t529, t545, t530 * t544));
+        let t578 = fma(-p.m8, t532, fma(t528, t545, t530 * t543));
+        let t579 = fma(p.m8, t533, -fma(t529, t543, t528 * t544));
+        let t580 = fma(t536, t558, fma(t535, t557, t534 * t556))
+            + fma(-t539, t544, t538 * t545)
+            + (fma(-t530, t575, t529 * t576) - fma(t533, t578, t532 * t579));
+        let t581 = fma(t536, t560, fma(t535, t559, t534 * t557))
+            - fma(t539, t543, t537 * t545)
+            + (fma(-t528, t576, t530 * t574) + fma(-t531, t579, t533 * t577));
+        let t582 = fma(t536, t561, fma(t535, t560, t534 * t558))
+            + fma(t537, t544, t538 * t543)
+            + (fma(-t529, t574, t528 * t575) + fma(t532, t577, t531 * t578));
+        let t583 = fma(p.m8, t537, fma(-t535, t545, t536 * t544))
+            + fma(-t530, t578, t529 * t579);
+        let t584 = fma(p.m8, t538, fma(t534, t545, t536 * t543))
+            + fma(-t528, t579, t530 * t577);
+        let t585 = fma(p.m8, t539, -fma(t535, t543, t534 * t544))
+            + fma(-t529, t577, t528 * t578);
+        let t586 = t529 * t558;
+        let t587 = t530 * t557;
+        let t588 = t586 - t587;
+        let t589 = t528 * t560;
+        let t590 = t587 - t589;
+        let t591 = t589 - t586;
+        let t592 = t531 * t543;
+        let t593 = t532 * t544;
+        let t594 = t533 * t545;
+        let t595 = T::lit(2.0) * (t592 + t593 - t594);
+        let t596 = t595 + (t588 + t588 - (t592 + t592));
+        let t597 = fma(t530, t556, -t566) + fma(-t530, t559, t567) + (t572 + t573);
+        let t598 = fma(-t529, t556, t564) + fma(t529, t561, -t565) - (t571 - t570);
+        let t599 = t595 + (t590 + t590 - (t593 + t593));
+        let t600 = fma(t528, t559, -t562) + fma(-t528, t561, t563) - (t569 - t568);
+        let t601 = t595 + (t591 + t591 + (t594 + t594));
+        let t602 = t509 + (t502 + t502 - (t506 + t506)) + t596;
+        let t603 = fma(t450, t476, -t486) + fma(-t450, t479, t487) + (t492 + t493)
+            + t597;
+        let t604 = fma(-t449, t476, t484) + fma(t449, t481, -t485) - (t491 - t490)
+            + t598;
+        let t605 = t509 + (t504 + t504 - (t507 + t507)) + t599;
+        let t606 = fma(t448, t479, -t482) + fma(-t448, t481, t483) - (t489 - t488)
+            + t600;
+        let t607 = t509 + (t505 + t505 + (t508 + t508)) + t601;
+        let t608 = t476 + t556;
+        let t609 = t477 + t557;
+        let t610 = t478 + t558;
+        let t611 = t479 + t559;
+        let t612 = t480 + t560;
+        let t613 = t481 + t561;
+        let t614 = t463 + t543;
+        let t615 = t464 + t544;
+        let t616 = t465 + t545;
+        let t617 = fma(t456, t478, fma(t455, t477, t454 * t476))
+            + fma(-t459, t464, t458 * t465)
+            + (fma(-t450, t495, t449 * t496) - fma(t453, t498, t452 * t499)) + t580;
+        let t618 = fma(t456, t480, fma(t455, t479, t454 * t477))
+            - fma(t459, t463, t457 * t465)
+            + (fma(-t448, t496, t450 * t494) + fma(-t451, t499, t453 * t497)) + t581;
+        let t619 = fma(t456, t481, fma(t455, t480, t454 * t478))
+            + fma(t457, t464, t458 * t463)
+            + (fma(-t449, t494, t448 * t495) + fma(t452, t497, t451 * t498)) + t582;
+        let t620 = fma(p.m7, t457, fma(-t455, t465, t456 * t464))
+            + fma(-t450, t498, t449 * t499) + t583;
+        let t621 = fma(p.m7, t458, fma(t454, t465, t456 * t463))
+            + fma(-t448, t499, t450 * t497) + t584;
+        let t622 = fma(p.m7, t459, -fma(t455, t463, t454 * t464))
+            + fma(-t449, t497, t448 * t498) + t585;
+        let t623 = t494 + t574;
+        let t624 = t495 + t575;
+        let t625 = t496 + t576;
+        let t626 = t497 + t577;
+        let t627 = t498 + t578;
+        let t628 = t499 + t579;
+        let t629 = t429 + (t422 + t422 - (t426 + t426)) + t602;
+        let t630 = fma(t370, t396, -t406) + fma(-t370, t399, t407) + (t412 + t413)
+            + t603;
+        let t631 = fma(-t369, t396, t404) + fma(t369, t401, -t405) - (t411 - t410)
+            + t604;
+        let t632 = t429 + (t424 + t424 - (t427 + t427)) + t605;
+        let t633 = fma(t368, t399, -t402) + fma(-t368, t401, t403) - (t409 - t408)
+            + t606;
+        let t634 = t429 + (t425 + t425 + (t428 + t428)) + t607;
+        let t635 = t396 + t608;
+        let t636 = t397 + t609;
+        let t637 = t398 + t610;
+        let t638 = t399 + t611;
+        [
+            t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525, t526,
+            t527, t543, t544, t545, t556, t557, t558, t559, t560, t561, t574, t575, t576, t577,
+            t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598, t599, t600, t601,
+            t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615,
+            t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
+            t630, t631, t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
+    t652, t653, t654, t655, t656, t657, t658, t659, t660, t661, t662, t663, t664, t665,
+    t666, t667, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679,
+    t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693,
+    t694, t695, t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707,
+    t708, t709, t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721,
+    t722, t723, t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t734, t735,
+    t736, t738, t739, t741, t742, t744, t745, t746, t748, t749, t750, t751, t752, t753,
+    t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765, t766] = {
+        let t639 = t400 + t612;
+        let t640 = t401 + t613;
+        let t641 = t383 + t614;
+        let t642 = t384 + t615;
+        let t643 = t385 + t616;
+        let t644 = fma(t376, t398, fma(t375, t397, t374 * t396))
+            + fma(-t379, t384, t378 * t385)
+            + (fma(-t370, t415, t369 * t416) - fma(t373, t418, t372 * t419)) + t617;
+        let t645 = fma(t376, t400, fma(t375, t399, t374 * t397))
+            - fma(t379, t383, t377 * t385)
+            + (fma(-t368, t416, t370 * t414) + fma(-t371, t419, t373 * t417)) + t618;
+        let t646 = fma(t376, t401, fma(t375, t400, t374 * t398))
+            + fma(t377, t384, t378 * t383)
+            + (fma(-t369, t414, t368 * t415) + fma(t372, t417, t371 * t418)) + t619;
+        let t647 = fma(p.m6, t377, fma(-t375, t385, t376 * t384))
+            + fma(-t370, t418, t369 * t419) + t620;
+        let t648 = fma(p.m6, t378, fma(t374, t385, t376 * t383))
+            + fma(-t368, t419, t370 * t417) + t621;
+        let t649 = fma(p.m6, t379, -fma(t375, t383, t374 * t384))
+            + fma(-t369, t417, t368 * t418) + t622;
+        let t650 = t414 + t623;
+        let t651 = t415 + t624;
+        let t652 = t416 + t625;
+        let t653 = t417 + t626;
+        let t654 = t418 + t627;
+        let t655 = t419 + t628;
+        let t656 = t349 + (t342 + t342 - (t346 + t346)) + t629;
+        let t657 = fma(t290, t316, -t326) + fma(-t290, t319, t327) + (t332 + t333)
+            + t630;
+        let t658 = fma(-t289, t316, t324) + fma(t289, t321, -t325) - (t331 - t330)
+            + t631;
+        let t659 = t349 + (t344 + t344 - (t347 + t347)) + t632;
+        let t660 = fma(t288, t319, -t322) + fma(-t288, t321, t323) - (t329 - t328)
+            + t633;
+        let t661 = t349 + (t345 + t345 + (t348 + t348)) + t634;
+        let t662 = t316 + t635;
+        let t663 = t317 + t636;
+        let t664 = t318 + t637;
+        let t665 = t319 + t638;
+        let t666 = t320 + t639;
+        let t667 = t321 + t640;
+        let t668 = t303 + t641;
+        let t669 = t304 + t642;
+        let t670 = t305 + t643;
+        let t671 = fma(t296, t318, fma(t295, t317, t294 * t316))
+            + fma(-t299, t304, t298 * t305)
+            + (fma(-t290, t335, t289 * t336) - fma(t293, t338, t292 * t339)) + t644;
+        let t672 = fma(t296, t320, fma(t295, t319, t294 * t317))
+            - fma(t299, t303, t297 * t305)
+            + (fma(-t288, t336, t290 * t334) + fma(-t291, t339, t293 * t337)) + t645;
+        let t673 = fma(t296, t321, fma(t295, t320, t294 * t318))
+            + fma(t297, t304, t298 * t303)
+            + (fma(-t289, t334, t288 * t335) + fma(t292, t337, t291 * t338)) + t646;
+        let t674 = fma(p.m5, t297, fma(-t295, t305, t296 * t304))
+            + fma(-t290, t338, t289 * t339) + t647;
+        let t675 = fma(p.m5, t298, fma(t294, t305, t296 * t303))
+            + fma(-t288, t339, t290 * t337) + t648;
+        let t676 = fma(p.m5, t299, -fma(t295, t303, t294 * t304))
+            + fma(-t289, t337, t288 * t338) + t649;
+        let t677 = t334 + t650;
+        let t678 = t335 + t651;
+        let t679 = t336 + t652;
+        let t680 = t337 + t653;
+        let t681 = t338 + t654;
+        let t682 = t339 + t655;
+        let t683 = t269 + (t262 + t262 - (t266 + t266)) + t656;
+        let t684 = fma(t210, t236, -t246) + fma(-t210, t239, t247) + (t252 + t253)
+            + t657;
+        let t685 = fma(-t209, t236, t244) + fma(t209, t241, -t245) - (t251 - t250)
+            + t658;
+        let t686 = t269 + (t264 + t264 - (t267 + t267)) + t659;
+        let t687 = fma(t208, t239, -t242) + fma(-t208, t241, t243) - (t249 - t248)
+            + t660;
+        let t688 = t269 + (t265 + t265 + (t268 + t268)) + t661;
+        let t689 = t236 + t662;
+        let t690 = t237 + t663;
+        let t691 = t238 + t664;
+        let t692 = t239 + t665;
+        let t693 = t240 + t666;
+        let t694 = t241 + t667;
+        let t695 = t223 + t668;
+        let t696 = t224 + t669;
+        let t697 = t225 + t670;
+        let t698 = fma(t216, t238, fma(t215, t237, t214 * t236))
+            + fma(-t219, t224, t218 * t225)
+            + (fma(-t210, t255, t209 * t256) - fma(t213, t258, t212 * t259)) + t671;
+        let t699 = fma(t216, t240, fma(t215, t239, t214 * t237))
+            - fma(t219, t223, t217 * t225)
+            + (fma(-t208, t256, t210 * t254) + fma(-t211, t259, t213 * t257)) + t672;
+        let t700 = fma(t216, t241, fma(t215, t240, t214 * t238))
+            + fma(t217, t224, t218 * t223)
+            + (fma(-t209, t254, t208 * t255) + fma(t212, t257, t211 * t258)) + t673;
+        let t701 = fma(p.m4, t217, fma(-t215, t225, t216 * t224))
+            + fma(-t210, t258, t209 * t259) + t674;
+        let t702 = fma(p.m4, t218, fma(t214, t225, t216 * t223))
+            + fma(-t208, t259, t210 * t257) + t675;
+        let t703 = fma(p.m4, t219, -fma(t215, t223, t214 * t224))
+            + fma(-t209, t257, t208 * t258) + t676;
+        let t704 = t254 + t677;
+        let t705 = t255 + t678;
+        let t706 = t256 + t679;
+        let t707 = t257 + t680;
+        let t708 = t258 + t681;
+        let t709 = t259 + t682;
+        let t710 = t189 + (t182 + t182 + (t186 + t186)) + t683;
+        let t711 = fma(t132, t156, -t166) + fma(-t132, t159, t167) - (t173 - t172)
+            + t684;
+        let t712 = fma(-t131, t156, t164) + fma(t131, t161, -t165) - (t170 + t171)
+            + t685;
+        let t713 = t189 + (t184 + t184 - (t187 + t187)) + t686;
+        let t714 = fma(t130, t159, -t162) + fma(-t130, t161, t163) - (t169 - t168)
+            + t687;
+        let t715 = t189 + (t185 + t185 + (t188 + t188)) + t688;
+        let t716 = t156 + t689;
+        let t717 = t157 + t690;
+        let t718 = t158 + t691;
+        let t719 = t159 + t692;
+        let t720 = t160 + t693;
+        let t721 = t161 + t694;
+        let t722 = t143 + t695;
+        let t723 = t144 + t696;
+        let t724 = t145 + t697;
+        let t725 = fma(t136, t158, fma(t135, t157, t134 * t156))
+            + fma(-t139, t144, t138 * t145)
+            + (fma(-t132, t175, t131 * t176) - fma(t133, t178, t129 * t179)) + t698;
+        let t726 = fma(t136, t160, fma(t135, t159, t134 * t157))
+            - fma(t139, t143, t137 * t145)
+            + (fma(-t130, t176, t132 * t174) + fma(t128, t179, t133 * t177)) + t699;
+        let t727 = fma(t136, t161, fma(t135, t160, t134 * t158))
+            + fma(t137, t144, t138 * t143)
+            + (fma(-t131, t174, t130 * t175) + fma(-t128, t178, t129 * t177)) + t700;
+        let t728 = fma(p.m3, t137, fma(-t135, t145, t136 * t144))
+            + fma(-t132, t178, t131 * t179) + t701;
+        let t729 = fma(p.m3, t138, fma(t134, t145, t136 * t143))
+            + fma(-t130, t179, t132 * t177) + t702;
+        let t730 = fma(p.m3, t139, -fma(t135, t143, t134 * t144))
+            + fma(-t131, t177, t130 * t178) + t703;
+        let t731 = t174 + t704;
+        let t732 = t175 + t705;
+        let t733 = t176 + t706;
+        let t734 = t177 + t707;
+        let t735 = t178 + t708;
+        let t736 = t179 + t709;
+        let t737 = fma(dq1, t83, -t93) + fma(-dq1, t86, t94) + t711;
+        let t738 = fma(-t64, t83, t91) + fma(t64, t88, -t92) - t97 + t712;
+        let t739 = t96 + (fma(t63, t86, -t89) + fma(-t63, t88, t90)) + t714;
+        let t740 = t84 + t717;
+        let t741 = t85 + t718;
+        let t742 = t87 + t720;
+        let t743 = t71 + t722;
+        let t744 = t72 + t723;
+        let t745 = t100 + t731;
+        let t746 = t101 + t732;
+        let t747 = t95 + t733;
+        let t748 = fma(s_q1, t742, c_q1 * t741);
+        let t749 = fma(-t62, t744, fma(s_q1, t740, c_q1 * (t83 + t716)));
+        let t750 = fma(-t62, t743, fma(s_q1, t86 + t719, c_q1 * t740));
+        let t751 = fma(p.m2 + t59, t62, -fma(s_q1, t743, c_q1 * t744));
+        let t752 = fma(s_q1, t739, c_q1 * t738);
+        let t753 = fma(-c_q1, t746, s_q1 * t745);
         let t754 = fma(
-            p.m7,
-            t726 + (fma(t150, t727, t163 * t699) + fma(t148, t728, t164 * t716)),
-            fma(s_q8, t745, c_q8 * t744),
+            T::lit(2.0),
+            t62 * (t99 + t735),
+            fma(-s_q1, t747, fma(s_q1, t737, c_q1 * (t109 + (t104 + t104) + t710))),
         );
-        let t755 = t752 - t730;
-        let t756 = fma(
-            p.l7, t730,
-            fma(
-                p.ixx7, t718,
-                fma(t149, t733, t171 * t717) - fma(t150, t732, t170 * t699),
-            ),
-        ) + fma(-t26, t752, t750);
-        let t757 = fma(
-            p.iyy7, t719,
-            fma(t150, t731, t169 * t699) - fma(t148, t733, t171 * t716),
-        ) + fma(-s_q8, t751, c_q8 * t749);
-        let t758 = fma(
-            p.l7, t729,
-            fma(
-                p.izz7, t701,
-                fma(t148, t732, t170 * t716) - fma(t149, t731, t169 * t717),
-            ),
-        ) + fma(t26, t743, fma(c_q8, t751, s_q8 * t749));
-        let t759 = fma(-s_q7, t754, c_q7 * t753);
-        let t760 = t711 + t759;
-        let t761 = fma(
-            p.m6,
-            t707 + (fma(t123, t709, t137 * t699) + fma(t124, t710, t138 * t679)),
-            fma(c_q7, t754, s_q7 * t753),
+        let t755 = fma(
+            -T::lit(2.0),
+            t62 * (t98 + t734),
+            fma(c_q1, t747, fma(s_q1, t109 + (t106 + t106) + t713, c_q1 * t737)),
         );
-        let t762 = t755 - t712;
-        let t763 = fma(
-            p.l6, t712,
-            fma(
-                p.ixx6, t682,
-                fma(t122, t715, t145 * t698) - fma(t123, t714, t144 * t699),
-            ),
-        ) + fma(-t25, t755, fma(-s_q7, t757, c_q7 * t756));
-        let t764 = fma(
-            p.iyy6, t700,
-            fma(t123, t713, t143 * t699) - fma(t124, t715, t145 * t679),
-        ) + fma(c_q7, t757, s_q7 * t756);
-        let t765 = fma(
-            p.l6, t711,
-            fma(
-                p.izz6, t701,
-                fma(t124, t714, t144 * t679) - fma(t122, t713, t143 * t698),
-            ),
-        ) + fma(t25, t759, t758);
-        let t766 = fma(c_q6, t762, s_q6 * t761);
+        let t756 = fma(c_q2, t718, fma(-t5, t717, t3 * t716))
+            - fma(t114, t724, t115 * t723);
+        let t757 = fma(c_q2, t720, fma(-t5, t719, t3 * t717))
+            + fma(-t115, t722, t113 * t724);
+        let t758 = fma(c_q2, t721, fma(-t5, t720, t3 * t718))
+            - fma(t113, t723, t114 * t722);
+        let t759 = fma(-t59, t113, fma(c_q2, t723, t5 * t724));
+        let t760 = fma(-t59, t114, fma(t3, t724, c_q2 * t722));
+        let t761 = fma(t59, t115, fma(-t3, t723, t5 * t722));
+        let t762 = fma(c_q2, t712, fma(-t5, t711, t3 * t710));
+        let t763 = fma(c_q2, t714, fma(-t5, t713, t3 * t711));
+        let t764 = fma(c_q2, t715, fma(-t5, t714, t3 * t712));
+        let t765 = fma(t5, t733, c_q2 * t732);
+        let t766 = fma(-c_q2, t731, t3 * t733);
         [
-            t642, t647, t650, t651, t652, t653, t654, t655, t656, t657, t658, t659, t660, t661,
-            t662, t663, t664, t665, t669, t671, t672, t673, t674, t675, t676, t677, t678, t679,
-            t680, t681, t682, t683, t685, t690, t691, t692, t693, t694, t695, t696, t697, t750,
-            t758, t760, t761, t762, t763, t764, t765, t766,
+            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t652,
+            t653, t654, t655, t656, t657, t658, t659, t660, t661, t662, t663, t664, t665, t666,
+            t667, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679, t680,
+            t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693, t694,
+            t695, t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708,
+            t709, t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722,
+            t723, t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t734, t735, t736,
+            t738, t739, t741, t742, t744, t745, t746, t748, t749, t750, t751, t752, t753, t754,
+            t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765, t766,
         ]
     };
-    let [t772, t777, t780, t781, t782, t783, t784, t785, t788, t789, t790, t791, t794,
-    t800, t806, t807, t809, t813, t861, t869, t874, t883, t885, t886, t887, t888, t891,
-    t892, t893, t894] = {
-        let t767 = t693 + t760;
-        let t768 = fma(
-            p.m5,
-            t690 + (fma(t98, t691, t111 * t662) + fma(t96, t692, t112 * t679)),
-            fma(-s_q6, t762, c_q6 * t761),
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t783, t784, t785,
+    t786, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
+    t806, t807, t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819,
+    t820, t821, t822, t823, t824, t825, t826, t833, t834, t835, t836, t837, t838, t839,
+    t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853,
+    t860, t861, t862, t863, t864, t865, t866, t867, t868, t869, t870, t871, t872, t873,
+    t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887,
+    t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = fma(t3, t732, t5 * t731);
+        let t768 = fma(T::lit(2.0), fma(t114, t736, t115 * t735), t762 + t765);
+        let t769 = fma(-T::lit(2.0), fma(t115, t734, t113 * t736), t763 + t766);
+        let t770 = fma(T::lit(2.0), fma(-t114, t734, t113 * t735), t764 - t767);
+        let t771 = fma(t11, t691, fma(t9, t690, t7 * t689))
+            - fma(t194, t697, t195 * t696);
+        let t772 = fma(t11, t693, fma(t9, t692, t7 * t690))
+            - fma(t195, t695, t193 * t697);
+        let t773 = fma(t11, t694, fma(t9, t693, t7 * t691))
+            + fma(-t194, t695, t193 * t696);
+        let t774 = fma(t58, t193, fma(-t9, t697, t11 * t696));
+        let t775 = fma(-t58, t194, fma(t7, t697, t11 * t695));
+        let t776 = fma(t58, t195, -fma(t9, t695, t7 * t696));
+        let t777 = fma(t11, t685, fma(t9, t684, t7 * t683));
+        let t778 = fma(t11, t687, fma(t9, t686, t7 * t684));
+        let t779 = fma(t11, t688, fma(t9, t687, t7 * t685));
+        let t780 = fma(-t9, t706, t11 * t705);
+        let t781 = fma(-t11, t704, t7 * t706);
+        let t782 = fma(-t7, t705, t9 * t704);
+        let t783 = fma(T::lit(2.0), fma(t194, t709, t195 * t708), t777 + t780);
+        let t784 = fma(T::lit(2.0), fma(-t195, t707, t193 * t709), t778 + t781);
+        let t785 = fma(-T::lit(2.0), fma(t193, t708, t194 * t707), t779 + t782);
+        let t786 = fma(t198, t685, fma(t197, t684, t196 * t683))
+            - fma(-t197, t706, t198 * t705)
+            + (fma(-t11, t699, t9 * t700) - fma(t195, t702, t194 * t703)
+                + (fma(t204, t691, fma(t203, t690, t202 * t689))
+                    + fma(-t207, t696, t206 * t697)));
+        let t787 = fma(t198, t687, fma(t197, t686, t196 * t684))
+            - fma(-t198, t704, t196 * t706)
+            + (fma(-t7, t700, t11 * t698) + fma(-t193, t703, t195 * t701)
+                + (fma(t204, t693, fma(t203, t692, t202 * t690))
+                    - fma(t207, t695, t205 * t697)));
+        let t788 = fma(t198, t688, fma(t197, t687, t196 * t685))
+            - fma(-t196, t705, t197 * t704)
+            + (fma(-t9, t698, t7 * t699) + fma(t194, t701, t193 * t702)
+                + (fma(t204, t694, fma(t203, t693, t202 * t691))
+                    + fma(t205, t696, t206 * t695)));
+        let t789 = fma(
+            T::lit(2.0),
+            fma(-t197, t707, t196 * t708),
+            fma(-t9, t701, t7 * t702) + fma(t58, t207, -fma(t203, t695, t202 * t696)),
         );
-        let t769 = t766 - t694;
-        let t770 = fma(
-            p.l5, t694,
-            fma(
-                p.ixx5, t682,
-                fma(-t119, t681, t97 * t697) - fma(-t98, t696, t118 * t662),
-            ),
-        ) + fma(-t24, t766, t763);
-        let t771 = fma(
-            p.iyy5, t683,
-            fma(t98, t695, t117 * t662) - fma(t96, t697, t119 * t679),
-        ) + fma(-s_q6, t765, c_q6 * t764);
-        let t772 = fma(
-            p.l5, t693,
-            fma(
-                p.izz5, t664,
-                fma(-t96, t696, t118 * t679) - fma(-t117, t681, t97 * t695),
-            ),
-        ) + fma(t24, t760, fma(c_q6, t765, s_q6 * t764));
-        let t773 = fma(-s_q5, t768, c_q5 * t767);
-        let t774 = t673 + t773;
-        let t775 = fma(
-            p.m4,
-            t669 + (fma(t71, t671, t85 * t662) + fma(t72, t672, t46 * t86)),
-            fma(c_q5, t768, s_q5 * t767),
+        let t790 = fma(
+            T::lit(2.0),
+            fma(t198, t691, fma(t197, t690, t196 * t689))
+                + fma(-t201, t696, t200 * t697),
+            t777 - t780,
         );
-        let t776 = t769 - t674;
-        let t777 = fma(
-            p.l4, t674,
-            fma(p.ixx4, t49, fma(-t93, t661, t70 * t677) - fma(-t71, t676, t92 * t662)),
-        ) + fma(-t23, t769, fma(-s_q5, t771, c_q5 * t770));
-        let t778 = fma(
-            p.iyy4, t663,
-            fma(t71, t675, t91 * t662) - fma(t72, t677, t46 * t93),
-        ) + fma(c_q5, t771, s_q5 * t770);
-        let t779 = fma(
-            p.l4, t673,
-            fma(p.izz4, t664, fma(-t72, t676, t46 * t92) - fma(-t91, t661, t70 * t675)),
-        ) + fma(t23, t773, t772);
-        let t780 = fma(c_q4, t776, s_q4 * t775);
-        let t781 = fma(p.l3, t658, fma(p.ixx3, t49, fma(t47, t660, -t69)))
-            + fma(-t22, t780, t777);
-        let t782 = fma(-p.iyy3, t48, fma(t47, t659, -t68))
-            + fma(-s_q4, t779, c_q4 * t778);
-        let t783 = fma(
-            p.l3, t657,
-            fma(-t45, t660, t46 * t66) - fma(-t45, t65, t46 * t659),
-        ) + fma(t22, t774, fma(c_q4, t779, s_q4 * t778));
-        let t784 = fma(-s_q3, t266, c_q3 * (t657 + t774))
-            - fma(
-                s_q3,
-                fma(p.m3, fma(t45, t656, t62) - t58, fma(-s_q4, t776, c_q4 * t775)),
-                c_q3 * t267,
-            );
-        let t785 = p.l4 * t70;
-        let t786 = p.m4 * fma(t71, t86, p.l4 * t73);
-        let t787 = p.m4 * (t83 + fma(-t70, t785, t87));
-        let t788 = p.iyy4 * t71;
-        let t789 = p.izz4 * t70;
-        let t790 = s_q5 * t71;
-        let t791 = c_q5 * t71;
-        let t792 = fma(dq5, t791, s_q5 * t74);
-        let t793 = fma(-dq5, t790, c_q5 * t74);
-        let t794 = t23 * t70;
-        let t795 = fma(t71, t103, t23 * t73);
-        let t796 = t84 + fma(t71, t794, t105);
-        let t797 = t83 + fma(-t70, t794, t104);
-        let t798 = fma(s_q5, t796, c_q5 * t795);
-        let t799 = fma(-c_q5, t796, s_q5 * t795);
-        let t800 = p.l5 * t70;
-        let t801 = p.l5 * t790;
-        let t802 = p.m5 * (fma(t97, t801, t112 * t791) + fma(p.l5, t73, t798));
-        let t803 = p.m5 * (fma(-t97, t800, t111 * t791) + fma(p.l5, t792, t797));
-        let t804 = p.ixx5 * t790;
-        let t805 = p.iyy5 * t791;
-        let t806 = p.izz5 * t70;
-        let t807 = s_q6 * t70;
-        let t808 = fma(c_q6, t791, -t807);
-        let t809 = c_q6 * t70;
-        let t810 = fma(s_q6, t791, t809);
-        let t811 = fma(-dq6, t810, fma(-s_q6, t73, c_q6 * t793));
-        let t812 = fma(dq6, t808, fma(c_q6, t73, s_q6 * t793));
-        let t813 = t24 * t70;
-        let t814 = t24 * t790;
-        let t815 = fma(t97, t814, t129 * t791) + fma(t24, t73, t798);
-        let t816 = t799 + (fma(t96, t814, t129 * t790) - fma(t98, t813, t70 * t128));
-        let t817 = fma(-t97, t813, t128 * t791) + fma(t24, t792, t797);
-        let t818 = fma(-s_q6, t817, c_q6 * t816);
-        let t819 = fma(c_q6, t817, s_q6 * t816);
-        let t820 = p.l6 * t810;
-        let t821 = p.l6 * t790;
-        let t822 = p.m6 * (fma(t122, t821, t138 * t808) + fma(p.l6, t812, t815));
-        let t823 = p.m6 * (fma(-t122, t820, t137 * t808) + fma(p.l6, t792, t819));
-        let t824 = p.ixx6 * t790;
-        let t825 = p.iyy6 * t808;
-        let t826 = p.izz6 * t810;
-        let t827 = fma(s_q7, t808, c_q7 * t790);
-        let t828 = fma(-s_q7, t790, c_q7 * t808);
-        let t829 = fma(dq7, t828, fma(s_q7, t811, c_q7 * t792));
-        let t830 = fma(-dq7, t827, fma(-s_q7, t792, c_q7 * t811));
-        let t831 = t25 * t810;
-        let t832 = t25 * t790;
-        let t833 = fma(t122, t832, t155 * t808) + fma(t25, t812, t815);
-        let t834 = t818 + (fma(t124, t832, t155 * t790) - fma(t123, t831, t154 * t810));
-        let t835 = fma(-t122, t831, t154 * t808) + fma(t25, t792, t819);
-        let t836 = fma(-c_q7, t833, s_q7 * t834);
-        let t837 = fma(c_q7, t834, s_q7 * t833);
-        let t838 = p.l7 * t810;
-        let t839 = p.l7 * t827;
-        let t840 = p.m7 * (fma(-p.l7, t812, t836) - fma(t149, t839, t164 * t828));
-        let t841 = p.m7 * (fma(-t149, t838, t163 * t828) + fma(p.l7, t829, t835));
-        let t842 = p.ixx7 * t827;
-        let t843 = p.iyy7 * t828;
-        let t844 = p.izz7 * t810;
-        let t845 = fma(-s_q8, t810, c_q8 * t828);
-        let t846 = fma(c_q8, t810, s_q8 * t828);
-        let t847 = fma(dq8, t845, fma(c_q8, t812, s_q8 * t830));
-        let t848 = t26 * t810;
-        let t849 = t26 * t827;
-        let t850 = t837 + (fma(t148, t849, t181 * t827) - fma(t150, t848, t180 * t810));
-        let t851 = fma(-t149, t848, t180 * t828) + fma(t26, t829, t835);
-        let t852 = p.l8 * t846;
-        let t853 = p.l8 * t827;
-        let t854 = p.m8
-            * (fma(-p.l8, t847, fma(-t26, t812, t836) - fma(t149, t849, t181 * t828))
-                - fma(t174, t853, t189 * t845));
-        let t855 = p.m8
-            * (fma(-s_q8, t851, c_q8 * t850)
-                + (fma(t176, t853, t189 * t827) - fma(t175, t852, t188 * t846)));
-        let t856 = p.m8
-            * (fma(-t174, t852, t188 * t845)
-                + fma(p.l8, t829, fma(c_q8, t851, s_q8 * t850)));
-        let t857 = p.ixx8 * t827;
-        let t858 = p.iyy8 * t845;
-        let t859 = p.izz8 * t846;
-        let t860 = fma(
-            p.iyy8,
-            fma(-dq8, t846, fma(-s_q8, t812, c_q8 * t830)),
-            fma(-t195, t846, t175 * t857) - fma(-t176, t859, t197 * t827),
+        let t791 = fma(
+            T::lit(2.0),
+            fma(t198, t693, fma(t197, t692, t196 * t690)) - fma(t201, t695, t199 * t697),
+            t778 - t781,
         );
-        let t861 = fma(
-            p.l8, t856,
-            fma(
-                p.ixx8, t829,
-                fma(-t174, t859, t197 * t845) - fma(-t196, t846, t175 * t858),
-            ),
+        let t792 = fma(
+            T::lit(2.0),
+            fma(t198, t694, fma(t197, t693, t196 * t691)) + fma(t199, t696, t200 * t695),
+            t779 - t782,
         );
-        let t862 = fma(
-            p.l8, t854,
-            fma(
-                -p.izz8, t847,
-                fma(t176, t858, t196 * t827) - fma(t174, t857, t195 * t845),
-            ),
+        let t793 = fma(
+            T::lit(2.0),
+            fma(t58, t201, -fma(t197, t695, t196 * t696)),
+            T::lit(2.0) * fma(-t9, t707, t7 * t708),
         );
-        let t863 = fma(-c_q8, t856, s_q8 * t855);
-        let t864 = t840 + t854;
-        let t865 = fma(
-            p.m7,
-            t837 + (fma(t148, t839, t164 * t827) - fma(t150, t838, t163 * t810)),
-            fma(s_q8, t856, c_q8 * t855),
+        let t794 = fma(t18, t664, fma(-t16, t663, t14 * t662))
+            - fma(t274, t670, t275 * t669);
+        let t795 = fma(t18, t666, fma(-t16, t665, t14 * t663))
+            + fma(-t275, t668, t273 * t670);
+        let t796 = fma(t18, t667, fma(-t16, t666, t14 * t664))
+            - fma(t273, t669, t274 * t668);
+        let t797 = fma(-t57, t273, fma(t18, t669, t16 * t670));
+        let t798 = fma(-t57, t274, fma(t14, t670, t18 * t668));
+        let t799 = fma(t57, t275, fma(-t14, t669, t16 * t668));
+        let t800 = fma(t18, t658, fma(-t16, t657, t14 * t656));
+        let t801 = fma(t18, t660, fma(-t16, t659, t14 * t657));
+        let t802 = fma(t18, t661, fma(-t16, t660, t14 * t658));
+        let t803 = fma(t16, t679, t18 * t678);
+        let t804 = fma(-t18, t677, t14 * t679);
+        let t805 = fma(t14, t678, t16 * t677);
+        let t806 = fma(T::lit(2.0), fma(t274, t682, t275 * t681), t800 + t803);
+        let t807 = fma(-T::lit(2.0), fma(t275, t680, t273 * t682), t801 + t804);
+        let t808 = fma(T::lit(2.0), fma(-t274, t680, t273 * t681), t802 - t805);
+        let t809 = fma(-t278, t658, fma(t277, t657, t276 * t656))
+            + fma(t277, t679, t278 * t678)
+            + (fma(t284, t664, fma(t283, t663, t282 * t662))
+                + fma(-t287, t669, t286 * t670)
+                - (fma(t18, t672, t16 * t673) + fma(t275, t675, t274 * t676)));
+        let t810 = fma(-t278, t660, fma(t277, t659, t276 * t657))
+            - fma(t278, t677, t276 * t679)
+            + (fma(-t14, t673, t18 * t671) + fma(t273, t676, t275 * t674)
+                + (fma(t284, t666, fma(t283, t665, t282 * t663))
+                    - fma(t287, t668, t285 * t670)));
+        let t811 = fma(-t278, t661, fma(t277, t660, t276 * t658))
+            - fma(-t276, t678, t277 * t677)
+            + (fma(t16, t671, t14 * t672) + fma(-t273, t675, t274 * t674)
+                + (fma(t284, t667, fma(t283, t666, t282 * t664))
+                    + fma(t285, t669, t286 * t668)));
+        let t812 = fma(
+            T::lit(2.0),
+            fma(t278, t681, t277 * t682),
+            fma(t57, t285, fma(-t283, t670, t284 * t669)) - fma(t18, t675, t16 * t676),
         );
-        let t866 = t863 - t841;
+        let t813 = fma(
+            -T::lit(2.0),
+            fma(t276, t682, t278 * t680),
+            fma(-t14, t676, t18 * t674) + fma(t57, t286, fma(t282, t670, t284 * t668)),
+        );
+        let t814 = fma(
+            T::lit(2.0),
+            fma(-t277, t680, t276 * t681),
+            fma(t16, t674, t14 * t675) + fma(t57, t287, -fma(t283, t668, t282 * t669)),
+        );
+        let t815 = fma(
+            T::lit(2.0),
+            fma(-t278, t664, fma(t277, t663, t276 * t662))
+                + fma(-t281, t669, t280 * t670),
+            t800 - t803,
+        );
+        let t816 = fma(
+            T::lit(2.0),
+            fma(-t278, t666, fma(t277, t665, t276 * t663))
+                - fma(t281, t668, t279 * t670),
+            t801 - t804,
+        );
+        let t817 = fma(
+            T::lit(2.0),
+            fma(-t278, t667, fma(t277, t666, t276 * t664))
+                + fma(t279, t669, t280 * t668),
+            t802 + t805,
+        );
+        let t818 = fma(
+            T::lit(2.0),
+            fma(t57, t279, -fma(t278, t669, t277 * t670)),
+            (-T::lit(2.0)) * fma(t18, t681, t16 * t682),
+        );
+        let t819 = fma(
+            T::lit(2.0),
+            fma(t57, t280, fma(-t278, t668, t276 * t670)),
+            T::lit(2.0) * fma(-t14, t682, t18 * t680),
+        );
+        let t820 = fma(
+            T::lit(2.0),
+            fma(t57, t281, -fma(t277, t668, t276 * t669)),
+            T::lit(2.0) * fma(t16, t680, t14 * t681),
+        );
+        let t821 = fma(t23, t637, fma(t21, t636, t19 * t635))
+            - fma(t354, t643, t355 * t642);
+        let t822 = fma(t23, t639, fma(t21, t638, t19 * t636))
+            - fma(t355, t641, t353 * t643);
+        let t823 = fma(t23, t640, fma(t21, t639, t19 * t637))
+            + fma(-t354, t641, t353 * t642);
+        let t824 = fma(t56, t353, fma(-t21, t643, t23 * t642));
+        let t825 = fma(-t56, t354, fma(t19, t643, t23 * t641));
+        let t826 = fma(t56, t355, -fma(t21, t641, t19 * t642));
+        let t827 = fma(t23, t631, fma(t21, t630, t19 * t629));
+        let t828 = fma(t23, t633, fma(t21, t632, t19 * t630));
+        let t829 = fma(t23, t634, fma(t21, t633, t19 * t631));
+        let t830 = fma(-t21, t652, t23 * t651);
+        let t831 = fma(-t23, t650, t19 * t652);
+        let t832 = fma(-t19, t651, t21 * t650);
+        let t833 = fma(T::lit(2.0), fma(t354, t655, t355 * t654), t827 + t830);
+        let t834 = fma(T::lit(2.0), fma(-t355, t653, t353 * t655), t828 + t831);
+        let t835 = fma(-T::lit(2.0), fma(t353, t654, t354 * t653), t829 + t832);
+        let t836 = fma(t358, t631, fma(t357, t630, t356 * t629))
+            - fma(-t357, t652, t358 * t651)
+            + (fma(-t23, t645, t21 * t646) - fma(t355, t648, t354 * t649)
+                + (fma(t364, t637, fma(t363, t636, t362 * t635))
+                    + fma(-t367, t642, t366 * t643)));
+        let t837 = fma(t358, t633, fma(t357, t632, t356 * t630))
+            - fma(-t358, t650, t356 * t652)
+            + (fma(-t19, t646, t23 * t644) + fma(-t353, t649, t355 * t647)
+                + (fma(t364, t639, fma(t363, t638, t362 * t636))
+                    - fma(t367, t641, t365 * t643)));
+        let t838 = fma(t358, t634, fma(t357, t633, t356 * t631))
+            - fma(-t356, t651, t357 * t650)
+            + (fma(-t21, t644, t19 * t645) + fma(t354, t647, t353 * t648)
+                + (fma(t364, t640, fma(t363, t639, t362 * t637))
+                    + fma(t365, t642, t366 * t641)));
+        let t839 = fma(
+            T::lit(2.0),
+            fma(-t358, t654, t357 * t655),
+            fma(-t23, t648, t21 * t649) + fma(t56, t365, fma(-t363, t643, t364 * t642)),
+        );
+        let t840 = fma(
+            T::lit(2.0),
+            fma(-t356, t655, t358 * t653),
+            fma(-t19, t649, t23 * t647) + fma(t56, t366, fma(t362, t643, t364 * t641)),
+        );
+        let t841 = fma(
+            T::lit(2.0),
+            fma(-t357, t653, t356 * t654),
+            fma(-t21, t647, t19 * t648) + fma(t56, t367, -fma(t363, t641, t362 * t642)),
+        );
+        let t842 = fma(
+            T::lit(2.0),
+            fma(t358, t637, fma(t357, t636, t356 * t635))
+                + fma(-t361, t642, t360 * t643),
+            t827 - t830,
+        );
+        let t843 = fma(
+            T::lit(2.0),
+            fma(t358, t639, fma(t357, t638, t356 * t636)) - fma(t361, t641, t359 * t643),
+            t828 - t831,
+        );
+        let t844 = fma(
+            T::lit(2.0),
+            fma(t358, t640, fma(t357, t639, t356 * t637)) + fma(t359, t642, t360 * t641),
+            t829 - t832,
+        );
+        let t845 = fma(
+            T::lit(2.0),
+            fma(t56, t359, fma(-t357, t643, t358 * t642)),
+            T::lit(2.0) * fma(-t23, t654, t21 * t655),
+        );
+        let t846 = fma(
+            T::lit(2.0),
+            fma(t56, t360, fma(t356, t643, t358 * t641)),
+            T::lit(2.0) * fma(-t19, t655, t23 * t653),
+        );
+        let t847 = fma(
+            T::lit(2.0),
+            fma(t56, t361, -fma(t357, t641, t356 * t642)),
+            T::lit(2.0) * fma(-t21, t653, t19 * t654),
+        );
+        let t848 = fma(t30, t610, fma(-t28, t609, t26 * t608))
+            - fma(t434, t616, t435 * t615);
+        let t849 = fma(t30, t612, fma(-t28, t611, t26 * t609))
+            + fma(-t435, t614, t433 * t616);
+        let t850 = fma(t30, t613, fma(-t28, t612, t26 * t610))
+            - fma(t433, t615, t434 * t614);
+        let t851 = fma(-t55, t433, fma(t30, t615, t28 * t616));
+        let t852 = fma(-t55, t434, fma(t26, t616, t30 * t614));
+        let t853 = fma(t55, t435, fma(-t26, t615, t28 * t614));
+        let t854 = fma(t30, t604, fma(-t28, t603, t26 * t602));
+        let t855 = fma(t30, t606, fma(-t28, t605, t26 * t603));
+        let t856 = fma(t30, t607, fma(-t28, t606, t26 * t604));
+        let t857 = fma(t28, t625, t30 * t624);
+        let t858 = fma(-t30, t623, t26 * t625);
+        let t859 = fma(t26, t624, t28 * t623);
+        let t860 = fma(T::lit(2.0), fma(t434, t628, t435 * t627), t854 + t857);
+        let t861 = fma(-T::lit(2.0), fma(t435, t626, t433 * t628), t855 + t858);
+        let t862 = fma(T::lit(2.0), fma(-t434, t626, t433 * t627), t856 - t859);
+        let t863 = fma(-t438, t604, fma(t437, t603, t436 * t602))
+            + fma(t437, t625, t438 * t624)
+            + (fma(t444, t610, fma(t443, t609, t442 * t608))
+                + fma(-t447, t615, t446 * t616)
+                - (fma(t30, t618, t28 * t619) + fma(t435, t621, t434 * t622)));
+        let t864 = fma(-t438, t606, fma(t437, t605, t436 * t603))
+            - fma(t438, t623, t436 * t625)
+            + (fma(-t26, t619, t30 * t617) + fma(t433, t622, t435 * t620)
+                + (fma(t444, t612, fma(t443, t611, t442 * t609))
+                    - fma(t447, t614, t445 * t616)));
+        let t865 = fma(-t438, t607, fma(t437, t606, t436 * t604))
+            - fma(-t436, t624, t437 * t623)
+            + (fma(t28, t617, t26 * t618) + fma(-t433, t621, t434 * t620)
+                + (fma(t444, t613, fma(t443, t612, t442 * t610))
+                    + fma(t445, t615, t446 * t614)));
+        let t866 = fma(
+            T::lit(2.0),
+            fma(t438, t627, t437 * t628),
+            fma(t55, t445, fma(-t443, t616, t444 * t615)) - fma(t30, t621, t28 * t622),
+        );
         let t867 = fma(
-            p.l7, t841,
-            fma(
-                p.ixx7, t829,
-                fma(-t149, t844, t171 * t828) - fma(-t170, t810, t150 * t843),
-            ),
-        ) + fma(-t26, t863, t861);
+            -T::lit(2.0),
+            fma(t436, t628, t438 * t626),
+            fma(-t26, t622, t30 * t620) + fma(t55, t446, fma(t442, t616, t444 * t614)),
+        );
         let t868 = fma(
-            p.iyy7, t830,
-            fma(-t169, t810, t150 * t842) - fma(-t148, t844, t171 * t827),
-        ) + fma(-s_q8, t862, c_q8 * t860);
+            T::lit(2.0),
+            fma(-t437, t626, t436 * t627),
+            fma(t28, t620, t26 * t621) + fma(t55, t447, -fma(t443, t614, t442 * t615)),
+        );
         let t869 = fma(
-            p.l7, t840,
-            fma(
-                -p.izz7, t812,
-                fma(t148, t843, t170 * t827) - fma(t149, t842, t169 * t828),
-            ),
-        ) + fma(t26, t854, fma(c_q8, t862, s_q8 * t860));
-        let t870 = fma(-s_q7, t865, c_q7 * t864);
-        let t871 = t870 - t822;
+            T::lit(2.0),
+            fma(-t438, t610, fma(t437, t609, t436 * t608))
+                + fma(-t441, t615, t440 * t616),
+            t854 - t857,
+        );
+        let t870 = fma(
+            T::lit(2.0),
+            fma(-t438, t612, fma(t437, t611, t436 * t609))
+                - fma(t441, t614, t439 * t616),
+            t855 - t858,
+        );
+        let t871 = fma(
+            T::lit(2.0),
+            fma(-t438, t613, fma(t437, t612, t436 * t610))
+                + fma(t439, t615, t440 * t614),
+            t856 + t859,
+        );
         let t872 = fma(
-            p.m6,
-            t818 + (fma(t124, t821, t138 * t790) - fma(t123, t820, t137 * t810)),
-            fma(c_q7, t865, s_q7 * t864),
+            T::lit(2.0),
+            fma(t55, t439, -fma(t438, t615, t437 * t616)),
+            (-T::lit(2.0)) * fma(t30, t627, t28 * t628),
         );
-        let t873 = t866 - t823;
+        let t873 = fma(
+            T::lit(2.0),
+            fma(t55, t440, fma(-t438, t614, t436 * t616)),
+            T::lit(2.0) * fma(-t26, t628, t30 * t626),
+        );
         let t874 = fma(
-            p.l6, t823,
-            fma(
-                p.ixx6, t792,
-                fma(-t122, t826, t145 * t808) - fma(-t144, t810, t123 * t825),
-            ),
-        ) + fma(-t25, t866, fma(-s_q7, t868, c_q7 * t867));
-        let t875 = fma(
-            p.iyy6, t811,
-            fma(-t143, t810, t123 * t824) - fma(-t124, t826, t145 * t790),
-        ) + fma(c_q7, t868, s_q7 * t867);
-        let t876 = fma(
-            -p.l6, t822,
-            fma(
-                -p.izz6, t812,
-                fma(t124, t825, t144 * t790) - fma(t122, t824, t143 * t808),
-            ),
-        ) + fma(t25, t870, t869);
-        let t877 = fma(c_q6, t873, s_q6 * t872);
-        let t878 = t871 - t802;
-        let t879 = fma(
-            p.m5,
-            t799 + (fma(t96, t801, t112 * t790) - fma(t98, t800, t70 * t111)),
-            fma(-s_q6, t873, c_q6 * t872),
+            T::lit(2.0),
+            fma(t55, t441, -fma(t437, t614, t436 * t615)),
+            T::lit(2.0) * fma(t28, t626, t26 * t627),
         );
-        let t880 = t877 - t803;
-        let t881 = fma(
-            p.l5, t803,
-            fma(p.ixx5, t792, fma(-t97, t806, t119 * t791) - fma(-t70, t118, t98 * t805)),
-        ) + fma(-t24, t877, t874);
-        let t882 = fma(
-            p.iyy5, t793,
-            fma(-t70, t117, t98 * t804) - fma(-t96, t806, t119 * t790),
-        ) + fma(-s_q6, t876, c_q6 * t875);
-        let t883 = fma(
-            -p.l5, t802,
-            fma(-p.izz5, t73, fma(t96, t805, t118 * t790) - fma(t97, t804, t117 * t791)),
-        ) + fma(t24, t871, fma(c_q6, t876, s_q6 * t875));
-        let t884 = fma(-s_q5, t879, c_q5 * t878);
-        let t885 = t884 - t786;
-        let t886 = fma(-p.m4, t84 + fma(t71, t785, t88), fma(c_q5, t879, s_q5 * t878));
-        let t887 = t880 - t787;
-        let t888 = fma(
-            p.l4, t787,
-            fma(-t70, t789, t71 * t93) - fma(-t70, t92, t71 * t788),
-        ) + fma(-t23, t880, fma(-s_q5, t882, c_q5 * t881));
-        let t889 = fma(p.iyy4, t74, fma(t72, t789, -t95)) + fma(c_q5, t882, s_q5 * t881);
-        let t890 = fma(-p.l4, t786, fma(-p.izz4, t73, fma(t72, t788, -t94)))
-            + fma(t23, t884, t883);
-        let t891 = fma(s_q4, t886, t258) + fma(c_q4, t887, -t259);
-        let t892 = fma(c_q4, t889, -t264) - fma(s_q4, t890, t265);
-        let t893 = fma(-t22, t891, t888);
-        let t894 = fma(t22, t885, fma(s_q4, t889, t262) + fma(c_q4, t890, -t263));
+        let t875 = fma(t35, t558, fma(t33, t557, t31 * t556))
+            - fma(t514, t545, t515 * t544);
+        let t876 = fma(t35, t560, fma(t33, t559, t31 * t557))
+            - fma(t515, t543, t513 * t545);
+        let t877 = fma(t35, t561, fma(t33, t560, t31 * t558))
+            + fma(-t514, t543, t513 * t544);
+        let t878 = fma(p.m8, t513, fma(-t33, t545, t35 * t544));
+        let t879 = fma(-p.m8, t514, fma(t31, t545, t35 * t543));
+        let t880 = fma(p.m8, t515, -fma(t33, t543, t31 * t544));
+        let t881 = fma(t35, t598, fma(t33, t597, t31 * t596));
+        let t882 = fma(t35, t600, fma(t33, t599, t31 * t597));
+        let t883 = fma(t35, t601, fma(t33, t600, t31 * t598));
+        let t884 = fma(-t33, t576, t35 * t575);
+        let t885 = fma(-t35, t574, t31 * t576);
+        let t886 = fma(-t31, t575, t33 * t574);
+        let t887 = fma(T::lit(2.0), fma(t514, t579, t515 * t578), t881 + t884);
+        let t888 = fma(T::lit(2.0), fma(-t515, t577, t513 * t579), t882 + t885);
+        let t889 = fma(-T::lit(2.0), fma(t513, t578, t514 * t577), t883 + t886);
+        let t890 = fma(t518, t598, fma(t517, t597, t516 * t596))
+            - fma(-t517, t576, t518 * t575)
+            + (fma(-t35, t581, t33 * t582) - fma(t515, t584, t514 * t585)
+                + (fma(t524, t558, fma(t523, t557, t522 * t556))
+                    + fma(-t527, t544, t526 * t545)));
+        let t891 = fma(t518, t600, fma(t517, t599, t516 * t597))
+            - fma(-t518, t574, t516 * t576)
+            + (fma(-t31, t582, t35 * t580) + fma(-t513, t585, t515 * t583)
+                + (fma(t524, t560, fma(t523, t559, t522 * t557))
+                    - fma(t527, t543, t525 * t545)));
+        let t892 = fma(t518, t601, fma(t517, t600, t516 * t598))
+            - fma(-t516, t575, t517 * t574)
+            + (fma(-t33, t580, t31 * t581) + fma(t514, t583, t513 * t584)
+                + (fma(t524, t561, fma(t523, t560, t522 * t558))
+                    + fma(t525, t544, t526 * t543)));
+        let t893 = fma(
+            T::lit(2.0),
+            fma(-t518, t578, t517 * t579),
+            fma(-t35, t584, t33 * t585) + fma(p.m8, t525, fma(-t523, t545, t524 * t544)),
+        );
+        let t894 = fma(
+            T::lit(2.0),
+            fma(-t516, t579, t518 * t577),
+            fma(-t31, t585, t35 * t583) + fma(p.m8, t526, fma(t522, t545, t524 * t543)),
+        );
         [
-            t772, t777, t780, t781, t782, t783, t784, t785, t788, t789, t790, t791, t794, t800,
-            t806, t807, t809, t813, t861, t869, t874, t883, t885, t886, t887, t888, t891, t892,
-            t893, t894,
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t783, t784, t785, t786,
+            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t806,
+            t807, t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820,
+            t821, t822, t823, t824, t825, t826, t833, t834, t835, t836, t837, t838, t839, t840,
+            t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t860,
+            t861, t862, t863, t864, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874,
+            t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
+            t889, t890, t891, t892, t893, t894,
         ]
     };
-    let [t895, t896, t899, t900, t901, t902, t905, t912, t915, t918, t920, t925, t954,
-    t962, t967, t976, t980, t982, t983, t984, t985, t986, t987, t988, t989, t990, t991,
-    t992, t993, t994, t995, t996, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008,
-    t1009, t1010, t1011, t1012, t1013, t1014, t1020, t1021, t1022] = {
+    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907,
+    t908, t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921,
+    t922, t923] = {
         let t895 = fma(
-            -s_q3,
-            fma(c_q4, t886, -t260) - fma(s_q4, t887, t261),
-            c_q3 * t885,
+            T::lit(2.0),
+            fma(-t517, t577, t516 * t578),
+            fma(-t33, t583, t31 * t584) + fma(p.m8, t527, -fma(t523, t543, t522 * t544)),
         );
-        let t896 = p.l5 * t97;
-        let t897 = p.m5 * (t110 - fma(t97, t896, -t114));
-        let t898 = p.m5 * fma(-t96, t111, p.l5 * t100);
-        let t899 = p.ixx5 * t97;
-        let t900 = p.iyy5 * t96;
-        let t901 = c_q6 * t96;
-        let t902 = s_q6 * t96;
-        let t903 = fma(-c_q6, t99, dq6 * t902);
-        let t904 = fma(dq6, t901, s_q6 * t99);
-        let t905 = t24 * t97;
-        let t906 = t110 - fma(t97, t905, -t131);
-        let t907 = fma(t96, t905, t130) - t109;
-        let t908 = fma(-t96, t128, t24 * t100);
-        let t909 = fma(-s_q6, t908, c_q6 * t907);
-        let t910 = fma(c_q6, t908, s_q6 * t907);
-        let t911 = p.l6 * t902;
-        let t912 = p.l6 * t97;
-        let t913 = p.m6 * (fma(p.l6, t904, t906) - fma(-t138, t901, t122 * t912));
-        let t914 = p.m6 * (fma(-t137, t901, t122 * t911) + fma(p.l6, t100, t910));
-        let t915 = p.ixx6 * t97;
-        let t916 = p.iyy6 * t901;
-        let t917 = p.izz6 * t902;
-        let t918 = c_q7 * t97;
-        let t919 = fma(-s_q7, t901, t918);
-        let t920 = s_q7 * t97;
-        let t921 = fma(c_q7, t901, t920);
-        let t922 = fma(-dq7, t921, fma(s_q7, t903, c_q7 * t100));
-        let t923 = fma(-dq7, t919, fma(-s_q7, t100, c_q7 * t903));
-        let t924 = t25 * t902;
-        let t925 = t25 * t97;
-        let t926 = fma(t25, t904, t906) - fma(-t155, t901, t122 * t925);
-        let t927 = t909 + (fma(t123, t924, t154 * t902) + fma(t124, t925, t97 * t155));
-        let t928 = fma(-t154, t901, t122 * t924) + fma(t25, t100, t910);
-        let t929 = fma(s_q7, t927, c_q7 * t926);
-        let t930 = fma(-s_q7, t926, c_q7 * t927);
-        let t931 = p.l7 * t902;
-        let t932 = p.l7 * t919;
-        let t933 = p.m7 * (fma(p.l7, t904, t929) - fma(-t164, t921, t149 * t932));
-        let t934 = p.m7 * (fma(-t163, t921, t149 * t931) + fma(p.l7, t922, t928));
-        let t935 = p.ixx7 * t919;
-        let t936 = p.iyy7 * t921;
-        let t937 = p.izz7 * t902;
-        let t938 = fma(-c_q8, t921, s_q8 * t902);
-        let t939 = fma(c_q8, t902, s_q8 * t921);
-        let t940 = fma(-dq8, t938, fma(-s_q8, t923, c_q8 * t904));
-        let t941 = t26 * t902;
-        let t942 = t26 * t919;
-        let t943 = t930 + (fma(t150, t941, t180 * t902) + fma(t148, t942, t181 * t919));
-        let t944 = fma(-t180, t921, t149 * t941) + fma(t26, t922, t928);
-        let t945 = p.l8 * t939;
-        let t946 = p.l8 * t919;
-        let t947 = p.m8
-            * (fma(p.l8, t940, fma(t26, t904, t929) - fma(-t181, t921, t149 * t942))
-                - fma(t174, t946, t189 * t938));
-        let t948 = p.m8
-            * (fma(-s_q8, t944, c_q8 * t943)
-                + (fma(t175, t945, t188 * t939) + fma(t176, t946, t189 * t919)));
-        let t949 = p.m8
-            * (fma(t174, t945, t188 * t938)
-                + fma(p.l8, t922, fma(c_q8, t944, s_q8 * t943)));
-        let t950 = p.ixx8 * t919;
-        let t951 = p.iyy8 * t938;
-        let t952 = p.izz8 * t939;
-        let t953 = fma(
-            p.iyy8,
-            fma(dq8, t939, fma(s_q8, t904, c_q8 * t923)),
-            fma(t175, t950, t195 * t939) - fma(t176, t952, t197 * t919),
+        let t896 = fma(
+            T::lit(2.0),
+            fma(t518, t558, fma(t517, t557, t516 * t556))
+                + fma(-t521, t544, t520 * t545),
+            t881 - t884,
         );
-        let t954 = fma(
-            p.l8, t949,
+        let t897 = fma(
+            T::lit(2.0),
+            fma(t518, t560, fma(t517, t559, t516 * t557)) - fma(t521, t543, t519 * t545),
+            t882 - t885,
+        );
+        let t898 = fma(
+            T::lit(2.0),
+            fma(t518, t561, fma(t517, t560, t516 * t558)) + fma(t519, t544, t520 * t543),
+            t883 - t886,
+        );
+        let t899 = fma(
+            T::lit(2.0),
+            fma(p.m8, t519, fma(-t517, t545, t518 * t544)),
+            T::lit(2.0) * fma(-t35, t578, t33 * t579),
+        );
+        let t900 = fma(
+            T::lit(2.0),
+            fma(p.m8, t520, fma(t516, t545, t518 * t543)),
+            T::lit(2.0) * fma(-t31, t579, t35 * t577),
+        );
+        let t901 = fma(
+            T::lit(2.0),
+            fma(p.m8, t521, -fma(t517, t543, t516 * t544)),
+            T::lit(2.0) * fma(-t33, t577, t31 * t578),
+        );
+        let t902 = fma(t62, t761, fma(s_q1, t757, c_q1 * t756));
+        let t903 = fma(
+            s_q1,
+            fma(-t118, t714, fma(t117, t713, t116 * t711)) - fma(t118, t731, t116 * t733)
+                + (fma(-t3, t727, c_q2 * t725) + fma(t113, t730, t115 * t728)
+                    + (fma(t124, t720, fma(t123, t719, t122 * t717))
+                        - fma(t127, t722, t125 * t724))),
+            c_q1
+                * (fma(-t118, t712, fma(t117, t711, t116 * t710))
+                    + fma(t117, t733, t118 * t732)
+                    + (fma(t124, t718, fma(t123, t717, t122 * t716))
+                        + fma(-t127, t723, t126 * t724)
+                        - (fma(c_q2, t726, t5 * t727) + fma(t115, t729, t114 * t730)))),
+        );
+        let t904 = fma(
+            t115, t776,
             fma(
-                p.ixx8, t922,
-                fma(t174, t952, t197 * t938) - fma(t175, t951, t196 * t939),
+                -t114, t775,
+                fma(-t113, t774, fma(c_q2, t773, fma(-t5, t772, t3 * t771))),
             ),
         );
-        let t955 = fma(
-            p.l8, t947,
+        let t905 = fma(t62, t776, fma(s_q1, t772, c_q1 * t771));
+        let t906 = fma(
+            t195, t799,
+            fma(-t194, t798, fma(t193, t797, fma(t11, t796, fma(t9, t795, t7 * t794)))),
+        );
+        let t907 = fma(
+            t115, t799,
             fma(
-                p.izz8, t940,
-                fma(t176, t951, t196 * t919) - fma(t174, t950, t195 * t938),
+                -t114, t798,
+                fma(-t113, t797, fma(c_q2, t796, fma(-t5, t795, t3 * t794))),
             ),
         );
-        let t956 = fma(-c_q8, t949, s_q8 * t948);
-        let t957 = t933 + t947;
-        let t958 = fma(
-            p.m7,
-            t930 + (fma(t150, t931, t163 * t902) + fma(t148, t932, t164 * t919)),
-            fma(s_q8, t949, c_q8 * t948),
+        let t908 = fma(t62, t799, fma(s_q1, t795, c_q1 * t794));
+        let t909 = fma(
+            t275, t826,
+            fma(
+                -t274, t825,
+                fma(-t273, t824, fma(t18, t823, fma(-t16, t822, t14 * t821))),
+            ),
         );
-        let t959 = t956 - t934;
-        let t960 = fma(
-            p.l7, t934,
-            fma(
-                p.ixx7, t922,
-                fma(-t171, t921, t149 * t937) - fma(-t150, t936, t170 * t902),
-            ),
-        ) + fma(-t26, t956, t954);
-        let t961 = fma(
-            p.iyy7, t923,
-            fma(t150, t935, t169 * t902) - fma(t148, t937, t171 * t919),
-        ) + fma(-s_q8, t955, c_q8 * t953);
-        let t962 = fma(
-            p.l7, t933,
-            fma(
-                p.izz7, t904,
-                fma(-t148, t936, t170 * t919) - fma(-t169, t921, t149 * t935),
-            ),
-        ) + fma(t26, t947, fma(c_q8, t955, s_q8 * t953));
-        let t963 = fma(-s_q7, t958, c_q7 * t957);
-        let t964 = t913 + t963;
-        let t965 = fma(
-            p.m6,
-            t909 + (fma(t123, t911, t137 * t902) + fma(t124, t912, t97 * t138)),
-            fma(c_q7, t958, s_q7 * t957),
+        let t910 = fma(
+            t195, t826,
+            fma(-t194, t825, fma(t193, t824, fma(t11, t823, fma(t9, t822, t7 * t821)))),
         );
-        let t966 = t959 - t914;
-        let t967 = fma(
-            p.l6, t914,
+        let t911 = fma(
+            t115, t826,
             fma(
-                p.ixx6, t100,
-                fma(-t145, t901, t122 * t917) - fma(-t123, t916, t144 * t902),
+                -t114, t825,
+                fma(-t113, t824, fma(c_q2, t823, fma(-t5, t822, t3 * t821))),
             ),
-        ) + fma(-t25, t959, fma(-s_q7, t961, c_q7 * t960));
-        let t968 = fma(
-            p.iyy6, t903,
-            fma(t123, t915, t143 * t902) - fma(t124, t917, t97 * t145),
-        ) + fma(c_q7, t961, s_q7 * t960);
-        let t969 = fma(
-            p.l6, t913,
+        );
+        let t912 = fma(t62, t826, fma(s_q1, t822, c_q1 * t821));
+        let t913 = fma(
+            t355, t853,
+            fma(-t354, t852, fma(t353, t851, fma(t23, t850, fma(t21, t849, t19 * t848)))),
+        );
+        let t914 = fma(
+            t275, t853,
             fma(
-                p.izz6, t904,
-                fma(-t124, t916, t97 * t144) - fma(-t143, t901, t122 * t915),
+                -t274, t852,
+                fma(-t273, t851, fma(t18, t850, fma(-t16, t849, t14 * t848))),
             ),
-        ) + fma(t25, t963, t962);
-        let t970 = fma(c_q6, t966, s_q6 * t965);
-        let t971 = t897 + t964;
-        let t972 = fma(p.m5, fma(t96, t896, t113) - t109, fma(-s_q6, t966, c_q6 * t965));
-        let t973 = t970 - t898;
-        let t974 = fma(p.l5, t898, fma(p.ixx5, t100, fma(t98, t900, -t121)))
-            + fma(-t24, t970, t967);
-        let t975 = fma(-p.iyy5, t99, fma(t98, t899, -t120))
-            + fma(-s_q6, t969, c_q6 * t968);
-        let t976 = fma(
-            p.l5, t897,
-            fma(-t96, t900, t97 * t118) - fma(-t96, t117, t97 * t899),
-        ) + fma(t24, t964, fma(c_q6, t969, s_q6 * t968));
-        let t977 = fma(c_q5, t971, -t247) - fma(s_q5, t972, t248);
-        let t978 = fma(s_q5, t971, t244) + fma(c_q5, t972, -t245);
-        let t979 = fma(s_q5, t974, t249) + fma(c_q5, t975, -t250);
-        let t980 = fma(-t23, t973, fma(c_q5, t974, -t251) - fma(s_q5, t975, t252));
-        let t981 = fma(t23, t977, t976);
-        let t982 = fma(c_q4, t973, s_q4 * t978);
-        let t983 = fma(-s_q4, t981, c_q4 * t979);
-        let t984 = fma(-t22, t982, t980);
-        let t985 = fma(t22, t977, fma(c_q4, t981, s_q4 * t979));
-        let t986 = fma(-s_q3, fma(-s_q4, t973, c_q4 * t978), c_q3 * t977);
-        let t987 = p.l6 * t122;
-        let t988 = p.m6 * fma(t123, t138, p.l6 * t125);
-        let t989 = p.m6 * (t135 + fma(-t122, t987, t139));
-        let t990 = p.iyy6 * t123;
-        let t991 = p.izz6 * t122;
-        let t992 = s_q7 * t123;
-        let t993 = c_q7 * t123;
-        let t994 = fma(dq7, t993, s_q7 * t126);
-        let t995 = fma(-dq7, t992, c_q7 * t126);
-        let t996 = t25 * t122;
-        let t997 = fma(t123, t155, t25 * t125);
-        let t998 = t136 + fma(t123, t996, t157);
-        let t999 = t135 + fma(-t122, t996, t156);
-        let t1000 = fma(s_q7, t998, c_q7 * t997);
-        let t1001 = fma(-c_q7, t998, s_q7 * t997);
-        let t1002 = p.l7 * t122;
-        let t1003 = p.l7 * t992;
-        let t1004 = p.m7 * (fma(t149, t1003, t164 * t993) + fma(p.l7, t125, t1000));
-        let t1005 = p.m7 * (fma(-t149, t1002, t163 * t993) + fma(p.l7, t994, t999));
-        let t1006 = p.ixx7 * t992;
-        let t1007 = p.iyy7 * t993;
-        let t1008 = p.izz7 * t122;
-        let t1009 = s_q8 * t122;
-        let t1010 = fma(c_q8, t993, -t1009);
-        let t1011 = c_q8 * t122;
-        let t1012 = fma(s_q8, t993, t1011);
-        let t1013 = fma(dq8, t1010, fma(c_q8, t125, s_q8 * t995));
-        let t1014 = t26 * t122;
-        let t1015 = t26 * t992;
-        let t1016 = t1001
-            + (fma(t148, t1015, t181 * t992) - fma(t150, t1014, t122 * t180));
-        let t1017 = fma(-t149, t1014, t180 * t993) + fma(t26, t994, t999);
-        let t1018 = p.l8 * t1012;
-        let t1019 = p.l8 * t992;
-        let t1020 = p.m8
-            * (fma(t174, t1019, t189 * t1010)
-                + fma(
-                    p.l8, t1013,
-                    fma(t149, t1015, t181 * t993) + fma(t26, t125, t1000),
-                ));
-        let t1021 = p.m8
-            * (fma(-s_q8, t1017, c_q8 * t1016)
-                + (fma(t176, t1019, t189 * t992) - fma(t175, t1018, t188 * t1012)));
-        let t1022 = p.m8
-            * (fma(-t174, t1018, t188 * t1010)
-                + fma(p.l8, t994, fma(c_q8, t1017, s_q8 * t1016)));
+        );
+        let t915 = fma(
+            t195, t853,
+            fma(-t194, t852, fma(t193, t851, fma(t11, t850, fma(t9, t849, t7 * t848)))),
+        );
+        let t916 = fma(
+            t115, t853,
+            fma(
+                -t114, t852,
+                fma(-t113, t851, fma(c_q2, t850, fma(-t5, t849, t3 * t848))),
+            ),
+        );
+        let t917 = fma(t62, t853, fma(s_q1, t849, c_q1 * t848));
+        let t918 = fma(
+            t435, t880,
+            fma(
+                -t434, t879,
+                fma(-t433, t878, fma(t30, t877, fma(-t28, t876, t26 * t875))),
+            ),
+        );
+        let t919 = fma(
+            t355, t880,
+            fma(-t354, t879, fma(t353, t878, fma(t23, t877, fma(t21, t876, t19 * t875)))),
+        );
+        let t920 = fma(
+            t275, t880,
+            fma(
+                -t274, t879,
+                fma(-t273, t878, fma(t18, t877, fma(-t16, t876, t14 * t875))),
+            ),
+        );
+        let t921 = fma(
+            t195, t880,
+            fma(-t194, t879, fma(t193, t878, fma(t11, t877, fma(t9, t876, t7 * t875)))),
+        );
+        let t922 = fma(
+            t115, t880,
+            fma(
+                -t114, t879,
+                fma(-t113, t878, fma(c_q2, t877, fma(-t5, t876, t3 * t875))),
+            ),
+        );
+        let t923 = fma(t62, t880, fma(s_q1, t876, c_q1 * t875));
         [
-            t895, t896, t899, t900, t901, t902, t905, t912, t915, t918, t920, t925, t954, t962,
-            t967, t976, t980, t982, t983, t984, t985, t986, t987, t988, t989, t990, t991, t992,
-            t993, t994, t995, t996, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009,
-            t1010, t1011, t1012, t1013, t1014, t1020, t1021, t1022,
+            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908,
+            t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921, t922,
+            t923,
         ]
-    };
-    let [t1027, t1035, t1040, t1047, t1051, t1053, t1054, t1055, t1056, t1057, t1058,
-    t1061, t1062, t1063, t1064, t1066, t1070, t1074, t1078, t1086, t1090, t1096, t1100,
-    t1102, t1103, t1104, t1105, t1106, t1107, t1111, t1112, t1114, t1120, t1124, t1130,
-    t1134, t1136, t1137, t1138, t1139, t1140, t1142, t1143, t1144, t1145, t1146, t1147,
-    t1148, t1149, t1150] = {
-        let t1023 = p.ixx8 * t992;
-        let t1024 = p.iyy8 * t1010;
-        let t1025 = p.izz8 * t1012;
-        let t1026 = fma(
-            p.iyy8,
-            fma(-dq8, t1012, fma(-s_q8, t125, c_q8 * t995)),
-            fma(-t195, t1012, t175 * t1023) - fma(-t176, t1025, t197 * t992),
-        );
-        let t1027 = fma(
-            p.l8, t1022,
-            fma(
-                p.ixx8, t994,
-                fma(-t174, t1025, t197 * t1010) - fma(-t196, t1012, t175 * t1024),
-            ),
-        );
-        let t1028 = fma(
-            -p.l8, t1020,
-            fma(
-                -p.izz8, t1013,
-                fma(t176, t1024, t196 * t992) - fma(t174, t1023, t195 * t1010),
-            ),
-        );
-        let t1029 = fma(-c_q8, t1022, s_q8 * t1021);
-        let t1030 = t1004 + t1020;
-        let t1031 = fma(
-            p.m7,
-            t1001 + (fma(t148, t1003, t164 * t992) - fma(t150, t1002, t122 * t163)),
-            fma(s_q8, t1022, c_q8 * t1021),
-        );
-        let t1032 = t1029 - t1005;
-        let t1033 = fma(
-            p.l7, t1005,
-            fma(
-                p.ixx7, t994,
-                fma(-t149, t1008, t171 * t993) - fma(-t122, t170, t150 * t1007),
-            ),
-        ) + fma(-t26, t1029, t1027);
-        let t1034 = fma(
-            p.iyy7, t995,
-            fma(-t122, t169, t150 * t1006) - fma(-t148, t1008, t171 * t992),
-        ) + fma(-s_q8, t1028, c_q8 * t1026);
-        let t1035 = fma(
-            -p.l7, t1004,
-            fma(
-                -p.izz7, t125,
-                fma(t148, t1007, t170 * t992) - fma(t149, t1006, t169 * t993),
-            ),
-        ) + fma(-t26, t1020, fma(c_q8, t1028, s_q8 * t1026));
-        let t1036 = fma(s_q7, t1031, c_q7 * t1030);
-        let t1037 = t988 + t1036;
-        let t1038 = fma(
-            -p.m6,
-            t136 + fma(t123, t987, t140),
-            fma(-s_q7, t1030, c_q7 * t1031),
-        );
-        let t1039 = t1032 - t989;
-        let t1040 = fma(
-            p.l6, t989,
-            fma(-t122, t991, t123 * t145) - fma(-t122, t144, t123 * t990),
-        ) + fma(-t25, t1032, fma(-s_q7, t1034, c_q7 * t1033));
-        let t1041 = fma(p.iyy6, t126, fma(t124, t991, -t147))
-            + fma(c_q7, t1034, s_q7 * t1033);
-        let t1042 = fma(-p.l6, t988, fma(-p.izz6, t125, fma(t124, t990, -t146)))
-            + fma(-t25, t1036, t1035);
-        let t1043 = fma(c_q6, t1038, -t232) - fma(s_q6, t1039, t233);
-        let t1044 = fma(s_q6, t1038, t230) + fma(c_q6, t1039, -t231);
-        let t1045 = fma(c_q6, t1041, -t237) - fma(s_q6, t1042, t238);
-        let t1046 = fma(-t24, t1044, t1040);
-        let t1047 = fma(-t24, t1037, fma(s_q6, t1041, t235) + fma(c_q6, t1042, -t236));
-        let t1048 = fma(s_q5, t1043, c_q5 * t1037);
-        let t1049 = fma(-s_q5, t1037, c_q5 * t1043);
-        let t1050 = fma(c_q5, t1045, s_q5 * t1046);
-        let t1051 = fma(-t23, t1044, fma(-s_q5, t1045, c_q5 * t1046));
-        let t1052 = fma(-t23, t1048, t1047);
-        let t1053 = fma(c_q4, t1044, s_q4 * t1049);
-        let t1054 = fma(-s_q4, t1052, c_q4 * t1050);
-        let t1055 = fma(-t22, t1053, t1051);
-        let t1056 = fma(-t22, t1048, fma(c_q4, t1052, s_q4 * t1050));
-        let t1057 = fma(s_q3, fma(-s_q4, t1044, c_q4 * t1049), c_q3 * t1048);
-        let t1058 = p.l7 * t149;
-        let t1059 = p.m7 * (t162 - fma(t149, t1058, -t166));
-        let t1060 = p.m7 * fma(-t148, t163, p.l7 * t152);
-        let t1061 = p.ixx7 * t149;
-        let t1062 = p.iyy7 * t148;
-        let t1063 = c_q8 * t148;
-        let t1064 = s_q8 * t148;
-        let t1065 = fma(dq8, t1063, s_q8 * t151);
-        let t1066 = t26 * t149;
-        let t1067 = fma(t148, t1066, t182) - t161;
-        let t1068 = fma(-t148, t180, t26 * t152);
-        let t1069 = p.l8 * t1064;
-        let t1070 = p.l8 * t149;
-        let t1071 = p.m8
-            * (fma(p.l8, t1065, t162 - fma(t149, t1066, -t183))
-                - fma(-t189, t1063, t174 * t1070));
-        let t1072 = p.m8
-            * (fma(-s_q8, t1068, c_q8 * t1067)
-                + (fma(t175, t1069, t188 * t1064) + fma(t176, t1070, t149 * t189)));
-        let t1073 = p.m8
-            * (fma(-t188, t1063, t174 * t1069)
-                + fma(p.l8, t152, fma(c_q8, t1068, s_q8 * t1067)));
-        let t1074 = p.ixx8 * t149;
-        let t1075 = p.iyy8 * t1063;
-        let t1076 = p.izz8 * t1064;
-        let t1077 = fma(
-            p.iyy8,
-            fma(-c_q8, t151, dq8 * t1064),
-            fma(t175, t1074, t195 * t1064) - fma(t176, t1076, t149 * t197),
-        );
-        let t1078 = fma(
-            p.l8, t1073,
-            fma(
-                p.ixx8, t152,
-                fma(-t197, t1063, t174 * t1076) - fma(-t175, t1075, t196 * t1064),
-            ),
-        );
-        let t1079 = fma(
-            p.l8, t1071,
-            fma(
-                p.izz8, t1065,
-                fma(-t176, t1075, t149 * t196) - fma(-t195, t1063, t174 * t1074),
-            ),
-        );
-        let t1080 = fma(-c_q8, t1073, s_q8 * t1072);
-        let t1081 = t1059 + t1071;
-        let t1082 = fma(
-            p.m7,
-            fma(t148, t1058, t165) - t161,
-            fma(s_q8, t1073, c_q8 * t1072),
-        );
-        let t1083 = t1080 - t1060;
-        let t1084 = fma(p.l7, t1060, fma(p.ixx7, t152, fma(t150, t1062, -t173)))
-            + fma(-t26, t1080, t1078);
-        let t1085 = fma(-p.iyy7, t151, fma(t150, t1061, -t172))
-            + fma(-s_q8, t1079, c_q8 * t1077);
-        let t1086 = fma(
-            p.l7, t1059,
-            fma(-t148, t1062, t149 * t170) - fma(-t148, t169, t149 * t1061),
-        ) + fma(t26, t1071, fma(c_q8, t1079, s_q8 * t1077));
-        let t1087 = fma(c_q7, t1081, -t219) - fma(s_q7, t1082, t220);
-        let t1088 = fma(s_q7, t1081, t216) + fma(c_q7, t1082, -t217);
-        let t1089 = fma(s_q7, t1084, t221) + fma(c_q7, t1085, -t222);
-        let t1090 = fma(-t25, t1083, fma(c_q7, t1084, -t223) - fma(s_q7, t1085, t224));
-        let t1091 = fma(t25, t1087, t1086);
-        let t1092 = fma(-s_q6, t1083, c_q6 * t1088);
-        let t1093 = fma(c_q6, t1083, s_q6 * t1088);
-        let t1094 = fma(-s_q6, t1091, c_q6 * t1089);
-        let t1095 = fma(-t24, t1093, t1090);
-        let t1096 = fma(t24, t1087, fma(c_q6, t1091, s_q6 * t1089));
-        let t1097 = fma(-s_q5, t1092, c_q5 * t1087);
-        let t1098 = fma(c_q5, t1092, s_q5 * t1087);
-        let t1099 = fma(c_q5, t1094, s_q5 * t1095);
-        let t1100 = fma(-t23, t1093, fma(-s_q5, t1094, c_q5 * t1095));
-        let t1101 = fma(t23, t1097, t1096);
-        let t1102 = fma(c_q4, t1093, s_q4 * t1098);
-        let t1103 = fma(-s_q4, t1101, c_q4 * t1099);
-        let t1104 = fma(-t22, t1102, t1100);
-        let t1105 = fma(t22, t1097, fma(c_q4, t1101, s_q4 * t1099));
-        let t1106 = fma(-s_q3, fma(-s_q4, t1093, c_q4 * t1098), c_q3 * t1097);
-        let t1107 = p.l8 * t174;
-        let t1108 = p.m8 * fma(t175, t189, p.l8 * t177);
-        let t1109 = p.m8 * (t187 + fma(t175, t1107, t191));
-        let t1110 = p.m8 * (t186 + fma(-t174, t1107, t190));
-        let t1111 = p.iyy8 * t175;
-        let t1112 = p.izz8 * t174;
-        let t1113 = fma(p.iyy8, t178, fma(t176, t1112, -t199));
-        let t1114 = fma(
-            p.l8, t1110,
-            fma(-t174, t1112, t175 * t197) - fma(-t174, t196, t175 * t1111),
-        );
-        let t1115 = fma(-p.l8, t1108, fma(-p.izz8, t177, fma(t176, t1111, -t198)));
-        let t1116 = fma(s_q8, t1110, t205) - fma(c_q8, t1109, t204);
-        let t1117 = fma(-s_q8, t1109, t202) - fma(c_q8, t1110, -t203);
-        let t1118 = fma(c_q8, t1113, -t209) - fma(s_q8, t1115, t210);
-        let t1119 = fma(-t26, t1117, t1114);
-        let t1120 = fma(-t26, t1108, fma(s_q8, t1113, t207) + fma(c_q8, t1115, -t208));
-        let t1121 = fma(s_q7, t1116, c_q7 * t1108);
-        let t1122 = fma(-s_q7, t1108, c_q7 * t1116);
-        let t1123 = fma(c_q7, t1118, s_q7 * t1119);
-        let t1124 = fma(-t25, t1117, fma(-s_q7, t1118, c_q7 * t1119));
-        let t1125 = fma(-t25, t1121, t1120);
-        let t1126 = fma(-s_q6, t1117, c_q6 * t1122);
-        let t1127 = fma(c_q6, t1117, s_q6 * t1122);
-        let t1128 = fma(-s_q6, t1125, c_q6 * t1123);
-        let t1129 = fma(-t24, t1127, t1124);
-        let t1130 = fma(-t24, t1121, fma(c_q6, t1125, s_q6 * t1123));
-        let t1131 = fma(s_q5, t1126, c_q5 * t1121);
-        let t1132 = fma(-s_q5, t1121, c_q5 * t1126);
-        let t1133 = fma(c_q5, t1128, s_q5 * t1129);
-        let t1134 = fma(-t23, t1127, fma(-s_q5, t1128, c_q5 * t1129));
-        let t1135 = fma(-t23, t1131, t1130);
-        let t1136 = fma(c_q4, t1127, s_q4 * t1132);
-        let t1137 = fma(-s_q4, t1135, c_q4 * t1133);
-        let t1138 = fma(-t22, t1136, t1134);
-        let t1139 = fma(-t22, t1131, fma(c_q4, t1135, s_q4 * t1133));
-        let t1140 = fma(s_q3, fma(-s_q4, t1127, c_q4 * t1132), c_q3 * t1131);
-        let t1141 = t33 + t33;
-        let t1142 = s_q2 * t1141;
-        let t1143 = p.m2 * fma(s_q2, t39, p.l2 * t12);
-        let t1144 = s_q2 * p.iyy2;
-        let t1145 = c_q2 * p.izz2;
-        let t1146 = fma(dq3, t1, s_q3 * t13);
-        let t1147 = fma(-dq3, t0, c_q3 * t13);
-        let t1148 = c_q2 * t21;
-        let t1149 = fma(s_q2, t52, t12 * t21);
-        let t1150 = fma(c_q2, t1141, fma(t30, t1148, c_q2 * t51));
-        [
-            t1027, t1035, t1040, t1047, t1051, t1053, t1054, t1055, t1056, t1057, t1058, t1061,
-            t1062, t1063, t1064, t1066, t1070, t1074, t1078, t1086, t1090, t1096, t1100, t1102,
-            t1103, t1104, t1105, t1106, t1107, t1111, t1112, t1114, t1120, t1124, t1130, t1134,
-            t1136, t1137, t1138, t1139, t1140, t1142, t1143, t1144, t1145, t1146, t1147, t1148,
-            t1149, t1150,
-        ]
-    };
-    let [t1156, t1233, t1241, t1246, t1255, t1260, t1263, t1264, t1265, t1266, t1267,
-    t1268, t1269, t1270, t1273, t1274, t1275, t1276, t1277, t1278] = {
-        let t1151 = t1142 + fma(t29, t1148, s_q2 * t51);
-        let t1152 = fma(-c_q3, t1149, s_q3 * t1150);
-        let t1153 = fma(c_q3, t1150, s_q3 * t1149);
-        let t1154 = c_q2 * p.l3;
-        let t1155 = p.m3 * (fma(-p.l3, t12, t1152) - fma(t14, t46, t1 * t61));
-        let t1156 = p.m3 * (fma(t46, t1154, t1 * t60) + fma(p.l3, t1146, t1151));
-        let t1157 = t0 * p.ixx3;
-        let t1158 = t1 * p.iyy3;
-        let t1159 = c_q2 * p.izz3;
-        let t1160 = fma(dq4, t3, fma(-s_q4, t12, c_q4 * t1147));
-        let t1161 = fma(dq4, t2, fma(s_q4, t1147, c_q4 * t12));
-        let t1162 = c_q2 * t22;
-        let t1163 = t0 * t22;
-        let t1164 = fma(-t12, t22, t1152) - fma(t46, t1163, t1 * t77);
-        let t1165 = t1153 + (fma(t47, t1162, c_q2 * t76) + fma(t45, t1163, t0 * t77));
-        let t1166 = fma(t46, t1162, t1 * t76) + fma(t22, t1146, t1151);
-        let t1167 = fma(-s_q4, t1166, c_q4 * t1165);
-        let t1168 = fma(c_q4, t1166, s_q4 * t1165);
-        let t1169 = t0 * p.l4;
-        let t1170 = p.m4 * (fma(-p.l4, t1161, t1164) - fma(t70, t1169, t2 * t86));
-        let t1171 = p.m4 * (fma(t15, t70, t2 * t85) + fma(p.l4, t1146, t1168));
-        let t1172 = t0 * p.ixx4;
-        let t1173 = t2 * p.iyy4;
-        let t1174 = t3 * p.izz4;
-        let t1175 = fma(dq5, t5, fma(s_q5, t1160, c_q5 * t1146));
-        let t1176 = fma(-dq5, t4, fma(-s_q5, t1146, c_q5 * t1160));
-        let t1177 = t3 * t23;
-        let t1178 = t0 * t23;
-        let t1179 = fma(-t23, t1161, t1164) - fma(t70, t1178, t2 * t103);
-        let t1180 = t1167 + (fma(t71, t1177, t3 * t102) + fma(t72, t1178, t0 * t103));
-        let t1181 = fma(t70, t1177, t2 * t102) + fma(t23, t1146, t1168);
-        let t1182 = fma(s_q5, t1180, c_q5 * t1179);
-        let t1183 = fma(-s_q5, t1179, c_q5 * t1180);
-        let t1184 = t3 * p.l5;
-        let t1185 = p.m5 * (fma(-p.l5, t1161, t1182) - fma(t16, t97, t5 * t112));
-        let t1186 = p.m5 * (fma(t97, t1184, t5 * t111) + fma(p.l5, t1175, t1181));
-        let t1187 = t4 * p.ixx5;
-        let t1188 = t5 * p.iyy5;
-        let t1189 = t3 * p.izz5;
-        let t1190 = fma(dq6, t7, fma(-s_q6, t1161, c_q6 * t1176));
-        let t1191 = fma(dq6, t6, fma(c_q6, t1161, s_q6 * t1176));
-        let t1192 = t3 * t24;
-        let t1193 = t4 * t24;
-        let t1194 = fma(-t24, t1161, t1182) - fma(t97, t1193, t5 * t129);
-        let t1195 = t1183 + (fma(t98, t1192, t3 * t128) + fma(t96, t1193, t4 * t129));
-        let t1196 = fma(t97, t1192, t5 * t128) + fma(t24, t1175, t1181);
-        let t1197 = fma(-s_q6, t1196, c_q6 * t1195);
-        let t1198 = fma(c_q6, t1196, s_q6 * t1195);
-        let t1199 = t4 * p.l6;
-        let t1200 = p.m6 * (fma(-p.l6, t1191, t1194) - fma(t122, t1199, t6 * t138));
-        let t1201 = p.m6 * (fma(t17, t122, t6 * t137) + fma(p.l6, t1175, t1198));
-        let t1202 = t4 * p.ixx6;
-        let t1203 = t6 * p.iyy6;
-        let t1204 = t7 * p.izz6;
-        let t1205 = fma(dq7, t9, fma(s_q7, t1190, c_q7 * t1175));
-        let t1206 = fma(-dq7, t8, fma(-s_q7, t1175, c_q7 * t1190));
-        let t1207 = t7 * t25;
-        let t1208 = t4 * t25;
-        let t1209 = fma(-t25, t1191, t1194) - fma(t122, t1208, t6 * t155);
-        let t1210 = t1197 + (fma(t123, t1207, t7 * t154) + fma(t124, t1208, t4 * t155));
-        let t1211 = fma(t122, t1207, t6 * t154) + fma(t25, t1175, t1198);
-        let t1212 = fma(s_q7, t1210, c_q7 * t1209);
-        let t1213 = fma(-s_q7, t1209, c_q7 * t1210);
-        let t1214 = t7 * p.l7;
-        let t1215 = p.m7 * (fma(-p.l7, t1191, t1212) - fma(t18, t149, t9 * t164));
-        let t1216 = p.m7 * (fma(t149, t1214, t9 * t163) + fma(p.l7, t1205, t1211));
-        let t1217 = t8 * p.ixx7;
-        let t1218 = t9 * p.iyy7;
-        let t1219 = t7 * p.izz7;
-        let t1220 = fma(dq8, t10, fma(c_q8, t1191, s_q8 * t1206));
-        let t1221 = t7 * t26;
-        let t1222 = t8 * t26;
-        let t1223 = t1213 + (fma(t150, t1221, t7 * t180) + fma(t148, t1222, t8 * t181));
-        let t1224 = fma(t149, t1221, t9 * t180) + fma(t26, t1205, t1211);
-        let t1225 = t8 * p.l8;
-        let t1226 = p.m8
-            * (fma(-p.l8, t1220, fma(-t26, t1191, t1212) - fma(t149, t1222, t9 * t181))
-                - fma(t174, t1225, t10 * t189));
-        let t1227 = p.m8
-            * (fma(-s_q8, t1224, c_q8 * t1223)
-                + (fma(t19, t175, t11 * t188) + fma(t176, t1225, t8 * t189)));
-        let t1228 = p.m8
-            * (fma(t19, t174, t10 * t188)
-                + fma(p.l8, t1205, fma(c_q8, t1224, s_q8 * t1223)));
-        let t1229 = t8 * p.ixx8;
-        let t1230 = t10 * p.iyy8;
-        let t1231 = t11 * p.izz8;
-        let t1232 = fma(
-            p.iyy8,
-            fma(dq8, t11, fma(-s_q8, t1191, c_q8 * t1206)),
-            fma(t175, t1229, t11 * t195) - fma(t176, t1231, t8 * t197),
-        );
-        let t1233 = fma(
-            p.l8, t1228,
-            fma(
-                p.ixx8, t1205,
-                fma(t174, t1231, t10 * t197) - fma(t175, t1230, t11 * t196),
-            ),
-        );
-        let t1234 = fma(
-            p.l8, t1226,
-            fma(
-                -p.izz8, t1220,
-                fma(t176, t1230, t8 * t196) - fma(t174, t1229, t10 * t195),
-            ),
-        );
-        let t1235 = fma(-c_q8, t1228, s_q8 * t1227);
-        let t1236 = t1215 + t1226;
-        let t1237 = fma(
-            p.m7,
-            t1213 + (fma(t150, t1214, t7 * t163) + fma(t18, t148, t8 * t164)),
-            fma(s_q8, t1228, c_q8 * t1227),
-        );
-        let t1238 = t1235 - t1216;
-        let t1239 = fma(
-            p.l7, t1216,
-            fma(p.ixx7, t1205, fma(t149, t1219, t9 * t171) - fma(t150, t1218, t7 * t170)),
-        ) + fma(-t26, t1235, t1233);
-        let t1240 = fma(
-            p.iyy7, t1206,
-            fma(t150, t1217, t7 * t169) - fma(t148, t1219, t8 * t171),
-        ) + fma(-s_q8, t1234, c_q8 * t1232);
-        let t1241 = fma(
-            p.l7, t1215,
-            fma(
-                -p.izz7, t1191,
-                fma(t148, t1218, t8 * t170) - fma(t149, t1217, t9 * t169),
-            ),
-        ) + fma(t26, t1226, fma(c_q8, t1234, s_q8 * t1232));
-        let t1242 = fma(-s_q7, t1237, c_q7 * t1236);
-        let t1243 = t1200 + t1242;
-        let t1244 = fma(
-            p.m6,
-            t1197 + (fma(t17, t123, t7 * t137) + fma(t124, t1199, t4 * t138)),
-            fma(c_q7, t1237, s_q7 * t1236),
-        );
-        let t1245 = t1238 - t1201;
-        let t1246 = fma(
-            p.l6, t1201,
-            fma(p.ixx6, t1175, fma(t122, t1204, t6 * t145) - fma(t123, t1203, t7 * t144)),
-        ) + fma(-t25, t1238, fma(-s_q7, t1240, c_q7 * t1239));
-        let t1247 = fma(
-            p.iyy6, t1190,
-            fma(t123, t1202, t7 * t143) - fma(t124, t1204, t4 * t145),
-        ) + fma(c_q7, t1240, s_q7 * t1239);
-        let t1248 = fma(
-            p.l6, t1200,
-            fma(
-                -p.izz6, t1191,
-                fma(t124, t1203, t4 * t144) - fma(t122, t1202, t6 * t143),
-            ),
-        ) + fma(t25, t1242, t1241);
-        let t1249 = fma(c_q6, t1245, s_q6 * t1244);
-        let t1250 = t1185 + t1243;
-        let t1251 = fma(
-            p.m5,
-            t1183 + (fma(t98, t1184, t3 * t111) + fma(t16, t96, t4 * t112)),
-            fma(-s_q6, t1245, c_q6 * t1244),
-        );
-        let t1252 = t1249 - t1186;
-        let t1253 = fma(
-            p.l5, t1186,
-            fma(p.ixx5, t1175, fma(t97, t1189, t5 * t119) - fma(t98, t1188, t3 * t118)),
-        ) + fma(-t24, t1249, t1246);
-        let t1254 = fma(
-            p.iyy5, t1176,
-            fma(t98, t1187, t3 * t117) - fma(t96, t1189, t4 * t119),
-        ) + fma(-s_q6, t1248, c_q6 * t1247);
-        let t1255 = fma(
-            p.l5, t1185,
-            fma(-p.izz5, t1161, fma(t96, t1188, t4 * t118) - fma(t97, t1187, t5 * t117)),
-        ) + fma(t24, t1243, fma(c_q6, t1248, s_q6 * t1247));
-        let t1256 = fma(-s_q5, t1251, c_q5 * t1250);
-        let t1257 = t1170 + t1256;
-        let t1258 = fma(
-            p.m4,
-            t1167 + (fma(t15, t71, t3 * t85) + fma(t72, t1169, t0 * t86)),
-            fma(c_q5, t1251, s_q5 * t1250),
-        );
-        let t1259 = t1252 - t1171;
-        let t1260 = fma(
-            p.l4, t1171,
-            fma(p.ixx4, t1146, fma(t70, t1174, t2 * t93) - fma(t71, t1173, t3 * t92)),
-        ) + fma(-t23, t1252, fma(-s_q5, t1254, c_q5 * t1253));
-        let t1261 = fma(
-            p.iyy4, t1160,
-            fma(t71, t1172, t3 * t91) - fma(t72, t1174, t0 * t93),
-        ) + fma(c_q5, t1254, s_q5 * t1253);
-        let t1262 = fma(
-            p.l4, t1170,
-            fma(-p.izz4, t1161, fma(t72, t1173, t0 * t92) - fma(t70, t1172, t2 * t91)),
-        ) + fma(t23, t1256, t1255);
-        let t1263 = fma(c_q4, t1259, s_q4 * t1258);
-        let t1264 = fma(
-            p.l3, t1156,
-            fma(p.ixx3, t1146, fma(t46, t1159, t1 * t67) - fma(t47, t1158, c_q2 * t66)),
-        ) + fma(-t22, t1263, t1260);
-        let t1265 = fma(
-            p.iyy3, t1147,
-            fma(t47, t1157, c_q2 * t65) - fma(t45, t1159, t0 * t67),
-        ) + fma(-s_q4, t1262, c_q4 * t1261);
-        let t1266 = fma(
-            p.l3, t1155,
-            fma(-t12, p.izz3, fma(t45, t1158, t0 * t66) - fma(t46, t1157, t1 * t65)),
-        ) + fma(t22, t1257, fma(c_q4, t1262, s_q4 * t1261));
-        let t1267 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t1153 + (fma(t47, t1154, c_q2 * t60) + fma(t14, t45, t0 * t61)),
-                fma(-s_q4, t1259, c_q4 * t1258),
-            ),
-            c_q3 * (t1155 + t1257),
-        );
-        let t1268 = p.m2 * (t509 + t509);
-        let t1269 = fma(-dq3, s_q3, t513);
-        let t1270 = fma(-dq3, c_q3, t514);
-        let t1271 = t52 + t52;
-        let t1272 = t517 + t517;
-        let t1273 = fma(-c_q3, t1272, s_q3 * t1271);
-        let t1274 = fma(c_q3, t1271, s_q3 * t1272);
-        let t1275 = c_q3 * p.l3;
-        let t1276 = p.m3 * (t1273 - t523 - fma(-s_q3, t61, t46 * t1275));
-        let t1277 = p.m3 * fma(-s_q3, t60, p.l3 * t1269);
-        let t1278 = c_q3 * p.ixx3;
-        [
-            t1156, t1233, t1241, t1246, t1255, t1260, t1263, t1264, t1265, t1266, t1267, t1268,
-            t1269, t1270, t1273, t1274, t1275, t1276, t1277, t1278,
-        ]
-    };
-    let [t1367, t1375, t1380, t1389, t1394, t1397, t1398, t1399, t1400, t1401, t1402,
-    t1403, t1404, t1405, t1406] = {
-        let t1279 = s_q3 * p.iyy3;
-        let t1280 = s_q3 * c_q4;
-        let t1281 = s_q3 * s_q4;
-        let t1282 = fma(dq4, t1281, fma(c_q4, t1270, -t530));
-        let t1283 = fma(dq4, t1280, -fma(s_q4, t1270, t532));
-        let t1284 = c_q3 * t22;
-        let t1285 = t1273 - t536 - fma(-s_q3, t77, t46 * t1284);
-        let t1286 = t1274 + fma(t45, t1284, c_q3 * t77);
-        let t1287 = fma(-s_q3, t76, t22 * t1269);
-        let t1288 = fma(-s_q4, t1287, c_q4 * t1286);
-        let t1289 = fma(c_q4, t1287, s_q4 * t1286);
-        let t1290 = p.l4 * t1281;
-        let t1291 = c_q3 * p.l4;
-        let t1292 = p.m4 * (fma(p.l4, t1283, t1285) - fma(-t86, t1280, t70 * t1291));
-        let t1293 = p.m4 * (fma(-t85, t1280, t70 * t1290) + fma(p.l4, t1269, t1289));
-        let t1294 = c_q3 * p.ixx4;
-        let t1295 = p.iyy4 * t1280;
-        let t1296 = p.izz4 * t1281;
-        let t1297 = fma(-s_q5, t1280, c_q3 * c_q5);
-        let t1298 = fma(c_q5, t1280, c_q3 * s_q5);
-        let t1299 = fma(-dq5, t1298, fma(s_q5, t1282, c_q5 * t1269));
-        let t1300 = fma(-dq5, t1297, fma(-s_q5, t1269, c_q5 * t1282));
-        let t1301 = t23 * t1281;
-        let t1302 = c_q3 * t23;
-        let t1303 = fma(t23, t1283, t1285) - fma(-t103, t1280, t70 * t1302);
-        let t1304 = t1288
-            + (fma(t71, t1301, t102 * t1281) + fma(t72, t1302, c_q3 * t103));
-        let t1305 = fma(-t102, t1280, t70 * t1301) + fma(t23, t1269, t1289);
-        let t1306 = fma(s_q5, t1304, c_q5 * t1303);
-        let t1307 = fma(-s_q5, t1303, c_q5 * t1304);
-        let t1308 = p.l5 * t1281;
-        let t1309 = p.l5 * t1297;
-        let t1310 = p.m5 * (fma(p.l5, t1283, t1306) - fma(-t112, t1298, t97 * t1309));
-        let t1311 = p.m5 * (fma(-t111, t1298, t97 * t1308) + fma(p.l5, t1299, t1305));
-        let t1312 = p.ixx5 * t1297;
-        let t1313 = p.iyy5 * t1298;
-        let t1314 = p.izz5 * t1281;
-        let t1315 = fma(-c_q6, t1298, s_q6 * t1281);
-        let t1316 = fma(c_q6, t1281, s_q6 * t1298);
-        let t1317 = fma(dq6, t1316, fma(s_q6, t1283, c_q6 * t1300));
-        let t1318 = fma(-dq6, t1315, fma(-s_q6, t1300, c_q6 * t1283));
-        let t1319 = t24 * t1281;
-        let t1320 = t24 * t1297;
-        let t1321 = fma(t24, t1283, t1306) - fma(-t129, t1298, t97 * t1320);
-        let t1322 = t1307
-            + (fma(t98, t1319, t128 * t1281) + fma(t96, t1320, t129 * t1297));
-        let t1323 = fma(-t128, t1298, t97 * t1319) + fma(t24, t1299, t1305);
-        let t1324 = fma(-s_q6, t1323, c_q6 * t1322);
-        let t1325 = fma(c_q6, t1323, s_q6 * t1322);
-        let t1326 = p.l6 * t1316;
-        let t1327 = p.l6 * t1297;
-        let t1328 = p.m6 * (fma(p.l6, t1318, t1321) - fma(t122, t1327, t138 * t1315));
-        let t1329 = p.m6 * (fma(t122, t1326, t137 * t1315) + fma(p.l6, t1299, t1325));
-        let t1330 = p.ixx6 * t1297;
-        let t1331 = p.iyy6 * t1315;
-        let t1332 = p.izz6 * t1316;
-        let t1333 = fma(s_q7, t1315, c_q7 * t1297);
-        let t1334 = fma(-s_q7, t1297, c_q7 * t1315);
-        let t1335 = fma(dq7, t1334, fma(s_q7, t1317, c_q7 * t1299));
-        let t1336 = fma(-dq7, t1333, fma(-s_q7, t1299, c_q7 * t1317));
-        let t1337 = t25 * t1316;
-        let t1338 = t25 * t1297;
-        let t1339 = fma(t25, t1318, t1321) - fma(t122, t1338, t155 * t1315);
-        let t1340 = t1324
-            + (fma(t123, t1337, t154 * t1316) + fma(t124, t1338, t155 * t1297));
-        let t1341 = fma(t122, t1337, t154 * t1315) + fma(t25, t1299, t1325);
-        let t1342 = fma(s_q7, t1340, c_q7 * t1339);
-        let t1343 = fma(-s_q7, t1339, c_q7 * t1340);
-        let t1344 = p.l7 * t1316;
-        let t1345 = p.l7 * t1333;
-        let t1346 = p.m7 * (fma(p.l7, t1318, t1342) - fma(t149, t1345, t164 * t1334));
-        let t1347 = p.m7 * (fma(t149, t1344, t163 * t1334) + fma(p.l7, t1335, t1341));
-        let t1348 = p.ixx7 * t1333;
-        let t1349 = p.iyy7 * t1334;
-        let t1350 = p.izz7 * t1316;
-        let t1351 = fma(s_q8, t1316, c_q8 * t1334);
-        let t1352 = fma(-s_q8, t1334, c_q8 * t1316);
-        let t1353 = fma(-dq8, t1351, fma(-s_q8, t1336, c_q8 * t1318));
-        let t1354 = t26 * t1316;
-        let t1355 = t26 * t1333;
-        let t1356 = t1343
-            + (fma(t150, t1354, t180 * t1316) + fma(t148, t1355, t181 * t1333));
-        let t1357 = fma(t149, t1354, t180 * t1334) + fma(t26, t1335, t1341);
-        let t1358 = p.l8 * t1352;
-        let t1359 = p.l8 * t1333;
-        let t1360 = p.m8
-            * (fma(p.l8, t1353, fma(t26, t1318, t1342) - fma(t149, t1355, t181 * t1334))
-                - fma(t174, t1359, t189 * t1351));
-        let t1361 = p.m8
-            * (fma(-s_q8, t1357, c_q8 * t1356)
-                + (fma(t175, t1358, t188 * t1352) + fma(t176, t1359, t189 * t1333)));
-        let t1362 = p.m8
-            * (fma(t174, t1358, t188 * t1351)
-                + fma(p.l8, t1335, fma(c_q8, t1357, s_q8 * t1356)));
-        let t1363 = p.ixx8 * t1333;
-        let t1364 = p.iyy8 * t1351;
-        let t1365 = p.izz8 * t1352;
-        let t1366 = fma(
-            p.iyy8,
-            fma(dq8, t1352, fma(s_q8, t1318, c_q8 * t1336)),
-            fma(t175, t1363, t195 * t1352) - fma(t176, t1365, t197 * t1333),
-        );
-        let t1367 = fma(
-            p.l8, t1362,
-            fma(
-                p.ixx8, t1335,
-                fma(t174, t1365, t197 * t1351) - fma(t175, t1364, t196 * t1352),
-            ),
-        );
-        let t1368 = fma(
-            p.l8, t1360,
-            fma(
-                p.izz8, t1353,
-                fma(t176, t1364, t196 * t1333) - fma(t174, t1363, t195 * t1351),
-            ),
-        );
-        let t1369 = fma(-c_q8, t1362, s_q8 * t1361);
-        let t1370 = t1346 + t1360;
-        let t1371 = fma(
-            p.m7,
-            t1343 + (fma(t150, t1344, t163 * t1316) + fma(t148, t1345, t164 * t1333)),
-            fma(s_q8, t1362, c_q8 * t1361),
-        );
-        let t1372 = t1369 - t1347;
-        let t1373 = fma(
-            p.l7, t1347,
-            fma(
-                p.ixx7, t1335,
-                fma(t149, t1350, t171 * t1334) - fma(t150, t1349, t170 * t1316),
-            ),
-        ) + fma(-t26, t1369, t1367);
-        let t1374 = fma(
-            p.iyy7, t1336,
-            fma(t150, t1348, t169 * t1316) - fma(t148, t1350, t171 * t1333),
-        ) + fma(-s_q8, t1368, c_q8 * t1366);
-        let t1375 = fma(
-            p.l7, t1346,
-            fma(
-                p.izz7, t1318,
-                fma(t148, t1349, t170 * t1333) - fma(t149, t1348, t169 * t1334),
-            ),
-        ) + fma(t26, t1360, fma(c_q8, t1368, s_q8 * t1366));
-        let t1376 = fma(-s_q7, t1371, c_q7 * t1370);
-        let t1377 = t1328 + t1376;
-        let t1378 = fma(
-            p.m6,
-            t1324 + (fma(t123, t1326, t137 * t1316) + fma(t124, t1327, t138 * t1297)),
-            fma(c_q7, t1371, s_q7 * t1370),
-        );
-        let t1379 = t1372 - t1329;
-        let t1380 = fma(
-            p.l6, t1329,
-            fma(
-                p.ixx6, t1299,
-                fma(t122, t1332, t145 * t1315) - fma(t123, t1331, t144 * t1316),
-            ),
-        ) + fma(-t25, t1372, fma(-s_q7, t1374, c_q7 * t1373));
-        let t1381 = fma(
-            p.iyy6, t1317,
-            fma(t123, t1330, t143 * t1316) - fma(t124, t1332, t145 * t1297),
-        ) + fma(c_q7, t1374, s_q7 * t1373);
-        let t1382 = fma(
-            p.l6, t1328,
-            fma(
-                p.izz6, t1318,
-                fma(t124, t1331, t144 * t1297) - fma(t122, t1330, t143 * t1315),
-            ),
-        ) + fma(t25, t1376, t1375);
-        let t1383 = fma(c_q6, t1379, s_q6 * t1378);
-        let t1384 = t1310 + t1377;
-        let t1385 = fma(
-            p.m5,
-            t1307 + (fma(t98, t1308, t111 * t1281) + fma(t96, t1309, t112 * t1297)),
-            fma(-s_q6, t1379, c_q6 * t1378),
-        );
-        let t1386 = t1383 - t1311;
-        let t1387 = fma(
-            p.l5, t1311,
-            fma(
-                p.ixx5, t1299,
-                fma(-t119, t1298, t97 * t1314) - fma(-t98, t1313, t118 * t1281),
-            ),
-        ) + fma(-t24, t1383, t1380);
-        let t1388 = fma(
-            p.iyy5, t1300,
-            fma(t98, t1312, t117 * t1281) - fma(t96, t1314, t119 * t1297),
-        ) + fma(-s_q6, t1382, c_q6 * t1381);
-        let t1389 = fma(
-            p.l5, t1310,
-            fma(
-                p.izz5, t1283,
-                fma(-t96, t1313, t118 * t1297) - fma(-t117, t1298, t97 * t1312),
-            ),
-        ) + fma(t24, t1377, fma(c_q6, t1382, s_q6 * t1381));
-        let t1390 = fma(-s_q5, t1385, c_q5 * t1384);
-        let t1391 = t1292 + t1390;
-        let t1392 = fma(
-            p.m4,
-            t1288 + (fma(t71, t1290, t85 * t1281) + fma(t72, t1291, c_q3 * t86)),
-            fma(c_q5, t1385, s_q5 * t1384),
-        );
-        let t1393 = t1386 - t1293;
-        let t1394 = fma(
-            p.l4, t1293,
-            fma(
-                p.ixx4, t1269,
-                fma(-t93, t1280, t70 * t1296) - fma(-t71, t1295, t92 * t1281),
-            ),
-        ) + fma(-t23, t1386, fma(-s_q5, t1388, c_q5 * t1387));
-        let t1395 = fma(
-            p.iyy4, t1282,
-            fma(t71, t1294, t91 * t1281) - fma(t72, t1296, c_q3 * t93),
-        ) + fma(c_q5, t1388, s_q5 * t1387);
-        let t1396 = fma(
-            p.l4, t1292,
-            fma(
-                p.izz4, t1283,
-                fma(-t72, t1295, c_q3 * t92) - fma(-t91, t1280, t70 * t1294),
-            ),
-        ) + fma(t23, t1390, t1389);
-        let t1397 = fma(c_q4, t1393, s_q4 * t1392);
-        let t1398 = fma(p.l3, t1277, fma(p.ixx3, t1269, fma(-s_q3, t67, t47 * t1279)))
-            + fma(-t22, t1397, t1394);
-        let t1399 = fma(p.iyy3, t1270, fma(-c_q3, t67, t47 * t1278))
-            + fma(-s_q4, t1396, c_q4 * t1395);
-        let t1400 = fma(
-            p.l3, t1276,
-            fma(-t45, t1279, c_q3 * t66) - fma(-s_q3, t65, t46 * t1278) - t529,
-        ) + fma(t22, t1391, fma(c_q4, t1396, s_q4 * t1395));
-        let t1401 = fma(
-            -s_q3,
-            fma(
-                p.m3,
-                t1274 + fma(t45, t1275, c_q3 * t61),
-                fma(-s_q4, t1393, c_q4 * t1392),
-            ),
-            c_q3 * (t1276 + t1391),
-        );
-        let t1402 = p.m3 * (t656 + t656);
-        let t1403 = fma(dq4, c_q4, -t661);
-        let t1404 = fma(-dq4, s_q4, t662);
-        let t1405 = t76 + t76;
-        let t1406 = t665 + t665;
-        [
-            t1367, t1375, t1380, t1389, t1394, t1397, t1398, t1399, t1400, t1401, t1402, t1403,
-            t1404, t1405, t1406,
-        ]
-    };
-    let [t1483, t1491, t1496, t1505, t1510, t1513, t1514, t1515, t1516, t1517, t1518,
-    t1519, t1520, t1523, t1524, t1525, t1526, t1527, t1528, t1529, t1530, t1531, t1532,
-    t1533, t1534] = {
-        let t1407 = fma(-s_q4, t1406, c_q4 * t1405);
-        let t1408 = fma(c_q4, t1406, s_q4 * t1405);
-        let t1409 = c_q4 * p.l4;
-        let t1410 = p.m4 * fma(-s_q4, t86, p.l4 * t1404);
-        let t1411 = p.m4 * (fma(t70, t1409, s_q4 * t85) + (t672 + t1408));
-        let t1412 = s_q4 * p.iyy4;
-        let t1413 = c_q4 * p.izz4;
-        let t1414 = s_q4 * s_q5;
-        let t1415 = s_q4 * c_q5;
-        let t1416 = fma(dq5, t1415, fma(s_q5, t1403, t678));
-        let t1417 = fma(-dq5, t1414, fma(c_q5, t1403, -t680));
-        let t1418 = c_q4 * t23;
-        let t1419 = fma(-s_q4, t103, t23 * t1404);
-        let t1420 = t1407 + fma(t71, t1418, c_q4 * t102);
-        let t1421 = fma(t70, t1418, s_q4 * t102) + (t685 + t1408);
-        let t1422 = fma(s_q5, t1420, c_q5 * t1419);
-        let t1423 = fma(-s_q5, t1419, c_q5 * t1420);
-        let t1424 = c_q4 * p.l5;
-        let t1425 = p.l5 * t1414;
-        let t1426 = p.m5 * (fma(p.l5, t1404, t1422) - fma(t97, t1425, t112 * t1415));
-        let t1427 = p.m5 * (fma(t97, t1424, t111 * t1415) + fma(p.l5, t1416, t1421));
-        let t1428 = p.ixx5 * t1414;
-        let t1429 = p.iyy5 * t1415;
-        let t1430 = c_q4 * p.izz5;
-        let t1431 = fma(c_q4, s_q6, c_q6 * t1415);
-        let t1432 = fma(-s_q6, t1415, c_q4 * c_q6);
-        let t1433 = fma(dq6, t1432, fma(s_q6, t1404, c_q6 * t1417));
-        let t1434 = fma(-dq6, t1431, fma(-s_q6, t1417, c_q6 * t1404));
-        let t1435 = c_q4 * t24;
-        let t1436 = t24 * t1414;
-        let t1437 = fma(t24, t1404, t1422) - fma(t97, t1436, t129 * t1415);
-        let t1438 = t1423
-            + (fma(t98, t1435, c_q4 * t128) + fma(t96, t1436, t129 * t1414));
-        let t1439 = fma(t97, t1435, t128 * t1415) + fma(t24, t1416, t1421);
-        let t1440 = fma(-s_q6, t1439, c_q6 * t1438);
-        let t1441 = fma(c_q6, t1439, s_q6 * t1438);
-        let t1442 = p.l6 * t1432;
-        let t1443 = p.l6 * t1414;
-        let t1444 = p.m6 * (fma(p.l6, t1434, t1437) - fma(t122, t1443, t138 * t1431));
-        let t1445 = p.m6 * (fma(t122, t1442, t137 * t1431) + fma(p.l6, t1416, t1441));
-        let t1446 = p.ixx6 * t1414;
-        let t1447 = p.iyy6 * t1431;
-        let t1448 = p.izz6 * t1432;
-        let t1449 = fma(s_q7, t1431, c_q7 * t1414);
-        let t1450 = fma(-s_q7, t1414, c_q7 * t1431);
-        let t1451 = fma(dq7, t1450, fma(s_q7, t1433, c_q7 * t1416));
-        let t1452 = fma(-dq7, t1449, fma(-s_q7, t1416, c_q7 * t1433));
-        let t1453 = t25 * t1432;
-        let t1454 = t25 * t1414;
-        let t1455 = fma(t25, t1434, t1437) - fma(t122, t1454, t155 * t1431);
-        let t1456 = t1440
-            + (fma(t123, t1453, t154 * t1432) + fma(t124, t1454, t155 * t1414));
-        let t1457 = fma(t122, t1453, t154 * t1431) + fma(t25, t1416, t1441);
-        let t1458 = fma(s_q7, t1456, c_q7 * t1455);
-        let t1459 = fma(-s_q7, t1455, c_q7 * t1456);
-        let t1460 = p.l7 * t1432;
-        let t1461 = p.l7 * t1449;
-        let t1462 = p.m7 * (fma(p.l7, t1434, t1458) - fma(t149, t1461, t164 * t1450));
-        let t1463 = p.m7 * (fma(t149, t1460, t163 * t1450) + fma(p.l7, t1451, t1457));
-        let t1464 = p.ixx7 * t1449;
-        let t1465 = p.iyy7 * t1450;
-        let t1466 = p.izz7 * t1432;
-        let t1467 = fma(s_q8, t1432, c_q8 * t1450);
-        let t1468 = fma(-s_q8, t1450, c_q8 * t1432);
-        let t1469 = fma(-dq8, t1467, fma(-s_q8, t1452, c_q8 * t1434));
-        let t1470 = t26 * t1432;
-        let t1471 = t26 * t1449;
-        let t1472 = t1459
-            + (fma(t150, t1470, t180 * t1432) + fma(t148, t1471, t181 * t1449));
-        let t1473 = fma(t149, t1470, t180 * t1450) + fma(t26, t1451, t1457);
-        let t1474 = p.l8 * t1468;
-        let t1475 = p.l8 * t1449;
-        let t1476 = p.m8
-            * (fma(p.l8, t1469, fma(t26, t1434, t1458) - fma(t149, t1471, t181 * t1450))
-                - fma(t174, t1475, t189 * t1467));
-        let t1477 = p.m8
-            * (fma(-s_q8, t1473, c_q8 * t1472)
-                + (fma(t175, t1474, t188 * t1468) + fma(t176, t1475, t189 * t1449)));
-        let t1478 = p.m8
-            * (fma(t174, t1474, t188 * t1467)
-                + fma(p.l8, t1451, fma(c_q8, t1473, s_q8 * t1472)));
-        let t1479 = p.ixx8 * t1449;
-        let t1480 = p.iyy8 * t1467;
-        let t1481 = p.izz8 * t1468;
-        let t1482 = fma(
-            p.iyy8,
-            fma(dq8, t1468, fma(s_q8, t1434, c_q8 * t1452)),
-            fma(t175, t1479, t195 * t1468) - fma(t176, t1481, t197 * t1449),
-        );
-        let t1483 = fma(
-            p.l8, t1478,
-            fma(
-                p.ixx8, t1451,
-                fma(t174, t1481, t197 * t1467) - fma(t175, t1480, t196 * t1468),
-            ),
-        );
-        let t1484 = fma(
-            p.l8, t1476,
-            fma(
-                p.izz8, t1469,
-                fma(t176, t1480, t196 * t1449) - fma(t174, t1479, t195 * t1467),
-            ),
-        );
-        let t1485 = fma(-c_q8, t1478, s_q8 * t1477);
-        let t1486 = t1462 + t1476;
-        let t1487 = fma(
-            p.m7,
-            t1459 + (fma(t150, t1460, t163 * t1432) + fma(t148, t1461, t164 * t1449)),
-            fma(s_q8, t1478, c_q8 * t1477),
-        );
-        let t1488 = t1485 - t1463;
-        let t1489 = fma(
-            p.l7, t1463,
-            fma(
-                p.ixx7, t1451,
-                fma(t149, t1466, t171 * t1450) - fma(t150, t1465, t170 * t1432),
-            ),
-        ) + fma(-t26, t1485, t1483);
-        let t1490 = fma(
-            p.iyy7, t1452,
-            fma(t150, t1464, t169 * t1432) - fma(t148, t1466, t171 * t1449),
-        ) + fma(-s_q8, t1484, c_q8 * t1482);
-        let t1491 = fma(
-            p.l7, t1462,
-            fma(
-                p.izz7, t1434,
-                fma(t148, t1465, t170 * t1449) - fma(t149, t1464, t169 * t1450),
-            ),
-        ) + fma(t26, t1476, fma(c_q8, t1484, s_q8 * t1482));
-        let t1492 = fma(-s_q7, t1487, c_q7 * t1486);
-        let t1493 = t1444 + t1492;
-        let t1494 = fma(
-            p.m6,
-            t1440 + (fma(t123, t1442, t137 * t1432) + fma(t124, t1443, t138 * t1414)),
-            fma(c_q7, t1487, s_q7 * t1486),
-        );
-        let t1495 = t1488 - t1445;
-        let t1496 = fma(
-            p.l6, t1445,
-            fma(
-                p.ixx6, t1416,
-                fma(t122, t1448, t145 * t1431) - fma(t123, t1447, t144 * t1432),
-            ),
-        ) + fma(-t25, t1488, fma(-s_q7, t1490, c_q7 * t1489));
-        let t1497 = fma(
-            p.iyy6, t1433,
-            fma(t123, t1446, t143 * t1432) - fma(t124, t1448, t145 * t1414),
-        ) + fma(c_q7, t1490, s_q7 * t1489);
-        let t1498 = fma(
-            p.l6, t1444,
-            fma(
-                p.izz6, t1434,
-                fma(t124, t1447, t144 * t1414) - fma(t122, t1446, t143 * t1431),
-            ),
-        ) + fma(t25, t1492, t1491);
-        let t1499 = fma(c_q6, t1495, s_q6 * t1494);
-        let t1500 = t1426 + t1493;
-        let t1501 = fma(
-            p.m5,
-            t1423 + (fma(t98, t1424, c_q4 * t111) + fma(t96, t1425, t112 * t1414)),
-            fma(-s_q6, t1495, c_q6 * t1494),
-        );
-        let t1502 = t1499 - t1427;
-        let t1503 = fma(
-            p.l5, t1427,
-            fma(
-                p.ixx5, t1416,
-                fma(t97, t1430, t119 * t1415) - fma(t98, t1429, c_q4 * t118),
-            ),
-        ) + fma(-t24, t1499, t1496);
-        let t1504 = fma(
-            p.iyy5, t1417,
-            fma(t98, t1428, c_q4 * t117) - fma(t96, t1430, t119 * t1414),
-        ) + fma(-s_q6, t1498, c_q6 * t1497);
-        let t1505 = fma(
-            p.l5, t1426,
-            fma(
-                p.izz5, t1404,
-                fma(t96, t1429, t118 * t1414) - fma(t97, t1428, t117 * t1415),
-            ),
-        ) + fma(t24, t1493, fma(c_q6, t1498, s_q6 * t1497));
-        let t1506 = fma(-s_q5, t1501, c_q5 * t1500);
-        let t1507 = t1410 + t1506;
-        let t1508 = fma(
-            p.m4,
-            t1407 + fma(t71, t1409, c_q4 * t85),
-            fma(c_q5, t1501, s_q5 * t1500),
-        );
-        let t1509 = t1502 - t1411;
-        let t1510 = fma(
-            p.l4, t1411,
-            t675 + (fma(t70, t1413, s_q4 * t93) - fma(t71, t1412, c_q4 * t92)),
-        ) + fma(-t23, t1502, fma(-s_q5, t1504, c_q5 * t1503));
-        let t1511 = fma(p.iyy4, t1403, fma(-t72, t1413, c_q4 * t91))
-            + fma(c_q5, t1504, s_q5 * t1503);
-        let t1512 = fma(p.l4, t1410, fma(p.izz4, t1404, fma(-s_q4, t91, t72 * t1412)))
-            + fma(t23, t1506, t1505);
-        let t1513 = fma(c_q4, t1509, s_q4 * t1508);
-        let t1514 = fma(t22, t1507, fma(c_q4, t1512, s_q4 * t1511));
-        let t1515 = fma(p.l3, t1402, t659 + fma(p.izz3, t46, -t66))
-            + fma(-t22, t1513, t1510);
-        let t1516 = fma(-p.izz3, t45, t65) - t660 + fma(-s_q4, t1512, c_q4 * t1511);
-        let t1517 = fma(
-            -s_q3,
-            fma(p.m3, t60 + t60, fma(-s_q4, t1509, c_q4 * t1508)),
-            c_q3 * t1507,
-        );
-        let t1518 = p.m4 * (t785 + t785);
-        let t1519 = fma(-dq5, s_q5, t790);
-        let t1520 = fma(-dq5, c_q5, t791);
-        let t1521 = t103 + t103;
-        let t1522 = t794 + t794;
-        let t1523 = fma(-c_q5, t1522, s_q5 * t1521);
-        let t1524 = fma(c_q5, t1521, s_q5 * t1522);
-        let t1525 = c_q5 * p.l5;
-        let t1526 = p.m5 * (t1523 - t800 - fma(-s_q5, t112, t97 * t1525));
-        let t1527 = p.m5 * fma(-s_q5, t111, p.l5 * t1519);
-        let t1528 = c_q5 * p.ixx5;
-        let t1529 = s_q5 * p.iyy5;
-        let t1530 = s_q5 * c_q6;
-        let t1531 = s_q5 * s_q6;
-        let t1532 = fma(dq6, t1531, fma(c_q6, t1520, -t807));
-        let t1533 = fma(dq6, t1530, -fma(s_q6, t1520, t809));
-        let t1534 = c_q5 * t24;
-        [
-            t1483, t1491, t1496, t1505, t1510, t1513, t1514, t1515, t1516, t1517, t1518, t1519,
-            t1520, t1523, t1524, t1525, t1526, t1527, t1528, t1529, t1530, t1531, t1532, t1533,
-            t1534,
-        ]
-    };
-    let [t1581, t1589, t1594, t1603, t1605, t1610, t1611, t1612, t1613, t1614, t1615,
-    t1616, t1617, t1620, t1622, t1623, t1624, t1625, t1626, t1627, t1628, t1629, t1630,
-    t1636, t1637, t1638, t1639, t1640, t1641, t1642, t1643, t1653, t1654, t1655, t1659,
-    t1660, t1661, t1662] = {
-        let t1535 = t1523 - t813 - fma(-s_q5, t129, t97 * t1534);
-        let t1536 = t1524 + fma(t96, t1534, c_q5 * t129);
-        let t1537 = fma(-s_q5, t128, t24 * t1519);
-        let t1538 = fma(-s_q6, t1537, c_q6 * t1536);
-        let t1539 = fma(c_q6, t1537, s_q6 * t1536);
-        let t1540 = p.l6 * t1531;
-        let t1541 = c_q5 * p.l6;
-        let t1542 = p.m6 * (fma(p.l6, t1533, t1535) - fma(-t138, t1530, t122 * t1541));
-        let t1543 = p.m6 * (fma(-t137, t1530, t122 * t1540) + fma(p.l6, t1519, t1539));
-        let t1544 = c_q5 * p.ixx6;
-        let t1545 = p.iyy6 * t1530;
-        let t1546 = p.izz6 * t1531;
-        let t1547 = fma(-s_q7, t1530, c_q5 * c_q7);
-        let t1548 = fma(c_q7, t1530, c_q5 * s_q7);
-        let t1549 = fma(-dq7, t1548, fma(s_q7, t1532, c_q7 * t1519));
-        let t1550 = fma(-dq7, t1547, fma(-s_q7, t1519, c_q7 * t1532));
-        let t1551 = t25 * t1531;
-        let t1552 = c_q5 * t25;
-        let t1553 = fma(t25, t1533, t1535) - fma(-t155, t1530, t122 * t1552);
-        let t1554 = t1538
-            + (fma(t123, t1551, t154 * t1531) + fma(t124, t1552, c_q5 * t155));
-        let t1555 = fma(-t154, t1530, t122 * t1551) + fma(t25, t1519, t1539);
-        let t1556 = fma(s_q7, t1554, c_q7 * t1553);
-        let t1557 = fma(-s_q7, t1553, c_q7 * t1554);
-        let t1558 = p.l7 * t1531;
-        let t1559 = p.l7 * t1547;
-        let t1560 = p.m7 * (fma(p.l7, t1533, t1556) - fma(-t164, t1548, t149 * t1559));
-        let t1561 = p.m7 * (fma(-t163, t1548, t149 * t1558) + fma(p.l7, t1549, t1555));
-        let t1562 = p.ixx7 * t1547;
-        let t1563 = p.iyy7 * t1548;
-        let t1564 = p.izz7 * t1531;
-        let t1565 = fma(-c_q8, t1548, s_q8 * t1531);
-        let t1566 = fma(c_q8, t1531, s_q8 * t1548);
-        let t1567 = fma(-dq8, t1565, fma(-s_q8, t1550, c_q8 * t1533));
-        let t1568 = t26 * t1531;
-        let t1569 = t26 * t1547;
-        let t1570 = t1557
-            + (fma(t150, t1568, t180 * t1531) + fma(t148, t1569, t181 * t1547));
-        let t1571 = fma(-t180, t1548, t149 * t1568) + fma(t26, t1549, t1555);
-        let t1572 = p.l8 * t1566;
-        let t1573 = p.l8 * t1547;
-        let t1574 = p.m8
-            * (fma(p.l8, t1567, fma(t26, t1533, t1556) - fma(-t181, t1548, t149 * t1569))
-                - fma(t174, t1573, t189 * t1565));
-        let t1575 = p.m8
-            * (fma(-s_q8, t1571, c_q8 * t1570)
-                + (fma(t175, t1572, t188 * t1566) + fma(t176, t1573, t189 * t1547)));
-        let t1576 = p.m8
-            * (fma(t174, t1572, t188 * t1565)
-                + fma(p.l8, t1549, fma(c_q8, t1571, s_q8 * t1570)));
-        let t1577 = p.ixx8 * t1547;
-        let t1578 = p.iyy8 * t1565;
-        let t1579 = p.izz8 * t1566;
-        let t1580 = fma(
-            p.iyy8,
-            fma(dq8, t1566, fma(s_q8, t1533, c_q8 * t1550)),
-            fma(t175, t1577, t195 * t1566) - fma(t176, t1579, t197 * t1547),
-        );
-        let t1581 = fma(
-            p.l8, t1576,
-            fma(
-                p.ixx8, t1549,
-                fma(t174, t1579, t197 * t1565) - fma(t175, t1578, t196 * t1566),
-            ),
-        );
-        let t1582 = fma(
-            p.l8, t1574,
-            fma(
-                p.izz8, t1567,
-                fma(t176, t1578, t196 * t1547) - fma(t174, t1577, t195 * t1565),
-            ),
-        );
-        let t1583 = fma(-c_q8, t1576, s_q8 * t1575);
-        let t1584 = t1560 + t1574;
-        let t1585 = fma(
-            p.m7,
-            t1557 + (fma(t150, t1558, t163 * t1531) + fma(t148, t1559, t164 * t1547)),
-            fma(s_q8, t1576, c_q8 * t1575),
-        );
-        let t1586 = t1583 - t1561;
-        let t1587 = fma(
-            p.l7, t1561,
-            fma(
-                p.ixx7, t1549,
-                fma(-t171, t1548, t149 * t1564) - fma(-t150, t1563, t170 * t1531),
-            ),
-        ) + fma(-t26, t1583, t1581);
-        let t1588 = fma(
-            p.iyy7, t1550,
-            fma(t150, t1562, t169 * t1531) - fma(t148, t1564, t171 * t1547),
-        ) + fma(-s_q8, t1582, c_q8 * t1580);
-        let t1589 = fma(
-            p.l7, t1560,
-            fma(
-                p.izz7, t1533,
-                fma(-t148, t1563, t170 * t1547) - fma(-t169, t1548, t149 * t1562),
-            ),
-        ) + fma(t26, t1574, fma(c_q8, t1582, s_q8 * t1580));
-        let t1590 = fma(-s_q7, t1585, c_q7 * t1584);
-        let t1591 = t1542 + t1590;
-        let t1592 = fma(
-            p.m6,
-            t1538 + (fma(t123, t1540, t137 * t1531) + fma(t124, t1541, c_q5 * t138)),
-            fma(c_q7, t1585, s_q7 * t1584),
-        );
-        let t1593 = t1586 - t1543;
-        let t1594 = fma(
-            p.l6, t1543,
-            fma(
-                p.ixx6, t1519,
-                fma(-t145, t1530, t122 * t1546) - fma(-t123, t1545, t144 * t1531),
-            ),
-        ) + fma(-t25, t1586, fma(-s_q7, t1588, c_q7 * t1587));
-        let t1595 = fma(
-            p.iyy6, t1532,
-            fma(t123, t1544, t143 * t1531) - fma(t124, t1546, c_q5 * t145),
-        ) + fma(c_q7, t1588, s_q7 * t1587);
-        let t1596 = fma(
-            p.l6, t1542,
-            fma(
-                p.izz6, t1533,
-                fma(-t124, t1545, c_q5 * t144) - fma(-t143, t1530, t122 * t1544),
-            ),
-        ) + fma(t25, t1590, t1589);
-        let t1597 = fma(c_q6, t1593, s_q6 * t1592);
-        let t1598 = t1526 + t1591;
-        let t1599 = fma(
-            p.m5,
-            t1524 + fma(t96, t1525, c_q5 * t112),
-            fma(-s_q6, t1593, c_q6 * t1592),
-        );
-        let t1600 = t1597 - t1527;
-        let t1601 = fma(p.l5, t1527, fma(p.ixx5, t1519, fma(-s_q5, t119, t98 * t1529)))
-            + fma(-t24, t1597, t1594);
-        let t1602 = fma(p.iyy5, t1520, fma(-c_q5, t119, t98 * t1528))
-            + fma(-s_q6, t1596, c_q6 * t1595);
-        let t1603 = fma(
-            p.l5, t1526,
-            fma(-t96, t1529, c_q5 * t118) - fma(-s_q5, t117, t97 * t1528) - t806,
-        ) + fma(t24, t1591, fma(c_q6, t1596, s_q6 * t1595));
-        let t1604 = fma(-s_q5, t1599, c_q5 * t1598);
-        let t1605 = fma(-t23, t1600, fma(-s_q5, t1602, c_q5 * t1601));
-        let t1606 = t1604 - t1518;
-        let t1607 = fma(p.m4, t86 + t86, fma(c_q5, t1599, s_q5 * t1598));
-        let t1608 = t788 + fma(p.ixx4, t71, -t93) + fma(c_q5, t1602, s_q5 * t1601);
-        let t1609 = fma(-p.l4, t1518, fma(-p.ixx4, t70, t92) - t789)
-            + fma(t23, t1604, t1603);
-        let t1610 = fma(c_q4, t1600, s_q4 * t1607);
-        let t1611 = fma(-s_q4, t1609, c_q4 * t1608);
-        let t1612 = fma(-t22, t1610, t1605);
-        let t1613 = fma(t22, t1606, fma(c_q4, t1609, s_q4 * t1608));
-        let t1614 = fma(-s_q3, fma(-s_q4, t1600, c_q4 * t1607), c_q3 * t1606);
-        let t1615 = p.m5 * (t896 + t896);
-        let t1616 = fma(dq6, c_q6, -t901);
-        let t1617 = fma(-dq6, s_q6, t902);
-        let t1618 = t128 + t128;
-        let t1619 = t905 + t905;
-        let t1620 = fma(-s_q6, t1619, c_q6 * t1618);
-        let t1621 = fma(c_q6, t1619, s_q6 * t1618);
-        let t1622 = c_q6 * p.l6;
-        let t1623 = p.m6 * fma(-s_q6, t138, p.l6 * t1617);
-        let t1624 = p.m6 * (fma(t122, t1622, s_q6 * t137) + (t912 + t1621));
-        let t1625 = s_q6 * p.iyy6;
-        let t1626 = c_q6 * p.izz6;
-        let t1627 = s_q6 * s_q7;
-        let t1628 = s_q6 * c_q7;
-        let t1629 = fma(dq7, t1628, fma(s_q7, t1616, t918));
-        let t1630 = fma(-dq7, t1627, fma(c_q7, t1616, -t920));
-        let t1631 = c_q6 * t25;
-        let t1632 = fma(-s_q6, t155, t25 * t1617);
-        let t1633 = t1620 + fma(t123, t1631, c_q6 * t154);
-        let t1634 = fma(t122, t1631, s_q6 * t154) + (t925 + t1621);
-        let t1635 = fma(s_q7, t1633, c_q7 * t1632);
-        let t1636 = fma(-s_q7, t1632, c_q7 * t1633);
-        let t1637 = c_q6 * p.l7;
-        let t1638 = p.l7 * t1627;
-        let t1639 = p.m7 * (fma(p.l7, t1617, t1635) - fma(t149, t1638, t164 * t1628));
-        let t1640 = p.m7 * (fma(t149, t1637, t163 * t1628) + fma(p.l7, t1629, t1634));
-        let t1641 = p.ixx7 * t1627;
-        let t1642 = p.iyy7 * t1628;
-        let t1643 = c_q6 * p.izz7;
-        let t1644 = fma(c_q6, s_q8, c_q8 * t1628);
-        let t1645 = fma(-s_q8, t1628, c_q6 * c_q8);
-        let t1646 = fma(-dq8, t1644, fma(-s_q8, t1630, c_q8 * t1617));
-        let t1647 = c_q6 * t26;
-        let t1648 = t26 * t1627;
-        let t1649 = t1636
-            + (fma(t150, t1647, c_q6 * t180) + fma(t148, t1648, t181 * t1627));
-        let t1650 = fma(t149, t1647, t180 * t1628) + fma(t26, t1629, t1634);
-        let t1651 = p.l8 * t1645;
-        let t1652 = p.l8 * t1627;
-        let t1653 = p.m8
-            * (fma(p.l8, t1646, fma(t26, t1617, t1635) - fma(t149, t1648, t181 * t1628))
-                - fma(t174, t1652, t189 * t1644));
-        let t1654 = p.m8
-            * (fma(-s_q8, t1650, c_q8 * t1649)
-                + (fma(t175, t1651, t188 * t1645) + fma(t176, t1652, t189 * t1627)));
-        let t1655 = p.m8
-            * (fma(t174, t1651, t188 * t1644)
-                + fma(p.l8, t1629, fma(c_q8, t1650, s_q8 * t1649)));
-        let t1656 = p.ixx8 * t1627;
-        let t1657 = p.iyy8 * t1644;
-        let t1658 = p.izz8 * t1645;
-        let t1659 = fma(
-            p.iyy8,
-            fma(dq8, t1645, fma(s_q8, t1617, c_q8 * t1630)),
-            fma(t175, t1656, t195 * t1645) - fma(t176, t1658, t197 * t1627),
-        );
-        let t1660 = fma(
-            p.l8, t1655,
-            fma(
-                p.ixx8, t1629,
-                fma(t174, t1658, t197 * t1644) - fma(t175, t1657, t196 * t1645),
-            ),
-        );
-        let t1661 = fma(
-            p.l8, t1653,
-            fma(
-                p.izz8, t1646,
-                fma(t176, t1657, t196 * t1627) - fma(t174, t1656, t195 * t1644),
-            ),
-        );
-        let t1662 = fma(-c_q8, t1655, s_q8 * t1654);
-        [
-            t1581, t1589, t1594, t1603, t1605, t1610, t1611, t1612, t1613, t1614, t1615, t1616,
-            t1617, t1620, t1622, t1623, t1624, t1625, t1626, t1627, t1628, t1629, t1630, t1636,
-            t1637, t1638, t1639, t1640, t1641, t1642, t1643, t1653, t1654, t1655, t1659, t1660,
-            t1661, t1662,
-        ]
-    };
-    let [t1668, t1673, t1677, t1685, t1687, t1688, t1689, t1690, t1691, t1719, t1727,
-    t1729, t1738, t1742, t1744, t1745, t1746, t1747, t1748, t1759, t1762, t1770, t1776,
-    t1780, t1782, t1783, t1784, t1785, t1786, t1787, t1788, t1789, t1790] = {
-        let t1663 = t1639 + t1653;
-        let t1664 = fma(
-            p.m7,
-            t1636 + (fma(t150, t1637, c_q6 * t163) + fma(t148, t1638, t164 * t1627)),
-            fma(s_q8, t1655, c_q8 * t1654),
-        );
-        let t1665 = t1662 - t1640;
-        let t1666 = fma(
-            p.l7, t1640,
-            fma(
-                p.ixx7, t1629,
-                fma(t149, t1643, t171 * t1628) - fma(t150, t1642, c_q6 * t170),
-            ),
-        ) + fma(-t26, t1662, t1660);
-        let t1667 = fma(
-            p.iyy7, t1630,
-            fma(t150, t1641, c_q6 * t169) - fma(t148, t1643, t171 * t1627),
-        ) + fma(-s_q8, t1661, c_q8 * t1659);
-        let t1668 = fma(
-            p.l7, t1639,
-            fma(
-                p.izz7, t1617,
-                fma(t148, t1642, t170 * t1627) - fma(t149, t1641, t169 * t1628),
-            ),
-        ) + fma(t26, t1653, fma(c_q8, t1661, s_q8 * t1659));
-        let t1669 = fma(-s_q7, t1664, c_q7 * t1663);
-        let t1670 = t1623 + t1669;
-        let t1671 = fma(
-            p.m6,
-            t1620 + fma(t123, t1622, c_q6 * t137),
-            fma(c_q7, t1664, s_q7 * t1663),
-        );
-        let t1672 = t1665 - t1624;
-        let t1673 = fma(
-            p.l6, t1624,
-            t915 + (fma(t122, t1626, s_q6 * t145) - fma(t123, t1625, c_q6 * t144)),
-        ) + fma(-t25, t1665, fma(-s_q7, t1667, c_q7 * t1666));
-        let t1674 = fma(p.iyy6, t1616, fma(-t124, t1626, c_q6 * t143))
-            + fma(c_q7, t1667, s_q7 * t1666);
-        let t1675 = fma(p.l6, t1623, fma(p.izz6, t1617, fma(-s_q6, t143, t124 * t1625)))
-            + fma(t25, t1669, t1668);
-        let t1676 = fma(c_q6, t1672, s_q6 * t1671);
-        let t1677 = fma(t24, t1670, fma(c_q6, t1675, s_q6 * t1674));
-        let t1678 = fma(p.m5, t111 + t111, fma(-s_q6, t1672, c_q6 * t1671));
-        let t1679 = t1676 - t1615;
-        let t1680 = fma(p.l5, t1615, t899 + fma(p.izz5, t97, -t118))
-            + fma(-t24, t1676, t1673);
-        let t1681 = fma(-p.izz5, t96, t117) - t900 + fma(-s_q6, t1675, c_q6 * t1674);
-        let t1682 = fma(-s_q5, t1678, c_q5 * t1670);
-        let t1683 = fma(c_q5, t1678, s_q5 * t1670);
-        let t1684 = fma(c_q5, t1681, s_q5 * t1680);
-        let t1685 = fma(-t23, t1679, fma(-s_q5, t1681, c_q5 * t1680));
-        let t1686 = fma(t23, t1682, t1677);
-        let t1687 = fma(c_q4, t1679, s_q4 * t1683);
-        let t1688 = fma(-s_q4, t1686, c_q4 * t1684);
-        let t1689 = fma(-t22, t1687, t1685);
-        let t1690 = fma(t22, t1682, fma(c_q4, t1686, s_q4 * t1684));
-        let t1691 = fma(-s_q3, fma(-s_q4, t1679, c_q4 * t1683), c_q3 * t1682);
-        let t1692 = p.m6 * (t987 + t987);
-        let t1693 = fma(-dq7, s_q7, t992);
-        let t1694 = fma(-dq7, c_q7, t993);
-        let t1695 = t155 + t155;
-        let t1696 = t996 + t996;
-        let t1697 = fma(-c_q7, t1696, s_q7 * t1695);
-        let t1698 = fma(c_q7, t1695, s_q7 * t1696);
-        let t1699 = c_q7 * p.l7;
-        let t1700 = p.m7 * (t1697 - t1002 - fma(-s_q7, t164, t149 * t1699));
-        let t1701 = p.m7 * fma(-s_q7, t163, p.l7 * t1693);
-        let t1702 = c_q7 * p.ixx7;
-        let t1703 = s_q7 * p.iyy7;
-        let t1704 = s_q7 * c_q8;
-        let t1705 = s_q7 * s_q8;
-        let t1706 = fma(dq8, t1704, -fma(s_q8, t1694, t1011));
-        let t1707 = c_q7 * t26;
-        let t1708 = t1698 + fma(t148, t1707, c_q7 * t181);
-        let t1709 = fma(-s_q7, t180, t26 * t1693);
-        let t1710 = p.l8 * t1705;
-        let t1711 = c_q7 * p.l8;
-        let t1712 = p.m8
-            * (fma(p.l8, t1706, t1697 - t1014 - fma(-s_q7, t181, t149 * t1707))
-                - fma(-t189, t1704, t174 * t1711));
-        let t1713 = p.m8
-            * (fma(-s_q8, t1709, c_q8 * t1708)
-                + (fma(t175, t1710, t188 * t1705) + fma(t176, t1711, c_q7 * t189)));
-        let t1714 = p.m8
-            * (fma(-t188, t1704, t174 * t1710)
-                + fma(p.l8, t1693, fma(c_q8, t1709, s_q8 * t1708)));
-        let t1715 = c_q7 * p.ixx8;
-        let t1716 = p.iyy8 * t1704;
-        let t1717 = p.izz8 * t1705;
-        let t1718 = fma(
-            p.iyy8,
-            fma(dq8, t1705, fma(c_q8, t1694, -t1009)),
-            fma(t175, t1715, t195 * t1705) - fma(t176, t1717, c_q7 * t197),
-        );
-        let t1719 = fma(
-            p.l8, t1714,
-            fma(
-                p.ixx8, t1693,
-                fma(-t197, t1704, t174 * t1717) - fma(-t175, t1716, t196 * t1705),
-            ),
-        );
-        let t1720 = fma(
-            p.l8, t1712,
-            fma(
-                p.izz8, t1706,
-                fma(-t176, t1716, c_q7 * t196) - fma(-t195, t1704, t174 * t1715),
-            ),
-        );
-        let t1721 = fma(-c_q8, t1714, s_q8 * t1713);
-        let t1722 = t1700 + t1712;
-        let t1723 = fma(
-            p.m7,
-            t1698 + fma(t148, t1699, c_q7 * t164),
-            fma(s_q8, t1714, c_q8 * t1713),
-        );
-        let t1724 = t1721 - t1701;
-        let t1725 = fma(p.l7, t1701, fma(p.ixx7, t1693, fma(-s_q7, t171, t150 * t1703)))
-            + fma(-t26, t1721, t1719);
-        let t1726 = fma(p.iyy7, t1694, fma(-c_q7, t171, t150 * t1702))
-            + fma(-s_q8, t1720, c_q8 * t1718);
-        let t1727 = fma(
-            p.l7, t1700,
-            fma(-t148, t1703, c_q7 * t170) - fma(-s_q7, t169, t149 * t1702) - t1008,
-        ) + fma(t26, t1712, fma(c_q8, t1720, s_q8 * t1718));
-        let t1728 = fma(-s_q7, t1723, c_q7 * t1722);
-        let t1729 = fma(-t25, t1724, fma(-s_q7, t1726, c_q7 * t1725));
-        let t1730 = t1728 - t1692;
-        let t1731 = fma(p.m6, t138 + t138, fma(c_q7, t1723, s_q7 * t1722));
-        let t1732 = t990 + fma(p.ixx6, t123, -t145) + fma(c_q7, t1726, s_q7 * t1725);
-        let t1733 = fma(-p.l6, t1692, fma(-p.ixx6, t122, t144) - t991)
-            + fma(t25, t1728, t1727);
-        let t1734 = fma(-s_q6, t1724, c_q6 * t1731);
-        let t1735 = fma(c_q6, t1724, s_q6 * t1731);
-        let t1736 = fma(-s_q6, t1733, c_q6 * t1732);
-        let t1737 = fma(-t24, t1735, t1729);
-        let t1738 = fma(t24, t1730, fma(c_q6, t1733, s_q6 * t1732));
-        let t1739 = fma(-s_q5, t1734, c_q5 * t1730);
-        let t1740 = fma(c_q5, t1734, s_q5 * t1730);
-        let t1741 = fma(c_q5, t1736, s_q5 * t1737);
-        let t1742 = fma(-t23, t1735, fma(-s_q5, t1736, c_q5 * t1737));
-        let t1743 = fma(t23, t1739, t1738);
-        let t1744 = fma(c_q4, t1735, s_q4 * t1740);
-        let t1745 = fma(-s_q4, t1743, c_q4 * t1741);
-        let t1746 = fma(-t22, t1744, t1742);
-        let t1747 = fma(t22, t1739, fma(c_q4, t1743, s_q4 * t1741));
-        let t1748 = fma(-s_q3, fma(-s_q4, t1735, c_q4 * t1740), c_q3 * t1739);
-        let t1749 = p.m7 * (t1058 + t1058);
-        let t1750 = fma(-dq8, s_q8, t1064);
-        let t1751 = t180 + t180;
-        let t1752 = t1066 + t1066;
-        let t1753 = c_q8 * p.l8;
-        let t1754 = p.m8 * fma(-s_q8, t189, p.l8 * t1750);
-        let t1755 = p.m8
-            * (fma(-s_q8, t1752, c_q8 * t1751) + fma(t175, t1753, c_q8 * t188));
-        let t1756 = p.m8
-            * (fma(t174, t1753, s_q8 * t188) + (t1070 + fma(c_q8, t1752, s_q8 * t1751)));
-        let t1757 = c_q8 * p.izz8;
-        let t1758 = fma(p.iyy8, fma(dq8, c_q8, -t1063), fma(-t176, t1757, c_q8 * t195));
-        let t1759 = fma(
-            p.l8, t1756,
-            t1074 + (fma(t174, t1757, s_q8 * t197) - fma(t175, t367, c_q8 * t196)),
-        );
-        let t1760 = fma(p.l8, t1754, fma(p.izz8, t1750, fma(-s_q8, t195, t176 * t367)));
-        let t1761 = fma(-c_q8, t1756, s_q8 * t1755);
-        let t1762 = fma(t26, t1754, fma(c_q8, t1760, s_q8 * t1758));
-        let t1763 = fma(p.m7, t163 + t163, fma(s_q8, t1756, c_q8 * t1755));
-        let t1764 = t1761 - t1749;
-        let t1765 = fma(p.l7, t1749, t1061 + fma(p.izz7, t149, -t170))
-            + fma(-t26, t1761, t1759);
-        let t1766 = fma(-p.izz7, t148, t169) - t1062 + fma(-s_q8, t1760, c_q8 * t1758);
-        let t1767 = fma(-s_q7, t1763, c_q7 * t1754);
-        let t1768 = fma(c_q7, t1763, s_q7 * t1754);
-        let t1769 = fma(c_q7, t1766, s_q7 * t1765);
-        let t1770 = fma(-t25, t1764, fma(-s_q7, t1766, c_q7 * t1765));
-        let t1771 = fma(t25, t1767, t1762);
-        let t1772 = fma(-s_q6, t1764, c_q6 * t1768);
-        let t1773 = fma(c_q6, t1764, s_q6 * t1768);
-        let t1774 = fma(-s_q6, t1771, c_q6 * t1769);
-        let t1775 = fma(-t24, t1773, t1770);
-        let t1776 = fma(t24, t1767, fma(c_q6, t1771, s_q6 * t1769));
-        let t1777 = fma(-s_q5, t1772, c_q5 * t1767);
-        let t1778 = fma(c_q5, t1772, s_q5 * t1767);
-        let t1779 = fma(c_q5, t1774, s_q5 * t1775);
-        let t1780 = fma(-t23, t1773, fma(-s_q5, t1774, c_q5 * t1775));
-        let t1781 = fma(t23, t1777, t1776);
-        let t1782 = fma(c_q4, t1773, s_q4 * t1778);
-        let t1783 = fma(-s_q4, t1781, c_q4 * t1779);
-        let t1784 = fma(-t22, t1782, t1780);
-        let t1785 = fma(t22, t1777, fma(c_q4, t1781, s_q4 * t1779));
-        let t1786 = fma(-s_q3, fma(-s_q4, t1773, c_q4 * t1778), c_q3 * t1777);
-        let t1787 = p.m8 * (t1107 + t1107);
-        let t1788 = p.m8 * (t189 + t189);
-        let t1789 = t1111 + fma(p.ixx8, t175, -t197);
-        let t1790 = fma(-p.l8, t1787, fma(-p.ixx8, t174, t196) - t1112);
-        [
-            t1668, t1673, t1677, t1685, t1687, t1688, t1689, t1690, t1691, t1719, t1727, t1729,
-            t1738, t1742, t1744, t1745, t1746, t1747, t1748, t1759, t1762, t1770, t1776, t1780,
-            t1782, t1783, t1784, t1785, t1786, t1787, t1788, t1789, t1790,
-        ]
-    };
-    let [t1795, t1799, t1805, t1809, t1811, t1812, t1813, t1814, t1815] = {
-        let t1791 = c_q8 * t1788;
-        let t1792 = s_q8 * t1788;
-        let t1793 = fma(-s_q8, t1790, c_q8 * t1789);
-        let t1794 = t26 * t1792;
-        let t1795 = fma(-t26, t1787, fma(c_q8, t1790, s_q8 * t1789));
-        let t1796 = fma(s_q7, t1791, c_q7 * t1787);
-        let t1797 = fma(-s_q7, t1787, c_q7 * t1791);
-        let t1798 = fma(-s_q7, t1794, c_q7 * t1793);
-        let t1799 = fma(t25, t1792, fma(s_q7, t1793, c_q7 * t1794));
-        let t1800 = fma(-t25, t1796, t1795);
-        let t1801 = fma(-s_q6, t1792, c_q6 * t1797);
-        let t1802 = fma(c_q6, t1792, s_q6 * t1797);
-        let t1803 = fma(-s_q6, t1800, c_q6 * t1798);
-        let t1804 = fma(t24, t1802, t1799);
-        let t1805 = fma(-t24, t1796, fma(c_q6, t1800, s_q6 * t1798));
-        let t1806 = fma(s_q5, t1801, c_q5 * t1796);
-        let t1807 = fma(-s_q5, t1796, c_q5 * t1801);
-        let t1808 = fma(-s_q5, t1804, c_q5 * t1803);
-        let t1809 = fma(t23, t1802, fma(s_q5, t1803, c_q5 * t1804));
-        let t1810 = fma(-t23, t1806, t1805);
-        let t1811 = fma(c_q4, t1802, s_q4 * t1807);
-        let t1812 = fma(-s_q4, t1810, c_q4 * t1808);
-        let t1813 = fma(t22, t1811, t1809);
-        let t1814 = fma(-t22, t1806, fma(c_q4, t1810, s_q4 * t1808));
-        let t1815 = fma(s_q3, fma(-s_q4, t1802, c_q4 * t1807), c_q3 * t1806);
-        [t1795, t1799, t1805, t1809, t1811, t1812, t1813, t1814, t1815]
     };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    fma(p.m1, p.l1 * p.l1, p.izz1)
-                        + fma(
-                            p.m2 + t320,
-                            t20 * t20,
+                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t88 + t721),
+                    t748, t758, t773, t796, t823, t850, t877,
+                ],
+                [
+                    t748,
+                    fma(t62, t751, fma(s_q1, t750, c_q1 * t749)),
+                    t902, t905, t908, t912, t917, t923,
+                ],
+                [
+                    t758, t902,
+                    fma(
+                        t115, t761,
+                        fma(
+                            -t114, t760,
+                            fma(-t113, t759, fma(c_q2, t758, fma(-t5, t757, t3 * t756))),
+                        ),
+                    ),
+                    t904, t907, t911, t916, t922,
+                ],
+                [
+                    t773, t905, t904,
+                    fma(
+                        t195, t776,
+                        fma(
+                            -t194, t775,
+                            fma(t193, t774, fma(t11, t773, fma(t9, t772, t7 * t771))),
+                        ),
+                    ),
+                    t906, t910, t915, t921,
+                ],
+                [
+                    t796, t908, t907, t906,
+                    fma(
+                        t275, t799,
+                        fma(
+                            -t274, t798,
+                            fma(-t273, t797, fma(t18, t796, fma(-t16, t795, t14 * t794))),
+                        ),
+                    ),
+                    t909, t914, t920,
+                ],
+                [
+                    t823, t912, t911, t910, t909,
+                    fma(
+                        t355, t826,
+                        fma(
+                            -t354, t825,
+                            fma(t353, t824, fma(t23, t823, fma(t21, t822, t19 * t821))),
+                        ),
+                    ),
+                    t913, t919,
+                ],
+                [
+                    t850, t917, t916, t915, t914, t913,
+                    fma(
+                        t435, t853,
+                        fma(
+                            -t434, t852,
+                            fma(-t433, t851, fma(t30, t850, fma(-t28, t849, t26 * t848))),
+                        ),
+                    ),
+                    t918,
+                ],
+                [
+                    t877, t923, t922, t921, t920, t919, t918,
+                    fma(
+                        t515, t880,
+                        fma(
+                            -t514, t879,
+                            fma(t513, t878, fma(t35, t877, fma(t33, t876, t31 * t875))),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.g * fma(t1, p.m1, t744)),
+                    p.g * (s_q1 * (t73 + t724)),
+                    -(p.g * t759),
+                    -(p.g * t774),
+                    -(p.g * t797),
+                    -(p.g * t824),
+                    -(p.g * t851),
+                    -(p.g * t878),
+                ],
+                [
+                    -(fma(-t44, t738, t43 * t739) - fma(t44, t746, t43 * t745)
+                        + (fma(
+                            -s_q1,
+                            fma(ddq1, t85, fma(t68, t84, t67 * t83))
+                                + fma(-t66, t72, p.g * t73)
+                                + fma(-t65, t99, fma(-dq1, t101, t64 * t95)) + t725,
+                            c_q1
+                                * (fma(-t66, t71, fma(ddq1, t87, fma(t68, t86, t67 * t84)))
+                                    + fma(t65, t98, fma(-t63, t95, dq1 * t100)) + t726),
+                        ) + fma(-t46, t741, t45 * t742))),
+                    -(fma(-t54, t751, fma(-t46, t749, t45 * t750))
+                        + fma(-t44, t754, t43 * t755)),
+                    -(fma(-t54, t761, fma(-t46, t756, t45 * t757))
+                        + fma(-t44, t768, t43 * t769)),
+                    -(fma(-t54, t776, fma(-t46, t771, t45 * t772))
+                        + fma(-t44, t783, t43 * t784)),
+                    -(fma(-t54, t799, fma(-t46, t794, t45 * t795))
+                        + fma(-t44, t806, t43 * t807)),
+                    -(fma(-t54, t826, fma(-t46, t821, t45 * t822))
+                        + fma(-t44, t833, t43 * t834)),
+                    -(fma(-t54, t853, fma(-t46, t848, t45 * t849))
+                        + fma(-t44, t860, t43 * t861)),
+                    -(fma(-t54, t880, fma(-t46, t875, t45 * t876))
+                        + fma(-t44, t887, t43 * t888)),
+                ],
+                [
+                    -(fma(-t118, t715, fma(t117, t714, t116 * t712))
+                        - fma(-t116, t732, t117 * t731)
+                        + (fma(t5, t725, t3 * t726) + fma(-t113, t729, t114 * t728)
+                            + (fma(t124, t721, fma(t123, t720, t122 * t718))
+                                + fma(t125, t723, t126 * t722)))),
+                    -fma(
+                        t62,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t117, t734, t116 * t735),
+                            fma(t5, t728, t3 * t729)
+                                + fma(t59, t127, -fma(t123, t722, t122 * t723)),
+                        ),
+                        t903,
+                    ),
+                    -(fma(
+                        t127, t761,
+                        fma(
+                            t126, t760,
                             fma(
-                                -T::lit(2.0),
-                                t20
-                                    * fma(
-                                        -s_q2, t316,
-                                        c_q2 * fma(-p.l2, p.m2, fma(-t21, t320, t322)),
-                                    ),
+                                t125, t759,
+                                fma(t124, t758, fma(t123, t757, t122 * t756)),
+                            ),
+                        ),
+                    ) + fma(-t118, t770, fma(t117, t769, t116 * t768))),
+                    -(fma(
+                        t127, t776,
+                        fma(
+                            t126, t775,
+                            fma(
+                                t125, t774,
+                                fma(t124, t773, fma(t123, t772, t122 * t771)),
+                            ),
+                        ),
+                    ) + fma(-t118, t785, fma(t117, t784, t116 * t783))),
+                    -(fma(
+                        t127, t799,
+                        fma(
+                            t126, t798,
+                            fma(
+                                t125, t797,
+                                fma(t124, t796, fma(t123, t795, t122 * t794)),
+                            ),
+                        ),
+                    ) + fma(-t118, t808, fma(t117, t807, t116 * t806))),
+                    -(fma(
+                        t127, t826,
+                        fma(
+                            t126, t825,
+                            fma(
+                                t125, t824,
+                                fma(t124, t823, fma(t123, t822, t122 * t821)),
+                            ),
+                        ),
+                    ) + fma(-t118, t835, fma(t117, t834, t116 * t833))),
+                    -(fma(
+                        t127, t853,
+                        fma(
+                            t126, t852,
+                            fma(
+                                t125, t851,
+                                fma(t124, t850, fma(t123, t849, t122 * t848)),
+                            ),
+                        ),
+                    ) + fma(-t118, t862, fma(t117, t861, t116 * t860))),
+                    -(fma(
+                        t127, t880,
+                        fma(
+                            t126, t879,
+                            fma(
+                                t125, t878,
+                                fma(t124, t877, fma(t123, t876, t122 * t875)),
+                            ),
+                        ),
+                    ) + fma(-t118, t889, fma(t117, t888, t116 * t887))),
+                ],
+                [
+                    -t788,
+                    -fma(t62, t789, fma(s_q1, t787, c_q1 * t786)),
+                    -fma(
+                        t115, t789,
+                        fma(
+                            -t114,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t196, t709, t198 * t707),
+                                fma(-t7, t703, t11 * t701)
+                                    + fma(t58, t206, fma(t202, t697, t204 * t695)),
+                            ),
+                            fma(
+                                -t113,
                                 fma(
-                                    c_q2,
+                                    T::lit(2.0),
+                                    fma(-t198, t708, t197 * t709),
+                                    fma(-t11, t702, t9 * t703)
+                                        + fma(t58, t205, fma(-t203, t697, t204 * t696)),
+                                ),
+                                fma(c_q2, t788, fma(-t5, t787, t3 * t786)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t207, t776,
+                        fma(
+                            t206, t775,
+                            fma(
+                                t205, t774,
+                                fma(t204, t773, fma(t203, t772, t202 * t771)),
+                            ),
+                        ),
+                    ) + fma(t198, t785, fma(t197, t784, t196 * t783))),
+                    -(fma(
+                        t207, t799,
+                        fma(
+                            t206, t798,
+                            fma(
+                                t205, t797,
+                                fma(t204, t796, fma(t203, t795, t202 * t794)),
+                            ),
+                        ),
+                    ) + fma(t198, t808, fma(t197, t807, t196 * t806))),
+                    -(fma(
+                        t207, t826,
+                        fma(
+                            t206, t825,
+                            fma(
+                                t205, t824,
+                                fma(t204, t823, fma(t203, t822, t202 * t821)),
+                            ),
+                        ),
+                    ) + fma(t198, t835, fma(t197, t834, t196 * t833))),
+                    -(fma(
+                        t207, t853,
+                        fma(
+                            t206, t852,
+                            fma(
+                                t205, t851,
+                                fma(t204, t850, fma(t203, t849, t202 * t848)),
+                            ),
+                        ),
+                    ) + fma(t198, t862, fma(t197, t861, t196 * t860))),
+                    -(fma(
+                        t207, t880,
+                        fma(
+                            t206, t879,
+                            fma(
+                                t205, t878,
+                                fma(t204, t877, fma(t203, t876, t202 * t875)),
+                            ),
+                        ),
+                    ) + fma(t198, t889, fma(t197, t888, t196 * t887))),
+                ],
+                [
+                    -t811,
+                    -fma(t62, t814, fma(s_q1, t810, c_q1 * t809)),
+                    -fma(
+                        t115, t814,
+                        fma(
+                            -t114, t813,
+                            fma(-t113, t812, fma(c_q2, t811, fma(-t5, t810, t3 * t809))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t814,
+                        fma(
+                            -t194, t813,
+                            fma(t193, t812, fma(t11, t811, fma(t9, t810, t7 * t809))),
+                        ),
+                    ),
+                    -(fma(
+                        t287, t799,
+                        fma(
+                            t286, t798,
+                            fma(
+                                t285, t797,
+                                fma(t284, t796, fma(t283, t795, t282 * t794)),
+                            ),
+                        ),
+                    ) + fma(-t278, t808, fma(t277, t807, t276 * t806))),
+                    -(fma(
+                        t287, t826,
+                        fma(
+                            t286, t825,
+                            fma(
+                                t285, t824,
+                                fma(t284, t823, fma(t283, t822, t282 * t821)),
+                            ),
+                        ),
+                    ) + fma(-t278, t835, fma(t277, t834, t276 * t833))),
+                    -(fma(
+                        t287, t853,
+                        fma(
+                            t286, t852,
+                            fma(
+                                t285, t851,
+                                fma(t284, t850, fma(t283, t849, t282 * t848)),
+                            ),
+                        ),
+                    ) + fma(-t278, t862, fma(t277, t861, t276 * t860))),
+                    -(fma(
+                        t287, t880,
+                        fma(
+                            t286, t879,
+                            fma(
+                                t285, t878,
+                                fma(t284, t877, fma(t283, t876, t282 * t875)),
+                            ),
+                        ),
+                    ) + fma(-t278, t889, fma(t277, t888, t276 * t887))),
+                ],
+                [
+                    -t838,
+                    -fma(t62, t841, fma(s_q1, t837, c_q1 * t836)),
+                    -fma(
+                        t115, t841,
+                        fma(
+                            -t114, t840,
+                            fma(-t113, t839, fma(c_q2, t838, fma(-t5, t837, t3 * t836))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t841,
+                        fma(
+                            -t194, t840,
+                            fma(t193, t839, fma(t11, t838, fma(t9, t837, t7 * t836))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t841,
+                        fma(
+                            -t274, t840,
+                            fma(-t273, t839, fma(t18, t838, fma(-t16, t837, t14 * t836))),
+                        ),
+                    ),
+                    -(fma(
+                        t367, t826,
+                        fma(
+                            t366, t825,
+                            fma(
+                                t365, t824,
+                                fma(t364, t823, fma(t363, t822, t362 * t821)),
+                            ),
+                        ),
+                    ) + fma(t358, t835, fma(t357, t834, t356 * t833))),
+                    -(fma(
+                        t367, t853,
+                        fma(
+                            t366, t852,
+                            fma(
+                                t365, t851,
+                                fma(t364, t850, fma(t363, t849, t362 * t848)),
+                            ),
+                        ),
+                    ) + fma(t358, t862, fma(t357, t861, t356 * t860))),
+                    -(fma(
+                        t367, t880,
+                        fma(
+                            t366, t879,
+                            fma(
+                                t365, t878,
+                                fma(t364, t877, fma(t363, t876, t362 * t875)),
+                            ),
+                        ),
+                    ) + fma(t358, t889, fma(t357, t888, t356 * t887))),
+                ],
+                [
+                    -t865,
+                    -fma(t62, t868, fma(s_q1, t864, c_q1 * t863)),
+                    -fma(
+                        t115, t868,
+                        fma(
+                            -t114, t867,
+                            fma(-t113, t866, fma(c_q2, t865, fma(-t5, t864, t3 * t863))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t868,
+                        fma(
+                            -t194, t867,
+                            fma(t193, t866, fma(t11, t865, fma(t9, t864, t7 * t863))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t868,
+                        fma(
+                            -t274, t867,
+                            fma(-t273, t866, fma(t18, t865, fma(-t16, t864, t14 * t863))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t868,
+                        fma(
+                            -t354, t867,
+                            fma(t353, t866, fma(t23, t865, fma(t21, t864, t19 * t863))),
+                        ),
+                    ),
+                    -(fma(
+                        t447, t853,
+                        fma(
+                            t446, t852,
+                            fma(
+                                t445, t851,
+                                fma(t444, t850, fma(t443, t849, t442 * t848)),
+                            ),
+                        ),
+                    ) + fma(-t438, t862, fma(t437, t861, t436 * t860))),
+                    -(fma(
+                        t447, t880,
+                        fma(
+                            t446, t879,
+                            fma(
+                                t445, t878,
+                                fma(t444, t877, fma(t443, t876, t442 * t875)),
+                            ),
+                        ),
+                    ) + fma(-t438, t889, fma(t437, t888, t436 * t887))),
+                ],
+                [
+                    -t892,
+                    -fma(t62, t895, fma(s_q1, t891, c_q1 * t890)),
+                    -fma(
+                        t115, t895,
+                        fma(
+                            -t114, t894,
+                            fma(-t113, t893, fma(c_q2, t892, fma(-t5, t891, t3 * t890))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t895,
+                        fma(
+                            -t194, t894,
+                            fma(t193, t893, fma(t11, t892, fma(t9, t891, t7 * t890))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t895,
+                        fma(
+                            -t274, t894,
+                            fma(-t273, t893, fma(t18, t892, fma(-t16, t891, t14 * t890))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t895,
+                        fma(
+                            -t354, t894,
+                            fma(t353, t893, fma(t23, t892, fma(t21, t891, t19 * t890))),
+                        ),
+                    ),
+                    -fma(
+                        t435, t895,
+                        fma(
+                            -t434, t894,
+                            fma(-t433, t893, fma(t30, t892, fma(-t28, t891, t26 * t890))),
+                        ),
+                    ),
+                    -(fma(
+                        t527, t880,
+                        fma(
+                            t526, t879,
+                            fma(
+                                t525, t878,
+                                fma(t524, t877, fma(t523, t876, t522 * t875)),
+                            ),
+                        ),
+                    ) + fma(t518, t889, fma(t517, t888, t516 * t887))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t109 + (t107 + t107 + (t108 + t108)) + t715),
+                    -(t752 + t753),
+                    -t770, -t785, -t808, -t835, -t862, -t889,
+                ],
+                [
+                    -fma(T::lit(2.0), fma(-t44, t741, t43 * t742), t752 - t753),
+                    -(fma(s_q1, t755, c_q1 * t754)
+                        + fma(T::lit(2.0), t43 * t750, (-T::lit(2.0)) * (t44 * t749))),
+                    -(fma(s_q1, t769, c_q1 * t768)
+                        + fma(T::lit(2.0), t43 * t757, (-T::lit(2.0)) * (t44 * t756))),
+                    -(fma(s_q1, t784, c_q1 * t783)
+                        + fma(T::lit(2.0), t43 * t772, (-T::lit(2.0)) * (t44 * t771))),
+                    -(fma(s_q1, t807, c_q1 * t806)
+                        + fma(T::lit(2.0), t43 * t795, (-T::lit(2.0)) * (t44 * t794))),
+                    -(fma(s_q1, t834, c_q1 * t833)
+                        + fma(T::lit(2.0), t43 * t822, (-T::lit(2.0)) * (t44 * t821))),
+                    -(fma(s_q1, t861, c_q1 * t860)
+                        + fma(T::lit(2.0), t43 * t849, (-T::lit(2.0)) * (t44 * t848))),
+                    -(fma(s_q1, t888, c_q1 * t887)
+                        + fma(T::lit(2.0), t43 * t876, (-T::lit(2.0)) * (t44 * t875))),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t118, t721, fma(t117, t720, t116 * t718))
+                            + fma(t120, t723, t121 * t722),
+                        t764 + t767,
+                    ),
+                    -fma(
+                        t62,
+                        fma(
+                            T::lit(2.0),
+                            fma(t59, t119, -fma(t117, t722, t116 * t723)),
+                            T::lit(2.0) * fma(t5, t734, t3 * t735),
+                        ),
+                        fma(
+                            s_q1,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t118, t720, fma(t117, t719, t116 * t717))
+                                    - fma(t119, t722, t120 * t724),
+                                t763 - t766,
+                            ),
+                            c_q1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t118, t718, fma(t117, t717, t116 * t716))
+                                        + fma(-t119, t723, t121 * t724),
+                                    t762 - t765,
+                                ),
+                        ),
+                    ),
+                    -(fma(c_q2, t770, fma(-t5, t769, t3 * t768))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t761,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t760,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t759,
                                     fma(
-                                        c_q2,
-                                        p.izz2 + t272 + (t325 + (t324 + t412)),
-                                        s_q2 * t411,
+                                        -T::lit(2.0),
+                                        t118 * t758,
+                                        fma(T::lit(2.0), t117 * t757, T::lit(2.0) * (t116 * t756)),
                                     ),
-                                    s_q2
-                                        * fma(
-                                            c_q2, t411,
-                                            s_q2
-                                                * (p.iyy2
-                                                    + (t324 + (t323 + t323 + fma(c_q3, t405, s_q3 * t395)))),
-                                        ),
                                 ),
                             ),
-                        ),
-                    t414, t415, t417, t422, t430, t441, t361,
-                ],
-                [
-                    t414,
-                    p.ixx2 + t272
-                        + (t325
-                            + (t324
-                                + fma(
-                                    -s_q3,
-                                    fma(-s_q3, t404, t394),
-                                    c_q3 * fma(c_q3, t383, -t396),
-                                ))),
-                    t413, t442, t443, t444, t445, t360,
-                ],
-                [t415, t413, t412, t406, t421, t429, t440, t358],
-                [t417, t442, t406, t382, t391, t424, t446, t353],
-                [t422, t443, t421, t391, t402, t387, t435, t349],
-                [t430, t444, t429, t424, t387, t363, t447, t344],
-                [t441, t445, t440, t446, t435, t447, t379, zero],
-                [t361, t360, t358, t353, t349, t344, zero, t280],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        p.l1,
-                        p.m1 * t28,
-                        fma(
-                            t20,
-                            t450 + t508,
+                        )),
+                    -(fma(c_q2, t785, fma(-t5, t784, t3 * t783))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t776,
                             fma(
-                                c_q2,
-                                fma(p.l2, t450, fma(t21, t508, t507)),
-                                s_q2 * fma(c_q3, t505, s_q3 * t506),
+                                T::lit(2.0),
+                                t121 * t775,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t774,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t773,
+                                        fma(T::lit(2.0), t117 * t772, T::lit(2.0) * (t116 * t771)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t808, fma(-t5, t807, t3 * t806))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t799,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t798,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t797,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t796,
+                                        fma(T::lit(2.0), t117 * t795, T::lit(2.0) * (t116 * t794)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t835, fma(-t5, t834, t3 * t833))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t826,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t825,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t824,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t823,
+                                        fma(T::lit(2.0), t117 * t822, T::lit(2.0) * (t116 * t821)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t862, fma(-t5, t861, t3 * t860))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t853,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t852,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t851,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t850,
+                                        fma(T::lit(2.0), t117 * t849, T::lit(2.0) * (t116 * t848)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t889, fma(-t5, t888, t3 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t878,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t877,
+                                        fma(T::lit(2.0), t117 * t876, T::lit(2.0) * (t116 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t792,
+                    -fma(t62, t793, fma(s_q1, t791, c_q1 * t790)),
+                    -fma(
+                        t115, t793,
+                        fma(
+                            -t114,
+                            fma(
+                                T::lit(2.0),
+                                fma(t58, t200, fma(t196, t697, t198 * t695)),
+                                T::lit(2.0) * fma(-t7, t709, t11 * t707),
+                            ),
+                            fma(
+                                -t113,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(t58, t199, fma(-t197, t697, t198 * t696)),
+                                    T::lit(2.0) * fma(-t11, t708, t9 * t709),
+                                ),
+                                fma(c_q2, t792, fma(-t5, t791, t3 * t790)),
                             ),
                         ),
                     ),
-                    -fma(
-                        -p.l2,
-                        p.m2 * t449,
-                        fma(-t21, t454 + t504, fma(-s_q3, t505, c_q3 * t506)),
-                    ),
-                    -t507, -t502, -t496, -t488, -t482, -t474,
-                ],
-                [
-                    -fma(t20, t654 - t510, t655),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t36 + fma(-t29, t509, t30 * t38)),
-                        fma(-t29, t512, t30 * t42) - fma(-t29, t41, t30 * t511),
-                    ) + fma(-t21, t650 - t526, fma(-s_q3, t652, c_q3 * t651))),
-                    -t653, -t647, -t642, -t633, -t628, -t620,
-                ],
-                [
-                    -fma(
-                        t20, t784,
-                        fma(
-                            c_q2,
-                            fma(t21, t784, t783),
-                            s_q2
-                                * (fma(s_q3, t781, c_q3 * t268)
-                                    + fma(-s_q3, t269, c_q3 * t782)),
-                        ),
-                    ),
-                    -fma(
-                        -t21,
-                        t780 - t658,
-                        fma(c_q3, t781, -t270) - fma(s_q3, t782, t271),
-                    ),
-                    -t783, -t777, -t772, -t763, -t758, -t750,
-                ],
-                [
-                    -fma(
-                        t20, t895,
-                        fma(
-                            c_q2,
-                            fma(t21, t895, t894),
-                            s_q2 * fma(c_q3, t892, s_q3 * t893),
-                        ),
-                    ),
-                    -fma(-t21, t891, fma(-s_q3, t892, c_q3 * t893)),
-                    -t894, -t888, -t883, -t874, -t869, -t861,
-                ],
-                [
-                    -fma(
-                        t20, t986,
-                        fma(
-                            c_q2,
-                            fma(t21, t986, t985),
-                            s_q2 * fma(c_q3, t983, s_q3 * t984),
-                        ),
-                    ),
-                    -fma(-t21, t982, fma(-s_q3, t983, c_q3 * t984)),
-                    -t985, -t980, -t976, -t967, -t962, -t954,
-                ],
-                [
-                    -fma(
-                        -t20, t1057,
-                        fma(
-                            c_q2,
-                            fma(-t21, t1057, t1056),
-                            s_q2 * fma(c_q3, t1054, s_q3 * t1055),
-                        ),
-                    ),
-                    -fma(-t21, t1053, fma(-s_q3, t1054, c_q3 * t1055)),
-                    -t1056, -t1051, -t1047, -t1040, -t1035, -t1027,
-                ],
-                [
-                    -fma(
-                        t20, t1106,
-                        fma(
-                            c_q2,
-                            fma(t21, t1106, t1105),
-                            s_q2 * fma(c_q3, t1103, s_q3 * t1104),
-                        ),
-                    ),
-                    -fma(-t21, t1102, fma(-s_q3, t1103, c_q3 * t1104)),
-                    -t1105, -t1100, -t1096, -t1090, -t1086, -t1078,
-                ],
-                [
-                    -fma(
-                        -t20, t1140,
-                        fma(
-                            c_q2,
-                            fma(-t21, t1140, t1139),
-                            s_q2 * fma(c_q3, t1137, s_q3 * t1138),
-                        ),
-                    ),
-                    -fma(-t21, t1136, fma(-s_q3, t1137, c_q3 * t1138)),
-                    -t1139, -t1134, -t1130, -t1124, -t1120, -t1114,
-                ],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -fma(
-                        t20,
-                        t1267 - t1143,
-                        fma(
-                            c_q2,
+                    -(fma(t11, t785, fma(t9, t784, t7 * t783))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t776,
                             fma(
-                                -p.l2, t1143,
-                                fma(-t12, p.izz2, fma(-s_q2, t40, dq2 * t1144)),
-                            ) + fma(t21, t1267, t1266),
-                            s_q2
-                                * (fma(t13, p.iyy2, fma(-dq2, t1145, c_q2 * t40))
-                                    + fma(c_q3, t1265, s_q3 * t1264)),
-                        ),
-                    ),
-                    -(fma(
-                        p.l2,
-                        p.m2 * (t1142 + fma(c_q2 * p.l2, t29, s_q2 * t38)),
-                        fma(t29, t1145, s_q2 * t42) - fma(t30, t1144, c_q2 * t41),
-                    ) + fma(-t21, t1263 - t1156, fma(-s_q3, t1265, c_q3 * t1264))),
-                    -t1266, -t1260, -t1255, -t1246, -t1241, -t1233,
+                                T::lit(2.0),
+                                t200 * t775,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t774,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t773,
+                                        fma(T::lit(2.0), t197 * t772, T::lit(2.0) * (t196 * t771)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t808, fma(t9, t807, t7 * t806))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t799,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t798,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t797,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t796,
+                                        fma(T::lit(2.0), t197 * t795, T::lit(2.0) * (t196 * t794)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t835, fma(t9, t834, t7 * t833))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t826,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t825,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t824,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t823,
+                                        fma(T::lit(2.0), t197 * t822, T::lit(2.0) * (t196 * t821)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t862, fma(t9, t861, t7 * t860))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t853,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t852,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t851,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t850,
+                                        fma(T::lit(2.0), t197 * t849, T::lit(2.0) * (t196 * t848)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t889, fma(t9, t888, t7 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t878,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t877,
+                                        fma(T::lit(2.0), t197 * t876, T::lit(2.0) * (t196 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t817,
+                    -fma(t62, t820, fma(s_q1, t816, c_q1 * t815)),
                     -fma(
-                        t20,
-                        t1401 - t1268,
+                        t115, t820,
                         fma(
-                            c_q2,
-                            fma(-p.l2, t1268, fma(-p.ixx2, t29, t41) - t512)
-                                + fma(t21, t1401, t1400),
-                            s_q2
-                                * (t511 + fma(p.ixx2, t30, -t42)
-                                    + fma(c_q3, t1399, s_q3 * t1398)),
+                            -t114, t819,
+                            fma(-t113, t818, fma(c_q2, t817, fma(-t5, t816, t3 * t815))),
                         ),
                     ),
-                    -fma(-t21, t1397 - t1277, fma(-s_q3, t1399, c_q3 * t1398)),
-                    -t1400, -t1394, -t1389, -t1380, -t1375, -t1367,
+                    -fma(
+                        t195, t820,
+                        fma(
+                            -t194, t819,
+                            fma(t193, t818, fma(t11, t817, fma(t9, t816, t7 * t815))),
+                        ),
+                    ),
+                    -(fma(t18, t808, fma(-t16, t807, t14 * t806))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t799,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t798,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t797,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t796,
+                                        fma(T::lit(2.0), t277 * t795, T::lit(2.0) * (t276 * t794)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t835, fma(-t16, t834, t14 * t833))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t826,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t825,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t824,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t823,
+                                        fma(T::lit(2.0), t277 * t822, T::lit(2.0) * (t276 * t821)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t862, fma(-t16, t861, t14 * t860))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t853,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t852,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t851,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t850,
+                                        fma(T::lit(2.0), t277 * t849, T::lit(2.0) * (t276 * t848)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t889, fma(-t16, t888, t14 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t878,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t877,
+                                        fma(T::lit(2.0), t277 * t876, T::lit(2.0) * (t276 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t844,
+                    -fma(t62, t847, fma(s_q1, t843, c_q1 * t842)),
                     -fma(
-                        t20, t1517,
+                        t115, t847,
                         fma(
-                            c_q2,
-                            fma(t21, t1517, t1514),
-                            s_q2 * fma(c_q3, t1516, s_q3 * t1515),
+                            -t114, t846,
+                            fma(-t113, t845, fma(c_q2, t844, fma(-t5, t843, t3 * t842))),
                         ),
                     ),
-                    -fma(-t21, t1513 - t1402, fma(-s_q3, t1516, c_q3 * t1515)),
-                    -t1514, -t1510, -t1505, -t1496, -t1491, -t1483,
+                    -fma(
+                        t195, t847,
+                        fma(
+                            -t194, t846,
+                            fma(t193, t845, fma(t11, t844, fma(t9, t843, t7 * t842))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t847,
+                        fma(
+                            -t274, t846,
+                            fma(-t273, t845, fma(t18, t844, fma(-t16, t843, t14 * t842))),
+                        ),
+                    ),
+                    -(fma(t23, t835, fma(t21, t834, t19 * t833))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t826,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t825,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t824,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t823,
+                                        fma(T::lit(2.0), t357 * t822, T::lit(2.0) * (t356 * t821)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t862, fma(t21, t861, t19 * t860))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t853,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t852,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t851,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t850,
+                                        fma(T::lit(2.0), t357 * t849, T::lit(2.0) * (t356 * t848)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t889, fma(t21, t888, t19 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t878,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t877,
+                                        fma(T::lit(2.0), t357 * t876, T::lit(2.0) * (t356 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t871,
+                    -fma(t62, t874, fma(s_q1, t870, c_q1 * t869)),
                     -fma(
-                        t20, t1614,
+                        t115, t874,
                         fma(
-                            c_q2,
-                            fma(t21, t1614, t1613),
-                            s_q2 * fma(c_q3, t1611, s_q3 * t1612),
+                            -t114, t873,
+                            fma(-t113, t872, fma(c_q2, t871, fma(-t5, t870, t3 * t869))),
                         ),
                     ),
-                    -fma(-t21, t1610, fma(-s_q3, t1611, c_q3 * t1612)),
-                    -t1613, -t1605, -t1603, -t1594, -t1589, -t1581,
+                    -fma(
+                        t195, t874,
+                        fma(
+                            -t194, t873,
+                            fma(t193, t872, fma(t11, t871, fma(t9, t870, t7 * t869))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t874,
+                        fma(
+                            -t274, t873,
+                            fma(-t273, t872, fma(t18, t871, fma(-t16, t870, t14 * t869))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t874,
+                        fma(
+                            -t354, t873,
+                            fma(t353, t872, fma(t23, t871, fma(t21, t870, t19 * t869))),
+                        ),
+                    ),
+                    -(fma(t30, t862, fma(-t28, t861, t26 * t860))
+                        + fma(
+                            T::lit(2.0),
+                            t441 * t853,
+                            fma(
+                                T::lit(2.0),
+                                t440 * t852,
+                                fma(
+                                    T::lit(2.0),
+                                    t439 * t851,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t438 * t850,
+                                        fma(T::lit(2.0), t437 * t849, T::lit(2.0) * (t436 * t848)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t889, fma(-t28, t888, t26 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t441 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t440 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t439 * t878,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t438 * t877,
+                                        fma(T::lit(2.0), t437 * t876, T::lit(2.0) * (t436 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t898,
+                    -fma(t62, t901, fma(s_q1, t897, c_q1 * t896)),
                     -fma(
-                        t20, t1691,
+                        t115, t901,
                         fma(
-                            c_q2,
-                            fma(t21, t1691, t1690),
-                            s_q2 * fma(c_q3, t1688, s_q3 * t1689),
+                            -t114, t900,
+                            fma(-t113, t899, fma(c_q2, t898, fma(-t5, t897, t3 * t896))),
                         ),
                     ),
-                    -fma(-t21, t1687, fma(-s_q3, t1688, c_q3 * t1689)),
-                    -t1690, -t1685, -t1677, -t1673, -t1668, -t1660,
-                ],
-                [
                     -fma(
-                        t20, t1748,
+                        t195, t901,
                         fma(
-                            c_q2,
-                            fma(t21, t1748, t1747),
-                            s_q2 * fma(c_q3, t1745, s_q3 * t1746),
+                            -t194, t900,
+                            fma(t193, t899, fma(t11, t898, fma(t9, t897, t7 * t896))),
                         ),
                     ),
-                    -fma(-t21, t1744, fma(-s_q3, t1745, c_q3 * t1746)),
-                    -t1747, -t1742, -t1738, -t1729, -t1727, -t1719,
-                ],
-                [
                     -fma(
-                        t20, t1786,
+                        t275, t901,
                         fma(
-                            c_q2,
-                            fma(t21, t1786, t1785),
-                            s_q2 * fma(c_q3, t1783, s_q3 * t1784),
+                            -t274, t900,
+                            fma(-t273, t899, fma(t18, t898, fma(-t16, t897, t14 * t896))),
                         ),
                     ),
-                    -fma(-t21, t1782, fma(-s_q3, t1783, c_q3 * t1784)),
-                    -t1785, -t1780, -t1776, -t1770, -t1762, -t1759,
-                ],
-                [
                     -fma(
-                        -t20, t1815,
+                        t355, t901,
                         fma(
-                            c_q2,
-                            fma(-t21, t1815, t1814),
-                            s_q2 * fma(-s_q3, t1813, c_q3 * t1812),
+                            -t354, t900,
+                            fma(t353, t899, fma(t23, t898, fma(t21, t897, t19 * t896))),
                         ),
                     ),
-                    fma(t21, t1811, fma(s_q3, t1812, c_q3 * t1813)),
-                    -t1814, t1809, -t1805, t1799, -t1795, zero,
+                    -fma(
+                        t435, t901,
+                        fma(
+                            -t434, t900,
+                            fma(-t433, t899, fma(t30, t898, fma(-t28, t897, t26 * t896))),
+                        ),
+                    ),
+                    -(fma(t35, t889, fma(t33, t888, t31 * t887))
+                        + fma(
+                            T::lit(2.0),
+                            t521 * t880,
+                            fma(
+                                T::lit(2.0),
+                                t520 * t879,
+                                fma(
+                                    T::lit(2.0),
+                                    t519 * t878,
+                                    fma(
+                                        T::lit(2.0),
+                                        t518 * t877,
+                                        fma(T::lit(2.0), t517 * t876, T::lit(2.0) * (t516 * t875)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
             ]),
         ),
@@ -11336,7 +10646,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("coupling_matrix", 1063, 8),
     ("kinetic_energy", 690, 8),
     ("potential_energy", 85, 8),
-    ("linearisation_terms", 7986, 8),
+    ("linearisation_terms", 6042, 8),
     ("regressor", 1121, 8),
     ("base_regressor", 1008, 8),
     ("base_parameters", 26, 0),

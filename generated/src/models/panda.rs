@@ -576,7 +576,7 @@ pub fn mass_matrix<T: crate::Number>(
                 )
                 + fma(
                     p.m_panda_leftfinger,
-                    (-T::lit(0.00341056)) + t12,
+                    -T::lit(0.00341056) + t12,
                     t13
                         + (fma(
                             T::lit(0.0001), p.m_panda_leftfinger, p.izz_panda_leftfinger,
@@ -3203,7 +3203,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Number>(
                     )
                     + fma(
                         p.m_panda_leftfinger,
-                        (-T::lit(0.00341056)) + t205,
+                        -T::lit(0.00341056) + t205,
                         t206
                             + (fma(
                                 T::lit(0.0001), p.m_panda_leftfinger, p.izz_panda_leftfinger,
@@ -4542,7 +4542,7 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
                     )
                     + fma(
                         p.m_panda_leftfinger,
-                        (-T::lit(0.00341056)) + t205,
+                        -T::lit(0.00341056) + t205,
                         t206
                             + (fma(
                                 T::lit(0.0001), p.m_panda_leftfinger, p.izz_panda_leftfinger,
@@ -6724,7 +6724,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 6711 additions, 7894 multiplications, 0 divisions, 6 sin_cos calls (14611 operations). Built from the recursive form.
+/// Cost: 3388 additions, 4153 multiplications, 0 divisions, 7 sin_cos calls (7548 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -6737,8 +6737,8 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
-    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
-    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5,
+    panda_joint6, panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
     let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
     dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
         .data
@@ -6750,8119 +6750,4286 @@ pub fn linearisation_terms<T: crate::Number>(
     let _ = tau;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
-    let [s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
-    s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
-    c_panda_joint6, c_panda_joint7, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11,
-    t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28,
-    t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45,
-    t46, t47, t48, t49, t50, t51, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
-    t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
-    t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101,
-    t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115,
-    t116, t117, t118, t120, t121, t122, t123, t124, t125, t126] = {
+    let [s_panda_joint1, s_panda_joint2, c_panda_joint1, c_panda_joint2, t0, t1, t2, t3,
+    t4, t5, t6, t7, t8, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23,
+    t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40,
+    t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57,
+    t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74,
+    t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t88, t91, t92, t93, t94, t95,
+    t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110,
+    t111, t112, t113, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
-            [s_panda_joint2,
-            s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6, s_panda_joint7,
+            [s_panda_joint1,
+            s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
+            s_panda_joint7,
             ],
-            [c_panda_joint2,
-            c_panda_joint3, c_panda_joint4, c_panda_joint5, c_panda_joint6, c_panda_joint7,
+            [c_panda_joint1,
+            c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5, c_panda_joint6,
+            c_panda_joint7,
             ],
         ) = crate::sin_cos_array([
-            panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7,
+            panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+            panda_joint7,
         ]);
-        let t0 = s_panda_joint2 * c_panda_joint3;
-        let t1 = s_panda_joint2 * s_panda_joint3;
-        let t2 = fma(-t0, c_panda_joint4, c_panda_joint2 * s_panda_joint4);
-        let t3 = fma(c_panda_joint2, c_panda_joint4, t0 * s_panda_joint4);
-        let t4 = fma(t1, s_panda_joint5, t2 * c_panda_joint5);
-        let t5 = fma(t3, s_panda_joint6, t4 * c_panda_joint6);
-        let t6 = fma(-t4, s_panda_joint6, t3 * c_panda_joint6);
-        let t7 = dpanda_joint2 * s_panda_joint2;
-        let t8 = dpanda_joint2 * c_panda_joint2;
-        let t9 = dpanda_joint1 * s_panda_joint2;
-        let t10 = dpanda_joint1 * c_panda_joint2;
-        let t11 = c_panda_joint2 * ddpanda_joint1;
-        let t12 = dpanda_joint2 * t10;
-        let t13 = dpanda_joint2 * t9;
-        let t14 = fma(s_panda_joint2, ddpanda_joint1, t12);
-        let t15 = t13 - t11;
-        let t16 = s_panda_joint2 * p.g;
-        let t17 = c_panda_joint2 * p.g;
-        let t18 = T::lit(0.003495) * t14;
-        let t19 = T::lit(0.02872) * dpanda_joint2;
-        let t20 = fma(-T::lit(0.003495), t10, t19);
-        let t21 = (-T::lit(0.003141)) * dpanda_joint2;
-        let t22 = T::lit(0.003495) * t9;
-        let t23 = t21 + t22;
-        let t24 = fma(-T::lit(0.003141), t10, T::lit(0.02872) * t9);
-        let t25 = t10 * t24;
-        let t26 = t9 * t24;
-        let t27 = p.m_panda_link2
-            * (fma(T::lit(0.003141), t15, T::lit(0.02872) * t14)
-                + fma(-t9, t23, t10 * t20));
-        let t28 = p.ixy_panda_link2 * t10;
-        let t29 = dpanda_joint2 * p.ixz_panda_link2;
-        let t30 = t29 - fma(p.ixx_panda_link2, t9, t28);
-        let t31 = p.ixy_panda_link2 * t9;
-        let t32 = dpanda_joint2 * p.iyz_panda_link2;
-        let t33 = t32 - fma(p.iyy_panda_link2, t10, t31);
-        let t34 = fma(
-            dpanda_joint2, p.izz_panda_link2,
-            -fma(p.iyz_panda_link2, t10, p.ixz_panda_link2 * t9),
+        let t0 = fma(
+            -T::lit(0.002081), s_panda_joint1,
+            T::lit(0.003875) * c_panda_joint1,
         );
-        let t35 = p.ixy_panda_link2 * t14;
-        let t36 = t10 * t34;
-        let t37 = t9 * t34;
-        let t38 = c_panda_joint3 * t9;
-        let t39 = dpanda_joint2 * s_panda_joint3;
-        let t40 = t39 - t38;
-        let t41 = fma(dpanda_joint2, c_panda_joint3, s_panda_joint3 * t9);
-        let t42 = dpanda_joint3 + t10;
-        let t43 = c_panda_joint3 * t14;
-        let t44 = s_panda_joint3 * ddpanda_joint2;
-        let t45 = fma(c_panda_joint3, ddpanda_joint2, s_panda_joint3 * t14);
-        let t46 = dpanda_joint3 * t41;
-        let t47 = t44 - t43 + t46;
-        let t48 = fma(-dpanda_joint3, t40, t45);
-        let t49 = ddpanda_joint3 - t15;
-        let t50 = t9 * t10;
-        let t51 = t9 * t9;
-        let t52 = fma(-T::lit(0.316), t50, fma(T::lit(0.316), ddpanda_joint2, -t16));
-        let t53 = fma(
-            T::lit(0.316), t51,
-            T::lit(0.316) * (dpanda_joint2 * dpanda_joint2),
-        ) - t17;
-        let t54 = fma(T::lit(0.316), t12, T::lit(0.316) * t14);
-        let t55 = fma(s_panda_joint3, t54, c_panda_joint3 * t52);
-        let t56 = fma(-s_panda_joint3, t52, c_panda_joint3 * t54);
-        let t57 = (-T::lit(0.039252)) * t42;
-        let t58 = fma(-T::lit(0.066502), t41, t57);
-        let t59 = T::lit(0.027518) * t42;
-        let t60 = T::lit(0.066502) * t40;
-        let t61 = t59 + t60;
-        let t62 = fma(-T::lit(0.027518), t41, T::lit(0.039252) * t40);
-        let t63 = t41 * t62;
-        let t64 = p.m_panda_link3
-            * (fma(-t42, t61, t63)
-                + (t55 + fma(-T::lit(0.039252), t49, (-T::lit(0.066502)) * t48)));
-        let t65 = p.m_panda_link3
-            * (fma(-t40, t62, t42 * t58)
-                + (t56 + fma(T::lit(0.066502), t47, T::lit(0.027518) * t49)));
-        let t66 = p.m_panda_link3
-            * (fma(-t41, t58, t40 * t61)
-                + (fma(-T::lit(0.027518), t48, T::lit(0.039252) * t47) - t53));
-        let t67 = p.ixy_panda_link3 * t41;
-        let t68 = p.ixz_panda_link3 * t42;
-        let t69 = t68 + fma(p.ixx_panda_link3, t40, t67);
-        let t70 = p.ixy_panda_link3 * t40;
-        let t71 = p.iyz_panda_link3 * t42;
-        let t72 = t71 + fma(p.iyy_panda_link3, t41, t70);
-        let t73 = fma(
-            p.izz_panda_link3, t42,
-            fma(p.iyz_panda_link3, t41, p.ixz_panda_link3 * t40),
+        let t1 = fma(
+            T::lit(0.002081), c_panda_joint1,
+            T::lit(0.003875) * s_panda_joint1,
         );
-        let t74 = t41 * t73;
-        let t75 = fma(s_panda_joint4, t42, c_panda_joint4 * t40);
-        let t76 = fma(-s_panda_joint4, t40, c_panda_joint4 * t42);
-        let t77 = dpanda_joint4 - t41;
-        let t78 = fma(
-            dpanda_joint4, t76,
-            fma(s_panda_joint4, t49, c_panda_joint4 * t47),
+        let t2 = c_panda_joint1 * c_panda_joint2;
+        let t3 = c_panda_joint1 * s_panda_joint2;
+        let t4 = s_panda_joint1 * c_panda_joint2;
+        let t5 = s_panda_joint1 * s_panda_joint2;
+        let t6 = fma(
+            -T::lit(0.003495), s_panda_joint1,
+            fma(T::lit(0.02872), t3, (-T::lit(0.003141)) * t2),
         );
-        let t79 = fma(
-            -dpanda_joint4, t75,
-            fma(-s_panda_joint4, t47, c_panda_joint4 * t49),
+        let t7 = fma(
+            T::lit(0.003495), c_panda_joint1,
+            fma(T::lit(0.02872), t5, (-T::lit(0.003141)) * t4),
         );
-        let t80 = ddpanda_joint4 - t48;
-        let t81 = t41 * t41;
-        let t82 = t40 * t41;
-        let t83 = t55 + fma(-T::lit(0.0825), t42 * t42, (-T::lit(0.0825)) * t81);
-        let t84 = fma(T::lit(0.0825), t82, fma(T::lit(0.0825), t49, t56));
-        let t85 = fma(T::lit(0.0825), t40 * t42, fma(-T::lit(0.0825), t48, -t53));
-        let t86 = fma(s_panda_joint4, t85, c_panda_joint4 * t83);
-        let t87 = fma(-s_panda_joint4, t83, c_panda_joint4 * t85);
-        let t88 = (-T::lit(0.027454)) * t78;
-        let t89 = (-T::lit(0.104419)) * t77;
-        let t90 = fma(T::lit(0.027454), t76, t89);
-        let t91 = (-T::lit(0.05317)) * t77;
-        let t92 = (-T::lit(0.027454)) * t75;
-        let t93 = t91 + t92;
-        let t94 = fma(T::lit(0.05317), t76, T::lit(0.104419) * t75);
-        let t95 = t76 * t94;
-        let t96 = t75 * t94;
-        let t97 = p.m_panda_link4
-            * (fma(-t77, t93, t95)
-                + (t86 + fma(-T::lit(0.104419), t80, T::lit(0.027454) * t79)));
-        let t98 = p.m_panda_link4
-            * (fma(t77, t90, -t96) + (t87 + fma(-T::lit(0.05317), t80, t88)));
-        let t99 = p.m_panda_link4
-            * (fma(-t76, t90, t75 * t93)
-                + (fma(T::lit(0.05317), t79, T::lit(0.104419) * t78) - t84));
-        let t100 = p.ixy_panda_link4 * t76;
-        let t101 = p.ixz_panda_link4 * t77;
-        let t102 = t101 + fma(p.ixx_panda_link4, t75, t100);
-        let t103 = p.ixy_panda_link4 * t75;
-        let t104 = p.iyz_panda_link4 * t77;
-        let t105 = t104 + fma(p.iyy_panda_link4, t76, t103);
-        let t106 = fma(
-            p.izz_panda_link4, t77,
-            fma(p.iyz_panda_link4, t76, p.ixz_panda_link4 * t75),
-        );
-        let t107 = p.ixy_panda_link4 * t79;
-        let t108 = p.ixy_panda_link4 * t78;
-        let t109 = t76 * t106;
-        let t110 = t75 * t106;
-        let t111 = fma(-s_panda_joint5, t77, c_panda_joint5 * t75);
-        let t112 = fma(c_panda_joint5, t77, s_panda_joint5 * t75);
-        let t113 = dpanda_joint5 + t76;
-        let t114 = fma(
-            -dpanda_joint5, t112,
-            fma(-s_panda_joint5, t80, c_panda_joint5 * t78),
-        );
-        let t115 = fma(
-            dpanda_joint5, t111,
-            fma(c_panda_joint5, t80, s_panda_joint5 * t78),
-        );
-        let t116 = ddpanda_joint5 + t79;
-        let t117 = fma(T::lit(0.0825), t76, T::lit(0.384) * t75);
-        let t118 = t76 * t117;
-        let t119 = t77 * t77;
-        let t120 = t75 * t117;
-        let t121 = t75 * t77;
-        let t122 = t76 * t77;
-        let t123 = fma(T::lit(0.0825), t119, t118) + fma(-T::lit(0.384), t80, t86);
-        let t124 = fma(-T::lit(0.384), t119, -t120) + fma(-T::lit(0.0825), t80, t87);
-        let t125 = fma(T::lit(0.384), t122, (-T::lit(0.0825)) * t121)
-            + (fma(T::lit(0.0825), t79, T::lit(0.384) * t78) - t84);
-        let t126 = fma(-s_panda_joint5, t125, c_panda_joint5 * t123);
-        [
-            s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
-            s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
-            c_panda_joint6, c_panda_joint7, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12,
-            t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29,
-            t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46,
-            t47, t48, t49, t50, t51, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66,
-            t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t86,
-            t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103,
-            t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
-            t118, t120, t121, t122, t123, t124, t125, t126,
-        ]
-    };
-    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139,
-    t140, t141, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153,
-    t154, t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167,
-    t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181,
-    t182, t183, t184, t185, t186, t187, t188, t189, t190, t194, t195, t196, t197, t198,
-    t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212,
-    t213, t214, t215, t216, t217, t218, t219, t220, t221, t222, t223, t224, t227, t228,
-    t229, t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242,
-    t243, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = fma(c_panda_joint5, t125, s_panda_joint5 * t123);
-        let t128 = T::lit(0.038437) * t114;
-        let t129 = (-T::lit(0.041065)) * t113;
-        let t130 = fma(T::lit(0.038437), t112, t129);
-        let t131 = (-T::lit(0.011953)) * t113;
-        let t132 = T::lit(0.038437) * t111;
-        let t133 = t131 + t132;
-        let t134 = fma(-T::lit(0.011953), t112, T::lit(0.041065) * t111);
-        let t135 = t112 * t134;
-        let t136 = t111 * t134;
-        let t137 = p.m_panda_link5
-            * (t126 + fma(-T::lit(0.041065), t116, T::lit(0.038437) * t115)
-                - fma(t113, t133, t135));
-        let t138 = p.m_panda_link5
-            * (fma(t113, t130, -t136) + (fma(-T::lit(0.011953), t116, t128) - t127));
-        let t139 = p.m_panda_link5
-            * (fma(t112, t130, t111 * t133)
-                + (t124 + fma(-T::lit(0.011953), t115, T::lit(0.041065) * t114)));
-        let t140 = p.ixy_panda_link5 * t112;
-        let t141 = p.ixz_panda_link5 * t113;
-        let t142 = t141 + fma(p.ixx_panda_link5, t111, -t140);
-        let t143 = p.ixy_panda_link5 * t111;
-        let t144 = p.iyz_panda_link5 * t113;
-        let t145 = t144 + fma(-p.iyy_panda_link5, t112, t143);
-        let t146 = fma(
-            p.izz_panda_link5, t113,
-            fma(-p.iyz_panda_link5, t112, p.ixz_panda_link5 * t111),
-        );
-        let t147 = p.ixy_panda_link5 * t115;
-        let t148 = p.ixy_panda_link5 * t114;
-        let t149 = t112 * t146;
-        let t150 = t111 * t146;
-        let t151 = fma(s_panda_joint6, t113, c_panda_joint6 * t111);
-        let t152 = fma(-s_panda_joint6, t111, c_panda_joint6 * t113);
-        let t153 = dpanda_joint6 + t112;
-        let t154 = fma(
-            dpanda_joint6, t152,
-            fma(s_panda_joint6, t116, c_panda_joint6 * t114),
-        );
-        let t155 = fma(
-            -dpanda_joint6, t151,
-            fma(-s_panda_joint6, t114, c_panda_joint6 * t116),
-        );
-        let t156 = ddpanda_joint6 + t115;
-        let t157 = fma(s_panda_joint6, t124, c_panda_joint6 * t126);
-        let t158 = fma(-s_panda_joint6, t126, c_panda_joint6 * t124);
-        let t159 = T::lit(0.010517) * t154;
-        let t160 = T::lit(0.014117) * t153;
-        let t161 = fma(-T::lit(0.010517), t152, t160);
-        let t162 = T::lit(0.060149) * t153;
-        let t163 = T::lit(0.010517) * t151;
-        let t164 = t162 + t163;
-        let t165 = fma(-T::lit(0.060149), t152, (-T::lit(0.014117)) * t151);
-        let t166 = t152 * t165;
-        let t167 = t151 * t165;
-        let t168 = p.m_panda_link6
-            * (fma(-t153, t164, t166)
-                + (t157 + fma(T::lit(0.014117), t156, (-T::lit(0.010517)) * t155)));
-        let t169 = p.m_panda_link6
-            * (fma(t153, t161, -t167) + (t158 + fma(T::lit(0.060149), t156, t159)));
-        let t170 = p.m_panda_link6
-            * (fma(-t152, t161, t151 * t164)
-                + (t127 + fma(-T::lit(0.060149), t155, (-T::lit(0.014117)) * t154)));
-        let t171 = p.ixy_panda_link6 * t152;
-        let t172 = p.ixz_panda_link6 * t153;
-        let t173 = t172 + fma(p.ixx_panda_link6, t151, t171);
-        let t174 = p.ixy_panda_link6 * t151;
-        let t175 = p.iyz_panda_link6 * t153;
-        let t176 = t175 + fma(p.iyy_panda_link6, t152, t174);
-        let t177 = fma(
-            p.izz_panda_link6, t153,
-            fma(p.iyz_panda_link6, t152, p.ixz_panda_link6 * t151),
-        );
-        let t178 = p.ixy_panda_link6 * t155;
-        let t179 = p.ixy_panda_link6 * t154;
-        let t180 = t152 * t177;
-        let t181 = t151 * t177;
-        let t182 = fma(s_panda_joint7, t153, c_panda_joint7 * t151);
-        let t183 = fma(-s_panda_joint7, t151, c_panda_joint7 * t153);
-        let t184 = dpanda_joint7 - t152;
-        let t185 = fma(
-            dpanda_joint7, t183,
-            fma(s_panda_joint7, t156, c_panda_joint7 * t154),
-        );
-        let t186 = fma(
-            -dpanda_joint7, t182,
-            fma(-s_panda_joint7, t154, c_panda_joint7 * t156),
-        );
-        let t187 = ddpanda_joint7 - t155;
-        let t188 = t152 * t152;
-        let t189 = t151 * t152;
-        let t190 = t151 * t153;
-        let t191 = t157 + fma(-T::lit(0.088), t153 * t153, (-T::lit(0.088)) * t188);
-        let t192 = fma(T::lit(0.088), t189, fma(T::lit(0.088), t156, t158));
-        let t193 = fma(T::lit(0.088), t190, fma(-T::lit(0.088), t155, t127));
-        let t194 = fma(s_panda_joint7, t193, c_panda_joint7 * t191);
-        let t195 = fma(-s_panda_joint7, t191, c_panda_joint7 * t193);
-        let t196 = (-T::lit(0.061597)) * t185;
-        let t197 = T::lit(0.004252) * t184;
-        let t198 = fma(T::lit(0.061597), t183, t197);
-        let t199 = T::lit(0.010517) * t184;
-        let t200 = (-T::lit(0.061597)) * t182;
-        let t201 = t199 + t200;
-        let t202 = fma(-T::lit(0.010517), t183, (-T::lit(0.004252)) * t182);
-        let t203 = t183 * t202;
-        let t204 = t182 * t202;
-        let t205 = p.m_panda_link7
-            * (fma(-t184, t201, t203)
-                + (t194 + fma(T::lit(0.004252), t187, T::lit(0.061597) * t186)));
-        let t206 = p.m_panda_link7
-            * (fma(t184, t198, -t204) + (t195 + fma(T::lit(0.010517), t187, t196)));
-        let t207 = p.m_panda_link7
-            * (fma(-t183, t198, t182 * t201)
-                + (fma(-T::lit(0.010517), t186, (-T::lit(0.004252)) * t185) - t192));
-        let t208 = p.ixy_panda_link7 * t183;
-        let t209 = p.ixz_panda_link7 * t184;
-        let t210 = t209 + fma(p.ixx_panda_link7, t182, t208);
-        let t211 = p.ixy_panda_link7 * t182;
-        let t212 = p.iyz_panda_link7 * t184;
-        let t213 = t212 + fma(p.iyy_panda_link7, t183, t211);
-        let t214 = fma(
-            p.izz_panda_link7, t184,
-            fma(p.iyz_panda_link7, t183, p.ixz_panda_link7 * t182),
-        );
-        let t215 = p.ixy_panda_link7 * t186;
-        let t216 = p.ixy_panda_link7 * t185;
-        let t217 = t183 * t214;
-        let t218 = t182 * t214;
-        let t219 = fma(
-            -T::lit(0.7071067811865476),
-            t183,
-            T::lit(0.7071067811865476) * t182,
-        );
-        let t220 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t182,
-            T::lit(0.7071067811865476) * t183,
-        );
-        let t221 = fma(
-            -T::lit(0.7071067811865476),
-            t186,
-            T::lit(0.7071067811865476) * t185,
-        );
-        let t222 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t185,
-            T::lit(0.7071067811865476) * t186,
-        );
-        let t223 = t182 * t184;
-        let t224 = t183 * t184;
-        let t225 = fma(T::lit(0.107), t223, fma(T::lit(0.107), t186, t194));
-        let t226 = fma(T::lit(0.107), t224, fma(-T::lit(0.107), t185, t195));
-        let t227 = fma(-T::lit(0.107), t183 * t183, (-T::lit(0.107)) * (t182 * t182))
-            - t192;
-        let t228 = (-T::lit(0.7071067811865476)) * t226;
-        let t229 = fma(T::lit(0.7071067811865476), t225, t228);
-        let t230 = T::lit(0.7071067811865476) * t226;
-        let t231 = fma(-(-T::lit(0.7071067811865476)), t225, t230);
-        let t232 = (-T::lit(0.04)) * t221;
-        let t233 = t184 * t219;
-        let t234 = t184 * t220;
-        let t235 = T::lit(0.04) * t234;
-        let t236 = t219 * t219;
-        let t237 = t220 * t220;
-        let t238 = p.m_panda_hand
-            * fma(T::lit(0.04), t233, fma(T::lit(0.04), t222, t229));
-        let t239 = p.m_panda_hand * (t235 + (t231 + t232));
-        let t240 = p.ixy_panda_hand * t220;
-        let t241 = p.ixz_panda_hand * t184;
-        let t242 = t241 + fma(p.ixx_panda_hand, t219, t240);
-        let t243 = p.ixy_panda_hand * t219;
-        let t244 = p.iyz_panda_hand * t184;
-        let t245 = t244 + fma(p.iyy_panda_hand, t220, t243);
-        let t246 = fma(
-            p.izz_panda_hand, t184,
-            fma(p.iyz_panda_hand, t220, p.ixz_panda_hand * t219),
-        );
-        let t247 = p.ixy_panda_hand * t222;
-        let t248 = p.ixy_panda_hand * t221;
-        let t249 = t220 * t246;
-        let t250 = t219 * t246;
-        let t251 = T::lit(0.0584) * t222;
-        let t252 = (-T::lit(0.0584)) * t221;
-        let t253 = T::lit(0.0584) * t220;
-        let t254 = panda_finger_joint1 * t184;
-        [
-            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140,
-            t141, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154,
-            t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167, t168,
-            t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182,
-            t183, t184, t185, t186, t187, t188, t189, t190, t194, t195, t196, t197, t198, t199,
-            t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213,
-            t214, t215, t216, t217, t218, t219, t220, t221, t222, t223, t224, t227, t228, t229,
-            t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243,
-            t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254,
-        ]
-    };
-    let [t255, t256, t257, t258, t260, t264, t266, t267, t268, t269, t270, t271, t272,
-    t275, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289,
-    t290, t291, t292, t293, t294, t295, t297, t298, t299, t300, t301, t302, t303, t304,
-    t305, t306, t307, t308, t321, t322, t323, t324, t326, t327, t328, t329, t334, t335,
-    t336, t337, t338, t339, t340, t341, t347, t348, t350, t351, t353, t354, t355, t356,
-    t359, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374,
-    t375, t376, t377, t378, t379, t380, t381, t382] = {
-        let t255 = t253 - t254;
-        let t256 = panda_finger_joint1 * t219;
-        let t257 = t220 * t256;
-        let t258 = (-T::lit(0.0584)) * t233;
-        let t259 = T::lit(0.0584) * t233;
-        let t260 = t219 * t256;
-        let t261 = (-T::lit(0.0584)) * t236;
-        let t262 = t231 + t252;
-        let t263 = T::lit(0.025) * t222;
-        let t264 = (-T::lit(0.025)) * t221;
-        let t265 = T::lit(0.025) * t220;
-        let t266 = T::lit(0.01) * t184;
-        let t267 = (-T::lit(0.01)) * t184;
-        let t268 = t265 + t267;
-        let t269 = T::lit(0.025) * t219;
-        let t270 = (-T::lit(0.025)) * t219;
-        let t271 = t219 * t220;
-        let t272 = (-T::lit(0.025)) * t233;
-        let t273 = T::lit(0.025) * t233;
-        let t274 = (-T::lit(0.025)) * t236;
-        let t275 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t271, t273)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint1 * t184,
-                    t257 + t259 + (t229 + fma(-panda_finger_joint1, t187, t251)),
-                ) + fma(-T::lit(0.01), t187, t263)));
-        let t276 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t236, t184 * t268)
-                + (ddpanda_finger_joint1 + (fma(t184, t255, -t260) + t262) + t264));
-        let t277 = p.m_panda_leftfinger
-            * (fma(-t220, t268, t274)
-                + fma(
-                    T::lit(0.01), t221,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t219,
-                        fma(-t220, t255, t261) + fma(panda_finger_joint1, t221, t227),
-                    ),
-                ));
-        let t278 = p.ixy_panda_leftfinger * t220;
-        let t279 = p.ixz_panda_leftfinger * t184;
-        let t280 = t279 + fma(p.ixx_panda_leftfinger, t219, t278);
-        let t281 = p.ixy_panda_leftfinger * t219;
-        let t282 = p.iyz_panda_leftfinger * t184;
-        let t283 = t282 + fma(p.iyy_panda_leftfinger, t220, t281);
-        let t284 = fma(
-            p.izz_panda_leftfinger, t184,
-            fma(p.iyz_panda_leftfinger, t220, p.ixz_panda_leftfinger * t219),
-        );
-        let t285 = p.ixy_panda_leftfinger * t222;
-        let t286 = p.ixy_panda_leftfinger * t221;
-        let t287 = t220 * t284;
-        let t288 = t219 * t284;
-        let t289 = panda_finger_joint2 * t184;
-        let t290 = t253 + t289;
-        let t291 = panda_finger_joint2 * t219;
-        let t292 = t220 * t291;
-        let t293 = t219 * t291;
-        let t294 = t265 + t266;
-        let t295 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t271, t273)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint2 * t184,
-                    t259 - t292 + (t229 + fma(panda_finger_joint2, t187, t251)),
-                ) + fma(T::lit(0.01), t187, t263)));
-        let t296 = p.m_panda_rightfinger
-            * (fma(t184, t294, T::lit(0.01) * t236)
-                + (t264 + (t262 + fma(t184, t290, t293) - ddpanda_finger_joint2)));
-        let t297 = p.m_panda_rightfinger
-            * (fma(-t220, t294, t274)
-                + fma(
-                    -T::lit(0.01), t221,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t219,
-                        fma(-t220, t290, t261) + fma(-panda_finger_joint2, t221, t227),
-                    ),
-                ));
-        let t298 = p.ixy_panda_rightfinger * t220;
-        let t299 = p.ixz_panda_rightfinger * t184;
-        let t300 = t299 + fma(p.ixx_panda_rightfinger, t219, t298);
-        let t301 = p.ixy_panda_rightfinger * t219;
-        let t302 = p.iyz_panda_rightfinger * t184;
-        let t303 = t302 + fma(p.iyy_panda_rightfinger, t220, t301);
-        let t304 = fma(
-            p.izz_panda_rightfinger, t184,
-            fma(p.iyz_panda_rightfinger, t220, p.ixz_panda_rightfinger * t219),
-        );
-        let t305 = p.ixy_panda_rightfinger * t222;
-        let t306 = p.ixy_panda_rightfinger * t221;
-        let t307 = t220 * t304;
-        let t308 = t219 * t304;
-        let t309 = t275 + (t238 + t295);
-        let t310 = t276 + (t239 + t296);
-        let t311 = fma(
-            -T::lit(0.04), t239,
-            fma(p.ixz_panda_hand, t187, fma(p.ixx_panda_hand, t221, t247))
-                + fma(-t184, t245, t249),
-        )
-            + (fma(-T::lit(0.025), t296, (-T::lit(0.01)) * t297)
-                + (fma(
-                    p.ixz_panda_rightfinger, t187,
-                    fma(p.ixx_panda_rightfinger, t221, t305),
-                ) + fma(-t184, t303, t307))
-                + fma(-panda_finger_joint2, t297, (-T::lit(0.0584)) * t296))
-            + (fma(-T::lit(0.025), t276, T::lit(0.01) * t277)
-                + (fma(
-                    p.ixz_panda_leftfinger, t187,
-                    fma(p.ixx_panda_leftfinger, t221, t285),
-                ) + fma(-t184, t283, t287))
-                + fma(-T::lit(0.0584), t276, panda_finger_joint1 * t277));
-        let t312 = fma(
-            T::lit(0.04), t238,
-            fma(p.iyz_panda_hand, t187, fma(p.iyy_panda_hand, t222, t248))
-                + fma(t184, t242, -t250),
-        )
+        let t8 = T::lit(0.333)
+            + fma(T::lit(0.02872), c_panda_joint2, T::lit(0.003141) * s_panda_joint2);
+        let t9 = T::lit(0.316) * t3;
+        let t10 = T::lit(0.316) * t5;
+        let t11 = fma(T::lit(0.316), c_panda_joint2, T::lit(0.333));
+        let t12 = fma(-s_panda_joint1, s_panda_joint3, t2 * c_panda_joint3);
+        let t13 = fma(s_panda_joint1, c_panda_joint3, t2 * s_panda_joint3);
+        let t14 = fma(c_panda_joint1, s_panda_joint3, t4 * c_panda_joint3);
+        let t15 = fma(-t4, s_panda_joint3, c_panda_joint1 * c_panda_joint3);
+        let t16 = s_panda_joint2 * c_panda_joint3;
+        let t17 = s_panda_joint2 * s_panda_joint3;
+        let t18 = t9
             + fma(
-                T::lit(0.0584), t295,
-                fma(
-                    T::lit(0.025), t295,
-                    fma(
-                        p.iyz_panda_rightfinger, t187,
-                        fma(p.iyy_panda_rightfinger, t222, t306),
-                    ) + fma(t184, t300, -t308),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t275,
-                fma(
-                    T::lit(0.025), t275,
-                    fma(
-                        p.iyz_panda_leftfinger, t187,
-                        fma(p.iyy_panda_leftfinger, t222, t286),
-                    ) + fma(t184, t280, -t288),
-                ),
+                -T::lit(0.066502), t3,
+                fma(-T::lit(0.039252), t13, T::lit(0.027518) * t12),
             );
-        let t313 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t310,
-            T::lit(0.7071067811865476) * t309,
+        let t19 = t10
+            + fma(
+                -T::lit(0.066502), t5,
+                fma(T::lit(0.039252), t15, T::lit(0.027518) * t14),
+            );
+        let t20 = t11
+            + fma(
+                -T::lit(0.066502), c_panda_joint2,
+                fma(T::lit(0.039252), t17, (-T::lit(0.027518)) * t16),
+            );
+        let t21 = fma(T::lit(0.0825), t12, t9);
+        let t22 = fma(T::lit(0.0825), t14, t10);
+        let t23 = fma(-T::lit(0.0825), t16, t11);
+        let t24 = fma(t3, s_panda_joint4, t12 * c_panda_joint4);
+        let t25 = fma(-t12, s_panda_joint4, t3 * c_panda_joint4);
+        let t26 = fma(t5, s_panda_joint4, t14 * c_panda_joint4);
+        let t27 = fma(-t14, s_panda_joint4, t5 * c_panda_joint4);
+        let t28 = fma(-t16, c_panda_joint4, c_panda_joint2 * s_panda_joint4);
+        let t29 = fma(c_panda_joint2, c_panda_joint4, t16 * s_panda_joint4);
+        let t30 = t21
+            + fma(
+                T::lit(0.027454), t13,
+                fma(T::lit(0.104419), t25, (-T::lit(0.05317)) * t24),
+            );
+        let t31 = t22
+            + fma(
+                -T::lit(0.027454), t15,
+                fma(T::lit(0.104419), t27, (-T::lit(0.05317)) * t26),
+            );
+        let t32 = t23
+            + fma(
+                -T::lit(0.027454), t17,
+                fma(T::lit(0.104419), t29, (-T::lit(0.05317)) * t28),
+            );
+        let t33 = t21 + fma(T::lit(0.384), t25, (-T::lit(0.0825)) * t24);
+        let t34 = t22 + fma(T::lit(0.384), t27, (-T::lit(0.0825)) * t26);
+        let t35 = t23 + fma(T::lit(0.384), t29, (-T::lit(0.0825)) * t28);
+        let t36 = fma(-t13, s_panda_joint5, t24 * c_panda_joint5);
+        let t37 = fma(t13, c_panda_joint5, t24 * s_panda_joint5);
+        let t38 = fma(t15, s_panda_joint5, t26 * c_panda_joint5);
+        let t39 = fma(-t26, s_panda_joint5, t15 * c_panda_joint5);
+        let t40 = fma(t17, s_panda_joint5, t28 * c_panda_joint5);
+        let t41 = fma(-t28, s_panda_joint5, t17 * c_panda_joint5);
+        let t42 = t33
+            + fma(
+                -T::lit(0.038437), t25,
+                fma(-T::lit(0.041065), t37, (-T::lit(0.011953)) * t36),
+            );
+        let t43 = t34
+            + fma(
+                -T::lit(0.038437), t27,
+                fma(T::lit(0.041065), t39, (-T::lit(0.011953)) * t38),
+            );
+        let t44 = t35
+            + fma(
+                -T::lit(0.038437), t29,
+                fma(T::lit(0.041065), t41, (-T::lit(0.011953)) * t40),
+            );
+        let t45 = fma(t25, s_panda_joint6, t36 * c_panda_joint6);
+        let t46 = fma(-t36, s_panda_joint6, t25 * c_panda_joint6);
+        let t47 = fma(t27, s_panda_joint6, t38 * c_panda_joint6);
+        let t48 = fma(-t38, s_panda_joint6, t27 * c_panda_joint6);
+        let t49 = fma(t29, s_panda_joint6, t40 * c_panda_joint6);
+        let t50 = fma(-t40, s_panda_joint6, t29 * c_panda_joint6);
+        let t51 = t33
+            + fma(
+                -T::lit(0.010517), t37,
+                fma(-T::lit(0.014117), t46, T::lit(0.060149) * t45),
+            );
+        let t52 = t34
+            + fma(
+                T::lit(0.010517), t39,
+                fma(-T::lit(0.014117), t48, T::lit(0.060149) * t47),
+            );
+        let t53 = t35
+            + fma(
+                T::lit(0.010517), t41,
+                fma(-T::lit(0.014117), t50, T::lit(0.060149) * t49),
+            );
+        let t54 = fma(T::lit(0.088), t45, t33);
+        let t55 = fma(T::lit(0.088), t47, t34);
+        let t56 = fma(T::lit(0.088), t49, t35);
+        let t57 = fma(t37, s_panda_joint7, t45 * c_panda_joint7);
+        let t58 = fma(-t45, s_panda_joint7, t37 * c_panda_joint7);
+        let t59 = fma(-t39, s_panda_joint7, t47 * c_panda_joint7);
+        let t60 = fma(t39, c_panda_joint7, t47 * s_panda_joint7);
+        let t61 = fma(-t41, s_panda_joint7, t49 * c_panda_joint7);
+        let t62 = fma(t41, c_panda_joint7, t49 * s_panda_joint7);
+        let t63 = t54
+            + fma(
+                -T::lit(0.061597), t46,
+                fma(-T::lit(0.004252), t58, T::lit(0.010517) * t57),
+            );
+        let t64 = t55
+            + fma(
+                -T::lit(0.061597), t48,
+                fma(T::lit(0.004252), t60, T::lit(0.010517) * t59),
+            );
+        let t65 = t56
+            + fma(
+                -T::lit(0.061597), t50,
+                fma(T::lit(0.004252), t62, T::lit(0.010517) * t61),
+            );
+        let t66 = fma(-T::lit(0.107), t46, t54);
+        let t67 = fma(-T::lit(0.107), t48, t55);
+        let t68 = fma(-T::lit(0.107), t50, t56);
+        let t69 = fma(
+            t58,
+            -T::lit(0.7071067811865476),
+            t57 * T::lit(0.7071067811865476),
         );
-        let t314 = fma(
+        let t70 = fma(
+            -t57,
+            -T::lit(0.7071067811865476),
+            t58 * T::lit(0.7071067811865476),
+        );
+        let t71 = fma(
+            -t60,
+            -T::lit(0.7071067811865476),
+            t59 * T::lit(0.7071067811865476),
+        );
+        let t72 = fma(
+            t60,
             T::lit(0.7071067811865476),
-            t310,
-            (-T::lit(0.7071067811865476)) * t309,
+            t59 * (-T::lit(0.7071067811865476)),
         );
-        let t315 = t205 + t313;
-        let t316 = t206 + t314;
-        let t317 = t207
-            + (t277
-                + fma(
-                    p.m_panda_hand,
-                    t227 + fma(-T::lit(0.04), t237, (-T::lit(0.04)) * t236),
-                    t297,
-                ));
-        let t318 = fma(-T::lit(0.061597), t206, (-T::lit(0.004252)) * t207)
-            + (fma(p.ixz_panda_link7, t187, fma(p.ixx_panda_link7, t185, t215))
-                + fma(-t184, t213, t217))
-            + fma(
-                -T::lit(0.107), t314,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t312,
-                    T::lit(0.7071067811865476) * t311,
-                ),
-            );
-        let t319 = fma(-T::lit(0.010517), t207, T::lit(0.061597) * t205)
-            + (fma(p.iyz_panda_link7, t187, fma(p.iyy_panda_link7, t186, t216))
-                + fma(t184, t210, -t218))
-            + fma(
-                T::lit(0.107), t313,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t312,
-                    (-T::lit(0.7071067811865476)) * t311,
-                ),
-            );
-        let t320 = fma(T::lit(0.004252), t205, T::lit(0.010517) * t206)
-            + (fma(
-                p.izz_panda_link7, t187,
-                fma(p.iyz_panda_link7, t186, p.ixz_panda_link7 * t185),
-            ) + fma(-t183, t210, t182 * t213))
-            + (fma(
-                p.izz_panda_hand, t187,
-                fma(p.iyz_panda_hand, t222, p.ixz_panda_hand * t221),
-            ) + fma(-t220, t242, t219 * t245)
-                + fma(
-                    panda_finger_joint2, t295,
-                    fma(
-                        T::lit(0.01), t295,
-                        fma(
-                            p.izz_panda_rightfinger, t187,
-                            fma(
-                                p.iyz_panda_rightfinger, t222,
-                                p.ixz_panda_rightfinger * t221,
-                            ),
-                        ) + fma(-t220, t300, t219 * t303),
-                    ),
-                )
-                + fma(
-                    -panda_finger_joint1, t275,
-                    fma(
-                        -T::lit(0.01), t275,
-                        fma(
-                            p.izz_panda_leftfinger, t187,
-                            fma(
-                                p.iyz_panda_leftfinger, t222,
-                                p.ixz_panda_leftfinger * t221,
-                            ),
-                        ) + fma(-t220, t280, t219 * t283),
-                    ),
-                ));
-        let t321 = c_panda_joint7 * t315;
-        let t322 = s_panda_joint7 * t316;
-        let t323 = s_panda_joint7 * t315;
-        let t324 = c_panda_joint7 * t316;
-        let t325 = t323 + t324;
-        let t326 = c_panda_joint7 * t318;
-        let t327 = s_panda_joint7 * t319;
-        let t328 = s_panda_joint7 * t318;
-        let t329 = c_panda_joint7 * t319;
-        let t330 = t168 + (t321 - t322);
-        let t331 = t169 - t317;
-        let t332 = fma(T::lit(0.010517), t169, (-T::lit(0.014117)) * t170)
-            + (fma(p.ixz_panda_link6, t156, fma(p.ixx_panda_link6, t154, t178))
-                + fma(-t153, t176, t180)) + (t326 - t327);
-        let t333 = fma(-T::lit(0.060149), t170, (-T::lit(0.010517)) * t168)
-            + (fma(p.iyz_panda_link6, t156, fma(p.iyy_panda_link6, t155, t179))
-                + fma(t153, t173, -t181)) + fma(-T::lit(0.088), t325, -t320);
-        let t334 = c_panda_joint6 * t330;
-        let t335 = s_panda_joint6 * t331;
-        let t336 = s_panda_joint6 * t330;
-        let t337 = c_panda_joint6 * t331;
-        let t338 = c_panda_joint6 * t332;
-        let t339 = s_panda_joint6 * t333;
-        let t340 = s_panda_joint6 * t332;
-        let t341 = c_panda_joint6 * t333;
-        let t342 = t137 + (t334 - t335);
-        let t343 = t138 - (t170 + t325);
-        let t344 = t139 + (t336 + t337);
-        let t345 = fma(T::lit(0.038437), t138, T::lit(0.041065) * t139)
-            + (fma(p.ixz_panda_link5, t116, fma(p.ixx_panda_link5, t114, -t147))
-                - fma(t113, t145, t149)) + (t338 - t339);
-        let t346 = fma(T::lit(0.011953), t139, (-T::lit(0.038437)) * t137)
-            + (fma(p.iyz_panda_link5, t116, fma(-p.iyy_panda_link5, t115, t148))
-                + fma(t113, t142, -t150))
-            - (fma(T::lit(0.014117), t168, T::lit(0.060149) * t169)
-                + (fma(
-                    p.izz_panda_link6, t156,
-                    fma(p.iyz_panda_link6, t155, p.ixz_panda_link6 * t154),
-                ) + fma(-t152, t173, t151 * t176))
-                + fma(-T::lit(0.088), t317, t328 + t329));
-        let t347 = c_panda_joint5 * t342;
-        let t348 = s_panda_joint5 * t343;
-        let t349 = t347 - t348;
-        let t350 = s_panda_joint5 * t342;
-        let t351 = c_panda_joint5 * t343;
-        let t352 = t350 + t351;
-        let t353 = c_panda_joint5 * t345;
-        let t354 = s_panda_joint5 * t346;
-        let t355 = s_panda_joint5 * t345;
-        let t356 = c_panda_joint5 * t346;
-        let t357 = t97 + t349;
-        let t358 = t98 + t344;
-        let t359 = t99 - t352;
-        let t360 = fma(-T::lit(0.027454), t98, T::lit(0.104419) * t99)
-            + (fma(p.ixz_panda_link4, t80, fma(p.ixx_panda_link4, t78, t107))
-                + fma(-t77, t105, t109)) + fma(-T::lit(0.384), t352, t353 - t354);
-        let t361 = fma(T::lit(0.05317), t99, T::lit(0.027454) * t97)
-            + (fma(p.iyz_panda_link4, t80, fma(p.iyy_panda_link4, t79, t108))
-                + fma(t77, t102, -t110))
-            + fma(
-                -T::lit(0.0825), t352,
-                fma(-T::lit(0.041065), t137, (-T::lit(0.011953)) * t138)
-                    + (fma(
-                        p.izz_panda_link5, t116,
-                        fma(-p.iyz_panda_link5, t115, p.ixz_panda_link5 * t114),
-                    ) + fma(t112, t142, t111 * t145)) + (t340 + t341),
-            );
-        let t362 = c_panda_joint4 * t357;
-        let t363 = s_panda_joint4 * t358;
-        let t364 = s_panda_joint4 * t357;
-        let t365 = c_panda_joint4 * t358;
-        let t366 = c_panda_joint4 * t360;
-        let t367 = s_panda_joint4 * t361;
-        let t368 = s_panda_joint4 * t360;
-        let t369 = c_panda_joint4 * t361;
-        let t370 = t64 + (t362 - t363);
-        let t371 = t65 - t359;
-        let t372 = fma(T::lit(0.066502), t65, T::lit(0.039252) * t66)
-            + (fma(
-                p.ixz_panda_link3, t49,
-                fma(p.ixy_panda_link3, t48, p.ixx_panda_link3 * t47),
-            ) + fma(-t42, t72, t74)) + (t366 - t367);
-        let t373 = fma(-T::lit(0.027518), t66, (-T::lit(0.066502)) * t64)
-            + (fma(
-                p.iyz_panda_link3, t49,
-                fma(p.iyy_panda_link3, t48, p.ixy_panda_link3 * t47),
-            ) + fma(-t40, t73, t42 * t69))
-            + fma(
-                -T::lit(0.0825),
-                t364 + t365,
-                -(fma(-T::lit(0.104419), t97, (-T::lit(0.05317)) * t98)
-                    + (fma(
-                        p.izz_panda_link4, t80,
-                        fma(p.iyz_panda_link4, t79, p.ixz_panda_link4 * t78),
-                    ) + fma(-t76, t102, t75 * t105))
-                    + (fma(-T::lit(0.384), t349, (-T::lit(0.0825)) * t344)
-                        - (t355 + t356))),
-            );
-        let t374 = s_panda_joint3 * t370;
-        let t375 = c_panda_joint3 * t371;
-        let t376 = c_panda_joint3 * t372;
-        let t377 = s_panda_joint3 * t373;
-        let t378 = T::lit(0.0016) * p.m_panda_hand;
-        let t379 = panda_finger_joint2 * p.m_panda_rightfinger;
-        let t380 = T::lit(0.01) * t379;
-        let t381 = T::lit(0.00146) * p.m_panda_rightfinger;
-        let t382 = panda_finger_joint2 * panda_finger_joint2;
+        let t73 = fma(
+            -t62,
+            -T::lit(0.7071067811865476),
+            t61 * T::lit(0.7071067811865476),
+        );
+        let t74 = fma(
+            t62,
+            T::lit(0.7071067811865476),
+            t61 * (-T::lit(0.7071067811865476)),
+        );
+        let t75 = fma(-T::lit(0.04), t46, t66);
+        let t76 = fma(-T::lit(0.04), t48, t67);
+        let t77 = fma(-T::lit(0.04), t50, t68);
+        let t78 = (-T::lit(0.0584)) * t46;
+        let t79 = (-T::lit(0.0584)) * t48;
+        let t80 = (-T::lit(0.0584)) * t50;
+        let t81 = (-T::lit(0.025)) * t46;
+        let t82 = (-T::lit(0.025)) * t48;
+        let t83 = (-T::lit(0.025)) * t50;
+        let t84 = dpanda_joint1 * s_panda_joint1;
+        let t85 = dpanda_joint1 * c_panda_joint1;
+        let t86 = s_panda_joint1 * ddpanda_joint1;
+        let t87 = dpanda_joint1 * t85;
+        let t88 = t86 + t87;
+        let t89 = c_panda_joint1 * ddpanda_joint1;
+        let t90 = dpanda_joint1 * t84;
+        let t91 = t6 * p.m_panda_link2;
+        let t92 = t18 * p.m_panda_link3;
+        let t93 = t30 * p.m_panda_link4;
+        let t94 = t42 * p.m_panda_link5;
+        let t95 = t51 * p.m_panda_link6;
+        let t96 = t75 * p.m_panda_hand;
+        let t97 = t70 * p.m_panda_leftfinger;
+        let t98 = t72 * p.m_panda_leftfinger;
+        let t99 = t74 * p.m_panda_leftfinger;
+        let t100 = t70 * p.m_panda_rightfinger;
+        let t101 = t72 * p.m_panda_rightfinger;
+        let t102 = t74 * p.m_panda_rightfinger;
+        let t103 = p.m_panda_link7
+            + (p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger));
+        let t104 = p.m_panda_link6 + t103;
+        let t105 = p.m_panda_link5 + t104;
+        let t106 = p.m_panda_link4 + t105;
+        let t107 = p.m_panda_link3 + t106;
+        let t108 = p.m_panda_link2 + t107;
+        let t109 = t90 - t89;
+        let t110 = fma(
+            T::lit(0.333), t87,
+            fma(-c_panda_joint1, p.g, T::lit(0.333) * t86),
+        );
+        let t111 = fma(
+            T::lit(0.333), t90,
+            fma(-s_panda_joint1, p.g, (-T::lit(0.333)) * t89),
+        );
+        let t112 = dpanda_joint2 * s_panda_joint1;
+        let t113 = dpanda_joint2 * c_panda_joint1;
+        let t114 = s_panda_joint1 * ddpanda_joint2;
+        let t115 = c_panda_joint1 * ddpanda_joint2;
+        let t116 = dpanda_joint2 * t85;
+        let t117 = dpanda_joint2 * t84;
+        let t118 = t114 + t116;
+        let t119 = t115 - t117;
+        let t120 = fma(T::lit(0.333), t117, (-T::lit(0.333)) * t115);
+        let t121 = fma(-T::lit(0.333), t116, (-T::lit(0.333)) * t114);
+        let t122 = t7 * p.m_panda_link2;
+        let t123 = t8 * p.m_panda_link2;
+        let t124 = fma(
+            -s_panda_joint1, p.ixz_panda_link2,
+            fma(-t3, p.ixy_panda_link2, t2 * p.ixx_panda_link2),
+        );
+        let t125 = fma(
+            -s_panda_joint1, p.iyz_panda_link2,
+            fma(-t3, p.iyy_panda_link2, t2 * p.ixy_panda_link2),
+        );
+        let t126 = fma(
+            -s_panda_joint1, p.izz_panda_link2,
+            fma(-t3, p.iyz_panda_link2, t2 * p.ixz_panda_link2),
+        );
         [
-            t255, t256, t257, t258, t260, t264, t266, t267, t268, t269, t270, t271, t272, t275,
-            t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290,
-            t291, t292, t293, t294, t295, t297, t298, t299, t300, t301, t302, t303, t304, t305,
-            t306, t307, t308, t321, t322, t323, t324, t326, t327, t328, t329, t334, t335, t336,
-            t337, t338, t339, t340, t341, t347, t348, t350, t351, t353, t354, t355, t356, t359,
+            s_panda_joint1, s_panda_joint2, c_panda_joint1, c_panda_joint2, t0, t1, t2, t3, t4, t5,
+            t6, t7, t8, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
+            t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42,
+            t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59,
+            t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76,
+            t77, t78, t79, t80, t81, t82, t83, t84, t85, t88, t91, t92, t93, t94, t95, t96, t97,
+            t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112,
+            t113, t118, t119, t120, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143, t144, t146,
+    t147, t148, t149, t152, t153, t154, t155, t156, t157, t158, t159, t162, t164, t165,
+    t166, t167, t168, t169, t170, t172, t174, t176, t177, t178, t179, t180, t183, t184,
+    t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
+    t199, t200, t201, t202, t213, t214, t215, t216, t217, t218, t219, t220, t221, t222,
+    t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236,
+    t239, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253,
+    t254] = {
+        let t127 = fma(
+            c_panda_joint1, p.ixz_panda_link2,
+            fma(-t5, p.ixy_panda_link2, t4 * p.ixx_panda_link2),
+        );
+        let t128 = fma(
+            c_panda_joint1, p.iyz_panda_link2,
+            fma(-t5, p.iyy_panda_link2, t4 * p.ixy_panda_link2),
+        );
+        let t129 = t6 * t6;
+        let t130 = t7 * t7;
+        let t131 = t8 * t8;
+        let t132 = t131 + (t129 + t130);
+        let t133 = fma(
+            p.m_panda_link2,
+            t132 - t129,
+            fma(-s_panda_joint1, t126, fma(-t3, t125, t2 * t124)),
+        );
+        let t134 = fma(
+            -p.m_panda_link2,
+            t6 * t7,
+            fma(c_panda_joint1, t126, fma(-t5, t125, t4 * t124)),
+        );
+        let t135 = fma(
+            p.m_panda_link2,
+            t6 * t8,
+            fma(c_panda_joint2, t125, s_panda_joint2 * t124),
+        );
+        let t136 = fma(
+            p.m_panda_link2,
+            t132 - t130,
+            fma(
+                c_panda_joint1,
+                fma(
+                    c_panda_joint1, p.izz_panda_link2,
+                    fma(-t5, p.iyz_panda_link2, t4 * p.ixz_panda_link2),
+                ),
+                fma(-t5, t128, t4 * t127),
+            ),
+        );
+        let t137 = fma(
+            p.m_panda_link2,
+            t7 * t8,
+            fma(c_panda_joint2, t128, s_panda_joint2 * t127),
+        );
+        let t138 = fma(
+            p.m_panda_link2,
+            t132 - t131,
+            fma(
+                c_panda_joint2,
+                fma(
+                    c_panda_joint2, p.iyy_panda_link2,
+                    s_panda_joint2 * p.ixy_panda_link2,
+                ),
+                s_panda_joint2
+                    * fma(
+                        c_panda_joint2, p.ixy_panda_link2,
+                        s_panda_joint2 * p.ixx_panda_link2,
+                    ),
+            ),
+        );
+        let t139 = t113 * t134;
+        let t140 = dpanda_joint1 * t135;
+        let t141 = t112 * t134;
+        let t142 = dpanda_joint1 * t137;
+        let t143 = t112 * t135;
+        let t144 = t113 * t137;
+        let t145 = t112 * t123;
+        let t146 = T::lit(0.333) * t145;
+        let t147 = t113 * t123;
+        let t148 = (-T::lit(0.333)) * (t91 * t112);
+        let t149 = t113 * t122;
+        let t150 = t112 * t122;
+        let t151 = t91 * t113;
+        let t152 = t150 + t151;
+        let t153 = fma(-t112, t133, t139) - t140 + t146;
+        let t154 = fma(-T::lit(0.333), t147, fma(t113, t136, -t141) - t142);
+        let t155 = fma(dpanda_joint1, t138, t143 - t144)
+            + fma(T::lit(0.333), t149, t148);
+        let t156 = fma(
+            -T::lit(0.333),
+            p.m_panda_link2 * t113,
+            fma(-dpanda_joint1, t122, t147),
+        );
+        let t157 = fma(
+            -T::lit(0.333),
+            p.m_panda_link2 * t112,
+            fma(dpanda_joint1, t91, t145),
+        );
+        let t158 = t112 * t152;
+        let t159 = t113 * t152;
+        let t160 = t113 * t135;
+        let t161 = dpanda_joint1 * t134;
+        let t162 = t160 + t161;
+        let t163 = t112 * t137;
+        let t164 = t161 - t163;
+        let t165 = t160 + t163;
+        let t166 = (-T::lit(0.333)) * t151;
+        let t167 = (-T::lit(0.333)) * t150;
+        let t168 = T::lit(2.0) * (t166 + t167);
+        let t169 = fma(-t5, t11, T::lit(0.316) * (c_panda_joint2 * t5));
+        let t170 = fma(-T::lit(0.316), c_panda_joint2 * t3, t3 * t11);
+        let t171 = t3 * t5;
+        let t172 = fma(-T::lit(0.316), t171, T::lit(0.316) * t171);
+        let t173 = c_panda_joint2 * t113;
+        let t174 = fma(-dpanda_joint1, t5, t173);
+        let t175 = c_panda_joint2 * t112;
+        let t176 = fma(dpanda_joint1, t3, t175);
+        let t177 = fma(t3, t113, t5 * t112);
+        let t178 = fma(-T::lit(0.333), t175, fma(-dpanda_joint1, t170, t113 * t172));
+        let t179 = fma(T::lit(0.333), t173, fma(t112, t172, dpanda_joint1 * t169));
+        let t180 = fma(T::lit(0.333), t3 * t112, (-T::lit(0.333)) * (t5 * t113))
+            - fma(t113, t169, t112 * t170);
+        let t181 = t113 * t177;
+        let t182 = t112 * t177;
+        let t183 = fma(-t5, ddpanda_joint1, c_panda_joint2 * t119)
+            - fma(dpanda_joint1, t176, t181);
+        let t184 = fma(c_panda_joint2, t118, t3 * ddpanda_joint1)
+            + fma(dpanda_joint1, t174, -t182);
+        let t185 = fma(t3, t119, t5 * t118) + fma(t113, t174, t112 * t176);
+        let t186 = fma(-ddpanda_joint1, t170, t119 * t172)
+            + fma(-t5, p.g, c_panda_joint2 * t121)
+            + fma(T::lit(0.333), t182, fma(-dpanda_joint1, t179, t113 * t180));
+        let t187 = fma(t118, t172, ddpanda_joint1 * t169)
+            + fma(-c_panda_joint2, t120, t3 * p.g)
+            + fma(-T::lit(0.333), t181, fma(t112, t180, dpanda_joint1 * t178));
+        let t188 = fma(-t3, t121, t5 * t120) - fma(t119, t169, t118 * t170)
+            + (fma(T::lit(0.333), t112 * t174, (-T::lit(0.333)) * (t113 * t176))
+                - fma(t113, t178, t112 * t179));
+        let t189 = dpanda_joint3 * t172;
+        let t190 = fma(dpanda_joint3, t3, -t112);
+        let t191 = fma(dpanda_joint3, t5, t113);
+        let t192 = fma(dpanda_joint3, c_panda_joint2, dpanda_joint1);
+        let t193 = fma(dpanda_joint3, t169, (-T::lit(0.333)) * t113);
+        let t194 = fma(dpanda_joint3, t170, (-T::lit(0.333)) * t112);
+        let t195 = fma(dpanda_joint3, t174, fma(t3, ddpanda_joint3, -t118));
+        let t196 = fma(dpanda_joint3, t176, fma(t5, ddpanda_joint3, t119));
+        let t197 = fma(
+            -dpanda_joint3, t177,
+            fma(c_panda_joint2, ddpanda_joint3, ddpanda_joint1),
+        );
+        let t198 = fma(dpanda_joint3, t178, fma(ddpanda_joint3, t169, t120));
+        let t199 = fma(dpanda_joint3, t179, fma(ddpanda_joint3, t170, t121));
+        let t200 = fma(dpanda_joint3, t180, fma(ddpanda_joint3, t172, p.g));
+        let t201 = t19 * p.m_panda_link3;
+        let t202 = t20 * p.m_panda_link3;
+        let t203 = fma(
+            t3, p.ixz_panda_link3,
+            fma(-t13, p.ixy_panda_link3, t12 * p.ixx_panda_link3),
+        );
+        let t204 = fma(
+            t3, p.iyz_panda_link3,
+            fma(-t13, p.iyy_panda_link3, t12 * p.ixy_panda_link3),
+        );
+        let t205 = fma(
+            t3, p.izz_panda_link3,
+            fma(-t13, p.iyz_panda_link3, t12 * p.ixz_panda_link3),
+        );
+        let t206 = fma(
+            t5, p.ixz_panda_link3,
+            fma(t15, p.ixy_panda_link3, t14 * p.ixx_panda_link3),
+        );
+        let t207 = fma(
+            t5, p.iyz_panda_link3,
+            fma(t15, p.iyy_panda_link3, t14 * p.ixy_panda_link3),
+        );
+        let t208 = fma(
+            t5, p.izz_panda_link3,
+            fma(t15, p.iyz_panda_link3, t14 * p.ixz_panda_link3),
+        );
+        let t209 = t18 * t18;
+        let t210 = t19 * t19;
+        let t211 = t20 * t20;
+        let t212 = t211 + (t209 + t210);
+        let t213 = fma(
+            p.m_panda_link3,
+            t212 - t209,
+            fma(t3, t205, fma(-t13, t204, t12 * t203)),
+        );
+        let t214 = fma(
+            -p.m_panda_link3,
+            t18 * t19,
+            fma(t5, t205, fma(t15, t204, t14 * t203)),
+        );
+        let t215 = fma(
+            -p.m_panda_link3,
+            t18 * t20,
+            fma(c_panda_joint2, t205, fma(-t16, t203, t17 * t204)),
+        );
+        let t216 = fma(
+            p.m_panda_link3,
+            t212 - t210,
+            fma(t5, t208, fma(t15, t207, t14 * t206)),
+        );
+        let t217 = fma(
+            -p.m_panda_link3,
+            t19 * t20,
+            fma(c_panda_joint2, t208, fma(-t16, t206, t17 * t207)),
+        );
+        let t218 = fma(
+            p.m_panda_link3,
+            t212 - t211,
+            fma(
+                c_panda_joint2,
+                fma(
+                    c_panda_joint2, p.izz_panda_link3,
+                    fma(-t16, p.ixz_panda_link3, t17 * p.iyz_panda_link3),
+                ),
+                fma(
+                    -t16,
+                    fma(
+                        c_panda_joint2, p.ixz_panda_link3,
+                        fma(-t16, p.ixx_panda_link3, t17 * p.ixy_panda_link3),
+                    ),
+                    t17
+                        * fma(
+                            c_panda_joint2, p.iyz_panda_link3,
+                            fma(-t16, p.ixy_panda_link3, t17 * p.iyy_panda_link3),
+                        ),
+                ),
+            ),
+        );
+        let t219 = t191 * t214;
+        let t220 = t192 * t215;
+        let t221 = t190 * t214;
+        let t222 = t192 * t217;
+        let t223 = t190 * t215;
+        let t224 = t191 * t217;
+        let t225 = t189 * t201;
+        let t226 = t194 * t202;
+        let t227 = t193 * t202;
+        let t228 = t92 * t189;
+        let t229 = t92 * t194;
+        let t230 = t193 * t201;
+        let t231 = t220 + fma(t190, t213, t219) + (t225 - t226);
+        let t232 = t222 + fma(t191, t216, t221) + (t227 - t228);
+        let t233 = fma(t192, t218, t223 + t224) + (t229 - t230);
+        let t234 = fma(p.m_panda_link3, t193, fma(-t192, t201, t191 * t202));
+        let t235 = fma(p.m_panda_link3, t194, fma(-t190, t202, t92 * t192));
+        let t236 = fma(p.m_panda_link3, t189, fma(-t92, t191, t190 * t201));
+        let t237 = t191 * t215;
+        let t238 = t192 * t214;
+        let t239 = t237 - t238;
+        let t240 = t190 * t217;
+        let t241 = t238 - t240;
+        let t242 = t240 - t237;
+        let t243 = t92 * t193;
+        let t244 = t194 * t201;
+        let t245 = t189 * t202;
+        let t246 = T::lit(2.0) * (t245 + (t243 + t244));
+        let t247 = fma(-t17, t22, t15 * t23);
+        let t248 = fma(t17, t21, t13 * t23);
+        let t249 = fma(t13, t22, t15 * t21);
+        let t250 = fma(-t17, t191, t15 * t192);
+        let t251 = fma(t17, t190, t13 * t192);
+        let t252 = fma(t13, t191, t15 * t190);
+        let t253 = fma(-t17, t194, t15 * t189) - fma(t192, t248, t191 * t249);
+        let t254 = fma(t190, t249, t192 * t247) + fma(t17, t193, t13 * t189);
+        [
+            t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143, t144, t146, t147,
+            t148, t149, t152, t153, t154, t155, t156, t157, t158, t159, t162, t164, t165, t166,
+            t167, t168, t169, t170, t172, t174, t176, t177, t178, t179, t180, t183, t184, t185,
+            t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199,
+            t200, t201, t202, t213, t214, t215, t216, t217, t218, t219, t220, t221, t222, t223,
+            t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236, t239,
+            t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267,
+    t268, t269, t270, t271, t272, t273, t274, t275, t286, t287, t288, t289, t290, t291,
+    t292, t293, t294, t295, t296, t297, t298, t299, t300, t301, t302, t303, t304, t305,
+    t306, t307, t308, t309, t312, t314, t315, t316, t317, t318, t319, t320, t321, t322,
+    t323, t324, t325, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336,
+    t337, t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t359, t360,
+    t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374,
+    t375, t376, t377, t378, t379, t380, t381, t382] = {
+        let t255 = fma(-t191, t247, t190 * t248) - fma(t13, t194, t15 * t193);
+        let t256 = fma(-t17, t196, t15 * t197) - fma(t192, t251, t191 * t252);
+        let t257 = fma(t17, t195, t13 * t197) + fma(t190, t252, t192 * t250);
+        let t258 = fma(-t191, t250, t190 * t251) - fma(t13, t196, t15 * t195);
+        let t259 = fma(-t17, t199, t15 * t200) - fma(t197, t248, t196 * t249)
+            + (fma(-t192, t254, t191 * t255) - fma(t189, t251, t194 * t252));
+        let t260 = fma(t195, t249, t197 * t247) + fma(t17, t198, t13 * t200)
+            + (fma(-t190, t255, t192 * t253) + fma(t193, t252, t189 * t250));
+        let t261 = fma(-t196, t247, t195 * t248) - fma(t13, t199, t15 * t198)
+            + (fma(-t191, t253, t190 * t254) + fma(-t194, t250, t193 * t251));
+        let t262 = fma(dpanda_joint4, t13, t190);
+        let t263 = fma(-dpanda_joint4, t15, t191);
+        let t264 = fma(-dpanda_joint4, t17, t192);
+        let t265 = fma(dpanda_joint4, t247, t193);
+        let t266 = fma(dpanda_joint4, t248, t194);
+        let t267 = fma(-dpanda_joint4, t249, t189);
+        let t268 = fma(dpanda_joint4, t250, fma(t13, ddpanda_joint4, t195));
+        let t269 = fma(dpanda_joint4, t251, fma(-t15, ddpanda_joint4, t196));
+        let t270 = fma(-dpanda_joint4, t252, fma(-t17, ddpanda_joint4, t197));
+        let t271 = fma(dpanda_joint4, t253, fma(ddpanda_joint4, t247, t198));
+        let t272 = fma(dpanda_joint4, t254, fma(ddpanda_joint4, t248, t199));
+        let t273 = fma(dpanda_joint4, t255, fma(-ddpanda_joint4, t249, t200));
+        let t274 = t31 * p.m_panda_link4;
+        let t275 = t32 * p.m_panda_link4;
+        let t276 = fma(
+            t13, p.ixz_panda_link4,
+            fma(t25, p.ixy_panda_link4, t24 * p.ixx_panda_link4),
+        );
+        let t277 = fma(
+            t13, p.iyz_panda_link4,
+            fma(t25, p.iyy_panda_link4, t24 * p.ixy_panda_link4),
+        );
+        let t278 = fma(
+            t13, p.izz_panda_link4,
+            fma(t25, p.iyz_panda_link4, t24 * p.ixz_panda_link4),
+        );
+        let t279 = fma(
+            -t15, p.ixz_panda_link4,
+            fma(t27, p.ixy_panda_link4, t26 * p.ixx_panda_link4),
+        );
+        let t280 = fma(
+            -t15, p.iyz_panda_link4,
+            fma(t27, p.iyy_panda_link4, t26 * p.ixy_panda_link4),
+        );
+        let t281 = fma(
+            -t15, p.izz_panda_link4,
+            fma(t27, p.iyz_panda_link4, t26 * p.ixz_panda_link4),
+        );
+        let t282 = t30 * t30;
+        let t283 = t31 * t31;
+        let t284 = t32 * t32;
+        let t285 = t284 + (t282 + t283);
+        let t286 = fma(
+            p.m_panda_link4,
+            t285 - t282,
+            fma(t13, t278, fma(t25, t277, t24 * t276)),
+        );
+        let t287 = fma(
+            -p.m_panda_link4,
+            t30 * t31,
+            fma(-t15, t278, fma(t27, t277, t26 * t276)),
+        );
+        let t288 = fma(
+            -p.m_panda_link4,
+            t30 * t32,
+            fma(-t17, t278, fma(t29, t277, t28 * t276)),
+        );
+        let t289 = fma(
+            p.m_panda_link4,
+            t285 - t283,
+            fma(-t15, t281, fma(t27, t280, t26 * t279)),
+        );
+        let t290 = fma(
+            -p.m_panda_link4,
+            t31 * t32,
+            fma(-t17, t281, fma(t29, t280, t28 * t279)),
+        );
+        let t291 = fma(
+            p.m_panda_link4,
+            t285 - t284,
+            fma(
+                -t17,
+                fma(
+                    -t17, p.izz_panda_link4,
+                    fma(t29, p.iyz_panda_link4, t28 * p.ixz_panda_link4),
+                ),
+                fma(
+                    t29,
+                    fma(
+                        -t17, p.iyz_panda_link4,
+                        fma(t29, p.iyy_panda_link4, t28 * p.ixy_panda_link4),
+                    ),
+                    t28
+                        * fma(
+                            -t17, p.ixz_panda_link4,
+                            fma(t29, p.ixy_panda_link4, t28 * p.ixx_panda_link4),
+                        ),
+                ),
+            ),
+        );
+        let t292 = t263 * t287;
+        let t293 = t264 * t288;
+        let t294 = t262 * t287;
+        let t295 = t264 * t290;
+        let t296 = t262 * t288;
+        let t297 = t263 * t290;
+        let t298 = t267 * t274;
+        let t299 = t266 * t275;
+        let t300 = t265 * t275;
+        let t301 = t93 * t267;
+        let t302 = t93 * t266;
+        let t303 = t265 * t274;
+        let t304 = t293 + fma(t262, t286, t292) + (t298 - t299);
+        let t305 = t295 + fma(t263, t289, t294) + (t300 - t301);
+        let t306 = fma(t264, t291, t296 + t297) + (t302 - t303);
+        let t307 = fma(p.m_panda_link4, t265, fma(-t264, t274, t263 * t275));
+        let t308 = fma(p.m_panda_link4, t266, fma(-t262, t275, t93 * t264));
+        let t309 = fma(p.m_panda_link4, t267, fma(-t93, t263, t262 * t274));
+        let t310 = t263 * t288;
+        let t311 = t264 * t287;
+        let t312 = t310 - t311;
+        let t313 = t262 * t290;
+        let t314 = t311 - t313;
+        let t315 = t313 - t310;
+        let t316 = t93 * t265;
+        let t317 = t266 * t274;
+        let t318 = t267 * t275;
+        let t319 = T::lit(2.0) * (t318 + (t316 + t317));
+        let t320 = fma(-t27, t35, t29 * t34);
+        let t321 = fma(-t29, t33, t25 * t35);
+        let t322 = fma(-t25, t34, t27 * t33);
+        let t323 = fma(-t27, t264, t29 * t263);
+        let t324 = fma(-t29, t262, t25 * t264);
+        let t325 = fma(-t25, t263, t27 * t262);
+        let t326 = fma(-t264, t321, t263 * t322) + fma(-t27, t267, t29 * t266);
+        let t327 = fma(-t262, t322, t264 * t320) + fma(-t29, t265, t25 * t267);
+        let t328 = fma(-t263, t320, t262 * t321) + fma(-t25, t266, t27 * t265);
+        let t329 = fma(-t27, t270, t29 * t269) + fma(-t264, t324, t263 * t325);
+        let t330 = fma(-t29, t268, t25 * t270) + fma(-t262, t325, t264 * t323);
+        let t331 = fma(-t25, t269, t27 * t268) + fma(-t263, t323, t262 * t324);
+        let t332 = fma(-t270, t321, t269 * t322) + fma(-t27, t273, t29 * t272)
+            + (fma(-t264, t327, t263 * t328) + fma(-t267, t324, t266 * t325));
+        let t333 = fma(-t268, t322, t270 * t320) + fma(-t29, t271, t25 * t273)
+            + (fma(-t262, t328, t264 * t326) + fma(-t265, t325, t267 * t323));
+        let t334 = fma(-t269, t320, t268 * t321) + fma(-t25, t272, t27 * t271)
+            + (fma(-t263, t326, t262 * t327) + fma(-t266, t323, t265 * t324));
+        let t335 = fma(dpanda_joint5, t25, t262);
+        let t336 = fma(dpanda_joint5, t27, t263);
+        let t337 = fma(dpanda_joint5, t29, t264);
+        let t338 = fma(dpanda_joint5, t320, t265);
+        let t339 = fma(dpanda_joint5, t321, t266);
+        let t340 = fma(dpanda_joint5, t322, t267);
+        let t341 = fma(dpanda_joint5, t323, fma(t25, ddpanda_joint5, t268));
+        let t342 = fma(dpanda_joint5, t324, fma(t27, ddpanda_joint5, t269));
+        let t343 = fma(dpanda_joint5, t325, fma(t29, ddpanda_joint5, t270));
+        let t344 = fma(dpanda_joint5, t326, fma(ddpanda_joint5, t320, t271));
+        let t345 = fma(dpanda_joint5, t327, fma(ddpanda_joint5, t321, t272));
+        let t346 = fma(dpanda_joint5, t328, fma(ddpanda_joint5, t322, t273));
+        let t347 = t43 * p.m_panda_link5;
+        let t348 = t44 * p.m_panda_link5;
+        let t349 = fma(
+            t25, p.ixz_panda_link5,
+            fma(-t37, p.ixy_panda_link5, t36 * p.ixx_panda_link5),
+        );
+        let t350 = fma(
+            t25, p.iyz_panda_link5,
+            fma(-t37, p.iyy_panda_link5, t36 * p.ixy_panda_link5),
+        );
+        let t351 = fma(
+            t25, p.izz_panda_link5,
+            fma(-t37, p.iyz_panda_link5, t36 * p.ixz_panda_link5),
+        );
+        let t352 = fma(
+            t27, p.ixz_panda_link5,
+            fma(t39, p.ixy_panda_link5, t38 * p.ixx_panda_link5),
+        );
+        let t353 = fma(
+            t27, p.iyz_panda_link5,
+            fma(t39, p.iyy_panda_link5, t38 * p.ixy_panda_link5),
+        );
+        let t354 = fma(
+            t27, p.izz_panda_link5,
+            fma(t39, p.iyz_panda_link5, t38 * p.ixz_panda_link5),
+        );
+        let t355 = t42 * t42;
+        let t356 = t43 * t43;
+        let t357 = t44 * t44;
+        let t358 = t357 + (t355 + t356);
+        let t359 = fma(
+            p.m_panda_link5,
+            t358 - t355,
+            fma(t25, t351, fma(-t37, t350, t36 * t349)),
+        );
+        let t360 = fma(
+            -p.m_panda_link5,
+            t42 * t43,
+            fma(t27, t351, fma(t39, t350, t38 * t349)),
+        );
+        let t361 = fma(
+            -p.m_panda_link5,
+            t42 * t44,
+            fma(t29, t351, fma(t41, t350, t40 * t349)),
+        );
+        let t362 = fma(
+            p.m_panda_link5,
+            t358 - t356,
+            fma(t27, t354, fma(t39, t353, t38 * t352)),
+        );
+        let t363 = fma(
+            -p.m_panda_link5,
+            t43 * t44,
+            fma(t29, t354, fma(t41, t353, t40 * t352)),
+        );
+        let t364 = fma(
+            p.m_panda_link5,
+            t358 - t357,
+            fma(
+                t29,
+                fma(
+                    t29, p.izz_panda_link5,
+                    fma(t41, p.iyz_panda_link5, t40 * p.ixz_panda_link5),
+                ),
+                fma(
+                    t41,
+                    fma(
+                        t29, p.iyz_panda_link5,
+                        fma(t41, p.iyy_panda_link5, t40 * p.ixy_panda_link5),
+                    ),
+                    t40
+                        * fma(
+                            t29, p.ixz_panda_link5,
+                            fma(t41, p.ixy_panda_link5, t40 * p.ixx_panda_link5),
+                        ),
+                ),
+            ),
+        );
+        let t365 = t336 * t360;
+        let t366 = t337 * t361;
+        let t367 = t335 * t360;
+        let t368 = t337 * t363;
+        let t369 = t335 * t361;
+        let t370 = t336 * t363;
+        let t371 = t340 * t347;
+        let t372 = t339 * t348;
+        let t373 = t338 * t348;
+        let t374 = t94 * t340;
+        let t375 = t94 * t339;
+        let t376 = t338 * t347;
+        let t377 = t366 + fma(t335, t359, t365) + (t371 - t372);
+        let t378 = t368 + fma(t336, t362, t367) + (t373 - t374);
+        let t379 = fma(t337, t364, t369 + t370) + (t375 - t376);
+        let t380 = fma(p.m_panda_link5, t338, fma(-t337, t347, t336 * t348));
+        let t381 = fma(p.m_panda_link5, t339, fma(-t335, t348, t94 * t337));
+        let t382 = fma(p.m_panda_link5, t340, fma(-t94, t336, t335 * t347));
+        [
+            t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268,
+            t269, t270, t271, t272, t273, t274, t275, t286, t287, t288, t289, t290, t291, t292,
+            t293, t294, t295, t296, t297, t298, t299, t300, t301, t302, t303, t304, t305, t306,
+            t307, t308, t309, t312, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323,
+            t324, t325, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336, t337,
+            t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t359, t360, t361,
             t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374, t375,
             t376, t377, t378, t379, t380, t381, t382,
         ]
     };
-    let [t385, t418, t419, t420, t427, t428, t439, t440, t441, t448, t449, t459, t460,
-    t461, t463, t468, t472, t473, t482, t483, t484, t491, t492, t498, t499, t501, t502,
-    t503, t504, t505, t506, t507, t508, t509, t510] = {
-        let t383 = t382 + T::lit(0.00341056);
-        let t384 = T::lit(2.0) * (t380 + t381);
-        let t385 = fma(
-            T::lit(0.0584), p.m_panda_rightfinger,
-            T::lit(0.025) * p.m_panda_rightfinger,
+    let [t385, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
+    t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412,
+    t413, t414, t415, t416, t417, t418, t419, t420, t421, t432, t433, t434, t435, t436,
+    t437, t438, t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450,
+    t451, t452, t453, t454, t455, t458, t460, t461, t462, t463, t464, t465, t466, t467,
+    t468, t469, t470, t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481,
+    t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495,
+    t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = t336 * t361;
+        let t384 = t337 * t360;
+        let t385 = t383 - t384;
+        let t386 = t335 * t363;
+        let t387 = t384 - t386;
+        let t388 = t386 - t383;
+        let t389 = t94 * t338;
+        let t390 = t339 * t347;
+        let t391 = t340 * t348;
+        let t392 = T::lit(2.0) * (t391 + (t389 + t390));
+        let t393 = fma(-t34, t41, t35 * t39);
+        let t394 = fma(t33, t41, t35 * t37);
+        let t395 = fma(t34, t37, t33 * t39);
+        let t396 = fma(-t41, t336, t39 * t337);
+        let t397 = fma(t41, t335, t37 * t337);
+        let t398 = fma(t37, t336, t39 * t335);
+        let t399 = fma(-t41, t339, t39 * t340) - fma(t337, t394, t336 * t395);
+        let t400 = fma(t335, t395, t337 * t393) + fma(t41, t338, t37 * t340);
+        let t401 = fma(-t336, t393, t335 * t394) - fma(t37, t339, t39 * t338);
+        let t402 = fma(-t41, t342, t39 * t343) - fma(t337, t397, t336 * t398);
+        let t403 = fma(t41, t341, t37 * t343) + fma(t335, t398, t337 * t396);
+        let t404 = fma(-t336, t396, t335 * t397) - fma(t37, t342, t39 * t341);
+        let t405 = fma(-t41, t345, t39 * t346) - fma(t343, t394, t342 * t395)
+            + (fma(-t337, t400, t336 * t401) - fma(t340, t397, t339 * t398));
+        let t406 = fma(t341, t395, t343 * t393) + fma(t41, t344, t37 * t346)
+            + (fma(-t335, t401, t337 * t399) + fma(t338, t398, t340 * t396));
+        let t407 = fma(-t342, t393, t341 * t394) - fma(t37, t345, t39 * t344)
+            + (fma(-t336, t399, t335 * t400) + fma(-t339, t396, t338 * t397));
+        let t408 = fma(dpanda_joint6, t37, t335);
+        let t409 = fma(-dpanda_joint6, t39, t336);
+        let t410 = fma(-dpanda_joint6, t41, t337);
+        let t411 = fma(dpanda_joint6, t393, t338);
+        let t412 = fma(dpanda_joint6, t394, t339);
+        let t413 = fma(-dpanda_joint6, t395, t340);
+        let t414 = fma(dpanda_joint6, t396, fma(t37, ddpanda_joint6, t341));
+        let t415 = fma(dpanda_joint6, t397, fma(-t39, ddpanda_joint6, t342));
+        let t416 = fma(-dpanda_joint6, t398, fma(-t41, ddpanda_joint6, t343));
+        let t417 = fma(dpanda_joint6, t399, fma(ddpanda_joint6, t393, t344));
+        let t418 = fma(dpanda_joint6, t400, fma(ddpanda_joint6, t394, t345));
+        let t419 = fma(dpanda_joint6, t401, fma(-ddpanda_joint6, t395, t346));
+        let t420 = t52 * p.m_panda_link6;
+        let t421 = t53 * p.m_panda_link6;
+        let t422 = fma(
+            t37, p.ixz_panda_link6,
+            fma(t46, p.ixy_panda_link6, t45 * p.ixx_panda_link6),
         );
-        let t386 = panda_finger_joint1 * p.m_panda_leftfinger;
-        let t387 = T::lit(0.01) * t386;
-        let t388 = T::lit(0.00146) * p.m_panda_leftfinger;
-        let t389 = panda_finger_joint1 * panda_finger_joint1;
-        let t390 = T::lit(0.00341056) + t389;
-        let t391 = T::lit(2.0) * (t387 + t388);
-        let t392 = p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger);
-        let t393 = fma(-T::lit(0.01), p.m_panda_rightfinger, -t379)
-            + fma(T::lit(0.01), p.m_panda_leftfinger, t386);
-        let t394 = fma(T::lit(0.04), p.m_panda_hand, t385)
-            + fma(
-                T::lit(0.0584), p.m_panda_leftfinger,
-                T::lit(0.025) * p.m_panda_leftfinger,
-            );
-        let t395 = p.ixx_panda_hand + t378
-            + fma(
-                p.m_panda_rightfinger, t383,
-                fma(T::lit(0.000725), p.m_panda_rightfinger, p.ixx_panda_rightfinger)
-                    + t384,
-            )
-            + fma(
-                p.m_panda_leftfinger, t390,
-                fma(T::lit(0.000725), p.m_panda_leftfinger, p.ixx_panda_leftfinger)
-                    + t391,
-            );
-        let t396 = p.ixy_panda_leftfinger + (p.ixy_panda_hand + p.ixy_panda_rightfinger);
-        let t397 = p.ixz_panda_leftfinger + (p.ixz_panda_hand + p.ixz_panda_rightfinger);
-        let t398 = p.iyy_panda_hand + t378
-            + fma(
-                p.m_panda_rightfinger,
-                t383 - t382,
-                t384
-                    + (fma(
-                        T::lit(0.000625), p.m_panda_rightfinger, p.iyy_panda_rightfinger,
-                    ) - (t380 + t380)),
-            )
-            + fma(
-                p.m_panda_leftfinger,
-                t390 - t389,
-                t391
-                    + (fma(
-                        T::lit(0.000625), p.m_panda_leftfinger, p.iyy_panda_leftfinger,
-                    ) - (t387 + t387)),
-            );
-        let t399 = p.iyz_panda_hand
-            + fma(
-                T::lit(0.0584), t379,
-                fma(T::lit(0.00025), p.m_panda_rightfinger, p.iyz_panda_rightfinger)
-                    - fma(
-                        -T::lit(0.000584), p.m_panda_rightfinger,
-                        (-T::lit(0.025)) * t379,
-                    ),
-            )
-            + fma(
-                -T::lit(0.0584), t386,
-                fma(-T::lit(0.00025), p.m_panda_leftfinger, p.iyz_panda_leftfinger)
-                    - fma(T::lit(0.000584), p.m_panda_leftfinger, T::lit(0.025) * t386),
-            );
-        let t400 = (-T::lit(0.7071067811865476)) * t393;
-        let t401 = T::lit(0.7071067811865476) * t393;
-        let t402 = (-T::lit(0.7071067811865476)) * t396;
-        let t403 = T::lit(0.7071067811865476) * t396;
-        let t404 = fma(-T::lit(0.7071067811865476), t395, t403);
-        let t405 = fma(T::lit(0.7071067811865476), t398, t402);
-        let t406 = T::lit(0.107) * t394;
-        let t407 = T::lit(0.214) * t394;
-        let t408 = T::lit(0.011449) * t392;
-        let t409 = p.m_panda_link7 + t392;
-        let t410 = fma(T::lit(0.010517), p.m_panda_link7, -t400);
-        let t411 = fma(-T::lit(0.004252), p.m_panda_link7, t401);
-        let t412 = fma(
-            T::lit(0.061597), p.m_panda_link7,
-            fma(T::lit(0.107), t392, t394),
+        let t423 = fma(
+            t37, p.iyz_panda_link6,
+            fma(t46, p.iyy_panda_link6, t45 * p.ixy_panda_link6),
         );
-        let t413 = fma(T::lit(0.003812269913), p.m_panda_link7, p.ixx_panda_link7)
-            + (fma(
-                -(-T::lit(0.7071067811865476)),
-                fma(-(-T::lit(0.7071067811865476)), t398, t403),
-                T::lit(0.7071067811865476) * fma(T::lit(0.7071067811865476), t395, -t402),
-            ) + t407 + t408);
-        let t414 = fma(T::lit(0.000044718284), p.m_panda_link7, p.ixy_panda_link7)
-            + fma(
-                -(-T::lit(0.7071067811865476)),
-                t405,
-                T::lit(0.7071067811865476) * t404,
-            );
-        let t415 = fma(-T::lit(0.000647815649), p.m_panda_link7, p.ixz_panda_link7)
-            + fma(
-                T::lit(0.107), t400,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t399,
-                    T::lit(0.7071067811865476) * t397,
-                ),
-            );
-        let t416 = fma(T::lit(0.003904797698), p.m_panda_link7, p.iyy_panda_link7)
-            + (t408
-                + (fma(
-                    T::lit(0.7071067811865476),
-                    t405,
-                    (-T::lit(0.7071067811865476)) * t404,
-                ) + t407));
-        let t417 = fma(T::lit(0.000261910444), p.m_panda_link7, p.iyz_panda_link7)
-            + fma(
-                -T::lit(0.107), t401,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t399,
-                    (-T::lit(0.7071067811865476)) * t397,
-                ),
-            );
-        let t418 = fma(T::lit(0.000128686793), p.m_panda_link7, p.izz_panda_link7)
-            + (t407
-                + (p.izz_panda_hand
-                    + fma(
-                        p.m_panda_rightfinger,
-                        t383 + (-T::lit(0.00341056)),
-                        t384
-                            + (fma(
-                                T::lit(0.0001), p.m_panda_rightfinger, p.izz_panda_rightfinger,
-                            ) - (t381 + t381)),
-                    )
-                    + fma(
-                        p.m_panda_leftfinger,
-                        (-T::lit(0.00341056)) + t390,
-                        t391
-                            + (fma(
-                                T::lit(0.0001), p.m_panda_leftfinger, p.izz_panda_leftfinger,
-                            ) - (t388 + t388)),
-                    ) - (t406 + t406)));
-        let t419 = fma(-s_panda_joint7, t411, c_panda_joint7 * t410);
-        let t420 = fma(c_panda_joint7, t411, s_panda_joint7 * t410);
-        let t421 = s_panda_joint7 * t414;
-        let t422 = c_panda_joint7 * t414;
-        let t423 = fma(s_panda_joint7, t413, t422);
-        let t424 = fma(c_panda_joint7, t416, t421);
-        let t425 = c_panda_joint7 * t415;
-        let t426 = s_panda_joint7 * t417;
-        let t427 = t425 - t426;
-        let t428 = fma(c_panda_joint7, t417, s_panda_joint7 * t415);
-        let t429 = T::lit(0.088) * t419;
-        let t430 = T::lit(0.176) * t419;
-        let t431 = T::lit(0.007744) * t409;
+        let t424 = fma(
+            t37, p.izz_panda_link6,
+            fma(t46, p.iyz_panda_link6, t45 * p.ixz_panda_link6),
+        );
+        let t425 = fma(
+            -t39, p.ixz_panda_link6,
+            fma(t48, p.ixy_panda_link6, t47 * p.ixx_panda_link6),
+        );
+        let t426 = fma(
+            -t39, p.iyz_panda_link6,
+            fma(t48, p.iyy_panda_link6, t47 * p.ixy_panda_link6),
+        );
+        let t427 = fma(
+            -t39, p.izz_panda_link6,
+            fma(t48, p.iyz_panda_link6, t47 * p.ixz_panda_link6),
+        );
+        let t428 = t51 * t51;
+        let t429 = t52 * t52;
+        let t430 = t53 * t53;
+        let t431 = t430 + (t428 + t429);
         let t432 = fma(
-            T::lit(0.060149), p.m_panda_link6,
-            fma(T::lit(0.088), t409, t419),
+            p.m_panda_link6,
+            t431 - t428,
+            fma(t37, t424, fma(t46, t423, t45 * t422)),
         );
-        let t433 = fma(-T::lit(0.014117), p.m_panda_link6, -t412);
-        let t434 = fma(T::lit(0.000309896978), p.m_panda_link6, p.ixx_panda_link6)
-            + (fma(
-                -s_panda_joint7,
-                fma(-s_panda_joint7, t416, t422),
-                c_panda_joint7 * fma(c_panda_joint7, t413, -t421),
-            ) - (t429 + t429) + t430);
-        let t435 = fma(T::lit(0.000849123433), p.m_panda_link6, p.ixy_panda_link6)
-            + fma(T::lit(0.088), t412, t426 - t425);
-        let t436 = fma(T::lit(0.000632587033), p.m_panda_link6, p.ixz_panda_link6)
-            + fma(
-                -T::lit(0.088), t420,
-                fma(-s_panda_joint7, t424, c_panda_joint7 * t423),
-            );
-        let t437 = fma(T::lit(0.00372850949), p.m_panda_link6, p.iyy_panda_link6)
-            + (t418 + t430 + t431);
-        let t438 = fma(-T::lit(0.000148468489), p.m_panda_link6, p.iyz_panda_link6)
-            - t428;
-        let t439 = fma(T::lit(0.00381719189), p.m_panda_link6, p.izz_panda_link6)
-            + (t431 + (fma(c_panda_joint7, t424, s_panda_joint7 * t423) + t430));
-        let t440 = fma(-s_panda_joint6, t433, c_panda_joint6 * t432);
-        let t441 = fma(c_panda_joint6, t433, s_panda_joint6 * t432);
-        let t442 = s_panda_joint6 * t435;
-        let t443 = c_panda_joint6 * t435;
-        let t444 = fma(s_panda_joint6, t434, t443);
-        let t445 = fma(c_panda_joint6, t437, t442);
-        let t446 = c_panda_joint6 * t436;
-        let t447 = s_panda_joint6 * t438;
-        let t448 = t446 - t447;
-        let t449 = fma(c_panda_joint6, t438, s_panda_joint6 * t436);
-        let t450 = p.m_panda_link5 + (p.m_panda_link6 + t409);
-        let t451 = fma(-T::lit(0.011953), p.m_panda_link5, t440);
-        let t452 = fma(
-            T::lit(0.041065), p.m_panda_link5,
-            -fma(-T::lit(0.010517), p.m_panda_link6, t420),
+        let t433 = fma(
+            -p.m_panda_link6,
+            t51 * t52,
+            fma(-t39, t424, fma(t48, t423, t47 * t422)),
         );
-        let t453 = fma(-T::lit(0.038437), p.m_panda_link5, t441);
-        let t454 = fma(T::lit(0.003163737194), p.m_panda_link5, p.ixx_panda_link5)
-            + fma(
-                -s_panda_joint6,
-                fma(-s_panda_joint6, t437, t443),
-                c_panda_joint6 * fma(c_panda_joint6, t434, -t442),
-            );
-        let t455 = fma(T::lit(0.000490849945), p.m_panda_link5, p.ixy_panda_link5)
-            + (t447 - t446);
-        let t456 = fma(-T::lit(0.000459437461), p.m_panda_link5, p.ixz_panda_link5)
-            + fma(-s_panda_joint6, t445, c_panda_joint6 * t444);
-        let t457 = fma(T::lit(0.001620277178), p.m_panda_link5, p.iyy_panda_link5)
-            + t439;
-        let t458 = fma(T::lit(0.001578415405), p.m_panda_link5, p.iyz_panda_link5)
-            - t449;
-        let t459 = fma(T::lit(0.001829208434), p.m_panda_link5, p.izz_panda_link5)
-            + fma(c_panda_joint6, t445, s_panda_joint6 * t444);
-        let t460 = c_panda_joint5 * t451;
-        let t461 = s_panda_joint5 * t452;
-        let t462 = t460 - t461;
-        let t463 = fma(c_panda_joint5, t452, s_panda_joint5 * t451);
-        let t464 = s_panda_joint5 * t455;
-        let t465 = c_panda_joint5 * t455;
-        let t466 = fma(s_panda_joint5, t454, t465);
-        let t467 = fma(c_panda_joint5, t457, t464);
-        let t468 = fma(-s_panda_joint5, t458, c_panda_joint5 * t456);
-        let t469 = (-T::lit(0.0825)) * t462;
-        let t470 = T::lit(0.384) * t453;
-        let t471 = T::lit(2.0) * (t469 + t470);
-        let t472 = fma(
-            T::lit(0.384), t463,
-            -fma(c_panda_joint5, t458, s_panda_joint5 * t456),
+        let t434 = fma(
+            -p.m_panda_link6,
+            t51 * t53,
+            fma(-t41, t424, fma(t50, t423, t49 * t422)),
         );
-        let t473 = p.m_panda_link4 + t450;
-        let t474 = fma(
-            -T::lit(0.05317), p.m_panda_link4,
-            fma(-T::lit(0.0825), t450, t462),
+        let t435 = fma(
+            p.m_panda_link6,
+            t431 - t429,
+            fma(-t39, t427, fma(t48, t426, t47 * t425)),
         );
-        let t475 = fma(
-            T::lit(0.104419), p.m_panda_link4,
-            fma(T::lit(0.384), t450, t453),
+        let t436 = fma(
+            -p.m_panda_link6,
+            t52 * t53,
+            fma(-t41, t427, fma(t50, t426, t49 * t425)),
         );
-        let t476 = fma(T::lit(0.027454), p.m_panda_link4, -t463);
-        let t477 = fma(T::lit(0.011657049677), p.m_panda_link4, p.ixx_panda_link4)
-            + fma(
-                T::lit(0.147456), t450,
+        let t437 = fma(
+            p.m_panda_link6,
+            t431 - t430,
+            fma(
+                -t41,
                 fma(
-                    -s_panda_joint5,
-                    fma(-s_panda_joint5, t457, t465),
-                    c_panda_joint5 * fma(c_panda_joint5, t454, -t464),
-                ) - (t469 + t469) + t471,
-            );
-        let t478 = fma(T::lit(0.00555195823), p.m_panda_link4, p.ixy_panda_link4)
-            + fma(
-                T::lit(0.03168), t450,
-                t468 - fma(T::lit(0.384), t462, (-T::lit(0.0825)) * t453),
-            );
-        let t479 = fma(T::lit(0.00145972918), p.m_panda_link4, p.ixz_panda_link4)
-            + fma(
-                -T::lit(0.0825), t463,
-                fma(-c_panda_joint5, t466, s_panda_joint5 * t467),
-            );
-        let t480 = fma(T::lit(0.003580771016), p.m_panda_link4, p.iyy_panda_link4)
-            + fma(T::lit(0.00680625), t450, t471 + (t459 - (t470 + t470)));
-        let t481 = fma(-T::lit(0.002866719226), p.m_panda_link4, p.iyz_panda_link4)
-            + t472;
-        let t482 = fma(T::lit(0.013730376461), p.m_panda_link4, p.izz_panda_link4)
-            + fma(
-                T::lit(0.15426225), t450,
-                fma(c_panda_joint5, t467, s_panda_joint5 * t466) + t471,
-            );
-        let t483 = fma(-s_panda_joint4, t475, c_panda_joint4 * t474);
-        let t484 = fma(c_panda_joint4, t475, s_panda_joint4 * t474);
-        let t485 = s_panda_joint4 * t478;
-        let t486 = c_panda_joint4 * t478;
-        let t487 = fma(s_panda_joint4, t477, t486);
-        let t488 = fma(c_panda_joint4, t480, t485);
-        let t489 = c_panda_joint4 * t479;
-        let t490 = s_panda_joint4 * t481;
-        let t491 = t489 - t490;
-        let t492 = fma(c_panda_joint4, t481, s_panda_joint4 * t479);
-        let t493 = T::lit(0.0825) * t483;
-        let t494 = T::lit(0.165) * t483;
-        let t495 = T::lit(0.00680625) * t473;
-        let t496 = fma(
-            T::lit(0.027518), p.m_panda_link3,
-            fma(T::lit(0.0825), t473, t483),
+                    -t41, p.izz_panda_link6,
+                    fma(t50, p.iyz_panda_link6, t49 * p.ixz_panda_link6),
+                ),
+                fma(
+                    t50,
+                    fma(
+                        -t41, p.iyz_panda_link6,
+                        fma(t50, p.iyy_panda_link6, t49 * p.ixy_panda_link6),
+                    ),
+                    t49
+                        * fma(
+                            -t41, p.ixz_panda_link6,
+                            fma(t50, p.ixy_panda_link6, t49 * p.ixx_panda_link6),
+                        ),
+                ),
+            ),
         );
-        let t497 = fma(T::lit(0.039252), p.m_panda_link3, -t476);
-        let t498 = fma(-T::lit(0.066502), p.m_panda_link3, t484);
-        let t499 = fma(T::lit(0.005963235508), p.m_panda_link3, p.ixx_panda_link3)
-            + (fma(
-                -s_panda_joint4,
-                fma(-s_panda_joint4, t480, t486),
-                c_panda_joint4 * fma(c_panda_joint4, t477, -t485),
-            ) - (t493 + t493) + t494);
-        let t500 = fma(-T::lit(0.001080136536), p.m_panda_link3, p.ixy_panda_link3)
-            + fma(T::lit(0.0825), t476, t490 - t489);
-        let t501 = fma(T::lit(0.001830002036), p.m_panda_link3, p.ixz_panda_link3)
-            + fma(
-                -T::lit(0.0825), t484,
-                fma(-s_panda_joint4, t488, c_panda_joint4 * t487),
-            );
-        let t502 = fma(T::lit(0.005179756328), p.m_panda_link3, p.iyy_panda_link3)
-            + (t482 + t494 + t495);
-        let t503 = fma(T::lit(0.002610336504), p.m_panda_link3, p.iyz_panda_link3)
-            - t492;
-        let t504 = fma(T::lit(0.002297959828), p.m_panda_link3, p.izz_panda_link3)
-            + (t495 + (fma(c_panda_joint4, t488, s_panda_joint4 * t487) + t494));
-        let t505 = fma(-s_panda_joint3, t497, c_panda_joint3 * t496);
-        let t506 = fma(c_panda_joint3, t497, s_panda_joint3 * t496);
-        let t507 = s_panda_joint3 * t500;
-        let t508 = c_panda_joint3 * t500;
-        let t509 = fma(s_panda_joint3, t499, t508);
-        let t510 = fma(c_panda_joint3, t502, t507);
+        let t438 = t409 * t433;
+        let t439 = t410 * t434;
+        let t440 = t408 * t433;
+        let t441 = t410 * t436;
+        let t442 = t408 * t434;
+        let t443 = t409 * t436;
+        let t444 = t413 * t420;
+        let t445 = t412 * t421;
+        let t446 = t411 * t421;
+        let t447 = t95 * t413;
+        let t448 = t95 * t412;
+        let t449 = t411 * t420;
+        let t450 = t439 + fma(t408, t432, t438) + (t444 - t445);
+        let t451 = t441 + fma(t409, t435, t440) + (t446 - t447);
+        let t452 = fma(t410, t437, t442 + t443) + (t448 - t449);
+        let t453 = fma(p.m_panda_link6, t411, fma(-t410, t420, t409 * t421));
+        let t454 = fma(p.m_panda_link6, t412, fma(-t408, t421, t95 * t410));
+        let t455 = fma(p.m_panda_link6, t413, fma(-t95, t409, t408 * t420));
+        let t456 = t409 * t434;
+        let t457 = t410 * t433;
+        let t458 = t456 - t457;
+        let t459 = t408 * t436;
+        let t460 = t457 - t459;
+        let t461 = t459 - t456;
+        let t462 = t95 * t411;
+        let t463 = t412 * t420;
+        let t464 = t413 * t421;
+        let t465 = T::lit(2.0) * (t464 + (t462 + t463));
+        let t466 = fma(-t50, t55, t48 * t56);
+        let t467 = fma(-t46, t56, t50 * t54);
+        let t468 = fma(-t48, t54, t46 * t55);
+        let t469 = fma(-t50, t409, t48 * t410);
+        let t470 = fma(-t46, t410, t50 * t408);
+        let t471 = fma(-t48, t408, t46 * t409);
+        let t472 = fma(-t410, t467, t409 * t468) + fma(-t50, t412, t48 * t413);
+        let t473 = fma(-t408, t468, t410 * t466) + fma(-t46, t413, t50 * t411);
+        let t474 = fma(-t409, t466, t408 * t467) + fma(-t48, t411, t46 * t412);
+        let t475 = fma(-t50, t415, t48 * t416) + fma(-t410, t470, t409 * t471);
+        let t476 = fma(-t46, t416, t50 * t414) + fma(-t408, t471, t410 * t469);
+        let t477 = fma(-t48, t414, t46 * t415) + fma(-t409, t469, t408 * t470);
+        let t478 = fma(-t416, t467, t415 * t468) + fma(-t50, t418, t48 * t419)
+            + (fma(-t410, t473, t409 * t474) + fma(-t413, t470, t412 * t471));
+        let t479 = fma(-t414, t468, t416 * t466) + fma(-t46, t419, t50 * t417)
+            + (fma(-t408, t474, t410 * t472) + fma(-t411, t471, t413 * t469));
+        let t480 = fma(-t415, t466, t414 * t467) + fma(-t48, t417, t46 * t418)
+            + (fma(-t409, t472, t408 * t473) + fma(-t412, t469, t411 * t470));
+        let t481 = fma(-dpanda_joint7, t46, t408);
+        let t482 = fma(-dpanda_joint7, t48, t409);
+        let t483 = fma(-dpanda_joint7, t50, t410);
+        let t484 = fma(dpanda_joint7, t466, t411);
+        let t485 = fma(dpanda_joint7, t467, t412);
+        let t486 = fma(dpanda_joint7, t468, t413);
+        let t487 = fma(dpanda_joint7, t469, fma(-t46, ddpanda_joint7, t414));
+        let t488 = fma(dpanda_joint7, t470, fma(-t48, ddpanda_joint7, t415));
+        let t489 = fma(dpanda_joint7, t471, fma(-t50, ddpanda_joint7, t416));
+        let t490 = fma(dpanda_joint7, t472, fma(ddpanda_joint7, t466, t417));
+        let t491 = fma(dpanda_joint7, t473, fma(ddpanda_joint7, t467, t418));
+        let t492 = fma(dpanda_joint7, t474, fma(ddpanda_joint7, t468, t419));
+        let t493 = t63 * p.m_panda_link7;
+        let t494 = t64 * p.m_panda_link7;
+        let t495 = t65 * p.m_panda_link7;
+        let t496 = fma(
+            -t46, p.ixz_panda_link7,
+            fma(t58, p.ixy_panda_link7, t57 * p.ixx_panda_link7),
+        );
+        let t497 = fma(
+            -t46, p.iyz_panda_link7,
+            fma(t58, p.iyy_panda_link7, t57 * p.ixy_panda_link7),
+        );
+        let t498 = fma(
+            -t46, p.izz_panda_link7,
+            fma(t58, p.iyz_panda_link7, t57 * p.ixz_panda_link7),
+        );
+        let t499 = fma(
+            -t48, p.ixz_panda_link7,
+            fma(-t60, p.ixy_panda_link7, t59 * p.ixx_panda_link7),
+        );
+        let t500 = fma(
+            -t48, p.iyz_panda_link7,
+            fma(-t60, p.iyy_panda_link7, t59 * p.ixy_panda_link7),
+        );
+        let t501 = fma(
+            -t48, p.izz_panda_link7,
+            fma(-t60, p.iyz_panda_link7, t59 * p.ixz_panda_link7),
+        );
+        let t502 = t63 * t63;
+        let t503 = t64 * t64;
+        let t504 = t65 * t65;
+        let t505 = t504 + (t502 + t503);
+        let t506 = fma(
+            p.m_panda_link7,
+            t505 - t502,
+            fma(-t46, t498, fma(t58, t497, t57 * t496)),
+        );
+        let t507 = fma(
+            -p.m_panda_link7,
+            t63 * t64,
+            fma(-t48, t498, fma(-t60, t497, t59 * t496)),
+        );
+        let t508 = fma(
+            -p.m_panda_link7,
+            t63 * t65,
+            fma(-t50, t498, fma(-t62, t497, t61 * t496)),
+        );
+        let t509 = fma(
+            p.m_panda_link7,
+            t505 - t503,
+            fma(-t48, t501, fma(-t60, t500, t59 * t499)),
+        );
+        let t510 = fma(
+            -p.m_panda_link7,
+            t64 * t65,
+            fma(-t50, t501, fma(-t62, t500, t61 * t499)),
+        );
         [
-            t385, t418, t419, t420, t427, t428, t439, t440, t441, t448, t449, t459, t460, t461,
-            t463, t468, t472, t473, t482, t483, t484, t491, t492, t498, t499, t501, t502, t503,
-            t504, t505, t506, t507, t508, t509, t510,
+            t385, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398, t399,
+            t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413,
+            t414, t415, t416, t417, t418, t419, t420, t421, t432, t433, t434, t435, t436, t437,
+            t438, t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451,
+            t452, t453, t454, t455, t458, t460, t461, t462, t463, t464, t465, t466, t467, t468,
+            t469, t470, t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482,
+            t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t504,
+            t505, t506, t507, t508, t509, t510,
         ]
     };
-    let [t514, t515, t516, t517, t518, t519, t520, t522, t523, t530, t531, t532, t537,
-    t541, t542, t543, t548, t553, t557, t558, t559, t568, t572, t577, t581, t582, t583,
-    t591, t595, t600, t604, t605, t606, t607, t608, t610, t611, t612, t613, t614, t615,
-    t616, t617, t618, t619, t620, t621, t622, t623, t625, t627, t628, t629, t631, t634,
-    t635, t636, t637, t638] = {
-        let t511 = c_panda_joint3 * t501;
-        let t512 = s_panda_joint3 * t503;
-        let t513 = fma(c_panda_joint3, t503, s_panda_joint3 * t501);
-        let t514 = T::lit(0.316) * t498;
-        let t515 = T::lit(0.632) * t498;
-        let t516 = T::lit(0.099856) * (p.m_panda_link3 + t473);
-        let t517 = fma(-T::lit(0.00009020952), p.m_panda_link2, p.ixy_panda_link2)
-            + fma(T::lit(0.316), t505, t512 - t511);
-        let t518 = -fma(
-            c_panda_joint2,
-            fma(T::lit(0.0001003764), p.m_panda_link2, p.iyz_panda_link2)
-                + fma(T::lit(0.316), t506, -t513),
-            s_panda_joint2
-                * (fma(T::lit(0.000010977795), p.m_panda_link2, p.ixz_panda_link2)
-                    + fma(-s_panda_joint3, t510, c_panda_joint3 * t509)),
-        );
-        let t519 = fma(-T::lit(0.316), t506, t513);
-        let t520 = fma(
-            -s_panda_joint2,
-            fma(-T::lit(0.316), t505, t511 - t512),
-            c_panda_joint2 * t504,
-        );
-        let t521 = fma(-T::lit(0.0825), t483, -t482);
-        let t522 = fma(
-            -T::lit(0.316),
-            c_panda_joint3 * t484,
-            fma(c_panda_joint3, t521, s_panda_joint3 * t491),
-        );
-        let t523 = fma(
-            -s_panda_joint2,
+    let [t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523,
+    t524, t525, t526, t527, t528, t529, t532, t534, t535, t536, t537, t538, t539, t540,
+    t541, t552, t553, t554, t555, t556, t557, t558, t559, t560, t561, t562, t563, t564,
+    t565, t566, t567, t568, t569, t570, t571, t572, t573, t574, t575, t578, t580, t581,
+    t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595,
+    t596, t597, t598, t599, t600, t601, t602, t603, t604, t605, t606, t610, t611, t612,
+    t623, t624, t625, t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636,
+    t637, t638] = {
+        let t511 = fma(
+            p.m_panda_link7,
+            t505 - t504,
             fma(
-                T::lit(0.316),
-                s_panda_joint3 * t484,
-                fma(-s_panda_joint3, t521, c_panda_joint3 * t491),
+                -t50,
+                fma(
+                    -t50, p.izz_panda_link7,
+                    fma(-t62, p.iyz_panda_link7, t61 * p.ixz_panda_link7),
+                ),
+                fma(
+                    -t62,
+                    fma(
+                        -t50, p.iyz_panda_link7,
+                        fma(-t62, p.iyy_panda_link7, t61 * p.ixy_panda_link7),
+                    ),
+                    t61
+                        * fma(
+                            -t50, p.ixz_panda_link7,
+                            fma(-t62, p.ixy_panda_link7, t61 * p.ixx_panda_link7),
+                        ),
+                ),
             ),
-            c_panda_joint2 * t492,
         );
-        let t524 = t461 - t460;
-        let t525 = fma(T::lit(0.384), t524, t468);
-        let t526 = fma(T::lit(0.0825), t524, t459);
-        let t527 = c_panda_joint4 * t463;
-        let t528 = fma(-s_panda_joint4, t526, c_panda_joint4 * t525);
-        let t529 = fma(T::lit(0.0825), s_panda_joint4 * t463, -t472);
-        let t530 = fma(
-            -T::lit(0.0825), t524,
-            fma(c_panda_joint4, t526, s_panda_joint4 * t525),
-        );
-        let t531 = fma(
-            T::lit(0.316),
-            fma(-c_panda_joint3, t527, s_panda_joint3 * t524),
-            fma(c_panda_joint3, t529, s_panda_joint3 * t528),
-        );
-        let t532 = fma(
-            -s_panda_joint2,
-            fma(
-                T::lit(0.316),
-                fma(c_panda_joint3, t524, s_panda_joint3 * t527),
-                fma(-s_panda_joint3, t529, c_panda_joint3 * t528),
-            ),
-            c_panda_joint2 * t530,
-        );
-        let t533 = c_panda_joint5 * t441;
-        let t534 = s_panda_joint5 * t441;
-        let t535 = fma(
-            T::lit(0.384), t534,
-            fma(s_panda_joint5, t439, c_panda_joint5 * t448),
-        );
-        let t536 = fma(T::lit(0.0825), t534, t449);
-        let t537 = fma(-s_panda_joint5, t448, c_panda_joint5 * t439)
-            + fma(T::lit(0.384), t533, (-T::lit(0.0825)) * t440);
-        let t538 = fma(s_panda_joint4, t440, c_panda_joint4 * t533);
-        let t539 = fma(-s_panda_joint4, t536, c_panda_joint4 * t535);
-        let t540 = fma(
-            -T::lit(0.0825),
-            fma(-s_panda_joint4, t533, c_panda_joint4 * t440),
-            -t537,
-        );
-        let t541 = fma(
-            -T::lit(0.0825), t534,
-            fma(c_panda_joint4, t536, s_panda_joint4 * t535),
-        );
+        let t512 = t482 * t507;
+        let t513 = t483 * t508;
+        let t514 = t481 * t507;
+        let t515 = t483 * t510;
+        let t516 = t481 * t508;
+        let t517 = t482 * t510;
+        let t518 = t486 * t494;
+        let t519 = t485 * t495;
+        let t520 = t484 * t495;
+        let t521 = t486 * t493;
+        let t522 = t485 * t493;
+        let t523 = t484 * t494;
+        let t524 = t513 + fma(t481, t506, t512) + (t518 - t519);
+        let t525 = t515 + fma(t482, t509, t514) + (t520 - t521);
+        let t526 = fma(t483, t511, t516 + t517) + (t522 - t523);
+        let t527 = fma(p.m_panda_link7, t484, fma(-t483, t494, t482 * t495));
+        let t528 = fma(p.m_panda_link7, t485, fma(-t481, t495, t483 * t493));
+        let t529 = fma(p.m_panda_link7, t486, fma(-t482, t493, t481 * t494));
+        let t530 = t482 * t508;
+        let t531 = t483 * t507;
+        let t532 = t530 - t531;
+        let t533 = t481 * t510;
+        let t534 = t531 - t533;
+        let t535 = t533 - t530;
+        let t536 = t484 * t493;
+        let t537 = t485 * t494;
+        let t538 = t486 * t495;
+        let t539 = T::lit(2.0) * (t538 + (t536 + t537));
+        let t540 = t76 * p.m_panda_hand;
+        let t541 = t77 * p.m_panda_hand;
         let t542 = fma(
-            T::lit(0.316),
-            fma(-c_panda_joint3, t538, s_panda_joint3 * t534),
-            fma(c_panda_joint3, t540, s_panda_joint3 * t539),
+            -t46, p.ixz_panda_hand,
+            fma(t70, p.ixy_panda_hand, t69 * p.ixx_panda_hand),
         );
         let t543 = fma(
-            -s_panda_joint2,
-            fma(
-                T::lit(0.316),
-                fma(c_panda_joint3, t534, s_panda_joint3 * t538),
-                fma(-s_panda_joint3, t540, c_panda_joint3 * t539),
-            ),
-            c_panda_joint2 * t541,
+            -t46, p.iyz_panda_hand,
+            fma(t70, p.iyy_panda_hand, t69 * p.ixy_panda_hand),
         );
-        let t544 = fma(-T::lit(0.088), t419, -t418);
-        let t545 = c_panda_joint6 * t420;
-        let t546 = s_panda_joint6 * t420;
-        let t547 = fma(-s_panda_joint6, t544, c_panda_joint6 * t427);
-        let t548 = fma(c_panda_joint6, t544, s_panda_joint6 * t427);
-        let t549 = fma(-c_panda_joint5, t545, s_panda_joint5 * t419);
-        let t550 = fma(c_panda_joint5, t419, s_panda_joint5 * t545);
-        let t551 = fma(
-            T::lit(0.384), t550,
-            fma(s_panda_joint5, t428, c_panda_joint5 * t547),
+        let t544 = fma(
+            -t46, p.izz_panda_hand,
+            fma(t70, p.iyz_panda_hand, t69 * p.ixz_panda_hand),
         );
-        let t552 = fma(T::lit(0.0825), t550, t548);
-        let t553 = fma(-s_panda_joint5, t547, c_panda_joint5 * t428)
-            + fma(-T::lit(0.384), t549, T::lit(0.0825) * t546);
-        let t554 = fma(s_panda_joint4, t546, c_panda_joint4 * t549);
-        let t555 = fma(-s_panda_joint4, t552, c_panda_joint4 * t551);
+        let t545 = fma(
+            -t48, p.ixz_panda_hand,
+            fma(-t72, p.ixy_panda_hand, t71 * p.ixx_panda_hand),
+        );
+        let t546 = fma(
+            -t48, p.iyz_panda_hand,
+            fma(-t72, p.iyy_panda_hand, t71 * p.ixy_panda_hand),
+        );
+        let t547 = fma(
+            -t48, p.izz_panda_hand,
+            fma(-t72, p.iyz_panda_hand, t71 * p.ixz_panda_hand),
+        );
+        let t548 = t75 * t75;
+        let t549 = t76 * t76;
+        let t550 = t77 * t77;
+        let t551 = t550 + (t548 + t549);
+        let t552 = fma(
+            p.m_panda_hand,
+            t551 - t548,
+            fma(-t46, t544, fma(t70, t543, t69 * t542)),
+        );
+        let t553 = fma(
+            -p.m_panda_hand,
+            t75 * t76,
+            fma(-t48, t544, fma(-t72, t543, t71 * t542)),
+        );
+        let t554 = fma(
+            -p.m_panda_hand,
+            t75 * t77,
+            fma(-t50, t544, fma(-t74, t543, t73 * t542)),
+        );
+        let t555 = fma(
+            p.m_panda_hand,
+            t551 - t549,
+            fma(-t48, t547, fma(-t72, t546, t71 * t545)),
+        );
         let t556 = fma(
-            -T::lit(0.0825),
-            fma(-c_panda_joint4, t546, s_panda_joint4 * t549),
-            -t553,
+            -p.m_panda_hand,
+            t76 * t77,
+            fma(-t50, t547, fma(-t74, t546, t73 * t545)),
         );
         let t557 = fma(
-            -T::lit(0.0825), t550,
-            fma(c_panda_joint4, t552, s_panda_joint4 * t551),
-        );
-        let t558 = fma(
-            T::lit(0.316),
-            fma(s_panda_joint3, t550, c_panda_joint3 * t554),
-            fma(c_panda_joint3, t556, s_panda_joint3 * t555),
-        );
-        let t559 = fma(
-            -s_panda_joint2,
+            p.m_panda_hand,
+            t551 - t550,
             fma(
-                -T::lit(0.316),
-                fma(-c_panda_joint3, t550, s_panda_joint3 * t554),
-                fma(-s_panda_joint3, t556, c_panda_joint3 * t555),
+                -t50,
+                fma(
+                    -t50, p.izz_panda_hand,
+                    fma(-t74, p.iyz_panda_hand, t73 * p.ixz_panda_hand),
+                ),
+                fma(
+                    -t74,
+                    fma(
+                        -t50, p.iyz_panda_hand,
+                        fma(-t74, p.iyy_panda_hand, t73 * p.ixy_panda_hand),
+                    ),
+                    t73
+                        * fma(
+                            -t50, p.ixz_panda_hand,
+                            fma(-t74, p.ixy_panda_hand, t73 * p.ixx_panda_hand),
+                        ),
+                ),
             ),
-            c_panda_joint2 * t557,
         );
-        let t560 = fma(
-            -T::lit(0.0584), p.m_panda_leftfinger,
-            (-T::lit(0.025)) * p.m_panda_leftfinger,
-        );
-        let t561 = (-T::lit(0.7071067811865476)) * p.m_panda_leftfinger;
-        let t562 = T::lit(0.7071067811865476) * p.m_panda_leftfinger;
-        let t563 = fma(-T::lit(0.107), t562, T::lit(0.7071067811865476) * t560);
-        let t564 = fma(-T::lit(0.107), t561, (-T::lit(0.7071067811865476)) * t560);
-        let t565 = fma(s_panda_joint7, t562, c_panda_joint7 * t561);
-        let t566 = fma(-s_panda_joint7, t561, c_panda_joint7 * t562);
-        let t567 = fma(-s_panda_joint7, t564, c_panda_joint7 * t563);
-        let t568 = fma(c_panda_joint7, t564, s_panda_joint7 * t563);
-        let t569 = c_panda_joint6 * t565;
-        let t570 = s_panda_joint6 * t565;
-        let t571 = fma(T::lit(0.088), s_panda_joint6 * t566, c_panda_joint6 * t567);
-        let t572 = fma(-T::lit(0.088), c_panda_joint6 * t566, s_panda_joint6 * t567);
-        let t573 = fma(-c_panda_joint5, t569, s_panda_joint5 * t566);
-        let t574 = fma(c_panda_joint5, t566, s_panda_joint5 * t569);
-        let t575 = fma(
-            T::lit(0.384), t574,
-            fma(s_panda_joint5, t568, c_panda_joint5 * t571),
-        );
-        let t576 = fma(T::lit(0.0825), t574, t572);
-        let t577 = fma(-s_panda_joint5, t571, c_panda_joint5 * t568)
-            + fma(-T::lit(0.384), t573, T::lit(0.0825) * t570);
-        let t578 = fma(s_panda_joint4, t570, c_panda_joint4 * t573);
-        let t579 = fma(-s_panda_joint4, t576, c_panda_joint4 * t575);
-        let t580 = fma(
-            -T::lit(0.0825),
-            fma(-c_panda_joint4, t570, s_panda_joint4 * t573),
-            -t577,
-        );
-        let t581 = fma(
-            -T::lit(0.0825), t574,
-            fma(c_panda_joint4, t576, s_panda_joint4 * t575),
-        );
-        let t582 = fma(
-            T::lit(0.316),
-            fma(s_panda_joint3, t574, c_panda_joint3 * t578),
-            fma(c_panda_joint3, t580, s_panda_joint3 * t579),
-        );
-        let t583 = fma(
-            -s_panda_joint2,
-            fma(
-                -T::lit(0.316),
-                fma(-c_panda_joint3, t574, s_panda_joint3 * t578),
-                fma(-s_panda_joint3, t580, c_panda_joint3 * t579),
-            ),
-            c_panda_joint2 * t581,
-        );
-        let t584 = (-T::lit(0.7071067811865476)) * p.m_panda_rightfinger;
-        let t585 = T::lit(0.7071067811865476) * p.m_panda_rightfinger;
-        let t586 = fma(T::lit(0.107), t585, T::lit(0.7071067811865476) * t385);
-        let t587 = fma(T::lit(0.107), t584, (-T::lit(0.7071067811865476)) * t385);
-        let t588 = fma(s_panda_joint7, t585, c_panda_joint7 * t584);
-        let t589 = fma(-c_panda_joint7, t585, s_panda_joint7 * t584);
-        let t590 = fma(-s_panda_joint7, t587, c_panda_joint7 * t586);
-        let t591 = fma(c_panda_joint7, t587, s_panda_joint7 * t586);
-        let t592 = c_panda_joint6 * t588;
-        let t593 = s_panda_joint6 * t588;
-        let t594 = fma(T::lit(0.088), s_panda_joint6 * t589, c_panda_joint6 * t590);
-        let t595 = fma(-T::lit(0.088), c_panda_joint6 * t589, s_panda_joint6 * t590);
-        let t596 = fma(s_panda_joint5, t589, c_panda_joint5 * t592);
-        let t597 = fma(-s_panda_joint5, t592, c_panda_joint5 * t589);
-        let t598 = fma(
-            T::lit(0.384), t597,
-            fma(s_panda_joint5, t591, c_panda_joint5 * t594),
-        );
-        let t599 = fma(T::lit(0.0825), t597, t595);
-        let t600 = fma(-s_panda_joint5, t594, c_panda_joint5 * t591)
-            + fma(-T::lit(0.384), t596, (-T::lit(0.0825)) * t593);
-        let t601 = fma(-s_panda_joint4, t593, c_panda_joint4 * t596);
-        let t602 = fma(-s_panda_joint4, t599, c_panda_joint4 * t598);
-        let t603 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t593, s_panda_joint4 * t596),
-            -t600,
-        );
+        let t558 = t482 * t553;
+        let t559 = t483 * t554;
+        let t560 = t481 * t553;
+        let t561 = t483 * t556;
+        let t562 = t481 * t554;
+        let t563 = t482 * t556;
+        let t564 = t486 * t540;
+        let t565 = t485 * t541;
+        let t566 = t484 * t541;
+        let t567 = t96 * t486;
+        let t568 = t96 * t485;
+        let t569 = t484 * t540;
+        let t570 = t559 + fma(t481, t552, t558) + (t564 - t565);
+        let t571 = t561 + fma(t482, t555, t560) + (t566 - t567);
+        let t572 = fma(t483, t557, t562 + t563) + (t568 - t569);
+        let t573 = fma(p.m_panda_hand, t484, fma(-t483, t540, t482 * t541));
+        let t574 = fma(p.m_panda_hand, t485, fma(-t481, t541, t96 * t483));
+        let t575 = fma(p.m_panda_hand, t486, fma(-t96, t482, t481 * t540));
+        let t576 = t482 * t554;
+        let t577 = t483 * t553;
+        let t578 = t576 - t577;
+        let t579 = t481 * t556;
+        let t580 = t577 - t579;
+        let t581 = t579 - t576;
+        let t582 = t96 * t484;
+        let t583 = t485 * t540;
+        let t584 = t486 * t541;
+        let t585 = T::lit(2.0) * (t584 + (t582 + t583));
+        let t586 = t74 * t482;
+        let t587 = t72 * t483;
+        let t588 = t587 - t586;
+        let t589 = fma(t74, t481, t70 * t483);
+        let t590 = fma(t70, t482, t72 * t481);
+        let t591 = t74 * t488;
+        let t592 = t72 * t489;
+        let t593 = fma(t74, t487, t70 * t489);
+        let t594 = fma(t70, t488, t72 * t487);
+        let t595 = fma(t483, t589, t482 * t590);
+        let t596 = t481 * t590;
+        let t597 = t481 * t589;
+        let t598 = t592 - t591 - t595;
+        let t599 = t593 + fma(t483, t588, t596);
+        let t600 = fma(-t482, t588, t597) - t594;
+        let t601 = fma(dpanda_finger_joint1, t70, t484);
+        let t602 = fma(-dpanda_finger_joint1, t72, t485);
+        let t603 = fma(-dpanda_finger_joint1, t74, t486);
         let t604 = fma(
-            -T::lit(0.0825), t597,
-            fma(c_panda_joint4, t599, s_panda_joint4 * t598),
+            dpanda_finger_joint1, t588,
+            fma(t70, ddpanda_finger_joint1, t490),
         );
         let t605 = fma(
-            T::lit(0.316),
-            fma(s_panda_joint3, t597, c_panda_joint3 * t601),
-            fma(c_panda_joint3, t603, s_panda_joint3 * t602),
+            dpanda_finger_joint1, t589,
+            fma(-t72, ddpanda_finger_joint1, t491),
         );
         let t606 = fma(
-            -s_panda_joint2,
-            fma(
-                -T::lit(0.316),
-                fma(-c_panda_joint3, t597, s_panda_joint3 * t601),
-                fma(-s_panda_joint3, t603, c_panda_joint3 * t602),
-            ),
-            c_panda_joint2 * t604,
+            -dpanda_finger_joint1, t590,
+            fma(-t74, ddpanda_finger_joint1, t492),
         );
-        let t607 = t11 - t13;
-        let t608 = fma(T::lit(0.003141), t9, T::lit(0.02872) * t10);
-        let t609 = T::lit(0.003495) * t50;
-        let t610 = p.m_panda_link2
-            * (t18 - t17 - fma(T::lit(0.003495), t12, fma(t10, t608, -t26)));
-        let t611 = p.m_panda_link2
-            * (fma(T::lit(0.003495), t13, fma(t9, t608, t25))
-                + fma(T::lit(0.003495), t607, t16));
-        let t612 = p.m_panda_link2
-            * (fma(T::lit(0.003141), t14, T::lit(0.02872) * t607)
-                + (fma(-t9, t20, t609) - fma(t10, t23, t609)));
-        let t613 = p.ixx_panda_link2 * t10;
-        let t614 = t613 - t31;
-        let t615 = p.iyy_panda_link2 * t9;
-        let t616 = t28 - t615;
-        let t617 = p.ixz_panda_link2 * t10;
-        let t618 = p.iyz_panda_link2 * t9;
-        let t619 = t617 - t618;
-        let t620 = c_panda_joint3 * t10;
-        let t621 = s_panda_joint3 * t10;
-        let t622 = fma(-c_panda_joint3, t607, dpanda_joint3 * t621);
-        let t623 = fma(dpanda_joint3, t620, s_panda_joint3 * t607);
-        let t624 = fma(-T::lit(0.316), fma(t10, t10, -t51), -t17);
-        let t625 = fma(T::lit(0.316), t50 + t50, t16);
-        let t626 = fma(-T::lit(0.316), t13, T::lit(0.316) * t607);
-        let t627 = fma(s_panda_joint3, t626, c_panda_joint3 * t624);
-        let t628 = fma(-s_panda_joint3, t624, c_panda_joint3 * t626);
-        let t629 = T::lit(0.039252) * t9;
-        let t630 = fma(-T::lit(0.066502), t621, t629);
-        let t631 = (-T::lit(0.027518)) * t9;
-        let t632 = fma(-T::lit(0.066502), t620, t631);
-        let t633 = fma(-T::lit(0.027518), t621, (-T::lit(0.039252)) * t620);
-        let t634 = p.m_panda_link3
-            * (fma(t41, t633, t62 * t621) - fma(-t9, t61, t42 * t632)
-                + (t627 + fma(T::lit(0.039252), t14, (-T::lit(0.066502)) * t623)));
-        let t635 = p.m_panda_link3
-            * (fma(-t9, t58, t42 * t630) - fma(-t62, t620, t40 * t633)
-                + (t628 + fma(T::lit(0.066502), t622, (-T::lit(0.027518)) * t14)));
-        let t636 = p.m_panda_link3
-            * (fma(-t61, t620, t40 * t632) - fma(t41, t630, t58 * t621)
-                + (fma(-T::lit(0.027518), t623, T::lit(0.039252) * t622) - t625));
-        let t637 = p.ixz_panda_link3 * t9;
-        let t638 = fma(-p.ixx_panda_link3, t620, p.ixy_panda_link3 * t621) - t637;
+        let t607 = fma(T::lit(0.01), t70, t81)
+            + (t66 + fma(t70, panda_finger_joint1, t78));
+        let t608 = fma(-T::lit(0.01), t72, t82)
+            + (t67 + fma(-t72, panda_finger_joint1, t79));
+        let t609 = fma(-T::lit(0.01), t74, t83)
+            + (t68 + fma(-t74, panda_finger_joint1, t80));
+        let t610 = p.m_panda_leftfinger * t607;
+        let t611 = p.m_panda_leftfinger * t608;
+        let t612 = p.m_panda_leftfinger * t609;
+        let t613 = fma(
+            -t46, p.ixz_panda_leftfinger,
+            fma(t70, p.ixy_panda_leftfinger, t69 * p.ixx_panda_leftfinger),
+        );
+        let t614 = fma(
+            -t46, p.iyz_panda_leftfinger,
+            fma(t70, p.iyy_panda_leftfinger, t69 * p.ixy_panda_leftfinger),
+        );
+        let t615 = fma(
+            -t46, p.izz_panda_leftfinger,
+            fma(t70, p.iyz_panda_leftfinger, t69 * p.ixz_panda_leftfinger),
+        );
+        let t616 = fma(
+            -t48, p.ixz_panda_leftfinger,
+            fma(-t72, p.ixy_panda_leftfinger, t71 * p.ixx_panda_leftfinger),
+        );
+        let t617 = fma(
+            -t48, p.iyz_panda_leftfinger,
+            fma(-t72, p.iyy_panda_leftfinger, t71 * p.ixy_panda_leftfinger),
+        );
+        let t618 = fma(
+            -t48, p.izz_panda_leftfinger,
+            fma(-t72, p.iyz_panda_leftfinger, t71 * p.ixz_panda_leftfinger),
+        );
+        let t619 = t607 * t607;
+        let t620 = t608 * t608;
+        let t621 = t609 * t609;
+        let t622 = t621 + (t619 + t620);
+        let t623 = fma(
+            p.m_panda_leftfinger,
+            t622 - t619,
+            fma(-t46, t615, fma(t70, t614, t69 * t613)),
+        );
+        let t624 = fma(
+            -p.m_panda_leftfinger,
+            t607 * t608,
+            fma(-t48, t615, fma(-t72, t614, t71 * t613)),
+        );
+        let t625 = fma(
+            -p.m_panda_leftfinger,
+            t607 * t609,
+            fma(-t50, t615, fma(-t74, t614, t73 * t613)),
+        );
+        let t626 = fma(
+            p.m_panda_leftfinger,
+            t622 - t620,
+            fma(-t48, t618, fma(-t72, t617, t71 * t616)),
+        );
+        let t627 = fma(
+            -p.m_panda_leftfinger,
+            t608 * t609,
+            fma(-t50, t618, fma(-t74, t617, t73 * t616)),
+        );
+        let t628 = fma(
+            p.m_panda_leftfinger,
+            t622 - t621,
+            fma(
+                -t50,
+                fma(
+                    -t50, p.izz_panda_leftfinger,
+                    fma(-t74, p.iyz_panda_leftfinger, t73 * p.ixz_panda_leftfinger),
+                ),
+                fma(
+                    -t74,
+                    fma(
+                        -t50, p.iyz_panda_leftfinger,
+                        fma(-t74, p.iyy_panda_leftfinger, t73 * p.ixy_panda_leftfinger),
+                    ),
+                    t73
+                        * fma(
+                            -t50, p.ixz_panda_leftfinger,
+                            fma(
+                                -t74, p.ixy_panda_leftfinger,
+                                t73 * p.ixx_panda_leftfinger,
+                            ),
+                        ),
+                ),
+            ),
+        );
+        let t629 = t482 * t624;
+        let t630 = t483 * t625;
+        let t631 = t481 * t624;
+        let t632 = t483 * t627;
+        let t633 = t481 * t625;
+        let t634 = t482 * t627;
+        let t635 = t603 * t611;
+        let t636 = t602 * t612;
+        let t637 = t601 * t612;
+        let t638 = t603 * t610;
         [
-            t514, t515, t516, t517, t518, t519, t520, t522, t523, t530, t531, t532, t537, t541,
-            t542, t543, t548, t553, t557, t558, t559, t568, t572, t577, t581, t582, t583, t591,
-            t595, t600, t604, t605, t606, t607, t608, t610, t611, t612, t613, t614, t615, t616,
-            t617, t618, t619, t620, t621, t622, t623, t625, t627, t628, t629, t631, t634, t635,
-            t636, t637, t638,
+            t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524,
+            t525, t526, t527, t528, t529, t532, t534, t535, t536, t537, t538, t539, t540, t541,
+            t552, t553, t554, t555, t556, t557, t558, t559, t560, t561, t562, t563, t564, t565,
+            t566, t567, t568, t569, t570, t571, t572, t573, t574, t575, t578, t580, t581, t582,
+            t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596,
+            t597, t598, t599, t600, t601, t602, t603, t604, t605, t606, t610, t611, t612, t623,
+            t624, t625, t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637,
+            t638,
         ]
     };
-    let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t659, t660, t661,
-    t662, t663, t664, t665, t666, t667, t668, t680, t681, t682, t683, t684, t685, t686,
-    t687, t688, t689, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t717,
-    t718, t719, t720, t721, t722, t723, t724, t725, t726, t731, t736, t737, t738, t739,
-    t740, t741, t742, t748, t749, t751, t756, t757, t758, t759, t760, t761, t762, t763,
-    t764, t765, t766] = {
-        let t639 = p.iyz_panda_link3 * t9;
-        let t640 = fma(-p.ixy_panda_link3, t620, p.iyy_panda_link3 * t621) - t639;
-        let t641 = p.izz_panda_link3 * t9;
-        let t642 = fma(-p.ixz_panda_link3, t620, p.iyz_panda_link3 * t621) - t641;
-        let t643 = s_panda_joint4 * t9;
-        let t644 = fma(c_panda_joint4, t620, t643);
-        let t645 = c_panda_joint4 * t9;
-        let t646 = fma(s_panda_joint4, t620, -t645);
-        let t647 = fma(
-            dpanda_joint4, t646,
-            fma(-s_panda_joint4, t14, c_panda_joint4 * t622),
-        );
-        let t648 = fma(
-            dpanda_joint4, t644,
-            -fma(c_panda_joint4, t14, s_panda_joint4 * t622),
-        );
-        let t649 = t41 * t621;
-        let t650 = t9 * t42;
-        let t651 = t627
-            + fma(T::lit(0.0825), t650 + t650, (-T::lit(0.0825)) * (t649 + t649));
-        let t652 = fma(
-            T::lit(0.0825),
-            fma(-t41, t620, t40 * t621),
-            fma(-T::lit(0.0825), t14, t628),
-        );
-        let t653 = fma(
-            -T::lit(0.0825),
-            fma(t9, t40, t42 * t620),
-            fma(-T::lit(0.0825), t623, -t625),
-        );
-        let t654 = fma(s_panda_joint4, t653, c_panda_joint4 * t651);
-        let t655 = fma(-s_panda_joint4, t651, c_panda_joint4 * t653);
-        let t656 = fma(T::lit(0.104419), t621, T::lit(0.027454) * t646);
-        let t657 = fma(T::lit(0.027454), t644, T::lit(0.05317) * t621);
-        let t658 = fma(T::lit(0.05317), t646, (-T::lit(0.104419)) * t644);
-        let t659 = p.m_panda_link4
-            * (fma(t76, t658, t94 * t646) - fma(-t93, t621, t77 * t657)
-                + (t654 + fma(T::lit(0.104419), t623, T::lit(0.027454) * t648)));
-        let t660 = p.m_panda_link4
-            * (fma(-t90, t621, t77 * t656) - fma(-t94, t644, t75 * t658)
-                + (t655 + fma(-T::lit(0.027454), t647, T::lit(0.05317) * t623)));
-        let t661 = p.m_panda_link4
-            * (fma(-t93, t644, t75 * t657) - fma(t76, t656, t90 * t646)
-                + (fma(T::lit(0.05317), t648, T::lit(0.104419) * t647) - t652));
-        let t662 = fma(
-            -p.ixz_panda_link4, t621,
-            fma(-p.ixx_panda_link4, t644, p.ixy_panda_link4 * t646),
-        );
-        let t663 = fma(
-            -p.iyz_panda_link4, t621,
-            fma(-p.ixy_panda_link4, t644, p.iyy_panda_link4 * t646),
-        );
-        let t664 = fma(
-            -p.izz_panda_link4, t621,
-            fma(-p.ixz_panda_link4, t644, p.iyz_panda_link4 * t646),
-        );
-        let t665 = fma(-c_panda_joint5, t644, s_panda_joint5 * t621);
-        let t666 = fma(c_panda_joint5, t621, s_panda_joint5 * t644);
+    let [t644, t645, t646, t647, t648, t649, t660, t661, t662, t663, t673, t674, t675,
+    t707, t708, t709, t710, t711, t712, t726, t727, t728, t729, t730, t731, t732, t733,
+    t734, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747,
+    t748, t749, t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761,
+    t762, t763, t764, t765, t766] = {
+        let t639 = t602 * t610;
+        let t640 = t601 * t611;
+        let t641 = t630 + fma(t481, t623, t629) + (t635 - t636);
+        let t642 = t632 + fma(t482, t626, t631) + (t637 - t638);
+        let t643 = fma(t483, t628, t633 + t634) + (t639 - t640);
+        let t644 = fma(p.m_panda_leftfinger, t601, fma(-t483, t611, t482 * t612));
+        let t645 = fma(p.m_panda_leftfinger, t602, fma(-t481, t612, t483 * t610));
+        let t646 = fma(p.m_panda_leftfinger, t603, fma(-t482, t610, t481 * t611));
+        let t647 = fma(p.m_panda_leftfinger, t604, fma(-t489, t611, t488 * t612))
+            + fma(-t483, t645, t482 * t646);
+        let t648 = fma(p.m_panda_leftfinger, t605, fma(-t487, t612, t489 * t610))
+            + fma(-t481, t646, t483 * t644);
+        let t649 = fma(p.m_panda_leftfinger, t606, fma(-t488, t610, t487 * t611))
+            + fma(-t482, t644, t481 * t645);
+        let t650 = t482 * t625;
+        let t651 = t483 * t624;
+        let t652 = t650 - t651;
+        let t653 = t481 * t627;
+        let t654 = t651 - t653;
+        let t655 = t653 - t650;
+        let t656 = t601 * t610;
+        let t657 = t602 * t611;
+        let t658 = t603 * t612;
+        let t659 = T::lit(2.0) * (t658 + (t656 + t657));
+        let t660 = t586 - t587;
+        let t661 = t595 + (t591 - t592);
+        let t662 = fma(t483, t660, -t596) - t593;
+        let t663 = t594 - fma(t482, t660, t597);
+        let t664 = fma(-dpanda_finger_joint2, t70, t484);
+        let t665 = fma(dpanda_finger_joint2, t72, t485);
+        let t666 = fma(dpanda_finger_joint2, t74, t486);
         let t667 = fma(
-            dpanda_joint5, t666,
-            fma(s_panda_joint5, t623, c_panda_joint5 * t647),
+            dpanda_finger_joint2, t660,
+            fma(-t70, ddpanda_finger_joint2, t490),
         );
         let t668 = fma(
-            dpanda_joint5, t665,
-            fma(-c_panda_joint5, t623, s_panda_joint5 * t647),
+            -dpanda_finger_joint2, t589,
+            fma(t72, ddpanda_finger_joint2, t491),
         );
-        let t669 = fma(T::lit(0.0825), t646, (-T::lit(0.384)) * t644);
-        let t670 = t77 * t621;
-        let t671 = t670 + t670;
-        let t672 = fma(-T::lit(0.0825), t671, fma(t76, t669, t117 * t646))
-            + fma(T::lit(0.384), t623, t654);
-        let t673 = fma(T::lit(0.384), t671, -fma(-t117, t644, t75 * t669))
-            + fma(T::lit(0.0825), t623, t655);
-        let t674 = fma(
-            T::lit(0.384),
-            fma(-t76, t621, t77 * t646),
-            T::lit(0.0825) * fma(t75, t621, t77 * t644),
-        ) + (fma(T::lit(0.0825), t648, T::lit(0.384) * t647) - t652);
-        let t675 = fma(-s_panda_joint5, t674, c_panda_joint5 * t672);
-        let t676 = fma(c_panda_joint5, t674, s_panda_joint5 * t672);
-        let t677 = fma(-T::lit(0.041065), t646, (-T::lit(0.038437)) * t666);
-        let t678 = fma(T::lit(0.038437), t665, (-T::lit(0.011953)) * t646);
-        let t679 = fma(T::lit(0.011953), t666, T::lit(0.041065) * t665);
-        let t680 = p.m_panda_link5
-            * (t675 + fma(-T::lit(0.041065), t648, T::lit(0.038437) * t668)
-                - (fma(-t134, t666, t112 * t679) + fma(t113, t678, t133 * t646)));
-        let t681 = p.m_panda_link5
-            * (fma(t113, t677, t130 * t646) - fma(t111, t679, t134 * t665)
-                + (fma(T::lit(0.038437), t667, (-T::lit(0.011953)) * t648) - t676));
-        let t682 = p.m_panda_link5
-            * (fma(t111, t678, t133 * t665) + fma(-t130, t666, t112 * t677)
-                + (t673 + fma(-T::lit(0.011953), t668, T::lit(0.041065) * t667)));
-        let t683 = fma(
-            p.ixz_panda_link5, t646,
-            fma(p.ixy_panda_link5, t666, p.ixx_panda_link5 * t665),
+        let t669 = fma(
+            dpanda_finger_joint2, t590,
+            fma(t74, ddpanda_finger_joint2, t492),
         );
-        let t684 = fma(
-            p.iyz_panda_link5, t646,
-            fma(p.iyy_panda_link5, t666, p.ixy_panda_link5 * t665),
+        let t670 = fma(-T::lit(0.01), t70, t81)
+            + (t66 + fma(-t70, panda_finger_joint2, t78));
+        let t671 = fma(T::lit(0.01), t72, t82)
+            + (t67 + fma(t72, panda_finger_joint2, t79));
+        let t672 = fma(T::lit(0.01), t74, t83)
+            + (t68 + fma(t74, panda_finger_joint2, t80));
+        let t673 = p.m_panda_rightfinger * t670;
+        let t674 = p.m_panda_rightfinger * t671;
+        let t675 = p.m_panda_rightfinger * t672;
+        let t676 = fma(
+            -t46, p.ixz_panda_rightfinger,
+            fma(t70, p.ixy_panda_rightfinger, t69 * p.ixx_panda_rightfinger),
         );
-        let t685 = fma(
-            p.izz_panda_link5, t646,
-            fma(p.iyz_panda_link5, t666, p.ixz_panda_link5 * t665),
+        let t677 = fma(
+            -t46, p.iyz_panda_rightfinger,
+            fma(t70, p.iyy_panda_rightfinger, t69 * p.ixy_panda_rightfinger),
         );
-        let t686 = fma(s_panda_joint6, t646, c_panda_joint6 * t665);
-        let t687 = fma(-s_panda_joint6, t665, c_panda_joint6 * t646);
+        let t678 = fma(
+            -t46, p.izz_panda_rightfinger,
+            fma(t70, p.iyz_panda_rightfinger, t69 * p.ixz_panda_rightfinger),
+        );
+        let t679 = fma(
+            -t48, p.ixz_panda_rightfinger,
+            fma(-t72, p.ixy_panda_rightfinger, t71 * p.ixx_panda_rightfinger),
+        );
+        let t680 = fma(
+            -t48, p.iyz_panda_rightfinger,
+            fma(-t72, p.iyy_panda_rightfinger, t71 * p.ixy_panda_rightfinger),
+        );
+        let t681 = fma(
+            -t48, p.izz_panda_rightfinger,
+            fma(-t72, p.iyz_panda_rightfinger, t71 * p.ixz_panda_rightfinger),
+        );
+        let t682 = t670 * t670;
+        let t683 = t671 * t671;
+        let t684 = t672 * t672;
+        let t685 = t684 + (t682 + t683);
+        let t686 = fma(
+            p.m_panda_rightfinger,
+            t685 - t682,
+            fma(-t46, t678, fma(t70, t677, t69 * t676)),
+        );
+        let t687 = fma(
+            -p.m_panda_rightfinger,
+            t670 * t671,
+            fma(-t48, t678, fma(-t72, t677, t71 * t676)),
+        );
         let t688 = fma(
-            dpanda_joint6, t687,
-            fma(s_panda_joint6, t648, c_panda_joint6 * t667),
+            -p.m_panda_rightfinger,
+            t670 * t672,
+            fma(-t50, t678, fma(-t74, t677, t73 * t676)),
         );
         let t689 = fma(
-            -dpanda_joint6, t686,
-            fma(-s_panda_joint6, t667, c_panda_joint6 * t648),
+            p.m_panda_rightfinger,
+            t685 - t683,
+            fma(-t48, t681, fma(-t72, t680, t71 * t679)),
         );
-        let t690 = fma(s_panda_joint6, t673, c_panda_joint6 * t675);
-        let t691 = fma(-s_panda_joint6, t675, c_panda_joint6 * t673);
-        let t692 = (-T::lit(0.010517)) * t689;
-        let t693 = (-T::lit(0.010517)) * t687;
-        let t694 = fma(-T::lit(0.014117), t666, t693);
-        let t695 = fma(T::lit(0.010517), t686, (-T::lit(0.060149)) * t666);
-        let t696 = fma(-T::lit(0.060149), t687, (-T::lit(0.014117)) * t686);
-        let t697 = p.m_panda_link6
-            * (fma(t152, t696, t165 * t687) - fma(-t164, t666, t153 * t695)
-                + (t690 + fma(T::lit(0.014117), t668, t692)));
-        let t698 = p.m_panda_link6
-            * (fma(-t161, t666, t153 * t694) - fma(t151, t696, t165 * t686)
-                + (t691 + fma(T::lit(0.010517), t688, T::lit(0.060149) * t668)));
-        let t699 = p.m_panda_link6
-            * (fma(t151, t695, t164 * t686) - fma(t152, t694, t161 * t687)
-                + (t676 + fma(-T::lit(0.060149), t689, (-T::lit(0.014117)) * t688)));
-        let t700 = fma(
-            -p.ixz_panda_link6, t666,
-            fma(p.ixy_panda_link6, t687, p.ixx_panda_link6 * t686),
+        let t690 = fma(
+            -p.m_panda_rightfinger,
+            t671 * t672,
+            fma(-t50, t681, fma(-t74, t680, t73 * t679)),
         );
-        let t701 = fma(
-            -p.iyz_panda_link6, t666,
-            fma(p.iyy_panda_link6, t687, p.ixy_panda_link6 * t686),
-        );
-        let t702 = fma(
-            -p.izz_panda_link6, t666,
-            fma(p.iyz_panda_link6, t687, p.ixz_panda_link6 * t686),
-        );
-        let t703 = fma(-s_panda_joint7, t666, c_panda_joint7 * t686);
-        let t704 = fma(c_panda_joint7, t666, s_panda_joint7 * t686);
-        let t705 = fma(
-            -dpanda_joint7, t704,
-            fma(s_panda_joint7, t668, c_panda_joint7 * t688),
-        );
-        let t706 = fma(
-            -dpanda_joint7, t703,
-            fma(-s_panda_joint7, t688, c_panda_joint7 * t668),
-        );
-        let t707 = t152 * t687;
-        let t708 = t153 * t666;
-        let t709 = t690
-            + fma(T::lit(0.088), t708 + t708, (-T::lit(0.088)) * (t707 + t707));
-        let t710 = fma(
-            T::lit(0.088),
-            fma(t151, t687, t152 * t686),
-            fma(T::lit(0.088), t668, t691),
-        );
-        let t711 = fma(
-            T::lit(0.088),
-            fma(-t151, t666, t153 * t686),
-            fma(-T::lit(0.088), t689, t676),
-        );
-        let t712 = fma(s_panda_joint7, t711, c_panda_joint7 * t709);
-        let t713 = fma(-s_panda_joint7, t709, c_panda_joint7 * t711);
-        let t714 = fma(-T::lit(0.004252), t687, (-T::lit(0.061597)) * t704);
-        let t715 = fma(-T::lit(0.061597), t703, t693);
-        let t716 = fma(T::lit(0.010517), t704, (-T::lit(0.004252)) * t703);
-        let t717 = p.m_panda_link7
-            * (fma(-t202, t704, t183 * t716) - fma(-t201, t687, t184 * t715)
-                + (t712 + fma(-T::lit(0.004252), t689, T::lit(0.061597) * t706)));
-        let t718 = p.m_panda_link7
-            * (fma(-t198, t687, t184 * t714) - fma(t182, t716, t202 * t703)
-                + (t713 + fma(-T::lit(0.061597), t705, t692)));
-        let t719 = p.m_panda_link7
-            * (fma(t182, t715, t201 * t703) - fma(-t198, t704, t183 * t714)
-                + (fma(-T::lit(0.010517), t706, (-T::lit(0.004252)) * t705) - t710));
-        let t720 = fma(
-            -p.ixz_panda_link7, t687,
-            fma(-p.ixy_panda_link7, t704, p.ixx_panda_link7 * t703),
-        );
-        let t721 = fma(
-            -p.iyz_panda_link7, t687,
-            fma(-p.iyy_panda_link7, t704, p.ixy_panda_link7 * t703),
-        );
-        let t722 = fma(
-            -p.izz_panda_link7, t687,
-            fma(-p.iyz_panda_link7, t704, p.ixz_panda_link7 * t703),
-        );
-        let t723 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t704,
-            T::lit(0.7071067811865476) * t703,
-        );
-        let t724 = fma(
-            T::lit(0.7071067811865476),
-            t704,
-            (-T::lit(0.7071067811865476)) * t703,
-        );
-        let t725 = fma(
-            -T::lit(0.7071067811865476),
-            t706,
-            T::lit(0.7071067811865476) * t705,
-        );
-        let t726 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t705,
-            T::lit(0.7071067811865476) * t706,
-        );
-        let t727 = t182 * t703;
-        let t728 = t183 * t704;
-        let t729 = fma(
-            T::lit(0.107),
-            fma(-t182, t687, t184 * t703),
-            fma(T::lit(0.107), t706, t712),
-        );
-        let t730 = fma(
-            -T::lit(0.107),
-            fma(t183, t687, t184 * t704),
-            fma(-T::lit(0.107), t705, t713),
-        );
-        let t731 = fma(T::lit(0.107), t728 + t728, (-T::lit(0.107)) * (t727 + t727))
-            - t710;
-        let t732 = fma(
-            -T::lit(0.7071067811865476),
-            t730,
-            T::lit(0.7071067811865476) * t729,
-        );
-        let t733 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t729,
-            T::lit(0.7071067811865476) * t730,
-        );
-        let t734 = fma(-t219, t687, t184 * t723);
-        let t735 = t219 * t723;
-        let t736 = t735 + t735;
-        let t737 = t220 * t724;
-        let t738 = p.m_panda_hand
-            * fma(T::lit(0.04), t734, fma(T::lit(0.04), t726, t732));
-        let t739 = p.m_panda_hand
-            * fma(
-                -T::lit(0.04),
-                fma(t184, t724, t220 * t687),
-                fma(-T::lit(0.04), t725, t733),
-            );
-        let t740 = fma(
-            -p.ixz_panda_hand, t687,
-            fma(-p.ixy_panda_hand, t724, p.ixx_panda_hand * t723),
-        );
-        let t741 = fma(
-            -p.iyz_panda_hand, t687,
-            fma(-p.iyy_panda_hand, t724, p.ixy_panda_hand * t723),
-        );
-        let t742 = fma(
-            -p.izz_panda_hand, t687,
-            fma(-p.iyz_panda_hand, t724, p.ixz_panda_hand * t723),
-        );
-        let t743 = T::lit(0.0584) * t726;
-        let t744 = (-T::lit(0.0584)) * t724;
-        let t745 = fma(panda_finger_joint1, t687, t744);
-        let t746 = panda_finger_joint1 * t723;
-        let t747 = T::lit(0.0584) * t734;
-        let t748 = (-T::lit(0.0584)) * t736;
-        let t749 = fma(-T::lit(0.0584), t725, t733);
-        let t750 = T::lit(0.025) * t726;
-        let t751 = (-T::lit(0.025)) * t725;
-        let t752 = (-T::lit(0.025)) * t724;
-        let t753 = fma(T::lit(0.01), t687, t752);
-        let t754 = fma(-t219, t724, t220 * t723);
-        let t755 = T::lit(0.025) * t734;
-        let t756 = (-T::lit(0.025)) * t736;
-        let t757 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t754, t755)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * t687,
-                    fma(-t256, t724, t220 * t746) + t747
-                        + (t732 + fma(panda_finger_joint1, t689, t743)),
-                ) + fma(T::lit(0.01), t689, t750)));
-        let t758 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t736, fma(-t268, t687, t184 * t753))
-                + (fma(-t255, t687, t184 * t745) - fma(t219, t746, t256 * t723) + t749
-                    + t751));
-        let t759 = p.m_panda_leftfinger
-            * (t756 - fma(-t268, t724, t220 * t753)
-                + fma(
-                    T::lit(0.01), t725,
+        let t691 = fma(
+            p.m_panda_rightfinger,
+            t685 - t684,
+            fma(
+                -t50,
+                fma(
+                    -t50, p.izz_panda_rightfinger,
+                    fma(-t74, p.iyz_panda_rightfinger, t73 * p.ixz_panda_rightfinger),
+                ),
+                fma(
+                    -t74,
                     fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t723,
-                        t748 - fma(-t255, t724, t220 * t745)
-                            + fma(panda_finger_joint1, t725, t731),
+                        -t50, p.iyz_panda_rightfinger,
+                        fma(-t74, p.iyy_panda_rightfinger, t73 * p.ixy_panda_rightfinger),
                     ),
-                ));
-        let t760 = fma(
-            -p.ixz_panda_leftfinger, t687,
-            fma(-p.ixy_panda_leftfinger, t724, p.ixx_panda_leftfinger * t723),
+                    t73
+                        * fma(
+                            -t50, p.ixz_panda_rightfinger,
+                            fma(
+                                -t74, p.ixy_panda_rightfinger,
+                                t73 * p.ixx_panda_rightfinger,
+                            ),
+                        ),
+                ),
+            ),
         );
-        let t761 = fma(
-            -p.iyz_panda_leftfinger, t687,
-            fma(-p.iyy_panda_leftfinger, t724, p.ixy_panda_leftfinger * t723),
-        );
-        let t762 = fma(
-            -p.izz_panda_leftfinger, t687,
-            fma(-p.iyz_panda_leftfinger, t724, p.ixz_panda_leftfinger * t723),
-        );
-        let t763 = fma(-panda_finger_joint2, t687, t744);
-        let t764 = panda_finger_joint2 * t723;
-        let t765 = fma(-T::lit(0.01), t687, t752);
-        let t766 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t754, t755)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * t687,
-                    t747 - fma(-t291, t724, t220 * t764)
-                        + (t732 + fma(-panda_finger_joint2, t689, t743)),
-                ) + fma(-T::lit(0.01), t689, t750)));
+        let t692 = t482 * t687;
+        let t693 = t483 * t688;
+        let t694 = t481 * t687;
+        let t695 = t483 * t690;
+        let t696 = t481 * t688;
+        let t697 = t482 * t690;
+        let t698 = t666 * t674;
+        let t699 = t665 * t675;
+        let t700 = t664 * t675;
+        let t701 = t666 * t673;
+        let t702 = t665 * t673;
+        let t703 = t664 * t674;
+        let t704 = t693 + fma(t481, t686, t692) + (t698 - t699);
+        let t705 = t695 + fma(t482, t689, t694) + (t700 - t701);
+        let t706 = fma(t483, t691, t696 + t697) + (t702 - t703);
+        let t707 = fma(p.m_panda_rightfinger, t664, fma(-t483, t674, t482 * t675));
+        let t708 = fma(p.m_panda_rightfinger, t665, fma(-t481, t675, t483 * t673));
+        let t709 = fma(p.m_panda_rightfinger, t666, fma(-t482, t673, t481 * t674));
+        let t710 = fma(p.m_panda_rightfinger, t667, fma(-t489, t674, t488 * t675))
+            + fma(-t483, t708, t482 * t709);
+        let t711 = fma(p.m_panda_rightfinger, t668, fma(-t487, t675, t489 * t673))
+            + fma(-t481, t709, t483 * t707);
+        let t712 = fma(p.m_panda_rightfinger, t669, fma(-t488, t673, t487 * t674))
+            + fma(-t482, t707, t481 * t708);
+        let t713 = t482 * t688;
+        let t714 = t483 * t687;
+        let t715 = t713 - t714;
+        let t716 = t481 * t690;
+        let t717 = t714 - t716;
+        let t718 = t716 - t713;
+        let t719 = t664 * t673;
+        let t720 = t665 * t674;
+        let t721 = t666 * t675;
+        let t722 = T::lit(2.0) * (t721 + (t719 + t720));
+        let t723 = fma(t489, t625, fma(t488, t624, t487 * t623))
+            + fma(-t605, t612, t606 * t611)
+            + (fma(-t483, t642, t482 * t643) + fma(-t603, t645, t602 * t646))
+            + (fma(t489, t554, fma(t488, t553, t487 * t552))
+                + fma(-t491, t541, t492 * t540)
+                + (fma(-t483, t571, t482 * t572) + fma(-t486, t574, t485 * t575))
+                + (fma(t489, t688, fma(t488, t687, t487 * t686))
+                    + fma(-t668, t675, t669 * t674)
+                    + (fma(-t483, t705, t482 * t706) + fma(-t666, t708, t665 * t709))));
+        let t724 = fma(t489, t627, fma(t488, t626, t487 * t624))
+            + fma(-t606, t610, t604 * t612)
+            + (fma(-t481, t643, t483 * t641) + fma(-t601, t646, t603 * t644))
+            + (fma(t489, t556, fma(t488, t555, t487 * t553))
+                + fma(-t96, t492, t490 * t541)
+                + (fma(-t481, t572, t483 * t570) + fma(-t484, t575, t486 * t573))
+                + (fma(t489, t690, fma(t488, t689, t487 * t687))
+                    + fma(-t669, t673, t667 * t675)
+                    + (fma(-t481, t706, t483 * t704) + fma(-t664, t709, t666 * t707))));
+        let t725 = fma(t489, t628, fma(t488, t627, t487 * t625))
+            + fma(-t604, t611, t605 * t610)
+            + (fma(-t482, t641, t481 * t642) + fma(-t602, t644, t601 * t645))
+            + (fma(t489, t557, fma(t488, t556, t487 * t554))
+                + fma(-t490, t540, t96 * t491)
+                + (fma(-t482, t570, t481 * t571) + fma(-t485, t573, t484 * t574))
+                + (fma(t489, t691, fma(t488, t690, t487 * t688))
+                    + fma(-t667, t674, t668 * t673)
+                    + (fma(-t482, t704, t481 * t705) + fma(-t665, t707, t664 * t708))));
+        let t726 = t539 + (t532 + t532 - (t536 + t536))
+            + (t659 + (t652 + t652 - (t656 + t656))
+                + (t585 + (t578 + t578 - (t582 + t582))
+                    + (t722 + (t715 + t715 - (t719 + t719)))));
+        let t727 = fma(t483, t506, -t516) + fma(-t483, t509, t517) - (t522 + t523)
+            + (fma(t483, t623, -t633) + fma(-t483, t626, t634) - (t639 + t640)
+                + (fma(t483, t552, -t562) + fma(-t483, t555, t563) - (t568 + t569)
+                    + (fma(t483, t686, -t696) + fma(-t483, t689, t697)
+                        - (t702 + t703))));
+        let t728 = fma(-t482, t506, t514) + fma(t482, t511, -t515) - (t520 + t521)
+            + (fma(-t482, t623, t631) + fma(t482, t628, -t632) - (t637 + t638)
+                + (fma(-t482, t552, t560) + fma(t482, t557, -t561) - (t566 + t567)
+                    + (fma(-t482, t686, t694) + fma(t482, t691, -t695)
+                        - (t700 + t701))));
+        let t729 = t539 + (t534 + t534 - (t537 + t537))
+            + (t659 + (t654 + t654 - (t657 + t657))
+                + (t585 + (t580 + t580 - (t583 + t583))
+                    + (t722 + (t717 + t717 - (t720 + t720)))));
+        let t730 = fma(t481, t509, -t512) + fma(-t481, t511, t513) - (t518 + t519)
+            + (fma(t481, t626, -t629) + fma(-t481, t628, t630) - (t635 + t636)
+                + (fma(t481, t555, -t558) + fma(-t481, t557, t559) - (t564 + t565)
+                    + (fma(t481, t689, -t692) + fma(-t481, t691, t693)
+                        - (t698 + t699))));
+        let t731 = t539 + (t535 + t535 - (t538 + t538))
+            + (t659 + (t655 + t655 - (t658 + t658))
+                + (t585 + (t581 + t581 - (t584 + t584))
+                    + (t722 + (t718 + t718 - (t721 + t721)))));
+        let t732 = t506 + (t623 + (t552 + t686));
+        let t733 = t507 + (t624 + (t553 + t687));
+        let t734 = t508 + (t625 + (t554 + t688));
+        let t735 = t509 + (t626 + (t555 + t689));
+        let t736 = t510 + (t627 + (t556 + t690));
+        let t737 = t511 + (t628 + (t557 + t691));
+        let t738 = t493 + (t610 + (t96 + t673));
+        let t739 = t494 + (t611 + (t540 + t674));
+        let t740 = t495 + (t612 + (t541 + t675));
+        let t741 = fma(t489, t508, fma(t488, t507, t487 * t506))
+            + fma(-t491, t495, t492 * t494)
+            + (fma(-t483, t525, t482 * t526) + fma(-t486, t528, t485 * t529)) + t723;
+        let t742 = fma(t489, t510, fma(t488, t509, t487 * t507))
+            + fma(-t492, t493, t490 * t495)
+            + (fma(-t481, t526, t483 * t524) + fma(-t484, t529, t486 * t527)) + t724;
+        let t743 = fma(t489, t511, fma(t488, t510, t487 * t508))
+            + fma(-t490, t494, t491 * t493)
+            + (fma(-t482, t524, t481 * t525) + fma(-t485, t527, t484 * t528)) + t725;
+        let t744 = fma(p.m_panda_link7, t490, fma(-t489, t494, t488 * t495))
+            + fma(-t483, t528, t482 * t529)
+            + (t647
+                + (fma(p.m_panda_hand, t490, fma(-t489, t540, t488 * t541))
+                    + fma(-t483, t574, t482 * t575) + t710));
+        let t745 = fma(p.m_panda_link7, t491, fma(-t487, t495, t489 * t493))
+            + fma(-t481, t529, t483 * t527)
+            + (t648
+                + (fma(p.m_panda_hand, t491, fma(-t487, t541, t96 * t489))
+                    + fma(-t481, t575, t483 * t573) + t711));
+        let t746 = fma(p.m_panda_link7, t492, fma(-t488, t493, t487 * t494))
+            + fma(-t482, t527, t481 * t528)
+            + (t649
+                + (fma(p.m_panda_hand, t492, fma(-t96, t488, t487 * t540))
+                    + fma(-t482, t573, t481 * t574) + t712));
+        let t747 = t524 + (t641 + (t570 + t704));
+        let t748 = t525 + (t642 + (t571 + t705));
+        let t749 = t526 + (t643 + (t572 + t706));
+        let t750 = t527 + (t644 + (t573 + t707));
+        let t751 = t528 + (t645 + (t574 + t708));
+        let t752 = t529 + (t646 + (t575 + t709));
+        let t753 = t465 + (t458 + t458 - (t462 + t462)) + t726;
+        let t754 = fma(t410, t432, -t442) + fma(-t410, t435, t443) - (t448 + t449)
+            + t727;
+        let t755 = fma(-t409, t432, t440) + fma(t409, t437, -t441) - (t446 + t447)
+            + t728;
+        let t756 = t465 + (t460 + t460 - (t463 + t463)) + t729;
+        let t757 = fma(t408, t435, -t438) + fma(-t408, t437, t439) - (t444 + t445)
+            + t730;
+        let t758 = t465 + (t461 + t461 - (t464 + t464)) + t731;
+        let t759 = t432 + t732;
+        let t760 = t433 + t733;
+        let t761 = t434 + t734;
+        let t762 = t435 + t735;
+        let t763 = t436 + t736;
+        let t764 = t437 + t737;
+        let t765 = t95 + t738;
+        let t766 = t420 + t739;
         [
-            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t659, t660, t661, t662,
-            t663, t664, t665, t666, t667, t668, t680, t681, t682, t683, t684, t685, t686, t687,
-            t688, t689, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t717, t718,
-            t719, t720, t721, t722, t723, t724, t725, t726, t731, t736, t737, t738, t739, t740,
-            t741, t742, t748, t749, t751, t756, t757, t758, t759, t760, t761, t762, t763, t764,
-            t765, t766,
+            t644, t645, t646, t647, t648, t649, t660, t661, t662, t663, t673, t674, t675, t707,
+            t708, t709, t710, t711, t712, t726, t727, t728, t729, t730, t731, t732, t733, t734,
+            t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748,
+            t749, t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762,
+            t763, t764, t765, t766,
         ]
     };
-    let [t767, t784, t790, t796, t804, t805, t806, t807, t808, t809, t810, t811, t812,
-    t813, t814, t818, t819, t820, t821, t822, t823, t824, t825, t826, t827, t828, t829,
-    t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t859, t860, t861, t862,
-    t863, t864, t865, t866, t867, t868, t871, t876, t877, t878, t879, t880, t881, t882,
-    t883, t884, t885, t889, t891, t892, t893, t894] = {
-        let t767 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t736, fma(-t294, t687, t184 * t765))
-                + (t751
-                    + (t749
-                        + (fma(-t290, t687, t184 * t763)
-                            + fma(t219, t764, t291 * t723)))));
-        let t768 = p.m_panda_rightfinger
-            * (t756 - fma(-t294, t724, t220 * t765)
-                + fma(
-                    -T::lit(0.01), t725,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t723,
-                        t748 - fma(-t290, t724, t220 * t763)
-                            + fma(-panda_finger_joint2, t725, t731),
-                    ),
-                ));
-        let t769 = fma(
-            -p.ixz_panda_rightfinger,
-            t687,
-            fma(-p.ixy_panda_rightfinger, t724, p.ixx_panda_rightfinger * t723),
-        );
-        let t770 = fma(
-            -p.iyz_panda_rightfinger,
-            t687,
-            fma(-p.iyy_panda_rightfinger, t724, p.ixy_panda_rightfinger * t723),
-        );
-        let t771 = fma(
-            -p.izz_panda_rightfinger,
-            t687,
-            fma(-p.iyz_panda_rightfinger, t724, p.ixz_panda_rightfinger * t723),
-        );
-        let t772 = t757 + (t738 + t766);
-        let t773 = t758 + (t739 + t767);
-        let t774 = fma(
-            -T::lit(0.04), t739,
-            fma(
-                -p.ixz_panda_hand, t689,
-                fma(p.ixy_panda_hand, t726, p.ixx_panda_hand * t725),
-            ) + (fma(-t246, t724, t220 * t742) - fma(-t245, t687, t184 * t741)),
-        )
-            + (fma(-T::lit(0.025), t767, (-T::lit(0.01)) * t768)
-                + (fma(
-                    -p.ixz_panda_rightfinger,
-                    t689,
-                    fma(p.ixy_panda_rightfinger, t726, p.ixx_panda_rightfinger * t725),
-                ) + (fma(-t304, t724, t220 * t771) - fma(-t303, t687, t184 * t770)))
-                + fma(-panda_finger_joint2, t768, (-T::lit(0.0584)) * t767))
-            + (fma(-T::lit(0.025), t758, T::lit(0.01) * t759)
-                + (fma(
-                    -p.ixz_panda_leftfinger, t689,
-                    fma(p.ixy_panda_leftfinger, t726, p.ixx_panda_leftfinger * t725),
-                ) + (fma(-t284, t724, t220 * t762) - fma(-t283, t687, t184 * t761)))
-                + fma(-T::lit(0.0584), t758, panda_finger_joint1 * t759));
-        let t775 = fma(
-            T::lit(0.04), t738,
-            fma(
-                -p.iyz_panda_hand, t689,
-                fma(p.iyy_panda_hand, t726, p.ixy_panda_hand * t725),
-            ) + (fma(-t242, t687, t184 * t740) - fma(t219, t742, t246 * t723)),
-        )
-            + fma(
-                T::lit(0.0584), t766,
-                fma(
-                    T::lit(0.025), t766,
-                    fma(
-                        -p.iyz_panda_rightfinger,
-                        t689,
-                        fma(
-                            p.iyy_panda_rightfinger, t726,
-                            p.ixy_panda_rightfinger * t725,
-                        ),
-                    ) + (fma(-t300, t687, t184 * t769) - fma(t219, t771, t304 * t723)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t757,
-                fma(
-                    T::lit(0.025), t757,
-                    fma(
-                        -p.iyz_panda_leftfinger, t689,
-                        fma(p.iyy_panda_leftfinger, t726, p.ixy_panda_leftfinger * t725),
-                    ) + (fma(-t280, t687, t184 * t760) - fma(t219, t762, t284 * t723)),
-                ),
-            );
-        let t776 = fma(
-            -p.izz_panda_hand, t689,
-            fma(p.iyz_panda_hand, t726, p.ixz_panda_hand * t725),
-        ) + (fma(t219, t741, t245 * t723) - fma(-t242, t724, t220 * t740))
-            + fma(
-                panda_finger_joint2, t766,
-                fma(
-                    T::lit(0.01), t766,
-                    fma(
-                        -p.izz_panda_rightfinger,
-                        t689,
-                        fma(
-                            p.iyz_panda_rightfinger, t726,
-                            p.ixz_panda_rightfinger * t725,
-                        ),
-                    ) + (fma(t219, t770, t303 * t723) - fma(-t300, t724, t220 * t769)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t757,
-                fma(
-                    -T::lit(0.01), t757,
-                    fma(
-                        -p.izz_panda_leftfinger, t689,
-                        fma(p.iyz_panda_leftfinger, t726, p.ixz_panda_leftfinger * t725),
-                    ) + (fma(t219, t761, t283 * t723) - fma(-t280, t724, t220 * t760)),
-                ),
-            );
-        let t777 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t773,
-            T::lit(0.7071067811865476) * t772,
-        );
-        let t778 = fma(
-            T::lit(0.7071067811865476),
-            t773,
-            (-T::lit(0.7071067811865476)) * t772,
-        );
-        let t779 = t717 + t777;
-        let t780 = t718 + t778;
-        let t781 = t719
-            + (t759
-                + fma(
-                    p.m_panda_hand,
-                    t731 + fma(T::lit(0.04), t737 + t737, (-T::lit(0.04)) * t736),
-                    t768,
-                ));
-        let t782 = fma(-T::lit(0.061597), t718, (-T::lit(0.004252)) * t719)
-            + (fma(
-                -p.ixz_panda_link7, t689,
-                fma(p.ixy_panda_link7, t706, p.ixx_panda_link7 * t705),
-            ) + (fma(-t214, t704, t183 * t722) - fma(-t213, t687, t184 * t721)))
-            + fma(
-                -T::lit(0.107), t778,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t775,
-                    T::lit(0.7071067811865476) * t774,
-                ),
-            );
-        let t783 = fma(-T::lit(0.010517), t719, T::lit(0.061597) * t717)
-            + (fma(
-                -p.iyz_panda_link7, t689,
-                fma(p.iyy_panda_link7, t706, p.ixy_panda_link7 * t705),
-            ) + (fma(-t210, t687, t184 * t720) - fma(t182, t722, t214 * t703)))
-            + fma(
-                T::lit(0.107), t777,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t775,
-                    (-T::lit(0.7071067811865476)) * t774,
-                ),
-            );
-        let t784 = fma(T::lit(0.004252), t717, T::lit(0.010517) * t718)
-            + (fma(
-                -p.izz_panda_link7, t689,
-                fma(p.iyz_panda_link7, t706, p.ixz_panda_link7 * t705),
-            ) + (fma(t182, t721, t213 * t703) - fma(-t210, t704, t183 * t720))) + t776;
-        let t785 = fma(c_panda_joint7, t780, s_panda_joint7 * t779);
-        let t786 = t697 + fma(-s_panda_joint7, t780, c_panda_joint7 * t779);
-        let t787 = t698 - t781;
-        let t788 = fma(T::lit(0.010517), t698, (-T::lit(0.014117)) * t699)
-            + (fma(
-                p.ixz_panda_link6, t668,
-                fma(p.ixy_panda_link6, t689, p.ixx_panda_link6 * t688),
-            ) + (fma(t152, t702, t177 * t687) - fma(-t176, t666, t153 * t701)))
-            + fma(-s_panda_joint7, t783, c_panda_joint7 * t782);
-        let t789 = fma(-T::lit(0.060149), t699, (-T::lit(0.010517)) * t697)
-            + (fma(
-                p.iyz_panda_link6, t668,
-                fma(p.iyy_panda_link6, t689, p.ixy_panda_link6 * t688),
-            ) + (fma(-t173, t666, t153 * t700) - fma(t151, t702, t177 * t686)))
-            + fma(-T::lit(0.088), t785, -t784);
-        let t790 = fma(T::lit(0.014117), t697, T::lit(0.060149) * t698)
-            + (fma(
-                p.izz_panda_link6, t668,
-                fma(p.iyz_panda_link6, t689, p.ixz_panda_link6 * t688),
-            ) + (fma(t151, t701, t176 * t686) - fma(t152, t700, t173 * t687)))
-            + fma(
-                -T::lit(0.088), t781,
-                fma(c_panda_joint7, t783, s_panda_joint7 * t782),
-            );
-        let t791 = t680 + fma(-s_panda_joint6, t787, c_panda_joint6 * t786);
-        let t792 = t681 - (t699 + t785);
-        let t793 = t682 + fma(c_panda_joint6, t787, s_panda_joint6 * t786);
-        let t794 = fma(T::lit(0.038437), t681, T::lit(0.041065) * t682)
-            + (fma(
-                p.ixz_panda_link5, t648,
-                fma(-p.ixy_panda_link5, t668, p.ixx_panda_link5 * t667),
-            ) - (fma(-t146, t666, t112 * t685) + fma(t113, t684, t145 * t646)))
-            + fma(-s_panda_joint6, t789, c_panda_joint6 * t788);
-        let t795 = fma(T::lit(0.011953), t682, (-T::lit(0.038437)) * t680)
-            + (fma(
-                p.iyz_panda_link5, t648,
-                fma(-p.iyy_panda_link5, t668, p.ixy_panda_link5 * t667),
-            ) + (fma(t113, t683, t142 * t646) - fma(t111, t685, t146 * t665))) - t790;
-        let t796 = fma(-T::lit(0.041065), t680, (-T::lit(0.011953)) * t681)
-            + (fma(
-                p.izz_panda_link5, t648,
-                fma(-p.iyz_panda_link5, t668, p.ixz_panda_link5 * t667),
-            ) + (fma(t111, t684, t145 * t665) + fma(-t142, t666, t112 * t683)))
-            + fma(c_panda_joint6, t789, s_panda_joint6 * t788);
-        let t797 = fma(-s_panda_joint5, t792, c_panda_joint5 * t791);
-        let t798 = fma(c_panda_joint5, t792, s_panda_joint5 * t791);
-        let t799 = t659 + t797;
-        let t800 = t660 + t793;
-        let t801 = t661 - t798;
-        let t802 = fma(-T::lit(0.027454), t660, T::lit(0.104419) * t661)
-            + (fma(
-                -p.ixz_panda_link4, t623,
-                fma(p.ixy_panda_link4, t648, p.ixx_panda_link4 * t647),
-            ) + (fma(t76, t664, t106 * t646) - fma(-t105, t621, t77 * t663)))
-            + fma(
-                -T::lit(0.384), t798,
-                fma(-s_panda_joint5, t795, c_panda_joint5 * t794),
-            );
-        let t803 = fma(T::lit(0.05317), t661, T::lit(0.027454) * t659)
-            + (fma(
-                -p.iyz_panda_link4, t623,
-                fma(p.iyy_panda_link4, t648, p.ixy_panda_link4 * t647),
-            ) + (fma(-t102, t621, t77 * t662) - fma(-t106, t644, t75 * t664)))
-            + fma(-T::lit(0.0825), t798, t796);
-        let t804 = fma(-T::lit(0.104419), t659, (-T::lit(0.05317)) * t660)
-            + (fma(
-                -p.izz_panda_link4, t623,
-                fma(p.iyz_panda_link4, t648, p.ixz_panda_link4 * t647),
-            ) + (fma(-t105, t644, t75 * t663) - fma(t76, t662, t102 * t646)))
-            + (fma(-T::lit(0.384), t797, (-T::lit(0.0825)) * t793)
-                - fma(c_panda_joint5, t795, s_panda_joint5 * t794));
-        let t805 = t634 + fma(-s_panda_joint4, t800, c_panda_joint4 * t799);
-        let t806 = t635 - t801;
-        let t807 = fma(T::lit(0.066502), t635, T::lit(0.039252) * t636)
-            + (fma(
-                -p.ixz_panda_link3, t14,
-                fma(p.ixy_panda_link3, t623, p.ixx_panda_link3 * t622),
-            ) + (fma(t41, t642, t73 * t621) - fma(-t9, t72, t42 * t640)))
-            + fma(-s_panda_joint4, t803, c_panda_joint4 * t802);
-        let t808 = fma(-T::lit(0.027518), t636, (-T::lit(0.066502)) * t634)
-            + (fma(
-                -p.iyz_panda_link3, t14,
-                fma(p.iyy_panda_link3, t623, p.ixy_panda_link3 * t622),
-            ) + (fma(-t9, t69, t42 * t638) - fma(-t73, t620, t40 * t642)))
-            + fma(
-                -T::lit(0.0825),
-                fma(c_panda_joint4, t800, s_panda_joint4 * t799),
-                -t804,
-            );
-        let t809 = fma(-T::lit(0.039252), t634, T::lit(0.027518) * t635)
-            + (fma(
-                -p.izz_panda_link3, t14,
-                fma(p.iyz_panda_link3, t623, p.ixz_panda_link3 * t622),
-            ) + (fma(-t72, t620, t40 * t640) - fma(t41, t638, t69 * t621)))
-            + fma(
-                -T::lit(0.0825), t801,
-                fma(c_panda_joint4, t803, s_panda_joint4 * t802),
-            );
-        let t810 = fma(
-            -s_panda_joint2,
-            fma(
-                T::lit(0.003141), t27,
-                T::lit(0.003495)
-                    * (p.m_panda_link2
-                        * (fma(T::lit(0.02872), ddpanda_joint2, T::lit(0.003495) * t15)
-                            - t16 - fma(dpanda_joint2, t23, t25))),
-            )
-                + (fma(
-                    ddpanda_joint2, p.iyz_panda_link2,
-                    fma(p.iyy_panda_link2, t15, -t35),
-                ) + fma(dpanda_joint2, t30, t37))
-                - (fma(-T::lit(0.039252), t64, T::lit(0.027518) * t65)
-                    + (fma(
-                        p.izz_panda_link3, t49,
-                        fma(p.iyz_panda_link3, t48, p.ixz_panda_link3 * t47),
-                    ) + fma(-t41, t69, t40 * t72))
-                    + fma(-T::lit(0.0825), t359, t368 + t369)),
-            c_panda_joint2
-                * (fma(T::lit(0.003141), t612, T::lit(0.003495) * t610)
-                    + (fma(-p.ixy_panda_link2, t607, p.iyy_panda_link2 * t14)
-                        + fma(-dpanda_joint2, t614, fma(-t9, t619, t36))) - t809),
-        );
-        let t811 = t38 - t39;
-        let t812 = fma(dpanda_joint3, t811, t45);
-        let t813 = t43 - t44 - t46;
-        let t814 = T::lit(0.039252) * t41;
-        let t815 = fma(-T::lit(0.027518), t811, t814);
-        let t816 = t41 * t42;
-        let t817 = t41 * t811;
-        let t818 = p.m_panda_link3
-            * (fma(-T::lit(0.066502), t816, fma(t41, t815, t62 * t811))
-                + fma(-T::lit(0.066502), t813, t56));
-        let t819 = p.m_panda_link3
-            * (fma(-T::lit(0.066502), t42 * t811, -fma(t40, t815, t63))
-                + fma(T::lit(0.066502), t812, -t55));
-        let t820 = p.m_panda_link3
-            * (fma(-T::lit(0.027518), t813, T::lit(0.039252) * t812)
-                + (fma(T::lit(0.066502), t82, t41 * t61)
-                    - fma(-T::lit(0.066502), t817, t58 * t811)));
-        let t821 = p.ixx_panda_link3 * t41;
-        let t822 = fma(p.ixy_panda_link3, t811, t821);
-        let t823 = fma(p.iyy_panda_link3, t811, t67);
-        let t824 = p.ixz_panda_link3 * t41;
-        let t825 = fma(p.iyz_panda_link3, t811, t824);
-        let t826 = c_panda_joint4 * t41;
-        let t827 = s_panda_joint4 * t41;
-        let t828 = fma(-dpanda_joint4, t827, c_panda_joint4 * t812);
-        let t829 = fma(dpanda_joint4, t826, s_panda_joint4 * t812);
-        let t830 = fma(-T::lit(0.0825), t817 + t817, t56);
-        let t831 = fma(T::lit(0.0825), fma(t40, t811, t81), -t55);
-        let t832 = fma(T::lit(0.0825), t816, (-T::lit(0.0825)) * t813);
-        let t833 = fma(s_panda_joint4, t832, c_panda_joint4 * t830);
-        let t834 = fma(-s_panda_joint4, t830, c_panda_joint4 * t832);
-        let t835 = fma(T::lit(0.104419), t811, (-T::lit(0.027454)) * t827);
-        let t836 = fma(-T::lit(0.027454), t826, T::lit(0.05317) * t811);
-        let t837 = fma(-T::lit(0.05317), t827, T::lit(0.104419) * t826);
-        let t838 = p.m_panda_link4
-            * (fma(-t94, t827, t76 * t837) - fma(-t93, t811, t77 * t836)
-                + (t833 + fma(T::lit(0.104419), t813, (-T::lit(0.027454)) * t829)));
-        let t839 = p.m_panda_link4
-            * (fma(-t90, t811, t77 * t835) - fma(t75, t837, t94 * t826)
-                + (t834 + fma(-T::lit(0.027454), t828, T::lit(0.05317) * t813)));
-        let t840 = p.m_panda_link4
-            * (fma(t75, t836, t93 * t826) - fma(-t90, t827, t76 * t835)
-                + (fma(-T::lit(0.05317), t829, T::lit(0.104419) * t828) - t831));
-        let t841 = fma(
-            -p.ixz_panda_link4, t811,
-            fma(-p.ixy_panda_link4, t827, p.ixx_panda_link4 * t826),
-        );
-        let t842 = fma(
-            -p.iyz_panda_link4, t811,
-            fma(-p.iyy_panda_link4, t827, p.ixy_panda_link4 * t826),
-        );
-        let t843 = fma(
-            -p.izz_panda_link4, t811,
-            fma(-p.iyz_panda_link4, t827, p.ixz_panda_link4 * t826),
-        );
-        let t844 = fma(s_panda_joint5, t811, c_panda_joint5 * t826);
-        let t845 = fma(-c_panda_joint5, t811, s_panda_joint5 * t826);
-        let t846 = fma(
-            -dpanda_joint5, t845,
-            fma(s_panda_joint5, t813, c_panda_joint5 * t828),
-        );
-        let t847 = fma(
-            dpanda_joint5, t844,
-            fma(-c_panda_joint5, t813, s_panda_joint5 * t828),
-        );
-        let t848 = fma(-T::lit(0.0825), t827, T::lit(0.384) * t826);
-        let t849 = t77 * t811;
-        let t850 = t849 + t849;
-        let t851 = fma(-T::lit(0.0825), t850, fma(-t117, t827, t76 * t848))
-            + fma(T::lit(0.384), t813, t833);
-        let t852 = fma(T::lit(0.384), t850, -fma(t75, t848, t117 * t826))
-            + fma(T::lit(0.0825), t813, t834);
-        let t853 = fma(
-            -T::lit(0.384),
-            fma(t76, t811, t77 * t827),
-            (-T::lit(0.0825)) * fma(-t75, t811, t77 * t826),
-        ) + (fma(-T::lit(0.0825), t829, T::lit(0.384) * t828) - t831);
-        let t854 = fma(-s_panda_joint5, t853, c_panda_joint5 * t851);
-        let t855 = fma(c_panda_joint5, t853, s_panda_joint5 * t851);
-        let t856 = fma(T::lit(0.041065), t827, T::lit(0.038437) * t845);
-        let t857 = fma(T::lit(0.038437), t844, T::lit(0.011953) * t827);
-        let t858 = fma(-T::lit(0.011953), t845, T::lit(0.041065) * t844);
-        let t859 = p.m_panda_link5
-            * (t854 + fma(T::lit(0.041065), t829, T::lit(0.038437) * t847)
-                - (fma(t112, t858, t134 * t845) + fma(-t133, t827, t113 * t857)));
-        let t860 = p.m_panda_link5
-            * (fma(-t130, t827, t113 * t856) - fma(t111, t858, t134 * t844)
-                + (fma(T::lit(0.038437), t846, T::lit(0.011953) * t829) - t855));
-        let t861 = p.m_panda_link5
-            * (fma(t111, t857, t133 * t844) + fma(t112, t856, t130 * t845)
-                + (t852 + fma(-T::lit(0.011953), t847, T::lit(0.041065) * t846)));
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779,
+    t780, t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793,
+    t794, t795, t796, t797, t798, t799, t800, t801, t802, t803, t804, t805, t806, t807,
+    t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820, t821,
+    t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835,
+    t836, t837, t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t848, t849,
+    t850, t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t862, t863, t865,
+    t866, t867, t868, t870, t871, t876, t877, t878, t879, t880, t881, t882, t883, t884,
+    t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = t421 + t740;
+        let t768 = fma(t416, t434, fma(t415, t433, t414 * t432))
+            + fma(-t418, t421, t419 * t420)
+            + (fma(-t410, t451, t409 * t452) + fma(-t413, t454, t412 * t455)) + t741;
+        let t769 = fma(t416, t436, fma(t415, t435, t414 * t433))
+            + fma(-t95, t419, t417 * t421)
+            + (fma(-t408, t452, t410 * t450) + fma(-t411, t455, t413 * t453)) + t742;
+        let t770 = fma(t416, t437, fma(t415, t436, t414 * t434))
+            + fma(-t417, t420, t95 * t418)
+            + (fma(-t409, t450, t408 * t451) + fma(-t412, t453, t411 * t454)) + t743;
+        let t771 = fma(p.m_panda_link6, t417, fma(-t416, t420, t415 * t421))
+            + fma(-t410, t454, t409 * t455) + t744;
+        let t772 = fma(p.m_panda_link6, t418, fma(-t414, t421, t95 * t416))
+            + fma(-t408, t455, t410 * t453) + t745;
+        let t773 = fma(p.m_panda_link6, t419, fma(-t95, t415, t414 * t420))
+            + fma(-t409, t453, t408 * t454) + t746;
+        let t774 = t450 + t747;
+        let t775 = t451 + t748;
+        let t776 = t452 + t749;
+        let t777 = t453 + t750;
+        let t778 = t454 + t751;
+        let t779 = t455 + t752;
+        let t780 = t392 + (t385 + t385 - (t389 + t389)) + t753;
+        let t781 = fma(t337, t359, -t369) + fma(-t337, t362, t370) - (t375 + t376)
+            + t754;
+        let t782 = fma(-t336, t359, t367) + fma(t336, t364, -t368) - (t373 + t374)
+            + t755;
+        let t783 = t392 + (t387 + t387 - (t390 + t390)) + t756;
+        let t784 = fma(t335, t362, -t365) + fma(-t335, t364, t366) - (t371 + t372)
+            + t757;
+        let t785 = t392 + (t388 + t388 - (t391 + t391)) + t758;
+        let t786 = t359 + t759;
+        let t787 = t360 + t760;
+        let t788 = t361 + t761;
+        let t789 = t362 + t762;
+        let t790 = t363 + t763;
+        let t791 = t364 + t764;
+        let t792 = t94 + t765;
+        let t793 = t347 + t766;
+        let t794 = t348 + t767;
+        let t795 = fma(t343, t361, fma(t342, t360, t341 * t359))
+            + fma(-t345, t348, t346 * t347)
+            + (fma(-t337, t378, t336 * t379) + fma(-t340, t381, t339 * t382)) + t768;
+        let t796 = fma(t343, t363, fma(t342, t362, t341 * t360))
+            + fma(-t94, t346, t344 * t348)
+            + (fma(-t335, t379, t337 * t377) + fma(-t338, t382, t340 * t380)) + t769;
+        let t797 = fma(t343, t364, fma(t342, t363, t341 * t361))
+            + fma(-t344, t347, t94 * t345)
+            + (fma(-t336, t377, t335 * t378) + fma(-t339, t380, t338 * t381)) + t770;
+        let t798 = fma(p.m_panda_link5, t344, fma(-t343, t347, t342 * t348))
+            + fma(-t337, t381, t336 * t382) + t771;
+        let t799 = fma(p.m_panda_link5, t345, fma(-t341, t348, t94 * t343))
+            + fma(-t335, t382, t337 * t380) + t772;
+        let t800 = fma(p.m_panda_link5, t346, fma(-t94, t342, t341 * t347))
+            + fma(-t336, t380, t335 * t381) + t773;
+        let t801 = t377 + t774;
+        let t802 = t378 + t775;
+        let t803 = t379 + t776;
+        let t804 = t380 + t777;
+        let t805 = t381 + t778;
+        let t806 = t382 + t779;
+        let t807 = t319 + (t312 + t312 - (t316 + t316)) + t780;
+        let t808 = fma(t264, t286, -t296) + fma(-t264, t289, t297) - (t302 + t303)
+            + t781;
+        let t809 = fma(-t263, t286, t294) + fma(t263, t291, -t295) - (t300 + t301)
+            + t782;
+        let t810 = t319 + (t314 + t314 - (t317 + t317)) + t783;
+        let t811 = fma(t262, t289, -t292) + fma(-t262, t291, t293) - (t298 + t299)
+            + t784;
+        let t812 = t319 + (t315 + t315 - (t318 + t318)) + t785;
+        let t813 = t286 + t786;
+        let t814 = t287 + t787;
+        let t815 = t288 + t788;
+        let t816 = t289 + t789;
+        let t817 = t290 + t790;
+        let t818 = t291 + t791;
+        let t819 = t93 + t792;
+        let t820 = t274 + t793;
+        let t821 = t275 + t794;
+        let t822 = fma(t270, t288, fma(t269, t287, t268 * t286))
+            + fma(-t272, t275, t273 * t274)
+            + (fma(-t264, t305, t263 * t306) + fma(-t267, t308, t266 * t309)) + t795;
+        let t823 = fma(t270, t290, fma(t269, t289, t268 * t287))
+            + fma(-t93, t273, t271 * t275)
+            + (fma(-t262, t306, t264 * t304) + fma(-t265, t309, t267 * t307)) + t796;
+        let t824 = fma(t270, t291, fma(t269, t290, t268 * t288))
+            + fma(-t271, t274, t93 * t272)
+            + (fma(-t263, t304, t262 * t305) + fma(-t266, t307, t265 * t308)) + t797;
+        let t825 = fma(p.m_panda_link4, t271, fma(-t270, t274, t269 * t275))
+            + fma(-t264, t308, t263 * t309) + t798;
+        let t826 = fma(p.m_panda_link4, t272, fma(-t268, t275, t93 * t270))
+            + fma(-t262, t309, t264 * t307) + t799;
+        let t827 = fma(p.m_panda_link4, t273, fma(-t93, t269, t268 * t274))
+            + fma(-t263, t307, t262 * t308) + t800;
+        let t828 = t304 + t801;
+        let t829 = t305 + t802;
+        let t830 = t306 + t803;
+        let t831 = t307 + t804;
+        let t832 = t308 + t805;
+        let t833 = t309 + t806;
+        let t834 = t246 + (t239 + t239 - (t243 + t243)) + t807;
+        let t835 = fma(t192, t213, -t223) + fma(-t192, t216, t224) - (t229 + t230)
+            + t808;
+        let t836 = fma(-t191, t213, t221) + fma(t191, t218, -t222) - (t227 + t228)
+            + t809;
+        let t837 = t246 + (t241 + t241 - (t244 + t244)) + t810;
+        let t838 = fma(t190, t216, -t219) + fma(-t190, t218, t220) - (t225 + t226)
+            + t811;
+        let t839 = t246 + (t242 + t242 - (t245 + t245)) + t812;
+        let t840 = t213 + t813;
+        let t841 = t214 + t814;
+        let t842 = t215 + t815;
+        let t843 = t216 + t816;
+        let t844 = t217 + t817;
+        let t845 = t218 + t818;
+        let t846 = t92 + t819;
+        let t847 = t201 + t820;
+        let t848 = t202 + t821;
+        let t849 = fma(t197, t215, fma(t196, t214, t195 * t213))
+            + fma(-t199, t202, t200 * t201)
+            + (fma(-t192, t232, t191 * t233) + fma(-t189, t235, t194 * t236)) + t822;
+        let t850 = fma(t197, t217, fma(t196, t216, t195 * t214))
+            + fma(-t92, t200, t198 * t202)
+            + (fma(-t190, t233, t192 * t231) + fma(-t193, t236, t189 * t234)) + t823;
+        let t851 = fma(t197, t218, fma(t196, t217, t195 * t215))
+            + fma(-t198, t201, t92 * t199)
+            + (fma(-t191, t231, t190 * t232) + fma(-t194, t234, t193 * t235)) + t824;
+        let t852 = fma(p.m_panda_link3, t198, fma(-t197, t201, t196 * t202))
+            + fma(-t192, t235, t191 * t236) + t825;
+        let t853 = fma(p.m_panda_link3, t199, fma(-t195, t202, t92 * t197))
+            + fma(-t190, t236, t192 * t234) + t826;
+        let t854 = fma(p.m_panda_link3, t200, fma(-t92, t196, t195 * t201))
+            + fma(-t191, t234, t190 * t235) + t827;
+        let t855 = t231 + t828;
+        let t856 = t232 + t829;
+        let t857 = t233 + t830;
+        let t858 = t234 + t831;
+        let t859 = t235 + t832;
+        let t860 = t236 + t833;
+        let t861 = fma(dpanda_joint1, t133, -t143) - fma(dpanda_joint1, t136, t144)
+            - fma(-T::lit(0.333), t149, t148) + t835;
         let t862 = fma(
-            -p.ixz_panda_link5, t827,
-            fma(-p.ixy_panda_link5, t845, p.ixx_panda_link5 * t844),
+            T::lit(0.333), t147,
+            fma(t113, t138, t142) - fma(t113, t133, t141),
+        ) + t836;
+        let t863 = t146 + (fma(t112, t138, -t140) - fma(t112, t136, t139)) + t838;
+        let t864 = t134 + t841;
+        let t865 = t842 - t135;
+        let t866 = t844 - t137;
+        let t867 = t91 + t846;
+        let t868 = t122 + t847;
+        let t869 = t123 + t848;
+        let t870 = t153 + t855;
+        let t871 = t154 + t856;
+        let t872 = t155 + t857;
+        let t873 = t860 - t152;
+        let t874 = s_panda_joint1 * t869;
+        let t875 = c_panda_joint1 * t869;
+        let t876 = fma(
+            T::lit(0.333), t874,
+            fma(-s_panda_joint1, t133 + t840, c_panda_joint1 * t864),
         );
-        let t863 = fma(
-            -p.iyz_panda_link5, t827,
-            fma(-p.iyy_panda_link5, t845, p.ixy_panda_link5 * t844),
+        let t877 = fma(
+            -T::lit(0.333), t875,
+            fma(-s_panda_joint1, t864, c_panda_joint1 * (t136 + t843)),
         );
-        let t864 = fma(
-            -p.izz_panda_link5, t827,
-            fma(-p.iyz_panda_link5, t845, p.ixz_panda_link5 * t844),
+        let t878 = fma(-s_panda_joint1, t865, c_panda_joint1 * t866)
+            + fma(
+                T::lit(0.333),
+                c_panda_joint1 * t868,
+                (-T::lit(0.333)) * (s_panda_joint1 * t867),
+            );
+        let t879 = fma(-T::lit(0.333), c_panda_joint1 * t108, t875);
+        let t880 = fma(-T::lit(0.333), s_panda_joint1 * t108, t874);
+        let t881 = fma(-s_panda_joint1, t862, c_panda_joint1 * t863);
+        let t882 = fma(s_panda_joint1, t871, c_panda_joint1 * t870);
+        let t883 = fma(
+            T::lit(0.666),
+            s_panda_joint1 * t873,
+            fma(
+                -c_panda_joint1, t872,
+                fma(
+                    -s_panda_joint1,
+                    t168 - (t162 + t162 + (t166 + t166)) + t834,
+                    c_panda_joint1 * t861,
+                ),
+            ),
         );
-        let t865 = fma(-s_panda_joint6, t827, c_panda_joint6 * t844);
-        let t866 = fma(c_panda_joint6, t827, s_panda_joint6 * t844);
-        let t867 = fma(
-            -dpanda_joint6, t866,
-            fma(-s_panda_joint6, t829, c_panda_joint6 * t846),
-        );
-        let t868 = fma(
-            dpanda_joint6, t865,
-            fma(c_panda_joint6, t829, s_panda_joint6 * t846),
-        );
-        let t869 = fma(s_panda_joint6, t852, c_panda_joint6 * t854);
-        let t870 = fma(-s_panda_joint6, t854, c_panda_joint6 * t852);
-        let t871 = T::lit(0.010517) * t868;
-        let t872 = T::lit(0.010517) * t866;
-        let t873 = fma(T::lit(0.014117), t845, t872);
-        let t874 = fma(T::lit(0.010517), t865, T::lit(0.060149) * t845);
-        let t875 = fma(T::lit(0.060149), t866, (-T::lit(0.014117)) * t865);
-        let t876 = p.m_panda_link6
-            * (fma(-t165, t866, t152 * t875) - fma(t153, t874, t164 * t845)
-                + (t869 + fma(T::lit(0.014117), t847, t871)));
-        let t877 = p.m_panda_link6
-            * (fma(t153, t873, t161 * t845) - fma(t151, t875, t165 * t865)
-                + (t870 + fma(T::lit(0.010517), t867, T::lit(0.060149) * t847)));
-        let t878 = p.m_panda_link6
-            * (fma(t151, t874, t164 * t865) - fma(-t161, t866, t152 * t873)
-                + (t855 + fma(T::lit(0.060149), t868, (-T::lit(0.014117)) * t867)));
-        let t879 = fma(
-            p.ixz_panda_link6, t845,
-            fma(-p.ixy_panda_link6, t866, p.ixx_panda_link6 * t865),
-        );
-        let t880 = fma(
-            p.iyz_panda_link6, t845,
-            fma(-p.iyy_panda_link6, t866, p.ixy_panda_link6 * t865),
-        );
-        let t881 = fma(
-            p.izz_panda_link6, t845,
-            fma(-p.iyz_panda_link6, t866, p.ixz_panda_link6 * t865),
-        );
-        let t882 = fma(s_panda_joint7, t845, c_panda_joint7 * t865);
-        let t883 = fma(-s_panda_joint7, t865, c_panda_joint7 * t845);
         let t884 = fma(
-            dpanda_joint7, t883,
-            fma(s_panda_joint7, t847, c_panda_joint7 * t867),
+            -T::lit(0.666),
+            c_panda_joint1 * t873,
+            fma(
+                -s_panda_joint1, t872,
+                fma(
+                    -s_panda_joint1, t861,
+                    c_panda_joint1 * (t168 + (t164 + t164 - (t167 + t167)) + t837),
+                ),
+            ),
         );
         let t885 = fma(
-            -dpanda_joint7, t882,
-            fma(-s_panda_joint7, t867, c_panda_joint7 * t847),
-        );
-        let t886 = t152 * t866;
-        let t887 = t153 * t845;
-        let t888 = t869
-            + fma(-T::lit(0.088), t887 + t887, T::lit(0.088) * (t886 + t886));
-        let t889 = fma(
-            T::lit(0.088),
-            fma(-t151, t866, t152 * t865),
-            fma(T::lit(0.088), t847, t870),
-        );
-        let t890 = fma(
-            T::lit(0.088),
-            fma(t151, t845, t153 * t865),
-            fma(T::lit(0.088), t868, t855),
-        );
-        let t891 = fma(s_panda_joint7, t890, c_panda_joint7 * t888);
-        let t892 = fma(-s_panda_joint7, t888, c_panda_joint7 * t890);
-        let t893 = fma(T::lit(0.004252), t866, T::lit(0.061597) * t883);
-        let t894 = fma(-T::lit(0.061597), t882, t872);
+            T::lit(0.333),
+            s_panda_joint1
+                * (fma(p.m_panda_link2, t120, fma(-ddpanda_joint1, t122, t119 * t123))
+                    - fma(dpanda_joint1, t157, t159) + t852),
+            (-T::lit(0.333))
+                * (c_panda_joint1
+                    * (fma(p.m_panda_link2, t121, fma(t118, t123, ddpanda_joint1 * t91))
+                        + fma(dpanda_joint1, t156, -t158) + t853)),
+        )
+            - fma(
+                c_panda_joint1,
+                fma(-ddpanda_joint1, t135, fma(-t118, t133, t119 * t134))
+                    + fma(-t121, t123, p.g * t122)
+                    + fma(T::lit(0.333), t158, fma(-dpanda_joint1, t154, t113 * t155))
+                    + t849,
+                s_panda_joint1
+                    * (fma(-ddpanda_joint1, t137, fma(-t118, t134, t119 * t136))
+                        + fma(-p.g, t91, t120 * t123)
+                        + fma(
+                            -T::lit(0.333), t159,
+                            fma(t112, t155, dpanda_joint1 * t153),
+                        ) + t850),
+            );
+        let t886 = fma(c_panda_joint2, t842, fma(t5, t841, t3 * t840))
+            + fma(-t170, t848, t172 * t847);
+        let t887 = fma(c_panda_joint2, t844, fma(t5, t843, t3 * t841))
+            + fma(-t172, t846, t169 * t848);
+        let t888 = fma(c_panda_joint2, t845, fma(t5, t844, t3 * t842))
+            + fma(-t169, t847, t170 * t846);
+        let t889 = fma(t107, t169, fma(-c_panda_joint2, t847, t5 * t848));
+        let t890 = fma(t107, t170, fma(-t3, t848, c_panda_joint2 * t846));
+        let t891 = fma(t107, t172, fma(-t5, t846, t3 * t847));
+        let t892 = fma(c_panda_joint2, t836, fma(t5, t835, t3 * t834));
+        let t893 = fma(c_panda_joint2, t838, fma(t5, t837, t3 * t835));
+        let t894 = fma(c_panda_joint2, t839, fma(t5, t838, t3 * t836));
         [
-            t767, t784, t790, t796, t804, t805, t806, t807, t808, t809, t810, t811, t812, t813,
-            t814, t818, t819, t820, t821, t822, t823, t824, t825, t826, t827, t828, t829, t838,
-            t839, t840, t841, t842, t843, t844, t845, t846, t847, t859, t860, t861, t862, t863,
-            t864, t865, t866, t867, t868, t871, t876, t877, t878, t879, t880, t881, t882, t883,
-            t884, t885, t889, t891, t892, t893, t894,
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779, t780,
+            t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793, t794,
+            t795, t796, t797, t798, t799, t800, t801, t802, t803, t804, t805, t806, t807, t808,
+            t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820, t821, t822,
+            t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t836,
+            t837, t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850,
+            t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t862, t863, t865, t866,
+            t867, t868, t870, t871, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885,
+            t886, t887, t888, t889, t890, t891, t892, t893, t894,
         ]
     };
-    let [t937, t946, t963, t969, t975, t983, t984, t985, t986, t987, t988, t989, t991,
-    t992, t993, t994, t995, t996, t997, t998, t999, t1000, t1001, t1002, t1003, t1005,
-    t1007, t1008, t1009, t1011, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021,
-    t1022] = {
-        let t895 = fma(-T::lit(0.010517), t883, (-T::lit(0.004252)) * t882);
-        let t896 = p.m_panda_link7
-            * (fma(t183, t895, t202 * t883) - fma(t184, t894, t201 * t866)
-                + (t891 + fma(T::lit(0.004252), t868, T::lit(0.061597) * t885)));
-        let t897 = p.m_panda_link7
-            * (fma(t184, t893, t198 * t866) - fma(t182, t895, t202 * t882)
-                + (t892 + fma(-T::lit(0.061597), t884, t871)));
-        let t898 = p.m_panda_link7
-            * (fma(t182, t894, t201 * t882) - fma(t183, t893, t198 * t883)
-                + (fma(-T::lit(0.010517), t885, (-T::lit(0.004252)) * t884) - t889));
-        let t899 = fma(
-            p.ixz_panda_link7, t866,
-            fma(p.ixy_panda_link7, t883, p.ixx_panda_link7 * t882),
-        );
-        let t900 = fma(
-            p.iyz_panda_link7, t866,
-            fma(p.iyy_panda_link7, t883, p.ixy_panda_link7 * t882),
-        );
-        let t901 = fma(
-            p.izz_panda_link7, t866,
-            fma(p.iyz_panda_link7, t883, p.ixz_panda_link7 * t882),
-        );
-        let t902 = fma(
-            -T::lit(0.7071067811865476),
-            t883,
-            T::lit(0.7071067811865476) * t882,
-        );
-        let t903 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t882,
-            T::lit(0.7071067811865476) * t883,
-        );
-        let t904 = fma(
-            -T::lit(0.7071067811865476),
-            t885,
-            T::lit(0.7071067811865476) * t884,
-        );
-        let t905 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t884,
-            T::lit(0.7071067811865476) * t885,
-        );
-        let t906 = t182 * t882;
-        let t907 = t183 * t883;
-        let t908 = fma(
-            T::lit(0.107),
-            fma(t182, t866, t184 * t882),
-            fma(T::lit(0.107), t885, t891),
-        );
-        let t909 = fma(
-            T::lit(0.107),
-            fma(t183, t866, t184 * t883),
-            fma(-T::lit(0.107), t884, t892),
-        );
-        let t910 = fma(-T::lit(0.107), t907 + t907, (-T::lit(0.107)) * (t906 + t906))
-            - t889;
-        let t911 = fma(
-            -T::lit(0.7071067811865476),
-            t909,
-            T::lit(0.7071067811865476) * t908,
-        );
-        let t912 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t908,
-            T::lit(0.7071067811865476) * t909,
-        );
-        let t913 = fma(t184, t902, t219 * t866);
-        let t914 = t219 * t902;
-        let t915 = t914 + t914;
-        let t916 = t220 * t903;
-        let t917 = p.m_panda_hand
-            * fma(T::lit(0.04), t913, fma(T::lit(0.04), t905, t911));
-        let t918 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(t184, t903, t220 * t866),
-                fma(-T::lit(0.04), t904, t912),
-            );
+    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t913,
+    t914, t915, t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927,
+    t928, t929, t930, t931, t938, t939, t940, t941, t942, t943, t944, t945, t946, t947,
+    t948, t949, t950, t951, t952, t953, t954, t955, t956, t957, t958, t965, t966, t967,
+    t968, t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981,
+    t982, t983, t984, t985, t992, t993, t994, t995, t996, t997, t998, t999, t1000, t1001,
+    t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013,
+    t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022] = {
+        let t895 = fma(-t5, t857, c_panda_joint2 * t856);
+        let t896 = fma(-c_panda_joint2, t855, t3 * t857);
+        let t897 = fma(-t3, t856, t5 * t855);
+        let t898 = fma(T::lit(2.0), fma(-t170, t860, t172 * t859), t892 + t895);
+        let t899 = fma(T::lit(2.0), fma(-t172, t858, t169 * t860), t893 + t896);
+        let t900 = fma(T::lit(2.0), fma(-t169, t859, t170 * t858), t894 + t897);
+        let t901 = fma(-t17, t815, fma(-t15, t814, t13 * t813))
+            - fma(t248, t821, t249 * t820);
+        let t902 = fma(-t17, t817, fma(-t15, t816, t13 * t814))
+            + fma(t249, t819, t247 * t821);
+        let t903 = fma(-t17, t818, fma(-t15, t817, t13 * t815))
+            + fma(-t247, t820, t248 * t819);
+        let t904 = fma(t106, t247, fma(-t15, t821, t17 * t820));
+        let t905 = fma(t106, t248, -fma(t13, t821, t17 * t819));
+        let t906 = fma(-t106, t249, fma(t15, t819, t13 * t820));
+        let t907 = fma(-t17, t809, fma(-t15, t808, t13 * t807));
+        let t908 = fma(-t17, t811, fma(-t15, t810, t13 * t808));
+        let t909 = fma(-t17, t812, fma(-t15, t811, t13 * t809));
+        let t910 = fma(-t17, t829, t15 * t830);
+        let t911 = fma(t17, t828, t13 * t830);
+        let t912 = fma(t13, t829, t15 * t828);
+        let t913 = fma(-T::lit(2.0), fma(t248, t833, t249 * t832), t907 + t910);
+        let t914 = fma(T::lit(2.0), fma(t249, t831, t247 * t833), t908 + t911);
+        let t915 = fma(T::lit(2.0), fma(-t247, t832, t248 * t831), t909 - t912);
+        let t916 = fma(-t252, t809, fma(t251, t808, t250 * t807))
+            + fma(t251, t830, t252 * t829)
+            + (fma(-t15, t824, t17 * t823) + fma(t249, t826, t248 * t827)
+                + (fma(t258, t815, fma(t257, t814, t256 * t813))
+                    + fma(-t260, t821, t261 * t820)));
+        let t917 = fma(-t252, t811, fma(t251, t810, t250 * t808))
+            - fma(t252, t828, t250 * t830)
+            + (fma(t258, t817, fma(t257, t816, t256 * t814))
+                + fma(-t261, t819, t259 * t821)
+                - (fma(t13, t824, t17 * t822) + fma(t247, t827, t249 * t825)));
+        let t918 = fma(-t252, t812, fma(t251, t811, t250 * t809))
+            - fma(-t250, t829, t251 * t828)
+            + (fma(t15, t822, t13 * t823) + fma(-t248, t825, t247 * t826)
+                + (fma(t258, t818, fma(t257, t817, t256 * t815))
+                    + fma(-t259, t820, t260 * t819)));
         let t919 = fma(
-            p.ixz_panda_hand, t866,
-            fma(p.ixy_panda_hand, t903, p.ixx_panda_hand * t902),
+            T::lit(2.0),
+            fma(t252, t832, t251 * t833),
+            fma(-t15, t827, t17 * t826) + fma(t106, t259, fma(-t258, t820, t257 * t821)),
         );
         let t920 = fma(
-            p.iyz_panda_hand, t866,
-            fma(p.iyy_panda_hand, t903, p.ixy_panda_hand * t902),
+            -T::lit(2.0),
+            fma(t250, t833, t252 * t831),
+            fma(t106, t260, fma(-t256, t821, t258 * t819)) - fma(t13, t827, t17 * t825),
         );
         let t921 = fma(
-            p.izz_panda_hand, t866,
-            fma(p.iyz_panda_hand, t903, p.ixz_panda_hand * t902),
+            T::lit(2.0),
+            fma(-t252, t815, fma(t251, t814, t250 * t813))
+                + fma(-t254, t821, t255 * t820),
+            t907 - t910,
         );
-        let t922 = T::lit(0.0584) * t905;
-        let t923 = T::lit(0.0584) * t903;
-        let t924 = fma(-panda_finger_joint1, t866, t923);
-        let t925 = panda_finger_joint1 * t902;
-        let t926 = T::lit(0.0584) * t913;
-        let t927 = (-T::lit(0.0584)) * t915;
-        let t928 = fma(-T::lit(0.0584), t904, t912);
-        let t929 = T::lit(0.025) * t905;
-        let t930 = (-T::lit(0.025)) * t904;
-        let t931 = T::lit(0.025) * t903;
-        let t932 = fma(-T::lit(0.01), t866, t931);
-        let t933 = fma(t219, t903, t220 * t902);
-        let t934 = T::lit(0.025) * t913;
-        let t935 = (-T::lit(0.025)) * t915;
-        let t936 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t933, t934)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint1 * t866,
-                    fma(t220, t925, t256 * t903) + t926
-                        + (t911 + fma(-panda_finger_joint1, t868, t922)),
-                ) + fma(-T::lit(0.01), t868, t929)));
-        let t937 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t915, fma(t184, t932, t268 * t866))
-                + (fma(t184, t924, t255 * t866) - fma(t219, t925, t256 * t902) + t928
-                    + t930));
-        let t938 = p.m_panda_leftfinger
-            * (t935 - fma(t220, t932, t268 * t903)
-                + fma(
-                    T::lit(0.01), t904,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t902,
-                        t927 - fma(t220, t924, t255 * t903)
-                            + fma(panda_finger_joint1, t904, t910),
-                    ),
-                ));
-        let t939 = fma(
-            p.ixz_panda_leftfinger, t866,
-            fma(p.ixy_panda_leftfinger, t903, p.ixx_panda_leftfinger * t902),
+        let t922 = fma(
+            T::lit(2.0),
+            fma(-t252, t817, fma(t251, t816, t250 * t814))
+                + fma(-t255, t819, t253 * t821),
+            t908 - t911,
         );
-        let t940 = fma(
-            p.iyz_panda_leftfinger, t866,
-            fma(p.iyy_panda_leftfinger, t903, p.ixy_panda_leftfinger * t902),
+        let t923 = fma(
+            T::lit(2.0),
+            fma(-t252, t818, fma(t251, t817, t250 * t815))
+                + fma(-t253, t820, t254 * t819),
+            t909 + t912,
         );
-        let t941 = fma(
-            p.izz_panda_leftfinger, t866,
-            fma(p.iyz_panda_leftfinger, t903, p.ixz_panda_leftfinger * t902),
+        let t924 = fma(
+            T::lit(2.0),
+            fma(t106, t253, fma(t252, t820, t251 * t821)),
+            T::lit(2.0) * fma(-t15, t833, t17 * t832),
         );
-        let t942 = fma(panda_finger_joint2, t866, t923);
-        let t943 = panda_finger_joint2 * t902;
-        let t944 = fma(T::lit(0.01), t866, t931);
-        let t945 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t933, t934)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint2 * t866,
-                    t926 - fma(t220, t943, t291 * t903)
-                        + (t911 + fma(panda_finger_joint2, t868, t922)),
-                ) + fma(T::lit(0.01), t868, t929)));
-        let t946 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t915, fma(t184, t944, t294 * t866))
-                + (t930
-                    + (t928
-                        + (fma(t184, t942, t290 * t866)
-                            + fma(t219, t943, t291 * t902)))));
-        let t947 = p.m_panda_rightfinger
-            * (t935 - fma(t220, t944, t294 * t903)
-                + fma(
-                    -T::lit(0.01), t904,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t902,
-                        t927 - fma(t220, t942, t290 * t903)
-                            + fma(-panda_finger_joint2, t904, t910),
-                    ),
-                ));
+        let t925 = fma(
+            T::lit(2.0),
+            fma(t106, t254, -fma(t250, t821, t252 * t819)),
+            (-T::lit(2.0)) * fma(t13, t833, t17 * t831),
+        );
+        let t926 = fma(t29, t788, fma(t27, t787, t25 * t786))
+            + fma(-t321, t794, t322 * t793);
+        let t927 = fma(t29, t790, fma(t27, t789, t25 * t787))
+            + fma(-t322, t792, t320 * t794);
+        let t928 = fma(t29, t791, fma(t27, t790, t25 * t788))
+            + fma(-t320, t793, t321 * t792);
+        let t929 = fma(t105, t320, fma(-t29, t793, t27 * t794));
+        let t930 = fma(t105, t321, fma(-t25, t794, t29 * t792));
+        let t931 = fma(t105, t322, fma(-t27, t792, t25 * t793));
+        let t932 = fma(t29, t782, fma(t27, t781, t25 * t780));
+        let t933 = fma(t29, t784, fma(t27, t783, t25 * t781));
+        let t934 = fma(t29, t785, fma(t27, t784, t25 * t782));
+        let t935 = fma(-t27, t803, t29 * t802);
+        let t936 = fma(-t29, t801, t25 * t803);
+        let t937 = fma(-t25, t802, t27 * t801);
+        let t938 = fma(T::lit(2.0), fma(-t321, t806, t322 * t805), t932 + t935);
+        let t939 = fma(T::lit(2.0), fma(-t322, t804, t320 * t806), t933 + t936);
+        let t940 = fma(T::lit(2.0), fma(-t320, t805, t321 * t804), t934 + t937);
+        let t941 = fma(t325, t782, fma(t324, t781, t323 * t780))
+            - fma(-t324, t803, t325 * t802)
+            + (fma(-t29, t796, t27 * t797) + fma(-t322, t799, t321 * t800)
+                + (fma(t331, t788, fma(t330, t787, t329 * t786))
+                    + fma(-t333, t794, t334 * t793)));
+        let t942 = fma(t325, t784, fma(t324, t783, t323 * t781))
+            - fma(-t325, t801, t323 * t803)
+            + (fma(-t25, t797, t29 * t795) + fma(-t320, t800, t322 * t798)
+                + (fma(t331, t790, fma(t330, t789, t329 * t787))
+                    + fma(-t334, t792, t332 * t794)));
+        let t943 = fma(t325, t785, fma(t324, t784, t323 * t782))
+            - fma(-t323, t802, t324 * t801)
+            + (fma(-t27, t795, t25 * t796) + fma(-t321, t798, t320 * t799)
+                + (fma(t331, t791, fma(t330, t790, t329 * t788))
+                    + fma(-t332, t793, t333 * t792)));
+        let t944 = fma(
+            T::lit(2.0),
+            fma(-t325, t805, t324 * t806),
+            fma(-t29, t799, t27 * t800) + fma(t105, t332, fma(-t331, t793, t330 * t794)),
+        );
+        let t945 = fma(
+            T::lit(2.0),
+            fma(-t323, t806, t325 * t804),
+            fma(-t25, t800, t29 * t798) + fma(t105, t333, fma(-t329, t794, t331 * t792)),
+        );
+        let t946 = fma(
+            T::lit(2.0),
+            fma(-t324, t804, t323 * t805),
+            fma(-t27, t798, t25 * t799) + fma(t105, t334, fma(-t330, t792, t329 * t793)),
+        );
+        let t947 = fma(
+            T::lit(2.0),
+            fma(t325, t788, fma(t324, t787, t323 * t786))
+                + fma(-t327, t794, t328 * t793),
+            t932 - t935,
+        );
         let t948 = fma(
-            p.ixz_panda_rightfinger, t866,
-            fma(p.ixy_panda_rightfinger, t903, p.ixx_panda_rightfinger * t902),
+            T::lit(2.0),
+            fma(t325, t790, fma(t324, t789, t323 * t787))
+                + fma(-t328, t792, t326 * t794),
+            t933 - t936,
         );
         let t949 = fma(
-            p.iyz_panda_rightfinger, t866,
-            fma(p.iyy_panda_rightfinger, t903, p.ixy_panda_rightfinger * t902),
+            T::lit(2.0),
+            fma(t325, t791, fma(t324, t790, t323 * t788))
+                + fma(-t326, t793, t327 * t792),
+            t934 - t937,
         );
         let t950 = fma(
-            p.izz_panda_rightfinger, t866,
-            fma(p.iyz_panda_rightfinger, t903, p.ixz_panda_rightfinger * t902),
+            T::lit(2.0),
+            fma(t105, t326, fma(-t325, t793, t324 * t794)),
+            T::lit(2.0) * fma(-t29, t805, t27 * t806),
         );
-        let t951 = t936 + (t917 + t945);
-        let t952 = t937 + (t918 + t946);
-        let t953 = fma(
-            -T::lit(0.04), t918,
-            fma(
-                p.ixz_panda_hand, t868,
-                fma(p.ixy_panda_hand, t905, p.ixx_panda_hand * t904),
-            ) + (fma(t220, t921, t246 * t903) - fma(t184, t920, t245 * t866)),
-        )
-            + (fma(-T::lit(0.025), t946, (-T::lit(0.01)) * t947)
-                + (fma(
-                    p.ixz_panda_rightfinger, t868,
-                    fma(p.ixy_panda_rightfinger, t905, p.ixx_panda_rightfinger * t904),
-                ) + (fma(t220, t950, t304 * t903) - fma(t184, t949, t303 * t866)))
-                + fma(-panda_finger_joint2, t947, (-T::lit(0.0584)) * t946))
-            + (fma(-T::lit(0.025), t937, T::lit(0.01) * t938)
-                + (fma(
-                    p.ixz_panda_leftfinger, t868,
-                    fma(p.ixy_panda_leftfinger, t905, p.ixx_panda_leftfinger * t904),
-                ) + (fma(t220, t941, t284 * t903) - fma(t184, t940, t283 * t866)))
-                + fma(-T::lit(0.0584), t937, panda_finger_joint1 * t938));
-        let t954 = fma(
-            T::lit(0.04), t917,
-            fma(
-                p.iyz_panda_hand, t868,
-                fma(p.iyy_panda_hand, t905, p.ixy_panda_hand * t904),
-            ) + (fma(t184, t919, t242 * t866) - fma(t219, t921, t246 * t902)),
-        )
-            + fma(
-                T::lit(0.0584), t945,
-                fma(
-                    T::lit(0.025), t945,
-                    fma(
-                        p.iyz_panda_rightfinger, t868,
-                        fma(
-                            p.iyy_panda_rightfinger, t905,
-                            p.ixy_panda_rightfinger * t904,
-                        ),
-                    ) + (fma(t184, t948, t300 * t866) - fma(t219, t950, t304 * t902)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t936,
-                fma(
-                    T::lit(0.025), t936,
-                    fma(
-                        p.iyz_panda_leftfinger, t868,
-                        fma(p.iyy_panda_leftfinger, t905, p.ixy_panda_leftfinger * t904),
-                    ) + (fma(t184, t939, t280 * t866) - fma(t219, t941, t284 * t902)),
-                ),
-            );
-        let t955 = fma(
-            p.izz_panda_hand, t868,
-            fma(p.iyz_panda_hand, t905, p.ixz_panda_hand * t904),
-        ) + (fma(t219, t920, t245 * t902) - fma(t220, t919, t242 * t903))
-            + fma(
-                panda_finger_joint2, t945,
-                fma(
-                    T::lit(0.01), t945,
-                    fma(
-                        p.izz_panda_rightfinger, t868,
-                        fma(
-                            p.iyz_panda_rightfinger, t905,
-                            p.ixz_panda_rightfinger * t904,
-                        ),
-                    ) + (fma(t219, t949, t303 * t902) - fma(t220, t948, t300 * t903)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t936,
-                fma(
-                    -T::lit(0.01), t936,
-                    fma(
-                        p.izz_panda_leftfinger, t868,
-                        fma(p.iyz_panda_leftfinger, t905, p.ixz_panda_leftfinger * t904),
-                    ) + (fma(t219, t940, t283 * t902) - fma(t220, t939, t280 * t903)),
-                ),
-            );
-        let t956 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t952,
-            T::lit(0.7071067811865476) * t951,
+        let t951 = fma(
+            T::lit(2.0),
+            fma(t105, t327, fma(-t323, t794, t325 * t792)),
+            T::lit(2.0) * fma(-t25, t806, t29 * t804),
         );
-        let t957 = fma(
-            T::lit(0.7071067811865476),
-            t952,
-            (-T::lit(0.7071067811865476)) * t951,
+        let t952 = fma(
+            T::lit(2.0),
+            fma(t105, t328, fma(-t324, t792, t323 * t793)),
+            T::lit(2.0) * fma(-t27, t804, t25 * t805),
         );
-        let t958 = t896 + t956;
-        let t959 = t897 + t957;
-        let t960 = t898
-            + (t938
-                + fma(
-                    p.m_panda_hand,
-                    t910 + fma(-T::lit(0.04), t916 + t916, (-T::lit(0.04)) * t915),
-                    t947,
-                ));
-        let t961 = fma(-T::lit(0.061597), t897, (-T::lit(0.004252)) * t898)
-            + (fma(
-                p.ixz_panda_link7, t868,
-                fma(p.ixy_panda_link7, t885, p.ixx_panda_link7 * t884),
-            ) + (fma(t183, t901, t214 * t883) - fma(t184, t900, t213 * t866)))
-            + fma(
-                -T::lit(0.107), t957,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t954,
-                    T::lit(0.7071067811865476) * t953,
-                ),
-            );
-        let t962 = fma(-T::lit(0.010517), t898, T::lit(0.061597) * t896)
-            + (fma(
-                p.iyz_panda_link7, t868,
-                fma(p.iyy_panda_link7, t885, p.ixy_panda_link7 * t884),
-            ) + (fma(t184, t899, t210 * t866) - fma(t182, t901, t214 * t882)))
-            + fma(
-                T::lit(0.107), t956,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t954,
-                    (-T::lit(0.7071067811865476)) * t953,
-                ),
-            );
-        let t963 = fma(T::lit(0.004252), t896, T::lit(0.010517) * t897)
-            + (fma(
-                p.izz_panda_link7, t868,
-                fma(p.iyz_panda_link7, t885, p.ixz_panda_link7 * t884),
-            ) + (fma(t182, t900, t213 * t882) - fma(t183, t899, t210 * t883))) + t955;
-        let t964 = fma(c_panda_joint7, t959, s_panda_joint7 * t958);
-        let t965 = t876 + fma(-s_panda_joint7, t959, c_panda_joint7 * t958);
-        let t966 = t877 - t960;
-        let t967 = fma(T::lit(0.010517), t877, (-T::lit(0.014117)) * t878)
-            + (fma(
-                p.ixz_panda_link6, t847,
-                fma(-p.ixy_panda_link6, t868, p.ixx_panda_link6 * t867),
-            ) + (fma(-t177, t866, t152 * t881) - fma(t153, t880, t176 * t845)))
-            + fma(-s_panda_joint7, t962, c_panda_joint7 * t961);
-        let t968 = fma(-T::lit(0.060149), t878, (-T::lit(0.010517)) * t876)
-            + (fma(
-                p.iyz_panda_link6, t847,
-                fma(-p.iyy_panda_link6, t868, p.ixy_panda_link6 * t867),
-            ) + (fma(t153, t879, t173 * t845) - fma(t151, t881, t177 * t865)))
-            + fma(-T::lit(0.088), t964, -t963);
-        let t969 = fma(T::lit(0.014117), t876, T::lit(0.060149) * t877)
-            + (fma(
-                p.izz_panda_link6, t847,
-                fma(-p.iyz_panda_link6, t868, p.ixz_panda_link6 * t867),
-            ) + (fma(t151, t880, t176 * t865) - fma(-t173, t866, t152 * t879)))
-            + fma(
-                -T::lit(0.088), t960,
-                fma(c_panda_joint7, t962, s_panda_joint7 * t961),
-            );
-        let t970 = t859 + fma(-s_panda_joint6, t966, c_panda_joint6 * t965);
-        let t971 = t860 - (t878 + t964);
-        let t972 = t861 + fma(c_panda_joint6, t966, s_panda_joint6 * t965);
-        let t973 = fma(T::lit(0.038437), t860, T::lit(0.041065) * t861)
-            + (fma(
-                -p.ixz_panda_link5, t829,
-                fma(-p.ixy_panda_link5, t847, p.ixx_panda_link5 * t846),
-            ) - (fma(t112, t864, t146 * t845) + fma(-t145, t827, t113 * t863)))
-            + fma(-s_panda_joint6, t968, c_panda_joint6 * t967);
-        let t974 = fma(T::lit(0.011953), t861, (-T::lit(0.038437)) * t859)
-            + (fma(
-                -p.iyz_panda_link5, t829,
-                fma(-p.iyy_panda_link5, t847, p.ixy_panda_link5 * t846),
-            ) + (fma(-t142, t827, t113 * t862) - fma(t111, t864, t146 * t844))) - t969;
-        let t975 = fma(-T::lit(0.041065), t859, (-T::lit(0.011953)) * t860)
-            + (fma(
-                -p.izz_panda_link5, t829,
-                fma(-p.iyz_panda_link5, t847, p.ixz_panda_link5 * t846),
-            ) + (fma(t111, t863, t145 * t844) + fma(t112, t862, t142 * t845)))
-            + fma(c_panda_joint6, t968, s_panda_joint6 * t967);
-        let t976 = fma(-s_panda_joint5, t971, c_panda_joint5 * t970);
-        let t977 = fma(c_panda_joint5, t971, s_panda_joint5 * t970);
-        let t978 = t838 + t976;
-        let t979 = t839 + t972;
-        let t980 = t840 - t977;
-        let t981 = fma(-T::lit(0.027454), t839, T::lit(0.104419) * t840)
-            + (fma(
-                -p.ixz_panda_link4, t813,
-                fma(-p.ixy_panda_link4, t829, p.ixx_panda_link4 * t828),
-            ) + (fma(-t106, t827, t76 * t843) - fma(-t105, t811, t77 * t842)))
-            + fma(
-                -T::lit(0.384), t977,
-                fma(-s_panda_joint5, t974, c_panda_joint5 * t973),
-            );
-        let t982 = fma(T::lit(0.05317), t840, T::lit(0.027454) * t838)
-            + (fma(
-                -p.iyz_panda_link4, t813,
-                fma(-p.iyy_panda_link4, t829, p.ixy_panda_link4 * t828),
-            ) + (fma(-t102, t811, t77 * t841) - fma(t75, t843, t106 * t826)))
-            + fma(-T::lit(0.0825), t977, t975);
-        let t983 = fma(-T::lit(0.104419), t838, (-T::lit(0.05317)) * t839)
-            + (fma(
-                -p.izz_panda_link4, t813,
-                fma(-p.iyz_panda_link4, t829, p.ixz_panda_link4 * t828),
-            ) + (fma(t75, t842, t105 * t826) - fma(-t102, t827, t76 * t841)))
-            + (fma(-T::lit(0.384), t976, (-T::lit(0.0825)) * t972)
-                - fma(c_panda_joint5, t974, s_panda_joint5 * t973));
-        let t984 = t818 + fma(-s_panda_joint4, t979, c_panda_joint4 * t978);
-        let t985 = t819 - t980;
-        let t986 = fma(T::lit(0.066502), t819, T::lit(0.039252) * t820)
-            + (fma(p.ixy_panda_link3, t813, p.ixx_panda_link3 * t812)
-                + fma(-t42, t823, fma(t41, t825, t73 * t811)))
-            + fma(-s_panda_joint4, t982, c_panda_joint4 * t981);
-        let t987 = fma(-T::lit(0.027518), t820, (-T::lit(0.066502)) * t818)
-            + (fma(p.iyy_panda_link3, t813, p.ixy_panda_link3 * t812)
-                + fma(t42, t822, -fma(t40, t825, t74)))
-            + fma(
-                -T::lit(0.0825),
-                fma(c_panda_joint4, t979, s_panda_joint4 * t978),
-                -t983,
-            );
-        let t988 = fma(-T::lit(0.039252), t818, T::lit(0.027518) * t819)
-            + (fma(p.iyz_panda_link3, t813, p.ixz_panda_link3 * t812)
-                + (fma(t40, t823, t41 * t72) - fma(t41, t822, t69 * t811)))
-            + fma(
-                -T::lit(0.0825), t980,
-                fma(c_panda_joint4, t982, s_panda_joint4 * t981),
-            );
-        let t989 = fma(-T::lit(0.05317), t75, T::lit(0.104419) * t76);
-        let t990 = (-T::lit(0.027454)) * (t75 * t76);
-        let t991 = p.m_panda_link4
-            * (fma(T::lit(0.027454), t122, fma(t76, t989, -t96)) + (t87 + t88));
-        let t992 = p.m_panda_link4
-            * (fma(-T::lit(0.027454), t121, -fma(t75, t989, t95))
-                + fma(-T::lit(0.027454), t79, -t86));
-        let t993 = p.m_panda_link4
-            * (fma(-T::lit(0.05317), t78, T::lit(0.104419) * t79)
-                + (fma(t76, t93, t990) - fma(-t75, t90, t990)));
-        let t994 = fma(p.ixx_panda_link4, t76, -t103);
-        let t995 = fma(-p.iyy_panda_link4, t75, t100);
-        let t996 = p.ixz_panda_link4 * t76;
-        let t997 = p.iyz_panda_link4 * t75;
-        let t998 = t996 - t997;
-        let t999 = c_panda_joint5 * t76;
-        let t1000 = s_panda_joint5 * t76;
-        let t1001 = fma(-dpanda_joint5, t1000, c_panda_joint5 * t79);
-        let t1002 = fma(dpanda_joint5, t999, s_panda_joint5 * t79);
-        let t1003 = fma(-T::lit(0.0825), t75, T::lit(0.384) * t76);
-        let t1004 = t87 + fma(t76, t1003, -t120);
-        let t1005 = t86 + fma(t75, t1003, t118);
-        let t1006 = fma(-T::lit(0.0825), t78, T::lit(0.384) * t79)
-            + fma(-T::lit(0.384), t121, (-T::lit(0.0825)) * t122);
-        let t1007 = fma(-s_panda_joint5, t1006, c_panda_joint5 * t1004);
-        let t1008 = fma(c_panda_joint5, t1006, s_panda_joint5 * t1004);
-        let t1009 = T::lit(0.041065) * t75;
-        let t1010 = fma(T::lit(0.038437), t1000, t1009);
-        let t1011 = T::lit(0.011953) * t75;
-        let t1012 = fma(T::lit(0.038437), t999, t1011);
-        let t1013 = fma(-T::lit(0.011953), t1000, T::lit(0.041065) * t999);
-        let t1014 = p.m_panda_link5
-            * (t1007 + fma(T::lit(0.041065), t78, T::lit(0.038437) * t1002)
-                - (fma(t112, t1013, t134 * t1000) + fma(-t75, t133, t113 * t1012)));
-        let t1015 = p.m_panda_link5
-            * (fma(-t75, t130, t113 * t1010) - fma(t111, t1013, t134 * t999)
-                + (fma(T::lit(0.038437), t1001, T::lit(0.011953) * t78) - t1008));
-        let t1016 = p.m_panda_link5
-            * (fma(t111, t1012, t133 * t999) + fma(t112, t1010, t130 * t1000)
-                + (fma(-T::lit(0.011953), t1002, T::lit(0.041065) * t1001) - t1005));
-        let t1017 = p.ixz_panda_link5 * t75;
-        let t1018 = fma(-p.ixy_panda_link5, t1000, p.ixx_panda_link5 * t999) - t1017;
-        let t1019 = p.iyz_panda_link5 * t75;
-        let t1020 = fma(-p.iyy_panda_link5, t1000, p.ixy_panda_link5 * t999) - t1019;
-        let t1021 = p.izz_panda_link5 * t75;
-        let t1022 = fma(-p.iyz_panda_link5, t1000, p.ixz_panda_link5 * t999) - t1021;
+        let t953 = fma(-t41, t761, fma(-t39, t760, t37 * t759))
+            - fma(t394, t767, t395 * t766);
+        let t954 = fma(-t41, t763, fma(-t39, t762, t37 * t760))
+            + fma(t395, t765, t393 * t767);
+        let t955 = fma(-t41, t764, fma(-t39, t763, t37 * t761))
+            + fma(-t393, t766, t394 * t765);
+        let t956 = fma(t104, t393, fma(-t39, t767, t41 * t766));
+        let t957 = fma(t104, t394, -fma(t37, t767, t41 * t765));
+        let t958 = fma(-t104, t395, fma(t39, t765, t37 * t766));
+        let t959 = fma(-t41, t755, fma(-t39, t754, t37 * t753));
+        let t960 = fma(-t41, t757, fma(-t39, t756, t37 * t754));
+        let t961 = fma(-t41, t758, fma(-t39, t757, t37 * t755));
+        let t962 = fma(-t41, t775, t39 * t776);
+        let t963 = fma(t41, t774, t37 * t776);
+        let t964 = fma(t37, t775, t39 * t774);
+        let t965 = fma(-T::lit(2.0), fma(t394, t779, t395 * t778), t959 + t962);
+        let t966 = fma(T::lit(2.0), fma(t395, t777, t393 * t779), t960 + t963);
+        let t967 = fma(T::lit(2.0), fma(-t393, t778, t394 * t777), t961 - t964);
+        let t968 = fma(-t398, t755, fma(t397, t754, t396 * t753))
+            + fma(t397, t776, t398 * t775)
+            + (fma(-t39, t770, t41 * t769) + fma(t395, t772, t394 * t773)
+                + (fma(t404, t761, fma(t403, t760, t402 * t759))
+                    + fma(-t406, t767, t407 * t766)));
+        let t969 = fma(-t398, t757, fma(t397, t756, t396 * t754))
+            - fma(t398, t774, t396 * t776)
+            + (fma(t404, t763, fma(t403, t762, t402 * t760))
+                + fma(-t407, t765, t405 * t767)
+                - (fma(t37, t770, t41 * t768) + fma(t393, t773, t395 * t771)));
+        let t970 = fma(-t398, t758, fma(t397, t757, t396 * t755))
+            - fma(-t396, t775, t397 * t774)
+            + (fma(t39, t768, t37 * t769) + fma(-t394, t771, t393 * t772)
+                + (fma(t404, t764, fma(t403, t763, t402 * t761))
+                    + fma(-t405, t766, t406 * t765)));
+        let t971 = fma(
+            T::lit(2.0),
+            fma(t398, t778, t397 * t779),
+            fma(-t39, t773, t41 * t772) + fma(t104, t405, fma(-t404, t766, t403 * t767)),
+        );
+        let t972 = fma(
+            -T::lit(2.0),
+            fma(t396, t779, t398 * t777),
+            fma(t104, t406, fma(-t402, t767, t404 * t765)) - fma(t37, t773, t41 * t771),
+        );
+        let t973 = fma(
+            T::lit(2.0),
+            fma(-t397, t777, t396 * t778),
+            fma(t39, t771, t37 * t772) + fma(t104, t407, fma(-t403, t765, t402 * t766)),
+        );
+        let t974 = fma(
+            T::lit(2.0),
+            fma(-t398, t761, fma(t397, t760, t396 * t759))
+                + fma(-t400, t767, t401 * t766),
+            t959 - t962,
+        );
+        let t975 = fma(
+            T::lit(2.0),
+            fma(-t398, t763, fma(t397, t762, t396 * t760))
+                + fma(-t401, t765, t399 * t767),
+            t960 - t963,
+        );
+        let t976 = fma(
+            T::lit(2.0),
+            fma(-t398, t764, fma(t397, t763, t396 * t761))
+                + fma(-t399, t766, t400 * t765),
+            t961 + t964,
+        );
+        let t977 = fma(
+            T::lit(2.0),
+            fma(t104, t399, fma(t398, t766, t397 * t767)),
+            T::lit(2.0) * fma(-t39, t779, t41 * t778),
+        );
+        let t978 = fma(
+            T::lit(2.0),
+            fma(t104, t400, -fma(t396, t767, t398 * t765)),
+            (-T::lit(2.0)) * fma(t37, t779, t41 * t777),
+        );
+        let t979 = fma(
+            T::lit(2.0),
+            fma(t104, t401, fma(-t397, t765, t396 * t766)),
+            T::lit(2.0) * fma(t39, t777, t37 * t778),
+        );
+        let t980 = fma(-t467, t740, t468 * t739)
+            - fma(t50, t734, fma(t48, t733, t46 * t732));
+        let t981 = fma(-t468, t738, t466 * t740)
+            - fma(t50, t736, fma(t48, t735, t46 * t733));
+        let t982 = fma(-t466, t739, t467 * t738)
+            - fma(t50, t737, fma(t48, t736, t46 * t734));
+        let t983 = fma(t103, t466, fma(-t48, t740, t50 * t739));
+        let t984 = fma(t103, t467, fma(-t50, t738, t46 * t740));
+        let t985 = fma(t103, t468, fma(-t46, t739, t48 * t738));
+        let t986 = fma(t50, t728, fma(t48, t727, t46 * t726));
+        let t987 = fma(t50, t730, fma(t48, t729, t46 * t727));
+        let t988 = fma(t50, t731, fma(t48, t730, t46 * t728));
+        let t989 = fma(-t50, t748, t48 * t749);
+        let t990 = fma(-t46, t749, t50 * t747);
+        let t991 = fma(-t48, t747, t46 * t748);
+        let t992 = fma(T::lit(2.0), fma(-t467, t752, t468 * t751), t989 - t986);
+        let t993 = fma(T::lit(2.0), fma(-t468, t750, t466 * t752), t990 - t987);
+        let t994 = fma(T::lit(2.0), fma(-t466, t751, t467 * t750), t991 - t988);
+        let t995 = fma(t471, t728, fma(t470, t727, t469 * t726))
+            - fma(-t470, t749, t471 * t748)
+            + (fma(-t48, t743, t50 * t742) + fma(-t468, t745, t467 * t746)
+                + (fma(t477, t734, fma(t476, t733, t475 * t732))
+                    + fma(-t479, t740, t480 * t739)));
+        let t996 = fma(t471, t730, fma(t470, t729, t469 * t727))
+            - fma(-t471, t747, t469 * t749)
+            + (fma(-t50, t741, t46 * t743) + fma(-t466, t746, t468 * t744)
+                + (fma(t477, t736, fma(t476, t735, t475 * t733))
+                    + fma(-t480, t738, t478 * t740)));
+        let t997 = fma(t471, t731, fma(t470, t730, t469 * t728))
+            - fma(-t469, t748, t470 * t747)
+            + (fma(-t46, t742, t48 * t741) + fma(-t467, t744, t466 * t745)
+                + (fma(t477, t737, fma(t476, t736, t475 * t734))
+                    + fma(-t478, t739, t479 * t738)));
+        let t998 = fma(
+            T::lit(2.0),
+            fma(-t471, t751, t470 * t752),
+            fma(-t48, t746, t50 * t745) + fma(t103, t478, fma(-t477, t739, t476 * t740)),
+        );
+        let t999 = fma(
+            T::lit(2.0),
+            fma(-t469, t752, t471 * t750),
+            fma(-t50, t744, t46 * t746) + fma(t103, t479, fma(-t475, t740, t477 * t738)),
+        );
+        let t1000 = fma(
+            T::lit(2.0),
+            fma(-t470, t750, t469 * t751),
+            fma(-t46, t745, t48 * t744) + fma(t103, t480, fma(-t476, t738, t475 * t739)),
+        );
+        let t1001 = fma(
+            T::lit(2.0),
+            fma(t471, t734, fma(t470, t733, t469 * t732))
+                + fma(-t473, t740, t474 * t739),
+            -(t986 + t989),
+        );
+        let t1002 = fma(
+            T::lit(2.0),
+            fma(t471, t736, fma(t470, t735, t469 * t733))
+                + fma(-t474, t738, t472 * t740),
+            -(t987 + t990),
+        );
+        let t1003 = fma(
+            T::lit(2.0),
+            fma(t471, t737, fma(t470, t736, t469 * t734))
+                + fma(-t472, t739, t473 * t738),
+            -(t988 + t991),
+        );
+        let t1004 = fma(
+            T::lit(2.0),
+            fma(t103, t472, fma(-t471, t739, t470 * t740)),
+            T::lit(2.0) * fma(-t48, t752, t50 * t751),
+        );
+        let t1005 = fma(
+            T::lit(2.0),
+            fma(t103, t473, fma(-t469, t740, t471 * t738)),
+            T::lit(2.0) * fma(-t50, t750, t46 * t752),
+        );
+        let t1006 = fma(
+            T::lit(2.0),
+            fma(t103, t474, fma(-t470, t738, t469 * t739)),
+            T::lit(2.0) * fma(-t46, t751, t48 * t750),
+        );
+        let t1007 = fma(-t74, t611, t72 * t612);
+        let t1008 = fma(t74, t610, t70 * t612);
+        let t1009 = fma(t70, t611, t72 * t610);
+        let t1010 = -t1009;
+        let t1011 = fma(-t74, t645, t72 * t646);
+        let t1012 = fma(t74, t644, t70 * t646);
+        let t1013 = fma(t70, t645, t72 * t644);
+        let t1014 = p.m_panda_leftfinger * t598;
+        let t1015 = p.m_panda_leftfinger * t599;
+        let t1016 = p.m_panda_leftfinger * t600;
+        let t1017 = fma(-t72, t649, t74 * t648) + fma(-t599, t612, t600 * t611);
+        let t1018 = fma(-t600, t610, t598 * t612) - fma(t70, t649, t74 * t647);
+        let t1019 = fma(t72, t647, t70 * t648) + fma(-t598, t611, t599 * t610);
+        let t1020 = fma(t589, t612, t590 * t611);
+        let t1021 = fma(t590, t610, t588 * t612);
+        let t1022 = fma(-t588, t611, t589 * t610);
         [
-            t937, t946, t963, t969, t975, t983, t984, t985, t986, t987, t988, t989, t991, t992,
-            t993, t994, t995, t996, t997, t998, t999, t1000, t1001, t1002, t1003, t1005, t1007,
-            t1008, t1009, t1011, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
+            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t913, t914,
+            t915, t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928,
+            t929, t930, t931, t938, t939, t940, t941, t942, t943, t944, t945, t946, t947, t948,
+            t949, t950, t951, t952, t953, t954, t955, t956, t957, t958, t965, t966, t967, t968,
+            t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982,
+            t983, t984, t985, t992, t993, t994, t995, t996, t997, t998, t999, t1000, t1001, t1002,
+            t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014,
+            t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
         ]
     };
-    let [t1023, t1025, t1097, t1106, t1123, t1129, t1135, t1140, t1143, t1144, t1145,
-    t1146, t1147, t1148, t1149, t1150] = {
-        let t1023 = s_panda_joint6 * t75;
-        let t1024 = fma(c_panda_joint6, t999, -t1023);
-        let t1025 = c_panda_joint6 * t75;
-        let t1026 = fma(s_panda_joint6, t999, t1025);
-        let t1027 = fma(
-            -dpanda_joint6, t1026,
-            fma(-s_panda_joint6, t78, c_panda_joint6 * t1001),
-        );
-        let t1028 = fma(
-            dpanda_joint6, t1024,
-            fma(c_panda_joint6, t78, s_panda_joint6 * t1001),
-        );
-        let t1029 = fma(-s_panda_joint6, t1005, c_panda_joint6 * t1007);
-        let t1030 = fma(c_panda_joint6, t1005, s_panda_joint6 * t1007);
-        let t1031 = T::lit(0.010517) * t1028;
-        let t1032 = T::lit(0.010517) * t1026;
-        let t1033 = fma(T::lit(0.014117), t1000, t1032);
-        let t1034 = fma(T::lit(0.010517), t1024, T::lit(0.060149) * t1000);
-        let t1035 = fma(T::lit(0.060149), t1026, (-T::lit(0.014117)) * t1024);
-        let t1036 = p.m_panda_link6
-            * (fma(-t165, t1026, t152 * t1035) - fma(t153, t1034, t164 * t1000)
-                + (t1029 + fma(T::lit(0.014117), t1002, t1031)));
-        let t1037 = p.m_panda_link6
-            * (fma(t153, t1033, t161 * t1000) - fma(t151, t1035, t165 * t1024)
-                + (fma(T::lit(0.010517), t1027, T::lit(0.060149) * t1002) - t1030));
-        let t1038 = p.m_panda_link6
-            * (fma(t151, t1034, t164 * t1024) - fma(-t161, t1026, t152 * t1033)
-                + (t1008 + fma(T::lit(0.060149), t1028, (-T::lit(0.014117)) * t1027)));
-        let t1039 = fma(
-            p.ixz_panda_link6, t1000,
-            fma(-p.ixy_panda_link6, t1026, p.ixx_panda_link6 * t1024),
-        );
-        let t1040 = fma(
-            p.iyz_panda_link6, t1000,
-            fma(-p.iyy_panda_link6, t1026, p.ixy_panda_link6 * t1024),
-        );
-        let t1041 = fma(
-            p.izz_panda_link6, t1000,
-            fma(-p.iyz_panda_link6, t1026, p.ixz_panda_link6 * t1024),
-        );
-        let t1042 = fma(s_panda_joint7, t1000, c_panda_joint7 * t1024);
-        let t1043 = fma(-s_panda_joint7, t1024, c_panda_joint7 * t1000);
+    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
+    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
+    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
+    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
+    t1070, t1071, t1072] = {
+        let t1023 = p.m_panda_leftfinger * t588;
+        let t1024 = p.m_panda_leftfinger * t589;
+        let t1025 = p.m_panda_leftfinger * t590;
+        let t1026 = fma(-t72, t675, t74 * t674);
+        let t1027 = fma(t74, t673, t70 * t675);
+        let t1028 = fma(t70, t674, t72 * t673);
+        let t1029 = fma(-t72, t709, t74 * t708);
+        let t1030 = fma(t74, t707, t70 * t709);
+        let t1031 = fma(t70, t708, t72 * t707);
+        let t1032 = p.m_panda_rightfinger * t661;
+        let t1033 = p.m_panda_rightfinger * t662;
+        let t1034 = p.m_panda_rightfinger * t663;
+        let t1035 = fma(-t74, t711, t72 * t712) + fma(-t662, t675, t663 * t674);
+        let t1036 = fma(t70, t712, t74 * t710) + fma(-t663, t673, t661 * t675);
+        let t1037 = fma(-t661, t674, t662 * t673) - fma(t72, t710, t70 * t711);
+        let t1038 = fma(t589, t675, t590 * t674);
+        let t1039 = fma(-t590, t673, t660 * t675);
+        let t1040 = fma(t660, t674, t589 * t673);
+        let t1041 = p.m_panda_rightfinger * t660;
+        let t1042 = p.m_panda_rightfinger * t589;
+        let t1043 = p.m_panda_rightfinger * t590;
         let t1044 = fma(
-            dpanda_joint7, t1043,
-            fma(s_panda_joint7, t1002, c_panda_joint7 * t1027),
+            -T::lit(0.333),
+            s_panda_joint1 * t890,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t889,
+                fma(-s_panda_joint1, t886, c_panda_joint1 * t887),
+            ),
         );
         let t1045 = fma(
-            -dpanda_joint7, t1042,
-            fma(-s_panda_joint7, t1027, c_panda_joint7 * t1002),
+            -s_panda_joint1,
+            fma(-t177, t836, fma(t176, t835, t174 * t834)) + fma(t176, t857, t177 * t856)
+                + (fma(-c_panda_joint2, t850, t5 * t851) + fma(-t172, t853, t170 * t854)
+                    + (fma(-t185, t842, fma(t184, t841, t183 * t840))
+                        + fma(-t187, t848, t188 * t847))),
+            c_panda_joint1
+                * (fma(-t177, t838, fma(t176, t837, t174 * t835))
+                    - fma(t177, t855, t174 * t857)
+                    + (fma(-t3, t851, c_panda_joint2 * t849)
+                        + fma(-t169, t854, t172 * t852)
+                        + (fma(-t185, t844, fma(t184, t843, t183 * t841))
+                            + fma(-t188, t846, t186 * t848)))),
         );
-        let t1046 = t152 * t1026;
-        let t1047 = t153 * t1000;
-        let t1048 = t1029
-            + fma(-T::lit(0.088), t1047 + t1047, T::lit(0.088) * (t1046 + t1046));
+        let t1046 = fma(
+            -T::lit(0.333),
+            s_panda_joint1
+                * fma(
+                    T::lit(2.0),
+                    fma(t107, t179, -fma(t174, t848, t177 * t846)),
+                    T::lit(2.0) * fma(-t3, t860, c_panda_joint2 * t858),
+                ),
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1
+                    * fma(
+                        T::lit(2.0),
+                        fma(t107, t178, fma(t177, t847, t176 * t848)),
+                        T::lit(2.0) * fma(-c_panda_joint2, t859, t5 * t860),
+                    ),
+                fma(
+                    -s_panda_joint1,
+                    fma(
+                        T::lit(2.0),
+                        fma(-t177, t842, fma(t176, t841, t174 * t840))
+                            + fma(-t179, t848, t180 * t847),
+                        t892 - t895,
+                    ),
+                    c_panda_joint1
+                        * fma(
+                            T::lit(2.0),
+                            fma(-t177, t844, fma(t176, t843, t174 * t841))
+                                + fma(-t180, t846, t178 * t848),
+                            t893 - t896,
+                        ),
+                ),
+            ),
+        );
+        let t1047 = fma(
+            t172, t906,
+            fma(
+                t170, t905,
+                fma(t169, t904, fma(c_panda_joint2, t903, fma(t5, t902, t3 * t901))),
+            ),
+        );
+        let t1048 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t905,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t904,
+                fma(-s_panda_joint1, t901, c_panda_joint1 * t902),
+            ),
+        );
         let t1049 = fma(
-            T::lit(0.088),
-            fma(-t151, t1026, t152 * t1024),
-            fma(T::lit(0.088), t1002, -t1030),
+            -t249, t931,
+            fma(
+                t248, t930,
+                fma(t247, t929, fma(-t17, t928, fma(-t15, t927, t13 * t926))),
+            ),
         );
         let t1050 = fma(
-            T::lit(0.088),
-            fma(t151, t1000, t153 * t1024),
-            fma(T::lit(0.088), t1028, t1008),
+            t172, t931,
+            fma(
+                t170, t930,
+                fma(t169, t929, fma(c_panda_joint2, t928, fma(t5, t927, t3 * t926))),
+            ),
         );
-        let t1051 = fma(s_panda_joint7, t1050, c_panda_joint7 * t1048);
-        let t1052 = fma(-s_panda_joint7, t1048, c_panda_joint7 * t1050);
-        let t1053 = fma(T::lit(0.004252), t1026, T::lit(0.061597) * t1043);
-        let t1054 = fma(-T::lit(0.061597), t1042, t1032);
-        let t1055 = fma(-T::lit(0.010517), t1043, (-T::lit(0.004252)) * t1042);
-        let t1056 = p.m_panda_link7
-            * (fma(t183, t1055, t202 * t1043) - fma(t184, t1054, t201 * t1026)
-                + (t1051 + fma(T::lit(0.004252), t1028, T::lit(0.061597) * t1045)));
-        let t1057 = p.m_panda_link7
-            * (fma(t184, t1053, t198 * t1026) - fma(t182, t1055, t202 * t1042)
-                + (t1052 + fma(-T::lit(0.061597), t1044, t1031)));
-        let t1058 = p.m_panda_link7
-            * (fma(t182, t1054, t201 * t1042) - fma(t183, t1053, t198 * t1043)
-                + (fma(-T::lit(0.010517), t1045, (-T::lit(0.004252)) * t1044) - t1049));
+        let t1051 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t930,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t929,
+                fma(-s_panda_joint1, t926, c_panda_joint1 * t927),
+            ),
+        );
+        let t1052 = fma(
+            t322, t958,
+            fma(t321, t957, fma(t320, t956, fma(t29, t955, fma(t27, t954, t25 * t953)))),
+        );
+        let t1053 = fma(
+            -t249, t958,
+            fma(
+                t248, t957,
+                fma(t247, t956, fma(-t17, t955, fma(-t15, t954, t13 * t953))),
+            ),
+        );
+        let t1054 = fma(
+            t172, t958,
+            fma(
+                t170, t957,
+                fma(t169, t956, fma(c_panda_joint2, t955, fma(t5, t954, t3 * t953))),
+            ),
+        );
+        let t1055 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t957,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t956,
+                fma(-s_panda_joint1, t953, c_panda_joint1 * t954),
+            ),
+        );
+        let t1056 = fma(
+            -t395, t985,
+            fma(
+                t394, t984,
+                fma(t393, t983, fma(-t41, t982, fma(-t39, t981, t37 * t980))),
+            ),
+        );
+        let t1057 = fma(
+            t322, t985,
+            fma(t321, t984, fma(t320, t983, fma(t29, t982, fma(t27, t981, t25 * t980)))),
+        );
+        let t1058 = fma(
+            -t249, t985,
+            fma(
+                t248, t984,
+                fma(t247, t983, fma(-t17, t982, fma(-t15, t981, t13 * t980))),
+            ),
+        );
         let t1059 = fma(
-            p.ixz_panda_link7, t1026,
-            fma(p.ixy_panda_link7, t1043, p.ixx_panda_link7 * t1042),
+            t172, t985,
+            fma(
+                t170, t984,
+                fma(t169, t983, fma(c_panda_joint2, t982, fma(t5, t981, t3 * t980))),
+            ),
         );
         let t1060 = fma(
-            p.iyz_panda_link7, t1026,
-            fma(p.iyy_panda_link7, t1043, p.ixy_panda_link7 * t1042),
+            -T::lit(0.333),
+            s_panda_joint1 * t984,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t983,
+                fma(-s_panda_joint1, t980, c_panda_joint1 * t981),
+            ),
         );
         let t1061 = fma(
-            p.izz_panda_link7, t1026,
-            fma(p.iyz_panda_link7, t1043, p.ixz_panda_link7 * t1042),
+            -t99, t468,
+            fma(
+                -t98, t467,
+                fma(t97, t466, fma(t50, t1009, -fma(t48, t1008, t46 * t1007))),
+            ),
         );
         let t1062 = fma(
-            -T::lit(0.7071067811865476),
-            t1043,
-            T::lit(0.7071067811865476) * t1042,
+            t99, t395,
+            fma(
+                -t98, t394,
+                fma(t97, t393, fma(t41, t1009, fma(-t39, t1008, t37 * t1007))),
+            ),
         );
         let t1063 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1042,
-            T::lit(0.7071067811865476) * t1043,
+            -t99, t322,
+            fma(
+                -t98, t321,
+                fma(t97, t320, fma(-t29, t1009, fma(t27, t1008, t25 * t1007))),
+            ),
         );
         let t1064 = fma(
-            -T::lit(0.7071067811865476),
-            t1045,
-            T::lit(0.7071067811865476) * t1044,
+            t99, t249,
+            fma(
+                -t98, t248,
+                fma(t97, t247, fma(t17, t1009, fma(-t15, t1008, t13 * t1007))),
+            ),
         );
         let t1065 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1044,
-            T::lit(0.7071067811865476) * t1045,
+            -t99, t172,
+            fma(
+                -t98, t170,
+                fma(t97, t169, fma(-c_panda_joint2, t1009, fma(t5, t1008, t3 * t1007))),
+            ),
         );
-        let t1066 = t182 * t1042;
-        let t1067 = t183 * t1043;
+        let t1066 = fma(
+            T::lit(0.333),
+            s_panda_joint1 * t98,
+            fma(
+                -T::lit(0.333),
+                c_panda_joint1 * t97,
+                fma(-s_panda_joint1, t1007, c_panda_joint1 * t1008),
+            ),
+        );
+        let t1067 = fma(
+            t102, t468,
+            fma(
+                t101, t467,
+                fma(-t100, t466, fma(-t50, t1028, fma(-t46, t1026, t48 * t1027))),
+            ),
+        );
         let t1068 = fma(
-            T::lit(0.107),
-            fma(t182, t1026, t184 * t1042),
-            fma(T::lit(0.107), t1045, t1051),
+            -t102, t395,
+            fma(
+                t101, t394,
+                fma(-t100, t393, fma(-t41, t1028, fma(t39, t1027, t37 * t1026))),
+            ),
         );
         let t1069 = fma(
-            T::lit(0.107),
-            fma(t183, t1026, t184 * t1043),
-            fma(-T::lit(0.107), t1044, t1052),
+            t102, t322,
+            fma(
+                t101, t321,
+                fma(-t100, t320, fma(t29, t1028, fma(-t27, t1027, t25 * t1026))),
+            ),
         );
         let t1070 = fma(
-            -T::lit(0.107),
-            t1067 + t1067,
-            (-T::lit(0.107)) * (t1066 + t1066),
-        ) - t1049;
+            -t102, t249,
+            fma(
+                t101, t248,
+                fma(-t100, t247, fma(-t17, t1028, fma(t15, t1027, t13 * t1026))),
+            ),
+        );
         let t1071 = fma(
-            -T::lit(0.7071067811865476),
-            t1069,
-            T::lit(0.7071067811865476) * t1068,
+            t102, t172,
+            fma(
+                t101, t170,
+                fma(-t100, t169, fma(c_panda_joint2, t1028, fma(-t5, t1027, t3 * t1026))),
+            ),
         );
         let t1072 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1068,
-            T::lit(0.7071067811865476) * t1069,
-        );
-        let t1073 = fma(t184, t1062, t219 * t1026);
-        let t1074 = t219 * t1062;
-        let t1075 = t1074 + t1074;
-        let t1076 = t220 * t1063;
-        let t1077 = p.m_panda_hand
-            * fma(T::lit(0.04), t1073, fma(T::lit(0.04), t1065, t1071));
-        let t1078 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(t184, t1063, t220 * t1026),
-                fma(-T::lit(0.04), t1064, t1072),
-            );
-        let t1079 = fma(
-            p.ixz_panda_hand, t1026,
-            fma(p.ixy_panda_hand, t1063, p.ixx_panda_hand * t1062),
-        );
-        let t1080 = fma(
-            p.iyz_panda_hand, t1026,
-            fma(p.iyy_panda_hand, t1063, p.ixy_panda_hand * t1062),
-        );
-        let t1081 = fma(
-            p.izz_panda_hand, t1026,
-            fma(p.iyz_panda_hand, t1063, p.ixz_panda_hand * t1062),
-        );
-        let t1082 = T::lit(0.0584) * t1065;
-        let t1083 = T::lit(0.0584) * t1063;
-        let t1084 = fma(-panda_finger_joint1, t1026, t1083);
-        let t1085 = panda_finger_joint1 * t1062;
-        let t1086 = T::lit(0.0584) * t1073;
-        let t1087 = (-T::lit(0.0584)) * t1075;
-        let t1088 = fma(-T::lit(0.0584), t1064, t1072);
-        let t1089 = T::lit(0.025) * t1065;
-        let t1090 = (-T::lit(0.025)) * t1064;
-        let t1091 = T::lit(0.025) * t1063;
-        let t1092 = fma(-T::lit(0.01), t1026, t1091);
-        let t1093 = fma(t219, t1063, t220 * t1062);
-        let t1094 = T::lit(0.025) * t1073;
-        let t1095 = (-T::lit(0.025)) * t1075;
-        let t1096 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1093, t1094)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint1 * t1026,
-                    fma(t220, t1085, t256 * t1063) + t1086
-                        + (t1071 + fma(-panda_finger_joint1, t1028, t1082)),
-                ) + fma(-T::lit(0.01), t1028, t1089)));
-        let t1097 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1075, fma(t184, t1092, t268 * t1026))
-                + (fma(t184, t1084, t255 * t1026) - fma(t219, t1085, t256 * t1062)
-                    + t1088 + t1090));
-        let t1098 = p.m_panda_leftfinger
-            * (t1095 - fma(t220, t1092, t268 * t1063)
-                + fma(
-                    T::lit(0.01), t1064,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1062,
-                        t1087 - fma(t220, t1084, t255 * t1063)
-                            + fma(panda_finger_joint1, t1064, t1070),
-                    ),
-                ));
-        let t1099 = fma(
-            p.ixz_panda_leftfinger, t1026,
-            fma(p.ixy_panda_leftfinger, t1063, p.ixx_panda_leftfinger * t1062),
-        );
-        let t1100 = fma(
-            p.iyz_panda_leftfinger, t1026,
-            fma(p.iyy_panda_leftfinger, t1063, p.ixy_panda_leftfinger * t1062),
-        );
-        let t1101 = fma(
-            p.izz_panda_leftfinger, t1026,
-            fma(p.iyz_panda_leftfinger, t1063, p.ixz_panda_leftfinger * t1062),
-        );
-        let t1102 = fma(panda_finger_joint2, t1026, t1083);
-        let t1103 = panda_finger_joint2 * t1062;
-        let t1104 = fma(T::lit(0.01), t1026, t1091);
-        let t1105 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1093, t1094)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint2 * t1026,
-                    t1086 - fma(t220, t1103, t291 * t1063)
-                        + (t1071 + fma(panda_finger_joint2, t1028, t1082)),
-                ) + fma(T::lit(0.01), t1028, t1089)));
-        let t1106 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1075, fma(t184, t1104, t294 * t1026))
-                + (t1090
-                    + (t1088
-                        + (fma(t184, t1102, t290 * t1026)
-                            + fma(t219, t1103, t291 * t1062)))));
-        let t1107 = p.m_panda_rightfinger
-            * (t1095 - fma(t220, t1104, t294 * t1063)
-                + fma(
-                    -T::lit(0.01), t1064,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1062,
-                        t1087 - fma(t220, t1102, t290 * t1063)
-                            + fma(-panda_finger_joint2, t1064, t1070),
-                    ),
-                ));
-        let t1108 = fma(
-            p.ixz_panda_rightfinger, t1026,
-            fma(p.ixy_panda_rightfinger, t1063, p.ixx_panda_rightfinger * t1062),
-        );
-        let t1109 = fma(
-            p.iyz_panda_rightfinger, t1026,
-            fma(p.iyy_panda_rightfinger, t1063, p.ixy_panda_rightfinger * t1062),
-        );
-        let t1110 = fma(
-            p.izz_panda_rightfinger, t1026,
-            fma(p.iyz_panda_rightfinger, t1063, p.ixz_panda_rightfinger * t1062),
-        );
-        let t1111 = t1096 + (t1077 + t1105);
-        let t1112 = t1097 + (t1078 + t1106);
-        let t1113 = fma(
-            -T::lit(0.04), t1078,
+            -T::lit(0.333),
+            s_panda_joint1 * t101,
             fma(
-                p.ixz_panda_hand, t1028,
-                fma(p.ixy_panda_hand, t1065, p.ixx_panda_hand * t1064),
-            ) + (fma(t220, t1081, t246 * t1063) - fma(t184, t1080, t245 * t1026)),
-        )
-            + (fma(-T::lit(0.025), t1106, (-T::lit(0.01)) * t1107)
-                + (fma(
-                    p.ixz_panda_rightfinger, t1028,
-                    fma(p.ixy_panda_rightfinger, t1065, p.ixx_panda_rightfinger * t1064),
-                ) + (fma(t220, t1110, t304 * t1063) - fma(t184, t1109, t303 * t1026)))
-                + fma(-panda_finger_joint2, t1107, (-T::lit(0.0584)) * t1106))
-            + (fma(-T::lit(0.025), t1097, T::lit(0.01) * t1098)
-                + (fma(
-                    p.ixz_panda_leftfinger, t1028,
-                    fma(p.ixy_panda_leftfinger, t1065, p.ixx_panda_leftfinger * t1064),
-                ) + (fma(t220, t1101, t284 * t1063) - fma(t184, t1100, t283 * t1026)))
-                + fma(-T::lit(0.0584), t1097, panda_finger_joint1 * t1098));
-        let t1114 = fma(
-            T::lit(0.04), t1077,
-            fma(
-                p.iyz_panda_hand, t1028,
-                fma(p.iyy_panda_hand, t1065, p.ixy_panda_hand * t1064),
-            ) + (fma(t184, t1079, t242 * t1026) - fma(t219, t1081, t246 * t1062)),
-        )
-            + fma(
-                T::lit(0.0584), t1105,
-                fma(
-                    T::lit(0.025), t1105,
-                    fma(
-                        p.iyz_panda_rightfinger, t1028,
-                        fma(
-                            p.iyy_panda_rightfinger, t1065,
-                            p.ixy_panda_rightfinger * t1064,
-                        ),
-                    ) + (fma(t184, t1108, t300 * t1026) - fma(t219, t1110, t304 * t1062)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1096,
-                fma(
-                    T::lit(0.025), t1096,
-                    fma(
-                        p.iyz_panda_leftfinger, t1028,
-                        fma(
-                            p.iyy_panda_leftfinger, t1065,
-                            p.ixy_panda_leftfinger * t1064,
-                        ),
-                    ) + (fma(t184, t1099, t280 * t1026) - fma(t219, t1101, t284 * t1062)),
-                ),
-            );
-        let t1115 = fma(
-            p.izz_panda_hand, t1028,
-            fma(p.iyz_panda_hand, t1065, p.ixz_panda_hand * t1064),
-        ) + (fma(t219, t1080, t245 * t1062) - fma(t220, t1079, t242 * t1063))
-            + fma(
-                panda_finger_joint2, t1105,
-                fma(
-                    T::lit(0.01), t1105,
-                    fma(
-                        p.izz_panda_rightfinger, t1028,
-                        fma(
-                            p.iyz_panda_rightfinger, t1065,
-                            p.ixz_panda_rightfinger * t1064,
-                        ),
-                    ) + (fma(t219, t1109, t303 * t1062) - fma(t220, t1108, t300 * t1063)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t1096,
-                fma(
-                    -T::lit(0.01), t1096,
-                    fma(
-                        p.izz_panda_leftfinger, t1028,
-                        fma(
-                            p.iyz_panda_leftfinger, t1065,
-                            p.ixz_panda_leftfinger * t1064,
-                        ),
-                    ) + (fma(t219, t1100, t283 * t1062) - fma(t220, t1099, t280 * t1063)),
-                ),
-            );
-        let t1116 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1112,
-            T::lit(0.7071067811865476) * t1111,
-        );
-        let t1117 = fma(
-            T::lit(0.7071067811865476),
-            t1112,
-            (-T::lit(0.7071067811865476)) * t1111,
-        );
-        let t1118 = t1056 + t1116;
-        let t1119 = t1057 + t1117;
-        let t1120 = t1058
-            + (t1098
-                + fma(
-                    p.m_panda_hand,
-                    t1070 + fma(-T::lit(0.04), t1076 + t1076, (-T::lit(0.04)) * t1075),
-                    t1107,
-                ));
-        let t1121 = fma(-T::lit(0.061597), t1057, (-T::lit(0.004252)) * t1058)
-            + (fma(
-                p.ixz_panda_link7, t1028,
-                fma(p.ixy_panda_link7, t1045, p.ixx_panda_link7 * t1044),
-            ) + (fma(t183, t1061, t214 * t1043) - fma(t184, t1060, t213 * t1026)))
-            + fma(
-                -T::lit(0.107), t1117,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1114,
-                    T::lit(0.7071067811865476) * t1113,
-                ),
-            );
-        let t1122 = fma(-T::lit(0.010517), t1058, T::lit(0.061597) * t1056)
-            + (fma(
-                p.iyz_panda_link7, t1028,
-                fma(p.iyy_panda_link7, t1045, p.ixy_panda_link7 * t1044),
-            ) + (fma(t184, t1059, t210 * t1026) - fma(t182, t1061, t214 * t1042)))
-            + fma(
-                T::lit(0.107), t1116,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1114,
-                    (-T::lit(0.7071067811865476)) * t1113,
-                ),
-            );
-        let t1123 = fma(T::lit(0.004252), t1056, T::lit(0.010517) * t1057)
-            + (fma(
-                p.izz_panda_link7, t1028,
-                fma(p.iyz_panda_link7, t1045, p.ixz_panda_link7 * t1044),
-            ) + (fma(t182, t1060, t213 * t1042) - fma(t183, t1059, t210 * t1043)))
-            + t1115;
-        let t1124 = fma(c_panda_joint7, t1119, s_panda_joint7 * t1118);
-        let t1125 = t1036 + fma(-s_panda_joint7, t1119, c_panda_joint7 * t1118);
-        let t1126 = t1037 - t1120;
-        let t1127 = fma(T::lit(0.010517), t1037, (-T::lit(0.014117)) * t1038)
-            + (fma(
-                p.ixz_panda_link6, t1002,
-                fma(-p.ixy_panda_link6, t1028, p.ixx_panda_link6 * t1027),
-            ) + (fma(-t177, t1026, t152 * t1041) - fma(t153, t1040, t176 * t1000)))
-            + fma(-s_panda_joint7, t1122, c_panda_joint7 * t1121);
-        let t1128 = fma(-T::lit(0.060149), t1038, (-T::lit(0.010517)) * t1036)
-            + (fma(
-                p.iyz_panda_link6, t1002,
-                fma(-p.iyy_panda_link6, t1028, p.ixy_panda_link6 * t1027),
-            ) + (fma(t153, t1039, t173 * t1000) - fma(t151, t1041, t177 * t1024)))
-            + fma(-T::lit(0.088), t1124, -t1123);
-        let t1129 = fma(T::lit(0.014117), t1036, T::lit(0.060149) * t1037)
-            + (fma(
-                p.izz_panda_link6, t1002,
-                fma(-p.iyz_panda_link6, t1028, p.ixz_panda_link6 * t1027),
-            ) + (fma(t151, t1040, t176 * t1024) - fma(-t173, t1026, t152 * t1039)))
-            + fma(
-                -T::lit(0.088), t1120,
-                fma(c_panda_joint7, t1122, s_panda_joint7 * t1121),
-            );
-        let t1130 = t1014 + fma(-s_panda_joint6, t1126, c_panda_joint6 * t1125);
-        let t1131 = t1015 - (t1038 + t1124);
-        let t1132 = t1016 + fma(c_panda_joint6, t1126, s_panda_joint6 * t1125);
-        let t1133 = fma(T::lit(0.038437), t1015, T::lit(0.041065) * t1016)
-            + (fma(
-                -p.ixz_panda_link5, t78,
-                fma(-p.ixy_panda_link5, t1002, p.ixx_panda_link5 * t1001),
-            ) - (fma(t112, t1022, t146 * t1000) + fma(-t75, t145, t113 * t1020)))
-            + fma(-s_panda_joint6, t1128, c_panda_joint6 * t1127);
-        let t1134 = fma(T::lit(0.011953), t1016, (-T::lit(0.038437)) * t1014)
-            + (fma(
-                -p.iyz_panda_link5, t78,
-                fma(-p.iyy_panda_link5, t1002, p.ixy_panda_link5 * t1001),
-            ) + (fma(-t75, t142, t113 * t1018) - fma(t111, t1022, t146 * t999))) - t1129;
-        let t1135 = fma(-T::lit(0.041065), t1014, (-T::lit(0.011953)) * t1015)
-            + (fma(
-                -p.izz_panda_link5, t78,
-                fma(-p.iyz_panda_link5, t1002, p.ixz_panda_link5 * t1001),
-            ) + (fma(t111, t1020, t145 * t999) + fma(t112, t1018, t142 * t1000)))
-            + fma(c_panda_joint6, t1128, s_panda_joint6 * t1127);
-        let t1136 = fma(-s_panda_joint5, t1131, c_panda_joint5 * t1130);
-        let t1137 = fma(c_panda_joint5, t1131, s_panda_joint5 * t1130);
-        let t1138 = t991 + t1136;
-        let t1139 = t992 + t1132;
-        let t1140 = t993 - t1137;
-        let t1141 = fma(-T::lit(0.027454), t992, T::lit(0.104419) * t993)
-            + (fma(p.ixx_panda_link4, t79, -t108)
-                + fma(-t77, t995, fma(t76, t998, -t110)))
-            + fma(
-                -T::lit(0.384), t1137,
-                fma(-s_panda_joint5, t1134, c_panda_joint5 * t1133),
-            );
-        let t1142 = fma(T::lit(0.05317), t993, T::lit(0.027454) * t991)
-            + (fma(-p.iyy_panda_link4, t78, t107)
-                + fma(t77, t994, -fma(t75, t998, t109)))
-            + fma(-T::lit(0.0825), t1137, t1135);
-        let t1143 = fma(-T::lit(0.104419), t991, (-T::lit(0.05317)) * t992)
-            + (fma(-p.iyz_panda_link4, t78, p.ixz_panda_link4 * t79)
-                + (fma(t75, t995, t76 * t105) - fma(-t75, t102, t76 * t994)))
-            + (fma(-T::lit(0.384), t1136, (-T::lit(0.0825)) * t1132)
-                - fma(c_panda_joint5, t1134, s_panda_joint5 * t1133));
-        let t1144 = fma(c_panda_joint4, t1138, -t364) - fma(s_panda_joint4, t1139, t365);
-        let t1145 = fma(c_panda_joint4, t1141, -t368) - fma(s_panda_joint4, t1142, t369);
-        let t1146 = fma(
-            -T::lit(0.0825),
-            fma(s_panda_joint4, t1138, t362) + fma(c_panda_joint4, t1139, -t363),
-            -t1143,
-        );
-        let t1147 = fma(
-            -T::lit(0.0825), t1140,
-            fma(s_panda_joint4, t1141, t366) + fma(c_panda_joint4, t1142, -t367),
-        );
-        let t1148 = fma(-T::lit(0.011953), t111, (-T::lit(0.041065)) * t112);
-        let t1149 = t111 * t112;
-        let t1150 = p.m_panda_link5
-            * (t128 - t127
-                - fma(-T::lit(0.038437), t112 * t113, fma(t112, t1148, t136)));
-        [
-            t1023, t1025, t1097, t1106, t1123, t1129, t1135, t1140, t1143, t1144, t1145, t1146,
-            t1147, t1148, t1149, t1150,
-        ]
-    };
-    let [t1153, t1154, t1156, t1157, t1164, t1166, t1172, t1174, t1176, t1178, t1180,
-    t1235, t1244, t1261, t1267, t1270, t1273, t1274, t1275, t1276, t1277, t1278] = {
-        let t1151 = p.m_panda_link5
-            * (fma(T::lit(0.038437), t111 * t113, -fma(t111, t1148, -t135))
-                + fma(-T::lit(0.038437), t115, -t126));
-        let t1152 = p.m_panda_link5
-            * (fma(-T::lit(0.011953), t114, (-T::lit(0.041065)) * t115)
-                + (fma(-t112, t133, (-T::lit(0.038437)) * t1149)
-                    + fma(T::lit(0.038437), t1149, t111 * t130)));
-        let t1153 = fma(p.ixx_panda_link5, t112, t143);
-        let t1154 = fma(p.iyy_panda_link5, t111, t140);
-        let t1155 = fma(p.iyz_panda_link5, t111, p.ixz_panda_link5 * t112);
-        let t1156 = c_panda_joint6 * t112;
-        let t1157 = s_panda_joint6 * t112;
-        let t1158 = fma(-c_panda_joint6, t115, dpanda_joint6 * t1157);
-        let t1159 = fma(dpanda_joint6, t1156, s_panda_joint6 * t115);
-        let t1160 = c_panda_joint6 * t127;
-        let t1161 = s_panda_joint6 * t127;
-        let t1162 = (-T::lit(0.010517)) * t1159;
-        let t1163 = (-T::lit(0.010517)) * t1157;
-        let t1164 = T::lit(0.014117) * t111;
-        let t1165 = t1163 + t1164;
-        let t1166 = T::lit(0.060149) * t111;
-        let t1167 = fma(-T::lit(0.010517), t1156, t1166);
-        let t1168 = fma(-T::lit(0.060149), t1157, T::lit(0.014117) * t1156);
-        let t1169 = p.m_panda_link6
-            * (fma(t152, t1168, t165 * t1157) - fma(t153, t1167, t111 * t164)
-                + (fma(T::lit(0.014117), t114, t1162) - t1160));
-        let t1170 = p.m_panda_link6
-            * (fma(t153, t1165, t111 * t161) - fma(-t165, t1156, t151 * t1168)
-                + (t1161 + fma(T::lit(0.010517), t1158, T::lit(0.060149) * t114)));
-        let t1171 = p.m_panda_link6
-            * (fma(-t164, t1156, t151 * t1167) - fma(t152, t1165, t161 * t1157)
-                + (t126 + fma(-T::lit(0.060149), t1159, (-T::lit(0.014117)) * t1158)));
-        let t1172 = p.ixz_panda_link6 * t111;
-        let t1173 = t1172 + fma(-p.ixx_panda_link6, t1156, p.ixy_panda_link6 * t1157);
-        let t1174 = p.iyz_panda_link6 * t111;
-        let t1175 = t1174 + fma(-p.ixy_panda_link6, t1156, p.iyy_panda_link6 * t1157);
-        let t1176 = p.izz_panda_link6 * t111;
-        let t1177 = t1176 + fma(-p.ixz_panda_link6, t1156, p.iyz_panda_link6 * t1157);
-        let t1178 = s_panda_joint7 * t111;
-        let t1179 = fma(-c_panda_joint7, t1156, t1178);
-        let t1180 = c_panda_joint7 * t111;
-        let t1181 = fma(s_panda_joint7, t1156, t1180);
-        let t1182 = fma(
-            dpanda_joint7, t1181,
-            fma(s_panda_joint7, t114, c_panda_joint7 * t1158),
-        );
-        let t1183 = fma(
-            -dpanda_joint7, t1179,
-            fma(-s_panda_joint7, t1158, c_panda_joint7 * t114),
-        );
-        let t1184 = t152 * t1157;
-        let t1185 = t111 * t153;
-        let t1186 = fma(
-            -T::lit(0.088),
-            t1185 + t1185,
-            (-T::lit(0.088)) * (t1184 + t1184),
-        ) - t1160;
-        let t1187 = fma(
-            T::lit(0.088),
-            fma(-t152, t1156, t151 * t1157),
-            fma(T::lit(0.088), t114, t1161),
-        );
-        let t1188 = fma(
-            T::lit(0.088),
-            fma(-t153, t1156, t111 * t151),
-            fma(-T::lit(0.088), t1159, t126),
-        );
-        let t1189 = fma(s_panda_joint7, t1188, c_panda_joint7 * t1186);
-        let t1190 = fma(-s_panda_joint7, t1186, c_panda_joint7 * t1188);
-        let t1191 = fma(-T::lit(0.004252), t1157, T::lit(0.061597) * t1181);
-        let t1192 = fma(-T::lit(0.061597), t1179, t1163);
-        let t1193 = fma(-T::lit(0.010517), t1181, (-T::lit(0.004252)) * t1179);
-        let t1194 = p.m_panda_link7
-            * (fma(t183, t1193, t202 * t1181) - fma(-t201, t1157, t184 * t1192)
-                + (t1189 + fma(-T::lit(0.004252), t1159, T::lit(0.061597) * t1183)));
-        let t1195 = p.m_panda_link7
-            * (fma(-t198, t1157, t184 * t1191) - fma(t182, t1193, t202 * t1179)
-                + (t1190 + fma(-T::lit(0.061597), t1182, t1162)));
-        let t1196 = p.m_panda_link7
-            * (fma(t182, t1192, t201 * t1179) - fma(t183, t1191, t198 * t1181)
-                + (fma(-T::lit(0.010517), t1183, (-T::lit(0.004252)) * t1182) - t1187));
-        let t1197 = fma(
-            -p.ixz_panda_link7, t1157,
-            fma(p.ixy_panda_link7, t1181, p.ixx_panda_link7 * t1179),
-        );
-        let t1198 = fma(
-            -p.iyz_panda_link7, t1157,
-            fma(p.iyy_panda_link7, t1181, p.ixy_panda_link7 * t1179),
-        );
-        let t1199 = fma(
-            -p.izz_panda_link7, t1157,
-            fma(p.iyz_panda_link7, t1181, p.ixz_panda_link7 * t1179),
-        );
-        let t1200 = fma(
-            -T::lit(0.7071067811865476),
-            t1181,
-            T::lit(0.7071067811865476) * t1179,
-        );
-        let t1201 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1179,
-            T::lit(0.7071067811865476) * t1181,
-        );
-        let t1202 = fma(
-            -T::lit(0.7071067811865476),
-            t1183,
-            T::lit(0.7071067811865476) * t1182,
-        );
-        let t1203 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1182,
-            T::lit(0.7071067811865476) * t1183,
-        );
-        let t1204 = t182 * t1179;
-        let t1205 = t183 * t1181;
-        let t1206 = fma(
-            T::lit(0.107),
-            fma(-t182, t1157, t184 * t1179),
-            fma(T::lit(0.107), t1183, t1189),
-        );
-        let t1207 = fma(
-            T::lit(0.107),
-            fma(-t183, t1157, t184 * t1181),
-            fma(-T::lit(0.107), t1182, t1190),
-        );
-        let t1208 = fma(
-            -T::lit(0.107),
-            t1205 + t1205,
-            (-T::lit(0.107)) * (t1204 + t1204),
-        ) - t1187;
-        let t1209 = fma(
-            -T::lit(0.7071067811865476),
-            t1207,
-            T::lit(0.7071067811865476) * t1206,
-        );
-        let t1210 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1206,
-            T::lit(0.7071067811865476) * t1207,
-        );
-        let t1211 = fma(-t219, t1157, t184 * t1200);
-        let t1212 = t219 * t1200;
-        let t1213 = t1212 + t1212;
-        let t1214 = t220 * t1201;
-        let t1215 = p.m_panda_hand
-            * fma(T::lit(0.04), t1211, fma(T::lit(0.04), t1203, t1209));
-        let t1216 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(-t220, t1157, t184 * t1201),
-                fma(-T::lit(0.04), t1202, t1210),
-            );
-        let t1217 = fma(
-            -p.ixz_panda_hand, t1157,
-            fma(p.ixy_panda_hand, t1201, p.ixx_panda_hand * t1200),
-        );
-        let t1218 = fma(
-            -p.iyz_panda_hand, t1157,
-            fma(p.iyy_panda_hand, t1201, p.ixy_panda_hand * t1200),
-        );
-        let t1219 = fma(
-            -p.izz_panda_hand, t1157,
-            fma(p.iyz_panda_hand, t1201, p.ixz_panda_hand * t1200),
-        );
-        let t1220 = T::lit(0.0584) * t1203;
-        let t1221 = T::lit(0.0584) * t1201;
-        let t1222 = fma(panda_finger_joint1, t1157, t1221);
-        let t1223 = panda_finger_joint1 * t1200;
-        let t1224 = T::lit(0.0584) * t1211;
-        let t1225 = (-T::lit(0.0584)) * t1213;
-        let t1226 = fma(-T::lit(0.0584), t1202, t1210);
-        let t1227 = T::lit(0.025) * t1203;
-        let t1228 = (-T::lit(0.025)) * t1202;
-        let t1229 = T::lit(0.025) * t1201;
-        let t1230 = fma(T::lit(0.01), t1157, t1229);
-        let t1231 = fma(t219, t1201, t220 * t1200);
-        let t1232 = T::lit(0.025) * t1211;
-        let t1233 = (-T::lit(0.025)) * t1213;
-        let t1234 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1231, t1232)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * t1157,
-                    fma(t220, t1223, t256 * t1201) + t1224
-                        + (t1209 + fma(panda_finger_joint1, t1159, t1220)),
-                ) + fma(T::lit(0.01), t1159, t1227)));
-        let t1235 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1213, fma(-t268, t1157, t184 * t1230))
-                + (fma(-t255, t1157, t184 * t1222) - fma(t219, t1223, t256 * t1200)
-                    + t1226 + t1228));
-        let t1236 = p.m_panda_leftfinger
-            * (t1233 - fma(t220, t1230, t268 * t1201)
-                + fma(
-                    T::lit(0.01), t1202,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1200,
-                        t1225 - fma(t220, t1222, t255 * t1201)
-                            + fma(panda_finger_joint1, t1202, t1208),
-                    ),
-                ));
-        let t1237 = fma(
-            -p.ixz_panda_leftfinger, t1157,
-            fma(p.ixy_panda_leftfinger, t1201, p.ixx_panda_leftfinger * t1200),
-        );
-        let t1238 = fma(
-            -p.iyz_panda_leftfinger, t1157,
-            fma(p.iyy_panda_leftfinger, t1201, p.ixy_panda_leftfinger * t1200),
-        );
-        let t1239 = fma(
-            -p.izz_panda_leftfinger, t1157,
-            fma(p.iyz_panda_leftfinger, t1201, p.ixz_panda_leftfinger * t1200),
-        );
-        let t1240 = fma(-panda_finger_joint2, t1157, t1221);
-        let t1241 = panda_finger_joint2 * t1200;
-        let t1242 = fma(-T::lit(0.01), t1157, t1229);
-        let t1243 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1231, t1232)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * t1157,
-                    t1224 - fma(t220, t1241, t291 * t1201)
-                        + (t1209 + fma(-panda_finger_joint2, t1159, t1220)),
-                ) + fma(-T::lit(0.01), t1159, t1227)));
-        let t1244 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1213, fma(-t294, t1157, t184 * t1242))
-                + (t1228
-                    + (t1226
-                        + (fma(-t290, t1157, t184 * t1240)
-                            + fma(t219, t1241, t291 * t1200)))));
-        let t1245 = p.m_panda_rightfinger
-            * (t1233 - fma(t220, t1242, t294 * t1201)
-                + fma(
-                    -T::lit(0.01), t1202,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1200,
-                        t1225 - fma(t220, t1240, t290 * t1201)
-                            + fma(-panda_finger_joint2, t1202, t1208),
-                    ),
-                ));
-        let t1246 = fma(
-            -p.ixz_panda_rightfinger,
-            t1157,
-            fma(p.ixy_panda_rightfinger, t1201, p.ixx_panda_rightfinger * t1200),
-        );
-        let t1247 = fma(
-            -p.iyz_panda_rightfinger,
-            t1157,
-            fma(p.iyy_panda_rightfinger, t1201, p.ixy_panda_rightfinger * t1200),
-        );
-        let t1248 = fma(
-            -p.izz_panda_rightfinger,
-            t1157,
-            fma(p.iyz_panda_rightfinger, t1201, p.ixz_panda_rightfinger * t1200),
-        );
-        let t1249 = t1234 + (t1215 + t1243);
-        let t1250 = t1235 + (t1216 + t1244);
-        let t1251 = fma(
-            -T::lit(0.04), t1216,
-            fma(
-                -p.ixz_panda_hand, t1159,
-                fma(p.ixy_panda_hand, t1203, p.ixx_panda_hand * t1202),
-            ) + (fma(t220, t1219, t246 * t1201) - fma(-t245, t1157, t184 * t1218)),
-        )
-            + (fma(-T::lit(0.025), t1244, (-T::lit(0.01)) * t1245)
-                + (fma(
-                    -p.ixz_panda_rightfinger,
-                    t1159,
-                    fma(p.ixy_panda_rightfinger, t1203, p.ixx_panda_rightfinger * t1202),
-                ) + (fma(t220, t1248, t304 * t1201) - fma(-t303, t1157, t184 * t1247)))
-                + fma(-panda_finger_joint2, t1245, (-T::lit(0.0584)) * t1244))
-            + (fma(-T::lit(0.025), t1235, T::lit(0.01) * t1236)
-                + (fma(
-                    -p.ixz_panda_leftfinger, t1159,
-                    fma(p.ixy_panda_leftfinger, t1203, p.ixx_panda_leftfinger * t1202),
-                ) + (fma(t220, t1239, t284 * t1201) - fma(-t283, t1157, t184 * t1238)))
-                + fma(-T::lit(0.0584), t1235, panda_finger_joint1 * t1236));
-        let t1252 = fma(
-            T::lit(0.04), t1215,
-            fma(
-                -p.iyz_panda_hand, t1159,
-                fma(p.iyy_panda_hand, t1203, p.ixy_panda_hand * t1202),
-            ) + (fma(-t242, t1157, t184 * t1217) - fma(t219, t1219, t246 * t1200)),
-        )
-            + fma(
-                T::lit(0.0584), t1243,
-                fma(
-                    T::lit(0.025), t1243,
-                    fma(
-                        -p.iyz_panda_rightfinger,
-                        t1159,
-                        fma(
-                            p.iyy_panda_rightfinger, t1203,
-                            p.ixy_panda_rightfinger * t1202,
-                        ),
-                    )
-                        + (fma(-t300, t1157, t184 * t1246)
-                            - fma(t219, t1248, t304 * t1200)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1234,
-                fma(
-                    T::lit(0.025), t1234,
-                    fma(
-                        -p.iyz_panda_leftfinger, t1159,
-                        fma(
-                            p.iyy_panda_leftfinger, t1203,
-                            p.ixy_panda_leftfinger * t1202,
-                        ),
-                    )
-                        + (fma(-t280, t1157, t184 * t1237)
-                            - fma(t219, t1239, t284 * t1200)),
-                ),
-            );
-        let t1253 = fma(
-            -p.izz_panda_hand, t1159,
-            fma(p.iyz_panda_hand, t1203, p.ixz_panda_hand * t1202),
-        ) + (fma(t219, t1218, t245 * t1200) - fma(t220, t1217, t242 * t1201))
-            + fma(
-                panda_finger_joint2, t1243,
-                fma(
-                    T::lit(0.01), t1243,
-                    fma(
-                        -p.izz_panda_rightfinger,
-                        t1159,
-                        fma(
-                            p.iyz_panda_rightfinger, t1203,
-                            p.ixz_panda_rightfinger * t1202,
-                        ),
-                    ) + (fma(t219, t1247, t303 * t1200) - fma(t220, t1246, t300 * t1201)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t1234,
-                fma(
-                    -T::lit(0.01), t1234,
-                    fma(
-                        -p.izz_panda_leftfinger, t1159,
-                        fma(
-                            p.iyz_panda_leftfinger, t1203,
-                            p.ixz_panda_leftfinger * t1202,
-                        ),
-                    ) + (fma(t219, t1238, t283 * t1200) - fma(t220, t1237, t280 * t1201)),
-                ),
-            );
-        let t1254 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1250,
-            T::lit(0.7071067811865476) * t1249,
-        );
-        let t1255 = fma(
-            T::lit(0.7071067811865476),
-            t1250,
-            (-T::lit(0.7071067811865476)) * t1249,
-        );
-        let t1256 = t1194 + t1254;
-        let t1257 = t1195 + t1255;
-        let t1258 = t1196
-            + (t1236
-                + fma(
-                    p.m_panda_hand,
-                    t1208 + fma(-T::lit(0.04), t1214 + t1214, (-T::lit(0.04)) * t1213),
-                    t1245,
-                ));
-        let t1259 = fma(-T::lit(0.061597), t1195, (-T::lit(0.004252)) * t1196)
-            + (fma(
-                -p.ixz_panda_link7, t1159,
-                fma(p.ixy_panda_link7, t1183, p.ixx_panda_link7 * t1182),
-            ) + (fma(t183, t1199, t214 * t1181) - fma(-t213, t1157, t184 * t1198)))
-            + fma(
-                -T::lit(0.107), t1255,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1252,
-                    T::lit(0.7071067811865476) * t1251,
-                ),
-            );
-        let t1260 = fma(-T::lit(0.010517), t1196, T::lit(0.061597) * t1194)
-            + (fma(
-                -p.iyz_panda_link7, t1159,
-                fma(p.iyy_panda_link7, t1183, p.ixy_panda_link7 * t1182),
-            ) + (fma(-t210, t1157, t184 * t1197) - fma(t182, t1199, t214 * t1179)))
-            + fma(
-                T::lit(0.107), t1254,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1252,
-                    (-T::lit(0.7071067811865476)) * t1251,
-                ),
-            );
-        let t1261 = fma(T::lit(0.004252), t1194, T::lit(0.010517) * t1195)
-            + (fma(
-                -p.izz_panda_link7, t1159,
-                fma(p.iyz_panda_link7, t1183, p.ixz_panda_link7 * t1182),
-            ) + (fma(t182, t1198, t213 * t1179) - fma(t183, t1197, t210 * t1181)))
-            + t1253;
-        let t1262 = fma(c_panda_joint7, t1257, s_panda_joint7 * t1256);
-        let t1263 = t1169 + fma(-s_panda_joint7, t1257, c_panda_joint7 * t1256);
-        let t1264 = t1170 - t1258;
-        let t1265 = fma(T::lit(0.010517), t1170, (-T::lit(0.014117)) * t1171)
-            + (fma(
-                p.ixz_panda_link6, t114,
-                fma(p.ixy_panda_link6, t1159, p.ixx_panda_link6 * t1158),
-            ) + (fma(t152, t1177, t177 * t1157) - fma(t153, t1175, t111 * t176)))
-            + fma(-s_panda_joint7, t1260, c_panda_joint7 * t1259);
-        let t1266 = fma(-T::lit(0.060149), t1171, (-T::lit(0.010517)) * t1169)
-            + (fma(
-                p.iyz_panda_link6, t114,
-                fma(p.iyy_panda_link6, t1159, p.ixy_panda_link6 * t1158),
-            ) + (fma(t153, t1173, t111 * t173) - fma(-t177, t1156, t151 * t1177)))
-            + fma(-T::lit(0.088), t1262, -t1261);
-        let t1267 = fma(T::lit(0.014117), t1169, T::lit(0.060149) * t1170)
-            + (fma(
-                p.izz_panda_link6, t114,
-                fma(p.iyz_panda_link6, t1159, p.ixz_panda_link6 * t1158),
-            ) + (fma(-t176, t1156, t151 * t1175) - fma(t152, t1173, t173 * t1157)))
-            + fma(
-                -T::lit(0.088), t1258,
-                fma(c_panda_joint7, t1260, s_panda_joint7 * t1259),
-            );
-        let t1268 = t1150 + fma(-s_panda_joint6, t1264, c_panda_joint6 * t1263);
-        let t1269 = t1151 - (t1171 + t1262);
-        let t1270 = t1152 + fma(c_panda_joint6, t1264, s_panda_joint6 * t1263);
-        let t1271 = fma(T::lit(0.038437), t1151, T::lit(0.041065) * t1152)
-            - (fma(p.ixx_panda_link5, t115, t148)
-                + fma(-t113, t1154, fma(-t112, t1155, t150)))
-            + fma(-s_panda_joint6, t1266, c_panda_joint6 * t1265);
-        let t1272 = fma(T::lit(0.011953), t1152, (-T::lit(0.038437)) * t1150)
-            + (fma(-t113, t1153, fma(t111, t1155, t149))
-                - fma(p.iyy_panda_link5, t114, t147)) - t1267;
-        let t1273 = fma(-T::lit(0.041065), t1150, (-T::lit(0.011953)) * t1151)
-            + (fma(-t112, t1153, t111 * t142) - fma(t111, t1154, t112 * t145)
-                - fma(p.iyz_panda_link5, t114, p.ixz_panda_link5 * t115))
-            + fma(c_panda_joint6, t1266, s_panda_joint6 * t1265);
-        let t1274 = fma(c_panda_joint5, t1268, -t350) - fma(s_panda_joint5, t1269, t351);
-        let t1275 = fma(s_panda_joint5, t1268, t347) + fma(c_panda_joint5, t1269, -t348);
-        let t1276 = fma(
-            -T::lit(0.384), t1275,
-            fma(c_panda_joint5, t1271, -t355) - fma(s_panda_joint5, t1272, t356),
-        );
-        let t1277 = fma(-T::lit(0.0825), t1275, t1273);
-        let t1278 = fma(-T::lit(0.384), t1274, (-T::lit(0.0825)) * t1270)
-            - (fma(s_panda_joint5, t1271, t353) + fma(c_panda_joint5, t1272, -t354));
-        [
-            t1153, t1154, t1156, t1157, t1164, t1166, t1172, t1174, t1176, t1178, t1180, t1235,
-            t1244, t1261, t1267, t1270, t1273, t1274, t1275, t1276, t1277, t1278,
-        ]
-    };
-    let [t1279, t1280, t1281, t1282, t1283, t1289, t1290, t1291, t1292, t1293, t1294,
-    t1295, t1303, t1310, t1312, t1314, t1333, t1335, t1337, t1341, t1350, t1351, t1357,
-    t1359, t1361, t1363, t1365, t1370, t1372, t1374, t1376, t1390, t1397, t1399, t1401,
-    t1402, t1403, t1404, t1405, t1406] = {
-        let t1279 = fma(-s_panda_joint4, t1270, c_panda_joint4 * t1274);
-        let t1280 = fma(-s_panda_joint4, t1277, c_panda_joint4 * t1276);
-        let t1281 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t1270, s_panda_joint4 * t1274),
-            -t1278,
-        );
-        let t1282 = fma(
-            T::lit(0.0825), t1275,
-            fma(c_panda_joint4, t1277, s_panda_joint4 * t1276),
-        );
-        let t1283 = fma(T::lit(0.060149), t151, (-T::lit(0.014117)) * t152);
-        let t1284 = t152 * t153;
-        let t1285 = T::lit(0.010517) * t189;
-        let t1286 = p.m_panda_link6
-            * (fma(-T::lit(0.010517), t1284, fma(t152, t1283, -t167)) + (t158 + t159));
-        let t1287 = p.m_panda_link6
-            * (fma(T::lit(0.010517), t190, -fma(t151, t1283, t166))
-                + fma(T::lit(0.010517), t155, -t157));
-        let t1288 = p.m_panda_link6
-            * (fma(T::lit(0.060149), t154, (-T::lit(0.014117)) * t155)
-                + (fma(t152, t164, t1285) - fma(-t151, t161, t1285)));
-        let t1289 = fma(p.ixx_panda_link6, t152, -t174);
-        let t1290 = fma(-p.iyy_panda_link6, t151, t171);
-        let t1291 = p.ixz_panda_link6 * t152;
-        let t1292 = p.iyz_panda_link6 * t151;
-        let t1293 = t1291 - t1292;
-        let t1294 = c_panda_joint7 * t152;
-        let t1295 = s_panda_joint7 * t152;
-        let t1296 = fma(-dpanda_joint7, t1295, c_panda_joint7 * t155);
-        let t1297 = fma(dpanda_joint7, t1294, s_panda_joint7 * t155);
-        let t1298 = fma(T::lit(0.088), t189 + t189, t158);
-        let t1299 = fma(T::lit(0.088), fma(-t151, t151, t188), -t157);
-        let t1300 = fma(T::lit(0.088), t1284, T::lit(0.088) * t154);
-        let t1301 = fma(s_panda_joint7, t1300, c_panda_joint7 * t1298);
-        let t1302 = fma(-s_panda_joint7, t1298, c_panda_joint7 * t1300);
-        let t1303 = T::lit(0.004252) * t151;
-        let t1304 = fma(-T::lit(0.061597), t1295, t1303);
-        let t1305 = fma(-T::lit(0.061597), t1294, t163);
-        let t1306 = fma(T::lit(0.010517), t1295, (-T::lit(0.004252)) * t1294);
-        let t1307 = p.m_panda_link7
-            * (fma(-t202, t1295, t183 * t1306) - fma(t184, t1305, t151 * t201)
-                + (t1301 + fma(T::lit(0.004252), t154, (-T::lit(0.061597)) * t1297)));
-        let t1308 = p.m_panda_link7
-            * (fma(t184, t1304, t151 * t198) - fma(t182, t1306, t202 * t1294)
-                + (t1302 + fma(-T::lit(0.061597), t1296, t159)));
-        let t1309 = p.m_panda_link7
-            * (fma(t182, t1305, t201 * t1294) - fma(-t198, t1295, t183 * t1304)
-                + (fma(T::lit(0.010517), t1297, (-T::lit(0.004252)) * t1296) - t1299));
-        let t1310 = p.ixz_panda_link7 * t151;
-        let t1311 = t1310 + fma(-p.ixy_panda_link7, t1295, p.ixx_panda_link7 * t1294);
-        let t1312 = p.iyz_panda_link7 * t151;
-        let t1313 = t1312 + fma(-p.iyy_panda_link7, t1295, p.ixy_panda_link7 * t1294);
-        let t1314 = p.izz_panda_link7 * t151;
-        let t1315 = t1314 + fma(-p.iyz_panda_link7, t1295, p.ixz_panda_link7 * t1294);
-        let t1316 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1295,
-            T::lit(0.7071067811865476) * t1294,
-        );
-        let t1317 = fma(
-            T::lit(0.7071067811865476),
-            t1295,
-            (-T::lit(0.7071067811865476)) * t1294,
-        );
-        let t1318 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1297,
-            T::lit(0.7071067811865476) * t1296,
-        );
-        let t1319 = fma(
-            T::lit(0.7071067811865476),
-            t1297,
-            (-T::lit(0.7071067811865476)) * t1296,
-        );
-        let t1320 = t182 * t1294;
-        let t1321 = t183 * t1295;
-        let t1322 = fma(
-            T::lit(0.107),
-            fma(t151, t182, t184 * t1294),
-            fma(-T::lit(0.107), t1297, t1301),
-        );
-        let t1323 = fma(
-            T::lit(0.107),
-            fma(-t184, t1295, t151 * t183),
-            fma(-T::lit(0.107), t1296, t1302),
-        );
-        let t1324 = fma(T::lit(0.107), t1321 + t1321, (-T::lit(0.107)) * (t1320 + t1320))
-            - t1299;
-        let t1325 = fma(
-            -T::lit(0.7071067811865476),
-            t1323,
-            T::lit(0.7071067811865476) * t1322,
-        );
-        let t1326 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1322,
-            T::lit(0.7071067811865476) * t1323,
-        );
-        let t1327 = fma(t184, t1316, t151 * t219);
-        let t1328 = t219 * t1316;
-        let t1329 = t1328 + t1328;
-        let t1330 = t220 * t1317;
-        let t1331 = p.m_panda_hand
-            * fma(T::lit(0.04), t1327, fma(-T::lit(0.04), t1319, t1325));
-        let t1332 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(-t184, t1317, t151 * t220),
-                fma(-T::lit(0.04), t1318, t1326),
-            );
-        let t1333 = p.ixz_panda_hand * t151;
-        let t1334 = t1333 + fma(-p.ixy_panda_hand, t1317, p.ixx_panda_hand * t1316);
-        let t1335 = p.iyz_panda_hand * t151;
-        let t1336 = t1335 + fma(-p.iyy_panda_hand, t1317, p.ixy_panda_hand * t1316);
-        let t1337 = p.izz_panda_hand * t151;
-        let t1338 = t1337 + fma(-p.iyz_panda_hand, t1317, p.ixz_panda_hand * t1316);
-        let t1339 = (-T::lit(0.0584)) * t1319;
-        let t1340 = (-T::lit(0.0584)) * t1317;
-        let t1341 = panda_finger_joint1 * t151;
-        let t1342 = t1340 - t1341;
-        let t1343 = panda_finger_joint1 * t1316;
-        let t1344 = T::lit(0.0584) * t1327;
-        let t1345 = (-T::lit(0.0584)) * t1329;
-        let t1346 = fma(-T::lit(0.0584), t1318, t1326);
-        let t1347 = (-T::lit(0.025)) * t1319;
-        let t1348 = (-T::lit(0.025)) * t1318;
-        let t1349 = (-T::lit(0.025)) * t1317;
-        let t1350 = T::lit(0.01) * t151;
-        let t1351 = (-T::lit(0.01)) * t151;
-        let t1352 = t1349 + t1351;
-        let t1353 = fma(-t219, t1317, t220 * t1316);
-        let t1354 = T::lit(0.025) * t1327;
-        let t1355 = (-T::lit(0.025)) * t1329;
-        let t1356 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1353, t1354)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint1 * t151,
-                    fma(-t256, t1317, t220 * t1343) + t1344
-                        + (t1325 + fma(-panda_finger_joint1, t154, t1339)),
-                ) + fma(-T::lit(0.01), t154, t1347)));
-        let t1357 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1329, fma(t184, t1352, t151 * t268))
-                + (fma(t184, t1342, t151 * t255) - fma(t219, t1343, t256 * t1316) + t1346
-                    + t1348));
-        let t1358 = p.m_panda_leftfinger
-            * (t1355 - fma(-t268, t1317, t220 * t1352)
-                + fma(
-                    T::lit(0.01), t1318,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1316,
-                        t1345 - fma(-t255, t1317, t220 * t1342)
-                            + fma(panda_finger_joint1, t1318, t1324),
-                    ),
-                ));
-        let t1359 = p.ixz_panda_leftfinger * t151;
-        let t1360 = t1359
-            + fma(-p.ixy_panda_leftfinger, t1317, p.ixx_panda_leftfinger * t1316);
-        let t1361 = p.iyz_panda_leftfinger * t151;
-        let t1362 = t1361
-            + fma(-p.iyy_panda_leftfinger, t1317, p.ixy_panda_leftfinger * t1316);
-        let t1363 = p.izz_panda_leftfinger * t151;
-        let t1364 = t1363
-            + fma(-p.iyz_panda_leftfinger, t1317, p.ixz_panda_leftfinger * t1316);
-        let t1365 = panda_finger_joint2 * t151;
-        let t1366 = t1340 + t1365;
-        let t1367 = panda_finger_joint2 * t1316;
-        let t1368 = t1349 + t1350;
-        let t1369 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1353, t1354)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint2 * t151,
-                    t1344 - fma(-t291, t1317, t220 * t1367)
-                        + (t1325 + fma(panda_finger_joint2, t154, t1339)),
-                ) + fma(T::lit(0.01), t154, t1347)));
-        let t1370 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1329, fma(t184, t1368, t151 * t294))
-                + (t1348
-                    + (t1346
-                        + (fma(t184, t1366, t151 * t290)
-                            + fma(t219, t1367, t291 * t1316)))));
-        let t1371 = p.m_panda_rightfinger
-            * (t1355 - fma(-t294, t1317, t220 * t1368)
-                + fma(
-                    -T::lit(0.01), t1318,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1316,
-                        t1345 - fma(-t290, t1317, t220 * t1366)
-                            + fma(-panda_finger_joint2, t1318, t1324),
-                    ),
-                ));
-        let t1372 = p.ixz_panda_rightfinger * t151;
-        let t1373 = t1372
-            + fma(-p.ixy_panda_rightfinger, t1317, p.ixx_panda_rightfinger * t1316);
-        let t1374 = p.iyz_panda_rightfinger * t151;
-        let t1375 = t1374
-            + fma(-p.iyy_panda_rightfinger, t1317, p.ixy_panda_rightfinger * t1316);
-        let t1376 = p.izz_panda_rightfinger * t151;
-        let t1377 = t1376
-            + fma(-p.iyz_panda_rightfinger, t1317, p.ixz_panda_rightfinger * t1316);
-        let t1378 = t1356 + (t1331 + t1369);
-        let t1379 = t1357 + (t1332 + t1370);
-        let t1380 = fma(
-            -T::lit(0.04), t1332,
-            fma(
-                p.ixz_panda_hand, t154,
-                fma(-p.ixy_panda_hand, t1319, p.ixx_panda_hand * t1318),
-            ) + (fma(-t246, t1317, t220 * t1338) - fma(t184, t1336, t151 * t245)),
-        )
-            + (fma(-T::lit(0.025), t1370, (-T::lit(0.01)) * t1371)
-                + (fma(
-                    p.ixz_panda_rightfinger, t154,
-                    fma(-p.ixy_panda_rightfinger, t1319, p.ixx_panda_rightfinger * t1318),
-                ) + (fma(-t304, t1317, t220 * t1377) - fma(t184, t1375, t151 * t303)))
-                + fma(-panda_finger_joint2, t1371, (-T::lit(0.0584)) * t1370))
-            + (fma(-T::lit(0.025), t1357, T::lit(0.01) * t1358)
-                + (fma(
-                    p.ixz_panda_leftfinger, t154,
-                    fma(-p.ixy_panda_leftfinger, t1319, p.ixx_panda_leftfinger * t1318),
-                ) + (fma(-t284, t1317, t220 * t1364) - fma(t184, t1362, t151 * t283)))
-                + fma(-T::lit(0.0584), t1357, panda_finger_joint1 * t1358));
-        let t1381 = fma(
-            T::lit(0.04), t1331,
-            fma(
-                p.iyz_panda_hand, t154,
-                fma(-p.iyy_panda_hand, t1319, p.ixy_panda_hand * t1318),
-            ) + (fma(t184, t1334, t151 * t242) - fma(t219, t1338, t246 * t1316)),
-        )
-            + fma(
-                T::lit(0.0584), t1369,
-                fma(
-                    T::lit(0.025), t1369,
-                    fma(
-                        p.iyz_panda_rightfinger, t154,
-                        fma(
-                            -p.iyy_panda_rightfinger,
-                            t1319,
-                            p.ixy_panda_rightfinger * t1318,
-                        ),
-                    ) + (fma(t184, t1373, t151 * t300) - fma(t219, t1377, t304 * t1316)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1356,
-                fma(
-                    T::lit(0.025), t1356,
-                    fma(
-                        p.iyz_panda_leftfinger, t154,
-                        fma(
-                            -p.iyy_panda_leftfinger, t1319,
-                            p.ixy_panda_leftfinger * t1318,
-                        ),
-                    ) + (fma(t184, t1360, t151 * t280) - fma(t219, t1364, t284 * t1316)),
-                ),
-            );
-        let t1382 = fma(
-            p.izz_panda_hand, t154,
-            fma(-p.iyz_panda_hand, t1319, p.ixz_panda_hand * t1318),
-        ) + (fma(t219, t1336, t245 * t1316) - fma(-t242, t1317, t220 * t1334))
-            + fma(
-                panda_finger_joint2, t1369,
-                fma(
-                    T::lit(0.01), t1369,
-                    fma(
-                        p.izz_panda_rightfinger, t154,
-                        fma(
-                            -p.iyz_panda_rightfinger,
-                            t1319,
-                            p.ixz_panda_rightfinger * t1318,
-                        ),
-                    )
-                        + (fma(t219, t1375, t303 * t1316)
-                            - fma(-t300, t1317, t220 * t1373)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t1356,
-                fma(
-                    -T::lit(0.01), t1356,
-                    fma(
-                        p.izz_panda_leftfinger, t154,
-                        fma(
-                            -p.iyz_panda_leftfinger, t1319,
-                            p.ixz_panda_leftfinger * t1318,
-                        ),
-                    )
-                        + (fma(t219, t1362, t283 * t1316)
-                            - fma(-t280, t1317, t220 * t1360)),
-                ),
-            );
-        let t1383 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1379,
-            T::lit(0.7071067811865476) * t1378,
-        );
-        let t1384 = fma(
-            T::lit(0.7071067811865476),
-            t1379,
-            (-T::lit(0.7071067811865476)) * t1378,
-        );
-        let t1385 = t1307 + t1383;
-        let t1386 = t1308 + t1384;
-        let t1387 = t1309
-            + (t1358
-                + fma(
-                    p.m_panda_hand,
-                    t1324 + fma(T::lit(0.04), t1330 + t1330, (-T::lit(0.04)) * t1329),
-                    t1371,
-                ));
-        let t1388 = fma(-T::lit(0.061597), t1308, (-T::lit(0.004252)) * t1309)
-            + (fma(
-                p.ixz_panda_link7, t154,
-                fma(-p.ixy_panda_link7, t1297, p.ixx_panda_link7 * t1296),
-            ) + (fma(-t214, t1295, t183 * t1315) - fma(t184, t1313, t151 * t213)))
-            + fma(
-                -T::lit(0.107), t1384,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1381,
-                    T::lit(0.7071067811865476) * t1380,
-                ),
-            );
-        let t1389 = fma(-T::lit(0.010517), t1309, T::lit(0.061597) * t1307)
-            + (fma(
-                p.iyz_panda_link7, t154,
-                fma(-p.iyy_panda_link7, t1297, p.ixy_panda_link7 * t1296),
-            ) + (fma(t184, t1311, t151 * t210) - fma(t182, t1315, t214 * t1294)))
-            + fma(
-                T::lit(0.107), t1383,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1381,
-                    (-T::lit(0.7071067811865476)) * t1380,
-                ),
-            );
-        let t1390 = fma(T::lit(0.004252), t1307, T::lit(0.010517) * t1308)
-            + (fma(
-                p.izz_panda_link7, t154,
-                fma(-p.iyz_panda_link7, t1297, p.ixz_panda_link7 * t1296),
-            ) + (fma(t182, t1313, t213 * t1294) - fma(-t210, t1295, t183 * t1311)))
-            + t1382;
-        let t1391 = fma(c_panda_joint7, t1386, s_panda_joint7 * t1385);
-        let t1392 = t1286 + fma(-s_panda_joint7, t1386, c_panda_joint7 * t1385);
-        let t1393 = t1287 - t1387;
-        let t1394 = t1288 + t1391;
-        let t1395 = fma(T::lit(0.010517), t1287, (-T::lit(0.014117)) * t1288)
-            + (fma(p.ixx_panda_link6, t155, -t179)
-                + fma(-t153, t1290, fma(t152, t1293, -t181)))
-            + fma(-s_panda_joint7, t1389, c_panda_joint7 * t1388);
-        let t1396 = fma(-T::lit(0.060149), t1288, (-T::lit(0.010517)) * t1286)
-            + (fma(-p.iyy_panda_link6, t154, t178)
-                + fma(t153, t1289, -fma(t151, t1293, t180)))
-            + fma(-T::lit(0.088), t1391, -t1390);
-        let t1397 = fma(T::lit(0.014117), t1286, T::lit(0.060149) * t1287)
-            + (fma(-p.iyz_panda_link6, t154, p.ixz_panda_link6 * t155)
-                + (fma(t151, t1290, t152 * t176) - fma(-t151, t173, t152 * t1289)))
-            + fma(
-                -T::lit(0.088), t1387,
-                fma(c_panda_joint7, t1389, s_panda_joint7 * t1388),
-            );
-        let t1398 = fma(c_panda_joint6, t1392, -t336) - fma(s_panda_joint6, t1393, t337);
-        let t1399 = fma(s_panda_joint6, t1392, t334) + fma(c_panda_joint6, t1393, -t335);
-        let t1400 = fma(c_panda_joint6, t1395, -t340) - fma(s_panda_joint6, t1396, t341);
-        let t1401 = fma(s_panda_joint6, t1395, t338) + fma(c_panda_joint6, t1396, -t339);
-        let t1402 = fma(s_panda_joint5, t1394, c_panda_joint5 * t1398);
-        let t1403 = fma(-c_panda_joint5, t1394, s_panda_joint5 * t1398);
-        let t1404 = fma(
-            -T::lit(0.384), t1403,
-            fma(s_panda_joint5, t1397, c_panda_joint5 * t1400),
-        );
-        let t1405 = fma(-T::lit(0.0825), t1403, t1401);
-        let t1406 = fma(-T::lit(0.384), t1402, (-T::lit(0.0825)) * t1399)
-            - fma(-c_panda_joint5, t1397, s_panda_joint5 * t1400);
-        [
-            t1279, t1280, t1281, t1282, t1283, t1289, t1290, t1291, t1292, t1293, t1294, t1295,
-            t1303, t1310, t1312, t1314, t1333, t1335, t1337, t1341, t1350, t1351, t1357, t1359,
-            t1361, t1363, t1365, t1370, t1372, t1374, t1376, t1390, t1397, t1399, t1401, t1402,
-            t1403, t1404, t1405, t1406,
-        ]
-    };
-    let [t1407, t1408, t1409, t1410, t1411, t1417, t1418, t1419, t1420, t1421, t1430,
-    t1431, t1432, t1433, t1434, t1435, t1447, t1449, t1450, t1451, t1452, t1453, t1454,
-    t1456, t1458, t1459, t1460, t1461, t1462, t1474, t1479, t1483, t1485, t1488, t1489,
-    t1490, t1491, t1492, t1496, t1500, t1509, t1513, t1515, t1518, t1519, t1520, t1521,
-    t1522, t1524, t1525, t1528, t1531, t1532, t1533, t1534] = {
-        let t1407 = fma(-s_panda_joint4, t1399, c_panda_joint4 * t1402);
-        let t1408 = fma(-s_panda_joint4, t1405, c_panda_joint4 * t1404);
-        let t1409 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t1399, s_panda_joint4 * t1402),
-            -t1406,
-        );
-        let t1410 = fma(
-            T::lit(0.0825), t1403,
-            fma(c_panda_joint4, t1405, s_panda_joint4 * t1404),
-        );
-        let t1411 = fma(T::lit(0.010517), t182, (-T::lit(0.004252)) * t183);
-        let t1412 = t182 * t183;
-        let t1413 = (-T::lit(0.061597)) * t1412;
-        let t1414 = p.m_panda_link7
-            * (fma(T::lit(0.061597), t224, fma(t183, t1411, -t204)) + (t195 + t196));
-        let t1415 = p.m_panda_link7
-            * (fma(-T::lit(0.061597), t223, -fma(t182, t1411, t203))
-                + fma(-T::lit(0.061597), t186, -t194));
-        let t1416 = p.m_panda_link7
-            * (fma(T::lit(0.010517), t185, (-T::lit(0.004252)) * t186)
-                + (fma(t183, t201, t1413) - fma(-t182, t198, t1413)));
-        let t1417 = fma(p.ixx_panda_link7, t183, -t211);
-        let t1418 = fma(-p.iyy_panda_link7, t182, t208);
-        let t1419 = p.ixz_panda_link7 * t183;
-        let t1420 = p.iyz_panda_link7 * t182;
-        let t1421 = t1419 - t1420;
-        let t1422 = t1412 + t1412;
-        let t1423 = fma(T::lit(0.107), t1422, (-T::lit(0.107)) * t1422);
-        let t1424 = fma(-T::lit(0.107), t223, fma(-T::lit(0.107), t186, -t194));
-        let t1425 = fma(-T::lit(0.7071067811865476), t1424, t230);
-        let t1426 = fma(T::lit(0.7071067811865476), t1424, -t228);
-        let t1427 = t271 + t271;
-        let t1428 = p.m_panda_hand * (t235 + (t232 + t1425));
-        let t1429 = p.m_panda_hand
-            * fma(-T::lit(0.04), t233, fma(-T::lit(0.04), t222, t1426));
-        let t1430 = fma(p.ixx_panda_hand, t220, -t243);
-        let t1431 = fma(-p.iyy_panda_hand, t219, t240);
-        let t1432 = p.ixz_panda_hand * t220;
-        let t1433 = p.iyz_panda_hand * t219;
-        let t1434 = t1432 - t1433;
-        let t1435 = panda_finger_joint1 * t220;
-        let t1436 = T::lit(0.0584) * t234;
-        let t1437 = (-T::lit(0.0584)) * t1427;
-        let t1438 = (-T::lit(0.0584)) * t271;
-        let t1439 = t252 + t1425;
-        let t1440 = fma(-T::lit(0.0584), t222, t1426);
-        let t1441 = (-T::lit(0.025)) * t222;
-        let t1442 = t237 - t236;
-        let t1443 = T::lit(0.025) * t234;
-        let t1444 = (-T::lit(0.025)) * t1427;
-        let t1445 = (-T::lit(0.025)) * t271;
-        let t1446 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1442, t1443)
-                + (t264 + (fma(t220, t1435, -t260) + t1436 + t1439)));
-        let t1447 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1427, t272)
-                + (t258 - fma(t219, t1435, t257) + t1440 + t1441));
-        let t1448 = p.m_panda_leftfinger
-            * (t1444 - fma(-t219, t268, t1445)
-                + fma(
-                    T::lit(0.01), t222,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t220,
-                        t1437 - fma(-t219, t255, t1438)
-                            + fma(panda_finger_joint1, t222, t1423),
-                    ),
-                ));
-        let t1449 = fma(p.ixx_panda_leftfinger, t220, -t281);
-        let t1450 = fma(-p.iyy_panda_leftfinger, t219, t278);
-        let t1451 = p.ixz_panda_leftfinger * t220;
-        let t1452 = p.iyz_panda_leftfinger * t219;
-        let t1453 = t1451 - t1452;
-        let t1454 = panda_finger_joint2 * t220;
-        let t1455 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1442, t1443)
-                + (t264 + (t1439 + (t1436 - fma(t220, t1454, -t293)))));
-        let t1456 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1427, t272)
-                + (t1441 + (t1440 + (t258 + fma(t219, t1454, t292)))));
-        let t1457 = p.m_panda_rightfinger
-            * (t1444 - fma(-t219, t294, t1445)
-                + fma(
-                    -T::lit(0.01), t222,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t220,
-                        t1437 - fma(-t219, t290, t1438)
-                            + fma(-panda_finger_joint2, t222, t1423),
-                    ),
-                ));
-        let t1458 = fma(p.ixx_panda_rightfinger, t220, -t301);
-        let t1459 = fma(-p.iyy_panda_rightfinger, t219, t298);
-        let t1460 = p.ixz_panda_rightfinger * t220;
-        let t1461 = p.iyz_panda_rightfinger * t219;
-        let t1462 = t1460 - t1461;
-        let t1463 = t1446 + (t1428 + t1455);
-        let t1464 = t1447 + (t1429 + t1456);
-        let t1465 = fma(
-            -T::lit(0.04), t1429,
-            fma(p.ixx_panda_hand, t222, -t248)
-                + fma(-t184, t1431, fma(t220, t1434, -t250)),
-        )
-            + (fma(-T::lit(0.025), t1456, (-T::lit(0.01)) * t1457)
-                + (fma(p.ixx_panda_rightfinger, t222, -t306)
-                    + fma(-t184, t1459, fma(t220, t1462, -t308)))
-                + fma(-panda_finger_joint2, t1457, (-T::lit(0.0584)) * t1456))
-            + (fma(-T::lit(0.025), t1447, T::lit(0.01) * t1448)
-                + (fma(p.ixx_panda_leftfinger, t222, -t286)
-                    + fma(-t184, t1450, fma(t220, t1453, -t288)))
-                + fma(-T::lit(0.0584), t1447, panda_finger_joint1 * t1448));
-        let t1466 = fma(
-            T::lit(0.04), t1428,
-            fma(-p.iyy_panda_hand, t221, t247)
-                + fma(t184, t1430, -fma(t219, t1434, t249)),
-        )
-            + fma(
-                T::lit(0.0584), t1455,
-                fma(
-                    T::lit(0.025), t1455,
-                    fma(-p.iyy_panda_rightfinger, t221, t305)
-                        + fma(t184, t1458, -fma(t219, t1462, t307)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1446,
-                fma(
-                    T::lit(0.025), t1446,
-                    fma(-p.iyy_panda_leftfinger, t221, t285)
-                        + fma(t184, t1449, -fma(t219, t1453, t287)),
-                ),
-            );
-        let t1467 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1464,
-            T::lit(0.7071067811865476) * t1463,
-        );
-        let t1468 = fma(
-            T::lit(0.7071067811865476),
-            t1464,
-            (-T::lit(0.7071067811865476)) * t1463,
-        );
-        let t1469 = t1414 + t1467;
-        let t1470 = t1415 + t1468;
-        let t1471 = t1416
-            + (t1448
-                + fma(
-                    p.m_panda_hand,
-                    t1423 + fma(T::lit(0.04), t1427, (-T::lit(0.04)) * t1427),
-                    t1457,
-                ));
-        let t1472 = fma(-T::lit(0.061597), t1415, (-T::lit(0.004252)) * t1416)
-            + (fma(p.ixx_panda_link7, t186, -t216)
-                + fma(-t184, t1418, fma(t183, t1421, -t218)))
-            + fma(
-                -T::lit(0.107), t1468,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1466,
-                    T::lit(0.7071067811865476) * t1465,
-                ),
-            );
-        let t1473 = fma(-T::lit(0.010517), t1416, T::lit(0.061597) * t1414)
-            + (fma(-p.iyy_panda_link7, t185, t215)
-                + fma(t184, t1417, -fma(t182, t1421, t217)))
-            + fma(
-                T::lit(0.107), t1467,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1466,
-                    (-T::lit(0.7071067811865476)) * t1465,
-                ),
-            );
-        let t1474 = fma(T::lit(0.004252), t1414, T::lit(0.010517) * t1415)
-            + (fma(-p.iyz_panda_link7, t185, p.ixz_panda_link7 * t186)
-                + (fma(t182, t1418, t183 * t213) - fma(-t182, t210, t183 * t1417)))
-            + (fma(-p.iyz_panda_hand, t221, p.ixz_panda_hand * t222)
-                + (fma(t219, t1431, t220 * t245) - fma(-t219, t242, t220 * t1430))
-                + fma(
-                    panda_finger_joint2, t1455,
-                    fma(
-                        T::lit(0.01), t1455,
-                        fma(
-                            -p.iyz_panda_rightfinger,
-                            t221,
-                            p.ixz_panda_rightfinger * t222,
-                        )
-                            + (fma(t219, t1459, t220 * t303)
-                                - fma(-t219, t300, t220 * t1458)),
-                    ),
-                )
-                + fma(
-                    -panda_finger_joint1, t1446,
-                    fma(
-                        -T::lit(0.01), t1446,
-                        fma(-p.iyz_panda_leftfinger, t221, p.ixz_panda_leftfinger * t222)
-                            + (fma(t219, t1450, t220 * t283)
-                                - fma(-t219, t280, t220 * t1449)),
-                    ),
-                ));
-        let t1475 = fma(c_panda_joint7, t1469, -t323) - fma(s_panda_joint7, t1470, t324);
-        let t1476 = fma(s_panda_joint7, t1469, t321) + fma(c_panda_joint7, t1470, -t322);
-        let t1477 = fma(c_panda_joint7, t1472, -t328) - fma(s_panda_joint7, t1473, t329);
-        let t1478 = fma(-T::lit(0.088), t1476, -t1474);
-        let t1479 = fma(
-            -T::lit(0.088), t1471,
-            fma(s_panda_joint7, t1472, t326) + fma(c_panda_joint7, t1473, -t327),
-        );
-        let t1480 = fma(s_panda_joint6, t1471, c_panda_joint6 * t1475);
-        let t1481 = fma(-c_panda_joint6, t1471, s_panda_joint6 * t1475);
-        let t1482 = fma(-s_panda_joint6, t1478, c_panda_joint6 * t1477);
-        let t1483 = fma(c_panda_joint6, t1478, s_panda_joint6 * t1477);
-        let t1484 = fma(s_panda_joint5, t1476, c_panda_joint5 * t1480);
-        let t1485 = fma(-c_panda_joint5, t1476, s_panda_joint5 * t1480);
-        let t1486 = fma(
-            -T::lit(0.384), t1485,
-            fma(s_panda_joint5, t1479, c_panda_joint5 * t1482),
-        );
-        let t1487 = fma(-T::lit(0.0825), t1485, t1483);
-        let t1488 = fma(-T::lit(0.384), t1484, (-T::lit(0.0825)) * t1481)
-            - fma(-c_panda_joint5, t1479, s_panda_joint5 * t1482);
-        let t1489 = fma(-s_panda_joint4, t1481, c_panda_joint4 * t1484);
-        let t1490 = fma(-s_panda_joint4, t1487, c_panda_joint4 * t1486);
-        let t1491 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t1481, s_panda_joint4 * t1484),
-            -t1488,
-        );
-        let t1492 = fma(
-            T::lit(0.0825), t1485,
-            fma(c_panda_joint4, t1487, s_panda_joint4 * t1486),
-        );
-        let t1493 = fma(t184, t184, t236);
-        let t1494 = t221 + t234;
-        let t1495 = p.m_panda_leftfinger * (t271 - t187);
-        let t1496 = p.m_panda_leftfinger * t1493;
-        let t1497 = p.m_panda_leftfinger * t1494;
-        let t1498 = fma(T::lit(0.025), t1496, T::lit(0.01) * t1497)
-            + fma(T::lit(0.0584), t1496, fma(panda_finger_joint1, t1497, t277));
-        let t1499 = fma(T::lit(0.0584), t1495, T::lit(0.025) * t1495);
-        let t1500 = fma(-T::lit(0.01), t1495, -fma(panda_finger_joint1, t1495, t275));
-        let t1501 = fma(
-            -T::lit(0.7071067811865476),
-            t1496,
-            T::lit(0.7071067811865476) * t1495,
-        );
-        let t1502 = fma(
-            -T::lit(0.7071067811865476),
-            t1496,
-            (-T::lit(0.7071067811865476)) * t1495,
-        );
-        let t1503 = fma(
-            -T::lit(0.107), t1502,
-            fma(
-                -(-T::lit(0.7071067811865476)),
-                t1499,
-                T::lit(0.7071067811865476) * t1498,
+                T::lit(0.333),
+                c_panda_joint1 * t100,
+                -fma(c_panda_joint1, t1027, s_panda_joint1 * t1026),
             ),
         );
-        let t1504 = fma(
-            T::lit(0.107), t1501,
-            fma(T::lit(0.7071067811865476), t1499, (-T::lit(0.7071067811865476)) * t1498),
-        );
-        let t1505 = fma(-s_panda_joint7, t1502, c_panda_joint7 * t1501);
-        let t1506 = fma(c_panda_joint7, t1502, s_panda_joint7 * t1501);
-        let t1507 = fma(-s_panda_joint7, t1504, c_panda_joint7 * t1503);
-        let t1508 = fma(-T::lit(0.088), t1506, -t1500);
-        let t1509 = fma(
-            -T::lit(0.088), t1497,
-            fma(c_panda_joint7, t1504, s_panda_joint7 * t1503),
-        );
-        let t1510 = fma(s_panda_joint6, t1497, c_panda_joint6 * t1505);
-        let t1511 = fma(-c_panda_joint6, t1497, s_panda_joint6 * t1505);
-        let t1512 = fma(-s_panda_joint6, t1508, c_panda_joint6 * t1507);
-        let t1513 = fma(c_panda_joint6, t1508, s_panda_joint6 * t1507);
-        let t1514 = fma(s_panda_joint5, t1506, c_panda_joint5 * t1510);
-        let t1515 = fma(-c_panda_joint5, t1506, s_panda_joint5 * t1510);
-        let t1516 = fma(
-            -T::lit(0.384), t1515,
-            fma(s_panda_joint5, t1509, c_panda_joint5 * t1512),
-        );
-        let t1517 = fma(-T::lit(0.0825), t1515, t1513);
-        let t1518 = fma(-T::lit(0.384), t1514, (-T::lit(0.0825)) * t1511)
-            - fma(-c_panda_joint5, t1509, s_panda_joint5 * t1512);
-        let t1519 = fma(-s_panda_joint4, t1511, c_panda_joint4 * t1514);
-        let t1520 = fma(-s_panda_joint4, t1517, c_panda_joint4 * t1516);
-        let t1521 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t1511, s_panda_joint4 * t1514),
-            -t1518,
-        );
-        let t1522 = fma(
-            T::lit(0.0825), t1515,
-            fma(c_panda_joint4, t1517, s_panda_joint4 * t1516),
-        );
-        let t1523 = p.m_panda_rightfinger * (t187 - t271);
-        let t1524 = p.m_panda_rightfinger * t1493;
-        let t1525 = p.m_panda_rightfinger * t1494;
-        let t1526 = fma(-T::lit(0.025), t1524, T::lit(0.01) * t1525)
-            + fma(-T::lit(0.0584), t1524, -fma(-panda_finger_joint2, t1525, t297));
-        let t1527 = fma(T::lit(0.0584), t1523, T::lit(0.025) * t1523);
-        let t1528 = fma(T::lit(0.01), t1523, fma(panda_finger_joint2, t1523, t295));
-        let t1529 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1524,
-            T::lit(0.7071067811865476) * t1523,
-        );
-        let t1530 = fma(
-            T::lit(0.7071067811865476),
-            t1524,
-            (-T::lit(0.7071067811865476)) * t1523,
-        );
-        let t1531 = fma(
-            -T::lit(0.107), t1530,
-            fma(
-                -(-T::lit(0.7071067811865476)),
-                t1527,
-                T::lit(0.7071067811865476) * t1526,
-            ),
-        );
-        let t1532 = fma(
-            T::lit(0.107), t1529,
-            fma(T::lit(0.7071067811865476), t1527, (-T::lit(0.7071067811865476)) * t1526),
-        );
-        let t1533 = fma(-s_panda_joint7, t1530, c_panda_joint7 * t1529);
-        let t1534 = fma(c_panda_joint7, t1530, s_panda_joint7 * t1529);
         [
-            t1407, t1408, t1409, t1410, t1411, t1417, t1418, t1419, t1420, t1421, t1430, t1431,
-            t1432, t1433, t1434, t1435, t1447, t1449, t1450, t1451, t1452, t1453, t1454, t1456,
-            t1458, t1459, t1460, t1461, t1462, t1474, t1479, t1483, t1485, t1488, t1489, t1490,
-            t1491, t1492, t1496, t1500, t1509, t1513, t1515, t1518, t1519, t1520, t1521, t1522,
-            t1524, t1525, t1528, t1531, t1532, t1533, t1534,
-        ]
-    };
-    let [t1537, t1541, t1543, t1546, t1547, t1548, t1549, t1550, t1551, t1555, t1556,
-    t1557, t1558, t1559, t1560, t1561, t1562, t1572, t1573, t1574, t1575, t1576, t1577,
-    t1578, t1579, t1590, t1591, t1592, t1593, t1594, t1595, t1596, t1597, t1598, t1610,
-    t1611, t1612, t1613, t1614, t1615, t1616, t1617, t1625, t1626, t1627, t1628, t1629,
-    t1630, t1631, t1632, t1633, t1634, t1645, t1646, t1647, t1648, t1649, t1650, t1651,
-    t1652, t1653, t1654, t1659, t1660, t1661, t1662] = {
-        let t1535 = fma(-s_panda_joint7, t1532, c_panda_joint7 * t1531);
-        let t1536 = fma(-T::lit(0.088), t1534, -t1528);
-        let t1537 = fma(
-            T::lit(0.088), t1525,
-            fma(c_panda_joint7, t1532, s_panda_joint7 * t1531),
-        );
-        let t1538 = fma(-s_panda_joint6, t1525, c_panda_joint6 * t1533);
-        let t1539 = fma(c_panda_joint6, t1525, s_panda_joint6 * t1533);
-        let t1540 = fma(-s_panda_joint6, t1536, c_panda_joint6 * t1535);
-        let t1541 = fma(c_panda_joint6, t1536, s_panda_joint6 * t1535);
-        let t1542 = fma(s_panda_joint5, t1534, c_panda_joint5 * t1538);
-        let t1543 = fma(-c_panda_joint5, t1534, s_panda_joint5 * t1538);
-        let t1544 = fma(
-            -T::lit(0.384), t1543,
-            fma(s_panda_joint5, t1537, c_panda_joint5 * t1540),
-        );
-        let t1545 = fma(-T::lit(0.0825), t1543, t1541);
-        let t1546 = fma(-T::lit(0.384), t1542, (-T::lit(0.0825)) * t1539)
-            - fma(-c_panda_joint5, t1537, s_panda_joint5 * t1540);
-        let t1547 = fma(-s_panda_joint4, t1539, c_panda_joint4 * t1542);
-        let t1548 = fma(-s_panda_joint4, t1545, c_panda_joint4 * t1544);
-        let t1549 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t1539, s_panda_joint4 * t1542),
-            -t1546,
-        );
-        let t1550 = fma(
-            T::lit(0.0825), t1543,
-            fma(c_panda_joint4, t1545, s_panda_joint4 * t1544),
-        );
-        let t1551 = p.m_panda_link1 * (dpanda_joint1 + dpanda_joint1);
-        let t1552 = T::lit(0.003495) * t7;
-        let t1553 = fma(
-            -T::lit(0.003141), c_panda_joint2,
-            T::lit(0.02872) * s_panda_joint2,
-        );
-        let t1554 = s_panda_joint2 * t9;
-        let t1555 = p.m_panda_link2
-            * (t1552 - (t1552 + fma(t10, t1553, c_panda_joint2 * t24)));
-        let t1556 = p.m_panda_link2
-            * fma(
-                T::lit(0.003495), t8,
-                fma(-T::lit(0.003495), t8, fma(t9, t1553, s_panda_joint2 * t24)),
-            );
-        let t1557 = p.m_panda_link2
-            * (fma(T::lit(0.003141), t7, T::lit(0.02872) * t8)
-                + (fma(-T::lit(0.003495), c_panda_joint2 * t10, c_panda_joint2 * t20)
-                    - fma(T::lit(0.003495), t1554, s_panda_joint2 * t23)));
-        let t1558 = fma(
-            c_panda_joint2, p.ixy_panda_link2,
-            s_panda_joint2 * p.ixx_panda_link2,
-        );
-        let t1559 = fma(
-            c_panda_joint2, p.iyy_panda_link2,
-            s_panda_joint2 * p.ixy_panda_link2,
-        );
-        let t1560 = fma(
-            c_panda_joint2, p.iyz_panda_link2,
-            s_panda_joint2 * p.ixz_panda_link2,
-        );
-        let t1561 = fma(-c_panda_joint3, t8, dpanda_joint3 * t1);
-        let t1562 = fma(dpanda_joint3, t0, s_panda_joint3 * t8);
-        let t1563 = T::lit(0.316) * t8;
-        let t1564 = fma(c_panda_joint2, t9, s_panda_joint2 * t10);
-        let t1565 = t1563 + t1563;
-        let t1566 = fma(
-            s_panda_joint3, t1565,
-            (-T::lit(0.316)) * (c_panda_joint3 * t1564),
-        );
-        let t1567 = fma(T::lit(0.316), s_panda_joint3 * t1564, c_panda_joint3 * t1565);
-        let t1568 = fma(-T::lit(0.039252), c_panda_joint2, (-T::lit(0.066502)) * t1);
-        let t1569 = fma(-T::lit(0.066502), t0, T::lit(0.027518) * c_panda_joint2);
-        let t1570 = fma(-T::lit(0.027518), t1, (-T::lit(0.039252)) * t0);
-        let t1571 = (-T::lit(0.316)) * (t1554 + t1554);
-        let t1572 = p.m_panda_link3
-            * (fma(t41, t1570, t1 * t62) - fma(t42, t1569, c_panda_joint2 * t61)
-                + (t1566 + fma(T::lit(0.039252), t7, (-T::lit(0.066502)) * t1562)));
-        let t1573 = p.m_panda_link3
-            * (fma(t42, t1568, c_panda_joint2 * t58) - fma(-t0, t62, t40 * t1570)
-                + (t1567 + fma(T::lit(0.066502), t1561, (-T::lit(0.027518)) * t7)));
-        let t1574 = p.m_panda_link3
-            * (fma(-t0, t61, t40 * t1569) - fma(t41, t1568, t1 * t58)
-                + (fma(-T::lit(0.027518), t1562, T::lit(0.039252) * t1561) + t1571));
-        let t1575 = fma(
-            c_panda_joint2, p.ixz_panda_link3,
-            fma(-t0, p.ixx_panda_link3, t1 * p.ixy_panda_link3),
-        );
-        let t1576 = fma(
-            c_panda_joint2, p.iyz_panda_link3,
-            fma(-t0, p.ixy_panda_link3, t1 * p.iyy_panda_link3),
-        );
-        let t1577 = fma(
-            c_panda_joint2, p.izz_panda_link3,
-            fma(-t0, p.ixz_panda_link3, t1 * p.iyz_panda_link3),
-        );
-        let t1578 = fma(
-            dpanda_joint4, t3,
-            fma(-s_panda_joint4, t7, c_panda_joint4 * t1561),
-        );
-        let t1579 = fma(
-            dpanda_joint4, t2,
-            fma(s_panda_joint4, t1561, c_panda_joint4 * t7),
-        );
-        let t1580 = t1 * t41;
-        let t1581 = c_panda_joint2 * t42;
-        let t1582 = t1566
-            + fma(-T::lit(0.0825), t1581 + t1581, (-T::lit(0.0825)) * (t1580 + t1580));
-        let t1583 = fma(
-            T::lit(0.0825),
-            fma(-t0, t41, t1 * t40),
-            fma(-T::lit(0.0825), t7, t1567),
-        );
-        let t1584 = fma(
-            T::lit(0.0825),
-            fma(-t0, t42, c_panda_joint2 * t40),
-            fma(-T::lit(0.0825), t1562, t1571),
-        );
-        let t1585 = fma(s_panda_joint4, t1584, c_panda_joint4 * t1582);
-        let t1586 = fma(-s_panda_joint4, t1582, c_panda_joint4 * t1584);
-        let t1587 = fma(T::lit(0.104419), t1, T::lit(0.027454) * t3);
-        let t1588 = fma(-T::lit(0.027454), t2, T::lit(0.05317) * t1);
-        let t1589 = fma(T::lit(0.05317), t3, T::lit(0.104419) * t2);
-        let t1590 = p.m_panda_link4
-            * (fma(t76, t1589, t3 * t94) - fma(-t1, t93, t77 * t1588)
-                + (t1585 + fma(T::lit(0.104419), t1562, (-T::lit(0.027454)) * t1579)));
-        let t1591 = p.m_panda_link4
-            * (fma(-t1, t90, t77 * t1587) - fma(t75, t1589, t2 * t94)
-                + (t1586 + fma(-T::lit(0.027454), t1578, T::lit(0.05317) * t1562)));
-        let t1592 = p.m_panda_link4
-            * (fma(t75, t1588, t2 * t93) - fma(t76, t1587, t3 * t90)
-                + (fma(-T::lit(0.05317), t1579, T::lit(0.104419) * t1578) - t1583));
-        let t1593 = fma(
-            -t1, p.ixz_panda_link4,
-            fma(t3, p.ixy_panda_link4, t2 * p.ixx_panda_link4),
-        );
-        let t1594 = fma(
-            -t1, p.iyz_panda_link4,
-            fma(t3, p.iyy_panda_link4, t2 * p.ixy_panda_link4),
-        );
-        let t1595 = fma(
-            -t1, p.izz_panda_link4,
-            fma(t3, p.iyz_panda_link4, t2 * p.ixz_panda_link4),
-        );
-        let t1596 = fma(-t1, c_panda_joint5, t2 * s_panda_joint5);
-        let t1597 = fma(
-            -dpanda_joint5, t1596,
-            fma(s_panda_joint5, t1562, c_panda_joint5 * t1578),
-        );
-        let t1598 = fma(
-            dpanda_joint5, t4,
-            fma(-c_panda_joint5, t1562, s_panda_joint5 * t1578),
-        );
-        let t1599 = fma(T::lit(0.0825), t3, T::lit(0.384) * t2);
-        let t1600 = t1 * t77;
-        let t1601 = t1600 + t1600;
-        let t1602 = fma(-T::lit(0.0825), t1601, fma(t76, t1599, t3 * t117))
-            + fma(T::lit(0.384), t1562, t1585);
-        let t1603 = fma(T::lit(0.384), t1601, -fma(t75, t1599, t2 * t117))
-            + fma(T::lit(0.0825), t1562, t1586);
-        let t1604 = fma(
-            T::lit(0.384),
-            fma(-t1, t76, t3 * t77),
-            (-T::lit(0.0825)) * fma(-t1, t75, t2 * t77),
-        ) + (fma(-T::lit(0.0825), t1579, T::lit(0.384) * t1578) - t1583);
-        let t1605 = fma(-s_panda_joint5, t1604, c_panda_joint5 * t1602);
-        let t1606 = fma(c_panda_joint5, t1604, s_panda_joint5 * t1602);
-        let t1607 = fma(-T::lit(0.041065), t3, T::lit(0.038437) * t1596);
-        let t1608 = fma(T::lit(0.038437), t4, (-T::lit(0.011953)) * t3);
-        let t1609 = fma(-T::lit(0.011953), t1596, T::lit(0.041065) * t4);
-        let t1610 = p.m_panda_link5
-            * (t1605 + fma(T::lit(0.041065), t1579, T::lit(0.038437) * t1598)
-                - (fma(t112, t1609, t134 * t1596) + fma(t113, t1608, t3 * t133)));
-        let t1611 = p.m_panda_link5
-            * (fma(t113, t1607, t3 * t130) - fma(t111, t1609, t4 * t134)
-                + (fma(T::lit(0.038437), t1597, T::lit(0.011953) * t1579) - t1606));
-        let t1612 = p.m_panda_link5
-            * (fma(t111, t1608, t4 * t133) + fma(t112, t1607, t130 * t1596)
-                + (t1603 + fma(-T::lit(0.011953), t1598, T::lit(0.041065) * t1597)));
-        let t1613 = fma(
-            t3, p.ixz_panda_link5,
-            fma(-p.ixy_panda_link5, t1596, t4 * p.ixx_panda_link5),
-        );
-        let t1614 = fma(
-            t3, p.iyz_panda_link5,
-            fma(-p.iyy_panda_link5, t1596, t4 * p.ixy_panda_link5),
-        );
-        let t1615 = fma(
-            t3, p.izz_panda_link5,
-            fma(-p.iyz_panda_link5, t1596, t4 * p.ixz_panda_link5),
-        );
-        let t1616 = fma(
-            dpanda_joint6, t6,
-            fma(-s_panda_joint6, t1579, c_panda_joint6 * t1597),
-        );
-        let t1617 = fma(
-            dpanda_joint6, t5,
-            fma(c_panda_joint6, t1579, s_panda_joint6 * t1597),
-        );
-        let t1618 = fma(s_panda_joint6, t1603, c_panda_joint6 * t1605);
-        let t1619 = fma(-s_panda_joint6, t1605, c_panda_joint6 * t1603);
-        let t1620 = T::lit(0.010517) * t1617;
-        let t1621 = (-T::lit(0.010517)) * t6;
-        let t1622 = fma(T::lit(0.014117), t1596, t1621);
-        let t1623 = fma(T::lit(0.010517), t5, T::lit(0.060149) * t1596);
-        let t1624 = fma(-T::lit(0.060149), t6, (-T::lit(0.014117)) * t5);
-        let t1625 = p.m_panda_link6
-            * (fma(t152, t1624, t6 * t165) - fma(t153, t1623, t164 * t1596)
-                + (t1618 + fma(T::lit(0.014117), t1598, t1620)));
-        let t1626 = p.m_panda_link6
-            * (fma(t153, t1622, t161 * t1596) - fma(t151, t1624, t5 * t165)
-                + (t1619 + fma(T::lit(0.010517), t1616, T::lit(0.060149) * t1598)));
-        let t1627 = p.m_panda_link6
-            * (fma(t151, t1623, t5 * t164) - fma(t152, t1622, t6 * t161)
-                + (t1606 + fma(T::lit(0.060149), t1617, (-T::lit(0.014117)) * t1616)));
-        let t1628 = fma(
-            p.ixz_panda_link6, t1596,
-            fma(t6, p.ixy_panda_link6, t5 * p.ixx_panda_link6),
-        );
-        let t1629 = fma(
-            p.iyz_panda_link6, t1596,
-            fma(t6, p.iyy_panda_link6, t5 * p.ixy_panda_link6),
-        );
-        let t1630 = fma(
-            p.izz_panda_link6, t1596,
-            fma(t6, p.iyz_panda_link6, t5 * p.ixz_panda_link6),
-        );
-        let t1631 = fma(s_panda_joint7, t1596, t5 * c_panda_joint7);
-        let t1632 = fma(-t5, s_panda_joint7, c_panda_joint7 * t1596);
-        let t1633 = fma(
-            dpanda_joint7, t1632,
-            fma(s_panda_joint7, t1598, c_panda_joint7 * t1616),
-        );
-        let t1634 = fma(
-            -dpanda_joint7, t1631,
-            fma(-s_panda_joint7, t1616, c_panda_joint7 * t1598),
-        );
-        let t1635 = t6 * t152;
-        let t1636 = t153 * t1596;
-        let t1637 = t1618
-            + fma(-T::lit(0.088), t1636 + t1636, (-T::lit(0.088)) * (t1635 + t1635));
-        let t1638 = fma(
-            T::lit(0.088),
-            fma(t6, t151, t5 * t152),
-            fma(T::lit(0.088), t1598, t1619),
-        );
-        let t1639 = fma(
-            T::lit(0.088),
-            fma(t151, t1596, t5 * t153),
-            fma(T::lit(0.088), t1617, t1606),
-        );
-        let t1640 = fma(s_panda_joint7, t1639, c_panda_joint7 * t1637);
-        let t1641 = fma(-s_panda_joint7, t1637, c_panda_joint7 * t1639);
-        let t1642 = fma(-T::lit(0.004252), t6, T::lit(0.061597) * t1632);
-        let t1643 = fma(-T::lit(0.061597), t1631, t1621);
-        let t1644 = fma(-T::lit(0.010517), t1632, (-T::lit(0.004252)) * t1631);
-        let t1645 = p.m_panda_link7
-            * (fma(t183, t1644, t202 * t1632) - fma(-t6, t201, t184 * t1643)
-                + (t1640 + fma(T::lit(0.004252), t1617, T::lit(0.061597) * t1634)));
-        let t1646 = p.m_panda_link7
-            * (fma(-t6, t198, t184 * t1642) - fma(t182, t1644, t202 * t1631)
-                + (t1641 + fma(-T::lit(0.061597), t1633, t1620)));
-        let t1647 = p.m_panda_link7
-            * (fma(t182, t1643, t201 * t1631) - fma(t183, t1642, t198 * t1632)
-                + (fma(-T::lit(0.010517), t1634, (-T::lit(0.004252)) * t1633) - t1638));
-        let t1648 = fma(
-            -t6, p.ixz_panda_link7,
-            fma(p.ixy_panda_link7, t1632, p.ixx_panda_link7 * t1631),
-        );
-        let t1649 = fma(
-            -t6, p.iyz_panda_link7,
-            fma(p.iyy_panda_link7, t1632, p.ixy_panda_link7 * t1631),
-        );
-        let t1650 = fma(
-            -t6, p.izz_panda_link7,
-            fma(p.iyz_panda_link7, t1632, p.ixz_panda_link7 * t1631),
-        );
-        let t1651 = fma(
-            -T::lit(0.7071067811865476),
-            t1632,
-            T::lit(0.7071067811865476) * t1631,
-        );
-        let t1652 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1631,
-            T::lit(0.7071067811865476) * t1632,
-        );
-        let t1653 = fma(
-            -T::lit(0.7071067811865476),
-            t1634,
-            T::lit(0.7071067811865476) * t1633,
-        );
-        let t1654 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1633,
-            T::lit(0.7071067811865476) * t1634,
-        );
-        let t1655 = t182 * t1631;
-        let t1656 = t183 * t1632;
-        let t1657 = fma(
-            T::lit(0.107),
-            fma(-t6, t182, t184 * t1631),
-            fma(T::lit(0.107), t1634, t1640),
-        );
-        let t1658 = fma(
-            T::lit(0.107),
-            fma(-t6, t183, t184 * t1632),
-            fma(-T::lit(0.107), t1633, t1641),
-        );
-        let t1659 = fma(
-            -T::lit(0.107),
-            t1656 + t1656,
-            (-T::lit(0.107)) * (t1655 + t1655),
-        ) - t1638;
-        let t1660 = fma(
-            -T::lit(0.7071067811865476),
-            t1658,
-            T::lit(0.7071067811865476) * t1657,
-        );
-        let t1661 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1657,
-            T::lit(0.7071067811865476) * t1658,
-        );
-        let t1662 = fma(-t6, t219, t184 * t1651);
-        [
-            t1537, t1541, t1543, t1546, t1547, t1548, t1549, t1550, t1551, t1555, t1556, t1557,
-            t1558, t1559, t1560, t1561, t1562, t1572, t1573, t1574, t1575, t1576, t1577, t1578,
-            t1579, t1590, t1591, t1592, t1593, t1594, t1595, t1596, t1597, t1598, t1610, t1611,
-            t1612, t1613, t1614, t1615, t1616, t1617, t1625, t1626, t1627, t1628, t1629, t1630,
-            t1631, t1632, t1633, t1634, t1645, t1646, t1647, t1648, t1649, t1650, t1651, t1652,
-            t1653, t1654, t1659, t1660, t1661, t1662,
-        ]
-    };
-    let [t1686, t1695, t1712, t1718, t1724, t1732, t1733, t1734, t1735, t1736, t1737,
-    t1738, t1739, t1740, t1741, t1742, t1751, t1752, t1753, t1754, t1755, t1756, t1757,
-    t1758, t1759, t1760, t1769, t1770, t1771, t1772, t1773, t1774, t1775, t1776, t1777,
-    t1778, t1783, t1785, t1786, t1787, t1788, t1789, t1790] = {
-        let t1663 = t219 * t1651;
-        let t1664 = t1663 + t1663;
-        let t1665 = t220 * t1652;
-        let t1666 = p.m_panda_hand
-            * fma(T::lit(0.04), t1662, fma(T::lit(0.04), t1654, t1660));
-        let t1667 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(-t6, t220, t184 * t1652),
-                fma(-T::lit(0.04), t1653, t1661),
-            );
-        let t1668 = fma(
-            -t6, p.ixz_panda_hand,
-            fma(p.ixy_panda_hand, t1652, p.ixx_panda_hand * t1651),
-        );
-        let t1669 = fma(
-            -t6, p.iyz_panda_hand,
-            fma(p.iyy_panda_hand, t1652, p.ixy_panda_hand * t1651),
-        );
-        let t1670 = fma(
-            -t6, p.izz_panda_hand,
-            fma(p.iyz_panda_hand, t1652, p.ixz_panda_hand * t1651),
-        );
-        let t1671 = T::lit(0.0584) * t1654;
-        let t1672 = T::lit(0.0584) * t1652;
-        let t1673 = fma(t6, panda_finger_joint1, t1672);
-        let t1674 = panda_finger_joint1 * t1651;
-        let t1675 = T::lit(0.0584) * t1662;
-        let t1676 = (-T::lit(0.0584)) * t1664;
-        let t1677 = fma(-T::lit(0.0584), t1653, t1661);
-        let t1678 = T::lit(0.025) * t1654;
-        let t1679 = (-T::lit(0.025)) * t1653;
-        let t1680 = T::lit(0.025) * t1652;
-        let t1681 = fma(T::lit(0.01), t6, t1680);
-        let t1682 = fma(t219, t1652, t220 * t1651);
-        let t1683 = T::lit(0.025) * t1662;
-        let t1684 = (-T::lit(0.025)) * t1664;
-        let t1685 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1682, t1683)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * t6,
-                    fma(t220, t1674, t256 * t1652) + t1675
-                        + (t1660 + fma(-panda_finger_joint1, t1617, t1671)),
-                ) + fma(-T::lit(0.01), t1617, t1678)));
-        let t1686 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1664, fma(-t6, t268, t184 * t1681))
-                + (fma(-t6, t255, t184 * t1673) - fma(t219, t1674, t256 * t1651) + t1677
-                    + t1679));
-        let t1687 = p.m_panda_leftfinger
-            * (t1684 - fma(t220, t1681, t268 * t1652)
-                + fma(
-                    T::lit(0.01), t1653,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1651,
-                        t1676 - fma(t220, t1673, t255 * t1652)
-                            + fma(panda_finger_joint1, t1653, t1659),
-                    ),
-                ));
-        let t1688 = fma(
-            -t6, p.ixz_panda_leftfinger,
-            fma(p.ixy_panda_leftfinger, t1652, p.ixx_panda_leftfinger * t1651),
-        );
-        let t1689 = fma(
-            -t6, p.iyz_panda_leftfinger,
-            fma(p.iyy_panda_leftfinger, t1652, p.ixy_panda_leftfinger * t1651),
-        );
-        let t1690 = fma(
-            -t6, p.izz_panda_leftfinger,
-            fma(p.iyz_panda_leftfinger, t1652, p.ixz_panda_leftfinger * t1651),
-        );
-        let t1691 = fma(-t6, panda_finger_joint2, t1672);
-        let t1692 = panda_finger_joint2 * t1651;
-        let t1693 = fma(-T::lit(0.01), t6, t1680);
-        let t1694 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1682, t1683)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * t6,
-                    t1675 - fma(t220, t1692, t291 * t1652)
-                        + (t1660 + fma(panda_finger_joint2, t1617, t1671)),
-                ) + fma(T::lit(0.01), t1617, t1678)));
-        let t1695 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1664, fma(-t6, t294, t184 * t1693))
-                + (t1679
-                    + (t1677
-                        + (fma(-t6, t290, t184 * t1691)
-                            + fma(t219, t1692, t291 * t1651)))));
-        let t1696 = p.m_panda_rightfinger
-            * (t1684 - fma(t220, t1693, t294 * t1652)
-                + fma(
-                    -T::lit(0.01), t1653,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1651,
-                        t1676 - fma(t220, t1691, t290 * t1652)
-                            + fma(-panda_finger_joint2, t1653, t1659),
-                    ),
-                ));
-        let t1697 = fma(
-            -t6, p.ixz_panda_rightfinger,
-            fma(p.ixy_panda_rightfinger, t1652, p.ixx_panda_rightfinger * t1651),
-        );
-        let t1698 = fma(
-            -t6, p.iyz_panda_rightfinger,
-            fma(p.iyy_panda_rightfinger, t1652, p.ixy_panda_rightfinger * t1651),
-        );
-        let t1699 = fma(
-            -t6, p.izz_panda_rightfinger,
-            fma(p.iyz_panda_rightfinger, t1652, p.ixz_panda_rightfinger * t1651),
-        );
-        let t1700 = t1685 + (t1666 + t1694);
-        let t1701 = t1686 + (t1667 + t1695);
-        let t1702 = fma(
-            -T::lit(0.04), t1667,
-            fma(
-                p.ixz_panda_hand, t1617,
-                fma(p.ixy_panda_hand, t1654, p.ixx_panda_hand * t1653),
-            ) + (fma(t220, t1670, t246 * t1652) - fma(-t6, t245, t184 * t1669)),
-        )
-            + (fma(-T::lit(0.025), t1695, (-T::lit(0.01)) * t1696)
-                + (fma(
-                    p.ixz_panda_rightfinger, t1617,
-                    fma(p.ixy_panda_rightfinger, t1654, p.ixx_panda_rightfinger * t1653),
-                ) + (fma(t220, t1699, t304 * t1652) - fma(-t6, t303, t184 * t1698)))
-                + fma(-panda_finger_joint2, t1696, (-T::lit(0.0584)) * t1695))
-            + (fma(-T::lit(0.025), t1686, T::lit(0.01) * t1687)
-                + (fma(
-                    p.ixz_panda_leftfinger, t1617,
-                    fma(p.ixy_panda_leftfinger, t1654, p.ixx_panda_leftfinger * t1653),
-                ) + (fma(t220, t1690, t284 * t1652) - fma(-t6, t283, t184 * t1689)))
-                + fma(-T::lit(0.0584), t1686, panda_finger_joint1 * t1687));
-        let t1703 = fma(
-            T::lit(0.04), t1666,
-            fma(
-                p.iyz_panda_hand, t1617,
-                fma(p.iyy_panda_hand, t1654, p.ixy_panda_hand * t1653),
-            ) + (fma(-t6, t242, t184 * t1668) - fma(t219, t1670, t246 * t1651)),
-        )
-            + fma(
-                T::lit(0.0584), t1694,
-                fma(
-                    T::lit(0.025), t1694,
-                    fma(
-                        p.iyz_panda_rightfinger, t1617,
-                        fma(
-                            p.iyy_panda_rightfinger, t1654,
-                            p.ixy_panda_rightfinger * t1653,
-                        ),
-                    ) + (fma(-t6, t300, t184 * t1697) - fma(t219, t1699, t304 * t1651)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1685,
-                fma(
-                    T::lit(0.025), t1685,
-                    fma(
-                        p.iyz_panda_leftfinger, t1617,
-                        fma(
-                            p.iyy_panda_leftfinger, t1654,
-                            p.ixy_panda_leftfinger * t1653,
-                        ),
-                    ) + (fma(-t6, t280, t184 * t1688) - fma(t219, t1690, t284 * t1651)),
-                ),
-            );
-        let t1704 = fma(
-            p.izz_panda_hand, t1617,
-            fma(p.iyz_panda_hand, t1654, p.ixz_panda_hand * t1653),
-        ) + (fma(t219, t1669, t245 * t1651) - fma(t220, t1668, t242 * t1652))
-            + fma(
-                panda_finger_joint2, t1694,
-                fma(
-                    T::lit(0.01), t1694,
-                    fma(
-                        p.izz_panda_rightfinger, t1617,
-                        fma(
-                            p.iyz_panda_rightfinger, t1654,
-                            p.ixz_panda_rightfinger * t1653,
-                        ),
-                    ) + (fma(t219, t1698, t303 * t1651) - fma(t220, t1697, t300 * t1652)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t1685,
-                fma(
-                    -T::lit(0.01), t1685,
-                    fma(
-                        p.izz_panda_leftfinger, t1617,
-                        fma(
-                            p.iyz_panda_leftfinger, t1654,
-                            p.ixz_panda_leftfinger * t1653,
-                        ),
-                    ) + (fma(t219, t1689, t283 * t1651) - fma(t220, t1688, t280 * t1652)),
-                ),
-            );
-        let t1705 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1701,
-            T::lit(0.7071067811865476) * t1700,
-        );
-        let t1706 = fma(
-            T::lit(0.7071067811865476),
-            t1701,
-            (-T::lit(0.7071067811865476)) * t1700,
-        );
-        let t1707 = t1645 + t1705;
-        let t1708 = t1646 + t1706;
-        let t1709 = t1647
-            + (t1687
-                + fma(
-                    p.m_panda_hand,
-                    t1659 + fma(-T::lit(0.04), t1665 + t1665, (-T::lit(0.04)) * t1664),
-                    t1696,
-                ));
-        let t1710 = fma(-T::lit(0.061597), t1646, (-T::lit(0.004252)) * t1647)
-            + (fma(
-                p.ixz_panda_link7, t1617,
-                fma(p.ixy_panda_link7, t1634, p.ixx_panda_link7 * t1633),
-            ) + (fma(t183, t1650, t214 * t1632) - fma(-t6, t213, t184 * t1649)))
-            + fma(
-                -T::lit(0.107), t1706,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1703,
-                    T::lit(0.7071067811865476) * t1702,
-                ),
-            );
-        let t1711 = fma(-T::lit(0.010517), t1647, T::lit(0.061597) * t1645)
-            + (fma(
-                p.iyz_panda_link7, t1617,
-                fma(p.iyy_panda_link7, t1634, p.ixy_panda_link7 * t1633),
-            ) + (fma(-t6, t210, t184 * t1648) - fma(t182, t1650, t214 * t1631)))
-            + fma(
-                T::lit(0.107), t1705,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1703,
-                    (-T::lit(0.7071067811865476)) * t1702,
-                ),
-            );
-        let t1712 = fma(T::lit(0.004252), t1645, T::lit(0.010517) * t1646)
-            + (fma(
-                p.izz_panda_link7, t1617,
-                fma(p.iyz_panda_link7, t1634, p.ixz_panda_link7 * t1633),
-            ) + (fma(t182, t1649, t213 * t1631) - fma(t183, t1648, t210 * t1632)))
-            + t1704;
-        let t1713 = fma(c_panda_joint7, t1708, s_panda_joint7 * t1707);
-        let t1714 = t1625 + fma(-s_panda_joint7, t1708, c_panda_joint7 * t1707);
-        let t1715 = t1626 - t1709;
-        let t1716 = fma(T::lit(0.010517), t1626, (-T::lit(0.014117)) * t1627)
-            + (fma(
-                p.ixz_panda_link6, t1598,
-                fma(-p.ixy_panda_link6, t1617, p.ixx_panda_link6 * t1616),
-            ) + (fma(t152, t1630, t6 * t177) - fma(t153, t1629, t176 * t1596)))
-            + fma(-s_panda_joint7, t1711, c_panda_joint7 * t1710);
-        let t1717 = fma(-T::lit(0.060149), t1627, (-T::lit(0.010517)) * t1625)
-            + (fma(
-                p.iyz_panda_link6, t1598,
-                fma(-p.iyy_panda_link6, t1617, p.ixy_panda_link6 * t1616),
-            ) + (fma(t153, t1628, t173 * t1596) - fma(t151, t1630, t5 * t177)))
-            + fma(-T::lit(0.088), t1713, -t1712);
-        let t1718 = fma(T::lit(0.014117), t1625, T::lit(0.060149) * t1626)
-            + (fma(
-                p.izz_panda_link6, t1598,
-                fma(-p.iyz_panda_link6, t1617, p.ixz_panda_link6 * t1616),
-            ) + (fma(t151, t1629, t5 * t176) - fma(t152, t1628, t6 * t173)))
-            + fma(
-                -T::lit(0.088), t1709,
-                fma(c_panda_joint7, t1711, s_panda_joint7 * t1710),
-            );
-        let t1719 = t1610 + fma(-s_panda_joint6, t1715, c_panda_joint6 * t1714);
-        let t1720 = t1611 - (t1627 + t1713);
-        let t1721 = t1612 + fma(c_panda_joint6, t1715, s_panda_joint6 * t1714);
-        let t1722 = fma(T::lit(0.038437), t1611, T::lit(0.041065) * t1612)
-            + (fma(
-                -p.ixz_panda_link5, t1579,
-                fma(-p.ixy_panda_link5, t1598, p.ixx_panda_link5 * t1597),
-            ) - (fma(t112, t1615, t146 * t1596) + fma(t113, t1614, t3 * t145)))
-            + fma(-s_panda_joint6, t1717, c_panda_joint6 * t1716);
-        let t1723 = fma(T::lit(0.011953), t1612, (-T::lit(0.038437)) * t1610)
-            + (fma(
-                -p.iyz_panda_link5, t1579,
-                fma(-p.iyy_panda_link5, t1598, p.ixy_panda_link5 * t1597),
-            ) + (fma(t113, t1613, t3 * t142) - fma(t111, t1615, t4 * t146))) - t1718;
-        let t1724 = fma(-T::lit(0.041065), t1610, (-T::lit(0.011953)) * t1611)
-            + (fma(
-                -p.izz_panda_link5, t1579,
-                fma(-p.iyz_panda_link5, t1598, p.ixz_panda_link5 * t1597),
-            ) + (fma(t111, t1614, t4 * t145) + fma(t112, t1613, t142 * t1596)))
-            + fma(c_panda_joint6, t1717, s_panda_joint6 * t1716);
-        let t1725 = fma(-s_panda_joint5, t1720, c_panda_joint5 * t1719);
-        let t1726 = fma(c_panda_joint5, t1720, s_panda_joint5 * t1719);
-        let t1727 = t1590 + t1725;
-        let t1728 = t1591 + t1721;
-        let t1729 = t1592 - t1726;
-        let t1730 = fma(-T::lit(0.027454), t1591, T::lit(0.104419) * t1592)
-            + (fma(
-                -p.ixz_panda_link4, t1562,
-                fma(-p.ixy_panda_link4, t1579, p.ixx_panda_link4 * t1578),
-            ) + (fma(t76, t1595, t3 * t106) - fma(-t1, t105, t77 * t1594)))
-            + fma(
-                -T::lit(0.384), t1726,
-                fma(-s_panda_joint5, t1723, c_panda_joint5 * t1722),
-            );
-        let t1731 = fma(T::lit(0.05317), t1592, T::lit(0.027454) * t1590)
-            + (fma(
-                -p.iyz_panda_link4, t1562,
-                fma(-p.iyy_panda_link4, t1579, p.ixy_panda_link4 * t1578),
-            ) + (fma(-t1, t102, t77 * t1593) - fma(t75, t1595, t2 * t106)))
-            + fma(-T::lit(0.0825), t1726, t1724);
-        let t1732 = fma(-T::lit(0.104419), t1590, (-T::lit(0.05317)) * t1591)
-            + (fma(
-                -p.izz_panda_link4, t1562,
-                fma(-p.iyz_panda_link4, t1579, p.ixz_panda_link4 * t1578),
-            ) + (fma(t75, t1594, t2 * t105) - fma(t76, t1593, t3 * t102)))
-            + (fma(-T::lit(0.384), t1725, (-T::lit(0.0825)) * t1721)
-                - fma(c_panda_joint5, t1723, s_panda_joint5 * t1722));
-        let t1733 = t1572 + fma(-s_panda_joint4, t1728, c_panda_joint4 * t1727);
-        let t1734 = t1573 - t1729;
-        let t1735 = fma(T::lit(0.066502), t1573, T::lit(0.039252) * t1574)
-            + (fma(
-                -t7, p.ixz_panda_link3,
-                fma(p.ixy_panda_link3, t1562, p.ixx_panda_link3 * t1561),
-            ) + (fma(t41, t1577, t1 * t73) - fma(t42, t1576, c_panda_joint2 * t72)))
-            + fma(-s_panda_joint4, t1731, c_panda_joint4 * t1730);
-        let t1736 = fma(-T::lit(0.027518), t1574, (-T::lit(0.066502)) * t1572)
-            + (fma(
-                -t7, p.iyz_panda_link3,
-                fma(p.iyy_panda_link3, t1562, p.ixy_panda_link3 * t1561),
-            ) + (fma(t42, t1575, c_panda_joint2 * t69) - fma(-t0, t73, t40 * t1577)))
-            + fma(
-                -T::lit(0.0825),
-                fma(c_panda_joint4, t1728, s_panda_joint4 * t1727),
-                -t1732,
-            );
-        let t1737 = fma(-T::lit(0.039252), t1572, T::lit(0.027518) * t1573)
-            + (fma(
-                -t7, p.izz_panda_link3,
-                fma(p.iyz_panda_link3, t1562, p.ixz_panda_link3 * t1561),
-            ) + (fma(-t0, t72, t40 * t1576) - fma(t41, t1575, t1 * t69)))
-            + fma(
-                -T::lit(0.0825), t1729,
-                fma(c_panda_joint4, t1731, s_panda_joint4 * t1730),
-            );
-        let t1738 = p.m_panda_link2 * (t22 - (t21 + t23));
-        let t1739 = p.m_panda_link2 * fma(T::lit(0.003495), t10, t19 + t20);
-        let t1740 = p.m_panda_link2 * (t608 + t608);
-        let t1741 = fma(dpanda_joint3, c_panda_joint3, -t620);
-        let t1742 = fma(-dpanda_joint3, s_panda_joint3, t621);
-        let t1743 = T::lit(0.316) * t10;
-        let t1744 = t1743 + t1743;
-        let t1745 = s_panda_joint3 * t1744;
-        let t1746 = c_panda_joint3 * t1744;
-        let t1747 = fma(
-            -T::lit(0.027518), c_panda_joint3,
-            T::lit(0.039252) * s_panda_joint3,
-        );
-        let t1748 = s_panda_joint3 * t42;
-        let t1749 = c_panda_joint3 * t41;
-        let t1750 = (-T::lit(0.316)) * (dpanda_joint2 + dpanda_joint2);
-        let t1751 = p.m_panda_link3
-            * (fma(-T::lit(0.066502), t1748, fma(t41, t1747, c_panda_joint3 * t62))
-                + (t1745 + fma(-T::lit(0.066502), t1742, t629)));
-        let t1752 = p.m_panda_link3
-            * (fma(
-                -T::lit(0.066502),
-                c_panda_joint3 * t42,
-                -fma(t40, t1747, s_panda_joint3 * t62),
-            ) + (t1746 + fma(T::lit(0.066502), t1741, t631)));
-        let t1753 = p.m_panda_link3
-            * (fma(T::lit(0.066502), s_panda_joint3 * t40, s_panda_joint3 * t61)
-                - fma(-T::lit(0.066502), t1749, c_panda_joint3 * t58)
-                + (fma(-T::lit(0.027518), t1742, T::lit(0.039252) * t1741) + t1750));
-        let t1754 = fma(
-            c_panda_joint3, p.ixy_panda_link3,
-            s_panda_joint3 * p.ixx_panda_link3,
-        );
-        let t1755 = fma(
-            c_panda_joint3, p.iyy_panda_link3,
-            s_panda_joint3 * p.ixy_panda_link3,
-        );
-        let t1756 = fma(
-            c_panda_joint3, p.iyz_panda_link3,
-            s_panda_joint3 * p.ixz_panda_link3,
-        );
-        let t1757 = s_panda_joint3 * c_panda_joint4;
-        let t1758 = s_panda_joint3 * s_panda_joint4;
-        let t1759 = fma(-dpanda_joint4, t1758, fma(c_panda_joint4, t1741, -t643));
-        let t1760 = fma(dpanda_joint4, t1757, fma(s_panda_joint4, t1741, t645));
-        let t1761 = fma(-T::lit(0.0825), t1749 + t1749, t1745);
-        let t1762 = fma(
-            T::lit(0.0825),
-            fma(c_panda_joint3, t40, s_panda_joint3 * t41),
-            fma(-T::lit(0.0825), t9, t1746),
-        );
-        let t1763 = fma(T::lit(0.0825), t1748, fma(-T::lit(0.0825), t1742, t1750));
-        let t1764 = fma(s_panda_joint4, t1763, c_panda_joint4 * t1761);
-        let t1765 = fma(-s_panda_joint4, t1761, c_panda_joint4 * t1763);
-        let t1766 = fma(T::lit(0.104419), c_panda_joint3, (-T::lit(0.027454)) * t1758);
-        let t1767 = fma(-T::lit(0.027454), t1757, T::lit(0.05317) * c_panda_joint3);
-        let t1768 = fma(-T::lit(0.05317), t1758, T::lit(0.104419) * t1757);
-        let t1769 = p.m_panda_link4
-            * (fma(-t94, t1758, t76 * t1768) - fma(-c_panda_joint3, t93, t77 * t1767)
-                + (t1764 + fma(T::lit(0.104419), t1742, (-T::lit(0.027454)) * t1760)));
-        let t1770 = p.m_panda_link4
-            * (fma(-c_panda_joint3, t90, t77 * t1766) - fma(t75, t1768, t94 * t1757)
-                + (t1765 + fma(-T::lit(0.027454), t1759, T::lit(0.05317) * t1742)));
-        let t1771 = p.m_panda_link4
-            * (fma(t75, t1767, t93 * t1757) - fma(-t90, t1758, t76 * t1766)
-                + (fma(-T::lit(0.05317), t1760, T::lit(0.104419) * t1759) - t1762));
-        let t1772 = fma(
-            -c_panda_joint3, p.ixz_panda_link4,
-            fma(-p.ixy_panda_link4, t1758, p.ixx_panda_link4 * t1757),
-        );
-        let t1773 = fma(
-            -c_panda_joint3, p.iyz_panda_link4,
-            fma(-p.iyy_panda_link4, t1758, p.ixy_panda_link4 * t1757),
-        );
-        let t1774 = fma(
-            -c_panda_joint3, p.izz_panda_link4,
-            fma(-p.iyz_panda_link4, t1758, p.ixz_panda_link4 * t1757),
-        );
-        let t1775 = fma(c_panda_joint3, s_panda_joint5, c_panda_joint5 * t1757);
-        let t1776 = fma(-c_panda_joint3, c_panda_joint5, s_panda_joint5 * t1757);
-        let t1777 = fma(
-            -dpanda_joint5, t1776,
-            fma(s_panda_joint5, t1742, c_panda_joint5 * t1759),
-        );
-        let t1778 = fma(
-            dpanda_joint5, t1775,
-            fma(-c_panda_joint5, t1742, s_panda_joint5 * t1759),
-        );
-        let t1779 = fma(-T::lit(0.0825), t1758, T::lit(0.384) * t1757);
-        let t1780 = c_panda_joint3 * t77;
-        let t1781 = t1780 + t1780;
-        let t1782 = fma(-T::lit(0.0825), t1781, fma(-t117, t1758, t76 * t1779))
-            + fma(T::lit(0.384), t1742, t1764);
-        let t1783 = fma(T::lit(0.384), t1781, -fma(t75, t1779, t117 * t1757))
-            + fma(T::lit(0.0825), t1742, t1765);
-        let t1784 = fma(
-            -T::lit(0.384),
-            fma(c_panda_joint3, t76, t77 * t1758),
-            (-T::lit(0.0825)) * fma(-c_panda_joint3, t75, t77 * t1757),
-        ) + (fma(-T::lit(0.0825), t1760, T::lit(0.384) * t1759) - t1762);
-        let t1785 = fma(-s_panda_joint5, t1784, c_panda_joint5 * t1782);
-        let t1786 = fma(c_panda_joint5, t1784, s_panda_joint5 * t1782);
-        let t1787 = fma(T::lit(0.041065), t1758, T::lit(0.038437) * t1776);
-        let t1788 = fma(T::lit(0.038437), t1775, T::lit(0.011953) * t1758);
-        let t1789 = fma(-T::lit(0.011953), t1776, T::lit(0.041065) * t1775);
-        let t1790 = p.m_panda_link5
-            * (t1785 + fma(T::lit(0.041065), t1760, T::lit(0.038437) * t1778)
-                - (fma(t112, t1789, t134 * t1776) + fma(-t133, t1758, t113 * t1788)));
-        [
-            t1686, t1695, t1712, t1718, t1724, t1732, t1733, t1734, t1735, t1736, t1737, t1738,
-            t1739, t1740, t1741, t1742, t1751, t1752, t1753, t1754, t1755, t1756, t1757, t1758,
-            t1759, t1760, t1769, t1770, t1771, t1772, t1773, t1774, t1775, t1776, t1777, t1778,
-            t1783, t1785, t1786, t1787, t1788, t1789, t1790,
-        ]
-    };
-    let [t1868, t1877, t1894, t1900, t1906, t1911, t1912, t1913, t1914, t1915, t1916,
-    t1917, t1918] = {
-        let t1791 = p.m_panda_link5
-            * (fma(-t130, t1758, t113 * t1787) - fma(t111, t1789, t134 * t1775)
-                + (fma(T::lit(0.038437), t1777, T::lit(0.011953) * t1760) - t1786));
-        let t1792 = p.m_panda_link5
-            * (fma(t111, t1788, t133 * t1775) + fma(t112, t1787, t130 * t1776)
-                + (t1783 + fma(-T::lit(0.011953), t1778, T::lit(0.041065) * t1777)));
-        let t1793 = fma(
-            -p.ixz_panda_link5, t1758,
-            fma(-p.ixy_panda_link5, t1776, p.ixx_panda_link5 * t1775),
-        );
-        let t1794 = fma(
-            -p.iyz_panda_link5, t1758,
-            fma(-p.iyy_panda_link5, t1776, p.ixy_panda_link5 * t1775),
-        );
-        let t1795 = fma(
-            -p.izz_panda_link5, t1758,
-            fma(-p.iyz_panda_link5, t1776, p.ixz_panda_link5 * t1775),
-        );
-        let t1796 = fma(-s_panda_joint6, t1758, c_panda_joint6 * t1775);
-        let t1797 = fma(c_panda_joint6, t1758, s_panda_joint6 * t1775);
-        let t1798 = fma(
-            -dpanda_joint6, t1797,
-            fma(-s_panda_joint6, t1760, c_panda_joint6 * t1777),
-        );
-        let t1799 = fma(
-            dpanda_joint6, t1796,
-            fma(c_panda_joint6, t1760, s_panda_joint6 * t1777),
-        );
-        let t1800 = fma(s_panda_joint6, t1783, c_panda_joint6 * t1785);
-        let t1801 = fma(-s_panda_joint6, t1785, c_panda_joint6 * t1783);
-        let t1802 = T::lit(0.010517) * t1799;
-        let t1803 = T::lit(0.010517) * t1797;
-        let t1804 = fma(T::lit(0.014117), t1776, t1803);
-        let t1805 = fma(T::lit(0.010517), t1796, T::lit(0.060149) * t1776);
-        let t1806 = fma(T::lit(0.060149), t1797, (-T::lit(0.014117)) * t1796);
-        let t1807 = p.m_panda_link6
-            * (fma(-t165, t1797, t152 * t1806) - fma(t153, t1805, t164 * t1776)
-                + (t1800 + fma(T::lit(0.014117), t1778, t1802)));
-        let t1808 = p.m_panda_link6
-            * (fma(t153, t1804, t161 * t1776) - fma(t151, t1806, t165 * t1796)
-                + (t1801 + fma(T::lit(0.010517), t1798, T::lit(0.060149) * t1778)));
-        let t1809 = p.m_panda_link6
-            * (fma(t151, t1805, t164 * t1796) - fma(-t161, t1797, t152 * t1804)
-                + (t1786 + fma(T::lit(0.060149), t1799, (-T::lit(0.014117)) * t1798)));
-        let t1810 = fma(
-            p.ixz_panda_link6, t1776,
-            fma(-p.ixy_panda_link6, t1797, p.ixx_panda_link6 * t1796),
-        );
-        let t1811 = fma(
-            p.iyz_panda_link6, t1776,
-            fma(-p.iyy_panda_link6, t1797, p.ixy_panda_link6 * t1796),
-        );
-        let t1812 = fma(
-            p.izz_panda_link6, t1776,
-            fma(-p.iyz_panda_link6, t1797, p.ixz_panda_link6 * t1796),
-        );
-        let t1813 = fma(s_panda_joint7, t1776, c_panda_joint7 * t1796);
-        let t1814 = fma(-s_panda_joint7, t1796, c_panda_joint7 * t1776);
-        let t1815 = fma(
-            dpanda_joint7, t1814,
-            fma(s_panda_joint7, t1778, c_panda_joint7 * t1798),
-        );
-        let t1816 = fma(
-            -dpanda_joint7, t1813,
-            fma(-s_panda_joint7, t1798, c_panda_joint7 * t1778),
-        );
-        let t1817 = t152 * t1797;
-        let t1818 = t153 * t1776;
-        let t1819 = t1800
-            + fma(-T::lit(0.088), t1818 + t1818, T::lit(0.088) * (t1817 + t1817));
-        let t1820 = fma(
-            T::lit(0.088),
-            fma(-t151, t1797, t152 * t1796),
-            fma(T::lit(0.088), t1778, t1801),
-        );
-        let t1821 = fma(
-            T::lit(0.088),
-            fma(t151, t1776, t153 * t1796),
-            fma(T::lit(0.088), t1799, t1786),
-        );
-        let t1822 = fma(s_panda_joint7, t1821, c_panda_joint7 * t1819);
-        let t1823 = fma(-s_panda_joint7, t1819, c_panda_joint7 * t1821);
-        let t1824 = fma(T::lit(0.004252), t1797, T::lit(0.061597) * t1814);
-        let t1825 = fma(-T::lit(0.061597), t1813, t1803);
-        let t1826 = fma(-T::lit(0.010517), t1814, (-T::lit(0.004252)) * t1813);
-        let t1827 = p.m_panda_link7
-            * (fma(t183, t1826, t202 * t1814) - fma(t184, t1825, t201 * t1797)
-                + (t1822 + fma(T::lit(0.004252), t1799, T::lit(0.061597) * t1816)));
-        let t1828 = p.m_panda_link7
-            * (fma(t184, t1824, t198 * t1797) - fma(t182, t1826, t202 * t1813)
-                + (t1823 + fma(-T::lit(0.061597), t1815, t1802)));
-        let t1829 = p.m_panda_link7
-            * (fma(t182, t1825, t201 * t1813) - fma(t183, t1824, t198 * t1814)
-                + (fma(-T::lit(0.010517), t1816, (-T::lit(0.004252)) * t1815) - t1820));
-        let t1830 = fma(
-            p.ixz_panda_link7, t1797,
-            fma(p.ixy_panda_link7, t1814, p.ixx_panda_link7 * t1813),
-        );
-        let t1831 = fma(
-            p.iyz_panda_link7, t1797,
-            fma(p.iyy_panda_link7, t1814, p.ixy_panda_link7 * t1813),
-        );
-        let t1832 = fma(
-            p.izz_panda_link7, t1797,
-            fma(p.iyz_panda_link7, t1814, p.ixz_panda_link7 * t1813),
-        );
-        let t1833 = fma(
-            -T::lit(0.7071067811865476),
-            t1814,
-            T::lit(0.7071067811865476) * t1813,
-        );
-        let t1834 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1813,
-            T::lit(0.7071067811865476) * t1814,
-        );
-        let t1835 = fma(
-            -T::lit(0.7071067811865476),
-            t1816,
-            T::lit(0.7071067811865476) * t1815,
-        );
-        let t1836 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1815,
-            T::lit(0.7071067811865476) * t1816,
-        );
-        let t1837 = t182 * t1813;
-        let t1838 = t183 * t1814;
-        let t1839 = fma(
-            T::lit(0.107),
-            fma(t182, t1797, t184 * t1813),
-            fma(T::lit(0.107), t1816, t1822),
-        );
-        let t1840 = fma(
-            T::lit(0.107),
-            fma(t183, t1797, t184 * t1814),
-            fma(-T::lit(0.107), t1815, t1823),
-        );
-        let t1841 = fma(
-            -T::lit(0.107),
-            t1838 + t1838,
-            (-T::lit(0.107)) * (t1837 + t1837),
-        ) - t1820;
-        let t1842 = fma(
-            -T::lit(0.7071067811865476),
-            t1840,
-            T::lit(0.7071067811865476) * t1839,
-        );
-        let t1843 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1839,
-            T::lit(0.7071067811865476) * t1840,
-        );
-        let t1844 = fma(t184, t1833, t219 * t1797);
-        let t1845 = t219 * t1833;
-        let t1846 = t1845 + t1845;
-        let t1847 = t220 * t1834;
-        let t1848 = p.m_panda_hand
-            * fma(T::lit(0.04), t1844, fma(T::lit(0.04), t1836, t1842));
-        let t1849 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(t184, t1834, t220 * t1797),
-                fma(-T::lit(0.04), t1835, t1843),
-            );
-        let t1850 = fma(
-            p.ixz_panda_hand, t1797,
-            fma(p.ixy_panda_hand, t1834, p.ixx_panda_hand * t1833),
-        );
-        let t1851 = fma(
-            p.iyz_panda_hand, t1797,
-            fma(p.iyy_panda_hand, t1834, p.ixy_panda_hand * t1833),
-        );
-        let t1852 = fma(
-            p.izz_panda_hand, t1797,
-            fma(p.iyz_panda_hand, t1834, p.ixz_panda_hand * t1833),
-        );
-        let t1853 = T::lit(0.0584) * t1836;
-        let t1854 = T::lit(0.0584) * t1834;
-        let t1855 = fma(-panda_finger_joint1, t1797, t1854);
-        let t1856 = panda_finger_joint1 * t1833;
-        let t1857 = T::lit(0.0584) * t1844;
-        let t1858 = (-T::lit(0.0584)) * t1846;
-        let t1859 = fma(-T::lit(0.0584), t1835, t1843);
-        let t1860 = T::lit(0.025) * t1836;
-        let t1861 = (-T::lit(0.025)) * t1835;
-        let t1862 = T::lit(0.025) * t1834;
-        let t1863 = fma(-T::lit(0.01), t1797, t1862);
-        let t1864 = fma(t219, t1834, t220 * t1833);
-        let t1865 = T::lit(0.025) * t1844;
-        let t1866 = (-T::lit(0.025)) * t1846;
-        let t1867 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t1864, t1865)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint1 * t1797,
-                    fma(t220, t1856, t256 * t1834) + t1857
-                        + (t1842 + fma(-panda_finger_joint1, t1799, t1853)),
-                ) + fma(-T::lit(0.01), t1799, t1860)));
-        let t1868 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t1846, fma(t184, t1863, t268 * t1797))
-                + (fma(t184, t1855, t255 * t1797) - fma(t219, t1856, t256 * t1833)
-                    + t1859 + t1861));
-        let t1869 = p.m_panda_leftfinger
-            * (t1866 - fma(t220, t1863, t268 * t1834)
-                + fma(
-                    T::lit(0.01), t1835,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1833,
-                        t1858 - fma(t220, t1855, t255 * t1834)
-                            + fma(panda_finger_joint1, t1835, t1841),
-                    ),
-                ));
-        let t1870 = fma(
-            p.ixz_panda_leftfinger, t1797,
-            fma(p.ixy_panda_leftfinger, t1834, p.ixx_panda_leftfinger * t1833),
-        );
-        let t1871 = fma(
-            p.iyz_panda_leftfinger, t1797,
-            fma(p.iyy_panda_leftfinger, t1834, p.ixy_panda_leftfinger * t1833),
-        );
-        let t1872 = fma(
-            p.izz_panda_leftfinger, t1797,
-            fma(p.iyz_panda_leftfinger, t1834, p.ixz_panda_leftfinger * t1833),
-        );
-        let t1873 = fma(panda_finger_joint2, t1797, t1854);
-        let t1874 = panda_finger_joint2 * t1833;
-        let t1875 = fma(T::lit(0.01), t1797, t1862);
-        let t1876 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t1864, t1865)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint2 * t1797,
-                    t1857 - fma(t220, t1874, t291 * t1834)
-                        + (t1842 + fma(panda_finger_joint2, t1799, t1853)),
-                ) + fma(T::lit(0.01), t1799, t1860)));
-        let t1877 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t1846, fma(t184, t1875, t294 * t1797))
-                + (t1861
-                    + (t1859
-                        + (fma(t184, t1873, t290 * t1797)
-                            + fma(t219, t1874, t291 * t1833)))));
-        let t1878 = p.m_panda_rightfinger
-            * (t1866 - fma(t220, t1875, t294 * t1834)
-                + fma(
-                    -T::lit(0.01), t1835,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1833,
-                        t1858 - fma(t220, t1873, t290 * t1834)
-                            + fma(-panda_finger_joint2, t1835, t1841),
-                    ),
-                ));
-        let t1879 = fma(
-            p.ixz_panda_rightfinger, t1797,
-            fma(p.ixy_panda_rightfinger, t1834, p.ixx_panda_rightfinger * t1833),
-        );
-        let t1880 = fma(
-            p.iyz_panda_rightfinger, t1797,
-            fma(p.iyy_panda_rightfinger, t1834, p.ixy_panda_rightfinger * t1833),
-        );
-        let t1881 = fma(
-            p.izz_panda_rightfinger, t1797,
-            fma(p.iyz_panda_rightfinger, t1834, p.ixz_panda_rightfinger * t1833),
-        );
-        let t1882 = t1867 + (t1848 + t1876);
-        let t1883 = t1868 + (t1849 + t1877);
-        let t1884 = fma(
-            -T::lit(0.04), t1849,
-            fma(
-                p.ixz_panda_hand, t1799,
-                fma(p.ixy_panda_hand, t1836, p.ixx_panda_hand * t1835),
-            ) + (fma(t220, t1852, t246 * t1834) - fma(t184, t1851, t245 * t1797)),
-        )
-            + (fma(-T::lit(0.025), t1877, (-T::lit(0.01)) * t1878)
-                + (fma(
-                    p.ixz_panda_rightfinger, t1799,
-                    fma(p.ixy_panda_rightfinger, t1836, p.ixx_panda_rightfinger * t1835),
-                ) + (fma(t220, t1881, t304 * t1834) - fma(t184, t1880, t303 * t1797)))
-                + fma(-panda_finger_joint2, t1878, (-T::lit(0.0584)) * t1877))
-            + (fma(-T::lit(0.025), t1868, T::lit(0.01) * t1869)
-                + (fma(
-                    p.ixz_panda_leftfinger, t1799,
-                    fma(p.ixy_panda_leftfinger, t1836, p.ixx_panda_leftfinger * t1835),
-                ) + (fma(t220, t1872, t284 * t1834) - fma(t184, t1871, t283 * t1797)))
-                + fma(-T::lit(0.0584), t1868, panda_finger_joint1 * t1869));
-        let t1885 = fma(
-            T::lit(0.04), t1848,
-            fma(
-                p.iyz_panda_hand, t1799,
-                fma(p.iyy_panda_hand, t1836, p.ixy_panda_hand * t1835),
-            ) + (fma(t184, t1850, t242 * t1797) - fma(t219, t1852, t246 * t1833)),
-        )
-            + fma(
-                T::lit(0.0584), t1876,
-                fma(
-                    T::lit(0.025), t1876,
-                    fma(
-                        p.iyz_panda_rightfinger, t1799,
-                        fma(
-                            p.iyy_panda_rightfinger, t1836,
-                            p.ixy_panda_rightfinger * t1835,
-                        ),
-                    ) + (fma(t184, t1879, t300 * t1797) - fma(t219, t1881, t304 * t1833)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t1867,
-                fma(
-                    T::lit(0.025), t1867,
-                    fma(
-                        p.iyz_panda_leftfinger, t1799,
-                        fma(
-                            p.iyy_panda_leftfinger, t1836,
-                            p.ixy_panda_leftfinger * t1835,
-                        ),
-                    ) + (fma(t184, t1870, t280 * t1797) - fma(t219, t1872, t284 * t1833)),
-                ),
-            );
-        let t1886 = fma(
-            p.izz_panda_hand, t1799,
-            fma(p.iyz_panda_hand, t1836, p.ixz_panda_hand * t1835),
-        ) + (fma(t219, t1851, t245 * t1833) - fma(t220, t1850, t242 * t1834))
-            + fma(
-                panda_finger_joint2, t1876,
-                fma(
-                    T::lit(0.01), t1876,
-                    fma(
-                        p.izz_panda_rightfinger, t1799,
-                        fma(
-                            p.iyz_panda_rightfinger, t1836,
-                            p.ixz_panda_rightfinger * t1835,
-                        ),
-                    ) + (fma(t219, t1880, t303 * t1833) - fma(t220, t1879, t300 * t1834)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t1867,
-                fma(
-                    -T::lit(0.01), t1867,
-                    fma(
-                        p.izz_panda_leftfinger, t1799,
-                        fma(
-                            p.iyz_panda_leftfinger, t1836,
-                            p.ixz_panda_leftfinger * t1835,
-                        ),
-                    ) + (fma(t219, t1871, t283 * t1833) - fma(t220, t1870, t280 * t1834)),
-                ),
-            );
-        let t1887 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1883,
-            T::lit(0.7071067811865476) * t1882,
-        );
-        let t1888 = fma(
-            T::lit(0.7071067811865476),
-            t1883,
-            (-T::lit(0.7071067811865476)) * t1882,
-        );
-        let t1889 = t1827 + t1887;
-        let t1890 = t1828 + t1888;
-        let t1891 = t1829
-            + (t1869
-                + fma(
-                    p.m_panda_hand,
-                    t1841 + fma(-T::lit(0.04), t1847 + t1847, (-T::lit(0.04)) * t1846),
-                    t1878,
-                ));
-        let t1892 = fma(-T::lit(0.061597), t1828, (-T::lit(0.004252)) * t1829)
-            + (fma(
-                p.ixz_panda_link7, t1799,
-                fma(p.ixy_panda_link7, t1816, p.ixx_panda_link7 * t1815),
-            ) + (fma(t183, t1832, t214 * t1814) - fma(t184, t1831, t213 * t1797)))
-            + fma(
-                -T::lit(0.107), t1888,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t1885,
-                    T::lit(0.7071067811865476) * t1884,
-                ),
-            );
-        let t1893 = fma(-T::lit(0.010517), t1829, T::lit(0.061597) * t1827)
-            + (fma(
-                p.iyz_panda_link7, t1799,
-                fma(p.iyy_panda_link7, t1816, p.ixy_panda_link7 * t1815),
-            ) + (fma(t184, t1830, t210 * t1797) - fma(t182, t1832, t214 * t1813)))
-            + fma(
-                T::lit(0.107), t1887,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t1885,
-                    (-T::lit(0.7071067811865476)) * t1884,
-                ),
-            );
-        let t1894 = fma(T::lit(0.004252), t1827, T::lit(0.010517) * t1828)
-            + (fma(
-                p.izz_panda_link7, t1799,
-                fma(p.iyz_panda_link7, t1816, p.ixz_panda_link7 * t1815),
-            ) + (fma(t182, t1831, t213 * t1813) - fma(t183, t1830, t210 * t1814)))
-            + t1886;
-        let t1895 = fma(c_panda_joint7, t1890, s_panda_joint7 * t1889);
-        let t1896 = t1807 + fma(-s_panda_joint7, t1890, c_panda_joint7 * t1889);
-        let t1897 = t1808 - t1891;
-        let t1898 = fma(T::lit(0.010517), t1808, (-T::lit(0.014117)) * t1809)
-            + (fma(
-                p.ixz_panda_link6, t1778,
-                fma(-p.ixy_panda_link6, t1799, p.ixx_panda_link6 * t1798),
-            ) + (fma(-t177, t1797, t152 * t1812) - fma(t153, t1811, t176 * t1776)))
-            + fma(-s_panda_joint7, t1893, c_panda_joint7 * t1892);
-        let t1899 = fma(-T::lit(0.060149), t1809, (-T::lit(0.010517)) * t1807)
-            + (fma(
-                p.iyz_panda_link6, t1778,
-                fma(-p.iyy_panda_link6, t1799, p.ixy_panda_link6 * t1798),
-            ) + (fma(t153, t1810, t173 * t1776) - fma(t151, t1812, t177 * t1796)))
-            + fma(-T::lit(0.088), t1895, -t1894);
-        let t1900 = fma(T::lit(0.014117), t1807, T::lit(0.060149) * t1808)
-            + (fma(
-                p.izz_panda_link6, t1778,
-                fma(-p.iyz_panda_link6, t1799, p.ixz_panda_link6 * t1798),
-            ) + (fma(t151, t1811, t176 * t1796) - fma(-t173, t1797, t152 * t1810)))
-            + fma(
-                -T::lit(0.088), t1891,
-                fma(c_panda_joint7, t1893, s_panda_joint7 * t1892),
-            );
-        let t1901 = t1790 + fma(-s_panda_joint6, t1897, c_panda_joint6 * t1896);
-        let t1902 = t1791 - (t1809 + t1895);
-        let t1903 = t1792 + fma(c_panda_joint6, t1897, s_panda_joint6 * t1896);
-        let t1904 = fma(T::lit(0.038437), t1791, T::lit(0.041065) * t1792)
-            + (fma(
-                -p.ixz_panda_link5, t1760,
-                fma(-p.ixy_panda_link5, t1778, p.ixx_panda_link5 * t1777),
-            ) - (fma(t112, t1795, t146 * t1776) + fma(-t145, t1758, t113 * t1794)))
-            + fma(-s_panda_joint6, t1899, c_panda_joint6 * t1898);
-        let t1905 = fma(T::lit(0.011953), t1792, (-T::lit(0.038437)) * t1790)
-            + (fma(
-                -p.iyz_panda_link5, t1760,
-                fma(-p.iyy_panda_link5, t1778, p.ixy_panda_link5 * t1777),
-            ) + (fma(-t142, t1758, t113 * t1793) - fma(t111, t1795, t146 * t1775)))
-            - t1900;
-        let t1906 = fma(-T::lit(0.041065), t1790, (-T::lit(0.011953)) * t1791)
-            + (fma(
-                -p.izz_panda_link5, t1760,
-                fma(-p.iyz_panda_link5, t1778, p.ixz_panda_link5 * t1777),
-            ) + (fma(t111, t1794, t145 * t1775) + fma(t112, t1793, t142 * t1776)))
-            + fma(c_panda_joint6, t1899, s_panda_joint6 * t1898);
-        let t1907 = fma(-s_panda_joint5, t1902, c_panda_joint5 * t1901);
-        let t1908 = fma(c_panda_joint5, t1902, s_panda_joint5 * t1901);
-        let t1909 = t1769 + t1907;
-        let t1910 = t1770 + t1903;
-        let t1911 = t1771 - t1908;
-        let t1912 = fma(-T::lit(0.027454), t1770, T::lit(0.104419) * t1771)
-            + (fma(
-                -p.ixz_panda_link4, t1742,
-                fma(-p.ixy_panda_link4, t1760, p.ixx_panda_link4 * t1759),
-            )
-                + (fma(-t106, t1758, t76 * t1774)
-                    - fma(-c_panda_joint3, t105, t77 * t1773)))
-            + fma(
-                -T::lit(0.384), t1908,
-                fma(-s_panda_joint5, t1905, c_panda_joint5 * t1904),
-            );
-        let t1913 = fma(T::lit(0.05317), t1771, T::lit(0.027454) * t1769)
-            + (fma(
-                -p.iyz_panda_link4, t1742,
-                fma(-p.iyy_panda_link4, t1760, p.ixy_panda_link4 * t1759),
-            )
-                + (fma(-c_panda_joint3, t102, t77 * t1772)
-                    - fma(t75, t1774, t106 * t1757)))
-            + fma(-T::lit(0.0825), t1908, t1906);
-        let t1914 = fma(-T::lit(0.104419), t1769, (-T::lit(0.05317)) * t1770)
-            + (fma(
-                -p.izz_panda_link4, t1742,
-                fma(-p.iyz_panda_link4, t1760, p.ixz_panda_link4 * t1759),
-            ) + (fma(t75, t1773, t105 * t1757) - fma(-t102, t1758, t76 * t1772)))
-            + (fma(-T::lit(0.384), t1907, (-T::lit(0.0825)) * t1903)
-                - fma(c_panda_joint5, t1905, s_panda_joint5 * t1904));
-        let t1915 = t1751 + fma(-s_panda_joint4, t1910, c_panda_joint4 * t1909);
-        let t1916 = t1752 - t1911;
-        let t1917 = fma(T::lit(0.066502), t1752, T::lit(0.039252) * t1753)
-            + (fma(p.ixy_panda_link3, t1742, p.ixx_panda_link3 * t1741) - t637
-                + fma(-t42, t1755, fma(t41, t1756, c_panda_joint3 * t73)))
-            + fma(-s_panda_joint4, t1913, c_panda_joint4 * t1912);
-        let t1918 = fma(-T::lit(0.027518), t1753, (-T::lit(0.066502)) * t1751)
-            + (fma(p.iyy_panda_link3, t1742, p.ixy_panda_link3 * t1741) - t639
-                + fma(t42, t1754, -fma(t40, t1756, s_panda_joint3 * t73)))
-            + fma(
-                -T::lit(0.0825),
-                fma(c_panda_joint4, t1910, s_panda_joint4 * t1909),
-                -t1914,
-            );
-        [
-            t1868, t1877, t1894, t1900, t1906, t1911, t1912, t1913, t1914, t1915, t1916, t1917,
-            t1918,
-        ]
-    };
-    let [t1919, t1921, t1922, t1923, t1924, t1925, t1926, t1935, t1936, t1937, t1938,
-    t1939, t1940, t1941, t1942, t1943, t1944, t1954, t1955, t1956, t1957, t1958, t1959,
-    t1960, t1961, t1962, t1963, t1971, t1972, t1973, t1974, t1975, t1976, t1977, t1978,
-    t1979, t1980, t1991, t1992, t1993, t1994, t1995, t1996, t1997, t1998, t1999, t2000,
-    t2005, t2010, t2011, t2012, t2013, t2014, t2015, t2016, t2031, t2032, t2033, t2034,
-    t2035, t2036, t2040, t2041, t2042, t2043, t2044, t2045, t2046] = {
-        let t1919 = fma(-T::lit(0.039252), t1751, T::lit(0.027518) * t1752)
-            + (fma(p.iyz_panda_link3, t1742, p.ixz_panda_link3 * t1741) - t641
-                + (fma(t40, t1755, s_panda_joint3 * t72)
-                    - fma(t41, t1754, c_panda_joint3 * t69)))
-            + fma(
-                -T::lit(0.0825), t1911,
-                fma(c_panda_joint4, t1913, s_panda_joint4 * t1912),
-            );
-        let t1920 = fma(T::lit(0.027518), t40, t814);
-        let t1921 = p.m_panda_link3 * (t60 - (t59 + t61));
-        let t1922 = p.m_panda_link3 * fma(T::lit(0.066502), t41, t57 + t58);
-        let t1923 = p.m_panda_link3 * (t1920 + t1920);
-        let t1924 = p.iyz_panda_link3 * t40;
-        let t1925 = fma(dpanda_joint4, c_panda_joint4, t826);
-        let t1926 = fma(dpanda_joint4, s_panda_joint4, t827);
-        let t1927 = T::lit(0.0825) * t40;
-        let t1928 = t42 + t42;
-        let t1929 = t1927 + t1927;
-        let t1930 = fma(
-            s_panda_joint4, t1929,
-            (-T::lit(0.0825)) * (c_panda_joint4 * t1928),
-        );
-        let t1931 = fma(T::lit(0.0825), s_panda_joint4 * t1928, c_panda_joint4 * t1929);
-        let t1932 = fma(
-            T::lit(0.05317), c_panda_joint4,
-            T::lit(0.104419) * s_panda_joint4,
-        );
-        let t1933 = s_panda_joint4 * t77;
-        let t1934 = c_panda_joint4 * t77;
-        let t1935 = p.m_panda_link4
-            * (fma(T::lit(0.027454), t1933, fma(t76, t1932, c_panda_joint4 * t94))
-                + (t1930 + fma(-T::lit(0.104419), t40, (-T::lit(0.027454)) * t1926)));
-        let t1936 = p.m_panda_link4
-            * (fma(T::lit(0.027454), t1934, -fma(t75, t1932, s_panda_joint4 * t94))
-                + (t1931 + fma(-T::lit(0.027454), t1925, (-T::lit(0.05317)) * t40)));
-        let t1937 = p.m_panda_link4
-            * (fma(-T::lit(0.05317), t1926, T::lit(0.104419) * t1925)
-                + (fma(-T::lit(0.027454), s_panda_joint4 * t75, s_panda_joint4 * t93)
-                    - fma(
-                        T::lit(0.027454),
-                        c_panda_joint4 * t76,
-                        c_panda_joint4 * t90,
-                    )));
-        let t1938 = fma(
-            c_panda_joint4, p.ixy_panda_link4,
-            s_panda_joint4 * p.ixx_panda_link4,
-        );
-        let t1939 = fma(
-            c_panda_joint4, p.iyy_panda_link4,
-            s_panda_joint4 * p.ixy_panda_link4,
-        );
-        let t1940 = fma(
-            c_panda_joint4, p.iyz_panda_link4,
-            s_panda_joint4 * p.ixz_panda_link4,
-        );
-        let t1941 = s_panda_joint4 * c_panda_joint5;
-        let t1942 = s_panda_joint4 * s_panda_joint5;
-        let t1943 = fma(
-            -dpanda_joint5, t1942,
-            fma(-s_panda_joint5, t40, c_panda_joint5 * t1925),
-        );
-        let t1944 = fma(
-            dpanda_joint5, t1941,
-            fma(c_panda_joint5, t40, s_panda_joint5 * t1925),
-        );
-        let t1945 = fma(T::lit(0.0825), c_panda_joint4, T::lit(0.384) * s_panda_joint4);
-        let t1946 = fma(t76, t1945, c_panda_joint4 * t117)
-            + fma(-T::lit(0.384), t40, t1930);
-        let t1947 = fma(-T::lit(0.0825), t40, t1931)
-            - fma(t75, t1945, s_panda_joint4 * t117);
-        let t1948 = fma(-T::lit(0.0825), t1926, T::lit(0.384) * t1925)
-            + fma(T::lit(0.384), t1934, (-T::lit(0.0825)) * t1933);
-        let t1949 = fma(-s_panda_joint5, t1948, c_panda_joint5 * t1946);
-        let t1950 = fma(c_panda_joint5, t1948, s_panda_joint5 * t1946);
-        let t1951 = fma(-T::lit(0.041065), c_panda_joint4, T::lit(0.038437) * t1942);
-        let t1952 = fma(T::lit(0.038437), t1941, (-T::lit(0.011953)) * c_panda_joint4);
-        let t1953 = fma(-T::lit(0.011953), t1942, T::lit(0.041065) * t1941);
-        let t1954 = p.m_panda_link5
-            * (t1949 + fma(T::lit(0.041065), t1926, T::lit(0.038437) * t1944)
-                - (fma(t112, t1953, t134 * t1942)
-                    + fma(t113, t1952, c_panda_joint4 * t133)));
-        let t1955 = p.m_panda_link5
-            * (fma(t113, t1951, c_panda_joint4 * t130) - fma(t111, t1953, t134 * t1941)
-                + (fma(T::lit(0.038437), t1943, T::lit(0.011953) * t1926) - t1950));
-        let t1956 = p.m_panda_link5
-            * (fma(t111, t1952, t133 * t1941) + fma(t112, t1951, t130 * t1942)
-                + (t1947 + fma(-T::lit(0.011953), t1944, T::lit(0.041065) * t1943)));
-        let t1957 = fma(
-            c_panda_joint4, p.ixz_panda_link5,
-            fma(-p.ixy_panda_link5, t1942, p.ixx_panda_link5 * t1941),
-        );
-        let t1958 = fma(
-            c_panda_joint4, p.iyz_panda_link5,
-            fma(-p.iyy_panda_link5, t1942, p.ixy_panda_link5 * t1941),
-        );
-        let t1959 = fma(
-            c_panda_joint4, p.izz_panda_link5,
-            fma(-p.iyz_panda_link5, t1942, p.ixz_panda_link5 * t1941),
-        );
-        let t1960 = fma(c_panda_joint4, s_panda_joint6, c_panda_joint6 * t1941);
-        let t1961 = fma(-s_panda_joint6, t1941, c_panda_joint4 * c_panda_joint6);
-        let t1962 = fma(
-            dpanda_joint6, t1961,
-            fma(-s_panda_joint6, t1926, c_panda_joint6 * t1943),
-        );
-        let t1963 = fma(
-            dpanda_joint6, t1960,
-            fma(c_panda_joint6, t1926, s_panda_joint6 * t1943),
-        );
-        let t1964 = fma(s_panda_joint6, t1947, c_panda_joint6 * t1949);
-        let t1965 = fma(-s_panda_joint6, t1949, c_panda_joint6 * t1947);
-        let t1966 = T::lit(0.010517) * t1963;
-        let t1967 = (-T::lit(0.010517)) * t1961;
-        let t1968 = fma(T::lit(0.014117), t1942, t1967);
-        let t1969 = fma(T::lit(0.010517), t1960, T::lit(0.060149) * t1942);
-        let t1970 = fma(-T::lit(0.060149), t1961, (-T::lit(0.014117)) * t1960);
-        let t1971 = p.m_panda_link6
-            * (fma(t152, t1970, t165 * t1961) - fma(t153, t1969, t164 * t1942)
-                + (t1964 + fma(T::lit(0.014117), t1944, t1966)));
-        let t1972 = p.m_panda_link6
-            * (fma(t153, t1968, t161 * t1942) - fma(t151, t1970, t165 * t1960)
-                + (t1965 + fma(T::lit(0.010517), t1962, T::lit(0.060149) * t1944)));
-        let t1973 = p.m_panda_link6
-            * (fma(t151, t1969, t164 * t1960) - fma(t152, t1968, t161 * t1961)
-                + (t1950 + fma(T::lit(0.060149), t1963, (-T::lit(0.014117)) * t1962)));
-        let t1974 = fma(
-            p.ixz_panda_link6, t1942,
-            fma(p.ixy_panda_link6, t1961, p.ixx_panda_link6 * t1960),
-        );
-        let t1975 = fma(
-            p.iyz_panda_link6, t1942,
-            fma(p.iyy_panda_link6, t1961, p.ixy_panda_link6 * t1960),
-        );
-        let t1976 = fma(
-            p.izz_panda_link6, t1942,
-            fma(p.iyz_panda_link6, t1961, p.ixz_panda_link6 * t1960),
-        );
-        let t1977 = fma(s_panda_joint7, t1942, c_panda_joint7 * t1960);
-        let t1978 = fma(-s_panda_joint7, t1960, c_panda_joint7 * t1942);
-        let t1979 = fma(
-            dpanda_joint7, t1978,
-            fma(s_panda_joint7, t1944, c_panda_joint7 * t1962),
-        );
-        let t1980 = fma(
-            -dpanda_joint7, t1977,
-            fma(-s_panda_joint7, t1962, c_panda_joint7 * t1944),
-        );
-        let t1981 = t152 * t1961;
-        let t1982 = t153 * t1942;
-        let t1983 = t1964
-            + fma(-T::lit(0.088), t1982 + t1982, (-T::lit(0.088)) * (t1981 + t1981));
-        let t1984 = fma(
-            T::lit(0.088),
-            fma(t151, t1961, t152 * t1960),
-            fma(T::lit(0.088), t1944, t1965),
-        );
-        let t1985 = fma(
-            T::lit(0.088),
-            fma(t151, t1942, t153 * t1960),
-            fma(T::lit(0.088), t1963, t1950),
-        );
-        let t1986 = fma(s_panda_joint7, t1985, c_panda_joint7 * t1983);
-        let t1987 = fma(-s_panda_joint7, t1983, c_panda_joint7 * t1985);
-        let t1988 = fma(-T::lit(0.004252), t1961, T::lit(0.061597) * t1978);
-        let t1989 = fma(-T::lit(0.061597), t1977, t1967);
-        let t1990 = fma(-T::lit(0.010517), t1978, (-T::lit(0.004252)) * t1977);
-        let t1991 = p.m_panda_link7
-            * (fma(t183, t1990, t202 * t1978) - fma(-t201, t1961, t184 * t1989)
-                + (t1986 + fma(T::lit(0.004252), t1963, T::lit(0.061597) * t1980)));
-        let t1992 = p.m_panda_link7
-            * (fma(-t198, t1961, t184 * t1988) - fma(t182, t1990, t202 * t1977)
-                + (t1987 + fma(-T::lit(0.061597), t1979, t1966)));
-        let t1993 = p.m_panda_link7
-            * (fma(t182, t1989, t201 * t1977) - fma(t183, t1988, t198 * t1978)
-                + (fma(-T::lit(0.010517), t1980, (-T::lit(0.004252)) * t1979) - t1984));
-        let t1994 = fma(
-            -p.ixz_panda_link7, t1961,
-            fma(p.ixy_panda_link7, t1978, p.ixx_panda_link7 * t1977),
-        );
-        let t1995 = fma(
-            -p.iyz_panda_link7, t1961,
-            fma(p.iyy_panda_link7, t1978, p.ixy_panda_link7 * t1977),
-        );
-        let t1996 = fma(
-            -p.izz_panda_link7, t1961,
-            fma(p.iyz_panda_link7, t1978, p.ixz_panda_link7 * t1977),
-        );
-        let t1997 = fma(
-            -T::lit(0.7071067811865476),
-            t1978,
-            T::lit(0.7071067811865476) * t1977,
-        );
-        let t1998 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1977,
-            T::lit(0.7071067811865476) * t1978,
-        );
-        let t1999 = fma(
-            -T::lit(0.7071067811865476),
-            t1980,
-            T::lit(0.7071067811865476) * t1979,
-        );
-        let t2000 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t1979,
-            T::lit(0.7071067811865476) * t1980,
-        );
-        let t2001 = t182 * t1977;
-        let t2002 = t183 * t1978;
-        let t2003 = fma(
-            T::lit(0.107),
-            fma(-t182, t1961, t184 * t1977),
-            fma(T::lit(0.107), t1980, t1986),
-        );
-        let t2004 = fma(
-            T::lit(0.107),
-            fma(-t183, t1961, t184 * t1978),
-            fma(-T::lit(0.107), t1979, t1987),
-        );
-        let t2005 = fma(
-            -T::lit(0.107),
-            t2002 + t2002,
-            (-T::lit(0.107)) * (t2001 + t2001),
-        ) - t1984;
-        let t2006 = fma(
-            -T::lit(0.7071067811865476),
-            t2004,
-            T::lit(0.7071067811865476) * t2003,
-        );
-        let t2007 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2003,
-            T::lit(0.7071067811865476) * t2004,
-        );
-        let t2008 = fma(-t219, t1961, t184 * t1997);
-        let t2009 = t219 * t1997;
-        let t2010 = t2009 + t2009;
-        let t2011 = t220 * t1998;
-        let t2012 = p.m_panda_hand
-            * fma(T::lit(0.04), t2008, fma(T::lit(0.04), t2000, t2006));
-        let t2013 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(-t220, t1961, t184 * t1998),
-                fma(-T::lit(0.04), t1999, t2007),
-            );
-        let t2014 = fma(
-            -p.ixz_panda_hand, t1961,
-            fma(p.ixy_panda_hand, t1998, p.ixx_panda_hand * t1997),
-        );
-        let t2015 = fma(
-            -p.iyz_panda_hand, t1961,
-            fma(p.iyy_panda_hand, t1998, p.ixy_panda_hand * t1997),
-        );
-        let t2016 = fma(
-            -p.izz_panda_hand, t1961,
-            fma(p.iyz_panda_hand, t1998, p.ixz_panda_hand * t1997),
-        );
-        let t2017 = T::lit(0.0584) * t2000;
-        let t2018 = T::lit(0.0584) * t1998;
-        let t2019 = fma(panda_finger_joint1, t1961, t2018);
-        let t2020 = panda_finger_joint1 * t1997;
-        let t2021 = T::lit(0.0584) * t2008;
-        let t2022 = (-T::lit(0.0584)) * t2010;
-        let t2023 = fma(-T::lit(0.0584), t1999, t2007);
-        let t2024 = T::lit(0.025) * t2000;
-        let t2025 = (-T::lit(0.025)) * t1999;
-        let t2026 = T::lit(0.025) * t1998;
-        let t2027 = fma(T::lit(0.01), t1961, t2026);
-        let t2028 = fma(t219, t1998, t220 * t1997);
-        let t2029 = T::lit(0.025) * t2008;
-        let t2030 = (-T::lit(0.025)) * t2010;
-        let t2031 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t2028, t2029)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * t1961,
-                    fma(t220, t2020, t256 * t1998) + t2021
-                        + (t2006 + fma(-panda_finger_joint1, t1963, t2017)),
-                ) + fma(-T::lit(0.01), t1963, t2024)));
-        let t2032 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t2010, fma(-t268, t1961, t184 * t2027))
-                + (fma(-t255, t1961, t184 * t2019) - fma(t219, t2020, t256 * t1997)
-                    + t2023 + t2025));
-        let t2033 = p.m_panda_leftfinger
-            * (t2030 - fma(t220, t2027, t268 * t1998)
-                + fma(
-                    T::lit(0.01), t1999,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t1997,
-                        t2022 - fma(t220, t2019, t255 * t1998)
-                            + fma(panda_finger_joint1, t1999, t2005),
-                    ),
-                ));
-        let t2034 = fma(
-            -p.ixz_panda_leftfinger, t1961,
-            fma(p.ixy_panda_leftfinger, t1998, p.ixx_panda_leftfinger * t1997),
-        );
-        let t2035 = fma(
-            -p.iyz_panda_leftfinger, t1961,
-            fma(p.iyy_panda_leftfinger, t1998, p.ixy_panda_leftfinger * t1997),
-        );
-        let t2036 = fma(
-            -p.izz_panda_leftfinger, t1961,
-            fma(p.iyz_panda_leftfinger, t1998, p.ixz_panda_leftfinger * t1997),
-        );
-        let t2037 = fma(-panda_finger_joint2, t1961, t2018);
-        let t2038 = panda_finger_joint2 * t1997;
-        let t2039 = fma(-T::lit(0.01), t1961, t2026);
-        let t2040 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t2028, t2029)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * t1961,
-                    t2021 - fma(t220, t2038, t291 * t1998)
-                        + (t2006 + fma(panda_finger_joint2, t1963, t2017)),
-                ) + fma(T::lit(0.01), t1963, t2024)));
-        let t2041 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t2010, fma(-t294, t1961, t184 * t2039))
-                + (t2025
-                    + (t2023
-                        + (fma(-t290, t1961, t184 * t2037)
-                            + fma(t219, t2038, t291 * t1997)))));
-        let t2042 = p.m_panda_rightfinger
-            * (t2030 - fma(t220, t2039, t294 * t1998)
-                + fma(
-                    -T::lit(0.01), t1999,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t1997,
-                        t2022 - fma(t220, t2037, t290 * t1998)
-                            + fma(-panda_finger_joint2, t1999, t2005),
-                    ),
-                ));
-        let t2043 = fma(
-            -p.ixz_panda_rightfinger,
-            t1961,
-            fma(p.ixy_panda_rightfinger, t1998, p.ixx_panda_rightfinger * t1997),
-        );
-        let t2044 = fma(
-            -p.iyz_panda_rightfinger,
-            t1961,
-            fma(p.iyy_panda_rightfinger, t1998, p.ixy_panda_rightfinger * t1997),
-        );
-        let t2045 = fma(
-            -p.izz_panda_rightfinger,
-            t1961,
-            fma(p.iyz_panda_rightfinger, t1998, p.ixz_panda_rightfinger * t1997),
-        );
-        let t2046 = t2031 + (t2012 + t2040);
-        [
-            t1919, t1921, t1922, t1923, t1924, t1925, t1926, t1935, t1936, t1937, t1938, t1939,
-            t1940, t1941, t1942, t1943, t1944, t1954, t1955, t1956, t1957, t1958, t1959, t1960,
-            t1961, t1962, t1963, t1971, t1972, t1973, t1974, t1975, t1976, t1977, t1978, t1979,
-            t1980, t1991, t1992, t1993, t1994, t1995, t1996, t1997, t1998, t1999, t2000, t2005,
-            t2010, t2011, t2012, t2013, t2014, t2015, t2016, t2031, t2032, t2033, t2034, t2035,
-            t2036, t2040, t2041, t2042, t2043, t2044, t2045, t2046,
-        ]
-    };
-    let [t2058, t2064, t2070, t2078, t2079, t2080, t2081, t2082, t2083, t2084, t2085,
-    t2086, t2087, t2088, t2094, t2095, t2096, t2097, t2098, t2099, t2100, t2101, t2102,
-    t2103, t2111, t2112, t2113, t2114, t2115, t2116, t2117, t2118, t2119, t2120, t2131,
-    t2132, t2133, t2134, t2135, t2136, t2137, t2138, t2139, t2140, t2145, t2146, t2150,
-    t2151, t2152, t2153, t2154, t2155, t2156, t2157, t2158, t2161, t2162, t2163, t2164,
-    t2165, t2166, t2168, t2169, t2170, t2171, t2172, t2173, t2174] = {
-        let t2047 = t2032 + (t2013 + t2041);
-        let t2048 = fma(
-            -T::lit(0.04), t2013,
-            fma(
-                p.ixz_panda_hand, t1963,
-                fma(p.ixy_panda_hand, t2000, p.ixx_panda_hand * t1999),
-            ) + (fma(t220, t2016, t246 * t1998) - fma(-t245, t1961, t184 * t2015)),
-        )
-            + (fma(-T::lit(0.025), t2041, (-T::lit(0.01)) * t2042)
-                + (fma(
-                    p.ixz_panda_rightfinger, t1963,
-                    fma(p.ixy_panda_rightfinger, t2000, p.ixx_panda_rightfinger * t1999),
-                ) + (fma(t220, t2045, t304 * t1998) - fma(-t303, t1961, t184 * t2044)))
-                + fma(-panda_finger_joint2, t2042, (-T::lit(0.0584)) * t2041))
-            + (fma(-T::lit(0.025), t2032, T::lit(0.01) * t2033)
-                + (fma(
-                    p.ixz_panda_leftfinger, t1963,
-                    fma(p.ixy_panda_leftfinger, t2000, p.ixx_panda_leftfinger * t1999),
-                ) + (fma(t220, t2036, t284 * t1998) - fma(-t283, t1961, t184 * t2035)))
-                + fma(-T::lit(0.0584), t2032, panda_finger_joint1 * t2033));
-        let t2049 = fma(
-            T::lit(0.04), t2012,
-            fma(
-                p.iyz_panda_hand, t1963,
-                fma(p.iyy_panda_hand, t2000, p.ixy_panda_hand * t1999),
-            ) + (fma(-t242, t1961, t184 * t2014) - fma(t219, t2016, t246 * t1997)),
-        )
-            + fma(
-                T::lit(0.0584), t2040,
-                fma(
-                    T::lit(0.025), t2040,
-                    fma(
-                        p.iyz_panda_rightfinger, t1963,
-                        fma(
-                            p.iyy_panda_rightfinger, t2000,
-                            p.ixy_panda_rightfinger * t1999,
-                        ),
-                    )
-                        + (fma(-t300, t1961, t184 * t2043)
-                            - fma(t219, t2045, t304 * t1997)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t2031,
-                fma(
-                    T::lit(0.025), t2031,
-                    fma(
-                        p.iyz_panda_leftfinger, t1963,
-                        fma(
-                            p.iyy_panda_leftfinger, t2000,
-                            p.ixy_panda_leftfinger * t1999,
-                        ),
-                    )
-                        + (fma(-t280, t1961, t184 * t2034)
-                            - fma(t219, t2036, t284 * t1997)),
-                ),
-            );
-        let t2050 = fma(
-            p.izz_panda_hand, t1963,
-            fma(p.iyz_panda_hand, t2000, p.ixz_panda_hand * t1999),
-        ) + (fma(t219, t2015, t245 * t1997) - fma(t220, t2014, t242 * t1998))
-            + fma(
-                panda_finger_joint2, t2040,
-                fma(
-                    T::lit(0.01), t2040,
-                    fma(
-                        p.izz_panda_rightfinger, t1963,
-                        fma(
-                            p.iyz_panda_rightfinger, t2000,
-                            p.ixz_panda_rightfinger * t1999,
-                        ),
-                    ) + (fma(t219, t2044, t303 * t1997) - fma(t220, t2043, t300 * t1998)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t2031,
-                fma(
-                    -T::lit(0.01), t2031,
-                    fma(
-                        p.izz_panda_leftfinger, t1963,
-                        fma(
-                            p.iyz_panda_leftfinger, t2000,
-                            p.ixz_panda_leftfinger * t1999,
-                        ),
-                    ) + (fma(t219, t2035, t283 * t1997) - fma(t220, t2034, t280 * t1998)),
-                ),
-            );
-        let t2051 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2047,
-            T::lit(0.7071067811865476) * t2046,
-        );
-        let t2052 = fma(
-            T::lit(0.7071067811865476),
-            t2047,
-            (-T::lit(0.7071067811865476)) * t2046,
-        );
-        let t2053 = t1991 + t2051;
-        let t2054 = t1992 + t2052;
-        let t2055 = t1993
-            + (t2033
-                + fma(
-                    p.m_panda_hand,
-                    t2005 + fma(-T::lit(0.04), t2011 + t2011, (-T::lit(0.04)) * t2010),
-                    t2042,
-                ));
-        let t2056 = fma(-T::lit(0.061597), t1992, (-T::lit(0.004252)) * t1993)
-            + (fma(
-                p.ixz_panda_link7, t1963,
-                fma(p.ixy_panda_link7, t1980, p.ixx_panda_link7 * t1979),
-            ) + (fma(t183, t1996, t214 * t1978) - fma(-t213, t1961, t184 * t1995)))
-            + fma(
-                -T::lit(0.107), t2052,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t2049,
-                    T::lit(0.7071067811865476) * t2048,
-                ),
-            );
-        let t2057 = fma(-T::lit(0.010517), t1993, T::lit(0.061597) * t1991)
-            + (fma(
-                p.iyz_panda_link7, t1963,
-                fma(p.iyy_panda_link7, t1980, p.ixy_panda_link7 * t1979),
-            ) + (fma(-t210, t1961, t184 * t1994) - fma(t182, t1996, t214 * t1977)))
-            + fma(
-                T::lit(0.107), t2051,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t2049,
-                    (-T::lit(0.7071067811865476)) * t2048,
-                ),
-            );
-        let t2058 = fma(T::lit(0.004252), t1991, T::lit(0.010517) * t1992)
-            + (fma(
-                p.izz_panda_link7, t1963,
-                fma(p.iyz_panda_link7, t1980, p.ixz_panda_link7 * t1979),
-            ) + (fma(t182, t1995, t213 * t1977) - fma(t183, t1994, t210 * t1978)))
-            + t2050;
-        let t2059 = fma(c_panda_joint7, t2054, s_panda_joint7 * t2053);
-        let t2060 = t1971 + fma(-s_panda_joint7, t2054, c_panda_joint7 * t2053);
-        let t2061 = t1972 - t2055;
-        let t2062 = fma(T::lit(0.010517), t1972, (-T::lit(0.014117)) * t1973)
-            + (fma(
-                p.ixz_panda_link6, t1944,
-                fma(-p.ixy_panda_link6, t1963, p.ixx_panda_link6 * t1962),
-            ) + (fma(t152, t1976, t177 * t1961) - fma(t153, t1975, t176 * t1942)))
-            + fma(-s_panda_joint7, t2057, c_panda_joint7 * t2056);
-        let t2063 = fma(-T::lit(0.060149), t1973, (-T::lit(0.010517)) * t1971)
-            + (fma(
-                p.iyz_panda_link6, t1944,
-                fma(-p.iyy_panda_link6, t1963, p.ixy_panda_link6 * t1962),
-            ) + (fma(t153, t1974, t173 * t1942) - fma(t151, t1976, t177 * t1960)))
-            + fma(-T::lit(0.088), t2059, -t2058);
-        let t2064 = fma(T::lit(0.014117), t1971, T::lit(0.060149) * t1972)
-            + (fma(
-                p.izz_panda_link6, t1944,
-                fma(-p.iyz_panda_link6, t1963, p.ixz_panda_link6 * t1962),
-            ) + (fma(t151, t1975, t176 * t1960) - fma(t152, t1974, t173 * t1961)))
-            + fma(
-                -T::lit(0.088), t2055,
-                fma(c_panda_joint7, t2057, s_panda_joint7 * t2056),
-            );
-        let t2065 = t1954 + fma(-s_panda_joint6, t2061, c_panda_joint6 * t2060);
-        let t2066 = t1955 - (t1973 + t2059);
-        let t2067 = t1956 + fma(c_panda_joint6, t2061, s_panda_joint6 * t2060);
-        let t2068 = fma(T::lit(0.038437), t1955, T::lit(0.041065) * t1956)
-            + (fma(
-                -p.ixz_panda_link5, t1926,
-                fma(-p.ixy_panda_link5, t1944, p.ixx_panda_link5 * t1943),
-            )
-                - (fma(t112, t1959, t146 * t1942)
-                    + fma(t113, t1958, c_panda_joint4 * t145)))
-            + fma(-s_panda_joint6, t2063, c_panda_joint6 * t2062);
-        let t2069 = fma(T::lit(0.011953), t1956, (-T::lit(0.038437)) * t1954)
-            + (fma(
-                -p.iyz_panda_link5, t1926,
-                fma(-p.iyy_panda_link5, t1944, p.ixy_panda_link5 * t1943),
-            )
-                + (fma(t113, t1957, c_panda_joint4 * t142)
-                    - fma(t111, t1959, t146 * t1941))) - t2064;
-        let t2070 = fma(-T::lit(0.041065), t1954, (-T::lit(0.011953)) * t1955)
-            + (fma(
-                -p.izz_panda_link5, t1926,
-                fma(-p.iyz_panda_link5, t1944, p.ixz_panda_link5 * t1943),
-            ) + (fma(t111, t1958, t145 * t1941) + fma(t112, t1957, t142 * t1942)))
-            + fma(c_panda_joint6, t2063, s_panda_joint6 * t2062);
-        let t2071 = fma(-s_panda_joint5, t2066, c_panda_joint5 * t2065);
-        let t2072 = fma(c_panda_joint5, t2066, s_panda_joint5 * t2065);
-        let t2073 = t1935 + t2071;
-        let t2074 = t1936 + t2067;
-        let t2075 = t1937 - t2072;
-        let t2076 = fma(-T::lit(0.027454), t1936, T::lit(0.104419) * t1937)
-            + (fma(
-                p.ixz_panda_link4, t40,
-                fma(-p.ixy_panda_link4, t1926, p.ixx_panda_link4 * t1925),
-            ) + fma(-t77, t1939, fma(t76, t1940, c_panda_joint4 * t106)))
-            + fma(
-                -T::lit(0.384), t2072,
-                fma(-s_panda_joint5, t2069, c_panda_joint5 * t2068),
-            );
-        let t2077 = fma(T::lit(0.05317), t1937, T::lit(0.027454) * t1935)
-            + (fma(
-                p.iyz_panda_link4, t40,
-                fma(-p.iyy_panda_link4, t1926, p.ixy_panda_link4 * t1925),
-            ) + fma(t77, t1938, -fma(t75, t1940, s_panda_joint4 * t106)))
-            + fma(-T::lit(0.0825), t2072, t2070);
-        let t2078 = fma(-T::lit(0.104419), t1935, (-T::lit(0.05317)) * t1936)
-            + (fma(
-                p.izz_panda_link4, t40,
-                fma(-p.iyz_panda_link4, t1926, p.ixz_panda_link4 * t1925),
-            )
-                + (fma(t75, t1939, s_panda_joint4 * t105)
-                    - fma(t76, t1938, c_panda_joint4 * t102)))
-            + (fma(-T::lit(0.384), t2071, (-T::lit(0.0825)) * t2067)
-                - fma(c_panda_joint5, t2069, s_panda_joint5 * t2068));
-        let t2079 = t1921 + fma(-s_panda_joint4, t2074, c_panda_joint4 * t2073);
-        let t2080 = t1922 - t2075;
-        let t2081 = fma(T::lit(0.066502), t1922, T::lit(0.039252) * t1923)
-            + (t821 - t70 + fma(p.izz_panda_link3, t41, -(t71 + t72)))
-            + fma(-s_panda_joint4, t2077, c_panda_joint4 * t2076);
-        let t2082 = fma(-T::lit(0.027518), t1923, (-T::lit(0.066502)) * t1921)
-            + (fma(-p.iyy_panda_link3, t40, t67)
-                + fma(-p.izz_panda_link3, t40, t68 + t69))
-            + fma(
-                -T::lit(0.0825),
-                fma(c_panda_joint4, t2074, s_panda_joint4 * t2073),
-                -t2078,
-            );
-        let t2083 = fma(-T::lit(0.039252), t1921, T::lit(0.027518) * t1922)
-            + (t824 - t1924 + (t1924 - t824))
-            + fma(
-                -T::lit(0.0825), t2075,
-                fma(c_panda_joint4, t2077, s_panda_joint4 * t2076),
-            );
-        let t2084 = p.m_panda_link4 * (t92 - (t91 + t93));
-        let t2085 = p.m_panda_link4 * fma(-T::lit(0.027454), t76, t89 + t90);
-        let t2086 = p.m_panda_link4 * (t989 + t989);
-        let t2087 = fma(-dpanda_joint5, c_panda_joint5, t999);
-        let t2088 = fma(-dpanda_joint5, s_panda_joint5, t1000);
-        let t2089 = t77 + t77;
-        let t2090 = t1003 + t1003;
-        let t2091 = fma(
-            -s_panda_joint5, t2090,
-            T::lit(0.0825) * (c_panda_joint5 * t2089),
-        );
-        let t2092 = fma(
-            c_panda_joint5, t2090,
-            T::lit(0.0825) * (s_panda_joint5 * t2089),
-        );
-        let t2093 = fma(
-            -T::lit(0.011953), c_panda_joint5,
-            (-T::lit(0.041065)) * s_panda_joint5,
-        );
-        let t2094 = p.m_panda_link5
-            * (t2091 + fma(T::lit(0.038437), t2088, t1009)
-                - fma(
-                    -T::lit(0.038437),
-                    s_panda_joint5 * t113,
-                    fma(t112, t2093, c_panda_joint5 * t134),
-                ));
-        let t2095 = p.m_panda_link5
-            * (fma(
-                T::lit(0.038437),
-                c_panda_joint5 * t113,
-                -fma(-s_panda_joint5, t134, t111 * t2093),
-            ) + (fma(T::lit(0.038437), t2087, t1011) - t2092));
-        let t2096 = p.m_panda_link5
-            * (fma(-s_panda_joint5, t133, (-T::lit(0.038437)) * (s_panda_joint5 * t111))
-                + fma(T::lit(0.038437), c_panda_joint5 * t112, c_panda_joint5 * t130)
-                + fma(
-                    -T::lit(0.384), t2089,
-                    fma(-T::lit(0.011953), t2088, T::lit(0.041065) * t2087),
-                ));
-        let t2097 = fma(
-            c_panda_joint5, p.ixy_panda_link5,
-            s_panda_joint5 * p.ixx_panda_link5,
-        );
-        let t2098 = fma(
-            c_panda_joint5, p.iyy_panda_link5,
-            s_panda_joint5 * p.ixy_panda_link5,
-        );
-        let t2099 = fma(
-            c_panda_joint5, p.iyz_panda_link5,
-            s_panda_joint5 * p.ixz_panda_link5,
-        );
-        let t2100 = s_panda_joint5 * c_panda_joint6;
-        let t2101 = s_panda_joint5 * s_panda_joint6;
-        let t2102 = fma(dpanda_joint6, t2101, fma(c_panda_joint6, t2087, -t1023));
-        let t2103 = fma(dpanda_joint6, t2100, -fma(s_panda_joint6, t2087, t1025));
-        let t2104 = fma(-T::lit(0.384), s_panda_joint6 * t2089, c_panda_joint6 * t2091);
-        let t2105 = fma(
-            -s_panda_joint6, t2091,
-            (-T::lit(0.384)) * (c_panda_joint6 * t2089),
-        );
-        let t2106 = (-T::lit(0.010517)) * t2103;
-        let t2107 = (-T::lit(0.010517)) * t2101;
-        let t2108 = fma(T::lit(0.014117), c_panda_joint5, t2107);
-        let t2109 = fma(-T::lit(0.010517), t2100, T::lit(0.060149) * c_panda_joint5);
-        let t2110 = fma(-T::lit(0.060149), t2101, T::lit(0.014117) * t2100);
-        let t2111 = p.m_panda_link6
-            * (fma(t152, t2110, t165 * t2101) - fma(t153, t2109, c_panda_joint5 * t164)
-                + (t2104 + fma(T::lit(0.014117), t2088, t2106)));
-        let t2112 = p.m_panda_link6
-            * (fma(t153, t2108, c_panda_joint5 * t161) - fma(-t165, t2100, t151 * t2110)
-                + (t2105 + fma(T::lit(0.010517), t2102, T::lit(0.060149) * t2088)));
-        let t2113 = p.m_panda_link6
-            * (fma(-t164, t2100, t151 * t2109) - fma(t152, t2108, t161 * t2101)
-                + (t2092 + fma(-T::lit(0.060149), t2103, (-T::lit(0.014117)) * t2102)));
-        let t2114 = fma(
-            c_panda_joint5, p.ixz_panda_link6,
-            fma(-p.ixx_panda_link6, t2100, p.ixy_panda_link6 * t2101),
-        );
-        let t2115 = fma(
-            c_panda_joint5, p.iyz_panda_link6,
-            fma(-p.ixy_panda_link6, t2100, p.iyy_panda_link6 * t2101),
-        );
-        let t2116 = fma(
-            c_panda_joint5, p.izz_panda_link6,
-            fma(-p.ixz_panda_link6, t2100, p.iyz_panda_link6 * t2101),
-        );
-        let t2117 = fma(-c_panda_joint7, t2100, c_panda_joint5 * s_panda_joint7);
-        let t2118 = fma(c_panda_joint5, c_panda_joint7, s_panda_joint7 * t2100);
-        let t2119 = fma(
-            dpanda_joint7, t2118,
-            fma(s_panda_joint7, t2088, c_panda_joint7 * t2102),
-        );
-        let t2120 = fma(
-            -dpanda_joint7, t2117,
-            fma(-s_panda_joint7, t2102, c_panda_joint7 * t2088),
-        );
-        let t2121 = t152 * t2101;
-        let t2122 = c_panda_joint5 * t153;
-        let t2123 = t2104
-            + fma(-T::lit(0.088), t2122 + t2122, (-T::lit(0.088)) * (t2121 + t2121));
-        let t2124 = fma(
-            T::lit(0.088),
-            fma(-t152, t2100, t151 * t2101),
-            fma(T::lit(0.088), t2088, t2105),
-        );
-        let t2125 = fma(
-            T::lit(0.088),
-            fma(-t153, t2100, c_panda_joint5 * t151),
-            fma(-T::lit(0.088), t2103, t2092),
-        );
-        let t2126 = fma(s_panda_joint7, t2125, c_panda_joint7 * t2123);
-        let t2127 = fma(-s_panda_joint7, t2123, c_panda_joint7 * t2125);
-        let t2128 = fma(-T::lit(0.004252), t2101, T::lit(0.061597) * t2118);
-        let t2129 = fma(-T::lit(0.061597), t2117, t2107);
-        let t2130 = fma(-T::lit(0.010517), t2118, (-T::lit(0.004252)) * t2117);
-        let t2131 = p.m_panda_link7
-            * (fma(t183, t2130, t202 * t2118) - fma(-t201, t2101, t184 * t2129)
-                + (t2126 + fma(-T::lit(0.004252), t2103, T::lit(0.061597) * t2120)));
-        let t2132 = p.m_panda_link7
-            * (fma(-t198, t2101, t184 * t2128) - fma(t182, t2130, t202 * t2117)
-                + (t2127 + fma(-T::lit(0.061597), t2119, t2106)));
-        let t2133 = p.m_panda_link7
-            * (fma(t182, t2129, t201 * t2117) - fma(t183, t2128, t198 * t2118)
-                + (fma(-T::lit(0.010517), t2120, (-T::lit(0.004252)) * t2119) - t2124));
-        let t2134 = fma(
-            -p.ixz_panda_link7, t2101,
-            fma(p.ixy_panda_link7, t2118, p.ixx_panda_link7 * t2117),
-        );
-        let t2135 = fma(
-            -p.iyz_panda_link7, t2101,
-            fma(p.iyy_panda_link7, t2118, p.ixy_panda_link7 * t2117),
-        );
-        let t2136 = fma(
-            -p.izz_panda_link7, t2101,
-            fma(p.iyz_panda_link7, t2118, p.ixz_panda_link7 * t2117),
-        );
-        let t2137 = fma(
-            -T::lit(0.7071067811865476),
-            t2118,
-            T::lit(0.7071067811865476) * t2117,
-        );
-        let t2138 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2117,
-            T::lit(0.7071067811865476) * t2118,
-        );
-        let t2139 = fma(
-            -T::lit(0.7071067811865476),
-            t2120,
-            T::lit(0.7071067811865476) * t2119,
-        );
-        let t2140 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2119,
-            T::lit(0.7071067811865476) * t2120,
-        );
-        let t2141 = t182 * t2117;
-        let t2142 = t183 * t2118;
-        let t2143 = fma(
-            T::lit(0.107),
-            fma(-t182, t2101, t184 * t2117),
-            fma(T::lit(0.107), t2120, t2126),
-        );
-        let t2144 = fma(
-            T::lit(0.107),
-            fma(-t183, t2101, t184 * t2118),
-            fma(-T::lit(0.107), t2119, t2127),
-        );
-        let t2145 = fma(
-            -T::lit(0.107),
-            t2142 + t2142,
-            (-T::lit(0.107)) * (t2141 + t2141),
-        ) - t2124;
-        let t2146 = fma(
-            -T::lit(0.7071067811865476),
-            t2144,
-            T::lit(0.7071067811865476) * t2143,
-        );
-        let t2147 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2143,
-            T::lit(0.7071067811865476) * t2144,
-        );
-        let t2148 = fma(-t219, t2101, t184 * t2137);
-        let t2149 = t219 * t2137;
-        let t2150 = t2149 + t2149;
-        let t2151 = t220 * t2138;
-        let t2152 = p.m_panda_hand
-            * fma(T::lit(0.04), t2148, fma(T::lit(0.04), t2140, t2146));
-        let t2153 = p.m_panda_hand
-            * fma(
-                T::lit(0.04),
-                fma(-t220, t2101, t184 * t2138),
-                fma(-T::lit(0.04), t2139, t2147),
-            );
-        let t2154 = fma(
-            -p.ixz_panda_hand, t2101,
-            fma(p.ixy_panda_hand, t2138, p.ixx_panda_hand * t2137),
-        );
-        let t2155 = fma(
-            -p.iyz_panda_hand, t2101,
-            fma(p.iyy_panda_hand, t2138, p.ixy_panda_hand * t2137),
-        );
-        let t2156 = fma(
-            -p.izz_panda_hand, t2101,
-            fma(p.iyz_panda_hand, t2138, p.ixz_panda_hand * t2137),
-        );
-        let t2157 = T::lit(0.0584) * t2140;
-        let t2158 = T::lit(0.0584) * t2138;
-        let t2159 = fma(panda_finger_joint1, t2101, t2158);
-        let t2160 = panda_finger_joint1 * t2137;
-        let t2161 = T::lit(0.0584) * t2148;
-        let t2162 = (-T::lit(0.0584)) * t2150;
-        let t2163 = fma(-T::lit(0.0584), t2139, t2147);
-        let t2164 = T::lit(0.025) * t2140;
-        let t2165 = (-T::lit(0.025)) * t2139;
-        let t2166 = T::lit(0.025) * t2138;
-        let t2167 = fma(T::lit(0.01), t2101, t2166);
-        let t2168 = fma(t219, t2138, t220 * t2137);
-        let t2169 = T::lit(0.025) * t2148;
-        let t2170 = (-T::lit(0.025)) * t2150;
-        let t2171 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t2168, t2169)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * t2101,
-                    fma(t220, t2160, t256 * t2138) + t2161
-                        + (t2146 + fma(panda_finger_joint1, t2103, t2157)),
-                ) + fma(T::lit(0.01), t2103, t2164)));
-        let t2172 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t2150, fma(-t268, t2101, t184 * t2167))
-                + (fma(-t255, t2101, t184 * t2159) - fma(t219, t2160, t256 * t2137)
-                    + t2163 + t2165));
-        let t2173 = p.m_panda_leftfinger
-            * (t2170 - fma(t220, t2167, t268 * t2138)
-                + fma(
-                    T::lit(0.01), t2139,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t2137,
-                        t2162 - fma(t220, t2159, t255 * t2138)
-                            + fma(panda_finger_joint1, t2139, t2145),
-                    ),
-                ));
-        let t2174 = fma(
-            -p.ixz_panda_leftfinger, t2101,
-            fma(p.ixy_panda_leftfinger, t2138, p.ixx_panda_leftfinger * t2137),
-        );
-        [
-            t2058, t2064, t2070, t2078, t2079, t2080, t2081, t2082, t2083, t2084, t2085, t2086,
-            t2087, t2088, t2094, t2095, t2096, t2097, t2098, t2099, t2100, t2101, t2102, t2103,
-            t2111, t2112, t2113, t2114, t2115, t2116, t2117, t2118, t2119, t2120, t2131, t2132,
-            t2133, t2134, t2135, t2136, t2137, t2138, t2139, t2140, t2145, t2146, t2150, t2151,
-            t2152, t2153, t2154, t2155, t2156, t2157, t2158, t2161, t2162, t2163, t2164, t2165,
-            t2166, t2168, t2169, t2170, t2171, t2172, t2173, t2174,
-        ]
-    };
-    let [t2181, t2198, t2204, t2210, t2215, t2218, t2219, t2220, t2221, t2222, t2223,
-    t2224, t2225, t2226, t2227, t2232, t2233, t2234, t2235, t2236, t2237, t2238, t2239,
-    t2240, t2241, t2250, t2251, t2252, t2253, t2254, t2255, t2256, t2257, t2258, t2259,
-    t2264, t2269, t2270, t2271, t2272, t2273, t2274, t2275, t2290, t2291, t2292, t2293,
-    t2294, t2295, t2299, t2300, t2301, t2302] = {
-        let t2175 = fma(
-            -p.iyz_panda_leftfinger, t2101,
-            fma(p.iyy_panda_leftfinger, t2138, p.ixy_panda_leftfinger * t2137),
-        );
-        let t2176 = fma(
-            -p.izz_panda_leftfinger, t2101,
-            fma(p.iyz_panda_leftfinger, t2138, p.ixz_panda_leftfinger * t2137),
-        );
-        let t2177 = fma(-panda_finger_joint2, t2101, t2158);
-        let t2178 = panda_finger_joint2 * t2137;
-        let t2179 = fma(-T::lit(0.01), t2101, t2166);
-        let t2180 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t2168, t2169)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * t2101,
-                    t2161 - fma(t220, t2178, t291 * t2138)
-                        + (t2146 + fma(-panda_finger_joint2, t2103, t2157)),
-                ) + fma(-T::lit(0.01), t2103, t2164)));
-        let t2181 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t2150, fma(-t294, t2101, t184 * t2179))
-                + (t2165
-                    + (t2163
-                        + (fma(-t290, t2101, t184 * t2177)
-                            + fma(t219, t2178, t291 * t2137)))));
-        let t2182 = p.m_panda_rightfinger
-            * (t2170 - fma(t220, t2179, t294 * t2138)
-                + fma(
-                    -T::lit(0.01), t2139,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t2137,
-                        t2162 - fma(t220, t2177, t290 * t2138)
-                            + fma(-panda_finger_joint2, t2139, t2145),
-                    ),
-                ));
-        let t2183 = fma(
-            -p.ixz_panda_rightfinger,
-            t2101,
-            fma(p.ixy_panda_rightfinger, t2138, p.ixx_panda_rightfinger * t2137),
-        );
-        let t2184 = fma(
-            -p.iyz_panda_rightfinger,
-            t2101,
-            fma(p.iyy_panda_rightfinger, t2138, p.ixy_panda_rightfinger * t2137),
-        );
-        let t2185 = fma(
-            -p.izz_panda_rightfinger,
-            t2101,
-            fma(p.iyz_panda_rightfinger, t2138, p.ixz_panda_rightfinger * t2137),
-        );
-        let t2186 = t2171 + (t2152 + t2180);
-        let t2187 = t2172 + (t2153 + t2181);
-        let t2188 = fma(
-            -T::lit(0.04), t2153,
-            fma(
-                -p.ixz_panda_hand, t2103,
-                fma(p.ixy_panda_hand, t2140, p.ixx_panda_hand * t2139),
-            ) + (fma(t220, t2156, t246 * t2138) - fma(-t245, t2101, t184 * t2155)),
-        )
-            + (fma(-T::lit(0.025), t2181, (-T::lit(0.01)) * t2182)
-                + (fma(
-                    -p.ixz_panda_rightfinger,
-                    t2103,
-                    fma(p.ixy_panda_rightfinger, t2140, p.ixx_panda_rightfinger * t2139),
-                ) + (fma(t220, t2185, t304 * t2138) - fma(-t303, t2101, t184 * t2184)))
-                + fma(-panda_finger_joint2, t2182, (-T::lit(0.0584)) * t2181))
-            + (fma(-T::lit(0.025), t2172, T::lit(0.01) * t2173)
-                + (fma(
-                    -p.ixz_panda_leftfinger, t2103,
-                    fma(p.ixy_panda_leftfinger, t2140, p.ixx_panda_leftfinger * t2139),
-                ) + (fma(t220, t2176, t284 * t2138) - fma(-t283, t2101, t184 * t2175)))
-                + fma(-T::lit(0.0584), t2172, panda_finger_joint1 * t2173));
-        let t2189 = fma(
-            T::lit(0.04), t2152,
-            fma(
-                -p.iyz_panda_hand, t2103,
-                fma(p.iyy_panda_hand, t2140, p.ixy_panda_hand * t2139),
-            ) + (fma(-t242, t2101, t184 * t2154) - fma(t219, t2156, t246 * t2137)),
-        )
-            + fma(
-                T::lit(0.0584), t2180,
-                fma(
-                    T::lit(0.025), t2180,
-                    fma(
-                        -p.iyz_panda_rightfinger,
-                        t2103,
-                        fma(
-                            p.iyy_panda_rightfinger, t2140,
-                            p.ixy_panda_rightfinger * t2139,
-                        ),
-                    )
-                        + (fma(-t300, t2101, t184 * t2183)
-                            - fma(t219, t2185, t304 * t2137)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t2171,
-                fma(
-                    T::lit(0.025), t2171,
-                    fma(
-                        -p.iyz_panda_leftfinger, t2103,
-                        fma(
-                            p.iyy_panda_leftfinger, t2140,
-                            p.ixy_panda_leftfinger * t2139,
-                        ),
-                    )
-                        + (fma(-t280, t2101, t184 * t2174)
-                            - fma(t219, t2176, t284 * t2137)),
-                ),
-            );
-        let t2190 = fma(
-            -p.izz_panda_hand, t2103,
-            fma(p.iyz_panda_hand, t2140, p.ixz_panda_hand * t2139),
-        ) + (fma(t219, t2155, t245 * t2137) - fma(t220, t2154, t242 * t2138))
-            + fma(
-                panda_finger_joint2, t2180,
-                fma(
-                    T::lit(0.01), t2180,
-                    fma(
-                        -p.izz_panda_rightfinger,
-                        t2103,
-                        fma(
-                            p.iyz_panda_rightfinger, t2140,
-                            p.ixz_panda_rightfinger * t2139,
-                        ),
-                    ) + (fma(t219, t2184, t303 * t2137) - fma(t220, t2183, t300 * t2138)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t2171,
-                fma(
-                    -T::lit(0.01), t2171,
-                    fma(
-                        -p.izz_panda_leftfinger, t2103,
-                        fma(
-                            p.iyz_panda_leftfinger, t2140,
-                            p.ixz_panda_leftfinger * t2139,
-                        ),
-                    ) + (fma(t219, t2175, t283 * t2137) - fma(t220, t2174, t280 * t2138)),
-                ),
-            );
-        let t2191 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2187,
-            T::lit(0.7071067811865476) * t2186,
-        );
-        let t2192 = fma(
-            T::lit(0.7071067811865476),
-            t2187,
-            (-T::lit(0.7071067811865476)) * t2186,
-        );
-        let t2193 = t2131 + t2191;
-        let t2194 = t2132 + t2192;
-        let t2195 = t2133
-            + (t2173
-                + fma(
-                    p.m_panda_hand,
-                    t2145 + fma(-T::lit(0.04), t2151 + t2151, (-T::lit(0.04)) * t2150),
-                    t2182,
-                ));
-        let t2196 = fma(-T::lit(0.061597), t2132, (-T::lit(0.004252)) * t2133)
-            + (fma(
-                -p.ixz_panda_link7, t2103,
-                fma(p.ixy_panda_link7, t2120, p.ixx_panda_link7 * t2119),
-            ) + (fma(t183, t2136, t214 * t2118) - fma(-t213, t2101, t184 * t2135)))
-            + fma(
-                -T::lit(0.107), t2192,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t2189,
-                    T::lit(0.7071067811865476) * t2188,
-                ),
-            );
-        let t2197 = fma(-T::lit(0.010517), t2133, T::lit(0.061597) * t2131)
-            + (fma(
-                -p.iyz_panda_link7, t2103,
-                fma(p.iyy_panda_link7, t2120, p.ixy_panda_link7 * t2119),
-            ) + (fma(-t210, t2101, t184 * t2134) - fma(t182, t2136, t214 * t2117)))
-            + fma(
-                T::lit(0.107), t2191,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t2189,
-                    (-T::lit(0.7071067811865476)) * t2188,
-                ),
-            );
-        let t2198 = fma(T::lit(0.004252), t2131, T::lit(0.010517) * t2132)
-            + (fma(
-                -p.izz_panda_link7, t2103,
-                fma(p.iyz_panda_link7, t2120, p.ixz_panda_link7 * t2119),
-            ) + (fma(t182, t2135, t213 * t2117) - fma(t183, t2134, t210 * t2118)))
-            + t2190;
-        let t2199 = fma(c_panda_joint7, t2194, s_panda_joint7 * t2193);
-        let t2200 = t2111 + fma(-s_panda_joint7, t2194, c_panda_joint7 * t2193);
-        let t2201 = t2112 - t2195;
-        let t2202 = fma(T::lit(0.010517), t2112, (-T::lit(0.014117)) * t2113)
-            + (fma(
-                p.ixz_panda_link6, t2088,
-                fma(p.ixy_panda_link6, t2103, p.ixx_panda_link6 * t2102),
-            )
-                + (fma(t152, t2116, t177 * t2101)
-                    - fma(t153, t2115, c_panda_joint5 * t176)))
-            + fma(-s_panda_joint7, t2197, c_panda_joint7 * t2196);
-        let t2203 = fma(-T::lit(0.060149), t2113, (-T::lit(0.010517)) * t2111)
-            + (fma(
-                p.iyz_panda_link6, t2088,
-                fma(p.iyy_panda_link6, t2103, p.ixy_panda_link6 * t2102),
-            )
-                + (fma(t153, t2114, c_panda_joint5 * t173)
-                    - fma(-t177, t2100, t151 * t2116)))
-            + fma(-T::lit(0.088), t2199, -t2198);
-        let t2204 = fma(T::lit(0.014117), t2111, T::lit(0.060149) * t2112)
-            + (fma(
-                p.izz_panda_link6, t2088,
-                fma(p.iyz_panda_link6, t2103, p.ixz_panda_link6 * t2102),
-            ) + (fma(-t176, t2100, t151 * t2115) - fma(t152, t2114, t173 * t2101)))
-            + fma(
-                -T::lit(0.088), t2195,
-                fma(c_panda_joint7, t2197, s_panda_joint7 * t2196),
-            );
-        let t2205 = t2094 + fma(-s_panda_joint6, t2201, c_panda_joint6 * t2200);
-        let t2206 = t2095 - (t2113 + t2199);
-        let t2207 = t2096 + fma(c_panda_joint6, t2201, s_panda_joint6 * t2200);
-        let t2208 = fma(T::lit(0.038437), t2095, T::lit(0.041065) * t2096)
-            + (fma(-p.ixy_panda_link5, t2088, p.ixx_panda_link5 * t2087) - t1017
-                - fma(-t113, t2098, fma(-t112, t2099, c_panda_joint5 * t146)))
-            + fma(-s_panda_joint6, t2203, c_panda_joint6 * t2202);
-        let t2209 = fma(T::lit(0.011953), t2096, (-T::lit(0.038437)) * t2094)
-            + (fma(-p.iyy_panda_link5, t2088, p.ixy_panda_link5 * t2087) - t1019
-                + fma(-t113, t2097, fma(t111, t2099, s_panda_joint5 * t146))) - t2204;
-        let t2210 = fma(-T::lit(0.041065), t2094, (-T::lit(0.011953)) * t2095)
-            + (fma(-p.iyz_panda_link5, t2088, p.ixz_panda_link5 * t2087) - t1021
-                + (fma(-t112, t2097, c_panda_joint5 * t142)
-                    - fma(t111, t2098, s_panda_joint5 * t145)))
-            + fma(c_panda_joint6, t2203, s_panda_joint6 * t2202);
-        let t2211 = fma(-s_panda_joint5, t2206, c_panda_joint5 * t2205);
-        let t2212 = fma(c_panda_joint5, t2206, s_panda_joint5 * t2205);
-        let t2213 = t2084 + t2211;
-        let t2214 = t2085 + t2207;
-        let t2215 = t2086 - t2212;
-        let t2216 = fma(-T::lit(0.027454), t2085, T::lit(0.104419) * t2086)
-            + (t994 + fma(p.izz_panda_link4, t76, -(t104 + t105)))
-            + fma(
-                -T::lit(0.384), t2212,
-                fma(-s_panda_joint5, t2209, c_panda_joint5 * t2208),
-            );
-        let t2217 = fma(T::lit(0.05317), t2086, T::lit(0.027454) * t2084)
-            + (t995 + fma(-p.izz_panda_link4, t75, t101 + t102))
-            + fma(-T::lit(0.0825), t2212, t2210);
-        let t2218 = fma(-T::lit(0.104419), t2084, (-T::lit(0.05317)) * t2085)
-            + (t998 + (t997 - t996))
-            + (fma(-T::lit(0.384), t2211, (-T::lit(0.0825)) * t2207)
-                - fma(c_panda_joint5, t2209, s_panda_joint5 * t2208));
-        let t2219 = fma(-s_panda_joint4, t2214, c_panda_joint4 * t2213);
-        let t2220 = fma(-s_panda_joint4, t2217, c_panda_joint4 * t2216);
-        let t2221 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2214, s_panda_joint4 * t2213),
-            -t2218,
-        );
-        let t2222 = fma(
-            -T::lit(0.0825), t2215,
-            fma(c_panda_joint4, t2217, s_panda_joint4 * t2216),
-        );
-        let t2223 = p.m_panda_link5 * (t132 - (t131 + t133));
-        let t2224 = p.m_panda_link5 * fma(-T::lit(0.038437), t112, t129 + t130);
-        let t2225 = p.m_panda_link5 * (t1148 + t1148);
-        let t2226 = fma(dpanda_joint6, c_panda_joint6, -t1156);
-        let t2227 = fma(-dpanda_joint6, s_panda_joint6, t1157);
-        let t2228 = (-T::lit(0.010517)) * t2227;
-        let t2229 = fma(
-            -T::lit(0.060149), c_panda_joint6,
-            (-T::lit(0.014117)) * s_panda_joint6,
-        );
-        let t2230 = s_panda_joint6 * t153;
-        let t2231 = c_panda_joint6 * t152;
-        let t2232 = p.m_panda_link6
-            * (t1164 + t2228
-                + fma(
-                    -T::lit(0.010517), t2230,
-                    fma(t152, t2229, c_panda_joint6 * t165),
-                ));
-        let t2233 = p.m_panda_link6
-            * (fma(T::lit(0.010517), t2226, t1166)
-                + fma(
-                    -T::lit(0.010517),
-                    c_panda_joint6 * t153,
-                    -fma(t151, t2229, s_panda_joint6 * t165),
-                ));
-        let t2234 = p.m_panda_link6
-            * (fma(-T::lit(0.060149), t2227, (-T::lit(0.014117)) * t2226)
-                + (fma(T::lit(0.010517), s_panda_joint6 * t151, s_panda_joint6 * t164)
-                    - fma(-T::lit(0.010517), t2231, c_panda_joint6 * t161)));
-        let t2235 = fma(
-            c_panda_joint6, p.ixy_panda_link6,
-            s_panda_joint6 * p.ixx_panda_link6,
-        );
-        let t2236 = fma(
-            c_panda_joint6, p.iyy_panda_link6,
-            s_panda_joint6 * p.ixy_panda_link6,
-        );
-        let t2237 = fma(
-            c_panda_joint6, p.iyz_panda_link6,
-            s_panda_joint6 * p.ixz_panda_link6,
-        );
-        let t2238 = s_panda_joint6 * c_panda_joint7;
-        let t2239 = s_panda_joint6 * s_panda_joint7;
-        let t2240 = fma(-dpanda_joint7, t2239, fma(c_panda_joint7, t2226, t1178));
-        let t2241 = fma(-dpanda_joint7, t2238, fma(-s_panda_joint7, t2226, t1180));
-        let t2242 = t2231 + t2231;
-        let t2243 = fma(
-            T::lit(0.088),
-            fma(c_panda_joint6, t151, s_panda_joint6 * t152),
-            T::lit(0.088) * t111,
-        );
-        let t2244 = fma(T::lit(0.088), t2230, (-T::lit(0.088)) * t2227);
-        let t2245 = fma(
-            s_panda_joint7, t2244,
-            (-T::lit(0.088)) * (c_panda_joint7 * t2242),
-        );
-        let t2246 = fma(T::lit(0.088), s_panda_joint7 * t2242, c_panda_joint7 * t2244);
-        let t2247 = fma(-T::lit(0.004252), c_panda_joint6, (-T::lit(0.061597)) * t2239);
-        let t2248 = fma(-T::lit(0.061597), t2238, (-T::lit(0.010517)) * c_panda_joint6);
-        let t2249 = fma(T::lit(0.010517), t2239, (-T::lit(0.004252)) * t2238);
-        let t2250 = p.m_panda_link7
-            * (fma(-t202, t2239, t183 * t2249) - fma(-c_panda_joint6, t201, t184 * t2248)
-                + (t2245 + fma(-T::lit(0.004252), t2227, T::lit(0.061597) * t2241)));
-        let t2251 = p.m_panda_link7
-            * (fma(-c_panda_joint6, t198, t184 * t2247) - fma(t182, t2249, t202 * t2238)
-                + (t2246 + fma(-T::lit(0.061597), t2240, t2228)));
-        let t2252 = p.m_panda_link7
-            * (fma(t182, t2248, t201 * t2238) - fma(-t198, t2239, t183 * t2247)
-                + (fma(-T::lit(0.010517), t2241, (-T::lit(0.004252)) * t2240) - t2243));
-        let t2253 = fma(
-            -c_panda_joint6, p.ixz_panda_link7,
-            fma(-p.ixy_panda_link7, t2239, p.ixx_panda_link7 * t2238),
-        );
-        let t2254 = fma(
-            -c_panda_joint6, p.iyz_panda_link7,
-            fma(-p.iyy_panda_link7, t2239, p.ixy_panda_link7 * t2238),
-        );
-        let t2255 = fma(
-            -c_panda_joint6, p.izz_panda_link7,
-            fma(-p.iyz_panda_link7, t2239, p.ixz_panda_link7 * t2238),
-        );
-        let t2256 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2239,
-            T::lit(0.7071067811865476) * t2238,
-        );
-        let t2257 = fma(
-            T::lit(0.7071067811865476),
-            t2239,
-            (-T::lit(0.7071067811865476)) * t2238,
-        );
-        let t2258 = fma(
-            -T::lit(0.7071067811865476),
-            t2241,
-            T::lit(0.7071067811865476) * t2240,
-        );
-        let t2259 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2240,
-            T::lit(0.7071067811865476) * t2241,
-        );
-        let t2260 = t182 * t2238;
-        let t2261 = t183 * t2239;
-        let t2262 = fma(
-            T::lit(0.107),
-            fma(-c_panda_joint6, t182, t184 * t2238),
-            fma(T::lit(0.107), t2241, t2245),
-        );
-        let t2263 = fma(
-            -T::lit(0.107),
-            fma(c_panda_joint6, t183, t184 * t2239),
-            fma(-T::lit(0.107), t2240, t2246),
-        );
-        let t2264 = fma(T::lit(0.107), t2261 + t2261, (-T::lit(0.107)) * (t2260 + t2260))
-            - t2243;
-        let t2265 = fma(
-            -T::lit(0.7071067811865476),
-            t2263,
-            T::lit(0.7071067811865476) * t2262,
-        );
-        let t2266 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2262,
-            T::lit(0.7071067811865476) * t2263,
-        );
-        let t2267 = fma(-c_panda_joint6, t219, t184 * t2256);
-        let t2268 = t219 * t2256;
-        let t2269 = t2268 + t2268;
-        let t2270 = t220 * t2257;
-        let t2271 = p.m_panda_hand
-            * fma(T::lit(0.04), t2267, fma(T::lit(0.04), t2259, t2265));
-        let t2272 = p.m_panda_hand
-            * fma(
-                -T::lit(0.04),
-                fma(t184, t2257, c_panda_joint6 * t220),
-                fma(-T::lit(0.04), t2258, t2266),
-            );
-        let t2273 = fma(
-            -c_panda_joint6, p.ixz_panda_hand,
-            fma(-p.ixy_panda_hand, t2257, p.ixx_panda_hand * t2256),
-        );
-        let t2274 = fma(
-            -c_panda_joint6, p.iyz_panda_hand,
-            fma(-p.iyy_panda_hand, t2257, p.ixy_panda_hand * t2256),
-        );
-        let t2275 = fma(
-            -c_panda_joint6, p.izz_panda_hand,
-            fma(-p.iyz_panda_hand, t2257, p.ixz_panda_hand * t2256),
-        );
-        let t2276 = T::lit(0.0584) * t2259;
-        let t2277 = (-T::lit(0.0584)) * t2257;
-        let t2278 = fma(c_panda_joint6, panda_finger_joint1, t2277);
-        let t2279 = panda_finger_joint1 * t2256;
-        let t2280 = T::lit(0.0584) * t2267;
-        let t2281 = (-T::lit(0.0584)) * t2269;
-        let t2282 = fma(-T::lit(0.0584), t2258, t2266);
-        let t2283 = T::lit(0.025) * t2259;
-        let t2284 = (-T::lit(0.025)) * t2258;
-        let t2285 = (-T::lit(0.025)) * t2257;
-        let t2286 = fma(T::lit(0.01), c_panda_joint6, t2285);
-        let t2287 = fma(-t219, t2257, t220 * t2256);
-        let t2288 = T::lit(0.025) * t2267;
-        let t2289 = (-T::lit(0.025)) * t2269;
-        let t2290 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t2287, t2288)
-                + (fma(
-                    T::lit(2.0),
-                    dpanda_finger_joint1 * c_panda_joint6,
-                    fma(-t256, t2257, t220 * t2279) + t2280
-                        + (t2265 + fma(panda_finger_joint1, t2227, t2276)),
-                ) + fma(T::lit(0.01), t2227, t2283)));
-        let t2291 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t2269, fma(-c_panda_joint6, t268, t184 * t2286))
-                + (fma(-c_panda_joint6, t255, t184 * t2278)
-                    - fma(t219, t2279, t256 * t2256) + t2282 + t2284));
-        let t2292 = p.m_panda_leftfinger
-            * (t2289 - fma(-t268, t2257, t220 * t2286)
-                + fma(
-                    T::lit(0.01), t2258,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t2256,
-                        t2281 - fma(-t255, t2257, t220 * t2278)
-                            + fma(panda_finger_joint1, t2258, t2264),
-                    ),
-                ));
-        let t2293 = fma(
-            -c_panda_joint6, p.ixz_panda_leftfinger,
-            fma(-p.ixy_panda_leftfinger, t2257, p.ixx_panda_leftfinger * t2256),
-        );
-        let t2294 = fma(
-            -c_panda_joint6, p.iyz_panda_leftfinger,
-            fma(-p.iyy_panda_leftfinger, t2257, p.ixy_panda_leftfinger * t2256),
-        );
-        let t2295 = fma(
-            -c_panda_joint6, p.izz_panda_leftfinger,
-            fma(-p.iyz_panda_leftfinger, t2257, p.ixz_panda_leftfinger * t2256),
-        );
-        let t2296 = fma(-c_panda_joint6, panda_finger_joint2, t2277);
-        let t2297 = panda_finger_joint2 * t2256;
-        let t2298 = fma(-T::lit(0.01), c_panda_joint6, t2285);
-        let t2299 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t2287, t2288)
-                + (fma(
-                    -T::lit(2.0),
-                    dpanda_finger_joint2 * c_panda_joint6,
-                    t2280 - fma(-t291, t2257, t220 * t2297)
-                        + (t2265 + fma(-panda_finger_joint2, t2227, t2276)),
-                ) + fma(-T::lit(0.01), t2227, t2283)));
-        let t2300 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t2269, fma(-c_panda_joint6, t294, t184 * t2298))
-                + (t2284
-                    + (t2282
-                        + (fma(-c_panda_joint6, t290, t184 * t2296)
-                            + fma(t219, t2297, t291 * t2256)))));
-        let t2301 = p.m_panda_rightfinger
-            * (t2289 - fma(-t294, t2257, t220 * t2298)
-                + fma(
-                    -T::lit(0.01), t2258,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t2256,
-                        t2281 - fma(-t290, t2257, t220 * t2296)
-                            + fma(-panda_finger_joint2, t2258, t2264),
-                    ),
-                ));
-        let t2302 = fma(
-            -c_panda_joint6, p.ixz_panda_rightfinger,
-            fma(-p.ixy_panda_rightfinger, t2257, p.ixx_panda_rightfinger * t2256),
-        );
-        [
-            t2181, t2198, t2204, t2210, t2215, t2218, t2219, t2220, t2221, t2222, t2223, t2224,
-            t2225, t2226, t2227, t2232, t2233, t2234, t2235, t2236, t2237, t2238, t2239, t2240,
-            t2241, t2250, t2251, t2252, t2253, t2254, t2255, t2256, t2257, t2258, t2259, t2264,
-            t2269, t2270, t2271, t2272, t2273, t2274, t2275, t2290, t2291, t2292, t2293, t2294,
-            t2295, t2299, t2300, t2301, t2302,
-        ]
-    };
-    let [t2317, t2323, t2329, t2331, t2334, t2335, t2336, t2337, t2338, t2394, t2401,
-    t2417, t2424, t2426, t2427, t2428, t2429, t2430] = {
-        let t2303 = fma(
-            -c_panda_joint6, p.iyz_panda_rightfinger,
-            fma(-p.iyy_panda_rightfinger, t2257, p.ixy_panda_rightfinger * t2256),
-        );
-        let t2304 = fma(
-            -c_panda_joint6, p.izz_panda_rightfinger,
-            fma(-p.iyz_panda_rightfinger, t2257, p.ixz_panda_rightfinger * t2256),
-        );
-        let t2305 = t2290 + (t2271 + t2299);
-        let t2306 = t2291 + (t2272 + t2300);
-        let t2307 = fma(
-            -T::lit(0.04), t2272,
-            fma(
-                -p.ixz_panda_hand, t2227,
-                fma(p.ixy_panda_hand, t2259, p.ixx_panda_hand * t2258),
-            )
-                + (fma(-t246, t2257, t220 * t2275)
-                    - fma(-c_panda_joint6, t245, t184 * t2274)),
-        )
-            + (fma(-T::lit(0.025), t2300, (-T::lit(0.01)) * t2301)
-                + (fma(
-                    -p.ixz_panda_rightfinger,
-                    t2227,
-                    fma(p.ixy_panda_rightfinger, t2259, p.ixx_panda_rightfinger * t2258),
-                )
-                    + (fma(-t304, t2257, t220 * t2304)
-                        - fma(-c_panda_joint6, t303, t184 * t2303)))
-                + fma(-panda_finger_joint2, t2301, (-T::lit(0.0584)) * t2300))
-            + (fma(-T::lit(0.025), t2291, T::lit(0.01) * t2292)
-                + (fma(
-                    -p.ixz_panda_leftfinger, t2227,
-                    fma(p.ixy_panda_leftfinger, t2259, p.ixx_panda_leftfinger * t2258),
-                )
-                    + (fma(-t284, t2257, t220 * t2295)
-                        - fma(-c_panda_joint6, t283, t184 * t2294)))
-                + fma(-T::lit(0.0584), t2291, panda_finger_joint1 * t2292));
-        let t2308 = fma(
-            T::lit(0.04), t2271,
-            fma(
-                -p.iyz_panda_hand, t2227,
-                fma(p.iyy_panda_hand, t2259, p.ixy_panda_hand * t2258),
-            )
-                + (fma(-c_panda_joint6, t242, t184 * t2273)
-                    - fma(t219, t2275, t246 * t2256)),
-        )
-            + fma(
-                T::lit(0.0584), t2299,
-                fma(
-                    T::lit(0.025), t2299,
-                    fma(
-                        -p.iyz_panda_rightfinger,
-                        t2227,
-                        fma(
-                            p.iyy_panda_rightfinger, t2259,
-                            p.ixy_panda_rightfinger * t2258,
-                        ),
-                    )
-                        + (fma(-c_panda_joint6, t300, t184 * t2302)
-                            - fma(t219, t2304, t304 * t2256)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t2290,
-                fma(
-                    T::lit(0.025), t2290,
-                    fma(
-                        -p.iyz_panda_leftfinger, t2227,
-                        fma(
-                            p.iyy_panda_leftfinger, t2259,
-                            p.ixy_panda_leftfinger * t2258,
-                        ),
-                    )
-                        + (fma(-c_panda_joint6, t280, t184 * t2293)
-                            - fma(t219, t2295, t284 * t2256)),
-                ),
-            );
-        let t2309 = fma(
-            -p.izz_panda_hand, t2227,
-            fma(p.iyz_panda_hand, t2259, p.ixz_panda_hand * t2258),
-        ) + (fma(t219, t2274, t245 * t2256) - fma(-t242, t2257, t220 * t2273))
-            + fma(
-                panda_finger_joint2, t2299,
-                fma(
-                    T::lit(0.01), t2299,
-                    fma(
-                        -p.izz_panda_rightfinger,
-                        t2227,
-                        fma(
-                            p.iyz_panda_rightfinger, t2259,
-                            p.ixz_panda_rightfinger * t2258,
-                        ),
-                    )
-                        + (fma(t219, t2303, t303 * t2256)
-                            - fma(-t300, t2257, t220 * t2302)),
-                ),
-            )
-            + fma(
-                -panda_finger_joint1, t2290,
-                fma(
-                    -T::lit(0.01), t2290,
-                    fma(
-                        -p.izz_panda_leftfinger, t2227,
-                        fma(
-                            p.iyz_panda_leftfinger, t2259,
-                            p.ixz_panda_leftfinger * t2258,
-                        ),
-                    )
-                        + (fma(t219, t2294, t283 * t2256)
-                            - fma(-t280, t2257, t220 * t2293)),
-                ),
-            );
-        let t2310 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2306,
-            T::lit(0.7071067811865476) * t2305,
-        );
-        let t2311 = fma(
-            T::lit(0.7071067811865476),
-            t2306,
-            (-T::lit(0.7071067811865476)) * t2305,
-        );
-        let t2312 = t2250 + t2310;
-        let t2313 = t2251 + t2311;
-        let t2314 = t2252
-            + (t2292
-                + fma(
-                    p.m_panda_hand,
-                    t2264 + fma(T::lit(0.04), t2270 + t2270, (-T::lit(0.04)) * t2269),
-                    t2301,
-                ));
-        let t2315 = fma(-T::lit(0.061597), t2251, (-T::lit(0.004252)) * t2252)
-            + (fma(
-                -p.ixz_panda_link7, t2227,
-                fma(p.ixy_panda_link7, t2241, p.ixx_panda_link7 * t2240),
-            )
-                + (fma(-t214, t2239, t183 * t2255)
-                    - fma(-c_panda_joint6, t213, t184 * t2254)))
-            + fma(
-                -T::lit(0.107), t2311,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t2308,
-                    T::lit(0.7071067811865476) * t2307,
-                ),
-            );
-        let t2316 = fma(-T::lit(0.010517), t2252, T::lit(0.061597) * t2250)
-            + (fma(
-                -p.iyz_panda_link7, t2227,
-                fma(p.iyy_panda_link7, t2241, p.ixy_panda_link7 * t2240),
-            )
-                + (fma(-c_panda_joint6, t210, t184 * t2253)
-                    - fma(t182, t2255, t214 * t2238)))
-            + fma(
-                T::lit(0.107), t2310,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t2308,
-                    (-T::lit(0.7071067811865476)) * t2307,
-                ),
-            );
-        let t2317 = fma(T::lit(0.004252), t2250, T::lit(0.010517) * t2251)
-            + (fma(
-                -p.izz_panda_link7, t2227,
-                fma(p.iyz_panda_link7, t2241, p.ixz_panda_link7 * t2240),
-            ) + (fma(t182, t2254, t213 * t2238) - fma(-t210, t2239, t183 * t2253)))
-            + t2309;
-        let t2318 = fma(c_panda_joint7, t2313, s_panda_joint7 * t2312);
-        let t2319 = t2232 + fma(-s_panda_joint7, t2313, c_panda_joint7 * t2312);
-        let t2320 = t2233 - t2314;
-        let t2321 = fma(T::lit(0.010517), t2233, (-T::lit(0.014117)) * t2234)
-            + (t1172 + fma(p.ixy_panda_link6, t2227, p.ixx_panda_link6 * t2226)
-                + fma(-t153, t2236, fma(t152, t2237, c_panda_joint6 * t177)))
-            + fma(-s_panda_joint7, t2316, c_panda_joint7 * t2315);
-        let t2322 = fma(-T::lit(0.060149), t2234, (-T::lit(0.010517)) * t2232)
-            + (t1174 + fma(p.iyy_panda_link6, t2227, p.ixy_panda_link6 * t2226)
-                + fma(t153, t2235, -fma(t151, t2237, s_panda_joint6 * t177)))
-            + fma(-T::lit(0.088), t2318, -t2317);
-        let t2323 = fma(T::lit(0.014117), t2232, T::lit(0.060149) * t2233)
-            + (t1176 + fma(p.iyz_panda_link6, t2227, p.ixz_panda_link6 * t2226)
-                + (fma(t151, t2236, s_panda_joint6 * t176)
-                    - fma(t152, t2235, c_panda_joint6 * t173)))
-            + fma(
-                -T::lit(0.088), t2314,
-                fma(c_panda_joint7, t2316, s_panda_joint7 * t2315),
-            );
-        let t2324 = t2223 + fma(-s_panda_joint6, t2320, c_panda_joint6 * t2319);
-        let t2325 = t2224 - (t2234 + t2318);
-        let t2326 = t2225 + fma(c_panda_joint6, t2320, s_panda_joint6 * t2319);
-        let t2327 = fma(T::lit(0.038437), t2224, T::lit(0.041065) * t2225)
-            - (t1153 + fma(p.izz_panda_link5, t112, t144 + t145))
-            + fma(-s_panda_joint6, t2322, c_panda_joint6 * t2321);
-        let t2328 = fma(T::lit(0.011953), t2225, (-T::lit(0.038437)) * t2223)
-            + (fma(-p.izz_panda_link5, t111, t141 + t142) - t1154) - t2323;
-        let t2329 = fma(-T::lit(0.041065), t2223, (-T::lit(0.011953)) * t2224)
-            + fma(c_panda_joint6, t2322, s_panda_joint6 * t2321);
-        let t2330 = fma(-s_panda_joint5, t2325, c_panda_joint5 * t2324);
-        let t2331 = fma(c_panda_joint5, t2325, s_panda_joint5 * t2324);
-        let t2332 = fma(
-            -T::lit(0.384), t2331,
-            fma(-s_panda_joint5, t2328, c_panda_joint5 * t2327),
-        );
-        let t2333 = fma(-T::lit(0.0825), t2331, t2329);
-        let t2334 = fma(-T::lit(0.384), t2330, (-T::lit(0.0825)) * t2326)
-            - fma(c_panda_joint5, t2328, s_panda_joint5 * t2327);
-        let t2335 = fma(-s_panda_joint4, t2326, c_panda_joint4 * t2330);
-        let t2336 = fma(-s_panda_joint4, t2333, c_panda_joint4 * t2332);
-        let t2337 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2326, s_panda_joint4 * t2330),
-            -t2334,
-        );
-        let t2338 = fma(
-            T::lit(0.0825), t2331,
-            fma(c_panda_joint4, t2333, s_panda_joint4 * t2332),
-        );
-        let t2339 = p.m_panda_link6 * (t163 - (t162 + t164));
-        let t2340 = p.m_panda_link6 * fma(T::lit(0.010517), t152, t160 + t161);
-        let t2341 = p.m_panda_link6 * (t1283 + t1283);
-        let t2342 = fma(dpanda_joint7, c_panda_joint7, t1294);
-        let t2343 = fma(dpanda_joint7, s_panda_joint7, t1295);
-        let t2344 = T::lit(0.088) * t151;
-        let t2345 = t153 + t153;
-        let t2346 = t2344 + t2344;
-        let t2347 = fma(
-            s_panda_joint7, t2346,
-            (-T::lit(0.088)) * (c_panda_joint7 * t2345),
-        );
-        let t2348 = fma(T::lit(0.088), s_panda_joint7 * t2345, c_panda_joint7 * t2346);
-        let t2349 = fma(
-            -T::lit(0.010517), c_panda_joint7,
-            (-T::lit(0.004252)) * s_panda_joint7,
-        );
-        let t2350 = s_panda_joint7 * t184;
-        let t2351 = c_panda_joint7 * t184;
-        let t2352 = s_panda_joint7 * t182;
-        let t2353 = c_panda_joint7 * t183;
-        let t2354 = p.m_panda_link7
-            * (fma(T::lit(0.061597), t2350, fma(t183, t2349, c_panda_joint7 * t202))
-                + (t2347 + fma(-T::lit(0.061597), t2343, t1303)));
-        let t2355 = p.m_panda_link7
-            * (fma(T::lit(0.061597), t2351, -fma(t182, t2349, s_panda_joint7 * t202))
-                + (t2348 + fma(-T::lit(0.061597), t2342, t163)));
-        let t2356 = p.m_panda_link7
-            * (fma(T::lit(0.010517), t2343, (-T::lit(0.004252)) * t2342)
-                + (fma(-T::lit(0.061597), t2352, s_panda_joint7 * t201)
-                    - fma(T::lit(0.061597), t2353, c_panda_joint7 * t198)));
-        let t2357 = fma(
-            c_panda_joint7, p.ixy_panda_link7,
-            s_panda_joint7 * p.ixx_panda_link7,
-        );
-        let t2358 = fma(
-            c_panda_joint7, p.iyy_panda_link7,
-            s_panda_joint7 * p.ixy_panda_link7,
-        );
-        let t2359 = fma(
-            c_panda_joint7, p.iyz_panda_link7,
-            s_panda_joint7 * p.ixz_panda_link7,
-        );
-        let t2360 = fma(
-            c_panda_joint7,
-            -T::lit(0.7071067811865476),
-            s_panda_joint7 * T::lit(0.7071067811865476),
-        );
-        let t2361 = fma(
-            -s_panda_joint7,
-            -T::lit(0.7071067811865476),
-            c_panda_joint7 * T::lit(0.7071067811865476),
-        );
-        let t2362 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2343,
-            T::lit(0.7071067811865476) * t2342,
-        );
-        let t2363 = fma(
-            T::lit(0.7071067811865476),
-            t2343,
-            (-T::lit(0.7071067811865476)) * t2342,
-        );
-        let t2364 = fma(
-            -T::lit(0.107),
-            t2353 + t2353,
-            (-T::lit(0.107)) * (t2352 + t2352),
-        );
-        let t2365 = fma(T::lit(0.107), t2350, fma(-T::lit(0.107), t2343, t2347));
-        let t2366 = fma(T::lit(0.107), t2351, fma(-T::lit(0.107), t2342, t2348));
-        let t2367 = fma(
-            -T::lit(0.7071067811865476),
-            t2366,
-            T::lit(0.7071067811865476) * t2365,
-        );
-        let t2368 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2365,
-            T::lit(0.7071067811865476) * t2366,
-        );
-        let t2369 = t184 * t2360;
-        let t2370 = t184 * t2361;
-        let t2371 = t219 * t2360;
-        let t2372 = t2371 + t2371;
-        let t2373 = t220 * t2361;
-        let t2374 = p.m_panda_hand
-            * fma(T::lit(0.04), t2369, fma(-T::lit(0.04), t2363, t2367));
-        let t2375 = p.m_panda_hand
-            * fma(T::lit(0.04), t2370, fma(-T::lit(0.04), t2362, t2368));
-        let t2376 = fma(p.ixy_panda_hand, t2361, p.ixx_panda_hand * t2360);
-        let t2377 = fma(p.iyy_panda_hand, t2361, p.ixy_panda_hand * t2360);
-        let t2378 = fma(p.iyz_panda_hand, t2361, p.ixz_panda_hand * t2360);
-        let t2379 = (-T::lit(0.0584)) * t2363;
-        let t2380 = panda_finger_joint1 * t2360;
-        let t2381 = T::lit(0.0584) * t2369;
-        let t2382 = T::lit(0.0584) * t2370;
-        let t2383 = (-T::lit(0.0584)) * t2372;
-        let t2384 = T::lit(0.0584) * t2373;
-        let t2385 = fma(-T::lit(0.0584), t2362, t2368);
-        let t2386 = (-T::lit(0.025)) * t2363;
-        let t2387 = (-T::lit(0.025)) * t2362;
-        let t2388 = fma(t219, t2361, t220 * t2360);
-        let t2389 = T::lit(0.025) * t2369;
-        let t2390 = T::lit(0.025) * t2370;
-        let t2391 = (-T::lit(0.025)) * t2372;
-        let t2392 = T::lit(0.025) * t2373;
-        let t2393 = p.m_panda_leftfinger
-            * (fma(T::lit(0.01), t2388, t2389)
-                + (fma(t220, t2380, t256 * t2361) + t2381 + (t2367 + (t2379 - t1341))
-                    + (t1351 + t2386)));
-        let t2394 = p.m_panda_leftfinger
-            * (fma(-T::lit(0.01), t2372, t2390)
-                + (t2382 - fma(t219, t2380, t256 * t2360) + t2385 + t2387));
-        let t2395 = p.m_panda_leftfinger
-            * (t2391 - fma(t268, t2361, t2392)
-                + fma(
-                    T::lit(0.01), t2362,
-                    fma(
-                        T::lit(2.0),
-                        dpanda_finger_joint1 * t2360,
-                        t2383 - fma(t255, t2361, t2384)
-                            + fma(panda_finger_joint1, t2362, t2364),
-                    ),
-                ));
-        let t2396 = fma(p.ixy_panda_leftfinger, t2361, p.ixx_panda_leftfinger * t2360);
-        let t2397 = fma(p.iyy_panda_leftfinger, t2361, p.ixy_panda_leftfinger * t2360);
-        let t2398 = fma(p.iyz_panda_leftfinger, t2361, p.ixz_panda_leftfinger * t2360);
-        let t2399 = panda_finger_joint2 * t2360;
-        let t2400 = p.m_panda_rightfinger
-            * (fma(-T::lit(0.01), t2388, t2389)
-                + (t2381 - fma(t220, t2399, t291 * t2361) + (t2367 + (t1365 + t2379))
-                    + (t1350 + t2386)));
-        let t2401 = p.m_panda_rightfinger
-            * (fma(T::lit(0.01), t2372, t2390)
-                + (t2387 + (t2385 + (t2382 + fma(t219, t2399, t291 * t2360)))));
-        let t2402 = p.m_panda_rightfinger
-            * (t2391 - fma(t294, t2361, t2392)
-                + fma(
-                    -T::lit(0.01), t2362,
-                    fma(
-                        -T::lit(2.0),
-                        dpanda_finger_joint2 * t2360,
-                        t2383 - fma(t290, t2361, t2384)
-                            + fma(-panda_finger_joint2, t2362, t2364),
-                    ),
-                ));
-        let t2403 = fma(p.ixy_panda_rightfinger, t2361, p.ixx_panda_rightfinger * t2360);
-        let t2404 = fma(p.iyy_panda_rightfinger, t2361, p.ixy_panda_rightfinger * t2360);
-        let t2405 = fma(p.iyz_panda_rightfinger, t2361, p.ixz_panda_rightfinger * t2360);
-        let t2406 = t2393 + (t2374 + t2400);
-        let t2407 = t2394 + (t2375 + t2401);
-        let t2408 = fma(
-            -T::lit(0.04), t2375,
-            t1333 + fma(-p.ixy_panda_hand, t2363, p.ixx_panda_hand * t2362)
-                + fma(-t184, t2377, fma(t220, t2378, t246 * t2361)),
-        )
-            + (fma(-T::lit(0.025), t2401, (-T::lit(0.01)) * t2402)
-                + (t1372
-                    + fma(
-                        -p.ixy_panda_rightfinger,
-                        t2363,
-                        p.ixx_panda_rightfinger * t2362,
-                    ) + fma(-t184, t2404, fma(t220, t2405, t304 * t2361)))
-                + fma(-panda_finger_joint2, t2402, (-T::lit(0.0584)) * t2401))
-            + (fma(-T::lit(0.025), t2394, T::lit(0.01) * t2395)
-                + (t1359
-                    + fma(-p.ixy_panda_leftfinger, t2363, p.ixx_panda_leftfinger * t2362)
-                    + fma(-t184, t2397, fma(t220, t2398, t284 * t2361)))
-                + fma(-T::lit(0.0584), t2394, panda_finger_joint1 * t2395));
-        let t2409 = fma(
-            T::lit(0.04), t2374,
-            t1335 + fma(-p.iyy_panda_hand, t2363, p.ixy_panda_hand * t2362)
-                + fma(t184, t2376, -fma(t219, t2378, t246 * t2360)),
-        )
-            + fma(
-                T::lit(0.0584), t2400,
-                fma(
-                    T::lit(0.025), t2400,
-                    t1374
-                        + fma(
-                            -p.iyy_panda_rightfinger,
-                            t2363,
-                            p.ixy_panda_rightfinger * t2362,
-                        ) + fma(t184, t2403, -fma(t219, t2405, t304 * t2360)),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t2393,
-                fma(
-                    T::lit(0.025), t2393,
-                    t1361
-                        + fma(
-                            -p.iyy_panda_leftfinger, t2363,
-                            p.ixy_panda_leftfinger * t2362,
-                        ) + fma(t184, t2396, -fma(t219, t2398, t284 * t2360)),
-                ),
-            );
-        let t2410 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2407,
-            T::lit(0.7071067811865476) * t2406,
-        );
-        let t2411 = fma(
-            T::lit(0.7071067811865476),
-            t2407,
-            (-T::lit(0.7071067811865476)) * t2406,
-        );
-        let t2412 = t2354 + t2410;
-        let t2413 = t2355 + t2411;
-        let t2414 = t2356
-            + (t2395
-                + fma(
-                    p.m_panda_hand,
-                    t2364 + fma(-T::lit(0.04), t2373 + t2373, (-T::lit(0.04)) * t2372),
-                    t2402,
-                ));
-        let t2415 = fma(-T::lit(0.061597), t2355, (-T::lit(0.004252)) * t2356)
-            + (t1310 + fma(-p.ixy_panda_link7, t2343, p.ixx_panda_link7 * t2342)
-                + fma(-t184, t2358, fma(t183, t2359, c_panda_joint7 * t214)))
-            + fma(
-                -T::lit(0.107), t2411,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t2409,
-                    T::lit(0.7071067811865476) * t2408,
-                ),
-            );
-        let t2416 = fma(-T::lit(0.010517), t2356, T::lit(0.061597) * t2354)
-            + (t1312 + fma(-p.iyy_panda_link7, t2343, p.ixy_panda_link7 * t2342)
-                + fma(t184, t2357, -fma(t182, t2359, s_panda_joint7 * t214)))
-            + fma(
-                T::lit(0.107), t2410,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t2409,
-                    (-T::lit(0.7071067811865476)) * t2408,
-                ),
-            );
-        let t2417 = fma(T::lit(0.004252), t2354, T::lit(0.010517) * t2355)
-            + (t1314 + fma(-p.iyz_panda_link7, t2343, p.ixz_panda_link7 * t2342)
-                + (fma(t182, t2358, s_panda_joint7 * t213)
-                    - fma(t183, t2357, c_panda_joint7 * t210)))
-            + (t1337 + fma(-p.iyz_panda_hand, t2363, p.ixz_panda_hand * t2362)
-                + (fma(t219, t2377, t245 * t2360) - fma(t220, t2376, t242 * t2361))
-                + fma(
-                    panda_finger_joint2, t2400,
-                    fma(
-                        T::lit(0.01), t2400,
-                        t1376
-                            + fma(
-                                -p.iyz_panda_rightfinger,
-                                t2363,
-                                p.ixz_panda_rightfinger * t2362,
-                            )
-                            + (fma(t219, t2404, t303 * t2360)
-                                - fma(t220, t2403, t300 * t2361)),
-                    ),
-                )
-                + fma(
-                    -panda_finger_joint1, t2393,
-                    fma(
-                        -T::lit(0.01), t2393,
-                        t1363
-                            + fma(
-                                -p.iyz_panda_leftfinger, t2363,
-                                p.ixz_panda_leftfinger * t2362,
-                            )
-                            + (fma(t219, t2397, t283 * t2360)
-                                - fma(t220, t2396, t280 * t2361)),
-                    ),
-                ));
-        let t2418 = fma(c_panda_joint7, t2413, s_panda_joint7 * t2412);
-        let t2419 = t2339 + fma(-s_panda_joint7, t2413, c_panda_joint7 * t2412);
-        let t2420 = t2340 - t2414;
-        let t2421 = t2341 + t2418;
-        let t2422 = fma(T::lit(0.010517), t2340, (-T::lit(0.014117)) * t2341)
-            + (t1289 + fma(p.izz_panda_link6, t152, -(t175 + t176)))
-            + fma(-s_panda_joint7, t2416, c_panda_joint7 * t2415);
-        let t2423 = fma(-T::lit(0.060149), t2341, (-T::lit(0.010517)) * t2339)
-            + (t1290 + fma(-p.izz_panda_link6, t151, t172 + t173))
-            + fma(-T::lit(0.088), t2418, -t2417);
-        let t2424 = fma(T::lit(0.014117), t2339, T::lit(0.060149) * t2340)
-            + (t1293 + (t1292 - t1291))
-            + fma(
-                -T::lit(0.088), t2414,
-                fma(c_panda_joint7, t2416, s_panda_joint7 * t2415),
-            );
-        let t2425 = fma(-s_panda_joint6, t2420, c_panda_joint6 * t2419);
-        let t2426 = fma(c_panda_joint6, t2420, s_panda_joint6 * t2419);
-        let t2427 = fma(-s_panda_joint6, t2423, c_panda_joint6 * t2422);
-        let t2428 = fma(c_panda_joint6, t2423, s_panda_joint6 * t2422);
-        let t2429 = fma(s_panda_joint5, t2421, c_panda_joint5 * t2425);
-        let t2430 = fma(-c_panda_joint5, t2421, s_panda_joint5 * t2425);
-        [
-            t2317, t2323, t2329, t2331, t2334, t2335, t2336, t2337, t2338, t2394, t2401, t2417,
-            t2424, t2426, t2427, t2428, t2429, t2430,
-        ]
-    };
-    let [t2433, t2434, t2435, t2436, t2437, t2453, t2456, t2469, t2474, t2478, t2480,
-    t2483, t2484, t2485, t2486, t2487, t2492, t2501, t2505, t2507, t2510, t2511, t2512,
-    t2513, t2514, t2519, t2528, t2532, t2534, t2537, t2538, t2539, t2540, t2541] = {
-        let t2431 = fma(
-            -T::lit(0.384), t2430,
-            fma(s_panda_joint5, t2424, c_panda_joint5 * t2427),
-        );
-        let t2432 = fma(-T::lit(0.0825), t2430, t2428);
-        let t2433 = fma(-T::lit(0.384), t2429, (-T::lit(0.0825)) * t2426)
-            - fma(-c_panda_joint5, t2424, s_panda_joint5 * t2427);
-        let t2434 = fma(-s_panda_joint4, t2426, c_panda_joint4 * t2429);
-        let t2435 = fma(-s_panda_joint4, t2432, c_panda_joint4 * t2431);
-        let t2436 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2426, s_panda_joint4 * t2429),
-            -t2433,
-        );
-        let t2437 = fma(
-            T::lit(0.0825), t2430,
-            fma(c_panda_joint4, t2432, s_panda_joint4 * t2431),
-        );
-        let t2438 = p.m_panda_link7 * (t200 - (t199 + t201));
-        let t2439 = p.m_panda_link7 * fma(-T::lit(0.061597), t183, t197 + t198);
-        let t2440 = p.m_panda_link7 * (t1411 + t1411);
-        let t2441 = fma(-T::lit(0.107), t182, T::lit(0.107) * t182);
-        let t2442 = fma(-T::lit(0.107), t183, T::lit(0.107) * t183);
-        let t2443 = fma(
-            -T::lit(0.7071067811865476),
-            t2442,
-            T::lit(0.7071067811865476) * t2441,
-        );
-        let t2444 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2441,
-            T::lit(0.7071067811865476) * t2442,
-        );
-        let t2445 = p.m_panda_hand
-            * fma(T::lit(0.04), t219, fma(-T::lit(0.04), t219, t2443));
-        let t2446 = p.m_panda_hand
-            * fma(T::lit(0.04), t220, fma(-T::lit(0.04), t220, t2444));
-        let t2447 = fma(-T::lit(0.0584), t220, t2444);
-        let t2448 = fma(T::lit(0.0584), t219, fma(-T::lit(0.0584), t219, t2443));
-        let t2449 = (-T::lit(0.025)) * t220;
-        let t2450 = T::lit(0.01) * t220;
-        let t2451 = (-T::lit(0.01)) * t220;
-        let t2452 = p.m_panda_leftfinger
-            * (t269 + (t270 + fma(-T::lit(2.0), dpanda_finger_joint1, t2448)));
-        let t2453 = p.m_panda_leftfinger * (t267 + t268 + (t255 - t254 + t2447 + t2449));
-        let t2454 = p.m_panda_leftfinger * (t2450 + (t1435 + t1435 + t2450));
-        let t2455 = p.m_panda_rightfinger
-            * (t269 + (t270 + fma(T::lit(2.0), dpanda_finger_joint2, t2448)));
-        let t2456 = p.m_panda_rightfinger
-            * (t266 + t294 + (t2449 + (t2447 + (t289 + t290))));
-        let t2457 = p.m_panda_rightfinger * (t2451 + (t2451 - (t1454 + t1454)));
-        let t2458 = t2452 + (t2445 + t2455);
-        let t2459 = t2453 + (t2446 + t2456);
-        let t2460 = fma(
-            -T::lit(0.04), t2446,
-            t1430 + fma(p.izz_panda_hand, t220, -(t244 + t245)),
-        )
-            + (fma(-T::lit(0.025), t2456, (-T::lit(0.01)) * t2457)
-                + (t1458 + fma(p.izz_panda_rightfinger, t220, -(t302 + t303)))
-                + fma(-panda_finger_joint2, t2457, (-T::lit(0.0584)) * t2456))
-            + (fma(-T::lit(0.025), t2453, T::lit(0.01) * t2454)
-                + (t1449 + fma(p.izz_panda_leftfinger, t220, -(t282 + t283)))
-                + fma(-T::lit(0.0584), t2453, panda_finger_joint1 * t2454));
-        let t2461 = fma(
-            T::lit(0.04), t2445,
-            t1431 + fma(-p.izz_panda_hand, t219, t241 + t242),
-        )
-            + fma(
-                T::lit(0.0584), t2455,
-                fma(
-                    T::lit(0.025), t2455,
-                    t1459 + fma(-p.izz_panda_rightfinger, t219, t299 + t300),
-                ),
-            )
-            + fma(
-                T::lit(0.0584), t2452,
-                fma(
-                    T::lit(0.025), t2452,
-                    t1450 + fma(-p.izz_panda_leftfinger, t219, t279 + t280),
-                ),
-            );
-        let t2462 = fma(
-            -(-T::lit(0.7071067811865476)),
-            t2459,
-            T::lit(0.7071067811865476) * t2458,
-        );
-        let t2463 = fma(
-            T::lit(0.7071067811865476),
-            t2459,
-            (-T::lit(0.7071067811865476)) * t2458,
-        );
-        let t2464 = t2438 + t2462;
-        let t2465 = t2439 + t2463;
-        let t2466 = t2440 + (t2454 + t2457);
-        let t2467 = fma(-T::lit(0.061597), t2439, (-T::lit(0.004252)) * t2440)
-            + (t1417 + fma(p.izz_panda_link7, t183, -(t212 + t213)))
-            + fma(
-                -T::lit(0.107), t2463,
-                fma(
-                    -(-T::lit(0.7071067811865476)),
-                    t2461,
-                    T::lit(0.7071067811865476) * t2460,
-                ),
-            );
-        let t2468 = fma(-T::lit(0.010517), t2440, T::lit(0.061597) * t2438)
-            + (t1418 + fma(-p.izz_panda_link7, t182, t209 + t210))
-            + fma(
-                T::lit(0.107), t2462,
-                fma(
-                    T::lit(0.7071067811865476),
-                    t2461,
-                    (-T::lit(0.7071067811865476)) * t2460,
-                ),
-            );
-        let t2469 = fma(T::lit(0.004252), t2438, T::lit(0.010517) * t2439)
-            + (t1421 + (t1420 - t1419))
-            + (t1434 + (t1433 - t1432)
-                + fma(
-                    panda_finger_joint2, t2455,
-                    fma(T::lit(0.01), t2455, t1462 + (t1461 - t1460)),
-                )
-                + fma(
-                    -panda_finger_joint1, t2452,
-                    fma(-T::lit(0.01), t2452, t1453 + (t1452 - t1451)),
-                ));
-        let t2470 = fma(-s_panda_joint7, t2465, c_panda_joint7 * t2464);
-        let t2471 = fma(c_panda_joint7, t2465, s_panda_joint7 * t2464);
-        let t2472 = fma(-s_panda_joint7, t2468, c_panda_joint7 * t2467);
-        let t2473 = fma(-T::lit(0.088), t2471, -t2469);
-        let t2474 = fma(
-            -T::lit(0.088), t2466,
-            fma(c_panda_joint7, t2468, s_panda_joint7 * t2467),
-        );
-        let t2475 = fma(s_panda_joint6, t2466, c_panda_joint6 * t2470);
-        let t2476 = fma(-c_panda_joint6, t2466, s_panda_joint6 * t2470);
-        let t2477 = fma(-s_panda_joint6, t2473, c_panda_joint6 * t2472);
-        let t2478 = fma(c_panda_joint6, t2473, s_panda_joint6 * t2472);
-        let t2479 = fma(s_panda_joint5, t2471, c_panda_joint5 * t2475);
-        let t2480 = fma(-c_panda_joint5, t2471, s_panda_joint5 * t2475);
-        let t2481 = fma(
-            -T::lit(0.384), t2480,
-            fma(s_panda_joint5, t2474, c_panda_joint5 * t2477),
-        );
-        let t2482 = fma(-T::lit(0.0825), t2480, t2478);
-        let t2483 = fma(-T::lit(0.384), t2479, (-T::lit(0.0825)) * t2476)
-            - fma(-c_panda_joint5, t2474, s_panda_joint5 * t2477);
-        let t2484 = fma(-s_panda_joint4, t2476, c_panda_joint4 * t2479);
-        let t2485 = fma(-s_panda_joint4, t2482, c_panda_joint4 * t2481);
-        let t2486 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2476, s_panda_joint4 * t2479),
-            -t2483,
-        );
-        let t2487 = fma(
-            T::lit(0.0825), t2480,
-            fma(c_panda_joint4, t2482, s_panda_joint4 * t2481),
-        );
-        let t2488 = p.m_panda_leftfinger * t184;
-        let t2489 = p.m_panda_leftfinger * t219;
-        let t2490 = fma(T::lit(2.0), panda_finger_joint1 * t2489, T::lit(0.02) * t2489);
-        let t2491 = fma(-T::lit(0.1168), t2488, (-T::lit(0.05)) * t2488);
-        let t2492 = fma(T::lit(2.0), panda_finger_joint1 * t2488, T::lit(0.02) * t2488);
-        let t2493 = T::lit(0.7071067811865476) * t2488;
-        let t2494 = (-T::lit(0.7071067811865476)) * t2488;
-        let t2495 = fma(
-            T::lit(0.214), t2494,
-            fma(
-                -(-T::lit(0.7071067811865476)),
-                t2491,
-                T::lit(0.7071067811865476) * t2490,
-            ),
-        );
-        let t2496 = fma(
-            -T::lit(0.214), t2493,
-            fma(T::lit(0.7071067811865476), t2491, (-T::lit(0.7071067811865476)) * t2490),
-        );
-        let t2497 = fma(
-            T::lit(2.0),
-            s_panda_joint7 * t2494,
-            (-T::lit(2.0)) * (c_panda_joint7 * t2493),
-        );
-        let t2498 = fma(
-            -T::lit(2.0),
-            c_panda_joint7 * t2494,
-            (-T::lit(2.0)) * (s_panda_joint7 * t2493),
-        );
-        let t2499 = fma(-s_panda_joint7, t2496, c_panda_joint7 * t2495);
-        let t2500 = fma(-T::lit(0.088), t2498, -t2492);
-        let t2501 = fma(
-            -T::lit(0.176), t2489,
-            fma(c_panda_joint7, t2496, s_panda_joint7 * t2495),
-        );
-        let t2502 = fma(T::lit(2.0), s_panda_joint6 * t2489, c_panda_joint6 * t2497);
-        let t2503 = fma(-T::lit(2.0), c_panda_joint6 * t2489, s_panda_joint6 * t2497);
-        let t2504 = fma(-s_panda_joint6, t2500, c_panda_joint6 * t2499);
-        let t2505 = fma(c_panda_joint6, t2500, s_panda_joint6 * t2499);
-        let t2506 = fma(s_panda_joint5, t2498, c_panda_joint5 * t2502);
-        let t2507 = fma(-c_panda_joint5, t2498, s_panda_joint5 * t2502);
-        let t2508 = fma(
-            -T::lit(0.384), t2507,
-            fma(s_panda_joint5, t2501, c_panda_joint5 * t2504),
-        );
-        let t2509 = fma(-T::lit(0.0825), t2507, t2505);
-        let t2510 = fma(-T::lit(0.384), t2506, (-T::lit(0.0825)) * t2503)
-            - fma(-c_panda_joint5, t2501, s_panda_joint5 * t2504);
-        let t2511 = fma(-s_panda_joint4, t2503, c_panda_joint4 * t2506);
-        let t2512 = fma(-s_panda_joint4, t2509, c_panda_joint4 * t2508);
-        let t2513 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2503, s_panda_joint4 * t2506),
-            -t2510,
-        );
-        let t2514 = fma(
-            T::lit(0.0825), t2507,
-            fma(c_panda_joint4, t2509, s_panda_joint4 * t2508),
-        );
-        let t2515 = p.m_panda_rightfinger * t184;
-        let t2516 = p.m_panda_rightfinger * t219;
-        let t2517 = fma(T::lit(2.0), panda_finger_joint2 * t2516, T::lit(0.02) * t2516);
-        let t2518 = fma(T::lit(0.1168), t2515, T::lit(0.05) * t2515);
-        let t2519 = fma(T::lit(2.0), panda_finger_joint2 * t2515, T::lit(0.02) * t2515);
-        let t2520 = T::lit(0.7071067811865476) * t2515;
-        let t2521 = (-T::lit(0.7071067811865476)) * t2515;
-        let t2522 = fma(
-            -T::lit(0.214), t2521,
-            fma(
-                -(-T::lit(0.7071067811865476)),
-                t2518,
-                T::lit(0.7071067811865476) * t2517,
-            ),
-        );
-        let t2523 = fma(
-            T::lit(0.214), t2520,
-            fma(T::lit(0.7071067811865476), t2518, (-T::lit(0.7071067811865476)) * t2517),
-        );
-        let t2524 = fma(
-            -T::lit(2.0),
-            s_panda_joint7 * t2521,
-            T::lit(2.0) * (c_panda_joint7 * t2520),
-        );
-        let t2525 = fma(
-            T::lit(2.0),
-            c_panda_joint7 * t2521,
-            T::lit(2.0) * (s_panda_joint7 * t2520),
-        );
-        let t2526 = fma(-s_panda_joint7, t2523, c_panda_joint7 * t2522);
-        let t2527 = fma(-T::lit(0.088), t2525, -t2519);
-        let t2528 = fma(
-            T::lit(0.176), t2516,
-            fma(c_panda_joint7, t2523, s_panda_joint7 * t2522),
-        );
-        let t2529 = fma(-T::lit(2.0), s_panda_joint6 * t2516, c_panda_joint6 * t2524);
-        let t2530 = fma(T::lit(2.0), c_panda_joint6 * t2516, s_panda_joint6 * t2524);
-        let t2531 = fma(-s_panda_joint6, t2527, c_panda_joint6 * t2526);
-        let t2532 = fma(c_panda_joint6, t2527, s_panda_joint6 * t2526);
-        let t2533 = fma(s_panda_joint5, t2525, c_panda_joint5 * t2529);
-        let t2534 = fma(-c_panda_joint5, t2525, s_panda_joint5 * t2529);
-        let t2535 = fma(
-            -T::lit(0.384), t2534,
-            fma(s_panda_joint5, t2528, c_panda_joint5 * t2531),
-        );
-        let t2536 = fma(-T::lit(0.0825), t2534, t2532);
-        let t2537 = fma(-T::lit(0.384), t2533, (-T::lit(0.0825)) * t2530)
-            - fma(-c_panda_joint5, t2528, s_panda_joint5 * t2531);
-        let t2538 = fma(-s_panda_joint4, t2530, c_panda_joint4 * t2533);
-        let t2539 = fma(-s_panda_joint4, t2536, c_panda_joint4 * t2535);
-        let t2540 = fma(
-            -T::lit(0.0825),
-            fma(c_panda_joint4, t2530, s_panda_joint4 * t2533),
-            -t2537,
-        );
-        let t2541 = fma(
-            T::lit(0.0825), t2534,
-            fma(c_panda_joint4, t2536, s_panda_joint4 * t2535),
-        );
-        [
-            t2433, t2434, t2435, t2436, t2437, t2453, t2456, t2469, t2474, t2478, t2480, t2483,
-            t2484, t2485, t2486, t2487, t2492, t2501, t2505, t2507, t2510, t2511, t2512, t2513,
-            t2514, t2519, t2528, t2532, t2534, t2537, t2538, t2539, t2540, t2541,
+            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
+            t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
+            t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057, t1058,
+            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069, t1070,
+            t1071, t1072,
         ]
     };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    fma(T::lit(0.000019346186), p.m_panda_link1, p.izz_panda_link1)
-                        + fma(
-                            c_panda_joint2,
-                            fma(
-                                c_panda_joint2,
-                                fma(
-                                    T::lit(0.000022080906), p.m_panda_link2, p.iyy_panda_link2,
-                                ) + (t515 + (t504 - (t514 + t514))),
-                                s_panda_joint2 * t517,
-                            ),
-                            s_panda_joint2
-                                * fma(
-                                    c_panda_joint2, t517,
-                                    s_panda_joint2
-                                        * (fma(
-                                            T::lit(0.000837053425), p.m_panda_link2,
-                                            p.ixx_panda_link2,
-                                        )
-                                            + (fma(
-                                                -s_panda_joint3,
-                                                fma(-s_panda_joint3, t502, t508),
-                                                c_panda_joint3 * fma(c_panda_joint3, t499, -t507),
-                                            ) + t515 + t516)),
-                                ),
-                        ),
-                    t518, t520, t523, t532, t543, t559, t583, t606,
+                    fma(
+                        p.m_panda_link1,
+                        T::lit(0.110889) + fma(t1, t1, t0 * t0) + (-T::lit(0.110889)),
+                        p.izz_panda_link1,
+                    ) + (t138 + t845),
+                    t878, t888, t903, t928, t955, t982, t1010, t1028,
                 ],
                 [
-                    t518,
-                    fma(T::lit(0.000834704281), p.m_panda_link2, p.izz_panda_link2)
-                        + (t516
-                            + (fma(c_panda_joint3, t510, s_panda_joint3 * t509) + t515)),
-                    t519, t522, t531, t542, t558, t582, t605,
+                    t878,
+                    fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t880,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t879,
+                            fma(-s_panda_joint1, t876, c_panda_joint1 * t877),
+                        ),
+                    ),
+                    t1044, t1048, t1051, t1055, t1060, t1066, t1072,
                 ],
-                [t520, t519, t504, t492, t530, t541, t557, t581, t604],
-                [t523, t522, t492, t482, t472, t537, t553, t577, t600],
-                [t532, t531, t530, t472, t459, t449, t548, t572, t595],
-                [t543, t542, t541, t537, t449, t439, t428, t568, t591],
-                [t559, t558, t557, t553, t548, t428, t418, zero, zero],
-                [t583, t582, t581, t577, t572, t568, zero, p.m_panda_leftfinger, zero],
-                [t606, t605, t604, t600, t595, t591, zero, zero, p.m_panda_rightfinger],
+                [
+                    t888, t1044,
+                    fma(
+                        t172, t891,
+                        fma(
+                            t170, t890,
+                            fma(
+                                t169, t889,
+                                fma(c_panda_joint2, t888, fma(t5, t887, t3 * t886)),
+                            ),
+                        ),
+                    ),
+                    t1047, t1050, t1054, t1059, t1065, t1071,
+                ],
+                [
+                    t903, t1048, t1047,
+                    fma(
+                        -t249, t906,
+                        fma(
+                            t248, t905,
+                            fma(t247, t904, fma(-t17, t903, fma(-t15, t902, t13 * t901))),
+                        ),
+                    ),
+                    t1049, t1053, t1058, t1064, t1070,
+                ],
+                [
+                    t928, t1051, t1050, t1049,
+                    fma(
+                        t322, t931,
+                        fma(
+                            t321, t930,
+                            fma(t320, t929, fma(t29, t928, fma(t27, t927, t25 * t926))),
+                        ),
+                    ),
+                    t1052, t1057, t1063, t1069,
+                ],
+                [
+                    t955, t1055, t1054, t1053, t1052,
+                    fma(
+                        -t395, t958,
+                        fma(
+                            t394, t957,
+                            fma(t393, t956, fma(-t41, t955, fma(-t39, t954, t37 * t953))),
+                        ),
+                    ),
+                    t1056, t1062, t1068,
+                ],
+                [
+                    t982, t1060, t1059, t1058, t1057, t1056,
+                    fma(
+                        t468, t985,
+                        fma(
+                            t467, t984,
+                            fma(t466, t983, -fma(t50, t982, fma(t48, t981, t46 * t980))),
+                        ),
+                    ),
+                    t1061, t1067,
+                ],
+                [
+                    t1010, t1066, t1065, t1064, t1063, t1062, t1061,
+                    fma(t74, t99, fma(t72, t98, t70 * t97)),
+                    zero,
+                ],
+                [
+                    t1028, t1072, t1071, t1070, t1069, t1068, t1067, zero,
+                    fma(t74, t102, fma(t72, t101, t70 * t100)),
+                ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [zero, zero, zero, zero, zero, zero, zero, zero, zero],
                 [
-                    fma(
-                        s_panda_joint2,
-                        fma(-T::lit(0.003495), t611, (-T::lit(0.02872)) * t612)
-                            + (fma(-p.ixx_panda_link2, t607, t35)
-                                + fma(dpanda_joint2, t616, fma(t10, t619, t37)))
-                            + fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t806, s_panda_joint3 * t805),
-                                fma(-s_panda_joint3, t808, c_panda_joint3 * t807),
-                            ),
-                        c_panda_joint2
-                            * (fma(
-                                -T::lit(0.003495),
-                                p.m_panda_link2
-                                    * (fma(dpanda_joint2, t20, t26)
-                                        + (fma(-T::lit(0.003141), ddpanda_joint2, t18) - t17)),
-                                (-T::lit(0.02872)) * t27,
-                            )
-                                + (fma(
-                                    ddpanda_joint2, p.ixz_panda_link2,
-                                    fma(-p.ixx_panda_link2, t14, p.ixy_panda_link2 * t15),
-                                ) - fma(dpanda_joint2, t33, t36))
-                                + fma(-T::lit(0.316), t374 + t375, t376 - t377)),
-                    ) + t810,
-                    -(fma(T::lit(0.02872), t610, (-T::lit(0.003141)) * t611)
-                        + (fma(-p.ixz_panda_link2, t607, p.iyz_panda_link2 * t14)
-                            - (fma(-t9, t616, t10 * t33) + fma(t10, t614, t9 * t30)))
+                    -(t885
+                        + (fma(-t88, t866, t109 * t865) + fma(-t110, t868, t111 * t867))
+                        - (fma(t84, t863, t85 * t862) + fma(-t84, t870, t85 * t871))),
+                    -(fma(t111, t880, fma(t110, t879, fma(-t88, t877, t109 * t876)))
+                        - fma(t84, t884, t85 * t883)),
+                    -(fma(t111, t890, fma(t110, t889, fma(-t88, t887, t109 * t886)))
+                        - fma(t84, t899, t85 * t898)),
+                    -(fma(t111, t905, fma(t110, t904, fma(-t88, t902, t109 * t901)))
+                        - fma(t84, t914, t85 * t913)),
+                    -(fma(t111, t930, fma(t110, t929, fma(-t88, t927, t109 * t926)))
+                        - fma(t84, t939, t85 * t938)),
+                    -(fma(t111, t957, fma(t110, t956, fma(-t88, t954, t109 * t953)))
+                        - fma(t84, t966, t85 * t965)),
+                    -(fma(t111, t984, fma(t110, t983, fma(-t88, t981, t109 * t980)))
+                        - fma(t84, t993, t85 * t992)),
+                    -(fma(-t98, t111, fma(t97, t110, fma(-t88, t1008, t109 * t1007)))
                         + fma(
-                            T::lit(0.316),
-                            fma(-s_panda_joint3, t806, c_panda_joint3 * t805),
-                            fma(c_panda_joint3, t808, s_panda_joint3 * t807),
+                            -T::lit(2.0),
+                            t84 * t1012,
+                            (-T::lit(2.0)) * (t85 * t1011),
                         )),
-                    -t809, -t804, -t796, -t790, -t784, -t758, t767,
+                    -(fma(t101, t111, fma(-t100, t110, fma(t88, t1027, t109 * t1026)))
+                        + fma(T::lit(2.0), t84 * t1030, (-T::lit(2.0)) * (t85 * t1029))),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t988,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(s_panda_joint3, t984, c_panda_joint3 * t370)
-                                    + fma(-s_panda_joint3, t371, c_panda_joint3 * t985),
-                                fma(-s_panda_joint3, t372, c_panda_joint3 * t986)
-                                    - fma(s_panda_joint3, t987, c_panda_joint3 * t373),
-                            ),
-                    ),
+                    -(fma(-t177, t839, fma(t176, t838, t174 * t836))
+                        - fma(-t174, t856, t176 * t855)
+                        + (fma(-t5, t849, t3 * t850) + fma(-t170, t852, t169 * t853)
+                            + (fma(-t185, t845, fma(t184, t844, t183 * t842))
+                                + fma(-t186, t847, t187 * t846)))),
                     -fma(
-                        T::lit(0.316),
-                        fma(c_panda_joint3, t984, -t374)
-                            - fma(s_panda_joint3, t985, t375),
-                        fma(s_panda_joint3, t986, t376)
-                            + fma(c_panda_joint3, t987, -t377),
+                        -T::lit(0.333),
+                        s_panda_joint1
+                            * fma(
+                                -T::lit(2.0),
+                                fma(t174, t860, t177 * t858),
+                                fma(-t3, t854, c_panda_joint2 * t852)
+                                    + fma(t107, t187, -fma(t183, t848, t185 * t846)),
+                            ),
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(t177, t859, t176 * t860),
+                                    fma(-c_panda_joint2, t853, t5 * t854)
+                                        + fma(t107, t186, fma(t185, t847, t184 * t848)),
+                                ),
+                            t1045,
+                        ),
                     ),
-                    -t988, -t983, -t975, -t969, -t963, -t937, t946,
+                    -(fma(
+                        t188, t891,
+                        fma(
+                            t187, t890,
+                            fma(
+                                t186, t889,
+                                fma(-t185, t888, fma(t184, t887, t183 * t886)),
+                            ),
+                        ),
+                    ) + fma(-t177, t900, fma(t176, t899, t174 * t898))),
+                    -(fma(
+                        t188, t906,
+                        fma(
+                            t187, t905,
+                            fma(
+                                t186, t904,
+                                fma(-t185, t903, fma(t184, t902, t183 * t901)),
+                            ),
+                        ),
+                    ) + fma(-t177, t915, fma(t176, t914, t174 * t913))),
+                    -(fma(
+                        t188, t931,
+                        fma(
+                            t187, t930,
+                            fma(
+                                t186, t929,
+                                fma(-t185, t928, fma(t184, t927, t183 * t926)),
+                            ),
+                        ),
+                    ) + fma(-t177, t940, fma(t176, t939, t174 * t938))),
+                    -(fma(
+                        t188, t958,
+                        fma(
+                            t187, t957,
+                            fma(
+                                t186, t956,
+                                fma(-t185, t955, fma(t184, t954, t183 * t953)),
+                            ),
+                        ),
+                    ) + fma(-t177, t967, fma(t176, t966, t174 * t965))),
+                    -(fma(
+                        t188, t985,
+                        fma(
+                            t187, t984,
+                            fma(
+                                t186, t983,
+                                fma(-t185, t982, fma(t184, t981, t183 * t980)),
+                            ),
+                        ),
+                    ) + fma(-t177, t994, fma(t176, t993, t174 * t992))),
+                    -(fma(
+                        -t99, t188,
+                        fma(
+                            -t98, t187,
+                            fma(
+                                t97, t186,
+                                fma(t185, t1009, fma(t184, t1008, t183 * t1007)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t177 * t1013,
+                            fma(T::lit(2.0), t176 * t1012, T::lit(2.0) * (t174 * t1011)),
+                        )),
+                    -(fma(
+                        t102, t188,
+                        fma(
+                            t101, t187,
+                            fma(
+                                -t100, t186,
+                                fma(-t185, t1028, fma(-t184, t1027, t183 * t1026)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t177 * t1031,
+                            fma(-T::lit(2.0), t176 * t1030, T::lit(2.0) * (t174 * t1029)),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1147,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(-c_panda_joint3, t1140, s_panda_joint3 * t1144),
-                                fma(-s_panda_joint3, t1146, c_panda_joint3 * t1145),
-                            ),
+                    -t918,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t920,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t919,
+                            fma(-s_panda_joint1, t916, c_panda_joint1 * t917),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(s_panda_joint3, t1140, c_panda_joint3 * t1144),
-                        fma(c_panda_joint3, t1146, s_panda_joint3 * t1145),
+                        t172,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t251, t831, t250 * t832),
+                            fma(t15, t825, t13 * t826)
+                                + fma(t106, t261, fma(-t257, t819, t256 * t820)),
+                        ),
+                        fma(
+                            t170, t920,
+                            fma(
+                                t169, t919,
+                                fma(c_panda_joint2, t918, fma(t5, t917, t3 * t916)),
+                            ),
+                        ),
                     ),
-                    -t1147, -t1143, -t1135, -t1129, -t1123, -t1097, t1106,
+                    -(fma(
+                        t261, t906,
+                        fma(
+                            t260, t905,
+                            fma(
+                                t259, t904,
+                                fma(t258, t903, fma(t257, t902, t256 * t901)),
+                            ),
+                        ),
+                    ) + fma(-t252, t915, fma(t251, t914, t250 * t913))),
+                    -(fma(
+                        t261, t931,
+                        fma(
+                            t260, t930,
+                            fma(
+                                t259, t929,
+                                fma(t258, t928, fma(t257, t927, t256 * t926)),
+                            ),
+                        ),
+                    ) + fma(-t252, t940, fma(t251, t939, t250 * t938))),
+                    -(fma(
+                        t261, t958,
+                        fma(
+                            t260, t957,
+                            fma(
+                                t259, t956,
+                                fma(t258, t955, fma(t257, t954, t256 * t953)),
+                            ),
+                        ),
+                    ) + fma(-t252, t967, fma(t251, t966, t250 * t965))),
+                    -(fma(
+                        t261, t985,
+                        fma(
+                            t260, t984,
+                            fma(
+                                t259, t983,
+                                fma(t258, t982, fma(t257, t981, t256 * t980)),
+                            ),
+                        ),
+                    ) + fma(-t252, t994, fma(t251, t993, t250 * t992))),
+                    -(fma(
+                        -t99, t261,
+                        fma(
+                            -t98, t260,
+                            fma(
+                                t97, t259,
+                                fma(-t258, t1009, fma(t257, t1008, t256 * t1007)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t252 * t1013,
+                            fma(T::lit(2.0), t251 * t1012, T::lit(2.0) * (t250 * t1011)),
+                        )),
+                    -(fma(
+                        t102, t261,
+                        fma(
+                            t101, t260,
+                            fma(
+                                -t100, t259,
+                                fma(t258, t1028, fma(-t257, t1027, t256 * t1026)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t252 * t1031,
+                            fma(-T::lit(2.0), t251 * t1030, T::lit(2.0) * (t250 * t1029)),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1282,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t1275, s_panda_joint3 * t1279),
-                                fma(-s_panda_joint3, t1281, c_panda_joint3 * t1280),
-                            ),
+                    -t943,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t945,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t944,
+                            fma(-s_panda_joint1, t941, c_panda_joint1 * t942),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t1275, c_panda_joint3 * t1279),
-                        fma(c_panda_joint3, t1281, s_panda_joint3 * t1280),
+                        t172, t946,
+                        fma(
+                            t170, t945,
+                            fma(
+                                t169, t944,
+                                fma(c_panda_joint2, t943, fma(t5, t942, t3 * t941)),
+                            ),
+                        ),
                     ),
-                    -t1282, -t1278, -t1273, -t1267, -t1261, -t1235, t1244,
+                    -fma(
+                        -t249, t946,
+                        fma(
+                            t248, t945,
+                            fma(t247, t944, fma(-t17, t943, fma(-t15, t942, t13 * t941))),
+                        ),
+                    ),
+                    -(fma(
+                        t334, t931,
+                        fma(
+                            t333, t930,
+                            fma(
+                                t332, t929,
+                                fma(t331, t928, fma(t330, t927, t329 * t926)),
+                            ),
+                        ),
+                    ) + fma(t325, t940, fma(t324, t939, t323 * t938))),
+                    -(fma(
+                        t334, t958,
+                        fma(
+                            t333, t957,
+                            fma(
+                                t332, t956,
+                                fma(t331, t955, fma(t330, t954, t329 * t953)),
+                            ),
+                        ),
+                    ) + fma(t325, t967, fma(t324, t966, t323 * t965))),
+                    -(fma(
+                        t334, t985,
+                        fma(
+                            t333, t984,
+                            fma(
+                                t332, t983,
+                                fma(t331, t982, fma(t330, t981, t329 * t980)),
+                            ),
+                        ),
+                    ) + fma(t325, t994, fma(t324, t993, t323 * t992))),
+                    -(fma(
+                        -t99, t334,
+                        fma(
+                            -t98, t333,
+                            fma(
+                                t97, t332,
+                                fma(-t331, t1009, fma(t330, t1008, t329 * t1007)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t325 * t1013,
+                            fma(T::lit(2.0), t324 * t1012, T::lit(2.0) * (t323 * t1011)),
+                        )),
+                    -(fma(
+                        t102, t334,
+                        fma(
+                            t101, t333,
+                            fma(
+                                -t100, t332,
+                                fma(t331, t1028, fma(-t330, t1027, t329 * t1026)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t325 * t1031,
+                            fma(-T::lit(2.0), t324 * t1030, T::lit(2.0) * (t323 * t1029)),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1410,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t1403, s_panda_joint3 * t1407),
-                                fma(-s_panda_joint3, t1409, c_panda_joint3 * t1408),
-                            ),
+                    -t970,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t972,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t971,
+                            fma(-s_panda_joint1, t968, c_panda_joint1 * t969),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t1403, c_panda_joint3 * t1407),
-                        fma(c_panda_joint3, t1409, s_panda_joint3 * t1408),
+                        t172, t973,
+                        fma(
+                            t170, t972,
+                            fma(
+                                t169, t971,
+                                fma(c_panda_joint2, t970, fma(t5, t969, t3 * t968)),
+                            ),
+                        ),
                     ),
-                    -t1410, -t1406, -t1401, -t1397, -t1390, -t1357, t1370,
+                    -fma(
+                        -t249, t973,
+                        fma(
+                            t248, t972,
+                            fma(t247, t971, fma(-t17, t970, fma(-t15, t969, t13 * t968))),
+                        ),
+                    ),
+                    -fma(
+                        t322, t973,
+                        fma(
+                            t321, t972,
+                            fma(t320, t971, fma(t29, t970, fma(t27, t969, t25 * t968))),
+                        ),
+                    ),
+                    -(fma(
+                        t407, t958,
+                        fma(
+                            t406, t957,
+                            fma(
+                                t405, t956,
+                                fma(t404, t955, fma(t403, t954, t402 * t953)),
+                            ),
+                        ),
+                    ) + fma(-t398, t967, fma(t397, t966, t396 * t965))),
+                    -(fma(
+                        t407, t985,
+                        fma(
+                            t406, t984,
+                            fma(
+                                t405, t983,
+                                fma(t404, t982, fma(t403, t981, t402 * t980)),
+                            ),
+                        ),
+                    ) + fma(-t398, t994, fma(t397, t993, t396 * t992))),
+                    -(fma(
+                        -t99, t407,
+                        fma(
+                            -t98, t406,
+                            fma(
+                                t97, t405,
+                                fma(-t404, t1009, fma(t403, t1008, t402 * t1007)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t398 * t1013,
+                            fma(T::lit(2.0), t397 * t1012, T::lit(2.0) * (t396 * t1011)),
+                        )),
+                    -(fma(
+                        t102, t407,
+                        fma(
+                            t101, t406,
+                            fma(
+                                -t100, t405,
+                                fma(t404, t1028, fma(-t403, t1027, t402 * t1026)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t398 * t1031,
+                            fma(-T::lit(2.0), t397 * t1030, T::lit(2.0) * (t396 * t1029)),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1492,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t1485, s_panda_joint3 * t1489),
-                                fma(-s_panda_joint3, t1491, c_panda_joint3 * t1490),
-                            ),
+                    -t997,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t999,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t998,
+                            fma(-s_panda_joint1, t995, c_panda_joint1 * t996),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t1485, c_panda_joint3 * t1489),
-                        fma(c_panda_joint3, t1491, s_panda_joint3 * t1490),
+                        t172, t1000,
+                        fma(
+                            t170, t999,
+                            fma(
+                                t169, t998,
+                                fma(c_panda_joint2, t997, fma(t5, t996, t3 * t995)),
+                            ),
+                        ),
                     ),
-                    -t1492, -t1488, -t1483, -t1479, -t1474, -t1447, t1456,
+                    -fma(
+                        -t249, t1000,
+                        fma(
+                            t248, t999,
+                            fma(t247, t998, fma(-t17, t997, fma(-t15, t996, t13 * t995))),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1000,
+                        fma(
+                            t321, t999,
+                            fma(t320, t998, fma(t29, t997, fma(t27, t996, t25 * t995))),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1000,
+                        fma(
+                            t394, t999,
+                            fma(t393, t998, fma(-t41, t997, fma(-t39, t996, t37 * t995))),
+                        ),
+                    ),
+                    -(fma(
+                        t480, t985,
+                        fma(
+                            t479, t984,
+                            fma(
+                                t478, t983,
+                                fma(t477, t982, fma(t476, t981, t475 * t980)),
+                            ),
+                        ),
+                    ) + fma(t471, t994, fma(t470, t993, t469 * t992))),
+                    -(fma(
+                        -t99, t480,
+                        fma(
+                            -t98, t479,
+                            fma(
+                                t97, t478,
+                                fma(-t477, t1009, fma(t476, t1008, t475 * t1007)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t471 * t1013,
+                            fma(T::lit(2.0), t470 * t1012, T::lit(2.0) * (t469 * t1011)),
+                        )),
+                    -(fma(
+                        t102, t480,
+                        fma(
+                            t101, t479,
+                            fma(
+                                -t100, t478,
+                                fma(t477, t1028, fma(-t476, t1027, t475 * t1026)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t471 * t1031,
+                            fma(-T::lit(2.0), t470 * t1030, T::lit(2.0) * (t469 * t1029)),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1522,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t1515, s_panda_joint3 * t1519),
-                                fma(-s_panda_joint3, t1521, c_panda_joint3 * t1520),
-                            ),
+                    -t1019,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1015,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1014,
+                            fma(-s_panda_joint1, t1017, c_panda_joint1 * t1018),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t1515, c_panda_joint3 * t1519),
-                        fma(c_panda_joint3, t1521, s_panda_joint3 * t1520),
+                        t172, t1016,
+                        fma(
+                            t170, t1015,
+                            fma(
+                                t169, t1014,
+                                fma(c_panda_joint2, t1019, fma(t5, t1018, t3 * t1017)),
+                            ),
+                        ),
                     ),
-                    -t1522, -t1518, -t1513, -t1509, -t1500, t1496, zero,
+                    -fma(
+                        -t249, t1016,
+                        fma(
+                            t248, t1015,
+                            fma(
+                                t247, t1014,
+                                fma(-t17, t1019, fma(-t15, t1018, t13 * t1017)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1016,
+                        fma(
+                            t321, t1015,
+                            fma(
+                                t320, t1014,
+                                fma(t29, t1019, fma(t27, t1018, t25 * t1017)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1016,
+                        fma(
+                            t394, t1015,
+                            fma(
+                                t393, t1014,
+                                fma(-t41, t1019, fma(-t39, t1018, t37 * t1017)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t468, t1016,
+                        fma(
+                            t467, t1015,
+                            fma(
+                                t466, t1014,
+                                -fma(t50, t1019, fma(t48, t1018, t46 * t1017)),
+                            ),
+                        ),
+                    ),
+                    -fma(-t99, t600, fma(-t98, t599, t97 * t598)),
+                    zero,
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t1550,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t1543, s_panda_joint3 * t1547),
-                                fma(-s_panda_joint3, t1549, c_panda_joint3 * t1548),
-                            ),
+                    -t1037,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1033,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1032,
+                            fma(-s_panda_joint1, t1035, c_panda_joint1 * t1036),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t1543, c_panda_joint3 * t1547),
-                        fma(c_panda_joint3, t1549, s_panda_joint3 * t1548),
+                        t172, t1034,
+                        fma(
+                            t170, t1033,
+                            fma(
+                                t169, t1032,
+                                fma(c_panda_joint2, t1037, fma(t5, t1036, t3 * t1035)),
+                            ),
+                        ),
                     ),
-                    -t1550, -t1546, -t1541, -t1537, -t1528, zero, t1524,
+                    -fma(
+                        -t249, t1034,
+                        fma(
+                            t248, t1033,
+                            fma(
+                                t247, t1032,
+                                fma(-t17, t1037, fma(-t15, t1036, t13 * t1035)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1034,
+                        fma(
+                            t321, t1033,
+                            fma(
+                                t320, t1032,
+                                fma(t29, t1037, fma(t27, t1036, t25 * t1035)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1034,
+                        fma(
+                            t394, t1033,
+                            fma(
+                                t393, t1032,
+                                fma(-t41, t1037, fma(-t39, t1036, t37 * t1035)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t468, t1034,
+                        fma(
+                            t467, t1033,
+                            fma(
+                                t466, t1032,
+                                -fma(t50, t1037, fma(t48, t1036, t46 * t1035)),
+                            ),
+                        ),
+                    ),
+                    zero,
+                    -fma(t102, t663, fma(-t100, t661, t101 * t662)),
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
+                    -(t168 + (t165 + t165) + t839),
+                    -fma(
+                        T::lit(2.0),
+                        fma(
+                            T::lit(0.333),
+                            c_panda_joint1 * (t157 + t859),
+                            (-T::lit(0.333)) * (s_panda_joint1 * (t156 + t858)),
+                        ),
+                        t881 + t882,
+                    ),
+                    -t900, -t915, -t940, -t967, -t994,
+                    T::lit(2.0) * t1013,
+                    (-T::lit(2.0)) * t1031,
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-T::lit(0.333), t84 * t868, (-T::lit(0.333)) * (t85 * t867))
+                            - fma(t84, t866, t85 * t865),
+                        t881 - t882,
+                    ),
+                    -(fma(-s_panda_joint1, t883, c_panda_joint1 * t884)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t880,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t879,
+                                fma(-T::lit(2.0), t84 * t877, (-T::lit(2.0)) * (t85 * t876)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t898, c_panda_joint1 * t899)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t890,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t889,
+                                fma(-T::lit(2.0), t84 * t887, (-T::lit(2.0)) * (t85 * t886)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t913, c_panda_joint1 * t914)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t905,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t904,
+                                fma(-T::lit(2.0), t84 * t902, (-T::lit(2.0)) * (t85 * t901)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t938, c_panda_joint1 * t939)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t930,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t929,
+                                fma(-T::lit(2.0), t84 * t927, (-T::lit(2.0)) * (t85 * t926)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t965, c_panda_joint1 * t966)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t957,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t956,
+                                fma(-T::lit(2.0), t84 * t954, (-T::lit(2.0)) * (t85 * t953)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t992, c_panda_joint1 * t993)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t984,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t983,
+                                fma(-T::lit(2.0), t84 * t981, (-T::lit(2.0)) * (t85 * t980)),
+                            ),
+                        )),
                     -(fma(
-                        T::lit(0.000008063875), t1551,
-                        (-T::lit(0.000008063875)) * t1551,
+                        T::lit(2.0),
+                        c_panda_joint1 * t1012,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1011),
                     )
-                        - fma(
-                            c_panda_joint2,
-                            fma(T::lit(0.003141), t1557, T::lit(0.003495) * t1555)
-                                + (fma(-t8, p.ixy_panda_link2, t7 * p.iyy_panda_link2)
-                                    + fma(
-                                        -dpanda_joint2, t1558,
-                                        fma(-t9, t1560, s_panda_joint2 * t34),
-                                    )) - t1737,
-                            s_panda_joint2
-                                * (fma(-T::lit(0.003495), t1556, (-T::lit(0.02872)) * t1557)
-                                    + (fma(-t8, p.ixx_panda_link2, t7 * p.ixy_panda_link2)
-                                        - fma(
-                                            -dpanda_joint2, t1559,
-                                            fma(-t10, t1560, c_panda_joint2 * t34),
-                                        ))
-                                    + fma(
-                                        -T::lit(0.316),
-                                        fma(c_panda_joint3, t1734, s_panda_joint3 * t1733),
-                                        fma(-s_panda_joint3, t1736, c_panda_joint3 * t1735),
-                                    )),
-                        )),
-                    -(fma(T::lit(0.02872), t1555, (-T::lit(0.003141)) * t1556)
-                        + (fma(-t8, p.ixz_panda_link2, t7 * p.iyz_panda_link2)
-                            + (fma(-t10, t1558, c_panda_joint2 * t30)
-                                - fma(-t9, t1559, s_panda_joint2 * t33)))
                         + fma(
-                            T::lit(0.316),
-                            fma(-s_panda_joint3, t1734, c_panda_joint3 * t1733),
-                            fma(c_panda_joint3, t1736, s_panda_joint3 * t1735),
+                            T::lit(0.666),
+                            t85 * t98,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t97,
+                                fma(
+                                    -T::lit(2.0),
+                                    t84 * t1008,
+                                    (-T::lit(2.0)) * (t85 * t1007),
+                                ),
+                            ),
                         )),
-                    -t1737, -t1732, -t1724, -t1718, -t1712, -t1686, t1695,
-                ],
-                [
-                    fma(
-                        c_panda_joint2,
-                        fma(T::lit(0.003141), t1740, T::lit(0.003495) * t1738)
-                            + (t615 - t28 + fma(p.izz_panda_link2, t9, t29 + t30))
-                            - t1919,
-                        s_panda_joint2
-                            * (fma(-T::lit(0.003495), t1739, (-T::lit(0.02872)) * t1740)
-                                + (t31 - t613 - fma(p.izz_panda_link2, t10, t32 + t33))
-                                + fma(
-                                    -T::lit(0.316),
-                                    fma(c_panda_joint3, t1916, s_panda_joint3 * t1915),
-                                    fma(-s_panda_joint3, t1918, c_panda_joint3 * t1917),
-                                )),
-                    ),
-                    -(fma(T::lit(0.02872), t1738, (-T::lit(0.003141)) * t1739)
-                        + (t619 + (t618 - t617))
+                    -(fma(
+                        -T::lit(2.0),
+                        c_panda_joint1 * t1030,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1029),
+                    )
                         + fma(
-                            T::lit(0.316),
-                            fma(-s_panda_joint3, t1916, c_panda_joint3 * t1915),
-                            fma(c_panda_joint3, t1918, s_panda_joint3 * t1917),
+                            -T::lit(0.666),
+                            t85 * t101,
+                            fma(
+                                -T::lit(0.666),
+                                t84 * t100,
+                                fma(
+                                    T::lit(2.0),
+                                    t84 * t1027,
+                                    (-T::lit(2.0)) * (t85 * t1026),
+                                ),
+                            ),
                         )),
-                    -t1919, -t1914, -t1906, -t1900, -t1894, -t1868, t1877,
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2083,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2080, s_panda_joint3 * t2079),
-                                fma(-s_panda_joint3, t2082, c_panda_joint3 * t2081),
-                            ),
-                    ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2080, c_panda_joint3 * t2079),
-                        fma(c_panda_joint3, t2082, s_panda_joint3 * t2081),
+                        T::lit(2.0),
+                        fma(-t177, t845, fma(t176, t844, t174 * t842))
+                            + fma(-t178, t847, t179 * t846),
+                        t894 - t897,
                     ),
-                    -t2083, -t2078, -t2070, -t2064, -t2058, -t2032, t2041,
+                    -t1046,
+                    -(fma(c_panda_joint2, t900, fma(t5, t899, t3 * t898))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t891,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t890,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t889,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t888,
+                                        fma(T::lit(2.0), t176 * t887, T::lit(2.0) * (t174 * t886)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t915, fma(t5, t914, t3 * t913))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t906,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t905,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t904,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t903,
+                                        fma(T::lit(2.0), t176 * t902, T::lit(2.0) * (t174 * t901)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t940, fma(t5, t939, t3 * t938))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t931,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t930,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t929,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t928,
+                                        fma(T::lit(2.0), t176 * t927, T::lit(2.0) * (t174 * t926)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t967, fma(t5, t966, t3 * t965))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t958,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t957,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t956,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t955,
+                                        fma(T::lit(2.0), t176 * t954, T::lit(2.0) * (t174 * t953)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t994, fma(t5, t993, t3 * t992))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t985,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t984,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t983,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t982,
+                                        fma(T::lit(2.0), t176 * t981, T::lit(2.0) * (t174 * t980)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        c_panda_joint2 * t1013,
+                        fma(T::lit(2.0), t5 * t1012, T::lit(2.0) * (t3 * t1011)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t180,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t179,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t178,
+                                    fma(
+                                        T::lit(2.0),
+                                        t177 * t1009,
+                                        fma(T::lit(2.0), t176 * t1008, T::lit(2.0) * (t174 * t1007)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        c_panda_joint2 * t1031,
+                        fma(-T::lit(2.0), t5 * t1030, T::lit(2.0) * (t3 * t1029)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t180,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t179,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t178,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t1028,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t176 * t1027,
+                                            T::lit(2.0) * (t174 * t1026),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2222,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(-c_panda_joint3, t2215, s_panda_joint3 * t2219),
-                                fma(-s_panda_joint3, t2221, c_panda_joint3 * t2220),
-                            ),
+                    -t923,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t925,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t924,
+                            fma(-s_panda_joint1, t921, c_panda_joint1 * t922),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(s_panda_joint3, t2215, c_panda_joint3 * t2219),
-                        fma(c_panda_joint3, t2221, s_panda_joint3 * t2220),
+                        t172,
+                        fma(
+                            T::lit(2.0),
+                            fma(t106, t255, fma(-t251, t819, t250 * t820)),
+                            T::lit(2.0) * fma(t15, t831, t13 * t832),
+                        ),
+                        fma(
+                            t170, t925,
+                            fma(
+                                t169, t924,
+                                fma(c_panda_joint2, t923, fma(t5, t922, t3 * t921)),
+                            ),
+                        ),
                     ),
-                    -t2222, -t2218, -t2210, -t2204, -t2198, -t2172, t2181,
+                    -(fma(-t17, t915, fma(-t15, t914, t13 * t913))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t906,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t905,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t904,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t903,
+                                        fma(T::lit(2.0), t251 * t902, T::lit(2.0) * (t250 * t901)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t940, fma(-t15, t939, t13 * t938))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t931,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t930,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t929,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t928,
+                                        fma(T::lit(2.0), t251 * t927, T::lit(2.0) * (t250 * t926)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t967, fma(-t15, t966, t13 * t965))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t958,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t957,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t956,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t955,
+                                        fma(T::lit(2.0), t251 * t954, T::lit(2.0) * (t250 * t953)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t994, fma(-t15, t993, t13 * t992))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t985,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t984,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t983,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t982,
+                                        fma(T::lit(2.0), t251 * t981, T::lit(2.0) * (t250 * t980)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t17 * t1013,
+                        fma(-T::lit(2.0), t15 * t1012, T::lit(2.0) * (t13 * t1011)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t255,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t254,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t253,
+                                    fma(
+                                        T::lit(2.0),
+                                        t252 * t1009,
+                                        fma(T::lit(2.0), t251 * t1008, T::lit(2.0) * (t250 * t1007)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t17 * t1031,
+                        fma(T::lit(2.0), t15 * t1030, T::lit(2.0) * (t13 * t1029)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t255,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t254,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t253,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t1028,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t251 * t1027,
+                                            T::lit(2.0) * (t250 * t1026),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2338,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2331, s_panda_joint3 * t2335),
-                                fma(-s_panda_joint3, t2337, c_panda_joint3 * t2336),
-                            ),
+                    -t949,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t951,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t950,
+                            fma(-s_panda_joint1, t947, c_panda_joint1 * t948),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2331, c_panda_joint3 * t2335),
-                        fma(c_panda_joint3, t2337, s_panda_joint3 * t2336),
+                        t172, t952,
+                        fma(
+                            t170, t951,
+                            fma(
+                                t169, t950,
+                                fma(c_panda_joint2, t949, fma(t5, t948, t3 * t947)),
+                            ),
+                        ),
                     ),
-                    -t2338, -t2334, -t2329, -t2323, -t2317, -t2291, t2300,
+                    -fma(
+                        -t249, t952,
+                        fma(
+                            t248, t951,
+                            fma(t247, t950, fma(-t17, t949, fma(-t15, t948, t13 * t947))),
+                        ),
+                    ),
+                    -(fma(t29, t940, fma(t27, t939, t25 * t938))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t931,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t930,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t929,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t928,
+                                        fma(T::lit(2.0), t324 * t927, T::lit(2.0) * (t323 * t926)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t29, t967, fma(t27, t966, t25 * t965))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t958,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t957,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t956,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t955,
+                                        fma(T::lit(2.0), t324 * t954, T::lit(2.0) * (t323 * t953)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t29, t994, fma(t27, t993, t25 * t992))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t985,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t984,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t983,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t982,
+                                        fma(T::lit(2.0), t324 * t981, T::lit(2.0) * (t323 * t980)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t29 * t1013,
+                        fma(T::lit(2.0), t27 * t1012, T::lit(2.0) * (t25 * t1011)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t328,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t327,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t326,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t325 * t1009,
+                                        fma(T::lit(2.0), t324 * t1008, T::lit(2.0) * (t323 * t1007)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t29 * t1031,
+                        fma(-T::lit(2.0), t27 * t1030, T::lit(2.0) * (t25 * t1029)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t328,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t327,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t326,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t1028,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t324 * t1027,
+                                            T::lit(2.0) * (t323 * t1026),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2437,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2430, s_panda_joint3 * t2434),
-                                fma(-s_panda_joint3, t2436, c_panda_joint3 * t2435),
-                            ),
+                    -t976,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t978,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t977,
+                            fma(-s_panda_joint1, t974, c_panda_joint1 * t975),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2430, c_panda_joint3 * t2434),
-                        fma(c_panda_joint3, t2436, s_panda_joint3 * t2435),
+                        t172, t979,
+                        fma(
+                            t170, t978,
+                            fma(
+                                t169, t977,
+                                fma(c_panda_joint2, t976, fma(t5, t975, t3 * t974)),
+                            ),
+                        ),
                     ),
-                    -t2437, -t2433, -t2428, -t2424, -t2417, -t2394, t2401,
+                    -fma(
+                        -t249, t979,
+                        fma(
+                            t248, t978,
+                            fma(t247, t977, fma(-t17, t976, fma(-t15, t975, t13 * t974))),
+                        ),
+                    ),
+                    -fma(
+                        t322, t979,
+                        fma(
+                            t321, t978,
+                            fma(t320, t977, fma(t29, t976, fma(t27, t975, t25 * t974))),
+                        ),
+                    ),
+                    -(fma(-t41, t967, fma(-t39, t966, t37 * t965))
+                        + fma(
+                            T::lit(2.0),
+                            t401 * t958,
+                            fma(
+                                T::lit(2.0),
+                                t400 * t957,
+                                fma(
+                                    T::lit(2.0),
+                                    t399 * t956,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t955,
+                                        fma(T::lit(2.0), t397 * t954, T::lit(2.0) * (t396 * t953)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t41, t994, fma(-t39, t993, t37 * t992))
+                        + fma(
+                            T::lit(2.0),
+                            t401 * t985,
+                            fma(
+                                T::lit(2.0),
+                                t400 * t984,
+                                fma(
+                                    T::lit(2.0),
+                                    t399 * t983,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t982,
+                                        fma(T::lit(2.0), t397 * t981, T::lit(2.0) * (t396 * t980)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t41 * t1013,
+                        fma(-T::lit(2.0), t39 * t1012, T::lit(2.0) * (t37 * t1011)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t401,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t400,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t399,
+                                    fma(
+                                        T::lit(2.0),
+                                        t398 * t1009,
+                                        fma(T::lit(2.0), t397 * t1008, T::lit(2.0) * (t396 * t1007)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t41 * t1031,
+                        fma(T::lit(2.0), t39 * t1030, T::lit(2.0) * (t37 * t1029)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t401,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t400,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t399,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t1028,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t397 * t1027,
+                                            T::lit(2.0) * (t396 * t1026),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2487,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2480, s_panda_joint3 * t2484),
-                                fma(-s_panda_joint3, t2486, c_panda_joint3 * t2485),
-                            ),
+                    -t1003,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1005,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1004,
+                            fma(-s_panda_joint1, t1001, c_panda_joint1 * t1002),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2480, c_panda_joint3 * t2484),
-                        fma(c_panda_joint3, t2486, s_panda_joint3 * t2485),
+                        t172, t1006,
+                        fma(
+                            t170, t1005,
+                            fma(
+                                t169, t1004,
+                                fma(c_panda_joint2, t1003, fma(t5, t1002, t3 * t1001)),
+                            ),
+                        ),
                     ),
-                    -t2487, -t2483, -t2478, -t2474, -t2469, -t2453, t2456,
+                    -fma(
+                        -t249, t1006,
+                        fma(
+                            t248, t1005,
+                            fma(
+                                t247, t1004,
+                                fma(-t17, t1003, fma(-t15, t1002, t13 * t1001)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1006,
+                        fma(
+                            t321, t1005,
+                            fma(
+                                t320, t1004,
+                                fma(t29, t1003, fma(t27, t1002, t25 * t1001)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1006,
+                        fma(
+                            t394, t1005,
+                            fma(
+                                t393, t1004,
+                                fma(-t41, t1003, fma(-t39, t1002, t37 * t1001)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        T::lit(2.0),
+                        t474 * t985,
+                        fma(
+                            T::lit(2.0),
+                            t473 * t984,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t983,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t982,
+                                    fma(T::lit(2.0), t470 * t981, T::lit(2.0) * (t469 * t980)),
+                                ),
+                            ),
+                        ),
+                    ) - fma(t50, t994, fma(t48, t993, t46 * t992))),
+                    -(fma(
+                        T::lit(2.0),
+                        t50 * t1013,
+                        fma(-T::lit(2.0), t48 * t1012, (-T::lit(2.0)) * (t46 * t1011)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t474,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t473,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t472,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t471 * t1009,
+                                        fma(T::lit(2.0), t470 * t1008, T::lit(2.0) * (t469 * t1007)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t50 * t1031,
+                        fma(T::lit(2.0), t48 * t1030, (-T::lit(2.0)) * (t46 * t1029)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t474,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t473,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t472,
+                                    fma(
+                                        T::lit(2.0),
+                                        t471 * t1028,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t470 * t1027,
+                                            T::lit(2.0) * (t469 * t1026),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2514,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2507, s_panda_joint3 * t2511),
-                                fma(-s_panda_joint3, t2513, c_panda_joint3 * t2512),
+                    (-T::lit(2.0)) * t1022,
+                    -fma(
+                        -T::lit(0.666),
+                        s_panda_joint1 * t1024,
+                        fma(
+                            -T::lit(0.666),
+                            c_panda_joint1 * t1023,
+                            fma(
+                                T::lit(2.0),
+                                c_panda_joint1 * t1021,
+                                T::lit(2.0) * (s_panda_joint1 * t1020),
                             ),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2507, c_panda_joint3 * t2511),
-                        fma(c_panda_joint3, t2513, s_panda_joint3 * t2512),
+                        -T::lit(2.0),
+                        t172 * t1025,
+                        fma(
+                            T::lit(2.0),
+                            t170 * t1024,
+                            fma(
+                                T::lit(2.0),
+                                t169 * t1023,
+                                fma(
+                                    T::lit(2.0),
+                                    c_panda_joint2 * t1022,
+                                    fma(T::lit(2.0), t5 * t1021, (-T::lit(2.0)) * (t3 * t1020)),
+                                ),
+                            ),
+                        ),
                     ),
-                    -t2514, -t2510, -t2505, -t2501, -t2492, zero, zero,
+                    -fma(
+                        T::lit(2.0),
+                        t249 * t1025,
+                        fma(
+                            T::lit(2.0),
+                            t248 * t1024,
+                            fma(
+                                T::lit(2.0),
+                                t247 * t1023,
+                                fma(
+                                    -T::lit(2.0),
+                                    t17 * t1022,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t15 * t1021,
+                                        (-T::lit(2.0)) * (t13 * t1020),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t322 * t1025,
+                        fma(
+                            T::lit(2.0),
+                            t321 * t1024,
+                            fma(
+                                T::lit(2.0),
+                                t320 * t1023,
+                                fma(
+                                    T::lit(2.0),
+                                    t29 * t1022,
+                                    fma(
+                                        T::lit(2.0),
+                                        t27 * t1021,
+                                        (-T::lit(2.0)) * (t25 * t1020),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t395 * t1025,
+                        fma(
+                            T::lit(2.0),
+                            t394 * t1024,
+                            fma(
+                                T::lit(2.0),
+                                t393 * t1023,
+                                fma(
+                                    -T::lit(2.0),
+                                    t41 * t1022,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t39 * t1021,
+                                        (-T::lit(2.0)) * (t37 * t1020),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t468 * t1025,
+                        fma(
+                            T::lit(2.0),
+                            t467 * t1024,
+                            fma(
+                                T::lit(2.0),
+                                t466 * t1023,
+                                fma(
+                                    -T::lit(2.0),
+                                    t50 * t1022,
+                                    fma(-T::lit(2.0), t48 * t1021, T::lit(2.0) * (t46 * t1020)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t99 * t590,
+                        fma(-T::lit(2.0), t98 * t589, T::lit(2.0) * (t97 * t588)),
+                    ),
+                    zero,
                 ],
                 [
-                    fma(
-                        -c_panda_joint2, t2541,
-                        s_panda_joint2
-                            * fma(
-                                -T::lit(0.316),
-                                fma(c_panda_joint3, t2534, s_panda_joint3 * t2538),
-                                fma(-s_panda_joint3, t2540, c_panda_joint3 * t2539),
+                    T::lit(2.0) * t1040,
+                    -fma(
+                        T::lit(0.666),
+                        s_panda_joint1 * t1042,
+                        fma(
+                            -T::lit(0.666),
+                            c_panda_joint1 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                c_panda_joint1 * t1039,
+                                (-T::lit(2.0)) * (s_panda_joint1 * t1038),
                             ),
+                        ),
                     ),
                     -fma(
-                        T::lit(0.316),
-                        fma(-s_panda_joint3, t2534, c_panda_joint3 * t2538),
-                        fma(c_panda_joint3, t2540, s_panda_joint3 * t2539),
+                        T::lit(2.0),
+                        t172 * t1043,
+                        fma(
+                            -T::lit(2.0),
+                            t170 * t1042,
+                            fma(
+                                T::lit(2.0),
+                                t169 * t1041,
+                                fma(
+                                    -T::lit(2.0),
+                                    c_panda_joint2 * t1040,
+                                    fma(T::lit(2.0), t5 * t1039, T::lit(2.0) * (t3 * t1038)),
+                                ),
+                            ),
+                        ),
                     ),
-                    -t2541, -t2537, -t2532, -t2528, -t2519, zero, zero,
+                    -fma(
+                        -T::lit(2.0),
+                        t249 * t1043,
+                        fma(
+                            -T::lit(2.0),
+                            t248 * t1042,
+                            fma(
+                                T::lit(2.0),
+                                t247 * t1041,
+                                fma(
+                                    T::lit(2.0),
+                                    t17 * t1040,
+                                    fma(-T::lit(2.0), t15 * t1039, T::lit(2.0) * (t13 * t1038)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t322 * t1043,
+                        fma(
+                            -T::lit(2.0),
+                            t321 * t1042,
+                            fma(
+                                T::lit(2.0),
+                                t320 * t1041,
+                                fma(
+                                    -T::lit(2.0),
+                                    t29 * t1040,
+                                    fma(T::lit(2.0), t27 * t1039, T::lit(2.0) * (t25 * t1038)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t395 * t1043,
+                        fma(
+                            -T::lit(2.0),
+                            t394 * t1042,
+                            fma(
+                                T::lit(2.0),
+                                t393 * t1041,
+                                fma(
+                                    T::lit(2.0),
+                                    t41 * t1040,
+                                    fma(-T::lit(2.0), t39 * t1039, T::lit(2.0) * (t37 * t1038)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t468 * t1043,
+                        fma(
+                            -T::lit(2.0),
+                            t467 * t1042,
+                            fma(
+                                T::lit(2.0),
+                                t466 * t1041,
+                                fma(
+                                    T::lit(2.0),
+                                    t50 * t1040,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t48 * t1039,
+                                        (-T::lit(2.0)) * (t46 * t1038),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    zero,
+                    -fma(
+                        T::lit(2.0),
+                        t102 * t590,
+                        fma(-T::lit(2.0), t101 * t589, (-T::lit(2.0)) * (t100 * t660)),
+                    ),
                 ],
             ]),
         ),
@@ -23718,7 +19885,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("coupling_matrix", 1548, 7),
     ("kinetic_energy", 943, 7),
     ("potential_energy", 125, 6),
-    ("linearisation_terms", 14611, 6),
+    ("linearisation_terms", 7548, 7),
     ("regressor", 2124, 6),
     ("base_regressor", 1827, 6),
     ("base_parameters", 82, 0),

@@ -4257,7 +4257,7 @@ pub fn potential_energy<T: crate::Number>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 2853 additions, 3121 multiplications, 0 divisions, 5 sin_cos calls (5979 operations). Built from the recursive form.
+/// Cost: 2110 additions, 2396 multiplications, 0 divisions, 6 sin_cos calls (4512 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -4270,8 +4270,8 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
-    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
-    wrist_3_joint]] = q.data.0;
+    let [[shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
+    wrist_2_joint, wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
@@ -4279,3549 +4279,2294 @@ pub fn linearisation_terms<T: crate::Number>(
     let _ = tau;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
-    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
-    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
-    c_wrist_2_joint, c_wrist_3_joint, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11,
-    t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28,
-    t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t44, t45, t46, t47, t48,
-    t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
-    t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t79, t81, t82, t83, t84, t85, t86,
-    t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102,
-    t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116,
-    t117, t118, t119, t121, t123, t124, t125, t126] = {
+    let [s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t9, t10, t11, t12, t13, t14,
+    t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
+    t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48,
+    t49, t50, t51, t52, t53, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68,
+    t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85,
+    t86, t87, t88, t89, t90, t95, t96, t97, t98, t99, t100, t110, t111, t112, t113, t114,
+    t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
-            [s_shoulder_lift_joint,
-            s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
+            [s_shoulder_pan_joint,
+            s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
             ],
-            [c_shoulder_lift_joint,
-            c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
+            [c_shoulder_pan_joint,
+            c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
             ],
         ) = crate::sin_cos_array([
-            shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint,
+            shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+            wrist_3_joint,
         ]);
-        let t0 = fma(
+        let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+        let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+        let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+        let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
+        let t4 = fma(T::lit(0.11336), s_shoulder_pan_joint, (-T::lit(0.2125)) * t0);
+        let t5 = fma(-T::lit(0.11336), c_shoulder_pan_joint, (-T::lit(0.2125)) * t2);
+        let t6 = fma(-T::lit(0.2125), s_shoulder_lift_joint, T::lit(0.089159));
+        let t7 = (-T::lit(0.425)) * t0;
+        let t8 = (-T::lit(0.425)) * t2;
+        let t9 = fma(-T::lit(0.425), s_shoulder_lift_joint, T::lit(0.089159));
+        let t10 = fma(-t1, s_elbow_joint, t0 * c_elbow_joint);
+        let t11 = fma(t1, c_elbow_joint, t0 * s_elbow_joint);
+        let t12 = fma(-t3, s_elbow_joint, t2 * c_elbow_joint);
+        let t13 = fma(t3, c_elbow_joint, t2 * s_elbow_joint);
+        let t14 = fma(
             c_shoulder_lift_joint, s_elbow_joint,
             s_shoulder_lift_joint * c_elbow_joint,
         );
-        let t1 = fma(
+        let t15 = fma(
             -s_shoulder_lift_joint, s_elbow_joint,
             c_shoulder_lift_joint * c_elbow_joint,
         );
-        let t2 = fma(t1, s_wrist_1_joint, t0 * c_wrist_1_joint);
-        let t3 = fma(-t0, s_wrist_1_joint, t1 * c_wrist_1_joint);
-        let t4 = t2 * c_wrist_2_joint;
-        let t5 = t2 * s_wrist_2_joint;
-        let t6 = fma(t3, s_wrist_3_joint, t4 * c_wrist_3_joint);
-        let t7 = dshoulder_lift_joint * s_shoulder_lift_joint;
-        let t8 = dshoulder_lift_joint * c_shoulder_lift_joint;
-        let t9 = dshoulder_pan_joint * s_shoulder_lift_joint;
-        let t10 = dshoulder_pan_joint * c_shoulder_lift_joint;
-        let t11 = dshoulder_lift_joint * t10;
-        let t12 = dshoulder_lift_joint * t9;
-        let t13 = fma(s_shoulder_lift_joint, ddshoulder_pan_joint, t11);
-        let t14 = fma(c_shoulder_lift_joint, ddshoulder_pan_joint, -t12);
-        let t15 = s_shoulder_lift_joint * p.g;
-        let t16 = c_shoulder_lift_joint * p.g;
-        let t17 = (-T::lit(0.11336)) * t13;
-        let t18 = (-T::lit(0.2125)) * dshoulder_lift_joint;
-        let t19 = (-T::lit(0.11336)) * t9;
-        let t20 = t18 + t19;
-        let t21 = t10 * t10;
-        let t22 = T::lit(0.11336) * t11;
-        let t23 = t9 * t10;
-        let t24 = p.iyz_upper_arm_link * t10;
-        let t25 = dshoulder_lift_joint * p.ixz_upper_arm_link;
-        let t26 = fma(p.izz_upper_arm_link, t9, t24) - t25;
-        let t27 = p.iyz_upper_arm_link * t9;
-        let t28 = dshoulder_lift_joint * p.ixy_upper_arm_link;
-        let t29 = fma(p.iyy_upper_arm_link, t10, t27) - t28;
-        let t30 = fma(
-            dshoulder_lift_joint, p.ixx_upper_arm_link,
-            -fma(p.ixy_upper_arm_link, t10, p.ixz_upper_arm_link * t9),
+        let t16 = t7
+            + fma(T::lit(0.0265), s_shoulder_pan_joint, (-T::lit(0.24225)) * t10);
+        let t17 = t8
+            + fma(-T::lit(0.0265), c_shoulder_pan_joint, (-T::lit(0.24225)) * t12);
+        let t18 = fma(-T::lit(0.24225), t14, t9);
+        let t19 = fma(-T::lit(0.39225), t10, t7);
+        let t20 = fma(-T::lit(0.39225), t12, t8);
+        let t21 = fma(-T::lit(0.39225), t14, t9);
+        let t22 = fma(-t11, s_wrist_1_joint, t10 * c_wrist_1_joint);
+        let t23 = fma(t11, c_wrist_1_joint, t10 * s_wrist_1_joint);
+        let t24 = fma(-t13, s_wrist_1_joint, t12 * c_wrist_1_joint);
+        let t25 = fma(t13, c_wrist_1_joint, t12 * s_wrist_1_joint);
+        let t26 = fma(t15, s_wrist_1_joint, t14 * c_wrist_1_joint);
+        let t27 = fma(-t14, s_wrist_1_joint, t15 * c_wrist_1_joint);
+        let t28 = t19
+            + fma(T::lit(0.10735), s_shoulder_pan_joint, T::lit(0.01634) * t23);
+        let t29 = t20
+            + fma(-T::lit(0.10735), c_shoulder_pan_joint, T::lit(0.01634) * t25);
+        let t30 = fma(-T::lit(0.01634), t27, t21);
+        let t31 = fma(T::lit(0.10915), s_shoulder_pan_joint, t19);
+        let t32 = fma(-T::lit(0.10915), c_shoulder_pan_joint, t20);
+        let t33 = fma(s_shoulder_pan_joint, s_wrist_2_joint, t22 * c_wrist_2_joint);
+        let t34 = fma(-t22, s_wrist_2_joint, s_shoulder_pan_joint * c_wrist_2_joint);
+        let t35 = fma(-c_shoulder_pan_joint, s_wrist_2_joint, t24 * c_wrist_2_joint);
+        let t36 = fma(c_shoulder_pan_joint, c_wrist_2_joint, t24 * s_wrist_2_joint);
+        let t37 = t26 * c_wrist_2_joint;
+        let t38 = t26 * s_wrist_2_joint;
+        let t39 = t31 + fma(T::lit(0.09285), t23, T::lit(0.01634) * t34);
+        let t40 = t32 + fma(T::lit(0.09285), t25, (-T::lit(0.01634)) * t36);
+        let t41 = t21 + fma(-T::lit(0.09285), t27, (-T::lit(0.01634)) * t38);
+        let t42 = fma(T::lit(0.09465), t23, t31);
+        let t43 = fma(T::lit(0.09465), t25, t32);
+        let t44 = fma(-T::lit(0.09465), t27, t21);
+        let t45 = fma(-t23, s_wrist_3_joint, t33 * c_wrist_3_joint);
+        let t46 = fma(t23, c_wrist_3_joint, t33 * s_wrist_3_joint);
+        let t47 = fma(-t25, s_wrist_3_joint, t35 * c_wrist_3_joint);
+        let t48 = fma(t25, c_wrist_3_joint, t35 * s_wrist_3_joint);
+        let t49 = fma(t27, s_wrist_3_joint, t37 * c_wrist_3_joint);
+        let t50 = fma(-t37, s_wrist_3_joint, t27 * c_wrist_3_joint);
+        let t51 = fma(T::lit(0.081141), t34, t42);
+        let t52 = fma(-T::lit(0.081141), t36, t43);
+        let t53 = fma(-T::lit(0.081141), t38, t44);
+        let t54 = fma(T::lit(0.0823), t34, t42);
+        let t55 = fma(-T::lit(0.0823), t36, t43);
+        let t56 = fma(-T::lit(0.0823), t38, t44);
+        let t57 = fma(T::lit(0.017), t34, t54);
+        let t58 = fma(-T::lit(0.017), t36, t55);
+        let t59 = fma(-T::lit(0.017), t38, t56);
+        let t60 = fma(
+            -t46,
+            T::lit(0.7071067811865476),
+            t45 * T::lit(0.7071067811865476),
         );
-        let t31 = p.iyz_upper_arm_link * t14;
-        let t32 = p.iyz_upper_arm_link * t13;
-        let t33 = t10 * t30;
-        let t34 = t9 * t30;
-        let t35 = fma(s_elbow_joint, t10, c_elbow_joint * t9);
-        let t36 = fma(-s_elbow_joint, t9, c_elbow_joint * t10);
-        let t37 = dshoulder_lift_joint + delbow_joint;
-        let t38 = fma(delbow_joint, t36, fma(s_elbow_joint, t14, c_elbow_joint * t13));
-        let t39 = fma(-delbow_joint, t35, fma(-s_elbow_joint, t13, c_elbow_joint * t14));
-        let t40 = ddshoulder_lift_joint + ddelbow_joint;
-        let t41 = t15
-            + fma(
-                T::lit(0.425),
-                dshoulder_lift_joint * dshoulder_lift_joint,
-                T::lit(0.425) * t21,
-            );
-        let t42 = fma(
-            -T::lit(0.425), t23,
-            fma(-T::lit(0.425), ddshoulder_lift_joint, t16),
+        let t61 = fma(t46, T::lit(0.7071067811865476), t45 * T::lit(0.7071067811865476));
+        let t62 = fma(
+            -t48,
+            T::lit(0.7071067811865476),
+            t47 * T::lit(0.7071067811865476),
         );
-        let t43 = fma(-T::lit(0.425), t12, T::lit(0.425) * t14);
-        let t44 = fma(s_elbow_joint, t42, c_elbow_joint * t41);
-        let t45 = fma(-s_elbow_joint, t41, c_elbow_joint * t42);
-        let t46 = (-T::lit(0.0265)) * t38;
-        let t47 = T::lit(0.0265) * t36;
-        let t48 = (-T::lit(0.24225)) * t37;
-        let t49 = (-T::lit(0.0265)) * t35;
-        let t50 = t48 + t49;
-        let t51 = t36 * t36;
-        let t52 = t36 * t37;
-        let t53 = T::lit(0.0265) * t52;
-        let t54 = t35 * t36;
-        let t55 = p.m_forearm_link
-            * (fma(-t37, t50, T::lit(0.24225) * t51) + fma(T::lit(0.0265), t39, t44));
-        let t56 = p.m_forearm_link
-            * (fma(-T::lit(0.24225), t54, t53)
-                + (t45 + fma(-T::lit(0.24225), t40, t46)));
-        let t57 = p.m_forearm_link
-            * (fma(-T::lit(0.0265), t51, t35 * t50) + fma(T::lit(0.24225), t39, t43));
-        let t58 = p.iyz_forearm_link * t36;
-        let t59 = p.ixz_forearm_link * t37;
-        let t60 = fma(p.izz_forearm_link, t35, t58) - t59;
-        let t61 = p.iyz_forearm_link * t35;
-        let t62 = p.ixy_forearm_link * t37;
-        let t63 = fma(p.iyy_forearm_link, t36, t61) - t62;
-        let t64 = fma(
-            p.ixx_forearm_link, t37,
-            -fma(p.ixy_forearm_link, t36, p.ixz_forearm_link * t35),
+        let t63 = fma(t48, T::lit(0.7071067811865476), t47 * T::lit(0.7071067811865476));
+        let t64 = fma(t50, T::lit(0.7071067811865476), t49 * T::lit(0.7071067811865476));
+        let t65 = fma(
+            -t49,
+            T::lit(0.7071067811865476),
+            t50 * T::lit(0.7071067811865476),
         );
-        let t65 = p.iyz_forearm_link * t39;
-        let t66 = p.iyz_forearm_link * t38;
-        let t67 = t36 * t64;
-        let t68 = t35 * t64;
-        let t69 = fma(s_wrist_1_joint, t36, c_wrist_1_joint * t35);
-        let t70 = fma(-s_wrist_1_joint, t35, c_wrist_1_joint * t36);
-        let t71 = dwrist_1_joint + t37;
-        let t72 = fma(
-            dwrist_1_joint, t70,
-            fma(s_wrist_1_joint, t39, c_wrist_1_joint * t38),
-        );
-        let t73 = fma(
-            -dwrist_1_joint, t69,
-            fma(-s_wrist_1_joint, t38, c_wrist_1_joint * t39),
-        );
-        let t74 = ddwrist_1_joint + t40;
-        let t75 = t35 * t37;
-        let t76 = t44 + fma(T::lit(0.39225), t37 * t37, T::lit(0.39225) * t51);
-        let t77 = fma(-T::lit(0.39225), t54, fma(-T::lit(0.39225), t40, t45));
-        let t78 = fma(-T::lit(0.39225), t75, fma(T::lit(0.39225), t39, t43));
-        let t79 = fma(s_wrist_1_joint, t77, c_wrist_1_joint * t76);
-        let t80 = fma(-s_wrist_1_joint, t76, c_wrist_1_joint * t77);
-        let t81 = (-T::lit(0.10735)) * t72;
-        let t82 = (-T::lit(0.01634)) * t72;
-        let t83 = T::lit(0.01634) * t71;
-        let t84 = fma(T::lit(0.10735), t70, t83);
-        let t85 = T::lit(0.10735) * t69;
-        let t86 = (-T::lit(0.10735)) * t69;
-        let t87 = (-T::lit(0.01634)) * t69;
-        let t88 = t69 * t70;
-        let t89 = t69 * t71;
-        let t90 = t69 * t69;
-        let t91 = t80 + t81;
-        let t92 = p.m_wrist_1_link
-            * (fma(T::lit(0.10735), t89, (-T::lit(0.01634)) * t88)
-                + (t79 + fma(T::lit(0.01634), t74, T::lit(0.10735) * t73)));
-        let t93 = p.m_wrist_1_link * (fma(T::lit(0.01634), t90, t71 * t84) + t91);
-        let t94 = p.m_wrist_1_link
-            * (fma(-t70, t84, (-T::lit(0.10735)) * t90) + (t78 + t82));
-        let t95 = p.ixz_wrist_1_link * t70;
-        let t96 = p.ixy_wrist_1_link * t71;
-        let t97 = t96 + fma(p.ixx_wrist_1_link, t69, -t95);
-        let t98 = p.ixz_wrist_1_link * t69;
-        let t99 = p.iyz_wrist_1_link * t71;
-        let t100 = fma(p.izz_wrist_1_link, t70, -t98) - t99;
+        let t66 = fma(T::lit(0.0375), t34, t54)
+            + fma(T::lit(0.06), t34, fma(T::lit(0.003), t61, T::lit(0.004) * t60));
+        let t67 = fma(-T::lit(0.0375), t36, t55)
+            + fma(-T::lit(0.06), t36, fma(T::lit(0.003), t63, T::lit(0.004) * t62));
+        let t68 = fma(-T::lit(0.0375), t38, t56)
+            + fma(-T::lit(0.06), t38, fma(-T::lit(0.003), t65, T::lit(0.004) * t64));
+        let t69 = dshoulder_pan_joint * c_shoulder_pan_joint;
+        let t70 = dshoulder_pan_joint * s_shoulder_pan_joint;
+        let t71 = c_shoulder_pan_joint * ddshoulder_pan_joint;
+        let t72 = dshoulder_pan_joint * t70;
+        let t73 = t71 - t72;
+        let t74 = s_shoulder_pan_joint * ddshoulder_pan_joint;
+        let t75 = dshoulder_pan_joint * t69;
+        let t76 = t74 + t75;
+        let t77 = t4 * p.m_upper_arm_link;
+        let t78 = t16 * p.m_forearm_link;
+        let t79 = t28 * p.m_wrist_1_link;
+        let t80 = p.m_wrist_3_link + (p.m_ft_sensor + p.m_tool);
+        let t81 = p.m_wrist_2_link + t80;
+        let t82 = p.m_wrist_1_link + t81;
+        let t83 = p.m_forearm_link + t82;
+        let t84 = p.m_upper_arm_link + t83;
+        let t85 = c_shoulder_pan_joint * p.g;
+        let t86 = s_shoulder_pan_joint * p.g;
+        let t87 = fma(-T::lit(0.089159), t75, fma(-T::lit(0.089159), t74, t85));
+        let t88 = fma(-T::lit(0.089159), t72, fma(T::lit(0.089159), t71, t86));
+        let t89 = dshoulder_lift_joint * s_shoulder_pan_joint;
+        let t90 = dshoulder_lift_joint * c_shoulder_pan_joint;
+        let t91 = s_shoulder_pan_joint * ddshoulder_lift_joint;
+        let t92 = c_shoulder_pan_joint * ddshoulder_lift_joint;
+        let t93 = dshoulder_lift_joint * t69;
+        let t94 = dshoulder_lift_joint * t70;
+        let t95 = t91 + t93;
+        let t96 = t94 - t92;
+        let t97 = fma(-T::lit(0.089159), t94, T::lit(0.089159) * t92);
+        let t98 = fma(T::lit(0.089159), t93, T::lit(0.089159) * t91);
+        let t99 = t5 * p.m_upper_arm_link;
+        let t100 = t6 * p.m_upper_arm_link;
         let t101 = fma(
-            p.iyy_wrist_1_link, t71,
-            fma(-p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
+            -s_shoulder_pan_joint, p.ixz_upper_arm_link,
+            fma(-t1, p.iyz_upper_arm_link, t0 * p.izz_upper_arm_link),
         );
-        let t102 = p.ixz_wrist_1_link * t73;
-        let t103 = p.ixz_wrist_1_link * t72;
-        let t104 = t70 * t101;
-        let t105 = t69 * t101;
-        let t106 = fma(s_wrist_2_joint, t71, c_wrist_2_joint * t69);
-        let t107 = fma(-s_wrist_2_joint, t69, c_wrist_2_joint * t71);
-        let t108 = dwrist_2_joint - t70;
-        let t109 = fma(
-            dwrist_2_joint, t107,
-            fma(s_wrist_2_joint, t74, c_wrist_2_joint * t72),
+        let t102 = fma(
+            -s_shoulder_pan_joint, p.ixy_upper_arm_link,
+            fma(-t1, p.iyy_upper_arm_link, t0 * p.iyz_upper_arm_link),
         );
+        let t103 = fma(
+            s_shoulder_pan_joint, p.ixx_upper_arm_link,
+            fma(-t0, p.ixz_upper_arm_link, t1 * p.ixy_upper_arm_link),
+        );
+        let t104 = fma(
+            c_shoulder_pan_joint, p.ixz_upper_arm_link,
+            fma(-t3, p.iyz_upper_arm_link, t2 * p.izz_upper_arm_link),
+        );
+        let t105 = fma(
+            c_shoulder_pan_joint, p.ixy_upper_arm_link,
+            fma(-t3, p.iyy_upper_arm_link, t2 * p.iyz_upper_arm_link),
+        );
+        let t106 = t4 * t4;
+        let t107 = t5 * t5;
+        let t108 = t6 * t6;
+        let t109 = t108 + (t106 + t107);
         let t110 = fma(
-            -dwrist_2_joint, t106,
-            fma(-s_wrist_2_joint, t72, c_wrist_2_joint * t74),
+            p.m_upper_arm_link,
+            t109 - t106,
+            fma(s_shoulder_pan_joint, t103, fma(-t1, t102, t0 * t101)),
         );
-        let t111 = ddwrist_2_joint - t73;
-        let t112 = (-T::lit(0.10915)) * t72;
-        let t113 = T::lit(0.10915) * t70;
-        let t114 = T::lit(0.10915) * t69;
-        let t115 = (-T::lit(0.10915)) * t69;
-        let t116 = (-T::lit(0.10915)) * t89;
-        let t117 = t70 * t71;
-        let t118 = T::lit(0.10915) * t117;
-        let t119 = t70 * t70;
-        let t120 = fma(T::lit(0.10915), t89, fma(T::lit(0.10915), t73, t79));
-        let t121 = t118 + (t80 + t112);
-        let t122 = t78 + fma(-T::lit(0.10915), t119, (-T::lit(0.10915)) * t90);
-        let t123 = fma(s_wrist_2_joint, t122, c_wrist_2_joint * t120);
-        let t124 = fma(-s_wrist_2_joint, t120, c_wrist_2_joint * t122);
-        let t125 = (-T::lit(0.01634)) * t108;
-        let t126 = fma(T::lit(0.09285), t107, t125);
-        [
-            s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
-            c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
-            t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18,
-            t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35,
-            t36, t37, t38, t39, t40, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55,
-            t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72,
-            t73, t74, t75, t79, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93,
-            t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108,
-            t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t121, t123, t124,
-            t125, t126,
-        ]
-    };
-    let [t127, t128, t129, t130, t131, t134, t135, t136, t137, t138, t139, t140, t141,
-    t142, t143, t144, t145, t146, t147, t148, t149, t151, t152, t154, t156, t158, t163,
-    t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t174, t179, t180, t181,
-    t182, t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t197,
-    t198, t199, t200, t201, t202, t203, t204, t205, t206, t207, t211, t212, t213, t214,
-    t215, t216, t217, t218, t219, t220, t221, t233, t234, t236, t237, t238, t239, t240,
-    t241, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = t106 * t107;
-        let t128 = t106 * t108;
-        let t129 = t106 * t106;
-        let t130 = fma(-T::lit(0.09285), t109, t124);
-        let t131 = p.m_wrist_2_link
-            * (fma(T::lit(0.09285), t128, T::lit(0.01634) * t127)
-                + (t123 + fma(-T::lit(0.01634), t111, T::lit(0.09285) * t110)));
-        let t132 = p.m_wrist_2_link * (fma(-T::lit(0.01634), t129, t108 * t126) + t130);
-        let t133 = p.m_wrist_2_link
-            * (fma(-t107, t126, (-T::lit(0.09285)) * t129)
-                + fma(T::lit(0.01634), t109, -t121));
-        let t134 = p.ixz_wrist_2_link * t107;
-        let t135 = p.ixy_wrist_2_link * t108;
-        let t136 = fma(p.ixx_wrist_2_link, t106, t134) - t135;
-        let t137 = p.ixz_wrist_2_link * t106;
-        let t138 = p.iyz_wrist_2_link * t108;
-        let t139 = fma(p.izz_wrist_2_link, t107, t137) - t138;
-        let t140 = fma(
-            p.iyy_wrist_2_link, t108,
-            -fma(p.iyz_wrist_2_link, t107, p.ixy_wrist_2_link * t106),
+        let t111 = fma(
+            -p.m_upper_arm_link,
+            t4 * t5,
+            fma(-c_shoulder_pan_joint, t103, fma(-t3, t102, t2 * t101)),
         );
-        let t141 = p.ixz_wrist_2_link * t110;
-        let t142 = p.ixz_wrist_2_link * t109;
-        let t143 = t107 * t140;
-        let t144 = t106 * t140;
-        let t145 = fma(-s_wrist_3_joint, t108, c_wrist_3_joint * t106);
-        let t146 = fma(c_wrist_3_joint, t108, s_wrist_3_joint * t106);
-        let t147 = dwrist_3_joint + t107;
-        let t148 = fma(
-            -dwrist_3_joint, t146,
-            fma(-s_wrist_3_joint, t111, c_wrist_3_joint * t109),
+        let t112 = fma(
+            -p.m_upper_arm_link,
+            t4 * t6,
+            fma(c_shoulder_lift_joint, t102, s_shoulder_lift_joint * t101),
         );
-        let t149 = fma(
-            dwrist_3_joint, t145,
-            fma(c_wrist_3_joint, t111, s_wrist_3_joint * t109),
-        );
-        let t150 = ddwrist_3_joint + t110;
-        let t151 = t107 * t108;
-        let t152 = t107 * t107;
-        let t153 = fma(T::lit(0.09465), t128, fma(T::lit(0.09465), t110, t123));
-        let t154 = fma(T::lit(0.09465), t151, fma(-T::lit(0.09465), t109, t124));
-        let t155 = fma(-T::lit(0.09465), t152, (-T::lit(0.09465)) * t129) - t121;
-        let t156 = fma(-s_wrist_3_joint, t155, c_wrist_3_joint * t153);
-        let t157 = fma(c_wrist_3_joint, t155, s_wrist_3_joint * t153);
-        let t158 = t145 * t147;
-        let t159 = t146 * t147;
-        let t160 = t145 * t145;
-        let t161 = t146 * t146;
-        let t162 = p.m_wrist_3_link
-            * fma(T::lit(0.081141), t158, fma(-T::lit(0.081141), t149, t156));
-        let t163 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t159, fma(-T::lit(0.081141), t148, -t157));
-        let t164 = p.ixy_wrist_3_link * t146;
-        let t165 = p.ixz_wrist_3_link * t147;
-        let t166 = t165 + fma(p.ixx_wrist_3_link, t145, -t164);
-        let t167 = p.ixy_wrist_3_link * t145;
-        let t168 = p.iyz_wrist_3_link * t147;
-        let t169 = t168 + fma(-p.iyy_wrist_3_link, t146, t167);
-        let t170 = fma(
-            p.izz_wrist_3_link, t147,
-            fma(-p.iyz_wrist_3_link, t146, p.ixz_wrist_3_link * t145),
-        );
-        let t171 = p.ixy_wrist_3_link * t149;
-        let t172 = p.ixy_wrist_3_link * t148;
-        let t173 = t146 * t170;
-        let t174 = t145 * t170;
-        let t175 = fma(T::lit(0.0823), t158, fma(-T::lit(0.0823), t149, t156));
-        let t176 = fma(-T::lit(0.0823), t159, fma(-T::lit(0.0823), t148, -t157));
-        let t177 = t154 + fma(-T::lit(0.0823), t161, (-T::lit(0.0823)) * t160);
-        let t178 = p.m_ft_sensor
-            * fma(T::lit(0.017), t158, fma(-T::lit(0.017), t149, t175));
-        let t179 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t159, fma(-T::lit(0.017), t148, t176));
-        let t180 = p.ixy_ft_sensor * t146;
-        let t181 = p.ixz_ft_sensor * t147;
-        let t182 = t181 + fma(p.ixx_ft_sensor, t145, -t180);
-        let t183 = p.ixy_ft_sensor * t145;
-        let t184 = p.iyz_ft_sensor * t147;
-        let t185 = t184 + fma(-p.iyy_ft_sensor, t146, t183);
-        let t186 = fma(
-            p.izz_ft_sensor, t147,
-            fma(-p.iyz_ft_sensor, t146, p.ixz_ft_sensor * t145),
-        );
-        let t187 = p.ixy_ft_sensor * t149;
-        let t188 = p.ixy_ft_sensor * t148;
-        let t189 = t146 * t186;
-        let t190 = t145 * t186;
-        let t191 = fma(
-            -T::lit(0.7071067811865476),
-            t146,
-            T::lit(0.7071067811865476) * t145,
-        );
-        let t192 = fma(
-            T::lit(0.7071067811865476),
-            t146,
-            T::lit(0.7071067811865476) * t145,
-        );
-        let t193 = fma(
-            -T::lit(0.7071067811865476),
-            t149,
-            T::lit(0.7071067811865476) * t148,
-        );
-        let t194 = fma(
-            T::lit(0.7071067811865476),
-            t149,
-            T::lit(0.7071067811865476) * t148,
-        );
-        let t195 = fma(T::lit(0.0375), t158, fma(-T::lit(0.0375), t149, t175));
-        let t196 = fma(-T::lit(0.0375), t159, fma(-T::lit(0.0375), t148, t176));
-        let t197 = T::lit(0.7071067811865476) * t196;
-        let t198 = T::lit(0.7071067811865476) * t196;
-        let t199 = (-T::lit(0.06)) * t193;
-        let t200 = T::lit(0.003) * t147;
-        let t201 = fma(-T::lit(0.06), t192, t200);
-        let t202 = T::lit(0.004) * t147;
-        let t203 = (-T::lit(0.06)) * t191;
-        let t204 = t202 + t203;
-        let t205 = fma(T::lit(0.004), t192, (-T::lit(0.003)) * t191);
-        let t206 = t192 * t205;
-        let t207 = t191 * t205;
-        let t208 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t195, t197)
-                + fma(T::lit(0.003), t150, (-T::lit(0.06)) * t194)
-                - fma(t147, t204, t206));
-        let t209 = p.m_tool
-            * (fma(t147, t201, -t207)
-                + (fma(-T::lit(0.7071067811865476), t195, t198)
-                    + fma(T::lit(0.004), t150, t199)));
-        let t210 = p.m_tool
-            * (fma(t192, t201, t191 * t204)
-                + (t177 + fma(-T::lit(0.0375), t161, (-T::lit(0.0375)) * t160)
-                    + fma(T::lit(0.004), t194, (-T::lit(0.003)) * t193)));
-        let t211 = p.ixy_tool * t192;
-        let t212 = p.ixz_tool * t147;
-        let t213 = t212 + fma(p.ixx_tool, t191, -t211);
-        let t214 = p.ixy_tool * t191;
-        let t215 = p.iyz_tool * t147;
-        let t216 = t215 + fma(-p.iyy_tool, t192, t214);
-        let t217 = fma(p.izz_tool, t147, fma(-p.iyz_tool, t192, p.ixz_tool * t191));
-        let t218 = p.ixy_tool * t194;
-        let t219 = p.ixy_tool * t193;
-        let t220 = t192 * t217;
-        let t221 = t191 * t217;
-        let t222 = fma(-T::lit(0.06), t209, (-T::lit(0.003)) * t210)
-            + (fma(p.ixz_tool, t150, fma(p.ixx_tool, t193, -t218))
-                - fma(t147, t216, t220));
-        let t223 = fma(-T::lit(0.004), t210, T::lit(0.06) * t208)
-            + (fma(p.iyz_tool, t150, fma(-p.iyy_tool, t194, t219))
-                + fma(t147, t213, -t221));
-        let t224 = fma(
-            -T::lit(0.7071067811865476),
-            t209,
-            T::lit(0.7071067811865476) * t208,
-        );
-        let t225 = fma(
-            T::lit(0.7071067811865476),
-            t209,
-            T::lit(0.7071067811865476) * t208,
-        );
-        let t226 = t178 + t224;
-        let t227 = t179 + t225;
-        let t228 = t162 + t226;
-        let t229 = t163 + t227;
-        let t230 = fma(
-            p.m_wrist_3_link,
-            t154 + fma(-T::lit(0.081141), t161, (-T::lit(0.081141)) * t160),
+        let t113 = fma(
+            p.m_upper_arm_link,
+            t109 - t107,
             fma(
-                p.m_ft_sensor,
-                t177 + fma(-T::lit(0.017), t161, (-T::lit(0.017)) * t160),
-                t210,
+                -c_shoulder_pan_joint,
+                fma(
+                    -c_shoulder_pan_joint, p.ixx_upper_arm_link,
+                    fma(-t2, p.ixz_upper_arm_link, t3 * p.ixy_upper_arm_link),
+                ),
+                fma(-t3, t105, t2 * t104),
             ),
         );
-        let t231 = fma(
-            -T::lit(0.081141), t163,
-            fma(p.ixz_wrist_3_link, t150, fma(p.ixx_wrist_3_link, t148, -t171))
-                - fma(t147, t169, t173),
-        )
-            + fma(
-                -T::lit(0.0823), t227,
+        let t114 = fma(
+            -p.m_upper_arm_link,
+            t5 * t6,
+            fma(c_shoulder_lift_joint, t105, s_shoulder_lift_joint * t104),
+        );
+        let t115 = fma(
+            p.m_upper_arm_link,
+            t109 - t108,
+            fma(
+                c_shoulder_lift_joint,
                 fma(
-                    -T::lit(0.017), t179,
-                    fma(p.ixz_ft_sensor, t150, fma(p.ixx_ft_sensor, t148, -t187))
-                        - fma(t147, t185, t189),
-                )
-                    + fma(
-                        -T::lit(0.0375), t225,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t223,
-                            T::lit(0.7071067811865476) * t222,
-                        ),
-                    ),
-            );
-        let t232 = fma(
-            T::lit(0.081141), t162,
-            fma(p.iyz_wrist_3_link, t150, fma(-p.iyy_wrist_3_link, t149, t172))
-                + fma(t147, t166, -t174),
-        )
-            + fma(
-                T::lit(0.0823), t226,
-                fma(
-                    T::lit(0.017), t178,
-                    fma(p.iyz_ft_sensor, t150, fma(-p.iyy_ft_sensor, t149, t188))
-                        + fma(t147, t182, -t190),
-                )
-                    + fma(
-                        T::lit(0.0375), t224,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t223,
-                            T::lit(0.7071067811865476) * t222,
-                        ),
-                    ),
-            );
-        let t233 = c_wrist_3_joint * t228;
-        let t234 = s_wrist_3_joint * t229;
-        let t235 = t233 - t234;
-        let t236 = s_wrist_3_joint * t228;
-        let t237 = c_wrist_3_joint * t229;
-        let t238 = c_wrist_3_joint * t231;
-        let t239 = s_wrist_3_joint * t232;
-        let t240 = s_wrist_3_joint * t231;
-        let t241 = c_wrist_3_joint * t232;
-        let t242 = t131 + t235;
-        let t243 = t132 + t230;
-        let t244 = t133 - (t236 + t237);
-        let t245 = fma(-T::lit(0.09285), t132, T::lit(0.01634) * t133)
-            + (fma(-p.ixy_wrist_2_link, t111, fma(p.ixx_wrist_2_link, t109, t141))
-                + fma(-t108, t139, t143)) + fma(-T::lit(0.09465), t230, t238 - t239);
-        let t246 = fma(
-            T::lit(0.09285), t131,
-            fma(-p.iyz_wrist_2_link, t111, fma(p.izz_wrist_2_link, t110, t142))
-                + fma(t108, t136, -t144),
-        )
-            + fma(
-                T::lit(0.09465), t235,
-                fma(
-                    p.izz_wrist_3_link, t150,
-                    fma(-p.iyz_wrist_3_link, t149, p.ixz_wrist_3_link * t148),
-                ) + fma(t146, t166, t145 * t169)
-                    + (fma(
-                        p.izz_ft_sensor, t150,
-                        fma(-p.iyz_ft_sensor, t149, p.ixz_ft_sensor * t148),
-                    ) + fma(t146, t182, t145 * t185)
-                        + (fma(T::lit(0.003), t208, T::lit(0.004) * t209)
-                            + (fma(
-                                p.izz_tool, t150,
-                                fma(-p.iyz_tool, t194, p.ixz_tool * t193),
-                            ) + fma(t192, t213, t191 * t216)))),
-            );
-        let t247 = c_wrist_2_joint * t242;
-        let t248 = s_wrist_2_joint * t243;
-        let t249 = t247 - t248;
-        let t250 = s_wrist_2_joint * t242;
-        let t251 = c_wrist_2_joint * t243;
-        let t252 = c_wrist_2_joint * t245;
-        let t253 = s_wrist_2_joint * t246;
-        let t254 = t92 + t249;
-        [
-            t127, t128, t129, t130, t131, t134, t135, t136, t137, t138, t139, t140, t141, t142,
-            t143, t144, t145, t146, t147, t148, t149, t151, t152, t154, t156, t158, t163, t164,
-            t165, t166, t167, t168, t169, t170, t171, t172, t173, t174, t179, t180, t181, t182,
-            t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t197, t198,
-            t199, t200, t201, t202, t203, t204, t205, t206, t207, t211, t212, t213, t214, t215,
-            t216, t217, t218, t219, t220, t221, t233, t234, t236, t237, t238, t239, t240, t241,
-            t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254,
-        ]
-    };
-    let [t256, t259, t260, t261, t262, t263, t264, t265, t266, t269, t270, t271, t272,
-    t303, t304, t305, t307, t312, t313, t314, t315, t326, t327, t328, t335, t336, t348,
-    t349, t355, t356, t357, t362, t365, t367, t368, t371, t372, t373, t374, t375, t376,
-    t377, t378, t379, t380, t381, t382] = {
-        let t255 = t93 - t244;
-        let t256 = t94 + (t250 + t251);
-        let t257 = fma(-T::lit(0.10735), t93, (-T::lit(0.01634)) * t94)
-            + (fma(p.ixy_wrist_1_link, t74, fma(p.ixx_wrist_1_link, t72, -t102))
-                + fma(-t71, t100, t104)) + fma(T::lit(0.10915), t244, t252 - t253);
-        let t258 = fma(
-            T::lit(0.10735), t92,
-            fma(-p.iyz_wrist_1_link, t74, fma(p.izz_wrist_1_link, t73, -t103))
-                + fma(t71, t97, -t105),
-        )
-            + fma(
-                T::lit(0.10915), t249,
-                -(fma(
-                    -T::lit(0.01634), t131,
-                    fma(
-                        p.iyy_wrist_2_link, t111,
-                        -fma(p.iyz_wrist_2_link, t110, p.ixy_wrist_2_link * t109),
-                    ) + fma(-t107, t136, t106 * t139),
-                ) - (t240 + t241)),
-            );
-        let t259 = c_wrist_1_joint * t254;
-        let t260 = s_wrist_1_joint * t255;
-        let t261 = s_wrist_1_joint * t254;
-        let t262 = c_wrist_1_joint * t255;
-        let t263 = c_wrist_1_joint * t257;
-        let t264 = s_wrist_1_joint * t258;
-        let t265 = s_wrist_1_joint * t257;
-        let t266 = c_wrist_1_joint * t258;
-        let t267 = fma(
-            -T::lit(0.0265), t56,
-            fma(-p.ixz_forearm_link, t40, fma(p.izz_forearm_link, t38, t65))
-                + fma(-t37, t63, t67),
-        ) + (t263 - t264);
-        let t268 = fma(T::lit(0.24225), t57, T::lit(0.0265) * t55)
-            + (fma(-p.ixy_forearm_link, t40, fma(p.iyy_forearm_link, t39, t66))
-                + fma(t37, t60, -t68)) + fma(T::lit(0.39225), t256, t265 + t266);
-        let t269 = c_elbow_joint * t267;
-        let t270 = s_elbow_joint * t268;
-        let t271 = s_elbow_joint * t267;
-        let t272 = c_elbow_joint * t268;
-        let t273 = T::lit(0.006583861881) * p.m_wrist_3_link;
-        let t274 = T::lit(0.000289) * p.m_ft_sensor;
-        let t275 = fma(T::lit(0.003609), p.m_tool, p.ixx_tool);
-        let t276 = fma(T::lit(0.000012), p.m_tool, p.ixy_tool);
-        let t277 = fma(-T::lit(0.00024), p.m_tool, p.ixz_tool);
-        let t278 = fma(T::lit(0.003616), p.m_tool, p.iyy_tool);
-        let t279 = fma(T::lit(0.00018), p.m_tool, p.iyz_tool);
-        let t280 = T::lit(0.7071067811865476) * p.m_tool;
-        let t281 = T::lit(0.7071067811865476) * p.m_tool;
-        let t282 = fma(T::lit(0.003), t281, T::lit(0.004) * t280);
-        let t283 = fma(-T::lit(0.003), t280, T::lit(0.004) * t281);
-        let t284 = T::lit(0.7071067811865476) * t276;
-        let t285 = T::lit(0.7071067811865476) * t276;
-        let t286 = fma(T::lit(0.7071067811865476), t275, t285);
-        let t287 = fma(T::lit(0.7071067811865476), t278, t284);
-        let t288 = T::lit(0.00225) * p.m_tool;
-        let t289 = T::lit(0.0045) * p.m_tool;
-        let t290 = T::lit(0.00140625) * p.m_tool;
-        let t291 = p.m_ft_sensor + p.m_tool;
-        let t292 = fma(
-            T::lit(0.017), p.m_ft_sensor,
-            fma(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
-        );
-        let t293 = T::lit(0.0823) * t292;
-        let t294 = T::lit(0.1646) * t292;
-        let t295 = T::lit(0.00677329) * t291;
-        let t296 = p.m_wrist_3_link + t291;
-        let t297 = fma(
-            T::lit(0.081141), p.m_wrist_3_link,
-            fma(T::lit(0.0823), t291, t292),
-        );
-        let t298 = p.ixx_wrist_3_link + t273
-            + (p.ixx_ft_sensor + t274
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    fma(-T::lit(0.7071067811865476), t278, t285),
-                    T::lit(0.7071067811865476)
-                        * fma(T::lit(0.7071067811865476), t275, -t284),
-                ) + t289 + t290) + t294 + t295);
-        let t299 = p.ixy_wrist_3_link
-            + (p.ixy_ft_sensor
-                + fma(
-                    -T::lit(0.7071067811865476),
-                    t287,
-                    T::lit(0.7071067811865476) * t286,
-                ));
-        let t300 = p.ixz_wrist_3_link
-            + fma(
-                -T::lit(0.0823), t282,
-                p.ixz_ft_sensor
-                    + fma(
-                        -T::lit(0.0375), t282,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t279,
-                            T::lit(0.7071067811865476) * t277,
-                        ),
-                    ),
-            );
-        let t301 = p.iyy_wrist_3_link + t273
-            + (t295
-                + (p.iyy_ft_sensor + t274
-                    + (t290
-                        + (fma(
-                            T::lit(0.7071067811865476),
-                            t287,
-                            T::lit(0.7071067811865476) * t286,
-                        ) + t289)) + t294));
-        let t302 = p.iyz_wrist_3_link
-            + fma(
-                -T::lit(0.0823), t283,
-                p.iyz_ft_sensor
-                    + fma(
-                        -T::lit(0.0375), t283,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t279,
-                            T::lit(0.7071067811865476) * t277,
-                        ),
-                    ),
-            );
-        let t303 = p.izz_wrist_3_link
-            + (t294
-                + (p.izz_ft_sensor
-                    + (t289
-                        + (fma(T::lit(0.000025), p.m_tool, p.izz_tool) - (t288 + t288)))
-                    - (t293 + t293)));
-        let t304 = c_wrist_3_joint * t282;
-        let t305 = s_wrist_3_joint * t283;
-        let t306 = t304 - t305;
-        let t307 = fma(c_wrist_3_joint, t283, s_wrist_3_joint * t282);
-        let t308 = s_wrist_3_joint * t299;
-        let t309 = c_wrist_3_joint * t299;
-        let t310 = fma(s_wrist_3_joint, t298, t309);
-        let t311 = fma(c_wrist_3_joint, t301, t308);
-        let t312 = fma(-s_wrist_3_joint, t302, c_wrist_3_joint * t300);
-        let t313 = fma(c_wrist_3_joint, t302, s_wrist_3_joint * t300);
-        let t314 = -t313;
-        let t315 = (-T::lit(0.09465)) * t307;
-        let t316 = (-T::lit(0.1893)) * t307;
-        let t317 = T::lit(0.0089586225) * t296;
-        let t318 = p.m_wrist_2_link + t296;
-        let t319 = fma(T::lit(0.01634), p.m_wrist_2_link, t297);
-        let t320 = fma(
-            T::lit(0.09285), p.m_wrist_2_link,
-            fma(T::lit(0.09465), t296, -t307),
-        );
-        let t321 = fma(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
-            + (fma(
-                -s_wrist_3_joint,
-                fma(-s_wrist_3_joint, t301, t309),
-                c_wrist_3_joint * fma(c_wrist_3_joint, t298, -t308),
-            ) + t316 + t317);
-        let t322 = p.ixz_wrist_2_link + t312;
-        let t323 = fma(
-            -T::lit(0.09465), t306,
-            fma(-c_wrist_3_joint, t310, s_wrist_3_joint * t311),
-        ) - p.ixy_wrist_2_link;
-        let t324 = fma(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
-            + (t317 + (t303 + t316));
-        let t325 = fma(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
-            + fma(-T::lit(0.09465), t297, -t313);
-        let t326 = fma(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
-            + (t316
-                + (fma(c_wrist_3_joint, t311, s_wrist_3_joint * t310) - (t315 + t315)));
-        let t327 = fma(-s_wrist_2_joint, t319, c_wrist_2_joint * t306);
-        let t328 = fma(c_wrist_2_joint, t319, s_wrist_2_joint * t306);
-        let t329 = s_wrist_2_joint * t322;
-        let t330 = c_wrist_2_joint * t322;
-        let t331 = fma(s_wrist_2_joint, t321, t330);
-        let t332 = fma(c_wrist_2_joint, t324, t329);
-        let t333 = c_wrist_2_joint * t323;
-        let t334 = s_wrist_2_joint * t325;
-        let t335 = t333 - t334;
-        let t336 = fma(c_wrist_2_joint, t325, s_wrist_2_joint * t323);
-        let t337 = T::lit(0.10915) * t328;
-        let t338 = T::lit(0.2183) * t328;
-        let t339 = T::lit(0.0119137225) * t318;
-        let t340 = p.m_wrist_1_link + t318;
-        let t341 = fma(-T::lit(0.01634), p.m_wrist_1_link, -t320);
-        let t342 = fma(
-            T::lit(0.10735), p.m_wrist_1_link,
-            fma(T::lit(0.10915), t318, t328),
-        );
-        let t343 = fma(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
-            + (fma(
-                -s_wrist_2_joint,
-                fma(-s_wrist_2_joint, t324, t330),
-                c_wrist_2_joint * fma(c_wrist_2_joint, t321, -t329),
-            ) + t338 + t339);
-        let t344 = t334 - t333 - p.ixz_wrist_1_link;
-        let t345 = p.ixy_wrist_1_link
-            + fma(
-                -T::lit(0.10915), t327,
-                fma(-s_wrist_2_joint, t332, c_wrist_2_joint * t331),
-            );
-        let t346 = fma(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
-            + (t339 + (t326 + t338));
-        let t347 = fma(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
-            + fma(T::lit(0.10915), t320, -t336);
-        let t348 = fma(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
-            + (t338
-                + (fma(c_wrist_2_joint, t332, s_wrist_2_joint * t331) - (t337 + t337)));
-        let t349 = fma(-s_wrist_1_joint, t341, c_wrist_1_joint * t327);
-        let t350 = fma(c_wrist_1_joint, t341, s_wrist_1_joint * t327);
-        let t351 = s_wrist_1_joint * t344;
-        let t352 = c_wrist_1_joint * t344;
-        let t353 = fma(s_wrist_1_joint, t343, t352);
-        let t354 = fma(c_wrist_1_joint, t346, t351);
-        let t355 = fma(-s_wrist_1_joint, t347, c_wrist_1_joint * t345);
-        let t356 = fma(c_wrist_1_joint, t347, s_wrist_1_joint * t345);
-        let t357 = (-T::lit(0.39225)) * t349;
-        let t358 = (-T::lit(0.7845)) * t349;
-        let t359 = T::lit(0.1538600625) * t340;
-        let t360 = p.m_forearm_link + t340;
-        let t361 = fma(
-            -T::lit(0.24225), p.m_forearm_link,
-            fma(-T::lit(0.39225), t340, t349),
-        );
-        let t362 = fma(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
-            + (fma(
-                -s_wrist_1_joint,
-                fma(-s_wrist_1_joint, t346, t352),
-                c_wrist_1_joint * fma(c_wrist_1_joint, t343, -t351),
-            ) - (t357 + t357) + t358);
-        let t363 = p.iyz_forearm_link
-            + fma(
-                T::lit(0.39225), t350,
-                fma(-s_wrist_1_joint, t354, c_wrist_1_joint * t353),
-            );
-        let t364 = fma(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
-            + fma(T::lit(0.39225), t342, t355);
-        let t365 = fma(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
-            + (fma(c_wrist_1_joint, t354, s_wrist_1_joint * t353) + t358 + t359);
-        let t366 = t356 - p.ixy_forearm_link;
-        let t367 = fma(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
-            + (t359 + (t348 + t358));
-        let t368 = s_elbow_joint * t350;
-        let t369 = fma(c_elbow_joint, t361, -t368);
-        let t370 = fma(c_elbow_joint, t350, s_elbow_joint * t361);
-        let t371 = s_elbow_joint * t363;
-        let t372 = c_elbow_joint * t363;
-        let t373 = fma(s_elbow_joint, t362, t372);
-        let t374 = fma(c_elbow_joint, t365, t371);
-        let t375 = fma(-s_elbow_joint, t366, c_elbow_joint * t364);
-        let t376 = fma(c_elbow_joint, t366, s_elbow_joint * t364);
-        let t377 = (-T::lit(0.425)) * t369;
-        let t378 = (-T::lit(0.85)) * t369;
-        let t379 = T::lit(0.180625) * t360;
-        let t380 = p.iyz_upper_arm_link
-            + fma(T::lit(0.425), t370, fma(-s_elbow_joint, t374, c_elbow_joint * t373));
-        let t381 = fma(
-            c_shoulder_lift_joint, t370,
-            s_shoulder_lift_joint
-                * fma(
-                    -T::lit(0.2125), p.m_upper_arm_link,
-                    fma(-T::lit(0.425), t360, t369),
+                    c_shoulder_lift_joint, p.iyy_upper_arm_link,
+                    s_shoulder_lift_joint * p.iyz_upper_arm_link,
                 ),
+                s_shoulder_lift_joint
+                    * fma(
+                        c_shoulder_lift_joint, p.iyz_upper_arm_link,
+                        s_shoulder_lift_joint * p.izz_upper_arm_link,
+                    ),
+            ),
         );
-        let t382 = fma(
-            c_shoulder_lift_joint,
-            t376 - p.ixy_upper_arm_link,
-            s_shoulder_lift_joint
-                * (fma(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
-                    + fma(
-                        T::lit(0.425),
-                        fma(T::lit(0.0265), p.m_forearm_link, t342),
-                        t375,
-                    )),
-        );
+        let t116 = t90 * t111;
+        let t117 = dshoulder_pan_joint * t112;
+        let t118 = t89 * t111;
+        let t119 = dshoulder_pan_joint * t114;
+        let t120 = t89 * t112;
+        let t121 = t90 * t114;
+        let t122 = t89 * t100;
+        let t123 = (-T::lit(0.089159)) * t122;
+        let t124 = t90 * t100;
+        let t125 = T::lit(0.089159) * (t77 * t89);
+        let t126 = t90 * t99;
         [
-            t256, t259, t260, t261, t262, t263, t264, t265, t266, t269, t270, t271, t272, t303,
-            t304, t305, t307, t312, t313, t314, t315, t326, t327, t328, t335, t336, t348, t349,
-            t355, t356, t357, t362, t365, t367, t368, t371, t372, t373, t374, t375, t376, t377,
-            t378, t379, t380, t381, t382,
+            s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t9, t10, t11, t12, t13, t14, t15,
+            t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32,
+            t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49,
+            t50, t51, t52, t53, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69,
+            t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86,
+            t87, t88, t89, t90, t95, t96, t97, t98, t99, t100, t110, t111, t112, t113, t114, t115,
+            t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t383, t384, t385, t386, t387, t388, t393, t394, t395, t400, t406, t407, t408,
-    t409, t411, t412, t413, t414, t420, t421, t422, t424, t426, t427, t428, t429, t430,
-    t431, t432, t434, t435, t436, t437, t438, t439, t440, t446, t447, t448, t450, t451,
-    t452, t453, t454, t455, t456, t458, t459, t460, t461, t462, t464, t465, t466, t472,
-    t473, t474, t477, t480, t481, t482, t483, t484, t485, t487, t489, t491, t492, t493,
-    t494, t495, t496, t497, t498, t499, t500, t501, t502, t503, t505, t507, t509, t510,
-    ] = {
-        let t383 = T::lit(0.089159) * t381;
-        let t384 = t367 + t377;
-        let t385 = fma(c_shoulder_lift_joint, t376, s_shoulder_lift_joint * t375);
-        let t386 = t348 + t357;
-        let t387 = fma(-T::lit(0.425), fma(c_elbow_joint, t349, -t368), t386);
-        let t388 = fma(
-            c_shoulder_lift_joint,
-            fma(c_elbow_joint, t356, s_elbow_joint * t355),
-            s_shoulder_lift_joint * fma(-s_elbow_joint, t356, c_elbow_joint * t355),
+    let [t129, t130, t131, t132, t133, t134, t135, t136, t139, t141, t142, t143, t144,
+    t145, t146, t147, t148, t149, t150, t151, t152, t155, t156, t157, t158, t159, t160,
+    t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t183,
+    t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
+    t198, t199, t200, t201, t202, t203, t204, t205, t206, t209, t211, t212, t213, t214,
+    t215, t216, t217, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228,
+    t229, t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242,
+    t246, t247, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t89 * t99;
+        let t128 = t77 * t90;
+        let t129 = t127 + t128;
+        let t130 = t117 + fma(t89, t110, -t116) + t123;
+        let t131 = fma(T::lit(0.089159), t124, t119 + fma(-t90, t113, t118));
+        let t132 = fma(dshoulder_pan_joint, t115, t120 - t121)
+            + fma(-T::lit(0.089159), t126, t125);
+        let t133 = fma(
+            T::lit(0.089159),
+            p.m_upper_arm_link * t90,
+            -fma(dshoulder_pan_joint, t99, t124),
         );
-        let t389 = fma(-T::lit(0.10915), t328, -t326);
-        let t390 = s_wrist_1_joint * t328;
-        let t391 = fma(-s_wrist_1_joint, t389, c_wrist_1_joint * t335);
-        let t392 = fma(
-            T::lit(0.39225), t327,
-            fma(c_wrist_1_joint, t389, s_wrist_1_joint * t335),
+        let t134 = fma(
+            T::lit(0.089159),
+            p.m_upper_arm_link * t89,
+            fma(dshoulder_pan_joint, t77, -t122),
         );
-        let t393 = fma(T::lit(0.39225), t390, t336);
-        let t394 = fma(
+        let t135 = t89 * t129;
+        let t136 = t90 * t129;
+        let t137 = t90 * t112;
+        let t138 = dshoulder_pan_joint * t111;
+        let t139 = t137 + t138;
+        let t140 = t89 * t114;
+        let t141 = t138 - t140;
+        let t142 = t137 + t140;
+        let t143 = T::lit(0.089159) * t128;
+        let t144 = T::lit(0.089159) * t127;
+        let t145 = T::lit(2.0) * (t143 + t144);
+        let t146 = c_shoulder_pan_joint * t9;
+        let t147 = s_shoulder_pan_joint * t9;
+        let t148 = fma(
             T::lit(0.425),
-            fma(c_elbow_joint, t390, s_elbow_joint * (c_wrist_1_joint * t328)),
-            t393,
+            s_shoulder_pan_joint * t2,
+            T::lit(0.425) * (c_shoulder_pan_joint * t0),
+        );
+        let t149 = fma(-c_shoulder_pan_joint, t89, s_shoulder_pan_joint * t90);
+        let t150 = fma(dshoulder_pan_joint, t147, t90 * t148);
+        let t151 = fma(-t89, t148, dshoulder_pan_joint * t146);
+        let t152 = fma(t90, t146, t89 * t147)
+            + fma(
+                -T::lit(0.089159),
+                s_shoulder_pan_joint * t89,
+                (-T::lit(0.089159)) * (c_shoulder_pan_joint * t90),
+            );
+        let t153 = t90 * t149;
+        let t154 = t89 * t149;
+        let t155 = t71 - (t72 + t153);
+        let t156 = t74 + (t75 - t154);
+        let t157 = fma(t69, t90, t70 * t89)
+            - fma(s_shoulder_pan_joint, t96, c_shoulder_pan_joint * t95);
+        let t158 = t85 + fma(-ddshoulder_pan_joint, t147, t96 * t148)
+            + fma(T::lit(0.089159), t154, -fma(dshoulder_pan_joint, t151, t90 * t152));
+        let t159 = t86 + fma(-t95, t148, ddshoulder_pan_joint * t146)
+            + fma(-T::lit(0.089159), t153, -fma(t89, t152, dshoulder_pan_joint * t150));
+        let t160 = fma(-t96, t146, t95 * t147)
+            - fma(s_shoulder_pan_joint, t98, c_shoulder_pan_joint * t97)
+            + (fma(-t90, t150, t89 * t151)
+                + fma(-T::lit(0.089159), t69 * t89, T::lit(0.089159) * (t70 * t90)));
+        let t161 = delbow_joint * t148;
+        let t162 = fma(delbow_joint, s_shoulder_pan_joint, t89);
+        let t163 = fma(delbow_joint, c_shoulder_pan_joint, t90);
+        let t164 = fma(delbow_joint, t146, T::lit(0.089159) * t90);
+        let t165 = fma(delbow_joint, t147, T::lit(0.089159) * t89);
+        let t166 = fma(delbow_joint, t69, fma(s_shoulder_pan_joint, ddelbow_joint, t95));
+        let t167 = fma(
+            delbow_joint, t70,
+            fma(-c_shoulder_pan_joint, ddelbow_joint, t96),
+        );
+        let t168 = fma(delbow_joint, t149, ddshoulder_pan_joint);
+        let t169 = fma(-delbow_joint, t150, fma(ddelbow_joint, t146, t97));
+        let t170 = fma(delbow_joint, t151, fma(ddelbow_joint, t147, t98));
+        let t171 = fma(delbow_joint, t152, fma(ddelbow_joint, t148, p.g));
+        let t172 = t17 * p.m_forearm_link;
+        let t173 = t18 * p.m_forearm_link;
+        let t174 = fma(
+            -s_shoulder_pan_joint, p.ixz_forearm_link,
+            fma(-t11, p.iyz_forearm_link, t10 * p.izz_forearm_link),
+        );
+        let t175 = fma(
+            -s_shoulder_pan_joint, p.ixy_forearm_link,
+            fma(-t11, p.iyy_forearm_link, t10 * p.iyz_forearm_link),
+        );
+        let t176 = fma(
+            s_shoulder_pan_joint, p.ixx_forearm_link,
+            fma(-t10, p.ixz_forearm_link, t11 * p.ixy_forearm_link),
+        );
+        let t177 = fma(
+            c_shoulder_pan_joint, p.ixz_forearm_link,
+            fma(-t13, p.iyz_forearm_link, t12 * p.izz_forearm_link),
+        );
+        let t178 = fma(
+            c_shoulder_pan_joint, p.ixy_forearm_link,
+            fma(-t13, p.iyy_forearm_link, t12 * p.iyz_forearm_link),
+        );
+        let t179 = t16 * t16;
+        let t180 = t17 * t17;
+        let t181 = t18 * t18;
+        let t182 = t181 + (t179 + t180);
+        let t183 = fma(
+            p.m_forearm_link,
+            t182 - t179,
+            fma(s_shoulder_pan_joint, t176, fma(-t11, t175, t10 * t174)),
+        );
+        let t184 = fma(
+            -p.m_forearm_link,
+            t16 * t17,
+            fma(-c_shoulder_pan_joint, t176, fma(-t13, t175, t12 * t174)),
+        );
+        let t185 = fma(-p.m_forearm_link, t16 * t18, fma(t15, t175, t14 * t174));
+        let t186 = fma(
+            p.m_forearm_link,
+            t182 - t180,
+            fma(
+                -c_shoulder_pan_joint,
+                fma(
+                    -c_shoulder_pan_joint, p.ixx_forearm_link,
+                    fma(-t12, p.ixz_forearm_link, t13 * p.ixy_forearm_link),
+                ),
+                fma(-t13, t178, t12 * t177),
+            ),
+        );
+        let t187 = fma(-p.m_forearm_link, t17 * t18, fma(t15, t178, t14 * t177));
+        let t188 = fma(
+            p.m_forearm_link,
+            t182 - t181,
+            fma(
+                t15,
+                fma(t15, p.iyy_forearm_link, t14 * p.iyz_forearm_link),
+                t14 * fma(t15, p.iyz_forearm_link, t14 * p.izz_forearm_link),
+            ),
+        );
+        let t189 = t163 * t184;
+        let t190 = dshoulder_pan_joint * t185;
+        let t191 = t162 * t184;
+        let t192 = dshoulder_pan_joint * t187;
+        let t193 = t162 * t185;
+        let t194 = t163 * t187;
+        let t195 = t161 * t172;
+        let t196 = t165 * t173;
+        let t197 = t164 * t173;
+        let t198 = t78 * t161;
+        let t199 = t78 * t165;
+        let t200 = t164 * t172;
+        let t201 = t190 + fma(t162, t183, -t189) + (t195 - t196);
+        let t202 = t192 + fma(-t163, t186, t191) + (t197 - t198);
+        let t203 = fma(dshoulder_pan_joint, t188, t193 - t194) + (t199 - t200);
+        let t204 = fma(
+            p.m_forearm_link, t164,
+            -fma(dshoulder_pan_joint, t172, t163 * t173),
+        );
+        let t205 = fma(
+            p.m_forearm_link, t165,
+            fma(-t162, t173, dshoulder_pan_joint * t78),
+        );
+        let t206 = fma(p.m_forearm_link, t161, fma(t78, t163, t162 * t172));
+        let t207 = t163 * t185;
+        let t208 = dshoulder_pan_joint * t184;
+        let t209 = t207 + t208;
+        let t210 = t162 * t187;
+        let t211 = t208 - t210;
+        let t212 = t207 + t210;
+        let t213 = t78 * t164;
+        let t214 = t165 * t172;
+        let t215 = t161 * t173;
+        let t216 = T::lit(2.0) * (t215 + (t213 + t214));
+        let t217 = c_shoulder_pan_joint * t21;
+        let t218 = s_shoulder_pan_joint * t21;
+        let t219 = fma(s_shoulder_pan_joint, t20, c_shoulder_pan_joint * t19);
+        let t220 = fma(-c_shoulder_pan_joint, t162, s_shoulder_pan_joint * t163);
+        let t221 = fma(
+            c_shoulder_pan_joint, t161,
+            fma(-dshoulder_pan_joint, t218, t163 * t219),
+        );
+        let t222 = fma(
+            s_shoulder_pan_joint, t161,
+            fma(t162, t219, dshoulder_pan_joint * t217),
+        );
+        let t223 = fma(t163, t217, t162 * t218)
+            - fma(s_shoulder_pan_joint, t165, c_shoulder_pan_joint * t164);
+        let t224 = fma(c_shoulder_pan_joint, t168, -fma(t163, t220, t72));
+        let t225 = fma(s_shoulder_pan_joint, t168, fma(-t162, t220, t75));
+        let t226 = fma(t69, t163, t70 * t162)
+            - fma(s_shoulder_pan_joint, t167, c_shoulder_pan_joint * t166);
+        let t227 = fma(c_shoulder_pan_joint, t171, -fma(t168, t218, t167 * t219))
+            + (fma(-t70, t161, t165 * t220)
+                - fma(dshoulder_pan_joint, t222, t163 * t223));
+        let t228 = fma(s_shoulder_pan_joint, t171, fma(t166, t219, t168 * t217))
+            + (fma(-t162, t223, dshoulder_pan_joint * t221)
+                + fma(-t164, t220, t69 * t161));
+        let t229 = fma(-t167, t217, t166 * t218)
+            - fma(s_shoulder_pan_joint, t170, c_shoulder_pan_joint * t169)
+            + (fma(t163, t221, t162 * t222) + fma(-t69, t165, t70 * t164));
+        let t230 = fma(dwrist_1_joint, s_shoulder_pan_joint, t162);
+        let t231 = fma(dwrist_1_joint, c_shoulder_pan_joint, t163);
+        let t232 = fma(dwrist_1_joint, t217, t164);
+        let t233 = fma(dwrist_1_joint, t218, t165);
+        let t234 = fma(-dwrist_1_joint, t219, t161);
+        let t235 = fma(
+            dwrist_1_joint, t69,
+            fma(s_shoulder_pan_joint, ddwrist_1_joint, t166),
+        );
+        let t236 = fma(
+            dwrist_1_joint, t70,
+            fma(-c_shoulder_pan_joint, ddwrist_1_joint, t167),
+        );
+        let t237 = fma(dwrist_1_joint, t220, t168);
+        let t238 = fma(dwrist_1_joint, t221, fma(ddwrist_1_joint, t217, t169));
+        let t239 = fma(dwrist_1_joint, t222, fma(ddwrist_1_joint, t218, t170));
+        let t240 = fma(dwrist_1_joint, t223, fma(-ddwrist_1_joint, t219, t171));
+        let t241 = t29 * p.m_wrist_1_link;
+        let t242 = t30 * p.m_wrist_1_link;
+        let t243 = fma(
+            s_shoulder_pan_joint, p.ixy_wrist_1_link,
+            fma(t23, p.ixz_wrist_1_link, t22 * p.ixx_wrist_1_link),
+        );
+        let t244 = fma(
+            s_shoulder_pan_joint, p.iyz_wrist_1_link,
+            fma(t23, p.izz_wrist_1_link, t22 * p.ixz_wrist_1_link),
+        );
+        let t245 = fma(
+            s_shoulder_pan_joint, p.iyy_wrist_1_link,
+            fma(t23, p.iyz_wrist_1_link, t22 * p.ixy_wrist_1_link),
+        );
+        let t246 = fma(
+            -c_shoulder_pan_joint, p.ixy_wrist_1_link,
+            fma(t25, p.ixz_wrist_1_link, t24 * p.ixx_wrist_1_link),
+        );
+        let t247 = fma(
+            c_shoulder_pan_joint, p.iyz_wrist_1_link,
+            -fma(t25, p.izz_wrist_1_link, t24 * p.ixz_wrist_1_link),
+        );
+        let t248 = t28 * t28;
+        let t249 = t29 * t29;
+        let t250 = t30 * t30;
+        let t251 = t250 + (t248 + t249);
+        let t252 = fma(
+            p.m_wrist_1_link,
+            t251 - t248,
+            fma(s_shoulder_pan_joint, t245, fma(t23, t244, t22 * t243)),
+        );
+        let t253 = fma(
+            -p.m_wrist_1_link,
+            t28 * t29,
+            fma(-c_shoulder_pan_joint, t245, fma(t25, t244, t24 * t243)),
+        );
+        let t254 = fma(-p.m_wrist_1_link, t28 * t30, fma(-t27, t244, t26 * t243));
+        [
+            t129, t130, t131, t132, t133, t134, t135, t136, t139, t141, t142, t143, t144, t145,
+            t146, t147, t148, t149, t150, t151, t152, t155, t156, t157, t158, t159, t160, t161,
+            t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t183, t184,
+            t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
+            t199, t200, t201, t202, t203, t204, t205, t206, t209, t211, t212, t213, t214, t215,
+            t216, t217, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229,
+            t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t246,
+            t247, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267,
+    t268, t269, t270, t271, t272, t273, t274, t275, t278, t280, t281, t282, t283, t284,
+    t285, t286, t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298,
+    t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312,
+    t313, t314, t315, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336,
+    t337, t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t352,
+    t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366, t367,
+    t368, t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381,
+    t382] = {
+        let t255 = fma(
+            p.m_wrist_1_link,
+            t251 - t249,
+            fma(
+                -c_shoulder_pan_joint,
+                fma(
+                    -c_shoulder_pan_joint, p.iyy_wrist_1_link,
+                    fma(t25, p.iyz_wrist_1_link, t24 * p.ixy_wrist_1_link),
+                ),
+                fma(-t25, t247, t24 * t246),
+            ),
+        );
+        let t256 = fma(-p.m_wrist_1_link, t29 * t30, fma(t27, t247, t26 * t246));
+        let t257 = fma(
+            p.m_wrist_1_link,
+            t251 - t250,
+            fma(
+                t27,
+                fma(-t26, p.ixz_wrist_1_link, t27 * p.izz_wrist_1_link),
+                t26 * fma(-t27, p.ixz_wrist_1_link, t26 * p.ixx_wrist_1_link),
+            ),
+        );
+        let t258 = t231 * t253;
+        let t259 = dshoulder_pan_joint * t254;
+        let t260 = t230 * t253;
+        let t261 = dshoulder_pan_joint * t256;
+        let t262 = t230 * t254;
+        let t263 = t231 * t256;
+        let t264 = t234 * t241;
+        let t265 = t233 * t242;
+        let t266 = t232 * t242;
+        let t267 = t79 * t234;
+        let t268 = t79 * t233;
+        let t269 = t232 * t241;
+        let t270 = t259 + fma(t230, t252, -t258) + (t264 - t265);
+        let t271 = t261 + fma(-t231, t255, t260) + (t266 - t267);
+        let t272 = fma(dshoulder_pan_joint, t257, t262 - t263) + (t268 - t269);
+        let t273 = fma(
+            p.m_wrist_1_link, t232,
+            -fma(dshoulder_pan_joint, t241, t231 * t242),
+        );
+        let t274 = fma(
+            p.m_wrist_1_link, t233,
+            fma(-t230, t242, dshoulder_pan_joint * t79),
+        );
+        let t275 = fma(p.m_wrist_1_link, t234, fma(t79, t231, t230 * t241));
+        let t276 = t231 * t254;
+        let t277 = dshoulder_pan_joint * t253;
+        let t278 = t276 + t277;
+        let t279 = t230 * t256;
+        let t280 = t277 - t279;
+        let t281 = t276 + t279;
+        let t282 = t79 * t232;
+        let t283 = t233 * t241;
+        let t284 = t234 * t242;
+        let t285 = T::lit(2.0) * (t284 + (t282 + t283));
+        let t286 = fma(t21, t25, t27 * t32);
+        let t287 = fma(t27, t31, t21 * t23);
+        let t288 = fma(-t23, t32, t25 * t31);
+        let t289 = fma(-dshoulder_pan_joint, t25, t27 * t231);
+        let t290 = fma(t27, t230, dshoulder_pan_joint * t23);
+        let t291 = fma(t23, t231, t25 * t230);
+        let t292 = fma(dshoulder_pan_joint, t287, t231 * t288)
+            + fma(t25, t234, t27 * t233);
+        let t293 = fma(t27, t232, t23 * t234)
+            - fma(t230, t288, dshoulder_pan_joint * t286);
+        let t294 = fma(-t231, t286, t230 * t287) + fma(-t23, t233, t25 * t232);
+        let t295 = fma(t25, t237, t27 * t236)
+            + fma(dshoulder_pan_joint, t290, t231 * t291);
+        let t296 = fma(t27, t235, t23 * t237)
+            + fma(-t230, t291, dshoulder_pan_joint * t289);
+        let t297 = fma(-t23, t236, t25 * t235) + fma(t231, t289, t230 * t290);
+        let t298 = fma(-t237, t287, t236 * t288) - fma(t25, t240, t27 * t239)
+            + (fma(-t234, t290, t233 * t291)
+                - fma(dshoulder_pan_joint, t293, t231 * t294));
+        let t299 = fma(t27, t238, t23 * t240) - fma(t235, t288, t237 * t286)
+            + (fma(-t232, t291, t234 * t289)
+                - fma(t230, t294, dshoulder_pan_joint * t292));
+        let t300 = fma(t236, t286, t235 * t287) + fma(-t23, t239, t25 * t238)
+            + (fma(-t231, t292, t230 * t293) + fma(-t233, t289, t232 * t290));
+        let t301 = fma(dwrist_2_joint, t23, t230);
+        let t302 = fma(dwrist_2_joint, t25, -t231);
+        let t303 = fma(-dwrist_2_joint, t27, dshoulder_pan_joint);
+        let t304 = fma(-dwrist_2_joint, t286, t232);
+        let t305 = fma(dwrist_2_joint, t287, t233);
+        let t306 = fma(dwrist_2_joint, t288, t234);
+        let t307 = fma(dwrist_2_joint, t289, fma(t23, ddwrist_2_joint, t235));
+        let t308 = fma(dwrist_2_joint, t290, fma(t25, ddwrist_2_joint, t236));
+        let t309 = fma(dwrist_2_joint, t291, fma(-t27, ddwrist_2_joint, t237));
+        let t310 = fma(-dwrist_2_joint, t292, fma(-ddwrist_2_joint, t286, t238));
+        let t311 = fma(dwrist_2_joint, t293, fma(ddwrist_2_joint, t287, t239));
+        let t312 = fma(dwrist_2_joint, t294, fma(ddwrist_2_joint, t288, t240));
+        let t313 = t39 * p.m_wrist_2_link;
+        let t314 = t40 * p.m_wrist_2_link;
+        let t315 = t41 * p.m_wrist_2_link;
+        let t316 = fma(
+            -t23, p.ixy_wrist_2_link,
+            fma(t34, p.ixz_wrist_2_link, t33 * p.ixx_wrist_2_link),
+        );
+        let t317 = fma(
+            -t23, p.iyz_wrist_2_link,
+            fma(t34, p.izz_wrist_2_link, t33 * p.ixz_wrist_2_link),
+        );
+        let t318 = fma(
+            t23, p.iyy_wrist_2_link,
+            -fma(t34, p.iyz_wrist_2_link, t33 * p.ixy_wrist_2_link),
+        );
+        let t319 = fma(
+            -t25, p.ixy_wrist_2_link,
+            fma(-t36, p.ixz_wrist_2_link, t35 * p.ixx_wrist_2_link),
+        );
+        let t320 = fma(
+            -t25, p.iyz_wrist_2_link,
+            fma(-t36, p.izz_wrist_2_link, t35 * p.ixz_wrist_2_link),
+        );
+        let t321 = fma(
+            t25, p.iyy_wrist_2_link,
+            fma(-t35, p.ixy_wrist_2_link, t36 * p.iyz_wrist_2_link),
+        );
+        let t322 = t39 * t39;
+        let t323 = t40 * t40;
+        let t324 = t41 * t41;
+        let t325 = t324 + (t322 + t323);
+        let t326 = fma(
+            p.m_wrist_2_link,
+            t325 - t322,
+            fma(t23, t318, fma(t34, t317, t33 * t316)),
+        );
+        let t327 = fma(
+            -p.m_wrist_2_link,
+            t39 * t40,
+            fma(t25, t318, fma(-t36, t317, t35 * t316)),
+        );
+        let t328 = fma(
+            -p.m_wrist_2_link,
+            t39 * t41,
+            fma(-t27, t318, fma(-t38, t317, t37 * t316)),
+        );
+        let t329 = fma(
+            p.m_wrist_2_link,
+            t325 - t323,
+            fma(t25, t321, fma(-t36, t320, t35 * t319)),
+        );
+        let t330 = fma(
+            -p.m_wrist_2_link,
+            t40 * t41,
+            fma(-t27, t321, fma(-t38, t320, t37 * t319)),
+        );
+        let t331 = fma(
+            p.m_wrist_2_link,
+            t325 - t324,
+            fma(
+                -t27,
+                fma(
+                    -t27, p.iyy_wrist_2_link,
+                    fma(-t37, p.ixy_wrist_2_link, t38 * p.iyz_wrist_2_link),
+                ),
+                fma(
+                    -t38,
+                    fma(
+                        t27, p.iyz_wrist_2_link,
+                        fma(-t38, p.izz_wrist_2_link, t37 * p.ixz_wrist_2_link),
+                    ),
+                    t37
+                        * fma(
+                            t27, p.ixy_wrist_2_link,
+                            fma(-t38, p.ixz_wrist_2_link, t37 * p.ixx_wrist_2_link),
+                        ),
+                ),
+            ),
+        );
+        let t332 = t302 * t327;
+        let t333 = t303 * t328;
+        let t334 = t301 * t327;
+        let t335 = t303 * t330;
+        let t336 = t301 * t328;
+        let t337 = t302 * t330;
+        let t338 = t306 * t314;
+        let t339 = t305 * t315;
+        let t340 = t304 * t315;
+        let t341 = t306 * t313;
+        let t342 = t305 * t313;
+        let t343 = t304 * t314;
+        let t344 = t333 + fma(t301, t326, t332) + (t338 - t339);
+        let t345 = t335 + fma(t302, t329, t334) + (t340 - t341);
+        let t346 = fma(t303, t331, t336 + t337) + (t342 - t343);
+        let t347 = fma(p.m_wrist_2_link, t304, fma(-t303, t314, t302 * t315));
+        let t348 = fma(p.m_wrist_2_link, t305, fma(-t301, t315, t303 * t313));
+        let t349 = fma(p.m_wrist_2_link, t306, fma(-t302, t313, t301 * t314));
+        let t350 = t302 * t328;
+        let t351 = t303 * t327;
+        let t352 = t350 - t351;
+        let t353 = t301 * t330;
+        let t354 = t351 - t353;
+        let t355 = t353 - t350;
+        let t356 = t304 * t313;
+        let t357 = t305 * t314;
+        let t358 = t306 * t315;
+        let t359 = T::lit(2.0) * (t358 + (t356 + t357));
+        let t360 = fma(-t38, t43, t36 * t44);
+        let t361 = fma(t38, t42, t34 * t44);
+        let t362 = fma(t34, t43, t36 * t42);
+        let t363 = fma(-t38, t302, t36 * t303);
+        let t364 = fma(t38, t301, t34 * t303);
+        let t365 = fma(t34, t302, t36 * t301);
+        let t366 = fma(-t38, t305, t36 * t306) - fma(t303, t361, t302 * t362);
+        let t367 = fma(t301, t362, t303 * t360) + fma(t38, t304, t34 * t306);
+        let t368 = fma(-t302, t360, t301 * t361) - fma(t34, t305, t36 * t304);
+        let t369 = fma(-t38, t308, t36 * t309) - fma(t303, t364, t302 * t365);
+        let t370 = fma(t38, t307, t34 * t309) + fma(t301, t365, t303 * t363);
+        let t371 = fma(-t302, t363, t301 * t364) - fma(t34, t308, t36 * t307);
+        let t372 = fma(-t38, t311, t36 * t312) - fma(t309, t361, t308 * t362)
+            + (fma(-t303, t367, t302 * t368) - fma(t306, t364, t305 * t365));
+        let t373 = fma(t307, t362, t309 * t360) + fma(t38, t310, t34 * t312)
+            + (fma(-t301, t368, t303 * t366) + fma(t304, t365, t306 * t363));
+        let t374 = fma(-t308, t360, t307 * t361) - fma(t34, t311, t36 * t310)
+            + (fma(-t302, t366, t301 * t367) + fma(-t305, t363, t304 * t364));
+        let t375 = fma(dwrist_3_joint, t34, t301);
+        let t376 = fma(-dwrist_3_joint, t36, t302);
+        let t377 = fma(-dwrist_3_joint, t38, t303);
+        let t378 = fma(dwrist_3_joint, t360, t304);
+        let t379 = fma(dwrist_3_joint, t361, t305);
+        let t380 = fma(-dwrist_3_joint, t362, t306);
+        let t381 = fma(dwrist_3_joint, t363, fma(t34, ddwrist_3_joint, t307));
+        let t382 = fma(dwrist_3_joint, t364, fma(-t36, ddwrist_3_joint, t308));
+        [
+            t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268,
+            t269, t270, t271, t272, t273, t274, t275, t278, t280, t281, t282, t283, t284, t285,
+            t286, t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299,
+            t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313,
+            t314, t315, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336, t337,
+            t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t352, t354,
+            t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366, t367, t368,
+            t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t384, t385, t386, t387, t388, t389, t400, t401, t402, t403, t404, t405,
+    t406, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419,
+    t420, t421, t422, t423, t426, t428, t429, t430, t431, t432, t433, t434, t435, t436,
+    t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460,
+    t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t473, t475, t476, t477,
+    t478, t479, t480, t481, t482, t483, t494, t495, t496, t497, t498, t499, t500, t501,
+    t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = fma(-dwrist_3_joint, t365, fma(-t38, ddwrist_3_joint, t309));
+        let t384 = fma(dwrist_3_joint, t366, fma(ddwrist_3_joint, t360, t310));
+        let t385 = fma(dwrist_3_joint, t367, fma(ddwrist_3_joint, t361, t311));
+        let t386 = fma(dwrist_3_joint, t368, fma(-ddwrist_3_joint, t362, t312));
+        let t387 = t51 * p.m_wrist_3_link;
+        let t388 = t52 * p.m_wrist_3_link;
+        let t389 = t53 * p.m_wrist_3_link;
+        let t390 = fma(
+            t34, p.ixz_wrist_3_link,
+            fma(-t46, p.ixy_wrist_3_link, t45 * p.ixx_wrist_3_link),
+        );
+        let t391 = fma(
+            t34, p.iyz_wrist_3_link,
+            fma(-t46, p.iyy_wrist_3_link, t45 * p.ixy_wrist_3_link),
+        );
+        let t392 = fma(
+            t34, p.izz_wrist_3_link,
+            fma(-t46, p.iyz_wrist_3_link, t45 * p.ixz_wrist_3_link),
+        );
+        let t393 = fma(
+            -t36, p.ixz_wrist_3_link,
+            fma(-t48, p.ixy_wrist_3_link, t47 * p.ixx_wrist_3_link),
+        );
+        let t394 = fma(
+            -t36, p.iyz_wrist_3_link,
+            fma(-t48, p.iyy_wrist_3_link, t47 * p.ixy_wrist_3_link),
         );
         let t395 = fma(
-            c_shoulder_lift_joint,
-            fma(T::lit(0.425), t327, fma(c_elbow_joint, t392, s_elbow_joint * t391)),
-            s_shoulder_lift_joint * fma(-s_elbow_joint, t392, c_elbow_joint * t391),
+            -t36, p.izz_wrist_3_link,
+            fma(-t48, p.iyz_wrist_3_link, t47 * p.ixz_wrist_3_link),
         );
-        let t396 = t305 - t304;
-        let t397 = t303 + t315;
-        let t398 = c_wrist_2_joint * t307;
-        let t399 = s_wrist_2_joint * t307;
-        let t400 = fma(c_wrist_2_joint, t397, s_wrist_2_joint * t312);
+        let t396 = t51 * t51;
+        let t397 = t52 * t52;
+        let t398 = t53 * t53;
+        let t399 = t398 + (t396 + t397);
+        let t400 = fma(
+            p.m_wrist_3_link,
+            t399 - t396,
+            fma(t34, t392, fma(-t46, t391, t45 * t390)),
+        );
         let t401 = fma(
-            T::lit(0.10915), t396,
-            fma(-s_wrist_2_joint, t397, c_wrist_2_joint * t312),
+            -p.m_wrist_3_link,
+            t51 * t52,
+            fma(-t36, t392, fma(-t48, t391, t47 * t390)),
         );
-        let t402 = fma(-T::lit(0.10915), t398, t313);
-        let t403 = fma(c_wrist_1_joint, t396, s_wrist_1_joint * t398);
-        let t404 = fma(-s_wrist_1_joint, t402, c_wrist_1_joint * t401);
+        let t402 = fma(
+            -p.m_wrist_3_link,
+            t51 * t53,
+            fma(-t38, t392, fma(t50, t391, t49 * t390)),
+        );
+        let t403 = fma(
+            p.m_wrist_3_link,
+            t399 - t397,
+            fma(-t36, t395, fma(-t48, t394, t47 * t393)),
+        );
+        let t404 = fma(
+            -p.m_wrist_3_link,
+            t52 * t53,
+            fma(-t38, t395, fma(t50, t394, t49 * t393)),
+        );
         let t405 = fma(
-            -T::lit(0.39225), t399,
-            fma(c_wrist_1_joint, t402, s_wrist_1_joint * t401),
-        );
-        let t406 = fma(T::lit(0.39225), t403, t400);
-        let t407 = fma(
-            -T::lit(0.425),
+            p.m_wrist_3_link,
+            t399 - t398,
             fma(
-                -c_elbow_joint, t403,
-                s_elbow_joint * fma(-c_wrist_1_joint, t398, s_wrist_1_joint * t396),
+                -t38,
+                fma(
+                    -t38, p.izz_wrist_3_link,
+                    fma(t50, p.iyz_wrist_3_link, t49 * p.ixz_wrist_3_link),
+                ),
+                fma(
+                    t50,
+                    fma(
+                        -t38, p.iyz_wrist_3_link,
+                        fma(t50, p.iyy_wrist_3_link, t49 * p.ixy_wrist_3_link),
+                    ),
+                    t49
+                        * fma(
+                            -t38, p.ixz_wrist_3_link,
+                            fma(t50, p.ixy_wrist_3_link, t49 * p.ixx_wrist_3_link),
+                        ),
+                ),
             ),
-            t406,
         );
-        let t408 = fma(
-            c_shoulder_lift_joint,
-            fma(-T::lit(0.425), t399, fma(c_elbow_joint, t405, s_elbow_joint * t404)),
-            s_shoulder_lift_joint * fma(-s_elbow_joint, t405, c_elbow_joint * t404),
+        let t406 = t376 * t401;
+        let t407 = t377 * t402;
+        let t408 = t375 * t401;
+        let t409 = t377 * t404;
+        let t410 = t375 * t402;
+        let t411 = t376 * t404;
+        let t412 = t380 * t388;
+        let t413 = t379 * t389;
+        let t414 = t378 * t389;
+        let t415 = t380 * t387;
+        let t416 = t379 * t387;
+        let t417 = t378 * t388;
+        let t418 = t407 + fma(t375, t400, t406) + (t412 - t413);
+        let t419 = t409 + fma(t376, t403, t408) + (t414 - t415);
+        let t420 = fma(t377, t405, t410 + t411) + (t416 - t417);
+        let t421 = fma(p.m_wrist_3_link, t378, fma(-t377, t388, t376 * t389));
+        let t422 = fma(p.m_wrist_3_link, t379, fma(-t375, t389, t377 * t387));
+        let t423 = fma(p.m_wrist_3_link, t380, fma(-t376, t387, t375 * t388));
+        let t424 = t376 * t402;
+        let t425 = t377 * t401;
+        let t426 = t424 - t425;
+        let t427 = t375 * t404;
+        let t428 = t425 - t427;
+        let t429 = t427 - t424;
+        let t430 = t378 * t387;
+        let t431 = t379 * t388;
+        let t432 = t380 * t389;
+        let t433 = T::lit(2.0) * (t432 + (t430 + t431));
+        let t434 = t57 * p.m_ft_sensor;
+        let t435 = t58 * p.m_ft_sensor;
+        let t436 = t59 * p.m_ft_sensor;
+        let t437 = fma(
+            t34, p.ixz_ft_sensor,
+            fma(-t46, p.ixy_ft_sensor, t45 * p.ixx_ft_sensor),
         );
-        let t409 = t23 + t23;
-        let t410 = fma(-t9, t9, t21);
-        let t411 = p.m_upper_arm_link
-            * (fma(-T::lit(0.2125), t410, (-T::lit(0.11336)) * t12)
-                + fma(-T::lit(0.11336), t14, -t15));
-        let t412 = fma(p.izz_upper_arm_link, t10, -t27);
-        let t413 = fma(-p.iyy_upper_arm_link, t9, t24);
-        let t414 = fma(-p.ixy_upper_arm_link, t9, p.ixz_upper_arm_link * t10);
-        let t415 = fma(-T::lit(0.425), t409, t16);
-        let t416 = fma(-T::lit(0.425), t410, -t15);
-        let t417 = fma(-T::lit(0.425), t11, (-T::lit(0.425)) * t13);
-        let t418 = fma(s_elbow_joint, t416, c_elbow_joint * t415);
-        let t419 = fma(-s_elbow_joint, t415, c_elbow_joint * t416);
-        let t420 = (-T::lit(0.0265)) * t39;
-        let t421 = (-T::lit(0.24225)) * t38;
-        let t422 = (-T::lit(0.0265)) * t36;
-        let t423 = t54 + t54;
-        let t424 = fma(-T::lit(0.24225), t423, t53);
-        let t425 = fma(-t35, t35, t51);
-        let t426 = fma(-T::lit(0.24225), t425, (-T::lit(0.0265)) * t75);
-        let t427 = fma(T::lit(0.0265), t423, fma(-T::lit(0.0265), t54, t36 * t50));
-        let t428 = p.m_forearm_link * (t424 + (t46 + t418));
-        let t429 = p.m_forearm_link * (t426 + (t419 + t420));
-        let t430 = p.m_forearm_link * (t427 + (t417 + t421));
-        let t431 = fma(p.izz_forearm_link, t36, -t61);
-        let t432 = fma(-p.iyy_forearm_link, t35, t58);
-        let t433 = fma(-p.ixy_forearm_link, t35, p.ixz_forearm_link * t36);
-        let t434 = fma(p.izz_forearm_link, t39, -t66)
-            - fma(t37, t432, fma(t36, t433, t68));
-        let t435 = fma(-p.iyy_forearm_link, t38, t65)
-            + fma(t37, t431, -fma(-t35, t433, t67));
-        let t436 = fma(t35, t432, t36 * t63) - fma(-t35, t60, t36 * t431)
-            - fma(-p.ixy_forearm_link, t38, p.ixz_forearm_link * t39);
-        let t437 = (-T::lit(0.39225)) * t38;
-        let t438 = (-T::lit(0.39225)) * t423;
-        let t439 = (-T::lit(0.39225)) * t425;
-        let t440 = (-T::lit(0.39225)) * t52;
-        let t441 = t418 + t438;
-        let t442 = t419 + t439;
-        let t443 = t440 + (t417 + t437);
-        let t444 = fma(s_wrist_1_joint, t442, c_wrist_1_joint * t441);
-        let t445 = fma(-s_wrist_1_joint, t441, c_wrist_1_joint * t442);
-        let t446 = (-T::lit(0.10735)) * t73;
-        let t447 = (-T::lit(0.01634)) * t73;
-        let t448 = fma(T::lit(0.10735), t117, (-T::lit(0.01634)) * (t119 - t90));
-        let t449 = t88 + t88;
-        let t450 = fma(T::lit(0.01634), t449, (-T::lit(0.10735)) * t89);
+        let t438 = fma(
+            t34, p.iyz_ft_sensor,
+            fma(-t46, p.iyy_ft_sensor, t45 * p.ixy_ft_sensor),
+        );
+        let t439 = fma(
+            t34, p.izz_ft_sensor,
+            fma(-t46, p.iyz_ft_sensor, t45 * p.ixz_ft_sensor),
+        );
+        let t440 = fma(
+            -t36, p.ixz_ft_sensor,
+            fma(-t48, p.ixy_ft_sensor, t47 * p.ixx_ft_sensor),
+        );
+        let t441 = fma(
+            -t36, p.iyz_ft_sensor,
+            fma(-t48, p.iyy_ft_sensor, t47 * p.ixy_ft_sensor),
+        );
+        let t442 = fma(
+            -t36, p.izz_ft_sensor,
+            fma(-t48, p.iyz_ft_sensor, t47 * p.ixz_ft_sensor),
+        );
+        let t443 = t57 * t57;
+        let t444 = t58 * t58;
+        let t445 = t59 * t59;
+        let t446 = t445 + (t443 + t444);
+        let t447 = fma(
+            p.m_ft_sensor,
+            t446 - t443,
+            fma(t34, t439, fma(-t46, t438, t45 * t437)),
+        );
+        let t448 = fma(
+            -p.m_ft_sensor,
+            t57 * t58,
+            fma(-t36, t439, fma(-t48, t438, t47 * t437)),
+        );
+        let t449 = fma(
+            -p.m_ft_sensor,
+            t57 * t59,
+            fma(-t38, t439, fma(t50, t438, t49 * t437)),
+        );
+        let t450 = fma(
+            p.m_ft_sensor,
+            t446 - t444,
+            fma(-t36, t442, fma(-t48, t441, t47 * t440)),
+        );
         let t451 = fma(
-            -T::lit(0.10735), t449,
-            -fma(-t69, t84, (-T::lit(0.10735)) * t88),
+            -p.m_ft_sensor,
+            t58 * t59,
+            fma(-t38, t442, fma(t50, t441, t49 * t440)),
         );
-        let t452 = p.m_wrist_1_link * (t448 + (t81 + t444));
-        let t453 = p.m_wrist_1_link * (t450 + (t445 + t446));
-        let t454 = p.m_wrist_1_link * (t451 + (t443 + t447));
-        let t455 = fma(p.ixx_wrist_1_link, t70, t98);
-        let t456 = fma(p.izz_wrist_1_link, t69, t95);
-        let t457 = fma(p.iyz_wrist_1_link, t69, p.ixy_wrist_1_link * t70);
-        let t458 = fma(p.ixx_wrist_1_link, t73, t103)
-            + fma(t71, t456, fma(t70, t457, -t105));
-        let t459 = fma(t71, t455, -fma(t69, t457, t104))
-            - fma(p.izz_wrist_1_link, t72, t102);
-        let t460 = fma(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t73)
-            + (fma(-t69, t456, t70 * t100) - fma(-t69, t97, t70 * t455));
-        let t461 = c_wrist_2_joint * t70;
-        let t462 = s_wrist_2_joint * t70;
-        let t463 = fma(-dwrist_2_joint, t462, c_wrist_2_joint * t73);
-        let t464 = fma(dwrist_2_joint, t461, s_wrist_2_joint * t73);
-        let t465 = (-T::lit(0.10915)) * t73;
-        let t466 = fma(T::lit(0.10915), t449, (-T::lit(0.10915)) * t449);
-        let t467 = t118 + (t112 + t444);
-        let t468 = t116 + (t445 + t465);
-        let t469 = t443 + t466;
-        let t470 = fma(s_wrist_2_joint, t469, c_wrist_2_joint * t467);
-        let t471 = fma(-s_wrist_2_joint, t467, c_wrist_2_joint * t469);
-        let t472 = fma(-T::lit(0.09285), t464, t82);
-        let t473 = (-T::lit(0.09285)) * t463;
-        let t474 = T::lit(0.01634) * t463;
-        let t475 = fma(-T::lit(0.09285), t462, t87);
-        let t476 = fma(t69, t106, t108 * t461);
-        let t477 = fma(
-            T::lit(0.09285), t476,
-            T::lit(0.01634) * fma(-t106, t462, t107 * t461),
+        let t452 = fma(
+            p.m_ft_sensor,
+            t446 - t445,
+            fma(
+                -t38,
+                fma(
+                    -t38, p.izz_ft_sensor,
+                    fma(t50, p.iyz_ft_sensor, t49 * p.ixz_ft_sensor),
+                ),
+                fma(
+                    t50,
+                    fma(
+                        -t38, p.iyz_ft_sensor,
+                        fma(t50, p.iyy_ft_sensor, t49 * p.ixy_ft_sensor),
+                    ),
+                    t49
+                        * fma(
+                            -t38, p.ixz_ft_sensor,
+                            fma(t50, p.ixy_ft_sensor, t49 * p.ixx_ft_sensor),
+                        ),
+                ),
+            ),
         );
-        let t478 = t106 * t461;
-        let t479 = t478 + t478;
-        let t480 = fma(-T::lit(0.01634), t479, fma(t108, t475, t69 * t126));
-        let t481 = fma(-T::lit(0.09285), t479, -fma(-t126, t462, t107 * t475));
-        let t482 = p.m_wrist_2_link * (t477 + (t470 + t472));
-        let t483 = p.m_wrist_2_link * (t480 + (t471 + t473));
-        let t484 = p.m_wrist_2_link * (t481 + (t474 - t468));
-        let t485 = p.ixy_wrist_2_link * t69;
-        let t486 = fma(-p.ixz_wrist_2_link, t462, p.ixx_wrist_2_link * t461) - t485;
-        let t487 = p.iyz_wrist_2_link * t69;
-        let t488 = fma(-p.izz_wrist_2_link, t462, p.ixz_wrist_2_link * t461) - t487;
-        let t489 = p.iyy_wrist_2_link * t69;
-        let t490 = t489 - fma(-p.iyz_wrist_2_link, t462, p.ixy_wrist_2_link * t461);
-        let t491 = fma(
-            -p.ixy_wrist_2_link, t72,
-            fma(-p.ixz_wrist_2_link, t464, p.ixx_wrist_2_link * t463),
-        ) + (fma(-t140, t462, t107 * t490) - fma(t108, t488, t69 * t139));
-        let t492 = fma(
-            -p.iyz_wrist_2_link, t72,
-            fma(-p.izz_wrist_2_link, t464, p.ixz_wrist_2_link * t463),
-        ) + (fma(t108, t486, t69 * t136) - fma(t106, t490, t140 * t461));
-        let t493 = fma(
-            p.iyy_wrist_2_link, t72,
-            -fma(-p.iyz_wrist_2_link, t464, p.ixy_wrist_2_link * t463),
-        ) + (fma(t106, t488, t139 * t461) - fma(-t136, t462, t107 * t486));
-        let t494 = s_wrist_3_joint * t69;
-        let t495 = fma(c_wrist_3_joint, t461, -t494);
-        let t496 = c_wrist_3_joint * t69;
-        let t497 = fma(s_wrist_3_joint, t461, t496);
+        let t453 = t376 * t448;
+        let t454 = t377 * t449;
+        let t455 = t375 * t448;
+        let t456 = t377 * t451;
+        let t457 = t375 * t449;
+        let t458 = t376 * t451;
+        let t459 = t380 * t435;
+        let t460 = t379 * t436;
+        let t461 = t378 * t436;
+        let t462 = t380 * t434;
+        let t463 = t379 * t434;
+        let t464 = t378 * t435;
+        let t465 = t454 + fma(t375, t447, t453) + (t459 - t460);
+        let t466 = t456 + fma(t376, t450, t455) + (t461 - t462);
+        let t467 = fma(t377, t452, t457 + t458) + (t463 - t464);
+        let t468 = fma(p.m_ft_sensor, t378, fma(-t377, t435, t376 * t436));
+        let t469 = fma(p.m_ft_sensor, t379, fma(-t375, t436, t377 * t434));
+        let t470 = fma(p.m_ft_sensor, t380, fma(-t376, t434, t375 * t435));
+        let t471 = t376 * t449;
+        let t472 = t377 * t448;
+        let t473 = t471 - t472;
+        let t474 = t375 * t451;
+        let t475 = t472 - t474;
+        let t476 = t474 - t471;
+        let t477 = t378 * t434;
+        let t478 = t379 * t435;
+        let t479 = t380 * t436;
+        let t480 = T::lit(2.0) * (t479 + (t477 + t478));
+        let t481 = t66 * p.m_tool;
+        let t482 = t67 * p.m_tool;
+        let t483 = t68 * p.m_tool;
+        let t484 = fma(t34, p.ixz_tool, fma(-t61, p.ixy_tool, t60 * p.ixx_tool));
+        let t485 = fma(t34, p.iyz_tool, fma(-t61, p.iyy_tool, t60 * p.ixy_tool));
+        let t486 = fma(t34, p.izz_tool, fma(-t61, p.iyz_tool, t60 * p.ixz_tool));
+        let t487 = fma(-t36, p.ixz_tool, fma(-t63, p.ixy_tool, t62 * p.ixx_tool));
+        let t488 = fma(-t36, p.iyz_tool, fma(-t63, p.iyy_tool, t62 * p.ixy_tool));
+        let t489 = fma(-t36, p.izz_tool, fma(-t63, p.iyz_tool, t62 * p.ixz_tool));
+        let t490 = t66 * t66;
+        let t491 = t67 * t67;
+        let t492 = t68 * t68;
+        let t493 = t492 + (t490 + t491);
+        let t494 = fma(
+            p.m_tool,
+            t493 - t490,
+            fma(t34, t486, fma(-t61, t485, t60 * t484)),
+        );
+        let t495 = fma(
+            -p.m_tool,
+            t66 * t67,
+            fma(-t36, t486, fma(-t63, t485, t62 * t484)),
+        );
+        let t496 = fma(
+            -p.m_tool,
+            t66 * t68,
+            fma(-t38, t486, fma(t65, t485, t64 * t484)),
+        );
+        let t497 = fma(
+            p.m_tool,
+            t493 - t491,
+            fma(-t36, t489, fma(-t63, t488, t62 * t487)),
+        );
         let t498 = fma(
-            -dwrist_3_joint, t497,
-            fma(-s_wrist_3_joint, t72, c_wrist_3_joint * t463),
+            -p.m_tool,
+            t67 * t68,
+            fma(-t38, t489, fma(t65, t488, t64 * t487)),
         );
         let t499 = fma(
-            dwrist_3_joint, t495,
-            fma(c_wrist_3_joint, t72, s_wrist_3_joint * t463),
-        );
-        let t500 = (-T::lit(0.09465)) * t464;
-        let t501 = (-T::lit(0.09465)) * t463;
-        let t502 = T::lit(0.09465) * t476;
-        let t503 = T::lit(0.09465) * fma(-t108, t462, t69 * t107);
-        let t504 = t107 * t462;
-        let t505 = fma(T::lit(0.09465), t504 + t504, (-T::lit(0.09465)) * t479);
-        let t506 = t502 + (t470 + t500);
-        let t507 = t503 + (t471 + t501);
-        let t508 = t505 - t468;
-        let t509 = fma(-s_wrist_3_joint, t508, c_wrist_3_joint * t506);
-        let t510 = fma(c_wrist_3_joint, t508, s_wrist_3_joint * t506);
-        [
-            t383, t384, t385, t386, t387, t388, t393, t394, t395, t400, t406, t407, t408, t409,
-            t411, t412, t413, t414, t420, t421, t422, t424, t426, t427, t428, t429, t430, t431,
-            t432, t434, t435, t436, t437, t438, t439, t440, t446, t447, t448, t450, t451, t452,
-            t453, t454, t455, t456, t458, t459, t460, t461, t462, t464, t465, t466, t472, t473,
-            t474, t477, t480, t481, t482, t483, t484, t485, t487, t489, t491, t492, t493, t494,
-            t495, t496, t497, t498, t499, t500, t501, t502, t503, t505, t507, t509, t510,
-        ]
-    };
-    let [t511, t512, t514, t516, t521, t527, t528, t529, t530, t531, t532, t533, t534,
-    t538, t539, t540, t541, t542, t548, t549, t550, t555, t556, t557, t558, t559, t562,
-    t563, t564, t568, t569, t570, t577, t578, t579, t591, t598, t600, t601, t605, t606,
-    t607, t608, t609, t610, t611, t612, t613, t619, t620, t621, t627, t628, t629, t631,
-    t635, t636, t637, t638] = {
-        let t511 = (-T::lit(0.081141)) * t499;
-        let t512 = (-T::lit(0.081141)) * t498;
-        let t513 = fma(-t145, t462, t147 * t495);
-        let t514 = T::lit(0.081141) * t513;
-        let t515 = fma(-t146, t462, t147 * t497);
-        let t516 = (-T::lit(0.081141)) * t515;
-        let t517 = t145 * t495;
-        let t518 = t517 + t517;
-        let t519 = t146 * t497;
-        let t520 = t519 + t519;
-        let t521 = fma(-T::lit(0.081141), t520, (-T::lit(0.081141)) * t518);
-        let t522 = p.m_wrist_3_link * (t514 + (t509 + t511));
-        let t523 = p.m_wrist_3_link * (t516 + (t512 - t510));
-        let t524 = fma(
-            -p.ixz_wrist_3_link, t462,
-            fma(-p.ixy_wrist_3_link, t497, p.ixx_wrist_3_link * t495),
-        );
-        let t525 = fma(
-            -p.iyz_wrist_3_link, t462,
-            fma(-p.iyy_wrist_3_link, t497, p.ixy_wrist_3_link * t495),
-        );
-        let t526 = fma(
-            -p.izz_wrist_3_link, t462,
-            fma(-p.iyz_wrist_3_link, t497, p.ixz_wrist_3_link * t495),
-        );
-        let t527 = fma(
-            -p.ixz_wrist_3_link, t464,
-            fma(-p.ixy_wrist_3_link, t499, p.ixx_wrist_3_link * t498),
-        ) - (fma(t146, t526, t170 * t497) + fma(-t169, t462, t147 * t525));
-        let t528 = fma(
-            -p.iyz_wrist_3_link, t464,
-            fma(-p.iyy_wrist_3_link, t499, p.ixy_wrist_3_link * t498),
-        ) + (fma(-t166, t462, t147 * t524) - fma(t145, t526, t170 * t495));
-        let t529 = fma(
-            -p.izz_wrist_3_link, t464,
-            fma(-p.iyz_wrist_3_link, t499, p.ixz_wrist_3_link * t498),
-        ) + (fma(t145, t525, t169 * t495) + fma(t146, t524, t166 * t497));
-        let t530 = (-T::lit(0.0823)) * t499;
-        let t531 = (-T::lit(0.0823)) * t498;
-        let t532 = T::lit(0.0823) * t513;
-        let t533 = (-T::lit(0.0823)) * t515;
-        let t534 = fma(-T::lit(0.0823), t520, (-T::lit(0.0823)) * t518);
-        let t535 = t532 + (t509 + t530);
-        let t536 = t533 + (t531 - t510);
-        let t537 = t507 + t534;
-        let t538 = (-T::lit(0.017)) * t499;
-        let t539 = (-T::lit(0.017)) * t498;
-        let t540 = T::lit(0.017) * t513;
-        let t541 = (-T::lit(0.017)) * t515;
-        let t542 = fma(-T::lit(0.017), t520, (-T::lit(0.017)) * t518);
-        let t543 = p.m_ft_sensor * (t540 + (t535 + t538));
-        let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
-        let t545 = fma(
-            -p.ixz_ft_sensor, t462,
-            fma(-p.ixy_ft_sensor, t497, p.ixx_ft_sensor * t495),
-        );
-        let t546 = fma(
-            -p.iyz_ft_sensor, t462,
-            fma(-p.iyy_ft_sensor, t497, p.ixy_ft_sensor * t495),
-        );
-        let t547 = fma(
-            -p.izz_ft_sensor, t462,
-            fma(-p.iyz_ft_sensor, t497, p.ixz_ft_sensor * t495),
-        );
-        let t548 = fma(
-            -p.ixz_ft_sensor, t464,
-            fma(-p.ixy_ft_sensor, t499, p.ixx_ft_sensor * t498),
-        ) - (fma(t146, t547, t186 * t497) + fma(-t185, t462, t147 * t546));
-        let t549 = fma(
-            -p.iyz_ft_sensor, t464,
-            fma(-p.iyy_ft_sensor, t499, p.ixy_ft_sensor * t498),
-        ) + (fma(-t182, t462, t147 * t545) - fma(t145, t547, t186 * t495));
-        let t550 = fma(
-            -p.izz_ft_sensor, t464,
-            fma(-p.iyz_ft_sensor, t499, p.ixz_ft_sensor * t498),
-        ) + (fma(t145, t546, t185 * t495) + fma(t146, t545, t182 * t497));
-        let t551 = fma(
-            -T::lit(0.7071067811865476),
-            t497,
-            T::lit(0.7071067811865476) * t495,
-        );
-        let t552 = fma(
-            T::lit(0.7071067811865476),
-            t497,
-            T::lit(0.7071067811865476) * t495,
-        );
-        let t553 = fma(
-            -T::lit(0.7071067811865476),
-            t499,
-            T::lit(0.7071067811865476) * t498,
-        );
-        let t554 = fma(
-            T::lit(0.7071067811865476),
-            t499,
-            T::lit(0.7071067811865476) * t498,
-        );
-        let t555 = (-T::lit(0.0375)) * t499;
-        let t556 = (-T::lit(0.0375)) * t498;
-        let t557 = T::lit(0.0375) * t513;
-        let t558 = (-T::lit(0.0375)) * t515;
-        let t559 = fma(-T::lit(0.0375), t520, (-T::lit(0.0375)) * t518);
-        let t560 = t557 + (t535 + t555);
-        let t561 = t558 + (t536 + t556);
-        let t562 = fma(-T::lit(0.003), t464, (-T::lit(0.06)) * t554);
-        let t563 = fma(-T::lit(0.06), t553, (-T::lit(0.004)) * t464);
-        let t564 = fma(T::lit(0.004), t554, (-T::lit(0.003)) * t553);
-        let t565 = fma(-T::lit(0.003), t462, (-T::lit(0.06)) * t552);
-        let t566 = fma(-T::lit(0.06), t551, (-T::lit(0.004)) * t462);
-        let t567 = fma(T::lit(0.004), t552, (-T::lit(0.003)) * t551);
-        let t568 = fma(t192, t567, t205 * t552) + fma(-t204, t462, t147 * t566);
-        let t569 = fma(-t201, t462, t147 * t565) - fma(t191, t567, t205 * t551);
-        let t570 = fma(t191, t566, t204 * t551) + fma(t192, t565, t201 * t552);
-        let t571 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t561, T::lit(0.7071067811865476) * t560)
-                + t562 - t568);
-        let t572 = p.m_tool
-            * (t569
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    t560,
-                    T::lit(0.7071067811865476) * t561,
-                ) + t563));
-        let t573 = p.m_tool * (t570 + (t537 + t559 + t564));
-        let t574 = fma(-p.ixz_tool, t462, fma(-p.ixy_tool, t552, p.ixx_tool * t551));
-        let t575 = fma(-p.iyz_tool, t462, fma(-p.iyy_tool, t552, p.ixy_tool * t551));
-        let t576 = fma(-p.izz_tool, t462, fma(-p.iyz_tool, t552, p.ixz_tool * t551));
-        let t577 = fma(-p.ixz_tool, t464, fma(-p.ixy_tool, t554, p.ixx_tool * t553))
-            - (fma(t192, t576, t217 * t552) + fma(-t216, t462, t147 * t575));
-        let t578 = fma(-p.iyz_tool, t464, fma(-p.iyy_tool, t554, p.ixy_tool * t553))
-            + (fma(-t213, t462, t147 * t574) - fma(t191, t576, t217 * t551));
-        let t579 = fma(-p.izz_tool, t464, fma(-p.iyz_tool, t554, p.ixz_tool * t553))
-            + (fma(t191, t575, t216 * t551) + fma(t192, t574, t213 * t552));
-        let t580 = fma(-T::lit(0.06), t572, (-T::lit(0.003)) * t573) + t577;
-        let t581 = fma(-T::lit(0.004), t573, T::lit(0.06) * t571) + t578;
-        let t582 = fma(
-            -T::lit(0.7071067811865476),
-            t572,
-            T::lit(0.7071067811865476) * t571,
-        );
-        let t583 = fma(
-            T::lit(0.7071067811865476),
-            t572,
-            T::lit(0.7071067811865476) * t571,
-        );
-        let t584 = t543 + t582;
-        let t585 = t544 + t583;
-        let t586 = t522 + t584;
-        let t587 = t523 + t585;
-        let t588 = fma(
-            p.m_wrist_3_link,
-            t507 + t521,
-            fma(p.m_ft_sensor, t537 + t542, t573),
-        );
-        let t589 = fma(-T::lit(0.081141), t523, t527)
-            + fma(
-                -T::lit(0.0823), t585,
-                fma(-T::lit(0.017), t544, t548)
-                    + fma(
-                        -T::lit(0.0375), t583,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t581,
-                            T::lit(0.7071067811865476) * t580,
-                        ),
-                    ),
-            );
-        let t590 = fma(T::lit(0.081141), t522, t528)
-            + fma(
-                T::lit(0.0823), t584,
-                fma(T::lit(0.017), t543, t549)
-                    + fma(
-                        T::lit(0.0375), t582,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t581,
-                            T::lit(0.7071067811865476) * t580,
-                        ),
-                    ),
-            );
-        let t591 = t529
-            + (t550 + (fma(T::lit(0.003), t571, T::lit(0.004) * t572) + t579));
-        let t592 = fma(-s_wrist_3_joint, t587, c_wrist_3_joint * t586);
-        let t593 = t482 + t592;
-        let t594 = t483 + t588;
-        let t595 = t484 - fma(c_wrist_3_joint, t587, s_wrist_3_joint * t586);
-        let t596 = fma(-T::lit(0.09285), t483, T::lit(0.01634) * t484) + t491
-            + fma(
-                -T::lit(0.09465), t588,
-                fma(-s_wrist_3_joint, t590, c_wrist_3_joint * t589),
-            );
-        let t597 = fma(T::lit(0.09285), t482, t492) + fma(T::lit(0.09465), t592, t591);
-        let t598 = fma(-T::lit(0.01634), t482, t493)
-            - fma(c_wrist_3_joint, t590, s_wrist_3_joint * t589);
-        let t599 = fma(-s_wrist_2_joint, t594, c_wrist_2_joint * t593);
-        let t600 = t452 + t599;
-        let t601 = t453 - t595;
-        let t602 = t454 + fma(c_wrist_2_joint, t594, s_wrist_2_joint * t593);
-        let t603 = fma(-T::lit(0.10735), t453, (-T::lit(0.01634)) * t454) + t458
-            + fma(
-                T::lit(0.10915), t595,
-                fma(-s_wrist_2_joint, t597, c_wrist_2_joint * t596),
-            );
-        let t604 = fma(T::lit(0.10735), t452, t459) + fma(T::lit(0.10915), t599, -t598);
-        let t605 = fma(T::lit(0.01634), t452, t460)
-            + fma(c_wrist_2_joint, t597, s_wrist_2_joint * t596);
-        let t606 = fma(c_wrist_1_joint, t601, s_wrist_1_joint * t600);
-        let t607 = fma(-T::lit(0.0265), t429, t434)
-            + fma(-s_wrist_1_joint, t604, c_wrist_1_joint * t603);
-        let t608 = fma(T::lit(0.24225), t430, T::lit(0.0265) * t428) + t435
-            + fma(
-                T::lit(0.39225), t602,
-                fma(c_wrist_1_joint, t604, s_wrist_1_joint * t603),
-            );
-        let t609 = fma(-T::lit(0.24225), t429, t436) + fma(-T::lit(0.39225), t606, t605);
-        let t610 = fma(
-            -s_shoulder_lift_joint,
+            p.m_tool,
+            t493 - t492,
             fma(
-                T::lit(0.2125),
-                p.m_upper_arm_link
-                    * fma(T::lit(0.2125), t14, fma(-T::lit(0.11336), t21, t9 * t20)),
-                T::lit(0.11336)
-                    * (p.m_upper_arm_link
-                        * (fma(-dshoulder_lift_joint, t20, T::lit(0.2125) * t21)
-                            + fma(T::lit(0.11336), t14, t15))),
-            )
-                + (fma(
-                    -ddshoulder_lift_joint, p.ixy_upper_arm_link,
-                    fma(p.iyy_upper_arm_link, t14, t32),
-                ) + fma(dshoulder_lift_joint, t26, -t34))
-                + fma(T::lit(0.425), t57 + t256, t271 + t272),
-            c_shoulder_lift_joint
-                * (fma(
-                    T::lit(0.2125),
-                    p.m_upper_arm_link
-                        * fma(
-                            -T::lit(0.2125), t13,
-                            fma(
-                                T::lit(0.11336), t409,
-                                fma(-T::lit(0.11336), t23, t10 * t20),
-                            ),
-                        ),
-                    T::lit(0.11336)
-                        * (p.m_upper_arm_link
-                            * (fma(-T::lit(0.2125), t409, t22) + (t16 + t17))),
-                )
-                    + (fma(-p.iyy_upper_arm_link, t13, t31)
-                        + fma(dshoulder_lift_joint, t412, -fma(-t9, t414, t33)))
-                    + fma(
-                        T::lit(0.425),
-                        t430 + t602,
-                        fma(c_elbow_joint, t608, s_elbow_joint * t607),
-                    )),
-        );
-        let t611 = p.m_forearm_link * (t424 + (t45 + t46));
-        let t612 = p.m_forearm_link * (t426 + (t420 - t44));
-        let t613 = p.m_forearm_link * (t421 + t427);
-        let t614 = t45 + t438;
-        let t615 = t439 - t44;
-        let t616 = t437 + t440;
-        let t617 = fma(s_wrist_1_joint, t615, c_wrist_1_joint * t614);
-        let t618 = fma(-s_wrist_1_joint, t614, c_wrist_1_joint * t615);
-        let t619 = p.m_wrist_1_link * (t448 + (t81 + t617));
-        let t620 = p.m_wrist_1_link * (t450 + (t446 + t618));
-        let t621 = p.m_wrist_1_link * (t451 + (t447 + t616));
-        let t622 = t118 + (t112 + t617);
-        let t623 = t116 + (t465 + t618);
-        let t624 = t466 + t616;
-        let t625 = fma(s_wrist_2_joint, t624, c_wrist_2_joint * t622);
-        let t626 = fma(-s_wrist_2_joint, t622, c_wrist_2_joint * t624);
-        let t627 = p.m_wrist_2_link * (t477 + (t472 + t625));
-        let t628 = p.m_wrist_2_link * (t480 + (t473 + t626));
-        let t629 = p.m_wrist_2_link * (t481 + (t474 - t623));
-        let t630 = t502 + (t500 + t625);
-        let t631 = t503 + (t501 + t626);
-        let t632 = t505 - t623;
-        let t633 = fma(-s_wrist_3_joint, t632, c_wrist_3_joint * t630);
-        let t634 = fma(c_wrist_3_joint, t632, s_wrist_3_joint * t630);
-        let t635 = p.m_wrist_3_link * (t514 + (t511 + t633));
-        let t636 = p.m_wrist_3_link * (t516 + (t512 - t634));
-        let t637 = t532 + (t530 + t633);
-        let t638 = t533 + (t531 - t634);
-        [
-            t511, t512, t514, t516, t521, t527, t528, t529, t530, t531, t532, t533, t534, t538,
-            t539, t540, t541, t542, t548, t549, t550, t555, t556, t557, t558, t559, t562, t563,
-            t564, t568, t569, t570, t577, t578, t579, t591, t598, t600, t601, t605, t606, t607,
-            t608, t609, t610, t611, t612, t613, t619, t620, t621, t627, t628, t629, t631, t635,
-            t636, t637, t638,
-        ]
-    };
-    let [t658, t665, t667, t668, t669, t672, t673, t674, t675, t676, t714, t721, t723,
-    t724, t725, t728, t729, t730, t731, t732, t734, t735, t736, t737, t738, t739, t740,
-    t741, t742, t743, t745, t748, t749, t751, t753, t754, t755, t756, t757, t758, t759,
-    t760, t761, t762, t763, t764, t765, t766] = {
-        let t639 = t534 + t631;
-        let t640 = p.m_ft_sensor * (t540 + (t538 + t637));
-        let t641 = p.m_ft_sensor * (t541 + (t539 + t638));
-        let t642 = t557 + (t555 + t637);
-        let t643 = t558 + (t556 + t638);
-        let t644 = p.m_tool
-            * (t562
-                + fma(
-                    T::lit(0.7071067811865476),
-                    t643,
-                    T::lit(0.7071067811865476) * t642,
-                ) - t568);
-        let t645 = p.m_tool
-            * (t569
-                + (t563
-                    + fma(
-                        -T::lit(0.7071067811865476),
-                        t642,
-                        T::lit(0.7071067811865476) * t643,
-                    )));
-        let t646 = p.m_tool * (t570 + (t564 + (t559 + t639)));
-        let t647 = t577 + fma(-T::lit(0.06), t645, (-T::lit(0.003)) * t646);
-        let t648 = t578 + fma(-T::lit(0.004), t646, T::lit(0.06) * t644);
-        let t649 = fma(
-            -T::lit(0.7071067811865476),
-            t645,
-            T::lit(0.7071067811865476) * t644,
-        );
-        let t650 = fma(
-            T::lit(0.7071067811865476),
-            t645,
-            T::lit(0.7071067811865476) * t644,
-        );
-        let t651 = t640 + t649;
-        let t652 = t641 + t650;
-        let t653 = t635 + t651;
-        let t654 = t636 + t652;
-        let t655 = fma(
-            p.m_wrist_3_link,
-            t521 + t631,
-            fma(p.m_ft_sensor, t542 + t639, t646),
-        );
-        let t656 = fma(-T::lit(0.081141), t636, t527)
-            + fma(
-                -T::lit(0.0823), t652,
-                fma(-T::lit(0.017), t641, t548)
-                    + fma(
-                        -T::lit(0.0375), t650,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t648,
-                            T::lit(0.7071067811865476) * t647,
-                        ),
-                    ),
-            );
-        let t657 = fma(T::lit(0.081141), t635, t528)
-            + fma(
-                T::lit(0.0823), t651,
-                fma(T::lit(0.017), t640, t549)
-                    + fma(
-                        T::lit(0.0375), t649,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t648,
-                            T::lit(0.7071067811865476) * t647,
-                        ),
-                    ),
-            );
-        let t658 = t529
-            + (t550 + (t579 + fma(T::lit(0.003), t644, T::lit(0.004) * t645)));
-        let t659 = fma(-s_wrist_3_joint, t654, c_wrist_3_joint * t653);
-        let t660 = t627 + t659;
-        let t661 = t628 + t655;
-        let t662 = t629 - fma(c_wrist_3_joint, t654, s_wrist_3_joint * t653);
-        let t663 = t491 + fma(-T::lit(0.09285), t628, T::lit(0.01634) * t629)
-            + fma(
-                -T::lit(0.09465), t655,
-                fma(-s_wrist_3_joint, t657, c_wrist_3_joint * t656),
-            );
-        let t664 = fma(T::lit(0.09285), t627, t492) + fma(T::lit(0.09465), t659, t658);
-        let t665 = fma(-T::lit(0.01634), t627, t493)
-            - fma(c_wrist_3_joint, t657, s_wrist_3_joint * t656);
-        let t666 = fma(-s_wrist_2_joint, t661, c_wrist_2_joint * t660);
-        let t667 = t619 + t666;
-        let t668 = t620 - t662;
-        let t669 = t621 + fma(c_wrist_2_joint, t661, s_wrist_2_joint * t660);
-        let t670 = t458 + fma(-T::lit(0.10735), t620, (-T::lit(0.01634)) * t621)
-            + fma(
-                T::lit(0.10915), t662,
-                fma(-s_wrist_2_joint, t664, c_wrist_2_joint * t663),
-            );
-        let t671 = fma(T::lit(0.10735), t619, t459) + fma(T::lit(0.10915), t666, -t665);
-        let t672 = fma(T::lit(0.01634), t619, t460)
-            + fma(c_wrist_2_joint, t664, s_wrist_2_joint * t663);
-        let t673 = fma(c_wrist_1_joint, t668, s_wrist_1_joint * t667);
-        let t674 = fma(-T::lit(0.0265), t612, t434)
-            + fma(-s_wrist_1_joint, t671, c_wrist_1_joint * t670);
-        let t675 = t435 + fma(T::lit(0.24225), t613, T::lit(0.0265) * t611)
-            + fma(
-                T::lit(0.39225), t669,
-                fma(c_wrist_1_joint, t671, s_wrist_1_joint * t670),
-            );
-        let t676 = fma(-T::lit(0.24225), t612, t436) + fma(-T::lit(0.39225), t673, t672);
-        let t677 = p.m_wrist_1_link * (t91 + t448);
-        let t678 = p.m_wrist_1_link * (t450 + (t446 - t79));
-        let t679 = p.m_wrist_1_link * (t447 + t451);
-        let t680 = t116 + (t465 - t79);
-        let t681 = fma(s_wrist_2_joint, t466, c_wrist_2_joint * t121);
-        let t682 = fma(-s_wrist_2_joint, t121, c_wrist_2_joint * t466);
-        let t683 = p.m_wrist_2_link * (t477 + (t472 + t681));
-        let t684 = p.m_wrist_2_link * (t480 + (t473 + t682));
-        let t685 = p.m_wrist_2_link * (t481 + (t474 - t680));
-        let t686 = t502 + (t500 + t681);
-        let t687 = t503 + (t501 + t682);
-        let t688 = t505 - t680;
-        let t689 = fma(-s_wrist_3_joint, t688, c_wrist_3_joint * t686);
-        let t690 = fma(c_wrist_3_joint, t688, s_wrist_3_joint * t686);
-        let t691 = p.m_wrist_3_link * (t514 + (t511 + t689));
-        let t692 = p.m_wrist_3_link * (t516 + (t512 - t690));
-        let t693 = t532 + (t530 + t689);
-        let t694 = t533 + (t531 - t690);
-        let t695 = t534 + t687;
-        let t696 = p.m_ft_sensor * (t540 + (t538 + t693));
-        let t697 = p.m_ft_sensor * (t541 + (t539 + t694));
-        let t698 = t557 + (t555 + t693);
-        let t699 = t558 + (t556 + t694);
-        let t700 = p.m_tool
-            * (t562
-                + fma(
-                    T::lit(0.7071067811865476),
-                    t699,
-                    T::lit(0.7071067811865476) * t698,
-                ) - t568);
-        let t701 = p.m_tool
-            * (t569
-                + (t563
-                    + fma(
-                        -T::lit(0.7071067811865476),
-                        t698,
-                        T::lit(0.7071067811865476) * t699,
-                    )));
-        let t702 = p.m_tool * (t570 + (t564 + (t559 + t695)));
-        let t703 = t577 + fma(-T::lit(0.06), t701, (-T::lit(0.003)) * t702);
-        let t704 = t578 + fma(-T::lit(0.004), t702, T::lit(0.06) * t700);
-        let t705 = fma(
-            -T::lit(0.7071067811865476),
-            t701,
-            T::lit(0.7071067811865476) * t700,
-        );
-        let t706 = fma(
-            T::lit(0.7071067811865476),
-            t701,
-            T::lit(0.7071067811865476) * t700,
-        );
-        let t707 = t696 + t705;
-        let t708 = t697 + t706;
-        let t709 = t691 + t707;
-        let t710 = t692 + t708;
-        let t711 = fma(
-            p.m_wrist_3_link,
-            t521 + t687,
-            fma(p.m_ft_sensor, t542 + t695, t702),
-        );
-        let t712 = fma(-T::lit(0.081141), t692, t527)
-            + fma(
-                -T::lit(0.0823), t708,
-                fma(-T::lit(0.017), t697, t548)
-                    + fma(
-                        -T::lit(0.0375), t706,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t704,
-                            T::lit(0.7071067811865476) * t703,
-                        ),
-                    ),
-            );
-        let t713 = fma(T::lit(0.081141), t691, t528)
-            + fma(
-                T::lit(0.0823), t707,
-                fma(T::lit(0.017), t696, t549)
-                    + fma(
-                        T::lit(0.0375), t705,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t704,
-                            T::lit(0.7071067811865476) * t703,
-                        ),
-                    ),
-            );
-        let t714 = t529
-            + (t550 + (t579 + fma(T::lit(0.003), t700, T::lit(0.004) * t701)));
-        let t715 = fma(-s_wrist_3_joint, t710, c_wrist_3_joint * t709);
-        let t716 = t683 + t715;
-        let t717 = t684 + t711;
-        let t718 = t685 - fma(c_wrist_3_joint, t710, s_wrist_3_joint * t709);
-        let t719 = t491 + fma(-T::lit(0.09285), t684, T::lit(0.01634) * t685)
-            + fma(
-                -T::lit(0.09465), t711,
-                fma(-s_wrist_3_joint, t713, c_wrist_3_joint * t712),
-            );
-        let t720 = fma(T::lit(0.09285), t683, t492) + fma(T::lit(0.09465), t715, t714);
-        let t721 = fma(-T::lit(0.01634), t683, t493)
-            - fma(c_wrist_3_joint, t713, s_wrist_3_joint * t712);
-        let t722 = fma(-s_wrist_2_joint, t717, c_wrist_2_joint * t716);
-        let t723 = t677 + t722;
-        let t724 = t678 - t718;
-        let t725 = t679 + fma(c_wrist_2_joint, t717, s_wrist_2_joint * t716);
-        let t726 = t458 + fma(-T::lit(0.10735), t678, (-T::lit(0.01634)) * t679)
-            + fma(
-                T::lit(0.10915), t718,
-                fma(-s_wrist_2_joint, t720, c_wrist_2_joint * t719),
-            );
-        let t727 = fma(T::lit(0.10735), t677, t459) + fma(T::lit(0.10915), t722, -t721);
-        let t728 = fma(T::lit(0.01634), t677, t460)
-            + fma(c_wrist_2_joint, t720, s_wrist_2_joint * t719);
-        let t729 = fma(s_wrist_1_joint, t723, t259) + fma(c_wrist_1_joint, t724, -t260);
-        let t730 = fma(c_wrist_1_joint, t726, -t265) - fma(s_wrist_1_joint, t727, t266);
-        let t731 = fma(
-            T::lit(0.39225), t725,
-            fma(s_wrist_1_joint, t726, t263) + fma(c_wrist_1_joint, t727, -t264),
-        );
-        let t732 = fma(-T::lit(0.39225), t729, t728);
-        let t733 = t127 + t127;
-        let t734 = p.m_wrist_2_link
-            * (t130 + fma(T::lit(0.09285), t151, T::lit(0.01634) * (t152 - t129)));
-        let t735 = p.m_wrist_2_link
-            * (fma(-T::lit(0.01634), t733, (-T::lit(0.09285)) * t128)
-                + fma(-T::lit(0.09285), t110, -t123));
-        let t736 = p.m_wrist_2_link
-            * fma(
-                T::lit(0.01634), t110,
-                fma(-T::lit(0.09285), t733, -fma(-t106, t126, (-T::lit(0.09285)) * t127)),
-            );
-        let t737 = fma(p.ixx_wrist_2_link, t107, -t137);
-        let t738 = fma(-p.izz_wrist_2_link, t106, t134);
-        let t739 = fma(-p.iyz_wrist_2_link, t106, p.ixy_wrist_2_link * t107);
-        let t740 = c_wrist_3_joint * t107;
-        let t741 = s_wrist_3_joint * t107;
-        let t742 = fma(-dwrist_3_joint, t741, c_wrist_3_joint * t110);
-        let t743 = fma(dwrist_3_joint, t740, s_wrist_3_joint * t110);
-        let t744 = fma(T::lit(0.09465), t733, (-T::lit(0.09465)) * t733);
-        let t745 = fma(-T::lit(0.09465), t128, fma(-T::lit(0.09465), t110, -t123));
-        let t746 = fma(-s_wrist_3_joint, t744, c_wrist_3_joint * t154);
-        let t747 = fma(c_wrist_3_joint, t744, s_wrist_3_joint * t154);
-        let t748 = fma(-t106, t145, t147 * t740);
-        let t749 = fma(-t106, t146, t147 * t741);
-        let t750 = t145 * t740;
-        let t751 = t750 + t750;
-        let t752 = t146 * t741;
-        let t753 = t752 + t752;
-        let t754 = p.m_wrist_3_link
-            * fma(T::lit(0.081141), t748, fma(-T::lit(0.081141), t743, t746));
-        let t755 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t749, fma(-T::lit(0.081141), t742, -t747));
-        let t756 = p.ixz_wrist_3_link * t106;
-        let t757 = fma(-p.ixy_wrist_3_link, t741, p.ixx_wrist_3_link * t740) - t756;
-        let t758 = p.iyz_wrist_3_link * t106;
-        let t759 = fma(-p.iyy_wrist_3_link, t741, p.ixy_wrist_3_link * t740) - t758;
-        let t760 = p.izz_wrist_3_link * t106;
-        let t761 = fma(-p.iyz_wrist_3_link, t741, p.ixz_wrist_3_link * t740) - t760;
-        let t762 = fma(T::lit(0.0823), t748, fma(-T::lit(0.0823), t743, t746));
-        let t763 = fma(-T::lit(0.0823), t749, fma(-T::lit(0.0823), t742, -t747));
-        let t764 = t745 + fma(-T::lit(0.0823), t753, (-T::lit(0.0823)) * t751);
-        let t765 = p.m_ft_sensor
-            * fma(T::lit(0.017), t748, fma(-T::lit(0.017), t743, t762));
-        let t766 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t749, fma(-T::lit(0.017), t742, t763));
-        [
-            t658, t665, t667, t668, t669, t672, t673, t674, t675, t676, t714, t721, t723, t724,
-            t725, t728, t729, t730, t731, t732, t734, t735, t736, t737, t738, t739, t740, t741,
-            t742, t743, t745, t748, t749, t751, t753, t754, t755, t756, t757, t758, t759, t760,
-            t761, t762, t763, t764, t765, t766,
-        ]
-    };
-    let [t767, t769, t771, t779, t781, t787, t789, t791, t804, t808, t811, t812, t813,
-    t814, t817, t818, t819, t820, t824, t825, t830, t831, t834, t839, t840, t853, t855,
-    t856, t859, t860, t861, t864, t865, t866, t867, t869, t871, t872, t873, t874, t875,
-    t876, t878, t883, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
-        let t767 = p.ixz_ft_sensor * t106;
-        let t768 = fma(-p.ixy_ft_sensor, t741, p.ixx_ft_sensor * t740) - t767;
-        let t769 = p.iyz_ft_sensor * t106;
-        let t770 = fma(-p.iyy_ft_sensor, t741, p.ixy_ft_sensor * t740) - t769;
-        let t771 = p.izz_ft_sensor * t106;
-        let t772 = fma(-p.iyz_ft_sensor, t741, p.ixz_ft_sensor * t740) - t771;
-        let t773 = fma(
-            -T::lit(0.7071067811865476),
-            t741,
-            T::lit(0.7071067811865476) * t740,
-        );
-        let t774 = fma(
-            T::lit(0.7071067811865476),
-            t741,
-            T::lit(0.7071067811865476) * t740,
-        );
-        let t775 = fma(
-            -T::lit(0.7071067811865476),
-            t743,
-            T::lit(0.7071067811865476) * t742,
-        );
-        let t776 = fma(
-            T::lit(0.7071067811865476),
-            t743,
-            T::lit(0.7071067811865476) * t742,
-        );
-        let t777 = fma(T::lit(0.0375), t748, fma(-T::lit(0.0375), t743, t762));
-        let t778 = fma(-T::lit(0.0375), t749, fma(-T::lit(0.0375), t742, t763));
-        let t779 = (-T::lit(0.003)) * t106;
-        let t780 = fma(-T::lit(0.06), t774, t779);
-        let t781 = (-T::lit(0.004)) * t106;
-        let t782 = fma(-T::lit(0.06), t773, t781);
-        let t783 = fma(T::lit(0.004), t774, (-T::lit(0.003)) * t773);
-        let t784 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t778, T::lit(0.7071067811865476) * t777)
-                + fma(-T::lit(0.003), t109, (-T::lit(0.06)) * t776)
-                - (fma(t192, t783, t205 * t774) + fma(-t106, t204, t147 * t782)));
-        let t785 = p.m_tool
-            * (fma(-t106, t201, t147 * t780) - fma(t191, t783, t205 * t773)
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    t777,
-                    T::lit(0.7071067811865476) * t778,
-                ) + fma(-T::lit(0.06), t775, (-T::lit(0.004)) * t109)));
-        let t786 = p.m_tool
-            * (fma(t191, t782, t204 * t773) + fma(t192, t780, t201 * t774)
-                + (t764 + fma(-T::lit(0.0375), t753, (-T::lit(0.0375)) * t751)
-                    + fma(T::lit(0.004), t776, (-T::lit(0.003)) * t775)));
-        let t787 = p.ixz_tool * t106;
-        let t788 = fma(-p.ixy_tool, t774, p.ixx_tool * t773) - t787;
-        let t789 = p.iyz_tool * t106;
-        let t790 = fma(-p.iyy_tool, t774, p.ixy_tool * t773) - t789;
-        let t791 = p.izz_tool * t106;
-        let t792 = fma(-p.iyz_tool, t774, p.ixz_tool * t773) - t791;
-        let t793 = fma(-T::lit(0.06), t785, (-T::lit(0.003)) * t786)
-            + (fma(-p.ixz_tool, t109, fma(-p.ixy_tool, t776, p.ixx_tool * t775))
-                - (fma(t192, t792, t217 * t774) + fma(-t106, t216, t147 * t790)));
-        let t794 = fma(-T::lit(0.004), t786, T::lit(0.06) * t784)
-            + (fma(-p.iyz_tool, t109, fma(-p.iyy_tool, t776, p.ixy_tool * t775))
-                + (fma(-t106, t213, t147 * t788) - fma(t191, t792, t217 * t773)));
-        let t795 = fma(
-            -T::lit(0.7071067811865476),
-            t785,
-            T::lit(0.7071067811865476) * t784,
-        );
-        let t796 = fma(
-            T::lit(0.7071067811865476),
-            t785,
-            T::lit(0.7071067811865476) * t784,
-        );
-        let t797 = t765 + t795;
-        let t798 = t766 + t796;
-        let t799 = t754 + t797;
-        let t800 = t755 + t798;
-        let t801 = fma(
-            p.m_wrist_3_link,
-            t745 + fma(-T::lit(0.081141), t753, (-T::lit(0.081141)) * t751),
-            fma(
-                p.m_ft_sensor,
-                t764 + fma(-T::lit(0.017), t753, (-T::lit(0.017)) * t751),
-                t786,
-            ),
-        );
-        let t802 = fma(
-            -T::lit(0.081141), t755,
-            fma(
-                -p.ixz_wrist_3_link, t109,
-                fma(-p.ixy_wrist_3_link, t743, p.ixx_wrist_3_link * t742),
-            ) - (fma(t146, t761, t170 * t741) + fma(-t106, t169, t147 * t759)),
-        )
-            + fma(
-                -T::lit(0.0823), t798,
+                -t38,
+                fma(-t38, p.izz_tool, fma(t65, p.iyz_tool, t64 * p.ixz_tool)),
                 fma(
-                    -T::lit(0.017), t766,
-                    fma(
-                        -p.ixz_ft_sensor, t109,
-                        fma(-p.ixy_ft_sensor, t743, p.ixx_ft_sensor * t742),
-                    ) - (fma(t146, t772, t186 * t741) + fma(-t106, t185, t147 * t770)),
-                )
-                    + fma(
-                        -T::lit(0.0375), t796,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t794,
-                            T::lit(0.7071067811865476) * t793,
-                        ),
-                    ),
-            );
-        let t803 = fma(
-            T::lit(0.081141), t754,
-            fma(
-                -p.iyz_wrist_3_link, t109,
-                fma(-p.iyy_wrist_3_link, t743, p.ixy_wrist_3_link * t742),
-            ) + (fma(-t106, t166, t147 * t757) - fma(t145, t761, t170 * t740)),
-        )
-            + fma(
-                T::lit(0.0823), t797,
-                fma(
-                    T::lit(0.017), t765,
-                    fma(
-                        -p.iyz_ft_sensor, t109,
-                        fma(-p.iyy_ft_sensor, t743, p.ixy_ft_sensor * t742),
-                    ) + (fma(-t106, t182, t147 * t768) - fma(t145, t772, t186 * t740)),
-                )
-                    + fma(
-                        T::lit(0.0375), t795,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t794,
-                            T::lit(0.7071067811865476) * t793,
-                        ),
-                    ),
-            );
-        let t804 = fma(
-            -p.izz_wrist_3_link, t109,
-            fma(-p.iyz_wrist_3_link, t743, p.ixz_wrist_3_link * t742),
-        ) + (fma(t145, t759, t169 * t740) + fma(t146, t757, t166 * t741))
-            + (fma(
-                -p.izz_ft_sensor, t109,
-                fma(-p.iyz_ft_sensor, t743, p.ixz_ft_sensor * t742),
-            ) + (fma(t145, t770, t185 * t740) + fma(t146, t768, t182 * t741))
-                + (fma(T::lit(0.003), t784, T::lit(0.004) * t785)
-                    + (fma(-p.izz_tool, t109, fma(-p.iyz_tool, t776, p.ixz_tool * t775))
-                        + (fma(t191, t790, t216 * t773)
-                            + fma(t192, t788, t213 * t774)))));
-        let t805 = fma(-s_wrist_3_joint, t800, c_wrist_3_joint * t799);
-        let t806 = t734 + t805;
-        let t807 = t735 + t801;
-        let t808 = t736 - fma(c_wrist_3_joint, t800, s_wrist_3_joint * t799);
-        let t809 = fma(-T::lit(0.09285), t735, T::lit(0.01634) * t736)
-            + (fma(p.ixx_wrist_2_link, t110, -t142)
-                - fma(t108, t738, fma(t107, t739, t144)))
-            + fma(
-                -T::lit(0.09465), t801,
-                fma(-s_wrist_3_joint, t803, c_wrist_3_joint * t802),
-            );
-        let t810 = fma(
-            T::lit(0.09285), t734,
-            fma(-p.izz_wrist_2_link, t109, t141)
-                + fma(t108, t737, -fma(-t106, t739, t143)),
-        ) + fma(T::lit(0.09465), t805, t804);
-        let t811 = fma(
-            -T::lit(0.01634), t734,
-            fma(t106, t738, t107 * t139) - fma(-t106, t136, t107 * t737)
-                - fma(-p.iyz_wrist_2_link, t109, p.ixy_wrist_2_link * t110),
-        ) - fma(c_wrist_3_joint, t803, s_wrist_3_joint * t802);
-        let t812 = fma(c_wrist_2_joint, t806, -t250) - fma(s_wrist_2_joint, t807, t251);
-        let t813 = fma(s_wrist_2_joint, t806, t247) + fma(c_wrist_2_joint, t807, -t248);
-        let t814 = fma(s_wrist_2_joint, t809, t252) + fma(c_wrist_2_joint, t810, -t253);
-        let t815 = fma(
-            T::lit(0.10915), t808,
-            fma(-s_wrist_2_joint, t245, c_wrist_2_joint * t809)
-                - fma(s_wrist_2_joint, t810, c_wrist_2_joint * t246),
-        );
-        let t816 = fma(T::lit(0.10915), t812, -t811);
-        let t817 = fma(-c_wrist_1_joint, t808, s_wrist_1_joint * t812);
-        let t818 = fma(-s_wrist_1_joint, t816, c_wrist_1_joint * t815);
-        let t819 = fma(
-            T::lit(0.39225), t813,
-            fma(c_wrist_1_joint, t816, s_wrist_1_joint * t815),
-        );
-        let t820 = fma(-T::lit(0.39225), t817, t814);
-        let t821 = t145 * t146;
-        let t822 = t821 + t821;
-        let t823 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t158, fma(T::lit(0.081141), t149, -t156));
-        let t824 = fma(p.ixx_wrist_3_link, t146, t167);
-        let t825 = fma(p.iyy_wrist_3_link, t145, t164);
-        let t826 = fma(p.iyz_wrist_3_link, t145, p.ixz_wrist_3_link * t146);
-        let t827 = fma(-T::lit(0.0823), t822, T::lit(0.0823) * t822);
-        let t828 = fma(-T::lit(0.0823), t158, fma(T::lit(0.0823), t149, -t156));
-        let t829 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t158, fma(T::lit(0.017), t149, t828));
-        let t830 = fma(p.ixx_ft_sensor, t146, t183);
-        let t831 = fma(p.iyy_ft_sensor, t145, t180);
-        let t832 = fma(p.iyz_ft_sensor, t145, p.ixz_ft_sensor * t146);
-        let t833 = fma(-T::lit(0.0375), t158, fma(T::lit(0.0375), t149, t828));
-        let t834 = fma(T::lit(0.004), t191, T::lit(0.003) * t192);
-        let t835 = t191 * t192;
-        let t836 = p.m_tool
-            * (t199 + fma(T::lit(0.7071067811865476), t833, t198)
-                - fma(T::lit(0.06), t147 * t192, fma(t192, t834, t207)));
-        let t837 = p.m_tool
-            * (fma(-T::lit(0.06), t147 * t191, -fma(t191, t834, -t206))
-                + fma(T::lit(0.06), t194, fma(T::lit(0.7071067811865476), t833, -t197)));
-        let t838 = p.m_tool
-            * (fma(-t192, t204, T::lit(0.06) * t835)
-                + fma(-T::lit(0.06), t835, t191 * t201)
-                + (t827 + fma(-T::lit(0.0375), t822, T::lit(0.0375) * t822)
-                    + fma(T::lit(0.004), t193, T::lit(0.003) * t194)));
-        let t839 = fma(p.ixx_tool, t192, t214);
-        let t840 = fma(p.iyy_tool, t191, t211);
-        let t841 = fma(p.iyz_tool, t191, p.ixz_tool * t192);
-        let t842 = fma(-T::lit(0.06), t837, (-T::lit(0.003)) * t838)
-            - (fma(p.ixx_tool, t194, t219) + fma(-t147, t840, fma(-t192, t841, t221)));
-        let t843 = fma(-T::lit(0.004), t838, T::lit(0.06) * t836)
-            + (fma(-t147, t839, fma(t191, t841, t220)) - fma(p.iyy_tool, t193, t218));
-        let t844 = fma(
-            -T::lit(0.7071067811865476),
-            t837,
-            T::lit(0.7071067811865476) * t836,
-        );
-        let t845 = fma(
-            T::lit(0.7071067811865476),
-            t837,
-            T::lit(0.7071067811865476) * t836,
-        );
-        let t846 = t179 + t844;
-        let t847 = t829 + t845;
-        let t848 = t163 + t846;
-        let t849 = t823 + t847;
-        let t850 = fma(
-            p.m_wrist_3_link,
-            fma(-T::lit(0.081141), t822, T::lit(0.081141) * t822),
-            fma(
-                p.m_ft_sensor,
-                t827 + fma(-T::lit(0.017), t822, T::lit(0.017) * t822),
-                t838,
-            ),
-        );
-        let t851 = fma(
-            -T::lit(0.081141), t823,
-            -(fma(p.ixx_wrist_3_link, t149, t172)
-                + fma(-t147, t825, fma(-t146, t826, t174))),
-        )
-            + fma(
-                -T::lit(0.0823), t847,
-                fma(
-                    -T::lit(0.017), t829,
-                    -(fma(p.ixx_ft_sensor, t149, t188)
-                        + fma(-t147, t831, fma(-t146, t832, t190))),
-                )
-                    + fma(
-                        -T::lit(0.0375), t845,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t843,
-                            T::lit(0.7071067811865476) * t842,
-                        ),
-                    ),
-            );
-        let t852 = fma(
-            T::lit(0.081141), t163,
-            fma(-t147, t824, fma(t145, t826, t173)) - fma(p.iyy_wrist_3_link, t148, t171),
-        )
-            + fma(
-                T::lit(0.0823), t846,
-                fma(
-                    T::lit(0.017), t179,
-                    fma(-t147, t830, fma(t145, t832, t189))
-                        - fma(p.iyy_ft_sensor, t148, t187),
-                )
-                    + fma(
-                        T::lit(0.0375), t844,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t843,
-                            T::lit(0.7071067811865476) * t842,
-                        ),
-                    ),
-            );
-        let t853 = fma(-t146, t824, t145 * t166) - fma(t145, t825, t146 * t169)
-            - fma(p.iyz_wrist_3_link, t148, p.ixz_wrist_3_link * t149)
-            + (fma(-t146, t830, t145 * t182) - fma(t145, t831, t146 * t185)
-                - fma(p.iyz_ft_sensor, t148, p.ixz_ft_sensor * t149)
-                + (fma(T::lit(0.003), t836, T::lit(0.004) * t837)
-                    + (fma(-t192, t839, t191 * t213) - fma(t191, t840, t192 * t216)
-                        - fma(p.iyz_tool, t193, p.ixz_tool * t194))));
-        let t854 = fma(c_wrist_3_joint, t848, -t236) - fma(s_wrist_3_joint, t849, t237);
-        let t855 = fma(s_wrist_3_joint, t848, t233) + fma(c_wrist_3_joint, t849, -t234);
-        let t856 = fma(s_wrist_3_joint, t851, t238) + fma(c_wrist_3_joint, t852, -t239);
-        let t857 = fma(
-            -T::lit(0.09465), t850,
-            fma(c_wrist_3_joint, t851, -t240) - fma(s_wrist_3_joint, t852, t241),
-        );
-        let t858 = fma(T::lit(0.09465), t854, t853);
-        let t859 = fma(-s_wrist_2_joint, t850, c_wrist_2_joint * t854);
-        let t860 = fma(c_wrist_2_joint, t850, s_wrist_2_joint * t854);
-        let t861 = fma(c_wrist_2_joint, t858, s_wrist_2_joint * t857);
-        let t862 = fma(
-            -T::lit(0.10915), t855,
-            fma(-s_wrist_2_joint, t858, c_wrist_2_joint * t857),
-        );
-        let t863 = fma(T::lit(0.10915), t859, t856);
-        let t864 = fma(c_wrist_1_joint, t855, s_wrist_1_joint * t859);
-        let t865 = fma(-s_wrist_1_joint, t863, c_wrist_1_joint * t862);
-        let t866 = fma(
-            T::lit(0.39225), t860,
-            fma(c_wrist_1_joint, t863, s_wrist_1_joint * t862),
-        );
-        let t867 = fma(-T::lit(0.39225), t864, t861);
-        let t868 = c_shoulder_lift_joint * t10;
-        let t869 = t868 + t868;
-        let t870 = fma(c_shoulder_lift_joint, t9, s_shoulder_lift_joint * t10);
-        let t871 = p.m_upper_arm_link
-            * fma(
-                -T::lit(0.11336), t8,
-                fma(-T::lit(0.2125), t870, T::lit(0.11336) * t8),
-            );
-        let t872 = fma(
-            c_shoulder_lift_joint, p.iyz_upper_arm_link,
-            s_shoulder_lift_joint * p.izz_upper_arm_link,
-        );
-        let t873 = fma(
-            c_shoulder_lift_joint, p.iyy_upper_arm_link,
-            s_shoulder_lift_joint * p.iyz_upper_arm_link,
-        );
-        let t874 = fma(
-            c_shoulder_lift_joint, p.ixy_upper_arm_link,
-            s_shoulder_lift_joint * p.ixz_upper_arm_link,
-        );
-        let t875 = fma(delbow_joint, t1, fma(-s_elbow_joint, t7, c_elbow_joint * t8));
-        let t876 = fma(delbow_joint, t0, fma(s_elbow_joint, t8, c_elbow_joint * t7));
-        let t877 = (-T::lit(0.425)) * t7;
-        let t878 = t877 + t877;
-        let t879 = fma(
-            -T::lit(0.425),
-            s_elbow_joint * t870,
-            T::lit(0.425) * (c_elbow_joint * t869),
-        );
-        let t880 = fma(
-            -T::lit(0.425),
-            s_elbow_joint * t869,
-            (-T::lit(0.425)) * (c_elbow_joint * t870),
-        );
-        let t881 = t1 * t36;
-        let t882 = t881 + t881;
-        let t883 = t0 * t37;
-        let t884 = fma(t1, t35, t0 * t36);
-        let t885 = p.m_forearm_link
-            * (fma(T::lit(0.0265), t883, T::lit(0.24225) * t882)
-                + fma(-T::lit(0.0265), t876, t879));
-        let t886 = p.m_forearm_link
-            * (fma(-T::lit(0.24225), t884, T::lit(0.0265) * (t1 * t37))
-                + fma(-T::lit(0.0265), t875, t880));
-        let t887 = p.m_forearm_link
-            * (fma(-T::lit(0.0265), t882, fma(-T::lit(0.0265), t0 * t35, t0 * t50))
-                + fma(-T::lit(0.24225), t876, t878));
-        let t888 = fma(t1, p.iyz_forearm_link, t0 * p.izz_forearm_link);
-        let t889 = fma(t1, p.iyy_forearm_link, t0 * p.iyz_forearm_link);
-        let t890 = fma(t1, p.ixy_forearm_link, t0 * p.ixz_forearm_link);
-        let t891 = fma(
-            dwrist_1_joint, t3,
-            fma(-s_wrist_1_joint, t876, c_wrist_1_joint * t875),
-        );
-        let t892 = fma(
-            dwrist_1_joint, t2,
-            fma(c_wrist_1_joint, t876, s_wrist_1_joint * t875),
-        );
-        let t893 = fma(T::lit(0.39225), t882, t879);
-        let t894 = fma(-T::lit(0.39225), t884, t880);
-        [
-            t767, t769, t771, t779, t781, t787, t789, t791, t804, t808, t811, t812, t813, t814,
-            t817, t818, t819, t820, t824, t825, t830, t831, t834, t839, t840, t853, t855, t856,
-            t859, t860, t861, t864, t865, t866, t867, t869, t871, t872, t873, t874, t875, t876,
-            t878, t883, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894,
-        ]
-    };
-    let [t980, t987, t989, t990, t994, t995, t998, t999, t1000, t1001, t1007, t1008,
-    t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1017, t1018, t1019, t1020, t1021,
-    t1022] = {
-        let t895 = fma(-T::lit(0.39225), t883, fma(-T::lit(0.39225), t876, t878));
-        let t896 = fma(s_wrist_1_joint, t894, c_wrist_1_joint * t893);
-        let t897 = fma(-s_wrist_1_joint, t893, c_wrist_1_joint * t894);
-        let t898 = t2 * t71;
-        let t899 = t3 * t71;
-        let t900 = t2 * t69;
-        let t901 = t900 + t900;
-        let t902 = t3 * t70;
-        let t903 = p.m_wrist_1_link
-            * (fma(T::lit(0.10735), t898, (-T::lit(0.01634)) * fma(t3, t69, t2 * t70))
-                + fma(-T::lit(0.10735), t892, t896));
-        let t904 = p.m_wrist_1_link
-            * (fma(T::lit(0.01634), t901, T::lit(0.10735) * t899)
-                + fma(-T::lit(0.10735), t891, t897));
-        let t905 = p.m_wrist_1_link
-            * (fma(-T::lit(0.10735), t901, -fma(T::lit(0.10735), t902, t3 * t84))
-                + fma(-T::lit(0.01634), t891, t895));
-        let t906 = fma(-t3, p.ixz_wrist_1_link, t2 * p.ixx_wrist_1_link);
-        let t907 = fma(-t2, p.ixz_wrist_1_link, t3 * p.izz_wrist_1_link);
-        let t908 = fma(-t3, p.iyz_wrist_1_link, t2 * p.ixy_wrist_1_link);
-        let t909 = fma(-dwrist_2_joint, t5, c_wrist_2_joint * t891);
-        let t910 = fma(dwrist_2_joint, t4, s_wrist_2_joint * t891);
-        let t911 = fma(T::lit(0.10915), t898, fma(-T::lit(0.10915), t892, t896));
-        let t912 = fma(T::lit(0.10915), t899, fma(-T::lit(0.10915), t891, t897));
-        let t913 = t895 + fma(-T::lit(0.10915), t902 + t902, (-T::lit(0.10915)) * t901);
-        let t914 = fma(s_wrist_2_joint, t913, c_wrist_2_joint * t911);
-        let t915 = fma(-s_wrist_2_joint, t911, c_wrist_2_joint * t913);
-        let t916 = fma(T::lit(0.01634), t3, (-T::lit(0.09285)) * t5);
-        let t917 = fma(-t3, t106, t4 * t108);
-        let t918 = t4 * t106;
-        let t919 = t918 + t918;
-        let t920 = p.m_wrist_2_link
-            * (fma(T::lit(0.09285), t917, T::lit(0.01634) * fma(-t5, t106, t4 * t107))
-                + (t914 + fma(-T::lit(0.01634), t892, (-T::lit(0.09285)) * t910)));
-        let t921 = p.m_wrist_2_link
-            * (fma(-T::lit(0.01634), t919, fma(-t3, t126, t108 * t916))
-                + fma(-T::lit(0.09285), t909, t915));
-        let t922 = p.m_wrist_2_link
-            * (fma(-T::lit(0.09285), t919, -fma(-t5, t126, t107 * t916))
-                + fma(T::lit(0.01634), t909, -t912));
-        let t923 = fma(
-            t3, p.ixy_wrist_2_link,
-            fma(-t5, p.ixz_wrist_2_link, t4 * p.ixx_wrist_2_link),
-        );
-        let t924 = fma(
-            t3, p.iyz_wrist_2_link,
-            fma(-t5, p.izz_wrist_2_link, t4 * p.ixz_wrist_2_link),
-        );
-        let t925 = fma(
-            t3, p.iyy_wrist_2_link,
-            fma(-t5, p.iyz_wrist_2_link, t4 * p.ixy_wrist_2_link),
-        );
-        let t926 = fma(-t3, c_wrist_3_joint, t4 * s_wrist_3_joint);
-        let t927 = fma(
-            -dwrist_3_joint, t926,
-            fma(-s_wrist_3_joint, t892, c_wrist_3_joint * t909),
-        );
-        let t928 = fma(
-            dwrist_3_joint, t6,
-            fma(c_wrist_3_joint, t892, s_wrist_3_joint * t909),
-        );
-        let t929 = t5 * t107;
-        let t930 = fma(T::lit(0.09465), t917, fma(-T::lit(0.09465), t910, t914));
-        let t931 = fma(
-            -T::lit(0.09465),
-            fma(t3, t107, t5 * t108),
-            fma(-T::lit(0.09465), t909, t915),
-        );
-        let t932 = fma(T::lit(0.09465), t929 + t929, (-T::lit(0.09465)) * t919) - t912;
-        let t933 = fma(-s_wrist_3_joint, t932, c_wrist_3_joint * t930);
-        let t934 = fma(c_wrist_3_joint, t932, s_wrist_3_joint * t930);
-        let t935 = fma(-t5, t145, t6 * t147);
-        let t936 = fma(-t5, t146, t147 * t926);
-        let t937 = t6 * t145;
-        let t938 = t937 + t937;
-        let t939 = t146 * t926;
-        let t940 = t939 + t939;
-        let t941 = p.m_wrist_3_link
-            * fma(T::lit(0.081141), t935, fma(-T::lit(0.081141), t928, t933));
-        let t942 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t936, fma(-T::lit(0.081141), t927, -t934));
-        let t943 = fma(
-            -t5, p.ixz_wrist_3_link,
-            fma(-p.ixy_wrist_3_link, t926, t6 * p.ixx_wrist_3_link),
-        );
-        let t944 = fma(
-            -t5, p.iyz_wrist_3_link,
-            fma(-p.iyy_wrist_3_link, t926, t6 * p.ixy_wrist_3_link),
-        );
-        let t945 = fma(
-            -t5, p.izz_wrist_3_link,
-            fma(-p.iyz_wrist_3_link, t926, t6 * p.ixz_wrist_3_link),
-        );
-        let t946 = fma(T::lit(0.0823), t935, fma(-T::lit(0.0823), t928, t933));
-        let t947 = fma(-T::lit(0.0823), t936, fma(-T::lit(0.0823), t927, -t934));
-        let t948 = t931 + fma(-T::lit(0.0823), t940, (-T::lit(0.0823)) * t938);
-        let t949 = p.m_ft_sensor
-            * fma(T::lit(0.017), t935, fma(-T::lit(0.017), t928, t946));
-        let t950 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t936, fma(-T::lit(0.017), t927, t947));
-        let t951 = fma(
-            -t5, p.ixz_ft_sensor,
-            fma(-p.ixy_ft_sensor, t926, t6 * p.ixx_ft_sensor),
-        );
-        let t952 = fma(
-            -t5, p.iyz_ft_sensor,
-            fma(-p.iyy_ft_sensor, t926, t6 * p.ixy_ft_sensor),
-        );
-        let t953 = fma(
-            -t5, p.izz_ft_sensor,
-            fma(-p.iyz_ft_sensor, t926, t6 * p.ixz_ft_sensor),
-        );
-        let t954 = fma(
-            -T::lit(0.7071067811865476),
-            t926,
-            t6 * T::lit(0.7071067811865476),
-        );
-        let t955 = fma(
-            T::lit(0.7071067811865476),
-            t926,
-            t6 * T::lit(0.7071067811865476),
-        );
-        let t956 = fma(
-            -T::lit(0.7071067811865476),
-            t928,
-            T::lit(0.7071067811865476) * t927,
-        );
-        let t957 = fma(
-            T::lit(0.7071067811865476),
-            t928,
-            T::lit(0.7071067811865476) * t927,
-        );
-        let t958 = fma(T::lit(0.0375), t935, fma(-T::lit(0.0375), t928, t946));
-        let t959 = fma(-T::lit(0.0375), t936, fma(-T::lit(0.0375), t927, t947));
-        let t960 = fma(-T::lit(0.003), t5, (-T::lit(0.06)) * t955);
-        let t961 = fma(-T::lit(0.06), t954, (-T::lit(0.004)) * t5);
-        let t962 = fma(T::lit(0.004), t955, (-T::lit(0.003)) * t954);
-        let t963 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t959, T::lit(0.7071067811865476) * t958)
-                + fma(-T::lit(0.003), t910, (-T::lit(0.06)) * t957)
-                - (fma(t192, t962, t205 * t955) + fma(-t5, t204, t147 * t961)));
-        let t964 = p.m_tool
-            * (fma(-t5, t201, t147 * t960) - fma(t191, t962, t205 * t954)
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    t958,
-                    T::lit(0.7071067811865476) * t959,
-                ) + fma(-T::lit(0.06), t956, (-T::lit(0.004)) * t910)));
-        let t965 = p.m_tool
-            * (fma(t191, t961, t204 * t954) + fma(t192, t960, t201 * t955)
-                + (t948 + fma(-T::lit(0.0375), t940, (-T::lit(0.0375)) * t938)
-                    + fma(T::lit(0.004), t957, (-T::lit(0.003)) * t956)));
-        let t966 = fma(-t5, p.ixz_tool, fma(-p.ixy_tool, t955, p.ixx_tool * t954));
-        let t967 = fma(-t5, p.iyz_tool, fma(-p.iyy_tool, t955, p.ixy_tool * t954));
-        let t968 = fma(-t5, p.izz_tool, fma(-p.iyz_tool, t955, p.ixz_tool * t954));
-        let t969 = fma(-T::lit(0.06), t964, (-T::lit(0.003)) * t965)
-            + (fma(-p.ixz_tool, t910, fma(-p.ixy_tool, t957, p.ixx_tool * t956))
-                - (fma(t192, t968, t217 * t955) + fma(-t5, t216, t147 * t967)));
-        let t970 = fma(-T::lit(0.004), t965, T::lit(0.06) * t963)
-            + (fma(-p.iyz_tool, t910, fma(-p.iyy_tool, t957, p.ixy_tool * t956))
-                + (fma(-t5, t213, t147 * t966) - fma(t191, t968, t217 * t954)));
-        let t971 = fma(
-            -T::lit(0.7071067811865476),
-            t964,
-            T::lit(0.7071067811865476) * t963,
-        );
-        let t972 = fma(
-            T::lit(0.7071067811865476),
-            t964,
-            T::lit(0.7071067811865476) * t963,
-        );
-        let t973 = t949 + t971;
-        let t974 = t950 + t972;
-        let t975 = t941 + t973;
-        let t976 = t942 + t974;
-        let t977 = fma(
-            p.m_wrist_3_link,
-            t931 + fma(-T::lit(0.081141), t940, (-T::lit(0.081141)) * t938),
-            fma(
-                p.m_ft_sensor,
-                t948 + fma(-T::lit(0.017), t940, (-T::lit(0.017)) * t938),
-                t965,
-            ),
-        );
-        let t978 = fma(
-            -T::lit(0.081141), t942,
-            fma(
-                -p.ixz_wrist_3_link, t910,
-                fma(-p.ixy_wrist_3_link, t928, p.ixx_wrist_3_link * t927),
-            ) - (fma(t146, t945, t170 * t926) + fma(-t5, t169, t147 * t944)),
-        )
-            + fma(
-                -T::lit(0.0823), t974,
-                fma(
-                    -T::lit(0.017), t950,
-                    fma(
-                        -p.ixz_ft_sensor, t910,
-                        fma(-p.ixy_ft_sensor, t928, p.ixx_ft_sensor * t927),
-                    ) - (fma(t146, t953, t186 * t926) + fma(-t5, t185, t147 * t952)),
-                )
-                    + fma(
-                        -T::lit(0.0375), t972,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t970,
-                            T::lit(0.7071067811865476) * t969,
-                        ),
-                    ),
-            );
-        let t979 = fma(
-            T::lit(0.081141), t941,
-            fma(
-                -p.iyz_wrist_3_link, t910,
-                fma(-p.iyy_wrist_3_link, t928, p.ixy_wrist_3_link * t927),
-            ) + (fma(-t5, t166, t147 * t943) - fma(t145, t945, t6 * t170)),
-        )
-            + fma(
-                T::lit(0.0823), t973,
-                fma(
-                    T::lit(0.017), t949,
-                    fma(
-                        -p.iyz_ft_sensor, t910,
-                        fma(-p.iyy_ft_sensor, t928, p.ixy_ft_sensor * t927),
-                    ) + (fma(-t5, t182, t147 * t951) - fma(t145, t953, t6 * t186)),
-                )
-                    + fma(
-                        T::lit(0.0375), t971,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t970,
-                            T::lit(0.7071067811865476) * t969,
-                        ),
-                    ),
-            );
-        let t980 = fma(
-            -p.izz_wrist_3_link, t910,
-            fma(-p.iyz_wrist_3_link, t928, p.ixz_wrist_3_link * t927),
-        ) + (fma(t145, t944, t6 * t169) + fma(t146, t943, t166 * t926))
-            + (fma(
-                -p.izz_ft_sensor, t910,
-                fma(-p.iyz_ft_sensor, t928, p.ixz_ft_sensor * t927),
-            ) + (fma(t145, t952, t6 * t185) + fma(t146, t951, t182 * t926))
-                + (fma(T::lit(0.003), t963, T::lit(0.004) * t964)
-                    + (fma(-p.izz_tool, t910, fma(-p.iyz_tool, t957, p.ixz_tool * t956))
-                        + (fma(t191, t967, t216 * t954)
-                            + fma(t192, t966, t213 * t955)))));
-        let t981 = fma(-s_wrist_3_joint, t976, c_wrist_3_joint * t975);
-        let t982 = t920 + t981;
-        let t983 = t921 + t977;
-        let t984 = t922 - fma(c_wrist_3_joint, t976, s_wrist_3_joint * t975);
-        let t985 = fma(-T::lit(0.09285), t921, T::lit(0.01634) * t922)
-            + (fma(
-                -p.ixy_wrist_2_link, t892,
-                fma(-p.ixz_wrist_2_link, t910, p.ixx_wrist_2_link * t909),
-            ) - (fma(t107, t925, t5 * t140) + fma(-t3, t139, t108 * t924)))
-            + fma(
-                -T::lit(0.09465), t977,
-                fma(-s_wrist_3_joint, t979, c_wrist_3_joint * t978),
-            );
-        let t986 = fma(
-            T::lit(0.09285), t920,
-            fma(
-                -p.iyz_wrist_2_link, t892,
-                fma(-p.izz_wrist_2_link, t910, p.ixz_wrist_2_link * t909),
-            ) + (fma(-t3, t136, t108 * t923) - fma(-t106, t925, t4 * t140)),
-        ) + fma(T::lit(0.09465), t981, t980);
-        let t987 = fma(
-            -T::lit(0.01634), t920,
-            fma(
-                p.iyy_wrist_2_link, t892,
-                -fma(-p.iyz_wrist_2_link, t910, p.ixy_wrist_2_link * t909),
-            ) + (fma(t106, t924, t4 * t139) - fma(-t5, t136, t107 * t923)),
-        ) - fma(c_wrist_3_joint, t979, s_wrist_3_joint * t978);
-        let t988 = fma(-s_wrist_2_joint, t983, c_wrist_2_joint * t982);
-        let t989 = t903 + t988;
-        let t990 = t904 - t984;
-        let t991 = t905 + fma(c_wrist_2_joint, t983, s_wrist_2_joint * t982);
-        let t992 = fma(-T::lit(0.10735), t904, (-T::lit(0.01634)) * t905)
-            + (fma(p.ixz_wrist_1_link, t892, p.ixx_wrist_1_link * t891)
-                + fma(-t71, t907, fma(t70, t908, t3 * t101)))
-            + fma(
-                T::lit(0.10915), t984,
-                fma(-s_wrist_2_joint, t986, c_wrist_2_joint * t985),
-            );
-        let t993 = fma(
-            T::lit(0.10735), t903,
-            fma(t71, t906, -fma(t69, t908, t2 * t101))
-                - fma(p.izz_wrist_1_link, t892, p.ixz_wrist_1_link * t891),
-        ) + fma(T::lit(0.10915), t988, -t987);
-        let t994 = fma(
-            T::lit(0.01634), t903,
-            fma(p.iyz_wrist_1_link, t892, p.ixy_wrist_1_link * t891)
-                + (fma(t69, t907, t2 * t100) - fma(t70, t906, t3 * t97)),
-        ) + fma(c_wrist_2_joint, t986, s_wrist_2_joint * t985);
-        let t995 = fma(c_wrist_1_joint, t990, s_wrist_1_joint * t989);
-        let t996 = fma(
-            -T::lit(0.0265), t886,
-            fma(-p.iyz_forearm_link, t876, p.izz_forearm_link * t875)
-                + fma(-t37, t889, fma(-t36, t890, t1 * t64)),
-        ) + fma(-s_wrist_1_joint, t993, c_wrist_1_joint * t992);
-        let t997 = fma(T::lit(0.24225), t887, T::lit(0.0265) * t885)
-            + (fma(-p.iyy_forearm_link, t876, p.iyz_forearm_link * t875)
-                + fma(t37, t888, -fma(-t35, t890, t0 * t64)))
-            + fma(
-                T::lit(0.39225), t991,
-                fma(c_wrist_1_joint, t993, s_wrist_1_joint * t992),
-            );
-        let t998 = fma(
-            -T::lit(0.24225), t886,
-            fma(t35, t889, t0 * t63) - fma(t36, t888, t1 * t60)
-                - fma(-p.ixy_forearm_link, t876, p.ixz_forearm_link * t875),
-        ) + fma(-T::lit(0.39225), t995, t994);
-        let t999 = fma(
-            c_shoulder_lift_joint,
-            fma(
-                T::lit(0.2125),
-                p.m_upper_arm_link
-                    * fma(
-                        -T::lit(0.2125), t7,
-                        fma(
-                            -T::lit(0.11336), t869,
-                            fma(
-                                -T::lit(0.11336),
-                                s_shoulder_lift_joint * t9,
-                                s_shoulder_lift_joint * t20,
-                            ),
-                        ),
-                    ),
-                T::lit(0.11336)
-                    * (p.m_upper_arm_link
-                        * fma(
-                            -T::lit(0.11336), t7,
-                            fma(T::lit(0.11336), t7, T::lit(0.2125) * t869),
-                        )),
-            )
-                + (fma(-t7, p.iyy_upper_arm_link, t8 * p.iyz_upper_arm_link)
-                    + fma(
-                        dshoulder_lift_joint, t872,
-                        -fma(-t9, t874, s_shoulder_lift_joint * t30),
-                    ))
-                + fma(
-                    T::lit(0.425),
-                    t887 + t991,
-                    fma(c_elbow_joint, t997, s_elbow_joint * t996),
+                    t65,
+                    fma(-t38, p.iyz_tool, fma(t65, p.iyy_tool, t64 * p.ixy_tool)),
+                    t64 * fma(-t38, p.ixz_tool, fma(t65, p.ixy_tool, t64 * p.ixx_tool)),
                 ),
-            s_shoulder_lift_joint
-                * (fma(
-                    -T::lit(0.11336), t871,
-                    fma(-t7, p.iyz_upper_arm_link, t8 * p.izz_upper_arm_link)
-                        + fma(
-                            -dshoulder_lift_joint, t873,
-                            fma(-t10, t874, c_shoulder_lift_joint * t30),
-                        ),
-                ) + fma(-s_elbow_joint, t997, c_elbow_joint * t996)),
-        );
-        let t1000 = (-T::lit(0.2125)) * t9;
-        let t1001 = p.m_upper_arm_link
-            * fma(-T::lit(0.11336), t10, T::lit(0.11336) * t10);
-        let t1002 = (-T::lit(0.425)) * t9;
-        let t1003 = dshoulder_lift_joint + dshoulder_lift_joint;
-        let t1004 = t1002 + t1002;
-        let t1005 = T::lit(0.425) * (c_elbow_joint * t1003);
-        let t1006 = s_elbow_joint * t1003;
-        let t1007 = (-T::lit(0.24225)) * t35;
-        let t1008 = t48 + t50;
-        let t1009 = p.m_forearm_link * (t49 + t1005 - t1008);
-        let t1010 = p.m_forearm_link * (t47 + fma(-T::lit(0.425), t1006, t422));
-        let t1011 = p.m_forearm_link * (t1007 + (t1004 + t1007));
-        let t1012 = t431 + fma(p.ixx_forearm_link, t36, -(t63 - t62));
-        let t1013 = t432 + fma(-p.ixx_forearm_link, t35, t60 - t59);
-        let t1014 = (-T::lit(0.39225)) * t35;
-        let t1015 = t37 + t37;
-        let t1016 = fma(T::lit(0.39225), t1015, t1005);
-        let t1017 = t1014 + (t1004 + t1014);
-        let t1018 = fma(
-            -T::lit(0.425),
-            s_wrist_1_joint * t1006,
-            c_wrist_1_joint * t1016,
-        );
-        let t1019 = fma(
-            -s_wrist_1_joint, t1016,
-            (-T::lit(0.425)) * (c_wrist_1_joint * t1006),
-        );
-        let t1020 = (-T::lit(0.10735)) * t70;
-        let t1021 = (-T::lit(0.01634)) * t70;
-        let t1022 = t83 + t84;
-        [
-            t980, t987, t989, t990, t994, t995, t998, t999, t1000, t1001, t1007, t1008, t1009,
-            t1010, t1011, t1012, t1013, t1014, t1015, t1017, t1018, t1019, t1020, t1021, t1022,
-        ]
-    };
-    let [t1023, t1024, t1025, t1026, t1027, t1030, t1035, t1036, t1037, t1039, t1043,
-    t1045, t1046, t1047, t1048, t1052, t1053, t1054, t1059, t1060, t1061, t1062, t1063,
-    t1069, t1070, t1072, t1074, t1079, t1085, t1086, t1087, t1088, t1089, t1090, t1091,
-    t1092, t1096, t1097, t1098, t1099, t1100, t1106, t1107, t1108, t1113, t1114, t1115,
-    t1116, t1117, t1120, t1121, t1122, t1126, t1127, t1128, t1135, t1136, t1137, t1144,
-    t1145, t1146, t1147, t1148, t1149, t1150] = {
-        let t1023 = p.m_wrist_1_link * (t85 + (t86 + t1018));
-        let t1024 = p.m_wrist_1_link * (t1022 + (t1019 + t1020));
-        let t1025 = p.m_wrist_1_link * (t1021 + (t1017 + t1021));
-        let t1026 = t455 + fma(p.iyy_wrist_1_link, t70, -(t100 - t99));
-        let t1027 = fma(-p.iyy_wrist_1_link, t69, t96 + t97) - t456;
-        let t1028 = fma(dwrist_2_joint, c_wrist_2_joint, t461);
-        let t1029 = fma(dwrist_2_joint, s_wrist_2_joint, t462);
-        let t1030 = (-T::lit(0.10915)) * t70;
-        let t1031 = t114 + (t115 + t1018);
-        let t1032 = t113 + (t1019 + t1030);
-        let t1033 = fma(s_wrist_2_joint, t1017, c_wrist_2_joint * t1031);
-        let t1034 = fma(-s_wrist_2_joint, t1031, c_wrist_2_joint * t1017);
-        let t1035 = fma(-T::lit(0.09285), t1029, t87);
-        let t1036 = (-T::lit(0.09285)) * t1028;
-        let t1037 = T::lit(0.01634) * t1028;
-        let t1038 = s_wrist_2_joint * t108;
-        let t1039 = fma(
-            T::lit(0.09285), t1038,
-            T::lit(0.01634) * fma(c_wrist_2_joint, t106, s_wrist_2_joint * t107),
-        );
-        let t1040 = c_wrist_2_joint * t108;
-        let t1041 = s_wrist_2_joint * t106;
-        let t1042 = t1041 + t1041;
-        let t1043 = fma(-T::lit(0.01634), t1042, T::lit(0.09285) * t1040);
-        let t1044 = c_wrist_2_joint * t107;
-        let t1045 = fma(
-            -T::lit(0.09285), t1042,
-            -fma(T::lit(0.09285), t1044, c_wrist_2_joint * t126),
-        );
-        let t1046 = p.m_wrist_2_link * (t1039 + (t1033 + t1035));
-        let t1047 = p.m_wrist_2_link * (t1043 + (t1034 + t1036));
-        let t1048 = p.m_wrist_2_link * (t1045 + (t1037 - t1032));
-        let t1049 = fma(
-            c_wrist_2_joint, p.ixz_wrist_2_link,
-            s_wrist_2_joint * p.ixx_wrist_2_link,
-        );
-        let t1050 = fma(
-            c_wrist_2_joint, p.izz_wrist_2_link,
-            s_wrist_2_joint * p.ixz_wrist_2_link,
-        );
-        let t1051 = fma(
-            c_wrist_2_joint, p.iyz_wrist_2_link,
-            s_wrist_2_joint * p.ixy_wrist_2_link,
-        );
-        let t1052 = fma(-p.ixz_wrist_2_link, t1029, p.ixx_wrist_2_link * t1028) - t485
-            + fma(-t108, t1050, fma(-t107, t1051, c_wrist_2_joint * t140));
-        let t1053 = fma(-p.izz_wrist_2_link, t1029, p.ixz_wrist_2_link * t1028) - t487
-            + fma(t108, t1049, -fma(-t106, t1051, s_wrist_2_joint * t140));
-        let t1054 = t489 - fma(-p.iyz_wrist_2_link, t1029, p.ixy_wrist_2_link * t1028)
-            + (fma(t106, t1050, s_wrist_2_joint * t139)
-                - fma(t107, t1049, c_wrist_2_joint * t136));
-        let t1055 = s_wrist_2_joint * c_wrist_3_joint;
-        let t1056 = s_wrist_2_joint * s_wrist_3_joint;
-        let t1057 = fma(-dwrist_3_joint, t1056, fma(c_wrist_3_joint, t1028, -t494));
-        let t1058 = fma(dwrist_3_joint, t1055, fma(s_wrist_3_joint, t1028, t496));
-        let t1059 = (-T::lit(0.09465)) * t1029;
-        let t1060 = (-T::lit(0.09465)) * t1028;
-        let t1061 = T::lit(0.09465) * t1038;
-        let t1062 = T::lit(0.09465) * t1040;
-        let t1063 = fma(-T::lit(0.09465), t1044 + t1044, (-T::lit(0.09465)) * t1042);
-        let t1064 = t1061 + (t1033 + t1059);
-        let t1065 = t1062 + (t1034 + t1060);
-        let t1066 = t1063 - t1032;
-        let t1067 = fma(-s_wrist_3_joint, t1066, c_wrist_3_joint * t1064);
-        let t1068 = fma(c_wrist_3_joint, t1066, s_wrist_3_joint * t1064);
-        let t1069 = (-T::lit(0.081141)) * t1058;
-        let t1070 = (-T::lit(0.081141)) * t1057;
-        let t1071 = fma(c_wrist_2_joint, t145, t147 * t1055);
-        let t1072 = T::lit(0.081141) * t1071;
-        let t1073 = fma(c_wrist_2_joint, t146, t147 * t1056);
-        let t1074 = (-T::lit(0.081141)) * t1073;
-        let t1075 = t145 * t1055;
-        let t1076 = t1075 + t1075;
-        let t1077 = t146 * t1056;
-        let t1078 = t1077 + t1077;
-        let t1079 = fma(-T::lit(0.081141), t1078, (-T::lit(0.081141)) * t1076);
-        let t1080 = p.m_wrist_3_link * (t1072 + (t1067 + t1069));
-        let t1081 = p.m_wrist_3_link * (t1074 + (t1070 - t1068));
-        let t1082 = fma(
-            c_wrist_2_joint, p.ixz_wrist_3_link,
-            fma(-p.ixy_wrist_3_link, t1056, p.ixx_wrist_3_link * t1055),
-        );
-        let t1083 = fma(
-            c_wrist_2_joint, p.iyz_wrist_3_link,
-            fma(-p.iyy_wrist_3_link, t1056, p.ixy_wrist_3_link * t1055),
-        );
-        let t1084 = fma(
-            c_wrist_2_joint, p.izz_wrist_3_link,
-            fma(-p.iyz_wrist_3_link, t1056, p.ixz_wrist_3_link * t1055),
-        );
-        let t1085 = fma(
-            -p.ixz_wrist_3_link, t1029,
-            fma(-p.ixy_wrist_3_link, t1058, p.ixx_wrist_3_link * t1057),
-        ) - (fma(t146, t1084, t170 * t1056) + fma(t147, t1083, c_wrist_2_joint * t169));
-        let t1086 = fma(
-            -p.iyz_wrist_3_link, t1029,
-            fma(-p.iyy_wrist_3_link, t1058, p.ixy_wrist_3_link * t1057),
-        ) + (fma(t147, t1082, c_wrist_2_joint * t166) - fma(t145, t1084, t170 * t1055));
-        let t1087 = fma(
-            -p.izz_wrist_3_link, t1029,
-            fma(-p.iyz_wrist_3_link, t1058, p.ixz_wrist_3_link * t1057),
-        ) + (fma(t145, t1083, t169 * t1055) + fma(t146, t1082, t166 * t1056));
-        let t1088 = (-T::lit(0.0823)) * t1058;
-        let t1089 = (-T::lit(0.0823)) * t1057;
-        let t1090 = T::lit(0.0823) * t1071;
-        let t1091 = (-T::lit(0.0823)) * t1073;
-        let t1092 = fma(-T::lit(0.0823), t1078, (-T::lit(0.0823)) * t1076);
-        let t1093 = t1090 + (t1067 + t1088);
-        let t1094 = t1091 + (t1089 - t1068);
-        let t1095 = t1065 + t1092;
-        let t1096 = (-T::lit(0.017)) * t1058;
-        let t1097 = (-T::lit(0.017)) * t1057;
-        let t1098 = T::lit(0.017) * t1071;
-        let t1099 = (-T::lit(0.017)) * t1073;
-        let t1100 = fma(-T::lit(0.017), t1078, (-T::lit(0.017)) * t1076);
-        let t1101 = p.m_ft_sensor * (t1098 + (t1093 + t1096));
-        let t1102 = p.m_ft_sensor * (t1099 + (t1094 + t1097));
-        let t1103 = fma(
-            c_wrist_2_joint, p.ixz_ft_sensor,
-            fma(-p.ixy_ft_sensor, t1056, p.ixx_ft_sensor * t1055),
-        );
-        let t1104 = fma(
-            c_wrist_2_joint, p.iyz_ft_sensor,
-            fma(-p.iyy_ft_sensor, t1056, p.ixy_ft_sensor * t1055),
-        );
-        let t1105 = fma(
-            c_wrist_2_joint, p.izz_ft_sensor,
-            fma(-p.iyz_ft_sensor, t1056, p.ixz_ft_sensor * t1055),
-        );
-        let t1106 = fma(
-            -p.ixz_ft_sensor, t1029,
-            fma(-p.ixy_ft_sensor, t1058, p.ixx_ft_sensor * t1057),
-        ) - (fma(t146, t1105, t186 * t1056) + fma(t147, t1104, c_wrist_2_joint * t185));
-        let t1107 = fma(
-            -p.iyz_ft_sensor, t1029,
-            fma(-p.iyy_ft_sensor, t1058, p.ixy_ft_sensor * t1057),
-        ) + (fma(t147, t1103, c_wrist_2_joint * t182) - fma(t145, t1105, t186 * t1055));
-        let t1108 = fma(
-            -p.izz_ft_sensor, t1029,
-            fma(-p.iyz_ft_sensor, t1058, p.ixz_ft_sensor * t1057),
-        ) + (fma(t145, t1104, t185 * t1055) + fma(t146, t1103, t182 * t1056));
-        let t1109 = fma(
-            -T::lit(0.7071067811865476),
-            t1056,
-            T::lit(0.7071067811865476) * t1055,
-        );
-        let t1110 = fma(
-            T::lit(0.7071067811865476),
-            t1056,
-            T::lit(0.7071067811865476) * t1055,
-        );
-        let t1111 = fma(
-            -T::lit(0.7071067811865476),
-            t1058,
-            T::lit(0.7071067811865476) * t1057,
-        );
-        let t1112 = fma(
-            T::lit(0.7071067811865476),
-            t1058,
-            T::lit(0.7071067811865476) * t1057,
-        );
-        let t1113 = (-T::lit(0.0375)) * t1058;
-        let t1114 = (-T::lit(0.0375)) * t1057;
-        let t1115 = T::lit(0.0375) * t1071;
-        let t1116 = (-T::lit(0.0375)) * t1073;
-        let t1117 = fma(-T::lit(0.0375), t1078, (-T::lit(0.0375)) * t1076);
-        let t1118 = t1115 + (t1093 + t1113);
-        let t1119 = t1116 + (t1094 + t1114);
-        let t1120 = fma(-T::lit(0.003), t1029, (-T::lit(0.06)) * t1112);
-        let t1121 = fma(-T::lit(0.06), t1111, (-T::lit(0.004)) * t1029);
-        let t1122 = fma(T::lit(0.004), t1112, (-T::lit(0.003)) * t1111);
-        let t1123 = fma(T::lit(0.003), c_wrist_2_joint, (-T::lit(0.06)) * t1110);
-        let t1124 = fma(-T::lit(0.06), t1109, T::lit(0.004) * c_wrist_2_joint);
-        let t1125 = fma(T::lit(0.004), t1110, (-T::lit(0.003)) * t1109);
-        let t1126 = fma(t192, t1125, t205 * t1110)
-            + fma(t147, t1124, c_wrist_2_joint * t204);
-        let t1127 = fma(t147, t1123, c_wrist_2_joint * t201)
-            - fma(t191, t1125, t205 * t1109);
-        let t1128 = fma(t191, t1124, t204 * t1109) + fma(t192, t1123, t201 * t1110);
-        let t1129 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t1119, T::lit(0.7071067811865476) * t1118)
-                + t1120 - t1126);
-        let t1130 = p.m_tool
-            * (t1127
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    t1118,
-                    T::lit(0.7071067811865476) * t1119,
-                ) + t1121));
-        let t1131 = p.m_tool * (t1128 + (t1095 + t1117 + t1122));
-        let t1132 = fma(
-            c_wrist_2_joint, p.ixz_tool,
-            fma(-p.ixy_tool, t1110, p.ixx_tool * t1109),
-        );
-        let t1133 = fma(
-            c_wrist_2_joint, p.iyz_tool,
-            fma(-p.iyy_tool, t1110, p.ixy_tool * t1109),
-        );
-        let t1134 = fma(
-            c_wrist_2_joint, p.izz_tool,
-            fma(-p.iyz_tool, t1110, p.ixz_tool * t1109),
-        );
-        let t1135 = fma(-p.ixz_tool, t1029, fma(-p.ixy_tool, t1112, p.ixx_tool * t1111))
-            - (fma(t192, t1134, t217 * t1110)
-                + fma(t147, t1133, c_wrist_2_joint * t216));
-        let t1136 = fma(-p.iyz_tool, t1029, fma(-p.iyy_tool, t1112, p.ixy_tool * t1111))
-            + (fma(t147, t1132, c_wrist_2_joint * t213)
-                - fma(t191, t1134, t217 * t1109));
-        let t1137 = fma(-p.izz_tool, t1029, fma(-p.iyz_tool, t1112, p.ixz_tool * t1111))
-            + (fma(t191, t1133, t216 * t1109) + fma(t192, t1132, t213 * t1110));
-        let t1138 = fma(-T::lit(0.06), t1130, (-T::lit(0.003)) * t1131) + t1135;
-        let t1139 = fma(-T::lit(0.004), t1131, T::lit(0.06) * t1129) + t1136;
-        let t1140 = fma(
-            -T::lit(0.7071067811865476),
-            t1130,
-            T::lit(0.7071067811865476) * t1129,
-        );
-        let t1141 = fma(
-            T::lit(0.7071067811865476),
-            t1130,
-            T::lit(0.7071067811865476) * t1129,
-        );
-        let t1142 = t1101 + t1140;
-        let t1143 = t1102 + t1141;
-        let t1144 = t1080 + t1142;
-        let t1145 = t1081 + t1143;
-        let t1146 = fma(
-            p.m_wrist_3_link,
-            t1065 + t1079,
-            fma(p.m_ft_sensor, t1095 + t1100, t1131),
-        );
-        let t1147 = fma(-T::lit(0.081141), t1081, t1085)
-            + fma(
-                -T::lit(0.0823), t1143,
-                fma(-T::lit(0.017), t1102, t1106)
-                    + fma(
-                        -T::lit(0.0375), t1141,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t1139,
-                            T::lit(0.7071067811865476) * t1138,
-                        ),
-                    ),
-            );
-        let t1148 = fma(T::lit(0.081141), t1080, t1086)
-            + fma(
-                T::lit(0.0823), t1142,
-                fma(T::lit(0.017), t1101, t1107)
-                    + fma(
-                        T::lit(0.0375), t1140,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t1139,
-                            T::lit(0.7071067811865476) * t1138,
-                        ),
-                    ),
-            );
-        let t1149 = t1087
-            + (t1108 + (fma(T::lit(0.003), t1129, T::lit(0.004) * t1130) + t1137));
-        let t1150 = fma(-s_wrist_3_joint, t1145, c_wrist_3_joint * t1144);
-        [
-            t1023, t1024, t1025, t1026, t1027, t1030, t1035, t1036, t1037, t1039, t1043, t1045,
-            t1046, t1047, t1048, t1052, t1053, t1054, t1059, t1060, t1061, t1062, t1063, t1069,
-            t1070, t1072, t1074, t1079, t1085, t1086, t1087, t1088, t1089, t1090, t1091, t1092,
-            t1096, t1097, t1098, t1099, t1100, t1106, t1107, t1108, t1113, t1114, t1115, t1116,
-            t1117, t1120, t1121, t1122, t1126, t1127, t1128, t1135, t1136, t1137, t1144, t1145,
-            t1146, t1147, t1148, t1149, t1150,
-        ]
-    };
-    let [t1156, t1158, t1159, t1160, t1163, t1164, t1165, t1166, t1167, t1168, t1169,
-    t1170, t1212, t1219, t1221, t1222, t1223, t1226, t1227, t1228, t1229, t1230, t1231,
-    t1232, t1233, t1269, t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278] = {
-        let t1151 = t1046 + t1150;
-        let t1152 = t1047 + t1146;
-        let t1153 = t1048 - fma(c_wrist_3_joint, t1145, s_wrist_3_joint * t1144);
-        let t1154 = fma(-T::lit(0.09285), t1047, T::lit(0.01634) * t1048) + t1052
-            + fma(
-                -T::lit(0.09465), t1146,
-                fma(-s_wrist_3_joint, t1148, c_wrist_3_joint * t1147),
-            );
-        let t1155 = fma(T::lit(0.09285), t1046, t1053)
-            + fma(T::lit(0.09465), t1150, t1149);
-        let t1156 = fma(-T::lit(0.01634), t1046, t1054)
-            - fma(c_wrist_3_joint, t1148, s_wrist_3_joint * t1147);
-        let t1157 = fma(-s_wrist_2_joint, t1152, c_wrist_2_joint * t1151);
-        let t1158 = t1023 + t1157;
-        let t1159 = t1024 - t1153;
-        let t1160 = t1025 + fma(c_wrist_2_joint, t1152, s_wrist_2_joint * t1151);
-        let t1161 = fma(-T::lit(0.10735), t1024, (-T::lit(0.01634)) * t1025) + t1026
-            + fma(
-                T::lit(0.10915), t1153,
-                fma(-s_wrist_2_joint, t1155, c_wrist_2_joint * t1154),
-            );
-        let t1162 = fma(T::lit(0.10735), t1023, t1027)
-            + fma(T::lit(0.10915), t1157, -t1156);
-        let t1163 = fma(
-            T::lit(0.01634), t1023,
-            fma(c_wrist_2_joint, t1155, s_wrist_2_joint * t1154),
-        );
-        let t1164 = fma(c_wrist_1_joint, t1159, s_wrist_1_joint * t1158);
-        let t1165 = fma(-T::lit(0.0265), t1010, t1012)
-            + fma(-s_wrist_1_joint, t1162, c_wrist_1_joint * t1161);
-        let t1166 = fma(T::lit(0.24225), t1011, T::lit(0.0265) * t1009) + t1013
-            + fma(
-                T::lit(0.39225), t1160,
-                fma(c_wrist_1_joint, t1162, s_wrist_1_joint * t1161),
-            );
-        let t1167 = fma(-T::lit(0.24225), t1010, fma(-T::lit(0.39225), t1164, t1163));
-        let t1168 = p.m_forearm_link * (t49 - t1008);
-        let t1169 = p.m_forearm_link * (t47 + t422);
-        let t1170 = p.m_forearm_link * (t1007 + t1007);
-        let t1171 = t1014 + t1014;
-        let t1172 = T::lit(0.39225) * (c_wrist_1_joint * t1015);
-        let t1173 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1015);
-        let t1174 = p.m_wrist_1_link * (t85 + (t86 + t1172));
-        let t1175 = p.m_wrist_1_link * (t1022 + (t1020 + t1173));
-        let t1176 = p.m_wrist_1_link * (t1021 + (t1021 + t1171));
-        let t1177 = t114 + (t115 + t1172);
-        let t1178 = t113 + (t1030 + t1173);
-        let t1179 = fma(s_wrist_2_joint, t1171, c_wrist_2_joint * t1177);
-        let t1180 = fma(-s_wrist_2_joint, t1177, c_wrist_2_joint * t1171);
-        let t1181 = p.m_wrist_2_link * (t1039 + (t1035 + t1179));
-        let t1182 = p.m_wrist_2_link * (t1043 + (t1036 + t1180));
-        let t1183 = p.m_wrist_2_link * (t1045 + (t1037 - t1178));
-        let t1184 = t1061 + (t1059 + t1179);
-        let t1185 = t1062 + (t1060 + t1180);
-        let t1186 = t1063 - t1178;
-        let t1187 = fma(-s_wrist_3_joint, t1186, c_wrist_3_joint * t1184);
-        let t1188 = fma(c_wrist_3_joint, t1186, s_wrist_3_joint * t1184);
-        let t1189 = p.m_wrist_3_link * (t1072 + (t1069 + t1187));
-        let t1190 = p.m_wrist_3_link * (t1074 + (t1070 - t1188));
-        let t1191 = t1090 + (t1088 + t1187);
-        let t1192 = t1091 + (t1089 - t1188);
-        let t1193 = t1092 + t1185;
-        let t1194 = p.m_ft_sensor * (t1098 + (t1096 + t1191));
-        let t1195 = p.m_ft_sensor * (t1099 + (t1097 + t1192));
-        let t1196 = t1115 + (t1113 + t1191);
-        let t1197 = t1116 + (t1114 + t1192);
-        let t1198 = p.m_tool
-            * (t1120
-                + fma(
-                    T::lit(0.7071067811865476),
-                    t1197,
-                    T::lit(0.7071067811865476) * t1196,
-                ) - t1126);
-        let t1199 = p.m_tool
-            * (t1127
-                + (t1121
-                    + fma(
-                        -T::lit(0.7071067811865476),
-                        t1196,
-                        T::lit(0.7071067811865476) * t1197,
-                    )));
-        let t1200 = p.m_tool * (t1128 + (t1122 + (t1117 + t1193)));
-        let t1201 = t1135 + fma(-T::lit(0.06), t1199, (-T::lit(0.003)) * t1200);
-        let t1202 = t1136 + fma(-T::lit(0.004), t1200, T::lit(0.06) * t1198);
-        let t1203 = fma(
-            -T::lit(0.7071067811865476),
-            t1199,
-            T::lit(0.7071067811865476) * t1198,
-        );
-        let t1204 = fma(
-            T::lit(0.7071067811865476),
-            t1199,
-            T::lit(0.7071067811865476) * t1198,
-        );
-        let t1205 = t1194 + t1203;
-        let t1206 = t1195 + t1204;
-        let t1207 = t1189 + t1205;
-        let t1208 = t1190 + t1206;
-        let t1209 = fma(
-            p.m_wrist_3_link,
-            t1079 + t1185,
-            fma(p.m_ft_sensor, t1100 + t1193, t1200),
-        );
-        let t1210 = fma(-T::lit(0.081141), t1190, t1085)
-            + fma(
-                -T::lit(0.0823), t1206,
-                fma(-T::lit(0.017), t1195, t1106)
-                    + fma(
-                        -T::lit(0.0375), t1204,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t1202,
-                            T::lit(0.7071067811865476) * t1201,
-                        ),
-                    ),
-            );
-        let t1211 = fma(T::lit(0.081141), t1189, t1086)
-            + fma(
-                T::lit(0.0823), t1205,
-                fma(T::lit(0.017), t1194, t1107)
-                    + fma(
-                        T::lit(0.0375), t1203,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t1202,
-                            T::lit(0.7071067811865476) * t1201,
-                        ),
-                    ),
-            );
-        let t1212 = t1087
-            + (t1108 + (t1137 + fma(T::lit(0.003), t1198, T::lit(0.004) * t1199)));
-        let t1213 = fma(-s_wrist_3_joint, t1208, c_wrist_3_joint * t1207);
-        let t1214 = t1181 + t1213;
-        let t1215 = t1182 + t1209;
-        let t1216 = t1183 - fma(c_wrist_3_joint, t1208, s_wrist_3_joint * t1207);
-        let t1217 = t1052 + fma(-T::lit(0.09285), t1182, T::lit(0.01634) * t1183)
-            + fma(
-                -T::lit(0.09465), t1209,
-                fma(-s_wrist_3_joint, t1211, c_wrist_3_joint * t1210),
-            );
-        let t1218 = fma(T::lit(0.09285), t1181, t1053)
-            + fma(T::lit(0.09465), t1213, t1212);
-        let t1219 = fma(-T::lit(0.01634), t1181, t1054)
-            - fma(c_wrist_3_joint, t1211, s_wrist_3_joint * t1210);
-        let t1220 = fma(-s_wrist_2_joint, t1215, c_wrist_2_joint * t1214);
-        let t1221 = t1174 + t1220;
-        let t1222 = t1175 - t1216;
-        let t1223 = t1176 + fma(c_wrist_2_joint, t1215, s_wrist_2_joint * t1214);
-        let t1224 = t1026 + fma(-T::lit(0.10735), t1175, (-T::lit(0.01634)) * t1176)
-            + fma(
-                T::lit(0.10915), t1216,
-                fma(-s_wrist_2_joint, t1218, c_wrist_2_joint * t1217),
-            );
-        let t1225 = fma(T::lit(0.10735), t1174, t1027)
-            + fma(T::lit(0.10915), t1220, -t1219);
-        let t1226 = fma(
-            T::lit(0.01634), t1174,
-            fma(c_wrist_2_joint, t1218, s_wrist_2_joint * t1217),
-        );
-        let t1227 = fma(c_wrist_1_joint, t1222, s_wrist_1_joint * t1221);
-        let t1228 = fma(-T::lit(0.0265), t1169, t1012)
-            + fma(-s_wrist_1_joint, t1225, c_wrist_1_joint * t1224);
-        let t1229 = t1013 + fma(T::lit(0.24225), t1170, T::lit(0.0265) * t1168)
-            + fma(
-                T::lit(0.39225), t1223,
-                fma(c_wrist_1_joint, t1225, s_wrist_1_joint * t1224),
-            );
-        let t1230 = fma(-T::lit(0.24225), t1169, fma(-T::lit(0.39225), t1227, t1226));
-        let t1231 = p.m_wrist_1_link * (t85 + t86);
-        let t1232 = p.m_wrist_1_link * (t1020 + t1022);
-        let t1233 = p.m_wrist_1_link * (t1021 + t1021);
-        let t1234 = t114 + t115;
-        let t1235 = t113 + t1030;
-        let t1236 = c_wrist_2_joint * t1234;
-        let t1237 = s_wrist_2_joint * t1234;
-        let t1238 = p.m_wrist_2_link * (t1039 + (t1035 + t1236));
-        let t1239 = p.m_wrist_2_link * (t1043 + (t1036 - t1237));
-        let t1240 = p.m_wrist_2_link * (t1045 + (t1037 - t1235));
-        let t1241 = t1061 + (t1059 + t1236);
-        let t1242 = t1062 + (t1060 - t1237);
-        let t1243 = t1063 - t1235;
-        let t1244 = fma(-s_wrist_3_joint, t1243, c_wrist_3_joint * t1241);
-        let t1245 = fma(c_wrist_3_joint, t1243, s_wrist_3_joint * t1241);
-        let t1246 = p.m_wrist_3_link * (t1072 + (t1069 + t1244));
-        let t1247 = p.m_wrist_3_link * (t1074 + (t1070 - t1245));
-        let t1248 = t1090 + (t1088 + t1244);
-        let t1249 = t1091 + (t1089 - t1245);
-        let t1250 = t1092 + t1242;
-        let t1251 = p.m_ft_sensor * (t1098 + (t1096 + t1248));
-        let t1252 = p.m_ft_sensor * (t1099 + (t1097 + t1249));
-        let t1253 = t1115 + (t1113 + t1248);
-        let t1254 = t1116 + (t1114 + t1249);
-        let t1255 = p.m_tool
-            * (t1120
-                + fma(
-                    T::lit(0.7071067811865476),
-                    t1254,
-                    T::lit(0.7071067811865476) * t1253,
-                ) - t1126);
-        let t1256 = p.m_tool
-            * (t1127
-                + (t1121
-                    + fma(
-                        -T::lit(0.7071067811865476),
-                        t1253,
-                        T::lit(0.7071067811865476) * t1254,
-                    )));
-        let t1257 = p.m_tool * (t1128 + (t1122 + (t1117 + t1250)));
-        let t1258 = t1135 + fma(-T::lit(0.06), t1256, (-T::lit(0.003)) * t1257);
-        let t1259 = t1136 + fma(-T::lit(0.004), t1257, T::lit(0.06) * t1255);
-        let t1260 = fma(
-            -T::lit(0.7071067811865476),
-            t1256,
-            T::lit(0.7071067811865476) * t1255,
-        );
-        let t1261 = fma(
-            T::lit(0.7071067811865476),
-            t1256,
-            T::lit(0.7071067811865476) * t1255,
-        );
-        let t1262 = t1251 + t1260;
-        let t1263 = t1252 + t1261;
-        let t1264 = t1246 + t1262;
-        let t1265 = t1247 + t1263;
-        let t1266 = fma(
-            p.m_wrist_3_link,
-            t1079 + t1242,
-            fma(p.m_ft_sensor, t1100 + t1250, t1257),
-        );
-        let t1267 = fma(-T::lit(0.081141), t1247, t1085)
-            + fma(
-                -T::lit(0.0823), t1263,
-                fma(-T::lit(0.017), t1252, t1106)
-                    + fma(
-                        -T::lit(0.0375), t1261,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t1259,
-                            T::lit(0.7071067811865476) * t1258,
-                        ),
-                    ),
-            );
-        let t1268 = fma(T::lit(0.081141), t1246, t1086)
-            + fma(
-                T::lit(0.0823), t1262,
-                fma(T::lit(0.017), t1251, t1107)
-                    + fma(
-                        T::lit(0.0375), t1260,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t1259,
-                            T::lit(0.7071067811865476) * t1258,
-                        ),
-                    ),
-            );
-        let t1269 = t1087
-            + (t1108 + (t1137 + fma(T::lit(0.003), t1255, T::lit(0.004) * t1256)));
-        let t1270 = fma(-s_wrist_3_joint, t1265, c_wrist_3_joint * t1264);
-        let t1271 = t1238 + t1270;
-        let t1272 = t1239 + t1266;
-        let t1273 = t1240 - fma(c_wrist_3_joint, t1265, s_wrist_3_joint * t1264);
-        let t1274 = t1052 + fma(-T::lit(0.09285), t1239, T::lit(0.01634) * t1240)
-            + fma(
-                -T::lit(0.09465), t1266,
-                fma(-s_wrist_3_joint, t1268, c_wrist_3_joint * t1267),
-            );
-        let t1275 = fma(T::lit(0.09285), t1238, t1053)
-            + fma(T::lit(0.09465), t1270, t1269);
-        let t1276 = fma(-T::lit(0.01634), t1238, t1054)
-            - fma(c_wrist_3_joint, t1268, s_wrist_3_joint * t1267);
-        let t1277 = fma(-s_wrist_2_joint, t1272, c_wrist_2_joint * t1271);
-        let t1278 = t1231 + t1277;
-        [
-            t1156, t1158, t1159, t1160, t1163, t1164, t1165, t1166, t1167, t1168, t1169, t1170,
-            t1212, t1219, t1221, t1222, t1223, t1226, t1227, t1228, t1229, t1230, t1231, t1232,
-            t1233, t1269, t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278,
-        ]
-    };
-    let [t1279, t1280, t1283, t1284, t1285, t1286, t1287, t1341, t1345, t1348, t1349,
-    t1350, t1351, t1354, t1355, t1356, t1357, t1369, t1381, t1382, t1385, t1386, t1387,
-    t1390, t1391, t1392, t1393] = {
-        let t1279 = t1232 - t1273;
-        let t1280 = t1233 + fma(c_wrist_2_joint, t1272, s_wrist_2_joint * t1271);
-        let t1281 = t1026 + fma(-T::lit(0.10735), t1232, (-T::lit(0.01634)) * t1233)
-            + fma(
-                T::lit(0.10915), t1273,
-                fma(-s_wrist_2_joint, t1275, c_wrist_2_joint * t1274),
-            );
-        let t1282 = fma(T::lit(0.10735), t1231, t1027)
-            + fma(T::lit(0.10915), t1277, -t1276);
-        let t1283 = fma(
-            T::lit(0.01634), t1231,
-            fma(c_wrist_2_joint, t1275, s_wrist_2_joint * t1274),
-        );
-        let t1284 = fma(c_wrist_1_joint, t1279, s_wrist_1_joint * t1278);
-        let t1285 = fma(-s_wrist_1_joint, t1282, c_wrist_1_joint * t1281);
-        let t1286 = fma(
-            T::lit(0.39225), t1280,
-            fma(c_wrist_1_joint, t1282, s_wrist_1_joint * t1281),
-        );
-        let t1287 = fma(-T::lit(0.39225), t1284, t1283);
-        let t1288 = T::lit(0.01634) * t107;
-        let t1289 = p.m_wrist_2_link
-            * fma(-T::lit(0.09285), t106, T::lit(0.09285) * t106);
-        let t1290 = p.m_wrist_2_link * fma(-T::lit(0.09285), t107, t125 + t126);
-        let t1291 = p.m_wrist_2_link * (t1288 + t1288);
-        let t1292 = fma(-dwrist_3_joint, c_wrist_3_joint, t740);
-        let t1293 = fma(-dwrist_3_joint, s_wrist_3_joint, t741);
-        let t1294 = fma(-T::lit(0.09465), t106, T::lit(0.09465) * t106);
-        let t1295 = fma(-T::lit(0.09465), t107, T::lit(0.09465) * t107);
-        let t1296 = c_wrist_3_joint * t1294;
-        let t1297 = s_wrist_3_joint * t1294;
-        let t1298 = s_wrist_3_joint * t147;
-        let t1299 = c_wrist_3_joint * t147;
-        let t1300 = s_wrist_3_joint * t145;
-        let t1301 = t1300 + t1300;
-        let t1302 = c_wrist_3_joint * t146;
-        let t1303 = t1302 + t1302;
-        let t1304 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t1298, fma(-T::lit(0.081141), t1293, t1296));
-        let t1305 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t1299, fma(-T::lit(0.081141), t1292, -t1297));
-        let t1306 = fma(
-            c_wrist_3_joint, p.ixy_wrist_3_link,
-            s_wrist_3_joint * p.ixx_wrist_3_link,
-        );
-        let t1307 = fma(
-            c_wrist_3_joint, p.iyy_wrist_3_link,
-            s_wrist_3_joint * p.ixy_wrist_3_link,
-        );
-        let t1308 = fma(
-            c_wrist_3_joint, p.iyz_wrist_3_link,
-            s_wrist_3_joint * p.ixz_wrist_3_link,
-        );
-        let t1309 = fma(-T::lit(0.0823), t1298, fma(-T::lit(0.0823), t1293, t1296));
-        let t1310 = fma(-T::lit(0.0823), t1299, fma(-T::lit(0.0823), t1292, -t1297));
-        let t1311 = t1295 + fma(-T::lit(0.0823), t1303, T::lit(0.0823) * t1301);
-        let t1312 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t1298, fma(-T::lit(0.017), t1293, t1309));
-        let t1313 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t1299, fma(-T::lit(0.017), t1292, t1310));
-        let t1314 = fma(
-            c_wrist_3_joint, p.ixy_ft_sensor,
-            s_wrist_3_joint * p.ixx_ft_sensor,
-        );
-        let t1315 = fma(
-            c_wrist_3_joint, p.iyy_ft_sensor,
-            s_wrist_3_joint * p.ixy_ft_sensor,
-        );
-        let t1316 = fma(
-            c_wrist_3_joint, p.iyz_ft_sensor,
-            s_wrist_3_joint * p.ixz_ft_sensor,
-        );
-        let t1317 = fma(
-            c_wrist_3_joint,
-            T::lit(0.7071067811865476),
-            s_wrist_3_joint * T::lit(0.7071067811865476),
-        );
-        let t1318 = fma(
-            -s_wrist_3_joint,
-            T::lit(0.7071067811865476),
-            c_wrist_3_joint * T::lit(0.7071067811865476),
-        );
-        let t1319 = fma(
-            -T::lit(0.7071067811865476),
-            t1293,
-            T::lit(0.7071067811865476) * t1292,
-        );
-        let t1320 = fma(
-            T::lit(0.7071067811865476),
-            t1293,
-            T::lit(0.7071067811865476) * t1292,
-        );
-        let t1321 = fma(-T::lit(0.0375), t1298, fma(-T::lit(0.0375), t1293, t1309));
-        let t1322 = fma(-T::lit(0.0375), t1299, fma(-T::lit(0.0375), t1292, t1310));
-        let t1323 = fma(T::lit(0.004), t1318, T::lit(0.003) * t1317);
-        let t1324 = p.m_tool
-            * (fma(T::lit(0.7071067811865476), t1322, T::lit(0.7071067811865476) * t1321)
-                + fma(-T::lit(0.06), t1320, t779)
-                - fma(T::lit(0.06), t147 * t1317, fma(t192, t1323, t205 * t1318)));
-        let t1325 = p.m_tool
-            * (fma(-T::lit(0.06), t147 * t1318, -fma(-t205, t1317, t191 * t1323))
-                + (fma(
-                    -T::lit(0.7071067811865476),
-                    t1321,
-                    T::lit(0.7071067811865476) * t1322,
-                ) + fma(-T::lit(0.06), t1319, t781)));
-        let t1326 = p.m_tool
-            * (fma(-t204, t1317, T::lit(0.06) * (t191 * t1317))
-                + fma(-T::lit(0.06), t192 * t1318, t201 * t1318)
-                + (t1311 + fma(-T::lit(0.0375), t1303, T::lit(0.0375) * t1301)
-                    + fma(T::lit(0.004), t1320, (-T::lit(0.003)) * t1319)));
-        let t1327 = fma(p.ixy_tool, t1318, p.ixx_tool * t1317);
-        let t1328 = fma(p.iyy_tool, t1318, p.ixy_tool * t1317);
-        let t1329 = fma(p.iyz_tool, t1318, p.ixz_tool * t1317);
-        let t1330 = fma(-T::lit(0.06), t1325, (-T::lit(0.003)) * t1326)
-            + (fma(-p.ixy_tool, t1320, p.ixx_tool * t1319) - t787
-                - fma(-t147, t1328, fma(-t192, t1329, t217 * t1318)));
-        let t1331 = fma(-T::lit(0.004), t1326, T::lit(0.06) * t1324)
-            + (fma(-p.iyy_tool, t1320, p.ixy_tool * t1319) - t789
-                + fma(-t147, t1327, fma(t191, t1329, t217 * t1317)));
-        let t1332 = fma(
-            -T::lit(0.7071067811865476),
-            t1325,
-            T::lit(0.7071067811865476) * t1324,
-        );
-        let t1333 = fma(
-            T::lit(0.7071067811865476),
-            t1325,
-            T::lit(0.7071067811865476) * t1324,
-        );
-        let t1334 = t1312 + t1332;
-        let t1335 = t1313 + t1333;
-        let t1336 = t1304 + t1334;
-        let t1337 = t1305 + t1335;
-        let t1338 = fma(
-            p.m_wrist_3_link,
-            t1295 + fma(-T::lit(0.081141), t1303, T::lit(0.081141) * t1301),
-            fma(
-                p.m_ft_sensor,
-                t1311 + fma(-T::lit(0.017), t1303, T::lit(0.017) * t1301),
-                t1326,
             ),
         );
-        let t1339 = fma(
-            -T::lit(0.081141), t1305,
-            fma(-p.ixy_wrist_3_link, t1293, p.ixx_wrist_3_link * t1292) - t756
-                - fma(-t147, t1307, fma(-t146, t1308, c_wrist_3_joint * t170)),
-        )
-            + fma(
-                -T::lit(0.0823), t1335,
-                fma(
-                    -T::lit(0.017), t1313,
-                    fma(-p.ixy_ft_sensor, t1293, p.ixx_ft_sensor * t1292) - t767
-                        - fma(-t147, t1315, fma(-t146, t1316, c_wrist_3_joint * t186)),
-                )
-                    + fma(
-                        -T::lit(0.0375), t1333,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t1331,
-                            T::lit(0.7071067811865476) * t1330,
-                        ),
-                    ),
-            );
-        let t1340 = fma(
-            T::lit(0.081141), t1304,
-            fma(-p.iyy_wrist_3_link, t1293, p.ixy_wrist_3_link * t1292) - t758
-                + fma(-t147, t1306, fma(t145, t1308, s_wrist_3_joint * t170)),
-        )
-            + fma(
-                T::lit(0.0823), t1334,
-                fma(
-                    T::lit(0.017), t1312,
-                    fma(-p.iyy_ft_sensor, t1293, p.ixy_ft_sensor * t1292) - t769
-                        + fma(-t147, t1314, fma(t145, t1316, s_wrist_3_joint * t186)),
-                )
-                    + fma(
-                        T::lit(0.0375), t1332,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t1331,
-                            T::lit(0.7071067811865476) * t1330,
-                        ),
-                    ),
-            );
-        let t1341 = fma(-p.iyz_wrist_3_link, t1293, p.ixz_wrist_3_link * t1292) - t760
-            + (fma(-t146, t1306, c_wrist_3_joint * t166)
-                - fma(t145, t1307, s_wrist_3_joint * t169))
-            + (fma(-p.iyz_ft_sensor, t1293, p.ixz_ft_sensor * t1292) - t771
-                + (fma(-t146, t1314, c_wrist_3_joint * t182)
-                    - fma(t145, t1315, s_wrist_3_joint * t185))
-                + (fma(T::lit(0.003), t1324, T::lit(0.004) * t1325)
-                    + (fma(-p.iyz_tool, t1320, p.ixz_tool * t1319) - t791
-                        + (fma(-t192, t1327, t213 * t1318)
-                            - fma(t191, t1328, t216 * t1317)))));
-        let t1342 = fma(-s_wrist_3_joint, t1337, c_wrist_3_joint * t1336);
-        let t1343 = t1289 + t1342;
-        let t1344 = t1290 + t1338;
-        let t1345 = t1291 - fma(c_wrist_3_joint, t1337, s_wrist_3_joint * t1336);
-        let t1346 = fma(-T::lit(0.09285), t1290, T::lit(0.01634) * t1291)
-            + (t737 + fma(p.iyy_wrist_2_link, t107, -(t139 - t138)))
-            + fma(
-                -T::lit(0.09465), t1338,
-                fma(-s_wrist_3_joint, t1340, c_wrist_3_joint * t1339),
-            );
-        let t1347 = fma(
-            T::lit(0.09285), t1289,
-            t738 + fma(-p.iyy_wrist_2_link, t106, t136 - t135),
-        ) + fma(T::lit(0.09465), t1342, t1341);
-        let t1348 = fma(
-            -T::lit(0.01634), t1289,
-            -fma(c_wrist_3_joint, t1340, s_wrist_3_joint * t1339),
-        );
-        let t1349 = fma(-s_wrist_2_joint, t1344, c_wrist_2_joint * t1343);
-        let t1350 = fma(c_wrist_2_joint, t1344, s_wrist_2_joint * t1343);
-        let t1351 = fma(c_wrist_2_joint, t1347, s_wrist_2_joint * t1346);
-        let t1352 = fma(
-            T::lit(0.10915), t1345,
-            fma(-s_wrist_2_joint, t1347, c_wrist_2_joint * t1346),
-        );
-        let t1353 = fma(T::lit(0.10915), t1349, -t1348);
-        let t1354 = fma(-c_wrist_1_joint, t1345, s_wrist_1_joint * t1349);
-        let t1355 = fma(-s_wrist_1_joint, t1353, c_wrist_1_joint * t1352);
-        let t1356 = fma(
-            T::lit(0.39225), t1350,
-            fma(c_wrist_1_joint, t1353, s_wrist_1_joint * t1352),
-        );
-        let t1357 = fma(-T::lit(0.39225), t1354, t1351);
-        let t1358 = p.m_wrist_3_link
-            * fma(-T::lit(0.081141), t145, T::lit(0.081141) * t145);
-        let t1359 = p.m_wrist_3_link
-            * fma(T::lit(0.081141), t146, (-T::lit(0.081141)) * t146);
-        let t1360 = fma(-T::lit(0.0823), t145, T::lit(0.0823) * t145);
-        let t1361 = fma(T::lit(0.0823), t146, (-T::lit(0.0823)) * t146);
-        let t1362 = p.m_ft_sensor
-            * fma(T::lit(0.017), t145, fma(-T::lit(0.017), t145, t1360));
-        let t1363 = p.m_ft_sensor
-            * fma(-T::lit(0.017), t146, fma(T::lit(0.017), t146, t1361));
-        let t1364 = fma(T::lit(0.0375), t145, fma(-T::lit(0.0375), t145, t1360));
-        let t1365 = fma(-T::lit(0.0375), t146, fma(T::lit(0.0375), t146, t1361));
-        let t1366 = p.m_tool
-            * (t203
-                + fma(
-                    T::lit(0.7071067811865476),
-                    t1365,
-                    T::lit(0.7071067811865476) * t1364,
-                ) - (t202 + t204));
-        let t1367 = p.m_tool
-            * (t200 + t201
-                + fma(
-                    T::lit(0.06), t192,
-                    fma(
-                        -T::lit(0.7071067811865476),
-                        t1364,
-                        T::lit(0.7071067811865476) * t1365,
-                    ),
-                ));
-        let t1368 = p.m_tool * (t834 + t834);
-        let t1369 = fma(T::lit(0.003), t1366, T::lit(0.004) * t1367);
-        let t1370 = fma(-T::lit(0.06), t1367, (-T::lit(0.003)) * t1368)
-            - (t839 + fma(p.izz_tool, t192, t215 + t216));
-        let t1371 = fma(-T::lit(0.004), t1368, T::lit(0.06) * t1366)
-            + (fma(-p.izz_tool, t191, t212 + t213) - t840);
-        let t1372 = fma(
-            -T::lit(0.7071067811865476),
-            t1367,
-            T::lit(0.7071067811865476) * t1366,
-        );
-        let t1373 = fma(
-            T::lit(0.7071067811865476),
-            t1367,
-            T::lit(0.7071067811865476) * t1366,
-        );
-        let t1374 = t1362 + t1372;
-        let t1375 = t1363 + t1373;
-        let t1376 = t1358 + t1374;
-        let t1377 = t1359 + t1375;
-        let t1378 = fma(
-            -T::lit(0.081141), t1359,
-            -(t824 + fma(p.izz_wrist_3_link, t146, t168 + t169)),
-        )
-            + fma(
-                -T::lit(0.0823), t1375,
-                fma(
-                    -T::lit(0.017), t1363,
-                    -(t830 + fma(p.izz_ft_sensor, t146, t184 + t185)),
-                )
-                    + fma(
-                        -T::lit(0.0375), t1373,
-                        fma(
-                            -T::lit(0.7071067811865476),
-                            t1371,
-                            T::lit(0.7071067811865476) * t1370,
-                        ),
-                    ),
-            );
-        let t1379 = fma(
-            T::lit(0.081141), t1358,
-            fma(-p.izz_wrist_3_link, t145, t165 + t166) - t825,
-        )
-            + fma(
-                T::lit(0.0823), t1374,
-                fma(
-                    T::lit(0.017), t1362,
-                    fma(-p.izz_ft_sensor, t145, t181 + t182) - t831,
-                )
-                    + fma(
-                        T::lit(0.0375), t1372,
-                        fma(
-                            T::lit(0.7071067811865476),
-                            t1371,
-                            T::lit(0.7071067811865476) * t1370,
-                        ),
-                    ),
-            );
-        let t1380 = fma(-s_wrist_3_joint, t1377, c_wrist_3_joint * t1376);
-        let t1381 = fma(c_wrist_3_joint, t1377, s_wrist_3_joint * t1376);
-        let t1382 = fma(c_wrist_3_joint, t1379, s_wrist_3_joint * t1378);
-        let t1383 = fma(
-            -T::lit(0.09465), t1368,
-            fma(-s_wrist_3_joint, t1379, c_wrist_3_joint * t1378),
-        );
-        let t1384 = fma(T::lit(0.09465), t1380, t1369);
-        let t1385 = fma(-s_wrist_2_joint, t1368, c_wrist_2_joint * t1380);
-        let t1386 = fma(c_wrist_2_joint, t1368, s_wrist_2_joint * t1380);
-        let t1387 = fma(c_wrist_2_joint, t1384, s_wrist_2_joint * t1383);
-        let t1388 = fma(
-            -T::lit(0.10915), t1381,
-            fma(-s_wrist_2_joint, t1384, c_wrist_2_joint * t1383),
-        );
-        let t1389 = fma(T::lit(0.10915), t1385, t1382);
-        let t1390 = fma(c_wrist_1_joint, t1381, s_wrist_1_joint * t1385);
-        let t1391 = fma(-s_wrist_1_joint, t1389, c_wrist_1_joint * t1388);
-        let t1392 = fma(
-            T::lit(0.39225), t1386,
-            fma(c_wrist_1_joint, t1389, s_wrist_1_joint * t1388),
-        );
-        let t1393 = fma(-T::lit(0.39225), t1390, t1387);
+        let t500 = t376 * t495;
+        let t501 = t377 * t496;
+        let t502 = t375 * t495;
+        let t503 = t377 * t498;
+        let t504 = t375 * t496;
+        let t505 = t376 * t498;
+        let t506 = t380 * t482;
+        let t507 = t379 * t483;
+        let t508 = t378 * t483;
+        let t509 = t380 * t481;
+        let t510 = t379 * t481;
         [
-            t1279, t1280, t1283, t1284, t1285, t1286, t1287, t1341, t1345, t1348, t1349, t1350,
-            t1351, t1354, t1355, t1356, t1357, t1369, t1381, t1382, t1385, t1386, t1387, t1390,
-            t1391, t1392, t1393,
+            t383, t384, t385, t386, t387, t388, t389, t400, t401, t402, t403, t404, t405, t406,
+            t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420,
+            t421, t422, t423, t426, t428, t429, t430, t431, t432, t433, t434, t435, t436, t447,
+            t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460, t461,
+            t462, t463, t464, t465, t466, t467, t468, t469, t470, t473, t475, t476, t477, t478,
+            t479, t480, t481, t482, t483, t494, t495, t496, t497, t498, t499, t500, t501, t502,
+            t503, t504, t505, t506, t507, t508, t509, t510,
         ]
+    };
+    let [t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540,
+    t541, t542, t543, t544, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554,
+    t555, t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568,
+    t569, t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t580, t581, t582,
+    t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596,
+    t597, t598, t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610,
+    t611, t612, t613, t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624,
+    t625, t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637, t638,
+    ] = {
+        let t511 = t378 * t482;
+        let t512 = t501 + fma(t375, t494, t500) + (t506 - t507);
+        let t513 = t503 + fma(t376, t497, t502) + (t508 - t509);
+        let t514 = fma(t377, t499, t504 + t505) + (t510 - t511);
+        let t515 = fma(p.m_tool, t378, fma(-t377, t482, t376 * t483));
+        let t516 = fma(p.m_tool, t379, fma(-t375, t483, t377 * t481));
+        let t517 = fma(p.m_tool, t380, fma(-t376, t481, t375 * t482));
+        let t518 = t376 * t496;
+        let t519 = t377 * t495;
+        let t520 = t518 - t519;
+        let t521 = t375 * t498;
+        let t522 = t519 - t521;
+        let t523 = t521 - t518;
+        let t524 = t378 * t481;
+        let t525 = t379 * t482;
+        let t526 = t380 * t483;
+        let t527 = T::lit(2.0) * (t526 + (t524 + t525));
+        let t528 = t433 + (t426 + t426 - (t430 + t430))
+            + (t480 + (t473 + t473 - (t477 + t477))
+                + (t527 + (t520 + t520 - (t524 + t524))));
+        let t529 = fma(t377, t400, -t410) + fma(-t377, t403, t411) - (t416 + t417)
+            + (fma(t377, t447, -t457) + fma(-t377, t450, t458) - (t463 + t464)
+                + (fma(t377, t494, -t504) + fma(-t377, t497, t505) - (t510 + t511)));
+        let t530 = fma(-t376, t400, t408) + fma(t376, t405, -t409) - (t414 + t415)
+            + (fma(-t376, t447, t455) + fma(t376, t452, -t456) - (t461 + t462)
+                + (fma(-t376, t494, t502) + fma(t376, t499, -t503) - (t508 + t509)));
+        let t531 = t433 + (t428 + t428 - (t431 + t431))
+            + (t480 + (t475 + t475 - (t478 + t478))
+                + (t527 + (t522 + t522 - (t525 + t525))));
+        let t532 = fma(t375, t403, -t406) + fma(-t375, t405, t407) - (t412 + t413)
+            + (fma(t375, t450, -t453) + fma(-t375, t452, t454) - (t459 + t460)
+                + (fma(t375, t497, -t500) + fma(-t375, t499, t501) - (t506 + t507)));
+        let t533 = t433 + (t429 + t429 - (t432 + t432))
+            + (t480 + (t476 + t476 - (t479 + t479))
+                + (t527 + (t523 + t523 - (t526 + t526))));
+        let t534 = t400 + (t447 + t494);
+        let t535 = t401 + (t448 + t495);
+        let t536 = t402 + (t449 + t496);
+        let t537 = t403 + (t450 + t497);
+        let t538 = t404 + (t451 + t498);
+        let t539 = t405 + (t452 + t499);
+        let t540 = t387 + (t434 + t481);
+        let t541 = t388 + (t435 + t482);
+        let t542 = t389 + (t436 + t483);
+        let t543 = fma(t383, t402, fma(t382, t401, t381 * t400))
+            + fma(-t385, t389, t386 * t388)
+            + (fma(-t377, t419, t376 * t420) + fma(-t380, t422, t379 * t423))
+            + (fma(t383, t449, fma(t382, t448, t381 * t447))
+                + fma(-t385, t436, t386 * t435)
+                + (fma(-t377, t466, t376 * t467) + fma(-t380, t469, t379 * t470))
+                + (fma(t383, t496, fma(t382, t495, t381 * t494))
+                    + fma(-t385, t483, t386 * t482)
+                    + (fma(-t377, t513, t376 * t514) + fma(-t380, t516, t379 * t517))));
+        let t544 = fma(t383, t404, fma(t382, t403, t381 * t401))
+            + fma(-t386, t387, t384 * t389)
+            + (fma(-t375, t420, t377 * t418) + fma(-t378, t423, t380 * t421))
+            + (fma(t383, t451, fma(t382, t450, t381 * t448))
+                + fma(-t386, t434, t384 * t436)
+                + (fma(-t375, t467, t377 * t465) + fma(-t378, t470, t380 * t468))
+                + (fma(t383, t498, fma(t382, t497, t381 * t495))
+                    + fma(-t386, t481, t384 * t483)
+                    + (fma(-t375, t514, t377 * t512) + fma(-t378, t517, t380 * t515))));
+        let t545 = fma(t383, t405, fma(t382, t404, t381 * t402))
+            + fma(-t384, t388, t385 * t387)
+            + (fma(-t376, t418, t375 * t419) + fma(-t379, t421, t378 * t422))
+            + (fma(t383, t452, fma(t382, t451, t381 * t449))
+                + fma(-t384, t435, t385 * t434)
+                + (fma(-t376, t465, t375 * t466) + fma(-t379, t468, t378 * t469))
+                + (fma(t383, t499, fma(t382, t498, t381 * t496))
+                    + fma(-t384, t482, t385 * t481)
+                    + (fma(-t376, t512, t375 * t513) + fma(-t379, t515, t378 * t516))));
+        let t546 = fma(p.m_wrist_3_link, t384, fma(-t383, t388, t382 * t389))
+            + fma(-t377, t422, t376 * t423)
+            + (fma(p.m_ft_sensor, t384, fma(-t383, t435, t382 * t436))
+                + fma(-t377, t469, t376 * t470)
+                + (fma(p.m_tool, t384, fma(-t383, t482, t382 * t483))
+                    + fma(-t377, t516, t376 * t517)));
+        let t547 = fma(p.m_wrist_3_link, t385, fma(-t381, t389, t383 * t387))
+            + fma(-t375, t423, t377 * t421)
+            + (fma(p.m_ft_sensor, t385, fma(-t381, t436, t383 * t434))
+                + fma(-t375, t470, t377 * t468)
+                + (fma(p.m_tool, t385, fma(-t381, t483, t383 * t481))
+                    + fma(-t375, t517, t377 * t515)));
+        let t548 = fma(p.m_wrist_3_link, t386, fma(-t382, t387, t381 * t388))
+            + fma(-t376, t421, t375 * t422)
+            + (fma(p.m_ft_sensor, t386, fma(-t382, t434, t381 * t435))
+                + fma(-t376, t468, t375 * t469)
+                + (fma(p.m_tool, t386, fma(-t382, t481, t381 * t482))
+                    + fma(-t376, t515, t375 * t516)));
+        let t549 = t418 + (t465 + t512);
+        let t550 = t419 + (t466 + t513);
+        let t551 = t420 + (t467 + t514);
+        let t552 = t421 + (t468 + t515);
+        let t553 = t422 + (t469 + t516);
+        let t554 = t423 + (t470 + t517);
+        let t555 = t359 + (t352 + t352 - (t356 + t356)) + t528;
+        let t556 = fma(t303, t326, -t336) + fma(-t303, t329, t337) - (t342 + t343)
+            + t529;
+        let t557 = fma(-t302, t326, t334) + fma(t302, t331, -t335) - (t340 + t341)
+            + t530;
+        let t558 = t359 + (t354 + t354 - (t357 + t357)) + t531;
+        let t559 = fma(t301, t329, -t332) + fma(-t301, t331, t333) - (t338 + t339)
+            + t532;
+        let t560 = t359 + (t355 + t355 - (t358 + t358)) + t533;
+        let t561 = t326 + t534;
+        let t562 = t327 + t535;
+        let t563 = t328 + t536;
+        let t564 = t329 + t537;
+        let t565 = t330 + t538;
+        let t566 = t331 + t539;
+        let t567 = t313 + t540;
+        let t568 = t314 + t541;
+        let t569 = t315 + t542;
+        let t570 = fma(t309, t328, fma(t308, t327, t307 * t326))
+            + fma(-t311, t315, t312 * t314)
+            + (fma(-t303, t345, t302 * t346) + fma(-t306, t348, t305 * t349)) + t543;
+        let t571 = fma(t309, t330, fma(t308, t329, t307 * t327))
+            + fma(-t312, t313, t310 * t315)
+            + (fma(-t301, t346, t303 * t344) + fma(-t304, t349, t306 * t347)) + t544;
+        let t572 = fma(t309, t331, fma(t308, t330, t307 * t328))
+            + fma(-t310, t314, t311 * t313)
+            + (fma(-t302, t344, t301 * t345) + fma(-t305, t347, t304 * t348)) + t545;
+        let t573 = fma(p.m_wrist_2_link, t310, fma(-t309, t314, t308 * t315))
+            + fma(-t303, t348, t302 * t349) + t546;
+        let t574 = fma(p.m_wrist_2_link, t311, fma(-t307, t315, t309 * t313))
+            + fma(-t301, t349, t303 * t347) + t547;
+        let t575 = fma(p.m_wrist_2_link, t312, fma(-t308, t313, t307 * t314))
+            + fma(-t302, t347, t301 * t348) + t548;
+        let t576 = t344 + t549;
+        let t577 = t345 + t550;
+        let t578 = t346 + t551;
+        let t579 = t347 + t552;
+        let t580 = t348 + t553;
+        let t581 = t349 + t554;
+        let t582 = t285 - (t278 + t278 + (t282 + t282)) + t555;
+        let t583 = fma(dshoulder_pan_joint, t252, -t262)
+            - fma(dshoulder_pan_joint, t255, t263) - (t268 + t269) + t556;
+        let t584 = fma(t231, t252, t260) - fma(t231, t257, t261) - (t266 + t267) + t557;
+        let t585 = t285 + (t280 + t280 - (t283 + t283)) + t558;
+        let t586 = fma(t230, t255, t258) + fma(-t230, t257, t259) - (t264 + t265) + t559;
+        let t587 = t285 + (t281 + t281 - (t284 + t284)) + t560;
+        let t588 = t252 + t561;
+        let t589 = t253 + t562;
+        let t590 = t254 + t563;
+        let t591 = t255 + t564;
+        let t592 = t256 + t565;
+        let t593 = t257 + t566;
+        let t594 = t79 + t567;
+        let t595 = t241 + t568;
+        let t596 = t242 + t569;
+        let t597 = fma(t237, t254, fma(t236, t253, t235 * t252))
+            + fma(-t239, t242, t240 * t241)
+            + (fma(-t234, t274, t233 * t275)
+                - fma(dshoulder_pan_joint, t271, t231 * t272)) + t570;
+        let t598 = fma(t237, t256, fma(t236, t255, t235 * t253))
+            + fma(-t79, t240, t238 * t242)
+            + (fma(-t230, t272, dshoulder_pan_joint * t270)
+                + fma(-t232, t275, t234 * t273)) + t571;
+        let t599 = fma(t237, t257, fma(t236, t256, t235 * t254))
+            + fma(-t238, t241, t79 * t239)
+            + (fma(t231, t270, t230 * t271) + fma(-t233, t273, t232 * t274)) + t572;
+        let t600 = fma(p.m_wrist_1_link, t238, fma(-t237, t241, t236 * t242))
+            - fma(dshoulder_pan_joint, t274, t231 * t275) + t573;
+        let t601 = fma(p.m_wrist_1_link, t239, fma(-t235, t242, t79 * t237))
+            + fma(-t230, t275, dshoulder_pan_joint * t273) + t574;
+        let t602 = fma(p.m_wrist_1_link, t240, fma(-t79, t236, t235 * t241))
+            + fma(t231, t273, t230 * t274) + t575;
+        let t603 = t270 + t576;
+        let t604 = t271 + t577;
+        let t605 = t272 + t578;
+        let t606 = t273 + t579;
+        let t607 = t274 + t580;
+        let t608 = t275 + t581;
+        let t609 = t216 - (t209 + t209 + (t213 + t213)) + t582;
+        let t610 = fma(dshoulder_pan_joint, t183, -t193)
+            - fma(dshoulder_pan_joint, t186, t194) - (t199 + t200) + t583;
+        let t611 = fma(t163, t183, t191) - fma(t163, t188, t192) - (t197 + t198) + t584;
+        let t612 = t216 + (t211 + t211 - (t214 + t214)) + t585;
+        let t613 = fma(t162, t186, t189) + fma(-t162, t188, t190) - (t195 + t196) + t586;
+        let t614 = t216 + (t212 + t212 - (t215 + t215)) + t587;
+        let t615 = t183 + t588;
+        let t616 = t184 + t589;
+        let t617 = t185 + t590;
+        let t618 = t186 + t591;
+        let t619 = t187 + t592;
+        let t620 = t188 + t593;
+        let t621 = t78 + t594;
+        let t622 = t172 + t595;
+        let t623 = t173 + t596;
+        let t624 = fma(t168, t185, fma(t167, t184, t166 * t183))
+            + fma(-t170, t173, t171 * t172)
+            + (fma(-t161, t205, t165 * t206)
+                - fma(dshoulder_pan_joint, t202, t163 * t203)) + t597;
+        let t625 = fma(t168, t187, fma(t167, t186, t166 * t184))
+            + fma(-t78, t171, t169 * t173)
+            + (fma(-t162, t203, dshoulder_pan_joint * t201)
+                + fma(-t164, t206, t161 * t204)) + t598;
+        let t626 = fma(t168, t188, fma(t167, t187, t166 * t185))
+            + fma(-t169, t172, t78 * t170)
+            + (fma(t163, t201, t162 * t202) + fma(-t165, t204, t164 * t205)) + t599;
+        let t627 = fma(p.m_forearm_link, t169, fma(-t168, t172, t167 * t173))
+            - fma(dshoulder_pan_joint, t205, t163 * t206) + t600;
+        let t628 = fma(p.m_forearm_link, t170, fma(-t166, t173, t78 * t168))
+            + fma(-t162, t206, dshoulder_pan_joint * t204) + t601;
+        let t629 = fma(p.m_forearm_link, t171, fma(-t78, t167, t166 * t172))
+            + fma(t163, t204, t162 * t205) + t602;
+        let t630 = t201 + t603;
+        let t631 = t202 + t604;
+        let t632 = t203 + t605;
+        let t633 = t204 + t606;
+        let t634 = t205 + t607;
+        let t635 = t206 + t608;
+        let t636 = fma(dshoulder_pan_joint, t110, -t120)
+            - fma(dshoulder_pan_joint, t113, t121) - fma(T::lit(0.089159), t126, t125)
+            + t610;
+        let t637 = fma(
+            -T::lit(0.089159), t124,
+            fma(t90, t110, t118) - fma(t90, t115, t119),
+        ) + t611;
+        let t638 = t123 + (fma(t89, t113, t116) + fma(-t89, t115, t117)) + t613;
+        [
+            t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540, t541,
+            t542, t543, t544, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555,
+            t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569,
+            t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t580, t581, t582, t583,
+            t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597,
+            t598, t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611,
+            t612, t613, t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625,
+            t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t640, t641, t642, t643, t645, t646, t651, t652, t653, t654, t655, t656, t657,
+    t658, t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677,
+    t678, t679, t680, t681, t684, t687, t690, t691, t692, t693, t694, t695, t696, t697,
+    t698, t699, t700, t703, t706, t707, t708, t709, t710, t711, t712, t713, t714, t715,
+    t716, t717, t718, t719, t720, t721, t728, t729, t730, t731, t732, t733, t734, t735,
+    t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749,
+    t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t762, t763, t764,
+    t765, t766] = {
+        let t639 = t111 + t616;
+        let t640 = t112 + t617;
+        let t641 = t114 + t619;
+        let t642 = t77 + t621;
+        let t643 = t99 + t622;
+        let t644 = t100 + t623;
+        let t645 = t130 + t630;
+        let t646 = t131 + t631;
+        let t647 = t132 + t632;
+        let t648 = t129 + t635;
+        let t649 = s_shoulder_pan_joint * t644;
+        let t650 = c_shoulder_pan_joint * t644;
+        let t651 = fma(
+            -T::lit(0.089159), t649,
+            fma(-c_shoulder_pan_joint, t639, s_shoulder_pan_joint * (t110 + t615)),
+        );
+        let t652 = fma(
+            T::lit(0.089159), t650,
+            fma(-c_shoulder_pan_joint, t113 + t618, s_shoulder_pan_joint * t639),
+        );
+        let t653 = fma(-c_shoulder_pan_joint, t641, s_shoulder_pan_joint * t640)
+            + fma(
+                -T::lit(0.089159),
+                c_shoulder_pan_joint * t643,
+                T::lit(0.089159) * (s_shoulder_pan_joint * t642),
+            );
+        let t654 = fma(T::lit(0.089159), c_shoulder_pan_joint * t84, -t650);
+        let t655 = fma(T::lit(0.089159), s_shoulder_pan_joint * t84, -t649);
+        let t656 = fma(-c_shoulder_pan_joint, t638, s_shoulder_pan_joint * t637);
+        let t657 = fma(s_shoulder_pan_joint, t646, c_shoulder_pan_joint * t645);
+        let t658 = fma(
+            -T::lit(0.178318),
+            s_shoulder_pan_joint * t648,
+            fma(
+                c_shoulder_pan_joint, t647,
+                fma(
+                    -c_shoulder_pan_joint, t636,
+                    s_shoulder_pan_joint * (t145 - (t139 + t139 + (t143 + t143)) + t609),
+                ),
+            ),
+        );
+        let t659 = fma(
+            T::lit(0.178318),
+            c_shoulder_pan_joint * t648,
+            fma(
+                s_shoulder_pan_joint, t647,
+                fma(
+                    -c_shoulder_pan_joint,
+                    t145 + (t141 + t141 - (t144 + t144)) + t612,
+                    s_shoulder_pan_joint * t636,
+                ),
+            ),
+        );
+        let t660 = fma(
+            c_shoulder_pan_joint,
+            fma(ddshoulder_pan_joint, t112, fma(t96, t111, t95 * t110))
+                + fma(-t98, t100, p.g * t99)
+                + fma(
+                    T::lit(0.089159), t135,
+                    -fma(dshoulder_pan_joint, t131, t90 * t132),
+                ) + t624,
+            s_shoulder_pan_joint
+                * (fma(ddshoulder_pan_joint, t114, fma(t96, t113, t95 * t111))
+                    + fma(-p.g, t77, t97 * t100)
+                    + fma(
+                        -T::lit(0.089159), t136,
+                        fma(-t89, t132, dshoulder_pan_joint * t130),
+                    ) + t625),
+        )
+            + fma(
+                -T::lit(0.089159),
+                s_shoulder_pan_joint
+                    * (fma(
+                        p.m_upper_arm_link, t97,
+                        fma(-ddshoulder_pan_joint, t99, t96 * t100),
+                    ) - fma(dshoulder_pan_joint, t134, t136) + t627),
+                T::lit(0.089159)
+                    * (c_shoulder_pan_joint
+                        * (fma(
+                            p.m_upper_arm_link, t98,
+                            fma(-t95, t100, ddshoulder_pan_joint * t77),
+                        ) + fma(dshoulder_pan_joint, t133, -t135) + t628)),
+            );
+        let t661 = fma(-c_shoulder_pan_joint, t616, s_shoulder_pan_joint * t615)
+            + fma(-t147, t623, t148 * t622);
+        let t662 = fma(-c_shoulder_pan_joint, t618, s_shoulder_pan_joint * t616)
+            + fma(-t148, t621, t146 * t623);
+        let t663 = fma(-c_shoulder_pan_joint, t619, s_shoulder_pan_joint * t617)
+            + fma(-t146, t622, t147 * t621);
+        let t664 = fma(-c_shoulder_pan_joint, t623, t83 * t146);
+        let t665 = fma(-s_shoulder_pan_joint, t623, t83 * t147);
+        let t666 = fma(
+            t83, t148,
+            fma(c_shoulder_pan_joint, t621, s_shoulder_pan_joint * t622),
+        );
+        let t667 = fma(-c_shoulder_pan_joint, t610, s_shoulder_pan_joint * t609);
+        let t668 = fma(-c_shoulder_pan_joint, t612, s_shoulder_pan_joint * t610);
+        let t669 = fma(-c_shoulder_pan_joint, t613, s_shoulder_pan_joint * t611);
+        let t670 = c_shoulder_pan_joint * t632;
+        let t671 = s_shoulder_pan_joint * t632;
+        let t672 = fma(s_shoulder_pan_joint, t631, c_shoulder_pan_joint * t630);
+        let t673 = fma(T::lit(2.0), fma(-t147, t635, t148 * t634), t667 + t670);
+        let t674 = fma(T::lit(2.0), fma(-t148, t633, t146 * t635), t668 + t671);
+        let t675 = fma(T::lit(2.0), fma(-t146, t634, t147 * t633), t669 - t672);
+        let t676 = fma(-c_shoulder_pan_joint, t589, s_shoulder_pan_joint * t588)
+            - fma(t218, t596, t219 * t595);
+        let t677 = fma(-c_shoulder_pan_joint, t591, s_shoulder_pan_joint * t589)
+            + fma(t219, t594, t217 * t596);
+        let t678 = fma(-c_shoulder_pan_joint, t592, s_shoulder_pan_joint * t590)
+            + fma(-t217, t595, t218 * t594);
+        let t679 = fma(-c_shoulder_pan_joint, t596, t82 * t217);
+        let t680 = fma(-s_shoulder_pan_joint, t596, t82 * t218);
+        let t681 = fma(
+            -t82, t219,
+            fma(c_shoulder_pan_joint, t594, s_shoulder_pan_joint * t595),
+        );
+        let t682 = fma(-c_shoulder_pan_joint, t583, s_shoulder_pan_joint * t582);
+        let t683 = fma(-c_shoulder_pan_joint, t585, s_shoulder_pan_joint * t583);
+        let t684 = fma(-c_shoulder_pan_joint, t586, s_shoulder_pan_joint * t584);
+        let t685 = c_shoulder_pan_joint * t605;
+        let t686 = s_shoulder_pan_joint * t605;
+        let t687 = fma(s_shoulder_pan_joint, t604, c_shoulder_pan_joint * t603);
+        let t688 = fma(-T::lit(2.0), fma(t218, t608, t219 * t607), t682 + t685);
+        let t689 = fma(T::lit(2.0), fma(t219, t606, t217 * t608), t683 + t686);
+        let t690 = fma(T::lit(2.0), fma(-t217, t607, t218 * t606), t684 - t687);
+        let t691 = fma(
+            T::lit(2.0),
+            fma(-t220, t607, t70 * t608),
+            fma(
+                -c_shoulder_pan_joint, t602,
+                fma(t82, t227, fma(-t226, t595, t225 * t596)),
+            ),
+        );
+        let t692 = fma(
+            T::lit(2.0),
+            fma(-t69, t608, t220 * t606),
+            fma(
+                -s_shoulder_pan_joint, t602,
+                fma(t82, t228, fma(-t224, t596, t226 * t594)),
+            ),
+        );
+        let t693 = fma(
+            T::lit(2.0),
+            fma(t82, t221, fma(-t220, t595, t70 * t596)),
+            (-T::lit(2.0)) * (c_shoulder_pan_joint * t608),
+        );
+        let t694 = fma(
+            T::lit(2.0),
+            fma(t82, t222, fma(-t69, t596, t220 * t594)),
+            (-T::lit(2.0)) * (s_shoulder_pan_joint * t608),
+        );
+        let t695 = fma(-t27, t563, fma(t25, t562, t23 * t561))
+            + fma(-t287, t569, t288 * t568);
+        let t696 = fma(-t27, t565, fma(t25, t564, t23 * t562))
+            - fma(t288, t567, t286 * t569);
+        let t697 = fma(-t27, t566, fma(t25, t565, t23 * t563))
+            + fma(t286, t568, t287 * t567);
+        let t698 = fma(-t81, t286, fma(t27, t568, t25 * t569));
+        let t699 = fma(t81, t287, -fma(t23, t569, t27 * t567));
+        let t700 = fma(t81, t288, fma(-t25, t567, t23 * t568));
+        let t701 = fma(-t27, t557, fma(t25, t556, t23 * t555));
+        let t702 = fma(-t27, t559, fma(t25, t558, t23 * t556));
+        let t703 = fma(-t27, t560, fma(t25, t559, t23 * t557));
+        let t704 = fma(t25, t578, t27 * t577);
+        let t705 = fma(t27, t576, t23 * t578);
+        let t706 = fma(-t23, t577, t25 * t576);
+        let t707 = fma(T::lit(2.0), fma(-t287, t581, t288 * t580), t701 - t704);
+        let t708 = fma(-T::lit(2.0), fma(t288, t579, t286 * t581), t702 + t705);
+        let t709 = fma(T::lit(2.0), fma(t286, t580, t287 * t579), t703 + t706);
+        let t710 = fma(
+            T::lit(2.0),
+            fma(-t291, t580, t290 * t581),
+            fma(t27, t574, t25 * t575) + fma(t81, t298, fma(-t297, t568, t296 * t569)),
+        );
+        let t711 = fma(
+            T::lit(2.0),
+            fma(-t289, t581, t291 * t579),
+            fma(t81, t299, fma(t295, t569, t297 * t567)) - fma(t23, t575, t27 * t573),
+        );
+        let t712 = fma(
+            T::lit(2.0),
+            fma(-t290, t579, t289 * t580),
+            fma(-t25, t573, t23 * t574) + fma(t81, t300, -fma(t296, t567, t295 * t568)),
+        );
+        let t713 = fma(
+            T::lit(2.0),
+            fma(-t81, t292, fma(-t291, t568, t290 * t569)),
+            T::lit(2.0) * fma(t27, t580, t25 * t581),
+        );
+        let t714 = fma(
+            T::lit(2.0),
+            fma(t81, t293, fma(-t289, t569, t291 * t567)),
+            (-T::lit(2.0)) * fma(t23, t581, t27 * t579),
+        );
+        let t715 = fma(
+            T::lit(2.0),
+            fma(t81, t294, fma(-t290, t567, t289 * t568)),
+            T::lit(2.0) * fma(-t25, t579, t23 * t580),
+        );
+        let t716 = fma(-t38, t536, fma(-t36, t535, t34 * t534))
+            - fma(t361, t542, t362 * t541);
+        let t717 = fma(-t38, t538, fma(-t36, t537, t34 * t535))
+            + fma(t362, t540, t360 * t542);
+        let t718 = fma(-t38, t539, fma(-t36, t538, t34 * t536))
+            + fma(-t360, t541, t361 * t540);
+        let t719 = fma(t80, t360, fma(-t36, t542, t38 * t541));
+        let t720 = fma(t80, t361, -fma(t34, t542, t38 * t540));
+        let t721 = fma(-t80, t362, fma(t36, t540, t34 * t541));
+        let t722 = fma(-t38, t530, fma(-t36, t529, t34 * t528));
+        let t723 = fma(-t38, t532, fma(-t36, t531, t34 * t529));
+        let t724 = fma(-t38, t533, fma(-t36, t532, t34 * t530));
+        let t725 = fma(-t38, t550, t36 * t551);
+        let t726 = fma(t38, t549, t34 * t551);
+        let t727 = fma(t34, t550, t36 * t549);
+        let t728 = fma(-T::lit(2.0), fma(t361, t554, t362 * t553), t722 + t725);
+        let t729 = fma(T::lit(2.0), fma(t362, t552, t360 * t554), t723 + t726);
+        let t730 = fma(T::lit(2.0), fma(-t360, t553, t361 * t552), t724 - t727);
+        let t731 = fma(-t365, t530, fma(t364, t529, t363 * t528))
+            + fma(t364, t551, t365 * t550)
+            + (fma(-t36, t545, t38 * t544) + fma(t362, t547, t361 * t548)
+                + (fma(t371, t536, fma(t370, t535, t369 * t534))
+                    + fma(-t373, t542, t374 * t541)));
+        let t732 = fma(-t365, t532, fma(t364, t531, t363 * t529))
+            - fma(t365, t549, t363 * t551)
+            + (fma(t371, t538, fma(t370, t537, t369 * t535))
+                + fma(-t374, t540, t372 * t542)
+                - (fma(t34, t545, t38 * t543) + fma(t360, t548, t362 * t546)));
+        let t733 = fma(-t365, t533, fma(t364, t532, t363 * t530))
+            - fma(-t363, t550, t364 * t549)
+            + (fma(t36, t543, t34 * t544) + fma(-t361, t546, t360 * t547)
+                + (fma(t371, t539, fma(t370, t538, t369 * t536))
+                    + fma(-t372, t541, t373 * t540)));
+        let t734 = fma(
+            T::lit(2.0),
+            fma(t365, t553, t364 * t554),
+            fma(-t36, t548, t38 * t547) + fma(t80, t372, fma(-t371, t541, t370 * t542)),
+        );
+        let t735 = fma(
+            -T::lit(2.0),
+            fma(t363, t554, t365 * t552),
+            fma(t80, t373, fma(-t369, t542, t371 * t540)) - fma(t34, t548, t38 * t546),
+        );
+        let t736 = fma(
+            T::lit(2.0),
+            fma(-t364, t552, t363 * t553),
+            fma(t36, t546, t34 * t547) + fma(t80, t374, fma(-t370, t540, t369 * t541)),
+        );
+        let t737 = fma(
+            T::lit(2.0),
+            fma(-t365, t536, fma(t364, t535, t363 * t534))
+                + fma(-t367, t542, t368 * t541),
+            t722 - t725,
+        );
+        let t738 = fma(
+            T::lit(2.0),
+            fma(-t365, t538, fma(t364, t537, t363 * t535))
+                + fma(-t368, t540, t366 * t542),
+            t723 - t726,
+        );
+        let t739 = fma(
+            T::lit(2.0),
+            fma(-t365, t539, fma(t364, t538, t363 * t536))
+                + fma(-t366, t541, t367 * t540),
+            t724 + t727,
+        );
+        let t740 = fma(
+            T::lit(2.0),
+            fma(t80, t366, fma(t365, t541, t364 * t542)),
+            T::lit(2.0) * fma(-t36, t554, t38 * t553),
+        );
+        let t741 = fma(
+            T::lit(2.0),
+            fma(t80, t367, -fma(t363, t542, t365 * t540)),
+            (-T::lit(2.0)) * fma(t34, t554, t38 * t552),
+        );
+        let t742 = fma(
+            T::lit(2.0),
+            fma(t80, t368, fma(-t364, t540, t363 * t541)),
+            T::lit(2.0) * fma(t36, t552, t34 * t553),
+        );
+        let t743 = fma(t70, t674, t69 * t673);
+        let t744 = fma(-c_shoulder_pan_joint, t674, s_shoulder_pan_joint * t673);
+        let t745 = fma(T::lit(2.0), t70 * t662, T::lit(2.0) * (t69 * t661));
+        let t746 = fma(-c_shoulder_pan_joint, t662, s_shoulder_pan_joint * t661);
+        let t747 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t665,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t664, t746),
+        );
+        let t748 = fma(
+            -c_shoulder_pan_joint,
+            fma(t149, t613, fma(t70, t612, t69 * t610)) - fma(-t149, t630, t69 * t632)
+                + (fma(-s_shoulder_pan_joint, t626, fma(-t146, t629, t148 * t627))
+                    + (fma(t157, t619, fma(t156, t618, t155 * t616))
+                        + fma(-t160, t621, t158 * t623))),
+            s_shoulder_pan_joint
+                * (fma(t149, t611, fma(t70, t610, t69 * t609))
+                    - fma(-t70, t632, t149 * t631)
+                    + (fma(-c_shoulder_pan_joint, t626, fma(-t148, t628, t147 * t629))
+                        + (fma(t157, t617, fma(t156, t616, t155 * t615))
+                            + fma(-t159, t623, t160 * t622)))),
+        );
+        let t749 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t83, t151, fma(-t69, t623, t149 * t621)),
+                    (-T::lit(2.0)) * (s_shoulder_pan_joint * t635),
+                ),
+            fma(
+                T::lit(0.089159),
+                c_shoulder_pan_joint
+                    * fma(
+                        T::lit(2.0),
+                        fma(-t83, t150, fma(-t149, t622, t70 * t623)),
+                        (-T::lit(2.0)) * (c_shoulder_pan_joint * t635),
+                    ),
+                fma(
+                    -c_shoulder_pan_joint,
+                    fma(
+                        T::lit(2.0),
+                        fma(t149, t619, fma(t70, t618, t69 * t616))
+                            - fma(t152, t621, t150 * t623),
+                        t668 - t671,
+                    ),
+                    s_shoulder_pan_joint
+                        * fma(
+                            T::lit(2.0),
+                            fma(t149, t617, fma(t70, t616, t69 * t615))
+                                + fma(-t151, t623, t152 * t622),
+                            t667 - t670,
+                        ),
+                ),
+            ),
+        );
+        let t750 = fma(t70, t689, t69 * t688);
+        let t751 = fma(-c_shoulder_pan_joint, t689, s_shoulder_pan_joint * t688);
+        let t752 = fma(T::lit(2.0), t70 * t677, T::lit(2.0) * (t69 * t676));
+        let t753 = fma(-c_shoulder_pan_joint, t677, s_shoulder_pan_joint * t676);
+        let t754 = fma(t148, t681, fma(t147, t680, fma(t146, t679, t753)));
+        let t755 = fma(
+            -c_shoulder_pan_joint,
+            fma(t220, t586, fma(t70, t585, t69 * t583)) - fma(-t220, t603, t69 * t605)
+                + (fma(t226, t592, fma(t225, t591, t224 * t589))
+                    + fma(-t229, t594, t227 * t596)
+                    - fma(s_shoulder_pan_joint, t599, fma(t217, t602, t219 * t600))),
+            s_shoulder_pan_joint
+                * (fma(t220, t584, fma(t70, t583, t69 * t582))
+                    - fma(-t70, t605, t220 * t604)
+                    + (fma(-c_shoulder_pan_joint, t599, fma(t219, t601, t218 * t602))
+                        + (fma(t226, t590, fma(t225, t589, t224 * t588))
+                            + fma(-t228, t596, t229 * t595)))),
+        );
+        let t756 = fma(
+            -c_shoulder_pan_joint,
+            fma(
+                T::lit(2.0),
+                fma(t220, t592, fma(t70, t591, t69 * t589))
+                    + fma(-t223, t594, t221 * t596),
+                t683 - t686,
+            ),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t220, t590, fma(t70, t589, t69 * t588))
+                        + fma(-t222, t596, t223 * t595),
+                    t682 - t685,
+                ),
+        );
+        let t757 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t680,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t679, t753),
+        );
+        let t758 = fma(t70, t708, t69 * t707);
+        let t759 = fma(-c_shoulder_pan_joint, t708, s_shoulder_pan_joint * t707);
+        let t760 = fma(T::lit(2.0), t70 * t696, T::lit(2.0) * (t69 * t695));
+        let t761 = fma(-c_shoulder_pan_joint, t696, s_shoulder_pan_joint * t695);
+        let t762 = fma(-t219, t700, fma(t218, t699, fma(t217, t698, t761)));
+        let t763 = fma(
+            -c_shoulder_pan_joint,
+            fma(t291, t559, fma(t290, t558, t289 * t556)) - fma(-t291, t576, t289 * t578)
+                + (fma(t286, t575, t288 * t573) - fma(t23, t572, t27 * t570)
+                    + (fma(t297, t565, fma(-t295, t562, t296 * t564))
+                        + fma(-t300, t567, t298 * t569))),
+            s_shoulder_pan_joint
+                * (fma(t291, t557, fma(t290, t556, t289 * t555))
+                    - fma(-t290, t578, t291 * t577)
+                    + (fma(t27, t571, t25 * t572) + fma(-t288, t574, t287 * t575)
+                        + (fma(t297, t563, fma(-t295, t561, t296 * t562))
+                            + fma(-t299, t569, t300 * t568)))),
+        );
+        let t764 = fma(
+            -c_shoulder_pan_joint,
+            fma(
+                T::lit(2.0),
+                fma(t291, t565, fma(t290, t564, t289 * t562))
+                    - fma(t294, t567, t292 * t569),
+                t702 - t705,
+            ),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t291, t563, fma(t290, t562, t289 * t561))
+                        + fma(-t293, t569, t294 * t568),
+                    t701 + t704,
+                ),
+        );
+        let t765 = fma(t148, t700, fma(t147, t699, fma(t146, t698, t761)));
+        let t766 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t699,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t698, t761),
+        );
+        [
+            t640, t641, t642, t643, t645, t646, t651, t652, t653, t654, t655, t656, t657, t658,
+            t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677, t678,
+            t679, t680, t681, t684, t687, t690, t691, t692, t693, t694, t695, t696, t697, t698,
+            t699, t700, t703, t706, t707, t708, t709, t710, t711, t712, t713, t714, t715, t716,
+            t717, t718, t719, t720, t721, t728, t729, t730, t731, t732, t733, t734, t735, t736,
+            t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749, t750,
+            t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t762, t763, t764, t765,
+            t766,
+        ]
+    };
+    let [t767, t768, t769, t770, t772, t773, t774, t775, t776] = {
+        let t767 = fma(
+            t288, t721,
+            fma(
+                t287, t720,
+                fma(-t286, t719, fma(-t27, t718, fma(t25, t717, t23 * t716))),
+            ),
+        );
+        let t768 = fma(t70, t729, t69 * t728);
+        let t769 = fma(-c_shoulder_pan_joint, t729, s_shoulder_pan_joint * t728);
+        let t770 = fma(T::lit(2.0), t70 * t717, T::lit(2.0) * (t69 * t716));
+        let t771 = fma(-c_shoulder_pan_joint, t717, s_shoulder_pan_joint * t716);
+        let t772 = fma(-t219, t721, fma(t218, t720, fma(t217, t719, t771)));
+        let t773 = fma(-c_shoulder_pan_joint, t732, s_shoulder_pan_joint * t731);
+        let t774 = fma(-c_shoulder_pan_joint, t738, s_shoulder_pan_joint * t737);
+        let t775 = fma(t148, t721, fma(t147, t720, fma(t146, t719, t771)));
+        let t776 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t720,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t719, t771),
+        );
+        [t767, t768, t769, t770, t772, t773, t774, t775, t776]
     };
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    fma(T::lit(0.0000037249), p.m_shoulder_link, p.iyy_shoulder_link)
-                        + fma(
-                            T::lit(0.178318), t381,
-                            fma(
-                                c_shoulder_lift_joint,
-                                fma(
-                                    c_shoulder_lift_joint,
-                                    fma(
-                                        T::lit(0.0580067396), p.m_upper_arm_link,
-                                        p.iyy_upper_arm_link,
-                                    )
-                                        + (fma(c_elbow_joint, t374, s_elbow_joint * t373) + t378
-                                            + t379),
-                                    s_shoulder_lift_joint * t380,
-                                ),
-                                s_shoulder_lift_joint
-                                    * fma(
-                                        c_shoulder_lift_joint, t380,
-                                        s_shoulder_lift_joint
-                                            * (fma(
-                                                T::lit(0.0128504896), p.m_upper_arm_link,
-                                                p.izz_upper_arm_link,
-                                            )
-                                                + (fma(
-                                                    -s_elbow_joint,
-                                                    fma(-s_elbow_joint, t365, t372),
-                                                    c_elbow_joint * fma(c_elbow_joint, t362, -t371),
-                                                ) - (t377 + t377) + t378)),
-                                    ),
-                            ) - (t383 + t383),
-                        ),
-                    t382, t385, t388, t395, t408,
+                    fma(
+                        p.m_shoulder_link,
+                        -T::lit(0.004038475401)
+                            + (T::lit(0.004038475401)
+                                + fma(
+                                    T::lit(0.0000037249),
+                                    c_shoulder_pan_joint * c_shoulder_pan_joint,
+                                    T::lit(0.0000037249)
+                                        * (s_shoulder_pan_joint * s_shoulder_pan_joint),
+                                )),
+                        p.iyy_shoulder_link,
+                    ) + (t115 + t620),
+                    t653, t663, t678, t697, t718,
                 ],
                 [
-                    t382,
-                    fma(T::lit(0.04515625), p.m_upper_arm_link, p.ixx_upper_arm_link)
-                        + (t379 + (t367 + t378)),
-                    t384, t387, t394, t407,
+                    t653,
+                    fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t655,
+                        fma(
+                            T::lit(0.089159),
+                            c_shoulder_pan_joint * t654,
+                            fma(-c_shoulder_pan_joint, t652, s_shoulder_pan_joint * t651),
+                        ),
+                    ),
+                    t747, t757, t766, t776,
                 ],
-                [t385, t384, t367, t386, t393, t406],
-                [t388, t387, t386, t348, t336, t400],
-                [t395, t394, t393, t336, t326, t314],
-                [t408, t407, t406, t400, t314, t303],
+                [
+                    t663, t747,
+                    fma(t148, t666, fma(t147, t665, fma(t146, t664, t746))),
+                    t754, t765, t775,
+                ],
+                [
+                    t678, t757, t754,
+                    fma(-t219, t681, fma(t218, t680, fma(t217, t679, t753))),
+                    t762, t772,
+                ],
+                [
+                    t697, t766, t765, t762,
+                    fma(
+                        t288, t700,
+                        fma(
+                            t287, t699,
+                            fma(-t286, t698, fma(-t27, t697, fma(t25, t696, t23 * t695))),
+                        ),
+                    ),
+                    t767,
+                ],
+                [
+                    t718, t776, t775, t772, t767,
+                    fma(
+                        -t362, t721,
+                        fma(
+                            t361, t720,
+                            fma(t360, t719, fma(-t38, t718, fma(-t36, t717, t34 * t716))),
+                        ),
+                    ),
+                ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [zero, zero, zero, zero, zero, zero],
                 [
-                    -(fma(
-                        s_shoulder_lift_joint,
-                        fma(
-                            -T::lit(0.11336), t411,
-                            fma(p.izz_upper_arm_link, t14, -t32)
-                                - fma(dshoulder_lift_joint, t413, fma(t10, t414, t34)),
-                        ) + fma(-s_elbow_joint, t608, c_elbow_joint * t607),
-                        c_shoulder_lift_joint
-                            * (fma(
-                                -T::lit(0.11336),
-                                p.m_upper_arm_link
-                                    * (fma(-T::lit(0.2125), t23, t22)
-                                        + (t16 + fma(-T::lit(0.2125), ddshoulder_lift_joint, t17))),
+                    -(fma(t70, t638, t69 * t637) - fma(-t69, t646, t70 * t645)
+                        + (t660
+                            + (fma(t76, t641, t73 * t640)
+                                + fma(-t87, t643, t88 * t642)))),
+                    -(fma(t88, t655, fma(t87, t654, fma(t76, t652, t73 * t651)))
+                        + fma(t70, t659, t69 * t658)),
+                    -(t743 + fma(t88, t665, fma(t87, t664, fma(t76, t662, t73 * t661)))),
+                    -(t750 + fma(t88, t680, fma(t87, t679, fma(t76, t677, t73 * t676)))),
+                    -(t758 + fma(t88, t699, fma(t87, t698, fma(t76, t696, t73 * t695)))),
+                    -(t768 + fma(t88, t720, fma(t87, t719, fma(t76, t717, t73 * t716)))),
+                ],
+                [
+                    -(fma(t149, t614, fma(t70, t613, t69 * t611))
+                        - fma(-t69, t631, t70 * t630)
+                        + (fma(c_shoulder_pan_joint, t624, s_shoulder_pan_joint * t625)
+                            + fma(-t147, t627, t146 * t628)
+                            + (fma(t157, t620, fma(t156, t619, t155 * t617))
+                                + fma(-t158, t622, t159 * t621)))),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint
+                            * fma(
+                                T::lit(2.0),
+                                fma(-t69, t635, t149 * t633),
                                 fma(
-                                    -ddshoulder_lift_joint, p.ixz_upper_arm_link,
-                                    fma(p.izz_upper_arm_link, t13, t31),
-                                ) + fma(-dshoulder_lift_joint, t29, t33),
-                            ) + (t269 - t270)),
-                    ) + t610),
+                                    -s_shoulder_pan_joint, t629,
+                                    fma(t83, t159, fma(-t155, t623, t157 * t621)),
+                                ),
+                            ),
+                        fma(
+                            T::lit(0.089159),
+                            c_shoulder_pan_joint
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t149, t634, t70 * t635),
+                                    fma(
+                                        -c_shoulder_pan_joint, t629,
+                                        fma(t83, t158, fma(-t157, t622, t156 * t623)),
+                                    ),
+                                ),
+                            t748,
+                        ),
+                    ),
                     -(fma(
-                        -T::lit(0.2125), t411,
-                        fma(t9, t413, t10 * t29) - fma(-t9, t26, t10 * t412)
-                            - fma(-p.ixy_upper_arm_link, t13, p.ixz_upper_arm_link * t14),
-                    )
-                        + fma(
-                            -T::lit(0.425),
+                        t160, t666,
+                        fma(
+                            t159, t665,
                             fma(
-                                c_elbow_joint,
-                                t429 + t606,
-                                s_elbow_joint
-                                    * (t428
-                                        + fma(-s_wrist_1_joint, t601, c_wrist_1_joint * t600)),
+                                t158, t664,
+                                fma(t157, t663, fma(t156, t662, t155 * t661)),
                             ),
-                            t609,
-                        )),
-                    -t609, -t605, -t598, -t591,
-                ],
-                [
-                    -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425),
-                            t613 + t669,
-                            fma(s_elbow_joint, t674, t269)
-                                + fma(c_elbow_joint, t675, -t270),
                         ),
-                        s_shoulder_lift_joint
-                            * (fma(c_elbow_joint, t674, -t271)
-                                - fma(s_elbow_joint, t675, t272)),
-                    ),
-                    -fma(
-                        -T::lit(0.425),
+                    ) + fma(t149, t675, t743)),
+                    -(fma(
+                        t160, t681,
                         fma(
-                            s_elbow_joint,
-                            t611 + fma(-s_wrist_1_joint, t668, c_wrist_1_joint * t667),
-                            c_elbow_joint * (t55 + (t259 - t260)),
-                        )
-                            + fma(
-                                -s_elbow_joint,
-                                t56 + (t261 + t262),
-                                c_elbow_joint * (t612 + t673),
+                            t159, t680,
+                            fma(
+                                t158, t679,
+                                fma(t157, t678, fma(t156, t677, t155 * t676)),
                             ),
-                        t676,
-                    ),
-                    -t676, -t672, -t665, -t658,
+                        ),
+                    ) + fma(t149, t690, t750)),
+                    -(fma(
+                        t160, t700,
+                        fma(
+                            t159, t699,
+                            fma(
+                                t158, t698,
+                                fma(t157, t697, fma(t156, t696, t155 * t695)),
+                            ),
+                        ),
+                    ) + fma(t149, t709, t758)),
+                    -(fma(
+                        t160, t721,
+                        fma(
+                            t159, t720,
+                            fma(
+                                t158, t719,
+                                fma(t157, t718, fma(t156, t717, t155 * t716)),
+                            ),
+                        ),
+                    ) + fma(t149, t730, t768)),
                 ],
                 [
+                    -(fma(t220, t587, fma(t70, t586, t69 * t584))
+                        - fma(-t69, t604, t70 * t603)
+                        + (fma(c_shoulder_pan_joint, t597, s_shoulder_pan_joint * t598)
+                            + fma(-t218, t600, t217 * t601)
+                            + (fma(t226, t593, fma(t225, t592, t224 * t590))
+                                + fma(-t227, t595, t228 * t594)))),
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t725,
-                            fma(c_elbow_joint, t731, s_elbow_joint * t730),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t731, c_elbow_joint * t730),
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t692,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t691, t755),
                     ),
                     -fma(
-                        -T::lit(0.425),
+                        t148,
                         fma(
-                            c_elbow_joint, t729,
-                            s_elbow_joint
-                                * (fma(c_wrist_1_joint, t723, -t261)
-                                    - fma(s_wrist_1_joint, t724, t262)),
+                            T::lit(2.0),
+                            fma(-t70, t606, t69 * t607),
+                            fma(c_shoulder_pan_joint, t600, s_shoulder_pan_joint * t601)
+                                + fma(t82, t229, fma(-t225, t594, t224 * t595)),
                         ),
-                        t732,
+                        fma(t147, t692, fma(t146, t691, t755)),
                     ),
-                    -t732, -t728, -t721, -t714,
+                    -(fma(
+                        t229, t681,
+                        fma(
+                            t228, t680,
+                            fma(
+                                t227, t679,
+                                fma(t226, t678, fma(t225, t677, t224 * t676)),
+                            ),
+                        ),
+                    ) + fma(t220, t690, t750)),
+                    -(fma(
+                        t229, t700,
+                        fma(
+                            t228, t699,
+                            fma(
+                                t227, t698,
+                                fma(t226, t697, fma(t225, t696, t224 * t695)),
+                            ),
+                        ),
+                    ) + fma(t220, t709, t758)),
+                    -(fma(
+                        t229, t721,
+                        fma(
+                            t228, t720,
+                            fma(
+                                t227, t719,
+                                fma(t226, t718, fma(t225, t717, t224 * t716)),
+                            ),
+                        ),
+                    ) + fma(t220, t730, t768)),
                 ],
                 [
+                    -(fma(t291, t560, fma(t290, t559, t289 * t557))
+                        - fma(-t289, t577, t290 * t576)
+                        + (fma(-t25, t570, t23 * t571) - fma(t287, t573, t286 * t574)
+                            + (fma(t297, t566, fma(-t295, t563, t296 * t565))
+                                + fma(-t298, t568, t299 * t567)))),
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t813,
-                            fma(c_elbow_joint, t819, s_elbow_joint * t818),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t819, c_elbow_joint * t818),
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t711,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t710, t763),
                     ),
-                    -fma(
-                        -T::lit(0.425),
+                    -fma(t148, t712, fma(t147, t711, fma(t146, t710, t763))),
+                    -fma(-t219, t712, fma(t218, t711, fma(t217, t710, t763))),
+                    -(fma(
+                        t300, t700,
                         fma(
-                            c_elbow_joint, t817,
-                            s_elbow_joint
-                                * fma(s_wrist_1_joint, t808, c_wrist_1_joint * t812),
+                            t299, t699,
+                            fma(
+                                t298, t698,
+                                fma(t297, t697, fma(-t295, t695, t296 * t696)),
+                            ),
                         ),
-                        t820,
-                    ),
-                    -t820, -t814, -t811, -t804,
+                    ) + fma(t291, t709, fma(t290, t708, t289 * t707))),
+                    -(fma(
+                        t300, t721,
+                        fma(
+                            t299, t720,
+                            fma(
+                                t298, t719,
+                                fma(t297, t718, fma(-t295, t716, t296 * t717)),
+                            ),
+                        ),
+                    ) + fma(t291, t730, fma(t290, t729, t289 * t728))),
                 ],
                 [
+                    -t733,
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t860,
-                            fma(c_elbow_joint, t866, s_elbow_joint * t865),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t866, c_elbow_joint * t865),
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t735,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t734, t773),
                     ),
+                    -fma(t148, t736, fma(t147, t735, fma(t146, t734, t773))),
+                    -fma(-t219, t736, fma(t218, t735, fma(t217, t734, t773))),
                     -fma(
-                        -T::lit(0.425),
+                        t288, t736,
                         fma(
-                            c_elbow_joint, t864,
-                            s_elbow_joint
-                                * fma(-s_wrist_1_joint, t855, c_wrist_1_joint * t859),
+                            t287, t735,
+                            fma(-t286, t734, fma(-t27, t733, fma(t25, t732, t23 * t731))),
                         ),
-                        t867,
                     ),
-                    -t867, -t861, t856, -t853,
+                    -(fma(
+                        t374, t721,
+                        fma(
+                            t373, t720,
+                            fma(
+                                t372, t719,
+                                fma(t371, t718, fma(t370, t717, t369 * t716)),
+                            ),
+                        ),
+                    ) + fma(-t365, t730, fma(t364, t729, t363 * t728))),
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    -t999,
-                    -(fma(
-                        -T::lit(0.2125), t871,
-                        fma(t9, t873, s_shoulder_lift_joint * t29)
-                            - fma(t10, t872, c_shoulder_lift_joint * t26)
-                            - fma(-t7, p.ixy_upper_arm_link, t8 * p.ixz_upper_arm_link),
-                    )
-                        + fma(
-                            -T::lit(0.425),
-                            fma(
-                                c_elbow_joint,
-                                t886 + t995,
-                                s_elbow_joint
-                                    * (t885
-                                        + fma(-s_wrist_1_joint, t990, c_wrist_1_joint * t989)),
-                            ),
-                            t998,
-                        )),
-                    -t998, -t994, -t987, -t980,
+                    -(t145 + (t142 + t142) + t614),
+                    -fma(
+                        T::lit(2.0),
+                        fma(
+                            -T::lit(0.089159),
+                            c_shoulder_pan_joint * (t134 + t634),
+                            T::lit(0.089159) * (s_shoulder_pan_joint * (t133 + t633)),
+                        ),
+                        t656 - t657,
+                    ),
+                    -t675, -t690, -t709, -t730,
                 ],
                 [
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.2125),
-                            p.m_upper_arm_link * (t1000 + t1000),
-                            T::lit(0.11336) * (p.m_upper_arm_link * (t19 - (t18 + t20))),
-                        ) + (t413 + fma(-p.ixx_upper_arm_link, t9, t26 - t25))
+                        T::lit(2.0),
+                        fma(t70, t641, t69 * t640)
                             + fma(
-                                T::lit(0.425),
-                                t1011 + t1160,
-                                fma(c_elbow_joint, t1166, s_elbow_joint * t1165),
+                                T::lit(0.089159),
+                                t70 * t643,
+                                T::lit(0.089159) * (t69 * t642),
                             ),
-                        s_shoulder_lift_joint
-                            * (fma(
-                                -T::lit(0.11336), t1001,
-                                t412 + fma(p.ixx_upper_arm_link, t10, -(t29 - t28)),
-                            ) + fma(-s_elbow_joint, t1166, c_elbow_joint * t1165)),
+                        t656 + t657,
                     ),
-                    -fma(
-                        -T::lit(0.2125), t1001,
-                        fma(
-                            -T::lit(0.425),
+                    -(fma(-c_shoulder_pan_joint, t659, s_shoulder_pan_joint * t658)
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t655,
                             fma(
-                                c_elbow_joint,
-                                t1010 + t1164,
-                                s_elbow_joint
-                                    * (t1009
-                                        + fma(-s_wrist_1_joint, t1159, c_wrist_1_joint * t1158)),
+                                -T::lit(0.178318),
+                                t70 * t654,
+                                fma(T::lit(2.0), t70 * t652, T::lit(2.0) * (t69 * t651)),
                             ),
-                            t1167,
-                        ),
-                    ),
-                    -t1167, -t1163, -t1156, -t1149,
+                        )),
+                    -(t744
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t665,
+                            fma(-T::lit(0.178318), t70 * t664, t745),
+                        )),
+                    -(t751
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t680,
+                            fma(-T::lit(0.178318), t70 * t679, t752),
+                        )),
+                    -(t759
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t699,
+                            fma(-T::lit(0.178318), t70 * t698, t760),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t720,
+                            fma(-T::lit(0.178318), t70 * t719, t770),
+                        )),
                 ],
                 [
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425),
-                            t1170 + t1223,
-                            fma(c_elbow_joint, t1229, s_elbow_joint * t1228),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t1229, c_elbow_joint * t1228),
+                        T::lit(2.0),
+                        fma(t149, t620, fma(t70, t619, t69 * t617))
+                            + fma(t150, t622, t151 * t621),
+                        t669 + t672,
                     ),
-                    -fma(
-                        -T::lit(0.425),
-                        fma(
-                            c_elbow_joint,
-                            t1169 + t1227,
-                            s_elbow_joint
-                                * (t1168
-                                    + fma(-s_wrist_1_joint, t1222, c_wrist_1_joint * t1221)),
-                        ),
-                        t1230,
-                    ),
-                    -t1230, -t1226, -t1219, -t1212,
+                    -t749,
+                    -(t744
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t666,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t665,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t664,
+                                    fma(T::lit(2.0), t149 * t663, t745),
+                                ),
+                            ),
+                        )),
+                    -(t751
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t681,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t680,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t679,
+                                    fma(T::lit(2.0), t149 * t678, t752),
+                                ),
+                            ),
+                        )),
+                    -(t759
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t700,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t699,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t698,
+                                    fma(T::lit(2.0), t149 * t697, t760),
+                                ),
+                            ),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t721,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t720,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t719,
+                                    fma(T::lit(2.0), t149 * t718, t770),
+                                ),
+                            ),
+                        )),
                 ],
                 [
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t1280,
-                            fma(c_elbow_joint, t1286, s_elbow_joint * t1285),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t1286, c_elbow_joint * t1285),
+                        T::lit(2.0),
+                        fma(t220, t593, fma(t70, t592, t69 * t590))
+                            + fma(-t221, t595, t222 * t594),
+                        t684 + t687,
                     ),
                     -fma(
-                        -T::lit(0.425),
-                        fma(
-                            c_elbow_joint, t1284,
-                            s_elbow_joint
-                                * fma(-s_wrist_1_joint, t1279, c_wrist_1_joint * t1278),
-                        ),
-                        t1287,
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t694,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t693, t756),
                     ),
-                    -t1287, -t1283, -t1276, -t1269,
+                    -fma(
+                        t148,
+                        fma(
+                            T::lit(2.0),
+                            fma(t82, t223, fma(-t70, t594, t69 * t595)),
+                            T::lit(2.0)
+                                * fma(
+                                    c_shoulder_pan_joint, t606,
+                                    s_shoulder_pan_joint * t607,
+                                ),
+                        ),
+                        fma(t147, t694, fma(t146, t693, t756)),
+                    ),
+                    -(t751
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t681,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t680,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t679,
+                                    fma(T::lit(2.0), t220 * t678, t752),
+                                ),
+                            ),
+                        )),
+                    -(t759
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t700,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t699,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t698,
+                                    fma(T::lit(2.0), t220 * t697, t760),
+                                ),
+                            ),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t721,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t720,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t719,
+                                    fma(T::lit(2.0), t220 * t718, t770),
+                                ),
+                            ),
+                        )),
                 ],
                 [
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t1350,
-                            fma(c_elbow_joint, t1356, s_elbow_joint * t1355),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t1356, c_elbow_joint * t1355),
+                        T::lit(2.0),
+                        fma(t291, t566, fma(t290, t565, t289 * t563))
+                            + fma(t292, t568, t293 * t567),
+                        t703 - t706,
                     ),
                     -fma(
-                        -T::lit(0.425),
-                        fma(
-                            c_elbow_joint, t1354,
-                            s_elbow_joint
-                                * fma(s_wrist_1_joint, t1345, c_wrist_1_joint * t1349),
-                        ),
-                        t1357,
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t714,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t713, t764),
                     ),
-                    -t1357, -t1351, -t1348, -t1341,
+                    -fma(t148, t715, fma(t147, t714, fma(t146, t713, t764))),
+                    -fma(-t219, t715, fma(t218, t714, fma(t217, t713, t764))),
+                    -(fma(-t27, t709, fma(t25, t708, t23 * t707))
+                        + fma(
+                            T::lit(2.0),
+                            t294 * t700,
+                            fma(
+                                T::lit(2.0),
+                                t293 * t699,
+                                fma(
+                                    -T::lit(2.0),
+                                    t292 * t698,
+                                    fma(
+                                        T::lit(2.0),
+                                        t291 * t697,
+                                        fma(T::lit(2.0), t290 * t696, T::lit(2.0) * (t289 * t695)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t27, t730, fma(t25, t729, t23 * t728))
+                        + fma(
+                            T::lit(2.0),
+                            t294 * t721,
+                            fma(
+                                T::lit(2.0),
+                                t293 * t720,
+                                fma(
+                                    -T::lit(2.0),
+                                    t292 * t719,
+                                    fma(
+                                        T::lit(2.0),
+                                        t291 * t718,
+                                        fma(T::lit(2.0), t290 * t717, T::lit(2.0) * (t289 * t716)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
                 [
+                    -t739,
                     -fma(
-                        c_shoulder_lift_joint,
-                        fma(
-                            T::lit(0.425), t1386,
-                            fma(c_elbow_joint, t1392, s_elbow_joint * t1391),
-                        ),
-                        s_shoulder_lift_joint
-                            * fma(-s_elbow_joint, t1392, c_elbow_joint * t1391),
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t741,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t740, t774),
                     ),
+                    -fma(t148, t742, fma(t147, t741, fma(t146, t740, t774))),
+                    -fma(-t219, t742, fma(t218, t741, fma(t217, t740, t774))),
                     -fma(
-                        -T::lit(0.425),
+                        t288, t742,
                         fma(
-                            c_elbow_joint, t1390,
-                            s_elbow_joint
-                                * fma(-s_wrist_1_joint, t1381, c_wrist_1_joint * t1385),
+                            t287, t741,
+                            fma(-t286, t740, fma(-t27, t739, fma(t25, t738, t23 * t737))),
                         ),
-                        t1393,
                     ),
-                    -t1393, -t1387, t1382, -t1369,
+                    -(fma(-t38, t730, fma(-t36, t729, t34 * t728))
+                        + fma(
+                            T::lit(2.0),
+                            t368 * t721,
+                            fma(
+                                T::lit(2.0),
+                                t367 * t720,
+                                fma(
+                                    T::lit(2.0),
+                                    t366 * t719,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t365 * t718,
+                                        fma(T::lit(2.0), t364 * t717, T::lit(2.0) * (t363 * t716)),
+                                    ),
+                                ),
+                            ),
+                        )),
                 ],
             ]),
         ),
@@ -12596,7 +11341,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("coupling_matrix", 524, 6),
     ("kinetic_energy", 700, 6),
     ("potential_energy", 84, 5),
-    ("linearisation_terms", 5979, 5),
+    ("linearisation_terms", 4512, 6),
     ("regressor", 1395, 5),
     ("base_regressor", 1043, 5),
     ("base_parameters", 177, 0),
