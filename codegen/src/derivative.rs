@@ -237,11 +237,10 @@ pub fn extend(model: &Model, s: &mut Structured) {
     let mut runtime = None;
     if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
         let cost = s.graph.with_outputs(l.outputs()).cost().total();
-        if cost > OPERATION_LIMIT.max(OPERATIONS_PER_DOF * model.dof()) {
+        if cost > OPERATION_LIMIT {
             runtime = Some(format!(
-                "`linearisation_terms` is not a straight-line program for this model: the derivatives of its {} form take {cost} operations, more than the {} up to which they are emitted (the larger of {OPERATION_LIMIT} and {OPERATIONS_PER_DOF} per degree of freedom). It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
+                "`linearisation_terms` is not a straight-line program for this model: the derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted. It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
                 if tree_linearisation.is_some() { "recursive" } else { "structured" },
-                OPERATION_LIMIT.max(OPERATIONS_PER_DOF * model.dof()),
                 crate::emit::forward_mode::WIDTH,
             ));
             (linearisation, tree_linearisation) = (None, None);
@@ -269,15 +268,13 @@ fn cheaper_tree_linearisation(p: &mut Program, model: &Model, tree: &Terms) -> (
 }
 
 /// The most operations a straight-line `linearisation_terms` may take; above it the function is forward mode at
-/// run time. `chain_12`'s takes 19,194 and stays straight-line; `etmicae`'s would take 30,285 (13,335 of the
-/// 31,282 lines of its module) and the human's 59,864, which doubled the peak memory of the release build of
-/// `generated` (2.69 GB against 1.36 GB).
+/// run time. `chain_12`'s takes 11,400 (by the recursion) and stays straight-line; `etmicae`'s would take 30,285
+/// (13,335 of the 31,282 lines of its module). The human's would take 32,952 by the recursion (59,864 by forward
+/// mode): emitted, it ran in 0.37 of Pinocchio's time, but its module grew from 82,575 to 101,985 lines, its
+/// generation from 1.7 s to 2.3 s (past the 2 s that issue 11 sets) and the peak memory of the release build of
+/// `generated` from 1.17 GB to 1.67 GB, so it stays forward mode at run time.
 pub const OPERATION_LIMIT: usize = 25_000;
 
-/// A straight-line `linearisation_terms` may also take this many operations per degree of freedom: a large tree
-/// whose derivatives are that cheap for its size (the human's 32,952 for 37 degrees of freedom by the recursion
-/// of `crate::tree_derivatives`) keeps them, while `etmicae`'s 30,285 for 14 stay forward mode at run time.
-pub const OPERATIONS_PER_DOF: usize = 1_000;
 
 #[cfg(test)]
 mod tests {
