@@ -219,7 +219,8 @@ pub struct Derived {
 }
 
 /// Adds the derivatives and the regressor to the structured node table `s`: of the recursive form where the
-/// model has one, else of the structured form. (Differentiating the structured form as well costs generation time
+/// model has one (the cheaper of Carpentier and Mansard's recursion and the forward mode), else of the
+/// structured form. (Differentiating the structured form as well costs generation time
 /// and never won: its derivative programs are 2.5 to 4 times larger, e.g. 78,209 against 19,194 operations for
 /// `linearisation_terms` of `chain_12`, and 191,973 against 59,874 for `human`.)
 ///
