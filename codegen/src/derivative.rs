@@ -276,7 +276,6 @@ fn cheaper_tree_linearisation(p: &mut Program, model: &Model, tree: &Terms) -> (
 /// `generated` from 1.17 GB to 1.67 GB, so it stays forward mode at run time.
 pub const OPERATION_LIMIT: usize = 25_000;
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

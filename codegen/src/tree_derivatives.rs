@@ -249,21 +249,31 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<Linearisation> {
             subtree[pa] = sum;
         }
     }
-    for jv in &mut vectors {
-        let c: Subtree = subtree[jv.body];
-        jv.alpha = c.inertia.apply(p, &jv.s);
-        jv.beta = c.twice_b_transposed(p, &jv.s);
-        let rigid = cross_force(p, &jv.s, &c.force);
-        let ipsi = c.inertia.apply(p, &jv.psi_dd);
-        let bpsi = c.twice_b(p, &jv.psi_d);
-        let t = add6(p, &rigid, &ipsi);
-        jv.gamma = add6(p, &t, &bpsi);
-        let bs = c.twice_b(p, &jv.s);
-        let ipd = c.inertia.apply(p, &jv.psi_d);
-        let ipd2 = twice6(p, &ipd);
-        jv.delta = add6(p, &bs, &ipd2);
+    let mut at_body = vec![None; nb];
+    for (x, jv) in vectors.iter().enumerate() {
+        at_body[jv.body] = Some(x);
     }
-    pairs(p, &joints, &vectors, n)
+    let mut out = Linearisation { mass_matrix: vec![zero; n * n], dq: vec![zero; n * n], dqd: vec![zero; n * n] };
+    // Each joint's vectors, then at once its pairs with itself and its ancestors (whose vectors of the forward
+    // pass are ready), so that the emitted code uses the subtree's vectors right after computing them.
+    for x in 0..vectors.len() {
+        let c: Subtree = subtree[vectors[x].body];
+        let (s, psi_d, psi_dd) = (vectors[x].s, vectors[x].psi_d, vectors[x].psi_dd);
+        let alpha = c.inertia.apply(p, &s);
+        let beta = c.twice_b_transposed(p, &s);
+        let rigid = cross_force(p, &s, &c.force);
+        let ipsi = c.inertia.apply(p, &psi_dd);
+        let bpsi = c.twice_b(p, &psi_d);
+        let t = add6(p, &rigid, &ipsi);
+        let gamma = add6(p, &t, &bpsi);
+        let bs = c.twice_b(p, &s);
+        let ipd = c.inertia.apply(p, &psi_d);
+        let ipd2 = twice6(p, &ipd);
+        let delta = add6(p, &bs, &ipd2);
+        vectors[x] = JointVectors { alpha, beta, gamma, delta, ..vectors[x] };
+        row(p, &joints, &vectors, &at_body, x, n, &mut out)?;
+    }
+    Some(out)
 }
 
 /// One body's spatial inertia in frame 0 and its contributions to the subtree sums.
@@ -329,47 +339,48 @@ fn body_terms(
     Subtree { inertia, force, sym, spin: ang(&momenta), momentum: lin(&momenta) }
 }
 
-/// M, ∂Q/∂q and ∂Q/∂q̇ (Q = B τ − τ_ID, so the derivatives are those of τ_ID negated) from the joints' vectors.
-fn pairs(p: &mut Program, joints: &[JointNodes], vectors: &[JointVectors], n: usize) -> Option<Linearisation> {
+/// Joint `xi`'s entries of M, ∂Q/∂q and ∂Q/∂q̇ with itself and each of its ancestors j, in both orders (Q =
+/// B τ − τ_ID, so the derivatives are those of τ_ID negated).
+fn row(
+    p: &mut Program,
+    joints: &[JointNodes],
+    vectors: &[JointVectors],
+    at_body: &[Option<usize>],
+    xi: usize,
+    n: usize,
+    out: &mut Linearisation,
+) -> Option<()> {
     let zero = p.num(Rational::ZERO);
-    let rate_of = |b: usize| joints[b].rate;
-    let mut at_body = vec![None; joints.len()];
-    for (x, jv) in vectors.iter().enumerate() {
-        at_body[jv.body] = Some(x);
-    }
-    let (mut mass_matrix, mut dq, mut dqd) = (vec![zero; n * n], vec![zero; n * n], vec![zero; n * n]);
-    for (xi, vi) in vectors.iter().enumerate() {
-        let i = rate_of(vi.body)?;
-        let two_alpha = twice6(p, &vi.alpha);
-        let beta6 = join(vi.beta, [zero; 3]);
-        // Joint i itself, then every ancestor j of it.
-        let mut at = Some(vi.body);
-        while let Some(b) = at {
-            if let Some(xj) = at_body[b] {
-                let vj = &vectors[xj];
-                let j = rate_of(vj.body)?;
-                let a = dot(p, &vi.alpha, &vj.psi_dd);
-                let b2 = dot(p, &beta6, &vj.psi_d);
-                let d = p.add(a, b2);
-                dq[i * n + j] = p.neg(d);
-                let a = dot(p, &beta6, &vj.s);
-                let b2 = dot(p, &two_alpha, &vj.psi_d);
-                let d = p.add(a, b2);
-                dqd[i * n + j] = p.neg(d);
-                mass_matrix[i * n + j] = dot(p, &vi.alpha, &vj.s);
-                if xj != xi {
-                    // Row j of joint i beyond it.
-                    let d = dot(p, &vj.s, &vi.gamma);
-                    dq[j * n + i] = p.neg(d);
-                    let d = dot(p, &vj.s, &vi.delta);
-                    dqd[j * n + i] = p.neg(d);
-                    mass_matrix[j * n + i] = mass_matrix[i * n + j];
-                }
+    let vi = &vectors[xi];
+    let i = joints[vi.body].rate?;
+    let two_alpha = twice6(p, &vi.alpha);
+    let beta6 = join(vi.beta, [zero; 3]);
+    let mut at = Some(vi.body);
+    while let Some(b) = at {
+        if let Some(xj) = at_body[b] {
+            let vj = &vectors[xj];
+            let j = joints[vj.body].rate?;
+            let a = dot(p, &vi.alpha, &vj.psi_dd);
+            let b2 = dot(p, &beta6, &vj.psi_d);
+            let d = p.add(a, b2);
+            out.dq[i * n + j] = p.neg(d);
+            let a = dot(p, &beta6, &vj.s);
+            let b2 = dot(p, &two_alpha, &vj.psi_d);
+            let d = p.add(a, b2);
+            out.dqd[i * n + j] = p.neg(d);
+            out.mass_matrix[i * n + j] = dot(p, &vi.alpha, &vj.s);
+            if xj != xi {
+                // Row j of joint i beyond it.
+                let d = dot(p, &vj.s, &vi.gamma);
+                out.dq[j * n + i] = p.neg(d);
+                let d = dot(p, &vj.s, &vi.delta);
+                out.dqd[j * n + i] = p.neg(d);
+                out.mass_matrix[j * n + i] = out.mass_matrix[i * n + j];
             }
-            at = joints[b].parent;
         }
+        at = joints[b].parent;
     }
-    Some(Linearisation { mass_matrix, dq, dqd })
+    Some(())
 }
 
 #[cfg(test)]

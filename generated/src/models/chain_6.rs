@@ -2865,10 +2865,10 @@ pub fn linearisation_terms<T: crate::Number>(
     };
     let [t511, t512, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525,
     t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539,
-    t540, t541, t542, t543, t544, t545, t546, t553, t554, t555, t556, t557, t558, t559,
-    t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t576, t577, t578, t579,
+    t540, t541, t542, t543, t544, t545, t546, t547, t548, t555, t556, t557, t558, t559,
+    t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573,
     t580, t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593,
-    t594, t595, t596, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613,
+    t594, t595, t596, t597, t598, t599, t600, t601, t602, t603, t610, t611, t612, t613,
     t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627,
     t628] = {
         let t511 = t69 + t488;
@@ -2912,227 +2912,8 @@ pub fn linearisation_terms<T: crate::Number>(
         let t538 = fma(T::lit(2.0), fma(t98, t506, t99 * t505), t532 + t535);
         let t539 = fma(-T::lit(2.0), fma(t99, t504, t97 * t506), t533 + t536);
         let t540 = fma(T::lit(2.0), fma(-t98, t504, t97 * t505), t534 - t537);
-        let t541 = fma(t11, t461, fma(t9, t460, t7 * t459))
-            - fma(t178, t467, t179 * t466);
-        let t542 = fma(t11, t463, fma(t9, t462, t7 * t460))
-            - fma(t179, t465, t177 * t467);
-        let t543 = fma(t11, t464, fma(t9, t463, t7 * t461))
-            + fma(-t178, t465, t177 * t466);
-        let t544 = fma(t42, t177, fma(-t9, t467, t11 * t466));
-        let t545 = fma(-t42, t178, fma(t7, t467, t11 * t465));
-        let t546 = fma(t42, t179, -fma(t9, t465, t7 * t466));
-        let t547 = fma(t11, t455, fma(t9, t454, t7 * t453));
-        let t548 = fma(t11, t457, fma(t9, t456, t7 * t454));
-        let t549 = fma(t11, t458, fma(t9, t457, t7 * t455));
-        let t550 = fma(-t9, t476, t11 * t475);
-        let t551 = fma(-t11, t474, t7 * t476);
-        let t552 = fma(-t7, t475, t9 * t474);
-        let t553 = fma(T::lit(2.0), fma(t178, t479, t179 * t478), t547 + t550);
-        let t554 = fma(T::lit(2.0), fma(-t179, t477, t177 * t479), t548 + t551);
-        let t555 = fma(-T::lit(2.0), fma(t177, t478, t178 * t477), t549 + t552);
-        let t556 = fma(t182, t455, fma(t181, t454, t180 * t453))
-            - fma(-t181, t476, t182 * t475)
-            + (fma(-t11, t469, t9 * t470) - fma(t179, t472, t178 * t473)
-                + (fma(t188, t461, fma(t187, t460, t186 * t459))
-                    + fma(-t191, t466, t190 * t467)));
-        let t557 = fma(t182, t457, fma(t181, t456, t180 * t454))
-            - fma(-t182, t474, t180 * t476)
-            + (fma(-t7, t470, t11 * t468) + fma(-t177, t473, t179 * t471)
-                + (fma(t188, t463, fma(t187, t462, t186 * t460))
-                    - fma(t191, t465, t189 * t467)));
-        let t558 = fma(t182, t458, fma(t181, t457, t180 * t455))
-            - fma(-t180, t475, t181 * t474)
-            + (fma(-t9, t468, t7 * t469) + fma(t178, t471, t177 * t472)
-                + (fma(t188, t464, fma(t187, t463, t186 * t461))
-                    + fma(t189, t466, t190 * t465)));
-        let t559 = fma(
-            T::lit(2.0),
-            fma(-t181, t477, t180 * t478),
-            fma(-t9, t471, t7 * t472) + fma(t42, t191, -fma(t187, t465, t186 * t466)),
-        );
-        let t560 = fma(
-            T::lit(2.0),
-            fma(t182, t461, fma(t181, t460, t180 * t459))
-                + fma(-t185, t466, t184 * t467),
-            t547 - t550,
-        );
-        let t561 = fma(
-            T::lit(2.0),
-            fma(t182, t463, fma(t181, t462, t180 * t460)) - fma(t185, t465, t183 * t467),
-            t548 - t551,
-        );
-        let t562 = fma(
-            T::lit(2.0),
-            fma(t182, t464, fma(t181, t463, t180 * t461)) + fma(t183, t466, t184 * t465),
-            t549 - t552,
-        );
-        let t563 = fma(
-            T::lit(2.0),
-            fma(t42, t185, -fma(t181, t465, t180 * t466)),
-            T::lit(2.0) * fma(-t9, t477, t7 * t478),
-        );
-        let t564 = fma(t18, t434, fma(-t16, t433, t14 * t432))
-            - fma(t258, t440, t259 * t439);
-        let t565 = fma(t18, t436, fma(-t16, t435, t14 * t433))
-            + fma(-t259, t438, t257 * t440);
-        let t566 = fma(t18, t437, fma(-t16, t436, t14 * t434))
-            - fma(t257, t439, t258 * t438);
-        let t567 = fma(-t41, t257, fma(t18, t439, t16 * t440));
-        let t568 = fma(-t41, t258, fma(t14, t440, t18 * t438));
-        let t569 = fma(t41, t259, fma(-t14, t439, t16 * t438));
-        let t570 = fma(t18, t428, fma(-t16, t427, t14 * t426));
-        let t571 = fma(t18, t430, fma(-t16, t429, t14 * t427));
-        let t572 = fma(t18, t431, fma(-t16, t430, t14 * t428));
-        let t573 = fma(t16, t449, t18 * t448);
-        let t574 = fma(-t18, t447, t14 * t449);
-        let t575 = fma(t14, t448, t16 * t447);
-        let t576 = fma(T::lit(2.0), fma(t258, t452, t259 * t451), t570 + t573);
-        let t577 = fma(-T::lit(2.0), fma(t259, t450, t257 * t452), t571 + t574);
-        let t578 = fma(T::lit(2.0), fma(-t258, t450, t257 * t451), t572 - t575);
-        let t579 = fma(-t262, t428, fma(t261, t427, t260 * t426))
-            + fma(t261, t449, t262 * t448)
-            + (fma(t268, t434, fma(t267, t433, t266 * t432))
-                + fma(-t271, t439, t270 * t440)
-                - (fma(t18, t442, t16 * t443) + fma(t259, t445, t258 * t446)));
-        let t580 = fma(-t262, t430, fma(t261, t429, t260 * t427))
-            - fma(t262, t447, t260 * t449)
-            + (fma(-t14, t443, t18 * t441) + fma(t257, t446, t259 * t444)
-                + (fma(t268, t436, fma(t267, t435, t266 * t433))
-                    - fma(t271, t438, t269 * t440)));
-        let t581 = fma(-t262, t431, fma(t261, t430, t260 * t428))
-            - fma(-t260, t448, t261 * t447)
-            + (fma(t16, t441, t14 * t442) + fma(-t257, t445, t258 * t444)
-                + (fma(t268, t437, fma(t267, t436, t266 * t434))
-                    + fma(t269, t439, t270 * t438)));
-        let t582 = fma(
-            T::lit(2.0),
-            fma(t262, t451, t261 * t452),
-            fma(t41, t269, fma(-t267, t440, t268 * t439)) - fma(t18, t445, t16 * t446),
-        );
-        let t583 = fma(
-            -T::lit(2.0),
-            fma(t260, t452, t262 * t450),
-            fma(-t14, t446, t18 * t444) + fma(t41, t270, fma(t266, t440, t268 * t438)),
-        );
-        let t584 = fma(
-            T::lit(2.0),
-            fma(-t261, t450, t260 * t451),
-            fma(t16, t444, t14 * t445) + fma(t41, t271, -fma(t267, t438, t266 * t439)),
-        );
-        let t585 = fma(
-            T::lit(2.0),
-            fma(-t262, t434, fma(t261, t433, t260 * t432))
-                + fma(-t265, t439, t264 * t440),
-            t570 - t573,
-        );
-        let t586 = fma(
-            T::lit(2.0),
-            fma(-t262, t436, fma(t261, t435, t260 * t433))
-                - fma(t265, t438, t263 * t440),
-            t571 - t574,
-        );
-        let t587 = fma(
-            T::lit(2.0),
-            fma(-t262, t437, fma(t261, t436, t260 * t434))
-                + fma(t263, t439, t264 * t438),
-            t572 + t575,
-        );
-        let t588 = fma(
-            T::lit(2.0),
-            fma(t41, t263, -fma(t262, t439, t261 * t440)),
-            (-T::lit(2.0)) * fma(t18, t451, t16 * t452),
-        );
-        let t589 = fma(
-            T::lit(2.0),
-            fma(t41, t264, fma(-t262, t438, t260 * t440)),
-            T::lit(2.0) * fma(-t14, t452, t18 * t450),
-        );
-        let t590 = fma(
-            T::lit(2.0),
-            fma(t41, t265, -fma(t261, t438, t260 * t439)),
-            T::lit(2.0) * fma(t16, t450, t14 * t451),
-        );
-        let t591 = fma(t23, t382, fma(t21, t381, t19 * t380))
-            - fma(t338, t369, t339 * t368);
-        let t592 = fma(t23, t384, fma(t21, t383, t19 * t381))
-            - fma(t339, t367, t337 * t369);
-        let t593 = fma(t23, t385, fma(t21, t384, t19 * t382))
-            + fma(-t338, t367, t337 * t368);
-        let t594 = fma(p.m6, t337, fma(-t21, t369, t23 * t368));
-        let t595 = fma(-p.m6, t338, fma(t19, t369, t23 * t367));
-        let t596 = fma(p.m6, t339, -fma(t21, t367, t19 * t368));
-        let t597 = fma(t23, t422, fma(t21, t421, t19 * t420));
-        let t598 = fma(t23, t424, fma(t21, t423, t19 * t421));
-        let t599 = fma(t23, t425, fma(t21, t424, t19 * t422));
-        let t600 = fma(-t21, t400, t23 * t399);
-        let t601 = fma(-t23, t398, t19 * t400);
-        let t602 = fma(-t19, t399, t21 * t398);
-        let t603 = fma(T::lit(2.0), fma(t338, t403, t339 * t402), t597 + t600);
-        let t604 = fma(T::lit(2.0), fma(-t339, t401, t337 * t403), t598 + t601);
-        let t605 = fma(-T::lit(2.0), fma(t337, t402, t338 * t401), t599 + t602);
-        let t606 = fma(t342, t422, fma(t341, t421, t340 * t420))
-            - fma(-t341, t400, t342 * t399)
-            + (fma(-t23, t405, t21 * t406) - fma(t339, t408, t338 * t409)
-                + (fma(t348, t382, fma(t347, t381, t346 * t380))
-                    + fma(-t351, t368, t350 * t369)));
-        let t607 = fma(t342, t424, fma(t341, t423, t340 * t421))
-            - fma(-t342, t398, t340 * t400)
-            + (fma(-t19, t406, t23 * t404) + fma(-t337, t409, t339 * t407)
-                + (fma(t348, t384, fma(t347, t383, t346 * t381))
-                    - fma(t351, t367, t349 * t369)));
-        let t608 = fma(t342, t425, fma(t341, t424, t340 * t422))
-            - fma(-t340, t399, t341 * t398)
-            + (fma(-t21, t404, t19 * t405) + fma(t338, t407, t337 * t408)
-                + (fma(t348, t385, fma(t347, t384, t346 * t382))
-                    + fma(t349, t368, t350 * t367)));
-        let t609 = fma(
-            T::lit(2.0),
-            fma(-t342, t402, t341 * t403),
-            fma(-t23, t408, t21 * t409) + fma(p.m6, t349, fma(-t347, t369, t348 * t368)),
-        );
-        let t610 = fma(
-            T::lit(2.0),
-            fma(-t340, t403, t342 * t401),
-            fma(-t19, t409, t23 * t407) + fma(p.m6, t350, fma(t346, t369, t348 * t367)),
-        );
-        let t611 = fma(
-            T::lit(2.0),
-            fma(-t341, t401, t340 * t402),
-            fma(-t21, t407, t19 * t408) + fma(p.m6, t351, -fma(t347, t367, t346 * t368)),
-        );
-        let t612 = fma(
-            T::lit(2.0),
-            fma(t342, t382, fma(t341, t381, t340 * t380))
-                + fma(-t345, t368, t344 * t369),
-            t597 - t600,
-        );
-        let t613 = fma(
-            T::lit(2.0),
-            fma(t342, t384, fma(t341, t383, t340 * t381)) - fma(t345, t367, t343 * t369),
-            t598 - t601,
-        );
-        let t614 = fma(
-            T::lit(2.0),
-            fma(t342, t385, fma(t341, t384, t340 * t382)) + fma(t343, t368, t344 * t367),
-            t599 - t602,
-        );
-        let t615 = fma(
-            T::lit(2.0),
-            fma(p.m6, t343, fma(-t341, t369, t342 * t368)),
-            T::lit(2.0) * fma(-t23, t402, t21 * t403),
-        );
-        let t616 = fma(
-            T::lit(2.0),
-            fma(p.m6, t344, fma(t340, t369, t342 * t367)),
-            T::lit(2.0) * fma(-t19, t403, t23 * t401),
-        );
-        let t617 = fma(
-            T::lit(2.0),
-            fma(p.m6, t345, -fma(t341, t367, t340 * t368)),
-            T::lit(2.0) * fma(-t21, t401, t19 * t402),
-        );
-        let t618 = fma(t46, t531, fma(s_q1, t527, c_q1 * t526));
-        let t619 = fma(
+        let t541 = fma(t46, t531, fma(s_q1, t527, c_q1 * t526));
+        let t542 = fma(
             s_q1,
             fma(-t102, t484, fma(t101, t483, t100 * t481)) - fma(t102, t501, t100 * t503)
                 + (fma(-t3, t497, c_q2 * t495) + fma(t97, t500, t99 * t498)
@@ -3145,43 +2926,262 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(-t111, t493, t110 * t494)
                         - (fma(c_q2, t496, t5 * t497) + fma(t99, t499, t98 * t500)))),
         );
-        let t620 = fma(
-            t99, t546,
-            fma(-t98, t545, fma(-t97, t544, fma(c_q2, t543, fma(-t5, t542, t3 * t541)))),
+        let t543 = fma(t11, t461, fma(t9, t460, t7 * t459))
+            - fma(t178, t467, t179 * t466);
+        let t544 = fma(t11, t463, fma(t9, t462, t7 * t460))
+            - fma(t179, t465, t177 * t467);
+        let t545 = fma(t11, t464, fma(t9, t463, t7 * t461))
+            + fma(-t178, t465, t177 * t466);
+        let t546 = fma(t42, t177, fma(-t9, t467, t11 * t466));
+        let t547 = fma(-t42, t178, fma(t7, t467, t11 * t465));
+        let t548 = fma(t42, t179, -fma(t9, t465, t7 * t466));
+        let t549 = fma(t11, t455, fma(t9, t454, t7 * t453));
+        let t550 = fma(t11, t457, fma(t9, t456, t7 * t454));
+        let t551 = fma(t11, t458, fma(t9, t457, t7 * t455));
+        let t552 = fma(-t9, t476, t11 * t475);
+        let t553 = fma(-t11, t474, t7 * t476);
+        let t554 = fma(-t7, t475, t9 * t474);
+        let t555 = fma(T::lit(2.0), fma(t178, t479, t179 * t478), t549 + t552);
+        let t556 = fma(T::lit(2.0), fma(-t179, t477, t177 * t479), t550 + t553);
+        let t557 = fma(-T::lit(2.0), fma(t177, t478, t178 * t477), t551 + t554);
+        let t558 = fma(t182, t455, fma(t181, t454, t180 * t453))
+            - fma(-t181, t476, t182 * t475)
+            + (fma(-t11, t469, t9 * t470) - fma(t179, t472, t178 * t473)
+                + (fma(t188, t461, fma(t187, t460, t186 * t459))
+                    + fma(-t191, t466, t190 * t467)));
+        let t559 = fma(t182, t457, fma(t181, t456, t180 * t454))
+            - fma(-t182, t474, t180 * t476)
+            + (fma(-t7, t470, t11 * t468) + fma(-t177, t473, t179 * t471)
+                + (fma(t188, t463, fma(t187, t462, t186 * t460))
+                    - fma(t191, t465, t189 * t467)));
+        let t560 = fma(t182, t458, fma(t181, t457, t180 * t455))
+            - fma(-t180, t475, t181 * t474)
+            + (fma(-t9, t468, t7 * t469) + fma(t178, t471, t177 * t472)
+                + (fma(t188, t464, fma(t187, t463, t186 * t461))
+                    + fma(t189, t466, t190 * t465)));
+        let t561 = fma(
+            T::lit(2.0),
+            fma(-t181, t477, t180 * t478),
+            fma(-t9, t471, t7 * t472) + fma(t42, t191, -fma(t187, t465, t186 * t466)),
         );
-        let t621 = fma(t46, t546, fma(s_q1, t542, c_q1 * t541));
+        let t562 = fma(
+            T::lit(2.0),
+            fma(t182, t461, fma(t181, t460, t180 * t459))
+                + fma(-t185, t466, t184 * t467),
+            t549 - t552,
+        );
+        let t563 = fma(
+            T::lit(2.0),
+            fma(t182, t463, fma(t181, t462, t180 * t460)) - fma(t185, t465, t183 * t467),
+            t550 - t553,
+        );
+        let t564 = fma(
+            T::lit(2.0),
+            fma(t182, t464, fma(t181, t463, t180 * t461)) + fma(t183, t466, t184 * t465),
+            t551 - t554,
+        );
+        let t565 = fma(
+            T::lit(2.0),
+            fma(t42, t185, -fma(t181, t465, t180 * t466)),
+            T::lit(2.0) * fma(-t9, t477, t7 * t478),
+        );
+        let t566 = fma(
+            t99, t548,
+            fma(-t98, t547, fma(-t97, t546, fma(c_q2, t545, fma(-t5, t544, t3 * t543)))),
+        );
+        let t567 = fma(t46, t548, fma(s_q1, t544, c_q1 * t543));
+        let t568 = fma(t18, t434, fma(-t16, t433, t14 * t432))
+            - fma(t258, t440, t259 * t439);
+        let t569 = fma(t18, t436, fma(-t16, t435, t14 * t433))
+            + fma(-t259, t438, t257 * t440);
+        let t570 = fma(t18, t437, fma(-t16, t436, t14 * t434))
+            - fma(t257, t439, t258 * t438);
+        let t571 = fma(-t41, t257, fma(t18, t439, t16 * t440));
+        let t572 = fma(-t41, t258, fma(t14, t440, t18 * t438));
+        let t573 = fma(t41, t259, fma(-t14, t439, t16 * t438));
+        let t574 = fma(t18, t428, fma(-t16, t427, t14 * t426));
+        let t575 = fma(t18, t430, fma(-t16, t429, t14 * t427));
+        let t576 = fma(t18, t431, fma(-t16, t430, t14 * t428));
+        let t577 = fma(t16, t449, t18 * t448);
+        let t578 = fma(-t18, t447, t14 * t449);
+        let t579 = fma(t14, t448, t16 * t447);
+        let t580 = fma(T::lit(2.0), fma(t258, t452, t259 * t451), t574 + t577);
+        let t581 = fma(-T::lit(2.0), fma(t259, t450, t257 * t452), t575 + t578);
+        let t582 = fma(T::lit(2.0), fma(-t258, t450, t257 * t451), t576 - t579);
+        let t583 = fma(-t262, t428, fma(t261, t427, t260 * t426))
+            + fma(t261, t449, t262 * t448)
+            + (fma(t268, t434, fma(t267, t433, t266 * t432))
+                + fma(-t271, t439, t270 * t440)
+                - (fma(t18, t442, t16 * t443) + fma(t259, t445, t258 * t446)));
+        let t584 = fma(-t262, t430, fma(t261, t429, t260 * t427))
+            - fma(t262, t447, t260 * t449)
+            + (fma(-t14, t443, t18 * t441) + fma(t257, t446, t259 * t444)
+                + (fma(t268, t436, fma(t267, t435, t266 * t433))
+                    - fma(t271, t438, t269 * t440)));
+        let t585 = fma(-t262, t431, fma(t261, t430, t260 * t428))
+            - fma(-t260, t448, t261 * t447)
+            + (fma(t16, t441, t14 * t442) + fma(-t257, t445, t258 * t444)
+                + (fma(t268, t437, fma(t267, t436, t266 * t434))
+                    + fma(t269, t439, t270 * t438)));
+        let t586 = fma(
+            T::lit(2.0),
+            fma(t262, t451, t261 * t452),
+            fma(t41, t269, fma(-t267, t440, t268 * t439)) - fma(t18, t445, t16 * t446),
+        );
+        let t587 = fma(
+            -T::lit(2.0),
+            fma(t260, t452, t262 * t450),
+            fma(-t14, t446, t18 * t444) + fma(t41, t270, fma(t266, t440, t268 * t438)),
+        );
+        let t588 = fma(
+            T::lit(2.0),
+            fma(-t261, t450, t260 * t451),
+            fma(t16, t444, t14 * t445) + fma(t41, t271, -fma(t267, t438, t266 * t439)),
+        );
+        let t589 = fma(
+            T::lit(2.0),
+            fma(-t262, t434, fma(t261, t433, t260 * t432))
+                + fma(-t265, t439, t264 * t440),
+            t574 - t577,
+        );
+        let t590 = fma(
+            T::lit(2.0),
+            fma(-t262, t436, fma(t261, t435, t260 * t433))
+                - fma(t265, t438, t263 * t440),
+            t575 - t578,
+        );
+        let t591 = fma(
+            T::lit(2.0),
+            fma(-t262, t437, fma(t261, t436, t260 * t434))
+                + fma(t263, t439, t264 * t438),
+            t576 + t579,
+        );
+        let t592 = fma(
+            T::lit(2.0),
+            fma(t41, t263, -fma(t262, t439, t261 * t440)),
+            (-T::lit(2.0)) * fma(t18, t451, t16 * t452),
+        );
+        let t593 = fma(
+            T::lit(2.0),
+            fma(t41, t264, fma(-t262, t438, t260 * t440)),
+            T::lit(2.0) * fma(-t14, t452, t18 * t450),
+        );
+        let t594 = fma(
+            T::lit(2.0),
+            fma(t41, t265, -fma(t261, t438, t260 * t439)),
+            T::lit(2.0) * fma(t16, t450, t14 * t451),
+        );
+        let t595 = fma(
+            t179, t573,
+            fma(-t178, t572, fma(t177, t571, fma(t11, t570, fma(t9, t569, t7 * t568)))),
+        );
+        let t596 = fma(
+            t99, t573,
+            fma(-t98, t572, fma(-t97, t571, fma(c_q2, t570, fma(-t5, t569, t3 * t568)))),
+        );
+        let t597 = fma(t46, t573, fma(s_q1, t569, c_q1 * t568));
+        let t598 = fma(t23, t382, fma(t21, t381, t19 * t380))
+            - fma(t338, t369, t339 * t368);
+        let t599 = fma(t23, t384, fma(t21, t383, t19 * t381))
+            - fma(t339, t367, t337 * t369);
+        let t600 = fma(t23, t385, fma(t21, t384, t19 * t382))
+            + fma(-t338, t367, t337 * t368);
+        let t601 = fma(p.m6, t337, fma(-t21, t369, t23 * t368));
+        let t602 = fma(-p.m6, t338, fma(t19, t369, t23 * t367));
+        let t603 = fma(p.m6, t339, -fma(t21, t367, t19 * t368));
+        let t604 = fma(t23, t422, fma(t21, t421, t19 * t420));
+        let t605 = fma(t23, t424, fma(t21, t423, t19 * t421));
+        let t606 = fma(t23, t425, fma(t21, t424, t19 * t422));
+        let t607 = fma(-t21, t400, t23 * t399);
+        let t608 = fma(-t23, t398, t19 * t400);
+        let t609 = fma(-t19, t399, t21 * t398);
+        let t610 = fma(T::lit(2.0), fma(t338, t403, t339 * t402), t604 + t607);
+        let t611 = fma(T::lit(2.0), fma(-t339, t401, t337 * t403), t605 + t608);
+        let t612 = fma(-T::lit(2.0), fma(t337, t402, t338 * t401), t606 + t609);
+        let t613 = fma(t342, t422, fma(t341, t421, t340 * t420))
+            - fma(-t341, t400, t342 * t399)
+            + (fma(-t23, t405, t21 * t406) - fma(t339, t408, t338 * t409)
+                + (fma(t348, t382, fma(t347, t381, t346 * t380))
+                    + fma(-t351, t368, t350 * t369)));
+        let t614 = fma(t342, t424, fma(t341, t423, t340 * t421))
+            - fma(-t342, t398, t340 * t400)
+            + (fma(-t19, t406, t23 * t404) + fma(-t337, t409, t339 * t407)
+                + (fma(t348, t384, fma(t347, t383, t346 * t381))
+                    - fma(t351, t367, t349 * t369)));
+        let t615 = fma(t342, t425, fma(t341, t424, t340 * t422))
+            - fma(-t340, t399, t341 * t398)
+            + (fma(-t21, t404, t19 * t405) + fma(t338, t407, t337 * t408)
+                + (fma(t348, t385, fma(t347, t384, t346 * t382))
+                    + fma(t349, t368, t350 * t367)));
+        let t616 = fma(
+            T::lit(2.0),
+            fma(-t342, t402, t341 * t403),
+            fma(-t23, t408, t21 * t409) + fma(p.m6, t349, fma(-t347, t369, t348 * t368)),
+        );
+        let t617 = fma(
+            T::lit(2.0),
+            fma(-t340, t403, t342 * t401),
+            fma(-t19, t409, t23 * t407) + fma(p.m6, t350, fma(t346, t369, t348 * t367)),
+        );
+        let t618 = fma(
+            T::lit(2.0),
+            fma(-t341, t401, t340 * t402),
+            fma(-t21, t407, t19 * t408) + fma(p.m6, t351, -fma(t347, t367, t346 * t368)),
+        );
+        let t619 = fma(
+            T::lit(2.0),
+            fma(t342, t382, fma(t341, t381, t340 * t380))
+                + fma(-t345, t368, t344 * t369),
+            t604 - t607,
+        );
+        let t620 = fma(
+            T::lit(2.0),
+            fma(t342, t384, fma(t341, t383, t340 * t381)) - fma(t345, t367, t343 * t369),
+            t605 - t608,
+        );
+        let t621 = fma(
+            T::lit(2.0),
+            fma(t342, t385, fma(t341, t384, t340 * t382)) + fma(t343, t368, t344 * t367),
+            t606 - t609,
+        );
         let t622 = fma(
-            t179, t569,
-            fma(-t178, t568, fma(t177, t567, fma(t11, t566, fma(t9, t565, t7 * t564)))),
+            T::lit(2.0),
+            fma(p.m6, t343, fma(-t341, t369, t342 * t368)),
+            T::lit(2.0) * fma(-t23, t402, t21 * t403),
         );
         let t623 = fma(
-            t99, t569,
-            fma(-t98, t568, fma(-t97, t567, fma(c_q2, t566, fma(-t5, t565, t3 * t564)))),
+            T::lit(2.0),
+            fma(p.m6, t344, fma(t340, t369, t342 * t367)),
+            T::lit(2.0) * fma(-t19, t403, t23 * t401),
         );
-        let t624 = fma(t46, t569, fma(s_q1, t565, c_q1 * t564));
+        let t624 = fma(
+            T::lit(2.0),
+            fma(p.m6, t345, -fma(t341, t367, t340 * t368)),
+            T::lit(2.0) * fma(-t21, t401, t19 * t402),
+        );
         let t625 = fma(
-            t259, t596,
+            t259, t603,
             fma(
-                -t258, t595,
-                fma(-t257, t594, fma(t18, t593, fma(-t16, t592, t14 * t591))),
+                -t258, t602,
+                fma(-t257, t601, fma(t18, t600, fma(-t16, t599, t14 * t598))),
             ),
         );
         let t626 = fma(
-            t179, t596,
-            fma(-t178, t595, fma(t177, t594, fma(t11, t593, fma(t9, t592, t7 * t591)))),
+            t179, t603,
+            fma(-t178, t602, fma(t177, t601, fma(t11, t600, fma(t9, t599, t7 * t598)))),
         );
         let t627 = fma(
-            t99, t596,
-            fma(-t98, t595, fma(-t97, t594, fma(c_q2, t593, fma(-t5, t592, t3 * t591)))),
+            t99, t603,
+            fma(-t98, t602, fma(-t97, t601, fma(c_q2, t600, fma(-t5, t599, t3 * t598)))),
         );
-        let t628 = fma(t46, t596, fma(s_q1, t592, c_q1 * t591));
+        let t628 = fma(t46, t603, fma(s_q1, t599, c_q1 * t598));
         [
             t511, t512, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525, t526,
             t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540,
-            t541, t542, t543, t544, t545, t546, t553, t554, t555, t556, t557, t558, t559, t560,
-            t561, t562, t563, t564, t565, t566, t567, t568, t569, t576, t577, t578, t579, t580,
+            t541, t542, t543, t544, t545, t546, t547, t548, t555, t556, t557, t558, t559, t560,
+            t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t580,
             t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594,
-            t595, t596, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614,
+            t595, t596, t597, t598, t599, t600, t601, t602, t603, t610, t611, t612, t613, t614,
             t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628,
         ]
     };
@@ -3190,15 +3190,15 @@ pub fn linearisation_terms<T: crate::Number>(
             nalgebra::ArrayStorage([
                 [
                     fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t72 + t491),
-                    t518, t528, t543, t566, t593,
+                    t518, t528, t545, t570, t600,
                 ],
                 [
                     t518,
                     fma(t46, t521, fma(s_q1, t520, c_q1 * t519)),
-                    t618, t621, t624, t628,
+                    t541, t567, t597, t628,
                 ],
                 [
-                    t528, t618,
+                    t528, t541,
                     fma(
                         t99, t531,
                         fma(
@@ -3206,37 +3206,37 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(-t97, t529, fma(c_q2, t528, fma(-t5, t527, t3 * t526))),
                         ),
                     ),
-                    t620, t623, t627,
+                    t566, t596, t627,
                 ],
                 [
-                    t543, t621, t620,
+                    t545, t567, t566,
                     fma(
-                        t179, t546,
+                        t179, t548,
                         fma(
-                            -t178, t545,
-                            fma(t177, t544, fma(t11, t543, fma(t9, t542, t7 * t541))),
+                            -t178, t547,
+                            fma(t177, t546, fma(t11, t545, fma(t9, t544, t7 * t543))),
                         ),
                     ),
-                    t622, t626,
+                    t595, t626,
                 ],
                 [
-                    t566, t624, t623, t622,
+                    t570, t597, t596, t595,
                     fma(
-                        t259, t569,
+                        t259, t573,
                         fma(
-                            -t258, t568,
-                            fma(-t257, t567, fma(t18, t566, fma(-t16, t565, t14 * t564))),
+                            -t258, t572,
+                            fma(-t257, t571, fma(t18, t570, fma(-t16, t569, t14 * t568))),
                         ),
                     ),
                     t625,
                 ],
                 [
-                    t593, t628, t627, t626, t625,
+                    t600, t628, t627, t626, t625,
                     fma(
-                        t339, t596,
+                        t339, t603,
                         fma(
-                            -t338, t595,
-                            fma(t337, t594, fma(t23, t593, fma(t21, t592, t19 * t591))),
+                            -t338, t602,
+                            fma(t337, t601, fma(t23, t600, fma(t21, t599, t19 * t598))),
                         ),
                     ),
                 ],
@@ -3248,9 +3248,9 @@ pub fn linearisation_terms<T: crate::Number>(
                     -(p.g * fma(t1, p.m1, t514)),
                     p.g * (s_q1 * (t57 + t494)),
                     -(p.g * t529),
-                    -(p.g * t544),
-                    -(p.g * t567),
-                    -(p.g * t594),
+                    -(p.g * t546),
+                    -(p.g * t571),
+                    -(p.g * t601),
                 ],
                 [
                     -(fma(-t32, t508, t31 * t509) - fma(t32, t516, t31 * t515)
@@ -3267,12 +3267,12 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(-t32, t524, t31 * t525)),
                     -(fma(-t40, t531, fma(-t34, t526, t33 * t527))
                         + fma(-t32, t538, t31 * t539)),
-                    -(fma(-t40, t546, fma(-t34, t541, t33 * t542))
-                        + fma(-t32, t553, t31 * t554)),
-                    -(fma(-t40, t569, fma(-t34, t564, t33 * t565))
-                        + fma(-t32, t576, t31 * t577)),
-                    -(fma(-t40, t596, fma(-t34, t591, t33 * t592))
-                        + fma(-t32, t603, t31 * t604)),
+                    -(fma(-t40, t548, fma(-t34, t543, t33 * t544))
+                        + fma(-t32, t555, t31 * t556)),
+                    -(fma(-t40, t573, fma(-t34, t568, t33 * t569))
+                        + fma(-t32, t580, t31 * t581)),
+                    -(fma(-t40, t603, fma(-t34, t598, t33 * t599))
+                        + fma(-t32, t610, t31 * t611)),
                 ],
                 [
                     -(fma(-t102, t485, fma(t101, t484, t100 * t482))
@@ -3288,7 +3288,7 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(t5, t498, t3 * t499)
                                 + fma(t43, t111, -fma(t107, t492, t106 * t493)),
                         ),
-                        t619,
+                        t542,
                     ),
                     -(fma(
                         t111, t531,
@@ -3301,41 +3301,41 @@ pub fn linearisation_terms<T: crate::Number>(
                         ),
                     ) + fma(-t102, t540, fma(t101, t539, t100 * t538))),
                     -(fma(
-                        t111, t546,
+                        t111, t548,
                         fma(
-                            t110, t545,
+                            t110, t547,
                             fma(
-                                t109, t544,
-                                fma(t108, t543, fma(t107, t542, t106 * t541)),
+                                t109, t546,
+                                fma(t108, t545, fma(t107, t544, t106 * t543)),
                             ),
                         ),
-                    ) + fma(-t102, t555, fma(t101, t554, t100 * t553))),
+                    ) + fma(-t102, t557, fma(t101, t556, t100 * t555))),
                     -(fma(
-                        t111, t569,
+                        t111, t573,
                         fma(
-                            t110, t568,
+                            t110, t572,
                             fma(
-                                t109, t567,
-                                fma(t108, t566, fma(t107, t565, t106 * t564)),
+                                t109, t571,
+                                fma(t108, t570, fma(t107, t569, t106 * t568)),
                             ),
                         ),
-                    ) + fma(-t102, t578, fma(t101, t577, t100 * t576))),
+                    ) + fma(-t102, t582, fma(t101, t581, t100 * t580))),
                     -(fma(
-                        t111, t596,
+                        t111, t603,
                         fma(
-                            t110, t595,
+                            t110, t602,
                             fma(
-                                t109, t594,
-                                fma(t108, t593, fma(t107, t592, t106 * t591)),
+                                t109, t601,
+                                fma(t108, t600, fma(t107, t599, t106 * t598)),
                             ),
                         ),
-                    ) + fma(-t102, t605, fma(t101, t604, t100 * t603))),
+                    ) + fma(-t102, t612, fma(t101, t611, t100 * t610))),
                 ],
                 [
-                    -t558,
-                    -fma(t46, t559, fma(s_q1, t557, c_q1 * t556)),
+                    -t560,
+                    -fma(t46, t561, fma(s_q1, t559, c_q1 * t558)),
                     -fma(
-                        t99, t559,
+                        t99, t561,
                         fma(
                             -t98,
                             fma(
@@ -3352,113 +3352,113 @@ pub fn linearisation_terms<T: crate::Number>(
                                     fma(-t11, t472, t9 * t473)
                                         + fma(t42, t189, fma(-t187, t467, t188 * t466)),
                                 ),
-                                fma(c_q2, t558, fma(-t5, t557, t3 * t556)),
+                                fma(c_q2, t560, fma(-t5, t559, t3 * t558)),
                             ),
                         ),
                     ),
                     -(fma(
-                        t191, t546,
+                        t191, t548,
                         fma(
-                            t190, t545,
+                            t190, t547,
                             fma(
-                                t189, t544,
-                                fma(t188, t543, fma(t187, t542, t186 * t541)),
+                                t189, t546,
+                                fma(t188, t545, fma(t187, t544, t186 * t543)),
                             ),
                         ),
-                    ) + fma(t182, t555, fma(t181, t554, t180 * t553))),
+                    ) + fma(t182, t557, fma(t181, t556, t180 * t555))),
                     -(fma(
-                        t191, t569,
+                        t191, t573,
                         fma(
-                            t190, t568,
+                            t190, t572,
                             fma(
-                                t189, t567,
-                                fma(t188, t566, fma(t187, t565, t186 * t564)),
+                                t189, t571,
+                                fma(t188, t570, fma(t187, t569, t186 * t568)),
                             ),
                         ),
-                    ) + fma(t182, t578, fma(t181, t577, t180 * t576))),
+                    ) + fma(t182, t582, fma(t181, t581, t180 * t580))),
                     -(fma(
-                        t191, t596,
+                        t191, t603,
                         fma(
-                            t190, t595,
+                            t190, t602,
                             fma(
-                                t189, t594,
-                                fma(t188, t593, fma(t187, t592, t186 * t591)),
+                                t189, t601,
+                                fma(t188, t600, fma(t187, t599, t186 * t598)),
                             ),
                         ),
-                    ) + fma(t182, t605, fma(t181, t604, t180 * t603))),
+                    ) + fma(t182, t612, fma(t181, t611, t180 * t610))),
                 ],
                 [
-                    -t581,
-                    -fma(t46, t584, fma(s_q1, t580, c_q1 * t579)),
+                    -t585,
+                    -fma(t46, t588, fma(s_q1, t584, c_q1 * t583)),
                     -fma(
-                        t99, t584,
+                        t99, t588,
                         fma(
-                            -t98, t583,
-                            fma(-t97, t582, fma(c_q2, t581, fma(-t5, t580, t3 * t579))),
+                            -t98, t587,
+                            fma(-t97, t586, fma(c_q2, t585, fma(-t5, t584, t3 * t583))),
                         ),
                     ),
                     -fma(
-                        t179, t584,
+                        t179, t588,
                         fma(
-                            -t178, t583,
-                            fma(t177, t582, fma(t11, t581, fma(t9, t580, t7 * t579))),
+                            -t178, t587,
+                            fma(t177, t586, fma(t11, t585, fma(t9, t584, t7 * t583))),
                         ),
                     ),
                     -(fma(
-                        t271, t569,
+                        t271, t573,
                         fma(
-                            t270, t568,
+                            t270, t572,
                             fma(
-                                t269, t567,
-                                fma(t268, t566, fma(t267, t565, t266 * t564)),
+                                t269, t571,
+                                fma(t268, t570, fma(t267, t569, t266 * t568)),
                             ),
                         ),
-                    ) + fma(-t262, t578, fma(t261, t577, t260 * t576))),
+                    ) + fma(-t262, t582, fma(t261, t581, t260 * t580))),
                     -(fma(
-                        t271, t596,
+                        t271, t603,
                         fma(
-                            t270, t595,
+                            t270, t602,
                             fma(
-                                t269, t594,
-                                fma(t268, t593, fma(t267, t592, t266 * t591)),
+                                t269, t601,
+                                fma(t268, t600, fma(t267, t599, t266 * t598)),
                             ),
                         ),
-                    ) + fma(-t262, t605, fma(t261, t604, t260 * t603))),
+                    ) + fma(-t262, t612, fma(t261, t611, t260 * t610))),
                 ],
                 [
-                    -t608,
-                    -fma(t46, t611, fma(s_q1, t607, c_q1 * t606)),
+                    -t615,
+                    -fma(t46, t618, fma(s_q1, t614, c_q1 * t613)),
                     -fma(
-                        t99, t611,
+                        t99, t618,
                         fma(
-                            -t98, t610,
-                            fma(-t97, t609, fma(c_q2, t608, fma(-t5, t607, t3 * t606))),
+                            -t98, t617,
+                            fma(-t97, t616, fma(c_q2, t615, fma(-t5, t614, t3 * t613))),
                         ),
                     ),
                     -fma(
-                        t179, t611,
+                        t179, t618,
                         fma(
-                            -t178, t610,
-                            fma(t177, t609, fma(t11, t608, fma(t9, t607, t7 * t606))),
+                            -t178, t617,
+                            fma(t177, t616, fma(t11, t615, fma(t9, t614, t7 * t613))),
                         ),
                     ),
                     -fma(
-                        t259, t611,
+                        t259, t618,
                         fma(
-                            -t258, t610,
-                            fma(-t257, t609, fma(t18, t608, fma(-t16, t607, t14 * t606))),
+                            -t258, t617,
+                            fma(-t257, t616, fma(t18, t615, fma(-t16, t614, t14 * t613))),
                         ),
                     ),
                     -(fma(
-                        t351, t596,
+                        t351, t603,
                         fma(
-                            t350, t595,
+                            t350, t602,
                             fma(
-                                t349, t594,
-                                fma(t348, t593, fma(t347, t592, t346 * t591)),
+                                t349, t601,
+                                fma(t348, t600, fma(t347, t599, t346 * t598)),
                             ),
                         ),
-                    ) + fma(t342, t605, fma(t341, t604, t340 * t603))),
+                    ) + fma(t342, t612, fma(t341, t611, t340 * t610))),
                 ],
             ]),
         ),
@@ -3467,7 +3467,7 @@ pub fn linearisation_terms<T: crate::Number>(
                 [
                     -(t93 + (t91 + t91 + (t92 + t92)) + t485),
                     -(t522 + t523),
-                    -t540, -t555, -t578, -t605,
+                    -t540, -t557, -t582, -t612,
                 ],
                 [
                     -fma(T::lit(2.0), fma(-t32, t511, t31 * t512), t522 - t523),
@@ -3475,12 +3475,12 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(T::lit(2.0), t31 * t520, (-T::lit(2.0)) * (t32 * t519))),
                     -(fma(s_q1, t539, c_q1 * t538)
                         + fma(T::lit(2.0), t31 * t527, (-T::lit(2.0)) * (t32 * t526))),
-                    -(fma(s_q1, t554, c_q1 * t553)
-                        + fma(T::lit(2.0), t31 * t542, (-T::lit(2.0)) * (t32 * t541))),
-                    -(fma(s_q1, t577, c_q1 * t576)
-                        + fma(T::lit(2.0), t31 * t565, (-T::lit(2.0)) * (t32 * t564))),
-                    -(fma(s_q1, t604, c_q1 * t603)
-                        + fma(T::lit(2.0), t31 * t592, (-T::lit(2.0)) * (t32 * t591))),
+                    -(fma(s_q1, t556, c_q1 * t555)
+                        + fma(T::lit(2.0), t31 * t544, (-T::lit(2.0)) * (t32 * t543))),
+                    -(fma(s_q1, t581, c_q1 * t580)
+                        + fma(T::lit(2.0), t31 * t569, (-T::lit(2.0)) * (t32 * t568))),
+                    -(fma(s_q1, t611, c_q1 * t610)
+                        + fma(T::lit(2.0), t31 * t599, (-T::lit(2.0)) * (t32 * t598))),
                 ],
                 [
                     -fma(
@@ -3531,66 +3531,66 @@ pub fn linearisation_terms<T: crate::Number>(
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t555, fma(-t5, t554, t3 * t553))
+                    -(fma(c_q2, t557, fma(-t5, t556, t3 * t555))
                         + fma(
                             T::lit(2.0),
-                            t103 * t546,
+                            t103 * t548,
                             fma(
                                 T::lit(2.0),
-                                t105 * t545,
+                                t105 * t547,
                                 fma(
                                     T::lit(2.0),
-                                    t104 * t544,
+                                    t104 * t546,
                                     fma(
                                         -T::lit(2.0),
-                                        t102 * t543,
-                                        fma(T::lit(2.0), t101 * t542, T::lit(2.0) * (t100 * t541)),
+                                        t102 * t545,
+                                        fma(T::lit(2.0), t101 * t544, T::lit(2.0) * (t100 * t543)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t578, fma(-t5, t577, t3 * t576))
+                    -(fma(c_q2, t582, fma(-t5, t581, t3 * t580))
                         + fma(
                             T::lit(2.0),
-                            t103 * t569,
+                            t103 * t573,
                             fma(
                                 T::lit(2.0),
-                                t105 * t568,
+                                t105 * t572,
                                 fma(
                                     T::lit(2.0),
-                                    t104 * t567,
+                                    t104 * t571,
                                     fma(
                                         -T::lit(2.0),
-                                        t102 * t566,
-                                        fma(T::lit(2.0), t101 * t565, T::lit(2.0) * (t100 * t564)),
+                                        t102 * t570,
+                                        fma(T::lit(2.0), t101 * t569, T::lit(2.0) * (t100 * t568)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t605, fma(-t5, t604, t3 * t603))
+                    -(fma(c_q2, t612, fma(-t5, t611, t3 * t610))
                         + fma(
                             T::lit(2.0),
-                            t103 * t596,
+                            t103 * t603,
                             fma(
                                 T::lit(2.0),
-                                t105 * t595,
+                                t105 * t602,
                                 fma(
                                     T::lit(2.0),
-                                    t104 * t594,
+                                    t104 * t601,
                                     fma(
                                         -T::lit(2.0),
-                                        t102 * t593,
-                                        fma(T::lit(2.0), t101 * t592, T::lit(2.0) * (t100 * t591)),
+                                        t102 * t600,
+                                        fma(T::lit(2.0), t101 * t599, T::lit(2.0) * (t100 * t598)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t562,
-                    -fma(t46, t563, fma(s_q1, t561, c_q1 * t560)),
+                    -t564,
+                    -fma(t46, t565, fma(s_q1, t563, c_q1 * t562)),
                     -fma(
-                        t99, t563,
+                        t99, t565,
                         fma(
                             -t98,
                             fma(
@@ -3605,157 +3605,157 @@ pub fn linearisation_terms<T: crate::Number>(
                                     fma(t42, t183, fma(-t181, t467, t182 * t466)),
                                     T::lit(2.0) * fma(-t11, t478, t9 * t479),
                                 ),
-                                fma(c_q2, t562, fma(-t5, t561, t3 * t560)),
+                                fma(c_q2, t564, fma(-t5, t563, t3 * t562)),
                             ),
                         ),
                     ),
-                    -(fma(t11, t555, fma(t9, t554, t7 * t553))
+                    -(fma(t11, t557, fma(t9, t556, t7 * t555))
                         + fma(
                             T::lit(2.0),
-                            t185 * t546,
+                            t185 * t548,
                             fma(
                                 T::lit(2.0),
-                                t184 * t545,
+                                t184 * t547,
                                 fma(
                                     T::lit(2.0),
-                                    t183 * t544,
+                                    t183 * t546,
                                     fma(
                                         T::lit(2.0),
-                                        t182 * t543,
-                                        fma(T::lit(2.0), t181 * t542, T::lit(2.0) * (t180 * t541)),
+                                        t182 * t545,
+                                        fma(T::lit(2.0), t181 * t544, T::lit(2.0) * (t180 * t543)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t578, fma(t9, t577, t7 * t576))
+                    -(fma(t11, t582, fma(t9, t581, t7 * t580))
                         + fma(
                             T::lit(2.0),
-                            t185 * t569,
+                            t185 * t573,
                             fma(
                                 T::lit(2.0),
-                                t184 * t568,
+                                t184 * t572,
                                 fma(
                                     T::lit(2.0),
-                                    t183 * t567,
+                                    t183 * t571,
                                     fma(
                                         T::lit(2.0),
-                                        t182 * t566,
-                                        fma(T::lit(2.0), t181 * t565, T::lit(2.0) * (t180 * t564)),
+                                        t182 * t570,
+                                        fma(T::lit(2.0), t181 * t569, T::lit(2.0) * (t180 * t568)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t605, fma(t9, t604, t7 * t603))
+                    -(fma(t11, t612, fma(t9, t611, t7 * t610))
                         + fma(
                             T::lit(2.0),
-                            t185 * t596,
+                            t185 * t603,
                             fma(
                                 T::lit(2.0),
-                                t184 * t595,
+                                t184 * t602,
                                 fma(
                                     T::lit(2.0),
-                                    t183 * t594,
+                                    t183 * t601,
                                     fma(
                                         T::lit(2.0),
-                                        t182 * t593,
-                                        fma(T::lit(2.0), t181 * t592, T::lit(2.0) * (t180 * t591)),
+                                        t182 * t600,
+                                        fma(T::lit(2.0), t181 * t599, T::lit(2.0) * (t180 * t598)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t587,
-                    -fma(t46, t590, fma(s_q1, t586, c_q1 * t585)),
+                    -t591,
+                    -fma(t46, t594, fma(s_q1, t590, c_q1 * t589)),
                     -fma(
-                        t99, t590,
+                        t99, t594,
                         fma(
-                            -t98, t589,
-                            fma(-t97, t588, fma(c_q2, t587, fma(-t5, t586, t3 * t585))),
+                            -t98, t593,
+                            fma(-t97, t592, fma(c_q2, t591, fma(-t5, t590, t3 * t589))),
                         ),
                     ),
                     -fma(
-                        t179, t590,
+                        t179, t594,
                         fma(
-                            -t178, t589,
-                            fma(t177, t588, fma(t11, t587, fma(t9, t586, t7 * t585))),
+                            -t178, t593,
+                            fma(t177, t592, fma(t11, t591, fma(t9, t590, t7 * t589))),
                         ),
                     ),
-                    -(fma(t18, t578, fma(-t16, t577, t14 * t576))
+                    -(fma(t18, t582, fma(-t16, t581, t14 * t580))
                         + fma(
                             T::lit(2.0),
-                            t265 * t569,
+                            t265 * t573,
                             fma(
                                 T::lit(2.0),
-                                t264 * t568,
+                                t264 * t572,
                                 fma(
                                     T::lit(2.0),
-                                    t263 * t567,
+                                    t263 * t571,
                                     fma(
                                         -T::lit(2.0),
-                                        t262 * t566,
-                                        fma(T::lit(2.0), t261 * t565, T::lit(2.0) * (t260 * t564)),
+                                        t262 * t570,
+                                        fma(T::lit(2.0), t261 * t569, T::lit(2.0) * (t260 * t568)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t18, t605, fma(-t16, t604, t14 * t603))
+                    -(fma(t18, t612, fma(-t16, t611, t14 * t610))
                         + fma(
                             T::lit(2.0),
-                            t265 * t596,
+                            t265 * t603,
                             fma(
                                 T::lit(2.0),
-                                t264 * t595,
+                                t264 * t602,
                                 fma(
                                     T::lit(2.0),
-                                    t263 * t594,
+                                    t263 * t601,
                                     fma(
                                         -T::lit(2.0),
-                                        t262 * t593,
-                                        fma(T::lit(2.0), t261 * t592, T::lit(2.0) * (t260 * t591)),
+                                        t262 * t600,
+                                        fma(T::lit(2.0), t261 * t599, T::lit(2.0) * (t260 * t598)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t614,
-                    -fma(t46, t617, fma(s_q1, t613, c_q1 * t612)),
+                    -t621,
+                    -fma(t46, t624, fma(s_q1, t620, c_q1 * t619)),
                     -fma(
-                        t99, t617,
+                        t99, t624,
                         fma(
-                            -t98, t616,
-                            fma(-t97, t615, fma(c_q2, t614, fma(-t5, t613, t3 * t612))),
+                            -t98, t623,
+                            fma(-t97, t622, fma(c_q2, t621, fma(-t5, t620, t3 * t619))),
                         ),
                     ),
                     -fma(
-                        t179, t617,
+                        t179, t624,
                         fma(
-                            -t178, t616,
-                            fma(t177, t615, fma(t11, t614, fma(t9, t613, t7 * t612))),
+                            -t178, t623,
+                            fma(t177, t622, fma(t11, t621, fma(t9, t620, t7 * t619))),
                         ),
                     ),
                     -fma(
-                        t259, t617,
+                        t259, t624,
                         fma(
-                            -t258, t616,
-                            fma(-t257, t615, fma(t18, t614, fma(-t16, t613, t14 * t612))),
+                            -t258, t623,
+                            fma(-t257, t622, fma(t18, t621, fma(-t16, t620, t14 * t619))),
                         ),
                     ),
-                    -(fma(t23, t605, fma(t21, t604, t19 * t603))
+                    -(fma(t23, t612, fma(t21, t611, t19 * t610))
                         + fma(
                             T::lit(2.0),
-                            t345 * t596,
+                            t345 * t603,
                             fma(
                                 T::lit(2.0),
-                                t344 * t595,
+                                t344 * t602,
                                 fma(
                                     T::lit(2.0),
-                                    t343 * t594,
+                                    t343 * t601,
                                     fma(
                                         T::lit(2.0),
-                                        t342 * t593,
-                                        fma(T::lit(2.0), t341 * t592, T::lit(2.0) * (t340 * t591)),
+                                        t342 * t600,
+                                        fma(T::lit(2.0), t341 * t599, T::lit(2.0) * (t340 * t598)),
                                     ),
                                 ),
                             ),

@@ -4464,413 +4464,20 @@ pub fn linearisation_terms<T: crate::Number>(
             t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765, t766,
         ]
     };
-    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t783, t784, t785,
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t785,
     t786, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
-    t806, t807, t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819,
-    t820, t821, t822, t823, t824, t825, t826, t833, t834, t835, t836, t837, t838, t839,
+    t800, t801, t802, t803, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819,
+    t820, t821, t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833,
     t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853,
-    t860, t861, t862, t863, t864, t865, t866, t867, t868, t869, t870, t871, t872, t873,
+    t854, t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t871, t872, t873,
     t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887,
     t888, t889, t890, t891, t892, t893, t894] = {
         let t767 = fma(t3, t732, t5 * t731);
         let t768 = fma(T::lit(2.0), fma(t114, t736, t115 * t735), t762 + t765);
         let t769 = fma(-T::lit(2.0), fma(t115, t734, t113 * t736), t763 + t766);
         let t770 = fma(T::lit(2.0), fma(-t114, t734, t113 * t735), t764 - t767);
-        let t771 = fma(t11, t691, fma(t9, t690, t7 * t689))
-            - fma(t194, t697, t195 * t696);
-        let t772 = fma(t11, t693, fma(t9, t692, t7 * t690))
-            - fma(t195, t695, t193 * t697);
-        let t773 = fma(t11, t694, fma(t9, t693, t7 * t691))
-            + fma(-t194, t695, t193 * t696);
-        let t774 = fma(t58, t193, fma(-t9, t697, t11 * t696));
-        let t775 = fma(-t58, t194, fma(t7, t697, t11 * t695));
-        let t776 = fma(t58, t195, -fma(t9, t695, t7 * t696));
-        let t777 = fma(t11, t685, fma(t9, t684, t7 * t683));
-        let t778 = fma(t11, t687, fma(t9, t686, t7 * t684));
-        let t779 = fma(t11, t688, fma(t9, t687, t7 * t685));
-        let t780 = fma(-t9, t706, t11 * t705);
-        let t781 = fma(-t11, t704, t7 * t706);
-        let t782 = fma(-t7, t705, t9 * t704);
-        let t783 = fma(T::lit(2.0), fma(t194, t709, t195 * t708), t777 + t780);
-        let t784 = fma(T::lit(2.0), fma(-t195, t707, t193 * t709), t778 + t781);
-        let t785 = fma(-T::lit(2.0), fma(t193, t708, t194 * t707), t779 + t782);
-        let t786 = fma(t198, t685, fma(t197, t684, t196 * t683))
-            - fma(-t197, t706, t198 * t705)
-            + (fma(-t11, t699, t9 * t700) - fma(t195, t702, t194 * t703)
-                + (fma(t204, t691, fma(t203, t690, t202 * t689))
-                    + fma(-t207, t696, t206 * t697)));
-        let t787 = fma(t198, t687, fma(t197, t686, t196 * t684))
-            - fma(-t198, t704, t196 * t706)
-            + (fma(-t7, t700, t11 * t698) + fma(-t193, t703, t195 * t701)
-                + (fma(t204, t693, fma(t203, t692, t202 * t690))
-                    - fma(t207, t695, t205 * t697)));
-        let t788 = fma(t198, t688, fma(t197, t687, t196 * t685))
-            - fma(-t196, t705, t197 * t704)
-            + (fma(-t9, t698, t7 * t699) + fma(t194, t701, t193 * t702)
-                + (fma(t204, t694, fma(t203, t693, t202 * t691))
-                    + fma(t205, t696, t206 * t695)));
-        let t789 = fma(
-            T::lit(2.0),
-            fma(-t197, t707, t196 * t708),
-            fma(-t9, t701, t7 * t702) + fma(t58, t207, -fma(t203, t695, t202 * t696)),
-        );
-        let t790 = fma(
-            T::lit(2.0),
-            fma(t198, t691, fma(t197, t690, t196 * t689))
-                + fma(-t201, t696, t200 * t697),
-            t777 - t780,
-        );
-        let t791 = fma(
-            T::lit(2.0),
-            fma(t198, t693, fma(t197, t692, t196 * t690)) - fma(t201, t695, t199 * t697),
-            t778 - t781,
-        );
-        let t792 = fma(
-            T::lit(2.0),
-            fma(t198, t694, fma(t197, t693, t196 * t691)) + fma(t199, t696, t200 * t695),
-            t779 - t782,
-        );
-        let t793 = fma(
-            T::lit(2.0),
-            fma(t58, t201, -fma(t197, t695, t196 * t696)),
-            T::lit(2.0) * fma(-t9, t707, t7 * t708),
-        );
-        let t794 = fma(t18, t664, fma(-t16, t663, t14 * t662))
-            - fma(t274, t670, t275 * t669);
-        let t795 = fma(t18, t666, fma(-t16, t665, t14 * t663))
-            + fma(-t275, t668, t273 * t670);
-        let t796 = fma(t18, t667, fma(-t16, t666, t14 * t664))
-            - fma(t273, t669, t274 * t668);
-        let t797 = fma(-t57, t273, fma(t18, t669, t16 * t670));
-        let t798 = fma(-t57, t274, fma(t14, t670, t18 * t668));
-        let t799 = fma(t57, t275, fma(-t14, t669, t16 * t668));
-        let t800 = fma(t18, t658, fma(-t16, t657, t14 * t656));
-        let t801 = fma(t18, t660, fma(-t16, t659, t14 * t657));
-        let t802 = fma(t18, t661, fma(-t16, t660, t14 * t658));
-        let t803 = fma(t16, t679, t18 * t678);
-        let t804 = fma(-t18, t677, t14 * t679);
-        let t805 = fma(t14, t678, t16 * t677);
-        let t806 = fma(T::lit(2.0), fma(t274, t682, t275 * t681), t800 + t803);
-        let t807 = fma(-T::lit(2.0), fma(t275, t680, t273 * t682), t801 + t804);
-        let t808 = fma(T::lit(2.0), fma(-t274, t680, t273 * t681), t802 - t805);
-        let t809 = fma(-t278, t658, fma(t277, t657, t276 * t656))
-            + fma(t277, t679, t278 * t678)
-            + (fma(t284, t664, fma(t283, t663, t282 * t662))
-                + fma(-t287, t669, t286 * t670)
-                - (fma(t18, t672, t16 * t673) + fma(t275, t675, t274 * t676)));
-        let t810 = fma(-t278, t660, fma(t277, t659, t276 * t657))
-            - fma(t278, t677, t276 * t679)
-            + (fma(-t14, t673, t18 * t671) + fma(t273, t676, t275 * t674)
-                + (fma(t284, t666, fma(t283, t665, t282 * t663))
-                    - fma(t287, t668, t285 * t670)));
-        let t811 = fma(-t278, t661, fma(t277, t660, t276 * t658))
-            - fma(-t276, t678, t277 * t677)
-            + (fma(t16, t671, t14 * t672) + fma(-t273, t675, t274 * t674)
-                + (fma(t284, t667, fma(t283, t666, t282 * t664))
-                    + fma(t285, t669, t286 * t668)));
-        let t812 = fma(
-            T::lit(2.0),
-            fma(t278, t681, t277 * t682),
-            fma(t57, t285, fma(-t283, t670, t284 * t669)) - fma(t18, t675, t16 * t676),
-        );
-        let t813 = fma(
-            -T::lit(2.0),
-            fma(t276, t682, t278 * t680),
-            fma(-t14, t676, t18 * t674) + fma(t57, t286, fma(t282, t670, t284 * t668)),
-        );
-        let t814 = fma(
-            T::lit(2.0),
-            fma(-t277, t680, t276 * t681),
-            fma(t16, t674, t14 * t675) + fma(t57, t287, -fma(t283, t668, t282 * t669)),
-        );
-        let t815 = fma(
-            T::lit(2.0),
-            fma(-t278, t664, fma(t277, t663, t276 * t662))
-                + fma(-t281, t669, t280 * t670),
-            t800 - t803,
-        );
-        let t816 = fma(
-            T::lit(2.0),
-            fma(-t278, t666, fma(t277, t665, t276 * t663))
-                - fma(t281, t668, t279 * t670),
-            t801 - t804,
-        );
-        let t817 = fma(
-            T::lit(2.0),
-            fma(-t278, t667, fma(t277, t666, t276 * t664))
-                + fma(t279, t669, t280 * t668),
-            t802 + t805,
-        );
-        let t818 = fma(
-            T::lit(2.0),
-            fma(t57, t279, -fma(t278, t669, t277 * t670)),
-            (-T::lit(2.0)) * fma(t18, t681, t16 * t682),
-        );
-        let t819 = fma(
-            T::lit(2.0),
-            fma(t57, t280, fma(-t278, t668, t276 * t670)),
-            T::lit(2.0) * fma(-t14, t682, t18 * t680),
-        );
-        let t820 = fma(
-            T::lit(2.0),
-            fma(t57, t281, -fma(t277, t668, t276 * t669)),
-            T::lit(2.0) * fma(t16, t680, t14 * t681),
-        );
-        let t821 = fma(t23, t637, fma(t21, t636, t19 * t635))
-            - fma(t354, t643, t355 * t642);
-        let t822 = fma(t23, t639, fma(t21, t638, t19 * t636))
-            - fma(t355, t641, t353 * t643);
-        let t823 = fma(t23, t640, fma(t21, t639, t19 * t637))
-            + fma(-t354, t641, t353 * t642);
-        let t824 = fma(t56, t353, fma(-t21, t643, t23 * t642));
-        let t825 = fma(-t56, t354, fma(t19, t643, t23 * t641));
-        let t826 = fma(t56, t355, -fma(t21, t641, t19 * t642));
-        let t827 = fma(t23, t631, fma(t21, t630, t19 * t629));
-        let t828 = fma(t23, t633, fma(t21, t632, t19 * t630));
-        let t829 = fma(t23, t634, fma(t21, t633, t19 * t631));
-        let t830 = fma(-t21, t652, t23 * t651);
-        let t831 = fma(-t23, t650, t19 * t652);
-        let t832 = fma(-t19, t651, t21 * t650);
-        let t833 = fma(T::lit(2.0), fma(t354, t655, t355 * t654), t827 + t830);
-        let t834 = fma(T::lit(2.0), fma(-t355, t653, t353 * t655), t828 + t831);
-        let t835 = fma(-T::lit(2.0), fma(t353, t654, t354 * t653), t829 + t832);
-        let t836 = fma(t358, t631, fma(t357, t630, t356 * t629))
-            - fma(-t357, t652, t358 * t651)
-            + (fma(-t23, t645, t21 * t646) - fma(t355, t648, t354 * t649)
-                + (fma(t364, t637, fma(t363, t636, t362 * t635))
-                    + fma(-t367, t642, t366 * t643)));
-        let t837 = fma(t358, t633, fma(t357, t632, t356 * t630))
-            - fma(-t358, t650, t356 * t652)
-            + (fma(-t19, t646, t23 * t644) + fma(-t353, t649, t355 * t647)
-                + (fma(t364, t639, fma(t363, t638, t362 * t636))
-                    - fma(t367, t641, t365 * t643)));
-        let t838 = fma(t358, t634, fma(t357, t633, t356 * t631))
-            - fma(-t356, t651, t357 * t650)
-            + (fma(-t21, t644, t19 * t645) + fma(t354, t647, t353 * t648)
-                + (fma(t364, t640, fma(t363, t639, t362 * t637))
-                    + fma(t365, t642, t366 * t641)));
-        let t839 = fma(
-            T::lit(2.0),
-            fma(-t358, t654, t357 * t655),
-            fma(-t23, t648, t21 * t649) + fma(t56, t365, fma(-t363, t643, t364 * t642)),
-        );
-        let t840 = fma(
-            T::lit(2.0),
-            fma(-t356, t655, t358 * t653),
-            fma(-t19, t649, t23 * t647) + fma(t56, t366, fma(t362, t643, t364 * t641)),
-        );
-        let t841 = fma(
-            T::lit(2.0),
-            fma(-t357, t653, t356 * t654),
-            fma(-t21, t647, t19 * t648) + fma(t56, t367, -fma(t363, t641, t362 * t642)),
-        );
-        let t842 = fma(
-            T::lit(2.0),
-            fma(t358, t637, fma(t357, t636, t356 * t635))
-                + fma(-t361, t642, t360 * t643),
-            t827 - t830,
-        );
-        let t843 = fma(
-            T::lit(2.0),
-            fma(t358, t639, fma(t357, t638, t356 * t636)) - fma(t361, t641, t359 * t643),
-            t828 - t831,
-        );
-        let t844 = fma(
-            T::lit(2.0),
-            fma(t358, t640, fma(t357, t639, t356 * t637)) + fma(t359, t642, t360 * t641),
-            t829 - t832,
-        );
-        let t845 = fma(
-            T::lit(2.0),
-            fma(t56, t359, fma(-t357, t643, t358 * t642)),
-            T::lit(2.0) * fma(-t23, t654, t21 * t655),
-        );
-        let t846 = fma(
-            T::lit(2.0),
-            fma(t56, t360, fma(t356, t643, t358 * t641)),
-            T::lit(2.0) * fma(-t19, t655, t23 * t653),
-        );
-        let t847 = fma(
-            T::lit(2.0),
-            fma(t56, t361, -fma(t357, t641, t356 * t642)),
-            T::lit(2.0) * fma(-t21, t653, t19 * t654),
-        );
-        let t848 = fma(t30, t610, fma(-t28, t609, t26 * t608))
-            - fma(t434, t616, t435 * t615);
-        let t849 = fma(t30, t612, fma(-t28, t611, t26 * t609))
-            + fma(-t435, t614, t433 * t616);
-        let t850 = fma(t30, t613, fma(-t28, t612, t26 * t610))
-            - fma(t433, t615, t434 * t614);
-        let t851 = fma(-t55, t433, fma(t30, t615, t28 * t616));
-        let t852 = fma(-t55, t434, fma(t26, t616, t30 * t614));
-        let t853 = fma(t55, t435, fma(-t26, t615, t28 * t614));
-        let t854 = fma(t30, t604, fma(-t28, t603, t26 * t602));
-        let t855 = fma(t30, t606, fma(-t28, t605, t26 * t603));
-        let t856 = fma(t30, t607, fma(-t28, t606, t26 * t604));
-        let t857 = fma(t28, t625, t30 * t624);
-        let t858 = fma(-t30, t623, t26 * t625);
-        let t859 = fma(t26, t624, t28 * t623);
-        let t860 = fma(T::lit(2.0), fma(t434, t628, t435 * t627), t854 + t857);
-        let t861 = fma(-T::lit(2.0), fma(t435, t626, t433 * t628), t855 + t858);
-        let t862 = fma(T::lit(2.0), fma(-t434, t626, t433 * t627), t856 - t859);
-        let t863 = fma(-t438, t604, fma(t437, t603, t436 * t602))
-            + fma(t437, t625, t438 * t624)
-            + (fma(t444, t610, fma(t443, t609, t442 * t608))
-                + fma(-t447, t615, t446 * t616)
-                - (fma(t30, t618, t28 * t619) + fma(t435, t621, t434 * t622)));
-        let t864 = fma(-t438, t606, fma(t437, t605, t436 * t603))
-            - fma(t438, t623, t436 * t625)
-            + (fma(-t26, t619, t30 * t617) + fma(t433, t622, t435 * t620)
-                + (fma(t444, t612, fma(t443, t611, t442 * t609))
-                    - fma(t447, t614, t445 * t616)));
-        let t865 = fma(-t438, t607, fma(t437, t606, t436 * t604))
-            - fma(-t436, t624, t437 * t623)
-            + (fma(t28, t617, t26 * t618) + fma(-t433, t621, t434 * t620)
-                + (fma(t444, t613, fma(t443, t612, t442 * t610))
-                    + fma(t445, t615, t446 * t614)));
-        let t866 = fma(
-            T::lit(2.0),
-            fma(t438, t627, t437 * t628),
-            fma(t55, t445, fma(-t443, t616, t444 * t615)) - fma(t30, t621, t28 * t622),
-        );
-        let t867 = fma(
-            -T::lit(2.0),
-            fma(t436, t628, t438 * t626),
-            fma(-t26, t622, t30 * t620) + fma(t55, t446, fma(t442, t616, t444 * t614)),
-        );
-        let t868 = fma(
-            T::lit(2.0),
-            fma(-t437, t626, t436 * t627),
-            fma(t28, t620, t26 * t621) + fma(t55, t447, -fma(t443, t614, t442 * t615)),
-        );
-        let t869 = fma(
-            T::lit(2.0),
-            fma(-t438, t610, fma(t437, t609, t436 * t608))
-                + fma(-t441, t615, t440 * t616),
-            t854 - t857,
-        );
-        let t870 = fma(
-            T::lit(2.0),
-            fma(-t438, t612, fma(t437, t611, t436 * t609))
-                - fma(t441, t614, t439 * t616),
-            t855 - t858,
-        );
-        let t871 = fma(
-            T::lit(2.0),
-            fma(-t438, t613, fma(t437, t612, t436 * t610))
-                + fma(t439, t615, t440 * t614),
-            t856 + t859,
-        );
-        let t872 = fma(
-            T::lit(2.0),
-            fma(t55, t439, -fma(t438, t615, t437 * t616)),
-            (-T::lit(2.0)) * fma(t30, t627, t28 * t628),
-        );
-        let t873 = fma(
-            T::lit(2.0),
-            fma(t55, t440, fma(-t438, t614, t436 * t616)),
-            T::lit(2.0) * fma(-t26, t628, t30 * t626),
-        );
-        let t874 = fma(
-            T::lit(2.0),
-            fma(t55, t441, -fma(t437, t614, t436 * t615)),
-            T::lit(2.0) * fma(t28, t626, t26 * t627),
-        );
-        let t875 = fma(t35, t558, fma(t33, t557, t31 * t556))
-            - fma(t514, t545, t515 * t544);
-        let t876 = fma(t35, t560, fma(t33, t559, t31 * t557))
-            - fma(t515, t543, t513 * t545);
-        let t877 = fma(t35, t561, fma(t33, t560, t31 * t558))
-            + fma(-t514, t543, t513 * t544);
-        let t878 = fma(p.m8, t513, fma(-t33, t545, t35 * t544));
-        let t879 = fma(-p.m8, t514, fma(t31, t545, t35 * t543));
-        let t880 = fma(p.m8, t515, -fma(t33, t543, t31 * t544));
-        let t881 = fma(t35, t598, fma(t33, t597, t31 * t596));
-        let t882 = fma(t35, t600, fma(t33, t599, t31 * t597));
-        let t883 = fma(t35, t601, fma(t33, t600, t31 * t598));
-        let t884 = fma(-t33, t576, t35 * t575);
-        let t885 = fma(-t35, t574, t31 * t576);
-        let t886 = fma(-t31, t575, t33 * t574);
-        let t887 = fma(T::lit(2.0), fma(t514, t579, t515 * t578), t881 + t884);
-        let t888 = fma(T::lit(2.0), fma(-t515, t577, t513 * t579), t882 + t885);
-        let t889 = fma(-T::lit(2.0), fma(t513, t578, t514 * t577), t883 + t886);
-        let t890 = fma(t518, t598, fma(t517, t597, t516 * t596))
-            - fma(-t517, t576, t518 * t575)
-            + (fma(-t35, t581, t33 * t582) - fma(t515, t584, t514 * t585)
-                + (fma(t524, t558, fma(t523, t557, t522 * t556))
-                    + fma(-t527, t544, t526 * t545)));
-        let t891 = fma(t518, t600, fma(t517, t599, t516 * t597))
-            - fma(-t518, t574, t516 * t576)
-            + (fma(-t31, t582, t35 * t580) + fma(-t513, t585, t515 * t583)
-                + (fma(t524, t560, fma(t523, t559, t522 * t557))
-                    - fma(t527, t543, t525 * t545)));
-        let t892 = fma(t518, t601, fma(t517, t600, t516 * t598))
-            - fma(-t516, t575, t517 * t574)
-            + (fma(-t33, t580, t31 * t581) + fma(t514, t583, t513 * t584)
-                + (fma(t524, t561, fma(t523, t560, t522 * t558))
-                    + fma(t525, t544, t526 * t543)));
-        let t893 = fma(
-            T::lit(2.0),
-            fma(-t518, t578, t517 * t579),
-            fma(-t35, t584, t33 * t585) + fma(p.m8, t525, fma(-t523, t545, t524 * t544)),
-        );
-        let t894 = fma(
-            T::lit(2.0),
-            fma(-t516, t579, t518 * t577),
-            fma(-t31, t585, t35 * t583) + fma(p.m8, t526, fma(t522, t545, t524 * t543)),
-        );
-        [
-            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t783, t784, t785, t786,
-            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t806,
-            t807, t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820,
-            t821, t822, t823, t824, t825, t826, t833, t834, t835, t836, t837, t838, t839, t840,
-            t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t860,
-            t861, t862, t863, t864, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874,
-            t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
-            t889, t890, t891, t892, t893, t894,
-        ]
-    };
-    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907,
-    t908, t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921,
-    t922, t923] = {
-        let t895 = fma(
-            T::lit(2.0),
-            fma(-t517, t577, t516 * t578),
-            fma(-t33, t583, t31 * t584) + fma(p.m8, t527, -fma(t523, t543, t522 * t544)),
-        );
-        let t896 = fma(
-            T::lit(2.0),
-            fma(t518, t558, fma(t517, t557, t516 * t556))
-                + fma(-t521, t544, t520 * t545),
-            t881 - t884,
-        );
-        let t897 = fma(
-            T::lit(2.0),
-            fma(t518, t560, fma(t517, t559, t516 * t557)) - fma(t521, t543, t519 * t545),
-            t882 - t885,
-        );
-        let t898 = fma(
-            T::lit(2.0),
-            fma(t518, t561, fma(t517, t560, t516 * t558)) + fma(t519, t544, t520 * t543),
-            t883 - t886,
-        );
-        let t899 = fma(
-            T::lit(2.0),
-            fma(p.m8, t519, fma(-t517, t545, t518 * t544)),
-            T::lit(2.0) * fma(-t35, t578, t33 * t579),
-        );
-        let t900 = fma(
-            T::lit(2.0),
-            fma(p.m8, t520, fma(t516, t545, t518 * t543)),
-            T::lit(2.0) * fma(-t31, t579, t35 * t577),
-        );
-        let t901 = fma(
-            T::lit(2.0),
-            fma(p.m8, t521, -fma(t517, t543, t516 * t544)),
-            T::lit(2.0) * fma(-t33, t577, t31 * t578),
-        );
-        let t902 = fma(t62, t761, fma(s_q1, t757, c_q1 * t756));
-        let t903 = fma(
+        let t771 = fma(t62, t761, fma(s_q1, t757, c_q1 * t756));
+        let t772 = fma(
             s_q1,
             fma(-t118, t714, fma(t117, t713, t116 * t711)) - fma(t118, t731, t116 * t733)
                 + (fma(-t3, t727, c_q2 * t725) + fma(t113, t730, t115 * t728)
@@ -4883,102 +4490,493 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(-t127, t723, t126 * t724)
                         - (fma(c_q2, t726, t5 * t727) + fma(t115, t729, t114 * t730)))),
         );
-        let t904 = fma(
-            t115, t776,
+        let t773 = fma(t11, t691, fma(t9, t690, t7 * t689))
+            - fma(t194, t697, t195 * t696);
+        let t774 = fma(t11, t693, fma(t9, t692, t7 * t690))
+            - fma(t195, t695, t193 * t697);
+        let t775 = fma(t11, t694, fma(t9, t693, t7 * t691))
+            + fma(-t194, t695, t193 * t696);
+        let t776 = fma(t58, t193, fma(-t9, t697, t11 * t696));
+        let t777 = fma(-t58, t194, fma(t7, t697, t11 * t695));
+        let t778 = fma(t58, t195, -fma(t9, t695, t7 * t696));
+        let t779 = fma(t11, t685, fma(t9, t684, t7 * t683));
+        let t780 = fma(t11, t687, fma(t9, t686, t7 * t684));
+        let t781 = fma(t11, t688, fma(t9, t687, t7 * t685));
+        let t782 = fma(-t9, t706, t11 * t705);
+        let t783 = fma(-t11, t704, t7 * t706);
+        let t784 = fma(-t7, t705, t9 * t704);
+        let t785 = fma(T::lit(2.0), fma(t194, t709, t195 * t708), t779 + t782);
+        let t786 = fma(T::lit(2.0), fma(-t195, t707, t193 * t709), t780 + t783);
+        let t787 = fma(-T::lit(2.0), fma(t193, t708, t194 * t707), t781 + t784);
+        let t788 = fma(t198, t685, fma(t197, t684, t196 * t683))
+            - fma(-t197, t706, t198 * t705)
+            + (fma(-t11, t699, t9 * t700) - fma(t195, t702, t194 * t703)
+                + (fma(t204, t691, fma(t203, t690, t202 * t689))
+                    + fma(-t207, t696, t206 * t697)));
+        let t789 = fma(t198, t687, fma(t197, t686, t196 * t684))
+            - fma(-t198, t704, t196 * t706)
+            + (fma(-t7, t700, t11 * t698) + fma(-t193, t703, t195 * t701)
+                + (fma(t204, t693, fma(t203, t692, t202 * t690))
+                    - fma(t207, t695, t205 * t697)));
+        let t790 = fma(t198, t688, fma(t197, t687, t196 * t685))
+            - fma(-t196, t705, t197 * t704)
+            + (fma(-t9, t698, t7 * t699) + fma(t194, t701, t193 * t702)
+                + (fma(t204, t694, fma(t203, t693, t202 * t691))
+                    + fma(t205, t696, t206 * t695)));
+        let t791 = fma(
+            T::lit(2.0),
+            fma(-t197, t707, t196 * t708),
+            fma(-t9, t701, t7 * t702) + fma(t58, t207, -fma(t203, t695, t202 * t696)),
+        );
+        let t792 = fma(
+            T::lit(2.0),
+            fma(t198, t691, fma(t197, t690, t196 * t689))
+                + fma(-t201, t696, t200 * t697),
+            t779 - t782,
+        );
+        let t793 = fma(
+            T::lit(2.0),
+            fma(t198, t693, fma(t197, t692, t196 * t690)) - fma(t201, t695, t199 * t697),
+            t780 - t783,
+        );
+        let t794 = fma(
+            T::lit(2.0),
+            fma(t198, t694, fma(t197, t693, t196 * t691)) + fma(t199, t696, t200 * t695),
+            t781 - t784,
+        );
+        let t795 = fma(
+            T::lit(2.0),
+            fma(t58, t201, -fma(t197, t695, t196 * t696)),
+            T::lit(2.0) * fma(-t9, t707, t7 * t708),
+        );
+        let t796 = fma(
+            t115, t778,
             fma(
-                -t114, t775,
-                fma(-t113, t774, fma(c_q2, t773, fma(-t5, t772, t3 * t771))),
+                -t114, t777,
+                fma(-t113, t776, fma(c_q2, t775, fma(-t5, t774, t3 * t773))),
             ),
         );
-        let t905 = fma(t62, t776, fma(s_q1, t772, c_q1 * t771));
-        let t906 = fma(
-            t195, t799,
-            fma(-t194, t798, fma(t193, t797, fma(t11, t796, fma(t9, t795, t7 * t794)))),
+        let t797 = fma(t62, t778, fma(s_q1, t774, c_q1 * t773));
+        let t798 = fma(t18, t664, fma(-t16, t663, t14 * t662))
+            - fma(t274, t670, t275 * t669);
+        let t799 = fma(t18, t666, fma(-t16, t665, t14 * t663))
+            + fma(-t275, t668, t273 * t670);
+        let t800 = fma(t18, t667, fma(-t16, t666, t14 * t664))
+            - fma(t273, t669, t274 * t668);
+        let t801 = fma(-t57, t273, fma(t18, t669, t16 * t670));
+        let t802 = fma(-t57, t274, fma(t14, t670, t18 * t668));
+        let t803 = fma(t57, t275, fma(-t14, t669, t16 * t668));
+        let t804 = fma(t18, t658, fma(-t16, t657, t14 * t656));
+        let t805 = fma(t18, t660, fma(-t16, t659, t14 * t657));
+        let t806 = fma(t18, t661, fma(-t16, t660, t14 * t658));
+        let t807 = fma(t16, t679, t18 * t678);
+        let t808 = fma(-t18, t677, t14 * t679);
+        let t809 = fma(t14, t678, t16 * t677);
+        let t810 = fma(T::lit(2.0), fma(t274, t682, t275 * t681), t804 + t807);
+        let t811 = fma(-T::lit(2.0), fma(t275, t680, t273 * t682), t805 + t808);
+        let t812 = fma(T::lit(2.0), fma(-t274, t680, t273 * t681), t806 - t809);
+        let t813 = fma(-t278, t658, fma(t277, t657, t276 * t656))
+            + fma(t277, t679, t278 * t678)
+            + (fma(t284, t664, fma(t283, t663, t282 * t662))
+                + fma(-t287, t669, t286 * t670)
+                - (fma(t18, t672, t16 * t673) + fma(t275, t675, t274 * t676)));
+        let t814 = fma(-t278, t660, fma(t277, t659, t276 * t657))
+            - fma(t278, t677, t276 * t679)
+            + (fma(-t14, t673, t18 * t671) + fma(t273, t676, t275 * t674)
+                + (fma(t284, t666, fma(t283, t665, t282 * t663))
+                    - fma(t287, t668, t285 * t670)));
+        let t815 = fma(-t278, t661, fma(t277, t660, t276 * t658))
+            - fma(-t276, t678, t277 * t677)
+            + (fma(t16, t671, t14 * t672) + fma(-t273, t675, t274 * t674)
+                + (fma(t284, t667, fma(t283, t666, t282 * t664))
+                    + fma(t285, t669, t286 * t668)));
+        let t816 = fma(
+            T::lit(2.0),
+            fma(t278, t681, t277 * t682),
+            fma(t57, t285, fma(-t283, t670, t284 * t669)) - fma(t18, t675, t16 * t676),
         );
-        let t907 = fma(
-            t115, t799,
+        let t817 = fma(
+            -T::lit(2.0),
+            fma(t276, t682, t278 * t680),
+            fma(-t14, t676, t18 * t674) + fma(t57, t286, fma(t282, t670, t284 * t668)),
+        );
+        let t818 = fma(
+            T::lit(2.0),
+            fma(-t277, t680, t276 * t681),
+            fma(t16, t674, t14 * t675) + fma(t57, t287, -fma(t283, t668, t282 * t669)),
+        );
+        let t819 = fma(
+            T::lit(2.0),
+            fma(-t278, t664, fma(t277, t663, t276 * t662))
+                + fma(-t281, t669, t280 * t670),
+            t804 - t807,
+        );
+        let t820 = fma(
+            T::lit(2.0),
+            fma(-t278, t666, fma(t277, t665, t276 * t663))
+                - fma(t281, t668, t279 * t670),
+            t805 - t808,
+        );
+        let t821 = fma(
+            T::lit(2.0),
+            fma(-t278, t667, fma(t277, t666, t276 * t664))
+                + fma(t279, t669, t280 * t668),
+            t806 + t809,
+        );
+        let t822 = fma(
+            T::lit(2.0),
+            fma(t57, t279, -fma(t278, t669, t277 * t670)),
+            (-T::lit(2.0)) * fma(t18, t681, t16 * t682),
+        );
+        let t823 = fma(
+            T::lit(2.0),
+            fma(t57, t280, fma(-t278, t668, t276 * t670)),
+            T::lit(2.0) * fma(-t14, t682, t18 * t680),
+        );
+        let t824 = fma(
+            T::lit(2.0),
+            fma(t57, t281, -fma(t277, t668, t276 * t669)),
+            T::lit(2.0) * fma(t16, t680, t14 * t681),
+        );
+        let t825 = fma(
+            t195, t803,
+            fma(-t194, t802, fma(t193, t801, fma(t11, t800, fma(t9, t799, t7 * t798)))),
+        );
+        let t826 = fma(
+            t115, t803,
             fma(
-                -t114, t798,
-                fma(-t113, t797, fma(c_q2, t796, fma(-t5, t795, t3 * t794))),
+                -t114, t802,
+                fma(-t113, t801, fma(c_q2, t800, fma(-t5, t799, t3 * t798))),
             ),
         );
-        let t908 = fma(t62, t799, fma(s_q1, t795, c_q1 * t794));
+        let t827 = fma(t62, t803, fma(s_q1, t799, c_q1 * t798));
+        let t828 = fma(t23, t637, fma(t21, t636, t19 * t635))
+            - fma(t354, t643, t355 * t642);
+        let t829 = fma(t23, t639, fma(t21, t638, t19 * t636))
+            - fma(t355, t641, t353 * t643);
+        let t830 = fma(t23, t640, fma(t21, t639, t19 * t637))
+            + fma(-t354, t641, t353 * t642);
+        let t831 = fma(t56, t353, fma(-t21, t643, t23 * t642));
+        let t832 = fma(-t56, t354, fma(t19, t643, t23 * t641));
+        let t833 = fma(t56, t355, -fma(t21, t641, t19 * t642));
+        let t834 = fma(t23, t631, fma(t21, t630, t19 * t629));
+        let t835 = fma(t23, t633, fma(t21, t632, t19 * t630));
+        let t836 = fma(t23, t634, fma(t21, t633, t19 * t631));
+        let t837 = fma(-t21, t652, t23 * t651);
+        let t838 = fma(-t23, t650, t19 * t652);
+        let t839 = fma(-t19, t651, t21 * t650);
+        let t840 = fma(T::lit(2.0), fma(t354, t655, t355 * t654), t834 + t837);
+        let t841 = fma(T::lit(2.0), fma(-t355, t653, t353 * t655), t835 + t838);
+        let t842 = fma(-T::lit(2.0), fma(t353, t654, t354 * t653), t836 + t839);
+        let t843 = fma(t358, t631, fma(t357, t630, t356 * t629))
+            - fma(-t357, t652, t358 * t651)
+            + (fma(-t23, t645, t21 * t646) - fma(t355, t648, t354 * t649)
+                + (fma(t364, t637, fma(t363, t636, t362 * t635))
+                    + fma(-t367, t642, t366 * t643)));
+        let t844 = fma(t358, t633, fma(t357, t632, t356 * t630))
+            - fma(-t358, t650, t356 * t652)
+            + (fma(-t19, t646, t23 * t644) + fma(-t353, t649, t355 * t647)
+                + (fma(t364, t639, fma(t363, t638, t362 * t636))
+                    - fma(t367, t641, t365 * t643)));
+        let t845 = fma(t358, t634, fma(t357, t633, t356 * t631))
+            - fma(-t356, t651, t357 * t650)
+            + (fma(-t21, t644, t19 * t645) + fma(t354, t647, t353 * t648)
+                + (fma(t364, t640, fma(t363, t639, t362 * t637))
+                    + fma(t365, t642, t366 * t641)));
+        let t846 = fma(
+            T::lit(2.0),
+            fma(-t358, t654, t357 * t655),
+            fma(-t23, t648, t21 * t649) + fma(t56, t365, fma(-t363, t643, t364 * t642)),
+        );
+        let t847 = fma(
+            T::lit(2.0),
+            fma(-t356, t655, t358 * t653),
+            fma(-t19, t649, t23 * t647) + fma(t56, t366, fma(t362, t643, t364 * t641)),
+        );
+        let t848 = fma(
+            T::lit(2.0),
+            fma(-t357, t653, t356 * t654),
+            fma(-t21, t647, t19 * t648) + fma(t56, t367, -fma(t363, t641, t362 * t642)),
+        );
+        let t849 = fma(
+            T::lit(2.0),
+            fma(t358, t637, fma(t357, t636, t356 * t635))
+                + fma(-t361, t642, t360 * t643),
+            t834 - t837,
+        );
+        let t850 = fma(
+            T::lit(2.0),
+            fma(t358, t639, fma(t357, t638, t356 * t636)) - fma(t361, t641, t359 * t643),
+            t835 - t838,
+        );
+        let t851 = fma(
+            T::lit(2.0),
+            fma(t358, t640, fma(t357, t639, t356 * t637)) + fma(t359, t642, t360 * t641),
+            t836 - t839,
+        );
+        let t852 = fma(
+            T::lit(2.0),
+            fma(t56, t359, fma(-t357, t643, t358 * t642)),
+            T::lit(2.0) * fma(-t23, t654, t21 * t655),
+        );
+        let t853 = fma(
+            T::lit(2.0),
+            fma(t56, t360, fma(t356, t643, t358 * t641)),
+            T::lit(2.0) * fma(-t19, t655, t23 * t653),
+        );
+        let t854 = fma(
+            T::lit(2.0),
+            fma(t56, t361, -fma(t357, t641, t356 * t642)),
+            T::lit(2.0) * fma(-t21, t653, t19 * t654),
+        );
+        let t855 = fma(
+            t275, t833,
+            fma(
+                -t274, t832,
+                fma(-t273, t831, fma(t18, t830, fma(-t16, t829, t14 * t828))),
+            ),
+        );
+        let t856 = fma(
+            t195, t833,
+            fma(-t194, t832, fma(t193, t831, fma(t11, t830, fma(t9, t829, t7 * t828)))),
+        );
+        let t857 = fma(
+            t115, t833,
+            fma(
+                -t114, t832,
+                fma(-t113, t831, fma(c_q2, t830, fma(-t5, t829, t3 * t828))),
+            ),
+        );
+        let t858 = fma(t62, t833, fma(s_q1, t829, c_q1 * t828));
+        let t859 = fma(t30, t610, fma(-t28, t609, t26 * t608))
+            - fma(t434, t616, t435 * t615);
+        let t860 = fma(t30, t612, fma(-t28, t611, t26 * t609))
+            + fma(-t435, t614, t433 * t616);
+        let t861 = fma(t30, t613, fma(-t28, t612, t26 * t610))
+            - fma(t433, t615, t434 * t614);
+        let t862 = fma(-t55, t433, fma(t30, t615, t28 * t616));
+        let t863 = fma(-t55, t434, fma(t26, t616, t30 * t614));
+        let t864 = fma(t55, t435, fma(-t26, t615, t28 * t614));
+        let t865 = fma(t30, t604, fma(-t28, t603, t26 * t602));
+        let t866 = fma(t30, t606, fma(-t28, t605, t26 * t603));
+        let t867 = fma(t30, t607, fma(-t28, t606, t26 * t604));
+        let t868 = fma(t28, t625, t30 * t624);
+        let t869 = fma(-t30, t623, t26 * t625);
+        let t870 = fma(t26, t624, t28 * t623);
+        let t871 = fma(T::lit(2.0), fma(t434, t628, t435 * t627), t865 + t868);
+        let t872 = fma(-T::lit(2.0), fma(t435, t626, t433 * t628), t866 + t869);
+        let t873 = fma(T::lit(2.0), fma(-t434, t626, t433 * t627), t867 - t870);
+        let t874 = fma(-t438, t604, fma(t437, t603, t436 * t602))
+            + fma(t437, t625, t438 * t624)
+            + (fma(t444, t610, fma(t443, t609, t442 * t608))
+                + fma(-t447, t615, t446 * t616)
+                - (fma(t30, t618, t28 * t619) + fma(t435, t621, t434 * t622)));
+        let t875 = fma(-t438, t606, fma(t437, t605, t436 * t603))
+            - fma(t438, t623, t436 * t625)
+            + (fma(-t26, t619, t30 * t617) + fma(t433, t622, t435 * t620)
+                + (fma(t444, t612, fma(t443, t611, t442 * t609))
+                    - fma(t447, t614, t445 * t616)));
+        let t876 = fma(-t438, t607, fma(t437, t606, t436 * t604))
+            - fma(-t436, t624, t437 * t623)
+            + (fma(t28, t617, t26 * t618) + fma(-t433, t621, t434 * t620)
+                + (fma(t444, t613, fma(t443, t612, t442 * t610))
+                    + fma(t445, t615, t446 * t614)));
+        let t877 = fma(
+            T::lit(2.0),
+            fma(t438, t627, t437 * t628),
+            fma(t55, t445, fma(-t443, t616, t444 * t615)) - fma(t30, t621, t28 * t622),
+        );
+        let t878 = fma(
+            -T::lit(2.0),
+            fma(t436, t628, t438 * t626),
+            fma(-t26, t622, t30 * t620) + fma(t55, t446, fma(t442, t616, t444 * t614)),
+        );
+        let t879 = fma(
+            T::lit(2.0),
+            fma(-t437, t626, t436 * t627),
+            fma(t28, t620, t26 * t621) + fma(t55, t447, -fma(t443, t614, t442 * t615)),
+        );
+        let t880 = fma(
+            T::lit(2.0),
+            fma(-t438, t610, fma(t437, t609, t436 * t608))
+                + fma(-t441, t615, t440 * t616),
+            t865 - t868,
+        );
+        let t881 = fma(
+            T::lit(2.0),
+            fma(-t438, t612, fma(t437, t611, t436 * t609))
+                - fma(t441, t614, t439 * t616),
+            t866 - t869,
+        );
+        let t882 = fma(
+            T::lit(2.0),
+            fma(-t438, t613, fma(t437, t612, t436 * t610))
+                + fma(t439, t615, t440 * t614),
+            t867 + t870,
+        );
+        let t883 = fma(
+            T::lit(2.0),
+            fma(t55, t439, -fma(t438, t615, t437 * t616)),
+            (-T::lit(2.0)) * fma(t30, t627, t28 * t628),
+        );
+        let t884 = fma(
+            T::lit(2.0),
+            fma(t55, t440, fma(-t438, t614, t436 * t616)),
+            T::lit(2.0) * fma(-t26, t628, t30 * t626),
+        );
+        let t885 = fma(
+            T::lit(2.0),
+            fma(t55, t441, -fma(t437, t614, t436 * t615)),
+            T::lit(2.0) * fma(t28, t626, t26 * t627),
+        );
+        let t886 = fma(
+            t355, t864,
+            fma(-t354, t863, fma(t353, t862, fma(t23, t861, fma(t21, t860, t19 * t859)))),
+        );
+        let t887 = fma(
+            t275, t864,
+            fma(
+                -t274, t863,
+                fma(-t273, t862, fma(t18, t861, fma(-t16, t860, t14 * t859))),
+            ),
+        );
+        let t888 = fma(
+            t195, t864,
+            fma(-t194, t863, fma(t193, t862, fma(t11, t861, fma(t9, t860, t7 * t859)))),
+        );
+        let t889 = fma(
+            t115, t864,
+            fma(
+                -t114, t863,
+                fma(-t113, t862, fma(c_q2, t861, fma(-t5, t860, t3 * t859))),
+            ),
+        );
+        let t890 = fma(t62, t864, fma(s_q1, t860, c_q1 * t859));
+        let t891 = fma(t35, t558, fma(t33, t557, t31 * t556))
+            - fma(t514, t545, t515 * t544);
+        let t892 = fma(t35, t560, fma(t33, t559, t31 * t557))
+            - fma(t515, t543, t513 * t545);
+        let t893 = fma(t35, t561, fma(t33, t560, t31 * t558))
+            + fma(-t514, t543, t513 * t544);
+        let t894 = fma(p.m8, t513, fma(-t33, t545, t35 * t544));
+        [
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t785, t786,
+            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
+            t801, t802, t803, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820,
+            t821, t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t840,
+            t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t854,
+            t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t871, t872, t873, t874,
+            t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
+            t889, t890, t891, t892, t893, t894,
+        ]
+    };
+    let [t895, t896, t903, t904, t905, t906, t907, t908, t909, t910, t911, t912, t913,
+    t914, t915, t916, t917, t918, t919, t920, t921, t922, t923] = {
+        let t895 = fma(-p.m8, t514, fma(t31, t545, t35 * t543));
+        let t896 = fma(p.m8, t515, -fma(t33, t543, t31 * t544));
+        let t897 = fma(t35, t598, fma(t33, t597, t31 * t596));
+        let t898 = fma(t35, t600, fma(t33, t599, t31 * t597));
+        let t899 = fma(t35, t601, fma(t33, t600, t31 * t598));
+        let t900 = fma(-t33, t576, t35 * t575);
+        let t901 = fma(-t35, t574, t31 * t576);
+        let t902 = fma(-t31, t575, t33 * t574);
+        let t903 = fma(T::lit(2.0), fma(t514, t579, t515 * t578), t897 + t900);
+        let t904 = fma(T::lit(2.0), fma(-t515, t577, t513 * t579), t898 + t901);
+        let t905 = fma(-T::lit(2.0), fma(t513, t578, t514 * t577), t899 + t902);
+        let t906 = fma(t518, t598, fma(t517, t597, t516 * t596))
+            - fma(-t517, t576, t518 * t575)
+            + (fma(-t35, t581, t33 * t582) - fma(t515, t584, t514 * t585)
+                + (fma(t524, t558, fma(t523, t557, t522 * t556))
+                    + fma(-t527, t544, t526 * t545)));
+        let t907 = fma(t518, t600, fma(t517, t599, t516 * t597))
+            - fma(-t518, t574, t516 * t576)
+            + (fma(-t31, t582, t35 * t580) + fma(-t513, t585, t515 * t583)
+                + (fma(t524, t560, fma(t523, t559, t522 * t557))
+                    - fma(t527, t543, t525 * t545)));
+        let t908 = fma(t518, t601, fma(t517, t600, t516 * t598))
+            - fma(-t516, t575, t517 * t574)
+            + (fma(-t33, t580, t31 * t581) + fma(t514, t583, t513 * t584)
+                + (fma(t524, t561, fma(t523, t560, t522 * t558))
+                    + fma(t525, t544, t526 * t543)));
         let t909 = fma(
-            t275, t826,
-            fma(
-                -t274, t825,
-                fma(-t273, t824, fma(t18, t823, fma(-t16, t822, t14 * t821))),
-            ),
+            T::lit(2.0),
+            fma(-t518, t578, t517 * t579),
+            fma(-t35, t584, t33 * t585) + fma(p.m8, t525, fma(-t523, t545, t524 * t544)),
         );
         let t910 = fma(
-            t195, t826,
-            fma(-t194, t825, fma(t193, t824, fma(t11, t823, fma(t9, t822, t7 * t821)))),
+            T::lit(2.0),
+            fma(-t516, t579, t518 * t577),
+            fma(-t31, t585, t35 * t583) + fma(p.m8, t526, fma(t522, t545, t524 * t543)),
         );
         let t911 = fma(
-            t115, t826,
-            fma(
-                -t114, t825,
-                fma(-t113, t824, fma(c_q2, t823, fma(-t5, t822, t3 * t821))),
-            ),
+            T::lit(2.0),
+            fma(-t517, t577, t516 * t578),
+            fma(-t33, t583, t31 * t584) + fma(p.m8, t527, -fma(t523, t543, t522 * t544)),
         );
-        let t912 = fma(t62, t826, fma(s_q1, t822, c_q1 * t821));
+        let t912 = fma(
+            T::lit(2.0),
+            fma(t518, t558, fma(t517, t557, t516 * t556))
+                + fma(-t521, t544, t520 * t545),
+            t897 - t900,
+        );
         let t913 = fma(
-            t355, t853,
-            fma(-t354, t852, fma(t353, t851, fma(t23, t850, fma(t21, t849, t19 * t848)))),
+            T::lit(2.0),
+            fma(t518, t560, fma(t517, t559, t516 * t557)) - fma(t521, t543, t519 * t545),
+            t898 - t901,
         );
         let t914 = fma(
-            t275, t853,
-            fma(
-                -t274, t852,
-                fma(-t273, t851, fma(t18, t850, fma(-t16, t849, t14 * t848))),
-            ),
+            T::lit(2.0),
+            fma(t518, t561, fma(t517, t560, t516 * t558)) + fma(t519, t544, t520 * t543),
+            t899 - t902,
         );
         let t915 = fma(
-            t195, t853,
-            fma(-t194, t852, fma(t193, t851, fma(t11, t850, fma(t9, t849, t7 * t848)))),
+            T::lit(2.0),
+            fma(p.m8, t519, fma(-t517, t545, t518 * t544)),
+            T::lit(2.0) * fma(-t35, t578, t33 * t579),
         );
         let t916 = fma(
-            t115, t853,
-            fma(
-                -t114, t852,
-                fma(-t113, t851, fma(c_q2, t850, fma(-t5, t849, t3 * t848))),
-            ),
+            T::lit(2.0),
+            fma(p.m8, t520, fma(t516, t545, t518 * t543)),
+            T::lit(2.0) * fma(-t31, t579, t35 * t577),
         );
-        let t917 = fma(t62, t853, fma(s_q1, t849, c_q1 * t848));
+        let t917 = fma(
+            T::lit(2.0),
+            fma(p.m8, t521, -fma(t517, t543, t516 * t544)),
+            T::lit(2.0) * fma(-t33, t577, t31 * t578),
+        );
         let t918 = fma(
-            t435, t880,
+            t435, t896,
             fma(
-                -t434, t879,
-                fma(-t433, t878, fma(t30, t877, fma(-t28, t876, t26 * t875))),
+                -t434, t895,
+                fma(-t433, t894, fma(t30, t893, fma(-t28, t892, t26 * t891))),
             ),
         );
         let t919 = fma(
-            t355, t880,
-            fma(-t354, t879, fma(t353, t878, fma(t23, t877, fma(t21, t876, t19 * t875)))),
+            t355, t896,
+            fma(-t354, t895, fma(t353, t894, fma(t23, t893, fma(t21, t892, t19 * t891)))),
         );
         let t920 = fma(
-            t275, t880,
+            t275, t896,
             fma(
-                -t274, t879,
-                fma(-t273, t878, fma(t18, t877, fma(-t16, t876, t14 * t875))),
+                -t274, t895,
+                fma(-t273, t894, fma(t18, t893, fma(-t16, t892, t14 * t891))),
             ),
         );
         let t921 = fma(
-            t195, t880,
-            fma(-t194, t879, fma(t193, t878, fma(t11, t877, fma(t9, t876, t7 * t875)))),
+            t195, t896,
+            fma(-t194, t895, fma(t193, t894, fma(t11, t893, fma(t9, t892, t7 * t891)))),
         );
         let t922 = fma(
-            t115, t880,
+            t115, t896,
             fma(
-                -t114, t879,
-                fma(-t113, t878, fma(c_q2, t877, fma(-t5, t876, t3 * t875))),
+                -t114, t895,
+                fma(-t113, t894, fma(c_q2, t893, fma(-t5, t892, t3 * t891))),
             ),
         );
-        let t923 = fma(t62, t880, fma(s_q1, t876, c_q1 * t875));
+        let t923 = fma(t62, t896, fma(s_q1, t892, c_q1 * t891));
         [
-            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908,
-            t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921, t922,
-            t923,
+            t895, t896, t903, t904, t905, t906, t907, t908, t909, t910, t911, t912, t913, t914,
+            t915, t916, t917, t918, t919, t920, t921, t922, t923,
         ]
     };
     (
@@ -4986,15 +4984,15 @@ pub fn linearisation_terms<T: crate::Number>(
             nalgebra::ArrayStorage([
                 [
                     fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t88 + t721),
-                    t748, t758, t773, t796, t823, t850, t877,
+                    t748, t758, t775, t800, t830, t861, t893,
                 ],
                 [
                     t748,
                     fma(t62, t751, fma(s_q1, t750, c_q1 * t749)),
-                    t902, t905, t908, t912, t917, t923,
+                    t771, t797, t827, t858, t890, t923,
                 ],
                 [
-                    t758, t902,
+                    t758, t771,
                     fma(
                         t115, t761,
                         fma(
@@ -5002,59 +5000,59 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(-t113, t759, fma(c_q2, t758, fma(-t5, t757, t3 * t756))),
                         ),
                     ),
-                    t904, t907, t911, t916, t922,
+                    t796, t826, t857, t889, t922,
                 ],
                 [
-                    t773, t905, t904,
+                    t775, t797, t796,
                     fma(
-                        t195, t776,
+                        t195, t778,
                         fma(
-                            -t194, t775,
-                            fma(t193, t774, fma(t11, t773, fma(t9, t772, t7 * t771))),
+                            -t194, t777,
+                            fma(t193, t776, fma(t11, t775, fma(t9, t774, t7 * t773))),
                         ),
                     ),
-                    t906, t910, t915, t921,
+                    t825, t856, t888, t921,
                 ],
                 [
-                    t796, t908, t907, t906,
+                    t800, t827, t826, t825,
                     fma(
-                        t275, t799,
+                        t275, t803,
                         fma(
-                            -t274, t798,
-                            fma(-t273, t797, fma(t18, t796, fma(-t16, t795, t14 * t794))),
+                            -t274, t802,
+                            fma(-t273, t801, fma(t18, t800, fma(-t16, t799, t14 * t798))),
                         ),
                     ),
-                    t909, t914, t920,
+                    t855, t887, t920,
                 ],
                 [
-                    t823, t912, t911, t910, t909,
+                    t830, t858, t857, t856, t855,
                     fma(
-                        t355, t826,
+                        t355, t833,
                         fma(
-                            -t354, t825,
-                            fma(t353, t824, fma(t23, t823, fma(t21, t822, t19 * t821))),
+                            -t354, t832,
+                            fma(t353, t831, fma(t23, t830, fma(t21, t829, t19 * t828))),
                         ),
                     ),
-                    t913, t919,
+                    t886, t919,
                 ],
                 [
-                    t850, t917, t916, t915, t914, t913,
+                    t861, t890, t889, t888, t887, t886,
                     fma(
-                        t435, t853,
+                        t435, t864,
                         fma(
-                            -t434, t852,
-                            fma(-t433, t851, fma(t30, t850, fma(-t28, t849, t26 * t848))),
+                            -t434, t863,
+                            fma(-t433, t862, fma(t30, t861, fma(-t28, t860, t26 * t859))),
                         ),
                     ),
                     t918,
                 ],
                 [
-                    t877, t923, t922, t921, t920, t919, t918,
+                    t893, t923, t922, t921, t920, t919, t918,
                     fma(
-                        t515, t880,
+                        t515, t896,
                         fma(
-                            -t514, t879,
-                            fma(t513, t878, fma(t35, t877, fma(t33, t876, t31 * t875))),
+                            -t514, t895,
+                            fma(t513, t894, fma(t35, t893, fma(t33, t892, t31 * t891))),
                         ),
                     ),
                 ],
@@ -5066,11 +5064,11 @@ pub fn linearisation_terms<T: crate::Number>(
                     -(p.g * fma(t1, p.m1, t744)),
                     p.g * (s_q1 * (t73 + t724)),
                     -(p.g * t759),
-                    -(p.g * t774),
-                    -(p.g * t797),
-                    -(p.g * t824),
-                    -(p.g * t851),
-                    -(p.g * t878),
+                    -(p.g * t776),
+                    -(p.g * t801),
+                    -(p.g * t831),
+                    -(p.g * t862),
+                    -(p.g * t894),
                 ],
                 [
                     -(fma(-t44, t738, t43 * t739) - fma(t44, t746, t43 * t745)
@@ -5087,16 +5085,16 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(-t44, t754, t43 * t755)),
                     -(fma(-t54, t761, fma(-t46, t756, t45 * t757))
                         + fma(-t44, t768, t43 * t769)),
-                    -(fma(-t54, t776, fma(-t46, t771, t45 * t772))
-                        + fma(-t44, t783, t43 * t784)),
-                    -(fma(-t54, t799, fma(-t46, t794, t45 * t795))
-                        + fma(-t44, t806, t43 * t807)),
-                    -(fma(-t54, t826, fma(-t46, t821, t45 * t822))
-                        + fma(-t44, t833, t43 * t834)),
-                    -(fma(-t54, t853, fma(-t46, t848, t45 * t849))
-                        + fma(-t44, t860, t43 * t861)),
-                    -(fma(-t54, t880, fma(-t46, t875, t45 * t876))
-                        + fma(-t44, t887, t43 * t888)),
+                    -(fma(-t54, t778, fma(-t46, t773, t45 * t774))
+                        + fma(-t44, t785, t43 * t786)),
+                    -(fma(-t54, t803, fma(-t46, t798, t45 * t799))
+                        + fma(-t44, t810, t43 * t811)),
+                    -(fma(-t54, t833, fma(-t46, t828, t45 * t829))
+                        + fma(-t44, t840, t43 * t841)),
+                    -(fma(-t54, t864, fma(-t46, t859, t45 * t860))
+                        + fma(-t44, t871, t43 * t872)),
+                    -(fma(-t54, t896, fma(-t46, t891, t45 * t892))
+                        + fma(-t44, t903, t43 * t904)),
                 ],
                 [
                     -(fma(-t118, t715, fma(t117, t714, t116 * t712))
@@ -5112,7 +5110,7 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(t5, t728, t3 * t729)
                                 + fma(t59, t127, -fma(t123, t722, t122 * t723)),
                         ),
-                        t903,
+                        t772,
                     ),
                     -(fma(
                         t127, t761,
@@ -5125,61 +5123,61 @@ pub fn linearisation_terms<T: crate::Number>(
                         ),
                     ) + fma(-t118, t770, fma(t117, t769, t116 * t768))),
                     -(fma(
-                        t127, t776,
+                        t127, t778,
                         fma(
-                            t126, t775,
+                            t126, t777,
                             fma(
-                                t125, t774,
-                                fma(t124, t773, fma(t123, t772, t122 * t771)),
+                                t125, t776,
+                                fma(t124, t775, fma(t123, t774, t122 * t773)),
                             ),
                         ),
-                    ) + fma(-t118, t785, fma(t117, t784, t116 * t783))),
+                    ) + fma(-t118, t787, fma(t117, t786, t116 * t785))),
                     -(fma(
-                        t127, t799,
+                        t127, t803,
                         fma(
-                            t126, t798,
+                            t126, t802,
                             fma(
-                                t125, t797,
-                                fma(t124, t796, fma(t123, t795, t122 * t794)),
+                                t125, t801,
+                                fma(t124, t800, fma(t123, t799, t122 * t798)),
                             ),
                         ),
-                    ) + fma(-t118, t808, fma(t117, t807, t116 * t806))),
+                    ) + fma(-t118, t812, fma(t117, t811, t116 * t810))),
                     -(fma(
-                        t127, t826,
+                        t127, t833,
                         fma(
-                            t126, t825,
+                            t126, t832,
                             fma(
-                                t125, t824,
-                                fma(t124, t823, fma(t123, t822, t122 * t821)),
+                                t125, t831,
+                                fma(t124, t830, fma(t123, t829, t122 * t828)),
                             ),
                         ),
-                    ) + fma(-t118, t835, fma(t117, t834, t116 * t833))),
+                    ) + fma(-t118, t842, fma(t117, t841, t116 * t840))),
                     -(fma(
-                        t127, t853,
+                        t127, t864,
                         fma(
-                            t126, t852,
+                            t126, t863,
                             fma(
-                                t125, t851,
-                                fma(t124, t850, fma(t123, t849, t122 * t848)),
+                                t125, t862,
+                                fma(t124, t861, fma(t123, t860, t122 * t859)),
                             ),
                         ),
-                    ) + fma(-t118, t862, fma(t117, t861, t116 * t860))),
+                    ) + fma(-t118, t873, fma(t117, t872, t116 * t871))),
                     -(fma(
-                        t127, t880,
+                        t127, t896,
                         fma(
-                            t126, t879,
+                            t126, t895,
                             fma(
-                                t125, t878,
-                                fma(t124, t877, fma(t123, t876, t122 * t875)),
+                                t125, t894,
+                                fma(t124, t893, fma(t123, t892, t122 * t891)),
                             ),
                         ),
-                    ) + fma(-t118, t889, fma(t117, t888, t116 * t887))),
+                    ) + fma(-t118, t905, fma(t117, t904, t116 * t903))),
                 ],
                 [
-                    -t788,
-                    -fma(t62, t789, fma(s_q1, t787, c_q1 * t786)),
+                    -t790,
+                    -fma(t62, t791, fma(s_q1, t789, c_q1 * t788)),
                     -fma(
-                        t115, t789,
+                        t115, t791,
                         fma(
                             -t114,
                             fma(
@@ -5196,274 +5194,274 @@ pub fn linearisation_terms<T: crate::Number>(
                                     fma(-t11, t702, t9 * t703)
                                         + fma(t58, t205, fma(-t203, t697, t204 * t696)),
                                 ),
-                                fma(c_q2, t788, fma(-t5, t787, t3 * t786)),
+                                fma(c_q2, t790, fma(-t5, t789, t3 * t788)),
                             ),
                         ),
                     ),
                     -(fma(
-                        t207, t776,
+                        t207, t778,
                         fma(
-                            t206, t775,
+                            t206, t777,
                             fma(
-                                t205, t774,
-                                fma(t204, t773, fma(t203, t772, t202 * t771)),
+                                t205, t776,
+                                fma(t204, t775, fma(t203, t774, t202 * t773)),
                             ),
                         ),
-                    ) + fma(t198, t785, fma(t197, t784, t196 * t783))),
+                    ) + fma(t198, t787, fma(t197, t786, t196 * t785))),
                     -(fma(
-                        t207, t799,
+                        t207, t803,
                         fma(
-                            t206, t798,
+                            t206, t802,
                             fma(
-                                t205, t797,
-                                fma(t204, t796, fma(t203, t795, t202 * t794)),
+                                t205, t801,
+                                fma(t204, t800, fma(t203, t799, t202 * t798)),
                             ),
                         ),
-                    ) + fma(t198, t808, fma(t197, t807, t196 * t806))),
+                    ) + fma(t198, t812, fma(t197, t811, t196 * t810))),
                     -(fma(
-                        t207, t826,
+                        t207, t833,
                         fma(
-                            t206, t825,
+                            t206, t832,
                             fma(
-                                t205, t824,
-                                fma(t204, t823, fma(t203, t822, t202 * t821)),
+                                t205, t831,
+                                fma(t204, t830, fma(t203, t829, t202 * t828)),
                             ),
                         ),
-                    ) + fma(t198, t835, fma(t197, t834, t196 * t833))),
+                    ) + fma(t198, t842, fma(t197, t841, t196 * t840))),
                     -(fma(
-                        t207, t853,
+                        t207, t864,
                         fma(
-                            t206, t852,
+                            t206, t863,
                             fma(
-                                t205, t851,
-                                fma(t204, t850, fma(t203, t849, t202 * t848)),
+                                t205, t862,
+                                fma(t204, t861, fma(t203, t860, t202 * t859)),
                             ),
                         ),
-                    ) + fma(t198, t862, fma(t197, t861, t196 * t860))),
+                    ) + fma(t198, t873, fma(t197, t872, t196 * t871))),
                     -(fma(
-                        t207, t880,
+                        t207, t896,
                         fma(
-                            t206, t879,
+                            t206, t895,
                             fma(
-                                t205, t878,
-                                fma(t204, t877, fma(t203, t876, t202 * t875)),
+                                t205, t894,
+                                fma(t204, t893, fma(t203, t892, t202 * t891)),
                             ),
                         ),
-                    ) + fma(t198, t889, fma(t197, t888, t196 * t887))),
+                    ) + fma(t198, t905, fma(t197, t904, t196 * t903))),
                 ],
                 [
-                    -t811,
-                    -fma(t62, t814, fma(s_q1, t810, c_q1 * t809)),
+                    -t815,
+                    -fma(t62, t818, fma(s_q1, t814, c_q1 * t813)),
                     -fma(
-                        t115, t814,
+                        t115, t818,
                         fma(
-                            -t114, t813,
-                            fma(-t113, t812, fma(c_q2, t811, fma(-t5, t810, t3 * t809))),
+                            -t114, t817,
+                            fma(-t113, t816, fma(c_q2, t815, fma(-t5, t814, t3 * t813))),
                         ),
                     ),
                     -fma(
-                        t195, t814,
+                        t195, t818,
                         fma(
-                            -t194, t813,
-                            fma(t193, t812, fma(t11, t811, fma(t9, t810, t7 * t809))),
+                            -t194, t817,
+                            fma(t193, t816, fma(t11, t815, fma(t9, t814, t7 * t813))),
                         ),
                     ),
                     -(fma(
-                        t287, t799,
+                        t287, t803,
                         fma(
-                            t286, t798,
+                            t286, t802,
                             fma(
-                                t285, t797,
-                                fma(t284, t796, fma(t283, t795, t282 * t794)),
+                                t285, t801,
+                                fma(t284, t800, fma(t283, t799, t282 * t798)),
                             ),
                         ),
-                    ) + fma(-t278, t808, fma(t277, t807, t276 * t806))),
+                    ) + fma(-t278, t812, fma(t277, t811, t276 * t810))),
                     -(fma(
-                        t287, t826,
+                        t287, t833,
                         fma(
-                            t286, t825,
+                            t286, t832,
                             fma(
-                                t285, t824,
-                                fma(t284, t823, fma(t283, t822, t282 * t821)),
+                                t285, t831,
+                                fma(t284, t830, fma(t283, t829, t282 * t828)),
                             ),
                         ),
-                    ) + fma(-t278, t835, fma(t277, t834, t276 * t833))),
+                    ) + fma(-t278, t842, fma(t277, t841, t276 * t840))),
                     -(fma(
-                        t287, t853,
+                        t287, t864,
                         fma(
-                            t286, t852,
+                            t286, t863,
                             fma(
-                                t285, t851,
-                                fma(t284, t850, fma(t283, t849, t282 * t848)),
+                                t285, t862,
+                                fma(t284, t861, fma(t283, t860, t282 * t859)),
                             ),
                         ),
-                    ) + fma(-t278, t862, fma(t277, t861, t276 * t860))),
+                    ) + fma(-t278, t873, fma(t277, t872, t276 * t871))),
                     -(fma(
-                        t287, t880,
+                        t287, t896,
                         fma(
-                            t286, t879,
+                            t286, t895,
                             fma(
-                                t285, t878,
-                                fma(t284, t877, fma(t283, t876, t282 * t875)),
+                                t285, t894,
+                                fma(t284, t893, fma(t283, t892, t282 * t891)),
                             ),
                         ),
-                    ) + fma(-t278, t889, fma(t277, t888, t276 * t887))),
+                    ) + fma(-t278, t905, fma(t277, t904, t276 * t903))),
                 ],
                 [
-                    -t838,
-                    -fma(t62, t841, fma(s_q1, t837, c_q1 * t836)),
+                    -t845,
+                    -fma(t62, t848, fma(s_q1, t844, c_q1 * t843)),
                     -fma(
-                        t115, t841,
+                        t115, t848,
                         fma(
-                            -t114, t840,
-                            fma(-t113, t839, fma(c_q2, t838, fma(-t5, t837, t3 * t836))),
+                            -t114, t847,
+                            fma(-t113, t846, fma(c_q2, t845, fma(-t5, t844, t3 * t843))),
                         ),
                     ),
                     -fma(
-                        t195, t841,
+                        t195, t848,
                         fma(
-                            -t194, t840,
-                            fma(t193, t839, fma(t11, t838, fma(t9, t837, t7 * t836))),
+                            -t194, t847,
+                            fma(t193, t846, fma(t11, t845, fma(t9, t844, t7 * t843))),
                         ),
                     ),
                     -fma(
-                        t275, t841,
+                        t275, t848,
                         fma(
-                            -t274, t840,
-                            fma(-t273, t839, fma(t18, t838, fma(-t16, t837, t14 * t836))),
+                            -t274, t847,
+                            fma(-t273, t846, fma(t18, t845, fma(-t16, t844, t14 * t843))),
                         ),
                     ),
                     -(fma(
-                        t367, t826,
+                        t367, t833,
                         fma(
-                            t366, t825,
+                            t366, t832,
                             fma(
-                                t365, t824,
-                                fma(t364, t823, fma(t363, t822, t362 * t821)),
+                                t365, t831,
+                                fma(t364, t830, fma(t363, t829, t362 * t828)),
                             ),
                         ),
-                    ) + fma(t358, t835, fma(t357, t834, t356 * t833))),
+                    ) + fma(t358, t842, fma(t357, t841, t356 * t840))),
                     -(fma(
-                        t367, t853,
+                        t367, t864,
                         fma(
-                            t366, t852,
+                            t366, t863,
                             fma(
-                                t365, t851,
-                                fma(t364, t850, fma(t363, t849, t362 * t848)),
+                                t365, t862,
+                                fma(t364, t861, fma(t363, t860, t362 * t859)),
                             ),
                         ),
-                    ) + fma(t358, t862, fma(t357, t861, t356 * t860))),
+                    ) + fma(t358, t873, fma(t357, t872, t356 * t871))),
                     -(fma(
-                        t367, t880,
+                        t367, t896,
                         fma(
-                            t366, t879,
+                            t366, t895,
                             fma(
-                                t365, t878,
-                                fma(t364, t877, fma(t363, t876, t362 * t875)),
+                                t365, t894,
+                                fma(t364, t893, fma(t363, t892, t362 * t891)),
                             ),
                         ),
-                    ) + fma(t358, t889, fma(t357, t888, t356 * t887))),
+                    ) + fma(t358, t905, fma(t357, t904, t356 * t903))),
                 ],
                 [
-                    -t865,
-                    -fma(t62, t868, fma(s_q1, t864, c_q1 * t863)),
+                    -t876,
+                    -fma(t62, t879, fma(s_q1, t875, c_q1 * t874)),
                     -fma(
-                        t115, t868,
+                        t115, t879,
                         fma(
-                            -t114, t867,
-                            fma(-t113, t866, fma(c_q2, t865, fma(-t5, t864, t3 * t863))),
+                            -t114, t878,
+                            fma(-t113, t877, fma(c_q2, t876, fma(-t5, t875, t3 * t874))),
                         ),
                     ),
                     -fma(
-                        t195, t868,
+                        t195, t879,
                         fma(
-                            -t194, t867,
-                            fma(t193, t866, fma(t11, t865, fma(t9, t864, t7 * t863))),
+                            -t194, t878,
+                            fma(t193, t877, fma(t11, t876, fma(t9, t875, t7 * t874))),
                         ),
                     ),
                     -fma(
-                        t275, t868,
+                        t275, t879,
                         fma(
-                            -t274, t867,
-                            fma(-t273, t866, fma(t18, t865, fma(-t16, t864, t14 * t863))),
+                            -t274, t878,
+                            fma(-t273, t877, fma(t18, t876, fma(-t16, t875, t14 * t874))),
                         ),
                     ),
                     -fma(
-                        t355, t868,
+                        t355, t879,
                         fma(
-                            -t354, t867,
-                            fma(t353, t866, fma(t23, t865, fma(t21, t864, t19 * t863))),
+                            -t354, t878,
+                            fma(t353, t877, fma(t23, t876, fma(t21, t875, t19 * t874))),
                         ),
                     ),
                     -(fma(
-                        t447, t853,
+                        t447, t864,
                         fma(
-                            t446, t852,
+                            t446, t863,
                             fma(
-                                t445, t851,
-                                fma(t444, t850, fma(t443, t849, t442 * t848)),
+                                t445, t862,
+                                fma(t444, t861, fma(t443, t860, t442 * t859)),
                             ),
                         ),
-                    ) + fma(-t438, t862, fma(t437, t861, t436 * t860))),
+                    ) + fma(-t438, t873, fma(t437, t872, t436 * t871))),
                     -(fma(
-                        t447, t880,
+                        t447, t896,
                         fma(
-                            t446, t879,
+                            t446, t895,
                             fma(
-                                t445, t878,
-                                fma(t444, t877, fma(t443, t876, t442 * t875)),
+                                t445, t894,
+                                fma(t444, t893, fma(t443, t892, t442 * t891)),
                             ),
                         ),
-                    ) + fma(-t438, t889, fma(t437, t888, t436 * t887))),
+                    ) + fma(-t438, t905, fma(t437, t904, t436 * t903))),
                 ],
                 [
-                    -t892,
-                    -fma(t62, t895, fma(s_q1, t891, c_q1 * t890)),
+                    -t908,
+                    -fma(t62, t911, fma(s_q1, t907, c_q1 * t906)),
                     -fma(
-                        t115, t895,
+                        t115, t911,
                         fma(
-                            -t114, t894,
-                            fma(-t113, t893, fma(c_q2, t892, fma(-t5, t891, t3 * t890))),
+                            -t114, t910,
+                            fma(-t113, t909, fma(c_q2, t908, fma(-t5, t907, t3 * t906))),
                         ),
                     ),
                     -fma(
-                        t195, t895,
+                        t195, t911,
                         fma(
-                            -t194, t894,
-                            fma(t193, t893, fma(t11, t892, fma(t9, t891, t7 * t890))),
+                            -t194, t910,
+                            fma(t193, t909, fma(t11, t908, fma(t9, t907, t7 * t906))),
                         ),
                     ),
                     -fma(
-                        t275, t895,
+                        t275, t911,
                         fma(
-                            -t274, t894,
-                            fma(-t273, t893, fma(t18, t892, fma(-t16, t891, t14 * t890))),
+                            -t274, t910,
+                            fma(-t273, t909, fma(t18, t908, fma(-t16, t907, t14 * t906))),
                         ),
                     ),
                     -fma(
-                        t355, t895,
+                        t355, t911,
                         fma(
-                            -t354, t894,
-                            fma(t353, t893, fma(t23, t892, fma(t21, t891, t19 * t890))),
+                            -t354, t910,
+                            fma(t353, t909, fma(t23, t908, fma(t21, t907, t19 * t906))),
                         ),
                     ),
                     -fma(
-                        t435, t895,
+                        t435, t911,
                         fma(
-                            -t434, t894,
-                            fma(-t433, t893, fma(t30, t892, fma(-t28, t891, t26 * t890))),
+                            -t434, t910,
+                            fma(-t433, t909, fma(t30, t908, fma(-t28, t907, t26 * t906))),
                         ),
                     ),
                     -(fma(
-                        t527, t880,
+                        t527, t896,
                         fma(
-                            t526, t879,
+                            t526, t895,
                             fma(
-                                t525, t878,
-                                fma(t524, t877, fma(t523, t876, t522 * t875)),
+                                t525, t894,
+                                fma(t524, t893, fma(t523, t892, t522 * t891)),
                             ),
                         ),
-                    ) + fma(t518, t889, fma(t517, t888, t516 * t887))),
+                    ) + fma(t518, t905, fma(t517, t904, t516 * t903))),
                 ],
             ]),
         ),
@@ -5472,7 +5470,7 @@ pub fn linearisation_terms<T: crate::Number>(
                 [
                     -(t109 + (t107 + t107 + (t108 + t108)) + t715),
                     -(t752 + t753),
-                    -t770, -t785, -t808, -t835, -t862, -t889,
+                    -t770, -t787, -t812, -t842, -t873, -t905,
                 ],
                 [
                     -fma(T::lit(2.0), fma(-t44, t741, t43 * t742), t752 - t753),
@@ -5480,16 +5478,16 @@ pub fn linearisation_terms<T: crate::Number>(
                         + fma(T::lit(2.0), t43 * t750, (-T::lit(2.0)) * (t44 * t749))),
                     -(fma(s_q1, t769, c_q1 * t768)
                         + fma(T::lit(2.0), t43 * t757, (-T::lit(2.0)) * (t44 * t756))),
-                    -(fma(s_q1, t784, c_q1 * t783)
-                        + fma(T::lit(2.0), t43 * t772, (-T::lit(2.0)) * (t44 * t771))),
-                    -(fma(s_q1, t807, c_q1 * t806)
-                        + fma(T::lit(2.0), t43 * t795, (-T::lit(2.0)) * (t44 * t794))),
-                    -(fma(s_q1, t834, c_q1 * t833)
-                        + fma(T::lit(2.0), t43 * t822, (-T::lit(2.0)) * (t44 * t821))),
-                    -(fma(s_q1, t861, c_q1 * t860)
-                        + fma(T::lit(2.0), t43 * t849, (-T::lit(2.0)) * (t44 * t848))),
-                    -(fma(s_q1, t888, c_q1 * t887)
-                        + fma(T::lit(2.0), t43 * t876, (-T::lit(2.0)) * (t44 * t875))),
+                    -(fma(s_q1, t786, c_q1 * t785)
+                        + fma(T::lit(2.0), t43 * t774, (-T::lit(2.0)) * (t44 * t773))),
+                    -(fma(s_q1, t811, c_q1 * t810)
+                        + fma(T::lit(2.0), t43 * t799, (-T::lit(2.0)) * (t44 * t798))),
+                    -(fma(s_q1, t841, c_q1 * t840)
+                        + fma(T::lit(2.0), t43 * t829, (-T::lit(2.0)) * (t44 * t828))),
+                    -(fma(s_q1, t872, c_q1 * t871)
+                        + fma(T::lit(2.0), t43 * t860, (-T::lit(2.0)) * (t44 * t859))),
+                    -(fma(s_q1, t904, c_q1 * t903)
+                        + fma(T::lit(2.0), t43 * t892, (-T::lit(2.0)) * (t44 * t891))),
                 ],
                 [
                     -fma(
@@ -5540,102 +5538,102 @@ pub fn linearisation_terms<T: crate::Number>(
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t785, fma(-t5, t784, t3 * t783))
+                    -(fma(c_q2, t787, fma(-t5, t786, t3 * t785))
                         + fma(
                             T::lit(2.0),
-                            t119 * t776,
+                            t119 * t778,
                             fma(
                                 T::lit(2.0),
-                                t121 * t775,
+                                t121 * t777,
                                 fma(
                                     T::lit(2.0),
-                                    t120 * t774,
+                                    t120 * t776,
                                     fma(
                                         -T::lit(2.0),
-                                        t118 * t773,
-                                        fma(T::lit(2.0), t117 * t772, T::lit(2.0) * (t116 * t771)),
+                                        t118 * t775,
+                                        fma(T::lit(2.0), t117 * t774, T::lit(2.0) * (t116 * t773)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t808, fma(-t5, t807, t3 * t806))
+                    -(fma(c_q2, t812, fma(-t5, t811, t3 * t810))
                         + fma(
                             T::lit(2.0),
-                            t119 * t799,
+                            t119 * t803,
                             fma(
                                 T::lit(2.0),
-                                t121 * t798,
+                                t121 * t802,
                                 fma(
                                     T::lit(2.0),
-                                    t120 * t797,
+                                    t120 * t801,
                                     fma(
                                         -T::lit(2.0),
-                                        t118 * t796,
-                                        fma(T::lit(2.0), t117 * t795, T::lit(2.0) * (t116 * t794)),
+                                        t118 * t800,
+                                        fma(T::lit(2.0), t117 * t799, T::lit(2.0) * (t116 * t798)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t835, fma(-t5, t834, t3 * t833))
+                    -(fma(c_q2, t842, fma(-t5, t841, t3 * t840))
                         + fma(
                             T::lit(2.0),
-                            t119 * t826,
+                            t119 * t833,
                             fma(
                                 T::lit(2.0),
-                                t121 * t825,
+                                t121 * t832,
                                 fma(
                                     T::lit(2.0),
-                                    t120 * t824,
+                                    t120 * t831,
                                     fma(
                                         -T::lit(2.0),
-                                        t118 * t823,
-                                        fma(T::lit(2.0), t117 * t822, T::lit(2.0) * (t116 * t821)),
+                                        t118 * t830,
+                                        fma(T::lit(2.0), t117 * t829, T::lit(2.0) * (t116 * t828)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t862, fma(-t5, t861, t3 * t860))
+                    -(fma(c_q2, t873, fma(-t5, t872, t3 * t871))
                         + fma(
                             T::lit(2.0),
-                            t119 * t853,
+                            t119 * t864,
                             fma(
                                 T::lit(2.0),
-                                t121 * t852,
+                                t121 * t863,
                                 fma(
                                     T::lit(2.0),
-                                    t120 * t851,
+                                    t120 * t862,
                                     fma(
                                         -T::lit(2.0),
-                                        t118 * t850,
-                                        fma(T::lit(2.0), t117 * t849, T::lit(2.0) * (t116 * t848)),
+                                        t118 * t861,
+                                        fma(T::lit(2.0), t117 * t860, T::lit(2.0) * (t116 * t859)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_q2, t889, fma(-t5, t888, t3 * t887))
+                    -(fma(c_q2, t905, fma(-t5, t904, t3 * t903))
                         + fma(
                             T::lit(2.0),
-                            t119 * t880,
+                            t119 * t896,
                             fma(
                                 T::lit(2.0),
-                                t121 * t879,
+                                t121 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t120 * t878,
+                                    t120 * t894,
                                     fma(
                                         -T::lit(2.0),
-                                        t118 * t877,
-                                        fma(T::lit(2.0), t117 * t876, T::lit(2.0) * (t116 * t875)),
+                                        t118 * t893,
+                                        fma(T::lit(2.0), t117 * t892, T::lit(2.0) * (t116 * t891)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t792,
-                    -fma(t62, t793, fma(s_q1, t791, c_q1 * t790)),
+                    -t794,
+                    -fma(t62, t795, fma(s_q1, t793, c_q1 * t792)),
                     -fma(
-                        t115, t793,
+                        t115, t795,
                         fma(
                             -t114,
                             fma(
@@ -5650,390 +5648,390 @@ pub fn linearisation_terms<T: crate::Number>(
                                     fma(t58, t199, fma(-t197, t697, t198 * t696)),
                                     T::lit(2.0) * fma(-t11, t708, t9 * t709),
                                 ),
-                                fma(c_q2, t792, fma(-t5, t791, t3 * t790)),
+                                fma(c_q2, t794, fma(-t5, t793, t3 * t792)),
                             ),
                         ),
                     ),
-                    -(fma(t11, t785, fma(t9, t784, t7 * t783))
+                    -(fma(t11, t787, fma(t9, t786, t7 * t785))
                         + fma(
                             T::lit(2.0),
-                            t201 * t776,
+                            t201 * t778,
                             fma(
                                 T::lit(2.0),
-                                t200 * t775,
+                                t200 * t777,
                                 fma(
                                     T::lit(2.0),
-                                    t199 * t774,
+                                    t199 * t776,
                                     fma(
                                         T::lit(2.0),
-                                        t198 * t773,
-                                        fma(T::lit(2.0), t197 * t772, T::lit(2.0) * (t196 * t771)),
+                                        t198 * t775,
+                                        fma(T::lit(2.0), t197 * t774, T::lit(2.0) * (t196 * t773)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t808, fma(t9, t807, t7 * t806))
+                    -(fma(t11, t812, fma(t9, t811, t7 * t810))
                         + fma(
                             T::lit(2.0),
-                            t201 * t799,
+                            t201 * t803,
                             fma(
                                 T::lit(2.0),
-                                t200 * t798,
+                                t200 * t802,
                                 fma(
                                     T::lit(2.0),
-                                    t199 * t797,
+                                    t199 * t801,
                                     fma(
                                         T::lit(2.0),
-                                        t198 * t796,
-                                        fma(T::lit(2.0), t197 * t795, T::lit(2.0) * (t196 * t794)),
+                                        t198 * t800,
+                                        fma(T::lit(2.0), t197 * t799, T::lit(2.0) * (t196 * t798)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t835, fma(t9, t834, t7 * t833))
+                    -(fma(t11, t842, fma(t9, t841, t7 * t840))
                         + fma(
                             T::lit(2.0),
-                            t201 * t826,
+                            t201 * t833,
                             fma(
                                 T::lit(2.0),
-                                t200 * t825,
+                                t200 * t832,
                                 fma(
                                     T::lit(2.0),
-                                    t199 * t824,
+                                    t199 * t831,
                                     fma(
                                         T::lit(2.0),
-                                        t198 * t823,
-                                        fma(T::lit(2.0), t197 * t822, T::lit(2.0) * (t196 * t821)),
+                                        t198 * t830,
+                                        fma(T::lit(2.0), t197 * t829, T::lit(2.0) * (t196 * t828)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t862, fma(t9, t861, t7 * t860))
+                    -(fma(t11, t873, fma(t9, t872, t7 * t871))
                         + fma(
                             T::lit(2.0),
-                            t201 * t853,
+                            t201 * t864,
                             fma(
                                 T::lit(2.0),
-                                t200 * t852,
+                                t200 * t863,
                                 fma(
                                     T::lit(2.0),
-                                    t199 * t851,
+                                    t199 * t862,
                                     fma(
                                         T::lit(2.0),
-                                        t198 * t850,
-                                        fma(T::lit(2.0), t197 * t849, T::lit(2.0) * (t196 * t848)),
+                                        t198 * t861,
+                                        fma(T::lit(2.0), t197 * t860, T::lit(2.0) * (t196 * t859)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t11, t889, fma(t9, t888, t7 * t887))
+                    -(fma(t11, t905, fma(t9, t904, t7 * t903))
                         + fma(
                             T::lit(2.0),
-                            t201 * t880,
+                            t201 * t896,
                             fma(
                                 T::lit(2.0),
-                                t200 * t879,
+                                t200 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t199 * t878,
+                                    t199 * t894,
                                     fma(
                                         T::lit(2.0),
-                                        t198 * t877,
-                                        fma(T::lit(2.0), t197 * t876, T::lit(2.0) * (t196 * t875)),
+                                        t198 * t893,
+                                        fma(T::lit(2.0), t197 * t892, T::lit(2.0) * (t196 * t891)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t817,
-                    -fma(t62, t820, fma(s_q1, t816, c_q1 * t815)),
+                    -t821,
+                    -fma(t62, t824, fma(s_q1, t820, c_q1 * t819)),
                     -fma(
-                        t115, t820,
+                        t115, t824,
                         fma(
-                            -t114, t819,
-                            fma(-t113, t818, fma(c_q2, t817, fma(-t5, t816, t3 * t815))),
+                            -t114, t823,
+                            fma(-t113, t822, fma(c_q2, t821, fma(-t5, t820, t3 * t819))),
                         ),
                     ),
                     -fma(
-                        t195, t820,
+                        t195, t824,
                         fma(
-                            -t194, t819,
-                            fma(t193, t818, fma(t11, t817, fma(t9, t816, t7 * t815))),
+                            -t194, t823,
+                            fma(t193, t822, fma(t11, t821, fma(t9, t820, t7 * t819))),
                         ),
                     ),
-                    -(fma(t18, t808, fma(-t16, t807, t14 * t806))
+                    -(fma(t18, t812, fma(-t16, t811, t14 * t810))
                         + fma(
                             T::lit(2.0),
-                            t281 * t799,
+                            t281 * t803,
                             fma(
                                 T::lit(2.0),
-                                t280 * t798,
+                                t280 * t802,
                                 fma(
                                     T::lit(2.0),
-                                    t279 * t797,
+                                    t279 * t801,
                                     fma(
                                         -T::lit(2.0),
-                                        t278 * t796,
-                                        fma(T::lit(2.0), t277 * t795, T::lit(2.0) * (t276 * t794)),
+                                        t278 * t800,
+                                        fma(T::lit(2.0), t277 * t799, T::lit(2.0) * (t276 * t798)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t18, t835, fma(-t16, t834, t14 * t833))
+                    -(fma(t18, t842, fma(-t16, t841, t14 * t840))
                         + fma(
                             T::lit(2.0),
-                            t281 * t826,
+                            t281 * t833,
                             fma(
                                 T::lit(2.0),
-                                t280 * t825,
+                                t280 * t832,
                                 fma(
                                     T::lit(2.0),
-                                    t279 * t824,
+                                    t279 * t831,
                                     fma(
                                         -T::lit(2.0),
-                                        t278 * t823,
-                                        fma(T::lit(2.0), t277 * t822, T::lit(2.0) * (t276 * t821)),
+                                        t278 * t830,
+                                        fma(T::lit(2.0), t277 * t829, T::lit(2.0) * (t276 * t828)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t18, t862, fma(-t16, t861, t14 * t860))
+                    -(fma(t18, t873, fma(-t16, t872, t14 * t871))
                         + fma(
                             T::lit(2.0),
-                            t281 * t853,
+                            t281 * t864,
                             fma(
                                 T::lit(2.0),
-                                t280 * t852,
+                                t280 * t863,
                                 fma(
                                     T::lit(2.0),
-                                    t279 * t851,
+                                    t279 * t862,
                                     fma(
                                         -T::lit(2.0),
-                                        t278 * t850,
-                                        fma(T::lit(2.0), t277 * t849, T::lit(2.0) * (t276 * t848)),
+                                        t278 * t861,
+                                        fma(T::lit(2.0), t277 * t860, T::lit(2.0) * (t276 * t859)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t18, t889, fma(-t16, t888, t14 * t887))
+                    -(fma(t18, t905, fma(-t16, t904, t14 * t903))
                         + fma(
                             T::lit(2.0),
-                            t281 * t880,
+                            t281 * t896,
                             fma(
                                 T::lit(2.0),
-                                t280 * t879,
+                                t280 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t279 * t878,
+                                    t279 * t894,
                                     fma(
                                         -T::lit(2.0),
-                                        t278 * t877,
-                                        fma(T::lit(2.0), t277 * t876, T::lit(2.0) * (t276 * t875)),
+                                        t278 * t893,
+                                        fma(T::lit(2.0), t277 * t892, T::lit(2.0) * (t276 * t891)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t844,
-                    -fma(t62, t847, fma(s_q1, t843, c_q1 * t842)),
+                    -t851,
+                    -fma(t62, t854, fma(s_q1, t850, c_q1 * t849)),
                     -fma(
-                        t115, t847,
+                        t115, t854,
                         fma(
-                            -t114, t846,
-                            fma(-t113, t845, fma(c_q2, t844, fma(-t5, t843, t3 * t842))),
+                            -t114, t853,
+                            fma(-t113, t852, fma(c_q2, t851, fma(-t5, t850, t3 * t849))),
                         ),
                     ),
                     -fma(
-                        t195, t847,
+                        t195, t854,
                         fma(
-                            -t194, t846,
-                            fma(t193, t845, fma(t11, t844, fma(t9, t843, t7 * t842))),
+                            -t194, t853,
+                            fma(t193, t852, fma(t11, t851, fma(t9, t850, t7 * t849))),
                         ),
                     ),
                     -fma(
-                        t275, t847,
+                        t275, t854,
                         fma(
-                            -t274, t846,
-                            fma(-t273, t845, fma(t18, t844, fma(-t16, t843, t14 * t842))),
+                            -t274, t853,
+                            fma(-t273, t852, fma(t18, t851, fma(-t16, t850, t14 * t849))),
                         ),
                     ),
-                    -(fma(t23, t835, fma(t21, t834, t19 * t833))
+                    -(fma(t23, t842, fma(t21, t841, t19 * t840))
                         + fma(
                             T::lit(2.0),
-                            t361 * t826,
+                            t361 * t833,
                             fma(
                                 T::lit(2.0),
-                                t360 * t825,
+                                t360 * t832,
                                 fma(
                                     T::lit(2.0),
-                                    t359 * t824,
+                                    t359 * t831,
                                     fma(
                                         T::lit(2.0),
-                                        t358 * t823,
-                                        fma(T::lit(2.0), t357 * t822, T::lit(2.0) * (t356 * t821)),
+                                        t358 * t830,
+                                        fma(T::lit(2.0), t357 * t829, T::lit(2.0) * (t356 * t828)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t23, t862, fma(t21, t861, t19 * t860))
+                    -(fma(t23, t873, fma(t21, t872, t19 * t871))
                         + fma(
                             T::lit(2.0),
-                            t361 * t853,
+                            t361 * t864,
                             fma(
                                 T::lit(2.0),
-                                t360 * t852,
+                                t360 * t863,
                                 fma(
                                     T::lit(2.0),
-                                    t359 * t851,
+                                    t359 * t862,
                                     fma(
                                         T::lit(2.0),
-                                        t358 * t850,
-                                        fma(T::lit(2.0), t357 * t849, T::lit(2.0) * (t356 * t848)),
+                                        t358 * t861,
+                                        fma(T::lit(2.0), t357 * t860, T::lit(2.0) * (t356 * t859)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t23, t889, fma(t21, t888, t19 * t887))
+                    -(fma(t23, t905, fma(t21, t904, t19 * t903))
                         + fma(
                             T::lit(2.0),
-                            t361 * t880,
+                            t361 * t896,
                             fma(
                                 T::lit(2.0),
-                                t360 * t879,
+                                t360 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t359 * t878,
+                                    t359 * t894,
                                     fma(
                                         T::lit(2.0),
-                                        t358 * t877,
-                                        fma(T::lit(2.0), t357 * t876, T::lit(2.0) * (t356 * t875)),
+                                        t358 * t893,
+                                        fma(T::lit(2.0), t357 * t892, T::lit(2.0) * (t356 * t891)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t871,
-                    -fma(t62, t874, fma(s_q1, t870, c_q1 * t869)),
+                    -t882,
+                    -fma(t62, t885, fma(s_q1, t881, c_q1 * t880)),
                     -fma(
-                        t115, t874,
+                        t115, t885,
                         fma(
-                            -t114, t873,
-                            fma(-t113, t872, fma(c_q2, t871, fma(-t5, t870, t3 * t869))),
+                            -t114, t884,
+                            fma(-t113, t883, fma(c_q2, t882, fma(-t5, t881, t3 * t880))),
                         ),
                     ),
                     -fma(
-                        t195, t874,
+                        t195, t885,
                         fma(
-                            -t194, t873,
-                            fma(t193, t872, fma(t11, t871, fma(t9, t870, t7 * t869))),
+                            -t194, t884,
+                            fma(t193, t883, fma(t11, t882, fma(t9, t881, t7 * t880))),
                         ),
                     ),
                     -fma(
-                        t275, t874,
+                        t275, t885,
                         fma(
-                            -t274, t873,
-                            fma(-t273, t872, fma(t18, t871, fma(-t16, t870, t14 * t869))),
+                            -t274, t884,
+                            fma(-t273, t883, fma(t18, t882, fma(-t16, t881, t14 * t880))),
                         ),
                     ),
                     -fma(
-                        t355, t874,
+                        t355, t885,
                         fma(
-                            -t354, t873,
-                            fma(t353, t872, fma(t23, t871, fma(t21, t870, t19 * t869))),
+                            -t354, t884,
+                            fma(t353, t883, fma(t23, t882, fma(t21, t881, t19 * t880))),
                         ),
                     ),
-                    -(fma(t30, t862, fma(-t28, t861, t26 * t860))
+                    -(fma(t30, t873, fma(-t28, t872, t26 * t871))
                         + fma(
                             T::lit(2.0),
-                            t441 * t853,
+                            t441 * t864,
                             fma(
                                 T::lit(2.0),
-                                t440 * t852,
+                                t440 * t863,
                                 fma(
                                     T::lit(2.0),
-                                    t439 * t851,
+                                    t439 * t862,
                                     fma(
                                         -T::lit(2.0),
-                                        t438 * t850,
-                                        fma(T::lit(2.0), t437 * t849, T::lit(2.0) * (t436 * t848)),
+                                        t438 * t861,
+                                        fma(T::lit(2.0), t437 * t860, T::lit(2.0) * (t436 * t859)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t30, t889, fma(-t28, t888, t26 * t887))
+                    -(fma(t30, t905, fma(-t28, t904, t26 * t903))
                         + fma(
                             T::lit(2.0),
-                            t441 * t880,
+                            t441 * t896,
                             fma(
                                 T::lit(2.0),
-                                t440 * t879,
+                                t440 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t439 * t878,
+                                    t439 * t894,
                                     fma(
                                         -T::lit(2.0),
-                                        t438 * t877,
-                                        fma(T::lit(2.0), t437 * t876, T::lit(2.0) * (t436 * t875)),
+                                        t438 * t893,
+                                        fma(T::lit(2.0), t437 * t892, T::lit(2.0) * (t436 * t891)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t898,
-                    -fma(t62, t901, fma(s_q1, t897, c_q1 * t896)),
+                    -t914,
+                    -fma(t62, t917, fma(s_q1, t913, c_q1 * t912)),
                     -fma(
-                        t115, t901,
+                        t115, t917,
                         fma(
-                            -t114, t900,
-                            fma(-t113, t899, fma(c_q2, t898, fma(-t5, t897, t3 * t896))),
+                            -t114, t916,
+                            fma(-t113, t915, fma(c_q2, t914, fma(-t5, t913, t3 * t912))),
                         ),
                     ),
                     -fma(
-                        t195, t901,
+                        t195, t917,
                         fma(
-                            -t194, t900,
-                            fma(t193, t899, fma(t11, t898, fma(t9, t897, t7 * t896))),
+                            -t194, t916,
+                            fma(t193, t915, fma(t11, t914, fma(t9, t913, t7 * t912))),
                         ),
                     ),
                     -fma(
-                        t275, t901,
+                        t275, t917,
                         fma(
-                            -t274, t900,
-                            fma(-t273, t899, fma(t18, t898, fma(-t16, t897, t14 * t896))),
+                            -t274, t916,
+                            fma(-t273, t915, fma(t18, t914, fma(-t16, t913, t14 * t912))),
                         ),
                     ),
                     -fma(
-                        t355, t901,
+                        t355, t917,
                         fma(
-                            -t354, t900,
-                            fma(t353, t899, fma(t23, t898, fma(t21, t897, t19 * t896))),
+                            -t354, t916,
+                            fma(t353, t915, fma(t23, t914, fma(t21, t913, t19 * t912))),
                         ),
                     ),
                     -fma(
-                        t435, t901,
+                        t435, t917,
                         fma(
-                            -t434, t900,
-                            fma(-t433, t899, fma(t30, t898, fma(-t28, t897, t26 * t896))),
+                            -t434, t916,
+                            fma(-t433, t915, fma(t30, t914, fma(-t28, t913, t26 * t912))),
                         ),
                     ),
-                    -(fma(t35, t889, fma(t33, t888, t31 * t887))
+                    -(fma(t35, t905, fma(t33, t904, t31 * t903))
                         + fma(
                             T::lit(2.0),
-                            t521 * t880,
+                            t521 * t896,
                             fma(
                                 T::lit(2.0),
-                                t520 * t879,
+                                t520 * t895,
                                 fma(
                                     T::lit(2.0),
-                                    t519 * t878,
+                                    t519 * t894,
                                     fma(
                                         T::lit(2.0),
-                                        t518 * t877,
-                                        fma(T::lit(2.0), t517 * t876, T::lit(2.0) * (t516 * t875)),
+                                        t518 * t893,
+                                        fma(T::lit(2.0), t517 * t892, T::lit(2.0) * (t516 * t891)),
                                     ),
                                 ),
                             ),

@@ -8669,388 +8669,21 @@ pub fn linearisation_terms<T: crate::Number>(
             t886, t887, t888, t889, t890, t891, t892, t893, t894,
         ]
     };
-    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t913,
-    t914, t915, t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927,
-    t928, t929, t930, t931, t938, t939, t940, t941, t942, t943, t944, t945, t946, t947,
-    t948, t949, t950, t951, t952, t953, t954, t955, t956, t957, t958, t965, t966, t967,
-    t968, t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981,
-    t982, t983, t984, t985, t992, t993, t994, t995, t996, t997, t998, t999, t1000, t1001,
-    t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013,
-    t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022] = {
+    let [t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908, t909,
+    t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928, t929,
+    t930, t931, t932, t933, t934, t935, t936, t943, t944, t945, t946, t947, t948, t949,
+    t950, t951, t952, t953, t954, t955, t956, t957, t958, t959, t960, t961, t962, t963,
+    t964, t965, t966, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983,
+    t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997,
+    t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015,
+    t1016, t1017, t1018, t1019, t1020, t1021, t1022] = {
         let t895 = fma(-t5, t857, c_panda_joint2 * t856);
         let t896 = fma(-c_panda_joint2, t855, t3 * t857);
         let t897 = fma(-t3, t856, t5 * t855);
         let t898 = fma(T::lit(2.0), fma(-t170, t860, t172 * t859), t892 + t895);
         let t899 = fma(T::lit(2.0), fma(-t172, t858, t169 * t860), t893 + t896);
         let t900 = fma(T::lit(2.0), fma(-t169, t859, t170 * t858), t894 + t897);
-        let t901 = fma(-t17, t815, fma(-t15, t814, t13 * t813))
-            - fma(t248, t821, t249 * t820);
-        let t902 = fma(-t17, t817, fma(-t15, t816, t13 * t814))
-            + fma(t249, t819, t247 * t821);
-        let t903 = fma(-t17, t818, fma(-t15, t817, t13 * t815))
-            + fma(-t247, t820, t248 * t819);
-        let t904 = fma(t106, t247, fma(-t15, t821, t17 * t820));
-        let t905 = fma(t106, t248, -fma(t13, t821, t17 * t819));
-        let t906 = fma(-t106, t249, fma(t15, t819, t13 * t820));
-        let t907 = fma(-t17, t809, fma(-t15, t808, t13 * t807));
-        let t908 = fma(-t17, t811, fma(-t15, t810, t13 * t808));
-        let t909 = fma(-t17, t812, fma(-t15, t811, t13 * t809));
-        let t910 = fma(-t17, t829, t15 * t830);
-        let t911 = fma(t17, t828, t13 * t830);
-        let t912 = fma(t13, t829, t15 * t828);
-        let t913 = fma(-T::lit(2.0), fma(t248, t833, t249 * t832), t907 + t910);
-        let t914 = fma(T::lit(2.0), fma(t249, t831, t247 * t833), t908 + t911);
-        let t915 = fma(T::lit(2.0), fma(-t247, t832, t248 * t831), t909 - t912);
-        let t916 = fma(-t252, t809, fma(t251, t808, t250 * t807))
-            + fma(t251, t830, t252 * t829)
-            + (fma(-t15, t824, t17 * t823) + fma(t249, t826, t248 * t827)
-                + (fma(t258, t815, fma(t257, t814, t256 * t813))
-                    + fma(-t260, t821, t261 * t820)));
-        let t917 = fma(-t252, t811, fma(t251, t810, t250 * t808))
-            - fma(t252, t828, t250 * t830)
-            + (fma(t258, t817, fma(t257, t816, t256 * t814))
-                + fma(-t261, t819, t259 * t821)
-                - (fma(t13, t824, t17 * t822) + fma(t247, t827, t249 * t825)));
-        let t918 = fma(-t252, t812, fma(t251, t811, t250 * t809))
-            - fma(-t250, t829, t251 * t828)
-            + (fma(t15, t822, t13 * t823) + fma(-t248, t825, t247 * t826)
-                + (fma(t258, t818, fma(t257, t817, t256 * t815))
-                    + fma(-t259, t820, t260 * t819)));
-        let t919 = fma(
-            T::lit(2.0),
-            fma(t252, t832, t251 * t833),
-            fma(-t15, t827, t17 * t826) + fma(t106, t259, fma(-t258, t820, t257 * t821)),
-        );
-        let t920 = fma(
-            -T::lit(2.0),
-            fma(t250, t833, t252 * t831),
-            fma(t106, t260, fma(-t256, t821, t258 * t819)) - fma(t13, t827, t17 * t825),
-        );
-        let t921 = fma(
-            T::lit(2.0),
-            fma(-t252, t815, fma(t251, t814, t250 * t813))
-                + fma(-t254, t821, t255 * t820),
-            t907 - t910,
-        );
-        let t922 = fma(
-            T::lit(2.0),
-            fma(-t252, t817, fma(t251, t816, t250 * t814))
-                + fma(-t255, t819, t253 * t821),
-            t908 - t911,
-        );
-        let t923 = fma(
-            T::lit(2.0),
-            fma(-t252, t818, fma(t251, t817, t250 * t815))
-                + fma(-t253, t820, t254 * t819),
-            t909 + t912,
-        );
-        let t924 = fma(
-            T::lit(2.0),
-            fma(t106, t253, fma(t252, t820, t251 * t821)),
-            T::lit(2.0) * fma(-t15, t833, t17 * t832),
-        );
-        let t925 = fma(
-            T::lit(2.0),
-            fma(t106, t254, -fma(t250, t821, t252 * t819)),
-            (-T::lit(2.0)) * fma(t13, t833, t17 * t831),
-        );
-        let t926 = fma(t29, t788, fma(t27, t787, t25 * t786))
-            + fma(-t321, t794, t322 * t793);
-        let t927 = fma(t29, t790, fma(t27, t789, t25 * t787))
-            + fma(-t322, t792, t320 * t794);
-        let t928 = fma(t29, t791, fma(t27, t790, t25 * t788))
-            + fma(-t320, t793, t321 * t792);
-        let t929 = fma(t105, t320, fma(-t29, t793, t27 * t794));
-        let t930 = fma(t105, t321, fma(-t25, t794, t29 * t792));
-        let t931 = fma(t105, t322, fma(-t27, t792, t25 * t793));
-        let t932 = fma(t29, t782, fma(t27, t781, t25 * t780));
-        let t933 = fma(t29, t784, fma(t27, t783, t25 * t781));
-        let t934 = fma(t29, t785, fma(t27, t784, t25 * t782));
-        let t935 = fma(-t27, t803, t29 * t802);
-        let t936 = fma(-t29, t801, t25 * t803);
-        let t937 = fma(-t25, t802, t27 * t801);
-        let t938 = fma(T::lit(2.0), fma(-t321, t806, t322 * t805), t932 + t935);
-        let t939 = fma(T::lit(2.0), fma(-t322, t804, t320 * t806), t933 + t936);
-        let t940 = fma(T::lit(2.0), fma(-t320, t805, t321 * t804), t934 + t937);
-        let t941 = fma(t325, t782, fma(t324, t781, t323 * t780))
-            - fma(-t324, t803, t325 * t802)
-            + (fma(-t29, t796, t27 * t797) + fma(-t322, t799, t321 * t800)
-                + (fma(t331, t788, fma(t330, t787, t329 * t786))
-                    + fma(-t333, t794, t334 * t793)));
-        let t942 = fma(t325, t784, fma(t324, t783, t323 * t781))
-            - fma(-t325, t801, t323 * t803)
-            + (fma(-t25, t797, t29 * t795) + fma(-t320, t800, t322 * t798)
-                + (fma(t331, t790, fma(t330, t789, t329 * t787))
-                    + fma(-t334, t792, t332 * t794)));
-        let t943 = fma(t325, t785, fma(t324, t784, t323 * t782))
-            - fma(-t323, t802, t324 * t801)
-            + (fma(-t27, t795, t25 * t796) + fma(-t321, t798, t320 * t799)
-                + (fma(t331, t791, fma(t330, t790, t329 * t788))
-                    + fma(-t332, t793, t333 * t792)));
-        let t944 = fma(
-            T::lit(2.0),
-            fma(-t325, t805, t324 * t806),
-            fma(-t29, t799, t27 * t800) + fma(t105, t332, fma(-t331, t793, t330 * t794)),
-        );
-        let t945 = fma(
-            T::lit(2.0),
-            fma(-t323, t806, t325 * t804),
-            fma(-t25, t800, t29 * t798) + fma(t105, t333, fma(-t329, t794, t331 * t792)),
-        );
-        let t946 = fma(
-            T::lit(2.0),
-            fma(-t324, t804, t323 * t805),
-            fma(-t27, t798, t25 * t799) + fma(t105, t334, fma(-t330, t792, t329 * t793)),
-        );
-        let t947 = fma(
-            T::lit(2.0),
-            fma(t325, t788, fma(t324, t787, t323 * t786))
-                + fma(-t327, t794, t328 * t793),
-            t932 - t935,
-        );
-        let t948 = fma(
-            T::lit(2.0),
-            fma(t325, t790, fma(t324, t789, t323 * t787))
-                + fma(-t328, t792, t326 * t794),
-            t933 - t936,
-        );
-        let t949 = fma(
-            T::lit(2.0),
-            fma(t325, t791, fma(t324, t790, t323 * t788))
-                + fma(-t326, t793, t327 * t792),
-            t934 - t937,
-        );
-        let t950 = fma(
-            T::lit(2.0),
-            fma(t105, t326, fma(-t325, t793, t324 * t794)),
-            T::lit(2.0) * fma(-t29, t805, t27 * t806),
-        );
-        let t951 = fma(
-            T::lit(2.0),
-            fma(t105, t327, fma(-t323, t794, t325 * t792)),
-            T::lit(2.0) * fma(-t25, t806, t29 * t804),
-        );
-        let t952 = fma(
-            T::lit(2.0),
-            fma(t105, t328, fma(-t324, t792, t323 * t793)),
-            T::lit(2.0) * fma(-t27, t804, t25 * t805),
-        );
-        let t953 = fma(-t41, t761, fma(-t39, t760, t37 * t759))
-            - fma(t394, t767, t395 * t766);
-        let t954 = fma(-t41, t763, fma(-t39, t762, t37 * t760))
-            + fma(t395, t765, t393 * t767);
-        let t955 = fma(-t41, t764, fma(-t39, t763, t37 * t761))
-            + fma(-t393, t766, t394 * t765);
-        let t956 = fma(t104, t393, fma(-t39, t767, t41 * t766));
-        let t957 = fma(t104, t394, -fma(t37, t767, t41 * t765));
-        let t958 = fma(-t104, t395, fma(t39, t765, t37 * t766));
-        let t959 = fma(-t41, t755, fma(-t39, t754, t37 * t753));
-        let t960 = fma(-t41, t757, fma(-t39, t756, t37 * t754));
-        let t961 = fma(-t41, t758, fma(-t39, t757, t37 * t755));
-        let t962 = fma(-t41, t775, t39 * t776);
-        let t963 = fma(t41, t774, t37 * t776);
-        let t964 = fma(t37, t775, t39 * t774);
-        let t965 = fma(-T::lit(2.0), fma(t394, t779, t395 * t778), t959 + t962);
-        let t966 = fma(T::lit(2.0), fma(t395, t777, t393 * t779), t960 + t963);
-        let t967 = fma(T::lit(2.0), fma(-t393, t778, t394 * t777), t961 - t964);
-        let t968 = fma(-t398, t755, fma(t397, t754, t396 * t753))
-            + fma(t397, t776, t398 * t775)
-            + (fma(-t39, t770, t41 * t769) + fma(t395, t772, t394 * t773)
-                + (fma(t404, t761, fma(t403, t760, t402 * t759))
-                    + fma(-t406, t767, t407 * t766)));
-        let t969 = fma(-t398, t757, fma(t397, t756, t396 * t754))
-            - fma(t398, t774, t396 * t776)
-            + (fma(t404, t763, fma(t403, t762, t402 * t760))
-                + fma(-t407, t765, t405 * t767)
-                - (fma(t37, t770, t41 * t768) + fma(t393, t773, t395 * t771)));
-        let t970 = fma(-t398, t758, fma(t397, t757, t396 * t755))
-            - fma(-t396, t775, t397 * t774)
-            + (fma(t39, t768, t37 * t769) + fma(-t394, t771, t393 * t772)
-                + (fma(t404, t764, fma(t403, t763, t402 * t761))
-                    + fma(-t405, t766, t406 * t765)));
-        let t971 = fma(
-            T::lit(2.0),
-            fma(t398, t778, t397 * t779),
-            fma(-t39, t773, t41 * t772) + fma(t104, t405, fma(-t404, t766, t403 * t767)),
-        );
-        let t972 = fma(
-            -T::lit(2.0),
-            fma(t396, t779, t398 * t777),
-            fma(t104, t406, fma(-t402, t767, t404 * t765)) - fma(t37, t773, t41 * t771),
-        );
-        let t973 = fma(
-            T::lit(2.0),
-            fma(-t397, t777, t396 * t778),
-            fma(t39, t771, t37 * t772) + fma(t104, t407, fma(-t403, t765, t402 * t766)),
-        );
-        let t974 = fma(
-            T::lit(2.0),
-            fma(-t398, t761, fma(t397, t760, t396 * t759))
-                + fma(-t400, t767, t401 * t766),
-            t959 - t962,
-        );
-        let t975 = fma(
-            T::lit(2.0),
-            fma(-t398, t763, fma(t397, t762, t396 * t760))
-                + fma(-t401, t765, t399 * t767),
-            t960 - t963,
-        );
-        let t976 = fma(
-            T::lit(2.0),
-            fma(-t398, t764, fma(t397, t763, t396 * t761))
-                + fma(-t399, t766, t400 * t765),
-            t961 + t964,
-        );
-        let t977 = fma(
-            T::lit(2.0),
-            fma(t104, t399, fma(t398, t766, t397 * t767)),
-            T::lit(2.0) * fma(-t39, t779, t41 * t778),
-        );
-        let t978 = fma(
-            T::lit(2.0),
-            fma(t104, t400, -fma(t396, t767, t398 * t765)),
-            (-T::lit(2.0)) * fma(t37, t779, t41 * t777),
-        );
-        let t979 = fma(
-            T::lit(2.0),
-            fma(t104, t401, fma(-t397, t765, t396 * t766)),
-            T::lit(2.0) * fma(t39, t777, t37 * t778),
-        );
-        let t980 = fma(-t467, t740, t468 * t739)
-            - fma(t50, t734, fma(t48, t733, t46 * t732));
-        let t981 = fma(-t468, t738, t466 * t740)
-            - fma(t50, t736, fma(t48, t735, t46 * t733));
-        let t982 = fma(-t466, t739, t467 * t738)
-            - fma(t50, t737, fma(t48, t736, t46 * t734));
-        let t983 = fma(t103, t466, fma(-t48, t740, t50 * t739));
-        let t984 = fma(t103, t467, fma(-t50, t738, t46 * t740));
-        let t985 = fma(t103, t468, fma(-t46, t739, t48 * t738));
-        let t986 = fma(t50, t728, fma(t48, t727, t46 * t726));
-        let t987 = fma(t50, t730, fma(t48, t729, t46 * t727));
-        let t988 = fma(t50, t731, fma(t48, t730, t46 * t728));
-        let t989 = fma(-t50, t748, t48 * t749);
-        let t990 = fma(-t46, t749, t50 * t747);
-        let t991 = fma(-t48, t747, t46 * t748);
-        let t992 = fma(T::lit(2.0), fma(-t467, t752, t468 * t751), t989 - t986);
-        let t993 = fma(T::lit(2.0), fma(-t468, t750, t466 * t752), t990 - t987);
-        let t994 = fma(T::lit(2.0), fma(-t466, t751, t467 * t750), t991 - t988);
-        let t995 = fma(t471, t728, fma(t470, t727, t469 * t726))
-            - fma(-t470, t749, t471 * t748)
-            + (fma(-t48, t743, t50 * t742) + fma(-t468, t745, t467 * t746)
-                + (fma(t477, t734, fma(t476, t733, t475 * t732))
-                    + fma(-t479, t740, t480 * t739)));
-        let t996 = fma(t471, t730, fma(t470, t729, t469 * t727))
-            - fma(-t471, t747, t469 * t749)
-            + (fma(-t50, t741, t46 * t743) + fma(-t466, t746, t468 * t744)
-                + (fma(t477, t736, fma(t476, t735, t475 * t733))
-                    + fma(-t480, t738, t478 * t740)));
-        let t997 = fma(t471, t731, fma(t470, t730, t469 * t728))
-            - fma(-t469, t748, t470 * t747)
-            + (fma(-t46, t742, t48 * t741) + fma(-t467, t744, t466 * t745)
-                + (fma(t477, t737, fma(t476, t736, t475 * t734))
-                    + fma(-t478, t739, t479 * t738)));
-        let t998 = fma(
-            T::lit(2.0),
-            fma(-t471, t751, t470 * t752),
-            fma(-t48, t746, t50 * t745) + fma(t103, t478, fma(-t477, t739, t476 * t740)),
-        );
-        let t999 = fma(
-            T::lit(2.0),
-            fma(-t469, t752, t471 * t750),
-            fma(-t50, t744, t46 * t746) + fma(t103, t479, fma(-t475, t740, t477 * t738)),
-        );
-        let t1000 = fma(
-            T::lit(2.0),
-            fma(-t470, t750, t469 * t751),
-            fma(-t46, t745, t48 * t744) + fma(t103, t480, fma(-t476, t738, t475 * t739)),
-        );
-        let t1001 = fma(
-            T::lit(2.0),
-            fma(t471, t734, fma(t470, t733, t469 * t732))
-                + fma(-t473, t740, t474 * t739),
-            -(t986 + t989),
-        );
-        let t1002 = fma(
-            T::lit(2.0),
-            fma(t471, t736, fma(t470, t735, t469 * t733))
-                + fma(-t474, t738, t472 * t740),
-            -(t987 + t990),
-        );
-        let t1003 = fma(
-            T::lit(2.0),
-            fma(t471, t737, fma(t470, t736, t469 * t734))
-                + fma(-t472, t739, t473 * t738),
-            -(t988 + t991),
-        );
-        let t1004 = fma(
-            T::lit(2.0),
-            fma(t103, t472, fma(-t471, t739, t470 * t740)),
-            T::lit(2.0) * fma(-t48, t752, t50 * t751),
-        );
-        let t1005 = fma(
-            T::lit(2.0),
-            fma(t103, t473, fma(-t469, t740, t471 * t738)),
-            T::lit(2.0) * fma(-t50, t750, t46 * t752),
-        );
-        let t1006 = fma(
-            T::lit(2.0),
-            fma(t103, t474, fma(-t470, t738, t469 * t739)),
-            T::lit(2.0) * fma(-t46, t751, t48 * t750),
-        );
-        let t1007 = fma(-t74, t611, t72 * t612);
-        let t1008 = fma(t74, t610, t70 * t612);
-        let t1009 = fma(t70, t611, t72 * t610);
-        let t1010 = -t1009;
-        let t1011 = fma(-t74, t645, t72 * t646);
-        let t1012 = fma(t74, t644, t70 * t646);
-        let t1013 = fma(t70, t645, t72 * t644);
-        let t1014 = p.m_panda_leftfinger * t598;
-        let t1015 = p.m_panda_leftfinger * t599;
-        let t1016 = p.m_panda_leftfinger * t600;
-        let t1017 = fma(-t72, t649, t74 * t648) + fma(-t599, t612, t600 * t611);
-        let t1018 = fma(-t600, t610, t598 * t612) - fma(t70, t649, t74 * t647);
-        let t1019 = fma(t72, t647, t70 * t648) + fma(-t598, t611, t599 * t610);
-        let t1020 = fma(t589, t612, t590 * t611);
-        let t1021 = fma(t590, t610, t588 * t612);
-        let t1022 = fma(-t588, t611, t589 * t610);
-        [
-            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t913, t914,
-            t915, t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928,
-            t929, t930, t931, t938, t939, t940, t941, t942, t943, t944, t945, t946, t947, t948,
-            t949, t950, t951, t952, t953, t954, t955, t956, t957, t958, t965, t966, t967, t968,
-            t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982,
-            t983, t984, t985, t992, t993, t994, t995, t996, t997, t998, t999, t1000, t1001, t1002,
-            t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014,
-            t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
-        ]
-    };
-    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
-    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
-    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
-    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
-    t1070, t1071, t1072] = {
-        let t1023 = p.m_panda_leftfinger * t588;
-        let t1024 = p.m_panda_leftfinger * t589;
-        let t1025 = p.m_panda_leftfinger * t590;
-        let t1026 = fma(-t72, t675, t74 * t674);
-        let t1027 = fma(t74, t673, t70 * t675);
-        let t1028 = fma(t70, t674, t72 * t673);
-        let t1029 = fma(-t72, t709, t74 * t708);
-        let t1030 = fma(t74, t707, t70 * t709);
-        let t1031 = fma(t70, t708, t72 * t707);
-        let t1032 = p.m_panda_rightfinger * t661;
-        let t1033 = p.m_panda_rightfinger * t662;
-        let t1034 = p.m_panda_rightfinger * t663;
-        let t1035 = fma(-t74, t711, t72 * t712) + fma(-t662, t675, t663 * t674);
-        let t1036 = fma(t70, t712, t74 * t710) + fma(-t663, t673, t661 * t675);
-        let t1037 = fma(-t661, t674, t662 * t673) - fma(t72, t710, t70 * t711);
-        let t1038 = fma(t589, t675, t590 * t674);
-        let t1039 = fma(-t590, t673, t660 * t675);
-        let t1040 = fma(t660, t674, t589 * t673);
-        let t1041 = p.m_panda_rightfinger * t660;
-        let t1042 = p.m_panda_rightfinger * t589;
-        let t1043 = p.m_panda_rightfinger * t590;
-        let t1044 = fma(
+        let t901 = fma(
             -T::lit(0.333),
             s_panda_joint1 * t890,
             fma(
@@ -9059,7 +8692,7 @@ pub fn linearisation_terms<T: crate::Number>(
                 fma(-s_panda_joint1, t886, c_panda_joint1 * t887),
             ),
         );
-        let t1045 = fma(
+        let t902 = fma(
             -s_panda_joint1,
             fma(-t177, t836, fma(t176, t835, t174 * t834)) + fma(t176, t857, t177 * t856)
                 + (fma(-c_panda_joint2, t850, t5 * t851) + fma(-t172, t853, t170 * t854)
@@ -9073,7 +8706,7 @@ pub fn linearisation_terms<T: crate::Number>(
                         + (fma(-t185, t844, fma(t184, t843, t183 * t841))
                             + fma(-t188, t846, t186 * t848)))),
         );
-        let t1046 = fma(
+        let t903 = fma(
             -T::lit(0.333),
             s_panda_joint1
                 * fma(
@@ -9107,183 +8740,550 @@ pub fn linearisation_terms<T: crate::Number>(
                 ),
             ),
         );
-        let t1047 = fma(
-            t172, t906,
+        let t904 = fma(-t17, t815, fma(-t15, t814, t13 * t813))
+            - fma(t248, t821, t249 * t820);
+        let t905 = fma(-t17, t817, fma(-t15, t816, t13 * t814))
+            + fma(t249, t819, t247 * t821);
+        let t906 = fma(-t17, t818, fma(-t15, t817, t13 * t815))
+            + fma(-t247, t820, t248 * t819);
+        let t907 = fma(t106, t247, fma(-t15, t821, t17 * t820));
+        let t908 = fma(t106, t248, -fma(t13, t821, t17 * t819));
+        let t909 = fma(-t106, t249, fma(t15, t819, t13 * t820));
+        let t910 = fma(-t17, t809, fma(-t15, t808, t13 * t807));
+        let t911 = fma(-t17, t811, fma(-t15, t810, t13 * t808));
+        let t912 = fma(-t17, t812, fma(-t15, t811, t13 * t809));
+        let t913 = fma(-t17, t829, t15 * t830);
+        let t914 = fma(t17, t828, t13 * t830);
+        let t915 = fma(t13, t829, t15 * t828);
+        let t916 = fma(-T::lit(2.0), fma(t248, t833, t249 * t832), t910 + t913);
+        let t917 = fma(T::lit(2.0), fma(t249, t831, t247 * t833), t911 + t914);
+        let t918 = fma(T::lit(2.0), fma(-t247, t832, t248 * t831), t912 - t915);
+        let t919 = fma(-t252, t809, fma(t251, t808, t250 * t807))
+            + fma(t251, t830, t252 * t829)
+            + (fma(-t15, t824, t17 * t823) + fma(t249, t826, t248 * t827)
+                + (fma(t258, t815, fma(t257, t814, t256 * t813))
+                    + fma(-t260, t821, t261 * t820)));
+        let t920 = fma(-t252, t811, fma(t251, t810, t250 * t808))
+            - fma(t252, t828, t250 * t830)
+            + (fma(t258, t817, fma(t257, t816, t256 * t814))
+                + fma(-t261, t819, t259 * t821)
+                - (fma(t13, t824, t17 * t822) + fma(t247, t827, t249 * t825)));
+        let t921 = fma(-t252, t812, fma(t251, t811, t250 * t809))
+            - fma(-t250, t829, t251 * t828)
+            + (fma(t15, t822, t13 * t823) + fma(-t248, t825, t247 * t826)
+                + (fma(t258, t818, fma(t257, t817, t256 * t815))
+                    + fma(-t259, t820, t260 * t819)));
+        let t922 = fma(
+            T::lit(2.0),
+            fma(t252, t832, t251 * t833),
+            fma(-t15, t827, t17 * t826) + fma(t106, t259, fma(-t258, t820, t257 * t821)),
+        );
+        let t923 = fma(
+            -T::lit(2.0),
+            fma(t250, t833, t252 * t831),
+            fma(t106, t260, fma(-t256, t821, t258 * t819)) - fma(t13, t827, t17 * t825),
+        );
+        let t924 = fma(
+            T::lit(2.0),
+            fma(-t252, t815, fma(t251, t814, t250 * t813))
+                + fma(-t254, t821, t255 * t820),
+            t910 - t913,
+        );
+        let t925 = fma(
+            T::lit(2.0),
+            fma(-t252, t817, fma(t251, t816, t250 * t814))
+                + fma(-t255, t819, t253 * t821),
+            t911 - t914,
+        );
+        let t926 = fma(
+            T::lit(2.0),
+            fma(-t252, t818, fma(t251, t817, t250 * t815))
+                + fma(-t253, t820, t254 * t819),
+            t912 + t915,
+        );
+        let t927 = fma(
+            T::lit(2.0),
+            fma(t106, t253, fma(t252, t820, t251 * t821)),
+            T::lit(2.0) * fma(-t15, t833, t17 * t832),
+        );
+        let t928 = fma(
+            T::lit(2.0),
+            fma(t106, t254, -fma(t250, t821, t252 * t819)),
+            (-T::lit(2.0)) * fma(t13, t833, t17 * t831),
+        );
+        let t929 = fma(
+            t172, t909,
             fma(
-                t170, t905,
-                fma(t169, t904, fma(c_panda_joint2, t903, fma(t5, t902, t3 * t901))),
+                t170, t908,
+                fma(t169, t907, fma(c_panda_joint2, t906, fma(t5, t905, t3 * t904))),
             ),
         );
-        let t1048 = fma(
+        let t930 = fma(
             -T::lit(0.333),
-            s_panda_joint1 * t905,
+            s_panda_joint1 * t908,
             fma(
                 -T::lit(0.333),
-                c_panda_joint1 * t904,
-                fma(-s_panda_joint1, t901, c_panda_joint1 * t902),
+                c_panda_joint1 * t907,
+                fma(-s_panda_joint1, t904, c_panda_joint1 * t905),
             ),
         );
-        let t1049 = fma(
-            -t249, t931,
+        let t931 = fma(t29, t788, fma(t27, t787, t25 * t786))
+            + fma(-t321, t794, t322 * t793);
+        let t932 = fma(t29, t790, fma(t27, t789, t25 * t787))
+            + fma(-t322, t792, t320 * t794);
+        let t933 = fma(t29, t791, fma(t27, t790, t25 * t788))
+            + fma(-t320, t793, t321 * t792);
+        let t934 = fma(t105, t320, fma(-t29, t793, t27 * t794));
+        let t935 = fma(t105, t321, fma(-t25, t794, t29 * t792));
+        let t936 = fma(t105, t322, fma(-t27, t792, t25 * t793));
+        let t937 = fma(t29, t782, fma(t27, t781, t25 * t780));
+        let t938 = fma(t29, t784, fma(t27, t783, t25 * t781));
+        let t939 = fma(t29, t785, fma(t27, t784, t25 * t782));
+        let t940 = fma(-t27, t803, t29 * t802);
+        let t941 = fma(-t29, t801, t25 * t803);
+        let t942 = fma(-t25, t802, t27 * t801);
+        let t943 = fma(T::lit(2.0), fma(-t321, t806, t322 * t805), t937 + t940);
+        let t944 = fma(T::lit(2.0), fma(-t322, t804, t320 * t806), t938 + t941);
+        let t945 = fma(T::lit(2.0), fma(-t320, t805, t321 * t804), t939 + t942);
+        let t946 = fma(t325, t782, fma(t324, t781, t323 * t780))
+            - fma(-t324, t803, t325 * t802)
+            + (fma(-t29, t796, t27 * t797) + fma(-t322, t799, t321 * t800)
+                + (fma(t331, t788, fma(t330, t787, t329 * t786))
+                    + fma(-t333, t794, t334 * t793)));
+        let t947 = fma(t325, t784, fma(t324, t783, t323 * t781))
+            - fma(-t325, t801, t323 * t803)
+            + (fma(-t25, t797, t29 * t795) + fma(-t320, t800, t322 * t798)
+                + (fma(t331, t790, fma(t330, t789, t329 * t787))
+                    + fma(-t334, t792, t332 * t794)));
+        let t948 = fma(t325, t785, fma(t324, t784, t323 * t782))
+            - fma(-t323, t802, t324 * t801)
+            + (fma(-t27, t795, t25 * t796) + fma(-t321, t798, t320 * t799)
+                + (fma(t331, t791, fma(t330, t790, t329 * t788))
+                    + fma(-t332, t793, t333 * t792)));
+        let t949 = fma(
+            T::lit(2.0),
+            fma(-t325, t805, t324 * t806),
+            fma(-t29, t799, t27 * t800) + fma(t105, t332, fma(-t331, t793, t330 * t794)),
+        );
+        let t950 = fma(
+            T::lit(2.0),
+            fma(-t323, t806, t325 * t804),
+            fma(-t25, t800, t29 * t798) + fma(t105, t333, fma(-t329, t794, t331 * t792)),
+        );
+        let t951 = fma(
+            T::lit(2.0),
+            fma(-t324, t804, t323 * t805),
+            fma(-t27, t798, t25 * t799) + fma(t105, t334, fma(-t330, t792, t329 * t793)),
+        );
+        let t952 = fma(
+            T::lit(2.0),
+            fma(t325, t788, fma(t324, t787, t323 * t786))
+                + fma(-t327, t794, t328 * t793),
+            t937 - t940,
+        );
+        let t953 = fma(
+            T::lit(2.0),
+            fma(t325, t790, fma(t324, t789, t323 * t787))
+                + fma(-t328, t792, t326 * t794),
+            t938 - t941,
+        );
+        let t954 = fma(
+            T::lit(2.0),
+            fma(t325, t791, fma(t324, t790, t323 * t788))
+                + fma(-t326, t793, t327 * t792),
+            t939 - t942,
+        );
+        let t955 = fma(
+            T::lit(2.0),
+            fma(t105, t326, fma(-t325, t793, t324 * t794)),
+            T::lit(2.0) * fma(-t29, t805, t27 * t806),
+        );
+        let t956 = fma(
+            T::lit(2.0),
+            fma(t105, t327, fma(-t323, t794, t325 * t792)),
+            T::lit(2.0) * fma(-t25, t806, t29 * t804),
+        );
+        let t957 = fma(
+            T::lit(2.0),
+            fma(t105, t328, fma(-t324, t792, t323 * t793)),
+            T::lit(2.0) * fma(-t27, t804, t25 * t805),
+        );
+        let t958 = fma(
+            -t249, t936,
             fma(
-                t248, t930,
-                fma(t247, t929, fma(-t17, t928, fma(-t15, t927, t13 * t926))),
+                t248, t935,
+                fma(t247, t934, fma(-t17, t933, fma(-t15, t932, t13 * t931))),
             ),
         );
-        let t1050 = fma(
-            t172, t931,
+        let t959 = fma(
+            t172, t936,
             fma(
-                t170, t930,
-                fma(t169, t929, fma(c_panda_joint2, t928, fma(t5, t927, t3 * t926))),
+                t170, t935,
+                fma(t169, t934, fma(c_panda_joint2, t933, fma(t5, t932, t3 * t931))),
             ),
         );
-        let t1051 = fma(
+        let t960 = fma(
             -T::lit(0.333),
-            s_panda_joint1 * t930,
+            s_panda_joint1 * t935,
             fma(
                 -T::lit(0.333),
-                c_panda_joint1 * t929,
-                fma(-s_panda_joint1, t926, c_panda_joint1 * t927),
+                c_panda_joint1 * t934,
+                fma(-s_panda_joint1, t931, c_panda_joint1 * t932),
             ),
         );
-        let t1052 = fma(
-            t322, t958,
-            fma(t321, t957, fma(t320, t956, fma(t29, t955, fma(t27, t954, t25 * t953)))),
+        let t961 = fma(-t41, t761, fma(-t39, t760, t37 * t759))
+            - fma(t394, t767, t395 * t766);
+        let t962 = fma(-t41, t763, fma(-t39, t762, t37 * t760))
+            + fma(t395, t765, t393 * t767);
+        let t963 = fma(-t41, t764, fma(-t39, t763, t37 * t761))
+            + fma(-t393, t766, t394 * t765);
+        let t964 = fma(t104, t393, fma(-t39, t767, t41 * t766));
+        let t965 = fma(t104, t394, -fma(t37, t767, t41 * t765));
+        let t966 = fma(-t104, t395, fma(t39, t765, t37 * t766));
+        let t967 = fma(-t41, t755, fma(-t39, t754, t37 * t753));
+        let t968 = fma(-t41, t757, fma(-t39, t756, t37 * t754));
+        let t969 = fma(-t41, t758, fma(-t39, t757, t37 * t755));
+        let t970 = fma(-t41, t775, t39 * t776);
+        let t971 = fma(t41, t774, t37 * t776);
+        let t972 = fma(t37, t775, t39 * t774);
+        let t973 = fma(-T::lit(2.0), fma(t394, t779, t395 * t778), t967 + t970);
+        let t974 = fma(T::lit(2.0), fma(t395, t777, t393 * t779), t968 + t971);
+        let t975 = fma(T::lit(2.0), fma(-t393, t778, t394 * t777), t969 - t972);
+        let t976 = fma(-t398, t755, fma(t397, t754, t396 * t753))
+            + fma(t397, t776, t398 * t775)
+            + (fma(-t39, t770, t41 * t769) + fma(t395, t772, t394 * t773)
+                + (fma(t404, t761, fma(t403, t760, t402 * t759))
+                    + fma(-t406, t767, t407 * t766)));
+        let t977 = fma(-t398, t757, fma(t397, t756, t396 * t754))
+            - fma(t398, t774, t396 * t776)
+            + (fma(t404, t763, fma(t403, t762, t402 * t760))
+                + fma(-t407, t765, t405 * t767)
+                - (fma(t37, t770, t41 * t768) + fma(t393, t773, t395 * t771)));
+        let t978 = fma(-t398, t758, fma(t397, t757, t396 * t755))
+            - fma(-t396, t775, t397 * t774)
+            + (fma(t39, t768, t37 * t769) + fma(-t394, t771, t393 * t772)
+                + (fma(t404, t764, fma(t403, t763, t402 * t761))
+                    + fma(-t405, t766, t406 * t765)));
+        let t979 = fma(
+            T::lit(2.0),
+            fma(t398, t778, t397 * t779),
+            fma(-t39, t773, t41 * t772) + fma(t104, t405, fma(-t404, t766, t403 * t767)),
         );
-        let t1053 = fma(
-            -t249, t958,
+        let t980 = fma(
+            -T::lit(2.0),
+            fma(t396, t779, t398 * t777),
+            fma(t104, t406, fma(-t402, t767, t404 * t765)) - fma(t37, t773, t41 * t771),
+        );
+        let t981 = fma(
+            T::lit(2.0),
+            fma(-t397, t777, t396 * t778),
+            fma(t39, t771, t37 * t772) + fma(t104, t407, fma(-t403, t765, t402 * t766)),
+        );
+        let t982 = fma(
+            T::lit(2.0),
+            fma(-t398, t761, fma(t397, t760, t396 * t759))
+                + fma(-t400, t767, t401 * t766),
+            t967 - t970,
+        );
+        let t983 = fma(
+            T::lit(2.0),
+            fma(-t398, t763, fma(t397, t762, t396 * t760))
+                + fma(-t401, t765, t399 * t767),
+            t968 - t971,
+        );
+        let t984 = fma(
+            T::lit(2.0),
+            fma(-t398, t764, fma(t397, t763, t396 * t761))
+                + fma(-t399, t766, t400 * t765),
+            t969 + t972,
+        );
+        let t985 = fma(
+            T::lit(2.0),
+            fma(t104, t399, fma(t398, t766, t397 * t767)),
+            T::lit(2.0) * fma(-t39, t779, t41 * t778),
+        );
+        let t986 = fma(
+            T::lit(2.0),
+            fma(t104, t400, -fma(t396, t767, t398 * t765)),
+            (-T::lit(2.0)) * fma(t37, t779, t41 * t777),
+        );
+        let t987 = fma(
+            T::lit(2.0),
+            fma(t104, t401, fma(-t397, t765, t396 * t766)),
+            T::lit(2.0) * fma(t39, t777, t37 * t778),
+        );
+        let t988 = fma(
+            t322, t966,
+            fma(t321, t965, fma(t320, t964, fma(t29, t963, fma(t27, t962, t25 * t961)))),
+        );
+        let t989 = fma(
+            -t249, t966,
             fma(
-                t248, t957,
-                fma(t247, t956, fma(-t17, t955, fma(-t15, t954, t13 * t953))),
+                t248, t965,
+                fma(t247, t964, fma(-t17, t963, fma(-t15, t962, t13 * t961))),
             ),
         );
-        let t1054 = fma(
-            t172, t958,
+        let t990 = fma(
+            t172, t966,
             fma(
-                t170, t957,
-                fma(t169, t956, fma(c_panda_joint2, t955, fma(t5, t954, t3 * t953))),
+                t170, t965,
+                fma(t169, t964, fma(c_panda_joint2, t963, fma(t5, t962, t3 * t961))),
             ),
         );
-        let t1055 = fma(
+        let t991 = fma(
             -T::lit(0.333),
-            s_panda_joint1 * t957,
+            s_panda_joint1 * t965,
             fma(
                 -T::lit(0.333),
-                c_panda_joint1 * t956,
-                fma(-s_panda_joint1, t953, c_panda_joint1 * t954),
+                c_panda_joint1 * t964,
+                fma(-s_panda_joint1, t961, c_panda_joint1 * t962),
             ),
         );
-        let t1056 = fma(
-            -t395, t985,
+        let t992 = fma(-t467, t740, t468 * t739)
+            - fma(t50, t734, fma(t48, t733, t46 * t732));
+        let t993 = fma(-t468, t738, t466 * t740)
+            - fma(t50, t736, fma(t48, t735, t46 * t733));
+        let t994 = fma(-t466, t739, t467 * t738)
+            - fma(t50, t737, fma(t48, t736, t46 * t734));
+        let t995 = fma(t103, t466, fma(-t48, t740, t50 * t739));
+        let t996 = fma(t103, t467, fma(-t50, t738, t46 * t740));
+        let t997 = fma(t103, t468, fma(-t46, t739, t48 * t738));
+        let t998 = fma(t50, t728, fma(t48, t727, t46 * t726));
+        let t999 = fma(t50, t730, fma(t48, t729, t46 * t727));
+        let t1000 = fma(t50, t731, fma(t48, t730, t46 * t728));
+        let t1001 = fma(-t50, t748, t48 * t749);
+        let t1002 = fma(-t46, t749, t50 * t747);
+        let t1003 = fma(-t48, t747, t46 * t748);
+        let t1004 = fma(T::lit(2.0), fma(-t467, t752, t468 * t751), t1001 - t998);
+        let t1005 = fma(T::lit(2.0), fma(-t468, t750, t466 * t752), t1002 - t999);
+        let t1006 = fma(T::lit(2.0), fma(-t466, t751, t467 * t750), t1003 - t1000);
+        let t1007 = fma(t471, t728, fma(t470, t727, t469 * t726))
+            - fma(-t470, t749, t471 * t748)
+            + (fma(-t48, t743, t50 * t742) + fma(-t468, t745, t467 * t746)
+                + (fma(t477, t734, fma(t476, t733, t475 * t732))
+                    + fma(-t479, t740, t480 * t739)));
+        let t1008 = fma(t471, t730, fma(t470, t729, t469 * t727))
+            - fma(-t471, t747, t469 * t749)
+            + (fma(-t50, t741, t46 * t743) + fma(-t466, t746, t468 * t744)
+                + (fma(t477, t736, fma(t476, t735, t475 * t733))
+                    + fma(-t480, t738, t478 * t740)));
+        let t1009 = fma(t471, t731, fma(t470, t730, t469 * t728))
+            - fma(-t469, t748, t470 * t747)
+            + (fma(-t46, t742, t48 * t741) + fma(-t467, t744, t466 * t745)
+                + (fma(t477, t737, fma(t476, t736, t475 * t734))
+                    + fma(-t478, t739, t479 * t738)));
+        let t1010 = fma(
+            T::lit(2.0),
+            fma(-t471, t751, t470 * t752),
+            fma(-t48, t746, t50 * t745) + fma(t103, t478, fma(-t477, t739, t476 * t740)),
+        );
+        let t1011 = fma(
+            T::lit(2.0),
+            fma(-t469, t752, t471 * t750),
+            fma(-t50, t744, t46 * t746) + fma(t103, t479, fma(-t475, t740, t477 * t738)),
+        );
+        let t1012 = fma(
+            T::lit(2.0),
+            fma(-t470, t750, t469 * t751),
+            fma(-t46, t745, t48 * t744) + fma(t103, t480, fma(-t476, t738, t475 * t739)),
+        );
+        let t1013 = fma(
+            T::lit(2.0),
+            fma(t471, t734, fma(t470, t733, t469 * t732))
+                + fma(-t473, t740, t474 * t739),
+            -(t998 + t1001),
+        );
+        let t1014 = fma(
+            T::lit(2.0),
+            fma(t471, t736, fma(t470, t735, t469 * t733))
+                + fma(-t474, t738, t472 * t740),
+            -(t999 + t1002),
+        );
+        let t1015 = fma(
+            T::lit(2.0),
+            fma(t471, t737, fma(t470, t736, t469 * t734))
+                + fma(-t472, t739, t473 * t738),
+            -(t1000 + t1003),
+        );
+        let t1016 = fma(
+            T::lit(2.0),
+            fma(t103, t472, fma(-t471, t739, t470 * t740)),
+            T::lit(2.0) * fma(-t48, t752, t50 * t751),
+        );
+        let t1017 = fma(
+            T::lit(2.0),
+            fma(t103, t473, fma(-t469, t740, t471 * t738)),
+            T::lit(2.0) * fma(-t50, t750, t46 * t752),
+        );
+        let t1018 = fma(
+            T::lit(2.0),
+            fma(t103, t474, fma(-t470, t738, t469 * t739)),
+            T::lit(2.0) * fma(-t46, t751, t48 * t750),
+        );
+        let t1019 = fma(
+            -t395, t997,
             fma(
-                t394, t984,
-                fma(t393, t983, fma(-t41, t982, fma(-t39, t981, t37 * t980))),
+                t394, t996,
+                fma(t393, t995, fma(-t41, t994, fma(-t39, t993, t37 * t992))),
             ),
         );
-        let t1057 = fma(
-            t322, t985,
-            fma(t321, t984, fma(t320, t983, fma(t29, t982, fma(t27, t981, t25 * t980)))),
+        let t1020 = fma(
+            t322, t997,
+            fma(t321, t996, fma(t320, t995, fma(t29, t994, fma(t27, t993, t25 * t992)))),
         );
-        let t1058 = fma(
-            -t249, t985,
+        let t1021 = fma(
+            -t249, t997,
             fma(
-                t248, t984,
-                fma(t247, t983, fma(-t17, t982, fma(-t15, t981, t13 * t980))),
+                t248, t996,
+                fma(t247, t995, fma(-t17, t994, fma(-t15, t993, t13 * t992))),
             ),
         );
-        let t1059 = fma(
-            t172, t985,
+        let t1022 = fma(
+            t172, t997,
             fma(
-                t170, t984,
-                fma(t169, t983, fma(c_panda_joint2, t982, fma(t5, t981, t3 * t980))),
+                t170, t996,
+                fma(t169, t995, fma(c_panda_joint2, t994, fma(t5, t993, t3 * t992))),
             ),
         );
-        let t1060 = fma(
+        [
+            t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908, t909, t916,
+            t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928, t929, t930,
+            t931, t932, t933, t934, t935, t936, t943, t944, t945, t946, t947, t948, t949, t950,
+            t951, t952, t953, t954, t955, t956, t957, t958, t959, t960, t961, t962, t963, t964,
+            t965, t966, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983, t984,
+            t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997, t1004,
+            t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1016,
+            t1017, t1018, t1019, t1020, t1021, t1022,
+        ]
+    };
+    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
+    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
+    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
+    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
+    t1070, t1071, t1072] = {
+        let t1023 = fma(
             -T::lit(0.333),
-            s_panda_joint1 * t984,
+            s_panda_joint1 * t996,
             fma(
                 -T::lit(0.333),
-                c_panda_joint1 * t983,
-                fma(-s_panda_joint1, t980, c_panda_joint1 * t981),
+                c_panda_joint1 * t995,
+                fma(-s_panda_joint1, t992, c_panda_joint1 * t993),
             ),
         );
-        let t1061 = fma(
+        let t1024 = fma(-t74, t611, t72 * t612);
+        let t1025 = fma(t74, t610, t70 * t612);
+        let t1026 = fma(t70, t611, t72 * t610);
+        let t1027 = -t1026;
+        let t1028 = fma(-t74, t645, t72 * t646);
+        let t1029 = fma(t74, t644, t70 * t646);
+        let t1030 = fma(t70, t645, t72 * t644);
+        let t1031 = p.m_panda_leftfinger * t598;
+        let t1032 = p.m_panda_leftfinger * t599;
+        let t1033 = p.m_panda_leftfinger * t600;
+        let t1034 = fma(-t72, t649, t74 * t648) + fma(-t599, t612, t600 * t611);
+        let t1035 = fma(-t600, t610, t598 * t612) - fma(t70, t649, t74 * t647);
+        let t1036 = fma(t72, t647, t70 * t648) + fma(-t598, t611, t599 * t610);
+        let t1037 = fma(t589, t612, t590 * t611);
+        let t1038 = fma(t590, t610, t588 * t612);
+        let t1039 = fma(-t588, t611, t589 * t610);
+        let t1040 = p.m_panda_leftfinger * t588;
+        let t1041 = p.m_panda_leftfinger * t589;
+        let t1042 = p.m_panda_leftfinger * t590;
+        let t1043 = fma(
             -t99, t468,
             fma(
                 -t98, t467,
-                fma(t97, t466, fma(t50, t1009, -fma(t48, t1008, t46 * t1007))),
+                fma(t97, t466, fma(t50, t1026, -fma(t48, t1025, t46 * t1024))),
             ),
         );
-        let t1062 = fma(
+        let t1044 = fma(
             t99, t395,
             fma(
                 -t98, t394,
-                fma(t97, t393, fma(t41, t1009, fma(-t39, t1008, t37 * t1007))),
+                fma(t97, t393, fma(t41, t1026, fma(-t39, t1025, t37 * t1024))),
             ),
         );
-        let t1063 = fma(
+        let t1045 = fma(
             -t99, t322,
             fma(
                 -t98, t321,
-                fma(t97, t320, fma(-t29, t1009, fma(t27, t1008, t25 * t1007))),
+                fma(t97, t320, fma(-t29, t1026, fma(t27, t1025, t25 * t1024))),
             ),
         );
-        let t1064 = fma(
+        let t1046 = fma(
             t99, t249,
             fma(
                 -t98, t248,
-                fma(t97, t247, fma(t17, t1009, fma(-t15, t1008, t13 * t1007))),
+                fma(t97, t247, fma(t17, t1026, fma(-t15, t1025, t13 * t1024))),
             ),
         );
-        let t1065 = fma(
+        let t1047 = fma(
             -t99, t172,
             fma(
                 -t98, t170,
-                fma(t97, t169, fma(-c_panda_joint2, t1009, fma(t5, t1008, t3 * t1007))),
+                fma(t97, t169, fma(-c_panda_joint2, t1026, fma(t5, t1025, t3 * t1024))),
             ),
         );
-        let t1066 = fma(
+        let t1048 = fma(
             T::lit(0.333),
             s_panda_joint1 * t98,
             fma(
                 -T::lit(0.333),
                 c_panda_joint1 * t97,
-                fma(-s_panda_joint1, t1007, c_panda_joint1 * t1008),
+                fma(-s_panda_joint1, t1024, c_panda_joint1 * t1025),
             ),
         );
+        let t1049 = fma(-t72, t675, t74 * t674);
+        let t1050 = fma(t74, t673, t70 * t675);
+        let t1051 = fma(t70, t674, t72 * t673);
+        let t1052 = fma(-t72, t709, t74 * t708);
+        let t1053 = fma(t74, t707, t70 * t709);
+        let t1054 = fma(t70, t708, t72 * t707);
+        let t1055 = p.m_panda_rightfinger * t661;
+        let t1056 = p.m_panda_rightfinger * t662;
+        let t1057 = p.m_panda_rightfinger * t663;
+        let t1058 = fma(-t74, t711, t72 * t712) + fma(-t662, t675, t663 * t674);
+        let t1059 = fma(t70, t712, t74 * t710) + fma(-t663, t673, t661 * t675);
+        let t1060 = fma(-t661, t674, t662 * t673) - fma(t72, t710, t70 * t711);
+        let t1061 = fma(t589, t675, t590 * t674);
+        let t1062 = fma(-t590, t673, t660 * t675);
+        let t1063 = fma(t660, t674, t589 * t673);
+        let t1064 = p.m_panda_rightfinger * t660;
+        let t1065 = p.m_panda_rightfinger * t589;
+        let t1066 = p.m_panda_rightfinger * t590;
         let t1067 = fma(
             t102, t468,
             fma(
                 t101, t467,
-                fma(-t100, t466, fma(-t50, t1028, fma(-t46, t1026, t48 * t1027))),
+                fma(-t100, t466, fma(-t50, t1051, fma(-t46, t1049, t48 * t1050))),
             ),
         );
         let t1068 = fma(
             -t102, t395,
             fma(
                 t101, t394,
-                fma(-t100, t393, fma(-t41, t1028, fma(t39, t1027, t37 * t1026))),
+                fma(-t100, t393, fma(-t41, t1051, fma(t39, t1050, t37 * t1049))),
             ),
         );
         let t1069 = fma(
             t102, t322,
             fma(
                 t101, t321,
-                fma(-t100, t320, fma(t29, t1028, fma(-t27, t1027, t25 * t1026))),
+                fma(-t100, t320, fma(t29, t1051, fma(-t27, t1050, t25 * t1049))),
             ),
         );
         let t1070 = fma(
             -t102, t249,
             fma(
                 t101, t248,
-                fma(-t100, t247, fma(-t17, t1028, fma(t15, t1027, t13 * t1026))),
+                fma(-t100, t247, fma(-t17, t1051, fma(t15, t1050, t13 * t1049))),
             ),
         );
         let t1071 = fma(
             t102, t172,
             fma(
                 t101, t170,
-                fma(-t100, t169, fma(c_panda_joint2, t1028, fma(-t5, t1027, t3 * t1026))),
+                fma(-t100, t169, fma(c_panda_joint2, t1051, fma(-t5, t1050, t3 * t1049))),
             ),
         );
         let t1072 = fma(
@@ -9292,7 +9292,7 @@ pub fn linearisation_terms<T: crate::Number>(
             fma(
                 T::lit(0.333),
                 c_panda_joint1 * t100,
-                -fma(c_panda_joint1, t1027, s_panda_joint1 * t1026),
+                -fma(c_panda_joint1, t1050, s_panda_joint1 * t1049),
             ),
         );
         [
@@ -9312,7 +9312,7 @@ pub fn linearisation_terms<T: crate::Number>(
                         T::lit(0.110889) + fma(t1, t1, t0 * t0) + (-T::lit(0.110889)),
                         p.izz_panda_link1,
                     ) + (t138 + t845),
-                    t878, t888, t903, t928, t955, t982, t1010, t1028,
+                    t878, t888, t906, t933, t963, t994, t1027, t1051,
                 ],
                 [
                     t878,
@@ -9325,10 +9325,10 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(-s_panda_joint1, t876, c_panda_joint1 * t877),
                         ),
                     ),
-                    t1044, t1048, t1051, t1055, t1060, t1066, t1072,
+                    t901, t930, t960, t991, t1023, t1048, t1072,
                 ],
                 [
-                    t888, t1044,
+                    t888, t901,
                     fma(
                         t172, t891,
                         fma(
@@ -9339,59 +9339,59 @@ pub fn linearisation_terms<T: crate::Number>(
                             ),
                         ),
                     ),
-                    t1047, t1050, t1054, t1059, t1065, t1071,
+                    t929, t959, t990, t1022, t1047, t1071,
                 ],
                 [
-                    t903, t1048, t1047,
+                    t906, t930, t929,
                     fma(
-                        -t249, t906,
+                        -t249, t909,
                         fma(
-                            t248, t905,
-                            fma(t247, t904, fma(-t17, t903, fma(-t15, t902, t13 * t901))),
+                            t248, t908,
+                            fma(t247, t907, fma(-t17, t906, fma(-t15, t905, t13 * t904))),
                         ),
                     ),
-                    t1049, t1053, t1058, t1064, t1070,
+                    t958, t989, t1021, t1046, t1070,
                 ],
                 [
-                    t928, t1051, t1050, t1049,
+                    t933, t960, t959, t958,
                     fma(
-                        t322, t931,
+                        t322, t936,
                         fma(
-                            t321, t930,
-                            fma(t320, t929, fma(t29, t928, fma(t27, t927, t25 * t926))),
+                            t321, t935,
+                            fma(t320, t934, fma(t29, t933, fma(t27, t932, t25 * t931))),
                         ),
                     ),
-                    t1052, t1057, t1063, t1069,
+                    t988, t1020, t1045, t1069,
                 ],
                 [
-                    t955, t1055, t1054, t1053, t1052,
+                    t963, t991, t990, t989, t988,
                     fma(
-                        -t395, t958,
+                        -t395, t966,
                         fma(
-                            t394, t957,
-                            fma(t393, t956, fma(-t41, t955, fma(-t39, t954, t37 * t953))),
+                            t394, t965,
+                            fma(t393, t964, fma(-t41, t963, fma(-t39, t962, t37 * t961))),
                         ),
                     ),
-                    t1056, t1062, t1068,
+                    t1019, t1044, t1068,
                 ],
                 [
-                    t982, t1060, t1059, t1058, t1057, t1056,
+                    t994, t1023, t1022, t1021, t1020, t1019,
                     fma(
-                        t468, t985,
+                        t468, t997,
                         fma(
-                            t467, t984,
-                            fma(t466, t983, -fma(t50, t982, fma(t48, t981, t46 * t980))),
+                            t467, t996,
+                            fma(t466, t995, -fma(t50, t994, fma(t48, t993, t46 * t992))),
                         ),
                     ),
-                    t1061, t1067,
+                    t1043, t1067,
                 ],
                 [
-                    t1010, t1066, t1065, t1064, t1063, t1062, t1061,
+                    t1027, t1048, t1047, t1046, t1045, t1044, t1043,
                     fma(t74, t99, fma(t72, t98, t70 * t97)),
                     zero,
                 ],
                 [
-                    t1028, t1072, t1071, t1070, t1069, t1068, t1067, zero,
+                    t1051, t1072, t1071, t1070, t1069, t1068, t1067, zero,
                     fma(t74, t102, fma(t72, t101, t70 * t100)),
                 ],
             ]),
@@ -9407,22 +9407,22 @@ pub fn linearisation_terms<T: crate::Number>(
                         - fma(t84, t884, t85 * t883)),
                     -(fma(t111, t890, fma(t110, t889, fma(-t88, t887, t109 * t886)))
                         - fma(t84, t899, t85 * t898)),
-                    -(fma(t111, t905, fma(t110, t904, fma(-t88, t902, t109 * t901)))
-                        - fma(t84, t914, t85 * t913)),
-                    -(fma(t111, t930, fma(t110, t929, fma(-t88, t927, t109 * t926)))
-                        - fma(t84, t939, t85 * t938)),
-                    -(fma(t111, t957, fma(t110, t956, fma(-t88, t954, t109 * t953)))
-                        - fma(t84, t966, t85 * t965)),
-                    -(fma(t111, t984, fma(t110, t983, fma(-t88, t981, t109 * t980)))
-                        - fma(t84, t993, t85 * t992)),
-                    -(fma(-t98, t111, fma(t97, t110, fma(-t88, t1008, t109 * t1007)))
+                    -(fma(t111, t908, fma(t110, t907, fma(-t88, t905, t109 * t904)))
+                        - fma(t84, t917, t85 * t916)),
+                    -(fma(t111, t935, fma(t110, t934, fma(-t88, t932, t109 * t931)))
+                        - fma(t84, t944, t85 * t943)),
+                    -(fma(t111, t965, fma(t110, t964, fma(-t88, t962, t109 * t961)))
+                        - fma(t84, t974, t85 * t973)),
+                    -(fma(t111, t996, fma(t110, t995, fma(-t88, t993, t109 * t992)))
+                        - fma(t84, t1005, t85 * t1004)),
+                    -(fma(-t98, t111, fma(t97, t110, fma(-t88, t1025, t109 * t1024)))
                         + fma(
                             -T::lit(2.0),
-                            t84 * t1012,
-                            (-T::lit(2.0)) * (t85 * t1011),
+                            t84 * t1029,
+                            (-T::lit(2.0)) * (t85 * t1028),
                         )),
-                    -(fma(t101, t111, fma(-t100, t110, fma(t88, t1027, t109 * t1026)))
-                        + fma(T::lit(2.0), t84 * t1030, (-T::lit(2.0)) * (t85 * t1029))),
+                    -(fma(t101, t111, fma(-t100, t110, fma(t88, t1050, t109 * t1049)))
+                        + fma(T::lit(2.0), t84 * t1053, (-T::lit(2.0)) * (t85 * t1052))),
                 ],
                 [
                     -(fma(-t177, t839, fma(t176, t838, t174 * t836))
@@ -9448,7 +9448,7 @@ pub fn linearisation_terms<T: crate::Number>(
                                     fma(-c_panda_joint2, t853, t5 * t854)
                                         + fma(t107, t186, fma(t185, t847, t184 * t848)),
                                 ),
-                            t1045,
+                            t902,
                         ),
                     ),
                     -(fma(
@@ -9462,59 +9462,59 @@ pub fn linearisation_terms<T: crate::Number>(
                         ),
                     ) + fma(-t177, t900, fma(t176, t899, t174 * t898))),
                     -(fma(
-                        t188, t906,
+                        t188, t909,
                         fma(
-                            t187, t905,
+                            t187, t908,
                             fma(
-                                t186, t904,
-                                fma(-t185, t903, fma(t184, t902, t183 * t901)),
+                                t186, t907,
+                                fma(-t185, t906, fma(t184, t905, t183 * t904)),
                             ),
                         ),
-                    ) + fma(-t177, t915, fma(t176, t914, t174 * t913))),
+                    ) + fma(-t177, t918, fma(t176, t917, t174 * t916))),
                     -(fma(
-                        t188, t931,
+                        t188, t936,
                         fma(
-                            t187, t930,
+                            t187, t935,
                             fma(
-                                t186, t929,
-                                fma(-t185, t928, fma(t184, t927, t183 * t926)),
+                                t186, t934,
+                                fma(-t185, t933, fma(t184, t932, t183 * t931)),
                             ),
                         ),
-                    ) + fma(-t177, t940, fma(t176, t939, t174 * t938))),
+                    ) + fma(-t177, t945, fma(t176, t944, t174 * t943))),
                     -(fma(
-                        t188, t958,
+                        t188, t966,
                         fma(
-                            t187, t957,
+                            t187, t965,
                             fma(
-                                t186, t956,
-                                fma(-t185, t955, fma(t184, t954, t183 * t953)),
+                                t186, t964,
+                                fma(-t185, t963, fma(t184, t962, t183 * t961)),
                             ),
                         ),
-                    ) + fma(-t177, t967, fma(t176, t966, t174 * t965))),
+                    ) + fma(-t177, t975, fma(t176, t974, t174 * t973))),
                     -(fma(
-                        t188, t985,
+                        t188, t997,
                         fma(
-                            t187, t984,
+                            t187, t996,
                             fma(
-                                t186, t983,
-                                fma(-t185, t982, fma(t184, t981, t183 * t980)),
+                                t186, t995,
+                                fma(-t185, t994, fma(t184, t993, t183 * t992)),
                             ),
                         ),
-                    ) + fma(-t177, t994, fma(t176, t993, t174 * t992))),
+                    ) + fma(-t177, t1006, fma(t176, t1005, t174 * t1004))),
                     -(fma(
                         -t99, t188,
                         fma(
                             -t98, t187,
                             fma(
                                 t97, t186,
-                                fma(t185, t1009, fma(t184, t1008, t183 * t1007)),
+                                fma(t185, t1026, fma(t184, t1025, t183 * t1024)),
                             ),
                         ),
                     )
                         + fma(
                             T::lit(2.0),
-                            t177 * t1013,
-                            fma(T::lit(2.0), t176 * t1012, T::lit(2.0) * (t174 * t1011)),
+                            t177 * t1030,
+                            fma(T::lit(2.0), t176 * t1029, T::lit(2.0) * (t174 * t1028)),
                         )),
                     -(fma(
                         t102, t188,
@@ -9522,25 +9522,25 @@ pub fn linearisation_terms<T: crate::Number>(
                             t101, t187,
                             fma(
                                 -t100, t186,
-                                fma(-t185, t1028, fma(-t184, t1027, t183 * t1026)),
+                                fma(-t185, t1051, fma(-t184, t1050, t183 * t1049)),
                             ),
                         ),
                     )
                         + fma(
                             -T::lit(2.0),
-                            t177 * t1031,
-                            fma(-T::lit(2.0), t176 * t1030, T::lit(2.0) * (t174 * t1029)),
+                            t177 * t1054,
+                            fma(-T::lit(2.0), t176 * t1053, T::lit(2.0) * (t174 * t1052)),
                         )),
                 ],
                 [
-                    -t918,
+                    -t921,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t920,
+                        s_panda_joint1 * t923,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t919,
-                            fma(-s_panda_joint1, t916, c_panda_joint1 * t917),
+                            c_panda_joint1 * t922,
+                            fma(-s_panda_joint1, t919, c_panda_joint1 * t920),
                         ),
                     ),
                     -fma(
@@ -9552,67 +9552,67 @@ pub fn linearisation_terms<T: crate::Number>(
                                 + fma(t106, t261, fma(-t257, t819, t256 * t820)),
                         ),
                         fma(
-                            t170, t920,
+                            t170, t923,
                             fma(
-                                t169, t919,
-                                fma(c_panda_joint2, t918, fma(t5, t917, t3 * t916)),
+                                t169, t922,
+                                fma(c_panda_joint2, t921, fma(t5, t920, t3 * t919)),
                             ),
                         ),
                     ),
                     -(fma(
-                        t261, t906,
+                        t261, t909,
                         fma(
-                            t260, t905,
+                            t260, t908,
                             fma(
-                                t259, t904,
-                                fma(t258, t903, fma(t257, t902, t256 * t901)),
+                                t259, t907,
+                                fma(t258, t906, fma(t257, t905, t256 * t904)),
                             ),
                         ),
-                    ) + fma(-t252, t915, fma(t251, t914, t250 * t913))),
+                    ) + fma(-t252, t918, fma(t251, t917, t250 * t916))),
                     -(fma(
-                        t261, t931,
+                        t261, t936,
                         fma(
-                            t260, t930,
+                            t260, t935,
                             fma(
-                                t259, t929,
-                                fma(t258, t928, fma(t257, t927, t256 * t926)),
+                                t259, t934,
+                                fma(t258, t933, fma(t257, t932, t256 * t931)),
                             ),
                         ),
-                    ) + fma(-t252, t940, fma(t251, t939, t250 * t938))),
+                    ) + fma(-t252, t945, fma(t251, t944, t250 * t943))),
                     -(fma(
-                        t261, t958,
+                        t261, t966,
                         fma(
-                            t260, t957,
+                            t260, t965,
                             fma(
-                                t259, t956,
-                                fma(t258, t955, fma(t257, t954, t256 * t953)),
+                                t259, t964,
+                                fma(t258, t963, fma(t257, t962, t256 * t961)),
                             ),
                         ),
-                    ) + fma(-t252, t967, fma(t251, t966, t250 * t965))),
+                    ) + fma(-t252, t975, fma(t251, t974, t250 * t973))),
                     -(fma(
-                        t261, t985,
+                        t261, t997,
                         fma(
-                            t260, t984,
+                            t260, t996,
                             fma(
-                                t259, t983,
-                                fma(t258, t982, fma(t257, t981, t256 * t980)),
+                                t259, t995,
+                                fma(t258, t994, fma(t257, t993, t256 * t992)),
                             ),
                         ),
-                    ) + fma(-t252, t994, fma(t251, t993, t250 * t992))),
+                    ) + fma(-t252, t1006, fma(t251, t1005, t250 * t1004))),
                     -(fma(
                         -t99, t261,
                         fma(
                             -t98, t260,
                             fma(
                                 t97, t259,
-                                fma(-t258, t1009, fma(t257, t1008, t256 * t1007)),
+                                fma(-t258, t1026, fma(t257, t1025, t256 * t1024)),
                             ),
                         ),
                     )
                         + fma(
                             T::lit(2.0),
-                            t252 * t1013,
-                            fma(T::lit(2.0), t251 * t1012, T::lit(2.0) * (t250 * t1011)),
+                            t252 * t1030,
+                            fma(T::lit(2.0), t251 * t1029, T::lit(2.0) * (t250 * t1028)),
                         )),
                     -(fma(
                         t102, t261,
@@ -9620,88 +9620,88 @@ pub fn linearisation_terms<T: crate::Number>(
                             t101, t260,
                             fma(
                                 -t100, t259,
-                                fma(t258, t1028, fma(-t257, t1027, t256 * t1026)),
+                                fma(t258, t1051, fma(-t257, t1050, t256 * t1049)),
                             ),
                         ),
                     )
                         + fma(
                             -T::lit(2.0),
-                            t252 * t1031,
-                            fma(-T::lit(2.0), t251 * t1030, T::lit(2.0) * (t250 * t1029)),
+                            t252 * t1054,
+                            fma(-T::lit(2.0), t251 * t1053, T::lit(2.0) * (t250 * t1052)),
                         )),
                 ],
                 [
-                    -t943,
+                    -t948,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t945,
+                        s_panda_joint1 * t950,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t944,
-                            fma(-s_panda_joint1, t941, c_panda_joint1 * t942),
+                            c_panda_joint1 * t949,
+                            fma(-s_panda_joint1, t946, c_panda_joint1 * t947),
                         ),
                     ),
                     -fma(
-                        t172, t946,
+                        t172, t951,
                         fma(
-                            t170, t945,
+                            t170, t950,
                             fma(
-                                t169, t944,
-                                fma(c_panda_joint2, t943, fma(t5, t942, t3 * t941)),
+                                t169, t949,
+                                fma(c_panda_joint2, t948, fma(t5, t947, t3 * t946)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t946,
+                        -t249, t951,
                         fma(
-                            t248, t945,
-                            fma(t247, t944, fma(-t17, t943, fma(-t15, t942, t13 * t941))),
+                            t248, t950,
+                            fma(t247, t949, fma(-t17, t948, fma(-t15, t947, t13 * t946))),
                         ),
                     ),
                     -(fma(
-                        t334, t931,
+                        t334, t936,
                         fma(
-                            t333, t930,
+                            t333, t935,
                             fma(
-                                t332, t929,
-                                fma(t331, t928, fma(t330, t927, t329 * t926)),
+                                t332, t934,
+                                fma(t331, t933, fma(t330, t932, t329 * t931)),
                             ),
                         ),
-                    ) + fma(t325, t940, fma(t324, t939, t323 * t938))),
+                    ) + fma(t325, t945, fma(t324, t944, t323 * t943))),
                     -(fma(
-                        t334, t958,
+                        t334, t966,
                         fma(
-                            t333, t957,
+                            t333, t965,
                             fma(
-                                t332, t956,
-                                fma(t331, t955, fma(t330, t954, t329 * t953)),
+                                t332, t964,
+                                fma(t331, t963, fma(t330, t962, t329 * t961)),
                             ),
                         ),
-                    ) + fma(t325, t967, fma(t324, t966, t323 * t965))),
+                    ) + fma(t325, t975, fma(t324, t974, t323 * t973))),
                     -(fma(
-                        t334, t985,
+                        t334, t997,
                         fma(
-                            t333, t984,
+                            t333, t996,
                             fma(
-                                t332, t983,
-                                fma(t331, t982, fma(t330, t981, t329 * t980)),
+                                t332, t995,
+                                fma(t331, t994, fma(t330, t993, t329 * t992)),
                             ),
                         ),
-                    ) + fma(t325, t994, fma(t324, t993, t323 * t992))),
+                    ) + fma(t325, t1006, fma(t324, t1005, t323 * t1004))),
                     -(fma(
                         -t99, t334,
                         fma(
                             -t98, t333,
                             fma(
                                 t97, t332,
-                                fma(-t331, t1009, fma(t330, t1008, t329 * t1007)),
+                                fma(-t331, t1026, fma(t330, t1025, t329 * t1024)),
                             ),
                         ),
                     )
                         + fma(
                             -T::lit(2.0),
-                            t325 * t1013,
-                            fma(T::lit(2.0), t324 * t1012, T::lit(2.0) * (t323 * t1011)),
+                            t325 * t1030,
+                            fma(T::lit(2.0), t324 * t1029, T::lit(2.0) * (t323 * t1028)),
                         )),
                     -(fma(
                         t102, t334,
@@ -9709,85 +9709,85 @@ pub fn linearisation_terms<T: crate::Number>(
                             t101, t333,
                             fma(
                                 -t100, t332,
-                                fma(t331, t1028, fma(-t330, t1027, t329 * t1026)),
+                                fma(t331, t1051, fma(-t330, t1050, t329 * t1049)),
                             ),
                         ),
                     )
                         + fma(
                             T::lit(2.0),
-                            t325 * t1031,
-                            fma(-T::lit(2.0), t324 * t1030, T::lit(2.0) * (t323 * t1029)),
+                            t325 * t1054,
+                            fma(-T::lit(2.0), t324 * t1053, T::lit(2.0) * (t323 * t1052)),
                         )),
                 ],
                 [
-                    -t970,
+                    -t978,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t972,
+                        s_panda_joint1 * t980,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t971,
-                            fma(-s_panda_joint1, t968, c_panda_joint1 * t969),
+                            c_panda_joint1 * t979,
+                            fma(-s_panda_joint1, t976, c_panda_joint1 * t977),
                         ),
                     ),
                     -fma(
-                        t172, t973,
+                        t172, t981,
                         fma(
-                            t170, t972,
+                            t170, t980,
                             fma(
-                                t169, t971,
-                                fma(c_panda_joint2, t970, fma(t5, t969, t3 * t968)),
+                                t169, t979,
+                                fma(c_panda_joint2, t978, fma(t5, t977, t3 * t976)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t973,
+                        -t249, t981,
                         fma(
-                            t248, t972,
-                            fma(t247, t971, fma(-t17, t970, fma(-t15, t969, t13 * t968))),
+                            t248, t980,
+                            fma(t247, t979, fma(-t17, t978, fma(-t15, t977, t13 * t976))),
                         ),
                     ),
                     -fma(
-                        t322, t973,
+                        t322, t981,
                         fma(
-                            t321, t972,
-                            fma(t320, t971, fma(t29, t970, fma(t27, t969, t25 * t968))),
+                            t321, t980,
+                            fma(t320, t979, fma(t29, t978, fma(t27, t977, t25 * t976))),
                         ),
                     ),
                     -(fma(
-                        t407, t958,
+                        t407, t966,
                         fma(
-                            t406, t957,
+                            t406, t965,
                             fma(
-                                t405, t956,
-                                fma(t404, t955, fma(t403, t954, t402 * t953)),
+                                t405, t964,
+                                fma(t404, t963, fma(t403, t962, t402 * t961)),
                             ),
                         ),
-                    ) + fma(-t398, t967, fma(t397, t966, t396 * t965))),
+                    ) + fma(-t398, t975, fma(t397, t974, t396 * t973))),
                     -(fma(
-                        t407, t985,
+                        t407, t997,
                         fma(
-                            t406, t984,
+                            t406, t996,
                             fma(
-                                t405, t983,
-                                fma(t404, t982, fma(t403, t981, t402 * t980)),
+                                t405, t995,
+                                fma(t404, t994, fma(t403, t993, t402 * t992)),
                             ),
                         ),
-                    ) + fma(-t398, t994, fma(t397, t993, t396 * t992))),
+                    ) + fma(-t398, t1006, fma(t397, t1005, t396 * t1004))),
                     -(fma(
                         -t99, t407,
                         fma(
                             -t98, t406,
                             fma(
                                 t97, t405,
-                                fma(-t404, t1009, fma(t403, t1008, t402 * t1007)),
+                                fma(-t404, t1026, fma(t403, t1025, t402 * t1024)),
                             ),
                         ),
                     )
                         + fma(
                             T::lit(2.0),
-                            t398 * t1013,
-                            fma(T::lit(2.0), t397 * t1012, T::lit(2.0) * (t396 * t1011)),
+                            t398 * t1030,
+                            fma(T::lit(2.0), t397 * t1029, T::lit(2.0) * (t396 * t1028)),
                         )),
                     -(fma(
                         t102, t407,
@@ -9795,82 +9795,91 @@ pub fn linearisation_terms<T: crate::Number>(
                             t101, t406,
                             fma(
                                 -t100, t405,
-                                fma(t404, t1028, fma(-t403, t1027, t402 * t1026)),
+                                fma(t404, t1051, fma(-t403, t1050, t402 * t1049)),
                             ),
                         ),
                     )
                         + fma(
                             -T::lit(2.0),
-                            t398 * t1031,
-                            fma(-T::lit(2.0), t397 * t1030, T::lit(2.0) * (t396 * t1029)),
+                            t398 * t1054,
+                            fma(-T::lit(2.0), t397 * t1053, T::lit(2.0) * (t396 * t1052)),
                         )),
                 ],
                 [
-                    -t997,
+                    -t1009,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t999,
+                        s_panda_joint1 * t1011,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t998,
-                            fma(-s_panda_joint1, t995, c_panda_joint1 * t996),
+                            c_panda_joint1 * t1010,
+                            fma(-s_panda_joint1, t1007, c_panda_joint1 * t1008),
                         ),
                     ),
                     -fma(
-                        t172, t1000,
+                        t172, t1012,
                         fma(
-                            t170, t999,
+                            t170, t1011,
                             fma(
-                                t169, t998,
-                                fma(c_panda_joint2, t997, fma(t5, t996, t3 * t995)),
+                                t169, t1010,
+                                fma(c_panda_joint2, t1009, fma(t5, t1008, t3 * t1007)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t1000,
+                        -t249, t1012,
                         fma(
-                            t248, t999,
-                            fma(t247, t998, fma(-t17, t997, fma(-t15, t996, t13 * t995))),
+                            t248, t1011,
+                            fma(
+                                t247, t1010,
+                                fma(-t17, t1009, fma(-t15, t1008, t13 * t1007)),
+                            ),
                         ),
                     ),
                     -fma(
-                        t322, t1000,
+                        t322, t1012,
                         fma(
-                            t321, t999,
-                            fma(t320, t998, fma(t29, t997, fma(t27, t996, t25 * t995))),
+                            t321, t1011,
+                            fma(
+                                t320, t1010,
+                                fma(t29, t1009, fma(t27, t1008, t25 * t1007)),
+                            ),
                         ),
                     ),
                     -fma(
-                        -t395, t1000,
+                        -t395, t1012,
                         fma(
-                            t394, t999,
-                            fma(t393, t998, fma(-t41, t997, fma(-t39, t996, t37 * t995))),
+                            t394, t1011,
+                            fma(
+                                t393, t1010,
+                                fma(-t41, t1009, fma(-t39, t1008, t37 * t1007)),
+                            ),
                         ),
                     ),
                     -(fma(
-                        t480, t985,
+                        t480, t997,
                         fma(
-                            t479, t984,
+                            t479, t996,
                             fma(
-                                t478, t983,
-                                fma(t477, t982, fma(t476, t981, t475 * t980)),
+                                t478, t995,
+                                fma(t477, t994, fma(t476, t993, t475 * t992)),
                             ),
                         ),
-                    ) + fma(t471, t994, fma(t470, t993, t469 * t992))),
+                    ) + fma(t471, t1006, fma(t470, t1005, t469 * t1004))),
                     -(fma(
                         -t99, t480,
                         fma(
                             -t98, t479,
                             fma(
                                 t97, t478,
-                                fma(-t477, t1009, fma(t476, t1008, t475 * t1007)),
+                                fma(-t477, t1026, fma(t476, t1025, t475 * t1024)),
                             ),
                         ),
                     )
                         + fma(
                             -T::lit(2.0),
-                            t471 * t1013,
-                            fma(T::lit(2.0), t470 * t1012, T::lit(2.0) * (t469 * t1011)),
+                            t471 * t1030,
+                            fma(T::lit(2.0), t470 * t1029, T::lit(2.0) * (t469 * t1028)),
                         )),
                     -(fma(
                         t102, t480,
@@ -9878,74 +9887,74 @@ pub fn linearisation_terms<T: crate::Number>(
                             t101, t479,
                             fma(
                                 -t100, t478,
-                                fma(t477, t1028, fma(-t476, t1027, t475 * t1026)),
+                                fma(t477, t1051, fma(-t476, t1050, t475 * t1049)),
                             ),
                         ),
                     )
                         + fma(
                             T::lit(2.0),
-                            t471 * t1031,
-                            fma(-T::lit(2.0), t470 * t1030, T::lit(2.0) * (t469 * t1029)),
+                            t471 * t1054,
+                            fma(-T::lit(2.0), t470 * t1053, T::lit(2.0) * (t469 * t1052)),
                         )),
                 ],
                 [
-                    -t1019,
+                    -t1036,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t1015,
+                        s_panda_joint1 * t1032,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t1014,
-                            fma(-s_panda_joint1, t1017, c_panda_joint1 * t1018),
+                            c_panda_joint1 * t1031,
+                            fma(-s_panda_joint1, t1034, c_panda_joint1 * t1035),
                         ),
                     ),
                     -fma(
-                        t172, t1016,
+                        t172, t1033,
                         fma(
-                            t170, t1015,
+                            t170, t1032,
                             fma(
-                                t169, t1014,
-                                fma(c_panda_joint2, t1019, fma(t5, t1018, t3 * t1017)),
+                                t169, t1031,
+                                fma(c_panda_joint2, t1036, fma(t5, t1035, t3 * t1034)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t1016,
+                        -t249, t1033,
                         fma(
-                            t248, t1015,
+                            t248, t1032,
                             fma(
-                                t247, t1014,
-                                fma(-t17, t1019, fma(-t15, t1018, t13 * t1017)),
+                                t247, t1031,
+                                fma(-t17, t1036, fma(-t15, t1035, t13 * t1034)),
                             ),
                         ),
                     ),
                     -fma(
-                        t322, t1016,
+                        t322, t1033,
                         fma(
-                            t321, t1015,
+                            t321, t1032,
                             fma(
-                                t320, t1014,
-                                fma(t29, t1019, fma(t27, t1018, t25 * t1017)),
+                                t320, t1031,
+                                fma(t29, t1036, fma(t27, t1035, t25 * t1034)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t395, t1016,
+                        -t395, t1033,
                         fma(
-                            t394, t1015,
+                            t394, t1032,
                             fma(
-                                t393, t1014,
-                                fma(-t41, t1019, fma(-t39, t1018, t37 * t1017)),
+                                t393, t1031,
+                                fma(-t41, t1036, fma(-t39, t1035, t37 * t1034)),
                             ),
                         ),
                     ),
                     -fma(
-                        t468, t1016,
+                        t468, t1033,
                         fma(
-                            t467, t1015,
+                            t467, t1032,
                             fma(
-                                t466, t1014,
-                                -fma(t50, t1019, fma(t48, t1018, t46 * t1017)),
+                                t466, t1031,
+                                -fma(t50, t1036, fma(t48, t1035, t46 * t1034)),
                             ),
                         ),
                     ),
@@ -9953,63 +9962,63 @@ pub fn linearisation_terms<T: crate::Number>(
                     zero,
                 ],
                 [
-                    -t1037,
+                    -t1060,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t1033,
+                        s_panda_joint1 * t1056,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t1032,
-                            fma(-s_panda_joint1, t1035, c_panda_joint1 * t1036),
+                            c_panda_joint1 * t1055,
+                            fma(-s_panda_joint1, t1058, c_panda_joint1 * t1059),
                         ),
                     ),
                     -fma(
-                        t172, t1034,
+                        t172, t1057,
                         fma(
-                            t170, t1033,
+                            t170, t1056,
                             fma(
-                                t169, t1032,
-                                fma(c_panda_joint2, t1037, fma(t5, t1036, t3 * t1035)),
+                                t169, t1055,
+                                fma(c_panda_joint2, t1060, fma(t5, t1059, t3 * t1058)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t1034,
+                        -t249, t1057,
                         fma(
-                            t248, t1033,
+                            t248, t1056,
                             fma(
-                                t247, t1032,
-                                fma(-t17, t1037, fma(-t15, t1036, t13 * t1035)),
+                                t247, t1055,
+                                fma(-t17, t1060, fma(-t15, t1059, t13 * t1058)),
                             ),
                         ),
                     ),
                     -fma(
-                        t322, t1034,
+                        t322, t1057,
                         fma(
-                            t321, t1033,
+                            t321, t1056,
                             fma(
-                                t320, t1032,
-                                fma(t29, t1037, fma(t27, t1036, t25 * t1035)),
+                                t320, t1055,
+                                fma(t29, t1060, fma(t27, t1059, t25 * t1058)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t395, t1034,
+                        -t395, t1057,
                         fma(
-                            t394, t1033,
+                            t394, t1056,
                             fma(
-                                t393, t1032,
-                                fma(-t41, t1037, fma(-t39, t1036, t37 * t1035)),
+                                t393, t1055,
+                                fma(-t41, t1060, fma(-t39, t1059, t37 * t1058)),
                             ),
                         ),
                     ),
                     -fma(
-                        t468, t1034,
+                        t468, t1057,
                         fma(
-                            t467, t1033,
+                            t467, t1056,
                             fma(
-                                t466, t1032,
-                                -fma(t50, t1037, fma(t48, t1036, t46 * t1035)),
+                                t466, t1055,
+                                -fma(t50, t1060, fma(t48, t1059, t46 * t1058)),
                             ),
                         ),
                     ),
@@ -10031,9 +10040,9 @@ pub fn linearisation_terms<T: crate::Number>(
                         ),
                         t881 + t882,
                     ),
-                    -t900, -t915, -t940, -t967, -t994,
-                    T::lit(2.0) * t1013,
-                    (-T::lit(2.0)) * t1031,
+                    -t900, -t918, -t945, -t975, -t1006,
+                    T::lit(2.0) * t1030,
+                    (-T::lit(2.0)) * t1054,
                 ],
                 [
                     -fma(
@@ -10062,50 +10071,50 @@ pub fn linearisation_terms<T: crate::Number>(
                                 fma(-T::lit(2.0), t84 * t887, (-T::lit(2.0)) * (t85 * t886)),
                             ),
                         )),
-                    -(fma(-s_panda_joint1, t913, c_panda_joint1 * t914)
+                    -(fma(-s_panda_joint1, t916, c_panda_joint1 * t917)
                         + fma(
                             -T::lit(0.666),
-                            t85 * t905,
+                            t85 * t908,
                             fma(
                                 T::lit(0.666),
-                                t84 * t904,
-                                fma(-T::lit(2.0), t84 * t902, (-T::lit(2.0)) * (t85 * t901)),
+                                t84 * t907,
+                                fma(-T::lit(2.0), t84 * t905, (-T::lit(2.0)) * (t85 * t904)),
                             ),
                         )),
-                    -(fma(-s_panda_joint1, t938, c_panda_joint1 * t939)
+                    -(fma(-s_panda_joint1, t943, c_panda_joint1 * t944)
                         + fma(
                             -T::lit(0.666),
-                            t85 * t930,
+                            t85 * t935,
                             fma(
                                 T::lit(0.666),
-                                t84 * t929,
-                                fma(-T::lit(2.0), t84 * t927, (-T::lit(2.0)) * (t85 * t926)),
+                                t84 * t934,
+                                fma(-T::lit(2.0), t84 * t932, (-T::lit(2.0)) * (t85 * t931)),
                             ),
                         )),
-                    -(fma(-s_panda_joint1, t965, c_panda_joint1 * t966)
+                    -(fma(-s_panda_joint1, t973, c_panda_joint1 * t974)
                         + fma(
                             -T::lit(0.666),
-                            t85 * t957,
+                            t85 * t965,
                             fma(
                                 T::lit(0.666),
-                                t84 * t956,
-                                fma(-T::lit(2.0), t84 * t954, (-T::lit(2.0)) * (t85 * t953)),
+                                t84 * t964,
+                                fma(-T::lit(2.0), t84 * t962, (-T::lit(2.0)) * (t85 * t961)),
                             ),
                         )),
-                    -(fma(-s_panda_joint1, t992, c_panda_joint1 * t993)
+                    -(fma(-s_panda_joint1, t1004, c_panda_joint1 * t1005)
                         + fma(
                             -T::lit(0.666),
-                            t85 * t984,
+                            t85 * t996,
                             fma(
                                 T::lit(0.666),
-                                t84 * t983,
-                                fma(-T::lit(2.0), t84 * t981, (-T::lit(2.0)) * (t85 * t980)),
+                                t84 * t995,
+                                fma(-T::lit(2.0), t84 * t993, (-T::lit(2.0)) * (t85 * t992)),
                             ),
                         )),
                     -(fma(
                         T::lit(2.0),
-                        c_panda_joint1 * t1012,
-                        (-T::lit(2.0)) * (s_panda_joint1 * t1011),
+                        c_panda_joint1 * t1029,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1028),
                     )
                         + fma(
                             T::lit(0.666),
@@ -10115,15 +10124,15 @@ pub fn linearisation_terms<T: crate::Number>(
                                 t84 * t97,
                                 fma(
                                     -T::lit(2.0),
-                                    t84 * t1008,
-                                    (-T::lit(2.0)) * (t85 * t1007),
+                                    t84 * t1025,
+                                    (-T::lit(2.0)) * (t85 * t1024),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        c_panda_joint1 * t1030,
-                        (-T::lit(2.0)) * (s_panda_joint1 * t1029),
+                        c_panda_joint1 * t1053,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1052),
                     )
                         + fma(
                             -T::lit(0.666),
@@ -10133,8 +10142,8 @@ pub fn linearisation_terms<T: crate::Number>(
                                 t84 * t100,
                                 fma(
                                     T::lit(2.0),
-                                    t84 * t1027,
-                                    (-T::lit(2.0)) * (t85 * t1026),
+                                    t84 * t1050,
+                                    (-T::lit(2.0)) * (t85 * t1049),
                                 ),
                             ),
                         )),
@@ -10146,7 +10155,7 @@ pub fn linearisation_terms<T: crate::Number>(
                             + fma(-t178, t847, t179 * t846),
                         t894 - t897,
                     ),
-                    -t1046,
+                    -t903,
                     -(fma(c_panda_joint2, t900, fma(t5, t899, t3 * t898))
                         + fma(
                             T::lit(2.0),
@@ -10165,82 +10174,82 @@ pub fn linearisation_terms<T: crate::Number>(
                                 ),
                             ),
                         )),
-                    -(fma(c_panda_joint2, t915, fma(t5, t914, t3 * t913))
+                    -(fma(c_panda_joint2, t918, fma(t5, t917, t3 * t916))
                         + fma(
                             T::lit(2.0),
-                            t180 * t906,
+                            t180 * t909,
                             fma(
                                 T::lit(2.0),
-                                t179 * t905,
+                                t179 * t908,
                                 fma(
                                     T::lit(2.0),
-                                    t178 * t904,
+                                    t178 * t907,
                                     fma(
                                         -T::lit(2.0),
-                                        t177 * t903,
-                                        fma(T::lit(2.0), t176 * t902, T::lit(2.0) * (t174 * t901)),
+                                        t177 * t906,
+                                        fma(T::lit(2.0), t176 * t905, T::lit(2.0) * (t174 * t904)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_panda_joint2, t940, fma(t5, t939, t3 * t938))
+                    -(fma(c_panda_joint2, t945, fma(t5, t944, t3 * t943))
                         + fma(
                             T::lit(2.0),
-                            t180 * t931,
+                            t180 * t936,
                             fma(
                                 T::lit(2.0),
-                                t179 * t930,
+                                t179 * t935,
                                 fma(
                                     T::lit(2.0),
-                                    t178 * t929,
+                                    t178 * t934,
                                     fma(
                                         -T::lit(2.0),
-                                        t177 * t928,
-                                        fma(T::lit(2.0), t176 * t927, T::lit(2.0) * (t174 * t926)),
+                                        t177 * t933,
+                                        fma(T::lit(2.0), t176 * t932, T::lit(2.0) * (t174 * t931)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_panda_joint2, t967, fma(t5, t966, t3 * t965))
+                    -(fma(c_panda_joint2, t975, fma(t5, t974, t3 * t973))
                         + fma(
                             T::lit(2.0),
-                            t180 * t958,
+                            t180 * t966,
                             fma(
                                 T::lit(2.0),
-                                t179 * t957,
+                                t179 * t965,
                                 fma(
                                     T::lit(2.0),
-                                    t178 * t956,
+                                    t178 * t964,
                                     fma(
                                         -T::lit(2.0),
-                                        t177 * t955,
-                                        fma(T::lit(2.0), t176 * t954, T::lit(2.0) * (t174 * t953)),
+                                        t177 * t963,
+                                        fma(T::lit(2.0), t176 * t962, T::lit(2.0) * (t174 * t961)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(c_panda_joint2, t994, fma(t5, t993, t3 * t992))
+                    -(fma(c_panda_joint2, t1006, fma(t5, t1005, t3 * t1004))
                         + fma(
                             T::lit(2.0),
-                            t180 * t985,
+                            t180 * t997,
                             fma(
                                 T::lit(2.0),
-                                t179 * t984,
+                                t179 * t996,
                                 fma(
                                     T::lit(2.0),
-                                    t178 * t983,
+                                    t178 * t995,
                                     fma(
                                         -T::lit(2.0),
-                                        t177 * t982,
-                                        fma(T::lit(2.0), t176 * t981, T::lit(2.0) * (t174 * t980)),
+                                        t177 * t994,
+                                        fma(T::lit(2.0), t176 * t993, T::lit(2.0) * (t174 * t992)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        c_panda_joint2 * t1013,
-                        fma(T::lit(2.0), t5 * t1012, T::lit(2.0) * (t3 * t1011)),
+                        c_panda_joint2 * t1030,
+                        fma(T::lit(2.0), t5 * t1029, T::lit(2.0) * (t3 * t1028)),
                     )
                         + fma(
                             -T::lit(2.0),
@@ -10253,16 +10262,16 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t97 * t178,
                                     fma(
                                         T::lit(2.0),
-                                        t177 * t1009,
-                                        fma(T::lit(2.0), t176 * t1008, T::lit(2.0) * (t174 * t1007)),
+                                        t177 * t1026,
+                                        fma(T::lit(2.0), t176 * t1025, T::lit(2.0) * (t174 * t1024)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         T::lit(2.0),
-                        c_panda_joint2 * t1031,
-                        fma(-T::lit(2.0), t5 * t1030, T::lit(2.0) * (t3 * t1029)),
+                        c_panda_joint2 * t1054,
+                        fma(-T::lit(2.0), t5 * t1053, T::lit(2.0) * (t3 * t1052)),
                     )
                         + fma(
                             T::lit(2.0),
@@ -10275,11 +10284,11 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t100 * t178,
                                     fma(
                                         -T::lit(2.0),
-                                        t177 * t1028,
+                                        t177 * t1051,
                                         fma(
                                             -T::lit(2.0),
-                                            t176 * t1027,
-                                            T::lit(2.0) * (t174 * t1026),
+                                            t176 * t1050,
+                                            T::lit(2.0) * (t174 * t1049),
                                         ),
                                     ),
                                 ),
@@ -10287,14 +10296,14 @@ pub fn linearisation_terms<T: crate::Number>(
                         )),
                 ],
                 [
-                    -t923,
+                    -t926,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t925,
+                        s_panda_joint1 * t928,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t924,
-                            fma(-s_panda_joint1, t921, c_panda_joint1 * t922),
+                            c_panda_joint1 * t927,
+                            fma(-s_panda_joint1, t924, c_panda_joint1 * t925),
                         ),
                     ),
                     -fma(
@@ -10305,89 +10314,89 @@ pub fn linearisation_terms<T: crate::Number>(
                             T::lit(2.0) * fma(t15, t831, t13 * t832),
                         ),
                         fma(
-                            t170, t925,
+                            t170, t928,
                             fma(
-                                t169, t924,
-                                fma(c_panda_joint2, t923, fma(t5, t922, t3 * t921)),
+                                t169, t927,
+                                fma(c_panda_joint2, t926, fma(t5, t925, t3 * t924)),
                             ),
                         ),
                     ),
-                    -(fma(-t17, t915, fma(-t15, t914, t13 * t913))
+                    -(fma(-t17, t918, fma(-t15, t917, t13 * t916))
                         + fma(
                             T::lit(2.0),
-                            t255 * t906,
+                            t255 * t909,
                             fma(
                                 T::lit(2.0),
-                                t254 * t905,
+                                t254 * t908,
                                 fma(
                                     T::lit(2.0),
-                                    t253 * t904,
+                                    t253 * t907,
                                     fma(
                                         -T::lit(2.0),
-                                        t252 * t903,
-                                        fma(T::lit(2.0), t251 * t902, T::lit(2.0) * (t250 * t901)),
+                                        t252 * t906,
+                                        fma(T::lit(2.0), t251 * t905, T::lit(2.0) * (t250 * t904)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(-t17, t940, fma(-t15, t939, t13 * t938))
+                    -(fma(-t17, t945, fma(-t15, t944, t13 * t943))
                         + fma(
                             T::lit(2.0),
-                            t255 * t931,
+                            t255 * t936,
                             fma(
                                 T::lit(2.0),
-                                t254 * t930,
+                                t254 * t935,
                                 fma(
                                     T::lit(2.0),
-                                    t253 * t929,
+                                    t253 * t934,
                                     fma(
                                         -T::lit(2.0),
-                                        t252 * t928,
-                                        fma(T::lit(2.0), t251 * t927, T::lit(2.0) * (t250 * t926)),
+                                        t252 * t933,
+                                        fma(T::lit(2.0), t251 * t932, T::lit(2.0) * (t250 * t931)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(-t17, t967, fma(-t15, t966, t13 * t965))
+                    -(fma(-t17, t975, fma(-t15, t974, t13 * t973))
                         + fma(
                             T::lit(2.0),
-                            t255 * t958,
+                            t255 * t966,
                             fma(
                                 T::lit(2.0),
-                                t254 * t957,
+                                t254 * t965,
                                 fma(
                                     T::lit(2.0),
-                                    t253 * t956,
+                                    t253 * t964,
                                     fma(
                                         -T::lit(2.0),
-                                        t252 * t955,
-                                        fma(T::lit(2.0), t251 * t954, T::lit(2.0) * (t250 * t953)),
+                                        t252 * t963,
+                                        fma(T::lit(2.0), t251 * t962, T::lit(2.0) * (t250 * t961)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(-t17, t994, fma(-t15, t993, t13 * t992))
+                    -(fma(-t17, t1006, fma(-t15, t1005, t13 * t1004))
                         + fma(
                             T::lit(2.0),
-                            t255 * t985,
+                            t255 * t997,
                             fma(
                                 T::lit(2.0),
-                                t254 * t984,
+                                t254 * t996,
                                 fma(
                                     T::lit(2.0),
-                                    t253 * t983,
+                                    t253 * t995,
                                     fma(
                                         -T::lit(2.0),
-                                        t252 * t982,
-                                        fma(T::lit(2.0), t251 * t981, T::lit(2.0) * (t250 * t980)),
+                                        t252 * t994,
+                                        fma(T::lit(2.0), t251 * t993, T::lit(2.0) * (t250 * t992)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         T::lit(2.0),
-                        t17 * t1013,
-                        fma(-T::lit(2.0), t15 * t1012, T::lit(2.0) * (t13 * t1011)),
+                        t17 * t1030,
+                        fma(-T::lit(2.0), t15 * t1029, T::lit(2.0) * (t13 * t1028)),
                     )
                         + fma(
                             -T::lit(2.0),
@@ -10400,16 +10409,16 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t97 * t253,
                                     fma(
                                         T::lit(2.0),
-                                        t252 * t1009,
-                                        fma(T::lit(2.0), t251 * t1008, T::lit(2.0) * (t250 * t1007)),
+                                        t252 * t1026,
+                                        fma(T::lit(2.0), t251 * t1025, T::lit(2.0) * (t250 * t1024)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        t17 * t1031,
-                        fma(T::lit(2.0), t15 * t1030, T::lit(2.0) * (t13 * t1029)),
+                        t17 * t1054,
+                        fma(T::lit(2.0), t15 * t1053, T::lit(2.0) * (t13 * t1052)),
                     )
                         + fma(
                             T::lit(2.0),
@@ -10422,11 +10431,11 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t100 * t253,
                                     fma(
                                         -T::lit(2.0),
-                                        t252 * t1028,
+                                        t252 * t1051,
                                         fma(
                                             -T::lit(2.0),
-                                            t251 * t1027,
-                                            T::lit(2.0) * (t250 * t1026),
+                                            t251 * t1050,
+                                            T::lit(2.0) * (t250 * t1049),
                                         ),
                                     ),
                                 ),
@@ -10434,91 +10443,91 @@ pub fn linearisation_terms<T: crate::Number>(
                         )),
                 ],
                 [
-                    -t949,
+                    -t954,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t951,
+                        s_panda_joint1 * t956,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t950,
-                            fma(-s_panda_joint1, t947, c_panda_joint1 * t948),
+                            c_panda_joint1 * t955,
+                            fma(-s_panda_joint1, t952, c_panda_joint1 * t953),
                         ),
                     ),
                     -fma(
-                        t172, t952,
+                        t172, t957,
                         fma(
-                            t170, t951,
+                            t170, t956,
                             fma(
-                                t169, t950,
-                                fma(c_panda_joint2, t949, fma(t5, t948, t3 * t947)),
+                                t169, t955,
+                                fma(c_panda_joint2, t954, fma(t5, t953, t3 * t952)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t952,
+                        -t249, t957,
                         fma(
-                            t248, t951,
-                            fma(t247, t950, fma(-t17, t949, fma(-t15, t948, t13 * t947))),
+                            t248, t956,
+                            fma(t247, t955, fma(-t17, t954, fma(-t15, t953, t13 * t952))),
                         ),
                     ),
-                    -(fma(t29, t940, fma(t27, t939, t25 * t938))
+                    -(fma(t29, t945, fma(t27, t944, t25 * t943))
                         + fma(
                             T::lit(2.0),
-                            t328 * t931,
+                            t328 * t936,
                             fma(
                                 T::lit(2.0),
-                                t327 * t930,
+                                t327 * t935,
                                 fma(
                                     T::lit(2.0),
-                                    t326 * t929,
+                                    t326 * t934,
                                     fma(
                                         T::lit(2.0),
-                                        t325 * t928,
-                                        fma(T::lit(2.0), t324 * t927, T::lit(2.0) * (t323 * t926)),
+                                        t325 * t933,
+                                        fma(T::lit(2.0), t324 * t932, T::lit(2.0) * (t323 * t931)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t29, t967, fma(t27, t966, t25 * t965))
+                    -(fma(t29, t975, fma(t27, t974, t25 * t973))
                         + fma(
                             T::lit(2.0),
-                            t328 * t958,
+                            t328 * t966,
                             fma(
                                 T::lit(2.0),
-                                t327 * t957,
+                                t327 * t965,
                                 fma(
                                     T::lit(2.0),
-                                    t326 * t956,
+                                    t326 * t964,
                                     fma(
                                         T::lit(2.0),
-                                        t325 * t955,
-                                        fma(T::lit(2.0), t324 * t954, T::lit(2.0) * (t323 * t953)),
+                                        t325 * t963,
+                                        fma(T::lit(2.0), t324 * t962, T::lit(2.0) * (t323 * t961)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(t29, t994, fma(t27, t993, t25 * t992))
+                    -(fma(t29, t1006, fma(t27, t1005, t25 * t1004))
                         + fma(
                             T::lit(2.0),
-                            t328 * t985,
+                            t328 * t997,
                             fma(
                                 T::lit(2.0),
-                                t327 * t984,
+                                t327 * t996,
                                 fma(
                                     T::lit(2.0),
-                                    t326 * t983,
+                                    t326 * t995,
                                     fma(
                                         T::lit(2.0),
-                                        t325 * t982,
-                                        fma(T::lit(2.0), t324 * t981, T::lit(2.0) * (t323 * t980)),
+                                        t325 * t994,
+                                        fma(T::lit(2.0), t324 * t993, T::lit(2.0) * (t323 * t992)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        t29 * t1013,
-                        fma(T::lit(2.0), t27 * t1012, T::lit(2.0) * (t25 * t1011)),
+                        t29 * t1030,
+                        fma(T::lit(2.0), t27 * t1029, T::lit(2.0) * (t25 * t1028)),
                     )
                         + fma(
                             -T::lit(2.0),
@@ -10531,16 +10540,16 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t97 * t326,
                                     fma(
                                         -T::lit(2.0),
-                                        t325 * t1009,
-                                        fma(T::lit(2.0), t324 * t1008, T::lit(2.0) * (t323 * t1007)),
+                                        t325 * t1026,
+                                        fma(T::lit(2.0), t324 * t1025, T::lit(2.0) * (t323 * t1024)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         T::lit(2.0),
-                        t29 * t1031,
-                        fma(-T::lit(2.0), t27 * t1030, T::lit(2.0) * (t25 * t1029)),
+                        t29 * t1054,
+                        fma(-T::lit(2.0), t27 * t1053, T::lit(2.0) * (t25 * t1052)),
                     )
                         + fma(
                             T::lit(2.0),
@@ -10553,11 +10562,11 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t100 * t326,
                                     fma(
                                         T::lit(2.0),
-                                        t325 * t1028,
+                                        t325 * t1051,
                                         fma(
                                             -T::lit(2.0),
-                                            t324 * t1027,
-                                            T::lit(2.0) * (t323 * t1026),
+                                            t324 * t1050,
+                                            T::lit(2.0) * (t323 * t1049),
                                         ),
                                     ),
                                 ),
@@ -10565,80 +10574,80 @@ pub fn linearisation_terms<T: crate::Number>(
                         )),
                 ],
                 [
-                    -t976,
+                    -t984,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t978,
+                        s_panda_joint1 * t986,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t977,
-                            fma(-s_panda_joint1, t974, c_panda_joint1 * t975),
+                            c_panda_joint1 * t985,
+                            fma(-s_panda_joint1, t982, c_panda_joint1 * t983),
                         ),
                     ),
                     -fma(
-                        t172, t979,
+                        t172, t987,
                         fma(
-                            t170, t978,
+                            t170, t986,
                             fma(
-                                t169, t977,
-                                fma(c_panda_joint2, t976, fma(t5, t975, t3 * t974)),
+                                t169, t985,
+                                fma(c_panda_joint2, t984, fma(t5, t983, t3 * t982)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t979,
+                        -t249, t987,
                         fma(
-                            t248, t978,
-                            fma(t247, t977, fma(-t17, t976, fma(-t15, t975, t13 * t974))),
+                            t248, t986,
+                            fma(t247, t985, fma(-t17, t984, fma(-t15, t983, t13 * t982))),
                         ),
                     ),
                     -fma(
-                        t322, t979,
+                        t322, t987,
                         fma(
-                            t321, t978,
-                            fma(t320, t977, fma(t29, t976, fma(t27, t975, t25 * t974))),
+                            t321, t986,
+                            fma(t320, t985, fma(t29, t984, fma(t27, t983, t25 * t982))),
                         ),
                     ),
-                    -(fma(-t41, t967, fma(-t39, t966, t37 * t965))
+                    -(fma(-t41, t975, fma(-t39, t974, t37 * t973))
                         + fma(
                             T::lit(2.0),
-                            t401 * t958,
+                            t401 * t966,
                             fma(
                                 T::lit(2.0),
-                                t400 * t957,
+                                t400 * t965,
                                 fma(
                                     T::lit(2.0),
-                                    t399 * t956,
+                                    t399 * t964,
                                     fma(
                                         -T::lit(2.0),
-                                        t398 * t955,
-                                        fma(T::lit(2.0), t397 * t954, T::lit(2.0) * (t396 * t953)),
+                                        t398 * t963,
+                                        fma(T::lit(2.0), t397 * t962, T::lit(2.0) * (t396 * t961)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(-t41, t994, fma(-t39, t993, t37 * t992))
+                    -(fma(-t41, t1006, fma(-t39, t1005, t37 * t1004))
                         + fma(
                             T::lit(2.0),
-                            t401 * t985,
+                            t401 * t997,
                             fma(
                                 T::lit(2.0),
-                                t400 * t984,
+                                t400 * t996,
                                 fma(
                                     T::lit(2.0),
-                                    t399 * t983,
+                                    t399 * t995,
                                     fma(
                                         -T::lit(2.0),
-                                        t398 * t982,
-                                        fma(T::lit(2.0), t397 * t981, T::lit(2.0) * (t396 * t980)),
+                                        t398 * t994,
+                                        fma(T::lit(2.0), t397 * t993, T::lit(2.0) * (t396 * t992)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         T::lit(2.0),
-                        t41 * t1013,
-                        fma(-T::lit(2.0), t39 * t1012, T::lit(2.0) * (t37 * t1011)),
+                        t41 * t1030,
+                        fma(-T::lit(2.0), t39 * t1029, T::lit(2.0) * (t37 * t1028)),
                     )
                         + fma(
                             -T::lit(2.0),
@@ -10651,16 +10660,16 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t97 * t399,
                                     fma(
                                         T::lit(2.0),
-                                        t398 * t1009,
-                                        fma(T::lit(2.0), t397 * t1008, T::lit(2.0) * (t396 * t1007)),
+                                        t398 * t1026,
+                                        fma(T::lit(2.0), t397 * t1025, T::lit(2.0) * (t396 * t1024)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        t41 * t1031,
-                        fma(T::lit(2.0), t39 * t1030, T::lit(2.0) * (t37 * t1029)),
+                        t41 * t1054,
+                        fma(T::lit(2.0), t39 * t1053, T::lit(2.0) * (t37 * t1052)),
                     )
                         + fma(
                             T::lit(2.0),
@@ -10673,11 +10682,11 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t100 * t399,
                                     fma(
                                         -T::lit(2.0),
-                                        t398 * t1028,
+                                        t398 * t1051,
                                         fma(
                                             -T::lit(2.0),
-                                            t397 * t1027,
-                                            T::lit(2.0) * (t396 * t1026),
+                                            t397 * t1050,
+                                            T::lit(2.0) * (t396 * t1049),
                                         ),
                                     ),
                                 ),
@@ -10685,77 +10694,77 @@ pub fn linearisation_terms<T: crate::Number>(
                         )),
                 ],
                 [
-                    -t1003,
+                    -t1015,
                     -fma(
                         -T::lit(0.333),
-                        s_panda_joint1 * t1005,
+                        s_panda_joint1 * t1017,
                         fma(
                             -T::lit(0.333),
-                            c_panda_joint1 * t1004,
-                            fma(-s_panda_joint1, t1001, c_panda_joint1 * t1002),
+                            c_panda_joint1 * t1016,
+                            fma(-s_panda_joint1, t1013, c_panda_joint1 * t1014),
                         ),
                     ),
                     -fma(
-                        t172, t1006,
+                        t172, t1018,
                         fma(
-                            t170, t1005,
+                            t170, t1017,
                             fma(
-                                t169, t1004,
-                                fma(c_panda_joint2, t1003, fma(t5, t1002, t3 * t1001)),
+                                t169, t1016,
+                                fma(c_panda_joint2, t1015, fma(t5, t1014, t3 * t1013)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t249, t1006,
+                        -t249, t1018,
                         fma(
-                            t248, t1005,
+                            t248, t1017,
                             fma(
-                                t247, t1004,
-                                fma(-t17, t1003, fma(-t15, t1002, t13 * t1001)),
+                                t247, t1016,
+                                fma(-t17, t1015, fma(-t15, t1014, t13 * t1013)),
                             ),
                         ),
                     ),
                     -fma(
-                        t322, t1006,
+                        t322, t1018,
                         fma(
-                            t321, t1005,
+                            t321, t1017,
                             fma(
-                                t320, t1004,
-                                fma(t29, t1003, fma(t27, t1002, t25 * t1001)),
+                                t320, t1016,
+                                fma(t29, t1015, fma(t27, t1014, t25 * t1013)),
                             ),
                         ),
                     ),
                     -fma(
-                        -t395, t1006,
+                        -t395, t1018,
                         fma(
-                            t394, t1005,
+                            t394, t1017,
                             fma(
-                                t393, t1004,
-                                fma(-t41, t1003, fma(-t39, t1002, t37 * t1001)),
+                                t393, t1016,
+                                fma(-t41, t1015, fma(-t39, t1014, t37 * t1013)),
                             ),
                         ),
                     ),
                     -(fma(
                         T::lit(2.0),
-                        t474 * t985,
+                        t474 * t997,
                         fma(
                             T::lit(2.0),
-                            t473 * t984,
+                            t473 * t996,
                             fma(
                                 T::lit(2.0),
-                                t472 * t983,
+                                t472 * t995,
                                 fma(
                                     T::lit(2.0),
-                                    t471 * t982,
-                                    fma(T::lit(2.0), t470 * t981, T::lit(2.0) * (t469 * t980)),
+                                    t471 * t994,
+                                    fma(T::lit(2.0), t470 * t993, T::lit(2.0) * (t469 * t992)),
                                 ),
                             ),
                         ),
-                    ) - fma(t50, t994, fma(t48, t993, t46 * t992))),
+                    ) - fma(t50, t1006, fma(t48, t1005, t46 * t1004))),
                     -(fma(
                         T::lit(2.0),
-                        t50 * t1013,
-                        fma(-T::lit(2.0), t48 * t1012, (-T::lit(2.0)) * (t46 * t1011)),
+                        t50 * t1030,
+                        fma(-T::lit(2.0), t48 * t1029, (-T::lit(2.0)) * (t46 * t1028)),
                     )
                         + fma(
                             -T::lit(2.0),
@@ -10768,16 +10777,16 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t97 * t472,
                                     fma(
                                         -T::lit(2.0),
-                                        t471 * t1009,
-                                        fma(T::lit(2.0), t470 * t1008, T::lit(2.0) * (t469 * t1007)),
+                                        t471 * t1026,
+                                        fma(T::lit(2.0), t470 * t1025, T::lit(2.0) * (t469 * t1024)),
                                     ),
                                 ),
                             ),
                         )),
                     -(fma(
                         -T::lit(2.0),
-                        t50 * t1031,
-                        fma(T::lit(2.0), t48 * t1030, (-T::lit(2.0)) * (t46 * t1029)),
+                        t50 * t1054,
+                        fma(T::lit(2.0), t48 * t1053, (-T::lit(2.0)) * (t46 * t1052)),
                     )
                         + fma(
                             T::lit(2.0),
@@ -10790,11 +10799,11 @@ pub fn linearisation_terms<T: crate::Number>(
                                     t100 * t472,
                                     fma(
                                         T::lit(2.0),
-                                        t471 * t1028,
+                                        t471 * t1051,
                                         fma(
                                             -T::lit(2.0),
-                                            t470 * t1027,
-                                            T::lit(2.0) * (t469 * t1026),
+                                            t470 * t1050,
+                                            T::lit(2.0) * (t469 * t1049),
                                         ),
                                     ),
                                 ),
@@ -10802,53 +10811,53 @@ pub fn linearisation_terms<T: crate::Number>(
                         )),
                 ],
                 [
-                    (-T::lit(2.0)) * t1022,
+                    (-T::lit(2.0)) * t1039,
                     -fma(
                         -T::lit(0.666),
-                        s_panda_joint1 * t1024,
+                        s_panda_joint1 * t1041,
                         fma(
                             -T::lit(0.666),
-                            c_panda_joint1 * t1023,
+                            c_panda_joint1 * t1040,
                             fma(
                                 T::lit(2.0),
-                                c_panda_joint1 * t1021,
-                                T::lit(2.0) * (s_panda_joint1 * t1020),
+                                c_panda_joint1 * t1038,
+                                T::lit(2.0) * (s_panda_joint1 * t1037),
                             ),
                         ),
                     ),
                     -fma(
                         -T::lit(2.0),
-                        t172 * t1025,
+                        t172 * t1042,
                         fma(
                             T::lit(2.0),
-                            t170 * t1024,
+                            t170 * t1041,
                             fma(
                                 T::lit(2.0),
-                                t169 * t1023,
+                                t169 * t1040,
                                 fma(
                                     T::lit(2.0),
-                                    c_panda_joint2 * t1022,
-                                    fma(T::lit(2.0), t5 * t1021, (-T::lit(2.0)) * (t3 * t1020)),
+                                    c_panda_joint2 * t1039,
+                                    fma(T::lit(2.0), t5 * t1038, (-T::lit(2.0)) * (t3 * t1037)),
                                 ),
                             ),
                         ),
                     ),
                     -fma(
                         T::lit(2.0),
-                        t249 * t1025,
+                        t249 * t1042,
                         fma(
                             T::lit(2.0),
-                            t248 * t1024,
+                            t248 * t1041,
                             fma(
                                 T::lit(2.0),
-                                t247 * t1023,
+                                t247 * t1040,
                                 fma(
                                     -T::lit(2.0),
-                                    t17 * t1022,
+                                    t17 * t1039,
                                     fma(
                                         -T::lit(2.0),
-                                        t15 * t1021,
-                                        (-T::lit(2.0)) * (t13 * t1020),
+                                        t15 * t1038,
+                                        (-T::lit(2.0)) * (t13 * t1037),
                                     ),
                                 ),
                             ),
@@ -10856,20 +10865,20 @@ pub fn linearisation_terms<T: crate::Number>(
                     ),
                     -fma(
                         -T::lit(2.0),
-                        t322 * t1025,
+                        t322 * t1042,
                         fma(
                             T::lit(2.0),
-                            t321 * t1024,
+                            t321 * t1041,
                             fma(
                                 T::lit(2.0),
-                                t320 * t1023,
+                                t320 * t1040,
                                 fma(
                                     T::lit(2.0),
-                                    t29 * t1022,
+                                    t29 * t1039,
                                     fma(
                                         T::lit(2.0),
-                                        t27 * t1021,
-                                        (-T::lit(2.0)) * (t25 * t1020),
+                                        t27 * t1038,
+                                        (-T::lit(2.0)) * (t25 * t1037),
                                     ),
                                 ),
                             ),
@@ -10877,20 +10886,20 @@ pub fn linearisation_terms<T: crate::Number>(
                     ),
                     -fma(
                         T::lit(2.0),
-                        t395 * t1025,
+                        t395 * t1042,
                         fma(
                             T::lit(2.0),
-                            t394 * t1024,
+                            t394 * t1041,
                             fma(
                                 T::lit(2.0),
-                                t393 * t1023,
+                                t393 * t1040,
                                 fma(
                                     -T::lit(2.0),
-                                    t41 * t1022,
+                                    t41 * t1039,
                                     fma(
                                         -T::lit(2.0),
-                                        t39 * t1021,
-                                        (-T::lit(2.0)) * (t37 * t1020),
+                                        t39 * t1038,
+                                        (-T::lit(2.0)) * (t37 * t1037),
                                     ),
                                 ),
                             ),
@@ -10898,17 +10907,17 @@ pub fn linearisation_terms<T: crate::Number>(
                     ),
                     -fma(
                         -T::lit(2.0),
-                        t468 * t1025,
+                        t468 * t1042,
                         fma(
                             T::lit(2.0),
-                            t467 * t1024,
+                            t467 * t1041,
                             fma(
                                 T::lit(2.0),
-                                t466 * t1023,
+                                t466 * t1040,
                                 fma(
                                     -T::lit(2.0),
-                                    t50 * t1022,
-                                    fma(-T::lit(2.0), t48 * t1021, T::lit(2.0) * (t46 * t1020)),
+                                    t50 * t1039,
+                                    fma(-T::lit(2.0), t48 * t1038, T::lit(2.0) * (t46 * t1037)),
                                 ),
                             ),
                         ),
@@ -10921,104 +10930,104 @@ pub fn linearisation_terms<T: crate::Number>(
                     zero,
                 ],
                 [
-                    T::lit(2.0) * t1040,
+                    T::lit(2.0) * t1063,
                     -fma(
                         T::lit(0.666),
-                        s_panda_joint1 * t1042,
+                        s_panda_joint1 * t1065,
                         fma(
                             -T::lit(0.666),
-                            c_panda_joint1 * t1041,
+                            c_panda_joint1 * t1064,
                             fma(
                                 T::lit(2.0),
-                                c_panda_joint1 * t1039,
-                                (-T::lit(2.0)) * (s_panda_joint1 * t1038),
+                                c_panda_joint1 * t1062,
+                                (-T::lit(2.0)) * (s_panda_joint1 * t1061),
                             ),
                         ),
                     ),
                     -fma(
                         T::lit(2.0),
-                        t172 * t1043,
+                        t172 * t1066,
                         fma(
                             -T::lit(2.0),
-                            t170 * t1042,
+                            t170 * t1065,
                             fma(
                                 T::lit(2.0),
-                                t169 * t1041,
+                                t169 * t1064,
                                 fma(
                                     -T::lit(2.0),
-                                    c_panda_joint2 * t1040,
-                                    fma(T::lit(2.0), t5 * t1039, T::lit(2.0) * (t3 * t1038)),
+                                    c_panda_joint2 * t1063,
+                                    fma(T::lit(2.0), t5 * t1062, T::lit(2.0) * (t3 * t1061)),
                                 ),
                             ),
                         ),
                     ),
                     -fma(
                         -T::lit(2.0),
-                        t249 * t1043,
+                        t249 * t1066,
                         fma(
                             -T::lit(2.0),
-                            t248 * t1042,
+                            t248 * t1065,
                             fma(
                                 T::lit(2.0),
-                                t247 * t1041,
+                                t247 * t1064,
                                 fma(
                                     T::lit(2.0),
-                                    t17 * t1040,
-                                    fma(-T::lit(2.0), t15 * t1039, T::lit(2.0) * (t13 * t1038)),
+                                    t17 * t1063,
+                                    fma(-T::lit(2.0), t15 * t1062, T::lit(2.0) * (t13 * t1061)),
                                 ),
                             ),
                         ),
                     ),
                     -fma(
                         T::lit(2.0),
-                        t322 * t1043,
+                        t322 * t1066,
                         fma(
                             -T::lit(2.0),
-                            t321 * t1042,
+                            t321 * t1065,
                             fma(
                                 T::lit(2.0),
-                                t320 * t1041,
+                                t320 * t1064,
                                 fma(
                                     -T::lit(2.0),
-                                    t29 * t1040,
-                                    fma(T::lit(2.0), t27 * t1039, T::lit(2.0) * (t25 * t1038)),
+                                    t29 * t1063,
+                                    fma(T::lit(2.0), t27 * t1062, T::lit(2.0) * (t25 * t1061)),
                                 ),
                             ),
                         ),
                     ),
                     -fma(
                         -T::lit(2.0),
-                        t395 * t1043,
+                        t395 * t1066,
                         fma(
                             -T::lit(2.0),
-                            t394 * t1042,
+                            t394 * t1065,
                             fma(
                                 T::lit(2.0),
-                                t393 * t1041,
+                                t393 * t1064,
                                 fma(
                                     T::lit(2.0),
-                                    t41 * t1040,
-                                    fma(-T::lit(2.0), t39 * t1039, T::lit(2.0) * (t37 * t1038)),
+                                    t41 * t1063,
+                                    fma(-T::lit(2.0), t39 * t1062, T::lit(2.0) * (t37 * t1061)),
                                 ),
                             ),
                         ),
                     ),
                     -fma(
                         T::lit(2.0),
-                        t468 * t1043,
+                        t468 * t1066,
                         fma(
                             -T::lit(2.0),
-                            t467 * t1042,
+                            t467 * t1065,
                             fma(
                                 T::lit(2.0),
-                                t466 * t1041,
+                                t466 * t1064,
                                 fma(
                                     T::lit(2.0),
-                                    t50 * t1040,
+                                    t50 * t1063,
                                     fma(
                                         -T::lit(2.0),
-                                        t48 * t1039,
-                                        (-T::lit(2.0)) * (t46 * t1038),
+                                        t48 * t1062,
+                                        (-T::lit(2.0)) * (t46 * t1061),
                                     ),
                                 ),
                             ),

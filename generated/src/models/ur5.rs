@@ -5565,11 +5565,11 @@ pub fn linearisation_terms<T: crate::Number>(
     };
     let [t640, t641, t642, t643, t645, t646, t651, t652, t653, t654, t655, t656, t657,
     t658, t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677,
-    t678, t679, t680, t681, t684, t687, t690, t691, t692, t693, t694, t695, t696, t697,
-    t698, t699, t700, t703, t706, t707, t708, t709, t710, t711, t712, t713, t714, t715,
-    t716, t717, t718, t719, t720, t721, t728, t729, t730, t731, t732, t733, t734, t735,
-    t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749,
-    t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t762, t763, t764,
+    t678, t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t691, t694, t697,
+    t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710, t711,
+    t712, t713, t714, t715, t718, t721, t722, t723, t724, t725, t726, t727, t728, t729,
+    t730, t731, t732, t733, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744,
+    t745, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
     t765, t766] = {
         let t639 = t111 + t616;
         let t640 = t112 + t617;
@@ -5675,192 +5675,16 @@ pub fn linearisation_terms<T: crate::Number>(
         let t673 = fma(T::lit(2.0), fma(-t147, t635, t148 * t634), t667 + t670);
         let t674 = fma(T::lit(2.0), fma(-t148, t633, t146 * t635), t668 + t671);
         let t675 = fma(T::lit(2.0), fma(-t146, t634, t147 * t633), t669 - t672);
-        let t676 = fma(-c_shoulder_pan_joint, t589, s_shoulder_pan_joint * t588)
-            - fma(t218, t596, t219 * t595);
-        let t677 = fma(-c_shoulder_pan_joint, t591, s_shoulder_pan_joint * t589)
-            + fma(t219, t594, t217 * t596);
-        let t678 = fma(-c_shoulder_pan_joint, t592, s_shoulder_pan_joint * t590)
-            + fma(-t217, t595, t218 * t594);
-        let t679 = fma(-c_shoulder_pan_joint, t596, t82 * t217);
-        let t680 = fma(-s_shoulder_pan_joint, t596, t82 * t218);
-        let t681 = fma(
-            -t82, t219,
-            fma(c_shoulder_pan_joint, t594, s_shoulder_pan_joint * t595),
-        );
-        let t682 = fma(-c_shoulder_pan_joint, t583, s_shoulder_pan_joint * t582);
-        let t683 = fma(-c_shoulder_pan_joint, t585, s_shoulder_pan_joint * t583);
-        let t684 = fma(-c_shoulder_pan_joint, t586, s_shoulder_pan_joint * t584);
-        let t685 = c_shoulder_pan_joint * t605;
-        let t686 = s_shoulder_pan_joint * t605;
-        let t687 = fma(s_shoulder_pan_joint, t604, c_shoulder_pan_joint * t603);
-        let t688 = fma(-T::lit(2.0), fma(t218, t608, t219 * t607), t682 + t685);
-        let t689 = fma(T::lit(2.0), fma(t219, t606, t217 * t608), t683 + t686);
-        let t690 = fma(T::lit(2.0), fma(-t217, t607, t218 * t606), t684 - t687);
-        let t691 = fma(
-            T::lit(2.0),
-            fma(-t220, t607, t70 * t608),
-            fma(
-                -c_shoulder_pan_joint, t602,
-                fma(t82, t227, fma(-t226, t595, t225 * t596)),
-            ),
-        );
-        let t692 = fma(
-            T::lit(2.0),
-            fma(-t69, t608, t220 * t606),
-            fma(
-                -s_shoulder_pan_joint, t602,
-                fma(t82, t228, fma(-t224, t596, t226 * t594)),
-            ),
-        );
-        let t693 = fma(
-            T::lit(2.0),
-            fma(t82, t221, fma(-t220, t595, t70 * t596)),
-            (-T::lit(2.0)) * (c_shoulder_pan_joint * t608),
-        );
-        let t694 = fma(
-            T::lit(2.0),
-            fma(t82, t222, fma(-t69, t596, t220 * t594)),
-            (-T::lit(2.0)) * (s_shoulder_pan_joint * t608),
-        );
-        let t695 = fma(-t27, t563, fma(t25, t562, t23 * t561))
-            + fma(-t287, t569, t288 * t568);
-        let t696 = fma(-t27, t565, fma(t25, t564, t23 * t562))
-            - fma(t288, t567, t286 * t569);
-        let t697 = fma(-t27, t566, fma(t25, t565, t23 * t563))
-            + fma(t286, t568, t287 * t567);
-        let t698 = fma(-t81, t286, fma(t27, t568, t25 * t569));
-        let t699 = fma(t81, t287, -fma(t23, t569, t27 * t567));
-        let t700 = fma(t81, t288, fma(-t25, t567, t23 * t568));
-        let t701 = fma(-t27, t557, fma(t25, t556, t23 * t555));
-        let t702 = fma(-t27, t559, fma(t25, t558, t23 * t556));
-        let t703 = fma(-t27, t560, fma(t25, t559, t23 * t557));
-        let t704 = fma(t25, t578, t27 * t577);
-        let t705 = fma(t27, t576, t23 * t578);
-        let t706 = fma(-t23, t577, t25 * t576);
-        let t707 = fma(T::lit(2.0), fma(-t287, t581, t288 * t580), t701 - t704);
-        let t708 = fma(-T::lit(2.0), fma(t288, t579, t286 * t581), t702 + t705);
-        let t709 = fma(T::lit(2.0), fma(t286, t580, t287 * t579), t703 + t706);
-        let t710 = fma(
-            T::lit(2.0),
-            fma(-t291, t580, t290 * t581),
-            fma(t27, t574, t25 * t575) + fma(t81, t298, fma(-t297, t568, t296 * t569)),
-        );
-        let t711 = fma(
-            T::lit(2.0),
-            fma(-t289, t581, t291 * t579),
-            fma(t81, t299, fma(t295, t569, t297 * t567)) - fma(t23, t575, t27 * t573),
-        );
-        let t712 = fma(
-            T::lit(2.0),
-            fma(-t290, t579, t289 * t580),
-            fma(-t25, t573, t23 * t574) + fma(t81, t300, -fma(t296, t567, t295 * t568)),
-        );
-        let t713 = fma(
-            T::lit(2.0),
-            fma(-t81, t292, fma(-t291, t568, t290 * t569)),
-            T::lit(2.0) * fma(t27, t580, t25 * t581),
-        );
-        let t714 = fma(
-            T::lit(2.0),
-            fma(t81, t293, fma(-t289, t569, t291 * t567)),
-            (-T::lit(2.0)) * fma(t23, t581, t27 * t579),
-        );
-        let t715 = fma(
-            T::lit(2.0),
-            fma(t81, t294, fma(-t290, t567, t289 * t568)),
-            T::lit(2.0) * fma(-t25, t579, t23 * t580),
-        );
-        let t716 = fma(-t38, t536, fma(-t36, t535, t34 * t534))
-            - fma(t361, t542, t362 * t541);
-        let t717 = fma(-t38, t538, fma(-t36, t537, t34 * t535))
-            + fma(t362, t540, t360 * t542);
-        let t718 = fma(-t38, t539, fma(-t36, t538, t34 * t536))
-            + fma(-t360, t541, t361 * t540);
-        let t719 = fma(t80, t360, fma(-t36, t542, t38 * t541));
-        let t720 = fma(t80, t361, -fma(t34, t542, t38 * t540));
-        let t721 = fma(-t80, t362, fma(t36, t540, t34 * t541));
-        let t722 = fma(-t38, t530, fma(-t36, t529, t34 * t528));
-        let t723 = fma(-t38, t532, fma(-t36, t531, t34 * t529));
-        let t724 = fma(-t38, t533, fma(-t36, t532, t34 * t530));
-        let t725 = fma(-t38, t550, t36 * t551);
-        let t726 = fma(t38, t549, t34 * t551);
-        let t727 = fma(t34, t550, t36 * t549);
-        let t728 = fma(-T::lit(2.0), fma(t361, t554, t362 * t553), t722 + t725);
-        let t729 = fma(T::lit(2.0), fma(t362, t552, t360 * t554), t723 + t726);
-        let t730 = fma(T::lit(2.0), fma(-t360, t553, t361 * t552), t724 - t727);
-        let t731 = fma(-t365, t530, fma(t364, t529, t363 * t528))
-            + fma(t364, t551, t365 * t550)
-            + (fma(-t36, t545, t38 * t544) + fma(t362, t547, t361 * t548)
-                + (fma(t371, t536, fma(t370, t535, t369 * t534))
-                    + fma(-t373, t542, t374 * t541)));
-        let t732 = fma(-t365, t532, fma(t364, t531, t363 * t529))
-            - fma(t365, t549, t363 * t551)
-            + (fma(t371, t538, fma(t370, t537, t369 * t535))
-                + fma(-t374, t540, t372 * t542)
-                - (fma(t34, t545, t38 * t543) + fma(t360, t548, t362 * t546)));
-        let t733 = fma(-t365, t533, fma(t364, t532, t363 * t530))
-            - fma(-t363, t550, t364 * t549)
-            + (fma(t36, t543, t34 * t544) + fma(-t361, t546, t360 * t547)
-                + (fma(t371, t539, fma(t370, t538, t369 * t536))
-                    + fma(-t372, t541, t373 * t540)));
-        let t734 = fma(
-            T::lit(2.0),
-            fma(t365, t553, t364 * t554),
-            fma(-t36, t548, t38 * t547) + fma(t80, t372, fma(-t371, t541, t370 * t542)),
-        );
-        let t735 = fma(
-            -T::lit(2.0),
-            fma(t363, t554, t365 * t552),
-            fma(t80, t373, fma(-t369, t542, t371 * t540)) - fma(t34, t548, t38 * t546),
-        );
-        let t736 = fma(
-            T::lit(2.0),
-            fma(-t364, t552, t363 * t553),
-            fma(t36, t546, t34 * t547) + fma(t80, t374, fma(-t370, t540, t369 * t541)),
-        );
-        let t737 = fma(
-            T::lit(2.0),
-            fma(-t365, t536, fma(t364, t535, t363 * t534))
-                + fma(-t367, t542, t368 * t541),
-            t722 - t725,
-        );
-        let t738 = fma(
-            T::lit(2.0),
-            fma(-t365, t538, fma(t364, t537, t363 * t535))
-                + fma(-t368, t540, t366 * t542),
-            t723 - t726,
-        );
-        let t739 = fma(
-            T::lit(2.0),
-            fma(-t365, t539, fma(t364, t538, t363 * t536))
-                + fma(-t366, t541, t367 * t540),
-            t724 + t727,
-        );
-        let t740 = fma(
-            T::lit(2.0),
-            fma(t80, t366, fma(t365, t541, t364 * t542)),
-            T::lit(2.0) * fma(-t36, t554, t38 * t553),
-        );
-        let t741 = fma(
-            T::lit(2.0),
-            fma(t80, t367, -fma(t363, t542, t365 * t540)),
-            (-T::lit(2.0)) * fma(t34, t554, t38 * t552),
-        );
-        let t742 = fma(
-            T::lit(2.0),
-            fma(t80, t368, fma(-t364, t540, t363 * t541)),
-            T::lit(2.0) * fma(t36, t552, t34 * t553),
-        );
-        let t743 = fma(t70, t674, t69 * t673);
-        let t744 = fma(-c_shoulder_pan_joint, t674, s_shoulder_pan_joint * t673);
-        let t745 = fma(T::lit(2.0), t70 * t662, T::lit(2.0) * (t69 * t661));
-        let t746 = fma(-c_shoulder_pan_joint, t662, s_shoulder_pan_joint * t661);
-        let t747 = fma(
+        let t676 = fma(t70, t674, t69 * t673);
+        let t677 = fma(-c_shoulder_pan_joint, t674, s_shoulder_pan_joint * t673);
+        let t678 = fma(T::lit(2.0), t70 * t662, T::lit(2.0) * (t69 * t661));
+        let t679 = fma(-c_shoulder_pan_joint, t662, s_shoulder_pan_joint * t661);
+        let t680 = fma(
             T::lit(0.089159),
             s_shoulder_pan_joint * t665,
-            fma(T::lit(0.089159), c_shoulder_pan_joint * t664, t746),
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t664, t679),
         );
-        let t748 = fma(
+        let t681 = fma(
             -c_shoulder_pan_joint,
             fma(t149, t613, fma(t70, t612, t69 * t610)) - fma(-t149, t630, t69 * t632)
                 + (fma(-s_shoulder_pan_joint, t626, fma(-t146, t629, t148 * t627))
@@ -5873,7 +5697,7 @@ pub fn linearisation_terms<T: crate::Number>(
                         + (fma(t157, t617, fma(t156, t616, t155 * t615))
                             + fma(-t159, t623, t160 * t622)))),
         );
-        let t749 = fma(
+        let t682 = fma(
             T::lit(0.089159),
             s_shoulder_pan_joint
                 * fma(
@@ -5907,12 +5731,59 @@ pub fn linearisation_terms<T: crate::Number>(
                 ),
             ),
         );
-        let t750 = fma(t70, t689, t69 * t688);
-        let t751 = fma(-c_shoulder_pan_joint, t689, s_shoulder_pan_joint * t688);
-        let t752 = fma(T::lit(2.0), t70 * t677, T::lit(2.0) * (t69 * t676));
-        let t753 = fma(-c_shoulder_pan_joint, t677, s_shoulder_pan_joint * t676);
-        let t754 = fma(t148, t681, fma(t147, t680, fma(t146, t679, t753)));
-        let t755 = fma(
+        let t683 = fma(-c_shoulder_pan_joint, t589, s_shoulder_pan_joint * t588)
+            - fma(t218, t596, t219 * t595);
+        let t684 = fma(-c_shoulder_pan_joint, t591, s_shoulder_pan_joint * t589)
+            + fma(t219, t594, t217 * t596);
+        let t685 = fma(-c_shoulder_pan_joint, t592, s_shoulder_pan_joint * t590)
+            + fma(-t217, t595, t218 * t594);
+        let t686 = fma(-c_shoulder_pan_joint, t596, t82 * t217);
+        let t687 = fma(-s_shoulder_pan_joint, t596, t82 * t218);
+        let t688 = fma(
+            -t82, t219,
+            fma(c_shoulder_pan_joint, t594, s_shoulder_pan_joint * t595),
+        );
+        let t689 = fma(-c_shoulder_pan_joint, t583, s_shoulder_pan_joint * t582);
+        let t690 = fma(-c_shoulder_pan_joint, t585, s_shoulder_pan_joint * t583);
+        let t691 = fma(-c_shoulder_pan_joint, t586, s_shoulder_pan_joint * t584);
+        let t692 = c_shoulder_pan_joint * t605;
+        let t693 = s_shoulder_pan_joint * t605;
+        let t694 = fma(s_shoulder_pan_joint, t604, c_shoulder_pan_joint * t603);
+        let t695 = fma(-T::lit(2.0), fma(t218, t608, t219 * t607), t689 + t692);
+        let t696 = fma(T::lit(2.0), fma(t219, t606, t217 * t608), t690 + t693);
+        let t697 = fma(T::lit(2.0), fma(-t217, t607, t218 * t606), t691 - t694);
+        let t698 = fma(
+            T::lit(2.0),
+            fma(-t220, t607, t70 * t608),
+            fma(
+                -c_shoulder_pan_joint, t602,
+                fma(t82, t227, fma(-t226, t595, t225 * t596)),
+            ),
+        );
+        let t699 = fma(
+            T::lit(2.0),
+            fma(-t69, t608, t220 * t606),
+            fma(
+                -s_shoulder_pan_joint, t602,
+                fma(t82, t228, fma(-t224, t596, t226 * t594)),
+            ),
+        );
+        let t700 = fma(
+            T::lit(2.0),
+            fma(t82, t221, fma(-t220, t595, t70 * t596)),
+            (-T::lit(2.0)) * (c_shoulder_pan_joint * t608),
+        );
+        let t701 = fma(
+            T::lit(2.0),
+            fma(t82, t222, fma(-t69, t596, t220 * t594)),
+            (-T::lit(2.0)) * (s_shoulder_pan_joint * t608),
+        );
+        let t702 = fma(t70, t696, t69 * t695);
+        let t703 = fma(-c_shoulder_pan_joint, t696, s_shoulder_pan_joint * t695);
+        let t704 = fma(T::lit(2.0), t70 * t684, T::lit(2.0) * (t69 * t683));
+        let t705 = fma(-c_shoulder_pan_joint, t684, s_shoulder_pan_joint * t683);
+        let t706 = fma(t148, t688, fma(t147, t687, fma(t146, t686, t705)));
+        let t707 = fma(
             -c_shoulder_pan_joint,
             fma(t220, t586, fma(t70, t585, t69 * t583)) - fma(-t220, t603, t69 * t605)
                 + (fma(t226, t592, fma(t225, t591, t224 * t589))
@@ -5925,33 +5796,81 @@ pub fn linearisation_terms<T: crate::Number>(
                         + (fma(t226, t590, fma(t225, t589, t224 * t588))
                             + fma(-t228, t596, t229 * t595)))),
         );
-        let t756 = fma(
+        let t708 = fma(
             -c_shoulder_pan_joint,
             fma(
                 T::lit(2.0),
                 fma(t220, t592, fma(t70, t591, t69 * t589))
                     + fma(-t223, t594, t221 * t596),
-                t683 - t686,
+                t690 - t693,
             ),
             s_shoulder_pan_joint
                 * fma(
                     T::lit(2.0),
                     fma(t220, t590, fma(t70, t589, t69 * t588))
                         + fma(-t222, t596, t223 * t595),
-                    t682 - t685,
+                    t689 - t692,
                 ),
         );
-        let t757 = fma(
+        let t709 = fma(
             T::lit(0.089159),
-            s_shoulder_pan_joint * t680,
-            fma(T::lit(0.089159), c_shoulder_pan_joint * t679, t753),
+            s_shoulder_pan_joint * t687,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t686, t705),
         );
-        let t758 = fma(t70, t708, t69 * t707);
-        let t759 = fma(-c_shoulder_pan_joint, t708, s_shoulder_pan_joint * t707);
-        let t760 = fma(T::lit(2.0), t70 * t696, T::lit(2.0) * (t69 * t695));
-        let t761 = fma(-c_shoulder_pan_joint, t696, s_shoulder_pan_joint * t695);
-        let t762 = fma(-t219, t700, fma(t218, t699, fma(t217, t698, t761)));
-        let t763 = fma(
+        let t710 = fma(-t27, t563, fma(t25, t562, t23 * t561))
+            + fma(-t287, t569, t288 * t568);
+        let t711 = fma(-t27, t565, fma(t25, t564, t23 * t562))
+            - fma(t288, t567, t286 * t569);
+        let t712 = fma(-t27, t566, fma(t25, t565, t23 * t563))
+            + fma(t286, t568, t287 * t567);
+        let t713 = fma(-t81, t286, fma(t27, t568, t25 * t569));
+        let t714 = fma(t81, t287, -fma(t23, t569, t27 * t567));
+        let t715 = fma(t81, t288, fma(-t25, t567, t23 * t568));
+        let t716 = fma(-t27, t557, fma(t25, t556, t23 * t555));
+        let t717 = fma(-t27, t559, fma(t25, t558, t23 * t556));
+        let t718 = fma(-t27, t560, fma(t25, t559, t23 * t557));
+        let t719 = fma(t25, t578, t27 * t577);
+        let t720 = fma(t27, t576, t23 * t578);
+        let t721 = fma(-t23, t577, t25 * t576);
+        let t722 = fma(T::lit(2.0), fma(-t287, t581, t288 * t580), t716 - t719);
+        let t723 = fma(-T::lit(2.0), fma(t288, t579, t286 * t581), t717 + t720);
+        let t724 = fma(T::lit(2.0), fma(t286, t580, t287 * t579), t718 + t721);
+        let t725 = fma(
+            T::lit(2.0),
+            fma(-t291, t580, t290 * t581),
+            fma(t27, t574, t25 * t575) + fma(t81, t298, fma(-t297, t568, t296 * t569)),
+        );
+        let t726 = fma(
+            T::lit(2.0),
+            fma(-t289, t581, t291 * t579),
+            fma(t81, t299, fma(t295, t569, t297 * t567)) - fma(t23, t575, t27 * t573),
+        );
+        let t727 = fma(
+            T::lit(2.0),
+            fma(-t290, t579, t289 * t580),
+            fma(-t25, t573, t23 * t574) + fma(t81, t300, -fma(t296, t567, t295 * t568)),
+        );
+        let t728 = fma(
+            T::lit(2.0),
+            fma(-t81, t292, fma(-t291, t568, t290 * t569)),
+            T::lit(2.0) * fma(t27, t580, t25 * t581),
+        );
+        let t729 = fma(
+            T::lit(2.0),
+            fma(t81, t293, fma(-t289, t569, t291 * t567)),
+            (-T::lit(2.0)) * fma(t23, t581, t27 * t579),
+        );
+        let t730 = fma(
+            T::lit(2.0),
+            fma(t81, t294, fma(-t290, t567, t289 * t568)),
+            T::lit(2.0) * fma(-t25, t579, t23 * t580),
+        );
+        let t731 = fma(t70, t723, t69 * t722);
+        let t732 = fma(-c_shoulder_pan_joint, t723, s_shoulder_pan_joint * t722);
+        let t733 = fma(T::lit(2.0), t70 * t711, T::lit(2.0) * (t69 * t710));
+        let t734 = fma(-c_shoulder_pan_joint, t711, s_shoulder_pan_joint * t710);
+        let t735 = fma(-t219, t715, fma(t218, t714, fma(t217, t713, t734)));
+        let t736 = fma(
             -c_shoulder_pan_joint,
             fma(t291, t559, fma(t290, t558, t289 * t556)) - fma(-t291, t576, t289 * t578)
                 + (fma(t286, t575, t288 * t573) - fma(t23, t572, t27 * t570)
@@ -5964,59 +5883,140 @@ pub fn linearisation_terms<T: crate::Number>(
                         + (fma(t297, t563, fma(-t295, t561, t296 * t562))
                             + fma(-t299, t569, t300 * t568)))),
         );
-        let t764 = fma(
+        let t737 = fma(
             -c_shoulder_pan_joint,
             fma(
                 T::lit(2.0),
                 fma(t291, t565, fma(t290, t564, t289 * t562))
                     - fma(t294, t567, t292 * t569),
-                t702 - t705,
+                t717 - t720,
             ),
             s_shoulder_pan_joint
                 * fma(
                     T::lit(2.0),
                     fma(t291, t563, fma(t290, t562, t289 * t561))
                         + fma(-t293, t569, t294 * t568),
-                    t701 + t704,
+                    t716 + t719,
                 ),
         );
-        let t765 = fma(t148, t700, fma(t147, t699, fma(t146, t698, t761)));
-        let t766 = fma(
+        let t738 = fma(t148, t715, fma(t147, t714, fma(t146, t713, t734)));
+        let t739 = fma(
             T::lit(0.089159),
-            s_shoulder_pan_joint * t699,
-            fma(T::lit(0.089159), c_shoulder_pan_joint * t698, t761),
+            s_shoulder_pan_joint * t714,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t713, t734),
+        );
+        let t740 = fma(-t38, t536, fma(-t36, t535, t34 * t534))
+            - fma(t361, t542, t362 * t541);
+        let t741 = fma(-t38, t538, fma(-t36, t537, t34 * t535))
+            + fma(t362, t540, t360 * t542);
+        let t742 = fma(-t38, t539, fma(-t36, t538, t34 * t536))
+            + fma(-t360, t541, t361 * t540);
+        let t743 = fma(t80, t360, fma(-t36, t542, t38 * t541));
+        let t744 = fma(t80, t361, -fma(t34, t542, t38 * t540));
+        let t745 = fma(-t80, t362, fma(t36, t540, t34 * t541));
+        let t746 = fma(-t38, t530, fma(-t36, t529, t34 * t528));
+        let t747 = fma(-t38, t532, fma(-t36, t531, t34 * t529));
+        let t748 = fma(-t38, t533, fma(-t36, t532, t34 * t530));
+        let t749 = fma(-t38, t550, t36 * t551);
+        let t750 = fma(t38, t549, t34 * t551);
+        let t751 = fma(t34, t550, t36 * t549);
+        let t752 = fma(-T::lit(2.0), fma(t361, t554, t362 * t553), t746 + t749);
+        let t753 = fma(T::lit(2.0), fma(t362, t552, t360 * t554), t747 + t750);
+        let t754 = fma(T::lit(2.0), fma(-t360, t553, t361 * t552), t748 - t751);
+        let t755 = fma(-t365, t530, fma(t364, t529, t363 * t528))
+            + fma(t364, t551, t365 * t550)
+            + (fma(-t36, t545, t38 * t544) + fma(t362, t547, t361 * t548)
+                + (fma(t371, t536, fma(t370, t535, t369 * t534))
+                    + fma(-t373, t542, t374 * t541)));
+        let t756 = fma(-t365, t532, fma(t364, t531, t363 * t529))
+            - fma(t365, t549, t363 * t551)
+            + (fma(t371, t538, fma(t370, t537, t369 * t535))
+                + fma(-t374, t540, t372 * t542)
+                - (fma(t34, t545, t38 * t543) + fma(t360, t548, t362 * t546)));
+        let t757 = fma(-t365, t533, fma(t364, t532, t363 * t530))
+            - fma(-t363, t550, t364 * t549)
+            + (fma(t36, t543, t34 * t544) + fma(-t361, t546, t360 * t547)
+                + (fma(t371, t539, fma(t370, t538, t369 * t536))
+                    + fma(-t372, t541, t373 * t540)));
+        let t758 = fma(
+            T::lit(2.0),
+            fma(t365, t553, t364 * t554),
+            fma(-t36, t548, t38 * t547) + fma(t80, t372, fma(-t371, t541, t370 * t542)),
+        );
+        let t759 = fma(
+            -T::lit(2.0),
+            fma(t363, t554, t365 * t552),
+            fma(t80, t373, fma(-t369, t542, t371 * t540)) - fma(t34, t548, t38 * t546),
+        );
+        let t760 = fma(
+            T::lit(2.0),
+            fma(-t364, t552, t363 * t553),
+            fma(t36, t546, t34 * t547) + fma(t80, t374, fma(-t370, t540, t369 * t541)),
+        );
+        let t761 = fma(
+            T::lit(2.0),
+            fma(-t365, t536, fma(t364, t535, t363 * t534))
+                + fma(-t367, t542, t368 * t541),
+            t746 - t749,
+        );
+        let t762 = fma(
+            T::lit(2.0),
+            fma(-t365, t538, fma(t364, t537, t363 * t535))
+                + fma(-t368, t540, t366 * t542),
+            t747 - t750,
+        );
+        let t763 = fma(
+            T::lit(2.0),
+            fma(-t365, t539, fma(t364, t538, t363 * t536))
+                + fma(-t366, t541, t367 * t540),
+            t748 + t751,
+        );
+        let t764 = fma(
+            T::lit(2.0),
+            fma(t80, t366, fma(t365, t541, t364 * t542)),
+            T::lit(2.0) * fma(-t36, t554, t38 * t553),
+        );
+        let t765 = fma(
+            T::lit(2.0),
+            fma(t80, t367, -fma(t363, t542, t365 * t540)),
+            (-T::lit(2.0)) * fma(t34, t554, t38 * t552),
+        );
+        let t766 = fma(
+            T::lit(2.0),
+            fma(t80, t368, fma(-t364, t540, t363 * t541)),
+            T::lit(2.0) * fma(t36, t552, t34 * t553),
         );
         [
             t640, t641, t642, t643, t645, t646, t651, t652, t653, t654, t655, t656, t657, t658,
             t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677, t678,
-            t679, t680, t681, t684, t687, t690, t691, t692, t693, t694, t695, t696, t697, t698,
-            t699, t700, t703, t706, t707, t708, t709, t710, t711, t712, t713, t714, t715, t716,
-            t717, t718, t719, t720, t721, t728, t729, t730, t731, t732, t733, t734, t735, t736,
-            t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749, t750,
-            t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t762, t763, t764, t765,
+            t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t691, t694, t697, t698,
+            t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710, t711, t712,
+            t713, t714, t715, t718, t721, t722, t723, t724, t725, t726, t727, t728, t729, t730,
+            t731, t732, t733, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745,
+            t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765,
             t766,
         ]
     };
     let [t767, t768, t769, t770, t772, t773, t774, t775, t776] = {
         let t767 = fma(
-            t288, t721,
+            t288, t745,
             fma(
-                t287, t720,
-                fma(-t286, t719, fma(-t27, t718, fma(t25, t717, t23 * t716))),
+                t287, t744,
+                fma(-t286, t743, fma(-t27, t742, fma(t25, t741, t23 * t740))),
             ),
         );
-        let t768 = fma(t70, t729, t69 * t728);
-        let t769 = fma(-c_shoulder_pan_joint, t729, s_shoulder_pan_joint * t728);
-        let t770 = fma(T::lit(2.0), t70 * t717, T::lit(2.0) * (t69 * t716));
-        let t771 = fma(-c_shoulder_pan_joint, t717, s_shoulder_pan_joint * t716);
-        let t772 = fma(-t219, t721, fma(t218, t720, fma(t217, t719, t771)));
-        let t773 = fma(-c_shoulder_pan_joint, t732, s_shoulder_pan_joint * t731);
-        let t774 = fma(-c_shoulder_pan_joint, t738, s_shoulder_pan_joint * t737);
-        let t775 = fma(t148, t721, fma(t147, t720, fma(t146, t719, t771)));
+        let t768 = fma(t70, t753, t69 * t752);
+        let t769 = fma(-c_shoulder_pan_joint, t753, s_shoulder_pan_joint * t752);
+        let t770 = fma(T::lit(2.0), t70 * t741, T::lit(2.0) * (t69 * t740));
+        let t771 = fma(-c_shoulder_pan_joint, t741, s_shoulder_pan_joint * t740);
+        let t772 = fma(-t219, t745, fma(t218, t744, fma(t217, t743, t771)));
+        let t773 = fma(-c_shoulder_pan_joint, t756, s_shoulder_pan_joint * t755);
+        let t774 = fma(-c_shoulder_pan_joint, t762, s_shoulder_pan_joint * t761);
+        let t775 = fma(t148, t745, fma(t147, t744, fma(t146, t743, t771)));
         let t776 = fma(
             T::lit(0.089159),
-            s_shoulder_pan_joint * t720,
-            fma(T::lit(0.089159), c_shoulder_pan_joint * t719, t771),
+            s_shoulder_pan_joint * t744,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t743, t771),
         );
         [t767, t768, t769, t770, t772, t773, t774, t775, t776]
     };
@@ -6036,7 +6036,7 @@ pub fn linearisation_terms<T: crate::Number>(
                                 )),
                         p.iyy_shoulder_link,
                     ) + (t115 + t620),
-                    t653, t663, t678, t697, t718,
+                    t653, t663, t685, t712, t742,
                 ],
                 [
                     t653,
@@ -6049,36 +6049,36 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(-c_shoulder_pan_joint, t652, s_shoulder_pan_joint * t651),
                         ),
                     ),
-                    t747, t757, t766, t776,
+                    t680, t709, t739, t776,
                 ],
                 [
-                    t663, t747,
-                    fma(t148, t666, fma(t147, t665, fma(t146, t664, t746))),
-                    t754, t765, t775,
+                    t663, t680,
+                    fma(t148, t666, fma(t147, t665, fma(t146, t664, t679))),
+                    t706, t738, t775,
                 ],
                 [
-                    t678, t757, t754,
-                    fma(-t219, t681, fma(t218, t680, fma(t217, t679, t753))),
-                    t762, t772,
+                    t685, t709, t706,
+                    fma(-t219, t688, fma(t218, t687, fma(t217, t686, t705))),
+                    t735, t772,
                 ],
                 [
-                    t697, t766, t765, t762,
+                    t712, t739, t738, t735,
                     fma(
-                        t288, t700,
+                        t288, t715,
                         fma(
-                            t287, t699,
-                            fma(-t286, t698, fma(-t27, t697, fma(t25, t696, t23 * t695))),
+                            t287, t714,
+                            fma(-t286, t713, fma(-t27, t712, fma(t25, t711, t23 * t710))),
                         ),
                     ),
                     t767,
                 ],
                 [
-                    t718, t776, t775, t772, t767,
+                    t742, t776, t775, t772, t767,
                     fma(
-                        -t362, t721,
+                        -t362, t745,
                         fma(
-                            t361, t720,
-                            fma(t360, t719, fma(-t38, t718, fma(-t36, t717, t34 * t716))),
+                            t361, t744,
+                            fma(t360, t743, fma(-t38, t742, fma(-t36, t741, t34 * t740))),
                         ),
                     ),
                 ],
@@ -6094,10 +6094,10 @@ pub fn linearisation_terms<T: crate::Number>(
                                 + fma(-t87, t643, t88 * t642)))),
                     -(fma(t88, t655, fma(t87, t654, fma(t76, t652, t73 * t651)))
                         + fma(t70, t659, t69 * t658)),
-                    -(t743 + fma(t88, t665, fma(t87, t664, fma(t76, t662, t73 * t661)))),
-                    -(t750 + fma(t88, t680, fma(t87, t679, fma(t76, t677, t73 * t676)))),
-                    -(t758 + fma(t88, t699, fma(t87, t698, fma(t76, t696, t73 * t695)))),
-                    -(t768 + fma(t88, t720, fma(t87, t719, fma(t76, t717, t73 * t716)))),
+                    -(t676 + fma(t88, t665, fma(t87, t664, fma(t76, t662, t73 * t661)))),
+                    -(t702 + fma(t88, t687, fma(t87, t686, fma(t76, t684, t73 * t683)))),
+                    -(t731 + fma(t88, t714, fma(t87, t713, fma(t76, t711, t73 * t710)))),
+                    -(t768 + fma(t88, t744, fma(t87, t743, fma(t76, t741, t73 * t740)))),
                 ],
                 [
                     -(fma(t149, t614, fma(t70, t613, t69 * t611))
@@ -6128,7 +6128,7 @@ pub fn linearisation_terms<T: crate::Number>(
                                         fma(t83, t158, fma(-t157, t622, t156 * t623)),
                                     ),
                                 ),
-                            t748,
+                            t681,
                         ),
                     ),
                     -(fma(
@@ -6140,37 +6140,37 @@ pub fn linearisation_terms<T: crate::Number>(
                                 fma(t157, t663, fma(t156, t662, t155 * t661)),
                             ),
                         ),
-                    ) + fma(t149, t675, t743)),
+                    ) + fma(t149, t675, t676)),
                     -(fma(
-                        t160, t681,
+                        t160, t688,
                         fma(
-                            t159, t680,
+                            t159, t687,
                             fma(
-                                t158, t679,
-                                fma(t157, t678, fma(t156, t677, t155 * t676)),
+                                t158, t686,
+                                fma(t157, t685, fma(t156, t684, t155 * t683)),
                             ),
                         ),
-                    ) + fma(t149, t690, t750)),
+                    ) + fma(t149, t697, t702)),
                     -(fma(
-                        t160, t700,
+                        t160, t715,
                         fma(
-                            t159, t699,
+                            t159, t714,
                             fma(
-                                t158, t698,
-                                fma(t157, t697, fma(t156, t696, t155 * t695)),
+                                t158, t713,
+                                fma(t157, t712, fma(t156, t711, t155 * t710)),
                             ),
                         ),
-                    ) + fma(t149, t709, t758)),
+                    ) + fma(t149, t724, t731)),
                     -(fma(
-                        t160, t721,
+                        t160, t745,
                         fma(
-                            t159, t720,
+                            t159, t744,
                             fma(
-                                t158, t719,
-                                fma(t157, t718, fma(t156, t717, t155 * t716)),
+                                t158, t743,
+                                fma(t157, t742, fma(t156, t741, t155 * t740)),
                             ),
                         ),
-                    ) + fma(t149, t730, t768)),
+                    ) + fma(t149, t754, t768)),
                 ],
                 [
                     -(fma(t220, t587, fma(t70, t586, t69 * t584))
@@ -6181,8 +6181,8 @@ pub fn linearisation_terms<T: crate::Number>(
                                 + fma(-t227, t595, t228 * t594)))),
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t692,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t691, t755),
+                        s_shoulder_pan_joint * t699,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t698, t707),
                     ),
                     -fma(
                         t148,
@@ -6192,38 +6192,38 @@ pub fn linearisation_terms<T: crate::Number>(
                             fma(c_shoulder_pan_joint, t600, s_shoulder_pan_joint * t601)
                                 + fma(t82, t229, fma(-t225, t594, t224 * t595)),
                         ),
-                        fma(t147, t692, fma(t146, t691, t755)),
+                        fma(t147, t699, fma(t146, t698, t707)),
                     ),
                     -(fma(
-                        t229, t681,
+                        t229, t688,
                         fma(
-                            t228, t680,
+                            t228, t687,
                             fma(
-                                t227, t679,
-                                fma(t226, t678, fma(t225, t677, t224 * t676)),
+                                t227, t686,
+                                fma(t226, t685, fma(t225, t684, t224 * t683)),
                             ),
                         ),
-                    ) + fma(t220, t690, t750)),
+                    ) + fma(t220, t697, t702)),
                     -(fma(
-                        t229, t700,
+                        t229, t715,
                         fma(
-                            t228, t699,
+                            t228, t714,
                             fma(
-                                t227, t698,
-                                fma(t226, t697, fma(t225, t696, t224 * t695)),
+                                t227, t713,
+                                fma(t226, t712, fma(t225, t711, t224 * t710)),
                             ),
                         ),
-                    ) + fma(t220, t709, t758)),
+                    ) + fma(t220, t724, t731)),
                     -(fma(
-                        t229, t721,
+                        t229, t745,
                         fma(
-                            t228, t720,
+                            t228, t744,
                             fma(
-                                t227, t719,
-                                fma(t226, t718, fma(t225, t717, t224 * t716)),
+                                t227, t743,
+                                fma(t226, t742, fma(t225, t741, t224 * t740)),
                             ),
                         ),
-                    ) + fma(t220, t730, t768)),
+                    ) + fma(t220, t754, t768)),
                 ],
                 [
                     -(fma(t291, t560, fma(t290, t559, t289 * t557))
@@ -6233,58 +6233,58 @@ pub fn linearisation_terms<T: crate::Number>(
                                 + fma(-t298, t568, t299 * t567)))),
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t711,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t710, t763),
+                        s_shoulder_pan_joint * t726,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t725, t736),
                     ),
-                    -fma(t148, t712, fma(t147, t711, fma(t146, t710, t763))),
-                    -fma(-t219, t712, fma(t218, t711, fma(t217, t710, t763))),
+                    -fma(t148, t727, fma(t147, t726, fma(t146, t725, t736))),
+                    -fma(-t219, t727, fma(t218, t726, fma(t217, t725, t736))),
                     -(fma(
-                        t300, t700,
+                        t300, t715,
                         fma(
-                            t299, t699,
+                            t299, t714,
                             fma(
-                                t298, t698,
-                                fma(t297, t697, fma(-t295, t695, t296 * t696)),
+                                t298, t713,
+                                fma(t297, t712, fma(-t295, t710, t296 * t711)),
                             ),
                         ),
-                    ) + fma(t291, t709, fma(t290, t708, t289 * t707))),
+                    ) + fma(t291, t724, fma(t290, t723, t289 * t722))),
                     -(fma(
-                        t300, t721,
+                        t300, t745,
                         fma(
-                            t299, t720,
+                            t299, t744,
                             fma(
-                                t298, t719,
-                                fma(t297, t718, fma(-t295, t716, t296 * t717)),
+                                t298, t743,
+                                fma(t297, t742, fma(-t295, t740, t296 * t741)),
                             ),
                         ),
-                    ) + fma(t291, t730, fma(t290, t729, t289 * t728))),
+                    ) + fma(t291, t754, fma(t290, t753, t289 * t752))),
                 ],
                 [
-                    -t733,
+                    -t757,
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t735,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t734, t773),
+                        s_shoulder_pan_joint * t759,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t758, t773),
                     ),
-                    -fma(t148, t736, fma(t147, t735, fma(t146, t734, t773))),
-                    -fma(-t219, t736, fma(t218, t735, fma(t217, t734, t773))),
+                    -fma(t148, t760, fma(t147, t759, fma(t146, t758, t773))),
+                    -fma(-t219, t760, fma(t218, t759, fma(t217, t758, t773))),
                     -fma(
-                        t288, t736,
+                        t288, t760,
                         fma(
-                            t287, t735,
-                            fma(-t286, t734, fma(-t27, t733, fma(t25, t732, t23 * t731))),
+                            t287, t759,
+                            fma(-t286, t758, fma(-t27, t757, fma(t25, t756, t23 * t755))),
                         ),
                     ),
                     -(fma(
-                        t374, t721,
+                        t374, t745,
                         fma(
-                            t373, t720,
+                            t373, t744,
                             fma(
-                                t372, t719,
-                                fma(t371, t718, fma(t370, t717, t369 * t716)),
+                                t372, t743,
+                                fma(t371, t742, fma(t370, t741, t369 * t740)),
                             ),
                         ),
-                    ) + fma(-t365, t730, fma(t364, t729, t363 * t728))),
+                    ) + fma(-t365, t754, fma(t364, t753, t363 * t752))),
                 ],
             ]),
         ),
@@ -6301,7 +6301,7 @@ pub fn linearisation_terms<T: crate::Number>(
                         ),
                         t656 - t657,
                     ),
-                    -t675, -t690, -t709, -t730,
+                    -t675, -t697, -t724, -t754,
                 ],
                 [
                     -fma(
@@ -6324,29 +6324,29 @@ pub fn linearisation_terms<T: crate::Number>(
                                 fma(T::lit(2.0), t70 * t652, T::lit(2.0) * (t69 * t651)),
                             ),
                         )),
-                    -(t744
+                    -(t677
                         + fma(
                             T::lit(0.178318),
                             t69 * t665,
-                            fma(-T::lit(0.178318), t70 * t664, t745),
+                            fma(-T::lit(0.178318), t70 * t664, t678),
                         )),
-                    -(t751
+                    -(t703
                         + fma(
                             T::lit(0.178318),
-                            t69 * t680,
-                            fma(-T::lit(0.178318), t70 * t679, t752),
+                            t69 * t687,
+                            fma(-T::lit(0.178318), t70 * t686, t704),
                         )),
-                    -(t759
+                    -(t732
                         + fma(
                             T::lit(0.178318),
-                            t69 * t699,
-                            fma(-T::lit(0.178318), t70 * t698, t760),
+                            t69 * t714,
+                            fma(-T::lit(0.178318), t70 * t713, t733),
                         )),
                     -(t769
                         + fma(
                             T::lit(0.178318),
-                            t69 * t720,
-                            fma(-T::lit(0.178318), t70 * t719, t770),
+                            t69 * t744,
+                            fma(-T::lit(0.178318), t70 * t743, t770),
                         )),
                 ],
                 [
@@ -6356,8 +6356,8 @@ pub fn linearisation_terms<T: crate::Number>(
                             + fma(t150, t622, t151 * t621),
                         t669 + t672,
                     ),
-                    -t749,
-                    -(t744
+                    -t682,
+                    -(t677
                         + fma(
                             T::lit(2.0),
                             t152 * t666,
@@ -6367,49 +6367,49 @@ pub fn linearisation_terms<T: crate::Number>(
                                 fma(
                                     -T::lit(2.0),
                                     t150 * t664,
-                                    fma(T::lit(2.0), t149 * t663, t745),
+                                    fma(T::lit(2.0), t149 * t663, t678),
                                 ),
                             ),
                         )),
-                    -(t751
+                    -(t703
                         + fma(
                             T::lit(2.0),
-                            t152 * t681,
+                            t152 * t688,
                             fma(
                                 T::lit(2.0),
-                                t151 * t680,
+                                t151 * t687,
                                 fma(
                                     -T::lit(2.0),
-                                    t150 * t679,
-                                    fma(T::lit(2.0), t149 * t678, t752),
+                                    t150 * t686,
+                                    fma(T::lit(2.0), t149 * t685, t704),
                                 ),
                             ),
                         )),
-                    -(t759
+                    -(t732
                         + fma(
                             T::lit(2.0),
-                            t152 * t700,
+                            t152 * t715,
                             fma(
                                 T::lit(2.0),
-                                t151 * t699,
+                                t151 * t714,
                                 fma(
                                     -T::lit(2.0),
-                                    t150 * t698,
-                                    fma(T::lit(2.0), t149 * t697, t760),
+                                    t150 * t713,
+                                    fma(T::lit(2.0), t149 * t712, t733),
                                 ),
                             ),
                         )),
                     -(t769
                         + fma(
                             T::lit(2.0),
-                            t152 * t721,
+                            t152 * t745,
                             fma(
                                 T::lit(2.0),
-                                t151 * t720,
+                                t151 * t744,
                                 fma(
                                     -T::lit(2.0),
-                                    t150 * t719,
-                                    fma(T::lit(2.0), t149 * t718, t770),
+                                    t150 * t743,
+                                    fma(T::lit(2.0), t149 * t742, t770),
                                 ),
                             ),
                         )),
@@ -6419,12 +6419,12 @@ pub fn linearisation_terms<T: crate::Number>(
                         T::lit(2.0),
                         fma(t220, t593, fma(t70, t592, t69 * t590))
                             + fma(-t221, t595, t222 * t594),
-                        t684 + t687,
+                        t691 + t694,
                     ),
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t694,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t693, t756),
+                        s_shoulder_pan_joint * t701,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t700, t708),
                     ),
                     -fma(
                         t148,
@@ -6437,47 +6437,47 @@ pub fn linearisation_terms<T: crate::Number>(
                                     s_shoulder_pan_joint * t607,
                                 ),
                         ),
-                        fma(t147, t694, fma(t146, t693, t756)),
+                        fma(t147, t701, fma(t146, t700, t708)),
                     ),
-                    -(t751
+                    -(t703
                         + fma(
                             T::lit(2.0),
-                            t223 * t681,
+                            t223 * t688,
                             fma(
                                 T::lit(2.0),
-                                t222 * t680,
+                                t222 * t687,
                                 fma(
                                     T::lit(2.0),
-                                    t221 * t679,
-                                    fma(T::lit(2.0), t220 * t678, t752),
+                                    t221 * t686,
+                                    fma(T::lit(2.0), t220 * t685, t704),
                                 ),
                             ),
                         )),
-                    -(t759
+                    -(t732
                         + fma(
                             T::lit(2.0),
-                            t223 * t700,
+                            t223 * t715,
                             fma(
                                 T::lit(2.0),
-                                t222 * t699,
+                                t222 * t714,
                                 fma(
                                     T::lit(2.0),
-                                    t221 * t698,
-                                    fma(T::lit(2.0), t220 * t697, t760),
+                                    t221 * t713,
+                                    fma(T::lit(2.0), t220 * t712, t733),
                                 ),
                             ),
                         )),
                     -(t769
                         + fma(
                             T::lit(2.0),
-                            t223 * t721,
+                            t223 * t745,
                             fma(
                                 T::lit(2.0),
-                                t222 * t720,
+                                t222 * t744,
                                 fma(
                                     T::lit(2.0),
-                                    t221 * t719,
-                                    fma(T::lit(2.0), t220 * t718, t770),
+                                    t221 * t743,
+                                    fma(T::lit(2.0), t220 * t742, t770),
                                 ),
                             ),
                         )),
@@ -6487,82 +6487,82 @@ pub fn linearisation_terms<T: crate::Number>(
                         T::lit(2.0),
                         fma(t291, t566, fma(t290, t565, t289 * t563))
                             + fma(t292, t568, t293 * t567),
-                        t703 - t706,
+                        t718 - t721,
                     ),
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t714,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t713, t764),
+                        s_shoulder_pan_joint * t729,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t728, t737),
                     ),
-                    -fma(t148, t715, fma(t147, t714, fma(t146, t713, t764))),
-                    -fma(-t219, t715, fma(t218, t714, fma(t217, t713, t764))),
-                    -(fma(-t27, t709, fma(t25, t708, t23 * t707))
+                    -fma(t148, t730, fma(t147, t729, fma(t146, t728, t737))),
+                    -fma(-t219, t730, fma(t218, t729, fma(t217, t728, t737))),
+                    -(fma(-t27, t724, fma(t25, t723, t23 * t722))
                         + fma(
                             T::lit(2.0),
-                            t294 * t700,
+                            t294 * t715,
                             fma(
                                 T::lit(2.0),
-                                t293 * t699,
+                                t293 * t714,
                                 fma(
                                     -T::lit(2.0),
-                                    t292 * t698,
+                                    t292 * t713,
                                     fma(
                                         T::lit(2.0),
-                                        t291 * t697,
-                                        fma(T::lit(2.0), t290 * t696, T::lit(2.0) * (t289 * t695)),
+                                        t291 * t712,
+                                        fma(T::lit(2.0), t290 * t711, T::lit(2.0) * (t289 * t710)),
                                     ),
                                 ),
                             ),
                         )),
-                    -(fma(-t27, t730, fma(t25, t729, t23 * t728))
+                    -(fma(-t27, t754, fma(t25, t753, t23 * t752))
                         + fma(
                             T::lit(2.0),
-                            t294 * t721,
+                            t294 * t745,
                             fma(
                                 T::lit(2.0),
-                                t293 * t720,
+                                t293 * t744,
                                 fma(
                                     -T::lit(2.0),
-                                    t292 * t719,
+                                    t292 * t743,
                                     fma(
                                         T::lit(2.0),
-                                        t291 * t718,
-                                        fma(T::lit(2.0), t290 * t717, T::lit(2.0) * (t289 * t716)),
+                                        t291 * t742,
+                                        fma(T::lit(2.0), t290 * t741, T::lit(2.0) * (t289 * t740)),
                                     ),
                                 ),
                             ),
                         )),
                 ],
                 [
-                    -t739,
+                    -t763,
                     -fma(
                         T::lit(0.089159),
-                        s_shoulder_pan_joint * t741,
-                        fma(T::lit(0.089159), c_shoulder_pan_joint * t740, t774),
+                        s_shoulder_pan_joint * t765,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t764, t774),
                     ),
-                    -fma(t148, t742, fma(t147, t741, fma(t146, t740, t774))),
-                    -fma(-t219, t742, fma(t218, t741, fma(t217, t740, t774))),
+                    -fma(t148, t766, fma(t147, t765, fma(t146, t764, t774))),
+                    -fma(-t219, t766, fma(t218, t765, fma(t217, t764, t774))),
                     -fma(
-                        t288, t742,
+                        t288, t766,
                         fma(
-                            t287, t741,
-                            fma(-t286, t740, fma(-t27, t739, fma(t25, t738, t23 * t737))),
+                            t287, t765,
+                            fma(-t286, t764, fma(-t27, t763, fma(t25, t762, t23 * t761))),
                         ),
                     ),
-                    -(fma(-t38, t730, fma(-t36, t729, t34 * t728))
+                    -(fma(-t38, t754, fma(-t36, t753, t34 * t752))
                         + fma(
                             T::lit(2.0),
-                            t368 * t721,
+                            t368 * t745,
                             fma(
                                 T::lit(2.0),
-                                t367 * t720,
+                                t367 * t744,
                                 fma(
                                     T::lit(2.0),
-                                    t366 * t719,
+                                    t366 * t743,
                                     fma(
                                         -T::lit(2.0),
-                                        t365 * t718,
-                                        fma(T::lit(2.0), t364 * t717, T::lit(2.0) * (t363 * t716)),
+                                        t365 * t742,
+                                        fma(T::lit(2.0), t364 * t741, T::lit(2.0) * (t363 * t740)),
                                     ),
                                 ),
                             ),
