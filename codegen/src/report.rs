@@ -24,6 +24,21 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
     pretty(&collect(e), &name_of(model, closure))
 }
 
+/// A body's inertia tensor: `diag(…)` when its products are zero, else its rows (the products signed, as
+/// declared).
+fn inertia_text(model: &Model, closure: &Closure, inertia: &[[Expr; 3]; 3]) -> String {
+    let products_zero = (0..3).all(|r| (0..3).all(|c| r == c || inertia[r][c].is_zero()));
+    if products_zero {
+        let diagonal: Vec<String> = (0..3).map(|i| show(model, closure, &inertia[i][i])).collect();
+        return format!("diag({})", diagonal.join(", "));
+    }
+    let rows: Vec<String> = inertia
+        .iter()
+        .map(|row| format!("[{}]", row.iter().map(|e| show(model, closure, e)).collect::<Vec<_>>().join(", ")))
+        .collect();
+    format!("[{}]", rows.join(", "))
+}
+
 /// The equations file of a model, as Markdown. Without a derivation (`expanded` is `None`, and `why` says
 /// why the closed forms were not expanded), it lists the model and the cost of each generated function.
 ///
@@ -142,14 +157,13 @@ pub fn equations_file(
         None => {
             let _ = writeln!(o, "## Bodies\n\n| body | motion | mass | inertia (body frame, at the centre of mass) |\n|---|---|---|---|");
             for b in &model.bodies {
-                let inertia: Vec<String> = (0..3).map(|i| show(model, closure, &b.inertia[i][i])).collect();
                 let motion = if b.motion == Motion::Planar { "planar" } else { "spatial" };
                 let _ = writeln!(
                     o,
-                    "| `{}` | {motion} | `{}` | diag({}) |",
+                    "| `{}` | {motion} | `{}` | {} |",
                     b.name,
                     show(model, closure, &b.mass),
-                    inertia.join(", ")
+                    inertia_text(model, closure, &b.inertia)
                 );
             }
             let _ = writeln!(o, "\nThe bodies' orientations and positions are as declared in `{}`.\n", model.file);
@@ -426,12 +440,11 @@ fn structured_bodies(o: &mut String, model: &Model, closure: &Closure, st: &crat
         };
         let columns = if columns.is_empty() { "none".to_string() } else { columns.join(", ") };
         let _ = writeln!(o, "C = ∂u/∂dot(q): non-zero columns {columns}{through}");
-        let inertia: Vec<String> = (0..3).map(|i| show(model, closure, &b.inertia[i][i])).collect();
         let _ = writeln!(
             o,
-            "f = [F_a − m dv_G/dt; M_a − (I dω/dt + ω × I ω)], m = {}, I = diag({})",
+            "f = [F_a − m dv_G/dt; M_a − (I dω/dt + ω × I ω)], m = {}, I = {}",
             show(model, closure, &b.mass),
-            inertia.join(", ")
+            inertia_text(model, closure, &b.inertia)
         );
         let mut applied = Vec::new();
         if !b.mass.is_zero() {
@@ -451,5 +464,24 @@ fn structured_bodies(o: &mut String, model: &Model, closure: &Closure, st: &crat
         let _ = writeln!(o, "applied: {}", if applied.is_empty() { "none".to_string() } else { applied.join(", ") });
         let _ = writeln!(o, "```\n");
         row += lambda;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// A body with products of inertia lists its whole tensor, with the products, in the equations file; a body
+    /// without them keeps the short `diag(…)`.
+    #[test]
+    fn products_of_inertia_are_listed() {
+        let model = crate::parse_model("ur5.toml", include_str!("../../models/ur5.toml")).expect("a shipped model");
+        let equations = crate::generate(&model).expect("generates").equations;
+        let shoulder = equations
+            .lines()
+            .find(|l| l.starts_with("| `shoulder_link` |"))
+            .expect("the shoulder link's row of the bodies table");
+        assert!(shoulder.contains("ixy_shoulder_link") && shoulder.contains("[["), "{shoulder}");
+        let chain = crate::parse_model("chain_6.toml", include_str!("../../models/chain_6.toml")).expect("shipped");
+        let text = crate::generate(&chain).expect("generates").equations;
+        assert!(text.contains("I = diag(ixx1, iyy1, izz1)"), "chain_6 keeps the diagonal form");
     }
 }
