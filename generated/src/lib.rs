@@ -51,6 +51,9 @@ pub use models::*;
 mod dual;
 pub use dual::Dual;
 
+mod ldl;
+pub(crate) use ldl::LdlFactor;
+
 /// Why `forward_dynamics` could not return accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DynamicsError {
@@ -70,102 +73,6 @@ impl core::fmt::Display for DynamicsError {
             DynamicsError::NotPositiveDefinite => "the mass matrix is not positive definite",
             DynamicsError::NonFinite => "an input or intermediate value is not finite",
         })
-    }
-}
-
-/// The L D Lᵀ factorisation of a symmetric positive definite matrix M (L unit lower triangular), computed once
-/// and used for many right-hand sides: `forward_dynamics_jacobians` solves for q̈ and for every column of its
-/// Jacobians with one factorisation.
-///
-/// The factorisation and the solves perform the same floating-point operations, in the same order, as the
-/// unrolled solve of the emitted `forward_dynamics` (d_j = m_jj − Σ_k l_jk w_jk, w_ij = m_ij − Σ_k w_ik l_jk,
-/// l_ij = w_ij / d_j as a product with 1 / d_j, then L z = b, y = z / d, Lᵀ x = y, each sum from the lowest
-/// index), so q̈ is bit for bit the one `forward_dynamics` returns. Only the upper triangle of M is read. Not
-/// inlined: merged into the long straight-line functions that produce M, loops compile several times slower
-/// (measured with AVX-512 code generation for the former `solve_spd_columns`).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct LdlFactor<T: Real, const N: usize> {
-    /// L below the diagonal (the rest is not read).
-    l: nalgebra::SMatrix<T, N, N>,
-    /// 1 / d_j.
-    inv_d: nalgebra::SVector<T, N>,
-}
-
-impl<T: Real, const N: usize> LdlFactor<T, N> {
-    /// Factors `m`; an error when an entry is not finite or a pivot is not positive (or NaN).
-    #[inline(never)]
-    pub(crate) fn new(m: &nalgebra::SMatrix<T, N, N>) -> Result<Self, DynamicsError> {
-        if !m.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite);
-        }
-        let upper = |r: usize, c: usize| m[(r.min(c), r.max(c))];
-        let mut l = nalgebra::SMatrix::<T, N, N>::zeros();
-        let mut w = nalgebra::SMatrix::<T, N, N>::zeros();
-        let mut inv_d = nalgebra::SVector::<T, N>::zeros();
-        for j in 0..N {
-            let mut d = upper(j, j);
-            for k in 0..j {
-                d -= l[(j, k)] * w[(j, k)];
-            }
-            if d.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
-                return Err(DynamicsError::NotPositiveDefinite);
-            }
-            let inv = T::lit(1.0) / d;
-            inv_d[j] = inv;
-            for i in j + 1..N {
-                let mut s = upper(i, j);
-                for k in 0..j {
-                    s -= w[(i, k)] * l[(j, k)];
-                }
-                w[(i, j)] = s;
-                l[(i, j)] = s * inv;
-            }
-        }
-        Ok(LdlFactor { l, inv_d })
-    }
-
-    /// Solves M x = b for every column of `b`; an error when `b` or the solution is not finite.
-    #[inline(never)]
-    pub(crate) fn solve<const C: usize>(
-        &self,
-        b: nalgebra::SMatrix<T, N, C>,
-    ) -> Result<nalgebra::SMatrix<T, N, C>, DynamicsError> {
-        if !b.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite);
-        }
-        if C == 0 {
-            return Ok(b);
-        }
-        // The right-hand sides are transposed, so that row i of every column is one contiguous slice and each step
-        // updates all columns at once; every entry still sees the same operations in the same order.
-        let mut xt = b.transpose();
-        let rows = xt.as_mut_slice();
-        for i in 1..N {
-            let (done, rest) = rows.split_at_mut(i * C);
-            let row = &mut rest[..C];
-            for (k, earlier) in done.chunks_exact(C).enumerate() {
-                let lik = self.l[(i, k)];
-                row.iter_mut().zip(earlier).for_each(|(x, y)| *x -= lik * *y);
-            }
-        }
-        for (i, row) in rows.chunks_exact_mut(C).enumerate() {
-            let inv = self.inv_d[i];
-            row.iter_mut().for_each(|x| *x *= inv);
-        }
-        for i in (0..N).rev() {
-            let (head, later) = rows.split_at_mut((i + 1) * C);
-            let row = &mut head[i * C..];
-            for (j, after) in later.chunks_exact(C).enumerate() {
-                let lki = self.l[(i + 1 + j, i)];
-                row.iter_mut().zip(after).for_each(|(x, y)| *x -= lki * *y);
-            }
-        }
-        let x = xt.transpose();
-        if x.iter().all(|v| v.is_finite()) {
-            Ok(x)
-        } else {
-            Err(DynamicsError::NonFinite)
-        }
     }
 }
 
