@@ -2,7 +2,7 @@
 //! of the Jacobians solved with it, in the operation order of the emitted `forward_dynamics`.
 
 use crate::{DynamicsError, Real};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SMatrix;
 
 /// The L D Lᵀ factorisation of a symmetric positive definite matrix M (L unit lower triangular), computed once
 /// and used for many right-hand sides: `forward_dynamics_jacobians` solves for q̈ and for every column of its
@@ -13,27 +13,33 @@ use nalgebra::{SMatrix, SVector};
 /// l_ij = w_ij / d_j as a product with 1 / d_j, then L z = b, y = z / d, Lᵀ x = y, each sum from the lowest
 /// index), so q̈ is bit for bit the one `forward_dynamics` returns. Only the upper triangle of M is read.
 ///
-/// The factorisation runs right-looking: once column k of L is known, every later entry subtracts its term k
-/// at once, along whole columns that the compiler vectorises; each entry still starts from m_ij and subtracts
-/// its terms in increasing k, so the result is that of the sums above. The solves keep the right-hand sides
-/// transposed (row i of every column contiguous), so each step updates all columns at once. Not inlined:
-/// merged into the long straight-line functions that produce M, loops compile several times slower (measured
-/// with AVX-512 code generation for the former `solve_spd_columns`).
+/// The factorisation runs right-looking on M's columns: once row k of the reduced upper triangle (w_kj, j > k)
+/// is known, every later column j subtracts its term k, w_kj l_ik, at once, along the whole column (a fixed
+/// length, which the compiler vectorises; the rows below the diagonal are never read). Each entry still starts
+/// from m_ij and subtracts its terms in increasing k, so the result is that of the sums above. The solves keep
+/// the right-hand sides transposed (row i of every column contiguous), so that each step updates all columns
+/// at once, and read and write them column by column during the two sweeps instead of transposing. Not
+/// inlined: merged into the long straight-line functions that produce M, loops compile several times slower
+/// (measured with AVX-512 code generation for the former `solve_spd_columns`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LdlFactor<T: Real, const N: usize> {
-    /// L by columns (`columns.data.0[k]` is column k), zero on and above the diagonal.
-    columns: SMatrix<T, N, N>,
-    /// L by rows (`rows.data.0[i]` is row i), the transpose of `columns`.
-    rows: SMatrix<T, N, N>,
+    /// L by columns (`columns[k]` is column k), zero on and above the diagonal.
+    columns: [[T; N]; N],
     /// 1 / d_j.
-    inv_d: SVector<T, N>,
+    inv_d: [T; N],
 }
 
-/// True when every entry is finite: x − x is 0 for a finite x and NaN otherwise; the comparisons are combined
+/// True when every entry is finite: x · 0 is ±0 for a finite x and NaN otherwise; the comparisons are combined
 /// without branches, so the check vectorises.
 #[inline(always)]
 fn all_finite<T: Real>(xs: &[T]) -> bool {
-    xs.iter().fold(true, |ok, &x| ok & (x - x == T::zero()))
+    xs.iter().fold(true, |ok, &x| ok & (x * T::zero() == T::zero()))
+}
+
+/// Entry `i` of `v` (zero past the end, which the callers never reach).
+#[inline(always)]
+fn entry<T: Real, const N: usize>(v: &[T; N], i: usize) -> T {
+    v.get(i).copied().unwrap_or_else(T::zero)
 }
 
 impl<T: Real, const N: usize> LdlFactor<T, N> {
@@ -43,68 +49,72 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
         if !all_finite(m.as_slice()) {
             return Err(DynamicsError::NonFinite);
         }
-        // Column j of the transpose holds row j of M, so its part from the diagonal down is M's upper triangle.
-        let mut a = m.transpose();
-        let mut inv_d = SVector::<T, N>::zeros();
-        let columns: &mut [[T; N]] = &mut a.data.0;
-        for k in 0..N {
-            let Some((head, later)) = columns.split_at_mut_checked(k + 1) else { break };
-            let Some(column) = head.last_mut() else { break };
-            // Column k from the diagonal down is d_k and w_ik, complete now; above it, values never read.
-            let d = column.get(k).copied().unwrap_or_else(T::zero);
+        // Column j from row 0 to j is M's upper triangle; step k leaves w_kj (j > k) and d_k in row k.
+        let mut a: [[T; N]; N] = m.data.0;
+        let mut columns = [[T::zero(); N]; N];
+        let mut inv_d = [T::zero(); N];
+        for (k, (l_column, inv_slot)) in columns.iter_mut().zip(inv_d.iter_mut()).enumerate() {
+            let Some((head, later)) = a.split_at_mut_checked(k + 1) else { break };
+            let d = head.last().map_or_else(T::zero, |column| entry(column, k));
             if d.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
                 return Err(DynamicsError::NotPositiveDefinite);
             }
             let inv = T::lit(1.0) / d;
-            if let Some(slot) = inv_d.get_mut(k) {
-                *slot = inv;
+            *inv_slot = inv;
+            for (l_ik, column) in l_column.iter_mut().skip(k + 1).zip(later.iter()) {
+                *l_ik = entry(column, k) * inv;
             }
-            let w = *column;
-            for (target, &w_jk) in later.iter_mut().zip(w.iter().skip(k + 1)) {
-                // Entry (i, j), i ≥ j > k, subtracts w_ik l_jk; the whole column is updated (rows above j are
-                // never read), so that the length is fixed.
-                let l_jk = w_jk * inv;
-                target.iter_mut().zip(&w).for_each(|(x, &w_ik)| *x -= w_ik * l_jk);
-            }
-            for (i, x) in column.iter_mut().enumerate() {
-                *x = if i > k { *x * inv } else { T::zero() };
+            let l_k = *l_column;
+            for column in later.iter_mut() {
+                // Column j > k: entry (i, j), i ≤ j, subtracts w_kj l_ik (l_ik is 0 for i ≤ k, rows i > j unread).
+                let w_kj = entry(column, k);
+                column.iter_mut().zip(&l_k).for_each(|(x, &l_ik)| *x -= w_kj * l_ik);
             }
         }
-        Ok(LdlFactor { columns: a, rows: a.transpose(), inv_d })
+        Ok(LdlFactor { columns, inv_d })
     }
 
     /// Solves M x = b for every column of `b`; an error when the solution is not finite, which it is not
     /// whenever an entry of `b` is not (every step only subtracts from an entry or scales it by 1 / d_j > 0).
     #[inline(never)]
     pub(crate) fn solve<const C: usize>(&self, b: SMatrix<T, N, C>) -> Result<SMatrix<T, N, C>, DynamicsError> {
-        let mut xt = b.transpose();
-        let unknowns: &mut [[T; C]] = &mut xt.data.0;
+        // Row i of `unknowns` is entry i of every column: b, then z, then x.
+        let mut unknowns = [[T::zero(); C]; N];
+        for (i, row) in unknowns.iter_mut().enumerate() {
+            for (z, column) in row.iter_mut().zip(b.data.0.iter()) {
+                *z = entry(column, i);
+            }
+        }
         // L z = b: z_i = b_i − l_i0 z_0 − l_i1 z_1 − …
-        for (i, l_row) in self.rows.data.0.iter().enumerate().skip(1) {
+        for i in 1..N {
             let Some((done, rest)) = unknowns.split_at_mut_checked(i) else { break };
             let Some(row) = rest.first_mut() else { break };
             let mut z = *row;
-            for (earlier, &l_ik) in done.iter().zip(l_row) {
-                z.iter_mut().zip(earlier).for_each(|(x, &y)| *x -= l_ik * y);
+            for (earlier, l_column) in done.iter().zip(self.columns.iter()) {
+                let l_ik = entry(l_column, i);
+                z.iter_mut().zip(earlier).for_each(|(z, &y)| *z -= l_ik * y);
             }
             *row = z;
         }
-        // y = z / d.
-        for (row, &inv) in unknowns.iter_mut().zip(self.inv_d.iter()) {
-            row.iter_mut().for_each(|x| *x *= inv);
-        }
-        // Lᵀ x = y: x_i = y_i − l_(i+1)i x_(i+1) − l_(i+2)i x_(i+2) − …
-        for (i, l_column) in self.columns.data.0.iter().enumerate().rev() {
+        // y = z / d and Lᵀ x = y: x_i = y_i − l_(i+1)i x_(i+1) − l_(i+2)i x_(i+2) − …, last row first.
+        let mut solution = b;
+        for (i, (l_column, &inv)) in self.columns.iter().zip(self.inv_d.iter()).enumerate().rev() {
             let Some((head, later)) = unknowns.split_at_mut_checked(i + 1) else { break };
             let Some(row) = head.last_mut() else { break };
             let mut x = *row;
+            x.iter_mut().for_each(|x| *x *= inv);
             for (after, &l_ji) in later.iter().zip(l_column.iter().skip(i + 1)) {
                 x.iter_mut().zip(after).for_each(|(x, &y)| *x -= l_ji * y);
             }
             *row = x;
+            for (column, &x_i) in solution.data.0.iter_mut().zip(x.iter()) {
+                if let Some(slot) = column.get_mut(i) {
+                    *slot = x_i;
+                }
+            }
         }
-        if all_finite(xt.as_slice()) {
-            Ok(xt.transpose())
+        if all_finite(solution.as_slice()) {
+            Ok(solution)
         } else {
             Err(DynamicsError::NonFinite)
         }
@@ -119,7 +129,10 @@ mod tests {
 
     /// The documented operation order, written out as plain sums with (row, column) indexing: the oracle the
     /// vectorised factorisation and solves must reproduce bit for bit.
-    fn reference<T: Real, const N: usize, const C: usize>(m: &SMatrix<T, N, N>, b: &SMatrix<T, N, C>) -> SMatrix<T, N, C> {
+    fn reference<T: Real, const N: usize, const C: usize>(
+        m: &SMatrix<T, N, N>,
+        b: &SMatrix<T, N, C>,
+    ) -> SMatrix<T, N, C> {
         let upper = |r: usize, c: usize| m[(r.min(c), r.max(c))];
         let (mut l, mut w, mut inv_d) = (SMatrix::<T, N, N>::zeros(), SMatrix::<T, N, N>::zeros(), [T::zero(); N]);
         for j in 0..N {
