@@ -211,6 +211,8 @@ pub struct Derived {
     pub tree_linearisation: Option<Linearisation>,
     /// How the recursive form's linearisation was built (the recursion or the forward mode, with both counts).
     pub method: Option<String>,
+    /// The recursion's looped form, which `linearisation_terms` runs where the recursion is kept.
+    pub recursion: Option<crate::tree_derivatives::Recursion>,
     /// Why `linearisation_terms` is not a straight-line program but forward mode at run time (dual numbers
     /// through `generalized_forces`, `emit::forward_mode`), when its program is too long.
     pub runtime: Option<String>,
@@ -228,12 +230,12 @@ pub struct Derived {
 /// `linearisation_terms` is then evaluated by forward mode at run time.
 pub fn extend(model: &Model, s: &mut Structured) {
     let ratios = loop_ratios(&mut s.graph, model, &s.dependent_rates);
-    let (mut linearisation, mut tree_linearisation, method) = match &s.tree {
+    let (mut linearisation, mut tree_linearisation, method, mut recursion) = match &s.tree {
         Some(t) => {
-            let (l, method) = cheaper_tree_linearisation(&mut s.graph, model, t);
-            (None, Some(l), method)
+            let (l, method, looped) = cheaper_tree_linearisation(&mut s.graph, model, t);
+            (None, Some(l), method, looped)
         }
-        None => (Some(linearise(&mut s.graph, model, &s.sums, &ratios)), None, None),
+        None => (Some(linearise(&mut s.graph, model, &s.sums, &ratios)), None, None, None),
     };
     let mut runtime = None;
     if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
@@ -244,27 +246,31 @@ pub fn extend(model: &Model, s: &mut Structured) {
                 if tree_linearisation.is_some() { "recursive" } else { "structured" },
                 crate::emit::forward_mode::WIDTH,
             ));
-            (linearisation, tree_linearisation) = (None, None);
+            (linearisation, tree_linearisation, recursion) = (None, None, None);
         }
     }
     let regressor = crate::identification::regressor(&mut s.graph, model, &s.sums, s.tree.as_ref(), s.closure.as_ref());
-    s.derived = Some(Derived { linearisation, tree_linearisation, method, runtime, regressor });
+    s.derived = Some(Derived { linearisation, tree_linearisation, method, recursion, runtime, regressor });
 }
 
 /// The linearisation of a model with a recursive form: Carpentier and Mansard's recursion
 /// (`crate::tree_derivatives`) or the forward mode of the recursive program, whichever takes fewer operations.
 /// The second value says which was kept, with both counts, for the equations file.
-fn cheaper_tree_linearisation(p: &mut Program, model: &Model, tree: &Terms) -> (Linearisation, Option<String>) {
+fn cheaper_tree_linearisation(
+    p: &mut Program,
+    model: &Model,
+    tree: &Terms,
+) -> (Linearisation, Option<String>, Option<crate::tree_derivatives::Recursion>) {
     let forward = linearise(p, model, tree, &[]);
-    let Some(recursion) = crate::tree_derivatives::linearise(p, model) else { return (forward, None) };
+    let Some((recursion, looped)) = crate::tree_derivatives::linearise(p, model) else { return (forward, None, None) };
     let cost = |p: &Program, l: &Linearisation| p.with_outputs(l.outputs()).cost().total();
     let (by_recursion, by_forward) = (cost(p, &recursion), cost(p, &forward));
     if by_recursion <= by_forward {
-        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program");
-        (recursion, Some(why))
+        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program. `linearisation_terms` runs it as `linearisation_vectors` (each joint's vectors, straight-line) and a loop over the pairs of joints (`generated::recursion`)");
+        (recursion, Some(why), Some(looped))
     } else {
         let why = format!("The linearisation of the recursive form is the forward mode of the recursive program: {by_forward} operations, against {by_recursion} for Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`)");
-        (forward, Some(why))
+        (forward, Some(why), None)
     }
 }
 

@@ -1013,7 +1013,45 @@ pub fn module(
         quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>));
     let runtime = derived.is_some_and(|d| d.runtime.is_some());
     let has_linearisation = !lin_candidates.is_empty() || runtime;
-    if !lin_candidates.is_empty() {
+    let looped = structured.zip(derived.and_then(|d| d.recursion.as_ref()));
+    if let Some((s, r)) = looped {
+        // Carpentier and Mansard's recursion: each joint's vectors straight-line, the pairs of joints in a loop
+        // (`generated::recursion`); the straight-line candidates are listed as the alternatives.
+        let vec_doc = "Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).";
+        let vec_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
+        let vec_ret = quote!([[T; crate::recursion::VECTORS]; DOF]);
+        let width = crate::tree_derivatives::VECTORS;
+        let wrap = move |o: Vec<TokenStream>| {
+            let rows = o.chunks(width).map(|row| quote!([#(#row),*]));
+            quote!([#(#rows),*])
+        };
+        let vectors = vec![(Form::Recursive, s.program(&r.vectors))];
+        if let Some(vector_cost) = emit_choice("linearisation_vectors", vec_doc, vec_args, vec_ret, vectors, &wrap) {
+            let above = r.above.iter().map(|a| match a {
+                Some(j) => {
+                    let j = Literal::usize_unsuffixed(*j);
+                    quote!(Some(#j))
+                }
+                None => quote!(None),
+            });
+            let body = quote! {
+                let _ = tau;
+                crate::recursion::linearisation(&linearisation_vectors(p, q, qd, qdd), &[#(#above),*])
+            };
+            let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
+            let on = Form::Composed("`linearisation_vectors` and a loop over the pairs of joints");
+            let built = "Built on `linearisation_vectors` and the loop of `generated::recursion`".to_string();
+            push_function(
+                "linearisation_terms",
+                lin_doc,
+                &lin_args,
+                lin_ret,
+                body,
+                (vector_cost + r.pairs, on, built),
+                alternatives,
+            );
+        }
+    } else if !lin_candidates.is_empty() {
         emit_choice("linearisation_terms", lin_doc, lin_args, lin_ret, lin_candidates, &move |o: Vec<TokenStream>| {
             let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));
             quote!((nalgebra::SMatrix::from_data(#a), nalgebra::SMatrix::from_data(#b), nalgebra::SMatrix::from_data(#c)))

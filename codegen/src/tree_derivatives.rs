@@ -20,12 +20,17 @@
 //! subtree sums of K's symmetric part, of the angular momenta and of the momenta: the terms of a pair of joints
 //! are a few dot products of 6-vectors, computed once per pair instead of a tangent carried through every
 //! frame. [`linearise`] builds them; `crate::derivative::extend` keeps whichever of this and the forward mode of
-//! the recursive form has fewer operations.
+//! the recursive form has fewer operations. Where the recursion is kept, `linearisation_terms` runs it as
+//! `linearisation_vectors` (each joint's vectors, straight-line: [`Recursion`]) and the loop over the pairs of
+//! joints in `generated::recursion`: the pairs have almost no zeros to fold, and as a loop they are a few hundred
+//! bytes of code instead of a third of the straight-line function (`chain_12`: 71 KB of machine code for the
+//! vectors against 119 KB for the whole straight-line program, which the processor fetched from its second-level
+//! cache on every call).
 
 use crate::derivative::Linearisation;
 use crate::expr::{Rational, Sym};
 use crate::model::{JointKind, Model};
-use crate::program::Program;
+use crate::program::{Cost, Program};
 use crate::recursive::{joint_nodes, JointNodes};
 use crate::structured::{cross, dot};
 
@@ -51,6 +56,12 @@ fn scale6(p: &mut Program, a: &Vec6, x: usize) -> Vec6 {
 
 fn twice6(p: &mut Program, a: &Vec6) -> Vec6 {
     std::array::from_fn(|i| p.scale(Rational::int(2), a[i]))
+}
+
+/// The sum of two symmetric matrices: the entries below the diagonal are the same nodes as those above (a sum
+/// is interned with its operands in order, so a[c][r] + b[c][r] is the node of a[r][c] + b[r][c]).
+fn add_symmetric(p: &mut Program, a: &Mat3, b: &Mat3) -> Mat3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| p.add(a[r][c], b[r][c])))
 }
 
 fn mat_vec(p: &mut Program, m: &Mat3, v: &Vec3) -> Vec3 {
@@ -109,14 +120,7 @@ impl Inertia {
     }
 
     fn plus(&self, p: &mut Program, o: &Inertia) -> Inertia {
-        let mut i = self.i;
-        for r in 0..3 {
-            for c in r..3 {
-                i[r][c] = p.add(self.i[r][c], o.i[r][c]);
-                i[c][r] = i[r][c];
-            }
-        }
-        Inertia { m: p.add(self.m, o.m), h: add3(p, &self.h, &o.h), i }
+        Inertia { m: p.add(self.m, o.m), h: add3(p, &self.h, &o.h), i: add_symmetric(p, &self.i, &o.i) }
     }
 }
 
@@ -134,13 +138,7 @@ struct Subtree {
 
 impl Subtree {
     fn plus(&self, p: &mut Program, o: &Subtree) -> Subtree {
-        let mut sym = self.sym;
-        for r in 0..3 {
-            for c in r..3 {
-                sym[r][c] = p.add(self.sym[r][c], o.sym[r][c]);
-                sym[c][r] = sym[r][c];
-            }
-        }
+        let sym = add_symmetric(p, &self.sym, &o.sym);
         Subtree {
             inertia: self.inertia.plus(p, &o.inertia),
             force: add6(p, &self.force, &o.force),
@@ -188,9 +186,25 @@ struct JointVectors {
     delta: Vec6,
 }
 
-/// The linearisation of a model in tree form by Carpentier and Mansard's recursion; `None` for a model without
-/// a recursive form.
-pub fn linearise(p: &mut Program, model: &Model) -> Option<Linearisation> {
+/// The recursion as `linearisation_terms` runs it: each joint's vectors as nodes of a straight-line program, and
+/// the pairs of joints as a loop of the generated crate (`generated::recursion`, the same formulas as [`row`]).
+#[derive(Clone, Debug)]
+pub struct Recursion {
+    /// Per rate, its joint's [`VECTORS`] numbers in `generated::recursion`'s order: S, Ψ̇, Ψ̈, α, β (angular), γ,
+    /// δ (γ and δ are zero for a joint with no moving joint above it, which no pair reads).
+    pub vectors: Vec<usize>,
+    /// Per rate, the rate of the nearest moving joint above it.
+    pub above: Vec<Option<usize>>,
+    /// The loop's operations, counted as in the straight-line pairs without their zeros.
+    pub pairs: Cost,
+}
+
+/// The numbers of one joint in [`Recursion::vectors`].
+pub const VECTORS: usize = 39;
+
+/// The linearisation of a model in tree form by Carpentier and Mansard's recursion, as straight-line nodes and
+/// as the vectors of the looped form; `None` for a model without a recursive form.
+pub fn linearise(p: &mut Program, model: &Model) -> Option<(Linearisation, Recursion)> {
     // The same conditions as the recursive form itself (joint inputs only, no applied forces).
     if !model.forces.is_empty() || !model.constraints.is_empty() {
         return None;
@@ -273,7 +287,55 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<Linearisation> {
         vectors[x] = JointVectors { alpha, beta, gamma, delta, ..vectors[x] };
         row(p, &joints, &vectors, &at_body, x, n, &mut out)?;
     }
-    Some(out)
+    let recursion = looped(&joints, &vectors, &at_body, n, zero)?;
+    Some((out, recursion))
+}
+
+/// The vectors of the looped form, by rate, and the loop's count.
+fn looped(
+    joints: &[JointNodes],
+    vectors: &[JointVectors],
+    at_body: &[Option<usize>],
+    n: usize,
+    zero: usize,
+) -> Option<Recursion> {
+    let mut by_rate = vec![vec![zero; VECTORS]; n];
+    let mut above = vec![None; n];
+    let mut pairs = Cost::default();
+    for jv in vectors {
+        let r = joints[jv.body].rate?;
+        let mut up = joints[jv.body].parent;
+        while let Some(b) = up {
+            if at_body[b].is_some() {
+                above[r] = joints[b].rate;
+                break;
+            }
+            up = joints[b].parent;
+        }
+        let read_below = above[r].is_some();
+        let mut v: Vec<usize> =
+            jv.s.iter().chain(&jv.psi_d).chain(&jv.psi_dd).chain(&jv.alpha).chain(&jv.beta).copied().collect();
+        if read_below {
+            v.extend(jv.gamma.iter().chain(&jv.delta));
+        } else {
+            v.extend([zero; 12]);
+        }
+        by_rate[r] = v;
+        // One row: 2 α, then per joint at or above: M (6 products, 5 sums), ∂/∂q and ∂/∂q̇ (9 and 8 each), and
+        // below it the two dot products of S with γ and δ.
+        pairs.adds += 6;
+        let mut at = Some(r);
+        while let Some(j) = at {
+            pairs.muls += 6 + 9 + 9;
+            pairs.adds += 5 + 8 + 8;
+            if j != r {
+                pairs.muls += 12;
+                pairs.adds += 10;
+            }
+            at = above[j];
+        }
+    }
+    Some(Recursion { vectors: by_rate.concat(), above, pairs })
 }
 
 /// One body's spatial inertia in frame 0 and its contributions to the subtree sums.
@@ -420,7 +482,7 @@ mod tests {
             let mut s = crate::structured::structured(&model).expect("a structured form");
             let tree = s.tree.clone().expect("a recursive form");
             let forward = crate::derivative::linearise(&mut s.graph, &model, &tree, &[]);
-            let ours = linearise(&mut s.graph, &model).expect("a tree");
+            let (ours, _) = linearise(&mut s.graph, &model).expect("a tree");
             let want = s.graph.with_outputs(forward.outputs()).eval(&value);
             let got = s.graph.with_outputs(ours.outputs()).eval(&value);
             let scale = want.iter().fold(1.0f64, |a, x| a.max(x.abs()));

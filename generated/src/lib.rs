@@ -54,6 +54,8 @@ pub use dual::Dual;
 mod ldl;
 pub(crate) use ldl::LdlFactor;
 
+mod recursion;
+
 /// Why `forward_dynamics` could not return accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DynamicsError {

@@ -6317,35 +6317,30 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
 ///
-/// Cost: 5166 additions, 6222 multiplications, 0 divisions, 12 sin_cos calls (11400 operations). Built from the recursive form.
+/// Cost: 3503 additions, 3913 multiplications, 0 divisions, 12 sin_cos calls (7428 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_terms<T: crate::Number>(
+pub fn linearisation_vectors<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-    tau: &nalgebra::SVector<T, NU>,
-) -> (
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-) {
+) -> [[T; crate::recursion::VECTORS]; DOF] {
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
         .data
         .0;
-    let _ = tau;
     let fma = T::fmuladd;
+    let zero = T::lit(0.0);
     let [s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13,
     t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30,
     t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47,
     t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64,
     t65, t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
     t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
-    t100, t103, t104, t105, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124,
+    t100, t101, t104, t105, t106, t116, t117, t118, t119, t120, t121, t122, t123, t124,
     t125, t126] = {
         let (
             [s_q1,
@@ -6447,49 +6442,49 @@ pub fn linearisation_terms<T: crate::Number>(
         let t89 = p.m5 + t88;
         let t90 = p.m4 + t89;
         let t91 = p.m3 + t90;
-        let t92 = s_q1 * t71;
-        let t93 = c_q1 * t71;
-        let t94 = fma(c_q1, t93, s_q1 * t92);
-        let t95 = dq2 * c_q1;
-        let t96 = dq2 * s_q1;
-        let t97 = dq2 * t94;
-        let t98 = ddq2 * t94;
-        let t99 = fma(-dq2, t68, c_q1 * ddq2);
-        let t100 = fma(dq2, t67, s_q1 * ddq2);
-        let t101 = fma(t2, p.l2, t92);
-        let t102 = fma(t4, p.l2, t93);
-        let t103 = p.m2 * t101;
+        let t92 = p.m2 + t91;
+        let t93 = s_q1 * t71;
+        let t94 = c_q1 * t71;
+        let t95 = fma(c_q1, t94, s_q1 * t93);
+        let t96 = dq2 * c_q1;
+        let t97 = dq2 * s_q1;
+        let t98 = dq2 * t95;
+        let t99 = ddq2 * t95;
+        let t100 = fma(-dq2, t68, c_q1 * ddq2);
+        let t101 = fma(dq2, t67, s_q1 * ddq2);
+        let t102 = fma(t2, p.l2, t93);
+        let t103 = fma(t4, p.l2, t94);
         let t104 = p.m2 * t102;
-        let t105 = t6 * p.m2;
-        let t106 = c_q1 * p.ixx2;
-        let t107 = t2 * p.iyy2;
-        let t108 = t3 * p.izz2;
-        let t109 = t4 * p.iyy2;
-        let t110 = t5 * p.izz2;
-        let t111 = t101 * t101;
+        let t105 = p.m2 * t103;
+        let t106 = t6 * p.m2;
+        let t107 = c_q1 * p.ixx2;
+        let t108 = t2 * p.iyy2;
+        let t109 = t3 * p.izz2;
+        let t110 = t4 * p.iyy2;
+        let t111 = t5 * p.izz2;
         let t112 = t102 * t102;
-        let t113 = t6 * t6;
-        let t114 = t113 + (t111 + t112);
-        let t115 = fma(p.m2, t114 - t111, fma(t3, t108, fma(t2, t107, c_q1 * t106)));
-        let t116 = fma(p.m2, t101 * t102, fma(-t5, t108, fma(-t4, t107, s_q1 * t106)));
-        let t117 = fma(p.m2, t6 * t101, fma(-s_q2, t107, c_q2 * t108));
-        let t118 = fma(
+        let t113 = t103 * t103;
+        let t114 = t6 * t6;
+        let t115 = t114 + (t112 + t113);
+        let t116 = fma(p.m2, t115 - t112, fma(t3, t109, fma(t2, t108, c_q1 * t107)));
+        let t117 = fma(p.m2, t102 * t103, fma(-t5, t109, fma(-t4, t108, s_q1 * t107)));
+        let t118 = fma(p.m2, t6 * t102, fma(-s_q2, t108, c_q2 * t109));
+        let t119 = fma(
             p.m2,
-            t114 - t112,
-            fma(t5, t110, fma(t4, t109, s_q1 * (s_q1 * p.ixx2))),
+            t115 - t113,
+            fma(t5, t111, fma(t4, t110, s_q1 * (s_q1 * p.ixx2))),
         );
-        let t119 = fma(-p.m2, t6 * t102, fma(-c_q2, t110, s_q2 * t109));
-        let t120 = fma(
+        let t120 = fma(-p.m2, t6 * t103, fma(-c_q2, t111, s_q2 * t110));
+        let t121 = fma(
             p.m2,
-            t114 - t113,
+            t115 - t114,
             fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)),
         );
-        let t121 = t96 * t116;
-        let t122 = dq1 * t117;
-        let t123 = t95 * t116;
-        let t124 = dq1 * t119;
-        let t125 = t95 * t117;
-        let t126 = t96 * t119;
+        let t122 = t97 * t117;
+        let t123 = dq1 * t118;
+        let t124 = t96 * t117;
+        let t125 = dq1 * t120;
+        let t126 = t96 * t118;
         [
             s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13, t14,
             t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
@@ -6497,1142 +6492,1141 @@ pub fn linearisation_terms<T: crate::Number>(
             t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
             t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
             t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100,
-            t103, t104, t105, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125,
+            t101, t104, t105, t106, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125,
             t126,
         ]
     };
-    let [t127, t128, t129, t130, t131, t132, t133, t136, t138, t139, t140, t141, t145,
-    t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
-    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t175, t176,
-    t177, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200,
-    t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t214, t216, t217,
+    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t138, t140, t141, t142,
+    t143, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
+    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173,
+    t177, t178, t179, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200,
+    t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t216,
     t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231,
     t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245,
     t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = fma(dq1, t120, t125 + t126);
-        let t128 = t97 * t104;
-        let t129 = t97 * t103;
-        let t130 = fma(-t96, t105, dq1 * t104);
-        let t131 = fma(t95, t105, dq1 * t103);
-        let t132 = t122 + fma(t95, t115, t121) - t128;
-        let t133 = t124 + fma(t96, t118, t123) - t129;
-        let t134 = t96 * t117;
-        let t135 = dq1 * t116;
-        let t136 = t134 - t135;
-        let t137 = t95 * t119;
-        let t138 = t135 - t137;
-        let t139 = t137 - t134;
-        let t140 = t97 * t105;
-        let t141 = (-T::lit(2.0)) * t140;
-        let t142 = s_q2 * t72;
-        let t143 = fma(t2, t72, t92);
-        let t144 = fma(t4, t72, t93);
-        let t145 = fma(t5, t142, c_q2 * t144);
-        let t146 = fma(c_q2, t143, t3 * t142);
-        let t147 = fma(-t5, t143, t3 * t144);
-        let t148 = fma(dq1, t5, c_q2 * t96);
-        let t149 = fma(-c_q2, t95, dq1 * t3);
-        let t150 = fma(t3, t96, t5 * t95);
-        let t151 = fma(-t95, t146, t96 * t145);
-        let t152 = fma(t5, t97, fma(dq1, t146, t96 * t147));
-        let t153 = fma(t3, t97, -fma(t95, t147, dq1 * t145));
-        let t154 = fma(t5, ddq1, c_q2 * t100) - fma(dq1, t149, t96 * t150);
-        let t155 = fma(-c_q2, t99, t3 * ddq1) + fma(t95, t150, dq1 * t148);
-        let t156 = fma(-t96, t148, t95 * t149) - fma(t3, t100, t5 * t99);
-        let t157 = fma(ddq1, t146, t100 * t147) + fma(t5, t98, c_q2 * p.g)
-            + fma(-t97, t149, fma(-dq1, t153, t96 * t151));
-        let t158 = fma(t3, t98, -fma(t99, t147, ddq1 * t145))
-            + fma(t97, t148, fma(-t95, t151, dq1 * t152));
-        let t159 = fma(-t3, p.g, fma(-t99, t146, t100 * t145))
-            + fma(-t96, t152, t95 * t153);
-        let t160 = dq3 * t145;
-        let t161 = dq3 * t146;
-        let t162 = fma(dq3, t3, t95);
-        let t163 = fma(-dq3, t5, t96);
-        let t164 = fma(dq3, c_q2, dq1);
-        let t165 = fma(dq3, t147, t97);
-        let t166 = fma(dq3, t148, fma(t3, ddq3, t99));
-        let t167 = fma(dq3, t149, fma(-t5, ddq3, t100));
-        let t168 = fma(-dq3, t150, fma(c_q2, ddq3, ddq1));
-        let t169 = fma(-ddq3, t145, dq3 * t152);
-        let t170 = fma(dq3, t153, fma(-ddq3, t146, p.g));
-        let t171 = fma(dq3, t151, fma(ddq3, t147, t98));
-        let t172 = fma(t8, p.l3, t143);
-        let t173 = fma(t10, p.l3, t144);
-        let t174 = fma(t12, p.l3, t142);
-        let t175 = p.m3 * t172;
-        let t176 = p.m3 * t173;
+        let t127 = t97 * t120;
+        let t128 = fma(dq1, t121, t126 + t127);
+        let t129 = t98 * t105;
+        let t130 = t98 * t104;
+        let t131 = fma(-t97, t106, dq1 * t105);
+        let t132 = fma(t96, t106, dq1 * t104);
+        let t133 = t123 + fma(t96, t116, t122) - t129;
+        let t134 = t125 + fma(t97, t119, t124) - t130;
+        let t135 = fma(p.m2, t98, -fma(t97, t104, t96 * t105));
+        let t136 = t97 * t118;
+        let t137 = dq1 * t117;
+        let t138 = t136 - t137;
+        let t139 = t96 * t120;
+        let t140 = t137 - t139;
+        let t141 = t139 - t136;
+        let t142 = t98 * t106;
+        let t143 = (-T::lit(2.0)) * t142;
+        let t144 = s_q2 * t72;
+        let t145 = fma(t2, t72, t93);
+        let t146 = fma(t4, t72, t94);
+        let t147 = fma(t5, t144, c_q2 * t146);
+        let t148 = fma(c_q2, t145, t3 * t144);
+        let t149 = fma(-t5, t145, t3 * t146);
+        let t150 = fma(dq1, t5, c_q2 * t97);
+        let t151 = fma(-c_q2, t96, dq1 * t3);
+        let t152 = fma(t3, t97, t5 * t96);
+        let t153 = fma(-t96, t148, t97 * t147);
+        let t154 = fma(t5, t98, fma(dq1, t148, t97 * t149));
+        let t155 = fma(t3, t98, -fma(t96, t149, dq1 * t147));
+        let t156 = fma(t5, ddq1, c_q2 * t101) - fma(dq1, t151, t97 * t152);
+        let t157 = fma(-c_q2, t100, t3 * ddq1) + fma(t96, t152, dq1 * t150);
+        let t158 = fma(-t97, t150, t96 * t151) - fma(t3, t101, t5 * t100);
+        let t159 = fma(ddq1, t148, t101 * t149) + fma(t5, t99, c_q2 * p.g)
+            + fma(-t98, t151, fma(-dq1, t155, t97 * t153));
+        let t160 = fma(t3, t99, -fma(t100, t149, ddq1 * t147))
+            + fma(t98, t150, fma(-t96, t153, dq1 * t154));
+        let t161 = fma(-t3, p.g, fma(-t100, t148, t101 * t147))
+            + fma(-t97, t154, t96 * t155);
+        let t162 = dq3 * t147;
+        let t163 = dq3 * t148;
+        let t164 = fma(dq3, t3, t96);
+        let t165 = fma(-dq3, t5, t97);
+        let t166 = fma(dq3, c_q2, dq1);
+        let t167 = fma(dq3, t149, t98);
+        let t168 = fma(dq3, t150, fma(t3, ddq3, t100));
+        let t169 = fma(dq3, t151, fma(-t5, ddq3, t101));
+        let t170 = fma(-dq3, t152, fma(c_q2, ddq3, ddq1));
+        let t171 = fma(-ddq3, t147, dq3 * t154);
+        let t172 = fma(dq3, t155, fma(-ddq3, t148, p.g));
+        let t173 = fma(dq3, t153, fma(ddq3, t149, t99));
+        let t174 = fma(t8, p.l3, t145);
+        let t175 = fma(t10, p.l3, t146);
+        let t176 = fma(t12, p.l3, t144);
         let t177 = p.m3 * t174;
-        let t178 = t7 * p.ixx3;
-        let t179 = t8 * p.iyy3;
-        let t180 = t3 * p.izz3;
-        let t181 = t9 * p.ixx3;
-        let t182 = t10 * p.iyy3;
-        let t183 = t5 * p.izz3;
-        let t184 = t172 * t172;
-        let t185 = t173 * t173;
+        let t178 = p.m3 * t175;
+        let t179 = p.m3 * t176;
+        let t180 = t7 * p.ixx3;
+        let t181 = t8 * p.iyy3;
+        let t182 = t3 * p.izz3;
+        let t183 = t9 * p.ixx3;
+        let t184 = t10 * p.iyy3;
+        let t185 = t5 * p.izz3;
         let t186 = t174 * t174;
-        let t187 = t186 + (t184 + t185);
-        let t188 = fma(p.m3, t187 - t184, fma(t3, t180, fma(t8, t179, t7 * t178)));
-        let t189 = fma(p.m3, t172 * t173, fma(-t5, t180, fma(-t10, t179, t9 * t178)));
-        let t190 = fma(p.m3, t172 * t174, fma(c_q2, t180, fma(-t12, t179, t11 * t178)));
-        let t191 = fma(p.m3, t187 - t185, fma(t5, t183, fma(t10, t182, t9 * t181)));
-        let t192 = fma(-p.m3, t173 * t174, fma(-c_q2, t183, fma(t12, t182, t11 * t181)));
-        let t193 = fma(
+        let t187 = t175 * t175;
+        let t188 = t176 * t176;
+        let t189 = t188 + (t186 + t187);
+        let t190 = fma(p.m3, t189 - t186, fma(t3, t182, fma(t8, t181, t7 * t180)));
+        let t191 = fma(p.m3, t174 * t175, fma(-t5, t182, fma(-t10, t181, t9 * t180)));
+        let t192 = fma(p.m3, t174 * t176, fma(c_q2, t182, fma(-t12, t181, t11 * t180)));
+        let t193 = fma(p.m3, t189 - t187, fma(t5, t185, fma(t10, t184, t9 * t183)));
+        let t194 = fma(-p.m3, t175 * t176, fma(-c_q2, t185, fma(t12, t184, t11 * t183)));
+        let t195 = fma(
             p.m3,
-            t187 - t186,
+            t189 - t188,
             fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t194 = t163 * t189;
-        let t195 = t164 * t190;
-        let t196 = t162 * t189;
-        let t197 = t164 * t192;
-        let t198 = t162 * t190;
-        let t199 = t163 * t192;
-        let t200 = t165 * t176;
-        let t201 = t161 * t177;
-        let t202 = t160 * t177;
-        let t203 = t165 * t175;
-        let t204 = t161 * t175;
-        let t205 = t160 * t176;
-        let t206 = t195 + fma(t162, t188, t194) - (t200 + t201);
-        let t207 = t197 + fma(t163, t191, t196) + (t202 - t203);
-        let t208 = fma(t164, t193, t198 + t199) - (t204 + t205);
-        let t209 = fma(-p.m3, t160, fma(-t163, t177, t164 * t176));
-        let t210 = fma(-p.m3, t161, fma(t162, t177, t164 * t175));
-        let t211 = fma(p.m3, t165, -fma(t163, t175, t162 * t176));
-        let t212 = t163 * t190;
-        let t213 = t164 * t189;
-        let t214 = t212 - t213;
-        let t215 = t162 * t192;
-        let t216 = t213 - t215;
-        let t217 = t215 - t212;
-        let t218 = t160 * t175;
-        let t219 = t161 * t176;
-        let t220 = t165 * t177;
-        let t221 = T::lit(2.0) * (t219 - t218 - t220);
-        let t222 = fma(t8, t73, t143);
-        let t223 = fma(t10, t73, t144);
-        let t224 = fma(t12, t73, t142);
-        let t225 = fma(-t11, t223, t9 * t224);
-        let t226 = fma(t11, t222, t7 * t224);
-        let t227 = fma(t7, t223, t9 * t222);
-        let t228 = fma(-t9, t164, t11 * t163);
-        let t229 = fma(-t11, t162, t7 * t164);
-        let t230 = fma(-t7, t163, t9 * t162);
-        let t231 = fma(t164, t226, t163 * t227) - fma(t9, t165, t11 * t161);
-        let t232 = fma(-t162, t227, t164 * t225) + fma(t11, t160, t7 * t165);
-        let t233 = fma(-t9, t160, t7 * t161) - fma(t163, t225, t162 * t226);
-        let t234 = fma(-t9, t168, t11 * t167) + fma(-t164, t229, t163 * t230);
-        let t235 = fma(-t11, t166, t7 * t168) + fma(-t162, t230, t164 * t228);
-        let t236 = fma(-t7, t167, t9 * t166) + fma(-t163, t228, t162 * t229);
-        let t237 = fma(t168, t226, t167 * t227) + fma(-t9, t171, t11 * t170)
-            + (fma(-t164, t232, t163 * t233) - fma(t165, t229, t161 * t230));
-        let t238 = fma(-t166, t227, t168 * t225) + fma(-t11, t169, t7 * t171)
-            + (fma(-t162, t233, t164 * t231) + fma(t160, t230, t165 * t228));
-        let t239 = fma(-t7, t170, t9 * t169) - fma(t167, t225, t166 * t226)
-            + (fma(-t163, t231, t162 * t232) + fma(-t160, t229, t161 * t228));
-        let t240 = fma(dq4, t7, t162);
-        let t241 = fma(dq4, t9, t163);
-        let t242 = fma(dq4, t11, t164);
-        let t243 = fma(dq4, t225, -t160);
-        let t244 = fma(dq4, t226, t161);
-        let t245 = fma(dq4, t227, t165);
-        let t246 = fma(dq4, t228, fma(t7, ddq4, t166));
-        let t247 = fma(dq4, t229, fma(t9, ddq4, t167));
-        let t248 = fma(dq4, t230, fma(t11, ddq4, t168));
-        let t249 = fma(dq4, t231, fma(ddq4, t225, t169));
-        let t250 = fma(dq4, t232, fma(-ddq4, t226, t170));
+        let t196 = t165 * t191;
+        let t197 = t166 * t192;
+        let t198 = t164 * t191;
+        let t199 = t166 * t194;
+        let t200 = t164 * t192;
+        let t201 = t165 * t194;
+        let t202 = t167 * t178;
+        let t203 = t163 * t179;
+        let t204 = t162 * t179;
+        let t205 = t167 * t177;
+        let t206 = t163 * t177;
+        let t207 = t162 * t178;
+        let t208 = t197 + fma(t164, t190, t196) - (t202 + t203);
+        let t209 = t199 + fma(t165, t193, t198) + (t204 - t205);
+        let t210 = fma(t166, t195, t200 + t201) - (t206 + t207);
+        let t211 = fma(-p.m3, t162, fma(-t165, t179, t166 * t178));
+        let t212 = fma(-p.m3, t163, fma(t164, t179, t166 * t177));
+        let t213 = fma(p.m3, t167, -fma(t165, t177, t164 * t178));
+        let t214 = t165 * t192;
+        let t215 = t166 * t191;
+        let t216 = t214 - t215;
+        let t217 = t164 * t194;
+        let t218 = t215 - t217;
+        let t219 = t217 - t214;
+        let t220 = t162 * t177;
+        let t221 = t163 * t178;
+        let t222 = t167 * t179;
+        let t223 = T::lit(2.0) * (t221 - t220 - t222);
+        let t224 = fma(t8, t73, t145);
+        let t225 = fma(t10, t73, t146);
+        let t226 = fma(t12, t73, t144);
+        let t227 = fma(-t11, t225, t9 * t226);
+        let t228 = fma(t11, t224, t7 * t226);
+        let t229 = fma(t7, t225, t9 * t224);
+        let t230 = fma(-t9, t166, t11 * t165);
+        let t231 = fma(-t11, t164, t7 * t166);
+        let t232 = fma(-t7, t165, t9 * t164);
+        let t233 = fma(t166, t228, t165 * t229) - fma(t9, t167, t11 * t163);
+        let t234 = fma(-t164, t229, t166 * t227) + fma(t11, t162, t7 * t167);
+        let t235 = fma(-t9, t162, t7 * t163) - fma(t165, t227, t164 * t228);
+        let t236 = fma(-t9, t170, t11 * t169) + fma(-t166, t231, t165 * t232);
+        let t237 = fma(-t11, t168, t7 * t170) + fma(-t164, t232, t166 * t230);
+        let t238 = fma(-t7, t169, t9 * t168) + fma(-t165, t230, t164 * t231);
+        let t239 = fma(t170, t228, t169 * t229) + fma(-t9, t173, t11 * t172)
+            + (fma(-t166, t234, t165 * t235) - fma(t167, t231, t163 * t232));
+        let t240 = fma(-t168, t229, t170 * t227) + fma(-t11, t171, t7 * t173)
+            + (fma(-t164, t235, t166 * t233) + fma(t162, t232, t167 * t230));
+        let t241 = fma(-t7, t172, t9 * t171) - fma(t169, t227, t168 * t228)
+            + (fma(-t165, t233, t164 * t234) + fma(-t162, t231, t163 * t230));
+        let t242 = fma(dq4, t7, t164);
+        let t243 = fma(dq4, t9, t165);
+        let t244 = fma(dq4, t11, t166);
+        let t245 = fma(dq4, t227, -t162);
+        let t246 = fma(dq4, t228, t163);
+        let t247 = fma(dq4, t229, t167);
+        let t248 = fma(dq4, t230, fma(t7, ddq4, t168));
+        let t249 = fma(dq4, t231, fma(t9, ddq4, t169));
+        let t250 = fma(dq4, t232, fma(t11, ddq4, t170));
         let t251 = fma(dq4, t233, fma(ddq4, t227, t171));
-        let t252 = fma(-t13, p.l4, t222);
-        let t253 = fma(t15, p.l4, t223);
-        let t254 = fma(t17, p.l4, t224);
+        let t252 = fma(dq4, t234, fma(-ddq4, t228, t172));
+        let t253 = fma(dq4, t235, fma(ddq4, t229, t173));
+        let t254 = fma(-t13, p.l4, t224);
         [
-            t127, t128, t129, t130, t131, t132, t133, t136, t138, t139, t140, t141, t145, t146,
+            t127, t128, t129, t130, t131, t132, t133, t134, t135, t138, t140, t141, t142, t143,
             t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160,
-            t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t175, t176, t177,
-            t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201,
-            t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t214, t216, t217, t218,
+            t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t177,
+            t178, t179, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201,
+            t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t216, t218,
             t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232,
             t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246,
             t247, t248, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t255, t256, t257, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277,
-    t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291,
-    t294, t296, t297, t298, t299, t300, t301, t303, t304, t305, t306, t307, t308, t309,
-    t310, t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323,
-    t324, t325, t326, t327, t328, t329, t330, t331, t335, t336, t337, t348, t349, t350,
-    t351, t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364,
-    t365, t366, t367, t368, t369, t370, t371, t374, t376, t377, t378, t379, t380, t381,
-    t382] = {
-        let t255 = p.m4 * t252;
-        let t256 = p.m4 * t253;
+    let [t257, t258, t259, t270, t271, t272, t273, t274, t275, t276, t277, t278, t279,
+    t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293,
+    t296, t298, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310,
+    t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324,
+    t325, t326, t327, t328, t329, t330, t331, t332, t333, t337, t338, t339, t350, t351,
+    t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365,
+    t366, t367, t368, t369, t370, t371, t372, t373, t376, t378, t379, t380, t381, t382,
+    ] = {
+        let t255 = fma(t15, p.l4, t225);
+        let t256 = fma(t17, p.l4, t226);
         let t257 = p.m4 * t254;
-        let t258 = t7 * p.ixx4;
-        let t259 = t13 * p.iyy4;
-        let t260 = t14 * p.izz4;
-        let t261 = t9 * p.ixx4;
-        let t262 = t15 * p.iyy4;
-        let t263 = t16 * p.izz4;
-        let t264 = t252 * t252;
-        let t265 = t253 * t253;
+        let t258 = p.m4 * t255;
+        let t259 = p.m4 * t256;
+        let t260 = t7 * p.ixx4;
+        let t261 = t13 * p.iyy4;
+        let t262 = t14 * p.izz4;
+        let t263 = t9 * p.ixx4;
+        let t264 = t15 * p.iyy4;
+        let t265 = t16 * p.izz4;
         let t266 = t254 * t254;
-        let t267 = t266 + (t264 + t265);
-        let t268 = fma(p.m4, t267 - t264, fma(t14, t260, fma(t13, t259, t7 * t258)));
-        let t269 = fma(p.m4, t252 * t253, fma(-t16, t260, fma(t15, t259, t9 * t258)));
-        let t270 = fma(p.m4, t252 * t254, fma(t18, t260, fma(t17, t259, t11 * t258)));
-        let t271 = fma(p.m4, t267 - t265, fma(t16, t263, fma(t15, t262, t9 * t261)));
-        let t272 = fma(-p.m4, t253 * t254, fma(-t18, t263, fma(t17, t262, t11 * t261)));
-        let t273 = fma(
+        let t267 = t255 * t255;
+        let t268 = t256 * t256;
+        let t269 = t268 + (t266 + t267);
+        let t270 = fma(p.m4, t269 - t266, fma(t14, t262, fma(t13, t261, t7 * t260)));
+        let t271 = fma(p.m4, t254 * t255, fma(-t16, t262, fma(t15, t261, t9 * t260)));
+        let t272 = fma(p.m4, t254 * t256, fma(t18, t262, fma(t17, t261, t11 * t260)));
+        let t273 = fma(p.m4, t269 - t267, fma(t16, t265, fma(t15, t264, t9 * t263)));
+        let t274 = fma(-p.m4, t255 * t256, fma(-t18, t265, fma(t17, t264, t11 * t263)));
+        let t275 = fma(
             p.m4,
-            t267 - t266,
+            t269 - t268,
             fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t274 = t241 * t269;
-        let t275 = t242 * t270;
-        let t276 = t240 * t269;
-        let t277 = t242 * t272;
-        let t278 = t240 * t270;
-        let t279 = t241 * t272;
-        let t280 = t245 * t256;
-        let t281 = t244 * t257;
-        let t282 = t243 * t257;
-        let t283 = t245 * t255;
-        let t284 = t244 * t255;
-        let t285 = t243 * t256;
-        let t286 = t275 + fma(t240, t268, t274) - (t280 + t281);
-        let t287 = t277 + fma(t241, t271, t276) - (t282 + t283);
-        let t288 = fma(t242, t273, t278 + t279) + (t285 - t284);
-        let t289 = fma(p.m4, t243, fma(-t241, t257, t242 * t256));
-        let t290 = fma(-p.m4, t244, fma(t240, t257, t242 * t255));
-        let t291 = fma(p.m4, t245, -fma(t241, t255, t240 * t256));
-        let t292 = t241 * t270;
-        let t293 = t242 * t269;
-        let t294 = t292 - t293;
-        let t295 = t240 * t272;
-        let t296 = t293 - t295;
-        let t297 = t295 - t292;
-        let t298 = t243 * t255;
-        let t299 = t244 * t256;
+        let t276 = t243 * t271;
+        let t277 = t244 * t272;
+        let t278 = t242 * t271;
+        let t279 = t244 * t274;
+        let t280 = t242 * t272;
+        let t281 = t243 * t274;
+        let t282 = t247 * t258;
+        let t283 = t246 * t259;
+        let t284 = t245 * t259;
+        let t285 = t247 * t257;
+        let t286 = t246 * t257;
+        let t287 = t245 * t258;
+        let t288 = t277 + fma(t242, t270, t276) - (t282 + t283);
+        let t289 = t279 + fma(t243, t273, t278) - (t284 + t285);
+        let t290 = fma(t244, t275, t280 + t281) + (t287 - t286);
+        let t291 = fma(p.m4, t245, fma(-t243, t259, t244 * t258));
+        let t292 = fma(-p.m4, t246, fma(t242, t259, t244 * t257));
+        let t293 = fma(p.m4, t247, -fma(t243, t257, t242 * t258));
+        let t294 = t243 * t272;
+        let t295 = t244 * t271;
+        let t296 = t294 - t295;
+        let t297 = t242 * t274;
+        let t298 = t295 - t297;
+        let t299 = t297 - t294;
         let t300 = t245 * t257;
-        let t301 = T::lit(2.0) * (t298 + t299 - t300);
-        let t302 = fma(-t13, t74, t222);
-        let t303 = fma(t15, t74, t223);
-        let t304 = fma(t17, t74, t224);
-        let t305 = fma(t16, t304, t18 * t303);
-        let t306 = fma(t18, t302, t14 * t304);
-        let t307 = fma(-t16, t302, t14 * t303);
-        let t308 = fma(t16, t242, t18 * t241);
-        let t309 = fma(-t18, t240, t14 * t242);
-        let t310 = fma(t14, t241, t16 * t240);
-        let t311 = fma(t242, t306, t241 * t307) + fma(-t18, t244, t16 * t245);
-        let t312 = fma(-t18, t243, t14 * t245) - fma(t240, t307, t242 * t305);
-        let t313 = fma(-t240, t306, t241 * t305) + fma(-t16, t243, t14 * t244);
-        let t314 = fma(t16, t248, t18 * t247) - fma(t242, t309, t241 * t310);
-        let t315 = fma(-t18, t246, t14 * t248) + fma(t240, t310, t242 * t308);
-        let t316 = fma(-t241, t308, t240 * t309) - fma(t14, t247, t16 * t246);
-        let t317 = fma(t248, t306, t247 * t307) + fma(t16, t251, t18 * t250)
-            + (fma(-t242, t312, t241 * t313) + fma(-t245, t309, t244 * t310));
-        let t318 = fma(-t18, t249, t14 * t251) - fma(t246, t307, t248 * t305)
-            + (fma(-t240, t313, t242 * t311) + fma(t243, t310, t245 * t308));
-        let t319 = fma(-t246, t306, t247 * t305) - fma(t14, t250, t16 * t249)
-            + (fma(-t241, t311, t240 * t312) + fma(t244, t308, t243 * t309));
-        let t320 = fma(dq5, t14, t240);
-        let t321 = fma(-dq5, t16, t241);
-        let t322 = fma(dq5, t18, t242);
-        let t323 = fma(-dq5, t305, t243);
-        let t324 = fma(dq5, t306, t244);
-        let t325 = fma(dq5, t307, t245);
-        let t326 = fma(dq5, t308, fma(t14, ddq5, t246));
-        let t327 = fma(dq5, t309, fma(-t16, ddq5, t247));
-        let t328 = fma(-dq5, t310, fma(t18, ddq5, t248));
-        let t329 = fma(dq5, t311, fma(-ddq5, t305, t249));
-        let t330 = fma(dq5, t312, fma(-ddq5, t306, t250));
-        let t331 = fma(dq5, t313, fma(ddq5, t307, t251));
-        let t332 = fma(-t20, p.l5, t302);
-        let t333 = fma(t22, p.l5, t303);
-        let t334 = fma(t24, p.l5, t304);
-        let t335 = p.m5 * t332;
-        let t336 = p.m5 * t333;
+        let t301 = t246 * t258;
+        let t302 = t247 * t259;
+        let t303 = T::lit(2.0) * (t300 + t301 - t302);
+        let t304 = fma(-t13, t74, t224);
+        let t305 = fma(t15, t74, t225);
+        let t306 = fma(t17, t74, t226);
+        let t307 = fma(t16, t306, t18 * t305);
+        let t308 = fma(t18, t304, t14 * t306);
+        let t309 = fma(-t16, t304, t14 * t305);
+        let t310 = fma(t16, t244, t18 * t243);
+        let t311 = fma(-t18, t242, t14 * t244);
+        let t312 = fma(t14, t243, t16 * t242);
+        let t313 = fma(t244, t308, t243 * t309) + fma(-t18, t246, t16 * t247);
+        let t314 = fma(-t18, t245, t14 * t247) - fma(t242, t309, t244 * t307);
+        let t315 = fma(-t242, t308, t243 * t307) + fma(-t16, t245, t14 * t246);
+        let t316 = fma(t16, t250, t18 * t249) - fma(t244, t311, t243 * t312);
+        let t317 = fma(-t18, t248, t14 * t250) + fma(t242, t312, t244 * t310);
+        let t318 = fma(-t243, t310, t242 * t311) - fma(t14, t249, t16 * t248);
+        let t319 = fma(t250, t308, t249 * t309) + fma(t16, t253, t18 * t252)
+            + (fma(-t244, t314, t243 * t315) + fma(-t247, t311, t246 * t312));
+        let t320 = fma(-t18, t251, t14 * t253) - fma(t248, t309, t250 * t307)
+            + (fma(-t242, t315, t244 * t313) + fma(t245, t312, t247 * t310));
+        let t321 = fma(-t248, t308, t249 * t307) - fma(t14, t252, t16 * t251)
+            + (fma(-t243, t313, t242 * t314) + fma(t246, t310, t245 * t311));
+        let t322 = fma(dq5, t14, t242);
+        let t323 = fma(-dq5, t16, t243);
+        let t324 = fma(dq5, t18, t244);
+        let t325 = fma(-dq5, t307, t245);
+        let t326 = fma(dq5, t308, t246);
+        let t327 = fma(dq5, t309, t247);
+        let t328 = fma(dq5, t310, fma(t14, ddq5, t248));
+        let t329 = fma(dq5, t311, fma(-t16, ddq5, t249));
+        let t330 = fma(-dq5, t312, fma(t18, ddq5, t250));
+        let t331 = fma(dq5, t313, fma(-ddq5, t307, t251));
+        let t332 = fma(dq5, t314, fma(-ddq5, t308, t252));
+        let t333 = fma(dq5, t315, fma(ddq5, t309, t253));
+        let t334 = fma(-t20, p.l5, t304);
+        let t335 = fma(t22, p.l5, t305);
+        let t336 = fma(t24, p.l5, t306);
         let t337 = p.m5 * t334;
-        let t338 = t19 * p.ixx5;
-        let t339 = t20 * p.iyy5;
-        let t340 = t14 * p.izz5;
-        let t341 = t21 * p.ixx5;
-        let t342 = t22 * p.iyy5;
-        let t343 = t16 * p.izz5;
-        let t344 = t332 * t332;
-        let t345 = t333 * t333;
+        let t338 = p.m5 * t335;
+        let t339 = p.m5 * t336;
+        let t340 = t19 * p.ixx5;
+        let t341 = t20 * p.iyy5;
+        let t342 = t14 * p.izz5;
+        let t343 = t21 * p.ixx5;
+        let t344 = t22 * p.iyy5;
+        let t345 = t16 * p.izz5;
         let t346 = t334 * t334;
-        let t347 = t346 + (t344 + t345);
-        let t348 = fma(p.m5, t347 - t344, fma(t14, t340, fma(t20, t339, t19 * t338)));
-        let t349 = fma(p.m5, t332 * t333, fma(-t16, t340, fma(t22, t339, t21 * t338)));
-        let t350 = fma(p.m5, t332 * t334, fma(t18, t340, fma(t24, t339, t23 * t338)));
-        let t351 = fma(p.m5, t347 - t345, fma(t16, t343, fma(t22, t342, t21 * t341)));
-        let t352 = fma(-p.m5, t333 * t334, fma(-t18, t343, fma(t24, t342, t23 * t341)));
-        let t353 = fma(
+        let t347 = t335 * t335;
+        let t348 = t336 * t336;
+        let t349 = t348 + (t346 + t347);
+        let t350 = fma(p.m5, t349 - t346, fma(t14, t342, fma(t20, t341, t19 * t340)));
+        let t351 = fma(p.m5, t334 * t335, fma(-t16, t342, fma(t22, t341, t21 * t340)));
+        let t352 = fma(p.m5, t334 * t336, fma(t18, t342, fma(t24, t341, t23 * t340)));
+        let t353 = fma(p.m5, t349 - t347, fma(t16, t345, fma(t22, t344, t21 * t343)));
+        let t354 = fma(-p.m5, t335 * t336, fma(-t18, t345, fma(t24, t344, t23 * t343)));
+        let t355 = fma(
             p.m5,
-            t347 - t346,
+            t349 - t348,
             fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t354 = t321 * t349;
-        let t355 = t322 * t350;
-        let t356 = t320 * t349;
-        let t357 = t322 * t352;
-        let t358 = t320 * t350;
-        let t359 = t321 * t352;
-        let t360 = t325 * t336;
-        let t361 = t324 * t337;
-        let t362 = t323 * t337;
-        let t363 = t325 * t335;
-        let t364 = t324 * t335;
-        let t365 = t323 * t336;
-        let t366 = t355 + fma(t320, t348, t354) - (t360 + t361);
-        let t367 = t357 + fma(t321, t351, t356) - (t362 + t363);
-        let t368 = fma(t322, t353, t358 + t359) + (t365 - t364);
-        let t369 = fma(p.m5, t323, fma(-t321, t337, t322 * t336));
-        let t370 = fma(-p.m5, t324, fma(t320, t337, t322 * t335));
-        let t371 = fma(p.m5, t325, -fma(t321, t335, t320 * t336));
-        let t372 = t321 * t350;
-        let t373 = t322 * t349;
-        let t374 = t372 - t373;
-        let t375 = t320 * t352;
-        let t376 = t373 - t375;
-        let t377 = t375 - t372;
-        let t378 = t323 * t335;
-        let t379 = t324 * t336;
+        let t356 = t323 * t351;
+        let t357 = t324 * t352;
+        let t358 = t322 * t351;
+        let t359 = t324 * t354;
+        let t360 = t322 * t352;
+        let t361 = t323 * t354;
+        let t362 = t327 * t338;
+        let t363 = t326 * t339;
+        let t364 = t325 * t339;
+        let t365 = t327 * t337;
+        let t366 = t326 * t337;
+        let t367 = t325 * t338;
+        let t368 = t357 + fma(t322, t350, t356) - (t362 + t363);
+        let t369 = t359 + fma(t323, t353, t358) - (t364 + t365);
+        let t370 = fma(t324, t355, t360 + t361) + (t367 - t366);
+        let t371 = fma(p.m5, t325, fma(-t323, t339, t324 * t338));
+        let t372 = fma(-p.m5, t326, fma(t322, t339, t324 * t337));
+        let t373 = fma(p.m5, t327, -fma(t323, t337, t322 * t338));
+        let t374 = t323 * t352;
+        let t375 = t324 * t351;
+        let t376 = t374 - t375;
+        let t377 = t322 * t354;
+        let t378 = t375 - t377;
+        let t379 = t377 - t374;
         let t380 = t325 * t337;
-        let t381 = T::lit(2.0) * (t378 + t379 - t380);
-        let t382 = fma(-t20, t75, t302);
+        let t381 = t326 * t338;
+        let t382 = t327 * t339;
         [
-            t255, t256, t257, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277, t278,
-            t279, t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t294,
-            t296, t297, t298, t299, t300, t301, t303, t304, t305, t306, t307, t308, t309, t310,
-            t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324,
-            t325, t326, t327, t328, t329, t330, t331, t335, t336, t337, t348, t349, t350, t351,
-            t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365,
-            t366, t367, t368, t369, t370, t371, t374, t376, t377, t378, t379, t380, t381, t382,
+            t257, t258, t259, t270, t271, t272, t273, t274, t275, t276, t277, t278, t279, t280,
+            t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293, t296,
+            t298, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
+            t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325,
+            t326, t327, t328, t329, t330, t331, t332, t333, t337, t338, t339, t350, t351, t352,
+            t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366,
+            t367, t368, t369, t370, t371, t372, t373, t376, t378, t379, t380, t381, t382,
         ]
     };
-    let [t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397,
-    t398, t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411,
-    t415, t416, t417, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438,
-    t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t454,
-    t456, t457, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469,
-    t470, t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483,
-    t484, t485, t486, t487, t488, t489, t490, t491, t493, t494, t495, t496, t497, t501,
-    t502, t503, t505, t506, t507, t508, t509, t510] = {
-        let t383 = fma(t22, t75, t303);
-        let t384 = fma(t24, t75, t304);
-        let t385 = fma(-t23, t383, t21 * t384);
-        let t386 = fma(t23, t382, t19 * t384);
-        let t387 = fma(t19, t383, t21 * t382);
-        let t388 = fma(-t21, t322, t23 * t321);
-        let t389 = fma(-t23, t320, t19 * t322);
-        let t390 = fma(-t19, t321, t21 * t320);
-        let t391 = fma(t322, t386, t321 * t387) - fma(t21, t325, t23 * t324);
-        let t392 = fma(-t320, t387, t322 * t385) + fma(-t23, t323, t19 * t325);
-        let t393 = fma(t19, t324, t21 * t323) - fma(t321, t385, t320 * t386);
-        let t394 = fma(-t21, t328, t23 * t327) + fma(-t322, t389, t321 * t390);
-        let t395 = fma(-t23, t326, t19 * t328) + fma(-t320, t390, t322 * t388);
-        let t396 = fma(-t19, t327, t21 * t326) + fma(-t321, t388, t320 * t389);
-        let t397 = fma(t328, t386, t327 * t387) + fma(-t21, t331, t23 * t330)
-            + (fma(-t322, t392, t321 * t393) - fma(t325, t389, t324 * t390));
-        let t398 = fma(-t326, t387, t328 * t385) + fma(-t23, t329, t19 * t331)
-            + (fma(-t320, t393, t322 * t391) + fma(-t323, t390, t325 * t388));
-        let t399 = fma(-t19, t330, t21 * t329) - fma(t327, t385, t326 * t386)
-            + (fma(-t321, t391, t320 * t392) + fma(t324, t388, t323 * t389));
-        let t400 = fma(dq6, t19, t320);
-        let t401 = fma(dq6, t21, t321);
-        let t402 = fma(dq6, t23, t322);
-        let t403 = fma(dq6, t385, t323);
-        let t404 = fma(dq6, t386, t324);
+    let [t383, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
+    t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412,
+    t413, t417, t418, t419, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439,
+    t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453,
+    t456, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470,
+    t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484,
+    t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498,
+    t499, t500, t501, t502, t503, t504, t505, t507, t508, t509, t510] = {
+        let t383 = T::lit(2.0) * (t380 + t381 - t382);
+        let t384 = fma(-t20, t75, t304);
+        let t385 = fma(t22, t75, t305);
+        let t386 = fma(t24, t75, t306);
+        let t387 = fma(-t23, t385, t21 * t386);
+        let t388 = fma(t23, t384, t19 * t386);
+        let t389 = fma(t19, t385, t21 * t384);
+        let t390 = fma(-t21, t324, t23 * t323);
+        let t391 = fma(-t23, t322, t19 * t324);
+        let t392 = fma(-t19, t323, t21 * t322);
+        let t393 = fma(t324, t388, t323 * t389) - fma(t21, t327, t23 * t326);
+        let t394 = fma(-t322, t389, t324 * t387) + fma(-t23, t325, t19 * t327);
+        let t395 = fma(t19, t326, t21 * t325) - fma(t323, t387, t322 * t388);
+        let t396 = fma(-t21, t330, t23 * t329) + fma(-t324, t391, t323 * t392);
+        let t397 = fma(-t23, t328, t19 * t330) + fma(-t322, t392, t324 * t390);
+        let t398 = fma(-t19, t329, t21 * t328) + fma(-t323, t390, t322 * t391);
+        let t399 = fma(t330, t388, t329 * t389) + fma(-t21, t333, t23 * t332)
+            + (fma(-t324, t394, t323 * t395) - fma(t327, t391, t326 * t392));
+        let t400 = fma(-t328, t389, t330 * t387) + fma(-t23, t331, t19 * t333)
+            + (fma(-t322, t395, t324 * t393) + fma(-t325, t392, t327 * t390));
+        let t401 = fma(-t19, t332, t21 * t331) - fma(t329, t387, t328 * t388)
+            + (fma(-t323, t393, t322 * t394) + fma(t326, t390, t325 * t391));
+        let t402 = fma(dq6, t19, t322);
+        let t403 = fma(dq6, t21, t323);
+        let t404 = fma(dq6, t23, t324);
         let t405 = fma(dq6, t387, t325);
-        let t406 = fma(dq6, t388, fma(t19, ddq6, t326));
-        let t407 = fma(dq6, t389, fma(t21, ddq6, t327));
-        let t408 = fma(dq6, t390, fma(t23, ddq6, t328));
-        let t409 = fma(dq6, t391, fma(ddq6, t385, t329));
-        let t410 = fma(dq6, t392, fma(-ddq6, t386, t330));
+        let t406 = fma(dq6, t388, t326);
+        let t407 = fma(dq6, t389, t327);
+        let t408 = fma(dq6, t390, fma(t19, ddq6, t328));
+        let t409 = fma(dq6, t391, fma(t21, ddq6, t329));
+        let t410 = fma(dq6, t392, fma(t23, ddq6, t330));
         let t411 = fma(dq6, t393, fma(ddq6, t387, t331));
-        let t412 = fma(-t25, p.l6, t382);
-        let t413 = fma(t27, p.l6, t383);
-        let t414 = fma(t29, p.l6, t384);
-        let t415 = p.m6 * t412;
-        let t416 = p.m6 * t413;
+        let t412 = fma(dq6, t394, fma(-ddq6, t388, t332));
+        let t413 = fma(dq6, t395, fma(ddq6, t389, t333));
+        let t414 = fma(-t25, p.l6, t384);
+        let t415 = fma(t27, p.l6, t385);
+        let t416 = fma(t29, p.l6, t386);
         let t417 = p.m6 * t414;
-        let t418 = t19 * p.ixx6;
-        let t419 = t25 * p.iyy6;
-        let t420 = t26 * p.izz6;
-        let t421 = t21 * p.ixx6;
-        let t422 = t27 * p.iyy6;
-        let t423 = t28 * p.izz6;
-        let t424 = t412 * t412;
-        let t425 = t413 * t413;
+        let t418 = p.m6 * t415;
+        let t419 = p.m6 * t416;
+        let t420 = t19 * p.ixx6;
+        let t421 = t25 * p.iyy6;
+        let t422 = t26 * p.izz6;
+        let t423 = t21 * p.ixx6;
+        let t424 = t27 * p.iyy6;
+        let t425 = t28 * p.izz6;
         let t426 = t414 * t414;
-        let t427 = t426 + (t424 + t425);
-        let t428 = fma(p.m6, t427 - t424, fma(t26, t420, fma(t25, t419, t19 * t418)));
-        let t429 = fma(p.m6, t412 * t413, fma(-t28, t420, fma(t27, t419, t21 * t418)));
-        let t430 = fma(p.m6, t412 * t414, fma(t30, t420, fma(t29, t419, t23 * t418)));
-        let t431 = fma(p.m6, t427 - t425, fma(t28, t423, fma(t27, t422, t21 * t421)));
-        let t432 = fma(-p.m6, t413 * t414, fma(-t30, t423, fma(t29, t422, t23 * t421)));
-        let t433 = fma(
+        let t427 = t415 * t415;
+        let t428 = t416 * t416;
+        let t429 = t428 + (t426 + t427);
+        let t430 = fma(p.m6, t429 - t426, fma(t26, t422, fma(t25, t421, t19 * t420)));
+        let t431 = fma(p.m6, t414 * t415, fma(-t28, t422, fma(t27, t421, t21 * t420)));
+        let t432 = fma(p.m6, t414 * t416, fma(t30, t422, fma(t29, t421, t23 * t420)));
+        let t433 = fma(p.m6, t429 - t427, fma(t28, t425, fma(t27, t424, t21 * t423)));
+        let t434 = fma(-p.m6, t415 * t416, fma(-t30, t425, fma(t29, t424, t23 * t423)));
+        let t435 = fma(
             p.m6,
-            t427 - t426,
+            t429 - t428,
             fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t434 = t401 * t429;
-        let t435 = t402 * t430;
-        let t436 = t400 * t429;
-        let t437 = t402 * t432;
-        let t438 = t400 * t430;
-        let t439 = t401 * t432;
-        let t440 = t405 * t416;
-        let t441 = t404 * t417;
-        let t442 = t403 * t417;
-        let t443 = t405 * t415;
-        let t444 = t404 * t415;
-        let t445 = t403 * t416;
-        let t446 = t435 + fma(t400, t428, t434) - (t440 + t441);
-        let t447 = t437 + fma(t401, t431, t436) - (t442 + t443);
-        let t448 = fma(t402, t433, t438 + t439) + (t445 - t444);
-        let t449 = fma(p.m6, t403, fma(-t401, t417, t402 * t416));
-        let t450 = fma(-p.m6, t404, fma(t400, t417, t402 * t415));
-        let t451 = fma(p.m6, t405, -fma(t401, t415, t400 * t416));
-        let t452 = t401 * t430;
-        let t453 = t402 * t429;
-        let t454 = t452 - t453;
-        let t455 = t400 * t432;
-        let t456 = t453 - t455;
-        let t457 = t455 - t452;
-        let t458 = t403 * t415;
-        let t459 = t404 * t416;
+        let t436 = t403 * t431;
+        let t437 = t404 * t432;
+        let t438 = t402 * t431;
+        let t439 = t404 * t434;
+        let t440 = t402 * t432;
+        let t441 = t403 * t434;
+        let t442 = t407 * t418;
+        let t443 = t406 * t419;
+        let t444 = t405 * t419;
+        let t445 = t407 * t417;
+        let t446 = t406 * t417;
+        let t447 = t405 * t418;
+        let t448 = t437 + fma(t402, t430, t436) - (t442 + t443);
+        let t449 = t439 + fma(t403, t433, t438) - (t444 + t445);
+        let t450 = fma(t404, t435, t440 + t441) + (t447 - t446);
+        let t451 = fma(p.m6, t405, fma(-t403, t419, t404 * t418));
+        let t452 = fma(-p.m6, t406, fma(t402, t419, t404 * t417));
+        let t453 = fma(p.m6, t407, -fma(t403, t417, t402 * t418));
+        let t454 = t403 * t432;
+        let t455 = t404 * t431;
+        let t456 = t454 - t455;
+        let t457 = t402 * t434;
+        let t458 = t455 - t457;
+        let t459 = t457 - t454;
         let t460 = t405 * t417;
-        let t461 = T::lit(2.0) * (t458 + t459 - t460);
-        let t462 = fma(-t25, t76, t382);
-        let t463 = fma(t27, t76, t383);
-        let t464 = fma(t29, t76, t384);
-        let t465 = fma(t28, t464, t30 * t463);
-        let t466 = fma(t30, t462, t26 * t464);
-        let t467 = fma(-t28, t462, t26 * t463);
-        let t468 = fma(t28, t402, t30 * t401);
-        let t469 = fma(-t30, t400, t26 * t402);
-        let t470 = fma(t26, t401, t28 * t400);
-        let t471 = fma(t402, t466, t401 * t467) + fma(-t30, t404, t28 * t405);
-        let t472 = fma(-t30, t403, t26 * t405) - fma(t400, t467, t402 * t465);
-        let t473 = fma(-t400, t466, t401 * t465) + fma(-t28, t403, t26 * t404);
-        let t474 = fma(t28, t408, t30 * t407) - fma(t402, t469, t401 * t470);
-        let t475 = fma(-t30, t406, t26 * t408) + fma(t400, t470, t402 * t468);
-        let t476 = fma(-t401, t468, t400 * t469) - fma(t26, t407, t28 * t406);
-        let t477 = fma(t408, t466, t407 * t467) + fma(t28, t411, t30 * t410)
-            + (fma(-t402, t472, t401 * t473) + fma(-t405, t469, t404 * t470));
-        let t478 = fma(-t30, t409, t26 * t411) - fma(t406, t467, t408 * t465)
-            + (fma(-t400, t473, t402 * t471) + fma(t403, t470, t405 * t468));
-        let t479 = fma(-t406, t466, t407 * t465) - fma(t26, t410, t28 * t409)
-            + (fma(-t401, t471, t400 * t472) + fma(t404, t468, t403 * t469));
-        let t480 = fma(dq7, t26, t400);
-        let t481 = fma(-dq7, t28, t401);
-        let t482 = fma(dq7, t30, t402);
-        let t483 = fma(-dq7, t465, t403);
-        let t484 = fma(dq7, t466, t404);
-        let t485 = fma(dq7, t467, t405);
-        let t486 = fma(dq7, t468, fma(t26, ddq7, t406));
-        let t487 = fma(dq7, t469, fma(-t28, ddq7, t407));
-        let t488 = fma(-dq7, t470, fma(t30, ddq7, t408));
-        let t489 = fma(dq7, t471, fma(-ddq7, t465, t409));
-        let t490 = fma(dq7, t472, fma(-ddq7, t466, t410));
-        let t491 = fma(dq7, t473, fma(ddq7, t467, t411));
-        let t492 = fma(-t32, p.l7, t462);
-        let t493 = fma(t34, p.l7, t463);
-        let t494 = fma(t36, p.l7, t464);
-        let t495 = p.m7 * t492;
-        let t496 = p.m7 * t493;
+        let t461 = t406 * t418;
+        let t462 = t407 * t419;
+        let t463 = T::lit(2.0) * (t460 + t461 - t462);
+        let t464 = fma(-t25, t76, t384);
+        let t465 = fma(t27, t76, t385);
+        let t466 = fma(t29, t76, t386);
+        let t467 = fma(t28, t466, t30 * t465);
+        let t468 = fma(t30, t464, t26 * t466);
+        let t469 = fma(-t28, t464, t26 * t465);
+        let t470 = fma(t28, t404, t30 * t403);
+        let t471 = fma(-t30, t402, t26 * t404);
+        let t472 = fma(t26, t403, t28 * t402);
+        let t473 = fma(t404, t468, t403 * t469) + fma(-t30, t406, t28 * t407);
+        let t474 = fma(-t30, t405, t26 * t407) - fma(t402, t469, t404 * t467);
+        let t475 = fma(-t402, t468, t403 * t467) + fma(-t28, t405, t26 * t406);
+        let t476 = fma(t28, t410, t30 * t409) - fma(t404, t471, t403 * t472);
+        let t477 = fma(-t30, t408, t26 * t410) + fma(t402, t472, t404 * t470);
+        let t478 = fma(-t403, t470, t402 * t471) - fma(t26, t409, t28 * t408);
+        let t479 = fma(t410, t468, t409 * t469) + fma(t28, t413, t30 * t412)
+            + (fma(-t404, t474, t403 * t475) + fma(-t407, t471, t406 * t472));
+        let t480 = fma(-t30, t411, t26 * t413) - fma(t408, t469, t410 * t467)
+            + (fma(-t402, t475, t404 * t473) + fma(t405, t472, t407 * t470));
+        let t481 = fma(-t408, t468, t409 * t467) - fma(t26, t412, t28 * t411)
+            + (fma(-t403, t473, t402 * t474) + fma(t406, t470, t405 * t471));
+        let t482 = fma(dq7, t26, t402);
+        let t483 = fma(-dq7, t28, t403);
+        let t484 = fma(dq7, t30, t404);
+        let t485 = fma(-dq7, t467, t405);
+        let t486 = fma(dq7, t468, t406);
+        let t487 = fma(dq7, t469, t407);
+        let t488 = fma(dq7, t470, fma(t26, ddq7, t408));
+        let t489 = fma(dq7, t471, fma(-t28, ddq7, t409));
+        let t490 = fma(-dq7, t472, fma(t30, ddq7, t410));
+        let t491 = fma(dq7, t473, fma(-ddq7, t467, t411));
+        let t492 = fma(dq7, t474, fma(-ddq7, t468, t412));
+        let t493 = fma(dq7, t475, fma(ddq7, t469, t413));
+        let t494 = fma(-t32, p.l7, t464);
+        let t495 = fma(t34, p.l7, t465);
+        let t496 = fma(t36, p.l7, t466);
         let t497 = p.m7 * t494;
-        let t498 = t31 * p.ixx7;
-        let t499 = t32 * p.iyy7;
-        let t500 = t26 * p.izz7;
-        let t501 = t33 * p.ixx7;
-        let t502 = t34 * p.iyy7;
-        let t503 = t28 * p.izz7;
-        let t504 = t492 * t492;
-        let t505 = t493 * t493;
+        let t498 = p.m7 * t495;
+        let t499 = p.m7 * t496;
+        let t500 = t31 * p.ixx7;
+        let t501 = t32 * p.iyy7;
+        let t502 = t26 * p.izz7;
+        let t503 = t33 * p.ixx7;
+        let t504 = t34 * p.iyy7;
+        let t505 = t28 * p.izz7;
         let t506 = t494 * t494;
-        let t507 = t506 + (t504 + t505);
-        let t508 = fma(p.m7, t507 - t504, fma(t26, t500, fma(t32, t499, t31 * t498)));
-        let t509 = fma(p.m7, t492 * t493, fma(-t28, t500, fma(t34, t499, t33 * t498)));
-        let t510 = fma(p.m7, t492 * t494, fma(t30, t500, fma(t36, t499, t35 * t498)));
+        let t507 = t495 * t495;
+        let t508 = t496 * t496;
+        let t509 = t508 + (t506 + t507);
+        let t510 = fma(p.m7, t509 - t506, fma(t26, t502, fma(t32, t501, t31 * t500)));
         [
-            t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
-            t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t415,
-            t416, t417, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439,
-            t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t454, t456,
-            t457, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470,
-            t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484,
-            t485, t486, t487, t488, t489, t490, t491, t493, t494, t495, t496, t497, t501, t502,
-            t503, t505, t506, t507, t508, t509, t510,
+            t383, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398, t399,
+            t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413,
+            t417, t418, t419, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439, t440,
+            t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453, t456,
+            t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471,
+            t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484, t485,
+            t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499,
+            t500, t501, t502, t503, t504, t505, t507, t508, t509, t510,
         ]
     };
     let [t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523,
-    t524, t525, t526, t527, t528, t529, t530, t531, t534, t536, t537, t538, t539, t540,
-    t541, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557,
+    t524, t525, t526, t527, t528, t529, t530, t531, t532, t533, t536, t538, t539, t540,
+    t541, t542, t543, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557,
     t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571,
-    t575, t576, t577, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598,
-    t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t614,
-    t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
+    t572, t573, t577, t578, t579, t590, t591, t592, t593, t594, t595, t596, t597, t598,
+    t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612,
+    t613, t616, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
     t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
-        let t511 = fma(p.m7, t507 - t505, fma(t28, t503, fma(t34, t502, t33 * t501)));
-        let t512 = fma(-p.m7, t493 * t494, fma(-t30, t503, fma(t36, t502, t35 * t501)));
-        let t513 = fma(
+        let t511 = fma(p.m7, t494 * t495, fma(-t28, t502, fma(t34, t501, t33 * t500)));
+        let t512 = fma(p.m7, t494 * t496, fma(t30, t502, fma(t36, t501, t35 * t500)));
+        let t513 = fma(p.m7, t509 - t507, fma(t28, t505, fma(t34, t504, t33 * t503)));
+        let t514 = fma(-p.m7, t495 * t496, fma(-t30, t505, fma(t36, t504, t35 * t503)));
+        let t515 = fma(
             p.m7,
-            t507 - t506,
+            t509 - t508,
             fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        let t514 = t481 * t509;
-        let t515 = t482 * t510;
-        let t516 = t480 * t509;
-        let t517 = t482 * t512;
-        let t518 = t480 * t510;
-        let t519 = t481 * t512;
-        let t520 = t485 * t496;
-        let t521 = t484 * t497;
-        let t522 = t483 * t497;
-        let t523 = t485 * t495;
-        let t524 = t484 * t495;
-        let t525 = t483 * t496;
-        let t526 = t515 + fma(t480, t508, t514) - (t520 + t521);
-        let t527 = t517 + fma(t481, t511, t516) - (t522 + t523);
-        let t528 = fma(t482, t513, t518 + t519) + (t525 - t524);
-        let t529 = fma(p.m7, t483, fma(-t481, t497, t482 * t496));
-        let t530 = fma(-p.m7, t484, fma(t480, t497, t482 * t495));
-        let t531 = fma(p.m7, t485, -fma(t481, t495, t480 * t496));
-        let t532 = t481 * t510;
-        let t533 = t482 * t509;
-        let t534 = t532 - t533;
-        let t535 = t480 * t512;
-        let t536 = t533 - t535;
-        let t537 = t535 - t532;
-        let t538 = t483 * t495;
-        let t539 = t484 * t496;
+        let t516 = t483 * t511;
+        let t517 = t484 * t512;
+        let t518 = t482 * t511;
+        let t519 = t484 * t514;
+        let t520 = t482 * t512;
+        let t521 = t483 * t514;
+        let t522 = t487 * t498;
+        let t523 = t486 * t499;
+        let t524 = t485 * t499;
+        let t525 = t487 * t497;
+        let t526 = t486 * t497;
+        let t527 = t485 * t498;
+        let t528 = t517 + fma(t482, t510, t516) - (t522 + t523);
+        let t529 = t519 + fma(t483, t513, t518) - (t524 + t525);
+        let t530 = fma(t484, t515, t520 + t521) + (t527 - t526);
+        let t531 = fma(p.m7, t485, fma(-t483, t499, t484 * t498));
+        let t532 = fma(-p.m7, t486, fma(t482, t499, t484 * t497));
+        let t533 = fma(p.m7, t487, -fma(t483, t497, t482 * t498));
+        let t534 = t483 * t512;
+        let t535 = t484 * t511;
+        let t536 = t534 - t535;
+        let t537 = t482 * t514;
+        let t538 = t535 - t537;
+        let t539 = t537 - t534;
         let t540 = t485 * t497;
-        let t541 = T::lit(2.0) * (t538 + t539 - t540);
-        let t542 = fma(-t32, t77, t462);
-        let t543 = fma(t34, t77, t463);
-        let t544 = fma(t36, t77, t464);
-        let t545 = fma(-t35, t543, t33 * t544);
-        let t546 = fma(t35, t542, t31 * t544);
-        let t547 = fma(t31, t543, t33 * t542);
-        let t548 = fma(-t33, t482, t35 * t481);
-        let t549 = fma(-t35, t480, t31 * t482);
-        let t550 = fma(-t31, t481, t33 * t480);
-        let t551 = fma(t482, t546, t481 * t547) - fma(t33, t485, t35 * t484);
-        let t552 = fma(-t480, t547, t482 * t545) + fma(-t35, t483, t31 * t485);
-        let t553 = fma(t31, t484, t33 * t483) - fma(t481, t545, t480 * t546);
-        let t554 = fma(-t33, t488, t35 * t487) + fma(-t482, t549, t481 * t550);
-        let t555 = fma(-t35, t486, t31 * t488) + fma(-t480, t550, t482 * t548);
-        let t556 = fma(-t31, t487, t33 * t486) + fma(-t481, t548, t480 * t549);
-        let t557 = fma(t488, t546, t487 * t547) + fma(-t33, t491, t35 * t490)
-            + (fma(-t482, t552, t481 * t553) - fma(t485, t549, t484 * t550));
-        let t558 = fma(-t486, t547, t488 * t545) + fma(-t35, t489, t31 * t491)
-            + (fma(-t480, t553, t482 * t551) + fma(-t483, t550, t485 * t548));
-        let t559 = fma(-t31, t490, t33 * t489) - fma(t487, t545, t486 * t546)
-            + (fma(-t481, t551, t480 * t552) + fma(t484, t548, t483 * t549));
-        let t560 = fma(dq8, t31, t480);
-        let t561 = fma(dq8, t33, t481);
-        let t562 = fma(dq8, t35, t482);
-        let t563 = fma(dq8, t545, t483);
-        let t564 = fma(dq8, t546, t484);
+        let t541 = t486 * t498;
+        let t542 = t487 * t499;
+        let t543 = T::lit(2.0) * (t540 + t541 - t542);
+        let t544 = fma(-t32, t77, t464);
+        let t545 = fma(t34, t77, t465);
+        let t546 = fma(t36, t77, t466);
+        let t547 = fma(-t35, t545, t33 * t546);
+        let t548 = fma(t35, t544, t31 * t546);
+        let t549 = fma(t31, t545, t33 * t544);
+        let t550 = fma(-t33, t484, t35 * t483);
+        let t551 = fma(-t35, t482, t31 * t484);
+        let t552 = fma(-t31, t483, t33 * t482);
+        let t553 = fma(t484, t548, t483 * t549) - fma(t33, t487, t35 * t486);
+        let t554 = fma(-t482, t549, t484 * t547) + fma(-t35, t485, t31 * t487);
+        let t555 = fma(t31, t486, t33 * t485) - fma(t483, t547, t482 * t548);
+        let t556 = fma(-t33, t490, t35 * t489) + fma(-t484, t551, t483 * t552);
+        let t557 = fma(-t35, t488, t31 * t490) + fma(-t482, t552, t484 * t550);
+        let t558 = fma(-t31, t489, t33 * t488) + fma(-t483, t550, t482 * t551);
+        let t559 = fma(t490, t548, t489 * t549) + fma(-t33, t493, t35 * t492)
+            + (fma(-t484, t554, t483 * t555) - fma(t487, t551, t486 * t552));
+        let t560 = fma(-t488, t549, t490 * t547) + fma(-t35, t491, t31 * t493)
+            + (fma(-t482, t555, t484 * t553) + fma(-t485, t552, t487 * t550));
+        let t561 = fma(-t31, t492, t33 * t491) - fma(t489, t547, t488 * t548)
+            + (fma(-t483, t553, t482 * t554) + fma(t486, t550, t485 * t551));
+        let t562 = fma(dq8, t31, t482);
+        let t563 = fma(dq8, t33, t483);
+        let t564 = fma(dq8, t35, t484);
         let t565 = fma(dq8, t547, t485);
-        let t566 = fma(dq8, t548, fma(t31, ddq8, t486));
-        let t567 = fma(dq8, t549, fma(t33, ddq8, t487));
-        let t568 = fma(dq8, t550, fma(t35, ddq8, t488));
-        let t569 = fma(dq8, t551, fma(ddq8, t545, t489));
-        let t570 = fma(dq8, t552, fma(-ddq8, t546, t490));
+        let t566 = fma(dq8, t548, t486);
+        let t567 = fma(dq8, t549, t487);
+        let t568 = fma(dq8, t550, fma(t31, ddq8, t488));
+        let t569 = fma(dq8, t551, fma(t33, ddq8, t489));
+        let t570 = fma(dq8, t552, fma(t35, ddq8, t490));
         let t571 = fma(dq8, t553, fma(ddq8, t547, t491));
-        let t572 = fma(-t37, p.l8, t542);
-        let t573 = fma(t39, p.l8, t543);
-        let t574 = fma(t41, p.l8, t544);
-        let t575 = p.m8 * t572;
-        let t576 = p.m8 * t573;
+        let t572 = fma(dq8, t554, fma(-ddq8, t548, t492));
+        let t573 = fma(dq8, t555, fma(ddq8, t549, t493));
+        let t574 = fma(-t37, p.l8, t544);
+        let t575 = fma(t39, p.l8, t545);
+        let t576 = fma(t41, p.l8, t546);
         let t577 = p.m8 * t574;
-        let t578 = t31 * p.ixx8;
-        let t579 = t37 * p.iyy8;
-        let t580 = t38 * p.izz8;
-        let t581 = t33 * p.ixx8;
-        let t582 = t39 * p.iyy8;
-        let t583 = t40 * p.izz8;
-        let t584 = t572 * t572;
-        let t585 = t573 * t573;
+        let t578 = p.m8 * t575;
+        let t579 = p.m8 * t576;
+        let t580 = t31 * p.ixx8;
+        let t581 = t37 * p.iyy8;
+        let t582 = t38 * p.izz8;
+        let t583 = t33 * p.ixx8;
+        let t584 = t39 * p.iyy8;
+        let t585 = t40 * p.izz8;
         let t586 = t574 * t574;
-        let t587 = t586 + (t584 + t585);
-        let t588 = fma(p.m8, t587 - t584, fma(t38, t580, fma(t37, t579, t31 * t578)));
-        let t589 = fma(p.m8, t572 * t573, fma(-t40, t580, fma(t39, t579, t33 * t578)));
-        let t590 = fma(p.m8, t572 * t574, fma(t42, t580, fma(t41, t579, t35 * t578)));
-        let t591 = fma(p.m8, t587 - t585, fma(t40, t583, fma(t39, t582, t33 * t581)));
-        let t592 = fma(-p.m8, t573 * t574, fma(-t42, t583, fma(t41, t582, t35 * t581)));
-        let t593 = fma(
+        let t587 = t575 * t575;
+        let t588 = t576 * t576;
+        let t589 = t588 + (t586 + t587);
+        let t590 = fma(p.m8, t589 - t586, fma(t38, t582, fma(t37, t581, t31 * t580)));
+        let t591 = fma(p.m8, t574 * t575, fma(-t40, t582, fma(t39, t581, t33 * t580)));
+        let t592 = fma(p.m8, t574 * t576, fma(t42, t582, fma(t41, t581, t35 * t580)));
+        let t593 = fma(p.m8, t589 - t587, fma(t40, t585, fma(t39, t584, t33 * t583)));
+        let t594 = fma(-p.m8, t575 * t576, fma(-t42, t585, fma(t41, t584, t35 * t583)));
+        let t595 = fma(
             p.m8,
-            t587 - t586,
+            t589 - t588,
             fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        let t594 = t561 * t589;
-        let t595 = t562 * t590;
-        let t596 = t560 * t589;
-        let t597 = t562 * t592;
-        let t598 = t560 * t590;
-        let t599 = t561 * t592;
-        let t600 = t565 * t576;
-        let t601 = t564 * t577;
-        let t602 = t563 * t577;
-        let t603 = t565 * t575;
-        let t604 = t564 * t575;
-        let t605 = t563 * t576;
-        let t606 = t595 + fma(t560, t588, t594) - (t600 + t601);
-        let t607 = t597 + fma(t561, t591, t596) - (t602 + t603);
-        let t608 = fma(t562, t593, t598 + t599) + (t605 - t604);
-        let t609 = fma(p.m8, t563, fma(-t561, t577, t562 * t576));
-        let t610 = fma(-p.m8, t564, fma(t560, t577, t562 * t575));
-        let t611 = fma(p.m8, t565, -fma(t561, t575, t560 * t576));
-        let t612 = t561 * t590;
-        let t613 = t562 * t589;
-        let t614 = t612 - t613;
-        let t615 = t560 * t592;
-        let t616 = t613 - t615;
-        let t617 = t615 - t612;
-        let t618 = t563 * t575;
-        let t619 = t564 * t576;
+        let t596 = t563 * t591;
+        let t597 = t564 * t592;
+        let t598 = t562 * t591;
+        let t599 = t564 * t594;
+        let t600 = t562 * t592;
+        let t601 = t563 * t594;
+        let t602 = t567 * t578;
+        let t603 = t566 * t579;
+        let t604 = t565 * t579;
+        let t605 = t567 * t577;
+        let t606 = t566 * t577;
+        let t607 = t565 * t578;
+        let t608 = t597 + fma(t562, t590, t596) - (t602 + t603);
+        let t609 = t599 + fma(t563, t593, t598) - (t604 + t605);
+        let t610 = fma(t564, t595, t600 + t601) + (t607 - t606);
+        let t611 = fma(p.m8, t565, fma(-t563, t579, t564 * t578));
+        let t612 = fma(-p.m8, t566, fma(t562, t579, t564 * t577));
+        let t613 = fma(p.m8, t567, -fma(t563, t577, t562 * t578));
+        let t614 = t563 * t592;
+        let t615 = t564 * t591;
+        let t616 = t614 - t615;
+        let t617 = t562 * t594;
+        let t618 = t615 - t617;
+        let t619 = t617 - t614;
         let t620 = t565 * t577;
-        let t621 = T::lit(2.0) * (t618 + t619 - t620);
-        let t622 = fma(-t37, t78, t542);
-        let t623 = fma(t39, t78, t543);
-        let t624 = fma(t41, t78, t544);
-        let t625 = fma(t40, t624, t42 * t623);
-        let t626 = fma(t42, t622, t38 * t624);
-        let t627 = fma(-t40, t622, t38 * t623);
-        let t628 = fma(t40, t562, t42 * t561);
-        let t629 = fma(-t42, t560, t38 * t562);
-        let t630 = fma(t38, t561, t40 * t560);
-        let t631 = fma(t562, t626, t561 * t627) + fma(-t42, t564, t40 * t565);
-        let t632 = fma(-t42, t563, t38 * t565) - fma(t560, t627, t562 * t625);
-        let t633 = fma(-t560, t626, t561 * t625) + fma(-t40, t563, t38 * t564);
-        let t634 = fma(t40, t568, t42 * t567) - fma(t562, t629, t561 * t630);
-        let t635 = fma(-t42, t566, t38 * t568) + fma(t560, t630, t562 * t628);
-        let t636 = fma(-t561, t628, t560 * t629) - fma(t38, t567, t40 * t566);
-        let t637 = fma(t568, t626, t567 * t627) + fma(t40, t571, t42 * t570)
-            + (fma(-t562, t632, t561 * t633) + fma(-t565, t629, t564 * t630));
-        let t638 = fma(-t42, t569, t38 * t571) - fma(t566, t627, t568 * t625)
-            + (fma(-t560, t633, t562 * t631) + fma(t563, t630, t565 * t628));
+        let t621 = t566 * t578;
+        let t622 = t567 * t579;
+        let t623 = T::lit(2.0) * (t620 + t621 - t622);
+        let t624 = fma(-t37, t78, t544);
+        let t625 = fma(t39, t78, t545);
+        let t626 = fma(t41, t78, t546);
+        let t627 = fma(t40, t626, t42 * t625);
+        let t628 = fma(t42, t624, t38 * t626);
+        let t629 = fma(-t40, t624, t38 * t625);
+        let t630 = fma(t40, t564, t42 * t563);
+        let t631 = fma(-t42, t562, t38 * t564);
+        let t632 = fma(t38, t563, t40 * t562);
+        let t633 = fma(t564, t628, t563 * t629) + fma(-t42, t566, t40 * t567);
+        let t634 = fma(-t42, t565, t38 * t567) - fma(t562, t629, t564 * t627);
+        let t635 = fma(-t562, t628, t563 * t627) + fma(-t40, t565, t38 * t566);
+        let t636 = fma(t40, t570, t42 * t569) - fma(t564, t631, t563 * t632);
+        let t637 = fma(-t42, t568, t38 * t570) + fma(t562, t632, t564 * t630);
+        let t638 = fma(-t563, t630, t562 * t631) - fma(t38, t569, t40 * t568);
         [
             t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524,
-            t525, t526, t527, t528, t529, t530, t531, t534, t536, t537, t538, t539, t540, t541,
-            t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
-            t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t575,
-            t576, t577, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598, t599,
-            t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t614, t616,
-            t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
+            t525, t526, t527, t528, t529, t530, t531, t532, t533, t536, t538, t539, t540, t541,
+            t542, t543, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
+            t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572,
+            t573, t577, t578, t579, t590, t591, t592, t593, t594, t595, t596, t597, t598, t599,
+            t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613,
+            t616, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
             t631, t632, t633, t634, t635, t636, t637, t638,
         ]
     };
     let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
-    t655, t656, t657, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678,
-    t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t694,
-    t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709,
+    t652, t653, t657, t658, t659, t670, t671, t672, t673, t674, t675, t676, t677, t678,
+    t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692,
+    t693, t696, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709,
     t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723,
-    t724, t725, t726, t727, t728, t729, t730, t731, t735, t736, t737, t748, t749, t750,
+    t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t737, t738, t739, t750,
     t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
     t765, t766] = {
-        let t639 = fma(-t566, t626, t567 * t625) - fma(t38, t570, t40 * t569)
-            + (fma(-t561, t631, t560 * t632) + fma(t564, t628, t563 * t629));
-        let t640 = fma(dq9, t38, t560);
-        let t641 = fma(-dq9, t40, t561);
-        let t642 = fma(dq9, t42, t562);
-        let t643 = fma(-dq9, t625, t563);
-        let t644 = fma(dq9, t626, t564);
-        let t645 = fma(dq9, t627, t565);
-        let t646 = fma(dq9, t628, fma(t38, ddq9, t566));
-        let t647 = fma(dq9, t629, fma(-t40, ddq9, t567));
-        let t648 = fma(-dq9, t630, fma(t42, ddq9, t568));
-        let t649 = fma(dq9, t631, fma(-ddq9, t625, t569));
-        let t650 = fma(dq9, t632, fma(-ddq9, t626, t570));
-        let t651 = fma(dq9, t633, fma(ddq9, t627, t571));
-        let t652 = fma(-t44, p.l9, t622);
-        let t653 = fma(t46, p.l9, t623);
-        let t654 = fma(t48, p.l9, t624);
-        let t655 = p.m9 * t652;
-        let t656 = p.m9 * t653;
+        let t639 = fma(t570, t628, t569 * t629) + fma(t40, t573, t42 * t572)
+            + (fma(-t564, t634, t563 * t635) + fma(-t567, t631, t566 * t632));
+        let t640 = fma(-t42, t571, t38 * t573) - fma(t568, t629, t570 * t627)
+            + (fma(-t562, t635, t564 * t633) + fma(t565, t632, t567 * t630));
+        let t641 = fma(-t568, t628, t569 * t627) - fma(t38, t572, t40 * t571)
+            + (fma(-t563, t633, t562 * t634) + fma(t566, t630, t565 * t631));
+        let t642 = fma(dq9, t38, t562);
+        let t643 = fma(-dq9, t40, t563);
+        let t644 = fma(dq9, t42, t564);
+        let t645 = fma(-dq9, t627, t565);
+        let t646 = fma(dq9, t628, t566);
+        let t647 = fma(dq9, t629, t567);
+        let t648 = fma(dq9, t630, fma(t38, ddq9, t568));
+        let t649 = fma(dq9, t631, fma(-t40, ddq9, t569));
+        let t650 = fma(-dq9, t632, fma(t42, ddq9, t570));
+        let t651 = fma(dq9, t633, fma(-ddq9, t627, t571));
+        let t652 = fma(dq9, t634, fma(-ddq9, t628, t572));
+        let t653 = fma(dq9, t635, fma(ddq9, t629, t573));
+        let t654 = fma(-t44, p.l9, t624);
+        let t655 = fma(t46, p.l9, t625);
+        let t656 = fma(t48, p.l9, t626);
         let t657 = p.m9 * t654;
-        let t658 = t43 * p.ixx9;
-        let t659 = t44 * p.iyy9;
-        let t660 = t38 * p.izz9;
-        let t661 = t45 * p.ixx9;
-        let t662 = t46 * p.iyy9;
-        let t663 = t40 * p.izz9;
-        let t664 = t652 * t652;
-        let t665 = t653 * t653;
+        let t658 = p.m9 * t655;
+        let t659 = p.m9 * t656;
+        let t660 = t43 * p.ixx9;
+        let t661 = t44 * p.iyy9;
+        let t662 = t38 * p.izz9;
+        let t663 = t45 * p.ixx9;
+        let t664 = t46 * p.iyy9;
+        let t665 = t40 * p.izz9;
         let t666 = t654 * t654;
-        let t667 = t666 + (t664 + t665);
-        let t668 = fma(p.m9, t667 - t664, fma(t38, t660, fma(t44, t659, t43 * t658)));
-        let t669 = fma(p.m9, t652 * t653, fma(-t40, t660, fma(t46, t659, t45 * t658)));
-        let t670 = fma(p.m9, t652 * t654, fma(t42, t660, fma(t48, t659, t47 * t658)));
-        let t671 = fma(p.m9, t667 - t665, fma(t40, t663, fma(t46, t662, t45 * t661)));
-        let t672 = fma(-p.m9, t653 * t654, fma(-t42, t663, fma(t48, t662, t47 * t661)));
-        let t673 = fma(
+        let t667 = t655 * t655;
+        let t668 = t656 * t656;
+        let t669 = t668 + (t666 + t667);
+        let t670 = fma(p.m9, t669 - t666, fma(t38, t662, fma(t44, t661, t43 * t660)));
+        let t671 = fma(p.m9, t654 * t655, fma(-t40, t662, fma(t46, t661, t45 * t660)));
+        let t672 = fma(p.m9, t654 * t656, fma(t42, t662, fma(t48, t661, t47 * t660)));
+        let t673 = fma(p.m9, t669 - t667, fma(t40, t665, fma(t46, t664, t45 * t663)));
+        let t674 = fma(-p.m9, t655 * t656, fma(-t42, t665, fma(t48, t664, t47 * t663)));
+        let t675 = fma(
             p.m9,
-            t667 - t666,
+            t669 - t668,
             fma(t42, t42 * p.izz9, fma(t48, t48 * p.iyy9, t47 * (t47 * p.ixx9))),
         );
-        let t674 = t641 * t669;
-        let t675 = t642 * t670;
-        let t676 = t640 * t669;
-        let t677 = t642 * t672;
-        let t678 = t640 * t670;
-        let t679 = t641 * t672;
-        let t680 = t645 * t656;
-        let t681 = t644 * t657;
-        let t682 = t643 * t657;
-        let t683 = t645 * t655;
-        let t684 = t644 * t655;
-        let t685 = t643 * t656;
-        let t686 = t675 + fma(t640, t668, t674) - (t680 + t681);
-        let t687 = t677 + fma(t641, t671, t676) - (t682 + t683);
-        let t688 = fma(t642, t673, t678 + t679) + (t685 - t684);
-        let t689 = fma(p.m9, t643, fma(-t641, t657, t642 * t656));
-        let t690 = fma(-p.m9, t644, fma(t640, t657, t642 * t655));
-        let t691 = fma(p.m9, t645, -fma(t641, t655, t640 * t656));
-        let t692 = t641 * t670;
-        let t693 = t642 * t669;
-        let t694 = t692 - t693;
-        let t695 = t640 * t672;
-        let t696 = t693 - t695;
-        let t697 = t695 - t692;
-        let t698 = t643 * t655;
-        let t699 = t644 * t656;
+        let t676 = t643 * t671;
+        let t677 = t644 * t672;
+        let t678 = t642 * t671;
+        let t679 = t644 * t674;
+        let t680 = t642 * t672;
+        let t681 = t643 * t674;
+        let t682 = t647 * t658;
+        let t683 = t646 * t659;
+        let t684 = t645 * t659;
+        let t685 = t647 * t657;
+        let t686 = t646 * t657;
+        let t687 = t645 * t658;
+        let t688 = t677 + fma(t642, t670, t676) - (t682 + t683);
+        let t689 = t679 + fma(t643, t673, t678) - (t684 + t685);
+        let t690 = fma(t644, t675, t680 + t681) + (t687 - t686);
+        let t691 = fma(p.m9, t645, fma(-t643, t659, t644 * t658));
+        let t692 = fma(-p.m9, t646, fma(t642, t659, t644 * t657));
+        let t693 = fma(p.m9, t647, -fma(t643, t657, t642 * t658));
+        let t694 = t643 * t672;
+        let t695 = t644 * t671;
+        let t696 = t694 - t695;
+        let t697 = t642 * t674;
+        let t698 = t695 - t697;
+        let t699 = t697 - t694;
         let t700 = t645 * t657;
-        let t701 = T::lit(2.0) * (t698 + t699 - t700);
-        let t702 = fma(-t44, t79, t622);
-        let t703 = fma(t46, t79, t623);
-        let t704 = fma(t48, t79, t624);
-        let t705 = fma(-t47, t703, t45 * t704);
-        let t706 = fma(t47, t702, t43 * t704);
-        let t707 = fma(t43, t703, t45 * t702);
-        let t708 = fma(-t45, t642, t47 * t641);
-        let t709 = fma(-t47, t640, t43 * t642);
-        let t710 = fma(-t43, t641, t45 * t640);
-        let t711 = fma(t642, t706, t641 * t707) - fma(t45, t645, t47 * t644);
-        let t712 = fma(-t640, t707, t642 * t705) + fma(-t47, t643, t43 * t645);
-        let t713 = fma(t43, t644, t45 * t643) - fma(t641, t705, t640 * t706);
-        let t714 = fma(-t45, t648, t47 * t647) + fma(-t642, t709, t641 * t710);
-        let t715 = fma(-t47, t646, t43 * t648) + fma(-t640, t710, t642 * t708);
-        let t716 = fma(-t43, t647, t45 * t646) + fma(-t641, t708, t640 * t709);
-        let t717 = fma(t648, t706, t647 * t707) + fma(-t45, t651, t47 * t650)
-            + (fma(-t642, t712, t641 * t713) - fma(t645, t709, t644 * t710));
-        let t718 = fma(-t646, t707, t648 * t705) + fma(-t47, t649, t43 * t651)
-            + (fma(-t640, t713, t642 * t711) + fma(-t643, t710, t645 * t708));
-        let t719 = fma(-t43, t650, t45 * t649) - fma(t647, t705, t646 * t706)
-            + (fma(-t641, t711, t640 * t712) + fma(t644, t708, t643 * t709));
-        let t720 = fma(dq10, t43, t640);
-        let t721 = fma(dq10, t45, t641);
-        let t722 = fma(dq10, t47, t642);
-        let t723 = fma(dq10, t705, t643);
-        let t724 = fma(dq10, t706, t644);
+        let t701 = t646 * t658;
+        let t702 = t647 * t659;
+        let t703 = T::lit(2.0) * (t700 + t701 - t702);
+        let t704 = fma(-t44, t79, t624);
+        let t705 = fma(t46, t79, t625);
+        let t706 = fma(t48, t79, t626);
+        let t707 = fma(-t47, t705, t45 * t706);
+        let t708 = fma(t47, t704, t43 * t706);
+        let t709 = fma(t43, t705, t45 * t704);
+        let t710 = fma(-t45, t644, t47 * t643);
+        let t711 = fma(-t47, t642, t43 * t644);
+        let t712 = fma(-t43, t643, t45 * t642);
+        let t713 = fma(t644, t708, t643 * t709) - fma(t45, t647, t47 * t646);
+        let t714 = fma(-t642, t709, t644 * t707) + fma(-t47, t645, t43 * t647);
+        let t715 = fma(t43, t646, t45 * t645) - fma(t643, t707, t642 * t708);
+        let t716 = fma(-t45, t650, t47 * t649) + fma(-t644, t711, t643 * t712);
+        let t717 = fma(-t47, t648, t43 * t650) + fma(-t642, t712, t644 * t710);
+        let t718 = fma(-t43, t649, t45 * t648) + fma(-t643, t710, t642 * t711);
+        let t719 = fma(t650, t708, t649 * t709) + fma(-t45, t653, t47 * t652)
+            + (fma(-t644, t714, t643 * t715) - fma(t647, t711, t646 * t712));
+        let t720 = fma(-t648, t709, t650 * t707) + fma(-t47, t651, t43 * t653)
+            + (fma(-t642, t715, t644 * t713) + fma(-t645, t712, t647 * t710));
+        let t721 = fma(-t43, t652, t45 * t651) - fma(t649, t707, t648 * t708)
+            + (fma(-t643, t713, t642 * t714) + fma(t646, t710, t645 * t711));
+        let t722 = fma(dq10, t43, t642);
+        let t723 = fma(dq10, t45, t643);
+        let t724 = fma(dq10, t47, t644);
         let t725 = fma(dq10, t707, t645);
-        let t726 = fma(dq10, t708, fma(t43, ddq10, t646));
-        let t727 = fma(dq10, t709, fma(t45, ddq10, t647));
-        let t728 = fma(dq10, t710, fma(t47, ddq10, t648));
-        let t729 = fma(dq10, t711, fma(ddq10, t705, t649));
-        let t730 = fma(dq10, t712, fma(-ddq10, t706, t650));
+        let t726 = fma(dq10, t708, t646);
+        let t727 = fma(dq10, t709, t647);
+        let t728 = fma(dq10, t710, fma(t43, ddq10, t648));
+        let t729 = fma(dq10, t711, fma(t45, ddq10, t649));
+        let t730 = fma(dq10, t712, fma(t47, ddq10, t650));
         let t731 = fma(dq10, t713, fma(ddq10, t707, t651));
-        let t732 = fma(-t49, p.l10, t702);
-        let t733 = fma(t51, p.l10, t703);
-        let t734 = fma(t53, p.l10, t704);
-        let t735 = p.m10 * t732;
-        let t736 = p.m10 * t733;
+        let t732 = fma(dq10, t714, fma(-ddq10, t708, t652));
+        let t733 = fma(dq10, t715, fma(ddq10, t709, t653));
+        let t734 = fma(-t49, p.l10, t704);
+        let t735 = fma(t51, p.l10, t705);
+        let t736 = fma(t53, p.l10, t706);
         let t737 = p.m10 * t734;
-        let t738 = t43 * p.ixx10;
-        let t739 = t49 * p.iyy10;
-        let t740 = t50 * p.izz10;
-        let t741 = t45 * p.ixx10;
-        let t742 = t51 * p.iyy10;
-        let t743 = t52 * p.izz10;
-        let t744 = t732 * t732;
-        let t745 = t733 * t733;
+        let t738 = p.m10 * t735;
+        let t739 = p.m10 * t736;
+        let t740 = t43 * p.ixx10;
+        let t741 = t49 * p.iyy10;
+        let t742 = t50 * p.izz10;
+        let t743 = t45 * p.ixx10;
+        let t744 = t51 * p.iyy10;
+        let t745 = t52 * p.izz10;
         let t746 = t734 * t734;
-        let t747 = t746 + (t744 + t745);
-        let t748 = fma(p.m10, t747 - t744, fma(t50, t740, fma(t49, t739, t43 * t738)));
-        let t749 = fma(p.m10, t732 * t733, fma(-t52, t740, fma(t51, t739, t45 * t738)));
-        let t750 = fma(p.m10, t732 * t734, fma(t54, t740, fma(t53, t739, t47 * t738)));
-        let t751 = fma(p.m10, t747 - t745, fma(t52, t743, fma(t51, t742, t45 * t741)));
-        let t752 = fma(-p.m10, t733 * t734, fma(-t54, t743, fma(t53, t742, t47 * t741)));
-        let t753 = fma(
+        let t747 = t735 * t735;
+        let t748 = t736 * t736;
+        let t749 = t748 + (t746 + t747);
+        let t750 = fma(p.m10, t749 - t746, fma(t50, t742, fma(t49, t741, t43 * t740)));
+        let t751 = fma(p.m10, t734 * t735, fma(-t52, t742, fma(t51, t741, t45 * t740)));
+        let t752 = fma(p.m10, t734 * t736, fma(t54, t742, fma(t53, t741, t47 * t740)));
+        let t753 = fma(p.m10, t749 - t747, fma(t52, t745, fma(t51, t744, t45 * t743)));
+        let t754 = fma(-p.m10, t735 * t736, fma(-t54, t745, fma(t53, t744, t47 * t743)));
+        let t755 = fma(
             p.m10,
-            t747 - t746,
+            t749 - t748,
             fma(t54, t54 * p.izz10, fma(t53, t53 * p.iyy10, t47 * (t47 * p.ixx10))),
         );
-        let t754 = t721 * t749;
-        let t755 = t722 * t750;
-        let t756 = t720 * t749;
-        let t757 = t722 * t752;
-        let t758 = t720 * t750;
-        let t759 = t721 * t752;
-        let t760 = t725 * t736;
-        let t761 = t724 * t737;
-        let t762 = t723 * t737;
-        let t763 = t725 * t735;
-        let t764 = t724 * t735;
-        let t765 = t723 * t736;
-        let t766 = t755 + fma(t720, t748, t754) - (t760 + t761);
+        let t756 = t723 * t751;
+        let t757 = t724 * t752;
+        let t758 = t722 * t751;
+        let t759 = t724 * t754;
+        let t760 = t722 * t752;
+        let t761 = t723 * t754;
+        let t762 = t727 * t738;
+        let t763 = t726 * t739;
+        let t764 = t725 * t739;
+        let t765 = t727 * t737;
+        let t766 = t726 * t737;
         [
-            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t655,
-            t656, t657, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679,
-            t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t694, t696,
-            t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710,
+            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t652,
+            t653, t657, t658, t659, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679,
+            t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693,
+            t696, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710,
             t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723, t724,
-            t725, t726, t727, t728, t729, t730, t731, t735, t736, t737, t748, t749, t750, t751,
+            t725, t726, t727, t728, t729, t730, t731, t732, t733, t737, t738, t739, t750, t751,
             t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765,
             t766,
         ]
     };
-    let [t767, t768, t769, t770, t771, t774, t776, t777, t778, t779, t780, t781, t785,
-    t786, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
-    t800, t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t815, t816,
-    t817, t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840,
-    t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t854, t856, t857,
-    t858, t859, t860, t861, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874,
-    t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
-    t889, t890, t891, t892, t893, t894] = {
-        let t767 = t757 + fma(t721, t751, t756) - (t762 + t763);
-        let t768 = fma(t722, t753, t758 + t759) + (t765 - t764);
-        let t769 = fma(p.m10, t723, fma(-t721, t737, t722 * t736));
-        let t770 = fma(-p.m10, t724, fma(t720, t737, t722 * t735));
-        let t771 = fma(p.m10, t725, -fma(t721, t735, t720 * t736));
-        let t772 = t721 * t750;
-        let t773 = t722 * t749;
-        let t774 = t772 - t773;
-        let t775 = t720 * t752;
-        let t776 = t773 - t775;
-        let t777 = t775 - t772;
-        let t778 = t723 * t735;
-        let t779 = t724 * t736;
+    let [t767, t768, t769, t770, t771, t772, t773, t776, t778, t779, t780, t781, t782,
+    t783, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
+    t800, t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t812, t813,
+    t817, t818, t819, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840,
+    t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t856,
+    t858, t859, t860, t861, t862, t863, t865, t866, t867, t868, t869, t870, t871, t872,
+    t873, t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886,
+    t887, t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = t725 * t738;
+        let t768 = t757 + fma(t722, t750, t756) - (t762 + t763);
+        let t769 = t759 + fma(t723, t753, t758) - (t764 + t765);
+        let t770 = fma(t724, t755, t760 + t761) + (t767 - t766);
+        let t771 = fma(p.m10, t725, fma(-t723, t739, t724 * t738));
+        let t772 = fma(-p.m10, t726, fma(t722, t739, t724 * t737));
+        let t773 = fma(p.m10, t727, -fma(t723, t737, t722 * t738));
+        let t774 = t723 * t752;
+        let t775 = t724 * t751;
+        let t776 = t774 - t775;
+        let t777 = t722 * t754;
+        let t778 = t775 - t777;
+        let t779 = t777 - t774;
         let t780 = t725 * t737;
-        let t781 = T::lit(2.0) * (t778 + t779 - t780);
-        let t782 = fma(-t49, t80, t702);
-        let t783 = fma(t51, t80, t703);
-        let t784 = fma(t53, t80, t704);
-        let t785 = fma(t52, t784, t54 * t783);
-        let t786 = fma(t54, t782, t50 * t784);
-        let t787 = fma(-t52, t782, t50 * t783);
-        let t788 = fma(t52, t722, t54 * t721);
-        let t789 = fma(-t54, t720, t50 * t722);
-        let t790 = fma(t50, t721, t52 * t720);
-        let t791 = fma(t722, t786, t721 * t787) + fma(-t54, t724, t52 * t725);
-        let t792 = fma(-t54, t723, t50 * t725) - fma(t720, t787, t722 * t785);
-        let t793 = fma(-t720, t786, t721 * t785) + fma(-t52, t723, t50 * t724);
-        let t794 = fma(t52, t728, t54 * t727) - fma(t722, t789, t721 * t790);
-        let t795 = fma(-t54, t726, t50 * t728) + fma(t720, t790, t722 * t788);
-        let t796 = fma(-t721, t788, t720 * t789) - fma(t50, t727, t52 * t726);
-        let t797 = fma(t728, t786, t727 * t787) + fma(t52, t731, t54 * t730)
-            + (fma(-t722, t792, t721 * t793) + fma(-t725, t789, t724 * t790));
-        let t798 = fma(-t54, t729, t50 * t731) - fma(t726, t787, t728 * t785)
-            + (fma(-t720, t793, t722 * t791) + fma(t723, t790, t725 * t788));
-        let t799 = fma(-t726, t786, t727 * t785) - fma(t50, t730, t52 * t729)
-            + (fma(-t721, t791, t720 * t792) + fma(t724, t788, t723 * t789));
-        let t800 = fma(dq11, t50, t720);
-        let t801 = fma(-dq11, t52, t721);
-        let t802 = fma(dq11, t54, t722);
-        let t803 = fma(-dq11, t785, t723);
-        let t804 = fma(dq11, t786, t724);
-        let t805 = fma(dq11, t787, t725);
-        let t806 = fma(dq11, t788, fma(t50, ddq11, t726));
-        let t807 = fma(dq11, t789, fma(-t52, ddq11, t727));
-        let t808 = fma(-dq11, t790, fma(t54, ddq11, t728));
-        let t809 = fma(dq11, t791, fma(-ddq11, t785, t729));
-        let t810 = fma(dq11, t792, fma(-ddq11, t786, t730));
-        let t811 = fma(dq11, t793, fma(ddq11, t787, t731));
-        let t812 = fma(-t56, p.l11, t782);
-        let t813 = fma(t58, p.l11, t783);
-        let t814 = fma(t60, p.l11, t784);
-        let t815 = p.m11 * t812;
-        let t816 = p.m11 * t813;
+        let t781 = t726 * t738;
+        let t782 = t727 * t739;
+        let t783 = T::lit(2.0) * (t780 + t781 - t782);
+        let t784 = fma(-t49, t80, t704);
+        let t785 = fma(t51, t80, t705);
+        let t786 = fma(t53, t80, t706);
+        let t787 = fma(t52, t786, t54 * t785);
+        let t788 = fma(t54, t784, t50 * t786);
+        let t789 = fma(-t52, t784, t50 * t785);
+        let t790 = fma(t52, t724, t54 * t723);
+        let t791 = fma(-t54, t722, t50 * t724);
+        let t792 = fma(t50, t723, t52 * t722);
+        let t793 = fma(t724, t788, t723 * t789) + fma(-t54, t726, t52 * t727);
+        let t794 = fma(-t54, t725, t50 * t727) - fma(t722, t789, t724 * t787);
+        let t795 = fma(-t722, t788, t723 * t787) + fma(-t52, t725, t50 * t726);
+        let t796 = fma(t52, t730, t54 * t729) - fma(t724, t791, t723 * t792);
+        let t797 = fma(-t54, t728, t50 * t730) + fma(t722, t792, t724 * t790);
+        let t798 = fma(-t723, t790, t722 * t791) - fma(t50, t729, t52 * t728);
+        let t799 = fma(t730, t788, t729 * t789) + fma(t52, t733, t54 * t732)
+            + (fma(-t724, t794, t723 * t795) + fma(-t727, t791, t726 * t792));
+        let t800 = fma(-t54, t731, t50 * t733) - fma(t728, t789, t730 * t787)
+            + (fma(-t722, t795, t724 * t793) + fma(t725, t792, t727 * t790));
+        let t801 = fma(-t728, t788, t729 * t787) - fma(t50, t732, t52 * t731)
+            + (fma(-t723, t793, t722 * t794) + fma(t726, t790, t725 * t791));
+        let t802 = fma(dq11, t50, t722);
+        let t803 = fma(-dq11, t52, t723);
+        let t804 = fma(dq11, t54, t724);
+        let t805 = fma(-dq11, t787, t725);
+        let t806 = fma(dq11, t788, t726);
+        let t807 = fma(dq11, t789, t727);
+        let t808 = fma(dq11, t790, fma(t50, ddq11, t728));
+        let t809 = fma(dq11, t791, fma(-t52, ddq11, t729));
+        let t810 = fma(-dq11, t792, fma(t54, ddq11, t730));
+        let t811 = fma(dq11, t793, fma(-ddq11, t787, t731));
+        let t812 = fma(dq11, t794, fma(-ddq11, t788, t732));
+        let t813 = fma(dq11, t795, fma(ddq11, t789, t733));
+        let t814 = fma(-t56, p.l11, t784);
+        let t815 = fma(t58, p.l11, t785);
+        let t816 = fma(t60, p.l11, t786);
         let t817 = p.m11 * t814;
-        let t818 = t55 * p.ixx11;
-        let t819 = t56 * p.iyy11;
-        let t820 = t50 * p.izz11;
-        let t821 = t57 * p.ixx11;
-        let t822 = t58 * p.iyy11;
-        let t823 = t52 * p.izz11;
-        let t824 = t812 * t812;
-        let t825 = t813 * t813;
+        let t818 = p.m11 * t815;
+        let t819 = p.m11 * t816;
+        let t820 = t55 * p.ixx11;
+        let t821 = t56 * p.iyy11;
+        let t822 = t50 * p.izz11;
+        let t823 = t57 * p.ixx11;
+        let t824 = t58 * p.iyy11;
+        let t825 = t52 * p.izz11;
         let t826 = t814 * t814;
-        let t827 = t826 + (t824 + t825);
-        let t828 = fma(p.m11, t827 - t824, fma(t50, t820, fma(t56, t819, t55 * t818)));
-        let t829 = fma(p.m11, t812 * t813, fma(-t52, t820, fma(t58, t819, t57 * t818)));
-        let t830 = fma(p.m11, t812 * t814, fma(t54, t820, fma(t60, t819, t59 * t818)));
-        let t831 = fma(p.m11, t827 - t825, fma(t52, t823, fma(t58, t822, t57 * t821)));
-        let t832 = fma(-p.m11, t813 * t814, fma(-t54, t823, fma(t60, t822, t59 * t821)));
-        let t833 = fma(
+        let t827 = t815 * t815;
+        let t828 = t816 * t816;
+        let t829 = t828 + (t826 + t827);
+        let t830 = fma(p.m11, t829 - t826, fma(t50, t822, fma(t56, t821, t55 * t820)));
+        let t831 = fma(p.m11, t814 * t815, fma(-t52, t822, fma(t58, t821, t57 * t820)));
+        let t832 = fma(p.m11, t814 * t816, fma(t54, t822, fma(t60, t821, t59 * t820)));
+        let t833 = fma(p.m11, t829 - t827, fma(t52, t825, fma(t58, t824, t57 * t823)));
+        let t834 = fma(-p.m11, t815 * t816, fma(-t54, t825, fma(t60, t824, t59 * t823)));
+        let t835 = fma(
             p.m11,
-            t827 - t826,
+            t829 - t828,
             fma(t54, t54 * p.izz11, fma(t60, t60 * p.iyy11, t59 * (t59 * p.ixx11))),
         );
-        let t834 = t801 * t829;
-        let t835 = t802 * t830;
-        let t836 = t800 * t829;
-        let t837 = t802 * t832;
-        let t838 = t800 * t830;
-        let t839 = t801 * t832;
-        let t840 = t805 * t816;
-        let t841 = t804 * t817;
-        let t842 = t803 * t817;
-        let t843 = t805 * t815;
-        let t844 = t804 * t815;
-        let t845 = t803 * t816;
-        let t846 = t835 + fma(t800, t828, t834) - (t840 + t841);
-        let t847 = t837 + fma(t801, t831, t836) - (t842 + t843);
-        let t848 = fma(t802, t833, t838 + t839) + (t845 - t844);
-        let t849 = fma(p.m11, t803, fma(-t801, t817, t802 * t816));
-        let t850 = fma(-p.m11, t804, fma(t800, t817, t802 * t815));
-        let t851 = fma(p.m11, t805, -fma(t801, t815, t800 * t816));
-        let t852 = t801 * t830;
-        let t853 = t802 * t829;
-        let t854 = t852 - t853;
-        let t855 = t800 * t832;
-        let t856 = t853 - t855;
-        let t857 = t855 - t852;
-        let t858 = t803 * t815;
-        let t859 = t804 * t816;
+        let t836 = t803 * t831;
+        let t837 = t804 * t832;
+        let t838 = t802 * t831;
+        let t839 = t804 * t834;
+        let t840 = t802 * t832;
+        let t841 = t803 * t834;
+        let t842 = t807 * t818;
+        let t843 = t806 * t819;
+        let t844 = t805 * t819;
+        let t845 = t807 * t817;
+        let t846 = t806 * t817;
+        let t847 = t805 * t818;
+        let t848 = t837 + fma(t802, t830, t836) - (t842 + t843);
+        let t849 = t839 + fma(t803, t833, t838) - (t844 + t845);
+        let t850 = fma(t804, t835, t840 + t841) + (t847 - t846);
+        let t851 = fma(p.m11, t805, fma(-t803, t819, t804 * t818));
+        let t852 = fma(-p.m11, t806, fma(t802, t819, t804 * t817));
+        let t853 = fma(p.m11, t807, -fma(t803, t817, t802 * t818));
+        let t854 = t803 * t832;
+        let t855 = t804 * t831;
+        let t856 = t854 - t855;
+        let t857 = t802 * t834;
+        let t858 = t855 - t857;
+        let t859 = t857 - t854;
         let t860 = t805 * t817;
-        let t861 = T::lit(2.0) * (t858 + t859 - t860);
-        let t862 = fma(-t56, t81, t782);
-        let t863 = fma(t58, t81, t783);
-        let t864 = fma(t60, t81, t784);
-        let t865 = fma(-t59, t863, t57 * t864);
-        let t866 = fma(t59, t862, t55 * t864);
-        let t867 = fma(t55, t863, t57 * t862);
-        let t868 = fma(-t57, t802, t59 * t801);
-        let t869 = fma(-t59, t800, t55 * t802);
-        let t870 = fma(-t55, t801, t57 * t800);
-        let t871 = fma(t802, t866, t801 * t867) - fma(t57, t805, t59 * t804);
-        let t872 = fma(-t800, t867, t802 * t865) + fma(-t59, t803, t55 * t805);
-        let t873 = fma(t55, t804, t57 * t803) - fma(t801, t865, t800 * t866);
-        let t874 = fma(-t57, t808, t59 * t807) + fma(-t802, t869, t801 * t870);
-        let t875 = fma(-t59, t806, t55 * t808) + fma(-t800, t870, t802 * t868);
-        let t876 = fma(-t55, t807, t57 * t806) + fma(-t801, t868, t800 * t869);
-        let t877 = fma(t808, t866, t807 * t867) + fma(-t57, t811, t59 * t810)
-            + (fma(-t802, t872, t801 * t873) - fma(t805, t869, t804 * t870));
-        let t878 = fma(-t806, t867, t808 * t865) + fma(-t59, t809, t55 * t811)
-            + (fma(-t800, t873, t802 * t871) + fma(-t803, t870, t805 * t868));
-        let t879 = fma(-t55, t810, t57 * t809) - fma(t807, t865, t806 * t866)
-            + (fma(-t801, t871, t800 * t872) + fma(t804, t868, t803 * t869));
-        let t880 = fma(dq12, t55, t800);
-        let t881 = fma(dq12, t57, t801);
-        let t882 = fma(dq12, t59, t802);
-        let t883 = fma(dq12, t865, t803);
-        let t884 = fma(dq12, t866, t804);
+        let t861 = t806 * t818;
+        let t862 = t807 * t819;
+        let t863 = T::lit(2.0) * (t860 + t861 - t862);
+        let t864 = fma(-t56, t81, t784);
+        let t865 = fma(t58, t81, t785);
+        let t866 = fma(t60, t81, t786);
+        let t867 = fma(-t59, t865, t57 * t866);
+        let t868 = fma(t59, t864, t55 * t866);
+        let t869 = fma(t55, t865, t57 * t864);
+        let t870 = fma(-t57, t804, t59 * t803);
+        let t871 = fma(-t59, t802, t55 * t804);
+        let t872 = fma(-t55, t803, t57 * t802);
+        let t873 = fma(t804, t868, t803 * t869) - fma(t57, t807, t59 * t806);
+        let t874 = fma(-t802, t869, t804 * t867) + fma(-t59, t805, t55 * t807);
+        let t875 = fma(t55, t806, t57 * t805) - fma(t803, t867, t802 * t868);
+        let t876 = fma(-t57, t810, t59 * t809) + fma(-t804, t871, t803 * t872);
+        let t877 = fma(-t59, t808, t55 * t810) + fma(-t802, t872, t804 * t870);
+        let t878 = fma(-t55, t809, t57 * t808) + fma(-t803, t870, t802 * t871);
+        let t879 = fma(t810, t868, t809 * t869) + fma(-t57, t813, t59 * t812)
+            + (fma(-t804, t874, t803 * t875) - fma(t807, t871, t806 * t872));
+        let t880 = fma(-t808, t869, t810 * t867) + fma(-t59, t811, t55 * t813)
+            + (fma(-t802, t875, t804 * t873) + fma(-t805, t872, t807 * t870));
+        let t881 = fma(-t55, t812, t57 * t811) - fma(t809, t867, t808 * t868)
+            + (fma(-t803, t873, t802 * t874) + fma(t806, t870, t805 * t871));
+        let t882 = fma(dq12, t55, t802);
+        let t883 = fma(dq12, t57, t803);
+        let t884 = fma(dq12, t59, t804);
         let t885 = fma(dq12, t867, t805);
-        let t886 = fma(dq12, t868, fma(t55, ddq12, t806));
-        let t887 = fma(dq12, t869, fma(t57, ddq12, t807));
-        let t888 = fma(dq12, t870, fma(t59, ddq12, t808));
-        let t889 = fma(dq12, t871, fma(ddq12, t865, t809));
-        let t890 = fma(dq12, t872, fma(-ddq12, t866, t810));
+        let t886 = fma(dq12, t868, t806);
+        let t887 = fma(dq12, t869, t807);
+        let t888 = fma(dq12, t870, fma(t55, ddq12, t808));
+        let t889 = fma(dq12, t871, fma(t57, ddq12, t809));
+        let t890 = fma(dq12, t872, fma(t59, ddq12, t810));
         let t891 = fma(dq12, t873, fma(ddq12, t867, t811));
-        let t892 = fma(-t61, p.l12, t862);
-        let t893 = fma(t63, p.l12, t863);
-        let t894 = fma(t65, p.l12, t864);
+        let t892 = fma(dq12, t874, fma(-ddq12, t868, t812));
+        let t893 = fma(dq12, t875, fma(ddq12, t869, t813));
+        let t894 = fma(-t61, p.l12, t864);
         [
-            t767, t768, t769, t770, t771, t774, t776, t777, t778, t779, t780, t781, t785, t786,
+            t767, t768, t769, t770, t771, t772, t773, t776, t778, t779, t780, t781, t782, t783,
             t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
-            t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t815, t816, t817,
-            t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840, t841,
-            t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t854, t856, t857, t858,
-            t859, t860, t861, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874, t875,
-            t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888, t889,
-            t890, t891, t892, t893, t894,
+            t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t812, t813, t817,
+            t818, t819, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840, t841,
+            t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t856, t858,
+            t859, t860, t861, t862, t863, t865, t866, t867, t868, t869, t870, t871, t872, t873,
+            t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887,
+            t888, t889, t890, t891, t892, t893, t894,
         ]
     };
-    let [t895, t896, t897, t908, t909, t910, t911, t912, t913, t926, t927, t928, t929,
-    t930, t931, t932, t933, t934, t935, t936, t937, t948, t949, t950, t951, t952, t953,
-    t954, t955, t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967,
-    t968, t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981,
-    t982, t983, t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995,
-    t996, t997, t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007,
-    t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019,
-    t1020, t1021, t1022] = {
-        let t895 = p.m12 * t892;
-        let t896 = p.m12 * t893;
+    let [t897, t898, t899, t910, t911, t912, t913, t914, t915, t928, t929, t930, t931,
+    t932, t933, t934, t935, t936, t937, t938, t939, t950, t951, t952, t953, t954, t955,
+    t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969,
+    t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983,
+    t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997,
+    t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009,
+    t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021,
+    t1022] = {
+        let t895 = fma(t63, p.l12, t865);
+        let t896 = fma(t65, p.l12, t866);
         let t897 = p.m12 * t894;
-        let t898 = t55 * p.ixx12;
-        let t899 = t61 * p.iyy12;
-        let t900 = t62 * p.izz12;
-        let t901 = t57 * p.ixx12;
-        let t902 = t63 * p.iyy12;
-        let t903 = t64 * p.izz12;
-        let t904 = t892 * t892;
-        let t905 = t893 * t893;
+        let t898 = p.m12 * t895;
+        let t899 = p.m12 * t896;
+        let t900 = t55 * p.ixx12;
+        let t901 = t61 * p.iyy12;
+        let t902 = t62 * p.izz12;
+        let t903 = t57 * p.ixx12;
+        let t904 = t63 * p.iyy12;
+        let t905 = t64 * p.izz12;
         let t906 = t894 * t894;
-        let t907 = t906 + (t904 + t905);
-        let t908 = fma(p.m12, t907 - t904, fma(t62, t900, fma(t61, t899, t55 * t898)));
-        let t909 = fma(p.m12, t892 * t893, fma(-t64, t900, fma(t63, t899, t57 * t898)));
-        let t910 = fma(p.m12, t892 * t894, fma(t66, t900, fma(t65, t899, t59 * t898)));
-        let t911 = fma(p.m12, t907 - t905, fma(t64, t903, fma(t63, t902, t57 * t901)));
-        let t912 = fma(-p.m12, t893 * t894, fma(-t66, t903, fma(t65, t902, t59 * t901)));
-        let t913 = fma(
+        let t907 = t895 * t895;
+        let t908 = t896 * t896;
+        let t909 = t908 + (t906 + t907);
+        let t910 = fma(p.m12, t909 - t906, fma(t62, t902, fma(t61, t901, t55 * t900)));
+        let t911 = fma(p.m12, t894 * t895, fma(-t64, t902, fma(t63, t901, t57 * t900)));
+        let t912 = fma(p.m12, t894 * t896, fma(t66, t902, fma(t65, t901, t59 * t900)));
+        let t913 = fma(p.m12, t909 - t907, fma(t64, t905, fma(t63, t904, t57 * t903)));
+        let t914 = fma(-p.m12, t895 * t896, fma(-t66, t905, fma(t65, t904, t59 * t903)));
+        let t915 = fma(
             p.m12,
-            t907 - t906,
+            t909 - t908,
             fma(t66, t66 * p.izz12, fma(t65, t65 * p.iyy12, t59 * (t59 * p.ixx12))),
         );
-        let t914 = t881 * t909;
-        let t915 = t882 * t910;
-        let t916 = t880 * t909;
-        let t917 = t882 * t912;
-        let t918 = t880 * t910;
-        let t919 = t881 * t912;
-        let t920 = t885 * t896;
-        let t921 = t884 * t897;
-        let t922 = t883 * t897;
-        let t923 = t885 * t895;
-        let t924 = t884 * t895;
-        let t925 = t883 * t896;
-        let t926 = t915 + fma(t880, t908, t914) - (t920 + t921);
-        let t927 = t917 + fma(t881, t911, t916) - (t922 + t923);
-        let t928 = fma(t882, t913, t918 + t919) + (t925 - t924);
-        let t929 = fma(p.m12, t883, fma(-t881, t897, t882 * t896));
-        let t930 = fma(-p.m12, t884, fma(t880, t897, t882 * t895));
-        let t931 = fma(p.m12, t885, -fma(t881, t895, t880 * t896));
-        let t932 = fma(t888, t910, fma(t887, t909, t886 * t908))
-            + fma(-t891, t896, t890 * t897)
-            + (fma(-t882, t927, t881 * t928) - fma(t885, t930, t884 * t931));
-        let t933 = fma(t888, t912, fma(t887, t911, t886 * t909))
-            - fma(t891, t895, t889 * t897)
-            + (fma(-t880, t928, t882 * t926) + fma(-t883, t931, t885 * t929));
-        let t934 = fma(t888, t913, fma(t887, t912, t886 * t910))
-            + fma(t889, t896, t890 * t895)
-            + (fma(-t881, t926, t880 * t927) + fma(t884, t929, t883 * t930));
-        let t935 = fma(p.m12, t889, fma(-t887, t897, t888 * t896))
-            + fma(-t882, t930, t881 * t931);
-        let t936 = fma(p.m12, t890, fma(t886, t897, t888 * t895))
-            + fma(-t880, t931, t882 * t929);
-        let t937 = fma(p.m12, t891, -fma(t887, t895, t886 * t896))
-            + fma(-t881, t929, t880 * t930);
-        let t938 = t881 * t910;
-        let t939 = t882 * t909;
-        let t940 = t938 - t939;
-        let t941 = t880 * t912;
-        let t942 = t939 - t941;
-        let t943 = t941 - t938;
-        let t944 = t883 * t895;
-        let t945 = t884 * t896;
+        let t916 = t883 * t911;
+        let t917 = t884 * t912;
+        let t918 = t882 * t911;
+        let t919 = t884 * t914;
+        let t920 = t882 * t912;
+        let t921 = t883 * t914;
+        let t922 = t887 * t898;
+        let t923 = t886 * t899;
+        let t924 = t885 * t899;
+        let t925 = t887 * t897;
+        let t926 = t886 * t897;
+        let t927 = t885 * t898;
+        let t928 = t917 + fma(t882, t910, t916) - (t922 + t923);
+        let t929 = t919 + fma(t883, t913, t918) - (t924 + t925);
+        let t930 = fma(t884, t915, t920 + t921) + (t927 - t926);
+        let t931 = fma(p.m12, t885, fma(-t883, t899, t884 * t898));
+        let t932 = fma(-p.m12, t886, fma(t882, t899, t884 * t897));
+        let t933 = fma(p.m12, t887, -fma(t883, t897, t882 * t898));
+        let t934 = fma(t890, t912, fma(t889, t911, t888 * t910))
+            + fma(-t893, t898, t892 * t899)
+            + (fma(-t884, t929, t883 * t930) - fma(t887, t932, t886 * t933));
+        let t935 = fma(t890, t914, fma(t889, t913, t888 * t911))
+            - fma(t893, t897, t891 * t899)
+            + (fma(-t882, t930, t884 * t928) + fma(-t885, t933, t887 * t931));
+        let t936 = fma(t890, t915, fma(t889, t914, t888 * t912))
+            + fma(t891, t898, t892 * t897)
+            + (fma(-t883, t928, t882 * t929) + fma(t886, t931, t885 * t932));
+        let t937 = fma(p.m12, t891, fma(-t889, t899, t890 * t898))
+            + fma(-t884, t932, t883 * t933);
+        let t938 = fma(p.m12, t892, fma(t888, t899, t890 * t897))
+            + fma(-t882, t933, t884 * t931);
+        let t939 = fma(p.m12, t893, -fma(t889, t897, t888 * t898))
+            + fma(-t883, t931, t882 * t932);
+        let t940 = t883 * t912;
+        let t941 = t884 * t911;
+        let t942 = t940 - t941;
+        let t943 = t882 * t914;
+        let t944 = t941 - t943;
+        let t945 = t943 - t940;
         let t946 = t885 * t897;
-        let t947 = T::lit(2.0) * (t944 + t945 - t946);
-        let t948 = t947 + (t940 + t940 - (t944 + t944));
-        let t949 = fma(t882, t908, -t918) + fma(-t882, t911, t919) + (t924 + t925);
-        let t950 = fma(-t881, t908, t916) + fma(t881, t913, -t917) - (t923 - t922);
-        let t951 = t947 + (t942 + t942 - (t945 + t945));
-        let t952 = fma(t880, t911, -t914) + fma(-t880, t913, t915) - (t921 - t920);
-        let t953 = t947 + (t943 + t943 + (t946 + t946));
-        let t954 = t861 + (t854 + t854 - (t858 + t858)) + t948;
-        let t955 = fma(t802, t828, -t838) + fma(-t802, t831, t839) + (t844 + t845)
-            + t949;
-        let t956 = fma(-t801, t828, t836) + fma(t801, t833, -t837) - (t843 - t842)
-            + t950;
-        let t957 = t861 + (t856 + t856 - (t859 + t859)) + t951;
-        let t958 = fma(t800, t831, -t834) + fma(-t800, t833, t835) - (t841 - t840)
+        let t947 = t886 * t898;
+        let t948 = t887 * t899;
+        let t949 = T::lit(2.0) * (t946 + t947 - t948);
+        let t950 = t949 + (t942 + t942 - (t946 + t946));
+        let t951 = fma(t884, t910, -t920) + fma(-t884, t913, t921) + (t926 + t927);
+        let t952 = fma(-t883, t910, t918) + fma(t883, t915, -t919) - (t925 - t924);
+        let t953 = t949 + (t944 + t944 - (t947 + t947));
+        let t954 = fma(t882, t913, -t916) + fma(-t882, t915, t917) - (t923 - t922);
+        let t955 = t949 + (t945 + t945 + (t948 + t948));
+        let t956 = t863 + (t856 + t856 - (t860 + t860)) + t950;
+        let t957 = fma(t804, t830, -t840) + fma(-t804, t833, t841) + (t846 + t847)
+            + t951;
+        let t958 = fma(-t803, t830, t838) + fma(t803, t835, -t839) - (t845 - t844)
             + t952;
-        let t959 = t861 + (t857 + t857 + (t860 + t860)) + t953;
-        let t960 = t828 + t908;
-        let t961 = t829 + t909;
-        let t962 = t830 + t910;
-        let t963 = t831 + t911;
-        let t964 = t832 + t912;
-        let t965 = t833 + t913;
-        let t966 = t815 + t895;
-        let t967 = t816 + t896;
-        let t968 = t817 + t897;
-        let t969 = fma(t808, t830, fma(t807, t829, t806 * t828))
-            + fma(-t811, t816, t810 * t817)
-            + (fma(-t802, t847, t801 * t848) - fma(t805, t850, t804 * t851)) + t932;
-        let t970 = fma(t808, t832, fma(t807, t831, t806 * t829))
-            - fma(t811, t815, t809 * t817)
-            + (fma(-t800, t848, t802 * t846) + fma(-t803, t851, t805 * t849)) + t933;
-        let t971 = fma(t808, t833, fma(t807, t832, t806 * t830))
-            + fma(t809, t816, t810 * t815)
-            + (fma(-t801, t846, t800 * t847) + fma(t804, t849, t803 * t850)) + t934;
-        let t972 = fma(p.m11, t809, fma(-t807, t817, t808 * t816))
-            + fma(-t802, t850, t801 * t851) + t935;
-        let t973 = fma(p.m11, t810, fma(t806, t817, t808 * t815))
-            + fma(-t800, t851, t802 * t849) + t936;
-        let t974 = fma(p.m11, t811, -fma(t807, t815, t806 * t816))
-            + fma(-t801, t849, t800 * t850) + t937;
-        let t975 = t846 + t926;
-        let t976 = t847 + t927;
+        let t959 = t863 + (t858 + t858 - (t861 + t861)) + t953;
+        let t960 = fma(t802, t833, -t836) + fma(-t802, t835, t837) - (t843 - t842)
+            + t954;
+        let t961 = t863 + (t859 + t859 + (t862 + t862)) + t955;
+        let t962 = t817 + t897;
+        let t963 = t818 + t898;
+        let t964 = t819 + t899;
+        let t965 = t830 + t910;
+        let t966 = t831 + t911;
+        let t967 = t832 + t912;
+        let t968 = t833 + t913;
+        let t969 = t834 + t914;
+        let t970 = t835 + t915;
+        let t971 = fma(t810, t832, fma(t809, t831, t808 * t830))
+            + fma(-t813, t818, t812 * t819)
+            + (fma(-t804, t849, t803 * t850) - fma(t807, t852, t806 * t853)) + t934;
+        let t972 = fma(t810, t834, fma(t809, t833, t808 * t831))
+            - fma(t813, t817, t811 * t819)
+            + (fma(-t802, t850, t804 * t848) + fma(-t805, t853, t807 * t851)) + t935;
+        let t973 = fma(t810, t835, fma(t809, t834, t808 * t832))
+            + fma(t811, t818, t812 * t817)
+            + (fma(-t803, t848, t802 * t849) + fma(t806, t851, t805 * t852)) + t936;
+        let t974 = fma(p.m11, t811, fma(-t809, t819, t810 * t818))
+            + fma(-t804, t852, t803 * t853) + t937;
+        let t975 = fma(p.m11, t812, fma(t808, t819, t810 * t817))
+            + fma(-t802, t853, t804 * t851) + t938;
+        let t976 = fma(p.m11, t813, -fma(t809, t817, t808 * t818))
+            + fma(-t803, t851, t802 * t852) + t939;
         let t977 = t848 + t928;
         let t978 = t849 + t929;
         let t979 = t850 + t930;
         let t980 = t851 + t931;
-        let t981 = t781 + (t774 + t774 - (t778 + t778)) + t954;
-        let t982 = fma(t722, t748, -t758) + fma(-t722, t751, t759) + (t764 + t765)
-            + t955;
-        let t983 = fma(-t721, t748, t756) + fma(t721, t753, -t757) - (t763 - t762)
-            + t956;
-        let t984 = t781 + (t776 + t776 - (t779 + t779)) + t957;
-        let t985 = fma(t720, t751, -t754) + fma(-t720, t753, t755) - (t761 - t760)
+        let t981 = t852 + t932;
+        let t982 = t853 + t933;
+        let t983 = t783 + (t776 + t776 - (t780 + t780)) + t956;
+        let t984 = fma(t724, t750, -t760) + fma(-t724, t753, t761) + (t766 + t767)
+            + t957;
+        let t985 = fma(-t723, t750, t758) + fma(t723, t755, -t759) - (t765 - t764)
             + t958;
-        let t986 = t781 + (t777 + t777 + (t780 + t780)) + t959;
-        let t987 = t748 + t960;
-        let t988 = t749 + t961;
-        let t989 = t750 + t962;
-        let t990 = t751 + t963;
-        let t991 = t752 + t964;
-        let t992 = t753 + t965;
-        let t993 = t735 + t966;
-        let t994 = t736 + t967;
-        let t995 = t737 + t968;
-        let t996 = fma(t728, t750, fma(t727, t749, t726 * t748))
-            + fma(-t731, t736, t730 * t737)
-            + (fma(-t722, t767, t721 * t768) - fma(t725, t770, t724 * t771)) + t969;
-        let t997 = fma(t728, t752, fma(t727, t751, t726 * t749))
-            - fma(t731, t735, t729 * t737)
-            + (fma(-t720, t768, t722 * t766) + fma(-t723, t771, t725 * t769)) + t970;
-        let t998 = fma(t728, t753, fma(t727, t752, t726 * t750))
-            + fma(t729, t736, t730 * t735)
-            + (fma(-t721, t766, t720 * t767) + fma(t724, t769, t723 * t770)) + t971;
-        let t999 = fma(p.m10, t729, fma(-t727, t737, t728 * t736))
-            + fma(-t722, t770, t721 * t771) + t972;
-        let t1000 = fma(p.m10, t730, fma(t726, t737, t728 * t735))
-            + fma(-t720, t771, t722 * t769) + t973;
-        let t1001 = fma(p.m10, t731, -fma(t727, t735, t726 * t736))
-            + fma(-t721, t769, t720 * t770) + t974;
-        let t1002 = t766 + t975;
-        let t1003 = t767 + t976;
+        let t986 = t783 + (t778 + t778 - (t781 + t781)) + t959;
+        let t987 = fma(t722, t753, -t756) + fma(-t722, t755, t757) - (t763 - t762)
+            + t960;
+        let t988 = t783 + (t779 + t779 + (t782 + t782)) + t961;
+        let t989 = t737 + t962;
+        let t990 = t738 + t963;
+        let t991 = t739 + t964;
+        let t992 = t750 + t965;
+        let t993 = t751 + t966;
+        let t994 = t752 + t967;
+        let t995 = t753 + t968;
+        let t996 = t754 + t969;
+        let t997 = t755 + t970;
+        let t998 = fma(t730, t752, fma(t729, t751, t728 * t750))
+            + fma(-t733, t738, t732 * t739)
+            + (fma(-t724, t769, t723 * t770) - fma(t727, t772, t726 * t773)) + t971;
+        let t999 = fma(t730, t754, fma(t729, t753, t728 * t751))
+            - fma(t733, t737, t731 * t739)
+            + (fma(-t722, t770, t724 * t768) + fma(-t725, t773, t727 * t771)) + t972;
+        let t1000 = fma(t730, t755, fma(t729, t754, t728 * t752))
+            + fma(t731, t738, t732 * t737)
+            + (fma(-t723, t768, t722 * t769) + fma(t726, t771, t725 * t772)) + t973;
+        let t1001 = fma(p.m10, t731, fma(-t729, t739, t730 * t738))
+            + fma(-t724, t772, t723 * t773) + t974;
+        let t1002 = fma(p.m10, t732, fma(t728, t739, t730 * t737))
+            + fma(-t722, t773, t724 * t771) + t975;
+        let t1003 = fma(p.m10, t733, -fma(t729, t737, t728 * t738))
+            + fma(-t723, t771, t722 * t772) + t976;
         let t1004 = t768 + t977;
         let t1005 = t769 + t978;
         let t1006 = t770 + t979;
         let t1007 = t771 + t980;
-        let t1008 = t701 + (t694 + t694 - (t698 + t698)) + t981;
-        let t1009 = fma(t642, t668, -t678) + fma(-t642, t671, t679) + (t684 + t685)
-            + t982;
-        let t1010 = fma(-t641, t668, t676) + fma(t641, t673, -t677) - (t683 - t682)
-            + t983;
-        let t1011 = t701 + (t696 + t696 - (t699 + t699)) + t984;
-        let t1012 = fma(t640, t671, -t674) + fma(-t640, t673, t675) - (t681 - t680)
+        let t1008 = t772 + t981;
+        let t1009 = t773 + t982;
+        let t1010 = t703 + (t696 + t696 - (t700 + t700)) + t983;
+        let t1011 = fma(t644, t670, -t680) + fma(-t644, t673, t681) + (t686 + t687)
+            + t984;
+        let t1012 = fma(-t643, t670, t678) + fma(t643, t675, -t679) - (t685 - t684)
             + t985;
-        let t1013 = t701 + (t697 + t697 + (t700 + t700)) + t986;
-        let t1014 = t668 + t987;
-        let t1015 = t669 + t988;
-        let t1016 = t670 + t989;
-        let t1017 = t671 + t990;
-        let t1018 = t672 + t991;
-        let t1019 = t673 + t992;
-        let t1020 = t655 + t993;
-        let t1021 = t656 + t994;
-        let t1022 = t657 + t995;
+        let t1013 = t703 + (t698 + t698 - (t701 + t701)) + t986;
+        let t1014 = fma(t642, t673, -t676) + fma(-t642, t675, t677) - (t683 - t682)
+            + t987;
+        let t1015 = t703 + (t699 + t699 + (t702 + t702)) + t988;
+        let t1016 = t657 + t989;
+        let t1017 = t658 + t990;
+        let t1018 = t659 + t991;
+        let t1019 = t670 + t992;
+        let t1020 = t671 + t993;
+        let t1021 = t672 + t994;
+        let t1022 = t673 + t995;
         [
-            t895, t896, t897, t908, t909, t910, t911, t912, t913, t926, t927, t928, t929, t930,
-            t931, t932, t933, t934, t935, t936, t937, t948, t949, t950, t951, t952, t953, t954,
-            t955, t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968,
-            t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982,
-            t983, t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996,
-            t997, t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009,
-            t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021,
-            t1022,
+            t897, t898, t899, t910, t911, t912, t913, t914, t915, t928, t929, t930, t931, t932,
+            t933, t934, t935, t936, t937, t938, t939, t950, t951, t952, t953, t954, t955, t956,
+            t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969, t970,
+            t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983, t984,
+            t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997, t998,
+            t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010,
+            t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
         ]
     };
     let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
@@ -7646,194 +7640,194 @@ pub fn linearisation_terms<T: crate::Number>(
     t1118, t1119, t1120, t1121, t1122, t1123, t1124, t1125, t1126, t1127, t1128, t1129,
     t1130, t1131, t1132, t1133, t1134, t1135, t1136, t1137, t1138, t1139, t1140, t1141,
     t1142, t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150] = {
-        let t1023 = fma(t648, t670, fma(t647, t669, t646 * t668))
-            + fma(-t651, t656, t650 * t657)
-            + (fma(-t642, t687, t641 * t688) - fma(t645, t690, t644 * t691)) + t996;
-        let t1024 = fma(t648, t672, fma(t647, t671, t646 * t669))
-            - fma(t651, t655, t649 * t657)
-            + (fma(-t640, t688, t642 * t686) + fma(-t643, t691, t645 * t689)) + t997;
-        let t1025 = fma(t648, t673, fma(t647, t672, t646 * t670))
-            + fma(t649, t656, t650 * t655)
-            + (fma(-t641, t686, t640 * t687) + fma(t644, t689, t643 * t690)) + t998;
-        let t1026 = fma(p.m9, t649, fma(-t647, t657, t648 * t656))
-            + fma(-t642, t690, t641 * t691) + t999;
-        let t1027 = fma(p.m9, t650, fma(t646, t657, t648 * t655))
-            + fma(-t640, t691, t642 * t689) + t1000;
-        let t1028 = fma(p.m9, t651, -fma(t647, t655, t646 * t656))
-            + fma(-t641, t689, t640 * t690) + t1001;
-        let t1029 = t686 + t1002;
-        let t1030 = t687 + t1003;
+        let t1023 = t674 + t996;
+        let t1024 = t675 + t997;
+        let t1025 = fma(t650, t672, fma(t649, t671, t648 * t670))
+            + fma(-t653, t658, t652 * t659)
+            + (fma(-t644, t689, t643 * t690) - fma(t647, t692, t646 * t693)) + t998;
+        let t1026 = fma(t650, t674, fma(t649, t673, t648 * t671))
+            - fma(t653, t657, t651 * t659)
+            + (fma(-t642, t690, t644 * t688) + fma(-t645, t693, t647 * t691)) + t999;
+        let t1027 = fma(t650, t675, fma(t649, t674, t648 * t672))
+            + fma(t651, t658, t652 * t657)
+            + (fma(-t643, t688, t642 * t689) + fma(t646, t691, t645 * t692)) + t1000;
+        let t1028 = fma(p.m9, t651, fma(-t649, t659, t650 * t658))
+            + fma(-t644, t692, t643 * t693) + t1001;
+        let t1029 = fma(p.m9, t652, fma(t648, t659, t650 * t657))
+            + fma(-t642, t693, t644 * t691) + t1002;
+        let t1030 = fma(p.m9, t653, -fma(t649, t657, t648 * t658))
+            + fma(-t643, t691, t642 * t692) + t1003;
         let t1031 = t688 + t1004;
         let t1032 = t689 + t1005;
         let t1033 = t690 + t1006;
         let t1034 = t691 + t1007;
-        let t1035 = t621 + (t614 + t614 - (t618 + t618)) + t1008;
-        let t1036 = fma(t562, t588, -t598) + fma(-t562, t591, t599) + (t604 + t605)
-            + t1009;
-        let t1037 = fma(-t561, t588, t596) + fma(t561, t593, -t597) - (t603 - t602)
-            + t1010;
-        let t1038 = t621 + (t616 + t616 - (t619 + t619)) + t1011;
-        let t1039 = fma(t560, t591, -t594) + fma(-t560, t593, t595) - (t601 - t600)
+        let t1035 = t692 + t1008;
+        let t1036 = t693 + t1009;
+        let t1037 = t623 + (t616 + t616 - (t620 + t620)) + t1010;
+        let t1038 = fma(t564, t590, -t600) + fma(-t564, t593, t601) + (t606 + t607)
+            + t1011;
+        let t1039 = fma(-t563, t590, t598) + fma(t563, t595, -t599) - (t605 - t604)
             + t1012;
-        let t1040 = t621 + (t617 + t617 + (t620 + t620)) + t1013;
-        let t1041 = t588 + t1014;
-        let t1042 = t589 + t1015;
-        let t1043 = t590 + t1016;
-        let t1044 = t591 + t1017;
-        let t1045 = t592 + t1018;
-        let t1046 = t593 + t1019;
-        let t1047 = t575 + t1020;
-        let t1048 = t576 + t1021;
-        let t1049 = t577 + t1022;
-        let t1050 = fma(t568, t590, fma(t567, t589, t566 * t588))
-            + fma(-t571, t576, t570 * t577)
-            + (fma(-t562, t607, t561 * t608) - fma(t565, t610, t564 * t611)) + t1023;
-        let t1051 = fma(t568, t592, fma(t567, t591, t566 * t589))
-            - fma(t571, t575, t569 * t577)
-            + (fma(-t560, t608, t562 * t606) + fma(-t563, t611, t565 * t609)) + t1024;
-        let t1052 = fma(t568, t593, fma(t567, t592, t566 * t590))
-            + fma(t569, t576, t570 * t575)
-            + (fma(-t561, t606, t560 * t607) + fma(t564, t609, t563 * t610)) + t1025;
-        let t1053 = fma(p.m8, t569, fma(-t567, t577, t568 * t576))
-            + fma(-t562, t610, t561 * t611) + t1026;
-        let t1054 = fma(p.m8, t570, fma(t566, t577, t568 * t575))
-            + fma(-t560, t611, t562 * t609) + t1027;
-        let t1055 = fma(p.m8, t571, -fma(t567, t575, t566 * t576))
-            + fma(-t561, t609, t560 * t610) + t1028;
-        let t1056 = t606 + t1029;
-        let t1057 = t607 + t1030;
+        let t1040 = t623 + (t618 + t618 - (t621 + t621)) + t1013;
+        let t1041 = fma(t562, t593, -t596) + fma(-t562, t595, t597) - (t603 - t602)
+            + t1014;
+        let t1042 = t623 + (t619 + t619 + (t622 + t622)) + t1015;
+        let t1043 = t577 + t1016;
+        let t1044 = t578 + t1017;
+        let t1045 = t579 + t1018;
+        let t1046 = t590 + t1019;
+        let t1047 = t591 + t1020;
+        let t1048 = t592 + t1021;
+        let t1049 = t593 + t1022;
+        let t1050 = t594 + t1023;
+        let t1051 = t595 + t1024;
+        let t1052 = fma(t570, t592, fma(t569, t591, t568 * t590))
+            + fma(-t573, t578, t572 * t579)
+            + (fma(-t564, t609, t563 * t610) - fma(t567, t612, t566 * t613)) + t1025;
+        let t1053 = fma(t570, t594, fma(t569, t593, t568 * t591))
+            - fma(t573, t577, t571 * t579)
+            + (fma(-t562, t610, t564 * t608) + fma(-t565, t613, t567 * t611)) + t1026;
+        let t1054 = fma(t570, t595, fma(t569, t594, t568 * t592))
+            + fma(t571, t578, t572 * t577)
+            + (fma(-t563, t608, t562 * t609) + fma(t566, t611, t565 * t612)) + t1027;
+        let t1055 = fma(p.m8, t571, fma(-t569, t579, t570 * t578))
+            + fma(-t564, t612, t563 * t613) + t1028;
+        let t1056 = fma(p.m8, t572, fma(t568, t579, t570 * t577))
+            + fma(-t562, t613, t564 * t611) + t1029;
+        let t1057 = fma(p.m8, t573, -fma(t569, t577, t568 * t578))
+            + fma(-t563, t611, t562 * t612) + t1030;
         let t1058 = t608 + t1031;
         let t1059 = t609 + t1032;
         let t1060 = t610 + t1033;
         let t1061 = t611 + t1034;
-        let t1062 = t541 + (t534 + t534 - (t538 + t538)) + t1035;
-        let t1063 = fma(t482, t508, -t518) + fma(-t482, t511, t519) + (t524 + t525)
-            + t1036;
-        let t1064 = fma(-t481, t508, t516) + fma(t481, t513, -t517) - (t523 - t522)
-            + t1037;
-        let t1065 = t541 + (t536 + t536 - (t539 + t539)) + t1038;
-        let t1066 = fma(t480, t511, -t514) + fma(-t480, t513, t515) - (t521 - t520)
+        let t1062 = t612 + t1035;
+        let t1063 = t613 + t1036;
+        let t1064 = t543 + (t536 + t536 - (t540 + t540)) + t1037;
+        let t1065 = fma(t484, t510, -t520) + fma(-t484, t513, t521) + (t526 + t527)
+            + t1038;
+        let t1066 = fma(-t483, t510, t518) + fma(t483, t515, -t519) - (t525 - t524)
             + t1039;
-        let t1067 = t541 + (t537 + t537 + (t540 + t540)) + t1040;
-        let t1068 = t508 + t1041;
-        let t1069 = t509 + t1042;
-        let t1070 = t510 + t1043;
-        let t1071 = t511 + t1044;
-        let t1072 = t512 + t1045;
-        let t1073 = t513 + t1046;
-        let t1074 = t495 + t1047;
-        let t1075 = t496 + t1048;
-        let t1076 = t497 + t1049;
-        let t1077 = fma(t488, t510, fma(t487, t509, t486 * t508))
-            + fma(-t491, t496, t490 * t497)
-            + (fma(-t482, t527, t481 * t528) - fma(t485, t530, t484 * t531)) + t1050;
-        let t1078 = fma(t488, t512, fma(t487, t511, t486 * t509))
-            - fma(t491, t495, t489 * t497)
-            + (fma(-t480, t528, t482 * t526) + fma(-t483, t531, t485 * t529)) + t1051;
-        let t1079 = fma(t488, t513, fma(t487, t512, t486 * t510))
-            + fma(t489, t496, t490 * t495)
-            + (fma(-t481, t526, t480 * t527) + fma(t484, t529, t483 * t530)) + t1052;
-        let t1080 = fma(p.m7, t489, fma(-t487, t497, t488 * t496))
-            + fma(-t482, t530, t481 * t531) + t1053;
-        let t1081 = fma(p.m7, t490, fma(t486, t497, t488 * t495))
-            + fma(-t480, t531, t482 * t529) + t1054;
-        let t1082 = fma(p.m7, t491, -fma(t487, t495, t486 * t496))
-            + fma(-t481, t529, t480 * t530) + t1055;
-        let t1083 = t526 + t1056;
-        let t1084 = t527 + t1057;
+        let t1067 = t543 + (t538 + t538 - (t541 + t541)) + t1040;
+        let t1068 = fma(t482, t513, -t516) + fma(-t482, t515, t517) - (t523 - t522)
+            + t1041;
+        let t1069 = t543 + (t539 + t539 + (t542 + t542)) + t1042;
+        let t1070 = t497 + t1043;
+        let t1071 = t498 + t1044;
+        let t1072 = t499 + t1045;
+        let t1073 = t510 + t1046;
+        let t1074 = t511 + t1047;
+        let t1075 = t512 + t1048;
+        let t1076 = t513 + t1049;
+        let t1077 = t514 + t1050;
+        let t1078 = t515 + t1051;
+        let t1079 = fma(t490, t512, fma(t489, t511, t488 * t510))
+            + fma(-t493, t498, t492 * t499)
+            + (fma(-t484, t529, t483 * t530) - fma(t487, t532, t486 * t533)) + t1052;
+        let t1080 = fma(t490, t514, fma(t489, t513, t488 * t511))
+            - fma(t493, t497, t491 * t499)
+            + (fma(-t482, t530, t484 * t528) + fma(-t485, t533, t487 * t531)) + t1053;
+        let t1081 = fma(t490, t515, fma(t489, t514, t488 * t512))
+            + fma(t491, t498, t492 * t497)
+            + (fma(-t483, t528, t482 * t529) + fma(t486, t531, t485 * t532)) + t1054;
+        let t1082 = fma(p.m7, t491, fma(-t489, t499, t490 * t498))
+            + fma(-t484, t532, t483 * t533) + t1055;
+        let t1083 = fma(p.m7, t492, fma(t488, t499, t490 * t497))
+            + fma(-t482, t533, t484 * t531) + t1056;
+        let t1084 = fma(p.m7, t493, -fma(t489, t497, t488 * t498))
+            + fma(-t483, t531, t482 * t532) + t1057;
         let t1085 = t528 + t1058;
         let t1086 = t529 + t1059;
         let t1087 = t530 + t1060;
         let t1088 = t531 + t1061;
-        let t1089 = t461 + (t454 + t454 - (t458 + t458)) + t1062;
-        let t1090 = fma(t402, t428, -t438) + fma(-t402, t431, t439) + (t444 + t445)
-            + t1063;
-        let t1091 = fma(-t401, t428, t436) + fma(t401, t433, -t437) - (t443 - t442)
-            + t1064;
-        let t1092 = t461 + (t456 + t456 - (t459 + t459)) + t1065;
-        let t1093 = fma(t400, t431, -t434) + fma(-t400, t433, t435) - (t441 - t440)
+        let t1089 = t532 + t1062;
+        let t1090 = t533 + t1063;
+        let t1091 = t463 + (t456 + t456 - (t460 + t460)) + t1064;
+        let t1092 = fma(t404, t430, -t440) + fma(-t404, t433, t441) + (t446 + t447)
+            + t1065;
+        let t1093 = fma(-t403, t430, t438) + fma(t403, t435, -t439) - (t445 - t444)
             + t1066;
-        let t1094 = t461 + (t457 + t457 + (t460 + t460)) + t1067;
-        let t1095 = t428 + t1068;
-        let t1096 = t429 + t1069;
-        let t1097 = t430 + t1070;
-        let t1098 = t431 + t1071;
-        let t1099 = t432 + t1072;
-        let t1100 = t433 + t1073;
-        let t1101 = t415 + t1074;
-        let t1102 = t416 + t1075;
-        let t1103 = t417 + t1076;
-        let t1104 = fma(t408, t430, fma(t407, t429, t406 * t428))
-            + fma(-t411, t416, t410 * t417)
-            + (fma(-t402, t447, t401 * t448) - fma(t405, t450, t404 * t451)) + t1077;
-        let t1105 = fma(t408, t432, fma(t407, t431, t406 * t429))
-            - fma(t411, t415, t409 * t417)
-            + (fma(-t400, t448, t402 * t446) + fma(-t403, t451, t405 * t449)) + t1078;
-        let t1106 = fma(t408, t433, fma(t407, t432, t406 * t430))
-            + fma(t409, t416, t410 * t415)
-            + (fma(-t401, t446, t400 * t447) + fma(t404, t449, t403 * t450)) + t1079;
-        let t1107 = fma(p.m6, t409, fma(-t407, t417, t408 * t416))
-            + fma(-t402, t450, t401 * t451) + t1080;
-        let t1108 = fma(p.m6, t410, fma(t406, t417, t408 * t415))
-            + fma(-t400, t451, t402 * t449) + t1081;
-        let t1109 = fma(p.m6, t411, -fma(t407, t415, t406 * t416))
-            + fma(-t401, t449, t400 * t450) + t1082;
-        let t1110 = t446 + t1083;
-        let t1111 = t447 + t1084;
+        let t1094 = t463 + (t458 + t458 - (t461 + t461)) + t1067;
+        let t1095 = fma(t402, t433, -t436) + fma(-t402, t435, t437) - (t443 - t442)
+            + t1068;
+        let t1096 = t463 + (t459 + t459 + (t462 + t462)) + t1069;
+        let t1097 = t417 + t1070;
+        let t1098 = t418 + t1071;
+        let t1099 = t419 + t1072;
+        let t1100 = t430 + t1073;
+        let t1101 = t431 + t1074;
+        let t1102 = t432 + t1075;
+        let t1103 = t433 + t1076;
+        let t1104 = t434 + t1077;
+        let t1105 = t435 + t1078;
+        let t1106 = fma(t410, t432, fma(t409, t431, t408 * t430))
+            + fma(-t413, t418, t412 * t419)
+            + (fma(-t404, t449, t403 * t450) - fma(t407, t452, t406 * t453)) + t1079;
+        let t1107 = fma(t410, t434, fma(t409, t433, t408 * t431))
+            - fma(t413, t417, t411 * t419)
+            + (fma(-t402, t450, t404 * t448) + fma(-t405, t453, t407 * t451)) + t1080;
+        let t1108 = fma(t410, t435, fma(t409, t434, t408 * t432))
+            + fma(t411, t418, t412 * t417)
+            + (fma(-t403, t448, t402 * t449) + fma(t406, t451, t405 * t452)) + t1081;
+        let t1109 = fma(p.m6, t411, fma(-t409, t419, t410 * t418))
+            + fma(-t404, t452, t403 * t453) + t1082;
+        let t1110 = fma(p.m6, t412, fma(t408, t419, t410 * t417))
+            + fma(-t402, t453, t404 * t451) + t1083;
+        let t1111 = fma(p.m6, t413, -fma(t409, t417, t408 * t418))
+            + fma(-t403, t451, t402 * t452) + t1084;
         let t1112 = t448 + t1085;
         let t1113 = t449 + t1086;
         let t1114 = t450 + t1087;
         let t1115 = t451 + t1088;
-        let t1116 = t381 + (t374 + t374 - (t378 + t378)) + t1089;
-        let t1117 = fma(t322, t348, -t358) + fma(-t322, t351, t359) + (t364 + t365)
-            + t1090;
-        let t1118 = fma(-t321, t348, t356) + fma(t321, t353, -t357) - (t363 - t362)
-            + t1091;
-        let t1119 = t381 + (t376 + t376 - (t379 + t379)) + t1092;
-        let t1120 = fma(t320, t351, -t354) + fma(-t320, t353, t355) - (t361 - t360)
+        let t1116 = t452 + t1089;
+        let t1117 = t453 + t1090;
+        let t1118 = t383 + (t376 + t376 - (t380 + t380)) + t1091;
+        let t1119 = fma(t324, t350, -t360) + fma(-t324, t353, t361) + (t366 + t367)
+            + t1092;
+        let t1120 = fma(-t323, t350, t358) + fma(t323, t355, -t359) - (t365 - t364)
             + t1093;
-        let t1121 = t381 + (t377 + t377 + (t380 + t380)) + t1094;
-        let t1122 = t348 + t1095;
-        let t1123 = t349 + t1096;
-        let t1124 = t350 + t1097;
-        let t1125 = t351 + t1098;
-        let t1126 = t352 + t1099;
-        let t1127 = t353 + t1100;
-        let t1128 = t335 + t1101;
-        let t1129 = t336 + t1102;
-        let t1130 = t337 + t1103;
-        let t1131 = fma(t328, t350, fma(t327, t349, t326 * t348))
-            + fma(-t331, t336, t330 * t337)
-            + (fma(-t322, t367, t321 * t368) - fma(t325, t370, t324 * t371)) + t1104;
-        let t1132 = fma(t328, t352, fma(t327, t351, t326 * t349))
-            - fma(t331, t335, t329 * t337)
-            + (fma(-t320, t368, t322 * t366) + fma(-t323, t371, t325 * t369)) + t1105;
-        let t1133 = fma(t328, t353, fma(t327, t352, t326 * t350))
-            + fma(t329, t336, t330 * t335)
-            + (fma(-t321, t366, t320 * t367) + fma(t324, t369, t323 * t370)) + t1106;
-        let t1134 = fma(p.m5, t329, fma(-t327, t337, t328 * t336))
-            + fma(-t322, t370, t321 * t371) + t1107;
-        let t1135 = fma(p.m5, t330, fma(t326, t337, t328 * t335))
-            + fma(-t320, t371, t322 * t369) + t1108;
-        let t1136 = fma(p.m5, t331, -fma(t327, t335, t326 * t336))
-            + fma(-t321, t369, t320 * t370) + t1109;
-        let t1137 = t366 + t1110;
-        let t1138 = t367 + t1111;
+        let t1121 = t383 + (t378 + t378 - (t381 + t381)) + t1094;
+        let t1122 = fma(t322, t353, -t356) + fma(-t322, t355, t357) - (t363 - t362)
+            + t1095;
+        let t1123 = t383 + (t379 + t379 + (t382 + t382)) + t1096;
+        let t1124 = t337 + t1097;
+        let t1125 = t338 + t1098;
+        let t1126 = t339 + t1099;
+        let t1127 = t350 + t1100;
+        let t1128 = t351 + t1101;
+        let t1129 = t352 + t1102;
+        let t1130 = t353 + t1103;
+        let t1131 = t354 + t1104;
+        let t1132 = t355 + t1105;
+        let t1133 = fma(t330, t352, fma(t329, t351, t328 * t350))
+            + fma(-t333, t338, t332 * t339)
+            + (fma(-t324, t369, t323 * t370) - fma(t327, t372, t326 * t373)) + t1106;
+        let t1134 = fma(t330, t354, fma(t329, t353, t328 * t351))
+            - fma(t333, t337, t331 * t339)
+            + (fma(-t322, t370, t324 * t368) + fma(-t325, t373, t327 * t371)) + t1107;
+        let t1135 = fma(t330, t355, fma(t329, t354, t328 * t352))
+            + fma(t331, t338, t332 * t337)
+            + (fma(-t323, t368, t322 * t369) + fma(t326, t371, t325 * t372)) + t1108;
+        let t1136 = fma(p.m5, t331, fma(-t329, t339, t330 * t338))
+            + fma(-t324, t372, t323 * t373) + t1109;
+        let t1137 = fma(p.m5, t332, fma(t328, t339, t330 * t337))
+            + fma(-t322, t373, t324 * t371) + t1110;
+        let t1138 = fma(p.m5, t333, -fma(t329, t337, t328 * t338))
+            + fma(-t323, t371, t322 * t372) + t1111;
         let t1139 = t368 + t1112;
         let t1140 = t369 + t1113;
         let t1141 = t370 + t1114;
         let t1142 = t371 + t1115;
-        let t1143 = t301 + (t294 + t294 - (t298 + t298)) + t1116;
-        let t1144 = fma(t242, t268, -t278) + fma(-t242, t271, t279) + (t284 + t285)
-            + t1117;
-        let t1145 = fma(-t241, t268, t276) + fma(t241, t273, -t277) - (t283 - t282)
-            + t1118;
-        let t1146 = t301 + (t296 + t296 - (t299 + t299)) + t1119;
-        let t1147 = fma(t240, t271, -t274) + fma(-t240, t273, t275) - (t281 - t280)
+        let t1143 = t372 + t1116;
+        let t1144 = t373 + t1117;
+        let t1145 = t303 + (t296 + t296 - (t300 + t300)) + t1118;
+        let t1146 = fma(t244, t270, -t280) + fma(-t244, t273, t281) + (t286 + t287)
+            + t1119;
+        let t1147 = fma(-t243, t270, t278) + fma(t243, t275, -t279) - (t285 - t284)
             + t1120;
-        let t1148 = t301 + (t297 + t297 + (t300 + t300)) + t1121;
-        let t1149 = t268 + t1122;
-        let t1150 = t269 + t1123;
+        let t1148 = t303 + (t298 + t298 - (t301 + t301)) + t1121;
+        let t1149 = fma(t242, t273, -t276) + fma(-t242, t275, t277) - (t283 - t282)
+            + t1122;
+        let t1150 = t303 + (t299 + t299 + (t302 + t302)) + t1123;
         [
             t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
             t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
@@ -7848,4014 +7842,1083 @@ pub fn linearisation_terms<T: crate::Number>(
             t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150,
         ]
     };
-    let [t1155, t1156, t1157, t1161, t1162, t1163, t1167, t1168, t1169, t1172, t1174,
-    t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185, t1186,
-    t1188, t1189, t1191, t1192, t1194, t1195, t1198, t1199, t1201, t1202, t1204, t1205,
-    t1206, t1208, t1209, t1210, t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218,
-    t1219, t1220, t1221, t1222, t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230,
-    t1231, t1232, t1233, t1234, t1235, t1236, t1237, t1238, t1245, t1246, t1247, t1248,
-    t1249, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258, t1259, t1260,
-    t1261, t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269, t1270, t1271, t1272,
-    t1273, t1274, t1275, t1276, t1277, t1278] = {
-        let t1151 = t270 + t1124;
-        let t1152 = t271 + t1125;
-        let t1153 = t272 + t1126;
-        let t1154 = t273 + t1127;
-        let t1155 = t255 + t1128;
-        let t1156 = t256 + t1129;
-        let t1157 = t257 + t1130;
-        let t1158 = fma(t248, t270, fma(t247, t269, t246 * t268))
-            + fma(-t251, t256, t250 * t257)
-            + (fma(-t242, t287, t241 * t288) - fma(t245, t290, t244 * t291)) + t1131;
-        let t1159 = fma(t248, t272, fma(t247, t271, t246 * t269))
-            - fma(t251, t255, t249 * t257)
-            + (fma(-t240, t288, t242 * t286) + fma(-t243, t291, t245 * t289)) + t1132;
-        let t1160 = fma(t248, t273, fma(t247, t272, t246 * t270))
-            + fma(t249, t256, t250 * t255)
-            + (fma(-t241, t286, t240 * t287) + fma(t244, t289, t243 * t290)) + t1133;
-        let t1161 = fma(p.m4, t249, fma(-t247, t257, t248 * t256))
-            + fma(-t242, t290, t241 * t291) + t1134;
-        let t1162 = fma(p.m4, t250, fma(t246, t257, t248 * t255))
-            + fma(-t240, t291, t242 * t289) + t1135;
-        let t1163 = fma(p.m4, t251, -fma(t247, t255, t246 * t256))
-            + fma(-t241, t289, t240 * t290) + t1136;
-        let t1164 = t286 + t1137;
-        let t1165 = t287 + t1138;
+    let [t1151, t1152, t1153, t1154, t1155, t1156, t1157, t1158, t1159, t1160, t1161,
+    t1162, t1163, t1164, t1165, t1166, t1167, t1168, t1169, t1170, t1171, t1172, t1173,
+    t1174, t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185,
+    t1186, t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195, t1196, t1197,
+    t1198, t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1207, t1208, t1209,
+    t1210, t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221,
+    t1222, t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233,
+    t1234, t1235, t1236, t1237, t1238, t1239, t1240, t1241, t1242, t1243, t1244, t1245,
+    t1246, t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257,
+    t1258, t1259, t1260, t1261, t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269,
+    t1270, t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278] = {
+        let t1151 = t257 + t1124;
+        let t1152 = t258 + t1125;
+        let t1153 = t259 + t1126;
+        let t1154 = t270 + t1127;
+        let t1155 = t271 + t1128;
+        let t1156 = t272 + t1129;
+        let t1157 = t273 + t1130;
+        let t1158 = t274 + t1131;
+        let t1159 = t275 + t1132;
+        let t1160 = fma(t250, t272, fma(t249, t271, t248 * t270))
+            + fma(-t253, t258, t252 * t259)
+            + (fma(-t244, t289, t243 * t290) - fma(t247, t292, t246 * t293)) + t1133;
+        let t1161 = fma(t250, t274, fma(t249, t273, t248 * t271))
+            - fma(t253, t257, t251 * t259)
+            + (fma(-t242, t290, t244 * t288) + fma(-t245, t293, t247 * t291)) + t1134;
+        let t1162 = fma(t250, t275, fma(t249, t274, t248 * t272))
+            + fma(t251, t258, t252 * t257)
+            + (fma(-t243, t288, t242 * t289) + fma(t246, t291, t245 * t292)) + t1135;
+        let t1163 = fma(p.m4, t251, fma(-t249, t259, t250 * t258))
+            + fma(-t244, t292, t243 * t293) + t1136;
+        let t1164 = fma(p.m4, t252, fma(t248, t259, t250 * t257))
+            + fma(-t242, t293, t244 * t291) + t1137;
+        let t1165 = fma(p.m4, t253, -fma(t249, t257, t248 * t258))
+            + fma(-t243, t291, t242 * t292) + t1138;
         let t1166 = t288 + t1139;
         let t1167 = t289 + t1140;
         let t1168 = t290 + t1141;
         let t1169 = t291 + t1142;
-        let t1170 = t221 + (t214 + t214 + (t218 + t218)) + t1143;
-        let t1171 = fma(t164, t188, -t198) + fma(-t164, t191, t199) - (t205 - t204)
-            + t1144;
-        let t1172 = fma(-t163, t188, t196) + fma(t163, t193, -t197) - (t202 + t203)
-            + t1145;
-        let t1173 = t221 + (t216 + t216 - (t219 + t219)) + t1146;
-        let t1174 = fma(t162, t191, -t194) + fma(-t162, t193, t195) - (t201 - t200)
+        let t1170 = t292 + t1143;
+        let t1171 = t293 + t1144;
+        let t1172 = t223 + (t216 + t216 + (t220 + t220)) + t1145;
+        let t1173 = fma(t166, t190, -t200) + fma(-t166, t193, t201) - (t207 - t206)
+            + t1146;
+        let t1174 = fma(-t165, t190, t198) + fma(t165, t195, -t199) - (t204 + t205)
             + t1147;
-        let t1175 = t221 + (t217 + t217 + (t220 + t220)) + t1148;
-        let t1176 = t188 + t1149;
-        let t1177 = t189 + t1150;
-        let t1178 = t190 + t1151;
-        let t1179 = t191 + t1152;
-        let t1180 = t192 + t1153;
-        let t1181 = t193 + t1154;
-        let t1182 = t175 + t1155;
-        let t1183 = t176 + t1156;
-        let t1184 = t177 + t1157;
-        let t1185 = fma(t168, t190, fma(t167, t189, t166 * t188))
-            + fma(-t171, t176, t170 * t177)
-            + (fma(-t164, t207, t163 * t208) - fma(t165, t210, t161 * t211)) + t1158;
-        let t1186 = fma(t168, t192, fma(t167, t191, t166 * t189))
-            - fma(t171, t175, t169 * t177)
-            + (fma(-t162, t208, t164 * t206) + fma(t160, t211, t165 * t209)) + t1159;
-        let t1187 = fma(t168, t193, fma(t167, t192, t166 * t190))
-            + fma(t169, t176, t170 * t175)
-            + (fma(-t163, t206, t162 * t207) + fma(-t160, t210, t161 * t209)) + t1160;
-        let t1188 = fma(p.m3, t169, fma(-t167, t177, t168 * t176))
-            + fma(-t164, t210, t163 * t211) + t1161;
-        let t1189 = fma(p.m3, t170, fma(t166, t177, t168 * t175))
-            + fma(-t162, t211, t164 * t209) + t1162;
-        let t1190 = fma(p.m3, t171, -fma(t167, t175, t166 * t176))
-            + fma(-t163, t209, t162 * t210) + t1163;
-        let t1191 = t206 + t1164;
-        let t1192 = t207 + t1165;
+        let t1175 = t223 + (t218 + t218 - (t221 + t221)) + t1148;
+        let t1176 = fma(t164, t193, -t196) + fma(-t164, t195, t197) - (t203 - t202)
+            + t1149;
+        let t1177 = t223 + (t219 + t219 + (t222 + t222)) + t1150;
+        let t1178 = t177 + t1151;
+        let t1179 = t178 + t1152;
+        let t1180 = t179 + t1153;
+        let t1181 = t190 + t1154;
+        let t1182 = t191 + t1155;
+        let t1183 = t192 + t1156;
+        let t1184 = t193 + t1157;
+        let t1185 = t194 + t1158;
+        let t1186 = t195 + t1159;
+        let t1187 = fma(t170, t192, fma(t169, t191, t168 * t190))
+            + fma(-t173, t178, t172 * t179)
+            + (fma(-t166, t209, t165 * t210) - fma(t167, t212, t163 * t213)) + t1160;
+        let t1188 = fma(t170, t194, fma(t169, t193, t168 * t191))
+            - fma(t173, t177, t171 * t179)
+            + (fma(-t164, t210, t166 * t208) + fma(t162, t213, t167 * t211)) + t1161;
+        let t1189 = fma(t170, t195, fma(t169, t194, t168 * t192))
+            + fma(t171, t178, t172 * t177)
+            + (fma(-t165, t208, t164 * t209) + fma(-t162, t212, t163 * t211)) + t1162;
+        let t1190 = fma(p.m3, t171, fma(-t169, t179, t170 * t178))
+            + fma(-t166, t212, t165 * t213) + t1163;
+        let t1191 = fma(p.m3, t172, fma(t168, t179, t170 * t177))
+            + fma(-t164, t213, t166 * t211) + t1164;
+        let t1192 = fma(p.m3, t173, -fma(t169, t177, t168 * t178))
+            + fma(-t165, t211, t164 * t212) + t1165;
         let t1193 = t208 + t1166;
         let t1194 = t209 + t1167;
         let t1195 = t210 + t1168;
         let t1196 = t211 + t1169;
-        let t1197 = fma(dq1, t115, -t125) + fma(-dq1, t118, t126) + t1171;
-        let t1198 = fma(-t96, t115, t123) + fma(t96, t120, -t124) - t129 + t1172;
-        let t1199 = t128 + (fma(t95, t118, -t121) + fma(-t95, t120, t122)) + t1174;
-        let t1200 = t116 + t1177;
-        let t1201 = t117 + t1178;
-        let t1202 = t119 + t1180;
-        let t1203 = t103 + t1182;
-        let t1204 = t104 + t1183;
-        let t1205 = t132 + t1191;
-        let t1206 = t133 + t1192;
-        let t1207 = t127 + t1193;
-        let t1208 = fma(s_q1, t1202, c_q1 * t1201);
-        let t1209 = fma(-t94, t1204, fma(s_q1, t1200, c_q1 * (t115 + t1176)));
-        let t1210 = fma(-t94, t1203, fma(s_q1, t118 + t1179, c_q1 * t1200));
-        let t1211 = fma(p.m2 + t91, t94, -fma(s_q1, t1203, c_q1 * t1204));
-        let t1212 = fma(s_q1, t1199, c_q1 * t1198);
-        let t1213 = fma(-c_q1, t1206, s_q1 * t1205);
-        let t1214 = fma(
-            T::lit(2.0),
-            t94 * (t131 + t1195),
-            fma(-s_q1, t1207, fma(s_q1, t1197, c_q1 * (t141 + (t136 + t136) + t1170))),
-        );
-        let t1215 = fma(
-            -T::lit(2.0),
-            t94 * (t130 + t1194),
-            fma(c_q1, t1207, fma(s_q1, t141 + (t138 + t138) + t1173, c_q1 * t1197)),
-        );
-        let t1216 = fma(c_q2, t1178, fma(-t5, t1177, t3 * t1176))
-            - fma(t146, t1184, t147 * t1183);
-        let t1217 = fma(c_q2, t1180, fma(-t5, t1179, t3 * t1177))
-            + fma(-t147, t1182, t145 * t1184);
-        let t1218 = fma(c_q2, t1181, fma(-t5, t1180, t3 * t1178))
-            - fma(t145, t1183, t146 * t1182);
-        let t1219 = fma(-t91, t145, fma(c_q2, t1183, t5 * t1184));
-        let t1220 = fma(-t91, t146, fma(t3, t1184, c_q2 * t1182));
-        let t1221 = fma(t91, t147, fma(-t3, t1183, t5 * t1182));
-        let t1222 = fma(c_q2, t1172, fma(-t5, t1171, t3 * t1170));
-        let t1223 = fma(c_q2, t1174, fma(-t5, t1173, t3 * t1171));
-        let t1224 = fma(c_q2, t1175, fma(-t5, t1174, t3 * t1172));
-        let t1225 = fma(t5, t1193, c_q2 * t1192);
-        let t1226 = fma(-c_q2, t1191, t3 * t1193);
-        let t1227 = fma(t3, t1192, t5 * t1191);
-        let t1228 = fma(T::lit(2.0), fma(t146, t1196, t147 * t1195), t1222 + t1225);
-        let t1229 = fma(-T::lit(2.0), fma(t147, t1194, t145 * t1196), t1223 + t1226);
-        let t1230 = fma(T::lit(2.0), fma(-t146, t1194, t145 * t1195), t1224 - t1227);
-        let t1231 = fma(t94, t1221, fma(s_q1, t1217, c_q1 * t1216));
-        let t1232 = fma(
-            s_q1,
-            fma(-t150, t1174, fma(t149, t1173, t148 * t1171))
-                - fma(t150, t1191, t148 * t1193)
-                + (fma(-t3, t1187, c_q2 * t1185) + fma(t145, t1190, t147 * t1188)
-                    + (fma(t156, t1180, fma(t155, t1179, t154 * t1177))
-                        - fma(t159, t1182, t157 * t1184))),
-            c_q1
-                * (fma(-t150, t1172, fma(t149, t1171, t148 * t1170))
-                    + fma(t149, t1193, t150 * t1192)
-                    + (fma(t156, t1178, fma(t155, t1177, t154 * t1176))
-                        + fma(-t159, t1183, t158 * t1184)
-                        - (fma(c_q2, t1186, t5 * t1187)
-                            + fma(t147, t1189, t146 * t1190)))),
-        );
-        let t1233 = fma(t11, t1151, fma(t9, t1150, t7 * t1149))
-            - fma(t226, t1157, t227 * t1156);
-        let t1234 = fma(t11, t1153, fma(t9, t1152, t7 * t1150))
-            - fma(t227, t1155, t225 * t1157);
-        let t1235 = fma(t11, t1154, fma(t9, t1153, t7 * t1151))
-            + fma(-t226, t1155, t225 * t1156);
-        let t1236 = fma(t90, t225, fma(-t9, t1157, t11 * t1156));
-        let t1237 = fma(-t90, t226, fma(t7, t1157, t11 * t1155));
-        let t1238 = fma(t90, t227, -fma(t9, t1155, t7 * t1156));
-        let t1239 = fma(t11, t1145, fma(t9, t1144, t7 * t1143));
-        let t1240 = fma(t11, t1147, fma(t9, t1146, t7 * t1144));
-        let t1241 = fma(t11, t1148, fma(t9, t1147, t7 * t1145));
-        let t1242 = fma(-t9, t1166, t11 * t1165);
-        let t1243 = fma(-t11, t1164, t7 * t1166);
-        let t1244 = fma(-t7, t1165, t9 * t1164);
-        let t1245 = fma(T::lit(2.0), fma(t226, t1169, t227 * t1168), t1239 + t1242);
-        let t1246 = fma(T::lit(2.0), fma(-t227, t1167, t225 * t1169), t1240 + t1243);
-        let t1247 = fma(-T::lit(2.0), fma(t225, t1168, t226 * t1167), t1241 + t1244);
-        let t1248 = fma(t230, t1145, fma(t229, t1144, t228 * t1143))
-            - fma(-t229, t1166, t230 * t1165)
-            + (fma(-t11, t1159, t9 * t1160) - fma(t227, t1162, t226 * t1163)
-                + (fma(t236, t1151, fma(t235, t1150, t234 * t1149))
-                    + fma(-t239, t1156, t238 * t1157)));
-        let t1249 = fma(t230, t1147, fma(t229, t1146, t228 * t1144))
-            - fma(-t230, t1164, t228 * t1166)
-            + (fma(-t7, t1160, t11 * t1158) + fma(-t225, t1163, t227 * t1161)
-                + (fma(t236, t1153, fma(t235, t1152, t234 * t1150))
-                    - fma(t239, t1155, t237 * t1157)));
-        let t1250 = fma(t230, t1148, fma(t229, t1147, t228 * t1145))
-            - fma(-t228, t1165, t229 * t1164)
-            + (fma(-t9, t1158, t7 * t1159) + fma(t226, t1161, t225 * t1162)
-                + (fma(t236, t1154, fma(t235, t1153, t234 * t1151))
-                    + fma(t237, t1156, t238 * t1155)));
-        let t1251 = fma(
-            T::lit(2.0),
-            fma(-t229, t1167, t228 * t1168),
-            fma(-t9, t1161, t7 * t1162) + fma(t90, t239, -fma(t235, t1155, t234 * t1156)),
-        );
-        let t1252 = fma(
-            T::lit(2.0),
-            fma(t230, t1151, fma(t229, t1150, t228 * t1149))
-                + fma(-t233, t1156, t232 * t1157),
-            t1239 - t1242,
-        );
-        let t1253 = fma(
-            T::lit(2.0),
-            fma(t230, t1153, fma(t229, t1152, t228 * t1150))
-                - fma(t233, t1155, t231 * t1157),
-            t1240 - t1243,
-        );
-        let t1254 = fma(
-            T::lit(2.0),
-            fma(t230, t1154, fma(t229, t1153, t228 * t1151))
-                + fma(t231, t1156, t232 * t1155),
-            t1241 - t1244,
-        );
-        let t1255 = fma(
-            T::lit(2.0),
-            fma(t90, t233, -fma(t229, t1155, t228 * t1156)),
-            T::lit(2.0) * fma(-t9, t1167, t7 * t1168),
-        );
-        let t1256 = fma(
-            t147, t1238,
-            fma(
-                -t146, t1237,
-                fma(-t145, t1236, fma(c_q2, t1235, fma(-t5, t1234, t3 * t1233))),
-            ),
-        );
-        let t1257 = fma(t94, t1238, fma(s_q1, t1234, c_q1 * t1233));
-        let t1258 = fma(t18, t1124, fma(-t16, t1123, t14 * t1122))
-            - fma(t306, t1130, t307 * t1129);
-        let t1259 = fma(t18, t1126, fma(-t16, t1125, t14 * t1123))
-            + fma(-t307, t1128, t305 * t1130);
-        let t1260 = fma(t18, t1127, fma(-t16, t1126, t14 * t1124))
-            - fma(t305, t1129, t306 * t1128);
-        let t1261 = fma(-t89, t305, fma(t18, t1129, t16 * t1130));
-        let t1262 = fma(-t89, t306, fma(t14, t1130, t18 * t1128));
-        let t1263 = fma(t89, t307, fma(-t14, t1129, t16 * t1128));
-        let t1264 = fma(t18, t1118, fma(-t16, t1117, t14 * t1116));
-        let t1265 = fma(t18, t1120, fma(-t16, t1119, t14 * t1117));
-        let t1266 = fma(t18, t1121, fma(-t16, t1120, t14 * t1118));
-        let t1267 = fma(t16, t1139, t18 * t1138);
-        let t1268 = fma(-t18, t1137, t14 * t1139);
-        let t1269 = fma(t14, t1138, t16 * t1137);
-        let t1270 = fma(T::lit(2.0), fma(t306, t1142, t307 * t1141), t1264 + t1267);
-        let t1271 = fma(-T::lit(2.0), fma(t307, t1140, t305 * t1142), t1265 + t1268);
-        let t1272 = fma(T::lit(2.0), fma(-t306, t1140, t305 * t1141), t1266 - t1269);
-        let t1273 = fma(-t310, t1118, fma(t309, t1117, t308 * t1116))
-            + fma(t309, t1139, t310 * t1138)
-            + (fma(t316, t1124, fma(t315, t1123, t314 * t1122))
-                + fma(-t319, t1129, t318 * t1130)
-                - (fma(t18, t1132, t16 * t1133) + fma(t307, t1135, t306 * t1136)));
-        let t1274 = fma(-t310, t1120, fma(t309, t1119, t308 * t1117))
-            - fma(t310, t1137, t308 * t1139)
-            + (fma(-t14, t1133, t18 * t1131) + fma(t305, t1136, t307 * t1134)
-                + (fma(t316, t1126, fma(t315, t1125, t314 * t1123))
-                    - fma(t319, t1128, t317 * t1130)));
-        let t1275 = fma(-t310, t1121, fma(t309, t1120, t308 * t1118))
-            - fma(-t308, t1138, t309 * t1137)
-            + (fma(t16, t1131, t14 * t1132) + fma(-t305, t1135, t306 * t1134)
-                + (fma(t316, t1127, fma(t315, t1126, t314 * t1124))
-                    + fma(t317, t1129, t318 * t1128)));
-        let t1276 = fma(
-            T::lit(2.0),
-            fma(t310, t1141, t309 * t1142),
-            fma(t89, t317, fma(-t315, t1130, t316 * t1129))
-                - fma(t18, t1135, t16 * t1136),
-        );
-        let t1277 = fma(
-            -T::lit(2.0),
-            fma(t308, t1142, t310 * t1140),
-            fma(-t14, t1136, t18 * t1134)
-                + fma(t89, t318, fma(t314, t1130, t316 * t1128)),
-        );
-        let t1278 = fma(
-            T::lit(2.0),
-            fma(-t309, t1140, t308 * t1141),
-            fma(t16, t1134, t14 * t1135)
-                + fma(t89, t319, -fma(t315, t1128, t314 * t1129)),
-        );
+        let t1197 = t212 + t1170;
+        let t1198 = t213 + t1171;
+        let t1199 = t143 + (t138 + t138) + t1172;
+        let t1200 = fma(dq1, t116, -t126) + fma(-dq1, t119, t127) + t1173;
+        let t1201 = fma(-t97, t116, t124) + fma(t97, t121, -t125) - t130 + t1174;
+        let t1202 = t143 + (t140 + t140) + t1175;
+        let t1203 = t129 + (fma(t96, t119, -t122) + fma(-t96, t121, t123)) + t1176;
+        let t1204 = t104 + t1178;
+        let t1205 = t105 + t1179;
+        let t1206 = t106 + t1180;
+        let t1207 = t116 + t1181;
+        let t1208 = t117 + t1182;
+        let t1209 = t118 + t1183;
+        let t1210 = t119 + t1184;
+        let t1211 = t120 + t1185;
+        let t1212 = fma(p.g, t104, fma(ddq1, t121, fma(t101, t120, t100 * t118)))
+            + fma(-t97, t133, t96 * t134) + t1189;
+        let t1213 = fma(-t101, t106, ddq1 * t105) + fma(-dq1, t132, t97 * t135) + t1190;
+        let t1214 = fma(p.g, p.m2, fma(t100, t106, ddq1 * t104))
+            + fma(-t96, t135, dq1 * t131) + t1191;
+        let t1215 = fma(p.m2, t99, -fma(t101, t104, t100 * t105))
+            + fma(-t97, t131, t96 * t132) + t1192;
+        let t1216 = t133 + t1193;
+        let t1217 = t134 + t1194;
+        let t1218 = t128 + t1195;
+        let t1219 = t131 + t1196;
+        let t1220 = t132 + t1197;
+        let t1221 = t135 + t1198;
+        let t1222 = fma(s_q1, t1200, c_q1 * t1199);
+        let t1223 = fma(s_q1, t1202, c_q1 * t1200);
+        let t1224 = fma(s_q1, t1203, c_q1 * t1201);
+        let t1225 = s_q1 * t1218;
+        let t1226 = c_q1 * t1218;
+        let t1227 = fma(-c_q1, t1217, s_q1 * t1216);
+        let t1228 = fma(c_q2, t1174, fma(-t5, t1173, t3 * t1172));
+        let t1229 = fma(c_q2, t1176, fma(-t5, t1175, t3 * t1173));
+        let t1230 = fma(c_q2, t1177, fma(-t5, t1176, t3 * t1174));
+        let t1231 = fma(t5, t1195, c_q2 * t1194);
+        let t1232 = fma(-c_q2, t1193, t3 * t1195);
+        let t1233 = fma(t3, t1194, t5 * t1193);
+        let t1234 = fma(t11, t1147, fma(t9, t1146, t7 * t1145));
+        let t1235 = fma(t11, t1149, fma(t9, t1148, t7 * t1146));
+        let t1236 = fma(t11, t1150, fma(t9, t1149, t7 * t1147));
+        let t1237 = fma(-t9, t1168, t11 * t1167);
+        let t1238 = fma(-t11, t1166, t7 * t1168);
+        let t1239 = fma(-t7, t1167, t9 * t1166);
+        let t1240 = fma(t18, t1120, fma(-t16, t1119, t14 * t1118));
+        let t1241 = fma(t18, t1122, fma(-t16, t1121, t14 * t1119));
+        let t1242 = fma(t18, t1123, fma(-t16, t1122, t14 * t1120));
+        let t1243 = fma(t16, t1141, t18 * t1140);
+        let t1244 = fma(-t18, t1139, t14 * t1141);
+        let t1245 = fma(t14, t1140, t16 * t1139);
+        let t1246 = fma(t23, t1093, fma(t21, t1092, t19 * t1091));
+        let t1247 = fma(t23, t1095, fma(t21, t1094, t19 * t1092));
+        let t1248 = fma(t23, t1096, fma(t21, t1095, t19 * t1093));
+        let t1249 = fma(-t21, t1114, t23 * t1113);
+        let t1250 = fma(-t23, t1112, t19 * t1114);
+        let t1251 = fma(-t19, t1113, t21 * t1112);
+        let t1252 = fma(t30, t1066, fma(-t28, t1065, t26 * t1064));
+        let t1253 = fma(t30, t1068, fma(-t28, t1067, t26 * t1065));
+        let t1254 = fma(t30, t1069, fma(-t28, t1068, t26 * t1066));
+        let t1255 = fma(t28, t1087, t30 * t1086);
+        let t1256 = fma(-t30, t1085, t26 * t1087);
+        let t1257 = fma(t26, t1086, t28 * t1085);
+        let t1258 = fma(t35, t1039, fma(t33, t1038, t31 * t1037));
+        let t1259 = fma(t35, t1041, fma(t33, t1040, t31 * t1038));
+        let t1260 = fma(t35, t1042, fma(t33, t1041, t31 * t1039));
+        let t1261 = fma(-t33, t1060, t35 * t1059);
+        let t1262 = fma(-t35, t1058, t31 * t1060);
+        let t1263 = fma(-t31, t1059, t33 * t1058);
+        let t1264 = fma(t42, t1012, fma(-t40, t1011, t38 * t1010));
+        let t1265 = fma(t42, t1014, fma(-t40, t1013, t38 * t1011));
+        let t1266 = fma(t42, t1015, fma(-t40, t1014, t38 * t1012));
+        let t1267 = fma(t40, t1033, t42 * t1032);
+        let t1268 = fma(-t42, t1031, t38 * t1033);
+        let t1269 = fma(t38, t1032, t40 * t1031);
+        let t1270 = fma(t47, t985, fma(t45, t984, t43 * t983));
+        let t1271 = fma(t47, t987, fma(t45, t986, t43 * t984));
+        let t1272 = fma(t47, t988, fma(t45, t987, t43 * t985));
+        let t1273 = fma(-t45, t1006, t47 * t1005);
+        let t1274 = fma(-t47, t1004, t43 * t1006);
+        let t1275 = fma(-t43, t1005, t45 * t1004);
+        let t1276 = fma(t54, t958, fma(-t52, t957, t50 * t956));
+        let t1277 = fma(t54, t960, fma(-t52, t959, t50 * t957));
+        let t1278 = fma(t54, t961, fma(-t52, t960, t50 * t958));
         [
-            t1155, t1156, t1157, t1161, t1162, t1163, t1167, t1168, t1169, t1172, t1174, t1175,
-            t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185, t1186, t1188,
-            t1189, t1191, t1192, t1194, t1195, t1198, t1199, t1201, t1202, t1204, t1205, t1206,
-            t1208, t1209, t1210, t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219,
-            t1220, t1221, t1222, t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230, t1231,
-            t1232, t1233, t1234, t1235, t1236, t1237, t1238, t1245, t1246, t1247, t1248, t1249,
-            t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258, t1259, t1260, t1261,
-            t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269, t1270, t1271, t1272, t1273,
-            t1274, t1275, t1276, t1277, t1278,
+            t1151, t1152, t1153, t1154, t1155, t1156, t1157, t1158, t1159, t1160, t1161, t1162,
+            t1163, t1164, t1165, t1166, t1167, t1168, t1169, t1170, t1171, t1172, t1173, t1174,
+            t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185, t1186,
+            t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195, t1196, t1197, t1198,
+            t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1207, t1208, t1209, t1210,
+            t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222,
+            t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233, t1234,
+            t1235, t1236, t1237, t1238, t1239, t1240, t1241, t1242, t1243, t1244, t1245, t1246,
+            t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258,
+            t1259, t1260, t1261, t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269, t1270,
+            t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278,
         ]
     };
-    let [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287, t1288, t1289,
-    t1290, t1291, t1292, t1293, t1300, t1301, t1302, t1303, t1304, t1305, t1306, t1307,
-    t1308, t1309, t1310, t1311, t1312, t1313, t1314, t1315, t1316, t1317, t1318, t1319,
-    t1320, t1321, t1322, t1323, t1324, t1331, t1332, t1333, t1334, t1335, t1336, t1337,
-    t1338, t1339, t1340, t1341, t1342, t1343, t1344, t1345, t1346, t1347, t1348, t1349,
-    t1350, t1351, t1352, t1353, t1354, t1355, t1356, t1363, t1364, t1365, t1366, t1367,
-    t1368, t1369, t1370, t1371, t1372, t1373, t1374, t1375, t1376, t1377, t1378, t1379,
-    t1380, t1381, t1382, t1383, t1384, t1385, t1386, t1387, t1388, t1389, t1392, t1395,
-    t1396, t1397, t1398, t1399, t1400, t1401, t1402, t1403, t1404, t1405, t1406] = {
-        let t1279 = fma(
-            T::lit(2.0),
-            fma(-t310, t1124, fma(t309, t1123, t308 * t1122))
-                + fma(-t313, t1129, t312 * t1130),
-            t1264 - t1267,
-        );
-        let t1280 = fma(
-            T::lit(2.0),
-            fma(-t310, t1126, fma(t309, t1125, t308 * t1123))
-                - fma(t313, t1128, t311 * t1130),
-            t1265 - t1268,
-        );
-        let t1281 = fma(
-            T::lit(2.0),
-            fma(-t310, t1127, fma(t309, t1126, t308 * t1124))
-                + fma(t311, t1129, t312 * t1128),
-            t1266 + t1269,
-        );
-        let t1282 = fma(
-            T::lit(2.0),
-            fma(t89, t311, -fma(t310, t1129, t309 * t1130)),
-            (-T::lit(2.0)) * fma(t18, t1141, t16 * t1142),
-        );
-        let t1283 = fma(
-            T::lit(2.0),
-            fma(t89, t312, fma(-t310, t1128, t308 * t1130)),
-            T::lit(2.0) * fma(-t14, t1142, t18 * t1140),
-        );
-        let t1284 = fma(
-            T::lit(2.0),
-            fma(t89, t313, -fma(t309, t1128, t308 * t1129)),
-            T::lit(2.0) * fma(t16, t1140, t14 * t1141),
-        );
-        let t1285 = fma(
-            t227, t1263,
-            fma(
-                -t226, t1262,
-                fma(t225, t1261, fma(t11, t1260, fma(t9, t1259, t7 * t1258))),
-            ),
-        );
-        let t1286 = fma(
-            t147, t1263,
-            fma(
-                -t146, t1262,
-                fma(-t145, t1261, fma(c_q2, t1260, fma(-t5, t1259, t3 * t1258))),
-            ),
-        );
-        let t1287 = fma(t94, t1263, fma(s_q1, t1259, c_q1 * t1258));
-        let t1288 = fma(t23, t1097, fma(t21, t1096, t19 * t1095))
-            - fma(t386, t1103, t387 * t1102);
-        let t1289 = fma(t23, t1099, fma(t21, t1098, t19 * t1096))
-            - fma(t387, t1101, t385 * t1103);
-        let t1290 = fma(t23, t1100, fma(t21, t1099, t19 * t1097))
-            + fma(-t386, t1101, t385 * t1102);
-        let t1291 = fma(t88, t385, fma(-t21, t1103, t23 * t1102));
-        let t1292 = fma(-t88, t386, fma(t19, t1103, t23 * t1101));
-        let t1293 = fma(t88, t387, -fma(t21, t1101, t19 * t1102));
-        let t1294 = fma(t23, t1091, fma(t21, t1090, t19 * t1089));
-        let t1295 = fma(t23, t1093, fma(t21, t1092, t19 * t1090));
-        let t1296 = fma(t23, t1094, fma(t21, t1093, t19 * t1091));
-        let t1297 = fma(-t21, t1112, t23 * t1111);
-        let t1298 = fma(-t23, t1110, t19 * t1112);
-        let t1299 = fma(-t19, t1111, t21 * t1110);
-        let t1300 = fma(T::lit(2.0), fma(t386, t1115, t387 * t1114), t1294 + t1297);
-        let t1301 = fma(T::lit(2.0), fma(-t387, t1113, t385 * t1115), t1295 + t1298);
-        let t1302 = fma(-T::lit(2.0), fma(t385, t1114, t386 * t1113), t1296 + t1299);
-        let t1303 = fma(t390, t1091, fma(t389, t1090, t388 * t1089))
-            - fma(-t389, t1112, t390 * t1111)
-            + (fma(-t23, t1105, t21 * t1106) - fma(t387, t1108, t386 * t1109)
-                + (fma(t396, t1097, fma(t395, t1096, t394 * t1095))
-                    + fma(-t399, t1102, t398 * t1103)));
-        let t1304 = fma(t390, t1093, fma(t389, t1092, t388 * t1090))
-            - fma(-t390, t1110, t388 * t1112)
-            + (fma(-t19, t1106, t23 * t1104) + fma(-t385, t1109, t387 * t1107)
-                + (fma(t396, t1099, fma(t395, t1098, t394 * t1096))
-                    - fma(t399, t1101, t397 * t1103)));
-        let t1305 = fma(t390, t1094, fma(t389, t1093, t388 * t1091))
-            - fma(-t388, t1111, t389 * t1110)
-            + (fma(-t21, t1104, t19 * t1105) + fma(t386, t1107, t385 * t1108)
-                + (fma(t396, t1100, fma(t395, t1099, t394 * t1097))
-                    + fma(t397, t1102, t398 * t1101)));
-        let t1306 = fma(
-            T::lit(2.0),
-            fma(-t390, t1114, t389 * t1115),
-            fma(-t23, t1108, t21 * t1109)
-                + fma(t88, t397, fma(-t395, t1103, t396 * t1102)),
-        );
-        let t1307 = fma(
-            T::lit(2.0),
-            fma(-t388, t1115, t390 * t1113),
-            fma(-t19, t1109, t23 * t1107)
-                + fma(t88, t398, fma(t394, t1103, t396 * t1101)),
-        );
-        let t1308 = fma(
-            T::lit(2.0),
-            fma(-t389, t1113, t388 * t1114),
-            fma(-t21, t1107, t19 * t1108)
-                + fma(t88, t399, -fma(t395, t1101, t394 * t1102)),
-        );
-        let t1309 = fma(
-            T::lit(2.0),
-            fma(t390, t1097, fma(t389, t1096, t388 * t1095))
-                + fma(-t393, t1102, t392 * t1103),
-            t1294 - t1297,
-        );
-        let t1310 = fma(
-            T::lit(2.0),
-            fma(t390, t1099, fma(t389, t1098, t388 * t1096))
-                - fma(t393, t1101, t391 * t1103),
-            t1295 - t1298,
-        );
-        let t1311 = fma(
-            T::lit(2.0),
-            fma(t390, t1100, fma(t389, t1099, t388 * t1097))
-                + fma(t391, t1102, t392 * t1101),
-            t1296 - t1299,
-        );
-        let t1312 = fma(
-            T::lit(2.0),
-            fma(t88, t391, fma(-t389, t1103, t390 * t1102)),
-            T::lit(2.0) * fma(-t23, t1114, t21 * t1115),
-        );
-        let t1313 = fma(
-            T::lit(2.0),
-            fma(t88, t392, fma(t388, t1103, t390 * t1101)),
-            T::lit(2.0) * fma(-t19, t1115, t23 * t1113),
-        );
-        let t1314 = fma(
-            T::lit(2.0),
-            fma(t88, t393, -fma(t389, t1101, t388 * t1102)),
-            T::lit(2.0) * fma(-t21, t1113, t19 * t1114),
-        );
-        let t1315 = fma(
-            t307, t1293,
-            fma(
-                -t306, t1292,
-                fma(-t305, t1291, fma(t18, t1290, fma(-t16, t1289, t14 * t1288))),
-            ),
-        );
-        let t1316 = fma(
-            t227, t1293,
-            fma(
-                -t226, t1292,
-                fma(t225, t1291, fma(t11, t1290, fma(t9, t1289, t7 * t1288))),
-            ),
-        );
-        let t1317 = fma(
-            t147, t1293,
-            fma(
-                -t146, t1292,
-                fma(-t145, t1291, fma(c_q2, t1290, fma(-t5, t1289, t3 * t1288))),
-            ),
-        );
-        let t1318 = fma(t94, t1293, fma(s_q1, t1289, c_q1 * t1288));
-        let t1319 = fma(t30, t1070, fma(-t28, t1069, t26 * t1068))
-            - fma(t466, t1076, t467 * t1075);
-        let t1320 = fma(t30, t1072, fma(-t28, t1071, t26 * t1069))
-            + fma(-t467, t1074, t465 * t1076);
-        let t1321 = fma(t30, t1073, fma(-t28, t1072, t26 * t1070))
-            - fma(t465, t1075, t466 * t1074);
-        let t1322 = fma(-t87, t465, fma(t30, t1075, t28 * t1076));
-        let t1323 = fma(-t87, t466, fma(t26, t1076, t30 * t1074));
-        let t1324 = fma(t87, t467, fma(-t26, t1075, t28 * t1074));
-        let t1325 = fma(t30, t1064, fma(-t28, t1063, t26 * t1062));
-        let t1326 = fma(t30, t1066, fma(-t28, t1065, t26 * t1063));
-        let t1327 = fma(t30, t1067, fma(-t28, t1066, t26 * t1064));
-        let t1328 = fma(t28, t1085, t30 * t1084);
-        let t1329 = fma(-t30, t1083, t26 * t1085);
-        let t1330 = fma(t26, t1084, t28 * t1083);
-        let t1331 = fma(T::lit(2.0), fma(t466, t1088, t467 * t1087), t1325 + t1328);
-        let t1332 = fma(-T::lit(2.0), fma(t467, t1086, t465 * t1088), t1326 + t1329);
-        let t1333 = fma(T::lit(2.0), fma(-t466, t1086, t465 * t1087), t1327 - t1330);
-        let t1334 = fma(-t470, t1064, fma(t469, t1063, t468 * t1062))
-            + fma(t469, t1085, t470 * t1084)
-            + (fma(t476, t1070, fma(t475, t1069, t474 * t1068))
-                + fma(-t479, t1075, t478 * t1076)
-                - (fma(t30, t1078, t28 * t1079) + fma(t467, t1081, t466 * t1082)));
-        let t1335 = fma(-t470, t1066, fma(t469, t1065, t468 * t1063))
-            - fma(t470, t1083, t468 * t1085)
-            + (fma(-t26, t1079, t30 * t1077) + fma(t465, t1082, t467 * t1080)
-                + (fma(t476, t1072, fma(t475, t1071, t474 * t1069))
-                    - fma(t479, t1074, t477 * t1076)));
-        let t1336 = fma(-t470, t1067, fma(t469, t1066, t468 * t1064))
-            - fma(-t468, t1084, t469 * t1083)
-            + (fma(t28, t1077, t26 * t1078) + fma(-t465, t1081, t466 * t1080)
-                + (fma(t476, t1073, fma(t475, t1072, t474 * t1070))
-                    + fma(t477, t1075, t478 * t1074)));
-        let t1337 = fma(
-            T::lit(2.0),
-            fma(t470, t1087, t469 * t1088),
-            fma(t87, t477, fma(-t475, t1076, t476 * t1075))
-                - fma(t30, t1081, t28 * t1082),
-        );
-        let t1338 = fma(
-            -T::lit(2.0),
-            fma(t468, t1088, t470 * t1086),
-            fma(-t26, t1082, t30 * t1080)
-                + fma(t87, t478, fma(t474, t1076, t476 * t1074)),
-        );
-        let t1339 = fma(
-            T::lit(2.0),
-            fma(-t469, t1086, t468 * t1087),
-            fma(t28, t1080, t26 * t1081)
-                + fma(t87, t479, -fma(t475, t1074, t474 * t1075)),
-        );
-        let t1340 = fma(
-            T::lit(2.0),
-            fma(-t470, t1070, fma(t469, t1069, t468 * t1068))
-                + fma(-t473, t1075, t472 * t1076),
-            t1325 - t1328,
-        );
-        let t1341 = fma(
-            T::lit(2.0),
-            fma(-t470, t1072, fma(t469, t1071, t468 * t1069))
-                - fma(t473, t1074, t471 * t1076),
-            t1326 - t1329,
-        );
-        let t1342 = fma(
-            T::lit(2.0),
-            fma(-t470, t1073, fma(t469, t1072, t468 * t1070))
-                + fma(t471, t1075, t472 * t1074),
-            t1327 + t1330,
-        );
-        let t1343 = fma(
-            T::lit(2.0),
-            fma(t87, t471, -fma(t470, t1075, t469 * t1076)),
-            (-T::lit(2.0)) * fma(t30, t1087, t28 * t1088),
-        );
-        let t1344 = fma(
-            T::lit(2.0),
-            fma(t87, t472, fma(-t470, t1074, t468 * t1076)),
-            T::lit(2.0) * fma(-t26, t1088, t30 * t1086),
-        );
-        let t1345 = fma(
-            T::lit(2.0),
-            fma(t87, t473, -fma(t469, t1074, t468 * t1075)),
-            T::lit(2.0) * fma(t28, t1086, t26 * t1087),
-        );
-        let t1346 = fma(
-            t387, t1324,
-            fma(
-                -t386, t1323,
-                fma(t385, t1322, fma(t23, t1321, fma(t21, t1320, t19 * t1319))),
-            ),
-        );
-        let t1347 = fma(
-            t307, t1324,
-            fma(
-                -t306, t1323,
-                fma(-t305, t1322, fma(t18, t1321, fma(-t16, t1320, t14 * t1319))),
-            ),
-        );
-        let t1348 = fma(
-            t227, t1324,
-            fma(
-                -t226, t1323,
-                fma(t225, t1322, fma(t11, t1321, fma(t9, t1320, t7 * t1319))),
-            ),
-        );
-        let t1349 = fma(
-            t147, t1324,
-            fma(
-                -t146, t1323,
-                fma(-t145, t1322, fma(c_q2, t1321, fma(-t5, t1320, t3 * t1319))),
-            ),
-        );
-        let t1350 = fma(t94, t1324, fma(s_q1, t1320, c_q1 * t1319));
-        let t1351 = fma(t35, t1043, fma(t33, t1042, t31 * t1041))
-            - fma(t546, t1049, t547 * t1048);
-        let t1352 = fma(t35, t1045, fma(t33, t1044, t31 * t1042))
-            - fma(t547, t1047, t545 * t1049);
-        let t1353 = fma(t35, t1046, fma(t33, t1045, t31 * t1043))
-            + fma(-t546, t1047, t545 * t1048);
-        let t1354 = fma(t86, t545, fma(-t33, t1049, t35 * t1048));
-        let t1355 = fma(-t86, t546, fma(t31, t1049, t35 * t1047));
-        let t1356 = fma(t86, t547, -fma(t33, t1047, t31 * t1048));
-        let t1357 = fma(t35, t1037, fma(t33, t1036, t31 * t1035));
-        let t1358 = fma(t35, t1039, fma(t33, t1038, t31 * t1036));
-        let t1359 = fma(t35, t1040, fma(t33, t1039, t31 * t1037));
-        let t1360 = fma(-t33, t1058, t35 * t1057);
-        let t1361 = fma(-t35, t1056, t31 * t1058);
-        let t1362 = fma(-t31, t1057, t33 * t1056);
-        let t1363 = fma(T::lit(2.0), fma(t546, t1061, t547 * t1060), t1357 + t1360);
-        let t1364 = fma(T::lit(2.0), fma(-t547, t1059, t545 * t1061), t1358 + t1361);
-        let t1365 = fma(-T::lit(2.0), fma(t545, t1060, t546 * t1059), t1359 + t1362);
-        let t1366 = fma(t550, t1037, fma(t549, t1036, t548 * t1035))
-            - fma(-t549, t1058, t550 * t1057)
-            + (fma(-t35, t1051, t33 * t1052) - fma(t547, t1054, t546 * t1055)
-                + (fma(t556, t1043, fma(t555, t1042, t554 * t1041))
-                    + fma(-t559, t1048, t558 * t1049)));
-        let t1367 = fma(t550, t1039, fma(t549, t1038, t548 * t1036))
-            - fma(-t550, t1056, t548 * t1058)
-            + (fma(-t31, t1052, t35 * t1050) + fma(-t545, t1055, t547 * t1053)
-                + (fma(t556, t1045, fma(t555, t1044, t554 * t1042))
-                    - fma(t559, t1047, t557 * t1049)));
-        let t1368 = fma(t550, t1040, fma(t549, t1039, t548 * t1037))
-            - fma(-t548, t1057, t549 * t1056)
-            + (fma(-t33, t1050, t31 * t1051) + fma(t546, t1053, t545 * t1054)
-                + (fma(t556, t1046, fma(t555, t1045, t554 * t1043))
-                    + fma(t557, t1048, t558 * t1047)));
-        let t1369 = fma(
-            T::lit(2.0),
-            fma(-t550, t1060, t549 * t1061),
-            fma(-t35, t1054, t33 * t1055)
-                + fma(t86, t557, fma(-t555, t1049, t556 * t1048)),
-        );
-        let t1370 = fma(
-            T::lit(2.0),
-            fma(-t548, t1061, t550 * t1059),
-            fma(-t31, t1055, t35 * t1053)
-                + fma(t86, t558, fma(t554, t1049, t556 * t1047)),
-        );
-        let t1371 = fma(
-            T::lit(2.0),
-            fma(-t549, t1059, t548 * t1060),
-            fma(-t33, t1053, t31 * t1054)
-                + fma(t86, t559, -fma(t555, t1047, t554 * t1048)),
-        );
-        let t1372 = fma(
-            T::lit(2.0),
-            fma(t550, t1043, fma(t549, t1042, t548 * t1041))
-                + fma(-t553, t1048, t552 * t1049),
-            t1357 - t1360,
-        );
-        let t1373 = fma(
-            T::lit(2.0),
-            fma(t550, t1045, fma(t549, t1044, t548 * t1042))
-                - fma(t553, t1047, t551 * t1049),
-            t1358 - t1361,
-        );
-        let t1374 = fma(
-            T::lit(2.0),
-            fma(t550, t1046, fma(t549, t1045, t548 * t1043))
-                + fma(t551, t1048, t552 * t1047),
-            t1359 - t1362,
-        );
-        let t1375 = fma(
-            T::lit(2.0),
-            fma(t86, t551, fma(-t549, t1049, t550 * t1048)),
-            T::lit(2.0) * fma(-t35, t1060, t33 * t1061),
-        );
-        let t1376 = fma(
-            T::lit(2.0),
-            fma(t86, t552, fma(t548, t1049, t550 * t1047)),
-            T::lit(2.0) * fma(-t31, t1061, t35 * t1059),
-        );
-        let t1377 = fma(
-            T::lit(2.0),
-            fma(t86, t553, -fma(t549, t1047, t548 * t1048)),
-            T::lit(2.0) * fma(-t33, t1059, t31 * t1060),
-        );
-        let t1378 = fma(
-            t467, t1356,
-            fma(
-                -t466, t1355,
-                fma(-t465, t1354, fma(t30, t1353, fma(-t28, t1352, t26 * t1351))),
-            ),
-        );
-        let t1379 = fma(
-            t387, t1356,
-            fma(
-                -t386, t1355,
-                fma(t385, t1354, fma(t23, t1353, fma(t21, t1352, t19 * t1351))),
-            ),
-        );
-        let t1380 = fma(
-            t307, t1356,
-            fma(
-                -t306, t1355,
-                fma(-t305, t1354, fma(t18, t1353, fma(-t16, t1352, t14 * t1351))),
-            ),
-        );
-        let t1381 = fma(
-            t227, t1356,
-            fma(
-                -t226, t1355,
-                fma(t225, t1354, fma(t11, t1353, fma(t9, t1352, t7 * t1351))),
-            ),
-        );
-        let t1382 = fma(
-            t147, t1356,
-            fma(
-                -t146, t1355,
-                fma(-t145, t1354, fma(c_q2, t1353, fma(-t5, t1352, t3 * t1351))),
-            ),
-        );
-        let t1383 = fma(t94, t1356, fma(s_q1, t1352, c_q1 * t1351));
-        let t1384 = fma(t42, t1016, fma(-t40, t1015, t38 * t1014))
-            - fma(t626, t1022, t627 * t1021);
-        let t1385 = fma(t42, t1018, fma(-t40, t1017, t38 * t1015))
-            + fma(-t627, t1020, t625 * t1022);
-        let t1386 = fma(t42, t1019, fma(-t40, t1018, t38 * t1016))
-            - fma(t625, t1021, t626 * t1020);
-        let t1387 = fma(-t85, t625, fma(t42, t1021, t40 * t1022));
-        let t1388 = fma(-t85, t626, fma(t38, t1022, t42 * t1020));
-        let t1389 = fma(t85, t627, fma(-t38, t1021, t40 * t1020));
-        let t1390 = fma(t42, t1010, fma(-t40, t1009, t38 * t1008));
-        let t1391 = fma(t42, t1012, fma(-t40, t1011, t38 * t1009));
-        let t1392 = fma(t42, t1013, fma(-t40, t1012, t38 * t1010));
-        let t1393 = fma(t40, t1031, t42 * t1030);
-        let t1394 = fma(-t42, t1029, t38 * t1031);
-        let t1395 = fma(t38, t1030, t40 * t1029);
-        let t1396 = fma(T::lit(2.0), fma(t626, t1034, t627 * t1033), t1390 + t1393);
-        let t1397 = fma(-T::lit(2.0), fma(t627, t1032, t625 * t1034), t1391 + t1394);
-        let t1398 = fma(T::lit(2.0), fma(-t626, t1032, t625 * t1033), t1392 - t1395);
-        let t1399 = fma(-t630, t1010, fma(t629, t1009, t628 * t1008))
-            + fma(t629, t1031, t630 * t1030)
-            + (fma(t636, t1016, fma(t635, t1015, t634 * t1014))
-                + fma(-t639, t1021, t638 * t1022)
-                - (fma(t42, t1024, t40 * t1025) + fma(t627, t1027, t626 * t1028)));
-        let t1400 = fma(-t630, t1012, fma(t629, t1011, t628 * t1009))
-            - fma(t630, t1029, t628 * t1031)
-            + (fma(-t38, t1025, t42 * t1023) + fma(t625, t1028, t627 * t1026)
-                + (fma(t636, t1018, fma(t635, t1017, t634 * t1015))
-                    - fma(t639, t1020, t637 * t1022)));
-        let t1401 = fma(-t630, t1013, fma(t629, t1012, t628 * t1010))
-            - fma(-t628, t1030, t629 * t1029)
-            + (fma(t40, t1023, t38 * t1024) + fma(-t625, t1027, t626 * t1026)
-                + (fma(t636, t1019, fma(t635, t1018, t634 * t1016))
-                    + fma(t637, t1021, t638 * t1020)));
-        let t1402 = fma(
-            T::lit(2.0),
-            fma(t630, t1033, t629 * t1034),
-            fma(t85, t637, fma(-t635, t1022, t636 * t1021))
-                - fma(t42, t1027, t40 * t1028),
-        );
-        let t1403 = fma(
-            -T::lit(2.0),
-            fma(t628, t1034, t630 * t1032),
-            fma(-t38, t1028, t42 * t1026)
-                + fma(t85, t638, fma(t634, t1022, t636 * t1020)),
-        );
-        let t1404 = fma(
-            T::lit(2.0),
-            fma(-t629, t1032, t628 * t1033),
-            fma(t40, t1026, t38 * t1027)
-                + fma(t85, t639, -fma(t635, t1020, t634 * t1021)),
-        );
-        let t1405 = fma(
-            T::lit(2.0),
-            fma(-t630, t1016, fma(t629, t1015, t628 * t1014))
-                + fma(-t633, t1021, t632 * t1022),
-            t1390 - t1393,
-        );
-        let t1406 = fma(
-            T::lit(2.0),
-            fma(-t630, t1018, fma(t629, t1017, t628 * t1015))
-                - fma(t633, t1020, t631 * t1022),
-            t1391 - t1394,
-        );
-        [
-            t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287, t1288, t1289, t1290,
-            t1291, t1292, t1293, t1300, t1301, t1302, t1303, t1304, t1305, t1306, t1307, t1308,
-            t1309, t1310, t1311, t1312, t1313, t1314, t1315, t1316, t1317, t1318, t1319, t1320,
-            t1321, t1322, t1323, t1324, t1331, t1332, t1333, t1334, t1335, t1336, t1337, t1338,
-            t1339, t1340, t1341, t1342, t1343, t1344, t1345, t1346, t1347, t1348, t1349, t1350,
-            t1351, t1352, t1353, t1354, t1355, t1356, t1363, t1364, t1365, t1366, t1367, t1368,
-            t1369, t1370, t1371, t1372, t1373, t1374, t1375, t1376, t1377, t1378, t1379, t1380,
-            t1381, t1382, t1383, t1384, t1385, t1386, t1387, t1388, t1389, t1392, t1395, t1396,
-            t1397, t1398, t1399, t1400, t1401, t1402, t1403, t1404, t1405, t1406,
-        ]
+    let [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287] = {
+        let t1279 = fma(t52, t979, t54 * t978);
+        let t1280 = fma(-t54, t977, t50 * t979);
+        let t1281 = fma(t50, t978, t52 * t977);
+        let t1282 = fma(t59, t952, fma(t57, t951, t55 * t950));
+        let t1283 = fma(t59, t954, fma(t57, t953, t55 * t951));
+        let t1284 = fma(t59, t955, fma(t57, t954, t55 * t952));
+        let t1285 = fma(-t57, t930, t59 * t929);
+        let t1286 = fma(-t59, t928, t55 * t930);
+        let t1287 = fma(-t55, t929, t57 * t928);
+        [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287]
     };
-    let [t1407, t1408, t1409, t1410, t1411, t1412, t1413, t1414, t1415, t1416, t1417,
-    t1418, t1419, t1420, t1421, t1422, t1423, t1430, t1431, t1432, t1433, t1434, t1435,
-    t1436, t1437, t1438, t1439, t1440, t1441, t1442, t1443, t1444, t1445, t1446, t1447,
-    t1448, t1449, t1450, t1451, t1452, t1453, t1454, t1455, t1456, t1457, t1458, t1465,
-    t1466, t1467, t1468, t1469, t1470, t1471, t1472, t1473, t1474, t1475, t1476, t1477,
-    t1478, t1479, t1480, t1481, t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489,
-    t1490, t1491, t1492, t1493, t1494, t1501, t1502, t1503, t1504, t1505, t1506, t1507,
-    t1508, t1509, t1510, t1511, t1512, t1513, t1514, t1515, t1516, t1517, t1518, t1519,
-    t1520, t1521, t1522, t1523, t1524, t1525] = {
-        let t1407 = fma(
-            T::lit(2.0),
-            fma(-t630, t1019, fma(t629, t1018, t628 * t1016))
-                + fma(t631, t1021, t632 * t1020),
-            t1392 + t1395,
-        );
-        let t1408 = fma(
-            T::lit(2.0),
-            fma(t85, t631, -fma(t630, t1021, t629 * t1022)),
-            (-T::lit(2.0)) * fma(t42, t1033, t40 * t1034),
-        );
-        let t1409 = fma(
-            T::lit(2.0),
-            fma(t85, t632, fma(-t630, t1020, t628 * t1022)),
-            T::lit(2.0) * fma(-t38, t1034, t42 * t1032),
-        );
-        let t1410 = fma(
-            T::lit(2.0),
-            fma(t85, t633, -fma(t629, t1020, t628 * t1021)),
-            T::lit(2.0) * fma(t40, t1032, t38 * t1033),
-        );
-        let t1411 = fma(
-            t547, t1389,
-            fma(
-                -t546, t1388,
-                fma(t545, t1387, fma(t35, t1386, fma(t33, t1385, t31 * t1384))),
-            ),
-        );
-        let t1412 = fma(
-            t467, t1389,
-            fma(
-                -t466, t1388,
-                fma(-t465, t1387, fma(t30, t1386, fma(-t28, t1385, t26 * t1384))),
-            ),
-        );
-        let t1413 = fma(
-            t387, t1389,
-            fma(
-                -t386, t1388,
-                fma(t385, t1387, fma(t23, t1386, fma(t21, t1385, t19 * t1384))),
-            ),
-        );
-        let t1414 = fma(
-            t307, t1389,
-            fma(
-                -t306, t1388,
-                fma(-t305, t1387, fma(t18, t1386, fma(-t16, t1385, t14 * t1384))),
-            ),
-        );
-        let t1415 = fma(
-            t227, t1389,
-            fma(
-                -t226, t1388,
-                fma(t225, t1387, fma(t11, t1386, fma(t9, t1385, t7 * t1384))),
-            ),
-        );
-        let t1416 = fma(
-            t147, t1389,
-            fma(
-                -t146, t1388,
-                fma(-t145, t1387, fma(c_q2, t1386, fma(-t5, t1385, t3 * t1384))),
-            ),
-        );
-        let t1417 = fma(t94, t1389, fma(s_q1, t1385, c_q1 * t1384));
-        let t1418 = fma(t47, t989, fma(t45, t988, t43 * t987))
-            - fma(t706, t995, t707 * t994);
-        let t1419 = fma(t47, t991, fma(t45, t990, t43 * t988))
-            - fma(t707, t993, t705 * t995);
-        let t1420 = fma(t47, t992, fma(t45, t991, t43 * t989))
-            + fma(-t706, t993, t705 * t994);
-        let t1421 = fma(t84, t705, fma(-t45, t995, t47 * t994));
-        let t1422 = fma(-t84, t706, fma(t43, t995, t47 * t993));
-        let t1423 = fma(t84, t707, -fma(t45, t993, t43 * t994));
-        let t1424 = fma(t47, t983, fma(t45, t982, t43 * t981));
-        let t1425 = fma(t47, t985, fma(t45, t984, t43 * t982));
-        let t1426 = fma(t47, t986, fma(t45, t985, t43 * t983));
-        let t1427 = fma(-t45, t1004, t47 * t1003);
-        let t1428 = fma(-t47, t1002, t43 * t1004);
-        let t1429 = fma(-t43, t1003, t45 * t1002);
-        let t1430 = fma(T::lit(2.0), fma(t706, t1007, t707 * t1006), t1424 + t1427);
-        let t1431 = fma(T::lit(2.0), fma(-t707, t1005, t705 * t1007), t1425 + t1428);
-        let t1432 = fma(-T::lit(2.0), fma(t705, t1006, t706 * t1005), t1426 + t1429);
-        let t1433 = fma(t710, t983, fma(t709, t982, t708 * t981))
-            - fma(-t709, t1004, t710 * t1003)
-            + (fma(-t47, t997, t45 * t998) - fma(t707, t1000, t706 * t1001)
-                + (fma(t716, t989, fma(t715, t988, t714 * t987))
-                    + fma(-t719, t994, t718 * t995)));
-        let t1434 = fma(t710, t985, fma(t709, t984, t708 * t982))
-            - fma(-t710, t1002, t708 * t1004)
-            + (fma(-t43, t998, t47 * t996) + fma(-t705, t1001, t707 * t999)
-                + (fma(t716, t991, fma(t715, t990, t714 * t988))
-                    - fma(t719, t993, t717 * t995)));
-        let t1435 = fma(t710, t986, fma(t709, t985, t708 * t983))
-            - fma(-t708, t1003, t709 * t1002)
-            + (fma(-t45, t996, t43 * t997) + fma(t706, t999, t705 * t1000)
-                + (fma(t716, t992, fma(t715, t991, t714 * t989))
-                    + fma(t717, t994, t718 * t993)));
-        let t1436 = fma(
-            T::lit(2.0),
-            fma(-t710, t1006, t709 * t1007),
-            fma(-t47, t1000, t45 * t1001) + fma(t84, t717, fma(-t715, t995, t716 * t994)),
-        );
-        let t1437 = fma(
-            T::lit(2.0),
-            fma(-t708, t1007, t710 * t1005),
-            fma(-t43, t1001, t47 * t999) + fma(t84, t718, fma(t714, t995, t716 * t993)),
-        );
-        let t1438 = fma(
-            T::lit(2.0),
-            fma(-t709, t1005, t708 * t1006),
-            fma(-t45, t999, t43 * t1000) + fma(t84, t719, -fma(t715, t993, t714 * t994)),
-        );
-        let t1439 = fma(
-            T::lit(2.0),
-            fma(t710, t989, fma(t709, t988, t708 * t987))
-                + fma(-t713, t994, t712 * t995),
-            t1424 - t1427,
-        );
-        let t1440 = fma(
-            T::lit(2.0),
-            fma(t710, t991, fma(t709, t990, t708 * t988)) - fma(t713, t993, t711 * t995),
-            t1425 - t1428,
-        );
-        let t1441 = fma(
-            T::lit(2.0),
-            fma(t710, t992, fma(t709, t991, t708 * t989)) + fma(t711, t994, t712 * t993),
-            t1426 - t1429,
-        );
-        let t1442 = fma(
-            T::lit(2.0),
-            fma(t84, t711, fma(-t709, t995, t710 * t994)),
-            T::lit(2.0) * fma(-t47, t1006, t45 * t1007),
-        );
-        let t1443 = fma(
-            T::lit(2.0),
-            fma(t84, t712, fma(t708, t995, t710 * t993)),
-            T::lit(2.0) * fma(-t43, t1007, t47 * t1005),
-        );
-        let t1444 = fma(
-            T::lit(2.0),
-            fma(t84, t713, -fma(t709, t993, t708 * t994)),
-            T::lit(2.0) * fma(-t45, t1005, t43 * t1006),
-        );
-        let t1445 = fma(
-            t627, t1423,
-            fma(
-                -t626, t1422,
-                fma(-t625, t1421, fma(t42, t1420, fma(-t40, t1419, t38 * t1418))),
-            ),
-        );
-        let t1446 = fma(
-            t547, t1423,
-            fma(
-                -t546, t1422,
-                fma(t545, t1421, fma(t35, t1420, fma(t33, t1419, t31 * t1418))),
-            ),
-        );
-        let t1447 = fma(
-            t467, t1423,
-            fma(
-                -t466, t1422,
-                fma(-t465, t1421, fma(t30, t1420, fma(-t28, t1419, t26 * t1418))),
-            ),
-        );
-        let t1448 = fma(
-            t387, t1423,
-            fma(
-                -t386, t1422,
-                fma(t385, t1421, fma(t23, t1420, fma(t21, t1419, t19 * t1418))),
-            ),
-        );
-        let t1449 = fma(
-            t307, t1423,
-            fma(
-                -t306, t1422,
-                fma(-t305, t1421, fma(t18, t1420, fma(-t16, t1419, t14 * t1418))),
-            ),
-        );
-        let t1450 = fma(
-            t227, t1423,
-            fma(
-                -t226, t1422,
-                fma(t225, t1421, fma(t11, t1420, fma(t9, t1419, t7 * t1418))),
-            ),
-        );
-        let t1451 = fma(
-            t147, t1423,
-            fma(
-                -t146, t1422,
-                fma(-t145, t1421, fma(c_q2, t1420, fma(-t5, t1419, t3 * t1418))),
-            ),
-        );
-        let t1452 = fma(t94, t1423, fma(s_q1, t1419, c_q1 * t1418));
-        let t1453 = fma(t54, t962, fma(-t52, t961, t50 * t960))
-            - fma(t786, t968, t787 * t967);
-        let t1454 = fma(t54, t964, fma(-t52, t963, t50 * t961))
-            + fma(-t787, t966, t785 * t968);
-        let t1455 = fma(t54, t965, fma(-t52, t964, t50 * t962))
-            - fma(t785, t967, t786 * t966);
-        let t1456 = fma(-t83, t785, fma(t54, t967, t52 * t968));
-        let t1457 = fma(-t83, t786, fma(t50, t968, t54 * t966));
-        let t1458 = fma(t83, t787, fma(-t50, t967, t52 * t966));
-        let t1459 = fma(t54, t956, fma(-t52, t955, t50 * t954));
-        let t1460 = fma(t54, t958, fma(-t52, t957, t50 * t955));
-        let t1461 = fma(t54, t959, fma(-t52, t958, t50 * t956));
-        let t1462 = fma(t52, t977, t54 * t976);
-        let t1463 = fma(-t54, t975, t50 * t977);
-        let t1464 = fma(t50, t976, t52 * t975);
-        let t1465 = fma(T::lit(2.0), fma(t786, t980, t787 * t979), t1459 + t1462);
-        let t1466 = fma(-T::lit(2.0), fma(t787, t978, t785 * t980), t1460 + t1463);
-        let t1467 = fma(T::lit(2.0), fma(-t786, t978, t785 * t979), t1461 - t1464);
-        let t1468 = fma(-t790, t956, fma(t789, t955, t788 * t954))
-            + fma(t789, t977, t790 * t976)
-            + (fma(t796, t962, fma(t795, t961, t794 * t960))
-                + fma(-t799, t967, t798 * t968)
-                - (fma(t54, t970, t52 * t971) + fma(t787, t973, t786 * t974)));
-        let t1469 = fma(-t790, t958, fma(t789, t957, t788 * t955))
-            - fma(t790, t975, t788 * t977)
-            + (fma(-t50, t971, t54 * t969) + fma(t785, t974, t787 * t972)
-                + (fma(t796, t964, fma(t795, t963, t794 * t961))
-                    - fma(t799, t966, t797 * t968)));
-        let t1470 = fma(-t790, t959, fma(t789, t958, t788 * t956))
-            - fma(-t788, t976, t789 * t975)
-            + (fma(t52, t969, t50 * t970) + fma(-t785, t973, t786 * t972)
-                + (fma(t796, t965, fma(t795, t964, t794 * t962))
-                    + fma(t797, t967, t798 * t966)));
-        let t1471 = fma(
-            T::lit(2.0),
-            fma(t790, t979, t789 * t980),
-            fma(t83, t797, fma(-t795, t968, t796 * t967)) - fma(t54, t973, t52 * t974),
-        );
-        let t1472 = fma(
-            -T::lit(2.0),
-            fma(t788, t980, t790 * t978),
-            fma(-t50, t974, t54 * t972) + fma(t83, t798, fma(t794, t968, t796 * t966)),
-        );
-        let t1473 = fma(
-            T::lit(2.0),
-            fma(-t789, t978, t788 * t979),
-            fma(t52, t972, t50 * t973) + fma(t83, t799, -fma(t795, t966, t794 * t967)),
-        );
-        let t1474 = fma(
-            T::lit(2.0),
-            fma(-t790, t962, fma(t789, t961, t788 * t960))
-                + fma(-t793, t967, t792 * t968),
-            t1459 - t1462,
-        );
-        let t1475 = fma(
-            T::lit(2.0),
-            fma(-t790, t964, fma(t789, t963, t788 * t961))
-                - fma(t793, t966, t791 * t968),
-            t1460 - t1463,
-        );
-        let t1476 = fma(
-            T::lit(2.0),
-            fma(-t790, t965, fma(t789, t964, t788 * t962))
-                + fma(t791, t967, t792 * t966),
-            t1461 + t1464,
-        );
-        let t1477 = fma(
-            T::lit(2.0),
-            fma(t83, t791, -fma(t790, t967, t789 * t968)),
-            (-T::lit(2.0)) * fma(t54, t979, t52 * t980),
-        );
-        let t1478 = fma(
-            T::lit(2.0),
-            fma(t83, t792, fma(-t790, t966, t788 * t968)),
-            T::lit(2.0) * fma(-t50, t980, t54 * t978),
-        );
-        let t1479 = fma(
-            T::lit(2.0),
-            fma(t83, t793, -fma(t789, t966, t788 * t967)),
-            T::lit(2.0) * fma(t52, t978, t50 * t979),
-        );
-        let t1480 = fma(
-            t707, t1458,
-            fma(
-                -t706, t1457,
-                fma(t705, t1456, fma(t47, t1455, fma(t45, t1454, t43 * t1453))),
-            ),
-        );
-        let t1481 = fma(
-            t627, t1458,
-            fma(
-                -t626, t1457,
-                fma(-t625, t1456, fma(t42, t1455, fma(-t40, t1454, t38 * t1453))),
-            ),
-        );
-        let t1482 = fma(
-            t547, t1458,
-            fma(
-                -t546, t1457,
-                fma(t545, t1456, fma(t35, t1455, fma(t33, t1454, t31 * t1453))),
-            ),
-        );
-        let t1483 = fma(
-            t467, t1458,
-            fma(
-                -t466, t1457,
-                fma(-t465, t1456, fma(t30, t1455, fma(-t28, t1454, t26 * t1453))),
-            ),
-        );
-        let t1484 = fma(
-            t387, t1458,
-            fma(
-                -t386, t1457,
-                fma(t385, t1456, fma(t23, t1455, fma(t21, t1454, t19 * t1453))),
-            ),
-        );
-        let t1485 = fma(
-            t307, t1458,
-            fma(
-                -t306, t1457,
-                fma(-t305, t1456, fma(t18, t1455, fma(-t16, t1454, t14 * t1453))),
-            ),
-        );
-        let t1486 = fma(
-            t227, t1458,
-            fma(
-                -t226, t1457,
-                fma(t225, t1456, fma(t11, t1455, fma(t9, t1454, t7 * t1453))),
-            ),
-        );
-        let t1487 = fma(
-            t147, t1458,
-            fma(
-                -t146, t1457,
-                fma(-t145, t1456, fma(c_q2, t1455, fma(-t5, t1454, t3 * t1453))),
-            ),
-        );
-        let t1488 = fma(t94, t1458, fma(s_q1, t1454, c_q1 * t1453));
-        let t1489 = fma(t59, t910, fma(t57, t909, t55 * t908))
-            - fma(t866, t897, t867 * t896);
-        let t1490 = fma(t59, t912, fma(t57, t911, t55 * t909))
-            - fma(t867, t895, t865 * t897);
-        let t1491 = fma(t59, t913, fma(t57, t912, t55 * t910))
-            + fma(-t866, t895, t865 * t896);
-        let t1492 = fma(p.m12, t865, fma(-t57, t897, t59 * t896));
-        let t1493 = fma(-p.m12, t866, fma(t55, t897, t59 * t895));
-        let t1494 = fma(p.m12, t867, -fma(t57, t895, t55 * t896));
-        let t1495 = fma(t59, t950, fma(t57, t949, t55 * t948));
-        let t1496 = fma(t59, t952, fma(t57, t951, t55 * t949));
-        let t1497 = fma(t59, t953, fma(t57, t952, t55 * t950));
-        let t1498 = fma(-t57, t928, t59 * t927);
-        let t1499 = fma(-t59, t926, t55 * t928);
-        let t1500 = fma(-t55, t927, t57 * t926);
-        let t1501 = fma(T::lit(2.0), fma(t866, t931, t867 * t930), t1495 + t1498);
-        let t1502 = fma(T::lit(2.0), fma(-t867, t929, t865 * t931), t1496 + t1499);
-        let t1503 = fma(-T::lit(2.0), fma(t865, t930, t866 * t929), t1497 + t1500);
-        let t1504 = fma(t870, t950, fma(t869, t949, t868 * t948))
-            - fma(-t869, t928, t870 * t927)
-            + (fma(-t59, t933, t57 * t934) - fma(t867, t936, t866 * t937)
-                + (fma(t876, t910, fma(t875, t909, t874 * t908))
-                    + fma(-t879, t896, t878 * t897)));
-        let t1505 = fma(t870, t952, fma(t869, t951, t868 * t949))
-            - fma(-t870, t926, t868 * t928)
-            + (fma(-t55, t934, t59 * t932) + fma(-t865, t937, t867 * t935)
-                + (fma(t876, t912, fma(t875, t911, t874 * t909))
-                    - fma(t879, t895, t877 * t897)));
-        let t1506 = fma(t870, t953, fma(t869, t952, t868 * t950))
-            - fma(-t868, t927, t869 * t926)
-            + (fma(-t57, t932, t55 * t933) + fma(t866, t935, t865 * t936)
-                + (fma(t876, t913, fma(t875, t912, t874 * t910))
-                    + fma(t877, t896, t878 * t895)));
-        let t1507 = fma(
-            T::lit(2.0),
-            fma(-t870, t930, t869 * t931),
-            fma(-t59, t936, t57 * t937) + fma(p.m12, t877, fma(-t875, t897, t876 * t896)),
-        );
-        let t1508 = fma(
-            T::lit(2.0),
-            fma(-t868, t931, t870 * t929),
-            fma(-t55, t937, t59 * t935) + fma(p.m12, t878, fma(t874, t897, t876 * t895)),
-        );
-        let t1509 = fma(
-            T::lit(2.0),
-            fma(-t869, t929, t868 * t930),
-            fma(-t57, t935, t55 * t936) + fma(p.m12, t879, -fma(t875, t895, t874 * t896)),
-        );
-        let t1510 = fma(
-            T::lit(2.0),
-            fma(t870, t910, fma(t869, t909, t868 * t908))
-                + fma(-t873, t896, t872 * t897),
-            t1495 - t1498,
-        );
-        let t1511 = fma(
-            T::lit(2.0),
-            fma(t870, t912, fma(t869, t911, t868 * t909)) - fma(t873, t895, t871 * t897),
-            t1496 - t1499,
-        );
-        let t1512 = fma(
-            T::lit(2.0),
-            fma(t870, t913, fma(t869, t912, t868 * t910)) + fma(t871, t896, t872 * t895),
-            t1497 - t1500,
-        );
-        let t1513 = fma(
-            T::lit(2.0),
-            fma(p.m12, t871, fma(-t869, t897, t870 * t896)),
-            T::lit(2.0) * fma(-t59, t930, t57 * t931),
-        );
-        let t1514 = fma(
-            T::lit(2.0),
-            fma(p.m12, t872, fma(t868, t897, t870 * t895)),
-            T::lit(2.0) * fma(-t55, t931, t59 * t929),
-        );
-        let t1515 = fma(
-            T::lit(2.0),
-            fma(p.m12, t873, -fma(t869, t895, t868 * t896)),
-            T::lit(2.0) * fma(-t57, t929, t55 * t930),
-        );
-        let t1516 = fma(
-            t787, t1494,
-            fma(
-                -t786, t1493,
-                fma(-t785, t1492, fma(t54, t1491, fma(-t52, t1490, t50 * t1489))),
-            ),
-        );
-        let t1517 = fma(
-            t707, t1494,
-            fma(
-                -t706, t1493,
-                fma(t705, t1492, fma(t47, t1491, fma(t45, t1490, t43 * t1489))),
-            ),
-        );
-        let t1518 = fma(
-            t627, t1494,
-            fma(
-                -t626, t1493,
-                fma(-t625, t1492, fma(t42, t1491, fma(-t40, t1490, t38 * t1489))),
-            ),
-        );
-        let t1519 = fma(
-            t547, t1494,
-            fma(
-                -t546, t1493,
-                fma(t545, t1492, fma(t35, t1491, fma(t33, t1490, t31 * t1489))),
-            ),
-        );
-        let t1520 = fma(
-            t467, t1494,
-            fma(
-                -t466, t1493,
-                fma(-t465, t1492, fma(t30, t1491, fma(-t28, t1490, t26 * t1489))),
-            ),
-        );
-        let t1521 = fma(
-            t387, t1494,
-            fma(
-                -t386, t1493,
-                fma(t385, t1492, fma(t23, t1491, fma(t21, t1490, t19 * t1489))),
-            ),
-        );
-        let t1522 = fma(
-            t307, t1494,
-            fma(
-                -t306, t1493,
-                fma(-t305, t1492, fma(t18, t1491, fma(-t16, t1490, t14 * t1489))),
-            ),
-        );
-        let t1523 = fma(
-            t227, t1494,
-            fma(
-                -t226, t1493,
-                fma(t225, t1492, fma(t11, t1491, fma(t9, t1490, t7 * t1489))),
-            ),
-        );
-        let t1524 = fma(
-            t147, t1494,
-            fma(
-                -t146, t1493,
-                fma(-t145, t1492, fma(c_q2, t1491, fma(-t5, t1490, t3 * t1489))),
-            ),
-        );
-        let t1525 = fma(t94, t1494, fma(s_q1, t1490, c_q1 * t1489));
+    [
         [
-            t1407, t1408, t1409, t1410, t1411, t1412, t1413, t1414, t1415, t1416, t1417, t1418,
-            t1419, t1420, t1421, t1422, t1423, t1430, t1431, t1432, t1433, t1434, t1435, t1436,
-            t1437, t1438, t1439, t1440, t1441, t1442, t1443, t1444, t1445, t1446, t1447, t1448,
-            t1449, t1450, t1451, t1452, t1453, t1454, t1455, t1456, t1457, t1458, t1465, t1466,
-            t1467, t1468, t1469, t1470, t1471, t1472, t1473, t1474, t1475, t1476, t1477, t1478,
-            t1479, t1480, t1481, t1482, t1483, t1484, t1485, t1486, t1487, t1488, t1489, t1490,
-            t1491, t1492, t1493, t1494, t1501, t1502, t1503, t1504, t1505, t1506, t1507, t1508,
-            t1509, t1510, t1511, t1512, t1513, t1514, t1515, t1516, t1517, t1518, t1519, t1520,
-            t1521, t1522, t1523, t1524, t1525,
-        ]
-    };
-    (
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t120 + t1181),
-                    t1208, t1218, t1235, t1260, t1290, t1321, t1353, t1386, t1420, t1455, t1491,
-                ],
-                [
-                    t1208,
-                    fma(t94, t1211, fma(s_q1, t1210, c_q1 * t1209)),
-                    t1231, t1257, t1287, t1318, t1350, t1383, t1417, t1452, t1488, t1525,
-                ],
-                [
-                    t1218, t1231,
-                    fma(
-                        t147, t1221,
-                        fma(
-                            -t146, t1220,
-                            fma(
-                                -t145, t1219,
-                                fma(c_q2, t1218, fma(-t5, t1217, t3 * t1216)),
-                            ),
-                        ),
-                    ),
-                    t1256, t1286, t1317, t1349, t1382, t1416, t1451, t1487, t1524,
-                ],
-                [
-                    t1235, t1257, t1256,
-                    fma(
-                        t227, t1238,
-                        fma(
-                            -t226, t1237,
-                            fma(t225, t1236, fma(t11, t1235, fma(t9, t1234, t7 * t1233))),
-                        ),
-                    ),
-                    t1285, t1316, t1348, t1381, t1415, t1450, t1486, t1523,
-                ],
-                [
-                    t1260, t1287, t1286, t1285,
-                    fma(
-                        t307, t1263,
-                        fma(
-                            -t306, t1262,
-                            fma(
-                                -t305, t1261,
-                                fma(t18, t1260, fma(-t16, t1259, t14 * t1258)),
-                            ),
-                        ),
-                    ),
-                    t1315, t1347, t1380, t1414, t1449, t1485, t1522,
-                ],
-                [
-                    t1290, t1318, t1317, t1316, t1315,
-                    fma(
-                        t387, t1293,
-                        fma(
-                            -t386, t1292,
-                            fma(
-                                t385, t1291,
-                                fma(t23, t1290, fma(t21, t1289, t19 * t1288)),
-                            ),
-                        ),
-                    ),
-                    t1346, t1379, t1413, t1448, t1484, t1521,
-                ],
-                [
-                    t1321, t1350, t1349, t1348, t1347, t1346,
-                    fma(
-                        t467, t1324,
-                        fma(
-                            -t466, t1323,
-                            fma(
-                                -t465, t1322,
-                                fma(t30, t1321, fma(-t28, t1320, t26 * t1319)),
-                            ),
-                        ),
-                    ),
-                    t1378, t1412, t1447, t1483, t1520,
-                ],
-                [
-                    t1353, t1383, t1382, t1381, t1380, t1379, t1378,
-                    fma(
-                        t547, t1356,
-                        fma(
-                            -t546, t1355,
-                            fma(
-                                t545, t1354,
-                                fma(t35, t1353, fma(t33, t1352, t31 * t1351)),
-                            ),
-                        ),
-                    ),
-                    t1411, t1446, t1482, t1519,
-                ],
-                [
-                    t1386, t1417, t1416, t1415, t1414, t1413, t1412, t1411,
-                    fma(
-                        t627, t1389,
-                        fma(
-                            -t626, t1388,
-                            fma(
-                                -t625, t1387,
-                                fma(t42, t1386, fma(-t40, t1385, t38 * t1384)),
-                            ),
-                        ),
-                    ),
-                    t1445, t1481, t1518,
-                ],
-                [
-                    t1420, t1452, t1451, t1450, t1449, t1448, t1447, t1446, t1445,
-                    fma(
-                        t707, t1423,
-                        fma(
-                            -t706, t1422,
-                            fma(
-                                t705, t1421,
-                                fma(t47, t1420, fma(t45, t1419, t43 * t1418)),
-                            ),
-                        ),
-                    ),
-                    t1480, t1517,
-                ],
-                [
-                    t1455, t1488, t1487, t1486, t1485, t1484, t1483, t1482, t1481, t1480,
-                    fma(
-                        t787, t1458,
-                        fma(
-                            -t786, t1457,
-                            fma(
-                                -t785, t1456,
-                                fma(t54, t1455, fma(-t52, t1454, t50 * t1453)),
-                            ),
-                        ),
-                    ),
-                    t1516,
-                ],
-                [
-                    t1491, t1525, t1524, t1523, t1522, t1521, t1520, t1519, t1518, t1517, t1516,
-                    fma(
-                        t867, t1494,
-                        fma(
-                            -t866, t1493,
-                            fma(
-                                t865, t1492,
-                                fma(t59, t1491, fma(t57, t1490, t55 * t1489)),
-                            ),
-                        ),
-                    ),
-                ],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -(p.g * fma(t1, p.m1, t1204)),
-                    p.g * (s_q1 * (t105 + t1184)),
-                    -(p.g * t1219),
-                    -(p.g * t1236),
-                    -(p.g * t1261),
-                    -(p.g * t1291),
-                    -(p.g * t1322),
-                    -(p.g * t1354),
-                    -(p.g * t1387),
-                    -(p.g * t1421),
-                    -(p.g * t1456),
-                    -(p.g * t1492),
-                ],
-                [
-                    -(fma(-t68, t1198, t67 * t1199) - fma(t68, t1206, t67 * t1205)
-                        + (fma(
-                            -s_q1,
-                            fma(ddq1, t117, fma(t100, t116, t99 * t115))
-                                + fma(-t98, t104, p.g * t105)
-                                + fma(-t97, t131, fma(-dq1, t133, t96 * t127)) + t1185,
-                            c_q1
-                                * (fma(
-                                    -t98, t103,
-                                    fma(ddq1, t119, fma(t100, t118, t99 * t116)),
-                                ) + fma(t97, t130, fma(-t95, t127, dq1 * t132)) + t1186),
-                        ) + fma(-t70, t1201, t69 * t1202))),
-                    -(fma(-t82, t1211, fma(-t70, t1209, t69 * t1210))
-                        + fma(-t68, t1214, t67 * t1215)),
-                    -(fma(-t82, t1221, fma(-t70, t1216, t69 * t1217))
-                        + fma(-t68, t1228, t67 * t1229)),
-                    -(fma(-t82, t1238, fma(-t70, t1233, t69 * t1234))
-                        + fma(-t68, t1245, t67 * t1246)),
-                    -(fma(-t82, t1263, fma(-t70, t1258, t69 * t1259))
-                        + fma(-t68, t1270, t67 * t1271)),
-                    -(fma(-t82, t1293, fma(-t70, t1288, t69 * t1289))
-                        + fma(-t68, t1300, t67 * t1301)),
-                    -(fma(-t82, t1324, fma(-t70, t1319, t69 * t1320))
-                        + fma(-t68, t1331, t67 * t1332)),
-                    -(fma(-t82, t1356, fma(-t70, t1351, t69 * t1352))
-                        + fma(-t68, t1363, t67 * t1364)),
-                    -(fma(-t82, t1389, fma(-t70, t1384, t69 * t1385))
-                        + fma(-t68, t1396, t67 * t1397)),
-                    -(fma(-t82, t1423, fma(-t70, t1418, t69 * t1419))
-                        + fma(-t68, t1430, t67 * t1431)),
-                    -(fma(-t82, t1458, fma(-t70, t1453, t69 * t1454))
-                        + fma(-t68, t1465, t67 * t1466)),
-                    -(fma(-t82, t1494, fma(-t70, t1489, t69 * t1490))
-                        + fma(-t68, t1501, t67 * t1502)),
-                ],
-                [
-                    -(fma(-t150, t1175, fma(t149, t1174, t148 * t1172))
-                        - fma(-t148, t1192, t149 * t1191)
-                        + (fma(t5, t1185, t3 * t1186) + fma(-t145, t1189, t146 * t1188)
-                            + (fma(t156, t1181, fma(t155, t1180, t154 * t1178))
-                                + fma(t157, t1183, t158 * t1182)))),
-                    -fma(
-                        t94,
-                        fma(
-                            T::lit(2.0),
-                            fma(-t149, t1194, t148 * t1195),
-                            fma(t5, t1188, t3 * t1189)
-                                + fma(t91, t159, -fma(t155, t1182, t154 * t1183)),
-                        ),
-                        t1232,
-                    ),
-                    -(fma(
-                        t159, t1221,
-                        fma(
-                            t158, t1220,
-                            fma(
-                                t157, t1219,
-                                fma(t156, t1218, fma(t155, t1217, t154 * t1216)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1230, fma(t149, t1229, t148 * t1228))),
-                    -(fma(
-                        t159, t1238,
-                        fma(
-                            t158, t1237,
-                            fma(
-                                t157, t1236,
-                                fma(t156, t1235, fma(t155, t1234, t154 * t1233)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1247, fma(t149, t1246, t148 * t1245))),
-                    -(fma(
-                        t159, t1263,
-                        fma(
-                            t158, t1262,
-                            fma(
-                                t157, t1261,
-                                fma(t156, t1260, fma(t155, t1259, t154 * t1258)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1272, fma(t149, t1271, t148 * t1270))),
-                    -(fma(
-                        t159, t1293,
-                        fma(
-                            t158, t1292,
-                            fma(
-                                t157, t1291,
-                                fma(t156, t1290, fma(t155, t1289, t154 * t1288)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1302, fma(t149, t1301, t148 * t1300))),
-                    -(fma(
-                        t159, t1324,
-                        fma(
-                            t158, t1323,
-                            fma(
-                                t157, t1322,
-                                fma(t156, t1321, fma(t155, t1320, t154 * t1319)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1333, fma(t149, t1332, t148 * t1331))),
-                    -(fma(
-                        t159, t1356,
-                        fma(
-                            t158, t1355,
-                            fma(
-                                t157, t1354,
-                                fma(t156, t1353, fma(t155, t1352, t154 * t1351)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1365, fma(t149, t1364, t148 * t1363))),
-                    -(fma(
-                        t159, t1389,
-                        fma(
-                            t158, t1388,
-                            fma(
-                                t157, t1387,
-                                fma(t156, t1386, fma(t155, t1385, t154 * t1384)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1398, fma(t149, t1397, t148 * t1396))),
-                    -(fma(
-                        t159, t1423,
-                        fma(
-                            t158, t1422,
-                            fma(
-                                t157, t1421,
-                                fma(t156, t1420, fma(t155, t1419, t154 * t1418)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1432, fma(t149, t1431, t148 * t1430))),
-                    -(fma(
-                        t159, t1458,
-                        fma(
-                            t158, t1457,
-                            fma(
-                                t157, t1456,
-                                fma(t156, t1455, fma(t155, t1454, t154 * t1453)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1467, fma(t149, t1466, t148 * t1465))),
-                    -(fma(
-                        t159, t1494,
-                        fma(
-                            t158, t1493,
-                            fma(
-                                t157, t1492,
-                                fma(t156, t1491, fma(t155, t1490, t154 * t1489)),
-                            ),
-                        ),
-                    ) + fma(-t150, t1503, fma(t149, t1502, t148 * t1501))),
-                ],
-                [
-                    -t1250,
-                    -fma(t94, t1251, fma(s_q1, t1249, c_q1 * t1248)),
-                    -fma(
-                        t147, t1251,
-                        fma(
-                            -t146,
-                            fma(
-                                T::lit(2.0),
-                                fma(-t228, t1169, t230 * t1167),
-                                fma(-t7, t1163, t11 * t1161)
-                                    + fma(t90, t238, fma(t234, t1157, t236 * t1155)),
-                            ),
-                            fma(
-                                -t145,
-                                fma(
-                                    T::lit(2.0),
-                                    fma(-t230, t1168, t229 * t1169),
-                                    fma(-t11, t1162, t9 * t1163)
-                                        + fma(t90, t237, fma(-t235, t1157, t236 * t1156)),
-                                ),
-                                fma(c_q2, t1250, fma(-t5, t1249, t3 * t1248)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t239, t1238,
-                        fma(
-                            t238, t1237,
-                            fma(
-                                t237, t1236,
-                                fma(t236, t1235, fma(t235, t1234, t234 * t1233)),
-                            ),
-                        ),
-                    ) + fma(t230, t1247, fma(t229, t1246, t228 * t1245))),
-                    -(fma(
-                        t239, t1263,
-                        fma(
-                            t238, t1262,
-                            fma(
-                                t237, t1261,
-                                fma(t236, t1260, fma(t235, t1259, t234 * t1258)),
-                            ),
-                        ),
-                    ) + fma(t230, t1272, fma(t229, t1271, t228 * t1270))),
-                    -(fma(
-                        t239, t1293,
-                        fma(
-                            t238, t1292,
-                            fma(
-                                t237, t1291,
-                                fma(t236, t1290, fma(t235, t1289, t234 * t1288)),
-                            ),
-                        ),
-                    ) + fma(t230, t1302, fma(t229, t1301, t228 * t1300))),
-                    -(fma(
-                        t239, t1324,
-                        fma(
-                            t238, t1323,
-                            fma(
-                                t237, t1322,
-                                fma(t236, t1321, fma(t235, t1320, t234 * t1319)),
-                            ),
-                        ),
-                    ) + fma(t230, t1333, fma(t229, t1332, t228 * t1331))),
-                    -(fma(
-                        t239, t1356,
-                        fma(
-                            t238, t1355,
-                            fma(
-                                t237, t1354,
-                                fma(t236, t1353, fma(t235, t1352, t234 * t1351)),
-                            ),
-                        ),
-                    ) + fma(t230, t1365, fma(t229, t1364, t228 * t1363))),
-                    -(fma(
-                        t239, t1389,
-                        fma(
-                            t238, t1388,
-                            fma(
-                                t237, t1387,
-                                fma(t236, t1386, fma(t235, t1385, t234 * t1384)),
-                            ),
-                        ),
-                    ) + fma(t230, t1398, fma(t229, t1397, t228 * t1396))),
-                    -(fma(
-                        t239, t1423,
-                        fma(
-                            t238, t1422,
-                            fma(
-                                t237, t1421,
-                                fma(t236, t1420, fma(t235, t1419, t234 * t1418)),
-                            ),
-                        ),
-                    ) + fma(t230, t1432, fma(t229, t1431, t228 * t1430))),
-                    -(fma(
-                        t239, t1458,
-                        fma(
-                            t238, t1457,
-                            fma(
-                                t237, t1456,
-                                fma(t236, t1455, fma(t235, t1454, t234 * t1453)),
-                            ),
-                        ),
-                    ) + fma(t230, t1467, fma(t229, t1466, t228 * t1465))),
-                    -(fma(
-                        t239, t1494,
-                        fma(
-                            t238, t1493,
-                            fma(
-                                t237, t1492,
-                                fma(t236, t1491, fma(t235, t1490, t234 * t1489)),
-                            ),
-                        ),
-                    ) + fma(t230, t1503, fma(t229, t1502, t228 * t1501))),
-                ],
-                [
-                    -t1275,
-                    -fma(t94, t1278, fma(s_q1, t1274, c_q1 * t1273)),
-                    -fma(
-                        t147, t1278,
-                        fma(
-                            -t146, t1277,
-                            fma(
-                                -t145, t1276,
-                                fma(c_q2, t1275, fma(-t5, t1274, t3 * t1273)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1278,
-                        fma(
-                            -t226, t1277,
-                            fma(t225, t1276, fma(t11, t1275, fma(t9, t1274, t7 * t1273))),
-                        ),
-                    ),
-                    -(fma(
-                        t319, t1263,
-                        fma(
-                            t318, t1262,
-                            fma(
-                                t317, t1261,
-                                fma(t316, t1260, fma(t315, t1259, t314 * t1258)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1272, fma(t309, t1271, t308 * t1270))),
-                    -(fma(
-                        t319, t1293,
-                        fma(
-                            t318, t1292,
-                            fma(
-                                t317, t1291,
-                                fma(t316, t1290, fma(t315, t1289, t314 * t1288)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1302, fma(t309, t1301, t308 * t1300))),
-                    -(fma(
-                        t319, t1324,
-                        fma(
-                            t318, t1323,
-                            fma(
-                                t317, t1322,
-                                fma(t316, t1321, fma(t315, t1320, t314 * t1319)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1333, fma(t309, t1332, t308 * t1331))),
-                    -(fma(
-                        t319, t1356,
-                        fma(
-                            t318, t1355,
-                            fma(
-                                t317, t1354,
-                                fma(t316, t1353, fma(t315, t1352, t314 * t1351)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1365, fma(t309, t1364, t308 * t1363))),
-                    -(fma(
-                        t319, t1389,
-                        fma(
-                            t318, t1388,
-                            fma(
-                                t317, t1387,
-                                fma(t316, t1386, fma(t315, t1385, t314 * t1384)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1398, fma(t309, t1397, t308 * t1396))),
-                    -(fma(
-                        t319, t1423,
-                        fma(
-                            t318, t1422,
-                            fma(
-                                t317, t1421,
-                                fma(t316, t1420, fma(t315, t1419, t314 * t1418)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1432, fma(t309, t1431, t308 * t1430))),
-                    -(fma(
-                        t319, t1458,
-                        fma(
-                            t318, t1457,
-                            fma(
-                                t317, t1456,
-                                fma(t316, t1455, fma(t315, t1454, t314 * t1453)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1467, fma(t309, t1466, t308 * t1465))),
-                    -(fma(
-                        t319, t1494,
-                        fma(
-                            t318, t1493,
-                            fma(
-                                t317, t1492,
-                                fma(t316, t1491, fma(t315, t1490, t314 * t1489)),
-                            ),
-                        ),
-                    ) + fma(-t310, t1503, fma(t309, t1502, t308 * t1501))),
-                ],
-                [
-                    -t1305,
-                    -fma(t94, t1308, fma(s_q1, t1304, c_q1 * t1303)),
-                    -fma(
-                        t147, t1308,
-                        fma(
-                            -t146, t1307,
-                            fma(
-                                -t145, t1306,
-                                fma(c_q2, t1305, fma(-t5, t1304, t3 * t1303)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1308,
-                        fma(
-                            -t226, t1307,
-                            fma(t225, t1306, fma(t11, t1305, fma(t9, t1304, t7 * t1303))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1308,
-                        fma(
-                            -t306, t1307,
-                            fma(
-                                -t305, t1306,
-                                fma(t18, t1305, fma(-t16, t1304, t14 * t1303)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t399, t1293,
-                        fma(
-                            t398, t1292,
-                            fma(
-                                t397, t1291,
-                                fma(t396, t1290, fma(t395, t1289, t394 * t1288)),
-                            ),
-                        ),
-                    ) + fma(t390, t1302, fma(t389, t1301, t388 * t1300))),
-                    -(fma(
-                        t399, t1324,
-                        fma(
-                            t398, t1323,
-                            fma(
-                                t397, t1322,
-                                fma(t396, t1321, fma(t395, t1320, t394 * t1319)),
-                            ),
-                        ),
-                    ) + fma(t390, t1333, fma(t389, t1332, t388 * t1331))),
-                    -(fma(
-                        t399, t1356,
-                        fma(
-                            t398, t1355,
-                            fma(
-                                t397, t1354,
-                                fma(t396, t1353, fma(t395, t1352, t394 * t1351)),
-                            ),
-                        ),
-                    ) + fma(t390, t1365, fma(t389, t1364, t388 * t1363))),
-                    -(fma(
-                        t399, t1389,
-                        fma(
-                            t398, t1388,
-                            fma(
-                                t397, t1387,
-                                fma(t396, t1386, fma(t395, t1385, t394 * t1384)),
-                            ),
-                        ),
-                    ) + fma(t390, t1398, fma(t389, t1397, t388 * t1396))),
-                    -(fma(
-                        t399, t1423,
-                        fma(
-                            t398, t1422,
-                            fma(
-                                t397, t1421,
-                                fma(t396, t1420, fma(t395, t1419, t394 * t1418)),
-                            ),
-                        ),
-                    ) + fma(t390, t1432, fma(t389, t1431, t388 * t1430))),
-                    -(fma(
-                        t399, t1458,
-                        fma(
-                            t398, t1457,
-                            fma(
-                                t397, t1456,
-                                fma(t396, t1455, fma(t395, t1454, t394 * t1453)),
-                            ),
-                        ),
-                    ) + fma(t390, t1467, fma(t389, t1466, t388 * t1465))),
-                    -(fma(
-                        t399, t1494,
-                        fma(
-                            t398, t1493,
-                            fma(
-                                t397, t1492,
-                                fma(t396, t1491, fma(t395, t1490, t394 * t1489)),
-                            ),
-                        ),
-                    ) + fma(t390, t1503, fma(t389, t1502, t388 * t1501))),
-                ],
-                [
-                    -t1336,
-                    -fma(t94, t1339, fma(s_q1, t1335, c_q1 * t1334)),
-                    -fma(
-                        t147, t1339,
-                        fma(
-                            -t146, t1338,
-                            fma(
-                                -t145, t1337,
-                                fma(c_q2, t1336, fma(-t5, t1335, t3 * t1334)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1339,
-                        fma(
-                            -t226, t1338,
-                            fma(t225, t1337, fma(t11, t1336, fma(t9, t1335, t7 * t1334))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1339,
-                        fma(
-                            -t306, t1338,
-                            fma(
-                                -t305, t1337,
-                                fma(t18, t1336, fma(-t16, t1335, t14 * t1334)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1339,
-                        fma(
-                            -t386, t1338,
-                            fma(
-                                t385, t1337,
-                                fma(t23, t1336, fma(t21, t1335, t19 * t1334)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t479, t1324,
-                        fma(
-                            t478, t1323,
-                            fma(
-                                t477, t1322,
-                                fma(t476, t1321, fma(t475, t1320, t474 * t1319)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1333, fma(t469, t1332, t468 * t1331))),
-                    -(fma(
-                        t479, t1356,
-                        fma(
-                            t478, t1355,
-                            fma(
-                                t477, t1354,
-                                fma(t476, t1353, fma(t475, t1352, t474 * t1351)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1365, fma(t469, t1364, t468 * t1363))),
-                    -(fma(
-                        t479, t1389,
-                        fma(
-                            t478, t1388,
-                            fma(
-                                t477, t1387,
-                                fma(t476, t1386, fma(t475, t1385, t474 * t1384)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1398, fma(t469, t1397, t468 * t1396))),
-                    -(fma(
-                        t479, t1423,
-                        fma(
-                            t478, t1422,
-                            fma(
-                                t477, t1421,
-                                fma(t476, t1420, fma(t475, t1419, t474 * t1418)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1432, fma(t469, t1431, t468 * t1430))),
-                    -(fma(
-                        t479, t1458,
-                        fma(
-                            t478, t1457,
-                            fma(
-                                t477, t1456,
-                                fma(t476, t1455, fma(t475, t1454, t474 * t1453)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1467, fma(t469, t1466, t468 * t1465))),
-                    -(fma(
-                        t479, t1494,
-                        fma(
-                            t478, t1493,
-                            fma(
-                                t477, t1492,
-                                fma(t476, t1491, fma(t475, t1490, t474 * t1489)),
-                            ),
-                        ),
-                    ) + fma(-t470, t1503, fma(t469, t1502, t468 * t1501))),
-                ],
-                [
-                    -t1368,
-                    -fma(t94, t1371, fma(s_q1, t1367, c_q1 * t1366)),
-                    -fma(
-                        t147, t1371,
-                        fma(
-                            -t146, t1370,
-                            fma(
-                                -t145, t1369,
-                                fma(c_q2, t1368, fma(-t5, t1367, t3 * t1366)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1371,
-                        fma(
-                            -t226, t1370,
-                            fma(t225, t1369, fma(t11, t1368, fma(t9, t1367, t7 * t1366))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1371,
-                        fma(
-                            -t306, t1370,
-                            fma(
-                                -t305, t1369,
-                                fma(t18, t1368, fma(-t16, t1367, t14 * t1366)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1371,
-                        fma(
-                            -t386, t1370,
-                            fma(
-                                t385, t1369,
-                                fma(t23, t1368, fma(t21, t1367, t19 * t1366)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1371,
-                        fma(
-                            -t466, t1370,
-                            fma(
-                                -t465, t1369,
-                                fma(t30, t1368, fma(-t28, t1367, t26 * t1366)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t559, t1356,
-                        fma(
-                            t558, t1355,
-                            fma(
-                                t557, t1354,
-                                fma(t556, t1353, fma(t555, t1352, t554 * t1351)),
-                            ),
-                        ),
-                    ) + fma(t550, t1365, fma(t549, t1364, t548 * t1363))),
-                    -(fma(
-                        t559, t1389,
-                        fma(
-                            t558, t1388,
-                            fma(
-                                t557, t1387,
-                                fma(t556, t1386, fma(t555, t1385, t554 * t1384)),
-                            ),
-                        ),
-                    ) + fma(t550, t1398, fma(t549, t1397, t548 * t1396))),
-                    -(fma(
-                        t559, t1423,
-                        fma(
-                            t558, t1422,
-                            fma(
-                                t557, t1421,
-                                fma(t556, t1420, fma(t555, t1419, t554 * t1418)),
-                            ),
-                        ),
-                    ) + fma(t550, t1432, fma(t549, t1431, t548 * t1430))),
-                    -(fma(
-                        t559, t1458,
-                        fma(
-                            t558, t1457,
-                            fma(
-                                t557, t1456,
-                                fma(t556, t1455, fma(t555, t1454, t554 * t1453)),
-                            ),
-                        ),
-                    ) + fma(t550, t1467, fma(t549, t1466, t548 * t1465))),
-                    -(fma(
-                        t559, t1494,
-                        fma(
-                            t558, t1493,
-                            fma(
-                                t557, t1492,
-                                fma(t556, t1491, fma(t555, t1490, t554 * t1489)),
-                            ),
-                        ),
-                    ) + fma(t550, t1503, fma(t549, t1502, t548 * t1501))),
-                ],
-                [
-                    -t1401,
-                    -fma(t94, t1404, fma(s_q1, t1400, c_q1 * t1399)),
-                    -fma(
-                        t147, t1404,
-                        fma(
-                            -t146, t1403,
-                            fma(
-                                -t145, t1402,
-                                fma(c_q2, t1401, fma(-t5, t1400, t3 * t1399)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1404,
-                        fma(
-                            -t226, t1403,
-                            fma(t225, t1402, fma(t11, t1401, fma(t9, t1400, t7 * t1399))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1404,
-                        fma(
-                            -t306, t1403,
-                            fma(
-                                -t305, t1402,
-                                fma(t18, t1401, fma(-t16, t1400, t14 * t1399)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1404,
-                        fma(
-                            -t386, t1403,
-                            fma(
-                                t385, t1402,
-                                fma(t23, t1401, fma(t21, t1400, t19 * t1399)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1404,
-                        fma(
-                            -t466, t1403,
-                            fma(
-                                -t465, t1402,
-                                fma(t30, t1401, fma(-t28, t1400, t26 * t1399)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1404,
-                        fma(
-                            -t546, t1403,
-                            fma(
-                                t545, t1402,
-                                fma(t35, t1401, fma(t33, t1400, t31 * t1399)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t639, t1389,
-                        fma(
-                            t638, t1388,
-                            fma(
-                                t637, t1387,
-                                fma(t636, t1386, fma(t635, t1385, t634 * t1384)),
-                            ),
-                        ),
-                    ) + fma(-t630, t1398, fma(t629, t1397, t628 * t1396))),
-                    -(fma(
-                        t639, t1423,
-                        fma(
-                            t638, t1422,
-                            fma(
-                                t637, t1421,
-                                fma(t636, t1420, fma(t635, t1419, t634 * t1418)),
-                            ),
-                        ),
-                    ) + fma(-t630, t1432, fma(t629, t1431, t628 * t1430))),
-                    -(fma(
-                        t639, t1458,
-                        fma(
-                            t638, t1457,
-                            fma(
-                                t637, t1456,
-                                fma(t636, t1455, fma(t635, t1454, t634 * t1453)),
-                            ),
-                        ),
-                    ) + fma(-t630, t1467, fma(t629, t1466, t628 * t1465))),
-                    -(fma(
-                        t639, t1494,
-                        fma(
-                            t638, t1493,
-                            fma(
-                                t637, t1492,
-                                fma(t636, t1491, fma(t635, t1490, t634 * t1489)),
-                            ),
-                        ),
-                    ) + fma(-t630, t1503, fma(t629, t1502, t628 * t1501))),
-                ],
-                [
-                    -t1435,
-                    -fma(t94, t1438, fma(s_q1, t1434, c_q1 * t1433)),
-                    -fma(
-                        t147, t1438,
-                        fma(
-                            -t146, t1437,
-                            fma(
-                                -t145, t1436,
-                                fma(c_q2, t1435, fma(-t5, t1434, t3 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1438,
-                        fma(
-                            -t226, t1437,
-                            fma(t225, t1436, fma(t11, t1435, fma(t9, t1434, t7 * t1433))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1438,
-                        fma(
-                            -t306, t1437,
-                            fma(
-                                -t305, t1436,
-                                fma(t18, t1435, fma(-t16, t1434, t14 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1438,
-                        fma(
-                            -t386, t1437,
-                            fma(
-                                t385, t1436,
-                                fma(t23, t1435, fma(t21, t1434, t19 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1438,
-                        fma(
-                            -t466, t1437,
-                            fma(
-                                -t465, t1436,
-                                fma(t30, t1435, fma(-t28, t1434, t26 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1438,
-                        fma(
-                            -t546, t1437,
-                            fma(
-                                t545, t1436,
-                                fma(t35, t1435, fma(t33, t1434, t31 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1438,
-                        fma(
-                            -t626, t1437,
-                            fma(
-                                -t625, t1436,
-                                fma(t42, t1435, fma(-t40, t1434, t38 * t1433)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t719, t1423,
-                        fma(
-                            t718, t1422,
-                            fma(
-                                t717, t1421,
-                                fma(t716, t1420, fma(t715, t1419, t714 * t1418)),
-                            ),
-                        ),
-                    ) + fma(t710, t1432, fma(t709, t1431, t708 * t1430))),
-                    -(fma(
-                        t719, t1458,
-                        fma(
-                            t718, t1457,
-                            fma(
-                                t717, t1456,
-                                fma(t716, t1455, fma(t715, t1454, t714 * t1453)),
-                            ),
-                        ),
-                    ) + fma(t710, t1467, fma(t709, t1466, t708 * t1465))),
-                    -(fma(
-                        t719, t1494,
-                        fma(
-                            t718, t1493,
-                            fma(
-                                t717, t1492,
-                                fma(t716, t1491, fma(t715, t1490, t714 * t1489)),
-                            ),
-                        ),
-                    ) + fma(t710, t1503, fma(t709, t1502, t708 * t1501))),
-                ],
-                [
-                    -t1470,
-                    -fma(t94, t1473, fma(s_q1, t1469, c_q1 * t1468)),
-                    -fma(
-                        t147, t1473,
-                        fma(
-                            -t146, t1472,
-                            fma(
-                                -t145, t1471,
-                                fma(c_q2, t1470, fma(-t5, t1469, t3 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1473,
-                        fma(
-                            -t226, t1472,
-                            fma(t225, t1471, fma(t11, t1470, fma(t9, t1469, t7 * t1468))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1473,
-                        fma(
-                            -t306, t1472,
-                            fma(
-                                -t305, t1471,
-                                fma(t18, t1470, fma(-t16, t1469, t14 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1473,
-                        fma(
-                            -t386, t1472,
-                            fma(
-                                t385, t1471,
-                                fma(t23, t1470, fma(t21, t1469, t19 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1473,
-                        fma(
-                            -t466, t1472,
-                            fma(
-                                -t465, t1471,
-                                fma(t30, t1470, fma(-t28, t1469, t26 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1473,
-                        fma(
-                            -t546, t1472,
-                            fma(
-                                t545, t1471,
-                                fma(t35, t1470, fma(t33, t1469, t31 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1473,
-                        fma(
-                            -t626, t1472,
-                            fma(
-                                -t625, t1471,
-                                fma(t42, t1470, fma(-t40, t1469, t38 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t707, t1473,
-                        fma(
-                            -t706, t1472,
-                            fma(
-                                t705, t1471,
-                                fma(t47, t1470, fma(t45, t1469, t43 * t1468)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t799, t1458,
-                        fma(
-                            t798, t1457,
-                            fma(
-                                t797, t1456,
-                                fma(t796, t1455, fma(t795, t1454, t794 * t1453)),
-                            ),
-                        ),
-                    ) + fma(-t790, t1467, fma(t789, t1466, t788 * t1465))),
-                    -(fma(
-                        t799, t1494,
-                        fma(
-                            t798, t1493,
-                            fma(
-                                t797, t1492,
-                                fma(t796, t1491, fma(t795, t1490, t794 * t1489)),
-                            ),
-                        ),
-                    ) + fma(-t790, t1503, fma(t789, t1502, t788 * t1501))),
-                ],
-                [
-                    -t1506,
-                    -fma(t94, t1509, fma(s_q1, t1505, c_q1 * t1504)),
-                    -fma(
-                        t147, t1509,
-                        fma(
-                            -t146, t1508,
-                            fma(
-                                -t145, t1507,
-                                fma(c_q2, t1506, fma(-t5, t1505, t3 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1509,
-                        fma(
-                            -t226, t1508,
-                            fma(t225, t1507, fma(t11, t1506, fma(t9, t1505, t7 * t1504))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1509,
-                        fma(
-                            -t306, t1508,
-                            fma(
-                                -t305, t1507,
-                                fma(t18, t1506, fma(-t16, t1505, t14 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1509,
-                        fma(
-                            -t386, t1508,
-                            fma(
-                                t385, t1507,
-                                fma(t23, t1506, fma(t21, t1505, t19 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1509,
-                        fma(
-                            -t466, t1508,
-                            fma(
-                                -t465, t1507,
-                                fma(t30, t1506, fma(-t28, t1505, t26 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1509,
-                        fma(
-                            -t546, t1508,
-                            fma(
-                                t545, t1507,
-                                fma(t35, t1506, fma(t33, t1505, t31 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1509,
-                        fma(
-                            -t626, t1508,
-                            fma(
-                                -t625, t1507,
-                                fma(t42, t1506, fma(-t40, t1505, t38 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t707, t1509,
-                        fma(
-                            -t706, t1508,
-                            fma(
-                                t705, t1507,
-                                fma(t47, t1506, fma(t45, t1505, t43 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t787, t1509,
-                        fma(
-                            -t786, t1508,
-                            fma(
-                                -t785, t1507,
-                                fma(t54, t1506, fma(-t52, t1505, t50 * t1504)),
-                            ),
-                        ),
-                    ),
-                    -(fma(
-                        t879, t1494,
-                        fma(
-                            t878, t1493,
-                            fma(
-                                t877, t1492,
-                                fma(t876, t1491, fma(t875, t1490, t874 * t1489)),
-                            ),
-                        ),
-                    ) + fma(t870, t1503, fma(t869, t1502, t868 * t1501))),
-                ],
-            ]),
-        ),
-        nalgebra::SMatrix::from_data(
-            nalgebra::ArrayStorage([
-                [
-                    -(t141 + (t139 + t139 + (t140 + t140)) + t1175),
-                    -(t1212 + t1213),
-                    -t1230, -t1247, -t1272, -t1302, -t1333, -t1365, -t1398, -t1432, -t1467, -t1503,
-                ],
-                [
-                    -fma(T::lit(2.0), fma(-t68, t1201, t67 * t1202), t1212 - t1213),
-                    -(fma(s_q1, t1215, c_q1 * t1214)
-                        + fma(T::lit(2.0), t67 * t1210, (-T::lit(2.0)) * (t68 * t1209))),
-                    -(fma(s_q1, t1229, c_q1 * t1228)
-                        + fma(T::lit(2.0), t67 * t1217, (-T::lit(2.0)) * (t68 * t1216))),
-                    -(fma(s_q1, t1246, c_q1 * t1245)
-                        + fma(T::lit(2.0), t67 * t1234, (-T::lit(2.0)) * (t68 * t1233))),
-                    -(fma(s_q1, t1271, c_q1 * t1270)
-                        + fma(T::lit(2.0), t67 * t1259, (-T::lit(2.0)) * (t68 * t1258))),
-                    -(fma(s_q1, t1301, c_q1 * t1300)
-                        + fma(T::lit(2.0), t67 * t1289, (-T::lit(2.0)) * (t68 * t1288))),
-                    -(fma(s_q1, t1332, c_q1 * t1331)
-                        + fma(T::lit(2.0), t67 * t1320, (-T::lit(2.0)) * (t68 * t1319))),
-                    -(fma(s_q1, t1364, c_q1 * t1363)
-                        + fma(T::lit(2.0), t67 * t1352, (-T::lit(2.0)) * (t68 * t1351))),
-                    -(fma(s_q1, t1397, c_q1 * t1396)
-                        + fma(T::lit(2.0), t67 * t1385, (-T::lit(2.0)) * (t68 * t1384))),
-                    -(fma(s_q1, t1431, c_q1 * t1430)
-                        + fma(T::lit(2.0), t67 * t1419, (-T::lit(2.0)) * (t68 * t1418))),
-                    -(fma(s_q1, t1466, c_q1 * t1465)
-                        + fma(T::lit(2.0), t67 * t1454, (-T::lit(2.0)) * (t68 * t1453))),
-                    -(fma(s_q1, t1502, c_q1 * t1501)
-                        + fma(T::lit(2.0), t67 * t1490, (-T::lit(2.0)) * (t68 * t1489))),
-                ],
-                [
-                    -fma(
-                        T::lit(2.0),
-                        fma(-t150, t1181, fma(t149, t1180, t148 * t1178))
-                            + fma(t152, t1183, t153 * t1182),
-                        t1224 + t1227,
-                    ),
-                    -fma(
-                        t94,
-                        fma(
-                            T::lit(2.0),
-                            fma(t91, t151, -fma(t149, t1182, t148 * t1183)),
-                            T::lit(2.0) * fma(t5, t1194, t3 * t1195),
-                        ),
-                        fma(
-                            s_q1,
-                            fma(
-                                T::lit(2.0),
-                                fma(-t150, t1180, fma(t149, t1179, t148 * t1177))
-                                    - fma(t151, t1182, t152 * t1184),
-                                t1223 - t1226,
-                            ),
-                            c_q1
-                                * fma(
-                                    T::lit(2.0),
-                                    fma(-t150, t1178, fma(t149, t1177, t148 * t1176))
-                                        + fma(-t151, t1183, t153 * t1184),
-                                    t1222 - t1225,
-                                ),
-                        ),
-                    ),
-                    -(fma(c_q2, t1230, fma(-t5, t1229, t3 * t1228))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1221,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1220,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1219,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1218,
-                                        fma(T::lit(2.0), t149 * t1217, T::lit(2.0) * (t148 * t1216)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1247, fma(-t5, t1246, t3 * t1245))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1238,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1237,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1236,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1235,
-                                        fma(T::lit(2.0), t149 * t1234, T::lit(2.0) * (t148 * t1233)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1272, fma(-t5, t1271, t3 * t1270))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1263,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1262,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1261,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1260,
-                                        fma(T::lit(2.0), t149 * t1259, T::lit(2.0) * (t148 * t1258)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1302, fma(-t5, t1301, t3 * t1300))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1293,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1292,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1291,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1290,
-                                        fma(T::lit(2.0), t149 * t1289, T::lit(2.0) * (t148 * t1288)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1333, fma(-t5, t1332, t3 * t1331))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1324,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1323,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1322,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1321,
-                                        fma(T::lit(2.0), t149 * t1320, T::lit(2.0) * (t148 * t1319)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1365, fma(-t5, t1364, t3 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1354,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1353,
-                                        fma(T::lit(2.0), t149 * t1352, T::lit(2.0) * (t148 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1398, fma(-t5, t1397, t3 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1387,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1386,
-                                        fma(T::lit(2.0), t149 * t1385, T::lit(2.0) * (t148 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1432, fma(-t5, t1431, t3 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1421,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1420,
-                                        fma(T::lit(2.0), t149 * t1419, T::lit(2.0) * (t148 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1467, fma(-t5, t1466, t3 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1456,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1455,
-                                        fma(T::lit(2.0), t149 * t1454, T::lit(2.0) * (t148 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(c_q2, t1503, fma(-t5, t1502, t3 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t151 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t153 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t152 * t1492,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t150 * t1491,
-                                        fma(T::lit(2.0), t149 * t1490, T::lit(2.0) * (t148 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1254,
-                    -fma(t94, t1255, fma(s_q1, t1253, c_q1 * t1252)),
-                    -fma(
-                        t147, t1255,
-                        fma(
-                            -t146,
-                            fma(
-                                T::lit(2.0),
-                                fma(t90, t232, fma(t228, t1157, t230 * t1155)),
-                                T::lit(2.0) * fma(-t7, t1169, t11 * t1167),
-                            ),
-                            fma(
-                                -t145,
-                                fma(
-                                    T::lit(2.0),
-                                    fma(t90, t231, fma(-t229, t1157, t230 * t1156)),
-                                    T::lit(2.0) * fma(-t11, t1168, t9 * t1169),
-                                ),
-                                fma(c_q2, t1254, fma(-t5, t1253, t3 * t1252)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t11, t1247, fma(t9, t1246, t7 * t1245))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1238,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1237,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1236,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1235,
-                                        fma(T::lit(2.0), t229 * t1234, T::lit(2.0) * (t228 * t1233)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1272, fma(t9, t1271, t7 * t1270))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1263,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1262,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1261,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1260,
-                                        fma(T::lit(2.0), t229 * t1259, T::lit(2.0) * (t228 * t1258)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1302, fma(t9, t1301, t7 * t1300))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1293,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1292,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1291,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1290,
-                                        fma(T::lit(2.0), t229 * t1289, T::lit(2.0) * (t228 * t1288)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1333, fma(t9, t1332, t7 * t1331))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1324,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1323,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1322,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1321,
-                                        fma(T::lit(2.0), t229 * t1320, T::lit(2.0) * (t228 * t1319)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1365, fma(t9, t1364, t7 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1354,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1353,
-                                        fma(T::lit(2.0), t229 * t1352, T::lit(2.0) * (t228 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1398, fma(t9, t1397, t7 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1387,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1386,
-                                        fma(T::lit(2.0), t229 * t1385, T::lit(2.0) * (t228 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1432, fma(t9, t1431, t7 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1421,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1420,
-                                        fma(T::lit(2.0), t229 * t1419, T::lit(2.0) * (t228 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1467, fma(t9, t1466, t7 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1456,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1455,
-                                        fma(T::lit(2.0), t229 * t1454, T::lit(2.0) * (t228 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t11, t1503, fma(t9, t1502, t7 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t233 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t232 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t231 * t1492,
-                                    fma(
-                                        T::lit(2.0),
-                                        t230 * t1491,
-                                        fma(T::lit(2.0), t229 * t1490, T::lit(2.0) * (t228 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1281,
-                    -fma(t94, t1284, fma(s_q1, t1280, c_q1 * t1279)),
-                    -fma(
-                        t147, t1284,
-                        fma(
-                            -t146, t1283,
-                            fma(
-                                -t145, t1282,
-                                fma(c_q2, t1281, fma(-t5, t1280, t3 * t1279)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1284,
-                        fma(
-                            -t226, t1283,
-                            fma(t225, t1282, fma(t11, t1281, fma(t9, t1280, t7 * t1279))),
-                        ),
-                    ),
-                    -(fma(t18, t1272, fma(-t16, t1271, t14 * t1270))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1263,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1262,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1261,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1260,
-                                        fma(T::lit(2.0), t309 * t1259, T::lit(2.0) * (t308 * t1258)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1302, fma(-t16, t1301, t14 * t1300))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1293,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1292,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1291,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1290,
-                                        fma(T::lit(2.0), t309 * t1289, T::lit(2.0) * (t308 * t1288)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1333, fma(-t16, t1332, t14 * t1331))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1324,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1323,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1322,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1321,
-                                        fma(T::lit(2.0), t309 * t1320, T::lit(2.0) * (t308 * t1319)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1365, fma(-t16, t1364, t14 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1354,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1353,
-                                        fma(T::lit(2.0), t309 * t1352, T::lit(2.0) * (t308 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1398, fma(-t16, t1397, t14 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1387,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1386,
-                                        fma(T::lit(2.0), t309 * t1385, T::lit(2.0) * (t308 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1432, fma(-t16, t1431, t14 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1421,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1420,
-                                        fma(T::lit(2.0), t309 * t1419, T::lit(2.0) * (t308 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1467, fma(-t16, t1466, t14 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1456,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1455,
-                                        fma(T::lit(2.0), t309 * t1454, T::lit(2.0) * (t308 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t18, t1503, fma(-t16, t1502, t14 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t313 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t312 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t311 * t1492,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t310 * t1491,
-                                        fma(T::lit(2.0), t309 * t1490, T::lit(2.0) * (t308 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1311,
-                    -fma(t94, t1314, fma(s_q1, t1310, c_q1 * t1309)),
-                    -fma(
-                        t147, t1314,
-                        fma(
-                            -t146, t1313,
-                            fma(
-                                -t145, t1312,
-                                fma(c_q2, t1311, fma(-t5, t1310, t3 * t1309)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1314,
-                        fma(
-                            -t226, t1313,
-                            fma(t225, t1312, fma(t11, t1311, fma(t9, t1310, t7 * t1309))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1314,
-                        fma(
-                            -t306, t1313,
-                            fma(
-                                -t305, t1312,
-                                fma(t18, t1311, fma(-t16, t1310, t14 * t1309)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t23, t1302, fma(t21, t1301, t19 * t1300))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1293,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1292,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1291,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1290,
-                                        fma(T::lit(2.0), t389 * t1289, T::lit(2.0) * (t388 * t1288)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1333, fma(t21, t1332, t19 * t1331))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1324,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1323,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1322,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1321,
-                                        fma(T::lit(2.0), t389 * t1320, T::lit(2.0) * (t388 * t1319)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1365, fma(t21, t1364, t19 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1354,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1353,
-                                        fma(T::lit(2.0), t389 * t1352, T::lit(2.0) * (t388 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1398, fma(t21, t1397, t19 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1387,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1386,
-                                        fma(T::lit(2.0), t389 * t1385, T::lit(2.0) * (t388 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1432, fma(t21, t1431, t19 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1421,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1420,
-                                        fma(T::lit(2.0), t389 * t1419, T::lit(2.0) * (t388 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1467, fma(t21, t1466, t19 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1456,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1455,
-                                        fma(T::lit(2.0), t389 * t1454, T::lit(2.0) * (t388 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t23, t1503, fma(t21, t1502, t19 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t393 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t392 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t391 * t1492,
-                                    fma(
-                                        T::lit(2.0),
-                                        t390 * t1491,
-                                        fma(T::lit(2.0), t389 * t1490, T::lit(2.0) * (t388 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1342,
-                    -fma(t94, t1345, fma(s_q1, t1341, c_q1 * t1340)),
-                    -fma(
-                        t147, t1345,
-                        fma(
-                            -t146, t1344,
-                            fma(
-                                -t145, t1343,
-                                fma(c_q2, t1342, fma(-t5, t1341, t3 * t1340)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1345,
-                        fma(
-                            -t226, t1344,
-                            fma(t225, t1343, fma(t11, t1342, fma(t9, t1341, t7 * t1340))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1345,
-                        fma(
-                            -t306, t1344,
-                            fma(
-                                -t305, t1343,
-                                fma(t18, t1342, fma(-t16, t1341, t14 * t1340)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1345,
-                        fma(
-                            -t386, t1344,
-                            fma(
-                                t385, t1343,
-                                fma(t23, t1342, fma(t21, t1341, t19 * t1340)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t30, t1333, fma(-t28, t1332, t26 * t1331))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1324,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1323,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1322,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1321,
-                                        fma(T::lit(2.0), t469 * t1320, T::lit(2.0) * (t468 * t1319)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t30, t1365, fma(-t28, t1364, t26 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1354,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1353,
-                                        fma(T::lit(2.0), t469 * t1352, T::lit(2.0) * (t468 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t30, t1398, fma(-t28, t1397, t26 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1387,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1386,
-                                        fma(T::lit(2.0), t469 * t1385, T::lit(2.0) * (t468 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t30, t1432, fma(-t28, t1431, t26 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1421,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1420,
-                                        fma(T::lit(2.0), t469 * t1419, T::lit(2.0) * (t468 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t30, t1467, fma(-t28, t1466, t26 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1456,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1455,
-                                        fma(T::lit(2.0), t469 * t1454, T::lit(2.0) * (t468 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t30, t1503, fma(-t28, t1502, t26 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t473 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t472 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t471 * t1492,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t470 * t1491,
-                                        fma(T::lit(2.0), t469 * t1490, T::lit(2.0) * (t468 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1374,
-                    -fma(t94, t1377, fma(s_q1, t1373, c_q1 * t1372)),
-                    -fma(
-                        t147, t1377,
-                        fma(
-                            -t146, t1376,
-                            fma(
-                                -t145, t1375,
-                                fma(c_q2, t1374, fma(-t5, t1373, t3 * t1372)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1377,
-                        fma(
-                            -t226, t1376,
-                            fma(t225, t1375, fma(t11, t1374, fma(t9, t1373, t7 * t1372))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1377,
-                        fma(
-                            -t306, t1376,
-                            fma(
-                                -t305, t1375,
-                                fma(t18, t1374, fma(-t16, t1373, t14 * t1372)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1377,
-                        fma(
-                            -t386, t1376,
-                            fma(
-                                t385, t1375,
-                                fma(t23, t1374, fma(t21, t1373, t19 * t1372)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1377,
-                        fma(
-                            -t466, t1376,
-                            fma(
-                                -t465, t1375,
-                                fma(t30, t1374, fma(-t28, t1373, t26 * t1372)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t35, t1365, fma(t33, t1364, t31 * t1363))
-                        + fma(
-                            T::lit(2.0),
-                            t553 * t1356,
-                            fma(
-                                T::lit(2.0),
-                                t552 * t1355,
-                                fma(
-                                    T::lit(2.0),
-                                    t551 * t1354,
-                                    fma(
-                                        T::lit(2.0),
-                                        t550 * t1353,
-                                        fma(T::lit(2.0), t549 * t1352, T::lit(2.0) * (t548 * t1351)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t35, t1398, fma(t33, t1397, t31 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t553 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t552 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t551 * t1387,
-                                    fma(
-                                        T::lit(2.0),
-                                        t550 * t1386,
-                                        fma(T::lit(2.0), t549 * t1385, T::lit(2.0) * (t548 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t35, t1432, fma(t33, t1431, t31 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t553 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t552 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t551 * t1421,
-                                    fma(
-                                        T::lit(2.0),
-                                        t550 * t1420,
-                                        fma(T::lit(2.0), t549 * t1419, T::lit(2.0) * (t548 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t35, t1467, fma(t33, t1466, t31 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t553 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t552 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t551 * t1456,
-                                    fma(
-                                        T::lit(2.0),
-                                        t550 * t1455,
-                                        fma(T::lit(2.0), t549 * t1454, T::lit(2.0) * (t548 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t35, t1503, fma(t33, t1502, t31 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t553 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t552 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t551 * t1492,
-                                    fma(
-                                        T::lit(2.0),
-                                        t550 * t1491,
-                                        fma(T::lit(2.0), t549 * t1490, T::lit(2.0) * (t548 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1407,
-                    -fma(t94, t1410, fma(s_q1, t1406, c_q1 * t1405)),
-                    -fma(
-                        t147, t1410,
-                        fma(
-                            -t146, t1409,
-                            fma(
-                                -t145, t1408,
-                                fma(c_q2, t1407, fma(-t5, t1406, t3 * t1405)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1410,
-                        fma(
-                            -t226, t1409,
-                            fma(t225, t1408, fma(t11, t1407, fma(t9, t1406, t7 * t1405))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1410,
-                        fma(
-                            -t306, t1409,
-                            fma(
-                                -t305, t1408,
-                                fma(t18, t1407, fma(-t16, t1406, t14 * t1405)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1410,
-                        fma(
-                            -t386, t1409,
-                            fma(
-                                t385, t1408,
-                                fma(t23, t1407, fma(t21, t1406, t19 * t1405)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1410,
-                        fma(
-                            -t466, t1409,
-                            fma(
-                                -t465, t1408,
-                                fma(t30, t1407, fma(-t28, t1406, t26 * t1405)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1410,
-                        fma(
-                            -t546, t1409,
-                            fma(
-                                t545, t1408,
-                                fma(t35, t1407, fma(t33, t1406, t31 * t1405)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t42, t1398, fma(-t40, t1397, t38 * t1396))
-                        + fma(
-                            T::lit(2.0),
-                            t633 * t1389,
-                            fma(
-                                T::lit(2.0),
-                                t632 * t1388,
-                                fma(
-                                    T::lit(2.0),
-                                    t631 * t1387,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t630 * t1386,
-                                        fma(T::lit(2.0), t629 * t1385, T::lit(2.0) * (t628 * t1384)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t42, t1432, fma(-t40, t1431, t38 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t633 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t632 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t631 * t1421,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t630 * t1420,
-                                        fma(T::lit(2.0), t629 * t1419, T::lit(2.0) * (t628 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t42, t1467, fma(-t40, t1466, t38 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t633 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t632 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t631 * t1456,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t630 * t1455,
-                                        fma(T::lit(2.0), t629 * t1454, T::lit(2.0) * (t628 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t42, t1503, fma(-t40, t1502, t38 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t633 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t632 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t631 * t1492,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t630 * t1491,
-                                        fma(T::lit(2.0), t629 * t1490, T::lit(2.0) * (t628 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1441,
-                    -fma(t94, t1444, fma(s_q1, t1440, c_q1 * t1439)),
-                    -fma(
-                        t147, t1444,
-                        fma(
-                            -t146, t1443,
-                            fma(
-                                -t145, t1442,
-                                fma(c_q2, t1441, fma(-t5, t1440, t3 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1444,
-                        fma(
-                            -t226, t1443,
-                            fma(t225, t1442, fma(t11, t1441, fma(t9, t1440, t7 * t1439))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1444,
-                        fma(
-                            -t306, t1443,
-                            fma(
-                                -t305, t1442,
-                                fma(t18, t1441, fma(-t16, t1440, t14 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1444,
-                        fma(
-                            -t386, t1443,
-                            fma(
-                                t385, t1442,
-                                fma(t23, t1441, fma(t21, t1440, t19 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1444,
-                        fma(
-                            -t466, t1443,
-                            fma(
-                                -t465, t1442,
-                                fma(t30, t1441, fma(-t28, t1440, t26 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1444,
-                        fma(
-                            -t546, t1443,
-                            fma(
-                                t545, t1442,
-                                fma(t35, t1441, fma(t33, t1440, t31 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1444,
-                        fma(
-                            -t626, t1443,
-                            fma(
-                                -t625, t1442,
-                                fma(t42, t1441, fma(-t40, t1440, t38 * t1439)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t47, t1432, fma(t45, t1431, t43 * t1430))
-                        + fma(
-                            T::lit(2.0),
-                            t713 * t1423,
-                            fma(
-                                T::lit(2.0),
-                                t712 * t1422,
-                                fma(
-                                    T::lit(2.0),
-                                    t711 * t1421,
-                                    fma(
-                                        T::lit(2.0),
-                                        t710 * t1420,
-                                        fma(T::lit(2.0), t709 * t1419, T::lit(2.0) * (t708 * t1418)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t47, t1467, fma(t45, t1466, t43 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t713 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t712 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t711 * t1456,
-                                    fma(
-                                        T::lit(2.0),
-                                        t710 * t1455,
-                                        fma(T::lit(2.0), t709 * t1454, T::lit(2.0) * (t708 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t47, t1503, fma(t45, t1502, t43 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t713 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t712 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t711 * t1492,
-                                    fma(
-                                        T::lit(2.0),
-                                        t710 * t1491,
-                                        fma(T::lit(2.0), t709 * t1490, T::lit(2.0) * (t708 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1476,
-                    -fma(t94, t1479, fma(s_q1, t1475, c_q1 * t1474)),
-                    -fma(
-                        t147, t1479,
-                        fma(
-                            -t146, t1478,
-                            fma(
-                                -t145, t1477,
-                                fma(c_q2, t1476, fma(-t5, t1475, t3 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1479,
-                        fma(
-                            -t226, t1478,
-                            fma(t225, t1477, fma(t11, t1476, fma(t9, t1475, t7 * t1474))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1479,
-                        fma(
-                            -t306, t1478,
-                            fma(
-                                -t305, t1477,
-                                fma(t18, t1476, fma(-t16, t1475, t14 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1479,
-                        fma(
-                            -t386, t1478,
-                            fma(
-                                t385, t1477,
-                                fma(t23, t1476, fma(t21, t1475, t19 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1479,
-                        fma(
-                            -t466, t1478,
-                            fma(
-                                -t465, t1477,
-                                fma(t30, t1476, fma(-t28, t1475, t26 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1479,
-                        fma(
-                            -t546, t1478,
-                            fma(
-                                t545, t1477,
-                                fma(t35, t1476, fma(t33, t1475, t31 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1479,
-                        fma(
-                            -t626, t1478,
-                            fma(
-                                -t625, t1477,
-                                fma(t42, t1476, fma(-t40, t1475, t38 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t707, t1479,
-                        fma(
-                            -t706, t1478,
-                            fma(
-                                t705, t1477,
-                                fma(t47, t1476, fma(t45, t1475, t43 * t1474)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t54, t1467, fma(-t52, t1466, t50 * t1465))
-                        + fma(
-                            T::lit(2.0),
-                            t793 * t1458,
-                            fma(
-                                T::lit(2.0),
-                                t792 * t1457,
-                                fma(
-                                    T::lit(2.0),
-                                    t791 * t1456,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t790 * t1455,
-                                        fma(T::lit(2.0), t789 * t1454, T::lit(2.0) * (t788 * t1453)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                    -(fma(t54, t1503, fma(-t52, t1502, t50 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t793 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t792 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t791 * t1492,
-                                    fma(
-                                        -T::lit(2.0),
-                                        t790 * t1491,
-                                        fma(T::lit(2.0), t789 * t1490, T::lit(2.0) * (t788 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-                [
-                    -t1512,
-                    -fma(t94, t1515, fma(s_q1, t1511, c_q1 * t1510)),
-                    -fma(
-                        t147, t1515,
-                        fma(
-                            -t146, t1514,
-                            fma(
-                                -t145, t1513,
-                                fma(c_q2, t1512, fma(-t5, t1511, t3 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t227, t1515,
-                        fma(
-                            -t226, t1514,
-                            fma(t225, t1513, fma(t11, t1512, fma(t9, t1511, t7 * t1510))),
-                        ),
-                    ),
-                    -fma(
-                        t307, t1515,
-                        fma(
-                            -t306, t1514,
-                            fma(
-                                -t305, t1513,
-                                fma(t18, t1512, fma(-t16, t1511, t14 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t387, t1515,
-                        fma(
-                            -t386, t1514,
-                            fma(
-                                t385, t1513,
-                                fma(t23, t1512, fma(t21, t1511, t19 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t467, t1515,
-                        fma(
-                            -t466, t1514,
-                            fma(
-                                -t465, t1513,
-                                fma(t30, t1512, fma(-t28, t1511, t26 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t547, t1515,
-                        fma(
-                            -t546, t1514,
-                            fma(
-                                t545, t1513,
-                                fma(t35, t1512, fma(t33, t1511, t31 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t627, t1515,
-                        fma(
-                            -t626, t1514,
-                            fma(
-                                -t625, t1513,
-                                fma(t42, t1512, fma(-t40, t1511, t38 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t707, t1515,
-                        fma(
-                            -t706, t1514,
-                            fma(
-                                t705, t1513,
-                                fma(t47, t1512, fma(t45, t1511, t43 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -fma(
-                        t787, t1515,
-                        fma(
-                            -t786, t1514,
-                            fma(
-                                -t785, t1513,
-                                fma(t54, t1512, fma(-t52, t1511, t50 * t1510)),
-                            ),
-                        ),
-                    ),
-                    -(fma(t59, t1503, fma(t57, t1502, t55 * t1501))
-                        + fma(
-                            T::lit(2.0),
-                            t873 * t1494,
-                            fma(
-                                T::lit(2.0),
-                                t872 * t1493,
-                                fma(
-                                    T::lit(2.0),
-                                    t871 * t1492,
-                                    fma(
-                                        T::lit(2.0),
-                                        t870 * t1491,
-                                        fma(T::lit(2.0), t869 * t1490, T::lit(2.0) * (t868 * t1489)),
-                                    ),
-                                ),
-                            ),
-                        )),
-                ],
-            ]),
-        ),
+            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            zero, zero, p.g, zero, zero, t1209, t1211,
+            fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t121 + t1186),
+            fma(t1, p.m1, t1205),
+            fma(t0, p.m1, t1204),
+            zero,
+            t1201 + t1217,
+            t1203 - t1216,
+            t143 + (t141 + t141 + (t142 + t142)) + t1177,
+            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+        ],
+        [
+            c_q1, s_q1, zero, zero, zero, t95, -t68, t67, zero, zero, zero, zero, -t70, t69, zero,
+            zero, zero, -t82,
+            fma(-t95, t1205, fma(s_q1, t1208, c_q1 * t1207)),
+            fma(-t95, t1204, fma(s_q1, t1210, c_q1 * t1208)),
+            fma(s_q1, t1211, c_q1 * t1209),
+            -(s_q1 * t1206),
+            c_q1 * t1206,
+            fma(t92, t95, -fma(s_q1, t1204, c_q1 * t1205)),
+            fma(T::lit(2.0), t95 * t1220, t1222 - t1225),
+            fma(-T::lit(2.0), t95 * t1219, t1223 + t1226),
+            t1224 + t1227,
+            fma(t67, t1218, fma(-t68, t1199, t67 * t1200))
+                + (fma(-t95, t1214, s_q1 * t1212)
+                    + fma(t82, t1205, fma(-t70, t1207, t69 * t1208))),
+            fma(t68, t1218, fma(-t68, t1200, t67 * t1202))
+                + (fma(-c_q1, t1212, t95 * t1213)
+                    + fma(t82, t1204, fma(-t70, t1208, t69 * t1210))),
+            fma(-t68, t1201, t67 * t1203) - fma(t68, t1217, t67 * t1216)
+                + (fma(
+                    -s_q1,
+                    fma(ddq1, t118, fma(t101, t117, t100 * t116))
+                        + fma(-t99, t105, p.g * t106)
+                        + fma(-t98, t132, fma(-dq1, t134, t97 * t128)) + t1187,
+                    c_q1
+                        * (fma(-t99, t104, fma(ddq1, t120, fma(t101, t119, t100 * t117)))
+                            + fma(t98, t131, fma(-t96, t128, dq1 * t133)) + t1188),
+                ) + fma(-t70, t1209, t69 * t1211)),
+            fma(T::lit(2.0), t67 * t1221, fma(-t69, t1206, s_q1 * t1215)),
+            fma(T::lit(2.0), t68 * t1221, -fma(t70, t1206, c_q1 * t1215)),
+            fma(
+                -T::lit(2.0),
+                fma(t67, t1219, t68 * t1220),
+                fma(-s_q1, t1213, c_q1 * t1214)
+                    + fma(-t82, t92, fma(-t69, t1204, t70 * t1205)),
+            ),
+            fma(T::lit(2.0), fma(-t68, t1207, t67 * t1208), t1222 + t1225),
+            fma(T::lit(2.0), fma(-t68, t1208, t67 * t1210), t1223 - t1226),
+            fma(T::lit(2.0), fma(-t68, t1209, t67 * t1211), t1224 - t1227),
+            fma(-T::lit(2.0), t67 * t1206, T::lit(2.0) * (s_q1 * t1221)),
+            fma(-T::lit(2.0), t68 * t1206, (-T::lit(2.0)) * (c_q1 * t1221)),
+            fma(
+                T::lit(2.0),
+                fma(-t67, t1204, t68 * t1205),
+                T::lit(2.0) * fma(-s_q1, t1219, c_q1 * t1220),
+            ),
+        ],
+        [
+            t3, -t5, c_q2, -t147, -t148, t149, t150, t151, -t152, t154, t155, t153, t156, t157,
+            t158, t159, t160, t161,
+            fma(c_q2, t1183, fma(-t5, t1182, t3 * t1181))
+                - fma(t148, t1180, t149 * t1179),
+            fma(c_q2, t1185, fma(-t5, t1184, t3 * t1182))
+                + fma(-t149, t1178, t147 * t1180),
+            fma(c_q2, t1186, fma(-t5, t1185, t3 * t1183))
+                - fma(t147, t1179, t148 * t1178),
+            fma(-t91, t147, fma(c_q2, t1179, t5 * t1180)),
+            fma(-t91, t148, fma(t3, t1180, c_q2 * t1178)),
+            fma(t91, t149, fma(-t3, t1179, t5 * t1178)),
+            fma(T::lit(2.0), fma(t148, t1198, t149 * t1197), t1228 + t1231),
+            fma(-T::lit(2.0), fma(t149, t1196, t147 * t1198), t1229 + t1232),
+            fma(T::lit(2.0), fma(-t148, t1196, t147 * t1197), t1230 - t1233),
+            fma(-t152, t1174, fma(t151, t1173, t150 * t1172))
+                + fma(t151, t1195, t152 * t1194)
+                + (fma(t158, t1183, fma(t157, t1182, t156 * t1181))
+                    + fma(-t161, t1179, t160 * t1180)
+                    - (fma(c_q2, t1188, t5 * t1189) + fma(t149, t1191, t148 * t1192))),
+            fma(-t152, t1176, fma(t151, t1175, t150 * t1173))
+                - fma(t152, t1193, t150 * t1195)
+                + (fma(-t3, t1189, c_q2 * t1187) + fma(t147, t1192, t149 * t1190)
+                    + (fma(t158, t1185, fma(t157, t1184, t156 * t1182))
+                        - fma(t161, t1178, t159 * t1180))),
+            fma(-t152, t1177, fma(t151, t1176, t150 * t1174))
+                - fma(-t150, t1194, t151 * t1193)
+                + (fma(t5, t1187, t3 * t1188) + fma(-t147, t1191, t148 * t1190)
+                    + (fma(t158, t1186, fma(t157, t1185, t156 * t1183))
+                        + fma(t159, t1179, t160 * t1178))),
+            fma(
+                T::lit(2.0),
+                fma(t152, t1197, t151 * t1198),
+                fma(t91, t159, fma(-t157, t1180, t158 * t1179))
+                    - fma(c_q2, t1191, t5 * t1192),
+            ),
+            fma(
+                -T::lit(2.0),
+                fma(t150, t1198, t152 * t1196),
+                fma(-t3, t1192, c_q2 * t1190)
+                    + fma(t91, t160, fma(t156, t1180, t158 * t1178)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t151, t1196, t150 * t1197),
+                fma(t5, t1190, t3 * t1191)
+                    + fma(t91, t161, -fma(t157, t1178, t156 * t1179)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t152, t1183, fma(t151, t1182, t150 * t1181))
+                    + fma(-t153, t1179, t155 * t1180),
+                t1228 - t1231,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t152, t1185, fma(t151, t1184, t150 * t1182))
+                    - fma(t153, t1178, t154 * t1180),
+                t1229 - t1232,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t152, t1186, fma(t151, t1185, t150 * t1183))
+                    + fma(t154, t1179, t155 * t1178),
+                t1230 + t1233,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t91, t154, -fma(t152, t1179, t151 * t1180)),
+                (-T::lit(2.0)) * fma(c_q2, t1197, t5 * t1198),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t91, t155, fma(-t152, t1178, t150 * t1180)),
+                T::lit(2.0) * fma(-t3, t1198, c_q2 * t1196),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t91, t153, -fma(t151, t1178, t150 * t1179)),
+                T::lit(2.0) * fma(t5, t1196, t3 * t1197),
+            ),
+        ],
+        [
+            t7, t9, t11, t227, -t228, t229, t230, t231, t232, t233, t234, t235, t236, t237, t238,
+            t239, t240, t241,
+            fma(t11, t1156, fma(t9, t1155, t7 * t1154)) - fma(t228, t1153, t229 * t1152),
+            fma(t11, t1158, fma(t9, t1157, t7 * t1155)) - fma(t229, t1151, t227 * t1153),
+            fma(t11, t1159, fma(t9, t1158, t7 * t1156))
+                + fma(-t228, t1151, t227 * t1152),
+            fma(t90, t227, fma(-t9, t1153, t11 * t1152)),
+            fma(-t90, t228, fma(t7, t1153, t11 * t1151)),
+            fma(t90, t229, -fma(t9, t1151, t7 * t1152)),
+            fma(T::lit(2.0), fma(t228, t1171, t229 * t1170), t1234 + t1237),
+            fma(T::lit(2.0), fma(-t229, t1169, t227 * t1171), t1235 + t1238),
+            fma(-T::lit(2.0), fma(t227, t1170, t228 * t1169), t1236 + t1239),
+            fma(t232, t1147, fma(t231, t1146, t230 * t1145))
+                - fma(-t231, t1168, t232 * t1167)
+                + (fma(-t11, t1161, t9 * t1162) - fma(t229, t1164, t228 * t1165)
+                    + (fma(t238, t1156, fma(t237, t1155, t236 * t1154))
+                        + fma(-t241, t1152, t240 * t1153))),
+            fma(t232, t1149, fma(t231, t1148, t230 * t1146))
+                - fma(-t232, t1166, t230 * t1168)
+                + (fma(-t7, t1162, t11 * t1160) + fma(-t227, t1165, t229 * t1163)
+                    + (fma(t238, t1158, fma(t237, t1157, t236 * t1155))
+                        - fma(t241, t1151, t239 * t1153))),
+            fma(t232, t1150, fma(t231, t1149, t230 * t1147))
+                - fma(-t230, t1167, t231 * t1166)
+                + (fma(-t9, t1160, t7 * t1161) + fma(t228, t1163, t227 * t1164)
+                    + (fma(t238, t1159, fma(t237, t1158, t236 * t1156))
+                        + fma(t239, t1152, t240 * t1151))),
+            fma(
+                T::lit(2.0),
+                fma(-t232, t1170, t231 * t1171),
+                fma(-t11, t1164, t9 * t1165)
+                    + fma(t90, t239, fma(-t237, t1153, t238 * t1152)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t230, t1171, t232 * t1169),
+                fma(-t7, t1165, t11 * t1163)
+                    + fma(t90, t240, fma(t236, t1153, t238 * t1151)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t231, t1169, t230 * t1170),
+                fma(-t9, t1163, t7 * t1164)
+                    + fma(t90, t241, -fma(t237, t1151, t236 * t1152)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t232, t1156, fma(t231, t1155, t230 * t1154))
+                    + fma(-t235, t1152, t234 * t1153),
+                t1234 - t1237,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t232, t1158, fma(t231, t1157, t230 * t1155))
+                    - fma(t235, t1151, t233 * t1153),
+                t1235 - t1238,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t232, t1159, fma(t231, t1158, t230 * t1156))
+                    + fma(t233, t1152, t234 * t1151),
+                t1236 - t1239,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t90, t233, fma(-t231, t1153, t232 * t1152)),
+                T::lit(2.0) * fma(-t11, t1170, t9 * t1171),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t90, t234, fma(t230, t1153, t232 * t1151)),
+                T::lit(2.0) * fma(-t7, t1171, t11 * t1169),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t90, t235, -fma(t231, t1151, t230 * t1152)),
+                T::lit(2.0) * fma(-t9, t1169, t7 * t1170),
+            ),
+        ],
+        [
+            t14, -t16, t18, -t307, -t308, t309, t310, t311, -t312, t313, t314, t315, t316, t317,
+            t318, t319, t320, t321,
+            fma(t18, t1129, fma(-t16, t1128, t14 * t1127))
+                - fma(t308, t1126, t309 * t1125),
+            fma(t18, t1131, fma(-t16, t1130, t14 * t1128))
+                + fma(-t309, t1124, t307 * t1126),
+            fma(t18, t1132, fma(-t16, t1131, t14 * t1129))
+                - fma(t307, t1125, t308 * t1124),
+            fma(-t89, t307, fma(t18, t1125, t16 * t1126)),
+            fma(-t89, t308, fma(t14, t1126, t18 * t1124)),
+            fma(t89, t309, fma(-t14, t1125, t16 * t1124)),
+            fma(T::lit(2.0), fma(t308, t1144, t309 * t1143), t1240 + t1243),
+            fma(-T::lit(2.0), fma(t309, t1142, t307 * t1144), t1241 + t1244),
+            fma(T::lit(2.0), fma(-t308, t1142, t307 * t1143), t1242 - t1245),
+            fma(-t312, t1120, fma(t311, t1119, t310 * t1118))
+                + fma(t311, t1141, t312 * t1140)
+                + (fma(t318, t1129, fma(t317, t1128, t316 * t1127))
+                    + fma(-t321, t1125, t320 * t1126)
+                    - (fma(t18, t1134, t16 * t1135) + fma(t309, t1137, t308 * t1138))),
+            fma(-t312, t1122, fma(t311, t1121, t310 * t1119))
+                - fma(t312, t1139, t310 * t1141)
+                + (fma(-t14, t1135, t18 * t1133) + fma(t307, t1138, t309 * t1136)
+                    + (fma(t318, t1131, fma(t317, t1130, t316 * t1128))
+                        - fma(t321, t1124, t319 * t1126))),
+            fma(-t312, t1123, fma(t311, t1122, t310 * t1120))
+                - fma(-t310, t1140, t311 * t1139)
+                + (fma(t16, t1133, t14 * t1134) + fma(-t307, t1137, t308 * t1136)
+                    + (fma(t318, t1132, fma(t317, t1131, t316 * t1129))
+                        + fma(t319, t1125, t320 * t1124))),
+            fma(
+                T::lit(2.0),
+                fma(t312, t1143, t311 * t1144),
+                fma(t89, t319, fma(-t317, t1126, t318 * t1125))
+                    - fma(t18, t1137, t16 * t1138),
+            ),
+            fma(
+                -T::lit(2.0),
+                fma(t310, t1144, t312 * t1142),
+                fma(-t14, t1138, t18 * t1136)
+                    + fma(t89, t320, fma(t316, t1126, t318 * t1124)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t311, t1142, t310 * t1143),
+                fma(t16, t1136, t14 * t1137)
+                    + fma(t89, t321, -fma(t317, t1124, t316 * t1125)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t312, t1129, fma(t311, t1128, t310 * t1127))
+                    + fma(-t315, t1125, t314 * t1126),
+                t1240 - t1243,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t312, t1131, fma(t311, t1130, t310 * t1128))
+                    - fma(t315, t1124, t313 * t1126),
+                t1241 - t1244,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t312, t1132, fma(t311, t1131, t310 * t1129))
+                    + fma(t313, t1125, t314 * t1124),
+                t1242 + t1245,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t89, t313, -fma(t312, t1125, t311 * t1126)),
+                (-T::lit(2.0)) * fma(t18, t1143, t16 * t1144),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t89, t314, fma(-t312, t1124, t310 * t1126)),
+                T::lit(2.0) * fma(-t14, t1144, t18 * t1142),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t89, t315, -fma(t311, t1124, t310 * t1125)),
+                T::lit(2.0) * fma(t16, t1142, t14 * t1143),
+            ),
+        ],
+        [
+            t19, t21, t23, t387, -t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
+            t399, t400, t401,
+            fma(t23, t1102, fma(t21, t1101, t19 * t1100))
+                - fma(t388, t1099, t389 * t1098),
+            fma(t23, t1104, fma(t21, t1103, t19 * t1101))
+                - fma(t389, t1097, t387 * t1099),
+            fma(t23, t1105, fma(t21, t1104, t19 * t1102))
+                + fma(-t388, t1097, t387 * t1098),
+            fma(t88, t387, fma(-t21, t1099, t23 * t1098)),
+            fma(-t88, t388, fma(t19, t1099, t23 * t1097)),
+            fma(t88, t389, -fma(t21, t1097, t19 * t1098)),
+            fma(T::lit(2.0), fma(t388, t1117, t389 * t1116), t1246 + t1249),
+            fma(T::lit(2.0), fma(-t389, t1115, t387 * t1117), t1247 + t1250),
+            fma(-T::lit(2.0), fma(t387, t1116, t388 * t1115), t1248 + t1251),
+            fma(t392, t1093, fma(t391, t1092, t390 * t1091))
+                - fma(-t391, t1114, t392 * t1113)
+                + (fma(-t23, t1107, t21 * t1108) - fma(t389, t1110, t388 * t1111)
+                    + (fma(t398, t1102, fma(t397, t1101, t396 * t1100))
+                        + fma(-t401, t1098, t400 * t1099))),
+            fma(t392, t1095, fma(t391, t1094, t390 * t1092))
+                - fma(-t392, t1112, t390 * t1114)
+                + (fma(-t19, t1108, t23 * t1106) + fma(-t387, t1111, t389 * t1109)
+                    + (fma(t398, t1104, fma(t397, t1103, t396 * t1101))
+                        - fma(t401, t1097, t399 * t1099))),
+            fma(t392, t1096, fma(t391, t1095, t390 * t1093))
+                - fma(-t390, t1113, t391 * t1112)
+                + (fma(-t21, t1106, t19 * t1107) + fma(t388, t1109, t387 * t1110)
+                    + (fma(t398, t1105, fma(t397, t1104, t396 * t1102))
+                        + fma(t399, t1098, t400 * t1097))),
+            fma(
+                T::lit(2.0),
+                fma(-t392, t1116, t391 * t1117),
+                fma(-t23, t1110, t21 * t1111)
+                    + fma(t88, t399, fma(-t397, t1099, t398 * t1098)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t390, t1117, t392 * t1115),
+                fma(-t19, t1111, t23 * t1109)
+                    + fma(t88, t400, fma(t396, t1099, t398 * t1097)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t391, t1115, t390 * t1116),
+                fma(-t21, t1109, t19 * t1110)
+                    + fma(t88, t401, -fma(t397, t1097, t396 * t1098)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t392, t1102, fma(t391, t1101, t390 * t1100))
+                    + fma(-t395, t1098, t394 * t1099),
+                t1246 - t1249,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t392, t1104, fma(t391, t1103, t390 * t1101))
+                    - fma(t395, t1097, t393 * t1099),
+                t1247 - t1250,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t392, t1105, fma(t391, t1104, t390 * t1102))
+                    + fma(t393, t1098, t394 * t1097),
+                t1248 - t1251,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t88, t393, fma(-t391, t1099, t392 * t1098)),
+                T::lit(2.0) * fma(-t23, t1116, t21 * t1117),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t88, t394, fma(t390, t1099, t392 * t1097)),
+                T::lit(2.0) * fma(-t19, t1117, t23 * t1115),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t88, t395, -fma(t391, t1097, t390 * t1098)),
+                T::lit(2.0) * fma(-t21, t1115, t19 * t1116),
+            ),
+        ],
+        [
+            t26, -t28, t30, -t467, -t468, t469, t470, t471, -t472, t473, t474, t475, t476, t477,
+            t478, t479, t480, t481,
+            fma(t30, t1075, fma(-t28, t1074, t26 * t1073))
+                - fma(t468, t1072, t469 * t1071),
+            fma(t30, t1077, fma(-t28, t1076, t26 * t1074))
+                + fma(-t469, t1070, t467 * t1072),
+            fma(t30, t1078, fma(-t28, t1077, t26 * t1075))
+                - fma(t467, t1071, t468 * t1070),
+            fma(-t87, t467, fma(t30, t1071, t28 * t1072)),
+            fma(-t87, t468, fma(t26, t1072, t30 * t1070)),
+            fma(t87, t469, fma(-t26, t1071, t28 * t1070)),
+            fma(T::lit(2.0), fma(t468, t1090, t469 * t1089), t1252 + t1255),
+            fma(-T::lit(2.0), fma(t469, t1088, t467 * t1090), t1253 + t1256),
+            fma(T::lit(2.0), fma(-t468, t1088, t467 * t1089), t1254 - t1257),
+            fma(-t472, t1066, fma(t471, t1065, t470 * t1064))
+                + fma(t471, t1087, t472 * t1086)
+                + (fma(t478, t1075, fma(t477, t1074, t476 * t1073))
+                    + fma(-t481, t1071, t480 * t1072)
+                    - (fma(t30, t1080, t28 * t1081) + fma(t469, t1083, t468 * t1084))),
+            fma(-t472, t1068, fma(t471, t1067, t470 * t1065))
+                - fma(t472, t1085, t470 * t1087)
+                + (fma(-t26, t1081, t30 * t1079) + fma(t467, t1084, t469 * t1082)
+                    + (fma(t478, t1077, fma(t477, t1076, t476 * t1074))
+                        - fma(t481, t1070, t479 * t1072))),
+            fma(-t472, t1069, fma(t471, t1068, t470 * t1066))
+                - fma(-t470, t1086, t471 * t1085)
+                + (fma(t28, t1079, t26 * t1080) + fma(-t467, t1083, t468 * t1082)
+                    + (fma(t478, t1078, fma(t477, t1077, t476 * t1075))
+                        + fma(t479, t1071, t480 * t1070))),
+            fma(
+                T::lit(2.0),
+                fma(t472, t1089, t471 * t1090),
+                fma(t87, t479, fma(-t477, t1072, t478 * t1071))
+                    - fma(t30, t1083, t28 * t1084),
+            ),
+            fma(
+                -T::lit(2.0),
+                fma(t470, t1090, t472 * t1088),
+                fma(-t26, t1084, t30 * t1082)
+                    + fma(t87, t480, fma(t476, t1072, t478 * t1070)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t471, t1088, t470 * t1089),
+                fma(t28, t1082, t26 * t1083)
+                    + fma(t87, t481, -fma(t477, t1070, t476 * t1071)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t472, t1075, fma(t471, t1074, t470 * t1073))
+                    + fma(-t475, t1071, t474 * t1072),
+                t1252 - t1255,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t472, t1077, fma(t471, t1076, t470 * t1074))
+                    - fma(t475, t1070, t473 * t1072),
+                t1253 - t1256,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t472, t1078, fma(t471, t1077, t470 * t1075))
+                    + fma(t473, t1071, t474 * t1070),
+                t1254 + t1257,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t87, t473, -fma(t472, t1071, t471 * t1072)),
+                (-T::lit(2.0)) * fma(t30, t1089, t28 * t1090),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t87, t474, fma(-t472, t1070, t470 * t1072)),
+                T::lit(2.0) * fma(-t26, t1090, t30 * t1088),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t87, t475, -fma(t471, t1070, t470 * t1071)),
+                T::lit(2.0) * fma(t28, t1088, t26 * t1089),
+            ),
+        ],
+        [
+            t31, t33, t35, t547, -t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
+            t559, t560, t561,
+            fma(t35, t1048, fma(t33, t1047, t31 * t1046))
+                - fma(t548, t1045, t549 * t1044),
+            fma(t35, t1050, fma(t33, t1049, t31 * t1047))
+                - fma(t549, t1043, t547 * t1045),
+            fma(t35, t1051, fma(t33, t1050, t31 * t1048))
+                + fma(-t548, t1043, t547 * t1044),
+            fma(t86, t547, fma(-t33, t1045, t35 * t1044)),
+            fma(-t86, t548, fma(t31, t1045, t35 * t1043)),
+            fma(t86, t549, -fma(t33, t1043, t31 * t1044)),
+            fma(T::lit(2.0), fma(t548, t1063, t549 * t1062), t1258 + t1261),
+            fma(T::lit(2.0), fma(-t549, t1061, t547 * t1063), t1259 + t1262),
+            fma(-T::lit(2.0), fma(t547, t1062, t548 * t1061), t1260 + t1263),
+            fma(t552, t1039, fma(t551, t1038, t550 * t1037))
+                - fma(-t551, t1060, t552 * t1059)
+                + (fma(-t35, t1053, t33 * t1054) - fma(t549, t1056, t548 * t1057)
+                    + (fma(t558, t1048, fma(t557, t1047, t556 * t1046))
+                        + fma(-t561, t1044, t560 * t1045))),
+            fma(t552, t1041, fma(t551, t1040, t550 * t1038))
+                - fma(-t552, t1058, t550 * t1060)
+                + (fma(-t31, t1054, t35 * t1052) + fma(-t547, t1057, t549 * t1055)
+                    + (fma(t558, t1050, fma(t557, t1049, t556 * t1047))
+                        - fma(t561, t1043, t559 * t1045))),
+            fma(t552, t1042, fma(t551, t1041, t550 * t1039))
+                - fma(-t550, t1059, t551 * t1058)
+                + (fma(-t33, t1052, t31 * t1053) + fma(t548, t1055, t547 * t1056)
+                    + (fma(t558, t1051, fma(t557, t1050, t556 * t1048))
+                        + fma(t559, t1044, t560 * t1043))),
+            fma(
+                T::lit(2.0),
+                fma(-t552, t1062, t551 * t1063),
+                fma(-t35, t1056, t33 * t1057)
+                    + fma(t86, t559, fma(-t557, t1045, t558 * t1044)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t550, t1063, t552 * t1061),
+                fma(-t31, t1057, t35 * t1055)
+                    + fma(t86, t560, fma(t556, t1045, t558 * t1043)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t551, t1061, t550 * t1062),
+                fma(-t33, t1055, t31 * t1056)
+                    + fma(t86, t561, -fma(t557, t1043, t556 * t1044)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t552, t1048, fma(t551, t1047, t550 * t1046))
+                    + fma(-t555, t1044, t554 * t1045),
+                t1258 - t1261,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t552, t1050, fma(t551, t1049, t550 * t1047))
+                    - fma(t555, t1043, t553 * t1045),
+                t1259 - t1262,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t552, t1051, fma(t551, t1050, t550 * t1048))
+                    + fma(t553, t1044, t554 * t1043),
+                t1260 - t1263,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t86, t553, fma(-t551, t1045, t552 * t1044)),
+                T::lit(2.0) * fma(-t35, t1062, t33 * t1063),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t86, t554, fma(t550, t1045, t552 * t1043)),
+                T::lit(2.0) * fma(-t31, t1063, t35 * t1061),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t86, t555, -fma(t551, t1043, t550 * t1044)),
+                T::lit(2.0) * fma(-t33, t1061, t31 * t1062),
+            ),
+        ],
+        [
+            t38, -t40, t42, -t627, -t628, t629, t630, t631, -t632, t633, t634, t635, t636, t637,
+            t638, t639, t640, t641,
+            fma(t42, t1021, fma(-t40, t1020, t38 * t1019))
+                - fma(t628, t1018, t629 * t1017),
+            fma(t42, t1023, fma(-t40, t1022, t38 * t1020))
+                + fma(-t629, t1016, t627 * t1018),
+            fma(t42, t1024, fma(-t40, t1023, t38 * t1021))
+                - fma(t627, t1017, t628 * t1016),
+            fma(-t85, t627, fma(t42, t1017, t40 * t1018)),
+            fma(-t85, t628, fma(t38, t1018, t42 * t1016)),
+            fma(t85, t629, fma(-t38, t1017, t40 * t1016)),
+            fma(T::lit(2.0), fma(t628, t1036, t629 * t1035), t1264 + t1267),
+            fma(-T::lit(2.0), fma(t629, t1034, t627 * t1036), t1265 + t1268),
+            fma(T::lit(2.0), fma(-t628, t1034, t627 * t1035), t1266 - t1269),
+            fma(-t632, t1012, fma(t631, t1011, t630 * t1010))
+                + fma(t631, t1033, t632 * t1032)
+                + (fma(t638, t1021, fma(t637, t1020, t636 * t1019))
+                    + fma(-t641, t1017, t640 * t1018)
+                    - (fma(t42, t1026, t40 * t1027) + fma(t629, t1029, t628 * t1030))),
+            fma(-t632, t1014, fma(t631, t1013, t630 * t1011))
+                - fma(t632, t1031, t630 * t1033)
+                + (fma(-t38, t1027, t42 * t1025) + fma(t627, t1030, t629 * t1028)
+                    + (fma(t638, t1023, fma(t637, t1022, t636 * t1020))
+                        - fma(t641, t1016, t639 * t1018))),
+            fma(-t632, t1015, fma(t631, t1014, t630 * t1012))
+                - fma(-t630, t1032, t631 * t1031)
+                + (fma(t40, t1025, t38 * t1026) + fma(-t627, t1029, t628 * t1028)
+                    + (fma(t638, t1024, fma(t637, t1023, t636 * t1021))
+                        + fma(t639, t1017, t640 * t1016))),
+            fma(
+                T::lit(2.0),
+                fma(t632, t1035, t631 * t1036),
+                fma(t85, t639, fma(-t637, t1018, t638 * t1017))
+                    - fma(t42, t1029, t40 * t1030),
+            ),
+            fma(
+                -T::lit(2.0),
+                fma(t630, t1036, t632 * t1034),
+                fma(-t38, t1030, t42 * t1028)
+                    + fma(t85, t640, fma(t636, t1018, t638 * t1016)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t631, t1034, t630 * t1035),
+                fma(t40, t1028, t38 * t1029)
+                    + fma(t85, t641, -fma(t637, t1016, t636 * t1017)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t632, t1021, fma(t631, t1020, t630 * t1019))
+                    + fma(-t635, t1017, t634 * t1018),
+                t1264 - t1267,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t632, t1023, fma(t631, t1022, t630 * t1020))
+                    - fma(t635, t1016, t633 * t1018),
+                t1265 - t1268,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t632, t1024, fma(t631, t1023, t630 * t1021))
+                    + fma(t633, t1017, t634 * t1016),
+                t1266 + t1269,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t85, t633, -fma(t632, t1017, t631 * t1018)),
+                (-T::lit(2.0)) * fma(t42, t1035, t40 * t1036),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t85, t634, fma(-t632, t1016, t630 * t1018)),
+                T::lit(2.0) * fma(-t38, t1036, t42 * t1034),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t85, t635, -fma(t631, t1016, t630 * t1017)),
+                T::lit(2.0) * fma(t40, t1034, t38 * t1035),
+            ),
+        ],
+        [
+            t43, t45, t47, t707, -t708, t709, t710, t711, t712, t713, t714, t715, t716, t717, t718,
+            t719, t720, t721,
+            fma(t47, t994, fma(t45, t993, t43 * t992)) - fma(t708, t991, t709 * t990),
+            fma(t47, t996, fma(t45, t995, t43 * t993)) - fma(t709, t989, t707 * t991),
+            fma(t47, t997, fma(t45, t996, t43 * t994)) + fma(-t708, t989, t707 * t990),
+            fma(t84, t707, fma(-t45, t991, t47 * t990)),
+            fma(-t84, t708, fma(t43, t991, t47 * t989)),
+            fma(t84, t709, -fma(t45, t989, t43 * t990)),
+            fma(T::lit(2.0), fma(t708, t1009, t709 * t1008), t1270 + t1273),
+            fma(T::lit(2.0), fma(-t709, t1007, t707 * t1009), t1271 + t1274),
+            fma(-T::lit(2.0), fma(t707, t1008, t708 * t1007), t1272 + t1275),
+            fma(t712, t985, fma(t711, t984, t710 * t983))
+                - fma(-t711, t1006, t712 * t1005)
+                + (fma(-t47, t999, t45 * t1000) - fma(t709, t1002, t708 * t1003)
+                    + (fma(t718, t994, fma(t717, t993, t716 * t992))
+                        + fma(-t721, t990, t720 * t991))),
+            fma(t712, t987, fma(t711, t986, t710 * t984))
+                - fma(-t712, t1004, t710 * t1006)
+                + (fma(-t43, t1000, t47 * t998) + fma(-t707, t1003, t709 * t1001)
+                    + (fma(t718, t996, fma(t717, t995, t716 * t993))
+                        - fma(t721, t989, t719 * t991))),
+            fma(t712, t988, fma(t711, t987, t710 * t985))
+                - fma(-t710, t1005, t711 * t1004)
+                + (fma(-t45, t998, t43 * t999) + fma(t708, t1001, t707 * t1002)
+                    + (fma(t718, t997, fma(t717, t996, t716 * t994))
+                        + fma(t719, t990, t720 * t989))),
+            fma(
+                T::lit(2.0),
+                fma(-t712, t1008, t711 * t1009),
+                fma(-t47, t1002, t45 * t1003)
+                    + fma(t84, t719, fma(-t717, t991, t718 * t990)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t710, t1009, t712 * t1007),
+                fma(-t43, t1003, t47 * t1001)
+                    + fma(t84, t720, fma(t716, t991, t718 * t989)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t711, t1007, t710 * t1008),
+                fma(-t45, t1001, t43 * t1002)
+                    + fma(t84, t721, -fma(t717, t989, t716 * t990)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t712, t994, fma(t711, t993, t710 * t992))
+                    + fma(-t715, t990, t714 * t991),
+                t1270 - t1273,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t712, t996, fma(t711, t995, t710 * t993))
+                    - fma(t715, t989, t713 * t991),
+                t1271 - t1274,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t712, t997, fma(t711, t996, t710 * t994))
+                    + fma(t713, t990, t714 * t989),
+                t1272 - t1275,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t84, t713, fma(-t711, t991, t712 * t990)),
+                T::lit(2.0) * fma(-t47, t1008, t45 * t1009),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t84, t714, fma(t710, t991, t712 * t989)),
+                T::lit(2.0) * fma(-t43, t1009, t47 * t1007),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t84, t715, -fma(t711, t989, t710 * t990)),
+                T::lit(2.0) * fma(-t45, t1007, t43 * t1008),
+            ),
+        ],
+        [
+            t50, -t52, t54, -t787, -t788, t789, t790, t791, -t792, t793, t794, t795, t796, t797,
+            t798, t799, t800, t801,
+            fma(t54, t967, fma(-t52, t966, t50 * t965)) - fma(t788, t964, t789 * t963),
+            fma(t54, t969, fma(-t52, t968, t50 * t966)) + fma(-t789, t962, t787 * t964),
+            fma(t54, t970, fma(-t52, t969, t50 * t967)) - fma(t787, t963, t788 * t962),
+            fma(-t83, t787, fma(t54, t963, t52 * t964)),
+            fma(-t83, t788, fma(t50, t964, t54 * t962)),
+            fma(t83, t789, fma(-t50, t963, t52 * t962)),
+            fma(T::lit(2.0), fma(t788, t982, t789 * t981), t1276 + t1279),
+            fma(-T::lit(2.0), fma(t789, t980, t787 * t982), t1277 + t1280),
+            fma(T::lit(2.0), fma(-t788, t980, t787 * t981), t1278 - t1281),
+            fma(-t792, t958, fma(t791, t957, t790 * t956)) + fma(t791, t979, t792 * t978)
+                + (fma(t798, t967, fma(t797, t966, t796 * t965))
+                    + fma(-t801, t963, t800 * t964)
+                    - (fma(t54, t972, t52 * t973) + fma(t789, t975, t788 * t976))),
+            fma(-t792, t960, fma(t791, t959, t790 * t957)) - fma(t792, t977, t790 * t979)
+                + (fma(-t50, t973, t54 * t971) + fma(t787, t976, t789 * t974)
+                    + (fma(t798, t969, fma(t797, t968, t796 * t966))
+                        - fma(t801, t962, t799 * t964))),
+            fma(-t792, t961, fma(t791, t960, t790 * t958))
+                - fma(-t790, t978, t791 * t977)
+                + (fma(t52, t971, t50 * t972) + fma(-t787, t975, t788 * t974)
+                    + (fma(t798, t970, fma(t797, t969, t796 * t967))
+                        + fma(t799, t963, t800 * t962))),
+            fma(
+                T::lit(2.0),
+                fma(t792, t981, t791 * t982),
+                fma(t83, t799, fma(-t797, t964, t798 * t963))
+                    - fma(t54, t975, t52 * t976),
+            ),
+            fma(
+                -T::lit(2.0),
+                fma(t790, t982, t792 * t980),
+                fma(-t50, t976, t54 * t974)
+                    + fma(t83, t800, fma(t796, t964, t798 * t962)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t791, t980, t790 * t981),
+                fma(t52, t974, t50 * t975)
+                    + fma(t83, t801, -fma(t797, t962, t796 * t963)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t792, t967, fma(t791, t966, t790 * t965))
+                    + fma(-t795, t963, t794 * t964),
+                t1276 - t1279,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t792, t969, fma(t791, t968, t790 * t966))
+                    - fma(t795, t962, t793 * t964),
+                t1277 - t1280,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t792, t970, fma(t791, t969, t790 * t967))
+                    + fma(t793, t963, t794 * t962),
+                t1278 + t1281,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t83, t793, -fma(t792, t963, t791 * t964)),
+                (-T::lit(2.0)) * fma(t54, t981, t52 * t982),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t83, t794, fma(-t792, t962, t790 * t964)),
+                T::lit(2.0) * fma(-t50, t982, t54 * t980),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t83, t795, -fma(t791, t962, t790 * t963)),
+                T::lit(2.0) * fma(t52, t980, t50 * t981),
+            ),
+        ],
+        [
+            t55, t57, t59, t867, -t868, t869, t870, t871, t872, t873, t874, t875, t876, t877, t878,
+            t879, t880, t881,
+            fma(t59, t912, fma(t57, t911, t55 * t910)) - fma(t868, t899, t869 * t898),
+            fma(t59, t914, fma(t57, t913, t55 * t911)) - fma(t869, t897, t867 * t899),
+            fma(t59, t915, fma(t57, t914, t55 * t912)) + fma(-t868, t897, t867 * t898),
+            fma(p.m12, t867, fma(-t57, t899, t59 * t898)),
+            fma(-p.m12, t868, fma(t55, t899, t59 * t897)),
+            fma(p.m12, t869, -fma(t57, t897, t55 * t898)),
+            fma(T::lit(2.0), fma(t868, t933, t869 * t932), t1282 + t1285),
+            fma(T::lit(2.0), fma(-t869, t931, t867 * t933), t1283 + t1286),
+            fma(-T::lit(2.0), fma(t867, t932, t868 * t931), t1284 + t1287),
+            fma(t872, t952, fma(t871, t951, t870 * t950)) - fma(-t871, t930, t872 * t929)
+                + (fma(-t59, t935, t57 * t936) - fma(t869, t938, t868 * t939)
+                    + (fma(t878, t912, fma(t877, t911, t876 * t910))
+                        + fma(-t881, t898, t880 * t899))),
+            fma(t872, t954, fma(t871, t953, t870 * t951)) - fma(-t872, t928, t870 * t930)
+                + (fma(-t55, t936, t59 * t934) + fma(-t867, t939, t869 * t937)
+                    + (fma(t878, t914, fma(t877, t913, t876 * t911))
+                        - fma(t881, t897, t879 * t899))),
+            fma(t872, t955, fma(t871, t954, t870 * t952)) - fma(-t870, t929, t871 * t928)
+                + (fma(-t57, t934, t55 * t935) + fma(t868, t937, t867 * t938)
+                    + (fma(t878, t915, fma(t877, t914, t876 * t912))
+                        + fma(t879, t898, t880 * t897))),
+            fma(
+                T::lit(2.0),
+                fma(-t872, t932, t871 * t933),
+                fma(-t59, t938, t57 * t939)
+                    + fma(p.m12, t879, fma(-t877, t899, t878 * t898)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t870, t933, t872 * t931),
+                fma(-t55, t939, t59 * t937)
+                    + fma(p.m12, t880, fma(t876, t899, t878 * t897)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(-t871, t931, t870 * t932),
+                fma(-t57, t937, t55 * t938)
+                    + fma(p.m12, t881, -fma(t877, t897, t876 * t898)),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t872, t912, fma(t871, t911, t870 * t910))
+                    + fma(-t875, t898, t874 * t899),
+                t1282 - t1285,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t872, t914, fma(t871, t913, t870 * t911))
+                    - fma(t875, t897, t873 * t899),
+                t1283 - t1286,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(t872, t915, fma(t871, t914, t870 * t912))
+                    + fma(t873, t898, t874 * t897),
+                t1284 - t1287,
+            ),
+            fma(
+                T::lit(2.0),
+                fma(p.m12, t873, fma(-t871, t899, t872 * t898)),
+                T::lit(2.0) * fma(-t59, t932, t57 * t933),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(p.m12, t874, fma(t870, t899, t872 * t897)),
+                T::lit(2.0) * fma(-t55, t933, t59 * t931),
+            ),
+            fma(
+                T::lit(2.0),
+                fma(p.m12, t875, -fma(t871, t897, t870 * t898)),
+                T::lit(2.0) * fma(-t57, t931, t55 * t932),
+            ),
+        ],
+    ]
+}
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 5873 additions, 6577 multiplications, 0 divisions, 12 sin_cos calls (12462 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (11400 with the recursive form).
+#[inline]
+pub fn linearisation_terms<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let _ = tau;
+    crate::recursion::linearisation(
+        &linearisation_vectors(p, q, qd, qdd),
+        &[
+            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
+            Some(9), Some(10),
+        ],
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -23418,7 +20481,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 28] = [
     ("mass_matrix", 1315, 11),
     ("gravity", 226, 12),
     ("input_matrix", 0, 0),
@@ -23430,7 +20493,8 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
     ("coupling_matrix", 2619, 12),
     ("kinetic_energy", 1110, 12),
     ("potential_energy", 137, 12),
-    ("linearisation_terms", 11400, 12),
+    ("linearisation_vectors", 7428, 12),
+    ("linearisation_terms", 12462, 12),
     ("regressor", 2517, 12),
     ("base_regressor", 2215, 12),
     ("base_parameters", 42, 0),
