@@ -239,10 +239,16 @@ pub fn extend(model: &Model, s: &mut Structured) {
     };
     let mut runtime = None;
     if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
-        let cost = s.graph.with_outputs(l.outputs()).cost().total();
+        // What the module holds as straight-line code: the recursion's per-body and per-joint vectors where it
+        // runs looped (its loops are a few hundred bytes), else the whole program.
+        let straight_line = match &recursion {
+            Some(r) => r.bodies.iter().chain(&r.joints).copied().collect(),
+            None => l.outputs(),
+        };
+        let cost = s.graph.with_outputs(straight_line).cost().total();
         if cost > OPERATION_LIMIT {
             runtime = Some(format!(
-                "`linearisation_terms` is not a straight-line program for this model: the derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted. It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
+                "`linearisation_terms` is not a straight-line program for this model: the straight-line part of the derivatives of its {} form takes {cost} operations, more than the {OPERATION_LIMIT} up to which it is emitted. It evaluates `input_matrix` and `generalized_forces` in dual numbers instead (`generated::Dual`, {} directions a pass), which keeps the module small at several times the operations (see its cost below)",
                 if tree_linearisation.is_some() { "recursive" } else { "structured" },
                 crate::emit::forward_mode::WIDTH,
             ));
@@ -266,20 +272,34 @@ fn cheaper_tree_linearisation(
     let cost = |p: &Program, l: &Linearisation| p.with_outputs(l.outputs()).cost().total();
     let (by_recursion, by_forward) = (cost(p, &recursion), cost(p, &forward));
     if by_recursion <= by_forward {
-        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program. `linearisation_terms` runs it as `linearisation_vectors` (each joint's vectors, straight-line) and a loop over the pairs of joints (`generated::recursion`)");
-        (recursion, Some(why), Some(looped))
+        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program. `linearisation_terms` runs it looped, past {LOOPED_ABOVE} operations: `linearisation_vectors` (each body's terms and each joint's motion vectors, straight-line) and the loops over the subtrees and the pairs of joints of `generated::recursion`");
+        if by_recursion > LOOPED_ABOVE {
+            (recursion, Some(why), Some(looped))
+        } else {
+            let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program");
+            (recursion, Some(why), None)
+        }
     } else {
         let why = format!("The linearisation of the recursive form is the forward mode of the recursive program: {by_forward} operations, against {by_recursion} for Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`)");
         (forward, Some(why), None)
     }
 }
 
-/// The most operations a straight-line `linearisation_terms` may take; above it the function is forward mode at
-/// run time. `chain_12`'s takes 11,400 (by the recursion) and stays straight-line; `etmicae`'s would take 30,285
-/// (13,335 of the 31,282 lines of its module). The human's would take 32,952 by the recursion (59,864 by forward
-/// mode): emitted, it ran in 0.37 of Pinocchio's time, but its module grew from 82,575 to 101,985 lines, its
-/// generation from 1.7 s to 2.3 s (past the 2 s that issue 11 sets) and the peak memory of the release build of
-/// `generated` from 1.17 GB to 1.67 GB, so it stays forward mode at run time.
+/// Above this many operations the recursion runs looped (`linearisation_vectors` and the loops of
+/// `generated::recursion`), below it as one straight-line program. The loops do dense arithmetic (nothing is
+/// folded), so they cost more operations, but far less machine code. Measured side by side with Pinocchio (two
+/// runs each of `benchmarks/peers/run derivatives`): looped, `ur5` (4,512 operations straight-line) went from 0.26
+/// and 0.27 of Pinocchio's time to 0.42 and 0.46 and `panda` (7,548) from 0.28 to 0.43 to 0.38 and 0.45, while
+/// `chain_12` (11,400) went from 0.44 to 0.73 to 0.40 and 0.43, and the human (32,952, forward mode at run time
+/// before) from 13.5 to 20.7 times Pinocchio's to 0.45 and 0.48.
+pub const LOOPED_ABOVE: usize = 10_000;
+
+/// The most operations the straight-line code of `linearisation_terms` may take (for the looped recursion, its
+/// `linearisation_vectors`); above it the function is forward mode at run time. `etmicae`'s would take 30,285
+/// (13,335 of the 31,282 lines of its module). The human's straight-line recursion would take 32,952: emitted, it
+/// ran in 0.37 of Pinocchio's time, but its module grew from 82,575 to 101,985 lines, its generation from 1.7 s
+/// to 2.3 s (past the 2 s that issue 11 sets) and the peak memory of the release build of `generated` from 1.17 GB
+/// to 1.67 GB; looped, its `linearisation_vectors` takes 10,491 and the module 87,722 lines.
 pub const OPERATION_LIMIT: usize = 25_000;
 
 #[cfg(test)]

@@ -1017,37 +1017,45 @@ pub fn module(
     if let Some((s, r)) = looped {
         // Carpentier and Mansard's recursion: each joint's vectors straight-line, the pairs of joints in a loop
         // (`generated::recursion`); the straight-line candidates are listed as the alternatives.
-        let vec_doc = "Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).";
+        let vec_doc = "Carpentier and Mansard's recursion in spatial vectors of frame 0: each body's terms (m, h, I_O, f, İ_O and its momenta) and each joint's motion vectors (S, Ψ̇, Ψ̈, by rate), which `linearisation_terms` sums over subtrees and pairs (`generated::recursion`).";
         let vec_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
-        let vec_ret = quote!([[T; crate::recursion::VECTORS]; DOF]);
-        let width = crate::tree_derivatives::VECTORS;
+        let nb = Literal::usize_unsuffixed(r.parent.len());
+        let vec_ret = quote!(([[T; crate::recursion::BODY]; #nb], [[T; crate::recursion::JOINT]; DOF]));
+        let split = r.bodies.len();
+        let (body_width, joint_width) = (crate::tree_derivatives::BODY, crate::tree_derivatives::JOINT);
         let wrap = move |o: Vec<TokenStream>| {
-            let rows = o.chunks(width).map(|row| quote!([#(#row),*]));
-            quote!([#(#rows),*])
+            let bodies = o[..split].chunks(body_width).map(|row| quote!([#(#row),*]));
+            let joints = o[split..].chunks(joint_width).map(|row| quote!([#(#row),*]));
+            quote!(([#(#bodies),*], [#(#joints),*]))
         };
-        let vectors = vec![(Form::Recursive, s.program(&r.vectors))];
+        let outputs: Vec<usize> = r.bodies.iter().chain(&r.joints).copied().collect();
+        let vectors = vec![(Form::Recursive, s.program(&outputs))];
         if let Some(vector_cost) = emit_choice("linearisation_vectors", vec_doc, vec_args, vec_ret, vectors, &wrap) {
-            let above = r.above.iter().map(|a| match a {
+            let option = |a: &Option<usize>| match a {
                 Some(j) => {
                     let j = Literal::usize_unsuffixed(*j);
                     quote!(Some(#j))
                 }
                 None => quote!(None),
-            });
+            };
+            let parent = r.parent.iter().map(option);
+            let above = r.above.iter().map(option);
+            let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
             let body = quote! {
                 let _ = tau;
-                crate::recursion::linearisation(&linearisation_vectors(p, q, qd, qdd), &[#(#above),*])
+                let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
+                crate::recursion::linearisation(&bodies, &[#(#parent),*], &joints, &[#(#body_of),*], &[#(#above),*])
             };
             let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
-            let on = Form::Composed("`linearisation_vectors` and a loop over the pairs of joints");
-            let built = "Built on `linearisation_vectors` and the loop of `generated::recursion`".to_string();
+            let on = Form::Composed("`linearisation_vectors` and loops over the subtrees and the pairs of joints");
+            let built = "Built on `linearisation_vectors` and the loops of `generated::recursion`".to_string();
             push_function(
                 "linearisation_terms",
                 lin_doc,
                 &lin_args,
                 lin_ret,
                 body,
-                (vector_cost + r.pairs, on, built),
+                (vector_cost + r.loops, on, built),
                 alternatives,
             );
         }

@@ -186,21 +186,31 @@ struct JointVectors {
     delta: Vec6,
 }
 
-/// The recursion as `linearisation_terms` runs it: each joint's vectors as nodes of a straight-line program, and
-/// the pairs of joints as a loop of the generated crate (`generated::recursion`, the same formulas as [`row`]).
+/// The recursion as `linearisation_terms` runs it: each body's terms and each joint's motion vectors as nodes
+/// of a straight-line program (`linearisation_vectors`), and the subtree sums, the joints' vectors α, β, γ, δ and
+/// the pairs of joints as loops of the generated crate (`generated::recursion`, the same formulas as here).
 #[derive(Clone, Debug)]
 pub struct Recursion {
-    /// Per rate, its joint's [`VECTORS`] numbers in `generated::recursion`'s order: S, Ψ̇, Ψ̈, α, β (angular), γ,
-    /// δ (γ and δ are zero for a joint with no moving joint above it, which no pair reads).
-    pub vectors: Vec<usize>,
+    /// Per body, its [`BODY`] terms in `generated::recursion`'s order: m, h, I_O (xx, xy, xz, yy, yz, zz), f,
+    /// İ_O (same order), the angular and the linear momentum.
+    pub bodies: Vec<usize>,
+    /// Per body, its parent body.
+    pub parent: Vec<Option<usize>>,
+    /// Per rate, its joint's [`JOINT`] numbers: S, Ψ̇, Ψ̈.
+    pub joints: Vec<usize>,
+    /// Per rate, the body of its joint.
+    pub body: Vec<usize>,
     /// Per rate, the rate of the nearest moving joint above it.
     pub above: Vec<Option<usize>>,
-    /// The loop's operations, counted as in the straight-line pairs without their zeros.
-    pub pairs: Cost,
+    /// The loops' operations, counted as `generated::recursion` performs them (dense, nothing folded).
+    pub loops: Cost,
 }
 
-/// The numbers of one joint in [`Recursion::vectors`].
-pub const VECTORS: usize = 39;
+/// The terms of one body in [`Recursion::bodies`].
+pub const BODY: usize = 28;
+
+/// The numbers of one joint in [`Recursion::joints`].
+pub const JOINT: usize = 18;
 
 /// The linearisation of a model in tree form by Carpentier and Mansard's recursion, as straight-line nodes and
 /// as the vectors of the looped form; `None` for a model without a recursive form.
@@ -256,6 +266,7 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<(Linearisation, Recur
         }
         subtree.push(body_terms(p, model, &joints, k, &rot[k], &origin[k], &vel[k], &acc[k]));
     }
+    let bodies = subtree.clone();
     // The subtree sums, children before parents (a child always follows its parent).
     for k in (0..nb).rev() {
         if let Some(pa) = joints[k].parent {
@@ -287,23 +298,40 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<(Linearisation, Recur
         vectors[x] = JointVectors { alpha, beta, gamma, delta, ..vectors[x] };
         row(p, &joints, &vectors, &at_body, x, n, &mut out)?;
     }
-    let recursion = looped(&joints, &vectors, &at_body, n, zero)?;
+    let recursion = looped(&joints, &bodies, &vectors, &at_body, n)?;
     Some((out, recursion))
 }
 
-/// The vectors of the looped form, by rate, and the loop's count.
+/// The looped form: the bodies' terms before the subtree sums, the joints' motion vectors, the tree's tables and
+/// the loops' count.
 fn looped(
     joints: &[JointNodes],
+    bodies: &[Subtree],
     vectors: &[JointVectors],
     at_body: &[Option<usize>],
     n: usize,
-    zero: usize,
 ) -> Option<Recursion> {
-    let mut by_rate = vec![vec![zero; VECTORS]; n];
+    let terms: Vec<usize> = bodies
+        .iter()
+        .flat_map(|b| {
+            let i = b.inertia.i;
+            let sym = b.sym;
+            let mut t = vec![b.inertia.m];
+            t.extend(b.inertia.h);
+            t.extend([i[0][0], i[0][1], i[0][2], i[1][1], i[1][2], i[2][2]]);
+            t.extend(b.force);
+            t.extend([sym[0][0], sym[0][1], sym[0][2], sym[1][1], sym[1][2], sym[2][2]]);
+            t.extend(b.spin);
+            t.extend(b.momentum);
+            t
+        })
+        .collect();
+    let mut by_rate = vec![Vec::new(); n];
+    let mut body = vec![0; n];
     let mut above = vec![None; n];
-    let mut pairs = Cost::default();
     for jv in vectors {
         let r = joints[jv.body].rate?;
+        body[r] = jv.body;
         let mut up = joints[jv.body].parent;
         while let Some(b) = up {
             if at_body[b].is_some() {
@@ -312,30 +340,35 @@ fn looped(
             }
             up = joints[b].parent;
         }
-        let read_below = above[r].is_some();
-        let mut v: Vec<usize> =
-            jv.s.iter().chain(&jv.psi_d).chain(&jv.psi_dd).chain(&jv.alpha).chain(&jv.beta).copied().collect();
-        if read_below {
-            v.extend(jv.gamma.iter().chain(&jv.delta));
-        } else {
-            v.extend([zero; 12]);
-        }
-        by_rate[r] = v;
-        // One row: 2 α, then per joint at or above: M (6 products, 5 sums), ∂/∂q and ∂/∂q̇ (9 and 8 each), and
-        // below it the two dot products of S with γ and δ.
-        pairs.adds += 6;
+        by_rate[r] = jv.s.iter().chain(&jv.psi_d).chain(&jv.psi_dd).copied().collect();
+    }
+    // The loops' operations as `generated::recursion` performs them: 28 sums per child body; per joint α (24
+    // products, 18 sums), β (21, 21), γ (63, 60) and δ (45, 48); per row 6 sums for 2 α, and per joint at or
+    // above M (6, 5) and the two derivatives (9, 8 each), and below it two dot products (6, 5 each).
+    let mut loops = Cost::default();
+    loops.adds += 28 * joints.iter().filter(|j| j.parent.is_some()).count();
+    for r in 0..n {
+        loops.muls += 153;
+        loops.adds += 147 + 6;
         let mut at = Some(r);
         while let Some(j) = at {
-            pairs.muls += 6 + 9 + 9;
-            pairs.adds += 5 + 8 + 8;
+            loops.muls += 24;
+            loops.adds += 21;
             if j != r {
-                pairs.muls += 12;
-                pairs.adds += 10;
+                loops.muls += 12;
+                loops.adds += 10;
             }
             at = above[j];
         }
     }
-    Some(Recursion { vectors: by_rate.concat(), above, pairs })
+    Some(Recursion {
+        bodies: terms,
+        parent: joints.iter().map(|j| j.parent).collect(),
+        joints: by_rate.concat(),
+        body,
+        above,
+        loops,
+    })
 }
 
 /// One body's spatial inertia in frame 0 and its contributions to the subtree sums.

@@ -1,26 +1,36 @@
-//! The pairs of joints of Carpentier and Mansard's recursion for `linearisation_terms`, as a loop over a tree.
+//! The subtree sums, the joints' vectors and the pairs of joints of Carpentier and Mansard's recursion for
+//! `linearisation_terms`, as loops over a tree.
 //!
-//! A model's `linearisation_vectors` (straight-line, generated) gives every joint's vectors in spatial vectors
-//! of frame 0; what is left is a few dot products per pair of joints on one branch, the same for every model, so
-//! they run here as a loop of a few hundred bytes instead of thousands of straight-line statements that the
-//! processor would fetch from the second-level cache on every call. With Q = B τ − τ_ID, for joint i and each
-//! joint j at or above it (`codegen/src/tree_derivatives.rs` derives the formulas):
+//! A model's `linearisation_vectors` (straight-line, generated) gives every body's terms and every joint's
+//! motion vectors in spatial vectors of frame 0 (motions (ω, v_O), forces (n_O, f), about frame 0's origin O).
+//! What follows is dense arithmetic, the same for every model, so it runs here as loops of a few hundred bytes
+//! instead of thousands of straight-line statements that the processor would fetch from its second-level cache
+//! on every call (`codegen/src/tree_derivatives.rs` derives the formulas and builds the same as nodes):
 //!
-//! - ∂Q_i/∂q_j = −(α_i · Ψ̈_j + β_i · Ψ̇_j), ∂Q_i/∂q̇_j = −(β_i · S_j + 2 α_i · Ψ̇_j), M_ij = α_i · S_j;
-//! - ∂Q_j/∂q_i = −S_j · γ_i, ∂Q_j/∂q̇_i = −S_j · δ_i, M_ji = M_ij;
-//!
-//! and zero for joints on different branches. β pairs with angular parts only (its linear part is zero).
+//! 1. the subtree sums of the bodies' terms, children before parents;
+//! 2. per joint, from its subtree: α = I^C S, β (the angular part of 2 B^Cᵀ S), γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇
+//!    and δ = 2 B^C S + 2 I^C Ψ̇, with 2 B^C (a, b) = (İ_O a − L_n × a, 2 a × L_f);
+//! 3. per joint i and each joint j at or above it, with Q = B τ − τ_ID: ∂Q_i/∂q_j = −(α_i · Ψ̈_j + β_i · Ψ̇_j),
+//!    ∂Q_i/∂q̇_j = −(β_i · S_j + 2 α_i · Ψ̇_j), M_ij = α_i · S_j, and ∂Q_j/∂q_i = −S_j · γ_i,
+//!    ∂Q_j/∂q̇_i = −S_j · δ_i, M_ji = M_ij; zero for joints on different branches.
 
 use crate::Number;
 use nalgebra::SMatrix;
 
-/// The numbers each joint hands to the loop, in this order: S (6), Ψ̇ (6), Ψ̈ (6), α = I^C S (6), the angular part
-/// of β = 2 B^Cᵀ S (3), γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ (6) and δ = 2 B^C S + 2 I^C Ψ̇ (6).
-pub const VECTORS: usize = 39;
+/// A body's terms, in this order: its mass, its first moment h = m c about O (3), its rotational inertia about O
+/// (xx, xy, xz, yy, yz, zz), its force f = I a + v ×* I v (6), the time derivative of its rotational inertia
+/// about O (same order) and its angular and linear momenta (3 and 3). Every one is additive over a subtree.
+pub const BODY: usize = 28;
 
-/// `K` numbers of a joint's vectors from offset `at` (every offset the loop uses is within [`VECTORS`]).
+/// A joint's motion vectors, in this order: S, Ψ̇ = v_λ × S and Ψ̈ = a_λ × S + v_λ × Ψ̇ (6 each).
+pub const JOINT: usize = 18;
+
+type V3<T> = [T; 3];
+type V6<T> = [T; 6];
+
+/// `K` numbers of `v` from offset `at` (every offset used here is within `v`).
 #[inline(always)]
-fn part<T: Number, const K: usize>(v: &[T; VECTORS], at: usize) -> [T; K] {
+fn part<T: Number, const L: usize, const K: usize>(v: &[T; L], at: usize) -> [T; K] {
     core::array::from_fn(|k| v.get(at + k).copied().unwrap_or_else(|| T::lit(0.0)))
 }
 
@@ -32,36 +42,135 @@ fn dot<T: Number, const K: usize>(a: &[T; K], b: &[T; K]) -> T {
     terms.fold(*x * *y, |acc, (x, y)| T::fmuladd(*x, *y, acc))
 }
 
-/// Writes one entry (the loop's indices are always within the matrix).
 #[inline(always)]
-fn set<T: Number, const N: usize>(matrix: &mut SMatrix<T, N, N>, at: (usize, usize), value: T) {
-    if let Some(e) = matrix.get_mut(at) {
-        *e = value;
+fn cross<T: Number>(a: &V3<T>, b: &V3<T>) -> V3<T> {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+#[inline(always)]
+fn add<T: Number, const K: usize>(a: &[T; K], b: &[T; K]) -> [T; K] {
+    core::array::from_fn(|k| a[k] + b[k])
+}
+
+#[inline(always)]
+fn join<T: Number>(a: V3<T>, b: V3<T>) -> V6<T> {
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}
+
+#[inline(always)]
+fn halves<T: Number>(x: &V6<T>) -> (V3<T>, V3<T>) {
+    ([x[0], x[1], x[2]], [x[3], x[4], x[5]])
+}
+
+/// A symmetric matrix stored as (xx, xy, xz, yy, yz, zz) times a vector.
+#[inline(always)]
+fn symmetric<T: Number>(m: &V6<T>, v: &V3<T>) -> V3<T> {
+    let rows = [[m[0], m[1], m[2]], [m[1], m[3], m[4]], [m[2], m[4], m[5]]];
+    rows.map(|r| dot(&r, v))
+}
+
+/// One subtree's sums, read by name.
+struct Subtree<T> {
+    m: T,
+    h: V3<T>,
+    i: V6<T>,
+    force: V6<T>,
+    i_rate: V6<T>,
+    spin: V3<T>,
+    momentum: V3<T>,
+}
+
+impl<T: Number> Subtree<T> {
+    fn of(b: &[T; BODY]) -> Self {
+        Subtree {
+            m: b[0],
+            h: part(b, 1),
+            i: part(b, 4),
+            force: part(b, 10),
+            i_rate: part(b, 16),
+            spin: part(b, 22),
+            momentum: part(b, 25),
+        }
+    }
+
+    /// I x = (I_O ω + h × v, m v + ω × h).
+    fn inertia(&self, x: &V6<T>) -> V6<T> {
+        let (w, v) = halves(x);
+        let n = add(&symmetric(&self.i, &w), &cross(&self.h, &v));
+        let f = add(&v.map(|c| c * self.m), &cross(&w, &self.h));
+        join(n, f)
+    }
+
+    /// 2 B^C x = (İ_O a − spin × a, 2 a × momentum) for x = (a, b).
+    fn twice_b(&self, x: &V6<T>) -> V6<T> {
+        let (a, _) = halves(x);
+        let ia = symmetric(&self.i_rate, &a);
+        let na = cross(&self.spin, &a);
+        let ap = cross(&a, &self.momentum);
+        join(core::array::from_fn(|k| ia[k] - na[k]), ap.map(|c| c + c))
     }
 }
 
-/// M, ∂Q/∂q and ∂Q/∂q̇ from the joints' vectors (`vectors[i]` for rate i) and, for each rate, the rate of the
-/// nearest moving joint above it (`None` at a root).
-pub(crate) fn linearisation<T: Number, const N: usize>(
-    vectors: &[[T; VECTORS]; N],
+/// M, ∂Q/∂q and ∂Q/∂q̇ from the bodies' terms (`bodies[k]` for body k, whose parent body is `parent[k]`, a body
+/// always after its parent), the joints' vectors (`joints[i]` for rate i, the joint of body `body[i]`) and, for
+/// each rate, the rate of the nearest moving joint above it (`None` at a root).
+pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
+    bodies: &[[T; BODY]; NB],
+    parent: &[Option<usize>; NB],
+    joints: &[[T; JOINT]; N],
+    body: &[usize; N],
     above: &[Option<usize>; N],
 ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>) {
     let zero = T::lit(0.0);
+    // 1. The subtree sums.
+    let mut subtree = *bodies;
+    for k in (0..NB).rev() {
+        let (Some(pa), Some(child)) = (parent.get(k).copied().flatten(), subtree.get(k).copied()) else { continue };
+        if let Some(sum) = subtree.get_mut(pa) {
+            *sum = add(sum, &child);
+        }
+    }
+    // 2. The joints' vectors from their subtrees.
+    let mut rows = [[zero; 21]; N];
+    for (i, row) in rows.iter_mut().enumerate() {
+        let (Some(ji), Some(c)) = (joints.get(i), body.get(i).and_then(|&b| subtree.get(b))) else { continue };
+        let c = Subtree::of(c);
+        let (s, psi_d, psi_dd): (V6<T>, V6<T>, V6<T>) = (part(ji, 0), part(ji, 6), part(ji, 12));
+        let (sw, sv) = halves(&s);
+        let alpha = c.inertia(&s);
+        let beta = {
+            let t = add(&symmetric(&c.i_rate, &sw), &cross(&c.spin, &sw));
+            let u = cross(&c.momentum, &sv);
+            add(&t, &add(&u, &u))
+        };
+        let (fn_, ff) = halves(&c.force);
+        let rigid = join(add(&cross(&sw, &fn_), &cross(&sv, &ff)), cross(&sw, &ff));
+        let gamma = add(&add(&rigid, &c.inertia(&psi_dd)), &c.twice_b(&psi_d));
+        let ipd = c.inertia(&psi_d);
+        let delta = add(&c.twice_b(&s), &add(&ipd, &ipd));
+        *row = core::array::from_fn(|k| match k {
+            0..=5 => alpha[k],
+            6..=8 => beta[k - 6],
+            9..=14 => gamma[k - 9],
+            _ => delta[k - 15],
+        });
+    }
+    // 3. The pairs of joints.
     let mut m = SMatrix::<T, N, N>::from_element(zero);
     let (mut dq, mut dqd) = (m, m);
-    for (i, vi) in vectors.iter().enumerate() {
-        let alpha: [T; 6] = part(vi, 18);
-        let beta: [T; 3] = part(vi, 24);
-        let gamma: [T; 6] = part(vi, 27);
-        let delta: [T; 6] = part(vi, 33);
+    for (i, ri) in rows.iter().enumerate() {
+        let alpha: V6<T> = part(ri, 0);
+        let beta: V3<T> = part(ri, 6);
+        let gamma: V6<T> = part(ri, 9);
+        let delta: V6<T> = part(ri, 15);
         let two_alpha = alpha.map(|a| a + a);
         let mut at = Some(i);
         while let Some(j) = at {
-            let Some(vj) = vectors.get(j) else { break };
-            let s: [T; 6] = part(vj, 0);
-            let psi_d: [T; 6] = part(vj, 6);
-            let psi_dd: [T; 6] = part(vj, 12);
-            let (s_w, psi_d_w): ([T; 3], [T; 3]) = (part(vj, 0), part(vj, 6));
+            let Some(vj) = joints.get(j) else { break };
+            let s: V6<T> = part(vj, 0);
+            let psi_d: V6<T> = part(vj, 6);
+            let psi_dd: V6<T> = part(vj, 12);
+            let (s_w, psi_d_w): (V3<T>, V3<T>) = (part(vj, 0), part(vj, 6));
             let mij = dot(&alpha, &s);
             let by_q = dot(&alpha, &psi_dd) + dot(&beta, &psi_d_w);
             let by_qd = dot(&beta, &s_w) + dot(&two_alpha, &psi_d);
@@ -79,34 +188,36 @@ pub(crate) fn linearisation<T: Number, const N: usize>(
     (m, dq, dqd)
 }
 
+/// Writes one entry (the loop's indices are always within the matrix).
+#[inline(always)]
+fn set<T: Number, const N: usize>(matrix: &mut SMatrix<T, N, N>, at: (usize, usize), value: T) {
+    if let Some(e) = matrix.get_mut(at) {
+        *e = value;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A three-joint tree (0 the root, 1 and 2 both below it): every entry is the formula's dot products of the
-    /// given vectors, and the two branches' entries are zero.
+    /// A body on a slider of unit mass at rest at O, seen by one prismatic joint along x: M is its mass, and with
+    /// gravity's acceleration in Ψ̈ only (no velocity) ∂Q/∂q̇ is zero. A second joint on another branch leaves
+    /// the cross entries zero; a fixed body below the first adds its mass through the subtree sum.
     #[test]
-    fn entries_are_the_pairs_dot_products() {
-        let mut vectors = [[0.0f64; VECTORS]; 3];
-        for (i, v) in vectors.iter_mut().enumerate() {
-            for (k, x) in v.iter_mut().enumerate() {
-                *x = ((i * VECTORS + k) as f64 * 0.618_033_988_749_895).fract() - 0.5;
-            }
-        }
-        let above = [None, Some(0), Some(0)];
-        let (m, dq, dqd) = linearisation(&vectors, &above);
-        let d = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let (v0, v1) = (&vectors[0], &vectors[1]);
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-15;
-        // Joint 1 with its parent 0.
-        assert!(close(m[(1, 0)], d(&v1[18..24], &v0[0..6])) && m[(0, 1)] == m[(1, 0)]);
-        assert!(close(dq[(1, 0)], -(d(&v1[18..24], &v0[12..18]) + d(&v1[24..27], &v0[6..9]))));
-        let two_alpha: [f64; 6] = core::array::from_fn(|k| 2.0 * v1[18 + k]);
-        assert!(close(dqd[(1, 0)], -(d(&v1[24..27], &v0[0..3]) + d(&two_alpha, &v0[6..12]))));
-        assert!(close(dq[(0, 1)], -d(&v0[0..6], &v1[27..33])));
-        assert!(close(dqd[(0, 1)], -d(&v0[0..6], &v1[33..39])));
-        // Joint 1 with itself, and the two branches.
-        assert!(close(m[(1, 1)], d(&v1[18..24], &v1[0..6])));
-        assert!(m[(1, 2)] == 0.0 && dq[(2, 1)] == 0.0 && dqd[(1, 2)] == 0.0);
+    fn a_slider_and_a_fixed_child() {
+        let mut bodies = [[0.0f64; BODY]; 3];
+        bodies[0][0] = 1.0; // the slider
+        bodies[1][0] = 2.0; // the second joint's body
+        bodies[2][0] = 0.5; // fixed below the slider
+        let parent = [None, None, Some(0)];
+        let mut joints = [[0.0f64; JOINT]; 2];
+        joints[0][3] = 1.0; // S = (0, e_x)
+        joints[1][5] = 1.0; // S = (0, e_z)
+        let (m, dq, dqd) = linearisation(&bodies, &parent, &joints, &[0, 1], &[None, None]);
+        assert_eq!(m[(0, 0)], 1.5, "the slider carries its fixed child");
+        assert_eq!(m[(1, 1)], 2.0);
+        assert_eq!((m[(0, 1)], dq[(0, 1)], dqd[(1, 0)]), (0.0, 0.0, 0.0));
+        assert_eq!(dqd[(0, 0)], 0.0);
+        assert_eq!(dq[(0, 0)], 0.0);
     }
 }

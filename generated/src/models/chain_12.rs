@@ -6317,16 +6317,16 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
+/// Carpentier and Mansard's recursion in spatial vectors of frame 0: each body's terms (m, h, I_O, f, İ_O and its momenta) and each joint's motion vectors (S, Ψ̇, Ψ̈, by rate), which `linearisation_terms` sums over subtrees and pairs (`generated::recursion`).
 ///
-/// Cost: 3503 additions, 3913 multiplications, 0 divisions, 12 sin_cos calls (7428 operations). Built from the recursive form.
+/// Cost: 1941 additions, 2320 multiplications, 0 divisions, 12 sin_cos calls (4273 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_vectors<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-) -> [[T; crate::recursion::VECTORS]; DOF] {
+) -> ([[T; crate::recursion::BODY]; 12], [[T; crate::recursion::JOINT]; DOF]) {
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
@@ -6334,14 +6334,13 @@ pub fn linearisation_vectors<T: crate::Number>(
         .0;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
-    let [s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13,
-    t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30,
-    t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47,
-    t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64,
-    t65, t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
-    t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
-    t100, t101, t104, t105, t106, t116, t117, t118, t119, t120, t121, t122, t123, t124,
-    t125, t126] = {
+    let [s_q1, s_q2, c_q1, c_q2, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13, t14,
+    t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
+    t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48,
+    t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
+    t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t87, t88,
+    t89, t90, t91, t92, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t106, t107,
+    t108, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
             [s_q1,
             s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12,
@@ -6419,8 +6418,8 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t66 = fma(-t60, s_q12, t54 * c_q12);
         let t67 = dq1 * c_q1;
         let t68 = dq1 * s_q1;
-        let t69 = fma(-dq1, t68, c_q1 * ddq1);
-        let t70 = fma(dq1, t67, s_q1 * ddq1);
+        let t69 = t1 * p.m1;
+        let t70 = t0 * p.m1;
         let t71 = p.l1 + p.l1;
         let t72 = p.l2 + p.l2;
         let t73 = p.l3 + p.l3;
@@ -6432,2474 +6431,1401 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t79 = p.l9 + p.l9;
         let t80 = p.l10 + p.l10;
         let t81 = p.l11 + p.l11;
-        let t82 = c_q1 * p.g;
-        let t83 = p.m11 + p.m12;
-        let t84 = p.m10 + t83;
-        let t85 = p.m9 + t84;
-        let t86 = p.m8 + t85;
-        let t87 = p.m7 + t86;
-        let t88 = p.m6 + t87;
-        let t89 = p.m5 + t88;
-        let t90 = p.m4 + t89;
-        let t91 = p.m3 + t90;
-        let t92 = p.m2 + t91;
-        let t93 = s_q1 * t71;
-        let t94 = c_q1 * t71;
-        let t95 = fma(c_q1, t94, s_q1 * t93);
-        let t96 = dq2 * c_q1;
-        let t97 = dq2 * s_q1;
-        let t98 = dq2 * t95;
-        let t99 = ddq2 * t95;
-        let t100 = fma(-dq2, t68, c_q1 * ddq2);
-        let t101 = fma(dq2, t67, s_q1 * ddq2);
-        let t102 = fma(t2, p.l2, t93);
-        let t103 = fma(t4, p.l2, t94);
-        let t104 = p.m2 * t102;
-        let t105 = p.m2 * t103;
-        let t106 = t6 * p.m2;
-        let t107 = c_q1 * p.ixx2;
-        let t108 = t2 * p.iyy2;
-        let t109 = t3 * p.izz2;
-        let t110 = t4 * p.iyy2;
-        let t111 = t5 * p.izz2;
-        let t112 = t102 * t102;
-        let t113 = t103 * t103;
-        let t114 = t6 * t6;
-        let t115 = t114 + (t112 + t113);
-        let t116 = fma(p.m2, t115 - t112, fma(t3, t109, fma(t2, t108, c_q1 * t107)));
-        let t117 = fma(p.m2, t102 * t103, fma(-t5, t109, fma(-t4, t108, s_q1 * t107)));
-        let t118 = fma(p.m2, t6 * t102, fma(-s_q2, t108, c_q2 * t109));
-        let t119 = fma(
-            p.m2,
-            t115 - t113,
-            fma(t5, t111, fma(t4, t110, s_q1 * (s_q1 * p.ixx2))),
-        );
-        let t120 = fma(-p.m2, t6 * t103, fma(-c_q2, t111, s_q2 * t110));
+        let t82 = c_q1 * p.ixx1;
+        let t83 = s_q1 * p.iyy1;
+        let t84 = t0 * t0;
+        let t85 = t1 * t1;
+        let t86 = t84 + t85;
+        let t87 = fma(p.m1, t86 - t84, fma(s_q1, t83, c_q1 * t82));
+        let t88 = fma(p.m1, t0 * t1, fma(-c_q1, t83, s_q1 * t82));
+        let t89 = fma(p.m1, t86 - t85, fma(c_q1, c_q1 * p.iyy1, s_q1 * (s_q1 * p.ixx1)));
+        let t90 = fma(p.m1, t86, p.izz1);
+        let t91 = dq1 * t69;
+        let t92 = dq1 * t70;
+        let t93 = dq1 * t88;
+        let t94 = t93 + t93;
+        let t95 = s_q1 * t71;
+        let t96 = c_q1 * t71;
+        let t97 = fma(c_q1, t96, s_q1 * t95);
+        let t98 = dq2 * c_q1;
+        let t99 = dq2 * s_q1;
+        let t100 = dq2 * t97;
+        let t101 = ddq2 * t97;
+        let t102 = fma(-dq2, t68, c_q1 * ddq2);
+        let t103 = fma(dq2, t67, s_q1 * ddq2);
+        let t104 = fma(t2, p.l2, t95);
+        let t105 = fma(t4, p.l2, t96);
+        let t106 = p.m2 * t104;
+        let t107 = p.m2 * t105;
+        let t108 = t6 * p.m2;
+        let t109 = c_q1 * p.ixx2;
+        let t110 = t2 * p.iyy2;
+        let t111 = t3 * p.izz2;
+        let t112 = t4 * p.iyy2;
+        let t113 = t5 * p.izz2;
+        let t114 = t104 * t104;
+        let t115 = t105 * t105;
+        let t116 = t6 * t6;
+        let t117 = t116 + (t114 + t115);
+        let t118 = fma(p.m2, t117 - t114, fma(t3, t111, fma(t2, t110, c_q1 * t109)));
+        let t119 = fma(p.m2, t104 * t105, fma(-t5, t111, fma(-t4, t110, s_q1 * t109)));
+        let t120 = fma(p.m2, t6 * t104, fma(-s_q2, t110, c_q2 * t111));
         let t121 = fma(
             p.m2,
-            t115 - t114,
+            t117 - t115,
+            fma(t5, t113, fma(t4, t112, s_q1 * (s_q1 * p.ixx2))),
+        );
+        let t122 = fma(-p.m2, t6 * t105, fma(-c_q2, t113, s_q2 * t112));
+        let t123 = fma(
+            p.m2,
+            t117 - t116,
             fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)),
         );
-        let t122 = t97 * t117;
-        let t123 = dq1 * t118;
-        let t124 = t96 * t117;
+        let t124 = t99 * t119;
         let t125 = dq1 * t120;
-        let t126 = t96 * t118;
+        let t126 = t98 * t119;
         [
-            s_q1, s_q2, c_q1, c_q2, t0, t1, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13, t14,
-            t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
-            t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48,
-            t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65,
-            t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
-            t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100,
-            t101, t104, t105, t106, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125,
-            t126,
+            s_q1, s_q2, c_q1, c_q2, t2, t3, t4, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16,
+            t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
+            t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50,
+            t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67,
+            t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t87, t88, t89, t90,
+            t91, t92, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t106, t107, t108, t118,
+            t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t138, t140, t141, t142,
-    t143, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
-    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173,
-    t177, t178, t179, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200,
-    t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t216,
+    let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t140, t142,
+    t143, t144, t145, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
+    t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t173, t174, t175, t186,
+    t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200,
+    t201, t202, t203, t204, t205, t206, t207, t208, t209, t212, t214, t215, t216, t217,
     t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231,
     t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245,
     t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = t97 * t120;
-        let t128 = fma(dq1, t121, t126 + t127);
-        let t129 = t98 * t105;
-        let t130 = t98 * t104;
-        let t131 = fma(-t97, t106, dq1 * t105);
-        let t132 = fma(t96, t106, dq1 * t104);
-        let t133 = t123 + fma(t96, t116, t122) - t129;
-        let t134 = t125 + fma(t97, t119, t124) - t130;
-        let t135 = fma(p.m2, t98, -fma(t97, t104, t96 * t105));
-        let t136 = t97 * t118;
-        let t137 = dq1 * t117;
-        let t138 = t136 - t137;
-        let t139 = t96 * t120;
-        let t140 = t137 - t139;
-        let t141 = t139 - t136;
-        let t142 = t98 * t106;
-        let t143 = (-T::lit(2.0)) * t142;
-        let t144 = s_q2 * t72;
-        let t145 = fma(t2, t72, t93);
-        let t146 = fma(t4, t72, t94);
-        let t147 = fma(t5, t144, c_q2 * t146);
-        let t148 = fma(c_q2, t145, t3 * t144);
-        let t149 = fma(-t5, t145, t3 * t146);
-        let t150 = fma(dq1, t5, c_q2 * t97);
-        let t151 = fma(-c_q2, t96, dq1 * t3);
-        let t152 = fma(t3, t97, t5 * t96);
-        let t153 = fma(-t96, t148, t97 * t147);
-        let t154 = fma(t5, t98, fma(dq1, t148, t97 * t149));
-        let t155 = fma(t3, t98, -fma(t96, t149, dq1 * t147));
-        let t156 = fma(t5, ddq1, c_q2 * t101) - fma(dq1, t151, t97 * t152);
-        let t157 = fma(-c_q2, t100, t3 * ddq1) + fma(t96, t152, dq1 * t150);
-        let t158 = fma(-t97, t150, t96 * t151) - fma(t3, t101, t5 * t100);
-        let t159 = fma(ddq1, t148, t101 * t149) + fma(t5, t99, c_q2 * p.g)
-            + fma(-t98, t151, fma(-dq1, t155, t97 * t153));
-        let t160 = fma(t3, t99, -fma(t100, t149, ddq1 * t147))
-            + fma(t98, t150, fma(-t96, t153, dq1 * t154));
-        let t161 = fma(-t3, p.g, fma(-t100, t148, t101 * t147))
-            + fma(-t97, t154, t96 * t155);
-        let t162 = dq3 * t147;
-        let t163 = dq3 * t148;
-        let t164 = fma(dq3, t3, t96);
-        let t165 = fma(-dq3, t5, t97);
-        let t166 = fma(dq3, c_q2, dq1);
-        let t167 = fma(dq3, t149, t98);
-        let t168 = fma(dq3, t150, fma(t3, ddq3, t100));
-        let t169 = fma(dq3, t151, fma(-t5, ddq3, t101));
-        let t170 = fma(-dq3, t152, fma(c_q2, ddq3, ddq1));
-        let t171 = fma(-ddq3, t147, dq3 * t154);
-        let t172 = fma(dq3, t155, fma(-ddq3, t148, p.g));
-        let t173 = fma(dq3, t153, fma(ddq3, t149, t99));
-        let t174 = fma(t8, p.l3, t145);
-        let t175 = fma(t10, p.l3, t146);
-        let t176 = fma(t12, p.l3, t144);
-        let t177 = p.m3 * t174;
-        let t178 = p.m3 * t175;
-        let t179 = p.m3 * t176;
-        let t180 = t7 * p.ixx3;
-        let t181 = t8 * p.iyy3;
-        let t182 = t3 * p.izz3;
-        let t183 = t9 * p.ixx3;
-        let t184 = t10 * p.iyy3;
-        let t185 = t5 * p.izz3;
-        let t186 = t174 * t174;
-        let t187 = t175 * t175;
-        let t188 = t176 * t176;
-        let t189 = t188 + (t186 + t187);
-        let t190 = fma(p.m3, t189 - t186, fma(t3, t182, fma(t8, t181, t7 * t180)));
-        let t191 = fma(p.m3, t174 * t175, fma(-t5, t182, fma(-t10, t181, t9 * t180)));
-        let t192 = fma(p.m3, t174 * t176, fma(c_q2, t182, fma(-t12, t181, t11 * t180)));
-        let t193 = fma(p.m3, t189 - t187, fma(t5, t185, fma(t10, t184, t9 * t183)));
-        let t194 = fma(-p.m3, t175 * t176, fma(-c_q2, t185, fma(t12, t184, t11 * t183)));
-        let t195 = fma(
+        let t127 = dq1 * t122;
+        let t128 = t98 * t120;
+        let t129 = t99 * t122;
+        let t130 = fma(dq1, t123, t128 + t129);
+        let t131 = t100 * t107;
+        let t132 = t100 * t106;
+        let t133 = fma(-t99, t108, dq1 * t107);
+        let t134 = fma(t98, t108, dq1 * t106);
+        let t135 = t125 + fma(t98, t118, t124) - t131;
+        let t136 = t127 + fma(t99, t121, t126) - t132;
+        let t137 = fma(p.m2, t100, -fma(t99, t106, t98 * t107));
+        let t138 = t99 * t120;
+        let t139 = dq1 * t119;
+        let t140 = t138 - t139;
+        let t141 = t98 * t122;
+        let t142 = t139 - t141;
+        let t143 = t141 - t138;
+        let t144 = t100 * t108;
+        let t145 = (-T::lit(2.0)) * t144;
+        let t146 = s_q2 * t72;
+        let t147 = fma(t2, t72, t95);
+        let t148 = fma(t4, t72, t96);
+        let t149 = fma(t5, t146, c_q2 * t148);
+        let t150 = fma(c_q2, t147, t3 * t146);
+        let t151 = fma(-t5, t147, t3 * t148);
+        let t152 = fma(dq1, t5, c_q2 * t99);
+        let t153 = fma(-c_q2, t98, dq1 * t3);
+        let t154 = fma(t3, t99, t5 * t98);
+        let t155 = fma(-t98, t150, t99 * t149);
+        let t156 = fma(t5, t100, fma(dq1, t150, t99 * t151));
+        let t157 = fma(t3, t100, -fma(t98, t151, dq1 * t149));
+        let t158 = dq3 * t149;
+        let t159 = dq3 * t150;
+        let t160 = fma(dq3, t3, t98);
+        let t161 = fma(-dq3, t5, t99);
+        let t162 = fma(dq3, c_q2, dq1);
+        let t163 = fma(dq3, t151, t100);
+        let t164 = fma(dq3, t152, fma(t3, ddq3, t102));
+        let t165 = fma(dq3, t153, fma(-t5, ddq3, t103));
+        let t166 = fma(-dq3, t154, fma(c_q2, ddq3, ddq1));
+        let t167 = fma(-ddq3, t149, dq3 * t156);
+        let t168 = fma(dq3, t157, fma(-ddq3, t150, p.g));
+        let t169 = fma(dq3, t155, fma(ddq3, t151, t101));
+        let t170 = fma(t8, p.l3, t147);
+        let t171 = fma(t10, p.l3, t148);
+        let t172 = fma(t12, p.l3, t146);
+        let t173 = p.m3 * t170;
+        let t174 = p.m3 * t171;
+        let t175 = p.m3 * t172;
+        let t176 = t7 * p.ixx3;
+        let t177 = t8 * p.iyy3;
+        let t178 = t3 * p.izz3;
+        let t179 = t9 * p.ixx3;
+        let t180 = t10 * p.iyy3;
+        let t181 = t5 * p.izz3;
+        let t182 = t170 * t170;
+        let t183 = t171 * t171;
+        let t184 = t172 * t172;
+        let t185 = t184 + (t182 + t183);
+        let t186 = fma(p.m3, t185 - t182, fma(t3, t178, fma(t8, t177, t7 * t176)));
+        let t187 = fma(p.m3, t170 * t171, fma(-t5, t178, fma(-t10, t177, t9 * t176)));
+        let t188 = fma(p.m3, t170 * t172, fma(c_q2, t178, fma(-t12, t177, t11 * t176)));
+        let t189 = fma(p.m3, t185 - t183, fma(t5, t181, fma(t10, t180, t9 * t179)));
+        let t190 = fma(-p.m3, t171 * t172, fma(-c_q2, t181, fma(t12, t180, t11 * t179)));
+        let t191 = fma(
             p.m3,
-            t189 - t188,
+            t185 - t184,
             fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t196 = t165 * t191;
-        let t197 = t166 * t192;
-        let t198 = t164 * t191;
-        let t199 = t166 * t194;
-        let t200 = t164 * t192;
-        let t201 = t165 * t194;
-        let t202 = t167 * t178;
-        let t203 = t163 * t179;
-        let t204 = t162 * t179;
-        let t205 = t167 * t177;
-        let t206 = t163 * t177;
-        let t207 = t162 * t178;
-        let t208 = t197 + fma(t164, t190, t196) - (t202 + t203);
-        let t209 = t199 + fma(t165, t193, t198) + (t204 - t205);
-        let t210 = fma(t166, t195, t200 + t201) - (t206 + t207);
-        let t211 = fma(-p.m3, t162, fma(-t165, t179, t166 * t178));
-        let t212 = fma(-p.m3, t163, fma(t164, t179, t166 * t177));
-        let t213 = fma(p.m3, t167, -fma(t165, t177, t164 * t178));
-        let t214 = t165 * t192;
-        let t215 = t166 * t191;
-        let t216 = t214 - t215;
-        let t217 = t164 * t194;
-        let t218 = t215 - t217;
-        let t219 = t217 - t214;
-        let t220 = t162 * t177;
-        let t221 = t163 * t178;
-        let t222 = t167 * t179;
-        let t223 = T::lit(2.0) * (t221 - t220 - t222);
-        let t224 = fma(t8, t73, t145);
-        let t225 = fma(t10, t73, t146);
-        let t226 = fma(t12, t73, t144);
-        let t227 = fma(-t11, t225, t9 * t226);
-        let t228 = fma(t11, t224, t7 * t226);
-        let t229 = fma(t7, t225, t9 * t224);
-        let t230 = fma(-t9, t166, t11 * t165);
-        let t231 = fma(-t11, t164, t7 * t166);
-        let t232 = fma(-t7, t165, t9 * t164);
-        let t233 = fma(t166, t228, t165 * t229) - fma(t9, t167, t11 * t163);
-        let t234 = fma(-t164, t229, t166 * t227) + fma(t11, t162, t7 * t167);
-        let t235 = fma(-t9, t162, t7 * t163) - fma(t165, t227, t164 * t228);
-        let t236 = fma(-t9, t170, t11 * t169) + fma(-t166, t231, t165 * t232);
-        let t237 = fma(-t11, t168, t7 * t170) + fma(-t164, t232, t166 * t230);
-        let t238 = fma(-t7, t169, t9 * t168) + fma(-t165, t230, t164 * t231);
-        let t239 = fma(t170, t228, t169 * t229) + fma(-t9, t173, t11 * t172)
-            + (fma(-t166, t234, t165 * t235) - fma(t167, t231, t163 * t232));
-        let t240 = fma(-t168, t229, t170 * t227) + fma(-t11, t171, t7 * t173)
-            + (fma(-t164, t235, t166 * t233) + fma(t162, t232, t167 * t230));
-        let t241 = fma(-t7, t172, t9 * t171) - fma(t169, t227, t168 * t228)
-            + (fma(-t165, t233, t164 * t234) + fma(-t162, t231, t163 * t230));
-        let t242 = fma(dq4, t7, t164);
-        let t243 = fma(dq4, t9, t165);
-        let t244 = fma(dq4, t11, t166);
-        let t245 = fma(dq4, t227, -t162);
-        let t246 = fma(dq4, t228, t163);
-        let t247 = fma(dq4, t229, t167);
-        let t248 = fma(dq4, t230, fma(t7, ddq4, t168));
-        let t249 = fma(dq4, t231, fma(t9, ddq4, t169));
-        let t250 = fma(dq4, t232, fma(t11, ddq4, t170));
-        let t251 = fma(dq4, t233, fma(ddq4, t227, t171));
-        let t252 = fma(dq4, t234, fma(-ddq4, t228, t172));
-        let t253 = fma(dq4, t235, fma(ddq4, t229, t173));
-        let t254 = fma(-t13, p.l4, t224);
+        let t192 = t161 * t187;
+        let t193 = t162 * t188;
+        let t194 = t160 * t187;
+        let t195 = t162 * t190;
+        let t196 = t160 * t188;
+        let t197 = t161 * t190;
+        let t198 = t163 * t174;
+        let t199 = t159 * t175;
+        let t200 = t158 * t175;
+        let t201 = t163 * t173;
+        let t202 = t159 * t173;
+        let t203 = t158 * t174;
+        let t204 = t193 + fma(t160, t186, t192) - (t198 + t199);
+        let t205 = t195 + fma(t161, t189, t194) + (t200 - t201);
+        let t206 = fma(t162, t191, t196 + t197) - (t202 + t203);
+        let t207 = fma(-p.m3, t158, fma(-t161, t175, t162 * t174));
+        let t208 = fma(-p.m3, t159, fma(t160, t175, t162 * t173));
+        let t209 = fma(p.m3, t163, -fma(t161, t173, t160 * t174));
+        let t210 = t161 * t188;
+        let t211 = t162 * t187;
+        let t212 = t210 - t211;
+        let t213 = t160 * t190;
+        let t214 = t211 - t213;
+        let t215 = t213 - t210;
+        let t216 = t158 * t173;
+        let t217 = t159 * t174;
+        let t218 = t163 * t175;
+        let t219 = T::lit(2.0) * (t217 - t216 - t218);
+        let t220 = fma(t8, t73, t147);
+        let t221 = fma(t10, t73, t148);
+        let t222 = fma(t12, t73, t146);
+        let t223 = fma(-t11, t221, t9 * t222);
+        let t224 = fma(t11, t220, t7 * t222);
+        let t225 = fma(t7, t221, t9 * t220);
+        let t226 = fma(-t9, t162, t11 * t161);
+        let t227 = fma(-t11, t160, t7 * t162);
+        let t228 = fma(-t7, t161, t9 * t160);
+        let t229 = fma(t162, t224, t161 * t225) - fma(t9, t163, t11 * t159);
+        let t230 = fma(-t160, t225, t162 * t223) + fma(t11, t158, t7 * t163);
+        let t231 = fma(-t9, t158, t7 * t159) - fma(t161, t223, t160 * t224);
+        let t232 = fma(dq4, t7, t160);
+        let t233 = fma(dq4, t9, t161);
+        let t234 = fma(dq4, t11, t162);
+        let t235 = fma(dq4, t223, -t158);
+        let t236 = fma(dq4, t224, t159);
+        let t237 = fma(dq4, t225, t163);
+        let t238 = fma(dq4, t226, fma(t7, ddq4, t164));
+        let t239 = fma(dq4, t227, fma(t9, ddq4, t165));
+        let t240 = fma(dq4, t228, fma(t11, ddq4, t166));
+        let t241 = fma(dq4, t229, fma(ddq4, t223, t167));
+        let t242 = fma(dq4, t230, fma(-ddq4, t224, t168));
+        let t243 = fma(dq4, t231, fma(ddq4, t225, t169));
+        let t244 = fma(-t13, p.l4, t220);
+        let t245 = fma(t15, p.l4, t221);
+        let t246 = fma(t17, p.l4, t222);
+        let t247 = p.m4 * t244;
+        let t248 = p.m4 * t245;
+        let t249 = p.m4 * t246;
+        let t250 = t7 * p.ixx4;
+        let t251 = t13 * p.iyy4;
+        let t252 = t14 * p.izz4;
+        let t253 = t9 * p.ixx4;
+        let t254 = t15 * p.iyy4;
         [
-            t127, t128, t129, t130, t131, t132, t133, t134, t135, t138, t140, t141, t142, t143,
-            t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160,
-            t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t177,
-            t178, t179, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201,
-            t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t216, t218,
+            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t140, t142, t143,
+            t144, t145, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160,
+            t161, t162, t163, t164, t165, t166, t167, t168, t169, t173, t174, t175, t186, t187,
+            t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201,
+            t202, t203, t204, t205, t206, t207, t208, t209, t212, t214, t215, t216, t217, t218,
             t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232,
             t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246,
             t247, t248, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t257, t258, t259, t270, t271, t272, t273, t274, t275, t276, t277, t278, t279,
-    t280, t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293,
-    t296, t298, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310,
-    t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324,
-    t325, t326, t327, t328, t329, t330, t331, t332, t333, t337, t338, t339, t350, t351,
-    t352, t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365,
-    t366, t367, t368, t369, t370, t371, t372, t373, t376, t378, t379, t380, t381, t382,
-    ] = {
-        let t255 = fma(t15, p.l4, t225);
-        let t256 = fma(t17, p.l4, t226);
-        let t257 = p.m4 * t254;
-        let t258 = p.m4 * t255;
-        let t259 = p.m4 * t256;
-        let t260 = t7 * p.ixx4;
-        let t261 = t13 * p.iyy4;
-        let t262 = t14 * p.izz4;
-        let t263 = t9 * p.ixx4;
-        let t264 = t15 * p.iyy4;
-        let t265 = t16 * p.izz4;
-        let t266 = t254 * t254;
-        let t267 = t255 * t255;
-        let t268 = t256 * t256;
-        let t269 = t268 + (t266 + t267);
-        let t270 = fma(p.m4, t269 - t266, fma(t14, t262, fma(t13, t261, t7 * t260)));
-        let t271 = fma(p.m4, t254 * t255, fma(-t16, t262, fma(t15, t261, t9 * t260)));
-        let t272 = fma(p.m4, t254 * t256, fma(t18, t262, fma(t17, t261, t11 * t260)));
-        let t273 = fma(p.m4, t269 - t267, fma(t16, t265, fma(t15, t264, t9 * t263)));
-        let t274 = fma(-p.m4, t255 * t256, fma(-t18, t265, fma(t17, t264, t11 * t263)));
-        let t275 = fma(
+    let [t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271, t272,
+    t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t286, t288, t289,
+    t290, t291, t292, t293, t297, t298, t299, t300, t301, t302, t303, t304, t305, t306,
+    t307, t308, t309, t310, t311, t312, t313, t314, t315, t316, t317, t321, t322, t323,
+    t334, t335, t336, t337, t338, t339, t340, t341, t342, t343, t344, t345, t346, t347,
+    t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t360, t362, t363, t364,
+    t365, t366, t367, t368, t369, t370, t371, t372, t373, t374, t375, t376, t377, t378,
+    t379, t380, t381, t382] = {
+        let t255 = t16 * p.izz4;
+        let t256 = t244 * t244;
+        let t257 = t245 * t245;
+        let t258 = t246 * t246;
+        let t259 = t258 + (t256 + t257);
+        let t260 = fma(p.m4, t259 - t256, fma(t14, t252, fma(t13, t251, t7 * t250)));
+        let t261 = fma(p.m4, t244 * t245, fma(-t16, t252, fma(t15, t251, t9 * t250)));
+        let t262 = fma(p.m4, t244 * t246, fma(t18, t252, fma(t17, t251, t11 * t250)));
+        let t263 = fma(p.m4, t259 - t257, fma(t16, t255, fma(t15, t254, t9 * t253)));
+        let t264 = fma(-p.m4, t245 * t246, fma(-t18, t255, fma(t17, t254, t11 * t253)));
+        let t265 = fma(
             p.m4,
-            t269 - t268,
+            t259 - t258,
             fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t276 = t243 * t271;
-        let t277 = t244 * t272;
-        let t278 = t242 * t271;
-        let t279 = t244 * t274;
-        let t280 = t242 * t272;
-        let t281 = t243 * t274;
-        let t282 = t247 * t258;
-        let t283 = t246 * t259;
-        let t284 = t245 * t259;
-        let t285 = t247 * t257;
-        let t286 = t246 * t257;
-        let t287 = t245 * t258;
-        let t288 = t277 + fma(t242, t270, t276) - (t282 + t283);
-        let t289 = t279 + fma(t243, t273, t278) - (t284 + t285);
-        let t290 = fma(t244, t275, t280 + t281) + (t287 - t286);
-        let t291 = fma(p.m4, t245, fma(-t243, t259, t244 * t258));
-        let t292 = fma(-p.m4, t246, fma(t242, t259, t244 * t257));
-        let t293 = fma(p.m4, t247, -fma(t243, t257, t242 * t258));
-        let t294 = t243 * t272;
-        let t295 = t244 * t271;
-        let t296 = t294 - t295;
-        let t297 = t242 * t274;
-        let t298 = t295 - t297;
-        let t299 = t297 - t294;
-        let t300 = t245 * t257;
-        let t301 = t246 * t258;
-        let t302 = t247 * t259;
-        let t303 = T::lit(2.0) * (t300 + t301 - t302);
-        let t304 = fma(-t13, t74, t224);
-        let t305 = fma(t15, t74, t225);
-        let t306 = fma(t17, t74, t226);
-        let t307 = fma(t16, t306, t18 * t305);
-        let t308 = fma(t18, t304, t14 * t306);
-        let t309 = fma(-t16, t304, t14 * t305);
-        let t310 = fma(t16, t244, t18 * t243);
-        let t311 = fma(-t18, t242, t14 * t244);
-        let t312 = fma(t14, t243, t16 * t242);
-        let t313 = fma(t244, t308, t243 * t309) + fma(-t18, t246, t16 * t247);
-        let t314 = fma(-t18, t245, t14 * t247) - fma(t242, t309, t244 * t307);
-        let t315 = fma(-t242, t308, t243 * t307) + fma(-t16, t245, t14 * t246);
-        let t316 = fma(t16, t250, t18 * t249) - fma(t244, t311, t243 * t312);
-        let t317 = fma(-t18, t248, t14 * t250) + fma(t242, t312, t244 * t310);
-        let t318 = fma(-t243, t310, t242 * t311) - fma(t14, t249, t16 * t248);
-        let t319 = fma(t250, t308, t249 * t309) + fma(t16, t253, t18 * t252)
-            + (fma(-t244, t314, t243 * t315) + fma(-t247, t311, t246 * t312));
-        let t320 = fma(-t18, t251, t14 * t253) - fma(t248, t309, t250 * t307)
-            + (fma(-t242, t315, t244 * t313) + fma(t245, t312, t247 * t310));
-        let t321 = fma(-t248, t308, t249 * t307) - fma(t14, t252, t16 * t251)
-            + (fma(-t243, t313, t242 * t314) + fma(t246, t310, t245 * t311));
-        let t322 = fma(dq5, t14, t242);
-        let t323 = fma(-dq5, t16, t243);
-        let t324 = fma(dq5, t18, t244);
-        let t325 = fma(-dq5, t307, t245);
-        let t326 = fma(dq5, t308, t246);
-        let t327 = fma(dq5, t309, t247);
-        let t328 = fma(dq5, t310, fma(t14, ddq5, t248));
-        let t329 = fma(dq5, t311, fma(-t16, ddq5, t249));
-        let t330 = fma(-dq5, t312, fma(t18, ddq5, t250));
-        let t331 = fma(dq5, t313, fma(-ddq5, t307, t251));
-        let t332 = fma(dq5, t314, fma(-ddq5, t308, t252));
-        let t333 = fma(dq5, t315, fma(ddq5, t309, t253));
-        let t334 = fma(-t20, p.l5, t304);
-        let t335 = fma(t22, p.l5, t305);
-        let t336 = fma(t24, p.l5, t306);
-        let t337 = p.m5 * t334;
-        let t338 = p.m5 * t335;
-        let t339 = p.m5 * t336;
-        let t340 = t19 * p.ixx5;
-        let t341 = t20 * p.iyy5;
-        let t342 = t14 * p.izz5;
-        let t343 = t21 * p.ixx5;
-        let t344 = t22 * p.iyy5;
-        let t345 = t16 * p.izz5;
-        let t346 = t334 * t334;
-        let t347 = t335 * t335;
-        let t348 = t336 * t336;
-        let t349 = t348 + (t346 + t347);
-        let t350 = fma(p.m5, t349 - t346, fma(t14, t342, fma(t20, t341, t19 * t340)));
-        let t351 = fma(p.m5, t334 * t335, fma(-t16, t342, fma(t22, t341, t21 * t340)));
-        let t352 = fma(p.m5, t334 * t336, fma(t18, t342, fma(t24, t341, t23 * t340)));
-        let t353 = fma(p.m5, t349 - t347, fma(t16, t345, fma(t22, t344, t21 * t343)));
-        let t354 = fma(-p.m5, t335 * t336, fma(-t18, t345, fma(t24, t344, t23 * t343)));
-        let t355 = fma(
+        let t266 = t233 * t261;
+        let t267 = t234 * t262;
+        let t268 = t232 * t261;
+        let t269 = t234 * t264;
+        let t270 = t232 * t262;
+        let t271 = t233 * t264;
+        let t272 = t237 * t248;
+        let t273 = t236 * t249;
+        let t274 = t235 * t249;
+        let t275 = t237 * t247;
+        let t276 = t236 * t247;
+        let t277 = t235 * t248;
+        let t278 = t267 + fma(t232, t260, t266) - (t272 + t273);
+        let t279 = t269 + fma(t233, t263, t268) - (t274 + t275);
+        let t280 = fma(t234, t265, t270 + t271) + (t277 - t276);
+        let t281 = fma(p.m4, t235, fma(-t233, t249, t234 * t248));
+        let t282 = fma(-p.m4, t236, fma(t232, t249, t234 * t247));
+        let t283 = fma(p.m4, t237, -fma(t233, t247, t232 * t248));
+        let t284 = t233 * t262;
+        let t285 = t234 * t261;
+        let t286 = t284 - t285;
+        let t287 = t232 * t264;
+        let t288 = t285 - t287;
+        let t289 = t287 - t284;
+        let t290 = t235 * t247;
+        let t291 = t236 * t248;
+        let t292 = t237 * t249;
+        let t293 = T::lit(2.0) * (t290 + t291 - t292);
+        let t294 = fma(-t13, t74, t220);
+        let t295 = fma(t15, t74, t221);
+        let t296 = fma(t17, t74, t222);
+        let t297 = fma(t16, t296, t18 * t295);
+        let t298 = fma(t18, t294, t14 * t296);
+        let t299 = fma(-t16, t294, t14 * t295);
+        let t300 = fma(t16, t234, t18 * t233);
+        let t301 = fma(-t18, t232, t14 * t234);
+        let t302 = fma(t14, t233, t16 * t232);
+        let t303 = fma(t234, t298, t233 * t299) + fma(-t18, t236, t16 * t237);
+        let t304 = fma(-t18, t235, t14 * t237) - fma(t232, t299, t234 * t297);
+        let t305 = fma(-t232, t298, t233 * t297) + fma(-t16, t235, t14 * t236);
+        let t306 = fma(dq5, t14, t232);
+        let t307 = fma(-dq5, t16, t233);
+        let t308 = fma(dq5, t18, t234);
+        let t309 = fma(-dq5, t297, t235);
+        let t310 = fma(dq5, t298, t236);
+        let t311 = fma(dq5, t299, t237);
+        let t312 = fma(dq5, t300, fma(t14, ddq5, t238));
+        let t313 = fma(dq5, t301, fma(-t16, ddq5, t239));
+        let t314 = fma(-dq5, t302, fma(t18, ddq5, t240));
+        let t315 = fma(dq5, t303, fma(-ddq5, t297, t241));
+        let t316 = fma(dq5, t304, fma(-ddq5, t298, t242));
+        let t317 = fma(dq5, t305, fma(ddq5, t299, t243));
+        let t318 = fma(-t20, p.l5, t294);
+        let t319 = fma(t22, p.l5, t295);
+        let t320 = fma(t24, p.l5, t296);
+        let t321 = p.m5 * t318;
+        let t322 = p.m5 * t319;
+        let t323 = p.m5 * t320;
+        let t324 = t19 * p.ixx5;
+        let t325 = t20 * p.iyy5;
+        let t326 = t14 * p.izz5;
+        let t327 = t21 * p.ixx5;
+        let t328 = t22 * p.iyy5;
+        let t329 = t16 * p.izz5;
+        let t330 = t318 * t318;
+        let t331 = t319 * t319;
+        let t332 = t320 * t320;
+        let t333 = t332 + (t330 + t331);
+        let t334 = fma(p.m5, t333 - t330, fma(t14, t326, fma(t20, t325, t19 * t324)));
+        let t335 = fma(p.m5, t318 * t319, fma(-t16, t326, fma(t22, t325, t21 * t324)));
+        let t336 = fma(p.m5, t318 * t320, fma(t18, t326, fma(t24, t325, t23 * t324)));
+        let t337 = fma(p.m5, t333 - t331, fma(t16, t329, fma(t22, t328, t21 * t327)));
+        let t338 = fma(-p.m5, t319 * t320, fma(-t18, t329, fma(t24, t328, t23 * t327)));
+        let t339 = fma(
             p.m5,
-            t349 - t348,
+            t333 - t332,
             fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t356 = t323 * t351;
-        let t357 = t324 * t352;
-        let t358 = t322 * t351;
-        let t359 = t324 * t354;
-        let t360 = t322 * t352;
-        let t361 = t323 * t354;
-        let t362 = t327 * t338;
-        let t363 = t326 * t339;
-        let t364 = t325 * t339;
-        let t365 = t327 * t337;
-        let t366 = t326 * t337;
-        let t367 = t325 * t338;
-        let t368 = t357 + fma(t322, t350, t356) - (t362 + t363);
-        let t369 = t359 + fma(t323, t353, t358) - (t364 + t365);
-        let t370 = fma(t324, t355, t360 + t361) + (t367 - t366);
-        let t371 = fma(p.m5, t325, fma(-t323, t339, t324 * t338));
-        let t372 = fma(-p.m5, t326, fma(t322, t339, t324 * t337));
-        let t373 = fma(p.m5, t327, -fma(t323, t337, t322 * t338));
-        let t374 = t323 * t352;
-        let t375 = t324 * t351;
-        let t376 = t374 - t375;
-        let t377 = t322 * t354;
-        let t378 = t375 - t377;
-        let t379 = t377 - t374;
-        let t380 = t325 * t337;
-        let t381 = t326 * t338;
-        let t382 = t327 * t339;
+        let t340 = t307 * t335;
+        let t341 = t308 * t336;
+        let t342 = t306 * t335;
+        let t343 = t308 * t338;
+        let t344 = t306 * t336;
+        let t345 = t307 * t338;
+        let t346 = t311 * t322;
+        let t347 = t310 * t323;
+        let t348 = t309 * t323;
+        let t349 = t311 * t321;
+        let t350 = t310 * t321;
+        let t351 = t309 * t322;
+        let t352 = t341 + fma(t306, t334, t340) - (t346 + t347);
+        let t353 = t343 + fma(t307, t337, t342) - (t348 + t349);
+        let t354 = fma(t308, t339, t344 + t345) + (t351 - t350);
+        let t355 = fma(p.m5, t309, fma(-t307, t323, t308 * t322));
+        let t356 = fma(-p.m5, t310, fma(t306, t323, t308 * t321));
+        let t357 = fma(p.m5, t311, -fma(t307, t321, t306 * t322));
+        let t358 = t307 * t336;
+        let t359 = t308 * t335;
+        let t360 = t358 - t359;
+        let t361 = t306 * t338;
+        let t362 = t359 - t361;
+        let t363 = t361 - t358;
+        let t364 = t309 * t321;
+        let t365 = t310 * t322;
+        let t366 = t311 * t323;
+        let t367 = T::lit(2.0) * (t364 + t365 - t366);
+        let t368 = fma(-t20, t75, t294);
+        let t369 = fma(t22, t75, t295);
+        let t370 = fma(t24, t75, t296);
+        let t371 = fma(-t23, t369, t21 * t370);
+        let t372 = fma(t23, t368, t19 * t370);
+        let t373 = fma(t19, t369, t21 * t368);
+        let t374 = fma(-t21, t308, t23 * t307);
+        let t375 = fma(-t23, t306, t19 * t308);
+        let t376 = fma(-t19, t307, t21 * t306);
+        let t377 = fma(t308, t372, t307 * t373) - fma(t21, t311, t23 * t310);
+        let t378 = fma(-t306, t373, t308 * t371) + fma(-t23, t309, t19 * t311);
+        let t379 = fma(t19, t310, t21 * t309) - fma(t307, t371, t306 * t372);
+        let t380 = fma(dq6, t19, t306);
+        let t381 = fma(dq6, t21, t307);
+        let t382 = fma(dq6, t23, t308);
         [
-            t257, t258, t259, t270, t271, t272, t273, t274, t275, t276, t277, t278, t279, t280,
-            t281, t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293, t296,
-            t298, t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
-            t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325,
-            t326, t327, t328, t329, t330, t331, t332, t333, t337, t338, t339, t350, t351, t352,
-            t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366,
-            t367, t368, t369, t370, t371, t372, t373, t376, t378, t379, t380, t381, t382,
+            t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271, t272, t273,
+            t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t286, t288, t289, t290,
+            t291, t292, t293, t297, t298, t299, t300, t301, t302, t303, t304, t305, t306, t307,
+            t308, t309, t310, t311, t312, t313, t314, t315, t316, t317, t321, t322, t323, t334,
+            t335, t336, t337, t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348,
+            t349, t350, t351, t352, t353, t354, t355, t356, t357, t360, t362, t363, t364, t365,
+            t366, t367, t368, t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379,
+            t380, t381, t382,
         ]
     };
-    let [t383, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
-    t399, t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412,
-    t413, t417, t418, t419, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439,
+    let [t383, t384, t385, t386, t387, t388, t389, t390, t391, t395, t396, t397, t408,
+    t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420, t421, t422,
+    t423, t424, t425, t426, t427, t428, t429, t430, t431, t434, t436, t437, t438, t439,
     t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453,
-    t456, t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470,
-    t471, t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484,
-    t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498,
-    t499, t500, t501, t502, t503, t504, t505, t507, t508, t509, t510] = {
-        let t383 = T::lit(2.0) * (t380 + t381 - t382);
-        let t384 = fma(-t20, t75, t304);
-        let t385 = fma(t22, t75, t305);
-        let t386 = fma(t24, t75, t306);
-        let t387 = fma(-t23, t385, t21 * t386);
-        let t388 = fma(t23, t384, t19 * t386);
-        let t389 = fma(t19, t385, t21 * t384);
-        let t390 = fma(-t21, t324, t23 * t323);
-        let t391 = fma(-t23, t322, t19 * t324);
-        let t392 = fma(-t19, t323, t21 * t322);
-        let t393 = fma(t324, t388, t323 * t389) - fma(t21, t327, t23 * t326);
-        let t394 = fma(-t322, t389, t324 * t387) + fma(-t23, t325, t19 * t327);
-        let t395 = fma(t19, t326, t21 * t325) - fma(t323, t387, t322 * t388);
-        let t396 = fma(-t21, t330, t23 * t329) + fma(-t324, t391, t323 * t392);
-        let t397 = fma(-t23, t328, t19 * t330) + fma(-t322, t392, t324 * t390);
-        let t398 = fma(-t19, t329, t21 * t328) + fma(-t323, t390, t322 * t391);
-        let t399 = fma(t330, t388, t329 * t389) + fma(-t21, t333, t23 * t332)
-            + (fma(-t324, t394, t323 * t395) - fma(t327, t391, t326 * t392));
-        let t400 = fma(-t328, t389, t330 * t387) + fma(-t23, t331, t19 * t333)
-            + (fma(-t322, t395, t324 * t393) + fma(-t325, t392, t327 * t390));
-        let t401 = fma(-t19, t332, t21 * t331) - fma(t329, t387, t328 * t388)
-            + (fma(-t323, t393, t322 * t394) + fma(t326, t390, t325 * t391));
-        let t402 = fma(dq6, t19, t322);
-        let t403 = fma(dq6, t21, t323);
-        let t404 = fma(dq6, t23, t324);
-        let t405 = fma(dq6, t387, t325);
-        let t406 = fma(dq6, t388, t326);
-        let t407 = fma(dq6, t389, t327);
-        let t408 = fma(dq6, t390, fma(t19, ddq6, t328));
-        let t409 = fma(dq6, t391, fma(t21, ddq6, t329));
-        let t410 = fma(dq6, t392, fma(t23, ddq6, t330));
-        let t411 = fma(dq6, t393, fma(ddq6, t387, t331));
-        let t412 = fma(dq6, t394, fma(-ddq6, t388, t332));
-        let t413 = fma(dq6, t395, fma(ddq6, t389, t333));
-        let t414 = fma(-t25, p.l6, t384);
-        let t415 = fma(t27, p.l6, t385);
-        let t416 = fma(t29, p.l6, t386);
-        let t417 = p.m6 * t414;
-        let t418 = p.m6 * t415;
-        let t419 = p.m6 * t416;
-        let t420 = t19 * p.ixx6;
-        let t421 = t25 * p.iyy6;
-        let t422 = t26 * p.izz6;
-        let t423 = t21 * p.ixx6;
-        let t424 = t27 * p.iyy6;
-        let t425 = t28 * p.izz6;
-        let t426 = t414 * t414;
-        let t427 = t415 * t415;
-        let t428 = t416 * t416;
-        let t429 = t428 + (t426 + t427);
-        let t430 = fma(p.m6, t429 - t426, fma(t26, t422, fma(t25, t421, t19 * t420)));
-        let t431 = fma(p.m6, t414 * t415, fma(-t28, t422, fma(t27, t421, t21 * t420)));
-        let t432 = fma(p.m6, t414 * t416, fma(t30, t422, fma(t29, t421, t23 * t420)));
-        let t433 = fma(p.m6, t429 - t427, fma(t28, t425, fma(t27, t424, t21 * t423)));
-        let t434 = fma(-p.m6, t415 * t416, fma(-t30, t425, fma(t29, t424, t23 * t423)));
-        let t435 = fma(
+    t454, t455, t456, t457, t458, t459, t460, t461, t462, t463, t464, t465, t469, t470,
+    t471, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494,
+    t495, t496, t497, t498, t499, t500, t501, t502, t503, t504, t505, t506, t508, t509,
+    t510] = {
+        let t383 = fma(dq6, t371, t309);
+        let t384 = fma(dq6, t372, t310);
+        let t385 = fma(dq6, t373, t311);
+        let t386 = fma(dq6, t374, fma(t19, ddq6, t312));
+        let t387 = fma(dq6, t375, fma(t21, ddq6, t313));
+        let t388 = fma(dq6, t376, fma(t23, ddq6, t314));
+        let t389 = fma(dq6, t377, fma(ddq6, t371, t315));
+        let t390 = fma(dq6, t378, fma(-ddq6, t372, t316));
+        let t391 = fma(dq6, t379, fma(ddq6, t373, t317));
+        let t392 = fma(-t25, p.l6, t368);
+        let t393 = fma(t27, p.l6, t369);
+        let t394 = fma(t29, p.l6, t370);
+        let t395 = p.m6 * t392;
+        let t396 = p.m6 * t393;
+        let t397 = p.m6 * t394;
+        let t398 = t19 * p.ixx6;
+        let t399 = t25 * p.iyy6;
+        let t400 = t26 * p.izz6;
+        let t401 = t21 * p.ixx6;
+        let t402 = t27 * p.iyy6;
+        let t403 = t28 * p.izz6;
+        let t404 = t392 * t392;
+        let t405 = t393 * t393;
+        let t406 = t394 * t394;
+        let t407 = t406 + (t404 + t405);
+        let t408 = fma(p.m6, t407 - t404, fma(t26, t400, fma(t25, t399, t19 * t398)));
+        let t409 = fma(p.m6, t392 * t393, fma(-t28, t400, fma(t27, t399, t21 * t398)));
+        let t410 = fma(p.m6, t392 * t394, fma(t30, t400, fma(t29, t399, t23 * t398)));
+        let t411 = fma(p.m6, t407 - t405, fma(t28, t403, fma(t27, t402, t21 * t401)));
+        let t412 = fma(-p.m6, t393 * t394, fma(-t30, t403, fma(t29, t402, t23 * t401)));
+        let t413 = fma(
             p.m6,
-            t429 - t428,
+            t407 - t406,
             fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t436 = t403 * t431;
-        let t437 = t404 * t432;
-        let t438 = t402 * t431;
-        let t439 = t404 * t434;
-        let t440 = t402 * t432;
-        let t441 = t403 * t434;
-        let t442 = t407 * t418;
-        let t443 = t406 * t419;
-        let t444 = t405 * t419;
-        let t445 = t407 * t417;
-        let t446 = t406 * t417;
-        let t447 = t405 * t418;
-        let t448 = t437 + fma(t402, t430, t436) - (t442 + t443);
-        let t449 = t439 + fma(t403, t433, t438) - (t444 + t445);
-        let t450 = fma(t404, t435, t440 + t441) + (t447 - t446);
-        let t451 = fma(p.m6, t405, fma(-t403, t419, t404 * t418));
-        let t452 = fma(-p.m6, t406, fma(t402, t419, t404 * t417));
-        let t453 = fma(p.m6, t407, -fma(t403, t417, t402 * t418));
-        let t454 = t403 * t432;
-        let t455 = t404 * t431;
-        let t456 = t454 - t455;
-        let t457 = t402 * t434;
-        let t458 = t455 - t457;
-        let t459 = t457 - t454;
-        let t460 = t405 * t417;
-        let t461 = t406 * t418;
-        let t462 = t407 * t419;
-        let t463 = T::lit(2.0) * (t460 + t461 - t462);
-        let t464 = fma(-t25, t76, t384);
-        let t465 = fma(t27, t76, t385);
-        let t466 = fma(t29, t76, t386);
-        let t467 = fma(t28, t466, t30 * t465);
-        let t468 = fma(t30, t464, t26 * t466);
-        let t469 = fma(-t28, t464, t26 * t465);
-        let t470 = fma(t28, t404, t30 * t403);
-        let t471 = fma(-t30, t402, t26 * t404);
-        let t472 = fma(t26, t403, t28 * t402);
-        let t473 = fma(t404, t468, t403 * t469) + fma(-t30, t406, t28 * t407);
-        let t474 = fma(-t30, t405, t26 * t407) - fma(t402, t469, t404 * t467);
-        let t475 = fma(-t402, t468, t403 * t467) + fma(-t28, t405, t26 * t406);
-        let t476 = fma(t28, t410, t30 * t409) - fma(t404, t471, t403 * t472);
-        let t477 = fma(-t30, t408, t26 * t410) + fma(t402, t472, t404 * t470);
-        let t478 = fma(-t403, t470, t402 * t471) - fma(t26, t409, t28 * t408);
-        let t479 = fma(t410, t468, t409 * t469) + fma(t28, t413, t30 * t412)
-            + (fma(-t404, t474, t403 * t475) + fma(-t407, t471, t406 * t472));
-        let t480 = fma(-t30, t411, t26 * t413) - fma(t408, t469, t410 * t467)
-            + (fma(-t402, t475, t404 * t473) + fma(t405, t472, t407 * t470));
-        let t481 = fma(-t408, t468, t409 * t467) - fma(t26, t412, t28 * t411)
-            + (fma(-t403, t473, t402 * t474) + fma(t406, t470, t405 * t471));
-        let t482 = fma(dq7, t26, t402);
-        let t483 = fma(-dq7, t28, t403);
-        let t484 = fma(dq7, t30, t404);
-        let t485 = fma(-dq7, t467, t405);
-        let t486 = fma(dq7, t468, t406);
-        let t487 = fma(dq7, t469, t407);
-        let t488 = fma(dq7, t470, fma(t26, ddq7, t408));
-        let t489 = fma(dq7, t471, fma(-t28, ddq7, t409));
-        let t490 = fma(-dq7, t472, fma(t30, ddq7, t410));
-        let t491 = fma(dq7, t473, fma(-ddq7, t467, t411));
-        let t492 = fma(dq7, t474, fma(-ddq7, t468, t412));
-        let t493 = fma(dq7, t475, fma(ddq7, t469, t413));
-        let t494 = fma(-t32, p.l7, t464);
-        let t495 = fma(t34, p.l7, t465);
-        let t496 = fma(t36, p.l7, t466);
-        let t497 = p.m7 * t494;
-        let t498 = p.m7 * t495;
-        let t499 = p.m7 * t496;
-        let t500 = t31 * p.ixx7;
-        let t501 = t32 * p.iyy7;
-        let t502 = t26 * p.izz7;
-        let t503 = t33 * p.ixx7;
-        let t504 = t34 * p.iyy7;
-        let t505 = t28 * p.izz7;
-        let t506 = t494 * t494;
-        let t507 = t495 * t495;
-        let t508 = t496 * t496;
-        let t509 = t508 + (t506 + t507);
-        let t510 = fma(p.m7, t509 - t506, fma(t26, t502, fma(t32, t501, t31 * t500)));
-        [
-            t383, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398, t399,
-            t400, t401, t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413,
-            t417, t418, t419, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439, t440,
-            t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453, t456,
-            t458, t459, t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471,
-            t472, t473, t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484, t485,
-            t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499,
-            t500, t501, t502, t503, t504, t505, t507, t508, t509, t510,
-        ]
-    };
-    let [t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523,
-    t524, t525, t526, t527, t528, t529, t530, t531, t532, t533, t536, t538, t539, t540,
-    t541, t542, t543, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557,
-    t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571,
-    t572, t573, t577, t578, t579, t590, t591, t592, t593, t594, t595, t596, t597, t598,
-    t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612,
-    t613, t616, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
-    t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
-        let t511 = fma(p.m7, t494 * t495, fma(-t28, t502, fma(t34, t501, t33 * t500)));
-        let t512 = fma(p.m7, t494 * t496, fma(t30, t502, fma(t36, t501, t35 * t500)));
-        let t513 = fma(p.m7, t509 - t507, fma(t28, t505, fma(t34, t504, t33 * t503)));
-        let t514 = fma(-p.m7, t495 * t496, fma(-t30, t505, fma(t36, t504, t35 * t503)));
-        let t515 = fma(
+        let t414 = t381 * t409;
+        let t415 = t382 * t410;
+        let t416 = t380 * t409;
+        let t417 = t382 * t412;
+        let t418 = t380 * t410;
+        let t419 = t381 * t412;
+        let t420 = t385 * t396;
+        let t421 = t384 * t397;
+        let t422 = t383 * t397;
+        let t423 = t385 * t395;
+        let t424 = t384 * t395;
+        let t425 = t383 * t396;
+        let t426 = t415 + fma(t380, t408, t414) - (t420 + t421);
+        let t427 = t417 + fma(t381, t411, t416) - (t422 + t423);
+        let t428 = fma(t382, t413, t418 + t419) + (t425 - t424);
+        let t429 = fma(p.m6, t383, fma(-t381, t397, t382 * t396));
+        let t430 = fma(-p.m6, t384, fma(t380, t397, t382 * t395));
+        let t431 = fma(p.m6, t385, -fma(t381, t395, t380 * t396));
+        let t432 = t381 * t410;
+        let t433 = t382 * t409;
+        let t434 = t432 - t433;
+        let t435 = t380 * t412;
+        let t436 = t433 - t435;
+        let t437 = t435 - t432;
+        let t438 = t383 * t395;
+        let t439 = t384 * t396;
+        let t440 = t385 * t397;
+        let t441 = T::lit(2.0) * (t438 + t439 - t440);
+        let t442 = fma(-t25, t76, t368);
+        let t443 = fma(t27, t76, t369);
+        let t444 = fma(t29, t76, t370);
+        let t445 = fma(t28, t444, t30 * t443);
+        let t446 = fma(t30, t442, t26 * t444);
+        let t447 = fma(-t28, t442, t26 * t443);
+        let t448 = fma(t28, t382, t30 * t381);
+        let t449 = fma(-t30, t380, t26 * t382);
+        let t450 = fma(t26, t381, t28 * t380);
+        let t451 = fma(t382, t446, t381 * t447) + fma(-t30, t384, t28 * t385);
+        let t452 = fma(-t30, t383, t26 * t385) - fma(t380, t447, t382 * t445);
+        let t453 = fma(-t380, t446, t381 * t445) + fma(-t28, t383, t26 * t384);
+        let t454 = fma(dq7, t26, t380);
+        let t455 = fma(-dq7, t28, t381);
+        let t456 = fma(dq7, t30, t382);
+        let t457 = fma(-dq7, t445, t383);
+        let t458 = fma(dq7, t446, t384);
+        let t459 = fma(dq7, t447, t385);
+        let t460 = fma(dq7, t448, fma(t26, ddq7, t386));
+        let t461 = fma(dq7, t449, fma(-t28, ddq7, t387));
+        let t462 = fma(-dq7, t450, fma(t30, ddq7, t388));
+        let t463 = fma(dq7, t451, fma(-ddq7, t445, t389));
+        let t464 = fma(dq7, t452, fma(-ddq7, t446, t390));
+        let t465 = fma(dq7, t453, fma(ddq7, t447, t391));
+        let t466 = fma(-t32, p.l7, t442);
+        let t467 = fma(t34, p.l7, t443);
+        let t468 = fma(t36, p.l7, t444);
+        let t469 = p.m7 * t466;
+        let t470 = p.m7 * t467;
+        let t471 = p.m7 * t468;
+        let t472 = t31 * p.ixx7;
+        let t473 = t32 * p.iyy7;
+        let t474 = t26 * p.izz7;
+        let t475 = t33 * p.ixx7;
+        let t476 = t34 * p.iyy7;
+        let t477 = t28 * p.izz7;
+        let t478 = t466 * t466;
+        let t479 = t467 * t467;
+        let t480 = t468 * t468;
+        let t481 = t480 + (t478 + t479);
+        let t482 = fma(p.m7, t481 - t478, fma(t26, t474, fma(t32, t473, t31 * t472)));
+        let t483 = fma(p.m7, t466 * t467, fma(-t28, t474, fma(t34, t473, t33 * t472)));
+        let t484 = fma(p.m7, t466 * t468, fma(t30, t474, fma(t36, t473, t35 * t472)));
+        let t485 = fma(p.m7, t481 - t479, fma(t28, t477, fma(t34, t476, t33 * t475)));
+        let t486 = fma(-p.m7, t467 * t468, fma(-t30, t477, fma(t36, t476, t35 * t475)));
+        let t487 = fma(
             p.m7,
-            t509 - t508,
+            t481 - t480,
             fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        let t516 = t483 * t511;
-        let t517 = t484 * t512;
-        let t518 = t482 * t511;
-        let t519 = t484 * t514;
-        let t520 = t482 * t512;
-        let t521 = t483 * t514;
-        let t522 = t487 * t498;
-        let t523 = t486 * t499;
-        let t524 = t485 * t499;
-        let t525 = t487 * t497;
-        let t526 = t486 * t497;
-        let t527 = t485 * t498;
-        let t528 = t517 + fma(t482, t510, t516) - (t522 + t523);
-        let t529 = t519 + fma(t483, t513, t518) - (t524 + t525);
-        let t530 = fma(t484, t515, t520 + t521) + (t527 - t526);
-        let t531 = fma(p.m7, t485, fma(-t483, t499, t484 * t498));
-        let t532 = fma(-p.m7, t486, fma(t482, t499, t484 * t497));
-        let t533 = fma(p.m7, t487, -fma(t483, t497, t482 * t498));
-        let t534 = t483 * t512;
-        let t535 = t484 * t511;
-        let t536 = t534 - t535;
-        let t537 = t482 * t514;
-        let t538 = t535 - t537;
-        let t539 = t537 - t534;
-        let t540 = t485 * t497;
-        let t541 = t486 * t498;
-        let t542 = t487 * t499;
-        let t543 = T::lit(2.0) * (t540 + t541 - t542);
-        let t544 = fma(-t32, t77, t464);
-        let t545 = fma(t34, t77, t465);
-        let t546 = fma(t36, t77, t466);
-        let t547 = fma(-t35, t545, t33 * t546);
-        let t548 = fma(t35, t544, t31 * t546);
-        let t549 = fma(t31, t545, t33 * t544);
-        let t550 = fma(-t33, t484, t35 * t483);
-        let t551 = fma(-t35, t482, t31 * t484);
-        let t552 = fma(-t31, t483, t33 * t482);
-        let t553 = fma(t484, t548, t483 * t549) - fma(t33, t487, t35 * t486);
-        let t554 = fma(-t482, t549, t484 * t547) + fma(-t35, t485, t31 * t487);
-        let t555 = fma(t31, t486, t33 * t485) - fma(t483, t547, t482 * t548);
-        let t556 = fma(-t33, t490, t35 * t489) + fma(-t484, t551, t483 * t552);
-        let t557 = fma(-t35, t488, t31 * t490) + fma(-t482, t552, t484 * t550);
-        let t558 = fma(-t31, t489, t33 * t488) + fma(-t483, t550, t482 * t551);
-        let t559 = fma(t490, t548, t489 * t549) + fma(-t33, t493, t35 * t492)
-            + (fma(-t484, t554, t483 * t555) - fma(t487, t551, t486 * t552));
-        let t560 = fma(-t488, t549, t490 * t547) + fma(-t35, t491, t31 * t493)
-            + (fma(-t482, t555, t484 * t553) + fma(-t485, t552, t487 * t550));
-        let t561 = fma(-t31, t492, t33 * t491) - fma(t489, t547, t488 * t548)
-            + (fma(-t483, t553, t482 * t554) + fma(t486, t550, t485 * t551));
-        let t562 = fma(dq8, t31, t482);
-        let t563 = fma(dq8, t33, t483);
-        let t564 = fma(dq8, t35, t484);
-        let t565 = fma(dq8, t547, t485);
-        let t566 = fma(dq8, t548, t486);
-        let t567 = fma(dq8, t549, t487);
-        let t568 = fma(dq8, t550, fma(t31, ddq8, t488));
-        let t569 = fma(dq8, t551, fma(t33, ddq8, t489));
-        let t570 = fma(dq8, t552, fma(t35, ddq8, t490));
-        let t571 = fma(dq8, t553, fma(ddq8, t547, t491));
-        let t572 = fma(dq8, t554, fma(-ddq8, t548, t492));
-        let t573 = fma(dq8, t555, fma(ddq8, t549, t493));
-        let t574 = fma(-t37, p.l8, t544);
-        let t575 = fma(t39, p.l8, t545);
-        let t576 = fma(t41, p.l8, t546);
-        let t577 = p.m8 * t574;
-        let t578 = p.m8 * t575;
-        let t579 = p.m8 * t576;
-        let t580 = t31 * p.ixx8;
-        let t581 = t37 * p.iyy8;
-        let t582 = t38 * p.izz8;
-        let t583 = t33 * p.ixx8;
-        let t584 = t39 * p.iyy8;
-        let t585 = t40 * p.izz8;
-        let t586 = t574 * t574;
-        let t587 = t575 * t575;
-        let t588 = t576 * t576;
-        let t589 = t588 + (t586 + t587);
-        let t590 = fma(p.m8, t589 - t586, fma(t38, t582, fma(t37, t581, t31 * t580)));
-        let t591 = fma(p.m8, t574 * t575, fma(-t40, t582, fma(t39, t581, t33 * t580)));
-        let t592 = fma(p.m8, t574 * t576, fma(t42, t582, fma(t41, t581, t35 * t580)));
-        let t593 = fma(p.m8, t589 - t587, fma(t40, t585, fma(t39, t584, t33 * t583)));
-        let t594 = fma(-p.m8, t575 * t576, fma(-t42, t585, fma(t41, t584, t35 * t583)));
-        let t595 = fma(
+        let t488 = t455 * t483;
+        let t489 = t456 * t484;
+        let t490 = t454 * t483;
+        let t491 = t456 * t486;
+        let t492 = t454 * t484;
+        let t493 = t455 * t486;
+        let t494 = t459 * t470;
+        let t495 = t458 * t471;
+        let t496 = t457 * t471;
+        let t497 = t459 * t469;
+        let t498 = t458 * t469;
+        let t499 = t457 * t470;
+        let t500 = t489 + fma(t454, t482, t488) - (t494 + t495);
+        let t501 = t491 + fma(t455, t485, t490) - (t496 + t497);
+        let t502 = fma(t456, t487, t492 + t493) + (t499 - t498);
+        let t503 = fma(p.m7, t457, fma(-t455, t471, t456 * t470));
+        let t504 = fma(-p.m7, t458, fma(t454, t471, t456 * t469));
+        let t505 = fma(p.m7, t459, -fma(t455, t469, t454 * t470));
+        let t506 = t455 * t484;
+        let t507 = t456 * t483;
+        let t508 = t506 - t507;
+        let t509 = t454 * t486;
+        let t510 = t507 - t509;
+        [
+            t383, t384, t385, t386, t387, t388, t389, t390, t391, t395, t396, t397, t408, t409,
+            t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420, t421, t422, t423,
+            t424, t425, t426, t427, t428, t429, t430, t431, t434, t436, t437, t438, t439, t440,
+            t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453, t454,
+            t455, t456, t457, t458, t459, t460, t461, t462, t463, t464, t465, t469, t470, t471,
+            t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495,
+            t496, t497, t498, t499, t500, t501, t502, t503, t504, t505, t506, t508, t509, t510,
+        ]
+    };
+    let [t511, t512, t513, t514, t515, t519, t520, t521, t522, t523, t524, t525, t526,
+    t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t543,
+    t544, t545, t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567,
+    t568, t569, t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t582, t584,
+    t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598,
+    t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612,
+    t613, t617, t618, t619, t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = t509 - t506;
+        let t512 = t457 * t469;
+        let t513 = t458 * t470;
+        let t514 = t459 * t471;
+        let t515 = T::lit(2.0) * (t512 + t513 - t514);
+        let t516 = fma(-t32, t77, t442);
+        let t517 = fma(t34, t77, t443);
+        let t518 = fma(t36, t77, t444);
+        let t519 = fma(-t35, t517, t33 * t518);
+        let t520 = fma(t35, t516, t31 * t518);
+        let t521 = fma(t31, t517, t33 * t516);
+        let t522 = fma(-t33, t456, t35 * t455);
+        let t523 = fma(-t35, t454, t31 * t456);
+        let t524 = fma(-t31, t455, t33 * t454);
+        let t525 = fma(t456, t520, t455 * t521) - fma(t33, t459, t35 * t458);
+        let t526 = fma(-t454, t521, t456 * t519) + fma(-t35, t457, t31 * t459);
+        let t527 = fma(t31, t458, t33 * t457) - fma(t455, t519, t454 * t520);
+        let t528 = fma(dq8, t31, t454);
+        let t529 = fma(dq8, t33, t455);
+        let t530 = fma(dq8, t35, t456);
+        let t531 = fma(dq8, t519, t457);
+        let t532 = fma(dq8, t520, t458);
+        let t533 = fma(dq8, t521, t459);
+        let t534 = fma(dq8, t522, fma(t31, ddq8, t460));
+        let t535 = fma(dq8, t523, fma(t33, ddq8, t461));
+        let t536 = fma(dq8, t524, fma(t35, ddq8, t462));
+        let t537 = fma(dq8, t525, fma(ddq8, t519, t463));
+        let t538 = fma(dq8, t526, fma(-ddq8, t520, t464));
+        let t539 = fma(dq8, t527, fma(ddq8, t521, t465));
+        let t540 = fma(-t37, p.l8, t516);
+        let t541 = fma(t39, p.l8, t517);
+        let t542 = fma(t41, p.l8, t518);
+        let t543 = p.m8 * t540;
+        let t544 = p.m8 * t541;
+        let t545 = p.m8 * t542;
+        let t546 = t31 * p.ixx8;
+        let t547 = t37 * p.iyy8;
+        let t548 = t38 * p.izz8;
+        let t549 = t33 * p.ixx8;
+        let t550 = t39 * p.iyy8;
+        let t551 = t40 * p.izz8;
+        let t552 = t540 * t540;
+        let t553 = t541 * t541;
+        let t554 = t542 * t542;
+        let t555 = t554 + (t552 + t553);
+        let t556 = fma(p.m8, t555 - t552, fma(t38, t548, fma(t37, t547, t31 * t546)));
+        let t557 = fma(p.m8, t540 * t541, fma(-t40, t548, fma(t39, t547, t33 * t546)));
+        let t558 = fma(p.m8, t540 * t542, fma(t42, t548, fma(t41, t547, t35 * t546)));
+        let t559 = fma(p.m8, t555 - t553, fma(t40, t551, fma(t39, t550, t33 * t549)));
+        let t560 = fma(-p.m8, t541 * t542, fma(-t42, t551, fma(t41, t550, t35 * t549)));
+        let t561 = fma(
             p.m8,
-            t589 - t588,
+            t555 - t554,
             fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        let t596 = t563 * t591;
-        let t597 = t564 * t592;
-        let t598 = t562 * t591;
-        let t599 = t564 * t594;
-        let t600 = t562 * t592;
-        let t601 = t563 * t594;
-        let t602 = t567 * t578;
-        let t603 = t566 * t579;
-        let t604 = t565 * t579;
-        let t605 = t567 * t577;
-        let t606 = t566 * t577;
-        let t607 = t565 * t578;
-        let t608 = t597 + fma(t562, t590, t596) - (t602 + t603);
-        let t609 = t599 + fma(t563, t593, t598) - (t604 + t605);
-        let t610 = fma(t564, t595, t600 + t601) + (t607 - t606);
-        let t611 = fma(p.m8, t565, fma(-t563, t579, t564 * t578));
-        let t612 = fma(-p.m8, t566, fma(t562, t579, t564 * t577));
-        let t613 = fma(p.m8, t567, -fma(t563, t577, t562 * t578));
-        let t614 = t563 * t592;
-        let t615 = t564 * t591;
-        let t616 = t614 - t615;
-        let t617 = t562 * t594;
-        let t618 = t615 - t617;
-        let t619 = t617 - t614;
-        let t620 = t565 * t577;
-        let t621 = t566 * t578;
-        let t622 = t567 * t579;
-        let t623 = T::lit(2.0) * (t620 + t621 - t622);
-        let t624 = fma(-t37, t78, t544);
-        let t625 = fma(t39, t78, t545);
-        let t626 = fma(t41, t78, t546);
-        let t627 = fma(t40, t626, t42 * t625);
-        let t628 = fma(t42, t624, t38 * t626);
-        let t629 = fma(-t40, t624, t38 * t625);
-        let t630 = fma(t40, t564, t42 * t563);
-        let t631 = fma(-t42, t562, t38 * t564);
-        let t632 = fma(t38, t563, t40 * t562);
-        let t633 = fma(t564, t628, t563 * t629) + fma(-t42, t566, t40 * t567);
-        let t634 = fma(-t42, t565, t38 * t567) - fma(t562, t629, t564 * t627);
-        let t635 = fma(-t562, t628, t563 * t627) + fma(-t40, t565, t38 * t566);
-        let t636 = fma(t40, t570, t42 * t569) - fma(t564, t631, t563 * t632);
-        let t637 = fma(-t42, t568, t38 * t570) + fma(t562, t632, t564 * t630);
-        let t638 = fma(-t563, t630, t562 * t631) - fma(t38, t569, t40 * t568);
+        let t562 = t529 * t557;
+        let t563 = t530 * t558;
+        let t564 = t528 * t557;
+        let t565 = t530 * t560;
+        let t566 = t528 * t558;
+        let t567 = t529 * t560;
+        let t568 = t533 * t544;
+        let t569 = t532 * t545;
+        let t570 = t531 * t545;
+        let t571 = t533 * t543;
+        let t572 = t532 * t543;
+        let t573 = t531 * t544;
+        let t574 = t563 + fma(t528, t556, t562) - (t568 + t569);
+        let t575 = t565 + fma(t529, t559, t564) - (t570 + t571);
+        let t576 = fma(t530, t561, t566 + t567) + (t573 - t572);
+        let t577 = fma(p.m8, t531, fma(-t529, t545, t530 * t544));
+        let t578 = fma(-p.m8, t532, fma(t528, t545, t530 * t543));
+        let t579 = fma(p.m8, t533, -fma(t529, t543, t528 * t544));
+        let t580 = t529 * t558;
+        let t581 = t530 * t557;
+        let t582 = t580 - t581;
+        let t583 = t528 * t560;
+        let t584 = t581 - t583;
+        let t585 = t583 - t580;
+        let t586 = t531 * t543;
+        let t587 = t532 * t544;
+        let t588 = t533 * t545;
+        let t589 = T::lit(2.0) * (t586 + t587 - t588);
+        let t590 = fma(-t37, t78, t516);
+        let t591 = fma(t39, t78, t517);
+        let t592 = fma(t41, t78, t518);
+        let t593 = fma(t40, t592, t42 * t591);
+        let t594 = fma(t42, t590, t38 * t592);
+        let t595 = fma(-t40, t590, t38 * t591);
+        let t596 = fma(t40, t530, t42 * t529);
+        let t597 = fma(-t42, t528, t38 * t530);
+        let t598 = fma(t38, t529, t40 * t528);
+        let t599 = fma(t530, t594, t529 * t595) + fma(-t42, t532, t40 * t533);
+        let t600 = fma(-t42, t531, t38 * t533) - fma(t528, t595, t530 * t593);
+        let t601 = fma(-t528, t594, t529 * t593) + fma(-t40, t531, t38 * t532);
+        let t602 = fma(dq9, t38, t528);
+        let t603 = fma(-dq9, t40, t529);
+        let t604 = fma(dq9, t42, t530);
+        let t605 = fma(-dq9, t593, t531);
+        let t606 = fma(dq9, t594, t532);
+        let t607 = fma(dq9, t595, t533);
+        let t608 = fma(dq9, t596, fma(t38, ddq9, t534));
+        let t609 = fma(dq9, t597, fma(-t40, ddq9, t535));
+        let t610 = fma(-dq9, t598, fma(t42, ddq9, t536));
+        let t611 = fma(dq9, t599, fma(-ddq9, t593, t537));
+        let t612 = fma(dq9, t600, fma(-ddq9, t594, t538));
+        let t613 = fma(dq9, t601, fma(ddq9, t595, t539));
+        let t614 = fma(-t44, p.l9, t590);
+        let t615 = fma(t46, p.l9, t591);
+        let t616 = fma(t48, p.l9, t592);
+        let t617 = p.m9 * t614;
+        let t618 = p.m9 * t615;
+        let t619 = p.m9 * t616;
+        let t620 = t43 * p.ixx9;
+        let t621 = t44 * p.iyy9;
+        let t622 = t38 * p.izz9;
+        let t623 = t45 * p.ixx9;
+        let t624 = t46 * p.iyy9;
+        let t625 = t40 * p.izz9;
+        let t626 = t614 * t614;
+        let t627 = t615 * t615;
+        let t628 = t616 * t616;
+        let t629 = t628 + (t626 + t627);
+        let t630 = fma(p.m9, t629 - t626, fma(t38, t622, fma(t44, t621, t43 * t620)));
+        let t631 = fma(p.m9, t614 * t615, fma(-t40, t622, fma(t46, t621, t45 * t620)));
+        let t632 = fma(p.m9, t614 * t616, fma(t42, t622, fma(t48, t621, t47 * t620)));
+        let t633 = fma(p.m9, t629 - t627, fma(t40, t625, fma(t46, t624, t45 * t623)));
+        let t634 = fma(-p.m9, t615 * t616, fma(-t42, t625, fma(t48, t624, t47 * t623)));
+        let t635 = fma(
+            p.m9,
+            t629 - t628,
+            fma(t42, t42 * p.izz9, fma(t48, t48 * p.iyy9, t47 * (t47 * p.ixx9))),
+        );
+        let t636 = t603 * t631;
+        let t637 = t604 * t632;
+        let t638 = t602 * t631;
         [
-            t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524,
-            t525, t526, t527, t528, t529, t530, t531, t532, t533, t536, t538, t539, t540, t541,
-            t542, t543, t547, t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
-            t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572,
-            t573, t577, t578, t579, t590, t591, t592, t593, t594, t595, t596, t597, t598, t599,
+            t511, t512, t513, t514, t515, t519, t520, t521, t522, t523, t524, t525, t526, t527,
+            t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t543, t544,
+            t545, t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568,
+            t569, t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t582, t584, t585,
+            t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597, t598, t599,
             t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613,
-            t616, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
-            t631, t632, t633, t634, t635, t636, t637, t638,
+            t617, t618, t619, t630, t631, t632, t633, t634, t635, t636, t637, t638,
         ]
     };
     let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
-    t652, t653, t657, t658, t659, t670, t671, t672, t673, t674, t675, t676, t677, t678,
-    t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692,
-    t693, t696, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709,
-    t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723,
-    t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t737, t738, t739, t750,
-    t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
-    t765, t766] = {
-        let t639 = fma(t570, t628, t569 * t629) + fma(t40, t573, t42 * t572)
-            + (fma(-t564, t634, t563 * t635) + fma(-t567, t631, t566 * t632));
-        let t640 = fma(-t42, t571, t38 * t573) - fma(t568, t629, t570 * t627)
-            + (fma(-t562, t635, t564 * t633) + fma(t565, t632, t567 * t630));
-        let t641 = fma(-t568, t628, t569 * t627) - fma(t38, t572, t40 * t571)
-            + (fma(-t563, t633, t562 * t634) + fma(t566, t630, t565 * t631));
-        let t642 = fma(dq9, t38, t562);
-        let t643 = fma(-dq9, t40, t563);
-        let t644 = fma(dq9, t42, t564);
-        let t645 = fma(-dq9, t627, t565);
-        let t646 = fma(dq9, t628, t566);
-        let t647 = fma(dq9, t629, t567);
-        let t648 = fma(dq9, t630, fma(t38, ddq9, t568));
-        let t649 = fma(dq9, t631, fma(-t40, ddq9, t569));
-        let t650 = fma(-dq9, t632, fma(t42, ddq9, t570));
-        let t651 = fma(dq9, t633, fma(-ddq9, t627, t571));
-        let t652 = fma(dq9, t634, fma(-ddq9, t628, t572));
-        let t653 = fma(dq9, t635, fma(ddq9, t629, t573));
-        let t654 = fma(-t44, p.l9, t624);
-        let t655 = fma(t46, p.l9, t625);
-        let t656 = fma(t48, p.l9, t626);
-        let t657 = p.m9 * t654;
-        let t658 = p.m9 * t655;
-        let t659 = p.m9 * t656;
-        let t660 = t43 * p.ixx9;
-        let t661 = t44 * p.iyy9;
-        let t662 = t38 * p.izz9;
-        let t663 = t45 * p.ixx9;
-        let t664 = t46 * p.iyy9;
-        let t665 = t40 * p.izz9;
-        let t666 = t654 * t654;
-        let t667 = t655 * t655;
-        let t668 = t656 * t656;
-        let t669 = t668 + (t666 + t667);
-        let t670 = fma(p.m9, t669 - t666, fma(t38, t662, fma(t44, t661, t43 * t660)));
-        let t671 = fma(p.m9, t654 * t655, fma(-t40, t662, fma(t46, t661, t45 * t660)));
-        let t672 = fma(p.m9, t654 * t656, fma(t42, t662, fma(t48, t661, t47 * t660)));
-        let t673 = fma(p.m9, t669 - t667, fma(t40, t665, fma(t46, t664, t45 * t663)));
-        let t674 = fma(-p.m9, t655 * t656, fma(-t42, t665, fma(t48, t664, t47 * t663)));
-        let t675 = fma(
-            p.m9,
-            t669 - t668,
-            fma(t42, t42 * p.izz9, fma(t48, t48 * p.iyy9, t47 * (t47 * p.ixx9))),
-        );
-        let t676 = t643 * t671;
-        let t677 = t644 * t672;
-        let t678 = t642 * t671;
-        let t679 = t644 * t674;
-        let t680 = t642 * t672;
-        let t681 = t643 * t674;
-        let t682 = t647 * t658;
-        let t683 = t646 * t659;
-        let t684 = t645 * t659;
-        let t685 = t647 * t657;
-        let t686 = t646 * t657;
-        let t687 = t645 * t658;
-        let t688 = t677 + fma(t642, t670, t676) - (t682 + t683);
-        let t689 = t679 + fma(t643, t673, t678) - (t684 + t685);
-        let t690 = fma(t644, t675, t680 + t681) + (t687 - t686);
-        let t691 = fma(p.m9, t645, fma(-t643, t659, t644 * t658));
-        let t692 = fma(-p.m9, t646, fma(t642, t659, t644 * t657));
-        let t693 = fma(p.m9, t647, -fma(t643, t657, t642 * t658));
-        let t694 = t643 * t672;
-        let t695 = t644 * t671;
-        let t696 = t694 - t695;
-        let t697 = t642 * t674;
-        let t698 = t695 - t697;
-        let t699 = t697 - t694;
-        let t700 = t645 * t657;
-        let t701 = t646 * t658;
-        let t702 = t647 * t659;
-        let t703 = T::lit(2.0) * (t700 + t701 - t702);
-        let t704 = fma(-t44, t79, t624);
-        let t705 = fma(t46, t79, t625);
-        let t706 = fma(t48, t79, t626);
-        let t707 = fma(-t47, t705, t45 * t706);
-        let t708 = fma(t47, t704, t43 * t706);
-        let t709 = fma(t43, t705, t45 * t704);
-        let t710 = fma(-t45, t644, t47 * t643);
-        let t711 = fma(-t47, t642, t43 * t644);
-        let t712 = fma(-t43, t643, t45 * t642);
-        let t713 = fma(t644, t708, t643 * t709) - fma(t45, t647, t47 * t646);
-        let t714 = fma(-t642, t709, t644 * t707) + fma(-t47, t645, t43 * t647);
-        let t715 = fma(t43, t646, t45 * t645) - fma(t643, t707, t642 * t708);
-        let t716 = fma(-t45, t650, t47 * t649) + fma(-t644, t711, t643 * t712);
-        let t717 = fma(-t47, t648, t43 * t650) + fma(-t642, t712, t644 * t710);
-        let t718 = fma(-t43, t649, t45 * t648) + fma(-t643, t710, t642 * t711);
-        let t719 = fma(t650, t708, t649 * t709) + fma(-t45, t653, t47 * t652)
-            + (fma(-t644, t714, t643 * t715) - fma(t647, t711, t646 * t712));
-        let t720 = fma(-t648, t709, t650 * t707) + fma(-t47, t651, t43 * t653)
-            + (fma(-t642, t715, t644 * t713) + fma(-t645, t712, t647 * t710));
-        let t721 = fma(-t43, t652, t45 * t651) - fma(t649, t707, t648 * t708)
-            + (fma(-t643, t713, t642 * t714) + fma(t646, t710, t645 * t711));
-        let t722 = fma(dq10, t43, t642);
-        let t723 = fma(dq10, t45, t643);
-        let t724 = fma(dq10, t47, t644);
-        let t725 = fma(dq10, t707, t645);
-        let t726 = fma(dq10, t708, t646);
-        let t727 = fma(dq10, t709, t647);
-        let t728 = fma(dq10, t710, fma(t43, ddq10, t648));
-        let t729 = fma(dq10, t711, fma(t45, ddq10, t649));
-        let t730 = fma(dq10, t712, fma(t47, ddq10, t650));
-        let t731 = fma(dq10, t713, fma(ddq10, t707, t651));
-        let t732 = fma(dq10, t714, fma(-ddq10, t708, t652));
-        let t733 = fma(dq10, t715, fma(ddq10, t709, t653));
-        let t734 = fma(-t49, p.l10, t704);
-        let t735 = fma(t51, p.l10, t705);
-        let t736 = fma(t53, p.l10, t706);
-        let t737 = p.m10 * t734;
-        let t738 = p.m10 * t735;
-        let t739 = p.m10 * t736;
-        let t740 = t43 * p.ixx10;
-        let t741 = t49 * p.iyy10;
-        let t742 = t50 * p.izz10;
-        let t743 = t45 * p.ixx10;
-        let t744 = t51 * p.iyy10;
-        let t745 = t52 * p.izz10;
-        let t746 = t734 * t734;
-        let t747 = t735 * t735;
-        let t748 = t736 * t736;
-        let t749 = t748 + (t746 + t747);
-        let t750 = fma(p.m10, t749 - t746, fma(t50, t742, fma(t49, t741, t43 * t740)));
-        let t751 = fma(p.m10, t734 * t735, fma(-t52, t742, fma(t51, t741, t45 * t740)));
-        let t752 = fma(p.m10, t734 * t736, fma(t54, t742, fma(t53, t741, t47 * t740)));
-        let t753 = fma(p.m10, t749 - t747, fma(t52, t745, fma(t51, t744, t45 * t743)));
-        let t754 = fma(-p.m10, t735 * t736, fma(-t54, t745, fma(t53, t744, t47 * t743)));
-        let t755 = fma(
+    t652, t653, t656, t658, t659, t660, t661, t662, t663, t667, t668, t669, t670, t671,
+    t672, t673, t674, t675, t676, t677, t678, t679, t680, t681, t682, t683, t684, t685,
+    t686, t687, t691, t692, t693, t704, t705, t706, t707, t708, t709, t710, t711, t712,
+    t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723, t724, t725, t726,
+    t727, t730, t732, t733, t734, t735, t736, t737, t738, t739, t740, t741, t742, t743,
+    t744, t745, t746, t747, t748, t749, t750, t751, t752, t753, t754, t755, t756, t757,
+    t758, t759, t760, t761, t762, t763, t764, t765, t766] = {
+        let t639 = t604 * t634;
+        let t640 = t602 * t632;
+        let t641 = t603 * t634;
+        let t642 = t607 * t618;
+        let t643 = t606 * t619;
+        let t644 = t605 * t619;
+        let t645 = t607 * t617;
+        let t646 = t606 * t617;
+        let t647 = t605 * t618;
+        let t648 = t637 + fma(t602, t630, t636) - (t642 + t643);
+        let t649 = t639 + fma(t603, t633, t638) - (t644 + t645);
+        let t650 = fma(t604, t635, t640 + t641) + (t647 - t646);
+        let t651 = fma(p.m9, t605, fma(-t603, t619, t604 * t618));
+        let t652 = fma(-p.m9, t606, fma(t602, t619, t604 * t617));
+        let t653 = fma(p.m9, t607, -fma(t603, t617, t602 * t618));
+        let t654 = t603 * t632;
+        let t655 = t604 * t631;
+        let t656 = t654 - t655;
+        let t657 = t602 * t634;
+        let t658 = t655 - t657;
+        let t659 = t657 - t654;
+        let t660 = t605 * t617;
+        let t661 = t606 * t618;
+        let t662 = t607 * t619;
+        let t663 = T::lit(2.0) * (t660 + t661 - t662);
+        let t664 = fma(-t44, t79, t590);
+        let t665 = fma(t46, t79, t591);
+        let t666 = fma(t48, t79, t592);
+        let t667 = fma(-t47, t665, t45 * t666);
+        let t668 = fma(t47, t664, t43 * t666);
+        let t669 = fma(t43, t665, t45 * t664);
+        let t670 = fma(-t45, t604, t47 * t603);
+        let t671 = fma(-t47, t602, t43 * t604);
+        let t672 = fma(-t43, t603, t45 * t602);
+        let t673 = fma(t604, t668, t603 * t669) - fma(t45, t607, t47 * t606);
+        let t674 = fma(-t602, t669, t604 * t667) + fma(-t47, t605, t43 * t607);
+        let t675 = fma(t43, t606, t45 * t605) - fma(t603, t667, t602 * t668);
+        let t676 = fma(dq10, t43, t602);
+        let t677 = fma(dq10, t45, t603);
+        let t678 = fma(dq10, t47, t604);
+        let t679 = fma(dq10, t667, t605);
+        let t680 = fma(dq10, t668, t606);
+        let t681 = fma(dq10, t669, t607);
+        let t682 = fma(dq10, t670, fma(t43, ddq10, t608));
+        let t683 = fma(dq10, t671, fma(t45, ddq10, t609));
+        let t684 = fma(dq10, t672, fma(t47, ddq10, t610));
+        let t685 = fma(dq10, t673, fma(ddq10, t667, t611));
+        let t686 = fma(dq10, t674, fma(-ddq10, t668, t612));
+        let t687 = fma(dq10, t675, fma(ddq10, t669, t613));
+        let t688 = fma(-t49, p.l10, t664);
+        let t689 = fma(t51, p.l10, t665);
+        let t690 = fma(t53, p.l10, t666);
+        let t691 = p.m10 * t688;
+        let t692 = p.m10 * t689;
+        let t693 = p.m10 * t690;
+        let t694 = t43 * p.ixx10;
+        let t695 = t49 * p.iyy10;
+        let t696 = t50 * p.izz10;
+        let t697 = t45 * p.ixx10;
+        let t698 = t51 * p.iyy10;
+        let t699 = t52 * p.izz10;
+        let t700 = t688 * t688;
+        let t701 = t689 * t689;
+        let t702 = t690 * t690;
+        let t703 = t702 + (t700 + t701);
+        let t704 = fma(p.m10, t703 - t700, fma(t50, t696, fma(t49, t695, t43 * t694)));
+        let t705 = fma(p.m10, t688 * t689, fma(-t52, t696, fma(t51, t695, t45 * t694)));
+        let t706 = fma(p.m10, t688 * t690, fma(t54, t696, fma(t53, t695, t47 * t694)));
+        let t707 = fma(p.m10, t703 - t701, fma(t52, t699, fma(t51, t698, t45 * t697)));
+        let t708 = fma(-p.m10, t689 * t690, fma(-t54, t699, fma(t53, t698, t47 * t697)));
+        let t709 = fma(
             p.m10,
-            t749 - t748,
+            t703 - t702,
             fma(t54, t54 * p.izz10, fma(t53, t53 * p.iyy10, t47 * (t47 * p.ixx10))),
         );
-        let t756 = t723 * t751;
-        let t757 = t724 * t752;
-        let t758 = t722 * t751;
-        let t759 = t724 * t754;
-        let t760 = t722 * t752;
-        let t761 = t723 * t754;
-        let t762 = t727 * t738;
-        let t763 = t726 * t739;
-        let t764 = t725 * t739;
-        let t765 = t727 * t737;
-        let t766 = t726 * t737;
+        let t710 = t677 * t705;
+        let t711 = t678 * t706;
+        let t712 = t676 * t705;
+        let t713 = t678 * t708;
+        let t714 = t676 * t706;
+        let t715 = t677 * t708;
+        let t716 = t681 * t692;
+        let t717 = t680 * t693;
+        let t718 = t679 * t693;
+        let t719 = t681 * t691;
+        let t720 = t680 * t691;
+        let t721 = t679 * t692;
+        let t722 = t711 + fma(t676, t704, t710) - (t716 + t717);
+        let t723 = t713 + fma(t677, t707, t712) - (t718 + t719);
+        let t724 = fma(t678, t709, t714 + t715) + (t721 - t720);
+        let t725 = fma(p.m10, t679, fma(-t677, t693, t678 * t692));
+        let t726 = fma(-p.m10, t680, fma(t676, t693, t678 * t691));
+        let t727 = fma(p.m10, t681, -fma(t677, t691, t676 * t692));
+        let t728 = t677 * t706;
+        let t729 = t678 * t705;
+        let t730 = t728 - t729;
+        let t731 = t676 * t708;
+        let t732 = t729 - t731;
+        let t733 = t731 - t728;
+        let t734 = t679 * t691;
+        let t735 = t680 * t692;
+        let t736 = t681 * t693;
+        let t737 = T::lit(2.0) * (t734 + t735 - t736);
+        let t738 = fma(-t49, t80, t664);
+        let t739 = fma(t51, t80, t665);
+        let t740 = fma(t53, t80, t666);
+        let t741 = fma(t52, t740, t54 * t739);
+        let t742 = fma(t54, t738, t50 * t740);
+        let t743 = fma(-t52, t738, t50 * t739);
+        let t744 = fma(t52, t678, t54 * t677);
+        let t745 = fma(-t54, t676, t50 * t678);
+        let t746 = fma(t50, t677, t52 * t676);
+        let t747 = fma(t678, t742, t677 * t743) + fma(-t54, t680, t52 * t681);
+        let t748 = fma(-t54, t679, t50 * t681) - fma(t676, t743, t678 * t741);
+        let t749 = fma(-t676, t742, t677 * t741) + fma(-t52, t679, t50 * t680);
+        let t750 = fma(dq11, t50, t676);
+        let t751 = fma(-dq11, t52, t677);
+        let t752 = fma(dq11, t54, t678);
+        let t753 = fma(-dq11, t741, t679);
+        let t754 = fma(dq11, t742, t680);
+        let t755 = fma(dq11, t743, t681);
+        let t756 = fma(dq11, t744, fma(t50, ddq11, t682));
+        let t757 = fma(dq11, t745, fma(-t52, ddq11, t683));
+        let t758 = fma(-dq11, t746, fma(t54, ddq11, t684));
+        let t759 = fma(dq11, t747, fma(-ddq11, t741, t685));
+        let t760 = fma(dq11, t748, fma(-ddq11, t742, t686));
+        let t761 = fma(dq11, t749, fma(ddq11, t743, t687));
+        let t762 = fma(-t56, p.l11, t738);
+        let t763 = fma(t58, p.l11, t739);
+        let t764 = fma(t60, p.l11, t740);
+        let t765 = p.m11 * t762;
+        let t766 = p.m11 * t763;
         [
             t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t652,
-            t653, t657, t658, t659, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679,
-            t680, t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693,
-            t696, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710,
-            t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722, t723, t724,
-            t725, t726, t727, t728, t729, t730, t731, t732, t733, t737, t738, t739, t750, t751,
-            t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765,
-            t766,
+            t653, t656, t658, t659, t660, t661, t662, t663, t667, t668, t669, t670, t671, t672,
+            t673, t674, t675, t676, t677, t678, t679, t680, t681, t682, t683, t684, t685, t686,
+            t687, t691, t692, t693, t704, t705, t706, t707, t708, t709, t710, t711, t712, t713,
+            t714, t715, t716, t717, t718, t719, t720, t721, t722, t723, t724, t725, t726, t727,
+            t730, t732, t733, t734, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744,
+            t745, t746, t747, t748, t749, t750, t751, t752, t753, t754, t755, t756, t757, t758,
+            t759, t760, t761, t762, t763, t764, t765, t766,
         ]
     };
-    let [t767, t768, t769, t770, t771, t772, t773, t776, t778, t779, t780, t781, t782,
-    t783, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
-    t800, t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t812, t813,
-    t817, t818, t819, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840,
-    t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t856,
-    t858, t859, t860, t861, t862, t863, t865, t866, t867, t868, t869, t870, t871, t872,
-    t873, t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886,
-    t887, t888, t889, t890, t891, t892, t893, t894] = {
-        let t767 = t725 * t738;
-        let t768 = t757 + fma(t722, t750, t756) - (t762 + t763);
-        let t769 = t759 + fma(t723, t753, t758) - (t764 + t765);
-        let t770 = fma(t724, t755, t760 + t761) + (t767 - t766);
-        let t771 = fma(p.m10, t725, fma(-t723, t739, t724 * t738));
-        let t772 = fma(-p.m10, t726, fma(t722, t739, t724 * t737));
-        let t773 = fma(p.m10, t727, -fma(t723, t737, t722 * t738));
-        let t774 = t723 * t752;
-        let t775 = t724 * t751;
-        let t776 = t774 - t775;
-        let t777 = t722 * t754;
-        let t778 = t775 - t777;
-        let t779 = t777 - t774;
-        let t780 = t725 * t737;
-        let t781 = t726 * t738;
-        let t782 = t727 * t739;
-        let t783 = T::lit(2.0) * (t780 + t781 - t782);
-        let t784 = fma(-t49, t80, t704);
-        let t785 = fma(t51, t80, t705);
-        let t786 = fma(t53, t80, t706);
-        let t787 = fma(t52, t786, t54 * t785);
-        let t788 = fma(t54, t784, t50 * t786);
-        let t789 = fma(-t52, t784, t50 * t785);
-        let t790 = fma(t52, t724, t54 * t723);
-        let t791 = fma(-t54, t722, t50 * t724);
-        let t792 = fma(t50, t723, t52 * t722);
-        let t793 = fma(t724, t788, t723 * t789) + fma(-t54, t726, t52 * t727);
-        let t794 = fma(-t54, t725, t50 * t727) - fma(t722, t789, t724 * t787);
-        let t795 = fma(-t722, t788, t723 * t787) + fma(-t52, t725, t50 * t726);
-        let t796 = fma(t52, t730, t54 * t729) - fma(t724, t791, t723 * t792);
-        let t797 = fma(-t54, t728, t50 * t730) + fma(t722, t792, t724 * t790);
-        let t798 = fma(-t723, t790, t722 * t791) - fma(t50, t729, t52 * t728);
-        let t799 = fma(t730, t788, t729 * t789) + fma(t52, t733, t54 * t732)
-            + (fma(-t724, t794, t723 * t795) + fma(-t727, t791, t726 * t792));
-        let t800 = fma(-t54, t731, t50 * t733) - fma(t728, t789, t730 * t787)
-            + (fma(-t722, t795, t724 * t793) + fma(t725, t792, t727 * t790));
-        let t801 = fma(-t728, t788, t729 * t787) - fma(t50, t732, t52 * t731)
-            + (fma(-t723, t793, t722 * t794) + fma(t726, t790, t725 * t791));
-        let t802 = fma(dq11, t50, t722);
-        let t803 = fma(-dq11, t52, t723);
-        let t804 = fma(dq11, t54, t724);
-        let t805 = fma(-dq11, t787, t725);
-        let t806 = fma(dq11, t788, t726);
-        let t807 = fma(dq11, t789, t727);
-        let t808 = fma(dq11, t790, fma(t50, ddq11, t728));
-        let t809 = fma(dq11, t791, fma(-t52, ddq11, t729));
-        let t810 = fma(-dq11, t792, fma(t54, ddq11, t730));
-        let t811 = fma(dq11, t793, fma(-ddq11, t787, t731));
-        let t812 = fma(dq11, t794, fma(-ddq11, t788, t732));
-        let t813 = fma(dq11, t795, fma(ddq11, t789, t733));
-        let t814 = fma(-t56, p.l11, t784);
-        let t815 = fma(t58, p.l11, t785);
-        let t816 = fma(t60, p.l11, t786);
-        let t817 = p.m11 * t814;
-        let t818 = p.m11 * t815;
-        let t819 = p.m11 * t816;
-        let t820 = t55 * p.ixx11;
-        let t821 = t56 * p.iyy11;
-        let t822 = t50 * p.izz11;
-        let t823 = t57 * p.ixx11;
-        let t824 = t58 * p.iyy11;
-        let t825 = t52 * p.izz11;
-        let t826 = t814 * t814;
-        let t827 = t815 * t815;
-        let t828 = t816 * t816;
-        let t829 = t828 + (t826 + t827);
-        let t830 = fma(p.m11, t829 - t826, fma(t50, t822, fma(t56, t821, t55 * t820)));
-        let t831 = fma(p.m11, t814 * t815, fma(-t52, t822, fma(t58, t821, t57 * t820)));
-        let t832 = fma(p.m11, t814 * t816, fma(t54, t822, fma(t60, t821, t59 * t820)));
-        let t833 = fma(p.m11, t829 - t827, fma(t52, t825, fma(t58, t824, t57 * t823)));
-        let t834 = fma(-p.m11, t815 * t816, fma(-t54, t825, fma(t60, t824, t59 * t823)));
-        let t835 = fma(
+    let [t767, t778, t779, t780, t781, t782, t783, t784, t785, t786, t787, t788, t789,
+    t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800, t801, t804, t806,
+    t807, t808, t809, t810, t811, t815, t816, t817, t818, t819, t820, t821, t822, t823,
+    t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t839, t840,
+    t841, t852, t853, t854, t855, t856, t857, t858, t859, t860, t861, t862, t863, t864,
+    t865, t866, t867, t868, t869, t870, t871, t872, t873, t874, t875, t878, t880, t881,
+    t882, t883, t884, t885] = {
+        let t767 = p.m11 * t764;
+        let t768 = t55 * p.ixx11;
+        let t769 = t56 * p.iyy11;
+        let t770 = t50 * p.izz11;
+        let t771 = t57 * p.ixx11;
+        let t772 = t58 * p.iyy11;
+        let t773 = t52 * p.izz11;
+        let t774 = t762 * t762;
+        let t775 = t763 * t763;
+        let t776 = t764 * t764;
+        let t777 = t776 + (t774 + t775);
+        let t778 = fma(p.m11, t777 - t774, fma(t50, t770, fma(t56, t769, t55 * t768)));
+        let t779 = fma(p.m11, t762 * t763, fma(-t52, t770, fma(t58, t769, t57 * t768)));
+        let t780 = fma(p.m11, t762 * t764, fma(t54, t770, fma(t60, t769, t59 * t768)));
+        let t781 = fma(p.m11, t777 - t775, fma(t52, t773, fma(t58, t772, t57 * t771)));
+        let t782 = fma(-p.m11, t763 * t764, fma(-t54, t773, fma(t60, t772, t59 * t771)));
+        let t783 = fma(
             p.m11,
-            t829 - t828,
+            t777 - t776,
             fma(t54, t54 * p.izz11, fma(t60, t60 * p.iyy11, t59 * (t59 * p.ixx11))),
         );
-        let t836 = t803 * t831;
-        let t837 = t804 * t832;
-        let t838 = t802 * t831;
-        let t839 = t804 * t834;
-        let t840 = t802 * t832;
-        let t841 = t803 * t834;
-        let t842 = t807 * t818;
-        let t843 = t806 * t819;
-        let t844 = t805 * t819;
-        let t845 = t807 * t817;
-        let t846 = t806 * t817;
-        let t847 = t805 * t818;
-        let t848 = t837 + fma(t802, t830, t836) - (t842 + t843);
-        let t849 = t839 + fma(t803, t833, t838) - (t844 + t845);
-        let t850 = fma(t804, t835, t840 + t841) + (t847 - t846);
-        let t851 = fma(p.m11, t805, fma(-t803, t819, t804 * t818));
-        let t852 = fma(-p.m11, t806, fma(t802, t819, t804 * t817));
-        let t853 = fma(p.m11, t807, -fma(t803, t817, t802 * t818));
-        let t854 = t803 * t832;
-        let t855 = t804 * t831;
-        let t856 = t854 - t855;
-        let t857 = t802 * t834;
-        let t858 = t855 - t857;
-        let t859 = t857 - t854;
-        let t860 = t805 * t817;
-        let t861 = t806 * t818;
-        let t862 = t807 * t819;
-        let t863 = T::lit(2.0) * (t860 + t861 - t862);
-        let t864 = fma(-t56, t81, t784);
-        let t865 = fma(t58, t81, t785);
-        let t866 = fma(t60, t81, t786);
-        let t867 = fma(-t59, t865, t57 * t866);
-        let t868 = fma(t59, t864, t55 * t866);
-        let t869 = fma(t55, t865, t57 * t864);
-        let t870 = fma(-t57, t804, t59 * t803);
-        let t871 = fma(-t59, t802, t55 * t804);
-        let t872 = fma(-t55, t803, t57 * t802);
-        let t873 = fma(t804, t868, t803 * t869) - fma(t57, t807, t59 * t806);
-        let t874 = fma(-t802, t869, t804 * t867) + fma(-t59, t805, t55 * t807);
-        let t875 = fma(t55, t806, t57 * t805) - fma(t803, t867, t802 * t868);
-        let t876 = fma(-t57, t810, t59 * t809) + fma(-t804, t871, t803 * t872);
-        let t877 = fma(-t59, t808, t55 * t810) + fma(-t802, t872, t804 * t870);
-        let t878 = fma(-t55, t809, t57 * t808) + fma(-t803, t870, t802 * t871);
-        let t879 = fma(t810, t868, t809 * t869) + fma(-t57, t813, t59 * t812)
-            + (fma(-t804, t874, t803 * t875) - fma(t807, t871, t806 * t872));
-        let t880 = fma(-t808, t869, t810 * t867) + fma(-t59, t811, t55 * t813)
-            + (fma(-t802, t875, t804 * t873) + fma(-t805, t872, t807 * t870));
-        let t881 = fma(-t55, t812, t57 * t811) - fma(t809, t867, t808 * t868)
-            + (fma(-t803, t873, t802 * t874) + fma(t806, t870, t805 * t871));
-        let t882 = fma(dq12, t55, t802);
-        let t883 = fma(dq12, t57, t803);
-        let t884 = fma(dq12, t59, t804);
-        let t885 = fma(dq12, t867, t805);
-        let t886 = fma(dq12, t868, t806);
-        let t887 = fma(dq12, t869, t807);
-        let t888 = fma(dq12, t870, fma(t55, ddq12, t808));
-        let t889 = fma(dq12, t871, fma(t57, ddq12, t809));
-        let t890 = fma(dq12, t872, fma(t59, ddq12, t810));
-        let t891 = fma(dq12, t873, fma(ddq12, t867, t811));
-        let t892 = fma(dq12, t874, fma(-ddq12, t868, t812));
-        let t893 = fma(dq12, t875, fma(ddq12, t869, t813));
-        let t894 = fma(-t61, p.l12, t864);
-        [
-            t767, t768, t769, t770, t771, t772, t773, t776, t778, t779, t780, t781, t782, t783,
-            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
-            t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t812, t813, t817,
-            t818, t819, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840, t841,
-            t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t856, t858,
-            t859, t860, t861, t862, t863, t865, t866, t867, t868, t869, t870, t871, t872, t873,
-            t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887,
-            t888, t889, t890, t891, t892, t893, t894,
-        ]
-    };
-    let [t897, t898, t899, t910, t911, t912, t913, t914, t915, t928, t929, t930, t931,
-    t932, t933, t934, t935, t936, t937, t938, t939, t950, t951, t952, t953, t954, t955,
-    t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969,
-    t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983,
-    t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997,
-    t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009,
-    t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021,
-    t1022] = {
-        let t895 = fma(t63, p.l12, t865);
-        let t896 = fma(t65, p.l12, t866);
-        let t897 = p.m12 * t894;
-        let t898 = p.m12 * t895;
-        let t899 = p.m12 * t896;
-        let t900 = t55 * p.ixx12;
-        let t901 = t61 * p.iyy12;
-        let t902 = t62 * p.izz12;
-        let t903 = t57 * p.ixx12;
-        let t904 = t63 * p.iyy12;
-        let t905 = t64 * p.izz12;
-        let t906 = t894 * t894;
-        let t907 = t895 * t895;
-        let t908 = t896 * t896;
-        let t909 = t908 + (t906 + t907);
-        let t910 = fma(p.m12, t909 - t906, fma(t62, t902, fma(t61, t901, t55 * t900)));
-        let t911 = fma(p.m12, t894 * t895, fma(-t64, t902, fma(t63, t901, t57 * t900)));
-        let t912 = fma(p.m12, t894 * t896, fma(t66, t902, fma(t65, t901, t59 * t900)));
-        let t913 = fma(p.m12, t909 - t907, fma(t64, t905, fma(t63, t904, t57 * t903)));
-        let t914 = fma(-p.m12, t895 * t896, fma(-t66, t905, fma(t65, t904, t59 * t903)));
-        let t915 = fma(
+        let t784 = t751 * t779;
+        let t785 = t752 * t780;
+        let t786 = t750 * t779;
+        let t787 = t752 * t782;
+        let t788 = t750 * t780;
+        let t789 = t751 * t782;
+        let t790 = t755 * t766;
+        let t791 = t754 * t767;
+        let t792 = t753 * t767;
+        let t793 = t755 * t765;
+        let t794 = t754 * t765;
+        let t795 = t753 * t766;
+        let t796 = t785 + fma(t750, t778, t784) - (t790 + t791);
+        let t797 = t787 + fma(t751, t781, t786) - (t792 + t793);
+        let t798 = fma(t752, t783, t788 + t789) + (t795 - t794);
+        let t799 = fma(p.m11, t753, fma(-t751, t767, t752 * t766));
+        let t800 = fma(-p.m11, t754, fma(t750, t767, t752 * t765));
+        let t801 = fma(p.m11, t755, -fma(t751, t765, t750 * t766));
+        let t802 = t751 * t780;
+        let t803 = t752 * t779;
+        let t804 = t802 - t803;
+        let t805 = t750 * t782;
+        let t806 = t803 - t805;
+        let t807 = t805 - t802;
+        let t808 = t753 * t765;
+        let t809 = t754 * t766;
+        let t810 = t755 * t767;
+        let t811 = T::lit(2.0) * (t808 + t809 - t810);
+        let t812 = fma(-t56, t81, t738);
+        let t813 = fma(t58, t81, t739);
+        let t814 = fma(t60, t81, t740);
+        let t815 = fma(-t59, t813, t57 * t814);
+        let t816 = fma(t59, t812, t55 * t814);
+        let t817 = fma(t55, t813, t57 * t812);
+        let t818 = fma(-t57, t752, t59 * t751);
+        let t819 = fma(-t59, t750, t55 * t752);
+        let t820 = fma(-t55, t751, t57 * t750);
+        let t821 = fma(t752, t816, t751 * t817) - fma(t57, t755, t59 * t754);
+        let t822 = fma(-t750, t817, t752 * t815) + fma(-t59, t753, t55 * t755);
+        let t823 = fma(t55, t754, t57 * t753) - fma(t751, t815, t750 * t816);
+        let t824 = fma(dq12, t55, t750);
+        let t825 = fma(dq12, t57, t751);
+        let t826 = fma(dq12, t59, t752);
+        let t827 = fma(dq12, t815, t753);
+        let t828 = fma(dq12, t816, t754);
+        let t829 = fma(dq12, t817, t755);
+        let t830 = fma(dq12, t818, fma(t55, ddq12, t756));
+        let t831 = fma(dq12, t819, fma(t57, ddq12, t757));
+        let t832 = fma(dq12, t820, fma(t59, ddq12, t758));
+        let t833 = fma(dq12, t821, fma(ddq12, t815, t759));
+        let t834 = fma(dq12, t822, fma(-ddq12, t816, t760));
+        let t835 = fma(dq12, t823, fma(ddq12, t817, t761));
+        let t836 = fma(-t61, p.l12, t812);
+        let t837 = fma(t63, p.l12, t813);
+        let t838 = fma(t65, p.l12, t814);
+        let t839 = p.m12 * t836;
+        let t840 = p.m12 * t837;
+        let t841 = p.m12 * t838;
+        let t842 = t55 * p.ixx12;
+        let t843 = t61 * p.iyy12;
+        let t844 = t62 * p.izz12;
+        let t845 = t57 * p.ixx12;
+        let t846 = t63 * p.iyy12;
+        let t847 = t64 * p.izz12;
+        let t848 = t836 * t836;
+        let t849 = t837 * t837;
+        let t850 = t838 * t838;
+        let t851 = t850 + (t848 + t849);
+        let t852 = fma(p.m12, t851 - t848, fma(t62, t844, fma(t61, t843, t55 * t842)));
+        let t853 = fma(p.m12, t836 * t837, fma(-t64, t844, fma(t63, t843, t57 * t842)));
+        let t854 = fma(p.m12, t836 * t838, fma(t66, t844, fma(t65, t843, t59 * t842)));
+        let t855 = fma(p.m12, t851 - t849, fma(t64, t847, fma(t63, t846, t57 * t845)));
+        let t856 = fma(-p.m12, t837 * t838, fma(-t66, t847, fma(t65, t846, t59 * t845)));
+        let t857 = fma(
             p.m12,
-            t909 - t908,
+            t851 - t850,
             fma(t66, t66 * p.izz12, fma(t65, t65 * p.iyy12, t59 * (t59 * p.ixx12))),
         );
-        let t916 = t883 * t911;
-        let t917 = t884 * t912;
-        let t918 = t882 * t911;
-        let t919 = t884 * t914;
-        let t920 = t882 * t912;
-        let t921 = t883 * t914;
-        let t922 = t887 * t898;
-        let t923 = t886 * t899;
-        let t924 = t885 * t899;
-        let t925 = t887 * t897;
-        let t926 = t886 * t897;
-        let t927 = t885 * t898;
-        let t928 = t917 + fma(t882, t910, t916) - (t922 + t923);
-        let t929 = t919 + fma(t883, t913, t918) - (t924 + t925);
-        let t930 = fma(t884, t915, t920 + t921) + (t927 - t926);
-        let t931 = fma(p.m12, t885, fma(-t883, t899, t884 * t898));
-        let t932 = fma(-p.m12, t886, fma(t882, t899, t884 * t897));
-        let t933 = fma(p.m12, t887, -fma(t883, t897, t882 * t898));
-        let t934 = fma(t890, t912, fma(t889, t911, t888 * t910))
-            + fma(-t893, t898, t892 * t899)
-            + (fma(-t884, t929, t883 * t930) - fma(t887, t932, t886 * t933));
-        let t935 = fma(t890, t914, fma(t889, t913, t888 * t911))
-            - fma(t893, t897, t891 * t899)
-            + (fma(-t882, t930, t884 * t928) + fma(-t885, t933, t887 * t931));
-        let t936 = fma(t890, t915, fma(t889, t914, t888 * t912))
-            + fma(t891, t898, t892 * t897)
-            + (fma(-t883, t928, t882 * t929) + fma(t886, t931, t885 * t932));
-        let t937 = fma(p.m12, t891, fma(-t889, t899, t890 * t898))
-            + fma(-t884, t932, t883 * t933);
-        let t938 = fma(p.m12, t892, fma(t888, t899, t890 * t897))
-            + fma(-t882, t933, t884 * t931);
-        let t939 = fma(p.m12, t893, -fma(t889, t897, t888 * t898))
-            + fma(-t883, t931, t882 * t932);
-        let t940 = t883 * t912;
-        let t941 = t884 * t911;
-        let t942 = t940 - t941;
-        let t943 = t882 * t914;
-        let t944 = t941 - t943;
-        let t945 = t943 - t940;
-        let t946 = t885 * t897;
-        let t947 = t886 * t898;
-        let t948 = t887 * t899;
-        let t949 = T::lit(2.0) * (t946 + t947 - t948);
-        let t950 = t949 + (t942 + t942 - (t946 + t946));
-        let t951 = fma(t884, t910, -t920) + fma(-t884, t913, t921) + (t926 + t927);
-        let t952 = fma(-t883, t910, t918) + fma(t883, t915, -t919) - (t925 - t924);
-        let t953 = t949 + (t944 + t944 - (t947 + t947));
-        let t954 = fma(t882, t913, -t916) + fma(-t882, t915, t917) - (t923 - t922);
-        let t955 = t949 + (t945 + t945 + (t948 + t948));
-        let t956 = t863 + (t856 + t856 - (t860 + t860)) + t950;
-        let t957 = fma(t804, t830, -t840) + fma(-t804, t833, t841) + (t846 + t847)
-            + t951;
-        let t958 = fma(-t803, t830, t838) + fma(t803, t835, -t839) - (t845 - t844)
-            + t952;
-        let t959 = t863 + (t858 + t858 - (t861 + t861)) + t953;
-        let t960 = fma(t802, t833, -t836) + fma(-t802, t835, t837) - (t843 - t842)
-            + t954;
-        let t961 = t863 + (t859 + t859 + (t862 + t862)) + t955;
-        let t962 = t817 + t897;
-        let t963 = t818 + t898;
-        let t964 = t819 + t899;
-        let t965 = t830 + t910;
-        let t966 = t831 + t911;
-        let t967 = t832 + t912;
-        let t968 = t833 + t913;
-        let t969 = t834 + t914;
-        let t970 = t835 + t915;
-        let t971 = fma(t810, t832, fma(t809, t831, t808 * t830))
-            + fma(-t813, t818, t812 * t819)
-            + (fma(-t804, t849, t803 * t850) - fma(t807, t852, t806 * t853)) + t934;
-        let t972 = fma(t810, t834, fma(t809, t833, t808 * t831))
-            - fma(t813, t817, t811 * t819)
-            + (fma(-t802, t850, t804 * t848) + fma(-t805, t853, t807 * t851)) + t935;
-        let t973 = fma(t810, t835, fma(t809, t834, t808 * t832))
-            + fma(t811, t818, t812 * t817)
-            + (fma(-t803, t848, t802 * t849) + fma(t806, t851, t805 * t852)) + t936;
-        let t974 = fma(p.m11, t811, fma(-t809, t819, t810 * t818))
-            + fma(-t804, t852, t803 * t853) + t937;
-        let t975 = fma(p.m11, t812, fma(t808, t819, t810 * t817))
-            + fma(-t802, t853, t804 * t851) + t938;
-        let t976 = fma(p.m11, t813, -fma(t809, t817, t808 * t818))
-            + fma(-t803, t851, t802 * t852) + t939;
-        let t977 = t848 + t928;
-        let t978 = t849 + t929;
-        let t979 = t850 + t930;
-        let t980 = t851 + t931;
-        let t981 = t852 + t932;
-        let t982 = t853 + t933;
-        let t983 = t783 + (t776 + t776 - (t780 + t780)) + t956;
-        let t984 = fma(t724, t750, -t760) + fma(-t724, t753, t761) + (t766 + t767)
-            + t957;
-        let t985 = fma(-t723, t750, t758) + fma(t723, t755, -t759) - (t765 - t764)
-            + t958;
-        let t986 = t783 + (t778 + t778 - (t781 + t781)) + t959;
-        let t987 = fma(t722, t753, -t756) + fma(-t722, t755, t757) - (t763 - t762)
-            + t960;
-        let t988 = t783 + (t779 + t779 + (t782 + t782)) + t961;
-        let t989 = t737 + t962;
-        let t990 = t738 + t963;
-        let t991 = t739 + t964;
-        let t992 = t750 + t965;
-        let t993 = t751 + t966;
-        let t994 = t752 + t967;
-        let t995 = t753 + t968;
-        let t996 = t754 + t969;
-        let t997 = t755 + t970;
-        let t998 = fma(t730, t752, fma(t729, t751, t728 * t750))
-            + fma(-t733, t738, t732 * t739)
-            + (fma(-t724, t769, t723 * t770) - fma(t727, t772, t726 * t773)) + t971;
-        let t999 = fma(t730, t754, fma(t729, t753, t728 * t751))
-            - fma(t733, t737, t731 * t739)
-            + (fma(-t722, t770, t724 * t768) + fma(-t725, t773, t727 * t771)) + t972;
-        let t1000 = fma(t730, t755, fma(t729, t754, t728 * t752))
-            + fma(t731, t738, t732 * t737)
-            + (fma(-t723, t768, t722 * t769) + fma(t726, t771, t725 * t772)) + t973;
-        let t1001 = fma(p.m10, t731, fma(-t729, t739, t730 * t738))
-            + fma(-t724, t772, t723 * t773) + t974;
-        let t1002 = fma(p.m10, t732, fma(t728, t739, t730 * t737))
-            + fma(-t722, t773, t724 * t771) + t975;
-        let t1003 = fma(p.m10, t733, -fma(t729, t737, t728 * t738))
-            + fma(-t723, t771, t722 * t772) + t976;
-        let t1004 = t768 + t977;
-        let t1005 = t769 + t978;
-        let t1006 = t770 + t979;
-        let t1007 = t771 + t980;
-        let t1008 = t772 + t981;
-        let t1009 = t773 + t982;
-        let t1010 = t703 + (t696 + t696 - (t700 + t700)) + t983;
-        let t1011 = fma(t644, t670, -t680) + fma(-t644, t673, t681) + (t686 + t687)
-            + t984;
-        let t1012 = fma(-t643, t670, t678) + fma(t643, t675, -t679) - (t685 - t684)
-            + t985;
-        let t1013 = t703 + (t698 + t698 - (t701 + t701)) + t986;
-        let t1014 = fma(t642, t673, -t676) + fma(-t642, t675, t677) - (t683 - t682)
-            + t987;
-        let t1015 = t703 + (t699 + t699 + (t702 + t702)) + t988;
-        let t1016 = t657 + t989;
-        let t1017 = t658 + t990;
-        let t1018 = t659 + t991;
-        let t1019 = t670 + t992;
-        let t1020 = t671 + t993;
-        let t1021 = t672 + t994;
-        let t1022 = t673 + t995;
+        let t858 = t825 * t853;
+        let t859 = t826 * t854;
+        let t860 = t824 * t853;
+        let t861 = t826 * t856;
+        let t862 = t824 * t854;
+        let t863 = t825 * t856;
+        let t864 = t829 * t840;
+        let t865 = t828 * t841;
+        let t866 = t827 * t841;
+        let t867 = t829 * t839;
+        let t868 = t828 * t839;
+        let t869 = t827 * t840;
+        let t870 = t859 + fma(t824, t852, t858) - (t864 + t865);
+        let t871 = t861 + fma(t825, t855, t860) - (t866 + t867);
+        let t872 = fma(t826, t857, t862 + t863) + (t869 - t868);
+        let t873 = fma(p.m12, t827, fma(-t825, t841, t826 * t840));
+        let t874 = fma(-p.m12, t828, fma(t824, t841, t826 * t839));
+        let t875 = fma(p.m12, t829, -fma(t825, t839, t824 * t840));
+        let t876 = t825 * t854;
+        let t877 = t826 * t853;
+        let t878 = t876 - t877;
+        let t879 = t824 * t856;
+        let t880 = t877 - t879;
+        let t881 = t879 - t876;
+        let t882 = t827 * t839;
+        let t883 = t828 * t840;
+        let t884 = t829 * t841;
+        let t885 = T::lit(2.0) * (t882 + t883 - t884);
         [
-            t897, t898, t899, t910, t911, t912, t913, t914, t915, t928, t929, t930, t931, t932,
-            t933, t934, t935, t936, t937, t938, t939, t950, t951, t952, t953, t954, t955, t956,
-            t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969, t970,
-            t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983, t984,
-            t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997, t998,
-            t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010,
-            t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
+            t767, t778, t779, t780, t781, t782, t783, t784, t785, t786, t787, t788, t789, t790,
+            t791, t792, t793, t794, t795, t796, t797, t798, t799, t800, t801, t804, t806, t807,
+            t808, t809, t810, t811, t815, t816, t817, t818, t819, t820, t821, t822, t823, t824,
+            t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t839, t840, t841,
+            t852, t853, t854, t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t865,
+            t866, t867, t868, t869, t870, t871, t872, t873, t874, t875, t878, t880, t881, t882,
+            t883, t884, t885,
         ]
     };
-    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
-    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
-    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
-    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
-    t1070, t1071, t1072, t1073, t1074, t1075, t1076, t1077, t1078, t1079, t1080, t1081,
-    t1082, t1083, t1084, t1085, t1086, t1087, t1088, t1089, t1090, t1091, t1092, t1093,
-    t1094, t1095, t1096, t1097, t1098, t1099, t1100, t1101, t1102, t1103, t1104, t1105,
-    t1106, t1107, t1108, t1109, t1110, t1111, t1112, t1113, t1114, t1115, t1116, t1117,
-    t1118, t1119, t1120, t1121, t1122, t1123, t1124, t1125, t1126, t1127, t1128, t1129,
-    t1130, t1131, t1132, t1133, t1134, t1135, t1136, t1137, t1138, t1139, t1140, t1141,
-    t1142, t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150] = {
-        let t1023 = t674 + t996;
-        let t1024 = t675 + t997;
-        let t1025 = fma(t650, t672, fma(t649, t671, t648 * t670))
-            + fma(-t653, t658, t652 * t659)
-            + (fma(-t644, t689, t643 * t690) - fma(t647, t692, t646 * t693)) + t998;
-        let t1026 = fma(t650, t674, fma(t649, t673, t648 * t671))
-            - fma(t653, t657, t651 * t659)
-            + (fma(-t642, t690, t644 * t688) + fma(-t645, t693, t647 * t691)) + t999;
-        let t1027 = fma(t650, t675, fma(t649, t674, t648 * t672))
-            + fma(t651, t658, t652 * t657)
-            + (fma(-t643, t688, t642 * t689) + fma(t646, t691, t645 * t692)) + t1000;
-        let t1028 = fma(p.m9, t651, fma(-t649, t659, t650 * t658))
-            + fma(-t644, t692, t643 * t693) + t1001;
-        let t1029 = fma(p.m9, t652, fma(t648, t659, t650 * t657))
-            + fma(-t642, t693, t644 * t691) + t1002;
-        let t1030 = fma(p.m9, t653, -fma(t649, t657, t648 * t658))
-            + fma(-t643, t691, t642 * t692) + t1003;
-        let t1031 = t688 + t1004;
-        let t1032 = t689 + t1005;
-        let t1033 = t690 + t1006;
-        let t1034 = t691 + t1007;
-        let t1035 = t692 + t1008;
-        let t1036 = t693 + t1009;
-        let t1037 = t623 + (t616 + t616 - (t620 + t620)) + t1010;
-        let t1038 = fma(t564, t590, -t600) + fma(-t564, t593, t601) + (t606 + t607)
-            + t1011;
-        let t1039 = fma(-t563, t590, t598) + fma(t563, t595, -t599) - (t605 - t604)
-            + t1012;
-        let t1040 = t623 + (t618 + t618 - (t621 + t621)) + t1013;
-        let t1041 = fma(t562, t593, -t596) + fma(-t562, t595, t597) - (t603 - t602)
-            + t1014;
-        let t1042 = t623 + (t619 + t619 + (t622 + t622)) + t1015;
-        let t1043 = t577 + t1016;
-        let t1044 = t578 + t1017;
-        let t1045 = t579 + t1018;
-        let t1046 = t590 + t1019;
-        let t1047 = t591 + t1020;
-        let t1048 = t592 + t1021;
-        let t1049 = t593 + t1022;
-        let t1050 = t594 + t1023;
-        let t1051 = t595 + t1024;
-        let t1052 = fma(t570, t592, fma(t569, t591, t568 * t590))
-            + fma(-t573, t578, t572 * t579)
-            + (fma(-t564, t609, t563 * t610) - fma(t567, t612, t566 * t613)) + t1025;
-        let t1053 = fma(t570, t594, fma(t569, t593, t568 * t591))
-            - fma(t573, t577, t571 * t579)
-            + (fma(-t562, t610, t564 * t608) + fma(-t565, t613, t567 * t611)) + t1026;
-        let t1054 = fma(t570, t595, fma(t569, t594, t568 * t592))
-            + fma(t571, t578, t572 * t577)
-            + (fma(-t563, t608, t562 * t609) + fma(t566, t611, t565 * t612)) + t1027;
-        let t1055 = fma(p.m8, t571, fma(-t569, t579, t570 * t578))
-            + fma(-t564, t612, t563 * t613) + t1028;
-        let t1056 = fma(p.m8, t572, fma(t568, t579, t570 * t577))
-            + fma(-t562, t613, t564 * t611) + t1029;
-        let t1057 = fma(p.m8, t573, -fma(t569, t577, t568 * t578))
-            + fma(-t563, t611, t562 * t612) + t1030;
-        let t1058 = t608 + t1031;
-        let t1059 = t609 + t1032;
-        let t1060 = t610 + t1033;
-        let t1061 = t611 + t1034;
-        let t1062 = t612 + t1035;
-        let t1063 = t613 + t1036;
-        let t1064 = t543 + (t536 + t536 - (t540 + t540)) + t1037;
-        let t1065 = fma(t484, t510, -t520) + fma(-t484, t513, t521) + (t526 + t527)
-            + t1038;
-        let t1066 = fma(-t483, t510, t518) + fma(t483, t515, -t519) - (t525 - t524)
-            + t1039;
-        let t1067 = t543 + (t538 + t538 - (t541 + t541)) + t1040;
-        let t1068 = fma(t482, t513, -t516) + fma(-t482, t515, t517) - (t523 - t522)
-            + t1041;
-        let t1069 = t543 + (t539 + t539 + (t542 + t542)) + t1042;
-        let t1070 = t497 + t1043;
-        let t1071 = t498 + t1044;
-        let t1072 = t499 + t1045;
-        let t1073 = t510 + t1046;
-        let t1074 = t511 + t1047;
-        let t1075 = t512 + t1048;
-        let t1076 = t513 + t1049;
-        let t1077 = t514 + t1050;
-        let t1078 = t515 + t1051;
-        let t1079 = fma(t490, t512, fma(t489, t511, t488 * t510))
-            + fma(-t493, t498, t492 * t499)
-            + (fma(-t484, t529, t483 * t530) - fma(t487, t532, t486 * t533)) + t1052;
-        let t1080 = fma(t490, t514, fma(t489, t513, t488 * t511))
-            - fma(t493, t497, t491 * t499)
-            + (fma(-t482, t530, t484 * t528) + fma(-t485, t533, t487 * t531)) + t1053;
-        let t1081 = fma(t490, t515, fma(t489, t514, t488 * t512))
-            + fma(t491, t498, t492 * t497)
-            + (fma(-t483, t528, t482 * t529) + fma(t486, t531, t485 * t532)) + t1054;
-        let t1082 = fma(p.m7, t491, fma(-t489, t499, t490 * t498))
-            + fma(-t484, t532, t483 * t533) + t1055;
-        let t1083 = fma(p.m7, t492, fma(t488, t499, t490 * t497))
-            + fma(-t482, t533, t484 * t531) + t1056;
-        let t1084 = fma(p.m7, t493, -fma(t489, t497, t488 * t498))
-            + fma(-t483, t531, t482 * t532) + t1057;
-        let t1085 = t528 + t1058;
-        let t1086 = t529 + t1059;
-        let t1087 = t530 + t1060;
-        let t1088 = t531 + t1061;
-        let t1089 = t532 + t1062;
-        let t1090 = t533 + t1063;
-        let t1091 = t463 + (t456 + t456 - (t460 + t460)) + t1064;
-        let t1092 = fma(t404, t430, -t440) + fma(-t404, t433, t441) + (t446 + t447)
-            + t1065;
-        let t1093 = fma(-t403, t430, t438) + fma(t403, t435, -t439) - (t445 - t444)
-            + t1066;
-        let t1094 = t463 + (t458 + t458 - (t461 + t461)) + t1067;
-        let t1095 = fma(t402, t433, -t436) + fma(-t402, t435, t437) - (t443 - t442)
-            + t1068;
-        let t1096 = t463 + (t459 + t459 + (t462 + t462)) + t1069;
-        let t1097 = t417 + t1070;
-        let t1098 = t418 + t1071;
-        let t1099 = t419 + t1072;
-        let t1100 = t430 + t1073;
-        let t1101 = t431 + t1074;
-        let t1102 = t432 + t1075;
-        let t1103 = t433 + t1076;
-        let t1104 = t434 + t1077;
-        let t1105 = t435 + t1078;
-        let t1106 = fma(t410, t432, fma(t409, t431, t408 * t430))
-            + fma(-t413, t418, t412 * t419)
-            + (fma(-t404, t449, t403 * t450) - fma(t407, t452, t406 * t453)) + t1079;
-        let t1107 = fma(t410, t434, fma(t409, t433, t408 * t431))
-            - fma(t413, t417, t411 * t419)
-            + (fma(-t402, t450, t404 * t448) + fma(-t405, t453, t407 * t451)) + t1080;
-        let t1108 = fma(t410, t435, fma(t409, t434, t408 * t432))
-            + fma(t411, t418, t412 * t417)
-            + (fma(-t403, t448, t402 * t449) + fma(t406, t451, t405 * t452)) + t1081;
-        let t1109 = fma(p.m6, t411, fma(-t409, t419, t410 * t418))
-            + fma(-t404, t452, t403 * t453) + t1082;
-        let t1110 = fma(p.m6, t412, fma(t408, t419, t410 * t417))
-            + fma(-t402, t453, t404 * t451) + t1083;
-        let t1111 = fma(p.m6, t413, -fma(t409, t417, t408 * t418))
-            + fma(-t403, t451, t402 * t452) + t1084;
-        let t1112 = t448 + t1085;
-        let t1113 = t449 + t1086;
-        let t1114 = t450 + t1087;
-        let t1115 = t451 + t1088;
-        let t1116 = t452 + t1089;
-        let t1117 = t453 + t1090;
-        let t1118 = t383 + (t376 + t376 - (t380 + t380)) + t1091;
-        let t1119 = fma(t324, t350, -t360) + fma(-t324, t353, t361) + (t366 + t367)
-            + t1092;
-        let t1120 = fma(-t323, t350, t358) + fma(t323, t355, -t359) - (t365 - t364)
-            + t1093;
-        let t1121 = t383 + (t378 + t378 - (t381 + t381)) + t1094;
-        let t1122 = fma(t322, t353, -t356) + fma(-t322, t355, t357) - (t363 - t362)
-            + t1095;
-        let t1123 = t383 + (t379 + t379 + (t382 + t382)) + t1096;
-        let t1124 = t337 + t1097;
-        let t1125 = t338 + t1098;
-        let t1126 = t339 + t1099;
-        let t1127 = t350 + t1100;
-        let t1128 = t351 + t1101;
-        let t1129 = t352 + t1102;
-        let t1130 = t353 + t1103;
-        let t1131 = t354 + t1104;
-        let t1132 = t355 + t1105;
-        let t1133 = fma(t330, t352, fma(t329, t351, t328 * t350))
-            + fma(-t333, t338, t332 * t339)
-            + (fma(-t324, t369, t323 * t370) - fma(t327, t372, t326 * t373)) + t1106;
-        let t1134 = fma(t330, t354, fma(t329, t353, t328 * t351))
-            - fma(t333, t337, t331 * t339)
-            + (fma(-t322, t370, t324 * t368) + fma(-t325, t373, t327 * t371)) + t1107;
-        let t1135 = fma(t330, t355, fma(t329, t354, t328 * t352))
-            + fma(t331, t338, t332 * t337)
-            + (fma(-t323, t368, t322 * t369) + fma(t326, t371, t325 * t372)) + t1108;
-        let t1136 = fma(p.m5, t331, fma(-t329, t339, t330 * t338))
-            + fma(-t324, t372, t323 * t373) + t1109;
-        let t1137 = fma(p.m5, t332, fma(t328, t339, t330 * t337))
-            + fma(-t322, t373, t324 * t371) + t1110;
-        let t1138 = fma(p.m5, t333, -fma(t329, t337, t328 * t338))
-            + fma(-t323, t371, t322 * t372) + t1111;
-        let t1139 = t368 + t1112;
-        let t1140 = t369 + t1113;
-        let t1141 = t370 + t1114;
-        let t1142 = t371 + t1115;
-        let t1143 = t372 + t1116;
-        let t1144 = t373 + t1117;
-        let t1145 = t303 + (t296 + t296 - (t300 + t300)) + t1118;
-        let t1146 = fma(t244, t270, -t280) + fma(-t244, t273, t281) + (t286 + t287)
-            + t1119;
-        let t1147 = fma(-t243, t270, t278) + fma(t243, t275, -t279) - (t285 - t284)
-            + t1120;
-        let t1148 = t303 + (t298 + t298 - (t301 + t301)) + t1121;
-        let t1149 = fma(t242, t273, -t276) + fma(-t242, t275, t277) - (t283 - t282)
-            + t1122;
-        let t1150 = t303 + (t299 + t299 + (t302 + t302)) + t1123;
+    (
         [
-            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
-            t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
-            t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057, t1058,
-            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069, t1070,
-            t1071, t1072, t1073, t1074, t1075, t1076, t1077, t1078, t1079, t1080, t1081, t1082,
-            t1083, t1084, t1085, t1086, t1087, t1088, t1089, t1090, t1091, t1092, t1093, t1094,
-            t1095, t1096, t1097, t1098, t1099, t1100, t1101, t1102, t1103, t1104, t1105, t1106,
-            t1107, t1108, t1109, t1110, t1111, t1112, t1113, t1114, t1115, t1116, t1117, t1118,
-            t1119, t1120, t1121, t1122, t1123, t1124, t1125, t1126, t1127, t1128, t1129, t1130,
-            t1131, t1132, t1133, t1134, t1135, t1136, t1137, t1138, t1139, t1140, t1141, t1142,
-            t1143, t1144, t1145, t1146, t1147, t1148, t1149, t1150,
-        ]
-    };
-    let [t1151, t1152, t1153, t1154, t1155, t1156, t1157, t1158, t1159, t1160, t1161,
-    t1162, t1163, t1164, t1165, t1166, t1167, t1168, t1169, t1170, t1171, t1172, t1173,
-    t1174, t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185,
-    t1186, t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195, t1196, t1197,
-    t1198, t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1207, t1208, t1209,
-    t1210, t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221,
-    t1222, t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233,
-    t1234, t1235, t1236, t1237, t1238, t1239, t1240, t1241, t1242, t1243, t1244, t1245,
-    t1246, t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257,
-    t1258, t1259, t1260, t1261, t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269,
-    t1270, t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278] = {
-        let t1151 = t257 + t1124;
-        let t1152 = t258 + t1125;
-        let t1153 = t259 + t1126;
-        let t1154 = t270 + t1127;
-        let t1155 = t271 + t1128;
-        let t1156 = t272 + t1129;
-        let t1157 = t273 + t1130;
-        let t1158 = t274 + t1131;
-        let t1159 = t275 + t1132;
-        let t1160 = fma(t250, t272, fma(t249, t271, t248 * t270))
-            + fma(-t253, t258, t252 * t259)
-            + (fma(-t244, t289, t243 * t290) - fma(t247, t292, t246 * t293)) + t1133;
-        let t1161 = fma(t250, t274, fma(t249, t273, t248 * t271))
-            - fma(t253, t257, t251 * t259)
-            + (fma(-t242, t290, t244 * t288) + fma(-t245, t293, t247 * t291)) + t1134;
-        let t1162 = fma(t250, t275, fma(t249, t274, t248 * t272))
-            + fma(t251, t258, t252 * t257)
-            + (fma(-t243, t288, t242 * t289) + fma(t246, t291, t245 * t292)) + t1135;
-        let t1163 = fma(p.m4, t251, fma(-t249, t259, t250 * t258))
-            + fma(-t244, t292, t243 * t293) + t1136;
-        let t1164 = fma(p.m4, t252, fma(t248, t259, t250 * t257))
-            + fma(-t242, t293, t244 * t291) + t1137;
-        let t1165 = fma(p.m4, t253, -fma(t249, t257, t248 * t258))
-            + fma(-t243, t291, t242 * t292) + t1138;
-        let t1166 = t288 + t1139;
-        let t1167 = t289 + t1140;
-        let t1168 = t290 + t1141;
-        let t1169 = t291 + t1142;
-        let t1170 = t292 + t1143;
-        let t1171 = t293 + t1144;
-        let t1172 = t223 + (t216 + t216 + (t220 + t220)) + t1145;
-        let t1173 = fma(t166, t190, -t200) + fma(-t166, t193, t201) - (t207 - t206)
-            + t1146;
-        let t1174 = fma(-t165, t190, t198) + fma(t165, t195, -t199) - (t204 + t205)
-            + t1147;
-        let t1175 = t223 + (t218 + t218 - (t221 + t221)) + t1148;
-        let t1176 = fma(t164, t193, -t196) + fma(-t164, t195, t197) - (t203 - t202)
-            + t1149;
-        let t1177 = t223 + (t219 + t219 + (t222 + t222)) + t1150;
-        let t1178 = t177 + t1151;
-        let t1179 = t178 + t1152;
-        let t1180 = t179 + t1153;
-        let t1181 = t190 + t1154;
-        let t1182 = t191 + t1155;
-        let t1183 = t192 + t1156;
-        let t1184 = t193 + t1157;
-        let t1185 = t194 + t1158;
-        let t1186 = t195 + t1159;
-        let t1187 = fma(t170, t192, fma(t169, t191, t168 * t190))
-            + fma(-t173, t178, t172 * t179)
-            + (fma(-t166, t209, t165 * t210) - fma(t167, t212, t163 * t213)) + t1160;
-        let t1188 = fma(t170, t194, fma(t169, t193, t168 * t191))
-            - fma(t173, t177, t171 * t179)
-            + (fma(-t164, t210, t166 * t208) + fma(t162, t213, t167 * t211)) + t1161;
-        let t1189 = fma(t170, t195, fma(t169, t194, t168 * t192))
-            + fma(t171, t178, t172 * t177)
-            + (fma(-t165, t208, t164 * t209) + fma(-t162, t212, t163 * t211)) + t1162;
-        let t1190 = fma(p.m3, t171, fma(-t169, t179, t170 * t178))
-            + fma(-t166, t212, t165 * t213) + t1163;
-        let t1191 = fma(p.m3, t172, fma(t168, t179, t170 * t177))
-            + fma(-t164, t213, t166 * t211) + t1164;
-        let t1192 = fma(p.m3, t173, -fma(t169, t177, t168 * t178))
-            + fma(-t165, t211, t164 * t212) + t1165;
-        let t1193 = t208 + t1166;
-        let t1194 = t209 + t1167;
-        let t1195 = t210 + t1168;
-        let t1196 = t211 + t1169;
-        let t1197 = t212 + t1170;
-        let t1198 = t213 + t1171;
-        let t1199 = t143 + (t138 + t138) + t1172;
-        let t1200 = fma(dq1, t116, -t126) + fma(-dq1, t119, t127) + t1173;
-        let t1201 = fma(-t97, t116, t124) + fma(t97, t121, -t125) - t130 + t1174;
-        let t1202 = t143 + (t140 + t140) + t1175;
-        let t1203 = t129 + (fma(t96, t119, -t122) + fma(-t96, t121, t123)) + t1176;
-        let t1204 = t104 + t1178;
-        let t1205 = t105 + t1179;
-        let t1206 = t106 + t1180;
-        let t1207 = t116 + t1181;
-        let t1208 = t117 + t1182;
-        let t1209 = t118 + t1183;
-        let t1210 = t119 + t1184;
-        let t1211 = t120 + t1185;
-        let t1212 = fma(p.g, t104, fma(ddq1, t121, fma(t101, t120, t100 * t118)))
-            + fma(-t97, t133, t96 * t134) + t1189;
-        let t1213 = fma(-t101, t106, ddq1 * t105) + fma(-dq1, t132, t97 * t135) + t1190;
-        let t1214 = fma(p.g, p.m2, fma(t100, t106, ddq1 * t104))
-            + fma(-t96, t135, dq1 * t131) + t1191;
-        let t1215 = fma(p.m2, t99, -fma(t101, t104, t100 * t105))
-            + fma(-t97, t131, t96 * t132) + t1192;
-        let t1216 = t133 + t1193;
-        let t1217 = t134 + t1194;
-        let t1218 = t128 + t1195;
-        let t1219 = t131 + t1196;
-        let t1220 = t132 + t1197;
-        let t1221 = t135 + t1198;
-        let t1222 = fma(s_q1, t1200, c_q1 * t1199);
-        let t1223 = fma(s_q1, t1202, c_q1 * t1200);
-        let t1224 = fma(s_q1, t1203, c_q1 * t1201);
-        let t1225 = s_q1 * t1218;
-        let t1226 = c_q1 * t1218;
-        let t1227 = fma(-c_q1, t1217, s_q1 * t1216);
-        let t1228 = fma(c_q2, t1174, fma(-t5, t1173, t3 * t1172));
-        let t1229 = fma(c_q2, t1176, fma(-t5, t1175, t3 * t1173));
-        let t1230 = fma(c_q2, t1177, fma(-t5, t1176, t3 * t1174));
-        let t1231 = fma(t5, t1195, c_q2 * t1194);
-        let t1232 = fma(-c_q2, t1193, t3 * t1195);
-        let t1233 = fma(t3, t1194, t5 * t1193);
-        let t1234 = fma(t11, t1147, fma(t9, t1146, t7 * t1145));
-        let t1235 = fma(t11, t1149, fma(t9, t1148, t7 * t1146));
-        let t1236 = fma(t11, t1150, fma(t9, t1149, t7 * t1147));
-        let t1237 = fma(-t9, t1168, t11 * t1167);
-        let t1238 = fma(-t11, t1166, t7 * t1168);
-        let t1239 = fma(-t7, t1167, t9 * t1166);
-        let t1240 = fma(t18, t1120, fma(-t16, t1119, t14 * t1118));
-        let t1241 = fma(t18, t1122, fma(-t16, t1121, t14 * t1119));
-        let t1242 = fma(t18, t1123, fma(-t16, t1122, t14 * t1120));
-        let t1243 = fma(t16, t1141, t18 * t1140);
-        let t1244 = fma(-t18, t1139, t14 * t1141);
-        let t1245 = fma(t14, t1140, t16 * t1139);
-        let t1246 = fma(t23, t1093, fma(t21, t1092, t19 * t1091));
-        let t1247 = fma(t23, t1095, fma(t21, t1094, t19 * t1092));
-        let t1248 = fma(t23, t1096, fma(t21, t1095, t19 * t1093));
-        let t1249 = fma(-t21, t1114, t23 * t1113);
-        let t1250 = fma(-t23, t1112, t19 * t1114);
-        let t1251 = fma(-t19, t1113, t21 * t1112);
-        let t1252 = fma(t30, t1066, fma(-t28, t1065, t26 * t1064));
-        let t1253 = fma(t30, t1068, fma(-t28, t1067, t26 * t1065));
-        let t1254 = fma(t30, t1069, fma(-t28, t1068, t26 * t1066));
-        let t1255 = fma(t28, t1087, t30 * t1086);
-        let t1256 = fma(-t30, t1085, t26 * t1087);
-        let t1257 = fma(t26, t1086, t28 * t1085);
-        let t1258 = fma(t35, t1039, fma(t33, t1038, t31 * t1037));
-        let t1259 = fma(t35, t1041, fma(t33, t1040, t31 * t1038));
-        let t1260 = fma(t35, t1042, fma(t33, t1041, t31 * t1039));
-        let t1261 = fma(-t33, t1060, t35 * t1059);
-        let t1262 = fma(-t35, t1058, t31 * t1060);
-        let t1263 = fma(-t31, t1059, t33 * t1058);
-        let t1264 = fma(t42, t1012, fma(-t40, t1011, t38 * t1010));
-        let t1265 = fma(t42, t1014, fma(-t40, t1013, t38 * t1011));
-        let t1266 = fma(t42, t1015, fma(-t40, t1014, t38 * t1012));
-        let t1267 = fma(t40, t1033, t42 * t1032);
-        let t1268 = fma(-t42, t1031, t38 * t1033);
-        let t1269 = fma(t38, t1032, t40 * t1031);
-        let t1270 = fma(t47, t985, fma(t45, t984, t43 * t983));
-        let t1271 = fma(t47, t987, fma(t45, t986, t43 * t984));
-        let t1272 = fma(t47, t988, fma(t45, t987, t43 * t985));
-        let t1273 = fma(-t45, t1006, t47 * t1005);
-        let t1274 = fma(-t47, t1004, t43 * t1006);
-        let t1275 = fma(-t43, t1005, t45 * t1004);
-        let t1276 = fma(t54, t958, fma(-t52, t957, t50 * t956));
-        let t1277 = fma(t54, t960, fma(-t52, t959, t50 * t957));
-        let t1278 = fma(t54, t961, fma(-t52, t960, t50 * t958));
-        [
-            t1151, t1152, t1153, t1154, t1155, t1156, t1157, t1158, t1159, t1160, t1161, t1162,
-            t1163, t1164, t1165, t1166, t1167, t1168, t1169, t1170, t1171, t1172, t1173, t1174,
-            t1175, t1176, t1177, t1178, t1179, t1180, t1181, t1182, t1183, t1184, t1185, t1186,
-            t1187, t1188, t1189, t1190, t1191, t1192, t1193, t1194, t1195, t1196, t1197, t1198,
-            t1199, t1200, t1201, t1202, t1203, t1204, t1205, t1206, t1207, t1208, t1209, t1210,
-            t1211, t1212, t1213, t1214, t1215, t1216, t1217, t1218, t1219, t1220, t1221, t1222,
-            t1223, t1224, t1225, t1226, t1227, t1228, t1229, t1230, t1231, t1232, t1233, t1234,
-            t1235, t1236, t1237, t1238, t1239, t1240, t1241, t1242, t1243, t1244, t1245, t1246,
-            t1247, t1248, t1249, t1250, t1251, t1252, t1253, t1254, t1255, t1256, t1257, t1258,
-            t1259, t1260, t1261, t1262, t1263, t1264, t1265, t1266, t1267, t1268, t1269, t1270,
-            t1271, t1272, t1273, t1274, t1275, t1276, t1277, t1278,
-        ]
-    };
-    let [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287] = {
-        let t1279 = fma(t52, t979, t54 * t978);
-        let t1280 = fma(-t54, t977, t50 * t979);
-        let t1281 = fma(t50, t978, t52 * t977);
-        let t1282 = fma(t59, t952, fma(t57, t951, t55 * t950));
-        let t1283 = fma(t59, t954, fma(t57, t953, t55 * t951));
-        let t1284 = fma(t59, t955, fma(t57, t954, t55 * t952));
-        let t1285 = fma(-t57, t930, t59 * t929);
-        let t1286 = fma(-t59, t928, t55 * t930);
-        let t1287 = fma(-t55, t929, t57 * t928);
-        [t1279, t1280, t1281, t1282, t1283, t1284, t1285, t1286, t1287]
-    };
-    [
-        [
-            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-            zero, zero, p.g, zero, zero, t1209, t1211,
-            fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t121 + t1186),
-            fma(t1, p.m1, t1205),
-            fma(t0, p.m1, t1204),
-            zero,
-            t1201 + t1217,
-            t1203 - t1216,
-            t143 + (t141 + t141 + (t142 + t142)) + t1177,
-            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+            [
+                p.m1, t70, -t69, zero, t87, t88, zero, t89, zero, t90, zero, zero,
+                fma(p.g, t70, ddq1 * t90),
+                fma(-dq1, t92, ddq1 * t69),
+                fma(dq1, t91, fma(ddq1, t70, p.m1 * p.g)),
+                zero, -t94,
+                fma(-dq1, t89, dq1 * t87),
+                zero, t94, zero, zero, zero, zero,
+                dq1 * t90,
+                t91, t92, zero,
+            ],
+            [
+                p.m2, t106, -t107, -t108, t118, t119, t120, t121, t122, t123,
+                fma(ddq1, t120, fma(t103, t119, t102 * t118))
+                    + fma(-t101, t107, p.g * t108)
+                    + fma(-t100, t134, fma(-dq1, t136, t99 * t130)),
+                fma(-t101, t106, fma(ddq1, t122, fma(t103, t121, t102 * t119)))
+                    + fma(t100, t133, fma(-t98, t130, dq1 * t135)),
+                fma(p.g, t106, fma(ddq1, t123, fma(t103, t122, t102 * t120)))
+                    + fma(-t99, t135, t98 * t136),
+                fma(-t103, t108, ddq1 * t107) + fma(-dq1, t134, t99 * t137),
+                fma(p.g, p.m2, fma(t102, t108, ddq1 * t106))
+                    + fma(-t98, t137, dq1 * t133),
+                fma(p.m2, t101, -fma(t103, t106, t102 * t107))
+                    + fma(-t99, t133, t98 * t134),
+                t145 + (t140 + t140),
+                fma(dq1, t118, -t128) + fma(-dq1, t121, t129),
+                fma(-t99, t118, t126) + fma(t99, t123, -t127) - t132,
+                t145 + (t142 + t142),
+                t131 + (fma(t98, t121, -t124) + fma(-t98, t123, t125)),
+                t145 + (t143 + t143 + (t144 + t144)),
+                t135, t136, t130, t133, t134, t137,
+            ],
+            [
+                p.m3, t173, -t174, -t175, t186, t187, t188, t189, t190, t191,
+                fma(t166, t188, fma(t165, t187, t164 * t186))
+                    + fma(-t169, t174, t168 * t175)
+                    + (fma(-t162, t205, t161 * t206) - fma(t163, t208, t159 * t209)),
+                fma(t166, t190, fma(t165, t189, t164 * t187))
+                    - fma(t169, t173, t167 * t175)
+                    + (fma(-t160, t206, t162 * t204) + fma(t158, t209, t163 * t207)),
+                fma(t166, t191, fma(t165, t190, t164 * t188))
+                    + fma(t167, t174, t168 * t173)
+                    + (fma(-t161, t204, t160 * t205) + fma(-t158, t208, t159 * t207)),
+                fma(p.m3, t167, fma(-t165, t175, t166 * t174))
+                    + fma(-t162, t208, t161 * t209),
+                fma(p.m3, t168, fma(t164, t175, t166 * t173))
+                    + fma(-t160, t209, t162 * t207),
+                fma(p.m3, t169, -fma(t165, t173, t164 * t174))
+                    + fma(-t161, t207, t160 * t208),
+                t219 + (t212 + t212 + (t216 + t216)),
+                fma(t162, t186, -t196) + fma(-t162, t189, t197) - (t203 - t202),
+                fma(-t161, t186, t194) + fma(t161, t191, -t195) - (t200 + t201),
+                t219 + (t214 + t214 - (t217 + t217)),
+                fma(t160, t189, -t192) + fma(-t160, t191, t193) - (t199 - t198),
+                t219 + (t215 + t215 + (t218 + t218)),
+                t204, t205, t206, t207, t208, t209,
+            ],
+            [
+                p.m4, t247, -t248, -t249, t260, t261, t262, t263, t264, t265,
+                fma(t240, t262, fma(t239, t261, t238 * t260))
+                    + fma(-t243, t248, t242 * t249)
+                    + (fma(-t234, t279, t233 * t280) - fma(t237, t282, t236 * t283)),
+                fma(t240, t264, fma(t239, t263, t238 * t261))
+                    - fma(t243, t247, t241 * t249)
+                    + (fma(-t232, t280, t234 * t278) + fma(-t235, t283, t237 * t281)),
+                fma(t240, t265, fma(t239, t264, t238 * t262))
+                    + fma(t241, t248, t242 * t247)
+                    + (fma(-t233, t278, t232 * t279) + fma(t236, t281, t235 * t282)),
+                fma(p.m4, t241, fma(-t239, t249, t240 * t248))
+                    + fma(-t234, t282, t233 * t283),
+                fma(p.m4, t242, fma(t238, t249, t240 * t247))
+                    + fma(-t232, t283, t234 * t281),
+                fma(p.m4, t243, -fma(t239, t247, t238 * t248))
+                    + fma(-t233, t281, t232 * t282),
+                t293 + (t286 + t286 - (t290 + t290)),
+                fma(t234, t260, -t270) + fma(-t234, t263, t271) + (t276 + t277),
+                fma(-t233, t260, t268) + fma(t233, t265, -t269) - (t275 - t274),
+                t293 + (t288 + t288 - (t291 + t291)),
+                fma(t232, t263, -t266) + fma(-t232, t265, t267) - (t273 - t272),
+                t293 + (t289 + t289 + (t292 + t292)),
+                t278, t279, t280, t281, t282, t283,
+            ],
+            [
+                p.m5, t321, -t322, -t323, t334, t335, t336, t337, t338, t339,
+                fma(t314, t336, fma(t313, t335, t312 * t334))
+                    + fma(-t317, t322, t316 * t323)
+                    + (fma(-t308, t353, t307 * t354) - fma(t311, t356, t310 * t357)),
+                fma(t314, t338, fma(t313, t337, t312 * t335))
+                    - fma(t317, t321, t315 * t323)
+                    + (fma(-t306, t354, t308 * t352) + fma(-t309, t357, t311 * t355)),
+                fma(t314, t339, fma(t313, t338, t312 * t336))
+                    + fma(t315, t322, t316 * t321)
+                    + (fma(-t307, t352, t306 * t353) + fma(t310, t355, t309 * t356)),
+                fma(p.m5, t315, fma(-t313, t323, t314 * t322))
+                    + fma(-t308, t356, t307 * t357),
+                fma(p.m5, t316, fma(t312, t323, t314 * t321))
+                    + fma(-t306, t357, t308 * t355),
+                fma(p.m5, t317, -fma(t313, t321, t312 * t322))
+                    + fma(-t307, t355, t306 * t356),
+                t367 + (t360 + t360 - (t364 + t364)),
+                fma(t308, t334, -t344) + fma(-t308, t337, t345) + (t350 + t351),
+                fma(-t307, t334, t342) + fma(t307, t339, -t343) - (t349 - t348),
+                t367 + (t362 + t362 - (t365 + t365)),
+                fma(t306, t337, -t340) + fma(-t306, t339, t341) - (t347 - t346),
+                t367 + (t363 + t363 + (t366 + t366)),
+                t352, t353, t354, t355, t356, t357,
+            ],
+            [
+                p.m6, t395, -t396, -t397, t408, t409, t410, t411, t412, t413,
+                fma(t388, t410, fma(t387, t409, t386 * t408))
+                    + fma(-t391, t396, t390 * t397)
+                    + (fma(-t382, t427, t381 * t428) - fma(t385, t430, t384 * t431)),
+                fma(t388, t412, fma(t387, t411, t386 * t409))
+                    - fma(t391, t395, t389 * t397)
+                    + (fma(-t380, t428, t382 * t426) + fma(-t383, t431, t385 * t429)),
+                fma(t388, t413, fma(t387, t412, t386 * t410))
+                    + fma(t389, t396, t390 * t395)
+                    + (fma(-t381, t426, t380 * t427) + fma(t384, t429, t383 * t430)),
+                fma(p.m6, t389, fma(-t387, t397, t388 * t396))
+                    + fma(-t382, t430, t381 * t431),
+                fma(p.m6, t390, fma(t386, t397, t388 * t395))
+                    + fma(-t380, t431, t382 * t429),
+                fma(p.m6, t391, -fma(t387, t395, t386 * t396))
+                    + fma(-t381, t429, t380 * t430),
+                t441 + (t434 + t434 - (t438 + t438)),
+                fma(t382, t408, -t418) + fma(-t382, t411, t419) + (t424 + t425),
+                fma(-t381, t408, t416) + fma(t381, t413, -t417) - (t423 - t422),
+                t441 + (t436 + t436 - (t439 + t439)),
+                fma(t380, t411, -t414) + fma(-t380, t413, t415) - (t421 - t420),
+                t441 + (t437 + t437 + (t440 + t440)),
+                t426, t427, t428, t429, t430, t431,
+            ],
+            [
+                p.m7, t469, -t470, -t471, t482, t483, t484, t485, t486, t487,
+                fma(t462, t484, fma(t461, t483, t460 * t482))
+                    + fma(-t465, t470, t464 * t471)
+                    + (fma(-t456, t501, t455 * t502) - fma(t459, t504, t458 * t505)),
+                fma(t462, t486, fma(t461, t485, t460 * t483))
+                    - fma(t465, t469, t463 * t471)
+                    + (fma(-t454, t502, t456 * t500) + fma(-t457, t505, t459 * t503)),
+                fma(t462, t487, fma(t461, t486, t460 * t484))
+                    + fma(t463, t470, t464 * t469)
+                    + (fma(-t455, t500, t454 * t501) + fma(t458, t503, t457 * t504)),
+                fma(p.m7, t463, fma(-t461, t471, t462 * t470))
+                    + fma(-t456, t504, t455 * t505),
+                fma(p.m7, t464, fma(t460, t471, t462 * t469))
+                    + fma(-t454, t505, t456 * t503),
+                fma(p.m7, t465, -fma(t461, t469, t460 * t470))
+                    + fma(-t455, t503, t454 * t504),
+                t515 + (t508 + t508 - (t512 + t512)),
+                fma(t456, t482, -t492) + fma(-t456, t485, t493) + (t498 + t499),
+                fma(-t455, t482, t490) + fma(t455, t487, -t491) - (t497 - t496),
+                t515 + (t510 + t510 - (t513 + t513)),
+                fma(t454, t485, -t488) + fma(-t454, t487, t489) - (t495 - t494),
+                t515 + (t511 + t511 + (t514 + t514)),
+                t500, t501, t502, t503, t504, t505,
+            ],
+            [
+                p.m8, t543, -t544, -t545, t556, t557, t558, t559, t560, t561,
+                fma(t536, t558, fma(t535, t557, t534 * t556))
+                    + fma(-t539, t544, t538 * t545)
+                    + (fma(-t530, t575, t529 * t576) - fma(t533, t578, t532 * t579)),
+                fma(t536, t560, fma(t535, t559, t534 * t557))
+                    - fma(t539, t543, t537 * t545)
+                    + (fma(-t528, t576, t530 * t574) + fma(-t531, t579, t533 * t577)),
+                fma(t536, t561, fma(t535, t560, t534 * t558))
+                    + fma(t537, t544, t538 * t543)
+                    + (fma(-t529, t574, t528 * t575) + fma(t532, t577, t531 * t578)),
+                fma(p.m8, t537, fma(-t535, t545, t536 * t544))
+                    + fma(-t530, t578, t529 * t579),
+                fma(p.m8, t538, fma(t534, t545, t536 * t543))
+                    + fma(-t528, t579, t530 * t577),
+                fma(p.m8, t539, -fma(t535, t543, t534 * t544))
+                    + fma(-t529, t577, t528 * t578),
+                t589 + (t582 + t582 - (t586 + t586)),
+                fma(t530, t556, -t566) + fma(-t530, t559, t567) + (t572 + t573),
+                fma(-t529, t556, t564) + fma(t529, t561, -t565) - (t571 - t570),
+                t589 + (t584 + t584 - (t587 + t587)),
+                fma(t528, t559, -t562) + fma(-t528, t561, t563) - (t569 - t568),
+                t589 + (t585 + t585 + (t588 + t588)),
+                t574, t575, t576, t577, t578, t579,
+            ],
+            [
+                p.m9, t617, -t618, -t619, t630, t631, t632, t633, t634, t635,
+                fma(t610, t632, fma(t609, t631, t608 * t630))
+                    + fma(-t613, t618, t612 * t619)
+                    + (fma(-t604, t649, t603 * t650) - fma(t607, t652, t606 * t653)),
+                fma(t610, t634, fma(t609, t633, t608 * t631))
+                    - fma(t613, t617, t611 * t619)
+                    + (fma(-t602, t650, t604 * t648) + fma(-t605, t653, t607 * t651)),
+                fma(t610, t635, fma(t609, t634, t608 * t632))
+                    + fma(t611, t618, t612 * t617)
+                    + (fma(-t603, t648, t602 * t649) + fma(t606, t651, t605 * t652)),
+                fma(p.m9, t611, fma(-t609, t619, t610 * t618))
+                    + fma(-t604, t652, t603 * t653),
+                fma(p.m9, t612, fma(t608, t619, t610 * t617))
+                    + fma(-t602, t653, t604 * t651),
+                fma(p.m9, t613, -fma(t609, t617, t608 * t618))
+                    + fma(-t603, t651, t602 * t652),
+                t663 + (t656 + t656 - (t660 + t660)),
+                fma(t604, t630, -t640) + fma(-t604, t633, t641) + (t646 + t647),
+                fma(-t603, t630, t638) + fma(t603, t635, -t639) - (t645 - t644),
+                t663 + (t658 + t658 - (t661 + t661)),
+                fma(t602, t633, -t636) + fma(-t602, t635, t637) - (t643 - t642),
+                t663 + (t659 + t659 + (t662 + t662)),
+                t648, t649, t650, t651, t652, t653,
+            ],
+            [
+                p.m10, t691, -t692, -t693, t704, t705, t706, t707, t708, t709,
+                fma(t684, t706, fma(t683, t705, t682 * t704))
+                    + fma(-t687, t692, t686 * t693)
+                    + (fma(-t678, t723, t677 * t724) - fma(t681, t726, t680 * t727)),
+                fma(t684, t708, fma(t683, t707, t682 * t705))
+                    - fma(t687, t691, t685 * t693)
+                    + (fma(-t676, t724, t678 * t722) + fma(-t679, t727, t681 * t725)),
+                fma(t684, t709, fma(t683, t708, t682 * t706))
+                    + fma(t685, t692, t686 * t691)
+                    + (fma(-t677, t722, t676 * t723) + fma(t680, t725, t679 * t726)),
+                fma(p.m10, t685, fma(-t683, t693, t684 * t692))
+                    + fma(-t678, t726, t677 * t727),
+                fma(p.m10, t686, fma(t682, t693, t684 * t691))
+                    + fma(-t676, t727, t678 * t725),
+                fma(p.m10, t687, -fma(t683, t691, t682 * t692))
+                    + fma(-t677, t725, t676 * t726),
+                t737 + (t730 + t730 - (t734 + t734)),
+                fma(t678, t704, -t714) + fma(-t678, t707, t715) + (t720 + t721),
+                fma(-t677, t704, t712) + fma(t677, t709, -t713) - (t719 - t718),
+                t737 + (t732 + t732 - (t735 + t735)),
+                fma(t676, t707, -t710) + fma(-t676, t709, t711) - (t717 - t716),
+                t737 + (t733 + t733 + (t736 + t736)),
+                t722, t723, t724, t725, t726, t727,
+            ],
+            [
+                p.m11, t765, -t766, -t767, t778, t779, t780, t781, t782, t783,
+                fma(t758, t780, fma(t757, t779, t756 * t778))
+                    + fma(-t761, t766, t760 * t767)
+                    + (fma(-t752, t797, t751 * t798) - fma(t755, t800, t754 * t801)),
+                fma(t758, t782, fma(t757, t781, t756 * t779))
+                    - fma(t761, t765, t759 * t767)
+                    + (fma(-t750, t798, t752 * t796) + fma(-t753, t801, t755 * t799)),
+                fma(t758, t783, fma(t757, t782, t756 * t780))
+                    + fma(t759, t766, t760 * t765)
+                    + (fma(-t751, t796, t750 * t797) + fma(t754, t799, t753 * t800)),
+                fma(p.m11, t759, fma(-t757, t767, t758 * t766))
+                    + fma(-t752, t800, t751 * t801),
+                fma(p.m11, t760, fma(t756, t767, t758 * t765))
+                    + fma(-t750, t801, t752 * t799),
+                fma(p.m11, t761, -fma(t757, t765, t756 * t766))
+                    + fma(-t751, t799, t750 * t800),
+                t811 + (t804 + t804 - (t808 + t808)),
+                fma(t752, t778, -t788) + fma(-t752, t781, t789) + (t794 + t795),
+                fma(-t751, t778, t786) + fma(t751, t783, -t787) - (t793 - t792),
+                t811 + (t806 + t806 - (t809 + t809)),
+                fma(t750, t781, -t784) + fma(-t750, t783, t785) - (t791 - t790),
+                t811 + (t807 + t807 + (t810 + t810)),
+                t796, t797, t798, t799, t800, t801,
+            ],
+            [
+                p.m12, t839, -t840, -t841, t852, t853, t854, t855, t856, t857,
+                fma(t832, t854, fma(t831, t853, t830 * t852))
+                    + fma(-t835, t840, t834 * t841)
+                    + (fma(-t826, t871, t825 * t872) - fma(t829, t874, t828 * t875)),
+                fma(t832, t856, fma(t831, t855, t830 * t853))
+                    - fma(t835, t839, t833 * t841)
+                    + (fma(-t824, t872, t826 * t870) + fma(-t827, t875, t829 * t873)),
+                fma(t832, t857, fma(t831, t856, t830 * t854))
+                    + fma(t833, t840, t834 * t839)
+                    + (fma(-t825, t870, t824 * t871) + fma(t828, t873, t827 * t874)),
+                fma(p.m12, t833, fma(-t831, t841, t832 * t840))
+                    + fma(-t826, t874, t825 * t875),
+                fma(p.m12, t834, fma(t830, t841, t832 * t839))
+                    + fma(-t824, t875, t826 * t873),
+                fma(p.m12, t835, -fma(t831, t839, t830 * t840))
+                    + fma(-t825, t873, t824 * t874),
+                t885 + (t878 + t878 - (t882 + t882)),
+                fma(t826, t852, -t862) + fma(-t826, t855, t863) + (t868 + t869),
+                fma(-t825, t852, t860) + fma(t825, t857, -t861) - (t867 - t866),
+                t885 + (t880 + t880 - (t883 + t883)),
+                fma(t824, t855, -t858) + fma(-t824, t857, t859) - (t865 - t864),
+                t885 + (t881 + t881 + (t884 + t884)),
+                t870, t871, t872, t873, t874, t875,
+            ],
         ],
         [
-            c_q1, s_q1, zero, zero, zero, t95, -t68, t67, zero, zero, zero, zero, -t70, t69, zero,
-            zero, zero, -t82,
-            fma(-t95, t1205, fma(s_q1, t1208, c_q1 * t1207)),
-            fma(-t95, t1204, fma(s_q1, t1210, c_q1 * t1208)),
-            fma(s_q1, t1211, c_q1 * t1209),
-            -(s_q1 * t1206),
-            c_q1 * t1206,
-            fma(t92, t95, -fma(s_q1, t1204, c_q1 * t1205)),
-            fma(T::lit(2.0), t95 * t1220, t1222 - t1225),
-            fma(-T::lit(2.0), t95 * t1219, t1223 + t1226),
-            t1224 + t1227,
-            fma(t67, t1218, fma(-t68, t1199, t67 * t1200))
-                + (fma(-t95, t1214, s_q1 * t1212)
-                    + fma(t82, t1205, fma(-t70, t1207, t69 * t1208))),
-            fma(t68, t1218, fma(-t68, t1200, t67 * t1202))
-                + (fma(-c_q1, t1212, t95 * t1213)
-                    + fma(t82, t1204, fma(-t70, t1208, t69 * t1210))),
-            fma(-t68, t1201, t67 * t1203) - fma(t68, t1217, t67 * t1216)
-                + (fma(
-                    -s_q1,
-                    fma(ddq1, t118, fma(t101, t117, t100 * t116))
-                        + fma(-t99, t105, p.g * t106)
-                        + fma(-t98, t132, fma(-dq1, t134, t97 * t128)) + t1187,
-                    c_q1
-                        * (fma(-t99, t104, fma(ddq1, t120, fma(t101, t119, t100 * t117)))
-                            + fma(t98, t131, fma(-t96, t128, dq1 * t133)) + t1188),
-                ) + fma(-t70, t1209, t69 * t1211)),
-            fma(T::lit(2.0), t67 * t1221, fma(-t69, t1206, s_q1 * t1215)),
-            fma(T::lit(2.0), t68 * t1221, -fma(t70, t1206, c_q1 * t1215)),
-            fma(
-                -T::lit(2.0),
-                fma(t67, t1219, t68 * t1220),
-                fma(-s_q1, t1213, c_q1 * t1214)
-                    + fma(-t82, t92, fma(-t69, t1204, t70 * t1205)),
-            ),
-            fma(T::lit(2.0), fma(-t68, t1207, t67 * t1208), t1222 + t1225),
-            fma(T::lit(2.0), fma(-t68, t1208, t67 * t1210), t1223 - t1226),
-            fma(T::lit(2.0), fma(-t68, t1209, t67 * t1211), t1224 - t1227),
-            fma(-T::lit(2.0), t67 * t1206, T::lit(2.0) * (s_q1 * t1221)),
-            fma(-T::lit(2.0), t68 * t1206, (-T::lit(2.0)) * (c_q1 * t1221)),
-            fma(
-                T::lit(2.0),
-                fma(-t67, t1204, t68 * t1205),
-                T::lit(2.0) * fma(-s_q1, t1219, c_q1 * t1220),
-            ),
+            [
+                zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                zero, zero, p.g, zero, zero,
+            ],
+            [
+                c_q1, s_q1, zero, zero, zero, t97, -t68, t67, zero, zero, zero, zero,
+                -fma(dq1, t67, s_q1 * ddq1),
+                fma(-dq1, t68, c_q1 * ddq1),
+                zero, zero, zero,
+                -(c_q1 * p.g),
+            ],
+            [
+                t3, -t5, c_q2, -t149, -t150, t151, t152, t153, -t154, t156, t157, t155,
+                fma(t5, ddq1, c_q2 * t103) - fma(dq1, t153, t99 * t154),
+                fma(-c_q2, t102, t3 * ddq1) + fma(t98, t154, dq1 * t152),
+                fma(-t99, t152, t98 * t153) - fma(t3, t103, t5 * t102),
+                fma(ddq1, t150, t103 * t151) + fma(t5, t101, c_q2 * p.g)
+                    + fma(-t100, t153, fma(-dq1, t157, t99 * t155)),
+                fma(t3, t101, -fma(t102, t151, ddq1 * t149))
+                    + fma(t100, t152, fma(-t98, t155, dq1 * t156)),
+                fma(-t3, p.g, fma(-t102, t150, t103 * t149))
+                    + fma(-t99, t156, t98 * t157),
+            ],
+            [
+                t7, t9, t11, t223, -t224, t225, t226, t227, t228, t229, t230, t231,
+                fma(-t9, t166, t11 * t165) + fma(-t162, t227, t161 * t228),
+                fma(-t11, t164, t7 * t166) + fma(-t160, t228, t162 * t226),
+                fma(-t7, t165, t9 * t164) + fma(-t161, t226, t160 * t227),
+                fma(t166, t224, t165 * t225) + fma(-t9, t169, t11 * t168)
+                    + (fma(-t162, t230, t161 * t231) - fma(t163, t227, t159 * t228)),
+                fma(-t164, t225, t166 * t223) + fma(-t11, t167, t7 * t169)
+                    + (fma(-t160, t231, t162 * t229) + fma(t158, t228, t163 * t226)),
+                fma(-t7, t168, t9 * t167) - fma(t165, t223, t164 * t224)
+                    + (fma(-t161, t229, t160 * t230) + fma(-t158, t227, t159 * t226)),
+            ],
+            [
+                t14, -t16, t18, -t297, -t298, t299, t300, t301, -t302, t303, t304, t305,
+                fma(t16, t240, t18 * t239) - fma(t234, t301, t233 * t302),
+                fma(-t18, t238, t14 * t240) + fma(t232, t302, t234 * t300),
+                fma(-t233, t300, t232 * t301) - fma(t14, t239, t16 * t238),
+                fma(t240, t298, t239 * t299) + fma(t16, t243, t18 * t242)
+                    + (fma(-t234, t304, t233 * t305) + fma(-t237, t301, t236 * t302)),
+                fma(-t18, t241, t14 * t243) - fma(t238, t299, t240 * t297)
+                    + (fma(-t232, t305, t234 * t303) + fma(t235, t302, t237 * t300)),
+                fma(-t238, t298, t239 * t297) - fma(t14, t242, t16 * t241)
+                    + (fma(-t233, t303, t232 * t304) + fma(t236, t300, t235 * t301)),
+            ],
+            [
+                t19, t21, t23, t371, -t372, t373, t374, t375, t376, t377, t378, t379,
+                fma(-t21, t314, t23 * t313) + fma(-t308, t375, t307 * t376),
+                fma(-t23, t312, t19 * t314) + fma(-t306, t376, t308 * t374),
+                fma(-t19, t313, t21 * t312) + fma(-t307, t374, t306 * t375),
+                fma(t314, t372, t313 * t373) + fma(-t21, t317, t23 * t316)
+                    + (fma(-t308, t378, t307 * t379) - fma(t311, t375, t310 * t376)),
+                fma(-t312, t373, t314 * t371) + fma(-t23, t315, t19 * t317)
+                    + (fma(-t306, t379, t308 * t377) + fma(-t309, t376, t311 * t374)),
+                fma(-t19, t316, t21 * t315) - fma(t313, t371, t312 * t372)
+                    + (fma(-t307, t377, t306 * t378) + fma(t310, t374, t309 * t375)),
+            ],
+            [
+                t26, -t28, t30, -t445, -t446, t447, t448, t449, -t450, t451, t452, t453,
+                fma(t28, t388, t30 * t387) - fma(t382, t449, t381 * t450),
+                fma(-t30, t386, t26 * t388) + fma(t380, t450, t382 * t448),
+                fma(-t381, t448, t380 * t449) - fma(t26, t387, t28 * t386),
+                fma(t388, t446, t387 * t447) + fma(t28, t391, t30 * t390)
+                    + (fma(-t382, t452, t381 * t453) + fma(-t385, t449, t384 * t450)),
+                fma(-t30, t389, t26 * t391) - fma(t386, t447, t388 * t445)
+                    + (fma(-t380, t453, t382 * t451) + fma(t383, t450, t385 * t448)),
+                fma(-t386, t446, t387 * t445) - fma(t26, t390, t28 * t389)
+                    + (fma(-t381, t451, t380 * t452) + fma(t384, t448, t383 * t449)),
+            ],
+            [
+                t31, t33, t35, t519, -t520, t521, t522, t523, t524, t525, t526, t527,
+                fma(-t33, t462, t35 * t461) + fma(-t456, t523, t455 * t524),
+                fma(-t35, t460, t31 * t462) + fma(-t454, t524, t456 * t522),
+                fma(-t31, t461, t33 * t460) + fma(-t455, t522, t454 * t523),
+                fma(t462, t520, t461 * t521) + fma(-t33, t465, t35 * t464)
+                    + (fma(-t456, t526, t455 * t527) - fma(t459, t523, t458 * t524)),
+                fma(-t460, t521, t462 * t519) + fma(-t35, t463, t31 * t465)
+                    + (fma(-t454, t527, t456 * t525) + fma(-t457, t524, t459 * t522)),
+                fma(-t31, t464, t33 * t463) - fma(t461, t519, t460 * t520)
+                    + (fma(-t455, t525, t454 * t526) + fma(t458, t522, t457 * t523)),
+            ],
+            [
+                t38, -t40, t42, -t593, -t594, t595, t596, t597, -t598, t599, t600, t601,
+                fma(t40, t536, t42 * t535) - fma(t530, t597, t529 * t598),
+                fma(-t42, t534, t38 * t536) + fma(t528, t598, t530 * t596),
+                fma(-t529, t596, t528 * t597) - fma(t38, t535, t40 * t534),
+                fma(t536, t594, t535 * t595) + fma(t40, t539, t42 * t538)
+                    + (fma(-t530, t600, t529 * t601) + fma(-t533, t597, t532 * t598)),
+                fma(-t42, t537, t38 * t539) - fma(t534, t595, t536 * t593)
+                    + (fma(-t528, t601, t530 * t599) + fma(t531, t598, t533 * t596)),
+                fma(-t534, t594, t535 * t593) - fma(t38, t538, t40 * t537)
+                    + (fma(-t529, t599, t528 * t600) + fma(t532, t596, t531 * t597)),
+            ],
+            [
+                t43, t45, t47, t667, -t668, t669, t670, t671, t672, t673, t674, t675,
+                fma(-t45, t610, t47 * t609) + fma(-t604, t671, t603 * t672),
+                fma(-t47, t608, t43 * t610) + fma(-t602, t672, t604 * t670),
+                fma(-t43, t609, t45 * t608) + fma(-t603, t670, t602 * t671),
+                fma(t610, t668, t609 * t669) + fma(-t45, t613, t47 * t612)
+                    + (fma(-t604, t674, t603 * t675) - fma(t607, t671, t606 * t672)),
+                fma(-t608, t669, t610 * t667) + fma(-t47, t611, t43 * t613)
+                    + (fma(-t602, t675, t604 * t673) + fma(-t605, t672, t607 * t670)),
+                fma(-t43, t612, t45 * t611) - fma(t609, t667, t608 * t668)
+                    + (fma(-t603, t673, t602 * t674) + fma(t606, t670, t605 * t671)),
+            ],
+            [
+                t50, -t52, t54, -t741, -t742, t743, t744, t745, -t746, t747, t748, t749,
+                fma(t52, t684, t54 * t683) - fma(t678, t745, t677 * t746),
+                fma(-t54, t682, t50 * t684) + fma(t676, t746, t678 * t744),
+                fma(-t677, t744, t676 * t745) - fma(t50, t683, t52 * t682),
+                fma(t684, t742, t683 * t743) + fma(t52, t687, t54 * t686)
+                    + (fma(-t678, t748, t677 * t749) + fma(-t681, t745, t680 * t746)),
+                fma(-t54, t685, t50 * t687) - fma(t682, t743, t684 * t741)
+                    + (fma(-t676, t749, t678 * t747) + fma(t679, t746, t681 * t744)),
+                fma(-t682, t742, t683 * t741) - fma(t50, t686, t52 * t685)
+                    + (fma(-t677, t747, t676 * t748) + fma(t680, t744, t679 * t745)),
+            ],
+            [
+                t55, t57, t59, t815, -t816, t817, t818, t819, t820, t821, t822, t823,
+                fma(-t57, t758, t59 * t757) + fma(-t752, t819, t751 * t820),
+                fma(-t59, t756, t55 * t758) + fma(-t750, t820, t752 * t818),
+                fma(-t55, t757, t57 * t756) + fma(-t751, t818, t750 * t819),
+                fma(t758, t816, t757 * t817) + fma(-t57, t761, t59 * t760)
+                    + (fma(-t752, t822, t751 * t823) - fma(t755, t819, t754 * t820)),
+                fma(-t756, t817, t758 * t815) + fma(-t59, t759, t55 * t761)
+                    + (fma(-t750, t823, t752 * t821) + fma(-t753, t820, t755 * t818)),
+                fma(-t55, t760, t57 * t759) - fma(t757, t815, t756 * t816)
+                    + (fma(-t751, t821, t750 * t822) + fma(t754, t818, t753 * t819)),
+            ],
         ],
-        [
-            t3, -t5, c_q2, -t147, -t148, t149, t150, t151, -t152, t154, t155, t153, t156, t157,
-            t158, t159, t160, t161,
-            fma(c_q2, t1183, fma(-t5, t1182, t3 * t1181))
-                - fma(t148, t1180, t149 * t1179),
-            fma(c_q2, t1185, fma(-t5, t1184, t3 * t1182))
-                + fma(-t149, t1178, t147 * t1180),
-            fma(c_q2, t1186, fma(-t5, t1185, t3 * t1183))
-                - fma(t147, t1179, t148 * t1178),
-            fma(-t91, t147, fma(c_q2, t1179, t5 * t1180)),
-            fma(-t91, t148, fma(t3, t1180, c_q2 * t1178)),
-            fma(t91, t149, fma(-t3, t1179, t5 * t1178)),
-            fma(T::lit(2.0), fma(t148, t1198, t149 * t1197), t1228 + t1231),
-            fma(-T::lit(2.0), fma(t149, t1196, t147 * t1198), t1229 + t1232),
-            fma(T::lit(2.0), fma(-t148, t1196, t147 * t1197), t1230 - t1233),
-            fma(-t152, t1174, fma(t151, t1173, t150 * t1172))
-                + fma(t151, t1195, t152 * t1194)
-                + (fma(t158, t1183, fma(t157, t1182, t156 * t1181))
-                    + fma(-t161, t1179, t160 * t1180)
-                    - (fma(c_q2, t1188, t5 * t1189) + fma(t149, t1191, t148 * t1192))),
-            fma(-t152, t1176, fma(t151, t1175, t150 * t1173))
-                - fma(t152, t1193, t150 * t1195)
-                + (fma(-t3, t1189, c_q2 * t1187) + fma(t147, t1192, t149 * t1190)
-                    + (fma(t158, t1185, fma(t157, t1184, t156 * t1182))
-                        - fma(t161, t1178, t159 * t1180))),
-            fma(-t152, t1177, fma(t151, t1176, t150 * t1174))
-                - fma(-t150, t1194, t151 * t1193)
-                + (fma(t5, t1187, t3 * t1188) + fma(-t147, t1191, t148 * t1190)
-                    + (fma(t158, t1186, fma(t157, t1185, t156 * t1183))
-                        + fma(t159, t1179, t160 * t1178))),
-            fma(
-                T::lit(2.0),
-                fma(t152, t1197, t151 * t1198),
-                fma(t91, t159, fma(-t157, t1180, t158 * t1179))
-                    - fma(c_q2, t1191, t5 * t1192),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t150, t1198, t152 * t1196),
-                fma(-t3, t1192, c_q2 * t1190)
-                    + fma(t91, t160, fma(t156, t1180, t158 * t1178)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t151, t1196, t150 * t1197),
-                fma(t5, t1190, t3 * t1191)
-                    + fma(t91, t161, -fma(t157, t1178, t156 * t1179)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t152, t1183, fma(t151, t1182, t150 * t1181))
-                    + fma(-t153, t1179, t155 * t1180),
-                t1228 - t1231,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t152, t1185, fma(t151, t1184, t150 * t1182))
-                    - fma(t153, t1178, t154 * t1180),
-                t1229 - t1232,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t152, t1186, fma(t151, t1185, t150 * t1183))
-                    + fma(t154, t1179, t155 * t1178),
-                t1230 + t1233,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t91, t154, -fma(t152, t1179, t151 * t1180)),
-                (-T::lit(2.0)) * fma(c_q2, t1197, t5 * t1198),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t91, t155, fma(-t152, t1178, t150 * t1180)),
-                T::lit(2.0) * fma(-t3, t1198, c_q2 * t1196),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t91, t153, -fma(t151, t1178, t150 * t1179)),
-                T::lit(2.0) * fma(t5, t1196, t3 * t1197),
-            ),
-        ],
-        [
-            t7, t9, t11, t227, -t228, t229, t230, t231, t232, t233, t234, t235, t236, t237, t238,
-            t239, t240, t241,
-            fma(t11, t1156, fma(t9, t1155, t7 * t1154)) - fma(t228, t1153, t229 * t1152),
-            fma(t11, t1158, fma(t9, t1157, t7 * t1155)) - fma(t229, t1151, t227 * t1153),
-            fma(t11, t1159, fma(t9, t1158, t7 * t1156))
-                + fma(-t228, t1151, t227 * t1152),
-            fma(t90, t227, fma(-t9, t1153, t11 * t1152)),
-            fma(-t90, t228, fma(t7, t1153, t11 * t1151)),
-            fma(t90, t229, -fma(t9, t1151, t7 * t1152)),
-            fma(T::lit(2.0), fma(t228, t1171, t229 * t1170), t1234 + t1237),
-            fma(T::lit(2.0), fma(-t229, t1169, t227 * t1171), t1235 + t1238),
-            fma(-T::lit(2.0), fma(t227, t1170, t228 * t1169), t1236 + t1239),
-            fma(t232, t1147, fma(t231, t1146, t230 * t1145))
-                - fma(-t231, t1168, t232 * t1167)
-                + (fma(-t11, t1161, t9 * t1162) - fma(t229, t1164, t228 * t1165)
-                    + (fma(t238, t1156, fma(t237, t1155, t236 * t1154))
-                        + fma(-t241, t1152, t240 * t1153))),
-            fma(t232, t1149, fma(t231, t1148, t230 * t1146))
-                - fma(-t232, t1166, t230 * t1168)
-                + (fma(-t7, t1162, t11 * t1160) + fma(-t227, t1165, t229 * t1163)
-                    + (fma(t238, t1158, fma(t237, t1157, t236 * t1155))
-                        - fma(t241, t1151, t239 * t1153))),
-            fma(t232, t1150, fma(t231, t1149, t230 * t1147))
-                - fma(-t230, t1167, t231 * t1166)
-                + (fma(-t9, t1160, t7 * t1161) + fma(t228, t1163, t227 * t1164)
-                    + (fma(t238, t1159, fma(t237, t1158, t236 * t1156))
-                        + fma(t239, t1152, t240 * t1151))),
-            fma(
-                T::lit(2.0),
-                fma(-t232, t1170, t231 * t1171),
-                fma(-t11, t1164, t9 * t1165)
-                    + fma(t90, t239, fma(-t237, t1153, t238 * t1152)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t230, t1171, t232 * t1169),
-                fma(-t7, t1165, t11 * t1163)
-                    + fma(t90, t240, fma(t236, t1153, t238 * t1151)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t231, t1169, t230 * t1170),
-                fma(-t9, t1163, t7 * t1164)
-                    + fma(t90, t241, -fma(t237, t1151, t236 * t1152)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t232, t1156, fma(t231, t1155, t230 * t1154))
-                    + fma(-t235, t1152, t234 * t1153),
-                t1234 - t1237,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t232, t1158, fma(t231, t1157, t230 * t1155))
-                    - fma(t235, t1151, t233 * t1153),
-                t1235 - t1238,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t232, t1159, fma(t231, t1158, t230 * t1156))
-                    + fma(t233, t1152, t234 * t1151),
-                t1236 - t1239,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t90, t233, fma(-t231, t1153, t232 * t1152)),
-                T::lit(2.0) * fma(-t11, t1170, t9 * t1171),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t90, t234, fma(t230, t1153, t232 * t1151)),
-                T::lit(2.0) * fma(-t7, t1171, t11 * t1169),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t90, t235, -fma(t231, t1151, t230 * t1152)),
-                T::lit(2.0) * fma(-t9, t1169, t7 * t1170),
-            ),
-        ],
-        [
-            t14, -t16, t18, -t307, -t308, t309, t310, t311, -t312, t313, t314, t315, t316, t317,
-            t318, t319, t320, t321,
-            fma(t18, t1129, fma(-t16, t1128, t14 * t1127))
-                - fma(t308, t1126, t309 * t1125),
-            fma(t18, t1131, fma(-t16, t1130, t14 * t1128))
-                + fma(-t309, t1124, t307 * t1126),
-            fma(t18, t1132, fma(-t16, t1131, t14 * t1129))
-                - fma(t307, t1125, t308 * t1124),
-            fma(-t89, t307, fma(t18, t1125, t16 * t1126)),
-            fma(-t89, t308, fma(t14, t1126, t18 * t1124)),
-            fma(t89, t309, fma(-t14, t1125, t16 * t1124)),
-            fma(T::lit(2.0), fma(t308, t1144, t309 * t1143), t1240 + t1243),
-            fma(-T::lit(2.0), fma(t309, t1142, t307 * t1144), t1241 + t1244),
-            fma(T::lit(2.0), fma(-t308, t1142, t307 * t1143), t1242 - t1245),
-            fma(-t312, t1120, fma(t311, t1119, t310 * t1118))
-                + fma(t311, t1141, t312 * t1140)
-                + (fma(t318, t1129, fma(t317, t1128, t316 * t1127))
-                    + fma(-t321, t1125, t320 * t1126)
-                    - (fma(t18, t1134, t16 * t1135) + fma(t309, t1137, t308 * t1138))),
-            fma(-t312, t1122, fma(t311, t1121, t310 * t1119))
-                - fma(t312, t1139, t310 * t1141)
-                + (fma(-t14, t1135, t18 * t1133) + fma(t307, t1138, t309 * t1136)
-                    + (fma(t318, t1131, fma(t317, t1130, t316 * t1128))
-                        - fma(t321, t1124, t319 * t1126))),
-            fma(-t312, t1123, fma(t311, t1122, t310 * t1120))
-                - fma(-t310, t1140, t311 * t1139)
-                + (fma(t16, t1133, t14 * t1134) + fma(-t307, t1137, t308 * t1136)
-                    + (fma(t318, t1132, fma(t317, t1131, t316 * t1129))
-                        + fma(t319, t1125, t320 * t1124))),
-            fma(
-                T::lit(2.0),
-                fma(t312, t1143, t311 * t1144),
-                fma(t89, t319, fma(-t317, t1126, t318 * t1125))
-                    - fma(t18, t1137, t16 * t1138),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t310, t1144, t312 * t1142),
-                fma(-t14, t1138, t18 * t1136)
-                    + fma(t89, t320, fma(t316, t1126, t318 * t1124)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t311, t1142, t310 * t1143),
-                fma(t16, t1136, t14 * t1137)
-                    + fma(t89, t321, -fma(t317, t1124, t316 * t1125)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t312, t1129, fma(t311, t1128, t310 * t1127))
-                    + fma(-t315, t1125, t314 * t1126),
-                t1240 - t1243,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t312, t1131, fma(t311, t1130, t310 * t1128))
-                    - fma(t315, t1124, t313 * t1126),
-                t1241 - t1244,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t312, t1132, fma(t311, t1131, t310 * t1129))
-                    + fma(t313, t1125, t314 * t1124),
-                t1242 + t1245,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t89, t313, -fma(t312, t1125, t311 * t1126)),
-                (-T::lit(2.0)) * fma(t18, t1143, t16 * t1144),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t89, t314, fma(-t312, t1124, t310 * t1126)),
-                T::lit(2.0) * fma(-t14, t1144, t18 * t1142),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t89, t315, -fma(t311, t1124, t310 * t1125)),
-                T::lit(2.0) * fma(t16, t1142, t14 * t1143),
-            ),
-        ],
-        [
-            t19, t21, t23, t387, -t388, t389, t390, t391, t392, t393, t394, t395, t396, t397, t398,
-            t399, t400, t401,
-            fma(t23, t1102, fma(t21, t1101, t19 * t1100))
-                - fma(t388, t1099, t389 * t1098),
-            fma(t23, t1104, fma(t21, t1103, t19 * t1101))
-                - fma(t389, t1097, t387 * t1099),
-            fma(t23, t1105, fma(t21, t1104, t19 * t1102))
-                + fma(-t388, t1097, t387 * t1098),
-            fma(t88, t387, fma(-t21, t1099, t23 * t1098)),
-            fma(-t88, t388, fma(t19, t1099, t23 * t1097)),
-            fma(t88, t389, -fma(t21, t1097, t19 * t1098)),
-            fma(T::lit(2.0), fma(t388, t1117, t389 * t1116), t1246 + t1249),
-            fma(T::lit(2.0), fma(-t389, t1115, t387 * t1117), t1247 + t1250),
-            fma(-T::lit(2.0), fma(t387, t1116, t388 * t1115), t1248 + t1251),
-            fma(t392, t1093, fma(t391, t1092, t390 * t1091))
-                - fma(-t391, t1114, t392 * t1113)
-                + (fma(-t23, t1107, t21 * t1108) - fma(t389, t1110, t388 * t1111)
-                    + (fma(t398, t1102, fma(t397, t1101, t396 * t1100))
-                        + fma(-t401, t1098, t400 * t1099))),
-            fma(t392, t1095, fma(t391, t1094, t390 * t1092))
-                - fma(-t392, t1112, t390 * t1114)
-                + (fma(-t19, t1108, t23 * t1106) + fma(-t387, t1111, t389 * t1109)
-                    + (fma(t398, t1104, fma(t397, t1103, t396 * t1101))
-                        - fma(t401, t1097, t399 * t1099))),
-            fma(t392, t1096, fma(t391, t1095, t390 * t1093))
-                - fma(-t390, t1113, t391 * t1112)
-                + (fma(-t21, t1106, t19 * t1107) + fma(t388, t1109, t387 * t1110)
-                    + (fma(t398, t1105, fma(t397, t1104, t396 * t1102))
-                        + fma(t399, t1098, t400 * t1097))),
-            fma(
-                T::lit(2.0),
-                fma(-t392, t1116, t391 * t1117),
-                fma(-t23, t1110, t21 * t1111)
-                    + fma(t88, t399, fma(-t397, t1099, t398 * t1098)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t390, t1117, t392 * t1115),
-                fma(-t19, t1111, t23 * t1109)
-                    + fma(t88, t400, fma(t396, t1099, t398 * t1097)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t391, t1115, t390 * t1116),
-                fma(-t21, t1109, t19 * t1110)
-                    + fma(t88, t401, -fma(t397, t1097, t396 * t1098)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t392, t1102, fma(t391, t1101, t390 * t1100))
-                    + fma(-t395, t1098, t394 * t1099),
-                t1246 - t1249,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t392, t1104, fma(t391, t1103, t390 * t1101))
-                    - fma(t395, t1097, t393 * t1099),
-                t1247 - t1250,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t392, t1105, fma(t391, t1104, t390 * t1102))
-                    + fma(t393, t1098, t394 * t1097),
-                t1248 - t1251,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t88, t393, fma(-t391, t1099, t392 * t1098)),
-                T::lit(2.0) * fma(-t23, t1116, t21 * t1117),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t88, t394, fma(t390, t1099, t392 * t1097)),
-                T::lit(2.0) * fma(-t19, t1117, t23 * t1115),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t88, t395, -fma(t391, t1097, t390 * t1098)),
-                T::lit(2.0) * fma(-t21, t1115, t19 * t1116),
-            ),
-        ],
-        [
-            t26, -t28, t30, -t467, -t468, t469, t470, t471, -t472, t473, t474, t475, t476, t477,
-            t478, t479, t480, t481,
-            fma(t30, t1075, fma(-t28, t1074, t26 * t1073))
-                - fma(t468, t1072, t469 * t1071),
-            fma(t30, t1077, fma(-t28, t1076, t26 * t1074))
-                + fma(-t469, t1070, t467 * t1072),
-            fma(t30, t1078, fma(-t28, t1077, t26 * t1075))
-                - fma(t467, t1071, t468 * t1070),
-            fma(-t87, t467, fma(t30, t1071, t28 * t1072)),
-            fma(-t87, t468, fma(t26, t1072, t30 * t1070)),
-            fma(t87, t469, fma(-t26, t1071, t28 * t1070)),
-            fma(T::lit(2.0), fma(t468, t1090, t469 * t1089), t1252 + t1255),
-            fma(-T::lit(2.0), fma(t469, t1088, t467 * t1090), t1253 + t1256),
-            fma(T::lit(2.0), fma(-t468, t1088, t467 * t1089), t1254 - t1257),
-            fma(-t472, t1066, fma(t471, t1065, t470 * t1064))
-                + fma(t471, t1087, t472 * t1086)
-                + (fma(t478, t1075, fma(t477, t1074, t476 * t1073))
-                    + fma(-t481, t1071, t480 * t1072)
-                    - (fma(t30, t1080, t28 * t1081) + fma(t469, t1083, t468 * t1084))),
-            fma(-t472, t1068, fma(t471, t1067, t470 * t1065))
-                - fma(t472, t1085, t470 * t1087)
-                + (fma(-t26, t1081, t30 * t1079) + fma(t467, t1084, t469 * t1082)
-                    + (fma(t478, t1077, fma(t477, t1076, t476 * t1074))
-                        - fma(t481, t1070, t479 * t1072))),
-            fma(-t472, t1069, fma(t471, t1068, t470 * t1066))
-                - fma(-t470, t1086, t471 * t1085)
-                + (fma(t28, t1079, t26 * t1080) + fma(-t467, t1083, t468 * t1082)
-                    + (fma(t478, t1078, fma(t477, t1077, t476 * t1075))
-                        + fma(t479, t1071, t480 * t1070))),
-            fma(
-                T::lit(2.0),
-                fma(t472, t1089, t471 * t1090),
-                fma(t87, t479, fma(-t477, t1072, t478 * t1071))
-                    - fma(t30, t1083, t28 * t1084),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t470, t1090, t472 * t1088),
-                fma(-t26, t1084, t30 * t1082)
-                    + fma(t87, t480, fma(t476, t1072, t478 * t1070)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t471, t1088, t470 * t1089),
-                fma(t28, t1082, t26 * t1083)
-                    + fma(t87, t481, -fma(t477, t1070, t476 * t1071)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t472, t1075, fma(t471, t1074, t470 * t1073))
-                    + fma(-t475, t1071, t474 * t1072),
-                t1252 - t1255,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t472, t1077, fma(t471, t1076, t470 * t1074))
-                    - fma(t475, t1070, t473 * t1072),
-                t1253 - t1256,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t472, t1078, fma(t471, t1077, t470 * t1075))
-                    + fma(t473, t1071, t474 * t1070),
-                t1254 + t1257,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t87, t473, -fma(t472, t1071, t471 * t1072)),
-                (-T::lit(2.0)) * fma(t30, t1089, t28 * t1090),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t87, t474, fma(-t472, t1070, t470 * t1072)),
-                T::lit(2.0) * fma(-t26, t1090, t30 * t1088),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t87, t475, -fma(t471, t1070, t470 * t1071)),
-                T::lit(2.0) * fma(t28, t1088, t26 * t1089),
-            ),
-        ],
-        [
-            t31, t33, t35, t547, -t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558,
-            t559, t560, t561,
-            fma(t35, t1048, fma(t33, t1047, t31 * t1046))
-                - fma(t548, t1045, t549 * t1044),
-            fma(t35, t1050, fma(t33, t1049, t31 * t1047))
-                - fma(t549, t1043, t547 * t1045),
-            fma(t35, t1051, fma(t33, t1050, t31 * t1048))
-                + fma(-t548, t1043, t547 * t1044),
-            fma(t86, t547, fma(-t33, t1045, t35 * t1044)),
-            fma(-t86, t548, fma(t31, t1045, t35 * t1043)),
-            fma(t86, t549, -fma(t33, t1043, t31 * t1044)),
-            fma(T::lit(2.0), fma(t548, t1063, t549 * t1062), t1258 + t1261),
-            fma(T::lit(2.0), fma(-t549, t1061, t547 * t1063), t1259 + t1262),
-            fma(-T::lit(2.0), fma(t547, t1062, t548 * t1061), t1260 + t1263),
-            fma(t552, t1039, fma(t551, t1038, t550 * t1037))
-                - fma(-t551, t1060, t552 * t1059)
-                + (fma(-t35, t1053, t33 * t1054) - fma(t549, t1056, t548 * t1057)
-                    + (fma(t558, t1048, fma(t557, t1047, t556 * t1046))
-                        + fma(-t561, t1044, t560 * t1045))),
-            fma(t552, t1041, fma(t551, t1040, t550 * t1038))
-                - fma(-t552, t1058, t550 * t1060)
-                + (fma(-t31, t1054, t35 * t1052) + fma(-t547, t1057, t549 * t1055)
-                    + (fma(t558, t1050, fma(t557, t1049, t556 * t1047))
-                        - fma(t561, t1043, t559 * t1045))),
-            fma(t552, t1042, fma(t551, t1041, t550 * t1039))
-                - fma(-t550, t1059, t551 * t1058)
-                + (fma(-t33, t1052, t31 * t1053) + fma(t548, t1055, t547 * t1056)
-                    + (fma(t558, t1051, fma(t557, t1050, t556 * t1048))
-                        + fma(t559, t1044, t560 * t1043))),
-            fma(
-                T::lit(2.0),
-                fma(-t552, t1062, t551 * t1063),
-                fma(-t35, t1056, t33 * t1057)
-                    + fma(t86, t559, fma(-t557, t1045, t558 * t1044)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t550, t1063, t552 * t1061),
-                fma(-t31, t1057, t35 * t1055)
-                    + fma(t86, t560, fma(t556, t1045, t558 * t1043)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t551, t1061, t550 * t1062),
-                fma(-t33, t1055, t31 * t1056)
-                    + fma(t86, t561, -fma(t557, t1043, t556 * t1044)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t552, t1048, fma(t551, t1047, t550 * t1046))
-                    + fma(-t555, t1044, t554 * t1045),
-                t1258 - t1261,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t552, t1050, fma(t551, t1049, t550 * t1047))
-                    - fma(t555, t1043, t553 * t1045),
-                t1259 - t1262,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t552, t1051, fma(t551, t1050, t550 * t1048))
-                    + fma(t553, t1044, t554 * t1043),
-                t1260 - t1263,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t86, t553, fma(-t551, t1045, t552 * t1044)),
-                T::lit(2.0) * fma(-t35, t1062, t33 * t1063),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t86, t554, fma(t550, t1045, t552 * t1043)),
-                T::lit(2.0) * fma(-t31, t1063, t35 * t1061),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t86, t555, -fma(t551, t1043, t550 * t1044)),
-                T::lit(2.0) * fma(-t33, t1061, t31 * t1062),
-            ),
-        ],
-        [
-            t38, -t40, t42, -t627, -t628, t629, t630, t631, -t632, t633, t634, t635, t636, t637,
-            t638, t639, t640, t641,
-            fma(t42, t1021, fma(-t40, t1020, t38 * t1019))
-                - fma(t628, t1018, t629 * t1017),
-            fma(t42, t1023, fma(-t40, t1022, t38 * t1020))
-                + fma(-t629, t1016, t627 * t1018),
-            fma(t42, t1024, fma(-t40, t1023, t38 * t1021))
-                - fma(t627, t1017, t628 * t1016),
-            fma(-t85, t627, fma(t42, t1017, t40 * t1018)),
-            fma(-t85, t628, fma(t38, t1018, t42 * t1016)),
-            fma(t85, t629, fma(-t38, t1017, t40 * t1016)),
-            fma(T::lit(2.0), fma(t628, t1036, t629 * t1035), t1264 + t1267),
-            fma(-T::lit(2.0), fma(t629, t1034, t627 * t1036), t1265 + t1268),
-            fma(T::lit(2.0), fma(-t628, t1034, t627 * t1035), t1266 - t1269),
-            fma(-t632, t1012, fma(t631, t1011, t630 * t1010))
-                + fma(t631, t1033, t632 * t1032)
-                + (fma(t638, t1021, fma(t637, t1020, t636 * t1019))
-                    + fma(-t641, t1017, t640 * t1018)
-                    - (fma(t42, t1026, t40 * t1027) + fma(t629, t1029, t628 * t1030))),
-            fma(-t632, t1014, fma(t631, t1013, t630 * t1011))
-                - fma(t632, t1031, t630 * t1033)
-                + (fma(-t38, t1027, t42 * t1025) + fma(t627, t1030, t629 * t1028)
-                    + (fma(t638, t1023, fma(t637, t1022, t636 * t1020))
-                        - fma(t641, t1016, t639 * t1018))),
-            fma(-t632, t1015, fma(t631, t1014, t630 * t1012))
-                - fma(-t630, t1032, t631 * t1031)
-                + (fma(t40, t1025, t38 * t1026) + fma(-t627, t1029, t628 * t1028)
-                    + (fma(t638, t1024, fma(t637, t1023, t636 * t1021))
-                        + fma(t639, t1017, t640 * t1016))),
-            fma(
-                T::lit(2.0),
-                fma(t632, t1035, t631 * t1036),
-                fma(t85, t639, fma(-t637, t1018, t638 * t1017))
-                    - fma(t42, t1029, t40 * t1030),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t630, t1036, t632 * t1034),
-                fma(-t38, t1030, t42 * t1028)
-                    + fma(t85, t640, fma(t636, t1018, t638 * t1016)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t631, t1034, t630 * t1035),
-                fma(t40, t1028, t38 * t1029)
-                    + fma(t85, t641, -fma(t637, t1016, t636 * t1017)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t632, t1021, fma(t631, t1020, t630 * t1019))
-                    + fma(-t635, t1017, t634 * t1018),
-                t1264 - t1267,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t632, t1023, fma(t631, t1022, t630 * t1020))
-                    - fma(t635, t1016, t633 * t1018),
-                t1265 - t1268,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t632, t1024, fma(t631, t1023, t630 * t1021))
-                    + fma(t633, t1017, t634 * t1016),
-                t1266 + t1269,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t633, -fma(t632, t1017, t631 * t1018)),
-                (-T::lit(2.0)) * fma(t42, t1035, t40 * t1036),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t634, fma(-t632, t1016, t630 * t1018)),
-                T::lit(2.0) * fma(-t38, t1036, t42 * t1034),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t635, -fma(t631, t1016, t630 * t1017)),
-                T::lit(2.0) * fma(t40, t1034, t38 * t1035),
-            ),
-        ],
-        [
-            t43, t45, t47, t707, -t708, t709, t710, t711, t712, t713, t714, t715, t716, t717, t718,
-            t719, t720, t721,
-            fma(t47, t994, fma(t45, t993, t43 * t992)) - fma(t708, t991, t709 * t990),
-            fma(t47, t996, fma(t45, t995, t43 * t993)) - fma(t709, t989, t707 * t991),
-            fma(t47, t997, fma(t45, t996, t43 * t994)) + fma(-t708, t989, t707 * t990),
-            fma(t84, t707, fma(-t45, t991, t47 * t990)),
-            fma(-t84, t708, fma(t43, t991, t47 * t989)),
-            fma(t84, t709, -fma(t45, t989, t43 * t990)),
-            fma(T::lit(2.0), fma(t708, t1009, t709 * t1008), t1270 + t1273),
-            fma(T::lit(2.0), fma(-t709, t1007, t707 * t1009), t1271 + t1274),
-            fma(-T::lit(2.0), fma(t707, t1008, t708 * t1007), t1272 + t1275),
-            fma(t712, t985, fma(t711, t984, t710 * t983))
-                - fma(-t711, t1006, t712 * t1005)
-                + (fma(-t47, t999, t45 * t1000) - fma(t709, t1002, t708 * t1003)
-                    + (fma(t718, t994, fma(t717, t993, t716 * t992))
-                        + fma(-t721, t990, t720 * t991))),
-            fma(t712, t987, fma(t711, t986, t710 * t984))
-                - fma(-t712, t1004, t710 * t1006)
-                + (fma(-t43, t1000, t47 * t998) + fma(-t707, t1003, t709 * t1001)
-                    + (fma(t718, t996, fma(t717, t995, t716 * t993))
-                        - fma(t721, t989, t719 * t991))),
-            fma(t712, t988, fma(t711, t987, t710 * t985))
-                - fma(-t710, t1005, t711 * t1004)
-                + (fma(-t45, t998, t43 * t999) + fma(t708, t1001, t707 * t1002)
-                    + (fma(t718, t997, fma(t717, t996, t716 * t994))
-                        + fma(t719, t990, t720 * t989))),
-            fma(
-                T::lit(2.0),
-                fma(-t712, t1008, t711 * t1009),
-                fma(-t47, t1002, t45 * t1003)
-                    + fma(t84, t719, fma(-t717, t991, t718 * t990)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t710, t1009, t712 * t1007),
-                fma(-t43, t1003, t47 * t1001)
-                    + fma(t84, t720, fma(t716, t991, t718 * t989)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t711, t1007, t710 * t1008),
-                fma(-t45, t1001, t43 * t1002)
-                    + fma(t84, t721, -fma(t717, t989, t716 * t990)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t712, t994, fma(t711, t993, t710 * t992))
-                    + fma(-t715, t990, t714 * t991),
-                t1270 - t1273,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t712, t996, fma(t711, t995, t710 * t993))
-                    - fma(t715, t989, t713 * t991),
-                t1271 - t1274,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t712, t997, fma(t711, t996, t710 * t994))
-                    + fma(t713, t990, t714 * t989),
-                t1272 - t1275,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t84, t713, fma(-t711, t991, t712 * t990)),
-                T::lit(2.0) * fma(-t47, t1008, t45 * t1009),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t84, t714, fma(t710, t991, t712 * t989)),
-                T::lit(2.0) * fma(-t43, t1009, t47 * t1007),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t84, t715, -fma(t711, t989, t710 * t990)),
-                T::lit(2.0) * fma(-t45, t1007, t43 * t1008),
-            ),
-        ],
-        [
-            t50, -t52, t54, -t787, -t788, t789, t790, t791, -t792, t793, t794, t795, t796, t797,
-            t798, t799, t800, t801,
-            fma(t54, t967, fma(-t52, t966, t50 * t965)) - fma(t788, t964, t789 * t963),
-            fma(t54, t969, fma(-t52, t968, t50 * t966)) + fma(-t789, t962, t787 * t964),
-            fma(t54, t970, fma(-t52, t969, t50 * t967)) - fma(t787, t963, t788 * t962),
-            fma(-t83, t787, fma(t54, t963, t52 * t964)),
-            fma(-t83, t788, fma(t50, t964, t54 * t962)),
-            fma(t83, t789, fma(-t50, t963, t52 * t962)),
-            fma(T::lit(2.0), fma(t788, t982, t789 * t981), t1276 + t1279),
-            fma(-T::lit(2.0), fma(t789, t980, t787 * t982), t1277 + t1280),
-            fma(T::lit(2.0), fma(-t788, t980, t787 * t981), t1278 - t1281),
-            fma(-t792, t958, fma(t791, t957, t790 * t956)) + fma(t791, t979, t792 * t978)
-                + (fma(t798, t967, fma(t797, t966, t796 * t965))
-                    + fma(-t801, t963, t800 * t964)
-                    - (fma(t54, t972, t52 * t973) + fma(t789, t975, t788 * t976))),
-            fma(-t792, t960, fma(t791, t959, t790 * t957)) - fma(t792, t977, t790 * t979)
-                + (fma(-t50, t973, t54 * t971) + fma(t787, t976, t789 * t974)
-                    + (fma(t798, t969, fma(t797, t968, t796 * t966))
-                        - fma(t801, t962, t799 * t964))),
-            fma(-t792, t961, fma(t791, t960, t790 * t958))
-                - fma(-t790, t978, t791 * t977)
-                + (fma(t52, t971, t50 * t972) + fma(-t787, t975, t788 * t974)
-                    + (fma(t798, t970, fma(t797, t969, t796 * t967))
-                        + fma(t799, t963, t800 * t962))),
-            fma(
-                T::lit(2.0),
-                fma(t792, t981, t791 * t982),
-                fma(t83, t799, fma(-t797, t964, t798 * t963))
-                    - fma(t54, t975, t52 * t976),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t790, t982, t792 * t980),
-                fma(-t50, t976, t54 * t974)
-                    + fma(t83, t800, fma(t796, t964, t798 * t962)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t791, t980, t790 * t981),
-                fma(t52, t974, t50 * t975)
-                    + fma(t83, t801, -fma(t797, t962, t796 * t963)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t792, t967, fma(t791, t966, t790 * t965))
-                    + fma(-t795, t963, t794 * t964),
-                t1276 - t1279,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t792, t969, fma(t791, t968, t790 * t966))
-                    - fma(t795, t962, t793 * t964),
-                t1277 - t1280,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t792, t970, fma(t791, t969, t790 * t967))
-                    + fma(t793, t963, t794 * t962),
-                t1278 + t1281,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t793, -fma(t792, t963, t791 * t964)),
-                (-T::lit(2.0)) * fma(t54, t981, t52 * t982),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t794, fma(-t792, t962, t790 * t964)),
-                T::lit(2.0) * fma(-t50, t982, t54 * t980),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t795, -fma(t791, t962, t790 * t963)),
-                T::lit(2.0) * fma(t52, t980, t50 * t981),
-            ),
-        ],
-        [
-            t55, t57, t59, t867, -t868, t869, t870, t871, t872, t873, t874, t875, t876, t877, t878,
-            t879, t880, t881,
-            fma(t59, t912, fma(t57, t911, t55 * t910)) - fma(t868, t899, t869 * t898),
-            fma(t59, t914, fma(t57, t913, t55 * t911)) - fma(t869, t897, t867 * t899),
-            fma(t59, t915, fma(t57, t914, t55 * t912)) + fma(-t868, t897, t867 * t898),
-            fma(p.m12, t867, fma(-t57, t899, t59 * t898)),
-            fma(-p.m12, t868, fma(t55, t899, t59 * t897)),
-            fma(p.m12, t869, -fma(t57, t897, t55 * t898)),
-            fma(T::lit(2.0), fma(t868, t933, t869 * t932), t1282 + t1285),
-            fma(T::lit(2.0), fma(-t869, t931, t867 * t933), t1283 + t1286),
-            fma(-T::lit(2.0), fma(t867, t932, t868 * t931), t1284 + t1287),
-            fma(t872, t952, fma(t871, t951, t870 * t950)) - fma(-t871, t930, t872 * t929)
-                + (fma(-t59, t935, t57 * t936) - fma(t869, t938, t868 * t939)
-                    + (fma(t878, t912, fma(t877, t911, t876 * t910))
-                        + fma(-t881, t898, t880 * t899))),
-            fma(t872, t954, fma(t871, t953, t870 * t951)) - fma(-t872, t928, t870 * t930)
-                + (fma(-t55, t936, t59 * t934) + fma(-t867, t939, t869 * t937)
-                    + (fma(t878, t914, fma(t877, t913, t876 * t911))
-                        - fma(t881, t897, t879 * t899))),
-            fma(t872, t955, fma(t871, t954, t870 * t952)) - fma(-t870, t929, t871 * t928)
-                + (fma(-t57, t934, t55 * t935) + fma(t868, t937, t867 * t938)
-                    + (fma(t878, t915, fma(t877, t914, t876 * t912))
-                        + fma(t879, t898, t880 * t897))),
-            fma(
-                T::lit(2.0),
-                fma(-t872, t932, t871 * t933),
-                fma(-t59, t938, t57 * t939)
-                    + fma(p.m12, t879, fma(-t877, t899, t878 * t898)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t870, t933, t872 * t931),
-                fma(-t55, t939, t59 * t937)
-                    + fma(p.m12, t880, fma(t876, t899, t878 * t897)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t871, t931, t870 * t932),
-                fma(-t57, t937, t55 * t938)
-                    + fma(p.m12, t881, -fma(t877, t897, t876 * t898)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t872, t912, fma(t871, t911, t870 * t910))
-                    + fma(-t875, t898, t874 * t899),
-                t1282 - t1285,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t872, t914, fma(t871, t913, t870 * t911))
-                    - fma(t875, t897, t873 * t899),
-                t1283 - t1286,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t872, t915, fma(t871, t914, t870 * t912))
-                    + fma(t873, t898, t874 * t897),
-                t1284 - t1287,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m12, t873, fma(-t871, t899, t872 * t898)),
-                T::lit(2.0) * fma(-t59, t932, t57 * t933),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m12, t874, fma(t870, t899, t872 * t897)),
-                T::lit(2.0) * fma(-t55, t933, t59 * t931),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m12, t875, -fma(t871, t897, t870 * t898)),
-                T::lit(2.0) * fma(-t57, t931, t55 * t932),
-            ),
-        ],
-    ]
+    )
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 5873 additions, 6577 multiplications, 0 divisions, 12 sin_cos calls (12462 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (11400 with the recursive form).
+/// Cost: 6383 additions, 6820 multiplications, 0 divisions, 12 sin_cos calls (13215 operations). Built on `linearisation_vectors` and the loops of `generated::recursion` (11400 with the recursive form).
 #[inline]
 pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
@@ -8913,8 +7839,15 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let _ = tau;
+    let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
     crate::recursion::linearisation(
-        &linearisation_vectors(p, q, qd, qdd),
+        &bodies,
+        &[
+            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
+            Some(9), Some(10),
+        ],
+        &joints,
+        &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11],
         &[
             None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
             Some(9), Some(10),
@@ -20493,8 +19426,8 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 28] = [
     ("coupling_matrix", 2619, 12),
     ("kinetic_energy", 1110, 12),
     ("potential_energy", 137, 12),
-    ("linearisation_vectors", 7428, 12),
-    ("linearisation_terms", 12462, 12),
+    ("linearisation_vectors", 4273, 12),
+    ("linearisation_terms", 13215, 12),
     ("regressor", 2517, 12),
     ("base_regressor", 2215, 12),
     ("base_parameters", 42, 0),

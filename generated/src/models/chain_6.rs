@@ -2174,26 +2174,31 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 1487 additions, 1693 multiplications, 0 divisions, 6 sin_cos calls (3186 operations). Built from the recursive form.
+/// Cost: 1737 additions, 2058 multiplications, 0 divisions, 6 sin_cos calls (3801 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_vectors<T: crate::Number>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-) -> [[T; crate::recursion::VECTORS]; DOF] {
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let _ = tau;
     let fma = T::fmuladd;
-    let zero = T::lit(0.0);
     let [s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16,
     t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
-    t34, t37, t38, t39, t40, t41, t42, t43, t44, t47, t48, t49, t50, t51, t52, t53, t56,
-    t57, t58, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
-    t83, t84, t85, t86, t87, t90, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101,
+    t34, t37, t38, t39, t40, t41, t42, t43, t46, t47, t48, t49, t50, t51, t52, t55, t56,
+    t57, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82,
+    t83, t84, t85, t88, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101,
     t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115,
     t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
@@ -2248,608 +2253,608 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t41 = p.m5 + p.m6;
         let t42 = p.m4 + t41;
         let t43 = p.m3 + t42;
-        let t44 = p.m2 + t43;
-        let t45 = s_q1 * t35;
-        let t46 = c_q1 * t35;
-        let t47 = fma(c_q1, t46, s_q1 * t45);
-        let t48 = dq2 * c_q1;
-        let t49 = dq2 * s_q1;
-        let t50 = dq2 * t47;
-        let t51 = ddq2 * t47;
-        let t52 = fma(-dq2, t32, c_q1 * ddq2);
-        let t53 = fma(dq2, t31, s_q1 * ddq2);
-        let t54 = fma(t2, p.l2, t45);
-        let t55 = fma(t4, p.l2, t46);
+        let t44 = s_q1 * t35;
+        let t45 = c_q1 * t35;
+        let t46 = fma(c_q1, t45, s_q1 * t44);
+        let t47 = dq2 * c_q1;
+        let t48 = dq2 * s_q1;
+        let t49 = dq2 * t46;
+        let t50 = ddq2 * t46;
+        let t51 = fma(-dq2, t32, c_q1 * ddq2);
+        let t52 = fma(dq2, t31, s_q1 * ddq2);
+        let t53 = fma(t2, p.l2, t44);
+        let t54 = fma(t4, p.l2, t45);
+        let t55 = p.m2 * t53;
         let t56 = p.m2 * t54;
-        let t57 = p.m2 * t55;
-        let t58 = t6 * p.m2;
-        let t59 = c_q1 * p.ixx2;
-        let t60 = t2 * p.iyy2;
-        let t61 = t3 * p.izz2;
-        let t62 = t4 * p.iyy2;
-        let t63 = t5 * p.izz2;
+        let t57 = t6 * p.m2;
+        let t58 = c_q1 * p.ixx2;
+        let t59 = t2 * p.iyy2;
+        let t60 = t3 * p.izz2;
+        let t61 = t4 * p.iyy2;
+        let t62 = t5 * p.izz2;
+        let t63 = t53 * t53;
         let t64 = t54 * t54;
-        let t65 = t55 * t55;
-        let t66 = t6 * t6;
-        let t67 = t66 + (t64 + t65);
-        let t68 = fma(p.m2, t67 - t64, fma(t3, t61, fma(t2, t60, c_q1 * t59)));
-        let t69 = fma(p.m2, t54 * t55, fma(-t5, t61, fma(-t4, t60, s_q1 * t59)));
-        let t70 = fma(p.m2, t6 * t54, fma(-s_q2, t60, c_q2 * t61));
-        let t71 = fma(
+        let t65 = t6 * t6;
+        let t66 = t65 + (t63 + t64);
+        let t67 = fma(p.m2, t66 - t63, fma(t3, t60, fma(t2, t59, c_q1 * t58)));
+        let t68 = fma(p.m2, t53 * t54, fma(-t5, t60, fma(-t4, t59, s_q1 * t58)));
+        let t69 = fma(p.m2, t6 * t53, fma(-s_q2, t59, c_q2 * t60));
+        let t70 = fma(
             p.m2,
-            t67 - t65,
-            fma(t5, t63, fma(t4, t62, s_q1 * (s_q1 * p.ixx2))),
+            t66 - t64,
+            fma(t5, t62, fma(t4, t61, s_q1 * (s_q1 * p.ixx2))),
         );
-        let t72 = fma(-p.m2, t6 * t55, fma(-c_q2, t63, s_q2 * t62));
-        let t73 = fma(p.m2, t67 - t66, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
-        let t74 = t49 * t69;
-        let t75 = dq1 * t70;
-        let t76 = t48 * t69;
-        let t77 = dq1 * t72;
-        let t78 = t48 * t70;
-        let t79 = t49 * t72;
-        let t80 = fma(dq1, t73, t78 + t79);
-        let t81 = t50 * t57;
-        let t82 = t50 * t56;
-        let t83 = fma(-t49, t58, dq1 * t57);
-        let t84 = fma(t48, t58, dq1 * t56);
-        let t85 = t75 + fma(t48, t68, t74) - t81;
-        let t86 = t77 + fma(t49, t71, t76) - t82;
-        let t87 = fma(p.m2, t50, -fma(t49, t56, t48 * t57));
-        let t88 = t49 * t70;
-        let t89 = dq1 * t69;
-        let t90 = t88 - t89;
-        let t91 = t48 * t72;
-        let t92 = t89 - t91;
-        let t93 = t91 - t88;
-        let t94 = t50 * t58;
-        let t95 = (-T::lit(2.0)) * t94;
-        let t96 = s_q2 * t36;
-        let t97 = fma(t2, t36, t45);
-        let t98 = fma(t4, t36, t46);
-        let t99 = fma(t5, t96, c_q2 * t98);
-        let t100 = fma(c_q2, t97, t3 * t96);
-        let t101 = fma(-t5, t97, t3 * t98);
-        let t102 = fma(dq1, t5, c_q2 * t49);
-        let t103 = fma(-c_q2, t48, dq1 * t3);
-        let t104 = fma(t3, t49, t5 * t48);
-        let t105 = fma(-t48, t100, t49 * t99);
-        let t106 = fma(t5, t50, fma(dq1, t100, t49 * t101));
-        let t107 = fma(t3, t50, -fma(t48, t101, dq1 * t99));
-        let t108 = fma(t5, ddq1, c_q2 * t53) - fma(dq1, t103, t49 * t104);
-        let t109 = fma(-c_q2, t52, t3 * ddq1) + fma(t48, t104, dq1 * t102);
-        let t110 = fma(-t49, t102, t48 * t103) - fma(t3, t53, t5 * t52);
-        let t111 = fma(ddq1, t100, t53 * t101) + fma(t5, t51, c_q2 * p.g)
-            + fma(-t50, t103, fma(-dq1, t107, t49 * t105));
-        let t112 = fma(t3, t51, -fma(t52, t101, ddq1 * t99))
-            + fma(t50, t102, fma(-t48, t105, dq1 * t106));
-        let t113 = fma(-t3, p.g, fma(-t52, t100, t53 * t99))
-            + fma(-t49, t106, t48 * t107);
-        let t114 = dq3 * t99;
-        let t115 = dq3 * t100;
-        let t116 = fma(dq3, t3, t48);
-        let t117 = fma(-dq3, t5, t49);
-        let t118 = fma(dq3, c_q2, dq1);
-        let t119 = fma(dq3, t101, t50);
-        let t120 = fma(dq3, t102, fma(t3, ddq3, t52));
-        let t121 = fma(dq3, t103, fma(-t5, ddq3, t53));
-        let t122 = fma(-dq3, t104, fma(c_q2, ddq3, ddq1));
-        let t123 = fma(-ddq3, t99, dq3 * t106);
-        let t124 = fma(dq3, t107, fma(-ddq3, t100, p.g));
-        let t125 = fma(dq3, t105, fma(ddq3, t101, t51));
-        let t126 = fma(t8, p.l3, t97);
+        let t71 = fma(-p.m2, t6 * t54, fma(-c_q2, t62, s_q2 * t61));
+        let t72 = fma(p.m2, t66 - t65, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
+        let t73 = t48 * t68;
+        let t74 = dq1 * t69;
+        let t75 = t47 * t68;
+        let t76 = dq1 * t71;
+        let t77 = t47 * t69;
+        let t78 = t48 * t71;
+        let t79 = fma(dq1, t72, t77 + t78);
+        let t80 = t49 * t56;
+        let t81 = t49 * t55;
+        let t82 = fma(-t48, t57, dq1 * t56);
+        let t83 = fma(t47, t57, dq1 * t55);
+        let t84 = t74 + fma(t47, t67, t73) - t80;
+        let t85 = t76 + fma(t48, t70, t75) - t81;
+        let t86 = t48 * t69;
+        let t87 = dq1 * t68;
+        let t88 = t86 - t87;
+        let t89 = t47 * t71;
+        let t90 = t87 - t89;
+        let t91 = t89 - t86;
+        let t92 = t49 * t57;
+        let t93 = (-T::lit(2.0)) * t92;
+        let t94 = s_q2 * t36;
+        let t95 = fma(t2, t36, t44);
+        let t96 = fma(t4, t36, t45);
+        let t97 = fma(t5, t94, c_q2 * t96);
+        let t98 = fma(c_q2, t95, t3 * t94);
+        let t99 = fma(-t5, t95, t3 * t96);
+        let t100 = fma(dq1, t5, c_q2 * t48);
+        let t101 = fma(-c_q2, t47, dq1 * t3);
+        let t102 = fma(t3, t48, t5 * t47);
+        let t103 = fma(-t47, t98, t48 * t97);
+        let t104 = fma(t5, t49, fma(dq1, t98, t48 * t99));
+        let t105 = fma(t3, t49, -fma(t47, t99, dq1 * t97));
+        let t106 = fma(t5, ddq1, c_q2 * t52) - fma(dq1, t101, t48 * t102);
+        let t107 = fma(-c_q2, t51, t3 * ddq1) + fma(t47, t102, dq1 * t100);
+        let t108 = fma(-t48, t100, t47 * t101) - fma(t3, t52, t5 * t51);
+        let t109 = fma(ddq1, t98, t52 * t99) + fma(t5, t50, c_q2 * p.g)
+            + fma(-t49, t101, fma(-dq1, t105, t48 * t103));
+        let t110 = fma(t3, t50, -fma(t51, t99, ddq1 * t97))
+            + fma(t49, t100, fma(-t47, t103, dq1 * t104));
+        let t111 = fma(-t3, p.g, fma(-t51, t98, t52 * t97))
+            + fma(-t48, t104, t47 * t105);
+        let t112 = dq3 * t97;
+        let t113 = dq3 * t98;
+        let t114 = fma(dq3, t3, t47);
+        let t115 = fma(-dq3, t5, t48);
+        let t116 = fma(dq3, c_q2, dq1);
+        let t117 = fma(dq3, t99, t49);
+        let t118 = fma(dq3, t100, fma(t3, ddq3, t51));
+        let t119 = fma(dq3, t101, fma(-t5, ddq3, t52));
+        let t120 = fma(-dq3, t102, fma(c_q2, ddq3, ddq1));
+        let t121 = fma(-ddq3, t97, dq3 * t104);
+        let t122 = fma(dq3, t105, fma(-ddq3, t98, p.g));
+        let t123 = fma(dq3, t103, fma(ddq3, t99, t50));
+        let t124 = fma(t8, p.l3, t95);
+        let t125 = fma(t10, p.l3, t96);
+        let t126 = fma(t12, p.l3, t94);
         [
             s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17,
             t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34,
-            t37, t38, t39, t40, t41, t42, t43, t44, t47, t48, t49, t50, t51, t52, t53, t56, t57,
-            t58, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
-            t84, t85, t86, t87, t90, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103,
+            t37, t38, t39, t40, t41, t42, t43, t46, t47, t48, t49, t50, t51, t52, t55, t56, t57,
+            t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
+            t84, t85, t88, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103,
             t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
             t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t129, t130, t131, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151,
-    t152, t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165,
-    t168, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182,
-    t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196,
-    t197, t198, t199, t200, t201, t202, t203, t204, t205, t209, t210, t211, t222, t223,
-    t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236, t237,
-    t238, t239, t240, t241, t242, t243, t244, t245, t248, t250, t251, t252, t253, t254,
-    ] = {
-        let t127 = fma(t10, p.l3, t98);
-        let t128 = fma(t12, p.l3, t96);
+    let [t127, t128, t129, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149,
+    t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163,
+    t166, t168, t169, t170, t171, t172, t173, t175, t176, t177, t178, t179, t180, t181,
+    t182, t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195,
+    t196, t197, t198, t199, t200, t201, t202, t203, t207, t208, t209, t220, t221, t222,
+    t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236,
+    t237, t238, t239, t240, t241, t242, t243, t246, t248, t249, t250, t251, t252, t253,
+    t254] = {
+        let t127 = p.m3 * t124;
+        let t128 = p.m3 * t125;
         let t129 = p.m3 * t126;
-        let t130 = p.m3 * t127;
-        let t131 = p.m3 * t128;
-        let t132 = t7 * p.ixx3;
-        let t133 = t8 * p.iyy3;
-        let t134 = t3 * p.izz3;
-        let t135 = t9 * p.ixx3;
-        let t136 = t10 * p.iyy3;
-        let t137 = t5 * p.izz3;
+        let t130 = t7 * p.ixx3;
+        let t131 = t8 * p.iyy3;
+        let t132 = t3 * p.izz3;
+        let t133 = t9 * p.ixx3;
+        let t134 = t10 * p.iyy3;
+        let t135 = t5 * p.izz3;
+        let t136 = t124 * t124;
+        let t137 = t125 * t125;
         let t138 = t126 * t126;
-        let t139 = t127 * t127;
-        let t140 = t128 * t128;
-        let t141 = t140 + (t138 + t139);
-        let t142 = fma(p.m3, t141 - t138, fma(t3, t134, fma(t8, t133, t7 * t132)));
-        let t143 = fma(p.m3, t126 * t127, fma(-t5, t134, fma(-t10, t133, t9 * t132)));
-        let t144 = fma(p.m3, t126 * t128, fma(c_q2, t134, fma(-t12, t133, t11 * t132)));
-        let t145 = fma(p.m3, t141 - t139, fma(t5, t137, fma(t10, t136, t9 * t135)));
-        let t146 = fma(-p.m3, t127 * t128, fma(-c_q2, t137, fma(t12, t136, t11 * t135)));
-        let t147 = fma(
+        let t139 = t138 + (t136 + t137);
+        let t140 = fma(p.m3, t139 - t136, fma(t3, t132, fma(t8, t131, t7 * t130)));
+        let t141 = fma(p.m3, t124 * t125, fma(-t5, t132, fma(-t10, t131, t9 * t130)));
+        let t142 = fma(p.m3, t124 * t126, fma(c_q2, t132, fma(-t12, t131, t11 * t130)));
+        let t143 = fma(p.m3, t139 - t137, fma(t5, t135, fma(t10, t134, t9 * t133)));
+        let t144 = fma(-p.m3, t125 * t126, fma(-c_q2, t135, fma(t12, t134, t11 * t133)));
+        let t145 = fma(
             p.m3,
-            t141 - t140,
+            t139 - t138,
             fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t148 = t117 * t143;
-        let t149 = t118 * t144;
-        let t150 = t116 * t143;
-        let t151 = t118 * t146;
-        let t152 = t116 * t144;
-        let t153 = t117 * t146;
-        let t154 = t119 * t130;
-        let t155 = t115 * t131;
-        let t156 = t114 * t131;
-        let t157 = t119 * t129;
-        let t158 = t115 * t129;
-        let t159 = t114 * t130;
-        let t160 = t149 + fma(t116, t142, t148) - (t154 + t155);
-        let t161 = t151 + fma(t117, t145, t150) + (t156 - t157);
-        let t162 = fma(t118, t147, t152 + t153) - (t158 + t159);
-        let t163 = fma(-p.m3, t114, fma(-t117, t131, t118 * t130));
-        let t164 = fma(-p.m3, t115, fma(t116, t131, t118 * t129));
-        let t165 = fma(p.m3, t119, -fma(t117, t129, t116 * t130));
-        let t166 = t117 * t144;
-        let t167 = t118 * t143;
-        let t168 = t166 - t167;
-        let t169 = t116 * t146;
-        let t170 = t167 - t169;
-        let t171 = t169 - t166;
-        let t172 = t114 * t129;
-        let t173 = t115 * t130;
-        let t174 = t119 * t131;
-        let t175 = T::lit(2.0) * (t173 - t172 - t174);
-        let t176 = fma(t8, t37, t97);
-        let t177 = fma(t10, t37, t98);
-        let t178 = fma(t12, t37, t96);
-        let t179 = fma(-t11, t177, t9 * t178);
-        let t180 = fma(t11, t176, t7 * t178);
-        let t181 = fma(t7, t177, t9 * t176);
-        let t182 = fma(-t9, t118, t11 * t117);
-        let t183 = fma(-t11, t116, t7 * t118);
-        let t184 = fma(-t7, t117, t9 * t116);
-        let t185 = fma(t118, t180, t117 * t181) - fma(t9, t119, t11 * t115);
-        let t186 = fma(-t116, t181, t118 * t179) + fma(t11, t114, t7 * t119);
-        let t187 = fma(-t9, t114, t7 * t115) - fma(t117, t179, t116 * t180);
-        let t188 = fma(-t9, t122, t11 * t121) + fma(-t118, t183, t117 * t184);
-        let t189 = fma(-t11, t120, t7 * t122) + fma(-t116, t184, t118 * t182);
-        let t190 = fma(-t7, t121, t9 * t120) + fma(-t117, t182, t116 * t183);
-        let t191 = fma(t122, t180, t121 * t181) + fma(-t9, t125, t11 * t124)
-            + (fma(-t118, t186, t117 * t187) - fma(t119, t183, t115 * t184));
-        let t192 = fma(-t120, t181, t122 * t179) + fma(-t11, t123, t7 * t125)
-            + (fma(-t116, t187, t118 * t185) + fma(t114, t184, t119 * t182));
-        let t193 = fma(-t7, t124, t9 * t123) - fma(t121, t179, t120 * t180)
-            + (fma(-t117, t185, t116 * t186) + fma(-t114, t183, t115 * t182));
-        let t194 = fma(dq4, t7, t116);
-        let t195 = fma(dq4, t9, t117);
-        let t196 = fma(dq4, t11, t118);
-        let t197 = fma(dq4, t179, -t114);
-        let t198 = fma(dq4, t180, t115);
-        let t199 = fma(dq4, t181, t119);
-        let t200 = fma(dq4, t182, fma(t7, ddq4, t120));
-        let t201 = fma(dq4, t183, fma(t9, ddq4, t121));
-        let t202 = fma(dq4, t184, fma(t11, ddq4, t122));
+        let t146 = t115 * t141;
+        let t147 = t116 * t142;
+        let t148 = t114 * t141;
+        let t149 = t116 * t144;
+        let t150 = t114 * t142;
+        let t151 = t115 * t144;
+        let t152 = t117 * t128;
+        let t153 = t113 * t129;
+        let t154 = t112 * t129;
+        let t155 = t117 * t127;
+        let t156 = t113 * t127;
+        let t157 = t112 * t128;
+        let t158 = t147 + fma(t114, t140, t146) - (t152 + t153);
+        let t159 = t149 + fma(t115, t143, t148) + (t154 - t155);
+        let t160 = fma(t116, t145, t150 + t151) - (t156 + t157);
+        let t161 = fma(-p.m3, t112, fma(-t115, t129, t116 * t128));
+        let t162 = fma(-p.m3, t113, fma(t114, t129, t116 * t127));
+        let t163 = fma(p.m3, t117, -fma(t115, t127, t114 * t128));
+        let t164 = t115 * t142;
+        let t165 = t116 * t141;
+        let t166 = t164 - t165;
+        let t167 = t114 * t144;
+        let t168 = t165 - t167;
+        let t169 = t167 - t164;
+        let t170 = t112 * t127;
+        let t171 = t113 * t128;
+        let t172 = t117 * t129;
+        let t173 = T::lit(2.0) * (t171 - t170 - t172);
+        let t174 = fma(t8, t37, t95);
+        let t175 = fma(t10, t37, t96);
+        let t176 = fma(t12, t37, t94);
+        let t177 = fma(-t11, t175, t9 * t176);
+        let t178 = fma(t11, t174, t7 * t176);
+        let t179 = fma(t7, t175, t9 * t174);
+        let t180 = fma(-t9, t116, t11 * t115);
+        let t181 = fma(-t11, t114, t7 * t116);
+        let t182 = fma(-t7, t115, t9 * t114);
+        let t183 = fma(t116, t178, t115 * t179) - fma(t9, t117, t11 * t113);
+        let t184 = fma(-t114, t179, t116 * t177) + fma(t11, t112, t7 * t117);
+        let t185 = fma(-t9, t112, t7 * t113) - fma(t115, t177, t114 * t178);
+        let t186 = fma(-t9, t120, t11 * t119) + fma(-t116, t181, t115 * t182);
+        let t187 = fma(-t11, t118, t7 * t120) + fma(-t114, t182, t116 * t180);
+        let t188 = fma(-t7, t119, t9 * t118) + fma(-t115, t180, t114 * t181);
+        let t189 = fma(t120, t178, t119 * t179) + fma(-t9, t123, t11 * t122)
+            + (fma(-t116, t184, t115 * t185) - fma(t117, t181, t113 * t182));
+        let t190 = fma(-t118, t179, t120 * t177) + fma(-t11, t121, t7 * t123)
+            + (fma(-t114, t185, t116 * t183) + fma(t112, t182, t117 * t180));
+        let t191 = fma(-t7, t122, t9 * t121) - fma(t119, t177, t118 * t178)
+            + (fma(-t115, t183, t114 * t184) + fma(-t112, t181, t113 * t180));
+        let t192 = fma(dq4, t7, t114);
+        let t193 = fma(dq4, t9, t115);
+        let t194 = fma(dq4, t11, t116);
+        let t195 = fma(dq4, t177, -t112);
+        let t196 = fma(dq4, t178, t113);
+        let t197 = fma(dq4, t179, t117);
+        let t198 = fma(dq4, t180, fma(t7, ddq4, t118));
+        let t199 = fma(dq4, t181, fma(t9, ddq4, t119));
+        let t200 = fma(dq4, t182, fma(t11, ddq4, t120));
+        let t201 = fma(dq4, t183, fma(ddq4, t177, t121));
+        let t202 = fma(dq4, t184, fma(-ddq4, t178, t122));
         let t203 = fma(dq4, t185, fma(ddq4, t179, t123));
-        let t204 = fma(dq4, t186, fma(-ddq4, t180, t124));
-        let t205 = fma(dq4, t187, fma(ddq4, t181, t125));
-        let t206 = fma(-t13, p.l4, t176);
-        let t207 = fma(t15, p.l4, t177);
-        let t208 = fma(t17, p.l4, t178);
+        let t204 = fma(-t13, p.l4, t174);
+        let t205 = fma(t15, p.l4, t175);
+        let t206 = fma(t17, p.l4, t176);
+        let t207 = p.m4 * t204;
+        let t208 = p.m4 * t205;
         let t209 = p.m4 * t206;
-        let t210 = p.m4 * t207;
-        let t211 = p.m4 * t208;
-        let t212 = t7 * p.ixx4;
-        let t213 = t13 * p.iyy4;
-        let t214 = t14 * p.izz4;
-        let t215 = t9 * p.ixx4;
-        let t216 = t15 * p.iyy4;
-        let t217 = t16 * p.izz4;
+        let t210 = t7 * p.ixx4;
+        let t211 = t13 * p.iyy4;
+        let t212 = t14 * p.izz4;
+        let t213 = t9 * p.ixx4;
+        let t214 = t15 * p.iyy4;
+        let t215 = t16 * p.izz4;
+        let t216 = t204 * t204;
+        let t217 = t205 * t205;
         let t218 = t206 * t206;
-        let t219 = t207 * t207;
-        let t220 = t208 * t208;
-        let t221 = t220 + (t218 + t219);
-        let t222 = fma(p.m4, t221 - t218, fma(t14, t214, fma(t13, t213, t7 * t212)));
-        let t223 = fma(p.m4, t206 * t207, fma(-t16, t214, fma(t15, t213, t9 * t212)));
-        let t224 = fma(p.m4, t206 * t208, fma(t18, t214, fma(t17, t213, t11 * t212)));
-        let t225 = fma(p.m4, t221 - t219, fma(t16, t217, fma(t15, t216, t9 * t215)));
-        let t226 = fma(-p.m4, t207 * t208, fma(-t18, t217, fma(t17, t216, t11 * t215)));
-        let t227 = fma(
+        let t219 = t218 + (t216 + t217);
+        let t220 = fma(p.m4, t219 - t216, fma(t14, t212, fma(t13, t211, t7 * t210)));
+        let t221 = fma(p.m4, t204 * t205, fma(-t16, t212, fma(t15, t211, t9 * t210)));
+        let t222 = fma(p.m4, t204 * t206, fma(t18, t212, fma(t17, t211, t11 * t210)));
+        let t223 = fma(p.m4, t219 - t217, fma(t16, t215, fma(t15, t214, t9 * t213)));
+        let t224 = fma(-p.m4, t205 * t206, fma(-t18, t215, fma(t17, t214, t11 * t213)));
+        let t225 = fma(
             p.m4,
-            t221 - t220,
+            t219 - t218,
             fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t228 = t195 * t223;
-        let t229 = t196 * t224;
-        let t230 = t194 * t223;
-        let t231 = t196 * t226;
-        let t232 = t194 * t224;
-        let t233 = t195 * t226;
-        let t234 = t199 * t210;
-        let t235 = t198 * t211;
-        let t236 = t197 * t211;
-        let t237 = t199 * t209;
-        let t238 = t198 * t209;
-        let t239 = t197 * t210;
-        let t240 = t229 + fma(t194, t222, t228) - (t234 + t235);
-        let t241 = t231 + fma(t195, t225, t230) - (t236 + t237);
-        let t242 = fma(t196, t227, t232 + t233) + (t239 - t238);
-        let t243 = fma(p.m4, t197, fma(-t195, t211, t196 * t210));
-        let t244 = fma(-p.m4, t198, fma(t194, t211, t196 * t209));
-        let t245 = fma(p.m4, t199, -fma(t195, t209, t194 * t210));
-        let t246 = t195 * t224;
-        let t247 = t196 * t223;
-        let t248 = t246 - t247;
-        let t249 = t194 * t226;
-        let t250 = t247 - t249;
-        let t251 = t249 - t246;
+        let t226 = t193 * t221;
+        let t227 = t194 * t222;
+        let t228 = t192 * t221;
+        let t229 = t194 * t224;
+        let t230 = t192 * t222;
+        let t231 = t193 * t224;
+        let t232 = t197 * t208;
+        let t233 = t196 * t209;
+        let t234 = t195 * t209;
+        let t235 = t197 * t207;
+        let t236 = t196 * t207;
+        let t237 = t195 * t208;
+        let t238 = t227 + fma(t192, t220, t226) - (t232 + t233);
+        let t239 = t229 + fma(t193, t223, t228) - (t234 + t235);
+        let t240 = fma(t194, t225, t230 + t231) + (t237 - t236);
+        let t241 = fma(p.m4, t195, fma(-t193, t209, t194 * t208));
+        let t242 = fma(-p.m4, t196, fma(t192, t209, t194 * t207));
+        let t243 = fma(p.m4, t197, -fma(t193, t207, t192 * t208));
+        let t244 = t193 * t222;
+        let t245 = t194 * t221;
+        let t246 = t244 - t245;
+        let t247 = t192 * t224;
+        let t248 = t245 - t247;
+        let t249 = t247 - t244;
+        let t250 = t195 * t207;
+        let t251 = t196 * t208;
         let t252 = t197 * t209;
-        let t253 = t198 * t210;
-        let t254 = t199 * t211;
+        let t253 = T::lit(2.0) * (t250 + t251 - t252);
+        let t254 = fma(-t13, t38, t174);
         [
-            t129, t130, t131, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152,
-            t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t168,
-            t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181, t182, t183,
-            t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
-            t198, t199, t200, t201, t202, t203, t204, t205, t209, t210, t211, t222, t223, t224,
-            t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236, t237, t238,
-            t239, t240, t241, t242, t243, t244, t245, t248, t250, t251, t252, t253, t254,
+            t127, t128, t129, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149, t150,
+            t151, t152, t153, t154, t155, t156, t157, t158, t159, t160, t161, t162, t163, t166,
+            t168, t169, t170, t171, t172, t173, t175, t176, t177, t178, t179, t180, t181, t182,
+            t183, t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196,
+            t197, t198, t199, t200, t201, t202, t203, t207, t208, t209, t220, t221, t222, t223,
+            t224, t225, t226, t227, t228, t229, t230, t231, t232, t233, t234, t235, t236, t237,
+            t238, t239, t240, t241, t242, t243, t246, t248, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t255, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270,
-    t271, t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284,
-    t285, t289, t290, t291, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
-    t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325,
-    t328, t330, t331, t332, t333, t334, t335, t339, t340, t341, t342, t343, t344, t345,
-    t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359,
-    t360, t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373,
-    t374, t375, t376, t377, t379, t380, t381, t382] = {
-        let t255 = T::lit(2.0) * (t252 + t253 - t254);
-        let t256 = fma(-t13, t38, t176);
-        let t257 = fma(t15, t38, t177);
-        let t258 = fma(t17, t38, t178);
-        let t259 = fma(t16, t258, t18 * t257);
-        let t260 = fma(t18, t256, t14 * t258);
-        let t261 = fma(-t16, t256, t14 * t257);
-        let t262 = fma(t16, t196, t18 * t195);
-        let t263 = fma(-t18, t194, t14 * t196);
-        let t264 = fma(t14, t195, t16 * t194);
-        let t265 = fma(t196, t260, t195 * t261) + fma(-t18, t198, t16 * t199);
-        let t266 = fma(-t18, t197, t14 * t199) - fma(t194, t261, t196 * t259);
-        let t267 = fma(-t194, t260, t195 * t259) + fma(-t16, t197, t14 * t198);
-        let t268 = fma(t16, t202, t18 * t201) - fma(t196, t263, t195 * t264);
-        let t269 = fma(-t18, t200, t14 * t202) + fma(t194, t264, t196 * t262);
-        let t270 = fma(-t195, t262, t194 * t263) - fma(t14, t201, t16 * t200);
-        let t271 = fma(t202, t260, t201 * t261) + fma(t16, t205, t18 * t204)
-            + (fma(-t196, t266, t195 * t267) + fma(-t199, t263, t198 * t264));
-        let t272 = fma(-t18, t203, t14 * t205) - fma(t200, t261, t202 * t259)
-            + (fma(-t194, t267, t196 * t265) + fma(t197, t264, t199 * t262));
-        let t273 = fma(-t200, t260, t201 * t259) - fma(t14, t204, t16 * t203)
-            + (fma(-t195, t265, t194 * t266) + fma(t198, t262, t197 * t263));
-        let t274 = fma(dq5, t14, t194);
-        let t275 = fma(-dq5, t16, t195);
-        let t276 = fma(dq5, t18, t196);
-        let t277 = fma(-dq5, t259, t197);
-        let t278 = fma(dq5, t260, t198);
-        let t279 = fma(dq5, t261, t199);
-        let t280 = fma(dq5, t262, fma(t14, ddq5, t200));
-        let t281 = fma(dq5, t263, fma(-t16, ddq5, t201));
-        let t282 = fma(-dq5, t264, fma(t18, ddq5, t202));
-        let t283 = fma(dq5, t265, fma(-ddq5, t259, t203));
-        let t284 = fma(dq5, t266, fma(-ddq5, t260, t204));
-        let t285 = fma(dq5, t267, fma(ddq5, t261, t205));
-        let t286 = fma(-t20, p.l5, t256);
-        let t287 = fma(t22, p.l5, t257);
-        let t288 = fma(t24, p.l5, t258);
+    let [t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269,
+    t270, t271, t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283,
+    t287, t288, t289, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310,
+    t311, t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t326,
+    t328, t329, t330, t331, t332, t333, t337, t338, t339, t340, t341, t342, t343, t344,
+    t345, t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358,
+    t359, t360, t361, t362, t363, t365, t366, t367, t368, t369, t373, t374, t375, t377,
+    t378, t379, t380, t381, t382] = {
+        let t255 = fma(t15, t38, t175);
+        let t256 = fma(t17, t38, t176);
+        let t257 = fma(t16, t256, t18 * t255);
+        let t258 = fma(t18, t254, t14 * t256);
+        let t259 = fma(-t16, t254, t14 * t255);
+        let t260 = fma(t16, t194, t18 * t193);
+        let t261 = fma(-t18, t192, t14 * t194);
+        let t262 = fma(t14, t193, t16 * t192);
+        let t263 = fma(t194, t258, t193 * t259) + fma(-t18, t196, t16 * t197);
+        let t264 = fma(-t18, t195, t14 * t197) - fma(t192, t259, t194 * t257);
+        let t265 = fma(-t192, t258, t193 * t257) + fma(-t16, t195, t14 * t196);
+        let t266 = fma(t16, t200, t18 * t199) - fma(t194, t261, t193 * t262);
+        let t267 = fma(-t18, t198, t14 * t200) + fma(t192, t262, t194 * t260);
+        let t268 = fma(-t193, t260, t192 * t261) - fma(t14, t199, t16 * t198);
+        let t269 = fma(t200, t258, t199 * t259) + fma(t16, t203, t18 * t202)
+            + (fma(-t194, t264, t193 * t265) + fma(-t197, t261, t196 * t262));
+        let t270 = fma(-t18, t201, t14 * t203) - fma(t198, t259, t200 * t257)
+            + (fma(-t192, t265, t194 * t263) + fma(t195, t262, t197 * t260));
+        let t271 = fma(-t198, t258, t199 * t257) - fma(t14, t202, t16 * t201)
+            + (fma(-t193, t263, t192 * t264) + fma(t196, t260, t195 * t261));
+        let t272 = fma(dq5, t14, t192);
+        let t273 = fma(-dq5, t16, t193);
+        let t274 = fma(dq5, t18, t194);
+        let t275 = fma(-dq5, t257, t195);
+        let t276 = fma(dq5, t258, t196);
+        let t277 = fma(dq5, t259, t197);
+        let t278 = fma(dq5, t260, fma(t14, ddq5, t198));
+        let t279 = fma(dq5, t261, fma(-t16, ddq5, t199));
+        let t280 = fma(-dq5, t262, fma(t18, ddq5, t200));
+        let t281 = fma(dq5, t263, fma(-ddq5, t257, t201));
+        let t282 = fma(dq5, t264, fma(-ddq5, t258, t202));
+        let t283 = fma(dq5, t265, fma(ddq5, t259, t203));
+        let t284 = fma(-t20, p.l5, t254);
+        let t285 = fma(t22, p.l5, t255);
+        let t286 = fma(t24, p.l5, t256);
+        let t287 = p.m5 * t284;
+        let t288 = p.m5 * t285;
         let t289 = p.m5 * t286;
-        let t290 = p.m5 * t287;
-        let t291 = p.m5 * t288;
-        let t292 = t19 * p.ixx5;
-        let t293 = t20 * p.iyy5;
-        let t294 = t14 * p.izz5;
-        let t295 = t21 * p.ixx5;
-        let t296 = t22 * p.iyy5;
-        let t297 = t16 * p.izz5;
+        let t290 = t19 * p.ixx5;
+        let t291 = t20 * p.iyy5;
+        let t292 = t14 * p.izz5;
+        let t293 = t21 * p.ixx5;
+        let t294 = t22 * p.iyy5;
+        let t295 = t16 * p.izz5;
+        let t296 = t284 * t284;
+        let t297 = t285 * t285;
         let t298 = t286 * t286;
-        let t299 = t287 * t287;
-        let t300 = t288 * t288;
-        let t301 = t300 + (t298 + t299);
-        let t302 = fma(p.m5, t301 - t298, fma(t14, t294, fma(t20, t293, t19 * t292)));
-        let t303 = fma(p.m5, t286 * t287, fma(-t16, t294, fma(t22, t293, t21 * t292)));
-        let t304 = fma(p.m5, t286 * t288, fma(t18, t294, fma(t24, t293, t23 * t292)));
-        let t305 = fma(p.m5, t301 - t299, fma(t16, t297, fma(t22, t296, t21 * t295)));
-        let t306 = fma(-p.m5, t287 * t288, fma(-t18, t297, fma(t24, t296, t23 * t295)));
-        let t307 = fma(
+        let t299 = t298 + (t296 + t297);
+        let t300 = fma(p.m5, t299 - t296, fma(t14, t292, fma(t20, t291, t19 * t290)));
+        let t301 = fma(p.m5, t284 * t285, fma(-t16, t292, fma(t22, t291, t21 * t290)));
+        let t302 = fma(p.m5, t284 * t286, fma(t18, t292, fma(t24, t291, t23 * t290)));
+        let t303 = fma(p.m5, t299 - t297, fma(t16, t295, fma(t22, t294, t21 * t293)));
+        let t304 = fma(-p.m5, t285 * t286, fma(-t18, t295, fma(t24, t294, t23 * t293)));
+        let t305 = fma(
             p.m5,
-            t301 - t300,
+            t299 - t298,
             fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t308 = t275 * t303;
-        let t309 = t276 * t304;
-        let t310 = t274 * t303;
-        let t311 = t276 * t306;
-        let t312 = t274 * t304;
-        let t313 = t275 * t306;
-        let t314 = t279 * t290;
-        let t315 = t278 * t291;
-        let t316 = t277 * t291;
-        let t317 = t279 * t289;
-        let t318 = t278 * t289;
-        let t319 = t277 * t290;
-        let t320 = t309 + fma(t274, t302, t308) - (t314 + t315);
-        let t321 = t311 + fma(t275, t305, t310) - (t316 + t317);
-        let t322 = fma(t276, t307, t312 + t313) + (t319 - t318);
-        let t323 = fma(p.m5, t277, fma(-t275, t291, t276 * t290));
-        let t324 = fma(-p.m5, t278, fma(t274, t291, t276 * t289));
-        let t325 = fma(p.m5, t279, -fma(t275, t289, t274 * t290));
-        let t326 = t275 * t304;
-        let t327 = t276 * t303;
-        let t328 = t326 - t327;
-        let t329 = t274 * t306;
-        let t330 = t327 - t329;
-        let t331 = t329 - t326;
+        let t306 = t273 * t301;
+        let t307 = t274 * t302;
+        let t308 = t272 * t301;
+        let t309 = t274 * t304;
+        let t310 = t272 * t302;
+        let t311 = t273 * t304;
+        let t312 = t277 * t288;
+        let t313 = t276 * t289;
+        let t314 = t275 * t289;
+        let t315 = t277 * t287;
+        let t316 = t276 * t287;
+        let t317 = t275 * t288;
+        let t318 = t307 + fma(t272, t300, t306) - (t312 + t313);
+        let t319 = t309 + fma(t273, t303, t308) - (t314 + t315);
+        let t320 = fma(t274, t305, t310 + t311) + (t317 - t316);
+        let t321 = fma(p.m5, t275, fma(-t273, t289, t274 * t288));
+        let t322 = fma(-p.m5, t276, fma(t272, t289, t274 * t287));
+        let t323 = fma(p.m5, t277, -fma(t273, t287, t272 * t288));
+        let t324 = t273 * t302;
+        let t325 = t274 * t301;
+        let t326 = t324 - t325;
+        let t327 = t272 * t304;
+        let t328 = t325 - t327;
+        let t329 = t327 - t324;
+        let t330 = t275 * t287;
+        let t331 = t276 * t288;
         let t332 = t277 * t289;
-        let t333 = t278 * t290;
-        let t334 = t279 * t291;
-        let t335 = T::lit(2.0) * (t332 + t333 - t334);
-        let t336 = fma(-t20, t39, t256);
-        let t337 = fma(t22, t39, t257);
-        let t338 = fma(t24, t39, t258);
-        let t339 = fma(-t23, t337, t21 * t338);
-        let t340 = fma(t23, t336, t19 * t338);
-        let t341 = fma(t19, t337, t21 * t336);
-        let t342 = fma(-t21, t276, t23 * t275);
-        let t343 = fma(-t23, t274, t19 * t276);
-        let t344 = fma(-t19, t275, t21 * t274);
-        let t345 = fma(t276, t340, t275 * t341) - fma(t21, t279, t23 * t278);
-        let t346 = fma(-t274, t341, t276 * t339) + fma(-t23, t277, t19 * t279);
-        let t347 = fma(t19, t278, t21 * t277) - fma(t275, t339, t274 * t340);
-        let t348 = fma(-t21, t282, t23 * t281) + fma(-t276, t343, t275 * t344);
-        let t349 = fma(-t23, t280, t19 * t282) + fma(-t274, t344, t276 * t342);
-        let t350 = fma(-t19, t281, t21 * t280) + fma(-t275, t342, t274 * t343);
-        let t351 = fma(t282, t340, t281 * t341) + fma(-t21, t285, t23 * t284)
-            + (fma(-t276, t346, t275 * t347) - fma(t279, t343, t278 * t344));
-        let t352 = fma(-t280, t341, t282 * t339) + fma(-t23, t283, t19 * t285)
-            + (fma(-t274, t347, t276 * t345) + fma(-t277, t344, t279 * t342));
-        let t353 = fma(-t19, t284, t21 * t283) - fma(t281, t339, t280 * t340)
-            + (fma(-t275, t345, t274 * t346) + fma(t278, t342, t277 * t343));
-        let t354 = fma(dq6, t19, t274);
-        let t355 = fma(dq6, t21, t275);
-        let t356 = fma(dq6, t23, t276);
+        let t333 = T::lit(2.0) * (t330 + t331 - t332);
+        let t334 = fma(-t20, t39, t254);
+        let t335 = fma(t22, t39, t255);
+        let t336 = fma(t24, t39, t256);
+        let t337 = fma(-t23, t335, t21 * t336);
+        let t338 = fma(t23, t334, t19 * t336);
+        let t339 = fma(t19, t335, t21 * t334);
+        let t340 = fma(-t21, t274, t23 * t273);
+        let t341 = fma(-t23, t272, t19 * t274);
+        let t342 = fma(-t19, t273, t21 * t272);
+        let t343 = fma(t274, t338, t273 * t339) - fma(t21, t277, t23 * t276);
+        let t344 = fma(-t272, t339, t274 * t337) + fma(-t23, t275, t19 * t277);
+        let t345 = fma(t19, t276, t21 * t275) - fma(t273, t337, t272 * t338);
+        let t346 = fma(-t21, t280, t23 * t279) + fma(-t274, t341, t273 * t342);
+        let t347 = fma(-t23, t278, t19 * t280) + fma(-t272, t342, t274 * t340);
+        let t348 = fma(-t19, t279, t21 * t278) + fma(-t273, t340, t272 * t341);
+        let t349 = fma(t280, t338, t279 * t339) + fma(-t21, t283, t23 * t282)
+            + (fma(-t274, t344, t273 * t345) - fma(t277, t341, t276 * t342));
+        let t350 = fma(-t278, t339, t280 * t337) + fma(-t23, t281, t19 * t283)
+            + (fma(-t272, t345, t274 * t343) + fma(-t275, t342, t277 * t340));
+        let t351 = fma(-t19, t282, t21 * t281) - fma(t279, t337, t278 * t338)
+            + (fma(-t273, t343, t272 * t344) + fma(t276, t340, t275 * t341));
+        let t352 = fma(dq6, t19, t272);
+        let t353 = fma(dq6, t21, t273);
+        let t354 = fma(dq6, t23, t274);
+        let t355 = fma(dq6, t337, t275);
+        let t356 = fma(dq6, t338, t276);
         let t357 = fma(dq6, t339, t277);
-        let t358 = fma(dq6, t340, t278);
-        let t359 = fma(dq6, t341, t279);
-        let t360 = fma(dq6, t342, fma(t19, ddq6, t280));
-        let t361 = fma(dq6, t343, fma(t21, ddq6, t281));
-        let t362 = fma(dq6, t344, fma(t23, ddq6, t282));
+        let t358 = fma(dq6, t340, fma(t19, ddq6, t278));
+        let t359 = fma(dq6, t341, fma(t21, ddq6, t279));
+        let t360 = fma(dq6, t342, fma(t23, ddq6, t280));
+        let t361 = fma(dq6, t343, fma(ddq6, t337, t281));
+        let t362 = fma(dq6, t344, fma(-ddq6, t338, t282));
         let t363 = fma(dq6, t345, fma(ddq6, t339, t283));
-        let t364 = fma(dq6, t346, fma(-ddq6, t340, t284));
-        let t365 = fma(dq6, t347, fma(ddq6, t341, t285));
-        let t366 = fma(-t25, p.l6, t336);
-        let t367 = fma(t27, p.l6, t337);
-        let t368 = fma(t29, p.l6, t338);
+        let t364 = fma(-t25, p.l6, t334);
+        let t365 = fma(t27, p.l6, t335);
+        let t366 = fma(t29, p.l6, t336);
+        let t367 = p.m6 * t364;
+        let t368 = p.m6 * t365;
         let t369 = p.m6 * t366;
-        let t370 = p.m6 * t367;
-        let t371 = p.m6 * t368;
-        let t372 = t19 * p.ixx6;
-        let t373 = t25 * p.iyy6;
-        let t374 = t26 * p.izz6;
-        let t375 = t21 * p.ixx6;
-        let t376 = t27 * p.iyy6;
-        let t377 = t28 * p.izz6;
+        let t370 = t19 * p.ixx6;
+        let t371 = t25 * p.iyy6;
+        let t372 = t26 * p.izz6;
+        let t373 = t21 * p.ixx6;
+        let t374 = t27 * p.iyy6;
+        let t375 = t28 * p.izz6;
+        let t376 = t364 * t364;
+        let t377 = t365 * t365;
         let t378 = t366 * t366;
-        let t379 = t367 * t367;
-        let t380 = t368 * t368;
-        let t381 = t380 + (t378 + t379);
-        let t382 = fma(p.m6, t381 - t378, fma(t26, t374, fma(t25, t373, t19 * t372)));
+        let t379 = t378 + (t376 + t377);
+        let t380 = fma(p.m6, t379 - t376, fma(t26, t372, fma(t25, t371, t19 * t370)));
+        let t381 = fma(p.m6, t364 * t365, fma(-t28, t372, fma(t27, t371, t21 * t370)));
+        let t382 = fma(p.m6, t364 * t366, fma(t30, t372, fma(t29, t371, t23 * t370)));
         [
-            t255, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
-            t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285,
-            t289, t290, t291, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312,
-            t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t328,
-            t330, t331, t332, t333, t334, t335, t339, t340, t341, t342, t343, t344, t345, t346,
-            t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359, t360,
-            t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374,
-            t375, t376, t377, t379, t380, t381, t382,
+            t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270,
+            t271, t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t287,
+            t288, t289, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
+            t312, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t326, t328,
+            t329, t330, t331, t332, t333, t337, t338, t339, t340, t341, t342, t343, t344, t345,
+            t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359,
+            t360, t361, t362, t363, t365, t366, t367, t368, t369, t373, t374, t375, t377, t378,
+            t379, t380, t381, t382,
         ]
     };
-    let [t383, t384, t385, t386, t387, t400, t401, t402, t403, t404, t405, t406, t407,
-    t408, t409, t410, t411, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431,
+    let [t383, t384, t385, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407,
+    t408, t409, t420, t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431,
     t432, t433, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445,
     t446, t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459,
     t460, t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473,
     t474, t475, t476, t477, t478, t479, t480, t481, t482, t483, t484, t485, t486, t487,
     t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501,
     t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
-        let t383 = fma(p.m6, t366 * t367, fma(-t28, t374, fma(t27, t373, t21 * t372)));
-        let t384 = fma(p.m6, t366 * t368, fma(t30, t374, fma(t29, t373, t23 * t372)));
-        let t385 = fma(p.m6, t381 - t379, fma(t28, t377, fma(t27, t376, t21 * t375)));
-        let t386 = fma(-p.m6, t367 * t368, fma(-t30, t377, fma(t29, t376, t23 * t375)));
-        let t387 = fma(
+        let t383 = fma(p.m6, t379 - t377, fma(t28, t375, fma(t27, t374, t21 * t373)));
+        let t384 = fma(-p.m6, t365 * t366, fma(-t30, t375, fma(t29, t374, t23 * t373)));
+        let t385 = fma(
             p.m6,
-            t381 - t380,
+            t379 - t378,
             fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t388 = t355 * t383;
-        let t389 = t356 * t384;
-        let t390 = t354 * t383;
-        let t391 = t356 * t386;
-        let t392 = t354 * t384;
-        let t393 = t355 * t386;
-        let t394 = t359 * t370;
-        let t395 = t358 * t371;
-        let t396 = t357 * t371;
-        let t397 = t359 * t369;
-        let t398 = t358 * t369;
-        let t399 = t357 * t370;
-        let t400 = t389 + fma(t354, t382, t388) - (t394 + t395);
-        let t401 = t391 + fma(t355, t385, t390) - (t396 + t397);
-        let t402 = fma(t356, t387, t392 + t393) + (t399 - t398);
-        let t403 = fma(p.m6, t357, fma(-t355, t371, t356 * t370));
-        let t404 = fma(-p.m6, t358, fma(t354, t371, t356 * t369));
-        let t405 = fma(p.m6, t359, -fma(t355, t369, t354 * t370));
-        let t406 = fma(t362, t384, fma(t361, t383, t360 * t382))
-            + fma(-t365, t370, t364 * t371)
-            + (fma(-t356, t401, t355 * t402) - fma(t359, t404, t358 * t405));
-        let t407 = fma(t362, t386, fma(t361, t385, t360 * t383))
-            - fma(t365, t369, t363 * t371)
-            + (fma(-t354, t402, t356 * t400) + fma(-t357, t405, t359 * t403));
-        let t408 = fma(t362, t387, fma(t361, t386, t360 * t384))
-            + fma(t363, t370, t364 * t369)
-            + (fma(-t355, t400, t354 * t401) + fma(t358, t403, t357 * t404));
-        let t409 = fma(p.m6, t363, fma(-t361, t371, t362 * t370))
-            + fma(-t356, t404, t355 * t405);
-        let t410 = fma(p.m6, t364, fma(t360, t371, t362 * t369))
-            + fma(-t354, t405, t356 * t403);
-        let t411 = fma(p.m6, t365, -fma(t361, t369, t360 * t370))
-            + fma(-t355, t403, t354 * t404);
-        let t412 = t355 * t384;
-        let t413 = t356 * t383;
-        let t414 = t412 - t413;
-        let t415 = t354 * t386;
-        let t416 = t413 - t415;
-        let t417 = t415 - t412;
+        let t386 = t353 * t381;
+        let t387 = t354 * t382;
+        let t388 = t352 * t381;
+        let t389 = t354 * t384;
+        let t390 = t352 * t382;
+        let t391 = t353 * t384;
+        let t392 = t357 * t368;
+        let t393 = t356 * t369;
+        let t394 = t355 * t369;
+        let t395 = t357 * t367;
+        let t396 = t356 * t367;
+        let t397 = t355 * t368;
+        let t398 = t387 + fma(t352, t380, t386) - (t392 + t393);
+        let t399 = t389 + fma(t353, t383, t388) - (t394 + t395);
+        let t400 = fma(t354, t385, t390 + t391) + (t397 - t396);
+        let t401 = fma(p.m6, t355, fma(-t353, t369, t354 * t368));
+        let t402 = fma(-p.m6, t356, fma(t352, t369, t354 * t367));
+        let t403 = fma(p.m6, t357, -fma(t353, t367, t352 * t368));
+        let t404 = fma(t360, t382, fma(t359, t381, t358 * t380))
+            + fma(-t363, t368, t362 * t369)
+            + (fma(-t354, t399, t353 * t400) - fma(t357, t402, t356 * t403));
+        let t405 = fma(t360, t384, fma(t359, t383, t358 * t381))
+            - fma(t363, t367, t361 * t369)
+            + (fma(-t352, t400, t354 * t398) + fma(-t355, t403, t357 * t401));
+        let t406 = fma(t360, t385, fma(t359, t384, t358 * t382))
+            + fma(t361, t368, t362 * t367)
+            + (fma(-t353, t398, t352 * t399) + fma(t356, t401, t355 * t402));
+        let t407 = fma(p.m6, t361, fma(-t359, t369, t360 * t368))
+            + fma(-t354, t402, t353 * t403);
+        let t408 = fma(p.m6, t362, fma(t358, t369, t360 * t367))
+            + fma(-t352, t403, t354 * t401);
+        let t409 = fma(p.m6, t363, -fma(t359, t367, t358 * t368))
+            + fma(-t353, t401, t352 * t402);
+        let t410 = t353 * t382;
+        let t411 = t354 * t381;
+        let t412 = t410 - t411;
+        let t413 = t352 * t384;
+        let t414 = t411 - t413;
+        let t415 = t413 - t410;
+        let t416 = t355 * t367;
+        let t417 = t356 * t368;
         let t418 = t357 * t369;
-        let t419 = t358 * t370;
-        let t420 = t359 * t371;
-        let t421 = T::lit(2.0) * (t418 + t419 - t420);
-        let t422 = t421 + (t414 + t414 - (t418 + t418));
-        let t423 = fma(t356, t382, -t392) + fma(-t356, t385, t393) + (t398 + t399);
-        let t424 = fma(-t355, t382, t390) + fma(t355, t387, -t391) - (t397 - t396);
-        let t425 = t421 + (t416 + t416 - (t419 + t419));
-        let t426 = fma(t354, t385, -t388) + fma(-t354, t387, t389) - (t395 - t394);
-        let t427 = t421 + (t417 + t417 + (t420 + t420));
-        let t428 = t335 + (t328 + t328 - (t332 + t332)) + t422;
-        let t429 = fma(t276, t302, -t312) + fma(-t276, t305, t313) + (t318 + t319)
-            + t423;
-        let t430 = fma(-t275, t302, t310) + fma(t275, t307, -t311) - (t317 - t316)
+        let t419 = T::lit(2.0) * (t416 + t417 - t418);
+        let t420 = t419 + (t412 + t412 - (t416 + t416));
+        let t421 = fma(t354, t380, -t390) + fma(-t354, t383, t391) + (t396 + t397);
+        let t422 = fma(-t353, t380, t388) + fma(t353, t385, -t389) - (t395 - t394);
+        let t423 = t419 + (t414 + t414 - (t417 + t417));
+        let t424 = fma(t352, t383, -t386) + fma(-t352, t385, t387) - (t393 - t392);
+        let t425 = t419 + (t415 + t415 + (t418 + t418));
+        let t426 = t333 + (t326 + t326 - (t330 + t330)) + t420;
+        let t427 = fma(t274, t300, -t310) + fma(-t274, t303, t311) + (t316 + t317)
+            + t421;
+        let t428 = fma(-t273, t300, t308) + fma(t273, t305, -t309) - (t315 - t314)
+            + t422;
+        let t429 = t333 + (t328 + t328 - (t331 + t331)) + t423;
+        let t430 = fma(t272, t303, -t306) + fma(-t272, t305, t307) - (t313 - t312)
             + t424;
-        let t431 = t335 + (t330 + t330 - (t333 + t333)) + t425;
-        let t432 = fma(t274, t305, -t308) + fma(-t274, t307, t309) - (t315 - t314)
-            + t426;
-        let t433 = t335 + (t331 + t331 + (t334 + t334)) + t427;
+        let t431 = t333 + (t329 + t329 + (t332 + t332)) + t425;
+        let t432 = t287 + t367;
+        let t433 = t288 + t368;
         let t434 = t289 + t369;
-        let t435 = t290 + t370;
-        let t436 = t291 + t371;
+        let t435 = t300 + t380;
+        let t436 = t301 + t381;
         let t437 = t302 + t382;
         let t438 = t303 + t383;
         let t439 = t304 + t384;
         let t440 = t305 + t385;
-        let t441 = t306 + t386;
-        let t442 = t307 + t387;
-        let t443 = fma(t282, t304, fma(t281, t303, t280 * t302))
-            + fma(-t285, t290, t284 * t291)
-            + (fma(-t276, t321, t275 * t322) - fma(t279, t324, t278 * t325)) + t406;
-        let t444 = fma(t282, t306, fma(t281, t305, t280 * t303))
-            - fma(t285, t289, t283 * t291)
-            + (fma(-t274, t322, t276 * t320) + fma(-t277, t325, t279 * t323)) + t407;
-        let t445 = fma(t282, t307, fma(t281, t306, t280 * t304))
-            + fma(t283, t290, t284 * t289)
-            + (fma(-t275, t320, t274 * t321) + fma(t278, t323, t277 * t324)) + t408;
-        let t446 = fma(p.m5, t283, fma(-t281, t291, t282 * t290))
-            + fma(-t276, t324, t275 * t325) + t409;
-        let t447 = fma(p.m5, t284, fma(t280, t291, t282 * t289))
-            + fma(-t274, t325, t276 * t323) + t410;
-        let t448 = fma(p.m5, t285, -fma(t281, t289, t280 * t290))
-            + fma(-t275, t323, t274 * t324) + t411;
+        let t441 = fma(t280, t302, fma(t279, t301, t278 * t300))
+            + fma(-t283, t288, t282 * t289)
+            + (fma(-t274, t319, t273 * t320) - fma(t277, t322, t276 * t323)) + t404;
+        let t442 = fma(t280, t304, fma(t279, t303, t278 * t301))
+            - fma(t283, t287, t281 * t289)
+            + (fma(-t272, t320, t274 * t318) + fma(-t275, t323, t277 * t321)) + t405;
+        let t443 = fma(t280, t305, fma(t279, t304, t278 * t302))
+            + fma(t281, t288, t282 * t287)
+            + (fma(-t273, t318, t272 * t319) + fma(t276, t321, t275 * t322)) + t406;
+        let t444 = fma(p.m5, t281, fma(-t279, t289, t280 * t288))
+            + fma(-t274, t322, t273 * t323) + t407;
+        let t445 = fma(p.m5, t282, fma(t278, t289, t280 * t287))
+            + fma(-t272, t323, t274 * t321) + t408;
+        let t446 = fma(p.m5, t283, -fma(t279, t287, t278 * t288))
+            + fma(-t273, t321, t272 * t322) + t409;
+        let t447 = t318 + t398;
+        let t448 = t319 + t399;
         let t449 = t320 + t400;
         let t450 = t321 + t401;
         let t451 = t322 + t402;
         let t452 = t323 + t403;
-        let t453 = t324 + t404;
-        let t454 = t325 + t405;
-        let t455 = t255 + (t248 + t248 - (t252 + t252)) + t428;
-        let t456 = fma(t196, t222, -t232) + fma(-t196, t225, t233) + (t238 + t239)
-            + t429;
-        let t457 = fma(-t195, t222, t230) + fma(t195, t227, -t231) - (t237 - t236)
+        let t453 = t253 + (t246 + t246 - (t250 + t250)) + t426;
+        let t454 = fma(t194, t220, -t230) + fma(-t194, t223, t231) + (t236 + t237)
+            + t427;
+        let t455 = fma(-t193, t220, t228) + fma(t193, t225, -t229) - (t235 - t234)
+            + t428;
+        let t456 = t253 + (t248 + t248 - (t251 + t251)) + t429;
+        let t457 = fma(t192, t223, -t226) + fma(-t192, t225, t227) - (t233 - t232)
             + t430;
-        let t458 = t255 + (t250 + t250 - (t253 + t253)) + t431;
-        let t459 = fma(t194, t225, -t228) + fma(-t194, t227, t229) - (t235 - t234)
-            + t432;
-        let t460 = t255 + (t251 + t251 + (t254 + t254)) + t433;
+        let t458 = t253 + (t249 + t249 + (t252 + t252)) + t431;
+        let t459 = t207 + t432;
+        let t460 = t208 + t433;
         let t461 = t209 + t434;
-        let t462 = t210 + t435;
-        let t463 = t211 + t436;
+        let t462 = t220 + t435;
+        let t463 = t221 + t436;
         let t464 = t222 + t437;
         let t465 = t223 + t438;
         let t466 = t224 + t439;
         let t467 = t225 + t440;
-        let t468 = t226 + t441;
-        let t469 = t227 + t442;
-        let t470 = fma(t202, t224, fma(t201, t223, t200 * t222))
-            + fma(-t205, t210, t204 * t211)
-            + (fma(-t196, t241, t195 * t242) - fma(t199, t244, t198 * t245)) + t443;
-        let t471 = fma(t202, t226, fma(t201, t225, t200 * t223))
-            - fma(t205, t209, t203 * t211)
-            + (fma(-t194, t242, t196 * t240) + fma(-t197, t245, t199 * t243)) + t444;
-        let t472 = fma(t202, t227, fma(t201, t226, t200 * t224))
-            + fma(t203, t210, t204 * t209)
-            + (fma(-t195, t240, t194 * t241) + fma(t198, t243, t197 * t244)) + t445;
-        let t473 = fma(p.m4, t203, fma(-t201, t211, t202 * t210))
-            + fma(-t196, t244, t195 * t245) + t446;
-        let t474 = fma(p.m4, t204, fma(t200, t211, t202 * t209))
-            + fma(-t194, t245, t196 * t243) + t447;
-        let t475 = fma(p.m4, t205, -fma(t201, t209, t200 * t210))
-            + fma(-t195, t243, t194 * t244) + t448;
+        let t468 = fma(t200, t222, fma(t199, t221, t198 * t220))
+            + fma(-t203, t208, t202 * t209)
+            + (fma(-t194, t239, t193 * t240) - fma(t197, t242, t196 * t243)) + t441;
+        let t469 = fma(t200, t224, fma(t199, t223, t198 * t221))
+            - fma(t203, t207, t201 * t209)
+            + (fma(-t192, t240, t194 * t238) + fma(-t195, t243, t197 * t241)) + t442;
+        let t470 = fma(t200, t225, fma(t199, t224, t198 * t222))
+            + fma(t201, t208, t202 * t207)
+            + (fma(-t193, t238, t192 * t239) + fma(t196, t241, t195 * t242)) + t443;
+        let t471 = fma(p.m4, t201, fma(-t199, t209, t200 * t208))
+            + fma(-t194, t242, t193 * t243) + t444;
+        let t472 = fma(p.m4, t202, fma(t198, t209, t200 * t207))
+            + fma(-t192, t243, t194 * t241) + t445;
+        let t473 = fma(p.m4, t203, -fma(t199, t207, t198 * t208))
+            + fma(-t193, t241, t192 * t242) + t446;
+        let t474 = t238 + t447;
+        let t475 = t239 + t448;
         let t476 = t240 + t449;
         let t477 = t241 + t450;
         let t478 = t242 + t451;
         let t479 = t243 + t452;
-        let t480 = t244 + t453;
-        let t481 = t245 + t454;
-        let t482 = t175 + (t168 + t168 + (t172 + t172)) + t455;
-        let t483 = fma(t118, t142, -t152) + fma(-t118, t145, t153) - (t159 - t158)
-            + t456;
-        let t484 = fma(-t117, t142, t150) + fma(t117, t147, -t151) - (t156 + t157)
+        let t480 = t173 + (t166 + t166 + (t170 + t170)) + t453;
+        let t481 = fma(t116, t140, -t150) + fma(-t116, t143, t151) - (t157 - t156)
+            + t454;
+        let t482 = fma(-t115, t140, t148) + fma(t115, t145, -t149) - (t154 + t155)
+            + t455;
+        let t483 = t173 + (t168 + t168 - (t171 + t171)) + t456;
+        let t484 = fma(t114, t143, -t146) + fma(-t114, t145, t147) - (t153 - t152)
             + t457;
-        let t485 = t175 + (t170 + t170 - (t173 + t173)) + t458;
-        let t486 = fma(t116, t145, -t148) + fma(-t116, t147, t149) - (t155 - t154)
-            + t459;
-        let t487 = t175 + (t171 + t171 + (t174 + t174)) + t460;
+        let t485 = t173 + (t169 + t169 + (t172 + t172)) + t458;
+        let t486 = t127 + t459;
+        let t487 = t128 + t460;
         let t488 = t129 + t461;
-        let t489 = t130 + t462;
-        let t490 = t131 + t463;
+        let t489 = t140 + t462;
+        let t490 = t141 + t463;
         let t491 = t142 + t464;
         let t492 = t143 + t465;
         let t493 = t144 + t466;
         let t494 = t145 + t467;
-        let t495 = t146 + t468;
-        let t496 = t147 + t469;
-        let t497 = fma(t122, t144, fma(t121, t143, t120 * t142))
-            + fma(-t125, t130, t124 * t131)
-            + (fma(-t118, t161, t117 * t162) - fma(t119, t164, t115 * t165)) + t470;
-        let t498 = fma(t122, t146, fma(t121, t145, t120 * t143))
-            - fma(t125, t129, t123 * t131)
-            + (fma(-t116, t162, t118 * t160) + fma(t114, t165, t119 * t163)) + t471;
-        let t499 = fma(t122, t147, fma(t121, t146, t120 * t144))
-            + fma(t123, t130, t124 * t129)
-            + (fma(-t117, t160, t116 * t161) + fma(-t114, t164, t115 * t163)) + t472;
-        let t500 = fma(p.m3, t123, fma(-t121, t131, t122 * t130))
-            + fma(-t118, t164, t117 * t165) + t473;
-        let t501 = fma(p.m3, t124, fma(t120, t131, t122 * t129))
-            + fma(-t116, t165, t118 * t163) + t474;
-        let t502 = fma(p.m3, t125, -fma(t121, t129, t120 * t130))
-            + fma(-t117, t163, t116 * t164) + t475;
+        let t495 = fma(t120, t142, fma(t119, t141, t118 * t140))
+            + fma(-t123, t128, t122 * t129)
+            + (fma(-t116, t159, t115 * t160) - fma(t117, t162, t113 * t163)) + t468;
+        let t496 = fma(t120, t144, fma(t119, t143, t118 * t141))
+            - fma(t123, t127, t121 * t129)
+            + (fma(-t114, t160, t116 * t158) + fma(t112, t163, t117 * t161)) + t469;
+        let t497 = fma(t120, t145, fma(t119, t144, t118 * t142))
+            + fma(t121, t128, t122 * t127)
+            + (fma(-t115, t158, t114 * t159) + fma(-t112, t162, t113 * t161)) + t470;
+        let t498 = fma(p.m3, t121, fma(-t119, t129, t120 * t128))
+            + fma(-t116, t162, t115 * t163) + t471;
+        let t499 = fma(p.m3, t122, fma(t118, t129, t120 * t127))
+            + fma(-t114, t163, t116 * t161) + t472;
+        let t500 = fma(p.m3, t123, -fma(t119, t127, t118 * t128))
+            + fma(-t115, t161, t114 * t162) + t473;
+        let t501 = t158 + t474;
+        let t502 = t159 + t475;
         let t503 = t160 + t476;
         let t504 = t161 + t477;
         let t505 = t162 + t478;
         let t506 = t163 + t479;
-        let t507 = t164 + t480;
-        let t508 = t165 + t481;
-        let t509 = t95 + (t90 + t90) + t482;
-        let t510 = fma(dq1, t68, -t78) + fma(-dq1, t71, t79) + t483;
+        let t507 = fma(dq1, t67, -t77) + fma(-dq1, t70, t78) + t481;
+        let t508 = fma(-t48, t67, t75) + fma(t48, t72, -t76) - t81 + t482;
+        let t509 = t80 + (fma(t47, t70, -t73) + fma(-t47, t72, t74)) + t484;
+        let t510 = t55 + t486;
         [
-            t383, t384, t385, t386, t387, t400, t401, t402, t403, t404, t405, t406, t407, t408,
-            t409, t410, t411, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431, t432,
+            t383, t384, t385, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407, t408,
+            t409, t420, t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t431, t432,
             t433, t434, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445, t446,
             t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460,
             t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473, t474,
@@ -2858,454 +2863,906 @@ pub fn linearisation_vectors<T: crate::Number>(
             t503, t504, t505, t506, t507, t508, t509, t510,
         ]
     };
-    let [t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523,
-    t524, t525, t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537,
-    t538, t539, t540, t541, t542, t543, t544, t545, t546, t547, t548, t549, t550, t551,
-    t552, t553, t554, t555, t556, t557, t558, t559, t560, t561] = {
-        let t511 = fma(-t49, t68, t76) + fma(t49, t73, -t77) - t82 + t484;
-        let t512 = t95 + (t92 + t92) + t485;
-        let t513 = t81 + (fma(t48, t71, -t74) + fma(-t48, t73, t75)) + t486;
-        let t514 = t56 + t488;
-        let t515 = t57 + t489;
-        let t516 = t58 + t490;
-        let t517 = t68 + t491;
-        let t518 = t69 + t492;
-        let t519 = t70 + t493;
-        let t520 = t71 + t494;
-        let t521 = t72 + t495;
-        let t522 = fma(p.g, t56, fma(ddq1, t73, fma(t53, t72, t52 * t70)))
-            + fma(-t49, t85, t48 * t86) + t499;
-        let t523 = fma(-t53, t58, ddq1 * t57) + fma(-dq1, t84, t49 * t87) + t500;
-        let t524 = fma(p.g, p.m2, fma(t52, t58, ddq1 * t56)) + fma(-t48, t87, dq1 * t83)
-            + t501;
-        let t525 = fma(p.m2, t51, -fma(t53, t56, t52 * t57)) + fma(-t49, t83, t48 * t84)
-            + t502;
-        let t526 = t85 + t503;
-        let t527 = t86 + t504;
-        let t528 = t80 + t505;
-        let t529 = t83 + t506;
-        let t530 = t84 + t507;
-        let t531 = t87 + t508;
-        let t532 = fma(s_q1, t510, c_q1 * t509);
-        let t533 = fma(s_q1, t512, c_q1 * t510);
-        let t534 = fma(s_q1, t513, c_q1 * t511);
-        let t535 = s_q1 * t528;
-        let t536 = c_q1 * t528;
-        let t537 = fma(-c_q1, t527, s_q1 * t526);
-        let t538 = fma(c_q2, t484, fma(-t5, t483, t3 * t482));
-        let t539 = fma(c_q2, t486, fma(-t5, t485, t3 * t483));
-        let t540 = fma(c_q2, t487, fma(-t5, t486, t3 * t484));
-        let t541 = fma(t5, t505, c_q2 * t504);
-        let t542 = fma(-c_q2, t503, t3 * t505);
-        let t543 = fma(t3, t504, t5 * t503);
-        let t544 = fma(t11, t457, fma(t9, t456, t7 * t455));
-        let t545 = fma(t11, t459, fma(t9, t458, t7 * t456));
-        let t546 = fma(t11, t460, fma(t9, t459, t7 * t457));
-        let t547 = fma(-t9, t478, t11 * t477);
-        let t548 = fma(-t11, t476, t7 * t478);
-        let t549 = fma(-t7, t477, t9 * t476);
-        let t550 = fma(t18, t430, fma(-t16, t429, t14 * t428));
-        let t551 = fma(t18, t432, fma(-t16, t431, t14 * t429));
-        let t552 = fma(t18, t433, fma(-t16, t432, t14 * t430));
-        let t553 = fma(t16, t451, t18 * t450);
-        let t554 = fma(-t18, t449, t14 * t451);
-        let t555 = fma(t14, t450, t16 * t449);
-        let t556 = fma(t23, t424, fma(t21, t423, t19 * t422));
-        let t557 = fma(t23, t426, fma(t21, t425, t19 * t423));
-        let t558 = fma(t23, t427, fma(t21, t426, t19 * t424));
-        let t559 = fma(-t21, t402, t23 * t401);
-        let t560 = fma(-t23, t400, t19 * t402);
-        let t561 = fma(-t19, t401, t21 * t400);
+    let [t511, t513, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525,
+    t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539,
+    t540, t541, t542, t543, t544, t545, t546, t547, t548, t555, t556, t557, t558, t559,
+    t560, t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573,
+    t580, t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593,
+    t594, t595, t596, t597, t598, t599, t600, t601, t602, t603, t610, t611, t612, t613,
+    t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627,
+    t628] = {
+        let t511 = t56 + t487;
+        let t512 = t68 + t490;
+        let t513 = t69 + t491;
+        let t514 = t71 + t493;
+        let t515 = t84 + t501;
+        let t516 = t85 + t502;
+        let t517 = t79 + t503;
+        let t518 = fma(s_q1, t514, c_q1 * t513);
+        let t519 = fma(-t46, t511, fma(s_q1, t512, c_q1 * (t67 + t489)));
+        let t520 = fma(-t46, t510, fma(s_q1, t70 + t492, c_q1 * t512));
+        let t521 = fma(p.m2 + t43, t46, -fma(s_q1, t510, c_q1 * t511));
+        let t522 = fma(s_q1, t509, c_q1 * t508);
+        let t523 = fma(-c_q1, t516, s_q1 * t515);
+        let t524 = fma(
+            T::lit(2.0),
+            t46 * (t83 + t505),
+            fma(-s_q1, t517, fma(s_q1, t507, c_q1 * (t93 + (t88 + t88) + t480))),
+        );
+        let t525 = fma(
+            -T::lit(2.0),
+            t46 * (t82 + t504),
+            fma(c_q1, t517, fma(s_q1, t93 + (t90 + t90) + t483, c_q1 * t507)),
+        );
+        let t526 = fma(c_q2, t491, fma(-t5, t490, t3 * t489))
+            - fma(t98, t488, t99 * t487);
+        let t527 = fma(c_q2, t493, fma(-t5, t492, t3 * t490))
+            + fma(-t99, t486, t97 * t488);
+        let t528 = fma(c_q2, t494, fma(-t5, t493, t3 * t491))
+            - fma(t97, t487, t98 * t486);
+        let t529 = fma(-t43, t97, fma(c_q2, t487, t5 * t488));
+        let t530 = fma(-t43, t98, fma(t3, t488, c_q2 * t486));
+        let t531 = fma(t43, t99, fma(-t3, t487, t5 * t486));
+        let t532 = fma(c_q2, t482, fma(-t5, t481, t3 * t480));
+        let t533 = fma(c_q2, t484, fma(-t5, t483, t3 * t481));
+        let t534 = fma(c_q2, t485, fma(-t5, t484, t3 * t482));
+        let t535 = fma(t5, t503, c_q2 * t502);
+        let t536 = fma(-c_q2, t501, t3 * t503);
+        let t537 = fma(t3, t502, t5 * t501);
+        let t538 = fma(T::lit(2.0), fma(t98, t506, t99 * t505), t532 + t535);
+        let t539 = fma(-T::lit(2.0), fma(t99, t504, t97 * t506), t533 + t536);
+        let t540 = fma(T::lit(2.0), fma(-t98, t504, t97 * t505), t534 - t537);
+        let t541 = fma(t46, t531, fma(s_q1, t527, c_q1 * t526));
+        let t542 = fma(
+            s_q1,
+            fma(-t102, t484, fma(t101, t483, t100 * t481)) - fma(t102, t501, t100 * t503)
+                + (fma(-t3, t497, c_q2 * t495) + fma(t97, t500, t99 * t498)
+                    + (fma(t108, t493, fma(t107, t492, t106 * t490))
+                        - fma(t111, t486, t109 * t488))),
+            c_q1
+                * (fma(-t102, t482, fma(t101, t481, t100 * t480))
+                    + fma(t101, t503, t102 * t502)
+                    + (fma(t108, t491, fma(t107, t490, t106 * t489))
+                        + fma(-t111, t487, t110 * t488)
+                        - (fma(c_q2, t496, t5 * t497) + fma(t99, t499, t98 * t500)))),
+        );
+        let t543 = fma(t11, t464, fma(t9, t463, t7 * t462))
+            - fma(t178, t461, t179 * t460);
+        let t544 = fma(t11, t466, fma(t9, t465, t7 * t463))
+            - fma(t179, t459, t177 * t461);
+        let t545 = fma(t11, t467, fma(t9, t466, t7 * t464))
+            + fma(-t178, t459, t177 * t460);
+        let t546 = fma(t42, t177, fma(-t9, t461, t11 * t460));
+        let t547 = fma(-t42, t178, fma(t7, t461, t11 * t459));
+        let t548 = fma(t42, t179, -fma(t9, t459, t7 * t460));
+        let t549 = fma(t11, t455, fma(t9, t454, t7 * t453));
+        let t550 = fma(t11, t457, fma(t9, t456, t7 * t454));
+        let t551 = fma(t11, t458, fma(t9, t457, t7 * t455));
+        let t552 = fma(-t9, t476, t11 * t475);
+        let t553 = fma(-t11, t474, t7 * t476);
+        let t554 = fma(-t7, t475, t9 * t474);
+        let t555 = fma(T::lit(2.0), fma(t178, t479, t179 * t478), t549 + t552);
+        let t556 = fma(T::lit(2.0), fma(-t179, t477, t177 * t479), t550 + t553);
+        let t557 = fma(-T::lit(2.0), fma(t177, t478, t178 * t477), t551 + t554);
+        let t558 = fma(t182, t455, fma(t181, t454, t180 * t453))
+            - fma(-t181, t476, t182 * t475)
+            + (fma(-t11, t469, t9 * t470) - fma(t179, t472, t178 * t473)
+                + (fma(t188, t464, fma(t187, t463, t186 * t462))
+                    + fma(-t191, t460, t190 * t461)));
+        let t559 = fma(t182, t457, fma(t181, t456, t180 * t454))
+            - fma(-t182, t474, t180 * t476)
+            + (fma(-t7, t470, t11 * t468) + fma(-t177, t473, t179 * t471)
+                + (fma(t188, t466, fma(t187, t465, t186 * t463))
+                    - fma(t191, t459, t189 * t461)));
+        let t560 = fma(t182, t458, fma(t181, t457, t180 * t455))
+            - fma(-t180, t475, t181 * t474)
+            + (fma(-t9, t468, t7 * t469) + fma(t178, t471, t177 * t472)
+                + (fma(t188, t467, fma(t187, t466, t186 * t464))
+                    + fma(t189, t460, t190 * t459)));
+        let t561 = fma(
+            T::lit(2.0),
+            fma(-t181, t477, t180 * t478),
+            fma(-t9, t471, t7 * t472) + fma(t42, t191, -fma(t187, t459, t186 * t460)),
+        );
+        let t562 = fma(
+            T::lit(2.0),
+            fma(t182, t464, fma(t181, t463, t180 * t462))
+                + fma(-t185, t460, t184 * t461),
+            t549 - t552,
+        );
+        let t563 = fma(
+            T::lit(2.0),
+            fma(t182, t466, fma(t181, t465, t180 * t463)) - fma(t185, t459, t183 * t461),
+            t550 - t553,
+        );
+        let t564 = fma(
+            T::lit(2.0),
+            fma(t182, t467, fma(t181, t466, t180 * t464)) + fma(t183, t460, t184 * t459),
+            t551 - t554,
+        );
+        let t565 = fma(
+            T::lit(2.0),
+            fma(t42, t185, -fma(t181, t459, t180 * t460)),
+            T::lit(2.0) * fma(-t9, t477, t7 * t478),
+        );
+        let t566 = fma(
+            t99, t548,
+            fma(-t98, t547, fma(-t97, t546, fma(c_q2, t545, fma(-t5, t544, t3 * t543)))),
+        );
+        let t567 = fma(t46, t548, fma(s_q1, t544, c_q1 * t543));
+        let t568 = fma(t18, t437, fma(-t16, t436, t14 * t435))
+            - fma(t258, t434, t259 * t433);
+        let t569 = fma(t18, t439, fma(-t16, t438, t14 * t436))
+            + fma(-t259, t432, t257 * t434);
+        let t570 = fma(t18, t440, fma(-t16, t439, t14 * t437))
+            - fma(t257, t433, t258 * t432);
+        let t571 = fma(-t41, t257, fma(t18, t433, t16 * t434));
+        let t572 = fma(-t41, t258, fma(t14, t434, t18 * t432));
+        let t573 = fma(t41, t259, fma(-t14, t433, t16 * t432));
+        let t574 = fma(t18, t428, fma(-t16, t427, t14 * t426));
+        let t575 = fma(t18, t430, fma(-t16, t429, t14 * t427));
+        let t576 = fma(t18, t431, fma(-t16, t430, t14 * t428));
+        let t577 = fma(t16, t449, t18 * t448);
+        let t578 = fma(-t18, t447, t14 * t449);
+        let t579 = fma(t14, t448, t16 * t447);
+        let t580 = fma(T::lit(2.0), fma(t258, t452, t259 * t451), t574 + t577);
+        let t581 = fma(-T::lit(2.0), fma(t259, t450, t257 * t452), t575 + t578);
+        let t582 = fma(T::lit(2.0), fma(-t258, t450, t257 * t451), t576 - t579);
+        let t583 = fma(-t262, t428, fma(t261, t427, t260 * t426))
+            + fma(t261, t449, t262 * t448)
+            + (fma(t268, t437, fma(t267, t436, t266 * t435))
+                + fma(-t271, t433, t270 * t434)
+                - (fma(t18, t442, t16 * t443) + fma(t259, t445, t258 * t446)));
+        let t584 = fma(-t262, t430, fma(t261, t429, t260 * t427))
+            - fma(t262, t447, t260 * t449)
+            + (fma(-t14, t443, t18 * t441) + fma(t257, t446, t259 * t444)
+                + (fma(t268, t439, fma(t267, t438, t266 * t436))
+                    - fma(t271, t432, t269 * t434)));
+        let t585 = fma(-t262, t431, fma(t261, t430, t260 * t428))
+            - fma(-t260, t448, t261 * t447)
+            + (fma(t16, t441, t14 * t442) + fma(-t257, t445, t258 * t444)
+                + (fma(t268, t440, fma(t267, t439, t266 * t437))
+                    + fma(t269, t433, t270 * t432)));
+        let t586 = fma(
+            T::lit(2.0),
+            fma(t262, t451, t261 * t452),
+            fma(t41, t269, fma(-t267, t434, t268 * t433)) - fma(t18, t445, t16 * t446),
+        );
+        let t587 = fma(
+            -T::lit(2.0),
+            fma(t260, t452, t262 * t450),
+            fma(-t14, t446, t18 * t444) + fma(t41, t270, fma(t266, t434, t268 * t432)),
+        );
+        let t588 = fma(
+            T::lit(2.0),
+            fma(-t261, t450, t260 * t451),
+            fma(t16, t444, t14 * t445) + fma(t41, t271, -fma(t267, t432, t266 * t433)),
+        );
+        let t589 = fma(
+            T::lit(2.0),
+            fma(-t262, t437, fma(t261, t436, t260 * t435))
+                + fma(-t265, t433, t264 * t434),
+            t574 - t577,
+        );
+        let t590 = fma(
+            T::lit(2.0),
+            fma(-t262, t439, fma(t261, t438, t260 * t436))
+                - fma(t265, t432, t263 * t434),
+            t575 - t578,
+        );
+        let t591 = fma(
+            T::lit(2.0),
+            fma(-t262, t440, fma(t261, t439, t260 * t437))
+                + fma(t263, t433, t264 * t432),
+            t576 + t579,
+        );
+        let t592 = fma(
+            T::lit(2.0),
+            fma(t41, t263, -fma(t262, t433, t261 * t434)),
+            (-T::lit(2.0)) * fma(t18, t451, t16 * t452),
+        );
+        let t593 = fma(
+            T::lit(2.0),
+            fma(t41, t264, fma(-t262, t432, t260 * t434)),
+            T::lit(2.0) * fma(-t14, t452, t18 * t450),
+        );
+        let t594 = fma(
+            T::lit(2.0),
+            fma(t41, t265, -fma(t261, t432, t260 * t433)),
+            T::lit(2.0) * fma(t16, t450, t14 * t451),
+        );
+        let t595 = fma(
+            t179, t573,
+            fma(-t178, t572, fma(t177, t571, fma(t11, t570, fma(t9, t569, t7 * t568)))),
+        );
+        let t596 = fma(
+            t99, t573,
+            fma(-t98, t572, fma(-t97, t571, fma(c_q2, t570, fma(-t5, t569, t3 * t568)))),
+        );
+        let t597 = fma(t46, t573, fma(s_q1, t569, c_q1 * t568));
+        let t598 = fma(t23, t382, fma(t21, t381, t19 * t380))
+            - fma(t338, t369, t339 * t368);
+        let t599 = fma(t23, t384, fma(t21, t383, t19 * t381))
+            - fma(t339, t367, t337 * t369);
+        let t600 = fma(t23, t385, fma(t21, t384, t19 * t382))
+            + fma(-t338, t367, t337 * t368);
+        let t601 = fma(p.m6, t337, fma(-t21, t369, t23 * t368));
+        let t602 = fma(-p.m6, t338, fma(t19, t369, t23 * t367));
+        let t603 = fma(p.m6, t339, -fma(t21, t367, t19 * t368));
+        let t604 = fma(t23, t422, fma(t21, t421, t19 * t420));
+        let t605 = fma(t23, t424, fma(t21, t423, t19 * t421));
+        let t606 = fma(t23, t425, fma(t21, t424, t19 * t422));
+        let t607 = fma(-t21, t400, t23 * t399);
+        let t608 = fma(-t23, t398, t19 * t400);
+        let t609 = fma(-t19, t399, t21 * t398);
+        let t610 = fma(T::lit(2.0), fma(t338, t403, t339 * t402), t604 + t607);
+        let t611 = fma(T::lit(2.0), fma(-t339, t401, t337 * t403), t605 + t608);
+        let t612 = fma(-T::lit(2.0), fma(t337, t402, t338 * t401), t606 + t609);
+        let t613 = fma(t342, t422, fma(t341, t421, t340 * t420))
+            - fma(-t341, t400, t342 * t399)
+            + (fma(-t23, t405, t21 * t406) - fma(t339, t408, t338 * t409)
+                + (fma(t348, t382, fma(t347, t381, t346 * t380))
+                    + fma(-t351, t368, t350 * t369)));
+        let t614 = fma(t342, t424, fma(t341, t423, t340 * t421))
+            - fma(-t342, t398, t340 * t400)
+            + (fma(-t19, t406, t23 * t404) + fma(-t337, t409, t339 * t407)
+                + (fma(t348, t384, fma(t347, t383, t346 * t381))
+                    - fma(t351, t367, t349 * t369)));
+        let t615 = fma(t342, t425, fma(t341, t424, t340 * t422))
+            - fma(-t340, t399, t341 * t398)
+            + (fma(-t21, t404, t19 * t405) + fma(t338, t407, t337 * t408)
+                + (fma(t348, t385, fma(t347, t384, t346 * t382))
+                    + fma(t349, t368, t350 * t367)));
+        let t616 = fma(
+            T::lit(2.0),
+            fma(-t342, t402, t341 * t403),
+            fma(-t23, t408, t21 * t409) + fma(p.m6, t349, fma(-t347, t369, t348 * t368)),
+        );
+        let t617 = fma(
+            T::lit(2.0),
+            fma(-t340, t403, t342 * t401),
+            fma(-t19, t409, t23 * t407) + fma(p.m6, t350, fma(t346, t369, t348 * t367)),
+        );
+        let t618 = fma(
+            T::lit(2.0),
+            fma(-t341, t401, t340 * t402),
+            fma(-t21, t407, t19 * t408) + fma(p.m6, t351, -fma(t347, t367, t346 * t368)),
+        );
+        let t619 = fma(
+            T::lit(2.0),
+            fma(t342, t382, fma(t341, t381, t340 * t380))
+                + fma(-t345, t368, t344 * t369),
+            t604 - t607,
+        );
+        let t620 = fma(
+            T::lit(2.0),
+            fma(t342, t384, fma(t341, t383, t340 * t381)) - fma(t345, t367, t343 * t369),
+            t605 - t608,
+        );
+        let t621 = fma(
+            T::lit(2.0),
+            fma(t342, t385, fma(t341, t384, t340 * t382)) + fma(t343, t368, t344 * t367),
+            t606 - t609,
+        );
+        let t622 = fma(
+            T::lit(2.0),
+            fma(p.m6, t343, fma(-t341, t369, t342 * t368)),
+            T::lit(2.0) * fma(-t23, t402, t21 * t403),
+        );
+        let t623 = fma(
+            T::lit(2.0),
+            fma(p.m6, t344, fma(t340, t369, t342 * t367)),
+            T::lit(2.0) * fma(-t19, t403, t23 * t401),
+        );
+        let t624 = fma(
+            T::lit(2.0),
+            fma(p.m6, t345, -fma(t341, t367, t340 * t368)),
+            T::lit(2.0) * fma(-t21, t401, t19 * t402),
+        );
+        let t625 = fma(
+            t259, t603,
+            fma(
+                -t258, t602,
+                fma(-t257, t601, fma(t18, t600, fma(-t16, t599, t14 * t598))),
+            ),
+        );
+        let t626 = fma(
+            t179, t603,
+            fma(-t178, t602, fma(t177, t601, fma(t11, t600, fma(t9, t599, t7 * t598)))),
+        );
+        let t627 = fma(
+            t99, t603,
+            fma(-t98, t602, fma(-t97, t601, fma(c_q2, t600, fma(-t5, t599, t3 * t598)))),
+        );
+        let t628 = fma(t46, t603, fma(s_q1, t599, c_q1 * t598));
         [
-            t511, t512, t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524,
-            t525, t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538,
-            t539, t540, t541, t542, t543, t544, t545, t546, t547, t548, t549, t550, t551, t552,
-            t553, t554, t555, t556, t557, t558, t559, t560, t561,
+            t511, t513, t514, t515, t516, t518, t519, t520, t521, t522, t523, t524, t525, t526,
+            t527, t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540,
+            t541, t542, t543, t544, t545, t546, t547, t548, t555, t556, t557, t558, t559, t560,
+            t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t580,
+            t581, t582, t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594,
+            t595, t596, t597, t598, t599, t600, t601, t602, t603, t610, t611, t612, t613, t614,
+            t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628,
         ]
     };
-    [
-        [
-            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-            zero, zero, p.g, zero, zero, t519, t521,
-            fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t73 + t496),
-            fma(t1, p.m1, t515),
-            fma(t0, p.m1, t514),
-            zero,
-            t511 + t527,
-            t513 - t526,
-            t95 + (t93 + t93 + (t94 + t94)) + t487,
-            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-        ],
-        [
-            c_q1, s_q1, zero, zero, zero, t47, -t32, t31, zero, zero, zero, zero, -t34, t33, zero,
-            zero, zero, -t40,
-            fma(-t47, t515, fma(s_q1, t518, c_q1 * t517)),
-            fma(-t47, t514, fma(s_q1, t520, c_q1 * t518)),
-            fma(s_q1, t521, c_q1 * t519),
-            -(s_q1 * t516),
-            c_q1 * t516,
-            fma(t44, t47, -fma(s_q1, t514, c_q1 * t515)),
-            fma(T::lit(2.0), t47 * t530, t532 - t535),
-            fma(-T::lit(2.0), t47 * t529, t533 + t536),
-            t534 + t537,
-            fma(t31, t528, fma(-t32, t509, t31 * t510))
-                + (fma(-t47, t524, s_q1 * t522)
-                    + fma(t40, t515, fma(-t34, t517, t33 * t518))),
-            fma(t32, t528, fma(-t32, t510, t31 * t512))
-                + (fma(-c_q1, t522, t47 * t523)
-                    + fma(t40, t514, fma(-t34, t518, t33 * t520))),
-            fma(-t32, t511, t31 * t513) - fma(t32, t527, t31 * t526)
-                + (fma(
-                    -s_q1,
-                    fma(ddq1, t70, fma(t53, t69, t52 * t68)) + fma(-t51, t57, p.g * t58)
-                        + fma(-t50, t84, fma(-dq1, t86, t49 * t80)) + t497,
-                    c_q1
-                        * (fma(-t51, t56, fma(ddq1, t72, fma(t53, t71, t52 * t69)))
-                            + fma(t50, t83, fma(-t48, t80, dq1 * t85)) + t498),
-                ) + fma(-t34, t519, t33 * t521)),
-            fma(T::lit(2.0), t31 * t531, fma(-t33, t516, s_q1 * t525)),
-            fma(T::lit(2.0), t32 * t531, -fma(t34, t516, c_q1 * t525)),
-            fma(
-                -T::lit(2.0),
-                fma(t31, t529, t32 * t530),
-                fma(-s_q1, t523, c_q1 * t524)
-                    + fma(-t40, t44, fma(-t33, t514, t34 * t515)),
-            ),
-            fma(T::lit(2.0), fma(-t32, t517, t31 * t518), t532 + t535),
-            fma(T::lit(2.0), fma(-t32, t518, t31 * t520), t533 - t536),
-            fma(T::lit(2.0), fma(-t32, t519, t31 * t521), t534 - t537),
-            fma(-T::lit(2.0), t31 * t516, T::lit(2.0) * (s_q1 * t531)),
-            fma(-T::lit(2.0), t32 * t516, (-T::lit(2.0)) * (c_q1 * t531)),
-            fma(
-                T::lit(2.0),
-                fma(-t31, t514, t32 * t515),
-                T::lit(2.0) * fma(-s_q1, t529, c_q1 * t530),
-            ),
-        ],
-        [
-            t3, -t5, c_q2, -t99, -t100, t101, t102, t103, -t104, t106, t107, t105, t108, t109, t110,
-            t111, t112, t113,
-            fma(c_q2, t493, fma(-t5, t492, t3 * t491)) - fma(t100, t490, t101 * t489),
-            fma(c_q2, t495, fma(-t5, t494, t3 * t492)) + fma(-t101, t488, t99 * t490),
-            fma(c_q2, t496, fma(-t5, t495, t3 * t493)) - fma(t99, t489, t100 * t488),
-            fma(-t43, t99, fma(c_q2, t489, t5 * t490)),
-            fma(-t43, t100, fma(t3, t490, c_q2 * t488)),
-            fma(t43, t101, fma(-t3, t489, t5 * t488)),
-            fma(T::lit(2.0), fma(t100, t508, t101 * t507), t538 + t541),
-            fma(-T::lit(2.0), fma(t101, t506, t99 * t508), t539 + t542),
-            fma(T::lit(2.0), fma(-t100, t506, t99 * t507), t540 - t543),
-            fma(-t104, t484, fma(t103, t483, t102 * t482)) + fma(t103, t505, t104 * t504)
-                + (fma(t110, t493, fma(t109, t492, t108 * t491))
-                    + fma(-t113, t489, t112 * t490)
-                    - (fma(c_q2, t498, t5 * t499) + fma(t101, t501, t100 * t502))),
-            fma(-t104, t486, fma(t103, t485, t102 * t483)) - fma(t104, t503, t102 * t505)
-                + (fma(-t3, t499, c_q2 * t497) + fma(t99, t502, t101 * t500)
-                    + (fma(t110, t495, fma(t109, t494, t108 * t492))
-                        - fma(t113, t488, t111 * t490))),
-            fma(-t104, t487, fma(t103, t486, t102 * t484))
-                - fma(-t102, t504, t103 * t503)
-                + (fma(t5, t497, t3 * t498) + fma(-t99, t501, t100 * t500)
-                    + (fma(t110, t496, fma(t109, t495, t108 * t493))
-                        + fma(t111, t489, t112 * t488))),
-            fma(
-                T::lit(2.0),
-                fma(t104, t507, t103 * t508),
-                fma(t43, t111, fma(-t109, t490, t110 * t489))
-                    - fma(c_q2, t501, t5 * t502),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t102, t508, t104 * t506),
-                fma(-t3, t502, c_q2 * t500)
-                    + fma(t43, t112, fma(t108, t490, t110 * t488)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t103, t506, t102 * t507),
-                fma(t5, t500, t3 * t501) + fma(t43, t113, -fma(t109, t488, t108 * t489)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t104, t493, fma(t103, t492, t102 * t491))
-                    + fma(-t105, t489, t107 * t490),
-                t538 - t541,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t104, t495, fma(t103, t494, t102 * t492))
-                    - fma(t105, t488, t106 * t490),
-                t539 - t542,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t104, t496, fma(t103, t495, t102 * t493))
-                    + fma(t106, t489, t107 * t488),
-                t540 + t543,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t43, t106, -fma(t104, t489, t103 * t490)),
-                (-T::lit(2.0)) * fma(c_q2, t507, t5 * t508),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t43, t107, fma(-t104, t488, t102 * t490)),
-                T::lit(2.0) * fma(-t3, t508, c_q2 * t506),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t43, t105, -fma(t103, t488, t102 * t489)),
-                T::lit(2.0) * fma(t5, t506, t3 * t507),
-            ),
-        ],
-        [
-            t7, t9, t11, t179, -t180, t181, t182, t183, t184, t185, t186, t187, t188, t189, t190,
-            t191, t192, t193,
-            fma(t11, t466, fma(t9, t465, t7 * t464)) - fma(t180, t463, t181 * t462),
-            fma(t11, t468, fma(t9, t467, t7 * t465)) - fma(t181, t461, t179 * t463),
-            fma(t11, t469, fma(t9, t468, t7 * t466)) + fma(-t180, t461, t179 * t462),
-            fma(t42, t179, fma(-t9, t463, t11 * t462)),
-            fma(-t42, t180, fma(t7, t463, t11 * t461)),
-            fma(t42, t181, -fma(t9, t461, t7 * t462)),
-            fma(T::lit(2.0), fma(t180, t481, t181 * t480), t544 + t547),
-            fma(T::lit(2.0), fma(-t181, t479, t179 * t481), t545 + t548),
-            fma(-T::lit(2.0), fma(t179, t480, t180 * t479), t546 + t549),
-            fma(t184, t457, fma(t183, t456, t182 * t455)) - fma(-t183, t478, t184 * t477)
-                + (fma(-t11, t471, t9 * t472) - fma(t181, t474, t180 * t475)
-                    + (fma(t190, t466, fma(t189, t465, t188 * t464))
-                        + fma(-t193, t462, t192 * t463))),
-            fma(t184, t459, fma(t183, t458, t182 * t456)) - fma(-t184, t476, t182 * t478)
-                + (fma(-t7, t472, t11 * t470) + fma(-t179, t475, t181 * t473)
-                    + (fma(t190, t468, fma(t189, t467, t188 * t465))
-                        - fma(t193, t461, t191 * t463))),
-            fma(t184, t460, fma(t183, t459, t182 * t457)) - fma(-t182, t477, t183 * t476)
-                + (fma(-t9, t470, t7 * t471) + fma(t180, t473, t179 * t474)
-                    + (fma(t190, t469, fma(t189, t468, t188 * t466))
-                        + fma(t191, t462, t192 * t461))),
-            fma(
-                T::lit(2.0),
-                fma(-t184, t480, t183 * t481),
-                fma(-t11, t474, t9 * t475)
-                    + fma(t42, t191, fma(-t189, t463, t190 * t462)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t182, t481, t184 * t479),
-                fma(-t7, t475, t11 * t473) + fma(t42, t192, fma(t188, t463, t190 * t461)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t183, t479, t182 * t480),
-                fma(-t9, t473, t7 * t474) + fma(t42, t193, -fma(t189, t461, t188 * t462)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t184, t466, fma(t183, t465, t182 * t464))
-                    + fma(-t187, t462, t186 * t463),
-                t544 - t547,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t184, t468, fma(t183, t467, t182 * t465))
-                    - fma(t187, t461, t185 * t463),
-                t545 - t548,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t184, t469, fma(t183, t468, t182 * t466))
-                    + fma(t185, t462, t186 * t461),
-                t546 - t549,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t42, t185, fma(-t183, t463, t184 * t462)),
-                T::lit(2.0) * fma(-t11, t480, t9 * t481),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t42, t186, fma(t182, t463, t184 * t461)),
-                T::lit(2.0) * fma(-t7, t481, t11 * t479),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t42, t187, -fma(t183, t461, t182 * t462)),
-                T::lit(2.0) * fma(-t9, t479, t7 * t480),
-            ),
-        ],
-        [
-            t14, -t16, t18, -t259, -t260, t261, t262, t263, -t264, t265, t266, t267, t268, t269,
-            t270, t271, t272, t273,
-            fma(t18, t439, fma(-t16, t438, t14 * t437)) - fma(t260, t436, t261 * t435),
-            fma(t18, t441, fma(-t16, t440, t14 * t438)) + fma(-t261, t434, t259 * t436),
-            fma(t18, t442, fma(-t16, t441, t14 * t439)) - fma(t259, t435, t260 * t434),
-            fma(-t41, t259, fma(t18, t435, t16 * t436)),
-            fma(-t41, t260, fma(t14, t436, t18 * t434)),
-            fma(t41, t261, fma(-t14, t435, t16 * t434)),
-            fma(T::lit(2.0), fma(t260, t454, t261 * t453), t550 + t553),
-            fma(-T::lit(2.0), fma(t261, t452, t259 * t454), t551 + t554),
-            fma(T::lit(2.0), fma(-t260, t452, t259 * t453), t552 - t555),
-            fma(-t264, t430, fma(t263, t429, t262 * t428)) + fma(t263, t451, t264 * t450)
-                + (fma(t270, t439, fma(t269, t438, t268 * t437))
-                    + fma(-t273, t435, t272 * t436)
-                    - (fma(t18, t444, t16 * t445) + fma(t261, t447, t260 * t448))),
-            fma(-t264, t432, fma(t263, t431, t262 * t429)) - fma(t264, t449, t262 * t451)
-                + (fma(-t14, t445, t18 * t443) + fma(t259, t448, t261 * t446)
-                    + (fma(t270, t441, fma(t269, t440, t268 * t438))
-                        - fma(t273, t434, t271 * t436))),
-            fma(-t264, t433, fma(t263, t432, t262 * t430))
-                - fma(-t262, t450, t263 * t449)
-                + (fma(t16, t443, t14 * t444) + fma(-t259, t447, t260 * t446)
-                    + (fma(t270, t442, fma(t269, t441, t268 * t439))
-                        + fma(t271, t435, t272 * t434))),
-            fma(
-                T::lit(2.0),
-                fma(t264, t453, t263 * t454),
-                fma(t41, t271, fma(-t269, t436, t270 * t435))
-                    - fma(t18, t447, t16 * t448),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t262, t454, t264 * t452),
-                fma(-t14, t448, t18 * t446)
-                    + fma(t41, t272, fma(t268, t436, t270 * t434)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t263, t452, t262 * t453),
-                fma(t16, t446, t14 * t447)
-                    + fma(t41, t273, -fma(t269, t434, t268 * t435)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t264, t439, fma(t263, t438, t262 * t437))
-                    + fma(-t267, t435, t266 * t436),
-                t550 - t553,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t264, t441, fma(t263, t440, t262 * t438))
-                    - fma(t267, t434, t265 * t436),
-                t551 - t554,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t264, t442, fma(t263, t441, t262 * t439))
-                    + fma(t265, t435, t266 * t434),
-                t552 + t555,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t41, t265, -fma(t264, t435, t263 * t436)),
-                (-T::lit(2.0)) * fma(t18, t453, t16 * t454),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t41, t266, fma(-t264, t434, t262 * t436)),
-                T::lit(2.0) * fma(-t14, t454, t18 * t452),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t41, t267, -fma(t263, t434, t262 * t435)),
-                T::lit(2.0) * fma(t16, t452, t14 * t453),
-            ),
-        ],
-        [
-            t19, t21, t23, t339, -t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t350,
-            t351, t352, t353,
-            fma(t23, t384, fma(t21, t383, t19 * t382)) - fma(t340, t371, t341 * t370),
-            fma(t23, t386, fma(t21, t385, t19 * t383)) - fma(t341, t369, t339 * t371),
-            fma(t23, t387, fma(t21, t386, t19 * t384)) + fma(-t340, t369, t339 * t370),
-            fma(p.m6, t339, fma(-t21, t371, t23 * t370)),
-            fma(-p.m6, t340, fma(t19, t371, t23 * t369)),
-            fma(p.m6, t341, -fma(t21, t369, t19 * t370)),
-            fma(T::lit(2.0), fma(t340, t405, t341 * t404), t556 + t559),
-            fma(T::lit(2.0), fma(-t341, t403, t339 * t405), t557 + t560),
-            fma(-T::lit(2.0), fma(t339, t404, t340 * t403), t558 + t561),
-            fma(t344, t424, fma(t343, t423, t342 * t422)) - fma(-t343, t402, t344 * t401)
-                + (fma(-t23, t407, t21 * t408) - fma(t341, t410, t340 * t411)
-                    + (fma(t350, t384, fma(t349, t383, t348 * t382))
-                        + fma(-t353, t370, t352 * t371))),
-            fma(t344, t426, fma(t343, t425, t342 * t423)) - fma(-t344, t400, t342 * t402)
-                + (fma(-t19, t408, t23 * t406) + fma(-t339, t411, t341 * t409)
-                    + (fma(t350, t386, fma(t349, t385, t348 * t383))
-                        - fma(t353, t369, t351 * t371))),
-            fma(t344, t427, fma(t343, t426, t342 * t424)) - fma(-t342, t401, t343 * t400)
-                + (fma(-t21, t406, t19 * t407) + fma(t340, t409, t339 * t410)
-                    + (fma(t350, t387, fma(t349, t386, t348 * t384))
-                        + fma(t351, t370, t352 * t369))),
-            fma(
-                T::lit(2.0),
-                fma(-t344, t404, t343 * t405),
-                fma(-t23, t410, t21 * t411)
-                    + fma(p.m6, t351, fma(-t349, t371, t350 * t370)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t342, t405, t344 * t403),
-                fma(-t19, t411, t23 * t409)
-                    + fma(p.m6, t352, fma(t348, t371, t350 * t369)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t343, t403, t342 * t404),
-                fma(-t21, t409, t19 * t410)
-                    + fma(p.m6, t353, -fma(t349, t369, t348 * t370)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t344, t384, fma(t343, t383, t342 * t382))
-                    + fma(-t347, t370, t346 * t371),
-                t556 - t559,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t344, t386, fma(t343, t385, t342 * t383))
-                    - fma(t347, t369, t345 * t371),
-                t557 - t560,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t344, t387, fma(t343, t386, t342 * t384))
-                    + fma(t345, t370, t346 * t369),
-                t558 - t561,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m6, t345, fma(-t343, t371, t344 * t370)),
-                T::lit(2.0) * fma(-t23, t404, t21 * t405),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m6, t346, fma(t342, t371, t344 * t369)),
-                T::lit(2.0) * fma(-t19, t405, t23 * t403),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m6, t347, -fma(t343, t369, t342 * t370)),
-                T::lit(2.0) * fma(-t21, t403, t19 * t404),
-            ),
-        ],
-    ]
-}
-/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
-///
-/// Cost: 2114 additions, 2377 multiplications, 0 divisions, 6 sin_cos calls (4497 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (3801 with the recursive form).
-#[inline]
-pub fn linearisation_terms<T: crate::Number>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-    qdd: &nalgebra::SVector<T, DOF>,
-    tau: &nalgebra::SVector<T, NU>,
-) -> (
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-) {
-    let _ = tau;
-    crate::recursion::linearisation(
-        &linearisation_vectors(p, q, qd, qdd),
-        &[None, Some(0), Some(1), Some(2), Some(3), Some(4)],
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t72 + t494),
+                    t518, t528, t545, t570, t600,
+                ],
+                [
+                    t518,
+                    fma(t46, t521, fma(s_q1, t520, c_q1 * t519)),
+                    t541, t567, t597, t628,
+                ],
+                [
+                    t528, t541,
+                    fma(
+                        t99, t531,
+                        fma(
+                            -t98, t530,
+                            fma(-t97, t529, fma(c_q2, t528, fma(-t5, t527, t3 * t526))),
+                        ),
+                    ),
+                    t566, t596, t627,
+                ],
+                [
+                    t545, t567, t566,
+                    fma(
+                        t179, t548,
+                        fma(
+                            -t178, t547,
+                            fma(t177, t546, fma(t11, t545, fma(t9, t544, t7 * t543))),
+                        ),
+                    ),
+                    t595, t626,
+                ],
+                [
+                    t570, t597, t596, t595,
+                    fma(
+                        t259, t573,
+                        fma(
+                            -t258, t572,
+                            fma(-t257, t571, fma(t18, t570, fma(-t16, t569, t14 * t568))),
+                        ),
+                    ),
+                    t625,
+                ],
+                [
+                    t600, t628, t627, t626, t625,
+                    fma(
+                        t339, t603,
+                        fma(
+                            -t338, t602,
+                            fma(t337, t601, fma(t23, t600, fma(t21, t599, t19 * t598))),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.g * fma(t1, p.m1, t511)),
+                    p.g * (s_q1 * (t57 + t488)),
+                    -(p.g * t529),
+                    -(p.g * t546),
+                    -(p.g * t571),
+                    -(p.g * t601),
+                ],
+                [
+                    -(fma(-t32, t508, t31 * t509) - fma(t32, t516, t31 * t515)
+                        + (fma(
+                            -s_q1,
+                            fma(ddq1, t69, fma(t52, t68, t51 * t67))
+                                + fma(-t50, t56, p.g * t57)
+                                + fma(-t49, t83, fma(-dq1, t85, t48 * t79)) + t495,
+                            c_q1
+                                * (fma(-t50, t55, fma(ddq1, t71, fma(t52, t70, t51 * t68)))
+                                    + fma(t49, t82, fma(-t47, t79, dq1 * t84)) + t496),
+                        ) + fma(-t34, t513, t33 * t514))),
+                    -(fma(-t40, t521, fma(-t34, t519, t33 * t520))
+                        + fma(-t32, t524, t31 * t525)),
+                    -(fma(-t40, t531, fma(-t34, t526, t33 * t527))
+                        + fma(-t32, t538, t31 * t539)),
+                    -(fma(-t40, t548, fma(-t34, t543, t33 * t544))
+                        + fma(-t32, t555, t31 * t556)),
+                    -(fma(-t40, t573, fma(-t34, t568, t33 * t569))
+                        + fma(-t32, t580, t31 * t581)),
+                    -(fma(-t40, t603, fma(-t34, t598, t33 * t599))
+                        + fma(-t32, t610, t31 * t611)),
+                ],
+                [
+                    -(fma(-t102, t485, fma(t101, t484, t100 * t482))
+                        - fma(-t100, t502, t101 * t501)
+                        + (fma(t5, t495, t3 * t496) + fma(-t97, t499, t98 * t498)
+                            + (fma(t108, t494, fma(t107, t493, t106 * t491))
+                                + fma(t109, t487, t110 * t486)))),
+                    -fma(
+                        t46,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t101, t504, t100 * t505),
+                            fma(t5, t498, t3 * t499)
+                                + fma(t43, t111, -fma(t107, t486, t106 * t487)),
+                        ),
+                        t542,
+                    ),
+                    -(fma(
+                        t111, t531,
+                        fma(
+                            t110, t530,
+                            fma(
+                                t109, t529,
+                                fma(t108, t528, fma(t107, t527, t106 * t526)),
+                            ),
+                        ),
+                    ) + fma(-t102, t540, fma(t101, t539, t100 * t538))),
+                    -(fma(
+                        t111, t548,
+                        fma(
+                            t110, t547,
+                            fma(
+                                t109, t546,
+                                fma(t108, t545, fma(t107, t544, t106 * t543)),
+                            ),
+                        ),
+                    ) + fma(-t102, t557, fma(t101, t556, t100 * t555))),
+                    -(fma(
+                        t111, t573,
+                        fma(
+                            t110, t572,
+                            fma(
+                                t109, t571,
+                                fma(t108, t570, fma(t107, t569, t106 * t568)),
+                            ),
+                        ),
+                    ) + fma(-t102, t582, fma(t101, t581, t100 * t580))),
+                    -(fma(
+                        t111, t603,
+                        fma(
+                            t110, t602,
+                            fma(
+                                t109, t601,
+                                fma(t108, t600, fma(t107, t599, t106 * t598)),
+                            ),
+                        ),
+                    ) + fma(-t102, t612, fma(t101, t611, t100 * t610))),
+                ],
+                [
+                    -t560,
+                    -fma(t46, t561, fma(s_q1, t559, c_q1 * t558)),
+                    -fma(
+                        t99, t561,
+                        fma(
+                            -t98,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t180, t479, t182 * t477),
+                                fma(-t7, t473, t11 * t471)
+                                    + fma(t42, t190, fma(t186, t461, t188 * t459)),
+                            ),
+                            fma(
+                                -t97,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(-t182, t478, t181 * t479),
+                                    fma(-t11, t472, t9 * t473)
+                                        + fma(t42, t189, fma(-t187, t461, t188 * t460)),
+                                ),
+                                fma(c_q2, t560, fma(-t5, t559, t3 * t558)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t191, t548,
+                        fma(
+                            t190, t547,
+                            fma(
+                                t189, t546,
+                                fma(t188, t545, fma(t187, t544, t186 * t543)),
+                            ),
+                        ),
+                    ) + fma(t182, t557, fma(t181, t556, t180 * t555))),
+                    -(fma(
+                        t191, t573,
+                        fma(
+                            t190, t572,
+                            fma(
+                                t189, t571,
+                                fma(t188, t570, fma(t187, t569, t186 * t568)),
+                            ),
+                        ),
+                    ) + fma(t182, t582, fma(t181, t581, t180 * t580))),
+                    -(fma(
+                        t191, t603,
+                        fma(
+                            t190, t602,
+                            fma(
+                                t189, t601,
+                                fma(t188, t600, fma(t187, t599, t186 * t598)),
+                            ),
+                        ),
+                    ) + fma(t182, t612, fma(t181, t611, t180 * t610))),
+                ],
+                [
+                    -t585,
+                    -fma(t46, t588, fma(s_q1, t584, c_q1 * t583)),
+                    -fma(
+                        t99, t588,
+                        fma(
+                            -t98, t587,
+                            fma(-t97, t586, fma(c_q2, t585, fma(-t5, t584, t3 * t583))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t588,
+                        fma(
+                            -t178, t587,
+                            fma(t177, t586, fma(t11, t585, fma(t9, t584, t7 * t583))),
+                        ),
+                    ),
+                    -(fma(
+                        t271, t573,
+                        fma(
+                            t270, t572,
+                            fma(
+                                t269, t571,
+                                fma(t268, t570, fma(t267, t569, t266 * t568)),
+                            ),
+                        ),
+                    ) + fma(-t262, t582, fma(t261, t581, t260 * t580))),
+                    -(fma(
+                        t271, t603,
+                        fma(
+                            t270, t602,
+                            fma(
+                                t269, t601,
+                                fma(t268, t600, fma(t267, t599, t266 * t598)),
+                            ),
+                        ),
+                    ) + fma(-t262, t612, fma(t261, t611, t260 * t610))),
+                ],
+                [
+                    -t615,
+                    -fma(t46, t618, fma(s_q1, t614, c_q1 * t613)),
+                    -fma(
+                        t99, t618,
+                        fma(
+                            -t98, t617,
+                            fma(-t97, t616, fma(c_q2, t615, fma(-t5, t614, t3 * t613))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t618,
+                        fma(
+                            -t178, t617,
+                            fma(t177, t616, fma(t11, t615, fma(t9, t614, t7 * t613))),
+                        ),
+                    ),
+                    -fma(
+                        t259, t618,
+                        fma(
+                            -t258, t617,
+                            fma(-t257, t616, fma(t18, t615, fma(-t16, t614, t14 * t613))),
+                        ),
+                    ),
+                    -(fma(
+                        t351, t603,
+                        fma(
+                            t350, t602,
+                            fma(
+                                t349, t601,
+                                fma(t348, t600, fma(t347, t599, t346 * t598)),
+                            ),
+                        ),
+                    ) + fma(t342, t612, fma(t341, t611, t340 * t610))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t93 + (t91 + t91 + (t92 + t92)) + t485),
+                    -(t522 + t523),
+                    -t540, -t557, -t582, -t612,
+                ],
+                [
+                    -fma(T::lit(2.0), fma(-t32, t513, t31 * t514), t522 - t523),
+                    -(fma(s_q1, t525, c_q1 * t524)
+                        + fma(T::lit(2.0), t31 * t520, (-T::lit(2.0)) * (t32 * t519))),
+                    -(fma(s_q1, t539, c_q1 * t538)
+                        + fma(T::lit(2.0), t31 * t527, (-T::lit(2.0)) * (t32 * t526))),
+                    -(fma(s_q1, t556, c_q1 * t555)
+                        + fma(T::lit(2.0), t31 * t544, (-T::lit(2.0)) * (t32 * t543))),
+                    -(fma(s_q1, t581, c_q1 * t580)
+                        + fma(T::lit(2.0), t31 * t569, (-T::lit(2.0)) * (t32 * t568))),
+                    -(fma(s_q1, t611, c_q1 * t610)
+                        + fma(T::lit(2.0), t31 * t599, (-T::lit(2.0)) * (t32 * t598))),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t102, t494, fma(t101, t493, t100 * t491))
+                            + fma(t104, t487, t105 * t486),
+                        t534 + t537,
+                    ),
+                    -fma(
+                        t46,
+                        fma(
+                            T::lit(2.0),
+                            fma(t43, t103, -fma(t101, t486, t100 * t487)),
+                            T::lit(2.0) * fma(t5, t504, t3 * t505),
+                        ),
+                        fma(
+                            s_q1,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t102, t493, fma(t101, t492, t100 * t490))
+                                    - fma(t103, t486, t104 * t488),
+                                t533 - t536,
+                            ),
+                            c_q1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t102, t491, fma(t101, t490, t100 * t489))
+                                        + fma(-t103, t487, t105 * t488),
+                                    t532 - t535,
+                                ),
+                        ),
+                    ),
+                    -(fma(c_q2, t540, fma(-t5, t539, t3 * t538))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t531,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t530,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t529,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t528,
+                                        fma(T::lit(2.0), t101 * t527, T::lit(2.0) * (t100 * t526)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t557, fma(-t5, t556, t3 * t555))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t548,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t547,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t546,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t545,
+                                        fma(T::lit(2.0), t101 * t544, T::lit(2.0) * (t100 * t543)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t582, fma(-t5, t581, t3 * t580))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t573,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t572,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t571,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t570,
+                                        fma(T::lit(2.0), t101 * t569, T::lit(2.0) * (t100 * t568)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t612, fma(-t5, t611, t3 * t610))
+                        + fma(
+                            T::lit(2.0),
+                            t103 * t603,
+                            fma(
+                                T::lit(2.0),
+                                t105 * t602,
+                                fma(
+                                    T::lit(2.0),
+                                    t104 * t601,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t102 * t600,
+                                        fma(T::lit(2.0), t101 * t599, T::lit(2.0) * (t100 * t598)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t564,
+                    -fma(t46, t565, fma(s_q1, t563, c_q1 * t562)),
+                    -fma(
+                        t99, t565,
+                        fma(
+                            -t98,
+                            fma(
+                                T::lit(2.0),
+                                fma(t42, t184, fma(t180, t461, t182 * t459)),
+                                T::lit(2.0) * fma(-t7, t479, t11 * t477),
+                            ),
+                            fma(
+                                -t97,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(t42, t183, fma(-t181, t461, t182 * t460)),
+                                    T::lit(2.0) * fma(-t11, t478, t9 * t479),
+                                ),
+                                fma(c_q2, t564, fma(-t5, t563, t3 * t562)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t11, t557, fma(t9, t556, t7 * t555))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t548,
+                            fma(
+                                T::lit(2.0),
+                                t184 * t547,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t546,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t545,
+                                        fma(T::lit(2.0), t181 * t544, T::lit(2.0) * (t180 * t543)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t582, fma(t9, t581, t7 * t580))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t573,
+                            fma(
+                                T::lit(2.0),
+                                t184 * t572,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t571,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t570,
+                                        fma(T::lit(2.0), t181 * t569, T::lit(2.0) * (t180 * t568)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t612, fma(t9, t611, t7 * t610))
+                        + fma(
+                            T::lit(2.0),
+                            t185 * t603,
+                            fma(
+                                T::lit(2.0),
+                                t184 * t602,
+                                fma(
+                                    T::lit(2.0),
+                                    t183 * t601,
+                                    fma(
+                                        T::lit(2.0),
+                                        t182 * t600,
+                                        fma(T::lit(2.0), t181 * t599, T::lit(2.0) * (t180 * t598)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t591,
+                    -fma(t46, t594, fma(s_q1, t590, c_q1 * t589)),
+                    -fma(
+                        t99, t594,
+                        fma(
+                            -t98, t593,
+                            fma(-t97, t592, fma(c_q2, t591, fma(-t5, t590, t3 * t589))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t594,
+                        fma(
+                            -t178, t593,
+                            fma(t177, t592, fma(t11, t591, fma(t9, t590, t7 * t589))),
+                        ),
+                    ),
+                    -(fma(t18, t582, fma(-t16, t581, t14 * t580))
+                        + fma(
+                            T::lit(2.0),
+                            t265 * t573,
+                            fma(
+                                T::lit(2.0),
+                                t264 * t572,
+                                fma(
+                                    T::lit(2.0),
+                                    t263 * t571,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t262 * t570,
+                                        fma(T::lit(2.0), t261 * t569, T::lit(2.0) * (t260 * t568)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t612, fma(-t16, t611, t14 * t610))
+                        + fma(
+                            T::lit(2.0),
+                            t265 * t603,
+                            fma(
+                                T::lit(2.0),
+                                t264 * t602,
+                                fma(
+                                    T::lit(2.0),
+                                    t263 * t601,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t262 * t600,
+                                        fma(T::lit(2.0), t261 * t599, T::lit(2.0) * (t260 * t598)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t621,
+                    -fma(t46, t624, fma(s_q1, t620, c_q1 * t619)),
+                    -fma(
+                        t99, t624,
+                        fma(
+                            -t98, t623,
+                            fma(-t97, t622, fma(c_q2, t621, fma(-t5, t620, t3 * t619))),
+                        ),
+                    ),
+                    -fma(
+                        t179, t624,
+                        fma(
+                            -t178, t623,
+                            fma(t177, t622, fma(t11, t621, fma(t9, t620, t7 * t619))),
+                        ),
+                    ),
+                    -fma(
+                        t259, t624,
+                        fma(
+                            -t258, t623,
+                            fma(-t257, t622, fma(t18, t621, fma(-t16, t620, t14 * t619))),
+                        ),
+                    ),
+                    -(fma(t23, t612, fma(t21, t611, t19 * t610))
+                        + fma(
+                            T::lit(2.0),
+                            t345 * t603,
+                            fma(
+                                T::lit(2.0),
+                                t344 * t602,
+                                fma(
+                                    T::lit(2.0),
+                                    t343 * t601,
+                                    fma(
+                                        T::lit(2.0),
+                                        t342 * t600,
+                                        fma(T::lit(2.0), t341 * t599, T::lit(2.0) * (t340 * t598)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+            ]),
+        ),
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -5698,7 +6155,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("mass_matrix", 336, 5),
     ("gravity", 94, 6),
     ("input_matrix", 0, 0),
@@ -5710,8 +6167,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("coupling_matrix", 537, 6),
     ("kinetic_energy", 480, 6),
     ("potential_energy", 59, 6),
-    ("linearisation_vectors", 3186, 6),
-    ("linearisation_terms", 4497, 6),
+    ("linearisation_terms", 3801, 6),
     ("regressor", 627, 6),
     ("base_regressor", 571, 6),
     ("base_parameters", 17, 0),

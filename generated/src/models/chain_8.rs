@@ -3434,27 +3434,32 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 2159 additions, 2433 multiplications, 0 divisions, 8 sin_cos calls (4600 operations). Built from the recursive form.
+/// Cost: 2756 additions, 3278 multiplications, 0 divisions, 8 sin_cos calls (6042 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_vectors<T: crate::Number>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-) -> [[T; crate::recursion::VECTORS]; DOF] {
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let _ = tau;
     let fma = T::fmuladd;
-    let zero = T::lit(0.0);
     let [s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16,
     t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
     t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t49, t50, t51, t52,
-    t53, t54, t55, t56, t57, t58, t59, t60, t63, t64, t65, t66, t67, t68, t69, t72, t73,
-    t74, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
-    t100, t101, t102, t103, t106, t108, t109, t110, t111, t112, t113, t114, t115, t116,
+    t53, t54, t55, t56, t57, t58, t59, t62, t63, t64, t65, t66, t67, t68, t71, t72, t73,
+    t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99,
+    t100, t101, t104, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116,
     t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
             [s_q1,
@@ -3524,734 +3529,734 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t57 = p.m5 + t56;
         let t58 = p.m4 + t57;
         let t59 = p.m3 + t58;
-        let t60 = p.m2 + t59;
-        let t61 = s_q1 * t47;
-        let t62 = c_q1 * t47;
-        let t63 = fma(c_q1, t62, s_q1 * t61);
-        let t64 = dq2 * c_q1;
-        let t65 = dq2 * s_q1;
-        let t66 = dq2 * t63;
-        let t67 = ddq2 * t63;
-        let t68 = fma(-dq2, t44, c_q1 * ddq2);
-        let t69 = fma(dq2, t43, s_q1 * ddq2);
-        let t70 = fma(t2, p.l2, t61);
-        let t71 = fma(t4, p.l2, t62);
+        let t60 = s_q1 * t47;
+        let t61 = c_q1 * t47;
+        let t62 = fma(c_q1, t61, s_q1 * t60);
+        let t63 = dq2 * c_q1;
+        let t64 = dq2 * s_q1;
+        let t65 = dq2 * t62;
+        let t66 = ddq2 * t62;
+        let t67 = fma(-dq2, t44, c_q1 * ddq2);
+        let t68 = fma(dq2, t43, s_q1 * ddq2);
+        let t69 = fma(t2, p.l2, t60);
+        let t70 = fma(t4, p.l2, t61);
+        let t71 = p.m2 * t69;
         let t72 = p.m2 * t70;
-        let t73 = p.m2 * t71;
-        let t74 = t6 * p.m2;
-        let t75 = c_q1 * p.ixx2;
-        let t76 = t2 * p.iyy2;
-        let t77 = t3 * p.izz2;
-        let t78 = t4 * p.iyy2;
-        let t79 = t5 * p.izz2;
+        let t73 = t6 * p.m2;
+        let t74 = c_q1 * p.ixx2;
+        let t75 = t2 * p.iyy2;
+        let t76 = t3 * p.izz2;
+        let t77 = t4 * p.iyy2;
+        let t78 = t5 * p.izz2;
+        let t79 = t69 * t69;
         let t80 = t70 * t70;
-        let t81 = t71 * t71;
-        let t82 = t6 * t6;
-        let t83 = t82 + (t80 + t81);
-        let t84 = fma(p.m2, t83 - t80, fma(t3, t77, fma(t2, t76, c_q1 * t75)));
-        let t85 = fma(p.m2, t70 * t71, fma(-t5, t77, fma(-t4, t76, s_q1 * t75)));
-        let t86 = fma(p.m2, t6 * t70, fma(-s_q2, t76, c_q2 * t77));
-        let t87 = fma(
+        let t81 = t6 * t6;
+        let t82 = t81 + (t79 + t80);
+        let t83 = fma(p.m2, t82 - t79, fma(t3, t76, fma(t2, t75, c_q1 * t74)));
+        let t84 = fma(p.m2, t69 * t70, fma(-t5, t76, fma(-t4, t75, s_q1 * t74)));
+        let t85 = fma(p.m2, t6 * t69, fma(-s_q2, t75, c_q2 * t76));
+        let t86 = fma(
             p.m2,
-            t83 - t81,
-            fma(t5, t79, fma(t4, t78, s_q1 * (s_q1 * p.ixx2))),
+            t82 - t80,
+            fma(t5, t78, fma(t4, t77, s_q1 * (s_q1 * p.ixx2))),
         );
-        let t88 = fma(-p.m2, t6 * t71, fma(-c_q2, t79, s_q2 * t78));
-        let t89 = fma(p.m2, t83 - t82, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
-        let t90 = t65 * t85;
-        let t91 = dq1 * t86;
-        let t92 = t64 * t85;
-        let t93 = dq1 * t88;
-        let t94 = t64 * t86;
-        let t95 = t65 * t88;
-        let t96 = fma(dq1, t89, t94 + t95);
-        let t97 = t66 * t73;
-        let t98 = t66 * t72;
-        let t99 = fma(-t65, t74, dq1 * t73);
-        let t100 = fma(t64, t74, dq1 * t72);
-        let t101 = t91 + fma(t64, t84, t90) - t97;
-        let t102 = t93 + fma(t65, t87, t92) - t98;
-        let t103 = fma(p.m2, t66, -fma(t65, t72, t64 * t73));
-        let t104 = t65 * t86;
-        let t105 = dq1 * t85;
-        let t106 = t104 - t105;
-        let t107 = t64 * t88;
-        let t108 = t105 - t107;
-        let t109 = t107 - t104;
-        let t110 = t66 * t74;
-        let t111 = (-T::lit(2.0)) * t110;
-        let t112 = s_q2 * t48;
-        let t113 = fma(t2, t48, t61);
-        let t114 = fma(t4, t48, t62);
-        let t115 = fma(t5, t112, c_q2 * t114);
-        let t116 = fma(c_q2, t113, t3 * t112);
-        let t117 = fma(-t5, t113, t3 * t114);
-        let t118 = fma(dq1, t5, c_q2 * t65);
-        let t119 = fma(-c_q2, t64, dq1 * t3);
-        let t120 = fma(t3, t65, t5 * t64);
-        let t121 = fma(-t64, t116, t65 * t115);
-        let t122 = fma(t5, t66, fma(dq1, t116, t65 * t117));
-        let t123 = fma(t3, t66, -fma(t64, t117, dq1 * t115));
-        let t124 = fma(t5, ddq1, c_q2 * t69) - fma(dq1, t119, t65 * t120);
-        let t125 = fma(-c_q2, t68, t3 * ddq1) + fma(t64, t120, dq1 * t118);
-        let t126 = fma(-t65, t118, t64 * t119) - fma(t3, t69, t5 * t68);
+        let t87 = fma(-p.m2, t6 * t70, fma(-c_q2, t78, s_q2 * t77));
+        let t88 = fma(p.m2, t82 - t81, fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)));
+        let t89 = t64 * t84;
+        let t90 = dq1 * t85;
+        let t91 = t63 * t84;
+        let t92 = dq1 * t87;
+        let t93 = t63 * t85;
+        let t94 = t64 * t87;
+        let t95 = fma(dq1, t88, t93 + t94);
+        let t96 = t65 * t72;
+        let t97 = t65 * t71;
+        let t98 = fma(-t64, t73, dq1 * t72);
+        let t99 = fma(t63, t73, dq1 * t71);
+        let t100 = t90 + fma(t63, t83, t89) - t96;
+        let t101 = t92 + fma(t64, t86, t91) - t97;
+        let t102 = t64 * t85;
+        let t103 = dq1 * t84;
+        let t104 = t102 - t103;
+        let t105 = t63 * t87;
+        let t106 = t103 - t105;
+        let t107 = t105 - t102;
+        let t108 = t65 * t73;
+        let t109 = (-T::lit(2.0)) * t108;
+        let t110 = s_q2 * t48;
+        let t111 = fma(t2, t48, t60);
+        let t112 = fma(t4, t48, t61);
+        let t113 = fma(t5, t110, c_q2 * t112);
+        let t114 = fma(c_q2, t111, t3 * t110);
+        let t115 = fma(-t5, t111, t3 * t112);
+        let t116 = fma(dq1, t5, c_q2 * t64);
+        let t117 = fma(-c_q2, t63, dq1 * t3);
+        let t118 = fma(t3, t64, t5 * t63);
+        let t119 = fma(-t63, t114, t64 * t113);
+        let t120 = fma(t5, t65, fma(dq1, t114, t64 * t115));
+        let t121 = fma(t3, t65, -fma(t63, t115, dq1 * t113));
+        let t122 = fma(t5, ddq1, c_q2 * t68) - fma(dq1, t117, t64 * t118);
+        let t123 = fma(-c_q2, t67, t3 * ddq1) + fma(t63, t118, dq1 * t116);
+        let t124 = fma(-t64, t116, t63 * t117) - fma(t3, t68, t5 * t67);
+        let t125 = fma(ddq1, t114, t68 * t115) + fma(t5, t66, c_q2 * p.g)
+            + fma(-t65, t117, fma(-dq1, t121, t64 * t119));
+        let t126 = fma(t3, t66, -fma(t67, t115, ddq1 * t113))
+            + fma(t65, t116, fma(-t63, t119, dq1 * t120));
         [
             s_q1, c_q1, c_q2, t0, t1, t3, t5, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17,
             t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34,
             t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t49, t50, t51, t52, t53,
-            t54, t55, t56, t57, t58, t59, t60, t63, t64, t65, t66, t67, t68, t69, t72, t73, t74,
+            t54, t55, t56, t57, t58, t59, t62, t63, t64, t65, t66, t67, t68, t71, t72, t73, t83,
             t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100,
-            t101, t102, t103, t106, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
+            t101, t104, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
             t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
     let [t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139,
-    t140, t141, t145, t146, t147, t158, t159, t160, t161, t162, t163, t164, t165, t166,
-    t167, t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180,
-    t181, t184, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
+    t143, t144, t145, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166,
+    t167, t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t182,
+    t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
     t198, t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211,
-    t212, t213, t214, t215, t216, t217, t218, t219, t220, t221, t225, t226, t227, t238,
+    t212, t213, t214, t215, t216, t217, t218, t219, t223, t224, t225, t236, t237, t238,
     t239, t240, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252,
     t253, t254] = {
-        let t127 = fma(ddq1, t116, t69 * t117) + fma(t5, t67, c_q2 * p.g)
-            + fma(-t66, t119, fma(-dq1, t123, t65 * t121));
-        let t128 = fma(t3, t67, -fma(t68, t117, ddq1 * t115))
-            + fma(t66, t118, fma(-t64, t121, dq1 * t122));
-        let t129 = fma(-t3, p.g, fma(-t68, t116, t69 * t115))
-            + fma(-t65, t122, t64 * t123);
-        let t130 = dq3 * t115;
-        let t131 = dq3 * t116;
-        let t132 = fma(dq3, t3, t64);
-        let t133 = fma(-dq3, t5, t65);
-        let t134 = fma(dq3, c_q2, dq1);
-        let t135 = fma(dq3, t117, t66);
-        let t136 = fma(dq3, t118, fma(t3, ddq3, t68));
-        let t137 = fma(dq3, t119, fma(-t5, ddq3, t69));
-        let t138 = fma(-dq3, t120, fma(c_q2, ddq3, ddq1));
-        let t139 = fma(-ddq3, t115, dq3 * t122);
-        let t140 = fma(dq3, t123, fma(-ddq3, t116, p.g));
-        let t141 = fma(dq3, t121, fma(ddq3, t117, t67));
-        let t142 = fma(t8, p.l3, t113);
-        let t143 = fma(t10, p.l3, t114);
-        let t144 = fma(t12, p.l3, t112);
+        let t127 = fma(-t3, p.g, fma(-t67, t114, t68 * t113))
+            + fma(-t64, t120, t63 * t121);
+        let t128 = dq3 * t113;
+        let t129 = dq3 * t114;
+        let t130 = fma(dq3, t3, t63);
+        let t131 = fma(-dq3, t5, t64);
+        let t132 = fma(dq3, c_q2, dq1);
+        let t133 = fma(dq3, t115, t65);
+        let t134 = fma(dq3, t116, fma(t3, ddq3, t67));
+        let t135 = fma(dq3, t117, fma(-t5, ddq3, t68));
+        let t136 = fma(-dq3, t118, fma(c_q2, ddq3, ddq1));
+        let t137 = fma(-ddq3, t113, dq3 * t120);
+        let t138 = fma(dq3, t121, fma(-ddq3, t114, p.g));
+        let t139 = fma(dq3, t119, fma(ddq3, t115, t66));
+        let t140 = fma(t8, p.l3, t111);
+        let t141 = fma(t10, p.l3, t112);
+        let t142 = fma(t12, p.l3, t110);
+        let t143 = p.m3 * t140;
+        let t144 = p.m3 * t141;
         let t145 = p.m3 * t142;
-        let t146 = p.m3 * t143;
-        let t147 = p.m3 * t144;
-        let t148 = t7 * p.ixx3;
-        let t149 = t8 * p.iyy3;
-        let t150 = t3 * p.izz3;
-        let t151 = t9 * p.ixx3;
-        let t152 = t10 * p.iyy3;
-        let t153 = t5 * p.izz3;
+        let t146 = t7 * p.ixx3;
+        let t147 = t8 * p.iyy3;
+        let t148 = t3 * p.izz3;
+        let t149 = t9 * p.ixx3;
+        let t150 = t10 * p.iyy3;
+        let t151 = t5 * p.izz3;
+        let t152 = t140 * t140;
+        let t153 = t141 * t141;
         let t154 = t142 * t142;
-        let t155 = t143 * t143;
-        let t156 = t144 * t144;
-        let t157 = t156 + (t154 + t155);
-        let t158 = fma(p.m3, t157 - t154, fma(t3, t150, fma(t8, t149, t7 * t148)));
-        let t159 = fma(p.m3, t142 * t143, fma(-t5, t150, fma(-t10, t149, t9 * t148)));
-        let t160 = fma(p.m3, t142 * t144, fma(c_q2, t150, fma(-t12, t149, t11 * t148)));
-        let t161 = fma(p.m3, t157 - t155, fma(t5, t153, fma(t10, t152, t9 * t151)));
-        let t162 = fma(-p.m3, t143 * t144, fma(-c_q2, t153, fma(t12, t152, t11 * t151)));
-        let t163 = fma(
+        let t155 = t154 + (t152 + t153);
+        let t156 = fma(p.m3, t155 - t152, fma(t3, t148, fma(t8, t147, t7 * t146)));
+        let t157 = fma(p.m3, t140 * t141, fma(-t5, t148, fma(-t10, t147, t9 * t146)));
+        let t158 = fma(p.m3, t140 * t142, fma(c_q2, t148, fma(-t12, t147, t11 * t146)));
+        let t159 = fma(p.m3, t155 - t153, fma(t5, t151, fma(t10, t150, t9 * t149)));
+        let t160 = fma(-p.m3, t141 * t142, fma(-c_q2, t151, fma(t12, t150, t11 * t149)));
+        let t161 = fma(
             p.m3,
-            t157 - t156,
+            t155 - t154,
             fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        let t164 = t133 * t159;
-        let t165 = t134 * t160;
-        let t166 = t132 * t159;
-        let t167 = t134 * t162;
-        let t168 = t132 * t160;
-        let t169 = t133 * t162;
-        let t170 = t135 * t146;
-        let t171 = t131 * t147;
-        let t172 = t130 * t147;
-        let t173 = t135 * t145;
-        let t174 = t131 * t145;
-        let t175 = t130 * t146;
-        let t176 = t165 + fma(t132, t158, t164) - (t170 + t171);
-        let t177 = t167 + fma(t133, t161, t166) + (t172 - t173);
-        let t178 = fma(t134, t163, t168 + t169) - (t174 + t175);
-        let t179 = fma(-p.m3, t130, fma(-t133, t147, t134 * t146));
-        let t180 = fma(-p.m3, t131, fma(t132, t147, t134 * t145));
-        let t181 = fma(p.m3, t135, -fma(t133, t145, t132 * t146));
-        let t182 = t133 * t160;
-        let t183 = t134 * t159;
-        let t184 = t182 - t183;
-        let t185 = t132 * t162;
-        let t186 = t183 - t185;
-        let t187 = t185 - t182;
-        let t188 = t130 * t145;
-        let t189 = t131 * t146;
-        let t190 = t135 * t147;
-        let t191 = T::lit(2.0) * (t189 - t188 - t190);
-        let t192 = fma(t8, t49, t113);
-        let t193 = fma(t10, t49, t114);
-        let t194 = fma(t12, t49, t112);
-        let t195 = fma(-t11, t193, t9 * t194);
-        let t196 = fma(t11, t192, t7 * t194);
-        let t197 = fma(t7, t193, t9 * t192);
-        let t198 = fma(-t9, t134, t11 * t133);
-        let t199 = fma(-t11, t132, t7 * t134);
-        let t200 = fma(-t7, t133, t9 * t132);
-        let t201 = fma(t134, t196, t133 * t197) - fma(t9, t135, t11 * t131);
-        let t202 = fma(-t132, t197, t134 * t195) + fma(t11, t130, t7 * t135);
-        let t203 = fma(-t9, t130, t7 * t131) - fma(t133, t195, t132 * t196);
-        let t204 = fma(-t9, t138, t11 * t137) + fma(-t134, t199, t133 * t200);
-        let t205 = fma(-t11, t136, t7 * t138) + fma(-t132, t200, t134 * t198);
-        let t206 = fma(-t7, t137, t9 * t136) + fma(-t133, t198, t132 * t199);
-        let t207 = fma(t138, t196, t137 * t197) + fma(-t9, t141, t11 * t140)
-            + (fma(-t134, t202, t133 * t203) - fma(t135, t199, t131 * t200));
-        let t208 = fma(-t136, t197, t138 * t195) + fma(-t11, t139, t7 * t141)
-            + (fma(-t132, t203, t134 * t201) + fma(t130, t200, t135 * t198));
-        let t209 = fma(-t7, t140, t9 * t139) - fma(t137, t195, t136 * t196)
-            + (fma(-t133, t201, t132 * t202) + fma(-t130, t199, t131 * t198));
-        let t210 = fma(dq4, t7, t132);
-        let t211 = fma(dq4, t9, t133);
-        let t212 = fma(dq4, t11, t134);
-        let t213 = fma(dq4, t195, -t130);
-        let t214 = fma(dq4, t196, t131);
-        let t215 = fma(dq4, t197, t135);
-        let t216 = fma(dq4, t198, fma(t7, ddq4, t136));
-        let t217 = fma(dq4, t199, fma(t9, ddq4, t137));
-        let t218 = fma(dq4, t200, fma(t11, ddq4, t138));
+        let t162 = t131 * t157;
+        let t163 = t132 * t158;
+        let t164 = t130 * t157;
+        let t165 = t132 * t160;
+        let t166 = t130 * t158;
+        let t167 = t131 * t160;
+        let t168 = t133 * t144;
+        let t169 = t129 * t145;
+        let t170 = t128 * t145;
+        let t171 = t133 * t143;
+        let t172 = t129 * t143;
+        let t173 = t128 * t144;
+        let t174 = t163 + fma(t130, t156, t162) - (t168 + t169);
+        let t175 = t165 + fma(t131, t159, t164) + (t170 - t171);
+        let t176 = fma(t132, t161, t166 + t167) - (t172 + t173);
+        let t177 = fma(-p.m3, t128, fma(-t131, t145, t132 * t144));
+        let t178 = fma(-p.m3, t129, fma(t130, t145, t132 * t143));
+        let t179 = fma(p.m3, t133, -fma(t131, t143, t130 * t144));
+        let t180 = t131 * t158;
+        let t181 = t132 * t157;
+        let t182 = t180 - t181;
+        let t183 = t130 * t160;
+        let t184 = t181 - t183;
+        let t185 = t183 - t180;
+        let t186 = t128 * t143;
+        let t187 = t129 * t144;
+        let t188 = t133 * t145;
+        let t189 = T::lit(2.0) * (t187 - t186 - t188);
+        let t190 = fma(t8, t49, t111);
+        let t191 = fma(t10, t49, t112);
+        let t192 = fma(t12, t49, t110);
+        let t193 = fma(-t11, t191, t9 * t192);
+        let t194 = fma(t11, t190, t7 * t192);
+        let t195 = fma(t7, t191, t9 * t190);
+        let t196 = fma(-t9, t132, t11 * t131);
+        let t197 = fma(-t11, t130, t7 * t132);
+        let t198 = fma(-t7, t131, t9 * t130);
+        let t199 = fma(t132, t194, t131 * t195) - fma(t9, t133, t11 * t129);
+        let t200 = fma(-t130, t195, t132 * t193) + fma(t11, t128, t7 * t133);
+        let t201 = fma(-t9, t128, t7 * t129) - fma(t131, t193, t130 * t194);
+        let t202 = fma(-t9, t136, t11 * t135) + fma(-t132, t197, t131 * t198);
+        let t203 = fma(-t11, t134, t7 * t136) + fma(-t130, t198, t132 * t196);
+        let t204 = fma(-t7, t135, t9 * t134) + fma(-t131, t196, t130 * t197);
+        let t205 = fma(t136, t194, t135 * t195) + fma(-t9, t139, t11 * t138)
+            + (fma(-t132, t200, t131 * t201) - fma(t133, t197, t129 * t198));
+        let t206 = fma(-t134, t195, t136 * t193) + fma(-t11, t137, t7 * t139)
+            + (fma(-t130, t201, t132 * t199) + fma(t128, t198, t133 * t196));
+        let t207 = fma(-t7, t138, t9 * t137) - fma(t135, t193, t134 * t194)
+            + (fma(-t131, t199, t130 * t200) + fma(-t128, t197, t129 * t196));
+        let t208 = fma(dq4, t7, t130);
+        let t209 = fma(dq4, t9, t131);
+        let t210 = fma(dq4, t11, t132);
+        let t211 = fma(dq4, t193, -t128);
+        let t212 = fma(dq4, t194, t129);
+        let t213 = fma(dq4, t195, t133);
+        let t214 = fma(dq4, t196, fma(t7, ddq4, t134));
+        let t215 = fma(dq4, t197, fma(t9, ddq4, t135));
+        let t216 = fma(dq4, t198, fma(t11, ddq4, t136));
+        let t217 = fma(dq4, t199, fma(ddq4, t193, t137));
+        let t218 = fma(dq4, t200, fma(-ddq4, t194, t138));
         let t219 = fma(dq4, t201, fma(ddq4, t195, t139));
-        let t220 = fma(dq4, t202, fma(-ddq4, t196, t140));
-        let t221 = fma(dq4, t203, fma(ddq4, t197, t141));
-        let t222 = fma(-t13, p.l4, t192);
-        let t223 = fma(t15, p.l4, t193);
-        let t224 = fma(t17, p.l4, t194);
+        let t220 = fma(-t13, p.l4, t190);
+        let t221 = fma(t15, p.l4, t191);
+        let t222 = fma(t17, p.l4, t192);
+        let t223 = p.m4 * t220;
+        let t224 = p.m4 * t221;
         let t225 = p.m4 * t222;
-        let t226 = p.m4 * t223;
-        let t227 = p.m4 * t224;
-        let t228 = t7 * p.ixx4;
-        let t229 = t13 * p.iyy4;
-        let t230 = t14 * p.izz4;
-        let t231 = t9 * p.ixx4;
-        let t232 = t15 * p.iyy4;
-        let t233 = t16 * p.izz4;
+        let t226 = t7 * p.ixx4;
+        let t227 = t13 * p.iyy4;
+        let t228 = t14 * p.izz4;
+        let t229 = t9 * p.ixx4;
+        let t230 = t15 * p.iyy4;
+        let t231 = t16 * p.izz4;
+        let t232 = t220 * t220;
+        let t233 = t221 * t221;
         let t234 = t222 * t222;
-        let t235 = t223 * t223;
-        let t236 = t224 * t224;
-        let t237 = t236 + (t234 + t235);
-        let t238 = fma(p.m4, t237 - t234, fma(t14, t230, fma(t13, t229, t7 * t228)));
-        let t239 = fma(p.m4, t222 * t223, fma(-t16, t230, fma(t15, t229, t9 * t228)));
-        let t240 = fma(p.m4, t222 * t224, fma(t18, t230, fma(t17, t229, t11 * t228)));
-        let t241 = fma(p.m4, t237 - t235, fma(t16, t233, fma(t15, t232, t9 * t231)));
-        let t242 = fma(-p.m4, t223 * t224, fma(-t18, t233, fma(t17, t232, t11 * t231)));
-        let t243 = fma(
+        let t235 = t234 + (t232 + t233);
+        let t236 = fma(p.m4, t235 - t232, fma(t14, t228, fma(t13, t227, t7 * t226)));
+        let t237 = fma(p.m4, t220 * t221, fma(-t16, t228, fma(t15, t227, t9 * t226)));
+        let t238 = fma(p.m4, t220 * t222, fma(t18, t228, fma(t17, t227, t11 * t226)));
+        let t239 = fma(p.m4, t235 - t233, fma(t16, t231, fma(t15, t230, t9 * t229)));
+        let t240 = fma(-p.m4, t221 * t222, fma(-t18, t231, fma(t17, t230, t11 * t229)));
+        let t241 = fma(
             p.m4,
-            t237 - t236,
+            t235 - t234,
             fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        let t244 = t211 * t239;
-        let t245 = t212 * t240;
-        let t246 = t210 * t239;
-        let t247 = t212 * t242;
-        let t248 = t210 * t240;
-        let t249 = t211 * t242;
-        let t250 = t215 * t226;
-        let t251 = t214 * t227;
-        let t252 = t213 * t227;
-        let t253 = t215 * t225;
-        let t254 = t214 * t225;
+        let t242 = t209 * t237;
+        let t243 = t210 * t238;
+        let t244 = t208 * t237;
+        let t245 = t210 * t240;
+        let t246 = t208 * t238;
+        let t247 = t209 * t240;
+        let t248 = t213 * t224;
+        let t249 = t212 * t225;
+        let t250 = t211 * t225;
+        let t251 = t213 * t223;
+        let t252 = t212 * t223;
+        let t253 = t211 * t224;
+        let t254 = t243 + fma(t208, t236, t242) - (t248 + t249);
         [
-            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140,
-            t141, t145, t146, t147, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167,
-            t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t180, t181,
-            t184, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
+            t127, t128, t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t143,
+            t144, t145, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167,
+            t168, t169, t170, t171, t172, t173, t174, t175, t176, t177, t178, t179, t182, t184,
+            t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
             t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212,
-            t213, t214, t215, t216, t217, t218, t219, t220, t221, t225, t226, t227, t238, t239,
+            t213, t214, t215, t216, t217, t218, t219, t223, t224, t225, t236, t237, t238, t239,
             t240, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251, t252, t253,
             t254,
         ]
     };
-    let [t255, t256, t257, t258, t259, t260, t261, t264, t266, t267, t268, t269, t270,
-    t271, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287,
-    t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301,
-    t305, t306, t307, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328,
-    t329, t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t340, t341, t344,
+    let [t255, t256, t257, t258, t259, t262, t264, t265, t266, t267, t268, t269, t273,
+    t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287,
+    t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t303, t304,
+    t305, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328,
+    t329, t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t342, t344, t345,
     t346, t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359,
     t360, t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373,
     t374, t375, t376, t377, t378, t379, t380, t381, t382] = {
-        let t255 = t213 * t226;
-        let t256 = t245 + fma(t210, t238, t244) - (t250 + t251);
-        let t257 = t247 + fma(t211, t241, t246) - (t252 + t253);
-        let t258 = fma(t212, t243, t248 + t249) + (t255 - t254);
-        let t259 = fma(p.m4, t213, fma(-t211, t227, t212 * t226));
-        let t260 = fma(-p.m4, t214, fma(t210, t227, t212 * t225));
-        let t261 = fma(p.m4, t215, -fma(t211, t225, t210 * t226));
-        let t262 = t211 * t240;
-        let t263 = t212 * t239;
-        let t264 = t262 - t263;
-        let t265 = t210 * t242;
-        let t266 = t263 - t265;
-        let t267 = t265 - t262;
+        let t255 = t245 + fma(t209, t239, t244) - (t250 + t251);
+        let t256 = fma(t210, t241, t246 + t247) + (t253 - t252);
+        let t257 = fma(p.m4, t211, fma(-t209, t225, t210 * t224));
+        let t258 = fma(-p.m4, t212, fma(t208, t225, t210 * t223));
+        let t259 = fma(p.m4, t213, -fma(t209, t223, t208 * t224));
+        let t260 = t209 * t238;
+        let t261 = t210 * t237;
+        let t262 = t260 - t261;
+        let t263 = t208 * t240;
+        let t264 = t261 - t263;
+        let t265 = t263 - t260;
+        let t266 = t211 * t223;
+        let t267 = t212 * t224;
         let t268 = t213 * t225;
-        let t269 = t214 * t226;
-        let t270 = t215 * t227;
-        let t271 = T::lit(2.0) * (t268 + t269 - t270);
-        let t272 = fma(-t13, t50, t192);
-        let t273 = fma(t15, t50, t193);
-        let t274 = fma(t17, t50, t194);
-        let t275 = fma(t16, t274, t18 * t273);
-        let t276 = fma(t18, t272, t14 * t274);
-        let t277 = fma(-t16, t272, t14 * t273);
-        let t278 = fma(t16, t212, t18 * t211);
-        let t279 = fma(-t18, t210, t14 * t212);
-        let t280 = fma(t14, t211, t16 * t210);
-        let t281 = fma(t212, t276, t211 * t277) + fma(-t18, t214, t16 * t215);
-        let t282 = fma(-t18, t213, t14 * t215) - fma(t210, t277, t212 * t275);
-        let t283 = fma(-t210, t276, t211 * t275) + fma(-t16, t213, t14 * t214);
-        let t284 = fma(t16, t218, t18 * t217) - fma(t212, t279, t211 * t280);
-        let t285 = fma(-t18, t216, t14 * t218) + fma(t210, t280, t212 * t278);
-        let t286 = fma(-t211, t278, t210 * t279) - fma(t14, t217, t16 * t216);
-        let t287 = fma(t218, t276, t217 * t277) + fma(t16, t221, t18 * t220)
-            + (fma(-t212, t282, t211 * t283) + fma(-t215, t279, t214 * t280));
-        let t288 = fma(-t18, t219, t14 * t221) - fma(t216, t277, t218 * t275)
-            + (fma(-t210, t283, t212 * t281) + fma(t213, t280, t215 * t278));
-        let t289 = fma(-t216, t276, t217 * t275) - fma(t14, t220, t16 * t219)
-            + (fma(-t211, t281, t210 * t282) + fma(t214, t278, t213 * t279));
-        let t290 = fma(dq5, t14, t210);
-        let t291 = fma(-dq5, t16, t211);
-        let t292 = fma(dq5, t18, t212);
-        let t293 = fma(-dq5, t275, t213);
-        let t294 = fma(dq5, t276, t214);
-        let t295 = fma(dq5, t277, t215);
-        let t296 = fma(dq5, t278, fma(t14, ddq5, t216));
-        let t297 = fma(dq5, t279, fma(-t16, ddq5, t217));
-        let t298 = fma(-dq5, t280, fma(t18, ddq5, t218));
-        let t299 = fma(dq5, t281, fma(-ddq5, t275, t219));
-        let t300 = fma(dq5, t282, fma(-ddq5, t276, t220));
-        let t301 = fma(dq5, t283, fma(ddq5, t277, t221));
-        let t302 = fma(-t20, p.l5, t272);
-        let t303 = fma(t22, p.l5, t273);
-        let t304 = fma(t24, p.l5, t274);
+        let t269 = T::lit(2.0) * (t266 + t267 - t268);
+        let t270 = fma(-t13, t50, t190);
+        let t271 = fma(t15, t50, t191);
+        let t272 = fma(t17, t50, t192);
+        let t273 = fma(t16, t272, t18 * t271);
+        let t274 = fma(t18, t270, t14 * t272);
+        let t275 = fma(-t16, t270, t14 * t271);
+        let t276 = fma(t16, t210, t18 * t209);
+        let t277 = fma(-t18, t208, t14 * t210);
+        let t278 = fma(t14, t209, t16 * t208);
+        let t279 = fma(t210, t274, t209 * t275) + fma(-t18, t212, t16 * t213);
+        let t280 = fma(-t18, t211, t14 * t213) - fma(t208, t275, t210 * t273);
+        let t281 = fma(-t208, t274, t209 * t273) + fma(-t16, t211, t14 * t212);
+        let t282 = fma(t16, t216, t18 * t215) - fma(t210, t277, t209 * t278);
+        let t283 = fma(-t18, t214, t14 * t216) + fma(t208, t278, t210 * t276);
+        let t284 = fma(-t209, t276, t208 * t277) - fma(t14, t215, t16 * t214);
+        let t285 = fma(t216, t274, t215 * t275) + fma(t16, t219, t18 * t218)
+            + (fma(-t210, t280, t209 * t281) + fma(-t213, t277, t212 * t278));
+        let t286 = fma(-t18, t217, t14 * t219) - fma(t214, t275, t216 * t273)
+            + (fma(-t208, t281, t210 * t279) + fma(t211, t278, t213 * t276));
+        let t287 = fma(-t214, t274, t215 * t273) - fma(t14, t218, t16 * t217)
+            + (fma(-t209, t279, t208 * t280) + fma(t212, t276, t211 * t277));
+        let t288 = fma(dq5, t14, t208);
+        let t289 = fma(-dq5, t16, t209);
+        let t290 = fma(dq5, t18, t210);
+        let t291 = fma(-dq5, t273, t211);
+        let t292 = fma(dq5, t274, t212);
+        let t293 = fma(dq5, t275, t213);
+        let t294 = fma(dq5, t276, fma(t14, ddq5, t214));
+        let t295 = fma(dq5, t277, fma(-t16, ddq5, t215));
+        let t296 = fma(-dq5, t278, fma(t18, ddq5, t216));
+        let t297 = fma(dq5, t279, fma(-ddq5, t273, t217));
+        let t298 = fma(dq5, t280, fma(-ddq5, t274, t218));
+        let t299 = fma(dq5, t281, fma(ddq5, t275, t219));
+        let t300 = fma(-t20, p.l5, t270);
+        let t301 = fma(t22, p.l5, t271);
+        let t302 = fma(t24, p.l5, t272);
+        let t303 = p.m5 * t300;
+        let t304 = p.m5 * t301;
         let t305 = p.m5 * t302;
-        let t306 = p.m5 * t303;
-        let t307 = p.m5 * t304;
-        let t308 = t19 * p.ixx5;
-        let t309 = t20 * p.iyy5;
-        let t310 = t14 * p.izz5;
-        let t311 = t21 * p.ixx5;
-        let t312 = t22 * p.iyy5;
-        let t313 = t16 * p.izz5;
+        let t306 = t19 * p.ixx5;
+        let t307 = t20 * p.iyy5;
+        let t308 = t14 * p.izz5;
+        let t309 = t21 * p.ixx5;
+        let t310 = t22 * p.iyy5;
+        let t311 = t16 * p.izz5;
+        let t312 = t300 * t300;
+        let t313 = t301 * t301;
         let t314 = t302 * t302;
-        let t315 = t303 * t303;
-        let t316 = t304 * t304;
-        let t317 = t316 + (t314 + t315);
-        let t318 = fma(p.m5, t317 - t314, fma(t14, t310, fma(t20, t309, t19 * t308)));
-        let t319 = fma(p.m5, t302 * t303, fma(-t16, t310, fma(t22, t309, t21 * t308)));
-        let t320 = fma(p.m5, t302 * t304, fma(t18, t310, fma(t24, t309, t23 * t308)));
-        let t321 = fma(p.m5, t317 - t315, fma(t16, t313, fma(t22, t312, t21 * t311)));
-        let t322 = fma(-p.m5, t303 * t304, fma(-t18, t313, fma(t24, t312, t23 * t311)));
-        let t323 = fma(
+        let t315 = t314 + (t312 + t313);
+        let t316 = fma(p.m5, t315 - t312, fma(t14, t308, fma(t20, t307, t19 * t306)));
+        let t317 = fma(p.m5, t300 * t301, fma(-t16, t308, fma(t22, t307, t21 * t306)));
+        let t318 = fma(p.m5, t300 * t302, fma(t18, t308, fma(t24, t307, t23 * t306)));
+        let t319 = fma(p.m5, t315 - t313, fma(t16, t311, fma(t22, t310, t21 * t309)));
+        let t320 = fma(-p.m5, t301 * t302, fma(-t18, t311, fma(t24, t310, t23 * t309)));
+        let t321 = fma(
             p.m5,
-            t317 - t316,
+            t315 - t314,
             fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        let t324 = t291 * t319;
-        let t325 = t292 * t320;
-        let t326 = t290 * t319;
-        let t327 = t292 * t322;
-        let t328 = t290 * t320;
-        let t329 = t291 * t322;
-        let t330 = t295 * t306;
-        let t331 = t294 * t307;
-        let t332 = t293 * t307;
-        let t333 = t295 * t305;
-        let t334 = t294 * t305;
-        let t335 = t293 * t306;
-        let t336 = t325 + fma(t290, t318, t324) - (t330 + t331);
-        let t337 = t327 + fma(t291, t321, t326) - (t332 + t333);
-        let t338 = fma(t292, t323, t328 + t329) + (t335 - t334);
-        let t339 = fma(p.m5, t293, fma(-t291, t307, t292 * t306));
-        let t340 = fma(-p.m5, t294, fma(t290, t307, t292 * t305));
-        let t341 = fma(p.m5, t295, -fma(t291, t305, t290 * t306));
-        let t342 = t291 * t320;
-        let t343 = t292 * t319;
-        let t344 = t342 - t343;
-        let t345 = t290 * t322;
-        let t346 = t343 - t345;
-        let t347 = t345 - t342;
+        let t322 = t289 * t317;
+        let t323 = t290 * t318;
+        let t324 = t288 * t317;
+        let t325 = t290 * t320;
+        let t326 = t288 * t318;
+        let t327 = t289 * t320;
+        let t328 = t293 * t304;
+        let t329 = t292 * t305;
+        let t330 = t291 * t305;
+        let t331 = t293 * t303;
+        let t332 = t292 * t303;
+        let t333 = t291 * t304;
+        let t334 = t323 + fma(t288, t316, t322) - (t328 + t329);
+        let t335 = t325 + fma(t289, t319, t324) - (t330 + t331);
+        let t336 = fma(t290, t321, t326 + t327) + (t333 - t332);
+        let t337 = fma(p.m5, t291, fma(-t289, t305, t290 * t304));
+        let t338 = fma(-p.m5, t292, fma(t288, t305, t290 * t303));
+        let t339 = fma(p.m5, t293, -fma(t289, t303, t288 * t304));
+        let t340 = t289 * t318;
+        let t341 = t290 * t317;
+        let t342 = t340 - t341;
+        let t343 = t288 * t320;
+        let t344 = t341 - t343;
+        let t345 = t343 - t340;
+        let t346 = t291 * t303;
+        let t347 = t292 * t304;
         let t348 = t293 * t305;
-        let t349 = t294 * t306;
-        let t350 = t295 * t307;
-        let t351 = T::lit(2.0) * (t348 + t349 - t350);
-        let t352 = fma(-t20, t51, t272);
-        let t353 = fma(t22, t51, t273);
-        let t354 = fma(t24, t51, t274);
-        let t355 = fma(-t23, t353, t21 * t354);
-        let t356 = fma(t23, t352, t19 * t354);
-        let t357 = fma(t19, t353, t21 * t352);
-        let t358 = fma(-t21, t292, t23 * t291);
-        let t359 = fma(-t23, t290, t19 * t292);
-        let t360 = fma(-t19, t291, t21 * t290);
-        let t361 = fma(t292, t356, t291 * t357) - fma(t21, t295, t23 * t294);
-        let t362 = fma(-t290, t357, t292 * t355) + fma(-t23, t293, t19 * t295);
-        let t363 = fma(t19, t294, t21 * t293) - fma(t291, t355, t290 * t356);
-        let t364 = fma(-t21, t298, t23 * t297) + fma(-t292, t359, t291 * t360);
-        let t365 = fma(-t23, t296, t19 * t298) + fma(-t290, t360, t292 * t358);
-        let t366 = fma(-t19, t297, t21 * t296) + fma(-t291, t358, t290 * t359);
-        let t367 = fma(t298, t356, t297 * t357) + fma(-t21, t301, t23 * t300)
-            + (fma(-t292, t362, t291 * t363) - fma(t295, t359, t294 * t360));
-        let t368 = fma(-t296, t357, t298 * t355) + fma(-t23, t299, t19 * t301)
-            + (fma(-t290, t363, t292 * t361) + fma(-t293, t360, t295 * t358));
-        let t369 = fma(-t19, t300, t21 * t299) - fma(t297, t355, t296 * t356)
-            + (fma(-t291, t361, t290 * t362) + fma(t294, t358, t293 * t359));
-        let t370 = fma(dq6, t19, t290);
-        let t371 = fma(dq6, t21, t291);
-        let t372 = fma(dq6, t23, t292);
+        let t349 = T::lit(2.0) * (t346 + t347 - t348);
+        let t350 = fma(-t20, t51, t270);
+        let t351 = fma(t22, t51, t271);
+        let t352 = fma(t24, t51, t272);
+        let t353 = fma(-t23, t351, t21 * t352);
+        let t354 = fma(t23, t350, t19 * t352);
+        let t355 = fma(t19, t351, t21 * t350);
+        let t356 = fma(-t21, t290, t23 * t289);
+        let t357 = fma(-t23, t288, t19 * t290);
+        let t358 = fma(-t19, t289, t21 * t288);
+        let t359 = fma(t290, t354, t289 * t355) - fma(t21, t293, t23 * t292);
+        let t360 = fma(-t288, t355, t290 * t353) + fma(-t23, t291, t19 * t293);
+        let t361 = fma(t19, t292, t21 * t291) - fma(t289, t353, t288 * t354);
+        let t362 = fma(-t21, t296, t23 * t295) + fma(-t290, t357, t289 * t358);
+        let t363 = fma(-t23, t294, t19 * t296) + fma(-t288, t358, t290 * t356);
+        let t364 = fma(-t19, t295, t21 * t294) + fma(-t289, t356, t288 * t357);
+        let t365 = fma(t296, t354, t295 * t355) + fma(-t21, t299, t23 * t298)
+            + (fma(-t290, t360, t289 * t361) - fma(t293, t357, t292 * t358));
+        let t366 = fma(-t294, t355, t296 * t353) + fma(-t23, t297, t19 * t299)
+            + (fma(-t288, t361, t290 * t359) + fma(-t291, t358, t293 * t356));
+        let t367 = fma(-t19, t298, t21 * t297) - fma(t295, t353, t294 * t354)
+            + (fma(-t289, t359, t288 * t360) + fma(t292, t356, t291 * t357));
+        let t368 = fma(dq6, t19, t288);
+        let t369 = fma(dq6, t21, t289);
+        let t370 = fma(dq6, t23, t290);
+        let t371 = fma(dq6, t353, t291);
+        let t372 = fma(dq6, t354, t292);
         let t373 = fma(dq6, t355, t293);
-        let t374 = fma(dq6, t356, t294);
-        let t375 = fma(dq6, t357, t295);
-        let t376 = fma(dq6, t358, fma(t19, ddq6, t296));
-        let t377 = fma(dq6, t359, fma(t21, ddq6, t297));
-        let t378 = fma(dq6, t360, fma(t23, ddq6, t298));
+        let t374 = fma(dq6, t356, fma(t19, ddq6, t294));
+        let t375 = fma(dq6, t357, fma(t21, ddq6, t295));
+        let t376 = fma(dq6, t358, fma(t23, ddq6, t296));
+        let t377 = fma(dq6, t359, fma(ddq6, t353, t297));
+        let t378 = fma(dq6, t360, fma(-ddq6, t354, t298));
         let t379 = fma(dq6, t361, fma(ddq6, t355, t299));
-        let t380 = fma(dq6, t362, fma(-ddq6, t356, t300));
-        let t381 = fma(dq6, t363, fma(ddq6, t357, t301));
-        let t382 = fma(-t25, p.l6, t352);
+        let t380 = fma(-t25, p.l6, t350);
+        let t381 = fma(t27, p.l6, t351);
+        let t382 = fma(t29, p.l6, t352);
         [
-            t255, t256, t257, t258, t259, t260, t261, t264, t266, t267, t268, t269, t270, t271,
+            t255, t256, t257, t258, t259, t262, t264, t265, t266, t267, t268, t269, t273, t274,
             t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286, t287, t288,
-            t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301, t305,
-            t306, t307, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329,
-            t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t340, t341, t344, t346,
+            t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t303, t304, t305,
+            t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329,
+            t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t342, t344, t345, t346,
             t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359, t360,
             t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374,
             t375, t376, t377, t378, t379, t380, t381, t382,
         ]
     };
-    let [t385, t386, t387, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407,
-    t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420, t421,
-    t424, t426, t427, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438,
-    t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452,
-    t453, t454, t455, t456, t457, t458, t459, t460, t461, t465, t466, t467, t478, t479,
-    t480, t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493,
-    t494, t495, t496, t497, t498, t499, t500, t501, t504, t506, t507, t508, t509, t510,
-    ] = {
-        let t383 = fma(t27, p.l6, t353);
-        let t384 = fma(t29, p.l6, t354);
+    let [t383, t384, t385, t396, t397, t398, t399, t400, t401, t402, t403, t404, t405,
+    t406, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419,
+    t422, t424, t425, t426, t427, t428, t429, t431, t432, t433, t434, t435, t436, t437,
+    t438, t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451,
+    t452, t453, t454, t455, t456, t457, t458, t459, t463, t464, t465, t476, t477, t478,
+    t479, t480, t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492,
+    t493, t494, t495, t496, t497, t498, t499, t502, t504, t505, t506, t507, t508, t509,
+    t510] = {
+        let t383 = p.m6 * t380;
+        let t384 = p.m6 * t381;
         let t385 = p.m6 * t382;
-        let t386 = p.m6 * t383;
-        let t387 = p.m6 * t384;
-        let t388 = t19 * p.ixx6;
-        let t389 = t25 * p.iyy6;
-        let t390 = t26 * p.izz6;
-        let t391 = t21 * p.ixx6;
-        let t392 = t27 * p.iyy6;
-        let t393 = t28 * p.izz6;
+        let t386 = t19 * p.ixx6;
+        let t387 = t25 * p.iyy6;
+        let t388 = t26 * p.izz6;
+        let t389 = t21 * p.ixx6;
+        let t390 = t27 * p.iyy6;
+        let t391 = t28 * p.izz6;
+        let t392 = t380 * t380;
+        let t393 = t381 * t381;
         let t394 = t382 * t382;
-        let t395 = t383 * t383;
-        let t396 = t384 * t384;
-        let t397 = t396 + (t394 + t395);
-        let t398 = fma(p.m6, t397 - t394, fma(t26, t390, fma(t25, t389, t19 * t388)));
-        let t399 = fma(p.m6, t382 * t383, fma(-t28, t390, fma(t27, t389, t21 * t388)));
-        let t400 = fma(p.m6, t382 * t384, fma(t30, t390, fma(t29, t389, t23 * t388)));
-        let t401 = fma(p.m6, t397 - t395, fma(t28, t393, fma(t27, t392, t21 * t391)));
-        let t402 = fma(-p.m6, t383 * t384, fma(-t30, t393, fma(t29, t392, t23 * t391)));
-        let t403 = fma(
+        let t395 = t394 + (t392 + t393);
+        let t396 = fma(p.m6, t395 - t392, fma(t26, t388, fma(t25, t387, t19 * t386)));
+        let t397 = fma(p.m6, t380 * t381, fma(-t28, t388, fma(t27, t387, t21 * t386)));
+        let t398 = fma(p.m6, t380 * t382, fma(t30, t388, fma(t29, t387, t23 * t386)));
+        let t399 = fma(p.m6, t395 - t393, fma(t28, t391, fma(t27, t390, t21 * t389)));
+        let t400 = fma(-p.m6, t381 * t382, fma(-t30, t391, fma(t29, t390, t23 * t389)));
+        let t401 = fma(
             p.m6,
-            t397 - t396,
+            t395 - t394,
             fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        let t404 = t371 * t399;
-        let t405 = t372 * t400;
-        let t406 = t370 * t399;
-        let t407 = t372 * t402;
-        let t408 = t370 * t400;
-        let t409 = t371 * t402;
-        let t410 = t375 * t386;
-        let t411 = t374 * t387;
-        let t412 = t373 * t387;
-        let t413 = t375 * t385;
-        let t414 = t374 * t385;
-        let t415 = t373 * t386;
-        let t416 = t405 + fma(t370, t398, t404) - (t410 + t411);
-        let t417 = t407 + fma(t371, t401, t406) - (t412 + t413);
-        let t418 = fma(t372, t403, t408 + t409) + (t415 - t414);
-        let t419 = fma(p.m6, t373, fma(-t371, t387, t372 * t386));
-        let t420 = fma(-p.m6, t374, fma(t370, t387, t372 * t385));
-        let t421 = fma(p.m6, t375, -fma(t371, t385, t370 * t386));
-        let t422 = t371 * t400;
-        let t423 = t372 * t399;
-        let t424 = t422 - t423;
-        let t425 = t370 * t402;
-        let t426 = t423 - t425;
-        let t427 = t425 - t422;
+        let t402 = t369 * t397;
+        let t403 = t370 * t398;
+        let t404 = t368 * t397;
+        let t405 = t370 * t400;
+        let t406 = t368 * t398;
+        let t407 = t369 * t400;
+        let t408 = t373 * t384;
+        let t409 = t372 * t385;
+        let t410 = t371 * t385;
+        let t411 = t373 * t383;
+        let t412 = t372 * t383;
+        let t413 = t371 * t384;
+        let t414 = t403 + fma(t368, t396, t402) - (t408 + t409);
+        let t415 = t405 + fma(t369, t399, t404) - (t410 + t411);
+        let t416 = fma(t370, t401, t406 + t407) + (t413 - t412);
+        let t417 = fma(p.m6, t371, fma(-t369, t385, t370 * t384));
+        let t418 = fma(-p.m6, t372, fma(t368, t385, t370 * t383));
+        let t419 = fma(p.m6, t373, -fma(t369, t383, t368 * t384));
+        let t420 = t369 * t398;
+        let t421 = t370 * t397;
+        let t422 = t420 - t421;
+        let t423 = t368 * t400;
+        let t424 = t421 - t423;
+        let t425 = t423 - t420;
+        let t426 = t371 * t383;
+        let t427 = t372 * t384;
         let t428 = t373 * t385;
-        let t429 = t374 * t386;
-        let t430 = t375 * t387;
-        let t431 = T::lit(2.0) * (t428 + t429 - t430);
-        let t432 = fma(-t25, t52, t352);
-        let t433 = fma(t27, t52, t353);
-        let t434 = fma(t29, t52, t354);
-        let t435 = fma(t28, t434, t30 * t433);
-        let t436 = fma(t30, t432, t26 * t434);
-        let t437 = fma(-t28, t432, t26 * t433);
-        let t438 = fma(t28, t372, t30 * t371);
-        let t439 = fma(-t30, t370, t26 * t372);
-        let t440 = fma(t26, t371, t28 * t370);
-        let t441 = fma(t372, t436, t371 * t437) + fma(-t30, t374, t28 * t375);
-        let t442 = fma(-t30, t373, t26 * t375) - fma(t370, t437, t372 * t435);
-        let t443 = fma(-t370, t436, t371 * t435) + fma(-t28, t373, t26 * t374);
-        let t444 = fma(t28, t378, t30 * t377) - fma(t372, t439, t371 * t440);
-        let t445 = fma(-t30, t376, t26 * t378) + fma(t370, t440, t372 * t438);
-        let t446 = fma(-t371, t438, t370 * t439) - fma(t26, t377, t28 * t376);
-        let t447 = fma(t378, t436, t377 * t437) + fma(t28, t381, t30 * t380)
-            + (fma(-t372, t442, t371 * t443) + fma(-t375, t439, t374 * t440));
-        let t448 = fma(-t30, t379, t26 * t381) - fma(t376, t437, t378 * t435)
-            + (fma(-t370, t443, t372 * t441) + fma(t373, t440, t375 * t438));
-        let t449 = fma(-t376, t436, t377 * t435) - fma(t26, t380, t28 * t379)
-            + (fma(-t371, t441, t370 * t442) + fma(t374, t438, t373 * t439));
-        let t450 = fma(dq7, t26, t370);
-        let t451 = fma(-dq7, t28, t371);
-        let t452 = fma(dq7, t30, t372);
-        let t453 = fma(-dq7, t435, t373);
-        let t454 = fma(dq7, t436, t374);
-        let t455 = fma(dq7, t437, t375);
-        let t456 = fma(dq7, t438, fma(t26, ddq7, t376));
-        let t457 = fma(dq7, t439, fma(-t28, ddq7, t377));
-        let t458 = fma(-dq7, t440, fma(t30, ddq7, t378));
-        let t459 = fma(dq7, t441, fma(-ddq7, t435, t379));
-        let t460 = fma(dq7, t442, fma(-ddq7, t436, t380));
-        let t461 = fma(dq7, t443, fma(ddq7, t437, t381));
-        let t462 = fma(-t32, p.l7, t432);
-        let t463 = fma(t34, p.l7, t433);
-        let t464 = fma(t36, p.l7, t434);
+        let t429 = T::lit(2.0) * (t426 + t427 - t428);
+        let t430 = fma(-t25, t52, t350);
+        let t431 = fma(t27, t52, t351);
+        let t432 = fma(t29, t52, t352);
+        let t433 = fma(t28, t432, t30 * t431);
+        let t434 = fma(t30, t430, t26 * t432);
+        let t435 = fma(-t28, t430, t26 * t431);
+        let t436 = fma(t28, t370, t30 * t369);
+        let t437 = fma(-t30, t368, t26 * t370);
+        let t438 = fma(t26, t369, t28 * t368);
+        let t439 = fma(t370, t434, t369 * t435) + fma(-t30, t372, t28 * t373);
+        let t440 = fma(-t30, t371, t26 * t373) - fma(t368, t435, t370 * t433);
+        let t441 = fma(-t368, t434, t369 * t433) + fma(-t28, t371, t26 * t372);
+        let t442 = fma(t28, t376, t30 * t375) - fma(t370, t437, t369 * t438);
+        let t443 = fma(-t30, t374, t26 * t376) + fma(t368, t438, t370 * t436);
+        let t444 = fma(-t369, t436, t368 * t437) - fma(t26, t375, t28 * t374);
+        let t445 = fma(t376, t434, t375 * t435) + fma(t28, t379, t30 * t378)
+            + (fma(-t370, t440, t369 * t441) + fma(-t373, t437, t372 * t438));
+        let t446 = fma(-t30, t377, t26 * t379) - fma(t374, t435, t376 * t433)
+            + (fma(-t368, t441, t370 * t439) + fma(t371, t438, t373 * t436));
+        let t447 = fma(-t374, t434, t375 * t433) - fma(t26, t378, t28 * t377)
+            + (fma(-t369, t439, t368 * t440) + fma(t372, t436, t371 * t437));
+        let t448 = fma(dq7, t26, t368);
+        let t449 = fma(-dq7, t28, t369);
+        let t450 = fma(dq7, t30, t370);
+        let t451 = fma(-dq7, t433, t371);
+        let t452 = fma(dq7, t434, t372);
+        let t453 = fma(dq7, t435, t373);
+        let t454 = fma(dq7, t436, fma(t26, ddq7, t374));
+        let t455 = fma(dq7, t437, fma(-t28, ddq7, t375));
+        let t456 = fma(-dq7, t438, fma(t30, ddq7, t376));
+        let t457 = fma(dq7, t439, fma(-ddq7, t433, t377));
+        let t458 = fma(dq7, t440, fma(-ddq7, t434, t378));
+        let t459 = fma(dq7, t441, fma(ddq7, t435, t379));
+        let t460 = fma(-t32, p.l7, t430);
+        let t461 = fma(t34, p.l7, t431);
+        let t462 = fma(t36, p.l7, t432);
+        let t463 = p.m7 * t460;
+        let t464 = p.m7 * t461;
         let t465 = p.m7 * t462;
-        let t466 = p.m7 * t463;
-        let t467 = p.m7 * t464;
-        let t468 = t31 * p.ixx7;
-        let t469 = t32 * p.iyy7;
-        let t470 = t26 * p.izz7;
-        let t471 = t33 * p.ixx7;
-        let t472 = t34 * p.iyy7;
-        let t473 = t28 * p.izz7;
+        let t466 = t31 * p.ixx7;
+        let t467 = t32 * p.iyy7;
+        let t468 = t26 * p.izz7;
+        let t469 = t33 * p.ixx7;
+        let t470 = t34 * p.iyy7;
+        let t471 = t28 * p.izz7;
+        let t472 = t460 * t460;
+        let t473 = t461 * t461;
         let t474 = t462 * t462;
-        let t475 = t463 * t463;
-        let t476 = t464 * t464;
-        let t477 = t476 + (t474 + t475);
-        let t478 = fma(p.m7, t477 - t474, fma(t26, t470, fma(t32, t469, t31 * t468)));
-        let t479 = fma(p.m7, t462 * t463, fma(-t28, t470, fma(t34, t469, t33 * t468)));
-        let t480 = fma(p.m7, t462 * t464, fma(t30, t470, fma(t36, t469, t35 * t468)));
-        let t481 = fma(p.m7, t477 - t475, fma(t28, t473, fma(t34, t472, t33 * t471)));
-        let t482 = fma(-p.m7, t463 * t464, fma(-t30, t473, fma(t36, t472, t35 * t471)));
-        let t483 = fma(
+        let t475 = t474 + (t472 + t473);
+        let t476 = fma(p.m7, t475 - t472, fma(t26, t468, fma(t32, t467, t31 * t466)));
+        let t477 = fma(p.m7, t460 * t461, fma(-t28, t468, fma(t34, t467, t33 * t466)));
+        let t478 = fma(p.m7, t460 * t462, fma(t30, t468, fma(t36, t467, t35 * t466)));
+        let t479 = fma(p.m7, t475 - t473, fma(t28, t471, fma(t34, t470, t33 * t469)));
+        let t480 = fma(-p.m7, t461 * t462, fma(-t30, t471, fma(t36, t470, t35 * t469)));
+        let t481 = fma(
             p.m7,
-            t477 - t476,
+            t475 - t474,
             fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        let t484 = t451 * t479;
-        let t485 = t452 * t480;
-        let t486 = t450 * t479;
-        let t487 = t452 * t482;
-        let t488 = t450 * t480;
-        let t489 = t451 * t482;
-        let t490 = t455 * t466;
-        let t491 = t454 * t467;
-        let t492 = t453 * t467;
-        let t493 = t455 * t465;
-        let t494 = t454 * t465;
-        let t495 = t453 * t466;
-        let t496 = t485 + fma(t450, t478, t484) - (t490 + t491);
-        let t497 = t487 + fma(t451, t481, t486) - (t492 + t493);
-        let t498 = fma(t452, t483, t488 + t489) + (t495 - t494);
-        let t499 = fma(p.m7, t453, fma(-t451, t467, t452 * t466));
-        let t500 = fma(-p.m7, t454, fma(t450, t467, t452 * t465));
-        let t501 = fma(p.m7, t455, -fma(t451, t465, t450 * t466));
-        let t502 = t451 * t480;
-        let t503 = t452 * t479;
-        let t504 = t502 - t503;
-        let t505 = t450 * t482;
-        let t506 = t503 - t505;
-        let t507 = t505 - t502;
+        let t482 = t449 * t477;
+        let t483 = t450 * t478;
+        let t484 = t448 * t477;
+        let t485 = t450 * t480;
+        let t486 = t448 * t478;
+        let t487 = t449 * t480;
+        let t488 = t453 * t464;
+        let t489 = t452 * t465;
+        let t490 = t451 * t465;
+        let t491 = t453 * t463;
+        let t492 = t452 * t463;
+        let t493 = t451 * t464;
+        let t494 = t483 + fma(t448, t476, t482) - (t488 + t489);
+        let t495 = t485 + fma(t449, t479, t484) - (t490 + t491);
+        let t496 = fma(t450, t481, t486 + t487) + (t493 - t492);
+        let t497 = fma(p.m7, t451, fma(-t449, t465, t450 * t464));
+        let t498 = fma(-p.m7, t452, fma(t448, t465, t450 * t463));
+        let t499 = fma(p.m7, t453, -fma(t449, t463, t448 * t464));
+        let t500 = t449 * t478;
+        let t501 = t450 * t477;
+        let t502 = t500 - t501;
+        let t503 = t448 * t480;
+        let t504 = t501 - t503;
+        let t505 = t503 - t500;
+        let t506 = t451 * t463;
+        let t507 = t452 * t464;
         let t508 = t453 * t465;
-        let t509 = t454 * t466;
-        let t510 = t455 * t467;
+        let t509 = T::lit(2.0) * (t506 + t507 - t508);
+        let t510 = fma(-t32, t53, t430);
         [
-            t385, t386, t387, t398, t399, t400, t401, t402, t403, t404, t405, t406, t407, t408,
-            t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420, t421, t424,
-            t426, t427, t428, t429, t430, t431, t432, t433, t434, t435, t436, t437, t438, t439,
-            t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453,
-            t454, t455, t456, t457, t458, t459, t460, t461, t465, t466, t467, t478, t479, t480,
-            t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494,
-            t495, t496, t497, t498, t499, t500, t501, t504, t506, t507, t508, t509, t510,
+            t383, t384, t385, t396, t397, t398, t399, t400, t401, t402, t403, t404, t405, t406,
+            t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t422,
+            t424, t425, t426, t427, t428, t429, t431, t432, t433, t434, t435, t436, t437, t438,
+            t439, t440, t441, t442, t443, t444, t445, t446, t447, t448, t449, t450, t451, t452,
+            t453, t454, t455, t456, t457, t458, t459, t463, t464, t465, t476, t477, t478, t479,
+            t480, t481, t482, t483, t484, t485, t486, t487, t488, t489, t490, t491, t492, t493,
+            t494, t495, t496, t497, t498, t499, t502, t504, t505, t506, t507, t508, t509, t510,
         ]
     };
-    let [t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525, t526, t527,
-    t528, t529, t545, t546, t547, t558, t559, t560, t561, t562, t563, t576, t577, t578,
-    t579, t580, t581, t582, t583, t584, t585, t586, t587, t598, t599, t600, t601, t602,
-    t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615, t616,
-    t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
-    t631, t632, t633, t634, t635, t636, t637, t638] = {
-        let t511 = T::lit(2.0) * (t508 + t509 - t510);
-        let t512 = fma(-t32, t53, t432);
-        let t513 = fma(t34, t53, t433);
-        let t514 = fma(t36, t53, t434);
-        let t515 = fma(-t35, t513, t33 * t514);
-        let t516 = fma(t35, t512, t31 * t514);
-        let t517 = fma(t31, t513, t33 * t512);
-        let t518 = fma(-t33, t452, t35 * t451);
-        let t519 = fma(-t35, t450, t31 * t452);
-        let t520 = fma(-t31, t451, t33 * t450);
-        let t521 = fma(t452, t516, t451 * t517) - fma(t33, t455, t35 * t454);
-        let t522 = fma(-t450, t517, t452 * t515) + fma(-t35, t453, t31 * t455);
-        let t523 = fma(t31, t454, t33 * t453) - fma(t451, t515, t450 * t516);
-        let t524 = fma(-t33, t458, t35 * t457) + fma(-t452, t519, t451 * t520);
-        let t525 = fma(-t35, t456, t31 * t458) + fma(-t450, t520, t452 * t518);
-        let t526 = fma(-t31, t457, t33 * t456) + fma(-t451, t518, t450 * t519);
-        let t527 = fma(t458, t516, t457 * t517) + fma(-t33, t461, t35 * t460)
-            + (fma(-t452, t522, t451 * t523) - fma(t455, t519, t454 * t520));
-        let t528 = fma(-t456, t517, t458 * t515) + fma(-t35, t459, t31 * t461)
-            + (fma(-t450, t523, t452 * t521) + fma(-t453, t520, t455 * t518));
-        let t529 = fma(-t31, t460, t33 * t459) - fma(t457, t515, t456 * t516)
-            + (fma(-t451, t521, t450 * t522) + fma(t454, t518, t453 * t519));
-        let t530 = fma(dq8, t31, t450);
-        let t531 = fma(dq8, t33, t451);
-        let t532 = fma(dq8, t35, t452);
+    let [t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525,
+    t526, t527, t543, t544, t545, t556, t557, t558, t559, t560, t561, t574, t575, t576,
+    t577, t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598, t599, t600,
+    t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614,
+    t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628,
+    t629, t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(t34, t53, t431);
+        let t512 = fma(t36, t53, t432);
+        let t513 = fma(-t35, t511, t33 * t512);
+        let t514 = fma(t35, t510, t31 * t512);
+        let t515 = fma(t31, t511, t33 * t510);
+        let t516 = fma(-t33, t450, t35 * t449);
+        let t517 = fma(-t35, t448, t31 * t450);
+        let t518 = fma(-t31, t449, t33 * t448);
+        let t519 = fma(t450, t514, t449 * t515) - fma(t33, t453, t35 * t452);
+        let t520 = fma(-t448, t515, t450 * t513) + fma(-t35, t451, t31 * t453);
+        let t521 = fma(t31, t452, t33 * t451) - fma(t449, t513, t448 * t514);
+        let t522 = fma(-t33, t456, t35 * t455) + fma(-t450, t517, t449 * t518);
+        let t523 = fma(-t35, t454, t31 * t456) + fma(-t448, t518, t450 * t516);
+        let t524 = fma(-t31, t455, t33 * t454) + fma(-t449, t516, t448 * t517);
+        let t525 = fma(t456, t514, t455 * t515) + fma(-t33, t459, t35 * t458)
+            + (fma(-t450, t520, t449 * t521) - fma(t453, t517, t452 * t518));
+        let t526 = fma(-t454, t515, t456 * t513) + fma(-t35, t457, t31 * t459)
+            + (fma(-t448, t521, t450 * t519) + fma(-t451, t518, t453 * t516));
+        let t527 = fma(-t31, t458, t33 * t457) - fma(t455, t513, t454 * t514)
+            + (fma(-t449, t519, t448 * t520) + fma(t452, t516, t451 * t517));
+        let t528 = fma(dq8, t31, t448);
+        let t529 = fma(dq8, t33, t449);
+        let t530 = fma(dq8, t35, t450);
+        let t531 = fma(dq8, t513, t451);
+        let t532 = fma(dq8, t514, t452);
         let t533 = fma(dq8, t515, t453);
-        let t534 = fma(dq8, t516, t454);
-        let t535 = fma(dq8, t517, t455);
-        let t536 = fma(dq8, t518, fma(t31, ddq8, t456));
-        let t537 = fma(dq8, t519, fma(t33, ddq8, t457));
-        let t538 = fma(dq8, t520, fma(t35, ddq8, t458));
+        let t534 = fma(dq8, t516, fma(t31, ddq8, t454));
+        let t535 = fma(dq8, t517, fma(t33, ddq8, t455));
+        let t536 = fma(dq8, t518, fma(t35, ddq8, t456));
+        let t537 = fma(dq8, t519, fma(ddq8, t513, t457));
+        let t538 = fma(dq8, t520, fma(-ddq8, t514, t458));
         let t539 = fma(dq8, t521, fma(ddq8, t515, t459));
-        let t540 = fma(dq8, t522, fma(-ddq8, t516, t460));
-        let t541 = fma(dq8, t523, fma(ddq8, t517, t461));
-        let t542 = fma(-t37, p.l8, t512);
-        let t543 = fma(t39, p.l8, t513);
-        let t544 = fma(t41, p.l8, t514);
+        let t540 = fma(-t37, p.l8, t510);
+        let t541 = fma(t39, p.l8, t511);
+        let t542 = fma(t41, p.l8, t512);
+        let t543 = p.m8 * t540;
+        let t544 = p.m8 * t541;
         let t545 = p.m8 * t542;
-        let t546 = p.m8 * t543;
-        let t547 = p.m8 * t544;
-        let t548 = t31 * p.ixx8;
-        let t549 = t37 * p.iyy8;
-        let t550 = t38 * p.izz8;
-        let t551 = t33 * p.ixx8;
-        let t552 = t39 * p.iyy8;
-        let t553 = t40 * p.izz8;
+        let t546 = t31 * p.ixx8;
+        let t547 = t37 * p.iyy8;
+        let t548 = t38 * p.izz8;
+        let t549 = t33 * p.ixx8;
+        let t550 = t39 * p.iyy8;
+        let t551 = t40 * p.izz8;
+        let t552 = t540 * t540;
+        let t553 = t541 * t541;
         let t554 = t542 * t542;
-        let t555 = t543 * t543;
-        let t556 = t544 * t544;
-        let t557 = t556 + (t554 + t555);
-        let t558 = fma(p.m8, t557 - t554, fma(t38, t550, fma(t37, t549, t31 * t548)));
-        let t559 = fma(p.m8, t542 * t543, fma(-t40, t550, fma(t39, t549, t33 * t548)));
-        let t560 = fma(p.m8, t542 * t544, fma(t42, t550, fma(t41, t549, t35 * t548)));
-        let t561 = fma(p.m8, t557 - t555, fma(t40, t553, fma(t39, t552, t33 * t551)));
-        let t562 = fma(-p.m8, t543 * t544, fma(-t42, t553, fma(t41, t552, t35 * t551)));
-        let t563 = fma(
+        let t555 = t554 + (t552 + t553);
+        let t556 = fma(p.m8, t555 - t552, fma(t38, t548, fma(t37, t547, t31 * t546)));
+        let t557 = fma(p.m8, t540 * t541, fma(-t40, t548, fma(t39, t547, t33 * t546)));
+        let t558 = fma(p.m8, t540 * t542, fma(t42, t548, fma(t41, t547, t35 * t546)));
+        let t559 = fma(p.m8, t555 - t553, fma(t40, t551, fma(t39, t550, t33 * t549)));
+        let t560 = fma(-p.m8, t541 * t542, fma(-t42, t551, fma(t41, t550, t35 * t549)));
+        let t561 = fma(
             p.m8,
-            t557 - t556,
+            t555 - t554,
             fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        let t564 = t531 * t559;
-        let t565 = t532 * t560;
-        let t566 = t530 * t559;
-        let t567 = t532 * t562;
-        let t568 = t530 * t560;
-        let t569 = t531 * t562;
-        let t570 = t535 * t546;
-        let t571 = t534 * t547;
-        let t572 = t533 * t547;
-        let t573 = t535 * t545;
-        let t574 = t534 * t545;
-        let t575 = t533 * t546;
-        let t576 = t565 + fma(t530, t558, t564) - (t570 + t571);
-        let t577 = t567 + fma(t531, t561, t566) - (t572 + t573);
-        let t578 = fma(t532, t563, t568 + t569) + (t575 - t574);
-        let t579 = fma(p.m8, t533, fma(-t531, t547, t532 * t546));
-        let t580 = fma(-p.m8, t534, fma(t530, t547, t532 * t545));
-        let t581 = fma(p.m8, t535, -fma(t531, t545, t530 * t546));
-        let t582 = fma(t538, t560, fma(t537, t559, t536 * t558))
-            + fma(-t541, t546, t540 * t547)
-            + (fma(-t532, t577, t531 * t578) - fma(t535, t580, t534 * t581));
-        let t583 = fma(t538, t562, fma(t537, t561, t536 * t559))
-            - fma(t541, t545, t539 * t547)
-            + (fma(-t530, t578, t532 * t576) + fma(-t533, t581, t535 * t579));
-        let t584 = fma(t538, t563, fma(t537, t562, t536 * t560))
-            + fma(t539, t546, t540 * t545)
-            + (fma(-t531, t576, t530 * t577) + fma(t534, t579, t533 * t580));
-        let t585 = fma(p.m8, t539, fma(-t537, t547, t538 * t546))
-            + fma(-t532, t580, t531 * t581);
-        let t586 = fma(p.m8, t540, fma(t536, t547, t538 * t545))
-            + fma(-t530, t581, t532 * t579);
-        let t587 = fma(p.m8, t541, -fma(t537, t545, t536 * t546))
-            + fma(-t531, t579, t530 * t580);
-        let t588 = t531 * t560;
-        let t589 = t532 * t559;
-        let t590 = t588 - t589;
-        let t591 = t530 * t562;
-        let t592 = t589 - t591;
-        let t593 = t591 - t588;
+        let t562 = t529 * t557;
+        let t563 = t530 * t558;
+        let t564 = t528 * t557;
+        let t565 = t530 * t560;
+        let t566 = t528 * t558;
+        let t567 = t529 * t560;
+        let t568 = t533 * t544;
+        let t569 = t532 * t545;
+        let t570 = t531 * t545;
+        let t571 = t533 * t543;
+        let t572 = t532 * t543;
+        let t573 = t531 * t544;
+        let t574 = t563 + fma(t528, t556, t562) - (t568 + t569);
+        let t575 = t565 + fma(t529, t559, t564) - (t570 + t571);
+        let t576 = fma(t530, t561, t566 + t567) + (t573 - t572);
+        let t577 = fma(p.m8, t531, fma(-t529, t545, t530 * t544));
+        let t578 = fma(-p.m8, t532, fma(t528, t545, t530 * t543));
+        let t579 = fma(p.m8, t533, -fma(t529, t543, t528 * t544));
+        let t580 = fma(t536, t558, fma(t535, t557, t534 * t556))
+            + fma(-t539, t544, t538 * t545)
+            + (fma(-t530, t575, t529 * t576) - fma(t533, t578, t532 * t579));
+        let t581 = fma(t536, t560, fma(t535, t559, t534 * t557))
+            - fma(t539, t543, t537 * t545)
+            + (fma(-t528, t576, t530 * t574) + fma(-t531, t579, t533 * t577));
+        let t582 = fma(t536, t561, fma(t535, t560, t534 * t558))
+            + fma(t537, t544, t538 * t543)
+            + (fma(-t529, t574, t528 * t575) + fma(t532, t577, t531 * t578));
+        let t583 = fma(p.m8, t537, fma(-t535, t545, t536 * t544))
+            + fma(-t530, t578, t529 * t579);
+        let t584 = fma(p.m8, t538, fma(t534, t545, t536 * t543))
+            + fma(-t528, t579, t530 * t577);
+        let t585 = fma(p.m8, t539, -fma(t535, t543, t534 * t544))
+            + fma(-t529, t577, t528 * t578);
+        let t586 = t529 * t558;
+        let t587 = t530 * t557;
+        let t588 = t586 - t587;
+        let t589 = t528 * t560;
+        let t590 = t587 - t589;
+        let t591 = t589 - t586;
+        let t592 = t531 * t543;
+        let t593 = t532 * t544;
         let t594 = t533 * t545;
-        let t595 = t534 * t546;
-        let t596 = t535 * t547;
-        let t597 = T::lit(2.0) * (t594 + t595 - t596);
-        let t598 = t597 + (t590 + t590 - (t594 + t594));
-        let t599 = fma(t532, t558, -t568) + fma(-t532, t561, t569) + (t574 + t575);
-        let t600 = fma(-t531, t558, t566) + fma(t531, t563, -t567) - (t573 - t572);
-        let t601 = t597 + (t592 + t592 - (t595 + t595));
-        let t602 = fma(t530, t561, -t564) + fma(-t530, t563, t565) - (t571 - t570);
-        let t603 = t597 + (t593 + t593 + (t596 + t596));
-        let t604 = t511 + (t504 + t504 - (t508 + t508)) + t598;
-        let t605 = fma(t452, t478, -t488) + fma(-t452, t481, t489) + (t494 + t495)
-            + t599;
-        let t606 = fma(-t451, t478, t486) + fma(t451, t483, -t487) - (t493 - t492)
+        let t595 = T::lit(2.0) * (t592 + t593 - t594);
+        let t596 = t595 + (t588 + t588 - (t592 + t592));
+        let t597 = fma(t530, t556, -t566) + fma(-t530, t559, t567) + (t572 + t573);
+        let t598 = fma(-t529, t556, t564) + fma(t529, t561, -t565) - (t571 - t570);
+        let t599 = t595 + (t590 + t590 - (t593 + t593));
+        let t600 = fma(t528, t559, -t562) + fma(-t528, t561, t563) - (t569 - t568);
+        let t601 = t595 + (t591 + t591 + (t594 + t594));
+        let t602 = t509 + (t502 + t502 - (t506 + t506)) + t596;
+        let t603 = fma(t450, t476, -t486) + fma(-t450, t479, t487) + (t492 + t493)
+            + t597;
+        let t604 = fma(-t449, t476, t484) + fma(t449, t481, -t485) - (t491 - t490)
+            + t598;
+        let t605 = t509 + (t504 + t504 - (t507 + t507)) + t599;
+        let t606 = fma(t448, t479, -t482) + fma(-t448, t481, t483) - (t489 - t488)
             + t600;
-        let t607 = t511 + (t506 + t506 - (t509 + t509)) + t601;
-        let t608 = fma(t450, t481, -t484) + fma(-t450, t483, t485) - (t491 - t490)
-            + t602;
-        let t609 = t511 + (t507 + t507 + (t510 + t510)) + t603;
+        let t607 = t509 + (t505 + t505 + (t508 + t508)) + t601;
+        let t608 = t463 + t543;
+        let t609 = t464 + t544;
         let t610 = t465 + t545;
-        let t611 = t466 + t546;
-        let t612 = t467 + t547;
+        let t611 = t476 + t556;
+        let t612 = t477 + t557;
         let t613 = t478 + t558;
         let t614 = t479 + t559;
         let t615 = t480 + t560;
         let t616 = t481 + t561;
-        let t617 = t482 + t562;
-        let t618 = t483 + t563;
-        let t619 = fma(t458, t480, fma(t457, t479, t456 * t478))
-            + fma(-t461, t466, t460 * t467)
-            + (fma(-t452, t497, t451 * t498) - fma(t455, t500, t454 * t501)) + t582;
-        let t620 = fma(t458, t482, fma(t457, t481, t456 * t479))
-            - fma(t461, t465, t459 * t467)
-            + (fma(-t450, t498, t452 * t496) + fma(-t453, t501, t455 * t499)) + t583;
-        let t621 = fma(t458, t483, fma(t457, t482, t456 * t480))
-            + fma(t459, t466, t460 * t465)
-            + (fma(-t451, t496, t450 * t497) + fma(t454, t499, t453 * t500)) + t584;
-        let t622 = fma(p.m7, t459, fma(-t457, t467, t458 * t466))
-            + fma(-t452, t500, t451 * t501) + t585;
-        let t623 = fma(p.m7, t460, fma(t456, t467, t458 * t465))
-            + fma(-t450, t501, t452 * t499) + t586;
-        let t624 = fma(p.m7, t461, -fma(t457, t465, t456 * t466))
-            + fma(-t451, t499, t450 * t500) + t587;
+        let t617 = fma(t456, t478, fma(t455, t477, t454 * t476))
+            + fma(-t459, t464, t458 * t465)
+            + (fma(-t450, t495, t449 * t496) - fma(t453, t498, t452 * t499)) + t580;
+        let t618 = fma(t456, t480, fma(t455, t479, t454 * t477))
+            - fma(t459, t463, t457 * t465)
+            + (fma(-t448, t496, t450 * t494) + fma(-t451, t499, t453 * t497)) + t581;
+        let t619 = fma(t456, t481, fma(t455, t480, t454 * t478))
+            + fma(t457, t464, t458 * t463)
+            + (fma(-t449, t494, t448 * t495) + fma(t452, t497, t451 * t498)) + t582;
+        let t620 = fma(p.m7, t457, fma(-t455, t465, t456 * t464))
+            + fma(-t450, t498, t449 * t499) + t583;
+        let t621 = fma(p.m7, t458, fma(t454, t465, t456 * t463))
+            + fma(-t448, t499, t450 * t497) + t584;
+        let t622 = fma(p.m7, t459, -fma(t455, t463, t454 * t464))
+            + fma(-t449, t497, t448 * t498) + t585;
+        let t623 = t494 + t574;
+        let t624 = t495 + t575;
         let t625 = t496 + t576;
         let t626 = t497 + t577;
         let t627 = t498 + t578;
         let t628 = t499 + t579;
-        let t629 = t500 + t580;
-        let t630 = t501 + t581;
-        let t631 = t431 + (t424 + t424 - (t428 + t428)) + t604;
-        let t632 = fma(t372, t398, -t408) + fma(-t372, t401, t409) + (t414 + t415)
-            + t605;
-        let t633 = fma(-t371, t398, t406) + fma(t371, t403, -t407) - (t413 - t412)
+        let t629 = t429 + (t422 + t422 - (t426 + t426)) + t602;
+        let t630 = fma(t370, t396, -t406) + fma(-t370, t399, t407) + (t412 + t413)
+            + t603;
+        let t631 = fma(-t369, t396, t404) + fma(t369, t401, -t405) - (t411 - t410)
+            + t604;
+        let t632 = t429 + (t424 + t424 - (t427 + t427)) + t605;
+        let t633 = fma(t368, t399, -t402) + fma(-t368, t401, t403) - (t409 - t408)
             + t606;
-        let t634 = t431 + (t426 + t426 - (t429 + t429)) + t607;
-        let t635 = fma(t370, t401, -t404) + fma(-t370, t403, t405) - (t411 - t410)
-            + t608;
-        let t636 = t431 + (t427 + t427 + (t430 + t430)) + t609;
+        let t634 = t429 + (t425 + t425 + (t428 + t428)) + t607;
+        let t635 = t383 + t608;
+        let t636 = t384 + t609;
         let t637 = t385 + t610;
-        let t638 = t386 + t611;
+        let t638 = t396 + t611;
         [
-            t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525, t526, t527, t528,
-            t529, t545, t546, t547, t558, t559, t560, t561, t562, t563, t576, t577, t578, t579,
-            t580, t581, t582, t583, t584, t585, t586, t587, t598, t599, t600, t601, t602, t603,
-            t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615, t616, t617,
-            t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630, t631,
-            t632, t633, t634, t635, t636, t637, t638,
+            t513, t514, t515, t516, t517, t518, t519, t520, t521, t522, t523, t524, t525, t526,
+            t527, t543, t544, t545, t556, t557, t558, t559, t560, t561, t574, t575, t576, t577,
+            t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598, t599, t600, t601,
+            t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615,
+            t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
+            t630, t631, t632, t633, t634, t635, t636, t637, t638,
         ]
     };
     let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
@@ -4261,185 +4266,192 @@ pub fn linearisation_vectors<T: crate::Number>(
     t694, t695, t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707,
     t708, t709, t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721,
     t722, t723, t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t734, t735,
-    t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749,
-    t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763,
-    t764, t765, t766] = {
-        let t639 = t387 + t612;
+    t736, t738, t739, t741, t743, t744, t745, t746, t748, t749, t750, t751, t752, t753,
+    t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765, t766] = {
+        let t639 = t397 + t612;
         let t640 = t398 + t613;
         let t641 = t399 + t614;
         let t642 = t400 + t615;
         let t643 = t401 + t616;
-        let t644 = t402 + t617;
-        let t645 = t403 + t618;
-        let t646 = fma(t378, t400, fma(t377, t399, t376 * t398))
-            + fma(-t381, t386, t380 * t387)
-            + (fma(-t372, t417, t371 * t418) - fma(t375, t420, t374 * t421)) + t619;
-        let t647 = fma(t378, t402, fma(t377, t401, t376 * t399))
-            - fma(t381, t385, t379 * t387)
-            + (fma(-t370, t418, t372 * t416) + fma(-t373, t421, t375 * t419)) + t620;
-        let t648 = fma(t378, t403, fma(t377, t402, t376 * t400))
-            + fma(t379, t386, t380 * t385)
-            + (fma(-t371, t416, t370 * t417) + fma(t374, t419, t373 * t420)) + t621;
-        let t649 = fma(p.m6, t379, fma(-t377, t387, t378 * t386))
-            + fma(-t372, t420, t371 * t421) + t622;
-        let t650 = fma(p.m6, t380, fma(t376, t387, t378 * t385))
-            + fma(-t370, t421, t372 * t419) + t623;
-        let t651 = fma(p.m6, t381, -fma(t377, t385, t376 * t386))
-            + fma(-t371, t419, t370 * t420) + t624;
+        let t644 = fma(t376, t398, fma(t375, t397, t374 * t396))
+            + fma(-t379, t384, t378 * t385)
+            + (fma(-t370, t415, t369 * t416) - fma(t373, t418, t372 * t419)) + t617;
+        let t645 = fma(t376, t400, fma(t375, t399, t374 * t397))
+            - fma(t379, t383, t377 * t385)
+            + (fma(-t368, t416, t370 * t414) + fma(-t371, t419, t373 * t417)) + t618;
+        let t646 = fma(t376, t401, fma(t375, t400, t374 * t398))
+            + fma(t377, t384, t378 * t383)
+            + (fma(-t369, t414, t368 * t415) + fma(t372, t417, t371 * t418)) + t619;
+        let t647 = fma(p.m6, t377, fma(-t375, t385, t376 * t384))
+            + fma(-t370, t418, t369 * t419) + t620;
+        let t648 = fma(p.m6, t378, fma(t374, t385, t376 * t383))
+            + fma(-t368, t419, t370 * t417) + t621;
+        let t649 = fma(p.m6, t379, -fma(t375, t383, t374 * t384))
+            + fma(-t369, t417, t368 * t418) + t622;
+        let t650 = t414 + t623;
+        let t651 = t415 + t624;
         let t652 = t416 + t625;
         let t653 = t417 + t626;
         let t654 = t418 + t627;
         let t655 = t419 + t628;
-        let t656 = t420 + t629;
-        let t657 = t421 + t630;
-        let t658 = t351 + (t344 + t344 - (t348 + t348)) + t631;
-        let t659 = fma(t292, t318, -t328) + fma(-t292, t321, t329) + (t334 + t335)
-            + t632;
-        let t660 = fma(-t291, t318, t326) + fma(t291, t323, -t327) - (t333 - t332)
+        let t656 = t349 + (t342 + t342 - (t346 + t346)) + t629;
+        let t657 = fma(t290, t316, -t326) + fma(-t290, t319, t327) + (t332 + t333)
+            + t630;
+        let t658 = fma(-t289, t316, t324) + fma(t289, t321, -t325) - (t331 - t330)
+            + t631;
+        let t659 = t349 + (t344 + t344 - (t347 + t347)) + t632;
+        let t660 = fma(t288, t319, -t322) + fma(-t288, t321, t323) - (t329 - t328)
             + t633;
-        let t661 = t351 + (t346 + t346 - (t349 + t349)) + t634;
-        let t662 = fma(t290, t321, -t324) + fma(-t290, t323, t325) - (t331 - t330)
-            + t635;
-        let t663 = t351 + (t347 + t347 + (t350 + t350)) + t636;
+        let t661 = t349 + (t345 + t345 + (t348 + t348)) + t634;
+        let t662 = t303 + t635;
+        let t663 = t304 + t636;
         let t664 = t305 + t637;
-        let t665 = t306 + t638;
-        let t666 = t307 + t639;
+        let t665 = t316 + t638;
+        let t666 = t317 + t639;
         let t667 = t318 + t640;
         let t668 = t319 + t641;
         let t669 = t320 + t642;
         let t670 = t321 + t643;
-        let t671 = t322 + t644;
-        let t672 = t323 + t645;
-        let t673 = fma(t298, t320, fma(t297, t319, t296 * t318))
-            + fma(-t301, t306, t300 * t307)
-            + (fma(-t292, t337, t291 * t338) - fma(t295, t340, t294 * t341)) + t646;
-        let t674 = fma(t298, t322, fma(t297, t321, t296 * t319))
-            - fma(t301, t305, t299 * t307)
-            + (fma(-t290, t338, t292 * t336) + fma(-t293, t341, t295 * t339)) + t647;
-        let t675 = fma(t298, t323, fma(t297, t322, t296 * t320))
-            + fma(t299, t306, t300 * t305)
-            + (fma(-t291, t336, t290 * t337) + fma(t294, t339, t293 * t340)) + t648;
-        let t676 = fma(p.m5, t299, fma(-t297, t307, t298 * t306))
-            + fma(-t292, t340, t291 * t341) + t649;
-        let t677 = fma(p.m5, t300, fma(t296, t307, t298 * t305))
-            + fma(-t290, t341, t292 * t339) + t650;
-        let t678 = fma(p.m5, t301, -fma(t297, t305, t296 * t306))
-            + fma(-t291, t339, t290 * t340) + t651;
+        let t671 = fma(t296, t318, fma(t295, t317, t294 * t316))
+            + fma(-t299, t304, t298 * t305)
+            + (fma(-t290, t335, t289 * t336) - fma(t293, t338, t292 * t339)) + t644;
+        let t672 = fma(t296, t320, fma(t295, t319, t294 * t317))
+            - fma(t299, t303, t297 * t305)
+            + (fma(-t288, t336, t290 * t334) + fma(-t291, t339, t293 * t337)) + t645;
+        let t673 = fma(t296, t321, fma(t295, t320, t294 * t318))
+            + fma(t297, t304, t298 * t303)
+            + (fma(-t289, t334, t288 * t335) + fma(t292, t337, t291 * t338)) + t646;
+        let t674 = fma(p.m5, t297, fma(-t295, t305, t296 * t304))
+            + fma(-t290, t338, t289 * t339) + t647;
+        let t675 = fma(p.m5, t298, fma(t294, t305, t296 * t303))
+            + fma(-t288, t339, t290 * t337) + t648;
+        let t676 = fma(p.m5, t299, -fma(t295, t303, t294 * t304))
+            + fma(-t289, t337, t288 * t338) + t649;
+        let t677 = t334 + t650;
+        let t678 = t335 + t651;
         let t679 = t336 + t652;
         let t680 = t337 + t653;
         let t681 = t338 + t654;
         let t682 = t339 + t655;
-        let t683 = t340 + t656;
-        let t684 = t341 + t657;
-        let t685 = t271 + (t264 + t264 - (t268 + t268)) + t658;
-        let t686 = fma(t212, t238, -t248) + fma(-t212, t241, t249) + (t254 + t255)
-            + t659;
-        let t687 = fma(-t211, t238, t246) + fma(t211, t243, -t247) - (t253 - t252)
+        let t683 = t269 + (t262 + t262 - (t266 + t266)) + t656;
+        let t684 = fma(t210, t236, -t246) + fma(-t210, t239, t247) + (t252 + t253)
+            + t657;
+        let t685 = fma(-t209, t236, t244) + fma(t209, t241, -t245) - (t251 - t250)
+            + t658;
+        let t686 = t269 + (t264 + t264 - (t267 + t267)) + t659;
+        let t687 = fma(t208, t239, -t242) + fma(-t208, t241, t243) - (t249 - t248)
             + t660;
-        let t688 = t271 + (t266 + t266 - (t269 + t269)) + t661;
-        let t689 = fma(t210, t241, -t244) + fma(-t210, t243, t245) - (t251 - t250)
-            + t662;
-        let t690 = t271 + (t267 + t267 + (t270 + t270)) + t663;
+        let t688 = t269 + (t265 + t265 + (t268 + t268)) + t661;
+        let t689 = t223 + t662;
+        let t690 = t224 + t663;
         let t691 = t225 + t664;
-        let t692 = t226 + t665;
-        let t693 = t227 + t666;
+        let t692 = t236 + t665;
+        let t693 = t237 + t666;
         let t694 = t238 + t667;
         let t695 = t239 + t668;
         let t696 = t240 + t669;
         let t697 = t241 + t670;
-        let t698 = t242 + t671;
-        let t699 = t243 + t672;
-        let t700 = fma(t218, t240, fma(t217, t239, t216 * t238))
-            + fma(-t221, t226, t220 * t227)
-            + (fma(-t212, t257, t211 * t258) - fma(t215, t260, t214 * t261)) + t673;
-        let t701 = fma(t218, t242, fma(t217, t241, t216 * t239))
-            - fma(t221, t225, t219 * t227)
-            + (fma(-t210, t258, t212 * t256) + fma(-t213, t261, t215 * t259)) + t674;
-        let t702 = fma(t218, t243, fma(t217, t242, t216 * t240))
-            + fma(t219, t226, t220 * t225)
-            + (fma(-t211, t256, t210 * t257) + fma(t214, t259, t213 * t260)) + t675;
-        let t703 = fma(p.m4, t219, fma(-t217, t227, t218 * t226))
-            + fma(-t212, t260, t211 * t261) + t676;
-        let t704 = fma(p.m4, t220, fma(t216, t227, t218 * t225))
-            + fma(-t210, t261, t212 * t259) + t677;
-        let t705 = fma(p.m4, t221, -fma(t217, t225, t216 * t226))
-            + fma(-t211, t259, t210 * t260) + t678;
+        let t698 = fma(t216, t238, fma(t215, t237, t214 * t236))
+            + fma(-t219, t224, t218 * t225)
+            + (fma(-t210, t255, t209 * t256) - fma(t213, t258, t212 * t259)) + t671;
+        let t699 = fma(t216, t240, fma(t215, t239, t214 * t237))
+            - fma(t219, t223, t217 * t225)
+            + (fma(-t208, t256, t210 * t254) + fma(-t211, t259, t213 * t257)) + t672;
+        let t700 = fma(t216, t241, fma(t215, t240, t214 * t238))
+            + fma(t217, t224, t218 * t223)
+            + (fma(-t209, t254, t208 * t255) + fma(t212, t257, t211 * t258)) + t673;
+        let t701 = fma(p.m4, t217, fma(-t215, t225, t216 * t224))
+            + fma(-t210, t258, t209 * t259) + t674;
+        let t702 = fma(p.m4, t218, fma(t214, t225, t216 * t223))
+            + fma(-t208, t259, t210 * t257) + t675;
+        let t703 = fma(p.m4, t219, -fma(t215, t223, t214 * t224))
+            + fma(-t209, t257, t208 * t258) + t676;
+        let t704 = t254 + t677;
+        let t705 = t255 + t678;
         let t706 = t256 + t679;
         let t707 = t257 + t680;
         let t708 = t258 + t681;
         let t709 = t259 + t682;
-        let t710 = t260 + t683;
-        let t711 = t261 + t684;
-        let t712 = t191 + (t184 + t184 + (t188 + t188)) + t685;
-        let t713 = fma(t134, t158, -t168) + fma(-t134, t161, t169) - (t175 - t174)
-            + t686;
-        let t714 = fma(-t133, t158, t166) + fma(t133, t163, -t167) - (t172 + t173)
+        let t710 = t189 + (t182 + t182 + (t186 + t186)) + t683;
+        let t711 = fma(t132, t156, -t166) + fma(-t132, t159, t167) - (t173 - t172)
+            + t684;
+        let t712 = fma(-t131, t156, t164) + fma(t131, t161, -t165) - (t170 + t171)
+            + t685;
+        let t713 = t189 + (t184 + t184 - (t187 + t187)) + t686;
+        let t714 = fma(t130, t159, -t162) + fma(-t130, t161, t163) - (t169 - t168)
             + t687;
-        let t715 = t191 + (t186 + t186 - (t189 + t189)) + t688;
-        let t716 = fma(t132, t161, -t164) + fma(-t132, t163, t165) - (t171 - t170)
-            + t689;
-        let t717 = t191 + (t187 + t187 + (t190 + t190)) + t690;
+        let t715 = t189 + (t185 + t185 + (t188 + t188)) + t688;
+        let t716 = t143 + t689;
+        let t717 = t144 + t690;
         let t718 = t145 + t691;
-        let t719 = t146 + t692;
-        let t720 = t147 + t693;
+        let t719 = t156 + t692;
+        let t720 = t157 + t693;
         let t721 = t158 + t694;
         let t722 = t159 + t695;
         let t723 = t160 + t696;
         let t724 = t161 + t697;
-        let t725 = t162 + t698;
-        let t726 = t163 + t699;
-        let t727 = fma(t138, t160, fma(t137, t159, t136 * t158))
-            + fma(-t141, t146, t140 * t147)
-            + (fma(-t134, t177, t133 * t178) - fma(t135, t180, t131 * t181)) + t700;
-        let t728 = fma(t138, t162, fma(t137, t161, t136 * t159))
-            - fma(t141, t145, t139 * t147)
-            + (fma(-t132, t178, t134 * t176) + fma(t130, t181, t135 * t179)) + t701;
-        let t729 = fma(t138, t163, fma(t137, t162, t136 * t160))
-            + fma(t139, t146, t140 * t145)
-            + (fma(-t133, t176, t132 * t177) + fma(-t130, t180, t131 * t179)) + t702;
-        let t730 = fma(p.m3, t139, fma(-t137, t147, t138 * t146))
-            + fma(-t134, t180, t133 * t181) + t703;
-        let t731 = fma(p.m3, t140, fma(t136, t147, t138 * t145))
-            + fma(-t132, t181, t134 * t179) + t704;
-        let t732 = fma(p.m3, t141, -fma(t137, t145, t136 * t146))
-            + fma(-t133, t179, t132 * t180) + t705;
+        let t725 = fma(t136, t158, fma(t135, t157, t134 * t156))
+            + fma(-t139, t144, t138 * t145)
+            + (fma(-t132, t175, t131 * t176) - fma(t133, t178, t129 * t179)) + t698;
+        let t726 = fma(t136, t160, fma(t135, t159, t134 * t157))
+            - fma(t139, t143, t137 * t145)
+            + (fma(-t130, t176, t132 * t174) + fma(t128, t179, t133 * t177)) + t699;
+        let t727 = fma(t136, t161, fma(t135, t160, t134 * t158))
+            + fma(t137, t144, t138 * t143)
+            + (fma(-t131, t174, t130 * t175) + fma(-t128, t178, t129 * t177)) + t700;
+        let t728 = fma(p.m3, t137, fma(-t135, t145, t136 * t144))
+            + fma(-t132, t178, t131 * t179) + t701;
+        let t729 = fma(p.m3, t138, fma(t134, t145, t136 * t143))
+            + fma(-t130, t179, t132 * t177) + t702;
+        let t730 = fma(p.m3, t139, -fma(t135, t143, t134 * t144))
+            + fma(-t131, t177, t130 * t178) + t703;
+        let t731 = t174 + t704;
+        let t732 = t175 + t705;
         let t733 = t176 + t706;
         let t734 = t177 + t707;
         let t735 = t178 + t708;
         let t736 = t179 + t709;
-        let t737 = t180 + t710;
-        let t738 = t181 + t711;
-        let t739 = t111 + (t106 + t106) + t712;
-        let t740 = fma(dq1, t84, -t94) + fma(-dq1, t87, t95) + t713;
-        let t741 = fma(-t65, t84, t92) + fma(t65, t89, -t93) - t98 + t714;
-        let t742 = t111 + (t108 + t108) + t715;
-        let t743 = t97 + (fma(t64, t87, -t90) + fma(-t64, t89, t91)) + t716;
-        let t744 = t72 + t718;
-        let t745 = t73 + t719;
-        let t746 = t74 + t720;
-        let t747 = t84 + t721;
-        let t748 = t85 + t722;
-        let t749 = t86 + t723;
-        let t750 = t87 + t724;
-        let t751 = t88 + t725;
-        let t752 = fma(p.g, t72, fma(ddq1, t89, fma(t69, t88, t68 * t86)))
-            + fma(-t65, t101, t64 * t102) + t729;
-        let t753 = fma(-t69, t74, ddq1 * t73) + fma(-dq1, t100, t65 * t103) + t730;
-        let t754 = fma(p.g, p.m2, fma(t68, t74, ddq1 * t72)) + fma(-t64, t103, dq1 * t99)
-            + t731;
-        let t755 = fma(p.m2, t67, -fma(t69, t72, t68 * t73)) + fma(-t65, t99, t64 * t100)
-            + t732;
-        let t756 = t101 + t733;
-        let t757 = t102 + t734;
-        let t758 = t96 + t735;
-        let t759 = t99 + t736;
-        let t760 = t100 + t737;
-        let t761 = t103 + t738;
-        let t762 = fma(s_q1, t740, c_q1 * t739);
-        let t763 = fma(s_q1, t742, c_q1 * t740);
-        let t764 = fma(s_q1, t743, c_q1 * t741);
-        let t765 = s_q1 * t758;
-        let t766 = c_q1 * t758;
+        let t737 = fma(dq1, t83, -t93) + fma(-dq1, t86, t94) + t711;
+        let t738 = fma(-t64, t83, t91) + fma(t64, t88, -t92) - t97 + t712;
+        let t739 = t96 + (fma(t63, t86, -t89) + fma(-t63, t88, t90)) + t714;
+        let t740 = t71 + t716;
+        let t741 = t72 + t717;
+        let t742 = t84 + t720;
+        let t743 = t85 + t721;
+        let t744 = t87 + t723;
+        let t745 = t100 + t731;
+        let t746 = t101 + t732;
+        let t747 = t95 + t733;
+        let t748 = fma(s_q1, t744, c_q1 * t743);
+        let t749 = fma(-t62, t741, fma(s_q1, t742, c_q1 * (t83 + t719)));
+        let t750 = fma(-t62, t740, fma(s_q1, t86 + t722, c_q1 * t742));
+        let t751 = fma(p.m2 + t59, t62, -fma(s_q1, t740, c_q1 * t741));
+        let t752 = fma(s_q1, t739, c_q1 * t738);
+        let t753 = fma(-c_q1, t746, s_q1 * t745);
+        let t754 = fma(
+            T::lit(2.0),
+            t62 * (t99 + t735),
+            fma(-s_q1, t747, fma(s_q1, t737, c_q1 * (t109 + (t104 + t104) + t710))),
+        );
+        let t755 = fma(
+            -T::lit(2.0),
+            t62 * (t98 + t734),
+            fma(c_q1, t747, fma(s_q1, t109 + (t106 + t106) + t713, c_q1 * t737)),
+        );
+        let t756 = fma(c_q2, t721, fma(-t5, t720, t3 * t719))
+            - fma(t114, t718, t115 * t717);
+        let t757 = fma(c_q2, t723, fma(-t5, t722, t3 * t720))
+            + fma(-t115, t716, t113 * t718);
+        let t758 = fma(c_q2, t724, fma(-t5, t723, t3 * t721))
+            - fma(t113, t717, t114 * t716);
+        let t759 = fma(-t59, t113, fma(c_q2, t717, t5 * t718));
+        let t760 = fma(-t59, t114, fma(t3, t718, c_q2 * t716));
+        let t761 = fma(t59, t115, fma(-t3, t717, t5 * t716));
+        let t762 = fma(c_q2, t712, fma(-t5, t711, t3 * t710));
+        let t763 = fma(c_q2, t714, fma(-t5, t713, t3 * t711));
+        let t764 = fma(c_q2, t715, fma(-t5, t714, t3 * t712));
+        let t765 = fma(t5, t733, c_q2 * t732);
+        let t766 = fma(-c_q2, t731, t3 * t733);
         [
             t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t652,
             t653, t654, t655, t656, t657, t658, t659, t660, t661, t662, t663, t664, t665, t666,
@@ -4448,593 +4460,1585 @@ pub fn linearisation_vectors<T: crate::Number>(
             t695, t696, t697, t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708,
             t709, t710, t711, t712, t713, t714, t715, t716, t717, t718, t719, t720, t721, t722,
             t723, t724, t725, t726, t727, t728, t729, t730, t731, t732, t733, t734, t735, t736,
-            t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748, t749, t750,
-            t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
-            t765, t766,
+            t738, t739, t741, t743, t744, t745, t746, t748, t749, t750, t751, t752, t753, t754,
+            t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765, t766,
         ]
     };
-    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779,
-    t780, t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793,
-    t794, t795, t796, t797, t798, t799, t800, t801, t802, t803] = {
-        let t767 = fma(-c_q1, t757, s_q1 * t756);
-        let t768 = fma(c_q2, t714, fma(-t5, t713, t3 * t712));
-        let t769 = fma(c_q2, t716, fma(-t5, t715, t3 * t713));
-        let t770 = fma(c_q2, t717, fma(-t5, t716, t3 * t714));
-        let t771 = fma(t5, t735, c_q2 * t734);
-        let t772 = fma(-c_q2, t733, t3 * t735);
-        let t773 = fma(t3, t734, t5 * t733);
-        let t774 = fma(t11, t687, fma(t9, t686, t7 * t685));
-        let t775 = fma(t11, t689, fma(t9, t688, t7 * t686));
-        let t776 = fma(t11, t690, fma(t9, t689, t7 * t687));
-        let t777 = fma(-t9, t708, t11 * t707);
-        let t778 = fma(-t11, t706, t7 * t708);
-        let t779 = fma(-t7, t707, t9 * t706);
-        let t780 = fma(t18, t660, fma(-t16, t659, t14 * t658));
-        let t781 = fma(t18, t662, fma(-t16, t661, t14 * t659));
-        let t782 = fma(t18, t663, fma(-t16, t662, t14 * t660));
-        let t783 = fma(t16, t681, t18 * t680);
-        let t784 = fma(-t18, t679, t14 * t681);
-        let t785 = fma(t14, t680, t16 * t679);
-        let t786 = fma(t23, t633, fma(t21, t632, t19 * t631));
-        let t787 = fma(t23, t635, fma(t21, t634, t19 * t632));
-        let t788 = fma(t23, t636, fma(t21, t635, t19 * t633));
-        let t789 = fma(-t21, t654, t23 * t653);
-        let t790 = fma(-t23, t652, t19 * t654);
-        let t791 = fma(-t19, t653, t21 * t652);
-        let t792 = fma(t30, t606, fma(-t28, t605, t26 * t604));
-        let t793 = fma(t30, t608, fma(-t28, t607, t26 * t605));
-        let t794 = fma(t30, t609, fma(-t28, t608, t26 * t606));
-        let t795 = fma(t28, t627, t30 * t626);
-        let t796 = fma(-t30, t625, t26 * t627);
-        let t797 = fma(t26, t626, t28 * t625);
-        let t798 = fma(t35, t600, fma(t33, t599, t31 * t598));
-        let t799 = fma(t35, t602, fma(t33, t601, t31 * t599));
-        let t800 = fma(t35, t603, fma(t33, t602, t31 * t600));
-        let t801 = fma(-t33, t578, t35 * t577);
-        let t802 = fma(-t35, t576, t31 * t578);
-        let t803 = fma(-t31, t577, t33 * t576);
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t785,
+    t786, t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
+    t800, t801, t802, t803, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819,
+    t820, t821, t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833,
+    t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853,
+    t854, t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t871, t872, t873,
+    t874, t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887,
+    t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = fma(t3, t732, t5 * t731);
+        let t768 = fma(T::lit(2.0), fma(t114, t736, t115 * t735), t762 + t765);
+        let t769 = fma(-T::lit(2.0), fma(t115, t734, t113 * t736), t763 + t766);
+        let t770 = fma(T::lit(2.0), fma(-t114, t734, t113 * t735), t764 - t767);
+        let t771 = fma(t62, t761, fma(s_q1, t757, c_q1 * t756));
+        let t772 = fma(
+            s_q1,
+            fma(-t118, t714, fma(t117, t713, t116 * t711)) - fma(t118, t731, t116 * t733)
+                + (fma(-t3, t727, c_q2 * t725) + fma(t113, t730, t115 * t728)
+                    + (fma(t124, t723, fma(t123, t722, t122 * t720))
+                        - fma(t127, t716, t125 * t718))),
+            c_q1
+                * (fma(-t118, t712, fma(t117, t711, t116 * t710))
+                    + fma(t117, t733, t118 * t732)
+                    + (fma(t124, t721, fma(t123, t720, t122 * t719))
+                        + fma(-t127, t717, t126 * t718)
+                        - (fma(c_q2, t726, t5 * t727) + fma(t115, t729, t114 * t730)))),
+        );
+        let t773 = fma(t11, t694, fma(t9, t693, t7 * t692))
+            - fma(t194, t691, t195 * t690);
+        let t774 = fma(t11, t696, fma(t9, t695, t7 * t693))
+            - fma(t195, t689, t193 * t691);
+        let t775 = fma(t11, t697, fma(t9, t696, t7 * t694))
+            + fma(-t194, t689, t193 * t690);
+        let t776 = fma(t58, t193, fma(-t9, t691, t11 * t690));
+        let t777 = fma(-t58, t194, fma(t7, t691, t11 * t689));
+        let t778 = fma(t58, t195, -fma(t9, t689, t7 * t690));
+        let t779 = fma(t11, t685, fma(t9, t684, t7 * t683));
+        let t780 = fma(t11, t687, fma(t9, t686, t7 * t684));
+        let t781 = fma(t11, t688, fma(t9, t687, t7 * t685));
+        let t782 = fma(-t9, t706, t11 * t705);
+        let t783 = fma(-t11, t704, t7 * t706);
+        let t784 = fma(-t7, t705, t9 * t704);
+        let t785 = fma(T::lit(2.0), fma(t194, t709, t195 * t708), t779 + t782);
+        let t786 = fma(T::lit(2.0), fma(-t195, t707, t193 * t709), t780 + t783);
+        let t787 = fma(-T::lit(2.0), fma(t193, t708, t194 * t707), t781 + t784);
+        let t788 = fma(t198, t685, fma(t197, t684, t196 * t683))
+            - fma(-t197, t706, t198 * t705)
+            + (fma(-t11, t699, t9 * t700) - fma(t195, t702, t194 * t703)
+                + (fma(t204, t694, fma(t203, t693, t202 * t692))
+                    + fma(-t207, t690, t206 * t691)));
+        let t789 = fma(t198, t687, fma(t197, t686, t196 * t684))
+            - fma(-t198, t704, t196 * t706)
+            + (fma(-t7, t700, t11 * t698) + fma(-t193, t703, t195 * t701)
+                + (fma(t204, t696, fma(t203, t695, t202 * t693))
+                    - fma(t207, t689, t205 * t691)));
+        let t790 = fma(t198, t688, fma(t197, t687, t196 * t685))
+            - fma(-t196, t705, t197 * t704)
+            + (fma(-t9, t698, t7 * t699) + fma(t194, t701, t193 * t702)
+                + (fma(t204, t697, fma(t203, t696, t202 * t694))
+                    + fma(t205, t690, t206 * t689)));
+        let t791 = fma(
+            T::lit(2.0),
+            fma(-t197, t707, t196 * t708),
+            fma(-t9, t701, t7 * t702) + fma(t58, t207, -fma(t203, t689, t202 * t690)),
+        );
+        let t792 = fma(
+            T::lit(2.0),
+            fma(t198, t694, fma(t197, t693, t196 * t692))
+                + fma(-t201, t690, t200 * t691),
+            t779 - t782,
+        );
+        let t793 = fma(
+            T::lit(2.0),
+            fma(t198, t696, fma(t197, t695, t196 * t693)) - fma(t201, t689, t199 * t691),
+            t780 - t783,
+        );
+        let t794 = fma(
+            T::lit(2.0),
+            fma(t198, t697, fma(t197, t696, t196 * t694)) + fma(t199, t690, t200 * t689),
+            t781 - t784,
+        );
+        let t795 = fma(
+            T::lit(2.0),
+            fma(t58, t201, -fma(t197, t689, t196 * t690)),
+            T::lit(2.0) * fma(-t9, t707, t7 * t708),
+        );
+        let t796 = fma(
+            t115, t778,
+            fma(
+                -t114, t777,
+                fma(-t113, t776, fma(c_q2, t775, fma(-t5, t774, t3 * t773))),
+            ),
+        );
+        let t797 = fma(t62, t778, fma(s_q1, t774, c_q1 * t773));
+        let t798 = fma(t18, t667, fma(-t16, t666, t14 * t665))
+            - fma(t274, t664, t275 * t663);
+        let t799 = fma(t18, t669, fma(-t16, t668, t14 * t666))
+            + fma(-t275, t662, t273 * t664);
+        let t800 = fma(t18, t670, fma(-t16, t669, t14 * t667))
+            - fma(t273, t663, t274 * t662);
+        let t801 = fma(-t57, t273, fma(t18, t663, t16 * t664));
+        let t802 = fma(-t57, t274, fma(t14, t664, t18 * t662));
+        let t803 = fma(t57, t275, fma(-t14, t663, t16 * t662));
+        let t804 = fma(t18, t658, fma(-t16, t657, t14 * t656));
+        let t805 = fma(t18, t660, fma(-t16, t659, t14 * t657));
+        let t806 = fma(t18, t661, fma(-t16, t660, t14 * t658));
+        let t807 = fma(t16, t679, t18 * t678);
+        let t808 = fma(-t18, t677, t14 * t679);
+        let t809 = fma(t14, t678, t16 * t677);
+        let t810 = fma(T::lit(2.0), fma(t274, t682, t275 * t681), t804 + t807);
+        let t811 = fma(-T::lit(2.0), fma(t275, t680, t273 * t682), t805 + t808);
+        let t812 = fma(T::lit(2.0), fma(-t274, t680, t273 * t681), t806 - t809);
+        let t813 = fma(-t278, t658, fma(t277, t657, t276 * t656))
+            + fma(t277, t679, t278 * t678)
+            + (fma(t284, t667, fma(t283, t666, t282 * t665))
+                + fma(-t287, t663, t286 * t664)
+                - (fma(t18, t672, t16 * t673) + fma(t275, t675, t274 * t676)));
+        let t814 = fma(-t278, t660, fma(t277, t659, t276 * t657))
+            - fma(t278, t677, t276 * t679)
+            + (fma(-t14, t673, t18 * t671) + fma(t273, t676, t275 * t674)
+                + (fma(t284, t669, fma(t283, t668, t282 * t666))
+                    - fma(t287, t662, t285 * t664)));
+        let t815 = fma(-t278, t661, fma(t277, t660, t276 * t658))
+            - fma(-t276, t678, t277 * t677)
+            + (fma(t16, t671, t14 * t672) + fma(-t273, t675, t274 * t674)
+                + (fma(t284, t670, fma(t283, t669, t282 * t667))
+                    + fma(t285, t663, t286 * t662)));
+        let t816 = fma(
+            T::lit(2.0),
+            fma(t278, t681, t277 * t682),
+            fma(t57, t285, fma(-t283, t664, t284 * t663)) - fma(t18, t675, t16 * t676),
+        );
+        let t817 = fma(
+            -T::lit(2.0),
+            fma(t276, t682, t278 * t680),
+            fma(-t14, t676, t18 * t674) + fma(t57, t286, fma(t282, t664, t284 * t662)),
+        );
+        let t818 = fma(
+            T::lit(2.0),
+            fma(-t277, t680, t276 * t681),
+            fma(t16, t674, t14 * t675) + fma(t57, t287, -fma(t283, t662, t282 * t663)),
+        );
+        let t819 = fma(
+            T::lit(2.0),
+            fma(-t278, t667, fma(t277, t666, t276 * t665))
+                + fma(-t281, t663, t280 * t664),
+            t804 - t807,
+        );
+        let t820 = fma(
+            T::lit(2.0),
+            fma(-t278, t669, fma(t277, t668, t276 * t666))
+                - fma(t281, t662, t279 * t664),
+            t805 - t808,
+        );
+        let t821 = fma(
+            T::lit(2.0),
+            fma(-t278, t670, fma(t277, t669, t276 * t667))
+                + fma(t279, t663, t280 * t662),
+            t806 + t809,
+        );
+        let t822 = fma(
+            T::lit(2.0),
+            fma(t57, t279, -fma(t278, t663, t277 * t664)),
+            (-T::lit(2.0)) * fma(t18, t681, t16 * t682),
+        );
+        let t823 = fma(
+            T::lit(2.0),
+            fma(t57, t280, fma(-t278, t662, t276 * t664)),
+            T::lit(2.0) * fma(-t14, t682, t18 * t680),
+        );
+        let t824 = fma(
+            T::lit(2.0),
+            fma(t57, t281, -fma(t277, t662, t276 * t663)),
+            T::lit(2.0) * fma(t16, t680, t14 * t681),
+        );
+        let t825 = fma(
+            t195, t803,
+            fma(-t194, t802, fma(t193, t801, fma(t11, t800, fma(t9, t799, t7 * t798)))),
+        );
+        let t826 = fma(
+            t115, t803,
+            fma(
+                -t114, t802,
+                fma(-t113, t801, fma(c_q2, t800, fma(-t5, t799, t3 * t798))),
+            ),
+        );
+        let t827 = fma(t62, t803, fma(s_q1, t799, c_q1 * t798));
+        let t828 = fma(t23, t640, fma(t21, t639, t19 * t638))
+            - fma(t354, t637, t355 * t636);
+        let t829 = fma(t23, t642, fma(t21, t641, t19 * t639))
+            - fma(t355, t635, t353 * t637);
+        let t830 = fma(t23, t643, fma(t21, t642, t19 * t640))
+            + fma(-t354, t635, t353 * t636);
+        let t831 = fma(t56, t353, fma(-t21, t637, t23 * t636));
+        let t832 = fma(-t56, t354, fma(t19, t637, t23 * t635));
+        let t833 = fma(t56, t355, -fma(t21, t635, t19 * t636));
+        let t834 = fma(t23, t631, fma(t21, t630, t19 * t629));
+        let t835 = fma(t23, t633, fma(t21, t632, t19 * t630));
+        let t836 = fma(t23, t634, fma(t21, t633, t19 * t631));
+        let t837 = fma(-t21, t652, t23 * t651);
+        let t838 = fma(-t23, t650, t19 * t652);
+        let t839 = fma(-t19, t651, t21 * t650);
+        let t840 = fma(T::lit(2.0), fma(t354, t655, t355 * t654), t834 + t837);
+        let t841 = fma(T::lit(2.0), fma(-t355, t653, t353 * t655), t835 + t838);
+        let t842 = fma(-T::lit(2.0), fma(t353, t654, t354 * t653), t836 + t839);
+        let t843 = fma(t358, t631, fma(t357, t630, t356 * t629))
+            - fma(-t357, t652, t358 * t651)
+            + (fma(-t23, t645, t21 * t646) - fma(t355, t648, t354 * t649)
+                + (fma(t364, t640, fma(t363, t639, t362 * t638))
+                    + fma(-t367, t636, t366 * t637)));
+        let t844 = fma(t358, t633, fma(t357, t632, t356 * t630))
+            - fma(-t358, t650, t356 * t652)
+            + (fma(-t19, t646, t23 * t644) + fma(-t353, t649, t355 * t647)
+                + (fma(t364, t642, fma(t363, t641, t362 * t639))
+                    - fma(t367, t635, t365 * t637)));
+        let t845 = fma(t358, t634, fma(t357, t633, t356 * t631))
+            - fma(-t356, t651, t357 * t650)
+            + (fma(-t21, t644, t19 * t645) + fma(t354, t647, t353 * t648)
+                + (fma(t364, t643, fma(t363, t642, t362 * t640))
+                    + fma(t365, t636, t366 * t635)));
+        let t846 = fma(
+            T::lit(2.0),
+            fma(-t358, t654, t357 * t655),
+            fma(-t23, t648, t21 * t649) + fma(t56, t365, fma(-t363, t637, t364 * t636)),
+        );
+        let t847 = fma(
+            T::lit(2.0),
+            fma(-t356, t655, t358 * t653),
+            fma(-t19, t649, t23 * t647) + fma(t56, t366, fma(t362, t637, t364 * t635)),
+        );
+        let t848 = fma(
+            T::lit(2.0),
+            fma(-t357, t653, t356 * t654),
+            fma(-t21, t647, t19 * t648) + fma(t56, t367, -fma(t363, t635, t362 * t636)),
+        );
+        let t849 = fma(
+            T::lit(2.0),
+            fma(t358, t640, fma(t357, t639, t356 * t638))
+                + fma(-t361, t636, t360 * t637),
+            t834 - t837,
+        );
+        let t850 = fma(
+            T::lit(2.0),
+            fma(t358, t642, fma(t357, t641, t356 * t639)) - fma(t361, t635, t359 * t637),
+            t835 - t838,
+        );
+        let t851 = fma(
+            T::lit(2.0),
+            fma(t358, t643, fma(t357, t642, t356 * t640)) + fma(t359, t636, t360 * t635),
+            t836 - t839,
+        );
+        let t852 = fma(
+            T::lit(2.0),
+            fma(t56, t359, fma(-t357, t637, t358 * t636)),
+            T::lit(2.0) * fma(-t23, t654, t21 * t655),
+        );
+        let t853 = fma(
+            T::lit(2.0),
+            fma(t56, t360, fma(t356, t637, t358 * t635)),
+            T::lit(2.0) * fma(-t19, t655, t23 * t653),
+        );
+        let t854 = fma(
+            T::lit(2.0),
+            fma(t56, t361, -fma(t357, t635, t356 * t636)),
+            T::lit(2.0) * fma(-t21, t653, t19 * t654),
+        );
+        let t855 = fma(
+            t275, t833,
+            fma(
+                -t274, t832,
+                fma(-t273, t831, fma(t18, t830, fma(-t16, t829, t14 * t828))),
+            ),
+        );
+        let t856 = fma(
+            t195, t833,
+            fma(-t194, t832, fma(t193, t831, fma(t11, t830, fma(t9, t829, t7 * t828)))),
+        );
+        let t857 = fma(
+            t115, t833,
+            fma(
+                -t114, t832,
+                fma(-t113, t831, fma(c_q2, t830, fma(-t5, t829, t3 * t828))),
+            ),
+        );
+        let t858 = fma(t62, t833, fma(s_q1, t829, c_q1 * t828));
+        let t859 = fma(t30, t613, fma(-t28, t612, t26 * t611))
+            - fma(t434, t610, t435 * t609);
+        let t860 = fma(t30, t615, fma(-t28, t614, t26 * t612))
+            + fma(-t435, t608, t433 * t610);
+        let t861 = fma(t30, t616, fma(-t28, t615, t26 * t613))
+            - fma(t433, t609, t434 * t608);
+        let t862 = fma(-t55, t433, fma(t30, t609, t28 * t610));
+        let t863 = fma(-t55, t434, fma(t26, t610, t30 * t608));
+        let t864 = fma(t55, t435, fma(-t26, t609, t28 * t608));
+        let t865 = fma(t30, t604, fma(-t28, t603, t26 * t602));
+        let t866 = fma(t30, t606, fma(-t28, t605, t26 * t603));
+        let t867 = fma(t30, t607, fma(-t28, t606, t26 * t604));
+        let t868 = fma(t28, t625, t30 * t624);
+        let t869 = fma(-t30, t623, t26 * t625);
+        let t870 = fma(t26, t624, t28 * t623);
+        let t871 = fma(T::lit(2.0), fma(t434, t628, t435 * t627), t865 + t868);
+        let t872 = fma(-T::lit(2.0), fma(t435, t626, t433 * t628), t866 + t869);
+        let t873 = fma(T::lit(2.0), fma(-t434, t626, t433 * t627), t867 - t870);
+        let t874 = fma(-t438, t604, fma(t437, t603, t436 * t602))
+            + fma(t437, t625, t438 * t624)
+            + (fma(t444, t613, fma(t443, t612, t442 * t611))
+                + fma(-t447, t609, t446 * t610)
+                - (fma(t30, t618, t28 * t619) + fma(t435, t621, t434 * t622)));
+        let t875 = fma(-t438, t606, fma(t437, t605, t436 * t603))
+            - fma(t438, t623, t436 * t625)
+            + (fma(-t26, t619, t30 * t617) + fma(t433, t622, t435 * t620)
+                + (fma(t444, t615, fma(t443, t614, t442 * t612))
+                    - fma(t447, t608, t445 * t610)));
+        let t876 = fma(-t438, t607, fma(t437, t606, t436 * t604))
+            - fma(-t436, t624, t437 * t623)
+            + (fma(t28, t617, t26 * t618) + fma(-t433, t621, t434 * t620)
+                + (fma(t444, t616, fma(t443, t615, t442 * t613))
+                    + fma(t445, t609, t446 * t608)));
+        let t877 = fma(
+            T::lit(2.0),
+            fma(t438, t627, t437 * t628),
+            fma(t55, t445, fma(-t443, t610, t444 * t609)) - fma(t30, t621, t28 * t622),
+        );
+        let t878 = fma(
+            -T::lit(2.0),
+            fma(t436, t628, t438 * t626),
+            fma(-t26, t622, t30 * t620) + fma(t55, t446, fma(t442, t610, t444 * t608)),
+        );
+        let t879 = fma(
+            T::lit(2.0),
+            fma(-t437, t626, t436 * t627),
+            fma(t28, t620, t26 * t621) + fma(t55, t447, -fma(t443, t608, t442 * t609)),
+        );
+        let t880 = fma(
+            T::lit(2.0),
+            fma(-t438, t613, fma(t437, t612, t436 * t611))
+                + fma(-t441, t609, t440 * t610),
+            t865 - t868,
+        );
+        let t881 = fma(
+            T::lit(2.0),
+            fma(-t438, t615, fma(t437, t614, t436 * t612))
+                - fma(t441, t608, t439 * t610),
+            t866 - t869,
+        );
+        let t882 = fma(
+            T::lit(2.0),
+            fma(-t438, t616, fma(t437, t615, t436 * t613))
+                + fma(t439, t609, t440 * t608),
+            t867 + t870,
+        );
+        let t883 = fma(
+            T::lit(2.0),
+            fma(t55, t439, -fma(t438, t609, t437 * t610)),
+            (-T::lit(2.0)) * fma(t30, t627, t28 * t628),
+        );
+        let t884 = fma(
+            T::lit(2.0),
+            fma(t55, t440, fma(-t438, t608, t436 * t610)),
+            T::lit(2.0) * fma(-t26, t628, t30 * t626),
+        );
+        let t885 = fma(
+            T::lit(2.0),
+            fma(t55, t441, -fma(t437, t608, t436 * t609)),
+            T::lit(2.0) * fma(t28, t626, t26 * t627),
+        );
+        let t886 = fma(
+            t355, t864,
+            fma(-t354, t863, fma(t353, t862, fma(t23, t861, fma(t21, t860, t19 * t859)))),
+        );
+        let t887 = fma(
+            t275, t864,
+            fma(
+                -t274, t863,
+                fma(-t273, t862, fma(t18, t861, fma(-t16, t860, t14 * t859))),
+            ),
+        );
+        let t888 = fma(
+            t195, t864,
+            fma(-t194, t863, fma(t193, t862, fma(t11, t861, fma(t9, t860, t7 * t859)))),
+        );
+        let t889 = fma(
+            t115, t864,
+            fma(
+                -t114, t863,
+                fma(-t113, t862, fma(c_q2, t861, fma(-t5, t860, t3 * t859))),
+            ),
+        );
+        let t890 = fma(t62, t864, fma(s_q1, t860, c_q1 * t859));
+        let t891 = fma(t35, t558, fma(t33, t557, t31 * t556))
+            - fma(t514, t545, t515 * t544);
+        let t892 = fma(t35, t560, fma(t33, t559, t31 * t557))
+            - fma(t515, t543, t513 * t545);
+        let t893 = fma(t35, t561, fma(t33, t560, t31 * t558))
+            + fma(-t514, t543, t513 * t544);
+        let t894 = fma(p.m8, t513, fma(-t33, t545, t35 * t544));
         [
-            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779, t780,
-            t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793, t794,
-            t795, t796, t797, t798, t799, t800, t801, t802, t803,
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t785, t786,
+            t787, t788, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
+            t801, t802, t803, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820,
+            t821, t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t840,
+            t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t854,
+            t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t871, t872, t873, t874,
+            t875, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888,
+            t889, t890, t891, t892, t893, t894,
         ]
     };
-    [
+    let [t895, t896, t903, t904, t905, t906, t907, t908, t909, t910, t911, t912, t913,
+    t914, t915, t916, t917, t918, t919, t920, t921, t922, t923] = {
+        let t895 = fma(-p.m8, t514, fma(t31, t545, t35 * t543));
+        let t896 = fma(p.m8, t515, -fma(t33, t543, t31 * t544));
+        let t897 = fma(t35, t598, fma(t33, t597, t31 * t596));
+        let t898 = fma(t35, t600, fma(t33, t599, t31 * t597));
+        let t899 = fma(t35, t601, fma(t33, t600, t31 * t598));
+        let t900 = fma(-t33, t576, t35 * t575);
+        let t901 = fma(-t35, t574, t31 * t576);
+        let t902 = fma(-t31, t575, t33 * t574);
+        let t903 = fma(T::lit(2.0), fma(t514, t579, t515 * t578), t897 + t900);
+        let t904 = fma(T::lit(2.0), fma(-t515, t577, t513 * t579), t898 + t901);
+        let t905 = fma(-T::lit(2.0), fma(t513, t578, t514 * t577), t899 + t902);
+        let t906 = fma(t518, t598, fma(t517, t597, t516 * t596))
+            - fma(-t517, t576, t518 * t575)
+            + (fma(-t35, t581, t33 * t582) - fma(t515, t584, t514 * t585)
+                + (fma(t524, t558, fma(t523, t557, t522 * t556))
+                    + fma(-t527, t544, t526 * t545)));
+        let t907 = fma(t518, t600, fma(t517, t599, t516 * t597))
+            - fma(-t518, t574, t516 * t576)
+            + (fma(-t31, t582, t35 * t580) + fma(-t513, t585, t515 * t583)
+                + (fma(t524, t560, fma(t523, t559, t522 * t557))
+                    - fma(t527, t543, t525 * t545)));
+        let t908 = fma(t518, t601, fma(t517, t600, t516 * t598))
+            - fma(-t516, t575, t517 * t574)
+            + (fma(-t33, t580, t31 * t581) + fma(t514, t583, t513 * t584)
+                + (fma(t524, t561, fma(t523, t560, t522 * t558))
+                    + fma(t525, t544, t526 * t543)));
+        let t909 = fma(
+            T::lit(2.0),
+            fma(-t518, t578, t517 * t579),
+            fma(-t35, t584, t33 * t585) + fma(p.m8, t525, fma(-t523, t545, t524 * t544)),
+        );
+        let t910 = fma(
+            T::lit(2.0),
+            fma(-t516, t579, t518 * t577),
+            fma(-t31, t585, t35 * t583) + fma(p.m8, t526, fma(t522, t545, t524 * t543)),
+        );
+        let t911 = fma(
+            T::lit(2.0),
+            fma(-t517, t577, t516 * t578),
+            fma(-t33, t583, t31 * t584) + fma(p.m8, t527, -fma(t523, t543, t522 * t544)),
+        );
+        let t912 = fma(
+            T::lit(2.0),
+            fma(t518, t558, fma(t517, t557, t516 * t556))
+                + fma(-t521, t544, t520 * t545),
+            t897 - t900,
+        );
+        let t913 = fma(
+            T::lit(2.0),
+            fma(t518, t560, fma(t517, t559, t516 * t557)) - fma(t521, t543, t519 * t545),
+            t898 - t901,
+        );
+        let t914 = fma(
+            T::lit(2.0),
+            fma(t518, t561, fma(t517, t560, t516 * t558)) + fma(t519, t544, t520 * t543),
+            t899 - t902,
+        );
+        let t915 = fma(
+            T::lit(2.0),
+            fma(p.m8, t519, fma(-t517, t545, t518 * t544)),
+            T::lit(2.0) * fma(-t35, t578, t33 * t579),
+        );
+        let t916 = fma(
+            T::lit(2.0),
+            fma(p.m8, t520, fma(t516, t545, t518 * t543)),
+            T::lit(2.0) * fma(-t31, t579, t35 * t577),
+        );
+        let t917 = fma(
+            T::lit(2.0),
+            fma(p.m8, t521, -fma(t517, t543, t516 * t544)),
+            T::lit(2.0) * fma(-t33, t577, t31 * t578),
+        );
+        let t918 = fma(
+            t435, t896,
+            fma(
+                -t434, t895,
+                fma(-t433, t894, fma(t30, t893, fma(-t28, t892, t26 * t891))),
+            ),
+        );
+        let t919 = fma(
+            t355, t896,
+            fma(-t354, t895, fma(t353, t894, fma(t23, t893, fma(t21, t892, t19 * t891)))),
+        );
+        let t920 = fma(
+            t275, t896,
+            fma(
+                -t274, t895,
+                fma(-t273, t894, fma(t18, t893, fma(-t16, t892, t14 * t891))),
+            ),
+        );
+        let t921 = fma(
+            t195, t896,
+            fma(-t194, t895, fma(t193, t894, fma(t11, t893, fma(t9, t892, t7 * t891)))),
+        );
+        let t922 = fma(
+            t115, t896,
+            fma(
+                -t114, t895,
+                fma(-t113, t894, fma(c_q2, t893, fma(-t5, t892, t3 * t891))),
+            ),
+        );
+        let t923 = fma(t62, t896, fma(s_q1, t892, c_q1 * t891));
         [
-            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-            zero, zero, p.g, zero, zero, t749, t751,
-            fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t89 + t726),
-            fma(t1, p.m1, t745),
-            fma(t0, p.m1, t744),
-            zero,
-            t741 + t757,
-            t743 - t756,
-            t111 + (t109 + t109 + (t110 + t110)) + t717,
-            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-        ],
-        [
-            c_q1, s_q1, zero, zero, zero, t63, -t44, t43, zero, zero, zero, zero, -t46, t45, zero,
-            zero, zero, -t54,
-            fma(-t63, t745, fma(s_q1, t748, c_q1 * t747)),
-            fma(-t63, t744, fma(s_q1, t750, c_q1 * t748)),
-            fma(s_q1, t751, c_q1 * t749),
-            -(s_q1 * t746),
-            c_q1 * t746,
-            fma(t60, t63, -fma(s_q1, t744, c_q1 * t745)),
-            fma(T::lit(2.0), t63 * t760, t762 - t765),
-            fma(-T::lit(2.0), t63 * t759, t763 + t766),
-            t764 + t767,
-            fma(t43, t758, fma(-t44, t739, t43 * t740))
-                + (fma(-t63, t754, s_q1 * t752)
-                    + fma(t54, t745, fma(-t46, t747, t45 * t748))),
-            fma(t44, t758, fma(-t44, t740, t43 * t742))
-                + (fma(-c_q1, t752, t63 * t753)
-                    + fma(t54, t744, fma(-t46, t748, t45 * t750))),
-            fma(-t44, t741, t43 * t743) - fma(t44, t757, t43 * t756)
-                + (fma(
-                    -s_q1,
-                    fma(ddq1, t86, fma(t69, t85, t68 * t84)) + fma(-t67, t73, p.g * t74)
-                        + fma(-t66, t100, fma(-dq1, t102, t65 * t96)) + t727,
-                    c_q1
-                        * (fma(-t67, t72, fma(ddq1, t88, fma(t69, t87, t68 * t85)))
-                            + fma(t66, t99, fma(-t64, t96, dq1 * t101)) + t728),
-                ) + fma(-t46, t749, t45 * t751)),
-            fma(T::lit(2.0), t43 * t761, fma(-t45, t746, s_q1 * t755)),
-            fma(T::lit(2.0), t44 * t761, -fma(t46, t746, c_q1 * t755)),
-            fma(
-                -T::lit(2.0),
-                fma(t43, t759, t44 * t760),
-                fma(-s_q1, t753, c_q1 * t754)
-                    + fma(-t54, t60, fma(-t45, t744, t46 * t745)),
-            ),
-            fma(T::lit(2.0), fma(-t44, t747, t43 * t748), t762 + t765),
-            fma(T::lit(2.0), fma(-t44, t748, t43 * t750), t763 - t766),
-            fma(T::lit(2.0), fma(-t44, t749, t43 * t751), t764 - t767),
-            fma(-T::lit(2.0), t43 * t746, T::lit(2.0) * (s_q1 * t761)),
-            fma(-T::lit(2.0), t44 * t746, (-T::lit(2.0)) * (c_q1 * t761)),
-            fma(
-                T::lit(2.0),
-                fma(-t43, t744, t44 * t745),
-                T::lit(2.0) * fma(-s_q1, t759, c_q1 * t760),
-            ),
-        ],
-        [
-            t3, -t5, c_q2, -t115, -t116, t117, t118, t119, -t120, t122, t123, t121, t124, t125,
-            t126, t127, t128, t129,
-            fma(c_q2, t723, fma(-t5, t722, t3 * t721)) - fma(t116, t720, t117 * t719),
-            fma(c_q2, t725, fma(-t5, t724, t3 * t722)) + fma(-t117, t718, t115 * t720),
-            fma(c_q2, t726, fma(-t5, t725, t3 * t723)) - fma(t115, t719, t116 * t718),
-            fma(-t59, t115, fma(c_q2, t719, t5 * t720)),
-            fma(-t59, t116, fma(t3, t720, c_q2 * t718)),
-            fma(t59, t117, fma(-t3, t719, t5 * t718)),
-            fma(T::lit(2.0), fma(t116, t738, t117 * t737), t768 + t771),
-            fma(-T::lit(2.0), fma(t117, t736, t115 * t738), t769 + t772),
-            fma(T::lit(2.0), fma(-t116, t736, t115 * t737), t770 - t773),
-            fma(-t120, t714, fma(t119, t713, t118 * t712)) + fma(t119, t735, t120 * t734)
-                + (fma(t126, t723, fma(t125, t722, t124 * t721))
-                    + fma(-t129, t719, t128 * t720)
-                    - (fma(c_q2, t728, t5 * t729) + fma(t117, t731, t116 * t732))),
-            fma(-t120, t716, fma(t119, t715, t118 * t713)) - fma(t120, t733, t118 * t735)
-                + (fma(-t3, t729, c_q2 * t727) + fma(t115, t732, t117 * t730)
-                    + (fma(t126, t725, fma(t125, t724, t124 * t722))
-                        - fma(t129, t718, t127 * t720))),
-            fma(-t120, t717, fma(t119, t716, t118 * t714))
-                - fma(-t118, t734, t119 * t733)
-                + (fma(t5, t727, t3 * t728) + fma(-t115, t731, t116 * t730)
-                    + (fma(t126, t726, fma(t125, t725, t124 * t723))
-                        + fma(t127, t719, t128 * t718))),
-            fma(
-                T::lit(2.0),
-                fma(t120, t737, t119 * t738),
-                fma(t59, t127, fma(-t125, t720, t126 * t719))
-                    - fma(c_q2, t731, t5 * t732),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t118, t738, t120 * t736),
-                fma(-t3, t732, c_q2 * t730)
-                    + fma(t59, t128, fma(t124, t720, t126 * t718)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t119, t736, t118 * t737),
-                fma(t5, t730, t3 * t731) + fma(t59, t129, -fma(t125, t718, t124 * t719)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t120, t723, fma(t119, t722, t118 * t721))
-                    + fma(-t121, t719, t123 * t720),
-                t768 - t771,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t120, t725, fma(t119, t724, t118 * t722))
-                    - fma(t121, t718, t122 * t720),
-                t769 - t772,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t120, t726, fma(t119, t725, t118 * t723))
-                    + fma(t122, t719, t123 * t718),
-                t770 + t773,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t59, t122, -fma(t120, t719, t119 * t720)),
-                (-T::lit(2.0)) * fma(c_q2, t737, t5 * t738),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t59, t123, fma(-t120, t718, t118 * t720)),
-                T::lit(2.0) * fma(-t3, t738, c_q2 * t736),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t59, t121, -fma(t119, t718, t118 * t719)),
-                T::lit(2.0) * fma(t5, t736, t3 * t737),
-            ),
-        ],
-        [
-            t7, t9, t11, t195, -t196, t197, t198, t199, t200, t201, t202, t203, t204, t205, t206,
-            t207, t208, t209,
-            fma(t11, t696, fma(t9, t695, t7 * t694)) - fma(t196, t693, t197 * t692),
-            fma(t11, t698, fma(t9, t697, t7 * t695)) - fma(t197, t691, t195 * t693),
-            fma(t11, t699, fma(t9, t698, t7 * t696)) + fma(-t196, t691, t195 * t692),
-            fma(t58, t195, fma(-t9, t693, t11 * t692)),
-            fma(-t58, t196, fma(t7, t693, t11 * t691)),
-            fma(t58, t197, -fma(t9, t691, t7 * t692)),
-            fma(T::lit(2.0), fma(t196, t711, t197 * t710), t774 + t777),
-            fma(T::lit(2.0), fma(-t197, t709, t195 * t711), t775 + t778),
-            fma(-T::lit(2.0), fma(t195, t710, t196 * t709), t776 + t779),
-            fma(t200, t687, fma(t199, t686, t198 * t685)) - fma(-t199, t708, t200 * t707)
-                + (fma(-t11, t701, t9 * t702) - fma(t197, t704, t196 * t705)
-                    + (fma(t206, t696, fma(t205, t695, t204 * t694))
-                        + fma(-t209, t692, t208 * t693))),
-            fma(t200, t689, fma(t199, t688, t198 * t686)) - fma(-t200, t706, t198 * t708)
-                + (fma(-t7, t702, t11 * t700) + fma(-t195, t705, t197 * t703)
-                    + (fma(t206, t698, fma(t205, t697, t204 * t695))
-                        - fma(t209, t691, t207 * t693))),
-            fma(t200, t690, fma(t199, t689, t198 * t687)) - fma(-t198, t707, t199 * t706)
-                + (fma(-t9, t700, t7 * t701) + fma(t196, t703, t195 * t704)
-                    + (fma(t206, t699, fma(t205, t698, t204 * t696))
-                        + fma(t207, t692, t208 * t691))),
-            fma(
-                T::lit(2.0),
-                fma(-t200, t710, t199 * t711),
-                fma(-t11, t704, t9 * t705)
-                    + fma(t58, t207, fma(-t205, t693, t206 * t692)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t198, t711, t200 * t709),
-                fma(-t7, t705, t11 * t703) + fma(t58, t208, fma(t204, t693, t206 * t691)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t199, t709, t198 * t710),
-                fma(-t9, t703, t7 * t704) + fma(t58, t209, -fma(t205, t691, t204 * t692)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t200, t696, fma(t199, t695, t198 * t694))
-                    + fma(-t203, t692, t202 * t693),
-                t774 - t777,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t200, t698, fma(t199, t697, t198 * t695))
-                    - fma(t203, t691, t201 * t693),
-                t775 - t778,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t200, t699, fma(t199, t698, t198 * t696))
-                    + fma(t201, t692, t202 * t691),
-                t776 - t779,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t58, t201, fma(-t199, t693, t200 * t692)),
-                T::lit(2.0) * fma(-t11, t710, t9 * t711),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t58, t202, fma(t198, t693, t200 * t691)),
-                T::lit(2.0) * fma(-t7, t711, t11 * t709),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t58, t203, -fma(t199, t691, t198 * t692)),
-                T::lit(2.0) * fma(-t9, t709, t7 * t710),
-            ),
-        ],
-        [
-            t14, -t16, t18, -t275, -t276, t277, t278, t279, -t280, t281, t282, t283, t284, t285,
-            t286, t287, t288, t289,
-            fma(t18, t669, fma(-t16, t668, t14 * t667)) - fma(t276, t666, t277 * t665),
-            fma(t18, t671, fma(-t16, t670, t14 * t668)) + fma(-t277, t664, t275 * t666),
-            fma(t18, t672, fma(-t16, t671, t14 * t669)) - fma(t275, t665, t276 * t664),
-            fma(-t57, t275, fma(t18, t665, t16 * t666)),
-            fma(-t57, t276, fma(t14, t666, t18 * t664)),
-            fma(t57, t277, fma(-t14, t665, t16 * t664)),
-            fma(T::lit(2.0), fma(t276, t684, t277 * t683), t780 + t783),
-            fma(-T::lit(2.0), fma(t277, t682, t275 * t684), t781 + t784),
-            fma(T::lit(2.0), fma(-t276, t682, t275 * t683), t782 - t785),
-            fma(-t280, t660, fma(t279, t659, t278 * t658)) + fma(t279, t681, t280 * t680)
-                + (fma(t286, t669, fma(t285, t668, t284 * t667))
-                    + fma(-t289, t665, t288 * t666)
-                    - (fma(t18, t674, t16 * t675) + fma(t277, t677, t276 * t678))),
-            fma(-t280, t662, fma(t279, t661, t278 * t659)) - fma(t280, t679, t278 * t681)
-                + (fma(-t14, t675, t18 * t673) + fma(t275, t678, t277 * t676)
-                    + (fma(t286, t671, fma(t285, t670, t284 * t668))
-                        - fma(t289, t664, t287 * t666))),
-            fma(-t280, t663, fma(t279, t662, t278 * t660))
-                - fma(-t278, t680, t279 * t679)
-                + (fma(t16, t673, t14 * t674) + fma(-t275, t677, t276 * t676)
-                    + (fma(t286, t672, fma(t285, t671, t284 * t669))
-                        + fma(t287, t665, t288 * t664))),
-            fma(
-                T::lit(2.0),
-                fma(t280, t683, t279 * t684),
-                fma(t57, t287, fma(-t285, t666, t286 * t665))
-                    - fma(t18, t677, t16 * t678),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t278, t684, t280 * t682),
-                fma(-t14, t678, t18 * t676)
-                    + fma(t57, t288, fma(t284, t666, t286 * t664)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t279, t682, t278 * t683),
-                fma(t16, t676, t14 * t677)
-                    + fma(t57, t289, -fma(t285, t664, t284 * t665)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t280, t669, fma(t279, t668, t278 * t667))
-                    + fma(-t283, t665, t282 * t666),
-                t780 - t783,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t280, t671, fma(t279, t670, t278 * t668))
-                    - fma(t283, t664, t281 * t666),
-                t781 - t784,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t280, t672, fma(t279, t671, t278 * t669))
-                    + fma(t281, t665, t282 * t664),
-                t782 + t785,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t57, t281, -fma(t280, t665, t279 * t666)),
-                (-T::lit(2.0)) * fma(t18, t683, t16 * t684),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t57, t282, fma(-t280, t664, t278 * t666)),
-                T::lit(2.0) * fma(-t14, t684, t18 * t682),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t57, t283, -fma(t279, t664, t278 * t665)),
-                T::lit(2.0) * fma(t16, t682, t14 * t683),
-            ),
-        ],
-        [
-            t19, t21, t23, t355, -t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366,
-            t367, t368, t369,
-            fma(t23, t642, fma(t21, t641, t19 * t640)) - fma(t356, t639, t357 * t638),
-            fma(t23, t644, fma(t21, t643, t19 * t641)) - fma(t357, t637, t355 * t639),
-            fma(t23, t645, fma(t21, t644, t19 * t642)) + fma(-t356, t637, t355 * t638),
-            fma(t56, t355, fma(-t21, t639, t23 * t638)),
-            fma(-t56, t356, fma(t19, t639, t23 * t637)),
-            fma(t56, t357, -fma(t21, t637, t19 * t638)),
-            fma(T::lit(2.0), fma(t356, t657, t357 * t656), t786 + t789),
-            fma(T::lit(2.0), fma(-t357, t655, t355 * t657), t787 + t790),
-            fma(-T::lit(2.0), fma(t355, t656, t356 * t655), t788 + t791),
-            fma(t360, t633, fma(t359, t632, t358 * t631)) - fma(-t359, t654, t360 * t653)
-                + (fma(-t23, t647, t21 * t648) - fma(t357, t650, t356 * t651)
-                    + (fma(t366, t642, fma(t365, t641, t364 * t640))
-                        + fma(-t369, t638, t368 * t639))),
-            fma(t360, t635, fma(t359, t634, t358 * t632)) - fma(-t360, t652, t358 * t654)
-                + (fma(-t19, t648, t23 * t646) + fma(-t355, t651, t357 * t649)
-                    + (fma(t366, t644, fma(t365, t643, t364 * t641))
-                        - fma(t369, t637, t367 * t639))),
-            fma(t360, t636, fma(t359, t635, t358 * t633)) - fma(-t358, t653, t359 * t652)
-                + (fma(-t21, t646, t19 * t647) + fma(t356, t649, t355 * t650)
-                    + (fma(t366, t645, fma(t365, t644, t364 * t642))
-                        + fma(t367, t638, t368 * t637))),
-            fma(
-                T::lit(2.0),
-                fma(-t360, t656, t359 * t657),
-                fma(-t23, t650, t21 * t651)
-                    + fma(t56, t367, fma(-t365, t639, t366 * t638)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t358, t657, t360 * t655),
-                fma(-t19, t651, t23 * t649)
-                    + fma(t56, t368, fma(t364, t639, t366 * t637)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t359, t655, t358 * t656),
-                fma(-t21, t649, t19 * t650)
-                    + fma(t56, t369, -fma(t365, t637, t364 * t638)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t360, t642, fma(t359, t641, t358 * t640))
-                    + fma(-t363, t638, t362 * t639),
-                t786 - t789,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t360, t644, fma(t359, t643, t358 * t641))
-                    - fma(t363, t637, t361 * t639),
-                t787 - t790,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t360, t645, fma(t359, t644, t358 * t642))
-                    + fma(t361, t638, t362 * t637),
-                t788 - t791,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t56, t361, fma(-t359, t639, t360 * t638)),
-                T::lit(2.0) * fma(-t23, t656, t21 * t657),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t56, t362, fma(t358, t639, t360 * t637)),
-                T::lit(2.0) * fma(-t19, t657, t23 * t655),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t56, t363, -fma(t359, t637, t358 * t638)),
-                T::lit(2.0) * fma(-t21, t655, t19 * t656),
-            ),
-        ],
-        [
-            t26, -t28, t30, -t435, -t436, t437, t438, t439, -t440, t441, t442, t443, t444, t445,
-            t446, t447, t448, t449,
-            fma(t30, t615, fma(-t28, t614, t26 * t613)) - fma(t436, t612, t437 * t611),
-            fma(t30, t617, fma(-t28, t616, t26 * t614)) + fma(-t437, t610, t435 * t612),
-            fma(t30, t618, fma(-t28, t617, t26 * t615)) - fma(t435, t611, t436 * t610),
-            fma(-t55, t435, fma(t30, t611, t28 * t612)),
-            fma(-t55, t436, fma(t26, t612, t30 * t610)),
-            fma(t55, t437, fma(-t26, t611, t28 * t610)),
-            fma(T::lit(2.0), fma(t436, t630, t437 * t629), t792 + t795),
-            fma(-T::lit(2.0), fma(t437, t628, t435 * t630), t793 + t796),
-            fma(T::lit(2.0), fma(-t436, t628, t435 * t629), t794 - t797),
-            fma(-t440, t606, fma(t439, t605, t438 * t604)) + fma(t439, t627, t440 * t626)
-                + (fma(t446, t615, fma(t445, t614, t444 * t613))
-                    + fma(-t449, t611, t448 * t612)
-                    - (fma(t30, t620, t28 * t621) + fma(t437, t623, t436 * t624))),
-            fma(-t440, t608, fma(t439, t607, t438 * t605)) - fma(t440, t625, t438 * t627)
-                + (fma(-t26, t621, t30 * t619) + fma(t435, t624, t437 * t622)
-                    + (fma(t446, t617, fma(t445, t616, t444 * t614))
-                        - fma(t449, t610, t447 * t612))),
-            fma(-t440, t609, fma(t439, t608, t438 * t606))
-                - fma(-t438, t626, t439 * t625)
-                + (fma(t28, t619, t26 * t620) + fma(-t435, t623, t436 * t622)
-                    + (fma(t446, t618, fma(t445, t617, t444 * t615))
-                        + fma(t447, t611, t448 * t610))),
-            fma(
-                T::lit(2.0),
-                fma(t440, t629, t439 * t630),
-                fma(t55, t447, fma(-t445, t612, t446 * t611))
-                    - fma(t30, t623, t28 * t624),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t438, t630, t440 * t628),
-                fma(-t26, t624, t30 * t622)
-                    + fma(t55, t448, fma(t444, t612, t446 * t610)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t439, t628, t438 * t629),
-                fma(t28, t622, t26 * t623)
-                    + fma(t55, t449, -fma(t445, t610, t444 * t611)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t440, t615, fma(t439, t614, t438 * t613))
-                    + fma(-t443, t611, t442 * t612),
-                t792 - t795,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t440, t617, fma(t439, t616, t438 * t614))
-                    - fma(t443, t610, t441 * t612),
-                t793 - t796,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t440, t618, fma(t439, t617, t438 * t615))
-                    + fma(t441, t611, t442 * t610),
-                t794 + t797,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t55, t441, -fma(t440, t611, t439 * t612)),
-                (-T::lit(2.0)) * fma(t30, t629, t28 * t630),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t55, t442, fma(-t440, t610, t438 * t612)),
-                T::lit(2.0) * fma(-t26, t630, t30 * t628),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t55, t443, -fma(t439, t610, t438 * t611)),
-                T::lit(2.0) * fma(t28, t628, t26 * t629),
-            ),
-        ],
-        [
-            t31, t33, t35, t515, -t516, t517, t518, t519, t520, t521, t522, t523, t524, t525, t526,
-            t527, t528, t529,
-            fma(t35, t560, fma(t33, t559, t31 * t558)) - fma(t516, t547, t517 * t546),
-            fma(t35, t562, fma(t33, t561, t31 * t559)) - fma(t517, t545, t515 * t547),
-            fma(t35, t563, fma(t33, t562, t31 * t560)) + fma(-t516, t545, t515 * t546),
-            fma(p.m8, t515, fma(-t33, t547, t35 * t546)),
-            fma(-p.m8, t516, fma(t31, t547, t35 * t545)),
-            fma(p.m8, t517, -fma(t33, t545, t31 * t546)),
-            fma(T::lit(2.0), fma(t516, t581, t517 * t580), t798 + t801),
-            fma(T::lit(2.0), fma(-t517, t579, t515 * t581), t799 + t802),
-            fma(-T::lit(2.0), fma(t515, t580, t516 * t579), t800 + t803),
-            fma(t520, t600, fma(t519, t599, t518 * t598)) - fma(-t519, t578, t520 * t577)
-                + (fma(-t35, t583, t33 * t584) - fma(t517, t586, t516 * t587)
-                    + (fma(t526, t560, fma(t525, t559, t524 * t558))
-                        + fma(-t529, t546, t528 * t547))),
-            fma(t520, t602, fma(t519, t601, t518 * t599)) - fma(-t520, t576, t518 * t578)
-                + (fma(-t31, t584, t35 * t582) + fma(-t515, t587, t517 * t585)
-                    + (fma(t526, t562, fma(t525, t561, t524 * t559))
-                        - fma(t529, t545, t527 * t547))),
-            fma(t520, t603, fma(t519, t602, t518 * t600)) - fma(-t518, t577, t519 * t576)
-                + (fma(-t33, t582, t31 * t583) + fma(t516, t585, t515 * t586)
-                    + (fma(t526, t563, fma(t525, t562, t524 * t560))
-                        + fma(t527, t546, t528 * t545))),
-            fma(
-                T::lit(2.0),
-                fma(-t520, t580, t519 * t581),
-                fma(-t35, t586, t33 * t587)
-                    + fma(p.m8, t527, fma(-t525, t547, t526 * t546)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t518, t581, t520 * t579),
-                fma(-t31, t587, t35 * t585)
-                    + fma(p.m8, t528, fma(t524, t547, t526 * t545)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t519, t579, t518 * t580),
-                fma(-t33, t585, t31 * t586)
-                    + fma(p.m8, t529, -fma(t525, t545, t524 * t546)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t520, t560, fma(t519, t559, t518 * t558))
-                    + fma(-t523, t546, t522 * t547),
-                t798 - t801,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t520, t562, fma(t519, t561, t518 * t559))
-                    - fma(t523, t545, t521 * t547),
-                t799 - t802,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t520, t563, fma(t519, t562, t518 * t560))
-                    + fma(t521, t546, t522 * t545),
-                t800 - t803,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m8, t521, fma(-t519, t547, t520 * t546)),
-                T::lit(2.0) * fma(-t35, t580, t33 * t581),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m8, t522, fma(t518, t547, t520 * t545)),
-                T::lit(2.0) * fma(-t31, t581, t35 * t579),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(p.m8, t523, -fma(t519, t545, t518 * t546)),
-                T::lit(2.0) * fma(-t33, t579, t31 * t580),
-            ),
-        ],
-    ]
-}
-/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
-///
-/// Cost: 3243 additions, 3633 multiplications, 0 divisions, 8 sin_cos calls (6884 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (6042 with the recursive form).
-#[inline]
-pub fn linearisation_terms<T: crate::Number>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-    qdd: &nalgebra::SVector<T, DOF>,
-    tau: &nalgebra::SVector<T, NU>,
-) -> (
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-) {
-    let _ = tau;
-    crate::recursion::linearisation(
-        &linearisation_vectors(p, q, qd, qdd),
-        &[None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6)],
+            t895, t896, t903, t904, t905, t906, t907, t908, t909, t910, t911, t912, t913, t914,
+            t915, t916, t917, t918, t919, t920, t921, t922, t923,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, fma(t1, t1, t0 * t0), p.izz1) + (t88 + t724),
+                    t748, t758, t775, t800, t830, t861, t893,
+                ],
+                [
+                    t748,
+                    fma(t62, t751, fma(s_q1, t750, c_q1 * t749)),
+                    t771, t797, t827, t858, t890, t923,
+                ],
+                [
+                    t758, t771,
+                    fma(
+                        t115, t761,
+                        fma(
+                            -t114, t760,
+                            fma(-t113, t759, fma(c_q2, t758, fma(-t5, t757, t3 * t756))),
+                        ),
+                    ),
+                    t796, t826, t857, t889, t922,
+                ],
+                [
+                    t775, t797, t796,
+                    fma(
+                        t195, t778,
+                        fma(
+                            -t194, t777,
+                            fma(t193, t776, fma(t11, t775, fma(t9, t774, t7 * t773))),
+                        ),
+                    ),
+                    t825, t856, t888, t921,
+                ],
+                [
+                    t800, t827, t826, t825,
+                    fma(
+                        t275, t803,
+                        fma(
+                            -t274, t802,
+                            fma(-t273, t801, fma(t18, t800, fma(-t16, t799, t14 * t798))),
+                        ),
+                    ),
+                    t855, t887, t920,
+                ],
+                [
+                    t830, t858, t857, t856, t855,
+                    fma(
+                        t355, t833,
+                        fma(
+                            -t354, t832,
+                            fma(t353, t831, fma(t23, t830, fma(t21, t829, t19 * t828))),
+                        ),
+                    ),
+                    t886, t919,
+                ],
+                [
+                    t861, t890, t889, t888, t887, t886,
+                    fma(
+                        t435, t864,
+                        fma(
+                            -t434, t863,
+                            fma(-t433, t862, fma(t30, t861, fma(-t28, t860, t26 * t859))),
+                        ),
+                    ),
+                    t918,
+                ],
+                [
+                    t893, t923, t922, t921, t920, t919, t918,
+                    fma(
+                        t515, t896,
+                        fma(
+                            -t514, t895,
+                            fma(t513, t894, fma(t35, t893, fma(t33, t892, t31 * t891))),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.g * fma(t1, p.m1, t741)),
+                    p.g * (s_q1 * (t73 + t718)),
+                    -(p.g * t759),
+                    -(p.g * t776),
+                    -(p.g * t801),
+                    -(p.g * t831),
+                    -(p.g * t862),
+                    -(p.g * t894),
+                ],
+                [
+                    -(fma(-t44, t738, t43 * t739) - fma(t44, t746, t43 * t745)
+                        + (fma(
+                            -s_q1,
+                            fma(ddq1, t85, fma(t68, t84, t67 * t83))
+                                + fma(-t66, t72, p.g * t73)
+                                + fma(-t65, t99, fma(-dq1, t101, t64 * t95)) + t725,
+                            c_q1
+                                * (fma(-t66, t71, fma(ddq1, t87, fma(t68, t86, t67 * t84)))
+                                    + fma(t65, t98, fma(-t63, t95, dq1 * t100)) + t726),
+                        ) + fma(-t46, t743, t45 * t744))),
+                    -(fma(-t54, t751, fma(-t46, t749, t45 * t750))
+                        + fma(-t44, t754, t43 * t755)),
+                    -(fma(-t54, t761, fma(-t46, t756, t45 * t757))
+                        + fma(-t44, t768, t43 * t769)),
+                    -(fma(-t54, t778, fma(-t46, t773, t45 * t774))
+                        + fma(-t44, t785, t43 * t786)),
+                    -(fma(-t54, t803, fma(-t46, t798, t45 * t799))
+                        + fma(-t44, t810, t43 * t811)),
+                    -(fma(-t54, t833, fma(-t46, t828, t45 * t829))
+                        + fma(-t44, t840, t43 * t841)),
+                    -(fma(-t54, t864, fma(-t46, t859, t45 * t860))
+                        + fma(-t44, t871, t43 * t872)),
+                    -(fma(-t54, t896, fma(-t46, t891, t45 * t892))
+                        + fma(-t44, t903, t43 * t904)),
+                ],
+                [
+                    -(fma(-t118, t715, fma(t117, t714, t116 * t712))
+                        - fma(-t116, t732, t117 * t731)
+                        + (fma(t5, t725, t3 * t726) + fma(-t113, t729, t114 * t728)
+                            + (fma(t124, t724, fma(t123, t723, t122 * t721))
+                                + fma(t125, t717, t126 * t716)))),
+                    -fma(
+                        t62,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t117, t734, t116 * t735),
+                            fma(t5, t728, t3 * t729)
+                                + fma(t59, t127, -fma(t123, t716, t122 * t717)),
+                        ),
+                        t772,
+                    ),
+                    -(fma(
+                        t127, t761,
+                        fma(
+                            t126, t760,
+                            fma(
+                                t125, t759,
+                                fma(t124, t758, fma(t123, t757, t122 * t756)),
+                            ),
+                        ),
+                    ) + fma(-t118, t770, fma(t117, t769, t116 * t768))),
+                    -(fma(
+                        t127, t778,
+                        fma(
+                            t126, t777,
+                            fma(
+                                t125, t776,
+                                fma(t124, t775, fma(t123, t774, t122 * t773)),
+                            ),
+                        ),
+                    ) + fma(-t118, t787, fma(t117, t786, t116 * t785))),
+                    -(fma(
+                        t127, t803,
+                        fma(
+                            t126, t802,
+                            fma(
+                                t125, t801,
+                                fma(t124, t800, fma(t123, t799, t122 * t798)),
+                            ),
+                        ),
+                    ) + fma(-t118, t812, fma(t117, t811, t116 * t810))),
+                    -(fma(
+                        t127, t833,
+                        fma(
+                            t126, t832,
+                            fma(
+                                t125, t831,
+                                fma(t124, t830, fma(t123, t829, t122 * t828)),
+                            ),
+                        ),
+                    ) + fma(-t118, t842, fma(t117, t841, t116 * t840))),
+                    -(fma(
+                        t127, t864,
+                        fma(
+                            t126, t863,
+                            fma(
+                                t125, t862,
+                                fma(t124, t861, fma(t123, t860, t122 * t859)),
+                            ),
+                        ),
+                    ) + fma(-t118, t873, fma(t117, t872, t116 * t871))),
+                    -(fma(
+                        t127, t896,
+                        fma(
+                            t126, t895,
+                            fma(
+                                t125, t894,
+                                fma(t124, t893, fma(t123, t892, t122 * t891)),
+                            ),
+                        ),
+                    ) + fma(-t118, t905, fma(t117, t904, t116 * t903))),
+                ],
+                [
+                    -t790,
+                    -fma(t62, t791, fma(s_q1, t789, c_q1 * t788)),
+                    -fma(
+                        t115, t791,
+                        fma(
+                            -t114,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t196, t709, t198 * t707),
+                                fma(-t7, t703, t11 * t701)
+                                    + fma(t58, t206, fma(t202, t691, t204 * t689)),
+                            ),
+                            fma(
+                                -t113,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(-t198, t708, t197 * t709),
+                                    fma(-t11, t702, t9 * t703)
+                                        + fma(t58, t205, fma(-t203, t691, t204 * t690)),
+                                ),
+                                fma(c_q2, t790, fma(-t5, t789, t3 * t788)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t207, t778,
+                        fma(
+                            t206, t777,
+                            fma(
+                                t205, t776,
+                                fma(t204, t775, fma(t203, t774, t202 * t773)),
+                            ),
+                        ),
+                    ) + fma(t198, t787, fma(t197, t786, t196 * t785))),
+                    -(fma(
+                        t207, t803,
+                        fma(
+                            t206, t802,
+                            fma(
+                                t205, t801,
+                                fma(t204, t800, fma(t203, t799, t202 * t798)),
+                            ),
+                        ),
+                    ) + fma(t198, t812, fma(t197, t811, t196 * t810))),
+                    -(fma(
+                        t207, t833,
+                        fma(
+                            t206, t832,
+                            fma(
+                                t205, t831,
+                                fma(t204, t830, fma(t203, t829, t202 * t828)),
+                            ),
+                        ),
+                    ) + fma(t198, t842, fma(t197, t841, t196 * t840))),
+                    -(fma(
+                        t207, t864,
+                        fma(
+                            t206, t863,
+                            fma(
+                                t205, t862,
+                                fma(t204, t861, fma(t203, t860, t202 * t859)),
+                            ),
+                        ),
+                    ) + fma(t198, t873, fma(t197, t872, t196 * t871))),
+                    -(fma(
+                        t207, t896,
+                        fma(
+                            t206, t895,
+                            fma(
+                                t205, t894,
+                                fma(t204, t893, fma(t203, t892, t202 * t891)),
+                            ),
+                        ),
+                    ) + fma(t198, t905, fma(t197, t904, t196 * t903))),
+                ],
+                [
+                    -t815,
+                    -fma(t62, t818, fma(s_q1, t814, c_q1 * t813)),
+                    -fma(
+                        t115, t818,
+                        fma(
+                            -t114, t817,
+                            fma(-t113, t816, fma(c_q2, t815, fma(-t5, t814, t3 * t813))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t818,
+                        fma(
+                            -t194, t817,
+                            fma(t193, t816, fma(t11, t815, fma(t9, t814, t7 * t813))),
+                        ),
+                    ),
+                    -(fma(
+                        t287, t803,
+                        fma(
+                            t286, t802,
+                            fma(
+                                t285, t801,
+                                fma(t284, t800, fma(t283, t799, t282 * t798)),
+                            ),
+                        ),
+                    ) + fma(-t278, t812, fma(t277, t811, t276 * t810))),
+                    -(fma(
+                        t287, t833,
+                        fma(
+                            t286, t832,
+                            fma(
+                                t285, t831,
+                                fma(t284, t830, fma(t283, t829, t282 * t828)),
+                            ),
+                        ),
+                    ) + fma(-t278, t842, fma(t277, t841, t276 * t840))),
+                    -(fma(
+                        t287, t864,
+                        fma(
+                            t286, t863,
+                            fma(
+                                t285, t862,
+                                fma(t284, t861, fma(t283, t860, t282 * t859)),
+                            ),
+                        ),
+                    ) + fma(-t278, t873, fma(t277, t872, t276 * t871))),
+                    -(fma(
+                        t287, t896,
+                        fma(
+                            t286, t895,
+                            fma(
+                                t285, t894,
+                                fma(t284, t893, fma(t283, t892, t282 * t891)),
+                            ),
+                        ),
+                    ) + fma(-t278, t905, fma(t277, t904, t276 * t903))),
+                ],
+                [
+                    -t845,
+                    -fma(t62, t848, fma(s_q1, t844, c_q1 * t843)),
+                    -fma(
+                        t115, t848,
+                        fma(
+                            -t114, t847,
+                            fma(-t113, t846, fma(c_q2, t845, fma(-t5, t844, t3 * t843))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t848,
+                        fma(
+                            -t194, t847,
+                            fma(t193, t846, fma(t11, t845, fma(t9, t844, t7 * t843))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t848,
+                        fma(
+                            -t274, t847,
+                            fma(-t273, t846, fma(t18, t845, fma(-t16, t844, t14 * t843))),
+                        ),
+                    ),
+                    -(fma(
+                        t367, t833,
+                        fma(
+                            t366, t832,
+                            fma(
+                                t365, t831,
+                                fma(t364, t830, fma(t363, t829, t362 * t828)),
+                            ),
+                        ),
+                    ) + fma(t358, t842, fma(t357, t841, t356 * t840))),
+                    -(fma(
+                        t367, t864,
+                        fma(
+                            t366, t863,
+                            fma(
+                                t365, t862,
+                                fma(t364, t861, fma(t363, t860, t362 * t859)),
+                            ),
+                        ),
+                    ) + fma(t358, t873, fma(t357, t872, t356 * t871))),
+                    -(fma(
+                        t367, t896,
+                        fma(
+                            t366, t895,
+                            fma(
+                                t365, t894,
+                                fma(t364, t893, fma(t363, t892, t362 * t891)),
+                            ),
+                        ),
+                    ) + fma(t358, t905, fma(t357, t904, t356 * t903))),
+                ],
+                [
+                    -t876,
+                    -fma(t62, t879, fma(s_q1, t875, c_q1 * t874)),
+                    -fma(
+                        t115, t879,
+                        fma(
+                            -t114, t878,
+                            fma(-t113, t877, fma(c_q2, t876, fma(-t5, t875, t3 * t874))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t879,
+                        fma(
+                            -t194, t878,
+                            fma(t193, t877, fma(t11, t876, fma(t9, t875, t7 * t874))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t879,
+                        fma(
+                            -t274, t878,
+                            fma(-t273, t877, fma(t18, t876, fma(-t16, t875, t14 * t874))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t879,
+                        fma(
+                            -t354, t878,
+                            fma(t353, t877, fma(t23, t876, fma(t21, t875, t19 * t874))),
+                        ),
+                    ),
+                    -(fma(
+                        t447, t864,
+                        fma(
+                            t446, t863,
+                            fma(
+                                t445, t862,
+                                fma(t444, t861, fma(t443, t860, t442 * t859)),
+                            ),
+                        ),
+                    ) + fma(-t438, t873, fma(t437, t872, t436 * t871))),
+                    -(fma(
+                        t447, t896,
+                        fma(
+                            t446, t895,
+                            fma(
+                                t445, t894,
+                                fma(t444, t893, fma(t443, t892, t442 * t891)),
+                            ),
+                        ),
+                    ) + fma(-t438, t905, fma(t437, t904, t436 * t903))),
+                ],
+                [
+                    -t908,
+                    -fma(t62, t911, fma(s_q1, t907, c_q1 * t906)),
+                    -fma(
+                        t115, t911,
+                        fma(
+                            -t114, t910,
+                            fma(-t113, t909, fma(c_q2, t908, fma(-t5, t907, t3 * t906))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t911,
+                        fma(
+                            -t194, t910,
+                            fma(t193, t909, fma(t11, t908, fma(t9, t907, t7 * t906))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t911,
+                        fma(
+                            -t274, t910,
+                            fma(-t273, t909, fma(t18, t908, fma(-t16, t907, t14 * t906))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t911,
+                        fma(
+                            -t354, t910,
+                            fma(t353, t909, fma(t23, t908, fma(t21, t907, t19 * t906))),
+                        ),
+                    ),
+                    -fma(
+                        t435, t911,
+                        fma(
+                            -t434, t910,
+                            fma(-t433, t909, fma(t30, t908, fma(-t28, t907, t26 * t906))),
+                        ),
+                    ),
+                    -(fma(
+                        t527, t896,
+                        fma(
+                            t526, t895,
+                            fma(
+                                t525, t894,
+                                fma(t524, t893, fma(t523, t892, t522 * t891)),
+                            ),
+                        ),
+                    ) + fma(t518, t905, fma(t517, t904, t516 * t903))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t109 + (t107 + t107 + (t108 + t108)) + t715),
+                    -(t752 + t753),
+                    -t770, -t787, -t812, -t842, -t873, -t905,
+                ],
+                [
+                    -fma(T::lit(2.0), fma(-t44, t743, t43 * t744), t752 - t753),
+                    -(fma(s_q1, t755, c_q1 * t754)
+                        + fma(T::lit(2.0), t43 * t750, (-T::lit(2.0)) * (t44 * t749))),
+                    -(fma(s_q1, t769, c_q1 * t768)
+                        + fma(T::lit(2.0), t43 * t757, (-T::lit(2.0)) * (t44 * t756))),
+                    -(fma(s_q1, t786, c_q1 * t785)
+                        + fma(T::lit(2.0), t43 * t774, (-T::lit(2.0)) * (t44 * t773))),
+                    -(fma(s_q1, t811, c_q1 * t810)
+                        + fma(T::lit(2.0), t43 * t799, (-T::lit(2.0)) * (t44 * t798))),
+                    -(fma(s_q1, t841, c_q1 * t840)
+                        + fma(T::lit(2.0), t43 * t829, (-T::lit(2.0)) * (t44 * t828))),
+                    -(fma(s_q1, t872, c_q1 * t871)
+                        + fma(T::lit(2.0), t43 * t860, (-T::lit(2.0)) * (t44 * t859))),
+                    -(fma(s_q1, t904, c_q1 * t903)
+                        + fma(T::lit(2.0), t43 * t892, (-T::lit(2.0)) * (t44 * t891))),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t118, t724, fma(t117, t723, t116 * t721))
+                            + fma(t120, t717, t121 * t716),
+                        t764 + t767,
+                    ),
+                    -fma(
+                        t62,
+                        fma(
+                            T::lit(2.0),
+                            fma(t59, t119, -fma(t117, t716, t116 * t717)),
+                            T::lit(2.0) * fma(t5, t734, t3 * t735),
+                        ),
+                        fma(
+                            s_q1,
+                            fma(
+                                T::lit(2.0),
+                                fma(-t118, t723, fma(t117, t722, t116 * t720))
+                                    - fma(t119, t716, t120 * t718),
+                                t763 - t766,
+                            ),
+                            c_q1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t118, t721, fma(t117, t720, t116 * t719))
+                                        + fma(-t119, t717, t121 * t718),
+                                    t762 - t765,
+                                ),
+                        ),
+                    ),
+                    -(fma(c_q2, t770, fma(-t5, t769, t3 * t768))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t761,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t760,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t759,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t758,
+                                        fma(T::lit(2.0), t117 * t757, T::lit(2.0) * (t116 * t756)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t787, fma(-t5, t786, t3 * t785))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t778,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t777,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t776,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t775,
+                                        fma(T::lit(2.0), t117 * t774, T::lit(2.0) * (t116 * t773)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t812, fma(-t5, t811, t3 * t810))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t803,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t802,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t801,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t800,
+                                        fma(T::lit(2.0), t117 * t799, T::lit(2.0) * (t116 * t798)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t842, fma(-t5, t841, t3 * t840))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t833,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t832,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t831,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t830,
+                                        fma(T::lit(2.0), t117 * t829, T::lit(2.0) * (t116 * t828)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t873, fma(-t5, t872, t3 * t871))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t864,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t863,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t862,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t861,
+                                        fma(T::lit(2.0), t117 * t860, T::lit(2.0) * (t116 * t859)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_q2, t905, fma(-t5, t904, t3 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t119 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t121 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t120 * t894,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t118 * t893,
+                                        fma(T::lit(2.0), t117 * t892, T::lit(2.0) * (t116 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t794,
+                    -fma(t62, t795, fma(s_q1, t793, c_q1 * t792)),
+                    -fma(
+                        t115, t795,
+                        fma(
+                            -t114,
+                            fma(
+                                T::lit(2.0),
+                                fma(t58, t200, fma(t196, t691, t198 * t689)),
+                                T::lit(2.0) * fma(-t7, t709, t11 * t707),
+                            ),
+                            fma(
+                                -t113,
+                                fma(
+                                    T::lit(2.0),
+                                    fma(t58, t199, fma(-t197, t691, t198 * t690)),
+                                    T::lit(2.0) * fma(-t11, t708, t9 * t709),
+                                ),
+                                fma(c_q2, t794, fma(-t5, t793, t3 * t792)),
+                            ),
+                        ),
+                    ),
+                    -(fma(t11, t787, fma(t9, t786, t7 * t785))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t778,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t777,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t776,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t775,
+                                        fma(T::lit(2.0), t197 * t774, T::lit(2.0) * (t196 * t773)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t812, fma(t9, t811, t7 * t810))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t803,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t802,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t801,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t800,
+                                        fma(T::lit(2.0), t197 * t799, T::lit(2.0) * (t196 * t798)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t842, fma(t9, t841, t7 * t840))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t833,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t832,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t831,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t830,
+                                        fma(T::lit(2.0), t197 * t829, T::lit(2.0) * (t196 * t828)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t873, fma(t9, t872, t7 * t871))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t864,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t863,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t862,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t861,
+                                        fma(T::lit(2.0), t197 * t860, T::lit(2.0) * (t196 * t859)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t11, t905, fma(t9, t904, t7 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t201 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t200 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t199 * t894,
+                                    fma(
+                                        T::lit(2.0),
+                                        t198 * t893,
+                                        fma(T::lit(2.0), t197 * t892, T::lit(2.0) * (t196 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t821,
+                    -fma(t62, t824, fma(s_q1, t820, c_q1 * t819)),
+                    -fma(
+                        t115, t824,
+                        fma(
+                            -t114, t823,
+                            fma(-t113, t822, fma(c_q2, t821, fma(-t5, t820, t3 * t819))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t824,
+                        fma(
+                            -t194, t823,
+                            fma(t193, t822, fma(t11, t821, fma(t9, t820, t7 * t819))),
+                        ),
+                    ),
+                    -(fma(t18, t812, fma(-t16, t811, t14 * t810))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t803,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t802,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t801,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t800,
+                                        fma(T::lit(2.0), t277 * t799, T::lit(2.0) * (t276 * t798)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t842, fma(-t16, t841, t14 * t840))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t833,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t832,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t831,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t830,
+                                        fma(T::lit(2.0), t277 * t829, T::lit(2.0) * (t276 * t828)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t873, fma(-t16, t872, t14 * t871))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t864,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t863,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t862,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t861,
+                                        fma(T::lit(2.0), t277 * t860, T::lit(2.0) * (t276 * t859)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t18, t905, fma(-t16, t904, t14 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t281 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t280 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t279 * t894,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t278 * t893,
+                                        fma(T::lit(2.0), t277 * t892, T::lit(2.0) * (t276 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t851,
+                    -fma(t62, t854, fma(s_q1, t850, c_q1 * t849)),
+                    -fma(
+                        t115, t854,
+                        fma(
+                            -t114, t853,
+                            fma(-t113, t852, fma(c_q2, t851, fma(-t5, t850, t3 * t849))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t854,
+                        fma(
+                            -t194, t853,
+                            fma(t193, t852, fma(t11, t851, fma(t9, t850, t7 * t849))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t854,
+                        fma(
+                            -t274, t853,
+                            fma(-t273, t852, fma(t18, t851, fma(-t16, t850, t14 * t849))),
+                        ),
+                    ),
+                    -(fma(t23, t842, fma(t21, t841, t19 * t840))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t833,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t832,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t831,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t830,
+                                        fma(T::lit(2.0), t357 * t829, T::lit(2.0) * (t356 * t828)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t873, fma(t21, t872, t19 * t871))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t864,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t863,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t862,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t861,
+                                        fma(T::lit(2.0), t357 * t860, T::lit(2.0) * (t356 * t859)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t23, t905, fma(t21, t904, t19 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t361 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t360 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t359 * t894,
+                                    fma(
+                                        T::lit(2.0),
+                                        t358 * t893,
+                                        fma(T::lit(2.0), t357 * t892, T::lit(2.0) * (t356 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t882,
+                    -fma(t62, t885, fma(s_q1, t881, c_q1 * t880)),
+                    -fma(
+                        t115, t885,
+                        fma(
+                            -t114, t884,
+                            fma(-t113, t883, fma(c_q2, t882, fma(-t5, t881, t3 * t880))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t885,
+                        fma(
+                            -t194, t884,
+                            fma(t193, t883, fma(t11, t882, fma(t9, t881, t7 * t880))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t885,
+                        fma(
+                            -t274, t884,
+                            fma(-t273, t883, fma(t18, t882, fma(-t16, t881, t14 * t880))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t885,
+                        fma(
+                            -t354, t884,
+                            fma(t353, t883, fma(t23, t882, fma(t21, t881, t19 * t880))),
+                        ),
+                    ),
+                    -(fma(t30, t873, fma(-t28, t872, t26 * t871))
+                        + fma(
+                            T::lit(2.0),
+                            t441 * t864,
+                            fma(
+                                T::lit(2.0),
+                                t440 * t863,
+                                fma(
+                                    T::lit(2.0),
+                                    t439 * t862,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t438 * t861,
+                                        fma(T::lit(2.0), t437 * t860, T::lit(2.0) * (t436 * t859)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t30, t905, fma(-t28, t904, t26 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t441 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t440 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t439 * t894,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t438 * t893,
+                                        fma(T::lit(2.0), t437 * t892, T::lit(2.0) * (t436 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t914,
+                    -fma(t62, t917, fma(s_q1, t913, c_q1 * t912)),
+                    -fma(
+                        t115, t917,
+                        fma(
+                            -t114, t916,
+                            fma(-t113, t915, fma(c_q2, t914, fma(-t5, t913, t3 * t912))),
+                        ),
+                    ),
+                    -fma(
+                        t195, t917,
+                        fma(
+                            -t194, t916,
+                            fma(t193, t915, fma(t11, t914, fma(t9, t913, t7 * t912))),
+                        ),
+                    ),
+                    -fma(
+                        t275, t917,
+                        fma(
+                            -t274, t916,
+                            fma(-t273, t915, fma(t18, t914, fma(-t16, t913, t14 * t912))),
+                        ),
+                    ),
+                    -fma(
+                        t355, t917,
+                        fma(
+                            -t354, t916,
+                            fma(t353, t915, fma(t23, t914, fma(t21, t913, t19 * t912))),
+                        ),
+                    ),
+                    -fma(
+                        t435, t917,
+                        fma(
+                            -t434, t916,
+                            fma(-t433, t915, fma(t30, t914, fma(-t28, t913, t26 * t912))),
+                        ),
+                    ),
+                    -(fma(t35, t905, fma(t33, t904, t31 * t903))
+                        + fma(
+                            T::lit(2.0),
+                            t521 * t896,
+                            fma(
+                                T::lit(2.0),
+                                t520 * t895,
+                                fma(
+                                    T::lit(2.0),
+                                    t519 * t894,
+                                    fma(
+                                        T::lit(2.0),
+                                        t518 * t893,
+                                        fma(T::lit(2.0), t517 * t892, T::lit(2.0) * (t516 * t891)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+            ]),
+        ),
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -9628,7 +10632,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 599, 7),
     ("gravity", 138, 8),
     ("input_matrix", 0, 0),
@@ -9640,8 +10644,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
     ("coupling_matrix", 1063, 8),
     ("kinetic_energy", 690, 8),
     ("potential_energy", 85, 8),
-    ("linearisation_vectors", 4600, 8),
-    ("linearisation_terms", 6884, 8),
+    ("linearisation_terms", 6042, 8),
     ("regressor", 1121, 8),
     ("base_regressor", 1008, 8),
     ("base_parameters", 26, 0),

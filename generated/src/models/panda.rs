@@ -6722,16 +6722,21 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 2584 additions, 2865 multiplications, 0 divisions, 7 sin_cos calls (5456 operations). Built from the recursive form.
+/// Cost: 3388 additions, 4153 multiplications, 0 divisions, 7 sin_cos calls (7548 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_vectors<T: crate::Number>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-) -> [[T; crate::recursion::VECTORS]; DOF] {
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
     let [[panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5,
     panda_joint6, panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
     let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
@@ -6742,6 +6747,7 @@ pub fn linearisation_vectors<T: crate::Number>(
     ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
         .data
         .0;
+    let _ = tau;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
     let [s_panda_joint1, s_panda_joint2, c_panda_joint1, c_panda_joint2, t0, t1, t2, t3,
@@ -6953,31 +6959,25 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t88 = t86 + t87;
         let t89 = c_panda_joint1 * ddpanda_joint1;
         let t90 = dpanda_joint1 * t84;
-        let t91 = t0 * p.m_panda_link1;
-        let t92 = t6 * p.m_panda_link2;
-        let t93 = t18 * p.m_panda_link3;
-        let t94 = t30 * p.m_panda_link4;
-        let t95 = t42 * p.m_panda_link5;
-        let t96 = t51 * p.m_panda_link6;
-        let t97 = t75 * p.m_panda_hand;
-        let t98 = p.m_panda_link7
+        let t91 = t6 * p.m_panda_link2;
+        let t92 = t18 * p.m_panda_link3;
+        let t93 = t30 * p.m_panda_link4;
+        let t94 = t42 * p.m_panda_link5;
+        let t95 = t51 * p.m_panda_link6;
+        let t96 = t75 * p.m_panda_hand;
+        let t97 = t70 * p.m_panda_leftfinger;
+        let t98 = t72 * p.m_panda_leftfinger;
+        let t99 = t74 * p.m_panda_leftfinger;
+        let t100 = t70 * p.m_panda_rightfinger;
+        let t101 = t72 * p.m_panda_rightfinger;
+        let t102 = t74 * p.m_panda_rightfinger;
+        let t103 = p.m_panda_link7
             + (p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger));
-        let t99 = p.m_panda_link6 + t98;
-        let t100 = p.m_panda_link5 + t99;
-        let t101 = p.m_panda_link4 + t100;
-        let t102 = p.m_panda_link3 + t101;
-        let t103 = p.m_panda_link2 + t102;
-        let t104 = t1 * p.m_panda_link1;
-        let t105 = fma(
-            -T::lit(0.333), t91,
-            fma(-s_panda_joint1, p.iyz_panda_link1, c_panda_joint1 * p.ixz_panda_link1),
-        );
-        let t106 = fma(
-            -T::lit(0.333), t104,
-            fma(c_panda_joint1, p.iyz_panda_link1, s_panda_joint1 * p.ixz_panda_link1),
-        );
-        let t107 = dpanda_joint1 * t105;
-        let t108 = dpanda_joint1 * t106;
+        let t104 = p.m_panda_link6 + t103;
+        let t105 = p.m_panda_link5 + t104;
+        let t106 = p.m_panda_link4 + t105;
+        let t107 = p.m_panda_link3 + t106;
+        let t108 = p.m_panda_link2 + t107;
         let t109 = t90 - t89;
         let t110 = fma(
             T::lit(0.333), t87,
@@ -7099,10 +7099,10 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t145 = t112 * t123;
         let t146 = T::lit(0.333) * t145;
         let t147 = t113 * t123;
-        let t148 = (-T::lit(0.333)) * (t92 * t112);
+        let t148 = (-T::lit(0.333)) * (t91 * t112);
         let t149 = t113 * t122;
         let t150 = t112 * t122;
-        let t151 = t92 * t113;
+        let t151 = t91 * t113;
         let t152 = t150 + t151;
         let t153 = fma(-t112, t133, t139) - t140 + t146;
         let t154 = fma(-T::lit(0.333), t147, fma(t113, t136, -t141) - t142);
@@ -7116,7 +7116,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t157 = fma(
             -T::lit(0.333),
             p.m_panda_link2 * t112,
-            fma(dpanda_joint1, t92, t145),
+            fma(dpanda_joint1, t91, t145),
         );
         let t158 = t112 * t152;
         let t159 = t113 * t152;
@@ -7260,22 +7260,22 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t225 = t189 * t201;
         let t226 = t194 * t202;
         let t227 = t193 * t202;
-        let t228 = t93 * t189;
-        let t229 = t93 * t194;
+        let t228 = t92 * t189;
+        let t229 = t92 * t194;
         let t230 = t193 * t201;
         let t231 = t220 + fma(t190, t213, t219) + (t225 - t226);
         let t232 = t222 + fma(t191, t216, t221) + (t227 - t228);
         let t233 = fma(t192, t218, t223 + t224) + (t229 - t230);
         let t234 = fma(p.m_panda_link3, t193, fma(-t192, t201, t191 * t202));
-        let t235 = fma(p.m_panda_link3, t194, fma(-t190, t202, t93 * t192));
-        let t236 = fma(p.m_panda_link3, t189, fma(-t93, t191, t190 * t201));
+        let t235 = fma(p.m_panda_link3, t194, fma(-t190, t202, t92 * t192));
+        let t236 = fma(p.m_panda_link3, t189, fma(-t92, t191, t190 * t201));
         let t237 = t191 * t215;
         let t238 = t192 * t214;
         let t239 = t237 - t238;
         let t240 = t190 * t217;
         let t241 = t238 - t240;
         let t242 = t240 - t237;
-        let t243 = t93 * t193;
+        let t243 = t92 * t193;
         let t244 = t194 * t201;
         let t245 = t189 * t202;
         let t246 = T::lit(2.0) * (t245 + (t243 + t244));
@@ -7414,22 +7414,22 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t298 = t267 * t274;
         let t299 = t266 * t275;
         let t300 = t265 * t275;
-        let t301 = t94 * t267;
-        let t302 = t94 * t266;
+        let t301 = t93 * t267;
+        let t302 = t93 * t266;
         let t303 = t265 * t274;
         let t304 = t293 + fma(t262, t286, t292) + (t298 - t299);
         let t305 = t295 + fma(t263, t289, t294) + (t300 - t301);
         let t306 = fma(t264, t291, t296 + t297) + (t302 - t303);
         let t307 = fma(p.m_panda_link4, t265, fma(-t264, t274, t263 * t275));
-        let t308 = fma(p.m_panda_link4, t266, fma(-t262, t275, t94 * t264));
-        let t309 = fma(p.m_panda_link4, t267, fma(-t94, t263, t262 * t274));
+        let t308 = fma(p.m_panda_link4, t266, fma(-t262, t275, t93 * t264));
+        let t309 = fma(p.m_panda_link4, t267, fma(-t93, t263, t262 * t274));
         let t310 = t263 * t288;
         let t311 = t264 * t287;
         let t312 = t310 - t311;
         let t313 = t262 * t290;
         let t314 = t311 - t313;
         let t315 = t313 - t310;
-        let t316 = t94 * t265;
+        let t316 = t93 * t265;
         let t317 = t266 * t274;
         let t318 = t267 * t275;
         let t319 = T::lit(2.0) * (t318 + (t316 + t317));
@@ -7550,15 +7550,15 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t371 = t340 * t347;
         let t372 = t339 * t348;
         let t373 = t338 * t348;
-        let t374 = t95 * t340;
-        let t375 = t95 * t339;
+        let t374 = t94 * t340;
+        let t375 = t94 * t339;
         let t376 = t338 * t347;
         let t377 = t366 + fma(t335, t359, t365) + (t371 - t372);
         let t378 = t368 + fma(t336, t362, t367) + (t373 - t374);
         let t379 = fma(t337, t364, t369 + t370) + (t375 - t376);
         let t380 = fma(p.m_panda_link5, t338, fma(-t337, t347, t336 * t348));
-        let t381 = fma(p.m_panda_link5, t339, fma(-t335, t348, t95 * t337));
-        let t382 = fma(p.m_panda_link5, t340, fma(-t95, t336, t335 * t347));
+        let t381 = fma(p.m_panda_link5, t339, fma(-t335, t348, t94 * t337));
+        let t382 = fma(p.m_panda_link5, t340, fma(-t94, t336, t335 * t347));
         [
             t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268,
             t269, t270, t271, t272, t273, t274, t275, t286, t287, t288, t289, t290, t291, t292,
@@ -7584,7 +7584,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t386 = t335 * t363;
         let t387 = t384 - t386;
         let t388 = t386 - t383;
-        let t389 = t95 * t338;
+        let t389 = t94 * t338;
         let t390 = t339 * t347;
         let t391 = t340 * t348;
         let t392 = T::lit(2.0) * (t391 + (t389 + t390));
@@ -7705,22 +7705,22 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t444 = t413 * t420;
         let t445 = t412 * t421;
         let t446 = t411 * t421;
-        let t447 = t96 * t413;
-        let t448 = t96 * t412;
+        let t447 = t95 * t413;
+        let t448 = t95 * t412;
         let t449 = t411 * t420;
         let t450 = t439 + fma(t408, t432, t438) + (t444 - t445);
         let t451 = t441 + fma(t409, t435, t440) + (t446 - t447);
         let t452 = fma(t410, t437, t442 + t443) + (t448 - t449);
         let t453 = fma(p.m_panda_link6, t411, fma(-t410, t420, t409 * t421));
-        let t454 = fma(p.m_panda_link6, t412, fma(-t408, t421, t96 * t410));
-        let t455 = fma(p.m_panda_link6, t413, fma(-t96, t409, t408 * t420));
+        let t454 = fma(p.m_panda_link6, t412, fma(-t408, t421, t95 * t410));
+        let t455 = fma(p.m_panda_link6, t413, fma(-t95, t409, t408 * t420));
         let t456 = t409 * t434;
         let t457 = t410 * t433;
         let t458 = t456 - t457;
         let t459 = t408 * t436;
         let t460 = t457 - t459;
         let t461 = t459 - t456;
-        let t462 = t96 * t411;
+        let t462 = t95 * t411;
         let t463 = t412 * t420;
         let t464 = t413 * t421;
         let t465 = T::lit(2.0) * (t464 + (t462 + t463));
@@ -7967,22 +7967,22 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t564 = t486 * t540;
         let t565 = t485 * t541;
         let t566 = t484 * t541;
-        let t567 = t97 * t486;
-        let t568 = t97 * t485;
+        let t567 = t96 * t486;
+        let t568 = t96 * t485;
         let t569 = t484 * t540;
         let t570 = t559 + fma(t481, t552, t558) + (t564 - t565);
         let t571 = t561 + fma(t482, t555, t560) + (t566 - t567);
         let t572 = fma(t483, t557, t562 + t563) + (t568 - t569);
         let t573 = fma(p.m_panda_hand, t484, fma(-t483, t540, t482 * t541));
-        let t574 = fma(p.m_panda_hand, t485, fma(-t481, t541, t97 * t483));
-        let t575 = fma(p.m_panda_hand, t486, fma(-t97, t482, t481 * t540));
+        let t574 = fma(p.m_panda_hand, t485, fma(-t481, t541, t96 * t483));
+        let t575 = fma(p.m_panda_hand, t486, fma(-t96, t482, t481 * t540));
         let t576 = t482 * t554;
         let t577 = t483 * t553;
         let t578 = t576 - t577;
         let t579 = t481 * t556;
         let t580 = t577 - t579;
         let t581 = t579 - t576;
-        let t582 = t97 * t484;
+        let t582 = t96 * t484;
         let t583 = t485 * t540;
         let t584 = t486 * t541;
         let t585 = T::lit(2.0) * (t584 + (t582 + t583));
@@ -8308,7 +8308,7 @@ pub fn linearisation_vectors<T: crate::Number>(
             + fma(-t606, t610, t604 * t612)
             + (fma(-t481, t643, t483 * t641) + fma(-t601, t646, t603 * t644))
             + (fma(t489, t556, fma(t488, t555, t487 * t553))
-                + fma(-t97, t492, t490 * t541)
+                + fma(-t96, t492, t490 * t541)
                 + (fma(-t481, t572, t483 * t570) + fma(-t484, t575, t486 * t573))
                 + (fma(t489, t690, fma(t488, t689, t487 * t687))
                     + fma(-t669, t673, t667 * t675)
@@ -8317,7 +8317,7 @@ pub fn linearisation_vectors<T: crate::Number>(
             + fma(-t604, t611, t605 * t610)
             + (fma(-t482, t641, t481 * t642) + fma(-t602, t644, t601 * t645))
             + (fma(t489, t557, fma(t488, t556, t487 * t554))
-                + fma(-t490, t540, t97 * t491)
+                + fma(-t490, t540, t96 * t491)
                 + (fma(-t482, t570, t481 * t571) + fma(-t485, t573, t484 * t574))
                 + (fma(t489, t691, fma(t488, t690, t487 * t688))
                     + fma(-t667, t674, t668 * t673)
@@ -8349,7 +8349,7 @@ pub fn linearisation_vectors<T: crate::Number>(
             + (t659 + (t655 + t655 - (t658 + t658))
                 + (t585 + (t581 + t581 - (t584 + t584))
                     + (t722 + (t718 + t718 - (t721 + t721)))));
-        let t732 = t493 + (t610 + (t97 + t673));
+        let t732 = t493 + (t610 + (t96 + t673));
         let t733 = t494 + (t611 + (t540 + t674));
         let t734 = t495 + (t612 + (t541 + t675));
         let t735 = t506 + (t623 + (t552 + t686));
@@ -8375,12 +8375,12 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t745 = fma(p.m_panda_link7, t491, fma(-t487, t495, t489 * t493))
             + fma(-t481, t529, t483 * t527)
             + (t648
-                + (fma(p.m_panda_hand, t491, fma(-t487, t541, t97 * t489))
+                + (fma(p.m_panda_hand, t491, fma(-t487, t541, t96 * t489))
                     + fma(-t481, t575, t483 * t573) + t711));
         let t746 = fma(p.m_panda_link7, t492, fma(-t488, t493, t487 * t494))
             + fma(-t482, t527, t481 * t528)
             + (t649
-                + (fma(p.m_panda_hand, t492, fma(-t97, t488, t487 * t540))
+                + (fma(p.m_panda_hand, t492, fma(-t96, t488, t487 * t540))
                     + fma(-t482, t573, t481 * t574) + t712));
         let t747 = t524 + (t641 + (t570 + t704));
         let t748 = t525 + (t642 + (t571 + t705));
@@ -8397,7 +8397,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t757 = fma(t408, t435, -t438) + fma(-t408, t437, t439) - (t444 + t445)
             + t730;
         let t758 = t465 + (t461 + t461 - (t464 + t464)) + t731;
-        let t759 = t96 + t732;
+        let t759 = t95 + t732;
         let t760 = t420 + t733;
         let t761 = t421 + t734;
         let t762 = t432 + t735;
@@ -8419,25 +8419,24 @@ pub fn linearisation_vectors<T: crate::Number>(
     t808, t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820, t821,
     t822, t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835,
     t836, t837, t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t848, t849,
-    t850, t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t861, t862, t863,
-    t864, t865, t866, t867, t868, t869, t870, t871, t872, t873, t874, t875, t876, t877,
-    t878, t879, t880, t881, t882, t883, t884, t885, t886, t887, t888, t889, t890, t891,
-    t892, t893, t894] = {
+    t850, t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t862, t863, t864,
+    t865, t868, t869, t870, t871, t876, t877, t878, t879, t880, t881, t882, t883, t884,
+    t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
         let t767 = t437 + t740;
         let t768 = fma(t416, t434, fma(t415, t433, t414 * t432))
             + fma(-t418, t421, t419 * t420)
             + (fma(-t410, t451, t409 * t452) + fma(-t413, t454, t412 * t455)) + t741;
         let t769 = fma(t416, t436, fma(t415, t435, t414 * t433))
-            + fma(-t96, t419, t417 * t421)
+            + fma(-t95, t419, t417 * t421)
             + (fma(-t408, t452, t410 * t450) + fma(-t411, t455, t413 * t453)) + t742;
         let t770 = fma(t416, t437, fma(t415, t436, t414 * t434))
-            + fma(-t417, t420, t96 * t418)
+            + fma(-t417, t420, t95 * t418)
             + (fma(-t409, t450, t408 * t451) + fma(-t412, t453, t411 * t454)) + t743;
         let t771 = fma(p.m_panda_link6, t417, fma(-t416, t420, t415 * t421))
             + fma(-t410, t454, t409 * t455) + t744;
-        let t772 = fma(p.m_panda_link6, t418, fma(-t414, t421, t96 * t416))
+        let t772 = fma(p.m_panda_link6, t418, fma(-t414, t421, t95 * t416))
             + fma(-t408, t455, t410 * t453) + t745;
-        let t773 = fma(p.m_panda_link6, t419, fma(-t96, t415, t414 * t420))
+        let t773 = fma(p.m_panda_link6, t419, fma(-t95, t415, t414 * t420))
             + fma(-t409, t453, t408 * t454) + t746;
         let t774 = t450 + t747;
         let t775 = t451 + t748;
@@ -8454,7 +8453,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t784 = fma(t335, t362, -t365) + fma(-t335, t364, t366) - (t371 + t372)
             + t757;
         let t785 = t392 + (t388 + t388 - (t391 + t391)) + t758;
-        let t786 = t95 + t759;
+        let t786 = t94 + t759;
         let t787 = t347 + t760;
         let t788 = t348 + t761;
         let t789 = t359 + t762;
@@ -8467,16 +8466,16 @@ pub fn linearisation_vectors<T: crate::Number>(
             + fma(-t345, t348, t346 * t347)
             + (fma(-t337, t378, t336 * t379) + fma(-t340, t381, t339 * t382)) + t768;
         let t796 = fma(t343, t363, fma(t342, t362, t341 * t360))
-            + fma(-t95, t346, t344 * t348)
+            + fma(-t94, t346, t344 * t348)
             + (fma(-t335, t379, t337 * t377) + fma(-t338, t382, t340 * t380)) + t769;
         let t797 = fma(t343, t364, fma(t342, t363, t341 * t361))
-            + fma(-t344, t347, t95 * t345)
+            + fma(-t344, t347, t94 * t345)
             + (fma(-t336, t377, t335 * t378) + fma(-t339, t380, t338 * t381)) + t770;
         let t798 = fma(p.m_panda_link5, t344, fma(-t343, t347, t342 * t348))
             + fma(-t337, t381, t336 * t382) + t771;
-        let t799 = fma(p.m_panda_link5, t345, fma(-t341, t348, t95 * t343))
+        let t799 = fma(p.m_panda_link5, t345, fma(-t341, t348, t94 * t343))
             + fma(-t335, t382, t337 * t380) + t772;
-        let t800 = fma(p.m_panda_link5, t346, fma(-t95, t342, t341 * t347))
+        let t800 = fma(p.m_panda_link5, t346, fma(-t94, t342, t341 * t347))
             + fma(-t336, t380, t335 * t381) + t773;
         let t801 = t377 + t774;
         let t802 = t378 + t775;
@@ -8493,7 +8492,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t811 = fma(t262, t289, -t292) + fma(-t262, t291, t293) - (t298 + t299)
             + t784;
         let t812 = t319 + (t315 + t315 - (t318 + t318)) + t785;
-        let t813 = t94 + t786;
+        let t813 = t93 + t786;
         let t814 = t274 + t787;
         let t815 = t275 + t788;
         let t816 = t286 + t789;
@@ -8506,16 +8505,16 @@ pub fn linearisation_vectors<T: crate::Number>(
             + fma(-t272, t275, t273 * t274)
             + (fma(-t264, t305, t263 * t306) + fma(-t267, t308, t266 * t309)) + t795;
         let t823 = fma(t270, t290, fma(t269, t289, t268 * t287))
-            + fma(-t94, t273, t271 * t275)
+            + fma(-t93, t273, t271 * t275)
             + (fma(-t262, t306, t264 * t304) + fma(-t265, t309, t267 * t307)) + t796;
         let t824 = fma(t270, t291, fma(t269, t290, t268 * t288))
-            + fma(-t271, t274, t94 * t272)
+            + fma(-t271, t274, t93 * t272)
             + (fma(-t263, t304, t262 * t305) + fma(-t266, t307, t265 * t308)) + t797;
         let t825 = fma(p.m_panda_link4, t271, fma(-t270, t274, t269 * t275))
             + fma(-t264, t308, t263 * t309) + t798;
-        let t826 = fma(p.m_panda_link4, t272, fma(-t268, t275, t94 * t270))
+        let t826 = fma(p.m_panda_link4, t272, fma(-t268, t275, t93 * t270))
             + fma(-t262, t309, t264 * t307) + t799;
-        let t827 = fma(p.m_panda_link4, t273, fma(-t94, t269, t268 * t274))
+        let t827 = fma(p.m_panda_link4, t273, fma(-t93, t269, t268 * t274))
             + fma(-t263, t307, t262 * t308) + t800;
         let t828 = t304 + t801;
         let t829 = t305 + t802;
@@ -8532,7 +8531,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t838 = fma(t190, t216, -t219) + fma(-t190, t218, t220) - (t225 + t226)
             + t811;
         let t839 = t246 + (t242 + t242 - (t245 + t245)) + t812;
-        let t840 = t93 + t813;
+        let t840 = t92 + t813;
         let t841 = t201 + t814;
         let t842 = t202 + t815;
         let t843 = t213 + t816;
@@ -8545,16 +8544,16 @@ pub fn linearisation_vectors<T: crate::Number>(
             + fma(-t199, t202, t200 * t201)
             + (fma(-t192, t232, t191 * t233) + fma(-t189, t235, t194 * t236)) + t822;
         let t850 = fma(t197, t217, fma(t196, t216, t195 * t214))
-            + fma(-t93, t200, t198 * t202)
+            + fma(-t92, t200, t198 * t202)
             + (fma(-t190, t233, t192 * t231) + fma(-t193, t236, t189 * t234)) + t823;
         let t851 = fma(t197, t218, fma(t196, t217, t195 * t215))
-            + fma(-t198, t201, t93 * t199)
+            + fma(-t198, t201, t92 * t199)
             + (fma(-t191, t231, t190 * t232) + fma(-t194, t234, t193 * t235)) + t824;
         let t852 = fma(p.m_panda_link3, t198, fma(-t197, t201, t196 * t202))
             + fma(-t192, t235, t191 * t236) + t825;
-        let t853 = fma(p.m_panda_link3, t199, fma(-t195, t202, t93 * t197))
+        let t853 = fma(p.m_panda_link3, t199, fma(-t195, t202, t92 * t197))
             + fma(-t190, t236, t192 * t234) + t826;
-        let t854 = fma(p.m_panda_link3, t200, fma(-t93, t196, t195 * t201))
+        let t854 = fma(p.m_panda_link3, t200, fma(-t92, t196, t195 * t201))
             + fma(-t191, t234, t190 * t235) + t827;
         let t855 = t231 + t828;
         let t856 = t232 + t829;
@@ -8562,71 +8561,75 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t858 = t234 + t831;
         let t859 = t235 + t832;
         let t860 = t236 + t833;
-        let t861 = t168 - (t162 + t162 + (t166 + t166)) + t834;
-        let t862 = fma(dpanda_joint1, t133, -t143) - fma(dpanda_joint1, t136, t144)
+        let t861 = fma(dpanda_joint1, t133, -t143) - fma(dpanda_joint1, t136, t144)
             - fma(-T::lit(0.333), t149, t148) + t835;
-        let t863 = fma(
+        let t862 = fma(
             T::lit(0.333), t147,
             fma(t113, t138, t142) - fma(t113, t133, t141),
         ) + t836;
-        let t864 = t168 + (t164 + t164 - (t167 + t167)) + t837;
-        let t865 = t146 + (fma(t112, t138, -t140) - fma(t112, t136, t139)) + t838;
-        let t866 = t92 + t840;
-        let t867 = t122 + t841;
-        let t868 = t123 + t842;
-        let t869 = t133 + t843;
-        let t870 = t134 + t844;
-        let t871 = t845 - t135;
-        let t872 = t136 + t846;
-        let t873 = t847 - t137;
-        let t874 = fma(ddpanda_joint1, t138, fma(-t119, t137, t118 * t135))
-            + fma(-t120, t122, t92 * t121)
-            + (fma(T::lit(0.333), t112 * t156, (-T::lit(0.333)) * (t113 * t157))
-                - fma(t113, t153, t112 * t154)) + t851;
-        let t875 = fma(p.m_panda_link2, t120, fma(-ddpanda_joint1, t122, t119 * t123))
-            - fma(dpanda_joint1, t157, t159) + t852;
-        let t876 = fma(p.m_panda_link2, t121, fma(t118, t123, ddpanda_joint1 * t92))
-            + fma(dpanda_joint1, t156, -t158) + t853;
-        let t877 = fma(p.g, p.m_panda_link2, -fma(t92, t119, t118 * t122))
-            - fma(t113, t156, t112 * t157) + t854;
-        let t878 = t153 + t855;
-        let t879 = t154 + t856;
-        let t880 = t155 + t857;
-        let t881 = t156 + t858;
-        let t882 = t157 + t859;
-        let t883 = t860 - t152;
-        let t884 = s_panda_joint1 * t868;
-        let t885 = c_panda_joint1 * t868;
-        let t886 = fma(-s_panda_joint1, t861, c_panda_joint1 * t862);
-        let t887 = fma(-s_panda_joint1, t862, c_panda_joint1 * t864);
-        let t888 = fma(-s_panda_joint1, t863, c_panda_joint1 * t865);
-        let t889 = c_panda_joint1 * t880;
-        let t890 = s_panda_joint1 * t880;
-        let t891 = fma(s_panda_joint1, t879, c_panda_joint1 * t878);
-        let t892 = s_panda_joint1 * t883;
-        let t893 = c_panda_joint1 * t883;
-        let t894 = s_panda_joint1 * t877;
-        [
-            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779, t780,
-            t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793, t794,
-            t795, t796, t797, t798, t799, t800, t801, t802, t803, t804, t805, t806, t807, t808,
-            t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820, t821, t822,
-            t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t836,
-            t837, t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850,
-            t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t861, t862, t863, t864,
-            t865, t866, t867, t868, t869, t870, t871, t872, t873, t874, t875, t876, t877, t878,
-            t879, t880, t881, t882, t883, t884, t885, t886, t887, t888, t889, t890, t891, t892,
-            t893, t894,
-        ]
-    };
-    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907,
-    t908, t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921,
-    t922, t923, t924, t925, t926, t927, t928] = {
-        let t895 = c_panda_joint1 * t877;
-        let t896 = fma(
+        let t863 = t146 + (fma(t112, t138, -t140) - fma(t112, t136, t139)) + t838;
+        let t864 = t91 + t840;
+        let t865 = t122 + t841;
+        let t866 = t123 + t842;
+        let t867 = t134 + t844;
+        let t868 = t845 - t135;
+        let t869 = t847 - t137;
+        let t870 = t153 + t855;
+        let t871 = t154 + t856;
+        let t872 = t155 + t857;
+        let t873 = t860 - t152;
+        let t874 = s_panda_joint1 * t866;
+        let t875 = c_panda_joint1 * t866;
+        let t876 = fma(
+            T::lit(0.333), t874,
+            fma(-s_panda_joint1, t133 + t843, c_panda_joint1 * t867),
+        );
+        let t877 = fma(
+            -T::lit(0.333), t875,
+            fma(-s_panda_joint1, t867, c_panda_joint1 * (t136 + t846)),
+        );
+        let t878 = fma(-s_panda_joint1, t868, c_panda_joint1 * t869)
+            + fma(
+                T::lit(0.333),
+                c_panda_joint1 * t865,
+                (-T::lit(0.333)) * (s_panda_joint1 * t864),
+            );
+        let t879 = fma(-T::lit(0.333), c_panda_joint1 * t108, t875);
+        let t880 = fma(-T::lit(0.333), s_panda_joint1 * t108, t874);
+        let t881 = fma(-s_panda_joint1, t862, c_panda_joint1 * t863);
+        let t882 = fma(s_panda_joint1, t871, c_panda_joint1 * t870);
+        let t883 = fma(
+            T::lit(0.666),
+            s_panda_joint1 * t873,
+            fma(
+                -c_panda_joint1, t872,
+                fma(
+                    -s_panda_joint1,
+                    t168 - (t162 + t162 + (t166 + t166)) + t834,
+                    c_panda_joint1 * t861,
+                ),
+            ),
+        );
+        let t884 = fma(
+            -T::lit(0.666),
+            c_panda_joint1 * t873,
+            fma(
+                -s_panda_joint1, t872,
+                fma(
+                    -s_panda_joint1, t861,
+                    c_panda_joint1 * (t168 + (t164 + t164 - (t167 + t167)) + t837),
+                ),
+            ),
+        );
+        let t885 = fma(
             T::lit(0.333),
-            s_panda_joint1 * t875,
-            (-T::lit(0.333)) * (c_panda_joint1 * t876),
+            s_panda_joint1
+                * (fma(p.m_panda_link2, t120, fma(-ddpanda_joint1, t122, t119 * t123))
+                    - fma(dpanda_joint1, t157, t159) + t852),
+            (-T::lit(0.333))
+                * (c_panda_joint1
+                    * (fma(p.m_panda_link2, t121, fma(t118, t123, ddpanda_joint1 * t91))
+                        + fma(dpanda_joint1, t156, -t158) + t853)),
         )
             - fma(
                 c_panda_joint1,
@@ -8636,595 +8639,2409 @@ pub fn linearisation_vectors<T: crate::Number>(
                     + t849,
                 s_panda_joint1
                     * (fma(-ddpanda_joint1, t137, fma(-t118, t134, t119 * t136))
-                        + fma(-p.g, t92, t120 * t123)
+                        + fma(-p.g, t91, t120 * t123)
                         + fma(
                             -T::lit(0.333), t159,
                             fma(t112, t155, dpanda_joint1 * t153),
                         ) + t850),
-            ) + (fma(-t88, t873, t109 * t871) + fma(-t110, t867, t111 * t866));
-        let t897 = t85 * t868;
-        let t898 = t84 * t868;
-        let t899 = fma(c_panda_joint2, t836, fma(t5, t835, t3 * t834));
-        let t900 = fma(c_panda_joint2, t838, fma(t5, t837, t3 * t835));
-        let t901 = fma(c_panda_joint2, t839, fma(t5, t838, t3 * t836));
-        let t902 = fma(-t5, t857, c_panda_joint2 * t856);
-        let t903 = fma(-c_panda_joint2, t855, t3 * t857);
-        let t904 = fma(-t3, t856, t5 * t855);
-        let t905 = fma(-t17, t809, fma(-t15, t808, t13 * t807));
-        let t906 = fma(-t17, t811, fma(-t15, t810, t13 * t808));
-        let t907 = fma(-t17, t812, fma(-t15, t811, t13 * t809));
-        let t908 = fma(-t17, t829, t15 * t830);
-        let t909 = fma(t17, t828, t13 * t830);
-        let t910 = fma(t13, t829, t15 * t828);
-        let t911 = fma(t29, t782, fma(t27, t781, t25 * t780));
-        let t912 = fma(t29, t784, fma(t27, t783, t25 * t781));
-        let t913 = fma(t29, t785, fma(t27, t784, t25 * t782));
-        let t914 = fma(-t27, t803, t29 * t802);
-        let t915 = fma(-t29, t801, t25 * t803);
-        let t916 = fma(-t25, t802, t27 * t801);
-        let t917 = fma(-t41, t755, fma(-t39, t754, t37 * t753));
-        let t918 = fma(-t41, t757, fma(-t39, t756, t37 * t754));
-        let t919 = fma(-t41, t758, fma(-t39, t757, t37 * t755));
-        let t920 = fma(-t41, t775, t39 * t776);
-        let t921 = fma(t41, t774, t37 * t776);
-        let t922 = fma(t37, t775, t39 * t774);
-        let t923 = fma(t50, t728, fma(t48, t727, t46 * t726));
-        let t924 = fma(t50, t730, fma(t48, t729, t46 * t727));
-        let t925 = fma(t50, t731, fma(t48, t730, t46 * t728));
-        let t926 = fma(-t50, t748, t48 * t749);
-        let t927 = fma(-t46, t749, t50 * t747);
-        let t928 = fma(-t48, t747, t46 * t748);
+            );
+        let t886 = fma(c_panda_joint2, t845, fma(t5, t844, t3 * t843))
+            + fma(-t170, t842, t172 * t841);
+        let t887 = fma(c_panda_joint2, t847, fma(t5, t846, t3 * t844))
+            + fma(-t172, t840, t169 * t842);
+        let t888 = fma(c_panda_joint2, t848, fma(t5, t847, t3 * t845))
+            + fma(-t169, t841, t170 * t840);
+        let t889 = fma(t107, t169, fma(-c_panda_joint2, t841, t5 * t842));
+        let t890 = fma(t107, t170, fma(-t3, t842, c_panda_joint2 * t840));
+        let t891 = fma(t107, t172, fma(-t5, t840, t3 * t841));
+        let t892 = fma(c_panda_joint2, t836, fma(t5, t835, t3 * t834));
+        let t893 = fma(c_panda_joint2, t838, fma(t5, t837, t3 * t835));
+        let t894 = fma(c_panda_joint2, t839, fma(t5, t838, t3 * t836));
         [
-            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908,
-            t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921, t922,
-            t923, t924, t925, t926, t927, t928,
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779, t780,
+            t781, t782, t783, t784, t785, t786, t787, t788, t789, t790, t791, t792, t793, t794,
+            t795, t796, t797, t798, t799, t800, t801, t802, t803, t804, t805, t806, t807, t808,
+            t809, t810, t811, t812, t813, t814, t815, t816, t817, t818, t819, t820, t821, t822,
+            t823, t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t836,
+            t837, t838, t839, t840, t841, t842, t843, t844, t845, t846, t847, t848, t849, t850,
+            t851, t852, t853, t854, t855, t856, t857, t858, t859, t860, t862, t863, t864, t865,
+            t868, t869, t870, t871, t876, t877, t878, t879, t880, t881, t882, t883, t884, t885,
+            t886, t887, t888, t889, t890, t891, t892, t893, t894,
         ]
     };
-    [
-        [
-            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-            zero, zero, zero, zero, zero,
-            t105 + t871,
-            t106 + t873,
+    let [t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908, t909,
+    t916, t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928, t929,
+    t930, t931, t932, t933, t934, t935, t936, t943, t944, t945, t946, t947, t948, t949,
+    t950, t951, t952, t953, t954, t955, t956, t957, t958, t959, t960, t961, t962, t963,
+    t964, t965, t966, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983,
+    t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997,
+    t1004, t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015,
+    t1016, t1017, t1018, t1019, t1020, t1021, t1022] = {
+        let t895 = fma(-t5, t857, c_panda_joint2 * t856);
+        let t896 = fma(-c_panda_joint2, t855, t3 * t857);
+        let t897 = fma(-t3, t856, t5 * t855);
+        let t898 = fma(T::lit(2.0), fma(-t170, t860, t172 * t859), t892 + t895);
+        let t899 = fma(T::lit(2.0), fma(-t172, t858, t169 * t860), t893 + t896);
+        let t900 = fma(T::lit(2.0), fma(-t169, t859, t170 * t858), t894 + t897);
+        let t901 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t890,
             fma(
-                p.m_panda_link1,
-                T::lit(0.110889) + fma(t1, t1, t0 * t0) + (-T::lit(0.110889)),
-                p.izz_panda_link1,
-            ) + (t138 + t848),
-            -(t104 + t867),
-            t91 + t866,
-            zero,
-            t863 - t108 + (t108 + t879),
-            t107 + t865 - (t107 + t878),
-            t168 + (t165 + t165) + t839,
-            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-        ],
-        [
-            -s_panda_joint1, c_panda_joint1, zero,
-            (-T::lit(0.333)) * c_panda_joint1,
-            (-T::lit(0.333)) * s_panda_joint1,
-            zero, -t85, -t84, zero,
-            T::lit(0.333) * t84,
-            (-T::lit(0.333)) * t85,
-            zero, t109, -t88, zero, t110, t111, zero,
-            fma(T::lit(0.333), t884, fma(-s_panda_joint1, t869, c_panda_joint1 * t870)),
-            fma(-T::lit(0.333), t885, fma(-s_panda_joint1, t870, c_panda_joint1 * t872)),
-            fma(-s_panda_joint1, t871, c_panda_joint1 * t873)
-                + fma(
-                    T::lit(0.333),
-                    c_panda_joint1 * t867,
-                    (-T::lit(0.333)) * (s_panda_joint1 * t866),
-                ),
-            fma(-T::lit(0.333), c_panda_joint1 * t103, t885),
-            fma(-T::lit(0.333), s_panda_joint1 * t103, t884),
-            -fma(c_panda_joint1, t866, s_panda_joint1 * t867),
-            fma(T::lit(0.666), t892, t886 - t889),
-            fma(-T::lit(0.666), t893, t887 - t890),
-            fma(
-                T::lit(2.0),
-                fma(
-                    T::lit(0.333),
-                    c_panda_joint1 * t882,
-                    (-T::lit(0.333)) * (s_panda_joint1 * t881),
-                ),
-                t888 + t891,
+                -T::lit(0.333),
+                c_panda_joint1 * t889,
+                fma(-s_panda_joint1, t886, c_panda_joint1 * t887),
             ),
-            fma(-T::lit(0.333), t894, c_panda_joint1 * t874)
-                + fma(-t111, t868, fma(-t88, t870, t109 * t869))
-                - fma(t84, t880, fma(t84, t862, t85 * t861)),
-            fma(t85, t880, -fma(t84, t864, t85 * t862))
-                + (fma(T::lit(0.333), t895, s_panda_joint1 * t874)
-                    + fma(t110, t868, fma(-t88, t872, t109 * t870))),
-            t896 - (fma(t84, t865, t85 * t863) + fma(-t84, t878, t85 * t879)),
-            fma(-T::lit(2.0), t84 * t883, t895 + fma(-t88, t868, t103 * t110)),
-            fma(T::lit(2.0), t85 * t883, t894 + fma(-t109, t868, t103 * t111)),
-            fma(
-                T::lit(2.0),
-                fma(-t85, t882, t84 * t881),
-                fma(t88, t866, t109 * t867)
-                    - fma(c_panda_joint1, t875, s_panda_joint1 * t876),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(T::lit(0.333), t897, -fma(t84, t870, t85 * t869)),
-                t886 + t889,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(T::lit(0.333), t898, -fma(t84, t872, t85 * t870)),
-                t887 + t890,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-T::lit(0.333), t84 * t867, (-T::lit(0.333)) * (t85 * t866))
-                    - fma(t84, t873, t85 * t871),
-                t888 - t891,
-            ),
-            fma(T::lit(2.0), fma(T::lit(0.333), t84 * t103, -t898), T::lit(2.0) * t893),
-            fma(T::lit(2.0), fma(-T::lit(0.333), t85 * t103, t897), T::lit(2.0) * t892),
-            fma(
-                T::lit(2.0),
-                fma(-t85, t867, t84 * t866),
-                (-T::lit(2.0)) * fma(c_panda_joint1, t881, s_panda_joint1 * t882),
-            ),
-        ],
-        [
-            t3, t5, c_panda_joint2, t169, t170, t172, t174, t176, -t177, t178, t179, t180, t183,
-            t184, -t185, t186, t187, t188,
-            fma(c_panda_joint2, t845, fma(t5, t844, t3 * t843))
-                + fma(-t170, t842, t172 * t841),
-            fma(c_panda_joint2, t847, fma(t5, t846, t3 * t844))
-                + fma(-t172, t840, t169 * t842),
-            fma(c_panda_joint2, t848, fma(t5, t847, t3 * t845))
-                + fma(-t169, t841, t170 * t840),
-            fma(t102, t169, fma(-c_panda_joint2, t841, t5 * t842)),
-            fma(t102, t170, fma(-t3, t842, c_panda_joint2 * t840)),
-            fma(t102, t172, fma(-t5, t840, t3 * t841)),
-            fma(T::lit(2.0), fma(-t170, t860, t172 * t859), t899 + t902),
-            fma(T::lit(2.0), fma(-t172, t858, t169 * t860), t900 + t903),
-            fma(T::lit(2.0), fma(-t169, t859, t170 * t858), t901 + t904),
+        );
+        let t902 = fma(
+            -s_panda_joint1,
             fma(-t177, t836, fma(t176, t835, t174 * t834)) + fma(t176, t857, t177 * t856)
                 + (fma(-c_panda_joint2, t850, t5 * t851) + fma(-t172, t853, t170 * t854)
                     + (fma(-t185, t845, fma(t184, t844, t183 * t843))
                         + fma(-t187, t842, t188 * t841))),
-            fma(-t177, t838, fma(t176, t837, t174 * t835)) - fma(t177, t855, t174 * t857)
-                + (fma(-t3, t851, c_panda_joint2 * t849) + fma(-t169, t854, t172 * t852)
-                    + (fma(-t185, t847, fma(t184, t846, t183 * t844))
-                        + fma(-t188, t840, t186 * t842))),
-            fma(-t177, t839, fma(t176, t838, t174 * t836))
-                - fma(-t174, t856, t176 * t855)
-                + (fma(-t5, t849, t3 * t850) + fma(-t170, t852, t169 * t853)
-                    + (fma(-t185, t848, fma(t184, t847, t183 * t845))
-                        + fma(-t186, t841, t187 * t840))),
+            c_panda_joint1
+                * (fma(-t177, t838, fma(t176, t837, t174 * t835))
+                    - fma(t177, t855, t174 * t857)
+                    + (fma(-t3, t851, c_panda_joint2 * t849)
+                        + fma(-t169, t854, t172 * t852)
+                        + (fma(-t185, t847, fma(t184, t846, t183 * t844))
+                            + fma(-t188, t840, t186 * t842)))),
+        );
+        let t903 = fma(
+            -T::lit(0.333),
+            s_panda_joint1
+                * fma(
+                    T::lit(2.0),
+                    fma(t107, t179, -fma(t174, t842, t177 * t840)),
+                    T::lit(2.0) * fma(-t3, t860, c_panda_joint2 * t858),
+                ),
             fma(
-                T::lit(2.0),
-                fma(t177, t859, t176 * t860),
-                fma(-c_panda_joint2, t853, t5 * t854)
-                    + fma(t102, t186, fma(t185, t841, t184 * t842)),
+                -T::lit(0.333),
+                c_panda_joint1
+                    * fma(
+                        T::lit(2.0),
+                        fma(t107, t178, fma(t177, t841, t176 * t842)),
+                        T::lit(2.0) * fma(-c_panda_joint2, t859, t5 * t860),
+                    ),
+                fma(
+                    -s_panda_joint1,
+                    fma(
+                        T::lit(2.0),
+                        fma(-t177, t845, fma(t176, t844, t174 * t843))
+                            + fma(-t179, t842, t180 * t841),
+                        t892 - t895,
+                    ),
+                    c_panda_joint1
+                        * fma(
+                            T::lit(2.0),
+                            fma(-t177, t847, fma(t176, t846, t174 * t844))
+                                + fma(-t180, t840, t178 * t842),
+                            t893 - t896,
+                        ),
+                ),
             ),
+        );
+        let t904 = fma(-t17, t818, fma(-t15, t817, t13 * t816))
+            - fma(t248, t815, t249 * t814);
+        let t905 = fma(-t17, t820, fma(-t15, t819, t13 * t817))
+            + fma(t249, t813, t247 * t815);
+        let t906 = fma(-t17, t821, fma(-t15, t820, t13 * t818))
+            + fma(-t247, t814, t248 * t813);
+        let t907 = fma(t106, t247, fma(-t15, t815, t17 * t814));
+        let t908 = fma(t106, t248, -fma(t13, t815, t17 * t813));
+        let t909 = fma(-t106, t249, fma(t15, t813, t13 * t814));
+        let t910 = fma(-t17, t809, fma(-t15, t808, t13 * t807));
+        let t911 = fma(-t17, t811, fma(-t15, t810, t13 * t808));
+        let t912 = fma(-t17, t812, fma(-t15, t811, t13 * t809));
+        let t913 = fma(-t17, t829, t15 * t830);
+        let t914 = fma(t17, t828, t13 * t830);
+        let t915 = fma(t13, t829, t15 * t828);
+        let t916 = fma(-T::lit(2.0), fma(t248, t833, t249 * t832), t910 + t913);
+        let t917 = fma(T::lit(2.0), fma(t249, t831, t247 * t833), t911 + t914);
+        let t918 = fma(T::lit(2.0), fma(-t247, t832, t248 * t831), t912 - t915);
+        let t919 = fma(-t252, t809, fma(t251, t808, t250 * t807))
+            + fma(t251, t830, t252 * t829)
+            + (fma(-t15, t824, t17 * t823) + fma(t249, t826, t248 * t827)
+                + (fma(t258, t818, fma(t257, t817, t256 * t816))
+                    + fma(-t260, t815, t261 * t814)));
+        let t920 = fma(-t252, t811, fma(t251, t810, t250 * t808))
+            - fma(t252, t828, t250 * t830)
+            + (fma(t258, t820, fma(t257, t819, t256 * t817))
+                + fma(-t261, t813, t259 * t815)
+                - (fma(t13, t824, t17 * t822) + fma(t247, t827, t249 * t825)));
+        let t921 = fma(-t252, t812, fma(t251, t811, t250 * t809))
+            - fma(-t250, t829, t251 * t828)
+            + (fma(t15, t822, t13 * t823) + fma(-t248, t825, t247 * t826)
+                + (fma(t258, t821, fma(t257, t820, t256 * t818))
+                    + fma(-t259, t814, t260 * t813)));
+        let t922 = fma(
+            T::lit(2.0),
+            fma(t252, t832, t251 * t833),
+            fma(-t15, t827, t17 * t826) + fma(t106, t259, fma(-t258, t814, t257 * t815)),
+        );
+        let t923 = fma(
+            -T::lit(2.0),
+            fma(t250, t833, t252 * t831),
+            fma(t106, t260, fma(-t256, t815, t258 * t813)) - fma(t13, t827, t17 * t825),
+        );
+        let t924 = fma(
+            T::lit(2.0),
+            fma(-t252, t818, fma(t251, t817, t250 * t816))
+                + fma(-t254, t815, t255 * t814),
+            t910 - t913,
+        );
+        let t925 = fma(
+            T::lit(2.0),
+            fma(-t252, t820, fma(t251, t819, t250 * t817))
+                + fma(-t255, t813, t253 * t815),
+            t911 - t914,
+        );
+        let t926 = fma(
+            T::lit(2.0),
+            fma(-t252, t821, fma(t251, t820, t250 * t818))
+                + fma(-t253, t814, t254 * t813),
+            t912 + t915,
+        );
+        let t927 = fma(
+            T::lit(2.0),
+            fma(t106, t253, fma(t252, t814, t251 * t815)),
+            T::lit(2.0) * fma(-t15, t833, t17 * t832),
+        );
+        let t928 = fma(
+            T::lit(2.0),
+            fma(t106, t254, -fma(t250, t815, t252 * t813)),
+            (-T::lit(2.0)) * fma(t13, t833, t17 * t831),
+        );
+        let t929 = fma(
+            t172, t909,
             fma(
-                -T::lit(2.0),
-                fma(t174, t860, t177 * t858),
-                fma(-t3, t854, c_panda_joint2 * t852)
-                    + fma(t102, t187, -fma(t183, t842, t185 * t840)),
+                t170, t908,
+                fma(t169, t907, fma(c_panda_joint2, t906, fma(t5, t905, t3 * t904))),
             ),
+        );
+        let t930 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t908,
             fma(
-                T::lit(2.0),
-                fma(-t176, t858, t174 * t859),
-                fma(-t5, t852, t3 * t853)
-                    + fma(t102, t188, fma(-t184, t840, t183 * t841)),
+                -T::lit(0.333),
+                c_panda_joint1 * t907,
+                fma(-s_panda_joint1, t904, c_panda_joint1 * t905),
             ),
+        );
+        let t931 = fma(t29, t791, fma(t27, t790, t25 * t789))
+            + fma(-t321, t788, t322 * t787);
+        let t932 = fma(t29, t793, fma(t27, t792, t25 * t790))
+            + fma(-t322, t786, t320 * t788);
+        let t933 = fma(t29, t794, fma(t27, t793, t25 * t791))
+            + fma(-t320, t787, t321 * t786);
+        let t934 = fma(t105, t320, fma(-t29, t787, t27 * t788));
+        let t935 = fma(t105, t321, fma(-t25, t788, t29 * t786));
+        let t936 = fma(t105, t322, fma(-t27, t786, t25 * t787));
+        let t937 = fma(t29, t782, fma(t27, t781, t25 * t780));
+        let t938 = fma(t29, t784, fma(t27, t783, t25 * t781));
+        let t939 = fma(t29, t785, fma(t27, t784, t25 * t782));
+        let t940 = fma(-t27, t803, t29 * t802);
+        let t941 = fma(-t29, t801, t25 * t803);
+        let t942 = fma(-t25, t802, t27 * t801);
+        let t943 = fma(T::lit(2.0), fma(-t321, t806, t322 * t805), t937 + t940);
+        let t944 = fma(T::lit(2.0), fma(-t322, t804, t320 * t806), t938 + t941);
+        let t945 = fma(T::lit(2.0), fma(-t320, t805, t321 * t804), t939 + t942);
+        let t946 = fma(t325, t782, fma(t324, t781, t323 * t780))
+            - fma(-t324, t803, t325 * t802)
+            + (fma(-t29, t796, t27 * t797) + fma(-t322, t799, t321 * t800)
+                + (fma(t331, t791, fma(t330, t790, t329 * t789))
+                    + fma(-t333, t788, t334 * t787)));
+        let t947 = fma(t325, t784, fma(t324, t783, t323 * t781))
+            - fma(-t325, t801, t323 * t803)
+            + (fma(-t25, t797, t29 * t795) + fma(-t320, t800, t322 * t798)
+                + (fma(t331, t793, fma(t330, t792, t329 * t790))
+                    + fma(-t334, t786, t332 * t788)));
+        let t948 = fma(t325, t785, fma(t324, t784, t323 * t782))
+            - fma(-t323, t802, t324 * t801)
+            + (fma(-t27, t795, t25 * t796) + fma(-t321, t798, t320 * t799)
+                + (fma(t331, t794, fma(t330, t793, t329 * t791))
+                    + fma(-t332, t787, t333 * t786)));
+        let t949 = fma(
+            T::lit(2.0),
+            fma(-t325, t805, t324 * t806),
+            fma(-t29, t799, t27 * t800) + fma(t105, t332, fma(-t331, t787, t330 * t788)),
+        );
+        let t950 = fma(
+            T::lit(2.0),
+            fma(-t323, t806, t325 * t804),
+            fma(-t25, t800, t29 * t798) + fma(t105, t333, fma(-t329, t788, t331 * t786)),
+        );
+        let t951 = fma(
+            T::lit(2.0),
+            fma(-t324, t804, t323 * t805),
+            fma(-t27, t798, t25 * t799) + fma(t105, t334, fma(-t330, t786, t329 * t787)),
+        );
+        let t952 = fma(
+            T::lit(2.0),
+            fma(t325, t791, fma(t324, t790, t323 * t789))
+                + fma(-t327, t788, t328 * t787),
+            t937 - t940,
+        );
+        let t953 = fma(
+            T::lit(2.0),
+            fma(t325, t793, fma(t324, t792, t323 * t790))
+                + fma(-t328, t786, t326 * t788),
+            t938 - t941,
+        );
+        let t954 = fma(
+            T::lit(2.0),
+            fma(t325, t794, fma(t324, t793, t323 * t791))
+                + fma(-t326, t787, t327 * t786),
+            t939 - t942,
+        );
+        let t955 = fma(
+            T::lit(2.0),
+            fma(t105, t326, fma(-t325, t787, t324 * t788)),
+            T::lit(2.0) * fma(-t29, t805, t27 * t806),
+        );
+        let t956 = fma(
+            T::lit(2.0),
+            fma(t105, t327, fma(-t323, t788, t325 * t786)),
+            T::lit(2.0) * fma(-t25, t806, t29 * t804),
+        );
+        let t957 = fma(
+            T::lit(2.0),
+            fma(t105, t328, fma(-t324, t786, t323 * t787)),
+            T::lit(2.0) * fma(-t27, t804, t25 * t805),
+        );
+        let t958 = fma(
+            -t249, t936,
             fma(
-                T::lit(2.0),
-                fma(-t177, t845, fma(t176, t844, t174 * t843))
-                    + fma(-t179, t842, t180 * t841),
-                t899 - t902,
+                t248, t935,
+                fma(t247, t934, fma(-t17, t933, fma(-t15, t932, t13 * t931))),
             ),
+        );
+        let t959 = fma(
+            t172, t936,
             fma(
-                T::lit(2.0),
-                fma(-t177, t847, fma(t176, t846, t174 * t844))
-                    + fma(-t180, t840, t178 * t842),
-                t900 - t903,
+                t170, t935,
+                fma(t169, t934, fma(c_panda_joint2, t933, fma(t5, t932, t3 * t931))),
             ),
+        );
+        let t960 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t935,
             fma(
-                T::lit(2.0),
-                fma(-t177, t848, fma(t176, t847, t174 * t845))
-                    + fma(-t178, t841, t179 * t840),
-                t901 - t904,
+                -T::lit(0.333),
+                c_panda_joint1 * t934,
+                fma(-s_panda_joint1, t931, c_panda_joint1 * t932),
             ),
+        );
+        let t961 = fma(-t41, t764, fma(-t39, t763, t37 * t762))
+            - fma(t394, t761, t395 * t760);
+        let t962 = fma(-t41, t766, fma(-t39, t765, t37 * t763))
+            + fma(t395, t759, t393 * t761);
+        let t963 = fma(-t41, t767, fma(-t39, t766, t37 * t764))
+            + fma(-t393, t760, t394 * t759);
+        let t964 = fma(t104, t393, fma(-t39, t761, t41 * t760));
+        let t965 = fma(t104, t394, -fma(t37, t761, t41 * t759));
+        let t966 = fma(-t104, t395, fma(t39, t759, t37 * t760));
+        let t967 = fma(-t41, t755, fma(-t39, t754, t37 * t753));
+        let t968 = fma(-t41, t757, fma(-t39, t756, t37 * t754));
+        let t969 = fma(-t41, t758, fma(-t39, t757, t37 * t755));
+        let t970 = fma(-t41, t775, t39 * t776);
+        let t971 = fma(t41, t774, t37 * t776);
+        let t972 = fma(t37, t775, t39 * t774);
+        let t973 = fma(-T::lit(2.0), fma(t394, t779, t395 * t778), t967 + t970);
+        let t974 = fma(T::lit(2.0), fma(t395, t777, t393 * t779), t968 + t971);
+        let t975 = fma(T::lit(2.0), fma(-t393, t778, t394 * t777), t969 - t972);
+        let t976 = fma(-t398, t755, fma(t397, t754, t396 * t753))
+            + fma(t397, t776, t398 * t775)
+            + (fma(-t39, t770, t41 * t769) + fma(t395, t772, t394 * t773)
+                + (fma(t404, t764, fma(t403, t763, t402 * t762))
+                    + fma(-t406, t761, t407 * t760)));
+        let t977 = fma(-t398, t757, fma(t397, t756, t396 * t754))
+            - fma(t398, t774, t396 * t776)
+            + (fma(t404, t766, fma(t403, t765, t402 * t763))
+                + fma(-t407, t759, t405 * t761)
+                - (fma(t37, t770, t41 * t768) + fma(t393, t773, t395 * t771)));
+        let t978 = fma(-t398, t758, fma(t397, t757, t396 * t755))
+            - fma(-t396, t775, t397 * t774)
+            + (fma(t39, t768, t37 * t769) + fma(-t394, t771, t393 * t772)
+                + (fma(t404, t767, fma(t403, t766, t402 * t764))
+                    + fma(-t405, t760, t406 * t759)));
+        let t979 = fma(
+            T::lit(2.0),
+            fma(t398, t778, t397 * t779),
+            fma(-t39, t773, t41 * t772) + fma(t104, t405, fma(-t404, t760, t403 * t761)),
+        );
+        let t980 = fma(
+            -T::lit(2.0),
+            fma(t396, t779, t398 * t777),
+            fma(t104, t406, fma(-t402, t761, t404 * t759)) - fma(t37, t773, t41 * t771),
+        );
+        let t981 = fma(
+            T::lit(2.0),
+            fma(-t397, t777, t396 * t778),
+            fma(t39, t771, t37 * t772) + fma(t104, t407, fma(-t403, t759, t402 * t760)),
+        );
+        let t982 = fma(
+            T::lit(2.0),
+            fma(-t398, t764, fma(t397, t763, t396 * t762))
+                + fma(-t400, t761, t401 * t760),
+            t967 - t970,
+        );
+        let t983 = fma(
+            T::lit(2.0),
+            fma(-t398, t766, fma(t397, t765, t396 * t763))
+                + fma(-t401, t759, t399 * t761),
+            t968 - t971,
+        );
+        let t984 = fma(
+            T::lit(2.0),
+            fma(-t398, t767, fma(t397, t766, t396 * t764))
+                + fma(-t399, t760, t400 * t759),
+            t969 + t972,
+        );
+        let t985 = fma(
+            T::lit(2.0),
+            fma(t104, t399, fma(t398, t760, t397 * t761)),
+            T::lit(2.0) * fma(-t39, t779, t41 * t778),
+        );
+        let t986 = fma(
+            T::lit(2.0),
+            fma(t104, t400, -fma(t396, t761, t398 * t759)),
+            (-T::lit(2.0)) * fma(t37, t779, t41 * t777),
+        );
+        let t987 = fma(
+            T::lit(2.0),
+            fma(t104, t401, fma(-t397, t759, t396 * t760)),
+            T::lit(2.0) * fma(t39, t777, t37 * t778),
+        );
+        let t988 = fma(
+            t322, t966,
+            fma(t321, t965, fma(t320, t964, fma(t29, t963, fma(t27, t962, t25 * t961)))),
+        );
+        let t989 = fma(
+            -t249, t966,
             fma(
-                T::lit(2.0),
-                fma(t102, t178, fma(t177, t841, t176 * t842)),
-                T::lit(2.0) * fma(-c_panda_joint2, t859, t5 * t860),
+                t248, t965,
+                fma(t247, t964, fma(-t17, t963, fma(-t15, t962, t13 * t961))),
             ),
+        );
+        let t990 = fma(
+            t172, t966,
             fma(
-                T::lit(2.0),
-                fma(t102, t179, -fma(t174, t842, t177 * t840)),
-                T::lit(2.0) * fma(-t3, t860, c_panda_joint2 * t858),
+                t170, t965,
+                fma(t169, t964, fma(c_panda_joint2, t963, fma(t5, t962, t3 * t961))),
             ),
+        );
+        let t991 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t965,
             fma(
-                T::lit(2.0),
-                fma(t102, t180, fma(-t176, t840, t174 * t841)),
-                T::lit(2.0) * fma(-t5, t858, t3 * t859),
+                -T::lit(0.333),
+                c_panda_joint1 * t964,
+                fma(-s_panda_joint1, t961, c_panda_joint1 * t962),
             ),
-        ],
+        );
+        let t992 = fma(-t467, t734, t468 * t733)
+            - fma(t50, t737, fma(t48, t736, t46 * t735));
+        let t993 = fma(-t468, t732, t466 * t734)
+            - fma(t50, t739, fma(t48, t738, t46 * t736));
+        let t994 = fma(-t466, t733, t467 * t732)
+            - fma(t50, t740, fma(t48, t739, t46 * t737));
+        let t995 = fma(t103, t466, fma(-t48, t734, t50 * t733));
+        let t996 = fma(t103, t467, fma(-t50, t732, t46 * t734));
+        let t997 = fma(t103, t468, fma(-t46, t733, t48 * t732));
+        let t998 = fma(t50, t728, fma(t48, t727, t46 * t726));
+        let t999 = fma(t50, t730, fma(t48, t729, t46 * t727));
+        let t1000 = fma(t50, t731, fma(t48, t730, t46 * t728));
+        let t1001 = fma(-t50, t748, t48 * t749);
+        let t1002 = fma(-t46, t749, t50 * t747);
+        let t1003 = fma(-t48, t747, t46 * t748);
+        let t1004 = fma(T::lit(2.0), fma(-t467, t752, t468 * t751), t1001 - t998);
+        let t1005 = fma(T::lit(2.0), fma(-t468, t750, t466 * t752), t1002 - t999);
+        let t1006 = fma(T::lit(2.0), fma(-t466, t751, t467 * t750), t1003 - t1000);
+        let t1007 = fma(t471, t728, fma(t470, t727, t469 * t726))
+            - fma(-t470, t749, t471 * t748)
+            + (fma(-t48, t743, t50 * t742) + fma(-t468, t745, t467 * t746)
+                + (fma(t477, t737, fma(t476, t736, t475 * t735))
+                    + fma(-t479, t734, t480 * t733)));
+        let t1008 = fma(t471, t730, fma(t470, t729, t469 * t727))
+            - fma(-t471, t747, t469 * t749)
+            + (fma(-t50, t741, t46 * t743) + fma(-t466, t746, t468 * t744)
+                + (fma(t477, t739, fma(t476, t738, t475 * t736))
+                    + fma(-t480, t732, t478 * t734)));
+        let t1009 = fma(t471, t731, fma(t470, t730, t469 * t728))
+            - fma(-t469, t748, t470 * t747)
+            + (fma(-t46, t742, t48 * t741) + fma(-t467, t744, t466 * t745)
+                + (fma(t477, t740, fma(t476, t739, t475 * t737))
+                    + fma(-t478, t733, t479 * t732)));
+        let t1010 = fma(
+            T::lit(2.0),
+            fma(-t471, t751, t470 * t752),
+            fma(-t48, t746, t50 * t745) + fma(t103, t478, fma(-t477, t733, t476 * t734)),
+        );
+        let t1011 = fma(
+            T::lit(2.0),
+            fma(-t469, t752, t471 * t750),
+            fma(-t50, t744, t46 * t746) + fma(t103, t479, fma(-t475, t734, t477 * t732)),
+        );
+        let t1012 = fma(
+            T::lit(2.0),
+            fma(-t470, t750, t469 * t751),
+            fma(-t46, t745, t48 * t744) + fma(t103, t480, fma(-t476, t732, t475 * t733)),
+        );
+        let t1013 = fma(
+            T::lit(2.0),
+            fma(t471, t737, fma(t470, t736, t469 * t735))
+                + fma(-t473, t734, t474 * t733),
+            -(t998 + t1001),
+        );
+        let t1014 = fma(
+            T::lit(2.0),
+            fma(t471, t739, fma(t470, t738, t469 * t736))
+                + fma(-t474, t732, t472 * t734),
+            -(t999 + t1002),
+        );
+        let t1015 = fma(
+            T::lit(2.0),
+            fma(t471, t740, fma(t470, t739, t469 * t737))
+                + fma(-t472, t733, t473 * t732),
+            -(t1000 + t1003),
+        );
+        let t1016 = fma(
+            T::lit(2.0),
+            fma(t103, t472, fma(-t471, t733, t470 * t734)),
+            T::lit(2.0) * fma(-t48, t752, t50 * t751),
+        );
+        let t1017 = fma(
+            T::lit(2.0),
+            fma(t103, t473, fma(-t469, t734, t471 * t732)),
+            T::lit(2.0) * fma(-t50, t750, t46 * t752),
+        );
+        let t1018 = fma(
+            T::lit(2.0),
+            fma(t103, t474, fma(-t470, t732, t469 * t733)),
+            T::lit(2.0) * fma(-t46, t751, t48 * t750),
+        );
+        let t1019 = fma(
+            -t395, t997,
+            fma(
+                t394, t996,
+                fma(t393, t995, fma(-t41, t994, fma(-t39, t993, t37 * t992))),
+            ),
+        );
+        let t1020 = fma(
+            t322, t997,
+            fma(t321, t996, fma(t320, t995, fma(t29, t994, fma(t27, t993, t25 * t992)))),
+        );
+        let t1021 = fma(
+            -t249, t997,
+            fma(
+                t248, t996,
+                fma(t247, t995, fma(-t17, t994, fma(-t15, t993, t13 * t992))),
+            ),
+        );
+        let t1022 = fma(
+            t172, t997,
+            fma(
+                t170, t996,
+                fma(t169, t995, fma(c_panda_joint2, t994, fma(t5, t993, t3 * t992))),
+            ),
+        );
         [
-            t13, -t15, -t17, t247, t248, -t249, t250, t251, -t252, t253, t254, t255, t256, t257,
-            t258, t259, t260, t261,
-            fma(-t17, t818, fma(-t15, t817, t13 * t816)) - fma(t248, t815, t249 * t814),
-            fma(-t17, t820, fma(-t15, t819, t13 * t817)) + fma(t249, t813, t247 * t815),
-            fma(-t17, t821, fma(-t15, t820, t13 * t818)) + fma(-t247, t814, t248 * t813),
-            fma(t101, t247, fma(-t15, t815, t17 * t814)),
-            fma(t101, t248, -fma(t13, t815, t17 * t813)),
-            fma(-t101, t249, fma(t15, t813, t13 * t814)),
-            fma(-T::lit(2.0), fma(t248, t833, t249 * t832), t905 + t908),
-            fma(T::lit(2.0), fma(t249, t831, t247 * t833), t906 + t909),
-            fma(T::lit(2.0), fma(-t247, t832, t248 * t831), t907 - t910),
-            fma(-t252, t809, fma(t251, t808, t250 * t807)) + fma(t251, t830, t252 * t829)
-                + (fma(-t15, t824, t17 * t823) + fma(t249, t826, t248 * t827)
-                    + (fma(t258, t818, fma(t257, t817, t256 * t816))
-                        + fma(-t260, t815, t261 * t814))),
-            fma(-t252, t811, fma(t251, t810, t250 * t808)) - fma(t252, t828, t250 * t830)
-                + (fma(t258, t820, fma(t257, t819, t256 * t817))
-                    + fma(-t261, t813, t259 * t815)
-                    - (fma(t13, t824, t17 * t822) + fma(t247, t827, t249 * t825))),
-            fma(-t252, t812, fma(t251, t811, t250 * t809))
-                - fma(-t250, t829, t251 * t828)
-                + (fma(t15, t822, t13 * t823) + fma(-t248, t825, t247 * t826)
-                    + (fma(t258, t821, fma(t257, t820, t256 * t818))
-                        + fma(-t259, t814, t260 * t813))),
+            t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908, t909, t916,
+            t917, t918, t919, t920, t921, t922, t923, t924, t925, t926, t927, t928, t929, t930,
+            t931, t932, t933, t934, t935, t936, t943, t944, t945, t946, t947, t948, t949, t950,
+            t951, t952, t953, t954, t955, t956, t957, t958, t959, t960, t961, t962, t963, t964,
+            t965, t966, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983, t984,
+            t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997, t1004,
+            t1005, t1006, t1007, t1008, t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1016,
+            t1017, t1018, t1019, t1020, t1021, t1022,
+        ]
+    };
+    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
+    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
+    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
+    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
+    t1070, t1071, t1072] = {
+        let t1023 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t996,
             fma(
-                T::lit(2.0),
-                fma(t252, t832, t251 * t833),
-                fma(-t15, t827, t17 * t826)
-                    + fma(t101, t259, fma(-t258, t814, t257 * t815)),
+                -T::lit(0.333),
+                c_panda_joint1 * t995,
+                fma(-s_panda_joint1, t992, c_panda_joint1 * t993),
             ),
+        );
+        let t1024 = fma(-t74, t611, t72 * t612);
+        let t1025 = fma(t74, t610, t70 * t612);
+        let t1026 = fma(t70, t611, t72 * t610);
+        let t1027 = -t1026;
+        let t1028 = fma(-t74, t645, t72 * t646);
+        let t1029 = fma(t74, t644, t70 * t646);
+        let t1030 = fma(t70, t645, t72 * t644);
+        let t1031 = p.m_panda_leftfinger * t598;
+        let t1032 = p.m_panda_leftfinger * t599;
+        let t1033 = p.m_panda_leftfinger * t600;
+        let t1034 = fma(-t72, t649, t74 * t648) + fma(-t599, t612, t600 * t611);
+        let t1035 = fma(-t600, t610, t598 * t612) - fma(t70, t649, t74 * t647);
+        let t1036 = fma(t72, t647, t70 * t648) + fma(-t598, t611, t599 * t610);
+        let t1037 = fma(t589, t612, t590 * t611);
+        let t1038 = fma(t590, t610, t588 * t612);
+        let t1039 = fma(-t588, t611, t589 * t610);
+        let t1040 = p.m_panda_leftfinger * t588;
+        let t1041 = p.m_panda_leftfinger * t589;
+        let t1042 = p.m_panda_leftfinger * t590;
+        let t1043 = fma(
+            -t99, t468,
             fma(
-                -T::lit(2.0),
-                fma(t250, t833, t252 * t831),
-                fma(t101, t260, fma(-t256, t815, t258 * t813))
-                    - fma(t13, t827, t17 * t825),
+                -t98, t467,
+                fma(t97, t466, fma(t50, t1026, -fma(t48, t1025, t46 * t1024))),
             ),
+        );
+        let t1044 = fma(
+            t99, t395,
             fma(
-                T::lit(2.0),
-                fma(-t251, t831, t250 * t832),
-                fma(t15, t825, t13 * t826)
-                    + fma(t101, t261, fma(-t257, t813, t256 * t814)),
+                -t98, t394,
+                fma(t97, t393, fma(t41, t1026, fma(-t39, t1025, t37 * t1024))),
             ),
+        );
+        let t1045 = fma(
+            -t99, t322,
             fma(
-                T::lit(2.0),
-                fma(-t252, t818, fma(t251, t817, t250 * t816))
-                    + fma(-t254, t815, t255 * t814),
-                t905 - t908,
+                -t98, t321,
+                fma(t97, t320, fma(-t29, t1026, fma(t27, t1025, t25 * t1024))),
             ),
+        );
+        let t1046 = fma(
+            t99, t249,
             fma(
-                T::lit(2.0),
-                fma(-t252, t820, fma(t251, t819, t250 * t817))
-                    + fma(-t255, t813, t253 * t815),
-                t906 - t909,
+                -t98, t248,
+                fma(t97, t247, fma(t17, t1026, fma(-t15, t1025, t13 * t1024))),
             ),
+        );
+        let t1047 = fma(
+            -t99, t172,
             fma(
-                T::lit(2.0),
-                fma(-t252, t821, fma(t251, t820, t250 * t818))
-                    + fma(-t253, t814, t254 * t813),
-                t907 + t910,
+                -t98, t170,
+                fma(t97, t169, fma(-c_panda_joint2, t1026, fma(t5, t1025, t3 * t1024))),
             ),
+        );
+        let t1048 = fma(
+            T::lit(0.333),
+            s_panda_joint1 * t98,
             fma(
-                T::lit(2.0),
-                fma(t101, t253, fma(t252, t814, t251 * t815)),
-                T::lit(2.0) * fma(-t15, t833, t17 * t832),
+                -T::lit(0.333),
+                c_panda_joint1 * t97,
+                fma(-s_panda_joint1, t1024, c_panda_joint1 * t1025),
             ),
+        );
+        let t1049 = fma(-t72, t675, t74 * t674);
+        let t1050 = fma(t74, t673, t70 * t675);
+        let t1051 = fma(t70, t674, t72 * t673);
+        let t1052 = fma(-t72, t709, t74 * t708);
+        let t1053 = fma(t74, t707, t70 * t709);
+        let t1054 = fma(t70, t708, t72 * t707);
+        let t1055 = p.m_panda_rightfinger * t661;
+        let t1056 = p.m_panda_rightfinger * t662;
+        let t1057 = p.m_panda_rightfinger * t663;
+        let t1058 = fma(-t74, t711, t72 * t712) + fma(-t662, t675, t663 * t674);
+        let t1059 = fma(t70, t712, t74 * t710) + fma(-t663, t673, t661 * t675);
+        let t1060 = fma(-t661, t674, t662 * t673) - fma(t72, t710, t70 * t711);
+        let t1061 = fma(t589, t675, t590 * t674);
+        let t1062 = fma(-t590, t673, t660 * t675);
+        let t1063 = fma(t660, t674, t589 * t673);
+        let t1064 = p.m_panda_rightfinger * t660;
+        let t1065 = p.m_panda_rightfinger * t589;
+        let t1066 = p.m_panda_rightfinger * t590;
+        let t1067 = fma(
+            t102, t468,
             fma(
-                T::lit(2.0),
-                fma(t101, t254, -fma(t250, t815, t252 * t813)),
-                (-T::lit(2.0)) * fma(t13, t833, t17 * t831),
+                t101, t467,
+                fma(-t100, t466, fma(-t50, t1051, fma(-t46, t1049, t48 * t1050))),
             ),
+        );
+        let t1068 = fma(
+            -t102, t395,
             fma(
-                T::lit(2.0),
-                fma(t101, t255, fma(-t251, t813, t250 * t814)),
-                T::lit(2.0) * fma(t15, t831, t13 * t832),
+                t101, t394,
+                fma(-t100, t393, fma(-t41, t1051, fma(t39, t1050, t37 * t1049))),
             ),
-        ],
+        );
+        let t1069 = fma(
+            t102, t322,
+            fma(
+                t101, t321,
+                fma(-t100, t320, fma(t29, t1051, fma(-t27, t1050, t25 * t1049))),
+            ),
+        );
+        let t1070 = fma(
+            -t102, t249,
+            fma(
+                t101, t248,
+                fma(-t100, t247, fma(-t17, t1051, fma(t15, t1050, t13 * t1049))),
+            ),
+        );
+        let t1071 = fma(
+            t102, t172,
+            fma(
+                t101, t170,
+                fma(-t100, t169, fma(c_panda_joint2, t1051, fma(-t5, t1050, t3 * t1049))),
+            ),
+        );
+        let t1072 = fma(
+            -T::lit(0.333),
+            s_panda_joint1 * t101,
+            fma(
+                T::lit(0.333),
+                c_panda_joint1 * t100,
+                -fma(c_panda_joint1, t1050, s_panda_joint1 * t1049),
+            ),
+        );
         [
-            t25, t27, t29, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329, t330, t331,
-            t332, t333, t334,
-            fma(t29, t791, fma(t27, t790, t25 * t789)) + fma(-t321, t788, t322 * t787),
-            fma(t29, t793, fma(t27, t792, t25 * t790)) + fma(-t322, t786, t320 * t788),
-            fma(t29, t794, fma(t27, t793, t25 * t791)) + fma(-t320, t787, t321 * t786),
-            fma(t100, t320, fma(-t29, t787, t27 * t788)),
-            fma(t100, t321, fma(-t25, t788, t29 * t786)),
-            fma(t100, t322, fma(-t27, t786, t25 * t787)),
-            fma(T::lit(2.0), fma(-t321, t806, t322 * t805), t911 + t914),
-            fma(T::lit(2.0), fma(-t322, t804, t320 * t806), t912 + t915),
-            fma(T::lit(2.0), fma(-t320, t805, t321 * t804), t913 + t916),
-            fma(t325, t782, fma(t324, t781, t323 * t780)) - fma(-t324, t803, t325 * t802)
-                + (fma(-t29, t796, t27 * t797) + fma(-t322, t799, t321 * t800)
-                    + (fma(t331, t791, fma(t330, t790, t329 * t789))
-                        + fma(-t333, t788, t334 * t787))),
-            fma(t325, t784, fma(t324, t783, t323 * t781)) - fma(-t325, t801, t323 * t803)
-                + (fma(-t25, t797, t29 * t795) + fma(-t320, t800, t322 * t798)
-                    + (fma(t331, t793, fma(t330, t792, t329 * t790))
-                        + fma(-t334, t786, t332 * t788))),
-            fma(t325, t785, fma(t324, t784, t323 * t782)) - fma(-t323, t802, t324 * t801)
-                + (fma(-t27, t795, t25 * t796) + fma(-t321, t798, t320 * t799)
-                    + (fma(t331, t794, fma(t330, t793, t329 * t791))
-                        + fma(-t332, t787, t333 * t786))),
-            fma(
-                T::lit(2.0),
-                fma(-t325, t805, t324 * t806),
-                fma(-t29, t799, t27 * t800)
-                    + fma(t100, t332, fma(-t331, t787, t330 * t788)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t323, t806, t325 * t804),
-                fma(-t25, t800, t29 * t798)
-                    + fma(t100, t333, fma(-t329, t788, t331 * t786)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t324, t804, t323 * t805),
-                fma(-t27, t798, t25 * t799)
-                    + fma(t100, t334, fma(-t330, t786, t329 * t787)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t325, t791, fma(t324, t790, t323 * t789))
-                    + fma(-t327, t788, t328 * t787),
-                t911 - t914,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t325, t793, fma(t324, t792, t323 * t790))
-                    + fma(-t328, t786, t326 * t788),
-                t912 - t915,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t325, t794, fma(t324, t793, t323 * t791))
-                    + fma(-t326, t787, t327 * t786),
-                t913 - t916,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t100, t326, fma(-t325, t787, t324 * t788)),
-                T::lit(2.0) * fma(-t29, t805, t27 * t806),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t100, t327, fma(-t323, t788, t325 * t786)),
-                T::lit(2.0) * fma(-t25, t806, t29 * t804),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t100, t328, fma(-t324, t786, t323 * t787)),
-                T::lit(2.0) * fma(-t27, t804, t25 * t805),
-            ),
-        ],
-        [
-            t37, -t39, -t41, t393, t394, -t395, t396, t397, -t398, t399, t400, t401, t402, t403,
-            t404, t405, t406, t407,
-            fma(-t41, t764, fma(-t39, t763, t37 * t762)) - fma(t394, t761, t395 * t760),
-            fma(-t41, t766, fma(-t39, t765, t37 * t763)) + fma(t395, t759, t393 * t761),
-            fma(-t41, t767, fma(-t39, t766, t37 * t764)) + fma(-t393, t760, t394 * t759),
-            fma(t99, t393, fma(-t39, t761, t41 * t760)),
-            fma(t99, t394, -fma(t37, t761, t41 * t759)),
-            fma(-t99, t395, fma(t39, t759, t37 * t760)),
-            fma(-T::lit(2.0), fma(t394, t779, t395 * t778), t917 + t920),
-            fma(T::lit(2.0), fma(t395, t777, t393 * t779), t918 + t921),
-            fma(T::lit(2.0), fma(-t393, t778, t394 * t777), t919 - t922),
-            fma(-t398, t755, fma(t397, t754, t396 * t753)) + fma(t397, t776, t398 * t775)
-                + (fma(-t39, t770, t41 * t769) + fma(t395, t772, t394 * t773)
-                    + (fma(t404, t764, fma(t403, t763, t402 * t762))
-                        + fma(-t406, t761, t407 * t760))),
-            fma(-t398, t757, fma(t397, t756, t396 * t754)) - fma(t398, t774, t396 * t776)
-                + (fma(t404, t766, fma(t403, t765, t402 * t763))
-                    + fma(-t407, t759, t405 * t761)
-                    - (fma(t37, t770, t41 * t768) + fma(t393, t773, t395 * t771))),
-            fma(-t398, t758, fma(t397, t757, t396 * t755))
-                - fma(-t396, t775, t397 * t774)
-                + (fma(t39, t768, t37 * t769) + fma(-t394, t771, t393 * t772)
-                    + (fma(t404, t767, fma(t403, t766, t402 * t764))
-                        + fma(-t405, t760, t406 * t759))),
-            fma(
-                T::lit(2.0),
-                fma(t398, t778, t397 * t779),
-                fma(-t39, t773, t41 * t772)
-                    + fma(t99, t405, fma(-t404, t760, t403 * t761)),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t396, t779, t398 * t777),
-                fma(t99, t406, fma(-t402, t761, t404 * t759))
-                    - fma(t37, t773, t41 * t771),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t397, t777, t396 * t778),
-                fma(t39, t771, t37 * t772)
-                    + fma(t99, t407, fma(-t403, t759, t402 * t760)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t398, t764, fma(t397, t763, t396 * t762))
-                    + fma(-t400, t761, t401 * t760),
-                t917 - t920,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t398, t766, fma(t397, t765, t396 * t763))
-                    + fma(-t401, t759, t399 * t761),
-                t918 - t921,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t398, t767, fma(t397, t766, t396 * t764))
-                    + fma(-t399, t760, t400 * t759),
-                t919 + t922,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t99, t399, fma(t398, t760, t397 * t761)),
-                T::lit(2.0) * fma(-t39, t779, t41 * t778),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t99, t400, -fma(t396, t761, t398 * t759)),
-                (-T::lit(2.0)) * fma(t37, t779, t41 * t777),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t99, t401, fma(-t397, t759, t396 * t760)),
-                T::lit(2.0) * fma(t39, t777, t37 * t778),
-            ),
-        ],
-        [
-            -t46, -t48, -t50, t466, t467, t468, t469, t470, t471, t472, t473, t474, t475, t476,
-            t477, t478, t479, t480,
-            fma(-t467, t734, t468 * t733) - fma(t50, t737, fma(t48, t736, t46 * t735)),
-            fma(-t468, t732, t466 * t734) - fma(t50, t739, fma(t48, t738, t46 * t736)),
-            fma(-t466, t733, t467 * t732) - fma(t50, t740, fma(t48, t739, t46 * t737)),
-            fma(t98, t466, fma(-t48, t734, t50 * t733)),
-            fma(t98, t467, fma(-t50, t732, t46 * t734)),
-            fma(t98, t468, fma(-t46, t733, t48 * t732)),
-            fma(T::lit(2.0), fma(-t467, t752, t468 * t751), t926 - t923),
-            fma(T::lit(2.0), fma(-t468, t750, t466 * t752), t927 - t924),
-            fma(T::lit(2.0), fma(-t466, t751, t467 * t750), t928 - t925),
-            fma(t471, t728, fma(t470, t727, t469 * t726)) - fma(-t470, t749, t471 * t748)
-                + (fma(-t48, t743, t50 * t742) + fma(-t468, t745, t467 * t746)
-                    + (fma(t477, t737, fma(t476, t736, t475 * t735))
-                        + fma(-t479, t734, t480 * t733))),
-            fma(t471, t730, fma(t470, t729, t469 * t727)) - fma(-t471, t747, t469 * t749)
-                + (fma(-t50, t741, t46 * t743) + fma(-t466, t746, t468 * t744)
-                    + (fma(t477, t739, fma(t476, t738, t475 * t736))
-                        + fma(-t480, t732, t478 * t734))),
-            fma(t471, t731, fma(t470, t730, t469 * t728)) - fma(-t469, t748, t470 * t747)
-                + (fma(-t46, t742, t48 * t741) + fma(-t467, t744, t466 * t745)
-                    + (fma(t477, t740, fma(t476, t739, t475 * t737))
-                        + fma(-t478, t733, t479 * t732))),
-            fma(
-                T::lit(2.0),
-                fma(-t471, t751, t470 * t752),
-                fma(-t48, t746, t50 * t745)
-                    + fma(t98, t478, fma(-t477, t733, t476 * t734)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t469, t752, t471 * t750),
-                fma(-t50, t744, t46 * t746)
-                    + fma(t98, t479, fma(-t475, t734, t477 * t732)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t470, t750, t469 * t751),
-                fma(-t46, t745, t48 * t744)
-                    + fma(t98, t480, fma(-t476, t732, t475 * t733)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t471, t737, fma(t470, t736, t469 * t735))
-                    + fma(-t473, t734, t474 * t733),
-                -(t923 + t926),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t471, t739, fma(t470, t738, t469 * t736))
-                    + fma(-t474, t732, t472 * t734),
-                -(t924 + t927),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t471, t740, fma(t470, t739, t469 * t737))
-                    + fma(-t472, t733, t473 * t732),
-                -(t925 + t928),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t98, t472, fma(-t471, t733, t470 * t734)),
-                T::lit(2.0) * fma(-t48, t752, t50 * t751),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t98, t473, fma(-t469, t734, t471 * t732)),
-                T::lit(2.0) * fma(-t50, t750, t46 * t752),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t98, t474, fma(-t470, t732, t469 * t733)),
-                T::lit(2.0) * fma(-t46, t751, t48 * t750),
-            ),
-        ],
-        [
-            zero, zero, zero, t70, -t72, -t74, zero, zero, zero, t588, t589, -t590, zero, zero,
-            zero, t598, t599, t600,
-            fma(-t74, t611, t72 * t612),
-            fma(t74, t610, t70 * t612),
-            -fma(t70, t611, t72 * t610),
-            t70 * p.m_panda_leftfinger,
-            -(t72 * p.m_panda_leftfinger),
-            -(t74 * p.m_panda_leftfinger),
-            T::lit(2.0) * fma(-t74, t645, t72 * t646),
-            T::lit(2.0) * fma(t74, t644, t70 * t646),
-            (-T::lit(2.0)) * fma(t70, t645, t72 * t644),
-            fma(-t72, t649, t74 * t648) + fma(-t599, t612, t600 * t611),
-            fma(-t600, t610, t598 * t612) - fma(t70, t649, t74 * t647),
-            fma(t72, t647, t70 * t648) + fma(-t598, t611, t599 * t610),
-            p.m_panda_leftfinger * t598,
-            p.m_panda_leftfinger * t599,
-            p.m_panda_leftfinger * t600,
-            (-T::lit(2.0)) * fma(t589, t612, t590 * t611),
-            T::lit(2.0) * fma(t590, t610, t588 * t612),
-            T::lit(2.0) * fma(-t588, t611, t589 * t610),
-            T::lit(2.0) * (p.m_panda_leftfinger * t588),
-            T::lit(2.0) * (p.m_panda_leftfinger * t589),
-            (-T::lit(2.0)) * (p.m_panda_leftfinger * t590),
-        ],
-        [
-            zero, zero, zero, -t70, t72, t74, zero, zero, zero, t660, -t589, t590, zero, zero, zero,
-            t661, t662, t663,
-            fma(-t72, t675, t74 * t674),
-            -fma(t74, t673, t70 * t675),
-            fma(t70, t674, t72 * t673),
-            -(t70 * p.m_panda_rightfinger),
-            t72 * p.m_panda_rightfinger,
-            t74 * p.m_panda_rightfinger,
-            T::lit(2.0) * fma(-t72, t709, t74 * t708),
-            (-T::lit(2.0)) * fma(t74, t707, t70 * t709),
-            T::lit(2.0) * fma(t70, t708, t72 * t707),
-            fma(-t74, t711, t72 * t712) + fma(-t662, t675, t663 * t674),
-            fma(t70, t712, t74 * t710) + fma(-t663, t673, t661 * t675),
-            fma(-t661, t674, t662 * t673) - fma(t72, t710, t70 * t711),
-            p.m_panda_rightfinger * t661,
-            p.m_panda_rightfinger * t662,
-            p.m_panda_rightfinger * t663,
-            T::lit(2.0) * fma(t589, t675, t590 * t674),
-            T::lit(2.0) * fma(-t590, t673, t660 * t675),
-            (-T::lit(2.0)) * fma(t660, t674, t589 * t673),
-            T::lit(2.0) * (p.m_panda_rightfinger * t660),
-            (-T::lit(2.0)) * (p.m_panda_rightfinger * t589),
-            T::lit(2.0) * (p.m_panda_rightfinger * t590),
-        ],
-    ]
-}
-/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
-///
-/// Cost: 3912 additions, 4341 multiplications, 0 divisions, 7 sin_cos calls (8260 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (7548 with the recursive form).
-#[inline]
-pub fn linearisation_terms<T: crate::Number>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-    qdd: &nalgebra::SVector<T, DOF>,
-    tau: &nalgebra::SVector<T, NU>,
-) -> (
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-) {
-    let _ = tau;
-    crate::recursion::linearisation(
-        &linearisation_vectors(p, q, qd, qdd),
-        &[None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(6)],
+            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
+            t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
+            t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057, t1058,
+            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069, t1070,
+            t1071, t1072,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.m_panda_link1,
+                        T::lit(0.110889) + fma(t1, t1, t0 * t0) + (-T::lit(0.110889)),
+                        p.izz_panda_link1,
+                    ) + (t138 + t848),
+                    t878, t888, t906, t933, t963, t994, t1027, t1051,
+                ],
+                [
+                    t878,
+                    fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t880,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t879,
+                            fma(-s_panda_joint1, t876, c_panda_joint1 * t877),
+                        ),
+                    ),
+                    t901, t930, t960, t991, t1023, t1048, t1072,
+                ],
+                [
+                    t888, t901,
+                    fma(
+                        t172, t891,
+                        fma(
+                            t170, t890,
+                            fma(
+                                t169, t889,
+                                fma(c_panda_joint2, t888, fma(t5, t887, t3 * t886)),
+                            ),
+                        ),
+                    ),
+                    t929, t959, t990, t1022, t1047, t1071,
+                ],
+                [
+                    t906, t930, t929,
+                    fma(
+                        -t249, t909,
+                        fma(
+                            t248, t908,
+                            fma(t247, t907, fma(-t17, t906, fma(-t15, t905, t13 * t904))),
+                        ),
+                    ),
+                    t958, t989, t1021, t1046, t1070,
+                ],
+                [
+                    t933, t960, t959, t958,
+                    fma(
+                        t322, t936,
+                        fma(
+                            t321, t935,
+                            fma(t320, t934, fma(t29, t933, fma(t27, t932, t25 * t931))),
+                        ),
+                    ),
+                    t988, t1020, t1045, t1069,
+                ],
+                [
+                    t963, t991, t990, t989, t988,
+                    fma(
+                        -t395, t966,
+                        fma(
+                            t394, t965,
+                            fma(t393, t964, fma(-t41, t963, fma(-t39, t962, t37 * t961))),
+                        ),
+                    ),
+                    t1019, t1044, t1068,
+                ],
+                [
+                    t994, t1023, t1022, t1021, t1020, t1019,
+                    fma(
+                        t468, t997,
+                        fma(
+                            t467, t996,
+                            fma(t466, t995, -fma(t50, t994, fma(t48, t993, t46 * t992))),
+                        ),
+                    ),
+                    t1043, t1067,
+                ],
+                [
+                    t1027, t1048, t1047, t1046, t1045, t1044, t1043,
+                    fma(t74, t99, fma(t72, t98, t70 * t97)),
+                    zero,
+                ],
+                [
+                    t1051, t1072, t1071, t1070, t1069, t1068, t1067, zero,
+                    fma(t74, t102, fma(t72, t101, t70 * t100)),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [zero, zero, zero, zero, zero, zero, zero, zero, zero],
+                [
+                    -(t885
+                        + (fma(-t88, t869, t109 * t868) + fma(-t110, t865, t111 * t864))
+                        - (fma(t84, t863, t85 * t862) + fma(-t84, t870, t85 * t871))),
+                    -(fma(t111, t880, fma(t110, t879, fma(-t88, t877, t109 * t876)))
+                        - fma(t84, t884, t85 * t883)),
+                    -(fma(t111, t890, fma(t110, t889, fma(-t88, t887, t109 * t886)))
+                        - fma(t84, t899, t85 * t898)),
+                    -(fma(t111, t908, fma(t110, t907, fma(-t88, t905, t109 * t904)))
+                        - fma(t84, t917, t85 * t916)),
+                    -(fma(t111, t935, fma(t110, t934, fma(-t88, t932, t109 * t931)))
+                        - fma(t84, t944, t85 * t943)),
+                    -(fma(t111, t965, fma(t110, t964, fma(-t88, t962, t109 * t961)))
+                        - fma(t84, t974, t85 * t973)),
+                    -(fma(t111, t996, fma(t110, t995, fma(-t88, t993, t109 * t992)))
+                        - fma(t84, t1005, t85 * t1004)),
+                    -(fma(-t98, t111, fma(t97, t110, fma(-t88, t1025, t109 * t1024)))
+                        + fma(
+                            -T::lit(2.0),
+                            t84 * t1029,
+                            (-T::lit(2.0)) * (t85 * t1028),
+                        )),
+                    -(fma(t101, t111, fma(-t100, t110, fma(t88, t1050, t109 * t1049)))
+                        + fma(T::lit(2.0), t84 * t1053, (-T::lit(2.0)) * (t85 * t1052))),
+                ],
+                [
+                    -(fma(-t177, t839, fma(t176, t838, t174 * t836))
+                        - fma(-t174, t856, t176 * t855)
+                        + (fma(-t5, t849, t3 * t850) + fma(-t170, t852, t169 * t853)
+                            + (fma(-t185, t848, fma(t184, t847, t183 * t845))
+                                + fma(-t186, t841, t187 * t840)))),
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1
+                            * fma(
+                                -T::lit(2.0),
+                                fma(t174, t860, t177 * t858),
+                                fma(-t3, t854, c_panda_joint2 * t852)
+                                    + fma(t107, t187, -fma(t183, t842, t185 * t840)),
+                            ),
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(t177, t859, t176 * t860),
+                                    fma(-c_panda_joint2, t853, t5 * t854)
+                                        + fma(t107, t186, fma(t185, t841, t184 * t842)),
+                                ),
+                            t902,
+                        ),
+                    ),
+                    -(fma(
+                        t188, t891,
+                        fma(
+                            t187, t890,
+                            fma(
+                                t186, t889,
+                                fma(-t185, t888, fma(t184, t887, t183 * t886)),
+                            ),
+                        ),
+                    ) + fma(-t177, t900, fma(t176, t899, t174 * t898))),
+                    -(fma(
+                        t188, t909,
+                        fma(
+                            t187, t908,
+                            fma(
+                                t186, t907,
+                                fma(-t185, t906, fma(t184, t905, t183 * t904)),
+                            ),
+                        ),
+                    ) + fma(-t177, t918, fma(t176, t917, t174 * t916))),
+                    -(fma(
+                        t188, t936,
+                        fma(
+                            t187, t935,
+                            fma(
+                                t186, t934,
+                                fma(-t185, t933, fma(t184, t932, t183 * t931)),
+                            ),
+                        ),
+                    ) + fma(-t177, t945, fma(t176, t944, t174 * t943))),
+                    -(fma(
+                        t188, t966,
+                        fma(
+                            t187, t965,
+                            fma(
+                                t186, t964,
+                                fma(-t185, t963, fma(t184, t962, t183 * t961)),
+                            ),
+                        ),
+                    ) + fma(-t177, t975, fma(t176, t974, t174 * t973))),
+                    -(fma(
+                        t188, t997,
+                        fma(
+                            t187, t996,
+                            fma(
+                                t186, t995,
+                                fma(-t185, t994, fma(t184, t993, t183 * t992)),
+                            ),
+                        ),
+                    ) + fma(-t177, t1006, fma(t176, t1005, t174 * t1004))),
+                    -(fma(
+                        -t99, t188,
+                        fma(
+                            -t98, t187,
+                            fma(
+                                t97, t186,
+                                fma(t185, t1026, fma(t184, t1025, t183 * t1024)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t177 * t1030,
+                            fma(T::lit(2.0), t176 * t1029, T::lit(2.0) * (t174 * t1028)),
+                        )),
+                    -(fma(
+                        t102, t188,
+                        fma(
+                            t101, t187,
+                            fma(
+                                -t100, t186,
+                                fma(-t185, t1051, fma(-t184, t1050, t183 * t1049)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t177 * t1054,
+                            fma(-T::lit(2.0), t176 * t1053, T::lit(2.0) * (t174 * t1052)),
+                        )),
+                ],
+                [
+                    -t921,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t923,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t922,
+                            fma(-s_panda_joint1, t919, c_panda_joint1 * t920),
+                        ),
+                    ),
+                    -fma(
+                        t172,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t251, t831, t250 * t832),
+                            fma(t15, t825, t13 * t826)
+                                + fma(t106, t261, fma(-t257, t813, t256 * t814)),
+                        ),
+                        fma(
+                            t170, t923,
+                            fma(
+                                t169, t922,
+                                fma(c_panda_joint2, t921, fma(t5, t920, t3 * t919)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t261, t909,
+                        fma(
+                            t260, t908,
+                            fma(
+                                t259, t907,
+                                fma(t258, t906, fma(t257, t905, t256 * t904)),
+                            ),
+                        ),
+                    ) + fma(-t252, t918, fma(t251, t917, t250 * t916))),
+                    -(fma(
+                        t261, t936,
+                        fma(
+                            t260, t935,
+                            fma(
+                                t259, t934,
+                                fma(t258, t933, fma(t257, t932, t256 * t931)),
+                            ),
+                        ),
+                    ) + fma(-t252, t945, fma(t251, t944, t250 * t943))),
+                    -(fma(
+                        t261, t966,
+                        fma(
+                            t260, t965,
+                            fma(
+                                t259, t964,
+                                fma(t258, t963, fma(t257, t962, t256 * t961)),
+                            ),
+                        ),
+                    ) + fma(-t252, t975, fma(t251, t974, t250 * t973))),
+                    -(fma(
+                        t261, t997,
+                        fma(
+                            t260, t996,
+                            fma(
+                                t259, t995,
+                                fma(t258, t994, fma(t257, t993, t256 * t992)),
+                            ),
+                        ),
+                    ) + fma(-t252, t1006, fma(t251, t1005, t250 * t1004))),
+                    -(fma(
+                        -t99, t261,
+                        fma(
+                            -t98, t260,
+                            fma(
+                                t97, t259,
+                                fma(-t258, t1026, fma(t257, t1025, t256 * t1024)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t252 * t1030,
+                            fma(T::lit(2.0), t251 * t1029, T::lit(2.0) * (t250 * t1028)),
+                        )),
+                    -(fma(
+                        t102, t261,
+                        fma(
+                            t101, t260,
+                            fma(
+                                -t100, t259,
+                                fma(t258, t1051, fma(-t257, t1050, t256 * t1049)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t252 * t1054,
+                            fma(-T::lit(2.0), t251 * t1053, T::lit(2.0) * (t250 * t1052)),
+                        )),
+                ],
+                [
+                    -t948,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t950,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t949,
+                            fma(-s_panda_joint1, t946, c_panda_joint1 * t947),
+                        ),
+                    ),
+                    -fma(
+                        t172, t951,
+                        fma(
+                            t170, t950,
+                            fma(
+                                t169, t949,
+                                fma(c_panda_joint2, t948, fma(t5, t947, t3 * t946)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t951,
+                        fma(
+                            t248, t950,
+                            fma(t247, t949, fma(-t17, t948, fma(-t15, t947, t13 * t946))),
+                        ),
+                    ),
+                    -(fma(
+                        t334, t936,
+                        fma(
+                            t333, t935,
+                            fma(
+                                t332, t934,
+                                fma(t331, t933, fma(t330, t932, t329 * t931)),
+                            ),
+                        ),
+                    ) + fma(t325, t945, fma(t324, t944, t323 * t943))),
+                    -(fma(
+                        t334, t966,
+                        fma(
+                            t333, t965,
+                            fma(
+                                t332, t964,
+                                fma(t331, t963, fma(t330, t962, t329 * t961)),
+                            ),
+                        ),
+                    ) + fma(t325, t975, fma(t324, t974, t323 * t973))),
+                    -(fma(
+                        t334, t997,
+                        fma(
+                            t333, t996,
+                            fma(
+                                t332, t995,
+                                fma(t331, t994, fma(t330, t993, t329 * t992)),
+                            ),
+                        ),
+                    ) + fma(t325, t1006, fma(t324, t1005, t323 * t1004))),
+                    -(fma(
+                        -t99, t334,
+                        fma(
+                            -t98, t333,
+                            fma(
+                                t97, t332,
+                                fma(-t331, t1026, fma(t330, t1025, t329 * t1024)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t325 * t1030,
+                            fma(T::lit(2.0), t324 * t1029, T::lit(2.0) * (t323 * t1028)),
+                        )),
+                    -(fma(
+                        t102, t334,
+                        fma(
+                            t101, t333,
+                            fma(
+                                -t100, t332,
+                                fma(t331, t1051, fma(-t330, t1050, t329 * t1049)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t325 * t1054,
+                            fma(-T::lit(2.0), t324 * t1053, T::lit(2.0) * (t323 * t1052)),
+                        )),
+                ],
+                [
+                    -t978,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t980,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t979,
+                            fma(-s_panda_joint1, t976, c_panda_joint1 * t977),
+                        ),
+                    ),
+                    -fma(
+                        t172, t981,
+                        fma(
+                            t170, t980,
+                            fma(
+                                t169, t979,
+                                fma(c_panda_joint2, t978, fma(t5, t977, t3 * t976)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t981,
+                        fma(
+                            t248, t980,
+                            fma(t247, t979, fma(-t17, t978, fma(-t15, t977, t13 * t976))),
+                        ),
+                    ),
+                    -fma(
+                        t322, t981,
+                        fma(
+                            t321, t980,
+                            fma(t320, t979, fma(t29, t978, fma(t27, t977, t25 * t976))),
+                        ),
+                    ),
+                    -(fma(
+                        t407, t966,
+                        fma(
+                            t406, t965,
+                            fma(
+                                t405, t964,
+                                fma(t404, t963, fma(t403, t962, t402 * t961)),
+                            ),
+                        ),
+                    ) + fma(-t398, t975, fma(t397, t974, t396 * t973))),
+                    -(fma(
+                        t407, t997,
+                        fma(
+                            t406, t996,
+                            fma(
+                                t405, t995,
+                                fma(t404, t994, fma(t403, t993, t402 * t992)),
+                            ),
+                        ),
+                    ) + fma(-t398, t1006, fma(t397, t1005, t396 * t1004))),
+                    -(fma(
+                        -t99, t407,
+                        fma(
+                            -t98, t406,
+                            fma(
+                                t97, t405,
+                                fma(-t404, t1026, fma(t403, t1025, t402 * t1024)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t398 * t1030,
+                            fma(T::lit(2.0), t397 * t1029, T::lit(2.0) * (t396 * t1028)),
+                        )),
+                    -(fma(
+                        t102, t407,
+                        fma(
+                            t101, t406,
+                            fma(
+                                -t100, t405,
+                                fma(t404, t1051, fma(-t403, t1050, t402 * t1049)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t398 * t1054,
+                            fma(-T::lit(2.0), t397 * t1053, T::lit(2.0) * (t396 * t1052)),
+                        )),
+                ],
+                [
+                    -t1009,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1011,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1010,
+                            fma(-s_panda_joint1, t1007, c_panda_joint1 * t1008),
+                        ),
+                    ),
+                    -fma(
+                        t172, t1012,
+                        fma(
+                            t170, t1011,
+                            fma(
+                                t169, t1010,
+                                fma(c_panda_joint2, t1009, fma(t5, t1008, t3 * t1007)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t1012,
+                        fma(
+                            t248, t1011,
+                            fma(
+                                t247, t1010,
+                                fma(-t17, t1009, fma(-t15, t1008, t13 * t1007)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1012,
+                        fma(
+                            t321, t1011,
+                            fma(
+                                t320, t1010,
+                                fma(t29, t1009, fma(t27, t1008, t25 * t1007)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1012,
+                        fma(
+                            t394, t1011,
+                            fma(
+                                t393, t1010,
+                                fma(-t41, t1009, fma(-t39, t1008, t37 * t1007)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        t480, t997,
+                        fma(
+                            t479, t996,
+                            fma(
+                                t478, t995,
+                                fma(t477, t994, fma(t476, t993, t475 * t992)),
+                            ),
+                        ),
+                    ) + fma(t471, t1006, fma(t470, t1005, t469 * t1004))),
+                    -(fma(
+                        -t99, t480,
+                        fma(
+                            -t98, t479,
+                            fma(
+                                t97, t478,
+                                fma(-t477, t1026, fma(t476, t1025, t475 * t1024)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t471 * t1030,
+                            fma(T::lit(2.0), t470 * t1029, T::lit(2.0) * (t469 * t1028)),
+                        )),
+                    -(fma(
+                        t102, t480,
+                        fma(
+                            t101, t479,
+                            fma(
+                                -t100, t478,
+                                fma(t477, t1051, fma(-t476, t1050, t475 * t1049)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t471 * t1054,
+                            fma(-T::lit(2.0), t470 * t1053, T::lit(2.0) * (t469 * t1052)),
+                        )),
+                ],
+                [
+                    -t1036,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1032,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1031,
+                            fma(-s_panda_joint1, t1034, c_panda_joint1 * t1035),
+                        ),
+                    ),
+                    -fma(
+                        t172, t1033,
+                        fma(
+                            t170, t1032,
+                            fma(
+                                t169, t1031,
+                                fma(c_panda_joint2, t1036, fma(t5, t1035, t3 * t1034)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t1033,
+                        fma(
+                            t248, t1032,
+                            fma(
+                                t247, t1031,
+                                fma(-t17, t1036, fma(-t15, t1035, t13 * t1034)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1033,
+                        fma(
+                            t321, t1032,
+                            fma(
+                                t320, t1031,
+                                fma(t29, t1036, fma(t27, t1035, t25 * t1034)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1033,
+                        fma(
+                            t394, t1032,
+                            fma(
+                                t393, t1031,
+                                fma(-t41, t1036, fma(-t39, t1035, t37 * t1034)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t468, t1033,
+                        fma(
+                            t467, t1032,
+                            fma(
+                                t466, t1031,
+                                -fma(t50, t1036, fma(t48, t1035, t46 * t1034)),
+                            ),
+                        ),
+                    ),
+                    -fma(-t99, t600, fma(-t98, t599, t97 * t598)),
+                    zero,
+                ],
+                [
+                    -t1060,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1056,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1055,
+                            fma(-s_panda_joint1, t1058, c_panda_joint1 * t1059),
+                        ),
+                    ),
+                    -fma(
+                        t172, t1057,
+                        fma(
+                            t170, t1056,
+                            fma(
+                                t169, t1055,
+                                fma(c_panda_joint2, t1060, fma(t5, t1059, t3 * t1058)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t1057,
+                        fma(
+                            t248, t1056,
+                            fma(
+                                t247, t1055,
+                                fma(-t17, t1060, fma(-t15, t1059, t13 * t1058)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1057,
+                        fma(
+                            t321, t1056,
+                            fma(
+                                t320, t1055,
+                                fma(t29, t1060, fma(t27, t1059, t25 * t1058)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1057,
+                        fma(
+                            t394, t1056,
+                            fma(
+                                t393, t1055,
+                                fma(-t41, t1060, fma(-t39, t1059, t37 * t1058)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t468, t1057,
+                        fma(
+                            t467, t1056,
+                            fma(
+                                t466, t1055,
+                                -fma(t50, t1060, fma(t48, t1059, t46 * t1058)),
+                            ),
+                        ),
+                    ),
+                    zero,
+                    -fma(t102, t663, fma(-t100, t661, t101 * t662)),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t168 + (t165 + t165) + t839),
+                    -fma(
+                        T::lit(2.0),
+                        fma(
+                            T::lit(0.333),
+                            c_panda_joint1 * (t157 + t859),
+                            (-T::lit(0.333)) * (s_panda_joint1 * (t156 + t858)),
+                        ),
+                        t881 + t882,
+                    ),
+                    -t900, -t918, -t945, -t975, -t1006,
+                    T::lit(2.0) * t1030,
+                    (-T::lit(2.0)) * t1054,
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-T::lit(0.333), t84 * t865, (-T::lit(0.333)) * (t85 * t864))
+                            - fma(t84, t869, t85 * t868),
+                        t881 - t882,
+                    ),
+                    -(fma(-s_panda_joint1, t883, c_panda_joint1 * t884)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t880,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t879,
+                                fma(-T::lit(2.0), t84 * t877, (-T::lit(2.0)) * (t85 * t876)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t898, c_panda_joint1 * t899)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t890,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t889,
+                                fma(-T::lit(2.0), t84 * t887, (-T::lit(2.0)) * (t85 * t886)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t916, c_panda_joint1 * t917)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t908,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t907,
+                                fma(-T::lit(2.0), t84 * t905, (-T::lit(2.0)) * (t85 * t904)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t943, c_panda_joint1 * t944)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t935,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t934,
+                                fma(-T::lit(2.0), t84 * t932, (-T::lit(2.0)) * (t85 * t931)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t973, c_panda_joint1 * t974)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t965,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t964,
+                                fma(-T::lit(2.0), t84 * t962, (-T::lit(2.0)) * (t85 * t961)),
+                            ),
+                        )),
+                    -(fma(-s_panda_joint1, t1004, c_panda_joint1 * t1005)
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t996,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t995,
+                                fma(-T::lit(2.0), t84 * t993, (-T::lit(2.0)) * (t85 * t992)),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        c_panda_joint1 * t1029,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1028),
+                    )
+                        + fma(
+                            T::lit(0.666),
+                            t85 * t98,
+                            fma(
+                                T::lit(0.666),
+                                t84 * t97,
+                                fma(
+                                    -T::lit(2.0),
+                                    t84 * t1025,
+                                    (-T::lit(2.0)) * (t85 * t1024),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        c_panda_joint1 * t1053,
+                        (-T::lit(2.0)) * (s_panda_joint1 * t1052),
+                    )
+                        + fma(
+                            -T::lit(0.666),
+                            t85 * t101,
+                            fma(
+                                -T::lit(0.666),
+                                t84 * t100,
+                                fma(
+                                    T::lit(2.0),
+                                    t84 * t1050,
+                                    (-T::lit(2.0)) * (t85 * t1049),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(-t177, t848, fma(t176, t847, t174 * t845))
+                            + fma(-t178, t841, t179 * t840),
+                        t894 - t897,
+                    ),
+                    -t903,
+                    -(fma(c_panda_joint2, t900, fma(t5, t899, t3 * t898))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t891,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t890,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t889,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t888,
+                                        fma(T::lit(2.0), t176 * t887, T::lit(2.0) * (t174 * t886)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t918, fma(t5, t917, t3 * t916))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t909,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t908,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t907,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t906,
+                                        fma(T::lit(2.0), t176 * t905, T::lit(2.0) * (t174 * t904)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t945, fma(t5, t944, t3 * t943))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t936,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t935,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t934,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t933,
+                                        fma(T::lit(2.0), t176 * t932, T::lit(2.0) * (t174 * t931)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t975, fma(t5, t974, t3 * t973))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t966,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t965,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t964,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t963,
+                                        fma(T::lit(2.0), t176 * t962, T::lit(2.0) * (t174 * t961)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(c_panda_joint2, t1006, fma(t5, t1005, t3 * t1004))
+                        + fma(
+                            T::lit(2.0),
+                            t180 * t997,
+                            fma(
+                                T::lit(2.0),
+                                t179 * t996,
+                                fma(
+                                    T::lit(2.0),
+                                    t178 * t995,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t994,
+                                        fma(T::lit(2.0), t176 * t993, T::lit(2.0) * (t174 * t992)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        c_panda_joint2 * t1030,
+                        fma(T::lit(2.0), t5 * t1029, T::lit(2.0) * (t3 * t1028)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t180,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t179,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t178,
+                                    fma(
+                                        T::lit(2.0),
+                                        t177 * t1026,
+                                        fma(T::lit(2.0), t176 * t1025, T::lit(2.0) * (t174 * t1024)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        c_panda_joint2 * t1054,
+                        fma(-T::lit(2.0), t5 * t1053, T::lit(2.0) * (t3 * t1052)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t180,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t179,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t178,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t177 * t1051,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t176 * t1050,
+                                            T::lit(2.0) * (t174 * t1049),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t926,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t928,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t927,
+                            fma(-s_panda_joint1, t924, c_panda_joint1 * t925),
+                        ),
+                    ),
+                    -fma(
+                        t172,
+                        fma(
+                            T::lit(2.0),
+                            fma(t106, t255, fma(-t251, t813, t250 * t814)),
+                            T::lit(2.0) * fma(t15, t831, t13 * t832),
+                        ),
+                        fma(
+                            t170, t928,
+                            fma(
+                                t169, t927,
+                                fma(c_panda_joint2, t926, fma(t5, t925, t3 * t924)),
+                            ),
+                        ),
+                    ),
+                    -(fma(-t17, t918, fma(-t15, t917, t13 * t916))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t909,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t908,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t907,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t906,
+                                        fma(T::lit(2.0), t251 * t905, T::lit(2.0) * (t250 * t904)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t945, fma(-t15, t944, t13 * t943))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t936,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t935,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t934,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t933,
+                                        fma(T::lit(2.0), t251 * t932, T::lit(2.0) * (t250 * t931)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t975, fma(-t15, t974, t13 * t973))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t966,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t965,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t964,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t963,
+                                        fma(T::lit(2.0), t251 * t962, T::lit(2.0) * (t250 * t961)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t17, t1006, fma(-t15, t1005, t13 * t1004))
+                        + fma(
+                            T::lit(2.0),
+                            t255 * t997,
+                            fma(
+                                T::lit(2.0),
+                                t254 * t996,
+                                fma(
+                                    T::lit(2.0),
+                                    t253 * t995,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t994,
+                                        fma(T::lit(2.0), t251 * t993, T::lit(2.0) * (t250 * t992)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t17 * t1030,
+                        fma(-T::lit(2.0), t15 * t1029, T::lit(2.0) * (t13 * t1028)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t255,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t254,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t253,
+                                    fma(
+                                        T::lit(2.0),
+                                        t252 * t1026,
+                                        fma(T::lit(2.0), t251 * t1025, T::lit(2.0) * (t250 * t1024)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t17 * t1054,
+                        fma(T::lit(2.0), t15 * t1053, T::lit(2.0) * (t13 * t1052)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t255,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t254,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t253,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t252 * t1051,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t251 * t1050,
+                                            T::lit(2.0) * (t250 * t1049),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t954,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t956,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t955,
+                            fma(-s_panda_joint1, t952, c_panda_joint1 * t953),
+                        ),
+                    ),
+                    -fma(
+                        t172, t957,
+                        fma(
+                            t170, t956,
+                            fma(
+                                t169, t955,
+                                fma(c_panda_joint2, t954, fma(t5, t953, t3 * t952)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t957,
+                        fma(
+                            t248, t956,
+                            fma(t247, t955, fma(-t17, t954, fma(-t15, t953, t13 * t952))),
+                        ),
+                    ),
+                    -(fma(t29, t945, fma(t27, t944, t25 * t943))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t936,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t935,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t934,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t933,
+                                        fma(T::lit(2.0), t324 * t932, T::lit(2.0) * (t323 * t931)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t29, t975, fma(t27, t974, t25 * t973))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t966,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t965,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t964,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t963,
+                                        fma(T::lit(2.0), t324 * t962, T::lit(2.0) * (t323 * t961)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(t29, t1006, fma(t27, t1005, t25 * t1004))
+                        + fma(
+                            T::lit(2.0),
+                            t328 * t997,
+                            fma(
+                                T::lit(2.0),
+                                t327 * t996,
+                                fma(
+                                    T::lit(2.0),
+                                    t326 * t995,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t994,
+                                        fma(T::lit(2.0), t324 * t993, T::lit(2.0) * (t323 * t992)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t29 * t1030,
+                        fma(T::lit(2.0), t27 * t1029, T::lit(2.0) * (t25 * t1028)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t328,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t327,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t326,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t325 * t1026,
+                                        fma(T::lit(2.0), t324 * t1025, T::lit(2.0) * (t323 * t1024)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t29 * t1054,
+                        fma(-T::lit(2.0), t27 * t1053, T::lit(2.0) * (t25 * t1052)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t328,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t327,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t326,
+                                    fma(
+                                        T::lit(2.0),
+                                        t325 * t1051,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t324 * t1050,
+                                            T::lit(2.0) * (t323 * t1049),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t984,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t986,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t985,
+                            fma(-s_panda_joint1, t982, c_panda_joint1 * t983),
+                        ),
+                    ),
+                    -fma(
+                        t172, t987,
+                        fma(
+                            t170, t986,
+                            fma(
+                                t169, t985,
+                                fma(c_panda_joint2, t984, fma(t5, t983, t3 * t982)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t987,
+                        fma(
+                            t248, t986,
+                            fma(t247, t985, fma(-t17, t984, fma(-t15, t983, t13 * t982))),
+                        ),
+                    ),
+                    -fma(
+                        t322, t987,
+                        fma(
+                            t321, t986,
+                            fma(t320, t985, fma(t29, t984, fma(t27, t983, t25 * t982))),
+                        ),
+                    ),
+                    -(fma(-t41, t975, fma(-t39, t974, t37 * t973))
+                        + fma(
+                            T::lit(2.0),
+                            t401 * t966,
+                            fma(
+                                T::lit(2.0),
+                                t400 * t965,
+                                fma(
+                                    T::lit(2.0),
+                                    t399 * t964,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t963,
+                                        fma(T::lit(2.0), t397 * t962, T::lit(2.0) * (t396 * t961)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t41, t1006, fma(-t39, t1005, t37 * t1004))
+                        + fma(
+                            T::lit(2.0),
+                            t401 * t997,
+                            fma(
+                                T::lit(2.0),
+                                t400 * t996,
+                                fma(
+                                    T::lit(2.0),
+                                    t399 * t995,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t994,
+                                        fma(T::lit(2.0), t397 * t993, T::lit(2.0) * (t396 * t992)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        T::lit(2.0),
+                        t41 * t1030,
+                        fma(-T::lit(2.0), t39 * t1029, T::lit(2.0) * (t37 * t1028)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t401,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t400,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t399,
+                                    fma(
+                                        T::lit(2.0),
+                                        t398 * t1026,
+                                        fma(T::lit(2.0), t397 * t1025, T::lit(2.0) * (t396 * t1024)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t41 * t1054,
+                        fma(T::lit(2.0), t39 * t1053, T::lit(2.0) * (t37 * t1052)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t401,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t400,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t399,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t398 * t1051,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t397 * t1050,
+                                            T::lit(2.0) * (t396 * t1049),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t1015,
+                    -fma(
+                        -T::lit(0.333),
+                        s_panda_joint1 * t1017,
+                        fma(
+                            -T::lit(0.333),
+                            c_panda_joint1 * t1016,
+                            fma(-s_panda_joint1, t1013, c_panda_joint1 * t1014),
+                        ),
+                    ),
+                    -fma(
+                        t172, t1018,
+                        fma(
+                            t170, t1017,
+                            fma(
+                                t169, t1016,
+                                fma(c_panda_joint2, t1015, fma(t5, t1014, t3 * t1013)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t249, t1018,
+                        fma(
+                            t248, t1017,
+                            fma(
+                                t247, t1016,
+                                fma(-t17, t1015, fma(-t15, t1014, t13 * t1013)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        t322, t1018,
+                        fma(
+                            t321, t1017,
+                            fma(
+                                t320, t1016,
+                                fma(t29, t1015, fma(t27, t1014, t25 * t1013)),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -t395, t1018,
+                        fma(
+                            t394, t1017,
+                            fma(
+                                t393, t1016,
+                                fma(-t41, t1015, fma(-t39, t1014, t37 * t1013)),
+                            ),
+                        ),
+                    ),
+                    -(fma(
+                        T::lit(2.0),
+                        t474 * t997,
+                        fma(
+                            T::lit(2.0),
+                            t473 * t996,
+                            fma(
+                                T::lit(2.0),
+                                t472 * t995,
+                                fma(
+                                    T::lit(2.0),
+                                    t471 * t994,
+                                    fma(T::lit(2.0), t470 * t993, T::lit(2.0) * (t469 * t992)),
+                                ),
+                            ),
+                        ),
+                    ) - fma(t50, t1006, fma(t48, t1005, t46 * t1004))),
+                    -(fma(
+                        T::lit(2.0),
+                        t50 * t1030,
+                        fma(-T::lit(2.0), t48 * t1029, (-T::lit(2.0)) * (t46 * t1028)),
+                    )
+                        + fma(
+                            -T::lit(2.0),
+                            t99 * t474,
+                            fma(
+                                -T::lit(2.0),
+                                t98 * t473,
+                                fma(
+                                    T::lit(2.0),
+                                    t97 * t472,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t471 * t1026,
+                                        fma(T::lit(2.0), t470 * t1025, T::lit(2.0) * (t469 * t1024)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(
+                        -T::lit(2.0),
+                        t50 * t1054,
+                        fma(T::lit(2.0), t48 * t1053, (-T::lit(2.0)) * (t46 * t1052)),
+                    )
+                        + fma(
+                            T::lit(2.0),
+                            t102 * t474,
+                            fma(
+                                T::lit(2.0),
+                                t101 * t473,
+                                fma(
+                                    -T::lit(2.0),
+                                    t100 * t472,
+                                    fma(
+                                        T::lit(2.0),
+                                        t471 * t1051,
+                                        fma(
+                                            -T::lit(2.0),
+                                            t470 * t1050,
+                                            T::lit(2.0) * (t469 * t1049),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    (-T::lit(2.0)) * t1039,
+                    -fma(
+                        -T::lit(0.666),
+                        s_panda_joint1 * t1041,
+                        fma(
+                            -T::lit(0.666),
+                            c_panda_joint1 * t1040,
+                            fma(
+                                T::lit(2.0),
+                                c_panda_joint1 * t1038,
+                                T::lit(2.0) * (s_panda_joint1 * t1037),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t172 * t1042,
+                        fma(
+                            T::lit(2.0),
+                            t170 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                t169 * t1040,
+                                fma(
+                                    T::lit(2.0),
+                                    c_panda_joint2 * t1039,
+                                    fma(T::lit(2.0), t5 * t1038, (-T::lit(2.0)) * (t3 * t1037)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t249 * t1042,
+                        fma(
+                            T::lit(2.0),
+                            t248 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                t247 * t1040,
+                                fma(
+                                    -T::lit(2.0),
+                                    t17 * t1039,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t15 * t1038,
+                                        (-T::lit(2.0)) * (t13 * t1037),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t322 * t1042,
+                        fma(
+                            T::lit(2.0),
+                            t321 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                t320 * t1040,
+                                fma(
+                                    T::lit(2.0),
+                                    t29 * t1039,
+                                    fma(
+                                        T::lit(2.0),
+                                        t27 * t1038,
+                                        (-T::lit(2.0)) * (t25 * t1037),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t395 * t1042,
+                        fma(
+                            T::lit(2.0),
+                            t394 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                t393 * t1040,
+                                fma(
+                                    -T::lit(2.0),
+                                    t41 * t1039,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t39 * t1038,
+                                        (-T::lit(2.0)) * (t37 * t1037),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t468 * t1042,
+                        fma(
+                            T::lit(2.0),
+                            t467 * t1041,
+                            fma(
+                                T::lit(2.0),
+                                t466 * t1040,
+                                fma(
+                                    -T::lit(2.0),
+                                    t50 * t1039,
+                                    fma(-T::lit(2.0), t48 * t1038, T::lit(2.0) * (t46 * t1037)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t99 * t590,
+                        fma(-T::lit(2.0), t98 * t589, T::lit(2.0) * (t97 * t588)),
+                    ),
+                    zero,
+                ],
+                [
+                    T::lit(2.0) * t1063,
+                    -fma(
+                        T::lit(0.666),
+                        s_panda_joint1 * t1065,
+                        fma(
+                            -T::lit(0.666),
+                            c_panda_joint1 * t1064,
+                            fma(
+                                T::lit(2.0),
+                                c_panda_joint1 * t1062,
+                                (-T::lit(2.0)) * (s_panda_joint1 * t1061),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t172 * t1066,
+                        fma(
+                            -T::lit(2.0),
+                            t170 * t1065,
+                            fma(
+                                T::lit(2.0),
+                                t169 * t1064,
+                                fma(
+                                    -T::lit(2.0),
+                                    c_panda_joint2 * t1063,
+                                    fma(T::lit(2.0), t5 * t1062, T::lit(2.0) * (t3 * t1061)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t249 * t1066,
+                        fma(
+                            -T::lit(2.0),
+                            t248 * t1065,
+                            fma(
+                                T::lit(2.0),
+                                t247 * t1064,
+                                fma(
+                                    T::lit(2.0),
+                                    t17 * t1063,
+                                    fma(-T::lit(2.0), t15 * t1062, T::lit(2.0) * (t13 * t1061)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t322 * t1066,
+                        fma(
+                            -T::lit(2.0),
+                            t321 * t1065,
+                            fma(
+                                T::lit(2.0),
+                                t320 * t1064,
+                                fma(
+                                    -T::lit(2.0),
+                                    t29 * t1063,
+                                    fma(T::lit(2.0), t27 * t1062, T::lit(2.0) * (t25 * t1061)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        -T::lit(2.0),
+                        t395 * t1066,
+                        fma(
+                            -T::lit(2.0),
+                            t394 * t1065,
+                            fma(
+                                T::lit(2.0),
+                                t393 * t1064,
+                                fma(
+                                    T::lit(2.0),
+                                    t41 * t1063,
+                                    fma(-T::lit(2.0), t39 * t1062, T::lit(2.0) * (t37 * t1061)),
+                                ),
+                            ),
+                        ),
+                    ),
+                    -fma(
+                        T::lit(2.0),
+                        t468 * t1066,
+                        fma(
+                            -T::lit(2.0),
+                            t467 * t1065,
+                            fma(
+                                T::lit(2.0),
+                                t466 * t1064,
+                                fma(
+                                    T::lit(2.0),
+                                    t50 * t1063,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t48 * t1062,
+                                        (-T::lit(2.0)) * (t46 * t1061),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    zero,
+                    -fma(
+                        T::lit(2.0),
+                        t102 * t590,
+                        fma(-T::lit(2.0), t101 * t589, (-T::lit(2.0)) * (t100 * t660)),
+                    ),
+                ],
+            ]),
+        ),
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -18065,7 +19882,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 26] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("mass_matrix", 895, 6),
     ("gravity", 155, 6),
     ("input_matrix", 0, 0),
@@ -18077,8 +19894,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 26] = [
     ("coupling_matrix", 1548, 7),
     ("kinetic_energy", 943, 7),
     ("potential_energy", 125, 6),
-    ("linearisation_vectors", 5456, 7),
-    ("linearisation_terms", 8260, 7),
+    ("linearisation_terms", 7548, 7),
     ("regressor", 2124, 6),
     ("base_regressor", 1827, 6),
     ("base_parameters", 82, 0),

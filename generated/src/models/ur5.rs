@@ -4255,31 +4255,37 @@ pub fn potential_energy<T: crate::Number>(
         ),
     )
 }
-/// Each joint's vectors of Carpentier and Mansard's recursion in spatial vectors of frame 0, by rate: S, Ψ̇, Ψ̈, α = I^C S, the angular part of β = 2 B^Cᵀ S, γ = S ×* F + I^C Ψ̈ + 2 B^C Ψ̇ and δ = 2 B^C S + 2 I^C Ψ̇ (`linearisation_terms` pairs them).
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 1892 additions, 2086 multiplications, 0 divisions, 6 sin_cos calls (3984 operations). Built from the recursive form.
+/// Cost: 2110 additions, 2396 multiplications, 0 divisions, 6 sin_cos calls (4512 operations). Built from the recursive form.
 #[inline]
-pub fn linearisation_vectors<T: crate::Number>(
+pub fn linearisation_terms<T: crate::Number>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
     qdd: &nalgebra::SVector<T, DOF>,
-) -> [[T; crate::recursion::VECTORS]; DOF] {
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
     let [[shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
     wrist_2_joint, wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let _ = tau;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
-    let [s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t4, t10, t11, t12, t13, t14,
+    let [s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t9, t10, t11, t12, t13, t14,
     t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31,
     t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48,
-    t49, t50, t51, t52, t53, t54, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68,
+    t49, t50, t51, t52, t53, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68,
     t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85,
-    t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t102, t103, t104, t105,
-    t106, t107, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+    t86, t87, t88, t89, t90, t95, t96, t97, t98, t99, t100, t110, t111, t112, t113, t114,
+    t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
         let (
             [s_shoulder_pan_joint,
             s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
@@ -4295,206 +4301,187 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
         let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
         let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-        let t4 = -c_shoulder_pan_joint;
-        let t5 = fma(T::lit(0.11336), s_shoulder_pan_joint, (-T::lit(0.2125)) * t0);
-        let t6 = fma(-T::lit(0.11336), c_shoulder_pan_joint, (-T::lit(0.2125)) * t2);
-        let t7 = fma(-T::lit(0.2125), s_shoulder_lift_joint, T::lit(0.089159));
-        let t8 = (-T::lit(0.425)) * t0;
-        let t9 = (-T::lit(0.425)) * t2;
-        let t10 = fma(-T::lit(0.425), s_shoulder_lift_joint, T::lit(0.089159));
-        let t11 = fma(-t1, s_elbow_joint, t0 * c_elbow_joint);
-        let t12 = fma(t1, c_elbow_joint, t0 * s_elbow_joint);
-        let t13 = fma(-t3, s_elbow_joint, t2 * c_elbow_joint);
-        let t14 = fma(t3, c_elbow_joint, t2 * s_elbow_joint);
-        let t15 = fma(
+        let t4 = fma(T::lit(0.11336), s_shoulder_pan_joint, (-T::lit(0.2125)) * t0);
+        let t5 = fma(-T::lit(0.11336), c_shoulder_pan_joint, (-T::lit(0.2125)) * t2);
+        let t6 = fma(-T::lit(0.2125), s_shoulder_lift_joint, T::lit(0.089159));
+        let t7 = (-T::lit(0.425)) * t0;
+        let t8 = (-T::lit(0.425)) * t2;
+        let t9 = fma(-T::lit(0.425), s_shoulder_lift_joint, T::lit(0.089159));
+        let t10 = fma(-t1, s_elbow_joint, t0 * c_elbow_joint);
+        let t11 = fma(t1, c_elbow_joint, t0 * s_elbow_joint);
+        let t12 = fma(-t3, s_elbow_joint, t2 * c_elbow_joint);
+        let t13 = fma(t3, c_elbow_joint, t2 * s_elbow_joint);
+        let t14 = fma(
             c_shoulder_lift_joint, s_elbow_joint,
             s_shoulder_lift_joint * c_elbow_joint,
         );
-        let t16 = fma(
+        let t15 = fma(
             -s_shoulder_lift_joint, s_elbow_joint,
             c_shoulder_lift_joint * c_elbow_joint,
         );
+        let t16 = t7
+            + fma(T::lit(0.0265), s_shoulder_pan_joint, (-T::lit(0.24225)) * t10);
         let t17 = t8
-            + fma(T::lit(0.0265), s_shoulder_pan_joint, (-T::lit(0.24225)) * t11);
-        let t18 = t9
-            + fma(-T::lit(0.0265), c_shoulder_pan_joint, (-T::lit(0.24225)) * t13);
-        let t19 = fma(-T::lit(0.24225), t15, t10);
-        let t20 = fma(-T::lit(0.39225), t11, t8);
-        let t21 = fma(-T::lit(0.39225), t13, t9);
-        let t22 = fma(-T::lit(0.39225), t15, t10);
-        let t23 = fma(-t12, s_wrist_1_joint, t11 * c_wrist_1_joint);
-        let t24 = fma(t12, c_wrist_1_joint, t11 * s_wrist_1_joint);
-        let t25 = fma(-t14, s_wrist_1_joint, t13 * c_wrist_1_joint);
-        let t26 = fma(t14, c_wrist_1_joint, t13 * s_wrist_1_joint);
-        let t27 = fma(t16, s_wrist_1_joint, t15 * c_wrist_1_joint);
-        let t28 = fma(-t15, s_wrist_1_joint, t16 * c_wrist_1_joint);
+            + fma(-T::lit(0.0265), c_shoulder_pan_joint, (-T::lit(0.24225)) * t12);
+        let t18 = fma(-T::lit(0.24225), t14, t9);
+        let t19 = fma(-T::lit(0.39225), t10, t7);
+        let t20 = fma(-T::lit(0.39225), t12, t8);
+        let t21 = fma(-T::lit(0.39225), t14, t9);
+        let t22 = fma(-t11, s_wrist_1_joint, t10 * c_wrist_1_joint);
+        let t23 = fma(t11, c_wrist_1_joint, t10 * s_wrist_1_joint);
+        let t24 = fma(-t13, s_wrist_1_joint, t12 * c_wrist_1_joint);
+        let t25 = fma(t13, c_wrist_1_joint, t12 * s_wrist_1_joint);
+        let t26 = fma(t15, s_wrist_1_joint, t14 * c_wrist_1_joint);
+        let t27 = fma(-t14, s_wrist_1_joint, t15 * c_wrist_1_joint);
+        let t28 = t19
+            + fma(T::lit(0.10735), s_shoulder_pan_joint, T::lit(0.01634) * t23);
         let t29 = t20
-            + fma(T::lit(0.10735), s_shoulder_pan_joint, T::lit(0.01634) * t24);
-        let t30 = t21
-            + fma(-T::lit(0.10735), c_shoulder_pan_joint, T::lit(0.01634) * t26);
-        let t31 = fma(-T::lit(0.01634), t28, t22);
-        let t32 = fma(T::lit(0.10915), s_shoulder_pan_joint, t20);
-        let t33 = fma(-T::lit(0.10915), c_shoulder_pan_joint, t21);
-        let t34 = fma(s_shoulder_pan_joint, s_wrist_2_joint, t23 * c_wrist_2_joint);
-        let t35 = fma(-t23, s_wrist_2_joint, s_shoulder_pan_joint * c_wrist_2_joint);
-        let t36 = fma(-c_shoulder_pan_joint, s_wrist_2_joint, t25 * c_wrist_2_joint);
-        let t37 = fma(c_shoulder_pan_joint, c_wrist_2_joint, t25 * s_wrist_2_joint);
-        let t38 = t27 * c_wrist_2_joint;
-        let t39 = t27 * s_wrist_2_joint;
-        let t40 = t32 + fma(T::lit(0.09285), t24, T::lit(0.01634) * t35);
-        let t41 = t33 + fma(T::lit(0.09285), t26, (-T::lit(0.01634)) * t37);
-        let t42 = t22 + fma(-T::lit(0.09285), t28, (-T::lit(0.01634)) * t39);
-        let t43 = fma(T::lit(0.09465), t24, t32);
-        let t44 = fma(T::lit(0.09465), t26, t33);
-        let t45 = fma(-T::lit(0.09465), t28, t22);
-        let t46 = fma(-t24, s_wrist_3_joint, t34 * c_wrist_3_joint);
-        let t47 = fma(t24, c_wrist_3_joint, t34 * s_wrist_3_joint);
-        let t48 = fma(-t26, s_wrist_3_joint, t36 * c_wrist_3_joint);
-        let t49 = fma(t26, c_wrist_3_joint, t36 * s_wrist_3_joint);
-        let t50 = fma(t28, s_wrist_3_joint, t38 * c_wrist_3_joint);
-        let t51 = fma(-t38, s_wrist_3_joint, t28 * c_wrist_3_joint);
-        let t52 = fma(T::lit(0.081141), t35, t43);
-        let t53 = fma(-T::lit(0.081141), t37, t44);
-        let t54 = fma(-T::lit(0.081141), t39, t45);
-        let t55 = fma(T::lit(0.0823), t35, t43);
-        let t56 = fma(-T::lit(0.0823), t37, t44);
-        let t57 = fma(-T::lit(0.0823), t39, t45);
-        let t58 = fma(T::lit(0.017), t35, t55);
-        let t59 = fma(-T::lit(0.017), t37, t56);
-        let t60 = fma(-T::lit(0.017), t39, t57);
-        let t61 = fma(
-            -t47,
+            + fma(-T::lit(0.10735), c_shoulder_pan_joint, T::lit(0.01634) * t25);
+        let t30 = fma(-T::lit(0.01634), t27, t21);
+        let t31 = fma(T::lit(0.10915), s_shoulder_pan_joint, t19);
+        let t32 = fma(-T::lit(0.10915), c_shoulder_pan_joint, t20);
+        let t33 = fma(s_shoulder_pan_joint, s_wrist_2_joint, t22 * c_wrist_2_joint);
+        let t34 = fma(-t22, s_wrist_2_joint, s_shoulder_pan_joint * c_wrist_2_joint);
+        let t35 = fma(-c_shoulder_pan_joint, s_wrist_2_joint, t24 * c_wrist_2_joint);
+        let t36 = fma(c_shoulder_pan_joint, c_wrist_2_joint, t24 * s_wrist_2_joint);
+        let t37 = t26 * c_wrist_2_joint;
+        let t38 = t26 * s_wrist_2_joint;
+        let t39 = t31 + fma(T::lit(0.09285), t23, T::lit(0.01634) * t34);
+        let t40 = t32 + fma(T::lit(0.09285), t25, (-T::lit(0.01634)) * t36);
+        let t41 = t21 + fma(-T::lit(0.09285), t27, (-T::lit(0.01634)) * t38);
+        let t42 = fma(T::lit(0.09465), t23, t31);
+        let t43 = fma(T::lit(0.09465), t25, t32);
+        let t44 = fma(-T::lit(0.09465), t27, t21);
+        let t45 = fma(-t23, s_wrist_3_joint, t33 * c_wrist_3_joint);
+        let t46 = fma(t23, c_wrist_3_joint, t33 * s_wrist_3_joint);
+        let t47 = fma(-t25, s_wrist_3_joint, t35 * c_wrist_3_joint);
+        let t48 = fma(t25, c_wrist_3_joint, t35 * s_wrist_3_joint);
+        let t49 = fma(t27, s_wrist_3_joint, t37 * c_wrist_3_joint);
+        let t50 = fma(-t37, s_wrist_3_joint, t27 * c_wrist_3_joint);
+        let t51 = fma(T::lit(0.081141), t34, t42);
+        let t52 = fma(-T::lit(0.081141), t36, t43);
+        let t53 = fma(-T::lit(0.081141), t38, t44);
+        let t54 = fma(T::lit(0.0823), t34, t42);
+        let t55 = fma(-T::lit(0.0823), t36, t43);
+        let t56 = fma(-T::lit(0.0823), t38, t44);
+        let t57 = fma(T::lit(0.017), t34, t54);
+        let t58 = fma(-T::lit(0.017), t36, t55);
+        let t59 = fma(-T::lit(0.017), t38, t56);
+        let t60 = fma(
+            -t46,
             T::lit(0.7071067811865476),
-            t46 * T::lit(0.7071067811865476),
+            t45 * T::lit(0.7071067811865476),
         );
-        let t62 = fma(t47, T::lit(0.7071067811865476), t46 * T::lit(0.7071067811865476));
-        let t63 = fma(
+        let t61 = fma(t46, T::lit(0.7071067811865476), t45 * T::lit(0.7071067811865476));
+        let t62 = fma(
+            -t48,
+            T::lit(0.7071067811865476),
+            t47 * T::lit(0.7071067811865476),
+        );
+        let t63 = fma(t48, T::lit(0.7071067811865476), t47 * T::lit(0.7071067811865476));
+        let t64 = fma(t50, T::lit(0.7071067811865476), t49 * T::lit(0.7071067811865476));
+        let t65 = fma(
             -t49,
             T::lit(0.7071067811865476),
-            t48 * T::lit(0.7071067811865476),
+            t50 * T::lit(0.7071067811865476),
         );
-        let t64 = fma(t49, T::lit(0.7071067811865476), t48 * T::lit(0.7071067811865476));
-        let t65 = fma(t51, T::lit(0.7071067811865476), t50 * T::lit(0.7071067811865476));
-        let t66 = fma(
-            -t50,
-            T::lit(0.7071067811865476),
-            t51 * T::lit(0.7071067811865476),
-        );
-        let t67 = fma(T::lit(0.0375), t35, t55)
-            + fma(T::lit(0.06), t35, fma(T::lit(0.003), t62, T::lit(0.004) * t61));
-        let t68 = fma(-T::lit(0.0375), t37, t56)
-            + fma(-T::lit(0.06), t37, fma(T::lit(0.003), t64, T::lit(0.004) * t63));
-        let t69 = fma(-T::lit(0.0375), t39, t57)
-            + fma(-T::lit(0.06), t39, fma(-T::lit(0.003), t66, T::lit(0.004) * t65));
-        let t70 = dshoulder_pan_joint * c_shoulder_pan_joint;
-        let t71 = dshoulder_pan_joint * s_shoulder_pan_joint;
-        let t72 = c_shoulder_pan_joint * ddshoulder_pan_joint;
-        let t73 = dshoulder_pan_joint * t71;
-        let t74 = t72 - t73;
-        let t75 = s_shoulder_pan_joint * ddshoulder_pan_joint;
-        let t76 = dshoulder_pan_joint * t70;
-        let t77 = t75 + t76;
-        let t78 = c_shoulder_pan_joint * p.m_shoulder_link;
-        let t79 = s_shoulder_pan_joint * p.m_shoulder_link;
-        let t80 = t5 * p.m_upper_arm_link;
-        let t81 = t17 * p.m_forearm_link;
-        let t82 = t29 * p.m_wrist_1_link;
-        let t83 = p.m_wrist_3_link + (p.m_ft_sensor + p.m_tool);
-        let t84 = p.m_wrist_2_link + t83;
-        let t85 = p.m_wrist_1_link + t84;
-        let t86 = p.m_forearm_link + t85;
-        let t87 = p.m_upper_arm_link + t86;
-        let t88 = fma(
-            -T::lit(0.00012264957), t79,
-            fma(
-                s_shoulder_pan_joint, p.iyz_shoulder_link,
-                c_shoulder_pan_joint * p.ixy_shoulder_link,
-            ),
-        );
-        let t89 = fma(
-            T::lit(0.00012264957), t78,
-            fma(
-                -c_shoulder_pan_joint, p.iyz_shoulder_link,
-                s_shoulder_pan_joint * p.ixy_shoulder_link,
-            ),
-        );
-        let t90 = dshoulder_pan_joint * t88;
-        let t91 = dshoulder_pan_joint * t89;
-        let t92 = c_shoulder_pan_joint * p.g;
-        let t93 = s_shoulder_pan_joint * p.g;
-        let t94 = fma(-T::lit(0.089159), t76, fma(-T::lit(0.089159), t75, t92));
-        let t95 = fma(-T::lit(0.089159), t73, fma(T::lit(0.089159), t72, t93));
-        let t96 = dshoulder_lift_joint * s_shoulder_pan_joint;
-        let t97 = dshoulder_lift_joint * c_shoulder_pan_joint;
-        let t98 = s_shoulder_pan_joint * ddshoulder_lift_joint;
-        let t99 = c_shoulder_pan_joint * ddshoulder_lift_joint;
-        let t100 = dshoulder_lift_joint * t70;
-        let t101 = dshoulder_lift_joint * t71;
-        let t102 = t98 + t100;
-        let t103 = t101 - t99;
-        let t104 = fma(-T::lit(0.089159), t101, T::lit(0.089159) * t99);
-        let t105 = fma(T::lit(0.089159), t100, T::lit(0.089159) * t98);
-        let t106 = t6 * p.m_upper_arm_link;
-        let t107 = t7 * p.m_upper_arm_link;
-        let t108 = fma(
+        let t66 = fma(T::lit(0.0375), t34, t54)
+            + fma(T::lit(0.06), t34, fma(T::lit(0.003), t61, T::lit(0.004) * t60));
+        let t67 = fma(-T::lit(0.0375), t36, t55)
+            + fma(-T::lit(0.06), t36, fma(T::lit(0.003), t63, T::lit(0.004) * t62));
+        let t68 = fma(-T::lit(0.0375), t38, t56)
+            + fma(-T::lit(0.06), t38, fma(-T::lit(0.003), t65, T::lit(0.004) * t64));
+        let t69 = dshoulder_pan_joint * c_shoulder_pan_joint;
+        let t70 = dshoulder_pan_joint * s_shoulder_pan_joint;
+        let t71 = c_shoulder_pan_joint * ddshoulder_pan_joint;
+        let t72 = dshoulder_pan_joint * t70;
+        let t73 = t71 - t72;
+        let t74 = s_shoulder_pan_joint * ddshoulder_pan_joint;
+        let t75 = dshoulder_pan_joint * t69;
+        let t76 = t74 + t75;
+        let t77 = t4 * p.m_upper_arm_link;
+        let t78 = t16 * p.m_forearm_link;
+        let t79 = t28 * p.m_wrist_1_link;
+        let t80 = p.m_wrist_3_link + (p.m_ft_sensor + p.m_tool);
+        let t81 = p.m_wrist_2_link + t80;
+        let t82 = p.m_wrist_1_link + t81;
+        let t83 = p.m_forearm_link + t82;
+        let t84 = p.m_upper_arm_link + t83;
+        let t85 = c_shoulder_pan_joint * p.g;
+        let t86 = s_shoulder_pan_joint * p.g;
+        let t87 = fma(-T::lit(0.089159), t75, fma(-T::lit(0.089159), t74, t85));
+        let t88 = fma(-T::lit(0.089159), t72, fma(T::lit(0.089159), t71, t86));
+        let t89 = dshoulder_lift_joint * s_shoulder_pan_joint;
+        let t90 = dshoulder_lift_joint * c_shoulder_pan_joint;
+        let t91 = s_shoulder_pan_joint * ddshoulder_lift_joint;
+        let t92 = c_shoulder_pan_joint * ddshoulder_lift_joint;
+        let t93 = dshoulder_lift_joint * t69;
+        let t94 = dshoulder_lift_joint * t70;
+        let t95 = t91 + t93;
+        let t96 = t94 - t92;
+        let t97 = fma(-T::lit(0.089159), t94, T::lit(0.089159) * t92);
+        let t98 = fma(T::lit(0.089159), t93, T::lit(0.089159) * t91);
+        let t99 = t5 * p.m_upper_arm_link;
+        let t100 = t6 * p.m_upper_arm_link;
+        let t101 = fma(
             -s_shoulder_pan_joint, p.ixz_upper_arm_link,
             fma(-t1, p.iyz_upper_arm_link, t0 * p.izz_upper_arm_link),
         );
-        let t109 = fma(
+        let t102 = fma(
             -s_shoulder_pan_joint, p.ixy_upper_arm_link,
             fma(-t1, p.iyy_upper_arm_link, t0 * p.iyz_upper_arm_link),
         );
-        let t110 = fma(
+        let t103 = fma(
             s_shoulder_pan_joint, p.ixx_upper_arm_link,
             fma(-t0, p.ixz_upper_arm_link, t1 * p.ixy_upper_arm_link),
         );
-        let t111 = fma(
+        let t104 = fma(
             c_shoulder_pan_joint, p.ixz_upper_arm_link,
             fma(-t3, p.iyz_upper_arm_link, t2 * p.izz_upper_arm_link),
         );
-        let t112 = fma(
+        let t105 = fma(
             c_shoulder_pan_joint, p.ixy_upper_arm_link,
             fma(-t3, p.iyy_upper_arm_link, t2 * p.iyz_upper_arm_link),
         );
-        let t113 = t5 * t5;
-        let t114 = t6 * t6;
-        let t115 = t7 * t7;
-        let t116 = t115 + (t113 + t114);
-        let t117 = fma(
+        let t106 = t4 * t4;
+        let t107 = t5 * t5;
+        let t108 = t6 * t6;
+        let t109 = t108 + (t106 + t107);
+        let t110 = fma(
             p.m_upper_arm_link,
-            t116 - t113,
-            fma(s_shoulder_pan_joint, t110, fma(-t1, t109, t0 * t108)),
+            t109 - t106,
+            fma(s_shoulder_pan_joint, t103, fma(-t1, t102, t0 * t101)),
         );
-        let t118 = fma(
+        let t111 = fma(
             -p.m_upper_arm_link,
-            t5 * t6,
-            fma(-c_shoulder_pan_joint, t110, fma(-t3, t109, t2 * t108)),
+            t4 * t5,
+            fma(-c_shoulder_pan_joint, t103, fma(-t3, t102, t2 * t101)),
         );
-        let t119 = fma(
+        let t112 = fma(
             -p.m_upper_arm_link,
-            t5 * t7,
-            fma(c_shoulder_lift_joint, t109, s_shoulder_lift_joint * t108),
+            t4 * t6,
+            fma(c_shoulder_lift_joint, t102, s_shoulder_lift_joint * t101),
         );
-        let t120 = fma(
+        let t113 = fma(
             p.m_upper_arm_link,
-            t116 - t114,
+            t109 - t107,
             fma(
                 -c_shoulder_pan_joint,
                 fma(
                     -c_shoulder_pan_joint, p.ixx_upper_arm_link,
                     fma(-t2, p.ixz_upper_arm_link, t3 * p.ixy_upper_arm_link),
                 ),
-                fma(-t3, t112, t2 * t111),
+                fma(-t3, t105, t2 * t104),
             ),
         );
-        let t121 = fma(
+        let t114 = fma(
             -p.m_upper_arm_link,
-            t6 * t7,
-            fma(c_shoulder_lift_joint, t112, s_shoulder_lift_joint * t111),
+            t5 * t6,
+            fma(c_shoulder_lift_joint, t105, s_shoulder_lift_joint * t104),
         );
-        let t122 = fma(
+        let t115 = fma(
             p.m_upper_arm_link,
-            t116 - t115,
+            t109 - t108,
             fma(
                 c_shoulder_lift_joint,
                 fma(
@@ -4508,1634 +4495,2081 @@ pub fn linearisation_vectors<T: crate::Number>(
                     ),
             ),
         );
-        let t123 = t97 * t118;
-        let t124 = dshoulder_pan_joint * t119;
-        let t125 = t96 * t118;
-        let t126 = dshoulder_pan_joint * t121;
+        let t116 = t90 * t111;
+        let t117 = dshoulder_pan_joint * t112;
+        let t118 = t89 * t111;
+        let t119 = dshoulder_pan_joint * t114;
+        let t120 = t89 * t112;
+        let t121 = t90 * t114;
+        let t122 = t89 * t100;
+        let t123 = (-T::lit(0.089159)) * t122;
+        let t124 = t90 * t100;
+        let t125 = T::lit(0.089159) * (t77 * t89);
+        let t126 = t90 * t99;
         [
-            s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t4, t10, t11, t12, t13, t14, t15,
+            s_shoulder_pan_joint, c_shoulder_pan_joint, t0, t2, t9, t10, t11, t12, t13, t14, t15,
             t16, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32,
             t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49,
-            t50, t51, t52, t53, t54, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69,
+            t50, t51, t52, t53, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69,
             t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86,
-            t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t102, t103, t104, t105, t106,
-            t107, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
+            t87, t88, t89, t90, t95, t96, t97, t98, t99, t100, t110, t111, t112, t113, t114, t115,
+            t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
         ]
     };
-    let [t127, t128, t130, t131, t132, t133, t136, t137, t138, t139, t140, t141, t142,
-    t143, t146, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159,
-    t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t174, t175,
-    t176, t177, t178, t179, t180, t190, t191, t192, t193, t194, t195, t196, t197, t198,
-    t199, t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212,
-    t213, t216, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229,
-    t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243,
-    t244, t245, t246, t247, t248, t249, t250, t251, t252, t253, t254] = {
-        let t127 = t96 * t119;
-        let t128 = t97 * t121;
-        let t129 = t96 * t107;
-        let t130 = (-T::lit(0.089159)) * t129;
-        let t131 = t97 * t107;
-        let t132 = T::lit(0.089159) * (t80 * t96);
-        let t133 = t97 * t106;
-        let t134 = t96 * t106;
-        let t135 = t80 * t97;
-        let t136 = t134 + t135;
-        let t137 = t124 + fma(t96, t117, -t123) + t130;
-        let t138 = fma(T::lit(0.089159), t131, t126 + fma(-t97, t120, t125));
-        let t139 = fma(dshoulder_pan_joint, t122, t127 - t128)
-            + fma(-T::lit(0.089159), t133, t132);
-        let t140 = fma(
+    let [t129, t130, t131, t132, t133, t134, t135, t136, t139, t141, t142, t143, t144,
+    t145, t146, t147, t148, t149, t150, t151, t152, t155, t156, t157, t158, t159, t160,
+    t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t183,
+    t184, t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197,
+    t198, t199, t200, t201, t202, t203, t204, t205, t206, t209, t211, t212, t213, t214,
+    t215, t216, t217, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228,
+    t229, t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242,
+    t246, t247, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t89 * t99;
+        let t128 = t77 * t90;
+        let t129 = t127 + t128;
+        let t130 = t117 + fma(t89, t110, -t116) + t123;
+        let t131 = fma(T::lit(0.089159), t124, t119 + fma(-t90, t113, t118));
+        let t132 = fma(dshoulder_pan_joint, t115, t120 - t121)
+            + fma(-T::lit(0.089159), t126, t125);
+        let t133 = fma(
             T::lit(0.089159),
-            p.m_upper_arm_link * t97,
-            -fma(dshoulder_pan_joint, t106, t131),
+            p.m_upper_arm_link * t90,
+            -fma(dshoulder_pan_joint, t99, t124),
         );
-        let t141 = fma(
+        let t134 = fma(
             T::lit(0.089159),
-            p.m_upper_arm_link * t96,
-            fma(dshoulder_pan_joint, t80, -t129),
+            p.m_upper_arm_link * t89,
+            fma(dshoulder_pan_joint, t77, -t122),
         );
-        let t142 = t96 * t136;
-        let t143 = t97 * t136;
-        let t144 = t97 * t119;
-        let t145 = dshoulder_pan_joint * t118;
-        let t146 = t144 + t145;
-        let t147 = t96 * t121;
-        let t148 = t145 - t147;
-        let t149 = t144 + t147;
-        let t150 = T::lit(0.089159) * t135;
-        let t151 = T::lit(0.089159) * t134;
-        let t152 = T::lit(2.0) * (t150 + t151);
-        let t153 = c_shoulder_pan_joint * t10;
-        let t154 = s_shoulder_pan_joint * t10;
-        let t155 = fma(
+        let t135 = t89 * t129;
+        let t136 = t90 * t129;
+        let t137 = t90 * t112;
+        let t138 = dshoulder_pan_joint * t111;
+        let t139 = t137 + t138;
+        let t140 = t89 * t114;
+        let t141 = t138 - t140;
+        let t142 = t137 + t140;
+        let t143 = T::lit(0.089159) * t128;
+        let t144 = T::lit(0.089159) * t127;
+        let t145 = T::lit(2.0) * (t143 + t144);
+        let t146 = c_shoulder_pan_joint * t9;
+        let t147 = s_shoulder_pan_joint * t9;
+        let t148 = fma(
             T::lit(0.425),
             s_shoulder_pan_joint * t2,
             T::lit(0.425) * (c_shoulder_pan_joint * t0),
         );
-        let t156 = fma(-c_shoulder_pan_joint, t96, s_shoulder_pan_joint * t97);
-        let t157 = fma(dshoulder_pan_joint, t154, t97 * t155);
-        let t158 = fma(-t96, t155, dshoulder_pan_joint * t153);
-        let t159 = fma(t97, t153, t96 * t154)
+        let t149 = fma(-c_shoulder_pan_joint, t89, s_shoulder_pan_joint * t90);
+        let t150 = fma(dshoulder_pan_joint, t147, t90 * t148);
+        let t151 = fma(-t89, t148, dshoulder_pan_joint * t146);
+        let t152 = fma(t90, t146, t89 * t147)
             + fma(
                 -T::lit(0.089159),
-                s_shoulder_pan_joint * t96,
-                (-T::lit(0.089159)) * (c_shoulder_pan_joint * t97),
+                s_shoulder_pan_joint * t89,
+                (-T::lit(0.089159)) * (c_shoulder_pan_joint * t90),
             );
-        let t160 = t97 * t156;
-        let t161 = t96 * t156;
-        let t162 = t72 - (t73 + t160);
-        let t163 = t75 + (t76 - t161);
-        let t164 = fma(t70, t97, t71 * t96)
-            - fma(s_shoulder_pan_joint, t103, c_shoulder_pan_joint * t102);
-        let t165 = t92 + fma(-ddshoulder_pan_joint, t154, t103 * t155)
-            + fma(T::lit(0.089159), t161, -fma(dshoulder_pan_joint, t158, t97 * t159));
-        let t166 = t93 + fma(-t102, t155, ddshoulder_pan_joint * t153)
-            + fma(-T::lit(0.089159), t160, -fma(t96, t159, dshoulder_pan_joint * t157));
-        let t167 = fma(-t103, t153, t102 * t154)
-            - fma(s_shoulder_pan_joint, t105, c_shoulder_pan_joint * t104)
-            + (fma(-t97, t157, t96 * t158)
-                + fma(-T::lit(0.089159), t70 * t96, T::lit(0.089159) * (t71 * t97)));
-        let t168 = delbow_joint * t155;
-        let t169 = fma(delbow_joint, s_shoulder_pan_joint, t96);
-        let t170 = fma(delbow_joint, c_shoulder_pan_joint, t97);
-        let t171 = fma(delbow_joint, t153, T::lit(0.089159) * t97);
-        let t172 = fma(delbow_joint, t154, T::lit(0.089159) * t96);
-        let t173 = fma(
+        let t153 = t90 * t149;
+        let t154 = t89 * t149;
+        let t155 = t71 - (t72 + t153);
+        let t156 = t74 + (t75 - t154);
+        let t157 = fma(t69, t90, t70 * t89)
+            - fma(s_shoulder_pan_joint, t96, c_shoulder_pan_joint * t95);
+        let t158 = t85 + fma(-ddshoulder_pan_joint, t147, t96 * t148)
+            + fma(T::lit(0.089159), t154, -fma(dshoulder_pan_joint, t151, t90 * t152));
+        let t159 = t86 + fma(-t95, t148, ddshoulder_pan_joint * t146)
+            + fma(-T::lit(0.089159), t153, -fma(t89, t152, dshoulder_pan_joint * t150));
+        let t160 = fma(-t96, t146, t95 * t147)
+            - fma(s_shoulder_pan_joint, t98, c_shoulder_pan_joint * t97)
+            + (fma(-t90, t150, t89 * t151)
+                + fma(-T::lit(0.089159), t69 * t89, T::lit(0.089159) * (t70 * t90)));
+        let t161 = delbow_joint * t148;
+        let t162 = fma(delbow_joint, s_shoulder_pan_joint, t89);
+        let t163 = fma(delbow_joint, c_shoulder_pan_joint, t90);
+        let t164 = fma(delbow_joint, t146, T::lit(0.089159) * t90);
+        let t165 = fma(delbow_joint, t147, T::lit(0.089159) * t89);
+        let t166 = fma(delbow_joint, t69, fma(s_shoulder_pan_joint, ddelbow_joint, t95));
+        let t167 = fma(
             delbow_joint, t70,
-            fma(s_shoulder_pan_joint, ddelbow_joint, t102),
+            fma(-c_shoulder_pan_joint, ddelbow_joint, t96),
         );
+        let t168 = fma(delbow_joint, t149, ddshoulder_pan_joint);
+        let t169 = fma(-delbow_joint, t150, fma(ddelbow_joint, t146, t97));
+        let t170 = fma(delbow_joint, t151, fma(ddelbow_joint, t147, t98));
+        let t171 = fma(delbow_joint, t152, fma(ddelbow_joint, t148, p.g));
+        let t172 = t17 * p.m_forearm_link;
+        let t173 = t18 * p.m_forearm_link;
         let t174 = fma(
-            delbow_joint, t71,
-            fma(-c_shoulder_pan_joint, ddelbow_joint, t103),
-        );
-        let t175 = fma(delbow_joint, t156, ddshoulder_pan_joint);
-        let t176 = fma(-delbow_joint, t157, fma(ddelbow_joint, t153, t104));
-        let t177 = fma(delbow_joint, t158, fma(ddelbow_joint, t154, t105));
-        let t178 = fma(delbow_joint, t159, fma(ddelbow_joint, t155, p.g));
-        let t179 = t18 * p.m_forearm_link;
-        let t180 = t19 * p.m_forearm_link;
-        let t181 = fma(
             -s_shoulder_pan_joint, p.ixz_forearm_link,
-            fma(-t12, p.iyz_forearm_link, t11 * p.izz_forearm_link),
+            fma(-t11, p.iyz_forearm_link, t10 * p.izz_forearm_link),
         );
-        let t182 = fma(
+        let t175 = fma(
             -s_shoulder_pan_joint, p.ixy_forearm_link,
-            fma(-t12, p.iyy_forearm_link, t11 * p.iyz_forearm_link),
+            fma(-t11, p.iyy_forearm_link, t10 * p.iyz_forearm_link),
         );
-        let t183 = fma(
+        let t176 = fma(
             s_shoulder_pan_joint, p.ixx_forearm_link,
-            fma(-t11, p.ixz_forearm_link, t12 * p.ixy_forearm_link),
+            fma(-t10, p.ixz_forearm_link, t11 * p.ixy_forearm_link),
+        );
+        let t177 = fma(
+            c_shoulder_pan_joint, p.ixz_forearm_link,
+            fma(-t13, p.iyz_forearm_link, t12 * p.izz_forearm_link),
+        );
+        let t178 = fma(
+            c_shoulder_pan_joint, p.ixy_forearm_link,
+            fma(-t13, p.iyy_forearm_link, t12 * p.iyz_forearm_link),
+        );
+        let t179 = t16 * t16;
+        let t180 = t17 * t17;
+        let t181 = t18 * t18;
+        let t182 = t181 + (t179 + t180);
+        let t183 = fma(
+            p.m_forearm_link,
+            t182 - t179,
+            fma(s_shoulder_pan_joint, t176, fma(-t11, t175, t10 * t174)),
         );
         let t184 = fma(
-            c_shoulder_pan_joint, p.ixz_forearm_link,
-            fma(-t14, p.iyz_forearm_link, t13 * p.izz_forearm_link),
-        );
-        let t185 = fma(
-            c_shoulder_pan_joint, p.ixy_forearm_link,
-            fma(-t14, p.iyy_forearm_link, t13 * p.iyz_forearm_link),
-        );
-        let t186 = t17 * t17;
-        let t187 = t18 * t18;
-        let t188 = t19 * t19;
-        let t189 = t188 + (t186 + t187);
-        let t190 = fma(
-            p.m_forearm_link,
-            t189 - t186,
-            fma(s_shoulder_pan_joint, t183, fma(-t12, t182, t11 * t181)),
-        );
-        let t191 = fma(
             -p.m_forearm_link,
-            t17 * t18,
-            fma(-c_shoulder_pan_joint, t183, fma(-t14, t182, t13 * t181)),
+            t16 * t17,
+            fma(-c_shoulder_pan_joint, t176, fma(-t13, t175, t12 * t174)),
         );
-        let t192 = fma(-p.m_forearm_link, t17 * t19, fma(t16, t182, t15 * t181));
-        let t193 = fma(
+        let t185 = fma(-p.m_forearm_link, t16 * t18, fma(t15, t175, t14 * t174));
+        let t186 = fma(
             p.m_forearm_link,
-            t189 - t187,
+            t182 - t180,
             fma(
                 -c_shoulder_pan_joint,
                 fma(
                     -c_shoulder_pan_joint, p.ixx_forearm_link,
-                    fma(-t13, p.ixz_forearm_link, t14 * p.ixy_forearm_link),
+                    fma(-t12, p.ixz_forearm_link, t13 * p.ixy_forearm_link),
                 ),
-                fma(-t14, t185, t13 * t184),
+                fma(-t13, t178, t12 * t177),
             ),
         );
-        let t194 = fma(-p.m_forearm_link, t18 * t19, fma(t16, t185, t15 * t184));
-        let t195 = fma(
+        let t187 = fma(-p.m_forearm_link, t17 * t18, fma(t15, t178, t14 * t177));
+        let t188 = fma(
             p.m_forearm_link,
-            t189 - t188,
+            t182 - t181,
             fma(
-                t16,
-                fma(t16, p.iyy_forearm_link, t15 * p.iyz_forearm_link),
-                t15 * fma(t16, p.iyz_forearm_link, t15 * p.izz_forearm_link),
+                t15,
+                fma(t15, p.iyy_forearm_link, t14 * p.iyz_forearm_link),
+                t14 * fma(t15, p.iyz_forearm_link, t14 * p.izz_forearm_link),
             ),
         );
-        let t196 = t170 * t191;
-        let t197 = dshoulder_pan_joint * t192;
-        let t198 = t169 * t191;
-        let t199 = dshoulder_pan_joint * t194;
-        let t200 = t169 * t192;
-        let t201 = t170 * t194;
-        let t202 = t168 * t179;
-        let t203 = t172 * t180;
-        let t204 = t171 * t180;
-        let t205 = t81 * t168;
-        let t206 = t81 * t172;
-        let t207 = t171 * t179;
-        let t208 = t197 + fma(t169, t190, -t196) + (t202 - t203);
-        let t209 = t199 + fma(-t170, t193, t198) + (t204 - t205);
-        let t210 = fma(dshoulder_pan_joint, t195, t200 - t201) + (t206 - t207);
-        let t211 = fma(
-            p.m_forearm_link, t171,
-            -fma(dshoulder_pan_joint, t179, t170 * t180),
+        let t189 = t163 * t184;
+        let t190 = dshoulder_pan_joint * t185;
+        let t191 = t162 * t184;
+        let t192 = dshoulder_pan_joint * t187;
+        let t193 = t162 * t185;
+        let t194 = t163 * t187;
+        let t195 = t161 * t172;
+        let t196 = t165 * t173;
+        let t197 = t164 * t173;
+        let t198 = t78 * t161;
+        let t199 = t78 * t165;
+        let t200 = t164 * t172;
+        let t201 = t190 + fma(t162, t183, -t189) + (t195 - t196);
+        let t202 = t192 + fma(-t163, t186, t191) + (t197 - t198);
+        let t203 = fma(dshoulder_pan_joint, t188, t193 - t194) + (t199 - t200);
+        let t204 = fma(
+            p.m_forearm_link, t164,
+            -fma(dshoulder_pan_joint, t172, t163 * t173),
         );
-        let t212 = fma(
-            p.m_forearm_link, t172,
-            fma(-t169, t180, dshoulder_pan_joint * t81),
+        let t205 = fma(
+            p.m_forearm_link, t165,
+            fma(-t162, t173, dshoulder_pan_joint * t78),
         );
-        let t213 = fma(p.m_forearm_link, t168, fma(t81, t170, t169 * t179));
-        let t214 = t170 * t192;
-        let t215 = dshoulder_pan_joint * t191;
-        let t216 = t214 + t215;
-        let t217 = t169 * t194;
-        let t218 = t215 - t217;
-        let t219 = t214 + t217;
-        let t220 = t81 * t171;
-        let t221 = t172 * t179;
-        let t222 = t168 * t180;
-        let t223 = T::lit(2.0) * (t222 + (t220 + t221));
-        let t224 = c_shoulder_pan_joint * t22;
-        let t225 = s_shoulder_pan_joint * t22;
-        let t226 = fma(s_shoulder_pan_joint, t21, c_shoulder_pan_joint * t20);
-        let t227 = fma(-c_shoulder_pan_joint, t169, s_shoulder_pan_joint * t170);
-        let t228 = fma(
-            c_shoulder_pan_joint, t168,
-            fma(-dshoulder_pan_joint, t225, t170 * t226),
+        let t206 = fma(p.m_forearm_link, t161, fma(t78, t163, t162 * t172));
+        let t207 = t163 * t185;
+        let t208 = dshoulder_pan_joint * t184;
+        let t209 = t207 + t208;
+        let t210 = t162 * t187;
+        let t211 = t208 - t210;
+        let t212 = t207 + t210;
+        let t213 = t78 * t164;
+        let t214 = t165 * t172;
+        let t215 = t161 * t173;
+        let t216 = T::lit(2.0) * (t215 + (t213 + t214));
+        let t217 = c_shoulder_pan_joint * t21;
+        let t218 = s_shoulder_pan_joint * t21;
+        let t219 = fma(s_shoulder_pan_joint, t20, c_shoulder_pan_joint * t19);
+        let t220 = fma(-c_shoulder_pan_joint, t162, s_shoulder_pan_joint * t163);
+        let t221 = fma(
+            c_shoulder_pan_joint, t161,
+            fma(-dshoulder_pan_joint, t218, t163 * t219),
         );
-        let t229 = fma(
-            s_shoulder_pan_joint, t168,
-            fma(t169, t226, dshoulder_pan_joint * t224),
+        let t222 = fma(
+            s_shoulder_pan_joint, t161,
+            fma(t162, t219, dshoulder_pan_joint * t217),
         );
-        let t230 = fma(t170, t224, t169 * t225)
-            - fma(s_shoulder_pan_joint, t172, c_shoulder_pan_joint * t171);
-        let t231 = fma(c_shoulder_pan_joint, t175, -fma(t170, t227, t73));
-        let t232 = fma(s_shoulder_pan_joint, t175, fma(-t169, t227, t76));
-        let t233 = fma(t70, t170, t71 * t169)
-            - fma(s_shoulder_pan_joint, t174, c_shoulder_pan_joint * t173);
-        let t234 = fma(c_shoulder_pan_joint, t178, -fma(t175, t225, t174 * t226))
-            + (fma(-t71, t168, t172 * t227)
-                - fma(dshoulder_pan_joint, t229, t170 * t230));
-        let t235 = fma(s_shoulder_pan_joint, t178, fma(t173, t226, t175 * t224))
-            + (fma(-t169, t230, dshoulder_pan_joint * t228)
-                + fma(-t171, t227, t70 * t168));
-        let t236 = fma(-t174, t224, t173 * t225)
-            - fma(s_shoulder_pan_joint, t177, c_shoulder_pan_joint * t176)
-            + (fma(t170, t228, t169 * t229) + fma(-t70, t172, t71 * t171));
-        let t237 = fma(dwrist_1_joint, s_shoulder_pan_joint, t169);
-        let t238 = fma(dwrist_1_joint, c_shoulder_pan_joint, t170);
-        let t239 = fma(dwrist_1_joint, t224, t171);
-        let t240 = fma(dwrist_1_joint, t225, t172);
-        let t241 = fma(-dwrist_1_joint, t226, t168);
-        let t242 = fma(
+        let t223 = fma(t163, t217, t162 * t218)
+            - fma(s_shoulder_pan_joint, t165, c_shoulder_pan_joint * t164);
+        let t224 = fma(c_shoulder_pan_joint, t168, -fma(t163, t220, t72));
+        let t225 = fma(s_shoulder_pan_joint, t168, fma(-t162, t220, t75));
+        let t226 = fma(t69, t163, t70 * t162)
+            - fma(s_shoulder_pan_joint, t167, c_shoulder_pan_joint * t166);
+        let t227 = fma(c_shoulder_pan_joint, t171, -fma(t168, t218, t167 * t219))
+            + (fma(-t70, t161, t165 * t220)
+                - fma(dshoulder_pan_joint, t222, t163 * t223));
+        let t228 = fma(s_shoulder_pan_joint, t171, fma(t166, t219, t168 * t217))
+            + (fma(-t162, t223, dshoulder_pan_joint * t221)
+                + fma(-t164, t220, t69 * t161));
+        let t229 = fma(-t167, t217, t166 * t218)
+            - fma(s_shoulder_pan_joint, t170, c_shoulder_pan_joint * t169)
+            + (fma(t163, t221, t162 * t222) + fma(-t69, t165, t70 * t164));
+        let t230 = fma(dwrist_1_joint, s_shoulder_pan_joint, t162);
+        let t231 = fma(dwrist_1_joint, c_shoulder_pan_joint, t163);
+        let t232 = fma(dwrist_1_joint, t217, t164);
+        let t233 = fma(dwrist_1_joint, t218, t165);
+        let t234 = fma(-dwrist_1_joint, t219, t161);
+        let t235 = fma(
+            dwrist_1_joint, t69,
+            fma(s_shoulder_pan_joint, ddwrist_1_joint, t166),
+        );
+        let t236 = fma(
             dwrist_1_joint, t70,
-            fma(s_shoulder_pan_joint, ddwrist_1_joint, t173),
+            fma(-c_shoulder_pan_joint, ddwrist_1_joint, t167),
         );
+        let t237 = fma(dwrist_1_joint, t220, t168);
+        let t238 = fma(dwrist_1_joint, t221, fma(ddwrist_1_joint, t217, t169));
+        let t239 = fma(dwrist_1_joint, t222, fma(ddwrist_1_joint, t218, t170));
+        let t240 = fma(dwrist_1_joint, t223, fma(-ddwrist_1_joint, t219, t171));
+        let t241 = t29 * p.m_wrist_1_link;
+        let t242 = t30 * p.m_wrist_1_link;
         let t243 = fma(
-            dwrist_1_joint, t71,
-            fma(-c_shoulder_pan_joint, ddwrist_1_joint, t174),
-        );
-        let t244 = fma(dwrist_1_joint, t227, t175);
-        let t245 = fma(dwrist_1_joint, t228, fma(ddwrist_1_joint, t224, t176));
-        let t246 = fma(dwrist_1_joint, t229, fma(ddwrist_1_joint, t225, t177));
-        let t247 = fma(dwrist_1_joint, t230, fma(-ddwrist_1_joint, t226, t178));
-        let t248 = t30 * p.m_wrist_1_link;
-        let t249 = t31 * p.m_wrist_1_link;
-        let t250 = fma(
             s_shoulder_pan_joint, p.ixy_wrist_1_link,
-            fma(t24, p.ixz_wrist_1_link, t23 * p.ixx_wrist_1_link),
+            fma(t23, p.ixz_wrist_1_link, t22 * p.ixx_wrist_1_link),
         );
-        let t251 = fma(
+        let t244 = fma(
             s_shoulder_pan_joint, p.iyz_wrist_1_link,
-            fma(t24, p.izz_wrist_1_link, t23 * p.ixz_wrist_1_link),
+            fma(t23, p.izz_wrist_1_link, t22 * p.ixz_wrist_1_link),
         );
-        let t252 = fma(
+        let t245 = fma(
             s_shoulder_pan_joint, p.iyy_wrist_1_link,
-            fma(t24, p.iyz_wrist_1_link, t23 * p.ixy_wrist_1_link),
+            fma(t23, p.iyz_wrist_1_link, t22 * p.ixy_wrist_1_link),
+        );
+        let t246 = fma(
+            -c_shoulder_pan_joint, p.ixy_wrist_1_link,
+            fma(t25, p.ixz_wrist_1_link, t24 * p.ixx_wrist_1_link),
+        );
+        let t247 = fma(
+            c_shoulder_pan_joint, p.iyz_wrist_1_link,
+            -fma(t25, p.izz_wrist_1_link, t24 * p.ixz_wrist_1_link),
+        );
+        let t248 = t28 * t28;
+        let t249 = t29 * t29;
+        let t250 = t30 * t30;
+        let t251 = t250 + (t248 + t249);
+        let t252 = fma(
+            p.m_wrist_1_link,
+            t251 - t248,
+            fma(s_shoulder_pan_joint, t245, fma(t23, t244, t22 * t243)),
         );
         let t253 = fma(
-            -c_shoulder_pan_joint, p.ixy_wrist_1_link,
-            fma(t26, p.ixz_wrist_1_link, t25 * p.ixx_wrist_1_link),
+            -p.m_wrist_1_link,
+            t28 * t29,
+            fma(-c_shoulder_pan_joint, t245, fma(t25, t244, t24 * t243)),
         );
-        let t254 = fma(
-            c_shoulder_pan_joint, p.iyz_wrist_1_link,
-            -fma(t26, p.izz_wrist_1_link, t25 * p.ixz_wrist_1_link),
-        );
+        let t254 = fma(-p.m_wrist_1_link, t28 * t30, fma(-t27, t244, t26 * t243));
         [
-            t127, t128, t130, t131, t132, t133, t136, t137, t138, t139, t140, t141, t142, t143,
-            t146, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158, t159, t162,
-            t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t174, t175, t176,
-            t177, t178, t179, t180, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199,
-            t200, t201, t202, t203, t204, t205, t206, t207, t208, t209, t210, t211, t212, t213,
-            t216, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230,
-            t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244,
-            t245, t246, t247, t248, t249, t250, t251, t252, t253, t254,
+            t129, t130, t131, t132, t133, t134, t135, t136, t139, t141, t142, t143, t144, t145,
+            t146, t147, t148, t149, t150, t151, t152, t155, t156, t157, t158, t159, t160, t161,
+            t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173, t183, t184,
+            t185, t186, t187, t188, t189, t190, t191, t192, t193, t194, t195, t196, t197, t198,
+            t199, t200, t201, t202, t203, t204, t205, t206, t209, t211, t212, t213, t214, t215,
+            t216, t217, t218, t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229,
+            t230, t231, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t246,
+            t247, t249, t250, t251, t252, t253, t254,
         ]
     };
-    let [t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
-    t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t285, t287, t288,
-    t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301, t302,
-    t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316,
-    t317, t318, t319, t320, t321, t322, t333, t334, t335, t336, t337, t338, t339, t340,
-    t341, t342, t343, t344, t345, t346, t347, t348, t349, t350, t351, t352, t353, t354,
-    t355, t356, t359, t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371,
-    t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382] = {
-        let t255 = t29 * t29;
-        let t256 = t30 * t30;
-        let t257 = t31 * t31;
-        let t258 = t257 + (t255 + t256);
-        let t259 = fma(
+    let [t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267,
+    t268, t269, t270, t271, t272, t273, t274, t275, t278, t280, t281, t282, t283, t284,
+    t285, t286, t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298,
+    t299, t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312,
+    t313, t314, t315, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336,
+    t337, t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t352,
+    t354, t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366, t367,
+    t368, t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381,
+    t382] = {
+        let t255 = fma(
             p.m_wrist_1_link,
-            t258 - t255,
-            fma(s_shoulder_pan_joint, t252, fma(t24, t251, t23 * t250)),
-        );
-        let t260 = fma(
-            -p.m_wrist_1_link,
-            t29 * t30,
-            fma(-c_shoulder_pan_joint, t252, fma(t26, t251, t25 * t250)),
-        );
-        let t261 = fma(-p.m_wrist_1_link, t29 * t31, fma(-t28, t251, t27 * t250));
-        let t262 = fma(
-            p.m_wrist_1_link,
-            t258 - t256,
+            t251 - t249,
             fma(
                 -c_shoulder_pan_joint,
                 fma(
                     -c_shoulder_pan_joint, p.iyy_wrist_1_link,
-                    fma(t26, p.iyz_wrist_1_link, t25 * p.ixy_wrist_1_link),
+                    fma(t25, p.iyz_wrist_1_link, t24 * p.ixy_wrist_1_link),
                 ),
-                fma(-t26, t254, t25 * t253),
+                fma(-t25, t247, t24 * t246),
             ),
         );
-        let t263 = fma(-p.m_wrist_1_link, t30 * t31, fma(t28, t254, t27 * t253));
-        let t264 = fma(
+        let t256 = fma(-p.m_wrist_1_link, t29 * t30, fma(t27, t247, t26 * t246));
+        let t257 = fma(
             p.m_wrist_1_link,
-            t258 - t257,
+            t251 - t250,
             fma(
-                t28,
-                fma(-t27, p.ixz_wrist_1_link, t28 * p.izz_wrist_1_link),
-                t27 * fma(-t28, p.ixz_wrist_1_link, t27 * p.ixx_wrist_1_link),
+                t27,
+                fma(-t26, p.ixz_wrist_1_link, t27 * p.izz_wrist_1_link),
+                t26 * fma(-t27, p.ixz_wrist_1_link, t26 * p.ixx_wrist_1_link),
             ),
         );
-        let t265 = t238 * t260;
-        let t266 = dshoulder_pan_joint * t261;
-        let t267 = t237 * t260;
-        let t268 = dshoulder_pan_joint * t263;
-        let t269 = t237 * t261;
-        let t270 = t238 * t263;
-        let t271 = t241 * t248;
-        let t272 = t240 * t249;
-        let t273 = t239 * t249;
-        let t274 = t82 * t241;
-        let t275 = t82 * t240;
-        let t276 = t239 * t248;
-        let t277 = t266 + fma(t237, t259, -t265) + (t271 - t272);
-        let t278 = t268 + fma(-t238, t262, t267) + (t273 - t274);
-        let t279 = fma(dshoulder_pan_joint, t264, t269 - t270) + (t275 - t276);
-        let t280 = fma(
-            p.m_wrist_1_link, t239,
-            -fma(dshoulder_pan_joint, t248, t238 * t249),
+        let t258 = t231 * t253;
+        let t259 = dshoulder_pan_joint * t254;
+        let t260 = t230 * t253;
+        let t261 = dshoulder_pan_joint * t256;
+        let t262 = t230 * t254;
+        let t263 = t231 * t256;
+        let t264 = t234 * t241;
+        let t265 = t233 * t242;
+        let t266 = t232 * t242;
+        let t267 = t79 * t234;
+        let t268 = t79 * t233;
+        let t269 = t232 * t241;
+        let t270 = t259 + fma(t230, t252, -t258) + (t264 - t265);
+        let t271 = t261 + fma(-t231, t255, t260) + (t266 - t267);
+        let t272 = fma(dshoulder_pan_joint, t257, t262 - t263) + (t268 - t269);
+        let t273 = fma(
+            p.m_wrist_1_link, t232,
+            -fma(dshoulder_pan_joint, t241, t231 * t242),
         );
-        let t281 = fma(
-            p.m_wrist_1_link, t240,
-            fma(-t237, t249, dshoulder_pan_joint * t82),
+        let t274 = fma(
+            p.m_wrist_1_link, t233,
+            fma(-t230, t242, dshoulder_pan_joint * t79),
         );
-        let t282 = fma(p.m_wrist_1_link, t241, fma(t82, t238, t237 * t248));
-        let t283 = t238 * t261;
-        let t284 = dshoulder_pan_joint * t260;
-        let t285 = t283 + t284;
-        let t286 = t237 * t263;
-        let t287 = t284 - t286;
-        let t288 = t283 + t286;
-        let t289 = t82 * t239;
-        let t290 = t240 * t248;
-        let t291 = t241 * t249;
-        let t292 = T::lit(2.0) * (t291 + (t289 + t290));
-        let t293 = fma(t22, t26, t28 * t33);
-        let t294 = fma(t28, t32, t22 * t24);
-        let t295 = fma(-t24, t33, t26 * t32);
-        let t296 = fma(-dshoulder_pan_joint, t26, t28 * t238);
-        let t297 = fma(t28, t237, dshoulder_pan_joint * t24);
-        let t298 = fma(t24, t238, t26 * t237);
-        let t299 = fma(dshoulder_pan_joint, t294, t238 * t295)
-            + fma(t26, t241, t28 * t240);
-        let t300 = fma(t28, t239, t24 * t241)
-            - fma(t237, t295, dshoulder_pan_joint * t293);
-        let t301 = fma(-t238, t293, t237 * t294) + fma(-t24, t240, t26 * t239);
-        let t302 = fma(t26, t244, t28 * t243)
-            + fma(dshoulder_pan_joint, t297, t238 * t298);
-        let t303 = fma(t28, t242, t24 * t244)
-            + fma(-t237, t298, dshoulder_pan_joint * t296);
-        let t304 = fma(-t24, t243, t26 * t242) + fma(t238, t296, t237 * t297);
-        let t305 = fma(-t244, t294, t243 * t295) - fma(t26, t247, t28 * t246)
-            + (fma(-t241, t297, t240 * t298)
-                - fma(dshoulder_pan_joint, t300, t238 * t301));
-        let t306 = fma(t28, t245, t24 * t247) - fma(t242, t295, t244 * t293)
-            + (fma(-t239, t298, t241 * t296)
-                - fma(t237, t301, dshoulder_pan_joint * t299));
-        let t307 = fma(t243, t293, t242 * t294) + fma(-t24, t246, t26 * t245)
-            + (fma(-t238, t299, t237 * t300) + fma(-t240, t296, t239 * t297));
-        let t308 = fma(dwrist_2_joint, t24, t237);
-        let t309 = fma(dwrist_2_joint, t26, -t238);
-        let t310 = fma(-dwrist_2_joint, t28, dshoulder_pan_joint);
-        let t311 = fma(-dwrist_2_joint, t293, t239);
-        let t312 = fma(dwrist_2_joint, t294, t240);
-        let t313 = fma(dwrist_2_joint, t295, t241);
-        let t314 = fma(dwrist_2_joint, t296, fma(t24, ddwrist_2_joint, t242));
-        let t315 = fma(dwrist_2_joint, t297, fma(t26, ddwrist_2_joint, t243));
-        let t316 = fma(dwrist_2_joint, t298, fma(-t28, ddwrist_2_joint, t244));
-        let t317 = fma(-dwrist_2_joint, t299, fma(-ddwrist_2_joint, t293, t245));
-        let t318 = fma(dwrist_2_joint, t300, fma(ddwrist_2_joint, t294, t246));
-        let t319 = fma(dwrist_2_joint, t301, fma(ddwrist_2_joint, t295, t247));
-        let t320 = t40 * p.m_wrist_2_link;
-        let t321 = t41 * p.m_wrist_2_link;
-        let t322 = t42 * p.m_wrist_2_link;
-        let t323 = fma(
-            -t24, p.ixy_wrist_2_link,
-            fma(t35, p.ixz_wrist_2_link, t34 * p.ixx_wrist_2_link),
+        let t275 = fma(p.m_wrist_1_link, t234, fma(t79, t231, t230 * t241));
+        let t276 = t231 * t254;
+        let t277 = dshoulder_pan_joint * t253;
+        let t278 = t276 + t277;
+        let t279 = t230 * t256;
+        let t280 = t277 - t279;
+        let t281 = t276 + t279;
+        let t282 = t79 * t232;
+        let t283 = t233 * t241;
+        let t284 = t234 * t242;
+        let t285 = T::lit(2.0) * (t284 + (t282 + t283));
+        let t286 = fma(t21, t25, t27 * t32);
+        let t287 = fma(t27, t31, t21 * t23);
+        let t288 = fma(-t23, t32, t25 * t31);
+        let t289 = fma(-dshoulder_pan_joint, t25, t27 * t231);
+        let t290 = fma(t27, t230, dshoulder_pan_joint * t23);
+        let t291 = fma(t23, t231, t25 * t230);
+        let t292 = fma(dshoulder_pan_joint, t287, t231 * t288)
+            + fma(t25, t234, t27 * t233);
+        let t293 = fma(t27, t232, t23 * t234)
+            - fma(t230, t288, dshoulder_pan_joint * t286);
+        let t294 = fma(-t231, t286, t230 * t287) + fma(-t23, t233, t25 * t232);
+        let t295 = fma(t25, t237, t27 * t236)
+            + fma(dshoulder_pan_joint, t290, t231 * t291);
+        let t296 = fma(t27, t235, t23 * t237)
+            + fma(-t230, t291, dshoulder_pan_joint * t289);
+        let t297 = fma(-t23, t236, t25 * t235) + fma(t231, t289, t230 * t290);
+        let t298 = fma(-t237, t287, t236 * t288) - fma(t25, t240, t27 * t239)
+            + (fma(-t234, t290, t233 * t291)
+                - fma(dshoulder_pan_joint, t293, t231 * t294));
+        let t299 = fma(t27, t238, t23 * t240) - fma(t235, t288, t237 * t286)
+            + (fma(-t232, t291, t234 * t289)
+                - fma(t230, t294, dshoulder_pan_joint * t292));
+        let t300 = fma(t236, t286, t235 * t287) + fma(-t23, t239, t25 * t238)
+            + (fma(-t231, t292, t230 * t293) + fma(-t233, t289, t232 * t290));
+        let t301 = fma(dwrist_2_joint, t23, t230);
+        let t302 = fma(dwrist_2_joint, t25, -t231);
+        let t303 = fma(-dwrist_2_joint, t27, dshoulder_pan_joint);
+        let t304 = fma(-dwrist_2_joint, t286, t232);
+        let t305 = fma(dwrist_2_joint, t287, t233);
+        let t306 = fma(dwrist_2_joint, t288, t234);
+        let t307 = fma(dwrist_2_joint, t289, fma(t23, ddwrist_2_joint, t235));
+        let t308 = fma(dwrist_2_joint, t290, fma(t25, ddwrist_2_joint, t236));
+        let t309 = fma(dwrist_2_joint, t291, fma(-t27, ddwrist_2_joint, t237));
+        let t310 = fma(-dwrist_2_joint, t292, fma(-ddwrist_2_joint, t286, t238));
+        let t311 = fma(dwrist_2_joint, t293, fma(ddwrist_2_joint, t287, t239));
+        let t312 = fma(dwrist_2_joint, t294, fma(ddwrist_2_joint, t288, t240));
+        let t313 = t39 * p.m_wrist_2_link;
+        let t314 = t40 * p.m_wrist_2_link;
+        let t315 = t41 * p.m_wrist_2_link;
+        let t316 = fma(
+            -t23, p.ixy_wrist_2_link,
+            fma(t34, p.ixz_wrist_2_link, t33 * p.ixx_wrist_2_link),
         );
-        let t324 = fma(
-            -t24, p.iyz_wrist_2_link,
-            fma(t35, p.izz_wrist_2_link, t34 * p.ixz_wrist_2_link),
+        let t317 = fma(
+            -t23, p.iyz_wrist_2_link,
+            fma(t34, p.izz_wrist_2_link, t33 * p.ixz_wrist_2_link),
         );
-        let t325 = fma(
-            t24, p.iyy_wrist_2_link,
-            -fma(t35, p.iyz_wrist_2_link, t34 * p.ixy_wrist_2_link),
+        let t318 = fma(
+            t23, p.iyy_wrist_2_link,
+            -fma(t34, p.iyz_wrist_2_link, t33 * p.ixy_wrist_2_link),
         );
+        let t319 = fma(
+            -t25, p.ixy_wrist_2_link,
+            fma(-t36, p.ixz_wrist_2_link, t35 * p.ixx_wrist_2_link),
+        );
+        let t320 = fma(
+            -t25, p.iyz_wrist_2_link,
+            fma(-t36, p.izz_wrist_2_link, t35 * p.ixz_wrist_2_link),
+        );
+        let t321 = fma(
+            t25, p.iyy_wrist_2_link,
+            fma(-t35, p.ixy_wrist_2_link, t36 * p.iyz_wrist_2_link),
+        );
+        let t322 = t39 * t39;
+        let t323 = t40 * t40;
+        let t324 = t41 * t41;
+        let t325 = t324 + (t322 + t323);
         let t326 = fma(
-            -t26, p.ixy_wrist_2_link,
-            fma(-t37, p.ixz_wrist_2_link, t36 * p.ixx_wrist_2_link),
+            p.m_wrist_2_link,
+            t325 - t322,
+            fma(t23, t318, fma(t34, t317, t33 * t316)),
         );
         let t327 = fma(
-            -t26, p.iyz_wrist_2_link,
-            fma(-t37, p.izz_wrist_2_link, t36 * p.ixz_wrist_2_link),
+            -p.m_wrist_2_link,
+            t39 * t40,
+            fma(t25, t318, fma(-t36, t317, t35 * t316)),
         );
         let t328 = fma(
-            t26, p.iyy_wrist_2_link,
-            fma(-t36, p.ixy_wrist_2_link, t37 * p.iyz_wrist_2_link),
+            -p.m_wrist_2_link,
+            t39 * t41,
+            fma(-t27, t318, fma(-t38, t317, t37 * t316)),
         );
-        let t329 = t40 * t40;
-        let t330 = t41 * t41;
-        let t331 = t42 * t42;
-        let t332 = t331 + (t329 + t330);
-        let t333 = fma(
+        let t329 = fma(
             p.m_wrist_2_link,
-            t332 - t329,
-            fma(t24, t325, fma(t35, t324, t34 * t323)),
+            t325 - t323,
+            fma(t25, t321, fma(-t36, t320, t35 * t319)),
         );
-        let t334 = fma(
+        let t330 = fma(
             -p.m_wrist_2_link,
             t40 * t41,
-            fma(t26, t325, fma(-t37, t324, t36 * t323)),
+            fma(-t27, t321, fma(-t38, t320, t37 * t319)),
         );
-        let t335 = fma(
-            -p.m_wrist_2_link,
-            t40 * t42,
-            fma(-t28, t325, fma(-t39, t324, t38 * t323)),
-        );
-        let t336 = fma(
+        let t331 = fma(
             p.m_wrist_2_link,
-            t332 - t330,
-            fma(t26, t328, fma(-t37, t327, t36 * t326)),
-        );
-        let t337 = fma(
-            -p.m_wrist_2_link,
-            t41 * t42,
-            fma(-t28, t328, fma(-t39, t327, t38 * t326)),
-        );
-        let t338 = fma(
-            p.m_wrist_2_link,
-            t332 - t331,
+            t325 - t324,
             fma(
-                -t28,
+                -t27,
                 fma(
-                    -t28, p.iyy_wrist_2_link,
-                    fma(-t38, p.ixy_wrist_2_link, t39 * p.iyz_wrist_2_link),
+                    -t27, p.iyy_wrist_2_link,
+                    fma(-t37, p.ixy_wrist_2_link, t38 * p.iyz_wrist_2_link),
                 ),
                 fma(
-                    -t39,
+                    -t38,
                     fma(
-                        t28, p.iyz_wrist_2_link,
-                        fma(-t39, p.izz_wrist_2_link, t38 * p.ixz_wrist_2_link),
+                        t27, p.iyz_wrist_2_link,
+                        fma(-t38, p.izz_wrist_2_link, t37 * p.ixz_wrist_2_link),
                     ),
-                    t38
+                    t37
                         * fma(
-                            t28, p.ixy_wrist_2_link,
-                            fma(-t39, p.ixz_wrist_2_link, t38 * p.ixx_wrist_2_link),
+                            t27, p.ixy_wrist_2_link,
+                            fma(-t38, p.ixz_wrist_2_link, t37 * p.ixx_wrist_2_link),
                         ),
                 ),
             ),
         );
-        let t339 = t309 * t334;
-        let t340 = t310 * t335;
-        let t341 = t308 * t334;
-        let t342 = t310 * t337;
-        let t343 = t308 * t335;
-        let t344 = t309 * t337;
-        let t345 = t313 * t321;
-        let t346 = t312 * t322;
-        let t347 = t311 * t322;
-        let t348 = t313 * t320;
-        let t349 = t312 * t320;
-        let t350 = t311 * t321;
-        let t351 = t340 + fma(t308, t333, t339) + (t345 - t346);
-        let t352 = t342 + fma(t309, t336, t341) + (t347 - t348);
-        let t353 = fma(t310, t338, t343 + t344) + (t349 - t350);
-        let t354 = fma(p.m_wrist_2_link, t311, fma(-t310, t321, t309 * t322));
-        let t355 = fma(p.m_wrist_2_link, t312, fma(-t308, t322, t310 * t320));
-        let t356 = fma(p.m_wrist_2_link, t313, fma(-t309, t320, t308 * t321));
-        let t357 = t309 * t335;
-        let t358 = t310 * t334;
-        let t359 = t357 - t358;
-        let t360 = t308 * t337;
-        let t361 = t358 - t360;
-        let t362 = t360 - t357;
-        let t363 = t311 * t320;
-        let t364 = t312 * t321;
-        let t365 = t313 * t322;
-        let t366 = T::lit(2.0) * (t365 + (t363 + t364));
-        let t367 = fma(-t39, t44, t37 * t45);
-        let t368 = fma(t39, t43, t35 * t45);
-        let t369 = fma(t35, t44, t37 * t43);
-        let t370 = fma(-t39, t309, t37 * t310);
-        let t371 = fma(t39, t308, t35 * t310);
-        let t372 = fma(t35, t309, t37 * t308);
-        let t373 = fma(-t39, t312, t37 * t313) - fma(t310, t368, t309 * t369);
-        let t374 = fma(t308, t369, t310 * t367) + fma(t39, t311, t35 * t313);
-        let t375 = fma(-t309, t367, t308 * t368) - fma(t35, t312, t37 * t311);
-        let t376 = fma(-t39, t315, t37 * t316) - fma(t310, t371, t309 * t372);
-        let t377 = fma(t39, t314, t35 * t316) + fma(t308, t372, t310 * t370);
-        let t378 = fma(-t309, t370, t308 * t371) - fma(t35, t315, t37 * t314);
-        let t379 = fma(-t39, t318, t37 * t319) - fma(t316, t368, t315 * t369)
-            + (fma(-t310, t374, t309 * t375) - fma(t313, t371, t312 * t372));
-        let t380 = fma(t314, t369, t316 * t367) + fma(t39, t317, t35 * t319)
-            + (fma(-t308, t375, t310 * t373) + fma(t311, t372, t313 * t370));
-        let t381 = fma(-t315, t367, t314 * t368) - fma(t35, t318, t37 * t317)
-            + (fma(-t309, t373, t308 * t374) + fma(-t312, t370, t311 * t371));
-        let t382 = fma(dwrist_3_joint, t35, t308);
+        let t332 = t302 * t327;
+        let t333 = t303 * t328;
+        let t334 = t301 * t327;
+        let t335 = t303 * t330;
+        let t336 = t301 * t328;
+        let t337 = t302 * t330;
+        let t338 = t306 * t314;
+        let t339 = t305 * t315;
+        let t340 = t304 * t315;
+        let t341 = t306 * t313;
+        let t342 = t305 * t313;
+        let t343 = t304 * t314;
+        let t344 = t333 + fma(t301, t326, t332) + (t338 - t339);
+        let t345 = t335 + fma(t302, t329, t334) + (t340 - t341);
+        let t346 = fma(t303, t331, t336 + t337) + (t342 - t343);
+        let t347 = fma(p.m_wrist_2_link, t304, fma(-t303, t314, t302 * t315));
+        let t348 = fma(p.m_wrist_2_link, t305, fma(-t301, t315, t303 * t313));
+        let t349 = fma(p.m_wrist_2_link, t306, fma(-t302, t313, t301 * t314));
+        let t350 = t302 * t328;
+        let t351 = t303 * t327;
+        let t352 = t350 - t351;
+        let t353 = t301 * t330;
+        let t354 = t351 - t353;
+        let t355 = t353 - t350;
+        let t356 = t304 * t313;
+        let t357 = t305 * t314;
+        let t358 = t306 * t315;
+        let t359 = T::lit(2.0) * (t358 + (t356 + t357));
+        let t360 = fma(-t38, t43, t36 * t44);
+        let t361 = fma(t38, t42, t34 * t44);
+        let t362 = fma(t34, t43, t36 * t42);
+        let t363 = fma(-t38, t302, t36 * t303);
+        let t364 = fma(t38, t301, t34 * t303);
+        let t365 = fma(t34, t302, t36 * t301);
+        let t366 = fma(-t38, t305, t36 * t306) - fma(t303, t361, t302 * t362);
+        let t367 = fma(t301, t362, t303 * t360) + fma(t38, t304, t34 * t306);
+        let t368 = fma(-t302, t360, t301 * t361) - fma(t34, t305, t36 * t304);
+        let t369 = fma(-t38, t308, t36 * t309) - fma(t303, t364, t302 * t365);
+        let t370 = fma(t38, t307, t34 * t309) + fma(t301, t365, t303 * t363);
+        let t371 = fma(-t302, t363, t301 * t364) - fma(t34, t308, t36 * t307);
+        let t372 = fma(-t38, t311, t36 * t312) - fma(t309, t361, t308 * t362)
+            + (fma(-t303, t367, t302 * t368) - fma(t306, t364, t305 * t365));
+        let t373 = fma(t307, t362, t309 * t360) + fma(t38, t310, t34 * t312)
+            + (fma(-t301, t368, t303 * t366) + fma(t304, t365, t306 * t363));
+        let t374 = fma(-t308, t360, t307 * t361) - fma(t34, t311, t36 * t310)
+            + (fma(-t302, t366, t301 * t367) + fma(-t305, t363, t304 * t364));
+        let t375 = fma(dwrist_3_joint, t34, t301);
+        let t376 = fma(-dwrist_3_joint, t36, t302);
+        let t377 = fma(-dwrist_3_joint, t38, t303);
+        let t378 = fma(dwrist_3_joint, t360, t304);
+        let t379 = fma(dwrist_3_joint, t361, t305);
+        let t380 = fma(-dwrist_3_joint, t362, t306);
+        let t381 = fma(dwrist_3_joint, t363, fma(t34, ddwrist_3_joint, t307));
+        let t382 = fma(dwrist_3_joint, t364, fma(-t36, ddwrist_3_joint, t308));
         [
-            t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271, t272,
-            t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t285, t287, t288, t289,
-            t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301, t302, t303,
-            t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316, t317,
-            t318, t319, t320, t321, t322, t333, t334, t335, t336, t337, t338, t339, t340, t341,
-            t342, t343, t344, t345, t346, t347, t348, t349, t350, t351, t352, t353, t354, t355,
-            t356, t359, t361, t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372,
-            t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
+            t255, t256, t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268,
+            t269, t270, t271, t272, t273, t274, t275, t278, t280, t281, t282, t283, t284, t285,
+            t286, t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299,
+            t300, t301, t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313,
+            t314, t315, t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336, t337,
+            t338, t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t352, t354,
+            t355, t356, t357, t358, t359, t360, t361, t362, t363, t364, t365, t366, t367, t368,
+            t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
         ]
     };
-    let [t383, t384, t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395,
-    t396, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419,
-    t420, t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t433, t435, t436,
-    t437, t438, t439, t440, t441, t442, t443, t454, t455, t456, t457, t458, t459, t460,
-    t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473, t474,
-    t475, t476, t477, t480, t482, t483, t484, t485, t486, t487, t488, t489, t490, t501,
+    let [t383, t384, t385, t386, t387, t388, t389, t400, t401, t402, t403, t404, t405,
+    t406, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419,
+    t420, t421, t422, t423, t426, t428, t429, t430, t431, t432, t433, t434, t435, t436,
+    t447, t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460,
+    t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t473, t475, t476, t477,
+    t478, t479, t480, t481, t482, t483, t494, t495, t496, t497, t498, t499, t500, t501,
     t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
-        let t383 = fma(-dwrist_3_joint, t37, t309);
-        let t384 = fma(-dwrist_3_joint, t39, t310);
-        let t385 = fma(dwrist_3_joint, t367, t311);
-        let t386 = fma(dwrist_3_joint, t368, t312);
-        let t387 = fma(-dwrist_3_joint, t369, t313);
-        let t388 = fma(dwrist_3_joint, t370, fma(t35, ddwrist_3_joint, t314));
-        let t389 = fma(dwrist_3_joint, t371, fma(-t37, ddwrist_3_joint, t315));
-        let t390 = fma(-dwrist_3_joint, t372, fma(-t39, ddwrist_3_joint, t316));
-        let t391 = fma(dwrist_3_joint, t373, fma(ddwrist_3_joint, t367, t317));
-        let t392 = fma(dwrist_3_joint, t374, fma(ddwrist_3_joint, t368, t318));
-        let t393 = fma(dwrist_3_joint, t375, fma(-ddwrist_3_joint, t369, t319));
-        let t394 = t52 * p.m_wrist_3_link;
-        let t395 = t53 * p.m_wrist_3_link;
-        let t396 = t54 * p.m_wrist_3_link;
-        let t397 = fma(
-            t35, p.ixz_wrist_3_link,
-            fma(-t47, p.ixy_wrist_3_link, t46 * p.ixx_wrist_3_link),
+        let t383 = fma(-dwrist_3_joint, t365, fma(-t38, ddwrist_3_joint, t309));
+        let t384 = fma(dwrist_3_joint, t366, fma(ddwrist_3_joint, t360, t310));
+        let t385 = fma(dwrist_3_joint, t367, fma(ddwrist_3_joint, t361, t311));
+        let t386 = fma(dwrist_3_joint, t368, fma(-ddwrist_3_joint, t362, t312));
+        let t387 = t51 * p.m_wrist_3_link;
+        let t388 = t52 * p.m_wrist_3_link;
+        let t389 = t53 * p.m_wrist_3_link;
+        let t390 = fma(
+            t34, p.ixz_wrist_3_link,
+            fma(-t46, p.ixy_wrist_3_link, t45 * p.ixx_wrist_3_link),
         );
-        let t398 = fma(
-            t35, p.iyz_wrist_3_link,
-            fma(-t47, p.iyy_wrist_3_link, t46 * p.ixy_wrist_3_link),
+        let t391 = fma(
+            t34, p.iyz_wrist_3_link,
+            fma(-t46, p.iyy_wrist_3_link, t45 * p.ixy_wrist_3_link),
         );
-        let t399 = fma(
-            t35, p.izz_wrist_3_link,
-            fma(-t47, p.iyz_wrist_3_link, t46 * p.ixz_wrist_3_link),
+        let t392 = fma(
+            t34, p.izz_wrist_3_link,
+            fma(-t46, p.iyz_wrist_3_link, t45 * p.ixz_wrist_3_link),
         );
+        let t393 = fma(
+            -t36, p.ixz_wrist_3_link,
+            fma(-t48, p.ixy_wrist_3_link, t47 * p.ixx_wrist_3_link),
+        );
+        let t394 = fma(
+            -t36, p.iyz_wrist_3_link,
+            fma(-t48, p.iyy_wrist_3_link, t47 * p.ixy_wrist_3_link),
+        );
+        let t395 = fma(
+            -t36, p.izz_wrist_3_link,
+            fma(-t48, p.iyz_wrist_3_link, t47 * p.ixz_wrist_3_link),
+        );
+        let t396 = t51 * t51;
+        let t397 = t52 * t52;
+        let t398 = t53 * t53;
+        let t399 = t398 + (t396 + t397);
         let t400 = fma(
-            -t37, p.ixz_wrist_3_link,
-            fma(-t49, p.ixy_wrist_3_link, t48 * p.ixx_wrist_3_link),
+            p.m_wrist_3_link,
+            t399 - t396,
+            fma(t34, t392, fma(-t46, t391, t45 * t390)),
         );
         let t401 = fma(
-            -t37, p.iyz_wrist_3_link,
-            fma(-t49, p.iyy_wrist_3_link, t48 * p.ixy_wrist_3_link),
+            -p.m_wrist_3_link,
+            t51 * t52,
+            fma(-t36, t392, fma(-t48, t391, t47 * t390)),
         );
         let t402 = fma(
-            -t37, p.izz_wrist_3_link,
-            fma(-t49, p.iyz_wrist_3_link, t48 * p.ixz_wrist_3_link),
+            -p.m_wrist_3_link,
+            t51 * t53,
+            fma(-t38, t392, fma(t50, t391, t49 * t390)),
         );
-        let t403 = t52 * t52;
-        let t404 = t53 * t53;
-        let t405 = t54 * t54;
-        let t406 = t405 + (t403 + t404);
-        let t407 = fma(
+        let t403 = fma(
             p.m_wrist_3_link,
-            t406 - t403,
-            fma(t35, t399, fma(-t47, t398, t46 * t397)),
+            t399 - t397,
+            fma(-t36, t395, fma(-t48, t394, t47 * t393)),
         );
-        let t408 = fma(
+        let t404 = fma(
             -p.m_wrist_3_link,
             t52 * t53,
-            fma(-t37, t399, fma(-t49, t398, t48 * t397)),
+            fma(-t38, t395, fma(t50, t394, t49 * t393)),
         );
-        let t409 = fma(
-            -p.m_wrist_3_link,
-            t52 * t54,
-            fma(-t39, t399, fma(t51, t398, t50 * t397)),
-        );
-        let t410 = fma(
+        let t405 = fma(
             p.m_wrist_3_link,
-            t406 - t404,
-            fma(-t37, t402, fma(-t49, t401, t48 * t400)),
-        );
-        let t411 = fma(
-            -p.m_wrist_3_link,
-            t53 * t54,
-            fma(-t39, t402, fma(t51, t401, t50 * t400)),
-        );
-        let t412 = fma(
-            p.m_wrist_3_link,
-            t406 - t405,
+            t399 - t398,
             fma(
-                -t39,
+                -t38,
                 fma(
-                    -t39, p.izz_wrist_3_link,
-                    fma(t51, p.iyz_wrist_3_link, t50 * p.ixz_wrist_3_link),
+                    -t38, p.izz_wrist_3_link,
+                    fma(t50, p.iyz_wrist_3_link, t49 * p.ixz_wrist_3_link),
                 ),
                 fma(
-                    t51,
+                    t50,
                     fma(
-                        -t39, p.iyz_wrist_3_link,
-                        fma(t51, p.iyy_wrist_3_link, t50 * p.ixy_wrist_3_link),
+                        -t38, p.iyz_wrist_3_link,
+                        fma(t50, p.iyy_wrist_3_link, t49 * p.ixy_wrist_3_link),
                     ),
-                    t50
+                    t49
                         * fma(
-                            -t39, p.ixz_wrist_3_link,
-                            fma(t51, p.ixy_wrist_3_link, t50 * p.ixx_wrist_3_link),
+                            -t38, p.ixz_wrist_3_link,
+                            fma(t50, p.ixy_wrist_3_link, t49 * p.ixx_wrist_3_link),
                         ),
                 ),
             ),
         );
-        let t413 = t383 * t408;
-        let t414 = t384 * t409;
-        let t415 = t382 * t408;
-        let t416 = t384 * t411;
-        let t417 = t382 * t409;
-        let t418 = t383 * t411;
-        let t419 = t387 * t395;
-        let t420 = t386 * t396;
-        let t421 = t385 * t396;
-        let t422 = t387 * t394;
-        let t423 = t386 * t394;
-        let t424 = t385 * t395;
-        let t425 = t414 + fma(t382, t407, t413) + (t419 - t420);
-        let t426 = t416 + fma(t383, t410, t415) + (t421 - t422);
-        let t427 = fma(t384, t412, t417 + t418) + (t423 - t424);
-        let t428 = fma(p.m_wrist_3_link, t385, fma(-t384, t395, t383 * t396));
-        let t429 = fma(p.m_wrist_3_link, t386, fma(-t382, t396, t384 * t394));
-        let t430 = fma(p.m_wrist_3_link, t387, fma(-t383, t394, t382 * t395));
-        let t431 = t383 * t409;
-        let t432 = t384 * t408;
-        let t433 = t431 - t432;
-        let t434 = t382 * t411;
-        let t435 = t432 - t434;
-        let t436 = t434 - t431;
-        let t437 = t385 * t394;
-        let t438 = t386 * t395;
-        let t439 = t387 * t396;
-        let t440 = T::lit(2.0) * (t439 + (t437 + t438));
-        let t441 = t58 * p.m_ft_sensor;
-        let t442 = t59 * p.m_ft_sensor;
-        let t443 = t60 * p.m_ft_sensor;
-        let t444 = fma(
-            t35, p.ixz_ft_sensor,
-            fma(-t47, p.ixy_ft_sensor, t46 * p.ixx_ft_sensor),
+        let t406 = t376 * t401;
+        let t407 = t377 * t402;
+        let t408 = t375 * t401;
+        let t409 = t377 * t404;
+        let t410 = t375 * t402;
+        let t411 = t376 * t404;
+        let t412 = t380 * t388;
+        let t413 = t379 * t389;
+        let t414 = t378 * t389;
+        let t415 = t380 * t387;
+        let t416 = t379 * t387;
+        let t417 = t378 * t388;
+        let t418 = t407 + fma(t375, t400, t406) + (t412 - t413);
+        let t419 = t409 + fma(t376, t403, t408) + (t414 - t415);
+        let t420 = fma(t377, t405, t410 + t411) + (t416 - t417);
+        let t421 = fma(p.m_wrist_3_link, t378, fma(-t377, t388, t376 * t389));
+        let t422 = fma(p.m_wrist_3_link, t379, fma(-t375, t389, t377 * t387));
+        let t423 = fma(p.m_wrist_3_link, t380, fma(-t376, t387, t375 * t388));
+        let t424 = t376 * t402;
+        let t425 = t377 * t401;
+        let t426 = t424 - t425;
+        let t427 = t375 * t404;
+        let t428 = t425 - t427;
+        let t429 = t427 - t424;
+        let t430 = t378 * t387;
+        let t431 = t379 * t388;
+        let t432 = t380 * t389;
+        let t433 = T::lit(2.0) * (t432 + (t430 + t431));
+        let t434 = t57 * p.m_ft_sensor;
+        let t435 = t58 * p.m_ft_sensor;
+        let t436 = t59 * p.m_ft_sensor;
+        let t437 = fma(
+            t34, p.ixz_ft_sensor,
+            fma(-t46, p.ixy_ft_sensor, t45 * p.ixx_ft_sensor),
         );
-        let t445 = fma(
-            t35, p.iyz_ft_sensor,
-            fma(-t47, p.iyy_ft_sensor, t46 * p.ixy_ft_sensor),
+        let t438 = fma(
+            t34, p.iyz_ft_sensor,
+            fma(-t46, p.iyy_ft_sensor, t45 * p.ixy_ft_sensor),
         );
-        let t446 = fma(
-            t35, p.izz_ft_sensor,
-            fma(-t47, p.iyz_ft_sensor, t46 * p.ixz_ft_sensor),
+        let t439 = fma(
+            t34, p.izz_ft_sensor,
+            fma(-t46, p.iyz_ft_sensor, t45 * p.ixz_ft_sensor),
         );
+        let t440 = fma(
+            -t36, p.ixz_ft_sensor,
+            fma(-t48, p.ixy_ft_sensor, t47 * p.ixx_ft_sensor),
+        );
+        let t441 = fma(
+            -t36, p.iyz_ft_sensor,
+            fma(-t48, p.iyy_ft_sensor, t47 * p.ixy_ft_sensor),
+        );
+        let t442 = fma(
+            -t36, p.izz_ft_sensor,
+            fma(-t48, p.iyz_ft_sensor, t47 * p.ixz_ft_sensor),
+        );
+        let t443 = t57 * t57;
+        let t444 = t58 * t58;
+        let t445 = t59 * t59;
+        let t446 = t445 + (t443 + t444);
         let t447 = fma(
-            -t37, p.ixz_ft_sensor,
-            fma(-t49, p.ixy_ft_sensor, t48 * p.ixx_ft_sensor),
+            p.m_ft_sensor,
+            t446 - t443,
+            fma(t34, t439, fma(-t46, t438, t45 * t437)),
         );
         let t448 = fma(
-            -t37, p.iyz_ft_sensor,
-            fma(-t49, p.iyy_ft_sensor, t48 * p.ixy_ft_sensor),
+            -p.m_ft_sensor,
+            t57 * t58,
+            fma(-t36, t439, fma(-t48, t438, t47 * t437)),
         );
         let t449 = fma(
-            -t37, p.izz_ft_sensor,
-            fma(-t49, p.iyz_ft_sensor, t48 * p.ixz_ft_sensor),
+            -p.m_ft_sensor,
+            t57 * t59,
+            fma(-t38, t439, fma(t50, t438, t49 * t437)),
         );
-        let t450 = t58 * t58;
-        let t451 = t59 * t59;
-        let t452 = t60 * t60;
-        let t453 = t452 + (t450 + t451);
-        let t454 = fma(
+        let t450 = fma(
             p.m_ft_sensor,
-            t453 - t450,
-            fma(t35, t446, fma(-t47, t445, t46 * t444)),
+            t446 - t444,
+            fma(-t36, t442, fma(-t48, t441, t47 * t440)),
         );
-        let t455 = fma(
+        let t451 = fma(
             -p.m_ft_sensor,
             t58 * t59,
-            fma(-t37, t446, fma(-t49, t445, t48 * t444)),
+            fma(-t38, t442, fma(t50, t441, t49 * t440)),
         );
-        let t456 = fma(
-            -p.m_ft_sensor,
-            t58 * t60,
-            fma(-t39, t446, fma(t51, t445, t50 * t444)),
-        );
-        let t457 = fma(
+        let t452 = fma(
             p.m_ft_sensor,
-            t453 - t451,
-            fma(-t37, t449, fma(-t49, t448, t48 * t447)),
-        );
-        let t458 = fma(
-            -p.m_ft_sensor,
-            t59 * t60,
-            fma(-t39, t449, fma(t51, t448, t50 * t447)),
-        );
-        let t459 = fma(
-            p.m_ft_sensor,
-            t453 - t452,
+            t446 - t445,
             fma(
-                -t39,
+                -t38,
                 fma(
-                    -t39, p.izz_ft_sensor,
-                    fma(t51, p.iyz_ft_sensor, t50 * p.ixz_ft_sensor),
+                    -t38, p.izz_ft_sensor,
+                    fma(t50, p.iyz_ft_sensor, t49 * p.ixz_ft_sensor),
                 ),
                 fma(
-                    t51,
+                    t50,
                     fma(
-                        -t39, p.iyz_ft_sensor,
-                        fma(t51, p.iyy_ft_sensor, t50 * p.ixy_ft_sensor),
+                        -t38, p.iyz_ft_sensor,
+                        fma(t50, p.iyy_ft_sensor, t49 * p.ixy_ft_sensor),
                     ),
-                    t50
+                    t49
                         * fma(
-                            -t39, p.ixz_ft_sensor,
-                            fma(t51, p.ixy_ft_sensor, t50 * p.ixx_ft_sensor),
+                            -t38, p.ixz_ft_sensor,
+                            fma(t50, p.ixy_ft_sensor, t49 * p.ixx_ft_sensor),
                         ),
                 ),
             ),
         );
-        let t460 = t383 * t455;
-        let t461 = t384 * t456;
-        let t462 = t382 * t455;
-        let t463 = t384 * t458;
-        let t464 = t382 * t456;
-        let t465 = t383 * t458;
-        let t466 = t387 * t442;
-        let t467 = t386 * t443;
-        let t468 = t385 * t443;
-        let t469 = t387 * t441;
-        let t470 = t386 * t441;
-        let t471 = t385 * t442;
-        let t472 = t461 + fma(t382, t454, t460) + (t466 - t467);
-        let t473 = t463 + fma(t383, t457, t462) + (t468 - t469);
-        let t474 = fma(t384, t459, t464 + t465) + (t470 - t471);
-        let t475 = fma(p.m_ft_sensor, t385, fma(-t384, t442, t383 * t443));
-        let t476 = fma(p.m_ft_sensor, t386, fma(-t382, t443, t384 * t441));
-        let t477 = fma(p.m_ft_sensor, t387, fma(-t383, t441, t382 * t442));
-        let t478 = t383 * t456;
-        let t479 = t384 * t455;
-        let t480 = t478 - t479;
-        let t481 = t382 * t458;
-        let t482 = t479 - t481;
-        let t483 = t481 - t478;
-        let t484 = t385 * t441;
-        let t485 = t386 * t442;
-        let t486 = t387 * t443;
-        let t487 = T::lit(2.0) * (t486 + (t484 + t485));
-        let t488 = t67 * p.m_tool;
-        let t489 = t68 * p.m_tool;
-        let t490 = t69 * p.m_tool;
-        let t491 = fma(t35, p.ixz_tool, fma(-t62, p.ixy_tool, t61 * p.ixx_tool));
-        let t492 = fma(t35, p.iyz_tool, fma(-t62, p.iyy_tool, t61 * p.ixy_tool));
-        let t493 = fma(t35, p.izz_tool, fma(-t62, p.iyz_tool, t61 * p.ixz_tool));
-        let t494 = fma(-t37, p.ixz_tool, fma(-t64, p.ixy_tool, t63 * p.ixx_tool));
-        let t495 = fma(-t37, p.iyz_tool, fma(-t64, p.iyy_tool, t63 * p.ixy_tool));
-        let t496 = fma(-t37, p.izz_tool, fma(-t64, p.iyz_tool, t63 * p.ixz_tool));
-        let t497 = t67 * t67;
-        let t498 = t68 * t68;
-        let t499 = t69 * t69;
-        let t500 = t499 + (t497 + t498);
-        let t501 = fma(
+        let t453 = t376 * t448;
+        let t454 = t377 * t449;
+        let t455 = t375 * t448;
+        let t456 = t377 * t451;
+        let t457 = t375 * t449;
+        let t458 = t376 * t451;
+        let t459 = t380 * t435;
+        let t460 = t379 * t436;
+        let t461 = t378 * t436;
+        let t462 = t380 * t434;
+        let t463 = t379 * t434;
+        let t464 = t378 * t435;
+        let t465 = t454 + fma(t375, t447, t453) + (t459 - t460);
+        let t466 = t456 + fma(t376, t450, t455) + (t461 - t462);
+        let t467 = fma(t377, t452, t457 + t458) + (t463 - t464);
+        let t468 = fma(p.m_ft_sensor, t378, fma(-t377, t435, t376 * t436));
+        let t469 = fma(p.m_ft_sensor, t379, fma(-t375, t436, t377 * t434));
+        let t470 = fma(p.m_ft_sensor, t380, fma(-t376, t434, t375 * t435));
+        let t471 = t376 * t449;
+        let t472 = t377 * t448;
+        let t473 = t471 - t472;
+        let t474 = t375 * t451;
+        let t475 = t472 - t474;
+        let t476 = t474 - t471;
+        let t477 = t378 * t434;
+        let t478 = t379 * t435;
+        let t479 = t380 * t436;
+        let t480 = T::lit(2.0) * (t479 + (t477 + t478));
+        let t481 = t66 * p.m_tool;
+        let t482 = t67 * p.m_tool;
+        let t483 = t68 * p.m_tool;
+        let t484 = fma(t34, p.ixz_tool, fma(-t61, p.ixy_tool, t60 * p.ixx_tool));
+        let t485 = fma(t34, p.iyz_tool, fma(-t61, p.iyy_tool, t60 * p.ixy_tool));
+        let t486 = fma(t34, p.izz_tool, fma(-t61, p.iyz_tool, t60 * p.ixz_tool));
+        let t487 = fma(-t36, p.ixz_tool, fma(-t63, p.ixy_tool, t62 * p.ixx_tool));
+        let t488 = fma(-t36, p.iyz_tool, fma(-t63, p.iyy_tool, t62 * p.ixy_tool));
+        let t489 = fma(-t36, p.izz_tool, fma(-t63, p.iyz_tool, t62 * p.ixz_tool));
+        let t490 = t66 * t66;
+        let t491 = t67 * t67;
+        let t492 = t68 * t68;
+        let t493 = t492 + (t490 + t491);
+        let t494 = fma(
             p.m_tool,
-            t500 - t497,
-            fma(t35, t493, fma(-t62, t492, t61 * t491)),
+            t493 - t490,
+            fma(t34, t486, fma(-t61, t485, t60 * t484)),
         );
-        let t502 = fma(
+        let t495 = fma(
+            -p.m_tool,
+            t66 * t67,
+            fma(-t36, t486, fma(-t63, t485, t62 * t484)),
+        );
+        let t496 = fma(
+            -p.m_tool,
+            t66 * t68,
+            fma(-t38, t486, fma(t65, t485, t64 * t484)),
+        );
+        let t497 = fma(
+            p.m_tool,
+            t493 - t491,
+            fma(-t36, t489, fma(-t63, t488, t62 * t487)),
+        );
+        let t498 = fma(
             -p.m_tool,
             t67 * t68,
-            fma(-t37, t493, fma(-t64, t492, t63 * t491)),
+            fma(-t38, t489, fma(t65, t488, t64 * t487)),
         );
-        let t503 = fma(
-            -p.m_tool,
-            t67 * t69,
-            fma(-t39, t493, fma(t66, t492, t65 * t491)),
-        );
-        let t504 = fma(
+        let t499 = fma(
             p.m_tool,
-            t500 - t498,
-            fma(-t37, t496, fma(-t64, t495, t63 * t494)),
-        );
-        let t505 = fma(
-            -p.m_tool,
-            t68 * t69,
-            fma(-t39, t496, fma(t66, t495, t65 * t494)),
-        );
-        let t506 = fma(
-            p.m_tool,
-            t500 - t499,
+            t493 - t492,
             fma(
-                -t39,
-                fma(-t39, p.izz_tool, fma(t66, p.iyz_tool, t65 * p.ixz_tool)),
+                -t38,
+                fma(-t38, p.izz_tool, fma(t65, p.iyz_tool, t64 * p.ixz_tool)),
                 fma(
-                    t66,
-                    fma(-t39, p.iyz_tool, fma(t66, p.iyy_tool, t65 * p.ixy_tool)),
-                    t65 * fma(-t39, p.ixz_tool, fma(t66, p.ixy_tool, t65 * p.ixx_tool)),
+                    t65,
+                    fma(-t38, p.iyz_tool, fma(t65, p.iyy_tool, t64 * p.ixy_tool)),
+                    t64 * fma(-t38, p.ixz_tool, fma(t65, p.ixy_tool, t64 * p.ixx_tool)),
                 ),
             ),
         );
-        let t507 = t383 * t502;
-        let t508 = t384 * t503;
-        let t509 = t382 * t502;
-        let t510 = t384 * t505;
+        let t500 = t376 * t495;
+        let t501 = t377 * t496;
+        let t502 = t375 * t495;
+        let t503 = t377 * t498;
+        let t504 = t375 * t496;
+        let t505 = t376 * t498;
+        let t506 = t380 * t482;
+        let t507 = t379 * t483;
+        let t508 = t378 * t483;
+        let t509 = t380 * t481;
+        let t510 = t379 * t481;
         [
-            t383, t384, t385, t386, t387, t388, t389, t390, t391, t392, t393, t394, t395, t396,
+            t383, t384, t385, t386, t387, t388, t389, t400, t401, t402, t403, t404, t405, t406,
             t407, t408, t409, t410, t411, t412, t413, t414, t415, t416, t417, t418, t419, t420,
-            t421, t422, t423, t424, t425, t426, t427, t428, t429, t430, t433, t435, t436, t437,
-            t438, t439, t440, t441, t442, t443, t454, t455, t456, t457, t458, t459, t460, t461,
-            t462, t463, t464, t465, t466, t467, t468, t469, t470, t471, t472, t473, t474, t475,
-            t476, t477, t480, t482, t483, t484, t485, t486, t487, t488, t489, t490, t501, t502,
+            t421, t422, t423, t426, t428, t429, t430, t431, t432, t433, t434, t435, t436, t447,
+            t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t458, t459, t460, t461,
+            t462, t463, t464, t465, t466, t467, t468, t469, t470, t473, t475, t476, t477, t478,
+            t479, t480, t481, t482, t483, t494, t495, t496, t497, t498, t499, t500, t501, t502,
             t503, t504, t505, t506, t507, t508, t509, t510,
         ]
     };
-    let [t535, t536, t537, t538, t539, t540, t541, t542, t543, t544, t545, t546, t547,
-    t548, t549, t550, t551, t552, t553, t554, t555, t556, t557, t558, t559, t560, t561,
-    t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t574, t575,
-    t576, t577, t578, t579, t580, t581, t582, t583, t584, t585, t586, t587, t588, t589,
-    t590, t591, t592, t593, t594, t595, t596, t597, t598, t599, t600, t601, t602, t603,
-    t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615, t616, t617,
-    t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630, t631,
-    t632, t633, t634, t635, t636, t637, t638] = {
-        let t511 = t382 * t503;
-        let t512 = t383 * t505;
-        let t513 = t387 * t489;
-        let t514 = t386 * t490;
-        let t515 = t385 * t490;
-        let t516 = t387 * t488;
-        let t517 = t386 * t488;
-        let t518 = t385 * t489;
-        let t519 = t508 + fma(t382, t501, t507) + (t513 - t514);
-        let t520 = t510 + fma(t383, t504, t509) + (t515 - t516);
-        let t521 = fma(t384, t506, t511 + t512) + (t517 - t518);
-        let t522 = fma(p.m_tool, t385, fma(-t384, t489, t383 * t490));
-        let t523 = fma(p.m_tool, t386, fma(-t382, t490, t384 * t488));
-        let t524 = fma(p.m_tool, t387, fma(-t383, t488, t382 * t489));
-        let t525 = t383 * t503;
-        let t526 = t384 * t502;
-        let t527 = t525 - t526;
-        let t528 = t382 * t505;
-        let t529 = t526 - t528;
-        let t530 = t528 - t525;
-        let t531 = t385 * t488;
-        let t532 = t386 * t489;
-        let t533 = t387 * t490;
-        let t534 = T::lit(2.0) * (t533 + (t531 + t532));
-        let t535 = t440 + (t433 + t433 - (t437 + t437))
-            + (t487 + (t480 + t480 - (t484 + t484))
-                + (t534 + (t527 + t527 - (t531 + t531))));
-        let t536 = fma(t384, t407, -t417) + fma(-t384, t410, t418) - (t423 + t424)
-            + (fma(t384, t454, -t464) + fma(-t384, t457, t465) - (t470 + t471)
-                + (fma(t384, t501, -t511) + fma(-t384, t504, t512) - (t517 + t518)));
-        let t537 = fma(-t383, t407, t415) + fma(t383, t412, -t416) - (t421 + t422)
-            + (fma(-t383, t454, t462) + fma(t383, t459, -t463) - (t468 + t469)
-                + (fma(-t383, t501, t509) + fma(t383, t506, -t510) - (t515 + t516)));
-        let t538 = t440 + (t435 + t435 - (t438 + t438))
-            + (t487 + (t482 + t482 - (t485 + t485))
-                + (t534 + (t529 + t529 - (t532 + t532))));
-        let t539 = fma(t382, t410, -t413) + fma(-t382, t412, t414) - (t419 + t420)
-            + (fma(t382, t457, -t460) + fma(-t382, t459, t461) - (t466 + t467)
-                + (fma(t382, t504, -t507) + fma(-t382, t506, t508) - (t513 + t514)));
-        let t540 = t440 + (t436 + t436 - (t439 + t439))
-            + (t487 + (t483 + t483 - (t486 + t486))
-                + (t534 + (t530 + t530 - (t533 + t533))));
-        let t541 = t394 + (t441 + t488);
-        let t542 = t395 + (t442 + t489);
-        let t543 = t396 + (t443 + t490);
-        let t544 = t407 + (t454 + t501);
-        let t545 = t408 + (t455 + t502);
-        let t546 = t409 + (t456 + t503);
-        let t547 = t410 + (t457 + t504);
-        let t548 = t411 + (t458 + t505);
-        let t549 = t412 + (t459 + t506);
-        let t550 = fma(t390, t409, fma(t389, t408, t388 * t407))
-            + fma(-t392, t396, t393 * t395)
-            + (fma(-t384, t426, t383 * t427) + fma(-t387, t429, t386 * t430))
-            + (fma(t390, t456, fma(t389, t455, t388 * t454))
-                + fma(-t392, t443, t393 * t442)
-                + (fma(-t384, t473, t383 * t474) + fma(-t387, t476, t386 * t477))
-                + (fma(t390, t503, fma(t389, t502, t388 * t501))
-                    + fma(-t392, t490, t393 * t489)
-                    + (fma(-t384, t520, t383 * t521) + fma(-t387, t523, t386 * t524))));
-        let t551 = fma(t390, t411, fma(t389, t410, t388 * t408))
-            + fma(-t393, t394, t391 * t396)
-            + (fma(-t382, t427, t384 * t425) + fma(-t385, t430, t387 * t428))
-            + (fma(t390, t458, fma(t389, t457, t388 * t455))
-                + fma(-t393, t441, t391 * t443)
-                + (fma(-t382, t474, t384 * t472) + fma(-t385, t477, t387 * t475))
-                + (fma(t390, t505, fma(t389, t504, t388 * t502))
-                    + fma(-t393, t488, t391 * t490)
-                    + (fma(-t382, t521, t384 * t519) + fma(-t385, t524, t387 * t522))));
-        let t552 = fma(t390, t412, fma(t389, t411, t388 * t409))
-            + fma(-t391, t395, t392 * t394)
-            + (fma(-t383, t425, t382 * t426) + fma(-t386, t428, t385 * t429))
-            + (fma(t390, t459, fma(t389, t458, t388 * t456))
-                + fma(-t391, t442, t392 * t441)
-                + (fma(-t383, t472, t382 * t473) + fma(-t386, t475, t385 * t476))
-                + (fma(t390, t506, fma(t389, t505, t388 * t503))
-                    + fma(-t391, t489, t392 * t488)
-                    + (fma(-t383, t519, t382 * t520) + fma(-t386, t522, t385 * t523))));
-        let t553 = fma(p.m_wrist_3_link, t391, fma(-t390, t395, t389 * t396))
-            + fma(-t384, t429, t383 * t430)
-            + (fma(p.m_ft_sensor, t391, fma(-t390, t442, t389 * t443))
-                + fma(-t384, t476, t383 * t477)
-                + (fma(p.m_tool, t391, fma(-t390, t489, t389 * t490))
-                    + fma(-t384, t523, t383 * t524)));
-        let t554 = fma(p.m_wrist_3_link, t392, fma(-t388, t396, t390 * t394))
-            + fma(-t382, t430, t384 * t428)
-            + (fma(p.m_ft_sensor, t392, fma(-t388, t443, t390 * t441))
-                + fma(-t382, t477, t384 * t475)
-                + (fma(p.m_tool, t392, fma(-t388, t490, t390 * t488))
-                    + fma(-t382, t524, t384 * t522)));
-        let t555 = fma(p.m_wrist_3_link, t393, fma(-t389, t394, t388 * t395))
-            + fma(-t383, t428, t382 * t429)
-            + (fma(p.m_ft_sensor, t393, fma(-t389, t441, t388 * t442))
-                + fma(-t383, t475, t382 * t476)
-                + (fma(p.m_tool, t393, fma(-t389, t488, t388 * t489))
-                    + fma(-t383, t522, t382 * t523)));
-        let t556 = t425 + (t472 + t519);
-        let t557 = t426 + (t473 + t520);
-        let t558 = t427 + (t474 + t521);
-        let t559 = t428 + (t475 + t522);
-        let t560 = t429 + (t476 + t523);
-        let t561 = t430 + (t477 + t524);
-        let t562 = t366 + (t359 + t359 - (t363 + t363)) + t535;
-        let t563 = fma(t310, t333, -t343) + fma(-t310, t336, t344) - (t349 + t350)
-            + t536;
-        let t564 = fma(-t309, t333, t341) + fma(t309, t338, -t342) - (t347 + t348)
-            + t537;
-        let t565 = t366 + (t361 + t361 - (t364 + t364)) + t538;
-        let t566 = fma(t308, t336, -t339) + fma(-t308, t338, t340) - (t345 + t346)
-            + t539;
-        let t567 = t366 + (t362 + t362 - (t365 + t365)) + t540;
-        let t568 = t320 + t541;
-        let t569 = t321 + t542;
-        let t570 = t322 + t543;
-        let t571 = t333 + t544;
-        let t572 = t334 + t545;
-        let t573 = t335 + t546;
-        let t574 = t336 + t547;
-        let t575 = t337 + t548;
-        let t576 = t338 + t549;
-        let t577 = fma(t316, t335, fma(t315, t334, t314 * t333))
-            + fma(-t318, t322, t319 * t321)
-            + (fma(-t310, t352, t309 * t353) + fma(-t313, t355, t312 * t356)) + t550;
-        let t578 = fma(t316, t337, fma(t315, t336, t314 * t334))
-            + fma(-t319, t320, t317 * t322)
-            + (fma(-t308, t353, t310 * t351) + fma(-t311, t356, t313 * t354)) + t551;
-        let t579 = fma(t316, t338, fma(t315, t337, t314 * t335))
-            + fma(-t317, t321, t318 * t320)
-            + (fma(-t309, t351, t308 * t352) + fma(-t312, t354, t311 * t355)) + t552;
-        let t580 = fma(p.m_wrist_2_link, t317, fma(-t316, t321, t315 * t322))
-            + fma(-t310, t355, t309 * t356) + t553;
-        let t581 = fma(p.m_wrist_2_link, t318, fma(-t314, t322, t316 * t320))
-            + fma(-t308, t356, t310 * t354) + t554;
-        let t582 = fma(p.m_wrist_2_link, t319, fma(-t315, t320, t314 * t321))
-            + fma(-t309, t354, t308 * t355) + t555;
-        let t583 = t351 + t556;
-        let t584 = t352 + t557;
-        let t585 = t353 + t558;
-        let t586 = t354 + t559;
-        let t587 = t355 + t560;
-        let t588 = t356 + t561;
-        let t589 = t292 - (t285 + t285 + (t289 + t289)) + t562;
-        let t590 = fma(dshoulder_pan_joint, t259, -t269)
-            - fma(dshoulder_pan_joint, t262, t270) - (t275 + t276) + t563;
-        let t591 = fma(t238, t259, t267) - fma(t238, t264, t268) - (t273 + t274) + t564;
-        let t592 = t292 + (t287 + t287 - (t290 + t290)) + t565;
-        let t593 = fma(t237, t262, t265) + fma(-t237, t264, t266) - (t271 + t272) + t566;
-        let t594 = t292 + (t288 + t288 - (t291 + t291)) + t567;
-        let t595 = t82 + t568;
-        let t596 = t248 + t569;
-        let t597 = t249 + t570;
-        let t598 = t259 + t571;
-        let t599 = t260 + t572;
-        let t600 = t261 + t573;
-        let t601 = t262 + t574;
-        let t602 = t263 + t575;
-        let t603 = t264 + t576;
-        let t604 = fma(t244, t261, fma(t243, t260, t242 * t259))
-            + fma(-t246, t249, t247 * t248)
-            + (fma(-t241, t281, t240 * t282)
-                - fma(dshoulder_pan_joint, t278, t238 * t279)) + t577;
-        let t605 = fma(t244, t263, fma(t243, t262, t242 * t260))
-            + fma(-t82, t247, t245 * t249)
-            + (fma(-t237, t279, dshoulder_pan_joint * t277)
-                + fma(-t239, t282, t241 * t280)) + t578;
-        let t606 = fma(t244, t264, fma(t243, t263, t242 * t261))
-            + fma(-t245, t248, t82 * t246)
-            + (fma(t238, t277, t237 * t278) + fma(-t240, t280, t239 * t281)) + t579;
-        let t607 = fma(p.m_wrist_1_link, t245, fma(-t244, t248, t243 * t249))
-            - fma(dshoulder_pan_joint, t281, t238 * t282) + t580;
-        let t608 = fma(p.m_wrist_1_link, t246, fma(-t242, t249, t82 * t244))
-            + fma(-t237, t282, dshoulder_pan_joint * t280) + t581;
-        let t609 = fma(p.m_wrist_1_link, t247, fma(-t82, t243, t242 * t248))
-            + fma(t238, t280, t237 * t281) + t582;
-        let t610 = t277 + t583;
-        let t611 = t278 + t584;
-        let t612 = t279 + t585;
-        let t613 = t280 + t586;
-        let t614 = t281 + t587;
-        let t615 = t282 + t588;
-        let t616 = t223 - (t216 + t216 + (t220 + t220)) + t589;
-        let t617 = fma(dshoulder_pan_joint, t190, -t200)
-            - fma(dshoulder_pan_joint, t193, t201) - (t206 + t207) + t590;
-        let t618 = fma(t170, t190, t198) - fma(t170, t195, t199) - (t204 + t205) + t591;
-        let t619 = t223 + (t218 + t218 - (t221 + t221)) + t592;
-        let t620 = fma(t169, t193, t196) + fma(-t169, t195, t197) - (t202 + t203) + t593;
-        let t621 = t223 + (t219 + t219 - (t222 + t222)) + t594;
-        let t622 = t81 + t595;
-        let t623 = t179 + t596;
-        let t624 = t180 + t597;
-        let t625 = t190 + t598;
-        let t626 = t191 + t599;
-        let t627 = t192 + t600;
-        let t628 = t193 + t601;
-        let t629 = t194 + t602;
-        let t630 = t195 + t603;
-        let t631 = fma(t175, t192, fma(t174, t191, t173 * t190))
-            + fma(-t177, t180, t178 * t179)
-            + (fma(-t168, t212, t172 * t213)
-                - fma(dshoulder_pan_joint, t209, t170 * t210)) + t604;
-        let t632 = fma(t175, t194, fma(t174, t193, t173 * t191))
-            + fma(-t81, t178, t176 * t180)
-            + (fma(-t169, t210, dshoulder_pan_joint * t208)
-                + fma(-t171, t213, t168 * t211)) + t605;
-        let t633 = fma(t175, t195, fma(t174, t194, t173 * t192))
-            + fma(-t176, t179, t81 * t177)
-            + (fma(t170, t208, t169 * t209) + fma(-t172, t211, t171 * t212)) + t606;
-        let t634 = fma(p.m_forearm_link, t176, fma(-t175, t179, t174 * t180))
-            - fma(dshoulder_pan_joint, t212, t170 * t213) + t607;
-        let t635 = fma(p.m_forearm_link, t177, fma(-t173, t180, t81 * t175))
-            + fma(-t169, t213, dshoulder_pan_joint * t211) + t608;
-        let t636 = fma(p.m_forearm_link, t178, fma(-t81, t174, t173 * t179))
-            + fma(t170, t211, t169 * t212) + t609;
-        let t637 = t208 + t610;
-        let t638 = t209 + t611;
+    let [t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540,
+    t541, t542, t543, t544, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554,
+    t555, t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568,
+    t569, t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t580, t581, t582,
+    t583, t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596,
+    t597, t598, t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610,
+    t611, t612, t613, t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624,
+    t625, t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637, t638,
+    ] = {
+        let t511 = t378 * t482;
+        let t512 = t501 + fma(t375, t494, t500) + (t506 - t507);
+        let t513 = t503 + fma(t376, t497, t502) + (t508 - t509);
+        let t514 = fma(t377, t499, t504 + t505) + (t510 - t511);
+        let t515 = fma(p.m_tool, t378, fma(-t377, t482, t376 * t483));
+        let t516 = fma(p.m_tool, t379, fma(-t375, t483, t377 * t481));
+        let t517 = fma(p.m_tool, t380, fma(-t376, t481, t375 * t482));
+        let t518 = t376 * t496;
+        let t519 = t377 * t495;
+        let t520 = t518 - t519;
+        let t521 = t375 * t498;
+        let t522 = t519 - t521;
+        let t523 = t521 - t518;
+        let t524 = t378 * t481;
+        let t525 = t379 * t482;
+        let t526 = t380 * t483;
+        let t527 = T::lit(2.0) * (t526 + (t524 + t525));
+        let t528 = t433 + (t426 + t426 - (t430 + t430))
+            + (t480 + (t473 + t473 - (t477 + t477))
+                + (t527 + (t520 + t520 - (t524 + t524))));
+        let t529 = fma(t377, t400, -t410) + fma(-t377, t403, t411) - (t416 + t417)
+            + (fma(t377, t447, -t457) + fma(-t377, t450, t458) - (t463 + t464)
+                + (fma(t377, t494, -t504) + fma(-t377, t497, t505) - (t510 + t511)));
+        let t530 = fma(-t376, t400, t408) + fma(t376, t405, -t409) - (t414 + t415)
+            + (fma(-t376, t447, t455) + fma(t376, t452, -t456) - (t461 + t462)
+                + (fma(-t376, t494, t502) + fma(t376, t499, -t503) - (t508 + t509)));
+        let t531 = t433 + (t428 + t428 - (t431 + t431))
+            + (t480 + (t475 + t475 - (t478 + t478))
+                + (t527 + (t522 + t522 - (t525 + t525))));
+        let t532 = fma(t375, t403, -t406) + fma(-t375, t405, t407) - (t412 + t413)
+            + (fma(t375, t450, -t453) + fma(-t375, t452, t454) - (t459 + t460)
+                + (fma(t375, t497, -t500) + fma(-t375, t499, t501) - (t506 + t507)));
+        let t533 = t433 + (t429 + t429 - (t432 + t432))
+            + (t480 + (t476 + t476 - (t479 + t479))
+                + (t527 + (t523 + t523 - (t526 + t526))));
+        let t534 = t387 + (t434 + t481);
+        let t535 = t388 + (t435 + t482);
+        let t536 = t389 + (t436 + t483);
+        let t537 = t400 + (t447 + t494);
+        let t538 = t401 + (t448 + t495);
+        let t539 = t402 + (t449 + t496);
+        let t540 = t403 + (t450 + t497);
+        let t541 = t404 + (t451 + t498);
+        let t542 = t405 + (t452 + t499);
+        let t543 = fma(t383, t402, fma(t382, t401, t381 * t400))
+            + fma(-t385, t389, t386 * t388)
+            + (fma(-t377, t419, t376 * t420) + fma(-t380, t422, t379 * t423))
+            + (fma(t383, t449, fma(t382, t448, t381 * t447))
+                + fma(-t385, t436, t386 * t435)
+                + (fma(-t377, t466, t376 * t467) + fma(-t380, t469, t379 * t470))
+                + (fma(t383, t496, fma(t382, t495, t381 * t494))
+                    + fma(-t385, t483, t386 * t482)
+                    + (fma(-t377, t513, t376 * t514) + fma(-t380, t516, t379 * t517))));
+        let t544 = fma(t383, t404, fma(t382, t403, t381 * t401))
+            + fma(-t386, t387, t384 * t389)
+            + (fma(-t375, t420, t377 * t418) + fma(-t378, t423, t380 * t421))
+            + (fma(t383, t451, fma(t382, t450, t381 * t448))
+                + fma(-t386, t434, t384 * t436)
+                + (fma(-t375, t467, t377 * t465) + fma(-t378, t470, t380 * t468))
+                + (fma(t383, t498, fma(t382, t497, t381 * t495))
+                    + fma(-t386, t481, t384 * t483)
+                    + (fma(-t375, t514, t377 * t512) + fma(-t378, t517, t380 * t515))));
+        let t545 = fma(t383, t405, fma(t382, t404, t381 * t402))
+            + fma(-t384, t388, t385 * t387)
+            + (fma(-t376, t418, t375 * t419) + fma(-t379, t421, t378 * t422))
+            + (fma(t383, t452, fma(t382, t451, t381 * t449))
+                + fma(-t384, t435, t385 * t434)
+                + (fma(-t376, t465, t375 * t466) + fma(-t379, t468, t378 * t469))
+                + (fma(t383, t499, fma(t382, t498, t381 * t496))
+                    + fma(-t384, t482, t385 * t481)
+                    + (fma(-t376, t512, t375 * t513) + fma(-t379, t515, t378 * t516))));
+        let t546 = fma(p.m_wrist_3_link, t384, fma(-t383, t388, t382 * t389))
+            + fma(-t377, t422, t376 * t423)
+            + (fma(p.m_ft_sensor, t384, fma(-t383, t435, t382 * t436))
+                + fma(-t377, t469, t376 * t470)
+                + (fma(p.m_tool, t384, fma(-t383, t482, t382 * t483))
+                    + fma(-t377, t516, t376 * t517)));
+        let t547 = fma(p.m_wrist_3_link, t385, fma(-t381, t389, t383 * t387))
+            + fma(-t375, t423, t377 * t421)
+            + (fma(p.m_ft_sensor, t385, fma(-t381, t436, t383 * t434))
+                + fma(-t375, t470, t377 * t468)
+                + (fma(p.m_tool, t385, fma(-t381, t483, t383 * t481))
+                    + fma(-t375, t517, t377 * t515)));
+        let t548 = fma(p.m_wrist_3_link, t386, fma(-t382, t387, t381 * t388))
+            + fma(-t376, t421, t375 * t422)
+            + (fma(p.m_ft_sensor, t386, fma(-t382, t434, t381 * t435))
+                + fma(-t376, t468, t375 * t469)
+                + (fma(p.m_tool, t386, fma(-t382, t481, t381 * t482))
+                    + fma(-t376, t515, t375 * t516)));
+        let t549 = t418 + (t465 + t512);
+        let t550 = t419 + (t466 + t513);
+        let t551 = t420 + (t467 + t514);
+        let t552 = t421 + (t468 + t515);
+        let t553 = t422 + (t469 + t516);
+        let t554 = t423 + (t470 + t517);
+        let t555 = t359 + (t352 + t352 - (t356 + t356)) + t528;
+        let t556 = fma(t303, t326, -t336) + fma(-t303, t329, t337) - (t342 + t343)
+            + t529;
+        let t557 = fma(-t302, t326, t334) + fma(t302, t331, -t335) - (t340 + t341)
+            + t530;
+        let t558 = t359 + (t354 + t354 - (t357 + t357)) + t531;
+        let t559 = fma(t301, t329, -t332) + fma(-t301, t331, t333) - (t338 + t339)
+            + t532;
+        let t560 = t359 + (t355 + t355 - (t358 + t358)) + t533;
+        let t561 = t313 + t534;
+        let t562 = t314 + t535;
+        let t563 = t315 + t536;
+        let t564 = t326 + t537;
+        let t565 = t327 + t538;
+        let t566 = t328 + t539;
+        let t567 = t329 + t540;
+        let t568 = t330 + t541;
+        let t569 = t331 + t542;
+        let t570 = fma(t309, t328, fma(t308, t327, t307 * t326))
+            + fma(-t311, t315, t312 * t314)
+            + (fma(-t303, t345, t302 * t346) + fma(-t306, t348, t305 * t349)) + t543;
+        let t571 = fma(t309, t330, fma(t308, t329, t307 * t327))
+            + fma(-t312, t313, t310 * t315)
+            + (fma(-t301, t346, t303 * t344) + fma(-t304, t349, t306 * t347)) + t544;
+        let t572 = fma(t309, t331, fma(t308, t330, t307 * t328))
+            + fma(-t310, t314, t311 * t313)
+            + (fma(-t302, t344, t301 * t345) + fma(-t305, t347, t304 * t348)) + t545;
+        let t573 = fma(p.m_wrist_2_link, t310, fma(-t309, t314, t308 * t315))
+            + fma(-t303, t348, t302 * t349) + t546;
+        let t574 = fma(p.m_wrist_2_link, t311, fma(-t307, t315, t309 * t313))
+            + fma(-t301, t349, t303 * t347) + t547;
+        let t575 = fma(p.m_wrist_2_link, t312, fma(-t308, t313, t307 * t314))
+            + fma(-t302, t347, t301 * t348) + t548;
+        let t576 = t344 + t549;
+        let t577 = t345 + t550;
+        let t578 = t346 + t551;
+        let t579 = t347 + t552;
+        let t580 = t348 + t553;
+        let t581 = t349 + t554;
+        let t582 = t285 - (t278 + t278 + (t282 + t282)) + t555;
+        let t583 = fma(dshoulder_pan_joint, t252, -t262)
+            - fma(dshoulder_pan_joint, t255, t263) - (t268 + t269) + t556;
+        let t584 = fma(t231, t252, t260) - fma(t231, t257, t261) - (t266 + t267) + t557;
+        let t585 = t285 + (t280 + t280 - (t283 + t283)) + t558;
+        let t586 = fma(t230, t255, t258) + fma(-t230, t257, t259) - (t264 + t265) + t559;
+        let t587 = t285 + (t281 + t281 - (t284 + t284)) + t560;
+        let t588 = t79 + t561;
+        let t589 = t241 + t562;
+        let t590 = t242 + t563;
+        let t591 = t252 + t564;
+        let t592 = t253 + t565;
+        let t593 = t254 + t566;
+        let t594 = t255 + t567;
+        let t595 = t256 + t568;
+        let t596 = t257 + t569;
+        let t597 = fma(t237, t254, fma(t236, t253, t235 * t252))
+            + fma(-t239, t242, t240 * t241)
+            + (fma(-t234, t274, t233 * t275)
+                - fma(dshoulder_pan_joint, t271, t231 * t272)) + t570;
+        let t598 = fma(t237, t256, fma(t236, t255, t235 * t253))
+            + fma(-t79, t240, t238 * t242)
+            + (fma(-t230, t272, dshoulder_pan_joint * t270)
+                + fma(-t232, t275, t234 * t273)) + t571;
+        let t599 = fma(t237, t257, fma(t236, t256, t235 * t254))
+            + fma(-t238, t241, t79 * t239)
+            + (fma(t231, t270, t230 * t271) + fma(-t233, t273, t232 * t274)) + t572;
+        let t600 = fma(p.m_wrist_1_link, t238, fma(-t237, t241, t236 * t242))
+            - fma(dshoulder_pan_joint, t274, t231 * t275) + t573;
+        let t601 = fma(p.m_wrist_1_link, t239, fma(-t235, t242, t79 * t237))
+            + fma(-t230, t275, dshoulder_pan_joint * t273) + t574;
+        let t602 = fma(p.m_wrist_1_link, t240, fma(-t79, t236, t235 * t241))
+            + fma(t231, t273, t230 * t274) + t575;
+        let t603 = t270 + t576;
+        let t604 = t271 + t577;
+        let t605 = t272 + t578;
+        let t606 = t273 + t579;
+        let t607 = t274 + t580;
+        let t608 = t275 + t581;
+        let t609 = t216 - (t209 + t209 + (t213 + t213)) + t582;
+        let t610 = fma(dshoulder_pan_joint, t183, -t193)
+            - fma(dshoulder_pan_joint, t186, t194) - (t199 + t200) + t583;
+        let t611 = fma(t163, t183, t191) - fma(t163, t188, t192) - (t197 + t198) + t584;
+        let t612 = t216 + (t211 + t211 - (t214 + t214)) + t585;
+        let t613 = fma(t162, t186, t189) + fma(-t162, t188, t190) - (t195 + t196) + t586;
+        let t614 = t216 + (t212 + t212 - (t215 + t215)) + t587;
+        let t615 = t78 + t588;
+        let t616 = t172 + t589;
+        let t617 = t173 + t590;
+        let t618 = t183 + t591;
+        let t619 = t184 + t592;
+        let t620 = t185 + t593;
+        let t621 = t186 + t594;
+        let t622 = t187 + t595;
+        let t623 = t188 + t596;
+        let t624 = fma(t168, t185, fma(t167, t184, t166 * t183))
+            + fma(-t170, t173, t171 * t172)
+            + (fma(-t161, t205, t165 * t206)
+                - fma(dshoulder_pan_joint, t202, t163 * t203)) + t597;
+        let t625 = fma(t168, t187, fma(t167, t186, t166 * t184))
+            + fma(-t78, t171, t169 * t173)
+            + (fma(-t162, t203, dshoulder_pan_joint * t201)
+                + fma(-t164, t206, t161 * t204)) + t598;
+        let t626 = fma(t168, t188, fma(t167, t187, t166 * t185))
+            + fma(-t169, t172, t78 * t170)
+            + (fma(t163, t201, t162 * t202) + fma(-t165, t204, t164 * t205)) + t599;
+        let t627 = fma(p.m_forearm_link, t169, fma(-t168, t172, t167 * t173))
+            - fma(dshoulder_pan_joint, t205, t163 * t206) + t600;
+        let t628 = fma(p.m_forearm_link, t170, fma(-t166, t173, t78 * t168))
+            + fma(-t162, t206, dshoulder_pan_joint * t204) + t601;
+        let t629 = fma(p.m_forearm_link, t171, fma(-t78, t167, t166 * t172))
+            + fma(t163, t204, t162 * t205) + t602;
+        let t630 = t201 + t603;
+        let t631 = t202 + t604;
+        let t632 = t203 + t605;
+        let t633 = t204 + t606;
+        let t634 = t205 + t607;
+        let t635 = t206 + t608;
+        let t636 = fma(dshoulder_pan_joint, t110, -t120)
+            - fma(dshoulder_pan_joint, t113, t121) - fma(T::lit(0.089159), t126, t125)
+            + t610;
+        let t637 = fma(
+            -T::lit(0.089159), t124,
+            fma(t90, t110, t118) - fma(t90, t115, t119),
+        ) + t611;
+        let t638 = t123 + (fma(t89, t113, t116) + fma(-t89, t115, t117)) + t613;
         [
-            t535, t536, t537, t538, t539, t540, t541, t542, t543, t544, t545, t546, t547, t548,
-            t549, t550, t551, t552, t553, t554, t555, t556, t557, t558, t559, t560, t561, t562,
-            t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t574, t575, t576,
-            t577, t578, t579, t580, t581, t582, t583, t584, t585, t586, t587, t588, t589, t590,
-            t591, t592, t593, t594, t595, t596, t597, t598, t599, t600, t601, t602, t603, t604,
-            t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615, t616, t617, t618,
-            t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630, t631, t632,
-            t633, t634, t635, t636, t637, t638,
+            t528, t529, t530, t531, t532, t533, t534, t535, t536, t537, t538, t539, t540, t541,
+            t542, t543, t544, t545, t546, t547, t548, t549, t550, t551, t552, t553, t554, t555,
+            t556, t557, t558, t559, t560, t561, t562, t563, t564, t565, t566, t567, t568, t569,
+            t570, t571, t572, t573, t574, t575, t576, t577, t578, t579, t580, t581, t582, t583,
+            t584, t585, t586, t587, t588, t589, t590, t591, t592, t593, t594, t595, t596, t597,
+            t598, t599, t600, t601, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611,
+            t612, t613, t614, t615, t616, t617, t618, t619, t620, t621, t622, t623, t624, t625,
+            t626, t627, t628, t629, t630, t631, t632, t633, t634, t635, t636, t637, t638,
         ]
     };
-    let [t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651,
-    t652, t653, t654, t655, t656, t657, t658, t660, t661, t662, t663, t664, t665, t666,
-    t667, t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679, t680,
-    t681, t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693, t694,
-    t695, t696, t697, t698, t699, t700, t701, t702, t703, t704] = {
-        let t639 = t210 + t612;
-        let t640 = t211 + t613;
-        let t641 = t212 + t614;
-        let t642 = t213 + t615;
-        let t643 = t152 - (t146 + t146 + (t150 + t150)) + t616;
-        let t644 = fma(dshoulder_pan_joint, t117, -t127)
-            - fma(dshoulder_pan_joint, t120, t128) - fma(T::lit(0.089159), t133, t132)
-            + t617;
-        let t645 = fma(
-            -T::lit(0.089159), t131,
-            fma(t97, t117, t125) - fma(t97, t122, t126),
-        ) + t618;
-        let t646 = t152 + (t148 + t148 - (t151 + t151)) + t619;
-        let t647 = t130 + (fma(t96, t120, t123) + fma(-t96, t122, t124)) + t620;
-        let t648 = t80 + t622;
-        let t649 = t106 + t623;
-        let t650 = t107 + t624;
-        let t651 = t117 + t625;
-        let t652 = t118 + t626;
-        let t653 = t119 + t627;
-        let t654 = t120 + t628;
-        let t655 = t121 + t629;
-        let t656 = fma(ddshoulder_pan_joint, t122, fma(t103, t121, t102 * t119))
-            + fma(-t104, t106, t80 * t105)
-            + (fma(t97, t137, t96 * t138)
-                + fma(-T::lit(0.089159), t96 * t140, T::lit(0.089159) * (t97 * t141)))
-            + t633;
-        let t657 = fma(
-            p.m_upper_arm_link, t104,
-            fma(-ddshoulder_pan_joint, t106, t103 * t107),
-        ) - fma(dshoulder_pan_joint, t141, t143) + t634;
+    let [t639, t640, t643, t644, t645, t646, t651, t652, t653, t654, t655, t656, t657,
+    t658, t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677,
+    t678, t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t691, t694, t697,
+    t698, t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710, t711,
+    t712, t713, t714, t715, t718, t721, t722, t723, t724, t725, t726, t727, t728, t729,
+    t730, t731, t732, t733, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744,
+    t745, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764,
+    t765, t766] = {
+        let t639 = t77 + t615;
+        let t640 = t99 + t616;
+        let t641 = t100 + t617;
+        let t642 = t111 + t619;
+        let t643 = t112 + t620;
+        let t644 = t114 + t622;
+        let t645 = t130 + t630;
+        let t646 = t131 + t631;
+        let t647 = t132 + t632;
+        let t648 = t129 + t635;
+        let t649 = s_shoulder_pan_joint * t641;
+        let t650 = c_shoulder_pan_joint * t641;
+        let t651 = fma(
+            -T::lit(0.089159), t649,
+            fma(-c_shoulder_pan_joint, t642, s_shoulder_pan_joint * (t110 + t618)),
+        );
+        let t652 = fma(
+            T::lit(0.089159), t650,
+            fma(-c_shoulder_pan_joint, t113 + t621, s_shoulder_pan_joint * t642),
+        );
+        let t653 = fma(-c_shoulder_pan_joint, t644, s_shoulder_pan_joint * t643)
+            + fma(
+                -T::lit(0.089159),
+                c_shoulder_pan_joint * t640,
+                T::lit(0.089159) * (s_shoulder_pan_joint * t639),
+            );
+        let t654 = fma(T::lit(0.089159), c_shoulder_pan_joint * t84, -t650);
+        let t655 = fma(T::lit(0.089159), s_shoulder_pan_joint * t84, -t649);
+        let t656 = fma(-c_shoulder_pan_joint, t638, s_shoulder_pan_joint * t637);
+        let t657 = fma(s_shoulder_pan_joint, t646, c_shoulder_pan_joint * t645);
         let t658 = fma(
-            p.m_upper_arm_link, t105,
-            fma(-t102, t107, ddshoulder_pan_joint * t80),
-        ) + fma(dshoulder_pan_joint, t140, -t142) + t635;
-        let t659 = fma(p.g, p.m_upper_arm_link, fma(-t80, t103, t102 * t106))
-            + fma(t97, t140, t96 * t141) + t636;
-        let t660 = t137 + t637;
-        let t661 = t138 + t638;
-        let t662 = t139 + t639;
-        let t663 = t140 + t640;
-        let t664 = t141 + t641;
-        let t665 = t136 + t642;
-        let t666 = s_shoulder_pan_joint * t650;
-        let t667 = c_shoulder_pan_joint * t650;
-        let t668 = fma(-c_shoulder_pan_joint, t644, s_shoulder_pan_joint * t643);
-        let t669 = fma(-c_shoulder_pan_joint, t646, s_shoulder_pan_joint * t644);
-        let t670 = fma(-c_shoulder_pan_joint, t647, s_shoulder_pan_joint * t645);
-        let t671 = c_shoulder_pan_joint * t662;
-        let t672 = s_shoulder_pan_joint * t662;
-        let t673 = fma(s_shoulder_pan_joint, t661, c_shoulder_pan_joint * t660);
-        let t674 = s_shoulder_pan_joint * t665;
-        let t675 = c_shoulder_pan_joint * t665;
-        let t676 = s_shoulder_pan_joint * t659;
-        let t677 = c_shoulder_pan_joint * t659;
-        let t678 = fma(
+            -T::lit(0.178318),
+            s_shoulder_pan_joint * t648,
+            fma(
+                c_shoulder_pan_joint, t647,
+                fma(
+                    -c_shoulder_pan_joint, t636,
+                    s_shoulder_pan_joint * (t145 - (t139 + t139 + (t143 + t143)) + t609),
+                ),
+            ),
+        );
+        let t659 = fma(
+            T::lit(0.178318),
+            c_shoulder_pan_joint * t648,
+            fma(
+                s_shoulder_pan_joint, t647,
+                fma(
+                    -c_shoulder_pan_joint,
+                    t145 + (t141 + t141 - (t144 + t144)) + t612,
+                    s_shoulder_pan_joint * t636,
+                ),
+            ),
+        );
+        let t660 = fma(
             c_shoulder_pan_joint,
-            fma(ddshoulder_pan_joint, t119, fma(t103, t118, t102 * t117))
-                + fma(-t105, t107, p.g * t106)
+            fma(ddshoulder_pan_joint, t112, fma(t96, t111, t95 * t110))
+                + fma(-t98, t100, p.g * t99)
                 + fma(
-                    T::lit(0.089159), t142,
-                    -fma(dshoulder_pan_joint, t138, t97 * t139),
-                ) + t631,
+                    T::lit(0.089159), t135,
+                    -fma(dshoulder_pan_joint, t131, t90 * t132),
+                ) + t624,
             s_shoulder_pan_joint
-                * (fma(ddshoulder_pan_joint, t121, fma(t103, t120, t102 * t118))
-                    + fma(-p.g, t80, t104 * t107)
+                * (fma(ddshoulder_pan_joint, t114, fma(t96, t113, t95 * t111))
+                    + fma(-p.g, t77, t97 * t100)
                     + fma(
-                        -T::lit(0.089159), t143,
-                        fma(-t96, t139, dshoulder_pan_joint * t137),
-                    ) + t632),
+                        -T::lit(0.089159), t136,
+                        fma(-t89, t132, dshoulder_pan_joint * t130),
+                    ) + t625),
         )
             + fma(
                 -T::lit(0.089159),
-                s_shoulder_pan_joint * t657,
-                T::lit(0.089159) * (c_shoulder_pan_joint * t658),
-            ) + (fma(t77, t655, t74 * t653) + fma(-t94, t649, t95 * t648));
-        let t679 = t70 * t650;
-        let t680 = t71 * t650;
-        let t681 = fma(-c_shoulder_pan_joint, t617, s_shoulder_pan_joint * t616);
-        let t682 = fma(-c_shoulder_pan_joint, t619, s_shoulder_pan_joint * t617);
-        let t683 = fma(-c_shoulder_pan_joint, t620, s_shoulder_pan_joint * t618);
-        let t684 = c_shoulder_pan_joint * t639;
-        let t685 = s_shoulder_pan_joint * t639;
-        let t686 = fma(s_shoulder_pan_joint, t638, c_shoulder_pan_joint * t637);
-        let t687 = fma(-c_shoulder_pan_joint, t590, s_shoulder_pan_joint * t589);
-        let t688 = fma(-c_shoulder_pan_joint, t592, s_shoulder_pan_joint * t590);
-        let t689 = fma(-c_shoulder_pan_joint, t593, s_shoulder_pan_joint * t591);
-        let t690 = c_shoulder_pan_joint * t612;
-        let t691 = s_shoulder_pan_joint * t612;
-        let t692 = fma(s_shoulder_pan_joint, t611, c_shoulder_pan_joint * t610);
-        let t693 = fma(-t28, t564, fma(t26, t563, t24 * t562));
-        let t694 = fma(-t28, t566, fma(t26, t565, t24 * t563));
-        let t695 = fma(-t28, t567, fma(t26, t566, t24 * t564));
-        let t696 = fma(t26, t585, t28 * t584);
-        let t697 = fma(t28, t583, t24 * t585);
-        let t698 = fma(-t24, t584, t26 * t583);
-        let t699 = fma(-t39, t537, fma(-t37, t536, t35 * t535));
-        let t700 = fma(-t39, t539, fma(-t37, t538, t35 * t536));
-        let t701 = fma(-t39, t540, fma(-t37, t539, t35 * t537));
-        let t702 = fma(-t39, t557, t37 * t558);
-        let t703 = fma(t39, t556, t35 * t558);
-        let t704 = fma(t35, t557, t37 * t556);
+                s_shoulder_pan_joint
+                    * (fma(
+                        p.m_upper_arm_link, t97,
+                        fma(-ddshoulder_pan_joint, t99, t96 * t100),
+                    ) - fma(dshoulder_pan_joint, t134, t136) + t627),
+                T::lit(0.089159)
+                    * (c_shoulder_pan_joint
+                        * (fma(
+                            p.m_upper_arm_link, t98,
+                            fma(-t95, t100, ddshoulder_pan_joint * t77),
+                        ) + fma(dshoulder_pan_joint, t133, -t135) + t628)),
+            );
+        let t661 = fma(-c_shoulder_pan_joint, t619, s_shoulder_pan_joint * t618)
+            + fma(-t147, t617, t148 * t616);
+        let t662 = fma(-c_shoulder_pan_joint, t621, s_shoulder_pan_joint * t619)
+            + fma(-t148, t615, t146 * t617);
+        let t663 = fma(-c_shoulder_pan_joint, t622, s_shoulder_pan_joint * t620)
+            + fma(-t146, t616, t147 * t615);
+        let t664 = fma(-c_shoulder_pan_joint, t617, t83 * t146);
+        let t665 = fma(-s_shoulder_pan_joint, t617, t83 * t147);
+        let t666 = fma(
+            t83, t148,
+            fma(c_shoulder_pan_joint, t615, s_shoulder_pan_joint * t616),
+        );
+        let t667 = fma(-c_shoulder_pan_joint, t610, s_shoulder_pan_joint * t609);
+        let t668 = fma(-c_shoulder_pan_joint, t612, s_shoulder_pan_joint * t610);
+        let t669 = fma(-c_shoulder_pan_joint, t613, s_shoulder_pan_joint * t611);
+        let t670 = c_shoulder_pan_joint * t632;
+        let t671 = s_shoulder_pan_joint * t632;
+        let t672 = fma(s_shoulder_pan_joint, t631, c_shoulder_pan_joint * t630);
+        let t673 = fma(T::lit(2.0), fma(-t147, t635, t148 * t634), t667 + t670);
+        let t674 = fma(T::lit(2.0), fma(-t148, t633, t146 * t635), t668 + t671);
+        let t675 = fma(T::lit(2.0), fma(-t146, t634, t147 * t633), t669 - t672);
+        let t676 = fma(t70, t674, t69 * t673);
+        let t677 = fma(-c_shoulder_pan_joint, t674, s_shoulder_pan_joint * t673);
+        let t678 = fma(T::lit(2.0), t70 * t662, T::lit(2.0) * (t69 * t661));
+        let t679 = fma(-c_shoulder_pan_joint, t662, s_shoulder_pan_joint * t661);
+        let t680 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t665,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t664, t679),
+        );
+        let t681 = fma(
+            -c_shoulder_pan_joint,
+            fma(t149, t613, fma(t70, t612, t69 * t610)) - fma(-t149, t630, t69 * t632)
+                + (fma(-s_shoulder_pan_joint, t626, fma(-t146, t629, t148 * t627))
+                    + (fma(t157, t622, fma(t156, t621, t155 * t619))
+                        + fma(-t160, t615, t158 * t617))),
+            s_shoulder_pan_joint
+                * (fma(t149, t611, fma(t70, t610, t69 * t609))
+                    - fma(-t70, t632, t149 * t631)
+                    + (fma(-c_shoulder_pan_joint, t626, fma(-t148, t628, t147 * t629))
+                        + (fma(t157, t620, fma(t156, t619, t155 * t618))
+                            + fma(-t159, t617, t160 * t616)))),
+        );
+        let t682 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t83, t151, fma(-t69, t617, t149 * t615)),
+                    (-T::lit(2.0)) * (s_shoulder_pan_joint * t635),
+                ),
+            fma(
+                T::lit(0.089159),
+                c_shoulder_pan_joint
+                    * fma(
+                        T::lit(2.0),
+                        fma(-t83, t150, fma(-t149, t616, t70 * t617)),
+                        (-T::lit(2.0)) * (c_shoulder_pan_joint * t635),
+                    ),
+                fma(
+                    -c_shoulder_pan_joint,
+                    fma(
+                        T::lit(2.0),
+                        fma(t149, t622, fma(t70, t621, t69 * t619))
+                            - fma(t152, t615, t150 * t617),
+                        t668 - t671,
+                    ),
+                    s_shoulder_pan_joint
+                        * fma(
+                            T::lit(2.0),
+                            fma(t149, t620, fma(t70, t619, t69 * t618))
+                                + fma(-t151, t617, t152 * t616),
+                            t667 - t670,
+                        ),
+                ),
+            ),
+        );
+        let t683 = fma(-c_shoulder_pan_joint, t592, s_shoulder_pan_joint * t591)
+            - fma(t218, t590, t219 * t589);
+        let t684 = fma(-c_shoulder_pan_joint, t594, s_shoulder_pan_joint * t592)
+            + fma(t219, t588, t217 * t590);
+        let t685 = fma(-c_shoulder_pan_joint, t595, s_shoulder_pan_joint * t593)
+            + fma(-t217, t589, t218 * t588);
+        let t686 = fma(-c_shoulder_pan_joint, t590, t82 * t217);
+        let t687 = fma(-s_shoulder_pan_joint, t590, t82 * t218);
+        let t688 = fma(
+            -t82, t219,
+            fma(c_shoulder_pan_joint, t588, s_shoulder_pan_joint * t589),
+        );
+        let t689 = fma(-c_shoulder_pan_joint, t583, s_shoulder_pan_joint * t582);
+        let t690 = fma(-c_shoulder_pan_joint, t585, s_shoulder_pan_joint * t583);
+        let t691 = fma(-c_shoulder_pan_joint, t586, s_shoulder_pan_joint * t584);
+        let t692 = c_shoulder_pan_joint * t605;
+        let t693 = s_shoulder_pan_joint * t605;
+        let t694 = fma(s_shoulder_pan_joint, t604, c_shoulder_pan_joint * t603);
+        let t695 = fma(-T::lit(2.0), fma(t218, t608, t219 * t607), t689 + t692);
+        let t696 = fma(T::lit(2.0), fma(t219, t606, t217 * t608), t690 + t693);
+        let t697 = fma(T::lit(2.0), fma(-t217, t607, t218 * t606), t691 - t694);
+        let t698 = fma(
+            T::lit(2.0),
+            fma(-t220, t607, t70 * t608),
+            fma(
+                -c_shoulder_pan_joint, t602,
+                fma(t82, t227, fma(-t226, t589, t225 * t590)),
+            ),
+        );
+        let t699 = fma(
+            T::lit(2.0),
+            fma(-t69, t608, t220 * t606),
+            fma(
+                -s_shoulder_pan_joint, t602,
+                fma(t82, t228, fma(-t224, t590, t226 * t588)),
+            ),
+        );
+        let t700 = fma(
+            T::lit(2.0),
+            fma(t82, t221, fma(-t220, t589, t70 * t590)),
+            (-T::lit(2.0)) * (c_shoulder_pan_joint * t608),
+        );
+        let t701 = fma(
+            T::lit(2.0),
+            fma(t82, t222, fma(-t69, t590, t220 * t588)),
+            (-T::lit(2.0)) * (s_shoulder_pan_joint * t608),
+        );
+        let t702 = fma(t70, t696, t69 * t695);
+        let t703 = fma(-c_shoulder_pan_joint, t696, s_shoulder_pan_joint * t695);
+        let t704 = fma(T::lit(2.0), t70 * t684, T::lit(2.0) * (t69 * t683));
+        let t705 = fma(-c_shoulder_pan_joint, t684, s_shoulder_pan_joint * t683);
+        let t706 = fma(t148, t688, fma(t147, t687, fma(t146, t686, t705)));
+        let t707 = fma(
+            -c_shoulder_pan_joint,
+            fma(t220, t586, fma(t70, t585, t69 * t583)) - fma(-t220, t603, t69 * t605)
+                + (fma(t226, t595, fma(t225, t594, t224 * t592))
+                    + fma(-t229, t588, t227 * t590)
+                    - fma(s_shoulder_pan_joint, t599, fma(t217, t602, t219 * t600))),
+            s_shoulder_pan_joint
+                * (fma(t220, t584, fma(t70, t583, t69 * t582))
+                    - fma(-t70, t605, t220 * t604)
+                    + (fma(-c_shoulder_pan_joint, t599, fma(t219, t601, t218 * t602))
+                        + (fma(t226, t593, fma(t225, t592, t224 * t591))
+                            + fma(-t228, t590, t229 * t589)))),
+        );
+        let t708 = fma(
+            -c_shoulder_pan_joint,
+            fma(
+                T::lit(2.0),
+                fma(t220, t595, fma(t70, t594, t69 * t592))
+                    + fma(-t223, t588, t221 * t590),
+                t690 - t693,
+            ),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t220, t593, fma(t70, t592, t69 * t591))
+                        + fma(-t222, t590, t223 * t589),
+                    t689 - t692,
+                ),
+        );
+        let t709 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t687,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t686, t705),
+        );
+        let t710 = fma(-t27, t566, fma(t25, t565, t23 * t564))
+            + fma(-t287, t563, t288 * t562);
+        let t711 = fma(-t27, t568, fma(t25, t567, t23 * t565))
+            - fma(t288, t561, t286 * t563);
+        let t712 = fma(-t27, t569, fma(t25, t568, t23 * t566))
+            + fma(t286, t562, t287 * t561);
+        let t713 = fma(-t81, t286, fma(t27, t562, t25 * t563));
+        let t714 = fma(t81, t287, -fma(t23, t563, t27 * t561));
+        let t715 = fma(t81, t288, fma(-t25, t561, t23 * t562));
+        let t716 = fma(-t27, t557, fma(t25, t556, t23 * t555));
+        let t717 = fma(-t27, t559, fma(t25, t558, t23 * t556));
+        let t718 = fma(-t27, t560, fma(t25, t559, t23 * t557));
+        let t719 = fma(t25, t578, t27 * t577);
+        let t720 = fma(t27, t576, t23 * t578);
+        let t721 = fma(-t23, t577, t25 * t576);
+        let t722 = fma(T::lit(2.0), fma(-t287, t581, t288 * t580), t716 - t719);
+        let t723 = fma(-T::lit(2.0), fma(t288, t579, t286 * t581), t717 + t720);
+        let t724 = fma(T::lit(2.0), fma(t286, t580, t287 * t579), t718 + t721);
+        let t725 = fma(
+            T::lit(2.0),
+            fma(-t291, t580, t290 * t581),
+            fma(t27, t574, t25 * t575) + fma(t81, t298, fma(-t297, t562, t296 * t563)),
+        );
+        let t726 = fma(
+            T::lit(2.0),
+            fma(-t289, t581, t291 * t579),
+            fma(t81, t299, fma(t295, t563, t297 * t561)) - fma(t23, t575, t27 * t573),
+        );
+        let t727 = fma(
+            T::lit(2.0),
+            fma(-t290, t579, t289 * t580),
+            fma(-t25, t573, t23 * t574) + fma(t81, t300, -fma(t296, t561, t295 * t562)),
+        );
+        let t728 = fma(
+            T::lit(2.0),
+            fma(-t81, t292, fma(-t291, t562, t290 * t563)),
+            T::lit(2.0) * fma(t27, t580, t25 * t581),
+        );
+        let t729 = fma(
+            T::lit(2.0),
+            fma(t81, t293, fma(-t289, t563, t291 * t561)),
+            (-T::lit(2.0)) * fma(t23, t581, t27 * t579),
+        );
+        let t730 = fma(
+            T::lit(2.0),
+            fma(t81, t294, fma(-t290, t561, t289 * t562)),
+            T::lit(2.0) * fma(-t25, t579, t23 * t580),
+        );
+        let t731 = fma(t70, t723, t69 * t722);
+        let t732 = fma(-c_shoulder_pan_joint, t723, s_shoulder_pan_joint * t722);
+        let t733 = fma(T::lit(2.0), t70 * t711, T::lit(2.0) * (t69 * t710));
+        let t734 = fma(-c_shoulder_pan_joint, t711, s_shoulder_pan_joint * t710);
+        let t735 = fma(-t219, t715, fma(t218, t714, fma(t217, t713, t734)));
+        let t736 = fma(
+            -c_shoulder_pan_joint,
+            fma(t291, t559, fma(t290, t558, t289 * t556)) - fma(-t291, t576, t289 * t578)
+                + (fma(t286, t575, t288 * t573) - fma(t23, t572, t27 * t570)
+                    + (fma(t297, t568, fma(-t295, t565, t296 * t567))
+                        + fma(-t300, t561, t298 * t563))),
+            s_shoulder_pan_joint
+                * (fma(t291, t557, fma(t290, t556, t289 * t555))
+                    - fma(-t290, t578, t291 * t577)
+                    + (fma(t27, t571, t25 * t572) + fma(-t288, t574, t287 * t575)
+                        + (fma(t297, t566, fma(-t295, t564, t296 * t565))
+                            + fma(-t299, t563, t300 * t562)))),
+        );
+        let t737 = fma(
+            -c_shoulder_pan_joint,
+            fma(
+                T::lit(2.0),
+                fma(t291, t568, fma(t290, t567, t289 * t565))
+                    - fma(t294, t561, t292 * t563),
+                t717 - t720,
+            ),
+            s_shoulder_pan_joint
+                * fma(
+                    T::lit(2.0),
+                    fma(t291, t566, fma(t290, t565, t289 * t564))
+                        + fma(-t293, t563, t294 * t562),
+                    t716 + t719,
+                ),
+        );
+        let t738 = fma(t148, t715, fma(t147, t714, fma(t146, t713, t734)));
+        let t739 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t714,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t713, t734),
+        );
+        let t740 = fma(-t38, t539, fma(-t36, t538, t34 * t537))
+            - fma(t361, t536, t362 * t535);
+        let t741 = fma(-t38, t541, fma(-t36, t540, t34 * t538))
+            + fma(t362, t534, t360 * t536);
+        let t742 = fma(-t38, t542, fma(-t36, t541, t34 * t539))
+            + fma(-t360, t535, t361 * t534);
+        let t743 = fma(t80, t360, fma(-t36, t536, t38 * t535));
+        let t744 = fma(t80, t361, -fma(t34, t536, t38 * t534));
+        let t745 = fma(-t80, t362, fma(t36, t534, t34 * t535));
+        let t746 = fma(-t38, t530, fma(-t36, t529, t34 * t528));
+        let t747 = fma(-t38, t532, fma(-t36, t531, t34 * t529));
+        let t748 = fma(-t38, t533, fma(-t36, t532, t34 * t530));
+        let t749 = fma(-t38, t550, t36 * t551);
+        let t750 = fma(t38, t549, t34 * t551);
+        let t751 = fma(t34, t550, t36 * t549);
+        let t752 = fma(-T::lit(2.0), fma(t361, t554, t362 * t553), t746 + t749);
+        let t753 = fma(T::lit(2.0), fma(t362, t552, t360 * t554), t747 + t750);
+        let t754 = fma(T::lit(2.0), fma(-t360, t553, t361 * t552), t748 - t751);
+        let t755 = fma(-t365, t530, fma(t364, t529, t363 * t528))
+            + fma(t364, t551, t365 * t550)
+            + (fma(-t36, t545, t38 * t544) + fma(t362, t547, t361 * t548)
+                + (fma(t371, t539, fma(t370, t538, t369 * t537))
+                    + fma(-t373, t536, t374 * t535)));
+        let t756 = fma(-t365, t532, fma(t364, t531, t363 * t529))
+            - fma(t365, t549, t363 * t551)
+            + (fma(t371, t541, fma(t370, t540, t369 * t538))
+                + fma(-t374, t534, t372 * t536)
+                - (fma(t34, t545, t38 * t543) + fma(t360, t548, t362 * t546)));
+        let t757 = fma(-t365, t533, fma(t364, t532, t363 * t530))
+            - fma(-t363, t550, t364 * t549)
+            + (fma(t36, t543, t34 * t544) + fma(-t361, t546, t360 * t547)
+                + (fma(t371, t542, fma(t370, t541, t369 * t539))
+                    + fma(-t372, t535, t373 * t534)));
+        let t758 = fma(
+            T::lit(2.0),
+            fma(t365, t553, t364 * t554),
+            fma(-t36, t548, t38 * t547) + fma(t80, t372, fma(-t371, t535, t370 * t536)),
+        );
+        let t759 = fma(
+            -T::lit(2.0),
+            fma(t363, t554, t365 * t552),
+            fma(t80, t373, fma(-t369, t536, t371 * t534)) - fma(t34, t548, t38 * t546),
+        );
+        let t760 = fma(
+            T::lit(2.0),
+            fma(-t364, t552, t363 * t553),
+            fma(t36, t546, t34 * t547) + fma(t80, t374, fma(-t370, t534, t369 * t535)),
+        );
+        let t761 = fma(
+            T::lit(2.0),
+            fma(-t365, t539, fma(t364, t538, t363 * t537))
+                + fma(-t367, t536, t368 * t535),
+            t746 - t749,
+        );
+        let t762 = fma(
+            T::lit(2.0),
+            fma(-t365, t541, fma(t364, t540, t363 * t538))
+                + fma(-t368, t534, t366 * t536),
+            t747 - t750,
+        );
+        let t763 = fma(
+            T::lit(2.0),
+            fma(-t365, t542, fma(t364, t541, t363 * t539))
+                + fma(-t366, t535, t367 * t534),
+            t748 + t751,
+        );
+        let t764 = fma(
+            T::lit(2.0),
+            fma(t80, t366, fma(t365, t535, t364 * t536)),
+            T::lit(2.0) * fma(-t36, t554, t38 * t553),
+        );
+        let t765 = fma(
+            T::lit(2.0),
+            fma(t80, t367, -fma(t363, t536, t365 * t534)),
+            (-T::lit(2.0)) * fma(t34, t554, t38 * t552),
+        );
+        let t766 = fma(
+            T::lit(2.0),
+            fma(t80, t368, fma(-t364, t534, t363 * t535)),
+            T::lit(2.0) * fma(t36, t552, t34 * t553),
+        );
         [
-            t639, t640, t641, t642, t643, t644, t645, t646, t647, t648, t649, t650, t651, t652,
-            t653, t654, t655, t656, t657, t658, t660, t661, t662, t663, t664, t665, t666, t667,
-            t668, t669, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679, t680, t681,
-            t682, t683, t684, t685, t686, t687, t688, t689, t690, t691, t692, t693, t694, t695,
-            t696, t697, t698, t699, t700, t701, t702, t703, t704,
+            t639, t640, t643, t644, t645, t646, t651, t652, t653, t654, t655, t656, t657, t658,
+            t659, t660, t661, t662, t663, t664, t665, t666, t669, t672, t675, t676, t677, t678,
+            t679, t680, t681, t682, t683, t684, t685, t686, t687, t688, t691, t694, t697, t698,
+            t699, t700, t701, t702, t703, t704, t705, t706, t707, t708, t709, t710, t711, t712,
+            t713, t714, t715, t718, t721, t722, t723, t724, t725, t726, t727, t728, t729, t730,
+            t731, t732, t733, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745,
+            t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762, t763, t764, t765,
+            t766,
         ]
     };
-    [
-        [
-            zero, zero, T::lit(1.0), zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-            zero, zero, zero, zero, zero,
-            t88 + t653,
-            t89 + t655,
+    let [t767, t768, t769, t770, t772, t773, t774, t775, t776] = {
+        let t767 = fma(
+            t288, t745,
             fma(
-                p.m_shoulder_link,
-                -T::lit(0.004038475401)
-                    + (T::lit(0.004038475401)
+                t287, t744,
+                fma(-t286, t743, fma(-t27, t742, fma(t25, t741, t23 * t740))),
+            ),
+        );
+        let t768 = fma(t70, t753, t69 * t752);
+        let t769 = fma(-c_shoulder_pan_joint, t753, s_shoulder_pan_joint * t752);
+        let t770 = fma(T::lit(2.0), t70 * t741, T::lit(2.0) * (t69 * t740));
+        let t771 = fma(-c_shoulder_pan_joint, t741, s_shoulder_pan_joint * t740);
+        let t772 = fma(-t219, t745, fma(t218, t744, fma(t217, t743, t771)));
+        let t773 = fma(-c_shoulder_pan_joint, t756, s_shoulder_pan_joint * t755);
+        let t774 = fma(-c_shoulder_pan_joint, t762, s_shoulder_pan_joint * t761);
+        let t775 = fma(t148, t745, fma(t147, t744, fma(t146, t743, t771)));
+        let t776 = fma(
+            T::lit(0.089159),
+            s_shoulder_pan_joint * t744,
+            fma(T::lit(0.089159), c_shoulder_pan_joint * t743, t771),
+        );
+        [t767, t768, t769, t770, t772, t773, t774, t775, t776]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.m_shoulder_link,
+                        -T::lit(0.004038475401)
+                            + (T::lit(0.004038475401)
+                                + fma(
+                                    T::lit(0.0000037249),
+                                    c_shoulder_pan_joint * c_shoulder_pan_joint,
+                                    T::lit(0.0000037249)
+                                        * (s_shoulder_pan_joint * s_shoulder_pan_joint),
+                                )),
+                        p.iyy_shoulder_link,
+                    ) + (t115 + t623),
+                    t653, t663, t685, t712, t742,
+                ],
+                [
+                    t653,
+                    fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t655,
+                        fma(
+                            T::lit(0.089159),
+                            c_shoulder_pan_joint * t654,
+                            fma(-c_shoulder_pan_joint, t652, s_shoulder_pan_joint * t651),
+                        ),
+                    ),
+                    t680, t709, t739, t776,
+                ],
+                [
+                    t663, t680,
+                    fma(t148, t666, fma(t147, t665, fma(t146, t664, t679))),
+                    t706, t738, t775,
+                ],
+                [
+                    t685, t709, t706,
+                    fma(-t219, t688, fma(t218, t687, fma(t217, t686, t705))),
+                    t735, t772,
+                ],
+                [
+                    t712, t739, t738, t735,
+                    fma(
+                        t288, t715,
+                        fma(
+                            t287, t714,
+                            fma(-t286, t713, fma(-t27, t712, fma(t25, t711, t23 * t710))),
+                        ),
+                    ),
+                    t767,
+                ],
+                [
+                    t742, t776, t775, t772, t767,
+                    fma(
+                        -t362, t745,
+                        fma(
+                            t361, t744,
+                            fma(t360, t743, fma(-t38, t742, fma(-t36, t741, t34 * t740))),
+                        ),
+                    ),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [zero, zero, zero, zero, zero, zero],
+                [
+                    -(fma(t70, t638, t69 * t637) - fma(-t69, t646, t70 * t645)
+                        + (t660
+                            + (fma(t76, t644, t73 * t643)
+                                + fma(-t87, t640, t88 * t639)))),
+                    -(fma(t88, t655, fma(t87, t654, fma(t76, t652, t73 * t651)))
+                        + fma(t70, t659, t69 * t658)),
+                    -(t676 + fma(t88, t665, fma(t87, t664, fma(t76, t662, t73 * t661)))),
+                    -(t702 + fma(t88, t687, fma(t87, t686, fma(t76, t684, t73 * t683)))),
+                    -(t731 + fma(t88, t714, fma(t87, t713, fma(t76, t711, t73 * t710)))),
+                    -(t768 + fma(t88, t744, fma(t87, t743, fma(t76, t741, t73 * t740)))),
+                ],
+                [
+                    -(fma(t149, t614, fma(t70, t613, t69 * t611))
+                        - fma(-t69, t631, t70 * t630)
+                        + (fma(c_shoulder_pan_joint, t624, s_shoulder_pan_joint * t625)
+                            + fma(-t147, t627, t146 * t628)
+                            + (fma(t157, t623, fma(t156, t622, t155 * t620))
+                                + fma(-t158, t616, t159 * t615)))),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint
+                            * fma(
+                                T::lit(2.0),
+                                fma(-t69, t635, t149 * t633),
+                                fma(
+                                    -s_shoulder_pan_joint, t629,
+                                    fma(t83, t159, fma(-t155, t617, t157 * t615)),
+                                ),
+                            ),
+                        fma(
+                            T::lit(0.089159),
+                            c_shoulder_pan_joint
+                                * fma(
+                                    T::lit(2.0),
+                                    fma(-t149, t634, t70 * t635),
+                                    fma(
+                                        -c_shoulder_pan_joint, t629,
+                                        fma(t83, t158, fma(-t157, t616, t156 * t617)),
+                                    ),
+                                ),
+                            t681,
+                        ),
+                    ),
+                    -(fma(
+                        t160, t666,
+                        fma(
+                            t159, t665,
+                            fma(
+                                t158, t664,
+                                fma(t157, t663, fma(t156, t662, t155 * t661)),
+                            ),
+                        ),
+                    ) + fma(t149, t675, t676)),
+                    -(fma(
+                        t160, t688,
+                        fma(
+                            t159, t687,
+                            fma(
+                                t158, t686,
+                                fma(t157, t685, fma(t156, t684, t155 * t683)),
+                            ),
+                        ),
+                    ) + fma(t149, t697, t702)),
+                    -(fma(
+                        t160, t715,
+                        fma(
+                            t159, t714,
+                            fma(
+                                t158, t713,
+                                fma(t157, t712, fma(t156, t711, t155 * t710)),
+                            ),
+                        ),
+                    ) + fma(t149, t724, t731)),
+                    -(fma(
+                        t160, t745,
+                        fma(
+                            t159, t744,
+                            fma(
+                                t158, t743,
+                                fma(t157, t742, fma(t156, t741, t155 * t740)),
+                            ),
+                        ),
+                    ) + fma(t149, t754, t768)),
+                ],
+                [
+                    -(fma(t220, t587, fma(t70, t586, t69 * t584))
+                        - fma(-t69, t604, t70 * t603)
+                        + (fma(c_shoulder_pan_joint, t597, s_shoulder_pan_joint * t598)
+                            + fma(-t218, t600, t217 * t601)
+                            + (fma(t226, t596, fma(t225, t595, t224 * t593))
+                                + fma(-t227, t589, t228 * t588)))),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t699,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t698, t707),
+                    ),
+                    -fma(
+                        t148,
+                        fma(
+                            T::lit(2.0),
+                            fma(-t70, t606, t69 * t607),
+                            fma(c_shoulder_pan_joint, t600, s_shoulder_pan_joint * t601)
+                                + fma(t82, t229, fma(-t225, t588, t224 * t589)),
+                        ),
+                        fma(t147, t699, fma(t146, t698, t707)),
+                    ),
+                    -(fma(
+                        t229, t688,
+                        fma(
+                            t228, t687,
+                            fma(
+                                t227, t686,
+                                fma(t226, t685, fma(t225, t684, t224 * t683)),
+                            ),
+                        ),
+                    ) + fma(t220, t697, t702)),
+                    -(fma(
+                        t229, t715,
+                        fma(
+                            t228, t714,
+                            fma(
+                                t227, t713,
+                                fma(t226, t712, fma(t225, t711, t224 * t710)),
+                            ),
+                        ),
+                    ) + fma(t220, t724, t731)),
+                    -(fma(
+                        t229, t745,
+                        fma(
+                            t228, t744,
+                            fma(
+                                t227, t743,
+                                fma(t226, t742, fma(t225, t741, t224 * t740)),
+                            ),
+                        ),
+                    ) + fma(t220, t754, t768)),
+                ],
+                [
+                    -(fma(t291, t560, fma(t290, t559, t289 * t557))
+                        - fma(-t289, t577, t290 * t576)
+                        + (fma(-t25, t570, t23 * t571) - fma(t287, t573, t286 * t574)
+                            + (fma(t297, t569, fma(-t295, t566, t296 * t568))
+                                + fma(-t298, t562, t299 * t561)))),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t726,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t725, t736),
+                    ),
+                    -fma(t148, t727, fma(t147, t726, fma(t146, t725, t736))),
+                    -fma(-t219, t727, fma(t218, t726, fma(t217, t725, t736))),
+                    -(fma(
+                        t300, t715,
+                        fma(
+                            t299, t714,
+                            fma(
+                                t298, t713,
+                                fma(t297, t712, fma(-t295, t710, t296 * t711)),
+                            ),
+                        ),
+                    ) + fma(t291, t724, fma(t290, t723, t289 * t722))),
+                    -(fma(
+                        t300, t745,
+                        fma(
+                            t299, t744,
+                            fma(
+                                t298, t743,
+                                fma(t297, t742, fma(-t295, t740, t296 * t741)),
+                            ),
+                        ),
+                    ) + fma(t291, t754, fma(t290, t753, t289 * t752))),
+                ],
+                [
+                    -t757,
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t759,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t758, t773),
+                    ),
+                    -fma(t148, t760, fma(t147, t759, fma(t146, t758, t773))),
+                    -fma(-t219, t760, fma(t218, t759, fma(t217, t758, t773))),
+                    -fma(
+                        t288, t760,
+                        fma(
+                            t287, t759,
+                            fma(-t286, t758, fma(-t27, t757, fma(t25, t756, t23 * t755))),
+                        ),
+                    ),
+                    -(fma(
+                        t374, t745,
+                        fma(
+                            t373, t744,
+                            fma(
+                                t372, t743,
+                                fma(t371, t742, fma(t370, t741, t369 * t740)),
+                            ),
+                        ),
+                    ) + fma(-t365, t754, fma(t364, t753, t363 * t752))),
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(t145 + (t142 + t142) + t614),
+                    -fma(
+                        T::lit(2.0),
+                        fma(
+                            -T::lit(0.089159),
+                            c_shoulder_pan_joint * (t134 + t634),
+                            T::lit(0.089159) * (s_shoulder_pan_joint * (t133 + t633)),
+                        ),
+                        t656 - t657,
+                    ),
+                    -t675, -t697, -t724, -t754,
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(t70, t644, t69 * t643)
+                            + fma(
+                                T::lit(0.089159),
+                                t70 * t640,
+                                T::lit(0.089159) * (t69 * t639),
+                            ),
+                        t656 + t657,
+                    ),
+                    -(fma(-c_shoulder_pan_joint, t659, s_shoulder_pan_joint * t658)
                         + fma(
-                            T::lit(0.0000037249),
-                            c_shoulder_pan_joint * c_shoulder_pan_joint,
-                            T::lit(0.0000037249)
-                                * (s_shoulder_pan_joint * s_shoulder_pan_joint),
+                            T::lit(0.178318),
+                            t69 * t655,
+                            fma(
+                                -T::lit(0.178318),
+                                t70 * t654,
+                                fma(T::lit(2.0), t70 * t652, T::lit(2.0) * (t69 * t651)),
+                            ),
                         )),
-                p.iyy_shoulder_link,
-            ) + (t122 + t630),
-            -fma(-T::lit(0.00193), t78, t649),
-            fma(T::lit(0.00193), t79, t648),
-            zero,
-            t645 - t91 + (t91 + t661),
-            t90 + t647 - (t90 + t660),
-            t152 + (t149 + t149) + t621,
-            zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
-        ],
-        [
-            s_shoulder_pan_joint, t4, zero,
-            T::lit(0.089159) * c_shoulder_pan_joint,
-            T::lit(0.089159) * s_shoulder_pan_joint,
-            zero, t70, t71, zero,
-            (-T::lit(0.089159)) * t71,
-            T::lit(0.089159) * t70,
-            zero, t74, t77, zero, t94, t95, zero,
-            fma(
-                -T::lit(0.089159), t666,
-                fma(-c_shoulder_pan_joint, t652, s_shoulder_pan_joint * t651),
-            ),
-            fma(
-                T::lit(0.089159), t667,
-                fma(-c_shoulder_pan_joint, t654, s_shoulder_pan_joint * t652),
-            ),
-            fma(-c_shoulder_pan_joint, t655, s_shoulder_pan_joint * t653)
-                + fma(
-                    -T::lit(0.089159),
-                    c_shoulder_pan_joint * t649,
-                    T::lit(0.089159) * (s_shoulder_pan_joint * t648),
-                ),
-            fma(T::lit(0.089159), c_shoulder_pan_joint * t87, -t667),
-            fma(T::lit(0.089159), s_shoulder_pan_joint * t87, -t666),
-            fma(c_shoulder_pan_joint, t648, s_shoulder_pan_joint * t649),
-            fma(-T::lit(0.178318), t674, t668 + t671),
-            fma(T::lit(0.178318), t675, t669 + t672),
-            fma(
-                T::lit(2.0),
-                fma(
-                    -T::lit(0.089159),
-                    c_shoulder_pan_joint * t664,
-                    T::lit(0.089159) * (s_shoulder_pan_joint * t663),
-                ),
-                t670 - t673,
-            ),
-            fma(t71, t662, fma(t71, t644, t70 * t643))
-                + (fma(-c_shoulder_pan_joint, t656, T::lit(0.089159) * t676)
-                    + fma(-t95, t650, fma(t77, t652, t74 * t651))),
-            fma(-t70, t662, fma(t71, t646, t70 * t644))
-                + (fma(-s_shoulder_pan_joint, t656, (-T::lit(0.089159)) * t677)
-                    + fma(t94, t650, fma(t77, t654, t74 * t652))),
-            fma(t71, t647, t70 * t645) - fma(-t70, t661, t71 * t660) + t678,
-            fma(T::lit(2.0), t71 * t665, fma(t77, t650, t87 * t94) - t677),
-            fma(-T::lit(2.0), t70 * t665, fma(-t74, t650, t87 * t95) - t676),
-            fma(
-                T::lit(2.0),
-                fma(-t71, t663, t70 * t664),
-                fma(c_shoulder_pan_joint, t657, s_shoulder_pan_joint * t658)
-                    + fma(-t77, t648, t74 * t649),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-T::lit(0.089159), t679, fma(t71, t652, t70 * t651)),
-                t668 - t671,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-T::lit(0.089159), t680, fma(t71, t654, t70 * t652)),
-                t669 - t672,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t71, t655, t70 * t653)
-                    + fma(T::lit(0.089159), t71 * t649, T::lit(0.089159) * (t70 * t648)),
-                t670 + t673,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-T::lit(0.089159), t71 * t87, t680),
-                (-T::lit(2.0)) * t675,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(T::lit(0.089159), t70 * t87, -t679),
-                (-T::lit(2.0)) * t674,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t71, t648, t70 * t649),
-                T::lit(2.0)
-                    * fma(c_shoulder_pan_joint, t663, s_shoulder_pan_joint * t664),
-            ),
-        ],
-        [
-            s_shoulder_pan_joint, t4, zero, t153, t154, t155, t70, t71, t156, -t157, t158, t159,
-            t162, t163, t164, t165, t166, t167,
-            fma(-c_shoulder_pan_joint, t626, s_shoulder_pan_joint * t625)
-                + fma(-t154, t624, t155 * t623),
-            fma(-c_shoulder_pan_joint, t628, s_shoulder_pan_joint * t626)
-                + fma(-t155, t622, t153 * t624),
-            fma(-c_shoulder_pan_joint, t629, s_shoulder_pan_joint * t627)
-                + fma(-t153, t623, t154 * t622),
-            fma(-c_shoulder_pan_joint, t624, t86 * t153),
-            fma(-s_shoulder_pan_joint, t624, t86 * t154),
-            fma(t86, t155, fma(c_shoulder_pan_joint, t622, s_shoulder_pan_joint * t623)),
-            fma(T::lit(2.0), fma(-t154, t642, t155 * t641), t681 + t684),
-            fma(T::lit(2.0), fma(-t155, t640, t153 * t642), t682 + t685),
-            fma(T::lit(2.0), fma(-t153, t641, t154 * t640), t683 - t686),
-            fma(t156, t618, fma(t71, t617, t70 * t616)) - fma(-t71, t639, t156 * t638)
-                + (fma(-c_shoulder_pan_joint, t633, fma(-t155, t635, t154 * t636))
-                    + (fma(t164, t627, fma(t163, t626, t162 * t625))
-                        + fma(-t166, t624, t167 * t623))),
-            fma(t156, t620, fma(t71, t619, t70 * t617)) - fma(-t156, t637, t70 * t639)
-                + (fma(-s_shoulder_pan_joint, t633, fma(-t153, t636, t155 * t634))
-                    + (fma(t164, t629, fma(t163, t628, t162 * t626))
-                        + fma(-t167, t622, t165 * t624))),
-            fma(t156, t621, fma(t71, t620, t70 * t618)) - fma(-t70, t638, t71 * t637)
-                + (fma(c_shoulder_pan_joint, t631, s_shoulder_pan_joint * t632)
-                    + fma(-t154, t634, t153 * t635)
-                    + (fma(t164, t630, fma(t163, t629, t162 * t627))
-                        + fma(-t165, t623, t166 * t622))),
-            fma(
-                T::lit(2.0),
-                fma(-t156, t641, t71 * t642),
-                fma(
-                    -c_shoulder_pan_joint, t636,
-                    fma(t86, t165, fma(-t164, t623, t163 * t624)),
-                ),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t70, t642, t156 * t640),
-                fma(
-                    -s_shoulder_pan_joint, t636,
-                    fma(t86, t166, fma(-t162, t624, t164 * t622)),
-                ),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t71, t640, t70 * t641),
-                fma(c_shoulder_pan_joint, t634, s_shoulder_pan_joint * t635)
-                    + fma(t86, t167, fma(-t163, t622, t162 * t623)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t156, t627, fma(t71, t626, t70 * t625))
-                    + fma(-t158, t624, t159 * t623),
-                t681 - t684,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t156, t629, fma(t71, t628, t70 * t626))
-                    - fma(t159, t622, t157 * t624),
-                t682 - t685,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t156, t630, fma(t71, t629, t70 * t627))
-                    + fma(t157, t623, t158 * t622),
-                t683 + t686,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t86, t157, fma(-t156, t623, t71 * t624)),
-                (-T::lit(2.0)) * (c_shoulder_pan_joint * t642),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t86, t158, fma(-t70, t624, t156 * t622)),
-                (-T::lit(2.0)) * (s_shoulder_pan_joint * t642),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t86, t159, fma(-t71, t622, t70 * t623)),
-                T::lit(2.0)
-                    * fma(c_shoulder_pan_joint, t640, s_shoulder_pan_joint * t641),
-            ),
-        ],
-        [
-            s_shoulder_pan_joint, t4, zero, t224, t225, -t226, t70, t71, t227, t228, t229, t230,
-            t231, t232, t233, t234, t235, t236,
-            fma(-c_shoulder_pan_joint, t599, s_shoulder_pan_joint * t598)
-                - fma(t225, t597, t226 * t596),
-            fma(-c_shoulder_pan_joint, t601, s_shoulder_pan_joint * t599)
-                + fma(t226, t595, t224 * t597),
-            fma(-c_shoulder_pan_joint, t602, s_shoulder_pan_joint * t600)
-                + fma(-t224, t596, t225 * t595),
-            fma(-c_shoulder_pan_joint, t597, t85 * t224),
-            fma(-s_shoulder_pan_joint, t597, t85 * t225),
-            fma(
-                -t85, t226,
-                fma(c_shoulder_pan_joint, t595, s_shoulder_pan_joint * t596),
-            ),
-            fma(-T::lit(2.0), fma(t225, t615, t226 * t614), t687 + t690),
-            fma(T::lit(2.0), fma(t226, t613, t224 * t615), t688 + t691),
-            fma(T::lit(2.0), fma(-t224, t614, t225 * t613), t689 - t692),
-            fma(t227, t591, fma(t71, t590, t70 * t589)) - fma(-t71, t612, t227 * t611)
-                + (fma(-c_shoulder_pan_joint, t606, fma(t226, t608, t225 * t609))
-                    + (fma(t233, t600, fma(t232, t599, t231 * t598))
-                        + fma(-t235, t597, t236 * t596))),
-            fma(t227, t593, fma(t71, t592, t70 * t590)) - fma(-t227, t610, t70 * t612)
-                + (fma(t233, t602, fma(t232, t601, t231 * t599))
-                    + fma(-t236, t595, t234 * t597)
-                    - fma(s_shoulder_pan_joint, t606, fma(t224, t609, t226 * t607))),
-            fma(t227, t594, fma(t71, t593, t70 * t591)) - fma(-t70, t611, t71 * t610)
-                + (fma(c_shoulder_pan_joint, t604, s_shoulder_pan_joint * t605)
-                    + fma(-t225, t607, t224 * t608)
-                    + (fma(t233, t603, fma(t232, t602, t231 * t600))
-                        + fma(-t234, t596, t235 * t595))),
-            fma(
-                T::lit(2.0),
-                fma(-t227, t614, t71 * t615),
-                fma(
-                    -c_shoulder_pan_joint, t609,
-                    fma(t85, t234, fma(-t233, t596, t232 * t597)),
-                ),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t70, t615, t227 * t613),
-                fma(
-                    -s_shoulder_pan_joint, t609,
-                    fma(t85, t235, fma(-t231, t597, t233 * t595)),
-                ),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t71, t613, t70 * t614),
-                fma(c_shoulder_pan_joint, t607, s_shoulder_pan_joint * t608)
-                    + fma(t85, t236, fma(-t232, t595, t231 * t596)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t227, t600, fma(t71, t599, t70 * t598))
-                    + fma(-t229, t597, t230 * t596),
-                t687 - t690,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t227, t602, fma(t71, t601, t70 * t599))
-                    + fma(-t230, t595, t228 * t597),
-                t688 - t691,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t227, t603, fma(t71, t602, t70 * t600))
-                    + fma(-t228, t596, t229 * t595),
-                t689 + t692,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t228, fma(-t227, t596, t71 * t597)),
-                (-T::lit(2.0)) * (c_shoulder_pan_joint * t615),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t229, fma(-t70, t597, t227 * t595)),
-                (-T::lit(2.0)) * (s_shoulder_pan_joint * t615),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t85, t230, fma(-t71, t595, t70 * t596)),
-                T::lit(2.0)
-                    * fma(c_shoulder_pan_joint, t613, s_shoulder_pan_joint * t614),
-            ),
-        ],
-        [
-            t24, t26, -t28, -t293, t294, t295, t296, t297, t298, -t299, t300, t301, -t302, t303,
-            t304, t305, t306, t307,
-            fma(-t28, t573, fma(t26, t572, t24 * t571)) + fma(-t294, t570, t295 * t569),
-            fma(-t28, t575, fma(t26, t574, t24 * t572)) - fma(t295, t568, t293 * t570),
-            fma(-t28, t576, fma(t26, t575, t24 * t573)) + fma(t293, t569, t294 * t568),
-            fma(-t84, t293, fma(t28, t569, t26 * t570)),
-            fma(t84, t294, -fma(t24, t570, t28 * t568)),
-            fma(t84, t295, fma(-t26, t568, t24 * t569)),
-            fma(T::lit(2.0), fma(-t294, t588, t295 * t587), t693 - t696),
-            fma(-T::lit(2.0), fma(t295, t586, t293 * t588), t694 + t697),
-            fma(T::lit(2.0), fma(t293, t587, t294 * t586), t695 + t698),
-            fma(t298, t564, fma(t297, t563, t296 * t562)) - fma(-t297, t585, t298 * t584)
-                + (fma(t28, t578, t26 * t579) + fma(-t295, t581, t294 * t582)
-                    + (fma(t304, t573, fma(-t302, t571, t303 * t572))
-                        + fma(-t306, t570, t307 * t569))),
-            fma(t298, t566, fma(t297, t565, t296 * t563)) - fma(-t298, t583, t296 * t585)
-                + (fma(t293, t582, t295 * t580) - fma(t24, t579, t28 * t577)
-                    + (fma(t304, t575, fma(-t302, t572, t303 * t574))
-                        + fma(-t307, t568, t305 * t570))),
-            fma(t298, t567, fma(t297, t566, t296 * t564)) - fma(-t296, t584, t297 * t583)
-                + (fma(-t26, t577, t24 * t578) - fma(t294, t580, t293 * t581)
-                    + (fma(t304, t576, fma(-t302, t573, t303 * t575))
-                        + fma(-t305, t569, t306 * t568))),
-            fma(
-                T::lit(2.0),
-                fma(-t298, t587, t297 * t588),
-                fma(t28, t581, t26 * t582)
-                    + fma(t84, t305, fma(-t304, t569, t303 * t570)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t296, t588, t298 * t586),
-                fma(t84, t306, fma(t302, t570, t304 * t568)) - fma(t24, t582, t28 * t580),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t297, t586, t296 * t587),
-                fma(-t26, t580, t24 * t581)
-                    + fma(t84, t307, -fma(t303, t568, t302 * t569)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t298, t573, fma(t297, t572, t296 * t571))
-                    + fma(-t300, t570, t301 * t569),
-                t693 + t696,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t298, t575, fma(t297, t574, t296 * t572))
-                    - fma(t301, t568, t299 * t570),
-                t694 - t697,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t298, t576, fma(t297, t575, t296 * t573))
-                    + fma(t299, t569, t300 * t568),
-                t695 - t698,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t84, t299, fma(-t298, t569, t297 * t570)),
-                T::lit(2.0) * fma(t28, t587, t26 * t588),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t84, t300, fma(-t296, t570, t298 * t568)),
-                (-T::lit(2.0)) * fma(t24, t588, t28 * t586),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t84, t301, fma(-t297, t568, t296 * t569)),
-                T::lit(2.0) * fma(-t26, t586, t24 * t587),
-            ),
-        ],
-        [
-            t35, -t37, -t39, t367, t368, -t369, t370, t371, -t372, t373, t374, t375, t376, t377,
-            t378, t379, t380, t381,
-            fma(-t39, t546, fma(-t37, t545, t35 * t544)) - fma(t368, t543, t369 * t542),
-            fma(-t39, t548, fma(-t37, t547, t35 * t545)) + fma(t369, t541, t367 * t543),
-            fma(-t39, t549, fma(-t37, t548, t35 * t546)) + fma(-t367, t542, t368 * t541),
-            fma(t83, t367, fma(-t37, t543, t39 * t542)),
-            fma(t83, t368, -fma(t35, t543, t39 * t541)),
-            fma(-t83, t369, fma(t37, t541, t35 * t542)),
-            fma(-T::lit(2.0), fma(t368, t561, t369 * t560), t699 + t702),
-            fma(T::lit(2.0), fma(t369, t559, t367 * t561), t700 + t703),
-            fma(T::lit(2.0), fma(-t367, t560, t368 * t559), t701 - t704),
-            fma(-t372, t537, fma(t371, t536, t370 * t535)) + fma(t371, t558, t372 * t557)
-                + (fma(-t37, t552, t39 * t551) + fma(t369, t554, t368 * t555)
-                    + (fma(t378, t546, fma(t377, t545, t376 * t544))
-                        + fma(-t380, t543, t381 * t542))),
-            fma(-t372, t539, fma(t371, t538, t370 * t536)) - fma(t372, t556, t370 * t558)
-                + (fma(t378, t548, fma(t377, t547, t376 * t545))
-                    + fma(-t381, t541, t379 * t543)
-                    - (fma(t35, t552, t39 * t550) + fma(t367, t555, t369 * t553))),
-            fma(-t372, t540, fma(t371, t539, t370 * t537))
-                - fma(-t370, t557, t371 * t556)
-                + (fma(t37, t550, t35 * t551) + fma(-t368, t553, t367 * t554)
-                    + (fma(t378, t549, fma(t377, t548, t376 * t546))
-                        + fma(-t379, t542, t380 * t541))),
-            fma(
-                T::lit(2.0),
-                fma(t372, t560, t371 * t561),
-                fma(-t37, t555, t39 * t554)
-                    + fma(t83, t379, fma(-t378, t542, t377 * t543)),
-            ),
-            fma(
-                -T::lit(2.0),
-                fma(t370, t561, t372 * t559),
-                fma(t83, t380, fma(-t376, t543, t378 * t541))
-                    - fma(t35, t555, t39 * t553),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t371, t559, t370 * t560),
-                fma(t37, t553, t35 * t554)
-                    + fma(t83, t381, fma(-t377, t541, t376 * t542)),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t372, t546, fma(t371, t545, t370 * t544))
-                    + fma(-t374, t543, t375 * t542),
-                t699 - t702,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t372, t548, fma(t371, t547, t370 * t545))
-                    + fma(-t375, t541, t373 * t543),
-                t700 - t703,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(-t372, t549, fma(t371, t548, t370 * t546))
-                    + fma(-t373, t542, t374 * t541),
-                t701 + t704,
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t373, fma(t372, t542, t371 * t543)),
-                T::lit(2.0) * fma(-t37, t561, t39 * t560),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t374, -fma(t370, t543, t372 * t541)),
-                (-T::lit(2.0)) * fma(t35, t561, t39 * t559),
-            ),
-            fma(
-                T::lit(2.0),
-                fma(t83, t375, fma(-t371, t541, t370 * t542)),
-                T::lit(2.0) * fma(t37, t559, t35 * t560),
-            ),
-        ],
-    ]
-}
-/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
-///
-/// Cost: 2519 additions, 2770 multiplications, 0 divisions, 6 sin_cos calls (5295 operations). Built on `linearisation_vectors` and the loop of `generated::recursion` (4512 with the recursive form).
-#[inline]
-pub fn linearisation_terms<T: crate::Number>(
-    p: &Params<T>,
-    q: &nalgebra::SVector<T, NQ>,
-    qd: &nalgebra::SVector<T, DOF>,
-    qdd: &nalgebra::SVector<T, DOF>,
-    tau: &nalgebra::SVector<T, NU>,
-) -> (
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-    nalgebra::SMatrix<T, DOF, DOF>,
-) {
-    let _ = tau;
-    crate::recursion::linearisation(
-        &linearisation_vectors(p, q, qd, qdd),
-        &[None, Some(0), Some(1), Some(2), Some(3), Some(4)],
+                    -(t677
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t665,
+                            fma(-T::lit(0.178318), t70 * t664, t678),
+                        )),
+                    -(t703
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t687,
+                            fma(-T::lit(0.178318), t70 * t686, t704),
+                        )),
+                    -(t732
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t714,
+                            fma(-T::lit(0.178318), t70 * t713, t733),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(0.178318),
+                            t69 * t744,
+                            fma(-T::lit(0.178318), t70 * t743, t770),
+                        )),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(t149, t623, fma(t70, t622, t69 * t620))
+                            + fma(t150, t616, t151 * t615),
+                        t669 + t672,
+                    ),
+                    -t682,
+                    -(t677
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t666,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t665,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t664,
+                                    fma(T::lit(2.0), t149 * t663, t678),
+                                ),
+                            ),
+                        )),
+                    -(t703
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t688,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t687,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t686,
+                                    fma(T::lit(2.0), t149 * t685, t704),
+                                ),
+                            ),
+                        )),
+                    -(t732
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t715,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t714,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t713,
+                                    fma(T::lit(2.0), t149 * t712, t733),
+                                ),
+                            ),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(2.0),
+                            t152 * t745,
+                            fma(
+                                T::lit(2.0),
+                                t151 * t744,
+                                fma(
+                                    -T::lit(2.0),
+                                    t150 * t743,
+                                    fma(T::lit(2.0), t149 * t742, t770),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(t220, t596, fma(t70, t595, t69 * t593))
+                            + fma(-t221, t589, t222 * t588),
+                        t691 + t694,
+                    ),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t701,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t700, t708),
+                    ),
+                    -fma(
+                        t148,
+                        fma(
+                            T::lit(2.0),
+                            fma(t82, t223, fma(-t70, t588, t69 * t589)),
+                            T::lit(2.0)
+                                * fma(
+                                    c_shoulder_pan_joint, t606,
+                                    s_shoulder_pan_joint * t607,
+                                ),
+                        ),
+                        fma(t147, t701, fma(t146, t700, t708)),
+                    ),
+                    -(t703
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t688,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t687,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t686,
+                                    fma(T::lit(2.0), t220 * t685, t704),
+                                ),
+                            ),
+                        )),
+                    -(t732
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t715,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t714,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t713,
+                                    fma(T::lit(2.0), t220 * t712, t733),
+                                ),
+                            ),
+                        )),
+                    -(t769
+                        + fma(
+                            T::lit(2.0),
+                            t223 * t745,
+                            fma(
+                                T::lit(2.0),
+                                t222 * t744,
+                                fma(
+                                    T::lit(2.0),
+                                    t221 * t743,
+                                    fma(T::lit(2.0), t220 * t742, t770),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -fma(
+                        T::lit(2.0),
+                        fma(t291, t569, fma(t290, t568, t289 * t566))
+                            + fma(t292, t562, t293 * t561),
+                        t718 - t721,
+                    ),
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t729,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t728, t737),
+                    ),
+                    -fma(t148, t730, fma(t147, t729, fma(t146, t728, t737))),
+                    -fma(-t219, t730, fma(t218, t729, fma(t217, t728, t737))),
+                    -(fma(-t27, t724, fma(t25, t723, t23 * t722))
+                        + fma(
+                            T::lit(2.0),
+                            t294 * t715,
+                            fma(
+                                T::lit(2.0),
+                                t293 * t714,
+                                fma(
+                                    -T::lit(2.0),
+                                    t292 * t713,
+                                    fma(
+                                        T::lit(2.0),
+                                        t291 * t712,
+                                        fma(T::lit(2.0), t290 * t711, T::lit(2.0) * (t289 * t710)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                    -(fma(-t27, t754, fma(t25, t753, t23 * t752))
+                        + fma(
+                            T::lit(2.0),
+                            t294 * t745,
+                            fma(
+                                T::lit(2.0),
+                                t293 * t744,
+                                fma(
+                                    -T::lit(2.0),
+                                    t292 * t743,
+                                    fma(
+                                        T::lit(2.0),
+                                        t291 * t742,
+                                        fma(T::lit(2.0), t290 * t741, T::lit(2.0) * (t289 * t740)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+                [
+                    -t763,
+                    -fma(
+                        T::lit(0.089159),
+                        s_shoulder_pan_joint * t765,
+                        fma(T::lit(0.089159), c_shoulder_pan_joint * t764, t774),
+                    ),
+                    -fma(t148, t766, fma(t147, t765, fma(t146, t764, t774))),
+                    -fma(-t219, t766, fma(t218, t765, fma(t217, t764, t774))),
+                    -fma(
+                        t288, t766,
+                        fma(
+                            t287, t765,
+                            fma(-t286, t764, fma(-t27, t763, fma(t25, t762, t23 * t761))),
+                        ),
+                    ),
+                    -(fma(-t38, t754, fma(-t36, t753, t34 * t752))
+                        + fma(
+                            T::lit(2.0),
+                            t368 * t745,
+                            fma(
+                                T::lit(2.0),
+                                t367 * t744,
+                                fma(
+                                    T::lit(2.0),
+                                    t366 * t743,
+                                    fma(
+                                        -T::lit(2.0),
+                                        t365 * t742,
+                                        fma(T::lit(2.0), t364 * t741, T::lit(2.0) * (t363 * t740)),
+                                    ),
+                                ),
+                            ),
+                        )),
+                ],
+            ]),
+        ),
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -10895,7 +11329,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 486, 5),
     ("gravity", 101, 5),
     ("input_matrix", 0, 0),
@@ -10907,8 +11341,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
     ("coupling_matrix", 524, 6),
     ("kinetic_energy", 700, 6),
     ("potential_energy", 84, 5),
-    ("linearisation_vectors", 3984, 6),
-    ("linearisation_terms", 5295, 6),
+    ("linearisation_terms", 4512, 6),
     ("regressor", 1395, 5),
     ("base_regressor", 1043, 5),
     ("base_parameters", 177, 0),
