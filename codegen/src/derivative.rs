@@ -226,7 +226,8 @@ pub struct Derived {
 /// and never won: its derivative programs are 2.5 to 4 times larger, e.g. 78,209 against 19,194 operations for
 /// `linearisation_terms` of `chain_12`, and 191,973 against 59,874 for `human`.)
 ///
-/// A linearisation of more than [`OPERATION_LIMIT`] operations is dropped, and `runtime` says why: the model's
+/// A linearisation whose straight-line code (for the looped recursion, its `linearisation_vectors`) would take
+/// more than [`OPERATION_LIMIT`] operations is dropped, and `runtime` says why: the model's
 /// `linearisation_terms` is then evaluated by forward mode at run time.
 pub fn extend(model: &Model, s: &mut Structured) {
     let ratios = loop_ratios(&mut s.graph, model, &s.dependent_rates);
@@ -271,26 +272,24 @@ fn cheaper_tree_linearisation(
     let Some((recursion, looped)) = crate::tree_derivatives::linearise(p, model) else { return (forward, None, None) };
     let cost = |p: &Program, l: &Linearisation| p.with_outputs(l.outputs()).cost().total();
     let (by_recursion, by_forward) = (cost(p, &recursion), cost(p, &forward));
-    if by_recursion <= by_forward {
-        let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program. `linearisation_terms` runs it looped, past {LOOPED_ABOVE} operations: `linearisation_vectors` (each body's terms and each joint's motion vectors, straight-line) and the loops over the subtrees and the pairs of joints of `generated::recursion`");
-        if by_recursion > LOOPED_ABOVE {
-            (recursion, Some(why), Some(looped))
-        } else {
-            let why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program");
-            (recursion, Some(why), None)
-        }
-    } else {
+    if by_recursion > by_forward {
         let why = format!("The linearisation of the recursive form is the forward mode of the recursive program: {by_forward} operations, against {by_recursion} for Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`)");
-        (forward, Some(why), None)
+        return (forward, Some(why), None);
     }
+    let mut why = format!("The linearisation of the recursive form is built by Carpentier and Mansard's recursion in frame-0 spatial vectors (`tree_derivatives`): {by_recursion} operations, against {by_forward} for the forward mode of the recursive program");
+    if by_recursion <= LOOPED_ABOVE {
+        return (recursion, Some(why), None);
+    }
+    why.push_str(&format!(". `linearisation_terms` runs it looped, past {LOOPED_ABOVE} operations: `linearisation_vectors` (each body's terms and each joint's motion vectors, straight-line) and the loops over the subtrees and the pairs of joints of `generated::recursion`"));
+    (recursion, Some(why), Some(looped))
 }
 
 /// Above this many operations the recursion runs looped (`linearisation_vectors` and the loops of
 /// `generated::recursion`), below it as one straight-line program. The loops do dense arithmetic (nothing is
 /// folded), so they cost more operations, but far less machine code. Measured side by side with Pinocchio (two
 /// runs each of `benchmarks/peers/run derivatives`): looped, `ur5` (4,512 operations straight-line) went from 0.26
-/// and 0.27 of Pinocchio's time to 0.42 and 0.46 and `panda` (7,548) from 0.28 to 0.43 to 0.38 and 0.45, while
-/// `chain_12` (11,400) went from 0.44 to 0.73 to 0.40 and 0.43, and the human (32,952, forward mode at run time
+/// and 0.27 of Pinocchio's time to 0.42 and 0.46 and `panda` (7,548) from 0.28–0.43 to 0.38 and 0.45, while
+/// `chain_12` (11,400) went from 0.44–0.73 to 0.40 and 0.43, and the human (32,952, forward mode at run time
 /// before) from 13.5 to 20.7 times Pinocchio's to 0.45 and 0.48.
 pub const LOOPED_ABOVE: usize = 10_000;
 

@@ -1015,8 +1015,9 @@ pub fn module(
     let has_linearisation = !lin_candidates.is_empty() || runtime;
     let looped = structured.zip(derived.and_then(|d| d.recursion.as_ref()));
     if let Some((s, r)) = looped {
-        // Carpentier and Mansard's recursion: each joint's vectors straight-line, the pairs of joints in a loop
-        // (`generated::recursion`); the straight-line candidates are listed as the alternatives.
+        // Carpentier and Mansard's recursion: the bodies' terms and the joints' motion vectors straight-line, the
+        // subtree sums, the joints' α, β, γ, δ and the pairs of joints in loops (`generated::recursion`); the
+        // straight-line candidates are listed as the alternatives.
         let vec_doc = "Carpentier and Mansard's recursion in spatial vectors of frame 0: each body's terms (m, h, I_O, f, İ_O and its momenta) and each joint's motion vectors (S, Ψ̇, Ψ̈, by rate), which `linearisation_terms` sums over subtrees and pairs (`generated::recursion`).";
         let vec_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
         let nb = Literal::usize_unsuffixed(r.parent.len());

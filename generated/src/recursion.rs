@@ -170,7 +170,7 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
             let s: V6<T> = part(vj, 0);
             let psi_d: V6<T> = part(vj, 6);
             let psi_dd: V6<T> = part(vj, 12);
-            let (s_w, psi_d_w): (V3<T>, V3<T>) = (part(vj, 0), part(vj, 6));
+            let (s_w, psi_d_w) = (halves(&s).0, halves(&psi_d).0);
             let mij = dot(&alpha, &s);
             let by_q = dot(&alpha, &psi_dd) + dot(&beta, &psi_d_w);
             let by_qd = dot(&beta, &s_w) + dot(&two_alpha, &psi_d);
