@@ -16,6 +16,11 @@ against Pinocchio's to 1e-9 relative (to the largest entry of each matrix, at le
 entry by entry, and the regressors through what they multiply out to, Y theta for ours and Y pi (Pinocchio's
 dynamic parameters) for Pinocchio's, both against rnea, since the two regressors have different parameters.
 
+Two tables: the median of REPEATS timed loops on each side (ours: batches of about 2 ms; Pinocchio's: loops of
+about 0.2 s), and each side's fastest of 2,000 short batches of about 20 µs. This machine's speed drifts by up
+to 1.7 times within minutes, and the two sides are timed one after the other, so the medians' ratio moves with
+the drift; a short batch that no other job stretched is the code's own cost, on both sides alike.
+
 Run it through the peers' virtual environment: `benchmarks/peers/run derivatives [--repeats 5]`.
 """
 
@@ -94,10 +99,17 @@ def compare(name, repeats, exe):
         "dof": n,
         "ours_ns": [ours["ns_linearisation_terms"], ours["ns_forward_dynamics_jacobians"], ours["ns_regressor"]],
         "pinocchio_ns": [theirs["ns_rnea_derivatives"], theirs["ns_aba_derivatives"], theirs["ns_regressor"]],
+        "ours_fastest_ns": ours["fastest_ns"],
+        "pinocchio_fastest_ns": theirs["fastest_ns"],
         "ours_ops": [ours["ops_linearisation_terms"], ours["ops_regressor"]],
         "worst_relative_difference": worst,
         "errors": errors,
     }
+
+
+def ratio_cells(ours, theirs):
+    """The table cells of three timings on each side: ours, Pinocchio's and the ratio, for each function."""
+    return " | ".join(f"{o:.0f} | {t:.0f} | {o / t:.2f}" for o, t in zip(ours, theirs))
 
 
 def main():
@@ -123,10 +135,15 @@ def main():
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name in a.models.split(","):
         r = results[name]
-        cells = []
-        for o, t in zip(r["ours_ns"], r["pinocchio_ns"]):
-            cells += [f"{o:.0f}", f"{t:.0f}", f"{o / t:.2f}"]
-        print(f"| {name} | {r['dof']} | " + " | ".join(cells) + f" | {r['ours_ops'][0]}, {r['ours_ops'][1]} |")
+        print(f"| {name} | {r['dof']} | " + ratio_cells(r["ours_ns"], r["pinocchio_ns"])
+              + f" | {r['ours_ops'][0]}, {r['ours_ops'][1]} |")
+    print("\nThe same, each side's fastest of 2,000 short batches (about 20 µs each):\n")
+    print("| model | lin. ours ns | RNEA der. ns | ratio | fd. Jacobians ours ns | ABA der. ns | ratio "
+          "| Y ours ns | Y Pinocchio ns | ratio |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in a.models.split(","):
+        r = results[name]
+        print(f"| {name} | " + ratio_cells(r["ours_fastest_ns"], r["pinocchio_fastest_ns"]) + " |")
     print(f"\nload average {load:.2f} at the start, {results['load_average_end']:.2f} at the end; raw numbers in "
           "benchmarks/peers/build/derivatives.json")
 

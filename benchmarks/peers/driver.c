@@ -5,7 +5,8 @@
  * units (no LTO), so the calls cannot be inlined or elided; the outputs are also summed into a volatile sink.
  *
  * Usage: driver REPEATS    Prints one JSON object with ns per call (median of REPEATS loops of about 0.2 s
- * each) and the outputs at the test state.
+ * each, and as "fastest" the fastest of 2,000 short batches of about 20 us, which other jobs on a shared machine
+ * can stretch but never shrink) and the outputs at the test state.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -38,9 +39,10 @@ static double median(double *v, int n) {
     return n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
 }
 
-static void print_timing(const char *name, const double *ns, int repeats, long iters) {
+static void print_timing(const char *name, const double *ns, int repeats, long iters, double fastest) {
     int r;
-    printf("\"%s\": {\"iters\": %ld, \"ns\": %.6g, \"ns_all\": [", name, iters, median((double *)ns, repeats));
+    printf("\"%s\": {\"iters\": %ld, \"ns\": %.6g, \"fastest\": %.6g, \"ns_all\": [", name, iters,
+           median((double *)ns, repeats), fastest);
     for (r = 0; r < repeats; r++) printf("%s%.6g", r ? ", " : "", ns[r]);
     printf("]");
 }
@@ -59,8 +61,9 @@ static void print_outputs(const char *mname, const double *M, int col_major, con
     printf("]}");
 }
 
-/* Calibrate a loop of CALL to about 0.2 s, then time REPEATS loops into ns[]. */
-#define TIME_LOOP(CALL, ACC, ns, repeats, iters_out)                                  \
+/* Calibrate a loop of CALL to about 0.2 s, then time REPEATS loops into ns[], then 2,000 batches of a
+ * ten-thousandth of the loop (about 20 us) into fastest_out, the fastest of them. */
+#define TIME_LOOP(CALL, ACC, ns, repeats, iters_out, fastest_out)                     \
     do {                                                                              \
         long iters_ = 64, k_;                                                         \
         int r_;                                                                       \
@@ -78,6 +81,17 @@ static void print_outputs(const char *mname, const double *M, int col_major, con
             t0_ = now();                                                              \
             for (k_ = 0; k_ < iters_; k_++) { CALL; acc_ += (ACC); }                  \
             (ns)[r_] = (now() - t0_) * 1e9 / (double)iters_;                          \
+        }                                                                             \
+        {                                                                             \
+            long count_ = iters_ / 10000 > 0 ? iters_ / 10000 : 1;                    \
+            double best_ = 1e300, b_;                                                 \
+            for (r_ = 0; r_ < 2000; r_++) {                                           \
+                t0_ = now();                                                          \
+                for (k_ = 0; k_ < count_; k_++) { CALL; acc_ += (ACC); }              \
+                b_ = (now() - t0_) * 1e9 / (double)count_;                            \
+                if (b_ < best_) best_ = b_;                                           \
+            }                                                                         \
+            (fastest_out) = best_;                                                    \
         }                                                                             \
         sink = acc_;                                                                  \
         (iters_out) = iters_;                                                         \
@@ -99,7 +113,7 @@ int CAT(CASADI_FN, _work)(long long int *sz_arg, long long int *sz_res, long lon
 
 int main(int argc, char **argv) {
     int repeats = argc > 1 ? atoi(argv[1]) : 5;
-    double q[NQ], qd[NQ], M[NQ * NQ], v[NQ], ns[64];
+    double q[NQ], qd[NQ], M[NQ * NQ], v[NQ], ns[64], fastest = 0.0;
     long iters;
     int i;
     if (repeats < 1 || repeats > 64) {
@@ -110,19 +124,19 @@ int main(int argc, char **argv) {
         q[i - 1] = sin(0.7 * i + 0.3);
         qd[i - 1] = cos(1.1 * i);
     }
-    (void)M; (void)v; (void)ns; (void)iters;
+    (void)M; (void)v; (void)ns; (void)iters; (void)fastest;
     printf("{\"n\": %d", NQ);
 #ifdef SYMPY_FN
-    TIME_LOOP(SYMPY_FN(q, qd, M, v), M[NQ - 1] + v[NQ - 1], ns, repeats, iters);
+    TIME_LOOP(SYMPY_FN(q, qd, M, v), M[NQ - 1] + v[NQ - 1], ns, repeats, iters, fastest);
     printf(",\n");
-    print_timing("sympy", ns, repeats, iters);
+    print_timing("sympy", ns, repeats, iters, fastest);
     SYMPY_FN(q, qd, M, v);
     print_outputs("M", M, 0, "forcing", v);
 #endif
 #ifdef SYMPY_SE_FN
-    TIME_LOOP(SYMPY_SE_FN(q, qd, M, v), M[NQ - 1] + v[NQ - 1], ns, repeats, iters);
+    TIME_LOOP(SYMPY_SE_FN(q, qd, M, v), M[NQ - 1] + v[NQ - 1], ns, repeats, iters, fastest);
     printf(",\n");
-    print_timing("sympy_symengine", ns, repeats, iters);
+    print_timing("sympy_symengine", ns, repeats, iters, fastest);
     SYMPY_SE_FN(q, qd, M, v);
     print_outputs("M", M, 0, "forcing", v);
 #endif
@@ -143,9 +157,9 @@ int main(int argc, char **argv) {
         }
         arg[0] = q; arg[1] = qd;
         res[0] = M; res[1] = v;
-        TIME_LOOP(CASADI_FN(arg, res, iw, w, 0), M[NQ - 1] + v[NQ - 1], ns, repeats, iters);
+        TIME_LOOP(CASADI_FN(arg, res, iw, w, 0), M[NQ - 1] + v[NQ - 1], ns, repeats, iters, fastest);
         printf(",\n");
-        print_timing("casadi", ns, repeats, iters);
+        print_timing("casadi", ns, repeats, iters, fastest);
         CASADI_FN(arg, res, iw, w, 0);
         print_outputs("M", M, 1, "nle", v);
         free(arg); free(res); free(iw); free(w);

@@ -152,12 +152,14 @@ def cargo(args, what):
     return run(ours_cmd() + args, what, cwd=ROOT, timeout=3600, env=env)
 
 
-def ours_ns():
-    """{(model, function): {"ns", "ops", "ops_raw", "sin_cos"}} from `benchmarks -- ns`, whose lines are
-    model, function, ns per call, operations and (optionally) sin_cos calls. Its operations count a sin_cos call
-    (a sine and a cosine of one angle) once; under the rule here a sine and a cosine are one each, so "ops" adds
-    the sin_cos calls back when the fifth column is there."""
-    out = cargo(["ns"], "ours (cargo run -p benchmarks -- ns)")
+def ours_ns(short=False):
+    """{(model, function): {"ns", "ops", "ops_raw", "sin_cos"}} from `benchmarks -- ns` (with `--short`, each
+    time the fastest of 2,000 short batches), whose lines are model, function, ns per call, operations and
+    (optionally) sin_cos calls. Its operations count a sin_cos call (a sine and a cosine of one angle) once;
+    under the rule here a sine and a cosine are one each, so "ops" adds the sin_cos calls back when the fifth
+    column is there."""
+    args = ["ns", "--short"] if short else ["ns"]
+    out = cargo(args, f"ours (cargo run -p benchmarks -- {' '.join(args)})")
     rows = {}
     for line in out.splitlines():
         parts = line.strip().split("\t")
@@ -259,10 +261,12 @@ def main():
     results = {}
     try:
         pin_exe = build_pinocchio()
-        ours_rows = {}
+        ours_rows, ours_short = {}, {}
         if have_ours:
             log(f"ours: {' '.join(ours_cmd())} ns ...")
             ours_rows = ours_ns()
+            log(f"ours: {' '.join(ours_cmd())} ns --short ...")
+            ours_short = ours_ns(short=True)
         else:
             log("ours: not built" + why_no_ours)
         for n in sizes:
@@ -288,6 +292,7 @@ def main():
                     r["ours"] = dict(ours_rows[key])
                     r["ours"].update(ours_eval(n))
                     r["ours_all"] = {f: v for (m, f), v in ours_rows.items() if m == f"chain_{n}"}
+                    r["ours_short"] = {f: v["ns"] for (m, f), v in ours_short.items() if m == f"chain_{n}"}
                 else:
                     log(f"  ours: chain_{n} not in the output of `benchmarks -- ns`")
                     r["ours_missing"] = True
@@ -363,6 +368,17 @@ def main():
         ])
     table = ["| " + " | ".join(head) + " |", "|" + "|".join("---:" for _ in head) + "|"]
     table += ["| " + " | ".join(row) + " |" for row in rows]
+    # The same comparison with every side's fastest short batch.
+    short_head = ["N", "ours one call ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns", "one call/CasADi",
+                  "one call/sympy", "one call/Pinocchio"]
+    short_table = ["| " + " | ".join(short_head) + " |", "|" + "|".join("---:" for _ in short_head) + "|"]
+    for n, r in results.items():
+        one = r.get("ours_short", {}).get("mass_matrix_bias_gravity")
+        sy = r["c"].get("sympy", {}).get("fastest")
+        cs = r["c"]["casadi"].get("fastest")
+        pn = r["pinocchio"].get("fastest")
+        short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
+                                              fmt_ratio(one, cs), fmt_ratio(one, sy), fmt_ratio(one, pn)]) + " |")
 
     notes = []
     for n, r in results.items():
@@ -402,7 +418,13 @@ def main():
         "nonLinearEffects. Ours is built with -C target-cpu=native. Ops: additions and subtractions, "
         "multiplications, divisions, and one per sin or cos evaluated; negations are not counted.",
         "",
-    ] + table + [""]
+    ] + table + [
+        "",
+        "The same, each side's fastest of 2,000 short batches of about 20 µs (other jobs on a shared machine "
+        "stretch some batches and never shrink one, so the fastest is each program's own cost, measured alike on "
+        "every side even when the machine's speed drifts between the measurements):",
+        "",
+    ] + short_table + [""]
     if not have_ours:
         md_lines += ["ours: not built" + why_no_ours + ", so no ratios.", ""]
     md_lines += ["Oracle check (max abs difference from Pinocchio):", "", "```text"]

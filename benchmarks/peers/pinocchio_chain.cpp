@@ -1,7 +1,8 @@
 // The benchmark chain as a pinocchio::Model; times crba + nonLinearEffects at the test state.
 //
 // Usage: pinocchio_chain N REPEATS
-// Prints one JSON object: ns per call of crba + nonLinearEffects together (median of REPEATS timed loops),
+// Prints one JSON object: ns per call of crba + nonLinearEffects together (median of REPEATS timed loops, and
+// as "fastest" the fastest of 2,000 short batches of about 20 µs, which other jobs can stretch but not shrink),
 // and M (symmetrised: crba fills the upper triangle) and nle = C(q, qd) qd + g(q) at the test state.
 
 #include <pinocchio/multibody.hpp>
@@ -95,6 +96,13 @@ int main(int argc, char** argv) {
     run(iters);
     ns.push_back(seconds_since(t0) * 1e9 / static_cast<double>(iters));
   }
+  double fastest = 1e300;
+  const long count = std::max(1L, iters / 10000);
+  for (int r = 0; r < 2000; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run(count);
+    fastest = std::min(fastest, seconds_since(t0) * 1e9 / static_cast<double>(count));
+  }
   std::vector<double> sorted = ns;
   std::sort(sorted.begin(), sorted.end());
   const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
@@ -105,7 +113,8 @@ int main(int argc, char** argv) {
   Eigen::MatrixXd M = data.M;
   M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
 
-  std::printf("{\"n\": %d, \"iters\": %ld, \"ns\": %.6g, \"ns_all\": [", n, iters, median);
+  std::printf("{\"n\": %d, \"iters\": %ld, \"ns\": %.6g, \"fastest\": %.6g, \"ns_all\": [", n, iters, median,
+              fastest);
   for (int r = 0; r < repeats; ++r) std::printf("%s%.6g", r ? ", " : "", ns[r]);
   std::printf("],\n \"M\": [");
   for (int r = 0; r < n; ++r) {

@@ -9,13 +9,15 @@
 // The model is rebuilt here with addJoint and appendBodyToJoint, so every algorithm is compiled from Pinocchio's
 // headers at this program's flags, as pinocchio_chain.cpp does; no parser library built at other flags is used.
 //
-// Prints one JSON object: ns per call of crba + nonLinearEffects together (median of REPEATS timed loops), the
+// Prints one JSON object: ns per call of crba + nonLinearEffects together (median of REPEATS timed loops, and the
+// fastest of 2,000 short batches of about 20 µs), the
 // test state (q_i = lo + (hi - lo)(0.5 + 0.4 sin(0.7 i + 0.3)) inside each joint's limits, qd_i = cos(1.1 i)), and
 // M (symmetrised) and nle at that state, which urdf_pinocchio.py compares with Python's Pinocchio.
 //
 // With `derivatives STATE` it times, at the state in the file STATE (four lines of nv numbers: q, v, a, tau in
 // Pinocchio's v order, then the gravity vector), computeRNEADerivatives, computeABADerivatives and computeJointTorqueRegressor, each
-// alone (median of REPEATS timed loops), and prints their values for derivatives.py to check against ours:
+// alone (median of REPEATS timed loops, and the fastest of 2,000 short batches), and prints their values for
+// derivatives.py to check against ours:
 // dtau_dq, dtau_dv, ddq_dq, ddq_dv (row-major), the regressor times the dynamic parameters (which is rnea), and
 // rnea itself.
 
@@ -113,6 +115,22 @@ double median_ns(F f, long iters0, int repeats, std::vector<double>& all, long& 
                            : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
 }
 
+// The fastest ns per call of `f` over 2,000 short batches of about 20 µs each (calls counted from `median_ns`'s
+// calibration): on a shared machine the other jobs stretch some batches, never shrink one, so the fastest is the
+// cost of the code itself; derivatives.py sets it beside ours, measured the same way.
+template <typename F>
+double fastest_ns(F f, long iters_per_200ms) {
+  const long count = std::max(1L, iters_per_200ms / 10000);
+  double best = 1e300, acc = 0.0;
+  for (int r = 0; r < 2000; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < count; ++k) acc += f();
+    best = std::min(best, seconds_since(t0) * 1e9 / static_cast<double>(count));
+  }
+  sink = acc;
+  return best;
+}
+
 void print_list(const char* key, const Eigen::MatrixXd& m, bool last = false) {
   // Row-major, as the Rust side prints its matrices.
   std::printf(" \"%s\": [", key);
@@ -145,24 +163,24 @@ int derivatives(pinocchio::Model& model, pinocchio::Data& data, const char* stat
                   ddq_dtau = Eigen::MatrixXd::Zero(n, n);
   std::vector<double> all_rnea, all_aba, all_reg;
   long it_rnea = 0, it_aba = 0, it_reg = 0;
-  const double ns_rnea = median_ns(
-      [&]() {
-        pinocchio::computeRNEADerivatives(model, data, q, v, a, dtau_dq, dtau_dv, dtau_da);
-        return dtau_dq(0, n - 1) + dtau_dv(n - 1, 0);
-      },
-      16, repeats, all_rnea, it_rnea);
-  const double ns_aba = median_ns(
-      [&]() {
-        pinocchio::computeABADerivatives(model, data, q, v, tau, ddq_dq, ddq_dv, ddq_dtau);
-        return ddq_dq(0, n - 1) + ddq_dv(n - 1, 0);
-      },
-      16, repeats, all_aba, it_aba);
-  const double ns_reg = median_ns(
-      [&]() {
-        pinocchio::computeJointTorqueRegressor(model, data, q, v, a);
-        return data.jointTorqueRegressor(0, 0) + data.jointTorqueRegressor(n - 1, 10 * n - 1);
-      },
-      16, repeats, all_reg, it_reg);
+  auto rnea_derivatives = [&]() {
+    pinocchio::computeRNEADerivatives(model, data, q, v, a, dtau_dq, dtau_dv, dtau_da);
+    return dtau_dq(0, n - 1) + dtau_dv(n - 1, 0);
+  };
+  auto aba_derivatives = [&]() {
+    pinocchio::computeABADerivatives(model, data, q, v, tau, ddq_dq, ddq_dv, ddq_dtau);
+    return ddq_dq(0, n - 1) + ddq_dv(n - 1, 0);
+  };
+  auto regressor = [&]() {
+    pinocchio::computeJointTorqueRegressor(model, data, q, v, a);
+    return data.jointTorqueRegressor(0, 0) + data.jointTorqueRegressor(n - 1, 10 * n - 1);
+  };
+  const double ns_rnea = median_ns(rnea_derivatives, 16, repeats, all_rnea, it_rnea);
+  const double ns_aba = median_ns(aba_derivatives, 16, repeats, all_aba, it_aba);
+  const double ns_reg = median_ns(regressor, 16, repeats, all_reg, it_reg);
+  const double fast_rnea = fastest_ns(rnea_derivatives, it_rnea);
+  const double fast_aba = fastest_ns(aba_derivatives, it_aba);
+  const double fast_reg = fastest_ns(regressor, it_reg);
   // The values, computed once more outside the timing.
   pinocchio::computeRNEADerivatives(model, data, q, v, a, dtau_dq, dtau_dv, dtau_da);
   const Eigen::MatrixXd rq = dtau_dq, rv = dtau_dv;
@@ -177,6 +195,7 @@ int derivatives(pinocchio::Model& model, pinocchio::Data& data, const char* stat
   std::printf("{\"nv\": %d, \"ns_rnea_derivatives\": %.6g, \"ns_aba_derivatives\": %.6g, \"ns_regressor\": %.6g,\n",
               n, ns_rnea, ns_aba, ns_reg);
   std::printf(" \"iters\": [%ld, %ld, %ld],\n", it_rnea, it_aba, it_reg);
+  std::printf(" \"fastest_ns\": [%.6g, %.6g, %.6g],\n", fast_rnea, fast_aba, fast_reg);
   print_list("dtau_dq", rq);
   print_list("dtau_dv", rv);
   print_list("ddq_dq", aq);
@@ -218,20 +237,21 @@ int main(int argc, char** argv) {
 
   std::vector<double> ns;
   long iters = 0;
-  const double median = median_ns(
-      [&]() {
-        pinocchio::crba(model, data, q);
-        pinocchio::nonLinearEffects(model, data, q, qd);
-        return data.M(0, n - 1) + data.nle[n - 1];
-      },
-      16, repeats, ns, iters);
+  auto crba_nle = [&]() {
+    pinocchio::crba(model, data, q);
+    pinocchio::nonLinearEffects(model, data, q, qd);
+    return data.M(0, n - 1) + data.nle[n - 1];
+  };
+  const double median = median_ns(crba_nle, 16, repeats, ns, iters);
+  const double fastest = fastest_ns(crba_nle, iters);
 
   pinocchio::crba(model, data, q);
   pinocchio::nonLinearEffects(model, data, q, qd);
   Eigen::MatrixXd M = data.M;
   M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
 
-  std::printf("{\"nv\": %d, \"iters\": %ld, \"ns\": %.6g, \"ns_all\": [", n, iters, median);
+  std::printf("{\"nv\": %d, \"iters\": %ld, \"ns\": %.6g, \"fastest\": %.6g, \"ns_all\": [", n, iters, median,
+              fastest);
   for (int r = 0; r < repeats; ++r) std::printf("%s%.6g", r ? ", " : "", ns[r]);
   std::printf("],\n \"q\": [");
   for (int r = 0; r < n; ++r) std::printf("%s%.17g", r ? ", " : "", q[r]);

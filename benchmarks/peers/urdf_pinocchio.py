@@ -5,7 +5,9 @@ base, gravity -9.81 along z), draws 20 states from a fixed seed and writes tests
 M (crba, symmetrised), nle = h + g (nonLinearEffects), g (computeGeneralizedGravity) and
 rnea = M qdd + h + g, all in the URDF's listing order of moving joints (the importer's coordinate order), which
 is not Pinocchio's depth-first order. Then it times crba + nonLinearEffects per call in C++
-(pinocchio_urdf.cpp, compiled against the wheel's headers as peers.py compiles pinocchio_chain.cpp).
+(pinocchio_urdf.cpp, compiled against the wheel's headers as peers.py compiles pinocchio_chain.cpp), and ours,
+`mass_matrix_bias_gravity` from `benchmarks ns` and `benchmarks ns --short`, in the same run: a table of the
+ratios of the medians and of the fastest short batches (about 20 µs each, 2,000 of them on each side).
 
 Run it through the peers' virtual environment: `benchmarks/peers/run urdf [--no-timing] [--repeats 7]` from the
 workspace root (README.md, "The URDF robots").
@@ -223,10 +225,29 @@ def main():
             fh.write(model_description(model))
         check_description(model, desc, exe)
         r = json.loads(peers.run([exe, desc, str(a.repeats)], f"pinocchio timing, {robot}"))
-        results[robot] = {"nv": model.nv, "ns": r["ns"], "ns_all": r["ns_all"], "iters": r["iters"]}
+        results[robot] = {"nv": model.nv, "ns": r["ns"], "ns_all": r["ns_all"], "iters": r["iters"],
+                          "fastest": r["fastest"]}
         print(f"{robot}: nv = {model.nv}, Pinocchio crba + nonLinearEffects {r['ns']:.0f} ns per call "
               f"(median of {a.repeats} loops of {r['iters']} calls; all: "
-              + ", ".join(f"{x:.0f}" for x in r["ns_all"]) + ")", flush=True)
+              + ", ".join(f"{x:.0f}" for x in r["ns_all"]) + f"; fastest short batch {r['fastest']:.0f})",
+              flush=True)
+    # Ours in the same run, both ways: the median batch and the fastest of 2,000 short batches.
+    ours = {}
+    for reading in ([], ["--short"]):
+        out = peers.cargo(["ns"] + reading, "ours (benchmarks ns " + " ".join(reading) + ")")
+        for line in out.splitlines():
+            f = line.split("\t")
+            if len(f) >= 3 and f[0] in ROBOTS and f[1] == "mass_matrix_bias_gravity":
+                ours.setdefault(f[0], {})["short" if reading else "median"] = float(f[2])
+    print("\n| robot | dof | ours `mass_matrix_bias_gravity` ns (median, fastest) "
+          "| Pinocchio crba + nle ns (median, fastest) | ratio of medians | ratio of fastest |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for robot in ROBOTS:
+        o, p = ours.get(robot, {}), results[robot]
+        if "median" in o and "short" in o:
+            results[robot]["ours"] = o
+            print(f"| {robot} | {p['nv']} | {o['median']:.0f}, {o['short']:.0f} | {p['ns']:.0f}, {p['fastest']:.0f} "
+                  f"| {o['median'] / p['ns']:.2f} | {o['short'] / p['fastest']:.2f} |")
     results["load_average_start"] = load
     results["load_average_end"] = os.getloadavg()[0]
     with open(os.path.join(peers.BUILD, "urdf_timing.json"), "w") as fh:

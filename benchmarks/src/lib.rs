@@ -74,6 +74,23 @@ pub fn batch_samples<R>(batches: usize, mut f: impl FnMut() -> R) -> Vec<f64> {
     samples
 }
 
+/// Nanoseconds per call of `f`: the fastest of 2,000 short batches of about 20 µs each, `ns_estimate` (a median)
+/// setting the calls per batch. On a shared machine other jobs stretch some batches and never shrink one, so
+/// the fastest batch is the cost of the code itself; the peers' C++ measures itself the same way, so the two
+/// can be set side by side even when the machine's speed drifts between the two measurements.
+pub fn fastest_short_batch<R>(ns_estimate: f64, mut f: impl FnMut() -> R) -> f64 {
+    let count = ((20_000.0 / ns_estimate.max(1.0)) as u64).max(1);
+    let mut best = f64::INFINITY;
+    for _ in 0..2000 {
+        let t = Instant::now();
+        for _ in 0..count {
+            black_box(f());
+        }
+        best = best.min(t.elapsed().as_secs_f64() * 1e9 / count as f64);
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

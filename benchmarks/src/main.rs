@@ -1,18 +1,20 @@
 //! The timing table of the generated dynamics, for `cargo xtask bench` and `benchmarks/peers/run`:
-//! `benchmarks ns [--batches K] [--fastest]` prints `model<TAB>function<TAB>ns per call<TAB>operations<TAB>sin_cos
+//! `benchmarks ns [--batches K] [--fastest | --short]` prints `model<TAB>function<TAB>ns per call<TAB>operations<TAB>sin_cos
 //! calls` lines (the operations count each sin_cos call once; the last column says how many there are; a function
 //! name ending in `@const` is timed with the parameters known at compile time, as the peers' C has them, and one
 //! ending in `@f32` in single precision; the time is the median batch, or with `--fastest` the fastest, which a
-//! loaded machine disturbs less when two builds are compared),
+//! loaded machine disturbs less when two builds are compared, or with `--short` the fastest of 2,000 short batches
+//! of about 20 µs, which the peer script sets beside the peers' drivers measured the same way),
 //! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check, and
 //! `benchmarks derivatives MODEL [--batches K]` times `linearisation_terms`, `forward_dynamics_jacobians` and
-//! `regressor` at the benchmark state and prints the times and values as JSON, for `benchmarks/peers/derivatives.py`
+//! `regressor` at the benchmark state (the median batch, and the fastest of 2,000 short batches) and prints the
+//! times and values as JSON, for `benchmarks/peers/derivatives.py`
 //! to set beside Pinocchio's `computeRNEADerivatives`, `computeABADerivatives` and `computeJointTorqueRegressor`.
 
 use std::hint::black_box;
 use std::process::ExitCode;
 
-use benchmarks::{batch_samples, for_each_model, state};
+use benchmarks::{batch_samples, fastest_short_batch, for_each_model, state};
 use generated::models;
 
 /// (operations, sin_cos calls among them) of one function.
@@ -24,13 +26,26 @@ fn plus(a: (usize, usize), b: (usize, usize)) -> (usize, usize) {
     (a.0 + b.0, a.1 + b.1)
 }
 
-/// Nanoseconds per call of `f`: the median batch, or the fastest.
-fn ns_per_call<R>(batches: usize, fastest: bool, f: impl FnMut() -> R) -> f64 {
-    let samples = batch_samples(batches, f);
-    samples[if fastest { 0 } else { samples.len() / 2 }]
+/// How `benchmarks ns` reads its batches: the median, the fastest, or (`--short`) the fastest of 2,000 short
+/// batches of about 20 µs, as the peers' C and C++ drivers also report.
+#[derive(Clone, Copy, PartialEq)]
+enum Reading {
+    Median,
+    Fastest,
+    Short,
 }
 
-fn timings(batches: usize, fastest: bool) {
+/// Nanoseconds per call of `f` under `reading`.
+fn ns_per_call<R>(batches: usize, reading: Reading, mut f: impl FnMut() -> R) -> f64 {
+    let samples = batch_samples(batches, &mut f);
+    match reading {
+        Reading::Median => samples[samples.len() / 2],
+        Reading::Fastest => samples[0],
+        Reading::Short => fastest_short_batch(samples[0], f),
+    }
+}
+
+fn timings(batches: usize, fastest: Reading) {
     macro_rules! time_model {
         ($m:ident $($facts:tt)*) => {{
             use models::$m as m;
@@ -199,24 +214,31 @@ fn derivatives(model: &str, batches: usize) -> bool {
                 use models::$m as m;
                 let p = m::PARAMETER_SETS[0].1;
                 let (q, qd, qdd, tau) = state::<{ m::NQ }, { m::DOF }, { m::NU }>();
-                let ns_lin = ns_per_call(batches, false, || {
+                let lin = || {
                     m::linearisation_terms(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd), black_box(&tau))
-                });
-                let ns_fd = ns_per_call(batches, false, || {
-                    m::forward_dynamics_jacobians(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))
-                });
-                let ns_reg =
-                    ns_per_call(batches, false, || m::regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd)));
+                };
+                let fd = || m::forward_dynamics_jacobians(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau));
+                let reg = || m::regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd));
+                let (ns_lin, ns_fd, ns_reg) =
+                    (ns_per_call(batches, Reading::Median, lin), ns_per_call(batches, Reading::Median, fd), ns_per_call(batches, Reading::Median, reg));
+                let fastest = [
+                    fastest_short_batch(ns_lin, lin),
+                    fastest_short_batch(ns_fd, fd),
+                    fastest_short_batch(ns_reg, reg),
+                ];
                 let (_, dq, dqd) = m::linearisation_terms(&p, &q, &qd, &qdd, &tau);
                 let Ok((acc, jq, jqd)) = m::forward_dynamics_jacobians(&p, &q, &qd, &tau) else { return false };
                 let y_theta = m::regressor(&p, &q, &qd, &qdd) * m::theta(&p);
                 let c = &m::OPERATION_COUNTS;
                 println!(
-                    "{{\"model\": \"{model}\", \"q\": {}, \"qd\": {}, \"qdd\": {}, \"tau\": {},\n \"ns_linearisation_terms\": {ns_lin:.1}, \"ns_forward_dynamics_jacobians\": {ns_fd:.1}, \"ns_regressor\": {ns_reg:.1},\n \"ops_linearisation_terms\": {}, \"ops_regressor\": {}, \"ops_mass_matrix_and_rhs\": {},\n \"dtau_dq\": {},\n \"dtau_dv\": {},\n \"ddq_dq\": {},\n \"ddq_dv\": {},\n \"qdd_forward\": {},\n \"regressor_tau\": {},\n \"generalized_forces\": {}}}",
+                    "{{\"model\": \"{model}\", \"q\": {}, \"qd\": {}, \"qdd\": {}, \"tau\": {},\n \"ns_linearisation_terms\": {ns_lin:.1}, \"ns_forward_dynamics_jacobians\": {ns_fd:.1}, \"ns_regressor\": {ns_reg:.1},\n \"fastest_ns\": [{:.1}, {:.1}, {:.1}],\n \"ops_linearisation_terms\": {}, \"ops_regressor\": {}, \"ops_mass_matrix_and_rhs\": {},\n \"dtau_dq\": {},\n \"dtau_dv\": {},\n \"ddq_dq\": {},\n \"ddq_dv\": {},\n \"qdd_forward\": {},\n \"regressor_tau\": {},\n \"generalized_forces\": {}}}",
                     json_list(q.iter().copied()),
                     json_list(qd.iter().copied()),
                     json_list(qdd.iter().copied()),
                     json_list(tau.iter().copied()),
+                    fastest[0],
+                    fastest[1],
+                    fastest[2],
                     ops(c, "linearisation_terms").0,
                     ops(c, "regressor").0,
                     ops(c, "mass_matrix_and_rhs").0,
@@ -238,8 +260,14 @@ fn derivatives(model: &str, batches: usize) -> bool {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let fastest = args.iter().any(|a| a == "--fastest");
-    let rest: Vec<&str> = args.iter().map(String::as_str).filter(|a| *a != "--fastest").collect();
+    let fastest = if args.iter().any(|a| a == "--short") {
+        Reading::Short
+    } else if args.iter().any(|a| a == "--fastest") {
+        Reading::Fastest
+    } else {
+        Reading::Median
+    };
+    let rest: Vec<&str> = args.iter().map(String::as_str).filter(|a| *a != "--fastest" && *a != "--short").collect();
     match rest.as_slice() {
         ["ns"] => timings(7, fastest),
         ["ns", "--batches", k] => match k.parse::<usize>() {
@@ -282,7 +310,7 @@ fn main() -> ExitCode {
             }
         }
         _ => {
-            eprintln!("usage: benchmarks ns [--batches K] [--fastest] | eval MODEL | derivatives MODEL [--batches K]");
+            eprintln!("usage: benchmarks ns [--batches K] [--fastest | --short] | eval MODEL | derivatives MODEL [--batches K]");
             return ExitCode::from(2);
         }
     }
