@@ -1014,6 +1014,9 @@ pub fn module(
     let runtime = derived.is_some_and(|d| d.runtime.is_some());
     let has_linearisation = !lin_candidates.is_empty() || runtime;
     let looped = structured.zip(derived.and_then(|d| d.recursion.as_ref()));
+    // The joints' tree of the looped recursion, when `forward_dynamics_jacobians` factors M along it
+    // (`generated::tree_factor`) instead of densely: see `factor_along_the_tree`.
+    let mut tree_parent: Option<&[Option<usize>]> = None;
     if let Some((s, r)) = looped {
         // Carpentier and Mansard's recursion: the bodies' terms and the joints' motion vectors straight-line, the
         // subtree sums, the joints' α, β, γ, δ and the pairs of joints in loops (`generated::recursion`); the
@@ -1032,21 +1035,17 @@ pub fn module(
         let outputs: Vec<usize> = r.bodies.iter().chain(&r.joints).copied().collect();
         let vectors = vec![(Form::Recursive, s.program(&outputs))];
         if let Some(vector_cost) = emit_choice("linearisation_vectors", vec_doc, vec_args, vec_ret, vectors, &wrap) {
-            let option = |a: &Option<usize>| match a {
-                Some(j) => {
-                    let j = Literal::usize_unsuffixed(*j);
-                    quote!(Some(#j))
-                }
-                None => quote!(None),
-            };
-            let parent = r.parent.iter().map(option);
-            let above = r.above.iter().map(option);
+            let parent = r.parent.iter().map(option_tokens);
+            let above = r.above.iter().map(option_tokens);
             let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
             let body = quote! {
                 let _ = tau;
                 let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
                 crate::recursion::linearisation(&bodies, &[#(#parent),*], &joints, &[#(#body_of),*], &[#(#above),*])
             };
+            if factor_along_the_tree(&r.above) {
+                tree_parent = Some(&r.above);
+            }
             let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
             let on = Form::Composed("`linearisation_vectors` and loops over the subtrees and the pairs of joints");
             let built = "Built on `linearisation_vectors` and the loops of `generated::recursion`".to_string();
@@ -1073,12 +1072,36 @@ pub fn module(
         push_function("linearisation_terms", lin_doc, &lin_args, lin_ret, body, (cost, on, built), Vec::new());
     }
     if has_linearisation {
+        let (factor_doc, factor) = match tree_parent {
+            Some(parent) => {
+                let parent = parent.iter().map(option_tokens);
+                (
+                    vec![
+                        " derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one factorisation of M",
+                        " along the tree, M = Lᵀ D L, which skips the entries of joints on different branches",
+                        " (`generated::tree_factor`), for q̈ (which agrees with [`forward_dynamics`]'s to rounding) and",
+                        " both Jacobians. For LQR and MPC. Errors as [`forward_dynamics`].",
+                    ],
+                    quote!(crate::TreeFactor::new(&m, &[#(#parent),*])?),
+                )
+            }
+            None => (
+                vec![
+                    " derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one L D Lᵀ factorisation",
+                    " of M for q̈ (bit for bit [`forward_dynamics`]) and both Jacobians. For LQR and MPC. Errors as",
+                    " [`forward_dynamics`].",
+                ],
+                quote!(crate::LdlFactor::new(&m)?),
+            ),
+        };
+        let doc = [
+            " The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and",
+            " ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial",
+        ]
+        .into_iter()
+        .chain(factor_doc);
         items.borrow_mut().extend(quote! {
-            /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-            /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
-            /// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one L D Lᵀ factorisation
-            /// of M for q̈ (bit for bit [`forward_dynamics`]) and both Jacobians. For LQR and MPC. Errors as
-            /// [`forward_dynamics`].
+            #(#[doc = #doc])*
             pub fn forward_dynamics_jacobians<T: crate::Real>(
                 #q_arg,
                 #qd_arg,
@@ -1088,7 +1111,7 @@ pub fn module(
                 crate::DynamicsError,
             > {
                 let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-                let factor = crate::LdlFactor::new(&m)?;
+                let factor = #factor;
                 let qdd = factor.solve(rhs)?;
                 let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
                 Ok((qdd, factor.solve(dq)?, factor.solve(dqd)?))
@@ -1264,4 +1287,64 @@ pub fn module(
     drop(counted);
 
     (items.into_inner(), functions.into_inner())
+}
+
+/// `Some(j)` or `None` as an emitted table entry (the tree tables of the looped recursion and of the factor).
+fn option_tokens(a: &Option<usize>) -> TokenStream {
+    match a {
+        Some(j) => {
+            let j = Literal::usize_unsuffixed(*j);
+            quote!(Some(#j))
+        }
+        None => quote!(None),
+    }
+}
+
+/// Whether `forward_dynamics_jacobians` factors M along the joints' tree (`parent[i]`, the nearest moving joint
+/// above joint i) rather than densely: when every joint's parent comes before it and the pairs of joints on one
+/// branch, which the tree's factorisation and solves visit, are at most half of all pairs. A chain has all pairs
+/// on one branch, and there the dense factorisation's vector updates are faster than the walk up the tree
+/// (`chain_12`: factor 0.33 to 0.41 µs against 0.50 to 0.74, each 12-column solve 0.36 to 0.41 against 0.49 to
+/// 0.67); the human model (204 of 666 pairs) gains (factor 2.7 to 3.1 against 4.7 to 4.9 µs, each 37-column
+/// solve 3.7 to 4.8 against 6.1 to 6.2; scratch timings, fastest of 1,000 batches, 2026-12-17).
+fn factor_along_the_tree(parent: &[Option<usize>]) -> bool {
+    let n = parent.len();
+    if !parent.iter().enumerate().all(|(i, a)| a.is_none_or(|j| j < i)) {
+        return false;
+    }
+    let depth = |mut i: usize| {
+        let mut d = 0;
+        while let Some(j) = parent[i] {
+            (i, d) = (j, d + 1);
+        }
+        d
+    };
+    let on_a_branch: usize = (0..n).map(depth).sum();
+    2 * on_a_branch <= n * n.saturating_sub(1) / 2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::factor_along_the_tree;
+
+    /// A chain keeps the dense factorisation, a branched tree such as the human's gets the tree's, and a table
+    /// with a parent after its child (which the tree's factorisation cannot walk) keeps the dense one.
+    #[test]
+    fn the_tree_factorisation_is_for_branched_trees() {
+        let chain: Vec<Option<usize>> = (0..12).map(|i: usize| i.checked_sub(1)).collect();
+        assert!(!factor_along_the_tree(&chain));
+        // Two legs of seven from two roots, a trunk of three and two arms and a head on its top.
+        let mut human = vec![None, None];
+        human.extend((0..12).map(Some));
+        human.push(None);
+        human.extend((14..22).map(Some));
+        human.push(Some(19));
+        human.extend((23..29).map(Some));
+        human.push(Some(19));
+        human.extend((30..36).map(Some));
+        assert_eq!(human.len(), 37);
+        assert!(factor_along_the_tree(&human));
+        assert!(!factor_along_the_tree(&[Some(1), None, Some(0), Some(0)]));
+        assert!(factor_along_the_tree(&[None, None, None]));
+    }
 }

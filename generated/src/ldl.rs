@@ -32,7 +32,7 @@ pub(crate) struct LdlFactor<T: Real, const N: usize> {
 /// True when every entry is finite: x · 0 is ±0 for a finite x and NaN otherwise; the comparisons are combined
 /// without branches, so the check vectorises.
 #[inline(always)]
-fn all_finite<T: Real>(xs: &[T]) -> bool {
+pub(crate) fn all_finite<T: Real>(xs: &[T]) -> bool {
     xs.iter().fold(true, |ok, &x| ok & (x * T::zero() == T::zero()))
 }
 
@@ -107,22 +107,41 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
                 x.iter_mut().zip(after).for_each(|(x, &y)| *x -= l_ji * y);
             }
             *row = x;
-            for (column, &x_i) in solution.data.0.iter_mut().zip(x.iter()) {
-                if let Some(slot) = column.get_mut(i) {
-                    *slot = x_i;
-                }
-            }
+            put_row(&mut solution, i, &x);
         }
-        if all_finite(solution.as_slice()) {
-            Ok(solution)
-        } else {
-            Err(DynamicsError::NonFinite)
+        finite(solution)
+    }
+}
+
+/// Writes `row` as row `i` of `solution` (the solves hold their unknowns by rows, the matrices by columns).
+#[inline(always)]
+pub(crate) fn put_row<T: Real, const N: usize, const C: usize>(
+    solution: &mut SMatrix<T, N, C>,
+    i: usize,
+    row: &[T; C],
+) {
+    for (column, &x) in solution.data.0.iter_mut().zip(row.iter()) {
+        if let Some(slot) = column.get_mut(i) {
+            *slot = x;
         }
     }
 }
 
+/// `solution` if every entry is finite, else the error (a solve only subtracts and scales by 1 / d_j > 0, so a
+/// non-finite entry anywhere shows up in it).
+#[inline(always)]
+pub(crate) fn finite<T: Real, const N: usize, const C: usize>(
+    solution: SMatrix<T, N, C>,
+) -> Result<SMatrix<T, N, C>, DynamicsError> {
+    if all_finite(solution.as_slice()) {
+        Ok(solution)
+    } else {
+        Err(DynamicsError::NonFinite)
+    }
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::LdlFactor;
     use crate::{DynamicsError, Real};
     use nalgebra::SMatrix;
@@ -173,11 +192,11 @@ mod tests {
         x
     }
 
-    /// A small deterministic generator (SplitMix64), uniform in [−1, 1).
-    struct Draws(u64);
+    /// A small deterministic generator (SplitMix64), uniform in [−1, 1); `tree_factor.rs`'s tests draw from it too.
+    pub(crate) struct Draws(pub(crate) u64);
 
     impl Draws {
-        fn next(&mut self) -> f64 {
+        pub(crate) fn next(&mut self) -> f64 {
             self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
             let mut z = self.0;
             z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);

@@ -56,6 +56,9 @@ pub(crate) use ldl::LdlFactor;
 
 mod recursion;
 
+mod tree_factor;
+pub(crate) use tree_factor::TreeFactor;
+
 /// Why `forward_dynamics` could not return accelerations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DynamicsError {

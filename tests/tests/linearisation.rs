@@ -99,7 +99,10 @@ fn assert_relative<const R: usize, const C: usize>(
 /// central differences of the generated `generalized_forces`, `input_matrix` and `forward_dynamics`, at random
 /// states of every parameter set.
 macro_rules! check_derivatives {
-    ($m:ident) => {{
+    ($m:ident) => {
+        check_derivatives!($m, bit_for_bit: true)
+    };
+    ($m:ident, bit_for_bit: $exact:expr) => {{
         use generated::$m as m;
         const N: usize = m::DOF;
         let mut rng = SplitMix64::new(13);
@@ -121,7 +124,14 @@ macro_rules! check_derivatives {
                 let f = |q: &SVector<f64, N>, qd: &SVector<f64, N>| {
                     m::forward_dynamics(&p, q, qd, &tau).expect("regular state")
                 };
-                assert_eq!(acc, f(&q, &qd), "{name}: qdd of forward_dynamics_jacobians");
+                // Bit for bit where M is factored densely (`LdlFactor`); to rounding where it is factored along
+                // the tree (`TreeFactor`).
+                let fd = f(&q, &qd);
+                if $exact {
+                    assert_eq!(acc, fd, "{name}: qdd of forward_dynamics_jacobians");
+                } else {
+                    assert!((acc - fd).amax() <= 1e-12 * fd.amax().max(1.0), "{name}: qdd of forward_dynamics_jacobians");
+                }
                 assert_relative(&format!("{name}: dqdd/dq"), &jq, &central_differences(&q, 1e-5, |x| f(x, &qd)));
                 assert_relative(&format!("{name}: dqdd/dqd"), &jqd, &central_differences(&qd, 1e-5, |x| f(&q, x)));
             }
@@ -194,12 +204,19 @@ macro_rules! check_loop_derivatives {
 }
 
 /// One test per model: open models at random states, loop models along their constraint manifold. (The models
-/// whose straight-line linearisation would exceed `codegen::derivative::OPERATION_LIMIT`, `human` and the two
-/// `etmicae`, evaluate theirs by dual numbers at run time; the same finite differences check them.)
+/// whose straight-line linearisation would exceed `codegen::derivative::OPERATION_LIMIT`, the two `etmicae`,
+/// evaluate theirs by dual numbers at run time; the same finite differences check them.)
 macro_rules! derivative_test {
     // The four-bar cut open for the loop test has a coupler that carries no inertia about its own angle's
     // axis, so its mass matrix is singular and it has no forward dynamics; `loop_projection.rs` uses its M, h, g.
     (exo_four_bar_open { $($facts:tt)* }) => {};
+    // The one branched tree, whose `forward_dynamics_jacobians` factors M along the tree (`emit::factor_along_the_tree`).
+    (human { loops: false, $($facts:tt)* }) => {
+        #[test]
+        fn human() {
+            check_derivatives!(human, bit_for_bit: false);
+        }
+    };
     ($m:ident { loops: false, $($facts:tt)* }) => {
         #[test]
         #[allow(non_snake_case)]
