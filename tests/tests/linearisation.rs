@@ -124,13 +124,19 @@ macro_rules! check_derivatives {
                 let f = |q: &SVector<f64, N>, qd: &SVector<f64, N>| {
                     m::forward_dynamics(&p, q, qd, &tau).expect("regular state")
                 };
-                // Bit for bit where M is factored densely (`LdlFactor`); to rounding where it is factored along
-                // the tree (`TreeFactor`).
+                // Bit for bit where M is factored densely (`LdlFactor`). Where it is factored along the tree
+                // (`TreeFactor`), q̈ solves M q̈ = B τ − h − g to rounding: its residual is at the size of the
+                // rounding of M q̈ (the human's M at random states is ill-conditioned, so the two q̈ may differ
+                // by more than 1e-12 of their size).
                 let fd = f(&q, &qd);
                 if $exact {
                     assert_eq!(acc, fd, "{name}: qdd of forward_dynamics_jacobians");
                 } else {
-                    assert!((acc - fd).amax() <= 1e-12 * fd.amax().max(1.0), "{name}: qdd of forward_dynamics_jacobians");
+                    let (mass, rhs) = m::mass_matrix_and_rhs(&p, &q, &qd, &tau);
+                    let residual = (mass * acc - rhs).amax();
+                    let scale = N as f64 * mass.amax() * acc.amax() + rhs.amax();
+                    assert!(residual <= 1e-14 * scale, "{name}: residual of qdd, {residual:e} of {scale:e}");
+                    assert!((acc - fd).amax() <= 1e-10 * fd.amax().max(1.0), "{name}: qdd of forward_dynamics_jacobians");
                 }
                 assert_relative(&format!("{name}: dqdd/dq"), &jq, &central_differences(&q, 1e-5, |x| f(x, &qd)));
                 assert_relative(&format!("{name}: dqdd/dqd"), &jqd, &central_differences(&qd, 1e-5, |x| f(&q, x)));
