@@ -199,6 +199,129 @@ fn set<T: Number, const N: usize>(matrix: &mut SMatrix<T, N, N>, at: (usize, usi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use core::sync::atomic::{AtomicUsize, Ordering};
+    use nalgebra::SVector;
+
+    /// Additions (and subtractions), multiplications, divisions, sines-and-cosines and negations performed by
+    /// [`Counted`] values.
+    static COUNTS: [AtomicUsize; 5] = [const { AtomicUsize::new(0) }; 5];
+
+    fn tally(kind: usize, n: usize) {
+        if let Some(c) = COUNTS.get(kind) {
+            c.fetch_add(n, Ordering::Relaxed);
+        }
+    }
+
+    fn take_counts() -> [usize; 5] {
+        COUNTS.each_ref().map(|c| c.swap(0, Ordering::Relaxed))
+    }
+
+    /// An `f64` that counts the operations done on it (only the test below uses it, so the counts are its own).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    struct Counted(f64);
+
+    impl core::ops::Add for Counted {
+        type Output = Counted;
+        fn add(self, o: Counted) -> Counted {
+            tally(0, 1);
+            Counted(self.0 + o.0)
+        }
+    }
+
+    impl core::ops::Sub for Counted {
+        type Output = Counted;
+        fn sub(self, o: Counted) -> Counted {
+            tally(0, 1);
+            Counted(self.0 - o.0)
+        }
+    }
+
+    impl core::ops::Mul for Counted {
+        type Output = Counted;
+        fn mul(self, o: Counted) -> Counted {
+            tally(1, 1);
+            Counted(self.0 * o.0)
+        }
+    }
+
+    impl core::ops::Div for Counted {
+        type Output = Counted;
+        fn div(self, o: Counted) -> Counted {
+            tally(2, 1);
+            Counted(self.0 / o.0)
+        }
+    }
+
+    impl core::ops::Neg for Counted {
+        type Output = Counted;
+        fn neg(self) -> Counted {
+            tally(4, 1);
+            Counted(-self.0)
+        }
+    }
+
+    impl Number for Counted {
+        fn lit(x: f64) -> Counted {
+            Counted(x)
+        }
+
+        fn sincos(self) -> (Counted, Counted) {
+            tally(3, 1);
+            let (s, c) = self.0.sincos();
+            (Counted(s), Counted(c))
+        }
+
+        fn sincos_array<const M: usize>(x: [Counted; M]) -> ([Counted; M], [Counted; M]) {
+            tally(3, M);
+            let (s, c) = f64::sincos_array(x.map(|v| v.0));
+            (s.map(Counted), c.map(Counted))
+        }
+
+        fn fmuladd(a: Counted, b: Counted, c: Counted) -> Counted {
+            tally(0, 1);
+            tally(1, 1);
+            Counted(f64::fmuladd(a.0, b.0, c.0))
+        }
+    }
+
+    /// The operations `linearisation_vectors` and the loops here perform, counted as they run, are those the
+    /// generator reports in `OPERATION_COUNTS` (and the equations files), where `codegen::tree_derivatives`
+    /// writes down the loops' counts by hand. The generator counts a negation only where it stands alone (the
+    /// negation of a sum of negated terms), not where it is folded into a subtraction or a multiply-add, so the
+    /// straight-line count lies between the operations performed without and with the negations; the loops'
+    /// count, which leaves out the negations of the derivatives' entries, is exact. For the two models with the
+    /// looped recursion, a chain and a branched tree.
+    #[test]
+    fn the_reported_operation_counts_are_those_performed() {
+        macro_rules! check {
+            ($m:ident) => {{
+                use crate::models::$m as m;
+                let name = stringify!($m);
+                let reported =
+                    |f: &str| m::OPERATION_COUNTS.iter().find(|(g, _, _)| *g == f).map(|&(_, ops, _)| ops).unwrap_or(0);
+                let p = m::PARAMETER_SETS[0].1.map(Counted);
+                let q = SVector::<f64, { m::NQ }>::from_fn(|i, _| 0.3 + 0.1 * i as f64).map(Counted);
+                let qd = SVector::<f64, { m::DOF }>::from_fn(|i, _| 0.2 - 0.05 * i as f64).map(Counted);
+                let qdd = qd.map(|x| Counted(2.0 * x.0));
+                let tau = SVector::<f64, { m::NU }>::from_fn(|i, _| 1.0 + i as f64).map(Counted);
+                take_counts();
+                let _ = m::linearisation_vectors(&p, &q, &qd, &qdd);
+                let [adds, muls, divs, trig, negs] = take_counts();
+                let vectors = adds + muls + divs + trig;
+                let _ = m::linearisation_terms(&p, &q, &qd, &qdd, &tau);
+                let terms: usize = take_counts().iter().take(4).sum();
+                let (reported_vectors, reported_terms) =
+                    (reported("linearisation_vectors"), reported("linearisation_terms"));
+                assert!(
+                    (vectors..=vectors + negs).contains(&reported_vectors),
+                    "{name}: linearisation_vectors reports {reported_vectors}, performs {vectors} and {negs} negations"
+                );
+                assert_eq!(terms - vectors, reported_terms - reported_vectors, "{name}: the loops");
+            }};
+        }
+        check!(chain_12);
+        check!(human);
+    }
 
     /// A body on a slider of unit mass at rest at O, seen by one prismatic joint along x: M is its mass, and with
     /// gravity's acceleration in Ψ̈ only (no velocity) ∂Q/∂q̇ is zero. A second joint on another branch leaves
