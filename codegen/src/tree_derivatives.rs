@@ -274,10 +274,7 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<(Linearisation, Recur
             subtree[pa] = sum;
         }
     }
-    let mut at_body = vec![None; nb];
-    for (x, jv) in vectors.iter().enumerate() {
-        at_body[jv.body] = Some(x);
-    }
+    let above = moving_ancestors(&joints, &vectors);
     let mut out = Linearisation { mass_matrix: vec![zero; n * n], dq: vec![zero; n * n], dqd: vec![zero; n * n] };
     // Each joint's vectors, then at once its pairs with itself and its ancestors (whose vectors of the forward
     // pass are ready), so that the emitted code uses the subtree's vectors right after computing them.
@@ -296,9 +293,9 @@ pub fn linearise(p: &mut Program, model: &Model) -> Option<(Linearisation, Recur
         let ipd2 = twice6(p, &ipd);
         let delta = add6(p, &bs, &ipd2);
         vectors[x] = JointVectors { alpha, beta, gamma, delta, ..vectors[x] };
-        row(p, &joints, &vectors, &at_body, x, n, &mut out)?;
+        row(p, &joints, &vectors, &above, x, n, &mut out)?;
     }
-    let recursion = looped(&joints, &bodies, &vectors, &at_body, n)?;
+    let recursion = looped(&joints, &bodies, &vectors, &above, n)?;
     Some((out, recursion))
 }
 
@@ -308,7 +305,7 @@ fn looped(
     joints: &[JointNodes],
     bodies: &[Subtree],
     vectors: &[JointVectors],
-    at_body: &[Option<usize>],
+    above_vector: &[Option<usize>],
     n: usize,
 ) -> Option<Recursion> {
     let terms: Vec<usize> = bodies
@@ -329,17 +326,13 @@ fn looped(
     let mut by_rate = vec![Vec::new(); n];
     let mut body = vec![0; n];
     let mut above = vec![None; n];
-    for jv in vectors {
+    for (jv, up) in vectors.iter().zip(above_vector) {
         let r = joints[jv.body].rate?;
         body[r] = jv.body;
-        let mut up = joints[jv.body].parent;
-        while let Some(b) = up {
-            if at_body[b].is_some() {
-                above[r] = joints[b].rate;
-                break;
-            }
-            up = joints[b].parent;
-        }
+        above[r] = match up {
+            Some(y) => Some(joints[vectors[*y].body].rate?),
+            None => None,
+        };
         by_rate[r] = jv.s.iter().chain(&jv.psi_d).chain(&jv.psi_dd).copied().collect();
     }
     // The loops' operations as `generated::recursion` performs them: 28 sums per child body; per joint α (24
@@ -440,7 +433,7 @@ fn row(
     p: &mut Program,
     joints: &[JointNodes],
     vectors: &[JointVectors],
-    at_body: &[Option<usize>],
+    above: &[Option<usize>],
     xi: usize,
     n: usize,
     out: &mut Linearisation,
@@ -450,32 +443,53 @@ fn row(
     let i = joints[vi.body].rate?;
     let two_alpha = twice6(p, &vi.alpha);
     let beta6 = join(vi.beta, [zero; 3]);
-    let mut at = Some(vi.body);
-    while let Some(b) = at {
-        if let Some(xj) = at_body[b] {
-            let vj = &vectors[xj];
-            let j = joints[vj.body].rate?;
-            let a = dot(p, &vi.alpha, &vj.psi_dd);
-            let b2 = dot(p, &beta6, &vj.psi_d);
-            let d = p.add(a, b2);
-            out.dq[i * n + j] = p.neg(d);
-            let a = dot(p, &beta6, &vj.s);
-            let b2 = dot(p, &two_alpha, &vj.psi_d);
-            let d = p.add(a, b2);
-            out.dqd[i * n + j] = p.neg(d);
-            out.mass_matrix[i * n + j] = dot(p, &vi.alpha, &vj.s);
-            if xj != xi {
-                // Row j of joint i beyond it.
-                let d = dot(p, &vj.s, &vi.gamma);
-                out.dq[j * n + i] = p.neg(d);
-                let d = dot(p, &vj.s, &vi.delta);
-                out.dqd[j * n + i] = p.neg(d);
-                out.mass_matrix[j * n + i] = out.mass_matrix[i * n + j];
-            }
+    let mut at = Some(xi);
+    while let Some(xj) = at {
+        let vj = &vectors[xj];
+        let j = joints[vj.body].rate?;
+        let a = dot(p, &vi.alpha, &vj.psi_dd);
+        let b2 = dot(p, &beta6, &vj.psi_d);
+        let d = p.add(a, b2);
+        out.dq[i * n + j] = p.neg(d);
+        let a = dot(p, &beta6, &vj.s);
+        let b2 = dot(p, &two_alpha, &vj.psi_d);
+        let d = p.add(a, b2);
+        out.dqd[i * n + j] = p.neg(d);
+        out.mass_matrix[i * n + j] = dot(p, &vi.alpha, &vj.s);
+        if xj != xi {
+            // Row j of joint i beyond it.
+            let d = dot(p, &vj.s, &vi.gamma);
+            out.dq[j * n + i] = p.neg(d);
+            let d = dot(p, &vj.s, &vi.delta);
+            out.dqd[j * n + i] = p.neg(d);
+            out.mass_matrix[j * n + i] = out.mass_matrix[i * n + j];
         }
-        at = joints[b].parent;
+        at = above[xj];
     }
     Some(())
+}
+
+/// Per joint (by its index in `vectors`), the joint nearest above it that moves: the first body with a rate on
+/// the way up from its body's parent, or `None` below a root. `row` walks these up, and the looped form's
+/// `above` table is this one by rate.
+fn moving_ancestors(joints: &[JointNodes], vectors: &[JointVectors]) -> Vec<Option<usize>> {
+    let mut at_body = vec![None; joints.len()];
+    for (x, jv) in vectors.iter().enumerate() {
+        at_body[jv.body] = Some(x);
+    }
+    vectors
+        .iter()
+        .map(|jv| {
+            let mut up = joints[jv.body].parent;
+            while let Some(b) = up {
+                if at_body[b].is_some() {
+                    return at_body[b];
+                }
+                up = joints[b].parent;
+            }
+            None
+        })
+        .collect()
 }
 
 #[cfg(test)]
