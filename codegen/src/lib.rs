@@ -204,7 +204,10 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         format!("Generated from `{}`; the equations are in `generated/equations/{}.md`.", model.file, model.name),
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
-    let rust = render::rust_file(&model.file, &doc, items);
+    let rust = render::rust_file(&model.file, &doc, items).map_err(|e| {
+        ModelError::new(format!("internal error: {e}"), None)
+            .hint("this is a bug in the generator, not in the model; please report it with the model file")
+    })?;
     let equations = report::equations_file(
         model,
         derivation.as_ref(),
@@ -232,8 +235,9 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
 /// The macro calls `$callback!(name { loops: .., coordinates: [..], velocities: [..] })` once per model, in name
 /// order: `loops` says whether the model has loop constraints, `coordinates` names the coordinates of `q` and
 /// `velocities` the independent ones, as string literals, so that a callback can select models by their shape
-/// with literal patterns (simulate's plants take the models whose independent coordinates are q1 and q4).
-pub fn models_index(models: &[&Model]) -> String {
+/// with literal patterns (simulate's plants take the models whose independent coordinates are q1 and q4). An
+/// error only for a bug of the emitter (`render::rust_file`).
+pub fn models_index(models: &[&Model]) -> Result<String, String> {
     let mut models = models.to_vec();
     models.sort_by(|a, b| a.name.cmp(&b.name));
     let mods: Vec<proc_macro2::Ident> = models.iter().map(|m| quote::format_ident!("{}", m.name)).collect();
