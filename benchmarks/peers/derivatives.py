@@ -19,9 +19,12 @@ dynamic parameters) for Pinocchio's, both against rnea, since the two regressors
 Two tables: the median of REPEATS timed loops on each side (ours: batches of about 2 ms; Pinocchio's: loops of
 about 0.2 s), and each side's fastest of 2,000 short batches of about 20 µs. This machine's speed drifts by up
 to 1.7 times within minutes, and the two sides are timed one after the other, so the medians' ratio moves with
-the drift; a short batch that no other job stretched is the code's own cost, on both sides alike.
+the drift; a short batch that no other job stretched is the code's own cost, on both sides alike. Even so the
+drift can last longer than one side's batches (Pinocchio's fastest batches have read 30 % slower than its own
+medians of seconds before), so `--rounds K` times the two programs alternately K times per model and reports
+the median of each side's medians and the fastest of its fastest batches, with every round in the JSON.
 
-Run it through the peers' virtual environment: `benchmarks/peers/run derivatives [--repeats 5]`.
+Run it through the peers' virtual environment: `benchmarks/peers/run derivatives [--repeats 5] [--rounds 3]`.
 """
 
 import argparse
@@ -36,8 +39,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import peers  # noqa: E402  (the compiler flags, the wheel's layout and the run helper)
 import urdf_pinocchio as up  # noqa: E402  (the chain builder, the model description and the C++ timer)
 
-# The human's `linearisation_terms` is forward mode at run time (dual numbers), past the operation limit of the
-# straight-line programs; it is checked like the others.
 MODELS = ["chain_12", "ur5", "panda", "human"]
 TOLERANCE = 1e-9
 
@@ -61,7 +62,27 @@ def relative(ours, theirs):
     return float(np.abs(ours - theirs).max() / max(1.0, np.abs(theirs).max()))
 
 
-def compare(name, repeats, exe):
+def timings(ours, theirs):
+    """One round's timings: each side's medians and fastest batches of the three functions."""
+    return {
+        "ours_ns": [ours["ns_linearisation_terms"], ours["ns_forward_dynamics_jacobians"], ours["ns_regressor"]],
+        "pinocchio_ns": [theirs["ns_rnea_derivatives"], theirs["ns_aba_derivatives"], theirs["ns_regressor"]],
+        "ours_fastest_ns": ours["fastest_ns"],
+        "pinocchio_fastest_ns": theirs["fastest_ns"],
+    }
+
+
+def combined(rounds):
+    """The rounds' timings together: the median of each side's medians, the fastest of its fastest batches."""
+    out = {}
+    for key in ("ours_ns", "pinocchio_ns"):
+        out[key] = [float(np.median([r[key][k] for r in rounds])) for k in range(3)]
+    for key in ("ours_fastest_ns", "pinocchio_fastest_ns"):
+        out[key] = [min(r[key][k] for r in rounds) for k in range(3)]
+    return out
+
+
+def compare(name, repeats, rounds, exe):
     model, index, gravity = pinocchio_model(name)
     n = model.nv
     out = peers.cargo(["derivatives", name, "--batches", str(repeats)], f"ours (benchmarks derivatives {name})")
@@ -95,12 +116,19 @@ def compare(name, repeats, exe):
     worst = max(errors.values())
     if worst > TOLERANCE:
         raise peers.Failure(f"{name}: ours and Pinocchio differ: " + ", ".join(f"{k} {v:.1e}" for k, v in errors.items()))
+    # Further rounds, the two programs alternately, for the timings only (the values were checked above).
+    each = [timings(ours, theirs)]
+    for _ in range(rounds - 1):
+        out = peers.cargo(["derivatives", name, "--batches", str(repeats)], f"ours (benchmarks derivatives {name})")
+        again = json.loads(out[out.find("{"):])
+        theirs_again = json.loads(
+            peers.run([exe, desc, str(repeats), "derivatives", state_path], f"pinocchio derivatives, {name}")
+        )
+        each.append(timings(again, theirs_again))
     return {
         "dof": n,
-        "ours_ns": [ours["ns_linearisation_terms"], ours["ns_forward_dynamics_jacobians"], ours["ns_regressor"]],
-        "pinocchio_ns": [theirs["ns_rnea_derivatives"], theirs["ns_aba_derivatives"], theirs["ns_regressor"]],
-        "ours_fastest_ns": ours["fastest_ns"],
-        "pinocchio_fastest_ns": theirs["fastest_ns"],
+        **combined(each),
+        "rounds": each,
         "ours_ops": [ours["ops_linearisation_terms"], ours["ops_regressor"]],
         "worst_relative_difference": worst,
         "errors": errors,
@@ -116,13 +144,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=5, help="timed loops per function (median reported)")
     ap.add_argument("--models", default=",".join(MODELS), help="comma-separated models (default: %(default)s)")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="time ours and Pinocchio alternately this many times per model (default: %(default)s)")
     a = ap.parse_args()
+    if a.rounds < 1:
+        ap.error("--rounds must be at least 1")
     os.makedirs(peers.BUILD, exist_ok=True)
     exe = up.build_timer()
     load = os.getloadavg()[0]
     results = {}
     for name in a.models.split(","):
-        results[name] = compare(name, a.repeats, exe)
+        results[name] = compare(name, a.repeats, a.rounds, exe)
         print(f"{name}: agrees with Pinocchio to {results[name]['worst_relative_difference']:.1e}", flush=True)
     results["load_average_start"] = load
     results["load_average_end"] = os.getloadavg()[0]
@@ -137,7 +169,11 @@ def main():
         r = results[name]
         print(f"| {name} | {r['dof']} | " + ratio_cells(r["ours_ns"], r["pinocchio_ns"])
               + f" | {r['ours_ops'][0]}, {r['ours_ops'][1]} |")
-    print("\nThe same, each side's fastest of 2,000 short batches (about 20 µs each):\n")
+    if a.rounds > 1:
+        print(f"\nThe medians are the median over {a.rounds} alternated rounds of each side's median; every round's "
+              "timings are in benchmarks/peers/build/derivatives.json.")
+    print("\nThe same, each side's fastest of 2,000 short batches (about 20 µs each)"
+          + (f", the fastest over {a.rounds} rounds" if a.rounds > 1 else "") + ":\n")
     print("| model | lin. ours ns | RNEA der. ns | ratio | fd. Jacobians ours ns | ABA der. ns | ratio "
           "| Y ours ns | Y Pinocchio ns | ratio |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
