@@ -44,9 +44,15 @@ pub fn catching<T>(doing: &str, f: impl FnOnce() -> T) -> Result<T> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
         let (message, backtrace) = describe(payload.as_ref());
         let backtrace = backtrace.map(|b| format!("\n{b}")).unwrap_or_default();
-        anyhow!(
-            "internal error in the generator while {doing}: {message} — this is a bug in the generator, please \
-             report it with the model file; nothing was written{backtrace}"
-        )
+        anyhow!("{}{backtrace}", internal_error(doing, &message))
     })
+}
+
+/// The message of a bug in the generator met while `doing`: a panic ([`catching`]) or an error that the
+/// generator itself returns as internal (an emitter that built invalid Rust).
+pub fn internal_error(doing: &str, message: &str) -> String {
+    format!(
+        "internal error in the generator while {doing}: {message} — this is a bug in the generator, please report \
+         it with the model file; nothing was written"
+    )
 }

@@ -242,7 +242,7 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
     let index_path = root.join("generated/src/models.rs");
     let models: Vec<&codegen::Model> = parsed.iter().map(|(m, _)| m).collect();
     let index = guard::catching("writing the module index", || codegen::models_index(&models))?
-        .map_err(|e| anyhow::anyhow!("internal error in the generator while writing the module index: {e}"))?;
+        .map_err(|e| anyhow::anyhow!(guard::internal_error("writing the module index", &e)))?;
 
     // Orphans: generated files that no model produces any more.
     let mut orphans = Vec::new();
