@@ -45,7 +45,7 @@ fn ns_per_call<R>(batches: usize, reading: Reading, mut f: impl FnMut() -> R) ->
     }
 }
 
-fn timings(batches: usize, fastest: Reading) {
+fn timings(batches: usize, reading: Reading) {
     macro_rules! time_model {
         ($m:ident $($facts:tt)*) => {{
             use models::$m as m;
@@ -56,22 +56,22 @@ fn timings(batches: usize, fastest: Reading) {
             let rows = [
                 (
                     "mass_matrix",
-                    ns_per_call(batches, fastest, || m::mass_matrix(black_box(&p), black_box(&q))),
+                    ns_per_call(batches, reading, || m::mass_matrix(black_box(&p), black_box(&q))),
                     ops(c, "mass_matrix"),
                 ),
                 (
                     "bias",
-                    ns_per_call(batches, fastest, || m::bias(black_box(&p), black_box(&q), black_box(&qd))),
+                    ns_per_call(batches, reading, || m::bias(black_box(&p), black_box(&q), black_box(&qd))),
                     ops(c, "bias"),
                 ),
                 (
                     "gravity",
-                    ns_per_call(batches, fastest, || m::gravity(black_box(&p), black_box(&q))),
+                    ns_per_call(batches, reading, || m::gravity(black_box(&p), black_box(&q))),
                     ops(c, "gravity"),
                 ),
                 (
                     "mass_matrix+bias+gravity",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         let (p, q, qd) = (black_box(&p), black_box(&q), black_box(&qd));
                         (m::mass_matrix(p, q), m::bias(p, q, qd), m::gravity(p, q))
                     }),
@@ -79,7 +79,7 @@ fn timings(batches: usize, fastest: Reading) {
                 ),
                 (
                     "mass_matrix_bias_gravity",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd))
                     }),
                     ops(c, "mass_matrix_bias_gravity"),
@@ -88,7 +88,7 @@ fn timings(batches: usize, fastest: Reading) {
                 // in: parameter-only subexpressions fold at compile time.
                 (
                     "mass_matrix+bias+gravity@const",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         let (q, qd) = (black_box(&q), black_box(&qd));
                         (m::mass_matrix(&p, q), m::bias(&p, q, qd), m::gravity(&p, q))
                     }),
@@ -96,7 +96,7 @@ fn timings(batches: usize, fastest: Reading) {
                 ),
                 (
                     "mass_matrix_bias_gravity@const",
-                    ns_per_call(batches, fastest, || m::mass_matrix_bias_gravity(&p, black_box(&q), black_box(&qd))),
+                    ns_per_call(batches, reading, || m::mass_matrix_bias_gravity(&p, black_box(&q), black_box(&qd))),
                     ops(c, "mass_matrix_bias_gravity"),
                 ),
                 // Single precision, with the parameter set and the state rounded to f32.
@@ -105,7 +105,7 @@ fn timings(batches: usize, fastest: Reading) {
                     {
                         let p32 = p.cast::<f32>();
                         let (q32, qd32) = (q.cast::<f32>(), qd.cast::<f32>());
-                        ns_per_call(batches, fastest, || {
+                        ns_per_call(batches, reading, || {
                             m::mass_matrix_bias_gravity(black_box(&p32), black_box(&q32), black_box(&qd32))
                         })
                     },
@@ -113,21 +113,21 @@ fn timings(batches: usize, fastest: Reading) {
                 ),
                 (
                     "inverse_dynamics",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::generalized_forces(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))
                     }),
                     ops(c, "generalized_forces"),
                 ),
                 (
                     "mass_matrix_and_rhs",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::mass_matrix_and_rhs(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))
                     }),
                     ops(c, "mass_matrix_and_rhs"),
                 ),
                 (
                     "forward_dynamics",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::forward_dynamics(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))
                     }),
                     ops(c, "mass_matrix_and_rhs"),
@@ -136,7 +136,7 @@ fn timings(batches: usize, fastest: Reading) {
                 // file says so; counted lane by lane there).
                 (
                     "linearisation_terms",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::linearisation_terms(
                             black_box(&p),
                             black_box(&q),
@@ -149,14 +149,14 @@ fn timings(batches: usize, fastest: Reading) {
                 ),
                 (
                     "regressor",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))
                     }),
                     ops(c, "regressor"),
                 ),
                 (
                     "base_regressor",
-                    ns_per_call(batches, fastest, || {
+                    ns_per_call(batches, reading, || {
                         m::base_regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))
                     }),
                     ops(c, "base_regressor"),
@@ -260,7 +260,7 @@ fn derivatives(model: &str, batches: usize) -> bool {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let fastest = if args.iter().any(|a| a == "--short") {
+    let reading = if args.iter().any(|a| a == "--short") {
         Reading::Short
     } else if args.iter().any(|a| a == "--fastest") {
         Reading::Fastest
@@ -269,9 +269,9 @@ fn main() -> ExitCode {
     };
     let rest: Vec<&str> = args.iter().map(String::as_str).filter(|a| *a != "--fastest" && *a != "--short").collect();
     match rest.as_slice() {
-        ["ns"] => timings(7, fastest),
+        ["ns"] => timings(7, reading),
         ["ns", "--batches", k] => match k.parse::<usize>() {
-            Ok(k) if k > 0 => timings(k, fastest),
+            Ok(k) if k > 0 => timings(k, reading),
             _ => {
                 eprintln!("error: --batches takes a positive integer, not `{k}`");
                 return ExitCode::from(2);
