@@ -10,11 +10,19 @@ pub struct ModelError {
     pub message: String,
     pub span: Option<Range<usize>>,
     pub hint: Option<String>,
+    /// A bug of the generator met while deriving or emitting the model, not a mistake in the model file: the
+    /// caller reports it as an internal error that names the model, not as something to fix in the file.
+    pub internal: bool,
 }
 
 impl ModelError {
     pub fn new(message: impl Into<String>, span: Option<Range<usize>>) -> ModelError {
-        ModelError { message: message.into(), span, hint: None }
+        ModelError { message: message.into(), span, hint: None, internal: false }
+    }
+
+    /// A bug of the generator (see [`ModelError::internal`]), with no place in the model file.
+    pub fn internal(message: impl Into<String>) -> ModelError {
+        ModelError { message: message.into(), span: None, hint: None, internal: true }
     }
 
     pub fn hint(mut self, hint: impl Into<String>) -> ModelError {

@@ -204,10 +204,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         format!("Generated from `{}`; the equations are in `generated/equations/{}.md`.", model.file, model.name),
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
-    let rust = render::rust_file(&model.file, &doc, items).map_err(|e| {
-        ModelError::new(format!("internal error: {e}"), None)
-            .hint("this is a bug in the generator, not in the model; please report it with the model file")
-    })?;
+    let rust = render::rust_file(&model.file, &doc, items).map_err(ModelError::internal)?;
     let equations = report::equations_file(
         model,
         derivation.as_ref(),

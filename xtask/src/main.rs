@@ -147,8 +147,19 @@ fn generate(model: &codegen::Model, text: &str) -> Result<Option<codegen::Genera
         }
         codegen::generate(model)
     })?;
+    outcome(model, text, generated)
+}
+
+/// What [`generate`] makes of the generator's answer: the files; a model error printed, as `Ok(None)`; or, for
+/// an error the generator marks as its own bug, the internal-error message that names the model, as an `Err`.
+fn outcome(
+    model: &codegen::Model,
+    text: &str,
+    generated: std::result::Result<codegen::Generated, codegen::ModelError>,
+) -> Result<Option<codegen::Generated>> {
     match generated {
         Ok(g) => Ok(Some(g)),
+        Err(e) if e.internal => bail!(guard::internal_error(&format!("generating {}", model.file), &e.message)),
         Err(e) => {
             eprint!("{}", codegen::ModelErrors { file: model.file.clone(), source: text.to_string(), errors: vec![e] });
             Ok(None)
@@ -313,4 +324,23 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         started.elapsed().as_secs_f64()
     );
     Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    /// An error that the generator marks as its own bug becomes the internal-error message that names the model
+    /// (not "fix the model file"); any other model error is printed and gives `Ok(None)`.
+    #[test]
+    fn an_internal_error_names_the_model_and_is_not_a_model_error() {
+        let text = include_str!("../../models/exo_parallel.toml");
+        let model = codegen::parse_model("models/exo_parallel.toml", text).expect("a shipped model parses");
+        let bug = codegen::ModelError::internal("the emitter built invalid Rust for models/exo_parallel.toml: oops");
+        let message = super::outcome(&model, text, Err(bug)).expect_err("a generator bug is an error").to_string();
+        let want = "internal error in the generator while generating models/exo_parallel.toml: the emitter built \
+                    invalid Rust for models/exo_parallel.toml: oops — this is a bug in the generator";
+        assert!(message.starts_with(want), "{message}");
+        assert!(message.ends_with("nothing was written"), "{message}");
+        let mistake = codegen::ModelError::new("a mistake in the model", None);
+        assert!(super::outcome(&model, text, Err(mistake)).expect("a model error is printed").is_none());
+    }
 }
