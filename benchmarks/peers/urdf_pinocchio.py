@@ -9,8 +9,10 @@ is not Pinocchio's depth-first order. Then it times crba + nonLinearEffects per 
 `mass_matrix_bias_gravity` from `benchmarks ns` and `benchmarks ns --short`, in the same run: a table of the
 ratios of the medians and of the fastest short batches (about 20 µs each, 2,000 of them on each side).
 
-Run it through the peers' virtual environment: `benchmarks/peers/run urdf [--no-timing] [--repeats 7]` from the
-workspace root (README.md, "The URDF robots").
+Run it through the peers' virtual environment: `benchmarks/peers/run urdf [--no-timing] [--repeats 7] [--rounds K]`
+from the workspace root (README.md, "The URDF robots"). With `--rounds K` Pinocchio and ours are timed alternately
+K times (each round printed); the result is the median of each side's medians and the fastest of its fastest
+batches, every round kept in the JSON.
 
 The reference file format (text, so that the Rust test needs no JSON dependency): '#' lines are comments;
 every other line is a key followed by whitespace-separated values:
@@ -206,32 +208,8 @@ def check_description(model, desc_path, exe):
     assert err < 1e-12 * max(1, np.abs(nle).max()), f"the C++ rebuild of the model differs by {err:g}"
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--no-timing", action="store_true", help="only write the reference files")
-    ap.add_argument("--repeats", type=int, default=7, help="timed loops per robot (median reported)")
-    a = ap.parse_args()
-    reference("chain_2")
-    models = [(robot,) + reference(robot) for robot in ROBOTS]
-    if a.no_timing:
-        return
-    os.makedirs(peers.BUILD, exist_ok=True)
-    exe = build_timer()
-    load = os.getloadavg()[0]
-    results = {}
-    for robot, _, model in models:
-        desc = os.path.join(peers.BUILD, f"pinocchio_{robot}.txt")
-        with open(desc, "w") as fh:
-            fh.write(model_description(model))
-        check_description(model, desc, exe)
-        r = json.loads(peers.run([exe, desc, str(a.repeats)], f"pinocchio timing, {robot}"))
-        results[robot] = {"nv": model.nv, "ns": r["ns"], "ns_all": r["ns_all"], "iters": r["iters"],
-                          "fastest": r["fastest"]}
-        print(f"{robot}: nv = {model.nv}, Pinocchio crba + nonLinearEffects {r['ns']:.0f} ns per call "
-              f"(median of {a.repeats} loops of {r['iters']} calls; all: "
-              + ", ".join(f"{x:.0f}" for x in r["ns_all"]) + f"; fastest short batch {r['fastest']:.0f})",
-              flush=True)
-    # Ours in the same run, both ways: the median batch and the fastest of 2,000 short batches.
+def ours_timing():
+    """Ours, `mass_matrix_bias_gravity` of each robot, both ways: the median batch and the fastest short batch."""
     ours = {}
     for reading in ([], ["--short"]):
         out = peers.cargo(["ns"] + reading, "ours (benchmarks ns " + " ".join(reading) + ")")
@@ -239,15 +217,77 @@ def main():
             f = line.split("\t")
             if len(f) >= 3 and f[0] in ROBOTS and f[1] == "mass_matrix_bias_gravity":
                 ours.setdefault(f[0], {})["short" if reading else "median"] = float(f[2])
-    print("\n| robot | dof | ours `mass_matrix_bias_gravity` ns (median, fastest) "
-          "| Pinocchio crba + nle ns (median, fastest) | ratio of medians | ratio of fastest |")
-    print("|---|---:|---:|---:|---:|---:|")
+    return ours
+
+
+def table(ours, pinocchio):
+    """The ratios of one round, or of the rounds combined, as a markdown table."""
+    lines = ["| robot | dof | ours `mass_matrix_bias_gravity` ns (median, fastest) "
+             "| Pinocchio crba + nle ns (median, fastest) | ratio of medians | ratio of fastest |",
+             "|---|---:|---:|---:|---:|---:|"]
     for robot in ROBOTS:
-        o, p = ours.get(robot, {}), results[robot]
+        o, p = ours.get(robot, {}), pinocchio[robot]
         if "median" in o and "short" in o:
-            results[robot]["ours"] = o
-            print(f"| {robot} | {p['nv']} | {o['median']:.0f}, {o['short']:.0f} | {p['ns']:.0f}, {p['fastest']:.0f} "
-                  f"| {o['median'] / p['ns']:.2f} | {o['short'] / p['fastest']:.2f} |")
+            lines.append(f"| {robot} | {p['nv']} | {o['median']:.0f}, {o['short']:.0f} | {p['ns']:.0f}, "
+                         f"{p['fastest']:.0f} | {o['median'] / p['ns']:.2f} | {o['short'] / p['fastest']:.2f} |")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--no-timing", action="store_true", help="only write the reference files")
+    ap.add_argument("--repeats", type=int, default=7, help="timed loops per robot (median reported)")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="time Pinocchio and ours alternately this many times (median of the medians, fastest of "
+                         "the fastest batches)")
+    a = ap.parse_args()
+    if a.rounds < 1:
+        ap.error("--rounds must be at least 1")
+    reference("chain_2")
+    models = [(robot,) + reference(robot) for robot in ROBOTS]
+    if a.no_timing:
+        return
+    os.makedirs(peers.BUILD, exist_ok=True)
+    exe = build_timer()
+    load = os.getloadavg()[0]
+    descriptions = {}
+    for robot, _, model in models:
+        desc = os.path.join(peers.BUILD, f"pinocchio_{robot}.txt")
+        with open(desc, "w") as fh:
+            fh.write(model_description(model))
+        check_description(model, desc, exe)
+        descriptions[robot] = desc
+    # Pinocchio, then ours, in each round: on a machine whose speed drifts over minutes, alternating them keeps
+    # both sides' readings from the same phases.
+    rounds = []
+    for k in range(a.rounds):
+        pinocchio = {}
+        for robot, _, model in models:
+            r = json.loads(peers.run([exe, descriptions[robot], str(a.repeats)], f"pinocchio timing, {robot}"))
+            pinocchio[robot] = {"nv": model.nv, "ns": r["ns"], "ns_all": r["ns_all"], "iters": r["iters"],
+                                "fastest": r["fastest"]}
+            print(f"{robot}: nv = {model.nv}, Pinocchio crba + nonLinearEffects {r['ns']:.0f} ns per call "
+                  f"(median of {a.repeats} loops of {r['iters']} calls; all: "
+                  + ", ".join(f"{x:.0f}" for x in r["ns_all"]) + f"; fastest short batch {r['fastest']:.0f})",
+                  flush=True)
+        ours = ours_timing()
+        rounds.append({"pinocchio": pinocchio, "ours": ours})
+        if a.rounds > 1:
+            print(f"\nRound {k + 1} of {a.rounds}:\n\n" + table(ours, pinocchio) + "\n", flush=True)
+    combined_pin = {robot: {"nv": rounds[0]["pinocchio"][robot]["nv"],
+                            "ns": float(np.median([r["pinocchio"][robot]["ns"] for r in rounds])),
+                            "fastest": min(r["pinocchio"][robot]["fastest"] for r in rounds)} for robot in ROBOTS}
+    combined_ours = {}
+    for robot in ROBOTS:
+        if all("median" in r["ours"].get(robot, {}) and "short" in r["ours"].get(robot, {}) for r in rounds):
+            combined_ours[robot] = {"median": float(np.median([r["ours"][robot]["median"] for r in rounds])),
+                                    "short": min(r["ours"][robot]["short"] for r in rounds)}
+    if a.rounds > 1:
+        print(f"The {a.rounds} rounds together (the median of each side's medians, the fastest of its fastest "
+              "batches):\n")
+    print(table(combined_ours, combined_pin))
+    results = {robot: dict(combined_pin[robot], ours=combined_ours.get(robot)) for robot in ROBOTS}
+    results["rounds"] = rounds
     results["load_average_start"] = load
     results["load_average_end"] = os.getloadavg()[0]
     with open(os.path.join(peers.BUILD, "urdf_timing.json"), "w") as fh:
