@@ -1218,8 +1218,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
 
     // Coordinates and inputs become local variables of the emitted code: keep them clear of its own names.
     let coordinate_names: Vec<String> = cx.coordinates.iter().map(|c| c.name.clone()).collect();
-    let mut locals: Vec<String> =
-        ["p", "q", "qd", "qdd", "tau", "m", "rhs", "fma", "zero"].iter().map(|s| s.to_string()).collect();
+    let mut locals: Vec<String> = EMITTED_LOCALS.iter().map(|s| s.to_string()).collect();
     for c in &coordinate_names {
         locals.extend(reserved_locals(c));
     }
@@ -1280,6 +1279,11 @@ fn declared_names(raw: &RawFile) -> Vec<crate::names::Declared<'_>> {
 }
 
 /// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
+/// The local variables of the emitted functions (their arguments and the names bound at their start), which no
+/// coordinate or input may be named after; numbered temporaries `t<N>`, `s_<N>` and `c_<N>` and each
+/// coordinate's [`reserved_locals`] are reserved too.
+pub const EMITTED_LOCALS: [&str; 9] = ["p", "q", "qd", "qdd", "tau", "m", "rhs", "fma", "zero"];
+
 pub fn reserved_locals(coordinate: &str) -> [String; 4] {
     [format!("d{coordinate}"), format!("dd{coordinate}"), format!("s_{coordinate}"), format!("c_{coordinate}")]
 }

@@ -117,6 +117,19 @@ fn identifiers(d: &Declared) -> Vec<(String, &'static str)> {
     }
 }
 
+/// Whether `name` passes this module's checks in `role` on its own: an identifier none of whose Rust identifiers
+/// is a keyword; for a local variable, not a constant of the generated module or a variant of Rust's prelude;
+/// for a model, not a name the generated crate's root uses. (Clashes between two names are [`check`]'s other
+/// part.) The URDF importer names what it writes with it, so that its model files pass [`check`].
+pub fn usable(name: &str, role: Role) -> bool {
+    let d = Declared { role, name, span: 0..0 };
+    let local = matches!(role, Role::Coordinate { .. } | Role::Input);
+    is_identifier(name)
+        && identifiers(&d).iter().all(|(id, _)| !KEYWORDS.contains(&id.as_str()))
+        && !(local && (EMITTED_CONSTANTS.contains(&name) || PRELUDE_VARIANTS.contains(&name)))
+        && !(role == Role::Model && CRATE_NAMES.contains(&name))
+}
+
 fn is_identifier(name: &str) -> bool {
     let mut chars = name.chars();
     chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')

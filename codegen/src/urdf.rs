@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::ops::Range;
 
 use crate::diagnostics::{nearest, ModelError, ModelErrors};
+use crate::names::Role;
 
 /// What an import produces: the model's name, the model file's text and the notes to show the user.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -49,7 +50,20 @@ pub fn import(file: &str, source: &str, name: Option<&str>) -> Result<Imported, 
     let model_name = match name {
         Some(n) => n.to_string(),
         None if robot.name.is_empty() => "robot".to_string(),
-        None => identifier(&robot.name, "robot_"),
+        None => {
+            let base = identifier(&robot.name, "robot_");
+            if crate::names::usable(&base, Role::Model) {
+                base
+            } else {
+                let named = format!("{base}_robot");
+                cx.notes.push(format!(
+                    "the model for robot `{}` is named `{named}`, because `{base}` is a Rust keyword or a name the \
+                     generated crate uses",
+                    robot.name
+                ));
+                named
+            }
+        }
     };
     let plan = plan(&mut cx, &robot);
     if !cx.errors.is_empty() {
@@ -851,7 +865,6 @@ struct Namer {
 }
 
 const RESERVED: [&str; 10] = ["sin", "cos", "dot", "pi", "e", "ground", "fixed", "revolute", "prismatic", "g"];
-const LOCALS: [&str; 7] = ["p", "q", "qd", "qdd", "tau", "m", "rhs"];
 
 fn derived_locals(coordinate: &str) -> [String; 4] {
     crate::model::reserved_locals(coordinate)
@@ -862,12 +875,14 @@ fn numbered(n: &str, prefix: &str) -> bool {
 }
 
 impl Namer {
-    fn free(&self, n: &str, local: bool, coordinate: bool) -> bool {
-        if RESERVED.contains(&n) || self.taken.iter().any(|t| t == n) {
+    fn free(&self, n: &str, role: Role) -> bool {
+        let local = matches!(role, Role::Coordinate { .. } | Role::Input);
+        let coordinate = matches!(role, Role::Coordinate { .. });
+        if RESERVED.contains(&n) || self.taken.iter().any(|t| t == n) || !crate::names::usable(n, role) {
             return false;
         }
         if local
-            && (LOCALS.contains(&n)
+            && (crate::model::EMITTED_LOCALS.contains(&n)
                 || numbered(n, "t")
                 || numbered(n, "s_")
                 || numbered(n, "c_")
@@ -878,18 +893,18 @@ impl Namer {
         !(coordinate && derived_locals(n).iter().any(|d| self.locals.contains(d)))
     }
 
-    fn take(
-        &mut self,
-        base: &str,
-        kind: &str,
-        original: &str,
-        notes: &mut Vec<String>,
-        local: bool,
-        coordinate: bool,
-    ) -> String {
+    fn take(&mut self, base: &str, role: Role, original: &str, notes: &mut Vec<String>) -> String {
+        let kind = match role {
+            Role::Coordinate { .. } => "coordinate",
+            Role::Body => "body",
+            Role::Input => "input",
+            _ => "parameter",
+        };
+        let (local, coordinate) =
+            (matches!(role, Role::Coordinate { .. } | Role::Input), matches!(role, Role::Coordinate { .. }));
         let mut name = base.to_string();
         let mut k = 2;
-        while !self.free(&name, local, coordinate) {
+        while !self.free(&name, role) {
             name = format!("{base}_{k}");
             k += 1;
         }
@@ -953,19 +968,23 @@ fn write_model(cx: &mut Reader, file: &str, model: &str, robot: &Robot, bodies: 
     let mut coordinate = vec![None; robot.joints.len()];
     for (j, joint) in robot.joints.iter().enumerate() {
         if joint.kind.moves() && bodies.iter().any(|b| b.joint == j) {
-            coordinate[j] =
-                Some(namer.take(&identifier(&joint.name, "j_"), "coordinate", &joint.name, notes, true, true));
+            coordinate[j] = Some(namer.take(
+                &identifier(&joint.name, "j_"),
+                Role::Coordinate { independent: true },
+                &joint.name,
+                notes,
+            ));
         }
     }
     let mut body_name = vec![String::new(); robot.links.len()];
     for b in bodies {
         let link = &robot.links[b.link];
-        body_name[b.link] = namer.take(&identifier(&link.name, "l_"), "body", &link.name, notes, false, false);
+        body_name[b.link] = namer.take(&identifier(&link.name, "l_"), Role::Body, &link.name, notes);
     }
     let mut input = vec![None; robot.joints.len()];
     for (j, joint) in robot.joints.iter().enumerate() {
         if let Some(c) = &coordinate[j] {
-            input[j] = Some(namer.take(&format!("tau_{c}"), "input", &joint.name, notes, true, false));
+            input[j] = Some(namer.take(&format!("tau_{c}"), Role::Input, &joint.name, notes));
         }
     }
     struct Param {
@@ -981,7 +1000,7 @@ fn write_model(cx: &mut Reader, file: &str, model: &str, robot: &Robot, bodies: 
         let Some(inertial) = &link.inertial else { continue };
         let body = body_name[b.link].clone();
         let mut names: Vec<String> = Vec::new();
-        let mass = namer.take(&format!("m_{body}"), "parameter", &link.name, notes, false, false);
+        let mass = namer.take(&format!("m_{body}"), Role::Parameter, &link.name, notes);
         params.push(Param {
             name: mass.clone(),
             unit: "kg",
@@ -990,7 +1009,7 @@ fn write_model(cx: &mut Reader, file: &str, model: &str, robot: &Robot, bodies: 
         });
         names.push(mass);
         for (k, key) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
-            let name = namer.take(&format!("{key}_{body}"), "parameter", &link.name, notes, false, false);
+            let name = namer.take(&format!("{key}_{body}"), Role::Parameter, &link.name, notes);
             let what = if key[1..2] == key[2..3] { "moment" } else { "product" };
             params.push(Param {
                 name: name.clone(),
@@ -1253,6 +1272,34 @@ mod tests {
         assert!(i.text.contains("name = \"pi_2\""), "{}", i.text);
         assert!(i.text.contains("name = \"q_2\"") && i.text.contains("name = \"q_3\""), "{}", i.text);
         assert!(i.notes.iter().any(|n| n.contains("`pi_2`")), "{:?}", i.notes);
+    }
+
+    /// Names that the model parser rejects in their role (the emitted code's own locals, Rust keywords, also as
+    /// a rate's `d<name>` or a body's variant, a crate name as the model) are renamed, so that every imported
+    /// file parses.
+    #[test]
+    fn urdf_names_the_parser_would_reject_are_renamed() {
+        let joints = ["zero", "fma", "self", "o", "type"];
+        let mut parts = vec![link("base"), link("self"), link("crate")];
+        let links: Vec<String> = (0..joints.len()).map(|k| format!("link{k}")).collect();
+        parts.extend(links.iter().skip(2).map(|l| link(l)));
+        let child = |k: usize| if k < 2 { ["self", "crate"][k].to_string() } else { links[k].clone() };
+        for (k, j) in joints.iter().enumerate() {
+            let parent = if k == 0 { "base".to_string() } else { child(k - 1) };
+            parts.push(joint(j, "revolute", &parent, &child(k), "xyz=\"0 0 0.1\""));
+        }
+        let text = format!("<robot name=\"fn\">\n{}\n</robot>\n", parts.join("\n"));
+        let i = import("models/x.urdf", &text, None).expect("the URDF imports");
+        assert_eq!(i.name, "fn_robot");
+        // Joints, then the link `self` (whose variant would be `Self`; `self_2` is the joint's) and so its
+        // parameters; `crate` is a fine body (its variant is `Crate`).
+        for renamed in ["zero_2", "fma_2", "self_2", "o_2", "type_2", "m_self_3", "ixx_self_3", "m_crate"] {
+            assert!(i.text.contains(&format!("name = \"{renamed}\"")), "{renamed} in\n{}", i.text);
+        }
+        let file = format!("models/{}.toml", i.name);
+        if let Err(e) = crate::parse_model(&file, &i.text) {
+            panic!("the imported model does not parse:\n{e}\n{}", i.text);
+        }
     }
 
     #[test]
