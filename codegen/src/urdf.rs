@@ -343,6 +343,17 @@ impl Reader {
             let dec = Dec::parse(t).or_else(|| Dec::parse(&format!("{value}")));
             match dec {
                 Some(dec) => out.push(Num { dec, value }),
+                // Too many digits for the exact decimal: past the decimal places a model file holds, or a number
+                // too large for its integer part.
+                None if value.abs() >= 1.0e18 => {
+                    self.error(
+                        format!("{what}: `{t}` in `{name}` is too large for a model file to hold exactly"),
+                        span,
+                        "give lengths in metres, masses in kg and inertias in kg m^2; a number this large is most \
+                         likely a mistake of units",
+                    );
+                    return None;
+                }
                 None => {
                     self.error(
                         format!("{what}: `{t}` in `{name}` has more decimal places than a model file can hold exactly"),
