@@ -4,6 +4,7 @@ Run through ./run (which sets up the virtual environment); see README.md.
 """
 
 import argparse
+import copy
 import datetime
 import hashlib
 import json
@@ -183,6 +184,57 @@ def ours_eval(n):
 
 # --- Checks and the table ------------------------------------------------------------------------------------
 
+def alternate(a, results, sizes, pin_exe, have_ours, ours_rows, ours_short):
+    """Rounds 2 to `a.rounds`: ours (every model), then each size's C driver and Pinocchio, again, so that every
+    side is timed in the same phases of a machine whose speed drifts over minutes. Each side's time in `results`
+    becomes the median of its rounds' medians and its fastest batch the fastest over the rounds; every round is
+    kept under "rounds"."""
+    # A copy: the first round's numbers are replaced below by the rounds' together.
+    rounds = [copy.deepcopy({"ours": ours_rows, "ours_short": ours_short,
+                             "sizes": {n: {"c": r["c"], "pinocchio": r["pinocchio"]} for n, r in results.items()}})]
+    for k in range(2, a.rounds + 1):
+        log(f"round {k} of {a.rounds}")
+        this = {"ours": {}, "ours_short": {}, "sizes": {}}
+        if have_ours:
+            this["ours"], this["ours_short"] = ours_ns(), ours_ns(short=True)
+        for n in sizes:
+            c = json.loads(run([os.path.join(BUILD, f"driver{n}"), str(a.repeats)], f"C timing, N={n}"))
+            this["sizes"][n] = {"c": c, "pinocchio": run_pinocchio(pin_exe, n, a.repeats)}
+        rounds.append(this)
+        for n in sizes:
+            one = this["ours_short"].get((f"chain_{n}", "mass_matrix_bias_gravity"), {}).get("ns")
+            cs = this["sizes"][n]["c"]["casadi"].get("fastest")
+            log(f"  N = {n}: one call {fmt_ns(one)} ns, CasADi→C {fmt_ns(cs)} ns (fastest batches): "
+                f"{fmt_ratio(one, cs)}")
+
+    def median(xs):
+        xs = sorted(x for x in xs if x is not None)
+        return None if not xs else (xs[len(xs) // 2] if len(xs) % 2 else (xs[len(xs) // 2 - 1] + xs[len(xs) // 2]) / 2)
+
+    for n, r in results.items():
+        each = [rd["sizes"][n] for rd in rounds]
+        for tool, timing in r["c"].items():
+            if isinstance(timing, dict) and "ns" in timing:
+                timing["ns"] = median([e["c"][tool]["ns"] for e in each])
+                timing["fastest"] = min(e["c"][tool]["fastest"] for e in each)
+        r["pinocchio"]["ns"] = median([e["pinocchio"]["ns"] for e in each])
+        r["pinocchio"]["fastest"] = min(e["pinocchio"]["fastest"] for e in each)
+        model = f"chain_{n}"
+        if "ours" in r:
+            r["ours"]["ns"] = median([rd["ours"].get((model, "mass_matrix+bias+gravity"), {}).get("ns") for rd in rounds])
+            for f, v in r["ours_all"].items():
+                v["ns"] = median([rd["ours"].get((model, f), {}).get("ns") for rd in rounds])
+            for f in r["ours_short"]:
+                times = [rd["ours_short"].get((model, f), {}).get("ns") for rd in rounds]
+                r["ours_short"][f] = min(x for x in times if x is not None)
+        r["rounds"] = [{"c": {t: {"ns": v["ns"], "fastest": v.get("fastest")} for t, v in e["c"].items()
+                              if isinstance(v, dict) and "ns" in v},
+                        "pinocchio": {"ns": e["pinocchio"]["ns"], "fastest": e["pinocchio"].get("fastest")},
+                        "ours": {f: v["ns"] for (m, f), v in rd["ours"].items() if m == model},
+                        "ours_short": {f: v["ns"] for (m, f), v in rd["ours_short"].items() if m == model}}
+                       for rd, e in zip(rounds, each)]
+
+
 def max_abs_diff(a, b):
     fa = [x for row in a for x in (row if isinstance(row, list) else [row])]
     fb = [x for row in b for x in (row if isinstance(row, list) else [row])]
@@ -233,6 +285,9 @@ def main():
     ap.add_argument("--sympy-max-n", type=int, default=12, help="run sympy only up to this N (default 12)")
     ap.add_argument("--repeats", type=int, default=5, help="timed loops per measurement; the median is shown")
     ap.add_argument("--skip-ours", action="store_true", help="do not build or run ours even if it exists")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="time ours, the C drivers and Pinocchio this many times in turn (the median of each "
+                         "side's medians and the fastest of its fastest batches are reported)")
     a = ap.parse_args()
     try:
         sizes = [int(x) for x in a.n.split(",") if x.strip()]
@@ -242,6 +297,8 @@ def main():
         sys.exit("--n: sizes must be positive")
     if not 1 <= a.repeats <= 64:
         sys.exit("--repeats must be in 1..64")
+    if a.rounds < 1:
+        sys.exit("--rounds must be at least 1")
     os.makedirs(BUILD, exist_ok=True)
     t_start = time.perf_counter()
 
@@ -298,6 +355,8 @@ def main():
                     r["ours_missing"] = True
             r["elapsed_s"] = time.perf_counter() - t_start
             results[n] = r
+        if a.rounds > 1:
+            alternate(a, results, sizes, pin_exe, have_ours, ours_rows, ours_short)
     except Failure as e:
         sys.exit(f"\nbenchmarks/peers: {e}")
 
@@ -404,7 +463,11 @@ def main():
         f"# Peer comparison: the N-link spatial chain ({when})",
         "",
         f"Machine: {cpu_name()}, {os.cpu_count()} cores. ns per call: median of {a.repeats} timed loops of about "
-        "0.2 s each at the test state. C and C++ built with gcc/g++ " + versions["gcc"] + " " + " ".join(CFLAGS)
+        "0.2 s each at the test state"
+        + (f" (with --rounds {a.rounds}: ours, the C drivers and Pinocchio timed in turn {a.rounds} times, the "
+           "median of each side's medians; the fastest batches below are the fastest over the rounds)"
+           if a.rounds > 1 else "")
+        + ". C and C++ built with gcc/g++ " + versions["gcc"] + " " + " ".join(CFLAGS)
         + f". sympy {versions['sympy']} (sympy core) and {versions['sympy_symengine_core']} with symengine "
         f"{versions['symengine']} (symengine core), casadi {versions['casadi']}, "
         f"pin (Pinocchio) {versions['pin']}, Python {versions['python']}. Load average (1 min) "
@@ -432,7 +495,8 @@ def main():
     if notes:
         md_lines += ["Notes:", ""] + [f"- {x}" for x in notes] + [""]
     md_lines += [f"Run took {elapsed / 60:.1f} minutes (`benchmarks/peers/run --n {a.n} --sympy-max-n "
-                 f"{a.sympy_max_n} --repeats {a.repeats}{' --skip-ours' if a.skip_ours else ''}`)."]
+                 f"{a.sympy_max_n} --repeats {a.repeats}{f' --rounds {a.rounds}' if a.rounds > 1 else ''}"
+                 f"{' --skip-ours' if a.skip_ours else ''}`)."]
     text = "\n".join(md_lines) + "\n"
     with open(os.path.join(BUILD, "latest.md"), "w") as f:
         f.write(text)
