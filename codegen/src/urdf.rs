@@ -47,6 +47,7 @@ pub fn import(file: &str, source: &str, name: Option<&str>) -> Result<Imported, 
     let Some(robot) = robot else {
         return Err(fail(cx.errors));
     };
+    unit_notes(&robot, &mut cx.notes);
     let model_name = match name {
         Some(n) => n.to_string(),
         None if robot.name.is_empty() => "robot".to_string(),
@@ -100,6 +101,53 @@ fn strip_position(message: &str) -> String {
     }
 }
 
+/// The joint offset (m) and the link mass (kg) beyond which the import notes that the file may be in other units:
+/// no joint of a robot arm or a human body is 10 m from the one before it, and no link weighs a tonne.
+const LARGE_OFFSET: f64 = 10.0;
+const LARGE_MASS: f64 = 1000.0;
+
+/// Notes for numbers that suggest a file in millimetres or grams (URDF is in metres and kilograms): the first
+/// joint whose origin lies beyond [`LARGE_OFFSET`] and the first link heavier than [`LARGE_MASS`], with how many
+/// more there are. They are notes, not errors: a gantry may be that large.
+fn unit_notes(robot: &Robot, notes: &mut Vec<String>) {
+    let far: Vec<(&Joint, f64)> = robot
+        .joints
+        .iter()
+        .map(|j| (j, j.xyz.iter().map(|d| d.to_f64().abs()).fold(0.0, f64::max)))
+        .filter(|&(_, x)| x > LARGE_OFFSET)
+        .collect();
+    if let Some((j, x)) = far.first() {
+        notes.push(format!(
+            "joint `{}` lies {x} m from its parent's frame{}: URDF lengths are in metres, and lengths this large \
+             usually mean a file written in millimetres",
+            j.name,
+            if far.len() > 1 {
+                format!(" (and {} more beyond {LARGE_OFFSET} m)", far.len() - 1)
+            } else {
+                String::new()
+            }
+        ));
+    }
+    let heavy: Vec<(&Link, f64)> = robot
+        .links
+        .iter()
+        .filter_map(|l| l.inertial.as_ref().map(|i| (l, i.mass.value)))
+        .filter(|&(_, m)| m > LARGE_MASS)
+        .collect();
+    if let Some((l, m)) = heavy.first() {
+        notes.push(format!(
+            "link `{}` has a mass of {m} kg{}: URDF masses are in kilograms, and masses this large usually mean a \
+             file written in grams",
+            l.name,
+            if heavy.len() > 1 {
+                format!(" (and {} more above {LARGE_MASS} kg)", heavy.len() - 1)
+            } else {
+                String::new()
+            }
+        ));
+    }
+}
+
 /// An exact decimal m · 10^(−s), as written in the URDF.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct Dec {
@@ -112,6 +160,11 @@ const MAX_SCALE: u32 = 30;
 
 impl Dec {
     const ZERO: Dec = Dec { m: 0, s: 0 };
+
+    /// The nearest f64 (to within a few units in the last place, enough for the checks that read it).
+    fn to_f64(self) -> f64 {
+        self.m as f64 / 10f64.powi(i32::try_from(self.s).unwrap_or(i32::MAX))
+    }
 
     /// Parses `[+-]digits[.digits][(e|E)[+-]digits]` exactly; `None` for anything else or too many digits.
     fn parse(text: &str) -> Option<Dec> {
@@ -1283,6 +1336,31 @@ mod tests {
         assert!(i.text.contains("name = \"pi_2\""), "{}", i.text);
         assert!(i.text.contains("name = \"q_2\"") && i.text.contains("name = \"q_3\""), "{}", i.text);
         assert!(i.notes.iter().any(|n| n.contains("`pi_2`")), "{:?}", i.notes);
+    }
+
+    /// A file in millimetres and grams imports (the numbers are valid) with notes that say so.
+    #[test]
+    fn lengths_and_masses_of_other_units_are_noted() {
+        let heavy = "<link name=\"l2\"><inertial><origin xyz=\"0 0 -150\" rpy=\"0 0 0\"/><mass value=\"1200\"/>\
+                     <inertia ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"12\" iyz=\"0\" izz=\"5\"/></inertial></link>";
+        let text = robot(
+            &[
+                link("base"),
+                link("l1"),
+                heavy.to_string(),
+                joint("j1", "revolute", "base", "l1", "xyz=\"0 0 300\""),
+                joint("j2", "revolute", "l1", "l2", "xyz=\"0 0 250\""),
+            ]
+            .join("\n"),
+        );
+        let i = ok(&text);
+        let notes = i.notes.join("\n");
+        assert!(notes.contains("joint `j1` lies 300 m from its parent's frame (and 1 more beyond 10 m)"), "{notes}");
+        assert!(notes.contains("millimetres") && notes.contains("link `l2` has a mass of 1200 kg"), "{notes}");
+        let fine = ok(&robot(
+            &[link("base"), link("l1"), joint("j1", "revolute", "base", "l1", "xyz=\"0 0 0.3\"")].join("\n"),
+        ));
+        assert!(!fine.notes.iter().any(|n| n.contains("millimetres") || n.contains("grams")), "{:?}", fine.notes);
     }
 
     /// Names that the model parser rejects in their role (the emitted code's own locals, Rust keywords, also as
