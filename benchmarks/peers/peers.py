@@ -11,6 +11,7 @@ import json
 import math
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import sysconfig
@@ -208,8 +209,8 @@ def alternate(a, results, sizes, pin_exe, have_ours, ours_rows, ours_short):
                 f"{fmt_ratio(one, cs)}")
 
     def median(xs):
-        xs = sorted(x for x in xs if x is not None)
-        return None if not xs else (xs[len(xs) // 2] if len(xs) % 2 else (xs[len(xs) // 2 - 1] + xs[len(xs) // 2]) / 2)
+        xs = [x for x in xs if x is not None]
+        return statistics.median(xs) if xs else None
 
     for n, r in results.items():
         each = [rd["sizes"][n] for rd in rounds]

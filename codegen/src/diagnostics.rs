@@ -20,7 +20,7 @@ impl ModelError {
         ModelError { message: message.into(), span, hint: None, internal: false }
     }
 
-    /// A bug of the generator (see [`ModelError::internal`]), with no place in the model file.
+    /// A bug of the generator (the field `internal`), with no place in the model file.
     pub fn internal(message: impl Into<String>) -> ModelError {
         ModelError { message: message.into(), span: None, hint: None, internal: true }
     }

@@ -1218,15 +1218,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
 
     // Coordinates and inputs become local variables of the emitted code: keep them clear of its own names.
     let coordinate_names: Vec<String> = cx.coordinates.iter().map(|c| c.name.clone()).collect();
-    let mut locals: Vec<String> = EMITTED_LOCALS.iter().map(|s| s.to_string()).collect();
-    for c in &coordinate_names {
-        locals.extend(reserved_locals(c));
-    }
-    let clashes = |n: &str| {
-        locals.iter().any(|l| l == n)
-            || (n.len() > 1 && n.starts_with('t') && n[1..].chars().all(|c| c.is_ascii_digit()))
-            || ((n.starts_with("s_") || n.starts_with("c_")) && n[2..].chars().all(|c| c.is_ascii_digit()))
-    };
+    let clashes = |n: &str| clashes_with_emitted_local(n, coordinate_names.iter().map(String::as_str));
     let local_names =
         raw.coordinates.iter().map(|c| &c.get_ref().name).chain(raw.torques.iter().map(|t| &t.get_ref().name));
     for n in local_names {
@@ -1278,14 +1270,23 @@ fn declared_names(raw: &RawFile) -> Vec<crate::names::Declared<'_>> {
     out
 }
 
-/// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
 /// The local variables of the emitted functions (their arguments and the names bound at their start), which no
-/// coordinate or input may be named after; numbered temporaries `t<N>`, `s_<N>` and `c_<N>` and each
-/// coordinate's [`reserved_locals`] are reserved too.
-pub const EMITTED_LOCALS: [&str; 9] = ["p", "q", "qd", "qdd", "tau", "m", "rhs", "fma", "zero"];
+/// coordinate or input may be named after (see [`clashes_with_emitted_local`]).
+const EMITTED_LOCALS: [&str; 9] = ["p", "q", "qd", "qdd", "tau", "m", "rhs", "fma", "zero"];
 
+/// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
 pub fn reserved_locals(coordinate: &str) -> [String; 4] {
     [format!("d{coordinate}"), format!("dd{coordinate}"), format!("s_{coordinate}"), format!("c_{coordinate}")]
+}
+
+/// Whether a coordinate or input named `n` would clash with a local variable of the emitted functions in a model
+/// with these coordinates: one of [`EMITTED_LOCALS`], a numbered temporary `t<N>`, `s_<N>` or `c_<N>`, or one of a
+/// coordinate's [`reserved_locals`]. The model parser rejects such names; the URDF importer renames them.
+pub fn clashes_with_emitted_local<'a>(n: &str, coordinates: impl IntoIterator<Item = &'a str>) -> bool {
+    EMITTED_LOCALS.contains(&n)
+        || (n.len() > 1 && n.starts_with('t') && n[1..].chars().all(|c| c.is_ascii_digit()))
+        || ((n.starts_with("s_") || n.starts_with("c_")) && n[2..].chars().all(|c| c.is_ascii_digit()))
+        || coordinates.into_iter().any(|c| reserved_locals(c).iter().any(|d| d == n))
 }
 
 /// Whether a parameter's unit says it can never be negative: a mass. Lengths may be signed offsets, and

@@ -66,7 +66,13 @@ pub enum Role {
 }
 
 impl Role {
-    fn label(self) -> &'static str {
+    /// Whether a name in this role is a local variable of the emitted functions (a coordinate or an input).
+    pub(crate) fn is_local(self) -> bool {
+        matches!(self, Role::Coordinate { .. } | Role::Input)
+    }
+
+    /// The role's name in messages.
+    pub(crate) fn label(self) -> &'static str {
         match self {
             Role::Model => "model",
             Role::Coordinate { .. } => "coordinate",
@@ -123,10 +129,9 @@ fn identifiers(d: &Declared) -> Vec<(String, &'static str)> {
 /// part.) The URDF importer names what it writes with it, so that its model files pass [`check`].
 pub fn usable(name: &str, role: Role) -> bool {
     let d = Declared { role, name, span: 0..0 };
-    let local = matches!(role, Role::Coordinate { .. } | Role::Input);
     is_identifier(name)
         && identifiers(&d).iter().all(|(id, _)| !KEYWORDS.contains(&id.as_str()))
-        && !(local && (EMITTED_CONSTANTS.contains(&name) || PRELUDE_VARIANTS.contains(&name)))
+        && !(role.is_local() && (EMITTED_CONSTANTS.contains(&name) || PRELUDE_VARIANTS.contains(&name)))
         && !(role == Role::Model && CRATE_NAMES.contains(&name))
 }
 
@@ -197,7 +202,7 @@ pub fn check(declared: &[Declared]) -> Vec<ModelError> {
     // that constant or variant instead.
     let set_constants: Vec<(String, &str)> =
         declared.iter().filter(|d| d.role == Role::ParameterSet).map(|d| (constant(d.name), d.name)).collect();
-    for d in declared.iter().filter(|d| matches!(d.role, Role::Coordinate { .. } | Role::Input)) {
+    for d in declared.iter().filter(|d| d.role.is_local()) {
         let what = d.role.label();
         let clash = if let Some((_, set)) = set_constants.iter().find(|(c, _)| c == d.name) {
             Some(format!("the constant of parameter set `{set}`"))

@@ -930,42 +930,19 @@ struct Namer {
 
 const RESERVED: [&str; 10] = ["sin", "cos", "dot", "pi", "e", "ground", "fixed", "revolute", "prismatic", "g"];
 
-fn derived_locals(coordinate: &str) -> [String; 4] {
-    crate::model::reserved_locals(coordinate)
-}
-
-fn numbered(n: &str, prefix: &str) -> bool {
-    n.strip_prefix(prefix).is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit()))
-}
-
 impl Namer {
     fn free(&self, n: &str, role: Role) -> bool {
-        let local = matches!(role, Role::Coordinate { .. } | Role::Input);
-        let coordinate = matches!(role, Role::Coordinate { .. });
         if RESERVED.contains(&n) || self.taken.iter().any(|t| t == n) || !crate::names::usable(n, role) {
             return false;
         }
-        if local
-            && (crate::model::EMITTED_LOCALS.contains(&n)
-                || numbered(n, "t")
-                || numbered(n, "s_")
-                || numbered(n, "c_")
-                || self.coordinates.iter().any(|c| derived_locals(c).iter().any(|d| d == n)))
-        {
+        if role.is_local() && crate::model::clashes_with_emitted_local(n, self.coordinates.iter().map(String::as_str)) {
             return false;
         }
-        !(coordinate && derived_locals(n).iter().any(|d| self.locals.contains(d)))
+        let coordinate = matches!(role, Role::Coordinate { .. });
+        !(coordinate && crate::model::reserved_locals(n).iter().any(|d| self.locals.contains(d)))
     }
 
     fn take(&mut self, base: &str, role: Role, original: &str, notes: &mut Vec<String>) -> String {
-        let kind = match role {
-            Role::Coordinate { .. } => "coordinate",
-            Role::Body => "body",
-            Role::Input => "input",
-            _ => "parameter",
-        };
-        let (local, coordinate) =
-            (matches!(role, Role::Coordinate { .. } | Role::Input), matches!(role, Role::Coordinate { .. }));
         let mut name = base.to_string();
         let mut k = 2;
         while !self.free(&name, role) {
@@ -974,14 +951,15 @@ impl Namer {
         }
         if name != base {
             notes.push(format!(
-                "the {kind} for `{original}` is named `{name}`, because `{base}` is reserved or already taken"
+                "the {} for `{original}` is named `{name}`, because `{base}` is reserved or already taken",
+                role.label()
             ));
         }
         self.taken.push(name.clone());
-        if local {
+        if role.is_local() {
             self.locals.push(name.clone());
         }
-        if coordinate {
+        if matches!(role, Role::Coordinate { .. }) {
             self.coordinates.push(name.clone());
         }
         name
