@@ -1,5 +1,6 @@
-//! Programs to Rust tokens with `quote!`: the only module that builds Rust syntax. It emits one module per
-//! model: constants, the `Params` struct and parameter sets, and straight-line dynamics functions.
+//! Programs to Rust: the only module that builds Rust syntax. It emits one module per model: constants, the
+//! `Params` struct and parameter sets, and straight-line dynamics functions, as tokens from `quote!`, with the
+//! bodies' statements as syntax trees (`ast`) that `render` splices in.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -31,16 +32,13 @@ impl Names<'_> {
         format_ident!("dd{}", self.model.velocity_coordinate(k).name)
     }
 
-    fn sym(&self, s: Sym) -> TokenStream {
+    fn sym(&self, s: Sym) -> syn::Expr {
         match s {
-            Sym::Param(i) => {
-                let n = format_ident!("{}", self.model.parameters[i].name);
-                quote!(p.#n)
-            }
-            Sym::Coord(i) => self.coord(i).into_token_stream(),
-            Sym::Vel(i) => self.vel(i).into_token_stream(),
-            Sym::Acc(i) => self.acc(i).into_token_stream(),
-            Sym::Input(i) => format_ident!("{}", self.model.torques[i].name).into_token_stream(),
+            Sym::Param(i) => ast::field("p", &ast::ident(&self.model.parameters[i].name)),
+            Sym::Coord(i) => ast::name(&self.coord(i)),
+            Sym::Vel(i) => ast::name(&self.vel(i)),
+            Sym::Acc(i) => ast::name(&self.acc(i)),
+            Sym::Input(i) => ast::path(&[&self.model.torques[i].name]),
             Sym::Aux(_) => panic!("loop determinants are substituted before emission"),
         }
     }
@@ -48,6 +46,7 @@ impl Names<'_> {
 
 use quote::ToTokens;
 
+mod ast;
 mod composed;
 pub mod forward_mode;
 mod fused;
@@ -55,12 +54,12 @@ mod loops;
 mod scopes;
 mod trig;
 
-fn literal(r: &Rational) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(r.abs().to_f64());
+fn literal(r: &Rational) -> syn::Expr {
+    let lit = ast::lit(r.abs().to_f64());
     if r.is_negative() {
-        quote!((-T::lit(#lit)))
+        ast::paren(ast::neg(lit))
     } else {
-        quote!(T::lit(#lit))
+        lit
     }
 }
 
@@ -88,75 +87,59 @@ const MAX_TERMS: usize = 16;
 const MAX_SIZE: usize = 48;
 
 impl Emitter<'_> {
-    fn expr(&self, n: usize) -> (TokenStream, u8) {
+    fn expr(&self, n: usize) -> (syn::Expr, u8) {
         if let Some(id) = &self.bound[n] {
-            return (id.to_token_stream(), 3);
+            return (ast::name(id), 3);
         }
         self.inline(n)
     }
 
-    fn at(&self, n: usize, min: u8) -> TokenStream {
+    fn at(&self, n: usize, min: u8) -> syn::Expr {
         let (t, p) = self.expr(n);
         if p < min {
-            quote!((#t))
+            ast::paren(t)
         } else {
             t
         }
     }
 
-    fn inline(&self, n: usize) -> (TokenStream, u8) {
+    fn inline(&self, n: usize) -> (syn::Expr, u8) {
         match &self.program.nodes[n] {
             Node::Leaf(Leaf::Sym(s)) => (self.names.sym(*s), 3),
             Node::Leaf(Leaf::Sin(k)) => match self.constant_angles[*k] {
                 Some((s, _)) => (trig::float_literal(s), 3),
-                None => (self.angle_names[*k].0.to_token_stream(), 3),
+                None => (ast::name(&self.angle_names[*k].0), 3),
             },
             Node::Leaf(Leaf::Cos(k)) => match self.constant_angles[*k] {
                 Some((_, c)) => (trig::float_literal(c), 3),
-                None => (self.angle_names[*k].1.to_token_stream(), 3),
+                None => (ast::name(&self.angle_names[*k].1), 3),
             },
             Node::Num(r) if r.is_zero() => {
                 self.uses_zero.set(true);
-                (quote!(zero), 3)
+                (ast::path(&["zero"]), 3)
             }
             Node::Num(r) => (literal(r), 3),
-            Node::Add(_) if self.partial[n].is_some() => {
-                let parts = self.partial[n].iter().flatten();
-                (quote!(#(#parts)+*), 1)
-            }
+            Node::Add(_) if self.partial[n].is_some() => (ast::sum(self.partial[n].iter().flatten()), 1),
             Node::Add(ops) => self.fused_sum(ops),
-            Node::Mul(a, b) => {
-                let (a, b) = (self.at(*a, 2), self.at(*b, 3));
-                (quote!(#a * #b), 2)
-            }
+            Node::Mul(a, b) => (ast::mul(self.at(*a, 2), self.at(*b, 3)), 2),
             Node::Scale(r, a) => {
                 if *r == Rational::int(-1) {
-                    let a = self.at(*a, 3);
-                    (quote!(-#a), 2)
+                    (ast::neg(self.at(*a, 3)), 2)
                 } else {
-                    let (l, a) = (literal(r), self.at(*a, 3));
-                    (quote!(#l * #a), 2)
+                    (ast::mul(literal(r), self.at(*a, 3)), 2)
                 }
             }
-            Node::Pow(a, k) => {
-                let a = self.at(*a, 3);
-                let mut out = a.clone();
-                for _ in 1..*k {
-                    out = quote!(#out * #a);
-                }
-                (out, 2)
-            }
-            Node::Recip(a) => {
-                let a = self.at(*a, 3);
-                (quote!(T::lit(1.0) / #a), 2)
-            }
+            // The base is bound to a temporary (`pow_bases`), so each factor is that name.
+            Node::Pow(a, k) => ((1..*k).fold(self.at(*a, 3), |out, _| ast::mul(out, self.at(*a, 3))), 2),
+            Node::Recip(a) => (ast::div(ast::lit(1.0), self.at(*a, 3)), 2),
         }
     }
 }
 
 /// A straight-line function body computing `outputs`: the `let` bindings and the output tokens.
 pub struct Body {
-    pub lets: TokenStream,
+    /// The statements, as syntax trees (`ast`).
+    pub lets: Vec<syn::Stmt>,
     pub outputs: Vec<TokenStream>,
     pub cost: Cost,
     pub reads: Vec<Sym>,
@@ -205,7 +188,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     };
     // How many leaves each node's inline expression reads (a bound node reads as one).
     let mut size = vec![1usize; program.nodes.len()];
-    let mut lets = TokenStream::new();
+    let mut lets: Vec<syn::Stmt> = Vec::new();
     // Constant angles need no call; the function's own coordinates are evaluated together, first.
     let used_angles: Vec<usize> =
         program.used_angles().into_iter().filter(|&k| emitter.constant_angles[k].is_none()).collect();
@@ -227,14 +210,14 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     let mut next_temp = 0;
     let mut emitted_angles = vec![false; program.angles.len()];
     if let Some(batch) = trig::batched_angles(program, &used_angles) {
-        let args: Vec<TokenStream> = batch.iter().map(|&k| emitter.at(program.angles[k], 1)).collect();
-        lets.extend(trig::batch_call(&batch, &args, &emitter.angle_names, &sin_used, &cos_used));
+        let args: Vec<syn::Expr> = batch.iter().map(|&k| emitter.at(program.angles[k], 1)).collect();
+        lets.push(trig::batch_call(&batch, args, &emitter.angle_names, &sin_used, &cos_used));
         batch.iter().for_each(|&k| emitted_angles[k] = true);
     }
-    let mut temp = |lets: &mut TokenStream, t: TokenStream| {
+    let mut temp = |lets: &mut Vec<syn::Stmt>, t: syn::Expr| {
         let id = Ident::new(&format!("t{next_temp}"), Span::call_site());
         next_temp += 1;
-        lets.extend(quote!(let #id = #t;));
+        lets.push(ast::local(ast::bind(&id), t));
         id
     };
     for &n in &live {
@@ -251,7 +234,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
                     .map(|t| temp(&mut lets, t))
                     .collect();
                 while parts.len() > MAX_TERMS {
-                    let sums: Vec<TokenStream> = parts.chunks(MAX_TERMS).map(|c| quote!(#(#c)+*)).collect();
+                    let sums: Vec<syn::Expr> = parts.chunks(MAX_TERMS).map(|c| ast::sum(c.iter())).collect();
                     parts = sums.into_iter().map(|t| temp(&mut lets, t)).collect();
                 }
                 emitter.partial[n] = Some(parts);
@@ -282,25 +265,26 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
                 emitted_angles[k] = true;
                 let (s, c) = &emitter.angle_names[k];
                 let (s, c) = (
-                    if sin_used[k] { s.to_token_stream() } else { quote!(_) },
-                    if cos_used[k] { c.to_token_stream() } else { quote!(_) },
+                    if sin_used[k] { ast::bind(s) } else { ast::wild() },
+                    if cos_used[k] { ast::bind(c) } else { ast::wild() },
                 );
                 let arg = emitter.at(program.angles[k], 1);
-                lets.extend(quote!(let (#s, #c) = crate::sin_cos(#arg);));
+                lets.push(ast::local(ast::tuple(vec![s, c]), ast::call(ast::path(&["crate", "sin_cos"]), vec![arg])));
             }
         }
     }
-    let outputs: Vec<TokenStream> = program.outputs.iter().map(|&o| emitter.at(o, 1)).collect();
+    let outputs: Vec<syn::Expr> = program.outputs.iter().map(|&o| emitter.at(o, 1)).collect();
     // The short names are bound before the bounded scopes, which hand on only values of type T.
-    let mut prelude = TokenStream::new();
+    let mut prelude = Vec::new();
     if emitter.uses_fma.get() {
-        prelude.extend(quote!(let fma = T::fmuladd;));
+        prelude.push(ast::local(ast::bind(&ast::ident("fma")), ast::path(&["T", "fmuladd"])));
     }
     if emitter.uses_zero.get() {
-        prelude.extend(quote!(let zero = T::lit(0.0);));
+        prelude.push(ast::local(ast::bind(&ast::ident("zero")), ast::lit(0.0)));
     }
-    let lets = scopes::bounded(lets, &outputs);
-    Body { lets: quote!(#prelude #lets), outputs, cost: program.cost(), reads: program.inputs() }
+    prelude.extend(scopes::bounded(lets, &outputs));
+    let outputs = outputs.iter().map(ToTokens::to_token_stream).collect();
+    Body { lets: prelude, outputs, cost: program.cost(), reads: program.inputs() }
 }
 
 fn cost_doc(c: &Cost) -> String {
@@ -493,7 +477,8 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
     })
 }
 
-/// The whole module of a model, as tokens, and the cost of each function.
+/// The whole module of a model: its tokens, with a placeholder (`render::PLACEHOLDER`) where each straight-line
+/// body goes, the bodies' statements as syntax trees, and the cost of each function.
 ///
 /// `expanded` is the derivation of the closed forms, when the model is small enough to expand, and
 /// `structured` the MMM programs, when the model has no loops. Each function that both can compute is emitted
@@ -502,7 +487,7 @@ pub fn module(
     model: &Model,
     expanded: Option<&Derivation>,
     structured: Option<&Structured>,
-) -> (TokenStream, Vec<Function>) {
+) -> (TokenStream, Vec<Vec<syn::Stmt>>, Vec<Function>) {
     let n = model.dof();
     let nq = model.nq();
     let dependent = model.dependent_coordinates();
@@ -511,6 +496,8 @@ pub fn module(
     let nv: usize = model.bodies.iter().map(|b| b.motion.lambda()).sum();
     let functions = std::cell::RefCell::new(Vec::new());
     let items = std::cell::RefCell::new(TokenStream::new());
+    // The statements of the straight-line bodies, built as syntax trees rather than tokens (`ast`).
+    let bodies = std::cell::RefCell::new(Vec::new());
 
     let coord_names = model.coordinates.iter().map(|c| c.name.as_str());
     let input_names = model.torques.iter().map(|t| t.name.as_str());
@@ -648,7 +635,13 @@ pub fn module(
         let (form, program) = &candidates[best];
         let (body, form) = (program_body(model, program), *form);
         let binds = bindings(model, &body.reads, &args);
-        let lets = body.lets;
+        let lets = {
+            let mut bodies = bodies.borrow_mut();
+            bodies.push(body.lets);
+            let (placeholder, k) =
+                (format_ident!("{}", crate::render::PLACEHOLDER), Literal::usize_unsuffixed(bodies.len() - 1));
+            quote!(#placeholder!(#k);)
+        };
         let result = wrap(body.outputs);
         let built = format!("Built from the {} form", form.label());
         push_function(name, doc, &args, ret, quote!(#binds #lets #result), (body.cost, form, built), alternatives);
@@ -1286,7 +1279,7 @@ pub fn module(
     });
     drop(counted);
 
-    (items.into_inner(), functions.into_inner())
+    (items.into_inner(), bodies.into_inner(), functions.into_inner())
 }
 
 /// `Some(j)` or `None` as an emitted table entry (the tree tables of the looped recursion and of the factor).

@@ -7,7 +7,8 @@
 //!     ──kinematics──▶ u_k, C_k, u̇_k ──efforts──▶ f_k
 //!     ──assemble──▶ Equations (Q = Cᵀ f split into M, h, g, B; energies; ∂Q/∂q)   [simplified, canonical]
 //!     ──regressor──▶ Y = ∂(M q̈ + h + g)/∂θ and the base parameters
-//!     ──emit::module──▶ straight-line programs (CSE) as tokens ──render──▶ formatted source
+//!     ──emit::module──▶ straight-line programs (CSE) as tokens, their statements as syntax trees
+//!     ──render──▶ formatted source
 //!     ──report──▶ the readable equations file
 //! diff::compare reports a design change body by body, then entry by entry (symbolic where the closed forms are
 //! expanded, numeric from the structured programs otherwise), with the torque impact along a reference motion.
@@ -196,7 +197,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         .hint("two equations are in one loop when they share a dependent coordinate; split a larger loop by choosing more independent coordinates"));
     }
     lap("structured", &mut timings);
-    let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
+    let (items, bodies, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
     lap("emission", &mut timings);
     let doc = vec![
         format!("Dynamics of `{}`: {}", model.name, model.description),
@@ -204,7 +205,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         format!("Generated from `{}`; the equations are in `generated/equations/{}.md`.", model.file, model.name),
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
-    let rust = render::rust_file(&model.file, &doc, items).map_err(ModelError::internal)?;
+    let rust = render::rust_file(&model.file, &doc, items, bodies).map_err(ModelError::internal)?;
     let equations = report::equations_file(
         model,
         derivation.as_ref(),
@@ -260,5 +261,10 @@ pub fn models_index(models: &[&Model]) -> Result<String, String> {
             };
         }
     };
-    render::rust_file("models/*.toml", &["The generated model modules, one per file in `models/`.".to_string()], items)
+    render::rust_file(
+        "models/*.toml",
+        &["The generated model modules, one per file in `models/`.".to_string()],
+        items,
+        Vec::new(),
+    )
 }

@@ -3,10 +3,9 @@
 //! has the instruction and as `a * b + acc` elsewhere, so that the fallback rounds exactly as the plain sum of
 //! products did.
 
-use proc_macro2::{Literal, TokenStream};
-use quote::quote;
+use syn::Expr;
 
-use super::Emitter;
+use super::{ast, Emitter};
 use crate::expr::Rational;
 use crate::program::{Leaf, Node};
 
@@ -14,25 +13,20 @@ impl Emitter<'_> {
     /// The two factors of `n` when it is a product computed inline (not bound to a temporary): a binary
     /// product, or a number times a node (not a negation, which is a subtraction); with `negate`, the first
     /// factor is negated, which rounds as negating the product.
-    fn inline_factors(&self, n: usize, negate: bool) -> Option<(TokenStream, TokenStream)> {
+    fn inline_factors(&self, n: usize, negate: bool) -> Option<(Expr, Expr)> {
         if self.bound[n].is_some() {
             return None;
         }
         match &self.program.nodes[n] {
             // Each factor is an argument of its own, so only a negated one may need parentheses.
             Node::Mul(a, b) => {
-                let a = if negate {
-                    let a = self.at(*a, 2);
-                    quote!(-#a)
-                } else {
-                    self.arg(*a)
-                };
+                let a = if negate { ast::neg(self.at(*a, 2)) } else { self.arg(*a) };
                 Some((a, self.arg(*b)))
             }
             Node::Scale(r, a) if *r != Rational::int(-1) => {
                 let r = if negate { r.neg() } else { r.clone() };
-                let lit = Literal::f64_unsuffixed(r.abs().to_f64());
-                let factor = if r.is_negative() { quote!(-T::lit(#lit)) } else { quote!(T::lit(#lit)) };
+                let lit = ast::lit(r.abs().to_f64());
+                let factor = if r.is_negative() { ast::neg(lit) } else { lit };
                 Some((factor, self.arg(*a)))
             }
             _ => None,
@@ -40,12 +34,12 @@ impl Emitter<'_> {
     }
 
     /// `n` as a function argument: a negative literal needs no parentheses there.
-    fn arg(&self, n: usize) -> TokenStream {
+    fn arg(&self, n: usize) -> Expr {
         self.negative_literal(n).unwrap_or_else(|| self.at(n, 1))
     }
 
     /// `−T::lit(x)` without parentheses when `n` is a negative number (or the sine or cosine of a constant angle).
-    fn negative_literal(&self, n: usize) -> Option<TokenStream> {
+    fn negative_literal(&self, n: usize) -> Option<Expr> {
         let value = match &self.program.nodes[n] {
             _ if self.bound[n].is_some() => None,
             Node::Num(r) => Some(r.to_f64()),
@@ -53,16 +47,13 @@ impl Emitter<'_> {
             Node::Leaf(Leaf::Cos(k)) => self.constant_angles[*k].map(|(_, c)| c),
             _ => None,
         };
-        value.filter(|v| v.is_sign_negative()).map(|v| {
-            let lit = Literal::f64_unsuffixed(-v);
-            quote!(-T::lit(#lit))
-        })
+        value.filter(|v| v.is_sign_negative()).map(|v| ast::neg(ast::lit(-v)))
     }
 
     /// A sum, its operands in the program's order with the first added one moved to the front (as the plain
     /// emission orders them), accumulated left to right; each later product operand is folded into the running
     /// sum by a multiply-add. Returns the tokens and their precedence (1 sum, 3 call).
-    pub(super) fn fused_sum(&self, ops: &[(bool, usize)]) -> (TokenStream, u8) {
+    pub(super) fn fused_sum(&self, ops: &[(bool, usize)]) -> (Expr, u8) {
         let mut ops = ops.to_vec();
         let pos = ops.iter().position(|(neg, _)| !neg).unwrap_or(0);
         let first = ops.remove(pos);
@@ -72,20 +63,14 @@ impl Emitter<'_> {
             if self.inline_factors(first.1, false).is_some() && self.inline_factors(second.1, false).is_none() {
                 ops[0] = first;
                 let (t, p) = self.expr(second.1);
-                let acc = if second.0 {
-                    let t = if p < 3 { quote!((#t)) } else { t };
-                    quote!(-#t)
-                } else {
-                    t
-                };
+                let acc = if second.0 { ast::neg(if p < 3 { ast::paren(t) } else { t }) } else { t };
                 return self.accumulate(acc, if second.0 { 2 } else { p }, &ops);
             }
         }
         // A leading negative literal is a unary minus (precedence 2), so it needs no parentheses as the
         // accumulator of a multiply-add or the left operand of a sum.
         let (acc, prec) = if first.0 {
-            let t = self.at(first.1, 3);
-            (quote!(-#t), 2)
+            (ast::neg(self.at(first.1, 3)), 2)
         } else if let Some(t) = self.negative_literal(first.1) {
             (t, 2)
         } else {
@@ -95,18 +80,18 @@ impl Emitter<'_> {
     }
 
     /// `acc` (of precedence `prec`) plus or minus each of `ops` in turn, products by multiply-adds.
-    fn accumulate(&self, mut acc: TokenStream, mut prec: u8, ops: &[(bool, usize)]) -> (TokenStream, u8) {
+    fn accumulate(&self, mut acc: Expr, mut prec: u8, ops: &[(bool, usize)]) -> (Expr, u8) {
         for &(neg, id) in ops {
             // (−a)·b + acc rounds exactly as acc − a·b.
             match self.inline_factors(id, neg) {
                 Some((a, b)) => {
                     self.uses_fma.set(true);
-                    acc = quote!(fma(#a, #b, #acc));
+                    acc = ast::call(ast::path(&["fma"]), vec![a, b, acc]);
                     prec = 3;
                 }
                 None => {
                     let t = self.at(id, 2);
-                    acc = if neg { quote!(#acc - #t) } else { quote!(#acc + #t) };
+                    acc = if neg { ast::sub(acc, t) } else { ast::add(acc, t) };
                     prec = 1;
                 }
             }
@@ -149,8 +134,8 @@ position = ["l*cos(q1)", "l*sin(q2)"]
     fn emitted(e: &Expr) -> String {
         let model = crate::parse_model("rod.toml", MODEL).expect("valid");
         let body = super::super::program_body(&model, &Program::new(std::slice::from_ref(e)));
-        let out = &body.outputs[0];
-        format!("{} => {}", body.lets, quote::quote!(#out)).replace(' ', "")
+        let (lets, out) = (&body.lets, &body.outputs[0]);
+        format!("{} => {}", quote::quote!(#(#lets)*), out).replace(' ', "")
     }
 
     #[test]

@@ -10,8 +10,10 @@
 
 use std::collections::BTreeSet;
 
-use proc_macro2::{Delimiter, TokenStream, TokenTree};
-use quote::quote;
+use proc_macro2::Ident;
+use syn::{Expr, Stmt};
+
+use super::ast;
 
 /// Bodies with at most this many bindings are emitted unchanged.
 const UNCHANGED_UP_TO: usize = 256;
@@ -19,94 +21,70 @@ const UNCHANGED_UP_TO: usize = 256;
 /// The number of bindings in one block.
 const BLOCK: usize = 128;
 
-/// The statements of `lets`, regrouped into blocks when there are many (see the module documentation). A block
+/// The statements `lets`, regrouped into blocks when there are many (see the module documentation). A block
 /// hands on only the names that later statements or the `outputs` read.
-pub fn bounded(lets: TokenStream, outputs: &[TokenStream]) -> TokenStream {
-    let statements = split_statements(lets);
-    if statements.len() <= UNCHANGED_UP_TO {
-        return statements.into_iter().flat_map(|(_, s)| s).collect();
+pub fn bounded(lets: Vec<Stmt>, outputs: &[Expr]) -> Vec<Stmt> {
+    if lets.len() <= UNCHANGED_UP_TO {
+        return lets;
     }
-    let runs: Vec<&[(Vec<TokenTree>, TokenStream)]> = statements.chunks(BLOCK).collect();
+    let mut runs: Vec<Vec<Stmt>> = Vec::new();
+    let mut lets = lets.into_iter().peekable();
+    while lets.peek().is_some() {
+        runs.push(lets.by_ref().take(BLOCK).collect());
+    }
     // The names read after each run, found from the end.
     let mut read_later: BTreeSet<String> = BTreeSet::new();
-    outputs.iter().for_each(|o| o.clone().into_iter().for_each(|t| collect_idents(&t, &mut read_later)));
-    let mut exported: Vec<Vec<TokenTree>> = vec![Vec::new(); runs.len()];
+    outputs.iter().for_each(|o| ast::read_names(o, &mut read_later));
+    let mut exported: Vec<Vec<Ident>> = vec![Vec::new(); runs.len()];
     for (k, run) in runs.iter().enumerate().rev() {
-        exported[k] =
-            run.iter().flat_map(|(names, _)| names).filter(|n| read_later.contains(&n.to_string())).cloned().collect();
-        run.iter().for_each(|(_, s)| s.clone().into_iter().for_each(|t| collect_idents(&t, &mut read_later)));
+        let mut bound = Vec::new();
+        run.iter().for_each(|s| binds(s, &mut bound));
+        exported[k] = bound.into_iter().filter(|n| read_later.contains(&n.to_string())).collect();
+        run.iter().for_each(|s| ast::stmt_read_names(s, &mut read_later));
     }
-    let mut out = TokenStream::new();
-    for (run, names) in runs.iter().zip(&exported) {
-        let body: TokenStream = run.iter().flat_map(|(_, s)| s.clone()).collect();
-        if names.is_empty() {
-            out.extend(body);
-        } else {
-            out.extend(quote!(let [#(#names),*] = { #body [#(#names),*] };));
-        }
-    }
-    out
-}
-
-/// Every identifier in a token tree.
-fn collect_idents(tree: &TokenTree, out: &mut BTreeSet<String>) {
-    match tree {
-        TokenTree::Ident(i) => {
-            out.insert(i.to_string());
-        }
-        TokenTree::Group(g) => g.stream().into_iter().for_each(|t| collect_idents(&t, out)),
-        _ => {}
-    }
-}
-
-/// The `let` statements of a body, each with the names its pattern binds (`_` binds none).
-fn split_statements(lets: TokenStream) -> Vec<(Vec<TokenTree>, TokenStream)> {
     let mut out = Vec::new();
-    let mut current: Vec<TokenTree> = Vec::new();
-    for tree in lets {
-        let end = matches!(&tree, TokenTree::Punct(p) if p.as_char() == ';');
-        current.push(tree);
-        if end {
-            let pattern_end =
-                current.iter().position(|t| matches!(t, TokenTree::Punct(p) if p.as_char() == '=')).unwrap_or(0);
-            let mut names = Vec::new();
-            // The first token is the keyword `let`.
-            current.iter().take(pattern_end).skip(1).for_each(|t| collect_names(t, &mut names));
-            out.push((names, std::mem::take(&mut current).into_iter().collect()));
+    for (run, names) in runs.into_iter().zip(exported) {
+        if names.is_empty() {
+            out.extend(run);
+        } else {
+            let tail = ast::array(names.iter().map(ast::name).collect());
+            out.push(ast::local(ast::slice(names.iter().map(ast::bind).collect()), ast::block(run, tail)));
         }
     }
-    assert!(current.is_empty(), "an emitted body ends inside a statement");
     out
 }
 
-/// The identifiers a pattern binds: its identifiers other than `_` (patterns here are names, tuples and arrays).
-fn collect_names(tree: &TokenTree, names: &mut Vec<TokenTree>) {
-    match tree {
-        TokenTree::Ident(i) if i != "_" && i != "mut" => names.push(tree.clone()),
-        TokenTree::Group(g) if g.delimiter() != Delimiter::Brace => {
-            g.stream().into_iter().for_each(|t| collect_names(&t, names));
-        }
-        _ => {}
+/// The names a statement binds: those of a `let`'s pattern.
+fn binds(s: &Stmt, out: &mut Vec<Ident>) {
+    if let Stmt::Local(l) = s {
+        ast::bound_names(&l.pat, out);
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use quote::quote;
+
     use super::*;
+
+    fn stmts(text: &str) -> Vec<Stmt> {
+        syn::parse_str::<syn::Block>(&format!("{{ {text} }}")).expect("parses").stmts
+    }
 
     #[test]
     fn short_bodies_are_unchanged_and_long_ones_are_blocks_handing_on_what_is_read_later() {
-        let short = quote!(let t0 = x * y; let (s_q1, _) = crate::sin_cos(t0););
-        assert_eq!(bounded(short.clone(), &[]).to_string(), short.to_string());
-        let mut long = TokenStream::new();
+        let short = "let t0 = x * y; let (s_q1, _) = crate::sin_cos(t0);";
+        let text = |s: &[Stmt]| quote!(#(#s)*).to_string();
+        assert_eq!(text(&bounded(stmts(short), &[])), text(&stmts(short)));
+        let mut long = String::new();
         for k in 0..300 {
-            let t = quote::format_ident!("t{k}");
-            long.extend(quote!(let #t = x + 1.0;));
+            long.push_str(&format!("let t{k} = x + 1.0;"));
         }
-        long.extend(quote!(let (s_a, c_a) = crate::sin_cos(t0); let [s_b, _] = pair;));
+        long.push_str("let (s_a, c_a) = crate::sin_cos(t0); let [s_b, _] = pair;");
         // t5 is read by the outputs, t0 and t200 by the last block; nothing else leaves its block.
-        long.extend(quote!(let t300 = t200 + s_a;));
-        let text = bounded(long, &[quote!(t5 + t300 * c_a + s_b)]).to_string();
+        long.push_str("let t300 = t200 + s_a;");
+        let output: Expr = syn::parse_str("t5 + t300 * c_a + s_b").expect("parses");
+        let text = text(&bounded(stmts(&long), &[output]));
         let blocks: Vec<&str> = text.split("let [").skip(1).collect();
         assert_eq!(
             blocks.len(),

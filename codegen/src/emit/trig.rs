@@ -3,9 +3,9 @@
 //! (coordinates) are evaluated together by one `crate::sin_cos_array` call, which the generated crate
 //! vectorises, and the remaining angles, computed inside the function, by one `crate::sin_cos` call each.
 
-use proc_macro2::{Ident, Literal, TokenStream};
-use quote::{quote, ToTokens};
+use proc_macro2::Ident;
 
+use super::ast;
 use crate::expr::Rational;
 use crate::program::{Leaf, Node, Program};
 
@@ -45,12 +45,12 @@ fn rounded_series(x: &Rational, parity: i128) -> f64 {
 }
 
 /// A float literal of the emitted code, parenthesised when negative.
-pub(super) fn float_literal(v: f64) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(v.abs());
+pub(super) fn float_literal(v: f64) -> syn::Expr {
+    let lit = ast::lit(v.abs());
     if v.is_sign_negative() {
-        quote!((-T::lit(#lit)))
+        ast::paren(ast::neg(lit))
     } else {
-        quote!(T::lit(#lit))
+        lit
     }
 }
 
@@ -80,15 +80,16 @@ pub(super) fn batched_angles(program: &Program, used: &[usize]) -> Option<Vec<us
 /// `let ([s…], [c…]) = crate::sin_cos_array([x…]);` for the angles `batch`, with `_` for an unused half.
 pub(super) fn batch_call(
     batch: &[usize],
-    args: &[TokenStream],
+    args: Vec<syn::Expr>,
     names: &[(Ident, Ident)],
     sin_used: &[bool],
     cos_used: &[bool],
-) -> TokenStream {
-    let pick = |k: usize, used: &[bool], id: &Ident| if used[k] { id.to_token_stream() } else { quote!(_) };
-    let sines = batch.iter().map(|&k| pick(k, sin_used, &names[k].0));
-    let cosines = batch.iter().map(|&k| pick(k, cos_used, &names[k].1));
-    quote!(let ([#(#sines),*], [#(#cosines),*]) = crate::sin_cos_array([#(#args),*]);)
+) -> syn::Stmt {
+    let pick = |k: usize, used: &[bool], id: &Ident| if used[k] { ast::bind(id) } else { ast::wild() };
+    let sines = batch.iter().map(|&k| pick(k, sin_used, &names[k].0)).collect();
+    let cosines = batch.iter().map(|&k| pick(k, cos_used, &names[k].1)).collect();
+    let call = ast::call(ast::path(&["crate", "sin_cos_array"]), vec![ast::array(args)]);
+    ast::local(ast::tuple(vec![ast::slice(sines), ast::slice(cosines)]), call)
 }
 
 #[cfg(test)]
