@@ -416,7 +416,8 @@ fn is_identifier(name: &str) -> bool {
     chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-const RESERVED: [&str; 8] = ["sin", "cos", "Rx", "Ry", "Rz", "dot", "pi", "e"];
+/// The names of the expression language's functions and constants, which no declared name may take.
+pub(crate) const RESERVED: [&str; 8] = ["sin", "cos", "Rx", "Ry", "Rz", "dot", "pi", "e"];
 
 impl Ctx<'_> {
     fn error(&mut self, e: ModelError) {

@@ -928,11 +928,17 @@ struct Namer {
     locals: Vec<String>,
 }
 
-const RESERVED: [&str; 10] = ["sin", "cos", "dot", "pi", "e", "ground", "fixed", "revolute", "prismatic", "g"];
+/// Names the importer does not hand out besides the parser's reserved ones (`model::RESERVED`): `ground`, which a
+/// tree-form body names as its parent, the joint kinds and `g`, the gravity parameter it declares.
+const IMPORTER_RESERVED: [&str; 5] = ["ground", "fixed", "revolute", "prismatic", "g"];
 
 impl Namer {
     fn free(&self, n: &str, role: Role) -> bool {
-        if RESERVED.contains(&n) || self.taken.iter().any(|t| t == n) || !crate::names::usable(n, role) {
+        if crate::model::RESERVED.contains(&n)
+            || IMPORTER_RESERVED.contains(&n)
+            || self.taken.iter().any(|t| t == n)
+            || !crate::names::usable(n, role)
+        {
             return false;
         }
         if role.is_local() && crate::model::clashes_with_emitted_local(n, self.coordinates.iter().map(String::as_str)) {
