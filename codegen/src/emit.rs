@@ -1,6 +1,6 @@
 //! Programs to Rust: the only module that builds Rust syntax. It emits one module per model: constants, the
 //! `Params` struct and parameter sets, and straight-line dynamics functions, as tokens from `quote!`, with the
-//! bodies' statements and outputs as syntax trees (`ast`) that `render` splices in.
+//! bodies' statements as syntax trees (`ast`) that `render` splices in.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -140,8 +140,7 @@ impl Emitter<'_> {
 pub struct Body {
     /// The statements, as syntax trees (`ast`).
     pub lets: Vec<syn::Stmt>,
-    /// The output expressions, as syntax trees.
-    pub outputs: Vec<syn::Expr>,
+    pub outputs: Vec<TokenStream>,
     pub cost: Cost,
     pub reads: Vec<Sym>,
 }
@@ -284,6 +283,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         prelude.push(ast::local(ast::bind(&ast::ident("zero")), ast::lit(0.0)));
     }
     prelude.extend(scopes::bounded(lets, &outputs));
+    let outputs = outputs.iter().map(ToTokens::to_token_stream).collect();
     Body { lets: prelude, outputs, cost: program.cost(), reads: program.inputs() }
 }
 
@@ -477,8 +477,8 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
     })
 }
 
-/// The whole module of a model: its tokens, with placeholders (`render::PLACEHOLDER`, `render::OUTPUT`) where each
-/// straight-line body's statements and outputs go, those as syntax trees, and the cost of each function.
+/// The whole module of a model: its tokens, with a placeholder (`render::PLACEHOLDER`) where each straight-line
+/// body goes, the bodies' statements as syntax trees, and the cost of each function.
 ///
 /// `expanded` is the derivation of the closed forms, when the model is small enough to expand, and
 /// `structured` the MMM programs, when the model has no loops. Each function that both can compute is emitted
@@ -487,7 +487,7 @@ pub fn module(
     model: &Model,
     expanded: Option<&Derivation>,
     structured: Option<&Structured>,
-) -> (TokenStream, crate::render::Trees, Vec<Function>) {
+) -> (TokenStream, Vec<Vec<syn::Stmt>>, Vec<Function>) {
     let n = model.dof();
     let nq = model.nq();
     let dependent = model.dependent_coordinates();
@@ -496,8 +496,8 @@ pub fn module(
     let nv: usize = model.bodies.iter().map(|b| b.motion.lambda()).sum();
     let functions = std::cell::RefCell::new(Vec::new());
     let items = std::cell::RefCell::new(TokenStream::new());
-    // The statements and outputs of the straight-line bodies, built as syntax trees rather than tokens (`ast`).
-    let trees = std::cell::RefCell::new(crate::render::Trees::default());
+    // The statements of the straight-line bodies, built as syntax trees rather than tokens (`ast`).
+    let bodies = std::cell::RefCell::new(Vec::new());
 
     let coord_names = model.coordinates.iter().map(|c| c.name.as_str());
     let input_names = model.torques.iter().map(|t| t.name.as_str());
@@ -635,8 +635,14 @@ pub fn module(
         let (form, program) = &candidates[best];
         let (body, form) = (program_body(model, program), *form);
         let binds = bindings(model, &body.reads, &args);
-        let (lets, outputs) = trees.borrow_mut().add(body.lets, body.outputs);
-        let result = wrap(outputs);
+        let lets = {
+            let mut bodies = bodies.borrow_mut();
+            bodies.push(body.lets);
+            let (placeholder, k) =
+                (format_ident!("{}", crate::render::PLACEHOLDER), Literal::usize_unsuffixed(bodies.len() - 1));
+            quote!(#placeholder!(#k);)
+        };
+        let result = wrap(body.outputs);
         let built = format!("Built from the {} form", form.label());
         push_function(name, doc, &args, ret, quote!(#binds #lets #result), (body.cost, form, built), alternatives);
         Some(body.cost)
@@ -1273,7 +1279,7 @@ pub fn module(
     });
     drop(counted);
 
-    (items.into_inner(), trees.into_inner(), functions.into_inner())
+    (items.into_inner(), bodies.into_inner(), functions.into_inner())
 }
 
 /// `Some(j)` or `None` as an emitted table entry (the tree tables of the looped recursion and of the factor).

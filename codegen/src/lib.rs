@@ -7,7 +7,7 @@
 //!     ──kinematics──▶ u_k, C_k, u̇_k ──efforts──▶ f_k
 //!     ──assemble──▶ Equations (Q = Cᵀ f split into M, h, g, B; energies; ∂Q/∂q)   [simplified, canonical]
 //!     ──regressor──▶ Y = ∂(M q̈ + h + g)/∂θ and the base parameters
-//!     ──emit::module──▶ straight-line programs (CSE) as tokens, their bodies as syntax trees
+//!     ──emit::module──▶ straight-line programs (CSE) as tokens, their statements as syntax trees
 //!     ──render──▶ formatted source
 //!     ──report──▶ the readable equations file
 //! diff::compare reports a design change body by body, then entry by entry (symbolic where the closed forms are
@@ -197,7 +197,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         .hint("two equations are in one loop when they share a dependent coordinate; split a larger loop by choosing more independent coordinates"));
     }
     lap("structured", &mut timings);
-    let (items, trees, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
+    let (items, bodies, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
     lap("emission", &mut timings);
     let doc = vec![
         format!("Dynamics of `{}`: {}", model.name, model.description),
@@ -205,7 +205,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         format!("Generated from `{}`; the equations are in `generated/equations/{}.md`.", model.file, model.name),
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
-    let rust = render::rust_file(&model.file, &doc, items, trees).map_err(ModelError::internal)?;
+    let rust = render::rust_file(&model.file, &doc, items, bodies).map_err(ModelError::internal)?;
     let equations = report::equations_file(
         model,
         derivation.as_ref(),
@@ -265,6 +265,6 @@ pub fn models_index(models: &[&Model]) -> Result<String, String> {
         "models/*.toml",
         &["The generated model modules, one per file in `models/`.".to_string()],
         items,
-        render::Trees::default(),
+        Vec::new(),
     )
 }

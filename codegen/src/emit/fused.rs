@@ -135,7 +135,7 @@ position = ["l*cos(q1)", "l*sin(q2)"]
         let model = crate::parse_model("rod.toml", MODEL).expect("valid");
         let body = super::super::program_body(&model, &Program::new(std::slice::from_ref(e)));
         let (lets, out) = (&body.lets, &body.outputs[0]);
-        format!("{} => {}", quote::quote!(#(#lets)*), quote::quote!(#out)).replace(' ', "")
+        format!("{} => {}", quote::quote!(#(#lets)*), out).replace(' ', "")
     }
 
     #[test]
