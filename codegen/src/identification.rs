@@ -21,6 +21,8 @@
 //! every draw is a number (a small rational where one is within 1e-9, else the float's exact decimal); one that
 //! varies is fitted as r Π pⱼ^eⱼ across the draws, as `crate::regressor` does. If a column does not fit at some
 //! draw, or a coefficient fits no monomial, the model gets no base parameters and its equations file says why.
+//! The combinations found are then checked in exact rational arithmetic where Y's entries can be exact
+//! ([`exact_check`]).
 
 use crate::closure::Closure;
 use crate::derivative::Tangents;
@@ -56,6 +58,9 @@ pub struct NumericBase {
     /// The number of random states per draw and the number of draws the base was found from.
     pub states: usize,
     pub draws: usize,
+    /// The number of random rational states at which every column was checked to equal its combination of the
+    /// base columns exactly ([`exact_check`]), or why the check could not be made.
+    pub exact: Result<usize, String>,
 }
 
 impl NumericBase {
@@ -216,7 +221,10 @@ pub fn regressor(
         samples.push(cols);
         params_of_draw.push(params);
     }
-    let base = base_parameters(model, &theta, &y_nodes, p, &samples, &params_of_draw, states);
+    let base = base_parameters(model, &theta, &y_nodes, p, &samples, &params_of_draw, states).map(|mut b| {
+        b.exact = exact_check(model, &theta, &p.with_outputs(y_nodes.clone()), &b);
+        b
+    });
     Ok(ProgramRegressor { theta, structured, recursive, base })
 }
 
@@ -316,7 +324,112 @@ fn base_parameters(
             }
         }
     }
-    Ok(NumericBase { groups, unidentifiable, states, draws: samples.len() })
+    Ok(NumericBase { groups, unidentifiable, states, draws: samples.len(), exact: Err(String::new()) })
+}
+
+/// The number of rational states [`exact_check`] uses.
+const EXACT_STATES: usize = 3;
+
+/// Checks the base parameters in exact rational arithmetic: at [`EXACT_STATES`] random states, every column of Y
+/// equals its combination of the base columns (and an unidentifiable column is zero) exactly, with the other
+/// parameters at random rationals near their values. A revolute coordinate's sine and cosine are the rational
+/// point (2t, 1 − t²)/(1 + t²) of the unit circle for a random rational t, so every entry of Y, a polynomial in
+/// the sines, cosines, rates, accelerations and parameters, is an exact rational. A relation that holds at random
+/// points of the torus holds everywhere unless the points fall on the zero set of the difference, which random
+/// rationals miss. Returns the number of states, or why Y has no exact values (an angle that is not a
+/// coordinate, such as a constant rotation by an angle other than a multiple of π/2, or a coordinate that is read
+/// both as an angle and as a length).
+pub fn exact_check(model: &Model, theta: &[usize], y: &Program, base: &NumericBase) -> Result<usize, String> {
+    use crate::program::{Leaf, Node};
+    if !model.constraints.is_empty() {
+        return Err("the model has loops, whose dependent rates are not rational at random states".to_string());
+    }
+    let live = y.live();
+    let mut angle_coordinate: Vec<Option<usize>> = vec![None; y.angles.len()];
+    for &n in &live {
+        if let Node::Leaf(Leaf::Sin(k) | Leaf::Cos(k)) = y.nodes[n] {
+            match y.nodes[y.angles[k]] {
+                Node::Leaf(Leaf::Sym(Sym::Coord(i))) => angle_coordinate[k] = Some(i),
+                _ => return Err("an angle of Y is not a coordinate (a constant rotation by an angle other than a multiple of π/2, or a sum of coordinates), so its sine has no exact rational value".to_string()),
+            }
+        }
+    }
+    let is_angle = |i: usize| angle_coordinate.contains(&Some(i));
+    for &n in &live {
+        let operands: Vec<usize> = match &y.nodes[n] {
+            Node::Add(ops) => ops.iter().map(|(_, i)| *i).collect(),
+            Node::Mul(a, b) => vec![*a, *b],
+            Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => vec![*a],
+            Node::Leaf(_) | Node::Num(_) => Vec::new(),
+        };
+        if operands.iter().any(|&o| matches!(y.nodes[o], Node::Leaf(Leaf::Sym(Sym::Coord(i))) if is_angle(i))) {
+            return Err("a coordinate is read both through its sine and cosine and as a value".to_string());
+        }
+    }
+    let nt = theta.len();
+    let n = model.dof();
+    let mut rng = Stream(0x0e7a_c7ba_5e5e);
+    let mut small = |lo: i128, hi: i128| lo + ((hi - lo + 1) as f64 * rng.unit()) as i128;
+    let coefficients: Vec<Expr> = base.groups.iter().flatten().map(|(_, c)| c.clone()).collect();
+    let coefficient_program = Program::new(&coefficients);
+    for _ in 0..EXACT_STATES {
+        let params: Vec<Rational> = model
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(i, _)| {
+                let reference = model.parameter_sets.first().map_or(1.0, |s| s.values[i]);
+                let exact = Rational::parse_decimal(&format!("{reference}")).unwrap_or(Rational::ONE);
+                if theta.contains(&i) {
+                    Rational::ONE
+                } else {
+                    exact.mul(&Rational::new(16 + small(-4, 4), 16))
+                }
+            })
+            .collect();
+        let coords: Vec<Rational> =
+            (0..model.coordinates.len()).map(|_| Rational::new(small(-12, 12), small(1, 7))).collect();
+        let rates: Vec<Rational> = (0..n).map(|_| Rational::new(small(-9, 9), small(1, 5))).collect();
+        let accelerations: Vec<Rational> = (0..n).map(|_| Rational::new(small(-9, 9), small(1, 5))).collect();
+        let value = |s: Sym| match s {
+            Sym::Param(i) => params[i].clone(),
+            Sym::Coord(i) => coords[i].clone(),
+            Sym::Vel(k) => rates[k].clone(),
+            Sym::Acc(k) => accelerations[k].clone(),
+            _ => Rational::ZERO,
+        };
+        let angle = |k: usize| {
+            let t = &coords[angle_coordinate[k]?];
+            let t2 = t.mul(t);
+            let scale = Rational::ONE.add(&t2).recip();
+            Some((Rational::int(2).mul(t).mul(&scale), Rational::ONE.add(&t2.neg()).mul(&scale)))
+        };
+        let values = y.exact_eval(&value, &angle).ok_or("Y has no exact value at a random state")?;
+        let c = coefficient_program.exact_eval(&value, &|_| None).ok_or("a coefficient has no exact value")?;
+        // combination[j]: (base column, coefficient) pairs whose sum is column j.
+        let mut combination: Vec<Vec<(usize, Rational)>> = vec![Vec::new(); nt];
+        let mut next = 0;
+        for group in &base.groups {
+            let kept = group[0].0;
+            for (j, _) in group {
+                combination[*j].push((kept, c[next].clone()));
+                next += 1;
+            }
+        }
+        for row in 0..n {
+            let entry = |j: usize| &values[row * nt + j];
+            for (j, terms) in combination.iter().enumerate() {
+                let rebuilt = terms.iter().fold(Rational::ZERO, |acc, (k, c)| acc.add(&c.mul(entry(*k))));
+                if rebuilt != *entry(j) {
+                    return Err(format!(
+                        "the column of `{}` differs from its combination of the base columns in exact arithmetic",
+                        model.parameters[theta[j]].name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(EXACT_STATES)
 }
 
 #[cfg(test)]
@@ -336,6 +449,59 @@ mod tests {
         assert_eq!(picked.len(), 2);
         assert_eq!(picked[0], 2);
         assert!(!picked.contains(&3));
+    }
+
+    /// A spatial chain of three links in tree form, with the lines `extra` added to the third link.
+    fn chain(extra: &str) -> String {
+        let mut text = String::from("[model]\nname = \"c3\"\n");
+        for k in 1..=3 {
+            text += &format!("[[coordinates]]\nname = \"q{k}\"\n");
+            for (p, unit) in [("m", "kg"), ("l", "m"), ("ixx", "kg m^2"), ("iyy", "kg m^2"), ("izz", "kg m^2")] {
+                text += &format!("[[parameters]]\nname = \"{p}{k}\"\nunit = \"{unit}\"\n");
+            }
+        }
+        text += "[[parameters]]\nname = \"g\"\nunit = \"m/s^2\"\n[[parameter_sets]]\nname = \"s\"\nvalues = { g = 9.81";
+        for k in 1..=3 {
+            text += &format!(", m{k} = 1.{k}, l{k} = 0.2{k}, ixx{k} = 0.02{k}, iyy{k} = 0.01{k}, izz{k} = 0.03{k}");
+        }
+        text += " }\n";
+        for (k, axis) in [(1, "Rz"), (2, "Rx"), (3, "Rz")] {
+            let parent = if k == 1 { "ground".to_string() } else { format!("link{}", k - 1) };
+            let at = if k == 1 { "0".to_string() } else { format!("-l{}", k - 1) };
+            text += &format!("[[bodies]]\nname = \"link{k}\"\nmotion = \"spatial\"\nmass = \"m{k}\"\ninertia = [\"ixx{k}\", \"iyy{k}\", \"izz{k}\"]\nparent = \"{parent}\"\njoint = \"{axis}(q{k})\"\njoint_position = [\"0\", \"{at}\", \"0\"]\ncentre_of_mass = [\"0\", \"-l{k}\", \"0\"]\n");
+            if k == 3 {
+                text += extra;
+            }
+        }
+        text += "[gravity]\nvector = [\"0\", \"0\", \"-g\"]\n";
+        text
+    }
+
+    /// The regressor of a model's recursive form, with its Y program.
+    fn regressor_of(text: &str) -> (Model, ProgramRegressor, Program) {
+        let model = crate::parse_model("c3.toml", text).expect("a valid model");
+        let mut s = crate::structured::structured(&model).expect("a structured form");
+        let r = regressor(&mut s.graph, &model, &s.sums, s.tree.as_ref(), None).expect("a regressor");
+        let y = s.graph.with_outputs(r.recursive.clone().expect("a recursive form"));
+        (model, r, y)
+    }
+
+    #[test]
+    fn the_base_of_a_spatial_chain_is_exact_and_a_wrong_coefficient_is_caught() {
+        let (model, r, y) = regressor_of(&chain(""));
+        let base = r.base.expect("base parameters");
+        assert_eq!(base.exact, Ok(EXACT_STATES));
+        // A coefficient off by a part in 10^15, which the numeric fit could not see, fails the exact check.
+        let mut wrong = base.clone();
+        let group = wrong.groups.iter_mut().find(|g| g.len() > 1).expect("a group of two or more");
+        group[1].1 = group[1].1.clone().mul(Expr::Num(Rational::new(1_000_000_000_000_001, 1_000_000_000_000_000)));
+        let err = exact_check(&model, &r.theta, &y, &wrong).expect_err("not exact");
+        assert!(err.contains("differs from its combination"), "{err}");
+        // A constant turn by π/4 has no rational sine, so the check is not made, and says why.
+        let (model, r, y) = regressor_of(&chain("origin_rotation = \"Rx(pi/4)\"\n"));
+        let base = r.base.expect("base parameters");
+        let err = exact_check(&model, &r.theta, &y, &base).expect_err("no exact values");
+        assert!(err.contains("not a coordinate"), "{err}");
     }
 
     #[test]

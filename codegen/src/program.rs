@@ -343,6 +343,41 @@ impl Program {
         v
     }
 
+    /// The exact values of the outputs, with the symbols' values given by `value` and angle `k`'s sine and cosine
+    /// by `angle(k)`: `None` when a live node has no exact value (an angle without one, or a division by zero).
+    pub fn exact_eval(
+        &self,
+        value: &impl Fn(Sym) -> Rational,
+        angle: &impl Fn(usize) -> Option<(Rational, Rational)>,
+    ) -> Option<Vec<Rational>> {
+        let mut v: Vec<Option<Rational>> = vec![None; self.nodes.len()];
+        for n in self.live() {
+            let get = |i: usize| v[i].as_ref();
+            let x = match &self.nodes[n] {
+                Node::Leaf(Leaf::Sym(s)) => value(*s),
+                Node::Leaf(Leaf::Sin(k)) => angle(*k)?.0,
+                Node::Leaf(Leaf::Cos(k)) => angle(*k)?.1,
+                Node::Num(r) => r.clone(),
+                Node::Add(ops) => ops.iter().try_fold(Rational::ZERO, |acc, (neg, i)| {
+                    let x = get(*i)?;
+                    Some(if *neg { acc.add(&x.neg()) } else { acc.add(x) })
+                })?,
+                Node::Mul(a, b) => get(*a)?.mul(get(*b)?),
+                Node::Scale(r, a) => r.mul(get(*a)?),
+                Node::Pow(a, k) => get(*a)?.pow(i64::from(*k)),
+                Node::Recip(a) => {
+                    let x = get(*a)?;
+                    if x.is_zero() {
+                        return None;
+                    }
+                    x.recip()
+                }
+            };
+            v[n] = Some(x);
+        }
+        self.outputs.iter().map(|&o| v[o].clone()).collect()
+    }
+
     /// The values of the outputs.
     pub fn eval(&self, value: &impl Fn(Sym) -> f64) -> Vec<f64> {
         let v = self.values(value);

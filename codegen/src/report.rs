@@ -318,9 +318,13 @@ fn numeric_regressor_section(
             let _ = writeln!(o, "No base parameters are generated: {why}.\n");
         }
         Ok(b) => {
+            let exact = match &b.exact {
+                Ok(k) => format!(" The groups are exact: at {k} random rational states (each revolute coordinate's sine and cosine a rational point (2t, 1 − t²)/(1 + t²) of the unit circle, the other parameters random rationals near their values), every column of Y equals its combination of the base columns, and every unidentifiable column is zero, in exact rational arithmetic."),
+                Err(why) => format!(" The groups are not checked in exact arithmetic: {why}."),
+            };
             let _ = writeln!(
                 o,
-                "Base parameters by the numeric method: Y stacked over {} random states for each of {} draw(s) of the other parameters, a column-pivoted Householder QR for the rank (tolerance {:e} of the largest pivot, columns scaled to unit length), base columns chosen in θ order, and every other column written as a combination of them that is exact to 1e-9 at every sample (the symbolic regrouping needs the closed forms, which this model does not have). {} base parameters:\n",
+                "Base parameters by the numeric method: Y stacked over {} random states for each of {} draw(s) of the other parameters, a column-pivoted Householder QR for the rank (tolerance {:e} of the largest pivot, columns scaled to unit length), base columns chosen in θ order, and every other column written as a combination of them that is exact to 1e-9 at every sample (the symbolic regrouping needs the closed forms, which this model does not have).{exact} {} base parameters:\n",
                 b.states,
                 b.draws,
                 crate::identification::RANK_TOLERANCE,
