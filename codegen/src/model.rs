@@ -409,6 +409,8 @@ struct Ctx<'a> {
     coordinates: Vec<Coordinate>,
     dependent: Vec<(String, Option<Expr>)>,
     parameters: Vec<Parameter>,
+    /// Tree-form bodies left out after an error, which the bodies hanging from them need not repeat.
+    rejected: Vec<String>,
 }
 
 fn is_identifier(name: &str) -> bool {
@@ -696,8 +698,14 @@ fn toml_error(file: &str, source: &str, e: toml::de::Error) -> ModelErrors {
 /// Parses and validates a model file. `file` is the name used in messages (e.g. `models/leg.toml`).
 pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
     let raw: RawFile = toml::from_str(source).map_err(|e| toml_error(file, source, e))?;
-    let mut cx =
-        Ctx { source, errors: Vec::new(), coordinates: Vec::new(), dependent: Vec::new(), parameters: Vec::new() };
+    let mut cx = Ctx {
+        source,
+        errors: Vec::new(),
+        coordinates: Vec::new(),
+        dependent: Vec::new(),
+        parameters: Vec::new(),
+        rejected: Vec::new(),
+    };
     let mut seen = Vec::new();
 
     let name = raw.model.name.get_ref().clone();
@@ -772,6 +780,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
                 coordinates: cx.coordinates.clone(),
                 dependent: cx.dependent.clone(),
                 parameters: cx.parameters.clone(),
+                rejected: Vec::new(),
             };
             match probe.expression(eq.get_ref(), eq.span(), Allow::Configuration, "a coordinate relation") {
                 Some(Value::Scalar(def)) => {
@@ -957,6 +966,10 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
         }
         let tree = tree::tree_joint(&mut cx, b, &name, motion, &bodies, &parameter_sets);
         if tree.is_none() && tree::declares_tree(b) {
+            // Its error is recorded; the bodies that hang from it are left out without one of their own.
+            if !cx.rejected.contains(&name) {
+                cx.rejected.push(name.clone());
+            }
             continue;
         }
         let (rotation, angle) = match motion {

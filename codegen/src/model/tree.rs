@@ -105,6 +105,17 @@ pub(super) fn tree_joint(
         return None;
     };
     let (kind, coordinate, axis) = joint_kind(cx, b, joint, name)?;
+    let depth = usize::from(coordinate.is_some()) + moving_joints_above(bodies, parent_index);
+    if depth > DEPTH_LIMIT {
+        cx.error(
+            ModelError::new(
+                format!("body `{name}` hangs {depth} moving joints below the ground, more than the {DEPTH_LIMIT} this generator handles"),
+                Some(parent.span()),
+            )
+            .hint(format!("the pose of every body in frame 0 is composed symbolically when the model is read, and its size doubles with about every joint of a chain (24 joints took 15 s and 2.4 GB); a tree whose paths from the ground have at most {DEPTH_LIMIT} moving joints each is generated")),
+        );
+        return None;
+    }
     if let Some(c) = coordinate {
         if let Some(other) = bodies.iter().find(|x| x.joint.as_ref().is_some_and(|j| j.coordinate == Some(c))) {
             let span = b.coordinate.as_ref().map(|c| c.span()).unwrap_or(joint.span());
@@ -216,6 +227,25 @@ pub(super) fn tree_joint(
     })
 }
 
+/// The most moving (revolute or prismatic) joints on a body's path from the ground. Each body's pose in frame 0
+/// is composed symbolically as the model is read, and the expressions of a serial chain grow about twofold with
+/// every joint: 20 joints took 2.0 s and 0.4 GB to read, 24 joints 12 s and 2.4 GB, and about 27 would fill this
+/// machine's 24 GB. Past the limit the model gets a located error instead.
+pub const DEPTH_LIMIT: usize = 24;
+
+/// The moving joints from the ground down to the body `parent` (none for the ground), counted through the
+/// tree-form ancestors (a body declared in world form ends the count).
+fn moving_joints_above(bodies: &[Body], parent: Option<usize>) -> usize {
+    let mut count = 0;
+    let mut at = parent;
+    while let Some(i) = at {
+        let Some(j) = bodies.get(i).and_then(|b| b.joint.as_ref()) else { break };
+        count += usize::from(j.coordinate.is_some());
+        at = j.parent;
+    }
+    count
+}
+
 /// Records an error for every world-form key of a tree-form body; whether there was none.
 fn world_keys_absent(cx: &mut Ctx, b: &RawBody, name: &str) -> bool {
     let mut ok = true;
@@ -243,6 +273,11 @@ fn world_keys_absent(cx: &mut Ctx, b: &RawBody, name: &str) -> bool {
 fn parent_of(cx: &mut Ctx, parent: &Spanned<String>, name: &str, bodies: &[Body]) -> Option<Option<usize>> {
     match parent.get_ref().as_str() {
         "ground" => Some(None),
+        // A parent left out after an error has its message; its descendants are left out with it, silently.
+        p if cx.rejected.iter().any(|r| r == p) => {
+            cx.rejected.push(name.to_string());
+            None
+        }
         p => match bodies.iter().position(|x| x.name == p) {
             Some(i) if bodies[i].motion == Motion::Spatial => Some(Some(i)),
             Some(_) => {
