@@ -54,15 +54,6 @@ mod loops;
 mod scopes;
 mod trig;
 
-fn literal(r: &Rational) -> syn::Expr {
-    let lit = ast::lit(r.abs().to_f64());
-    if r.is_negative() {
-        ast::paren(ast::neg(lit))
-    } else {
-        lit
-    }
-}
-
 /// Precedence of an emitted expression: 1 sum, 2 product, 3 atom.
 struct Emitter<'a> {
     program: &'a Program,
@@ -118,7 +109,7 @@ impl Emitter<'_> {
                 self.uses_zero.set(true);
                 (ast::path(&["zero"]), 3)
             }
-            Node::Num(r) => (literal(r), 3),
+            Node::Num(r) => (trig::float_literal(r.to_f64()), 3),
             Node::Add(_) if self.partial[n].is_some() => (ast::sum(self.partial[n].iter().flatten()), 1),
             Node::Add(ops) => self.fused_sum(ops),
             Node::Mul(a, b) => (ast::mul(self.at(*a, 2), self.at(*b, 3)), 2),
@@ -126,7 +117,7 @@ impl Emitter<'_> {
                 if *r == Rational::int(-1) {
                     (ast::neg(self.at(*a, 3)), 2)
                 } else {
-                    (ast::mul(literal(r), self.at(*a, 3)), 2)
+                    (ast::mul(trig::float_literal(r.to_f64()), self.at(*a, 3)), 2)
                 }
             }
             // The base is bound to a temporary (`pow_bases`), so each factor is that name.
@@ -477,7 +468,7 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
     })
 }
 
-/// The whole module of a model: its tokens, with a placeholder (`render::PLACEHOLDER`) where each straight-line
+/// The whole module of a model: its tokens, with a placeholder (`render::placeholder_statement`) where each straight-line
 /// body goes, the bodies' statements as syntax trees, and the cost of each function.
 ///
 /// `expanded` is the derivation of the closed forms, when the model is small enough to expand, and
@@ -638,9 +629,7 @@ pub fn module(
         let lets = {
             let mut bodies = bodies.borrow_mut();
             bodies.push(body.lets);
-            let (placeholder, k) =
-                (format_ident!("{}", crate::render::PLACEHOLDER), Literal::usize_unsuffixed(bodies.len() - 1));
-            quote!(#placeholder!(#k);)
+            crate::render::placeholder_statement(bodies.len() - 1)
         };
         let result = wrap(body.outputs);
         let built = format!("Built from the {} form", form.label());

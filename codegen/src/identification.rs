@@ -221,10 +221,7 @@ pub fn regressor(
         samples.push(cols);
         params_of_draw.push(params);
     }
-    let base = base_parameters(model, &theta, &y_nodes, p, &samples, &params_of_draw, states).map(|mut b| {
-        b.exact = exact_check(model, &theta, &p.with_outputs(y_nodes.clone()), &b);
-        b
-    });
+    let base = base_parameters(model, &theta, &y_nodes, p, &samples, &params_of_draw, states);
     Ok(ProgramRegressor { theta, structured, recursive, base })
 }
 
@@ -324,7 +321,8 @@ fn base_parameters(
             }
         }
     }
-    Ok(NumericBase { groups, unidentifiable, states, draws: samples.len(), exact: Err(String::new()) })
+    let exact = exact_check(model, theta, &p.with_outputs(y_nodes.to_vec()), &groups);
+    Ok(NumericBase { groups, unidentifiable, states, draws: samples.len(), exact })
 }
 
 /// The number of rational states [`exact_check`] uses.
@@ -339,7 +337,12 @@ const EXACT_STATES: usize = 3;
 /// rationals miss. Returns the number of states, or why Y has no exact values (an angle that is not a
 /// coordinate, such as a constant rotation by an angle other than a multiple of π/2, or a coordinate that is read
 /// both as an angle and as a length).
-pub fn exact_check(model: &Model, theta: &[usize], y: &Program, base: &NumericBase) -> Result<usize, String> {
+pub fn exact_check(
+    model: &Model,
+    theta: &[usize],
+    y: &Program,
+    groups: &[Vec<(usize, Expr)>],
+) -> Result<usize, String> {
     use crate::program::{Leaf, Node};
     if !model.constraints.is_empty() {
         return Err("the model has loops, whose dependent rates are not rational at random states".to_string());
@@ -370,14 +373,11 @@ pub fn exact_check(model: &Model, theta: &[usize], y: &Program, base: &NumericBa
     let n = model.dof();
     let mut rng = Stream(0x0e7a_c7ba_5e5e);
     let mut small = |lo: i128, hi: i128| lo + ((hi - lo + 1) as f64 * rng.unit()) as i128;
-    let coefficients: Vec<Expr> = base.groups.iter().flatten().map(|(_, c)| c.clone()).collect();
+    let coefficients: Vec<Expr> = groups.iter().flatten().map(|(_, c)| c.clone()).collect();
     let coefficient_program = Program::new(&coefficients);
     for _ in 0..EXACT_STATES {
-        let params: Vec<Rational> = model
-            .parameters
-            .iter()
-            .enumerate()
-            .map(|(i, _)| {
+        let params: Vec<Rational> = (0..model.parameters.len())
+            .map(|i| {
                 let reference = model.parameter_sets.first().map_or(1.0, |s| s.values[i]);
                 let exact = Rational::parse_decimal(&format!("{reference}")).unwrap_or(Rational::ONE);
                 if theta.contains(&i) {
@@ -409,7 +409,7 @@ pub fn exact_check(model: &Model, theta: &[usize], y: &Program, base: &NumericBa
         // combination[j]: (base column, coefficient) pairs whose sum is column j.
         let mut combination: Vec<Vec<(usize, Rational)>> = vec![Vec::new(); nt];
         let mut next = 0;
-        for group in &base.groups {
+        for group in groups {
             let kept = group[0].0;
             for (j, _) in group {
                 combination[*j].push((kept, c[next].clone()));
@@ -495,12 +495,12 @@ mod tests {
         let mut wrong = base.clone();
         let group = wrong.groups.iter_mut().find(|g| g.len() > 1).expect("a group of two or more");
         group[1].1 = group[1].1.clone().mul(Expr::Num(Rational::new(1_000_000_000_000_001, 1_000_000_000_000_000)));
-        let err = exact_check(&model, &r.theta, &y, &wrong).expect_err("not exact");
+        let err = exact_check(&model, &r.theta, &y, &wrong.groups).expect_err("not exact");
         assert!(err.contains("differs from its combination"), "{err}");
         // A constant turn by π/4 has no rational sine, so the check is not made, and says why.
         let (model, r, y) = regressor_of(&chain("origin_rotation = \"Rx(pi/4)\"\n"));
         let base = r.base.expect("base parameters");
-        let err = exact_check(&model, &r.theta, &y, &base).expect_err("no exact values");
+        let err = exact_check(&model, &r.theta, &y, &base.groups).expect_err("no exact values");
         assert!(err.contains("not a coordinate"), "{err}");
     }
 

@@ -110,6 +110,14 @@ const LARGE_MASS: f64 = 1000.0;
 /// joint whose origin lies beyond [`LARGE_OFFSET`] and the first link heavier than [`LARGE_MASS`], with how many
 /// more there are. They are notes, not errors: a gantry may be that large.
 fn unit_notes(robot: &Robot, notes: &mut Vec<String>) {
+    // " (and N more beyond …)" when the first of `count` is not the only one.
+    let more = |count: usize, beyond: String| {
+        if count > 1 {
+            format!(" (and {} more {beyond})", count - 1)
+        } else {
+            String::new()
+        }
+    };
     let far: Vec<(&Joint, f64)> = robot
         .joints
         .iter()
@@ -121,11 +129,7 @@ fn unit_notes(robot: &Robot, notes: &mut Vec<String>) {
             "joint `{}` lies {x} m from its parent's frame{}: URDF lengths are in metres, and lengths this large \
              usually mean a file written in millimetres",
             j.name,
-            if far.len() > 1 {
-                format!(" (and {} more beyond {LARGE_OFFSET} m)", far.len() - 1)
-            } else {
-                String::new()
-            }
+            more(far.len(), format!("beyond {LARGE_OFFSET} m"))
         ));
     }
     let heavy: Vec<(&Link, f64)> = robot
@@ -139,11 +143,7 @@ fn unit_notes(robot: &Robot, notes: &mut Vec<String>) {
             "link `{}` has a mass of {m} kg{}: URDF masses are in kilograms, and masses this large usually mean a \
              file written in grams",
             l.name,
-            if heavy.len() > 1 {
-                format!(" (and {} more above {LARGE_MASS} kg)", heavy.len() - 1)
-            } else {
-                String::new()
-            }
+            more(heavy.len(), format!("above {LARGE_MASS} kg"))
         ));
     }
 }

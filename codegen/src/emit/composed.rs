@@ -14,7 +14,7 @@ use crate::expr::Rational;
 use crate::model::Model;
 use crate::program::Cost;
 
-use super::{literal, storage};
+use super::{storage, trig};
 
 /// The body of `mass_matrix_and_rhs` as a call of `mass_matrix_bias_gravity`, and what the assembly of
 /// B τ − h − g costs beyond that call.
@@ -46,7 +46,7 @@ pub fn mass_matrix_and_rhs(model: &Model, b: &[Rational]) -> Composed {
                     quote!(#tau)
                 } else {
                     assembly.muls += 1;
-                    let c = literal(c);
+                    let c = trig::float_literal(c.to_f64());
                     quote!(#c * #tau)
                 });
             }

@@ -273,11 +273,9 @@ fn world_keys_absent(cx: &mut Ctx, b: &RawBody, name: &str) -> bool {
 fn parent_of(cx: &mut Ctx, parent: &Spanned<String>, name: &str, bodies: &[Body]) -> Option<Option<usize>> {
     match parent.get_ref().as_str() {
         "ground" => Some(None),
-        // A parent left out after an error has its message; its descendants are left out with it, silently.
-        p if cx.rejected.iter().any(|r| r == p) => {
-            cx.rejected.push(name.to_string());
-            None
-        }
+        // A parent left out after an error has its message; its descendants are left out with it (the caller
+        // records them as left out too), silently.
+        p if cx.rejected.iter().any(|r| r == p) => None,
         p => match bodies.iter().position(|x| x.name == p) {
             Some(i) if bodies[i].motion == Motion::Spatial => Some(Some(i)),
             Some(_) => {
