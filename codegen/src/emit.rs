@@ -999,6 +999,9 @@ pub fn module(
     // The joints' tree of the looped recursion, when `forward_dynamics_jacobians` factors M along it
     // (`generated::tree_factor`) instead of densely: see `factor_along_the_tree`.
     let mut tree_parent: Option<&[Option<usize>]> = None;
+    // With the looped recursion, `forward_dynamics_jacobians` takes ∂Q/∂q and ∂Q/∂q̇ by rows, side by side and
+    // without M (`generated::recursion::jacobian_rows`), which its solve reads without a transpose.
+    let mut jacobian_rows: Option<TokenStream> = None;
     if let Some((s, r)) = looped {
         // Carpentier and Mansard's recursion: the bodies' terms and the joints' motion vectors straight-line, the
         // subtree sums, the joints' α, β, γ, δ and the pairs of joints in loops (`generated::recursion`); the
@@ -1020,11 +1023,19 @@ pub fn module(
             let parent = r.parent.iter().map(option_tokens);
             let above = r.above.iter().map(option_tokens);
             let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
+            let tables = quote!(&[#(#parent),*], &joints, &[#(#body_of),*], &[#(#above),*]);
             let body = quote! {
                 let _ = tau;
                 let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
-                crate::recursion::linearisation(&bodies, &[#(#parent),*], &joints, &[#(#body_of),*], &[#(#above),*])
+                crate::recursion::linearisation(&bodies, #tables)
             };
+            jacobian_rows = Some(quote! {
+                let (bodies, joints) = linearisation_vectors(p, q, qd, &qdd);
+                let mut x = [[T::zero(); 2 * DOF]; DOF];
+                crate::recursion::jacobian_rows(&bodies, #tables, &mut x);
+                factor.solve_rows(&mut x)?;
+                Ok((qdd, crate::ldl::block(&x, 0), crate::ldl::block(&x, DOF)))
+            });
             if factor_along_the_tree(&r.above) {
                 tree_parent = Some(&r.above);
             }
@@ -1082,6 +1093,12 @@ pub fn module(
         ]
         .into_iter()
         .chain(factor_doc);
+        let jacobians = jacobian_rows.unwrap_or_else(|| {
+            quote! {
+                let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+                Ok((qdd, factor.solve(dq)?, factor.solve(dqd)?))
+            }
+        });
         items.borrow_mut().extend(quote! {
             #(#[doc = #doc])*
             pub fn forward_dynamics_jacobians<T: crate::Real>(
@@ -1095,8 +1112,7 @@ pub fn module(
                 let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
                 let factor = #factor;
                 let qdd = factor.solve(rhs)?;
-                let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
-                Ok((qdd, factor.solve(dq)?, factor.solve(dqd)?))
+                #jacobians
             }
         });
     }

@@ -85,19 +85,40 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
                 *z = entry(column, i);
             }
         }
+        let mut solution = b;
+        self.sweeps(&mut unknowns, |i, x| put_row(&mut solution, i, x));
+        finite(solution)
+    }
+
+    /// Solves M x = b in place for right-hand sides held by rows (`rows[i]` is entry i of every column), leaving
+    /// the solution by rows: [`LdlFactor::solve`] without its two transposes, for a caller that builds its
+    /// right-hand sides by rows. The same operations in the same order; an error when the solution is not finite.
+    #[inline(never)]
+    pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
+        self.sweeps(rows, |_, _| ());
+        if all_finite(rows.as_flattened()) {
+            Ok(())
+        } else {
+            Err(DynamicsError::NonFinite)
+        }
+    }
+
+    /// The two sweeps on right-hand sides held by rows, in place: L z = b, then y = z / d and Lᵀ x = y, with
+    /// `done(i, x_i)` as each row of the solution becomes final (last row first).
+    #[inline(always)]
+    fn sweeps<const C: usize>(&self, unknowns: &mut [[T; C]; N], mut done: impl FnMut(usize, &[T; C])) {
         // L z = b: z_i = b_i − l_i0 z_0 − l_i1 z_1 − …
         for i in 1..N {
-            let Some((done, rest)) = unknowns.split_at_mut_checked(i) else { break };
+            let Some((earlier_rows, rest)) = unknowns.split_at_mut_checked(i) else { break };
             let Some(row) = rest.first_mut() else { break };
             let mut z = *row;
-            for (earlier, l_column) in done.iter().zip(self.columns.iter()) {
+            for (earlier, l_column) in earlier_rows.iter().zip(self.columns.iter()) {
                 let l_ik = entry(l_column, i);
                 z.iter_mut().zip(earlier).for_each(|(z, &y)| *z -= l_ik * y);
             }
             *row = z;
         }
         // y = z / d and Lᵀ x = y: x_i = y_i − l_(i+1)i x_(i+1) − l_(i+2)i x_(i+2) − …, last row first.
-        let mut solution = b;
         for (i, (l_column, &inv)) in self.columns.iter().zip(self.inv_d.iter()).enumerate().rev() {
             let Some((head, later)) = unknowns.split_at_mut_checked(i + 1) else { break };
             let Some(row) = head.last_mut() else { break };
@@ -107,10 +128,24 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
                 x.iter_mut().zip(after).for_each(|(x, &y)| *x -= l_ji * y);
             }
             *row = x;
-            put_row(&mut solution, i, &x);
+            done(i, &x);
         }
-        finite(solution)
     }
+}
+
+/// The N × N block of `rows` (a solution by rows, as [`LdlFactor::solve_rows`] leaves it) whose first column is
+/// column `from`: `forward_dynamics_jacobians` solves for ∂q̈/∂q and ∂q̈/∂q̇ side by side and splits them here.
+#[inline(always)]
+pub(crate) fn block<T: Real, const N: usize, const W: usize>(rows: &[[T; W]; N], from: usize) -> SMatrix<T, N, N> {
+    let mut out = SMatrix::<T, N, N>::from_element(T::zero());
+    for (i, row) in rows.iter().enumerate() {
+        for (column, &x) in out.data.0.iter_mut().zip(row.iter().skip(from)) {
+            if let Some(slot) = column.get_mut(i) {
+                *slot = x;
+            }
+        }
+    }
+    out
 }
 
 /// Writes `row` as row `i` of `solution` (the solves hold their unknowns by rows, the matrices by columns).
@@ -220,6 +255,16 @@ pub(crate) mod tests {
             let (m, b) = problem::<T, N, C>(seed);
             let x = LdlFactor::new(&m).and_then(|f| f.solve(b)).expect("positive definite");
             assert_eq!(x, reference(&m, &b), "N = {N}, C = {C}, seed {seed}");
+            // By rows, in place, and split into blocks: the same numbers bit for bit.
+            let mut rows: [[T; C]; N] = b.transpose().data.0;
+            LdlFactor::new(&m).and_then(|f| f.solve_rows(&mut rows)).expect("positive definite");
+            assert_eq!(SMatrix::<T, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), x, "by rows");
+            if C >= N {
+                assert_eq!(super::block::<T, N, C>(&rows, 0), x.fixed_view::<N, N>(0, 0), "the first block");
+            }
+            if C == 2 * N {
+                assert_eq!(super::block::<T, N, C>(&rows, N), x.fixed_view::<N, N>(0, N), "the second block");
+            }
             let residual = (m * x - b).amax() / b.amax();
             assert!(residual <= T::lit(1.0e3) * T::default_epsilon(), "N = {N}, C = {C}: residual {residual:?}");
         }
@@ -268,6 +313,8 @@ pub(crate) mod tests {
                 let mut bb = b;
                 bb[at] = bad;
                 assert_eq!(factor.solve(bb).err(), Some(DynamicsError::NonFinite), "{bad} at {at:?}");
+                let mut rows: [[f64; 2]; 4] = bb.transpose().data.0;
+                assert_eq!(factor.solve_rows(&mut rows).err(), Some(DynamicsError::NonFinite), "{bad} at {at:?}");
             }
         }
         let mut indefinite = m;

@@ -111,6 +111,9 @@ impl<T: Number> Subtree<T> {
     }
 }
 
+/// A joint's vectors from its subtree, in this order: α (6), β (3), γ (6) and δ (6).
+const ROW: usize = 21;
+
 /// M, ∂Q/∂q and ∂Q/∂q̇ from the bodies' terms (`bodies[k]` for body k, whose parent body is `parent[k]`, a body
 /// always after its parent), the joints' vectors (`joints[i]` for rate i, the joint of body `body[i]`) and, for
 /// each rate, the rate of the nearest moving joint above it (`None` at a root).
@@ -121,8 +124,45 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
     body: &[usize; N],
     above: &[Option<usize>; N],
 ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>) {
-    let zero = T::lit(0.0);
-    // 1. The subtree sums.
+    let rows = joint_rows(&subtree_sums(bodies, parent), joints, body);
+    let mut m = SMatrix::<T, N, N>::from_element(T::lit(0.0));
+    let (mut dq, mut dqd) = (m, m);
+    pairs(&rows, joints, above, true, |at, mij, by_q, by_qd| {
+        set(&mut m, at, mij);
+        set(&mut dq, at, by_q);
+        set(&mut dqd, at, by_qd);
+    });
+    (m, dq, dqd)
+}
+
+/// ∂Q/∂q and ∂Q/∂q̇ side by side, by rows, into `out` (row i gets ∂Q_i/∂q in its first N entries and ∂Q_i/∂q̇ in
+/// the next N; `W` is 2 N), from the same arguments as [`linearisation`], without M: the right-hand sides of
+/// `forward_dynamics_jacobians`, in the layout its solve works in (`LdlFactor::solve_rows`). Entries of joints on
+/// different branches are left as they are (zero in a fresh `out`).
+pub(crate) fn jacobian_rows<T: Number, const N: usize, const NB: usize, const W: usize>(
+    bodies: &[[T; BODY]; NB],
+    parent: &[Option<usize>; NB],
+    joints: &[[T; JOINT]; N],
+    body: &[usize; N],
+    above: &[Option<usize>; N],
+    out: &mut [[T; W]; N],
+) {
+    let rows = joint_rows(&subtree_sums(bodies, parent), joints, body);
+    pairs(&rows, joints, above, false, |(i, j), _, by_q, by_qd| {
+        if let Some(row) = out.get_mut(i) {
+            if let Some(e) = row.get_mut(j) {
+                *e = by_q;
+            }
+            if let Some(e) = row.get_mut(N + j) {
+                *e = by_qd;
+            }
+        }
+    });
+}
+
+/// Step 1: each body's terms summed over its subtree, children before parents.
+#[inline(always)]
+fn subtree_sums<T: Number, const NB: usize>(bodies: &[[T; BODY]; NB], parent: &[Option<usize>; NB]) -> [[T; BODY]; NB] {
     let mut subtree = *bodies;
     for k in (0..NB).rev() {
         let (Some(pa), Some(child)) = (parent.get(k).copied().flatten(), subtree.get(k).copied()) else { continue };
@@ -130,8 +170,17 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
             *sum = add(sum, &child);
         }
     }
-    // 2. The joints' vectors from their subtrees.
-    let mut rows = [[zero; 21]; N];
+    subtree
+}
+
+/// Step 2: each joint's α, β, γ and δ from its subtree.
+#[inline(always)]
+fn joint_rows<T: Number, const N: usize, const NB: usize>(
+    subtree: &[[T; BODY]; NB],
+    joints: &[[T; JOINT]; N],
+    body: &[usize; N],
+) -> [[T; ROW]; N] {
+    let mut rows = [[T::lit(0.0); ROW]; N];
     for (i, row) in rows.iter_mut().enumerate() {
         let (Some(ji), Some(c)) = (joints.get(i), body.get(i).and_then(|&b| subtree.get(b))) else { continue };
         let c = Subtree::of(c);
@@ -155,9 +204,20 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
             _ => delta[k - 15],
         });
     }
-    // 3. The pairs of joints.
-    let mut m = SMatrix::<T, N, N>::from_element(zero);
-    let (mut dq, mut dqd) = (m, m);
+    rows
+}
+
+/// Step 3: every pair of joints on one branch, `put((r, c), M_rc, ∂Q_r/∂q_c, ∂Q_r/∂q̇_c)` for both entries of
+/// the pair (M_rc is zero unless `with_m`); the entries of joints on different branches are left alone.
+#[inline(always)]
+fn pairs<T: Number, const N: usize>(
+    rows: &[[T; ROW]; N],
+    joints: &[[T; JOINT]; N],
+    above: &[Option<usize>; N],
+    with_m: bool,
+    mut put: impl FnMut((usize, usize), T, T, T),
+) {
+    let zero = T::lit(0.0);
     for (i, ri) in rows.iter().enumerate() {
         let alpha: V6<T> = part(ri, 0);
         let beta: V3<T> = part(ri, 6);
@@ -171,21 +231,16 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
             let psi_d: V6<T> = part(vj, 6);
             let psi_dd: V6<T> = part(vj, 12);
             let (s_w, psi_d_w) = (halves(&s).0, halves(&psi_d).0);
-            let mij = dot(&alpha, &s);
+            let mij = if with_m { dot(&alpha, &s) } else { zero };
             let by_q = dot(&alpha, &psi_dd) + dot(&beta, &psi_d_w);
             let by_qd = dot(&beta, &s_w) + dot(&two_alpha, &psi_d);
-            set(&mut m, (i, j), mij);
-            set(&mut dq, (i, j), -by_q);
-            set(&mut dqd, (i, j), -by_qd);
+            put((i, j), mij, -by_q, -by_qd);
             if j != i {
-                set(&mut m, (j, i), mij);
-                set(&mut dq, (j, i), -dot(&s, &gamma));
-                set(&mut dqd, (j, i), -dot(&s, &delta));
+                put((j, i), mij, -dot(&s, &gamma), -dot(&s, &delta));
             }
             at = above.get(j).copied().flatten();
         }
     }
-    (m, dq, dqd)
 }
 
 /// Writes one entry (the loop's indices are always within the matrix).
@@ -321,6 +376,75 @@ mod tests {
         }
         check!(chain_12);
         check!(human);
+    }
+
+    /// `jacobian_rows` holds, side by side by rows, exactly the ∂Q/∂q and ∂Q/∂q̇ of `linearisation`, for the
+    /// chain and the branched tree of the looped models (the tables are those their `linearisation_terms`
+    /// passes: every body moves, so a joint's body is its rate and the bodies' parents are the joints').
+    #[test]
+    fn jacobian_rows_are_the_linearisation_by_rows() {
+        macro_rules! check {
+            ($m:ident, $parent:expr, $above:expr) => {{
+                use crate::models::$m as m;
+                let p = m::PARAMETER_SETS[0].1;
+                let q = SVector::<f64, { m::NQ }>::from_fn(|i, _| 0.3 + 0.1 * i as f64);
+                let qd = SVector::<f64, { m::DOF }>::from_fn(|i, _| 0.2 - 0.05 * i as f64);
+                let qdd = qd.map(|x| 2.0 - x);
+                let (bodies, joints) = m::linearisation_vectors(&p, &q, &qd, &qdd);
+                let body: [usize; m::DOF] = core::array::from_fn(|i| i);
+                let (_, dq, dqd) = linearisation(&bodies, &$parent, &joints, &body, &$above);
+                let mut rows = [[0.0; 2 * m::DOF]; m::DOF];
+                jacobian_rows(&bodies, &$parent, &joints, &body, &$above, &mut rows);
+                for i in 0..m::DOF {
+                    for j in 0..m::DOF {
+                        assert_eq!(rows[i][j], dq[(i, j)], "{}: dq ({i}, {j})", stringify!($m));
+                        assert_eq!(rows[i][m::DOF + j], dqd[(i, j)], "{}: dqd ({i}, {j})", stringify!($m));
+                    }
+                }
+            }};
+        }
+        let chain: [Option<usize>; 12] = core::array::from_fn(|i| i.checked_sub(1));
+        check!(chain_12, chain, chain);
+        let human = [
+            None,
+            None,
+            Some(0),
+            Some(1),
+            Some(2),
+            Some(3),
+            Some(4),
+            Some(5),
+            Some(6),
+            Some(7),
+            Some(8),
+            Some(9),
+            Some(10),
+            Some(11),
+            None,
+            Some(14),
+            Some(15),
+            Some(16),
+            Some(17),
+            Some(18),
+            Some(19),
+            Some(20),
+            Some(21),
+            Some(19),
+            Some(23),
+            Some(24),
+            Some(25),
+            Some(26),
+            Some(27),
+            Some(28),
+            Some(19),
+            Some(30),
+            Some(31),
+            Some(32),
+            Some(33),
+            Some(34),
+            Some(35),
+        ];
+        check!(human, human, human);
     }
 
     /// A body on a slider of unit mass at rest at O, seen by one prismatic joint along x: M is its mass, and with

@@ -90,6 +90,28 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
                 *z = column.get(i).copied().unwrap_or_else(T::zero);
             }
         }
+        let mut solution = b;
+        self.sweeps(&mut x, |i, z| put_row(&mut solution, i, z));
+        finite(solution)
+    }
+
+    /// Solves M x = b in place for right-hand sides held by rows (`rows[i]` is entry i of every column), leaving
+    /// the solution by rows: [`TreeFactor::solve`] without its two transposes. An error when the solution is not
+    /// finite.
+    #[inline(never)]
+    pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
+        self.sweeps(rows, |_, _| ());
+        if all_finite(rows.as_flattened()) {
+            Ok(())
+        } else {
+            Err(DynamicsError::NonFinite)
+        }
+    }
+
+    /// The sweeps on right-hand sides held by rows, in place, with `done(i, x_i)` as each row of the solution
+    /// becomes final (roots first).
+    #[inline(always)]
+    fn sweeps<const C: usize>(&self, x: &mut [[T; C]; N], mut done: impl FnMut(usize, &[T; C])) {
         // Lᵀ w = b: once w_i is final, every ancestor j of i loses L_ij w_i.
         for i in (0..N).rev() {
             let Some((above, from_i)) = x.split_at_mut_checked(i) else { break };
@@ -104,9 +126,7 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
         for (row, &inv) in x.iter_mut().zip(&self.inv_d) {
             row.iter_mut().for_each(|v| *v *= inv);
         }
-        // L x = z: x_i = z_i − Σ L_ij x_j over i's ancestors j, which are final before i; row i goes into the
-        // solution's columns as soon as it is final.
-        let mut solution = b;
+        // L x = z: x_i = z_i − Σ L_ij x_j over i's ancestors j, which are final before i.
         for i in 0..N {
             let Some((above, from_i)) = x.split_at_mut_checked(i) else { break };
             let (Some(x_i), Some(l_i)) = (from_i.first_mut(), self.rows.get(i)) else { break };
@@ -118,9 +138,8 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
                 }
             }
             *x_i = z;
-            put_row(&mut solution, i, &z);
+            done(i, &z);
         }
-        finite(solution)
     }
 }
 
@@ -173,6 +192,11 @@ mod tests {
         let scale = dense.amax().max(1.0);
         assert!((x - dense).amax() <= 1e-12 * scale, "N = {N}: {:e}", (x - dense).amax() / scale);
         assert!((m * x - b).amax() <= 1e-12 * b.amax(), "N = {N}: residual");
+        // By rows, in place: the same numbers bit for bit.
+        let factor = TreeFactor::new(&m, &parent).expect("positive definite");
+        let mut rows: [[f64; C]; N] = b.transpose().data.0;
+        factor.solve_rows(&mut rows).expect("finite");
+        assert_eq!(SMatrix::<f64, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), x, "N = {N}: by rows");
     }
 
     /// Against a dense Cholesky solve: a chain, a branched tree like the human's (two legs and a trunk with

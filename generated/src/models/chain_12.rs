@@ -7875,8 +7875,24 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     let factor = crate::LdlFactor::new(&m)?;
     let qdd = factor.solve(rhs)?;
-    let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
-    Ok((qdd, factor.solve(dq)?, factor.solve(dqd)?))
+    let (bodies, joints) = linearisation_vectors(p, q, qd, &qdd);
+    let mut x = [[T::zero(); 2 * DOF]; DOF];
+    crate::recursion::jacobian_rows(
+        &bodies,
+        &[
+            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
+            Some(9), Some(10),
+        ],
+        &joints,
+        &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11],
+        &[
+            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
+            Some(9), Some(10),
+        ],
+        &mut x,
+    );
+    factor.solve_rows(&mut x)?;
+    Ok((qdd, crate::ldl::block(&x, 0), crate::ldl::block(&x, DOF)))
 }
 /// The number of inertial parameters θ (the masses and inertias the model declares).
 pub const NTHETA: usize = 48;
