@@ -429,16 +429,19 @@ def main():
     table = ["| " + " | ".join(head) + " |", "|" + "|".join("---:" for _ in head) + "|"]
     table += ["| " + " | ".join(row) + " |" for row in rows]
     # The same comparison with every side's fastest short batch.
-    short_head = ["N", "ours one call ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns", "one call/CasADi",
-                  "one call/sympy", "one call/Pinocchio"]
+    # "ours M + nle" is `mass_matrix_and_rhs`: M and h + g in one pass, the outputs of CasADi's M and nle.
+    short_head = ["N", "ours one call ns", "ours M + nle ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns",
+                  "one call/CasADi", "M + nle/CasADi", "one call/sympy", "one call/Pinocchio"]
     short_table = ["| " + " | ".join(short_head) + " |", "|" + "|".join("---:" for _ in short_head) + "|"]
     for n, r in results.items():
         one = r.get("ours_short", {}).get("mass_matrix_bias_gravity")
+        rhs = r.get("ours_short", {}).get("mass_matrix_and_rhs")
         sy = r["c"].get("sympy", {}).get("fastest")
         cs = r["c"]["casadi"].get("fastest")
         pn = r["pinocchio"].get("fastest")
-        short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
-                                              fmt_ratio(one, cs), fmt_ratio(one, sy), fmt_ratio(one, pn)]) + " |")
+        short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(rhs), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
+                                              fmt_ratio(one, cs), fmt_ratio(rhs, cs), fmt_ratio(one, sy),
+                                              fmt_ratio(one, pn)]) + " |")
 
     notes = []
     for n, r in results.items():
