@@ -41,6 +41,14 @@ pub fn state<const NQ: usize, const N: usize, const NU: usize>(
     )
 }
 
+/// Keeps `result` from being optimised away without copying it: the function under test has written its outputs
+/// in place, as the peers' C writes into its output arrays, and the optimiser must assume that the reference is
+/// read. (`black_box(result)` by value made every call copy its outputs, 1.3 kB at `chain_12`.)
+#[inline(always)]
+fn consume<R>(result: &R) {
+    black_box(result);
+}
+
 /// Nanoseconds per call of `f`: the median over `batches` batches, each about 2 ms long.
 pub fn ns_per_call<R>(batches: usize, f: impl FnMut() -> R) -> f64 {
     let samples = batch_samples(batches, f);
@@ -54,7 +62,7 @@ pub fn batch_samples<R>(batches: usize, mut f: impl FnMut() -> R) -> Vec<f64> {
     loop {
         let t = Instant::now();
         for _ in 0..iters {
-            black_box(f());
+            consume(&f());
         }
         if t.elapsed().as_secs_f64() >= 2e-3 || iters >= 1 << 30 {
             break;
@@ -65,7 +73,7 @@ pub fn batch_samples<R>(batches: usize, mut f: impl FnMut() -> R) -> Vec<f64> {
         .map(|_| {
             let t = Instant::now();
             for _ in 0..iters {
-                black_box(f());
+                consume(&f());
             }
             t.elapsed().as_secs_f64() * 1e9 / iters as f64
         })
@@ -84,7 +92,7 @@ pub fn fastest_short_batch<R>(ns_estimate: f64, mut f: impl FnMut() -> R) -> f64
     for _ in 0..2000 {
         let t = Instant::now();
         for _ in 0..count {
-            black_box(f());
+            consume(&f());
         }
         best = best.min(t.elapsed().as_secs_f64() * 1e9 / count as f64);
     }
