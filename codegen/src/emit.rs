@@ -95,6 +95,10 @@ impl Emitter<'_> {
     }
 
     fn inline(&self, n: usize) -> (syn::Expr, u8) {
+        // A long sum already split into partial sums is the sum of those.
+        if let Some((first, rest)) = self.partial[n].as_deref().and_then(<[Ident]>::split_first) {
+            return (ast::sum(first, rest.iter()), 1);
+        }
         match &self.program.nodes[n] {
             Node::Leaf(Leaf::Sym(s)) => (self.names.sym(*s), 3),
             Node::Leaf(Leaf::Sin(k)) => match self.constant_angles[*k] {
@@ -110,7 +114,6 @@ impl Emitter<'_> {
                 (ast::path(&["zero"]), 3)
             }
             Node::Num(r) => (trig::float_literal(r.to_f64()), 3),
-            Node::Add(_) if self.partial[n].is_some() => (ast::sum(self.partial[n].iter().flatten()), 1),
             Node::Add(ops) => self.fused_sum(ops),
             Node::Mul(a, b) => (ast::mul(self.at(*a, 2), self.at(*b, 3)), 2),
             Node::Scale(r, a) => {
@@ -225,7 +228,10 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
                     .map(|t| temp(&mut lets, t))
                     .collect();
                 while parts.len() > MAX_TERMS {
-                    let sums: Vec<syn::Expr> = parts.chunks(MAX_TERMS).map(|c| ast::sum(c.iter())).collect();
+                    let sums: Vec<syn::Expr> = parts
+                        .chunks(MAX_TERMS)
+                        .filter_map(|c| c.split_first().map(|(first, rest)| ast::sum(first, rest.iter())))
+                        .collect();
                     parts = sums.into_iter().map(|t| temp(&mut lets, t)).collect();
                 }
                 emitter.partial[n] = Some(parts);

@@ -66,10 +66,10 @@ pub fn add(a: Expr, b: Expr) -> Expr {
     binary(a, BinOp::Add(Default::default()), b)
 }
 
-/// `a + b + …` of the names `ids` (at least one), added left to right.
-pub fn sum<'a>(mut ids: impl Iterator<Item = &'a Ident>) -> Expr {
-    let first = ids.next().map_or_else(|| path(&["zero"]), name);
-    ids.fold(first, |acc, id| add(acc, name(id)))
+/// `first + b + …`: the name `first` and then the names `rest`, added left to right (a sum always has a first
+/// term, so there is no empty sum to stand for).
+pub fn sum<'a>(first: &Ident, rest: impl Iterator<Item = &'a Ident>) -> Expr {
+    rest.fold(name(first), |acc, id| add(acc, name(id)))
 }
 
 /// `a - b`.
