@@ -79,12 +79,7 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
     #[inline(never)]
     pub(crate) fn solve<const C: usize>(&self, b: SMatrix<T, N, C>) -> Result<SMatrix<T, N, C>, DynamicsError> {
         // Row i of `unknowns` is entry i of every column: b, then z, then x.
-        let mut unknowns = [[T::zero(); C]; N];
-        for (i, row) in unknowns.iter_mut().enumerate() {
-            for (z, column) in row.iter_mut().zip(b.data.0.iter()) {
-                *z = entry(column, i);
-            }
-        }
+        let mut unknowns = by_rows(&b);
         let mut solution = b;
         self.sweeps(&mut unknowns, |i, x| put_row(&mut solution, i, x));
         finite(solution)
@@ -96,11 +91,7 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
     #[inline(never)]
     pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
         self.sweeps(rows, |_, _| ());
-        if all_finite(rows.as_flattened()) {
-            Ok(())
-        } else {
-            Err(DynamicsError::NonFinite)
-        }
+        finite_rows(rows)
     }
 
     /// The two sweeps on right-hand sides held by rows, in place: L z = b, then y = z / d and Lᵀ x = y, with
@@ -146,6 +137,28 @@ pub(crate) fn block<T: Real, const N: usize, const W: usize>(rows: &[[T; W]; N],
         }
     }
     out
+}
+
+/// The columns of `b` held by rows (row i holds entry i of every column), the layout the solves work in.
+#[inline(always)]
+pub(crate) fn by_rows<T: Real, const N: usize, const C: usize>(b: &SMatrix<T, N, C>) -> [[T; C]; N] {
+    let mut rows = [[T::zero(); C]; N];
+    for (i, row) in rows.iter_mut().enumerate() {
+        for (z, column) in row.iter_mut().zip(b.data.0.iter()) {
+            *z = entry(column, i);
+        }
+    }
+    rows
+}
+
+/// Whether a solution held by rows is finite, as an error when it is not (see [`finite`]).
+#[inline(always)]
+pub(crate) fn finite_rows<T: Real, const N: usize, const C: usize>(rows: &[[T; C]; N]) -> Result<(), DynamicsError> {
+    if all_finite(rows.as_flattened()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::NonFinite)
+    }
 }
 
 /// Writes `row` as row `i` of `solution` (the solves hold their unknowns by rows, the matrices by columns).

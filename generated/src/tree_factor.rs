@@ -8,7 +8,7 @@
 //! of the 666 a dense factorisation visits. The solves work on all columns at once, each row held in a local
 //! while its sums run (kept in registers), as `ldl.rs` does.
 
-use crate::ldl::{all_finite, finite, put_row};
+use crate::ldl::{all_finite, by_rows, finite, finite_rows, put_row};
 use crate::{DynamicsError, Real};
 use nalgebra::SMatrix;
 
@@ -84,12 +84,7 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
     #[inline(never)]
     pub(crate) fn solve<const C: usize>(&self, b: SMatrix<T, N, C>) -> Result<SMatrix<T, N, C>, DynamicsError> {
         // Row i of `x` is entry i of every column.
-        let mut x = [[T::zero(); C]; N];
-        for (i, row) in x.iter_mut().enumerate() {
-            for (z, column) in row.iter_mut().zip(b.data.0.iter()) {
-                *z = column.get(i).copied().unwrap_or_else(T::zero);
-            }
-        }
+        let mut x = by_rows(&b);
         let mut solution = b;
         self.sweeps(&mut x, |i, z| put_row(&mut solution, i, z));
         finite(solution)
@@ -101,11 +96,7 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
     #[inline(never)]
     pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
         self.sweeps(rows, |_, _| ());
-        if all_finite(rows.as_flattened()) {
-            Ok(())
-        } else {
-            Err(DynamicsError::NonFinite)
-        }
+        finite_rows(rows)
     }
 
     /// The sweeps on right-hand sides held by rows, in place, with `done(i, x_i)` as each row of the solution
