@@ -1002,9 +1002,9 @@ pub fn module(
     let runtime = derived.is_some_and(|d| d.runtime.is_some());
     let has_linearisation = !lin_candidates.is_empty() || runtime;
     let looped = structured.zip(derived.and_then(|d| d.recursion.as_ref()));
-    // The joints' tree of the looped recursion, when `forward_dynamics_jacobians` factors M along it
-    // (`generated::tree_factor`) instead of densely: see `factor_along_the_tree`.
-    let mut tree_parent: Option<&[Option<usize>]> = None;
+    // Whether `forward_dynamics_jacobians` factors M along the joints' tree of the looped recursion
+    // (`generated::tree_factor`, with the tree `RECURSION_ABOVE`) instead of densely: see `factor_along_the_tree`.
+    let mut along_the_tree = false;
     // With the looped recursion, `forward_dynamics_jacobians` takes ∂Q/∂q and ∂Q/∂q̇ by rows, side by side and
     // without M (`generated::recursion::jacobian_rows`), which its solve reads without a transpose.
     let mut jacobian_rows: Option<TokenStream> = None;
@@ -1029,7 +1029,16 @@ pub fn module(
             let parent = r.parent.iter().map(option_tokens);
             let above = r.above.iter().map(option_tokens);
             let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
-            let tables = quote!(&[#(#parent),*], &joints, &[#(#body_of),*], &[#(#above),*]);
+            // The tree's tables once, for `linearisation_terms`, `forward_dynamics_jacobians` and its factor.
+            items.borrow_mut().extend(quote! {
+                /// The tree of [`linearisation_vectors`]' bodies: each body's parent body.
+                pub(crate) const RECURSION_PARENT: [Option<usize>; #nb] = [#(#parent),*];
+                /// The body of each rate's joint.
+                pub(crate) const RECURSION_BODY: [usize; DOF] = [#(#body_of),*];
+                /// For each rate, the rate of the nearest moving joint above it (the tree of the joints).
+                pub(crate) const RECURSION_ABOVE: [Option<usize>; DOF] = [#(#above),*];
+            });
+            let tables = quote!(&RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE);
             let body = quote! {
                 let _ = tau;
                 let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
@@ -1042,9 +1051,7 @@ pub fn module(
                 factor.solve_rows(&mut x)?;
                 Ok((qdd, crate::ldl::block(&x, 0), crate::ldl::block(&x, DOF)))
             });
-            if factor_along_the_tree(&r.above) {
-                tree_parent = Some(&r.above);
-            }
+            along_the_tree = factor_along_the_tree(&r.above);
             let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
             let on = Form::Composed("`linearisation_vectors` and loops over the subtrees and the pairs of joints");
             let built = "Built on `linearisation_vectors` and the loops of `generated::recursion`".to_string();
@@ -1071,27 +1078,25 @@ pub fn module(
         push_function("linearisation_terms", lin_doc, &lin_args, lin_ret, body, (cost, on, built), Vec::new());
     }
     if has_linearisation {
-        let (factor_doc, factor) = match tree_parent {
-            Some(parent) => {
-                let parent = parent.iter().map(option_tokens);
-                (
-                    vec![
-                        " derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one factorisation of M",
-                        " along the tree, M = Lᵀ D L, which skips the entries of joints on different branches",
-                        " (`generated::tree_factor`), for q̈ (which agrees with [`forward_dynamics`]'s to rounding) and",
-                        " both Jacobians. For LQR and MPC. Errors as [`forward_dynamics`].",
-                    ],
-                    quote!(crate::TreeFactor::new(&m, &[#(#parent),*])?),
-                )
-            }
-            None => (
+        let (factor_doc, factor) = if along_the_tree {
+            (
+                vec![
+                    " derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one factorisation of M",
+                    " along the tree, M = Lᵀ D L, which skips the entries of joints on different branches",
+                    " (`generated::tree_factor`), for q̈ (which agrees with [`forward_dynamics`]'s to rounding) and",
+                    " both Jacobians. For LQR and MPC. Errors as [`forward_dynamics`].",
+                ],
+                quote!(crate::TreeFactor::new(&m, &RECURSION_ABOVE)?),
+            )
+        } else {
+            (
                 vec![
                     " derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x, with one L D Lᵀ factorisation",
                     " of M for q̈ (bit for bit [`forward_dynamics`]) and both Jacobians. For LQR and MPC. Errors as",
                     " [`forward_dynamics`].",
                 ],
                 quote!(crate::LdlFactor::new(&m)?),
-            ),
+            )
         };
         let doc = [
             " The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and",

@@ -379,22 +379,21 @@ mod tests {
     }
 
     /// `jacobian_rows` holds, side by side by rows, exactly the ∂Q/∂q and ∂Q/∂q̇ of `linearisation`, for the
-    /// chain and the branched tree of the looped models (the tables are those their `linearisation_terms`
-    /// passes: every body moves, so a joint's body is its rate and the bodies' parents are the joints').
+    /// chain and the branched tree of the looped models, with the tables their `linearisation_terms` passes.
     #[test]
     fn jacobian_rows_are_the_linearisation_by_rows() {
         macro_rules! check {
-            ($m:ident, $parent:expr, $above:expr) => {{
+            ($m:ident) => {{
                 use crate::models::$m as m;
                 let p = m::PARAMETER_SETS[0].1;
                 let q = SVector::<f64, { m::NQ }>::from_fn(|i, _| 0.3 + 0.1 * i as f64);
                 let qd = SVector::<f64, { m::DOF }>::from_fn(|i, _| 0.2 - 0.05 * i as f64);
                 let qdd = qd.map(|x| 2.0 - x);
                 let (bodies, joints) = m::linearisation_vectors(&p, &q, &qd, &qdd);
-                let body: [usize; m::DOF] = core::array::from_fn(|i| i);
-                let (_, dq, dqd) = linearisation(&bodies, &$parent, &joints, &body, &$above);
+                let tables = (&m::RECURSION_PARENT, &m::RECURSION_BODY, &m::RECURSION_ABOVE);
+                let (_, dq, dqd) = linearisation(&bodies, tables.0, &joints, tables.1, tables.2);
                 let mut rows = [[0.0; 2 * m::DOF]; m::DOF];
-                jacobian_rows(&bodies, &$parent, &joints, &body, &$above, &mut rows);
+                jacobian_rows(&bodies, tables.0, &joints, tables.1, tables.2, &mut rows);
                 for i in 0..m::DOF {
                     for j in 0..m::DOF {
                         assert_eq!(rows[i][j], dq[(i, j)], "{}: dq ({i}, {j})", stringify!($m));
@@ -403,48 +402,8 @@ mod tests {
                 }
             }};
         }
-        let chain: [Option<usize>; 12] = core::array::from_fn(|i| i.checked_sub(1));
-        check!(chain_12, chain, chain);
-        let human = [
-            None,
-            None,
-            Some(0),
-            Some(1),
-            Some(2),
-            Some(3),
-            Some(4),
-            Some(5),
-            Some(6),
-            Some(7),
-            Some(8),
-            Some(9),
-            Some(10),
-            Some(11),
-            None,
-            Some(14),
-            Some(15),
-            Some(16),
-            Some(17),
-            Some(18),
-            Some(19),
-            Some(20),
-            Some(21),
-            Some(19),
-            Some(23),
-            Some(24),
-            Some(25),
-            Some(26),
-            Some(27),
-            Some(28),
-            Some(19),
-            Some(30),
-            Some(31),
-            Some(32),
-            Some(33),
-            Some(34),
-            Some(35),
-        ];
-        check!(human, human, human);
+        check!(chain_12);
+        check!(human);
     }
 
     /// A body on a slider of unit mass at rest at O, seen by one prismatic joint along x: M is its mass, and with

@@ -7823,6 +7823,18 @@ pub fn linearisation_vectors<T: crate::Number>(
         ],
     )
 }
+/// The tree of [`linearisation_vectors`]' bodies: each body's parent body.
+pub(crate) const RECURSION_PARENT: [Option<usize>; 12] = [
+    None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8), Some(9),
+    Some(10),
+];
+/// The body of each rate's joint.
+pub(crate) const RECURSION_BODY: [usize; DOF] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
+/// For each rate, the rate of the nearest moving joint above it (the tree of the joints).
+pub(crate) const RECURSION_ABOVE: [Option<usize>; DOF] = [
+    None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8), Some(9),
+    Some(10),
+];
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
 /// Cost: 6383 additions, 6820 multiplications, 0 divisions, 12 sin_cos calls (13215 operations). Built on `linearisation_vectors` and the loops of `generated::recursion` (11400 with the recursive form).
@@ -7841,17 +7853,7 @@ pub fn linearisation_terms<T: crate::Number>(
     let _ = tau;
     let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
     crate::recursion::linearisation(
-        &bodies,
-        &[
-            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
-            Some(9), Some(10),
-        ],
-        &joints,
-        &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11],
-        &[
-            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
-            Some(9), Some(10),
-        ],
+        &bodies, &RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE,
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -7878,17 +7880,7 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
     let (bodies, joints) = linearisation_vectors(p, q, qd, &qdd);
     let mut x = [[T::zero(); 2 * DOF]; DOF];
     crate::recursion::jacobian_rows(
-        &bodies,
-        &[
-            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
-            Some(9), Some(10),
-        ],
-        &joints,
-        &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11],
-        &[
-            None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5), Some(6), Some(7), Some(8),
-            Some(9), Some(10),
-        ],
+        &bodies, &RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE,
         &mut x,
     );
     factor.solve_rows(&mut x)?;
