@@ -358,16 +358,14 @@ pub fn exact_check(
         }
     }
     let is_angle = |i: usize| angle_coordinate.contains(&Some(i));
+    let mut read_as_value = false;
     for &n in &live {
-        let operands: Vec<usize> = match &y.nodes[n] {
-            Node::Add(ops) => ops.iter().map(|(_, i)| *i).collect(),
-            Node::Mul(a, b) => vec![*a, *b],
-            Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => vec![*a],
-            Node::Leaf(_) | Node::Num(_) => Vec::new(),
-        };
-        if operands.iter().any(|&o| matches!(y.nodes[o], Node::Leaf(Leaf::Sym(Sym::Coord(i))) if is_angle(i))) {
-            return Err("a coordinate is read both through its sine and cosine and as a value".to_string());
-        }
+        y.nodes[n].for_each_operand(|o| {
+            read_as_value |= matches!(y.nodes[o], Node::Leaf(Leaf::Sym(Sym::Coord(i))) if is_angle(i));
+        });
+    }
+    if read_as_value {
+        return Err("a coordinate is read both through its sine and cosine and as a value".to_string());
     }
     let nt = theta.len();
     let n = model.dof();

@@ -34,6 +34,23 @@ pub enum Node {
     Recip(usize),
 }
 
+impl Node {
+    /// Calls `f` with each node this one reads, in order (a sine or cosine reads its angle through the program's
+    /// `angles`, which is not an operand here).
+    #[inline]
+    pub fn for_each_operand(&self, mut f: impl FnMut(usize)) {
+        match self {
+            Node::Add(ops) => ops.iter().for_each(|(_, i)| f(*i)),
+            Node::Mul(a, b) => {
+                f(*a);
+                f(*b);
+            }
+            Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => f(*a),
+            Node::Leaf(_) | Node::Num(_) => {}
+        }
+    }
+}
+
 /// Operation counts of a program, as reported in the generated files.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Cost {
@@ -395,15 +412,7 @@ impl Program {
     pub fn uses(&self) -> Vec<usize> {
         let mut uses = vec![0; self.nodes.len()];
         for n in self.live() {
-            match &self.nodes[n] {
-                Node::Add(ops) => ops.iter().for_each(|(_, i)| uses[*i] += 1),
-                Node::Mul(a, b) => {
-                    uses[*a] += 1;
-                    uses[*b] += 1;
-                }
-                Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => uses[*a] += 1,
-                Node::Leaf(_) | Node::Num(_) => {}
-            }
+            self.nodes[n].for_each_operand(|i| uses[i] += 1);
         }
         for k in self.used_angles() {
             uses[self.angles[k]] += 1;
@@ -430,11 +439,8 @@ impl Program {
             }
             live[n] = true;
             match &self.nodes[n] {
-                Node::Add(ops) => stack.extend(ops.iter().map(|(_, i)| *i)),
-                Node::Mul(a, b) => stack.extend([*a, *b]),
-                Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => stack.push(*a),
                 Node::Leaf(Leaf::Sin(k) | Leaf::Cos(k)) => stack.push(self.angles[*k]),
-                Node::Leaf(_) | Node::Num(_) => {}
+                node => node.for_each_operand(|i| stack.push(i)),
             }
         }
         (0..self.nodes.len()).filter(|i| live[*i]).collect()
