@@ -112,7 +112,7 @@ pub(super) fn tree_joint(
                 format!("body `{name}` hangs {depth} moving joints below the ground, more than the {DEPTH_LIMIT} this generator handles"),
                 Some(parent.span()),
             )
-            .hint(format!("the pose of every body in frame 0 is composed symbolically when the model is read, and its size doubles with about every joint of a chain (24 joints took 15 s and 2.4 GB); a tree whose paths from the ground have at most {DEPTH_LIMIT} moving joints each is generated")),
+            .hint(format!("the pose of every body in frame 0 is composed symbolically when the model is read, and its size doubles with about every joint of a chain (24 joints took 12 s and 2.4 GB to read); a tree whose paths from the ground have at most {DEPTH_LIMIT} moving joints each is generated")),
         );
         return None;
     }
