@@ -396,7 +396,8 @@ fn cholesky_solve(n: usize) -> TokenStream {
     }
     for i in (0..n).rev() {
         let (x, y) = (format_ident!("x_{i}"), format_ident!("y_{i}"));
-        let terms = (i + 1..n).map(|k| {
+        // From the entry solved first, so that only the last term waits on x_(i+1).
+        let terms = (i + 1..n).rev().map(|k| {
             let (a, xk) = (l(k, i), format_ident!("x_{k}"));
             quote!(- #a * #xk)
         });

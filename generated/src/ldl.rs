@@ -10,8 +10,12 @@ use nalgebra::SMatrix;
 ///
 /// The factorisation and the solves perform the same floating-point operations, in the same order, as the
 /// unrolled solve of the emitted `forward_dynamics` (d_j = m_jj − Σ_k l_jk w_jk, w_ij = m_ij − Σ_k w_ik l_jk,
-/// l_ij = w_ij / d_j as a product with 1 / d_j, then L z = b, y = z / d, Lᵀ x = y, each sum from the lowest
-/// index), so q̈ is bit for bit the one `forward_dynamics` returns. Only the upper triangle of M is read.
+/// l_ij = w_ij / d_j as a product with 1 / d_j, then L z = b, y = z / d, Lᵀ x = y, each sum from the entry
+/// computed first: the lowest index, except in Lᵀ x = y, which solves the last row first and sums from the
+/// highest index, so that no sum waits on the entry solved just before it until its last term), so q̈ is bit
+/// for bit the one `forward_dynamics` returns. Only the upper triangle of M is read. [`LdlFactor::solve_rows`],
+/// for the Jacobians' right-hand sides, which no emitted solve has to match, makes each step of the solves one
+/// multiply-add instead.
 ///
 /// The factorisation runs right-looking on M's columns: once row k of the reduced upper triangle (w_kj, j > k)
 /// is known, every later column j subtracts its term k, w_kj l_ik, at once, along the whole column (a fixed
@@ -81,23 +85,31 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
         // Row i of `unknowns` is entry i of every column: b, then z, then x.
         let mut unknowns = by_rows(&b);
         let mut solution = b;
-        self.sweeps(&mut unknowns, |i, x| put_row(&mut solution, i, x));
+        self.sweeps(&mut unknowns, |acc, a, b| acc - a * b, |i, x| put_row(&mut solution, i, x));
         finite(solution)
     }
 
     /// Solves M x = b in place for right-hand sides held by rows (`rows[i]` is entry i of every column), leaving
     /// the solution by rows: [`LdlFactor::solve`] without its two transposes, for a caller that builds its
-    /// right-hand sides by rows. The same operations in the same order; an error when the solution is not finite.
+    /// right-hand sides by rows (the Jacobians of `forward_dynamics_jacobians`). The same steps in the same order,
+    /// each `acc − a b` one multiply-add ([`crate::Number::fmuladd`]`(−a, b, acc)`, rounded once where the target
+    /// fuses, and exactly `solve`'s difference where it does not); an error when the solution is not finite.
     #[inline(never)]
     pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
-        self.sweeps(rows, |_, _| ());
+        self.sweeps(rows, |acc, a, b| T::fmuladd(-a, b, acc), |_, _| ());
         finite_rows(rows)
     }
 
-    /// The two sweeps on right-hand sides held by rows, in place: L z = b, then y = z / d and Lᵀ x = y, with
-    /// `done(i, x_i)` as each row of the solution becomes final (last row first).
+    /// The two sweeps on right-hand sides held by rows, in place: L z = b, then y = z / d and Lᵀ x = y, each
+    /// step `acc − a b` as `step(acc, a, b)`, with `done(i, x_i)` as each row of the solution becomes final (last
+    /// row first).
     #[inline(always)]
-    fn sweeps<const C: usize>(&self, unknowns: &mut [[T; C]; N], mut done: impl FnMut(usize, &[T; C])) {
+    fn sweeps<const C: usize>(
+        &self,
+        unknowns: &mut [[T; C]; N],
+        step: impl Fn(T, T, T) -> T,
+        mut done: impl FnMut(usize, &[T; C]),
+    ) {
         // L z = b: z_i = b_i − l_i0 z_0 − l_i1 z_1 − …
         for i in 1..N {
             let Some((earlier_rows, rest)) = unknowns.split_at_mut_checked(i) else { break };
@@ -105,18 +117,19 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
             let mut z = *row;
             for (earlier, l_column) in earlier_rows.iter().zip(self.columns.iter()) {
                 let l_ik = entry(l_column, i);
-                z.iter_mut().zip(earlier).for_each(|(z, &y)| *z -= l_ik * y);
+                z.iter_mut().zip(earlier).for_each(|(z, &y)| *z = step(*z, l_ik, y));
             }
             *row = z;
         }
-        // y = z / d and Lᵀ x = y: x_i = y_i − l_(i+1)i x_(i+1) − l_(i+2)i x_(i+2) − …, last row first.
+        // y = z / d and Lᵀ x = y: x_i = y_i − l_(N−1)i x_(N−1) − … − l_(i+1)i x_(i+1), last row first, each sum
+        // from the row solved first so that it waits on x_(i+1) only for its last term.
         for (i, (l_column, &inv)) in self.columns.iter().zip(self.inv_d.iter()).enumerate().rev() {
             let Some((head, later)) = unknowns.split_at_mut_checked(i + 1) else { break };
             let Some(row) = head.last_mut() else { break };
             let mut x = *row;
             x.iter_mut().for_each(|x| *x *= inv);
-            for (after, &l_ji) in later.iter().zip(l_column.iter().skip(i + 1)) {
-                x.iter_mut().zip(after).for_each(|(x, &y)| *x -= l_ji * y);
+            for (after, &l_ji) in later.iter().zip(l_column.iter().skip(i + 1)).rev() {
+                x.iter_mut().zip(after).for_each(|(x, &y)| *x = step(*x, l_ji, y));
             }
             *row = x;
             done(i, &x);
@@ -195,11 +208,14 @@ pub(crate) mod tests {
     use nalgebra::SMatrix;
 
     /// The documented operation order, written out as plain sums with (row, column) indexing: the oracle the
-    /// vectorised factorisation and solves must reproduce bit for bit.
+    /// vectorised factorisation and solves must reproduce bit for bit (with the solves' steps as multiply-adds
+    /// when `fused`, as `solve_rows` takes them).
     fn reference<T: Real, const N: usize, const C: usize>(
         m: &SMatrix<T, N, N>,
         b: &SMatrix<T, N, C>,
+        fused: bool,
     ) -> SMatrix<T, N, C> {
+        let step = |acc: T, a: T, b: T| if fused { T::fmuladd(-a, b, acc) } else { acc - a * b };
         let upper = |r: usize, c: usize| m[(r.min(c), r.max(c))];
         let (mut l, mut w, mut inv_d) = (SMatrix::<T, N, N>::zeros(), SMatrix::<T, N, N>::zeros(), [T::zero(); N]);
         for j in 0..N {
@@ -222,7 +238,7 @@ pub(crate) mod tests {
             for i in 0..N {
                 let mut z = b[(i, c)];
                 for k in 0..i {
-                    z -= l[(i, k)] * x[(k, c)];
+                    z = step(z, l[(i, k)], x[(k, c)]);
                 }
                 x[(i, c)] = z;
             }
@@ -231,8 +247,8 @@ pub(crate) mod tests {
             }
             for i in (0..N).rev() {
                 let mut s = x[(i, c)];
-                for j in i + 1..N {
-                    s -= l[(j, i)] * x[(j, c)];
+                for j in (i + 1..N).rev() {
+                    s = step(s, l[(j, i)], x[(j, c)]);
                 }
                 x[(i, c)] = s;
             }
@@ -267,19 +283,25 @@ pub(crate) mod tests {
         for seed in 0..seeds {
             let (m, b) = problem::<T, N, C>(seed);
             let x = LdlFactor::new(&m).and_then(|f| f.solve(b)).expect("positive definite");
-            assert_eq!(x, reference(&m, &b), "N = {N}, C = {C}, seed {seed}");
-            // By rows, in place, and split into blocks: the same numbers bit for bit.
+            assert_eq!(x, reference(&m, &b, false), "N = {N}, C = {C}, seed {seed}");
+            // By rows, in place, with multiply-adds, and split into blocks.
             let mut rows: [[T; C]; N] = b.transpose().data.0;
             LdlFactor::new(&m).and_then(|f| f.solve_rows(&mut rows)).expect("positive definite");
-            assert_eq!(SMatrix::<T, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), x, "by rows");
+            let fused = reference(&m, &b, true);
+            assert_eq!(SMatrix::<T, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), fused, "by rows");
             if C >= N {
-                assert_eq!(super::block::<T, N, C>(&rows, 0), x.fixed_view::<N, N>(0, 0), "the first block");
+                assert_eq!(super::block::<T, N, C>(&rows, 0), fused.fixed_view::<N, N>(0, 0), "the first block");
             }
             if C == 2 * N {
-                assert_eq!(super::block::<T, N, C>(&rows, N), x.fixed_view::<N, N>(0, N), "the second block");
+                assert_eq!(super::block::<T, N, C>(&rows, N), fused.fixed_view::<N, N>(0, N), "the second block");
             }
-            let residual = (m * x - b).amax() / b.amax();
-            assert!(residual <= T::lit(1.0e3) * T::default_epsilon(), "N = {N}, C = {C}: residual {residual:?}");
+            for (solution, how) in [(x, "solve"), (fused, "solve_rows")] {
+                let residual = (m * solution - b).amax() / b.amax();
+                assert!(
+                    residual <= T::lit(1.0e3) * T::default_epsilon(),
+                    "N = {N}, C = {C}, {how}: residual {residual:?}"
+                );
+            }
         }
     }
 

@@ -66,7 +66,8 @@ fn halves<T: Number>(x: &V6<T>) -> (V3<T>, V3<T>) {
 #[inline(always)]
 fn symmetric<T: Number>(m: &V6<T>, v: &V3<T>) -> V3<T> {
     let rows = [[m[0], m[1], m[2]], [m[1], m[3], m[4]], [m[2], m[4], m[5]]];
-    rows.map(|r| dot(&r, v))
+    let [r0, r1, r2] = rows;
+    [dot(&r0, v), dot(&r1, v), dot(&r2, v)]
 }
 
 /// One subtree's sums, read by name.
@@ -81,6 +82,7 @@ struct Subtree<T> {
 }
 
 impl<T: Number> Subtree<T> {
+    #[inline(always)]
     fn of(b: &[T; BODY]) -> Self {
         Subtree {
             m: b[0],
@@ -94,20 +96,22 @@ impl<T: Number> Subtree<T> {
     }
 
     /// I x = (I_O ω + h × v, m v + ω × h).
+    #[inline(always)]
     fn inertia(&self, x: &V6<T>) -> V6<T> {
         let (w, v) = halves(x);
         let n = add(&symmetric(&self.i, &w), &cross(&self.h, &v));
-        let f = add(&v.map(|c| c * self.m), &cross(&w, &self.h));
+        let f = add(&[v[0] * self.m, v[1] * self.m, v[2] * self.m], &cross(&w, &self.h));
         join(n, f)
     }
 
     /// 2 B^C x = (İ_O a − spin × a, 2 a × momentum) for x = (a, b).
+    #[inline(always)]
     fn twice_b(&self, x: &V6<T>) -> V6<T> {
         let (a, _) = halves(x);
         let ia = symmetric(&self.i_rate, &a);
         let na = cross(&self.spin, &a);
         let ap = cross(&a, &self.momentum);
-        join(core::array::from_fn(|k| ia[k] - na[k]), ap.map(|c| c + c))
+        join([ia[0] - na[0], ia[1] - na[1], ia[2] - na[2]], [ap[0] + ap[0], ap[1] + ap[1], ap[2] + ap[2]])
     }
 }
 

@@ -3061,8 +3061,8 @@ pub fn forward_dynamics<T: crate::Real>(
     let y_3 = z_3 * inv_3;
     let x_3 = y_3;
     let x_2 = y_2 - l_3_2 * x_3;
-    let x_1 = y_1 - l_2_1 * x_2 - l_3_1 * x_3;
-    let x_0 = y_0 - l_1_0 * x_1 - l_2_0 * x_2 - l_3_0 * x_3;
+    let x_1 = y_1 - l_3_1 * x_3 - l_2_1 * x_2;
+    let x_0 = y_0 - l_3_0 * x_3 - l_2_0 * x_2 - l_1_0 * x_1;
     let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1, x_2, x_3]]));
     if x.iter().all(|v| v.is_finite()) {
         Ok(x)

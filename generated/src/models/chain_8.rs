@@ -10612,14 +10612,14 @@ pub fn forward_dynamics<T: crate::Real>(
     let y_7 = z_7 * inv_7;
     let x_7 = y_7;
     let x_6 = y_6 - l_7_6 * x_7;
-    let x_5 = y_5 - l_6_5 * x_6 - l_7_5 * x_7;
-    let x_4 = y_4 - l_5_4 * x_5 - l_6_4 * x_6 - l_7_4 * x_7;
-    let x_3 = y_3 - l_4_3 * x_4 - l_5_3 * x_5 - l_6_3 * x_6 - l_7_3 * x_7;
-    let x_2 = y_2 - l_3_2 * x_3 - l_4_2 * x_4 - l_5_2 * x_5 - l_6_2 * x_6 - l_7_2 * x_7;
-    let x_1 = y_1 - l_2_1 * x_2 - l_3_1 * x_3 - l_4_1 * x_4 - l_5_1 * x_5 - l_6_1 * x_6
-        - l_7_1 * x_7;
-    let x_0 = y_0 - l_1_0 * x_1 - l_2_0 * x_2 - l_3_0 * x_3 - l_4_0 * x_4 - l_5_0 * x_5
-        - l_6_0 * x_6 - l_7_0 * x_7;
+    let x_5 = y_5 - l_7_5 * x_7 - l_6_5 * x_6;
+    let x_4 = y_4 - l_7_4 * x_7 - l_6_4 * x_6 - l_5_4 * x_5;
+    let x_3 = y_3 - l_7_3 * x_7 - l_6_3 * x_6 - l_5_3 * x_5 - l_4_3 * x_4;
+    let x_2 = y_2 - l_7_2 * x_7 - l_6_2 * x_6 - l_5_2 * x_5 - l_4_2 * x_4 - l_3_2 * x_3;
+    let x_1 = y_1 - l_7_1 * x_7 - l_6_1 * x_6 - l_5_1 * x_5 - l_4_1 * x_4 - l_3_1 * x_3
+        - l_2_1 * x_2;
+    let x_0 = y_0 - l_7_0 * x_7 - l_6_0 * x_6 - l_5_0 * x_5 - l_4_0 * x_4 - l_3_0 * x_3
+        - l_2_0 * x_2 - l_1_0 * x_1;
     let x = nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([[x_0, x_1, x_2, x_3, x_4, x_5, x_6, x_7]]),
     );
